@@ -1,0 +1,187 @@
+//! Differentiation and substitution over the graph.
+//!
+//! Both walk the nodes below a root in topological order and memoise per node, so a second
+//! derivative (or a second substitution into a shared subgraph) costs work proportional to the
+//! graph, not to the expanded expression tree.
+
+use crate::graph::{Graph, Id, Node};
+use std::collections::HashMap;
+
+/// Nodes below `root` not yet in `memo`, in topological order; memoised nodes are not entered.
+fn pending(g: &Graph, root: Id, memo: &HashMap<Id, Id>) -> Vec<Id> {
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![root];
+    let mut out = Vec::new();
+    while let Some(id) = stack.pop() {
+        if memo.contains_key(&id) || !seen.insert(id) {
+            continue;
+        }
+        out.push(id);
+        stack.extend(g.node(id).children());
+    }
+    out.sort_unstable();
+    out
+}
+
+/// Forward-mode tangent of `root`: `leaf` gives the tangent of every leaf (input, placeholder,
+/// deferred node); `memo` keeps each node's tangent, to be shared across calls with the same seed.
+pub fn tangent<E>(
+    g: &mut Graph,
+    root: Id,
+    memo: &mut HashMap<Id, Id>,
+    leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Id, E>,
+) -> Result<Id, E> {
+    for id in pending(g, root, memo) {
+        let node = g.node(id);
+        let t = |memo: &HashMap<Id, Id>, k: Id| memo[&k];
+        let d = match node {
+            Node::Const(_) => g.constant(0.0),
+            Node::Input(_) | Node::Sym(_) | Node::Deferred(_) => leaf(g, node)?,
+            // Conditions are piecewise constant: they carry no tangent of their own.
+            Node::Bool(_) | Node::Cmp(..) | Node::And(..) | Node::Or(..) | Node::Not(_) => {
+                g.constant(0.0)
+            }
+            Node::Add(a, b) => {
+                let (ta, tb) = (t(memo, a), t(memo, b));
+                g.add(ta, tb)
+            }
+            Node::Mul(a, b) => {
+                let (ta, tb) = (t(memo, a), t(memo, b));
+                let l = g.mul(ta, b);
+                let r = g.mul(a, tb);
+                g.add(l, r)
+            }
+            Node::Neg(a) => {
+                let ta = t(memo, a);
+                g.neg(ta)
+            }
+            Node::Recip(a) => {
+                let ta = t(memo, a);
+                let sq = g.mul(id, id);
+                let m = g.mul(ta, sq);
+                g.neg(m)
+            }
+            Node::Sqrt(_) => {
+                // d√a = ȧ / (2√a): shares the reciprocal of √a with other uses.
+                let a = node.children().next().unwrap_or(id);
+                let ta = t(memo, a);
+                let half = g.constant(0.5);
+                let r = g.recip(id);
+                let m = g.mul(half, ta);
+                g.mul(m, r)
+            }
+            Node::Sin(a) => {
+                let ta = t(memo, a);
+                let c = g.cos(a);
+                g.mul(c, ta)
+            }
+            Node::Cos(a) => {
+                let ta = t(memo, a);
+                let s = g.sin(a);
+                let m = g.mul(s, ta);
+                g.neg(m)
+            }
+            Node::Select(c, a, b) => {
+                // Each branch differentiated under the same condition.
+                let (ta, tb) = (t(memo, a), t(memo, b));
+                g.select(c, ta, tb)
+            }
+        };
+        memo.insert(id, d);
+    }
+    Ok(memo[&root])
+}
+
+/// The partial derivative of `root` with respect to the leaf `wrt`.
+pub fn partial(g: &mut Graph, root: Id, wrt: Id) -> Id {
+    let mut memo = HashMap::new();
+    let mut seed = |g: &mut Graph, n: Node| -> Result<Id, std::convert::Infallible> {
+        let id = g.intern(n);
+        Ok(g.constant(if id == wrt { 1.0 } else { 0.0 }))
+    };
+    match tangent(g, root, &mut memo, &mut seed) {
+        Ok(id) => id,
+        Err(never) => match never {},
+    }
+}
+
+/// Replaces leaves of `root` by `leaf(node)` where it returns `Some`, rebuilding (and
+/// re-simplifying) everything above them; `memo` is shared across calls with the same map.
+pub fn substitute<E>(
+    g: &mut Graph,
+    root: Id,
+    memo: &mut HashMap<Id, Id>,
+    leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Option<Id>, E>,
+) -> Result<Id, E> {
+    for id in pending(g, root, memo) {
+        let node = g.node(id);
+        let new = match node {
+            Node::Input(_) | Node::Sym(_) | Node::Deferred(_) => leaf(g, node)?.unwrap_or(id),
+            Node::Const(_) | Node::Bool(_) => id,
+            _ => {
+                let ch: Vec<Id> = node.children().map(|c| memo[&c]).collect();
+                let same = node.children().zip(&ch).all(|(a, b)| a == *b);
+                if same {
+                    id
+                } else {
+                    g.rebuild(node, &ch)
+                }
+            }
+        };
+        memo.insert(id, new);
+    }
+    Ok(memo[&root])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn eval1(g: &Graph, root: Id, x: f64) -> f64 {
+        g.eval(&[root], &|_| x)[0]
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let mut g = Graph::new();
+        let x = g.input(0);
+        // f = sin(x)·√x / (1 + x²) − cos(x)^3, with a branch.
+        let s = g.sin(x);
+        let r = g.sqrt(x);
+        let num = g.mul(s, r);
+        let one = g.constant(1.0);
+        let x2 = g.powi(x, 2);
+        let den = g.add(one, x2);
+        let q = g.div(num, den);
+        let c = g.cos(x);
+        let c3 = g.powi(c, 3);
+        let smooth = g.sub(q, c3);
+        let half = g.constant(0.5);
+        let cond = g.cmp(crate::graph::CmpOp::Lt, x, half);
+        let f = g.select(cond, smooth, x2);
+        let df = partial(&mut g, f, x);
+        let d2f = partial(&mut g, df, x);
+        for &x0 in &[0.2, 0.4, 0.7, 1.3] {
+            let h = 1e-5;
+            let fd = (eval1(&g, f, x0 + h) - eval1(&g, f, x0 - h)) / (2.0 * h);
+            assert!((eval1(&g, df, x0) - fd).abs() < 1e-8, "df at {x0}");
+            let fd2 = (eval1(&g, df, x0 + h) - eval1(&g, df, x0 - h)) / (2.0 * h);
+            assert!((eval1(&g, d2f, x0) - fd2).abs() < 1e-6, "d2f at {x0}");
+        }
+    }
+
+    #[test]
+    fn substitution_rebuilds_and_folds() {
+        let mut g = Graph::new();
+        let x = g.sym(0);
+        let y = g.input(1);
+        let e = g.mul(x, y);
+        let mut memo = HashMap::new();
+        let one = g.constant(1.0);
+        let mut map = |_: &mut Graph, n: Node| -> Result<Option<Id>, ()> {
+            Ok(matches!(n, Node::Sym(0)).then_some(one))
+        };
+        let s = substitute(&mut g, e, &mut memo, &mut map).unwrap();
+        assert_eq!(s, y);
+    }
+}

@@ -1,0 +1,343 @@
+//! The body of one generated function: straight-line `let` bindings in topological order.
+
+use super::counts::OpCounts;
+use crate::graph::{CmpOp, Graph, Id, Node};
+use crate::lang::{InputKind, Instance, Shape};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+use std::collections::HashMap;
+
+/// The float type a body computes in: every literal and every libm call follows it.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Float {
+    F64,
+    F32,
+}
+
+impl Float {
+    pub fn ty(self) -> TokenStream {
+        match self {
+            Float::F64 => quote!(f64),
+            Float::F32 => quote!(f32),
+        }
+    }
+
+    fn libm(self, name: &str) -> TokenStream {
+        let n = match self {
+            Float::F64 => name.to_string(),
+            Float::F32 => format!("{name}f"),
+        };
+        let id = Ident::new(&n, Span::call_site());
+        quote!(libm::#id)
+    }
+
+    fn literal(self, v: f64) -> TokenStream {
+        let neg = v < 0.0;
+        let a = v.abs();
+        let lit = match self {
+            Float::F64 if a.is_finite() => Literal::f64_unsuffixed(a),
+            Float::F32 if (a as f32).is_finite() => Literal::f32_unsuffixed(a as f32),
+            _ => {
+                let ty = self.ty();
+                return if neg {
+                    quote!(#ty::NEG_INFINITY)
+                } else {
+                    quote!(#ty::INFINITY)
+                };
+            }
+        };
+        if neg {
+            quote!(-#lit)
+        } else {
+            quote!(#lit)
+        }
+    }
+}
+
+/// How a node is written: the graph's `a + (−b)` becomes `a - b`, `a · (1/b)` becomes `a / b`.
+#[derive(Clone, Copy)]
+enum Form {
+    Add(Id, Id),
+    Sub(Id, Id),
+    Mul(Id, Id),
+    Div(Id, Id),
+    Recip(Id),
+    Neg(Id),
+    Call(&'static str, Id),
+    Select(Id, Id, Id),
+}
+
+impl Form {
+    fn operands(self) -> Vec<Id> {
+        match self {
+            Form::Add(a, b) | Form::Sub(a, b) | Form::Mul(a, b) | Form::Div(a, b) => vec![a, b],
+            Form::Recip(a) | Form::Neg(a) | Form::Call(_, a) => vec![a],
+            Form::Select(c, a, b) => vec![c, a, b],
+        }
+    }
+}
+
+fn form(g: &Graph, id: Id) -> Option<Form> {
+    Some(match g.node(id) {
+        Node::Add(a, b) => match (g.node(a), g.node(b)) {
+            (_, Node::Neg(y)) => Form::Sub(a, y),
+            (Node::Neg(x), _) => Form::Sub(b, x),
+            _ => Form::Add(a, b),
+        },
+        Node::Mul(a, b) => match (g.node(a), g.node(b)) {
+            (_, Node::Recip(y)) => Form::Div(a, y),
+            (Node::Recip(x), _) => Form::Div(b, x),
+            _ => Form::Mul(a, b),
+        },
+        Node::Neg(a) => Form::Neg(a),
+        Node::Recip(a) => Form::Recip(a),
+        Node::Sqrt(a) => Form::Call("sqrt", a),
+        Node::Sin(a) => Form::Call("sin", a),
+        Node::Cos(a) => Form::Call("cos", a),
+        Node::Select(c, a, b) => Form::Select(c, a, b),
+        _ => return None,
+    })
+}
+
+/// Access path of an input leaf.
+fn input_tokens(inst: &Instance, slot: u32) -> TokenStream {
+    match inst.inputs[slot as usize] {
+        InputKind::Param(i) => {
+            let f = ident(&inst.params[i].name);
+            quote!(params.#f)
+        }
+        InputKind::State(s, c) => {
+            let st = &inst.states[s];
+            let f = ident(&st.name);
+            if st.shape == Shape::Scalar {
+                quote!(state.#f)
+            } else {
+                let c = Literal::usize_unsuffixed(c);
+                quote!(state.#f[#c])
+            }
+        }
+        InputKind::Reference { index, order, comp } => {
+            let r = &inst.refs[index];
+            let f = ident(&r.name);
+            let o = Literal::usize_unsuffixed(order);
+            if r.shape == Shape::Scalar {
+                quote!(#f[#o])
+            } else {
+                let c = Literal::usize_unsuffixed(comp);
+                quote!(#f[#o][#c])
+            }
+        }
+    }
+}
+
+pub fn ident(name: &str) -> Ident {
+    Ident::new(name, Span::call_site())
+}
+
+/// The emitted body (the `let`s and the output struct) and what it costs.
+pub struct Body {
+    pub tokens: TokenStream,
+    pub counts: OpCounts,
+    /// Whether the body reads `params` (an unused argument is named `_params`).
+    pub reads_params: bool,
+}
+
+struct Writer<'a> {
+    inst: &'a Instance,
+    float: Float,
+    names: HashMap<Id, TokenStream>,
+    /// Conditions used by several selects get a `let` of their own.
+    cond_uses: HashMap<Id, usize>,
+}
+
+impl Writer<'_> {
+    fn value(&self, id: Id) -> TokenStream {
+        let g = &self.inst.graph;
+        if let Some(t) = self.names.get(&id) {
+            return t.clone();
+        }
+        match g.node(id) {
+            Node::Const(bits) => self.float.literal(f64::from_bits(bits)),
+            Node::Input(slot) => input_tokens(self.inst, slot),
+            _ => unreachable!("node {id:?} used before it is bound"),
+        }
+    }
+
+    fn condition(&self, id: Id) -> TokenStream {
+        if let Some(t) = self.names.get(&id) {
+            return t.clone();
+        }
+        match self.inst.graph.node(id) {
+            Node::Bool(b) => quote!(#b),
+            Node::Cmp(op, a, b) => {
+                let (a, b) = (self.value(a), self.value(b));
+                match op {
+                    CmpOp::Lt => quote!(#a < #b),
+                    CmpOp::Le => quote!(#a <= #b),
+                    CmpOp::Gt => quote!(#a > #b),
+                    CmpOp::Ge => quote!(#a >= #b),
+                    CmpOp::Eq => quote!(#a == #b),
+                    CmpOp::Ne => quote!(#a != #b),
+                }
+            }
+            Node::And(a, b) => {
+                let (a, b) = (self.condition(a), self.condition(b));
+                quote!((#a) && (#b))
+            }
+            Node::Or(a, b) => {
+                let (a, b) = (self.condition(a), self.condition(b));
+                quote!((#a) || (#b))
+            }
+            Node::Not(a) => {
+                let a = self.condition(a);
+                quote!(!(#a))
+            }
+            _ => unreachable!("not a condition"),
+        }
+    }
+
+    fn expr(&self, f: Form) -> TokenStream {
+        match f {
+            Form::Add(a, b) => {
+                let (a, b) = (self.value(a), self.value(b));
+                quote!(#a + #b)
+            }
+            Form::Sub(a, b) => {
+                let (a, b) = (self.value(a), self.value(b));
+                quote!(#a - #b)
+            }
+            Form::Mul(a, b) => {
+                let (a, b) = (self.value(a), self.value(b));
+                quote!(#a * #b)
+            }
+            Form::Div(a, b) => {
+                let (a, b) = (self.value(a), self.value(b));
+                quote!(#a / #b)
+            }
+            Form::Recip(a) => {
+                let (one, a) = (self.float.literal(1.0), self.value(a));
+                quote!(#one / #a)
+            }
+            Form::Neg(a) => {
+                let a = self.value(a);
+                quote!(-#a)
+            }
+            Form::Call(name, a) => {
+                let (fun, a) = (self.float.libm(name), self.value(a));
+                quote!(#fun(#a))
+            }
+            Form::Select(c, a, b) => {
+                let (c, a, b) = (self.condition(c), self.value(a), self.value(b));
+                quote!(if #c { #a } else { #b })
+            }
+        }
+    }
+}
+
+/// Nodes that the body must bind, in topological order, with their forms.
+fn schedule(g: &Graph, roots: &[Id]) -> (Vec<(Id, Form)>, HashMap<Id, usize>) {
+    let mut needed = vec![false; g.len()];
+    let mut stack: Vec<Id> = roots.to_vec();
+    let mut cond_uses: HashMap<Id, usize> = HashMap::new();
+    while let Some(id) = stack.pop() {
+        let node = g.node(id);
+        if node.is_condition() {
+            // Conditions are written inline; their operands are values.
+            stack.extend(node.children());
+            continue;
+        }
+        if std::mem::replace(&mut needed[id.index()], true) {
+            continue;
+        }
+        if let Some(f) = form(g, id) {
+            if let Form::Select(c, _, _) = f {
+                *cond_uses.entry(c).or_default() += 1;
+            }
+            stack.extend(f.operands());
+        }
+    }
+    let order = (0..g.len())
+        .map(|i| Id(i as u32))
+        .filter(|id| needed[id.index()])
+        .filter_map(|id| form(g, id).map(|f| (id, f)))
+        .collect();
+    (order, cond_uses)
+}
+
+pub fn emit(inst: &Instance, float: Float) -> Body {
+    let g = &inst.graph;
+    let roots: Vec<Id> = inst
+        .outputs
+        .iter()
+        .flat_map(|o| o.value.c.iter().copied())
+        .collect();
+    let (order, cond_uses) = schedule(g, &roots);
+    let mut w = Writer {
+        inst,
+        float,
+        names: HashMap::new(),
+        cond_uses,
+    };
+    let mut counts = OpCounts::default();
+    let mut lets = Vec::with_capacity(order.len());
+    let ty = float.ty();
+    let mut next_cond = 0usize;
+    for (id, f) in order {
+        if let Form::Select(c, _, _) = f {
+            if w.cond_uses.get(&c).copied().unwrap_or(0) > 1 && !w.names.contains_key(&c) {
+                let name = ident(&format!("c{next_cond}"));
+                next_cond += 1;
+                let cond = w.condition(c);
+                lets.push(quote!(let #name: bool = #cond;));
+                w.names.insert(c, quote!(#name));
+            }
+        }
+        counts.record(f_kind(f));
+        let name = ident(&format!("t{}", w.names.len() - next_cond));
+        let e = w.expr(f);
+        if matches!(f, Form::Select(..)) {
+            lets.push(quote!(let #name: #ty = #e;));
+        } else {
+            lets.push(quote!(let #name = #e;));
+        }
+        w.names.insert(id, quote!(#name));
+    }
+    let fields = inst.outputs.iter().map(|o| {
+        let f = ident(&o.name);
+        let vals: Vec<TokenStream> = o.value.c.iter().map(|&c| w.value(c)).collect();
+        if o.value.shape == Shape::Scalar {
+            let v = &vals[0];
+            quote!(#f: #v)
+        } else {
+            quote!(#f: [#(#vals),*])
+        }
+    });
+    let reads_params = roots_read_params(inst, &roots);
+    let tokens = quote! {
+        #(#lets)*
+        Outputs { #(#fields),* }
+    };
+    Body {
+        tokens,
+        counts,
+        reads_params,
+    }
+}
+
+fn roots_read_params(inst: &Instance, roots: &[Id]) -> bool {
+    inst.graph.live(roots).into_iter().any(|id| {
+        matches!(inst.graph.node(id), Node::Input(s) if matches!(inst.inputs[s as usize], InputKind::Param(_)))
+    })
+}
+
+fn f_kind(f: Form) -> &'static str {
+    match f {
+        Form::Add(..) | Form::Sub(..) => "add",
+        Form::Mul(..) => "mul",
+        Form::Div(..) | Form::Recip(_) => "div",
+        Form::Neg(_) => "neg",
+        Form::Call("sqrt", _) => "sqrt",
+        Form::Call(..) => "trig",
+        Form::Select(..) => "branch",
+    }
+}

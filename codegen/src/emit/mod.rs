@@ -1,0 +1,267 @@
+//! Code emission: file skeletons from tera templates, function bodies from quote, formatted by
+//! prettyplease. Emission reads the graph and never changes it, so the same instances always
+//! give the same bytes.
+
+pub mod body;
+pub mod counts;
+
+use crate::error::GenError;
+use crate::lang::{Instance, Shape};
+use body::{ident, Float};
+use counts::{format_count, unshared_ops, OpCounts};
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+
+const SYSTEM_TEMPLATE: &str = include_str!("../../templates/system.rs.tera");
+const LIB_TEMPLATE: &str = include_str!("../../templates/lib.rs.tera");
+
+/// Lints that generated code trips by construction (folded constants, long flat bodies).
+pub const GENERATED_ALLOWS: &str = "#![allow(clippy::approx_constant, clippy::excessive_precision, clippy::manual_range_contains, clippy::too_many_lines, clippy::neg_multiply, clippy::let_and_return, clippy::double_neg, clippy::nonminimal_bool)]";
+
+/// A derivation file as named in the headers.
+#[derive(Clone, Debug)]
+pub struct SourceInfo {
+    pub path: String,
+    pub hash: String,
+}
+
+/// What one instance costs, for headers and the `cargo regen` report.
+#[derive(Clone, Debug)]
+pub struct InstanceReport {
+    pub function: String,
+    pub counts: OpCounts,
+    pub unshared: f64,
+    pub nodes_total: usize,
+    pub nodes_live: usize,
+    pub nodes_per_dt_level: Vec<(usize, usize)>,
+    pub smoothness: Vec<String>,
+}
+
+mod rows {
+    /// One row of the header table (tera wants plain serialisable data).
+    pub struct Row {
+        pub name: String,
+        pub c: super::OpCounts,
+        pub tree: String,
+    }
+}
+
+fn rust_type(shape: Shape, ty: &TokenStream) -> TokenStream {
+    match shape {
+        Shape::Scalar => quote!(#ty),
+        s => {
+            let n = Literal::usize_unsuffixed(s.len());
+            quote!([#ty; #n])
+        }
+    }
+}
+
+fn doc_attr(text: &str) -> TokenStream {
+    quote!(#[doc = #text])
+}
+
+/// The module of one instance: its types and its `eval` / `eval_f32` functions.
+pub fn instance_module(inst: &Instance) -> (TokenStream, InstanceReport) {
+    let f = quote!(F);
+    let module = ident(&inst.variant);
+    let params = inst.params.iter().map(|p| {
+        let n = ident(&p.name);
+        quote!(pub #n: F)
+    });
+    let states = inst.states.iter().map(|s| {
+        let n = ident(&s.name);
+        let t = rust_type(s.shape, &f);
+        quote!(pub #n: #t)
+    });
+    let outputs = inst.outputs.iter().map(|o| {
+        let n = ident(&o.name);
+        let t = rust_type(o.value.shape, &f);
+        let doc = doc_attr(&format!(
+            " `{}`{}",
+            o.name,
+            if o.continuous {
+                " (required continuous)"
+            } else {
+                ""
+            }
+        ));
+        quote!(#doc pub #n: #t)
+    });
+    let order_consts = inst.refs.iter().map(|r| {
+        let n = ident(&format!("{}_ORDER", r.name.to_uppercase()));
+        let o = Literal::usize_unsuffixed(r.order);
+        let doc = doc_attr(&format!(" Highest derivative of `{}` that the outputs need (the jet has this many + 1 entries).", r.name));
+        quote!(#doc pub const #n: usize = #o;)
+    });
+    let b64 = body::emit(inst, Float::F64);
+    let b32 = body::emit(inst, Float::F32);
+    let signature = |fl: Float, reads_params: bool| {
+        let ty = fl.ty();
+        let mut args = Vec::new();
+        if !inst.params.is_empty() {
+            let n = if reads_params {
+                quote!(params)
+            } else {
+                quote!(_params)
+            };
+            args.push(quote!(#n: &Params<#ty>));
+        }
+        if !inst.states.is_empty() {
+            args.push(quote!(state: &State<#ty>));
+        }
+        for r in &inst.refs {
+            let n = ident(&r.name);
+            let len = Literal::usize_unsuffixed(r.order + 1);
+            let elem = rust_type(r.shape, &ty);
+            args.push(quote!(#n: &[#elem; #len]));
+        }
+        quote!((#(#args),*) -> Outputs<#ty>)
+    };
+    let params_struct = (!inst.params.is_empty()).then(|| {
+        quote! {
+            /// Runtime parameters.
+            #[derive(Clone, Copy, Debug, Default, PartialEq)]
+            pub struct Params<F> { #(#params),* }
+        }
+    });
+    let state_struct = (!inst.states.is_empty()).then(|| {
+        quote! {
+            /// The state (matrices row-major).
+            #[derive(Clone, Copy, Debug, Default, PartialEq)]
+            pub struct State<F> { #(#states),* }
+        }
+    });
+    let (s64, s32) = (
+        signature(Float::F64, b64.reads_params),
+        signature(Float::F32, b32.reads_params),
+    );
+    let (t64, t32) = (&b64.tokens, &b32.tokens);
+    let name = format!("{}::{}", inst.system, inst.variant);
+    let bind_doc = if inst.bindings.is_empty() {
+        format!(" `{}`.", inst.system)
+    } else {
+        let b: Vec<String> = inst
+            .bindings
+            .iter()
+            .map(|(a, m)| format!("{a} = `{m}`"))
+            .collect();
+        format!(" `{}` with {}.", inst.system, b.join(", "))
+    };
+    let ops = Literal::usize_unsuffixed(b64.counts.total());
+    let tokens = quote! {
+        #[doc = #bind_doc]
+        pub mod #module {
+            #params_struct
+            #state_struct
+            /// Everything the derivation outputs.
+            #[derive(Clone, Copy, Debug, Default, PartialEq)]
+            pub struct Outputs<F> { #(#outputs),* }
+            #(#order_consts)*
+            /// Arithmetic operations, square roots, trigonometric calls and branches per call.
+            pub const OPERATIONS: usize = #ops;
+            /// Evaluates every output in `f64`.
+            #[inline]
+            pub fn eval #s64 { #t64 }
+            /// Evaluates every output in `f32`, computing in `f32` throughout.
+            #[inline]
+            pub fn eval_f32 #s32 { #t32 }
+        }
+    };
+    let roots: Vec<_> = inst
+        .outputs
+        .iter()
+        .flat_map(|o| o.value.c.iter().copied())
+        .collect();
+    let report = InstanceReport {
+        function: name,
+        counts: b64.counts,
+        unshared: unshared_ops(&inst.graph, &roots),
+        nodes_total: inst.stats.nodes_total,
+        nodes_live: inst.stats.nodes_live,
+        nodes_per_dt_level: inst.stats.nodes_per_dt_level.clone(),
+        smoothness: Vec::new(),
+    };
+    (tokens, report)
+}
+
+fn render(template: &str, name: &str, ctx: &tera::Context) -> Result<String, GenError> {
+    let mut t = tera::Tera::default();
+    t.autoescape_on(vec![]);
+    t.add_raw_template(name, template)
+        .map_err(|e| GenError::Template(format!("template {name}: {e:?}")))?;
+    t.render(name, ctx)
+        .map_err(|e| GenError::Template(format!("template {name}: {e:?}")))
+}
+
+fn pretty(src: &str, name: &str) -> Result<String, GenError> {
+    let file = syn::parse_file(src)
+        .map_err(|e| GenError::Template(format!("generated {name} does not parse: {e}")))?;
+    Ok(prettyplease::unparse(&file))
+}
+
+/// The file of one system, with all its instances.
+pub fn system_file(
+    system: &str,
+    doc: &str,
+    files: &[SourceInfo],
+    modules: &[(TokenStream, InstanceReport)],
+) -> Result<String, GenError> {
+    let rows: Vec<rows::Row> = modules
+        .iter()
+        .map(|(_, r)| rows::Row {
+            name: r.function.clone(),
+            c: r.counts,
+            tree: format_count(r.unshared),
+        })
+        .collect();
+    let mut ctx = tera::Context::new();
+    ctx.insert("system", system);
+    ctx.insert("doc", doc);
+    let fl: Vec<std::collections::BTreeMap<&str, String>> = files
+        .iter()
+        .map(|f| {
+            [("path", f.path.clone()), ("hash", f.hash.clone())]
+                .into_iter()
+                .collect()
+        })
+        .collect();
+    ctx.insert("files", &fl);
+    let rows: Vec<std::collections::BTreeMap<&str, String>> = rows
+        .iter()
+        .map(|r| {
+            [
+                ("name", r.name.clone()),
+                ("add", r.c.add.to_string()),
+                ("mul", r.c.mul.to_string()),
+                ("div", r.c.div.to_string()),
+                ("neg", r.c.neg.to_string()),
+                ("sqrt", r.c.sqrt.to_string()),
+                ("trig", r.c.trig.to_string()),
+                ("branch", r.c.branch.to_string()),
+                ("total", r.c.total().to_string()),
+                ("tree", r.tree.clone()),
+            ]
+            .into_iter()
+            .collect()
+        })
+        .collect();
+    ctx.insert("rows", &rows);
+    let smooth: Vec<String> = modules
+        .iter()
+        .flat_map(|(_, r)| r.smoothness.iter().cloned())
+        .collect();
+    ctx.insert("smoothness", &smooth);
+    let body: TokenStream = modules.iter().map(|(t, _)| t.clone()).collect();
+    ctx.insert("body", &body.to_string());
+    let src = render(SYSTEM_TEMPLATE, "system.rs", &ctx)?;
+    pretty(&src, system)
+}
+
+/// `lib.rs` of the generated crate.
+pub fn lib_file(modules: &[String]) -> Result<String, GenError> {
+    let mut ctx = tera::Context::new();
+    ctx.insert("modules", modules);
+    ctx.insert("allows", GENERATED_ALLOWS);
+    let src = render(LIB_TEMPLATE, "lib.rs", &ctx)?;
+    pretty(&src, "lib.rs")
+}

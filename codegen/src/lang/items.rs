@@ -1,0 +1,349 @@
+//! Reading derivation files: syn parses them, this module collects the items of the language
+//! (functions, parameters, modules, systems) into one [`Program`].
+
+use super::Shape;
+use crate::error::{GenError, Loc, Reporter, SourceFile};
+use proc_macro2::Span;
+use std::collections::BTreeMap;
+
+/// A function that the generator inlines wherever it is called.
+#[derive(Clone)]
+pub struct FnDef {
+    pub name: String,
+    /// The module it lives in (`""` at the top level).
+    pub module: String,
+    pub params: Vec<(String, Shape, Loc)>,
+    pub ret: Shape,
+    pub body: syn::Block,
+    pub loc: Loc,
+}
+
+/// A runtime parameter declared as `const name: f64 = param();`.
+#[derive(Clone)]
+pub struct ParamDecl {
+    pub name: String,
+    pub module: String,
+    pub loc: Loc,
+}
+
+/// `#[system(alias(module, …), …)] fn name() { … }`.
+#[derive(Clone)]
+pub struct SystemDef {
+    pub name: String,
+    /// Each alias (`law`, `shaping`, …) with the modules it ranges over, in order.
+    pub aliases: Vec<(String, Vec<(String, Loc)>)>,
+    pub body: syn::Block,
+    pub loc: Loc,
+    pub doc: String,
+}
+
+/// All derivation files, merged into one namespace.
+pub struct Program {
+    pub files: Vec<SourceFile>,
+    pub fns: BTreeMap<(String, String), FnDef>,
+    pub params: BTreeMap<(String, String), ParamDecl>,
+    pub modules: BTreeMap<String, Loc>,
+    pub systems: Vec<SystemDef>,
+}
+
+/// Span → location within file `file`.
+pub fn loc_of(files: &[SourceFile], file: usize, span: Span) -> Loc {
+    let f = &files[file];
+    let (s, e) = (span.start(), span.end());
+    let start = f.offset(s.line, s.column);
+    let end = f.offset(e.line, e.column).max(start);
+    Loc { file, start, end }
+}
+
+pub(crate) fn spanned_loc(
+    files: &[SourceFile],
+    file: usize,
+    t: &impl syn::spanned::Spanned,
+) -> Loc {
+    loc_of(files, file, t.span())
+}
+
+impl Program {
+    pub fn reporter(&self) -> Reporter<'_> {
+        Reporter { files: &self.files }
+    }
+
+    /// Parses every file and collects its items; the first error wins.
+    pub fn parse(files: Vec<SourceFile>) -> Result<Program, GenError> {
+        let mut prog = Program {
+            files,
+            fns: BTreeMap::new(),
+            params: BTreeMap::new(),
+            modules: BTreeMap::new(),
+            systems: Vec::new(),
+        };
+        for index in 0..prog.files.len() {
+            let text = prog.files[index].text.clone();
+            let ast = syn::parse_file(&text).map_err(|e| {
+                let loc = loc_of(&prog.files, index, e.span());
+                prog.reporter()
+                    .error(loc, format!("syntax error: {e}"), e.to_string(), None)
+            })?;
+            for item in &ast.items {
+                prog.item(index, "", item)?;
+            }
+        }
+        Ok(prog)
+    }
+
+    fn err(&self, loc: Loc, msg: impl Into<String>, label: &str) -> GenError {
+        self.reporter().error(loc, msg, label, None)
+    }
+
+    fn item(&mut self, file: usize, module: &str, item: &syn::Item) -> Result<(), GenError> {
+        let loc = spanned_loc(&self.files, file, item);
+        match item {
+            syn::Item::Fn(f) => {
+                if let Some(attr) = f.attrs.iter().find(|a| a.path().is_ident("system")) {
+                    if !module.is_empty() {
+                        return Err(self.err(loc, "systems are declared at the top level of a file", "inside a module"));
+                    }
+                    return self.system(file, f, attr);
+                }
+                self.function(file, module, f)
+            }
+            syn::Item::Const(c) => self.param(file, module, c),
+            syn::Item::Mod(m) => {
+                if !module.is_empty() {
+                    return Err(self.err(loc, "modules nest one level deep", "nested module"));
+                }
+                let name = m.ident.to_string();
+                let mloc = spanned_loc(&self.files, file, &m.ident);
+                if let Some(prev) = self.modules.get(&name) {
+                    let (l, _) = self.files[prev.file].line_col(prev.start);
+                    return Err(self.reporter().error(
+                        mloc,
+                        format!("module `{name}` is defined twice"),
+                        "second definition",
+                        Some(format!("first defined in {}:{l}", self.files[prev.file].path)),
+                    ));
+                }
+                self.modules.insert(name.clone(), mloc);
+                let Some((_, items)) = &m.content else {
+                    return Err(self.err(loc, "write the module's items inline: `mod name { … }`", "no body"));
+                };
+                for it in items {
+                    self.item(file, &name, it)?;
+                }
+                Ok(())
+            }
+            syn::Item::Use(_) => Ok(()),
+            _ => Err(self.err(
+                loc,
+                "unsupported item: derivation files hold `fn`, `const NAME: f64 = param();`, `mod` and `#[system] fn`",
+                "not part of the derivation language",
+            )),
+        }
+    }
+
+    fn check_duplicate<T>(
+        &self,
+        map: &BTreeMap<(String, String), T>,
+        key: &(String, String),
+        loc: Loc,
+        what: &str,
+        prev_loc: impl Fn(&T) -> Loc,
+    ) -> Result<(), GenError> {
+        if let Some(prev) = map.get(key) {
+            let p = prev_loc(prev);
+            let (l, _) = self.files[p.file].line_col(p.start);
+            return Err(self.reporter().error(
+                loc,
+                format!("{what} `{}` is defined twice", key.1),
+                "second definition",
+                Some(format!("first defined in {}:{l}", self.files[p.file].path)),
+            ));
+        }
+        Ok(())
+    }
+
+    fn function(&mut self, file: usize, module: &str, f: &syn::ItemFn) -> Result<(), GenError> {
+        let name = f.sig.ident.to_string();
+        let loc = spanned_loc(&self.files, file, &f.sig.ident);
+        let key = (module.to_string(), name.clone());
+        self.check_duplicate(&self.fns, &key, loc, "function", |d| d.loc)?;
+        let mut params = Vec::new();
+        for input in &f.sig.inputs {
+            let syn::FnArg::Typed(pt) = input else {
+                return Err(self.err(
+                    spanned_loc(&self.files, file, input),
+                    "functions take plain arguments",
+                    "`self` is not allowed",
+                ));
+            };
+            let syn::Pat::Ident(pi) = &*pt.pat else {
+                return Err(self.err(
+                    spanned_loc(&self.files, file, &pt.pat),
+                    "an argument is a plain name",
+                    "pattern",
+                ));
+            };
+            let shape = self.shape(file, &pt.ty)?;
+            params.push((
+                pi.ident.to_string(),
+                shape,
+                spanned_loc(&self.files, file, &pi.ident),
+            ));
+        }
+        let ret = match &f.sig.output {
+            syn::ReturnType::Default => {
+                return Err(self.err(
+                    loc,
+                    format!("function `{name}` needs a return type (`-> f64`, `-> Vec3`, …)"),
+                    "no return type",
+                ))
+            }
+            syn::ReturnType::Type(_, ty) => self.shape(file, ty)?,
+        };
+        self.fns.insert(
+            key,
+            FnDef {
+                name,
+                module: module.to_string(),
+                params,
+                ret,
+                body: (*f.block).clone(),
+                loc,
+            },
+        );
+        Ok(())
+    }
+
+    /// Resolves a type annotation.
+    pub fn shape(&self, file: usize, ty: &syn::Type) -> Result<Shape, GenError> {
+        let loc = spanned_loc(&self.files, file, ty);
+        if let syn::Type::Path(tp) = ty {
+            if let Some(id) = tp.path.get_ident() {
+                if let Some(s) = Shape::from_name(&id.to_string()) {
+                    return Ok(s);
+                }
+            }
+        }
+        Err(self.reporter().error(
+            loc,
+            "unknown type",
+            "not a type of the language",
+            Some("the types are f64, Vec2, Vec3 and Mat3".into()),
+        ))
+    }
+
+    fn param(&mut self, file: usize, module: &str, c: &syn::ItemConst) -> Result<(), GenError> {
+        let name = c.ident.to_string();
+        let loc = spanned_loc(&self.files, file, &c.ident);
+        let is_param_call = matches!(&*c.expr, syn::Expr::Call(call)
+            if matches!(&*call.func, syn::Expr::Path(p) if p.path.is_ident("param")) && call.args.is_empty());
+        if !is_param_call {
+            return Err(self.err(
+                spanned_loc(&self.files, file, &c.expr),
+                "a `const` declares a runtime parameter: write `const name: f64 = param();`",
+                "expected `param()`",
+            ));
+        }
+        if self.shape(file, &c.ty)? != Shape::Scalar {
+            return Err(self.err(
+                spanned_loc(&self.files, file, &c.ty),
+                "parameters are scalars",
+                "expected f64",
+            ));
+        }
+        super::check_snake_case(&self.reporter(), &name, loc)?;
+        let key = (module.to_string(), name.clone());
+        self.check_duplicate(&self.params, &key, loc, "parameter", |d| d.loc)?;
+        self.params.insert(
+            key,
+            ParamDecl {
+                name,
+                module: module.to_string(),
+                loc,
+            },
+        );
+        Ok(())
+    }
+
+    fn system(
+        &mut self,
+        file: usize,
+        f: &syn::ItemFn,
+        attr: &syn::Attribute,
+    ) -> Result<(), GenError> {
+        let name = f.sig.ident.to_string();
+        let loc = spanned_loc(&self.files, file, &f.sig.ident);
+        super::check_snake_case(&self.reporter(), &name, loc)?;
+        if let Some(prev) = self.systems.iter().find(|s| s.name == name) {
+            let (l, _) = self.files[prev.loc.file].line_col(prev.loc.start);
+            return Err(self.reporter().error(
+                loc,
+                format!("system `{name}` is defined twice"),
+                "second definition",
+                Some(format!(
+                    "first defined in {}:{l}",
+                    self.files[prev.loc.file].path
+                )),
+            ));
+        }
+        if !f.sig.inputs.is_empty() {
+            return Err(self.err(loc, "a system takes no arguments: declare `param()`, `state()` and `reference(n)` in its body", "arguments"));
+        }
+        let mut aliases: Vec<(String, Vec<(String, Loc)>)> = Vec::new();
+        if !matches!(attr.meta, syn::Meta::Path(_)) {
+            let files = &self.files;
+            let mut bad: Option<Loc> = None;
+            let parsed = attr.parse_nested_meta(|meta| {
+                let alias = meta.path.get_ident().map(|i| i.to_string());
+                let Some(alias) = alias else {
+                    bad = Some(spanned_loc(files, file, &meta.path));
+                    return Ok(());
+                };
+                let mut modules = Vec::new();
+                meta.parse_nested_meta(|inner| {
+                    match inner.path.get_ident() {
+                        Some(m) => modules.push((m.to_string(), spanned_loc(files, file, m))),
+                        None => bad = Some(spanned_loc(files, file, &inner.path)),
+                    }
+                    Ok(())
+                })?;
+                aliases.push((alias, modules));
+                Ok(())
+            });
+            if let Err(e) = parsed {
+                return Err(self.err(
+                    loc_of(&self.files, file, e.span()),
+                    format!("malformed #[system(…)]: {e}"),
+                    "expected `#[system(alias(module, …), …)]`",
+                ));
+            }
+            if let Some(b) = bad {
+                return Err(self.err(b, "malformed #[system(…)]", "expected a plain name"));
+            }
+        }
+        let doc = f
+            .attrs
+            .iter()
+            .filter(|a| a.path().is_ident("doc"))
+            .filter_map(|a| match &a.meta {
+                syn::Meta::NameValue(nv) => match &nv.value {
+                    syn::Expr::Lit(syn::ExprLit {
+                        lit: syn::Lit::Str(s),
+                        ..
+                    }) => Some(s.value().trim().to_string()),
+                    _ => None,
+                },
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+            .join(" ");
+        self.systems.push(SystemDef {
+            name,
+            aliases,
+            body: (*f.block).clone(),
+            loc,
+            doc,
+        });
+        Ok(())
+    }
+}

@@ -1,0 +1,96 @@
+//! The derivation language: Rust syntax (parsed by syn) for scalar, vector and matrix
+//! expressions, inlined functions, piecewise `if` chains, `grad` and `dt`, and `#[system]`
+//! blocks that declare parameters, states with their dynamics, a reference jet and outputs.
+//! See `derivations/README.md` for the user's view.
+
+mod elab;
+mod items;
+mod system;
+
+pub use elab::InputKind;
+pub use items::{FnDef, ParamDecl, Program, SystemDef};
+pub use system::{instantiate_all, Instance, InstanceStats, Output, ParamSlot, RefSlot, StateSlot};
+
+use crate::error::{GenError, Loc, Reporter};
+use crate::graph::Id;
+
+/// The shape of a value: scalar, 2- or 3-vector, or 3×3 matrix (row-major).
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Hash, PartialOrd, Ord)]
+pub enum Shape {
+    Scalar,
+    Vec2,
+    Vec3,
+    Mat3,
+}
+
+impl Shape {
+    pub fn from_name(name: &str) -> Option<Shape> {
+        Some(match name {
+            "f64" => Shape::Scalar,
+            "Vec2" => Shape::Vec2,
+            "Vec3" => Shape::Vec3,
+            "Mat3" => Shape::Mat3,
+            _ => return None,
+        })
+    }
+
+    pub fn len(self) -> usize {
+        match self {
+            Shape::Scalar => 1,
+            Shape::Vec2 => 2,
+            Shape::Vec3 => 3,
+            Shape::Mat3 => 9,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Shape::Scalar => "f64",
+            Shape::Vec2 => "Vec2",
+            Shape::Vec3 => "Vec3",
+            Shape::Mat3 => "Mat3",
+        }
+    }
+
+    pub fn is_vector(self) -> bool {
+        matches!(self, Shape::Vec2 | Shape::Vec3)
+    }
+}
+
+/// A value of the language: graph nodes for each component.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Value {
+    pub shape: Shape,
+    pub c: Vec<Id>,
+}
+
+impl Value {
+    pub fn scalar(id: Id) -> Value {
+        Value {
+            shape: Shape::Scalar,
+            c: vec![id],
+        }
+    }
+
+    pub fn new(shape: Shape, c: Vec<Id>) -> Value {
+        debug_assert_eq!(shape.len(), c.len());
+        Value { shape, c }
+    }
+}
+
+/// Names that become Rust fields (parameters, states, outputs, systems) must be snake_case.
+pub(crate) fn check_snake_case(rep: &Reporter<'_>, name: &str, loc: Loc) -> Result<(), GenError> {
+    let ok = name
+        .chars()
+        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        && !name.starts_with(|c: char| c.is_ascii_digit());
+    if ok {
+        return Ok(());
+    }
+    Err(rep.error(
+        loc,
+        format!("`{name}` becomes a Rust name in the generated code and must be snake_case"),
+        "not snake_case",
+        Some(format!("write `{}`", name.to_lowercase())),
+    ))
+}

@@ -1,0 +1,513 @@
+//! System blocks: declarations, dynamics and outputs, instantiated once per binding of the
+//! system's aliases (position law × shaping set) into a self-contained graph.
+
+use super::elab::{Bound, Ctx, DtStatus, Elab, InputKind, Kind, RefInfo, Scope, StateInfo, R};
+use super::items::{Program, SystemDef};
+use super::{check_snake_case, Shape, Value};
+use crate::error::Loc;
+use crate::graph::{Graph, Id, Node};
+use std::collections::BTreeMap;
+
+/// A parameter of an instance, in first-use order.
+#[derive(Clone, Debug)]
+pub struct ParamSlot {
+    pub name: String,
+    pub input: Id,
+}
+
+/// A state variable with one input node per component.
+#[derive(Clone, Debug)]
+pub struct StateSlot {
+    pub name: String,
+    pub shape: Shape,
+    pub c: Vec<Id>,
+}
+
+/// A reference input and the derivatives of it that the outputs need (`jets[k]` for k ≤ order).
+#[derive(Clone, Debug)]
+pub struct RefSlot {
+    pub name: String,
+    pub shape: Shape,
+    pub order: usize,
+    pub jets: Vec<Vec<Id>>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Output {
+    pub name: String,
+    pub value: Value,
+    pub continuous: bool,
+    pub loc: Loc,
+}
+
+/// Sizes, for the report: nodes of the graph reachable from the dt() expansions of each depth.
+#[derive(Clone, Debug, Default)]
+pub struct InstanceStats {
+    pub nodes_total: usize,
+    pub nodes_live: usize,
+    /// (dt nesting depth, nodes reachable from the outputs and expansions up to that depth).
+    pub nodes_per_dt_level: Vec<(usize, usize)>,
+}
+
+/// One system × alias binding, ready to emit.
+pub struct Instance {
+    pub system: String,
+    /// `bounded_thesis`, `linear`, … (the alias values that the instance uses, in order).
+    pub variant: String,
+    pub bindings: Vec<(String, String)>,
+    pub doc: String,
+    pub graph: Graph,
+    pub inputs: Vec<InputKind>,
+    pub params: Vec<ParamSlot>,
+    pub states: Vec<StateSlot>,
+    pub refs: Vec<RefSlot>,
+    pub outputs: Vec<Output>,
+    pub files: Vec<usize>,
+    pub stats: InstanceStats,
+}
+
+/// Every instance of every system, in file and declaration order.
+pub fn instantiate_all(prog: &Program) -> R<Vec<Instance>> {
+    let mut out = Vec::new();
+    for sys in &prog.systems {
+        out.extend(instantiate(prog, sys)?);
+    }
+    Ok(out)
+}
+
+fn check_alias_modules(prog: &Program, sys: &SystemDef) -> R<()> {
+    for (_, modules) in &sys.aliases {
+        for (m, loc) in modules {
+            if !prog.modules.contains_key(m) {
+                return Err(prog.reporter().error(
+                    *loc,
+                    format!("unknown module `{m}`"),
+                    "no such module",
+                    None,
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// All bindings of the aliases; a binding whose instance does not use an alias is kept once.
+fn instantiate(prog: &Program, sys: &SystemDef) -> R<Vec<Instance>> {
+    check_alias_modules(prog, sys)?;
+    let mut combos: Vec<BTreeMap<String, String>> = vec![BTreeMap::new()];
+    for (alias, modules) in &sys.aliases {
+        let mut next = Vec::new();
+        for c in &combos {
+            for (m, _) in modules {
+                let mut c = c.clone();
+                c.insert(alias.clone(), m.clone());
+                next.push(c);
+            }
+        }
+        combos = next;
+    }
+    let mut out: Vec<Instance> = Vec::new();
+    for combo in combos {
+        let inst = build(prog, sys, combo)?;
+        if !out.iter().any(|o| o.variant == inst.variant) {
+            out.push(inst);
+        }
+    }
+    Ok(out)
+}
+
+fn build(prog: &Program, sys: &SystemDef, aliases: BTreeMap<String, String>) -> R<Instance> {
+    let mut e = Elab::new(prog, aliases);
+    e.used_files.insert(sys.loc.file);
+    let cx = Ctx {
+        module: String::new(),
+        file: sys.loc.file,
+        in_system: true,
+    };
+    let mut sc = Scope::default();
+    sc.push();
+    let mut outputs: Vec<Output> = Vec::new();
+    for stmt in &sys.body.stmts {
+        statement(&mut e, stmt, &mut sc, &cx, sys, &mut outputs)?;
+    }
+    if outputs.is_empty() {
+        return Err(e.err(
+            sys.loc,
+            format!("system `{}` declares no outputs", sys.name),
+            "nothing to emit",
+        ));
+    }
+    for o in &mut outputs {
+        o.value = e.resolve_value(&o.value)?;
+    }
+    finish(e, sys, outputs)
+}
+
+fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
+    let bindings: Vec<(String, String)> = sys
+        .aliases
+        .iter()
+        .filter(|(a, _)| e.used_aliases.contains(a))
+        .map(|(a, _)| (a.clone(), e.aliases[a].clone()))
+        .collect();
+    let variant = if bindings.is_empty() {
+        "default".to_string()
+    } else {
+        bindings
+            .iter()
+            .map(|(_, m)| m.as_str())
+            .collect::<Vec<_>>()
+            .join("_")
+    };
+    let roots: Vec<Id> = outputs
+        .iter()
+        .flat_map(|o| o.value.c.iter().copied())
+        .collect();
+    let live = e.g.live(&roots);
+    let mut order_used = vec![0usize; e.refs.len()];
+    for &id in &live {
+        if let Node::Input(slot) = e.g.node(id) {
+            if let InputKind::Reference { index, order, .. } = e.inputs[slot as usize] {
+                order_used[index] = order_used[index].max(order);
+            }
+        }
+    }
+    let stats = stats(&e, &roots, live.len());
+    let refs = e
+        .refs
+        .iter()
+        .zip(&order_used)
+        .map(|(r, &order)| RefSlot {
+            name: r.name.clone(),
+            shape: r.shape,
+            order,
+            jets: r.jets[..=order.min(r.jets.len() - 1)].to_vec(),
+        })
+        .collect();
+    Ok(Instance {
+        system: sys.name.clone(),
+        variant,
+        bindings,
+        doc: sys.doc.clone(),
+        inputs: e.inputs.clone(),
+        params: e
+            .params
+            .iter()
+            .map(|p| ParamSlot {
+                name: p.name.clone(),
+                input: p.id,
+            })
+            .collect(),
+        states: e
+            .states
+            .iter()
+            .map(|s| StateSlot {
+                name: s.name.clone(),
+                shape: s.shape,
+                c: s.c.clone(),
+            })
+            .collect(),
+        refs,
+        outputs,
+        files: e.used_files.iter().copied().collect(),
+        stats,
+        graph: e.g,
+    })
+}
+
+fn stats(e: &Elab<'_>, roots: &[Id], live: usize) -> InstanceStats {
+    let max_level = e.deferred.iter().map(|d| d.level).max().unwrap_or(0);
+    let mut per_level = Vec::new();
+    for level in 1..=max_level {
+        let ids: Vec<Id> = e
+            .deferred
+            .iter()
+            .filter(|d| d.level <= level)
+            .filter_map(|d| match d.status {
+                DtStatus::Done(id) => Some(id),
+                _ => None,
+            })
+            .collect();
+        per_level.push((level, e.g.live(&ids).len()));
+    }
+    let _ = roots;
+    InstanceStats {
+        nodes_total: e.g.len(),
+        nodes_live: live,
+        nodes_per_dt_level: per_level,
+    }
+}
+
+/// The declaration call of a `let` (`param()`, `state()`, `reference(n)`), if it is one.
+fn declaration(init: &syn::Expr) -> Option<(&'static str, &syn::ExprCall)> {
+    let syn::Expr::Call(c) = init else {
+        return None;
+    };
+    let syn::Expr::Path(p) = &*c.func else {
+        return None;
+    };
+    let id = p.path.get_ident()?.to_string();
+    let kind = match id.as_str() {
+        "param" => "param",
+        "input" => "state",
+        "state" => "state",
+        "reference" => "reference",
+        _ => return None,
+    };
+    Some((kind, c))
+}
+
+fn statement(
+    e: &mut Elab<'_>,
+    stmt: &syn::Stmt,
+    sc: &mut Scope,
+    cx: &Ctx,
+    sys: &SystemDef,
+    outputs: &mut Vec<Output>,
+) -> R<()> {
+    match stmt {
+        syn::Stmt::Local(local) => {
+            if let Some(init) = &local.init {
+                if let Some((kind, call)) = declaration(&init.expr) {
+                    return declare(e, local, kind, call, sc, cx, sys);
+                }
+            }
+            e.local(local, sc, cx)
+        }
+        syn::Stmt::Expr(syn::Expr::Call(c), Some(_)) => {
+            let name = match &*c.func {
+                syn::Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
+                _ => None,
+            };
+            match name.as_deref() {
+                Some("dynamics") => dynamics(e, c, sc, cx),
+                Some("output") => output(e, c, sc, cx, outputs),
+                _ => {
+                    let loc = e.loc(cx, c);
+                    Err(e.err(
+                        loc,
+                        "a statement of a system body is `let`, `dynamics(x, ẋ);` or `output(x);`",
+                        "statement has no effect",
+                    ))
+                }
+            }
+        }
+        _ => {
+            let loc = e.loc(cx, stmt);
+            Err(e.err(
+                loc,
+                "a statement of a system body is `let`, `dynamics(x, ẋ);` or `output(x);`",
+                "not allowed in a system body",
+            ))
+        }
+    }
+}
+
+fn declare(
+    e: &mut Elab<'_>,
+    local: &syn::Local,
+    kind: &str,
+    call: &syn::ExprCall,
+    sc: &mut Scope,
+    cx: &Ctx,
+    sys: &SystemDef,
+) -> R<()> {
+    let (name, ty, nloc) = e.let_target(local, cx)?;
+    let shape = ty.map_or(Shape::Scalar, |(s, _)| s);
+    let cloc = e.loc(cx, call);
+    let want_args = usize::from(kind == "reference");
+    if call.args.len() != want_args {
+        let msg = if kind == "reference" {
+            "`reference(n)` takes the highest derivative the trajectory can supply".to_string()
+        } else {
+            format!("`{kind}()` takes no arguments")
+        };
+        return Err(e.err(cloc, msg, "wrong number of arguments"));
+    }
+    check_snake_case(&e.prog.reporter(), &name, nloc)?;
+    if sc.get(&name).is_some() || e.states.iter().any(|s| s.name == name) {
+        return Err(e.err(
+            nloc,
+            format!("`{name}` is already defined"),
+            "second definition",
+        ));
+    }
+    let value = match kind {
+        "param" => {
+            if shape != Shape::Scalar {
+                return Err(e.err(nloc, "parameters are scalars", "expected f64"));
+            }
+            let module = format!("#{}", sys.name);
+            e.param_input(&module, &name, nloc)?
+        }
+        "state" => {
+            let index = e.states.len();
+            let c: Vec<Id> = (0..shape.len())
+                .map(|i| e.new_input(InputKind::State(index, i)))
+                .collect();
+            e.states.push(StateInfo {
+                name: name.clone(),
+                shape,
+                loc: nloc,
+                c: c.clone(),
+                dynamics: None,
+            });
+            sc.bind(
+                name,
+                Bound {
+                    value: Value::new(shape, c),
+                    kind: Kind::State(index),
+                },
+            );
+            return Ok(());
+        }
+        _ => {
+            let order =
+                super::elab::int_literal(&call.args[0]).and_then(|n| usize::try_from(n).ok());
+            let Some(max_order) = order.filter(|&n| n <= 16) else {
+                let aloc = e.loc(cx, &call.args[0]);
+                return Err(e.err(
+                    aloc,
+                    "`reference(n)` takes an integer literal from 0 to 16",
+                    "not a derivative order",
+                ));
+            };
+            let index = e.refs.len();
+            let c: Vec<Id> = (0..shape.len())
+                .map(|i| {
+                    e.new_input(InputKind::Reference {
+                        index,
+                        order: 0,
+                        comp: i,
+                    })
+                })
+                .collect();
+            e.refs.push(RefInfo {
+                name: name.clone(),
+                shape,
+                loc: nloc,
+                max_order,
+                jets: vec![c.clone()],
+            });
+            sc.bind(
+                name,
+                Bound {
+                    value: Value::new(shape, c),
+                    kind: Kind::Reference(index),
+                },
+            );
+            return Ok(());
+        }
+    };
+    sc.bind(
+        name,
+        Bound {
+            value,
+            kind: Kind::Local,
+        },
+    );
+    Ok(())
+}
+
+fn dynamics(e: &mut Elab<'_>, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<()> {
+    let loc = e.loc(cx, c);
+    if c.args.len() != 2 {
+        return Err(e.err(
+            loc,
+            format!(
+                "`dynamics` takes 2 arguments (the state and its time derivative), {} given",
+                c.args.len()
+            ),
+            "wrong number of arguments",
+        ));
+    }
+    let target_loc = e.loc(cx, &c.args[0]);
+    let name = match &c.args[0] {
+        syn::Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
+        _ => None,
+    };
+    let index = match name.as_deref().and_then(|n| sc.get(n)) {
+        Some(Bound {
+            kind: Kind::State(i),
+            ..
+        }) => *i,
+        _ => {
+            return Err(e.err(
+                target_loc,
+                "the first argument of `dynamics` is a state variable",
+                "not a state",
+            ))
+        }
+    };
+    if let Some((_, prev)) = &e.states[index].dynamics {
+        let (l, _) = e.prog.files[prev.file].line_col(prev.start);
+        return Err(e.err_help(
+            target_loc,
+            format!(
+                "the dynamics of `{}` are declared twice",
+                e.states[index].name
+            ),
+            "second declaration",
+            format!("first declared on line {l}"),
+        ));
+    }
+    let v = e.expr(&c.args[1], sc, cx)?;
+    if v.shape != e.states[index].shape {
+        let s = &e.states[index];
+        return Err(e.err(
+            loc,
+            format!(
+                "shape mismatch: `{}` is a {} but its derivative is a {}",
+                s.name,
+                s.shape.name(),
+                v.shape.name()
+            ),
+            "derivative of the wrong shape",
+        ));
+    }
+    e.states[index].dynamics = Some((v.c, loc));
+    Ok(())
+}
+
+fn output(
+    e: &mut Elab<'_>,
+    c: &syn::ExprCall,
+    sc: &mut Scope,
+    cx: &Ctx,
+    outputs: &mut Vec<Output>,
+) -> R<()> {
+    let loc = e.loc(cx, c);
+    if c.args.len() != 1 {
+        return Err(e.err(
+            loc,
+            format!(
+                "`output` takes 1 argument (a name bound by `let`), {} given",
+                c.args.len()
+            ),
+            "wrong number of arguments",
+        ));
+    }
+    let aloc = e.loc(cx, &c.args[0]);
+    let name = match &c.args[0] {
+        syn::Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
+        _ => None,
+    };
+    let Some(name) = name else {
+        return Err(e.err(aloc, "`output` takes a name bound by `let`", "not a name"));
+    };
+    let Some(b) = sc.get(&name) else {
+        return Err(e.err(aloc, format!("unknown name `{name}`"), "not defined here"));
+    };
+    check_snake_case(&e.prog.reporter(), &name, aloc)?;
+    if outputs.iter().any(|o| o.name == name) {
+        return Err(e.err(aloc, format!("`{name}` is output twice"), "second output"));
+    }
+    let continuous = c.attrs.iter().any(|a| a.path().is_ident("continuous"));
+    outputs.push(Output {
+        name,
+        value: b.value.clone(),
+        continuous,
+        loc: aloc,
+    });
+    Ok(())
+}

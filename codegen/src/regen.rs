@@ -1,0 +1,167 @@
+//! Regeneration: derivations folder → all generated files in memory → checked against, or
+//! swapped into, the output folder. Nothing is written unless everything generated.
+
+use crate::emit::{self, InstanceReport, SourceInfo};
+use crate::error::{GenError, SourceFile};
+use crate::lang::{instantiate_all, Program};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Every generated file (path relative to the output folder → contents) and what it costs.
+pub struct Generated {
+    pub files: BTreeMap<String, String>,
+    pub reports: Vec<InstanceReport>,
+}
+
+/// Reads the `*.rs` files of `dir` in name order.
+pub fn read_derivations(dir: &Path) -> Result<Vec<SourceFile>, GenError> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| GenError::io(format!("reading {}", dir.display()), e))?;
+    let mut paths: Vec<PathBuf> = Vec::new();
+    for entry in entries {
+        let entry = entry.map_err(|e| GenError::io(format!("reading {}", dir.display()), e))?;
+        let p = entry.path();
+        if p.extension().is_some_and(|x| x == "rs") && p.is_file() {
+            paths.push(p);
+        }
+    }
+    paths.sort();
+    let shown = dir.file_name().map_or_else(
+        || dir.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    paths
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(&p)
+                .map_err(|e| GenError::io(format!("reading {}", p.display()), e))?;
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            Ok(SourceFile::new(format!("{shown}/{name}"), text))
+        })
+        .collect()
+}
+
+fn sha256_hex(text: &str) -> String {
+    let digest = Sha256::digest(text.as_bytes());
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Generates everything from derivation sources, in memory.
+pub fn generate(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
+    let prog = Program::parse(sources)?;
+    let instances = instantiate_all(&prog)?;
+    let mut by_system: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    for (i, inst) in instances.iter().enumerate() {
+        by_system.entry(inst.system.clone()).or_default().push(i);
+    }
+    let mut files = BTreeMap::new();
+    let mut reports = Vec::new();
+    for (system, idx) in &by_system {
+        let mut used: Vec<usize> = idx
+            .iter()
+            .flat_map(|&i| instances[i].files.iter().copied())
+            .collect();
+        used.sort_unstable();
+        used.dedup();
+        let infos: Vec<SourceInfo> = used
+            .iter()
+            .map(|&f| SourceInfo {
+                path: prog.files[f].path.clone(),
+                hash: sha256_hex(&prog.files[f].text),
+            })
+            .collect();
+        let modules: Vec<_> = idx
+            .iter()
+            .map(|&i| emit::instance_module(&instances[i]))
+            .collect();
+        let doc = &instances[idx[0]].doc;
+        let text = emit::system_file(system, doc, &infos, &modules)?;
+        files.insert(format!("{system}.rs"), text);
+        reports.extend(modules.into_iter().map(|(_, r)| r));
+    }
+    let names: Vec<String> = by_system.keys().cloned().collect();
+    files.insert("lib.rs".to_string(), emit::lib_file(&names)?);
+    Ok(Generated { files, reports })
+}
+
+/// Generates from a derivations folder.
+pub fn generate_dir(dir: &Path) -> Result<Generated, GenError> {
+    generate(read_derivations(dir)?)
+}
+
+/// Files of `out` that differ from `gen`: changed, missing, or not generated any more.
+pub fn stale_files(out: &Path, gen: &Generated) -> Vec<String> {
+    let mut stale = Vec::new();
+    for (name, text) in &gen.files {
+        match std::fs::read_to_string(out.join(name)) {
+            Ok(old) if old == *text => {}
+            _ => stale.push(name.clone()),
+        }
+    }
+    if let Ok(entries) = std::fs::read_dir(out) {
+        let mut extra: Vec<String> = entries
+            .filter_map(Result::ok)
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".rs") && !gen.files.contains_key(n))
+            .collect();
+        extra.sort();
+        stale.extend(extra);
+    }
+    stale
+}
+
+/// Hook for tests: fail after writing this many files of the temporary tree.
+pub type FailAfter = Option<usize>;
+
+/// Writes `gen` into `out` through a temporary sibling folder that replaces `out` at the end,
+/// so a failure at any point leaves `out` as it was.
+pub fn write_atomically(
+    out: &Path,
+    gen: &Generated,
+    fail_after: FailAfter,
+) -> Result<(), GenError> {
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent)
+        .map_err(|e| GenError::io(format!("creating {}", parent.display()), e))?;
+    let base = out
+        .file_name()
+        .map_or_else(|| "src".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = parent.join(format!(".{base}.regen-{}", std::process::id()));
+    let old = parent.join(format!(".{base}.old-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let result = (|| {
+        std::fs::create_dir_all(&tmp)
+            .map_err(|e| GenError::io(format!("creating {}", tmp.display()), e))?;
+        for (i, (name, text)) in gen.files.iter().enumerate() {
+            if fail_after == Some(i) {
+                return Err(GenError::io(
+                    "injected failure",
+                    std::io::Error::other("injected failure while writing"),
+                ));
+            }
+            std::fs::write(tmp.join(name), text)
+                .map_err(|e| GenError::io(format!("writing {name}"), e))?;
+        }
+        if out.exists() {
+            std::fs::rename(out, &old)
+                .map_err(|e| GenError::io(format!("moving {} aside", out.display()), e))?;
+        }
+        if let Err(e) = std::fs::rename(&tmp, out) {
+            let _ = std::fs::rename(&old, out);
+            return Err(GenError::io(format!("replacing {}", out.display()), e));
+        }
+        let _ = std::fs::remove_dir_all(&old);
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}

@@ -1,0 +1,111 @@
+//! `slung regen`: derivations → generated code, with the op-count report.
+
+use clap::Args;
+use slung_codegen::emit::counts::format_count;
+use slung_codegen::regen::{generate_dir, stale_files, write_atomically, Generated};
+use std::path::PathBuf;
+
+#[derive(Args, Debug, Default)]
+pub struct RegenArgs {
+    /// Exit with status 1 and name the stale files instead of writing.
+    #[arg(long)]
+    pub check: bool,
+    /// Folder of derivation files (default: the workspace's `derivations/`).
+    #[arg(long, value_name = "DIR")]
+    pub derivations: Option<PathBuf>,
+    /// Folder to write the generated sources to (default: the workspace's `generated/src`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Do not print the op-count report.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn run(a: &RegenArgs) -> i32 {
+    let dir = a
+        .derivations
+        .clone()
+        .unwrap_or_else(|| workspace().join("derivations"));
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| workspace().join("generated/src"));
+    let started = std::time::Instant::now();
+    let gen = match generate_dir(&dir) {
+        Ok(g) => g,
+        Err(e) => {
+            let code = if e.is_spec() { 2 } else { 1 };
+            eprintln!("{:?}", miette::Report::new(e));
+            return code;
+        }
+    };
+    let elapsed = started.elapsed();
+    if !a.quiet {
+        print_report(&gen);
+        println!(
+            "generated {} files in {:.3} s",
+            gen.files.len(),
+            elapsed.as_secs_f64()
+        );
+    }
+    if a.check {
+        let stale = stale_files(&out, &gen);
+        if stale.is_empty() {
+            println!("{} is up to date", out.display());
+            return 0;
+        }
+        eprintln!("generated code is stale: run cargo regen");
+        for s in stale {
+            eprintln!("  stale: {}", out.join(s).display());
+        }
+        return 1;
+    }
+    match write_atomically(&out, &gen, None) {
+        Ok(()) => {
+            if !a.quiet {
+                println!("wrote {}", out.display());
+            }
+            0
+        }
+        Err(e) => {
+            eprintln!("{:?}", miette::Report::new(e));
+            1
+        }
+    }
+}
+
+fn print_report(gen: &Generated) {
+    println!(
+        "{:<44} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>6} {:>7} {:>12}  nodes per dt level",
+        "function", "add", "mul", "div", "neg", "sqrt", "trig", "branch", "total", "unshared"
+    );
+    for r in &gen.reports {
+        let c = r.counts;
+        let levels: Vec<String> = r
+            .nodes_per_dt_level
+            .iter()
+            .map(|(l, n)| format!("{l}:{n}"))
+            .collect();
+        println!(
+            "{:<44} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>6} {:>7} {:>12}  {}",
+            r.function,
+            c.add,
+            c.mul,
+            c.div,
+            c.neg,
+            c.sqrt,
+            c.trig,
+            c.branch,
+            c.total(),
+            format_count(r.unshared),
+            levels.join(" ")
+        );
+        for s in &r.smoothness {
+            println!("    {s}");
+        }
+    }
+}

@@ -1,0 +1,10 @@
+//! `slung`: the command-line front end (regenerate the controllers, evaluate them, simulate).
+
+mod cli;
+
+use clap::Parser;
+
+fn main() {
+    let args = cli::Cli::parse();
+    std::process::exit(cli::run(args));
+}
