@@ -105,13 +105,16 @@ pub fn partial(g: &mut Graph, root: Id, wrt: Id) -> Id {
     }
 }
 
+/// A leaf map for [`substitute`]: `Some(replacement)` or `None` to keep the leaf.
+pub type LeafMap<'a, E> = dyn FnMut(&mut Graph, Node) -> Result<Option<Id>, E> + 'a;
+
 /// Replaces leaves of `root` by `leaf(node)` where it returns `Some`, rebuilding (and
 /// re-simplifying) everything above them; `memo` is shared across calls with the same map.
 pub fn substitute<E>(
     g: &mut Graph,
     root: Id,
     memo: &mut HashMap<Id, Id>,
-    leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Option<Id>, E>,
+    leaf: &mut LeafMap<'_, E>,
 ) -> Result<Id, E> {
     for id in pending(g, root, memo) {
         let node = g.node(id);

@@ -126,7 +126,7 @@ impl Reporter<'_> {
         let (line, col) = file.line_col(loc.start);
         let len = loc.end.saturating_sub(loc.start).max(1);
         let start = loc.start.min(file.text.len());
-        let len = len.min(file.text.len().saturating_sub(start)).max(0);
+        let len = len.min(file.text.len().saturating_sub(start));
         GenError::Spec(Box::new(SpecError {
             message: message.into(),
             location: format!("{}:{}:{}", file.path, line, col),

@@ -9,11 +9,7 @@
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::manual_range_contains,
-    clippy::too_many_lines,
-    clippy::neg_multiply,
-    clippy::let_and_return,
-    clippy::double_neg,
-    clippy::nonminimal_bool
+    clippy::too_many_lines
 )]
 pub mod double_integrator;
 pub mod shaping_functions;

@@ -16,7 +16,7 @@ const SYSTEM_TEMPLATE: &str = include_str!("../../templates/system.rs.tera");
 const LIB_TEMPLATE: &str = include_str!("../../templates/lib.rs.tera");
 
 /// Lints that generated code trips by construction (folded constants, long flat bodies).
-pub const GENERATED_ALLOWS: &str = "#![allow(clippy::approx_constant, clippy::excessive_precision, clippy::manual_range_contains, clippy::too_many_lines, clippy::neg_multiply, clippy::let_and_return, clippy::double_neg, clippy::nonminimal_bool)]";
+pub const GENERATED_ALLOWS: &str = "#![allow(clippy::approx_constant, clippy::excessive_precision, clippy::manual_range_contains, clippy::too_many_lines)]";
 
 /// A derivation file as named in the headers.
 #[derive(Clone, Debug)]

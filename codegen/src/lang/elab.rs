@@ -14,13 +14,16 @@ pub(super) type R<T> = Result<T, GenError>;
 pub const MAX_NODES: usize = 4_000_000;
 pub const MAX_INLINE_DEPTH: usize = 64;
 
+/// The name of a `let`, its declared shape (with where it is written) and where the name is.
+pub(super) type LetTarget = (String, Option<(Shape, Loc)>, Loc);
+
 /// What a name in scope stands for.
 #[derive(Clone)]
 pub(super) enum Kind {
     Local,
     FnParam,
     State(usize),
-    Reference(usize),
+    Reference,
 }
 
 #[derive(Clone)]
@@ -82,7 +85,6 @@ pub enum InputKind {
 
 pub(super) struct ParamInfo {
     pub name: String,
-    pub module: String,
     pub loc: Loc,
     pub id: Id,
 }
@@ -90,7 +92,6 @@ pub(super) struct ParamInfo {
 pub(super) struct StateInfo {
     pub name: String,
     pub shape: Shape,
-    pub loc: Loc,
     pub c: Vec<Id>,
     pub dynamics: Option<(Vec<Id>, Loc)>,
 }
@@ -98,7 +99,6 @@ pub(super) struct StateInfo {
 pub(super) struct RefInfo {
     pub name: String,
     pub shape: Shape,
-    pub loc: Loc,
     pub max_order: usize,
     /// `jets[k][i]`: component i of the k-th derivative.
     pub jets: Vec<Vec<Id>>,
@@ -220,7 +220,6 @@ impl<'p> Elab<'p> {
         let id = self.new_input(InputKind::Param(index));
         self.params.push(ParamInfo {
             name: name.to_string(),
-            module: module.to_string(),
             loc,
             id,
         });
@@ -552,11 +551,7 @@ impl<'p> Elab<'p> {
         Ok(())
     }
 
-    pub fn let_target(
-        &self,
-        local: &syn::Local,
-        cx: &Ctx,
-    ) -> R<(String, Option<(Shape, Loc)>, Loc)> {
+    pub fn let_target(&self, local: &syn::Local, cx: &Ctx) -> R<LetTarget> {
         let bad = || {
             self.err(
                 self.loc(cx, &local.pat),

@@ -34,6 +34,7 @@ impl Shape {
         })
     }
 
+    #[allow(clippy::len_without_is_empty)] // a shape is never empty
     pub fn len(self) -> usize {
         match self {
             Shape::Scalar => 1,

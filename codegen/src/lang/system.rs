@@ -348,7 +348,6 @@ fn declare(
             e.states.push(StateInfo {
                 name: name.clone(),
                 shape,
-                loc: nloc,
                 c: c.clone(),
                 dynamics: None,
             });
@@ -385,7 +384,6 @@ fn declare(
             e.refs.push(RefInfo {
                 name: name.clone(),
                 shape,
-                loc: nloc,
                 max_order,
                 jets: vec![c.clone()],
             });
@@ -393,7 +391,7 @@ fn declare(
                 name,
                 Bound {
                     value: Value::new(shape, c),
-                    kind: Kind::Reference(index),
+                    kind: Kind::Reference,
                 },
             );
             return Ok(());

@@ -120,26 +120,39 @@ fn rope_dir_star_ddot(
     first + inner - r_star * r_star.dot(&inner)
 }
 
-/// Everything the load chain computes at one state and reference.
-pub fn evaluate(params: &LoadParams, x: &LoadState, reference: &Reference<3>) -> LoadOutputs {
+/// The error state and the desired force with its derivatives along the closed loop.
+struct ForceJet {
+    e_p: Vector3<f64>,
+    e_v: Vector3<f64>,
+    /// ė_v = T_l r_l − g* (g* = g e₃ + p̈*).
+    de_v: Vector3<f64>,
+    /// ṙ_l = S(ω_l) r_l.
+    dr: Vector3<f64>,
+    vpv: VectorSecond<3>,
+    u: Vector3<f64>,
+    t_l: f64,
+    du: Vector3<f64>,
+    ddu: Vector3<f64>,
+    r_star: Vector3<f64>,
+    dr_star: Vector3<f64>,
+    ddr_star: Vector3<f64>,
+}
+
+/// U_l = Upv + g*, T_l = U_lᵀr_l, U̇_l, Ü_l (5.4) and r*_l, ṙ*_l, r̈*_l (§5.1).
+fn force_jet(params: &LoadParams, x: &LoadState, reference: &Reference<3>) -> ForceJet {
     let law = &params.law;
-    let (w_r, w_w, k_r, k_w) = (params.w_r, params.w_w, params.k_r, params.k_w);
     let e_p = x.p_l - reference.pos;
     let e_v = x.v_l - reference.vel;
     let r = x.r_l;
-    let omega = x.omega_l;
     let upv = law.vector_control(&e_p, &e_v);
-    let vpv = law.vector_lyapunov(&e_p, &e_v);
 
-    // U_l = Upv + g* with g* = g e₃ + p̈*; T_l = U_lᵀ r_l; r*_l = U_l/‖U_l‖.
     let u = upv.value + lift(params.g) + reference.acc;
     let t_l = u.dot(&r);
     let u_norm = u.norm();
     let r_star = u / u_norm;
 
-    // ė_v = T_l r_l − g*, ṙ_l = S(ω_l) r_l.
     let de_v = t_l * r - lift(params.g) - reference.acc;
-    let dr = omega.cross(&r);
+    let dr = x.omega_l.cross(&r);
     // U̇_l = ∂Upv/∂e_p e_v + ∂Upv/∂e_v ė_v + ġ*.
     let du = upv.rate(&e_v, &de_v) + reference.jerk;
     // ë_v as in (5.4): d/dt Upv + (ṙrᵀ + rṙᵀ)U_l − (I − rrᵀ)U̇_l.
@@ -148,49 +161,89 @@ pub fn evaluate(params: &LoadParams, x: &LoadState, reference: &Reference<3>) ->
 
     let dr_star = rope_dir_star_dot(&r_star, &du, u_norm);
     let ddr_star = rope_dir_star_ddot(&u, &du, &ddu, &r_star, &dr_star);
+    ForceJet {
+        e_p,
+        e_v,
+        de_v,
+        dr,
+        vpv: law.vector_lyapunov(&e_p, &e_v),
+        u,
+        t_l,
+        du,
+        ddu,
+        r_star,
+        dr_star,
+        ddr_star,
+    }
+}
 
-    // ω*_l = k_r S(r)r* + S(r*)ṙ* − (‖U‖/w_r) S(r) (∂V_pv/∂e_v)ᵀ.
-    let grad_v = vpv.d_v;
-    let omega_star =
-        k_r * r.cross(&r_star) + r_star.cross(&dr_star) - u_norm / w_r * r.cross(&grad_v);
-    // ω̇*_l (§5.1), with d/dt(∂V_pv/∂e_v)ᵀ = V_vp e_v + V_vv ė_v (componentwise).
-    let dgrad_v = vpv.d_v_rate(&e_v, &de_v);
-    let domega_star = k_r * dr.cross(&r_star) + k_r * r.cross(&dr_star) + r_star.cross(&ddr_star)
-        - u.dot(&du) / (w_r * u_norm) * r.cross(&grad_v)
-        - u_norm / w_r * dr.cross(&grad_v)
-        - u_norm / w_r * r.cross(&dgrad_v);
+/// ω*_l = k_r S(r_l)r*_l + S(r*_l)ṙ*_l − (‖U_l‖/w_r) S(r_l)(∂V_pv/∂e_v)ᵀ (§5.1).
+fn omega_star(params: &LoadParams, r: &Vector3<f64>, jet: &ForceJet) -> Vector3<f64> {
+    let grad_v = jet.vpv.d_v;
+    params.k_r * r.cross(&jet.r_star) + jet.r_star.cross(&jet.dr_star)
+        - jet.u.norm() / params.w_r * r.cross(&grad_v)
+}
 
-    // τ (5.6).
-    let omega_err = omega - omega_star;
-    let tau = w_r / w_w * r_star + dr.cross(&omega_err) + k_w * r.cross(&omega_err)
-        - r.cross(&domega_star);
+/// ω̇*_l = k_r S(ṙ)r* + k_r S(r)ṙ* + S(r*)r̈* − UᵀU̇/(w_r‖U‖) S(r)∇ᵥV − (‖U‖/w_r) S(ṙ)∇ᵥV
+/// − (‖U‖/w_r) S(r)(∂∇ᵥV/∂e_p e_v + ∂∇ᵥV/∂e_v ė_v) (§5.1; the Hessian blocks are diagonal).
+fn omega_star_dot(params: &LoadParams, r: &Vector3<f64>, jet: &ForceJet) -> Vector3<f64> {
+    let (k_r, w_r) = (params.k_r, params.w_r);
+    let u_norm = jet.u.norm();
+    let grad_v = jet.vpv.d_v;
+    let dgrad_v = jet.vpv.d_v_rate(&jet.e_v, &jet.de_v);
+    k_r * jet.dr.cross(&jet.r_star) + k_r * r.cross(&jet.dr_star) + jet.r_star.cross(&jet.ddr_star)
+        - jet.u.dot(&jet.du) / (w_r * u_norm) * r.cross(&grad_v)
+        - u_norm / w_r * jet.dr.cross(&grad_v)
+        - u_norm / w_r * r.cross(&dgrad_v)
+}
 
-    let u_vehicle = vehicle_force(params, &r, &omega, t_l, &tau);
+/// τ = (w_r/w_ω) r*_l + S(ṙ_l)(ω_l − ω*_l) + k_ω S(r_l)(ω_l − ω*_l) − S(r_l)ω̇*_l (5.6).
+fn rope_torque(
+    params: &LoadParams,
+    r: &Vector3<f64>,
+    omega_err: &Vector3<f64>,
+    domega_star: &Vector3<f64>,
+    jet: &ForceJet,
+) -> Vector3<f64> {
+    params.w_r / params.w_w * jet.r_star + jet.dr.cross(omega_err) + params.k_w * r.cross(omega_err)
+        - r.cross(domega_star)
+}
+
+/// Everything the load chain computes at one state and reference.
+pub fn evaluate(params: &LoadParams, x: &LoadState, reference: &Reference<3>) -> LoadOutputs {
+    let (w_r, w_w) = (params.w_r, params.w_w);
+    let r = x.r_l;
+    let jet = force_jet(params, x, reference);
+    let omega_star = omega_star(params, &r, &jet);
+    let domega_star = omega_star_dot(params, &r, &jet);
+    let omega_err = x.omega_l - omega_star;
+    let tau = rope_torque(params, &r, &omega_err, &domega_star, &jet);
 
     // (5.5) and its derivative by the chain rule, with ω̇_l = S(r_l) τ.
     let rate_err = r.cross(&omega_err);
-    let v = vpv.total() + w_r * (1.0 - r.dot(&r_star)) + 0.5 * w_w * rate_err.norm_squared();
-    let domega = r.cross(&tau);
-    let drate_err = dr.cross(&omega_err) + r.cross(&(domega - domega_star));
-    let dv = vpv.d_p.dot(&e_v) + vpv.d_v.dot(&de_v) - w_r * (dr.dot(&r_star) + r.dot(&dr_star))
+    let vpv = &jet.vpv;
+    let v = vpv.total() + w_r * (1.0 - r.dot(&jet.r_star)) + 0.5 * w_w * rate_err.norm_squared();
+    let drate_err = jet.dr.cross(&omega_err) + r.cross(&(r.cross(&tau) - domega_star));
+    let dv = vpv.d_p.dot(&jet.e_v) + vpv.d_v.dot(&jet.de_v)
+        - w_r * (jet.dr.dot(&jet.r_star) + r.dot(&jet.dr_star))
         + w_w * rate_err.dot(&drate_err);
     // (5.7).
-    let dv_formula = law.vector_lie_derivative(&e_p, &e_v)
-        - w_r * k_r * r.cross(&r_star).norm_squared()
-        - w_w * k_w * rate_err.norm_squared();
+    let dv_formula = params.law.vector_lie_derivative(&jet.e_p, &jet.e_v)
+        - w_r * params.k_r * r.cross(&jet.r_star).norm_squared()
+        - w_w * params.k_w * rate_err.norm_squared();
 
     LoadOutputs {
-        u_l: u,
-        t_l,
-        r_star,
-        du_l: du,
-        ddu_l: ddu,
-        dr_star,
-        ddr_star,
+        u_l: jet.u,
+        t_l: jet.t_l,
+        r_star: jet.r_star,
+        du_l: jet.du,
+        ddu_l: jet.ddu,
+        dr_star: jet.dr_star,
+        ddr_star: jet.ddr_star,
         omega_star,
         domega_star,
         tau,
-        u: u_vehicle,
+        u: vehicle_force(params, &r, &x.omega_l, jet.t_l, &tau),
         v,
         dv,
         dv_formula,

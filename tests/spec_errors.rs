@@ -1,0 +1,186 @@
+//! Every kind of spec error is refused with `file:line:col`, a clear message, exit status 2,
+//! and no change to the output folder.
+
+use slung_codegen::error::SourceFile;
+use slung_codegen::regen::generate;
+use std::process::Command;
+
+/// Generates from one file and returns the error's first line (`file:line:col: message`).
+fn error_of(src: &str) -> String {
+    let files = vec![SourceFile::new("derivations/bad.rs".into(), src.into())];
+    match generate(files) {
+        Ok(_) => panic!("expected an error for:\n{src}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_error(src: &str, location: &str, words: &str) {
+    let e = error_of(src);
+    assert!(
+        e.starts_with(&format!("derivations/bad.rs:{location}: ")),
+        "wrong location in {e:?}, expected {location}"
+    );
+    assert!(e.contains(words), "{e:?} does not say {words:?}");
+}
+
+#[test]
+fn algebraic_loop() {
+    let src = "#[system]\nfn s() {\n    let x: f64 = state();\n    let tau = dt(x);\n    dynamics(x, tau);\n    output(tau);\n}\n";
+    assert_error(src, "4:15", "algebraic loop");
+    assert!(error_of(src).contains("dynamics of `x`"));
+}
+
+#[test]
+fn loop_through_an_intermediate_state() {
+    let src = "#[system]\nfn s() {\n    let x: f64 = state();\n    let y: f64 = state();\n    let w = dt(x * y);\n    dynamics(x, y);\n    dynamics(y, w);\n    output(w);\n}\n";
+    assert_error(src, "5:13", "algebraic loop");
+}
+
+#[test]
+fn dt_of_a_state_without_dynamics() {
+    let src = "#[system]\nfn s() {\n    let x: f64 = state();\n    let y: f64 = state();\n    dynamics(x, y);\n    let a = dt(dt(x));\n    output(a);\n}\n";
+    let e = error_of(src);
+    assert!(e.starts_with("derivations/bad.rs:6:"), "{e}");
+    assert!(e.contains("state `y`, which has none"), "{e}");
+}
+
+#[test]
+fn reference_derivative_beyond_supply() {
+    let src = "#[system]\nfn s() {\n    let p: f64 = state();\n    let r: f64 = reference(1);\n    dynamics(p, r);\n    let e = dt(dt(p - r));\n    output(e);\n}\n";
+    assert_error(src, "6:13", "derivative 2 of the reference `r`");
+}
+
+#[test]
+fn scalar_vector_mismatch() {
+    let src = "#[system]\nfn s() {\n    let p: Vec3 = state();\n    let a = p + 1.0;\n    output(a);\n}\n";
+    assert_error(src, "4:13", "shape mismatch: Vec3 + f64");
+}
+
+#[test]
+fn declared_type_mismatch() {
+    let src = "#[system]\nfn s() {\n    let p: Vec3 = state();\n    let a: f64 = p * 2.0;\n    output(a);\n}\n";
+    assert_error(src, "4:12", "declared f64 but the value is a Vec3");
+}
+
+#[test]
+fn dynamics_of_the_wrong_shape() {
+    let src = "#[system]\nfn s() {\n    let p: Vec3 = state();\n    dynamics(p, 1.0);\n    output(p);\n}\n";
+    assert_error(src, "4:5", "derivative is a f64");
+}
+
+#[test]
+fn unknown_name() {
+    let src = "#[system]\nfn s() {\n    let p: f64 = state();\n    let a = p * gamma;\n    output(a);\n}\n";
+    assert_error(src, "4:17", "unknown name `gamma`");
+}
+
+#[test]
+fn unknown_function() {
+    let src =
+        "#[system]\nfn s() {\n    let p: f64 = state();\n    let a = tanh(p);\n    output(a);\n}\n";
+    assert_error(src, "4:13", "unknown function `tanh`");
+}
+
+#[test]
+fn wrong_arity_of_a_user_function() {
+    let src = "fn f(a: f64, b: f64) -> f64 { a * b }\n#[system]\nfn s() {\n    let p: f64 = state();\n    let a = f(p);\n    output(a);\n}\n";
+    assert_error(src, "5:13", "takes 2 argument(s), 1 given");
+}
+
+#[test]
+fn wrong_arity_of_a_builtin() {
+    let src = "#[system]\nfn s() {\n    let p: f64 = state();\n    let a = vec3(p, p);\n    output(a);\n}\n";
+    assert_error(src, "4:13", "`vec3` takes 3 argument(s), 2 given");
+}
+
+#[test]
+fn syntax_error() {
+    let src = "#[system]\nfn s() {\n    let p: f64 = state()\n    output(p);\n}\n";
+    let e = error_of(src);
+    assert!(e.starts_with("derivations/bad.rs:4:"), "{e}");
+    assert!(e.contains("syntax error"), "{e}");
+}
+
+#[test]
+fn recursion_is_refused() {
+    let src = "fn f(a: f64) -> f64 { f(a) }\n#[system]\nfn s() {\n    let p: f64 = state();\n    let a = f(p);\n    output(a);\n}\n";
+    assert_error(src, "1:23", "calls itself");
+}
+
+#[test]
+fn dt_inside_a_function() {
+    let src = "fn f(a: f64) -> f64 { dt(a) }\n#[system]\nfn s() {\n    let p: f64 = state();\n    let a = f(p);\n    output(a);\n}\n";
+    assert_error(src, "1:23", "dt() is only allowed in a system body");
+}
+
+#[test]
+fn grad_by_an_expression() {
+    let src = "#[system]\nfn s() {\n    let p: f64 = state();\n    let q = p * p;\n    let a = grad(q, q);\n    output(a);\n}\n";
+    assert_error(src, "5:21", "grad() differentiates with respect to");
+}
+
+#[test]
+fn missing_else() {
+    let src = "fn f(a: f64) -> f64 { if a < 0.0 { 0.0 } }\n#[system]\nfn s() {\n    let p: f64 = state();\n    let a = f(p);\n    output(a);\n}\n";
+    assert_error(src, "1:23", "needs an `else`");
+}
+
+#[test]
+fn duplicate_definitions() {
+    let src = "fn f(a: f64) -> f64 { a }\nfn f(a: f64) -> f64 { a }\n#[system]\nfn s() {\n    let p: f64 = state();\n    output(p);\n}\n";
+    assert_error(src, "2:4", "function `f` is defined twice");
+}
+
+#[test]
+fn output_names_are_snake_case() {
+    let src = "#[system]\nfn s() {\n    let P: f64 = state();\n    output(P);\n}\n";
+    assert_error(src, "3:9", "must be snake_case");
+}
+
+#[test]
+fn unknown_alias_module() {
+    let src = "#[system(law(nowhere))]\nfn s() {\n    let p: f64 = state();\n    output(p);\n}\n";
+    assert_error(src, "1:14", "unknown module `nowhere`");
+}
+
+/// The binary: exit status 2, the source line shown with the span underlined, and the output
+/// folder left exactly as it was.
+#[test]
+fn cli_reports_and_changes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let deriv = dir.path().join("derivations");
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&deriv).unwrap();
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("keep.rs"), "// untouched\n").unwrap();
+    let src = "#[system]\nfn s() {\n    let x: f64 = state();\n    let tau = dt(x);\n    dynamics(x, tau);\n    output(tau);\n}\n";
+    std::fs::write(deriv.join("bad.rs"), src).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(["regen", "--derivations"])
+        .arg(&deriv)
+        .arg("--out")
+        .arg(&out)
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("derivations/bad.rs:4:15"), "{err}");
+    assert!(
+        err.contains("let tau = dt(x);"),
+        "source line missing: {err}"
+    );
+    assert!(
+        err.contains("this dt() depends on itself"),
+        "label missing: {err}"
+    );
+    let names: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("keep.rs")]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("keep.rs")).unwrap(),
+        "// untouched\n"
+    );
+}
