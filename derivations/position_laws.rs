@@ -111,3 +111,51 @@ fn double_integrator() {
     output(lie_derivative);
     output(lie_derivative_formula);
 }
+
+// ------------------------------------------------------------------ componentwise (§3.1, §4.2)
+
+/// U_pv(e_p, e_v): the scalar law applied to each axis of the plane.
+fn u_pv2(e_p: Vec2, e_v: Vec2) -> Vec2 {
+    vec2(law::u(e_p.x, e_v.x), law::u(e_p.y, e_v.y))
+}
+
+/// V_pv = Σᵢ V(e_p,i, e_v,i) in the plane (§3.1).
+fn v_pv2(e_p: Vec2, e_v: Vec2) -> f64 {
+    law::lyapunov(e_p.x, e_v.x) + law::lyapunov(e_p.y, e_v.y)
+}
+
+/// (∂V_pv/∂e_v)ᵀ in the plane.
+fn dv_pv_de_v2(e_p: Vec2, e_v: Vec2) -> Vec2 {
+    grad(v_pv2(e_p, e_v), e_v)
+}
+
+/// L_f1 V_pv in the plane, from the law's closed form.
+fn lie_v_pv2(e_p: Vec2, e_v: Vec2) -> f64 {
+    law::lie_derivative(e_p.x, e_v.x) + law::lie_derivative(e_p.y, e_v.y)
+}
+
+/// U_pv(e_p, e_v): the scalar law applied to each axis.
+fn u_pv3(e_p: Vec3, e_v: Vec3) -> Vec3 {
+    vec3(
+        law::u(e_p.x, e_v.x),
+        law::u(e_p.y, e_v.y),
+        law::u(e_p.z, e_v.z),
+    )
+}
+
+/// V_pv = Σᵢ V(e_p,i, e_v,i) (§3.1).
+fn v_pv3(e_p: Vec3, e_v: Vec3) -> f64 {
+    law::lyapunov(e_p.x, e_v.x) + law::lyapunov(e_p.y, e_v.y) + law::lyapunov(e_p.z, e_v.z)
+}
+
+/// (∂V_pv/∂e_v)ᵀ.
+fn dv_pv_de_v3(e_p: Vec3, e_v: Vec3) -> Vec3 {
+    grad(v_pv3(e_p, e_v), e_v)
+}
+
+/// L_f1 V_pv, from the law's closed form.
+fn lie_v_pv3(e_p: Vec3, e_v: Vec3) -> f64 {
+    law::lie_derivative(e_p.x, e_v.x)
+        + law::lie_derivative(e_p.y, e_v.y)
+        + law::lie_derivative(e_p.z, e_v.z)
+}

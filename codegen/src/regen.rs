@@ -74,12 +74,14 @@ pub fn generate(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
                 hash: sha256_hex(&prog.files[f].text),
             })
             .collect();
-        let modules: Vec<_> = idx
+        let group: Vec<&crate::lang::Instance> = idx.iter().map(|&i| &instances[i]).collect();
+        let shared = emit::shared_layout(&group);
+        let modules: Vec<_> = group
             .iter()
-            .map(|&i| emit::instance_module(&instances[i]))
+            .map(|inst| emit::instance_module(inst, shared.is_some()))
             .collect();
         let doc = &instances[idx[0]].doc;
-        let text = emit::system_file(system, doc, &infos, &modules)?;
+        let text = emit::system_file(system, doc, &infos, shared.as_ref(), &modules)?;
         files.insert(format!("{system}.rs"), text);
         reports.extend(modules.into_iter().map(|(_, r)| r));
     }

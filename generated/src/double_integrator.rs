@@ -4,7 +4,7 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `cd2cfbd2a65deaa6ad940012ffef38c8fcdb7a0464734b45b5b6433d8fd01cd4`)
+//! - `derivations/position_laws.rs` (sha256 `36d8caa19e59e17c30cb2a29f135b4b7091bb52ce800a0a9efd326dc82e68608`)
 //! - `derivations/shaping.rs` (sha256 `7fca3dc1788068047c167524ed0c9ca03cd37c76e4ff71a9f022f3e012220f54`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
@@ -17,6 +17,34 @@
 //! | `double_integrator::bounded_thesis` | 166 | 221 | 21 | 11 | 0 | 0 | 78 | 497 | 73318 |
 //! | `double_integrator::bounded_smooth` | 120 | 155 | 42 | 13 | 2 | 0 | 26 | 358 | 27256 |
 //! | `double_integrator::bounded_c3` | 239 | 379 | 21 | 22 | 0 | 0 | 78 | 739 | 213679 |
+/// The state (matrices row-major).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State<F> {
+    pub p: F,
+    pub v: F,
+}
+/// Everything the derivation outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs<F> {
+    /// `u`
+    pub u: F,
+    /// `du_dp`
+    pub du_dp: F,
+    /// `du_dv`
+    pub du_dv: F,
+    /// `d2u_dp2`
+    pub d2u_dp2: F,
+    /// `d2u_dpdv`
+    pub d2u_dpdv: F,
+    /// `d2u_dv2`
+    pub d2u_dv2: F,
+    /// `lyapunov`
+    pub lyapunov: F,
+    /// `lie_derivative`
+    pub lie_derivative: F,
+    /// `lie_derivative_formula`
+    pub lie_derivative_formula: F,
+}
 /// `double_integrator` with law = `linear`.
 pub mod linear {
     /// Runtime parameters.
@@ -25,34 +53,7 @@ pub mod linear {
         pub k1: F,
         pub k2: F,
     }
-    /// The state (matrices row-major).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct State<F> {
-        pub p: F,
-        pub v: F,
-    }
-    /// Everything the derivation outputs.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct Outputs<F> {
-        /// `u`
-        pub u: F,
-        /// `du_dp`
-        pub du_dp: F,
-        /// `du_dv`
-        pub du_dv: F,
-        /// `d2u_dp2`
-        pub d2u_dp2: F,
-        /// `d2u_dpdv`
-        pub d2u_dpdv: F,
-        /// `d2u_dv2`
-        pub d2u_dv2: F,
-        /// `lyapunov`
-        pub lyapunov: F,
-        /// `lie_derivative`
-        pub lie_derivative: F,
-        /// `lie_derivative_formula`
-        pub lie_derivative_formula: F,
-    }
+    pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 31;
     /// Evaluates every output in `f64`.
@@ -157,34 +158,7 @@ pub mod linear_rule2 {
         pub k2: F,
         pub w2: F,
     }
-    /// The state (matrices row-major).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct State<F> {
-        pub p: F,
-        pub v: F,
-    }
-    /// Everything the derivation outputs.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct Outputs<F> {
-        /// `u`
-        pub u: F,
-        /// `du_dp`
-        pub du_dp: F,
-        /// `du_dv`
-        pub du_dv: F,
-        /// `d2u_dp2`
-        pub d2u_dp2: F,
-        /// `d2u_dpdv`
-        pub d2u_dpdv: F,
-        /// `d2u_dv2`
-        pub d2u_dv2: F,
-        /// `lyapunov`
-        pub lyapunov: F,
-        /// `lie_derivative`
-        pub lie_derivative: F,
-        /// `lie_derivative_formula`
-        pub lie_derivative_formula: F,
-    }
+    pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 39;
     /// Evaluates every output in `f64`.
@@ -303,34 +277,7 @@ pub mod bounded_thesis {
     pub struct Params<F> {
         pub k: F,
     }
-    /// The state (matrices row-major).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct State<F> {
-        pub p: F,
-        pub v: F,
-    }
-    /// Everything the derivation outputs.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct Outputs<F> {
-        /// `u`
-        pub u: F,
-        /// `du_dp`
-        pub du_dp: F,
-        /// `du_dv`
-        pub du_dv: F,
-        /// `d2u_dp2`
-        pub d2u_dp2: F,
-        /// `d2u_dpdv`
-        pub d2u_dpdv: F,
-        /// `d2u_dv2`
-        pub d2u_dv2: F,
-        /// `lyapunov`
-        pub lyapunov: F,
-        /// `lie_derivative`
-        pub lie_derivative: F,
-        /// `lie_derivative_formula`
-        pub lie_derivative_formula: F,
-    }
+    pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 497;
     /// Evaluates every output in `f64`.
@@ -1391,34 +1338,7 @@ pub mod bounded_smooth {
     pub struct Params<F> {
         pub k: F,
     }
-    /// The state (matrices row-major).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct State<F> {
-        pub p: F,
-        pub v: F,
-    }
-    /// Everything the derivation outputs.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct Outputs<F> {
-        /// `u`
-        pub u: F,
-        /// `du_dp`
-        pub du_dp: F,
-        /// `du_dv`
-        pub du_dv: F,
-        /// `d2u_dp2`
-        pub d2u_dp2: F,
-        /// `d2u_dpdv`
-        pub d2u_dpdv: F,
-        /// `d2u_dv2`
-        pub d2u_dv2: F,
-        /// `lyapunov`
-        pub lyapunov: F,
-        /// `lie_derivative`
-        pub lie_derivative: F,
-        /// `lie_derivative_formula`
-        pub lie_derivative_formula: F,
-    }
+    pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 358;
     /// Evaluates every output in `f64`.
@@ -2185,34 +2105,7 @@ pub mod bounded_c3 {
     pub struct Params<F> {
         pub k: F,
     }
-    /// The state (matrices row-major).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct State<F> {
-        pub p: F,
-        pub v: F,
-    }
-    /// Everything the derivation outputs.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct Outputs<F> {
-        /// `u`
-        pub u: F,
-        /// `du_dp`
-        pub du_dp: F,
-        /// `du_dv`
-        pub du_dv: F,
-        /// `d2u_dp2`
-        pub d2u_dp2: F,
-        /// `d2u_dpdv`
-        pub d2u_dpdv: F,
-        /// `d2u_dv2`
-        pub d2u_dv2: F,
-        /// `lyapunov`
-        pub lyapunov: F,
-        /// `lie_derivative`
-        pub lie_derivative: F,
-        /// `lie_derivative_formula`
-        pub lie_derivative_formula: F,
-    }
+    pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 739;
     /// Evaluates every output in `f64`.

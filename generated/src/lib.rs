@@ -12,4 +12,7 @@
     clippy::too_many_lines
 )]
 pub mod double_integrator;
+pub mod load;
+pub mod quad2d;
+pub mod quad3d;
 pub mod shaping_functions;

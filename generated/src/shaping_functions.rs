@@ -14,41 +14,42 @@
 //! | `shaping_functions::thesis` | 58 | 49 | 0 | 0 | 0 | 0 | 36 | 143 | 344 |
 //! | `shaping_functions::smooth` | 45 | 46 | 5 | 2 | 1 | 0 | 16 | 115 | 871 |
 //! | `shaping_functions::c3` | 74 | 92 | 0 | 4 | 0 | 0 | 36 | 206 | 1002 |
+/// The state (matrices row-major).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct State<F> {
+    pub s: F,
+}
+/// Everything the derivation outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs<F> {
+    /// `sigma`
+    pub sigma: F,
+    /// `d_sigma`
+    pub d_sigma: F,
+    /// `d2_sigma`
+    pub d2_sigma: F,
+    /// `d3_sigma`
+    pub d3_sigma: F,
+    /// `sigma_int`
+    pub sigma_int: F,
+    /// `rho`
+    pub rho: F,
+    /// `d_rho`
+    pub d_rho: F,
+    /// `d2_rho`
+    pub d2_rho: F,
+    /// `omega`
+    pub omega: F,
+    /// `d_omega`
+    pub d_omega: F,
+    /// `d2_omega`
+    pub d2_omega: F,
+    /// `d3_omega`
+    pub d3_omega: F,
+}
 /// `shaping_functions` with shaping = `thesis`.
 pub mod thesis {
-    /// The state (matrices row-major).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct State<F> {
-        pub s: F,
-    }
-    /// Everything the derivation outputs.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct Outputs<F> {
-        /// `sigma`
-        pub sigma: F,
-        /// `d_sigma`
-        pub d_sigma: F,
-        /// `d2_sigma`
-        pub d2_sigma: F,
-        /// `d3_sigma`
-        pub d3_sigma: F,
-        /// `sigma_int`
-        pub sigma_int: F,
-        /// `rho`
-        pub rho: F,
-        /// `d_rho`
-        pub d_rho: F,
-        /// `d2_rho`
-        pub d2_rho: F,
-        /// `omega`
-        pub omega: F,
-        /// `d_omega`
-        pub d_omega: F,
-        /// `d2_omega`
-        pub d2_omega: F,
-        /// `d3_omega`
-        pub d3_omega: F,
-    }
+    pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 143;
     /// Evaluates every output in `f64`.
@@ -392,39 +393,7 @@ pub mod thesis {
 }
 /// `shaping_functions` with shaping = `smooth`.
 pub mod smooth {
-    /// The state (matrices row-major).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct State<F> {
-        pub s: F,
-    }
-    /// Everything the derivation outputs.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct Outputs<F> {
-        /// `sigma`
-        pub sigma: F,
-        /// `d_sigma`
-        pub d_sigma: F,
-        /// `d2_sigma`
-        pub d2_sigma: F,
-        /// `d3_sigma`
-        pub d3_sigma: F,
-        /// `sigma_int`
-        pub sigma_int: F,
-        /// `rho`
-        pub rho: F,
-        /// `d_rho`
-        pub d_rho: F,
-        /// `d2_rho`
-        pub d2_rho: F,
-        /// `omega`
-        pub omega: F,
-        /// `d_omega`
-        pub d_omega: F,
-        /// `d2_omega`
-        pub d2_omega: F,
-        /// `d3_omega`
-        pub d3_omega: F,
-    }
+    pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 115;
     /// Evaluates every output in `f64`.
@@ -704,39 +673,7 @@ pub mod smooth {
 }
 /// `shaping_functions` with shaping = `c3`.
 pub mod c3 {
-    /// The state (matrices row-major).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct State<F> {
-        pub s: F,
-    }
-    /// Everything the derivation outputs.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
-    pub struct Outputs<F> {
-        /// `sigma`
-        pub sigma: F,
-        /// `d_sigma`
-        pub d_sigma: F,
-        /// `d2_sigma`
-        pub d2_sigma: F,
-        /// `d3_sigma`
-        pub d3_sigma: F,
-        /// `sigma_int`
-        pub sigma_int: F,
-        /// `rho`
-        pub rho: F,
-        /// `d_rho`
-        pub d_rho: F,
-        /// `d2_rho`
-        pub d2_rho: F,
-        /// `omega`
-        pub omega: F,
-        /// `d_omega`
-        pub d_omega: F,
-        /// `d2_omega`
-        pub d2_omega: F,
-        /// `d3_omega`
-        pub d3_omega: F,
-    }
+    pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 206;
     /// Evaluates every output in `f64`.

@@ -1,1 +1,14 @@
+//! slung-runtime: typed controllers over nalgebra that call the generated chains of
+//! `slung-generated`, validate their inputs and parameters, and never return a NaN command.
+//! `hand` holds an independent hand-written implementation of the thesis's formulas.
+
+pub mod error;
 pub mod hand;
+pub mod load;
+pub mod quad2d;
+pub mod quad3d;
+pub mod validate;
+
+pub use error::{ControlError, ParamError};
+pub use hand::{PositionLaw, Shaping};
+pub use validate::Tolerances;

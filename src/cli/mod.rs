@@ -1,5 +1,7 @@
 //! Subcommands of the `slung` binary.
 
+mod eval;
+mod json;
 mod regen;
 
 use clap::{Parser, Subcommand};
@@ -19,12 +21,15 @@ pub struct Cli {
 pub enum Command {
     /// Regenerate `generated/src` from `derivations/` (or check that it is up to date).
     Regen(regen::RegenArgs),
+    /// Evaluate controllers on JSON Lines (file or `-` for stdin), one answer per line.
+    Eval(eval::EvalArgs),
 }
 
 /// Runs a command; returns the process exit status.
 pub fn run(cli: Cli) -> i32 {
     match cli.command {
         Some(Command::Regen(a)) => regen::run(&a),
+        Some(Command::Eval(a)) => eval::run(&a),
         None => regen::run(&regen::RegenArgs::default()),
     }
 }

@@ -60,14 +60,9 @@ fn doc_attr(text: &str) -> TokenStream {
     quote!(#[doc = #text])
 }
 
-/// The module of one instance: its types and its `eval` / `eval_f32` functions.
-pub fn instance_module(inst: &Instance) -> (TokenStream, InstanceReport) {
+/// The state, reference-order and output declarations of an instance.
+fn layout_types(inst: &Instance) -> TokenStream {
     let f = quote!(F);
-    let module = ident(&inst.variant);
-    let params = inst.params.iter().map(|p| {
-        let n = ident(&p.name);
-        quote!(pub #n: F)
-    });
     let states = inst.states.iter().map(|s| {
         let n = ident(&s.name);
         let t = rust_type(s.shape, &f);
@@ -76,23 +71,88 @@ pub fn instance_module(inst: &Instance) -> (TokenStream, InstanceReport) {
     let outputs = inst.outputs.iter().map(|o| {
         let n = ident(&o.name);
         let t = rust_type(o.value.shape, &f);
-        let doc = doc_attr(&format!(
+        let text = format!(
             " `{}`{}",
             o.name,
             if o.continuous {
-                " (required continuous)"
+                " (required to be continuous)"
             } else {
                 ""
             }
-        ));
+        );
+        let doc = doc_attr(&text);
         quote!(#doc pub #n: #t)
     });
     let order_consts = inst.refs.iter().map(|r| {
         let n = ident(&format!("{}_ORDER", r.name.to_uppercase()));
         let o = Literal::usize_unsuffixed(r.order);
-        let doc = doc_attr(&format!(" Highest derivative of `{}` that the outputs need (the jet has this many + 1 entries).", r.name));
+        let doc = doc_attr(&format!(
+            " Highest derivative of `{}` that the outputs need (the jet has this many + 1 entries).",
+            r.name
+        ));
         quote!(#doc pub const #n: usize = #o;)
     });
+    let state_struct = (!inst.states.is_empty()).then(|| {
+        quote! {
+            /// The state (matrices row-major).
+            #[derive(Clone, Copy, Debug, Default, PartialEq)]
+            pub struct State<F> { #(#states),* }
+        }
+    });
+    quote! {
+        #state_struct
+        /// Everything the derivation outputs.
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        pub struct Outputs<F> { #(#outputs),* }
+        #(#order_consts)*
+    }
+}
+
+/// What the state, reference and output types of an instance look like.
+fn layout_key(inst: &Instance) -> Vec<(String, Shape, usize)> {
+    let s = inst
+        .states
+        .iter()
+        .map(|s| (format!("s:{}", s.name), s.shape, 0));
+    let r = inst
+        .refs
+        .iter()
+        .map(|r| (format!("r:{}", r.name), r.shape, r.order));
+    let o = inst
+        .outputs
+        .iter()
+        .map(|o| (format!("o:{}", o.name), o.value.shape, 0));
+    s.chain(r).chain(o).collect()
+}
+
+/// The state and output types shared by all instances of a system, if their layouts agree.
+pub fn shared_layout(instances: &[&Instance]) -> Option<TokenStream> {
+    let first = instances.first()?;
+    let key = layout_key(first);
+    instances
+        .iter()
+        .all(|i| layout_key(i) == key)
+        .then(|| layout_types(first))
+}
+
+/// The module of one instance: its types and its `eval` / `eval_f32` functions. With `shared`,
+/// the state and output types come from the system's module.
+pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceReport) {
+    let module = ident(&inst.variant);
+    let params = inst.params.iter().map(|p| {
+        let n = ident(&p.name);
+        quote!(pub #n: F)
+    });
+    let layout = if shared {
+        let consts = inst
+            .refs
+            .iter()
+            .map(|r| ident(&format!("{}_ORDER", r.name.to_uppercase())));
+        let state = (!inst.states.is_empty()).then(|| quote!(State,));
+        quote!(pub use super::{#state Outputs, #(#consts),*};)
+    } else {
+        layout_types(inst)
+    };
     let b64 = body::emit(inst, Float::F64);
     let b32 = body::emit(inst, Float::F32);
     let signature = |fl: Float, reads_params: bool| {
@@ -124,13 +184,6 @@ pub fn instance_module(inst: &Instance) -> (TokenStream, InstanceReport) {
             pub struct Params<F> { #(#params),* }
         }
     });
-    let state_struct = (!inst.states.is_empty()).then(|| {
-        quote! {
-            /// The state (matrices row-major).
-            #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            pub struct State<F> { #(#states),* }
-        }
-    });
     let (s64, s32) = (
         signature(Float::F64, b64.reads_params),
         signature(Float::F32, b32.reads_params),
@@ -152,11 +205,7 @@ pub fn instance_module(inst: &Instance) -> (TokenStream, InstanceReport) {
         #[doc = #bind_doc]
         pub mod #module {
             #params_struct
-            #state_struct
-            /// Everything the derivation outputs.
-            #[derive(Clone, Copy, Debug, Default, PartialEq)]
-            pub struct Outputs<F> { #(#outputs),* }
-            #(#order_consts)*
+            #layout
             /// Arithmetic operations, square roots, trigonometric calls and branches per call.
             pub const OPERATIONS: usize = #ops;
             /// Evaluates every output in `f64`.
@@ -204,6 +253,7 @@ pub fn system_file(
     system: &str,
     doc: &str,
     files: &[SourceInfo],
+    shared: Option<&TokenStream>,
     modules: &[(TokenStream, InstanceReport)],
 ) -> Result<String, GenError> {
     let rows: Vec<rows::Row> = modules
@@ -251,7 +301,11 @@ pub fn system_file(
         .flat_map(|(_, r)| r.smoothness.iter().cloned())
         .collect();
     ctx.insert("smoothness", &smooth);
-    let body: TokenStream = modules.iter().map(|(t, _)| t.clone()).collect();
+    let body: TokenStream = shared
+        .cloned()
+        .into_iter()
+        .chain(modules.iter().map(|(t, _)| t.clone()))
+        .collect();
     ctx.insert("body", &body.to_string());
     let src = render(SYSTEM_TEMPLATE, "system.rs", &ctx)?;
     pretty(&src, system)

@@ -1,0 +1,229 @@
+//! The load controller of thesis Chapter 5 over nalgebra types, calling the generated chain.
+
+use crate::error::{ControlError, ParamError};
+use crate::hand::{PositionLaw, Shaping};
+use crate::validate::{self, Tolerances};
+use nalgebra::Vector3;
+use slung_generated::load as gen;
+
+/// Number of reference derivatives the chain needs: p*, ṗ*, p̈*, p⃛*, p⁗*.
+pub const JET_LEN: usize = gen::P_STAR_ORDER + 1;
+
+/// Physical and controller parameters (names as in the thesis; `k_w`, `w_w` are k_ω, w_ω).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    pub g: f64,
+    /// Vehicle mass m.
+    pub m: f64,
+    /// Load mass m_l.
+    pub m_l: f64,
+    /// Rope length L.
+    pub rope_length: f64,
+    pub k_r: f64,
+    pub w_r: f64,
+    pub k_w: f64,
+    pub w_w: f64,
+    pub law: PositionLaw,
+}
+
+impl Params {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        validate::finite_param("g", self.g)?;
+        validate::positive("m", self.m)?;
+        validate::positive("m_l", self.m_l)?;
+        validate::positive("L", self.rope_length)?;
+        validate::positive("k_r", self.k_r)?;
+        validate::positive("w_r", self.w_r)?;
+        validate::positive("k_w", self.k_w)?;
+        validate::positive("w_w", self.w_w)?;
+        validate::law(&self.law)
+    }
+}
+
+/// The state of the transformed model (5.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State {
+    pub p_l: Vector3<f64>,
+    pub v_l: Vector3<f64>,
+    /// Unit rope direction, load → vehicle.
+    pub r_l: Vector3<f64>,
+    /// Angular velocity of the rope, ⊥ r_l.
+    pub omega_l: Vector3<f64>,
+}
+
+/// The load's desired position and its derivatives up to the fourth (snap).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    pub jet: [Vector3<f64>; JET_LEN],
+}
+
+impl Reference {
+    /// Hold a fixed position.
+    pub fn setpoint(p: Vector3<f64>) -> Self {
+        let mut jet = [Vector3::zeros(); JET_LEN];
+        jet[0] = p;
+        Reference { jet }
+    }
+}
+
+/// The command and every intermediate of the chain (names as in `derivations/load.rs`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// U = U⊥ + U∥, the force on the vehicle (§5.3).
+    pub vehicle_force: Vector3<f64>,
+    /// τ (5.6).
+    pub tau: Vector3<f64>,
+    /// T_l = U_lᵀ r_l.
+    pub tension: f64,
+    /// T_l ≤ 0: the rope would go slack and the model (5.3) no longer holds (§5.4).
+    pub slack: bool,
+    pub r_star: Vector3<f64>,
+    pub force_l: Vector3<f64>,
+    pub force_l_dot: Vector3<f64>,
+    pub force_l_ddot: Vector3<f64>,
+    pub r_star_dot: Vector3<f64>,
+    pub r_star_ddot: Vector3<f64>,
+    pub omega_star: Vector3<f64>,
+    pub omega_star_dot: Vector3<f64>,
+    /// V (5.5).
+    pub lyapunov: f64,
+    /// V̇ from the generator.
+    pub lyapunov_dot: f64,
+    /// V̇ from the thesis's closed form (5.7).
+    pub lyapunov_dot_formula: f64,
+}
+
+/// The load controller.
+#[derive(Clone, Copy, Debug)]
+pub struct Controller {
+    params: Params,
+    tolerances: Tolerances,
+}
+
+fn to_array(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl Controller {
+    pub fn new(params: Params) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Controller {
+            params,
+            tolerances: Tolerances::default(),
+        })
+    }
+
+    pub fn with_tolerances(mut self, tolerances: Tolerances) -> Self {
+        self.tolerances = tolerances;
+        self
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn check(&self, s: &State, reference: &Reference) -> Result<(), ControlError> {
+        validate::finite("p_l", &s.p_l)?;
+        validate::finite("v_l", &s.v_l)?;
+        validate::finite("r_l", &s.r_l)?;
+        validate::finite("omega_l", &s.omega_l)?;
+        for (k, d) in reference.jet.iter().enumerate() {
+            validate::finite(REFERENCE_NAMES[k], d)?;
+        }
+        validate::unit("r_l", &s.r_l, &self.tolerances)?;
+        validate::perpendicular(&s.omega_l, &s.r_l, &self.tolerances)
+    }
+
+    /// The generated chain, unchecked.
+    pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
+        let state = gen::State {
+            p_l: to_array(&s.p_l),
+            v_l: to_array(&s.v_l),
+            r_l: to_array(&s.r_l),
+            omega_l: to_array(&s.omega_l),
+        };
+        let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
+        eval_variant(&self.params, &state, &jet)
+    }
+
+    /// The command for a state, or why there is none.
+    pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
+        self.check(s, reference)?;
+        let o = self.evaluate(s, reference);
+        validate::min_force("U_l", &o.force_l, &self.tolerances)?;
+        check_outputs(&o)?;
+        let v = Vector3::from;
+        Ok(Command {
+            vehicle_force: v(o.vehicle_force),
+            tau: v(o.tau),
+            tension: o.tension,
+            slack: o.tension <= 0.0,
+            r_star: v(o.r_star),
+            force_l: v(o.force_l),
+            force_l_dot: v(o.force_l_dot),
+            force_l_ddot: v(o.force_l_ddot),
+            r_star_dot: v(o.r_star_dot),
+            r_star_ddot: v(o.r_star_ddot),
+            omega_star: v(o.omega_star),
+            omega_star_dot: v(o.omega_star_dot),
+            lyapunov: o.lyapunov,
+            lyapunov_dot: o.lyapunov_dot,
+            lyapunov_dot_formula: o.lyapunov_dot_formula,
+        })
+    }
+}
+
+const REFERENCE_NAMES: [&str; 5] = ["p*", "dp*", "ddp*", "dddp*", "ddddp*"];
+
+fn check_outputs(o: &gen::Outputs<f64>) -> Result<(), ControlError> {
+    let vectors: [(&'static str, &[f64; 3]); 10] = [
+        ("U_l", &o.force_l),
+        ("r_star", &o.r_star),
+        ("dU_l", &o.force_l_dot),
+        ("ddU_l", &o.force_l_ddot),
+        ("dr_star", &o.r_star_dot),
+        ("ddr_star", &o.r_star_ddot),
+        ("omega_star", &o.omega_star),
+        ("domega_star", &o.omega_star_dot),
+        ("tau", &o.tau),
+        ("U", &o.vehicle_force),
+    ];
+    for (name, v) in vectors {
+        validate::finite_output(name, v)?;
+    }
+    validate::finite_output("T_l", &[o.tension])?;
+    validate::finite_output("V", &[o.lyapunov])?;
+    validate::finite_output("dV", &[o.lyapunov_dot])?;
+    validate::finite_output("dV_formula", &[o.lyapunov_dot_formula])
+}
+
+/// Calls the generated function of the params' position law × shaping set.
+fn eval_variant(p: &Params, s: &gen::State<f64>, jet: &[[f64; 3]; JET_LEN]) -> gen::Outputs<f64> {
+    macro_rules! call {
+        ($m:ident { $($f:ident),* }) => {
+            gen::$m::eval(
+                &gen::$m::Params {
+                    g: p.g,
+                    m: p.m,
+                    m_l: p.m_l,
+                    rope_length: p.rope_length,
+                    k_r: p.k_r,
+                    w_r: p.w_r,
+                    k_w: p.k_w,
+                    w_w: p.w_w,
+                    $($f),*
+                },
+                s,
+                jet,
+            )
+        };
+    }
+    match p.law {
+        PositionLaw::Linear { k1, k2 } => call!(linear { k1, k2 }),
+        PositionLaw::Bounded { k, shaping } => match shaping {
+            Shaping::Thesis => call!(bounded_thesis { k }),
+            Shaping::Smooth => call!(bounded_smooth { k }),
+            Shaping::C3 => call!(bounded_c3 { k }),
+        },
+    }
+}

@@ -1,0 +1,152 @@
+//! The planar quadcopter controller of thesis Proposition 2.1 over nalgebra types.
+
+use crate::error::{ControlError, ParamError};
+use crate::hand::{PositionLaw, Shaping};
+use crate::validate::{self, Tolerances};
+use nalgebra::Vector2;
+use slung_generated::quad2d as gen;
+
+/// p*, ṗ*, p̈*, p⃛*.
+pub const JET_LEN: usize = gen::P_STAR_ORDER + 1;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    pub g: f64,
+    /// The attitude gain k of (2.8).
+    pub k_r: f64,
+    pub w: f64,
+    pub law: PositionLaw,
+}
+
+impl Params {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        validate::finite_param("g", self.g)?;
+        validate::positive("k_r", self.k_r)?;
+        validate::positive("w", self.w)?;
+        validate::law(&self.law)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State {
+    pub p: Vector2<f64>,
+    pub v: Vector2<f64>,
+    /// Angle from b₂ to the thrust direction r = (−sin θ, cos θ).
+    pub theta: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    pub jet: [Vector2<f64>; JET_LEN],
+}
+
+impl Reference {
+    pub fn setpoint(p: Vector2<f64>) -> Self {
+        let mut jet = [Vector2::zeros(); JET_LEN];
+        jet[0] = p;
+        Reference { jet }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// T = rᵀU.
+    pub thrust: f64,
+    /// ω = θ̇ (2.8).
+    pub omega: f64,
+    /// U (2.7).
+    pub force: Vector2<f64>,
+    pub force_dot: Vector2<f64>,
+    pub r_star: Vector2<f64>,
+    pub r_star_dot: Vector2<f64>,
+    pub lyapunov: f64,
+    pub lyapunov_dot: f64,
+    pub lyapunov_dot_formula: f64,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Controller {
+    params: Params,
+    tolerances: Tolerances,
+}
+
+impl Controller {
+    pub fn new(params: Params) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Controller {
+            params,
+            tolerances: Tolerances::default(),
+        })
+    }
+
+    pub fn with_tolerances(mut self, tolerances: Tolerances) -> Self {
+        self.tolerances = tolerances;
+        self
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
+        let state = gen::State {
+            p: [s.p.x, s.p.y],
+            v: [s.v.x, s.v.y],
+            theta: s.theta,
+        };
+        let jet: [[f64; 2]; JET_LEN] = core::array::from_fn(|k| {
+            let d = reference.jet[k];
+            [d.x, d.y]
+        });
+        eval_variant(&self.params, &state, &jet)
+    }
+
+    pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
+        validate::finite("p", &s.p)?;
+        validate::finite("v", &s.v)?;
+        validate::finite_scalar("theta", s.theta)?;
+        for d in &reference.jet {
+            validate::finite("reference", d)?;
+        }
+        let o = self.evaluate(s, reference);
+        validate::min_force("U", &o.force, &self.tolerances)?;
+        for (name, v) in [
+            ("U", &o.force),
+            ("dU", &o.force_dot),
+            ("r_star", &o.r_star),
+            ("dr_star", &o.r_star_dot),
+        ] {
+            validate::finite_output(name, v)?;
+        }
+        validate::finite_output("T", &[o.thrust, o.omega])?;
+        validate::finite_output("V", &[o.lyapunov, o.lyapunov_dot, o.lyapunov_dot_formula])?;
+        let v = Vector2::from;
+        Ok(Command {
+            thrust: o.thrust,
+            omega: o.omega,
+            force: v(o.force),
+            force_dot: v(o.force_dot),
+            r_star: v(o.r_star),
+            r_star_dot: v(o.r_star_dot),
+            lyapunov: o.lyapunov,
+            lyapunov_dot: o.lyapunov_dot,
+            lyapunov_dot_formula: o.lyapunov_dot_formula,
+        })
+    }
+}
+
+fn eval_variant(p: &Params, s: &gen::State<f64>, jet: &[[f64; 2]; JET_LEN]) -> gen::Outputs<f64> {
+    macro_rules! call {
+        ($m:ident { $($f:ident),* }) => {
+            gen::$m::eval(&gen::$m::Params { g: p.g, k_r: p.k_r, w: p.w, $($f),* }, s, jet)
+        };
+    }
+    match p.law {
+        PositionLaw::Linear { k1, k2 } => call!(linear { k1, k2 }),
+        PositionLaw::Bounded { k, shaping } => match shaping {
+            Shaping::Thesis => call!(bounded_thesis { k }),
+            Shaping::Smooth => call!(bounded_smooth { k }),
+            Shaping::C3 => call!(bounded_c3 { k }),
+        },
+    }
+}

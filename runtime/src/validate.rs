@@ -1,0 +1,165 @@
+//! Checks shared by the controllers: finite inputs, parameters, unit vectors, rotations.
+
+use crate::error::{ControlError, ParamError};
+use crate::hand::{PositionLaw, Shaping};
+use nalgebra::{Matrix3, SVector, Vector3};
+
+/// Tolerances and thresholds of the input checks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerances {
+    /// |‖r‖ − 1| allowed for unit vectors (r_l).
+    pub unit: f64,
+    /// max |RᵀR − I| allowed for rotation matrices.
+    pub orthonormal: f64,
+    /// |ω_l·r_l| allowed, relative to max(1, ‖ω_l‖).
+    pub perpendicular: f64,
+    /// ‖U‖ (or ‖U_l‖) below which r* = U/‖U‖ is refused (free fall).
+    pub min_force: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            unit: 1e-6,
+            orthonormal: 1e-6,
+            perpendicular: 1e-6,
+            min_force: 1e-3,
+        }
+    }
+}
+
+pub fn positive(name: &'static str, value: f64) -> Result<(), ParamError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError {
+            name,
+            value,
+            requirement: "must be finite and > 0",
+        })
+    }
+}
+
+pub fn finite_param(name: &'static str, value: f64) -> Result<(), ParamError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError {
+            name,
+            value,
+            requirement: "must be finite",
+        })
+    }
+}
+
+/// k₁, k₂ > 0 and 4k₁ > k₂² for the linear law (rule 1 of §3.2); k > 0 for the bounded law.
+pub fn law(law: &PositionLaw) -> Result<(), ParamError> {
+    match *law {
+        PositionLaw::Linear { k1, k2 } => {
+            positive("k1", k1)?;
+            positive("k2", k2)?;
+            if 4.0 * k1 > k2 * k2 {
+                Ok(())
+            } else {
+                Err(ParamError {
+                    name: "k2",
+                    value: k2,
+                    requirement: "needs 4·k1 > k2² (rule 1 of §3.2: V positive definite)",
+                })
+            }
+        }
+        PositionLaw::Bounded { k, .. } => positive("k", k),
+    }
+}
+
+/// The name of a shaping set, as used in files and on the command line.
+pub fn shaping_name(s: Shaping) -> &'static str {
+    match s {
+        Shaping::Thesis => "thesis",
+        Shaping::Smooth => "smooth",
+        Shaping::C3 => "c3",
+    }
+}
+
+pub fn finite<const N: usize>(
+    field: &'static str,
+    v: &SVector<f64, N>,
+) -> Result<(), ControlError> {
+    match v.iter().find(|x| !x.is_finite()) {
+        Some(&value) => Err(ControlError::NonFinite { field, value }),
+        None => Ok(()),
+    }
+}
+
+pub fn finite_scalar(field: &'static str, value: f64) -> Result<(), ControlError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ControlError::NonFinite { field, value })
+    }
+}
+
+pub fn unit(field: &'static str, v: &Vector3<f64>, tol: &Tolerances) -> Result<(), ControlError> {
+    let norm = v.norm();
+    if (norm - 1.0).abs() <= tol.unit {
+        Ok(())
+    } else {
+        Err(ControlError::NotUnit {
+            field,
+            norm,
+            tolerance: tol.unit,
+        })
+    }
+}
+
+pub fn rotation(r: &Matrix3<f64>, tol: &Tolerances) -> Result<(), ControlError> {
+    if let Some(&value) = r.iter().find(|x| !x.is_finite()) {
+        return Err(ControlError::NonFinite { field: "R", value });
+    }
+    let deviation = (r.transpose() * r - Matrix3::identity()).amax();
+    let det = r.determinant();
+    if deviation <= tol.orthonormal && det > 0.0 {
+        Ok(())
+    } else {
+        Err(ControlError::NotRotation {
+            deviation,
+            det,
+            tolerance: tol.orthonormal,
+        })
+    }
+}
+
+pub fn perpendicular(
+    omega: &Vector3<f64>,
+    r: &Vector3<f64>,
+    tol: &Tolerances,
+) -> Result<(), ControlError> {
+    let dot = omega.dot(r);
+    let tolerance = tol.perpendicular * omega.norm().max(1.0);
+    if dot.abs() <= tolerance {
+        Ok(())
+    } else {
+        Err(ControlError::NotPerpendicular { dot, tolerance })
+    }
+}
+
+pub fn min_force(field: &'static str, force: &[f64], tol: &Tolerances) -> Result<(), ControlError> {
+    let norm = force.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm >= tol.min_force {
+        Ok(())
+    } else {
+        Err(ControlError::SingularForce {
+            field,
+            norm,
+            threshold: tol.min_force,
+        })
+    }
+}
+
+/// Every component of an output is finite, or the output's name is the error.
+pub fn finite_output(field: &'static str, values: &[f64]) -> Result<(), ControlError> {
+    match values.iter().find(|x| !x.is_finite()) {
+        Some(&value) => Err(ControlError::NonFiniteOutput { field, value }),
+        None => Ok(()),
+    }
+}

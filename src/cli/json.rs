@@ -1,0 +1,250 @@
+//! The JSON form of a controller evaluation: parsing an input line into typed parameters,
+//! state and reference, and the outputs under the names of the reference files.
+
+use nalgebra::{Matrix3, SVector, Vector2, Vector3};
+use serde_json::{Map, Value};
+use slung_runtime::{load, quad2d, quad3d, PositionLaw, Shaping};
+
+type R<T> = Result<T, String>;
+
+/// One parsed input line.
+pub enum Case {
+    Quad2d(quad2d::Params, quad2d::State, quad2d::Reference),
+    Quad3d(quad3d::Params, quad3d::State, quad3d::Reference),
+    Load(load::Params, load::State, load::Reference),
+}
+
+fn field<'a>(obj: &'a Map<String, Value>, name: &str, path: &str) -> R<&'a Value> {
+    obj.get(name)
+        .ok_or_else(|| format!("missing field `{path}{name}`"))
+}
+
+fn object<'a>(obj: &'a Map<String, Value>, name: &str) -> R<&'a Map<String, Value>> {
+    field(obj, name, "")?
+        .as_object()
+        .ok_or_else(|| format!("`{name}` is not an object"))
+}
+
+fn number(v: &Value, path: &str) -> R<f64> {
+    let x = v
+        .as_f64()
+        .ok_or_else(|| format!("`{path}` is not a number"))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("`{path}` is not finite"))
+    }
+}
+
+fn param(params: &Map<String, Value>, name: &str) -> R<f64> {
+    number(field(params, name, "params.")?, &format!("params.{name}"))
+}
+
+fn array(v: &Value, len: usize, path: &str) -> R<Vec<f64>> {
+    let a = v
+        .as_array()
+        .ok_or_else(|| format!("`{path}` is not an array"))?;
+    if a.len() != len {
+        return Err(format!("`{path}` has {} entries, expected {len}", a.len()));
+    }
+    a.iter()
+        .enumerate()
+        .map(|(i, x)| number(x, &format!("{path}[{i}]")))
+        .collect()
+}
+
+fn vector<const N: usize>(obj: &Map<String, Value>, name: &str, path: &str) -> R<SVector<f64, N>> {
+    let full = format!("{path}{name}");
+    let v = array(field(obj, name, path)?, N, &full)?;
+    Ok(SVector::from_column_slice(&v))
+}
+
+fn jet<const N: usize, const K: usize>(obj: &Map<String, Value>) -> R<[SVector<f64, N>; K]> {
+    let r = field(obj, "reference", "")?
+        .as_array()
+        .ok_or("`reference` is not an array of vectors")?;
+    if r.len() != K {
+        return Err(format!(
+            "`reference` has {} vectors, expected {K} (the desired position and its derivatives up to order {})",
+            r.len(),
+            K - 1
+        ));
+    }
+    let mut out = [SVector::<f64, N>::zeros(); K];
+    for (k, d) in r.iter().enumerate() {
+        out[k] = SVector::from_column_slice(&array(d, N, &format!("reference[{k}]"))?);
+    }
+    Ok(out)
+}
+
+fn law(obj: &Map<String, Value>, params: &Map<String, Value>) -> R<PositionLaw> {
+    let law = field(obj, "law", "")?
+        .as_str()
+        .ok_or("`law` is not a string")?;
+    let shaping = match obj.get("shaping") {
+        None | Some(Value::Null) => None,
+        Some(Value::String(s)) if s == "none" => None,
+        Some(Value::String(s)) => Some(s.as_str()),
+        Some(_) => return Err("`shaping` is not a string".into()),
+    };
+    match law {
+        "linear" => {
+            if let Some(s) = shaping {
+                return Err(format!(
+                    "the linear law takes no shaping set (got `{s}`; use \"none\")"
+                ));
+            }
+            Ok(PositionLaw::Linear {
+                k1: param(params, "k1")?,
+                k2: param(params, "k2")?,
+            })
+        }
+        "bounded" => {
+            let s = shaping
+                .ok_or("missing field `shaping` (thesis, smooth or c3) for the bounded law")?;
+            let shaping = Shaping::from_name(s)
+                .ok_or_else(|| format!("unknown shaping `{s}` (thesis, smooth or c3)"))?;
+            Ok(PositionLaw::Bounded {
+                k: param(params, "k")?,
+                shaping,
+            })
+        }
+        other => Err(format!("unknown law `{other}` (linear or bounded)")),
+    }
+}
+
+impl Case {
+    pub fn parse(obj: &Map<String, Value>) -> R<Case> {
+        let system = field(obj, "system", "")?
+            .as_str()
+            .ok_or("`system` is not a string")?;
+        let params = object(obj, "params")?;
+        let state = object(obj, "state")?;
+        match system {
+            "quad2d" => {
+                let p = quad2d::Params {
+                    g: param(params, "g")?,
+                    k_r: param(params, "k_r")?,
+                    w: param(params, "w")?,
+                    law: law(obj, params)?,
+                };
+                let s = quad2d::State {
+                    p: vector::<2>(state, "p", "state.")?,
+                    v: vector::<2>(state, "v", "state.")?,
+                    theta: number(field(state, "theta", "state.")?, "state.theta")?,
+                };
+                let jet: [Vector2<f64>; quad2d::JET_LEN] = jet(obj)?;
+                Ok(Case::Quad2d(p, s, quad2d::Reference { jet }))
+            }
+            "quad3d" => {
+                let p = quad3d::Params {
+                    g: param(params, "g")?,
+                    k_r: param(params, "k_r")?,
+                    w: param(params, "w")?,
+                    yaw_rate: 0.0,
+                    law: law(obj, params)?,
+                };
+                let rot = array(field(state, "R", "state.")?, 9, "state.R")?;
+                let s = quad3d::State {
+                    p: vector::<3>(state, "p", "state.")?,
+                    v: vector::<3>(state, "v", "state.")?,
+                    rot: Matrix3::from_row_slice(&rot),
+                };
+                let jet: [Vector3<f64>; quad3d::JET_LEN] = jet(obj)?;
+                Ok(Case::Quad3d(p, s, quad3d::Reference { jet }))
+            }
+            "load" => {
+                let p = load::Params {
+                    g: param(params, "g")?,
+                    m: param(params, "m")?,
+                    m_l: param(params, "m_l")?,
+                    rope_length: param(params, "L")?,
+                    k_r: param(params, "k_r")?,
+                    w_r: param(params, "w_r")?,
+                    k_w: param(params, "k_w")?,
+                    w_w: param(params, "w_w")?,
+                    law: law(obj, params)?,
+                };
+                let s = load::State {
+                    p_l: vector::<3>(state, "p_l", "state.")?,
+                    v_l: vector::<3>(state, "v_l", "state.")?,
+                    r_l: vector::<3>(state, "r_l", "state.")?,
+                    omega_l: vector::<3>(state, "omega_l", "state.")?,
+                };
+                let jet: [Vector3<f64>; load::JET_LEN] = jet(obj)?;
+                Ok(Case::Load(p, s, load::Reference { jet }))
+            }
+            other => Err(format!("unknown system `{other}` (quad2d, quad3d or load)")),
+        }
+    }
+
+    /// Runs the controller; the outputs under the reference files' names.
+    pub fn outputs(&self) -> R<Map<String, Value>> {
+        let mut m = Outputs::default();
+        match self {
+            Case::Quad2d(p, s, r) => {
+                let c = quad2d::Controller::new(*p).map_err(|e| e.to_string())?;
+                let c = c.control(s, r).map_err(|e| e.to_string())?;
+                m.vec("U", c.force.as_slice());
+                m.num("T", c.thrust);
+                m.vec("r_star", c.r_star.as_slice());
+                m.vec("dU", c.force_dot.as_slice());
+                m.vec("dr_star", c.r_star_dot.as_slice());
+                m.num("omega", c.omega);
+                m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
+            }
+            Case::Quad3d(p, s, r) => {
+                let c = quad3d::Controller::new(*p).map_err(|e| e.to_string())?;
+                let c = c.control(s, r).map_err(|e| e.to_string())?;
+                m.vec("U", c.force.as_slice());
+                m.num("T", c.thrust);
+                m.vec("r_star", c.r_star.as_slice());
+                m.vec("dU", c.force_dot.as_slice());
+                m.vec("dr_star", c.r_star_dot.as_slice());
+                m.vec("omega", c.omega.as_slice());
+                m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
+            }
+            Case::Load(p, s, r) => {
+                let c = load::Controller::new(*p).map_err(|e| e.to_string())?;
+                let c = c.control(s, r).map_err(|e| e.to_string())?;
+                m.vec("U_l", c.force_l.as_slice());
+                m.num("T_l", c.tension);
+                m.vec("r_star", c.r_star.as_slice());
+                m.vec("dU_l", c.force_l_dot.as_slice());
+                m.vec("ddU_l", c.force_l_ddot.as_slice());
+                m.vec("dr_star", c.r_star_dot.as_slice());
+                m.vec("ddr_star", c.r_star_ddot.as_slice());
+                m.vec("omega_star", c.omega_star.as_slice());
+                m.vec("domega_star", c.omega_star_dot.as_slice());
+                m.vec("tau", c.tau.as_slice());
+                m.vec("U", c.vehicle_force.as_slice());
+                m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
+                m.0.insert("slack".into(), Value::Bool(c.slack));
+            }
+        }
+        Ok(m.0)
+    }
+}
+
+/// The `outputs` object being built.
+#[derive(Default)]
+struct Outputs(Map<String, Value>);
+
+impl Outputs {
+    fn num(&mut self, name: &str, x: f64) {
+        self.0.insert(name.into(), Value::from(x));
+    }
+
+    fn vec(&mut self, name: &str, v: &[f64]) {
+        self.0.insert(
+            name.into(),
+            Value::Array(v.iter().map(|&x| Value::from(x)).collect()),
+        );
+    }
+
+    fn lyapunov(&mut self, v: f64, dv: f64, formula: f64) {
+        self.num("V", v);
+        self.num("dV", dv);
+        self.num("dV_formula", formula);
+    }
+}
