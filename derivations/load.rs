@@ -68,13 +68,17 @@ fn load() {
     output(tension);
     output(r_star);
     output(force_l_dot);
+    #[continuous(linear, smooth, c3)]
     output(force_l_ddot);
     output(r_star_dot);
     output(r_star_ddot);
     output(omega_star);
+    #[continuous(linear, smooth, c3)]
     output(omega_star_dot);
-    #[continuous]
+    // The thesis's σ is only C², and τ uses σ‴ (ERRATA item 5): τ jumps with that set.
+    #[continuous(linear, smooth, c3)]
     output(tau);
+    #[continuous(linear, smooth, c3)]
     output(vehicle_force);
     output(lyapunov);
     output(lyapunov_dot);

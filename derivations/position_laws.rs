@@ -101,13 +101,17 @@ fn double_integrator() {
     let lyapunov = law::lyapunov(p, v);
     let lie_derivative = dt(lyapunov);
     let lie_derivative_formula = law::lie_derivative(p, v);
+    #[continuous]
     output(u);
+    #[continuous]
     output(du_dp);
+    #[continuous]
     output(du_dv);
     output(d2u_dp2);
     output(d2u_dpdv);
     output(d2u_dv2);
     output(lyapunov);
+    #[continuous]
     output(lie_derivative);
     output(lie_derivative_formula);
 }

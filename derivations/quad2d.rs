@@ -42,10 +42,14 @@ fn quad2d() {
     output(force);
     output(thrust);
     output(r_star);
+    #[continuous]
     output(force_dot);
+    #[continuous]
     output(r_star_dot);
+    #[continuous]
     output(omega);
     output(lyapunov);
+    #[continuous]
     output(lyapunov_dot);
     output(lyapunov_dot_formula);
 }

@@ -94,12 +94,16 @@ pub fn tangent<E>(
 
 /// The partial derivative of `root` with respect to the leaf `wrt`.
 pub fn partial(g: &mut Graph, root: Id, wrt: Id) -> Id {
-    let mut memo = HashMap::new();
+    partial_memo(g, root, wrt, &mut HashMap::new())
+}
+
+/// [`partial`] with the caller's memo (node → its partial), e.g. to follow nodes through it.
+pub fn partial_memo(g: &mut Graph, root: Id, wrt: Id, memo: &mut HashMap<Id, Id>) -> Id {
     let mut seed = |g: &mut Graph, n: Node| -> Result<Id, std::convert::Infallible> {
         let id = g.intern(n);
         Ok(g.constant(if id == wrt { 1.0 } else { 0.0 }))
     };
-    match tangent(g, root, &mut memo, &mut seed) {
+    match tangent(g, root, memo, &mut seed) {
         Ok(id) => id,
         Err(never) => match never {},
     }

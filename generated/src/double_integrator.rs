@@ -4,7 +4,7 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `36d8caa19e59e17c30cb2a29f135b4b7091bb52ce800a0a9efd326dc82e68608`)
+//! - `derivations/position_laws.rs` (sha256 `f47475e39bd97815f2e4da53870d0e3530f6b26fdec684675a32d20fc7b423c0`)
 //! - `derivations/shaping.rs` (sha256 `7fca3dc1788068047c167524ed0c9ca03cd37c76e4ff71a9f022f3e012220f54`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
@@ -17,6 +17,54 @@
 //! | `double_integrator::bounded_thesis` | 166 | 221 | 21 | 11 | 0 | 0 | 78 | 497 | 73318 |
 //! | `double_integrator::bounded_smooth` | 120 | 155 | 42 | 13 | 2 | 0 | 26 | 358 | 27256 |
 //! | `double_integrator::bounded_c3` | 239 | 379 | 21 | 22 | 0 | 0 | 78 | 739 | 213679 |
+//!
+//! Continuity of each output across the breakpoints of the piecewise functions it uses:
+//!
+//! - `double_integrator::linear::u: continuous (no piecewise functions)`
+//! - `double_integrator::linear::du_dp: continuous (no piecewise functions)`
+//! - `double_integrator::linear::du_dv: continuous (no piecewise functions)`
+//! - `double_integrator::linear::d2u_dp2: continuous (no piecewise functions)`
+//! - `double_integrator::linear::d2u_dpdv: continuous (no piecewise functions)`
+//! - `double_integrator::linear::d2u_dv2: continuous (no piecewise functions)`
+//! - `double_integrator::linear::lyapunov: continuous (no piecewise functions)`
+//! - `double_integrator::linear::lie_derivative: continuous (no piecewise functions)`
+//! - `double_integrator::linear::lie_derivative_formula: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::u: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::du_dp: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::du_dv: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::d2u_dp2: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::d2u_dpdv: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::d2u_dv2: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::lyapunov: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::lie_derivative: continuous (no piecewise functions)`
+//! - `double_integrator::linear_rule2::lie_derivative_formula: continuous (no piecewise functions)`
+//! - `double_integrator::bounded_thesis::u: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `double_integrator::bounded_thesis::du_dp: continuous (uses bounded::psi to d¹, omega_1 to d¹, thesis::sigma to d²)`
+//! - `double_integrator::bounded_thesis::du_dv: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d¹)`
+//! - `double_integrator::bounded_thesis::d2u_dp2: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma (uses bounded::psi to d², omega_1 to d¹, thesis::sigma to d³)`
+//! - `double_integrator::bounded_thesis::d2u_dpdv: continuous (uses bounded::psi to d², omega_1 to d², thesis::sigma to d²)`
+//! - `double_integrator::bounded_thesis::d2u_dv2: continuous (uses bounded::psi to d², omega_1 to d³, thesis::sigma to d²)`
+//! - `double_integrator::bounded_thesis::lyapunov: continuous (uses omega_1 to d⁰, thesis::sigma to d⁰, thesis::sigma_int to d⁰)`
+//! - `double_integrator::bounded_thesis::lie_derivative: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹, thesis::sigma_int to d¹)`
+//! - `double_integrator::bounded_thesis::lie_derivative_formula: continuous (uses omega_1 to d¹, thesis::sigma to d⁰)`
+//! - `double_integrator::bounded_smooth::u: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `double_integrator::bounded_smooth::du_dp: continuous (uses bounded::psi to d¹, omega_1 to d¹)`
+//! - `double_integrator::bounded_smooth::du_dv: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `double_integrator::bounded_smooth::d2u_dp2: continuous (uses bounded::psi to d², omega_1 to d¹)`
+//! - `double_integrator::bounded_smooth::d2u_dpdv: continuous (uses bounded::psi to d², omega_1 to d²)`
+//! - `double_integrator::bounded_smooth::d2u_dv2: continuous (uses bounded::psi to d², omega_1 to d³)`
+//! - `double_integrator::bounded_smooth::lyapunov: continuous (uses omega_1 to d⁰)`
+//! - `double_integrator::bounded_smooth::lie_derivative: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `double_integrator::bounded_smooth::lie_derivative_formula: continuous (uses omega_1 to d¹)`
+//! - `double_integrator::bounded_c3::u: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `double_integrator::bounded_c3::du_dp: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d¹)`
+//! - `double_integrator::bounded_c3::du_dv: continuous (uses bounded::psi to d¹, c3::sigma to d¹, omega_1 to d²)`
+//! - `double_integrator::bounded_c3::d2u_dp2: continuous (uses bounded::psi to d², c3::sigma to d³, omega_1 to d¹)`
+//! - `double_integrator::bounded_c3::d2u_dpdv: continuous (uses bounded::psi to d², c3::sigma to d², omega_1 to d²)`
+//! - `double_integrator::bounded_c3::d2u_dv2: continuous (uses bounded::psi to d², c3::sigma to d², omega_1 to d³)`
+//! - `double_integrator::bounded_c3::lyapunov: continuous (uses c3::sigma to d⁰, c3::sigma_int to d⁰, omega_1 to d⁰)`
+//! - `double_integrator::bounded_c3::lie_derivative: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, c3::sigma_int to d¹, omega_1 to d¹)`
+//! - `double_integrator::bounded_c3::lie_derivative_formula: continuous (uses c3::sigma to d⁰, omega_1 to d¹)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {
@@ -26,11 +74,11 @@ pub struct State<F> {
 /// Everything the derivation outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outputs<F> {
-    /// `u`
+    /// `u` (required to be continuous)
     pub u: F,
-    /// `du_dp`
+    /// `du_dp` (required to be continuous)
     pub du_dp: F,
-    /// `du_dv`
+    /// `du_dv` (required to be continuous)
     pub du_dv: F,
     /// `d2u_dp2`
     pub d2u_dp2: F,
@@ -40,7 +88,7 @@ pub struct Outputs<F> {
     pub d2u_dv2: F,
     /// `lyapunov`
     pub lyapunov: F,
-    /// `lie_derivative`
+    /// `lie_derivative` (required to be continuous)
     pub lie_derivative: F,
     /// `lie_derivative_formula`
     pub lie_derivative_formula: F,

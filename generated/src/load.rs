@@ -4,8 +4,8 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/load.rs` (sha256 `6246df5ded49918c307c99e7a5d0642c1a0da9d607576d3808436088df47b2de`)
-//! - `derivations/position_laws.rs` (sha256 `36d8caa19e59e17c30cb2a29f135b4b7091bb52ce800a0a9efd326dc82e68608`)
+//! - `derivations/load.rs` (sha256 `2784631f2772ce20c2d3c8bc0846f63af1106a485b5be457dec56bebb559c604`)
+//! - `derivations/position_laws.rs` (sha256 `f47475e39bd97815f2e4da53870d0e3530f6b26fdec684675a32d20fc7b423c0`)
 //! - `derivations/shaping.rs` (sha256 `7fca3dc1788068047c167524ed0c9ca03cd37c76e4ff71a9f022f3e012220f54`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
@@ -17,6 +17,65 @@
 //! | `load::bounded_thesis` | 691 | 888 | 62 | 15 | 1 | 0 | 213 | 1870 | 1.24e12 |
 //! | `load::bounded_smooth` | 571 | 723 | 113 | 18 | 7 | 0 | 81 | 1513 | 29962020898 |
 //! | `load::bounded_c3` | 940 | 1368 | 62 | 42 | 1 | 0 | 213 | 2626 | 4.95e12 |
+//!
+//! Continuity of each output across the breakpoints of the piecewise functions it uses:
+//!
+//! - `load::linear::force_l: continuous (no piecewise functions)`
+//! - `load::linear::tension: continuous (no piecewise functions)`
+//! - `load::linear::r_star: continuous (no piecewise functions)`
+//! - `load::linear::force_l_dot: continuous (no piecewise functions)`
+//! - `load::linear::force_l_ddot: continuous (no piecewise functions)`
+//! - `load::linear::r_star_dot: continuous (no piecewise functions)`
+//! - `load::linear::r_star_ddot: continuous (no piecewise functions)`
+//! - `load::linear::omega_star: continuous (no piecewise functions)`
+//! - `load::linear::omega_star_dot: continuous (no piecewise functions)`
+//! - `load::linear::tau: continuous (no piecewise functions)`
+//! - `load::linear::vehicle_force: continuous (no piecewise functions)`
+//! - `load::linear::lyapunov: continuous (no piecewise functions)`
+//! - `load::linear::lyapunov_dot: continuous (no piecewise functions)`
+//! - `load::linear::lyapunov_dot_formula: continuous (no piecewise functions)`
+//! - `load::bounded_thesis::force_l: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `load::bounded_thesis::tension: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `load::bounded_thesis::r_star: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `load::bounded_thesis::force_l_dot: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `load::bounded_thesis::force_l_ddot: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma (uses bounded::psi to d², omega_1 to d³, thesis::sigma to d³)`
+//! - `load::bounded_thesis::r_star_dot: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `load::bounded_thesis::r_star_ddot: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma (uses bounded::psi to d², omega_1 to d³, thesis::sigma to d³)`
+//! - `load::bounded_thesis::omega_star: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `load::bounded_thesis::omega_star_dot: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma (uses bounded::psi to d², omega_1 to d³, thesis::sigma to d³)`
+//! - `load::bounded_thesis::tau: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma (uses bounded::psi to d², omega_1 to d³, thesis::sigma to d³)`
+//! - `load::bounded_thesis::vehicle_force: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma (uses bounded::psi to d², omega_1 to d³, thesis::sigma to d³)`
+//! - `load::bounded_thesis::lyapunov: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d², thesis::sigma_int to d⁰)`
+//! - `load::bounded_thesis::lyapunov_dot: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma (uses bounded::psi to d², omega_1 to d³, thesis::sigma to d³, thesis::sigma_int to d¹)`
+//! - `load::bounded_thesis::lyapunov_dot_formula: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `load::bounded_smooth::force_l: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `load::bounded_smooth::tension: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `load::bounded_smooth::r_star: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `load::bounded_smooth::force_l_dot: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `load::bounded_smooth::force_l_ddot: continuous (uses bounded::psi to d², omega_1 to d³)`
+//! - `load::bounded_smooth::r_star_dot: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `load::bounded_smooth::r_star_ddot: continuous (uses bounded::psi to d², omega_1 to d³)`
+//! - `load::bounded_smooth::omega_star: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `load::bounded_smooth::omega_star_dot: continuous (uses bounded::psi to d², omega_1 to d³)`
+//! - `load::bounded_smooth::tau: continuous (uses bounded::psi to d², omega_1 to d³)`
+//! - `load::bounded_smooth::vehicle_force: continuous (uses bounded::psi to d², omega_1 to d³)`
+//! - `load::bounded_smooth::lyapunov: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `load::bounded_smooth::lyapunov_dot: continuous (uses bounded::psi to d², omega_1 to d³)`
+//! - `load::bounded_smooth::lyapunov_dot_formula: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `load::bounded_c3::force_l: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `load::bounded_c3::tension: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `load::bounded_c3::r_star: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `load::bounded_c3::force_l_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `load::bounded_c3::force_l_ddot: continuous (uses bounded::psi to d², c3::sigma to d³, omega_1 to d³)`
+//! - `load::bounded_c3::r_star_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `load::bounded_c3::r_star_ddot: continuous (uses bounded::psi to d², c3::sigma to d³, omega_1 to d³)`
+//! - `load::bounded_c3::omega_star: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `load::bounded_c3::omega_star_dot: continuous (uses bounded::psi to d², c3::sigma to d³, omega_1 to d³)`
+//! - `load::bounded_c3::tau: continuous (uses bounded::psi to d², c3::sigma to d³, omega_1 to d³)`
+//! - `load::bounded_c3::vehicle_force: continuous (uses bounded::psi to d², c3::sigma to d³, omega_1 to d³)`
+//! - `load::bounded_c3::lyapunov: continuous (uses bounded::psi to d¹, c3::sigma to d², c3::sigma_int to d⁰, omega_1 to d²)`
+//! - `load::bounded_c3::lyapunov_dot: continuous (uses bounded::psi to d², c3::sigma to d³, c3::sigma_int to d¹, omega_1 to d³)`
+//! - `load::bounded_c3::lyapunov_dot_formula: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {
@@ -36,7 +95,7 @@ pub struct Outputs<F> {
     pub r_star: [F; 3],
     /// `force_l_dot`
     pub force_l_dot: [F; 3],
-    /// `force_l_ddot`
+    /// `force_l_ddot` (required to be continuous)
     pub force_l_ddot: [F; 3],
     /// `r_star_dot`
     pub r_star_dot: [F; 3],
@@ -44,11 +103,11 @@ pub struct Outputs<F> {
     pub r_star_ddot: [F; 3],
     /// `omega_star`
     pub omega_star: [F; 3],
-    /// `omega_star_dot`
+    /// `omega_star_dot` (required to be continuous)
     pub omega_star_dot: [F; 3],
     /// `tau` (required to be continuous)
     pub tau: [F; 3],
-    /// `vehicle_force`
+    /// `vehicle_force` (required to be continuous)
     pub vehicle_force: [F; 3],
     /// `lyapunov`
     pub lyapunov: F,

@@ -4,8 +4,8 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `36d8caa19e59e17c30cb2a29f135b4b7091bb52ce800a0a9efd326dc82e68608`)
-//! - `derivations/quad2d.rs` (sha256 `32a4f9b94097de139dc607234b4d2aa2e3d87b93755f5da4f71464fb315ef46e`)
+//! - `derivations/position_laws.rs` (sha256 `f47475e39bd97815f2e4da53870d0e3530f6b26fdec684675a32d20fc7b423c0`)
+//! - `derivations/quad2d.rs` (sha256 `90f856e481420e21da13f2b1bd262030f0e306f2fe746bfb7fb9940ff92a5418`)
 //! - `derivations/shaping.rs` (sha256 `7fca3dc1788068047c167524ed0c9ca03cd37c76e4ff71a9f022f3e012220f54`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
@@ -17,6 +17,45 @@
 //! | `quad2d::bounded_thesis` | 241 | 306 | 28 | 11 | 1 | 2 | 100 | 689 | 78296241 |
 //! | `quad2d::bounded_smooth` | 165 | 214 | 50 | 11 | 5 | 2 | 36 | 483 | 4936701 |
 //! | `quad2d::bounded_c3` | 311 | 470 | 28 | 23 | 1 | 2 | 100 | 935 | 232191561 |
+//!
+//! Continuity of each output across the breakpoints of the piecewise functions it uses:
+//!
+//! - `quad2d::linear::force: continuous (no piecewise functions)`
+//! - `quad2d::linear::thrust: continuous (no piecewise functions)`
+//! - `quad2d::linear::r_star: continuous (no piecewise functions)`
+//! - `quad2d::linear::force_dot: continuous (no piecewise functions)`
+//! - `quad2d::linear::r_star_dot: continuous (no piecewise functions)`
+//! - `quad2d::linear::omega: continuous (no piecewise functions)`
+//! - `quad2d::linear::lyapunov: continuous (no piecewise functions)`
+//! - `quad2d::linear::lyapunov_dot: continuous (no piecewise functions)`
+//! - `quad2d::linear::lyapunov_dot_formula: continuous (no piecewise functions)`
+//! - `quad2d::bounded_thesis::force: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `quad2d::bounded_thesis::thrust: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `quad2d::bounded_thesis::r_star: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `quad2d::bounded_thesis::force_dot: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `quad2d::bounded_thesis::r_star_dot: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `quad2d::bounded_thesis::omega: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `quad2d::bounded_thesis::lyapunov: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹, thesis::sigma_int to d⁰)`
+//! - `quad2d::bounded_thesis::lyapunov_dot: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d², thesis::sigma_int to d¹)`
+//! - `quad2d::bounded_thesis::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `quad2d::bounded_smooth::force: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad2d::bounded_smooth::thrust: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad2d::bounded_smooth::r_star: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad2d::bounded_smooth::force_dot: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `quad2d::bounded_smooth::r_star_dot: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `quad2d::bounded_smooth::omega: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `quad2d::bounded_smooth::lyapunov: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad2d::bounded_smooth::lyapunov_dot: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `quad2d::bounded_smooth::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad2d::bounded_c3::force: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `quad2d::bounded_c3::thrust: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `quad2d::bounded_c3::r_star: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `quad2d::bounded_c3::force_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `quad2d::bounded_c3::r_star_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `quad2d::bounded_c3::omega: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `quad2d::bounded_c3::lyapunov: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, c3::sigma_int to d⁰, omega_1 to d¹)`
+//! - `quad2d::bounded_c3::lyapunov_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², c3::sigma_int to d¹, omega_1 to d²)`
+//! - `quad2d::bounded_c3::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {
@@ -33,15 +72,15 @@ pub struct Outputs<F> {
     pub thrust: F,
     /// `r_star`
     pub r_star: [F; 2],
-    /// `force_dot`
+    /// `force_dot` (required to be continuous)
     pub force_dot: [F; 2],
-    /// `r_star_dot`
+    /// `r_star_dot` (required to be continuous)
     pub r_star_dot: [F; 2],
-    /// `omega`
+    /// `omega` (required to be continuous)
     pub omega: F,
     /// `lyapunov`
     pub lyapunov: F,
-    /// `lyapunov_dot`
+    /// `lyapunov_dot` (required to be continuous)
     pub lyapunov_dot: F,
     /// `lyapunov_dot_formula`
     pub lyapunov_dot_formula: F,

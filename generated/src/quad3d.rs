@@ -4,8 +4,8 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/position_laws.rs` (sha256 `36d8caa19e59e17c30cb2a29f135b4b7091bb52ce800a0a9efd326dc82e68608`)
-//! - `derivations/quad3d.rs` (sha256 `1b35d12ff828ef836812e5ac1a69449b992b683e3a68099e6bf3f897281b929d`)
+//! - `derivations/position_laws.rs` (sha256 `f47475e39bd97815f2e4da53870d0e3530f6b26fdec684675a32d20fc7b423c0`)
+//! - `derivations/quad3d.rs` (sha256 `38ea745d822005ff8d3b7cde87359d27b2ded30c1556d2e122879cbca159d239`)
 //! - `derivations/shaping.rs` (sha256 `7fca3dc1788068047c167524ed0c9ca03cd37c76e4ff71a9f022f3e012220f54`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
@@ -17,6 +17,45 @@
 //! | `quad3d::bounded_thesis` | 382 | 482 | 40 | 12 | 1 | 0 | 150 | 1067 | 881667864 |
 //! | `quad3d::bounded_smooth` | 268 | 344 | 73 | 12 | 7 | 0 | 54 | 758 | 54248838 |
 //! | `quad3d::bounded_c3` | 487 | 728 | 40 | 30 | 1 | 0 | 150 | 1436 | 2622301278 |
+//!
+//! Continuity of each output across the breakpoints of the piecewise functions it uses:
+//!
+//! - `quad3d::linear::force: continuous (no piecewise functions)`
+//! - `quad3d::linear::thrust: continuous (no piecewise functions)`
+//! - `quad3d::linear::r_star: continuous (no piecewise functions)`
+//! - `quad3d::linear::force_dot: continuous (no piecewise functions)`
+//! - `quad3d::linear::r_star_dot: continuous (no piecewise functions)`
+//! - `quad3d::linear::omega: continuous (no piecewise functions)`
+//! - `quad3d::linear::lyapunov: continuous (no piecewise functions)`
+//! - `quad3d::linear::lyapunov_dot: continuous (no piecewise functions)`
+//! - `quad3d::linear::lyapunov_dot_formula: continuous (no piecewise functions)`
+//! - `quad3d::bounded_thesis::force: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `quad3d::bounded_thesis::thrust: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `quad3d::bounded_thesis::r_star: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `quad3d::bounded_thesis::force_dot: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `quad3d::bounded_thesis::r_star_dot: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `quad3d::bounded_thesis::omega: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d²)`
+//! - `quad3d::bounded_thesis::lyapunov: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹, thesis::sigma_int to d⁰)`
+//! - `quad3d::bounded_thesis::lyapunov_dot: continuous (uses bounded::psi to d¹, omega_1 to d², thesis::sigma to d², thesis::sigma_int to d¹)`
+//! - `quad3d::bounded_thesis::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, omega_1 to d¹, thesis::sigma to d¹)`
+//! - `quad3d::bounded_smooth::force: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad3d::bounded_smooth::thrust: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad3d::bounded_smooth::r_star: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad3d::bounded_smooth::force_dot: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `quad3d::bounded_smooth::r_star_dot: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `quad3d::bounded_smooth::omega: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `quad3d::bounded_smooth::lyapunov: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad3d::bounded_smooth::lyapunov_dot: continuous (uses bounded::psi to d¹, omega_1 to d²)`
+//! - `quad3d::bounded_smooth::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, omega_1 to d¹)`
+//! - `quad3d::bounded_c3::force: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `quad3d::bounded_c3::thrust: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `quad3d::bounded_c3::r_star: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
+//! - `quad3d::bounded_c3::force_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `quad3d::bounded_c3::r_star_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `quad3d::bounded_c3::omega: continuous (uses bounded::psi to d¹, c3::sigma to d², omega_1 to d²)`
+//! - `quad3d::bounded_c3::lyapunov: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, c3::sigma_int to d⁰, omega_1 to d¹)`
+//! - `quad3d::bounded_c3::lyapunov_dot: continuous (uses bounded::psi to d¹, c3::sigma to d², c3::sigma_int to d¹, omega_1 to d²)`
+//! - `quad3d::bounded_c3::lyapunov_dot_formula: continuous (uses bounded::psi to d⁰, c3::sigma to d¹, omega_1 to d¹)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {
@@ -33,15 +72,15 @@ pub struct Outputs<F> {
     pub thrust: F,
     /// `r_star`
     pub r_star: [F; 3],
-    /// `force_dot`
+    /// `force_dot` (required to be continuous)
     pub force_dot: [F; 3],
-    /// `r_star_dot`
+    /// `r_star_dot` (required to be continuous)
     pub r_star_dot: [F; 3],
-    /// `omega`
+    /// `omega` (required to be continuous)
     pub omega: [F; 3],
     /// `lyapunov`
     pub lyapunov: F,
-    /// `lyapunov_dot`
+    /// `lyapunov_dot` (required to be continuous)
     pub lyapunov_dot: F,
     /// `lyapunov_dot_formula`
     pub lyapunov_dot_formula: F,

@@ -14,6 +14,45 @@
 //! | `shaping_functions::thesis` | 58 | 49 | 0 | 0 | 0 | 0 | 36 | 143 | 344 |
 //! | `shaping_functions::smooth` | 45 | 46 | 5 | 2 | 1 | 0 | 16 | 115 | 871 |
 //! | `shaping_functions::c3` | 74 | 92 | 0 | 4 | 0 | 0 | 36 | 206 | 1002 |
+//!
+//! Continuity of each output across the breakpoints of the piecewise functions it uses:
+//!
+//! - `shaping_functions::thesis::sigma: continuous (uses thesis::sigma to d⁰)`
+//! - `shaping_functions::thesis::d_sigma: continuous (uses thesis::sigma to d¹)`
+//! - `shaping_functions::thesis::d2_sigma: continuous (uses thesis::sigma to d²)`
+//! - `shaping_functions::thesis::d3_sigma: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma (uses thesis::sigma to d³)`
+//! - `shaping_functions::thesis::sigma_int: continuous (uses thesis::sigma_int to d⁰)`
+//! - `shaping_functions::thesis::rho: continuous (uses thesis::sigma to d⁰)`
+//! - `shaping_functions::thesis::d_rho: continuous (uses thesis::sigma to d¹)`
+//! - `shaping_functions::thesis::d2_rho: continuous (uses thesis::sigma to d²)`
+//! - `shaping_functions::thesis::omega: continuous (uses omega_1 to d⁰)`
+//! - `shaping_functions::thesis::d_omega: continuous (uses omega_1 to d¹)`
+//! - `shaping_functions::thesis::d2_omega: continuous (uses omega_1 to d²)`
+//! - `shaping_functions::thesis::d3_omega: continuous (uses omega_1 to d³)`
+//! - `shaping_functions::smooth::sigma: continuous (no piecewise functions)`
+//! - `shaping_functions::smooth::d_sigma: continuous (no piecewise functions)`
+//! - `shaping_functions::smooth::d2_sigma: continuous (no piecewise functions)`
+//! - `shaping_functions::smooth::d3_sigma: continuous (no piecewise functions)`
+//! - `shaping_functions::smooth::sigma_int: continuous (no piecewise functions)`
+//! - `shaping_functions::smooth::rho: continuous (no piecewise functions)`
+//! - `shaping_functions::smooth::d_rho: continuous (no piecewise functions)`
+//! - `shaping_functions::smooth::d2_rho: continuous (no piecewise functions)`
+//! - `shaping_functions::smooth::omega: continuous (uses omega_1 to d⁰)`
+//! - `shaping_functions::smooth::d_omega: continuous (uses omega_1 to d¹)`
+//! - `shaping_functions::smooth::d2_omega: continuous (uses omega_1 to d²)`
+//! - `shaping_functions::smooth::d3_omega: continuous (uses omega_1 to d³)`
+//! - `shaping_functions::c3::sigma: continuous (uses c3::sigma to d⁰)`
+//! - `shaping_functions::c3::d_sigma: continuous (uses c3::sigma to d¹)`
+//! - `shaping_functions::c3::d2_sigma: continuous (uses c3::sigma to d²)`
+//! - `shaping_functions::c3::d3_sigma: continuous (uses c3::sigma to d³)`
+//! - `shaping_functions::c3::sigma_int: continuous (uses c3::sigma_int to d⁰)`
+//! - `shaping_functions::c3::rho: continuous (uses c3::sigma to d⁰)`
+//! - `shaping_functions::c3::d_rho: continuous (uses c3::sigma to d¹)`
+//! - `shaping_functions::c3::d2_rho: continuous (uses c3::sigma to d²)`
+//! - `shaping_functions::c3::omega: continuous (uses omega_1 to d⁰)`
+//! - `shaping_functions::c3::d_omega: continuous (uses omega_1 to d¹)`
+//! - `shaping_functions::c3::d2_omega: continuous (uses omega_1 to d²)`
+//! - `shaping_functions::c3::d3_omega: continuous (uses omega_1 to d³)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {

@@ -118,6 +118,11 @@ impl Case {
         let system = field(obj, "system", "")?
             .as_str()
             .ok_or("`system` is not a string")?;
+        if !matches!(system, "quad2d" | "quad3d" | "load") {
+            return Err(format!(
+                "unknown system `{system}` (quad2d, quad3d or load)"
+            ));
+        }
         let params = object(obj, "params")?;
         let state = object(obj, "state")?;
         match system {

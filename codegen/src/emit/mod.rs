@@ -74,7 +74,7 @@ fn layout_types(inst: &Instance) -> TokenStream {
         let text = format!(
             " `{}`{}",
             o.name,
-            if o.continuous {
+            if o.continuous.is_some() {
                 " (required to be continuous)"
             } else {
                 ""
@@ -222,13 +222,24 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
     let report = InstanceReport {
-        function: name,
+        function: name.clone(),
         counts: b64.counts,
         unshared: unshared_ops(&inst.graph, &roots),
         nodes_total: inst.stats.nodes_total,
         nodes_live: inst.stats.nodes_live,
         nodes_per_dt_level: inst.stats.nodes_per_dt_level.clone(),
-        smoothness: Vec::new(),
+        smoothness: inst
+            .outputs
+            .iter()
+            .map(|o| {
+                format!(
+                    "{name}::{}: {} ({})",
+                    o.name,
+                    o.continuity.describe(),
+                    o.continuity.describe_orders()
+                )
+            })
+            .collect(),
     };
     (tokens, report)
 }

@@ -118,6 +118,15 @@ pub(super) struct DeferredInfo {
     pub level: usize,
 }
 
+/// Where a piecewise node comes from: the `if` of function `func` that made `origin` (a select
+/// in the function's own body, over its placeholders), differentiated `order` times since.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SelectTag {
+    pub func: (String, String),
+    pub origin: Id,
+    pub order: u32,
+}
+
 /// The elaborator of one system instance (one binding of its aliases).
 pub(super) struct Elab<'p> {
     pub prog: &'p Program,
@@ -131,7 +140,8 @@ pub(super) struct Elab<'p> {
     pub states: Vec<StateInfo>,
     pub refs: Vec<RefInfo>,
     pub deferred: Vec<DeferredInfo>,
-    fn_cache: HashMap<(String, String), (Vec<Id>, Value)>,
+    pub fn_cache: HashMap<(String, String), (Vec<Id>, Value)>,
+    pub select_tags: HashMap<Id, SelectTag>,
     call_stack: Vec<(String, String)>,
     next_sym: u32,
     pub dt_memo: HashMap<Id, Id>,
@@ -153,6 +163,7 @@ impl<'p> Elab<'p> {
             refs: Vec::new(),
             deferred: Vec::new(),
             fn_cache: HashMap::new(),
+            select_tags: HashMap::new(),
             call_stack: Vec::new(),
             next_sym: 0,
             dt_memo: HashMap::new(),
@@ -601,7 +612,49 @@ impl<'p> Elab<'p> {
                 "branches of different shapes",
             ));
         }
-        Ok(self.zip(&then, &other, |g, a, b| g.select(cond, a, b)))
+        let v = self.zip(&then, &other, |g, a, b| g.select(cond, a, b));
+        if let (false, Some(func)) = (cx.in_system, self.call_stack.last().cloned()) {
+            for &id in &v.c {
+                if matches!(self.g.node(id), Node::Select(..)) {
+                    let tag = SelectTag {
+                        func: func.clone(),
+                        origin: id,
+                        order: 0,
+                    };
+                    self.select_tags.entry(id).or_insert(tag);
+                }
+            }
+        }
+        Ok(v)
+    }
+
+    /// Carries piecewise tags through a substitution (`step` 0) or a derivative (`step` 1).
+    pub fn follow_tags(&mut self, memo: &HashMap<Id, Id>, step: u32) {
+        let moved: Vec<(Id, SelectTag)> = if memo.len() < self.select_tags.len() {
+            memo.iter()
+                .filter_map(|(o, n)| self.select_tags.get(o).map(|t| (*n, t.clone())))
+                .collect()
+        } else {
+            self.select_tags
+                .iter()
+                .filter_map(|(o, t)| memo.get(o).map(|n| (*n, t.clone())))
+                .collect()
+        };
+        for (new, tag) in moved {
+            if !matches!(self.g.node(new), Node::Select(..)) {
+                continue;
+            }
+            let tag = SelectTag {
+                order: tag.order + step,
+                ..tag
+            };
+            match self.select_tags.get(&new) {
+                Some(t) if t.order >= tag.order => {}
+                _ => {
+                    self.select_tags.insert(new, tag);
+                }
+            }
+        }
     }
 
     fn condition(&mut self, e: &syn::Expr, sc: &mut Scope, cx: &Ctx) -> R<Id> {
@@ -790,6 +843,7 @@ impl<'p> Elab<'p> {
                 |g: &mut Graph, n: Node| -> R<Option<Id>> { Ok(map.get(&g.intern(n)).copied()) };
             c.push(diff::substitute(&mut self.g, r, &mut memo, &mut leaf)?);
         }
+        self.follow_tags(&memo, 0);
         self.check_size(loc)?;
         Ok(Value::new(body.shape, c))
     }
@@ -1168,15 +1222,23 @@ impl<'p> Elab<'p> {
         };
         match (f.shape, wrt.shape) {
             (Shape::Scalar, _) => {
-                let d = wrt.c.iter().map(|&x| diff::partial(&mut self.g, f.c[0], x)).collect();
+                let d = wrt.c.iter().map(|&x| self.partial(f.c[0], x)).collect();
                 Ok(Value::new(wrt.shape, d))
             }
             (_, Shape::Scalar) => {
-                let d = f.c.iter().map(|&y| diff::partial(&mut self.g, y, wrt.c[0])).collect();
+                let d = f.c.iter().map(|&y| self.partial(y, wrt.c[0])).collect();
                 Ok(Value::new(f.shape, d))
             }
             _ => Err(self.err(loc, format!("grad of a {} by a {} would be a matrix of partials; only scalar-by-any and any-by-scalar are supported", f.shape.name(), wrt.shape.name()), "unsupported gradient")),
         }
+    }
+
+    /// ∂root/∂wrt, carrying piecewise tags.
+    pub fn partial(&mut self, root: Id, wrt: Id) -> Id {
+        let mut memo = HashMap::new();
+        let d = diff::partial_memo(&mut self.g, root, wrt, &mut memo);
+        self.follow_tags(&memo, 1);
+        d
     }
 
     // ---------------------------------------------------------------- resolution of dt
@@ -1219,7 +1281,11 @@ impl<'p> Elab<'p> {
                 _ => None,
             })
         };
-        diff::substitute(&mut self.g, root, &mut self.subst_memo, &mut leaf)
+        let mut memo = std::mem::take(&mut self.subst_memo);
+        let r = diff::substitute(&mut self.g, root, &mut memo, &mut leaf);
+        self.follow_tags(&memo, 0);
+        self.subst_memo = memo;
+        r
     }
 
     fn resolve_deferred(&mut self, k: u32) -> R<()> {
@@ -1337,6 +1403,7 @@ impl<'p> Elab<'p> {
             }
         };
         let result = diff::tangent(&mut self.g, root, &mut memo, &mut leaf);
+        self.follow_tags(&memo, 1);
         self.dt_memo = memo;
         self.inputs.extend(new_inputs.iter().copied());
         match result {

@@ -5,6 +5,7 @@
 
 mod elab;
 mod items;
+pub mod smooth;
 mod system;
 
 pub use elab::InputKind;

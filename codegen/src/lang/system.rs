@@ -3,6 +3,7 @@
 
 use super::elab::{Bound, Ctx, DtStatus, Elab, InputKind, Kind, RefInfo, Scope, StateInfo, R};
 use super::items::{Program, SystemDef};
+use super::smooth::{continuity, Continuity};
 use super::{check_snake_case, Shape, Value};
 use crate::error::Loc;
 use crate::graph::{Graph, Id, Node};
@@ -36,8 +37,22 @@ pub struct RefSlot {
 pub struct Output {
     pub name: String,
     pub value: Value,
-    pub continuous: bool,
+    /// `#[continuous]` (`Some(empty)`: every instance) or `#[continuous(m, …)]` (instances that
+    /// bind one of the modules m).
+    pub continuous: Option<Vec<String>>,
     pub loc: Loc,
+    /// Filled in after resolution.
+    pub continuity: Continuity,
+}
+
+impl Output {
+    /// Whether this instance (with these alias bindings) must have the output continuous.
+    pub fn requires_continuity(&self, bindings: &[(String, String)]) -> bool {
+        match &self.continuous {
+            None => false,
+            Some(when) => when.is_empty() || bindings.iter().any(|(_, m)| when.contains(m)),
+        }
+    }
 }
 
 /// Sizes, for the report: nodes of the graph reachable from the dt() expansions of each depth.
@@ -140,7 +155,30 @@ fn build(prog: &Program, sys: &SystemDef, aliases: BTreeMap<String, String>) -> 
     for o in &mut outputs {
         o.value = e.resolve_value(&o.value)?;
     }
-    finish(e, sys, outputs)
+    let roots: Vec<Vec<Id>> = outputs.iter().map(|o| o.value.c.clone()).collect();
+    for (o, c) in outputs.iter_mut().zip(continuity(&mut e, &roots)) {
+        o.continuity = c;
+    }
+    let inst = finish(e, sys, outputs)?;
+    for o in &inst.outputs {
+        if o.requires_continuity(&inst.bindings) && !o.continuity.is_continuous() {
+            return Err(prog.reporter().error(
+                o.loc,
+                format!(
+                    "`{}` must be continuous, but in `{}::{}` it is {}",
+                    o.name,
+                    inst.system,
+                    inst.variant,
+                    o.continuity.describe()
+                ),
+                "required to be continuous",
+                Some(
+                    "use a smoother shaping set for this output, or narrow #[continuous(…)]".into(),
+                ),
+            ));
+        }
+    }
+    Ok(inst)
 }
 
 fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
@@ -500,12 +538,42 @@ fn output(
     if outputs.iter().any(|o| o.name == name) {
         return Err(e.err(aloc, format!("`{name}` is output twice"), "second output"));
     }
-    let continuous = c.attrs.iter().any(|a| a.path().is_ident("continuous"));
+    let value = b.value.clone();
+    let continuous = continuity_requirement(e, c, cx)?;
     outputs.push(Output {
         name,
-        value: b.value.clone(),
+        value,
         continuous,
         loc: aloc,
+        continuity: Continuity::default(),
     });
     Ok(())
+}
+
+/// `#[continuous]` or `#[continuous(module, …)]` on an `output(…)` statement.
+fn continuity_requirement(e: &Elab<'_>, c: &syn::ExprCall, cx: &Ctx) -> R<Option<Vec<String>>> {
+    let Some(attr) = c.attrs.iter().find(|a| a.path().is_ident("continuous")) else {
+        return Ok(None);
+    };
+    if matches!(attr.meta, syn::Meta::Path(_)) {
+        return Ok(Some(Vec::new()));
+    }
+    let mut modules = Vec::new();
+    let parsed = attr.parse_nested_meta(|m| {
+        if let Some(id) = m.path.get_ident() {
+            modules.push(id.to_string());
+        }
+        Ok(())
+    });
+    match parsed {
+        Ok(()) => Ok(Some(modules)),
+        Err(err) => {
+            let loc = e.loc(cx, attr);
+            Err(e.err(
+                loc,
+                format!("malformed #[continuous(…)]: {err}"),
+                "expected module names",
+            ))
+        }
+    }
 }

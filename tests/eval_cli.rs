@@ -1,0 +1,198 @@
+//! `slung eval`: the reference cases, a one-line error per bad line that names the cause, and
+//! streaming through a pipe.
+
+use serde_json::Value;
+use std::io::{BufRead, BufReader, Write};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+fn reference_dir() -> Option<PathBuf> {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference-cases");
+    d.is_dir().then_some(d)
+}
+
+fn eval_lines(input: &str) -> (Option<i32>, Vec<Value>) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(["eval", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let lines = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    (out.status.code(), lines)
+}
+
+fn flatten(v: &Value) -> Vec<f64> {
+    match v {
+        Value::Array(a) => a.iter().flat_map(flatten).collect(),
+        x => vec![x.as_f64().unwrap()],
+    }
+}
+
+/// Every sample case of every system × law × shaping, to 1e-9 relative.
+#[test]
+fn reference_cases_match() {
+    let Some(dir) = reference_dir() else {
+        eprintln!("shared/reference-cases not found beside the workspace: skipped");
+        return;
+    };
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let Some(stem) = name.strip_suffix(".cases.jsonl") else {
+            continue;
+        };
+        let cases = std::fs::read_to_string(&path).unwrap();
+        let expected = std::fs::read_to_string(dir.join(format!("{stem}.expected.jsonl"))).unwrap();
+        let (code, got) = eval_lines(&cases);
+        assert_eq!(code, Some(0), "{stem}");
+        for (g, e) in got.iter().zip(expected.lines()) {
+            let e: Value = serde_json::from_str(e).unwrap();
+            for (k, ev) in e["outputs"].as_object().unwrap() {
+                let (ev, gv) = (flatten(ev), flatten(&g["outputs"][k]));
+                assert_eq!(ev.len(), gv.len(), "{stem} {k}");
+                let scale = ev.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                let err = ev
+                    .iter()
+                    .zip(&gv)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                assert!(
+                    err / scale <= 1e-9,
+                    "{stem} {k}: relative error {}",
+                    err / scale
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 24 * 9, "only {checked} outputs compared");
+}
+
+const GOOD: &str = r#"{"system":"load","law":"bounded","shaping":"thesis","params":{"g":9.81,"m":1.0,"m_l":0.3,"L":1.2,"k":1.0,"k_r":2.0,"w_r":1.5,"k_w":3.0,"w_w":0.8},"state":{"p_l":[0.1,-0.2,0.3],"v_l":[0,0.1,0],"r_l":[0,0,1],"omega_l":[0.2,-0.1,0]},"reference":[[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]}"#;
+
+fn edited(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "{from}");
+    GOOD.replacen(from, to, 1)
+}
+
+#[test]
+fn bad_lines_get_one_line_errors_and_the_rest_goes_on() {
+    let cases = [
+        (edited(r#""m":1.0,"#, ""), "missing field `params.m`"),
+        (
+            edited(r#""p_l":[0.1,-0.2,0.3]"#, r#""p_l":[0.1,-0.2]"#),
+            "`state.p_l` has 2 entries, expected 3",
+        ),
+        (
+            edited(r#""system":"load""#, r#""system":"crane""#),
+            "unknown system `crane`",
+        ),
+        (
+            edited(r#""law":"bounded""#, r#""law":"pid""#),
+            "unknown law `pid`",
+        ),
+        (
+            edited(r#""shaping":"thesis""#, r#""shaping":"cubic""#),
+            "unknown shaping `cubic`",
+        ),
+        (
+            edited(r#""k":1.0"#, r#""k":"one""#),
+            "`params.k` is not a number",
+        ),
+        (
+            edited(r#""k":1.0"#, r#""k":-1.0"#),
+            "invalid parameter `k` = -1",
+        ),
+        (
+            edited(r#""r_l":[0,0,1]"#, r#""r_l":[0,0,2]"#),
+            "`r_l` is not a unit vector",
+        ),
+        (
+            edited(r#""omega_l":[0.2,-0.1,0]"#, r#""omega_l":[0.2,-0.1,1]"#),
+            "not perpendicular",
+        ),
+        (
+            edited(
+                r#""reference":[[0,0,0],[0,0,0],[0,0,0]"#,
+                r#""reference":[[0.1,-0.2,0.3],[0,0.1,0],[0,0,-9.81]"#,
+            ),
+            "free fall",
+        ),
+        (
+            edited(r#",[0,0,0]]}"#, "]}"),
+            "`reference` has 4 vectors, expected 5",
+        ),
+        ("{\"system\":".to_string(), "not valid JSON"),
+    ];
+    let mut input = String::new();
+    for (line, _) in &cases {
+        input.push_str(line);
+        input.push('\n');
+        input.push_str(GOOD);
+        input.push('\n');
+    }
+    let (code, out) = eval_lines(&input);
+    assert_eq!(code, Some(1));
+    assert_eq!(out.len(), 2 * cases.len());
+    for (i, (_, words)) in cases.iter().enumerate() {
+        let bad = &out[2 * i];
+        let err = bad["error"]
+            .as_str()
+            .unwrap_or_else(|| panic!("no error for case {i}: {bad}"));
+        assert!(
+            err.contains(words),
+            "case {i}: {err:?} does not say {words:?}"
+        );
+        assert!(bad.get("outputs").is_none());
+        let good = &out[2 * i + 1];
+        assert!(
+            good["outputs"]["tau"].is_array(),
+            "good line after case {i}: {good}"
+        );
+        assert_eq!(good["system"], "load", "input fields are kept");
+    }
+}
+
+/// A client that writes one line, waits for its answer, and only then writes the next.
+#[test]
+fn streams_one_answer_per_line_through_a_pipe() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(["eval", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let mut previous_tau = Value::Null;
+    for step in 0..5 {
+        let line = edited(
+            r#""p_l":[0.1,"#,
+            &format!(r#""p_l":[{},"#, 0.1 + 0.05 * step as f64),
+        );
+        writeln!(stdin, "{line}").unwrap();
+        stdin.flush().unwrap();
+        let mut answer = String::new();
+        stdout.read_line(&mut answer).unwrap();
+        let v: Value = serde_json::from_str(&answer).unwrap();
+        let tau = v["outputs"]["tau"].clone();
+        assert!(tau.is_array(), "step {step}: {answer}");
+        assert_ne!(tau, previous_tau, "each answer belongs to its own line");
+        previous_tau = tau;
+    }
+    drop(stdin);
+    assert!(child.wait().unwrap().success());
+}
