@@ -240,11 +240,7 @@ pub(super) fn continuity(e: &mut Elab<'_>, outputs: &[Vec<Id>]) -> Vec<Continuit
             let o = c.orders.entry(name.clone()).or_insert(0);
             *o = (*o).max(tag.order);
             let key = (tag.origin, tag.order);
-            if !memo.contains_key(&key) {
-                let checked = check_tag(e, &tag);
-                memo.insert(key, checked);
-            }
-            let (jumps, checked) = &memo[&key];
+            let (jumps, checked) = memo.entry(key).or_insert_with(|| check_tag(e, &tag));
             if !checked && !c.unchecked.contains(&name) {
                 c.unchecked.push(name);
             }
