@@ -241,7 +241,7 @@ pub(super) fn continuity(e: &mut Elab<'_>, outputs: &[Vec<Id>]) -> Vec<Continuit
             *o = (*o).max(tag.order);
             let key = (tag.origin, tag.order);
             let (jumps, checked) = memo.entry(key).or_insert_with(|| check_tag(e, &tag));
-            if !checked && !c.unchecked.contains(&name) {
+            if !*checked && !c.unchecked.contains(&name) {
                 c.unchecked.push(name);
             }
             for j in jumps {
