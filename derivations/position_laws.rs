@@ -55,11 +55,15 @@ mod bounded {
     const k: f64 = param();
 
     /// Ψ of §4.1, with the cases as corrected in ERRATA item 1: 1 where Ω is the identity.
+    /// Beyond, Ψ = (v + σ)/(Ω + σ) = 1/(1 + (Ω(v) − v)/(v + σ)): the same value, but near the
+    /// corner of ERRATA item 4 (|p| ≥ 3/2, v → ∓1) numerator and denominator both vanish and
+    /// the printed ratio's derivatives cancel catastrophically; Ω − v and v + σ do not (v + σ
+    /// has the sign of v there since |σ| ≤ 1 < |v|).
     fn psi(p: f64, v: f64) -> f64 {
         if v >= -1.0 && v <= 1.0 {
             1.0
         } else {
-            (v + shaping::sigma(p)) / (shaping::omega(v) + shaping::sigma(p))
+            1.0 / (1.0 + shaping::omega_excess(v) / (v + shaping::sigma(p)))
         }
     }
 

@@ -1,23 +1,30 @@
 //! Shaping functions of the bounded position law (thesis §4.1, §4.2).
 //!
 //! A shaping set is a module with `sigma` (σ, saturates the position error), `sigma_int`
-//! (∫₀ˢσ, for the Lyapunov function), `rho` (ρ, saturates the whole law) and `omega` (Ω,
-//! identity on [−1, 1], grows faster than linearly beyond). Their derivatives come from
+//! (∫₀ˢσ, for the Lyapunov function), `rho` (ρ, saturates the whole law), `omega` (Ω,
+//! identity on [−1, 1], grows faster than linearly beyond) and `omega_excess` (Ω(s) − s). Their derivatives come from
 //! `grad`; nothing here is differentiated by hand.
 
 /// Ω₁ of §4.2: identity on [−1, 1], quartic to ±2, cubic beyond; three times continuously
 /// differentiable (its fourth derivative is the step function the thesis integrates).
 fn omega_1(s: f64) -> f64 {
+    s + omega_1_excess(s)
+}
+
+/// Ω₁(s) − s, written without cancellation: ±(|s| − 1)⁴/24 for 1 < |s| ≤ 2 (the thesis's
+/// quartic (s⁴ − 4s³ + 6s² + 20s + 1)/24 is s + (s − 1)⁴/24), and the thesis's cubic minus s
+/// beyond. The bounded law needs it near |s| = 1, where Ω₁(s) − s is tiny (ERRATA item 4).
+fn omega_1_excess(s: f64) -> f64 {
     if s < -2.0 {
-        (4.0 * s.powi(3) + 18.0 * s.powi(2) + 52.0 * s + 15.0) / 24.0
+        (4.0 * s.powi(3) + 18.0 * s.powi(2) + 28.0 * s + 15.0) / 24.0
     } else if s < -1.0 {
-        (-s.powi(4) - 4.0 * s.powi(3) - 6.0 * s.powi(2) + 20.0 * s - 1.0) / 24.0
+        -(s + 1.0).powi(4) / 24.0
     } else if s <= 1.0 {
-        s
+        0.0
     } else if s <= 2.0 {
-        (s.powi(4) - 4.0 * s.powi(3) + 6.0 * s.powi(2) + 20.0 * s + 1.0) / 24.0
+        (s - 1.0).powi(4) / 24.0
     } else {
-        (4.0 * s.powi(3) - 18.0 * s.powi(2) + 52.0 * s - 15.0) / 24.0
+        (4.0 * s.powi(3) - 18.0 * s.powi(2) + 28.0 * s - 15.0) / 24.0
     }
 }
 
@@ -59,6 +66,10 @@ mod thesis {
     fn omega(s: f64) -> f64 {
         super::omega_1(s)
     }
+
+    fn omega_excess(s: f64) -> f64 {
+        super::omega_1_excess(s)
+    }
 }
 
 /// σ = ρ = s/√(1+s²) (§4.2), smooth, strictly inside (−1, 1); Ω = Ω₁.
@@ -77,6 +88,10 @@ mod smooth {
 
     fn omega(s: f64) -> f64 {
         super::omega_1(s)
+    }
+
+    fn omega_excess(s: f64) -> f64 {
+        super::omega_1_excess(s)
     }
 }
 
@@ -127,6 +142,10 @@ mod c3 {
 
     fn omega(s: f64) -> f64 {
         super::omega_1(s)
+    }
+
+    fn omega_excess(s: f64) -> f64 {
+        super::omega_1_excess(s)
     }
 }
 

@@ -4,16 +4,16 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/shaping.rs` (sha256 `7fca3dc1788068047c167524ed0c9ca03cd37c76e4ff71a9f022f3e012220f54`)
+//! - `derivations/shaping.rs` (sha256 `1b7a2e311db9ab499246510eb16df0413d3fa1d1ce230fb493358bf05c05e844`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`), and what the same outputs would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `shaping_functions::thesis` | 58 | 49 | 0 | 0 | 0 | 0 | 36 | 143 | 344 |
-//! | `shaping_functions::smooth` | 45 | 46 | 5 | 2 | 1 | 0 | 16 | 115 | 871 |
-//! | `shaping_functions::c3` | 74 | 92 | 0 | 4 | 0 | 0 | 36 | 206 | 1002 |
+//! | `shaping_functions::thesis` | 42 | 49 | 0 | 1 | 0 | 0 | 36 | 128 | 318 |
+//! | `shaping_functions::smooth` | 29 | 41 | 5 | 3 | 1 | 0 | 16 | 95 | 845 |
+//! | `shaping_functions::c3` | 58 | 87 | 0 | 5 | 0 | 0 | 36 | 186 | 976 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -25,10 +25,10 @@
 //! - `shaping_functions::thesis::rho: continuous (uses thesis::sigma to d⁰)`
 //! - `shaping_functions::thesis::d_rho: continuous (uses thesis::sigma to d¹)`
 //! - `shaping_functions::thesis::d2_rho: continuous (uses thesis::sigma to d²)`
-//! - `shaping_functions::thesis::omega: continuous (uses omega_1 to d⁰)`
-//! - `shaping_functions::thesis::d_omega: continuous (uses omega_1 to d¹)`
-//! - `shaping_functions::thesis::d2_omega: continuous (uses omega_1 to d²)`
-//! - `shaping_functions::thesis::d3_omega: continuous (uses omega_1 to d³)`
+//! - `shaping_functions::thesis::omega: continuous (uses omega_1_excess to d⁰)`
+//! - `shaping_functions::thesis::d_omega: continuous (uses omega_1_excess to d¹)`
+//! - `shaping_functions::thesis::d2_omega: continuous (uses omega_1_excess to d²)`
+//! - `shaping_functions::thesis::d3_omega: continuous (uses omega_1_excess to d³)`
 //! - `shaping_functions::smooth::sigma: continuous (no piecewise functions)`
 //! - `shaping_functions::smooth::d_sigma: continuous (no piecewise functions)`
 //! - `shaping_functions::smooth::d2_sigma: continuous (no piecewise functions)`
@@ -37,10 +37,10 @@
 //! - `shaping_functions::smooth::rho: continuous (no piecewise functions)`
 //! - `shaping_functions::smooth::d_rho: continuous (no piecewise functions)`
 //! - `shaping_functions::smooth::d2_rho: continuous (no piecewise functions)`
-//! - `shaping_functions::smooth::omega: continuous (uses omega_1 to d⁰)`
-//! - `shaping_functions::smooth::d_omega: continuous (uses omega_1 to d¹)`
-//! - `shaping_functions::smooth::d2_omega: continuous (uses omega_1 to d²)`
-//! - `shaping_functions::smooth::d3_omega: continuous (uses omega_1 to d³)`
+//! - `shaping_functions::smooth::omega: continuous (uses omega_1_excess to d⁰)`
+//! - `shaping_functions::smooth::d_omega: continuous (uses omega_1_excess to d¹)`
+//! - `shaping_functions::smooth::d2_omega: continuous (uses omega_1_excess to d²)`
+//! - `shaping_functions::smooth::d3_omega: continuous (uses omega_1_excess to d³)`
 //! - `shaping_functions::c3::sigma: continuous (uses c3::sigma to d⁰)`
 //! - `shaping_functions::c3::d_sigma: continuous (uses c3::sigma to d¹)`
 //! - `shaping_functions::c3::d2_sigma: continuous (uses c3::sigma to d²)`
@@ -49,10 +49,10 @@
 //! - `shaping_functions::c3::rho: continuous (uses c3::sigma to d⁰)`
 //! - `shaping_functions::c3::d_rho: continuous (uses c3::sigma to d¹)`
 //! - `shaping_functions::c3::d2_rho: continuous (uses c3::sigma to d²)`
-//! - `shaping_functions::c3::omega: continuous (uses omega_1 to d⁰)`
-//! - `shaping_functions::c3::d_omega: continuous (uses omega_1 to d¹)`
-//! - `shaping_functions::c3::d2_omega: continuous (uses omega_1 to d²)`
-//! - `shaping_functions::c3::d3_omega: continuous (uses omega_1 to d³)`
+//! - `shaping_functions::c3::omega: continuous (uses omega_1_excess to d⁰)`
+//! - `shaping_functions::c3::d_omega: continuous (uses omega_1_excess to d¹)`
+//! - `shaping_functions::c3::d2_omega: continuous (uses omega_1_excess to d²)`
+//! - `shaping_functions::c3::d3_omega: continuous (uses omega_1_excess to d³)`
 /// The state (matrices row-major).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State<F> {
@@ -90,7 +90,7 @@ pub struct Outputs<F> {
 pub mod thesis {
     pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 143;
+    pub const OPERATIONS: usize = 128;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
@@ -170,81 +170,66 @@ pub mod thesis {
         let t69: f64 = if c3 { t48 } else { t68 };
         let t70 = 18.0 * t0;
         let t71 = t19 + t70;
-        let t72 = 52.0 * state.s;
+        let t72 = 28.0 * state.s;
         let t73 = t71 + t72;
         let t74 = 15.0 + t73;
         let t75 = 0.041666666666666664 * t74;
-        let t76 = -4.0 * t3;
-        let t77 = t76 - t1;
-        let t78 = t20 + t77;
-        let t79 = 20.0 * state.s;
-        let t80 = t78 + t79;
-        let t81 = -1.0 + t80;
-        let t82 = 0.041666666666666664 * t81;
-        let t83 = t1 + t76;
-        let t84 = t31 + t83;
-        let t85 = t79 + t84;
-        let t86 = 1.0 + t85;
-        let t87 = 0.041666666666666664 * t86;
-        let t88 = -18.0 * t0;
-        let t89 = t19 + t88;
-        let t90 = t72 + t89;
-        let t91 = -15.0 + t90;
-        let t92 = 0.041666666666666664 * t91;
+        let t76 = state.s + 1.0;
+        let t77 = t76 * t76;
+        let t78 = t77 * t77;
+        let t79 = -0.041666666666666664 * t78;
+        let t80 = state.s + -1.0;
+        let t81 = t80 * t80;
+        let t82 = t81 * t81;
+        let t83 = 0.041666666666666664 * t82;
+        let t84 = -18.0 * t0;
+        let t85 = t19 + t84;
+        let t86 = t72 + t85;
+        let t87 = -15.0 + t86;
+        let t88 = 0.041666666666666664 * t87;
         let c4: bool = state.s <= 2.0;
-        let t93: f64 = if c4 { t87 } else { t92 };
+        let t89: f64 = if c4 { t83 } else { t88 };
         let c5: bool = state.s <= 1.0;
-        let t94: f64 = if c5 { state.s } else { t93 };
+        let t90: f64 = if c5 { 0.0 } else { t89 };
         let c6: bool = state.s < -1.0;
-        let t95: f64 = if c6 { t82 } else { t94 };
+        let t91: f64 = if c6 { t79 } else { t90 };
         let c7: bool = state.s < -2.0;
-        let t96: f64 = if c7 { t75 } else { t95 };
-        let t97 = 12.0 * t0;
-        let t98 = 36.0 * state.s;
-        let t99 = t97 + t98;
-        let t100 = 52.0 + t99;
-        let t101 = 0.041666666666666664 * t100;
-        let t102 = -12.0 * t0;
-        let t103 = t76 + t102;
-        let t104 = t32 + t103;
-        let t105 = 20.0 + t104;
+        let t92: f64 = if c7 { t75 } else { t91 };
+        let t93 = state.s + t92;
+        let t94 = 12.0 * t0;
+        let t95 = 36.0 * state.s;
+        let t96 = t94 + t95;
+        let t97 = 28.0 + t96;
+        let t98 = 0.041666666666666664 * t97;
+        let t99 = t76 * t77;
+        let t100 = -0.16666666666666666 * t99;
+        let t101 = t80 * t81;
+        let t102 = 0.16666666666666666 * t101;
+        let t103 = -36.0 * state.s;
+        let t104 = t94 + t103;
+        let t105 = 28.0 + t104;
         let t106 = 0.041666666666666664 * t105;
-        let t107 = t19 + t102;
-        let t108 = t41 + t107;
-        let t109 = 20.0 + t108;
-        let t110 = 0.041666666666666664 * t109;
-        let t111 = -36.0 * state.s;
-        let t112 = t97 + t111;
-        let t113 = 52.0 + t112;
+        let t107: f64 = if c4 { t102 } else { t106 };
+        let t108: f64 = if c5 { 0.0 } else { t107 };
+        let t109: f64 = if c6 { t100 } else { t108 };
+        let t110: f64 = if c7 { t98 } else { t109 };
+        let t111 = 1.0 + t110;
+        let t112 = 24.0 * state.s;
+        let t113 = 36.0 + t112;
         let t114 = 0.041666666666666664 * t113;
-        let t115: f64 = if c4 { t110 } else { t114 };
-        let t116: f64 = if c5 { 1.0 } else { t115 };
-        let t117: f64 = if c6 { t106 } else { t116 };
-        let t118: f64 = if c7 { t101 } else { t117 };
-        let t119 = 24.0 * state.s;
-        let t120 = 36.0 + t119;
-        let t121 = 0.041666666666666664 * t120;
-        let t122 = -24.0 * state.s;
-        let t123 = t102 + t122;
-        let t124 = -12.0 + t123;
-        let t125 = 0.041666666666666664 * t124;
-        let t126 = t97 + t122;
-        let t127 = 12.0 + t126;
-        let t128 = 0.041666666666666664 * t127;
-        let t129 = -36.0 + t119;
-        let t130 = 0.041666666666666664 * t129;
-        let t131: f64 = if c4 { t128 } else { t130 };
-        let t132: f64 = if c5 { 0.0 } else { t131 };
-        let t133: f64 = if c6 { t125 } else { t132 };
-        let t134: f64 = if c7 { t121 } else { t133 };
-        let t135 = -24.0 + t122;
-        let t136 = 0.041666666666666664 * t135;
-        let t137 = t119 + -24.0;
-        let t138 = 0.041666666666666664 * t137;
-        let t139: f64 = if c4 { t138 } else { 1.0 };
-        let t140: f64 = if c5 { 0.0 } else { t139 };
-        let t141: f64 = if c6 { t136 } else { t140 };
-        let t142: f64 = if c7 { 1.0 } else { t141 };
+        let t115 = -0.5 * t77;
+        let t116 = 0.5 * t81;
+        let t117 = -36.0 + t112;
+        let t118 = 0.041666666666666664 * t117;
+        let t119: f64 = if c4 { t116 } else { t118 };
+        let t120: f64 = if c5 { 0.0 } else { t119 };
+        let t121: f64 = if c6 { t115 } else { t120 };
+        let t122: f64 = if c7 { t114 } else { t121 };
+        let t123 = -t76;
+        let t124: f64 = if c4 { t80 } else { 1.0 };
+        let t125: f64 = if c5 { 0.0 } else { t124 };
+        let t126: f64 = if c6 { t123 } else { t125 };
+        let t127: f64 = if c7 { 1.0 } else { t126 };
         Outputs {
             sigma: t17,
             d_sigma: t30,
@@ -254,10 +239,10 @@ pub mod thesis {
             rho: t17,
             d_rho: t30,
             d2_rho: t40,
-            omega: t96,
-            d_omega: t118,
-            d2_omega: t134,
-            d3_omega: t142,
+            omega: t93,
+            d_omega: t111,
+            d2_omega: t122,
+            d3_omega: t127,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -339,81 +324,66 @@ pub mod thesis {
         let t69: f32 = if c3 { t48 } else { t68 };
         let t70 = 18.0 * t0;
         let t71 = t19 + t70;
-        let t72 = 52.0 * state.s;
+        let t72 = 28.0 * state.s;
         let t73 = t71 + t72;
         let t74 = 15.0 + t73;
         let t75 = 0.041666668 * t74;
-        let t76 = -4.0 * t3;
-        let t77 = t76 - t1;
-        let t78 = t20 + t77;
-        let t79 = 20.0 * state.s;
-        let t80 = t78 + t79;
-        let t81 = -1.0 + t80;
-        let t82 = 0.041666668 * t81;
-        let t83 = t1 + t76;
-        let t84 = t31 + t83;
-        let t85 = t79 + t84;
-        let t86 = 1.0 + t85;
-        let t87 = 0.041666668 * t86;
-        let t88 = -18.0 * t0;
-        let t89 = t19 + t88;
-        let t90 = t72 + t89;
-        let t91 = -15.0 + t90;
-        let t92 = 0.041666668 * t91;
+        let t76 = state.s + 1.0;
+        let t77 = t76 * t76;
+        let t78 = t77 * t77;
+        let t79 = -0.041666668 * t78;
+        let t80 = state.s + -1.0;
+        let t81 = t80 * t80;
+        let t82 = t81 * t81;
+        let t83 = 0.041666668 * t82;
+        let t84 = -18.0 * t0;
+        let t85 = t19 + t84;
+        let t86 = t72 + t85;
+        let t87 = -15.0 + t86;
+        let t88 = 0.041666668 * t87;
         let c4: bool = state.s <= 2.0;
-        let t93: f32 = if c4 { t87 } else { t92 };
+        let t89: f32 = if c4 { t83 } else { t88 };
         let c5: bool = state.s <= 1.0;
-        let t94: f32 = if c5 { state.s } else { t93 };
+        let t90: f32 = if c5 { 0.0 } else { t89 };
         let c6: bool = state.s < -1.0;
-        let t95: f32 = if c6 { t82 } else { t94 };
+        let t91: f32 = if c6 { t79 } else { t90 };
         let c7: bool = state.s < -2.0;
-        let t96: f32 = if c7 { t75 } else { t95 };
-        let t97 = 12.0 * t0;
-        let t98 = 36.0 * state.s;
-        let t99 = t97 + t98;
-        let t100 = 52.0 + t99;
-        let t101 = 0.041666668 * t100;
-        let t102 = -12.0 * t0;
-        let t103 = t76 + t102;
-        let t104 = t32 + t103;
-        let t105 = 20.0 + t104;
+        let t92: f32 = if c7 { t75 } else { t91 };
+        let t93 = state.s + t92;
+        let t94 = 12.0 * t0;
+        let t95 = 36.0 * state.s;
+        let t96 = t94 + t95;
+        let t97 = 28.0 + t96;
+        let t98 = 0.041666668 * t97;
+        let t99 = t76 * t77;
+        let t100 = -0.16666667 * t99;
+        let t101 = t80 * t81;
+        let t102 = 0.16666667 * t101;
+        let t103 = -36.0 * state.s;
+        let t104 = t94 + t103;
+        let t105 = 28.0 + t104;
         let t106 = 0.041666668 * t105;
-        let t107 = t19 + t102;
-        let t108 = t41 + t107;
-        let t109 = 20.0 + t108;
-        let t110 = 0.041666668 * t109;
-        let t111 = -36.0 * state.s;
-        let t112 = t97 + t111;
-        let t113 = 52.0 + t112;
+        let t107: f32 = if c4 { t102 } else { t106 };
+        let t108: f32 = if c5 { 0.0 } else { t107 };
+        let t109: f32 = if c6 { t100 } else { t108 };
+        let t110: f32 = if c7 { t98 } else { t109 };
+        let t111 = 1.0 + t110;
+        let t112 = 24.0 * state.s;
+        let t113 = 36.0 + t112;
         let t114 = 0.041666668 * t113;
-        let t115: f32 = if c4 { t110 } else { t114 };
-        let t116: f32 = if c5 { 1.0 } else { t115 };
-        let t117: f32 = if c6 { t106 } else { t116 };
-        let t118: f32 = if c7 { t101 } else { t117 };
-        let t119 = 24.0 * state.s;
-        let t120 = 36.0 + t119;
-        let t121 = 0.041666668 * t120;
-        let t122 = -24.0 * state.s;
-        let t123 = t102 + t122;
-        let t124 = -12.0 + t123;
-        let t125 = 0.041666668 * t124;
-        let t126 = t97 + t122;
-        let t127 = 12.0 + t126;
-        let t128 = 0.041666668 * t127;
-        let t129 = -36.0 + t119;
-        let t130 = 0.041666668 * t129;
-        let t131: f32 = if c4 { t128 } else { t130 };
-        let t132: f32 = if c5 { 0.0 } else { t131 };
-        let t133: f32 = if c6 { t125 } else { t132 };
-        let t134: f32 = if c7 { t121 } else { t133 };
-        let t135 = -24.0 + t122;
-        let t136 = 0.041666668 * t135;
-        let t137 = t119 + -24.0;
-        let t138 = 0.041666668 * t137;
-        let t139: f32 = if c4 { t138 } else { 1.0 };
-        let t140: f32 = if c5 { 0.0 } else { t139 };
-        let t141: f32 = if c6 { t136 } else { t140 };
-        let t142: f32 = if c7 { 1.0 } else { t141 };
+        let t115 = -0.5 * t77;
+        let t116 = 0.5 * t81;
+        let t117 = -36.0 + t112;
+        let t118 = 0.041666668 * t117;
+        let t119: f32 = if c4 { t116 } else { t118 };
+        let t120: f32 = if c5 { 0.0 } else { t119 };
+        let t121: f32 = if c6 { t115 } else { t120 };
+        let t122: f32 = if c7 { t114 } else { t121 };
+        let t123 = -t76;
+        let t124: f32 = if c4 { t80 } else { 1.0 };
+        let t125: f32 = if c5 { 0.0 } else { t124 };
+        let t126: f32 = if c6 { t123 } else { t125 };
+        let t127: f32 = if c7 { 1.0 } else { t126 };
         Outputs {
             sigma: t17,
             d_sigma: t30,
@@ -423,10 +393,10 @@ pub mod thesis {
             rho: t17,
             d_rho: t30,
             d2_rho: t40,
-            omega: t96,
-            d_omega: t118,
-            d2_omega: t134,
-            d3_omega: t142,
+            omega: t93,
+            d_omega: t111,
+            d2_omega: t122,
+            d3_omega: t127,
         }
     }
 }
@@ -434,7 +404,7 @@ pub mod thesis {
 pub mod smooth {
     pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 115;
+    pub const OPERATIONS: usize = 95;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
@@ -477,86 +447,66 @@ pub mod smooth {
         let t36 = 4.0 * t35;
         let t37 = 18.0 * t0;
         let t38 = t36 + t37;
-        let t39 = 52.0 * state.s;
+        let t39 = 28.0 * state.s;
         let t40 = t38 + t39;
         let t41 = 15.0 + t40;
         let t42 = 0.041666666666666664 * t41;
-        let t43 = t0 * t0;
-        let t44 = -4.0 * t35;
-        let t45 = t44 - t43;
-        let t46 = 6.0 * t0;
-        let t47 = -6.0 * t0;
-        let t48 = t45 + t47;
-        let t49 = 20.0 * state.s;
-        let t50 = t48 + t49;
-        let t51 = -1.0 + t50;
-        let t52 = 0.041666666666666664 * t51;
-        let t53 = t43 + t44;
-        let t54 = t46 + t53;
-        let t55 = t49 + t54;
-        let t56 = 1.0 + t55;
-        let t57 = 0.041666666666666664 * t56;
-        let t58 = -18.0 * t0;
-        let t59 = t36 + t58;
-        let t60 = t39 + t59;
-        let t61 = -15.0 + t60;
-        let t62 = 0.041666666666666664 * t61;
+        let t43 = state.s + 1.0;
+        let t44 = t43 * t43;
+        let t45 = t44 * t44;
+        let t46 = -0.041666666666666664 * t45;
+        let t47 = state.s + -1.0;
+        let t48 = t47 * t47;
+        let t49 = t48 * t48;
+        let t50 = 0.041666666666666664 * t49;
+        let t51 = -18.0 * t0;
+        let t52 = t36 + t51;
+        let t53 = t39 + t52;
+        let t54 = -15.0 + t53;
+        let t55 = 0.041666666666666664 * t54;
         let c0: bool = state.s <= 2.0;
-        let t63: f64 = if c0 { t57 } else { t62 };
+        let t56: f64 = if c0 { t50 } else { t55 };
         let c1: bool = state.s <= 1.0;
-        let t64: f64 = if c1 { state.s } else { t63 };
+        let t57: f64 = if c1 { 0.0 } else { t56 };
         let c2: bool = state.s < -1.0;
-        let t65: f64 = if c2 { t52 } else { t64 };
+        let t58: f64 = if c2 { t46 } else { t57 };
         let c3: bool = state.s < -2.0;
-        let t66: f64 = if c3 { t42 } else { t65 };
-        let t67 = 12.0 * t0;
-        let t68 = 36.0 * state.s;
-        let t69 = t67 + t68;
-        let t70 = 52.0 + t69;
-        let t71 = 0.041666666666666664 * t70;
-        let t72 = -12.0 * t0;
-        let t73 = t44 + t72;
-        let t74 = 12.0 * state.s;
-        let t75 = -12.0 * state.s;
-        let t76 = t73 + t75;
-        let t77 = 20.0 + t76;
-        let t78 = 0.041666666666666664 * t77;
-        let t79 = t36 + t72;
-        let t80 = t74 + t79;
-        let t81 = 20.0 + t80;
-        let t82 = 0.041666666666666664 * t81;
-        let t83 = -36.0 * state.s;
-        let t84 = t67 + t83;
-        let t85 = 52.0 + t84;
-        let t86 = 0.041666666666666664 * t85;
-        let t87: f64 = if c0 { t82 } else { t86 };
-        let t88: f64 = if c1 { 1.0 } else { t87 };
-        let t89: f64 = if c2 { t78 } else { t88 };
-        let t90: f64 = if c3 { t71 } else { t89 };
-        let t91 = 24.0 * state.s;
-        let t92 = 36.0 + t91;
-        let t93 = 0.041666666666666664 * t92;
-        let t94 = -24.0 * state.s;
-        let t95 = t72 + t94;
-        let t96 = -12.0 + t95;
-        let t97 = 0.041666666666666664 * t96;
-        let t98 = t67 + t94;
-        let t99 = 12.0 + t98;
-        let t100 = 0.041666666666666664 * t99;
-        let t101 = -36.0 + t91;
-        let t102 = 0.041666666666666664 * t101;
-        let t103: f64 = if c0 { t100 } else { t102 };
-        let t104: f64 = if c1 { 0.0 } else { t103 };
-        let t105: f64 = if c2 { t97 } else { t104 };
-        let t106: f64 = if c3 { t93 } else { t105 };
-        let t107 = -24.0 + t94;
-        let t108 = 0.041666666666666664 * t107;
-        let t109 = t91 + -24.0;
-        let t110 = 0.041666666666666664 * t109;
-        let t111: f64 = if c0 { t110 } else { 1.0 };
-        let t112: f64 = if c1 { 0.0 } else { t111 };
-        let t113: f64 = if c2 { t108 } else { t112 };
-        let t114: f64 = if c3 { 1.0 } else { t113 };
+        let t59: f64 = if c3 { t42 } else { t58 };
+        let t60 = state.s + t59;
+        let t61 = 12.0 * t0;
+        let t62 = 36.0 * state.s;
+        let t63 = t61 + t62;
+        let t64 = 28.0 + t63;
+        let t65 = 0.041666666666666664 * t64;
+        let t66 = t43 * t44;
+        let t67 = -0.16666666666666666 * t66;
+        let t68 = t47 * t48;
+        let t69 = 0.16666666666666666 * t68;
+        let t70 = -36.0 * state.s;
+        let t71 = t61 + t70;
+        let t72 = 28.0 + t71;
+        let t73 = 0.041666666666666664 * t72;
+        let t74: f64 = if c0 { t69 } else { t73 };
+        let t75: f64 = if c1 { 0.0 } else { t74 };
+        let t76: f64 = if c2 { t67 } else { t75 };
+        let t77: f64 = if c3 { t65 } else { t76 };
+        let t78 = 1.0 + t77;
+        let t79 = 24.0 * state.s;
+        let t80 = 36.0 + t79;
+        let t81 = 0.041666666666666664 * t80;
+        let t82 = -0.5 * t44;
+        let t83 = 0.5 * t48;
+        let t84 = -36.0 + t79;
+        let t85 = 0.041666666666666664 * t84;
+        let t86: f64 = if c0 { t83 } else { t85 };
+        let t87: f64 = if c1 { 0.0 } else { t86 };
+        let t88: f64 = if c2 { t82 } else { t87 };
+        let t89: f64 = if c3 { t81 } else { t88 };
+        let t90 = -t43;
+        let t91: f64 = if c0 { t47 } else { 1.0 };
+        let t92: f64 = if c1 { 0.0 } else { t91 };
+        let t93: f64 = if c2 { t90 } else { t92 };
+        let t94: f64 = if c3 { 1.0 } else { t93 };
         Outputs {
             sigma: t4,
             d_sigma: t9,
@@ -566,10 +516,10 @@ pub mod smooth {
             rho: t4,
             d_rho: t9,
             d2_rho: t17,
-            omega: t66,
-            d_omega: t90,
-            d2_omega: t106,
-            d3_omega: t114,
+            omega: t60,
+            d_omega: t78,
+            d2_omega: t89,
+            d3_omega: t94,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -614,86 +564,66 @@ pub mod smooth {
         let t36 = 4.0 * t35;
         let t37 = 18.0 * t0;
         let t38 = t36 + t37;
-        let t39 = 52.0 * state.s;
+        let t39 = 28.0 * state.s;
         let t40 = t38 + t39;
         let t41 = 15.0 + t40;
         let t42 = 0.041666668 * t41;
-        let t43 = t0 * t0;
-        let t44 = -4.0 * t35;
-        let t45 = t44 - t43;
-        let t46 = 6.0 * t0;
-        let t47 = -6.0 * t0;
-        let t48 = t45 + t47;
-        let t49 = 20.0 * state.s;
-        let t50 = t48 + t49;
-        let t51 = -1.0 + t50;
-        let t52 = 0.041666668 * t51;
-        let t53 = t43 + t44;
-        let t54 = t46 + t53;
-        let t55 = t49 + t54;
-        let t56 = 1.0 + t55;
-        let t57 = 0.041666668 * t56;
-        let t58 = -18.0 * t0;
-        let t59 = t36 + t58;
-        let t60 = t39 + t59;
-        let t61 = -15.0 + t60;
-        let t62 = 0.041666668 * t61;
+        let t43 = state.s + 1.0;
+        let t44 = t43 * t43;
+        let t45 = t44 * t44;
+        let t46 = -0.041666668 * t45;
+        let t47 = state.s + -1.0;
+        let t48 = t47 * t47;
+        let t49 = t48 * t48;
+        let t50 = 0.041666668 * t49;
+        let t51 = -18.0 * t0;
+        let t52 = t36 + t51;
+        let t53 = t39 + t52;
+        let t54 = -15.0 + t53;
+        let t55 = 0.041666668 * t54;
         let c0: bool = state.s <= 2.0;
-        let t63: f32 = if c0 { t57 } else { t62 };
+        let t56: f32 = if c0 { t50 } else { t55 };
         let c1: bool = state.s <= 1.0;
-        let t64: f32 = if c1 { state.s } else { t63 };
+        let t57: f32 = if c1 { 0.0 } else { t56 };
         let c2: bool = state.s < -1.0;
-        let t65: f32 = if c2 { t52 } else { t64 };
+        let t58: f32 = if c2 { t46 } else { t57 };
         let c3: bool = state.s < -2.0;
-        let t66: f32 = if c3 { t42 } else { t65 };
-        let t67 = 12.0 * t0;
-        let t68 = 36.0 * state.s;
-        let t69 = t67 + t68;
-        let t70 = 52.0 + t69;
-        let t71 = 0.041666668 * t70;
-        let t72 = -12.0 * t0;
-        let t73 = t44 + t72;
-        let t74 = 12.0 * state.s;
-        let t75 = -12.0 * state.s;
-        let t76 = t73 + t75;
-        let t77 = 20.0 + t76;
-        let t78 = 0.041666668 * t77;
-        let t79 = t36 + t72;
-        let t80 = t74 + t79;
-        let t81 = 20.0 + t80;
-        let t82 = 0.041666668 * t81;
-        let t83 = -36.0 * state.s;
-        let t84 = t67 + t83;
-        let t85 = 52.0 + t84;
-        let t86 = 0.041666668 * t85;
-        let t87: f32 = if c0 { t82 } else { t86 };
-        let t88: f32 = if c1 { 1.0 } else { t87 };
-        let t89: f32 = if c2 { t78 } else { t88 };
-        let t90: f32 = if c3 { t71 } else { t89 };
-        let t91 = 24.0 * state.s;
-        let t92 = 36.0 + t91;
-        let t93 = 0.041666668 * t92;
-        let t94 = -24.0 * state.s;
-        let t95 = t72 + t94;
-        let t96 = -12.0 + t95;
-        let t97 = 0.041666668 * t96;
-        let t98 = t67 + t94;
-        let t99 = 12.0 + t98;
-        let t100 = 0.041666668 * t99;
-        let t101 = -36.0 + t91;
-        let t102 = 0.041666668 * t101;
-        let t103: f32 = if c0 { t100 } else { t102 };
-        let t104: f32 = if c1 { 0.0 } else { t103 };
-        let t105: f32 = if c2 { t97 } else { t104 };
-        let t106: f32 = if c3 { t93 } else { t105 };
-        let t107 = -24.0 + t94;
-        let t108 = 0.041666668 * t107;
-        let t109 = t91 + -24.0;
-        let t110 = 0.041666668 * t109;
-        let t111: f32 = if c0 { t110 } else { 1.0 };
-        let t112: f32 = if c1 { 0.0 } else { t111 };
-        let t113: f32 = if c2 { t108 } else { t112 };
-        let t114: f32 = if c3 { 1.0 } else { t113 };
+        let t59: f32 = if c3 { t42 } else { t58 };
+        let t60 = state.s + t59;
+        let t61 = 12.0 * t0;
+        let t62 = 36.0 * state.s;
+        let t63 = t61 + t62;
+        let t64 = 28.0 + t63;
+        let t65 = 0.041666668 * t64;
+        let t66 = t43 * t44;
+        let t67 = -0.16666667 * t66;
+        let t68 = t47 * t48;
+        let t69 = 0.16666667 * t68;
+        let t70 = -36.0 * state.s;
+        let t71 = t61 + t70;
+        let t72 = 28.0 + t71;
+        let t73 = 0.041666668 * t72;
+        let t74: f32 = if c0 { t69 } else { t73 };
+        let t75: f32 = if c1 { 0.0 } else { t74 };
+        let t76: f32 = if c2 { t67 } else { t75 };
+        let t77: f32 = if c3 { t65 } else { t76 };
+        let t78 = 1.0 + t77;
+        let t79 = 24.0 * state.s;
+        let t80 = 36.0 + t79;
+        let t81 = 0.041666668 * t80;
+        let t82 = -0.5 * t44;
+        let t83 = 0.5 * t48;
+        let t84 = -36.0 + t79;
+        let t85 = 0.041666668 * t84;
+        let t86: f32 = if c0 { t83 } else { t85 };
+        let t87: f32 = if c1 { 0.0 } else { t86 };
+        let t88: f32 = if c2 { t82 } else { t87 };
+        let t89: f32 = if c3 { t81 } else { t88 };
+        let t90 = -t43;
+        let t91: f32 = if c0 { t47 } else { 1.0 };
+        let t92: f32 = if c1 { 0.0 } else { t91 };
+        let t93: f32 = if c2 { t90 } else { t92 };
+        let t94: f32 = if c3 { 1.0 } else { t93 };
         Outputs {
             sigma: t4,
             d_sigma: t9,
@@ -703,10 +633,10 @@ pub mod smooth {
             rho: t4,
             d_rho: t9,
             d2_rho: t17,
-            omega: t66,
-            d_omega: t90,
-            d2_omega: t106,
-            d3_omega: t114,
+            omega: t60,
+            d_omega: t78,
+            d2_omega: t89,
+            d3_omega: t94,
         }
     }
 }
@@ -714,7 +644,7 @@ pub mod smooth {
 pub mod c3 {
     pub use super::{Outputs, State};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 206;
+    pub const OPERATIONS: usize = 186;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
@@ -852,86 +782,66 @@ pub mod c3 {
         let t127 = 4.0 * t126;
         let t128 = 18.0 * t108;
         let t129 = t127 + t128;
-        let t130 = 52.0 * state.s;
+        let t130 = 28.0 * state.s;
         let t131 = t129 + t130;
         let t132 = 15.0 + t131;
         let t133 = 0.041666666666666664 * t132;
-        let t134 = t108 * t108;
-        let t135 = -4.0 * t126;
-        let t136 = t135 - t134;
-        let t137 = 6.0 * t108;
-        let t138 = -6.0 * t108;
-        let t139 = t136 + t138;
-        let t140 = 20.0 * state.s;
-        let t141 = t139 + t140;
-        let t142 = -1.0 + t141;
-        let t143 = 0.041666666666666664 * t142;
-        let t144 = t134 + t135;
-        let t145 = t137 + t144;
-        let t146 = t140 + t145;
-        let t147 = 1.0 + t146;
-        let t148 = 0.041666666666666664 * t147;
-        let t149 = -18.0 * t108;
-        let t150 = t127 + t149;
-        let t151 = t130 + t150;
-        let t152 = -15.0 + t151;
-        let t153 = 0.041666666666666664 * t152;
+        let t134 = state.s + 1.0;
+        let t135 = t134 * t134;
+        let t136 = t135 * t135;
+        let t137 = -0.041666666666666664 * t136;
+        let t138 = state.s + -1.0;
+        let t139 = t138 * t138;
+        let t140 = t139 * t139;
+        let t141 = 0.041666666666666664 * t140;
+        let t142 = -18.0 * t108;
+        let t143 = t127 + t142;
+        let t144 = t130 + t143;
+        let t145 = -15.0 + t144;
+        let t146 = 0.041666666666666664 * t145;
         let c4: bool = state.s <= 2.0;
-        let t154: f64 = if c4 { t148 } else { t153 };
+        let t147: f64 = if c4 { t141 } else { t146 };
         let c5: bool = state.s <= 1.0;
-        let t155: f64 = if c5 { state.s } else { t154 };
+        let t148: f64 = if c5 { 0.0 } else { t147 };
         let c6: bool = state.s < -1.0;
-        let t156: f64 = if c6 { t143 } else { t155 };
+        let t149: f64 = if c6 { t137 } else { t148 };
         let c7: bool = state.s < -2.0;
-        let t157: f64 = if c7 { t133 } else { t156 };
-        let t158 = 12.0 * t108;
-        let t159 = 36.0 * state.s;
-        let t160 = t158 + t159;
-        let t161 = 52.0 + t160;
-        let t162 = 0.041666666666666664 * t161;
-        let t163 = -12.0 * t108;
-        let t164 = t135 + t163;
-        let t165 = 12.0 * state.s;
-        let t166 = -12.0 * state.s;
-        let t167 = t164 + t166;
-        let t168 = 20.0 + t167;
-        let t169 = 0.041666666666666664 * t168;
-        let t170 = t127 + t163;
-        let t171 = t165 + t170;
-        let t172 = 20.0 + t171;
-        let t173 = 0.041666666666666664 * t172;
-        let t174 = -36.0 * state.s;
-        let t175 = t158 + t174;
-        let t176 = 52.0 + t175;
-        let t177 = 0.041666666666666664 * t176;
-        let t178: f64 = if c4 { t173 } else { t177 };
-        let t179: f64 = if c5 { 1.0 } else { t178 };
-        let t180: f64 = if c6 { t169 } else { t179 };
-        let t181: f64 = if c7 { t162 } else { t180 };
-        let t182 = 24.0 * state.s;
-        let t183 = 36.0 + t182;
-        let t184 = 0.041666666666666664 * t183;
-        let t185 = -24.0 * state.s;
-        let t186 = t163 + t185;
-        let t187 = -12.0 + t186;
-        let t188 = 0.041666666666666664 * t187;
-        let t189 = t158 + t185;
-        let t190 = 12.0 + t189;
-        let t191 = 0.041666666666666664 * t190;
-        let t192 = -36.0 + t182;
-        let t193 = 0.041666666666666664 * t192;
-        let t194: f64 = if c4 { t191 } else { t193 };
-        let t195: f64 = if c5 { 0.0 } else { t194 };
-        let t196: f64 = if c6 { t188 } else { t195 };
-        let t197: f64 = if c7 { t184 } else { t196 };
-        let t198 = -24.0 + t185;
-        let t199 = 0.041666666666666664 * t198;
-        let t200 = t182 + -24.0;
-        let t201 = 0.041666666666666664 * t200;
-        let t202: f64 = if c4 { t201 } else { 1.0 };
-        let t203: f64 = if c5 { 0.0 } else { t202 };
-        let t204: f64 = if c6 { t199 } else { t203 };
-        let t205: f64 = if c7 { 1.0 } else { t204 };
+        let t150: f64 = if c7 { t133 } else { t149 };
+        let t151 = state.s + t150;
+        let t152 = 12.0 * t108;
+        let t153 = 36.0 * state.s;
+        let t154 = t152 + t153;
+        let t155 = 28.0 + t154;
+        let t156 = 0.041666666666666664 * t155;
+        let t157 = t134 * t135;
+        let t158 = -0.16666666666666666 * t157;
+        let t159 = t138 * t139;
+        let t160 = 0.16666666666666666 * t159;
+        let t161 = -36.0 * state.s;
+        let t162 = t152 + t161;
+        let t163 = 28.0 + t162;
+        let t164 = 0.041666666666666664 * t163;
+        let t165: f64 = if c4 { t160 } else { t164 };
+        let t166: f64 = if c5 { 0.0 } else { t165 };
+        let t167: f64 = if c6 { t158 } else { t166 };
+        let t168: f64 = if c7 { t156 } else { t167 };
+        let t169 = 1.0 + t168;
+        let t170 = 24.0 * state.s;
+        let t171 = 36.0 + t170;
+        let t172 = 0.041666666666666664 * t171;
+        let t173 = -0.5 * t135;
+        let t174 = 0.5 * t139;
+        let t175 = -36.0 + t170;
+        let t176 = 0.041666666666666664 * t175;
+        let t177: f64 = if c4 { t174 } else { t176 };
+        let t178: f64 = if c5 { 0.0 } else { t177 };
+        let t179: f64 = if c6 { t173 } else { t178 };
+        let t180: f64 = if c7 { t172 } else { t179 };
+        let t181 = -t134;
+        let t182: f64 = if c4 { t138 } else { 1.0 };
+        let t183: f64 = if c5 { 0.0 } else { t182 };
+        let t184: f64 = if c6 { t181 } else { t183 };
+        let t185: f64 = if c7 { 1.0 } else { t184 };
         Outputs {
             sigma: t24,
             d_sigma: t55,
@@ -941,10 +851,10 @@ pub mod c3 {
             rho: t24,
             d_rho: t55,
             d2_rho: t80,
-            omega: t157,
-            d_omega: t181,
-            d2_omega: t197,
-            d3_omega: t205,
+            omega: t151,
+            d_omega: t169,
+            d2_omega: t180,
+            d3_omega: t185,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -1084,86 +994,66 @@ pub mod c3 {
         let t127 = 4.0 * t126;
         let t128 = 18.0 * t108;
         let t129 = t127 + t128;
-        let t130 = 52.0 * state.s;
+        let t130 = 28.0 * state.s;
         let t131 = t129 + t130;
         let t132 = 15.0 + t131;
         let t133 = 0.041666668 * t132;
-        let t134 = t108 * t108;
-        let t135 = -4.0 * t126;
-        let t136 = t135 - t134;
-        let t137 = 6.0 * t108;
-        let t138 = -6.0 * t108;
-        let t139 = t136 + t138;
-        let t140 = 20.0 * state.s;
-        let t141 = t139 + t140;
-        let t142 = -1.0 + t141;
-        let t143 = 0.041666668 * t142;
-        let t144 = t134 + t135;
-        let t145 = t137 + t144;
-        let t146 = t140 + t145;
-        let t147 = 1.0 + t146;
-        let t148 = 0.041666668 * t147;
-        let t149 = -18.0 * t108;
-        let t150 = t127 + t149;
-        let t151 = t130 + t150;
-        let t152 = -15.0 + t151;
-        let t153 = 0.041666668 * t152;
+        let t134 = state.s + 1.0;
+        let t135 = t134 * t134;
+        let t136 = t135 * t135;
+        let t137 = -0.041666668 * t136;
+        let t138 = state.s + -1.0;
+        let t139 = t138 * t138;
+        let t140 = t139 * t139;
+        let t141 = 0.041666668 * t140;
+        let t142 = -18.0 * t108;
+        let t143 = t127 + t142;
+        let t144 = t130 + t143;
+        let t145 = -15.0 + t144;
+        let t146 = 0.041666668 * t145;
         let c4: bool = state.s <= 2.0;
-        let t154: f32 = if c4 { t148 } else { t153 };
+        let t147: f32 = if c4 { t141 } else { t146 };
         let c5: bool = state.s <= 1.0;
-        let t155: f32 = if c5 { state.s } else { t154 };
+        let t148: f32 = if c5 { 0.0 } else { t147 };
         let c6: bool = state.s < -1.0;
-        let t156: f32 = if c6 { t143 } else { t155 };
+        let t149: f32 = if c6 { t137 } else { t148 };
         let c7: bool = state.s < -2.0;
-        let t157: f32 = if c7 { t133 } else { t156 };
-        let t158 = 12.0 * t108;
-        let t159 = 36.0 * state.s;
-        let t160 = t158 + t159;
-        let t161 = 52.0 + t160;
-        let t162 = 0.041666668 * t161;
-        let t163 = -12.0 * t108;
-        let t164 = t135 + t163;
-        let t165 = 12.0 * state.s;
-        let t166 = -12.0 * state.s;
-        let t167 = t164 + t166;
-        let t168 = 20.0 + t167;
-        let t169 = 0.041666668 * t168;
-        let t170 = t127 + t163;
-        let t171 = t165 + t170;
-        let t172 = 20.0 + t171;
-        let t173 = 0.041666668 * t172;
-        let t174 = -36.0 * state.s;
-        let t175 = t158 + t174;
-        let t176 = 52.0 + t175;
-        let t177 = 0.041666668 * t176;
-        let t178: f32 = if c4 { t173 } else { t177 };
-        let t179: f32 = if c5 { 1.0 } else { t178 };
-        let t180: f32 = if c6 { t169 } else { t179 };
-        let t181: f32 = if c7 { t162 } else { t180 };
-        let t182 = 24.0 * state.s;
-        let t183 = 36.0 + t182;
-        let t184 = 0.041666668 * t183;
-        let t185 = -24.0 * state.s;
-        let t186 = t163 + t185;
-        let t187 = -12.0 + t186;
-        let t188 = 0.041666668 * t187;
-        let t189 = t158 + t185;
-        let t190 = 12.0 + t189;
-        let t191 = 0.041666668 * t190;
-        let t192 = -36.0 + t182;
-        let t193 = 0.041666668 * t192;
-        let t194: f32 = if c4 { t191 } else { t193 };
-        let t195: f32 = if c5 { 0.0 } else { t194 };
-        let t196: f32 = if c6 { t188 } else { t195 };
-        let t197: f32 = if c7 { t184 } else { t196 };
-        let t198 = -24.0 + t185;
-        let t199 = 0.041666668 * t198;
-        let t200 = t182 + -24.0;
-        let t201 = 0.041666668 * t200;
-        let t202: f32 = if c4 { t201 } else { 1.0 };
-        let t203: f32 = if c5 { 0.0 } else { t202 };
-        let t204: f32 = if c6 { t199 } else { t203 };
-        let t205: f32 = if c7 { 1.0 } else { t204 };
+        let t150: f32 = if c7 { t133 } else { t149 };
+        let t151 = state.s + t150;
+        let t152 = 12.0 * t108;
+        let t153 = 36.0 * state.s;
+        let t154 = t152 + t153;
+        let t155 = 28.0 + t154;
+        let t156 = 0.041666668 * t155;
+        let t157 = t134 * t135;
+        let t158 = -0.16666667 * t157;
+        let t159 = t138 * t139;
+        let t160 = 0.16666667 * t159;
+        let t161 = -36.0 * state.s;
+        let t162 = t152 + t161;
+        let t163 = 28.0 + t162;
+        let t164 = 0.041666668 * t163;
+        let t165: f32 = if c4 { t160 } else { t164 };
+        let t166: f32 = if c5 { 0.0 } else { t165 };
+        let t167: f32 = if c6 { t158 } else { t166 };
+        let t168: f32 = if c7 { t156 } else { t167 };
+        let t169 = 1.0 + t168;
+        let t170 = 24.0 * state.s;
+        let t171 = 36.0 + t170;
+        let t172 = 0.041666668 * t171;
+        let t173 = -0.5 * t135;
+        let t174 = 0.5 * t139;
+        let t175 = -36.0 + t170;
+        let t176 = 0.041666668 * t175;
+        let t177: f32 = if c4 { t174 } else { t176 };
+        let t178: f32 = if c5 { 0.0 } else { t177 };
+        let t179: f32 = if c6 { t173 } else { t178 };
+        let t180: f32 = if c7 { t172 } else { t179 };
+        let t181 = -t134;
+        let t182: f32 = if c4 { t138 } else { 1.0 };
+        let t183: f32 = if c5 { 0.0 } else { t182 };
+        let t184: f32 = if c6 { t181 } else { t183 };
+        let t185: f32 = if c7 { 1.0 } else { t184 };
         Outputs {
             sigma: t24,
             d_sigma: t55,
@@ -1173,10 +1063,10 @@ pub mod c3 {
             rho: t24,
             d_rho: t55,
             d2_rho: t80,
-            omega: t157,
-            d_omega: t181,
-            d2_omega: t197,
-            d3_omega: t205,
+            omega: t151,
+            d_omega: t169,
+            d2_omega: t180,
+            d3_omega: t185,
         }
     }
 }
