@@ -12,11 +12,11 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `double_integrator::linear` | 7 | 17 | 3 | 4 | 0 | 0 | 0 | 31 | 72 |
+//! | `double_integrator::linear` | 7 | 19 | 2 | 4 | 0 | 0 | 0 | 32 | 72 |
 //! | `double_integrator::linear_rule2` | 10 | 24 | 1 | 4 | 0 | 0 | 0 | 39 | 86 |
-//! | `double_integrator::bounded_thesis` | 144 | 221 | 25 | 12 | 0 | 0 | 78 | 480 | 47626 |
-//! | `double_integrator::bounded_smooth` | 98 | 155 | 46 | 14 | 2 | 0 | 26 | 341 | 20189 |
-//! | `double_integrator::bounded_c3` | 217 | 379 | 25 | 23 | 0 | 0 | 78 | 722 | 152278 |
+//! | `double_integrator::bounded_thesis` | 144 | 243 | 3 | 12 | 0 | 0 | 78 | 480 | 47626 |
+//! | `double_integrator::bounded_smooth` | 98 | 196 | 5 | 14 | 2 | 0 | 26 | 341 | 20189 |
+//! | `double_integrator::bounded_c3` | 217 | 401 | 3 | 23 | 0 | 0 | 78 | 722 | 152278 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -101,9 +101,9 @@ pub mod linear {
         pub k1: F,
         pub k2: F,
     }
-    pub use super::{Outputs, State};
+    pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 31;
+    pub const OPERATIONS: usize = 32;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
@@ -115,29 +115,30 @@ pub mod linear {
         let t5 = -params.k2;
         let t6 = 2.0 * params.k1;
         let t7 = params.k2 / t6;
-        let t8 = state.p * state.p;
-        let t9 = 0.5 * t8;
-        let t10 = state.p * t7;
-        let t11 = state.v * t10;
-        let t12 = t9 + t11;
-        let t13 = state.v / params.k1;
-        let t14 = state.v * t13;
-        let t15 = 0.5 * t14;
-        let t16 = t12 + t15;
-        let t17 = params.k2 * t16;
-        let t18 = -t17;
-        let t19 = state.p * state.v;
-        let t20 = state.v * t7;
-        let t21 = t4 * t10;
-        let t22 = state.v * t20;
-        let t23 = t21 + t22;
-        let t24 = t19 + t23;
-        let t25 = t4 / params.k1;
-        let t26 = t4 * t13;
-        let t27 = state.v * t25;
-        let t28 = t26 + t27;
-        let t29 = 0.5 * t28;
-        let t30 = t24 + t29;
+        let t8 = 1.0 / params.k1;
+        let t9 = state.p * state.p;
+        let t10 = 0.5 * t9;
+        let t11 = state.p * t7;
+        let t12 = state.v * t11;
+        let t13 = t10 + t12;
+        let t14 = state.v * t8;
+        let t15 = state.v * t14;
+        let t16 = 0.5 * t15;
+        let t17 = t13 + t16;
+        let t18 = params.k2 * t17;
+        let t19 = -t18;
+        let t20 = state.p * state.v;
+        let t21 = state.v * t7;
+        let t22 = t4 * t11;
+        let t23 = state.v * t21;
+        let t24 = t22 + t23;
+        let t25 = t20 + t24;
+        let t26 = t4 * t8;
+        let t27 = t4 * t14;
+        let t28 = state.v * t26;
+        let t29 = t27 + t28;
+        let t30 = 0.5 * t29;
+        let t31 = t25 + t30;
         Outputs {
             u: t4,
             du_dp: t0,
@@ -145,9 +146,9 @@ pub mod linear {
             d2u_dp2: 0.0,
             d2u_dpdv: 0.0,
             d2u_dv2: 0.0,
-            lyapunov: t16,
-            lie_derivative: t30,
-            lie_derivative_formula: t18,
+            lyapunov: t17,
+            lie_derivative: t31,
+            lie_derivative_formula: t19,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -161,29 +162,30 @@ pub mod linear {
         let t5 = -params.k2;
         let t6 = 2.0 * params.k1;
         let t7 = params.k2 / t6;
-        let t8 = state.p * state.p;
-        let t9 = 0.5 * t8;
-        let t10 = state.p * t7;
-        let t11 = state.v * t10;
-        let t12 = t9 + t11;
-        let t13 = state.v / params.k1;
-        let t14 = state.v * t13;
-        let t15 = 0.5 * t14;
-        let t16 = t12 + t15;
-        let t17 = params.k2 * t16;
-        let t18 = -t17;
-        let t19 = state.p * state.v;
-        let t20 = state.v * t7;
-        let t21 = t4 * t10;
-        let t22 = state.v * t20;
-        let t23 = t21 + t22;
-        let t24 = t19 + t23;
-        let t25 = t4 / params.k1;
-        let t26 = t4 * t13;
-        let t27 = state.v * t25;
-        let t28 = t26 + t27;
-        let t29 = 0.5 * t28;
-        let t30 = t24 + t29;
+        let t8 = 1.0 / params.k1;
+        let t9 = state.p * state.p;
+        let t10 = 0.5 * t9;
+        let t11 = state.p * t7;
+        let t12 = state.v * t11;
+        let t13 = t10 + t12;
+        let t14 = state.v * t8;
+        let t15 = state.v * t14;
+        let t16 = 0.5 * t15;
+        let t17 = t13 + t16;
+        let t18 = params.k2 * t17;
+        let t19 = -t18;
+        let t20 = state.p * state.v;
+        let t21 = state.v * t7;
+        let t22 = t4 * t11;
+        let t23 = state.v * t21;
+        let t24 = t22 + t23;
+        let t25 = t20 + t24;
+        let t26 = t4 * t8;
+        let t27 = t4 * t14;
+        let t28 = state.v * t26;
+        let t29 = t27 + t28;
+        let t30 = 0.5 * t29;
+        let t31 = t25 + t30;
         Outputs {
             u: t4,
             du_dp: t0,
@@ -191,9 +193,9 @@ pub mod linear {
             d2u_dp2: 0.0,
             d2u_dpdv: 0.0,
             d2u_dv2: 0.0,
-            lyapunov: t16,
-            lie_derivative: t30,
-            lie_derivative_formula: t18,
+            lyapunov: t17,
+            lie_derivative: t31,
+            lie_derivative_formula: t19,
         }
     }
 }
@@ -206,7 +208,7 @@ pub mod linear_rule2 {
         pub k2: F,
         pub w2: F,
     }
-    pub use super::{Outputs, State};
+    pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 39;
     /// Evaluates every output in `f64`.
@@ -325,7 +327,7 @@ pub mod bounded_thesis {
     pub struct Params<F> {
         pub k: F,
     }
-    pub use super::{Outputs, State};
+    pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 480;
     /// Evaluates every output in `f64`.
@@ -440,7 +442,7 @@ pub mod bounded_thesis {
         let t94 = -t93;
         let t95 = state.v + t17;
         let t96 = 1.0 / t95;
-        let t97 = t55 / t95;
+        let t97 = t55 * t96;
         let t98 = 1.0 + t97;
         let t99 = 1.0 / t98;
         let c12: bool = (state.v >= -1.0) && (c5);
@@ -448,10 +450,10 @@ pub mod bounded_thesis {
         let t101 = params.k * t100;
         let t102 = t17 * t101;
         let t103 = 1.0 / t74;
-        let t104 = t102 / t74;
+        let t104 = t102 * t103;
         let t105 = t94 - t104;
         let t106 = state.v * t29;
-        let t107 = t106 / t74;
+        let t107 = t103 * t106;
         let t108 = t105 - t107;
         let t109 = 6.0 * t0;
         let t110 = -12.0 * state.p;
@@ -483,21 +485,21 @@ pub mod bounded_thesis {
         let t136: f64 = if c10 { t131 } else { t135 };
         let t137: f64 = if c11 { 0.0 } else { t136 };
         let t138 = -t137;
-        let t139 = t96 / t95;
+        let t139 = t96 * t96;
         let t140 = t29 * t139;
         let t141 = t55 * t140;
-        let t142 = t99 / t98;
+        let t142 = t99 * t99;
         let t143 = t141 * t142;
         let t144: f64 = if c12 { 0.0 } else { t143 };
         let t145 = params.k * t144;
         let t146 = t29 * t101;
         let t147 = t17 * t145;
         let t148 = t146 + t147;
-        let t149 = t103 / t74;
-        let t150 = t148 / t74;
+        let t149 = t103 * t103;
+        let t150 = t103 * t148;
         let t151 = t138 - t150;
         let t152 = state.v * t118;
-        let t153 = t152 / t74;
+        let t153 = t103 * t152;
         let t154 = t151 - t153;
         let t155 = 24.0 * state.v;
         let t156 = 36.0 + t155;
@@ -530,7 +532,7 @@ pub mod bounded_thesis {
         let t183: f64 = if c10 { t178 } else { t182 };
         let t184: f64 = if c11 { 0.0 } else { t183 };
         let t185 = -t184;
-        let t186 = t73 / t95;
+        let t186 = t73 * t96;
         let t187 = t55 * t139;
         let t188 = t186 - t187;
         let t189 = t142 * t188;
@@ -539,12 +541,12 @@ pub mod bounded_thesis {
         let t192 = params.k * t191;
         let t193 = t17 * t192;
         let t194 = t149 * t165;
-        let t195 = t193 / t74;
+        let t195 = t103 * t193;
         let t196 = t102 * t194;
         let t197 = t195 - t196;
         let t198 = t185 - t197;
         let t199 = t106 * t194;
-        let t200 = t29 / t74;
+        let t200 = t29 * t103;
         let t201 = t200 - t199;
         let t202 = t198 - t201;
         let t203 = 12.0 * state.p;
@@ -583,13 +585,13 @@ pub mod bounded_thesis {
         let t236: f64 = if c10 { t231 } else { t235 };
         let t237: f64 = if c11 { 0.0 } else { t236 };
         let t238 = -t237;
-        let t239 = t140 / t95;
+        let t239 = t96 * t140;
         let t240 = t118 * t139;
         let t241 = t29 * t239;
         let t242 = -2.0 * t241;
         let t243 = t240 + t242;
         let t244 = t55 * t243;
-        let t245 = t143 / t98;
+        let t245 = t99 * t143;
         let t246 = t142 * t244;
         let t247 = t141 * t245;
         let t248 = 2.0 * t247;
@@ -602,10 +604,10 @@ pub mod bounded_thesis {
         let t255 = t17 * t251;
         let t256 = t253 + t255;
         let t257 = t254 + t256;
-        let t258 = t257 / t74;
+        let t258 = t103 * t257;
         let t259 = t238 - t258;
         let t260 = state.v * t209;
-        let t261 = t260 / t74;
+        let t261 = t103 * t260;
         let t262 = t259 - t261;
         let t263 = t29 * t74;
         let t264 = t119 * t166;
@@ -633,13 +635,13 @@ pub mod bounded_thesis {
         let t286: f64 = if c10 { t281 } else { t285 };
         let t287: f64 = if c11 { 0.0 } else { t286 };
         let t288 = -t287;
-        let t289 = t139 / t95;
+        let t289 = t96 * t139;
         let t290 = t29 * t289;
         let t291 = t73 * t140;
         let t292 = t55 * t290;
         let t293 = -2.0 * t292;
         let t294 = t291 + t293;
-        let t295 = t189 / t98;
+        let t295 = t99 * t189;
         let t296 = t142 * t294;
         let t297 = t141 * t295;
         let t298 = -2.0 * t297;
@@ -650,14 +652,14 @@ pub mod bounded_thesis {
         let t303 = t17 * t301;
         let t304 = t302 + t303;
         let t305 = t148 * t194;
-        let t306 = t304 / t74;
+        let t306 = t103 * t304;
         let t307 = t306 - t305;
         let t308 = t288 - t307;
         let t309 = t152 * t194;
-        let t310 = t118 / t74;
+        let t310 = t103 * t118;
         let t311 = t310 - t309;
         let t312 = t308 - t311;
-        let t313 = t194 / t74;
+        let t313 = t103 * t194;
         let t314 = -t39;
         let t315: f64 = if c4 { t43 } else { 1.0 };
         let t316: f64 = if c5 { 0.0 } else { t315 };
@@ -692,7 +694,7 @@ pub mod bounded_thesis {
         let t345: f64 = if c10 { t340 } else { t344 };
         let t346: f64 = if c11 { 0.0 } else { t345 };
         let t347 = -t346;
-        let t348 = t165 / t95;
+        let t348 = t96 * t165;
         let t349 = t73 * t139;
         let t350 = t348 - t349;
         let t351 = t55 * t289;
@@ -712,7 +714,7 @@ pub mod bounded_thesis {
         let t365 = t149 * t318;
         let t366 = t364 + t365;
         let t367 = t193 * t194;
-        let t368 = t362 / t74;
+        let t368 = t103 * t362;
         let t369 = t368 - t367;
         let t370 = t102 * t366;
         let t371 = t367 + t370;
@@ -948,7 +950,7 @@ pub mod bounded_thesis {
         let t94 = -t93;
         let t95 = state.v + t17;
         let t96 = 1.0 / t95;
-        let t97 = t55 / t95;
+        let t97 = t55 * t96;
         let t98 = 1.0 + t97;
         let t99 = 1.0 / t98;
         let c12: bool = (state.v >= -1.0) && (c5);
@@ -956,10 +958,10 @@ pub mod bounded_thesis {
         let t101 = params.k * t100;
         let t102 = t17 * t101;
         let t103 = 1.0 / t74;
-        let t104 = t102 / t74;
+        let t104 = t102 * t103;
         let t105 = t94 - t104;
         let t106 = state.v * t29;
-        let t107 = t106 / t74;
+        let t107 = t103 * t106;
         let t108 = t105 - t107;
         let t109 = 6.0 * t0;
         let t110 = -12.0 * state.p;
@@ -991,21 +993,21 @@ pub mod bounded_thesis {
         let t136: f32 = if c10 { t131 } else { t135 };
         let t137: f32 = if c11 { 0.0 } else { t136 };
         let t138 = -t137;
-        let t139 = t96 / t95;
+        let t139 = t96 * t96;
         let t140 = t29 * t139;
         let t141 = t55 * t140;
-        let t142 = t99 / t98;
+        let t142 = t99 * t99;
         let t143 = t141 * t142;
         let t144: f32 = if c12 { 0.0 } else { t143 };
         let t145 = params.k * t144;
         let t146 = t29 * t101;
         let t147 = t17 * t145;
         let t148 = t146 + t147;
-        let t149 = t103 / t74;
-        let t150 = t148 / t74;
+        let t149 = t103 * t103;
+        let t150 = t103 * t148;
         let t151 = t138 - t150;
         let t152 = state.v * t118;
-        let t153 = t152 / t74;
+        let t153 = t103 * t152;
         let t154 = t151 - t153;
         let t155 = 24.0 * state.v;
         let t156 = 36.0 + t155;
@@ -1038,7 +1040,7 @@ pub mod bounded_thesis {
         let t183: f32 = if c10 { t178 } else { t182 };
         let t184: f32 = if c11 { 0.0 } else { t183 };
         let t185 = -t184;
-        let t186 = t73 / t95;
+        let t186 = t73 * t96;
         let t187 = t55 * t139;
         let t188 = t186 - t187;
         let t189 = t142 * t188;
@@ -1047,12 +1049,12 @@ pub mod bounded_thesis {
         let t192 = params.k * t191;
         let t193 = t17 * t192;
         let t194 = t149 * t165;
-        let t195 = t193 / t74;
+        let t195 = t103 * t193;
         let t196 = t102 * t194;
         let t197 = t195 - t196;
         let t198 = t185 - t197;
         let t199 = t106 * t194;
-        let t200 = t29 / t74;
+        let t200 = t29 * t103;
         let t201 = t200 - t199;
         let t202 = t198 - t201;
         let t203 = 12.0 * state.p;
@@ -1091,13 +1093,13 @@ pub mod bounded_thesis {
         let t236: f32 = if c10 { t231 } else { t235 };
         let t237: f32 = if c11 { 0.0 } else { t236 };
         let t238 = -t237;
-        let t239 = t140 / t95;
+        let t239 = t96 * t140;
         let t240 = t118 * t139;
         let t241 = t29 * t239;
         let t242 = -2.0 * t241;
         let t243 = t240 + t242;
         let t244 = t55 * t243;
-        let t245 = t143 / t98;
+        let t245 = t99 * t143;
         let t246 = t142 * t244;
         let t247 = t141 * t245;
         let t248 = 2.0 * t247;
@@ -1110,10 +1112,10 @@ pub mod bounded_thesis {
         let t255 = t17 * t251;
         let t256 = t253 + t255;
         let t257 = t254 + t256;
-        let t258 = t257 / t74;
+        let t258 = t103 * t257;
         let t259 = t238 - t258;
         let t260 = state.v * t209;
-        let t261 = t260 / t74;
+        let t261 = t103 * t260;
         let t262 = t259 - t261;
         let t263 = t29 * t74;
         let t264 = t119 * t166;
@@ -1141,13 +1143,13 @@ pub mod bounded_thesis {
         let t286: f32 = if c10 { t281 } else { t285 };
         let t287: f32 = if c11 { 0.0 } else { t286 };
         let t288 = -t287;
-        let t289 = t139 / t95;
+        let t289 = t96 * t139;
         let t290 = t29 * t289;
         let t291 = t73 * t140;
         let t292 = t55 * t290;
         let t293 = -2.0 * t292;
         let t294 = t291 + t293;
-        let t295 = t189 / t98;
+        let t295 = t99 * t189;
         let t296 = t142 * t294;
         let t297 = t141 * t295;
         let t298 = -2.0 * t297;
@@ -1158,14 +1160,14 @@ pub mod bounded_thesis {
         let t303 = t17 * t301;
         let t304 = t302 + t303;
         let t305 = t148 * t194;
-        let t306 = t304 / t74;
+        let t306 = t103 * t304;
         let t307 = t306 - t305;
         let t308 = t288 - t307;
         let t309 = t152 * t194;
-        let t310 = t118 / t74;
+        let t310 = t103 * t118;
         let t311 = t310 - t309;
         let t312 = t308 - t311;
-        let t313 = t194 / t74;
+        let t313 = t103 * t194;
         let t314 = -t39;
         let t315: f32 = if c4 { t43 } else { 1.0 };
         let t316: f32 = if c5 { 0.0 } else { t315 };
@@ -1200,7 +1202,7 @@ pub mod bounded_thesis {
         let t345: f32 = if c10 { t340 } else { t344 };
         let t346: f32 = if c11 { 0.0 } else { t345 };
         let t347 = -t346;
-        let t348 = t165 / t95;
+        let t348 = t96 * t165;
         let t349 = t73 * t139;
         let t350 = t348 - t349;
         let t351 = t55 * t289;
@@ -1220,7 +1222,7 @@ pub mod bounded_thesis {
         let t365 = t149 * t318;
         let t366 = t364 + t365;
         let t367 = t193 * t194;
-        let t368 = t362 / t74;
+        let t368 = t103 * t362;
         let t369 = t368 - t367;
         let t370 = t102 * t366;
         let t371 = t367 + t370;
@@ -1352,7 +1354,7 @@ pub mod bounded_smooth {
     pub struct Params<F> {
         pub k: F,
     }
-    pub use super::{Outputs, State};
+    pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 341;
     /// Evaluates every output in `f64`.
@@ -1362,8 +1364,8 @@ pub mod bounded_smooth {
         let t1 = 1.0 + t0;
         let t2 = libm::sqrt(t1);
         let t3 = 1.0 / t2;
-        let t4 = state.p / t2;
-        let t5 = t3 / t2;
+        let t4 = state.p * t3;
+        let t5 = t3 * t3;
         let t6 = t4 * t5;
         let t7 = state.p * t6;
         let t8 = t3 - t7;
@@ -1421,11 +1423,11 @@ pub mod bounded_smooth {
         let t56 = 1.0 + t55;
         let t57 = libm::sqrt(t56);
         let t58 = 1.0 / t57;
-        let t59 = t54 / t57;
+        let t59 = t54 * t58;
         let t60 = -t59;
         let t61 = state.v + t4;
         let t62 = 1.0 / t61;
-        let t63 = t34 / t61;
+        let t63 = t34 * t62;
         let t64 = 1.0 + t63;
         let t65 = 1.0 / t64;
         let c4: bool = (state.v >= -1.0) && (c1);
@@ -1433,13 +1435,13 @@ pub mod bounded_smooth {
         let t67 = params.k * t66;
         let t68 = t4 * t67;
         let t69 = 1.0 / t53;
-        let t70 = t68 / t53;
+        let t70 = t68 * t69;
         let t71 = t60 - t70;
         let t72 = state.v * t8;
-        let t73 = t72 / t53;
+        let t73 = t69 * t72;
         let t74 = t71 - t73;
         let t75 = -t6;
-        let t76 = t6 / t2;
+        let t76 = t3 * t6;
         let t77 = t5 * t8;
         let t78 = t4 * t76;
         let t79 = -2.0 * t78;
@@ -1448,28 +1450,28 @@ pub mod bounded_smooth {
         let t82 = t6 + t81;
         let t83 = t75 - t82;
         let t84 = t8 * t54;
-        let t85 = t84 / t57;
-        let t86 = t58 / t57;
+        let t85 = t58 * t84;
+        let t86 = t58 * t58;
         let t87 = t85 * t86;
-        let t88 = t8 / t57;
+        let t88 = t8 * t58;
         let t89 = t54 * t87;
         let t90 = t88 - t89;
         let t91 = -t90;
-        let t92 = t62 / t61;
+        let t92 = t62 * t62;
         let t93 = t8 * t92;
         let t94 = t34 * t93;
-        let t95 = t65 / t64;
+        let t95 = t65 * t65;
         let t96 = t94 * t95;
         let t97: f64 = if c4 { 0.0 } else { t96 };
         let t98 = params.k * t97;
         let t99 = t8 * t67;
         let t100 = t4 * t98;
         let t101 = t99 + t100;
-        let t102 = t69 / t53;
-        let t103 = t101 / t53;
+        let t102 = t69 * t69;
+        let t103 = t69 * t101;
         let t104 = t91 - t103;
         let t105 = state.v * t83;
-        let t106 = t105 / t53;
+        let t106 = t69 * t105;
         let t107 = t104 - t106;
         let t108 = 24.0 * state.v;
         let t109 = 36.0 + t108;
@@ -1483,13 +1485,13 @@ pub mod bounded_smooth {
         let t117: f64 = if c2 { t111 } else { t116 };
         let t118: f64 = if c3 { t110 } else { t117 };
         let t119 = t53 * t54;
-        let t120 = t119 / t57;
+        let t120 = t58 * t119;
         let t121 = t86 * t120;
-        let t122 = t53 / t57;
+        let t122 = t53 * t58;
         let t123 = t54 * t121;
         let t124 = t122 - t123;
         let t125 = -t124;
-        let t126 = t52 / t61;
+        let t126 = t52 * t62;
         let t127 = t34 * t92;
         let t128 = t126 - t127;
         let t129 = t95 * t128;
@@ -1498,17 +1500,17 @@ pub mod bounded_smooth {
         let t132 = params.k * t131;
         let t133 = t4 * t132;
         let t134 = t102 * t118;
-        let t135 = t133 / t53;
+        let t135 = t69 * t133;
         let t136 = t68 * t134;
         let t137 = t135 - t136;
         let t138 = t125 - t137;
         let t139 = t72 * t134;
-        let t140 = t8 / t53;
+        let t140 = t8 * t69;
         let t141 = t140 - t139;
         let t142 = t138 - t141;
         let t143 = -t80;
         let t144 = t6 * t6;
-        let t145 = t80 / t2;
+        let t145 = t3 * t80;
         let t146 = t145 - t144;
         let t147 = t8 * t76;
         let t148 = -2.0 * t147;
@@ -1526,27 +1528,27 @@ pub mod bounded_smooth {
         let t160 = t8 * t8;
         let t161 = t159 + t160;
         let t162 = t84 * t87;
-        let t163 = t161 / t57;
+        let t163 = t58 * t161;
         let t164 = t163 - t162;
-        let t165 = t87 / t57;
+        let t165 = t58 * t87;
         let t166 = t86 * t164;
         let t167 = t85 * t165;
         let t168 = -2.0 * t167;
         let t169 = t166 + t168;
-        let t170 = t83 / t57;
+        let t170 = t58 * t83;
         let t171 = t8 * t87;
         let t172 = t170 - t171;
         let t173 = t54 * t169;
         let t174 = t171 + t173;
         let t175 = t172 - t174;
         let t176 = -t175;
-        let t177 = t93 / t61;
+        let t177 = t62 * t93;
         let t178 = t83 * t92;
         let t179 = t8 * t177;
         let t180 = -2.0 * t179;
         let t181 = t178 + t180;
         let t182 = t34 * t181;
-        let t183 = t96 / t64;
+        let t183 = t65 * t96;
         let t184 = t95 * t182;
         let t185 = t94 * t183;
         let t186 = 2.0 * t185;
@@ -1559,16 +1561,16 @@ pub mod bounded_smooth {
         let t193 = t4 * t189;
         let t194 = t191 + t193;
         let t195 = t192 + t194;
-        let t196 = t195 / t53;
+        let t196 = t69 * t195;
         let t197 = t176 - t196;
         let t198 = state.v * t158;
-        let t199 = t198 / t53;
+        let t199 = t69 * t198;
         let t200 = t197 - t199;
         let t201 = t8 * t53;
         let t202 = t84 * t121;
-        let t203 = t201 / t57;
+        let t203 = t58 * t201;
         let t204 = t203 - t202;
-        let t205 = t121 / t57;
+        let t205 = t58 * t121;
         let t206 = t86 * t204;
         let t207 = t85 * t205;
         let t208 = -2.0 * t207;
@@ -1580,13 +1582,13 @@ pub mod bounded_smooth {
         let t214 = t212 + t213;
         let t215 = t211 - t214;
         let t216 = -t215;
-        let t217 = t92 / t61;
+        let t217 = t62 * t92;
         let t218 = t8 * t217;
         let t219 = t52 * t93;
         let t220 = t34 * t218;
         let t221 = -2.0 * t220;
         let t222 = t219 + t221;
-        let t223 = t129 / t64;
+        let t223 = t65 * t129;
         let t224 = t95 * t222;
         let t225 = t94 * t223;
         let t226 = -2.0 * t225;
@@ -1597,14 +1599,14 @@ pub mod bounded_smooth {
         let t231 = t4 * t229;
         let t232 = t230 + t231;
         let t233 = t101 * t134;
-        let t234 = t232 / t53;
+        let t234 = t69 * t232;
         let t235 = t234 - t233;
         let t236 = t216 - t235;
         let t237 = t105 * t134;
-        let t238 = t83 / t53;
+        let t238 = t69 * t83;
         let t239 = t238 - t237;
         let t240 = t236 - t239;
-        let t241 = t134 / t53;
+        let t241 = t69 * t134;
         let t242 = -t18;
         let t243: f64 = if c0 { t22 } else { 1.0 };
         let t244: f64 = if c1 { 0.0 } else { t243 };
@@ -1614,20 +1616,20 @@ pub mod bounded_smooth {
         let t248 = t53 * t53;
         let t249 = t247 + t248;
         let t250 = t119 * t121;
-        let t251 = t249 / t57;
+        let t251 = t58 * t249;
         let t252 = t251 - t250;
         let t253 = t120 * t205;
         let t254 = -2.0 * t253;
         let t255 = t86 * t252;
         let t256 = t254 + t255;
-        let t257 = t118 / t57;
+        let t257 = t58 * t118;
         let t258 = t53 * t121;
         let t259 = t257 - t258;
         let t260 = t54 * t256;
         let t261 = t258 + t260;
         let t262 = t259 - t261;
         let t263 = -t262;
-        let t264 = t118 / t61;
+        let t264 = t62 * t118;
         let t265 = t52 * t92;
         let t266 = t264 - t265;
         let t267 = t34 * t217;
@@ -1647,7 +1649,7 @@ pub mod bounded_smooth {
         let t281 = t102 * t246;
         let t282 = t280 + t281;
         let t283 = t133 * t134;
-        let t284 = t278 / t53;
+        let t284 = t69 * t278;
         let t285 = t284 - t283;
         let t286 = t68 * t282;
         let t287 = t283 + t286;
@@ -1669,9 +1671,9 @@ pub mod bounded_smooth {
         let t303 = t59 * t119;
         let t304 = t302 - t303;
         let t305 = state.p * state.v;
-        let t306 = t305 / t2;
+        let t306 = t3 * t305;
         let t307 = t5 * t306;
-        let t308 = state.v / t2;
+        let t308 = state.v * t3;
         let t309 = state.p * t307;
         let t310 = t308 - t309;
         let t311 = state.v * t74;
@@ -1723,8 +1725,8 @@ pub mod bounded_smooth {
         let t1 = 1.0 + t0;
         let t2 = libm::sqrtf(t1);
         let t3 = 1.0 / t2;
-        let t4 = state.p / t2;
-        let t5 = t3 / t2;
+        let t4 = state.p * t3;
+        let t5 = t3 * t3;
         let t6 = t4 * t5;
         let t7 = state.p * t6;
         let t8 = t3 - t7;
@@ -1782,11 +1784,11 @@ pub mod bounded_smooth {
         let t56 = 1.0 + t55;
         let t57 = libm::sqrtf(t56);
         let t58 = 1.0 / t57;
-        let t59 = t54 / t57;
+        let t59 = t54 * t58;
         let t60 = -t59;
         let t61 = state.v + t4;
         let t62 = 1.0 / t61;
-        let t63 = t34 / t61;
+        let t63 = t34 * t62;
         let t64 = 1.0 + t63;
         let t65 = 1.0 / t64;
         let c4: bool = (state.v >= -1.0) && (c1);
@@ -1794,13 +1796,13 @@ pub mod bounded_smooth {
         let t67 = params.k * t66;
         let t68 = t4 * t67;
         let t69 = 1.0 / t53;
-        let t70 = t68 / t53;
+        let t70 = t68 * t69;
         let t71 = t60 - t70;
         let t72 = state.v * t8;
-        let t73 = t72 / t53;
+        let t73 = t69 * t72;
         let t74 = t71 - t73;
         let t75 = -t6;
-        let t76 = t6 / t2;
+        let t76 = t3 * t6;
         let t77 = t5 * t8;
         let t78 = t4 * t76;
         let t79 = -2.0 * t78;
@@ -1809,28 +1811,28 @@ pub mod bounded_smooth {
         let t82 = t6 + t81;
         let t83 = t75 - t82;
         let t84 = t8 * t54;
-        let t85 = t84 / t57;
-        let t86 = t58 / t57;
+        let t85 = t58 * t84;
+        let t86 = t58 * t58;
         let t87 = t85 * t86;
-        let t88 = t8 / t57;
+        let t88 = t8 * t58;
         let t89 = t54 * t87;
         let t90 = t88 - t89;
         let t91 = -t90;
-        let t92 = t62 / t61;
+        let t92 = t62 * t62;
         let t93 = t8 * t92;
         let t94 = t34 * t93;
-        let t95 = t65 / t64;
+        let t95 = t65 * t65;
         let t96 = t94 * t95;
         let t97: f32 = if c4 { 0.0 } else { t96 };
         let t98 = params.k * t97;
         let t99 = t8 * t67;
         let t100 = t4 * t98;
         let t101 = t99 + t100;
-        let t102 = t69 / t53;
-        let t103 = t101 / t53;
+        let t102 = t69 * t69;
+        let t103 = t69 * t101;
         let t104 = t91 - t103;
         let t105 = state.v * t83;
-        let t106 = t105 / t53;
+        let t106 = t69 * t105;
         let t107 = t104 - t106;
         let t108 = 24.0 * state.v;
         let t109 = 36.0 + t108;
@@ -1844,13 +1846,13 @@ pub mod bounded_smooth {
         let t117: f32 = if c2 { t111 } else { t116 };
         let t118: f32 = if c3 { t110 } else { t117 };
         let t119 = t53 * t54;
-        let t120 = t119 / t57;
+        let t120 = t58 * t119;
         let t121 = t86 * t120;
-        let t122 = t53 / t57;
+        let t122 = t53 * t58;
         let t123 = t54 * t121;
         let t124 = t122 - t123;
         let t125 = -t124;
-        let t126 = t52 / t61;
+        let t126 = t52 * t62;
         let t127 = t34 * t92;
         let t128 = t126 - t127;
         let t129 = t95 * t128;
@@ -1859,17 +1861,17 @@ pub mod bounded_smooth {
         let t132 = params.k * t131;
         let t133 = t4 * t132;
         let t134 = t102 * t118;
-        let t135 = t133 / t53;
+        let t135 = t69 * t133;
         let t136 = t68 * t134;
         let t137 = t135 - t136;
         let t138 = t125 - t137;
         let t139 = t72 * t134;
-        let t140 = t8 / t53;
+        let t140 = t8 * t69;
         let t141 = t140 - t139;
         let t142 = t138 - t141;
         let t143 = -t80;
         let t144 = t6 * t6;
-        let t145 = t80 / t2;
+        let t145 = t3 * t80;
         let t146 = t145 - t144;
         let t147 = t8 * t76;
         let t148 = -2.0 * t147;
@@ -1887,27 +1889,27 @@ pub mod bounded_smooth {
         let t160 = t8 * t8;
         let t161 = t159 + t160;
         let t162 = t84 * t87;
-        let t163 = t161 / t57;
+        let t163 = t58 * t161;
         let t164 = t163 - t162;
-        let t165 = t87 / t57;
+        let t165 = t58 * t87;
         let t166 = t86 * t164;
         let t167 = t85 * t165;
         let t168 = -2.0 * t167;
         let t169 = t166 + t168;
-        let t170 = t83 / t57;
+        let t170 = t58 * t83;
         let t171 = t8 * t87;
         let t172 = t170 - t171;
         let t173 = t54 * t169;
         let t174 = t171 + t173;
         let t175 = t172 - t174;
         let t176 = -t175;
-        let t177 = t93 / t61;
+        let t177 = t62 * t93;
         let t178 = t83 * t92;
         let t179 = t8 * t177;
         let t180 = -2.0 * t179;
         let t181 = t178 + t180;
         let t182 = t34 * t181;
-        let t183 = t96 / t64;
+        let t183 = t65 * t96;
         let t184 = t95 * t182;
         let t185 = t94 * t183;
         let t186 = 2.0 * t185;
@@ -1920,16 +1922,16 @@ pub mod bounded_smooth {
         let t193 = t4 * t189;
         let t194 = t191 + t193;
         let t195 = t192 + t194;
-        let t196 = t195 / t53;
+        let t196 = t69 * t195;
         let t197 = t176 - t196;
         let t198 = state.v * t158;
-        let t199 = t198 / t53;
+        let t199 = t69 * t198;
         let t200 = t197 - t199;
         let t201 = t8 * t53;
         let t202 = t84 * t121;
-        let t203 = t201 / t57;
+        let t203 = t58 * t201;
         let t204 = t203 - t202;
-        let t205 = t121 / t57;
+        let t205 = t58 * t121;
         let t206 = t86 * t204;
         let t207 = t85 * t205;
         let t208 = -2.0 * t207;
@@ -1941,13 +1943,13 @@ pub mod bounded_smooth {
         let t214 = t212 + t213;
         let t215 = t211 - t214;
         let t216 = -t215;
-        let t217 = t92 / t61;
+        let t217 = t62 * t92;
         let t218 = t8 * t217;
         let t219 = t52 * t93;
         let t220 = t34 * t218;
         let t221 = -2.0 * t220;
         let t222 = t219 + t221;
-        let t223 = t129 / t64;
+        let t223 = t65 * t129;
         let t224 = t95 * t222;
         let t225 = t94 * t223;
         let t226 = -2.0 * t225;
@@ -1958,14 +1960,14 @@ pub mod bounded_smooth {
         let t231 = t4 * t229;
         let t232 = t230 + t231;
         let t233 = t101 * t134;
-        let t234 = t232 / t53;
+        let t234 = t69 * t232;
         let t235 = t234 - t233;
         let t236 = t216 - t235;
         let t237 = t105 * t134;
-        let t238 = t83 / t53;
+        let t238 = t69 * t83;
         let t239 = t238 - t237;
         let t240 = t236 - t239;
-        let t241 = t134 / t53;
+        let t241 = t69 * t134;
         let t242 = -t18;
         let t243: f32 = if c0 { t22 } else { 1.0 };
         let t244: f32 = if c1 { 0.0 } else { t243 };
@@ -1975,20 +1977,20 @@ pub mod bounded_smooth {
         let t248 = t53 * t53;
         let t249 = t247 + t248;
         let t250 = t119 * t121;
-        let t251 = t249 / t57;
+        let t251 = t58 * t249;
         let t252 = t251 - t250;
         let t253 = t120 * t205;
         let t254 = -2.0 * t253;
         let t255 = t86 * t252;
         let t256 = t254 + t255;
-        let t257 = t118 / t57;
+        let t257 = t58 * t118;
         let t258 = t53 * t121;
         let t259 = t257 - t258;
         let t260 = t54 * t256;
         let t261 = t258 + t260;
         let t262 = t259 - t261;
         let t263 = -t262;
-        let t264 = t118 / t61;
+        let t264 = t62 * t118;
         let t265 = t52 * t92;
         let t266 = t264 - t265;
         let t267 = t34 * t217;
@@ -2008,7 +2010,7 @@ pub mod bounded_smooth {
         let t281 = t102 * t246;
         let t282 = t280 + t281;
         let t283 = t133 * t134;
-        let t284 = t278 / t53;
+        let t284 = t69 * t278;
         let t285 = t284 - t283;
         let t286 = t68 * t282;
         let t287 = t283 + t286;
@@ -2030,9 +2032,9 @@ pub mod bounded_smooth {
         let t303 = t59 * t119;
         let t304 = t302 - t303;
         let t305 = state.p * state.v;
-        let t306 = t305 / t2;
+        let t306 = t3 * t305;
         let t307 = t5 * t306;
-        let t308 = state.v / t2;
+        let t308 = state.v * t3;
         let t309 = state.p * t307;
         let t310 = t308 - t309;
         let t311 = state.v * t74;
@@ -2085,7 +2087,7 @@ pub mod bounded_c3 {
     pub struct Params<F> {
         pub k: F,
     }
-    pub use super::{Outputs, State};
+    pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 722;
     /// Evaluates every output in `f64`.
@@ -2233,7 +2235,7 @@ pub mod bounded_c3 {
         let t127 = -t126;
         let t128 = state.v + t24;
         let t129 = 1.0 / t128;
-        let t130 = t81 / t128;
+        let t130 = t81 * t129;
         let t131 = 1.0 + t130;
         let t132 = 1.0 / t131;
         let c12: bool = (state.v >= -1.0) && (c5);
@@ -2241,10 +2243,10 @@ pub mod bounded_c3 {
         let t134 = params.k * t133;
         let t135 = t24 * t134;
         let t136 = 1.0 / t100;
-        let t137 = t135 / t100;
+        let t137 = t135 * t136;
         let t138 = t127 - t137;
         let t139 = state.v * t55;
-        let t140 = t139 / t100;
+        let t140 = t136 * t139;
         let t141 = t138 - t140;
         let t142 = -30.0 * t1;
         let t143 = 60.0 * t25;
@@ -2309,21 +2311,21 @@ pub mod bounded_c3 {
         let t202: f64 = if c10 { t183 } else { t201 };
         let t203: f64 = if c11 { 0.0 } else { t202 };
         let t204 = -t203;
-        let t205 = t129 / t128;
+        let t205 = t129 * t129;
         let t206 = t55 * t205;
         let t207 = t81 * t206;
-        let t208 = t132 / t131;
+        let t208 = t132 * t132;
         let t209 = t207 * t208;
         let t210: f64 = if c12 { 0.0 } else { t209 };
         let t211 = params.k * t210;
         let t212 = t55 * t134;
         let t213 = t24 * t211;
         let t214 = t212 + t213;
-        let t215 = t136 / t100;
-        let t216 = t214 / t100;
+        let t215 = t136 * t136;
+        let t216 = t136 * t214;
         let t217 = t204 - t216;
         let t218 = state.v * t166;
-        let t219 = t218 / t100;
+        let t219 = t136 * t218;
         let t220 = t217 - t219;
         let t221 = 24.0 * state.v;
         let t222 = 36.0 + t221;
@@ -2374,7 +2376,7 @@ pub mod bounded_c3 {
         let t267: f64 = if c10 { t248 } else { t266 };
         let t268: f64 = if c11 { 0.0 } else { t267 };
         let t269 = -t268;
-        let t270 = t99 / t128;
+        let t270 = t99 * t129;
         let t271 = t81 * t205;
         let t272 = t270 - t271;
         let t273 = t208 * t272;
@@ -2383,12 +2385,12 @@ pub mod bounded_c3 {
         let t276 = params.k * t275;
         let t277 = t24 * t276;
         let t278 = t215 * t231;
-        let t279 = t277 / t100;
+        let t279 = t136 * t277;
         let t280 = t135 * t278;
         let t281 = t279 - t280;
         let t282 = t269 - t281;
         let t283 = t139 * t278;
-        let t284 = t55 / t100;
+        let t284 = t55 * t136;
         let t285 = t284 - t283;
         let t286 = t282 - t285;
         let t287 = 60.0 * t0;
@@ -2471,13 +2473,13 @@ pub mod bounded_c3 {
         let t364: f64 = if c10 { t332 } else { t363 };
         let t365: f64 = if c11 { 0.0 } else { t364 };
         let t366 = -t365;
-        let t367 = t206 / t128;
+        let t367 = t129 * t206;
         let t368 = t166 * t205;
         let t369 = t55 * t367;
         let t370 = -2.0 * t369;
         let t371 = t368 + t370;
         let t372 = t81 * t371;
-        let t373 = t209 / t131;
+        let t373 = t132 * t209;
         let t374 = t208 * t372;
         let t375 = t207 * t373;
         let t376 = 2.0 * t375;
@@ -2490,10 +2492,10 @@ pub mod bounded_c3 {
         let t383 = t24 * t379;
         let t384 = t381 + t383;
         let t385 = t382 + t384;
-        let t386 = t385 / t100;
+        let t386 = t136 * t385;
         let t387 = t366 - t386;
         let t388 = state.v * t301;
-        let t389 = t388 / t100;
+        let t389 = t136 * t388;
         let t390 = t387 - t389;
         let t391 = t55 * t100;
         let t392 = t167 * t232;
@@ -2554,13 +2556,13 @@ pub mod bounded_c3 {
         let t447: f64 = if c10 { t418 } else { t446 };
         let t448: f64 = if c11 { 0.0 } else { t447 };
         let t449 = -t448;
-        let t450 = t205 / t128;
+        let t450 = t129 * t205;
         let t451 = t55 * t450;
         let t452 = t99 * t206;
         let t453 = t81 * t451;
         let t454 = -2.0 * t453;
         let t455 = t452 + t454;
-        let t456 = t273 / t131;
+        let t456 = t132 * t273;
         let t457 = t208 * t455;
         let t458 = t207 * t456;
         let t459 = -2.0 * t458;
@@ -2571,14 +2573,14 @@ pub mod bounded_c3 {
         let t464 = t24 * t462;
         let t465 = t463 + t464;
         let t466 = t214 * t278;
-        let t467 = t465 / t100;
+        let t467 = t136 * t465;
         let t468 = t467 - t466;
         let t469 = t449 - t468;
         let t470 = t218 * t278;
-        let t471 = t166 / t100;
+        let t471 = t136 * t166;
         let t472 = t471 - t470;
         let t473 = t469 - t472;
-        let t474 = t278 / t100;
+        let t474 = t136 * t278;
         let t475 = -t65;
         let t476: f64 = if c4 { t69 } else { 1.0 };
         let t477: f64 = if c5 { 0.0 } else { t476 };
@@ -2649,7 +2651,7 @@ pub mod bounded_c3 {
         let t542: f64 = if c10 { t510 } else { t541 };
         let t543: f64 = if c11 { 0.0 } else { t542 };
         let t544 = -t543;
-        let t545 = t231 / t128;
+        let t545 = t129 * t231;
         let t546 = t99 * t205;
         let t547 = t545 - t546;
         let t548 = t81 * t450;
@@ -2669,7 +2671,7 @@ pub mod bounded_c3 {
         let t562 = t215 * t479;
         let t563 = t561 + t562;
         let t564 = t277 * t278;
-        let t565 = t559 / t100;
+        let t565 = t136 * t559;
         let t566 = t565 - t564;
         let t567 = t135 * t563;
         let t568 = t564 + t567;
@@ -2983,7 +2985,7 @@ pub mod bounded_c3 {
         let t127 = -t126;
         let t128 = state.v + t24;
         let t129 = 1.0 / t128;
-        let t130 = t81 / t128;
+        let t130 = t81 * t129;
         let t131 = 1.0 + t130;
         let t132 = 1.0 / t131;
         let c12: bool = (state.v >= -1.0) && (c5);
@@ -2991,10 +2993,10 @@ pub mod bounded_c3 {
         let t134 = params.k * t133;
         let t135 = t24 * t134;
         let t136 = 1.0 / t100;
-        let t137 = t135 / t100;
+        let t137 = t135 * t136;
         let t138 = t127 - t137;
         let t139 = state.v * t55;
-        let t140 = t139 / t100;
+        let t140 = t136 * t139;
         let t141 = t138 - t140;
         let t142 = -30.0 * t1;
         let t143 = 60.0 * t25;
@@ -3059,21 +3061,21 @@ pub mod bounded_c3 {
         let t202: f32 = if c10 { t183 } else { t201 };
         let t203: f32 = if c11 { 0.0 } else { t202 };
         let t204 = -t203;
-        let t205 = t129 / t128;
+        let t205 = t129 * t129;
         let t206 = t55 * t205;
         let t207 = t81 * t206;
-        let t208 = t132 / t131;
+        let t208 = t132 * t132;
         let t209 = t207 * t208;
         let t210: f32 = if c12 { 0.0 } else { t209 };
         let t211 = params.k * t210;
         let t212 = t55 * t134;
         let t213 = t24 * t211;
         let t214 = t212 + t213;
-        let t215 = t136 / t100;
-        let t216 = t214 / t100;
+        let t215 = t136 * t136;
+        let t216 = t136 * t214;
         let t217 = t204 - t216;
         let t218 = state.v * t166;
-        let t219 = t218 / t100;
+        let t219 = t136 * t218;
         let t220 = t217 - t219;
         let t221 = 24.0 * state.v;
         let t222 = 36.0 + t221;
@@ -3124,7 +3126,7 @@ pub mod bounded_c3 {
         let t267: f32 = if c10 { t248 } else { t266 };
         let t268: f32 = if c11 { 0.0 } else { t267 };
         let t269 = -t268;
-        let t270 = t99 / t128;
+        let t270 = t99 * t129;
         let t271 = t81 * t205;
         let t272 = t270 - t271;
         let t273 = t208 * t272;
@@ -3133,12 +3135,12 @@ pub mod bounded_c3 {
         let t276 = params.k * t275;
         let t277 = t24 * t276;
         let t278 = t215 * t231;
-        let t279 = t277 / t100;
+        let t279 = t136 * t277;
         let t280 = t135 * t278;
         let t281 = t279 - t280;
         let t282 = t269 - t281;
         let t283 = t139 * t278;
-        let t284 = t55 / t100;
+        let t284 = t55 * t136;
         let t285 = t284 - t283;
         let t286 = t282 - t285;
         let t287 = 60.0 * t0;
@@ -3221,13 +3223,13 @@ pub mod bounded_c3 {
         let t364: f32 = if c10 { t332 } else { t363 };
         let t365: f32 = if c11 { 0.0 } else { t364 };
         let t366 = -t365;
-        let t367 = t206 / t128;
+        let t367 = t129 * t206;
         let t368 = t166 * t205;
         let t369 = t55 * t367;
         let t370 = -2.0 * t369;
         let t371 = t368 + t370;
         let t372 = t81 * t371;
-        let t373 = t209 / t131;
+        let t373 = t132 * t209;
         let t374 = t208 * t372;
         let t375 = t207 * t373;
         let t376 = 2.0 * t375;
@@ -3240,10 +3242,10 @@ pub mod bounded_c3 {
         let t383 = t24 * t379;
         let t384 = t381 + t383;
         let t385 = t382 + t384;
-        let t386 = t385 / t100;
+        let t386 = t136 * t385;
         let t387 = t366 - t386;
         let t388 = state.v * t301;
-        let t389 = t388 / t100;
+        let t389 = t136 * t388;
         let t390 = t387 - t389;
         let t391 = t55 * t100;
         let t392 = t167 * t232;
@@ -3304,13 +3306,13 @@ pub mod bounded_c3 {
         let t447: f32 = if c10 { t418 } else { t446 };
         let t448: f32 = if c11 { 0.0 } else { t447 };
         let t449 = -t448;
-        let t450 = t205 / t128;
+        let t450 = t129 * t205;
         let t451 = t55 * t450;
         let t452 = t99 * t206;
         let t453 = t81 * t451;
         let t454 = -2.0 * t453;
         let t455 = t452 + t454;
-        let t456 = t273 / t131;
+        let t456 = t132 * t273;
         let t457 = t208 * t455;
         let t458 = t207 * t456;
         let t459 = -2.0 * t458;
@@ -3321,14 +3323,14 @@ pub mod bounded_c3 {
         let t464 = t24 * t462;
         let t465 = t463 + t464;
         let t466 = t214 * t278;
-        let t467 = t465 / t100;
+        let t467 = t136 * t465;
         let t468 = t467 - t466;
         let t469 = t449 - t468;
         let t470 = t218 * t278;
-        let t471 = t166 / t100;
+        let t471 = t136 * t166;
         let t472 = t471 - t470;
         let t473 = t469 - t472;
-        let t474 = t278 / t100;
+        let t474 = t136 * t278;
         let t475 = -t65;
         let t476: f32 = if c4 { t69 } else { 1.0 };
         let t477: f32 = if c5 { 0.0 } else { t476 };
@@ -3399,7 +3401,7 @@ pub mod bounded_c3 {
         let t542: f32 = if c10 { t510 } else { t541 };
         let t543: f32 = if c11 { 0.0 } else { t542 };
         let t544 = -t543;
-        let t545 = t231 / t128;
+        let t545 = t129 * t231;
         let t546 = t99 * t205;
         let t547 = t545 - t546;
         let t548 = t81 * t450;
@@ -3419,7 +3421,7 @@ pub mod bounded_c3 {
         let t562 = t215 * t479;
         let t563 = t561 + t562;
         let t564 = t277 * t278;
-        let t565 = t559 / t100;
+        let t565 = t136 * t559;
         let t566 = t565 - t564;
         let t567 = t135 * t563;
         let t568 = t564 + t567;

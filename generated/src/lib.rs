@@ -11,8 +11,13 @@
     clippy::manual_range_contains,
     clippy::too_many_lines
 )]
+#[rustfmt::skip]
 pub mod double_integrator;
+#[rustfmt::skip]
 pub mod load;
+#[rustfmt::skip]
 pub mod quad2d;
+#[rustfmt::skip]
 pub mod quad3d;
+#[rustfmt::skip]
 pub mod shaping_functions;

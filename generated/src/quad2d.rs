@@ -13,10 +13,10 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `quad2d::linear` | 51 | 73 | 13 | 8 | 1 | 2 | 0 | 148 | 5649 |
-//! | `quad2d::bounded_thesis` | 209 | 304 | 32 | 13 | 1 | 2 | 100 | 661 | 38481903 |
-//! | `quad2d::bounded_smooth` | 133 | 212 | 54 | 13 | 5 | 2 | 36 | 455 | 2406515 |
-//! | `quad2d::bounded_c3` | 279 | 468 | 32 | 25 | 1 | 2 | 100 | 907 | 120003103 |
+//! | `quad2d::linear` | 51 | 83 | 4 | 8 | 1 | 2 | 0 | 149 | 5649 |
+//! | `quad2d::bounded_thesis` | 209 | 328 | 8 | 13 | 1 | 2 | 100 | 661 | 38481903 |
+//! | `quad2d::bounded_smooth` | 133 | 254 | 12 | 13 | 5 | 2 | 36 | 455 | 2406515 |
+//! | `quad2d::bounded_c3` | 279 | 492 | 8 | 25 | 1 | 2 | 100 | 907 | 120003103 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -98,12 +98,16 @@ pub mod linear {
         pub k1: F,
         pub k2: F,
     }
-    pub use super::{Outputs, State, P_STAR_ORDER};
+    pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 148;
+    pub const OPERATIONS: usize = 149;
     /// Evaluates every output in `f64`.
     #[inline]
-    pub fn eval(params: &Params<f64>, state: &State<f64>, p_star: &[[f64; 2]; 4]) -> Outputs<f64> {
+    pub fn eval(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Outputs<f64> {
         let t0 = libm::sin(state.theta);
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
@@ -114,154 +118,155 @@ pub mod linear {
         let t7 = -t6;
         let t8 = 2.0 * params.k1;
         let t9 = params.k2 / t8;
-        let t10 = t2 * t9;
-        let t11 = t3 * t9;
-        let t12 = t2 * t2;
-        let t13 = 0.5 * t12;
-        let t14 = t3 * t3;
-        let t15 = 0.5 * t14;
-        let t16 = params.k_r * params.w;
-        let t17 = state.v[0] - p_star[1][0];
-        let t18 = params.k2 * t17;
-        let t19 = t5 - t18;
-        let t20 = p_star[2][0] + t19;
-        let t21 = state.v[1] - p_star[1][1];
-        let t22 = params.k2 * t21;
-        let t23 = t7 - t22;
-        let t24 = params.g + t23;
-        let t25 = p_star[2][1] + t24;
-        let t26 = t0 * t20;
-        let t27 = t1 * t25;
-        let t28 = t27 - t26;
-        let t29 = t20 * t20;
-        let t30 = t25 * t25;
-        let t31 = t29 + t30;
-        let t32 = libm::sqrt(t31);
-        let t33 = 1.0 / t32;
-        let t34 = t20 / t32;
-        let t35 = t25 / t32;
-        let t36 = params.k1 * t17;
-        let t37 = -t36;
-        let t38 = -p_star[2][0];
-        let t39 = t0 * t28;
-        let t40 = t38 - t39;
-        let t41 = params.k2 * t40;
-        let t42 = t37 - t41;
-        let t43 = p_star[3][0] + t42;
-        let t44 = params.k1 * t21;
-        let t45 = -t44;
-        let t46 = t1 * t28;
-        let t47 = t46 - params.g;
-        let t48 = t47 - p_star[2][1];
-        let t49 = params.k2 * t48;
-        let t50 = t45 - t49;
-        let t51 = p_star[3][1] + t50;
-        let t52 = t33 / t32;
-        let t53 = t20 * t43;
-        let t54 = 2.0 * t53;
-        let t55 = t25 * t51;
-        let t56 = 2.0 * t55;
-        let t57 = t54 + t56;
-        let t58 = t57 / t32;
-        let t59 = t52 * t58;
-        let t60 = t43 / t32;
-        let t61 = t20 * t59;
-        let t62 = -0.5 * t61;
-        let t63 = t60 + t62;
-        let t64 = t51 / t32;
-        let t65 = t25 * t59;
-        let t66 = -0.5 * t65;
-        let t67 = t64 + t66;
-        let t68 = t1 * t34;
-        let t69 = -t68;
-        let t70 = t0 * t35;
-        let t71 = t69 - t70;
-        let t72 = params.k_r * t71;
-        let t73 = t34 * t67;
-        let t74 = t35 * t63;
-        let t75 = t74 - t73;
-        let t76 = t72 - t75;
-        let t77 = t32 / params.w;
-        let t78 = t17 / params.k1;
-        let t79 = t10 + t78;
-        let t80 = t21 / params.k1;
-        let t81 = t11 + t80;
-        let t82 = t1 * t79;
-        let t83 = -t82;
-        let t84 = t0 * t81;
-        let t85 = t83 - t84;
-        let t86 = t77 * t85;
-        let t87 = t76 - t86;
-        let t88 = t10 * t17;
-        let t89 = t13 + t88;
-        let t90 = t17 * t78;
-        let t91 = 0.5 * t90;
-        let t92 = t89 + t91;
-        let t93 = t11 * t21;
-        let t94 = t15 + t93;
-        let t95 = t21 * t80;
-        let t96 = 0.5 * t95;
-        let t97 = t94 + t96;
-        let t98 = t92 + t97;
-        let t99 = t0 * t34;
-        let t100 = t1 * t35;
-        let t101 = t100 - t99;
-        let t102 = 1.0 - t101;
-        let t103 = params.w * t102;
-        let t104 = t98 + t103;
-        let t105 = t9 * t17;
-        let t106 = t9 * t21;
-        let t107 = t2 * t17;
-        let t108 = t3 * t21;
-        let t109 = t17 * t105;
-        let t110 = t21 * t106;
-        let t111 = t1 * t87;
-        let t112 = t0 * t87;
-        let t113 = t40 / params.k1;
-        let t114 = t48 / params.k1;
-        let t115 = t10 * t40;
-        let t116 = t109 + t115;
-        let t117 = t107 + t116;
-        let t118 = t40 * t78;
-        let t119 = t17 * t113;
-        let t120 = t118 + t119;
-        let t121 = 0.5 * t120;
-        let t122 = t117 + t121;
-        let t123 = t11 * t48;
-        let t124 = t110 + t123;
-        let t125 = t108 + t124;
-        let t126 = t48 * t80;
-        let t127 = t21 * t114;
-        let t128 = t126 + t127;
-        let t129 = 0.5 * t128;
-        let t130 = t125 + t129;
-        let t131 = t122 + t130;
-        let t132 = t34 * t111;
-        let t133 = t0 * t63;
-        let t134 = t132 + t133;
-        let t135 = t35 * t112;
-        let t136 = t1 * t67;
-        let t137 = t136 - t135;
-        let t138 = t137 - t134;
-        let t139 = params.w * t138;
-        let t140 = t131 - t139;
-        let t141 = params.k2 * t92;
-        let t142 = -t141;
-        let t143 = params.k2 * t97;
-        let t144 = t142 - t143;
-        let t145 = t16 * t71;
-        let t146 = t71 * t145;
-        let t147 = t144 - t146;
+        let t10 = 1.0 / params.k1;
+        let t11 = t2 * t9;
+        let t12 = t3 * t9;
+        let t13 = t2 * t2;
+        let t14 = 0.5 * t13;
+        let t15 = t3 * t3;
+        let t16 = 0.5 * t15;
+        let t17 = params.k_r * params.w;
+        let t18 = state.v[0] - p_star[1][0];
+        let t19 = params.k2 * t18;
+        let t20 = t5 - t19;
+        let t21 = p_star[2][0] + t20;
+        let t22 = state.v[1] - p_star[1][1];
+        let t23 = params.k2 * t22;
+        let t24 = t7 - t23;
+        let t25 = params.g + t24;
+        let t26 = p_star[2][1] + t25;
+        let t27 = t0 * t21;
+        let t28 = t1 * t26;
+        let t29 = t28 - t27;
+        let t30 = t21 * t21;
+        let t31 = t26 * t26;
+        let t32 = t30 + t31;
+        let t33 = libm::sqrt(t32);
+        let t34 = 1.0 / t33;
+        let t35 = t21 * t34;
+        let t36 = t26 * t34;
+        let t37 = params.k1 * t18;
+        let t38 = -t37;
+        let t39 = -p_star[2][0];
+        let t40 = t0 * t29;
+        let t41 = t39 - t40;
+        let t42 = params.k2 * t41;
+        let t43 = t38 - t42;
+        let t44 = p_star[3][0] + t43;
+        let t45 = params.k1 * t22;
+        let t46 = -t45;
+        let t47 = t1 * t29;
+        let t48 = t47 - params.g;
+        let t49 = t48 - p_star[2][1];
+        let t50 = params.k2 * t49;
+        let t51 = t46 - t50;
+        let t52 = p_star[3][1] + t51;
+        let t53 = t34 * t34;
+        let t54 = t21 * t44;
+        let t55 = 2.0 * t54;
+        let t56 = t26 * t52;
+        let t57 = 2.0 * t56;
+        let t58 = t55 + t57;
+        let t59 = t34 * t58;
+        let t60 = t53 * t59;
+        let t61 = t34 * t44;
+        let t62 = t21 * t60;
+        let t63 = -0.5 * t62;
+        let t64 = t61 + t63;
+        let t65 = t34 * t52;
+        let t66 = t26 * t60;
+        let t67 = -0.5 * t66;
+        let t68 = t65 + t67;
+        let t69 = t1 * t35;
+        let t70 = -t69;
+        let t71 = t0 * t36;
+        let t72 = t70 - t71;
+        let t73 = params.k_r * t72;
+        let t74 = t35 * t68;
+        let t75 = t36 * t64;
+        let t76 = t75 - t74;
+        let t77 = t73 - t76;
+        let t78 = t33 / params.w;
+        let t79 = t10 * t18;
+        let t80 = t11 + t79;
+        let t81 = t10 * t22;
+        let t82 = t12 + t81;
+        let t83 = t1 * t80;
+        let t84 = -t83;
+        let t85 = t0 * t82;
+        let t86 = t84 - t85;
+        let t87 = t78 * t86;
+        let t88 = t77 - t87;
+        let t89 = t11 * t18;
+        let t90 = t14 + t89;
+        let t91 = t18 * t79;
+        let t92 = 0.5 * t91;
+        let t93 = t90 + t92;
+        let t94 = t12 * t22;
+        let t95 = t16 + t94;
+        let t96 = t22 * t81;
+        let t97 = 0.5 * t96;
+        let t98 = t95 + t97;
+        let t99 = t93 + t98;
+        let t100 = t0 * t35;
+        let t101 = t1 * t36;
+        let t102 = t101 - t100;
+        let t103 = 1.0 - t102;
+        let t104 = params.w * t103;
+        let t105 = t99 + t104;
+        let t106 = t9 * t18;
+        let t107 = t9 * t22;
+        let t108 = t2 * t18;
+        let t109 = t3 * t22;
+        let t110 = t18 * t106;
+        let t111 = t22 * t107;
+        let t112 = t1 * t88;
+        let t113 = t0 * t88;
+        let t114 = t10 * t41;
+        let t115 = t10 * t49;
+        let t116 = t11 * t41;
+        let t117 = t110 + t116;
+        let t118 = t108 + t117;
+        let t119 = t41 * t79;
+        let t120 = t18 * t114;
+        let t121 = t119 + t120;
+        let t122 = 0.5 * t121;
+        let t123 = t118 + t122;
+        let t124 = t12 * t49;
+        let t125 = t111 + t124;
+        let t126 = t109 + t125;
+        let t127 = t49 * t81;
+        let t128 = t22 * t115;
+        let t129 = t127 + t128;
+        let t130 = 0.5 * t129;
+        let t131 = t126 + t130;
+        let t132 = t123 + t131;
+        let t133 = t35 * t112;
+        let t134 = t0 * t64;
+        let t135 = t133 + t134;
+        let t136 = t36 * t113;
+        let t137 = t1 * t68;
+        let t138 = t137 - t136;
+        let t139 = t138 - t135;
+        let t140 = params.w * t139;
+        let t141 = t132 - t140;
+        let t142 = params.k2 * t93;
+        let t143 = -t142;
+        let t144 = params.k2 * t98;
+        let t145 = t143 - t144;
+        let t146 = t17 * t72;
+        let t147 = t72 * t146;
+        let t148 = t145 - t147;
         Outputs {
-            force: [t20, t25],
-            thrust: t28,
-            r_star: [t34, t35],
-            force_dot: [t43, t51],
-            r_star_dot: [t63, t67],
-            omega: t87,
-            lyapunov: t104,
-            lyapunov_dot: t140,
-            lyapunov_dot_formula: t147,
+            force: [t21, t26],
+            thrust: t29,
+            r_star: [t35, t36],
+            force_dot: [t44, t52],
+            r_star_dot: [t64, t68],
+            omega: t88,
+            lyapunov: t105,
+            lyapunov_dot: t141,
+            lyapunov_dot_formula: t148,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -281,154 +286,155 @@ pub mod linear {
         let t7 = -t6;
         let t8 = 2.0 * params.k1;
         let t9 = params.k2 / t8;
-        let t10 = t2 * t9;
-        let t11 = t3 * t9;
-        let t12 = t2 * t2;
-        let t13 = 0.5 * t12;
-        let t14 = t3 * t3;
-        let t15 = 0.5 * t14;
-        let t16 = params.k_r * params.w;
-        let t17 = state.v[0] - p_star[1][0];
-        let t18 = params.k2 * t17;
-        let t19 = t5 - t18;
-        let t20 = p_star[2][0] + t19;
-        let t21 = state.v[1] - p_star[1][1];
-        let t22 = params.k2 * t21;
-        let t23 = t7 - t22;
-        let t24 = params.g + t23;
-        let t25 = p_star[2][1] + t24;
-        let t26 = t0 * t20;
-        let t27 = t1 * t25;
-        let t28 = t27 - t26;
-        let t29 = t20 * t20;
-        let t30 = t25 * t25;
-        let t31 = t29 + t30;
-        let t32 = libm::sqrtf(t31);
-        let t33 = 1.0 / t32;
-        let t34 = t20 / t32;
-        let t35 = t25 / t32;
-        let t36 = params.k1 * t17;
-        let t37 = -t36;
-        let t38 = -p_star[2][0];
-        let t39 = t0 * t28;
-        let t40 = t38 - t39;
-        let t41 = params.k2 * t40;
-        let t42 = t37 - t41;
-        let t43 = p_star[3][0] + t42;
-        let t44 = params.k1 * t21;
-        let t45 = -t44;
-        let t46 = t1 * t28;
-        let t47 = t46 - params.g;
-        let t48 = t47 - p_star[2][1];
-        let t49 = params.k2 * t48;
-        let t50 = t45 - t49;
-        let t51 = p_star[3][1] + t50;
-        let t52 = t33 / t32;
-        let t53 = t20 * t43;
-        let t54 = 2.0 * t53;
-        let t55 = t25 * t51;
-        let t56 = 2.0 * t55;
-        let t57 = t54 + t56;
-        let t58 = t57 / t32;
-        let t59 = t52 * t58;
-        let t60 = t43 / t32;
-        let t61 = t20 * t59;
-        let t62 = -0.5 * t61;
-        let t63 = t60 + t62;
-        let t64 = t51 / t32;
-        let t65 = t25 * t59;
-        let t66 = -0.5 * t65;
-        let t67 = t64 + t66;
-        let t68 = t1 * t34;
-        let t69 = -t68;
-        let t70 = t0 * t35;
-        let t71 = t69 - t70;
-        let t72 = params.k_r * t71;
-        let t73 = t34 * t67;
-        let t74 = t35 * t63;
-        let t75 = t74 - t73;
-        let t76 = t72 - t75;
-        let t77 = t32 / params.w;
-        let t78 = t17 / params.k1;
-        let t79 = t10 + t78;
-        let t80 = t21 / params.k1;
-        let t81 = t11 + t80;
-        let t82 = t1 * t79;
-        let t83 = -t82;
-        let t84 = t0 * t81;
-        let t85 = t83 - t84;
-        let t86 = t77 * t85;
-        let t87 = t76 - t86;
-        let t88 = t10 * t17;
-        let t89 = t13 + t88;
-        let t90 = t17 * t78;
-        let t91 = 0.5 * t90;
-        let t92 = t89 + t91;
-        let t93 = t11 * t21;
-        let t94 = t15 + t93;
-        let t95 = t21 * t80;
-        let t96 = 0.5 * t95;
-        let t97 = t94 + t96;
-        let t98 = t92 + t97;
-        let t99 = t0 * t34;
-        let t100 = t1 * t35;
-        let t101 = t100 - t99;
-        let t102 = 1.0 - t101;
-        let t103 = params.w * t102;
-        let t104 = t98 + t103;
-        let t105 = t9 * t17;
-        let t106 = t9 * t21;
-        let t107 = t2 * t17;
-        let t108 = t3 * t21;
-        let t109 = t17 * t105;
-        let t110 = t21 * t106;
-        let t111 = t1 * t87;
-        let t112 = t0 * t87;
-        let t113 = t40 / params.k1;
-        let t114 = t48 / params.k1;
-        let t115 = t10 * t40;
-        let t116 = t109 + t115;
-        let t117 = t107 + t116;
-        let t118 = t40 * t78;
-        let t119 = t17 * t113;
-        let t120 = t118 + t119;
-        let t121 = 0.5 * t120;
-        let t122 = t117 + t121;
-        let t123 = t11 * t48;
-        let t124 = t110 + t123;
-        let t125 = t108 + t124;
-        let t126 = t48 * t80;
-        let t127 = t21 * t114;
-        let t128 = t126 + t127;
-        let t129 = 0.5 * t128;
-        let t130 = t125 + t129;
-        let t131 = t122 + t130;
-        let t132 = t34 * t111;
-        let t133 = t0 * t63;
-        let t134 = t132 + t133;
-        let t135 = t35 * t112;
-        let t136 = t1 * t67;
-        let t137 = t136 - t135;
-        let t138 = t137 - t134;
-        let t139 = params.w * t138;
-        let t140 = t131 - t139;
-        let t141 = params.k2 * t92;
-        let t142 = -t141;
-        let t143 = params.k2 * t97;
-        let t144 = t142 - t143;
-        let t145 = t16 * t71;
-        let t146 = t71 * t145;
-        let t147 = t144 - t146;
+        let t10 = 1.0 / params.k1;
+        let t11 = t2 * t9;
+        let t12 = t3 * t9;
+        let t13 = t2 * t2;
+        let t14 = 0.5 * t13;
+        let t15 = t3 * t3;
+        let t16 = 0.5 * t15;
+        let t17 = params.k_r * params.w;
+        let t18 = state.v[0] - p_star[1][0];
+        let t19 = params.k2 * t18;
+        let t20 = t5 - t19;
+        let t21 = p_star[2][0] + t20;
+        let t22 = state.v[1] - p_star[1][1];
+        let t23 = params.k2 * t22;
+        let t24 = t7 - t23;
+        let t25 = params.g + t24;
+        let t26 = p_star[2][1] + t25;
+        let t27 = t0 * t21;
+        let t28 = t1 * t26;
+        let t29 = t28 - t27;
+        let t30 = t21 * t21;
+        let t31 = t26 * t26;
+        let t32 = t30 + t31;
+        let t33 = libm::sqrtf(t32);
+        let t34 = 1.0 / t33;
+        let t35 = t21 * t34;
+        let t36 = t26 * t34;
+        let t37 = params.k1 * t18;
+        let t38 = -t37;
+        let t39 = -p_star[2][0];
+        let t40 = t0 * t29;
+        let t41 = t39 - t40;
+        let t42 = params.k2 * t41;
+        let t43 = t38 - t42;
+        let t44 = p_star[3][0] + t43;
+        let t45 = params.k1 * t22;
+        let t46 = -t45;
+        let t47 = t1 * t29;
+        let t48 = t47 - params.g;
+        let t49 = t48 - p_star[2][1];
+        let t50 = params.k2 * t49;
+        let t51 = t46 - t50;
+        let t52 = p_star[3][1] + t51;
+        let t53 = t34 * t34;
+        let t54 = t21 * t44;
+        let t55 = 2.0 * t54;
+        let t56 = t26 * t52;
+        let t57 = 2.0 * t56;
+        let t58 = t55 + t57;
+        let t59 = t34 * t58;
+        let t60 = t53 * t59;
+        let t61 = t34 * t44;
+        let t62 = t21 * t60;
+        let t63 = -0.5 * t62;
+        let t64 = t61 + t63;
+        let t65 = t34 * t52;
+        let t66 = t26 * t60;
+        let t67 = -0.5 * t66;
+        let t68 = t65 + t67;
+        let t69 = t1 * t35;
+        let t70 = -t69;
+        let t71 = t0 * t36;
+        let t72 = t70 - t71;
+        let t73 = params.k_r * t72;
+        let t74 = t35 * t68;
+        let t75 = t36 * t64;
+        let t76 = t75 - t74;
+        let t77 = t73 - t76;
+        let t78 = t33 / params.w;
+        let t79 = t10 * t18;
+        let t80 = t11 + t79;
+        let t81 = t10 * t22;
+        let t82 = t12 + t81;
+        let t83 = t1 * t80;
+        let t84 = -t83;
+        let t85 = t0 * t82;
+        let t86 = t84 - t85;
+        let t87 = t78 * t86;
+        let t88 = t77 - t87;
+        let t89 = t11 * t18;
+        let t90 = t14 + t89;
+        let t91 = t18 * t79;
+        let t92 = 0.5 * t91;
+        let t93 = t90 + t92;
+        let t94 = t12 * t22;
+        let t95 = t16 + t94;
+        let t96 = t22 * t81;
+        let t97 = 0.5 * t96;
+        let t98 = t95 + t97;
+        let t99 = t93 + t98;
+        let t100 = t0 * t35;
+        let t101 = t1 * t36;
+        let t102 = t101 - t100;
+        let t103 = 1.0 - t102;
+        let t104 = params.w * t103;
+        let t105 = t99 + t104;
+        let t106 = t9 * t18;
+        let t107 = t9 * t22;
+        let t108 = t2 * t18;
+        let t109 = t3 * t22;
+        let t110 = t18 * t106;
+        let t111 = t22 * t107;
+        let t112 = t1 * t88;
+        let t113 = t0 * t88;
+        let t114 = t10 * t41;
+        let t115 = t10 * t49;
+        let t116 = t11 * t41;
+        let t117 = t110 + t116;
+        let t118 = t108 + t117;
+        let t119 = t41 * t79;
+        let t120 = t18 * t114;
+        let t121 = t119 + t120;
+        let t122 = 0.5 * t121;
+        let t123 = t118 + t122;
+        let t124 = t12 * t49;
+        let t125 = t111 + t124;
+        let t126 = t109 + t125;
+        let t127 = t49 * t81;
+        let t128 = t22 * t115;
+        let t129 = t127 + t128;
+        let t130 = 0.5 * t129;
+        let t131 = t126 + t130;
+        let t132 = t123 + t131;
+        let t133 = t35 * t112;
+        let t134 = t0 * t64;
+        let t135 = t133 + t134;
+        let t136 = t36 * t113;
+        let t137 = t1 * t68;
+        let t138 = t137 - t136;
+        let t139 = t138 - t135;
+        let t140 = params.w * t139;
+        let t141 = t132 - t140;
+        let t142 = params.k2 * t93;
+        let t143 = -t142;
+        let t144 = params.k2 * t98;
+        let t145 = t143 - t144;
+        let t146 = t17 * t72;
+        let t147 = t72 * t146;
+        let t148 = t145 - t147;
         Outputs {
-            force: [t20, t25],
-            thrust: t28,
-            r_star: [t34, t35],
-            force_dot: [t43, t51],
-            r_star_dot: [t63, t67],
-            omega: t87,
-            lyapunov: t104,
-            lyapunov_dot: t140,
-            lyapunov_dot_formula: t147,
+            force: [t21, t26],
+            thrust: t29,
+            r_star: [t35, t36],
+            force_dot: [t44, t52],
+            r_star_dot: [t64, t68],
+            omega: t88,
+            lyapunov: t105,
+            lyapunov_dot: t141,
+            lyapunov_dot_formula: t148,
         }
     }
 }
@@ -442,12 +448,16 @@ pub mod bounded_thesis {
         pub w: F,
         pub k: F,
     }
-    pub use super::{Outputs, State, P_STAR_ORDER};
+    pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 661;
     /// Evaluates every output in `f64`.
     #[inline]
-    pub fn eval(params: &Params<f64>, state: &State<f64>, p_star: &[[f64; 2]; 4]) -> Outputs<f64> {
+    pub fn eval(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Outputs<f64> {
         let t0 = libm::sin(state.theta);
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
@@ -649,7 +659,7 @@ pub mod bounded_thesis {
         let t182 = -t181;
         let t183 = t21 + t117;
         let t184 = 1.0 / t183;
-        let t185 = t143 / t183;
+        let t185 = t143 * t184;
         let t186 = 1.0 + t185;
         let t187 = 1.0 / t186;
         let c16: bool = (t117 >= -1.0) && (c9);
@@ -657,10 +667,10 @@ pub mod bounded_thesis {
         let t189 = params.k * t188;
         let t190 = t21 * t189;
         let t191 = 1.0 / t162;
-        let t192 = t190 / t162;
+        let t192 = t190 * t191;
         let t193 = t182 - t192;
         let t194 = t33 * t117;
-        let t195 = t194 / t162;
+        let t195 = t191 * t194;
         let t196 = t193 - t195;
         let t197 = p_star[2][0] + t196;
         let t198 = state.v[1] - p_star[1][1];
@@ -739,7 +749,7 @@ pub mod bounded_thesis {
         let t263 = -t262;
         let t264 = t51 + t198;
         let t265 = 1.0 / t264;
-        let t266 = t224 / t264;
+        let t266 = t224 * t265;
         let t267 = 1.0 + t266;
         let t268 = 1.0 / t267;
         let c25: bool = (t198 >= -1.0) && (c18);
@@ -747,10 +757,10 @@ pub mod bounded_thesis {
         let t270 = params.k * t269;
         let t271 = t51 * t270;
         let t272 = 1.0 / t243;
-        let t273 = t271 / t243;
+        let t273 = t271 * t272;
         let t274 = t263 - t273;
         let t275 = t63 * t198;
-        let t276 = t275 / t243;
+        let t276 = t272 * t275;
         let t277 = t274 - t276;
         let t278 = params.g + t277;
         let t279 = p_star[2][1] + t278;
@@ -762,8 +772,8 @@ pub mod bounded_thesis {
         let t285 = t283 + t284;
         let t286 = libm::sqrt(t285);
         let t287 = 1.0 / t286;
-        let t288 = t197 / t286;
-        let t289 = t279 / t286;
+        let t288 = t197 * t287;
+        let t289 = t279 * t287;
         let t290 = t2 * t117;
         let t291 = t4 * t290;
         let t292 = 2.0 * t291;
@@ -796,10 +806,10 @@ pub mod bounded_thesis {
         let t319: f64 = if c2 { t314 } else { t318 };
         let t320: f64 = if c3 { 0.0 } else { t319 };
         let t321 = -p_star[2][0];
-        let t322 = t184 / t183;
-        let t323 = t187 / t186;
+        let t322 = t184 * t184;
+        let t323 = t187 * t187;
         let t324 = t189 * t308;
-        let t325 = t191 / t162;
+        let t325 = t191 * t191;
         let t326 = t117 * t320;
         let t327 = t0 * t282;
         let t328 = t321 - t327;
@@ -873,7 +883,7 @@ pub mod bounded_thesis {
         let t396 = -t395;
         let t397 = t308 + t328;
         let t398 = t322 * t397;
-        let t399 = t353 / t183;
+        let t399 = t184 * t353;
         let t400 = t143 * t398;
         let t401 = t399 - t400;
         let t402 = t323 * t401;
@@ -883,14 +893,14 @@ pub mod bounded_thesis {
         let t406 = t21 * t405;
         let t407 = t324 + t406;
         let t408 = t325 * t375;
-        let t409 = t407 / t162;
+        let t409 = t191 * t407;
         let t410 = t190 * t408;
         let t411 = t409 - t410;
         let t412 = t396 - t411;
         let t413 = t33 * t328;
         let t414 = t326 + t413;
         let t415 = t194 * t408;
-        let t416 = t414 / t162;
+        let t416 = t191 * t414;
         let t417 = t416 - t415;
         let t418 = t412 - t417;
         let t419 = p_star[3][0] + t418;
@@ -925,10 +935,10 @@ pub mod bounded_thesis {
         let t448: f64 = if c5 { 0.0 } else { t447 };
         let t449: f64 = if c6 { t444 } else { t448 };
         let t450: f64 = if c7 { 0.0 } else { t449 };
-        let t451 = t265 / t264;
-        let t452 = t268 / t267;
+        let t451 = t265 * t265;
+        let t452 = t268 * t268;
         let t453 = t270 * t438;
-        let t454 = t272 / t243;
+        let t454 = t272 * t272;
         let t455 = t198 * t450;
         let t456 = t1 * t282;
         let t457 = t456 - params.g;
@@ -1003,7 +1013,7 @@ pub mod bounded_thesis {
         let t526 = -t525;
         let t527 = t438 + t458;
         let t528 = t451 * t527;
-        let t529 = t483 / t264;
+        let t529 = t265 * t483;
         let t530 = t224 * t528;
         let t531 = t529 - t530;
         let t532 = t452 * t531;
@@ -1013,30 +1023,30 @@ pub mod bounded_thesis {
         let t536 = t51 * t535;
         let t537 = t453 + t536;
         let t538 = t454 * t505;
-        let t539 = t537 / t243;
+        let t539 = t272 * t537;
         let t540 = t271 * t538;
         let t541 = t539 - t540;
         let t542 = t526 - t541;
         let t543 = t63 * t458;
         let t544 = t455 + t543;
         let t545 = t275 * t538;
-        let t546 = t544 / t243;
+        let t546 = t272 * t544;
         let t547 = t546 - t545;
         let t548 = t542 - t547;
         let t549 = p_star[3][1] + t548;
-        let t550 = t287 / t286;
+        let t550 = t287 * t287;
         let t551 = t197 * t419;
         let t552 = 2.0 * t551;
         let t553 = t279 * t549;
         let t554 = 2.0 * t553;
         let t555 = t552 + t554;
-        let t556 = t555 / t286;
+        let t556 = t287 * t555;
         let t557 = t550 * t556;
-        let t558 = t419 / t286;
+        let t558 = t287 * t419;
         let t559 = t197 * t557;
         let t560 = -0.5 * t559;
         let t561 = t558 + t560;
-        let t562 = t549 / t286;
+        let t562 = t287 * t549;
         let t563 = t279 * t557;
         let t564 = -0.5 * t563;
         let t565 = t562 + t564;
@@ -1355,7 +1365,7 @@ pub mod bounded_thesis {
         let t182 = -t181;
         let t183 = t21 + t117;
         let t184 = 1.0 / t183;
-        let t185 = t143 / t183;
+        let t185 = t143 * t184;
         let t186 = 1.0 + t185;
         let t187 = 1.0 / t186;
         let c16: bool = (t117 >= -1.0) && (c9);
@@ -1363,10 +1373,10 @@ pub mod bounded_thesis {
         let t189 = params.k * t188;
         let t190 = t21 * t189;
         let t191 = 1.0 / t162;
-        let t192 = t190 / t162;
+        let t192 = t190 * t191;
         let t193 = t182 - t192;
         let t194 = t33 * t117;
-        let t195 = t194 / t162;
+        let t195 = t191 * t194;
         let t196 = t193 - t195;
         let t197 = p_star[2][0] + t196;
         let t198 = state.v[1] - p_star[1][1];
@@ -1445,7 +1455,7 @@ pub mod bounded_thesis {
         let t263 = -t262;
         let t264 = t51 + t198;
         let t265 = 1.0 / t264;
-        let t266 = t224 / t264;
+        let t266 = t224 * t265;
         let t267 = 1.0 + t266;
         let t268 = 1.0 / t267;
         let c25: bool = (t198 >= -1.0) && (c18);
@@ -1453,10 +1463,10 @@ pub mod bounded_thesis {
         let t270 = params.k * t269;
         let t271 = t51 * t270;
         let t272 = 1.0 / t243;
-        let t273 = t271 / t243;
+        let t273 = t271 * t272;
         let t274 = t263 - t273;
         let t275 = t63 * t198;
-        let t276 = t275 / t243;
+        let t276 = t272 * t275;
         let t277 = t274 - t276;
         let t278 = params.g + t277;
         let t279 = p_star[2][1] + t278;
@@ -1468,8 +1478,8 @@ pub mod bounded_thesis {
         let t285 = t283 + t284;
         let t286 = libm::sqrtf(t285);
         let t287 = 1.0 / t286;
-        let t288 = t197 / t286;
-        let t289 = t279 / t286;
+        let t288 = t197 * t287;
+        let t289 = t279 * t287;
         let t290 = t2 * t117;
         let t291 = t4 * t290;
         let t292 = 2.0 * t291;
@@ -1502,10 +1512,10 @@ pub mod bounded_thesis {
         let t319: f32 = if c2 { t314 } else { t318 };
         let t320: f32 = if c3 { 0.0 } else { t319 };
         let t321 = -p_star[2][0];
-        let t322 = t184 / t183;
-        let t323 = t187 / t186;
+        let t322 = t184 * t184;
+        let t323 = t187 * t187;
         let t324 = t189 * t308;
-        let t325 = t191 / t162;
+        let t325 = t191 * t191;
         let t326 = t117 * t320;
         let t327 = t0 * t282;
         let t328 = t321 - t327;
@@ -1579,7 +1589,7 @@ pub mod bounded_thesis {
         let t396 = -t395;
         let t397 = t308 + t328;
         let t398 = t322 * t397;
-        let t399 = t353 / t183;
+        let t399 = t184 * t353;
         let t400 = t143 * t398;
         let t401 = t399 - t400;
         let t402 = t323 * t401;
@@ -1589,14 +1599,14 @@ pub mod bounded_thesis {
         let t406 = t21 * t405;
         let t407 = t324 + t406;
         let t408 = t325 * t375;
-        let t409 = t407 / t162;
+        let t409 = t191 * t407;
         let t410 = t190 * t408;
         let t411 = t409 - t410;
         let t412 = t396 - t411;
         let t413 = t33 * t328;
         let t414 = t326 + t413;
         let t415 = t194 * t408;
-        let t416 = t414 / t162;
+        let t416 = t191 * t414;
         let t417 = t416 - t415;
         let t418 = t412 - t417;
         let t419 = p_star[3][0] + t418;
@@ -1631,10 +1641,10 @@ pub mod bounded_thesis {
         let t448: f32 = if c5 { 0.0 } else { t447 };
         let t449: f32 = if c6 { t444 } else { t448 };
         let t450: f32 = if c7 { 0.0 } else { t449 };
-        let t451 = t265 / t264;
-        let t452 = t268 / t267;
+        let t451 = t265 * t265;
+        let t452 = t268 * t268;
         let t453 = t270 * t438;
-        let t454 = t272 / t243;
+        let t454 = t272 * t272;
         let t455 = t198 * t450;
         let t456 = t1 * t282;
         let t457 = t456 - params.g;
@@ -1709,7 +1719,7 @@ pub mod bounded_thesis {
         let t526 = -t525;
         let t527 = t438 + t458;
         let t528 = t451 * t527;
-        let t529 = t483 / t264;
+        let t529 = t265 * t483;
         let t530 = t224 * t528;
         let t531 = t529 - t530;
         let t532 = t452 * t531;
@@ -1719,30 +1729,30 @@ pub mod bounded_thesis {
         let t536 = t51 * t535;
         let t537 = t453 + t536;
         let t538 = t454 * t505;
-        let t539 = t537 / t243;
+        let t539 = t272 * t537;
         let t540 = t271 * t538;
         let t541 = t539 - t540;
         let t542 = t526 - t541;
         let t543 = t63 * t458;
         let t544 = t455 + t543;
         let t545 = t275 * t538;
-        let t546 = t544 / t243;
+        let t546 = t272 * t544;
         let t547 = t546 - t545;
         let t548 = t542 - t547;
         let t549 = p_star[3][1] + t548;
-        let t550 = t287 / t286;
+        let t550 = t287 * t287;
         let t551 = t197 * t419;
         let t552 = 2.0 * t551;
         let t553 = t279 * t549;
         let t554 = 2.0 * t553;
         let t555 = t552 + t554;
-        let t556 = t555 / t286;
+        let t556 = t287 * t555;
         let t557 = t550 * t556;
-        let t558 = t419 / t286;
+        let t558 = t287 * t419;
         let t559 = t197 * t557;
         let t560 = -0.5 * t559;
         let t561 = t558 + t560;
-        let t562 = t549 / t286;
+        let t562 = t287 * t549;
         let t563 = t279 * t557;
         let t564 = -0.5 * t563;
         let t565 = t562 + t564;
@@ -1864,12 +1874,16 @@ pub mod bounded_smooth {
         pub w: F,
         pub k: F,
     }
-    pub use super::{Outputs, State, P_STAR_ORDER};
+    pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 455;
     /// Evaluates every output in `f64`.
     #[inline]
-    pub fn eval(params: &Params<f64>, state: &State<f64>, p_star: &[[f64; 2]; 4]) -> Outputs<f64> {
+    pub fn eval(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Outputs<f64> {
         let t0 = libm::sin(state.theta);
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
@@ -1878,8 +1892,8 @@ pub mod bounded_smooth {
         let t5 = 1.0 + t4;
         let t6 = libm::sqrt(t5);
         let t7 = 1.0 / t6;
-        let t8 = t2 / t6;
-        let t9 = t7 / t6;
+        let t8 = t2 * t7;
+        let t9 = t7 * t7;
         let t10 = t8 * t9;
         let t11 = t2 * t10;
         let t12 = t7 - t11;
@@ -1887,8 +1901,8 @@ pub mod bounded_smooth {
         let t14 = 1.0 + t13;
         let t15 = libm::sqrt(t14);
         let t16 = 1.0 / t15;
-        let t17 = t3 / t15;
-        let t18 = t16 / t15;
+        let t17 = t3 * t16;
+        let t18 = t16 * t16;
         let t19 = t17 * t18;
         let t20 = t3 * t19;
         let t21 = t16 - t20;
@@ -1958,11 +1972,11 @@ pub mod bounded_smooth {
         let t81 = 1.0 + t80;
         let t82 = libm::sqrt(t81);
         let t83 = 1.0 / t82;
-        let t84 = t79 / t82;
+        let t84 = t79 * t83;
         let t85 = -t84;
         let t86 = t8 + t33;
         let t87 = 1.0 / t86;
-        let t88 = t59 / t86;
+        let t88 = t59 * t87;
         let t89 = 1.0 + t88;
         let t90 = 1.0 / t89;
         let c4: bool = (t33 >= -1.0) && (c1);
@@ -1970,10 +1984,10 @@ pub mod bounded_smooth {
         let t92 = params.k * t91;
         let t93 = t8 * t92;
         let t94 = 1.0 / t78;
-        let t95 = t93 / t78;
+        let t95 = t93 * t94;
         let t96 = t85 - t95;
         let t97 = t12 * t33;
-        let t98 = t97 / t78;
+        let t98 = t94 * t97;
         let t99 = t96 - t98;
         let t100 = p_star[2][0] + t99;
         let t101 = state.v[1] - p_star[1][1];
@@ -2031,11 +2045,11 @@ pub mod bounded_smooth {
         let t149 = 1.0 + t148;
         let t150 = libm::sqrt(t149);
         let t151 = 1.0 / t150;
-        let t152 = t147 / t150;
+        let t152 = t147 * t151;
         let t153 = -t152;
         let t154 = t17 + t101;
         let t155 = 1.0 / t154;
-        let t156 = t127 / t154;
+        let t156 = t127 * t155;
         let t157 = 1.0 + t156;
         let t158 = 1.0 / t157;
         let c9: bool = (t101 >= -1.0) && (c6);
@@ -2043,10 +2057,10 @@ pub mod bounded_smooth {
         let t160 = params.k * t159;
         let t161 = t17 * t160;
         let t162 = 1.0 / t146;
-        let t163 = t161 / t146;
+        let t163 = t161 * t162;
         let t164 = t153 - t163;
         let t165 = t21 * t101;
-        let t166 = t165 / t146;
+        let t166 = t162 * t165;
         let t167 = t164 - t166;
         let t168 = params.g + t167;
         let t169 = p_star[2][1] + t168;
@@ -2058,16 +2072,16 @@ pub mod bounded_smooth {
         let t175 = t173 + t174;
         let t176 = libm::sqrt(t175);
         let t177 = 1.0 / t176;
-        let t178 = t100 / t176;
-        let t179 = t169 / t176;
+        let t178 = t100 * t177;
+        let t179 = t169 * t177;
         let t180 = t2 * t33;
-        let t181 = t180 / t6;
+        let t181 = t7 * t180;
         let t182 = t9 * t181;
         let t183 = -t182;
-        let t184 = t33 / t6;
+        let t184 = t7 * t33;
         let t185 = t2 * t182;
         let t186 = t184 - t185;
-        let t187 = t182 / t6;
+        let t187 = t7 * t182;
         let t188 = t9 * t186;
         let t189 = t8 * t187;
         let t190 = -2.0 * t189;
@@ -2077,11 +2091,11 @@ pub mod bounded_smooth {
         let t194 = t192 + t193;
         let t195 = t183 - t194;
         let t196 = -p_star[2][0];
-        let t197 = t83 / t82;
-        let t198 = t87 / t86;
-        let t199 = t90 / t89;
+        let t197 = t83 * t83;
+        let t198 = t87 * t87;
+        let t199 = t90 * t90;
         let t200 = t92 * t186;
-        let t201 = t94 / t78;
+        let t201 = t94 * t94;
         let t202 = t33 * t195;
         let t203 = t0 * t172;
         let t204 = t196 - t203;
@@ -2134,15 +2148,15 @@ pub mod bounded_smooth {
         let t251: f64 = if c3 { t234 } else { t250 };
         let t252 = t186 + t230;
         let t253 = t79 * t252;
-        let t254 = t253 / t82;
+        let t254 = t83 * t253;
         let t255 = t197 * t254;
-        let t256 = t252 / t82;
+        let t256 = t83 * t252;
         let t257 = t79 * t255;
         let t258 = t256 - t257;
         let t259 = -t258;
         let t260 = t186 + t204;
         let t261 = t198 * t260;
-        let t262 = t229 / t86;
+        let t262 = t87 * t229;
         let t263 = t59 * t261;
         let t264 = t262 - t263;
         let t265 = t199 * t264;
@@ -2152,25 +2166,25 @@ pub mod bounded_smooth {
         let t269 = t8 * t268;
         let t270 = t200 + t269;
         let t271 = t201 * t251;
-        let t272 = t270 / t78;
+        let t272 = t94 * t270;
         let t273 = t93 * t271;
         let t274 = t272 - t273;
         let t275 = t259 - t274;
         let t276 = t12 * t204;
         let t277 = t202 + t276;
         let t278 = t97 * t271;
-        let t279 = t277 / t78;
+        let t279 = t94 * t277;
         let t280 = t279 - t278;
         let t281 = t275 - t280;
         let t282 = p_star[3][0] + t281;
         let t283 = t3 * t101;
-        let t284 = t283 / t15;
+        let t284 = t16 * t283;
         let t285 = t18 * t284;
         let t286 = -t285;
-        let t287 = t101 / t15;
+        let t287 = t16 * t101;
         let t288 = t3 * t285;
         let t289 = t287 - t288;
-        let t290 = t285 / t15;
+        let t290 = t16 * t285;
         let t291 = t18 * t289;
         let t292 = t17 * t290;
         let t293 = -2.0 * t292;
@@ -2179,11 +2193,11 @@ pub mod bounded_smooth {
         let t296 = t3 * t294;
         let t297 = t295 + t296;
         let t298 = t286 - t297;
-        let t299 = t151 / t150;
-        let t300 = t155 / t154;
-        let t301 = t158 / t157;
+        let t299 = t151 * t151;
+        let t300 = t155 * t155;
+        let t301 = t158 * t158;
         let t302 = t160 * t289;
-        let t303 = t162 / t146;
+        let t303 = t162 * t162;
         let t304 = t101 * t298;
         let t305 = t1 * t172;
         let t306 = t305 - params.g;
@@ -2237,15 +2251,15 @@ pub mod bounded_smooth {
         let t354: f64 = if c8 { t337 } else { t353 };
         let t355 = t289 + t333;
         let t356 = t147 * t355;
-        let t357 = t356 / t150;
+        let t357 = t151 * t356;
         let t358 = t299 * t357;
-        let t359 = t355 / t150;
+        let t359 = t151 * t355;
         let t360 = t147 * t358;
         let t361 = t359 - t360;
         let t362 = -t361;
         let t363 = t289 + t307;
         let t364 = t300 * t363;
-        let t365 = t332 / t154;
+        let t365 = t155 * t332;
         let t366 = t127 * t364;
         let t367 = t365 - t366;
         let t368 = t301 * t367;
@@ -2255,30 +2269,30 @@ pub mod bounded_smooth {
         let t372 = t17 * t371;
         let t373 = t302 + t372;
         let t374 = t303 * t354;
-        let t375 = t373 / t146;
+        let t375 = t162 * t373;
         let t376 = t161 * t374;
         let t377 = t375 - t376;
         let t378 = t362 - t377;
         let t379 = t21 * t307;
         let t380 = t304 + t379;
         let t381 = t165 * t374;
-        let t382 = t380 / t146;
+        let t382 = t162 * t380;
         let t383 = t382 - t381;
         let t384 = t378 - t383;
         let t385 = p_star[3][1] + t384;
-        let t386 = t177 / t176;
+        let t386 = t177 * t177;
         let t387 = t100 * t282;
         let t388 = 2.0 * t387;
         let t389 = t169 * t385;
         let t390 = 2.0 * t389;
         let t391 = t388 + t390;
-        let t392 = t391 / t176;
+        let t392 = t177 * t391;
         let t393 = t386 * t392;
-        let t394 = t282 / t176;
+        let t394 = t177 * t282;
         let t395 = t100 * t393;
         let t396 = -0.5 * t395;
         let t397 = t394 + t396;
-        let t398 = t385 / t176;
+        let t398 = t177 * t385;
         let t399 = t169 * t393;
         let t400 = -0.5 * t399;
         let t401 = t398 + t400;
@@ -2362,8 +2376,8 @@ pub mod bounded_smooth {
         let t5 = 1.0 + t4;
         let t6 = libm::sqrtf(t5);
         let t7 = 1.0 / t6;
-        let t8 = t2 / t6;
-        let t9 = t7 / t6;
+        let t8 = t2 * t7;
+        let t9 = t7 * t7;
         let t10 = t8 * t9;
         let t11 = t2 * t10;
         let t12 = t7 - t11;
@@ -2371,8 +2385,8 @@ pub mod bounded_smooth {
         let t14 = 1.0 + t13;
         let t15 = libm::sqrtf(t14);
         let t16 = 1.0 / t15;
-        let t17 = t3 / t15;
-        let t18 = t16 / t15;
+        let t17 = t3 * t16;
+        let t18 = t16 * t16;
         let t19 = t17 * t18;
         let t20 = t3 * t19;
         let t21 = t16 - t20;
@@ -2442,11 +2456,11 @@ pub mod bounded_smooth {
         let t81 = 1.0 + t80;
         let t82 = libm::sqrtf(t81);
         let t83 = 1.0 / t82;
-        let t84 = t79 / t82;
+        let t84 = t79 * t83;
         let t85 = -t84;
         let t86 = t8 + t33;
         let t87 = 1.0 / t86;
-        let t88 = t59 / t86;
+        let t88 = t59 * t87;
         let t89 = 1.0 + t88;
         let t90 = 1.0 / t89;
         let c4: bool = (t33 >= -1.0) && (c1);
@@ -2454,10 +2468,10 @@ pub mod bounded_smooth {
         let t92 = params.k * t91;
         let t93 = t8 * t92;
         let t94 = 1.0 / t78;
-        let t95 = t93 / t78;
+        let t95 = t93 * t94;
         let t96 = t85 - t95;
         let t97 = t12 * t33;
-        let t98 = t97 / t78;
+        let t98 = t94 * t97;
         let t99 = t96 - t98;
         let t100 = p_star[2][0] + t99;
         let t101 = state.v[1] - p_star[1][1];
@@ -2515,11 +2529,11 @@ pub mod bounded_smooth {
         let t149 = 1.0 + t148;
         let t150 = libm::sqrtf(t149);
         let t151 = 1.0 / t150;
-        let t152 = t147 / t150;
+        let t152 = t147 * t151;
         let t153 = -t152;
         let t154 = t17 + t101;
         let t155 = 1.0 / t154;
-        let t156 = t127 / t154;
+        let t156 = t127 * t155;
         let t157 = 1.0 + t156;
         let t158 = 1.0 / t157;
         let c9: bool = (t101 >= -1.0) && (c6);
@@ -2527,10 +2541,10 @@ pub mod bounded_smooth {
         let t160 = params.k * t159;
         let t161 = t17 * t160;
         let t162 = 1.0 / t146;
-        let t163 = t161 / t146;
+        let t163 = t161 * t162;
         let t164 = t153 - t163;
         let t165 = t21 * t101;
-        let t166 = t165 / t146;
+        let t166 = t162 * t165;
         let t167 = t164 - t166;
         let t168 = params.g + t167;
         let t169 = p_star[2][1] + t168;
@@ -2542,16 +2556,16 @@ pub mod bounded_smooth {
         let t175 = t173 + t174;
         let t176 = libm::sqrtf(t175);
         let t177 = 1.0 / t176;
-        let t178 = t100 / t176;
-        let t179 = t169 / t176;
+        let t178 = t100 * t177;
+        let t179 = t169 * t177;
         let t180 = t2 * t33;
-        let t181 = t180 / t6;
+        let t181 = t7 * t180;
         let t182 = t9 * t181;
         let t183 = -t182;
-        let t184 = t33 / t6;
+        let t184 = t7 * t33;
         let t185 = t2 * t182;
         let t186 = t184 - t185;
-        let t187 = t182 / t6;
+        let t187 = t7 * t182;
         let t188 = t9 * t186;
         let t189 = t8 * t187;
         let t190 = -2.0 * t189;
@@ -2561,11 +2575,11 @@ pub mod bounded_smooth {
         let t194 = t192 + t193;
         let t195 = t183 - t194;
         let t196 = -p_star[2][0];
-        let t197 = t83 / t82;
-        let t198 = t87 / t86;
-        let t199 = t90 / t89;
+        let t197 = t83 * t83;
+        let t198 = t87 * t87;
+        let t199 = t90 * t90;
         let t200 = t92 * t186;
-        let t201 = t94 / t78;
+        let t201 = t94 * t94;
         let t202 = t33 * t195;
         let t203 = t0 * t172;
         let t204 = t196 - t203;
@@ -2618,15 +2632,15 @@ pub mod bounded_smooth {
         let t251: f32 = if c3 { t234 } else { t250 };
         let t252 = t186 + t230;
         let t253 = t79 * t252;
-        let t254 = t253 / t82;
+        let t254 = t83 * t253;
         let t255 = t197 * t254;
-        let t256 = t252 / t82;
+        let t256 = t83 * t252;
         let t257 = t79 * t255;
         let t258 = t256 - t257;
         let t259 = -t258;
         let t260 = t186 + t204;
         let t261 = t198 * t260;
-        let t262 = t229 / t86;
+        let t262 = t87 * t229;
         let t263 = t59 * t261;
         let t264 = t262 - t263;
         let t265 = t199 * t264;
@@ -2636,25 +2650,25 @@ pub mod bounded_smooth {
         let t269 = t8 * t268;
         let t270 = t200 + t269;
         let t271 = t201 * t251;
-        let t272 = t270 / t78;
+        let t272 = t94 * t270;
         let t273 = t93 * t271;
         let t274 = t272 - t273;
         let t275 = t259 - t274;
         let t276 = t12 * t204;
         let t277 = t202 + t276;
         let t278 = t97 * t271;
-        let t279 = t277 / t78;
+        let t279 = t94 * t277;
         let t280 = t279 - t278;
         let t281 = t275 - t280;
         let t282 = p_star[3][0] + t281;
         let t283 = t3 * t101;
-        let t284 = t283 / t15;
+        let t284 = t16 * t283;
         let t285 = t18 * t284;
         let t286 = -t285;
-        let t287 = t101 / t15;
+        let t287 = t16 * t101;
         let t288 = t3 * t285;
         let t289 = t287 - t288;
-        let t290 = t285 / t15;
+        let t290 = t16 * t285;
         let t291 = t18 * t289;
         let t292 = t17 * t290;
         let t293 = -2.0 * t292;
@@ -2663,11 +2677,11 @@ pub mod bounded_smooth {
         let t296 = t3 * t294;
         let t297 = t295 + t296;
         let t298 = t286 - t297;
-        let t299 = t151 / t150;
-        let t300 = t155 / t154;
-        let t301 = t158 / t157;
+        let t299 = t151 * t151;
+        let t300 = t155 * t155;
+        let t301 = t158 * t158;
         let t302 = t160 * t289;
-        let t303 = t162 / t146;
+        let t303 = t162 * t162;
         let t304 = t101 * t298;
         let t305 = t1 * t172;
         let t306 = t305 - params.g;
@@ -2721,15 +2735,15 @@ pub mod bounded_smooth {
         let t354: f32 = if c8 { t337 } else { t353 };
         let t355 = t289 + t333;
         let t356 = t147 * t355;
-        let t357 = t356 / t150;
+        let t357 = t151 * t356;
         let t358 = t299 * t357;
-        let t359 = t355 / t150;
+        let t359 = t151 * t355;
         let t360 = t147 * t358;
         let t361 = t359 - t360;
         let t362 = -t361;
         let t363 = t289 + t307;
         let t364 = t300 * t363;
-        let t365 = t332 / t154;
+        let t365 = t155 * t332;
         let t366 = t127 * t364;
         let t367 = t365 - t366;
         let t368 = t301 * t367;
@@ -2739,30 +2753,30 @@ pub mod bounded_smooth {
         let t372 = t17 * t371;
         let t373 = t302 + t372;
         let t374 = t303 * t354;
-        let t375 = t373 / t146;
+        let t375 = t162 * t373;
         let t376 = t161 * t374;
         let t377 = t375 - t376;
         let t378 = t362 - t377;
         let t379 = t21 * t307;
         let t380 = t304 + t379;
         let t381 = t165 * t374;
-        let t382 = t380 / t146;
+        let t382 = t162 * t380;
         let t383 = t382 - t381;
         let t384 = t378 - t383;
         let t385 = p_star[3][1] + t384;
-        let t386 = t177 / t176;
+        let t386 = t177 * t177;
         let t387 = t100 * t282;
         let t388 = 2.0 * t387;
         let t389 = t169 * t385;
         let t390 = 2.0 * t389;
         let t391 = t388 + t390;
-        let t392 = t391 / t176;
+        let t392 = t177 * t391;
         let t393 = t386 * t392;
-        let t394 = t282 / t176;
+        let t394 = t177 * t282;
         let t395 = t100 * t393;
         let t396 = -0.5 * t395;
         let t397 = t394 + t396;
-        let t398 = t385 / t176;
+        let t398 = t177 * t385;
         let t399 = t169 * t393;
         let t400 = -0.5 * t399;
         let t401 = t398 + t400;
@@ -2842,12 +2856,16 @@ pub mod bounded_c3 {
         pub w: F,
         pub k: F,
     }
-    pub use super::{Outputs, State, P_STAR_ORDER};
+    pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 907;
     /// Evaluates every output in `f64`.
     #[inline]
-    pub fn eval(params: &Params<f64>, state: &State<f64>, p_star: &[[f64; 2]; 4]) -> Outputs<f64> {
+    pub fn eval(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Outputs<f64> {
         let t0 = libm::sin(state.theta);
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
@@ -3124,7 +3142,7 @@ pub mod bounded_c3 {
         let t257 = -t256;
         let t258 = t28 + t185;
         let t259 = 1.0 / t258;
-        let t260 = t211 / t258;
+        let t260 = t211 * t259;
         let t261 = 1.0 + t260;
         let t262 = 1.0 / t261;
         let c16: bool = (t185 >= -1.0) && (c9);
@@ -3132,10 +3150,10 @@ pub mod bounded_c3 {
         let t264 = params.k * t263;
         let t265 = t28 * t264;
         let t266 = 1.0 / t230;
-        let t267 = t265 / t230;
+        let t267 = t265 * t266;
         let t268 = t257 - t267;
         let t269 = t59 * t185;
-        let t270 = t269 / t230;
+        let t270 = t266 * t269;
         let t271 = t268 - t270;
         let t272 = p_star[2][0] + t271;
         let t273 = state.v[1] - p_star[1][1];
@@ -3221,7 +3239,7 @@ pub mod bounded_c3 {
         let t345 = -t344;
         let t346 = t84 + t273;
         let t347 = 1.0 / t346;
-        let t348 = t299 / t346;
+        let t348 = t299 * t347;
         let t349 = 1.0 + t348;
         let t350 = 1.0 / t349;
         let c25: bool = (t273 >= -1.0) && (c18);
@@ -3229,10 +3247,10 @@ pub mod bounded_c3 {
         let t352 = params.k * t351;
         let t353 = t84 * t352;
         let t354 = 1.0 / t318;
-        let t355 = t353 / t318;
+        let t355 = t353 * t354;
         let t356 = t345 - t355;
         let t357 = t115 * t273;
-        let t358 = t357 / t318;
+        let t358 = t354 * t357;
         let t359 = t356 - t358;
         let t360 = params.g + t359;
         let t361 = p_star[2][1] + t360;
@@ -3244,8 +3262,8 @@ pub mod bounded_c3 {
         let t367 = t365 + t366;
         let t368 = libm::sqrt(t367);
         let t369 = 1.0 / t368;
-        let t370 = t272 / t368;
-        let t371 = t361 / t368;
+        let t370 = t272 * t369;
+        let t371 = t361 * t369;
         let t372 = -t185;
         let t373 = t4 * t185;
         let t374 = t5 * t373;
@@ -3332,10 +3350,10 @@ pub mod bounded_c3 {
         let t455: f64 = if c2 { t432 } else { t454 };
         let t456: f64 = if c3 { 0.0 } else { t455 };
         let t457 = -p_star[2][0];
-        let t458 = t259 / t258;
-        let t459 = t262 / t261;
+        let t458 = t259 * t259;
+        let t459 = t262 * t262;
         let t460 = t264 * t410;
-        let t461 = t266 / t230;
+        let t461 = t266 * t266;
         let t462 = t185 * t456;
         let t463 = t0 * t364;
         let t464 = t457 - t463;
@@ -3427,7 +3445,7 @@ pub mod bounded_c3 {
         let t550 = -t549;
         let t551 = t410 + t464;
         let t552 = t458 * t551;
-        let t553 = t489 / t258;
+        let t553 = t259 * t489;
         let t554 = t211 * t552;
         let t555 = t553 - t554;
         let t556 = t459 * t555;
@@ -3437,14 +3455,14 @@ pub mod bounded_c3 {
         let t560 = t28 * t559;
         let t561 = t460 + t560;
         let t562 = t461 * t511;
-        let t563 = t561 / t230;
+        let t563 = t266 * t561;
         let t564 = t265 * t562;
         let t565 = t563 - t564;
         let t566 = t550 - t565;
         let t567 = t59 * t464;
         let t568 = t462 + t567;
         let t569 = t269 * t562;
-        let t570 = t568 / t230;
+        let t570 = t266 * t568;
         let t571 = t570 - t569;
         let t572 = t566 - t571;
         let t573 = p_star[3][0] + t572;
@@ -3533,10 +3551,10 @@ pub mod bounded_c3 {
         let t656: f64 = if c5 { 0.0 } else { t655 };
         let t657: f64 = if c6 { t634 } else { t656 };
         let t658: f64 = if c7 { 0.0 } else { t657 };
-        let t659 = t347 / t346;
-        let t660 = t350 / t349;
+        let t659 = t347 * t347;
+        let t660 = t350 * t350;
         let t661 = t352 * t612;
-        let t662 = t354 / t318;
+        let t662 = t354 * t354;
         let t663 = t273 * t658;
         let t664 = t1 * t364;
         let t665 = t664 - params.g;
@@ -3629,7 +3647,7 @@ pub mod bounded_c3 {
         let t752 = -t751;
         let t753 = t612 + t666;
         let t754 = t659 * t753;
-        let t755 = t691 / t346;
+        let t755 = t347 * t691;
         let t756 = t299 * t754;
         let t757 = t755 - t756;
         let t758 = t660 * t757;
@@ -3639,30 +3657,30 @@ pub mod bounded_c3 {
         let t762 = t84 * t761;
         let t763 = t661 + t762;
         let t764 = t662 * t713;
-        let t765 = t763 / t318;
+        let t765 = t354 * t763;
         let t766 = t353 * t764;
         let t767 = t765 - t766;
         let t768 = t752 - t767;
         let t769 = t115 * t666;
         let t770 = t663 + t769;
         let t771 = t357 * t764;
-        let t772 = t770 / t318;
+        let t772 = t354 * t770;
         let t773 = t772 - t771;
         let t774 = t768 - t773;
         let t775 = p_star[3][1] + t774;
-        let t776 = t369 / t368;
+        let t776 = t369 * t369;
         let t777 = t272 * t573;
         let t778 = 2.0 * t777;
         let t779 = t361 * t775;
         let t780 = 2.0 * t779;
         let t781 = t778 + t780;
-        let t782 = t781 / t368;
+        let t782 = t369 * t781;
         let t783 = t776 * t782;
-        let t784 = t573 / t368;
+        let t784 = t369 * t573;
         let t785 = t272 * t783;
         let t786 = -0.5 * t785;
         let t787 = t784 + t786;
-        let t788 = t775 / t368;
+        let t788 = t369 * t775;
         let t789 = t361 * t783;
         let t790 = -0.5 * t789;
         let t791 = t788 + t790;
@@ -4076,7 +4094,7 @@ pub mod bounded_c3 {
         let t257 = -t256;
         let t258 = t28 + t185;
         let t259 = 1.0 / t258;
-        let t260 = t211 / t258;
+        let t260 = t211 * t259;
         let t261 = 1.0 + t260;
         let t262 = 1.0 / t261;
         let c16: bool = (t185 >= -1.0) && (c9);
@@ -4084,10 +4102,10 @@ pub mod bounded_c3 {
         let t264 = params.k * t263;
         let t265 = t28 * t264;
         let t266 = 1.0 / t230;
-        let t267 = t265 / t230;
+        let t267 = t265 * t266;
         let t268 = t257 - t267;
         let t269 = t59 * t185;
-        let t270 = t269 / t230;
+        let t270 = t266 * t269;
         let t271 = t268 - t270;
         let t272 = p_star[2][0] + t271;
         let t273 = state.v[1] - p_star[1][1];
@@ -4173,7 +4191,7 @@ pub mod bounded_c3 {
         let t345 = -t344;
         let t346 = t84 + t273;
         let t347 = 1.0 / t346;
-        let t348 = t299 / t346;
+        let t348 = t299 * t347;
         let t349 = 1.0 + t348;
         let t350 = 1.0 / t349;
         let c25: bool = (t273 >= -1.0) && (c18);
@@ -4181,10 +4199,10 @@ pub mod bounded_c3 {
         let t352 = params.k * t351;
         let t353 = t84 * t352;
         let t354 = 1.0 / t318;
-        let t355 = t353 / t318;
+        let t355 = t353 * t354;
         let t356 = t345 - t355;
         let t357 = t115 * t273;
-        let t358 = t357 / t318;
+        let t358 = t354 * t357;
         let t359 = t356 - t358;
         let t360 = params.g + t359;
         let t361 = p_star[2][1] + t360;
@@ -4196,8 +4214,8 @@ pub mod bounded_c3 {
         let t367 = t365 + t366;
         let t368 = libm::sqrtf(t367);
         let t369 = 1.0 / t368;
-        let t370 = t272 / t368;
-        let t371 = t361 / t368;
+        let t370 = t272 * t369;
+        let t371 = t361 * t369;
         let t372 = -t185;
         let t373 = t4 * t185;
         let t374 = t5 * t373;
@@ -4284,10 +4302,10 @@ pub mod bounded_c3 {
         let t455: f32 = if c2 { t432 } else { t454 };
         let t456: f32 = if c3 { 0.0 } else { t455 };
         let t457 = -p_star[2][0];
-        let t458 = t259 / t258;
-        let t459 = t262 / t261;
+        let t458 = t259 * t259;
+        let t459 = t262 * t262;
         let t460 = t264 * t410;
-        let t461 = t266 / t230;
+        let t461 = t266 * t266;
         let t462 = t185 * t456;
         let t463 = t0 * t364;
         let t464 = t457 - t463;
@@ -4379,7 +4397,7 @@ pub mod bounded_c3 {
         let t550 = -t549;
         let t551 = t410 + t464;
         let t552 = t458 * t551;
-        let t553 = t489 / t258;
+        let t553 = t259 * t489;
         let t554 = t211 * t552;
         let t555 = t553 - t554;
         let t556 = t459 * t555;
@@ -4389,14 +4407,14 @@ pub mod bounded_c3 {
         let t560 = t28 * t559;
         let t561 = t460 + t560;
         let t562 = t461 * t511;
-        let t563 = t561 / t230;
+        let t563 = t266 * t561;
         let t564 = t265 * t562;
         let t565 = t563 - t564;
         let t566 = t550 - t565;
         let t567 = t59 * t464;
         let t568 = t462 + t567;
         let t569 = t269 * t562;
-        let t570 = t568 / t230;
+        let t570 = t266 * t568;
         let t571 = t570 - t569;
         let t572 = t566 - t571;
         let t573 = p_star[3][0] + t572;
@@ -4485,10 +4503,10 @@ pub mod bounded_c3 {
         let t656: f32 = if c5 { 0.0 } else { t655 };
         let t657: f32 = if c6 { t634 } else { t656 };
         let t658: f32 = if c7 { 0.0 } else { t657 };
-        let t659 = t347 / t346;
-        let t660 = t350 / t349;
+        let t659 = t347 * t347;
+        let t660 = t350 * t350;
         let t661 = t352 * t612;
-        let t662 = t354 / t318;
+        let t662 = t354 * t354;
         let t663 = t273 * t658;
         let t664 = t1 * t364;
         let t665 = t664 - params.g;
@@ -4581,7 +4599,7 @@ pub mod bounded_c3 {
         let t752 = -t751;
         let t753 = t612 + t666;
         let t754 = t659 * t753;
-        let t755 = t691 / t346;
+        let t755 = t347 * t691;
         let t756 = t299 * t754;
         let t757 = t755 - t756;
         let t758 = t660 * t757;
@@ -4591,30 +4609,30 @@ pub mod bounded_c3 {
         let t762 = t84 * t761;
         let t763 = t661 + t762;
         let t764 = t662 * t713;
-        let t765 = t763 / t318;
+        let t765 = t354 * t763;
         let t766 = t353 * t764;
         let t767 = t765 - t766;
         let t768 = t752 - t767;
         let t769 = t115 * t666;
         let t770 = t663 + t769;
         let t771 = t357 * t764;
-        let t772 = t770 / t318;
+        let t772 = t354 * t770;
         let t773 = t772 - t771;
         let t774 = t768 - t773;
         let t775 = p_star[3][1] + t774;
-        let t776 = t369 / t368;
+        let t776 = t369 * t369;
         let t777 = t272 * t573;
         let t778 = 2.0 * t777;
         let t779 = t361 * t775;
         let t780 = 2.0 * t779;
         let t781 = t778 + t780;
-        let t782 = t781 / t368;
+        let t782 = t369 * t781;
         let t783 = t776 * t782;
-        let t784 = t573 / t368;
+        let t784 = t369 * t573;
         let t785 = t272 * t783;
         let t786 = -0.5 * t785;
         let t787 = t784 + t786;
-        let t788 = t775 / t368;
+        let t788 = t369 * t775;
         let t789 = t361 * t783;
         let t790 = -0.5 * t789;
         let t791 = t788 + t790;

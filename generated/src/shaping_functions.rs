@@ -12,7 +12,7 @@
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `shaping_functions::thesis` | 42 | 49 | 0 | 1 | 0 | 0 | 36 | 128 | 318 |
-//! | `shaping_functions::smooth` | 29 | 41 | 5 | 3 | 1 | 0 | 16 | 95 | 845 |
+//! | `shaping_functions::smooth` | 29 | 45 | 1 | 3 | 1 | 0 | 16 | 95 | 845 |
 //! | `shaping_functions::c3` | 58 | 87 | 0 | 5 | 0 | 0 | 36 | 186 | 976 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
@@ -88,7 +88,7 @@ pub struct Outputs<F> {
 }
 /// `shaping_functions` with shaping = `thesis`.
 pub mod thesis {
-    pub use super::{Outputs, State};
+    pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 128;
     /// Evaluates every output in `f64`.
@@ -402,7 +402,7 @@ pub mod thesis {
 }
 /// `shaping_functions` with shaping = `smooth`.
 pub mod smooth {
-    pub use super::{Outputs, State};
+    pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 95;
     /// Evaluates every output in `f64`.
@@ -412,13 +412,13 @@ pub mod smooth {
         let t1 = 1.0 + t0;
         let t2 = libm::sqrt(t1);
         let t3 = 1.0 / t2;
-        let t4 = state.s / t2;
-        let t5 = t3 / t2;
+        let t4 = state.s * t3;
+        let t5 = t3 * t3;
         let t6 = t4 * t5;
         let t7 = -t6;
         let t8 = state.s * t6;
         let t9 = t3 - t8;
-        let t10 = t6 / t2;
+        let t10 = t3 * t6;
         let t11 = t5 * t9;
         let t12 = t4 * t10;
         let t13 = -2.0 * t12;
@@ -428,7 +428,7 @@ pub mod smooth {
         let t17 = t7 - t16;
         let t18 = -t14;
         let t19 = t6 * t6;
-        let t20 = t14 / t2;
+        let t20 = t3 * t14;
         let t21 = t20 - t19;
         let t22 = t9 * t10;
         let t23 = -2.0 * t22;
@@ -529,13 +529,13 @@ pub mod smooth {
         let t1 = 1.0 + t0;
         let t2 = libm::sqrtf(t1);
         let t3 = 1.0 / t2;
-        let t4 = state.s / t2;
-        let t5 = t3 / t2;
+        let t4 = state.s * t3;
+        let t5 = t3 * t3;
         let t6 = t4 * t5;
         let t7 = -t6;
         let t8 = state.s * t6;
         let t9 = t3 - t8;
-        let t10 = t6 / t2;
+        let t10 = t3 * t6;
         let t11 = t5 * t9;
         let t12 = t4 * t10;
         let t13 = -2.0 * t12;
@@ -545,7 +545,7 @@ pub mod smooth {
         let t17 = t7 - t16;
         let t18 = -t14;
         let t19 = t6 * t6;
-        let t20 = t14 / t2;
+        let t20 = t3 * t14;
         let t21 = t20 - t19;
         let t22 = t9 * t10;
         let t23 = -2.0 * t22;
@@ -642,7 +642,7 @@ pub mod smooth {
 }
 /// `shaping_functions` with shaping = `c3`.
 pub mod c3 {
-    pub use super::{Outputs, State};
+    pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 186;
     /// Evaluates every output in `f64`.

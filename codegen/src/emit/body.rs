@@ -77,7 +77,10 @@ impl Form {
     }
 }
 
-fn form(g: &Graph, id: Id) -> Option<Form> {
+/// `recip_shared[r]`: the reciprocal `r` has several uses, so it is computed once and each
+/// division by its argument becomes a multiplication.
+fn form(g: &Graph, id: Id, recip_shared: &[bool]) -> Option<Form> {
+    let fused = |r: Id| !recip_shared[r.index()];
     Some(match g.node(id) {
         Node::Add(a, b) => match (g.node(a), g.node(b)) {
             (_, Node::Neg(y)) => Form::Sub(a, y),
@@ -85,8 +88,8 @@ fn form(g: &Graph, id: Id) -> Option<Form> {
             _ => Form::Add(a, b),
         },
         Node::Mul(a, b) => match (g.node(a), g.node(b)) {
-            (_, Node::Recip(y)) => Form::Div(a, y),
-            (Node::Recip(x), _) => Form::Div(b, x),
+            (_, Node::Recip(y)) if fused(b) => Form::Div(a, y),
+            (Node::Recip(x), _) if fused(a) => Form::Div(b, x),
             _ => Form::Mul(a, b),
         },
         Node::Neg(a) => Form::Neg(a),
@@ -236,6 +239,8 @@ impl Writer<'_> {
 
 /// Nodes that the body must bind, in topological order, with their forms.
 fn schedule(g: &Graph, roots: &[Id]) -> (Vec<(Id, Form)>, HashMap<Id, usize>) {
+    let recip_shared = shared_reciprocals(g, roots);
+    let form = |g: &Graph, id: Id| form(g, id, &recip_shared);
     let mut needed = vec![false; g.len()];
     let mut stack: Vec<Id> = roots.to_vec();
     let mut cond_uses: HashMap<Id, usize> = HashMap::new();
@@ -262,6 +267,22 @@ fn schedule(g: &Graph, roots: &[Id]) -> (Vec<(Id, Form)>, HashMap<Id, usize>) {
         .filter_map(|id| form(g, id).map(|f| (id, f)))
         .collect();
     (order, cond_uses)
+}
+
+/// Reciprocals used more than once among the nodes below `roots` (an output counts as a use).
+fn shared_reciprocals(g: &Graph, roots: &[Id]) -> Vec<bool> {
+    let mut uses = vec![0u32; g.len()];
+    for id in g.live(roots) {
+        for c in g.node(id).children() {
+            uses[c.index()] += 1;
+        }
+    }
+    for r in roots {
+        uses[r.index()] += 1;
+    }
+    (0..g.len())
+        .map(|i| uses[i] > 1 && matches!(g.node(Id(i as u32)), Node::Recip(_)))
+        .collect()
 }
 
 pub fn emit(inst: &Instance, float: Float) -> Body {
