@@ -333,385 +333,621 @@ pub mod bounded_thesis {
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
+        let c0: bool = state.p < -1.5;
+        let c1: bool = state.p < -0.5;
         let t0 = state.p * state.p;
         let t1 = t0 * t0;
         let t2 = -0.5 * t1;
         let t3 = state.p * t0;
         let t4 = -2.0 * t3;
-        let t5 = t2 + t4;
-        let t6 = 2.25 * t0;
-        let t7 = -2.25 * t0;
-        let t8 = t5 + t7;
-        let t9 = -0.15625 + t8;
-        let t10 = 0.5 * t1;
-        let t11 = t4 + t10;
-        let t12 = t6 + t11;
-        let t13 = 0.15625 + t12;
-        let c0: bool = state.p <= 1.5;
-        let t14: f64 = if c0 { t13 } else { 1.0 };
-        let c1: bool = state.p <= 0.5;
-        let t15: f64 = if c1 { state.p } else { t14 };
-        let c2: bool = state.p < -0.5;
-        let t16: f64 = if c2 { t9 } else { t15 };
-        let c3: bool = state.p < -1.5;
-        let t17: f64 = if c3 { -1.0 } else { t16 };
-        let t18 = 2.0 * t3;
-        let t19 = -6.0 * t0;
-        let t20 = t4 + t19;
-        let t21 = 4.5 * state.p;
-        let t22 = -4.5 * state.p;
-        let t23 = t20 + t22;
-        let t24 = t18 + t19;
-        let t25 = t21 + t24;
-        let t26: f64 = if c0 { t25 } else { 0.0 };
-        let t27: f64 = if c1 { 1.0 } else { t26 };
-        let t28: f64 = if c2 { t23 } else { t27 };
-        let t29: f64 = if c3 { 0.0 } else { t28 };
+        let c2: bool = state.p <= 0.5;
+        let c3: bool = state.p <= 1.5;
+        let t5: f64 = if c0 {
+            -1.0
+        } else {
+            let t6: f64 = if c1 {
+                let t7 = t2 + t4;
+                let t8 = -2.25 * t0;
+                let t9 = t7 + t8;
+                let t10 = -0.15625 + t9;
+                t10
+            } else {
+                let t11: f64 = if c2 {
+                    state.p
+                } else {
+                    let t12: f64 = if c3 {
+                        let t13 = 2.25 * t0;
+                        let t14 = 0.5 * t1;
+                        let t15 = t4 + t14;
+                        let t16 = t13 + t15;
+                        let t17 = 0.15625 + t16;
+                        t17
+                    } else {
+                        1.0
+                    };
+                    t12
+                };
+                t11
+            };
+            t6
+        };
+        let t18 = -6.0 * t0;
+        let t19: f64 = if c0 {
+            0.0
+        } else {
+            let t20: f64 = if c1 {
+                let t21 = t4 + t18;
+                let t22 = -4.5 * state.p;
+                let t23 = t21 + t22;
+                t23
+            } else {
+                let t24: f64 = if c2 {
+                    1.0
+                } else {
+                    let t25: f64 = if c3 {
+                        let t26 = 2.0 * t3;
+                        let t27 = 4.5 * state.p;
+                        let t28 = t26 + t18;
+                        let t29 = t27 + t28;
+                        t29
+                    } else {
+                        0.0
+                    };
+                    t25
+                };
+                t24
+            };
+            t20
+        };
+        let c4: bool = state.v < -2.0;
         let t30 = state.v * state.v;
         let t31 = state.v * t30;
         let t32 = 4.0 * t31;
-        let t33 = 18.0 * t30;
-        let t34 = t32 + t33;
-        let t35 = 28.0 * state.v;
-        let t36 = t34 + t35;
-        let t37 = 15.0 + t36;
-        let t38 = 0.041666666666666664 * t37;
-        let t39 = state.v + 1.0;
-        let t40 = t39 * t39;
-        let t41 = t40 * t40;
-        let t42 = -0.041666666666666664 * t41;
-        let t43 = state.v + -1.0;
-        let t44 = t43 * t43;
-        let t45 = t44 * t44;
-        let t46 = 0.041666666666666664 * t45;
-        let t47 = -18.0 * t30;
-        let t48 = t32 + t47;
-        let t49 = t35 + t48;
-        let t50 = -15.0 + t49;
-        let t51 = 0.041666666666666664 * t50;
-        let c4: bool = state.v <= 2.0;
-        let t52: f64 = if c4 { t46 } else { t51 };
-        let c5: bool = state.v <= 1.0;
-        let t53: f64 = if c5 { 0.0 } else { t52 };
-        let c6: bool = state.v < -1.0;
-        let t54: f64 = if c6 { t42 } else { t53 };
-        let c7: bool = state.v < -2.0;
-        let t55: f64 = if c7 { t38 } else { t54 };
-        let t56 = state.v + t55;
+        let t33 = 28.0 * state.v;
+        let c5: bool = state.v < -1.0;
+        let t34 = state.v + 1.0;
+        let t35 = t34 * t34;
+        let c6: bool = state.v <= 1.0;
+        let c7: bool = state.v <= 2.0;
+        let t36 = state.v + -1.0;
+        let t37 = t36 * t36;
+        let t38: f64 = if c4 {
+            let t39 = 18.0 * t30;
+            let t40 = t32 + t39;
+            let t41 = t40 + t33;
+            let t42 = 15.0 + t41;
+            let t43 = 0.041666666666666664 * t42;
+            t43
+        } else {
+            let t44: f64 = if c5 {
+                let t45 = t35 * t35;
+                let t46 = -0.041666666666666664 * t45;
+                t46
+            } else {
+                let t47: f64 = if c6 {
+                    0.0
+                } else {
+                    let t48: f64 = if c7 {
+                        let t49 = t37 * t37;
+                        let t50 = 0.041666666666666664 * t49;
+                        t50
+                    } else {
+                        let t51 = -18.0 * t30;
+                        let t52 = t32 + t51;
+                        let t53 = t33 + t52;
+                        let t54 = -15.0 + t53;
+                        let t55 = 0.041666666666666664 * t54;
+                        t55
+                    };
+                    t48
+                };
+                t47
+            };
+            t44
+        };
+        let t56 = state.v + t38;
         let t57 = 12.0 * t30;
-        let t58 = 36.0 * state.v;
-        let t59 = t57 + t58;
-        let t60 = 28.0 + t59;
-        let t61 = 0.041666666666666664 * t60;
-        let t62 = t39 * t40;
-        let t63 = -0.16666666666666666 * t62;
-        let t64 = t43 * t44;
-        let t65 = 0.16666666666666666 * t64;
-        let t66 = -36.0 * state.v;
-        let t67 = t57 + t66;
-        let t68 = 28.0 + t67;
-        let t69 = 0.041666666666666664 * t68;
-        let t70: f64 = if c4 { t65 } else { t69 };
-        let t71: f64 = if c5 { 0.0 } else { t70 };
-        let t72: f64 = if c6 { t63 } else { t71 };
-        let t73: f64 = if c7 { t61 } else { t72 };
-        let t74 = 1.0 + t73;
-        let t75 = t17 + t56;
+        let t58: f64 = if c4 {
+            let t59 = 36.0 * state.v;
+            let t60 = t57 + t59;
+            let t61 = 28.0 + t60;
+            let t62 = 0.041666666666666664 * t61;
+            t62
+        } else {
+            let t63: f64 = if c5 {
+                let t64 = t34 * t35;
+                let t65 = -0.16666666666666666 * t64;
+                t65
+            } else {
+                let t66: f64 = if c6 {
+                    0.0
+                } else {
+                    let t67: f64 = if c7 {
+                        let t68 = t36 * t37;
+                        let t69 = 0.16666666666666666 * t68;
+                        t69
+                    } else {
+                        let t70 = -36.0 * state.v;
+                        let t71 = t57 + t70;
+                        let t72 = 28.0 + t71;
+                        let t73 = 0.041666666666666664 * t72;
+                        t73
+                    };
+                    t67
+                };
+                t66
+            };
+            t63
+        };
+        let t74 = 1.0 + t58;
+        let t75 = t5 + t56;
+        let c8: bool = t75 < -1.5;
+        let c9: bool = t75 < -0.5;
         let t76 = t75 * t75;
-        let t77 = t76 * t76;
-        let t78 = -0.5 * t77;
-        let t79 = t75 * t76;
-        let t80 = -2.0 * t79;
-        let t81 = t78 + t80;
-        let t82 = 2.25 * t76;
-        let t83 = -2.25 * t76;
-        let t84 = t81 + t83;
-        let t85 = -0.15625 + t84;
-        let t86 = 0.5 * t77;
-        let t87 = t80 + t86;
-        let t88 = t82 + t87;
-        let t89 = 0.15625 + t88;
-        let c8: bool = t75 <= 1.5;
-        let t90: f64 = if c8 { t89 } else { 1.0 };
-        let c9: bool = t75 <= 0.5;
-        let t91: f64 = if c9 { t75 } else { t90 };
-        let c10: bool = t75 < -0.5;
-        let t92: f64 = if c10 { t85 } else { t91 };
-        let c11: bool = t75 < -1.5;
-        let t93: f64 = if c11 { -1.0 } else { t92 };
-        let t94 = -t93;
-        let t95 = state.v + t17;
+        let c10: bool = t75 <= 0.5;
+        let c11: bool = t75 <= 1.5;
+        let t77: f64 = if c8 {
+            -1.0
+        } else {
+            let t78 = t76 * t76;
+            let t79 = t75 * t76;
+            let t80 = -2.0 * t79;
+            let t81: f64 = if c9 {
+                let t82 = -0.5 * t78;
+                let t83 = t82 + t80;
+                let t84 = -2.25 * t76;
+                let t85 = t83 + t84;
+                let t86 = -0.15625 + t85;
+                t86
+            } else {
+                let t87: f64 = if c10 {
+                    t75
+                } else {
+                    let t88: f64 = if c11 {
+                        let t89 = 2.25 * t76;
+                        let t90 = 0.5 * t78;
+                        let t91 = t80 + t90;
+                        let t92 = t89 + t91;
+                        let t93 = 0.15625 + t92;
+                        t93
+                    } else {
+                        1.0
+                    };
+                    t88
+                };
+                t87
+            };
+            t81
+        };
+        let t94 = -t77;
+        let c12: bool = (state.v >= -1.0) && (c6);
+        let t95 = state.v + t5;
         let t96 = 1.0 / t95;
-        let t97 = t55 * t96;
+        let t97 = t38 * t96;
         let t98 = 1.0 + t97;
         let t99 = 1.0 / t98;
-        let c12: bool = (state.v >= -1.0) && (c5);
         let t100: f64 = if c12 { 1.0 } else { t99 };
         let t101 = params.k * t100;
-        let t102 = t17 * t101;
+        let t102 = t5 * t101;
         let t103 = 1.0 / t74;
         let t104 = t102 * t103;
         let t105 = t94 - t104;
-        let t106 = state.v * t29;
+        let t106 = state.v * t19;
         let t107 = t103 * t106;
         let t108 = t105 - t107;
-        let t109 = 6.0 * t0;
-        let t110 = -12.0 * state.p;
-        let t111 = t19 + t110;
-        let t112 = -4.5 + t111;
-        let t113 = t109 + t110;
-        let t114 = 4.5 + t113;
-        let t115: f64 = if c0 { t114 } else { 0.0 };
-        let t116: f64 = if c1 { 0.0 } else { t115 };
-        let t117: f64 = if c2 { t112 } else { t116 };
-        let t118: f64 = if c3 { 0.0 } else { t117 };
-        let t119 = t29 * t75;
-        let t120 = t76 * t119;
-        let t121 = 2.0 * t120;
-        let t122 = -2.0 * t120;
-        let t123 = t29 * t76;
-        let t124 = t75 * t119;
-        let t125 = 2.0 * t124;
-        let t126 = t123 + t125;
-        let t127 = -2.0 * t126;
-        let t128 = t122 + t127;
-        let t129 = 4.5 * t119;
-        let t130 = -4.5 * t119;
-        let t131 = t128 + t130;
-        let t132 = t121 + t127;
-        let t133 = t129 + t132;
-        let t134: f64 = if c8 { t133 } else { 0.0 };
-        let t135: f64 = if c9 { t29 } else { t134 };
-        let t136: f64 = if c10 { t131 } else { t135 };
-        let t137: f64 = if c11 { 0.0 } else { t136 };
-        let t138 = -t137;
+        let t109 = -12.0 * state.p;
+        let t110: f64 = if c0 {
+            0.0
+        } else {
+            let t111: f64 = if c1 {
+                let t112 = t18 + t109;
+                let t113 = -4.5 + t112;
+                t113
+            } else {
+                let t114: f64 = if c2 {
+                    0.0
+                } else {
+                    let t115: f64 = if c3 {
+                        let t116 = 6.0 * t0;
+                        let t117 = t116 + t109;
+                        let t118 = 4.5 + t117;
+                        t118
+                    } else {
+                        0.0
+                    };
+                    t115
+                };
+                t114
+            };
+            t111
+        };
+        let t119 = t19 * t75;
+        let t120: f64 = if c8 {
+            0.0
+        } else {
+            let t121 = t76 * t119;
+            let t122 = t19 * t76;
+            let t123 = t75 * t119;
+            let t124 = 2.0 * t123;
+            let t125 = t122 + t124;
+            let t126 = -2.0 * t125;
+            let t127: f64 = if c9 {
+                let t128 = -2.0 * t121;
+                let t129 = t128 + t126;
+                let t130 = -4.5 * t119;
+                let t131 = t129 + t130;
+                t131
+            } else {
+                let t132: f64 = if c10 {
+                    t19
+                } else {
+                    let t133: f64 = if c11 {
+                        let t134 = 2.0 * t121;
+                        let t135 = 4.5 * t119;
+                        let t136 = t134 + t126;
+                        let t137 = t135 + t136;
+                        t137
+                    } else {
+                        0.0
+                    };
+                    t133
+                };
+                t132
+            };
+            t127
+        };
+        let t138 = -t120;
         let t139 = t96 * t96;
-        let t140 = t29 * t139;
-        let t141 = t55 * t140;
+        let t140 = t19 * t139;
+        let t141 = t38 * t140;
         let t142 = t99 * t99;
         let t143 = t141 * t142;
         let t144: f64 = if c12 { 0.0 } else { t143 };
         let t145 = params.k * t144;
-        let t146 = t29 * t101;
-        let t147 = t17 * t145;
+        let t146 = t19 * t101;
+        let t147 = t5 * t145;
         let t148 = t146 + t147;
         let t149 = t103 * t103;
         let t150 = t103 * t148;
         let t151 = t138 - t150;
-        let t152 = state.v * t118;
+        let t152 = state.v * t110;
         let t153 = t103 * t152;
         let t154 = t151 - t153;
         let t155 = 24.0 * state.v;
-        let t156 = 36.0 + t155;
-        let t157 = 0.041666666666666664 * t156;
-        let t158 = -0.5 * t40;
-        let t159 = 0.5 * t44;
-        let t160 = -36.0 + t155;
-        let t161 = 0.041666666666666664 * t160;
-        let t162: f64 = if c4 { t159 } else { t161 };
-        let t163: f64 = if c5 { 0.0 } else { t162 };
-        let t164: f64 = if c6 { t158 } else { t163 };
-        let t165: f64 = if c7 { t157 } else { t164 };
+        let t156: f64 = if c4 {
+            let t157 = 36.0 + t155;
+            let t158 = 0.041666666666666664 * t157;
+            t158
+        } else {
+            let t159: f64 = if c5 {
+                let t160 = -0.5 * t35;
+                t160
+            } else {
+                let t161: f64 = if c6 {
+                    0.0
+                } else {
+                    let t162: f64 = if c7 {
+                        let t163 = 0.5 * t37;
+                        t163
+                    } else {
+                        let t164 = -36.0 + t155;
+                        let t165 = 0.041666666666666664 * t164;
+                        t165
+                    };
+                    t162
+                };
+                t161
+            };
+            t159
+        };
         let t166 = t74 * t75;
-        let t167 = t76 * t166;
-        let t168 = 2.0 * t167;
-        let t169 = -2.0 * t167;
-        let t170 = t74 * t76;
-        let t171 = t75 * t166;
-        let t172 = 2.0 * t171;
-        let t173 = t170 + t172;
-        let t174 = -2.0 * t173;
-        let t175 = t169 + t174;
-        let t176 = 4.5 * t166;
-        let t177 = -4.5 * t166;
-        let t178 = t175 + t177;
-        let t179 = t168 + t174;
-        let t180 = t176 + t179;
-        let t181: f64 = if c8 { t180 } else { 0.0 };
-        let t182: f64 = if c9 { t74 } else { t181 };
-        let t183: f64 = if c10 { t178 } else { t182 };
-        let t184: f64 = if c11 { 0.0 } else { t183 };
-        let t185 = -t184;
-        let t186 = t73 * t96;
-        let t187 = t55 * t139;
+        let t167: f64 = if c8 {
+            0.0
+        } else {
+            let t168 = t76 * t166;
+            let t169 = t74 * t76;
+            let t170 = t75 * t166;
+            let t171 = 2.0 * t170;
+            let t172 = t169 + t171;
+            let t173 = -2.0 * t172;
+            let t174: f64 = if c9 {
+                let t175 = -2.0 * t168;
+                let t176 = t175 + t173;
+                let t177 = -4.5 * t166;
+                let t178 = t176 + t177;
+                t178
+            } else {
+                let t179: f64 = if c10 {
+                    t74
+                } else {
+                    let t180: f64 = if c11 {
+                        let t181 = 2.0 * t168;
+                        let t182 = 4.5 * t166;
+                        let t183 = t181 + t173;
+                        let t184 = t182 + t183;
+                        t184
+                    } else {
+                        0.0
+                    };
+                    t180
+                };
+                t179
+            };
+            t174
+        };
+        let t185 = -t167;
+        let t186 = t58 * t96;
+        let t187 = t38 * t139;
         let t188 = t186 - t187;
         let t189 = t142 * t188;
-        let t190 = -t189;
-        let t191: f64 = if c12 { 0.0 } else { t190 };
-        let t192 = params.k * t191;
-        let t193 = t17 * t192;
-        let t194 = t149 * t165;
+        let t190: f64 = if c12 {
+            0.0
+        } else {
+            let t191 = -t189;
+            t191
+        };
+        let t192 = params.k * t190;
+        let t193 = t5 * t192;
+        let t194 = t149 * t156;
         let t195 = t103 * t193;
         let t196 = t102 * t194;
         let t197 = t195 - t196;
         let t198 = t185 - t197;
         let t199 = t106 * t194;
-        let t200 = t29 * t103;
+        let t200 = t19 * t103;
         let t201 = t200 - t199;
         let t202 = t198 - t201;
-        let t203 = 12.0 * state.p;
-        let t204 = -12.0 + t110;
-        let t205 = -12.0 + t203;
-        let t206: f64 = if c0 { t205 } else { 0.0 };
-        let t207: f64 = if c1 { 0.0 } else { t206 };
-        let t208: f64 = if c2 { t204 } else { t207 };
-        let t209: f64 = if c3 { 0.0 } else { t208 };
-        let t210 = t75 * t118;
-        let t211 = t29 * t29;
-        let t212 = t210 + t211;
-        let t213 = t119 * t119;
-        let t214 = 2.0 * t213;
-        let t215 = t76 * t212;
-        let t216 = t214 + t215;
-        let t217 = 2.0 * t216;
-        let t218 = -2.0 * t216;
-        let t219 = t76 * t118;
-        let t220 = t29 * t119;
-        let t221 = 2.0 * t220;
-        let t222 = t219 + t221;
-        let t223 = t75 * t212;
-        let t224 = t220 + t223;
-        let t225 = 2.0 * t224;
-        let t226 = t222 + t225;
-        let t227 = -2.0 * t226;
-        let t228 = t218 + t227;
-        let t229 = 4.5 * t212;
-        let t230 = -4.5 * t212;
-        let t231 = t228 + t230;
-        let t232 = t217 + t227;
-        let t233 = t229 + t232;
-        let t234: f64 = if c8 { t233 } else { 0.0 };
-        let t235: f64 = if c9 { t118 } else { t234 };
-        let t236: f64 = if c10 { t231 } else { t235 };
-        let t237: f64 = if c11 { 0.0 } else { t236 };
-        let t238 = -t237;
-        let t239 = t96 * t140;
-        let t240 = t118 * t139;
-        let t241 = t29 * t239;
-        let t242 = -2.0 * t241;
-        let t243 = t240 + t242;
-        let t244 = t55 * t243;
-        let t245 = t99 * t143;
-        let t246 = t142 * t244;
-        let t247 = t141 * t245;
-        let t248 = 2.0 * t247;
-        let t249 = t246 + t248;
-        let t250: f64 = if c12 { 0.0 } else { t249 };
-        let t251 = params.k * t250;
-        let t252 = t101 * t118;
-        let t253 = t29 * t145;
+        let t203: f64 = if c0 {
+            0.0
+        } else {
+            let t204: f64 = if c1 {
+                let t205 = -12.0 + t109;
+                t205
+            } else {
+                let t206: f64 = if c2 {
+                    0.0
+                } else {
+                    let t207: f64 = if c3 {
+                        let t208 = 12.0 * state.p;
+                        let t209 = -12.0 + t208;
+                        t209
+                    } else {
+                        0.0
+                    };
+                    t207
+                };
+                t206
+            };
+            t204
+        };
+        let t210: f64 = if c8 {
+            0.0
+        } else {
+            let t211 = t75 * t110;
+            let t212 = t19 * t19;
+            let t213 = t211 + t212;
+            let t214 = t119 * t119;
+            let t215 = 2.0 * t214;
+            let t216 = t76 * t213;
+            let t217 = t215 + t216;
+            let t218 = t76 * t110;
+            let t219 = t19 * t119;
+            let t220 = 2.0 * t219;
+            let t221 = t218 + t220;
+            let t222 = t75 * t213;
+            let t223 = t219 + t222;
+            let t224 = 2.0 * t223;
+            let t225 = t221 + t224;
+            let t226 = -2.0 * t225;
+            let t227: f64 = if c9 {
+                let t228 = -2.0 * t217;
+                let t229 = t228 + t226;
+                let t230 = -4.5 * t213;
+                let t231 = t229 + t230;
+                t231
+            } else {
+                let t232: f64 = if c10 {
+                    t110
+                } else {
+                    let t233: f64 = if c11 {
+                        let t234 = 2.0 * t217;
+                        let t235 = 4.5 * t213;
+                        let t236 = t234 + t226;
+                        let t237 = t235 + t236;
+                        t237
+                    } else {
+                        0.0
+                    };
+                    t233
+                };
+                t232
+            };
+            t227
+        };
+        let t238 = -t210;
+        let t239: f64 = if c12 {
+            0.0
+        } else {
+            let t240 = t96 * t140;
+            let t241 = t110 * t139;
+            let t242 = t19 * t240;
+            let t243 = -2.0 * t242;
+            let t244 = t241 + t243;
+            let t245 = t38 * t244;
+            let t246 = t99 * t143;
+            let t247 = t142 * t245;
+            let t248 = t141 * t246;
+            let t249 = 2.0 * t248;
+            let t250 = t247 + t249;
+            t250
+        };
+        let t251 = params.k * t239;
+        let t252 = t101 * t110;
+        let t253 = t19 * t145;
         let t254 = t252 + t253;
-        let t255 = t17 * t251;
+        let t255 = t5 * t251;
         let t256 = t253 + t255;
         let t257 = t254 + t256;
         let t258 = t103 * t257;
         let t259 = t238 - t258;
-        let t260 = state.v * t209;
+        let t260 = state.v * t203;
         let t261 = t103 * t260;
         let t262 = t259 - t261;
-        let t263 = t29 * t74;
-        let t264 = t119 * t166;
-        let t265 = 2.0 * t264;
-        let t266 = t76 * t263;
-        let t267 = t265 + t266;
-        let t268 = 2.0 * t267;
-        let t269 = -2.0 * t267;
-        let t270 = t29 * t166;
-        let t271 = 2.0 * t270;
-        let t272 = t74 * t119;
-        let t273 = t75 * t263;
-        let t274 = t272 + t273;
-        let t275 = 2.0 * t274;
-        let t276 = t271 + t275;
-        let t277 = -2.0 * t276;
-        let t278 = t269 + t277;
-        let t279 = 4.5 * t263;
-        let t280 = -4.5 * t263;
-        let t281 = t278 + t280;
-        let t282 = t268 + t277;
-        let t283 = t279 + t282;
-        let t284: f64 = if c8 { t283 } else { 0.0 };
-        let t285: f64 = if c9 { 0.0 } else { t284 };
-        let t286: f64 = if c10 { t281 } else { t285 };
-        let t287: f64 = if c11 { 0.0 } else { t286 };
-        let t288 = -t287;
+        let t263: f64 = if c8 {
+            0.0
+        } else {
+            let t264 = t19 * t74;
+            let t265 = t119 * t166;
+            let t266 = 2.0 * t265;
+            let t267 = t76 * t264;
+            let t268 = t266 + t267;
+            let t269 = t19 * t166;
+            let t270 = 2.0 * t269;
+            let t271 = t74 * t119;
+            let t272 = t75 * t264;
+            let t273 = t271 + t272;
+            let t274 = 2.0 * t273;
+            let t275 = t270 + t274;
+            let t276 = -2.0 * t275;
+            let t277: f64 = if c9 {
+                let t278 = -2.0 * t268;
+                let t279 = t278 + t276;
+                let t280 = -4.5 * t264;
+                let t281 = t279 + t280;
+                t281
+            } else {
+                let t282: f64 = if c10 {
+                    0.0
+                } else {
+                    let t283: f64 = if c11 {
+                        let t284 = 2.0 * t268;
+                        let t285 = 4.5 * t264;
+                        let t286 = t284 + t276;
+                        let t287 = t285 + t286;
+                        t287
+                    } else {
+                        0.0
+                    };
+                    t283
+                };
+                t282
+            };
+            t277
+        };
+        let t288 = -t263;
         let t289 = t96 * t139;
-        let t290 = t29 * t289;
-        let t291 = t73 * t140;
-        let t292 = t55 * t290;
-        let t293 = -2.0 * t292;
-        let t294 = t291 + t293;
-        let t295 = t99 * t189;
-        let t296 = t142 * t294;
-        let t297 = t141 * t295;
-        let t298 = -2.0 * t297;
-        let t299 = t296 + t298;
-        let t300: f64 = if c12 { 0.0 } else { t299 };
-        let t301 = params.k * t300;
-        let t302 = t29 * t192;
-        let t303 = t17 * t301;
+        let t290 = t99 * t189;
+        let t291: f64 = if c12 {
+            0.0
+        } else {
+            let t292 = t19 * t289;
+            let t293 = t58 * t140;
+            let t294 = t38 * t292;
+            let t295 = -2.0 * t294;
+            let t296 = t293 + t295;
+            let t297 = t142 * t296;
+            let t298 = t141 * t290;
+            let t299 = -2.0 * t298;
+            let t300 = t297 + t299;
+            t300
+        };
+        let t301 = params.k * t291;
+        let t302 = t19 * t192;
+        let t303 = t5 * t301;
         let t304 = t302 + t303;
         let t305 = t148 * t194;
         let t306 = t103 * t304;
         let t307 = t306 - t305;
         let t308 = t288 - t307;
         let t309 = t152 * t194;
-        let t310 = t103 * t118;
+        let t310 = t103 * t110;
         let t311 = t310 - t309;
         let t312 = t308 - t311;
         let t313 = t103 * t194;
-        let t314 = -t39;
-        let t315: f64 = if c4 { t43 } else { 1.0 };
-        let t316: f64 = if c5 { 0.0 } else { t315 };
-        let t317: f64 = if c6 { t314 } else { t316 };
-        let t318: f64 = if c7 { 1.0 } else { t317 };
-        let t319 = t75 * t165;
-        let t320 = t74 * t74;
-        let t321 = t319 + t320;
-        let t322 = t166 * t166;
-        let t323 = 2.0 * t322;
-        let t324 = t76 * t321;
-        let t325 = t323 + t324;
-        let t326 = 2.0 * t325;
-        let t327 = -2.0 * t325;
-        let t328 = t76 * t165;
-        let t329 = t74 * t166;
-        let t330 = 2.0 * t329;
-        let t331 = t328 + t330;
-        let t332 = t75 * t321;
-        let t333 = t329 + t332;
-        let t334 = 2.0 * t333;
-        let t335 = t331 + t334;
-        let t336 = -2.0 * t335;
-        let t337 = t327 + t336;
-        let t338 = 4.5 * t321;
-        let t339 = -4.5 * t321;
-        let t340 = t337 + t339;
-        let t341 = t326 + t336;
-        let t342 = t338 + t341;
-        let t343: f64 = if c8 { t342 } else { 0.0 };
-        let t344: f64 = if c9 { t165 } else { t343 };
-        let t345: f64 = if c10 { t340 } else { t344 };
-        let t346: f64 = if c11 { 0.0 } else { t345 };
-        let t347 = -t346;
-        let t348 = t96 * t165;
-        let t349 = t73 * t139;
-        let t350 = t348 - t349;
-        let t351 = t55 * t289;
-        let t352 = -2.0 * t351;
-        let t353 = t349 + t352;
-        let t354 = t350 - t353;
-        let t355 = t188 * t295;
-        let t356 = -2.0 * t355;
-        let t357 = t142 * t354;
-        let t358 = t356 + t357;
-        let t359 = -t358;
-        let t360: f64 = if c12 { 0.0 } else { t359 };
-        let t361 = params.k * t360;
-        let t362 = t17 * t361;
-        let t363 = t165 * t313;
+        let t314: f64 = if c4 {
+            1.0
+        } else {
+            let t315: f64 = if c5 {
+                let t316 = -t34;
+                t316
+            } else {
+                let t317: f64 = if c6 {
+                    0.0
+                } else {
+                    let t318: f64 = if c7 { t36 } else { 1.0 };
+                    t318
+                };
+                t317
+            };
+            t315
+        };
+        let t319: f64 = if c8 {
+            0.0
+        } else {
+            let t320 = t75 * t156;
+            let t321 = t74 * t74;
+            let t322 = t320 + t321;
+            let t323 = t166 * t166;
+            let t324 = 2.0 * t323;
+            let t325 = t76 * t322;
+            let t326 = t324 + t325;
+            let t327 = t76 * t156;
+            let t328 = t74 * t166;
+            let t329 = 2.0 * t328;
+            let t330 = t327 + t329;
+            let t331 = t75 * t322;
+            let t332 = t328 + t331;
+            let t333 = 2.0 * t332;
+            let t334 = t330 + t333;
+            let t335 = -2.0 * t334;
+            let t336: f64 = if c9 {
+                let t337 = -2.0 * t326;
+                let t338 = t337 + t335;
+                let t339 = -4.5 * t322;
+                let t340 = t338 + t339;
+                t340
+            } else {
+                let t341: f64 = if c10 {
+                    t156
+                } else {
+                    let t342: f64 = if c11 {
+                        let t343 = 2.0 * t326;
+                        let t344 = 4.5 * t322;
+                        let t345 = t343 + t335;
+                        let t346 = t344 + t345;
+                        t346
+                    } else {
+                        0.0
+                    };
+                    t342
+                };
+                t341
+            };
+            t336
+        };
+        let t347 = -t319;
+        let t348: f64 = if c12 {
+            0.0
+        } else {
+            let t349 = t96 * t156;
+            let t350 = t58 * t139;
+            let t351 = t349 - t350;
+            let t352 = t38 * t289;
+            let t353 = -2.0 * t352;
+            let t354 = t350 + t353;
+            let t355 = t351 - t354;
+            let t356 = t188 * t290;
+            let t357 = -2.0 * t356;
+            let t358 = t142 * t355;
+            let t359 = t357 + t358;
+            let t360 = -t359;
+            t360
+        };
+        let t361 = params.k * t348;
+        let t362 = t5 * t361;
+        let t363 = t156 * t313;
         let t364 = -2.0 * t363;
-        let t365 = t149 * t318;
+        let t365 = t149 * t314;
         let t366 = t364 + t365;
         let t367 = t193 * t194;
         let t368 = t103 * t362;
@@ -720,111 +956,175 @@ pub mod bounded_thesis {
         let t371 = t367 + t370;
         let t372 = t369 - t371;
         let t373 = t347 - t372;
-        let t374 = t29 * t194;
+        let t374 = t19 * t194;
         let t375 = t106 * t366;
         let t376 = t374 + t375;
         let t377 = -t376;
         let t378 = t377 - t374;
         let t379 = t373 - t378;
-        let t380 = -0.525 - state.p;
-        let t381 = state.p * t1;
-        let t382 = -0.1 * t381;
-        let t383 = t2 + t382;
-        let t384 = 0.75 * t3;
-        let t385 = -0.75 * t3;
-        let t386 = t383 + t385;
-        let t387 = 0.15625 * state.p;
-        let t388 = -0.15625 * state.p;
-        let t389 = t386 + t388;
-        let t390 = -0.018750000000000003 + t389;
-        let t391 = 0.5 * t0;
-        let t392 = 0.1 * t381;
-        let t393 = t2 + t392;
-        let t394 = t384 + t393;
-        let t395 = t387 + t394;
-        let t396 = -0.018750000000000003 + t395;
-        let t397 = state.p + -0.525;
-        let t398: f64 = if c0 { t396 } else { t397 };
-        let t399: f64 = if c1 { t391 } else { t398 };
-        let t400: f64 = if c2 { t390 } else { t399 };
-        let t401: f64 = if c3 { t380 } else { t400 };
-        let t402 = params.k * t401;
+        let t380: f64 = if c0 {
+            let t381 = -0.525 - state.p;
+            t381
+        } else {
+            let t382 = state.p * t1;
+            let t383: f64 = if c1 {
+                let t384 = -0.1 * t382;
+                let t385 = t2 + t384;
+                let t386 = -0.75 * t3;
+                let t387 = t385 + t386;
+                let t388 = -0.15625 * state.p;
+                let t389 = t387 + t388;
+                let t390 = -0.018750000000000003 + t389;
+                t390
+            } else {
+                let t391: f64 = if c2 {
+                    let t392 = 0.5 * t0;
+                    t392
+                } else {
+                    let t393: f64 = if c3 {
+                        let t394 = 0.75 * t3;
+                        let t395 = 0.15625 * state.p;
+                        let t396 = 0.1 * t382;
+                        let t397 = t2 + t396;
+                        let t398 = t394 + t397;
+                        let t399 = t395 + t398;
+                        let t400 = -0.018750000000000003 + t399;
+                        t400
+                    } else {
+                        let t401 = state.p + -0.525;
+                        t401
+                    };
+                    t393
+                };
+                t391
+            };
+            t383
+        };
+        let t402 = params.k * t380;
         let t403 = 0.5 * t76;
         let t404 = t402 + t403;
-        let t405 = params.k * t17;
-        let t406 = t17 * t405;
+        let t405 = params.k * t5;
+        let t406 = t5 * t405;
         let t407 = -t406;
-        let t408 = t93 * t166;
+        let t408 = t77 * t166;
         let t409 = t407 - t408;
         let t410 = state.p * state.v;
         let t411 = t0 * t410;
-        let t412 = 2.0 * t411;
-        let t413 = -2.0 * t411;
-        let t414 = state.v * t0;
-        let t415 = state.p * t410;
-        let t416 = 2.0 * t415;
-        let t417 = t414 + t416;
-        let t418 = -2.0 * t417;
-        let t419 = t413 + t418;
-        let t420 = 4.5 * t410;
-        let t421 = -4.5 * t410;
-        let t422 = t419 + t421;
-        let t423 = t412 + t418;
-        let t424 = t420 + t423;
-        let t425: f64 = if c0 { t424 } else { 0.0 };
-        let t426: f64 = if c1 { state.v } else { t425 };
-        let t427: f64 = if c2 { t422 } else { t426 };
-        let t428: f64 = if c3 { 0.0 } else { t427 };
+        let t412 = -2.0 * t411;
+        let t413 = state.v * t0;
+        let t414 = state.p * t410;
+        let t415 = 2.0 * t414;
+        let t416 = t413 + t415;
+        let t417: f64 = if c0 {
+            0.0
+        } else {
+            let t418 = -2.0 * t416;
+            let t419: f64 = if c1 {
+                let t420 = t412 + t418;
+                let t421 = -4.5 * t410;
+                let t422 = t420 + t421;
+                t422
+            } else {
+                let t423: f64 = if c2 {
+                    state.v
+                } else {
+                    let t424: f64 = if c3 {
+                        let t425 = 2.0 * t411;
+                        let t426 = 4.5 * t410;
+                        let t427 = t425 + t418;
+                        let t428 = t426 + t427;
+                        t428
+                    } else {
+                        0.0
+                    };
+                    t424
+                };
+                t423
+            };
+            t419
+        };
         let t429 = state.v * t108;
         let t430 = t30 * t108;
         let t431 = state.v * t429;
         let t432 = 2.0 * t431;
         let t433 = t430 + t432;
         let t434 = 4.0 * t433;
-        let t435 = 36.0 * t429;
-        let t436 = t434 + t435;
-        let t437 = 28.0 * t108;
-        let t438 = t436 + t437;
-        let t439 = 0.041666666666666664 * t438;
-        let t440 = t39 * t108;
-        let t441 = t40 * t440;
-        let t442 = -0.16666666666666666 * t441;
-        let t443 = t43 * t108;
-        let t444 = t44 * t443;
-        let t445 = 0.16666666666666666 * t444;
-        let t446 = -36.0 * t429;
-        let t447 = t434 + t446;
-        let t448 = t437 + t447;
-        let t449 = 0.041666666666666664 * t448;
-        let t450: f64 = if c4 { t445 } else { t449 };
-        let t451: f64 = if c5 { 0.0 } else { t450 };
-        let t452: f64 = if c6 { t442 } else { t451 };
-        let t453: f64 = if c7 { t439 } else { t452 };
-        let t454 = t108 + t453;
-        let t455 = t428 + t454;
+        let t435 = 28.0 * t108;
+        let t436: f64 = if c4 {
+            let t437 = 36.0 * t429;
+            let t438 = t434 + t437;
+            let t439 = t438 + t435;
+            let t440 = 0.041666666666666664 * t439;
+            t440
+        } else {
+            let t441: f64 = if c5 {
+                let t442 = t34 * t108;
+                let t443 = t35 * t442;
+                let t444 = -0.16666666666666666 * t443;
+                t444
+            } else {
+                let t445: f64 = if c6 {
+                    0.0
+                } else {
+                    let t446: f64 = if c7 {
+                        let t447 = t36 * t108;
+                        let t448 = t37 * t447;
+                        let t449 = 0.16666666666666666 * t448;
+                        t449
+                    } else {
+                        let t450 = -36.0 * t429;
+                        let t451 = t434 + t450;
+                        let t452 = t435 + t451;
+                        let t453 = 0.041666666666666664 * t452;
+                        t453
+                    };
+                    t446
+                };
+                t445
+            };
+            t441
+        };
+        let t454 = t108 + t436;
+        let t455 = t417 + t454;
         let t456 = t75 * t455;
-        let t457 = -state.v;
-        let t458 = state.v * t1;
-        let t459 = state.p * t411;
-        let t460 = 4.0 * t459;
-        let t461 = t458 + t460;
-        let t462 = -0.1 * t461;
-        let t463 = t413 + t462;
-        let t464 = 0.75 * t417;
-        let t465 = -0.75 * t417;
-        let t466 = t463 + t465;
-        let t467 = 0.15625 * state.v;
-        let t468 = -0.15625 * state.v;
-        let t469 = t466 + t468;
-        let t470 = 0.1 * t461;
-        let t471 = t413 + t470;
-        let t472 = t464 + t471;
-        let t473 = t467 + t472;
-        let t474: f64 = if c0 { t473 } else { state.v };
-        let t475: f64 = if c1 { t410 } else { t474 };
-        let t476: f64 = if c2 { t469 } else { t475 };
-        let t477: f64 = if c3 { t457 } else { t476 };
-        let t478 = params.k * t477;
+        let t457: f64 = if c0 {
+            let t458 = -state.v;
+            t458
+        } else {
+            let t459 = state.v * t1;
+            let t460 = state.p * t411;
+            let t461 = 4.0 * t460;
+            let t462 = t459 + t461;
+            let t463: f64 = if c1 {
+                let t464 = -0.1 * t462;
+                let t465 = t412 + t464;
+                let t466 = -0.75 * t416;
+                let t467 = t465 + t466;
+                let t468 = -0.15625 * state.v;
+                let t469 = t467 + t468;
+                t469
+            } else {
+                let t470: f64 = if c2 {
+                    t410
+                } else {
+                    let t471: f64 = if c3 {
+                        let t472 = 0.75 * t416;
+                        let t473 = 0.15625 * state.v;
+                        let t474 = 0.1 * t462;
+                        let t475 = t412 + t474;
+                        let t476 = t472 + t475;
+                        let t477 = t473 + t476;
+                        t477
+                    } else {
+                        state.v
+                    };
+                    t471
+                };
+                t470
+            };
+            t463
+        };
+        let t478 = params.k * t457;
         let t479 = t456 + t478;
         Outputs {
             u: t108,
@@ -841,385 +1141,621 @@ pub mod bounded_thesis {
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     #[inline]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
+        let c0: bool = state.p < -1.5;
+        let c1: bool = state.p < -0.5;
         let t0 = state.p * state.p;
         let t1 = t0 * t0;
         let t2 = -0.5 * t1;
         let t3 = state.p * t0;
         let t4 = -2.0 * t3;
-        let t5 = t2 + t4;
-        let t6 = 2.25 * t0;
-        let t7 = -2.25 * t0;
-        let t8 = t5 + t7;
-        let t9 = -0.15625 + t8;
-        let t10 = 0.5 * t1;
-        let t11 = t4 + t10;
-        let t12 = t6 + t11;
-        let t13 = 0.15625 + t12;
-        let c0: bool = state.p <= 1.5;
-        let t14: f32 = if c0 { t13 } else { 1.0 };
-        let c1: bool = state.p <= 0.5;
-        let t15: f32 = if c1 { state.p } else { t14 };
-        let c2: bool = state.p < -0.5;
-        let t16: f32 = if c2 { t9 } else { t15 };
-        let c3: bool = state.p < -1.5;
-        let t17: f32 = if c3 { -1.0 } else { t16 };
-        let t18 = 2.0 * t3;
-        let t19 = -6.0 * t0;
-        let t20 = t4 + t19;
-        let t21 = 4.5 * state.p;
-        let t22 = -4.5 * state.p;
-        let t23 = t20 + t22;
-        let t24 = t18 + t19;
-        let t25 = t21 + t24;
-        let t26: f32 = if c0 { t25 } else { 0.0 };
-        let t27: f32 = if c1 { 1.0 } else { t26 };
-        let t28: f32 = if c2 { t23 } else { t27 };
-        let t29: f32 = if c3 { 0.0 } else { t28 };
+        let c2: bool = state.p <= 0.5;
+        let c3: bool = state.p <= 1.5;
+        let t5: f32 = if c0 {
+            -1.0
+        } else {
+            let t6: f32 = if c1 {
+                let t7 = t2 + t4;
+                let t8 = -2.25 * t0;
+                let t9 = t7 + t8;
+                let t10 = -0.15625 + t9;
+                t10
+            } else {
+                let t11: f32 = if c2 {
+                    state.p
+                } else {
+                    let t12: f32 = if c3 {
+                        let t13 = 2.25 * t0;
+                        let t14 = 0.5 * t1;
+                        let t15 = t4 + t14;
+                        let t16 = t13 + t15;
+                        let t17 = 0.15625 + t16;
+                        t17
+                    } else {
+                        1.0
+                    };
+                    t12
+                };
+                t11
+            };
+            t6
+        };
+        let t18 = -6.0 * t0;
+        let t19: f32 = if c0 {
+            0.0
+        } else {
+            let t20: f32 = if c1 {
+                let t21 = t4 + t18;
+                let t22 = -4.5 * state.p;
+                let t23 = t21 + t22;
+                t23
+            } else {
+                let t24: f32 = if c2 {
+                    1.0
+                } else {
+                    let t25: f32 = if c3 {
+                        let t26 = 2.0 * t3;
+                        let t27 = 4.5 * state.p;
+                        let t28 = t26 + t18;
+                        let t29 = t27 + t28;
+                        t29
+                    } else {
+                        0.0
+                    };
+                    t25
+                };
+                t24
+            };
+            t20
+        };
+        let c4: bool = state.v < -2.0;
         let t30 = state.v * state.v;
         let t31 = state.v * t30;
         let t32 = 4.0 * t31;
-        let t33 = 18.0 * t30;
-        let t34 = t32 + t33;
-        let t35 = 28.0 * state.v;
-        let t36 = t34 + t35;
-        let t37 = 15.0 + t36;
-        let t38 = 0.041666668 * t37;
-        let t39 = state.v + 1.0;
-        let t40 = t39 * t39;
-        let t41 = t40 * t40;
-        let t42 = -0.041666668 * t41;
-        let t43 = state.v + -1.0;
-        let t44 = t43 * t43;
-        let t45 = t44 * t44;
-        let t46 = 0.041666668 * t45;
-        let t47 = -18.0 * t30;
-        let t48 = t32 + t47;
-        let t49 = t35 + t48;
-        let t50 = -15.0 + t49;
-        let t51 = 0.041666668 * t50;
-        let c4: bool = state.v <= 2.0;
-        let t52: f32 = if c4 { t46 } else { t51 };
-        let c5: bool = state.v <= 1.0;
-        let t53: f32 = if c5 { 0.0 } else { t52 };
-        let c6: bool = state.v < -1.0;
-        let t54: f32 = if c6 { t42 } else { t53 };
-        let c7: bool = state.v < -2.0;
-        let t55: f32 = if c7 { t38 } else { t54 };
-        let t56 = state.v + t55;
+        let t33 = 28.0 * state.v;
+        let c5: bool = state.v < -1.0;
+        let t34 = state.v + 1.0;
+        let t35 = t34 * t34;
+        let c6: bool = state.v <= 1.0;
+        let c7: bool = state.v <= 2.0;
+        let t36 = state.v + -1.0;
+        let t37 = t36 * t36;
+        let t38: f32 = if c4 {
+            let t39 = 18.0 * t30;
+            let t40 = t32 + t39;
+            let t41 = t40 + t33;
+            let t42 = 15.0 + t41;
+            let t43 = 0.041666668 * t42;
+            t43
+        } else {
+            let t44: f32 = if c5 {
+                let t45 = t35 * t35;
+                let t46 = -0.041666668 * t45;
+                t46
+            } else {
+                let t47: f32 = if c6 {
+                    0.0
+                } else {
+                    let t48: f32 = if c7 {
+                        let t49 = t37 * t37;
+                        let t50 = 0.041666668 * t49;
+                        t50
+                    } else {
+                        let t51 = -18.0 * t30;
+                        let t52 = t32 + t51;
+                        let t53 = t33 + t52;
+                        let t54 = -15.0 + t53;
+                        let t55 = 0.041666668 * t54;
+                        t55
+                    };
+                    t48
+                };
+                t47
+            };
+            t44
+        };
+        let t56 = state.v + t38;
         let t57 = 12.0 * t30;
-        let t58 = 36.0 * state.v;
-        let t59 = t57 + t58;
-        let t60 = 28.0 + t59;
-        let t61 = 0.041666668 * t60;
-        let t62 = t39 * t40;
-        let t63 = -0.16666667 * t62;
-        let t64 = t43 * t44;
-        let t65 = 0.16666667 * t64;
-        let t66 = -36.0 * state.v;
-        let t67 = t57 + t66;
-        let t68 = 28.0 + t67;
-        let t69 = 0.041666668 * t68;
-        let t70: f32 = if c4 { t65 } else { t69 };
-        let t71: f32 = if c5 { 0.0 } else { t70 };
-        let t72: f32 = if c6 { t63 } else { t71 };
-        let t73: f32 = if c7 { t61 } else { t72 };
-        let t74 = 1.0 + t73;
-        let t75 = t17 + t56;
+        let t58: f32 = if c4 {
+            let t59 = 36.0 * state.v;
+            let t60 = t57 + t59;
+            let t61 = 28.0 + t60;
+            let t62 = 0.041666668 * t61;
+            t62
+        } else {
+            let t63: f32 = if c5 {
+                let t64 = t34 * t35;
+                let t65 = -0.16666667 * t64;
+                t65
+            } else {
+                let t66: f32 = if c6 {
+                    0.0
+                } else {
+                    let t67: f32 = if c7 {
+                        let t68 = t36 * t37;
+                        let t69 = 0.16666667 * t68;
+                        t69
+                    } else {
+                        let t70 = -36.0 * state.v;
+                        let t71 = t57 + t70;
+                        let t72 = 28.0 + t71;
+                        let t73 = 0.041666668 * t72;
+                        t73
+                    };
+                    t67
+                };
+                t66
+            };
+            t63
+        };
+        let t74 = 1.0 + t58;
+        let t75 = t5 + t56;
+        let c8: bool = t75 < -1.5;
+        let c9: bool = t75 < -0.5;
         let t76 = t75 * t75;
-        let t77 = t76 * t76;
-        let t78 = -0.5 * t77;
-        let t79 = t75 * t76;
-        let t80 = -2.0 * t79;
-        let t81 = t78 + t80;
-        let t82 = 2.25 * t76;
-        let t83 = -2.25 * t76;
-        let t84 = t81 + t83;
-        let t85 = -0.15625 + t84;
-        let t86 = 0.5 * t77;
-        let t87 = t80 + t86;
-        let t88 = t82 + t87;
-        let t89 = 0.15625 + t88;
-        let c8: bool = t75 <= 1.5;
-        let t90: f32 = if c8 { t89 } else { 1.0 };
-        let c9: bool = t75 <= 0.5;
-        let t91: f32 = if c9 { t75 } else { t90 };
-        let c10: bool = t75 < -0.5;
-        let t92: f32 = if c10 { t85 } else { t91 };
-        let c11: bool = t75 < -1.5;
-        let t93: f32 = if c11 { -1.0 } else { t92 };
-        let t94 = -t93;
-        let t95 = state.v + t17;
+        let c10: bool = t75 <= 0.5;
+        let c11: bool = t75 <= 1.5;
+        let t77: f32 = if c8 {
+            -1.0
+        } else {
+            let t78 = t76 * t76;
+            let t79 = t75 * t76;
+            let t80 = -2.0 * t79;
+            let t81: f32 = if c9 {
+                let t82 = -0.5 * t78;
+                let t83 = t82 + t80;
+                let t84 = -2.25 * t76;
+                let t85 = t83 + t84;
+                let t86 = -0.15625 + t85;
+                t86
+            } else {
+                let t87: f32 = if c10 {
+                    t75
+                } else {
+                    let t88: f32 = if c11 {
+                        let t89 = 2.25 * t76;
+                        let t90 = 0.5 * t78;
+                        let t91 = t80 + t90;
+                        let t92 = t89 + t91;
+                        let t93 = 0.15625 + t92;
+                        t93
+                    } else {
+                        1.0
+                    };
+                    t88
+                };
+                t87
+            };
+            t81
+        };
+        let t94 = -t77;
+        let c12: bool = (state.v >= -1.0) && (c6);
+        let t95 = state.v + t5;
         let t96 = 1.0 / t95;
-        let t97 = t55 * t96;
+        let t97 = t38 * t96;
         let t98 = 1.0 + t97;
         let t99 = 1.0 / t98;
-        let c12: bool = (state.v >= -1.0) && (c5);
         let t100: f32 = if c12 { 1.0 } else { t99 };
         let t101 = params.k * t100;
-        let t102 = t17 * t101;
+        let t102 = t5 * t101;
         let t103 = 1.0 / t74;
         let t104 = t102 * t103;
         let t105 = t94 - t104;
-        let t106 = state.v * t29;
+        let t106 = state.v * t19;
         let t107 = t103 * t106;
         let t108 = t105 - t107;
-        let t109 = 6.0 * t0;
-        let t110 = -12.0 * state.p;
-        let t111 = t19 + t110;
-        let t112 = -4.5 + t111;
-        let t113 = t109 + t110;
-        let t114 = 4.5 + t113;
-        let t115: f32 = if c0 { t114 } else { 0.0 };
-        let t116: f32 = if c1 { 0.0 } else { t115 };
-        let t117: f32 = if c2 { t112 } else { t116 };
-        let t118: f32 = if c3 { 0.0 } else { t117 };
-        let t119 = t29 * t75;
-        let t120 = t76 * t119;
-        let t121 = 2.0 * t120;
-        let t122 = -2.0 * t120;
-        let t123 = t29 * t76;
-        let t124 = t75 * t119;
-        let t125 = 2.0 * t124;
-        let t126 = t123 + t125;
-        let t127 = -2.0 * t126;
-        let t128 = t122 + t127;
-        let t129 = 4.5 * t119;
-        let t130 = -4.5 * t119;
-        let t131 = t128 + t130;
-        let t132 = t121 + t127;
-        let t133 = t129 + t132;
-        let t134: f32 = if c8 { t133 } else { 0.0 };
-        let t135: f32 = if c9 { t29 } else { t134 };
-        let t136: f32 = if c10 { t131 } else { t135 };
-        let t137: f32 = if c11 { 0.0 } else { t136 };
-        let t138 = -t137;
+        let t109 = -12.0 * state.p;
+        let t110: f32 = if c0 {
+            0.0
+        } else {
+            let t111: f32 = if c1 {
+                let t112 = t18 + t109;
+                let t113 = -4.5 + t112;
+                t113
+            } else {
+                let t114: f32 = if c2 {
+                    0.0
+                } else {
+                    let t115: f32 = if c3 {
+                        let t116 = 6.0 * t0;
+                        let t117 = t116 + t109;
+                        let t118 = 4.5 + t117;
+                        t118
+                    } else {
+                        0.0
+                    };
+                    t115
+                };
+                t114
+            };
+            t111
+        };
+        let t119 = t19 * t75;
+        let t120: f32 = if c8 {
+            0.0
+        } else {
+            let t121 = t76 * t119;
+            let t122 = t19 * t76;
+            let t123 = t75 * t119;
+            let t124 = 2.0 * t123;
+            let t125 = t122 + t124;
+            let t126 = -2.0 * t125;
+            let t127: f32 = if c9 {
+                let t128 = -2.0 * t121;
+                let t129 = t128 + t126;
+                let t130 = -4.5 * t119;
+                let t131 = t129 + t130;
+                t131
+            } else {
+                let t132: f32 = if c10 {
+                    t19
+                } else {
+                    let t133: f32 = if c11 {
+                        let t134 = 2.0 * t121;
+                        let t135 = 4.5 * t119;
+                        let t136 = t134 + t126;
+                        let t137 = t135 + t136;
+                        t137
+                    } else {
+                        0.0
+                    };
+                    t133
+                };
+                t132
+            };
+            t127
+        };
+        let t138 = -t120;
         let t139 = t96 * t96;
-        let t140 = t29 * t139;
-        let t141 = t55 * t140;
+        let t140 = t19 * t139;
+        let t141 = t38 * t140;
         let t142 = t99 * t99;
         let t143 = t141 * t142;
         let t144: f32 = if c12 { 0.0 } else { t143 };
         let t145 = params.k * t144;
-        let t146 = t29 * t101;
-        let t147 = t17 * t145;
+        let t146 = t19 * t101;
+        let t147 = t5 * t145;
         let t148 = t146 + t147;
         let t149 = t103 * t103;
         let t150 = t103 * t148;
         let t151 = t138 - t150;
-        let t152 = state.v * t118;
+        let t152 = state.v * t110;
         let t153 = t103 * t152;
         let t154 = t151 - t153;
         let t155 = 24.0 * state.v;
-        let t156 = 36.0 + t155;
-        let t157 = 0.041666668 * t156;
-        let t158 = -0.5 * t40;
-        let t159 = 0.5 * t44;
-        let t160 = -36.0 + t155;
-        let t161 = 0.041666668 * t160;
-        let t162: f32 = if c4 { t159 } else { t161 };
-        let t163: f32 = if c5 { 0.0 } else { t162 };
-        let t164: f32 = if c6 { t158 } else { t163 };
-        let t165: f32 = if c7 { t157 } else { t164 };
+        let t156: f32 = if c4 {
+            let t157 = 36.0 + t155;
+            let t158 = 0.041666668 * t157;
+            t158
+        } else {
+            let t159: f32 = if c5 {
+                let t160 = -0.5 * t35;
+                t160
+            } else {
+                let t161: f32 = if c6 {
+                    0.0
+                } else {
+                    let t162: f32 = if c7 {
+                        let t163 = 0.5 * t37;
+                        t163
+                    } else {
+                        let t164 = -36.0 + t155;
+                        let t165 = 0.041666668 * t164;
+                        t165
+                    };
+                    t162
+                };
+                t161
+            };
+            t159
+        };
         let t166 = t74 * t75;
-        let t167 = t76 * t166;
-        let t168 = 2.0 * t167;
-        let t169 = -2.0 * t167;
-        let t170 = t74 * t76;
-        let t171 = t75 * t166;
-        let t172 = 2.0 * t171;
-        let t173 = t170 + t172;
-        let t174 = -2.0 * t173;
-        let t175 = t169 + t174;
-        let t176 = 4.5 * t166;
-        let t177 = -4.5 * t166;
-        let t178 = t175 + t177;
-        let t179 = t168 + t174;
-        let t180 = t176 + t179;
-        let t181: f32 = if c8 { t180 } else { 0.0 };
-        let t182: f32 = if c9 { t74 } else { t181 };
-        let t183: f32 = if c10 { t178 } else { t182 };
-        let t184: f32 = if c11 { 0.0 } else { t183 };
-        let t185 = -t184;
-        let t186 = t73 * t96;
-        let t187 = t55 * t139;
+        let t167: f32 = if c8 {
+            0.0
+        } else {
+            let t168 = t76 * t166;
+            let t169 = t74 * t76;
+            let t170 = t75 * t166;
+            let t171 = 2.0 * t170;
+            let t172 = t169 + t171;
+            let t173 = -2.0 * t172;
+            let t174: f32 = if c9 {
+                let t175 = -2.0 * t168;
+                let t176 = t175 + t173;
+                let t177 = -4.5 * t166;
+                let t178 = t176 + t177;
+                t178
+            } else {
+                let t179: f32 = if c10 {
+                    t74
+                } else {
+                    let t180: f32 = if c11 {
+                        let t181 = 2.0 * t168;
+                        let t182 = 4.5 * t166;
+                        let t183 = t181 + t173;
+                        let t184 = t182 + t183;
+                        t184
+                    } else {
+                        0.0
+                    };
+                    t180
+                };
+                t179
+            };
+            t174
+        };
+        let t185 = -t167;
+        let t186 = t58 * t96;
+        let t187 = t38 * t139;
         let t188 = t186 - t187;
         let t189 = t142 * t188;
-        let t190 = -t189;
-        let t191: f32 = if c12 { 0.0 } else { t190 };
-        let t192 = params.k * t191;
-        let t193 = t17 * t192;
-        let t194 = t149 * t165;
+        let t190: f32 = if c12 {
+            0.0
+        } else {
+            let t191 = -t189;
+            t191
+        };
+        let t192 = params.k * t190;
+        let t193 = t5 * t192;
+        let t194 = t149 * t156;
         let t195 = t103 * t193;
         let t196 = t102 * t194;
         let t197 = t195 - t196;
         let t198 = t185 - t197;
         let t199 = t106 * t194;
-        let t200 = t29 * t103;
+        let t200 = t19 * t103;
         let t201 = t200 - t199;
         let t202 = t198 - t201;
-        let t203 = 12.0 * state.p;
-        let t204 = -12.0 + t110;
-        let t205 = -12.0 + t203;
-        let t206: f32 = if c0 { t205 } else { 0.0 };
-        let t207: f32 = if c1 { 0.0 } else { t206 };
-        let t208: f32 = if c2 { t204 } else { t207 };
-        let t209: f32 = if c3 { 0.0 } else { t208 };
-        let t210 = t75 * t118;
-        let t211 = t29 * t29;
-        let t212 = t210 + t211;
-        let t213 = t119 * t119;
-        let t214 = 2.0 * t213;
-        let t215 = t76 * t212;
-        let t216 = t214 + t215;
-        let t217 = 2.0 * t216;
-        let t218 = -2.0 * t216;
-        let t219 = t76 * t118;
-        let t220 = t29 * t119;
-        let t221 = 2.0 * t220;
-        let t222 = t219 + t221;
-        let t223 = t75 * t212;
-        let t224 = t220 + t223;
-        let t225 = 2.0 * t224;
-        let t226 = t222 + t225;
-        let t227 = -2.0 * t226;
-        let t228 = t218 + t227;
-        let t229 = 4.5 * t212;
-        let t230 = -4.5 * t212;
-        let t231 = t228 + t230;
-        let t232 = t217 + t227;
-        let t233 = t229 + t232;
-        let t234: f32 = if c8 { t233 } else { 0.0 };
-        let t235: f32 = if c9 { t118 } else { t234 };
-        let t236: f32 = if c10 { t231 } else { t235 };
-        let t237: f32 = if c11 { 0.0 } else { t236 };
-        let t238 = -t237;
-        let t239 = t96 * t140;
-        let t240 = t118 * t139;
-        let t241 = t29 * t239;
-        let t242 = -2.0 * t241;
-        let t243 = t240 + t242;
-        let t244 = t55 * t243;
-        let t245 = t99 * t143;
-        let t246 = t142 * t244;
-        let t247 = t141 * t245;
-        let t248 = 2.0 * t247;
-        let t249 = t246 + t248;
-        let t250: f32 = if c12 { 0.0 } else { t249 };
-        let t251 = params.k * t250;
-        let t252 = t101 * t118;
-        let t253 = t29 * t145;
+        let t203: f32 = if c0 {
+            0.0
+        } else {
+            let t204: f32 = if c1 {
+                let t205 = -12.0 + t109;
+                t205
+            } else {
+                let t206: f32 = if c2 {
+                    0.0
+                } else {
+                    let t207: f32 = if c3 {
+                        let t208 = 12.0 * state.p;
+                        let t209 = -12.0 + t208;
+                        t209
+                    } else {
+                        0.0
+                    };
+                    t207
+                };
+                t206
+            };
+            t204
+        };
+        let t210: f32 = if c8 {
+            0.0
+        } else {
+            let t211 = t75 * t110;
+            let t212 = t19 * t19;
+            let t213 = t211 + t212;
+            let t214 = t119 * t119;
+            let t215 = 2.0 * t214;
+            let t216 = t76 * t213;
+            let t217 = t215 + t216;
+            let t218 = t76 * t110;
+            let t219 = t19 * t119;
+            let t220 = 2.0 * t219;
+            let t221 = t218 + t220;
+            let t222 = t75 * t213;
+            let t223 = t219 + t222;
+            let t224 = 2.0 * t223;
+            let t225 = t221 + t224;
+            let t226 = -2.0 * t225;
+            let t227: f32 = if c9 {
+                let t228 = -2.0 * t217;
+                let t229 = t228 + t226;
+                let t230 = -4.5 * t213;
+                let t231 = t229 + t230;
+                t231
+            } else {
+                let t232: f32 = if c10 {
+                    t110
+                } else {
+                    let t233: f32 = if c11 {
+                        let t234 = 2.0 * t217;
+                        let t235 = 4.5 * t213;
+                        let t236 = t234 + t226;
+                        let t237 = t235 + t236;
+                        t237
+                    } else {
+                        0.0
+                    };
+                    t233
+                };
+                t232
+            };
+            t227
+        };
+        let t238 = -t210;
+        let t239: f32 = if c12 {
+            0.0
+        } else {
+            let t240 = t96 * t140;
+            let t241 = t110 * t139;
+            let t242 = t19 * t240;
+            let t243 = -2.0 * t242;
+            let t244 = t241 + t243;
+            let t245 = t38 * t244;
+            let t246 = t99 * t143;
+            let t247 = t142 * t245;
+            let t248 = t141 * t246;
+            let t249 = 2.0 * t248;
+            let t250 = t247 + t249;
+            t250
+        };
+        let t251 = params.k * t239;
+        let t252 = t101 * t110;
+        let t253 = t19 * t145;
         let t254 = t252 + t253;
-        let t255 = t17 * t251;
+        let t255 = t5 * t251;
         let t256 = t253 + t255;
         let t257 = t254 + t256;
         let t258 = t103 * t257;
         let t259 = t238 - t258;
-        let t260 = state.v * t209;
+        let t260 = state.v * t203;
         let t261 = t103 * t260;
         let t262 = t259 - t261;
-        let t263 = t29 * t74;
-        let t264 = t119 * t166;
-        let t265 = 2.0 * t264;
-        let t266 = t76 * t263;
-        let t267 = t265 + t266;
-        let t268 = 2.0 * t267;
-        let t269 = -2.0 * t267;
-        let t270 = t29 * t166;
-        let t271 = 2.0 * t270;
-        let t272 = t74 * t119;
-        let t273 = t75 * t263;
-        let t274 = t272 + t273;
-        let t275 = 2.0 * t274;
-        let t276 = t271 + t275;
-        let t277 = -2.0 * t276;
-        let t278 = t269 + t277;
-        let t279 = 4.5 * t263;
-        let t280 = -4.5 * t263;
-        let t281 = t278 + t280;
-        let t282 = t268 + t277;
-        let t283 = t279 + t282;
-        let t284: f32 = if c8 { t283 } else { 0.0 };
-        let t285: f32 = if c9 { 0.0 } else { t284 };
-        let t286: f32 = if c10 { t281 } else { t285 };
-        let t287: f32 = if c11 { 0.0 } else { t286 };
-        let t288 = -t287;
+        let t263: f32 = if c8 {
+            0.0
+        } else {
+            let t264 = t19 * t74;
+            let t265 = t119 * t166;
+            let t266 = 2.0 * t265;
+            let t267 = t76 * t264;
+            let t268 = t266 + t267;
+            let t269 = t19 * t166;
+            let t270 = 2.0 * t269;
+            let t271 = t74 * t119;
+            let t272 = t75 * t264;
+            let t273 = t271 + t272;
+            let t274 = 2.0 * t273;
+            let t275 = t270 + t274;
+            let t276 = -2.0 * t275;
+            let t277: f32 = if c9 {
+                let t278 = -2.0 * t268;
+                let t279 = t278 + t276;
+                let t280 = -4.5 * t264;
+                let t281 = t279 + t280;
+                t281
+            } else {
+                let t282: f32 = if c10 {
+                    0.0
+                } else {
+                    let t283: f32 = if c11 {
+                        let t284 = 2.0 * t268;
+                        let t285 = 4.5 * t264;
+                        let t286 = t284 + t276;
+                        let t287 = t285 + t286;
+                        t287
+                    } else {
+                        0.0
+                    };
+                    t283
+                };
+                t282
+            };
+            t277
+        };
+        let t288 = -t263;
         let t289 = t96 * t139;
-        let t290 = t29 * t289;
-        let t291 = t73 * t140;
-        let t292 = t55 * t290;
-        let t293 = -2.0 * t292;
-        let t294 = t291 + t293;
-        let t295 = t99 * t189;
-        let t296 = t142 * t294;
-        let t297 = t141 * t295;
-        let t298 = -2.0 * t297;
-        let t299 = t296 + t298;
-        let t300: f32 = if c12 { 0.0 } else { t299 };
-        let t301 = params.k * t300;
-        let t302 = t29 * t192;
-        let t303 = t17 * t301;
+        let t290 = t99 * t189;
+        let t291: f32 = if c12 {
+            0.0
+        } else {
+            let t292 = t19 * t289;
+            let t293 = t58 * t140;
+            let t294 = t38 * t292;
+            let t295 = -2.0 * t294;
+            let t296 = t293 + t295;
+            let t297 = t142 * t296;
+            let t298 = t141 * t290;
+            let t299 = -2.0 * t298;
+            let t300 = t297 + t299;
+            t300
+        };
+        let t301 = params.k * t291;
+        let t302 = t19 * t192;
+        let t303 = t5 * t301;
         let t304 = t302 + t303;
         let t305 = t148 * t194;
         let t306 = t103 * t304;
         let t307 = t306 - t305;
         let t308 = t288 - t307;
         let t309 = t152 * t194;
-        let t310 = t103 * t118;
+        let t310 = t103 * t110;
         let t311 = t310 - t309;
         let t312 = t308 - t311;
         let t313 = t103 * t194;
-        let t314 = -t39;
-        let t315: f32 = if c4 { t43 } else { 1.0 };
-        let t316: f32 = if c5 { 0.0 } else { t315 };
-        let t317: f32 = if c6 { t314 } else { t316 };
-        let t318: f32 = if c7 { 1.0 } else { t317 };
-        let t319 = t75 * t165;
-        let t320 = t74 * t74;
-        let t321 = t319 + t320;
-        let t322 = t166 * t166;
-        let t323 = 2.0 * t322;
-        let t324 = t76 * t321;
-        let t325 = t323 + t324;
-        let t326 = 2.0 * t325;
-        let t327 = -2.0 * t325;
-        let t328 = t76 * t165;
-        let t329 = t74 * t166;
-        let t330 = 2.0 * t329;
-        let t331 = t328 + t330;
-        let t332 = t75 * t321;
-        let t333 = t329 + t332;
-        let t334 = 2.0 * t333;
-        let t335 = t331 + t334;
-        let t336 = -2.0 * t335;
-        let t337 = t327 + t336;
-        let t338 = 4.5 * t321;
-        let t339 = -4.5 * t321;
-        let t340 = t337 + t339;
-        let t341 = t326 + t336;
-        let t342 = t338 + t341;
-        let t343: f32 = if c8 { t342 } else { 0.0 };
-        let t344: f32 = if c9 { t165 } else { t343 };
-        let t345: f32 = if c10 { t340 } else { t344 };
-        let t346: f32 = if c11 { 0.0 } else { t345 };
-        let t347 = -t346;
-        let t348 = t96 * t165;
-        let t349 = t73 * t139;
-        let t350 = t348 - t349;
-        let t351 = t55 * t289;
-        let t352 = -2.0 * t351;
-        let t353 = t349 + t352;
-        let t354 = t350 - t353;
-        let t355 = t188 * t295;
-        let t356 = -2.0 * t355;
-        let t357 = t142 * t354;
-        let t358 = t356 + t357;
-        let t359 = -t358;
-        let t360: f32 = if c12 { 0.0 } else { t359 };
-        let t361 = params.k * t360;
-        let t362 = t17 * t361;
-        let t363 = t165 * t313;
+        let t314: f32 = if c4 {
+            1.0
+        } else {
+            let t315: f32 = if c5 {
+                let t316 = -t34;
+                t316
+            } else {
+                let t317: f32 = if c6 {
+                    0.0
+                } else {
+                    let t318: f32 = if c7 { t36 } else { 1.0 };
+                    t318
+                };
+                t317
+            };
+            t315
+        };
+        let t319: f32 = if c8 {
+            0.0
+        } else {
+            let t320 = t75 * t156;
+            let t321 = t74 * t74;
+            let t322 = t320 + t321;
+            let t323 = t166 * t166;
+            let t324 = 2.0 * t323;
+            let t325 = t76 * t322;
+            let t326 = t324 + t325;
+            let t327 = t76 * t156;
+            let t328 = t74 * t166;
+            let t329 = 2.0 * t328;
+            let t330 = t327 + t329;
+            let t331 = t75 * t322;
+            let t332 = t328 + t331;
+            let t333 = 2.0 * t332;
+            let t334 = t330 + t333;
+            let t335 = -2.0 * t334;
+            let t336: f32 = if c9 {
+                let t337 = -2.0 * t326;
+                let t338 = t337 + t335;
+                let t339 = -4.5 * t322;
+                let t340 = t338 + t339;
+                t340
+            } else {
+                let t341: f32 = if c10 {
+                    t156
+                } else {
+                    let t342: f32 = if c11 {
+                        let t343 = 2.0 * t326;
+                        let t344 = 4.5 * t322;
+                        let t345 = t343 + t335;
+                        let t346 = t344 + t345;
+                        t346
+                    } else {
+                        0.0
+                    };
+                    t342
+                };
+                t341
+            };
+            t336
+        };
+        let t347 = -t319;
+        let t348: f32 = if c12 {
+            0.0
+        } else {
+            let t349 = t96 * t156;
+            let t350 = t58 * t139;
+            let t351 = t349 - t350;
+            let t352 = t38 * t289;
+            let t353 = -2.0 * t352;
+            let t354 = t350 + t353;
+            let t355 = t351 - t354;
+            let t356 = t188 * t290;
+            let t357 = -2.0 * t356;
+            let t358 = t142 * t355;
+            let t359 = t357 + t358;
+            let t360 = -t359;
+            t360
+        };
+        let t361 = params.k * t348;
+        let t362 = t5 * t361;
+        let t363 = t156 * t313;
         let t364 = -2.0 * t363;
-        let t365 = t149 * t318;
+        let t365 = t149 * t314;
         let t366 = t364 + t365;
         let t367 = t193 * t194;
         let t368 = t103 * t362;
@@ -1228,111 +1764,175 @@ pub mod bounded_thesis {
         let t371 = t367 + t370;
         let t372 = t369 - t371;
         let t373 = t347 - t372;
-        let t374 = t29 * t194;
+        let t374 = t19 * t194;
         let t375 = t106 * t366;
         let t376 = t374 + t375;
         let t377 = -t376;
         let t378 = t377 - t374;
         let t379 = t373 - t378;
-        let t380 = -0.525 - state.p;
-        let t381 = state.p * t1;
-        let t382 = -0.1 * t381;
-        let t383 = t2 + t382;
-        let t384 = 0.75 * t3;
-        let t385 = -0.75 * t3;
-        let t386 = t383 + t385;
-        let t387 = 0.15625 * state.p;
-        let t388 = -0.15625 * state.p;
-        let t389 = t386 + t388;
-        let t390 = -0.01875 + t389;
-        let t391 = 0.5 * t0;
-        let t392 = 0.1 * t381;
-        let t393 = t2 + t392;
-        let t394 = t384 + t393;
-        let t395 = t387 + t394;
-        let t396 = -0.01875 + t395;
-        let t397 = state.p + -0.525;
-        let t398: f32 = if c0 { t396 } else { t397 };
-        let t399: f32 = if c1 { t391 } else { t398 };
-        let t400: f32 = if c2 { t390 } else { t399 };
-        let t401: f32 = if c3 { t380 } else { t400 };
-        let t402 = params.k * t401;
+        let t380: f32 = if c0 {
+            let t381 = -0.525 - state.p;
+            t381
+        } else {
+            let t382 = state.p * t1;
+            let t383: f32 = if c1 {
+                let t384 = -0.1 * t382;
+                let t385 = t2 + t384;
+                let t386 = -0.75 * t3;
+                let t387 = t385 + t386;
+                let t388 = -0.15625 * state.p;
+                let t389 = t387 + t388;
+                let t390 = -0.01875 + t389;
+                t390
+            } else {
+                let t391: f32 = if c2 {
+                    let t392 = 0.5 * t0;
+                    t392
+                } else {
+                    let t393: f32 = if c3 {
+                        let t394 = 0.75 * t3;
+                        let t395 = 0.15625 * state.p;
+                        let t396 = 0.1 * t382;
+                        let t397 = t2 + t396;
+                        let t398 = t394 + t397;
+                        let t399 = t395 + t398;
+                        let t400 = -0.01875 + t399;
+                        t400
+                    } else {
+                        let t401 = state.p + -0.525;
+                        t401
+                    };
+                    t393
+                };
+                t391
+            };
+            t383
+        };
+        let t402 = params.k * t380;
         let t403 = 0.5 * t76;
         let t404 = t402 + t403;
-        let t405 = params.k * t17;
-        let t406 = t17 * t405;
+        let t405 = params.k * t5;
+        let t406 = t5 * t405;
         let t407 = -t406;
-        let t408 = t93 * t166;
+        let t408 = t77 * t166;
         let t409 = t407 - t408;
         let t410 = state.p * state.v;
         let t411 = t0 * t410;
-        let t412 = 2.0 * t411;
-        let t413 = -2.0 * t411;
-        let t414 = state.v * t0;
-        let t415 = state.p * t410;
-        let t416 = 2.0 * t415;
-        let t417 = t414 + t416;
-        let t418 = -2.0 * t417;
-        let t419 = t413 + t418;
-        let t420 = 4.5 * t410;
-        let t421 = -4.5 * t410;
-        let t422 = t419 + t421;
-        let t423 = t412 + t418;
-        let t424 = t420 + t423;
-        let t425: f32 = if c0 { t424 } else { 0.0 };
-        let t426: f32 = if c1 { state.v } else { t425 };
-        let t427: f32 = if c2 { t422 } else { t426 };
-        let t428: f32 = if c3 { 0.0 } else { t427 };
+        let t412 = -2.0 * t411;
+        let t413 = state.v * t0;
+        let t414 = state.p * t410;
+        let t415 = 2.0 * t414;
+        let t416 = t413 + t415;
+        let t417: f32 = if c0 {
+            0.0
+        } else {
+            let t418 = -2.0 * t416;
+            let t419: f32 = if c1 {
+                let t420 = t412 + t418;
+                let t421 = -4.5 * t410;
+                let t422 = t420 + t421;
+                t422
+            } else {
+                let t423: f32 = if c2 {
+                    state.v
+                } else {
+                    let t424: f32 = if c3 {
+                        let t425 = 2.0 * t411;
+                        let t426 = 4.5 * t410;
+                        let t427 = t425 + t418;
+                        let t428 = t426 + t427;
+                        t428
+                    } else {
+                        0.0
+                    };
+                    t424
+                };
+                t423
+            };
+            t419
+        };
         let t429 = state.v * t108;
         let t430 = t30 * t108;
         let t431 = state.v * t429;
         let t432 = 2.0 * t431;
         let t433 = t430 + t432;
         let t434 = 4.0 * t433;
-        let t435 = 36.0 * t429;
-        let t436 = t434 + t435;
-        let t437 = 28.0 * t108;
-        let t438 = t436 + t437;
-        let t439 = 0.041666668 * t438;
-        let t440 = t39 * t108;
-        let t441 = t40 * t440;
-        let t442 = -0.16666667 * t441;
-        let t443 = t43 * t108;
-        let t444 = t44 * t443;
-        let t445 = 0.16666667 * t444;
-        let t446 = -36.0 * t429;
-        let t447 = t434 + t446;
-        let t448 = t437 + t447;
-        let t449 = 0.041666668 * t448;
-        let t450: f32 = if c4 { t445 } else { t449 };
-        let t451: f32 = if c5 { 0.0 } else { t450 };
-        let t452: f32 = if c6 { t442 } else { t451 };
-        let t453: f32 = if c7 { t439 } else { t452 };
-        let t454 = t108 + t453;
-        let t455 = t428 + t454;
+        let t435 = 28.0 * t108;
+        let t436: f32 = if c4 {
+            let t437 = 36.0 * t429;
+            let t438 = t434 + t437;
+            let t439 = t438 + t435;
+            let t440 = 0.041666668 * t439;
+            t440
+        } else {
+            let t441: f32 = if c5 {
+                let t442 = t34 * t108;
+                let t443 = t35 * t442;
+                let t444 = -0.16666667 * t443;
+                t444
+            } else {
+                let t445: f32 = if c6 {
+                    0.0
+                } else {
+                    let t446: f32 = if c7 {
+                        let t447 = t36 * t108;
+                        let t448 = t37 * t447;
+                        let t449 = 0.16666667 * t448;
+                        t449
+                    } else {
+                        let t450 = -36.0 * t429;
+                        let t451 = t434 + t450;
+                        let t452 = t435 + t451;
+                        let t453 = 0.041666668 * t452;
+                        t453
+                    };
+                    t446
+                };
+                t445
+            };
+            t441
+        };
+        let t454 = t108 + t436;
+        let t455 = t417 + t454;
         let t456 = t75 * t455;
-        let t457 = -state.v;
-        let t458 = state.v * t1;
-        let t459 = state.p * t411;
-        let t460 = 4.0 * t459;
-        let t461 = t458 + t460;
-        let t462 = -0.1 * t461;
-        let t463 = t413 + t462;
-        let t464 = 0.75 * t417;
-        let t465 = -0.75 * t417;
-        let t466 = t463 + t465;
-        let t467 = 0.15625 * state.v;
-        let t468 = -0.15625 * state.v;
-        let t469 = t466 + t468;
-        let t470 = 0.1 * t461;
-        let t471 = t413 + t470;
-        let t472 = t464 + t471;
-        let t473 = t467 + t472;
-        let t474: f32 = if c0 { t473 } else { state.v };
-        let t475: f32 = if c1 { t410 } else { t474 };
-        let t476: f32 = if c2 { t469 } else { t475 };
-        let t477: f32 = if c3 { t457 } else { t476 };
-        let t478 = params.k * t477;
+        let t457: f32 = if c0 {
+            let t458 = -state.v;
+            t458
+        } else {
+            let t459 = state.v * t1;
+            let t460 = state.p * t411;
+            let t461 = 4.0 * t460;
+            let t462 = t459 + t461;
+            let t463: f32 = if c1 {
+                let t464 = -0.1 * t462;
+                let t465 = t412 + t464;
+                let t466 = -0.75 * t416;
+                let t467 = t465 + t466;
+                let t468 = -0.15625 * state.v;
+                let t469 = t467 + t468;
+                t469
+            } else {
+                let t470: f32 = if c2 {
+                    t410
+                } else {
+                    let t471: f32 = if c3 {
+                        let t472 = 0.75 * t416;
+                        let t473 = 0.15625 * state.v;
+                        let t474 = 0.1 * t462;
+                        let t475 = t412 + t474;
+                        let t476 = t472 + t475;
+                        let t477 = t473 + t476;
+                        t477
+                    } else {
+                        state.v
+                    };
+                    t471
+                };
+                t470
+            };
+            t463
+        };
+        let t478 = params.k * t457;
         let t479 = t456 + t478;
         Outputs {
             u: t108,
@@ -1369,55 +1969,87 @@ pub mod bounded_smooth {
         let t6 = t4 * t5;
         let t7 = state.p * t6;
         let t8 = t3 - t7;
+        let c0: bool = state.v < -2.0;
         let t9 = state.v * state.v;
         let t10 = state.v * t9;
         let t11 = 4.0 * t10;
-        let t12 = 18.0 * t9;
-        let t13 = t11 + t12;
-        let t14 = 28.0 * state.v;
-        let t15 = t13 + t14;
-        let t16 = 15.0 + t15;
-        let t17 = 0.041666666666666664 * t16;
-        let t18 = state.v + 1.0;
-        let t19 = t18 * t18;
-        let t20 = t19 * t19;
-        let t21 = -0.041666666666666664 * t20;
-        let t22 = state.v + -1.0;
-        let t23 = t22 * t22;
-        let t24 = t23 * t23;
-        let t25 = 0.041666666666666664 * t24;
-        let t26 = -18.0 * t9;
-        let t27 = t11 + t26;
-        let t28 = t14 + t27;
-        let t29 = -15.0 + t28;
-        let t30 = 0.041666666666666664 * t29;
-        let c0: bool = state.v <= 2.0;
-        let t31: f64 = if c0 { t25 } else { t30 };
-        let c1: bool = state.v <= 1.0;
-        let t32: f64 = if c1 { 0.0 } else { t31 };
-        let c2: bool = state.v < -1.0;
-        let t33: f64 = if c2 { t21 } else { t32 };
-        let c3: bool = state.v < -2.0;
-        let t34: f64 = if c3 { t17 } else { t33 };
-        let t35 = state.v + t34;
+        let t12 = 28.0 * state.v;
+        let c1: bool = state.v < -1.0;
+        let t13 = state.v + 1.0;
+        let t14 = t13 * t13;
+        let c2: bool = state.v <= 1.0;
+        let c3: bool = state.v <= 2.0;
+        let t15 = state.v + -1.0;
+        let t16 = t15 * t15;
+        let t17: f64 = if c0 {
+            let t18 = 18.0 * t9;
+            let t19 = t11 + t18;
+            let t20 = t19 + t12;
+            let t21 = 15.0 + t20;
+            let t22 = 0.041666666666666664 * t21;
+            t22
+        } else {
+            let t23: f64 = if c1 {
+                let t24 = t14 * t14;
+                let t25 = -0.041666666666666664 * t24;
+                t25
+            } else {
+                let t26: f64 = if c2 {
+                    0.0
+                } else {
+                    let t27: f64 = if c3 {
+                        let t28 = t16 * t16;
+                        let t29 = 0.041666666666666664 * t28;
+                        t29
+                    } else {
+                        let t30 = -18.0 * t9;
+                        let t31 = t11 + t30;
+                        let t32 = t12 + t31;
+                        let t33 = -15.0 + t32;
+                        let t34 = 0.041666666666666664 * t33;
+                        t34
+                    };
+                    t27
+                };
+                t26
+            };
+            t23
+        };
+        let t35 = state.v + t17;
         let t36 = 12.0 * t9;
-        let t37 = 36.0 * state.v;
-        let t38 = t36 + t37;
-        let t39 = 28.0 + t38;
-        let t40 = 0.041666666666666664 * t39;
-        let t41 = t18 * t19;
-        let t42 = -0.16666666666666666 * t41;
-        let t43 = t22 * t23;
-        let t44 = 0.16666666666666666 * t43;
-        let t45 = -36.0 * state.v;
-        let t46 = t36 + t45;
-        let t47 = 28.0 + t46;
-        let t48 = 0.041666666666666664 * t47;
-        let t49: f64 = if c0 { t44 } else { t48 };
-        let t50: f64 = if c1 { 0.0 } else { t49 };
-        let t51: f64 = if c2 { t42 } else { t50 };
-        let t52: f64 = if c3 { t40 } else { t51 };
-        let t53 = 1.0 + t52;
+        let t37: f64 = if c0 {
+            let t38 = 36.0 * state.v;
+            let t39 = t36 + t38;
+            let t40 = 28.0 + t39;
+            let t41 = 0.041666666666666664 * t40;
+            t41
+        } else {
+            let t42: f64 = if c1 {
+                let t43 = t13 * t14;
+                let t44 = -0.16666666666666666 * t43;
+                t44
+            } else {
+                let t45: f64 = if c2 {
+                    0.0
+                } else {
+                    let t46: f64 = if c3 {
+                        let t47 = t15 * t16;
+                        let t48 = 0.16666666666666666 * t47;
+                        t48
+                    } else {
+                        let t49 = -36.0 * state.v;
+                        let t50 = t36 + t49;
+                        let t51 = 28.0 + t50;
+                        let t52 = 0.041666666666666664 * t51;
+                        t52
+                    };
+                    t46
+                };
+                t45
+            };
+            t42
+        };
+        let t53 = 1.0 + t37;
         let t54 = t4 + t35;
         let t55 = t54 * t54;
         let t56 = 1.0 + t55;
@@ -1425,12 +2057,12 @@ pub mod bounded_smooth {
         let t58 = 1.0 / t57;
         let t59 = t54 * t58;
         let t60 = -t59;
+        let c4: bool = (state.v >= -1.0) && (c2);
         let t61 = state.v + t4;
         let t62 = 1.0 / t61;
-        let t63 = t34 * t62;
+        let t63 = t17 * t62;
         let t64 = 1.0 + t63;
         let t65 = 1.0 / t64;
-        let c4: bool = (state.v >= -1.0) && (c1);
         let t66: f64 = if c4 { 1.0 } else { t65 };
         let t67 = params.k * t66;
         let t68 = t4 * t67;
@@ -1459,7 +2091,7 @@ pub mod bounded_smooth {
         let t91 = -t90;
         let t92 = t62 * t62;
         let t93 = t8 * t92;
-        let t94 = t34 * t93;
+        let t94 = t17 * t93;
         let t95 = t65 * t65;
         let t96 = t94 * t95;
         let t97: f64 = if c4 { 0.0 } else { t96 };
@@ -1474,16 +2106,32 @@ pub mod bounded_smooth {
         let t106 = t69 * t105;
         let t107 = t104 - t106;
         let t108 = 24.0 * state.v;
-        let t109 = 36.0 + t108;
-        let t110 = 0.041666666666666664 * t109;
-        let t111 = -0.5 * t19;
-        let t112 = 0.5 * t23;
-        let t113 = -36.0 + t108;
-        let t114 = 0.041666666666666664 * t113;
-        let t115: f64 = if c0 { t112 } else { t114 };
-        let t116: f64 = if c1 { 0.0 } else { t115 };
-        let t117: f64 = if c2 { t111 } else { t116 };
-        let t118: f64 = if c3 { t110 } else { t117 };
+        let t109: f64 = if c0 {
+            let t110 = 36.0 + t108;
+            let t111 = 0.041666666666666664 * t110;
+            t111
+        } else {
+            let t112: f64 = if c1 {
+                let t113 = -0.5 * t14;
+                t113
+            } else {
+                let t114: f64 = if c2 {
+                    0.0
+                } else {
+                    let t115: f64 = if c3 {
+                        let t116 = 0.5 * t16;
+                        t116
+                    } else {
+                        let t117 = -36.0 + t108;
+                        let t118 = 0.041666666666666664 * t117;
+                        t118
+                    };
+                    t115
+                };
+                t114
+            };
+            t112
+        };
         let t119 = t53 * t54;
         let t120 = t58 * t119;
         let t121 = t86 * t120;
@@ -1491,15 +2139,19 @@ pub mod bounded_smooth {
         let t123 = t54 * t121;
         let t124 = t122 - t123;
         let t125 = -t124;
-        let t126 = t52 * t62;
-        let t127 = t34 * t92;
+        let t126 = t37 * t62;
+        let t127 = t17 * t92;
         let t128 = t126 - t127;
         let t129 = t95 * t128;
-        let t130 = -t129;
-        let t131: f64 = if c4 { 0.0 } else { t130 };
-        let t132 = params.k * t131;
+        let t130: f64 = if c4 {
+            0.0
+        } else {
+            let t131 = -t129;
+            t131
+        };
+        let t132 = params.k * t130;
         let t133 = t4 * t132;
-        let t134 = t102 * t118;
+        let t134 = t102 * t109;
         let t135 = t69 * t133;
         let t136 = t68 * t134;
         let t137 = t135 - t136;
@@ -1542,19 +2194,23 @@ pub mod bounded_smooth {
         let t174 = t171 + t173;
         let t175 = t172 - t174;
         let t176 = -t175;
-        let t177 = t62 * t93;
-        let t178 = t83 * t92;
-        let t179 = t8 * t177;
-        let t180 = -2.0 * t179;
-        let t181 = t178 + t180;
-        let t182 = t34 * t181;
-        let t183 = t65 * t96;
-        let t184 = t95 * t182;
-        let t185 = t94 * t183;
-        let t186 = 2.0 * t185;
-        let t187 = t184 + t186;
-        let t188: f64 = if c4 { 0.0 } else { t187 };
-        let t189 = params.k * t188;
+        let t177: f64 = if c4 {
+            0.0
+        } else {
+            let t178 = t62 * t93;
+            let t179 = t83 * t92;
+            let t180 = t8 * t178;
+            let t181 = -2.0 * t180;
+            let t182 = t179 + t181;
+            let t183 = t17 * t182;
+            let t184 = t65 * t96;
+            let t185 = t95 * t183;
+            let t186 = t94 * t184;
+            let t187 = 2.0 * t186;
+            let t188 = t185 + t187;
+            t188
+        };
+        let t189 = params.k * t177;
         let t190 = t67 * t83;
         let t191 = t8 * t98;
         let t192 = t190 + t191;
@@ -1583,18 +2239,22 @@ pub mod bounded_smooth {
         let t215 = t211 - t214;
         let t216 = -t215;
         let t217 = t62 * t92;
-        let t218 = t8 * t217;
-        let t219 = t52 * t93;
-        let t220 = t34 * t218;
-        let t221 = -2.0 * t220;
-        let t222 = t219 + t221;
-        let t223 = t65 * t129;
-        let t224 = t95 * t222;
-        let t225 = t94 * t223;
-        let t226 = -2.0 * t225;
-        let t227 = t224 + t226;
-        let t228: f64 = if c4 { 0.0 } else { t227 };
-        let t229 = params.k * t228;
+        let t218 = t65 * t129;
+        let t219: f64 = if c4 {
+            0.0
+        } else {
+            let t220 = t8 * t217;
+            let t221 = t37 * t93;
+            let t222 = t17 * t220;
+            let t223 = -2.0 * t222;
+            let t224 = t221 + t223;
+            let t225 = t95 * t224;
+            let t226 = t94 * t218;
+            let t227 = -2.0 * t226;
+            let t228 = t225 + t227;
+            t228
+        };
+        let t229 = params.k * t219;
         let t230 = t8 * t132;
         let t231 = t4 * t229;
         let t232 = t230 + t231;
@@ -1607,12 +2267,24 @@ pub mod bounded_smooth {
         let t239 = t238 - t237;
         let t240 = t236 - t239;
         let t241 = t69 * t134;
-        let t242 = -t18;
-        let t243: f64 = if c0 { t22 } else { 1.0 };
-        let t244: f64 = if c1 { 0.0 } else { t243 };
-        let t245: f64 = if c2 { t242 } else { t244 };
-        let t246: f64 = if c3 { 1.0 } else { t245 };
-        let t247 = t54 * t118;
+        let t242: f64 = if c0 {
+            1.0
+        } else {
+            let t243: f64 = if c1 {
+                let t244 = -t13;
+                t244
+            } else {
+                let t245: f64 = if c2 {
+                    0.0
+                } else {
+                    let t246: f64 = if c3 { t15 } else { 1.0 };
+                    t246
+                };
+                t245
+            };
+            t243
+        };
+        let t247 = t54 * t109;
         let t248 = t53 * t53;
         let t249 = t247 + t248;
         let t250 = t119 * t121;
@@ -1622,31 +2294,35 @@ pub mod bounded_smooth {
         let t254 = -2.0 * t253;
         let t255 = t86 * t252;
         let t256 = t254 + t255;
-        let t257 = t58 * t118;
+        let t257 = t58 * t109;
         let t258 = t53 * t121;
         let t259 = t257 - t258;
         let t260 = t54 * t256;
         let t261 = t258 + t260;
         let t262 = t259 - t261;
         let t263 = -t262;
-        let t264 = t62 * t118;
-        let t265 = t52 * t92;
-        let t266 = t264 - t265;
-        let t267 = t34 * t217;
-        let t268 = -2.0 * t267;
-        let t269 = t265 + t268;
-        let t270 = t266 - t269;
-        let t271 = t128 * t223;
-        let t272 = -2.0 * t271;
-        let t273 = t95 * t270;
-        let t274 = t272 + t273;
-        let t275 = -t274;
-        let t276: f64 = if c4 { 0.0 } else { t275 };
-        let t277 = params.k * t276;
+        let t264: f64 = if c4 {
+            0.0
+        } else {
+            let t265 = t62 * t109;
+            let t266 = t37 * t92;
+            let t267 = t265 - t266;
+            let t268 = t17 * t217;
+            let t269 = -2.0 * t268;
+            let t270 = t266 + t269;
+            let t271 = t267 - t270;
+            let t272 = t128 * t218;
+            let t273 = -2.0 * t272;
+            let t274 = t95 * t271;
+            let t275 = t273 + t274;
+            let t276 = -t275;
+            t276
+        };
+        let t277 = params.k * t264;
         let t278 = t4 * t277;
-        let t279 = t118 * t241;
+        let t279 = t109 * t241;
         let t280 = -2.0 * t279;
-        let t281 = t102 * t246;
+        let t281 = t102 * t242;
         let t282 = t280 + t281;
         let t283 = t133 * t134;
         let t284 = t69 * t278;
@@ -1682,26 +2358,42 @@ pub mod bounded_smooth {
         let t314 = 2.0 * t313;
         let t315 = t312 + t314;
         let t316 = 4.0 * t315;
-        let t317 = 36.0 * t311;
-        let t318 = t316 + t317;
-        let t319 = 28.0 * t74;
-        let t320 = t318 + t319;
-        let t321 = 0.041666666666666664 * t320;
-        let t322 = t18 * t74;
-        let t323 = t19 * t322;
-        let t324 = -0.16666666666666666 * t323;
-        let t325 = t22 * t74;
-        let t326 = t23 * t325;
-        let t327 = 0.16666666666666666 * t326;
-        let t328 = -36.0 * t311;
-        let t329 = t316 + t328;
-        let t330 = t319 + t329;
-        let t331 = 0.041666666666666664 * t330;
-        let t332: f64 = if c0 { t327 } else { t331 };
-        let t333: f64 = if c1 { 0.0 } else { t332 };
-        let t334: f64 = if c2 { t324 } else { t333 };
-        let t335: f64 = if c3 { t321 } else { t334 };
-        let t336 = t74 + t335;
+        let t317 = 28.0 * t74;
+        let t318: f64 = if c0 {
+            let t319 = 36.0 * t311;
+            let t320 = t316 + t319;
+            let t321 = t320 + t317;
+            let t322 = 0.041666666666666664 * t321;
+            t322
+        } else {
+            let t323: f64 = if c1 {
+                let t324 = t13 * t74;
+                let t325 = t14 * t324;
+                let t326 = -0.16666666666666666 * t325;
+                t326
+            } else {
+                let t327: f64 = if c2 {
+                    0.0
+                } else {
+                    let t328: f64 = if c3 {
+                        let t329 = t15 * t74;
+                        let t330 = t16 * t329;
+                        let t331 = 0.16666666666666666 * t330;
+                        t331
+                    } else {
+                        let t332 = -36.0 * t311;
+                        let t333 = t316 + t332;
+                        let t334 = t317 + t333;
+                        let t335 = 0.041666666666666664 * t334;
+                        t335
+                    };
+                    t328
+                };
+                t327
+            };
+            t323
+        };
+        let t336 = t74 + t318;
         let t337 = t310 + t336;
         let t338 = t54 * t337;
         let t339 = params.k * t306;
@@ -1730,55 +2422,87 @@ pub mod bounded_smooth {
         let t6 = t4 * t5;
         let t7 = state.p * t6;
         let t8 = t3 - t7;
+        let c0: bool = state.v < -2.0;
         let t9 = state.v * state.v;
         let t10 = state.v * t9;
         let t11 = 4.0 * t10;
-        let t12 = 18.0 * t9;
-        let t13 = t11 + t12;
-        let t14 = 28.0 * state.v;
-        let t15 = t13 + t14;
-        let t16 = 15.0 + t15;
-        let t17 = 0.041666668 * t16;
-        let t18 = state.v + 1.0;
-        let t19 = t18 * t18;
-        let t20 = t19 * t19;
-        let t21 = -0.041666668 * t20;
-        let t22 = state.v + -1.0;
-        let t23 = t22 * t22;
-        let t24 = t23 * t23;
-        let t25 = 0.041666668 * t24;
-        let t26 = -18.0 * t9;
-        let t27 = t11 + t26;
-        let t28 = t14 + t27;
-        let t29 = -15.0 + t28;
-        let t30 = 0.041666668 * t29;
-        let c0: bool = state.v <= 2.0;
-        let t31: f32 = if c0 { t25 } else { t30 };
-        let c1: bool = state.v <= 1.0;
-        let t32: f32 = if c1 { 0.0 } else { t31 };
-        let c2: bool = state.v < -1.0;
-        let t33: f32 = if c2 { t21 } else { t32 };
-        let c3: bool = state.v < -2.0;
-        let t34: f32 = if c3 { t17 } else { t33 };
-        let t35 = state.v + t34;
+        let t12 = 28.0 * state.v;
+        let c1: bool = state.v < -1.0;
+        let t13 = state.v + 1.0;
+        let t14 = t13 * t13;
+        let c2: bool = state.v <= 1.0;
+        let c3: bool = state.v <= 2.0;
+        let t15 = state.v + -1.0;
+        let t16 = t15 * t15;
+        let t17: f32 = if c0 {
+            let t18 = 18.0 * t9;
+            let t19 = t11 + t18;
+            let t20 = t19 + t12;
+            let t21 = 15.0 + t20;
+            let t22 = 0.041666668 * t21;
+            t22
+        } else {
+            let t23: f32 = if c1 {
+                let t24 = t14 * t14;
+                let t25 = -0.041666668 * t24;
+                t25
+            } else {
+                let t26: f32 = if c2 {
+                    0.0
+                } else {
+                    let t27: f32 = if c3 {
+                        let t28 = t16 * t16;
+                        let t29 = 0.041666668 * t28;
+                        t29
+                    } else {
+                        let t30 = -18.0 * t9;
+                        let t31 = t11 + t30;
+                        let t32 = t12 + t31;
+                        let t33 = -15.0 + t32;
+                        let t34 = 0.041666668 * t33;
+                        t34
+                    };
+                    t27
+                };
+                t26
+            };
+            t23
+        };
+        let t35 = state.v + t17;
         let t36 = 12.0 * t9;
-        let t37 = 36.0 * state.v;
-        let t38 = t36 + t37;
-        let t39 = 28.0 + t38;
-        let t40 = 0.041666668 * t39;
-        let t41 = t18 * t19;
-        let t42 = -0.16666667 * t41;
-        let t43 = t22 * t23;
-        let t44 = 0.16666667 * t43;
-        let t45 = -36.0 * state.v;
-        let t46 = t36 + t45;
-        let t47 = 28.0 + t46;
-        let t48 = 0.041666668 * t47;
-        let t49: f32 = if c0 { t44 } else { t48 };
-        let t50: f32 = if c1 { 0.0 } else { t49 };
-        let t51: f32 = if c2 { t42 } else { t50 };
-        let t52: f32 = if c3 { t40 } else { t51 };
-        let t53 = 1.0 + t52;
+        let t37: f32 = if c0 {
+            let t38 = 36.0 * state.v;
+            let t39 = t36 + t38;
+            let t40 = 28.0 + t39;
+            let t41 = 0.041666668 * t40;
+            t41
+        } else {
+            let t42: f32 = if c1 {
+                let t43 = t13 * t14;
+                let t44 = -0.16666667 * t43;
+                t44
+            } else {
+                let t45: f32 = if c2 {
+                    0.0
+                } else {
+                    let t46: f32 = if c3 {
+                        let t47 = t15 * t16;
+                        let t48 = 0.16666667 * t47;
+                        t48
+                    } else {
+                        let t49 = -36.0 * state.v;
+                        let t50 = t36 + t49;
+                        let t51 = 28.0 + t50;
+                        let t52 = 0.041666668 * t51;
+                        t52
+                    };
+                    t46
+                };
+                t45
+            };
+            t42
+        };
+        let t53 = 1.0 + t37;
         let t54 = t4 + t35;
         let t55 = t54 * t54;
         let t56 = 1.0 + t55;
@@ -1786,12 +2510,12 @@ pub mod bounded_smooth {
         let t58 = 1.0 / t57;
         let t59 = t54 * t58;
         let t60 = -t59;
+        let c4: bool = (state.v >= -1.0) && (c2);
         let t61 = state.v + t4;
         let t62 = 1.0 / t61;
-        let t63 = t34 * t62;
+        let t63 = t17 * t62;
         let t64 = 1.0 + t63;
         let t65 = 1.0 / t64;
-        let c4: bool = (state.v >= -1.0) && (c1);
         let t66: f32 = if c4 { 1.0 } else { t65 };
         let t67 = params.k * t66;
         let t68 = t4 * t67;
@@ -1820,7 +2544,7 @@ pub mod bounded_smooth {
         let t91 = -t90;
         let t92 = t62 * t62;
         let t93 = t8 * t92;
-        let t94 = t34 * t93;
+        let t94 = t17 * t93;
         let t95 = t65 * t65;
         let t96 = t94 * t95;
         let t97: f32 = if c4 { 0.0 } else { t96 };
@@ -1835,16 +2559,32 @@ pub mod bounded_smooth {
         let t106 = t69 * t105;
         let t107 = t104 - t106;
         let t108 = 24.0 * state.v;
-        let t109 = 36.0 + t108;
-        let t110 = 0.041666668 * t109;
-        let t111 = -0.5 * t19;
-        let t112 = 0.5 * t23;
-        let t113 = -36.0 + t108;
-        let t114 = 0.041666668 * t113;
-        let t115: f32 = if c0 { t112 } else { t114 };
-        let t116: f32 = if c1 { 0.0 } else { t115 };
-        let t117: f32 = if c2 { t111 } else { t116 };
-        let t118: f32 = if c3 { t110 } else { t117 };
+        let t109: f32 = if c0 {
+            let t110 = 36.0 + t108;
+            let t111 = 0.041666668 * t110;
+            t111
+        } else {
+            let t112: f32 = if c1 {
+                let t113 = -0.5 * t14;
+                t113
+            } else {
+                let t114: f32 = if c2 {
+                    0.0
+                } else {
+                    let t115: f32 = if c3 {
+                        let t116 = 0.5 * t16;
+                        t116
+                    } else {
+                        let t117 = -36.0 + t108;
+                        let t118 = 0.041666668 * t117;
+                        t118
+                    };
+                    t115
+                };
+                t114
+            };
+            t112
+        };
         let t119 = t53 * t54;
         let t120 = t58 * t119;
         let t121 = t86 * t120;
@@ -1852,15 +2592,19 @@ pub mod bounded_smooth {
         let t123 = t54 * t121;
         let t124 = t122 - t123;
         let t125 = -t124;
-        let t126 = t52 * t62;
-        let t127 = t34 * t92;
+        let t126 = t37 * t62;
+        let t127 = t17 * t92;
         let t128 = t126 - t127;
         let t129 = t95 * t128;
-        let t130 = -t129;
-        let t131: f32 = if c4 { 0.0 } else { t130 };
-        let t132 = params.k * t131;
+        let t130: f32 = if c4 {
+            0.0
+        } else {
+            let t131 = -t129;
+            t131
+        };
+        let t132 = params.k * t130;
         let t133 = t4 * t132;
-        let t134 = t102 * t118;
+        let t134 = t102 * t109;
         let t135 = t69 * t133;
         let t136 = t68 * t134;
         let t137 = t135 - t136;
@@ -1903,19 +2647,23 @@ pub mod bounded_smooth {
         let t174 = t171 + t173;
         let t175 = t172 - t174;
         let t176 = -t175;
-        let t177 = t62 * t93;
-        let t178 = t83 * t92;
-        let t179 = t8 * t177;
-        let t180 = -2.0 * t179;
-        let t181 = t178 + t180;
-        let t182 = t34 * t181;
-        let t183 = t65 * t96;
-        let t184 = t95 * t182;
-        let t185 = t94 * t183;
-        let t186 = 2.0 * t185;
-        let t187 = t184 + t186;
-        let t188: f32 = if c4 { 0.0 } else { t187 };
-        let t189 = params.k * t188;
+        let t177: f32 = if c4 {
+            0.0
+        } else {
+            let t178 = t62 * t93;
+            let t179 = t83 * t92;
+            let t180 = t8 * t178;
+            let t181 = -2.0 * t180;
+            let t182 = t179 + t181;
+            let t183 = t17 * t182;
+            let t184 = t65 * t96;
+            let t185 = t95 * t183;
+            let t186 = t94 * t184;
+            let t187 = 2.0 * t186;
+            let t188 = t185 + t187;
+            t188
+        };
+        let t189 = params.k * t177;
         let t190 = t67 * t83;
         let t191 = t8 * t98;
         let t192 = t190 + t191;
@@ -1944,18 +2692,22 @@ pub mod bounded_smooth {
         let t215 = t211 - t214;
         let t216 = -t215;
         let t217 = t62 * t92;
-        let t218 = t8 * t217;
-        let t219 = t52 * t93;
-        let t220 = t34 * t218;
-        let t221 = -2.0 * t220;
-        let t222 = t219 + t221;
-        let t223 = t65 * t129;
-        let t224 = t95 * t222;
-        let t225 = t94 * t223;
-        let t226 = -2.0 * t225;
-        let t227 = t224 + t226;
-        let t228: f32 = if c4 { 0.0 } else { t227 };
-        let t229 = params.k * t228;
+        let t218 = t65 * t129;
+        let t219: f32 = if c4 {
+            0.0
+        } else {
+            let t220 = t8 * t217;
+            let t221 = t37 * t93;
+            let t222 = t17 * t220;
+            let t223 = -2.0 * t222;
+            let t224 = t221 + t223;
+            let t225 = t95 * t224;
+            let t226 = t94 * t218;
+            let t227 = -2.0 * t226;
+            let t228 = t225 + t227;
+            t228
+        };
+        let t229 = params.k * t219;
         let t230 = t8 * t132;
         let t231 = t4 * t229;
         let t232 = t230 + t231;
@@ -1968,12 +2720,24 @@ pub mod bounded_smooth {
         let t239 = t238 - t237;
         let t240 = t236 - t239;
         let t241 = t69 * t134;
-        let t242 = -t18;
-        let t243: f32 = if c0 { t22 } else { 1.0 };
-        let t244: f32 = if c1 { 0.0 } else { t243 };
-        let t245: f32 = if c2 { t242 } else { t244 };
-        let t246: f32 = if c3 { 1.0 } else { t245 };
-        let t247 = t54 * t118;
+        let t242: f32 = if c0 {
+            1.0
+        } else {
+            let t243: f32 = if c1 {
+                let t244 = -t13;
+                t244
+            } else {
+                let t245: f32 = if c2 {
+                    0.0
+                } else {
+                    let t246: f32 = if c3 { t15 } else { 1.0 };
+                    t246
+                };
+                t245
+            };
+            t243
+        };
+        let t247 = t54 * t109;
         let t248 = t53 * t53;
         let t249 = t247 + t248;
         let t250 = t119 * t121;
@@ -1983,31 +2747,35 @@ pub mod bounded_smooth {
         let t254 = -2.0 * t253;
         let t255 = t86 * t252;
         let t256 = t254 + t255;
-        let t257 = t58 * t118;
+        let t257 = t58 * t109;
         let t258 = t53 * t121;
         let t259 = t257 - t258;
         let t260 = t54 * t256;
         let t261 = t258 + t260;
         let t262 = t259 - t261;
         let t263 = -t262;
-        let t264 = t62 * t118;
-        let t265 = t52 * t92;
-        let t266 = t264 - t265;
-        let t267 = t34 * t217;
-        let t268 = -2.0 * t267;
-        let t269 = t265 + t268;
-        let t270 = t266 - t269;
-        let t271 = t128 * t223;
-        let t272 = -2.0 * t271;
-        let t273 = t95 * t270;
-        let t274 = t272 + t273;
-        let t275 = -t274;
-        let t276: f32 = if c4 { 0.0 } else { t275 };
-        let t277 = params.k * t276;
+        let t264: f32 = if c4 {
+            0.0
+        } else {
+            let t265 = t62 * t109;
+            let t266 = t37 * t92;
+            let t267 = t265 - t266;
+            let t268 = t17 * t217;
+            let t269 = -2.0 * t268;
+            let t270 = t266 + t269;
+            let t271 = t267 - t270;
+            let t272 = t128 * t218;
+            let t273 = -2.0 * t272;
+            let t274 = t95 * t271;
+            let t275 = t273 + t274;
+            let t276 = -t275;
+            t276
+        };
+        let t277 = params.k * t264;
         let t278 = t4 * t277;
-        let t279 = t118 * t241;
+        let t279 = t109 * t241;
         let t280 = -2.0 * t279;
-        let t281 = t102 * t246;
+        let t281 = t102 * t242;
         let t282 = t280 + t281;
         let t283 = t133 * t134;
         let t284 = t69 * t278;
@@ -2043,26 +2811,42 @@ pub mod bounded_smooth {
         let t314 = 2.0 * t313;
         let t315 = t312 + t314;
         let t316 = 4.0 * t315;
-        let t317 = 36.0 * t311;
-        let t318 = t316 + t317;
-        let t319 = 28.0 * t74;
-        let t320 = t318 + t319;
-        let t321 = 0.041666668 * t320;
-        let t322 = t18 * t74;
-        let t323 = t19 * t322;
-        let t324 = -0.16666667 * t323;
-        let t325 = t22 * t74;
-        let t326 = t23 * t325;
-        let t327 = 0.16666667 * t326;
-        let t328 = -36.0 * t311;
-        let t329 = t316 + t328;
-        let t330 = t319 + t329;
-        let t331 = 0.041666668 * t330;
-        let t332: f32 = if c0 { t327 } else { t331 };
-        let t333: f32 = if c1 { 0.0 } else { t332 };
-        let t334: f32 = if c2 { t324 } else { t333 };
-        let t335: f32 = if c3 { t321 } else { t334 };
-        let t336 = t74 + t335;
+        let t317 = 28.0 * t74;
+        let t318: f32 = if c0 {
+            let t319 = 36.0 * t311;
+            let t320 = t316 + t319;
+            let t321 = t320 + t317;
+            let t322 = 0.041666668 * t321;
+            t322
+        } else {
+            let t323: f32 = if c1 {
+                let t324 = t13 * t74;
+                let t325 = t14 * t324;
+                let t326 = -0.16666667 * t325;
+                t326
+            } else {
+                let t327: f32 = if c2 {
+                    0.0
+                } else {
+                    let t328: f32 = if c3 {
+                        let t329 = t15 * t74;
+                        let t330 = t16 * t329;
+                        let t331 = 0.16666667 * t330;
+                        t331
+                    } else {
+                        let t332 = -36.0 * t311;
+                        let t333 = t316 + t332;
+                        let t334 = t317 + t333;
+                        let t335 = 0.041666668 * t334;
+                        t335
+                    };
+                    t328
+                };
+                t327
+            };
+            t323
+        };
+        let t336 = t74 + t318;
         let t337 = t310 + t336;
         let t338 = t54 * t337;
         let t339 = params.k * t306;
@@ -2093,582 +2877,818 @@ pub mod bounded_c3 {
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
+        let c0: bool = state.p < -1.5;
+        let c1: bool = state.p < -0.5;
         let t0 = -0.5 - state.p;
         let t1 = t0 * t0;
         let t2 = t1 * t1;
-        let t3 = -2.5 * t2;
-        let t4 = t3 - state.p;
-        let t5 = t0 * t2;
-        let t6 = 3.0 * t5;
-        let t7 = t4 + t6;
-        let t8 = t1 * t2;
-        let t9 = t7 - t8;
-        let t10 = -t9;
-        let t11 = state.p + -0.5;
-        let t12 = t11 * t11;
-        let t13 = t12 * t12;
-        let t14 = -2.5 * t13;
-        let t15 = state.p + t14;
-        let t16 = t11 * t13;
-        let t17 = 3.0 * t16;
-        let t18 = t15 + t17;
-        let t19 = t12 * t13;
-        let t20 = t18 - t19;
-        let c0: bool = state.p <= 1.5;
-        let t21: f64 = if c0 { t20 } else { 1.0 };
-        let c1: bool = state.p <= 0.5;
-        let t22: f64 = if c1 { state.p } else { t21 };
-        let c2: bool = state.p < -0.5;
-        let t23: f64 = if c2 { t10 } else { t22 };
-        let c3: bool = state.p < -1.5;
-        let t24: f64 = if c3 { -1.0 } else { t23 };
+        let t3 = t0 * t2;
+        let t4 = t1 * t2;
+        let c2: bool = state.p <= 0.5;
+        let c3: bool = state.p <= 1.5;
+        let t5 = state.p + -0.5;
+        let t6 = t5 * t5;
+        let t7 = t6 * t6;
+        let t8 = t5 * t7;
+        let t9 = t6 * t7;
+        let t10: f64 = if c0 {
+            -1.0
+        } else {
+            let t11: f64 = if c1 {
+                let t12 = -2.5 * t2;
+                let t13 = t12 - state.p;
+                let t14 = 3.0 * t3;
+                let t15 = t13 + t14;
+                let t16 = t15 - t4;
+                let t17 = -t16;
+                t17
+            } else {
+                let t18: f64 = if c2 {
+                    state.p
+                } else {
+                    let t19: f64 = if c3 {
+                        let t20 = -2.5 * t7;
+                        let t21 = state.p + t20;
+                        let t22 = 3.0 * t8;
+                        let t23 = t21 + t22;
+                        let t24 = t23 - t9;
+                        t24
+                    } else {
+                        1.0
+                    };
+                    t19
+                };
+                t18
+            };
+            t11
+        };
         let t25 = t0 * t1;
-        let t26 = 10.0 * t25;
-        let t27 = -1.0 + t26;
-        let t28 = t0 * t25;
-        let t29 = -4.0 * t28;
-        let t30 = t29 - t2;
-        let t31 = 3.0 * t30;
-        let t32 = t27 + t31;
-        let t33 = -2.0 * t5;
-        let t34 = t1 * t25;
-        let t35 = -4.0 * t34;
-        let t36 = t33 + t35;
-        let t37 = t32 - t36;
-        let t38 = -t37;
-        let t39 = t11 * t12;
-        let t40 = -10.0 * t39;
-        let t41 = 1.0 + t40;
-        let t42 = t11 * t39;
-        let t43 = 4.0 * t42;
-        let t44 = t13 + t43;
-        let t45 = 3.0 * t44;
-        let t46 = t41 + t45;
-        let t47 = 2.0 * t16;
-        let t48 = t12 * t39;
-        let t49 = 4.0 * t48;
-        let t50 = t47 + t49;
-        let t51 = t46 - t50;
-        let t52: f64 = if c0 { t51 } else { 0.0 };
-        let t53: f64 = if c1 { 1.0 } else { t52 };
-        let t54: f64 = if c2 { t38 } else { t53 };
-        let t55: f64 = if c3 { 0.0 } else { t54 };
+        let t26 = t0 * t25;
+        let t27 = -4.0 * t26;
+        let t28 = t27 - t2;
+        let t29 = t5 * t6;
+        let t30 = t5 * t29;
+        let t31 = 4.0 * t30;
+        let t32 = t7 + t31;
+        let t33: f64 = if c0 {
+            0.0
+        } else {
+            let t34: f64 = if c1 {
+                let t35 = 10.0 * t25;
+                let t36 = -1.0 + t35;
+                let t37 = 3.0 * t28;
+                let t38 = t36 + t37;
+                let t39 = -2.0 * t3;
+                let t40 = t1 * t25;
+                let t41 = -4.0 * t40;
+                let t42 = t39 + t41;
+                let t43 = t38 - t42;
+                let t44 = -t43;
+                t44
+            } else {
+                let t45: f64 = if c2 {
+                    1.0
+                } else {
+                    let t46: f64 = if c3 {
+                        let t47 = -10.0 * t29;
+                        let t48 = 1.0 + t47;
+                        let t49 = 3.0 * t32;
+                        let t50 = t48 + t49;
+                        let t51 = 2.0 * t8;
+                        let t52 = t6 * t29;
+                        let t53 = 4.0 * t52;
+                        let t54 = t51 + t53;
+                        let t55 = t50 - t54;
+                        t55
+                    } else {
+                        0.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t34
+        };
+        let c4: bool = state.v < -2.0;
         let t56 = state.v * state.v;
         let t57 = state.v * t56;
         let t58 = 4.0 * t57;
-        let t59 = 18.0 * t56;
-        let t60 = t58 + t59;
-        let t61 = 28.0 * state.v;
-        let t62 = t60 + t61;
-        let t63 = 15.0 + t62;
-        let t64 = 0.041666666666666664 * t63;
-        let t65 = state.v + 1.0;
-        let t66 = t65 * t65;
-        let t67 = t66 * t66;
-        let t68 = -0.041666666666666664 * t67;
-        let t69 = state.v + -1.0;
-        let t70 = t69 * t69;
-        let t71 = t70 * t70;
-        let t72 = 0.041666666666666664 * t71;
-        let t73 = -18.0 * t56;
-        let t74 = t58 + t73;
-        let t75 = t61 + t74;
-        let t76 = -15.0 + t75;
-        let t77 = 0.041666666666666664 * t76;
-        let c4: bool = state.v <= 2.0;
-        let t78: f64 = if c4 { t72 } else { t77 };
-        let c5: bool = state.v <= 1.0;
-        let t79: f64 = if c5 { 0.0 } else { t78 };
-        let c6: bool = state.v < -1.0;
-        let t80: f64 = if c6 { t68 } else { t79 };
-        let c7: bool = state.v < -2.0;
-        let t81: f64 = if c7 { t64 } else { t80 };
-        let t82 = state.v + t81;
+        let t59 = 28.0 * state.v;
+        let c5: bool = state.v < -1.0;
+        let t60 = state.v + 1.0;
+        let t61 = t60 * t60;
+        let c6: bool = state.v <= 1.0;
+        let c7: bool = state.v <= 2.0;
+        let t62 = state.v + -1.0;
+        let t63 = t62 * t62;
+        let t64: f64 = if c4 {
+            let t65 = 18.0 * t56;
+            let t66 = t58 + t65;
+            let t67 = t66 + t59;
+            let t68 = 15.0 + t67;
+            let t69 = 0.041666666666666664 * t68;
+            t69
+        } else {
+            let t70: f64 = if c5 {
+                let t71 = t61 * t61;
+                let t72 = -0.041666666666666664 * t71;
+                t72
+            } else {
+                let t73: f64 = if c6 {
+                    0.0
+                } else {
+                    let t74: f64 = if c7 {
+                        let t75 = t63 * t63;
+                        let t76 = 0.041666666666666664 * t75;
+                        t76
+                    } else {
+                        let t77 = -18.0 * t56;
+                        let t78 = t58 + t77;
+                        let t79 = t59 + t78;
+                        let t80 = -15.0 + t79;
+                        let t81 = 0.041666666666666664 * t80;
+                        t81
+                    };
+                    t74
+                };
+                t73
+            };
+            t70
+        };
+        let t82 = state.v + t64;
         let t83 = 12.0 * t56;
-        let t84 = 36.0 * state.v;
-        let t85 = t83 + t84;
-        let t86 = 28.0 + t85;
-        let t87 = 0.041666666666666664 * t86;
-        let t88 = t65 * t66;
-        let t89 = -0.16666666666666666 * t88;
-        let t90 = t69 * t70;
-        let t91 = 0.16666666666666666 * t90;
-        let t92 = -36.0 * state.v;
-        let t93 = t83 + t92;
-        let t94 = 28.0 + t93;
-        let t95 = 0.041666666666666664 * t94;
-        let t96: f64 = if c4 { t91 } else { t95 };
-        let t97: f64 = if c5 { 0.0 } else { t96 };
-        let t98: f64 = if c6 { t89 } else { t97 };
-        let t99: f64 = if c7 { t87 } else { t98 };
-        let t100 = 1.0 + t99;
-        let t101 = t24 + t82;
+        let t84: f64 = if c4 {
+            let t85 = 36.0 * state.v;
+            let t86 = t83 + t85;
+            let t87 = 28.0 + t86;
+            let t88 = 0.041666666666666664 * t87;
+            t88
+        } else {
+            let t89: f64 = if c5 {
+                let t90 = t60 * t61;
+                let t91 = -0.16666666666666666 * t90;
+                t91
+            } else {
+                let t92: f64 = if c6 {
+                    0.0
+                } else {
+                    let t93: f64 = if c7 {
+                        let t94 = t62 * t63;
+                        let t95 = 0.16666666666666666 * t94;
+                        t95
+                    } else {
+                        let t96 = -36.0 * state.v;
+                        let t97 = t83 + t96;
+                        let t98 = 28.0 + t97;
+                        let t99 = 0.041666666666666664 * t98;
+                        t99
+                    };
+                    t93
+                };
+                t92
+            };
+            t89
+        };
+        let t100 = 1.0 + t84;
+        let t101 = t10 + t82;
+        let c8: bool = t101 < -1.5;
+        let c9: bool = t101 < -0.5;
         let t102 = -0.5 - t101;
         let t103 = t102 * t102;
         let t104 = t103 * t103;
-        let t105 = -2.5 * t104;
-        let t106 = t105 - t101;
-        let t107 = t102 * t104;
-        let t108 = 3.0 * t107;
-        let t109 = t106 + t108;
-        let t110 = t103 * t104;
-        let t111 = t109 - t110;
-        let t112 = -t111;
-        let t113 = -0.5 + t101;
-        let t114 = t113 * t113;
-        let t115 = t114 * t114;
-        let t116 = -2.5 * t115;
-        let t117 = t101 + t116;
-        let t118 = t113 * t115;
-        let t119 = 3.0 * t118;
-        let t120 = t117 + t119;
-        let t121 = t114 * t115;
-        let t122 = t120 - t121;
-        let c8: bool = t101 <= 1.5;
-        let t123: f64 = if c8 { t122 } else { 1.0 };
-        let c9: bool = t101 <= 0.5;
-        let t124: f64 = if c9 { t101 } else { t123 };
-        let c10: bool = t101 < -0.5;
-        let t125: f64 = if c10 { t112 } else { t124 };
-        let c11: bool = t101 < -1.5;
-        let t126: f64 = if c11 { -1.0 } else { t125 };
-        let t127 = -t126;
-        let t128 = state.v + t24;
+        let c10: bool = t101 <= 0.5;
+        let c11: bool = t101 <= 1.5;
+        let t105 = -0.5 + t101;
+        let t106 = t105 * t105;
+        let t107 = t106 * t106;
+        let t108: f64 = if c8 {
+            -1.0
+        } else {
+            let t109: f64 = if c9 {
+                let t110 = -2.5 * t104;
+                let t111 = t110 - t101;
+                let t112 = t102 * t104;
+                let t113 = 3.0 * t112;
+                let t114 = t111 + t113;
+                let t115 = t103 * t104;
+                let t116 = t114 - t115;
+                let t117 = -t116;
+                t117
+            } else {
+                let t118: f64 = if c10 {
+                    t101
+                } else {
+                    let t119: f64 = if c11 {
+                        let t120 = -2.5 * t107;
+                        let t121 = t101 + t120;
+                        let t122 = t105 * t107;
+                        let t123 = 3.0 * t122;
+                        let t124 = t121 + t123;
+                        let t125 = t106 * t107;
+                        let t126 = t124 - t125;
+                        t126
+                    } else {
+                        1.0
+                    };
+                    t119
+                };
+                t118
+            };
+            t109
+        };
+        let t127 = -t108;
+        let c12: bool = (state.v >= -1.0) && (c6);
+        let t128 = state.v + t10;
         let t129 = 1.0 / t128;
-        let t130 = t81 * t129;
+        let t130 = t64 * t129;
         let t131 = 1.0 + t130;
         let t132 = 1.0 / t131;
-        let c12: bool = (state.v >= -1.0) && (c5);
         let t133: f64 = if c12 { 1.0 } else { t132 };
         let t134 = params.k * t133;
-        let t135 = t24 * t134;
+        let t135 = t10 * t134;
         let t136 = 1.0 / t100;
         let t137 = t135 * t136;
         let t138 = t127 - t137;
-        let t139 = state.v * t55;
+        let t139 = state.v * t33;
         let t140 = t136 * t139;
         let t141 = t138 - t140;
-        let t142 = -30.0 * t1;
-        let t143 = 60.0 * t25;
-        let t144 = t142 + t143;
-        let t145 = -2.0 * t30;
-        let t146 = -2.0 * t28;
-        let t147 = -3.0 * t2;
-        let t148 = t146 + t147;
-        let t149 = -4.0 * t148;
-        let t150 = t145 + t149;
-        let t151 = t144 - t150;
-        let t152 = -t151;
-        let t153 = -30.0 * t12;
-        let t154 = 60.0 * t39;
-        let t155 = t153 + t154;
-        let t156 = 2.0 * t44;
-        let t157 = 2.0 * t42;
-        let t158 = 3.0 * t13;
-        let t159 = t157 + t158;
-        let t160 = 4.0 * t159;
-        let t161 = t156 + t160;
-        let t162 = t155 - t161;
-        let t163: f64 = if c0 { t162 } else { 0.0 };
-        let t164: f64 = if c1 { 0.0 } else { t163 };
-        let t165: f64 = if c2 { t152 } else { t164 };
-        let t166: f64 = if c3 { 0.0 } else { t165 };
-        let t167 = t55 * t102;
+        let t142: f64 = if c0 {
+            0.0
+        } else {
+            let t143: f64 = if c1 {
+                let t144 = -30.0 * t1;
+                let t145 = 60.0 * t25;
+                let t146 = t144 + t145;
+                let t147 = -2.0 * t28;
+                let t148 = -2.0 * t26;
+                let t149 = -3.0 * t2;
+                let t150 = t148 + t149;
+                let t151 = -4.0 * t150;
+                let t152 = t147 + t151;
+                let t153 = t146 - t152;
+                let t154 = -t153;
+                t154
+            } else {
+                let t155: f64 = if c2 {
+                    0.0
+                } else {
+                    let t156: f64 = if c3 {
+                        let t157 = -30.0 * t6;
+                        let t158 = 60.0 * t29;
+                        let t159 = t157 + t158;
+                        let t160 = 2.0 * t32;
+                        let t161 = 2.0 * t30;
+                        let t162 = 3.0 * t7;
+                        let t163 = t161 + t162;
+                        let t164 = 4.0 * t163;
+                        let t165 = t160 + t164;
+                        let t166 = t159 - t165;
+                        t166
+                    } else {
+                        0.0
+                    };
+                    t156
+                };
+                t155
+            };
+            t143
+        };
+        let t167 = t33 * t102;
         let t168 = t103 * t167;
-        let t169 = 10.0 * t168;
-        let t170 = t169 - t55;
-        let t171 = t55 * t104;
-        let t172 = t102 * t168;
-        let t173 = -4.0 * t172;
-        let t174 = t173 - t171;
-        let t175 = 3.0 * t174;
-        let t176 = t170 + t175;
-        let t177 = t104 * t167;
-        let t178 = -2.0 * t177;
-        let t179 = t103 * t168;
-        let t180 = -4.0 * t179;
-        let t181 = t178 + t180;
-        let t182 = t176 - t181;
-        let t183 = -t182;
-        let t184 = t55 * t113;
-        let t185 = t114 * t184;
-        let t186 = -10.0 * t185;
-        let t187 = t55 + t186;
-        let t188 = t55 * t115;
-        let t189 = t113 * t185;
-        let t190 = 4.0 * t189;
-        let t191 = t188 + t190;
-        let t192 = 3.0 * t191;
-        let t193 = t187 + t192;
-        let t194 = t115 * t184;
-        let t195 = 2.0 * t194;
-        let t196 = t114 * t185;
-        let t197 = 4.0 * t196;
-        let t198 = t195 + t197;
-        let t199 = t193 - t198;
-        let t200: f64 = if c8 { t199 } else { 0.0 };
-        let t201: f64 = if c9 { t55 } else { t200 };
-        let t202: f64 = if c10 { t183 } else { t201 };
-        let t203: f64 = if c11 { 0.0 } else { t202 };
-        let t204 = -t203;
+        let t169 = t33 * t105;
+        let t170 = t106 * t169;
+        let t171: f64 = if c8 {
+            0.0
+        } else {
+            let t172: f64 = if c9 {
+                let t173 = 10.0 * t168;
+                let t174 = t173 - t33;
+                let t175 = t33 * t104;
+                let t176 = t102 * t168;
+                let t177 = -4.0 * t176;
+                let t178 = t177 - t175;
+                let t179 = 3.0 * t178;
+                let t180 = t174 + t179;
+                let t181 = t104 * t167;
+                let t182 = -2.0 * t181;
+                let t183 = t103 * t168;
+                let t184 = -4.0 * t183;
+                let t185 = t182 + t184;
+                let t186 = t180 - t185;
+                let t187 = -t186;
+                t187
+            } else {
+                let t188: f64 = if c10 {
+                    t33
+                } else {
+                    let t189: f64 = if c11 {
+                        let t190 = -10.0 * t170;
+                        let t191 = t33 + t190;
+                        let t192 = t33 * t107;
+                        let t193 = t105 * t170;
+                        let t194 = 4.0 * t193;
+                        let t195 = t192 + t194;
+                        let t196 = 3.0 * t195;
+                        let t197 = t191 + t196;
+                        let t198 = t107 * t169;
+                        let t199 = 2.0 * t198;
+                        let t200 = t106 * t170;
+                        let t201 = 4.0 * t200;
+                        let t202 = t199 + t201;
+                        let t203 = t197 - t202;
+                        t203
+                    } else {
+                        0.0
+                    };
+                    t189
+                };
+                t188
+            };
+            t172
+        };
+        let t204 = -t171;
         let t205 = t129 * t129;
-        let t206 = t55 * t205;
-        let t207 = t81 * t206;
+        let t206 = t33 * t205;
+        let t207 = t64 * t206;
         let t208 = t132 * t132;
         let t209 = t207 * t208;
         let t210: f64 = if c12 { 0.0 } else { t209 };
         let t211 = params.k * t210;
-        let t212 = t55 * t134;
-        let t213 = t24 * t211;
+        let t212 = t33 * t134;
+        let t213 = t10 * t211;
         let t214 = t212 + t213;
         let t215 = t136 * t136;
         let t216 = t136 * t214;
         let t217 = t204 - t216;
-        let t218 = state.v * t166;
+        let t218 = state.v * t142;
         let t219 = t136 * t218;
         let t220 = t217 - t219;
         let t221 = 24.0 * state.v;
-        let t222 = 36.0 + t221;
-        let t223 = 0.041666666666666664 * t222;
-        let t224 = -0.5 * t66;
-        let t225 = 0.5 * t70;
-        let t226 = -36.0 + t221;
-        let t227 = 0.041666666666666664 * t226;
-        let t228: f64 = if c4 { t225 } else { t227 };
-        let t229: f64 = if c5 { 0.0 } else { t228 };
-        let t230: f64 = if c6 { t224 } else { t229 };
-        let t231: f64 = if c7 { t223 } else { t230 };
+        let t222: f64 = if c4 {
+            let t223 = 36.0 + t221;
+            let t224 = 0.041666666666666664 * t223;
+            t224
+        } else {
+            let t225: f64 = if c5 {
+                let t226 = -0.5 * t61;
+                t226
+            } else {
+                let t227: f64 = if c6 {
+                    0.0
+                } else {
+                    let t228: f64 = if c7 {
+                        let t229 = 0.5 * t63;
+                        t229
+                    } else {
+                        let t230 = -36.0 + t221;
+                        let t231 = 0.041666666666666664 * t230;
+                        t231
+                    };
+                    t228
+                };
+                t227
+            };
+            t225
+        };
         let t232 = t100 * t102;
         let t233 = t103 * t232;
-        let t234 = 10.0 * t233;
-        let t235 = t234 - t100;
-        let t236 = t100 * t104;
-        let t237 = t102 * t233;
-        let t238 = -4.0 * t237;
-        let t239 = t238 - t236;
-        let t240 = 3.0 * t239;
-        let t241 = t235 + t240;
-        let t242 = t104 * t232;
-        let t243 = -2.0 * t242;
-        let t244 = t103 * t233;
-        let t245 = -4.0 * t244;
-        let t246 = t243 + t245;
-        let t247 = t241 - t246;
-        let t248 = -t247;
-        let t249 = t100 * t113;
-        let t250 = t114 * t249;
-        let t251 = -10.0 * t250;
-        let t252 = t100 + t251;
-        let t253 = t100 * t115;
-        let t254 = t113 * t250;
-        let t255 = 4.0 * t254;
-        let t256 = t253 + t255;
-        let t257 = 3.0 * t256;
-        let t258 = t252 + t257;
-        let t259 = t115 * t249;
-        let t260 = 2.0 * t259;
-        let t261 = t114 * t250;
-        let t262 = 4.0 * t261;
-        let t263 = t260 + t262;
-        let t264 = t258 - t263;
-        let t265: f64 = if c8 { t264 } else { 0.0 };
-        let t266: f64 = if c9 { t100 } else { t265 };
-        let t267: f64 = if c10 { t248 } else { t266 };
-        let t268: f64 = if c11 { 0.0 } else { t267 };
-        let t269 = -t268;
-        let t270 = t99 * t129;
-        let t271 = t81 * t205;
+        let t234 = t100 * t105;
+        let t235 = t106 * t234;
+        let t236: f64 = if c8 {
+            0.0
+        } else {
+            let t237: f64 = if c9 {
+                let t238 = 10.0 * t233;
+                let t239 = t238 - t100;
+                let t240 = t100 * t104;
+                let t241 = t102 * t233;
+                let t242 = -4.0 * t241;
+                let t243 = t242 - t240;
+                let t244 = 3.0 * t243;
+                let t245 = t239 + t244;
+                let t246 = t104 * t232;
+                let t247 = -2.0 * t246;
+                let t248 = t103 * t233;
+                let t249 = -4.0 * t248;
+                let t250 = t247 + t249;
+                let t251 = t245 - t250;
+                let t252 = -t251;
+                t252
+            } else {
+                let t253: f64 = if c10 {
+                    t100
+                } else {
+                    let t254: f64 = if c11 {
+                        let t255 = -10.0 * t235;
+                        let t256 = t100 + t255;
+                        let t257 = t100 * t107;
+                        let t258 = t105 * t235;
+                        let t259 = 4.0 * t258;
+                        let t260 = t257 + t259;
+                        let t261 = 3.0 * t260;
+                        let t262 = t256 + t261;
+                        let t263 = t107 * t234;
+                        let t264 = 2.0 * t263;
+                        let t265 = t106 * t235;
+                        let t266 = 4.0 * t265;
+                        let t267 = t264 + t266;
+                        let t268 = t262 - t267;
+                        t268
+                    } else {
+                        0.0
+                    };
+                    t254
+                };
+                t253
+            };
+            t237
+        };
+        let t269 = -t236;
+        let t270 = t84 * t129;
+        let t271 = t64 * t205;
         let t272 = t270 - t271;
         let t273 = t208 * t272;
-        let t274 = -t273;
-        let t275: f64 = if c12 { 0.0 } else { t274 };
-        let t276 = params.k * t275;
-        let t277 = t24 * t276;
-        let t278 = t215 * t231;
+        let t274: f64 = if c12 {
+            0.0
+        } else {
+            let t275 = -t273;
+            t275
+        };
+        let t276 = params.k * t274;
+        let t277 = t10 * t276;
+        let t278 = t215 * t222;
         let t279 = t136 * t277;
         let t280 = t135 * t278;
         let t281 = t279 - t280;
         let t282 = t269 - t281;
         let t283 = t139 * t278;
-        let t284 = t55 * t136;
+        let t284 = t33 * t136;
         let t285 = t284 - t283;
         let t286 = t282 - t285;
-        let t287 = 60.0 * t0;
-        let t288 = -180.0 * t1;
-        let t289 = t287 + t288;
-        let t290 = 120.0 * t25;
-        let t291 = t289 + t290;
-        let t292 = -t291;
-        let t293 = -60.0 * t11;
-        let t294 = 180.0 * t12;
-        let t295 = t293 + t294;
-        let t296 = -120.0 * t39;
-        let t297 = t295 + t296;
-        let t298: f64 = if c0 { t297 } else { 0.0 };
-        let t299: f64 = if c1 { 0.0 } else { t298 };
-        let t300: f64 = if c2 { t292 } else { t299 };
-        let t301: f64 = if c3 { 0.0 } else { t300 };
-        let t302 = t102 * t166;
-        let t303 = t55 * t55;
-        let t304 = t302 - t303;
-        let t305 = t167 * t167;
-        let t306 = -2.0 * t305;
-        let t307 = t103 * t304;
-        let t308 = t306 + t307;
-        let t309 = 10.0 * t308;
-        let t310 = t309 - t166;
-        let t311 = t104 * t166;
-        let t312 = t55 * t168;
-        let t313 = -4.0 * t312;
-        let t314 = t311 + t313;
-        let t315 = t102 * t308;
-        let t316 = t315 - t312;
-        let t317 = -4.0 * t316;
-        let t318 = t317 - t314;
-        let t319 = 3.0 * t318;
-        let t320 = t310 + t319;
-        let t321 = t167 * t168;
-        let t322 = -4.0 * t321;
-        let t323 = t104 * t304;
-        let t324 = t322 + t323;
-        let t325 = -2.0 * t324;
-        let t326 = -2.0 * t321;
-        let t327 = t103 * t308;
-        let t328 = t326 + t327;
-        let t329 = -4.0 * t328;
-        let t330 = t325 + t329;
-        let t331 = t320 - t330;
-        let t332 = -t331;
-        let t333 = t113 * t166;
-        let t334 = t303 + t333;
-        let t335 = t184 * t184;
-        let t336 = 2.0 * t335;
-        let t337 = t114 * t334;
-        let t338 = t336 + t337;
-        let t339 = -10.0 * t338;
-        let t340 = t166 + t339;
-        let t341 = t115 * t166;
-        let t342 = t55 * t185;
-        let t343 = 4.0 * t342;
-        let t344 = t341 + t343;
-        let t345 = t113 * t338;
-        let t346 = t342 + t345;
-        let t347 = 4.0 * t346;
-        let t348 = t344 + t347;
-        let t349 = 3.0 * t348;
-        let t350 = t340 + t349;
-        let t351 = t184 * t185;
-        let t352 = 4.0 * t351;
-        let t353 = t115 * t334;
-        let t354 = t352 + t353;
-        let t355 = 2.0 * t354;
-        let t356 = 2.0 * t351;
-        let t357 = t114 * t338;
-        let t358 = t356 + t357;
-        let t359 = 4.0 * t358;
-        let t360 = t355 + t359;
-        let t361 = t350 - t360;
-        let t362: f64 = if c8 { t361 } else { 0.0 };
-        let t363: f64 = if c9 { t166 } else { t362 };
-        let t364: f64 = if c10 { t332 } else { t363 };
-        let t365: f64 = if c11 { 0.0 } else { t364 };
-        let t366 = -t365;
-        let t367 = t129 * t206;
-        let t368 = t166 * t205;
-        let t369 = t55 * t367;
-        let t370 = -2.0 * t369;
-        let t371 = t368 + t370;
-        let t372 = t81 * t371;
-        let t373 = t132 * t209;
-        let t374 = t208 * t372;
-        let t375 = t207 * t373;
-        let t376 = 2.0 * t375;
-        let t377 = t374 + t376;
-        let t378: f64 = if c12 { 0.0 } else { t377 };
-        let t379 = params.k * t378;
-        let t380 = t134 * t166;
-        let t381 = t55 * t211;
+        let t287: f64 = if c0 {
+            0.0
+        } else {
+            let t288: f64 = if c1 {
+                let t289 = 60.0 * t0;
+                let t290 = -180.0 * t1;
+                let t291 = t289 + t290;
+                let t292 = 120.0 * t25;
+                let t293 = t291 + t292;
+                let t294 = -t293;
+                t294
+            } else {
+                let t295: f64 = if c2 {
+                    0.0
+                } else {
+                    let t296: f64 = if c3 {
+                        let t297 = -60.0 * t5;
+                        let t298 = 180.0 * t6;
+                        let t299 = t297 + t298;
+                        let t300 = -120.0 * t29;
+                        let t301 = t299 + t300;
+                        t301
+                    } else {
+                        0.0
+                    };
+                    t296
+                };
+                t295
+            };
+            t288
+        };
+        let t302: f64 = if c8 {
+            0.0
+        } else {
+            let t303 = t33 * t33;
+            let t304: f64 = if c9 {
+                let t305 = t102 * t142;
+                let t306 = t305 - t303;
+                let t307 = t167 * t167;
+                let t308 = -2.0 * t307;
+                let t309 = t103 * t306;
+                let t310 = t308 + t309;
+                let t311 = 10.0 * t310;
+                let t312 = t311 - t142;
+                let t313 = t104 * t142;
+                let t314 = t33 * t168;
+                let t315 = -4.0 * t314;
+                let t316 = t313 + t315;
+                let t317 = t102 * t310;
+                let t318 = t317 - t314;
+                let t319 = -4.0 * t318;
+                let t320 = t319 - t316;
+                let t321 = 3.0 * t320;
+                let t322 = t312 + t321;
+                let t323 = t167 * t168;
+                let t324 = -4.0 * t323;
+                let t325 = t104 * t306;
+                let t326 = t324 + t325;
+                let t327 = -2.0 * t326;
+                let t328 = -2.0 * t323;
+                let t329 = t103 * t310;
+                let t330 = t328 + t329;
+                let t331 = -4.0 * t330;
+                let t332 = t327 + t331;
+                let t333 = t322 - t332;
+                let t334 = -t333;
+                t334
+            } else {
+                let t335: f64 = if c10 {
+                    t142
+                } else {
+                    let t336: f64 = if c11 {
+                        let t337 = t105 * t142;
+                        let t338 = t303 + t337;
+                        let t339 = t169 * t169;
+                        let t340 = 2.0 * t339;
+                        let t341 = t106 * t338;
+                        let t342 = t340 + t341;
+                        let t343 = -10.0 * t342;
+                        let t344 = t142 + t343;
+                        let t345 = t107 * t142;
+                        let t346 = t33 * t170;
+                        let t347 = 4.0 * t346;
+                        let t348 = t345 + t347;
+                        let t349 = t105 * t342;
+                        let t350 = t346 + t349;
+                        let t351 = 4.0 * t350;
+                        let t352 = t348 + t351;
+                        let t353 = 3.0 * t352;
+                        let t354 = t344 + t353;
+                        let t355 = t169 * t170;
+                        let t356 = 4.0 * t355;
+                        let t357 = t107 * t338;
+                        let t358 = t356 + t357;
+                        let t359 = 2.0 * t358;
+                        let t360 = 2.0 * t355;
+                        let t361 = t106 * t342;
+                        let t362 = t360 + t361;
+                        let t363 = 4.0 * t362;
+                        let t364 = t359 + t363;
+                        let t365 = t354 - t364;
+                        t365
+                    } else {
+                        0.0
+                    };
+                    t336
+                };
+                t335
+            };
+            t304
+        };
+        let t366 = -t302;
+        let t367: f64 = if c12 {
+            0.0
+        } else {
+            let t368 = t129 * t206;
+            let t369 = t142 * t205;
+            let t370 = t33 * t368;
+            let t371 = -2.0 * t370;
+            let t372 = t369 + t371;
+            let t373 = t64 * t372;
+            let t374 = t132 * t209;
+            let t375 = t208 * t373;
+            let t376 = t207 * t374;
+            let t377 = 2.0 * t376;
+            let t378 = t375 + t377;
+            t378
+        };
+        let t379 = params.k * t367;
+        let t380 = t134 * t142;
+        let t381 = t33 * t211;
         let t382 = t380 + t381;
-        let t383 = t24 * t379;
+        let t383 = t10 * t379;
         let t384 = t381 + t383;
         let t385 = t382 + t384;
         let t386 = t136 * t385;
         let t387 = t366 - t386;
-        let t388 = state.v * t301;
+        let t388 = state.v * t287;
         let t389 = t136 * t388;
         let t390 = t387 - t389;
-        let t391 = t55 * t100;
-        let t392 = t167 * t232;
-        let t393 = -2.0 * t392;
-        let t394 = t103 * t391;
-        let t395 = t393 - t394;
-        let t396 = 10.0 * t395;
-        let t397 = t55 * t233;
-        let t398 = 4.0 * t397;
-        let t399 = t100 * t168;
-        let t400 = t102 * t395;
-        let t401 = t400 - t399;
-        let t402 = -4.0 * t401;
-        let t403 = t398 + t402;
-        let t404 = 3.0 * t403;
-        let t405 = t396 + t404;
-        let t406 = t167 * t233;
-        let t407 = -4.0 * t406;
-        let t408 = t104 * t391;
-        let t409 = t407 - t408;
-        let t410 = -2.0 * t409;
-        let t411 = t168 * t232;
-        let t412 = -2.0 * t411;
-        let t413 = t103 * t395;
-        let t414 = t412 + t413;
-        let t415 = -4.0 * t414;
-        let t416 = t410 + t415;
-        let t417 = t405 - t416;
-        let t418 = -t417;
-        let t419 = t184 * t249;
-        let t420 = 2.0 * t419;
-        let t421 = t114 * t391;
-        let t422 = t420 + t421;
-        let t423 = -10.0 * t422;
-        let t424 = t55 * t250;
-        let t425 = 4.0 * t424;
-        let t426 = t100 * t185;
-        let t427 = t113 * t422;
-        let t428 = t426 + t427;
-        let t429 = 4.0 * t428;
-        let t430 = t425 + t429;
-        let t431 = 3.0 * t430;
-        let t432 = t423 + t431;
-        let t433 = t184 * t250;
-        let t434 = 4.0 * t433;
-        let t435 = t115 * t391;
-        let t436 = t434 + t435;
-        let t437 = 2.0 * t436;
-        let t438 = t185 * t249;
-        let t439 = 2.0 * t438;
-        let t440 = t114 * t422;
-        let t441 = t439 + t440;
-        let t442 = 4.0 * t441;
-        let t443 = t437 + t442;
-        let t444 = t432 - t443;
-        let t445: f64 = if c8 { t444 } else { 0.0 };
-        let t446: f64 = if c9 { 0.0 } else { t445 };
-        let t447: f64 = if c10 { t418 } else { t446 };
-        let t448: f64 = if c11 { 0.0 } else { t447 };
-        let t449 = -t448;
+        let t391: f64 = if c8 {
+            0.0
+        } else {
+            let t392 = t33 * t100;
+            let t393: f64 = if c9 {
+                let t394 = t167 * t232;
+                let t395 = -2.0 * t394;
+                let t396 = t103 * t392;
+                let t397 = t395 - t396;
+                let t398 = 10.0 * t397;
+                let t399 = t33 * t233;
+                let t400 = 4.0 * t399;
+                let t401 = t100 * t168;
+                let t402 = t102 * t397;
+                let t403 = t402 - t401;
+                let t404 = -4.0 * t403;
+                let t405 = t400 + t404;
+                let t406 = 3.0 * t405;
+                let t407 = t398 + t406;
+                let t408 = t167 * t233;
+                let t409 = -4.0 * t408;
+                let t410 = t104 * t392;
+                let t411 = t409 - t410;
+                let t412 = -2.0 * t411;
+                let t413 = t168 * t232;
+                let t414 = -2.0 * t413;
+                let t415 = t103 * t397;
+                let t416 = t414 + t415;
+                let t417 = -4.0 * t416;
+                let t418 = t412 + t417;
+                let t419 = t407 - t418;
+                let t420 = -t419;
+                t420
+            } else {
+                let t421: f64 = if c10 {
+                    0.0
+                } else {
+                    let t422: f64 = if c11 {
+                        let t423 = t169 * t234;
+                        let t424 = 2.0 * t423;
+                        let t425 = t106 * t392;
+                        let t426 = t424 + t425;
+                        let t427 = -10.0 * t426;
+                        let t428 = t33 * t235;
+                        let t429 = 4.0 * t428;
+                        let t430 = t100 * t170;
+                        let t431 = t105 * t426;
+                        let t432 = t430 + t431;
+                        let t433 = 4.0 * t432;
+                        let t434 = t429 + t433;
+                        let t435 = 3.0 * t434;
+                        let t436 = t427 + t435;
+                        let t437 = t169 * t235;
+                        let t438 = 4.0 * t437;
+                        let t439 = t107 * t392;
+                        let t440 = t438 + t439;
+                        let t441 = 2.0 * t440;
+                        let t442 = t170 * t234;
+                        let t443 = 2.0 * t442;
+                        let t444 = t106 * t426;
+                        let t445 = t443 + t444;
+                        let t446 = 4.0 * t445;
+                        let t447 = t441 + t446;
+                        let t448 = t436 - t447;
+                        t448
+                    } else {
+                        0.0
+                    };
+                    t422
+                };
+                t421
+            };
+            t393
+        };
+        let t449 = -t391;
         let t450 = t129 * t205;
-        let t451 = t55 * t450;
-        let t452 = t99 * t206;
-        let t453 = t81 * t451;
-        let t454 = -2.0 * t453;
-        let t455 = t452 + t454;
-        let t456 = t132 * t273;
-        let t457 = t208 * t455;
-        let t458 = t207 * t456;
-        let t459 = -2.0 * t458;
-        let t460 = t457 + t459;
-        let t461: f64 = if c12 { 0.0 } else { t460 };
-        let t462 = params.k * t461;
-        let t463 = t55 * t276;
-        let t464 = t24 * t462;
+        let t451 = t132 * t273;
+        let t452: f64 = if c12 {
+            0.0
+        } else {
+            let t453 = t33 * t450;
+            let t454 = t84 * t206;
+            let t455 = t64 * t453;
+            let t456 = -2.0 * t455;
+            let t457 = t454 + t456;
+            let t458 = t208 * t457;
+            let t459 = t207 * t451;
+            let t460 = -2.0 * t459;
+            let t461 = t458 + t460;
+            t461
+        };
+        let t462 = params.k * t452;
+        let t463 = t33 * t276;
+        let t464 = t10 * t462;
         let t465 = t463 + t464;
         let t466 = t214 * t278;
         let t467 = t136 * t465;
         let t468 = t467 - t466;
         let t469 = t449 - t468;
         let t470 = t218 * t278;
-        let t471 = t136 * t166;
+        let t471 = t136 * t142;
         let t472 = t471 - t470;
         let t473 = t469 - t472;
         let t474 = t136 * t278;
-        let t475 = -t65;
-        let t476: f64 = if c4 { t69 } else { 1.0 };
-        let t477: f64 = if c5 { 0.0 } else { t476 };
-        let t478: f64 = if c6 { t475 } else { t477 };
-        let t479: f64 = if c7 { 1.0 } else { t478 };
-        let t480 = t102 * t231;
-        let t481 = t100 * t100;
-        let t482 = t480 - t481;
-        let t483 = t232 * t232;
-        let t484 = -2.0 * t483;
-        let t485 = t103 * t482;
-        let t486 = t484 + t485;
-        let t487 = 10.0 * t486;
-        let t488 = t487 - t231;
-        let t489 = t104 * t231;
-        let t490 = t100 * t233;
-        let t491 = -4.0 * t490;
-        let t492 = t489 + t491;
-        let t493 = t102 * t486;
-        let t494 = t493 - t490;
-        let t495 = -4.0 * t494;
-        let t496 = t495 - t492;
-        let t497 = 3.0 * t496;
-        let t498 = t488 + t497;
-        let t499 = t232 * t233;
-        let t500 = -4.0 * t499;
-        let t501 = t104 * t482;
-        let t502 = t500 + t501;
-        let t503 = -2.0 * t502;
-        let t504 = -2.0 * t499;
-        let t505 = t103 * t486;
-        let t506 = t504 + t505;
-        let t507 = -4.0 * t506;
-        let t508 = t503 + t507;
-        let t509 = t498 - t508;
-        let t510 = -t509;
-        let t511 = t113 * t231;
-        let t512 = t481 + t511;
-        let t513 = t249 * t249;
-        let t514 = 2.0 * t513;
-        let t515 = t114 * t512;
-        let t516 = t514 + t515;
-        let t517 = -10.0 * t516;
-        let t518 = t231 + t517;
-        let t519 = t115 * t231;
-        let t520 = t100 * t250;
-        let t521 = 4.0 * t520;
-        let t522 = t519 + t521;
-        let t523 = t113 * t516;
-        let t524 = t520 + t523;
-        let t525 = 4.0 * t524;
-        let t526 = t522 + t525;
-        let t527 = 3.0 * t526;
-        let t528 = t518 + t527;
-        let t529 = t249 * t250;
-        let t530 = 4.0 * t529;
-        let t531 = t115 * t512;
-        let t532 = t530 + t531;
-        let t533 = 2.0 * t532;
-        let t534 = 2.0 * t529;
-        let t535 = t114 * t516;
-        let t536 = t534 + t535;
-        let t537 = 4.0 * t536;
-        let t538 = t533 + t537;
-        let t539 = t528 - t538;
-        let t540: f64 = if c8 { t539 } else { 0.0 };
-        let t541: f64 = if c9 { t231 } else { t540 };
-        let t542: f64 = if c10 { t510 } else { t541 };
-        let t543: f64 = if c11 { 0.0 } else { t542 };
-        let t544 = -t543;
-        let t545 = t129 * t231;
-        let t546 = t99 * t205;
-        let t547 = t545 - t546;
-        let t548 = t81 * t450;
-        let t549 = -2.0 * t548;
-        let t550 = t546 + t549;
-        let t551 = t547 - t550;
-        let t552 = t272 * t456;
-        let t553 = -2.0 * t552;
-        let t554 = t208 * t551;
-        let t555 = t553 + t554;
-        let t556 = -t555;
-        let t557: f64 = if c12 { 0.0 } else { t556 };
-        let t558 = params.k * t557;
-        let t559 = t24 * t558;
-        let t560 = t231 * t474;
+        let t475: f64 = if c4 {
+            1.0
+        } else {
+            let t476: f64 = if c5 {
+                let t477 = -t60;
+                t477
+            } else {
+                let t478: f64 = if c6 {
+                    0.0
+                } else {
+                    let t479: f64 = if c7 { t62 } else { 1.0 };
+                    t479
+                };
+                t478
+            };
+            t476
+        };
+        let t480: f64 = if c8 {
+            0.0
+        } else {
+            let t481 = t100 * t100;
+            let t482: f64 = if c9 {
+                let t483 = t102 * t222;
+                let t484 = t483 - t481;
+                let t485 = t232 * t232;
+                let t486 = -2.0 * t485;
+                let t487 = t103 * t484;
+                let t488 = t486 + t487;
+                let t489 = 10.0 * t488;
+                let t490 = t489 - t222;
+                let t491 = t104 * t222;
+                let t492 = t100 * t233;
+                let t493 = -4.0 * t492;
+                let t494 = t491 + t493;
+                let t495 = t102 * t488;
+                let t496 = t495 - t492;
+                let t497 = -4.0 * t496;
+                let t498 = t497 - t494;
+                let t499 = 3.0 * t498;
+                let t500 = t490 + t499;
+                let t501 = t232 * t233;
+                let t502 = -4.0 * t501;
+                let t503 = t104 * t484;
+                let t504 = t502 + t503;
+                let t505 = -2.0 * t504;
+                let t506 = -2.0 * t501;
+                let t507 = t103 * t488;
+                let t508 = t506 + t507;
+                let t509 = -4.0 * t508;
+                let t510 = t505 + t509;
+                let t511 = t500 - t510;
+                let t512 = -t511;
+                t512
+            } else {
+                let t513: f64 = if c10 {
+                    t222
+                } else {
+                    let t514: f64 = if c11 {
+                        let t515 = t105 * t222;
+                        let t516 = t481 + t515;
+                        let t517 = t234 * t234;
+                        let t518 = 2.0 * t517;
+                        let t519 = t106 * t516;
+                        let t520 = t518 + t519;
+                        let t521 = -10.0 * t520;
+                        let t522 = t222 + t521;
+                        let t523 = t107 * t222;
+                        let t524 = t100 * t235;
+                        let t525 = 4.0 * t524;
+                        let t526 = t523 + t525;
+                        let t527 = t105 * t520;
+                        let t528 = t524 + t527;
+                        let t529 = 4.0 * t528;
+                        let t530 = t526 + t529;
+                        let t531 = 3.0 * t530;
+                        let t532 = t522 + t531;
+                        let t533 = t234 * t235;
+                        let t534 = 4.0 * t533;
+                        let t535 = t107 * t516;
+                        let t536 = t534 + t535;
+                        let t537 = 2.0 * t536;
+                        let t538 = 2.0 * t533;
+                        let t539 = t106 * t520;
+                        let t540 = t538 + t539;
+                        let t541 = 4.0 * t540;
+                        let t542 = t537 + t541;
+                        let t543 = t532 - t542;
+                        t543
+                    } else {
+                        0.0
+                    };
+                    t514
+                };
+                t513
+            };
+            t482
+        };
+        let t544 = -t480;
+        let t545: f64 = if c12 {
+            0.0
+        } else {
+            let t546 = t129 * t222;
+            let t547 = t84 * t205;
+            let t548 = t546 - t547;
+            let t549 = t64 * t450;
+            let t550 = -2.0 * t549;
+            let t551 = t547 + t550;
+            let t552 = t548 - t551;
+            let t553 = t272 * t451;
+            let t554 = -2.0 * t553;
+            let t555 = t208 * t552;
+            let t556 = t554 + t555;
+            let t557 = -t556;
+            t557
+        };
+        let t558 = params.k * t545;
+        let t559 = t10 * t558;
+        let t560 = t222 * t474;
         let t561 = -2.0 * t560;
-        let t562 = t215 * t479;
+        let t562 = t215 * t475;
         let t563 = t561 + t562;
         let t564 = t277 * t278;
         let t565 = t136 * t559;
@@ -2677,156 +3697,220 @@ pub mod bounded_c3 {
         let t568 = t564 + t567;
         let t569 = t566 - t568;
         let t570 = t544 - t569;
-        let t571 = t55 * t278;
+        let t571 = t33 * t278;
         let t572 = t139 * t563;
         let t573 = t571 + t572;
         let t574 = -t573;
         let t575 = t574 - t571;
         let t576 = t570 - t575;
-        let t577 = -0.5178571428571429 - state.p;
-        let t578 = 0.5 * t0;
-        let t579 = 0.125 + t578;
-        let t580 = 0.5 * t1;
-        let t581 = t579 + t580;
-        let t582 = -0.5 * t5;
-        let t583 = t581 + t582;
-        let t584 = 0.5 * t8;
-        let t585 = t583 + t584;
-        let t586 = t2 * t25;
-        let t587 = -0.14285714285714285 * t586;
-        let t588 = t585 + t587;
-        let t589 = state.p * state.p;
-        let t590 = 0.5 * t589;
-        let t591 = 0.5 * t11;
-        let t592 = 0.125 + t591;
-        let t593 = 0.5 * t12;
-        let t594 = t592 + t593;
-        let t595 = -0.5 * t16;
-        let t596 = t594 + t595;
-        let t597 = 0.5 * t19;
-        let t598 = t596 + t597;
-        let t599 = t13 * t39;
-        let t600 = -0.14285714285714285 * t599;
-        let t601 = t598 + t600;
-        let t602 = state.p + -0.5178571428571429;
-        let t603: f64 = if c0 { t601 } else { t602 };
-        let t604: f64 = if c1 { t590 } else { t603 };
-        let t605: f64 = if c2 { t588 } else { t604 };
-        let t606: f64 = if c3 { t577 } else { t605 };
-        let t607 = params.k * t606;
+        let t577: f64 = if c0 {
+            let t578 = -0.5178571428571429 - state.p;
+            t578
+        } else {
+            let t579: f64 = if c1 {
+                let t580 = 0.5 * t0;
+                let t581 = 0.125 + t580;
+                let t582 = 0.5 * t1;
+                let t583 = t581 + t582;
+                let t584 = -0.5 * t3;
+                let t585 = t583 + t584;
+                let t586 = 0.5 * t4;
+                let t587 = t585 + t586;
+                let t588 = t2 * t25;
+                let t589 = -0.14285714285714285 * t588;
+                let t590 = t587 + t589;
+                t590
+            } else {
+                let t591: f64 = if c2 {
+                    let t592 = state.p * state.p;
+                    let t593 = 0.5 * t592;
+                    t593
+                } else {
+                    let t594: f64 = if c3 {
+                        let t595 = 0.5 * t5;
+                        let t596 = 0.125 + t595;
+                        let t597 = 0.5 * t6;
+                        let t598 = t596 + t597;
+                        let t599 = -0.5 * t8;
+                        let t600 = t598 + t599;
+                        let t601 = 0.5 * t9;
+                        let t602 = t600 + t601;
+                        let t603 = t7 * t29;
+                        let t604 = -0.14285714285714285 * t603;
+                        let t605 = t602 + t604;
+                        t605
+                    } else {
+                        let t606 = state.p + -0.5178571428571429;
+                        t606
+                    };
+                    t594
+                };
+                t591
+            };
+            t579
+        };
+        let t607 = params.k * t577;
         let t608 = t101 * t101;
         let t609 = 0.5 * t608;
         let t610 = t607 + t609;
-        let t611 = params.k * t24;
-        let t612 = t24 * t611;
+        let t611 = params.k * t10;
+        let t612 = t10 * t611;
         let t613 = -t612;
         let t614 = t100 * t101;
-        let t615 = t126 * t614;
+        let t615 = t108 * t614;
         let t616 = t613 - t615;
-        let t617 = -state.v;
-        let t618 = state.v * t0;
-        let t619 = t1 * t618;
-        let t620 = 10.0 * t619;
-        let t621 = t620 - state.v;
-        let t622 = state.v * t2;
-        let t623 = t0 * t619;
-        let t624 = -4.0 * t623;
-        let t625 = t624 - t622;
-        let t626 = 3.0 * t625;
-        let t627 = t621 + t626;
-        let t628 = t2 * t618;
-        let t629 = -2.0 * t628;
-        let t630 = t1 * t619;
-        let t631 = -4.0 * t630;
-        let t632 = t629 + t631;
-        let t633 = t627 - t632;
-        let t634 = -t633;
-        let t635 = state.v * t11;
-        let t636 = t12 * t635;
-        let t637 = -10.0 * t636;
-        let t638 = state.v + t637;
-        let t639 = state.v * t13;
-        let t640 = t11 * t636;
-        let t641 = 4.0 * t640;
-        let t642 = t639 + t641;
-        let t643 = 3.0 * t642;
-        let t644 = t638 + t643;
-        let t645 = t13 * t635;
-        let t646 = 2.0 * t645;
-        let t647 = t12 * t636;
-        let t648 = 4.0 * t647;
-        let t649 = t646 + t648;
-        let t650 = t644 - t649;
-        let t651: f64 = if c0 { t650 } else { 0.0 };
-        let t652: f64 = if c1 { state.v } else { t651 };
-        let t653: f64 = if c2 { t634 } else { t652 };
-        let t654: f64 = if c3 { 0.0 } else { t653 };
-        let t655 = state.v * t1;
-        let t656 = t0 * t618;
-        let t657 = -2.0 * t656;
-        let t658 = t657 - t655;
-        let t659 = state.v * t12;
-        let t660 = t11 * t635;
-        let t661 = 2.0 * t660;
-        let t662 = t659 + t661;
-        let t663 = state.v * t141;
-        let t664 = t56 * t141;
-        let t665 = state.v * t663;
-        let t666 = 2.0 * t665;
-        let t667 = t664 + t666;
-        let t668 = 4.0 * t667;
-        let t669 = 36.0 * t663;
-        let t670 = t668 + t669;
-        let t671 = 28.0 * t141;
-        let t672 = t670 + t671;
-        let t673 = 0.041666666666666664 * t672;
-        let t674 = t65 * t141;
-        let t675 = t66 * t674;
-        let t676 = -0.16666666666666666 * t675;
-        let t677 = t69 * t141;
-        let t678 = t70 * t677;
-        let t679 = 0.16666666666666666 * t678;
-        let t680 = -36.0 * t663;
-        let t681 = t668 + t680;
-        let t682 = t671 + t681;
-        let t683 = 0.041666666666666664 * t682;
-        let t684: f64 = if c4 { t679 } else { t683 };
-        let t685: f64 = if c5 { 0.0 } else { t684 };
-        let t686: f64 = if c6 { t676 } else { t685 };
-        let t687: f64 = if c7 { t673 } else { t686 };
-        let t688 = t141 + t687;
-        let t689 = t654 + t688;
-        let t690 = -0.5 * state.v;
-        let t691 = t690 - t618;
-        let t692 = -0.5 * t625;
-        let t693 = t691 + t692;
-        let t694 = 0.5 * t632;
-        let t695 = t693 + t694;
-        let t696 = t25 * t619;
-        let t697 = -4.0 * t696;
-        let t698 = t2 * t658;
-        let t699 = t697 + t698;
-        let t700 = -0.14285714285714285 * t699;
-        let t701 = t695 + t700;
-        let t702 = state.p * state.v;
-        let t703 = 0.5 * state.v;
-        let t704 = t635 + t703;
-        let t705 = -0.5 * t642;
-        let t706 = t704 + t705;
-        let t707 = 0.5 * t649;
-        let t708 = t706 + t707;
-        let t709 = t39 * t636;
-        let t710 = 4.0 * t709;
-        let t711 = t13 * t662;
-        let t712 = t710 + t711;
-        let t713 = -0.14285714285714285 * t712;
-        let t714 = t708 + t713;
-        let t715: f64 = if c0 { t714 } else { state.v };
-        let t716: f64 = if c1 { t702 } else { t715 };
-        let t717: f64 = if c2 { t701 } else { t716 };
-        let t718: f64 = if c3 { t617 } else { t717 };
-        let t719 = params.k * t718;
-        let t720 = t101 * t689;
+        let t617 = state.v * t0;
+        let t618 = t1 * t617;
+        let t619 = state.v * t2;
+        let t620 = t0 * t618;
+        let t621 = -4.0 * t620;
+        let t622 = t621 - t619;
+        let t623 = t2 * t617;
+        let t624 = -2.0 * t623;
+        let t625 = t1 * t618;
+        let t626 = -4.0 * t625;
+        let t627 = t624 + t626;
+        let t628 = state.v * t5;
+        let t629 = t6 * t628;
+        let t630 = state.v * t7;
+        let t631 = t5 * t629;
+        let t632 = 4.0 * t631;
+        let t633 = t630 + t632;
+        let t634 = t7 * t628;
+        let t635 = 2.0 * t634;
+        let t636 = t6 * t629;
+        let t637 = 4.0 * t636;
+        let t638 = t635 + t637;
+        let t639: f64 = if c0 {
+            0.0
+        } else {
+            let t640: f64 = if c1 {
+                let t641 = 10.0 * t618;
+                let t642 = t641 - state.v;
+                let t643 = 3.0 * t622;
+                let t644 = t642 + t643;
+                let t645 = t644 - t627;
+                let t646 = -t645;
+                t646
+            } else {
+                let t647: f64 = if c2 {
+                    state.v
+                } else {
+                    let t648: f64 = if c3 {
+                        let t649 = -10.0 * t629;
+                        let t650 = state.v + t649;
+                        let t651 = 3.0 * t633;
+                        let t652 = t650 + t651;
+                        let t653 = t652 - t638;
+                        t653
+                    } else {
+                        0.0
+                    };
+                    t648
+                };
+                t647
+            };
+            t640
+        };
+        let t654 = state.v * t141;
+        let t655 = t56 * t141;
+        let t656 = state.v * t654;
+        let t657 = 2.0 * t656;
+        let t658 = t655 + t657;
+        let t659 = 4.0 * t658;
+        let t660 = 28.0 * t141;
+        let t661: f64 = if c4 {
+            let t662 = 36.0 * t654;
+            let t663 = t659 + t662;
+            let t664 = t663 + t660;
+            let t665 = 0.041666666666666664 * t664;
+            t665
+        } else {
+            let t666: f64 = if c5 {
+                let t667 = t60 * t141;
+                let t668 = t61 * t667;
+                let t669 = -0.16666666666666666 * t668;
+                t669
+            } else {
+                let t670: f64 = if c6 {
+                    0.0
+                } else {
+                    let t671: f64 = if c7 {
+                        let t672 = t62 * t141;
+                        let t673 = t63 * t672;
+                        let t674 = 0.16666666666666666 * t673;
+                        t674
+                    } else {
+                        let t675 = -36.0 * t654;
+                        let t676 = t659 + t675;
+                        let t677 = t660 + t676;
+                        let t678 = 0.041666666666666664 * t677;
+                        t678
+                    };
+                    t671
+                };
+                t670
+            };
+            t666
+        };
+        let t679 = t141 + t661;
+        let t680 = t639 + t679;
+        let t681: f64 = if c0 {
+            let t682 = -state.v;
+            t682
+        } else {
+            let t683: f64 = if c1 {
+                let t684 = state.v * t1;
+                let t685 = t0 * t617;
+                let t686 = -2.0 * t685;
+                let t687 = t686 - t684;
+                let t688 = -0.5 * state.v;
+                let t689 = t688 - t617;
+                let t690 = -0.5 * t622;
+                let t691 = t689 + t690;
+                let t692 = 0.5 * t627;
+                let t693 = t691 + t692;
+                let t694 = t25 * t618;
+                let t695 = -4.0 * t694;
+                let t696 = t2 * t687;
+                let t697 = t695 + t696;
+                let t698 = -0.14285714285714285 * t697;
+                let t699 = t693 + t698;
+                t699
+            } else {
+                let t700: f64 = if c2 {
+                    let t701 = state.p * state.v;
+                    t701
+                } else {
+                    let t702: f64 = if c3 {
+                        let t703 = state.v * t6;
+                        let t704 = t5 * t628;
+                        let t705 = 2.0 * t704;
+                        let t706 = t703 + t705;
+                        let t707 = 0.5 * state.v;
+                        let t708 = t628 + t707;
+                        let t709 = -0.5 * t633;
+                        let t710 = t708 + t709;
+                        let t711 = 0.5 * t638;
+                        let t712 = t710 + t711;
+                        let t713 = t29 * t629;
+                        let t714 = 4.0 * t713;
+                        let t715 = t7 * t706;
+                        let t716 = t714 + t715;
+                        let t717 = -0.14285714285714285 * t716;
+                        let t718 = t712 + t717;
+                        t718
+                    } else {
+                        state.v
+                    };
+                    t702
+                };
+                t700
+            };
+            t683
+        };
+        let t719 = params.k * t681;
+        let t720 = t101 * t680;
         let t721 = t719 + t720;
         Outputs {
             u: t141,
@@ -2843,582 +3927,818 @@ pub mod bounded_c3 {
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     #[inline]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
+        let c0: bool = state.p < -1.5;
+        let c1: bool = state.p < -0.5;
         let t0 = -0.5 - state.p;
         let t1 = t0 * t0;
         let t2 = t1 * t1;
-        let t3 = -2.5 * t2;
-        let t4 = t3 - state.p;
-        let t5 = t0 * t2;
-        let t6 = 3.0 * t5;
-        let t7 = t4 + t6;
-        let t8 = t1 * t2;
-        let t9 = t7 - t8;
-        let t10 = -t9;
-        let t11 = state.p + -0.5;
-        let t12 = t11 * t11;
-        let t13 = t12 * t12;
-        let t14 = -2.5 * t13;
-        let t15 = state.p + t14;
-        let t16 = t11 * t13;
-        let t17 = 3.0 * t16;
-        let t18 = t15 + t17;
-        let t19 = t12 * t13;
-        let t20 = t18 - t19;
-        let c0: bool = state.p <= 1.5;
-        let t21: f32 = if c0 { t20 } else { 1.0 };
-        let c1: bool = state.p <= 0.5;
-        let t22: f32 = if c1 { state.p } else { t21 };
-        let c2: bool = state.p < -0.5;
-        let t23: f32 = if c2 { t10 } else { t22 };
-        let c3: bool = state.p < -1.5;
-        let t24: f32 = if c3 { -1.0 } else { t23 };
+        let t3 = t0 * t2;
+        let t4 = t1 * t2;
+        let c2: bool = state.p <= 0.5;
+        let c3: bool = state.p <= 1.5;
+        let t5 = state.p + -0.5;
+        let t6 = t5 * t5;
+        let t7 = t6 * t6;
+        let t8 = t5 * t7;
+        let t9 = t6 * t7;
+        let t10: f32 = if c0 {
+            -1.0
+        } else {
+            let t11: f32 = if c1 {
+                let t12 = -2.5 * t2;
+                let t13 = t12 - state.p;
+                let t14 = 3.0 * t3;
+                let t15 = t13 + t14;
+                let t16 = t15 - t4;
+                let t17 = -t16;
+                t17
+            } else {
+                let t18: f32 = if c2 {
+                    state.p
+                } else {
+                    let t19: f32 = if c3 {
+                        let t20 = -2.5 * t7;
+                        let t21 = state.p + t20;
+                        let t22 = 3.0 * t8;
+                        let t23 = t21 + t22;
+                        let t24 = t23 - t9;
+                        t24
+                    } else {
+                        1.0
+                    };
+                    t19
+                };
+                t18
+            };
+            t11
+        };
         let t25 = t0 * t1;
-        let t26 = 10.0 * t25;
-        let t27 = -1.0 + t26;
-        let t28 = t0 * t25;
-        let t29 = -4.0 * t28;
-        let t30 = t29 - t2;
-        let t31 = 3.0 * t30;
-        let t32 = t27 + t31;
-        let t33 = -2.0 * t5;
-        let t34 = t1 * t25;
-        let t35 = -4.0 * t34;
-        let t36 = t33 + t35;
-        let t37 = t32 - t36;
-        let t38 = -t37;
-        let t39 = t11 * t12;
-        let t40 = -10.0 * t39;
-        let t41 = 1.0 + t40;
-        let t42 = t11 * t39;
-        let t43 = 4.0 * t42;
-        let t44 = t13 + t43;
-        let t45 = 3.0 * t44;
-        let t46 = t41 + t45;
-        let t47 = 2.0 * t16;
-        let t48 = t12 * t39;
-        let t49 = 4.0 * t48;
-        let t50 = t47 + t49;
-        let t51 = t46 - t50;
-        let t52: f32 = if c0 { t51 } else { 0.0 };
-        let t53: f32 = if c1 { 1.0 } else { t52 };
-        let t54: f32 = if c2 { t38 } else { t53 };
-        let t55: f32 = if c3 { 0.0 } else { t54 };
+        let t26 = t0 * t25;
+        let t27 = -4.0 * t26;
+        let t28 = t27 - t2;
+        let t29 = t5 * t6;
+        let t30 = t5 * t29;
+        let t31 = 4.0 * t30;
+        let t32 = t7 + t31;
+        let t33: f32 = if c0 {
+            0.0
+        } else {
+            let t34: f32 = if c1 {
+                let t35 = 10.0 * t25;
+                let t36 = -1.0 + t35;
+                let t37 = 3.0 * t28;
+                let t38 = t36 + t37;
+                let t39 = -2.0 * t3;
+                let t40 = t1 * t25;
+                let t41 = -4.0 * t40;
+                let t42 = t39 + t41;
+                let t43 = t38 - t42;
+                let t44 = -t43;
+                t44
+            } else {
+                let t45: f32 = if c2 {
+                    1.0
+                } else {
+                    let t46: f32 = if c3 {
+                        let t47 = -10.0 * t29;
+                        let t48 = 1.0 + t47;
+                        let t49 = 3.0 * t32;
+                        let t50 = t48 + t49;
+                        let t51 = 2.0 * t8;
+                        let t52 = t6 * t29;
+                        let t53 = 4.0 * t52;
+                        let t54 = t51 + t53;
+                        let t55 = t50 - t54;
+                        t55
+                    } else {
+                        0.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t34
+        };
+        let c4: bool = state.v < -2.0;
         let t56 = state.v * state.v;
         let t57 = state.v * t56;
         let t58 = 4.0 * t57;
-        let t59 = 18.0 * t56;
-        let t60 = t58 + t59;
-        let t61 = 28.0 * state.v;
-        let t62 = t60 + t61;
-        let t63 = 15.0 + t62;
-        let t64 = 0.041666668 * t63;
-        let t65 = state.v + 1.0;
-        let t66 = t65 * t65;
-        let t67 = t66 * t66;
-        let t68 = -0.041666668 * t67;
-        let t69 = state.v + -1.0;
-        let t70 = t69 * t69;
-        let t71 = t70 * t70;
-        let t72 = 0.041666668 * t71;
-        let t73 = -18.0 * t56;
-        let t74 = t58 + t73;
-        let t75 = t61 + t74;
-        let t76 = -15.0 + t75;
-        let t77 = 0.041666668 * t76;
-        let c4: bool = state.v <= 2.0;
-        let t78: f32 = if c4 { t72 } else { t77 };
-        let c5: bool = state.v <= 1.0;
-        let t79: f32 = if c5 { 0.0 } else { t78 };
-        let c6: bool = state.v < -1.0;
-        let t80: f32 = if c6 { t68 } else { t79 };
-        let c7: bool = state.v < -2.0;
-        let t81: f32 = if c7 { t64 } else { t80 };
-        let t82 = state.v + t81;
+        let t59 = 28.0 * state.v;
+        let c5: bool = state.v < -1.0;
+        let t60 = state.v + 1.0;
+        let t61 = t60 * t60;
+        let c6: bool = state.v <= 1.0;
+        let c7: bool = state.v <= 2.0;
+        let t62 = state.v + -1.0;
+        let t63 = t62 * t62;
+        let t64: f32 = if c4 {
+            let t65 = 18.0 * t56;
+            let t66 = t58 + t65;
+            let t67 = t66 + t59;
+            let t68 = 15.0 + t67;
+            let t69 = 0.041666668 * t68;
+            t69
+        } else {
+            let t70: f32 = if c5 {
+                let t71 = t61 * t61;
+                let t72 = -0.041666668 * t71;
+                t72
+            } else {
+                let t73: f32 = if c6 {
+                    0.0
+                } else {
+                    let t74: f32 = if c7 {
+                        let t75 = t63 * t63;
+                        let t76 = 0.041666668 * t75;
+                        t76
+                    } else {
+                        let t77 = -18.0 * t56;
+                        let t78 = t58 + t77;
+                        let t79 = t59 + t78;
+                        let t80 = -15.0 + t79;
+                        let t81 = 0.041666668 * t80;
+                        t81
+                    };
+                    t74
+                };
+                t73
+            };
+            t70
+        };
+        let t82 = state.v + t64;
         let t83 = 12.0 * t56;
-        let t84 = 36.0 * state.v;
-        let t85 = t83 + t84;
-        let t86 = 28.0 + t85;
-        let t87 = 0.041666668 * t86;
-        let t88 = t65 * t66;
-        let t89 = -0.16666667 * t88;
-        let t90 = t69 * t70;
-        let t91 = 0.16666667 * t90;
-        let t92 = -36.0 * state.v;
-        let t93 = t83 + t92;
-        let t94 = 28.0 + t93;
-        let t95 = 0.041666668 * t94;
-        let t96: f32 = if c4 { t91 } else { t95 };
-        let t97: f32 = if c5 { 0.0 } else { t96 };
-        let t98: f32 = if c6 { t89 } else { t97 };
-        let t99: f32 = if c7 { t87 } else { t98 };
-        let t100 = 1.0 + t99;
-        let t101 = t24 + t82;
+        let t84: f32 = if c4 {
+            let t85 = 36.0 * state.v;
+            let t86 = t83 + t85;
+            let t87 = 28.0 + t86;
+            let t88 = 0.041666668 * t87;
+            t88
+        } else {
+            let t89: f32 = if c5 {
+                let t90 = t60 * t61;
+                let t91 = -0.16666667 * t90;
+                t91
+            } else {
+                let t92: f32 = if c6 {
+                    0.0
+                } else {
+                    let t93: f32 = if c7 {
+                        let t94 = t62 * t63;
+                        let t95 = 0.16666667 * t94;
+                        t95
+                    } else {
+                        let t96 = -36.0 * state.v;
+                        let t97 = t83 + t96;
+                        let t98 = 28.0 + t97;
+                        let t99 = 0.041666668 * t98;
+                        t99
+                    };
+                    t93
+                };
+                t92
+            };
+            t89
+        };
+        let t100 = 1.0 + t84;
+        let t101 = t10 + t82;
+        let c8: bool = t101 < -1.5;
+        let c9: bool = t101 < -0.5;
         let t102 = -0.5 - t101;
         let t103 = t102 * t102;
         let t104 = t103 * t103;
-        let t105 = -2.5 * t104;
-        let t106 = t105 - t101;
-        let t107 = t102 * t104;
-        let t108 = 3.0 * t107;
-        let t109 = t106 + t108;
-        let t110 = t103 * t104;
-        let t111 = t109 - t110;
-        let t112 = -t111;
-        let t113 = -0.5 + t101;
-        let t114 = t113 * t113;
-        let t115 = t114 * t114;
-        let t116 = -2.5 * t115;
-        let t117 = t101 + t116;
-        let t118 = t113 * t115;
-        let t119 = 3.0 * t118;
-        let t120 = t117 + t119;
-        let t121 = t114 * t115;
-        let t122 = t120 - t121;
-        let c8: bool = t101 <= 1.5;
-        let t123: f32 = if c8 { t122 } else { 1.0 };
-        let c9: bool = t101 <= 0.5;
-        let t124: f32 = if c9 { t101 } else { t123 };
-        let c10: bool = t101 < -0.5;
-        let t125: f32 = if c10 { t112 } else { t124 };
-        let c11: bool = t101 < -1.5;
-        let t126: f32 = if c11 { -1.0 } else { t125 };
-        let t127 = -t126;
-        let t128 = state.v + t24;
+        let c10: bool = t101 <= 0.5;
+        let c11: bool = t101 <= 1.5;
+        let t105 = -0.5 + t101;
+        let t106 = t105 * t105;
+        let t107 = t106 * t106;
+        let t108: f32 = if c8 {
+            -1.0
+        } else {
+            let t109: f32 = if c9 {
+                let t110 = -2.5 * t104;
+                let t111 = t110 - t101;
+                let t112 = t102 * t104;
+                let t113 = 3.0 * t112;
+                let t114 = t111 + t113;
+                let t115 = t103 * t104;
+                let t116 = t114 - t115;
+                let t117 = -t116;
+                t117
+            } else {
+                let t118: f32 = if c10 {
+                    t101
+                } else {
+                    let t119: f32 = if c11 {
+                        let t120 = -2.5 * t107;
+                        let t121 = t101 + t120;
+                        let t122 = t105 * t107;
+                        let t123 = 3.0 * t122;
+                        let t124 = t121 + t123;
+                        let t125 = t106 * t107;
+                        let t126 = t124 - t125;
+                        t126
+                    } else {
+                        1.0
+                    };
+                    t119
+                };
+                t118
+            };
+            t109
+        };
+        let t127 = -t108;
+        let c12: bool = (state.v >= -1.0) && (c6);
+        let t128 = state.v + t10;
         let t129 = 1.0 / t128;
-        let t130 = t81 * t129;
+        let t130 = t64 * t129;
         let t131 = 1.0 + t130;
         let t132 = 1.0 / t131;
-        let c12: bool = (state.v >= -1.0) && (c5);
         let t133: f32 = if c12 { 1.0 } else { t132 };
         let t134 = params.k * t133;
-        let t135 = t24 * t134;
+        let t135 = t10 * t134;
         let t136 = 1.0 / t100;
         let t137 = t135 * t136;
         let t138 = t127 - t137;
-        let t139 = state.v * t55;
+        let t139 = state.v * t33;
         let t140 = t136 * t139;
         let t141 = t138 - t140;
-        let t142 = -30.0 * t1;
-        let t143 = 60.0 * t25;
-        let t144 = t142 + t143;
-        let t145 = -2.0 * t30;
-        let t146 = -2.0 * t28;
-        let t147 = -3.0 * t2;
-        let t148 = t146 + t147;
-        let t149 = -4.0 * t148;
-        let t150 = t145 + t149;
-        let t151 = t144 - t150;
-        let t152 = -t151;
-        let t153 = -30.0 * t12;
-        let t154 = 60.0 * t39;
-        let t155 = t153 + t154;
-        let t156 = 2.0 * t44;
-        let t157 = 2.0 * t42;
-        let t158 = 3.0 * t13;
-        let t159 = t157 + t158;
-        let t160 = 4.0 * t159;
-        let t161 = t156 + t160;
-        let t162 = t155 - t161;
-        let t163: f32 = if c0 { t162 } else { 0.0 };
-        let t164: f32 = if c1 { 0.0 } else { t163 };
-        let t165: f32 = if c2 { t152 } else { t164 };
-        let t166: f32 = if c3 { 0.0 } else { t165 };
-        let t167 = t55 * t102;
+        let t142: f32 = if c0 {
+            0.0
+        } else {
+            let t143: f32 = if c1 {
+                let t144 = -30.0 * t1;
+                let t145 = 60.0 * t25;
+                let t146 = t144 + t145;
+                let t147 = -2.0 * t28;
+                let t148 = -2.0 * t26;
+                let t149 = -3.0 * t2;
+                let t150 = t148 + t149;
+                let t151 = -4.0 * t150;
+                let t152 = t147 + t151;
+                let t153 = t146 - t152;
+                let t154 = -t153;
+                t154
+            } else {
+                let t155: f32 = if c2 {
+                    0.0
+                } else {
+                    let t156: f32 = if c3 {
+                        let t157 = -30.0 * t6;
+                        let t158 = 60.0 * t29;
+                        let t159 = t157 + t158;
+                        let t160 = 2.0 * t32;
+                        let t161 = 2.0 * t30;
+                        let t162 = 3.0 * t7;
+                        let t163 = t161 + t162;
+                        let t164 = 4.0 * t163;
+                        let t165 = t160 + t164;
+                        let t166 = t159 - t165;
+                        t166
+                    } else {
+                        0.0
+                    };
+                    t156
+                };
+                t155
+            };
+            t143
+        };
+        let t167 = t33 * t102;
         let t168 = t103 * t167;
-        let t169 = 10.0 * t168;
-        let t170 = t169 - t55;
-        let t171 = t55 * t104;
-        let t172 = t102 * t168;
-        let t173 = -4.0 * t172;
-        let t174 = t173 - t171;
-        let t175 = 3.0 * t174;
-        let t176 = t170 + t175;
-        let t177 = t104 * t167;
-        let t178 = -2.0 * t177;
-        let t179 = t103 * t168;
-        let t180 = -4.0 * t179;
-        let t181 = t178 + t180;
-        let t182 = t176 - t181;
-        let t183 = -t182;
-        let t184 = t55 * t113;
-        let t185 = t114 * t184;
-        let t186 = -10.0 * t185;
-        let t187 = t55 + t186;
-        let t188 = t55 * t115;
-        let t189 = t113 * t185;
-        let t190 = 4.0 * t189;
-        let t191 = t188 + t190;
-        let t192 = 3.0 * t191;
-        let t193 = t187 + t192;
-        let t194 = t115 * t184;
-        let t195 = 2.0 * t194;
-        let t196 = t114 * t185;
-        let t197 = 4.0 * t196;
-        let t198 = t195 + t197;
-        let t199 = t193 - t198;
-        let t200: f32 = if c8 { t199 } else { 0.0 };
-        let t201: f32 = if c9 { t55 } else { t200 };
-        let t202: f32 = if c10 { t183 } else { t201 };
-        let t203: f32 = if c11 { 0.0 } else { t202 };
-        let t204 = -t203;
+        let t169 = t33 * t105;
+        let t170 = t106 * t169;
+        let t171: f32 = if c8 {
+            0.0
+        } else {
+            let t172: f32 = if c9 {
+                let t173 = 10.0 * t168;
+                let t174 = t173 - t33;
+                let t175 = t33 * t104;
+                let t176 = t102 * t168;
+                let t177 = -4.0 * t176;
+                let t178 = t177 - t175;
+                let t179 = 3.0 * t178;
+                let t180 = t174 + t179;
+                let t181 = t104 * t167;
+                let t182 = -2.0 * t181;
+                let t183 = t103 * t168;
+                let t184 = -4.0 * t183;
+                let t185 = t182 + t184;
+                let t186 = t180 - t185;
+                let t187 = -t186;
+                t187
+            } else {
+                let t188: f32 = if c10 {
+                    t33
+                } else {
+                    let t189: f32 = if c11 {
+                        let t190 = -10.0 * t170;
+                        let t191 = t33 + t190;
+                        let t192 = t33 * t107;
+                        let t193 = t105 * t170;
+                        let t194 = 4.0 * t193;
+                        let t195 = t192 + t194;
+                        let t196 = 3.0 * t195;
+                        let t197 = t191 + t196;
+                        let t198 = t107 * t169;
+                        let t199 = 2.0 * t198;
+                        let t200 = t106 * t170;
+                        let t201 = 4.0 * t200;
+                        let t202 = t199 + t201;
+                        let t203 = t197 - t202;
+                        t203
+                    } else {
+                        0.0
+                    };
+                    t189
+                };
+                t188
+            };
+            t172
+        };
+        let t204 = -t171;
         let t205 = t129 * t129;
-        let t206 = t55 * t205;
-        let t207 = t81 * t206;
+        let t206 = t33 * t205;
+        let t207 = t64 * t206;
         let t208 = t132 * t132;
         let t209 = t207 * t208;
         let t210: f32 = if c12 { 0.0 } else { t209 };
         let t211 = params.k * t210;
-        let t212 = t55 * t134;
-        let t213 = t24 * t211;
+        let t212 = t33 * t134;
+        let t213 = t10 * t211;
         let t214 = t212 + t213;
         let t215 = t136 * t136;
         let t216 = t136 * t214;
         let t217 = t204 - t216;
-        let t218 = state.v * t166;
+        let t218 = state.v * t142;
         let t219 = t136 * t218;
         let t220 = t217 - t219;
         let t221 = 24.0 * state.v;
-        let t222 = 36.0 + t221;
-        let t223 = 0.041666668 * t222;
-        let t224 = -0.5 * t66;
-        let t225 = 0.5 * t70;
-        let t226 = -36.0 + t221;
-        let t227 = 0.041666668 * t226;
-        let t228: f32 = if c4 { t225 } else { t227 };
-        let t229: f32 = if c5 { 0.0 } else { t228 };
-        let t230: f32 = if c6 { t224 } else { t229 };
-        let t231: f32 = if c7 { t223 } else { t230 };
+        let t222: f32 = if c4 {
+            let t223 = 36.0 + t221;
+            let t224 = 0.041666668 * t223;
+            t224
+        } else {
+            let t225: f32 = if c5 {
+                let t226 = -0.5 * t61;
+                t226
+            } else {
+                let t227: f32 = if c6 {
+                    0.0
+                } else {
+                    let t228: f32 = if c7 {
+                        let t229 = 0.5 * t63;
+                        t229
+                    } else {
+                        let t230 = -36.0 + t221;
+                        let t231 = 0.041666668 * t230;
+                        t231
+                    };
+                    t228
+                };
+                t227
+            };
+            t225
+        };
         let t232 = t100 * t102;
         let t233 = t103 * t232;
-        let t234 = 10.0 * t233;
-        let t235 = t234 - t100;
-        let t236 = t100 * t104;
-        let t237 = t102 * t233;
-        let t238 = -4.0 * t237;
-        let t239 = t238 - t236;
-        let t240 = 3.0 * t239;
-        let t241 = t235 + t240;
-        let t242 = t104 * t232;
-        let t243 = -2.0 * t242;
-        let t244 = t103 * t233;
-        let t245 = -4.0 * t244;
-        let t246 = t243 + t245;
-        let t247 = t241 - t246;
-        let t248 = -t247;
-        let t249 = t100 * t113;
-        let t250 = t114 * t249;
-        let t251 = -10.0 * t250;
-        let t252 = t100 + t251;
-        let t253 = t100 * t115;
-        let t254 = t113 * t250;
-        let t255 = 4.0 * t254;
-        let t256 = t253 + t255;
-        let t257 = 3.0 * t256;
-        let t258 = t252 + t257;
-        let t259 = t115 * t249;
-        let t260 = 2.0 * t259;
-        let t261 = t114 * t250;
-        let t262 = 4.0 * t261;
-        let t263 = t260 + t262;
-        let t264 = t258 - t263;
-        let t265: f32 = if c8 { t264 } else { 0.0 };
-        let t266: f32 = if c9 { t100 } else { t265 };
-        let t267: f32 = if c10 { t248 } else { t266 };
-        let t268: f32 = if c11 { 0.0 } else { t267 };
-        let t269 = -t268;
-        let t270 = t99 * t129;
-        let t271 = t81 * t205;
+        let t234 = t100 * t105;
+        let t235 = t106 * t234;
+        let t236: f32 = if c8 {
+            0.0
+        } else {
+            let t237: f32 = if c9 {
+                let t238 = 10.0 * t233;
+                let t239 = t238 - t100;
+                let t240 = t100 * t104;
+                let t241 = t102 * t233;
+                let t242 = -4.0 * t241;
+                let t243 = t242 - t240;
+                let t244 = 3.0 * t243;
+                let t245 = t239 + t244;
+                let t246 = t104 * t232;
+                let t247 = -2.0 * t246;
+                let t248 = t103 * t233;
+                let t249 = -4.0 * t248;
+                let t250 = t247 + t249;
+                let t251 = t245 - t250;
+                let t252 = -t251;
+                t252
+            } else {
+                let t253: f32 = if c10 {
+                    t100
+                } else {
+                    let t254: f32 = if c11 {
+                        let t255 = -10.0 * t235;
+                        let t256 = t100 + t255;
+                        let t257 = t100 * t107;
+                        let t258 = t105 * t235;
+                        let t259 = 4.0 * t258;
+                        let t260 = t257 + t259;
+                        let t261 = 3.0 * t260;
+                        let t262 = t256 + t261;
+                        let t263 = t107 * t234;
+                        let t264 = 2.0 * t263;
+                        let t265 = t106 * t235;
+                        let t266 = 4.0 * t265;
+                        let t267 = t264 + t266;
+                        let t268 = t262 - t267;
+                        t268
+                    } else {
+                        0.0
+                    };
+                    t254
+                };
+                t253
+            };
+            t237
+        };
+        let t269 = -t236;
+        let t270 = t84 * t129;
+        let t271 = t64 * t205;
         let t272 = t270 - t271;
         let t273 = t208 * t272;
-        let t274 = -t273;
-        let t275: f32 = if c12 { 0.0 } else { t274 };
-        let t276 = params.k * t275;
-        let t277 = t24 * t276;
-        let t278 = t215 * t231;
+        let t274: f32 = if c12 {
+            0.0
+        } else {
+            let t275 = -t273;
+            t275
+        };
+        let t276 = params.k * t274;
+        let t277 = t10 * t276;
+        let t278 = t215 * t222;
         let t279 = t136 * t277;
         let t280 = t135 * t278;
         let t281 = t279 - t280;
         let t282 = t269 - t281;
         let t283 = t139 * t278;
-        let t284 = t55 * t136;
+        let t284 = t33 * t136;
         let t285 = t284 - t283;
         let t286 = t282 - t285;
-        let t287 = 60.0 * t0;
-        let t288 = -180.0 * t1;
-        let t289 = t287 + t288;
-        let t290 = 120.0 * t25;
-        let t291 = t289 + t290;
-        let t292 = -t291;
-        let t293 = -60.0 * t11;
-        let t294 = 180.0 * t12;
-        let t295 = t293 + t294;
-        let t296 = -120.0 * t39;
-        let t297 = t295 + t296;
-        let t298: f32 = if c0 { t297 } else { 0.0 };
-        let t299: f32 = if c1 { 0.0 } else { t298 };
-        let t300: f32 = if c2 { t292 } else { t299 };
-        let t301: f32 = if c3 { 0.0 } else { t300 };
-        let t302 = t102 * t166;
-        let t303 = t55 * t55;
-        let t304 = t302 - t303;
-        let t305 = t167 * t167;
-        let t306 = -2.0 * t305;
-        let t307 = t103 * t304;
-        let t308 = t306 + t307;
-        let t309 = 10.0 * t308;
-        let t310 = t309 - t166;
-        let t311 = t104 * t166;
-        let t312 = t55 * t168;
-        let t313 = -4.0 * t312;
-        let t314 = t311 + t313;
-        let t315 = t102 * t308;
-        let t316 = t315 - t312;
-        let t317 = -4.0 * t316;
-        let t318 = t317 - t314;
-        let t319 = 3.0 * t318;
-        let t320 = t310 + t319;
-        let t321 = t167 * t168;
-        let t322 = -4.0 * t321;
-        let t323 = t104 * t304;
-        let t324 = t322 + t323;
-        let t325 = -2.0 * t324;
-        let t326 = -2.0 * t321;
-        let t327 = t103 * t308;
-        let t328 = t326 + t327;
-        let t329 = -4.0 * t328;
-        let t330 = t325 + t329;
-        let t331 = t320 - t330;
-        let t332 = -t331;
-        let t333 = t113 * t166;
-        let t334 = t303 + t333;
-        let t335 = t184 * t184;
-        let t336 = 2.0 * t335;
-        let t337 = t114 * t334;
-        let t338 = t336 + t337;
-        let t339 = -10.0 * t338;
-        let t340 = t166 + t339;
-        let t341 = t115 * t166;
-        let t342 = t55 * t185;
-        let t343 = 4.0 * t342;
-        let t344 = t341 + t343;
-        let t345 = t113 * t338;
-        let t346 = t342 + t345;
-        let t347 = 4.0 * t346;
-        let t348 = t344 + t347;
-        let t349 = 3.0 * t348;
-        let t350 = t340 + t349;
-        let t351 = t184 * t185;
-        let t352 = 4.0 * t351;
-        let t353 = t115 * t334;
-        let t354 = t352 + t353;
-        let t355 = 2.0 * t354;
-        let t356 = 2.0 * t351;
-        let t357 = t114 * t338;
-        let t358 = t356 + t357;
-        let t359 = 4.0 * t358;
-        let t360 = t355 + t359;
-        let t361 = t350 - t360;
-        let t362: f32 = if c8 { t361 } else { 0.0 };
-        let t363: f32 = if c9 { t166 } else { t362 };
-        let t364: f32 = if c10 { t332 } else { t363 };
-        let t365: f32 = if c11 { 0.0 } else { t364 };
-        let t366 = -t365;
-        let t367 = t129 * t206;
-        let t368 = t166 * t205;
-        let t369 = t55 * t367;
-        let t370 = -2.0 * t369;
-        let t371 = t368 + t370;
-        let t372 = t81 * t371;
-        let t373 = t132 * t209;
-        let t374 = t208 * t372;
-        let t375 = t207 * t373;
-        let t376 = 2.0 * t375;
-        let t377 = t374 + t376;
-        let t378: f32 = if c12 { 0.0 } else { t377 };
-        let t379 = params.k * t378;
-        let t380 = t134 * t166;
-        let t381 = t55 * t211;
+        let t287: f32 = if c0 {
+            0.0
+        } else {
+            let t288: f32 = if c1 {
+                let t289 = 60.0 * t0;
+                let t290 = -180.0 * t1;
+                let t291 = t289 + t290;
+                let t292 = 120.0 * t25;
+                let t293 = t291 + t292;
+                let t294 = -t293;
+                t294
+            } else {
+                let t295: f32 = if c2 {
+                    0.0
+                } else {
+                    let t296: f32 = if c3 {
+                        let t297 = -60.0 * t5;
+                        let t298 = 180.0 * t6;
+                        let t299 = t297 + t298;
+                        let t300 = -120.0 * t29;
+                        let t301 = t299 + t300;
+                        t301
+                    } else {
+                        0.0
+                    };
+                    t296
+                };
+                t295
+            };
+            t288
+        };
+        let t302: f32 = if c8 {
+            0.0
+        } else {
+            let t303 = t33 * t33;
+            let t304: f32 = if c9 {
+                let t305 = t102 * t142;
+                let t306 = t305 - t303;
+                let t307 = t167 * t167;
+                let t308 = -2.0 * t307;
+                let t309 = t103 * t306;
+                let t310 = t308 + t309;
+                let t311 = 10.0 * t310;
+                let t312 = t311 - t142;
+                let t313 = t104 * t142;
+                let t314 = t33 * t168;
+                let t315 = -4.0 * t314;
+                let t316 = t313 + t315;
+                let t317 = t102 * t310;
+                let t318 = t317 - t314;
+                let t319 = -4.0 * t318;
+                let t320 = t319 - t316;
+                let t321 = 3.0 * t320;
+                let t322 = t312 + t321;
+                let t323 = t167 * t168;
+                let t324 = -4.0 * t323;
+                let t325 = t104 * t306;
+                let t326 = t324 + t325;
+                let t327 = -2.0 * t326;
+                let t328 = -2.0 * t323;
+                let t329 = t103 * t310;
+                let t330 = t328 + t329;
+                let t331 = -4.0 * t330;
+                let t332 = t327 + t331;
+                let t333 = t322 - t332;
+                let t334 = -t333;
+                t334
+            } else {
+                let t335: f32 = if c10 {
+                    t142
+                } else {
+                    let t336: f32 = if c11 {
+                        let t337 = t105 * t142;
+                        let t338 = t303 + t337;
+                        let t339 = t169 * t169;
+                        let t340 = 2.0 * t339;
+                        let t341 = t106 * t338;
+                        let t342 = t340 + t341;
+                        let t343 = -10.0 * t342;
+                        let t344 = t142 + t343;
+                        let t345 = t107 * t142;
+                        let t346 = t33 * t170;
+                        let t347 = 4.0 * t346;
+                        let t348 = t345 + t347;
+                        let t349 = t105 * t342;
+                        let t350 = t346 + t349;
+                        let t351 = 4.0 * t350;
+                        let t352 = t348 + t351;
+                        let t353 = 3.0 * t352;
+                        let t354 = t344 + t353;
+                        let t355 = t169 * t170;
+                        let t356 = 4.0 * t355;
+                        let t357 = t107 * t338;
+                        let t358 = t356 + t357;
+                        let t359 = 2.0 * t358;
+                        let t360 = 2.0 * t355;
+                        let t361 = t106 * t342;
+                        let t362 = t360 + t361;
+                        let t363 = 4.0 * t362;
+                        let t364 = t359 + t363;
+                        let t365 = t354 - t364;
+                        t365
+                    } else {
+                        0.0
+                    };
+                    t336
+                };
+                t335
+            };
+            t304
+        };
+        let t366 = -t302;
+        let t367: f32 = if c12 {
+            0.0
+        } else {
+            let t368 = t129 * t206;
+            let t369 = t142 * t205;
+            let t370 = t33 * t368;
+            let t371 = -2.0 * t370;
+            let t372 = t369 + t371;
+            let t373 = t64 * t372;
+            let t374 = t132 * t209;
+            let t375 = t208 * t373;
+            let t376 = t207 * t374;
+            let t377 = 2.0 * t376;
+            let t378 = t375 + t377;
+            t378
+        };
+        let t379 = params.k * t367;
+        let t380 = t134 * t142;
+        let t381 = t33 * t211;
         let t382 = t380 + t381;
-        let t383 = t24 * t379;
+        let t383 = t10 * t379;
         let t384 = t381 + t383;
         let t385 = t382 + t384;
         let t386 = t136 * t385;
         let t387 = t366 - t386;
-        let t388 = state.v * t301;
+        let t388 = state.v * t287;
         let t389 = t136 * t388;
         let t390 = t387 - t389;
-        let t391 = t55 * t100;
-        let t392 = t167 * t232;
-        let t393 = -2.0 * t392;
-        let t394 = t103 * t391;
-        let t395 = t393 - t394;
-        let t396 = 10.0 * t395;
-        let t397 = t55 * t233;
-        let t398 = 4.0 * t397;
-        let t399 = t100 * t168;
-        let t400 = t102 * t395;
-        let t401 = t400 - t399;
-        let t402 = -4.0 * t401;
-        let t403 = t398 + t402;
-        let t404 = 3.0 * t403;
-        let t405 = t396 + t404;
-        let t406 = t167 * t233;
-        let t407 = -4.0 * t406;
-        let t408 = t104 * t391;
-        let t409 = t407 - t408;
-        let t410 = -2.0 * t409;
-        let t411 = t168 * t232;
-        let t412 = -2.0 * t411;
-        let t413 = t103 * t395;
-        let t414 = t412 + t413;
-        let t415 = -4.0 * t414;
-        let t416 = t410 + t415;
-        let t417 = t405 - t416;
-        let t418 = -t417;
-        let t419 = t184 * t249;
-        let t420 = 2.0 * t419;
-        let t421 = t114 * t391;
-        let t422 = t420 + t421;
-        let t423 = -10.0 * t422;
-        let t424 = t55 * t250;
-        let t425 = 4.0 * t424;
-        let t426 = t100 * t185;
-        let t427 = t113 * t422;
-        let t428 = t426 + t427;
-        let t429 = 4.0 * t428;
-        let t430 = t425 + t429;
-        let t431 = 3.0 * t430;
-        let t432 = t423 + t431;
-        let t433 = t184 * t250;
-        let t434 = 4.0 * t433;
-        let t435 = t115 * t391;
-        let t436 = t434 + t435;
-        let t437 = 2.0 * t436;
-        let t438 = t185 * t249;
-        let t439 = 2.0 * t438;
-        let t440 = t114 * t422;
-        let t441 = t439 + t440;
-        let t442 = 4.0 * t441;
-        let t443 = t437 + t442;
-        let t444 = t432 - t443;
-        let t445: f32 = if c8 { t444 } else { 0.0 };
-        let t446: f32 = if c9 { 0.0 } else { t445 };
-        let t447: f32 = if c10 { t418 } else { t446 };
-        let t448: f32 = if c11 { 0.0 } else { t447 };
-        let t449 = -t448;
+        let t391: f32 = if c8 {
+            0.0
+        } else {
+            let t392 = t33 * t100;
+            let t393: f32 = if c9 {
+                let t394 = t167 * t232;
+                let t395 = -2.0 * t394;
+                let t396 = t103 * t392;
+                let t397 = t395 - t396;
+                let t398 = 10.0 * t397;
+                let t399 = t33 * t233;
+                let t400 = 4.0 * t399;
+                let t401 = t100 * t168;
+                let t402 = t102 * t397;
+                let t403 = t402 - t401;
+                let t404 = -4.0 * t403;
+                let t405 = t400 + t404;
+                let t406 = 3.0 * t405;
+                let t407 = t398 + t406;
+                let t408 = t167 * t233;
+                let t409 = -4.0 * t408;
+                let t410 = t104 * t392;
+                let t411 = t409 - t410;
+                let t412 = -2.0 * t411;
+                let t413 = t168 * t232;
+                let t414 = -2.0 * t413;
+                let t415 = t103 * t397;
+                let t416 = t414 + t415;
+                let t417 = -4.0 * t416;
+                let t418 = t412 + t417;
+                let t419 = t407 - t418;
+                let t420 = -t419;
+                t420
+            } else {
+                let t421: f32 = if c10 {
+                    0.0
+                } else {
+                    let t422: f32 = if c11 {
+                        let t423 = t169 * t234;
+                        let t424 = 2.0 * t423;
+                        let t425 = t106 * t392;
+                        let t426 = t424 + t425;
+                        let t427 = -10.0 * t426;
+                        let t428 = t33 * t235;
+                        let t429 = 4.0 * t428;
+                        let t430 = t100 * t170;
+                        let t431 = t105 * t426;
+                        let t432 = t430 + t431;
+                        let t433 = 4.0 * t432;
+                        let t434 = t429 + t433;
+                        let t435 = 3.0 * t434;
+                        let t436 = t427 + t435;
+                        let t437 = t169 * t235;
+                        let t438 = 4.0 * t437;
+                        let t439 = t107 * t392;
+                        let t440 = t438 + t439;
+                        let t441 = 2.0 * t440;
+                        let t442 = t170 * t234;
+                        let t443 = 2.0 * t442;
+                        let t444 = t106 * t426;
+                        let t445 = t443 + t444;
+                        let t446 = 4.0 * t445;
+                        let t447 = t441 + t446;
+                        let t448 = t436 - t447;
+                        t448
+                    } else {
+                        0.0
+                    };
+                    t422
+                };
+                t421
+            };
+            t393
+        };
+        let t449 = -t391;
         let t450 = t129 * t205;
-        let t451 = t55 * t450;
-        let t452 = t99 * t206;
-        let t453 = t81 * t451;
-        let t454 = -2.0 * t453;
-        let t455 = t452 + t454;
-        let t456 = t132 * t273;
-        let t457 = t208 * t455;
-        let t458 = t207 * t456;
-        let t459 = -2.0 * t458;
-        let t460 = t457 + t459;
-        let t461: f32 = if c12 { 0.0 } else { t460 };
-        let t462 = params.k * t461;
-        let t463 = t55 * t276;
-        let t464 = t24 * t462;
+        let t451 = t132 * t273;
+        let t452: f32 = if c12 {
+            0.0
+        } else {
+            let t453 = t33 * t450;
+            let t454 = t84 * t206;
+            let t455 = t64 * t453;
+            let t456 = -2.0 * t455;
+            let t457 = t454 + t456;
+            let t458 = t208 * t457;
+            let t459 = t207 * t451;
+            let t460 = -2.0 * t459;
+            let t461 = t458 + t460;
+            t461
+        };
+        let t462 = params.k * t452;
+        let t463 = t33 * t276;
+        let t464 = t10 * t462;
         let t465 = t463 + t464;
         let t466 = t214 * t278;
         let t467 = t136 * t465;
         let t468 = t467 - t466;
         let t469 = t449 - t468;
         let t470 = t218 * t278;
-        let t471 = t136 * t166;
+        let t471 = t136 * t142;
         let t472 = t471 - t470;
         let t473 = t469 - t472;
         let t474 = t136 * t278;
-        let t475 = -t65;
-        let t476: f32 = if c4 { t69 } else { 1.0 };
-        let t477: f32 = if c5 { 0.0 } else { t476 };
-        let t478: f32 = if c6 { t475 } else { t477 };
-        let t479: f32 = if c7 { 1.0 } else { t478 };
-        let t480 = t102 * t231;
-        let t481 = t100 * t100;
-        let t482 = t480 - t481;
-        let t483 = t232 * t232;
-        let t484 = -2.0 * t483;
-        let t485 = t103 * t482;
-        let t486 = t484 + t485;
-        let t487 = 10.0 * t486;
-        let t488 = t487 - t231;
-        let t489 = t104 * t231;
-        let t490 = t100 * t233;
-        let t491 = -4.0 * t490;
-        let t492 = t489 + t491;
-        let t493 = t102 * t486;
-        let t494 = t493 - t490;
-        let t495 = -4.0 * t494;
-        let t496 = t495 - t492;
-        let t497 = 3.0 * t496;
-        let t498 = t488 + t497;
-        let t499 = t232 * t233;
-        let t500 = -4.0 * t499;
-        let t501 = t104 * t482;
-        let t502 = t500 + t501;
-        let t503 = -2.0 * t502;
-        let t504 = -2.0 * t499;
-        let t505 = t103 * t486;
-        let t506 = t504 + t505;
-        let t507 = -4.0 * t506;
-        let t508 = t503 + t507;
-        let t509 = t498 - t508;
-        let t510 = -t509;
-        let t511 = t113 * t231;
-        let t512 = t481 + t511;
-        let t513 = t249 * t249;
-        let t514 = 2.0 * t513;
-        let t515 = t114 * t512;
-        let t516 = t514 + t515;
-        let t517 = -10.0 * t516;
-        let t518 = t231 + t517;
-        let t519 = t115 * t231;
-        let t520 = t100 * t250;
-        let t521 = 4.0 * t520;
-        let t522 = t519 + t521;
-        let t523 = t113 * t516;
-        let t524 = t520 + t523;
-        let t525 = 4.0 * t524;
-        let t526 = t522 + t525;
-        let t527 = 3.0 * t526;
-        let t528 = t518 + t527;
-        let t529 = t249 * t250;
-        let t530 = 4.0 * t529;
-        let t531 = t115 * t512;
-        let t532 = t530 + t531;
-        let t533 = 2.0 * t532;
-        let t534 = 2.0 * t529;
-        let t535 = t114 * t516;
-        let t536 = t534 + t535;
-        let t537 = 4.0 * t536;
-        let t538 = t533 + t537;
-        let t539 = t528 - t538;
-        let t540: f32 = if c8 { t539 } else { 0.0 };
-        let t541: f32 = if c9 { t231 } else { t540 };
-        let t542: f32 = if c10 { t510 } else { t541 };
-        let t543: f32 = if c11 { 0.0 } else { t542 };
-        let t544 = -t543;
-        let t545 = t129 * t231;
-        let t546 = t99 * t205;
-        let t547 = t545 - t546;
-        let t548 = t81 * t450;
-        let t549 = -2.0 * t548;
-        let t550 = t546 + t549;
-        let t551 = t547 - t550;
-        let t552 = t272 * t456;
-        let t553 = -2.0 * t552;
-        let t554 = t208 * t551;
-        let t555 = t553 + t554;
-        let t556 = -t555;
-        let t557: f32 = if c12 { 0.0 } else { t556 };
-        let t558 = params.k * t557;
-        let t559 = t24 * t558;
-        let t560 = t231 * t474;
+        let t475: f32 = if c4 {
+            1.0
+        } else {
+            let t476: f32 = if c5 {
+                let t477 = -t60;
+                t477
+            } else {
+                let t478: f32 = if c6 {
+                    0.0
+                } else {
+                    let t479: f32 = if c7 { t62 } else { 1.0 };
+                    t479
+                };
+                t478
+            };
+            t476
+        };
+        let t480: f32 = if c8 {
+            0.0
+        } else {
+            let t481 = t100 * t100;
+            let t482: f32 = if c9 {
+                let t483 = t102 * t222;
+                let t484 = t483 - t481;
+                let t485 = t232 * t232;
+                let t486 = -2.0 * t485;
+                let t487 = t103 * t484;
+                let t488 = t486 + t487;
+                let t489 = 10.0 * t488;
+                let t490 = t489 - t222;
+                let t491 = t104 * t222;
+                let t492 = t100 * t233;
+                let t493 = -4.0 * t492;
+                let t494 = t491 + t493;
+                let t495 = t102 * t488;
+                let t496 = t495 - t492;
+                let t497 = -4.0 * t496;
+                let t498 = t497 - t494;
+                let t499 = 3.0 * t498;
+                let t500 = t490 + t499;
+                let t501 = t232 * t233;
+                let t502 = -4.0 * t501;
+                let t503 = t104 * t484;
+                let t504 = t502 + t503;
+                let t505 = -2.0 * t504;
+                let t506 = -2.0 * t501;
+                let t507 = t103 * t488;
+                let t508 = t506 + t507;
+                let t509 = -4.0 * t508;
+                let t510 = t505 + t509;
+                let t511 = t500 - t510;
+                let t512 = -t511;
+                t512
+            } else {
+                let t513: f32 = if c10 {
+                    t222
+                } else {
+                    let t514: f32 = if c11 {
+                        let t515 = t105 * t222;
+                        let t516 = t481 + t515;
+                        let t517 = t234 * t234;
+                        let t518 = 2.0 * t517;
+                        let t519 = t106 * t516;
+                        let t520 = t518 + t519;
+                        let t521 = -10.0 * t520;
+                        let t522 = t222 + t521;
+                        let t523 = t107 * t222;
+                        let t524 = t100 * t235;
+                        let t525 = 4.0 * t524;
+                        let t526 = t523 + t525;
+                        let t527 = t105 * t520;
+                        let t528 = t524 + t527;
+                        let t529 = 4.0 * t528;
+                        let t530 = t526 + t529;
+                        let t531 = 3.0 * t530;
+                        let t532 = t522 + t531;
+                        let t533 = t234 * t235;
+                        let t534 = 4.0 * t533;
+                        let t535 = t107 * t516;
+                        let t536 = t534 + t535;
+                        let t537 = 2.0 * t536;
+                        let t538 = 2.0 * t533;
+                        let t539 = t106 * t520;
+                        let t540 = t538 + t539;
+                        let t541 = 4.0 * t540;
+                        let t542 = t537 + t541;
+                        let t543 = t532 - t542;
+                        t543
+                    } else {
+                        0.0
+                    };
+                    t514
+                };
+                t513
+            };
+            t482
+        };
+        let t544 = -t480;
+        let t545: f32 = if c12 {
+            0.0
+        } else {
+            let t546 = t129 * t222;
+            let t547 = t84 * t205;
+            let t548 = t546 - t547;
+            let t549 = t64 * t450;
+            let t550 = -2.0 * t549;
+            let t551 = t547 + t550;
+            let t552 = t548 - t551;
+            let t553 = t272 * t451;
+            let t554 = -2.0 * t553;
+            let t555 = t208 * t552;
+            let t556 = t554 + t555;
+            let t557 = -t556;
+            t557
+        };
+        let t558 = params.k * t545;
+        let t559 = t10 * t558;
+        let t560 = t222 * t474;
         let t561 = -2.0 * t560;
-        let t562 = t215 * t479;
+        let t562 = t215 * t475;
         let t563 = t561 + t562;
         let t564 = t277 * t278;
         let t565 = t136 * t559;
@@ -3427,156 +4747,220 @@ pub mod bounded_c3 {
         let t568 = t564 + t567;
         let t569 = t566 - t568;
         let t570 = t544 - t569;
-        let t571 = t55 * t278;
+        let t571 = t33 * t278;
         let t572 = t139 * t563;
         let t573 = t571 + t572;
         let t574 = -t573;
         let t575 = t574 - t571;
         let t576 = t570 - t575;
-        let t577 = -0.51785713 - state.p;
-        let t578 = 0.5 * t0;
-        let t579 = 0.125 + t578;
-        let t580 = 0.5 * t1;
-        let t581 = t579 + t580;
-        let t582 = -0.5 * t5;
-        let t583 = t581 + t582;
-        let t584 = 0.5 * t8;
-        let t585 = t583 + t584;
-        let t586 = t2 * t25;
-        let t587 = -0.14285715 * t586;
-        let t588 = t585 + t587;
-        let t589 = state.p * state.p;
-        let t590 = 0.5 * t589;
-        let t591 = 0.5 * t11;
-        let t592 = 0.125 + t591;
-        let t593 = 0.5 * t12;
-        let t594 = t592 + t593;
-        let t595 = -0.5 * t16;
-        let t596 = t594 + t595;
-        let t597 = 0.5 * t19;
-        let t598 = t596 + t597;
-        let t599 = t13 * t39;
-        let t600 = -0.14285715 * t599;
-        let t601 = t598 + t600;
-        let t602 = state.p + -0.51785713;
-        let t603: f32 = if c0 { t601 } else { t602 };
-        let t604: f32 = if c1 { t590 } else { t603 };
-        let t605: f32 = if c2 { t588 } else { t604 };
-        let t606: f32 = if c3 { t577 } else { t605 };
-        let t607 = params.k * t606;
+        let t577: f32 = if c0 {
+            let t578 = -0.51785713 - state.p;
+            t578
+        } else {
+            let t579: f32 = if c1 {
+                let t580 = 0.5 * t0;
+                let t581 = 0.125 + t580;
+                let t582 = 0.5 * t1;
+                let t583 = t581 + t582;
+                let t584 = -0.5 * t3;
+                let t585 = t583 + t584;
+                let t586 = 0.5 * t4;
+                let t587 = t585 + t586;
+                let t588 = t2 * t25;
+                let t589 = -0.14285715 * t588;
+                let t590 = t587 + t589;
+                t590
+            } else {
+                let t591: f32 = if c2 {
+                    let t592 = state.p * state.p;
+                    let t593 = 0.5 * t592;
+                    t593
+                } else {
+                    let t594: f32 = if c3 {
+                        let t595 = 0.5 * t5;
+                        let t596 = 0.125 + t595;
+                        let t597 = 0.5 * t6;
+                        let t598 = t596 + t597;
+                        let t599 = -0.5 * t8;
+                        let t600 = t598 + t599;
+                        let t601 = 0.5 * t9;
+                        let t602 = t600 + t601;
+                        let t603 = t7 * t29;
+                        let t604 = -0.14285715 * t603;
+                        let t605 = t602 + t604;
+                        t605
+                    } else {
+                        let t606 = state.p + -0.51785713;
+                        t606
+                    };
+                    t594
+                };
+                t591
+            };
+            t579
+        };
+        let t607 = params.k * t577;
         let t608 = t101 * t101;
         let t609 = 0.5 * t608;
         let t610 = t607 + t609;
-        let t611 = params.k * t24;
-        let t612 = t24 * t611;
+        let t611 = params.k * t10;
+        let t612 = t10 * t611;
         let t613 = -t612;
         let t614 = t100 * t101;
-        let t615 = t126 * t614;
+        let t615 = t108 * t614;
         let t616 = t613 - t615;
-        let t617 = -state.v;
-        let t618 = state.v * t0;
-        let t619 = t1 * t618;
-        let t620 = 10.0 * t619;
-        let t621 = t620 - state.v;
-        let t622 = state.v * t2;
-        let t623 = t0 * t619;
-        let t624 = -4.0 * t623;
-        let t625 = t624 - t622;
-        let t626 = 3.0 * t625;
-        let t627 = t621 + t626;
-        let t628 = t2 * t618;
-        let t629 = -2.0 * t628;
-        let t630 = t1 * t619;
-        let t631 = -4.0 * t630;
-        let t632 = t629 + t631;
-        let t633 = t627 - t632;
-        let t634 = -t633;
-        let t635 = state.v * t11;
-        let t636 = t12 * t635;
-        let t637 = -10.0 * t636;
-        let t638 = state.v + t637;
-        let t639 = state.v * t13;
-        let t640 = t11 * t636;
-        let t641 = 4.0 * t640;
-        let t642 = t639 + t641;
-        let t643 = 3.0 * t642;
-        let t644 = t638 + t643;
-        let t645 = t13 * t635;
-        let t646 = 2.0 * t645;
-        let t647 = t12 * t636;
-        let t648 = 4.0 * t647;
-        let t649 = t646 + t648;
-        let t650 = t644 - t649;
-        let t651: f32 = if c0 { t650 } else { 0.0 };
-        let t652: f32 = if c1 { state.v } else { t651 };
-        let t653: f32 = if c2 { t634 } else { t652 };
-        let t654: f32 = if c3 { 0.0 } else { t653 };
-        let t655 = state.v * t1;
-        let t656 = t0 * t618;
-        let t657 = -2.0 * t656;
-        let t658 = t657 - t655;
-        let t659 = state.v * t12;
-        let t660 = t11 * t635;
-        let t661 = 2.0 * t660;
-        let t662 = t659 + t661;
-        let t663 = state.v * t141;
-        let t664 = t56 * t141;
-        let t665 = state.v * t663;
-        let t666 = 2.0 * t665;
-        let t667 = t664 + t666;
-        let t668 = 4.0 * t667;
-        let t669 = 36.0 * t663;
-        let t670 = t668 + t669;
-        let t671 = 28.0 * t141;
-        let t672 = t670 + t671;
-        let t673 = 0.041666668 * t672;
-        let t674 = t65 * t141;
-        let t675 = t66 * t674;
-        let t676 = -0.16666667 * t675;
-        let t677 = t69 * t141;
-        let t678 = t70 * t677;
-        let t679 = 0.16666667 * t678;
-        let t680 = -36.0 * t663;
-        let t681 = t668 + t680;
-        let t682 = t671 + t681;
-        let t683 = 0.041666668 * t682;
-        let t684: f32 = if c4 { t679 } else { t683 };
-        let t685: f32 = if c5 { 0.0 } else { t684 };
-        let t686: f32 = if c6 { t676 } else { t685 };
-        let t687: f32 = if c7 { t673 } else { t686 };
-        let t688 = t141 + t687;
-        let t689 = t654 + t688;
-        let t690 = -0.5 * state.v;
-        let t691 = t690 - t618;
-        let t692 = -0.5 * t625;
-        let t693 = t691 + t692;
-        let t694 = 0.5 * t632;
-        let t695 = t693 + t694;
-        let t696 = t25 * t619;
-        let t697 = -4.0 * t696;
-        let t698 = t2 * t658;
-        let t699 = t697 + t698;
-        let t700 = -0.14285715 * t699;
-        let t701 = t695 + t700;
-        let t702 = state.p * state.v;
-        let t703 = 0.5 * state.v;
-        let t704 = t635 + t703;
-        let t705 = -0.5 * t642;
-        let t706 = t704 + t705;
-        let t707 = 0.5 * t649;
-        let t708 = t706 + t707;
-        let t709 = t39 * t636;
-        let t710 = 4.0 * t709;
-        let t711 = t13 * t662;
-        let t712 = t710 + t711;
-        let t713 = -0.14285715 * t712;
-        let t714 = t708 + t713;
-        let t715: f32 = if c0 { t714 } else { state.v };
-        let t716: f32 = if c1 { t702 } else { t715 };
-        let t717: f32 = if c2 { t701 } else { t716 };
-        let t718: f32 = if c3 { t617 } else { t717 };
-        let t719 = params.k * t718;
-        let t720 = t101 * t689;
+        let t617 = state.v * t0;
+        let t618 = t1 * t617;
+        let t619 = state.v * t2;
+        let t620 = t0 * t618;
+        let t621 = -4.0 * t620;
+        let t622 = t621 - t619;
+        let t623 = t2 * t617;
+        let t624 = -2.0 * t623;
+        let t625 = t1 * t618;
+        let t626 = -4.0 * t625;
+        let t627 = t624 + t626;
+        let t628 = state.v * t5;
+        let t629 = t6 * t628;
+        let t630 = state.v * t7;
+        let t631 = t5 * t629;
+        let t632 = 4.0 * t631;
+        let t633 = t630 + t632;
+        let t634 = t7 * t628;
+        let t635 = 2.0 * t634;
+        let t636 = t6 * t629;
+        let t637 = 4.0 * t636;
+        let t638 = t635 + t637;
+        let t639: f32 = if c0 {
+            0.0
+        } else {
+            let t640: f32 = if c1 {
+                let t641 = 10.0 * t618;
+                let t642 = t641 - state.v;
+                let t643 = 3.0 * t622;
+                let t644 = t642 + t643;
+                let t645 = t644 - t627;
+                let t646 = -t645;
+                t646
+            } else {
+                let t647: f32 = if c2 {
+                    state.v
+                } else {
+                    let t648: f32 = if c3 {
+                        let t649 = -10.0 * t629;
+                        let t650 = state.v + t649;
+                        let t651 = 3.0 * t633;
+                        let t652 = t650 + t651;
+                        let t653 = t652 - t638;
+                        t653
+                    } else {
+                        0.0
+                    };
+                    t648
+                };
+                t647
+            };
+            t640
+        };
+        let t654 = state.v * t141;
+        let t655 = t56 * t141;
+        let t656 = state.v * t654;
+        let t657 = 2.0 * t656;
+        let t658 = t655 + t657;
+        let t659 = 4.0 * t658;
+        let t660 = 28.0 * t141;
+        let t661: f32 = if c4 {
+            let t662 = 36.0 * t654;
+            let t663 = t659 + t662;
+            let t664 = t663 + t660;
+            let t665 = 0.041666668 * t664;
+            t665
+        } else {
+            let t666: f32 = if c5 {
+                let t667 = t60 * t141;
+                let t668 = t61 * t667;
+                let t669 = -0.16666667 * t668;
+                t669
+            } else {
+                let t670: f32 = if c6 {
+                    0.0
+                } else {
+                    let t671: f32 = if c7 {
+                        let t672 = t62 * t141;
+                        let t673 = t63 * t672;
+                        let t674 = 0.16666667 * t673;
+                        t674
+                    } else {
+                        let t675 = -36.0 * t654;
+                        let t676 = t659 + t675;
+                        let t677 = t660 + t676;
+                        let t678 = 0.041666668 * t677;
+                        t678
+                    };
+                    t671
+                };
+                t670
+            };
+            t666
+        };
+        let t679 = t141 + t661;
+        let t680 = t639 + t679;
+        let t681: f32 = if c0 {
+            let t682 = -state.v;
+            t682
+        } else {
+            let t683: f32 = if c1 {
+                let t684 = state.v * t1;
+                let t685 = t0 * t617;
+                let t686 = -2.0 * t685;
+                let t687 = t686 - t684;
+                let t688 = -0.5 * state.v;
+                let t689 = t688 - t617;
+                let t690 = -0.5 * t622;
+                let t691 = t689 + t690;
+                let t692 = 0.5 * t627;
+                let t693 = t691 + t692;
+                let t694 = t25 * t618;
+                let t695 = -4.0 * t694;
+                let t696 = t2 * t687;
+                let t697 = t695 + t696;
+                let t698 = -0.14285715 * t697;
+                let t699 = t693 + t698;
+                t699
+            } else {
+                let t700: f32 = if c2 {
+                    let t701 = state.p * state.v;
+                    t701
+                } else {
+                    let t702: f32 = if c3 {
+                        let t703 = state.v * t6;
+                        let t704 = t5 * t628;
+                        let t705 = 2.0 * t704;
+                        let t706 = t703 + t705;
+                        let t707 = 0.5 * state.v;
+                        let t708 = t628 + t707;
+                        let t709 = -0.5 * t633;
+                        let t710 = t708 + t709;
+                        let t711 = 0.5 * t638;
+                        let t712 = t710 + t711;
+                        let t713 = t29 * t629;
+                        let t714 = 4.0 * t713;
+                        let t715 = t7 * t706;
+                        let t716 = t714 + t715;
+                        let t717 = -0.14285715 * t716;
+                        let t718 = t712 + t717;
+                        t718
+                    } else {
+                        state.v
+                    };
+                    t702
+                };
+                t700
+            };
+            t683
+        };
+        let t719 = params.k * t681;
+        let t720 = t101 * t680;
         let t721 = t719 + t720;
         Outputs {
             u: t141,

@@ -9,7 +9,8 @@
     clippy::approx_constant,
     clippy::excessive_precision,
     clippy::manual_range_contains,
-    clippy::too_many_lines
+    clippy::too_many_lines,
+    clippy::let_and_return
 )]
 #[rustfmt::skip]
 pub mod double_integrator;

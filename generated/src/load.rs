@@ -1282,108 +1282,204 @@ pub mod bounded_thesis {
         let t0 = state.p_l[0] - p_star[0][0];
         let t1 = state.p_l[1] - p_star[0][1];
         let t2 = state.p_l[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
         let t3 = t0 * t0;
         let t4 = t3 * t3;
         let t5 = -0.5 * t4;
         let t6 = t0 * t3;
         let t7 = -2.0 * t6;
-        let t8 = t5 + t7;
-        let t9 = 2.25 * t3;
-        let t10 = -2.25 * t3;
-        let t11 = t8 + t10;
-        let t12 = -0.15625 + t11;
-        let t13 = 0.5 * t4;
-        let t14 = t7 + t13;
-        let t15 = t9 + t14;
-        let t16 = 0.15625 + t15;
-        let c0: bool = t0 <= 1.5;
-        let t17: f64 = if c0 { t16 } else { 1.0 };
-        let c1: bool = t0 <= 0.5;
-        let t18: f64 = if c1 { t0 } else { t17 };
-        let c2: bool = t0 < -0.5;
-        let t19: f64 = if c2 { t12 } else { t18 };
-        let c3: bool = t0 < -1.5;
-        let t20: f64 = if c3 { -1.0 } else { t19 };
-        let t21 = 2.0 * t6;
-        let t22 = -6.0 * t3;
-        let t23 = t7 + t22;
-        let t24 = 4.5 * t0;
-        let t25 = -4.5 * t0;
-        let t26 = t23 + t25;
-        let t27 = t21 + t22;
-        let t28 = t24 + t27;
-        let t29: f64 = if c0 { t28 } else { 0.0 };
-        let t30: f64 = if c1 { 1.0 } else { t29 };
-        let t31: f64 = if c2 { t26 } else { t30 };
-        let t32: f64 = if c3 { 0.0 } else { t31 };
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t8: f64 = if c0 {
+            -1.0
+        } else {
+            let t9: f64 = if c1 {
+                let t10 = t5 + t7;
+                let t11 = -2.25 * t3;
+                let t12 = t10 + t11;
+                let t13 = -0.15625 + t12;
+                t13
+            } else {
+                let t14: f64 = if c2 {
+                    t0
+                } else {
+                    let t15: f64 = if c3 {
+                        let t16 = 2.25 * t3;
+                        let t17 = 0.5 * t4;
+                        let t18 = t7 + t17;
+                        let t19 = t16 + t18;
+                        let t20 = 0.15625 + t19;
+                        t20
+                    } else {
+                        1.0
+                    };
+                    t15
+                };
+                t14
+            };
+            t9
+        };
+        let t21: f64 = if c0 {
+            0.0
+        } else {
+            let t22 = -6.0 * t3;
+            let t23: f64 = if c1 {
+                let t24 = t7 + t22;
+                let t25 = -4.5 * t0;
+                let t26 = t24 + t25;
+                t26
+            } else {
+                let t27: f64 = if c2 {
+                    1.0
+                } else {
+                    let t28: f64 = if c3 {
+                        let t29 = 2.0 * t6;
+                        let t30 = 4.5 * t0;
+                        let t31 = t29 + t22;
+                        let t32 = t30 + t31;
+                        t32
+                    } else {
+                        0.0
+                    };
+                    t28
+                };
+                t27
+            };
+            t23
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
         let t33 = t1 * t1;
         let t34 = t33 * t33;
         let t35 = -0.5 * t34;
         let t36 = t1 * t33;
         let t37 = -2.0 * t36;
-        let t38 = t35 + t37;
-        let t39 = 2.25 * t33;
-        let t40 = -2.25 * t33;
-        let t41 = t38 + t40;
-        let t42 = -0.15625 + t41;
-        let t43 = 0.5 * t34;
-        let t44 = t37 + t43;
-        let t45 = t39 + t44;
-        let t46 = 0.15625 + t45;
-        let c4: bool = t1 <= 1.5;
-        let t47: f64 = if c4 { t46 } else { 1.0 };
-        let c5: bool = t1 <= 0.5;
-        let t48: f64 = if c5 { t1 } else { t47 };
-        let c6: bool = t1 < -0.5;
-        let t49: f64 = if c6 { t42 } else { t48 };
-        let c7: bool = t1 < -1.5;
-        let t50: f64 = if c7 { -1.0 } else { t49 };
-        let t51 = 2.0 * t36;
-        let t52 = -6.0 * t33;
-        let t53 = t37 + t52;
-        let t54 = 4.5 * t1;
-        let t55 = -4.5 * t1;
-        let t56 = t53 + t55;
-        let t57 = t51 + t52;
-        let t58 = t54 + t57;
-        let t59: f64 = if c4 { t58 } else { 0.0 };
-        let t60: f64 = if c5 { 1.0 } else { t59 };
-        let t61: f64 = if c6 { t56 } else { t60 };
-        let t62: f64 = if c7 { 0.0 } else { t61 };
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t38: f64 = if c4 {
+            -1.0
+        } else {
+            let t39: f64 = if c5 {
+                let t40 = t35 + t37;
+                let t41 = -2.25 * t33;
+                let t42 = t40 + t41;
+                let t43 = -0.15625 + t42;
+                t43
+            } else {
+                let t44: f64 = if c6 {
+                    t1
+                } else {
+                    let t45: f64 = if c7 {
+                        let t46 = 2.25 * t33;
+                        let t47 = 0.5 * t34;
+                        let t48 = t37 + t47;
+                        let t49 = t46 + t48;
+                        let t50 = 0.15625 + t49;
+                        t50
+                    } else {
+                        1.0
+                    };
+                    t45
+                };
+                t44
+            };
+            t39
+        };
+        let t51: f64 = if c4 {
+            0.0
+        } else {
+            let t52 = -6.0 * t33;
+            let t53: f64 = if c5 {
+                let t54 = t37 + t52;
+                let t55 = -4.5 * t1;
+                let t56 = t54 + t55;
+                t56
+            } else {
+                let t57: f64 = if c6 {
+                    1.0
+                } else {
+                    let t58: f64 = if c7 {
+                        let t59 = 2.0 * t36;
+                        let t60 = 4.5 * t1;
+                        let t61 = t59 + t52;
+                        let t62 = t60 + t61;
+                        t62
+                    } else {
+                        0.0
+                    };
+                    t58
+                };
+                t57
+            };
+            t53
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
         let t63 = t2 * t2;
         let t64 = t63 * t63;
         let t65 = -0.5 * t64;
         let t66 = t2 * t63;
         let t67 = -2.0 * t66;
-        let t68 = t65 + t67;
-        let t69 = 2.25 * t63;
-        let t70 = -2.25 * t63;
-        let t71 = t68 + t70;
-        let t72 = -0.15625 + t71;
-        let t73 = 0.5 * t64;
-        let t74 = t67 + t73;
-        let t75 = t69 + t74;
-        let t76 = 0.15625 + t75;
-        let c8: bool = t2 <= 1.5;
-        let t77: f64 = if c8 { t76 } else { 1.0 };
-        let c9: bool = t2 <= 0.5;
-        let t78: f64 = if c9 { t2 } else { t77 };
-        let c10: bool = t2 < -0.5;
-        let t79: f64 = if c10 { t72 } else { t78 };
-        let c11: bool = t2 < -1.5;
-        let t80: f64 = if c11 { -1.0 } else { t79 };
-        let t81 = 2.0 * t66;
-        let t82 = -6.0 * t63;
-        let t83 = t67 + t82;
-        let t84 = 4.5 * t2;
-        let t85 = -4.5 * t2;
-        let t86 = t83 + t85;
-        let t87 = t81 + t82;
-        let t88 = t84 + t87;
-        let t89: f64 = if c8 { t88 } else { 0.0 };
-        let t90: f64 = if c9 { 1.0 } else { t89 };
-        let t91: f64 = if c10 { t86 } else { t90 };
-        let t92: f64 = if c11 { 0.0 } else { t91 };
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t68: f64 = if c8 {
+            -1.0
+        } else {
+            let t69: f64 = if c9 {
+                let t70 = t65 + t67;
+                let t71 = -2.25 * t63;
+                let t72 = t70 + t71;
+                let t73 = -0.15625 + t72;
+                t73
+            } else {
+                let t74: f64 = if c10 {
+                    t2
+                } else {
+                    let t75: f64 = if c11 {
+                        let t76 = 2.25 * t63;
+                        let t77 = 0.5 * t64;
+                        let t78 = t67 + t77;
+                        let t79 = t76 + t78;
+                        let t80 = 0.15625 + t79;
+                        t80
+                    } else {
+                        1.0
+                    };
+                    t75
+                };
+                t74
+            };
+            t69
+        };
+        let t81: f64 = if c8 {
+            0.0
+        } else {
+            let t82 = -6.0 * t63;
+            let t83: f64 = if c9 {
+                let t84 = t67 + t82;
+                let t85 = -4.5 * t2;
+                let t86 = t84 + t85;
+                t86
+            } else {
+                let t87: f64 = if c10 {
+                    1.0
+                } else {
+                    let t88: f64 = if c11 {
+                        let t89 = 2.0 * t66;
+                        let t90 = 4.5 * t2;
+                        let t91 = t89 + t82;
+                        let t92 = t90 + t91;
+                        t92
+                    } else {
+                        0.0
+                    };
+                    t88
+                };
+                t87
+            };
+            t83
+        };
         let t93 = 1.0 / params.w_r;
         let t94 = state.r_l[2] * state.omega_l[1];
         let t95 = state.r_l[1] * state.omega_l[2];
@@ -1403,354 +1499,546 @@ pub mod bounded_thesis {
         let t109 = t102 * t102;
         let t110 = t108 + t109;
         let t111 = t104 * t110;
-        let t112 = -0.525 - t0;
-        let t113 = t0 * t4;
-        let t114 = -0.1 * t113;
-        let t115 = t5 + t114;
-        let t116 = 0.75 * t6;
-        let t117 = -0.75 * t6;
-        let t118 = t115 + t117;
-        let t119 = 0.15625 * t0;
-        let t120 = -0.15625 * t0;
-        let t121 = t118 + t120;
-        let t122 = -0.018750000000000003 + t121;
-        let t123 = 0.5 * t3;
-        let t124 = 0.1 * t113;
-        let t125 = t5 + t124;
-        let t126 = t116 + t125;
-        let t127 = t119 + t126;
-        let t128 = -0.018750000000000003 + t127;
-        let t129 = t0 + -0.525;
-        let t130: f64 = if c0 { t128 } else { t129 };
-        let t131: f64 = if c1 { t123 } else { t130 };
-        let t132: f64 = if c2 { t122 } else { t131 };
-        let t133: f64 = if c3 { t112 } else { t132 };
-        let t134 = params.k * t133;
-        let t135 = -0.525 - t1;
-        let t136 = t1 * t34;
-        let t137 = -0.1 * t136;
-        let t138 = t35 + t137;
-        let t139 = 0.75 * t36;
-        let t140 = -0.75 * t36;
-        let t141 = t138 + t140;
-        let t142 = 0.15625 * t1;
-        let t143 = -0.15625 * t1;
-        let t144 = t141 + t143;
-        let t145 = -0.018750000000000003 + t144;
-        let t146 = 0.5 * t33;
-        let t147 = 0.1 * t136;
-        let t148 = t35 + t147;
-        let t149 = t139 + t148;
-        let t150 = t142 + t149;
-        let t151 = -0.018750000000000003 + t150;
-        let t152 = t1 + -0.525;
-        let t153: f64 = if c4 { t151 } else { t152 };
-        let t154: f64 = if c5 { t146 } else { t153 };
-        let t155: f64 = if c6 { t145 } else { t154 };
-        let t156: f64 = if c7 { t135 } else { t155 };
-        let t157 = params.k * t156;
-        let t158 = -0.525 - t2;
-        let t159 = t2 * t64;
-        let t160 = -0.1 * t159;
-        let t161 = t65 + t160;
-        let t162 = 0.75 * t66;
-        let t163 = -0.75 * t66;
-        let t164 = t161 + t163;
-        let t165 = 0.15625 * t2;
-        let t166 = -0.15625 * t2;
-        let t167 = t164 + t166;
-        let t168 = -0.018750000000000003 + t167;
-        let t169 = 0.5 * t63;
-        let t170 = 0.1 * t159;
-        let t171 = t65 + t170;
-        let t172 = t162 + t171;
-        let t173 = t165 + t172;
-        let t174 = -0.018750000000000003 + t173;
-        let t175 = t2 + -0.525;
-        let t176: f64 = if c8 { t174 } else { t175 };
-        let t177: f64 = if c9 { t169 } else { t176 };
-        let t178: f64 = if c10 { t168 } else { t177 };
-        let t179: f64 = if c11 { t158 } else { t178 };
-        let t180 = params.k * t179;
-        let t181 = params.k * t20;
-        let t182 = t20 * t181;
+        let t112: f64 = if c0 {
+            let t113 = -0.525 - t0;
+            t113
+        } else {
+            let t114 = t0 * t4;
+            let t115: f64 = if c1 {
+                let t116 = -0.1 * t114;
+                let t117 = t5 + t116;
+                let t118 = -0.75 * t6;
+                let t119 = t117 + t118;
+                let t120 = -0.15625 * t0;
+                let t121 = t119 + t120;
+                let t122 = -0.018750000000000003 + t121;
+                t122
+            } else {
+                let t123: f64 = if c2 {
+                    let t124 = 0.5 * t3;
+                    t124
+                } else {
+                    let t125: f64 = if c3 {
+                        let t126 = 0.75 * t6;
+                        let t127 = 0.15625 * t0;
+                        let t128 = 0.1 * t114;
+                        let t129 = t5 + t128;
+                        let t130 = t126 + t129;
+                        let t131 = t127 + t130;
+                        let t132 = -0.018750000000000003 + t131;
+                        t132
+                    } else {
+                        let t133 = t0 + -0.525;
+                        t133
+                    };
+                    t125
+                };
+                t123
+            };
+            t115
+        };
+        let t134 = params.k * t112;
+        let t135: f64 = if c4 {
+            let t136 = -0.525 - t1;
+            t136
+        } else {
+            let t137 = t1 * t34;
+            let t138: f64 = if c5 {
+                let t139 = -0.1 * t137;
+                let t140 = t35 + t139;
+                let t141 = -0.75 * t36;
+                let t142 = t140 + t141;
+                let t143 = -0.15625 * t1;
+                let t144 = t142 + t143;
+                let t145 = -0.018750000000000003 + t144;
+                t145
+            } else {
+                let t146: f64 = if c6 {
+                    let t147 = 0.5 * t33;
+                    t147
+                } else {
+                    let t148: f64 = if c7 {
+                        let t149 = 0.75 * t36;
+                        let t150 = 0.15625 * t1;
+                        let t151 = 0.1 * t137;
+                        let t152 = t35 + t151;
+                        let t153 = t149 + t152;
+                        let t154 = t150 + t153;
+                        let t155 = -0.018750000000000003 + t154;
+                        t155
+                    } else {
+                        let t156 = t1 + -0.525;
+                        t156
+                    };
+                    t148
+                };
+                t146
+            };
+            t138
+        };
+        let t157 = params.k * t135;
+        let t158: f64 = if c8 {
+            let t159 = -0.525 - t2;
+            t159
+        } else {
+            let t160 = t2 * t64;
+            let t161: f64 = if c9 {
+                let t162 = -0.1 * t160;
+                let t163 = t65 + t162;
+                let t164 = -0.75 * t66;
+                let t165 = t163 + t164;
+                let t166 = -0.15625 * t2;
+                let t167 = t165 + t166;
+                let t168 = -0.018750000000000003 + t167;
+                t168
+            } else {
+                let t169: f64 = if c10 {
+                    let t170 = 0.5 * t63;
+                    t170
+                } else {
+                    let t171: f64 = if c11 {
+                        let t172 = 0.75 * t66;
+                        let t173 = 0.15625 * t2;
+                        let t174 = 0.1 * t160;
+                        let t175 = t65 + t174;
+                        let t176 = t172 + t175;
+                        let t177 = t173 + t176;
+                        let t178 = -0.018750000000000003 + t177;
+                        t178
+                    } else {
+                        let t179 = t2 + -0.525;
+                        t179
+                    };
+                    t171
+                };
+                t169
+            };
+            t161
+        };
+        let t180 = params.k * t158;
+        let t181 = params.k * t8;
+        let t182 = t8 * t181;
         let t183 = -t182;
-        let t184 = params.k * t50;
-        let t185 = t50 * t184;
+        let t184 = params.k * t38;
+        let t185 = t38 * t184;
         let t186 = -t185;
-        let t187 = params.k * t80;
-        let t188 = t80 * t187;
+        let t187 = params.k * t68;
+        let t188 = t68 * t187;
         let t189 = -t188;
         let t190 = params.k_r * params.w_r;
         let t191 = params.k_w * params.w_w;
         let t192 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t192 < -2.0;
         let t193 = t192 * t192;
         let t194 = t192 * t193;
         let t195 = 4.0 * t194;
-        let t196 = 18.0 * t193;
-        let t197 = t195 + t196;
-        let t198 = 28.0 * t192;
-        let t199 = t197 + t198;
-        let t200 = 15.0 + t199;
-        let t201 = 0.041666666666666664 * t200;
-        let t202 = 1.0 + t192;
-        let t203 = t202 * t202;
-        let t204 = t203 * t203;
-        let t205 = -0.041666666666666664 * t204;
-        let t206 = -1.0 + t192;
-        let t207 = t206 * t206;
-        let t208 = t207 * t207;
-        let t209 = 0.041666666666666664 * t208;
-        let t210 = -18.0 * t193;
-        let t211 = t195 + t210;
-        let t212 = t198 + t211;
-        let t213 = -15.0 + t212;
-        let t214 = 0.041666666666666664 * t213;
-        let c12: bool = t192 <= 2.0;
-        let t215: f64 = if c12 { t209 } else { t214 };
-        let c13: bool = t192 <= 1.0;
-        let t216: f64 = if c13 { 0.0 } else { t215 };
-        let c14: bool = t192 < -1.0;
-        let t217: f64 = if c14 { t205 } else { t216 };
-        let c15: bool = t192 < -2.0;
-        let t218: f64 = if c15 { t201 } else { t217 };
-        let t219 = t192 + t218;
+        let t196 = 28.0 * t192;
+        let c13: bool = t192 < -1.0;
+        let t197 = 1.0 + t192;
+        let t198 = t197 * t197;
+        let c14: bool = t192 <= 1.0;
+        let c15: bool = t192 <= 2.0;
+        let t199 = -1.0 + t192;
+        let t200 = t199 * t199;
+        let t201: f64 = if c12 {
+            let t202 = 18.0 * t193;
+            let t203 = t195 + t202;
+            let t204 = t203 + t196;
+            let t205 = 15.0 + t204;
+            let t206 = 0.041666666666666664 * t205;
+            t206
+        } else {
+            let t207: f64 = if c13 {
+                let t208 = t198 * t198;
+                let t209 = -0.041666666666666664 * t208;
+                t209
+            } else {
+                let t210: f64 = if c14 {
+                    0.0
+                } else {
+                    let t211: f64 = if c15 {
+                        let t212 = t200 * t200;
+                        let t213 = 0.041666666666666664 * t212;
+                        t213
+                    } else {
+                        let t214 = -18.0 * t193;
+                        let t215 = t195 + t214;
+                        let t216 = t196 + t215;
+                        let t217 = -15.0 + t216;
+                        let t218 = 0.041666666666666664 * t217;
+                        t218
+                    };
+                    t211
+                };
+                t210
+            };
+            t207
+        };
+        let t219 = t192 + t201;
         let t220 = 12.0 * t193;
-        let t221 = 36.0 * t192;
-        let t222 = t220 + t221;
-        let t223 = 28.0 + t222;
-        let t224 = 0.041666666666666664 * t223;
-        let t225 = t202 * t203;
-        let t226 = -0.16666666666666666 * t225;
-        let t227 = t206 * t207;
-        let t228 = 0.16666666666666666 * t227;
-        let t229 = -36.0 * t192;
-        let t230 = t220 + t229;
-        let t231 = 28.0 + t230;
-        let t232 = 0.041666666666666664 * t231;
-        let t233: f64 = if c12 { t228 } else { t232 };
-        let t234: f64 = if c13 { 0.0 } else { t233 };
-        let t235: f64 = if c14 { t226 } else { t234 };
-        let t236: f64 = if c15 { t224 } else { t235 };
-        let t237 = 1.0 + t236;
-        let t238 = t20 + t219;
+        let t221: f64 = if c12 {
+            let t222 = 36.0 * t192;
+            let t223 = t220 + t222;
+            let t224 = 28.0 + t223;
+            let t225 = 0.041666666666666664 * t224;
+            t225
+        } else {
+            let t226: f64 = if c13 {
+                let t227 = t197 * t198;
+                let t228 = -0.16666666666666666 * t227;
+                t228
+            } else {
+                let t229: f64 = if c14 {
+                    0.0
+                } else {
+                    let t230: f64 = if c15 {
+                        let t231 = t199 * t200;
+                        let t232 = 0.16666666666666666 * t231;
+                        t232
+                    } else {
+                        let t233 = -36.0 * t192;
+                        let t234 = t220 + t233;
+                        let t235 = 28.0 + t234;
+                        let t236 = 0.041666666666666664 * t235;
+                        t236
+                    };
+                    t230
+                };
+                t229
+            };
+            t226
+        };
+        let t237 = 1.0 + t221;
+        let t238 = t8 + t219;
+        let c16: bool = t238 < -1.5;
+        let c17: bool = t238 < -0.5;
         let t239 = t238 * t238;
-        let t240 = t239 * t239;
-        let t241 = -0.5 * t240;
-        let t242 = t238 * t239;
-        let t243 = -2.0 * t242;
-        let t244 = t241 + t243;
-        let t245 = 2.25 * t239;
-        let t246 = -2.25 * t239;
-        let t247 = t244 + t246;
-        let t248 = -0.15625 + t247;
-        let t249 = 0.5 * t240;
-        let t250 = t243 + t249;
-        let t251 = t245 + t250;
-        let t252 = 0.15625 + t251;
-        let c16: bool = t238 <= 1.5;
-        let t253: f64 = if c16 { t252 } else { 1.0 };
-        let c17: bool = t238 <= 0.5;
-        let t254: f64 = if c17 { t238 } else { t253 };
-        let c18: bool = t238 < -0.5;
-        let t255: f64 = if c18 { t248 } else { t254 };
-        let c19: bool = t238 < -1.5;
-        let t256: f64 = if c19 { -1.0 } else { t255 };
-        let t257 = -t256;
-        let t258 = t20 + t192;
+        let c18: bool = t238 <= 0.5;
+        let c19: bool = t238 <= 1.5;
+        let t240: f64 = if c16 {
+            -1.0
+        } else {
+            let t241 = t239 * t239;
+            let t242 = t238 * t239;
+            let t243 = -2.0 * t242;
+            let t244: f64 = if c17 {
+                let t245 = -0.5 * t241;
+                let t246 = t245 + t243;
+                let t247 = -2.25 * t239;
+                let t248 = t246 + t247;
+                let t249 = -0.15625 + t248;
+                t249
+            } else {
+                let t250: f64 = if c18 {
+                    t238
+                } else {
+                    let t251: f64 = if c19 {
+                        let t252 = 2.25 * t239;
+                        let t253 = 0.5 * t241;
+                        let t254 = t243 + t253;
+                        let t255 = t252 + t254;
+                        let t256 = 0.15625 + t255;
+                        t256
+                    } else {
+                        1.0
+                    };
+                    t251
+                };
+                t250
+            };
+            t244
+        };
+        let t257 = -t240;
+        let c20: bool = (t192 >= -1.0) && (c14);
+        let t258 = t8 + t192;
         let t259 = 1.0 / t258;
-        let t260 = t218 * t259;
+        let t260 = t201 * t259;
         let t261 = 1.0 + t260;
         let t262 = 1.0 / t261;
-        let c20: bool = (t192 >= -1.0) && (c13);
         let t263: f64 = if c20 { 1.0 } else { t262 };
         let t264 = params.k * t263;
-        let t265 = t20 * t264;
+        let t265 = t8 * t264;
         let t266 = 1.0 / t237;
         let t267 = t265 * t266;
         let t268 = t257 - t267;
-        let t269 = t32 * t192;
+        let t269 = t21 * t192;
         let t270 = t266 * t269;
         let t271 = t268 - t270;
         let t272 = p_star[2][0] + t271;
         let t273 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t273 < -2.0;
         let t274 = t273 * t273;
         let t275 = t273 * t274;
         let t276 = 4.0 * t275;
-        let t277 = 18.0 * t274;
-        let t278 = t276 + t277;
-        let t279 = 28.0 * t273;
-        let t280 = t278 + t279;
-        let t281 = 15.0 + t280;
-        let t282 = 0.041666666666666664 * t281;
-        let t283 = 1.0 + t273;
-        let t284 = t283 * t283;
-        let t285 = t284 * t284;
-        let t286 = -0.041666666666666664 * t285;
-        let t287 = -1.0 + t273;
-        let t288 = t287 * t287;
-        let t289 = t288 * t288;
-        let t290 = 0.041666666666666664 * t289;
-        let t291 = -18.0 * t274;
-        let t292 = t276 + t291;
-        let t293 = t279 + t292;
-        let t294 = -15.0 + t293;
-        let t295 = 0.041666666666666664 * t294;
-        let c21: bool = t273 <= 2.0;
-        let t296: f64 = if c21 { t290 } else { t295 };
-        let c22: bool = t273 <= 1.0;
-        let t297: f64 = if c22 { 0.0 } else { t296 };
-        let c23: bool = t273 < -1.0;
-        let t298: f64 = if c23 { t286 } else { t297 };
-        let c24: bool = t273 < -2.0;
-        let t299: f64 = if c24 { t282 } else { t298 };
-        let t300 = t273 + t299;
+        let t277 = 28.0 * t273;
+        let c22: bool = t273 < -1.0;
+        let t278 = 1.0 + t273;
+        let t279 = t278 * t278;
+        let c23: bool = t273 <= 1.0;
+        let c24: bool = t273 <= 2.0;
+        let t280 = -1.0 + t273;
+        let t281 = t280 * t280;
+        let t282: f64 = if c21 {
+            let t283 = 18.0 * t274;
+            let t284 = t276 + t283;
+            let t285 = t284 + t277;
+            let t286 = 15.0 + t285;
+            let t287 = 0.041666666666666664 * t286;
+            t287
+        } else {
+            let t288: f64 = if c22 {
+                let t289 = t279 * t279;
+                let t290 = -0.041666666666666664 * t289;
+                t290
+            } else {
+                let t291: f64 = if c23 {
+                    0.0
+                } else {
+                    let t292: f64 = if c24 {
+                        let t293 = t281 * t281;
+                        let t294 = 0.041666666666666664 * t293;
+                        t294
+                    } else {
+                        let t295 = -18.0 * t274;
+                        let t296 = t276 + t295;
+                        let t297 = t277 + t296;
+                        let t298 = -15.0 + t297;
+                        let t299 = 0.041666666666666664 * t298;
+                        t299
+                    };
+                    t292
+                };
+                t291
+            };
+            t288
+        };
+        let t300 = t273 + t282;
         let t301 = 12.0 * t274;
-        let t302 = 36.0 * t273;
-        let t303 = t301 + t302;
-        let t304 = 28.0 + t303;
-        let t305 = 0.041666666666666664 * t304;
-        let t306 = t283 * t284;
-        let t307 = -0.16666666666666666 * t306;
-        let t308 = t287 * t288;
-        let t309 = 0.16666666666666666 * t308;
-        let t310 = -36.0 * t273;
-        let t311 = t301 + t310;
-        let t312 = 28.0 + t311;
-        let t313 = 0.041666666666666664 * t312;
-        let t314: f64 = if c21 { t309 } else { t313 };
-        let t315: f64 = if c22 { 0.0 } else { t314 };
-        let t316: f64 = if c23 { t307 } else { t315 };
-        let t317: f64 = if c24 { t305 } else { t316 };
-        let t318 = 1.0 + t317;
-        let t319 = t50 + t300;
+        let t302: f64 = if c21 {
+            let t303 = 36.0 * t273;
+            let t304 = t301 + t303;
+            let t305 = 28.0 + t304;
+            let t306 = 0.041666666666666664 * t305;
+            t306
+        } else {
+            let t307: f64 = if c22 {
+                let t308 = t278 * t279;
+                let t309 = -0.16666666666666666 * t308;
+                t309
+            } else {
+                let t310: f64 = if c23 {
+                    0.0
+                } else {
+                    let t311: f64 = if c24 {
+                        let t312 = t280 * t281;
+                        let t313 = 0.16666666666666666 * t312;
+                        t313
+                    } else {
+                        let t314 = -36.0 * t273;
+                        let t315 = t301 + t314;
+                        let t316 = 28.0 + t315;
+                        let t317 = 0.041666666666666664 * t316;
+                        t317
+                    };
+                    t311
+                };
+                t310
+            };
+            t307
+        };
+        let t318 = 1.0 + t302;
+        let t319 = t38 + t300;
+        let c25: bool = t319 < -1.5;
+        let c26: bool = t319 < -0.5;
         let t320 = t319 * t319;
-        let t321 = t320 * t320;
-        let t322 = -0.5 * t321;
-        let t323 = t319 * t320;
-        let t324 = -2.0 * t323;
-        let t325 = t322 + t324;
-        let t326 = 2.25 * t320;
-        let t327 = -2.25 * t320;
-        let t328 = t325 + t327;
-        let t329 = -0.15625 + t328;
-        let t330 = 0.5 * t321;
-        let t331 = t324 + t330;
-        let t332 = t326 + t331;
-        let t333 = 0.15625 + t332;
-        let c25: bool = t319 <= 1.5;
-        let t334: f64 = if c25 { t333 } else { 1.0 };
-        let c26: bool = t319 <= 0.5;
-        let t335: f64 = if c26 { t319 } else { t334 };
-        let c27: bool = t319 < -0.5;
-        let t336: f64 = if c27 { t329 } else { t335 };
-        let c28: bool = t319 < -1.5;
-        let t337: f64 = if c28 { -1.0 } else { t336 };
-        let t338 = -t337;
-        let t339 = t50 + t273;
+        let c27: bool = t319 <= 0.5;
+        let c28: bool = t319 <= 1.5;
+        let t321: f64 = if c25 {
+            -1.0
+        } else {
+            let t322 = t320 * t320;
+            let t323 = t319 * t320;
+            let t324 = -2.0 * t323;
+            let t325: f64 = if c26 {
+                let t326 = -0.5 * t322;
+                let t327 = t326 + t324;
+                let t328 = -2.25 * t320;
+                let t329 = t327 + t328;
+                let t330 = -0.15625 + t329;
+                t330
+            } else {
+                let t331: f64 = if c27 {
+                    t319
+                } else {
+                    let t332: f64 = if c28 {
+                        let t333 = 2.25 * t320;
+                        let t334 = 0.5 * t322;
+                        let t335 = t324 + t334;
+                        let t336 = t333 + t335;
+                        let t337 = 0.15625 + t336;
+                        t337
+                    } else {
+                        1.0
+                    };
+                    t332
+                };
+                t331
+            };
+            t325
+        };
+        let t338 = -t321;
+        let c29: bool = (t273 >= -1.0) && (c23);
+        let t339 = t38 + t273;
         let t340 = 1.0 / t339;
-        let t341 = t299 * t340;
+        let t341 = t282 * t340;
         let t342 = 1.0 + t341;
         let t343 = 1.0 / t342;
-        let c29: bool = (t273 >= -1.0) && (c22);
         let t344: f64 = if c29 { 1.0 } else { t343 };
         let t345 = params.k * t344;
-        let t346 = t50 * t345;
+        let t346 = t38 * t345;
         let t347 = 1.0 / t318;
         let t348 = t346 * t347;
         let t349 = t338 - t348;
-        let t350 = t62 * t273;
+        let t350 = t51 * t273;
         let t351 = t347 * t350;
         let t352 = t349 - t351;
         let t353 = p_star[2][1] + t352;
         let t354 = state.v_l[2] - p_star[1][2];
         let t355 = params.g + p_star[2][2];
+        let c30: bool = t354 < -2.0;
         let t356 = t354 * t354;
         let t357 = t354 * t356;
         let t358 = 4.0 * t357;
-        let t359 = 18.0 * t356;
-        let t360 = t358 + t359;
-        let t361 = 28.0 * t354;
-        let t362 = t360 + t361;
-        let t363 = 15.0 + t362;
-        let t364 = 0.041666666666666664 * t363;
-        let t365 = 1.0 + t354;
-        let t366 = t365 * t365;
-        let t367 = t366 * t366;
-        let t368 = -0.041666666666666664 * t367;
-        let t369 = -1.0 + t354;
-        let t370 = t369 * t369;
-        let t371 = t370 * t370;
-        let t372 = 0.041666666666666664 * t371;
-        let t373 = -18.0 * t356;
-        let t374 = t358 + t373;
-        let t375 = t361 + t374;
-        let t376 = -15.0 + t375;
-        let t377 = 0.041666666666666664 * t376;
-        let c30: bool = t354 <= 2.0;
-        let t378: f64 = if c30 { t372 } else { t377 };
-        let c31: bool = t354 <= 1.0;
-        let t379: f64 = if c31 { 0.0 } else { t378 };
-        let c32: bool = t354 < -1.0;
-        let t380: f64 = if c32 { t368 } else { t379 };
-        let c33: bool = t354 < -2.0;
-        let t381: f64 = if c33 { t364 } else { t380 };
-        let t382 = t354 + t381;
+        let t359 = 28.0 * t354;
+        let c31: bool = t354 < -1.0;
+        let t360 = 1.0 + t354;
+        let t361 = t360 * t360;
+        let c32: bool = t354 <= 1.0;
+        let c33: bool = t354 <= 2.0;
+        let t362 = -1.0 + t354;
+        let t363 = t362 * t362;
+        let t364: f64 = if c30 {
+            let t365 = 18.0 * t356;
+            let t366 = t358 + t365;
+            let t367 = t366 + t359;
+            let t368 = 15.0 + t367;
+            let t369 = 0.041666666666666664 * t368;
+            t369
+        } else {
+            let t370: f64 = if c31 {
+                let t371 = t361 * t361;
+                let t372 = -0.041666666666666664 * t371;
+                t372
+            } else {
+                let t373: f64 = if c32 {
+                    0.0
+                } else {
+                    let t374: f64 = if c33 {
+                        let t375 = t363 * t363;
+                        let t376 = 0.041666666666666664 * t375;
+                        t376
+                    } else {
+                        let t377 = -18.0 * t356;
+                        let t378 = t358 + t377;
+                        let t379 = t359 + t378;
+                        let t380 = -15.0 + t379;
+                        let t381 = 0.041666666666666664 * t380;
+                        t381
+                    };
+                    t374
+                };
+                t373
+            };
+            t370
+        };
+        let t382 = t354 + t364;
         let t383 = 12.0 * t356;
-        let t384 = 36.0 * t354;
-        let t385 = t383 + t384;
-        let t386 = 28.0 + t385;
-        let t387 = 0.041666666666666664 * t386;
-        let t388 = t365 * t366;
-        let t389 = -0.16666666666666666 * t388;
-        let t390 = t369 * t370;
-        let t391 = 0.16666666666666666 * t390;
-        let t392 = -36.0 * t354;
-        let t393 = t383 + t392;
-        let t394 = 28.0 + t393;
-        let t395 = 0.041666666666666664 * t394;
-        let t396: f64 = if c30 { t391 } else { t395 };
-        let t397: f64 = if c31 { 0.0 } else { t396 };
-        let t398: f64 = if c32 { t389 } else { t397 };
-        let t399: f64 = if c33 { t387 } else { t398 };
-        let t400 = 1.0 + t399;
-        let t401 = t80 + t382;
+        let t384: f64 = if c30 {
+            let t385 = 36.0 * t354;
+            let t386 = t383 + t385;
+            let t387 = 28.0 + t386;
+            let t388 = 0.041666666666666664 * t387;
+            t388
+        } else {
+            let t389: f64 = if c31 {
+                let t390 = t360 * t361;
+                let t391 = -0.16666666666666666 * t390;
+                t391
+            } else {
+                let t392: f64 = if c32 {
+                    0.0
+                } else {
+                    let t393: f64 = if c33 {
+                        let t394 = t362 * t363;
+                        let t395 = 0.16666666666666666 * t394;
+                        t395
+                    } else {
+                        let t396 = -36.0 * t354;
+                        let t397 = t383 + t396;
+                        let t398 = 28.0 + t397;
+                        let t399 = 0.041666666666666664 * t398;
+                        t399
+                    };
+                    t393
+                };
+                t392
+            };
+            t389
+        };
+        let t400 = 1.0 + t384;
+        let t401 = t68 + t382;
+        let c34: bool = t401 < -1.5;
+        let c35: bool = t401 < -0.5;
         let t402 = t401 * t401;
-        let t403 = t402 * t402;
-        let t404 = -0.5 * t403;
-        let t405 = t401 * t402;
-        let t406 = -2.0 * t405;
-        let t407 = t404 + t406;
-        let t408 = 2.25 * t402;
-        let t409 = -2.25 * t402;
-        let t410 = t407 + t409;
-        let t411 = -0.15625 + t410;
-        let t412 = 0.5 * t403;
-        let t413 = t406 + t412;
-        let t414 = t408 + t413;
-        let t415 = 0.15625 + t414;
-        let c34: bool = t401 <= 1.5;
-        let t416: f64 = if c34 { t415 } else { 1.0 };
-        let c35: bool = t401 <= 0.5;
-        let t417: f64 = if c35 { t401 } else { t416 };
-        let c36: bool = t401 < -0.5;
-        let t418: f64 = if c36 { t411 } else { t417 };
-        let c37: bool = t401 < -1.5;
-        let t419: f64 = if c37 { -1.0 } else { t418 };
-        let t420 = -t419;
-        let t421 = t80 + t354;
+        let c36: bool = t401 <= 0.5;
+        let c37: bool = t401 <= 1.5;
+        let t403: f64 = if c34 {
+            -1.0
+        } else {
+            let t404 = t402 * t402;
+            let t405 = t401 * t402;
+            let t406 = -2.0 * t405;
+            let t407: f64 = if c35 {
+                let t408 = -0.5 * t404;
+                let t409 = t408 + t406;
+                let t410 = -2.25 * t402;
+                let t411 = t409 + t410;
+                let t412 = -0.15625 + t411;
+                t412
+            } else {
+                let t413: f64 = if c36 {
+                    t401
+                } else {
+                    let t414: f64 = if c37 {
+                        let t415 = 2.25 * t402;
+                        let t416 = 0.5 * t404;
+                        let t417 = t406 + t416;
+                        let t418 = t415 + t417;
+                        let t419 = 0.15625 + t418;
+                        t419
+                    } else {
+                        1.0
+                    };
+                    t414
+                };
+                t413
+            };
+            t407
+        };
+        let t420 = -t403;
+        let c38: bool = (t354 >= -1.0) && (c32);
+        let t421 = t68 + t354;
         let t422 = 1.0 / t421;
-        let t423 = t381 * t422;
+        let t423 = t364 * t422;
         let t424 = 1.0 + t423;
         let t425 = 1.0 / t424;
-        let c38: bool = (t354 >= -1.0) && (c31);
         let t426: f64 = if c38 { 1.0 } else { t425 };
         let t427 = params.k * t426;
-        let t428 = t80 * t427;
+        let t428 = t68 * t427;
         let t429 = 1.0 / t400;
         let t430 = t428 * t429;
         let t431 = t420 - t430;
-        let t432 = t92 * t354;
+        let t432 = t81 * t354;
         let t433 = t429 * t432;
         let t434 = t431 - t433;
         let t435 = t355 + t434;
@@ -1771,40 +2059,72 @@ pub mod bounded_thesis {
         let t450 = t435 * t447;
         let t451 = t0 * t192;
         let t452 = t3 * t451;
-        let t453 = 2.0 * t452;
-        let t454 = -2.0 * t452;
-        let t455 = t3 * t192;
-        let t456 = t0 * t451;
-        let t457 = 2.0 * t456;
-        let t458 = t455 + t457;
-        let t459 = -2.0 * t458;
-        let t460 = t454 + t459;
-        let t461 = 4.5 * t451;
-        let t462 = -4.5 * t451;
-        let t463 = t460 + t462;
-        let t464 = t453 + t459;
-        let t465 = t461 + t464;
-        let t466: f64 = if c0 { t465 } else { 0.0 };
-        let t467: f64 = if c1 { t192 } else { t466 };
-        let t468: f64 = if c2 { t463 } else { t467 };
-        let t469: f64 = if c3 { 0.0 } else { t468 };
-        let t470 = 2.0 * t458;
-        let t471 = -12.0 * t451;
-        let t472 = t459 + t471;
-        let t473 = 4.5 * t192;
-        let t474 = -4.5 * t192;
-        let t475 = t472 + t474;
-        let t476 = t470 + t471;
-        let t477 = t473 + t476;
-        let t478: f64 = if c0 { t477 } else { 0.0 };
-        let t479: f64 = if c1 { 0.0 } else { t478 };
-        let t480: f64 = if c2 { t475 } else { t479 };
-        let t481: f64 = if c3 { 0.0 } else { t480 };
+        let t453 = -2.0 * t452;
+        let t454 = t3 * t192;
+        let t455 = t0 * t451;
+        let t456 = 2.0 * t455;
+        let t457 = t454 + t456;
+        let t458 = -2.0 * t457;
+        let t459: f64 = if c0 {
+            0.0
+        } else {
+            let t460: f64 = if c1 {
+                let t461 = t453 + t458;
+                let t462 = -4.5 * t451;
+                let t463 = t461 + t462;
+                t463
+            } else {
+                let t464: f64 = if c2 {
+                    t192
+                } else {
+                    let t465: f64 = if c3 {
+                        let t466 = 2.0 * t452;
+                        let t467 = 4.5 * t451;
+                        let t468 = t466 + t458;
+                        let t469 = t467 + t468;
+                        t469
+                    } else {
+                        0.0
+                    };
+                    t465
+                };
+                t464
+            };
+            t460
+        };
+        let t470: f64 = if c0 {
+            0.0
+        } else {
+            let t471 = -12.0 * t451;
+            let t472: f64 = if c1 {
+                let t473 = t458 + t471;
+                let t474 = -4.5 * t192;
+                let t475 = t473 + t474;
+                t475
+            } else {
+                let t476: f64 = if c2 {
+                    0.0
+                } else {
+                    let t477: f64 = if c3 {
+                        let t478 = 2.0 * t457;
+                        let t479 = 4.5 * t192;
+                        let t480 = t478 + t471;
+                        let t481 = t479 + t480;
+                        t481
+                    } else {
+                        0.0
+                    };
+                    t477
+                };
+                t476
+            };
+            t472
+        };
         let t482 = t259 * t259;
         let t483 = t262 * t262;
-        let t484 = t264 * t469;
+        let t484 = t264 * t459;
         let t485 = t266 * t266;
-        let t486 = t192 * t481;
+        let t486 = t192 * t470;
         let t487 = state.r_l[0] * t440;
         let t488 = t487 - p_star[2][0];
         let t489 = t192 * t488;
@@ -1813,85 +2133,137 @@ pub mod bounded_thesis {
         let t492 = 2.0 * t491;
         let t493 = t490 + t492;
         let t494 = 4.0 * t493;
-        let t495 = 36.0 * t489;
-        let t496 = t494 + t495;
-        let t497 = 28.0 * t488;
-        let t498 = t496 + t497;
-        let t499 = 0.041666666666666664 * t498;
-        let t500 = t202 * t488;
-        let t501 = t203 * t500;
-        let t502 = -0.16666666666666666 * t501;
-        let t503 = t206 * t488;
-        let t504 = t207 * t503;
-        let t505 = 0.16666666666666666 * t504;
-        let t506 = -36.0 * t489;
-        let t507 = t494 + t506;
-        let t508 = t497 + t507;
-        let t509 = 0.041666666666666664 * t508;
-        let t510: f64 = if c12 { t505 } else { t509 };
-        let t511: f64 = if c13 { 0.0 } else { t510 };
-        let t512: f64 = if c14 { t502 } else { t511 };
-        let t513: f64 = if c15 { t499 } else { t512 };
-        let t514 = t488 + t513;
+        let t495 = 28.0 * t488;
+        let t496 = t197 * t488;
+        let t497 = t199 * t488;
+        let t498: f64 = if c12 {
+            let t499 = 36.0 * t489;
+            let t500 = t494 + t499;
+            let t501 = t500 + t495;
+            let t502 = 0.041666666666666664 * t501;
+            t502
+        } else {
+            let t503: f64 = if c13 {
+                let t504 = t198 * t496;
+                let t505 = -0.16666666666666666 * t504;
+                t505
+            } else {
+                let t506: f64 = if c14 {
+                    0.0
+                } else {
+                    let t507: f64 = if c15 {
+                        let t508 = t200 * t497;
+                        let t509 = 0.16666666666666666 * t508;
+                        t509
+                    } else {
+                        let t510 = -36.0 * t489;
+                        let t511 = t494 + t510;
+                        let t512 = t495 + t511;
+                        let t513 = 0.041666666666666664 * t512;
+                        t513
+                    };
+                    t507
+                };
+                t506
+            };
+            t503
+        };
+        let t514 = t488 + t498;
         let t515 = 24.0 * t489;
-        let t516 = 36.0 * t488;
-        let t517 = t515 + t516;
-        let t518 = 0.041666666666666664 * t517;
-        let t519 = t203 * t488;
-        let t520 = t202 * t500;
-        let t521 = 2.0 * t520;
-        let t522 = t519 + t521;
-        let t523 = -0.16666666666666666 * t522;
-        let t524 = t207 * t488;
-        let t525 = t206 * t503;
-        let t526 = 2.0 * t525;
-        let t527 = t524 + t526;
-        let t528 = 0.16666666666666666 * t527;
-        let t529 = -36.0 * t488;
-        let t530 = t515 + t529;
-        let t531 = 0.041666666666666664 * t530;
-        let t532: f64 = if c12 { t528 } else { t531 };
-        let t533: f64 = if c13 { 0.0 } else { t532 };
-        let t534: f64 = if c14 { t523 } else { t533 };
-        let t535: f64 = if c15 { t518 } else { t534 };
-        let t536 = t469 + t514;
+        let t516: f64 = if c12 {
+            let t517 = 36.0 * t488;
+            let t518 = t515 + t517;
+            let t519 = 0.041666666666666664 * t518;
+            t519
+        } else {
+            let t520: f64 = if c13 {
+                let t521 = t198 * t488;
+                let t522 = t197 * t496;
+                let t523 = 2.0 * t522;
+                let t524 = t521 + t523;
+                let t525 = -0.16666666666666666 * t524;
+                t525
+            } else {
+                let t526: f64 = if c14 {
+                    0.0
+                } else {
+                    let t527: f64 = if c15 {
+                        let t528 = t200 * t488;
+                        let t529 = t199 * t497;
+                        let t530 = 2.0 * t529;
+                        let t531 = t528 + t530;
+                        let t532 = 0.16666666666666666 * t531;
+                        t532
+                    } else {
+                        let t533 = -36.0 * t488;
+                        let t534 = t515 + t533;
+                        let t535 = 0.041666666666666664 * t534;
+                        t535
+                    };
+                    t527
+                };
+                t526
+            };
+            t520
+        };
+        let t536 = t459 + t514;
         let t537 = t238 * t536;
-        let t538 = t239 * t537;
-        let t539 = 2.0 * t538;
-        let t540 = -2.0 * t538;
-        let t541 = t239 * t536;
-        let t542 = t238 * t537;
-        let t543 = 2.0 * t542;
-        let t544 = t541 + t543;
-        let t545 = -2.0 * t544;
-        let t546 = t540 + t545;
-        let t547 = 4.5 * t537;
-        let t548 = -4.5 * t537;
-        let t549 = t546 + t548;
-        let t550 = t539 + t545;
-        let t551 = t547 + t550;
-        let t552: f64 = if c16 { t551 } else { 0.0 };
-        let t553: f64 = if c17 { t536 } else { t552 };
-        let t554: f64 = if c18 { t549 } else { t553 };
-        let t555: f64 = if c19 { 0.0 } else { t554 };
-        let t556 = -t555;
-        let t557 = t469 + t488;
+        let t538: f64 = if c16 {
+            0.0
+        } else {
+            let t539 = t239 * t537;
+            let t540 = t239 * t536;
+            let t541 = t238 * t537;
+            let t542 = 2.0 * t541;
+            let t543 = t540 + t542;
+            let t544 = -2.0 * t543;
+            let t545: f64 = if c17 {
+                let t546 = -2.0 * t539;
+                let t547 = t546 + t544;
+                let t548 = -4.5 * t537;
+                let t549 = t547 + t548;
+                t549
+            } else {
+                let t550: f64 = if c18 {
+                    t536
+                } else {
+                    let t551: f64 = if c19 {
+                        let t552 = 2.0 * t539;
+                        let t553 = 4.5 * t537;
+                        let t554 = t552 + t544;
+                        let t555 = t553 + t554;
+                        t555
+                    } else {
+                        0.0
+                    };
+                    t551
+                };
+                t550
+            };
+            t545
+        };
+        let t556 = -t538;
+        let t557 = t459 + t488;
         let t558 = t482 * t557;
-        let t559 = t259 * t513;
-        let t560 = t218 * t558;
+        let t559 = t259 * t498;
+        let t560 = t201 * t558;
         let t561 = t559 - t560;
         let t562 = t483 * t561;
-        let t563 = -t562;
-        let t564: f64 = if c20 { 0.0 } else { t563 };
-        let t565 = params.k * t564;
-        let t566 = t20 * t565;
+        let t563: f64 = if c20 {
+            0.0
+        } else {
+            let t564 = -t562;
+            t564
+        };
+        let t565 = params.k * t563;
+        let t566 = t8 * t565;
         let t567 = t484 + t566;
-        let t568 = t485 * t535;
+        let t568 = t485 * t516;
         let t569 = t266 * t567;
         let t570 = t265 * t568;
         let t571 = t569 - t570;
         let t572 = t556 - t571;
-        let t573 = t32 * t488;
+        let t573 = t21 * t488;
         let t574 = t486 + t573;
         let t575 = t269 * t568;
         let t576 = t266 * t574;
@@ -1900,40 +2272,72 @@ pub mod bounded_thesis {
         let t579 = p_star[3][0] + t578;
         let t580 = t1 * t273;
         let t581 = t33 * t580;
-        let t582 = 2.0 * t581;
-        let t583 = -2.0 * t581;
-        let t584 = t33 * t273;
-        let t585 = t1 * t580;
-        let t586 = 2.0 * t585;
-        let t587 = t584 + t586;
-        let t588 = -2.0 * t587;
-        let t589 = t583 + t588;
-        let t590 = 4.5 * t580;
-        let t591 = -4.5 * t580;
-        let t592 = t589 + t591;
-        let t593 = t582 + t588;
-        let t594 = t590 + t593;
-        let t595: f64 = if c4 { t594 } else { 0.0 };
-        let t596: f64 = if c5 { t273 } else { t595 };
-        let t597: f64 = if c6 { t592 } else { t596 };
-        let t598: f64 = if c7 { 0.0 } else { t597 };
-        let t599 = 2.0 * t587;
-        let t600 = -12.0 * t580;
-        let t601 = t588 + t600;
-        let t602 = 4.5 * t273;
-        let t603 = -4.5 * t273;
-        let t604 = t601 + t603;
-        let t605 = t599 + t600;
-        let t606 = t602 + t605;
-        let t607: f64 = if c4 { t606 } else { 0.0 };
-        let t608: f64 = if c5 { 0.0 } else { t607 };
-        let t609: f64 = if c6 { t604 } else { t608 };
-        let t610: f64 = if c7 { 0.0 } else { t609 };
+        let t582 = -2.0 * t581;
+        let t583 = t33 * t273;
+        let t584 = t1 * t580;
+        let t585 = 2.0 * t584;
+        let t586 = t583 + t585;
+        let t587 = -2.0 * t586;
+        let t588: f64 = if c4 {
+            0.0
+        } else {
+            let t589: f64 = if c5 {
+                let t590 = t582 + t587;
+                let t591 = -4.5 * t580;
+                let t592 = t590 + t591;
+                t592
+            } else {
+                let t593: f64 = if c6 {
+                    t273
+                } else {
+                    let t594: f64 = if c7 {
+                        let t595 = 2.0 * t581;
+                        let t596 = 4.5 * t580;
+                        let t597 = t595 + t587;
+                        let t598 = t596 + t597;
+                        t598
+                    } else {
+                        0.0
+                    };
+                    t594
+                };
+                t593
+            };
+            t589
+        };
+        let t599: f64 = if c4 {
+            0.0
+        } else {
+            let t600 = -12.0 * t580;
+            let t601: f64 = if c5 {
+                let t602 = t587 + t600;
+                let t603 = -4.5 * t273;
+                let t604 = t602 + t603;
+                t604
+            } else {
+                let t605: f64 = if c6 {
+                    0.0
+                } else {
+                    let t606: f64 = if c7 {
+                        let t607 = 2.0 * t586;
+                        let t608 = 4.5 * t273;
+                        let t609 = t607 + t600;
+                        let t610 = t608 + t609;
+                        t610
+                    } else {
+                        0.0
+                    };
+                    t606
+                };
+                t605
+            };
+            t601
+        };
         let t611 = t340 * t340;
         let t612 = t343 * t343;
-        let t613 = t345 * t598;
+        let t613 = t345 * t588;
         let t614 = t347 * t347;
-        let t615 = t273 * t610;
+        let t615 = t273 * t599;
         let t616 = state.r_l[1] * t440;
         let t617 = t616 - p_star[2][1];
         let t618 = t273 * t617;
@@ -1942,85 +2346,137 @@ pub mod bounded_thesis {
         let t621 = 2.0 * t620;
         let t622 = t619 + t621;
         let t623 = 4.0 * t622;
-        let t624 = 36.0 * t618;
-        let t625 = t623 + t624;
-        let t626 = 28.0 * t617;
-        let t627 = t625 + t626;
-        let t628 = 0.041666666666666664 * t627;
-        let t629 = t283 * t617;
-        let t630 = t284 * t629;
-        let t631 = -0.16666666666666666 * t630;
-        let t632 = t287 * t617;
-        let t633 = t288 * t632;
-        let t634 = 0.16666666666666666 * t633;
-        let t635 = -36.0 * t618;
-        let t636 = t623 + t635;
-        let t637 = t626 + t636;
-        let t638 = 0.041666666666666664 * t637;
-        let t639: f64 = if c21 { t634 } else { t638 };
-        let t640: f64 = if c22 { 0.0 } else { t639 };
-        let t641: f64 = if c23 { t631 } else { t640 };
-        let t642: f64 = if c24 { t628 } else { t641 };
-        let t643 = t617 + t642;
+        let t624 = 28.0 * t617;
+        let t625 = t278 * t617;
+        let t626 = t280 * t617;
+        let t627: f64 = if c21 {
+            let t628 = 36.0 * t618;
+            let t629 = t623 + t628;
+            let t630 = t629 + t624;
+            let t631 = 0.041666666666666664 * t630;
+            t631
+        } else {
+            let t632: f64 = if c22 {
+                let t633 = t279 * t625;
+                let t634 = -0.16666666666666666 * t633;
+                t634
+            } else {
+                let t635: f64 = if c23 {
+                    0.0
+                } else {
+                    let t636: f64 = if c24 {
+                        let t637 = t281 * t626;
+                        let t638 = 0.16666666666666666 * t637;
+                        t638
+                    } else {
+                        let t639 = -36.0 * t618;
+                        let t640 = t623 + t639;
+                        let t641 = t624 + t640;
+                        let t642 = 0.041666666666666664 * t641;
+                        t642
+                    };
+                    t636
+                };
+                t635
+            };
+            t632
+        };
+        let t643 = t617 + t627;
         let t644 = 24.0 * t618;
-        let t645 = 36.0 * t617;
-        let t646 = t644 + t645;
-        let t647 = 0.041666666666666664 * t646;
-        let t648 = t284 * t617;
-        let t649 = t283 * t629;
-        let t650 = 2.0 * t649;
-        let t651 = t648 + t650;
-        let t652 = -0.16666666666666666 * t651;
-        let t653 = t288 * t617;
-        let t654 = t287 * t632;
-        let t655 = 2.0 * t654;
-        let t656 = t653 + t655;
-        let t657 = 0.16666666666666666 * t656;
-        let t658 = -36.0 * t617;
-        let t659 = t644 + t658;
-        let t660 = 0.041666666666666664 * t659;
-        let t661: f64 = if c21 { t657 } else { t660 };
-        let t662: f64 = if c22 { 0.0 } else { t661 };
-        let t663: f64 = if c23 { t652 } else { t662 };
-        let t664: f64 = if c24 { t647 } else { t663 };
-        let t665 = t598 + t643;
+        let t645: f64 = if c21 {
+            let t646 = 36.0 * t617;
+            let t647 = t644 + t646;
+            let t648 = 0.041666666666666664 * t647;
+            t648
+        } else {
+            let t649: f64 = if c22 {
+                let t650 = t279 * t617;
+                let t651 = t278 * t625;
+                let t652 = 2.0 * t651;
+                let t653 = t650 + t652;
+                let t654 = -0.16666666666666666 * t653;
+                t654
+            } else {
+                let t655: f64 = if c23 {
+                    0.0
+                } else {
+                    let t656: f64 = if c24 {
+                        let t657 = t281 * t617;
+                        let t658 = t280 * t626;
+                        let t659 = 2.0 * t658;
+                        let t660 = t657 + t659;
+                        let t661 = 0.16666666666666666 * t660;
+                        t661
+                    } else {
+                        let t662 = -36.0 * t617;
+                        let t663 = t644 + t662;
+                        let t664 = 0.041666666666666664 * t663;
+                        t664
+                    };
+                    t656
+                };
+                t655
+            };
+            t649
+        };
+        let t665 = t588 + t643;
         let t666 = t319 * t665;
-        let t667 = t320 * t666;
-        let t668 = 2.0 * t667;
-        let t669 = -2.0 * t667;
-        let t670 = t320 * t665;
-        let t671 = t319 * t666;
-        let t672 = 2.0 * t671;
-        let t673 = t670 + t672;
-        let t674 = -2.0 * t673;
-        let t675 = t669 + t674;
-        let t676 = 4.5 * t666;
-        let t677 = -4.5 * t666;
-        let t678 = t675 + t677;
-        let t679 = t668 + t674;
-        let t680 = t676 + t679;
-        let t681: f64 = if c25 { t680 } else { 0.0 };
-        let t682: f64 = if c26 { t665 } else { t681 };
-        let t683: f64 = if c27 { t678 } else { t682 };
-        let t684: f64 = if c28 { 0.0 } else { t683 };
-        let t685 = -t684;
-        let t686 = t598 + t617;
+        let t667: f64 = if c25 {
+            0.0
+        } else {
+            let t668 = t320 * t666;
+            let t669 = t320 * t665;
+            let t670 = t319 * t666;
+            let t671 = 2.0 * t670;
+            let t672 = t669 + t671;
+            let t673 = -2.0 * t672;
+            let t674: f64 = if c26 {
+                let t675 = -2.0 * t668;
+                let t676 = t675 + t673;
+                let t677 = -4.5 * t666;
+                let t678 = t676 + t677;
+                t678
+            } else {
+                let t679: f64 = if c27 {
+                    t665
+                } else {
+                    let t680: f64 = if c28 {
+                        let t681 = 2.0 * t668;
+                        let t682 = 4.5 * t666;
+                        let t683 = t681 + t673;
+                        let t684 = t682 + t683;
+                        t684
+                    } else {
+                        0.0
+                    };
+                    t680
+                };
+                t679
+            };
+            t674
+        };
+        let t685 = -t667;
+        let t686 = t588 + t617;
         let t687 = t611 * t686;
-        let t688 = t340 * t642;
-        let t689 = t299 * t687;
+        let t688 = t340 * t627;
+        let t689 = t282 * t687;
         let t690 = t688 - t689;
         let t691 = t612 * t690;
-        let t692 = -t691;
-        let t693: f64 = if c29 { 0.0 } else { t692 };
-        let t694 = params.k * t693;
-        let t695 = t50 * t694;
+        let t692: f64 = if c29 {
+            0.0
+        } else {
+            let t693 = -t691;
+            t693
+        };
+        let t694 = params.k * t692;
+        let t695 = t38 * t694;
         let t696 = t613 + t695;
-        let t697 = t614 * t664;
+        let t697 = t614 * t645;
         let t698 = t347 * t696;
         let t699 = t346 * t697;
         let t700 = t698 - t699;
         let t701 = t685 - t700;
-        let t702 = t62 * t617;
+        let t702 = t51 * t617;
         let t703 = t615 + t702;
         let t704 = t350 * t697;
         let t705 = t347 * t703;
@@ -2029,40 +2485,72 @@ pub mod bounded_thesis {
         let t708 = p_star[3][1] + t707;
         let t709 = t2 * t354;
         let t710 = t63 * t709;
-        let t711 = 2.0 * t710;
-        let t712 = -2.0 * t710;
-        let t713 = t63 * t354;
-        let t714 = t2 * t709;
-        let t715 = 2.0 * t714;
-        let t716 = t713 + t715;
-        let t717 = -2.0 * t716;
-        let t718 = t712 + t717;
-        let t719 = 4.5 * t709;
-        let t720 = -4.5 * t709;
-        let t721 = t718 + t720;
-        let t722 = t711 + t717;
-        let t723 = t719 + t722;
-        let t724: f64 = if c8 { t723 } else { 0.0 };
-        let t725: f64 = if c9 { t354 } else { t724 };
-        let t726: f64 = if c10 { t721 } else { t725 };
-        let t727: f64 = if c11 { 0.0 } else { t726 };
-        let t728 = 2.0 * t716;
-        let t729 = -12.0 * t709;
-        let t730 = t717 + t729;
-        let t731 = 4.5 * t354;
-        let t732 = -4.5 * t354;
-        let t733 = t730 + t732;
-        let t734 = t728 + t729;
-        let t735 = t731 + t734;
-        let t736: f64 = if c8 { t735 } else { 0.0 };
-        let t737: f64 = if c9 { 0.0 } else { t736 };
-        let t738: f64 = if c10 { t733 } else { t737 };
-        let t739: f64 = if c11 { 0.0 } else { t738 };
+        let t711 = -2.0 * t710;
+        let t712 = t63 * t354;
+        let t713 = t2 * t709;
+        let t714 = 2.0 * t713;
+        let t715 = t712 + t714;
+        let t716 = -2.0 * t715;
+        let t717: f64 = if c8 {
+            0.0
+        } else {
+            let t718: f64 = if c9 {
+                let t719 = t711 + t716;
+                let t720 = -4.5 * t709;
+                let t721 = t719 + t720;
+                t721
+            } else {
+                let t722: f64 = if c10 {
+                    t354
+                } else {
+                    let t723: f64 = if c11 {
+                        let t724 = 2.0 * t710;
+                        let t725 = 4.5 * t709;
+                        let t726 = t724 + t716;
+                        let t727 = t725 + t726;
+                        t727
+                    } else {
+                        0.0
+                    };
+                    t723
+                };
+                t722
+            };
+            t718
+        };
+        let t728: f64 = if c8 {
+            0.0
+        } else {
+            let t729 = -12.0 * t709;
+            let t730: f64 = if c9 {
+                let t731 = t716 + t729;
+                let t732 = -4.5 * t354;
+                let t733 = t731 + t732;
+                t733
+            } else {
+                let t734: f64 = if c10 {
+                    0.0
+                } else {
+                    let t735: f64 = if c11 {
+                        let t736 = 2.0 * t715;
+                        let t737 = 4.5 * t354;
+                        let t738 = t736 + t729;
+                        let t739 = t737 + t738;
+                        t739
+                    } else {
+                        0.0
+                    };
+                    t735
+                };
+                t734
+            };
+            t730
+        };
         let t740 = t422 * t422;
         let t741 = t425 * t425;
-        let t742 = t427 * t727;
+        let t742 = t427 * t717;
         let t743 = t429 * t429;
-        let t744 = t354 * t739;
+        let t744 = t354 * t728;
         let t745 = state.r_l[2] * t440;
         let t746 = t745 - params.g;
         let t747 = t746 - p_star[2][2];
@@ -2072,85 +2560,137 @@ pub mod bounded_thesis {
         let t751 = 2.0 * t750;
         let t752 = t749 + t751;
         let t753 = 4.0 * t752;
-        let t754 = 36.0 * t748;
-        let t755 = t753 + t754;
-        let t756 = 28.0 * t747;
-        let t757 = t755 + t756;
-        let t758 = 0.041666666666666664 * t757;
-        let t759 = t365 * t747;
-        let t760 = t366 * t759;
-        let t761 = -0.16666666666666666 * t760;
-        let t762 = t369 * t747;
-        let t763 = t370 * t762;
-        let t764 = 0.16666666666666666 * t763;
-        let t765 = -36.0 * t748;
-        let t766 = t753 + t765;
-        let t767 = t756 + t766;
-        let t768 = 0.041666666666666664 * t767;
-        let t769: f64 = if c30 { t764 } else { t768 };
-        let t770: f64 = if c31 { 0.0 } else { t769 };
-        let t771: f64 = if c32 { t761 } else { t770 };
-        let t772: f64 = if c33 { t758 } else { t771 };
-        let t773 = t747 + t772;
+        let t754 = 28.0 * t747;
+        let t755 = t360 * t747;
+        let t756 = t362 * t747;
+        let t757: f64 = if c30 {
+            let t758 = 36.0 * t748;
+            let t759 = t753 + t758;
+            let t760 = t759 + t754;
+            let t761 = 0.041666666666666664 * t760;
+            t761
+        } else {
+            let t762: f64 = if c31 {
+                let t763 = t361 * t755;
+                let t764 = -0.16666666666666666 * t763;
+                t764
+            } else {
+                let t765: f64 = if c32 {
+                    0.0
+                } else {
+                    let t766: f64 = if c33 {
+                        let t767 = t363 * t756;
+                        let t768 = 0.16666666666666666 * t767;
+                        t768
+                    } else {
+                        let t769 = -36.0 * t748;
+                        let t770 = t753 + t769;
+                        let t771 = t754 + t770;
+                        let t772 = 0.041666666666666664 * t771;
+                        t772
+                    };
+                    t766
+                };
+                t765
+            };
+            t762
+        };
+        let t773 = t747 + t757;
         let t774 = 24.0 * t748;
-        let t775 = 36.0 * t747;
-        let t776 = t774 + t775;
-        let t777 = 0.041666666666666664 * t776;
-        let t778 = t366 * t747;
-        let t779 = t365 * t759;
-        let t780 = 2.0 * t779;
-        let t781 = t778 + t780;
-        let t782 = -0.16666666666666666 * t781;
-        let t783 = t370 * t747;
-        let t784 = t369 * t762;
-        let t785 = 2.0 * t784;
-        let t786 = t783 + t785;
-        let t787 = 0.16666666666666666 * t786;
-        let t788 = -36.0 * t747;
-        let t789 = t774 + t788;
-        let t790 = 0.041666666666666664 * t789;
-        let t791: f64 = if c30 { t787 } else { t790 };
-        let t792: f64 = if c31 { 0.0 } else { t791 };
-        let t793: f64 = if c32 { t782 } else { t792 };
-        let t794: f64 = if c33 { t777 } else { t793 };
-        let t795 = t727 + t773;
+        let t775: f64 = if c30 {
+            let t776 = 36.0 * t747;
+            let t777 = t774 + t776;
+            let t778 = 0.041666666666666664 * t777;
+            t778
+        } else {
+            let t779: f64 = if c31 {
+                let t780 = t361 * t747;
+                let t781 = t360 * t755;
+                let t782 = 2.0 * t781;
+                let t783 = t780 + t782;
+                let t784 = -0.16666666666666666 * t783;
+                t784
+            } else {
+                let t785: f64 = if c32 {
+                    0.0
+                } else {
+                    let t786: f64 = if c33 {
+                        let t787 = t363 * t747;
+                        let t788 = t362 * t756;
+                        let t789 = 2.0 * t788;
+                        let t790 = t787 + t789;
+                        let t791 = 0.16666666666666666 * t790;
+                        t791
+                    } else {
+                        let t792 = -36.0 * t747;
+                        let t793 = t774 + t792;
+                        let t794 = 0.041666666666666664 * t793;
+                        t794
+                    };
+                    t786
+                };
+                t785
+            };
+            t779
+        };
+        let t795 = t717 + t773;
         let t796 = t401 * t795;
-        let t797 = t402 * t796;
-        let t798 = 2.0 * t797;
-        let t799 = -2.0 * t797;
-        let t800 = t402 * t795;
-        let t801 = t401 * t796;
-        let t802 = 2.0 * t801;
-        let t803 = t800 + t802;
-        let t804 = -2.0 * t803;
-        let t805 = t799 + t804;
-        let t806 = 4.5 * t796;
-        let t807 = -4.5 * t796;
-        let t808 = t805 + t807;
-        let t809 = t798 + t804;
-        let t810 = t806 + t809;
-        let t811: f64 = if c34 { t810 } else { 0.0 };
-        let t812: f64 = if c35 { t795 } else { t811 };
-        let t813: f64 = if c36 { t808 } else { t812 };
-        let t814: f64 = if c37 { 0.0 } else { t813 };
-        let t815 = -t814;
-        let t816 = t727 + t747;
+        let t797: f64 = if c34 {
+            0.0
+        } else {
+            let t798 = t402 * t796;
+            let t799 = t402 * t795;
+            let t800 = t401 * t796;
+            let t801 = 2.0 * t800;
+            let t802 = t799 + t801;
+            let t803 = -2.0 * t802;
+            let t804: f64 = if c35 {
+                let t805 = -2.0 * t798;
+                let t806 = t805 + t803;
+                let t807 = -4.5 * t796;
+                let t808 = t806 + t807;
+                t808
+            } else {
+                let t809: f64 = if c36 {
+                    t795
+                } else {
+                    let t810: f64 = if c37 {
+                        let t811 = 2.0 * t798;
+                        let t812 = 4.5 * t796;
+                        let t813 = t811 + t803;
+                        let t814 = t812 + t813;
+                        t814
+                    } else {
+                        0.0
+                    };
+                    t810
+                };
+                t809
+            };
+            t804
+        };
+        let t815 = -t797;
+        let t816 = t717 + t747;
         let t817 = t740 * t816;
-        let t818 = t422 * t772;
-        let t819 = t381 * t817;
+        let t818 = t422 * t757;
+        let t819 = t364 * t817;
         let t820 = t818 - t819;
         let t821 = t741 * t820;
-        let t822 = -t821;
-        let t823: f64 = if c38 { 0.0 } else { t822 };
-        let t824 = params.k * t823;
-        let t825 = t80 * t824;
+        let t822: f64 = if c38 {
+            0.0
+        } else {
+            let t823 = -t821;
+            t823
+        };
+        let t824 = params.k * t822;
+        let t825 = t68 * t824;
         let t826 = t742 + t825;
-        let t827 = t743 * t794;
+        let t827 = t743 * t775;
         let t828 = t429 * t826;
         let t829 = t428 * t827;
         let t830 = t828 - t829;
         let t831 = t815 - t830;
-        let t832 = t92 * t747;
+        let t832 = t81 * t747;
         let t833 = t744 + t832;
         let t834 = t432 * t827;
         let t835 = t429 * t833;
@@ -2160,189 +2700,273 @@ pub mod bounded_thesis {
         let t839 = t96 * t272;
         let t840 = t99 * t353;
         let t841 = t102 * t435;
-        let t842 = t451 * t451;
+        let t842 = t192 * t451;
         let t843 = 2.0 * t842;
-        let t844 = t192 * t451;
-        let t845 = 2.0 * t844;
-        let t846 = t96 * t440;
-        let t847 = t469 * t565;
-        let t848 = t481 * t488;
-        let t849 = state.r_l[0] * t579;
-        let t850 = t839 + t849;
-        let t851 = state.r_l[1] * t708;
-        let t852 = t840 + t851;
-        let t853 = t850 + t852;
-        let t854 = state.r_l[2] * t838;
-        let t855 = t841 + t854;
-        let t856 = t853 + t855;
-        let t857 = t0 * t488;
-        let t858 = t193 + t857;
-        let t859 = t3 * t858;
-        let t860 = t843 + t859;
+        let t844 = t96 * t440;
+        let t845 = t459 * t565;
+        let t846 = t470 * t488;
+        let t847 = state.r_l[0] * t579;
+        let t848 = t839 + t847;
+        let t849 = state.r_l[1] * t708;
+        let t850 = t840 + t849;
+        let t851 = t848 + t850;
+        let t852 = state.r_l[2] * t838;
+        let t853 = t841 + t852;
+        let t854 = t851 + t853;
+        let t855 = t0 * t488;
+        let t856 = t193 + t855;
+        let t857 = t3 * t488;
+        let t858 = t843 + t857;
+        let t859 = t0 * t856;
+        let t860 = t842 + t859;
         let t861 = 2.0 * t860;
-        let t862 = -2.0 * t860;
-        let t863 = t3 * t488;
-        let t864 = t845 + t863;
-        let t865 = t0 * t858;
-        let t866 = t844 + t865;
-        let t867 = 2.0 * t866;
-        let t868 = t864 + t867;
-        let t869 = -2.0 * t868;
-        let t870 = t862 + t869;
-        let t871 = 4.5 * t858;
-        let t872 = -4.5 * t858;
-        let t873 = t870 + t872;
-        let t874 = t861 + t869;
-        let t875 = t871 + t874;
-        let t876: f64 = if c0 { t875 } else { 0.0 };
-        let t877: f64 = if c1 { t488 } else { t876 };
-        let t878: f64 = if c2 { t873 } else { t877 };
-        let t879: f64 = if c3 { 0.0 } else { t878 };
-        let t880 = 2.0 * t868;
-        let t881 = -12.0 * t858;
-        let t882 = t869 + t881;
-        let t883 = 4.5 * t488;
-        let t884 = -4.5 * t488;
-        let t885 = t882 + t884;
-        let t886 = t880 + t881;
-        let t887 = t883 + t886;
-        let t888: f64 = if c0 { t887 } else { 0.0 };
-        let t889: f64 = if c1 { 0.0 } else { t888 };
-        let t890: f64 = if c2 { t885 } else { t889 };
-        let t891: f64 = if c3 { 0.0 } else { t890 };
-        let t892 = t259 * t558;
-        let t893 = t262 * t562;
-        let t894 = t264 * t879;
-        let t895 = t847 + t894;
-        let t896 = t266 * t568;
-        let t897 = t192 * t891;
-        let t898 = t848 + t897;
-        let t899 = state.r_l[0] * t856;
-        let t900 = t846 + t899;
-        let t901 = t900 - p_star[3][0];
-        let t902 = t488 * t488;
-        let t903 = t192 * t901;
-        let t904 = t902 + t903;
-        let t905 = t488 * t489;
-        let t906 = 2.0 * t905;
-        let t907 = t193 * t901;
-        let t908 = t906 + t907;
-        let t909 = t192 * t904;
-        let t910 = t905 + t909;
-        let t911 = 2.0 * t910;
-        let t912 = t908 + t911;
-        let t913 = 4.0 * t912;
-        let t914 = 36.0 * t904;
-        let t915 = t913 + t914;
-        let t916 = 28.0 * t901;
-        let t917 = t915 + t916;
-        let t918 = 0.041666666666666664 * t917;
-        let t919 = t202 * t901;
-        let t920 = t902 + t919;
-        let t921 = t500 * t500;
-        let t922 = 2.0 * t921;
-        let t923 = t203 * t920;
-        let t924 = t922 + t923;
-        let t925 = -0.16666666666666666 * t924;
-        let t926 = t206 * t901;
-        let t927 = t902 + t926;
-        let t928 = t503 * t503;
-        let t929 = 2.0 * t928;
-        let t930 = t207 * t927;
-        let t931 = t929 + t930;
-        let t932 = 0.16666666666666666 * t931;
-        let t933 = -36.0 * t904;
-        let t934 = t913 + t933;
-        let t935 = t916 + t934;
-        let t936 = 0.041666666666666664 * t935;
-        let t937: f64 = if c12 { t932 } else { t936 };
-        let t938: f64 = if c13 { 0.0 } else { t937 };
-        let t939: f64 = if c14 { t925 } else { t938 };
-        let t940: f64 = if c15 { t918 } else { t939 };
-        let t941 = t901 + t940;
-        let t942 = 24.0 * t904;
-        let t943 = 36.0 * t901;
-        let t944 = t942 + t943;
-        let t945 = 0.041666666666666664 * t944;
-        let t946 = t488 * t500;
-        let t947 = 2.0 * t946;
-        let t948 = t203 * t901;
-        let t949 = t947 + t948;
-        let t950 = t202 * t920;
-        let t951 = t946 + t950;
-        let t952 = 2.0 * t951;
-        let t953 = t949 + t952;
-        let t954 = -0.16666666666666666 * t953;
-        let t955 = t488 * t503;
-        let t956 = 2.0 * t955;
-        let t957 = t207 * t901;
-        let t958 = t956 + t957;
-        let t959 = t206 * t927;
-        let t960 = t955 + t959;
-        let t961 = 2.0 * t960;
-        let t962 = t958 + t961;
-        let t963 = 0.16666666666666666 * t962;
-        let t964 = -36.0 * t901;
-        let t965 = t942 + t964;
-        let t966 = 0.041666666666666664 * t965;
-        let t967: f64 = if c12 { t963 } else { t966 };
-        let t968: f64 = if c13 { 0.0 } else { t967 };
-        let t969: f64 = if c14 { t954 } else { t968 };
-        let t970: f64 = if c15 { t945 } else { t969 };
-        let t971 = t879 + t941;
-        let t972 = t536 * t536;
-        let t973 = t238 * t971;
-        let t974 = t972 + t973;
-        let t975 = t537 * t537;
-        let t976 = 2.0 * t975;
-        let t977 = t239 * t974;
-        let t978 = t976 + t977;
-        let t979 = 2.0 * t978;
-        let t980 = -2.0 * t978;
-        let t981 = t536 * t537;
-        let t982 = 2.0 * t981;
-        let t983 = t239 * t971;
-        let t984 = t982 + t983;
-        let t985 = t238 * t974;
-        let t986 = t981 + t985;
-        let t987 = 2.0 * t986;
-        let t988 = t984 + t987;
-        let t989 = -2.0 * t988;
-        let t990 = t980 + t989;
-        let t991 = 4.5 * t974;
-        let t992 = -4.5 * t974;
-        let t993 = t990 + t992;
-        let t994 = t979 + t989;
-        let t995 = t991 + t994;
-        let t996: f64 = if c16 { t995 } else { 0.0 };
-        let t997: f64 = if c17 { t971 } else { t996 };
-        let t998: f64 = if c18 { t993 } else { t997 };
-        let t999: f64 = if c19 { 0.0 } else { t998 };
-        let t1000 = -t999;
-        let t1001 = t879 + t901;
-        let t1002 = t557 * t892;
-        let t1003 = -2.0 * t1002;
-        let t1004 = t482 * t1001;
-        let t1005 = t1003 + t1004;
-        let t1006 = t513 * t558;
-        let t1007 = t259 * t940;
-        let t1008 = t1007 - t1006;
-        let t1009 = t218 * t1005;
-        let t1010 = t1006 + t1009;
-        let t1011 = t1008 - t1010;
-        let t1012 = t561 * t893;
-        let t1013 = -2.0 * t1012;
-        let t1014 = t483 * t1011;
-        let t1015 = t1013 + t1014;
-        let t1016 = -t1015;
-        let t1017: f64 = if c20 { 0.0 } else { t1016 };
-        let t1018 = params.k * t1017;
-        let t1019 = t20 * t1018;
-        let t1020 = t847 + t1019;
-        let t1021 = t895 + t1020;
-        let t1022 = t535 * t896;
+        let t862 = t858 + t861;
+        let t863 = -2.0 * t862;
+        let t864: f64 = if c0 {
+            0.0
+        } else {
+            let t865 = t451 * t451;
+            let t866 = 2.0 * t865;
+            let t867 = t3 * t856;
+            let t868 = t866 + t867;
+            let t869: f64 = if c1 {
+                let t870 = -2.0 * t868;
+                let t871 = t870 + t863;
+                let t872 = -4.5 * t856;
+                let t873 = t871 + t872;
+                t873
+            } else {
+                let t874: f64 = if c2 {
+                    t488
+                } else {
+                    let t875: f64 = if c3 {
+                        let t876 = 2.0 * t868;
+                        let t877 = 4.5 * t856;
+                        let t878 = t876 + t863;
+                        let t879 = t877 + t878;
+                        t879
+                    } else {
+                        0.0
+                    };
+                    t875
+                };
+                t874
+            };
+            t869
+        };
+        let t880: f64 = if c0 {
+            0.0
+        } else {
+            let t881 = -12.0 * t856;
+            let t882: f64 = if c1 {
+                let t883 = t863 + t881;
+                let t884 = -4.5 * t488;
+                let t885 = t883 + t884;
+                t885
+            } else {
+                let t886: f64 = if c2 {
+                    0.0
+                } else {
+                    let t887: f64 = if c3 {
+                        let t888 = 2.0 * t862;
+                        let t889 = 4.5 * t488;
+                        let t890 = t888 + t881;
+                        let t891 = t889 + t890;
+                        t891
+                    } else {
+                        0.0
+                    };
+                    t887
+                };
+                t886
+            };
+            t882
+        };
+        let t892 = t264 * t864;
+        let t893 = t845 + t892;
+        let t894 = t266 * t568;
+        let t895 = t192 * t880;
+        let t896 = t846 + t895;
+        let t897 = state.r_l[0] * t854;
+        let t898 = t844 + t897;
+        let t899 = t898 - p_star[3][0];
+        let t900 = t488 * t488;
+        let t901 = t192 * t899;
+        let t902 = t900 + t901;
+        let t903 = t488 * t489;
+        let t904 = 2.0 * t903;
+        let t905 = t193 * t899;
+        let t906 = t904 + t905;
+        let t907 = t192 * t902;
+        let t908 = t903 + t907;
+        let t909 = 2.0 * t908;
+        let t910 = t906 + t909;
+        let t911 = 4.0 * t910;
+        let t912 = 28.0 * t899;
+        let t913 = t197 * t899;
+        let t914 = t900 + t913;
+        let t915 = t199 * t899;
+        let t916 = t900 + t915;
+        let t917: f64 = if c12 {
+            let t918 = 36.0 * t902;
+            let t919 = t911 + t918;
+            let t920 = t919 + t912;
+            let t921 = 0.041666666666666664 * t920;
+            t921
+        } else {
+            let t922: f64 = if c13 {
+                let t923 = t496 * t496;
+                let t924 = 2.0 * t923;
+                let t925 = t198 * t914;
+                let t926 = t924 + t925;
+                let t927 = -0.16666666666666666 * t926;
+                t927
+            } else {
+                let t928: f64 = if c14 {
+                    0.0
+                } else {
+                    let t929: f64 = if c15 {
+                        let t930 = t497 * t497;
+                        let t931 = 2.0 * t930;
+                        let t932 = t200 * t916;
+                        let t933 = t931 + t932;
+                        let t934 = 0.16666666666666666 * t933;
+                        t934
+                    } else {
+                        let t935 = -36.0 * t902;
+                        let t936 = t911 + t935;
+                        let t937 = t912 + t936;
+                        let t938 = 0.041666666666666664 * t937;
+                        t938
+                    };
+                    t929
+                };
+                t928
+            };
+            t922
+        };
+        let t939 = 24.0 * t902;
+        let t940: f64 = if c12 {
+            let t941 = 36.0 * t899;
+            let t942 = t939 + t941;
+            let t943 = 0.041666666666666664 * t942;
+            t943
+        } else {
+            let t944: f64 = if c13 {
+                let t945 = t488 * t496;
+                let t946 = 2.0 * t945;
+                let t947 = t198 * t899;
+                let t948 = t946 + t947;
+                let t949 = t197 * t914;
+                let t950 = t945 + t949;
+                let t951 = 2.0 * t950;
+                let t952 = t948 + t951;
+                let t953 = -0.16666666666666666 * t952;
+                t953
+            } else {
+                let t954: f64 = if c14 {
+                    0.0
+                } else {
+                    let t955: f64 = if c15 {
+                        let t956 = t488 * t497;
+                        let t957 = 2.0 * t956;
+                        let t958 = t200 * t899;
+                        let t959 = t957 + t958;
+                        let t960 = t199 * t916;
+                        let t961 = t956 + t960;
+                        let t962 = 2.0 * t961;
+                        let t963 = t959 + t962;
+                        let t964 = 0.16666666666666666 * t963;
+                        t964
+                    } else {
+                        let t965 = -36.0 * t899;
+                        let t966 = t939 + t965;
+                        let t967 = 0.041666666666666664 * t966;
+                        t967
+                    };
+                    t955
+                };
+                t954
+            };
+            t944
+        };
+        let t968: f64 = if c16 {
+            0.0
+        } else {
+            let t969 = t899 + t917;
+            let t970 = t864 + t969;
+            let t971 = t536 * t536;
+            let t972 = t238 * t970;
+            let t973 = t971 + t972;
+            let t974 = t537 * t537;
+            let t975 = 2.0 * t974;
+            let t976 = t239 * t973;
+            let t977 = t975 + t976;
+            let t978 = t536 * t537;
+            let t979 = 2.0 * t978;
+            let t980 = t239 * t970;
+            let t981 = t979 + t980;
+            let t982 = t238 * t973;
+            let t983 = t978 + t982;
+            let t984 = 2.0 * t983;
+            let t985 = t981 + t984;
+            let t986 = -2.0 * t985;
+            let t987: f64 = if c17 {
+                let t988 = -2.0 * t977;
+                let t989 = t988 + t986;
+                let t990 = -4.5 * t973;
+                let t991 = t989 + t990;
+                t991
+            } else {
+                let t992: f64 = if c18 {
+                    t970
+                } else {
+                    let t993: f64 = if c19 {
+                        let t994 = 2.0 * t977;
+                        let t995 = 4.5 * t973;
+                        let t996 = t994 + t986;
+                        let t997 = t995 + t996;
+                        t997
+                    } else {
+                        0.0
+                    };
+                    t993
+                };
+                t992
+            };
+            t987
+        };
+        let t998 = -t968;
+        let t999: f64 = if c20 {
+            0.0
+        } else {
+            let t1000 = t259 * t558;
+            let t1001 = t262 * t562;
+            let t1002 = t864 + t899;
+            let t1003 = t557 * t1000;
+            let t1004 = -2.0 * t1003;
+            let t1005 = t482 * t1002;
+            let t1006 = t1004 + t1005;
+            let t1007 = t498 * t558;
+            let t1008 = t259 * t917;
+            let t1009 = t1008 - t1007;
+            let t1010 = t201 * t1006;
+            let t1011 = t1007 + t1010;
+            let t1012 = t1009 - t1011;
+            let t1013 = t561 * t1001;
+            let t1014 = -2.0 * t1013;
+            let t1015 = t483 * t1012;
+            let t1016 = t1014 + t1015;
+            let t1017 = -t1016;
+            t1017
+        };
+        let t1018 = params.k * t999;
+        let t1019 = t8 * t1018;
+        let t1020 = t845 + t1019;
+        let t1021 = t893 + t1020;
+        let t1022 = t516 * t894;
         let t1023 = -2.0 * t1022;
-        let t1024 = t485 * t970;
+        let t1024 = t485 * t940;
         let t1025 = t1023 + t1024;
         let t1026 = t567 * t568;
         let t1027 = t266 * t1021;
@@ -2350,10 +2974,10 @@ pub mod bounded_thesis {
         let t1029 = t265 * t1025;
         let t1030 = t1026 + t1029;
         let t1031 = t1028 - t1030;
-        let t1032 = t1000 - t1031;
-        let t1033 = t32 * t901;
-        let t1034 = t848 + t1033;
-        let t1035 = t898 + t1034;
+        let t1032 = t998 - t1031;
+        let t1033 = t21 * t899;
+        let t1034 = t846 + t1033;
+        let t1035 = t896 + t1034;
         let t1036 = t568 * t574;
         let t1037 = t269 * t1025;
         let t1038 = t1036 + t1037;
@@ -2362,181 +2986,265 @@ pub mod bounded_thesis {
         let t1041 = t1040 - t1038;
         let t1042 = t1032 - t1041;
         let t1043 = p_star[4][0] + t1042;
-        let t1044 = t580 * t580;
+        let t1044 = t273 * t580;
         let t1045 = 2.0 * t1044;
-        let t1046 = t273 * t580;
-        let t1047 = 2.0 * t1046;
-        let t1048 = t99 * t440;
-        let t1049 = t598 * t694;
-        let t1050 = t610 * t617;
-        let t1051 = t1 * t617;
-        let t1052 = t274 + t1051;
-        let t1053 = t33 * t1052;
-        let t1054 = t1045 + t1053;
+        let t1046 = t99 * t440;
+        let t1047 = t588 * t694;
+        let t1048 = t599 * t617;
+        let t1049 = t1 * t617;
+        let t1050 = t274 + t1049;
+        let t1051 = t33 * t617;
+        let t1052 = t1045 + t1051;
+        let t1053 = t1 * t1050;
+        let t1054 = t1044 + t1053;
         let t1055 = 2.0 * t1054;
-        let t1056 = -2.0 * t1054;
-        let t1057 = t33 * t617;
-        let t1058 = t1047 + t1057;
-        let t1059 = t1 * t1052;
-        let t1060 = t1046 + t1059;
-        let t1061 = 2.0 * t1060;
-        let t1062 = t1058 + t1061;
-        let t1063 = -2.0 * t1062;
-        let t1064 = t1056 + t1063;
-        let t1065 = 4.5 * t1052;
-        let t1066 = -4.5 * t1052;
-        let t1067 = t1064 + t1066;
-        let t1068 = t1055 + t1063;
-        let t1069 = t1065 + t1068;
-        let t1070: f64 = if c4 { t1069 } else { 0.0 };
-        let t1071: f64 = if c5 { t617 } else { t1070 };
-        let t1072: f64 = if c6 { t1067 } else { t1071 };
-        let t1073: f64 = if c7 { 0.0 } else { t1072 };
-        let t1074 = 2.0 * t1062;
-        let t1075 = -12.0 * t1052;
-        let t1076 = t1063 + t1075;
-        let t1077 = 4.5 * t617;
-        let t1078 = -4.5 * t617;
-        let t1079 = t1076 + t1078;
-        let t1080 = t1074 + t1075;
-        let t1081 = t1077 + t1080;
-        let t1082: f64 = if c4 { t1081 } else { 0.0 };
-        let t1083: f64 = if c5 { 0.0 } else { t1082 };
-        let t1084: f64 = if c6 { t1079 } else { t1083 };
-        let t1085: f64 = if c7 { 0.0 } else { t1084 };
-        let t1086 = t340 * t687;
-        let t1087 = t343 * t691;
-        let t1088 = t345 * t1073;
-        let t1089 = t1049 + t1088;
-        let t1090 = t347 * t697;
-        let t1091 = t273 * t1085;
-        let t1092 = t1050 + t1091;
-        let t1093 = state.r_l[1] * t856;
-        let t1094 = t1048 + t1093;
-        let t1095 = t1094 - p_star[3][1];
-        let t1096 = t617 * t617;
-        let t1097 = t273 * t1095;
-        let t1098 = t1096 + t1097;
-        let t1099 = t617 * t618;
-        let t1100 = 2.0 * t1099;
-        let t1101 = t274 * t1095;
-        let t1102 = t1100 + t1101;
-        let t1103 = t273 * t1098;
-        let t1104 = t1099 + t1103;
-        let t1105 = 2.0 * t1104;
-        let t1106 = t1102 + t1105;
-        let t1107 = 4.0 * t1106;
-        let t1108 = 36.0 * t1098;
-        let t1109 = t1107 + t1108;
-        let t1110 = 28.0 * t1095;
-        let t1111 = t1109 + t1110;
-        let t1112 = 0.041666666666666664 * t1111;
-        let t1113 = t283 * t1095;
-        let t1114 = t1096 + t1113;
-        let t1115 = t629 * t629;
-        let t1116 = 2.0 * t1115;
-        let t1117 = t284 * t1114;
-        let t1118 = t1116 + t1117;
-        let t1119 = -0.16666666666666666 * t1118;
-        let t1120 = t287 * t1095;
-        let t1121 = t1096 + t1120;
-        let t1122 = t632 * t632;
-        let t1123 = 2.0 * t1122;
-        let t1124 = t288 * t1121;
-        let t1125 = t1123 + t1124;
-        let t1126 = 0.16666666666666666 * t1125;
-        let t1127 = -36.0 * t1098;
-        let t1128 = t1107 + t1127;
-        let t1129 = t1110 + t1128;
-        let t1130 = 0.041666666666666664 * t1129;
-        let t1131: f64 = if c21 { t1126 } else { t1130 };
-        let t1132: f64 = if c22 { 0.0 } else { t1131 };
-        let t1133: f64 = if c23 { t1119 } else { t1132 };
-        let t1134: f64 = if c24 { t1112 } else { t1133 };
-        let t1135 = t1095 + t1134;
-        let t1136 = 24.0 * t1098;
-        let t1137 = 36.0 * t1095;
-        let t1138 = t1136 + t1137;
-        let t1139 = 0.041666666666666664 * t1138;
-        let t1140 = t617 * t629;
-        let t1141 = 2.0 * t1140;
-        let t1142 = t284 * t1095;
-        let t1143 = t1141 + t1142;
-        let t1144 = t283 * t1114;
-        let t1145 = t1140 + t1144;
-        let t1146 = 2.0 * t1145;
-        let t1147 = t1143 + t1146;
-        let t1148 = -0.16666666666666666 * t1147;
-        let t1149 = t617 * t632;
-        let t1150 = 2.0 * t1149;
-        let t1151 = t288 * t1095;
-        let t1152 = t1150 + t1151;
-        let t1153 = t287 * t1121;
-        let t1154 = t1149 + t1153;
-        let t1155 = 2.0 * t1154;
-        let t1156 = t1152 + t1155;
-        let t1157 = 0.16666666666666666 * t1156;
-        let t1158 = -36.0 * t1095;
-        let t1159 = t1136 + t1158;
-        let t1160 = 0.041666666666666664 * t1159;
-        let t1161: f64 = if c21 { t1157 } else { t1160 };
-        let t1162: f64 = if c22 { 0.0 } else { t1161 };
-        let t1163: f64 = if c23 { t1148 } else { t1162 };
-        let t1164: f64 = if c24 { t1139 } else { t1163 };
-        let t1165 = t1073 + t1135;
-        let t1166 = t665 * t665;
-        let t1167 = t319 * t1165;
-        let t1168 = t1166 + t1167;
-        let t1169 = t666 * t666;
-        let t1170 = 2.0 * t1169;
-        let t1171 = t320 * t1168;
-        let t1172 = t1170 + t1171;
-        let t1173 = 2.0 * t1172;
-        let t1174 = -2.0 * t1172;
-        let t1175 = t665 * t666;
-        let t1176 = 2.0 * t1175;
-        let t1177 = t320 * t1165;
-        let t1178 = t1176 + t1177;
-        let t1179 = t319 * t1168;
-        let t1180 = t1175 + t1179;
-        let t1181 = 2.0 * t1180;
-        let t1182 = t1178 + t1181;
-        let t1183 = -2.0 * t1182;
-        let t1184 = t1174 + t1183;
-        let t1185 = 4.5 * t1168;
-        let t1186 = -4.5 * t1168;
-        let t1187 = t1184 + t1186;
-        let t1188 = t1173 + t1183;
-        let t1189 = t1185 + t1188;
-        let t1190: f64 = if c25 { t1189 } else { 0.0 };
-        let t1191: f64 = if c26 { t1165 } else { t1190 };
-        let t1192: f64 = if c27 { t1187 } else { t1191 };
-        let t1193: f64 = if c28 { 0.0 } else { t1192 };
-        let t1194 = -t1193;
-        let t1195 = t1073 + t1095;
-        let t1196 = t686 * t1086;
-        let t1197 = -2.0 * t1196;
-        let t1198 = t611 * t1195;
-        let t1199 = t1197 + t1198;
-        let t1200 = t642 * t687;
-        let t1201 = t340 * t1134;
-        let t1202 = t1201 - t1200;
-        let t1203 = t299 * t1199;
-        let t1204 = t1200 + t1203;
-        let t1205 = t1202 - t1204;
-        let t1206 = t690 * t1087;
-        let t1207 = -2.0 * t1206;
-        let t1208 = t612 * t1205;
-        let t1209 = t1207 + t1208;
-        let t1210 = -t1209;
-        let t1211: f64 = if c29 { 0.0 } else { t1210 };
-        let t1212 = params.k * t1211;
-        let t1213 = t50 * t1212;
-        let t1214 = t1049 + t1213;
-        let t1215 = t1089 + t1214;
-        let t1216 = t664 * t1090;
+        let t1056 = t1052 + t1055;
+        let t1057 = -2.0 * t1056;
+        let t1058: f64 = if c4 {
+            0.0
+        } else {
+            let t1059 = t580 * t580;
+            let t1060 = 2.0 * t1059;
+            let t1061 = t33 * t1050;
+            let t1062 = t1060 + t1061;
+            let t1063: f64 = if c5 {
+                let t1064 = -2.0 * t1062;
+                let t1065 = t1064 + t1057;
+                let t1066 = -4.5 * t1050;
+                let t1067 = t1065 + t1066;
+                t1067
+            } else {
+                let t1068: f64 = if c6 {
+                    t617
+                } else {
+                    let t1069: f64 = if c7 {
+                        let t1070 = 2.0 * t1062;
+                        let t1071 = 4.5 * t1050;
+                        let t1072 = t1070 + t1057;
+                        let t1073 = t1071 + t1072;
+                        t1073
+                    } else {
+                        0.0
+                    };
+                    t1069
+                };
+                t1068
+            };
+            t1063
+        };
+        let t1074: f64 = if c4 {
+            0.0
+        } else {
+            let t1075 = -12.0 * t1050;
+            let t1076: f64 = if c5 {
+                let t1077 = t1057 + t1075;
+                let t1078 = -4.5 * t617;
+                let t1079 = t1077 + t1078;
+                t1079
+            } else {
+                let t1080: f64 = if c6 {
+                    0.0
+                } else {
+                    let t1081: f64 = if c7 {
+                        let t1082 = 2.0 * t1056;
+                        let t1083 = 4.5 * t617;
+                        let t1084 = t1082 + t1075;
+                        let t1085 = t1083 + t1084;
+                        t1085
+                    } else {
+                        0.0
+                    };
+                    t1081
+                };
+                t1080
+            };
+            t1076
+        };
+        let t1086 = t345 * t1058;
+        let t1087 = t1047 + t1086;
+        let t1088 = t347 * t697;
+        let t1089 = t273 * t1074;
+        let t1090 = t1048 + t1089;
+        let t1091 = state.r_l[1] * t854;
+        let t1092 = t1046 + t1091;
+        let t1093 = t1092 - p_star[3][1];
+        let t1094 = t617 * t617;
+        let t1095 = t273 * t1093;
+        let t1096 = t1094 + t1095;
+        let t1097 = t617 * t618;
+        let t1098 = 2.0 * t1097;
+        let t1099 = t274 * t1093;
+        let t1100 = t1098 + t1099;
+        let t1101 = t273 * t1096;
+        let t1102 = t1097 + t1101;
+        let t1103 = 2.0 * t1102;
+        let t1104 = t1100 + t1103;
+        let t1105 = 4.0 * t1104;
+        let t1106 = 28.0 * t1093;
+        let t1107 = t278 * t1093;
+        let t1108 = t1094 + t1107;
+        let t1109 = t280 * t1093;
+        let t1110 = t1094 + t1109;
+        let t1111: f64 = if c21 {
+            let t1112 = 36.0 * t1096;
+            let t1113 = t1105 + t1112;
+            let t1114 = t1113 + t1106;
+            let t1115 = 0.041666666666666664 * t1114;
+            t1115
+        } else {
+            let t1116: f64 = if c22 {
+                let t1117 = t625 * t625;
+                let t1118 = 2.0 * t1117;
+                let t1119 = t279 * t1108;
+                let t1120 = t1118 + t1119;
+                let t1121 = -0.16666666666666666 * t1120;
+                t1121
+            } else {
+                let t1122: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1123: f64 = if c24 {
+                        let t1124 = t626 * t626;
+                        let t1125 = 2.0 * t1124;
+                        let t1126 = t281 * t1110;
+                        let t1127 = t1125 + t1126;
+                        let t1128 = 0.16666666666666666 * t1127;
+                        t1128
+                    } else {
+                        let t1129 = -36.0 * t1096;
+                        let t1130 = t1105 + t1129;
+                        let t1131 = t1106 + t1130;
+                        let t1132 = 0.041666666666666664 * t1131;
+                        t1132
+                    };
+                    t1123
+                };
+                t1122
+            };
+            t1116
+        };
+        let t1133 = 24.0 * t1096;
+        let t1134: f64 = if c21 {
+            let t1135 = 36.0 * t1093;
+            let t1136 = t1133 + t1135;
+            let t1137 = 0.041666666666666664 * t1136;
+            t1137
+        } else {
+            let t1138: f64 = if c22 {
+                let t1139 = t617 * t625;
+                let t1140 = 2.0 * t1139;
+                let t1141 = t279 * t1093;
+                let t1142 = t1140 + t1141;
+                let t1143 = t278 * t1108;
+                let t1144 = t1139 + t1143;
+                let t1145 = 2.0 * t1144;
+                let t1146 = t1142 + t1145;
+                let t1147 = -0.16666666666666666 * t1146;
+                t1147
+            } else {
+                let t1148: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1149: f64 = if c24 {
+                        let t1150 = t617 * t626;
+                        let t1151 = 2.0 * t1150;
+                        let t1152 = t281 * t1093;
+                        let t1153 = t1151 + t1152;
+                        let t1154 = t280 * t1110;
+                        let t1155 = t1150 + t1154;
+                        let t1156 = 2.0 * t1155;
+                        let t1157 = t1153 + t1156;
+                        let t1158 = 0.16666666666666666 * t1157;
+                        t1158
+                    } else {
+                        let t1159 = -36.0 * t1093;
+                        let t1160 = t1133 + t1159;
+                        let t1161 = 0.041666666666666664 * t1160;
+                        t1161
+                    };
+                    t1149
+                };
+                t1148
+            };
+            t1138
+        };
+        let t1162: f64 = if c25 {
+            0.0
+        } else {
+            let t1163 = t1093 + t1111;
+            let t1164 = t1058 + t1163;
+            let t1165 = t665 * t665;
+            let t1166 = t319 * t1164;
+            let t1167 = t1165 + t1166;
+            let t1168 = t666 * t666;
+            let t1169 = 2.0 * t1168;
+            let t1170 = t320 * t1167;
+            let t1171 = t1169 + t1170;
+            let t1172 = t665 * t666;
+            let t1173 = 2.0 * t1172;
+            let t1174 = t320 * t1164;
+            let t1175 = t1173 + t1174;
+            let t1176 = t319 * t1167;
+            let t1177 = t1172 + t1176;
+            let t1178 = 2.0 * t1177;
+            let t1179 = t1175 + t1178;
+            let t1180 = -2.0 * t1179;
+            let t1181: f64 = if c26 {
+                let t1182 = -2.0 * t1171;
+                let t1183 = t1182 + t1180;
+                let t1184 = -4.5 * t1167;
+                let t1185 = t1183 + t1184;
+                t1185
+            } else {
+                let t1186: f64 = if c27 {
+                    t1164
+                } else {
+                    let t1187: f64 = if c28 {
+                        let t1188 = 2.0 * t1171;
+                        let t1189 = 4.5 * t1167;
+                        let t1190 = t1188 + t1180;
+                        let t1191 = t1189 + t1190;
+                        t1191
+                    } else {
+                        0.0
+                    };
+                    t1187
+                };
+                t1186
+            };
+            t1181
+        };
+        let t1192 = -t1162;
+        let t1193: f64 = if c29 {
+            0.0
+        } else {
+            let t1194 = t340 * t687;
+            let t1195 = t343 * t691;
+            let t1196 = t1058 + t1093;
+            let t1197 = t686 * t1194;
+            let t1198 = -2.0 * t1197;
+            let t1199 = t611 * t1196;
+            let t1200 = t1198 + t1199;
+            let t1201 = t627 * t687;
+            let t1202 = t340 * t1111;
+            let t1203 = t1202 - t1201;
+            let t1204 = t282 * t1200;
+            let t1205 = t1201 + t1204;
+            let t1206 = t1203 - t1205;
+            let t1207 = t690 * t1195;
+            let t1208 = -2.0 * t1207;
+            let t1209 = t612 * t1206;
+            let t1210 = t1208 + t1209;
+            let t1211 = -t1210;
+            t1211
+        };
+        let t1212 = params.k * t1193;
+        let t1213 = t38 * t1212;
+        let t1214 = t1047 + t1213;
+        let t1215 = t1087 + t1214;
+        let t1216 = t645 * t1088;
         let t1217 = -2.0 * t1216;
-        let t1218 = t614 * t1164;
+        let t1218 = t614 * t1134;
         let t1219 = t1217 + t1218;
         let t1220 = t696 * t697;
         let t1221 = t347 * t1215;
@@ -2544,10 +3252,10 @@ pub mod bounded_thesis {
         let t1223 = t346 * t1219;
         let t1224 = t1220 + t1223;
         let t1225 = t1222 - t1224;
-        let t1226 = t1194 - t1225;
-        let t1227 = t62 * t1095;
-        let t1228 = t1050 + t1227;
-        let t1229 = t1092 + t1228;
+        let t1226 = t1192 - t1225;
+        let t1227 = t51 * t1093;
+        let t1228 = t1048 + t1227;
+        let t1229 = t1090 + t1228;
         let t1230 = t697 * t703;
         let t1231 = t350 * t1219;
         let t1232 = t1230 + t1231;
@@ -2556,181 +3264,265 @@ pub mod bounded_thesis {
         let t1235 = t1234 - t1232;
         let t1236 = t1226 - t1235;
         let t1237 = p_star[4][1] + t1236;
-        let t1238 = t709 * t709;
+        let t1238 = t354 * t709;
         let t1239 = 2.0 * t1238;
-        let t1240 = t354 * t709;
-        let t1241 = 2.0 * t1240;
-        let t1242 = t102 * t440;
-        let t1243 = t727 * t824;
-        let t1244 = t739 * t747;
-        let t1245 = t2 * t747;
-        let t1246 = t356 + t1245;
-        let t1247 = t63 * t1246;
-        let t1248 = t1239 + t1247;
+        let t1240 = t102 * t440;
+        let t1241 = t717 * t824;
+        let t1242 = t728 * t747;
+        let t1243 = t2 * t747;
+        let t1244 = t356 + t1243;
+        let t1245 = t63 * t747;
+        let t1246 = t1239 + t1245;
+        let t1247 = t2 * t1244;
+        let t1248 = t1238 + t1247;
         let t1249 = 2.0 * t1248;
-        let t1250 = -2.0 * t1248;
-        let t1251 = t63 * t747;
-        let t1252 = t1241 + t1251;
-        let t1253 = t2 * t1246;
-        let t1254 = t1240 + t1253;
-        let t1255 = 2.0 * t1254;
-        let t1256 = t1252 + t1255;
-        let t1257 = -2.0 * t1256;
-        let t1258 = t1250 + t1257;
-        let t1259 = 4.5 * t1246;
-        let t1260 = -4.5 * t1246;
-        let t1261 = t1258 + t1260;
-        let t1262 = t1249 + t1257;
-        let t1263 = t1259 + t1262;
-        let t1264: f64 = if c8 { t1263 } else { 0.0 };
-        let t1265: f64 = if c9 { t747 } else { t1264 };
-        let t1266: f64 = if c10 { t1261 } else { t1265 };
-        let t1267: f64 = if c11 { 0.0 } else { t1266 };
-        let t1268 = 2.0 * t1256;
-        let t1269 = -12.0 * t1246;
-        let t1270 = t1257 + t1269;
-        let t1271 = 4.5 * t747;
-        let t1272 = -4.5 * t747;
-        let t1273 = t1270 + t1272;
-        let t1274 = t1268 + t1269;
-        let t1275 = t1271 + t1274;
-        let t1276: f64 = if c8 { t1275 } else { 0.0 };
-        let t1277: f64 = if c9 { 0.0 } else { t1276 };
-        let t1278: f64 = if c10 { t1273 } else { t1277 };
-        let t1279: f64 = if c11 { 0.0 } else { t1278 };
-        let t1280 = t422 * t817;
-        let t1281 = t425 * t821;
-        let t1282 = t427 * t1267;
-        let t1283 = t1243 + t1282;
-        let t1284 = t429 * t827;
-        let t1285 = t354 * t1279;
-        let t1286 = t1244 + t1285;
-        let t1287 = state.r_l[2] * t856;
-        let t1288 = t1242 + t1287;
-        let t1289 = t1288 - p_star[3][2];
-        let t1290 = t747 * t747;
-        let t1291 = t354 * t1289;
-        let t1292 = t1290 + t1291;
-        let t1293 = t747 * t748;
-        let t1294 = 2.0 * t1293;
-        let t1295 = t356 * t1289;
-        let t1296 = t1294 + t1295;
-        let t1297 = t354 * t1292;
-        let t1298 = t1293 + t1297;
-        let t1299 = 2.0 * t1298;
-        let t1300 = t1296 + t1299;
-        let t1301 = 4.0 * t1300;
-        let t1302 = 36.0 * t1292;
-        let t1303 = t1301 + t1302;
-        let t1304 = 28.0 * t1289;
-        let t1305 = t1303 + t1304;
-        let t1306 = 0.041666666666666664 * t1305;
-        let t1307 = t365 * t1289;
-        let t1308 = t1290 + t1307;
-        let t1309 = t759 * t759;
-        let t1310 = 2.0 * t1309;
-        let t1311 = t366 * t1308;
-        let t1312 = t1310 + t1311;
-        let t1313 = -0.16666666666666666 * t1312;
-        let t1314 = t369 * t1289;
-        let t1315 = t1290 + t1314;
-        let t1316 = t762 * t762;
-        let t1317 = 2.0 * t1316;
-        let t1318 = t370 * t1315;
-        let t1319 = t1317 + t1318;
-        let t1320 = 0.16666666666666666 * t1319;
-        let t1321 = -36.0 * t1292;
-        let t1322 = t1301 + t1321;
-        let t1323 = t1304 + t1322;
-        let t1324 = 0.041666666666666664 * t1323;
-        let t1325: f64 = if c30 { t1320 } else { t1324 };
-        let t1326: f64 = if c31 { 0.0 } else { t1325 };
-        let t1327: f64 = if c32 { t1313 } else { t1326 };
-        let t1328: f64 = if c33 { t1306 } else { t1327 };
-        let t1329 = t1289 + t1328;
-        let t1330 = 24.0 * t1292;
-        let t1331 = 36.0 * t1289;
-        let t1332 = t1330 + t1331;
-        let t1333 = 0.041666666666666664 * t1332;
-        let t1334 = t747 * t759;
-        let t1335 = 2.0 * t1334;
-        let t1336 = t366 * t1289;
-        let t1337 = t1335 + t1336;
-        let t1338 = t365 * t1308;
-        let t1339 = t1334 + t1338;
-        let t1340 = 2.0 * t1339;
-        let t1341 = t1337 + t1340;
-        let t1342 = -0.16666666666666666 * t1341;
-        let t1343 = t747 * t762;
-        let t1344 = 2.0 * t1343;
-        let t1345 = t370 * t1289;
-        let t1346 = t1344 + t1345;
-        let t1347 = t369 * t1315;
-        let t1348 = t1343 + t1347;
-        let t1349 = 2.0 * t1348;
-        let t1350 = t1346 + t1349;
-        let t1351 = 0.16666666666666666 * t1350;
-        let t1352 = -36.0 * t1289;
-        let t1353 = t1330 + t1352;
-        let t1354 = 0.041666666666666664 * t1353;
-        let t1355: f64 = if c30 { t1351 } else { t1354 };
-        let t1356: f64 = if c31 { 0.0 } else { t1355 };
-        let t1357: f64 = if c32 { t1342 } else { t1356 };
-        let t1358: f64 = if c33 { t1333 } else { t1357 };
-        let t1359 = t1267 + t1329;
-        let t1360 = t795 * t795;
-        let t1361 = t401 * t1359;
-        let t1362 = t1360 + t1361;
-        let t1363 = t796 * t796;
-        let t1364 = 2.0 * t1363;
-        let t1365 = t402 * t1362;
-        let t1366 = t1364 + t1365;
-        let t1367 = 2.0 * t1366;
-        let t1368 = -2.0 * t1366;
-        let t1369 = t795 * t796;
-        let t1370 = 2.0 * t1369;
-        let t1371 = t402 * t1359;
-        let t1372 = t1370 + t1371;
-        let t1373 = t401 * t1362;
-        let t1374 = t1369 + t1373;
-        let t1375 = 2.0 * t1374;
-        let t1376 = t1372 + t1375;
-        let t1377 = -2.0 * t1376;
-        let t1378 = t1368 + t1377;
-        let t1379 = 4.5 * t1362;
-        let t1380 = -4.5 * t1362;
-        let t1381 = t1378 + t1380;
-        let t1382 = t1367 + t1377;
-        let t1383 = t1379 + t1382;
-        let t1384: f64 = if c34 { t1383 } else { 0.0 };
-        let t1385: f64 = if c35 { t1359 } else { t1384 };
-        let t1386: f64 = if c36 { t1381 } else { t1385 };
-        let t1387: f64 = if c37 { 0.0 } else { t1386 };
-        let t1388 = -t1387;
-        let t1389 = t1267 + t1289;
-        let t1390 = t816 * t1280;
-        let t1391 = -2.0 * t1390;
-        let t1392 = t740 * t1389;
-        let t1393 = t1391 + t1392;
-        let t1394 = t772 * t817;
-        let t1395 = t422 * t1328;
-        let t1396 = t1395 - t1394;
-        let t1397 = t381 * t1393;
-        let t1398 = t1394 + t1397;
-        let t1399 = t1396 - t1398;
-        let t1400 = t820 * t1281;
-        let t1401 = -2.0 * t1400;
-        let t1402 = t741 * t1399;
-        let t1403 = t1401 + t1402;
-        let t1404 = -t1403;
-        let t1405: f64 = if c38 { 0.0 } else { t1404 };
-        let t1406 = params.k * t1405;
-        let t1407 = t80 * t1406;
-        let t1408 = t1243 + t1407;
-        let t1409 = t1283 + t1408;
-        let t1410 = t794 * t1284;
+        let t1250 = t1246 + t1249;
+        let t1251 = -2.0 * t1250;
+        let t1252: f64 = if c8 {
+            0.0
+        } else {
+            let t1253 = t709 * t709;
+            let t1254 = 2.0 * t1253;
+            let t1255 = t63 * t1244;
+            let t1256 = t1254 + t1255;
+            let t1257: f64 = if c9 {
+                let t1258 = -2.0 * t1256;
+                let t1259 = t1258 + t1251;
+                let t1260 = -4.5 * t1244;
+                let t1261 = t1259 + t1260;
+                t1261
+            } else {
+                let t1262: f64 = if c10 {
+                    t747
+                } else {
+                    let t1263: f64 = if c11 {
+                        let t1264 = 2.0 * t1256;
+                        let t1265 = 4.5 * t1244;
+                        let t1266 = t1264 + t1251;
+                        let t1267 = t1265 + t1266;
+                        t1267
+                    } else {
+                        0.0
+                    };
+                    t1263
+                };
+                t1262
+            };
+            t1257
+        };
+        let t1268: f64 = if c8 {
+            0.0
+        } else {
+            let t1269 = -12.0 * t1244;
+            let t1270: f64 = if c9 {
+                let t1271 = t1251 + t1269;
+                let t1272 = -4.5 * t747;
+                let t1273 = t1271 + t1272;
+                t1273
+            } else {
+                let t1274: f64 = if c10 {
+                    0.0
+                } else {
+                    let t1275: f64 = if c11 {
+                        let t1276 = 2.0 * t1250;
+                        let t1277 = 4.5 * t747;
+                        let t1278 = t1276 + t1269;
+                        let t1279 = t1277 + t1278;
+                        t1279
+                    } else {
+                        0.0
+                    };
+                    t1275
+                };
+                t1274
+            };
+            t1270
+        };
+        let t1280 = t427 * t1252;
+        let t1281 = t1241 + t1280;
+        let t1282 = t429 * t827;
+        let t1283 = t354 * t1268;
+        let t1284 = t1242 + t1283;
+        let t1285 = state.r_l[2] * t854;
+        let t1286 = t1240 + t1285;
+        let t1287 = t1286 - p_star[3][2];
+        let t1288 = t747 * t747;
+        let t1289 = t354 * t1287;
+        let t1290 = t1288 + t1289;
+        let t1291 = t747 * t748;
+        let t1292 = 2.0 * t1291;
+        let t1293 = t356 * t1287;
+        let t1294 = t1292 + t1293;
+        let t1295 = t354 * t1290;
+        let t1296 = t1291 + t1295;
+        let t1297 = 2.0 * t1296;
+        let t1298 = t1294 + t1297;
+        let t1299 = 4.0 * t1298;
+        let t1300 = 28.0 * t1287;
+        let t1301 = t360 * t1287;
+        let t1302 = t1288 + t1301;
+        let t1303 = t362 * t1287;
+        let t1304 = t1288 + t1303;
+        let t1305: f64 = if c30 {
+            let t1306 = 36.0 * t1290;
+            let t1307 = t1299 + t1306;
+            let t1308 = t1307 + t1300;
+            let t1309 = 0.041666666666666664 * t1308;
+            t1309
+        } else {
+            let t1310: f64 = if c31 {
+                let t1311 = t755 * t755;
+                let t1312 = 2.0 * t1311;
+                let t1313 = t361 * t1302;
+                let t1314 = t1312 + t1313;
+                let t1315 = -0.16666666666666666 * t1314;
+                t1315
+            } else {
+                let t1316: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1317: f64 = if c33 {
+                        let t1318 = t756 * t756;
+                        let t1319 = 2.0 * t1318;
+                        let t1320 = t363 * t1304;
+                        let t1321 = t1319 + t1320;
+                        let t1322 = 0.16666666666666666 * t1321;
+                        t1322
+                    } else {
+                        let t1323 = -36.0 * t1290;
+                        let t1324 = t1299 + t1323;
+                        let t1325 = t1300 + t1324;
+                        let t1326 = 0.041666666666666664 * t1325;
+                        t1326
+                    };
+                    t1317
+                };
+                t1316
+            };
+            t1310
+        };
+        let t1327 = 24.0 * t1290;
+        let t1328: f64 = if c30 {
+            let t1329 = 36.0 * t1287;
+            let t1330 = t1327 + t1329;
+            let t1331 = 0.041666666666666664 * t1330;
+            t1331
+        } else {
+            let t1332: f64 = if c31 {
+                let t1333 = t747 * t755;
+                let t1334 = 2.0 * t1333;
+                let t1335 = t361 * t1287;
+                let t1336 = t1334 + t1335;
+                let t1337 = t360 * t1302;
+                let t1338 = t1333 + t1337;
+                let t1339 = 2.0 * t1338;
+                let t1340 = t1336 + t1339;
+                let t1341 = -0.16666666666666666 * t1340;
+                t1341
+            } else {
+                let t1342: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1343: f64 = if c33 {
+                        let t1344 = t747 * t756;
+                        let t1345 = 2.0 * t1344;
+                        let t1346 = t363 * t1287;
+                        let t1347 = t1345 + t1346;
+                        let t1348 = t362 * t1304;
+                        let t1349 = t1344 + t1348;
+                        let t1350 = 2.0 * t1349;
+                        let t1351 = t1347 + t1350;
+                        let t1352 = 0.16666666666666666 * t1351;
+                        t1352
+                    } else {
+                        let t1353 = -36.0 * t1287;
+                        let t1354 = t1327 + t1353;
+                        let t1355 = 0.041666666666666664 * t1354;
+                        t1355
+                    };
+                    t1343
+                };
+                t1342
+            };
+            t1332
+        };
+        let t1356: f64 = if c34 {
+            0.0
+        } else {
+            let t1357 = t1287 + t1305;
+            let t1358 = t1252 + t1357;
+            let t1359 = t795 * t795;
+            let t1360 = t401 * t1358;
+            let t1361 = t1359 + t1360;
+            let t1362 = t796 * t796;
+            let t1363 = 2.0 * t1362;
+            let t1364 = t402 * t1361;
+            let t1365 = t1363 + t1364;
+            let t1366 = t795 * t796;
+            let t1367 = 2.0 * t1366;
+            let t1368 = t402 * t1358;
+            let t1369 = t1367 + t1368;
+            let t1370 = t401 * t1361;
+            let t1371 = t1366 + t1370;
+            let t1372 = 2.0 * t1371;
+            let t1373 = t1369 + t1372;
+            let t1374 = -2.0 * t1373;
+            let t1375: f64 = if c35 {
+                let t1376 = -2.0 * t1365;
+                let t1377 = t1376 + t1374;
+                let t1378 = -4.5 * t1361;
+                let t1379 = t1377 + t1378;
+                t1379
+            } else {
+                let t1380: f64 = if c36 {
+                    t1358
+                } else {
+                    let t1381: f64 = if c37 {
+                        let t1382 = 2.0 * t1365;
+                        let t1383 = 4.5 * t1361;
+                        let t1384 = t1382 + t1374;
+                        let t1385 = t1383 + t1384;
+                        t1385
+                    } else {
+                        0.0
+                    };
+                    t1381
+                };
+                t1380
+            };
+            t1375
+        };
+        let t1386 = -t1356;
+        let t1387: f64 = if c38 {
+            0.0
+        } else {
+            let t1388 = t422 * t817;
+            let t1389 = t425 * t821;
+            let t1390 = t1252 + t1287;
+            let t1391 = t816 * t1388;
+            let t1392 = -2.0 * t1391;
+            let t1393 = t740 * t1390;
+            let t1394 = t1392 + t1393;
+            let t1395 = t757 * t817;
+            let t1396 = t422 * t1305;
+            let t1397 = t1396 - t1395;
+            let t1398 = t364 * t1394;
+            let t1399 = t1395 + t1398;
+            let t1400 = t1397 - t1399;
+            let t1401 = t820 * t1389;
+            let t1402 = -2.0 * t1401;
+            let t1403 = t741 * t1400;
+            let t1404 = t1402 + t1403;
+            let t1405 = -t1404;
+            t1405
+        };
+        let t1406 = params.k * t1387;
+        let t1407 = t68 * t1406;
+        let t1408 = t1241 + t1407;
+        let t1409 = t1281 + t1408;
+        let t1410 = t775 * t1282;
         let t1411 = -2.0 * t1410;
-        let t1412 = t743 * t1358;
+        let t1412 = t743 * t1328;
         let t1413 = t1411 + t1412;
         let t1414 = t826 * t827;
         let t1415 = t429 * t1409;
@@ -2738,10 +3530,10 @@ pub mod bounded_thesis {
         let t1417 = t428 * t1413;
         let t1418 = t1414 + t1417;
         let t1419 = t1416 - t1418;
-        let t1420 = t1388 - t1419;
-        let t1421 = t92 * t1289;
-        let t1422 = t1244 + t1421;
-        let t1423 = t1286 + t1422;
+        let t1420 = t1386 - t1419;
+        let t1421 = t81 * t1287;
+        let t1422 = t1242 + t1421;
+        let t1423 = t1284 + t1422;
         let t1424 = t827 * t833;
         let t1425 = t432 * t1413;
         let t1426 = t1424 + t1425;
@@ -2880,10 +3672,10 @@ pub mod bounded_thesis {
         let t1559 = t1556 - t1558;
         let t1560 = t1553 + t1559;
         let t1561 = t93 * t1441;
-        let t1562 = t319 * t664;
+        let t1562 = t319 * t645;
         let t1563 = t318 * t665;
         let t1564 = t1562 + t1563;
-        let t1565 = t401 * t794;
+        let t1565 = t401 * t775;
         let t1566 = t400 * t795;
         let t1567 = t1565 + t1566;
         let t1568 = state.r_l[1] * t1567;
@@ -2913,7 +3705,7 @@ pub mod bounded_thesis {
         let t1592 = t1588 + t1591;
         let t1593 = t1590 - t1592;
         let t1594 = t1587 + t1593;
-        let t1595 = t238 * t535;
+        let t1595 = t238 * t516;
         let t1596 = t237 * t536;
         let t1597 = t1595 + t1596;
         let t1598 = state.r_l[2] * t1597;
@@ -3044,72 +3836,120 @@ pub mod bounded_thesis {
         let t1723 = params.w_w * t1722;
         let t1724 = 0.5 * t1723;
         let t1725 = t1717 + t1724;
-        let t1726 = -t192;
-        let t1727 = t4 * t192;
-        let t1728 = t0 * t452;
-        let t1729 = 4.0 * t1728;
-        let t1730 = t1727 + t1729;
-        let t1731 = -0.1 * t1730;
-        let t1732 = t454 + t1731;
-        let t1733 = 0.75 * t458;
-        let t1734 = -0.75 * t458;
-        let t1735 = t1732 + t1734;
-        let t1736 = 0.15625 * t192;
-        let t1737 = -0.15625 * t192;
-        let t1738 = t1735 + t1737;
-        let t1739 = 0.1 * t1730;
-        let t1740 = t454 + t1739;
-        let t1741 = t1733 + t1740;
-        let t1742 = t1736 + t1741;
-        let t1743: f64 = if c0 { t1742 } else { t192 };
-        let t1744: f64 = if c1 { t451 } else { t1743 };
-        let t1745: f64 = if c2 { t1738 } else { t1744 };
-        let t1746: f64 = if c3 { t1726 } else { t1745 };
-        let t1747 = params.k * t1746;
-        let t1748 = -t273;
-        let t1749 = t34 * t273;
-        let t1750 = t1 * t581;
-        let t1751 = 4.0 * t1750;
-        let t1752 = t1749 + t1751;
-        let t1753 = -0.1 * t1752;
-        let t1754 = t583 + t1753;
-        let t1755 = 0.75 * t587;
-        let t1756 = -0.75 * t587;
-        let t1757 = t1754 + t1756;
-        let t1758 = 0.15625 * t273;
-        let t1759 = -0.15625 * t273;
-        let t1760 = t1757 + t1759;
-        let t1761 = 0.1 * t1752;
-        let t1762 = t583 + t1761;
-        let t1763 = t1755 + t1762;
-        let t1764 = t1758 + t1763;
-        let t1765: f64 = if c4 { t1764 } else { t273 };
-        let t1766: f64 = if c5 { t580 } else { t1765 };
-        let t1767: f64 = if c6 { t1760 } else { t1766 };
-        let t1768: f64 = if c7 { t1748 } else { t1767 };
-        let t1769 = params.k * t1768;
-        let t1770 = -t354;
-        let t1771 = t64 * t354;
-        let t1772 = t2 * t710;
-        let t1773 = 4.0 * t1772;
-        let t1774 = t1771 + t1773;
-        let t1775 = -0.1 * t1774;
-        let t1776 = t712 + t1775;
-        let t1777 = 0.75 * t716;
-        let t1778 = -0.75 * t716;
-        let t1779 = t1776 + t1778;
-        let t1780 = 0.15625 * t354;
-        let t1781 = -0.15625 * t354;
-        let t1782 = t1779 + t1781;
-        let t1783 = 0.1 * t1774;
-        let t1784 = t712 + t1783;
-        let t1785 = t1777 + t1784;
-        let t1786 = t1780 + t1785;
-        let t1787: f64 = if c8 { t1786 } else { t354 };
-        let t1788: f64 = if c9 { t709 } else { t1787 };
-        let t1789: f64 = if c10 { t1782 } else { t1788 };
-        let t1790: f64 = if c11 { t1770 } else { t1789 };
-        let t1791 = params.k * t1790;
+        let t1726: f64 = if c0 {
+            let t1727 = -t192;
+            t1727
+        } else {
+            let t1728 = t4 * t192;
+            let t1729 = t0 * t452;
+            let t1730 = 4.0 * t1729;
+            let t1731 = t1728 + t1730;
+            let t1732: f64 = if c1 {
+                let t1733 = -0.1 * t1731;
+                let t1734 = t453 + t1733;
+                let t1735 = -0.75 * t457;
+                let t1736 = t1734 + t1735;
+                let t1737 = -0.15625 * t192;
+                let t1738 = t1736 + t1737;
+                t1738
+            } else {
+                let t1739: f64 = if c2 {
+                    t451
+                } else {
+                    let t1740: f64 = if c3 {
+                        let t1741 = 0.75 * t457;
+                        let t1742 = 0.15625 * t192;
+                        let t1743 = 0.1 * t1731;
+                        let t1744 = t453 + t1743;
+                        let t1745 = t1741 + t1744;
+                        let t1746 = t1742 + t1745;
+                        t1746
+                    } else {
+                        t192
+                    };
+                    t1740
+                };
+                t1739
+            };
+            t1732
+        };
+        let t1747 = params.k * t1726;
+        let t1748: f64 = if c4 {
+            let t1749 = -t273;
+            t1749
+        } else {
+            let t1750 = t34 * t273;
+            let t1751 = t1 * t581;
+            let t1752 = 4.0 * t1751;
+            let t1753 = t1750 + t1752;
+            let t1754: f64 = if c5 {
+                let t1755 = -0.1 * t1753;
+                let t1756 = t582 + t1755;
+                let t1757 = -0.75 * t586;
+                let t1758 = t1756 + t1757;
+                let t1759 = -0.15625 * t273;
+                let t1760 = t1758 + t1759;
+                t1760
+            } else {
+                let t1761: f64 = if c6 {
+                    t580
+                } else {
+                    let t1762: f64 = if c7 {
+                        let t1763 = 0.75 * t586;
+                        let t1764 = 0.15625 * t273;
+                        let t1765 = 0.1 * t1753;
+                        let t1766 = t582 + t1765;
+                        let t1767 = t1763 + t1766;
+                        let t1768 = t1764 + t1767;
+                        t1768
+                    } else {
+                        t273
+                    };
+                    t1762
+                };
+                t1761
+            };
+            t1754
+        };
+        let t1769 = params.k * t1748;
+        let t1770: f64 = if c8 {
+            let t1771 = -t354;
+            t1771
+        } else {
+            let t1772 = t64 * t354;
+            let t1773 = t2 * t710;
+            let t1774 = 4.0 * t1773;
+            let t1775 = t1772 + t1774;
+            let t1776: f64 = if c9 {
+                let t1777 = -0.1 * t1775;
+                let t1778 = t711 + t1777;
+                let t1779 = -0.75 * t715;
+                let t1780 = t1778 + t1779;
+                let t1781 = -0.15625 * t354;
+                let t1782 = t1780 + t1781;
+                t1782
+            } else {
+                let t1783: f64 = if c10 {
+                    t709
+                } else {
+                    let t1784: f64 = if c11 {
+                        let t1785 = 0.75 * t715;
+                        let t1786 = 0.15625 * t354;
+                        let t1787 = 0.1 * t1775;
+                        let t1788 = t711 + t1787;
+                        let t1789 = t1785 + t1788;
+                        let t1790 = t1786 + t1789;
+                        t1790
+                    } else {
+                        t354
+                    };
+                    t1784
+                };
+                t1783
+            };
+            t1776
+        };
+        let t1791 = params.k * t1770;
         let t1792 = t96 * t448;
         let t1793 = t99 * t449;
         let t1794 = t102 * t450;
@@ -3166,12 +4006,12 @@ pub mod bounded_thesis {
         let t1845 = params.w_w * t1844;
         let t1846 = 0.5 * t1845;
         let t1847 = t1836 + t1846;
-        let t1848 = t256 * t1525;
+        let t1848 = t240 * t1525;
         let t1849 = t183 - t1848;
-        let t1850 = t337 * t1510;
+        let t1850 = t321 * t1510;
         let t1851 = t186 - t1850;
         let t1852 = t1849 + t1851;
-        let t1853 = t419 * t1511;
+        let t1853 = t403 * t1511;
         let t1854 = t189 - t1853;
         let t1855 = t1852 + t1854;
         let t1856 = t1503 * t1503;
@@ -3210,108 +4050,204 @@ pub mod bounded_thesis {
         let t0 = state.p_l[0] - p_star[0][0];
         let t1 = state.p_l[1] - p_star[0][1];
         let t2 = state.p_l[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
         let t3 = t0 * t0;
         let t4 = t3 * t3;
         let t5 = -0.5 * t4;
         let t6 = t0 * t3;
         let t7 = -2.0 * t6;
-        let t8 = t5 + t7;
-        let t9 = 2.25 * t3;
-        let t10 = -2.25 * t3;
-        let t11 = t8 + t10;
-        let t12 = -0.15625 + t11;
-        let t13 = 0.5 * t4;
-        let t14 = t7 + t13;
-        let t15 = t9 + t14;
-        let t16 = 0.15625 + t15;
-        let c0: bool = t0 <= 1.5;
-        let t17: f32 = if c0 { t16 } else { 1.0 };
-        let c1: bool = t0 <= 0.5;
-        let t18: f32 = if c1 { t0 } else { t17 };
-        let c2: bool = t0 < -0.5;
-        let t19: f32 = if c2 { t12 } else { t18 };
-        let c3: bool = t0 < -1.5;
-        let t20: f32 = if c3 { -1.0 } else { t19 };
-        let t21 = 2.0 * t6;
-        let t22 = -6.0 * t3;
-        let t23 = t7 + t22;
-        let t24 = 4.5 * t0;
-        let t25 = -4.5 * t0;
-        let t26 = t23 + t25;
-        let t27 = t21 + t22;
-        let t28 = t24 + t27;
-        let t29: f32 = if c0 { t28 } else { 0.0 };
-        let t30: f32 = if c1 { 1.0 } else { t29 };
-        let t31: f32 = if c2 { t26 } else { t30 };
-        let t32: f32 = if c3 { 0.0 } else { t31 };
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t8: f32 = if c0 {
+            -1.0
+        } else {
+            let t9: f32 = if c1 {
+                let t10 = t5 + t7;
+                let t11 = -2.25 * t3;
+                let t12 = t10 + t11;
+                let t13 = -0.15625 + t12;
+                t13
+            } else {
+                let t14: f32 = if c2 {
+                    t0
+                } else {
+                    let t15: f32 = if c3 {
+                        let t16 = 2.25 * t3;
+                        let t17 = 0.5 * t4;
+                        let t18 = t7 + t17;
+                        let t19 = t16 + t18;
+                        let t20 = 0.15625 + t19;
+                        t20
+                    } else {
+                        1.0
+                    };
+                    t15
+                };
+                t14
+            };
+            t9
+        };
+        let t21: f32 = if c0 {
+            0.0
+        } else {
+            let t22 = -6.0 * t3;
+            let t23: f32 = if c1 {
+                let t24 = t7 + t22;
+                let t25 = -4.5 * t0;
+                let t26 = t24 + t25;
+                t26
+            } else {
+                let t27: f32 = if c2 {
+                    1.0
+                } else {
+                    let t28: f32 = if c3 {
+                        let t29 = 2.0 * t6;
+                        let t30 = 4.5 * t0;
+                        let t31 = t29 + t22;
+                        let t32 = t30 + t31;
+                        t32
+                    } else {
+                        0.0
+                    };
+                    t28
+                };
+                t27
+            };
+            t23
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
         let t33 = t1 * t1;
         let t34 = t33 * t33;
         let t35 = -0.5 * t34;
         let t36 = t1 * t33;
         let t37 = -2.0 * t36;
-        let t38 = t35 + t37;
-        let t39 = 2.25 * t33;
-        let t40 = -2.25 * t33;
-        let t41 = t38 + t40;
-        let t42 = -0.15625 + t41;
-        let t43 = 0.5 * t34;
-        let t44 = t37 + t43;
-        let t45 = t39 + t44;
-        let t46 = 0.15625 + t45;
-        let c4: bool = t1 <= 1.5;
-        let t47: f32 = if c4 { t46 } else { 1.0 };
-        let c5: bool = t1 <= 0.5;
-        let t48: f32 = if c5 { t1 } else { t47 };
-        let c6: bool = t1 < -0.5;
-        let t49: f32 = if c6 { t42 } else { t48 };
-        let c7: bool = t1 < -1.5;
-        let t50: f32 = if c7 { -1.0 } else { t49 };
-        let t51 = 2.0 * t36;
-        let t52 = -6.0 * t33;
-        let t53 = t37 + t52;
-        let t54 = 4.5 * t1;
-        let t55 = -4.5 * t1;
-        let t56 = t53 + t55;
-        let t57 = t51 + t52;
-        let t58 = t54 + t57;
-        let t59: f32 = if c4 { t58 } else { 0.0 };
-        let t60: f32 = if c5 { 1.0 } else { t59 };
-        let t61: f32 = if c6 { t56 } else { t60 };
-        let t62: f32 = if c7 { 0.0 } else { t61 };
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t38: f32 = if c4 {
+            -1.0
+        } else {
+            let t39: f32 = if c5 {
+                let t40 = t35 + t37;
+                let t41 = -2.25 * t33;
+                let t42 = t40 + t41;
+                let t43 = -0.15625 + t42;
+                t43
+            } else {
+                let t44: f32 = if c6 {
+                    t1
+                } else {
+                    let t45: f32 = if c7 {
+                        let t46 = 2.25 * t33;
+                        let t47 = 0.5 * t34;
+                        let t48 = t37 + t47;
+                        let t49 = t46 + t48;
+                        let t50 = 0.15625 + t49;
+                        t50
+                    } else {
+                        1.0
+                    };
+                    t45
+                };
+                t44
+            };
+            t39
+        };
+        let t51: f32 = if c4 {
+            0.0
+        } else {
+            let t52 = -6.0 * t33;
+            let t53: f32 = if c5 {
+                let t54 = t37 + t52;
+                let t55 = -4.5 * t1;
+                let t56 = t54 + t55;
+                t56
+            } else {
+                let t57: f32 = if c6 {
+                    1.0
+                } else {
+                    let t58: f32 = if c7 {
+                        let t59 = 2.0 * t36;
+                        let t60 = 4.5 * t1;
+                        let t61 = t59 + t52;
+                        let t62 = t60 + t61;
+                        t62
+                    } else {
+                        0.0
+                    };
+                    t58
+                };
+                t57
+            };
+            t53
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
         let t63 = t2 * t2;
         let t64 = t63 * t63;
         let t65 = -0.5 * t64;
         let t66 = t2 * t63;
         let t67 = -2.0 * t66;
-        let t68 = t65 + t67;
-        let t69 = 2.25 * t63;
-        let t70 = -2.25 * t63;
-        let t71 = t68 + t70;
-        let t72 = -0.15625 + t71;
-        let t73 = 0.5 * t64;
-        let t74 = t67 + t73;
-        let t75 = t69 + t74;
-        let t76 = 0.15625 + t75;
-        let c8: bool = t2 <= 1.5;
-        let t77: f32 = if c8 { t76 } else { 1.0 };
-        let c9: bool = t2 <= 0.5;
-        let t78: f32 = if c9 { t2 } else { t77 };
-        let c10: bool = t2 < -0.5;
-        let t79: f32 = if c10 { t72 } else { t78 };
-        let c11: bool = t2 < -1.5;
-        let t80: f32 = if c11 { -1.0 } else { t79 };
-        let t81 = 2.0 * t66;
-        let t82 = -6.0 * t63;
-        let t83 = t67 + t82;
-        let t84 = 4.5 * t2;
-        let t85 = -4.5 * t2;
-        let t86 = t83 + t85;
-        let t87 = t81 + t82;
-        let t88 = t84 + t87;
-        let t89: f32 = if c8 { t88 } else { 0.0 };
-        let t90: f32 = if c9 { 1.0 } else { t89 };
-        let t91: f32 = if c10 { t86 } else { t90 };
-        let t92: f32 = if c11 { 0.0 } else { t91 };
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t68: f32 = if c8 {
+            -1.0
+        } else {
+            let t69: f32 = if c9 {
+                let t70 = t65 + t67;
+                let t71 = -2.25 * t63;
+                let t72 = t70 + t71;
+                let t73 = -0.15625 + t72;
+                t73
+            } else {
+                let t74: f32 = if c10 {
+                    t2
+                } else {
+                    let t75: f32 = if c11 {
+                        let t76 = 2.25 * t63;
+                        let t77 = 0.5 * t64;
+                        let t78 = t67 + t77;
+                        let t79 = t76 + t78;
+                        let t80 = 0.15625 + t79;
+                        t80
+                    } else {
+                        1.0
+                    };
+                    t75
+                };
+                t74
+            };
+            t69
+        };
+        let t81: f32 = if c8 {
+            0.0
+        } else {
+            let t82 = -6.0 * t63;
+            let t83: f32 = if c9 {
+                let t84 = t67 + t82;
+                let t85 = -4.5 * t2;
+                let t86 = t84 + t85;
+                t86
+            } else {
+                let t87: f32 = if c10 {
+                    1.0
+                } else {
+                    let t88: f32 = if c11 {
+                        let t89 = 2.0 * t66;
+                        let t90 = 4.5 * t2;
+                        let t91 = t89 + t82;
+                        let t92 = t90 + t91;
+                        t92
+                    } else {
+                        0.0
+                    };
+                    t88
+                };
+                t87
+            };
+            t83
+        };
         let t93 = 1.0 / params.w_r;
         let t94 = state.r_l[2] * state.omega_l[1];
         let t95 = state.r_l[1] * state.omega_l[2];
@@ -3331,354 +4267,546 @@ pub mod bounded_thesis {
         let t109 = t102 * t102;
         let t110 = t108 + t109;
         let t111 = t104 * t110;
-        let t112 = -0.525 - t0;
-        let t113 = t0 * t4;
-        let t114 = -0.1 * t113;
-        let t115 = t5 + t114;
-        let t116 = 0.75 * t6;
-        let t117 = -0.75 * t6;
-        let t118 = t115 + t117;
-        let t119 = 0.15625 * t0;
-        let t120 = -0.15625 * t0;
-        let t121 = t118 + t120;
-        let t122 = -0.01875 + t121;
-        let t123 = 0.5 * t3;
-        let t124 = 0.1 * t113;
-        let t125 = t5 + t124;
-        let t126 = t116 + t125;
-        let t127 = t119 + t126;
-        let t128 = -0.01875 + t127;
-        let t129 = t0 + -0.525;
-        let t130: f32 = if c0 { t128 } else { t129 };
-        let t131: f32 = if c1 { t123 } else { t130 };
-        let t132: f32 = if c2 { t122 } else { t131 };
-        let t133: f32 = if c3 { t112 } else { t132 };
-        let t134 = params.k * t133;
-        let t135 = -0.525 - t1;
-        let t136 = t1 * t34;
-        let t137 = -0.1 * t136;
-        let t138 = t35 + t137;
-        let t139 = 0.75 * t36;
-        let t140 = -0.75 * t36;
-        let t141 = t138 + t140;
-        let t142 = 0.15625 * t1;
-        let t143 = -0.15625 * t1;
-        let t144 = t141 + t143;
-        let t145 = -0.01875 + t144;
-        let t146 = 0.5 * t33;
-        let t147 = 0.1 * t136;
-        let t148 = t35 + t147;
-        let t149 = t139 + t148;
-        let t150 = t142 + t149;
-        let t151 = -0.01875 + t150;
-        let t152 = t1 + -0.525;
-        let t153: f32 = if c4 { t151 } else { t152 };
-        let t154: f32 = if c5 { t146 } else { t153 };
-        let t155: f32 = if c6 { t145 } else { t154 };
-        let t156: f32 = if c7 { t135 } else { t155 };
-        let t157 = params.k * t156;
-        let t158 = -0.525 - t2;
-        let t159 = t2 * t64;
-        let t160 = -0.1 * t159;
-        let t161 = t65 + t160;
-        let t162 = 0.75 * t66;
-        let t163 = -0.75 * t66;
-        let t164 = t161 + t163;
-        let t165 = 0.15625 * t2;
-        let t166 = -0.15625 * t2;
-        let t167 = t164 + t166;
-        let t168 = -0.01875 + t167;
-        let t169 = 0.5 * t63;
-        let t170 = 0.1 * t159;
-        let t171 = t65 + t170;
-        let t172 = t162 + t171;
-        let t173 = t165 + t172;
-        let t174 = -0.01875 + t173;
-        let t175 = t2 + -0.525;
-        let t176: f32 = if c8 { t174 } else { t175 };
-        let t177: f32 = if c9 { t169 } else { t176 };
-        let t178: f32 = if c10 { t168 } else { t177 };
-        let t179: f32 = if c11 { t158 } else { t178 };
-        let t180 = params.k * t179;
-        let t181 = params.k * t20;
-        let t182 = t20 * t181;
+        let t112: f32 = if c0 {
+            let t113 = -0.525 - t0;
+            t113
+        } else {
+            let t114 = t0 * t4;
+            let t115: f32 = if c1 {
+                let t116 = -0.1 * t114;
+                let t117 = t5 + t116;
+                let t118 = -0.75 * t6;
+                let t119 = t117 + t118;
+                let t120 = -0.15625 * t0;
+                let t121 = t119 + t120;
+                let t122 = -0.01875 + t121;
+                t122
+            } else {
+                let t123: f32 = if c2 {
+                    let t124 = 0.5 * t3;
+                    t124
+                } else {
+                    let t125: f32 = if c3 {
+                        let t126 = 0.75 * t6;
+                        let t127 = 0.15625 * t0;
+                        let t128 = 0.1 * t114;
+                        let t129 = t5 + t128;
+                        let t130 = t126 + t129;
+                        let t131 = t127 + t130;
+                        let t132 = -0.01875 + t131;
+                        t132
+                    } else {
+                        let t133 = t0 + -0.525;
+                        t133
+                    };
+                    t125
+                };
+                t123
+            };
+            t115
+        };
+        let t134 = params.k * t112;
+        let t135: f32 = if c4 {
+            let t136 = -0.525 - t1;
+            t136
+        } else {
+            let t137 = t1 * t34;
+            let t138: f32 = if c5 {
+                let t139 = -0.1 * t137;
+                let t140 = t35 + t139;
+                let t141 = -0.75 * t36;
+                let t142 = t140 + t141;
+                let t143 = -0.15625 * t1;
+                let t144 = t142 + t143;
+                let t145 = -0.01875 + t144;
+                t145
+            } else {
+                let t146: f32 = if c6 {
+                    let t147 = 0.5 * t33;
+                    t147
+                } else {
+                    let t148: f32 = if c7 {
+                        let t149 = 0.75 * t36;
+                        let t150 = 0.15625 * t1;
+                        let t151 = 0.1 * t137;
+                        let t152 = t35 + t151;
+                        let t153 = t149 + t152;
+                        let t154 = t150 + t153;
+                        let t155 = -0.01875 + t154;
+                        t155
+                    } else {
+                        let t156 = t1 + -0.525;
+                        t156
+                    };
+                    t148
+                };
+                t146
+            };
+            t138
+        };
+        let t157 = params.k * t135;
+        let t158: f32 = if c8 {
+            let t159 = -0.525 - t2;
+            t159
+        } else {
+            let t160 = t2 * t64;
+            let t161: f32 = if c9 {
+                let t162 = -0.1 * t160;
+                let t163 = t65 + t162;
+                let t164 = -0.75 * t66;
+                let t165 = t163 + t164;
+                let t166 = -0.15625 * t2;
+                let t167 = t165 + t166;
+                let t168 = -0.01875 + t167;
+                t168
+            } else {
+                let t169: f32 = if c10 {
+                    let t170 = 0.5 * t63;
+                    t170
+                } else {
+                    let t171: f32 = if c11 {
+                        let t172 = 0.75 * t66;
+                        let t173 = 0.15625 * t2;
+                        let t174 = 0.1 * t160;
+                        let t175 = t65 + t174;
+                        let t176 = t172 + t175;
+                        let t177 = t173 + t176;
+                        let t178 = -0.01875 + t177;
+                        t178
+                    } else {
+                        let t179 = t2 + -0.525;
+                        t179
+                    };
+                    t171
+                };
+                t169
+            };
+            t161
+        };
+        let t180 = params.k * t158;
+        let t181 = params.k * t8;
+        let t182 = t8 * t181;
         let t183 = -t182;
-        let t184 = params.k * t50;
-        let t185 = t50 * t184;
+        let t184 = params.k * t38;
+        let t185 = t38 * t184;
         let t186 = -t185;
-        let t187 = params.k * t80;
-        let t188 = t80 * t187;
+        let t187 = params.k * t68;
+        let t188 = t68 * t187;
         let t189 = -t188;
         let t190 = params.k_r * params.w_r;
         let t191 = params.k_w * params.w_w;
         let t192 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t192 < -2.0;
         let t193 = t192 * t192;
         let t194 = t192 * t193;
         let t195 = 4.0 * t194;
-        let t196 = 18.0 * t193;
-        let t197 = t195 + t196;
-        let t198 = 28.0 * t192;
-        let t199 = t197 + t198;
-        let t200 = 15.0 + t199;
-        let t201 = 0.041666668 * t200;
-        let t202 = 1.0 + t192;
-        let t203 = t202 * t202;
-        let t204 = t203 * t203;
-        let t205 = -0.041666668 * t204;
-        let t206 = -1.0 + t192;
-        let t207 = t206 * t206;
-        let t208 = t207 * t207;
-        let t209 = 0.041666668 * t208;
-        let t210 = -18.0 * t193;
-        let t211 = t195 + t210;
-        let t212 = t198 + t211;
-        let t213 = -15.0 + t212;
-        let t214 = 0.041666668 * t213;
-        let c12: bool = t192 <= 2.0;
-        let t215: f32 = if c12 { t209 } else { t214 };
-        let c13: bool = t192 <= 1.0;
-        let t216: f32 = if c13 { 0.0 } else { t215 };
-        let c14: bool = t192 < -1.0;
-        let t217: f32 = if c14 { t205 } else { t216 };
-        let c15: bool = t192 < -2.0;
-        let t218: f32 = if c15 { t201 } else { t217 };
-        let t219 = t192 + t218;
+        let t196 = 28.0 * t192;
+        let c13: bool = t192 < -1.0;
+        let t197 = 1.0 + t192;
+        let t198 = t197 * t197;
+        let c14: bool = t192 <= 1.0;
+        let c15: bool = t192 <= 2.0;
+        let t199 = -1.0 + t192;
+        let t200 = t199 * t199;
+        let t201: f32 = if c12 {
+            let t202 = 18.0 * t193;
+            let t203 = t195 + t202;
+            let t204 = t203 + t196;
+            let t205 = 15.0 + t204;
+            let t206 = 0.041666668 * t205;
+            t206
+        } else {
+            let t207: f32 = if c13 {
+                let t208 = t198 * t198;
+                let t209 = -0.041666668 * t208;
+                t209
+            } else {
+                let t210: f32 = if c14 {
+                    0.0
+                } else {
+                    let t211: f32 = if c15 {
+                        let t212 = t200 * t200;
+                        let t213 = 0.041666668 * t212;
+                        t213
+                    } else {
+                        let t214 = -18.0 * t193;
+                        let t215 = t195 + t214;
+                        let t216 = t196 + t215;
+                        let t217 = -15.0 + t216;
+                        let t218 = 0.041666668 * t217;
+                        t218
+                    };
+                    t211
+                };
+                t210
+            };
+            t207
+        };
+        let t219 = t192 + t201;
         let t220 = 12.0 * t193;
-        let t221 = 36.0 * t192;
-        let t222 = t220 + t221;
-        let t223 = 28.0 + t222;
-        let t224 = 0.041666668 * t223;
-        let t225 = t202 * t203;
-        let t226 = -0.16666667 * t225;
-        let t227 = t206 * t207;
-        let t228 = 0.16666667 * t227;
-        let t229 = -36.0 * t192;
-        let t230 = t220 + t229;
-        let t231 = 28.0 + t230;
-        let t232 = 0.041666668 * t231;
-        let t233: f32 = if c12 { t228 } else { t232 };
-        let t234: f32 = if c13 { 0.0 } else { t233 };
-        let t235: f32 = if c14 { t226 } else { t234 };
-        let t236: f32 = if c15 { t224 } else { t235 };
-        let t237 = 1.0 + t236;
-        let t238 = t20 + t219;
+        let t221: f32 = if c12 {
+            let t222 = 36.0 * t192;
+            let t223 = t220 + t222;
+            let t224 = 28.0 + t223;
+            let t225 = 0.041666668 * t224;
+            t225
+        } else {
+            let t226: f32 = if c13 {
+                let t227 = t197 * t198;
+                let t228 = -0.16666667 * t227;
+                t228
+            } else {
+                let t229: f32 = if c14 {
+                    0.0
+                } else {
+                    let t230: f32 = if c15 {
+                        let t231 = t199 * t200;
+                        let t232 = 0.16666667 * t231;
+                        t232
+                    } else {
+                        let t233 = -36.0 * t192;
+                        let t234 = t220 + t233;
+                        let t235 = 28.0 + t234;
+                        let t236 = 0.041666668 * t235;
+                        t236
+                    };
+                    t230
+                };
+                t229
+            };
+            t226
+        };
+        let t237 = 1.0 + t221;
+        let t238 = t8 + t219;
+        let c16: bool = t238 < -1.5;
+        let c17: bool = t238 < -0.5;
         let t239 = t238 * t238;
-        let t240 = t239 * t239;
-        let t241 = -0.5 * t240;
-        let t242 = t238 * t239;
-        let t243 = -2.0 * t242;
-        let t244 = t241 + t243;
-        let t245 = 2.25 * t239;
-        let t246 = -2.25 * t239;
-        let t247 = t244 + t246;
-        let t248 = -0.15625 + t247;
-        let t249 = 0.5 * t240;
-        let t250 = t243 + t249;
-        let t251 = t245 + t250;
-        let t252 = 0.15625 + t251;
-        let c16: bool = t238 <= 1.5;
-        let t253: f32 = if c16 { t252 } else { 1.0 };
-        let c17: bool = t238 <= 0.5;
-        let t254: f32 = if c17 { t238 } else { t253 };
-        let c18: bool = t238 < -0.5;
-        let t255: f32 = if c18 { t248 } else { t254 };
-        let c19: bool = t238 < -1.5;
-        let t256: f32 = if c19 { -1.0 } else { t255 };
-        let t257 = -t256;
-        let t258 = t20 + t192;
+        let c18: bool = t238 <= 0.5;
+        let c19: bool = t238 <= 1.5;
+        let t240: f32 = if c16 {
+            -1.0
+        } else {
+            let t241 = t239 * t239;
+            let t242 = t238 * t239;
+            let t243 = -2.0 * t242;
+            let t244: f32 = if c17 {
+                let t245 = -0.5 * t241;
+                let t246 = t245 + t243;
+                let t247 = -2.25 * t239;
+                let t248 = t246 + t247;
+                let t249 = -0.15625 + t248;
+                t249
+            } else {
+                let t250: f32 = if c18 {
+                    t238
+                } else {
+                    let t251: f32 = if c19 {
+                        let t252 = 2.25 * t239;
+                        let t253 = 0.5 * t241;
+                        let t254 = t243 + t253;
+                        let t255 = t252 + t254;
+                        let t256 = 0.15625 + t255;
+                        t256
+                    } else {
+                        1.0
+                    };
+                    t251
+                };
+                t250
+            };
+            t244
+        };
+        let t257 = -t240;
+        let c20: bool = (t192 >= -1.0) && (c14);
+        let t258 = t8 + t192;
         let t259 = 1.0 / t258;
-        let t260 = t218 * t259;
+        let t260 = t201 * t259;
         let t261 = 1.0 + t260;
         let t262 = 1.0 / t261;
-        let c20: bool = (t192 >= -1.0) && (c13);
         let t263: f32 = if c20 { 1.0 } else { t262 };
         let t264 = params.k * t263;
-        let t265 = t20 * t264;
+        let t265 = t8 * t264;
         let t266 = 1.0 / t237;
         let t267 = t265 * t266;
         let t268 = t257 - t267;
-        let t269 = t32 * t192;
+        let t269 = t21 * t192;
         let t270 = t266 * t269;
         let t271 = t268 - t270;
         let t272 = p_star[2][0] + t271;
         let t273 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t273 < -2.0;
         let t274 = t273 * t273;
         let t275 = t273 * t274;
         let t276 = 4.0 * t275;
-        let t277 = 18.0 * t274;
-        let t278 = t276 + t277;
-        let t279 = 28.0 * t273;
-        let t280 = t278 + t279;
-        let t281 = 15.0 + t280;
-        let t282 = 0.041666668 * t281;
-        let t283 = 1.0 + t273;
-        let t284 = t283 * t283;
-        let t285 = t284 * t284;
-        let t286 = -0.041666668 * t285;
-        let t287 = -1.0 + t273;
-        let t288 = t287 * t287;
-        let t289 = t288 * t288;
-        let t290 = 0.041666668 * t289;
-        let t291 = -18.0 * t274;
-        let t292 = t276 + t291;
-        let t293 = t279 + t292;
-        let t294 = -15.0 + t293;
-        let t295 = 0.041666668 * t294;
-        let c21: bool = t273 <= 2.0;
-        let t296: f32 = if c21 { t290 } else { t295 };
-        let c22: bool = t273 <= 1.0;
-        let t297: f32 = if c22 { 0.0 } else { t296 };
-        let c23: bool = t273 < -1.0;
-        let t298: f32 = if c23 { t286 } else { t297 };
-        let c24: bool = t273 < -2.0;
-        let t299: f32 = if c24 { t282 } else { t298 };
-        let t300 = t273 + t299;
+        let t277 = 28.0 * t273;
+        let c22: bool = t273 < -1.0;
+        let t278 = 1.0 + t273;
+        let t279 = t278 * t278;
+        let c23: bool = t273 <= 1.0;
+        let c24: bool = t273 <= 2.0;
+        let t280 = -1.0 + t273;
+        let t281 = t280 * t280;
+        let t282: f32 = if c21 {
+            let t283 = 18.0 * t274;
+            let t284 = t276 + t283;
+            let t285 = t284 + t277;
+            let t286 = 15.0 + t285;
+            let t287 = 0.041666668 * t286;
+            t287
+        } else {
+            let t288: f32 = if c22 {
+                let t289 = t279 * t279;
+                let t290 = -0.041666668 * t289;
+                t290
+            } else {
+                let t291: f32 = if c23 {
+                    0.0
+                } else {
+                    let t292: f32 = if c24 {
+                        let t293 = t281 * t281;
+                        let t294 = 0.041666668 * t293;
+                        t294
+                    } else {
+                        let t295 = -18.0 * t274;
+                        let t296 = t276 + t295;
+                        let t297 = t277 + t296;
+                        let t298 = -15.0 + t297;
+                        let t299 = 0.041666668 * t298;
+                        t299
+                    };
+                    t292
+                };
+                t291
+            };
+            t288
+        };
+        let t300 = t273 + t282;
         let t301 = 12.0 * t274;
-        let t302 = 36.0 * t273;
-        let t303 = t301 + t302;
-        let t304 = 28.0 + t303;
-        let t305 = 0.041666668 * t304;
-        let t306 = t283 * t284;
-        let t307 = -0.16666667 * t306;
-        let t308 = t287 * t288;
-        let t309 = 0.16666667 * t308;
-        let t310 = -36.0 * t273;
-        let t311 = t301 + t310;
-        let t312 = 28.0 + t311;
-        let t313 = 0.041666668 * t312;
-        let t314: f32 = if c21 { t309 } else { t313 };
-        let t315: f32 = if c22 { 0.0 } else { t314 };
-        let t316: f32 = if c23 { t307 } else { t315 };
-        let t317: f32 = if c24 { t305 } else { t316 };
-        let t318 = 1.0 + t317;
-        let t319 = t50 + t300;
+        let t302: f32 = if c21 {
+            let t303 = 36.0 * t273;
+            let t304 = t301 + t303;
+            let t305 = 28.0 + t304;
+            let t306 = 0.041666668 * t305;
+            t306
+        } else {
+            let t307: f32 = if c22 {
+                let t308 = t278 * t279;
+                let t309 = -0.16666667 * t308;
+                t309
+            } else {
+                let t310: f32 = if c23 {
+                    0.0
+                } else {
+                    let t311: f32 = if c24 {
+                        let t312 = t280 * t281;
+                        let t313 = 0.16666667 * t312;
+                        t313
+                    } else {
+                        let t314 = -36.0 * t273;
+                        let t315 = t301 + t314;
+                        let t316 = 28.0 + t315;
+                        let t317 = 0.041666668 * t316;
+                        t317
+                    };
+                    t311
+                };
+                t310
+            };
+            t307
+        };
+        let t318 = 1.0 + t302;
+        let t319 = t38 + t300;
+        let c25: bool = t319 < -1.5;
+        let c26: bool = t319 < -0.5;
         let t320 = t319 * t319;
-        let t321 = t320 * t320;
-        let t322 = -0.5 * t321;
-        let t323 = t319 * t320;
-        let t324 = -2.0 * t323;
-        let t325 = t322 + t324;
-        let t326 = 2.25 * t320;
-        let t327 = -2.25 * t320;
-        let t328 = t325 + t327;
-        let t329 = -0.15625 + t328;
-        let t330 = 0.5 * t321;
-        let t331 = t324 + t330;
-        let t332 = t326 + t331;
-        let t333 = 0.15625 + t332;
-        let c25: bool = t319 <= 1.5;
-        let t334: f32 = if c25 { t333 } else { 1.0 };
-        let c26: bool = t319 <= 0.5;
-        let t335: f32 = if c26 { t319 } else { t334 };
-        let c27: bool = t319 < -0.5;
-        let t336: f32 = if c27 { t329 } else { t335 };
-        let c28: bool = t319 < -1.5;
-        let t337: f32 = if c28 { -1.0 } else { t336 };
-        let t338 = -t337;
-        let t339 = t50 + t273;
+        let c27: bool = t319 <= 0.5;
+        let c28: bool = t319 <= 1.5;
+        let t321: f32 = if c25 {
+            -1.0
+        } else {
+            let t322 = t320 * t320;
+            let t323 = t319 * t320;
+            let t324 = -2.0 * t323;
+            let t325: f32 = if c26 {
+                let t326 = -0.5 * t322;
+                let t327 = t326 + t324;
+                let t328 = -2.25 * t320;
+                let t329 = t327 + t328;
+                let t330 = -0.15625 + t329;
+                t330
+            } else {
+                let t331: f32 = if c27 {
+                    t319
+                } else {
+                    let t332: f32 = if c28 {
+                        let t333 = 2.25 * t320;
+                        let t334 = 0.5 * t322;
+                        let t335 = t324 + t334;
+                        let t336 = t333 + t335;
+                        let t337 = 0.15625 + t336;
+                        t337
+                    } else {
+                        1.0
+                    };
+                    t332
+                };
+                t331
+            };
+            t325
+        };
+        let t338 = -t321;
+        let c29: bool = (t273 >= -1.0) && (c23);
+        let t339 = t38 + t273;
         let t340 = 1.0 / t339;
-        let t341 = t299 * t340;
+        let t341 = t282 * t340;
         let t342 = 1.0 + t341;
         let t343 = 1.0 / t342;
-        let c29: bool = (t273 >= -1.0) && (c22);
         let t344: f32 = if c29 { 1.0 } else { t343 };
         let t345 = params.k * t344;
-        let t346 = t50 * t345;
+        let t346 = t38 * t345;
         let t347 = 1.0 / t318;
         let t348 = t346 * t347;
         let t349 = t338 - t348;
-        let t350 = t62 * t273;
+        let t350 = t51 * t273;
         let t351 = t347 * t350;
         let t352 = t349 - t351;
         let t353 = p_star[2][1] + t352;
         let t354 = state.v_l[2] - p_star[1][2];
         let t355 = params.g + p_star[2][2];
+        let c30: bool = t354 < -2.0;
         let t356 = t354 * t354;
         let t357 = t354 * t356;
         let t358 = 4.0 * t357;
-        let t359 = 18.0 * t356;
-        let t360 = t358 + t359;
-        let t361 = 28.0 * t354;
-        let t362 = t360 + t361;
-        let t363 = 15.0 + t362;
-        let t364 = 0.041666668 * t363;
-        let t365 = 1.0 + t354;
-        let t366 = t365 * t365;
-        let t367 = t366 * t366;
-        let t368 = -0.041666668 * t367;
-        let t369 = -1.0 + t354;
-        let t370 = t369 * t369;
-        let t371 = t370 * t370;
-        let t372 = 0.041666668 * t371;
-        let t373 = -18.0 * t356;
-        let t374 = t358 + t373;
-        let t375 = t361 + t374;
-        let t376 = -15.0 + t375;
-        let t377 = 0.041666668 * t376;
-        let c30: bool = t354 <= 2.0;
-        let t378: f32 = if c30 { t372 } else { t377 };
-        let c31: bool = t354 <= 1.0;
-        let t379: f32 = if c31 { 0.0 } else { t378 };
-        let c32: bool = t354 < -1.0;
-        let t380: f32 = if c32 { t368 } else { t379 };
-        let c33: bool = t354 < -2.0;
-        let t381: f32 = if c33 { t364 } else { t380 };
-        let t382 = t354 + t381;
+        let t359 = 28.0 * t354;
+        let c31: bool = t354 < -1.0;
+        let t360 = 1.0 + t354;
+        let t361 = t360 * t360;
+        let c32: bool = t354 <= 1.0;
+        let c33: bool = t354 <= 2.0;
+        let t362 = -1.0 + t354;
+        let t363 = t362 * t362;
+        let t364: f32 = if c30 {
+            let t365 = 18.0 * t356;
+            let t366 = t358 + t365;
+            let t367 = t366 + t359;
+            let t368 = 15.0 + t367;
+            let t369 = 0.041666668 * t368;
+            t369
+        } else {
+            let t370: f32 = if c31 {
+                let t371 = t361 * t361;
+                let t372 = -0.041666668 * t371;
+                t372
+            } else {
+                let t373: f32 = if c32 {
+                    0.0
+                } else {
+                    let t374: f32 = if c33 {
+                        let t375 = t363 * t363;
+                        let t376 = 0.041666668 * t375;
+                        t376
+                    } else {
+                        let t377 = -18.0 * t356;
+                        let t378 = t358 + t377;
+                        let t379 = t359 + t378;
+                        let t380 = -15.0 + t379;
+                        let t381 = 0.041666668 * t380;
+                        t381
+                    };
+                    t374
+                };
+                t373
+            };
+            t370
+        };
+        let t382 = t354 + t364;
         let t383 = 12.0 * t356;
-        let t384 = 36.0 * t354;
-        let t385 = t383 + t384;
-        let t386 = 28.0 + t385;
-        let t387 = 0.041666668 * t386;
-        let t388 = t365 * t366;
-        let t389 = -0.16666667 * t388;
-        let t390 = t369 * t370;
-        let t391 = 0.16666667 * t390;
-        let t392 = -36.0 * t354;
-        let t393 = t383 + t392;
-        let t394 = 28.0 + t393;
-        let t395 = 0.041666668 * t394;
-        let t396: f32 = if c30 { t391 } else { t395 };
-        let t397: f32 = if c31 { 0.0 } else { t396 };
-        let t398: f32 = if c32 { t389 } else { t397 };
-        let t399: f32 = if c33 { t387 } else { t398 };
-        let t400 = 1.0 + t399;
-        let t401 = t80 + t382;
+        let t384: f32 = if c30 {
+            let t385 = 36.0 * t354;
+            let t386 = t383 + t385;
+            let t387 = 28.0 + t386;
+            let t388 = 0.041666668 * t387;
+            t388
+        } else {
+            let t389: f32 = if c31 {
+                let t390 = t360 * t361;
+                let t391 = -0.16666667 * t390;
+                t391
+            } else {
+                let t392: f32 = if c32 {
+                    0.0
+                } else {
+                    let t393: f32 = if c33 {
+                        let t394 = t362 * t363;
+                        let t395 = 0.16666667 * t394;
+                        t395
+                    } else {
+                        let t396 = -36.0 * t354;
+                        let t397 = t383 + t396;
+                        let t398 = 28.0 + t397;
+                        let t399 = 0.041666668 * t398;
+                        t399
+                    };
+                    t393
+                };
+                t392
+            };
+            t389
+        };
+        let t400 = 1.0 + t384;
+        let t401 = t68 + t382;
+        let c34: bool = t401 < -1.5;
+        let c35: bool = t401 < -0.5;
         let t402 = t401 * t401;
-        let t403 = t402 * t402;
-        let t404 = -0.5 * t403;
-        let t405 = t401 * t402;
-        let t406 = -2.0 * t405;
-        let t407 = t404 + t406;
-        let t408 = 2.25 * t402;
-        let t409 = -2.25 * t402;
-        let t410 = t407 + t409;
-        let t411 = -0.15625 + t410;
-        let t412 = 0.5 * t403;
-        let t413 = t406 + t412;
-        let t414 = t408 + t413;
-        let t415 = 0.15625 + t414;
-        let c34: bool = t401 <= 1.5;
-        let t416: f32 = if c34 { t415 } else { 1.0 };
-        let c35: bool = t401 <= 0.5;
-        let t417: f32 = if c35 { t401 } else { t416 };
-        let c36: bool = t401 < -0.5;
-        let t418: f32 = if c36 { t411 } else { t417 };
-        let c37: bool = t401 < -1.5;
-        let t419: f32 = if c37 { -1.0 } else { t418 };
-        let t420 = -t419;
-        let t421 = t80 + t354;
+        let c36: bool = t401 <= 0.5;
+        let c37: bool = t401 <= 1.5;
+        let t403: f32 = if c34 {
+            -1.0
+        } else {
+            let t404 = t402 * t402;
+            let t405 = t401 * t402;
+            let t406 = -2.0 * t405;
+            let t407: f32 = if c35 {
+                let t408 = -0.5 * t404;
+                let t409 = t408 + t406;
+                let t410 = -2.25 * t402;
+                let t411 = t409 + t410;
+                let t412 = -0.15625 + t411;
+                t412
+            } else {
+                let t413: f32 = if c36 {
+                    t401
+                } else {
+                    let t414: f32 = if c37 {
+                        let t415 = 2.25 * t402;
+                        let t416 = 0.5 * t404;
+                        let t417 = t406 + t416;
+                        let t418 = t415 + t417;
+                        let t419 = 0.15625 + t418;
+                        t419
+                    } else {
+                        1.0
+                    };
+                    t414
+                };
+                t413
+            };
+            t407
+        };
+        let t420 = -t403;
+        let c38: bool = (t354 >= -1.0) && (c32);
+        let t421 = t68 + t354;
         let t422 = 1.0 / t421;
-        let t423 = t381 * t422;
+        let t423 = t364 * t422;
         let t424 = 1.0 + t423;
         let t425 = 1.0 / t424;
-        let c38: bool = (t354 >= -1.0) && (c31);
         let t426: f32 = if c38 { 1.0 } else { t425 };
         let t427 = params.k * t426;
-        let t428 = t80 * t427;
+        let t428 = t68 * t427;
         let t429 = 1.0 / t400;
         let t430 = t428 * t429;
         let t431 = t420 - t430;
-        let t432 = t92 * t354;
+        let t432 = t81 * t354;
         let t433 = t429 * t432;
         let t434 = t431 - t433;
         let t435 = t355 + t434;
@@ -3699,40 +4827,72 @@ pub mod bounded_thesis {
         let t450 = t435 * t447;
         let t451 = t0 * t192;
         let t452 = t3 * t451;
-        let t453 = 2.0 * t452;
-        let t454 = -2.0 * t452;
-        let t455 = t3 * t192;
-        let t456 = t0 * t451;
-        let t457 = 2.0 * t456;
-        let t458 = t455 + t457;
-        let t459 = -2.0 * t458;
-        let t460 = t454 + t459;
-        let t461 = 4.5 * t451;
-        let t462 = -4.5 * t451;
-        let t463 = t460 + t462;
-        let t464 = t453 + t459;
-        let t465 = t461 + t464;
-        let t466: f32 = if c0 { t465 } else { 0.0 };
-        let t467: f32 = if c1 { t192 } else { t466 };
-        let t468: f32 = if c2 { t463 } else { t467 };
-        let t469: f32 = if c3 { 0.0 } else { t468 };
-        let t470 = 2.0 * t458;
-        let t471 = -12.0 * t451;
-        let t472 = t459 + t471;
-        let t473 = 4.5 * t192;
-        let t474 = -4.5 * t192;
-        let t475 = t472 + t474;
-        let t476 = t470 + t471;
-        let t477 = t473 + t476;
-        let t478: f32 = if c0 { t477 } else { 0.0 };
-        let t479: f32 = if c1 { 0.0 } else { t478 };
-        let t480: f32 = if c2 { t475 } else { t479 };
-        let t481: f32 = if c3 { 0.0 } else { t480 };
+        let t453 = -2.0 * t452;
+        let t454 = t3 * t192;
+        let t455 = t0 * t451;
+        let t456 = 2.0 * t455;
+        let t457 = t454 + t456;
+        let t458 = -2.0 * t457;
+        let t459: f32 = if c0 {
+            0.0
+        } else {
+            let t460: f32 = if c1 {
+                let t461 = t453 + t458;
+                let t462 = -4.5 * t451;
+                let t463 = t461 + t462;
+                t463
+            } else {
+                let t464: f32 = if c2 {
+                    t192
+                } else {
+                    let t465: f32 = if c3 {
+                        let t466 = 2.0 * t452;
+                        let t467 = 4.5 * t451;
+                        let t468 = t466 + t458;
+                        let t469 = t467 + t468;
+                        t469
+                    } else {
+                        0.0
+                    };
+                    t465
+                };
+                t464
+            };
+            t460
+        };
+        let t470: f32 = if c0 {
+            0.0
+        } else {
+            let t471 = -12.0 * t451;
+            let t472: f32 = if c1 {
+                let t473 = t458 + t471;
+                let t474 = -4.5 * t192;
+                let t475 = t473 + t474;
+                t475
+            } else {
+                let t476: f32 = if c2 {
+                    0.0
+                } else {
+                    let t477: f32 = if c3 {
+                        let t478 = 2.0 * t457;
+                        let t479 = 4.5 * t192;
+                        let t480 = t478 + t471;
+                        let t481 = t479 + t480;
+                        t481
+                    } else {
+                        0.0
+                    };
+                    t477
+                };
+                t476
+            };
+            t472
+        };
         let t482 = t259 * t259;
         let t483 = t262 * t262;
-        let t484 = t264 * t469;
+        let t484 = t264 * t459;
         let t485 = t266 * t266;
-        let t486 = t192 * t481;
+        let t486 = t192 * t470;
         let t487 = state.r_l[0] * t440;
         let t488 = t487 - p_star[2][0];
         let t489 = t192 * t488;
@@ -3741,85 +4901,137 @@ pub mod bounded_thesis {
         let t492 = 2.0 * t491;
         let t493 = t490 + t492;
         let t494 = 4.0 * t493;
-        let t495 = 36.0 * t489;
-        let t496 = t494 + t495;
-        let t497 = 28.0 * t488;
-        let t498 = t496 + t497;
-        let t499 = 0.041666668 * t498;
-        let t500 = t202 * t488;
-        let t501 = t203 * t500;
-        let t502 = -0.16666667 * t501;
-        let t503 = t206 * t488;
-        let t504 = t207 * t503;
-        let t505 = 0.16666667 * t504;
-        let t506 = -36.0 * t489;
-        let t507 = t494 + t506;
-        let t508 = t497 + t507;
-        let t509 = 0.041666668 * t508;
-        let t510: f32 = if c12 { t505 } else { t509 };
-        let t511: f32 = if c13 { 0.0 } else { t510 };
-        let t512: f32 = if c14 { t502 } else { t511 };
-        let t513: f32 = if c15 { t499 } else { t512 };
-        let t514 = t488 + t513;
+        let t495 = 28.0 * t488;
+        let t496 = t197 * t488;
+        let t497 = t199 * t488;
+        let t498: f32 = if c12 {
+            let t499 = 36.0 * t489;
+            let t500 = t494 + t499;
+            let t501 = t500 + t495;
+            let t502 = 0.041666668 * t501;
+            t502
+        } else {
+            let t503: f32 = if c13 {
+                let t504 = t198 * t496;
+                let t505 = -0.16666667 * t504;
+                t505
+            } else {
+                let t506: f32 = if c14 {
+                    0.0
+                } else {
+                    let t507: f32 = if c15 {
+                        let t508 = t200 * t497;
+                        let t509 = 0.16666667 * t508;
+                        t509
+                    } else {
+                        let t510 = -36.0 * t489;
+                        let t511 = t494 + t510;
+                        let t512 = t495 + t511;
+                        let t513 = 0.041666668 * t512;
+                        t513
+                    };
+                    t507
+                };
+                t506
+            };
+            t503
+        };
+        let t514 = t488 + t498;
         let t515 = 24.0 * t489;
-        let t516 = 36.0 * t488;
-        let t517 = t515 + t516;
-        let t518 = 0.041666668 * t517;
-        let t519 = t203 * t488;
-        let t520 = t202 * t500;
-        let t521 = 2.0 * t520;
-        let t522 = t519 + t521;
-        let t523 = -0.16666667 * t522;
-        let t524 = t207 * t488;
-        let t525 = t206 * t503;
-        let t526 = 2.0 * t525;
-        let t527 = t524 + t526;
-        let t528 = 0.16666667 * t527;
-        let t529 = -36.0 * t488;
-        let t530 = t515 + t529;
-        let t531 = 0.041666668 * t530;
-        let t532: f32 = if c12 { t528 } else { t531 };
-        let t533: f32 = if c13 { 0.0 } else { t532 };
-        let t534: f32 = if c14 { t523 } else { t533 };
-        let t535: f32 = if c15 { t518 } else { t534 };
-        let t536 = t469 + t514;
+        let t516: f32 = if c12 {
+            let t517 = 36.0 * t488;
+            let t518 = t515 + t517;
+            let t519 = 0.041666668 * t518;
+            t519
+        } else {
+            let t520: f32 = if c13 {
+                let t521 = t198 * t488;
+                let t522 = t197 * t496;
+                let t523 = 2.0 * t522;
+                let t524 = t521 + t523;
+                let t525 = -0.16666667 * t524;
+                t525
+            } else {
+                let t526: f32 = if c14 {
+                    0.0
+                } else {
+                    let t527: f32 = if c15 {
+                        let t528 = t200 * t488;
+                        let t529 = t199 * t497;
+                        let t530 = 2.0 * t529;
+                        let t531 = t528 + t530;
+                        let t532 = 0.16666667 * t531;
+                        t532
+                    } else {
+                        let t533 = -36.0 * t488;
+                        let t534 = t515 + t533;
+                        let t535 = 0.041666668 * t534;
+                        t535
+                    };
+                    t527
+                };
+                t526
+            };
+            t520
+        };
+        let t536 = t459 + t514;
         let t537 = t238 * t536;
-        let t538 = t239 * t537;
-        let t539 = 2.0 * t538;
-        let t540 = -2.0 * t538;
-        let t541 = t239 * t536;
-        let t542 = t238 * t537;
-        let t543 = 2.0 * t542;
-        let t544 = t541 + t543;
-        let t545 = -2.0 * t544;
-        let t546 = t540 + t545;
-        let t547 = 4.5 * t537;
-        let t548 = -4.5 * t537;
-        let t549 = t546 + t548;
-        let t550 = t539 + t545;
-        let t551 = t547 + t550;
-        let t552: f32 = if c16 { t551 } else { 0.0 };
-        let t553: f32 = if c17 { t536 } else { t552 };
-        let t554: f32 = if c18 { t549 } else { t553 };
-        let t555: f32 = if c19 { 0.0 } else { t554 };
-        let t556 = -t555;
-        let t557 = t469 + t488;
+        let t538: f32 = if c16 {
+            0.0
+        } else {
+            let t539 = t239 * t537;
+            let t540 = t239 * t536;
+            let t541 = t238 * t537;
+            let t542 = 2.0 * t541;
+            let t543 = t540 + t542;
+            let t544 = -2.0 * t543;
+            let t545: f32 = if c17 {
+                let t546 = -2.0 * t539;
+                let t547 = t546 + t544;
+                let t548 = -4.5 * t537;
+                let t549 = t547 + t548;
+                t549
+            } else {
+                let t550: f32 = if c18 {
+                    t536
+                } else {
+                    let t551: f32 = if c19 {
+                        let t552 = 2.0 * t539;
+                        let t553 = 4.5 * t537;
+                        let t554 = t552 + t544;
+                        let t555 = t553 + t554;
+                        t555
+                    } else {
+                        0.0
+                    };
+                    t551
+                };
+                t550
+            };
+            t545
+        };
+        let t556 = -t538;
+        let t557 = t459 + t488;
         let t558 = t482 * t557;
-        let t559 = t259 * t513;
-        let t560 = t218 * t558;
+        let t559 = t259 * t498;
+        let t560 = t201 * t558;
         let t561 = t559 - t560;
         let t562 = t483 * t561;
-        let t563 = -t562;
-        let t564: f32 = if c20 { 0.0 } else { t563 };
-        let t565 = params.k * t564;
-        let t566 = t20 * t565;
+        let t563: f32 = if c20 {
+            0.0
+        } else {
+            let t564 = -t562;
+            t564
+        };
+        let t565 = params.k * t563;
+        let t566 = t8 * t565;
         let t567 = t484 + t566;
-        let t568 = t485 * t535;
+        let t568 = t485 * t516;
         let t569 = t266 * t567;
         let t570 = t265 * t568;
         let t571 = t569 - t570;
         let t572 = t556 - t571;
-        let t573 = t32 * t488;
+        let t573 = t21 * t488;
         let t574 = t486 + t573;
         let t575 = t269 * t568;
         let t576 = t266 * t574;
@@ -3828,40 +5040,72 @@ pub mod bounded_thesis {
         let t579 = p_star[3][0] + t578;
         let t580 = t1 * t273;
         let t581 = t33 * t580;
-        let t582 = 2.0 * t581;
-        let t583 = -2.0 * t581;
-        let t584 = t33 * t273;
-        let t585 = t1 * t580;
-        let t586 = 2.0 * t585;
-        let t587 = t584 + t586;
-        let t588 = -2.0 * t587;
-        let t589 = t583 + t588;
-        let t590 = 4.5 * t580;
-        let t591 = -4.5 * t580;
-        let t592 = t589 + t591;
-        let t593 = t582 + t588;
-        let t594 = t590 + t593;
-        let t595: f32 = if c4 { t594 } else { 0.0 };
-        let t596: f32 = if c5 { t273 } else { t595 };
-        let t597: f32 = if c6 { t592 } else { t596 };
-        let t598: f32 = if c7 { 0.0 } else { t597 };
-        let t599 = 2.0 * t587;
-        let t600 = -12.0 * t580;
-        let t601 = t588 + t600;
-        let t602 = 4.5 * t273;
-        let t603 = -4.5 * t273;
-        let t604 = t601 + t603;
-        let t605 = t599 + t600;
-        let t606 = t602 + t605;
-        let t607: f32 = if c4 { t606 } else { 0.0 };
-        let t608: f32 = if c5 { 0.0 } else { t607 };
-        let t609: f32 = if c6 { t604 } else { t608 };
-        let t610: f32 = if c7 { 0.0 } else { t609 };
+        let t582 = -2.0 * t581;
+        let t583 = t33 * t273;
+        let t584 = t1 * t580;
+        let t585 = 2.0 * t584;
+        let t586 = t583 + t585;
+        let t587 = -2.0 * t586;
+        let t588: f32 = if c4 {
+            0.0
+        } else {
+            let t589: f32 = if c5 {
+                let t590 = t582 + t587;
+                let t591 = -4.5 * t580;
+                let t592 = t590 + t591;
+                t592
+            } else {
+                let t593: f32 = if c6 {
+                    t273
+                } else {
+                    let t594: f32 = if c7 {
+                        let t595 = 2.0 * t581;
+                        let t596 = 4.5 * t580;
+                        let t597 = t595 + t587;
+                        let t598 = t596 + t597;
+                        t598
+                    } else {
+                        0.0
+                    };
+                    t594
+                };
+                t593
+            };
+            t589
+        };
+        let t599: f32 = if c4 {
+            0.0
+        } else {
+            let t600 = -12.0 * t580;
+            let t601: f32 = if c5 {
+                let t602 = t587 + t600;
+                let t603 = -4.5 * t273;
+                let t604 = t602 + t603;
+                t604
+            } else {
+                let t605: f32 = if c6 {
+                    0.0
+                } else {
+                    let t606: f32 = if c7 {
+                        let t607 = 2.0 * t586;
+                        let t608 = 4.5 * t273;
+                        let t609 = t607 + t600;
+                        let t610 = t608 + t609;
+                        t610
+                    } else {
+                        0.0
+                    };
+                    t606
+                };
+                t605
+            };
+            t601
+        };
         let t611 = t340 * t340;
         let t612 = t343 * t343;
-        let t613 = t345 * t598;
+        let t613 = t345 * t588;
         let t614 = t347 * t347;
-        let t615 = t273 * t610;
+        let t615 = t273 * t599;
         let t616 = state.r_l[1] * t440;
         let t617 = t616 - p_star[2][1];
         let t618 = t273 * t617;
@@ -3870,85 +5114,137 @@ pub mod bounded_thesis {
         let t621 = 2.0 * t620;
         let t622 = t619 + t621;
         let t623 = 4.0 * t622;
-        let t624 = 36.0 * t618;
-        let t625 = t623 + t624;
-        let t626 = 28.0 * t617;
-        let t627 = t625 + t626;
-        let t628 = 0.041666668 * t627;
-        let t629 = t283 * t617;
-        let t630 = t284 * t629;
-        let t631 = -0.16666667 * t630;
-        let t632 = t287 * t617;
-        let t633 = t288 * t632;
-        let t634 = 0.16666667 * t633;
-        let t635 = -36.0 * t618;
-        let t636 = t623 + t635;
-        let t637 = t626 + t636;
-        let t638 = 0.041666668 * t637;
-        let t639: f32 = if c21 { t634 } else { t638 };
-        let t640: f32 = if c22 { 0.0 } else { t639 };
-        let t641: f32 = if c23 { t631 } else { t640 };
-        let t642: f32 = if c24 { t628 } else { t641 };
-        let t643 = t617 + t642;
+        let t624 = 28.0 * t617;
+        let t625 = t278 * t617;
+        let t626 = t280 * t617;
+        let t627: f32 = if c21 {
+            let t628 = 36.0 * t618;
+            let t629 = t623 + t628;
+            let t630 = t629 + t624;
+            let t631 = 0.041666668 * t630;
+            t631
+        } else {
+            let t632: f32 = if c22 {
+                let t633 = t279 * t625;
+                let t634 = -0.16666667 * t633;
+                t634
+            } else {
+                let t635: f32 = if c23 {
+                    0.0
+                } else {
+                    let t636: f32 = if c24 {
+                        let t637 = t281 * t626;
+                        let t638 = 0.16666667 * t637;
+                        t638
+                    } else {
+                        let t639 = -36.0 * t618;
+                        let t640 = t623 + t639;
+                        let t641 = t624 + t640;
+                        let t642 = 0.041666668 * t641;
+                        t642
+                    };
+                    t636
+                };
+                t635
+            };
+            t632
+        };
+        let t643 = t617 + t627;
         let t644 = 24.0 * t618;
-        let t645 = 36.0 * t617;
-        let t646 = t644 + t645;
-        let t647 = 0.041666668 * t646;
-        let t648 = t284 * t617;
-        let t649 = t283 * t629;
-        let t650 = 2.0 * t649;
-        let t651 = t648 + t650;
-        let t652 = -0.16666667 * t651;
-        let t653 = t288 * t617;
-        let t654 = t287 * t632;
-        let t655 = 2.0 * t654;
-        let t656 = t653 + t655;
-        let t657 = 0.16666667 * t656;
-        let t658 = -36.0 * t617;
-        let t659 = t644 + t658;
-        let t660 = 0.041666668 * t659;
-        let t661: f32 = if c21 { t657 } else { t660 };
-        let t662: f32 = if c22 { 0.0 } else { t661 };
-        let t663: f32 = if c23 { t652 } else { t662 };
-        let t664: f32 = if c24 { t647 } else { t663 };
-        let t665 = t598 + t643;
+        let t645: f32 = if c21 {
+            let t646 = 36.0 * t617;
+            let t647 = t644 + t646;
+            let t648 = 0.041666668 * t647;
+            t648
+        } else {
+            let t649: f32 = if c22 {
+                let t650 = t279 * t617;
+                let t651 = t278 * t625;
+                let t652 = 2.0 * t651;
+                let t653 = t650 + t652;
+                let t654 = -0.16666667 * t653;
+                t654
+            } else {
+                let t655: f32 = if c23 {
+                    0.0
+                } else {
+                    let t656: f32 = if c24 {
+                        let t657 = t281 * t617;
+                        let t658 = t280 * t626;
+                        let t659 = 2.0 * t658;
+                        let t660 = t657 + t659;
+                        let t661 = 0.16666667 * t660;
+                        t661
+                    } else {
+                        let t662 = -36.0 * t617;
+                        let t663 = t644 + t662;
+                        let t664 = 0.041666668 * t663;
+                        t664
+                    };
+                    t656
+                };
+                t655
+            };
+            t649
+        };
+        let t665 = t588 + t643;
         let t666 = t319 * t665;
-        let t667 = t320 * t666;
-        let t668 = 2.0 * t667;
-        let t669 = -2.0 * t667;
-        let t670 = t320 * t665;
-        let t671 = t319 * t666;
-        let t672 = 2.0 * t671;
-        let t673 = t670 + t672;
-        let t674 = -2.0 * t673;
-        let t675 = t669 + t674;
-        let t676 = 4.5 * t666;
-        let t677 = -4.5 * t666;
-        let t678 = t675 + t677;
-        let t679 = t668 + t674;
-        let t680 = t676 + t679;
-        let t681: f32 = if c25 { t680 } else { 0.0 };
-        let t682: f32 = if c26 { t665 } else { t681 };
-        let t683: f32 = if c27 { t678 } else { t682 };
-        let t684: f32 = if c28 { 0.0 } else { t683 };
-        let t685 = -t684;
-        let t686 = t598 + t617;
+        let t667: f32 = if c25 {
+            0.0
+        } else {
+            let t668 = t320 * t666;
+            let t669 = t320 * t665;
+            let t670 = t319 * t666;
+            let t671 = 2.0 * t670;
+            let t672 = t669 + t671;
+            let t673 = -2.0 * t672;
+            let t674: f32 = if c26 {
+                let t675 = -2.0 * t668;
+                let t676 = t675 + t673;
+                let t677 = -4.5 * t666;
+                let t678 = t676 + t677;
+                t678
+            } else {
+                let t679: f32 = if c27 {
+                    t665
+                } else {
+                    let t680: f32 = if c28 {
+                        let t681 = 2.0 * t668;
+                        let t682 = 4.5 * t666;
+                        let t683 = t681 + t673;
+                        let t684 = t682 + t683;
+                        t684
+                    } else {
+                        0.0
+                    };
+                    t680
+                };
+                t679
+            };
+            t674
+        };
+        let t685 = -t667;
+        let t686 = t588 + t617;
         let t687 = t611 * t686;
-        let t688 = t340 * t642;
-        let t689 = t299 * t687;
+        let t688 = t340 * t627;
+        let t689 = t282 * t687;
         let t690 = t688 - t689;
         let t691 = t612 * t690;
-        let t692 = -t691;
-        let t693: f32 = if c29 { 0.0 } else { t692 };
-        let t694 = params.k * t693;
-        let t695 = t50 * t694;
+        let t692: f32 = if c29 {
+            0.0
+        } else {
+            let t693 = -t691;
+            t693
+        };
+        let t694 = params.k * t692;
+        let t695 = t38 * t694;
         let t696 = t613 + t695;
-        let t697 = t614 * t664;
+        let t697 = t614 * t645;
         let t698 = t347 * t696;
         let t699 = t346 * t697;
         let t700 = t698 - t699;
         let t701 = t685 - t700;
-        let t702 = t62 * t617;
+        let t702 = t51 * t617;
         let t703 = t615 + t702;
         let t704 = t350 * t697;
         let t705 = t347 * t703;
@@ -3957,40 +5253,72 @@ pub mod bounded_thesis {
         let t708 = p_star[3][1] + t707;
         let t709 = t2 * t354;
         let t710 = t63 * t709;
-        let t711 = 2.0 * t710;
-        let t712 = -2.0 * t710;
-        let t713 = t63 * t354;
-        let t714 = t2 * t709;
-        let t715 = 2.0 * t714;
-        let t716 = t713 + t715;
-        let t717 = -2.0 * t716;
-        let t718 = t712 + t717;
-        let t719 = 4.5 * t709;
-        let t720 = -4.5 * t709;
-        let t721 = t718 + t720;
-        let t722 = t711 + t717;
-        let t723 = t719 + t722;
-        let t724: f32 = if c8 { t723 } else { 0.0 };
-        let t725: f32 = if c9 { t354 } else { t724 };
-        let t726: f32 = if c10 { t721 } else { t725 };
-        let t727: f32 = if c11 { 0.0 } else { t726 };
-        let t728 = 2.0 * t716;
-        let t729 = -12.0 * t709;
-        let t730 = t717 + t729;
-        let t731 = 4.5 * t354;
-        let t732 = -4.5 * t354;
-        let t733 = t730 + t732;
-        let t734 = t728 + t729;
-        let t735 = t731 + t734;
-        let t736: f32 = if c8 { t735 } else { 0.0 };
-        let t737: f32 = if c9 { 0.0 } else { t736 };
-        let t738: f32 = if c10 { t733 } else { t737 };
-        let t739: f32 = if c11 { 0.0 } else { t738 };
+        let t711 = -2.0 * t710;
+        let t712 = t63 * t354;
+        let t713 = t2 * t709;
+        let t714 = 2.0 * t713;
+        let t715 = t712 + t714;
+        let t716 = -2.0 * t715;
+        let t717: f32 = if c8 {
+            0.0
+        } else {
+            let t718: f32 = if c9 {
+                let t719 = t711 + t716;
+                let t720 = -4.5 * t709;
+                let t721 = t719 + t720;
+                t721
+            } else {
+                let t722: f32 = if c10 {
+                    t354
+                } else {
+                    let t723: f32 = if c11 {
+                        let t724 = 2.0 * t710;
+                        let t725 = 4.5 * t709;
+                        let t726 = t724 + t716;
+                        let t727 = t725 + t726;
+                        t727
+                    } else {
+                        0.0
+                    };
+                    t723
+                };
+                t722
+            };
+            t718
+        };
+        let t728: f32 = if c8 {
+            0.0
+        } else {
+            let t729 = -12.0 * t709;
+            let t730: f32 = if c9 {
+                let t731 = t716 + t729;
+                let t732 = -4.5 * t354;
+                let t733 = t731 + t732;
+                t733
+            } else {
+                let t734: f32 = if c10 {
+                    0.0
+                } else {
+                    let t735: f32 = if c11 {
+                        let t736 = 2.0 * t715;
+                        let t737 = 4.5 * t354;
+                        let t738 = t736 + t729;
+                        let t739 = t737 + t738;
+                        t739
+                    } else {
+                        0.0
+                    };
+                    t735
+                };
+                t734
+            };
+            t730
+        };
         let t740 = t422 * t422;
         let t741 = t425 * t425;
-        let t742 = t427 * t727;
+        let t742 = t427 * t717;
         let t743 = t429 * t429;
-        let t744 = t354 * t739;
+        let t744 = t354 * t728;
         let t745 = state.r_l[2] * t440;
         let t746 = t745 - params.g;
         let t747 = t746 - p_star[2][2];
@@ -4000,85 +5328,137 @@ pub mod bounded_thesis {
         let t751 = 2.0 * t750;
         let t752 = t749 + t751;
         let t753 = 4.0 * t752;
-        let t754 = 36.0 * t748;
-        let t755 = t753 + t754;
-        let t756 = 28.0 * t747;
-        let t757 = t755 + t756;
-        let t758 = 0.041666668 * t757;
-        let t759 = t365 * t747;
-        let t760 = t366 * t759;
-        let t761 = -0.16666667 * t760;
-        let t762 = t369 * t747;
-        let t763 = t370 * t762;
-        let t764 = 0.16666667 * t763;
-        let t765 = -36.0 * t748;
-        let t766 = t753 + t765;
-        let t767 = t756 + t766;
-        let t768 = 0.041666668 * t767;
-        let t769: f32 = if c30 { t764 } else { t768 };
-        let t770: f32 = if c31 { 0.0 } else { t769 };
-        let t771: f32 = if c32 { t761 } else { t770 };
-        let t772: f32 = if c33 { t758 } else { t771 };
-        let t773 = t747 + t772;
+        let t754 = 28.0 * t747;
+        let t755 = t360 * t747;
+        let t756 = t362 * t747;
+        let t757: f32 = if c30 {
+            let t758 = 36.0 * t748;
+            let t759 = t753 + t758;
+            let t760 = t759 + t754;
+            let t761 = 0.041666668 * t760;
+            t761
+        } else {
+            let t762: f32 = if c31 {
+                let t763 = t361 * t755;
+                let t764 = -0.16666667 * t763;
+                t764
+            } else {
+                let t765: f32 = if c32 {
+                    0.0
+                } else {
+                    let t766: f32 = if c33 {
+                        let t767 = t363 * t756;
+                        let t768 = 0.16666667 * t767;
+                        t768
+                    } else {
+                        let t769 = -36.0 * t748;
+                        let t770 = t753 + t769;
+                        let t771 = t754 + t770;
+                        let t772 = 0.041666668 * t771;
+                        t772
+                    };
+                    t766
+                };
+                t765
+            };
+            t762
+        };
+        let t773 = t747 + t757;
         let t774 = 24.0 * t748;
-        let t775 = 36.0 * t747;
-        let t776 = t774 + t775;
-        let t777 = 0.041666668 * t776;
-        let t778 = t366 * t747;
-        let t779 = t365 * t759;
-        let t780 = 2.0 * t779;
-        let t781 = t778 + t780;
-        let t782 = -0.16666667 * t781;
-        let t783 = t370 * t747;
-        let t784 = t369 * t762;
-        let t785 = 2.0 * t784;
-        let t786 = t783 + t785;
-        let t787 = 0.16666667 * t786;
-        let t788 = -36.0 * t747;
-        let t789 = t774 + t788;
-        let t790 = 0.041666668 * t789;
-        let t791: f32 = if c30 { t787 } else { t790 };
-        let t792: f32 = if c31 { 0.0 } else { t791 };
-        let t793: f32 = if c32 { t782 } else { t792 };
-        let t794: f32 = if c33 { t777 } else { t793 };
-        let t795 = t727 + t773;
+        let t775: f32 = if c30 {
+            let t776 = 36.0 * t747;
+            let t777 = t774 + t776;
+            let t778 = 0.041666668 * t777;
+            t778
+        } else {
+            let t779: f32 = if c31 {
+                let t780 = t361 * t747;
+                let t781 = t360 * t755;
+                let t782 = 2.0 * t781;
+                let t783 = t780 + t782;
+                let t784 = -0.16666667 * t783;
+                t784
+            } else {
+                let t785: f32 = if c32 {
+                    0.0
+                } else {
+                    let t786: f32 = if c33 {
+                        let t787 = t363 * t747;
+                        let t788 = t362 * t756;
+                        let t789 = 2.0 * t788;
+                        let t790 = t787 + t789;
+                        let t791 = 0.16666667 * t790;
+                        t791
+                    } else {
+                        let t792 = -36.0 * t747;
+                        let t793 = t774 + t792;
+                        let t794 = 0.041666668 * t793;
+                        t794
+                    };
+                    t786
+                };
+                t785
+            };
+            t779
+        };
+        let t795 = t717 + t773;
         let t796 = t401 * t795;
-        let t797 = t402 * t796;
-        let t798 = 2.0 * t797;
-        let t799 = -2.0 * t797;
-        let t800 = t402 * t795;
-        let t801 = t401 * t796;
-        let t802 = 2.0 * t801;
-        let t803 = t800 + t802;
-        let t804 = -2.0 * t803;
-        let t805 = t799 + t804;
-        let t806 = 4.5 * t796;
-        let t807 = -4.5 * t796;
-        let t808 = t805 + t807;
-        let t809 = t798 + t804;
-        let t810 = t806 + t809;
-        let t811: f32 = if c34 { t810 } else { 0.0 };
-        let t812: f32 = if c35 { t795 } else { t811 };
-        let t813: f32 = if c36 { t808 } else { t812 };
-        let t814: f32 = if c37 { 0.0 } else { t813 };
-        let t815 = -t814;
-        let t816 = t727 + t747;
+        let t797: f32 = if c34 {
+            0.0
+        } else {
+            let t798 = t402 * t796;
+            let t799 = t402 * t795;
+            let t800 = t401 * t796;
+            let t801 = 2.0 * t800;
+            let t802 = t799 + t801;
+            let t803 = -2.0 * t802;
+            let t804: f32 = if c35 {
+                let t805 = -2.0 * t798;
+                let t806 = t805 + t803;
+                let t807 = -4.5 * t796;
+                let t808 = t806 + t807;
+                t808
+            } else {
+                let t809: f32 = if c36 {
+                    t795
+                } else {
+                    let t810: f32 = if c37 {
+                        let t811 = 2.0 * t798;
+                        let t812 = 4.5 * t796;
+                        let t813 = t811 + t803;
+                        let t814 = t812 + t813;
+                        t814
+                    } else {
+                        0.0
+                    };
+                    t810
+                };
+                t809
+            };
+            t804
+        };
+        let t815 = -t797;
+        let t816 = t717 + t747;
         let t817 = t740 * t816;
-        let t818 = t422 * t772;
-        let t819 = t381 * t817;
+        let t818 = t422 * t757;
+        let t819 = t364 * t817;
         let t820 = t818 - t819;
         let t821 = t741 * t820;
-        let t822 = -t821;
-        let t823: f32 = if c38 { 0.0 } else { t822 };
-        let t824 = params.k * t823;
-        let t825 = t80 * t824;
+        let t822: f32 = if c38 {
+            0.0
+        } else {
+            let t823 = -t821;
+            t823
+        };
+        let t824 = params.k * t822;
+        let t825 = t68 * t824;
         let t826 = t742 + t825;
-        let t827 = t743 * t794;
+        let t827 = t743 * t775;
         let t828 = t429 * t826;
         let t829 = t428 * t827;
         let t830 = t828 - t829;
         let t831 = t815 - t830;
-        let t832 = t92 * t747;
+        let t832 = t81 * t747;
         let t833 = t744 + t832;
         let t834 = t432 * t827;
         let t835 = t429 * t833;
@@ -4088,189 +5468,273 @@ pub mod bounded_thesis {
         let t839 = t96 * t272;
         let t840 = t99 * t353;
         let t841 = t102 * t435;
-        let t842 = t451 * t451;
+        let t842 = t192 * t451;
         let t843 = 2.0 * t842;
-        let t844 = t192 * t451;
-        let t845 = 2.0 * t844;
-        let t846 = t96 * t440;
-        let t847 = t469 * t565;
-        let t848 = t481 * t488;
-        let t849 = state.r_l[0] * t579;
-        let t850 = t839 + t849;
-        let t851 = state.r_l[1] * t708;
-        let t852 = t840 + t851;
-        let t853 = t850 + t852;
-        let t854 = state.r_l[2] * t838;
-        let t855 = t841 + t854;
-        let t856 = t853 + t855;
-        let t857 = t0 * t488;
-        let t858 = t193 + t857;
-        let t859 = t3 * t858;
-        let t860 = t843 + t859;
+        let t844 = t96 * t440;
+        let t845 = t459 * t565;
+        let t846 = t470 * t488;
+        let t847 = state.r_l[0] * t579;
+        let t848 = t839 + t847;
+        let t849 = state.r_l[1] * t708;
+        let t850 = t840 + t849;
+        let t851 = t848 + t850;
+        let t852 = state.r_l[2] * t838;
+        let t853 = t841 + t852;
+        let t854 = t851 + t853;
+        let t855 = t0 * t488;
+        let t856 = t193 + t855;
+        let t857 = t3 * t488;
+        let t858 = t843 + t857;
+        let t859 = t0 * t856;
+        let t860 = t842 + t859;
         let t861 = 2.0 * t860;
-        let t862 = -2.0 * t860;
-        let t863 = t3 * t488;
-        let t864 = t845 + t863;
-        let t865 = t0 * t858;
-        let t866 = t844 + t865;
-        let t867 = 2.0 * t866;
-        let t868 = t864 + t867;
-        let t869 = -2.0 * t868;
-        let t870 = t862 + t869;
-        let t871 = 4.5 * t858;
-        let t872 = -4.5 * t858;
-        let t873 = t870 + t872;
-        let t874 = t861 + t869;
-        let t875 = t871 + t874;
-        let t876: f32 = if c0 { t875 } else { 0.0 };
-        let t877: f32 = if c1 { t488 } else { t876 };
-        let t878: f32 = if c2 { t873 } else { t877 };
-        let t879: f32 = if c3 { 0.0 } else { t878 };
-        let t880 = 2.0 * t868;
-        let t881 = -12.0 * t858;
-        let t882 = t869 + t881;
-        let t883 = 4.5 * t488;
-        let t884 = -4.5 * t488;
-        let t885 = t882 + t884;
-        let t886 = t880 + t881;
-        let t887 = t883 + t886;
-        let t888: f32 = if c0 { t887 } else { 0.0 };
-        let t889: f32 = if c1 { 0.0 } else { t888 };
-        let t890: f32 = if c2 { t885 } else { t889 };
-        let t891: f32 = if c3 { 0.0 } else { t890 };
-        let t892 = t259 * t558;
-        let t893 = t262 * t562;
-        let t894 = t264 * t879;
-        let t895 = t847 + t894;
-        let t896 = t266 * t568;
-        let t897 = t192 * t891;
-        let t898 = t848 + t897;
-        let t899 = state.r_l[0] * t856;
-        let t900 = t846 + t899;
-        let t901 = t900 - p_star[3][0];
-        let t902 = t488 * t488;
-        let t903 = t192 * t901;
-        let t904 = t902 + t903;
-        let t905 = t488 * t489;
-        let t906 = 2.0 * t905;
-        let t907 = t193 * t901;
-        let t908 = t906 + t907;
-        let t909 = t192 * t904;
-        let t910 = t905 + t909;
-        let t911 = 2.0 * t910;
-        let t912 = t908 + t911;
-        let t913 = 4.0 * t912;
-        let t914 = 36.0 * t904;
-        let t915 = t913 + t914;
-        let t916 = 28.0 * t901;
-        let t917 = t915 + t916;
-        let t918 = 0.041666668 * t917;
-        let t919 = t202 * t901;
-        let t920 = t902 + t919;
-        let t921 = t500 * t500;
-        let t922 = 2.0 * t921;
-        let t923 = t203 * t920;
-        let t924 = t922 + t923;
-        let t925 = -0.16666667 * t924;
-        let t926 = t206 * t901;
-        let t927 = t902 + t926;
-        let t928 = t503 * t503;
-        let t929 = 2.0 * t928;
-        let t930 = t207 * t927;
-        let t931 = t929 + t930;
-        let t932 = 0.16666667 * t931;
-        let t933 = -36.0 * t904;
-        let t934 = t913 + t933;
-        let t935 = t916 + t934;
-        let t936 = 0.041666668 * t935;
-        let t937: f32 = if c12 { t932 } else { t936 };
-        let t938: f32 = if c13 { 0.0 } else { t937 };
-        let t939: f32 = if c14 { t925 } else { t938 };
-        let t940: f32 = if c15 { t918 } else { t939 };
-        let t941 = t901 + t940;
-        let t942 = 24.0 * t904;
-        let t943 = 36.0 * t901;
-        let t944 = t942 + t943;
-        let t945 = 0.041666668 * t944;
-        let t946 = t488 * t500;
-        let t947 = 2.0 * t946;
-        let t948 = t203 * t901;
-        let t949 = t947 + t948;
-        let t950 = t202 * t920;
-        let t951 = t946 + t950;
-        let t952 = 2.0 * t951;
-        let t953 = t949 + t952;
-        let t954 = -0.16666667 * t953;
-        let t955 = t488 * t503;
-        let t956 = 2.0 * t955;
-        let t957 = t207 * t901;
-        let t958 = t956 + t957;
-        let t959 = t206 * t927;
-        let t960 = t955 + t959;
-        let t961 = 2.0 * t960;
-        let t962 = t958 + t961;
-        let t963 = 0.16666667 * t962;
-        let t964 = -36.0 * t901;
-        let t965 = t942 + t964;
-        let t966 = 0.041666668 * t965;
-        let t967: f32 = if c12 { t963 } else { t966 };
-        let t968: f32 = if c13 { 0.0 } else { t967 };
-        let t969: f32 = if c14 { t954 } else { t968 };
-        let t970: f32 = if c15 { t945 } else { t969 };
-        let t971 = t879 + t941;
-        let t972 = t536 * t536;
-        let t973 = t238 * t971;
-        let t974 = t972 + t973;
-        let t975 = t537 * t537;
-        let t976 = 2.0 * t975;
-        let t977 = t239 * t974;
-        let t978 = t976 + t977;
-        let t979 = 2.0 * t978;
-        let t980 = -2.0 * t978;
-        let t981 = t536 * t537;
-        let t982 = 2.0 * t981;
-        let t983 = t239 * t971;
-        let t984 = t982 + t983;
-        let t985 = t238 * t974;
-        let t986 = t981 + t985;
-        let t987 = 2.0 * t986;
-        let t988 = t984 + t987;
-        let t989 = -2.0 * t988;
-        let t990 = t980 + t989;
-        let t991 = 4.5 * t974;
-        let t992 = -4.5 * t974;
-        let t993 = t990 + t992;
-        let t994 = t979 + t989;
-        let t995 = t991 + t994;
-        let t996: f32 = if c16 { t995 } else { 0.0 };
-        let t997: f32 = if c17 { t971 } else { t996 };
-        let t998: f32 = if c18 { t993 } else { t997 };
-        let t999: f32 = if c19 { 0.0 } else { t998 };
-        let t1000 = -t999;
-        let t1001 = t879 + t901;
-        let t1002 = t557 * t892;
-        let t1003 = -2.0 * t1002;
-        let t1004 = t482 * t1001;
-        let t1005 = t1003 + t1004;
-        let t1006 = t513 * t558;
-        let t1007 = t259 * t940;
-        let t1008 = t1007 - t1006;
-        let t1009 = t218 * t1005;
-        let t1010 = t1006 + t1009;
-        let t1011 = t1008 - t1010;
-        let t1012 = t561 * t893;
-        let t1013 = -2.0 * t1012;
-        let t1014 = t483 * t1011;
-        let t1015 = t1013 + t1014;
-        let t1016 = -t1015;
-        let t1017: f32 = if c20 { 0.0 } else { t1016 };
-        let t1018 = params.k * t1017;
-        let t1019 = t20 * t1018;
-        let t1020 = t847 + t1019;
-        let t1021 = t895 + t1020;
-        let t1022 = t535 * t896;
+        let t862 = t858 + t861;
+        let t863 = -2.0 * t862;
+        let t864: f32 = if c0 {
+            0.0
+        } else {
+            let t865 = t451 * t451;
+            let t866 = 2.0 * t865;
+            let t867 = t3 * t856;
+            let t868 = t866 + t867;
+            let t869: f32 = if c1 {
+                let t870 = -2.0 * t868;
+                let t871 = t870 + t863;
+                let t872 = -4.5 * t856;
+                let t873 = t871 + t872;
+                t873
+            } else {
+                let t874: f32 = if c2 {
+                    t488
+                } else {
+                    let t875: f32 = if c3 {
+                        let t876 = 2.0 * t868;
+                        let t877 = 4.5 * t856;
+                        let t878 = t876 + t863;
+                        let t879 = t877 + t878;
+                        t879
+                    } else {
+                        0.0
+                    };
+                    t875
+                };
+                t874
+            };
+            t869
+        };
+        let t880: f32 = if c0 {
+            0.0
+        } else {
+            let t881 = -12.0 * t856;
+            let t882: f32 = if c1 {
+                let t883 = t863 + t881;
+                let t884 = -4.5 * t488;
+                let t885 = t883 + t884;
+                t885
+            } else {
+                let t886: f32 = if c2 {
+                    0.0
+                } else {
+                    let t887: f32 = if c3 {
+                        let t888 = 2.0 * t862;
+                        let t889 = 4.5 * t488;
+                        let t890 = t888 + t881;
+                        let t891 = t889 + t890;
+                        t891
+                    } else {
+                        0.0
+                    };
+                    t887
+                };
+                t886
+            };
+            t882
+        };
+        let t892 = t264 * t864;
+        let t893 = t845 + t892;
+        let t894 = t266 * t568;
+        let t895 = t192 * t880;
+        let t896 = t846 + t895;
+        let t897 = state.r_l[0] * t854;
+        let t898 = t844 + t897;
+        let t899 = t898 - p_star[3][0];
+        let t900 = t488 * t488;
+        let t901 = t192 * t899;
+        let t902 = t900 + t901;
+        let t903 = t488 * t489;
+        let t904 = 2.0 * t903;
+        let t905 = t193 * t899;
+        let t906 = t904 + t905;
+        let t907 = t192 * t902;
+        let t908 = t903 + t907;
+        let t909 = 2.0 * t908;
+        let t910 = t906 + t909;
+        let t911 = 4.0 * t910;
+        let t912 = 28.0 * t899;
+        let t913 = t197 * t899;
+        let t914 = t900 + t913;
+        let t915 = t199 * t899;
+        let t916 = t900 + t915;
+        let t917: f32 = if c12 {
+            let t918 = 36.0 * t902;
+            let t919 = t911 + t918;
+            let t920 = t919 + t912;
+            let t921 = 0.041666668 * t920;
+            t921
+        } else {
+            let t922: f32 = if c13 {
+                let t923 = t496 * t496;
+                let t924 = 2.0 * t923;
+                let t925 = t198 * t914;
+                let t926 = t924 + t925;
+                let t927 = -0.16666667 * t926;
+                t927
+            } else {
+                let t928: f32 = if c14 {
+                    0.0
+                } else {
+                    let t929: f32 = if c15 {
+                        let t930 = t497 * t497;
+                        let t931 = 2.0 * t930;
+                        let t932 = t200 * t916;
+                        let t933 = t931 + t932;
+                        let t934 = 0.16666667 * t933;
+                        t934
+                    } else {
+                        let t935 = -36.0 * t902;
+                        let t936 = t911 + t935;
+                        let t937 = t912 + t936;
+                        let t938 = 0.041666668 * t937;
+                        t938
+                    };
+                    t929
+                };
+                t928
+            };
+            t922
+        };
+        let t939 = 24.0 * t902;
+        let t940: f32 = if c12 {
+            let t941 = 36.0 * t899;
+            let t942 = t939 + t941;
+            let t943 = 0.041666668 * t942;
+            t943
+        } else {
+            let t944: f32 = if c13 {
+                let t945 = t488 * t496;
+                let t946 = 2.0 * t945;
+                let t947 = t198 * t899;
+                let t948 = t946 + t947;
+                let t949 = t197 * t914;
+                let t950 = t945 + t949;
+                let t951 = 2.0 * t950;
+                let t952 = t948 + t951;
+                let t953 = -0.16666667 * t952;
+                t953
+            } else {
+                let t954: f32 = if c14 {
+                    0.0
+                } else {
+                    let t955: f32 = if c15 {
+                        let t956 = t488 * t497;
+                        let t957 = 2.0 * t956;
+                        let t958 = t200 * t899;
+                        let t959 = t957 + t958;
+                        let t960 = t199 * t916;
+                        let t961 = t956 + t960;
+                        let t962 = 2.0 * t961;
+                        let t963 = t959 + t962;
+                        let t964 = 0.16666667 * t963;
+                        t964
+                    } else {
+                        let t965 = -36.0 * t899;
+                        let t966 = t939 + t965;
+                        let t967 = 0.041666668 * t966;
+                        t967
+                    };
+                    t955
+                };
+                t954
+            };
+            t944
+        };
+        let t968: f32 = if c16 {
+            0.0
+        } else {
+            let t969 = t899 + t917;
+            let t970 = t864 + t969;
+            let t971 = t536 * t536;
+            let t972 = t238 * t970;
+            let t973 = t971 + t972;
+            let t974 = t537 * t537;
+            let t975 = 2.0 * t974;
+            let t976 = t239 * t973;
+            let t977 = t975 + t976;
+            let t978 = t536 * t537;
+            let t979 = 2.0 * t978;
+            let t980 = t239 * t970;
+            let t981 = t979 + t980;
+            let t982 = t238 * t973;
+            let t983 = t978 + t982;
+            let t984 = 2.0 * t983;
+            let t985 = t981 + t984;
+            let t986 = -2.0 * t985;
+            let t987: f32 = if c17 {
+                let t988 = -2.0 * t977;
+                let t989 = t988 + t986;
+                let t990 = -4.5 * t973;
+                let t991 = t989 + t990;
+                t991
+            } else {
+                let t992: f32 = if c18 {
+                    t970
+                } else {
+                    let t993: f32 = if c19 {
+                        let t994 = 2.0 * t977;
+                        let t995 = 4.5 * t973;
+                        let t996 = t994 + t986;
+                        let t997 = t995 + t996;
+                        t997
+                    } else {
+                        0.0
+                    };
+                    t993
+                };
+                t992
+            };
+            t987
+        };
+        let t998 = -t968;
+        let t999: f32 = if c20 {
+            0.0
+        } else {
+            let t1000 = t259 * t558;
+            let t1001 = t262 * t562;
+            let t1002 = t864 + t899;
+            let t1003 = t557 * t1000;
+            let t1004 = -2.0 * t1003;
+            let t1005 = t482 * t1002;
+            let t1006 = t1004 + t1005;
+            let t1007 = t498 * t558;
+            let t1008 = t259 * t917;
+            let t1009 = t1008 - t1007;
+            let t1010 = t201 * t1006;
+            let t1011 = t1007 + t1010;
+            let t1012 = t1009 - t1011;
+            let t1013 = t561 * t1001;
+            let t1014 = -2.0 * t1013;
+            let t1015 = t483 * t1012;
+            let t1016 = t1014 + t1015;
+            let t1017 = -t1016;
+            t1017
+        };
+        let t1018 = params.k * t999;
+        let t1019 = t8 * t1018;
+        let t1020 = t845 + t1019;
+        let t1021 = t893 + t1020;
+        let t1022 = t516 * t894;
         let t1023 = -2.0 * t1022;
-        let t1024 = t485 * t970;
+        let t1024 = t485 * t940;
         let t1025 = t1023 + t1024;
         let t1026 = t567 * t568;
         let t1027 = t266 * t1021;
@@ -4278,10 +5742,10 @@ pub mod bounded_thesis {
         let t1029 = t265 * t1025;
         let t1030 = t1026 + t1029;
         let t1031 = t1028 - t1030;
-        let t1032 = t1000 - t1031;
-        let t1033 = t32 * t901;
-        let t1034 = t848 + t1033;
-        let t1035 = t898 + t1034;
+        let t1032 = t998 - t1031;
+        let t1033 = t21 * t899;
+        let t1034 = t846 + t1033;
+        let t1035 = t896 + t1034;
         let t1036 = t568 * t574;
         let t1037 = t269 * t1025;
         let t1038 = t1036 + t1037;
@@ -4290,181 +5754,265 @@ pub mod bounded_thesis {
         let t1041 = t1040 - t1038;
         let t1042 = t1032 - t1041;
         let t1043 = p_star[4][0] + t1042;
-        let t1044 = t580 * t580;
+        let t1044 = t273 * t580;
         let t1045 = 2.0 * t1044;
-        let t1046 = t273 * t580;
-        let t1047 = 2.0 * t1046;
-        let t1048 = t99 * t440;
-        let t1049 = t598 * t694;
-        let t1050 = t610 * t617;
-        let t1051 = t1 * t617;
-        let t1052 = t274 + t1051;
-        let t1053 = t33 * t1052;
-        let t1054 = t1045 + t1053;
+        let t1046 = t99 * t440;
+        let t1047 = t588 * t694;
+        let t1048 = t599 * t617;
+        let t1049 = t1 * t617;
+        let t1050 = t274 + t1049;
+        let t1051 = t33 * t617;
+        let t1052 = t1045 + t1051;
+        let t1053 = t1 * t1050;
+        let t1054 = t1044 + t1053;
         let t1055 = 2.0 * t1054;
-        let t1056 = -2.0 * t1054;
-        let t1057 = t33 * t617;
-        let t1058 = t1047 + t1057;
-        let t1059 = t1 * t1052;
-        let t1060 = t1046 + t1059;
-        let t1061 = 2.0 * t1060;
-        let t1062 = t1058 + t1061;
-        let t1063 = -2.0 * t1062;
-        let t1064 = t1056 + t1063;
-        let t1065 = 4.5 * t1052;
-        let t1066 = -4.5 * t1052;
-        let t1067 = t1064 + t1066;
-        let t1068 = t1055 + t1063;
-        let t1069 = t1065 + t1068;
-        let t1070: f32 = if c4 { t1069 } else { 0.0 };
-        let t1071: f32 = if c5 { t617 } else { t1070 };
-        let t1072: f32 = if c6 { t1067 } else { t1071 };
-        let t1073: f32 = if c7 { 0.0 } else { t1072 };
-        let t1074 = 2.0 * t1062;
-        let t1075 = -12.0 * t1052;
-        let t1076 = t1063 + t1075;
-        let t1077 = 4.5 * t617;
-        let t1078 = -4.5 * t617;
-        let t1079 = t1076 + t1078;
-        let t1080 = t1074 + t1075;
-        let t1081 = t1077 + t1080;
-        let t1082: f32 = if c4 { t1081 } else { 0.0 };
-        let t1083: f32 = if c5 { 0.0 } else { t1082 };
-        let t1084: f32 = if c6 { t1079 } else { t1083 };
-        let t1085: f32 = if c7 { 0.0 } else { t1084 };
-        let t1086 = t340 * t687;
-        let t1087 = t343 * t691;
-        let t1088 = t345 * t1073;
-        let t1089 = t1049 + t1088;
-        let t1090 = t347 * t697;
-        let t1091 = t273 * t1085;
-        let t1092 = t1050 + t1091;
-        let t1093 = state.r_l[1] * t856;
-        let t1094 = t1048 + t1093;
-        let t1095 = t1094 - p_star[3][1];
-        let t1096 = t617 * t617;
-        let t1097 = t273 * t1095;
-        let t1098 = t1096 + t1097;
-        let t1099 = t617 * t618;
-        let t1100 = 2.0 * t1099;
-        let t1101 = t274 * t1095;
-        let t1102 = t1100 + t1101;
-        let t1103 = t273 * t1098;
-        let t1104 = t1099 + t1103;
-        let t1105 = 2.0 * t1104;
-        let t1106 = t1102 + t1105;
-        let t1107 = 4.0 * t1106;
-        let t1108 = 36.0 * t1098;
-        let t1109 = t1107 + t1108;
-        let t1110 = 28.0 * t1095;
-        let t1111 = t1109 + t1110;
-        let t1112 = 0.041666668 * t1111;
-        let t1113 = t283 * t1095;
-        let t1114 = t1096 + t1113;
-        let t1115 = t629 * t629;
-        let t1116 = 2.0 * t1115;
-        let t1117 = t284 * t1114;
-        let t1118 = t1116 + t1117;
-        let t1119 = -0.16666667 * t1118;
-        let t1120 = t287 * t1095;
-        let t1121 = t1096 + t1120;
-        let t1122 = t632 * t632;
-        let t1123 = 2.0 * t1122;
-        let t1124 = t288 * t1121;
-        let t1125 = t1123 + t1124;
-        let t1126 = 0.16666667 * t1125;
-        let t1127 = -36.0 * t1098;
-        let t1128 = t1107 + t1127;
-        let t1129 = t1110 + t1128;
-        let t1130 = 0.041666668 * t1129;
-        let t1131: f32 = if c21 { t1126 } else { t1130 };
-        let t1132: f32 = if c22 { 0.0 } else { t1131 };
-        let t1133: f32 = if c23 { t1119 } else { t1132 };
-        let t1134: f32 = if c24 { t1112 } else { t1133 };
-        let t1135 = t1095 + t1134;
-        let t1136 = 24.0 * t1098;
-        let t1137 = 36.0 * t1095;
-        let t1138 = t1136 + t1137;
-        let t1139 = 0.041666668 * t1138;
-        let t1140 = t617 * t629;
-        let t1141 = 2.0 * t1140;
-        let t1142 = t284 * t1095;
-        let t1143 = t1141 + t1142;
-        let t1144 = t283 * t1114;
-        let t1145 = t1140 + t1144;
-        let t1146 = 2.0 * t1145;
-        let t1147 = t1143 + t1146;
-        let t1148 = -0.16666667 * t1147;
-        let t1149 = t617 * t632;
-        let t1150 = 2.0 * t1149;
-        let t1151 = t288 * t1095;
-        let t1152 = t1150 + t1151;
-        let t1153 = t287 * t1121;
-        let t1154 = t1149 + t1153;
-        let t1155 = 2.0 * t1154;
-        let t1156 = t1152 + t1155;
-        let t1157 = 0.16666667 * t1156;
-        let t1158 = -36.0 * t1095;
-        let t1159 = t1136 + t1158;
-        let t1160 = 0.041666668 * t1159;
-        let t1161: f32 = if c21 { t1157 } else { t1160 };
-        let t1162: f32 = if c22 { 0.0 } else { t1161 };
-        let t1163: f32 = if c23 { t1148 } else { t1162 };
-        let t1164: f32 = if c24 { t1139 } else { t1163 };
-        let t1165 = t1073 + t1135;
-        let t1166 = t665 * t665;
-        let t1167 = t319 * t1165;
-        let t1168 = t1166 + t1167;
-        let t1169 = t666 * t666;
-        let t1170 = 2.0 * t1169;
-        let t1171 = t320 * t1168;
-        let t1172 = t1170 + t1171;
-        let t1173 = 2.0 * t1172;
-        let t1174 = -2.0 * t1172;
-        let t1175 = t665 * t666;
-        let t1176 = 2.0 * t1175;
-        let t1177 = t320 * t1165;
-        let t1178 = t1176 + t1177;
-        let t1179 = t319 * t1168;
-        let t1180 = t1175 + t1179;
-        let t1181 = 2.0 * t1180;
-        let t1182 = t1178 + t1181;
-        let t1183 = -2.0 * t1182;
-        let t1184 = t1174 + t1183;
-        let t1185 = 4.5 * t1168;
-        let t1186 = -4.5 * t1168;
-        let t1187 = t1184 + t1186;
-        let t1188 = t1173 + t1183;
-        let t1189 = t1185 + t1188;
-        let t1190: f32 = if c25 { t1189 } else { 0.0 };
-        let t1191: f32 = if c26 { t1165 } else { t1190 };
-        let t1192: f32 = if c27 { t1187 } else { t1191 };
-        let t1193: f32 = if c28 { 0.0 } else { t1192 };
-        let t1194 = -t1193;
-        let t1195 = t1073 + t1095;
-        let t1196 = t686 * t1086;
-        let t1197 = -2.0 * t1196;
-        let t1198 = t611 * t1195;
-        let t1199 = t1197 + t1198;
-        let t1200 = t642 * t687;
-        let t1201 = t340 * t1134;
-        let t1202 = t1201 - t1200;
-        let t1203 = t299 * t1199;
-        let t1204 = t1200 + t1203;
-        let t1205 = t1202 - t1204;
-        let t1206 = t690 * t1087;
-        let t1207 = -2.0 * t1206;
-        let t1208 = t612 * t1205;
-        let t1209 = t1207 + t1208;
-        let t1210 = -t1209;
-        let t1211: f32 = if c29 { 0.0 } else { t1210 };
-        let t1212 = params.k * t1211;
-        let t1213 = t50 * t1212;
-        let t1214 = t1049 + t1213;
-        let t1215 = t1089 + t1214;
-        let t1216 = t664 * t1090;
+        let t1056 = t1052 + t1055;
+        let t1057 = -2.0 * t1056;
+        let t1058: f32 = if c4 {
+            0.0
+        } else {
+            let t1059 = t580 * t580;
+            let t1060 = 2.0 * t1059;
+            let t1061 = t33 * t1050;
+            let t1062 = t1060 + t1061;
+            let t1063: f32 = if c5 {
+                let t1064 = -2.0 * t1062;
+                let t1065 = t1064 + t1057;
+                let t1066 = -4.5 * t1050;
+                let t1067 = t1065 + t1066;
+                t1067
+            } else {
+                let t1068: f32 = if c6 {
+                    t617
+                } else {
+                    let t1069: f32 = if c7 {
+                        let t1070 = 2.0 * t1062;
+                        let t1071 = 4.5 * t1050;
+                        let t1072 = t1070 + t1057;
+                        let t1073 = t1071 + t1072;
+                        t1073
+                    } else {
+                        0.0
+                    };
+                    t1069
+                };
+                t1068
+            };
+            t1063
+        };
+        let t1074: f32 = if c4 {
+            0.0
+        } else {
+            let t1075 = -12.0 * t1050;
+            let t1076: f32 = if c5 {
+                let t1077 = t1057 + t1075;
+                let t1078 = -4.5 * t617;
+                let t1079 = t1077 + t1078;
+                t1079
+            } else {
+                let t1080: f32 = if c6 {
+                    0.0
+                } else {
+                    let t1081: f32 = if c7 {
+                        let t1082 = 2.0 * t1056;
+                        let t1083 = 4.5 * t617;
+                        let t1084 = t1082 + t1075;
+                        let t1085 = t1083 + t1084;
+                        t1085
+                    } else {
+                        0.0
+                    };
+                    t1081
+                };
+                t1080
+            };
+            t1076
+        };
+        let t1086 = t345 * t1058;
+        let t1087 = t1047 + t1086;
+        let t1088 = t347 * t697;
+        let t1089 = t273 * t1074;
+        let t1090 = t1048 + t1089;
+        let t1091 = state.r_l[1] * t854;
+        let t1092 = t1046 + t1091;
+        let t1093 = t1092 - p_star[3][1];
+        let t1094 = t617 * t617;
+        let t1095 = t273 * t1093;
+        let t1096 = t1094 + t1095;
+        let t1097 = t617 * t618;
+        let t1098 = 2.0 * t1097;
+        let t1099 = t274 * t1093;
+        let t1100 = t1098 + t1099;
+        let t1101 = t273 * t1096;
+        let t1102 = t1097 + t1101;
+        let t1103 = 2.0 * t1102;
+        let t1104 = t1100 + t1103;
+        let t1105 = 4.0 * t1104;
+        let t1106 = 28.0 * t1093;
+        let t1107 = t278 * t1093;
+        let t1108 = t1094 + t1107;
+        let t1109 = t280 * t1093;
+        let t1110 = t1094 + t1109;
+        let t1111: f32 = if c21 {
+            let t1112 = 36.0 * t1096;
+            let t1113 = t1105 + t1112;
+            let t1114 = t1113 + t1106;
+            let t1115 = 0.041666668 * t1114;
+            t1115
+        } else {
+            let t1116: f32 = if c22 {
+                let t1117 = t625 * t625;
+                let t1118 = 2.0 * t1117;
+                let t1119 = t279 * t1108;
+                let t1120 = t1118 + t1119;
+                let t1121 = -0.16666667 * t1120;
+                t1121
+            } else {
+                let t1122: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1123: f32 = if c24 {
+                        let t1124 = t626 * t626;
+                        let t1125 = 2.0 * t1124;
+                        let t1126 = t281 * t1110;
+                        let t1127 = t1125 + t1126;
+                        let t1128 = 0.16666667 * t1127;
+                        t1128
+                    } else {
+                        let t1129 = -36.0 * t1096;
+                        let t1130 = t1105 + t1129;
+                        let t1131 = t1106 + t1130;
+                        let t1132 = 0.041666668 * t1131;
+                        t1132
+                    };
+                    t1123
+                };
+                t1122
+            };
+            t1116
+        };
+        let t1133 = 24.0 * t1096;
+        let t1134: f32 = if c21 {
+            let t1135 = 36.0 * t1093;
+            let t1136 = t1133 + t1135;
+            let t1137 = 0.041666668 * t1136;
+            t1137
+        } else {
+            let t1138: f32 = if c22 {
+                let t1139 = t617 * t625;
+                let t1140 = 2.0 * t1139;
+                let t1141 = t279 * t1093;
+                let t1142 = t1140 + t1141;
+                let t1143 = t278 * t1108;
+                let t1144 = t1139 + t1143;
+                let t1145 = 2.0 * t1144;
+                let t1146 = t1142 + t1145;
+                let t1147 = -0.16666667 * t1146;
+                t1147
+            } else {
+                let t1148: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1149: f32 = if c24 {
+                        let t1150 = t617 * t626;
+                        let t1151 = 2.0 * t1150;
+                        let t1152 = t281 * t1093;
+                        let t1153 = t1151 + t1152;
+                        let t1154 = t280 * t1110;
+                        let t1155 = t1150 + t1154;
+                        let t1156 = 2.0 * t1155;
+                        let t1157 = t1153 + t1156;
+                        let t1158 = 0.16666667 * t1157;
+                        t1158
+                    } else {
+                        let t1159 = -36.0 * t1093;
+                        let t1160 = t1133 + t1159;
+                        let t1161 = 0.041666668 * t1160;
+                        t1161
+                    };
+                    t1149
+                };
+                t1148
+            };
+            t1138
+        };
+        let t1162: f32 = if c25 {
+            0.0
+        } else {
+            let t1163 = t1093 + t1111;
+            let t1164 = t1058 + t1163;
+            let t1165 = t665 * t665;
+            let t1166 = t319 * t1164;
+            let t1167 = t1165 + t1166;
+            let t1168 = t666 * t666;
+            let t1169 = 2.0 * t1168;
+            let t1170 = t320 * t1167;
+            let t1171 = t1169 + t1170;
+            let t1172 = t665 * t666;
+            let t1173 = 2.0 * t1172;
+            let t1174 = t320 * t1164;
+            let t1175 = t1173 + t1174;
+            let t1176 = t319 * t1167;
+            let t1177 = t1172 + t1176;
+            let t1178 = 2.0 * t1177;
+            let t1179 = t1175 + t1178;
+            let t1180 = -2.0 * t1179;
+            let t1181: f32 = if c26 {
+                let t1182 = -2.0 * t1171;
+                let t1183 = t1182 + t1180;
+                let t1184 = -4.5 * t1167;
+                let t1185 = t1183 + t1184;
+                t1185
+            } else {
+                let t1186: f32 = if c27 {
+                    t1164
+                } else {
+                    let t1187: f32 = if c28 {
+                        let t1188 = 2.0 * t1171;
+                        let t1189 = 4.5 * t1167;
+                        let t1190 = t1188 + t1180;
+                        let t1191 = t1189 + t1190;
+                        t1191
+                    } else {
+                        0.0
+                    };
+                    t1187
+                };
+                t1186
+            };
+            t1181
+        };
+        let t1192 = -t1162;
+        let t1193: f32 = if c29 {
+            0.0
+        } else {
+            let t1194 = t340 * t687;
+            let t1195 = t343 * t691;
+            let t1196 = t1058 + t1093;
+            let t1197 = t686 * t1194;
+            let t1198 = -2.0 * t1197;
+            let t1199 = t611 * t1196;
+            let t1200 = t1198 + t1199;
+            let t1201 = t627 * t687;
+            let t1202 = t340 * t1111;
+            let t1203 = t1202 - t1201;
+            let t1204 = t282 * t1200;
+            let t1205 = t1201 + t1204;
+            let t1206 = t1203 - t1205;
+            let t1207 = t690 * t1195;
+            let t1208 = -2.0 * t1207;
+            let t1209 = t612 * t1206;
+            let t1210 = t1208 + t1209;
+            let t1211 = -t1210;
+            t1211
+        };
+        let t1212 = params.k * t1193;
+        let t1213 = t38 * t1212;
+        let t1214 = t1047 + t1213;
+        let t1215 = t1087 + t1214;
+        let t1216 = t645 * t1088;
         let t1217 = -2.0 * t1216;
-        let t1218 = t614 * t1164;
+        let t1218 = t614 * t1134;
         let t1219 = t1217 + t1218;
         let t1220 = t696 * t697;
         let t1221 = t347 * t1215;
@@ -4472,10 +6020,10 @@ pub mod bounded_thesis {
         let t1223 = t346 * t1219;
         let t1224 = t1220 + t1223;
         let t1225 = t1222 - t1224;
-        let t1226 = t1194 - t1225;
-        let t1227 = t62 * t1095;
-        let t1228 = t1050 + t1227;
-        let t1229 = t1092 + t1228;
+        let t1226 = t1192 - t1225;
+        let t1227 = t51 * t1093;
+        let t1228 = t1048 + t1227;
+        let t1229 = t1090 + t1228;
         let t1230 = t697 * t703;
         let t1231 = t350 * t1219;
         let t1232 = t1230 + t1231;
@@ -4484,181 +6032,265 @@ pub mod bounded_thesis {
         let t1235 = t1234 - t1232;
         let t1236 = t1226 - t1235;
         let t1237 = p_star[4][1] + t1236;
-        let t1238 = t709 * t709;
+        let t1238 = t354 * t709;
         let t1239 = 2.0 * t1238;
-        let t1240 = t354 * t709;
-        let t1241 = 2.0 * t1240;
-        let t1242 = t102 * t440;
-        let t1243 = t727 * t824;
-        let t1244 = t739 * t747;
-        let t1245 = t2 * t747;
-        let t1246 = t356 + t1245;
-        let t1247 = t63 * t1246;
-        let t1248 = t1239 + t1247;
+        let t1240 = t102 * t440;
+        let t1241 = t717 * t824;
+        let t1242 = t728 * t747;
+        let t1243 = t2 * t747;
+        let t1244 = t356 + t1243;
+        let t1245 = t63 * t747;
+        let t1246 = t1239 + t1245;
+        let t1247 = t2 * t1244;
+        let t1248 = t1238 + t1247;
         let t1249 = 2.0 * t1248;
-        let t1250 = -2.0 * t1248;
-        let t1251 = t63 * t747;
-        let t1252 = t1241 + t1251;
-        let t1253 = t2 * t1246;
-        let t1254 = t1240 + t1253;
-        let t1255 = 2.0 * t1254;
-        let t1256 = t1252 + t1255;
-        let t1257 = -2.0 * t1256;
-        let t1258 = t1250 + t1257;
-        let t1259 = 4.5 * t1246;
-        let t1260 = -4.5 * t1246;
-        let t1261 = t1258 + t1260;
-        let t1262 = t1249 + t1257;
-        let t1263 = t1259 + t1262;
-        let t1264: f32 = if c8 { t1263 } else { 0.0 };
-        let t1265: f32 = if c9 { t747 } else { t1264 };
-        let t1266: f32 = if c10 { t1261 } else { t1265 };
-        let t1267: f32 = if c11 { 0.0 } else { t1266 };
-        let t1268 = 2.0 * t1256;
-        let t1269 = -12.0 * t1246;
-        let t1270 = t1257 + t1269;
-        let t1271 = 4.5 * t747;
-        let t1272 = -4.5 * t747;
-        let t1273 = t1270 + t1272;
-        let t1274 = t1268 + t1269;
-        let t1275 = t1271 + t1274;
-        let t1276: f32 = if c8 { t1275 } else { 0.0 };
-        let t1277: f32 = if c9 { 0.0 } else { t1276 };
-        let t1278: f32 = if c10 { t1273 } else { t1277 };
-        let t1279: f32 = if c11 { 0.0 } else { t1278 };
-        let t1280 = t422 * t817;
-        let t1281 = t425 * t821;
-        let t1282 = t427 * t1267;
-        let t1283 = t1243 + t1282;
-        let t1284 = t429 * t827;
-        let t1285 = t354 * t1279;
-        let t1286 = t1244 + t1285;
-        let t1287 = state.r_l[2] * t856;
-        let t1288 = t1242 + t1287;
-        let t1289 = t1288 - p_star[3][2];
-        let t1290 = t747 * t747;
-        let t1291 = t354 * t1289;
-        let t1292 = t1290 + t1291;
-        let t1293 = t747 * t748;
-        let t1294 = 2.0 * t1293;
-        let t1295 = t356 * t1289;
-        let t1296 = t1294 + t1295;
-        let t1297 = t354 * t1292;
-        let t1298 = t1293 + t1297;
-        let t1299 = 2.0 * t1298;
-        let t1300 = t1296 + t1299;
-        let t1301 = 4.0 * t1300;
-        let t1302 = 36.0 * t1292;
-        let t1303 = t1301 + t1302;
-        let t1304 = 28.0 * t1289;
-        let t1305 = t1303 + t1304;
-        let t1306 = 0.041666668 * t1305;
-        let t1307 = t365 * t1289;
-        let t1308 = t1290 + t1307;
-        let t1309 = t759 * t759;
-        let t1310 = 2.0 * t1309;
-        let t1311 = t366 * t1308;
-        let t1312 = t1310 + t1311;
-        let t1313 = -0.16666667 * t1312;
-        let t1314 = t369 * t1289;
-        let t1315 = t1290 + t1314;
-        let t1316 = t762 * t762;
-        let t1317 = 2.0 * t1316;
-        let t1318 = t370 * t1315;
-        let t1319 = t1317 + t1318;
-        let t1320 = 0.16666667 * t1319;
-        let t1321 = -36.0 * t1292;
-        let t1322 = t1301 + t1321;
-        let t1323 = t1304 + t1322;
-        let t1324 = 0.041666668 * t1323;
-        let t1325: f32 = if c30 { t1320 } else { t1324 };
-        let t1326: f32 = if c31 { 0.0 } else { t1325 };
-        let t1327: f32 = if c32 { t1313 } else { t1326 };
-        let t1328: f32 = if c33 { t1306 } else { t1327 };
-        let t1329 = t1289 + t1328;
-        let t1330 = 24.0 * t1292;
-        let t1331 = 36.0 * t1289;
-        let t1332 = t1330 + t1331;
-        let t1333 = 0.041666668 * t1332;
-        let t1334 = t747 * t759;
-        let t1335 = 2.0 * t1334;
-        let t1336 = t366 * t1289;
-        let t1337 = t1335 + t1336;
-        let t1338 = t365 * t1308;
-        let t1339 = t1334 + t1338;
-        let t1340 = 2.0 * t1339;
-        let t1341 = t1337 + t1340;
-        let t1342 = -0.16666667 * t1341;
-        let t1343 = t747 * t762;
-        let t1344 = 2.0 * t1343;
-        let t1345 = t370 * t1289;
-        let t1346 = t1344 + t1345;
-        let t1347 = t369 * t1315;
-        let t1348 = t1343 + t1347;
-        let t1349 = 2.0 * t1348;
-        let t1350 = t1346 + t1349;
-        let t1351 = 0.16666667 * t1350;
-        let t1352 = -36.0 * t1289;
-        let t1353 = t1330 + t1352;
-        let t1354 = 0.041666668 * t1353;
-        let t1355: f32 = if c30 { t1351 } else { t1354 };
-        let t1356: f32 = if c31 { 0.0 } else { t1355 };
-        let t1357: f32 = if c32 { t1342 } else { t1356 };
-        let t1358: f32 = if c33 { t1333 } else { t1357 };
-        let t1359 = t1267 + t1329;
-        let t1360 = t795 * t795;
-        let t1361 = t401 * t1359;
-        let t1362 = t1360 + t1361;
-        let t1363 = t796 * t796;
-        let t1364 = 2.0 * t1363;
-        let t1365 = t402 * t1362;
-        let t1366 = t1364 + t1365;
-        let t1367 = 2.0 * t1366;
-        let t1368 = -2.0 * t1366;
-        let t1369 = t795 * t796;
-        let t1370 = 2.0 * t1369;
-        let t1371 = t402 * t1359;
-        let t1372 = t1370 + t1371;
-        let t1373 = t401 * t1362;
-        let t1374 = t1369 + t1373;
-        let t1375 = 2.0 * t1374;
-        let t1376 = t1372 + t1375;
-        let t1377 = -2.0 * t1376;
-        let t1378 = t1368 + t1377;
-        let t1379 = 4.5 * t1362;
-        let t1380 = -4.5 * t1362;
-        let t1381 = t1378 + t1380;
-        let t1382 = t1367 + t1377;
-        let t1383 = t1379 + t1382;
-        let t1384: f32 = if c34 { t1383 } else { 0.0 };
-        let t1385: f32 = if c35 { t1359 } else { t1384 };
-        let t1386: f32 = if c36 { t1381 } else { t1385 };
-        let t1387: f32 = if c37 { 0.0 } else { t1386 };
-        let t1388 = -t1387;
-        let t1389 = t1267 + t1289;
-        let t1390 = t816 * t1280;
-        let t1391 = -2.0 * t1390;
-        let t1392 = t740 * t1389;
-        let t1393 = t1391 + t1392;
-        let t1394 = t772 * t817;
-        let t1395 = t422 * t1328;
-        let t1396 = t1395 - t1394;
-        let t1397 = t381 * t1393;
-        let t1398 = t1394 + t1397;
-        let t1399 = t1396 - t1398;
-        let t1400 = t820 * t1281;
-        let t1401 = -2.0 * t1400;
-        let t1402 = t741 * t1399;
-        let t1403 = t1401 + t1402;
-        let t1404 = -t1403;
-        let t1405: f32 = if c38 { 0.0 } else { t1404 };
-        let t1406 = params.k * t1405;
-        let t1407 = t80 * t1406;
-        let t1408 = t1243 + t1407;
-        let t1409 = t1283 + t1408;
-        let t1410 = t794 * t1284;
+        let t1250 = t1246 + t1249;
+        let t1251 = -2.0 * t1250;
+        let t1252: f32 = if c8 {
+            0.0
+        } else {
+            let t1253 = t709 * t709;
+            let t1254 = 2.0 * t1253;
+            let t1255 = t63 * t1244;
+            let t1256 = t1254 + t1255;
+            let t1257: f32 = if c9 {
+                let t1258 = -2.0 * t1256;
+                let t1259 = t1258 + t1251;
+                let t1260 = -4.5 * t1244;
+                let t1261 = t1259 + t1260;
+                t1261
+            } else {
+                let t1262: f32 = if c10 {
+                    t747
+                } else {
+                    let t1263: f32 = if c11 {
+                        let t1264 = 2.0 * t1256;
+                        let t1265 = 4.5 * t1244;
+                        let t1266 = t1264 + t1251;
+                        let t1267 = t1265 + t1266;
+                        t1267
+                    } else {
+                        0.0
+                    };
+                    t1263
+                };
+                t1262
+            };
+            t1257
+        };
+        let t1268: f32 = if c8 {
+            0.0
+        } else {
+            let t1269 = -12.0 * t1244;
+            let t1270: f32 = if c9 {
+                let t1271 = t1251 + t1269;
+                let t1272 = -4.5 * t747;
+                let t1273 = t1271 + t1272;
+                t1273
+            } else {
+                let t1274: f32 = if c10 {
+                    0.0
+                } else {
+                    let t1275: f32 = if c11 {
+                        let t1276 = 2.0 * t1250;
+                        let t1277 = 4.5 * t747;
+                        let t1278 = t1276 + t1269;
+                        let t1279 = t1277 + t1278;
+                        t1279
+                    } else {
+                        0.0
+                    };
+                    t1275
+                };
+                t1274
+            };
+            t1270
+        };
+        let t1280 = t427 * t1252;
+        let t1281 = t1241 + t1280;
+        let t1282 = t429 * t827;
+        let t1283 = t354 * t1268;
+        let t1284 = t1242 + t1283;
+        let t1285 = state.r_l[2] * t854;
+        let t1286 = t1240 + t1285;
+        let t1287 = t1286 - p_star[3][2];
+        let t1288 = t747 * t747;
+        let t1289 = t354 * t1287;
+        let t1290 = t1288 + t1289;
+        let t1291 = t747 * t748;
+        let t1292 = 2.0 * t1291;
+        let t1293 = t356 * t1287;
+        let t1294 = t1292 + t1293;
+        let t1295 = t354 * t1290;
+        let t1296 = t1291 + t1295;
+        let t1297 = 2.0 * t1296;
+        let t1298 = t1294 + t1297;
+        let t1299 = 4.0 * t1298;
+        let t1300 = 28.0 * t1287;
+        let t1301 = t360 * t1287;
+        let t1302 = t1288 + t1301;
+        let t1303 = t362 * t1287;
+        let t1304 = t1288 + t1303;
+        let t1305: f32 = if c30 {
+            let t1306 = 36.0 * t1290;
+            let t1307 = t1299 + t1306;
+            let t1308 = t1307 + t1300;
+            let t1309 = 0.041666668 * t1308;
+            t1309
+        } else {
+            let t1310: f32 = if c31 {
+                let t1311 = t755 * t755;
+                let t1312 = 2.0 * t1311;
+                let t1313 = t361 * t1302;
+                let t1314 = t1312 + t1313;
+                let t1315 = -0.16666667 * t1314;
+                t1315
+            } else {
+                let t1316: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1317: f32 = if c33 {
+                        let t1318 = t756 * t756;
+                        let t1319 = 2.0 * t1318;
+                        let t1320 = t363 * t1304;
+                        let t1321 = t1319 + t1320;
+                        let t1322 = 0.16666667 * t1321;
+                        t1322
+                    } else {
+                        let t1323 = -36.0 * t1290;
+                        let t1324 = t1299 + t1323;
+                        let t1325 = t1300 + t1324;
+                        let t1326 = 0.041666668 * t1325;
+                        t1326
+                    };
+                    t1317
+                };
+                t1316
+            };
+            t1310
+        };
+        let t1327 = 24.0 * t1290;
+        let t1328: f32 = if c30 {
+            let t1329 = 36.0 * t1287;
+            let t1330 = t1327 + t1329;
+            let t1331 = 0.041666668 * t1330;
+            t1331
+        } else {
+            let t1332: f32 = if c31 {
+                let t1333 = t747 * t755;
+                let t1334 = 2.0 * t1333;
+                let t1335 = t361 * t1287;
+                let t1336 = t1334 + t1335;
+                let t1337 = t360 * t1302;
+                let t1338 = t1333 + t1337;
+                let t1339 = 2.0 * t1338;
+                let t1340 = t1336 + t1339;
+                let t1341 = -0.16666667 * t1340;
+                t1341
+            } else {
+                let t1342: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1343: f32 = if c33 {
+                        let t1344 = t747 * t756;
+                        let t1345 = 2.0 * t1344;
+                        let t1346 = t363 * t1287;
+                        let t1347 = t1345 + t1346;
+                        let t1348 = t362 * t1304;
+                        let t1349 = t1344 + t1348;
+                        let t1350 = 2.0 * t1349;
+                        let t1351 = t1347 + t1350;
+                        let t1352 = 0.16666667 * t1351;
+                        t1352
+                    } else {
+                        let t1353 = -36.0 * t1287;
+                        let t1354 = t1327 + t1353;
+                        let t1355 = 0.041666668 * t1354;
+                        t1355
+                    };
+                    t1343
+                };
+                t1342
+            };
+            t1332
+        };
+        let t1356: f32 = if c34 {
+            0.0
+        } else {
+            let t1357 = t1287 + t1305;
+            let t1358 = t1252 + t1357;
+            let t1359 = t795 * t795;
+            let t1360 = t401 * t1358;
+            let t1361 = t1359 + t1360;
+            let t1362 = t796 * t796;
+            let t1363 = 2.0 * t1362;
+            let t1364 = t402 * t1361;
+            let t1365 = t1363 + t1364;
+            let t1366 = t795 * t796;
+            let t1367 = 2.0 * t1366;
+            let t1368 = t402 * t1358;
+            let t1369 = t1367 + t1368;
+            let t1370 = t401 * t1361;
+            let t1371 = t1366 + t1370;
+            let t1372 = 2.0 * t1371;
+            let t1373 = t1369 + t1372;
+            let t1374 = -2.0 * t1373;
+            let t1375: f32 = if c35 {
+                let t1376 = -2.0 * t1365;
+                let t1377 = t1376 + t1374;
+                let t1378 = -4.5 * t1361;
+                let t1379 = t1377 + t1378;
+                t1379
+            } else {
+                let t1380: f32 = if c36 {
+                    t1358
+                } else {
+                    let t1381: f32 = if c37 {
+                        let t1382 = 2.0 * t1365;
+                        let t1383 = 4.5 * t1361;
+                        let t1384 = t1382 + t1374;
+                        let t1385 = t1383 + t1384;
+                        t1385
+                    } else {
+                        0.0
+                    };
+                    t1381
+                };
+                t1380
+            };
+            t1375
+        };
+        let t1386 = -t1356;
+        let t1387: f32 = if c38 {
+            0.0
+        } else {
+            let t1388 = t422 * t817;
+            let t1389 = t425 * t821;
+            let t1390 = t1252 + t1287;
+            let t1391 = t816 * t1388;
+            let t1392 = -2.0 * t1391;
+            let t1393 = t740 * t1390;
+            let t1394 = t1392 + t1393;
+            let t1395 = t757 * t817;
+            let t1396 = t422 * t1305;
+            let t1397 = t1396 - t1395;
+            let t1398 = t364 * t1394;
+            let t1399 = t1395 + t1398;
+            let t1400 = t1397 - t1399;
+            let t1401 = t820 * t1389;
+            let t1402 = -2.0 * t1401;
+            let t1403 = t741 * t1400;
+            let t1404 = t1402 + t1403;
+            let t1405 = -t1404;
+            t1405
+        };
+        let t1406 = params.k * t1387;
+        let t1407 = t68 * t1406;
+        let t1408 = t1241 + t1407;
+        let t1409 = t1281 + t1408;
+        let t1410 = t775 * t1282;
         let t1411 = -2.0 * t1410;
-        let t1412 = t743 * t1358;
+        let t1412 = t743 * t1328;
         let t1413 = t1411 + t1412;
         let t1414 = t826 * t827;
         let t1415 = t429 * t1409;
@@ -4666,10 +6298,10 @@ pub mod bounded_thesis {
         let t1417 = t428 * t1413;
         let t1418 = t1414 + t1417;
         let t1419 = t1416 - t1418;
-        let t1420 = t1388 - t1419;
-        let t1421 = t92 * t1289;
-        let t1422 = t1244 + t1421;
-        let t1423 = t1286 + t1422;
+        let t1420 = t1386 - t1419;
+        let t1421 = t81 * t1287;
+        let t1422 = t1242 + t1421;
+        let t1423 = t1284 + t1422;
         let t1424 = t827 * t833;
         let t1425 = t432 * t1413;
         let t1426 = t1424 + t1425;
@@ -4808,10 +6440,10 @@ pub mod bounded_thesis {
         let t1559 = t1556 - t1558;
         let t1560 = t1553 + t1559;
         let t1561 = t93 * t1441;
-        let t1562 = t319 * t664;
+        let t1562 = t319 * t645;
         let t1563 = t318 * t665;
         let t1564 = t1562 + t1563;
-        let t1565 = t401 * t794;
+        let t1565 = t401 * t775;
         let t1566 = t400 * t795;
         let t1567 = t1565 + t1566;
         let t1568 = state.r_l[1] * t1567;
@@ -4841,7 +6473,7 @@ pub mod bounded_thesis {
         let t1592 = t1588 + t1591;
         let t1593 = t1590 - t1592;
         let t1594 = t1587 + t1593;
-        let t1595 = t238 * t535;
+        let t1595 = t238 * t516;
         let t1596 = t237 * t536;
         let t1597 = t1595 + t1596;
         let t1598 = state.r_l[2] * t1597;
@@ -4972,72 +6604,120 @@ pub mod bounded_thesis {
         let t1723 = params.w_w * t1722;
         let t1724 = 0.5 * t1723;
         let t1725 = t1717 + t1724;
-        let t1726 = -t192;
-        let t1727 = t4 * t192;
-        let t1728 = t0 * t452;
-        let t1729 = 4.0 * t1728;
-        let t1730 = t1727 + t1729;
-        let t1731 = -0.1 * t1730;
-        let t1732 = t454 + t1731;
-        let t1733 = 0.75 * t458;
-        let t1734 = -0.75 * t458;
-        let t1735 = t1732 + t1734;
-        let t1736 = 0.15625 * t192;
-        let t1737 = -0.15625 * t192;
-        let t1738 = t1735 + t1737;
-        let t1739 = 0.1 * t1730;
-        let t1740 = t454 + t1739;
-        let t1741 = t1733 + t1740;
-        let t1742 = t1736 + t1741;
-        let t1743: f32 = if c0 { t1742 } else { t192 };
-        let t1744: f32 = if c1 { t451 } else { t1743 };
-        let t1745: f32 = if c2 { t1738 } else { t1744 };
-        let t1746: f32 = if c3 { t1726 } else { t1745 };
-        let t1747 = params.k * t1746;
-        let t1748 = -t273;
-        let t1749 = t34 * t273;
-        let t1750 = t1 * t581;
-        let t1751 = 4.0 * t1750;
-        let t1752 = t1749 + t1751;
-        let t1753 = -0.1 * t1752;
-        let t1754 = t583 + t1753;
-        let t1755 = 0.75 * t587;
-        let t1756 = -0.75 * t587;
-        let t1757 = t1754 + t1756;
-        let t1758 = 0.15625 * t273;
-        let t1759 = -0.15625 * t273;
-        let t1760 = t1757 + t1759;
-        let t1761 = 0.1 * t1752;
-        let t1762 = t583 + t1761;
-        let t1763 = t1755 + t1762;
-        let t1764 = t1758 + t1763;
-        let t1765: f32 = if c4 { t1764 } else { t273 };
-        let t1766: f32 = if c5 { t580 } else { t1765 };
-        let t1767: f32 = if c6 { t1760 } else { t1766 };
-        let t1768: f32 = if c7 { t1748 } else { t1767 };
-        let t1769 = params.k * t1768;
-        let t1770 = -t354;
-        let t1771 = t64 * t354;
-        let t1772 = t2 * t710;
-        let t1773 = 4.0 * t1772;
-        let t1774 = t1771 + t1773;
-        let t1775 = -0.1 * t1774;
-        let t1776 = t712 + t1775;
-        let t1777 = 0.75 * t716;
-        let t1778 = -0.75 * t716;
-        let t1779 = t1776 + t1778;
-        let t1780 = 0.15625 * t354;
-        let t1781 = -0.15625 * t354;
-        let t1782 = t1779 + t1781;
-        let t1783 = 0.1 * t1774;
-        let t1784 = t712 + t1783;
-        let t1785 = t1777 + t1784;
-        let t1786 = t1780 + t1785;
-        let t1787: f32 = if c8 { t1786 } else { t354 };
-        let t1788: f32 = if c9 { t709 } else { t1787 };
-        let t1789: f32 = if c10 { t1782 } else { t1788 };
-        let t1790: f32 = if c11 { t1770 } else { t1789 };
-        let t1791 = params.k * t1790;
+        let t1726: f32 = if c0 {
+            let t1727 = -t192;
+            t1727
+        } else {
+            let t1728 = t4 * t192;
+            let t1729 = t0 * t452;
+            let t1730 = 4.0 * t1729;
+            let t1731 = t1728 + t1730;
+            let t1732: f32 = if c1 {
+                let t1733 = -0.1 * t1731;
+                let t1734 = t453 + t1733;
+                let t1735 = -0.75 * t457;
+                let t1736 = t1734 + t1735;
+                let t1737 = -0.15625 * t192;
+                let t1738 = t1736 + t1737;
+                t1738
+            } else {
+                let t1739: f32 = if c2 {
+                    t451
+                } else {
+                    let t1740: f32 = if c3 {
+                        let t1741 = 0.75 * t457;
+                        let t1742 = 0.15625 * t192;
+                        let t1743 = 0.1 * t1731;
+                        let t1744 = t453 + t1743;
+                        let t1745 = t1741 + t1744;
+                        let t1746 = t1742 + t1745;
+                        t1746
+                    } else {
+                        t192
+                    };
+                    t1740
+                };
+                t1739
+            };
+            t1732
+        };
+        let t1747 = params.k * t1726;
+        let t1748: f32 = if c4 {
+            let t1749 = -t273;
+            t1749
+        } else {
+            let t1750 = t34 * t273;
+            let t1751 = t1 * t581;
+            let t1752 = 4.0 * t1751;
+            let t1753 = t1750 + t1752;
+            let t1754: f32 = if c5 {
+                let t1755 = -0.1 * t1753;
+                let t1756 = t582 + t1755;
+                let t1757 = -0.75 * t586;
+                let t1758 = t1756 + t1757;
+                let t1759 = -0.15625 * t273;
+                let t1760 = t1758 + t1759;
+                t1760
+            } else {
+                let t1761: f32 = if c6 {
+                    t580
+                } else {
+                    let t1762: f32 = if c7 {
+                        let t1763 = 0.75 * t586;
+                        let t1764 = 0.15625 * t273;
+                        let t1765 = 0.1 * t1753;
+                        let t1766 = t582 + t1765;
+                        let t1767 = t1763 + t1766;
+                        let t1768 = t1764 + t1767;
+                        t1768
+                    } else {
+                        t273
+                    };
+                    t1762
+                };
+                t1761
+            };
+            t1754
+        };
+        let t1769 = params.k * t1748;
+        let t1770: f32 = if c8 {
+            let t1771 = -t354;
+            t1771
+        } else {
+            let t1772 = t64 * t354;
+            let t1773 = t2 * t710;
+            let t1774 = 4.0 * t1773;
+            let t1775 = t1772 + t1774;
+            let t1776: f32 = if c9 {
+                let t1777 = -0.1 * t1775;
+                let t1778 = t711 + t1777;
+                let t1779 = -0.75 * t715;
+                let t1780 = t1778 + t1779;
+                let t1781 = -0.15625 * t354;
+                let t1782 = t1780 + t1781;
+                t1782
+            } else {
+                let t1783: f32 = if c10 {
+                    t709
+                } else {
+                    let t1784: f32 = if c11 {
+                        let t1785 = 0.75 * t715;
+                        let t1786 = 0.15625 * t354;
+                        let t1787 = 0.1 * t1775;
+                        let t1788 = t711 + t1787;
+                        let t1789 = t1785 + t1788;
+                        let t1790 = t1786 + t1789;
+                        t1790
+                    } else {
+                        t354
+                    };
+                    t1784
+                };
+                t1783
+            };
+            t1776
+        };
+        let t1791 = params.k * t1770;
         let t1792 = t96 * t448;
         let t1793 = t99 * t449;
         let t1794 = t102 * t450;
@@ -5094,12 +6774,12 @@ pub mod bounded_thesis {
         let t1845 = params.w_w * t1844;
         let t1846 = 0.5 * t1845;
         let t1847 = t1836 + t1846;
-        let t1848 = t256 * t1525;
+        let t1848 = t240 * t1525;
         let t1849 = t183 - t1848;
-        let t1850 = t337 * t1510;
+        let t1850 = t321 * t1510;
         let t1851 = t186 - t1850;
         let t1852 = t1849 + t1851;
-        let t1853 = t419 * t1511;
+        let t1853 = t403 * t1511;
         let t1854 = t189 - t1853;
         let t1855 = t1852 + t1854;
         let t1856 = t1503 * t1503;
@@ -5221,55 +6901,87 @@ pub mod bounded_smooth {
         let t64 = params.k_r * params.w_r;
         let t65 = params.k_w * params.w_w;
         let t66 = state.v_l[0] - p_star[1][0];
+        let c0: bool = t66 < -2.0;
         let t67 = t66 * t66;
         let t68 = t66 * t67;
         let t69 = 4.0 * t68;
-        let t70 = 18.0 * t67;
-        let t71 = t69 + t70;
-        let t72 = 28.0 * t66;
-        let t73 = t71 + t72;
-        let t74 = 15.0 + t73;
-        let t75 = 0.041666666666666664 * t74;
-        let t76 = 1.0 + t66;
-        let t77 = t76 * t76;
-        let t78 = t77 * t77;
-        let t79 = -0.041666666666666664 * t78;
-        let t80 = -1.0 + t66;
-        let t81 = t80 * t80;
-        let t82 = t81 * t81;
-        let t83 = 0.041666666666666664 * t82;
-        let t84 = -18.0 * t67;
-        let t85 = t69 + t84;
-        let t86 = t72 + t85;
-        let t87 = -15.0 + t86;
-        let t88 = 0.041666666666666664 * t87;
-        let c0: bool = t66 <= 2.0;
-        let t89: f64 = if c0 { t83 } else { t88 };
-        let c1: bool = t66 <= 1.0;
-        let t90: f64 = if c1 { 0.0 } else { t89 };
-        let c2: bool = t66 < -1.0;
-        let t91: f64 = if c2 { t79 } else { t90 };
-        let c3: bool = t66 < -2.0;
-        let t92: f64 = if c3 { t75 } else { t91 };
-        let t93 = t66 + t92;
+        let t70 = 28.0 * t66;
+        let c1: bool = t66 < -1.0;
+        let t71 = 1.0 + t66;
+        let t72 = t71 * t71;
+        let c2: bool = t66 <= 1.0;
+        let c3: bool = t66 <= 2.0;
+        let t73 = -1.0 + t66;
+        let t74 = t73 * t73;
+        let t75: f64 = if c0 {
+            let t76 = 18.0 * t67;
+            let t77 = t69 + t76;
+            let t78 = t77 + t70;
+            let t79 = 15.0 + t78;
+            let t80 = 0.041666666666666664 * t79;
+            t80
+        } else {
+            let t81: f64 = if c1 {
+                let t82 = t72 * t72;
+                let t83 = -0.041666666666666664 * t82;
+                t83
+            } else {
+                let t84: f64 = if c2 {
+                    0.0
+                } else {
+                    let t85: f64 = if c3 {
+                        let t86 = t74 * t74;
+                        let t87 = 0.041666666666666664 * t86;
+                        t87
+                    } else {
+                        let t88 = -18.0 * t67;
+                        let t89 = t69 + t88;
+                        let t90 = t70 + t89;
+                        let t91 = -15.0 + t90;
+                        let t92 = 0.041666666666666664 * t91;
+                        t92
+                    };
+                    t85
+                };
+                t84
+            };
+            t81
+        };
+        let t93 = t66 + t75;
         let t94 = 12.0 * t67;
-        let t95 = 36.0 * t66;
-        let t96 = t94 + t95;
-        let t97 = 28.0 + t96;
-        let t98 = 0.041666666666666664 * t97;
-        let t99 = t76 * t77;
-        let t100 = -0.16666666666666666 * t99;
-        let t101 = t80 * t81;
-        let t102 = 0.16666666666666666 * t101;
-        let t103 = -36.0 * t66;
-        let t104 = t94 + t103;
-        let t105 = 28.0 + t104;
-        let t106 = 0.041666666666666664 * t105;
-        let t107: f64 = if c0 { t102 } else { t106 };
-        let t108: f64 = if c1 { 0.0 } else { t107 };
-        let t109: f64 = if c2 { t100 } else { t108 };
-        let t110: f64 = if c3 { t98 } else { t109 };
-        let t111 = 1.0 + t110;
+        let t95: f64 = if c0 {
+            let t96 = 36.0 * t66;
+            let t97 = t94 + t96;
+            let t98 = 28.0 + t97;
+            let t99 = 0.041666666666666664 * t98;
+            t99
+        } else {
+            let t100: f64 = if c1 {
+                let t101 = t71 * t72;
+                let t102 = -0.16666666666666666 * t101;
+                t102
+            } else {
+                let t103: f64 = if c2 {
+                    0.0
+                } else {
+                    let t104: f64 = if c3 {
+                        let t105 = t73 * t74;
+                        let t106 = 0.16666666666666666 * t105;
+                        t106
+                    } else {
+                        let t107 = -36.0 * t66;
+                        let t108 = t94 + t107;
+                        let t109 = 28.0 + t108;
+                        let t110 = 0.041666666666666664 * t109;
+                        t110
+                    };
+                    t104
+                };
+                t103
+            };
+            t100
+        };
+        let t111 = 1.0 + t95;
         let t112 = t7 + t93;
         let t113 = t112 * t112;
         let t114 = 1.0 + t113;
@@ -5277,12 +6989,12 @@ pub mod bounded_smooth {
         let t116 = 1.0 / t115;
         let t117 = t112 * t116;
         let t118 = -t117;
+        let c4: bool = (t66 >= -1.0) && (c2);
         let t119 = t7 + t66;
         let t120 = 1.0 / t119;
-        let t121 = t92 * t120;
+        let t121 = t75 * t120;
         let t122 = 1.0 + t121;
         let t123 = 1.0 / t122;
-        let c4: bool = (t66 >= -1.0) && (c1);
         let t124: f64 = if c4 { 1.0 } else { t123 };
         let t125 = params.k * t124;
         let t126 = t7 * t125;
@@ -5294,55 +7006,87 @@ pub mod bounded_smooth {
         let t132 = t129 - t131;
         let t133 = p_star[2][0] + t132;
         let t134 = state.v_l[1] - p_star[1][1];
+        let c5: bool = t134 < -2.0;
         let t135 = t134 * t134;
         let t136 = t134 * t135;
         let t137 = 4.0 * t136;
-        let t138 = 18.0 * t135;
-        let t139 = t137 + t138;
-        let t140 = 28.0 * t134;
-        let t141 = t139 + t140;
-        let t142 = 15.0 + t141;
-        let t143 = 0.041666666666666664 * t142;
-        let t144 = 1.0 + t134;
-        let t145 = t144 * t144;
-        let t146 = t145 * t145;
-        let t147 = -0.041666666666666664 * t146;
-        let t148 = -1.0 + t134;
-        let t149 = t148 * t148;
-        let t150 = t149 * t149;
-        let t151 = 0.041666666666666664 * t150;
-        let t152 = -18.0 * t135;
-        let t153 = t137 + t152;
-        let t154 = t140 + t153;
-        let t155 = -15.0 + t154;
-        let t156 = 0.041666666666666664 * t155;
-        let c5: bool = t134 <= 2.0;
-        let t157: f64 = if c5 { t151 } else { t156 };
-        let c6: bool = t134 <= 1.0;
-        let t158: f64 = if c6 { 0.0 } else { t157 };
-        let c7: bool = t134 < -1.0;
-        let t159: f64 = if c7 { t147 } else { t158 };
-        let c8: bool = t134 < -2.0;
-        let t160: f64 = if c8 { t143 } else { t159 };
-        let t161 = t134 + t160;
+        let t138 = 28.0 * t134;
+        let c6: bool = t134 < -1.0;
+        let t139 = 1.0 + t134;
+        let t140 = t139 * t139;
+        let c7: bool = t134 <= 1.0;
+        let c8: bool = t134 <= 2.0;
+        let t141 = -1.0 + t134;
+        let t142 = t141 * t141;
+        let t143: f64 = if c5 {
+            let t144 = 18.0 * t135;
+            let t145 = t137 + t144;
+            let t146 = t145 + t138;
+            let t147 = 15.0 + t146;
+            let t148 = 0.041666666666666664 * t147;
+            t148
+        } else {
+            let t149: f64 = if c6 {
+                let t150 = t140 * t140;
+                let t151 = -0.041666666666666664 * t150;
+                t151
+            } else {
+                let t152: f64 = if c7 {
+                    0.0
+                } else {
+                    let t153: f64 = if c8 {
+                        let t154 = t142 * t142;
+                        let t155 = 0.041666666666666664 * t154;
+                        t155
+                    } else {
+                        let t156 = -18.0 * t135;
+                        let t157 = t137 + t156;
+                        let t158 = t138 + t157;
+                        let t159 = -15.0 + t158;
+                        let t160 = 0.041666666666666664 * t159;
+                        t160
+                    };
+                    t153
+                };
+                t152
+            };
+            t149
+        };
+        let t161 = t134 + t143;
         let t162 = 12.0 * t135;
-        let t163 = 36.0 * t134;
-        let t164 = t162 + t163;
-        let t165 = 28.0 + t164;
-        let t166 = 0.041666666666666664 * t165;
-        let t167 = t144 * t145;
-        let t168 = -0.16666666666666666 * t167;
-        let t169 = t148 * t149;
-        let t170 = 0.16666666666666666 * t169;
-        let t171 = -36.0 * t134;
-        let t172 = t162 + t171;
-        let t173 = 28.0 + t172;
-        let t174 = 0.041666666666666664 * t173;
-        let t175: f64 = if c5 { t170 } else { t174 };
-        let t176: f64 = if c6 { 0.0 } else { t175 };
-        let t177: f64 = if c7 { t168 } else { t176 };
-        let t178: f64 = if c8 { t166 } else { t177 };
-        let t179 = 1.0 + t178;
+        let t163: f64 = if c5 {
+            let t164 = 36.0 * t134;
+            let t165 = t162 + t164;
+            let t166 = 28.0 + t165;
+            let t167 = 0.041666666666666664 * t166;
+            t167
+        } else {
+            let t168: f64 = if c6 {
+                let t169 = t139 * t140;
+                let t170 = -0.16666666666666666 * t169;
+                t170
+            } else {
+                let t171: f64 = if c7 {
+                    0.0
+                } else {
+                    let t172: f64 = if c8 {
+                        let t173 = t141 * t142;
+                        let t174 = 0.16666666666666666 * t173;
+                        t174
+                    } else {
+                        let t175 = -36.0 * t134;
+                        let t176 = t162 + t175;
+                        let t177 = 28.0 + t176;
+                        let t178 = 0.041666666666666664 * t177;
+                        t178
+                    };
+                    t172
+                };
+                t171
+            };
+            t168
+        };
+        let t179 = 1.0 + t163;
         let t180 = t16 + t161;
         let t181 = t180 * t180;
         let t182 = 1.0 + t181;
@@ -5350,12 +7094,12 @@ pub mod bounded_smooth {
         let t184 = 1.0 / t183;
         let t185 = t180 * t184;
         let t186 = -t185;
+        let c9: bool = (t134 >= -1.0) && (c7);
         let t187 = t16 + t134;
         let t188 = 1.0 / t187;
-        let t189 = t160 * t188;
+        let t189 = t143 * t188;
         let t190 = 1.0 + t189;
         let t191 = 1.0 / t190;
-        let c9: bool = (t134 >= -1.0) && (c6);
         let t192: f64 = if c9 { 1.0 } else { t191 };
         let t193 = params.k * t192;
         let t194 = t16 * t193;
@@ -5368,55 +7112,87 @@ pub mod bounded_smooth {
         let t201 = p_star[2][1] + t200;
         let t202 = state.v_l[2] - p_star[1][2];
         let t203 = params.g + p_star[2][2];
+        let c10: bool = t202 < -2.0;
         let t204 = t202 * t202;
         let t205 = t202 * t204;
         let t206 = 4.0 * t205;
-        let t207 = 18.0 * t204;
-        let t208 = t206 + t207;
-        let t209 = 28.0 * t202;
-        let t210 = t208 + t209;
-        let t211 = 15.0 + t210;
-        let t212 = 0.041666666666666664 * t211;
-        let t213 = 1.0 + t202;
-        let t214 = t213 * t213;
-        let t215 = t214 * t214;
-        let t216 = -0.041666666666666664 * t215;
-        let t217 = -1.0 + t202;
-        let t218 = t217 * t217;
-        let t219 = t218 * t218;
-        let t220 = 0.041666666666666664 * t219;
-        let t221 = -18.0 * t204;
-        let t222 = t206 + t221;
-        let t223 = t209 + t222;
-        let t224 = -15.0 + t223;
-        let t225 = 0.041666666666666664 * t224;
-        let c10: bool = t202 <= 2.0;
-        let t226: f64 = if c10 { t220 } else { t225 };
-        let c11: bool = t202 <= 1.0;
-        let t227: f64 = if c11 { 0.0 } else { t226 };
-        let c12: bool = t202 < -1.0;
-        let t228: f64 = if c12 { t216 } else { t227 };
-        let c13: bool = t202 < -2.0;
-        let t229: f64 = if c13 { t212 } else { t228 };
-        let t230 = t202 + t229;
+        let t207 = 28.0 * t202;
+        let c11: bool = t202 < -1.0;
+        let t208 = 1.0 + t202;
+        let t209 = t208 * t208;
+        let c12: bool = t202 <= 1.0;
+        let c13: bool = t202 <= 2.0;
+        let t210 = -1.0 + t202;
+        let t211 = t210 * t210;
+        let t212: f64 = if c10 {
+            let t213 = 18.0 * t204;
+            let t214 = t206 + t213;
+            let t215 = t214 + t207;
+            let t216 = 15.0 + t215;
+            let t217 = 0.041666666666666664 * t216;
+            t217
+        } else {
+            let t218: f64 = if c11 {
+                let t219 = t209 * t209;
+                let t220 = -0.041666666666666664 * t219;
+                t220
+            } else {
+                let t221: f64 = if c12 {
+                    0.0
+                } else {
+                    let t222: f64 = if c13 {
+                        let t223 = t211 * t211;
+                        let t224 = 0.041666666666666664 * t223;
+                        t224
+                    } else {
+                        let t225 = -18.0 * t204;
+                        let t226 = t206 + t225;
+                        let t227 = t207 + t226;
+                        let t228 = -15.0 + t227;
+                        let t229 = 0.041666666666666664 * t228;
+                        t229
+                    };
+                    t222
+                };
+                t221
+            };
+            t218
+        };
+        let t230 = t202 + t212;
         let t231 = 12.0 * t204;
-        let t232 = 36.0 * t202;
-        let t233 = t231 + t232;
-        let t234 = 28.0 + t233;
-        let t235 = 0.041666666666666664 * t234;
-        let t236 = t213 * t214;
-        let t237 = -0.16666666666666666 * t236;
-        let t238 = t217 * t218;
-        let t239 = 0.16666666666666666 * t238;
-        let t240 = -36.0 * t202;
-        let t241 = t231 + t240;
-        let t242 = 28.0 + t241;
-        let t243 = 0.041666666666666664 * t242;
-        let t244: f64 = if c10 { t239 } else { t243 };
-        let t245: f64 = if c11 { 0.0 } else { t244 };
-        let t246: f64 = if c12 { t237 } else { t245 };
-        let t247: f64 = if c13 { t235 } else { t246 };
-        let t248 = 1.0 + t247;
+        let t232: f64 = if c10 {
+            let t233 = 36.0 * t202;
+            let t234 = t231 + t233;
+            let t235 = 28.0 + t234;
+            let t236 = 0.041666666666666664 * t235;
+            t236
+        } else {
+            let t237: f64 = if c11 {
+                let t238 = t208 * t209;
+                let t239 = -0.16666666666666666 * t238;
+                t239
+            } else {
+                let t240: f64 = if c12 {
+                    0.0
+                } else {
+                    let t241: f64 = if c13 {
+                        let t242 = t210 * t211;
+                        let t243 = 0.16666666666666666 * t242;
+                        t243
+                    } else {
+                        let t244 = -36.0 * t202;
+                        let t245 = t231 + t244;
+                        let t246 = 28.0 + t245;
+                        let t247 = 0.041666666666666664 * t246;
+                        t247
+                    };
+                    t241
+                };
+                t240
+            };
+            t237
+        };
+        let t248 = 1.0 + t232;
         let t249 = t25 + t230;
         let t250 = t249 * t249;
         let t251 = 1.0 + t250;
@@ -5424,12 +7200,12 @@ pub mod bounded_smooth {
         let t253 = 1.0 / t252;
         let t254 = t249 * t253;
         let t255 = -t254;
+        let c14: bool = (t202 >= -1.0) && (c12);
         let t256 = t25 + t202;
         let t257 = 1.0 / t256;
-        let t258 = t229 * t257;
+        let t258 = t212 * t257;
         let t259 = 1.0 + t258;
         let t260 = 1.0 / t259;
-        let c14: bool = (t202 >= -1.0) && (c11);
         let t261: f64 = if c14 { 1.0 } else { t260 };
         let t262 = params.k * t261;
         let t263 = t25 * t262;
@@ -5485,47 +7261,79 @@ pub mod bounded_smooth {
         let t313 = 2.0 * t312;
         let t314 = t311 + t313;
         let t315 = 4.0 * t314;
-        let t316 = 36.0 * t310;
-        let t317 = t315 + t316;
-        let t318 = 28.0 * t309;
-        let t319 = t317 + t318;
-        let t320 = 0.041666666666666664 * t319;
-        let t321 = t76 * t309;
-        let t322 = t77 * t321;
-        let t323 = -0.16666666666666666 * t322;
-        let t324 = t80 * t309;
-        let t325 = t81 * t324;
-        let t326 = 0.16666666666666666 * t325;
-        let t327 = -36.0 * t310;
-        let t328 = t315 + t327;
-        let t329 = t318 + t328;
-        let t330 = 0.041666666666666664 * t329;
-        let t331: f64 = if c0 { t326 } else { t330 };
-        let t332: f64 = if c1 { 0.0 } else { t331 };
-        let t333: f64 = if c2 { t323 } else { t332 };
-        let t334: f64 = if c3 { t320 } else { t333 };
-        let t335 = t309 + t334;
+        let t316 = 28.0 * t309;
+        let t317 = t71 * t309;
+        let t318 = t73 * t309;
+        let t319: f64 = if c0 {
+            let t320 = 36.0 * t310;
+            let t321 = t315 + t320;
+            let t322 = t321 + t316;
+            let t323 = 0.041666666666666664 * t322;
+            t323
+        } else {
+            let t324: f64 = if c1 {
+                let t325 = t72 * t317;
+                let t326 = -0.16666666666666666 * t325;
+                t326
+            } else {
+                let t327: f64 = if c2 {
+                    0.0
+                } else {
+                    let t328: f64 = if c3 {
+                        let t329 = t74 * t318;
+                        let t330 = 0.16666666666666666 * t329;
+                        t330
+                    } else {
+                        let t331 = -36.0 * t310;
+                        let t332 = t315 + t331;
+                        let t333 = t316 + t332;
+                        let t334 = 0.041666666666666664 * t333;
+                        t334
+                    };
+                    t328
+                };
+                t327
+            };
+            t324
+        };
+        let t335 = t309 + t319;
         let t336 = 24.0 * t310;
-        let t337 = 36.0 * t309;
-        let t338 = t336 + t337;
-        let t339 = 0.041666666666666664 * t338;
-        let t340 = t77 * t309;
-        let t341 = t76 * t321;
-        let t342 = 2.0 * t341;
-        let t343 = t340 + t342;
-        let t344 = -0.16666666666666666 * t343;
-        let t345 = t81 * t309;
-        let t346 = t80 * t324;
-        let t347 = 2.0 * t346;
-        let t348 = t345 + t347;
-        let t349 = 0.16666666666666666 * t348;
-        let t350 = -36.0 * t309;
-        let t351 = t336 + t350;
-        let t352 = 0.041666666666666664 * t351;
-        let t353: f64 = if c0 { t349 } else { t352 };
-        let t354: f64 = if c1 { 0.0 } else { t353 };
-        let t355: f64 = if c2 { t344 } else { t354 };
-        let t356: f64 = if c3 { t339 } else { t355 };
+        let t337: f64 = if c0 {
+            let t338 = 36.0 * t309;
+            let t339 = t336 + t338;
+            let t340 = 0.041666666666666664 * t339;
+            t340
+        } else {
+            let t341: f64 = if c1 {
+                let t342 = t72 * t309;
+                let t343 = t71 * t317;
+                let t344 = 2.0 * t343;
+                let t345 = t342 + t344;
+                let t346 = -0.16666666666666666 * t345;
+                t346
+            } else {
+                let t347: f64 = if c2 {
+                    0.0
+                } else {
+                    let t348: f64 = if c3 {
+                        let t349 = t74 * t309;
+                        let t350 = t73 * t318;
+                        let t351 = 2.0 * t350;
+                        let t352 = t349 + t351;
+                        let t353 = 0.16666666666666666 * t352;
+                        t353
+                    } else {
+                        let t354 = -36.0 * t309;
+                        let t355 = t336 + t354;
+                        let t356 = 0.041666666666666664 * t355;
+                        t356
+                    };
+                    t348
+                };
+                t347
+            };
+            t341
+        };
         let t357 = t292 + t335;
         let t358 = t112 * t357;
         let t359 = t116 * t358;
@@ -5536,16 +7344,20 @@ pub mod bounded_smooth {
         let t364 = -t363;
         let t365 = t292 + t309;
         let t366 = t303 * t365;
-        let t367 = t120 * t334;
-        let t368 = t92 * t366;
+        let t367 = t120 * t319;
+        let t368 = t75 * t366;
         let t369 = t367 - t368;
         let t370 = t304 * t369;
-        let t371 = -t370;
-        let t372: f64 = if c4 { 0.0 } else { t371 };
-        let t373 = params.k * t372;
+        let t371: f64 = if c4 {
+            0.0
+        } else {
+            let t372 = -t370;
+            t372
+        };
+        let t373 = params.k * t371;
         let t374 = t7 * t373;
         let t375 = t305 + t374;
-        let t376 = t306 * t356;
+        let t376 = t306 * t337;
         let t377 = t127 * t375;
         let t378 = t126 * t376;
         let t379 = t377 - t378;
@@ -5587,47 +7399,79 @@ pub mod bounded_smooth {
         let t415 = 2.0 * t414;
         let t416 = t413 + t415;
         let t417 = 4.0 * t416;
-        let t418 = 36.0 * t412;
-        let t419 = t417 + t418;
-        let t420 = 28.0 * t411;
-        let t421 = t419 + t420;
-        let t422 = 0.041666666666666664 * t421;
-        let t423 = t144 * t411;
-        let t424 = t145 * t423;
-        let t425 = -0.16666666666666666 * t424;
-        let t426 = t148 * t411;
-        let t427 = t149 * t426;
-        let t428 = 0.16666666666666666 * t427;
-        let t429 = -36.0 * t412;
-        let t430 = t417 + t429;
-        let t431 = t420 + t430;
-        let t432 = 0.041666666666666664 * t431;
-        let t433: f64 = if c5 { t428 } else { t432 };
-        let t434: f64 = if c6 { 0.0 } else { t433 };
-        let t435: f64 = if c7 { t425 } else { t434 };
-        let t436: f64 = if c8 { t422 } else { t435 };
-        let t437 = t411 + t436;
+        let t418 = 28.0 * t411;
+        let t419 = t139 * t411;
+        let t420 = t141 * t411;
+        let t421: f64 = if c5 {
+            let t422 = 36.0 * t412;
+            let t423 = t417 + t422;
+            let t424 = t423 + t418;
+            let t425 = 0.041666666666666664 * t424;
+            t425
+        } else {
+            let t426: f64 = if c6 {
+                let t427 = t140 * t419;
+                let t428 = -0.16666666666666666 * t427;
+                t428
+            } else {
+                let t429: f64 = if c7 {
+                    0.0
+                } else {
+                    let t430: f64 = if c8 {
+                        let t431 = t142 * t420;
+                        let t432 = 0.16666666666666666 * t431;
+                        t432
+                    } else {
+                        let t433 = -36.0 * t412;
+                        let t434 = t417 + t433;
+                        let t435 = t418 + t434;
+                        let t436 = 0.041666666666666664 * t435;
+                        t436
+                    };
+                    t430
+                };
+                t429
+            };
+            t426
+        };
+        let t437 = t411 + t421;
         let t438 = 24.0 * t412;
-        let t439 = 36.0 * t411;
-        let t440 = t438 + t439;
-        let t441 = 0.041666666666666664 * t440;
-        let t442 = t145 * t411;
-        let t443 = t144 * t423;
-        let t444 = 2.0 * t443;
-        let t445 = t442 + t444;
-        let t446 = -0.16666666666666666 * t445;
-        let t447 = t149 * t411;
-        let t448 = t148 * t426;
-        let t449 = 2.0 * t448;
-        let t450 = t447 + t449;
-        let t451 = 0.16666666666666666 * t450;
-        let t452 = -36.0 * t411;
-        let t453 = t438 + t452;
-        let t454 = 0.041666666666666664 * t453;
-        let t455: f64 = if c5 { t451 } else { t454 };
-        let t456: f64 = if c6 { 0.0 } else { t455 };
-        let t457: f64 = if c7 { t446 } else { t456 };
-        let t458: f64 = if c8 { t441 } else { t457 };
+        let t439: f64 = if c5 {
+            let t440 = 36.0 * t411;
+            let t441 = t438 + t440;
+            let t442 = 0.041666666666666664 * t441;
+            t442
+        } else {
+            let t443: f64 = if c6 {
+                let t444 = t140 * t411;
+                let t445 = t139 * t419;
+                let t446 = 2.0 * t445;
+                let t447 = t444 + t446;
+                let t448 = -0.16666666666666666 * t447;
+                t448
+            } else {
+                let t449: f64 = if c7 {
+                    0.0
+                } else {
+                    let t450: f64 = if c8 {
+                        let t451 = t142 * t411;
+                        let t452 = t141 * t420;
+                        let t453 = 2.0 * t452;
+                        let t454 = t451 + t453;
+                        let t455 = 0.16666666666666666 * t454;
+                        t455
+                    } else {
+                        let t456 = -36.0 * t411;
+                        let t457 = t438 + t456;
+                        let t458 = 0.041666666666666664 * t457;
+                        t458
+                    };
+                    t450
+                };
+                t449
+            };
+            t443
+        };
         let t459 = t394 + t437;
         let t460 = t180 * t459;
         let t461 = t184 * t460;
@@ -5638,16 +7482,20 @@ pub mod bounded_smooth {
         let t466 = -t465;
         let t467 = t394 + t411;
         let t468 = t405 * t467;
-        let t469 = t188 * t436;
-        let t470 = t160 * t468;
+        let t469 = t188 * t421;
+        let t470 = t143 * t468;
         let t471 = t469 - t470;
         let t472 = t406 * t471;
-        let t473 = -t472;
-        let t474: f64 = if c9 { 0.0 } else { t473 };
-        let t475 = params.k * t474;
+        let t473: f64 = if c9 {
+            0.0
+        } else {
+            let t474 = -t472;
+            t474
+        };
+        let t475 = params.k * t473;
         let t476 = t16 * t475;
         let t477 = t407 + t476;
-        let t478 = t408 * t458;
+        let t478 = t408 * t439;
         let t479 = t195 * t477;
         let t480 = t194 * t478;
         let t481 = t479 - t480;
@@ -5690,47 +7538,79 @@ pub mod bounded_smooth {
         let t518 = 2.0 * t517;
         let t519 = t516 + t518;
         let t520 = 4.0 * t519;
-        let t521 = 36.0 * t515;
-        let t522 = t520 + t521;
-        let t523 = 28.0 * t514;
-        let t524 = t522 + t523;
-        let t525 = 0.041666666666666664 * t524;
-        let t526 = t213 * t514;
-        let t527 = t214 * t526;
-        let t528 = -0.16666666666666666 * t527;
-        let t529 = t217 * t514;
-        let t530 = t218 * t529;
-        let t531 = 0.16666666666666666 * t530;
-        let t532 = -36.0 * t515;
-        let t533 = t520 + t532;
-        let t534 = t523 + t533;
-        let t535 = 0.041666666666666664 * t534;
-        let t536: f64 = if c10 { t531 } else { t535 };
-        let t537: f64 = if c11 { 0.0 } else { t536 };
-        let t538: f64 = if c12 { t528 } else { t537 };
-        let t539: f64 = if c13 { t525 } else { t538 };
-        let t540 = t514 + t539;
+        let t521 = 28.0 * t514;
+        let t522 = t208 * t514;
+        let t523 = t210 * t514;
+        let t524: f64 = if c10 {
+            let t525 = 36.0 * t515;
+            let t526 = t520 + t525;
+            let t527 = t526 + t521;
+            let t528 = 0.041666666666666664 * t527;
+            t528
+        } else {
+            let t529: f64 = if c11 {
+                let t530 = t209 * t522;
+                let t531 = -0.16666666666666666 * t530;
+                t531
+            } else {
+                let t532: f64 = if c12 {
+                    0.0
+                } else {
+                    let t533: f64 = if c13 {
+                        let t534 = t211 * t523;
+                        let t535 = 0.16666666666666666 * t534;
+                        t535
+                    } else {
+                        let t536 = -36.0 * t515;
+                        let t537 = t520 + t536;
+                        let t538 = t521 + t537;
+                        let t539 = 0.041666666666666664 * t538;
+                        t539
+                    };
+                    t533
+                };
+                t532
+            };
+            t529
+        };
+        let t540 = t514 + t524;
         let t541 = 24.0 * t515;
-        let t542 = 36.0 * t514;
-        let t543 = t541 + t542;
-        let t544 = 0.041666666666666664 * t543;
-        let t545 = t214 * t514;
-        let t546 = t213 * t526;
-        let t547 = 2.0 * t546;
-        let t548 = t545 + t547;
-        let t549 = -0.16666666666666666 * t548;
-        let t550 = t218 * t514;
-        let t551 = t217 * t529;
-        let t552 = 2.0 * t551;
-        let t553 = t550 + t552;
-        let t554 = 0.16666666666666666 * t553;
-        let t555 = -36.0 * t514;
-        let t556 = t541 + t555;
-        let t557 = 0.041666666666666664 * t556;
-        let t558: f64 = if c10 { t554 } else { t557 };
-        let t559: f64 = if c11 { 0.0 } else { t558 };
-        let t560: f64 = if c12 { t549 } else { t559 };
-        let t561: f64 = if c13 { t544 } else { t560 };
+        let t542: f64 = if c10 {
+            let t543 = 36.0 * t514;
+            let t544 = t541 + t543;
+            let t545 = 0.041666666666666664 * t544;
+            t545
+        } else {
+            let t546: f64 = if c11 {
+                let t547 = t209 * t514;
+                let t548 = t208 * t522;
+                let t549 = 2.0 * t548;
+                let t550 = t547 + t549;
+                let t551 = -0.16666666666666666 * t550;
+                t551
+            } else {
+                let t552: f64 = if c12 {
+                    0.0
+                } else {
+                    let t553: f64 = if c13 {
+                        let t554 = t211 * t514;
+                        let t555 = t210 * t523;
+                        let t556 = 2.0 * t555;
+                        let t557 = t554 + t556;
+                        let t558 = 0.16666666666666666 * t557;
+                        t558
+                    } else {
+                        let t559 = -36.0 * t514;
+                        let t560 = t541 + t559;
+                        let t561 = 0.041666666666666664 * t560;
+                        t561
+                    };
+                    t553
+                };
+                t552
+            };
+            t546
+        };
         let t562 = t496 + t540;
         let t563 = t249 * t562;
         let t564 = t253 * t563;
@@ -5741,16 +7621,20 @@ pub mod bounded_smooth {
         let t569 = -t568;
         let t570 = t496 + t514;
         let t571 = t507 * t570;
-        let t572 = t257 * t539;
-        let t573 = t229 * t571;
+        let t572 = t257 * t524;
+        let t573 = t212 * t571;
         let t574 = t572 - t573;
         let t575 = t508 * t574;
-        let t576 = -t575;
-        let t577: f64 = if c14 { 0.0 } else { t576 };
-        let t578 = params.k * t577;
+        let t576: f64 = if c14 {
+            0.0
+        } else {
+            let t577 = -t575;
+            t577
+        };
+        let t578 = params.k * t576;
         let t579 = t25 * t578;
         let t580 = t509 + t579;
-        let t581 = t510 * t561;
+        let t581 = t510 * t542;
         let t582 = t264 * t580;
         let t583 = t263 * t581;
         let t584 = t582 - t583;
@@ -5811,127 +7695,163 @@ pub mod bounded_smooth {
         let t639 = t636 + t638;
         let t640 = t621 - t639;
         let t641 = t116 * t360;
-        let t642 = t120 * t366;
-        let t643 = t123 * t370;
-        let t644 = t125 * t626;
-        let t645 = t605 + t644;
-        let t646 = t127 * t376;
-        let t647 = t66 * t640;
-        let t648 = t606 + t647;
-        let t649 = state.r_l[0] * t614;
-        let t650 = t604 + t649;
-        let t651 = t650 - p_star[3][0];
-        let t652 = t309 * t309;
-        let t653 = t66 * t651;
-        let t654 = t652 + t653;
-        let t655 = t309 * t310;
-        let t656 = 2.0 * t655;
-        let t657 = t67 * t651;
-        let t658 = t656 + t657;
-        let t659 = t66 * t654;
-        let t660 = t655 + t659;
-        let t661 = 2.0 * t660;
-        let t662 = t658 + t661;
-        let t663 = 4.0 * t662;
-        let t664 = 36.0 * t654;
-        let t665 = t663 + t664;
-        let t666 = 28.0 * t651;
-        let t667 = t665 + t666;
-        let t668 = 0.041666666666666664 * t667;
-        let t669 = t76 * t651;
-        let t670 = t652 + t669;
-        let t671 = t321 * t321;
-        let t672 = 2.0 * t671;
-        let t673 = t77 * t670;
-        let t674 = t672 + t673;
-        let t675 = -0.16666666666666666 * t674;
-        let t676 = t80 * t651;
-        let t677 = t652 + t676;
-        let t678 = t324 * t324;
-        let t679 = 2.0 * t678;
-        let t680 = t81 * t677;
-        let t681 = t679 + t680;
-        let t682 = 0.16666666666666666 * t681;
-        let t683 = -36.0 * t654;
-        let t684 = t663 + t683;
-        let t685 = t666 + t684;
-        let t686 = 0.041666666666666664 * t685;
-        let t687: f64 = if c0 { t682 } else { t686 };
-        let t688: f64 = if c1 { 0.0 } else { t687 };
-        let t689: f64 = if c2 { t675 } else { t688 };
-        let t690: f64 = if c3 { t668 } else { t689 };
-        let t691 = t651 + t690;
-        let t692 = 24.0 * t654;
-        let t693 = 36.0 * t651;
-        let t694 = t692 + t693;
-        let t695 = 0.041666666666666664 * t694;
-        let t696 = t309 * t321;
-        let t697 = 2.0 * t696;
-        let t698 = t77 * t651;
-        let t699 = t697 + t698;
-        let t700 = t76 * t670;
-        let t701 = t696 + t700;
-        let t702 = 2.0 * t701;
-        let t703 = t699 + t702;
-        let t704 = -0.16666666666666666 * t703;
-        let t705 = t309 * t324;
-        let t706 = 2.0 * t705;
-        let t707 = t81 * t651;
-        let t708 = t706 + t707;
-        let t709 = t80 * t677;
-        let t710 = t705 + t709;
-        let t711 = 2.0 * t710;
-        let t712 = t708 + t711;
-        let t713 = 0.16666666666666666 * t712;
-        let t714 = -36.0 * t651;
-        let t715 = t692 + t714;
-        let t716 = 0.041666666666666664 * t715;
-        let t717: f64 = if c0 { t713 } else { t716 };
-        let t718: f64 = if c1 { 0.0 } else { t717 };
-        let t719: f64 = if c2 { t704 } else { t718 };
-        let t720: f64 = if c3 { t695 } else { t719 };
-        let t721 = t626 + t691;
-        let t722 = t357 * t357;
-        let t723 = t112 * t721;
-        let t724 = t722 + t723;
-        let t725 = t358 * t360;
-        let t726 = t116 * t724;
-        let t727 = t726 - t725;
-        let t728 = t359 * t641;
-        let t729 = -2.0 * t728;
-        let t730 = t302 * t727;
-        let t731 = t729 + t730;
-        let t732 = t357 * t360;
-        let t733 = t116 * t721;
-        let t734 = t733 - t732;
-        let t735 = t112 * t731;
-        let t736 = t732 + t735;
-        let t737 = t734 - t736;
-        let t738 = -t737;
-        let t739 = t626 + t651;
-        let t740 = t365 * t642;
-        let t741 = -2.0 * t740;
-        let t742 = t303 * t739;
-        let t743 = t741 + t742;
-        let t744 = t334 * t366;
-        let t745 = t120 * t690;
-        let t746 = t745 - t744;
-        let t747 = t92 * t743;
-        let t748 = t744 + t747;
-        let t749 = t746 - t748;
-        let t750 = t369 * t643;
-        let t751 = -2.0 * t750;
-        let t752 = t304 * t749;
-        let t753 = t751 + t752;
-        let t754 = -t753;
-        let t755: f64 = if c4 { 0.0 } else { t754 };
-        let t756 = params.k * t755;
+        let t642 = t125 * t626;
+        let t643 = t605 + t642;
+        let t644 = t127 * t376;
+        let t645 = t66 * t640;
+        let t646 = t606 + t645;
+        let t647 = state.r_l[0] * t614;
+        let t648 = t604 + t647;
+        let t649 = t648 - p_star[3][0];
+        let t650 = t309 * t309;
+        let t651 = t66 * t649;
+        let t652 = t650 + t651;
+        let t653 = t309 * t310;
+        let t654 = 2.0 * t653;
+        let t655 = t67 * t649;
+        let t656 = t654 + t655;
+        let t657 = t66 * t652;
+        let t658 = t653 + t657;
+        let t659 = 2.0 * t658;
+        let t660 = t656 + t659;
+        let t661 = 4.0 * t660;
+        let t662 = 28.0 * t649;
+        let t663 = t71 * t649;
+        let t664 = t650 + t663;
+        let t665 = t73 * t649;
+        let t666 = t650 + t665;
+        let t667: f64 = if c0 {
+            let t668 = 36.0 * t652;
+            let t669 = t661 + t668;
+            let t670 = t669 + t662;
+            let t671 = 0.041666666666666664 * t670;
+            t671
+        } else {
+            let t672: f64 = if c1 {
+                let t673 = t317 * t317;
+                let t674 = 2.0 * t673;
+                let t675 = t72 * t664;
+                let t676 = t674 + t675;
+                let t677 = -0.16666666666666666 * t676;
+                t677
+            } else {
+                let t678: f64 = if c2 {
+                    0.0
+                } else {
+                    let t679: f64 = if c3 {
+                        let t680 = t318 * t318;
+                        let t681 = 2.0 * t680;
+                        let t682 = t74 * t666;
+                        let t683 = t681 + t682;
+                        let t684 = 0.16666666666666666 * t683;
+                        t684
+                    } else {
+                        let t685 = -36.0 * t652;
+                        let t686 = t661 + t685;
+                        let t687 = t662 + t686;
+                        let t688 = 0.041666666666666664 * t687;
+                        t688
+                    };
+                    t679
+                };
+                t678
+            };
+            t672
+        };
+        let t689 = t649 + t667;
+        let t690 = 24.0 * t652;
+        let t691: f64 = if c0 {
+            let t692 = 36.0 * t649;
+            let t693 = t690 + t692;
+            let t694 = 0.041666666666666664 * t693;
+            t694
+        } else {
+            let t695: f64 = if c1 {
+                let t696 = t309 * t317;
+                let t697 = 2.0 * t696;
+                let t698 = t72 * t649;
+                let t699 = t697 + t698;
+                let t700 = t71 * t664;
+                let t701 = t696 + t700;
+                let t702 = 2.0 * t701;
+                let t703 = t699 + t702;
+                let t704 = -0.16666666666666666 * t703;
+                t704
+            } else {
+                let t705: f64 = if c2 {
+                    0.0
+                } else {
+                    let t706: f64 = if c3 {
+                        let t707 = t309 * t318;
+                        let t708 = 2.0 * t707;
+                        let t709 = t74 * t649;
+                        let t710 = t708 + t709;
+                        let t711 = t73 * t666;
+                        let t712 = t707 + t711;
+                        let t713 = 2.0 * t712;
+                        let t714 = t710 + t713;
+                        let t715 = 0.16666666666666666 * t714;
+                        t715
+                    } else {
+                        let t716 = -36.0 * t649;
+                        let t717 = t690 + t716;
+                        let t718 = 0.041666666666666664 * t717;
+                        t718
+                    };
+                    t706
+                };
+                t705
+            };
+            t695
+        };
+        let t719 = t626 + t689;
+        let t720 = t357 * t357;
+        let t721 = t112 * t719;
+        let t722 = t720 + t721;
+        let t723 = t358 * t360;
+        let t724 = t116 * t722;
+        let t725 = t724 - t723;
+        let t726 = t359 * t641;
+        let t727 = -2.0 * t726;
+        let t728 = t302 * t725;
+        let t729 = t727 + t728;
+        let t730 = t357 * t360;
+        let t731 = t116 * t719;
+        let t732 = t731 - t730;
+        let t733 = t112 * t729;
+        let t734 = t730 + t733;
+        let t735 = t732 - t734;
+        let t736 = -t735;
+        let t737: f64 = if c4 {
+            0.0
+        } else {
+            let t738 = t120 * t366;
+            let t739 = t123 * t370;
+            let t740 = t626 + t649;
+            let t741 = t365 * t738;
+            let t742 = -2.0 * t741;
+            let t743 = t303 * t740;
+            let t744 = t742 + t743;
+            let t745 = t319 * t366;
+            let t746 = t120 * t667;
+            let t747 = t746 - t745;
+            let t748 = t75 * t744;
+            let t749 = t745 + t748;
+            let t750 = t747 - t749;
+            let t751 = t369 * t739;
+            let t752 = -2.0 * t751;
+            let t753 = t304 * t750;
+            let t754 = t752 + t753;
+            let t755 = -t754;
+            t755
+        };
+        let t756 = params.k * t737;
         let t757 = t7 * t756;
         let t758 = t605 + t757;
-        let t759 = t645 + t758;
-        let t760 = t356 * t646;
+        let t759 = t643 + t758;
+        let t760 = t337 * t644;
         let t761 = -2.0 * t760;
-        let t762 = t306 * t720;
+        let t762 = t306 * t691;
         let t763 = t761 + t762;
         let t764 = t375 * t376;
         let t765 = t127 * t759;
@@ -5939,10 +7859,10 @@ pub mod bounded_smooth {
         let t767 = t126 * t763;
         let t768 = t764 + t767;
         let t769 = t766 - t768;
-        let t770 = t738 - t769;
-        let t771 = t11 * t651;
+        let t770 = t736 - t769;
+        let t771 = t11 * t649;
         let t772 = t606 + t771;
-        let t773 = t648 + t772;
+        let t773 = t646 + t772;
         let t774 = t376 * t382;
         let t775 = t130 * t763;
         let t776 = t774 + t775;
@@ -5989,127 +7909,163 @@ pub mod bounded_smooth {
         let t817 = t814 + t816;
         let t818 = t799 - t817;
         let t819 = t184 * t462;
-        let t820 = t188 * t468;
-        let t821 = t191 * t472;
-        let t822 = t193 * t804;
-        let t823 = t791 + t822;
-        let t824 = t195 * t478;
-        let t825 = t134 * t818;
-        let t826 = t792 + t825;
-        let t827 = state.r_l[1] * t614;
-        let t828 = t790 + t827;
-        let t829 = t828 - p_star[3][1];
-        let t830 = t411 * t411;
-        let t831 = t134 * t829;
-        let t832 = t830 + t831;
-        let t833 = t411 * t412;
-        let t834 = 2.0 * t833;
-        let t835 = t135 * t829;
-        let t836 = t834 + t835;
-        let t837 = t134 * t832;
-        let t838 = t833 + t837;
-        let t839 = 2.0 * t838;
-        let t840 = t836 + t839;
-        let t841 = 4.0 * t840;
-        let t842 = 36.0 * t832;
-        let t843 = t841 + t842;
-        let t844 = 28.0 * t829;
-        let t845 = t843 + t844;
-        let t846 = 0.041666666666666664 * t845;
-        let t847 = t144 * t829;
-        let t848 = t830 + t847;
-        let t849 = t423 * t423;
-        let t850 = 2.0 * t849;
-        let t851 = t145 * t848;
-        let t852 = t850 + t851;
-        let t853 = -0.16666666666666666 * t852;
-        let t854 = t148 * t829;
-        let t855 = t830 + t854;
-        let t856 = t426 * t426;
-        let t857 = 2.0 * t856;
-        let t858 = t149 * t855;
-        let t859 = t857 + t858;
-        let t860 = 0.16666666666666666 * t859;
-        let t861 = -36.0 * t832;
-        let t862 = t841 + t861;
-        let t863 = t844 + t862;
-        let t864 = 0.041666666666666664 * t863;
-        let t865: f64 = if c5 { t860 } else { t864 };
-        let t866: f64 = if c6 { 0.0 } else { t865 };
-        let t867: f64 = if c7 { t853 } else { t866 };
-        let t868: f64 = if c8 { t846 } else { t867 };
-        let t869 = t829 + t868;
-        let t870 = 24.0 * t832;
-        let t871 = 36.0 * t829;
-        let t872 = t870 + t871;
-        let t873 = 0.041666666666666664 * t872;
-        let t874 = t411 * t423;
-        let t875 = 2.0 * t874;
-        let t876 = t145 * t829;
-        let t877 = t875 + t876;
-        let t878 = t144 * t848;
-        let t879 = t874 + t878;
-        let t880 = 2.0 * t879;
-        let t881 = t877 + t880;
-        let t882 = -0.16666666666666666 * t881;
-        let t883 = t411 * t426;
-        let t884 = 2.0 * t883;
-        let t885 = t149 * t829;
-        let t886 = t884 + t885;
-        let t887 = t148 * t855;
-        let t888 = t883 + t887;
-        let t889 = 2.0 * t888;
-        let t890 = t886 + t889;
-        let t891 = 0.16666666666666666 * t890;
-        let t892 = -36.0 * t829;
-        let t893 = t870 + t892;
-        let t894 = 0.041666666666666664 * t893;
-        let t895: f64 = if c5 { t891 } else { t894 };
-        let t896: f64 = if c6 { 0.0 } else { t895 };
-        let t897: f64 = if c7 { t882 } else { t896 };
-        let t898: f64 = if c8 { t873 } else { t897 };
-        let t899 = t804 + t869;
-        let t900 = t459 * t459;
-        let t901 = t180 * t899;
-        let t902 = t900 + t901;
-        let t903 = t460 * t462;
-        let t904 = t184 * t902;
-        let t905 = t904 - t903;
-        let t906 = t461 * t819;
-        let t907 = -2.0 * t906;
-        let t908 = t404 * t905;
-        let t909 = t907 + t908;
-        let t910 = t459 * t462;
-        let t911 = t184 * t899;
-        let t912 = t911 - t910;
-        let t913 = t180 * t909;
-        let t914 = t910 + t913;
-        let t915 = t912 - t914;
-        let t916 = -t915;
-        let t917 = t804 + t829;
-        let t918 = t467 * t820;
-        let t919 = -2.0 * t918;
-        let t920 = t405 * t917;
-        let t921 = t919 + t920;
-        let t922 = t436 * t468;
-        let t923 = t188 * t868;
-        let t924 = t923 - t922;
-        let t925 = t160 * t921;
-        let t926 = t922 + t925;
-        let t927 = t924 - t926;
-        let t928 = t471 * t821;
-        let t929 = -2.0 * t928;
-        let t930 = t406 * t927;
-        let t931 = t929 + t930;
-        let t932 = -t931;
-        let t933: f64 = if c9 { 0.0 } else { t932 };
-        let t934 = params.k * t933;
+        let t820 = t193 * t804;
+        let t821 = t791 + t820;
+        let t822 = t195 * t478;
+        let t823 = t134 * t818;
+        let t824 = t792 + t823;
+        let t825 = state.r_l[1] * t614;
+        let t826 = t790 + t825;
+        let t827 = t826 - p_star[3][1];
+        let t828 = t411 * t411;
+        let t829 = t134 * t827;
+        let t830 = t828 + t829;
+        let t831 = t411 * t412;
+        let t832 = 2.0 * t831;
+        let t833 = t135 * t827;
+        let t834 = t832 + t833;
+        let t835 = t134 * t830;
+        let t836 = t831 + t835;
+        let t837 = 2.0 * t836;
+        let t838 = t834 + t837;
+        let t839 = 4.0 * t838;
+        let t840 = 28.0 * t827;
+        let t841 = t139 * t827;
+        let t842 = t828 + t841;
+        let t843 = t141 * t827;
+        let t844 = t828 + t843;
+        let t845: f64 = if c5 {
+            let t846 = 36.0 * t830;
+            let t847 = t839 + t846;
+            let t848 = t847 + t840;
+            let t849 = 0.041666666666666664 * t848;
+            t849
+        } else {
+            let t850: f64 = if c6 {
+                let t851 = t419 * t419;
+                let t852 = 2.0 * t851;
+                let t853 = t140 * t842;
+                let t854 = t852 + t853;
+                let t855 = -0.16666666666666666 * t854;
+                t855
+            } else {
+                let t856: f64 = if c7 {
+                    0.0
+                } else {
+                    let t857: f64 = if c8 {
+                        let t858 = t420 * t420;
+                        let t859 = 2.0 * t858;
+                        let t860 = t142 * t844;
+                        let t861 = t859 + t860;
+                        let t862 = 0.16666666666666666 * t861;
+                        t862
+                    } else {
+                        let t863 = -36.0 * t830;
+                        let t864 = t839 + t863;
+                        let t865 = t840 + t864;
+                        let t866 = 0.041666666666666664 * t865;
+                        t866
+                    };
+                    t857
+                };
+                t856
+            };
+            t850
+        };
+        let t867 = t827 + t845;
+        let t868 = 24.0 * t830;
+        let t869: f64 = if c5 {
+            let t870 = 36.0 * t827;
+            let t871 = t868 + t870;
+            let t872 = 0.041666666666666664 * t871;
+            t872
+        } else {
+            let t873: f64 = if c6 {
+                let t874 = t411 * t419;
+                let t875 = 2.0 * t874;
+                let t876 = t140 * t827;
+                let t877 = t875 + t876;
+                let t878 = t139 * t842;
+                let t879 = t874 + t878;
+                let t880 = 2.0 * t879;
+                let t881 = t877 + t880;
+                let t882 = -0.16666666666666666 * t881;
+                t882
+            } else {
+                let t883: f64 = if c7 {
+                    0.0
+                } else {
+                    let t884: f64 = if c8 {
+                        let t885 = t411 * t420;
+                        let t886 = 2.0 * t885;
+                        let t887 = t142 * t827;
+                        let t888 = t886 + t887;
+                        let t889 = t141 * t844;
+                        let t890 = t885 + t889;
+                        let t891 = 2.0 * t890;
+                        let t892 = t888 + t891;
+                        let t893 = 0.16666666666666666 * t892;
+                        t893
+                    } else {
+                        let t894 = -36.0 * t827;
+                        let t895 = t868 + t894;
+                        let t896 = 0.041666666666666664 * t895;
+                        t896
+                    };
+                    t884
+                };
+                t883
+            };
+            t873
+        };
+        let t897 = t804 + t867;
+        let t898 = t459 * t459;
+        let t899 = t180 * t897;
+        let t900 = t898 + t899;
+        let t901 = t460 * t462;
+        let t902 = t184 * t900;
+        let t903 = t902 - t901;
+        let t904 = t461 * t819;
+        let t905 = -2.0 * t904;
+        let t906 = t404 * t903;
+        let t907 = t905 + t906;
+        let t908 = t459 * t462;
+        let t909 = t184 * t897;
+        let t910 = t909 - t908;
+        let t911 = t180 * t907;
+        let t912 = t908 + t911;
+        let t913 = t910 - t912;
+        let t914 = -t913;
+        let t915: f64 = if c9 {
+            0.0
+        } else {
+            let t916 = t188 * t468;
+            let t917 = t191 * t472;
+            let t918 = t804 + t827;
+            let t919 = t467 * t916;
+            let t920 = -2.0 * t919;
+            let t921 = t405 * t918;
+            let t922 = t920 + t921;
+            let t923 = t421 * t468;
+            let t924 = t188 * t845;
+            let t925 = t924 - t923;
+            let t926 = t143 * t922;
+            let t927 = t923 + t926;
+            let t928 = t925 - t927;
+            let t929 = t471 * t917;
+            let t930 = -2.0 * t929;
+            let t931 = t406 * t928;
+            let t932 = t930 + t931;
+            let t933 = -t932;
+            t933
+        };
+        let t934 = params.k * t915;
         let t935 = t16 * t934;
         let t936 = t791 + t935;
-        let t937 = t823 + t936;
-        let t938 = t458 * t824;
+        let t937 = t821 + t936;
+        let t938 = t439 * t822;
         let t939 = -2.0 * t938;
-        let t940 = t408 * t898;
+        let t940 = t408 * t869;
         let t941 = t939 + t940;
         let t942 = t477 * t478;
         let t943 = t195 * t937;
@@ -6117,10 +8073,10 @@ pub mod bounded_smooth {
         let t945 = t194 * t941;
         let t946 = t942 + t945;
         let t947 = t944 - t946;
-        let t948 = t916 - t947;
-        let t949 = t20 * t829;
+        let t948 = t914 - t947;
+        let t949 = t20 * t827;
         let t950 = t792 + t949;
-        let t951 = t826 + t950;
+        let t951 = t824 + t950;
         let t952 = t478 * t484;
         let t953 = t198 * t941;
         let t954 = t952 + t953;
@@ -6167,127 +8123,163 @@ pub mod bounded_smooth {
         let t995 = t992 + t994;
         let t996 = t977 - t995;
         let t997 = t253 * t565;
-        let t998 = t257 * t571;
-        let t999 = t260 * t575;
-        let t1000 = t262 * t982;
-        let t1001 = t969 + t1000;
-        let t1002 = t264 * t581;
-        let t1003 = t202 * t996;
-        let t1004 = t970 + t1003;
-        let t1005 = state.r_l[2] * t614;
-        let t1006 = t968 + t1005;
-        let t1007 = t1006 - p_star[3][2];
-        let t1008 = t514 * t514;
-        let t1009 = t202 * t1007;
-        let t1010 = t1008 + t1009;
-        let t1011 = t514 * t515;
-        let t1012 = 2.0 * t1011;
-        let t1013 = t204 * t1007;
-        let t1014 = t1012 + t1013;
-        let t1015 = t202 * t1010;
-        let t1016 = t1011 + t1015;
-        let t1017 = 2.0 * t1016;
-        let t1018 = t1014 + t1017;
-        let t1019 = 4.0 * t1018;
-        let t1020 = 36.0 * t1010;
-        let t1021 = t1019 + t1020;
-        let t1022 = 28.0 * t1007;
-        let t1023 = t1021 + t1022;
-        let t1024 = 0.041666666666666664 * t1023;
-        let t1025 = t213 * t1007;
-        let t1026 = t1008 + t1025;
-        let t1027 = t526 * t526;
-        let t1028 = 2.0 * t1027;
-        let t1029 = t214 * t1026;
-        let t1030 = t1028 + t1029;
-        let t1031 = -0.16666666666666666 * t1030;
-        let t1032 = t217 * t1007;
-        let t1033 = t1008 + t1032;
-        let t1034 = t529 * t529;
-        let t1035 = 2.0 * t1034;
-        let t1036 = t218 * t1033;
-        let t1037 = t1035 + t1036;
-        let t1038 = 0.16666666666666666 * t1037;
-        let t1039 = -36.0 * t1010;
-        let t1040 = t1019 + t1039;
-        let t1041 = t1022 + t1040;
-        let t1042 = 0.041666666666666664 * t1041;
-        let t1043: f64 = if c10 { t1038 } else { t1042 };
-        let t1044: f64 = if c11 { 0.0 } else { t1043 };
-        let t1045: f64 = if c12 { t1031 } else { t1044 };
-        let t1046: f64 = if c13 { t1024 } else { t1045 };
-        let t1047 = t1007 + t1046;
-        let t1048 = 24.0 * t1010;
-        let t1049 = 36.0 * t1007;
-        let t1050 = t1048 + t1049;
-        let t1051 = 0.041666666666666664 * t1050;
-        let t1052 = t514 * t526;
-        let t1053 = 2.0 * t1052;
-        let t1054 = t214 * t1007;
-        let t1055 = t1053 + t1054;
-        let t1056 = t213 * t1026;
-        let t1057 = t1052 + t1056;
-        let t1058 = 2.0 * t1057;
-        let t1059 = t1055 + t1058;
-        let t1060 = -0.16666666666666666 * t1059;
-        let t1061 = t514 * t529;
-        let t1062 = 2.0 * t1061;
-        let t1063 = t218 * t1007;
-        let t1064 = t1062 + t1063;
-        let t1065 = t217 * t1033;
-        let t1066 = t1061 + t1065;
-        let t1067 = 2.0 * t1066;
-        let t1068 = t1064 + t1067;
-        let t1069 = 0.16666666666666666 * t1068;
-        let t1070 = -36.0 * t1007;
-        let t1071 = t1048 + t1070;
-        let t1072 = 0.041666666666666664 * t1071;
-        let t1073: f64 = if c10 { t1069 } else { t1072 };
-        let t1074: f64 = if c11 { 0.0 } else { t1073 };
-        let t1075: f64 = if c12 { t1060 } else { t1074 };
-        let t1076: f64 = if c13 { t1051 } else { t1075 };
-        let t1077 = t982 + t1047;
-        let t1078 = t562 * t562;
-        let t1079 = t249 * t1077;
-        let t1080 = t1078 + t1079;
-        let t1081 = t563 * t565;
-        let t1082 = t253 * t1080;
-        let t1083 = t1082 - t1081;
-        let t1084 = t564 * t997;
-        let t1085 = -2.0 * t1084;
-        let t1086 = t506 * t1083;
-        let t1087 = t1085 + t1086;
-        let t1088 = t562 * t565;
-        let t1089 = t253 * t1077;
-        let t1090 = t1089 - t1088;
-        let t1091 = t249 * t1087;
-        let t1092 = t1088 + t1091;
-        let t1093 = t1090 - t1092;
-        let t1094 = -t1093;
-        let t1095 = t982 + t1007;
-        let t1096 = t570 * t998;
-        let t1097 = -2.0 * t1096;
-        let t1098 = t507 * t1095;
-        let t1099 = t1097 + t1098;
-        let t1100 = t539 * t571;
-        let t1101 = t257 * t1046;
-        let t1102 = t1101 - t1100;
-        let t1103 = t229 * t1099;
-        let t1104 = t1100 + t1103;
-        let t1105 = t1102 - t1104;
-        let t1106 = t574 * t999;
-        let t1107 = -2.0 * t1106;
-        let t1108 = t508 * t1105;
-        let t1109 = t1107 + t1108;
-        let t1110 = -t1109;
-        let t1111: f64 = if c14 { 0.0 } else { t1110 };
-        let t1112 = params.k * t1111;
+        let t998 = t262 * t982;
+        let t999 = t969 + t998;
+        let t1000 = t264 * t581;
+        let t1001 = t202 * t996;
+        let t1002 = t970 + t1001;
+        let t1003 = state.r_l[2] * t614;
+        let t1004 = t968 + t1003;
+        let t1005 = t1004 - p_star[3][2];
+        let t1006 = t514 * t514;
+        let t1007 = t202 * t1005;
+        let t1008 = t1006 + t1007;
+        let t1009 = t514 * t515;
+        let t1010 = 2.0 * t1009;
+        let t1011 = t204 * t1005;
+        let t1012 = t1010 + t1011;
+        let t1013 = t202 * t1008;
+        let t1014 = t1009 + t1013;
+        let t1015 = 2.0 * t1014;
+        let t1016 = t1012 + t1015;
+        let t1017 = 4.0 * t1016;
+        let t1018 = 28.0 * t1005;
+        let t1019 = t208 * t1005;
+        let t1020 = t1006 + t1019;
+        let t1021 = t210 * t1005;
+        let t1022 = t1006 + t1021;
+        let t1023: f64 = if c10 {
+            let t1024 = 36.0 * t1008;
+            let t1025 = t1017 + t1024;
+            let t1026 = t1025 + t1018;
+            let t1027 = 0.041666666666666664 * t1026;
+            t1027
+        } else {
+            let t1028: f64 = if c11 {
+                let t1029 = t522 * t522;
+                let t1030 = 2.0 * t1029;
+                let t1031 = t209 * t1020;
+                let t1032 = t1030 + t1031;
+                let t1033 = -0.16666666666666666 * t1032;
+                t1033
+            } else {
+                let t1034: f64 = if c12 {
+                    0.0
+                } else {
+                    let t1035: f64 = if c13 {
+                        let t1036 = t523 * t523;
+                        let t1037 = 2.0 * t1036;
+                        let t1038 = t211 * t1022;
+                        let t1039 = t1037 + t1038;
+                        let t1040 = 0.16666666666666666 * t1039;
+                        t1040
+                    } else {
+                        let t1041 = -36.0 * t1008;
+                        let t1042 = t1017 + t1041;
+                        let t1043 = t1018 + t1042;
+                        let t1044 = 0.041666666666666664 * t1043;
+                        t1044
+                    };
+                    t1035
+                };
+                t1034
+            };
+            t1028
+        };
+        let t1045 = t1005 + t1023;
+        let t1046 = 24.0 * t1008;
+        let t1047: f64 = if c10 {
+            let t1048 = 36.0 * t1005;
+            let t1049 = t1046 + t1048;
+            let t1050 = 0.041666666666666664 * t1049;
+            t1050
+        } else {
+            let t1051: f64 = if c11 {
+                let t1052 = t514 * t522;
+                let t1053 = 2.0 * t1052;
+                let t1054 = t209 * t1005;
+                let t1055 = t1053 + t1054;
+                let t1056 = t208 * t1020;
+                let t1057 = t1052 + t1056;
+                let t1058 = 2.0 * t1057;
+                let t1059 = t1055 + t1058;
+                let t1060 = -0.16666666666666666 * t1059;
+                t1060
+            } else {
+                let t1061: f64 = if c12 {
+                    0.0
+                } else {
+                    let t1062: f64 = if c13 {
+                        let t1063 = t514 * t523;
+                        let t1064 = 2.0 * t1063;
+                        let t1065 = t211 * t1005;
+                        let t1066 = t1064 + t1065;
+                        let t1067 = t210 * t1022;
+                        let t1068 = t1063 + t1067;
+                        let t1069 = 2.0 * t1068;
+                        let t1070 = t1066 + t1069;
+                        let t1071 = 0.16666666666666666 * t1070;
+                        t1071
+                    } else {
+                        let t1072 = -36.0 * t1005;
+                        let t1073 = t1046 + t1072;
+                        let t1074 = 0.041666666666666664 * t1073;
+                        t1074
+                    };
+                    t1062
+                };
+                t1061
+            };
+            t1051
+        };
+        let t1075 = t982 + t1045;
+        let t1076 = t562 * t562;
+        let t1077 = t249 * t1075;
+        let t1078 = t1076 + t1077;
+        let t1079 = t563 * t565;
+        let t1080 = t253 * t1078;
+        let t1081 = t1080 - t1079;
+        let t1082 = t564 * t997;
+        let t1083 = -2.0 * t1082;
+        let t1084 = t506 * t1081;
+        let t1085 = t1083 + t1084;
+        let t1086 = t562 * t565;
+        let t1087 = t253 * t1075;
+        let t1088 = t1087 - t1086;
+        let t1089 = t249 * t1085;
+        let t1090 = t1086 + t1089;
+        let t1091 = t1088 - t1090;
+        let t1092 = -t1091;
+        let t1093: f64 = if c14 {
+            0.0
+        } else {
+            let t1094 = t257 * t571;
+            let t1095 = t260 * t575;
+            let t1096 = t982 + t1005;
+            let t1097 = t570 * t1094;
+            let t1098 = -2.0 * t1097;
+            let t1099 = t507 * t1096;
+            let t1100 = t1098 + t1099;
+            let t1101 = t524 * t571;
+            let t1102 = t257 * t1023;
+            let t1103 = t1102 - t1101;
+            let t1104 = t212 * t1100;
+            let t1105 = t1101 + t1104;
+            let t1106 = t1103 - t1105;
+            let t1107 = t574 * t1095;
+            let t1108 = -2.0 * t1107;
+            let t1109 = t508 * t1106;
+            let t1110 = t1108 + t1109;
+            let t1111 = -t1110;
+            t1111
+        };
+        let t1112 = params.k * t1093;
         let t1113 = t25 * t1112;
         let t1114 = t969 + t1113;
-        let t1115 = t1001 + t1114;
-        let t1116 = t561 * t1002;
+        let t1115 = t999 + t1114;
+        let t1116 = t542 * t1000;
         let t1117 = -2.0 * t1116;
-        let t1118 = t510 * t1076;
+        let t1118 = t510 * t1047;
         let t1119 = t1117 + t1118;
         let t1120 = t580 * t581;
         let t1121 = t264 * t1115;
@@ -6295,10 +8287,10 @@ pub mod bounded_smooth {
         let t1123 = t263 * t1119;
         let t1124 = t1120 + t1123;
         let t1125 = t1122 - t1124;
-        let t1126 = t1094 - t1125;
-        let t1127 = t29 * t1007;
+        let t1126 = t1092 - t1125;
+        let t1127 = t29 * t1005;
         let t1128 = t970 + t1127;
-        let t1129 = t1004 + t1128;
+        let t1129 = t1002 + t1128;
         let t1130 = t581 * t587;
         let t1131 = t267 * t1119;
         let t1132 = t1130 + t1131;
@@ -6437,10 +8429,10 @@ pub mod bounded_smooth {
         let t1265 = t1262 - t1264;
         let t1266 = t1259 + t1265;
         let t1267 = t30 * t1147;
-        let t1268 = t180 * t458;
+        let t1268 = t180 * t439;
         let t1269 = t179 * t459;
         let t1270 = t1268 + t1269;
-        let t1271 = t249 * t561;
+        let t1271 = t249 * t542;
         let t1272 = t248 * t562;
         let t1273 = t1271 + t1272;
         let t1274 = state.r_l[1] * t1273;
@@ -6470,7 +8462,7 @@ pub mod bounded_smooth {
         let t1298 = t1294 + t1297;
         let t1299 = t1296 - t1298;
         let t1300 = t1293 + t1299;
-        let t1301 = t112 * t356;
+        let t1301 = t112 * t337;
         let t1302 = t111 * t357;
         let t1303 = t1301 + t1302;
         let t1304 = state.r_l[2] * t1303;
@@ -6768,55 +8760,87 @@ pub mod bounded_smooth {
         let t64 = params.k_r * params.w_r;
         let t65 = params.k_w * params.w_w;
         let t66 = state.v_l[0] - p_star[1][0];
+        let c0: bool = t66 < -2.0;
         let t67 = t66 * t66;
         let t68 = t66 * t67;
         let t69 = 4.0 * t68;
-        let t70 = 18.0 * t67;
-        let t71 = t69 + t70;
-        let t72 = 28.0 * t66;
-        let t73 = t71 + t72;
-        let t74 = 15.0 + t73;
-        let t75 = 0.041666668 * t74;
-        let t76 = 1.0 + t66;
-        let t77 = t76 * t76;
-        let t78 = t77 * t77;
-        let t79 = -0.041666668 * t78;
-        let t80 = -1.0 + t66;
-        let t81 = t80 * t80;
-        let t82 = t81 * t81;
-        let t83 = 0.041666668 * t82;
-        let t84 = -18.0 * t67;
-        let t85 = t69 + t84;
-        let t86 = t72 + t85;
-        let t87 = -15.0 + t86;
-        let t88 = 0.041666668 * t87;
-        let c0: bool = t66 <= 2.0;
-        let t89: f32 = if c0 { t83 } else { t88 };
-        let c1: bool = t66 <= 1.0;
-        let t90: f32 = if c1 { 0.0 } else { t89 };
-        let c2: bool = t66 < -1.0;
-        let t91: f32 = if c2 { t79 } else { t90 };
-        let c3: bool = t66 < -2.0;
-        let t92: f32 = if c3 { t75 } else { t91 };
-        let t93 = t66 + t92;
+        let t70 = 28.0 * t66;
+        let c1: bool = t66 < -1.0;
+        let t71 = 1.0 + t66;
+        let t72 = t71 * t71;
+        let c2: bool = t66 <= 1.0;
+        let c3: bool = t66 <= 2.0;
+        let t73 = -1.0 + t66;
+        let t74 = t73 * t73;
+        let t75: f32 = if c0 {
+            let t76 = 18.0 * t67;
+            let t77 = t69 + t76;
+            let t78 = t77 + t70;
+            let t79 = 15.0 + t78;
+            let t80 = 0.041666668 * t79;
+            t80
+        } else {
+            let t81: f32 = if c1 {
+                let t82 = t72 * t72;
+                let t83 = -0.041666668 * t82;
+                t83
+            } else {
+                let t84: f32 = if c2 {
+                    0.0
+                } else {
+                    let t85: f32 = if c3 {
+                        let t86 = t74 * t74;
+                        let t87 = 0.041666668 * t86;
+                        t87
+                    } else {
+                        let t88 = -18.0 * t67;
+                        let t89 = t69 + t88;
+                        let t90 = t70 + t89;
+                        let t91 = -15.0 + t90;
+                        let t92 = 0.041666668 * t91;
+                        t92
+                    };
+                    t85
+                };
+                t84
+            };
+            t81
+        };
+        let t93 = t66 + t75;
         let t94 = 12.0 * t67;
-        let t95 = 36.0 * t66;
-        let t96 = t94 + t95;
-        let t97 = 28.0 + t96;
-        let t98 = 0.041666668 * t97;
-        let t99 = t76 * t77;
-        let t100 = -0.16666667 * t99;
-        let t101 = t80 * t81;
-        let t102 = 0.16666667 * t101;
-        let t103 = -36.0 * t66;
-        let t104 = t94 + t103;
-        let t105 = 28.0 + t104;
-        let t106 = 0.041666668 * t105;
-        let t107: f32 = if c0 { t102 } else { t106 };
-        let t108: f32 = if c1 { 0.0 } else { t107 };
-        let t109: f32 = if c2 { t100 } else { t108 };
-        let t110: f32 = if c3 { t98 } else { t109 };
-        let t111 = 1.0 + t110;
+        let t95: f32 = if c0 {
+            let t96 = 36.0 * t66;
+            let t97 = t94 + t96;
+            let t98 = 28.0 + t97;
+            let t99 = 0.041666668 * t98;
+            t99
+        } else {
+            let t100: f32 = if c1 {
+                let t101 = t71 * t72;
+                let t102 = -0.16666667 * t101;
+                t102
+            } else {
+                let t103: f32 = if c2 {
+                    0.0
+                } else {
+                    let t104: f32 = if c3 {
+                        let t105 = t73 * t74;
+                        let t106 = 0.16666667 * t105;
+                        t106
+                    } else {
+                        let t107 = -36.0 * t66;
+                        let t108 = t94 + t107;
+                        let t109 = 28.0 + t108;
+                        let t110 = 0.041666668 * t109;
+                        t110
+                    };
+                    t104
+                };
+                t103
+            };
+            t100
+        };
+        let t111 = 1.0 + t95;
         let t112 = t7 + t93;
         let t113 = t112 * t112;
         let t114 = 1.0 + t113;
@@ -6824,12 +8848,12 @@ pub mod bounded_smooth {
         let t116 = 1.0 / t115;
         let t117 = t112 * t116;
         let t118 = -t117;
+        let c4: bool = (t66 >= -1.0) && (c2);
         let t119 = t7 + t66;
         let t120 = 1.0 / t119;
-        let t121 = t92 * t120;
+        let t121 = t75 * t120;
         let t122 = 1.0 + t121;
         let t123 = 1.0 / t122;
-        let c4: bool = (t66 >= -1.0) && (c1);
         let t124: f32 = if c4 { 1.0 } else { t123 };
         let t125 = params.k * t124;
         let t126 = t7 * t125;
@@ -6841,55 +8865,87 @@ pub mod bounded_smooth {
         let t132 = t129 - t131;
         let t133 = p_star[2][0] + t132;
         let t134 = state.v_l[1] - p_star[1][1];
+        let c5: bool = t134 < -2.0;
         let t135 = t134 * t134;
         let t136 = t134 * t135;
         let t137 = 4.0 * t136;
-        let t138 = 18.0 * t135;
-        let t139 = t137 + t138;
-        let t140 = 28.0 * t134;
-        let t141 = t139 + t140;
-        let t142 = 15.0 + t141;
-        let t143 = 0.041666668 * t142;
-        let t144 = 1.0 + t134;
-        let t145 = t144 * t144;
-        let t146 = t145 * t145;
-        let t147 = -0.041666668 * t146;
-        let t148 = -1.0 + t134;
-        let t149 = t148 * t148;
-        let t150 = t149 * t149;
-        let t151 = 0.041666668 * t150;
-        let t152 = -18.0 * t135;
-        let t153 = t137 + t152;
-        let t154 = t140 + t153;
-        let t155 = -15.0 + t154;
-        let t156 = 0.041666668 * t155;
-        let c5: bool = t134 <= 2.0;
-        let t157: f32 = if c5 { t151 } else { t156 };
-        let c6: bool = t134 <= 1.0;
-        let t158: f32 = if c6 { 0.0 } else { t157 };
-        let c7: bool = t134 < -1.0;
-        let t159: f32 = if c7 { t147 } else { t158 };
-        let c8: bool = t134 < -2.0;
-        let t160: f32 = if c8 { t143 } else { t159 };
-        let t161 = t134 + t160;
+        let t138 = 28.0 * t134;
+        let c6: bool = t134 < -1.0;
+        let t139 = 1.0 + t134;
+        let t140 = t139 * t139;
+        let c7: bool = t134 <= 1.0;
+        let c8: bool = t134 <= 2.0;
+        let t141 = -1.0 + t134;
+        let t142 = t141 * t141;
+        let t143: f32 = if c5 {
+            let t144 = 18.0 * t135;
+            let t145 = t137 + t144;
+            let t146 = t145 + t138;
+            let t147 = 15.0 + t146;
+            let t148 = 0.041666668 * t147;
+            t148
+        } else {
+            let t149: f32 = if c6 {
+                let t150 = t140 * t140;
+                let t151 = -0.041666668 * t150;
+                t151
+            } else {
+                let t152: f32 = if c7 {
+                    0.0
+                } else {
+                    let t153: f32 = if c8 {
+                        let t154 = t142 * t142;
+                        let t155 = 0.041666668 * t154;
+                        t155
+                    } else {
+                        let t156 = -18.0 * t135;
+                        let t157 = t137 + t156;
+                        let t158 = t138 + t157;
+                        let t159 = -15.0 + t158;
+                        let t160 = 0.041666668 * t159;
+                        t160
+                    };
+                    t153
+                };
+                t152
+            };
+            t149
+        };
+        let t161 = t134 + t143;
         let t162 = 12.0 * t135;
-        let t163 = 36.0 * t134;
-        let t164 = t162 + t163;
-        let t165 = 28.0 + t164;
-        let t166 = 0.041666668 * t165;
-        let t167 = t144 * t145;
-        let t168 = -0.16666667 * t167;
-        let t169 = t148 * t149;
-        let t170 = 0.16666667 * t169;
-        let t171 = -36.0 * t134;
-        let t172 = t162 + t171;
-        let t173 = 28.0 + t172;
-        let t174 = 0.041666668 * t173;
-        let t175: f32 = if c5 { t170 } else { t174 };
-        let t176: f32 = if c6 { 0.0 } else { t175 };
-        let t177: f32 = if c7 { t168 } else { t176 };
-        let t178: f32 = if c8 { t166 } else { t177 };
-        let t179 = 1.0 + t178;
+        let t163: f32 = if c5 {
+            let t164 = 36.0 * t134;
+            let t165 = t162 + t164;
+            let t166 = 28.0 + t165;
+            let t167 = 0.041666668 * t166;
+            t167
+        } else {
+            let t168: f32 = if c6 {
+                let t169 = t139 * t140;
+                let t170 = -0.16666667 * t169;
+                t170
+            } else {
+                let t171: f32 = if c7 {
+                    0.0
+                } else {
+                    let t172: f32 = if c8 {
+                        let t173 = t141 * t142;
+                        let t174 = 0.16666667 * t173;
+                        t174
+                    } else {
+                        let t175 = -36.0 * t134;
+                        let t176 = t162 + t175;
+                        let t177 = 28.0 + t176;
+                        let t178 = 0.041666668 * t177;
+                        t178
+                    };
+                    t172
+                };
+                t171
+            };
+            t168
+        };
+        let t179 = 1.0 + t163;
         let t180 = t16 + t161;
         let t181 = t180 * t180;
         let t182 = 1.0 + t181;
@@ -6897,12 +8953,12 @@ pub mod bounded_smooth {
         let t184 = 1.0 / t183;
         let t185 = t180 * t184;
         let t186 = -t185;
+        let c9: bool = (t134 >= -1.0) && (c7);
         let t187 = t16 + t134;
         let t188 = 1.0 / t187;
-        let t189 = t160 * t188;
+        let t189 = t143 * t188;
         let t190 = 1.0 + t189;
         let t191 = 1.0 / t190;
-        let c9: bool = (t134 >= -1.0) && (c6);
         let t192: f32 = if c9 { 1.0 } else { t191 };
         let t193 = params.k * t192;
         let t194 = t16 * t193;
@@ -6915,55 +8971,87 @@ pub mod bounded_smooth {
         let t201 = p_star[2][1] + t200;
         let t202 = state.v_l[2] - p_star[1][2];
         let t203 = params.g + p_star[2][2];
+        let c10: bool = t202 < -2.0;
         let t204 = t202 * t202;
         let t205 = t202 * t204;
         let t206 = 4.0 * t205;
-        let t207 = 18.0 * t204;
-        let t208 = t206 + t207;
-        let t209 = 28.0 * t202;
-        let t210 = t208 + t209;
-        let t211 = 15.0 + t210;
-        let t212 = 0.041666668 * t211;
-        let t213 = 1.0 + t202;
-        let t214 = t213 * t213;
-        let t215 = t214 * t214;
-        let t216 = -0.041666668 * t215;
-        let t217 = -1.0 + t202;
-        let t218 = t217 * t217;
-        let t219 = t218 * t218;
-        let t220 = 0.041666668 * t219;
-        let t221 = -18.0 * t204;
-        let t222 = t206 + t221;
-        let t223 = t209 + t222;
-        let t224 = -15.0 + t223;
-        let t225 = 0.041666668 * t224;
-        let c10: bool = t202 <= 2.0;
-        let t226: f32 = if c10 { t220 } else { t225 };
-        let c11: bool = t202 <= 1.0;
-        let t227: f32 = if c11 { 0.0 } else { t226 };
-        let c12: bool = t202 < -1.0;
-        let t228: f32 = if c12 { t216 } else { t227 };
-        let c13: bool = t202 < -2.0;
-        let t229: f32 = if c13 { t212 } else { t228 };
-        let t230 = t202 + t229;
+        let t207 = 28.0 * t202;
+        let c11: bool = t202 < -1.0;
+        let t208 = 1.0 + t202;
+        let t209 = t208 * t208;
+        let c12: bool = t202 <= 1.0;
+        let c13: bool = t202 <= 2.0;
+        let t210 = -1.0 + t202;
+        let t211 = t210 * t210;
+        let t212: f32 = if c10 {
+            let t213 = 18.0 * t204;
+            let t214 = t206 + t213;
+            let t215 = t214 + t207;
+            let t216 = 15.0 + t215;
+            let t217 = 0.041666668 * t216;
+            t217
+        } else {
+            let t218: f32 = if c11 {
+                let t219 = t209 * t209;
+                let t220 = -0.041666668 * t219;
+                t220
+            } else {
+                let t221: f32 = if c12 {
+                    0.0
+                } else {
+                    let t222: f32 = if c13 {
+                        let t223 = t211 * t211;
+                        let t224 = 0.041666668 * t223;
+                        t224
+                    } else {
+                        let t225 = -18.0 * t204;
+                        let t226 = t206 + t225;
+                        let t227 = t207 + t226;
+                        let t228 = -15.0 + t227;
+                        let t229 = 0.041666668 * t228;
+                        t229
+                    };
+                    t222
+                };
+                t221
+            };
+            t218
+        };
+        let t230 = t202 + t212;
         let t231 = 12.0 * t204;
-        let t232 = 36.0 * t202;
-        let t233 = t231 + t232;
-        let t234 = 28.0 + t233;
-        let t235 = 0.041666668 * t234;
-        let t236 = t213 * t214;
-        let t237 = -0.16666667 * t236;
-        let t238 = t217 * t218;
-        let t239 = 0.16666667 * t238;
-        let t240 = -36.0 * t202;
-        let t241 = t231 + t240;
-        let t242 = 28.0 + t241;
-        let t243 = 0.041666668 * t242;
-        let t244: f32 = if c10 { t239 } else { t243 };
-        let t245: f32 = if c11 { 0.0 } else { t244 };
-        let t246: f32 = if c12 { t237 } else { t245 };
-        let t247: f32 = if c13 { t235 } else { t246 };
-        let t248 = 1.0 + t247;
+        let t232: f32 = if c10 {
+            let t233 = 36.0 * t202;
+            let t234 = t231 + t233;
+            let t235 = 28.0 + t234;
+            let t236 = 0.041666668 * t235;
+            t236
+        } else {
+            let t237: f32 = if c11 {
+                let t238 = t208 * t209;
+                let t239 = -0.16666667 * t238;
+                t239
+            } else {
+                let t240: f32 = if c12 {
+                    0.0
+                } else {
+                    let t241: f32 = if c13 {
+                        let t242 = t210 * t211;
+                        let t243 = 0.16666667 * t242;
+                        t243
+                    } else {
+                        let t244 = -36.0 * t202;
+                        let t245 = t231 + t244;
+                        let t246 = 28.0 + t245;
+                        let t247 = 0.041666668 * t246;
+                        t247
+                    };
+                    t241
+                };
+                t240
+            };
+            t237
+        };
+        let t248 = 1.0 + t232;
         let t249 = t25 + t230;
         let t250 = t249 * t249;
         let t251 = 1.0 + t250;
@@ -6971,12 +9059,12 @@ pub mod bounded_smooth {
         let t253 = 1.0 / t252;
         let t254 = t249 * t253;
         let t255 = -t254;
+        let c14: bool = (t202 >= -1.0) && (c12);
         let t256 = t25 + t202;
         let t257 = 1.0 / t256;
-        let t258 = t229 * t257;
+        let t258 = t212 * t257;
         let t259 = 1.0 + t258;
         let t260 = 1.0 / t259;
-        let c14: bool = (t202 >= -1.0) && (c11);
         let t261: f32 = if c14 { 1.0 } else { t260 };
         let t262 = params.k * t261;
         let t263 = t25 * t262;
@@ -7032,47 +9120,79 @@ pub mod bounded_smooth {
         let t313 = 2.0 * t312;
         let t314 = t311 + t313;
         let t315 = 4.0 * t314;
-        let t316 = 36.0 * t310;
-        let t317 = t315 + t316;
-        let t318 = 28.0 * t309;
-        let t319 = t317 + t318;
-        let t320 = 0.041666668 * t319;
-        let t321 = t76 * t309;
-        let t322 = t77 * t321;
-        let t323 = -0.16666667 * t322;
-        let t324 = t80 * t309;
-        let t325 = t81 * t324;
-        let t326 = 0.16666667 * t325;
-        let t327 = -36.0 * t310;
-        let t328 = t315 + t327;
-        let t329 = t318 + t328;
-        let t330 = 0.041666668 * t329;
-        let t331: f32 = if c0 { t326 } else { t330 };
-        let t332: f32 = if c1 { 0.0 } else { t331 };
-        let t333: f32 = if c2 { t323 } else { t332 };
-        let t334: f32 = if c3 { t320 } else { t333 };
-        let t335 = t309 + t334;
+        let t316 = 28.0 * t309;
+        let t317 = t71 * t309;
+        let t318 = t73 * t309;
+        let t319: f32 = if c0 {
+            let t320 = 36.0 * t310;
+            let t321 = t315 + t320;
+            let t322 = t321 + t316;
+            let t323 = 0.041666668 * t322;
+            t323
+        } else {
+            let t324: f32 = if c1 {
+                let t325 = t72 * t317;
+                let t326 = -0.16666667 * t325;
+                t326
+            } else {
+                let t327: f32 = if c2 {
+                    0.0
+                } else {
+                    let t328: f32 = if c3 {
+                        let t329 = t74 * t318;
+                        let t330 = 0.16666667 * t329;
+                        t330
+                    } else {
+                        let t331 = -36.0 * t310;
+                        let t332 = t315 + t331;
+                        let t333 = t316 + t332;
+                        let t334 = 0.041666668 * t333;
+                        t334
+                    };
+                    t328
+                };
+                t327
+            };
+            t324
+        };
+        let t335 = t309 + t319;
         let t336 = 24.0 * t310;
-        let t337 = 36.0 * t309;
-        let t338 = t336 + t337;
-        let t339 = 0.041666668 * t338;
-        let t340 = t77 * t309;
-        let t341 = t76 * t321;
-        let t342 = 2.0 * t341;
-        let t343 = t340 + t342;
-        let t344 = -0.16666667 * t343;
-        let t345 = t81 * t309;
-        let t346 = t80 * t324;
-        let t347 = 2.0 * t346;
-        let t348 = t345 + t347;
-        let t349 = 0.16666667 * t348;
-        let t350 = -36.0 * t309;
-        let t351 = t336 + t350;
-        let t352 = 0.041666668 * t351;
-        let t353: f32 = if c0 { t349 } else { t352 };
-        let t354: f32 = if c1 { 0.0 } else { t353 };
-        let t355: f32 = if c2 { t344 } else { t354 };
-        let t356: f32 = if c3 { t339 } else { t355 };
+        let t337: f32 = if c0 {
+            let t338 = 36.0 * t309;
+            let t339 = t336 + t338;
+            let t340 = 0.041666668 * t339;
+            t340
+        } else {
+            let t341: f32 = if c1 {
+                let t342 = t72 * t309;
+                let t343 = t71 * t317;
+                let t344 = 2.0 * t343;
+                let t345 = t342 + t344;
+                let t346 = -0.16666667 * t345;
+                t346
+            } else {
+                let t347: f32 = if c2 {
+                    0.0
+                } else {
+                    let t348: f32 = if c3 {
+                        let t349 = t74 * t309;
+                        let t350 = t73 * t318;
+                        let t351 = 2.0 * t350;
+                        let t352 = t349 + t351;
+                        let t353 = 0.16666667 * t352;
+                        t353
+                    } else {
+                        let t354 = -36.0 * t309;
+                        let t355 = t336 + t354;
+                        let t356 = 0.041666668 * t355;
+                        t356
+                    };
+                    t348
+                };
+                t347
+            };
+            t341
+        };
         let t357 = t292 + t335;
         let t358 = t112 * t357;
         let t359 = t116 * t358;
@@ -7083,16 +9203,20 @@ pub mod bounded_smooth {
         let t364 = -t363;
         let t365 = t292 + t309;
         let t366 = t303 * t365;
-        let t367 = t120 * t334;
-        let t368 = t92 * t366;
+        let t367 = t120 * t319;
+        let t368 = t75 * t366;
         let t369 = t367 - t368;
         let t370 = t304 * t369;
-        let t371 = -t370;
-        let t372: f32 = if c4 { 0.0 } else { t371 };
-        let t373 = params.k * t372;
+        let t371: f32 = if c4 {
+            0.0
+        } else {
+            let t372 = -t370;
+            t372
+        };
+        let t373 = params.k * t371;
         let t374 = t7 * t373;
         let t375 = t305 + t374;
-        let t376 = t306 * t356;
+        let t376 = t306 * t337;
         let t377 = t127 * t375;
         let t378 = t126 * t376;
         let t379 = t377 - t378;
@@ -7134,47 +9258,79 @@ pub mod bounded_smooth {
         let t415 = 2.0 * t414;
         let t416 = t413 + t415;
         let t417 = 4.0 * t416;
-        let t418 = 36.0 * t412;
-        let t419 = t417 + t418;
-        let t420 = 28.0 * t411;
-        let t421 = t419 + t420;
-        let t422 = 0.041666668 * t421;
-        let t423 = t144 * t411;
-        let t424 = t145 * t423;
-        let t425 = -0.16666667 * t424;
-        let t426 = t148 * t411;
-        let t427 = t149 * t426;
-        let t428 = 0.16666667 * t427;
-        let t429 = -36.0 * t412;
-        let t430 = t417 + t429;
-        let t431 = t420 + t430;
-        let t432 = 0.041666668 * t431;
-        let t433: f32 = if c5 { t428 } else { t432 };
-        let t434: f32 = if c6 { 0.0 } else { t433 };
-        let t435: f32 = if c7 { t425 } else { t434 };
-        let t436: f32 = if c8 { t422 } else { t435 };
-        let t437 = t411 + t436;
+        let t418 = 28.0 * t411;
+        let t419 = t139 * t411;
+        let t420 = t141 * t411;
+        let t421: f32 = if c5 {
+            let t422 = 36.0 * t412;
+            let t423 = t417 + t422;
+            let t424 = t423 + t418;
+            let t425 = 0.041666668 * t424;
+            t425
+        } else {
+            let t426: f32 = if c6 {
+                let t427 = t140 * t419;
+                let t428 = -0.16666667 * t427;
+                t428
+            } else {
+                let t429: f32 = if c7 {
+                    0.0
+                } else {
+                    let t430: f32 = if c8 {
+                        let t431 = t142 * t420;
+                        let t432 = 0.16666667 * t431;
+                        t432
+                    } else {
+                        let t433 = -36.0 * t412;
+                        let t434 = t417 + t433;
+                        let t435 = t418 + t434;
+                        let t436 = 0.041666668 * t435;
+                        t436
+                    };
+                    t430
+                };
+                t429
+            };
+            t426
+        };
+        let t437 = t411 + t421;
         let t438 = 24.0 * t412;
-        let t439 = 36.0 * t411;
-        let t440 = t438 + t439;
-        let t441 = 0.041666668 * t440;
-        let t442 = t145 * t411;
-        let t443 = t144 * t423;
-        let t444 = 2.0 * t443;
-        let t445 = t442 + t444;
-        let t446 = -0.16666667 * t445;
-        let t447 = t149 * t411;
-        let t448 = t148 * t426;
-        let t449 = 2.0 * t448;
-        let t450 = t447 + t449;
-        let t451 = 0.16666667 * t450;
-        let t452 = -36.0 * t411;
-        let t453 = t438 + t452;
-        let t454 = 0.041666668 * t453;
-        let t455: f32 = if c5 { t451 } else { t454 };
-        let t456: f32 = if c6 { 0.0 } else { t455 };
-        let t457: f32 = if c7 { t446 } else { t456 };
-        let t458: f32 = if c8 { t441 } else { t457 };
+        let t439: f32 = if c5 {
+            let t440 = 36.0 * t411;
+            let t441 = t438 + t440;
+            let t442 = 0.041666668 * t441;
+            t442
+        } else {
+            let t443: f32 = if c6 {
+                let t444 = t140 * t411;
+                let t445 = t139 * t419;
+                let t446 = 2.0 * t445;
+                let t447 = t444 + t446;
+                let t448 = -0.16666667 * t447;
+                t448
+            } else {
+                let t449: f32 = if c7 {
+                    0.0
+                } else {
+                    let t450: f32 = if c8 {
+                        let t451 = t142 * t411;
+                        let t452 = t141 * t420;
+                        let t453 = 2.0 * t452;
+                        let t454 = t451 + t453;
+                        let t455 = 0.16666667 * t454;
+                        t455
+                    } else {
+                        let t456 = -36.0 * t411;
+                        let t457 = t438 + t456;
+                        let t458 = 0.041666668 * t457;
+                        t458
+                    };
+                    t450
+                };
+                t449
+            };
+            t443
+        };
         let t459 = t394 + t437;
         let t460 = t180 * t459;
         let t461 = t184 * t460;
@@ -7185,16 +9341,20 @@ pub mod bounded_smooth {
         let t466 = -t465;
         let t467 = t394 + t411;
         let t468 = t405 * t467;
-        let t469 = t188 * t436;
-        let t470 = t160 * t468;
+        let t469 = t188 * t421;
+        let t470 = t143 * t468;
         let t471 = t469 - t470;
         let t472 = t406 * t471;
-        let t473 = -t472;
-        let t474: f32 = if c9 { 0.0 } else { t473 };
-        let t475 = params.k * t474;
+        let t473: f32 = if c9 {
+            0.0
+        } else {
+            let t474 = -t472;
+            t474
+        };
+        let t475 = params.k * t473;
         let t476 = t16 * t475;
         let t477 = t407 + t476;
-        let t478 = t408 * t458;
+        let t478 = t408 * t439;
         let t479 = t195 * t477;
         let t480 = t194 * t478;
         let t481 = t479 - t480;
@@ -7237,47 +9397,79 @@ pub mod bounded_smooth {
         let t518 = 2.0 * t517;
         let t519 = t516 + t518;
         let t520 = 4.0 * t519;
-        let t521 = 36.0 * t515;
-        let t522 = t520 + t521;
-        let t523 = 28.0 * t514;
-        let t524 = t522 + t523;
-        let t525 = 0.041666668 * t524;
-        let t526 = t213 * t514;
-        let t527 = t214 * t526;
-        let t528 = -0.16666667 * t527;
-        let t529 = t217 * t514;
-        let t530 = t218 * t529;
-        let t531 = 0.16666667 * t530;
-        let t532 = -36.0 * t515;
-        let t533 = t520 + t532;
-        let t534 = t523 + t533;
-        let t535 = 0.041666668 * t534;
-        let t536: f32 = if c10 { t531 } else { t535 };
-        let t537: f32 = if c11 { 0.0 } else { t536 };
-        let t538: f32 = if c12 { t528 } else { t537 };
-        let t539: f32 = if c13 { t525 } else { t538 };
-        let t540 = t514 + t539;
+        let t521 = 28.0 * t514;
+        let t522 = t208 * t514;
+        let t523 = t210 * t514;
+        let t524: f32 = if c10 {
+            let t525 = 36.0 * t515;
+            let t526 = t520 + t525;
+            let t527 = t526 + t521;
+            let t528 = 0.041666668 * t527;
+            t528
+        } else {
+            let t529: f32 = if c11 {
+                let t530 = t209 * t522;
+                let t531 = -0.16666667 * t530;
+                t531
+            } else {
+                let t532: f32 = if c12 {
+                    0.0
+                } else {
+                    let t533: f32 = if c13 {
+                        let t534 = t211 * t523;
+                        let t535 = 0.16666667 * t534;
+                        t535
+                    } else {
+                        let t536 = -36.0 * t515;
+                        let t537 = t520 + t536;
+                        let t538 = t521 + t537;
+                        let t539 = 0.041666668 * t538;
+                        t539
+                    };
+                    t533
+                };
+                t532
+            };
+            t529
+        };
+        let t540 = t514 + t524;
         let t541 = 24.0 * t515;
-        let t542 = 36.0 * t514;
-        let t543 = t541 + t542;
-        let t544 = 0.041666668 * t543;
-        let t545 = t214 * t514;
-        let t546 = t213 * t526;
-        let t547 = 2.0 * t546;
-        let t548 = t545 + t547;
-        let t549 = -0.16666667 * t548;
-        let t550 = t218 * t514;
-        let t551 = t217 * t529;
-        let t552 = 2.0 * t551;
-        let t553 = t550 + t552;
-        let t554 = 0.16666667 * t553;
-        let t555 = -36.0 * t514;
-        let t556 = t541 + t555;
-        let t557 = 0.041666668 * t556;
-        let t558: f32 = if c10 { t554 } else { t557 };
-        let t559: f32 = if c11 { 0.0 } else { t558 };
-        let t560: f32 = if c12 { t549 } else { t559 };
-        let t561: f32 = if c13 { t544 } else { t560 };
+        let t542: f32 = if c10 {
+            let t543 = 36.0 * t514;
+            let t544 = t541 + t543;
+            let t545 = 0.041666668 * t544;
+            t545
+        } else {
+            let t546: f32 = if c11 {
+                let t547 = t209 * t514;
+                let t548 = t208 * t522;
+                let t549 = 2.0 * t548;
+                let t550 = t547 + t549;
+                let t551 = -0.16666667 * t550;
+                t551
+            } else {
+                let t552: f32 = if c12 {
+                    0.0
+                } else {
+                    let t553: f32 = if c13 {
+                        let t554 = t211 * t514;
+                        let t555 = t210 * t523;
+                        let t556 = 2.0 * t555;
+                        let t557 = t554 + t556;
+                        let t558 = 0.16666667 * t557;
+                        t558
+                    } else {
+                        let t559 = -36.0 * t514;
+                        let t560 = t541 + t559;
+                        let t561 = 0.041666668 * t560;
+                        t561
+                    };
+                    t553
+                };
+                t552
+            };
+            t546
+        };
         let t562 = t496 + t540;
         let t563 = t249 * t562;
         let t564 = t253 * t563;
@@ -7288,16 +9480,20 @@ pub mod bounded_smooth {
         let t569 = -t568;
         let t570 = t496 + t514;
         let t571 = t507 * t570;
-        let t572 = t257 * t539;
-        let t573 = t229 * t571;
+        let t572 = t257 * t524;
+        let t573 = t212 * t571;
         let t574 = t572 - t573;
         let t575 = t508 * t574;
-        let t576 = -t575;
-        let t577: f32 = if c14 { 0.0 } else { t576 };
-        let t578 = params.k * t577;
+        let t576: f32 = if c14 {
+            0.0
+        } else {
+            let t577 = -t575;
+            t577
+        };
+        let t578 = params.k * t576;
         let t579 = t25 * t578;
         let t580 = t509 + t579;
-        let t581 = t510 * t561;
+        let t581 = t510 * t542;
         let t582 = t264 * t580;
         let t583 = t263 * t581;
         let t584 = t582 - t583;
@@ -7358,127 +9554,163 @@ pub mod bounded_smooth {
         let t639 = t636 + t638;
         let t640 = t621 - t639;
         let t641 = t116 * t360;
-        let t642 = t120 * t366;
-        let t643 = t123 * t370;
-        let t644 = t125 * t626;
-        let t645 = t605 + t644;
-        let t646 = t127 * t376;
-        let t647 = t66 * t640;
-        let t648 = t606 + t647;
-        let t649 = state.r_l[0] * t614;
-        let t650 = t604 + t649;
-        let t651 = t650 - p_star[3][0];
-        let t652 = t309 * t309;
-        let t653 = t66 * t651;
-        let t654 = t652 + t653;
-        let t655 = t309 * t310;
-        let t656 = 2.0 * t655;
-        let t657 = t67 * t651;
-        let t658 = t656 + t657;
-        let t659 = t66 * t654;
-        let t660 = t655 + t659;
-        let t661 = 2.0 * t660;
-        let t662 = t658 + t661;
-        let t663 = 4.0 * t662;
-        let t664 = 36.0 * t654;
-        let t665 = t663 + t664;
-        let t666 = 28.0 * t651;
-        let t667 = t665 + t666;
-        let t668 = 0.041666668 * t667;
-        let t669 = t76 * t651;
-        let t670 = t652 + t669;
-        let t671 = t321 * t321;
-        let t672 = 2.0 * t671;
-        let t673 = t77 * t670;
-        let t674 = t672 + t673;
-        let t675 = -0.16666667 * t674;
-        let t676 = t80 * t651;
-        let t677 = t652 + t676;
-        let t678 = t324 * t324;
-        let t679 = 2.0 * t678;
-        let t680 = t81 * t677;
-        let t681 = t679 + t680;
-        let t682 = 0.16666667 * t681;
-        let t683 = -36.0 * t654;
-        let t684 = t663 + t683;
-        let t685 = t666 + t684;
-        let t686 = 0.041666668 * t685;
-        let t687: f32 = if c0 { t682 } else { t686 };
-        let t688: f32 = if c1 { 0.0 } else { t687 };
-        let t689: f32 = if c2 { t675 } else { t688 };
-        let t690: f32 = if c3 { t668 } else { t689 };
-        let t691 = t651 + t690;
-        let t692 = 24.0 * t654;
-        let t693 = 36.0 * t651;
-        let t694 = t692 + t693;
-        let t695 = 0.041666668 * t694;
-        let t696 = t309 * t321;
-        let t697 = 2.0 * t696;
-        let t698 = t77 * t651;
-        let t699 = t697 + t698;
-        let t700 = t76 * t670;
-        let t701 = t696 + t700;
-        let t702 = 2.0 * t701;
-        let t703 = t699 + t702;
-        let t704 = -0.16666667 * t703;
-        let t705 = t309 * t324;
-        let t706 = 2.0 * t705;
-        let t707 = t81 * t651;
-        let t708 = t706 + t707;
-        let t709 = t80 * t677;
-        let t710 = t705 + t709;
-        let t711 = 2.0 * t710;
-        let t712 = t708 + t711;
-        let t713 = 0.16666667 * t712;
-        let t714 = -36.0 * t651;
-        let t715 = t692 + t714;
-        let t716 = 0.041666668 * t715;
-        let t717: f32 = if c0 { t713 } else { t716 };
-        let t718: f32 = if c1 { 0.0 } else { t717 };
-        let t719: f32 = if c2 { t704 } else { t718 };
-        let t720: f32 = if c3 { t695 } else { t719 };
-        let t721 = t626 + t691;
-        let t722 = t357 * t357;
-        let t723 = t112 * t721;
-        let t724 = t722 + t723;
-        let t725 = t358 * t360;
-        let t726 = t116 * t724;
-        let t727 = t726 - t725;
-        let t728 = t359 * t641;
-        let t729 = -2.0 * t728;
-        let t730 = t302 * t727;
-        let t731 = t729 + t730;
-        let t732 = t357 * t360;
-        let t733 = t116 * t721;
-        let t734 = t733 - t732;
-        let t735 = t112 * t731;
-        let t736 = t732 + t735;
-        let t737 = t734 - t736;
-        let t738 = -t737;
-        let t739 = t626 + t651;
-        let t740 = t365 * t642;
-        let t741 = -2.0 * t740;
-        let t742 = t303 * t739;
-        let t743 = t741 + t742;
-        let t744 = t334 * t366;
-        let t745 = t120 * t690;
-        let t746 = t745 - t744;
-        let t747 = t92 * t743;
-        let t748 = t744 + t747;
-        let t749 = t746 - t748;
-        let t750 = t369 * t643;
-        let t751 = -2.0 * t750;
-        let t752 = t304 * t749;
-        let t753 = t751 + t752;
-        let t754 = -t753;
-        let t755: f32 = if c4 { 0.0 } else { t754 };
-        let t756 = params.k * t755;
+        let t642 = t125 * t626;
+        let t643 = t605 + t642;
+        let t644 = t127 * t376;
+        let t645 = t66 * t640;
+        let t646 = t606 + t645;
+        let t647 = state.r_l[0] * t614;
+        let t648 = t604 + t647;
+        let t649 = t648 - p_star[3][0];
+        let t650 = t309 * t309;
+        let t651 = t66 * t649;
+        let t652 = t650 + t651;
+        let t653 = t309 * t310;
+        let t654 = 2.0 * t653;
+        let t655 = t67 * t649;
+        let t656 = t654 + t655;
+        let t657 = t66 * t652;
+        let t658 = t653 + t657;
+        let t659 = 2.0 * t658;
+        let t660 = t656 + t659;
+        let t661 = 4.0 * t660;
+        let t662 = 28.0 * t649;
+        let t663 = t71 * t649;
+        let t664 = t650 + t663;
+        let t665 = t73 * t649;
+        let t666 = t650 + t665;
+        let t667: f32 = if c0 {
+            let t668 = 36.0 * t652;
+            let t669 = t661 + t668;
+            let t670 = t669 + t662;
+            let t671 = 0.041666668 * t670;
+            t671
+        } else {
+            let t672: f32 = if c1 {
+                let t673 = t317 * t317;
+                let t674 = 2.0 * t673;
+                let t675 = t72 * t664;
+                let t676 = t674 + t675;
+                let t677 = -0.16666667 * t676;
+                t677
+            } else {
+                let t678: f32 = if c2 {
+                    0.0
+                } else {
+                    let t679: f32 = if c3 {
+                        let t680 = t318 * t318;
+                        let t681 = 2.0 * t680;
+                        let t682 = t74 * t666;
+                        let t683 = t681 + t682;
+                        let t684 = 0.16666667 * t683;
+                        t684
+                    } else {
+                        let t685 = -36.0 * t652;
+                        let t686 = t661 + t685;
+                        let t687 = t662 + t686;
+                        let t688 = 0.041666668 * t687;
+                        t688
+                    };
+                    t679
+                };
+                t678
+            };
+            t672
+        };
+        let t689 = t649 + t667;
+        let t690 = 24.0 * t652;
+        let t691: f32 = if c0 {
+            let t692 = 36.0 * t649;
+            let t693 = t690 + t692;
+            let t694 = 0.041666668 * t693;
+            t694
+        } else {
+            let t695: f32 = if c1 {
+                let t696 = t309 * t317;
+                let t697 = 2.0 * t696;
+                let t698 = t72 * t649;
+                let t699 = t697 + t698;
+                let t700 = t71 * t664;
+                let t701 = t696 + t700;
+                let t702 = 2.0 * t701;
+                let t703 = t699 + t702;
+                let t704 = -0.16666667 * t703;
+                t704
+            } else {
+                let t705: f32 = if c2 {
+                    0.0
+                } else {
+                    let t706: f32 = if c3 {
+                        let t707 = t309 * t318;
+                        let t708 = 2.0 * t707;
+                        let t709 = t74 * t649;
+                        let t710 = t708 + t709;
+                        let t711 = t73 * t666;
+                        let t712 = t707 + t711;
+                        let t713 = 2.0 * t712;
+                        let t714 = t710 + t713;
+                        let t715 = 0.16666667 * t714;
+                        t715
+                    } else {
+                        let t716 = -36.0 * t649;
+                        let t717 = t690 + t716;
+                        let t718 = 0.041666668 * t717;
+                        t718
+                    };
+                    t706
+                };
+                t705
+            };
+            t695
+        };
+        let t719 = t626 + t689;
+        let t720 = t357 * t357;
+        let t721 = t112 * t719;
+        let t722 = t720 + t721;
+        let t723 = t358 * t360;
+        let t724 = t116 * t722;
+        let t725 = t724 - t723;
+        let t726 = t359 * t641;
+        let t727 = -2.0 * t726;
+        let t728 = t302 * t725;
+        let t729 = t727 + t728;
+        let t730 = t357 * t360;
+        let t731 = t116 * t719;
+        let t732 = t731 - t730;
+        let t733 = t112 * t729;
+        let t734 = t730 + t733;
+        let t735 = t732 - t734;
+        let t736 = -t735;
+        let t737: f32 = if c4 {
+            0.0
+        } else {
+            let t738 = t120 * t366;
+            let t739 = t123 * t370;
+            let t740 = t626 + t649;
+            let t741 = t365 * t738;
+            let t742 = -2.0 * t741;
+            let t743 = t303 * t740;
+            let t744 = t742 + t743;
+            let t745 = t319 * t366;
+            let t746 = t120 * t667;
+            let t747 = t746 - t745;
+            let t748 = t75 * t744;
+            let t749 = t745 + t748;
+            let t750 = t747 - t749;
+            let t751 = t369 * t739;
+            let t752 = -2.0 * t751;
+            let t753 = t304 * t750;
+            let t754 = t752 + t753;
+            let t755 = -t754;
+            t755
+        };
+        let t756 = params.k * t737;
         let t757 = t7 * t756;
         let t758 = t605 + t757;
-        let t759 = t645 + t758;
-        let t760 = t356 * t646;
+        let t759 = t643 + t758;
+        let t760 = t337 * t644;
         let t761 = -2.0 * t760;
-        let t762 = t306 * t720;
+        let t762 = t306 * t691;
         let t763 = t761 + t762;
         let t764 = t375 * t376;
         let t765 = t127 * t759;
@@ -7486,10 +9718,10 @@ pub mod bounded_smooth {
         let t767 = t126 * t763;
         let t768 = t764 + t767;
         let t769 = t766 - t768;
-        let t770 = t738 - t769;
-        let t771 = t11 * t651;
+        let t770 = t736 - t769;
+        let t771 = t11 * t649;
         let t772 = t606 + t771;
-        let t773 = t648 + t772;
+        let t773 = t646 + t772;
         let t774 = t376 * t382;
         let t775 = t130 * t763;
         let t776 = t774 + t775;
@@ -7536,127 +9768,163 @@ pub mod bounded_smooth {
         let t817 = t814 + t816;
         let t818 = t799 - t817;
         let t819 = t184 * t462;
-        let t820 = t188 * t468;
-        let t821 = t191 * t472;
-        let t822 = t193 * t804;
-        let t823 = t791 + t822;
-        let t824 = t195 * t478;
-        let t825 = t134 * t818;
-        let t826 = t792 + t825;
-        let t827 = state.r_l[1] * t614;
-        let t828 = t790 + t827;
-        let t829 = t828 - p_star[3][1];
-        let t830 = t411 * t411;
-        let t831 = t134 * t829;
-        let t832 = t830 + t831;
-        let t833 = t411 * t412;
-        let t834 = 2.0 * t833;
-        let t835 = t135 * t829;
-        let t836 = t834 + t835;
-        let t837 = t134 * t832;
-        let t838 = t833 + t837;
-        let t839 = 2.0 * t838;
-        let t840 = t836 + t839;
-        let t841 = 4.0 * t840;
-        let t842 = 36.0 * t832;
-        let t843 = t841 + t842;
-        let t844 = 28.0 * t829;
-        let t845 = t843 + t844;
-        let t846 = 0.041666668 * t845;
-        let t847 = t144 * t829;
-        let t848 = t830 + t847;
-        let t849 = t423 * t423;
-        let t850 = 2.0 * t849;
-        let t851 = t145 * t848;
-        let t852 = t850 + t851;
-        let t853 = -0.16666667 * t852;
-        let t854 = t148 * t829;
-        let t855 = t830 + t854;
-        let t856 = t426 * t426;
-        let t857 = 2.0 * t856;
-        let t858 = t149 * t855;
-        let t859 = t857 + t858;
-        let t860 = 0.16666667 * t859;
-        let t861 = -36.0 * t832;
-        let t862 = t841 + t861;
-        let t863 = t844 + t862;
-        let t864 = 0.041666668 * t863;
-        let t865: f32 = if c5 { t860 } else { t864 };
-        let t866: f32 = if c6 { 0.0 } else { t865 };
-        let t867: f32 = if c7 { t853 } else { t866 };
-        let t868: f32 = if c8 { t846 } else { t867 };
-        let t869 = t829 + t868;
-        let t870 = 24.0 * t832;
-        let t871 = 36.0 * t829;
-        let t872 = t870 + t871;
-        let t873 = 0.041666668 * t872;
-        let t874 = t411 * t423;
-        let t875 = 2.0 * t874;
-        let t876 = t145 * t829;
-        let t877 = t875 + t876;
-        let t878 = t144 * t848;
-        let t879 = t874 + t878;
-        let t880 = 2.0 * t879;
-        let t881 = t877 + t880;
-        let t882 = -0.16666667 * t881;
-        let t883 = t411 * t426;
-        let t884 = 2.0 * t883;
-        let t885 = t149 * t829;
-        let t886 = t884 + t885;
-        let t887 = t148 * t855;
-        let t888 = t883 + t887;
-        let t889 = 2.0 * t888;
-        let t890 = t886 + t889;
-        let t891 = 0.16666667 * t890;
-        let t892 = -36.0 * t829;
-        let t893 = t870 + t892;
-        let t894 = 0.041666668 * t893;
-        let t895: f32 = if c5 { t891 } else { t894 };
-        let t896: f32 = if c6 { 0.0 } else { t895 };
-        let t897: f32 = if c7 { t882 } else { t896 };
-        let t898: f32 = if c8 { t873 } else { t897 };
-        let t899 = t804 + t869;
-        let t900 = t459 * t459;
-        let t901 = t180 * t899;
-        let t902 = t900 + t901;
-        let t903 = t460 * t462;
-        let t904 = t184 * t902;
-        let t905 = t904 - t903;
-        let t906 = t461 * t819;
-        let t907 = -2.0 * t906;
-        let t908 = t404 * t905;
-        let t909 = t907 + t908;
-        let t910 = t459 * t462;
-        let t911 = t184 * t899;
-        let t912 = t911 - t910;
-        let t913 = t180 * t909;
-        let t914 = t910 + t913;
-        let t915 = t912 - t914;
-        let t916 = -t915;
-        let t917 = t804 + t829;
-        let t918 = t467 * t820;
-        let t919 = -2.0 * t918;
-        let t920 = t405 * t917;
-        let t921 = t919 + t920;
-        let t922 = t436 * t468;
-        let t923 = t188 * t868;
-        let t924 = t923 - t922;
-        let t925 = t160 * t921;
-        let t926 = t922 + t925;
-        let t927 = t924 - t926;
-        let t928 = t471 * t821;
-        let t929 = -2.0 * t928;
-        let t930 = t406 * t927;
-        let t931 = t929 + t930;
-        let t932 = -t931;
-        let t933: f32 = if c9 { 0.0 } else { t932 };
-        let t934 = params.k * t933;
+        let t820 = t193 * t804;
+        let t821 = t791 + t820;
+        let t822 = t195 * t478;
+        let t823 = t134 * t818;
+        let t824 = t792 + t823;
+        let t825 = state.r_l[1] * t614;
+        let t826 = t790 + t825;
+        let t827 = t826 - p_star[3][1];
+        let t828 = t411 * t411;
+        let t829 = t134 * t827;
+        let t830 = t828 + t829;
+        let t831 = t411 * t412;
+        let t832 = 2.0 * t831;
+        let t833 = t135 * t827;
+        let t834 = t832 + t833;
+        let t835 = t134 * t830;
+        let t836 = t831 + t835;
+        let t837 = 2.0 * t836;
+        let t838 = t834 + t837;
+        let t839 = 4.0 * t838;
+        let t840 = 28.0 * t827;
+        let t841 = t139 * t827;
+        let t842 = t828 + t841;
+        let t843 = t141 * t827;
+        let t844 = t828 + t843;
+        let t845: f32 = if c5 {
+            let t846 = 36.0 * t830;
+            let t847 = t839 + t846;
+            let t848 = t847 + t840;
+            let t849 = 0.041666668 * t848;
+            t849
+        } else {
+            let t850: f32 = if c6 {
+                let t851 = t419 * t419;
+                let t852 = 2.0 * t851;
+                let t853 = t140 * t842;
+                let t854 = t852 + t853;
+                let t855 = -0.16666667 * t854;
+                t855
+            } else {
+                let t856: f32 = if c7 {
+                    0.0
+                } else {
+                    let t857: f32 = if c8 {
+                        let t858 = t420 * t420;
+                        let t859 = 2.0 * t858;
+                        let t860 = t142 * t844;
+                        let t861 = t859 + t860;
+                        let t862 = 0.16666667 * t861;
+                        t862
+                    } else {
+                        let t863 = -36.0 * t830;
+                        let t864 = t839 + t863;
+                        let t865 = t840 + t864;
+                        let t866 = 0.041666668 * t865;
+                        t866
+                    };
+                    t857
+                };
+                t856
+            };
+            t850
+        };
+        let t867 = t827 + t845;
+        let t868 = 24.0 * t830;
+        let t869: f32 = if c5 {
+            let t870 = 36.0 * t827;
+            let t871 = t868 + t870;
+            let t872 = 0.041666668 * t871;
+            t872
+        } else {
+            let t873: f32 = if c6 {
+                let t874 = t411 * t419;
+                let t875 = 2.0 * t874;
+                let t876 = t140 * t827;
+                let t877 = t875 + t876;
+                let t878 = t139 * t842;
+                let t879 = t874 + t878;
+                let t880 = 2.0 * t879;
+                let t881 = t877 + t880;
+                let t882 = -0.16666667 * t881;
+                t882
+            } else {
+                let t883: f32 = if c7 {
+                    0.0
+                } else {
+                    let t884: f32 = if c8 {
+                        let t885 = t411 * t420;
+                        let t886 = 2.0 * t885;
+                        let t887 = t142 * t827;
+                        let t888 = t886 + t887;
+                        let t889 = t141 * t844;
+                        let t890 = t885 + t889;
+                        let t891 = 2.0 * t890;
+                        let t892 = t888 + t891;
+                        let t893 = 0.16666667 * t892;
+                        t893
+                    } else {
+                        let t894 = -36.0 * t827;
+                        let t895 = t868 + t894;
+                        let t896 = 0.041666668 * t895;
+                        t896
+                    };
+                    t884
+                };
+                t883
+            };
+            t873
+        };
+        let t897 = t804 + t867;
+        let t898 = t459 * t459;
+        let t899 = t180 * t897;
+        let t900 = t898 + t899;
+        let t901 = t460 * t462;
+        let t902 = t184 * t900;
+        let t903 = t902 - t901;
+        let t904 = t461 * t819;
+        let t905 = -2.0 * t904;
+        let t906 = t404 * t903;
+        let t907 = t905 + t906;
+        let t908 = t459 * t462;
+        let t909 = t184 * t897;
+        let t910 = t909 - t908;
+        let t911 = t180 * t907;
+        let t912 = t908 + t911;
+        let t913 = t910 - t912;
+        let t914 = -t913;
+        let t915: f32 = if c9 {
+            0.0
+        } else {
+            let t916 = t188 * t468;
+            let t917 = t191 * t472;
+            let t918 = t804 + t827;
+            let t919 = t467 * t916;
+            let t920 = -2.0 * t919;
+            let t921 = t405 * t918;
+            let t922 = t920 + t921;
+            let t923 = t421 * t468;
+            let t924 = t188 * t845;
+            let t925 = t924 - t923;
+            let t926 = t143 * t922;
+            let t927 = t923 + t926;
+            let t928 = t925 - t927;
+            let t929 = t471 * t917;
+            let t930 = -2.0 * t929;
+            let t931 = t406 * t928;
+            let t932 = t930 + t931;
+            let t933 = -t932;
+            t933
+        };
+        let t934 = params.k * t915;
         let t935 = t16 * t934;
         let t936 = t791 + t935;
-        let t937 = t823 + t936;
-        let t938 = t458 * t824;
+        let t937 = t821 + t936;
+        let t938 = t439 * t822;
         let t939 = -2.0 * t938;
-        let t940 = t408 * t898;
+        let t940 = t408 * t869;
         let t941 = t939 + t940;
         let t942 = t477 * t478;
         let t943 = t195 * t937;
@@ -7664,10 +9932,10 @@ pub mod bounded_smooth {
         let t945 = t194 * t941;
         let t946 = t942 + t945;
         let t947 = t944 - t946;
-        let t948 = t916 - t947;
-        let t949 = t20 * t829;
+        let t948 = t914 - t947;
+        let t949 = t20 * t827;
         let t950 = t792 + t949;
-        let t951 = t826 + t950;
+        let t951 = t824 + t950;
         let t952 = t478 * t484;
         let t953 = t198 * t941;
         let t954 = t952 + t953;
@@ -7714,127 +9982,163 @@ pub mod bounded_smooth {
         let t995 = t992 + t994;
         let t996 = t977 - t995;
         let t997 = t253 * t565;
-        let t998 = t257 * t571;
-        let t999 = t260 * t575;
-        let t1000 = t262 * t982;
-        let t1001 = t969 + t1000;
-        let t1002 = t264 * t581;
-        let t1003 = t202 * t996;
-        let t1004 = t970 + t1003;
-        let t1005 = state.r_l[2] * t614;
-        let t1006 = t968 + t1005;
-        let t1007 = t1006 - p_star[3][2];
-        let t1008 = t514 * t514;
-        let t1009 = t202 * t1007;
-        let t1010 = t1008 + t1009;
-        let t1011 = t514 * t515;
-        let t1012 = 2.0 * t1011;
-        let t1013 = t204 * t1007;
-        let t1014 = t1012 + t1013;
-        let t1015 = t202 * t1010;
-        let t1016 = t1011 + t1015;
-        let t1017 = 2.0 * t1016;
-        let t1018 = t1014 + t1017;
-        let t1019 = 4.0 * t1018;
-        let t1020 = 36.0 * t1010;
-        let t1021 = t1019 + t1020;
-        let t1022 = 28.0 * t1007;
-        let t1023 = t1021 + t1022;
-        let t1024 = 0.041666668 * t1023;
-        let t1025 = t213 * t1007;
-        let t1026 = t1008 + t1025;
-        let t1027 = t526 * t526;
-        let t1028 = 2.0 * t1027;
-        let t1029 = t214 * t1026;
-        let t1030 = t1028 + t1029;
-        let t1031 = -0.16666667 * t1030;
-        let t1032 = t217 * t1007;
-        let t1033 = t1008 + t1032;
-        let t1034 = t529 * t529;
-        let t1035 = 2.0 * t1034;
-        let t1036 = t218 * t1033;
-        let t1037 = t1035 + t1036;
-        let t1038 = 0.16666667 * t1037;
-        let t1039 = -36.0 * t1010;
-        let t1040 = t1019 + t1039;
-        let t1041 = t1022 + t1040;
-        let t1042 = 0.041666668 * t1041;
-        let t1043: f32 = if c10 { t1038 } else { t1042 };
-        let t1044: f32 = if c11 { 0.0 } else { t1043 };
-        let t1045: f32 = if c12 { t1031 } else { t1044 };
-        let t1046: f32 = if c13 { t1024 } else { t1045 };
-        let t1047 = t1007 + t1046;
-        let t1048 = 24.0 * t1010;
-        let t1049 = 36.0 * t1007;
-        let t1050 = t1048 + t1049;
-        let t1051 = 0.041666668 * t1050;
-        let t1052 = t514 * t526;
-        let t1053 = 2.0 * t1052;
-        let t1054 = t214 * t1007;
-        let t1055 = t1053 + t1054;
-        let t1056 = t213 * t1026;
-        let t1057 = t1052 + t1056;
-        let t1058 = 2.0 * t1057;
-        let t1059 = t1055 + t1058;
-        let t1060 = -0.16666667 * t1059;
-        let t1061 = t514 * t529;
-        let t1062 = 2.0 * t1061;
-        let t1063 = t218 * t1007;
-        let t1064 = t1062 + t1063;
-        let t1065 = t217 * t1033;
-        let t1066 = t1061 + t1065;
-        let t1067 = 2.0 * t1066;
-        let t1068 = t1064 + t1067;
-        let t1069 = 0.16666667 * t1068;
-        let t1070 = -36.0 * t1007;
-        let t1071 = t1048 + t1070;
-        let t1072 = 0.041666668 * t1071;
-        let t1073: f32 = if c10 { t1069 } else { t1072 };
-        let t1074: f32 = if c11 { 0.0 } else { t1073 };
-        let t1075: f32 = if c12 { t1060 } else { t1074 };
-        let t1076: f32 = if c13 { t1051 } else { t1075 };
-        let t1077 = t982 + t1047;
-        let t1078 = t562 * t562;
-        let t1079 = t249 * t1077;
-        let t1080 = t1078 + t1079;
-        let t1081 = t563 * t565;
-        let t1082 = t253 * t1080;
-        let t1083 = t1082 - t1081;
-        let t1084 = t564 * t997;
-        let t1085 = -2.0 * t1084;
-        let t1086 = t506 * t1083;
-        let t1087 = t1085 + t1086;
-        let t1088 = t562 * t565;
-        let t1089 = t253 * t1077;
-        let t1090 = t1089 - t1088;
-        let t1091 = t249 * t1087;
-        let t1092 = t1088 + t1091;
-        let t1093 = t1090 - t1092;
-        let t1094 = -t1093;
-        let t1095 = t982 + t1007;
-        let t1096 = t570 * t998;
-        let t1097 = -2.0 * t1096;
-        let t1098 = t507 * t1095;
-        let t1099 = t1097 + t1098;
-        let t1100 = t539 * t571;
-        let t1101 = t257 * t1046;
-        let t1102 = t1101 - t1100;
-        let t1103 = t229 * t1099;
-        let t1104 = t1100 + t1103;
-        let t1105 = t1102 - t1104;
-        let t1106 = t574 * t999;
-        let t1107 = -2.0 * t1106;
-        let t1108 = t508 * t1105;
-        let t1109 = t1107 + t1108;
-        let t1110 = -t1109;
-        let t1111: f32 = if c14 { 0.0 } else { t1110 };
-        let t1112 = params.k * t1111;
+        let t998 = t262 * t982;
+        let t999 = t969 + t998;
+        let t1000 = t264 * t581;
+        let t1001 = t202 * t996;
+        let t1002 = t970 + t1001;
+        let t1003 = state.r_l[2] * t614;
+        let t1004 = t968 + t1003;
+        let t1005 = t1004 - p_star[3][2];
+        let t1006 = t514 * t514;
+        let t1007 = t202 * t1005;
+        let t1008 = t1006 + t1007;
+        let t1009 = t514 * t515;
+        let t1010 = 2.0 * t1009;
+        let t1011 = t204 * t1005;
+        let t1012 = t1010 + t1011;
+        let t1013 = t202 * t1008;
+        let t1014 = t1009 + t1013;
+        let t1015 = 2.0 * t1014;
+        let t1016 = t1012 + t1015;
+        let t1017 = 4.0 * t1016;
+        let t1018 = 28.0 * t1005;
+        let t1019 = t208 * t1005;
+        let t1020 = t1006 + t1019;
+        let t1021 = t210 * t1005;
+        let t1022 = t1006 + t1021;
+        let t1023: f32 = if c10 {
+            let t1024 = 36.0 * t1008;
+            let t1025 = t1017 + t1024;
+            let t1026 = t1025 + t1018;
+            let t1027 = 0.041666668 * t1026;
+            t1027
+        } else {
+            let t1028: f32 = if c11 {
+                let t1029 = t522 * t522;
+                let t1030 = 2.0 * t1029;
+                let t1031 = t209 * t1020;
+                let t1032 = t1030 + t1031;
+                let t1033 = -0.16666667 * t1032;
+                t1033
+            } else {
+                let t1034: f32 = if c12 {
+                    0.0
+                } else {
+                    let t1035: f32 = if c13 {
+                        let t1036 = t523 * t523;
+                        let t1037 = 2.0 * t1036;
+                        let t1038 = t211 * t1022;
+                        let t1039 = t1037 + t1038;
+                        let t1040 = 0.16666667 * t1039;
+                        t1040
+                    } else {
+                        let t1041 = -36.0 * t1008;
+                        let t1042 = t1017 + t1041;
+                        let t1043 = t1018 + t1042;
+                        let t1044 = 0.041666668 * t1043;
+                        t1044
+                    };
+                    t1035
+                };
+                t1034
+            };
+            t1028
+        };
+        let t1045 = t1005 + t1023;
+        let t1046 = 24.0 * t1008;
+        let t1047: f32 = if c10 {
+            let t1048 = 36.0 * t1005;
+            let t1049 = t1046 + t1048;
+            let t1050 = 0.041666668 * t1049;
+            t1050
+        } else {
+            let t1051: f32 = if c11 {
+                let t1052 = t514 * t522;
+                let t1053 = 2.0 * t1052;
+                let t1054 = t209 * t1005;
+                let t1055 = t1053 + t1054;
+                let t1056 = t208 * t1020;
+                let t1057 = t1052 + t1056;
+                let t1058 = 2.0 * t1057;
+                let t1059 = t1055 + t1058;
+                let t1060 = -0.16666667 * t1059;
+                t1060
+            } else {
+                let t1061: f32 = if c12 {
+                    0.0
+                } else {
+                    let t1062: f32 = if c13 {
+                        let t1063 = t514 * t523;
+                        let t1064 = 2.0 * t1063;
+                        let t1065 = t211 * t1005;
+                        let t1066 = t1064 + t1065;
+                        let t1067 = t210 * t1022;
+                        let t1068 = t1063 + t1067;
+                        let t1069 = 2.0 * t1068;
+                        let t1070 = t1066 + t1069;
+                        let t1071 = 0.16666667 * t1070;
+                        t1071
+                    } else {
+                        let t1072 = -36.0 * t1005;
+                        let t1073 = t1046 + t1072;
+                        let t1074 = 0.041666668 * t1073;
+                        t1074
+                    };
+                    t1062
+                };
+                t1061
+            };
+            t1051
+        };
+        let t1075 = t982 + t1045;
+        let t1076 = t562 * t562;
+        let t1077 = t249 * t1075;
+        let t1078 = t1076 + t1077;
+        let t1079 = t563 * t565;
+        let t1080 = t253 * t1078;
+        let t1081 = t1080 - t1079;
+        let t1082 = t564 * t997;
+        let t1083 = -2.0 * t1082;
+        let t1084 = t506 * t1081;
+        let t1085 = t1083 + t1084;
+        let t1086 = t562 * t565;
+        let t1087 = t253 * t1075;
+        let t1088 = t1087 - t1086;
+        let t1089 = t249 * t1085;
+        let t1090 = t1086 + t1089;
+        let t1091 = t1088 - t1090;
+        let t1092 = -t1091;
+        let t1093: f32 = if c14 {
+            0.0
+        } else {
+            let t1094 = t257 * t571;
+            let t1095 = t260 * t575;
+            let t1096 = t982 + t1005;
+            let t1097 = t570 * t1094;
+            let t1098 = -2.0 * t1097;
+            let t1099 = t507 * t1096;
+            let t1100 = t1098 + t1099;
+            let t1101 = t524 * t571;
+            let t1102 = t257 * t1023;
+            let t1103 = t1102 - t1101;
+            let t1104 = t212 * t1100;
+            let t1105 = t1101 + t1104;
+            let t1106 = t1103 - t1105;
+            let t1107 = t574 * t1095;
+            let t1108 = -2.0 * t1107;
+            let t1109 = t508 * t1106;
+            let t1110 = t1108 + t1109;
+            let t1111 = -t1110;
+            t1111
+        };
+        let t1112 = params.k * t1093;
         let t1113 = t25 * t1112;
         let t1114 = t969 + t1113;
-        let t1115 = t1001 + t1114;
-        let t1116 = t561 * t1002;
+        let t1115 = t999 + t1114;
+        let t1116 = t542 * t1000;
         let t1117 = -2.0 * t1116;
-        let t1118 = t510 * t1076;
+        let t1118 = t510 * t1047;
         let t1119 = t1117 + t1118;
         let t1120 = t580 * t581;
         let t1121 = t264 * t1115;
@@ -7842,10 +10146,10 @@ pub mod bounded_smooth {
         let t1123 = t263 * t1119;
         let t1124 = t1120 + t1123;
         let t1125 = t1122 - t1124;
-        let t1126 = t1094 - t1125;
-        let t1127 = t29 * t1007;
+        let t1126 = t1092 - t1125;
+        let t1127 = t29 * t1005;
         let t1128 = t970 + t1127;
-        let t1129 = t1004 + t1128;
+        let t1129 = t1002 + t1128;
         let t1130 = t581 * t587;
         let t1131 = t267 * t1119;
         let t1132 = t1130 + t1131;
@@ -7984,10 +10288,10 @@ pub mod bounded_smooth {
         let t1265 = t1262 - t1264;
         let t1266 = t1259 + t1265;
         let t1267 = t30 * t1147;
-        let t1268 = t180 * t458;
+        let t1268 = t180 * t439;
         let t1269 = t179 * t459;
         let t1270 = t1268 + t1269;
-        let t1271 = t249 * t561;
+        let t1271 = t249 * t542;
         let t1272 = t248 * t562;
         let t1273 = t1271 + t1272;
         let t1274 = state.r_l[1] * t1273;
@@ -8017,7 +10321,7 @@ pub mod bounded_smooth {
         let t1298 = t1294 + t1297;
         let t1299 = t1296 - t1298;
         let t1300 = t1293 + t1299;
-        let t1301 = t112 * t356;
+        let t1301 = t112 * t337;
         let t1302 = t111 * t357;
         let t1303 = t1301 + t1302;
         let t1304 = state.r_l[2] * t1303;
@@ -8270,186 +10574,282 @@ pub mod bounded_c3 {
         let t0 = state.p_l[0] - p_star[0][0];
         let t1 = state.p_l[1] - p_star[0][1];
         let t2 = state.p_l[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
         let t3 = -0.5 - t0;
         let t4 = t3 * t3;
         let t5 = t4 * t4;
-        let t6 = -2.5 * t5;
-        let t7 = t6 - t0;
-        let t8 = t3 * t5;
-        let t9 = 3.0 * t8;
-        let t10 = t7 + t9;
-        let t11 = t4 * t5;
-        let t12 = t10 - t11;
-        let t13 = -t12;
-        let t14 = t0 + -0.5;
-        let t15 = t14 * t14;
-        let t16 = t15 * t15;
-        let t17 = -2.5 * t16;
-        let t18 = t0 + t17;
-        let t19 = t14 * t16;
-        let t20 = 3.0 * t19;
-        let t21 = t18 + t20;
-        let t22 = t15 * t16;
-        let t23 = t21 - t22;
-        let c0: bool = t0 <= 1.5;
-        let t24: f64 = if c0 { t23 } else { 1.0 };
-        let c1: bool = t0 <= 0.5;
-        let t25: f64 = if c1 { t0 } else { t24 };
-        let c2: bool = t0 < -0.5;
-        let t26: f64 = if c2 { t13 } else { t25 };
-        let c3: bool = t0 < -1.5;
-        let t27: f64 = if c3 { -1.0 } else { t26 };
+        let t6 = t3 * t5;
+        let t7 = t4 * t5;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t8 = t0 + -0.5;
+        let t9 = t8 * t8;
+        let t10 = t9 * t9;
+        let t11 = t8 * t10;
+        let t12 = t9 * t10;
+        let t13: f64 = if c0 {
+            -1.0
+        } else {
+            let t14: f64 = if c1 {
+                let t15 = -2.5 * t5;
+                let t16 = t15 - t0;
+                let t17 = 3.0 * t6;
+                let t18 = t16 + t17;
+                let t19 = t18 - t7;
+                let t20 = -t19;
+                t20
+            } else {
+                let t21: f64 = if c2 {
+                    t0
+                } else {
+                    let t22: f64 = if c3 {
+                        let t23 = -2.5 * t10;
+                        let t24 = t0 + t23;
+                        let t25 = 3.0 * t11;
+                        let t26 = t24 + t25;
+                        let t27 = t26 - t12;
+                        t27
+                    } else {
+                        1.0
+                    };
+                    t22
+                };
+                t21
+            };
+            t14
+        };
         let t28 = t3 * t4;
-        let t29 = 10.0 * t28;
-        let t30 = -1.0 + t29;
-        let t31 = t3 * t28;
-        let t32 = -4.0 * t31;
-        let t33 = t32 - t5;
-        let t34 = 3.0 * t33;
-        let t35 = t30 + t34;
-        let t36 = -2.0 * t8;
-        let t37 = t4 * t28;
-        let t38 = -4.0 * t37;
-        let t39 = t36 + t38;
-        let t40 = t35 - t39;
-        let t41 = -t40;
-        let t42 = t14 * t15;
-        let t43 = -10.0 * t42;
-        let t44 = 1.0 + t43;
-        let t45 = t14 * t42;
-        let t46 = 4.0 * t45;
-        let t47 = t16 + t46;
-        let t48 = 3.0 * t47;
-        let t49 = t44 + t48;
-        let t50 = 2.0 * t19;
-        let t51 = t15 * t42;
-        let t52 = 4.0 * t51;
-        let t53 = t50 + t52;
-        let t54 = t49 - t53;
-        let t55: f64 = if c0 { t54 } else { 0.0 };
-        let t56: f64 = if c1 { 1.0 } else { t55 };
-        let t57: f64 = if c2 { t41 } else { t56 };
-        let t58: f64 = if c3 { 0.0 } else { t57 };
+        let t29 = t8 * t9;
+        let t30: f64 = if c0 {
+            0.0
+        } else {
+            let t31: f64 = if c1 {
+                let t32 = 10.0 * t28;
+                let t33 = -1.0 + t32;
+                let t34 = t3 * t28;
+                let t35 = -4.0 * t34;
+                let t36 = t35 - t5;
+                let t37 = 3.0 * t36;
+                let t38 = t33 + t37;
+                let t39 = -2.0 * t6;
+                let t40 = t4 * t28;
+                let t41 = -4.0 * t40;
+                let t42 = t39 + t41;
+                let t43 = t38 - t42;
+                let t44 = -t43;
+                t44
+            } else {
+                let t45: f64 = if c2 {
+                    1.0
+                } else {
+                    let t46: f64 = if c3 {
+                        let t47 = -10.0 * t29;
+                        let t48 = 1.0 + t47;
+                        let t49 = t8 * t29;
+                        let t50 = 4.0 * t49;
+                        let t51 = t10 + t50;
+                        let t52 = 3.0 * t51;
+                        let t53 = t48 + t52;
+                        let t54 = 2.0 * t11;
+                        let t55 = t9 * t29;
+                        let t56 = 4.0 * t55;
+                        let t57 = t54 + t56;
+                        let t58 = t53 - t57;
+                        t58
+                    } else {
+                        0.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t31
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
         let t59 = -0.5 - t1;
         let t60 = t59 * t59;
         let t61 = t60 * t60;
-        let t62 = -2.5 * t61;
-        let t63 = t62 - t1;
-        let t64 = t59 * t61;
-        let t65 = 3.0 * t64;
-        let t66 = t63 + t65;
-        let t67 = t60 * t61;
-        let t68 = t66 - t67;
-        let t69 = -t68;
-        let t70 = t1 + -0.5;
-        let t71 = t70 * t70;
-        let t72 = t71 * t71;
-        let t73 = -2.5 * t72;
-        let t74 = t1 + t73;
-        let t75 = t70 * t72;
-        let t76 = 3.0 * t75;
-        let t77 = t74 + t76;
-        let t78 = t71 * t72;
-        let t79 = t77 - t78;
-        let c4: bool = t1 <= 1.5;
-        let t80: f64 = if c4 { t79 } else { 1.0 };
-        let c5: bool = t1 <= 0.5;
-        let t81: f64 = if c5 { t1 } else { t80 };
-        let c6: bool = t1 < -0.5;
-        let t82: f64 = if c6 { t69 } else { t81 };
-        let c7: bool = t1 < -1.5;
-        let t83: f64 = if c7 { -1.0 } else { t82 };
+        let t62 = t59 * t61;
+        let t63 = t60 * t61;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t64 = t1 + -0.5;
+        let t65 = t64 * t64;
+        let t66 = t65 * t65;
+        let t67 = t64 * t66;
+        let t68 = t65 * t66;
+        let t69: f64 = if c4 {
+            -1.0
+        } else {
+            let t70: f64 = if c5 {
+                let t71 = -2.5 * t61;
+                let t72 = t71 - t1;
+                let t73 = 3.0 * t62;
+                let t74 = t72 + t73;
+                let t75 = t74 - t63;
+                let t76 = -t75;
+                t76
+            } else {
+                let t77: f64 = if c6 {
+                    t1
+                } else {
+                    let t78: f64 = if c7 {
+                        let t79 = -2.5 * t66;
+                        let t80 = t1 + t79;
+                        let t81 = 3.0 * t67;
+                        let t82 = t80 + t81;
+                        let t83 = t82 - t68;
+                        t83
+                    } else {
+                        1.0
+                    };
+                    t78
+                };
+                t77
+            };
+            t70
+        };
         let t84 = t59 * t60;
-        let t85 = 10.0 * t84;
-        let t86 = -1.0 + t85;
-        let t87 = t59 * t84;
-        let t88 = -4.0 * t87;
-        let t89 = t88 - t61;
-        let t90 = 3.0 * t89;
-        let t91 = t86 + t90;
-        let t92 = -2.0 * t64;
-        let t93 = t60 * t84;
-        let t94 = -4.0 * t93;
-        let t95 = t92 + t94;
-        let t96 = t91 - t95;
-        let t97 = -t96;
-        let t98 = t70 * t71;
-        let t99 = -10.0 * t98;
-        let t100 = 1.0 + t99;
-        let t101 = t70 * t98;
-        let t102 = 4.0 * t101;
-        let t103 = t72 + t102;
-        let t104 = 3.0 * t103;
-        let t105 = t100 + t104;
-        let t106 = 2.0 * t75;
-        let t107 = t71 * t98;
-        let t108 = 4.0 * t107;
-        let t109 = t106 + t108;
-        let t110 = t105 - t109;
-        let t111: f64 = if c4 { t110 } else { 0.0 };
-        let t112: f64 = if c5 { 1.0 } else { t111 };
-        let t113: f64 = if c6 { t97 } else { t112 };
-        let t114: f64 = if c7 { 0.0 } else { t113 };
+        let t85 = t64 * t65;
+        let t86: f64 = if c4 {
+            0.0
+        } else {
+            let t87: f64 = if c5 {
+                let t88 = 10.0 * t84;
+                let t89 = -1.0 + t88;
+                let t90 = t59 * t84;
+                let t91 = -4.0 * t90;
+                let t92 = t91 - t61;
+                let t93 = 3.0 * t92;
+                let t94 = t89 + t93;
+                let t95 = -2.0 * t62;
+                let t96 = t60 * t84;
+                let t97 = -4.0 * t96;
+                let t98 = t95 + t97;
+                let t99 = t94 - t98;
+                let t100 = -t99;
+                t100
+            } else {
+                let t101: f64 = if c6 {
+                    1.0
+                } else {
+                    let t102: f64 = if c7 {
+                        let t103 = -10.0 * t85;
+                        let t104 = 1.0 + t103;
+                        let t105 = t64 * t85;
+                        let t106 = 4.0 * t105;
+                        let t107 = t66 + t106;
+                        let t108 = 3.0 * t107;
+                        let t109 = t104 + t108;
+                        let t110 = 2.0 * t67;
+                        let t111 = t65 * t85;
+                        let t112 = 4.0 * t111;
+                        let t113 = t110 + t112;
+                        let t114 = t109 - t113;
+                        t114
+                    } else {
+                        0.0
+                    };
+                    t102
+                };
+                t101
+            };
+            t87
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
         let t115 = -0.5 - t2;
         let t116 = t115 * t115;
         let t117 = t116 * t116;
-        let t118 = -2.5 * t117;
-        let t119 = t118 - t2;
-        let t120 = t115 * t117;
-        let t121 = 3.0 * t120;
-        let t122 = t119 + t121;
-        let t123 = t116 * t117;
-        let t124 = t122 - t123;
-        let t125 = -t124;
-        let t126 = t2 + -0.5;
-        let t127 = t126 * t126;
-        let t128 = t127 * t127;
-        let t129 = -2.5 * t128;
-        let t130 = t2 + t129;
-        let t131 = t126 * t128;
-        let t132 = 3.0 * t131;
-        let t133 = t130 + t132;
-        let t134 = t127 * t128;
-        let t135 = t133 - t134;
-        let c8: bool = t2 <= 1.5;
-        let t136: f64 = if c8 { t135 } else { 1.0 };
-        let c9: bool = t2 <= 0.5;
-        let t137: f64 = if c9 { t2 } else { t136 };
-        let c10: bool = t2 < -0.5;
-        let t138: f64 = if c10 { t125 } else { t137 };
-        let c11: bool = t2 < -1.5;
-        let t139: f64 = if c11 { -1.0 } else { t138 };
+        let t118 = t115 * t117;
+        let t119 = t116 * t117;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t120 = t2 + -0.5;
+        let t121 = t120 * t120;
+        let t122 = t121 * t121;
+        let t123 = t120 * t122;
+        let t124 = t121 * t122;
+        let t125: f64 = if c8 {
+            -1.0
+        } else {
+            let t126: f64 = if c9 {
+                let t127 = -2.5 * t117;
+                let t128 = t127 - t2;
+                let t129 = 3.0 * t118;
+                let t130 = t128 + t129;
+                let t131 = t130 - t119;
+                let t132 = -t131;
+                t132
+            } else {
+                let t133: f64 = if c10 {
+                    t2
+                } else {
+                    let t134: f64 = if c11 {
+                        let t135 = -2.5 * t122;
+                        let t136 = t2 + t135;
+                        let t137 = 3.0 * t123;
+                        let t138 = t136 + t137;
+                        let t139 = t138 - t124;
+                        t139
+                    } else {
+                        1.0
+                    };
+                    t134
+                };
+                t133
+            };
+            t126
+        };
         let t140 = t115 * t116;
-        let t141 = 10.0 * t140;
-        let t142 = -1.0 + t141;
-        let t143 = t115 * t140;
-        let t144 = -4.0 * t143;
-        let t145 = t144 - t117;
-        let t146 = 3.0 * t145;
-        let t147 = t142 + t146;
-        let t148 = -2.0 * t120;
-        let t149 = t116 * t140;
-        let t150 = -4.0 * t149;
-        let t151 = t148 + t150;
-        let t152 = t147 - t151;
-        let t153 = -t152;
-        let t154 = t126 * t127;
-        let t155 = -10.0 * t154;
-        let t156 = 1.0 + t155;
-        let t157 = t126 * t154;
-        let t158 = 4.0 * t157;
-        let t159 = t128 + t158;
-        let t160 = 3.0 * t159;
-        let t161 = t156 + t160;
-        let t162 = 2.0 * t131;
-        let t163 = t127 * t154;
-        let t164 = 4.0 * t163;
-        let t165 = t162 + t164;
-        let t166 = t161 - t165;
-        let t167: f64 = if c8 { t166 } else { 0.0 };
-        let t168: f64 = if c9 { 1.0 } else { t167 };
-        let t169: f64 = if c10 { t153 } else { t168 };
-        let t170: f64 = if c11 { 0.0 } else { t169 };
+        let t141 = t120 * t121;
+        let t142: f64 = if c8 {
+            0.0
+        } else {
+            let t143: f64 = if c9 {
+                let t144 = 10.0 * t140;
+                let t145 = -1.0 + t144;
+                let t146 = t115 * t140;
+                let t147 = -4.0 * t146;
+                let t148 = t147 - t117;
+                let t149 = 3.0 * t148;
+                let t150 = t145 + t149;
+                let t151 = -2.0 * t118;
+                let t152 = t116 * t140;
+                let t153 = -4.0 * t152;
+                let t154 = t151 + t153;
+                let t155 = t150 - t154;
+                let t156 = -t155;
+                t156
+            } else {
+                let t157: f64 = if c10 {
+                    1.0
+                } else {
+                    let t158: f64 = if c11 {
+                        let t159 = -10.0 * t141;
+                        let t160 = 1.0 + t159;
+                        let t161 = t120 * t141;
+                        let t162 = 4.0 * t161;
+                        let t163 = t122 + t162;
+                        let t164 = 3.0 * t163;
+                        let t165 = t160 + t164;
+                        let t166 = 2.0 * t123;
+                        let t167 = t121 * t141;
+                        let t168 = 4.0 * t167;
+                        let t169 = t166 + t168;
+                        let t170 = t165 - t169;
+                        t170
+                    } else {
+                        0.0
+                    };
+                    t158
+                };
+                t157
+            };
+            t143
+        };
         let t171 = 1.0 / params.w_r;
         let t172 = state.r_l[2] * state.omega_l[1];
         let t173 = state.r_l[1] * state.omega_l[2];
@@ -8469,399 +10869,591 @@ pub mod bounded_c3 {
         let t187 = t180 * t180;
         let t188 = t186 + t187;
         let t189 = t182 * t188;
-        let t190 = -0.5178571428571429 - t0;
-        let t191 = 0.5 * t3;
-        let t192 = 0.125 + t191;
-        let t193 = 0.5 * t4;
-        let t194 = t192 + t193;
-        let t195 = -0.5 * t8;
-        let t196 = t194 + t195;
-        let t197 = 0.5 * t11;
-        let t198 = t196 + t197;
-        let t199 = t5 * t28;
-        let t200 = -0.14285714285714285 * t199;
-        let t201 = t198 + t200;
-        let t202 = t0 * t0;
-        let t203 = 0.5 * t202;
-        let t204 = 0.5 * t14;
-        let t205 = 0.125 + t204;
-        let t206 = 0.5 * t15;
-        let t207 = t205 + t206;
-        let t208 = -0.5 * t19;
-        let t209 = t207 + t208;
-        let t210 = 0.5 * t22;
-        let t211 = t209 + t210;
-        let t212 = t16 * t42;
-        let t213 = -0.14285714285714285 * t212;
-        let t214 = t211 + t213;
-        let t215 = t0 + -0.5178571428571429;
-        let t216: f64 = if c0 { t214 } else { t215 };
-        let t217: f64 = if c1 { t203 } else { t216 };
-        let t218: f64 = if c2 { t201 } else { t217 };
-        let t219: f64 = if c3 { t190 } else { t218 };
-        let t220 = params.k * t219;
-        let t221 = -0.5178571428571429 - t1;
-        let t222 = 0.5 * t59;
-        let t223 = 0.125 + t222;
-        let t224 = 0.5 * t60;
-        let t225 = t223 + t224;
-        let t226 = -0.5 * t64;
-        let t227 = t225 + t226;
-        let t228 = 0.5 * t67;
-        let t229 = t227 + t228;
-        let t230 = t61 * t84;
-        let t231 = -0.14285714285714285 * t230;
-        let t232 = t229 + t231;
-        let t233 = t1 * t1;
-        let t234 = 0.5 * t233;
-        let t235 = 0.5 * t70;
-        let t236 = 0.125 + t235;
-        let t237 = 0.5 * t71;
-        let t238 = t236 + t237;
-        let t239 = -0.5 * t75;
-        let t240 = t238 + t239;
-        let t241 = 0.5 * t78;
-        let t242 = t240 + t241;
-        let t243 = t72 * t98;
-        let t244 = -0.14285714285714285 * t243;
-        let t245 = t242 + t244;
-        let t246 = t1 + -0.5178571428571429;
-        let t247: f64 = if c4 { t245 } else { t246 };
-        let t248: f64 = if c5 { t234 } else { t247 };
-        let t249: f64 = if c6 { t232 } else { t248 };
-        let t250: f64 = if c7 { t221 } else { t249 };
-        let t251 = params.k * t250;
-        let t252 = -0.5178571428571429 - t2;
-        let t253 = 0.5 * t115;
-        let t254 = 0.125 + t253;
-        let t255 = 0.5 * t116;
-        let t256 = t254 + t255;
-        let t257 = -0.5 * t120;
-        let t258 = t256 + t257;
-        let t259 = 0.5 * t123;
-        let t260 = t258 + t259;
-        let t261 = t117 * t140;
-        let t262 = -0.14285714285714285 * t261;
-        let t263 = t260 + t262;
-        let t264 = t2 * t2;
-        let t265 = 0.5 * t264;
-        let t266 = 0.5 * t126;
-        let t267 = 0.125 + t266;
-        let t268 = 0.5 * t127;
-        let t269 = t267 + t268;
-        let t270 = -0.5 * t131;
-        let t271 = t269 + t270;
-        let t272 = 0.5 * t134;
-        let t273 = t271 + t272;
-        let t274 = t128 * t154;
-        let t275 = -0.14285714285714285 * t274;
-        let t276 = t273 + t275;
-        let t277 = t2 + -0.5178571428571429;
-        let t278: f64 = if c8 { t276 } else { t277 };
-        let t279: f64 = if c9 { t265 } else { t278 };
-        let t280: f64 = if c10 { t263 } else { t279 };
-        let t281: f64 = if c11 { t252 } else { t280 };
-        let t282 = params.k * t281;
-        let t283 = params.k * t27;
-        let t284 = t27 * t283;
+        let t190: f64 = if c0 {
+            let t191 = -0.5178571428571429 - t0;
+            t191
+        } else {
+            let t192: f64 = if c1 {
+                let t193 = 0.5 * t3;
+                let t194 = 0.125 + t193;
+                let t195 = 0.5 * t4;
+                let t196 = t194 + t195;
+                let t197 = -0.5 * t6;
+                let t198 = t196 + t197;
+                let t199 = 0.5 * t7;
+                let t200 = t198 + t199;
+                let t201 = t5 * t28;
+                let t202 = -0.14285714285714285 * t201;
+                let t203 = t200 + t202;
+                t203
+            } else {
+                let t204: f64 = if c2 {
+                    let t205 = t0 * t0;
+                    let t206 = 0.5 * t205;
+                    t206
+                } else {
+                    let t207: f64 = if c3 {
+                        let t208 = 0.5 * t8;
+                        let t209 = 0.125 + t208;
+                        let t210 = 0.5 * t9;
+                        let t211 = t209 + t210;
+                        let t212 = -0.5 * t11;
+                        let t213 = t211 + t212;
+                        let t214 = 0.5 * t12;
+                        let t215 = t213 + t214;
+                        let t216 = t10 * t29;
+                        let t217 = -0.14285714285714285 * t216;
+                        let t218 = t215 + t217;
+                        t218
+                    } else {
+                        let t219 = t0 + -0.5178571428571429;
+                        t219
+                    };
+                    t207
+                };
+                t204
+            };
+            t192
+        };
+        let t220 = params.k * t190;
+        let t221: f64 = if c4 {
+            let t222 = -0.5178571428571429 - t1;
+            t222
+        } else {
+            let t223: f64 = if c5 {
+                let t224 = 0.5 * t59;
+                let t225 = 0.125 + t224;
+                let t226 = 0.5 * t60;
+                let t227 = t225 + t226;
+                let t228 = -0.5 * t62;
+                let t229 = t227 + t228;
+                let t230 = 0.5 * t63;
+                let t231 = t229 + t230;
+                let t232 = t61 * t84;
+                let t233 = -0.14285714285714285 * t232;
+                let t234 = t231 + t233;
+                t234
+            } else {
+                let t235: f64 = if c6 {
+                    let t236 = t1 * t1;
+                    let t237 = 0.5 * t236;
+                    t237
+                } else {
+                    let t238: f64 = if c7 {
+                        let t239 = 0.5 * t64;
+                        let t240 = 0.125 + t239;
+                        let t241 = 0.5 * t65;
+                        let t242 = t240 + t241;
+                        let t243 = -0.5 * t67;
+                        let t244 = t242 + t243;
+                        let t245 = 0.5 * t68;
+                        let t246 = t244 + t245;
+                        let t247 = t66 * t85;
+                        let t248 = -0.14285714285714285 * t247;
+                        let t249 = t246 + t248;
+                        t249
+                    } else {
+                        let t250 = t1 + -0.5178571428571429;
+                        t250
+                    };
+                    t238
+                };
+                t235
+            };
+            t223
+        };
+        let t251 = params.k * t221;
+        let t252: f64 = if c8 {
+            let t253 = -0.5178571428571429 - t2;
+            t253
+        } else {
+            let t254: f64 = if c9 {
+                let t255 = 0.5 * t115;
+                let t256 = 0.125 + t255;
+                let t257 = 0.5 * t116;
+                let t258 = t256 + t257;
+                let t259 = -0.5 * t118;
+                let t260 = t258 + t259;
+                let t261 = 0.5 * t119;
+                let t262 = t260 + t261;
+                let t263 = t117 * t140;
+                let t264 = -0.14285714285714285 * t263;
+                let t265 = t262 + t264;
+                t265
+            } else {
+                let t266: f64 = if c10 {
+                    let t267 = t2 * t2;
+                    let t268 = 0.5 * t267;
+                    t268
+                } else {
+                    let t269: f64 = if c11 {
+                        let t270 = 0.5 * t120;
+                        let t271 = 0.125 + t270;
+                        let t272 = 0.5 * t121;
+                        let t273 = t271 + t272;
+                        let t274 = -0.5 * t123;
+                        let t275 = t273 + t274;
+                        let t276 = 0.5 * t124;
+                        let t277 = t275 + t276;
+                        let t278 = t122 * t141;
+                        let t279 = -0.14285714285714285 * t278;
+                        let t280 = t277 + t279;
+                        t280
+                    } else {
+                        let t281 = t2 + -0.5178571428571429;
+                        t281
+                    };
+                    t269
+                };
+                t266
+            };
+            t254
+        };
+        let t282 = params.k * t252;
+        let t283 = params.k * t13;
+        let t284 = t13 * t283;
         let t285 = -t284;
-        let t286 = params.k * t83;
-        let t287 = t83 * t286;
+        let t286 = params.k * t69;
+        let t287 = t69 * t286;
         let t288 = -t287;
-        let t289 = params.k * t139;
-        let t290 = t139 * t289;
+        let t289 = params.k * t125;
+        let t290 = t125 * t289;
         let t291 = -t290;
         let t292 = params.k_r * params.w_r;
         let t293 = params.k_w * params.w_w;
         let t294 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t294 < -2.0;
         let t295 = t294 * t294;
         let t296 = t294 * t295;
         let t297 = 4.0 * t296;
-        let t298 = 18.0 * t295;
-        let t299 = t297 + t298;
-        let t300 = 28.0 * t294;
-        let t301 = t299 + t300;
-        let t302 = 15.0 + t301;
-        let t303 = 0.041666666666666664 * t302;
-        let t304 = 1.0 + t294;
-        let t305 = t304 * t304;
-        let t306 = t305 * t305;
-        let t307 = -0.041666666666666664 * t306;
-        let t308 = -1.0 + t294;
-        let t309 = t308 * t308;
-        let t310 = t309 * t309;
-        let t311 = 0.041666666666666664 * t310;
-        let t312 = -18.0 * t295;
-        let t313 = t297 + t312;
-        let t314 = t300 + t313;
-        let t315 = -15.0 + t314;
-        let t316 = 0.041666666666666664 * t315;
-        let c12: bool = t294 <= 2.0;
-        let t317: f64 = if c12 { t311 } else { t316 };
-        let c13: bool = t294 <= 1.0;
-        let t318: f64 = if c13 { 0.0 } else { t317 };
-        let c14: bool = t294 < -1.0;
-        let t319: f64 = if c14 { t307 } else { t318 };
-        let c15: bool = t294 < -2.0;
-        let t320: f64 = if c15 { t303 } else { t319 };
-        let t321 = t294 + t320;
+        let t298 = 28.0 * t294;
+        let c13: bool = t294 < -1.0;
+        let t299 = 1.0 + t294;
+        let t300 = t299 * t299;
+        let c14: bool = t294 <= 1.0;
+        let c15: bool = t294 <= 2.0;
+        let t301 = -1.0 + t294;
+        let t302 = t301 * t301;
+        let t303: f64 = if c12 {
+            let t304 = 18.0 * t295;
+            let t305 = t297 + t304;
+            let t306 = t305 + t298;
+            let t307 = 15.0 + t306;
+            let t308 = 0.041666666666666664 * t307;
+            t308
+        } else {
+            let t309: f64 = if c13 {
+                let t310 = t300 * t300;
+                let t311 = -0.041666666666666664 * t310;
+                t311
+            } else {
+                let t312: f64 = if c14 {
+                    0.0
+                } else {
+                    let t313: f64 = if c15 {
+                        let t314 = t302 * t302;
+                        let t315 = 0.041666666666666664 * t314;
+                        t315
+                    } else {
+                        let t316 = -18.0 * t295;
+                        let t317 = t297 + t316;
+                        let t318 = t298 + t317;
+                        let t319 = -15.0 + t318;
+                        let t320 = 0.041666666666666664 * t319;
+                        t320
+                    };
+                    t313
+                };
+                t312
+            };
+            t309
+        };
+        let t321 = t294 + t303;
         let t322 = 12.0 * t295;
-        let t323 = 36.0 * t294;
-        let t324 = t322 + t323;
-        let t325 = 28.0 + t324;
-        let t326 = 0.041666666666666664 * t325;
-        let t327 = t304 * t305;
-        let t328 = -0.16666666666666666 * t327;
-        let t329 = t308 * t309;
-        let t330 = 0.16666666666666666 * t329;
-        let t331 = -36.0 * t294;
-        let t332 = t322 + t331;
-        let t333 = 28.0 + t332;
-        let t334 = 0.041666666666666664 * t333;
-        let t335: f64 = if c12 { t330 } else { t334 };
-        let t336: f64 = if c13 { 0.0 } else { t335 };
-        let t337: f64 = if c14 { t328 } else { t336 };
-        let t338: f64 = if c15 { t326 } else { t337 };
-        let t339 = 1.0 + t338;
-        let t340 = t27 + t321;
+        let t323: f64 = if c12 {
+            let t324 = 36.0 * t294;
+            let t325 = t322 + t324;
+            let t326 = 28.0 + t325;
+            let t327 = 0.041666666666666664 * t326;
+            t327
+        } else {
+            let t328: f64 = if c13 {
+                let t329 = t299 * t300;
+                let t330 = -0.16666666666666666 * t329;
+                t330
+            } else {
+                let t331: f64 = if c14 {
+                    0.0
+                } else {
+                    let t332: f64 = if c15 {
+                        let t333 = t301 * t302;
+                        let t334 = 0.16666666666666666 * t333;
+                        t334
+                    } else {
+                        let t335 = -36.0 * t294;
+                        let t336 = t322 + t335;
+                        let t337 = 28.0 + t336;
+                        let t338 = 0.041666666666666664 * t337;
+                        t338
+                    };
+                    t332
+                };
+                t331
+            };
+            t328
+        };
+        let t339 = 1.0 + t323;
+        let t340 = t13 + t321;
+        let c16: bool = t340 < -1.5;
+        let c17: bool = t340 < -0.5;
         let t341 = -0.5 - t340;
         let t342 = t341 * t341;
         let t343 = t342 * t342;
-        let t344 = -2.5 * t343;
-        let t345 = t344 - t340;
-        let t346 = t341 * t343;
-        let t347 = 3.0 * t346;
-        let t348 = t345 + t347;
-        let t349 = t342 * t343;
-        let t350 = t348 - t349;
-        let t351 = -t350;
-        let t352 = -0.5 + t340;
-        let t353 = t352 * t352;
-        let t354 = t353 * t353;
-        let t355 = -2.5 * t354;
-        let t356 = t340 + t355;
-        let t357 = t352 * t354;
-        let t358 = 3.0 * t357;
-        let t359 = t356 + t358;
-        let t360 = t353 * t354;
-        let t361 = t359 - t360;
-        let c16: bool = t340 <= 1.5;
-        let t362: f64 = if c16 { t361 } else { 1.0 };
-        let c17: bool = t340 <= 0.5;
-        let t363: f64 = if c17 { t340 } else { t362 };
-        let c18: bool = t340 < -0.5;
-        let t364: f64 = if c18 { t351 } else { t363 };
-        let c19: bool = t340 < -1.5;
-        let t365: f64 = if c19 { -1.0 } else { t364 };
-        let t366 = -t365;
-        let t367 = t27 + t294;
+        let c18: bool = t340 <= 0.5;
+        let c19: bool = t340 <= 1.5;
+        let t344 = -0.5 + t340;
+        let t345 = t344 * t344;
+        let t346 = t345 * t345;
+        let t347: f64 = if c16 {
+            -1.0
+        } else {
+            let t348: f64 = if c17 {
+                let t349 = -2.5 * t343;
+                let t350 = t349 - t340;
+                let t351 = t341 * t343;
+                let t352 = 3.0 * t351;
+                let t353 = t350 + t352;
+                let t354 = t342 * t343;
+                let t355 = t353 - t354;
+                let t356 = -t355;
+                t356
+            } else {
+                let t357: f64 = if c18 {
+                    t340
+                } else {
+                    let t358: f64 = if c19 {
+                        let t359 = -2.5 * t346;
+                        let t360 = t340 + t359;
+                        let t361 = t344 * t346;
+                        let t362 = 3.0 * t361;
+                        let t363 = t360 + t362;
+                        let t364 = t345 * t346;
+                        let t365 = t363 - t364;
+                        t365
+                    } else {
+                        1.0
+                    };
+                    t358
+                };
+                t357
+            };
+            t348
+        };
+        let t366 = -t347;
+        let c20: bool = (t294 >= -1.0) && (c14);
+        let t367 = t13 + t294;
         let t368 = 1.0 / t367;
-        let t369 = t320 * t368;
+        let t369 = t303 * t368;
         let t370 = 1.0 + t369;
         let t371 = 1.0 / t370;
-        let c20: bool = (t294 >= -1.0) && (c13);
         let t372: f64 = if c20 { 1.0 } else { t371 };
         let t373 = params.k * t372;
-        let t374 = t27 * t373;
+        let t374 = t13 * t373;
         let t375 = 1.0 / t339;
         let t376 = t374 * t375;
         let t377 = t366 - t376;
-        let t378 = t58 * t294;
+        let t378 = t30 * t294;
         let t379 = t375 * t378;
         let t380 = t377 - t379;
         let t381 = p_star[2][0] + t380;
         let t382 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t382 < -2.0;
         let t383 = t382 * t382;
         let t384 = t382 * t383;
         let t385 = 4.0 * t384;
-        let t386 = 18.0 * t383;
-        let t387 = t385 + t386;
-        let t388 = 28.0 * t382;
-        let t389 = t387 + t388;
-        let t390 = 15.0 + t389;
-        let t391 = 0.041666666666666664 * t390;
-        let t392 = 1.0 + t382;
-        let t393 = t392 * t392;
-        let t394 = t393 * t393;
-        let t395 = -0.041666666666666664 * t394;
-        let t396 = -1.0 + t382;
-        let t397 = t396 * t396;
-        let t398 = t397 * t397;
-        let t399 = 0.041666666666666664 * t398;
-        let t400 = -18.0 * t383;
-        let t401 = t385 + t400;
-        let t402 = t388 + t401;
-        let t403 = -15.0 + t402;
-        let t404 = 0.041666666666666664 * t403;
-        let c21: bool = t382 <= 2.0;
-        let t405: f64 = if c21 { t399 } else { t404 };
-        let c22: bool = t382 <= 1.0;
-        let t406: f64 = if c22 { 0.0 } else { t405 };
-        let c23: bool = t382 < -1.0;
-        let t407: f64 = if c23 { t395 } else { t406 };
-        let c24: bool = t382 < -2.0;
-        let t408: f64 = if c24 { t391 } else { t407 };
-        let t409 = t382 + t408;
+        let t386 = 28.0 * t382;
+        let c22: bool = t382 < -1.0;
+        let t387 = 1.0 + t382;
+        let t388 = t387 * t387;
+        let c23: bool = t382 <= 1.0;
+        let c24: bool = t382 <= 2.0;
+        let t389 = -1.0 + t382;
+        let t390 = t389 * t389;
+        let t391: f64 = if c21 {
+            let t392 = 18.0 * t383;
+            let t393 = t385 + t392;
+            let t394 = t393 + t386;
+            let t395 = 15.0 + t394;
+            let t396 = 0.041666666666666664 * t395;
+            t396
+        } else {
+            let t397: f64 = if c22 {
+                let t398 = t388 * t388;
+                let t399 = -0.041666666666666664 * t398;
+                t399
+            } else {
+                let t400: f64 = if c23 {
+                    0.0
+                } else {
+                    let t401: f64 = if c24 {
+                        let t402 = t390 * t390;
+                        let t403 = 0.041666666666666664 * t402;
+                        t403
+                    } else {
+                        let t404 = -18.0 * t383;
+                        let t405 = t385 + t404;
+                        let t406 = t386 + t405;
+                        let t407 = -15.0 + t406;
+                        let t408 = 0.041666666666666664 * t407;
+                        t408
+                    };
+                    t401
+                };
+                t400
+            };
+            t397
+        };
+        let t409 = t382 + t391;
         let t410 = 12.0 * t383;
-        let t411 = 36.0 * t382;
-        let t412 = t410 + t411;
-        let t413 = 28.0 + t412;
-        let t414 = 0.041666666666666664 * t413;
-        let t415 = t392 * t393;
-        let t416 = -0.16666666666666666 * t415;
-        let t417 = t396 * t397;
-        let t418 = 0.16666666666666666 * t417;
-        let t419 = -36.0 * t382;
-        let t420 = t410 + t419;
-        let t421 = 28.0 + t420;
-        let t422 = 0.041666666666666664 * t421;
-        let t423: f64 = if c21 { t418 } else { t422 };
-        let t424: f64 = if c22 { 0.0 } else { t423 };
-        let t425: f64 = if c23 { t416 } else { t424 };
-        let t426: f64 = if c24 { t414 } else { t425 };
-        let t427 = 1.0 + t426;
-        let t428 = t83 + t409;
+        let t411: f64 = if c21 {
+            let t412 = 36.0 * t382;
+            let t413 = t410 + t412;
+            let t414 = 28.0 + t413;
+            let t415 = 0.041666666666666664 * t414;
+            t415
+        } else {
+            let t416: f64 = if c22 {
+                let t417 = t387 * t388;
+                let t418 = -0.16666666666666666 * t417;
+                t418
+            } else {
+                let t419: f64 = if c23 {
+                    0.0
+                } else {
+                    let t420: f64 = if c24 {
+                        let t421 = t389 * t390;
+                        let t422 = 0.16666666666666666 * t421;
+                        t422
+                    } else {
+                        let t423 = -36.0 * t382;
+                        let t424 = t410 + t423;
+                        let t425 = 28.0 + t424;
+                        let t426 = 0.041666666666666664 * t425;
+                        t426
+                    };
+                    t420
+                };
+                t419
+            };
+            t416
+        };
+        let t427 = 1.0 + t411;
+        let t428 = t69 + t409;
+        let c25: bool = t428 < -1.5;
+        let c26: bool = t428 < -0.5;
         let t429 = -0.5 - t428;
         let t430 = t429 * t429;
         let t431 = t430 * t430;
-        let t432 = -2.5 * t431;
-        let t433 = t432 - t428;
-        let t434 = t429 * t431;
-        let t435 = 3.0 * t434;
-        let t436 = t433 + t435;
-        let t437 = t430 * t431;
-        let t438 = t436 - t437;
-        let t439 = -t438;
-        let t440 = -0.5 + t428;
-        let t441 = t440 * t440;
-        let t442 = t441 * t441;
-        let t443 = -2.5 * t442;
-        let t444 = t428 + t443;
-        let t445 = t440 * t442;
-        let t446 = 3.0 * t445;
-        let t447 = t444 + t446;
-        let t448 = t441 * t442;
-        let t449 = t447 - t448;
-        let c25: bool = t428 <= 1.5;
-        let t450: f64 = if c25 { t449 } else { 1.0 };
-        let c26: bool = t428 <= 0.5;
-        let t451: f64 = if c26 { t428 } else { t450 };
-        let c27: bool = t428 < -0.5;
-        let t452: f64 = if c27 { t439 } else { t451 };
-        let c28: bool = t428 < -1.5;
-        let t453: f64 = if c28 { -1.0 } else { t452 };
-        let t454 = -t453;
-        let t455 = t83 + t382;
+        let c27: bool = t428 <= 0.5;
+        let c28: bool = t428 <= 1.5;
+        let t432 = -0.5 + t428;
+        let t433 = t432 * t432;
+        let t434 = t433 * t433;
+        let t435: f64 = if c25 {
+            -1.0
+        } else {
+            let t436: f64 = if c26 {
+                let t437 = -2.5 * t431;
+                let t438 = t437 - t428;
+                let t439 = t429 * t431;
+                let t440 = 3.0 * t439;
+                let t441 = t438 + t440;
+                let t442 = t430 * t431;
+                let t443 = t441 - t442;
+                let t444 = -t443;
+                t444
+            } else {
+                let t445: f64 = if c27 {
+                    t428
+                } else {
+                    let t446: f64 = if c28 {
+                        let t447 = -2.5 * t434;
+                        let t448 = t428 + t447;
+                        let t449 = t432 * t434;
+                        let t450 = 3.0 * t449;
+                        let t451 = t448 + t450;
+                        let t452 = t433 * t434;
+                        let t453 = t451 - t452;
+                        t453
+                    } else {
+                        1.0
+                    };
+                    t446
+                };
+                t445
+            };
+            t436
+        };
+        let t454 = -t435;
+        let c29: bool = (t382 >= -1.0) && (c23);
+        let t455 = t69 + t382;
         let t456 = 1.0 / t455;
-        let t457 = t408 * t456;
+        let t457 = t391 * t456;
         let t458 = 1.0 + t457;
         let t459 = 1.0 / t458;
-        let c29: bool = (t382 >= -1.0) && (c22);
         let t460: f64 = if c29 { 1.0 } else { t459 };
         let t461 = params.k * t460;
-        let t462 = t83 * t461;
+        let t462 = t69 * t461;
         let t463 = 1.0 / t427;
         let t464 = t462 * t463;
         let t465 = t454 - t464;
-        let t466 = t114 * t382;
+        let t466 = t86 * t382;
         let t467 = t463 * t466;
         let t468 = t465 - t467;
         let t469 = p_star[2][1] + t468;
         let t470 = state.v_l[2] - p_star[1][2];
         let t471 = params.g + p_star[2][2];
+        let c30: bool = t470 < -2.0;
         let t472 = t470 * t470;
         let t473 = t470 * t472;
         let t474 = 4.0 * t473;
-        let t475 = 18.0 * t472;
-        let t476 = t474 + t475;
-        let t477 = 28.0 * t470;
-        let t478 = t476 + t477;
-        let t479 = 15.0 + t478;
-        let t480 = 0.041666666666666664 * t479;
-        let t481 = 1.0 + t470;
-        let t482 = t481 * t481;
-        let t483 = t482 * t482;
-        let t484 = -0.041666666666666664 * t483;
-        let t485 = -1.0 + t470;
-        let t486 = t485 * t485;
-        let t487 = t486 * t486;
-        let t488 = 0.041666666666666664 * t487;
-        let t489 = -18.0 * t472;
-        let t490 = t474 + t489;
-        let t491 = t477 + t490;
-        let t492 = -15.0 + t491;
-        let t493 = 0.041666666666666664 * t492;
-        let c30: bool = t470 <= 2.0;
-        let t494: f64 = if c30 { t488 } else { t493 };
-        let c31: bool = t470 <= 1.0;
-        let t495: f64 = if c31 { 0.0 } else { t494 };
-        let c32: bool = t470 < -1.0;
-        let t496: f64 = if c32 { t484 } else { t495 };
-        let c33: bool = t470 < -2.0;
-        let t497: f64 = if c33 { t480 } else { t496 };
-        let t498 = t470 + t497;
+        let t475 = 28.0 * t470;
+        let c31: bool = t470 < -1.0;
+        let t476 = 1.0 + t470;
+        let t477 = t476 * t476;
+        let c32: bool = t470 <= 1.0;
+        let c33: bool = t470 <= 2.0;
+        let t478 = -1.0 + t470;
+        let t479 = t478 * t478;
+        let t480: f64 = if c30 {
+            let t481 = 18.0 * t472;
+            let t482 = t474 + t481;
+            let t483 = t482 + t475;
+            let t484 = 15.0 + t483;
+            let t485 = 0.041666666666666664 * t484;
+            t485
+        } else {
+            let t486: f64 = if c31 {
+                let t487 = t477 * t477;
+                let t488 = -0.041666666666666664 * t487;
+                t488
+            } else {
+                let t489: f64 = if c32 {
+                    0.0
+                } else {
+                    let t490: f64 = if c33 {
+                        let t491 = t479 * t479;
+                        let t492 = 0.041666666666666664 * t491;
+                        t492
+                    } else {
+                        let t493 = -18.0 * t472;
+                        let t494 = t474 + t493;
+                        let t495 = t475 + t494;
+                        let t496 = -15.0 + t495;
+                        let t497 = 0.041666666666666664 * t496;
+                        t497
+                    };
+                    t490
+                };
+                t489
+            };
+            t486
+        };
+        let t498 = t470 + t480;
         let t499 = 12.0 * t472;
-        let t500 = 36.0 * t470;
-        let t501 = t499 + t500;
-        let t502 = 28.0 + t501;
-        let t503 = 0.041666666666666664 * t502;
-        let t504 = t481 * t482;
-        let t505 = -0.16666666666666666 * t504;
-        let t506 = t485 * t486;
-        let t507 = 0.16666666666666666 * t506;
-        let t508 = -36.0 * t470;
-        let t509 = t499 + t508;
-        let t510 = 28.0 + t509;
-        let t511 = 0.041666666666666664 * t510;
-        let t512: f64 = if c30 { t507 } else { t511 };
-        let t513: f64 = if c31 { 0.0 } else { t512 };
-        let t514: f64 = if c32 { t505 } else { t513 };
-        let t515: f64 = if c33 { t503 } else { t514 };
-        let t516 = 1.0 + t515;
-        let t517 = t139 + t498;
+        let t500: f64 = if c30 {
+            let t501 = 36.0 * t470;
+            let t502 = t499 + t501;
+            let t503 = 28.0 + t502;
+            let t504 = 0.041666666666666664 * t503;
+            t504
+        } else {
+            let t505: f64 = if c31 {
+                let t506 = t476 * t477;
+                let t507 = -0.16666666666666666 * t506;
+                t507
+            } else {
+                let t508: f64 = if c32 {
+                    0.0
+                } else {
+                    let t509: f64 = if c33 {
+                        let t510 = t478 * t479;
+                        let t511 = 0.16666666666666666 * t510;
+                        t511
+                    } else {
+                        let t512 = -36.0 * t470;
+                        let t513 = t499 + t512;
+                        let t514 = 28.0 + t513;
+                        let t515 = 0.041666666666666664 * t514;
+                        t515
+                    };
+                    t509
+                };
+                t508
+            };
+            t505
+        };
+        let t516 = 1.0 + t500;
+        let t517 = t125 + t498;
+        let c34: bool = t517 < -1.5;
+        let c35: bool = t517 < -0.5;
         let t518 = -0.5 - t517;
         let t519 = t518 * t518;
         let t520 = t519 * t519;
-        let t521 = -2.5 * t520;
-        let t522 = t521 - t517;
-        let t523 = t518 * t520;
-        let t524 = 3.0 * t523;
-        let t525 = t522 + t524;
-        let t526 = t519 * t520;
-        let t527 = t525 - t526;
-        let t528 = -t527;
-        let t529 = -0.5 + t517;
-        let t530 = t529 * t529;
-        let t531 = t530 * t530;
-        let t532 = -2.5 * t531;
-        let t533 = t517 + t532;
-        let t534 = t529 * t531;
-        let t535 = 3.0 * t534;
-        let t536 = t533 + t535;
-        let t537 = t530 * t531;
-        let t538 = t536 - t537;
-        let c34: bool = t517 <= 1.5;
-        let t539: f64 = if c34 { t538 } else { 1.0 };
-        let c35: bool = t517 <= 0.5;
-        let t540: f64 = if c35 { t517 } else { t539 };
-        let c36: bool = t517 < -0.5;
-        let t541: f64 = if c36 { t528 } else { t540 };
-        let c37: bool = t517 < -1.5;
-        let t542: f64 = if c37 { -1.0 } else { t541 };
-        let t543 = -t542;
-        let t544 = t139 + t470;
+        let c36: bool = t517 <= 0.5;
+        let c37: bool = t517 <= 1.5;
+        let t521 = -0.5 + t517;
+        let t522 = t521 * t521;
+        let t523 = t522 * t522;
+        let t524: f64 = if c34 {
+            -1.0
+        } else {
+            let t525: f64 = if c35 {
+                let t526 = -2.5 * t520;
+                let t527 = t526 - t517;
+                let t528 = t518 * t520;
+                let t529 = 3.0 * t528;
+                let t530 = t527 + t529;
+                let t531 = t519 * t520;
+                let t532 = t530 - t531;
+                let t533 = -t532;
+                t533
+            } else {
+                let t534: f64 = if c36 {
+                    t517
+                } else {
+                    let t535: f64 = if c37 {
+                        let t536 = -2.5 * t523;
+                        let t537 = t517 + t536;
+                        let t538 = t521 * t523;
+                        let t539 = 3.0 * t538;
+                        let t540 = t537 + t539;
+                        let t541 = t522 * t523;
+                        let t542 = t540 - t541;
+                        t542
+                    } else {
+                        1.0
+                    };
+                    t535
+                };
+                t534
+            };
+            t525
+        };
+        let t543 = -t524;
+        let c38: bool = (t470 >= -1.0) && (c32);
+        let t544 = t125 + t470;
         let t545 = 1.0 / t544;
-        let t546 = t497 * t545;
+        let t546 = t480 * t545;
         let t547 = 1.0 + t546;
         let t548 = 1.0 / t547;
-        let c38: bool = (t470 >= -1.0) && (c31);
         let t549: f64 = if c38 { 1.0 } else { t548 };
         let t550 = params.k * t549;
-        let t551 = t139 * t550;
+        let t551 = t125 * t550;
         let t552 = 1.0 / t516;
         let t553 = t551 * t552;
         let t554 = t543 - t553;
-        let t555 = t170 * t470;
+        let t555 = t142 * t470;
         let t556 = t552 * t555;
         let t557 = t554 - t556;
         let t558 = t471 + t557;
@@ -8880,2066 +11472,2618 @@ pub mod bounded_c3 {
         let t571 = t381 * t570;
         let t572 = t469 * t570;
         let t573 = t558 * t570;
-        let t574 = -t294;
-        let t575 = t3 * t294;
-        let t576 = t4 * t575;
-        let t577 = 10.0 * t576;
-        let t578 = t577 - t294;
-        let t579 = t5 * t294;
-        let t580 = t3 * t576;
-        let t581 = -4.0 * t580;
-        let t582 = t581 - t579;
-        let t583 = 3.0 * t582;
-        let t584 = t578 + t583;
-        let t585 = t5 * t575;
-        let t586 = -2.0 * t585;
-        let t587 = t4 * t576;
-        let t588 = -4.0 * t587;
-        let t589 = t586 + t588;
-        let t590 = t584 - t589;
-        let t591 = -t590;
-        let t592 = t14 * t294;
-        let t593 = t15 * t592;
+        let t574 = t3 * t294;
+        let t575 = t4 * t574;
+        let t576 = t5 * t294;
+        let t577 = t3 * t575;
+        let t578 = -4.0 * t577;
+        let t579 = t578 - t576;
+        let t580 = t5 * t574;
+        let t581 = -2.0 * t580;
+        let t582 = t4 * t575;
+        let t583 = -4.0 * t582;
+        let t584 = t581 + t583;
+        let t585 = t8 * t294;
+        let t586 = t9 * t585;
+        let t587 = t10 * t294;
+        let t588 = t8 * t586;
+        let t589 = 4.0 * t588;
+        let t590 = t587 + t589;
+        let t591 = t10 * t585;
+        let t592 = 2.0 * t591;
+        let t593 = t9 * t586;
         let t594 = 4.0 * t593;
-        let t595 = -10.0 * t593;
-        let t596 = t294 + t595;
-        let t597 = t16 * t294;
-        let t598 = t14 * t593;
-        let t599 = 4.0 * t598;
-        let t600 = t597 + t599;
-        let t601 = 3.0 * t600;
-        let t602 = t596 + t601;
-        let t603 = t16 * t592;
-        let t604 = 2.0 * t603;
-        let t605 = t15 * t593;
-        let t606 = 4.0 * t605;
-        let t607 = t604 + t606;
-        let t608 = t602 - t607;
-        let t609: f64 = if c0 { t608 } else { 0.0 };
-        let t610: f64 = if c1 { t294 } else { t609 };
-        let t611: f64 = if c2 { t591 } else { t610 };
-        let t612: f64 = if c3 { 0.0 } else { t611 };
-        let t613 = t4 * t294;
-        let t614 = t3 * t575;
-        let t615 = -2.0 * t614;
-        let t616 = t615 - t613;
-        let t617 = 10.0 * t616;
-        let t618 = 4.0 * t576;
-        let t619 = t28 * t294;
-        let t620 = t3 * t616;
-        let t621 = t620 - t619;
-        let t622 = -4.0 * t621;
-        let t623 = t618 + t622;
-        let t624 = 3.0 * t623;
-        let t625 = t617 + t624;
-        let t626 = -2.0 * t582;
-        let t627 = t28 * t575;
-        let t628 = -2.0 * t627;
-        let t629 = t4 * t616;
-        let t630 = t628 + t629;
-        let t631 = -4.0 * t630;
-        let t632 = t626 + t631;
-        let t633 = t625 - t632;
-        let t634 = -t633;
-        let t635 = t15 * t294;
-        let t636 = t14 * t592;
-        let t637 = 2.0 * t636;
-        let t638 = t635 + t637;
-        let t639 = -10.0 * t638;
-        let t640 = t42 * t294;
-        let t641 = t14 * t638;
-        let t642 = t640 + t641;
-        let t643 = 4.0 * t642;
-        let t644 = t594 + t643;
-        let t645 = 3.0 * t644;
-        let t646 = t639 + t645;
-        let t647 = 2.0 * t600;
-        let t648 = t42 * t592;
-        let t649 = 2.0 * t648;
-        let t650 = t15 * t638;
-        let t651 = t649 + t650;
-        let t652 = 4.0 * t651;
-        let t653 = t647 + t652;
-        let t654 = t646 - t653;
-        let t655: f64 = if c0 { t654 } else { 0.0 };
-        let t656: f64 = if c1 { 0.0 } else { t655 };
-        let t657: f64 = if c2 { t634 } else { t656 };
-        let t658: f64 = if c3 { 0.0 } else { t657 };
-        let t659 = t368 * t368;
-        let t660 = t371 * t371;
-        let t661 = t373 * t612;
-        let t662 = t375 * t375;
-        let t663 = t294 * t658;
-        let t664 = state.r_l[0] * t563;
-        let t665 = t664 - p_star[2][0];
-        let t666 = t294 * t665;
-        let t667 = t295 * t665;
-        let t668 = t294 * t666;
-        let t669 = 2.0 * t668;
-        let t670 = t667 + t669;
-        let t671 = 4.0 * t670;
-        let t672 = 36.0 * t666;
-        let t673 = t671 + t672;
-        let t674 = 28.0 * t665;
-        let t675 = t673 + t674;
-        let t676 = 0.041666666666666664 * t675;
-        let t677 = t304 * t665;
-        let t678 = t305 * t677;
-        let t679 = -0.16666666666666666 * t678;
-        let t680 = t308 * t665;
-        let t681 = t309 * t680;
-        let t682 = 0.16666666666666666 * t681;
-        let t683 = -36.0 * t666;
-        let t684 = t671 + t683;
-        let t685 = t674 + t684;
-        let t686 = 0.041666666666666664 * t685;
-        let t687: f64 = if c12 { t682 } else { t686 };
-        let t688: f64 = if c13 { 0.0 } else { t687 };
-        let t689: f64 = if c14 { t679 } else { t688 };
-        let t690: f64 = if c15 { t676 } else { t689 };
-        let t691 = t665 + t690;
-        let t692 = 24.0 * t666;
-        let t693 = 36.0 * t665;
-        let t694 = t692 + t693;
-        let t695 = 0.041666666666666664 * t694;
-        let t696 = t305 * t665;
-        let t697 = t304 * t677;
-        let t698 = 2.0 * t697;
-        let t699 = t696 + t698;
-        let t700 = -0.16666666666666666 * t699;
-        let t701 = t309 * t665;
-        let t702 = t308 * t680;
-        let t703 = 2.0 * t702;
-        let t704 = t701 + t703;
-        let t705 = 0.16666666666666666 * t704;
-        let t706 = -36.0 * t665;
-        let t707 = t692 + t706;
-        let t708 = 0.041666666666666664 * t707;
-        let t709: f64 = if c12 { t705 } else { t708 };
-        let t710: f64 = if c13 { 0.0 } else { t709 };
-        let t711: f64 = if c14 { t700 } else { t710 };
-        let t712: f64 = if c15 { t695 } else { t711 };
-        let t713 = t612 + t691;
-        let t714 = t341 * t713;
-        let t715 = t342 * t714;
-        let t716 = 10.0 * t715;
-        let t717 = t716 - t713;
-        let t718 = t343 * t713;
-        let t719 = t341 * t715;
-        let t720 = -4.0 * t719;
-        let t721 = t720 - t718;
-        let t722 = 3.0 * t721;
-        let t723 = t717 + t722;
-        let t724 = t343 * t714;
-        let t725 = -2.0 * t724;
-        let t726 = t342 * t715;
-        let t727 = -4.0 * t726;
-        let t728 = t725 + t727;
-        let t729 = t723 - t728;
-        let t730 = -t729;
-        let t731 = t352 * t713;
-        let t732 = t353 * t731;
-        let t733 = -10.0 * t732;
-        let t734 = t713 + t733;
-        let t735 = t354 * t713;
-        let t736 = t352 * t732;
-        let t737 = 4.0 * t736;
-        let t738 = t735 + t737;
-        let t739 = 3.0 * t738;
-        let t740 = t734 + t739;
-        let t741 = t354 * t731;
-        let t742 = 2.0 * t741;
-        let t743 = t353 * t732;
-        let t744 = 4.0 * t743;
-        let t745 = t742 + t744;
-        let t746 = t740 - t745;
-        let t747: f64 = if c16 { t746 } else { 0.0 };
-        let t748: f64 = if c17 { t713 } else { t747 };
-        let t749: f64 = if c18 { t730 } else { t748 };
-        let t750: f64 = if c19 { 0.0 } else { t749 };
-        let t751 = -t750;
-        let t752 = t612 + t665;
-        let t753 = t659 * t752;
-        let t754 = t368 * t690;
-        let t755 = t320 * t753;
-        let t756 = t754 - t755;
-        let t757 = t660 * t756;
-        let t758 = -t757;
-        let t759: f64 = if c20 { 0.0 } else { t758 };
-        let t760 = params.k * t759;
-        let t761 = t27 * t760;
-        let t762 = t661 + t761;
-        let t763 = t662 * t712;
-        let t764 = t375 * t762;
-        let t765 = t374 * t763;
-        let t766 = t764 - t765;
-        let t767 = t751 - t766;
-        let t768 = t58 * t665;
-        let t769 = t663 + t768;
-        let t770 = t378 * t763;
-        let t771 = t375 * t769;
-        let t772 = t771 - t770;
-        let t773 = t767 - t772;
-        let t774 = p_star[3][0] + t773;
-        let t775 = -t382;
-        let t776 = t59 * t382;
-        let t777 = t60 * t776;
-        let t778 = 10.0 * t777;
-        let t779 = t778 - t382;
-        let t780 = t61 * t382;
-        let t781 = t59 * t777;
-        let t782 = -4.0 * t781;
-        let t783 = t782 - t780;
-        let t784 = 3.0 * t783;
-        let t785 = t779 + t784;
-        let t786 = t61 * t776;
-        let t787 = -2.0 * t786;
-        let t788 = t60 * t777;
-        let t789 = -4.0 * t788;
+        let t595 = t592 + t594;
+        let t596: f64 = if c0 {
+            0.0
+        } else {
+            let t597: f64 = if c1 {
+                let t598 = 10.0 * t575;
+                let t599 = t598 - t294;
+                let t600 = 3.0 * t579;
+                let t601 = t599 + t600;
+                let t602 = t601 - t584;
+                let t603 = -t602;
+                t603
+            } else {
+                let t604: f64 = if c2 {
+                    t294
+                } else {
+                    let t605: f64 = if c3 {
+                        let t606 = -10.0 * t586;
+                        let t607 = t294 + t606;
+                        let t608 = 3.0 * t590;
+                        let t609 = t607 + t608;
+                        let t610 = t609 - t595;
+                        t610
+                    } else {
+                        0.0
+                    };
+                    t605
+                };
+                t604
+            };
+            t597
+        };
+        let t611 = t4 * t294;
+        let t612 = t3 * t574;
+        let t613 = -2.0 * t612;
+        let t614 = t613 - t611;
+        let t615 = t9 * t294;
+        let t616 = t8 * t585;
+        let t617 = 2.0 * t616;
+        let t618 = t615 + t617;
+        let t619: f64 = if c0 {
+            0.0
+        } else {
+            let t620: f64 = if c1 {
+                let t621 = 10.0 * t614;
+                let t622 = 4.0 * t575;
+                let t623 = t28 * t294;
+                let t624 = t3 * t614;
+                let t625 = t624 - t623;
+                let t626 = -4.0 * t625;
+                let t627 = t622 + t626;
+                let t628 = 3.0 * t627;
+                let t629 = t621 + t628;
+                let t630 = -2.0 * t579;
+                let t631 = t28 * t574;
+                let t632 = -2.0 * t631;
+                let t633 = t4 * t614;
+                let t634 = t632 + t633;
+                let t635 = -4.0 * t634;
+                let t636 = t630 + t635;
+                let t637 = t629 - t636;
+                let t638 = -t637;
+                t638
+            } else {
+                let t639: f64 = if c2 {
+                    0.0
+                } else {
+                    let t640: f64 = if c3 {
+                        let t641 = 4.0 * t586;
+                        let t642 = -10.0 * t618;
+                        let t643 = t29 * t294;
+                        let t644 = t8 * t618;
+                        let t645 = t643 + t644;
+                        let t646 = 4.0 * t645;
+                        let t647 = t641 + t646;
+                        let t648 = 3.0 * t647;
+                        let t649 = t642 + t648;
+                        let t650 = 2.0 * t590;
+                        let t651 = t29 * t585;
+                        let t652 = 2.0 * t651;
+                        let t653 = t9 * t618;
+                        let t654 = t652 + t653;
+                        let t655 = 4.0 * t654;
+                        let t656 = t650 + t655;
+                        let t657 = t649 - t656;
+                        t657
+                    } else {
+                        0.0
+                    };
+                    t640
+                };
+                t639
+            };
+            t620
+        };
+        let t658 = t368 * t368;
+        let t659 = t371 * t371;
+        let t660 = t373 * t596;
+        let t661 = t375 * t375;
+        let t662 = t294 * t619;
+        let t663 = state.r_l[0] * t563;
+        let t664 = t663 - p_star[2][0];
+        let t665 = t294 * t664;
+        let t666 = t295 * t664;
+        let t667 = t294 * t665;
+        let t668 = 2.0 * t667;
+        let t669 = t666 + t668;
+        let t670 = 4.0 * t669;
+        let t671 = 28.0 * t664;
+        let t672 = t299 * t664;
+        let t673 = t301 * t664;
+        let t674: f64 = if c12 {
+            let t675 = 36.0 * t665;
+            let t676 = t670 + t675;
+            let t677 = t676 + t671;
+            let t678 = 0.041666666666666664 * t677;
+            t678
+        } else {
+            let t679: f64 = if c13 {
+                let t680 = t300 * t672;
+                let t681 = -0.16666666666666666 * t680;
+                t681
+            } else {
+                let t682: f64 = if c14 {
+                    0.0
+                } else {
+                    let t683: f64 = if c15 {
+                        let t684 = t302 * t673;
+                        let t685 = 0.16666666666666666 * t684;
+                        t685
+                    } else {
+                        let t686 = -36.0 * t665;
+                        let t687 = t670 + t686;
+                        let t688 = t671 + t687;
+                        let t689 = 0.041666666666666664 * t688;
+                        t689
+                    };
+                    t683
+                };
+                t682
+            };
+            t679
+        };
+        let t690 = t664 + t674;
+        let t691 = 24.0 * t665;
+        let t692: f64 = if c12 {
+            let t693 = 36.0 * t664;
+            let t694 = t691 + t693;
+            let t695 = 0.041666666666666664 * t694;
+            t695
+        } else {
+            let t696: f64 = if c13 {
+                let t697 = t300 * t664;
+                let t698 = t299 * t672;
+                let t699 = 2.0 * t698;
+                let t700 = t697 + t699;
+                let t701 = -0.16666666666666666 * t700;
+                t701
+            } else {
+                let t702: f64 = if c14 {
+                    0.0
+                } else {
+                    let t703: f64 = if c15 {
+                        let t704 = t302 * t664;
+                        let t705 = t301 * t673;
+                        let t706 = 2.0 * t705;
+                        let t707 = t704 + t706;
+                        let t708 = 0.16666666666666666 * t707;
+                        t708
+                    } else {
+                        let t709 = -36.0 * t664;
+                        let t710 = t691 + t709;
+                        let t711 = 0.041666666666666664 * t710;
+                        t711
+                    };
+                    t703
+                };
+                t702
+            };
+            t696
+        };
+        let t712 = t596 + t690;
+        let t713 = t341 * t712;
+        let t714 = t342 * t713;
+        let t715 = t344 * t712;
+        let t716 = t345 * t715;
+        let t717: f64 = if c16 {
+            0.0
+        } else {
+            let t718: f64 = if c17 {
+                let t719 = 10.0 * t714;
+                let t720 = t719 - t712;
+                let t721 = t343 * t712;
+                let t722 = t341 * t714;
+                let t723 = -4.0 * t722;
+                let t724 = t723 - t721;
+                let t725 = 3.0 * t724;
+                let t726 = t720 + t725;
+                let t727 = t343 * t713;
+                let t728 = -2.0 * t727;
+                let t729 = t342 * t714;
+                let t730 = -4.0 * t729;
+                let t731 = t728 + t730;
+                let t732 = t726 - t731;
+                let t733 = -t732;
+                t733
+            } else {
+                let t734: f64 = if c18 {
+                    t712
+                } else {
+                    let t735: f64 = if c19 {
+                        let t736 = -10.0 * t716;
+                        let t737 = t712 + t736;
+                        let t738 = t346 * t712;
+                        let t739 = t344 * t716;
+                        let t740 = 4.0 * t739;
+                        let t741 = t738 + t740;
+                        let t742 = 3.0 * t741;
+                        let t743 = t737 + t742;
+                        let t744 = t346 * t715;
+                        let t745 = 2.0 * t744;
+                        let t746 = t345 * t716;
+                        let t747 = 4.0 * t746;
+                        let t748 = t745 + t747;
+                        let t749 = t743 - t748;
+                        t749
+                    } else {
+                        0.0
+                    };
+                    t735
+                };
+                t734
+            };
+            t718
+        };
+        let t750 = -t717;
+        let t751 = t596 + t664;
+        let t752 = t658 * t751;
+        let t753 = t368 * t674;
+        let t754 = t303 * t752;
+        let t755 = t753 - t754;
+        let t756 = t659 * t755;
+        let t757: f64 = if c20 {
+            0.0
+        } else {
+            let t758 = -t756;
+            t758
+        };
+        let t759 = params.k * t757;
+        let t760 = t13 * t759;
+        let t761 = t660 + t760;
+        let t762 = t661 * t692;
+        let t763 = t375 * t761;
+        let t764 = t374 * t762;
+        let t765 = t763 - t764;
+        let t766 = t750 - t765;
+        let t767 = t30 * t664;
+        let t768 = t662 + t767;
+        let t769 = t378 * t762;
+        let t770 = t375 * t768;
+        let t771 = t770 - t769;
+        let t772 = t766 - t771;
+        let t773 = p_star[3][0] + t772;
+        let t774 = t59 * t382;
+        let t775 = t60 * t774;
+        let t776 = t61 * t382;
+        let t777 = t59 * t775;
+        let t778 = -4.0 * t777;
+        let t779 = t778 - t776;
+        let t780 = t61 * t774;
+        let t781 = -2.0 * t780;
+        let t782 = t60 * t775;
+        let t783 = -4.0 * t782;
+        let t784 = t781 + t783;
+        let t785 = t64 * t382;
+        let t786 = t65 * t785;
+        let t787 = t66 * t382;
+        let t788 = t64 * t786;
+        let t789 = 4.0 * t788;
         let t790 = t787 + t789;
-        let t791 = t785 - t790;
-        let t792 = -t791;
-        let t793 = t70 * t382;
-        let t794 = t71 * t793;
-        let t795 = 4.0 * t794;
-        let t796 = -10.0 * t794;
-        let t797 = t382 + t796;
-        let t798 = t72 * t382;
-        let t799 = t70 * t794;
-        let t800 = 4.0 * t799;
-        let t801 = t798 + t800;
-        let t802 = 3.0 * t801;
-        let t803 = t797 + t802;
-        let t804 = t72 * t793;
-        let t805 = 2.0 * t804;
-        let t806 = t71 * t794;
-        let t807 = 4.0 * t806;
-        let t808 = t805 + t807;
-        let t809 = t803 - t808;
-        let t810: f64 = if c4 { t809 } else { 0.0 };
-        let t811: f64 = if c5 { t382 } else { t810 };
-        let t812: f64 = if c6 { t792 } else { t811 };
-        let t813: f64 = if c7 { 0.0 } else { t812 };
-        let t814 = t60 * t382;
-        let t815 = t59 * t776;
-        let t816 = -2.0 * t815;
-        let t817 = t816 - t814;
-        let t818 = 10.0 * t817;
-        let t819 = 4.0 * t777;
-        let t820 = t84 * t382;
-        let t821 = t59 * t817;
-        let t822 = t821 - t820;
-        let t823 = -4.0 * t822;
-        let t824 = t819 + t823;
-        let t825 = 3.0 * t824;
-        let t826 = t818 + t825;
-        let t827 = -2.0 * t783;
-        let t828 = t84 * t776;
-        let t829 = -2.0 * t828;
-        let t830 = t60 * t817;
-        let t831 = t829 + t830;
-        let t832 = -4.0 * t831;
-        let t833 = t827 + t832;
-        let t834 = t826 - t833;
-        let t835 = -t834;
-        let t836 = t71 * t382;
-        let t837 = t70 * t793;
-        let t838 = 2.0 * t837;
-        let t839 = t836 + t838;
-        let t840 = -10.0 * t839;
-        let t841 = t98 * t382;
-        let t842 = t70 * t839;
-        let t843 = t841 + t842;
-        let t844 = 4.0 * t843;
-        let t845 = t795 + t844;
-        let t846 = 3.0 * t845;
-        let t847 = t840 + t846;
-        let t848 = 2.0 * t801;
-        let t849 = t98 * t793;
-        let t850 = 2.0 * t849;
-        let t851 = t71 * t839;
-        let t852 = t850 + t851;
-        let t853 = 4.0 * t852;
-        let t854 = t848 + t853;
-        let t855 = t847 - t854;
-        let t856: f64 = if c4 { t855 } else { 0.0 };
-        let t857: f64 = if c5 { 0.0 } else { t856 };
-        let t858: f64 = if c6 { t835 } else { t857 };
-        let t859: f64 = if c7 { 0.0 } else { t858 };
-        let t860 = t456 * t456;
-        let t861 = t459 * t459;
-        let t862 = t461 * t813;
-        let t863 = t463 * t463;
-        let t864 = t382 * t859;
-        let t865 = state.r_l[1] * t563;
-        let t866 = t865 - p_star[2][1];
-        let t867 = t382 * t866;
-        let t868 = t383 * t866;
-        let t869 = t382 * t867;
-        let t870 = 2.0 * t869;
-        let t871 = t868 + t870;
-        let t872 = 4.0 * t871;
-        let t873 = 36.0 * t867;
-        let t874 = t872 + t873;
-        let t875 = 28.0 * t866;
-        let t876 = t874 + t875;
-        let t877 = 0.041666666666666664 * t876;
-        let t878 = t392 * t866;
-        let t879 = t393 * t878;
-        let t880 = -0.16666666666666666 * t879;
-        let t881 = t396 * t866;
-        let t882 = t397 * t881;
-        let t883 = 0.16666666666666666 * t882;
-        let t884 = -36.0 * t867;
-        let t885 = t872 + t884;
-        let t886 = t875 + t885;
-        let t887 = 0.041666666666666664 * t886;
-        let t888: f64 = if c21 { t883 } else { t887 };
-        let t889: f64 = if c22 { 0.0 } else { t888 };
-        let t890: f64 = if c23 { t880 } else { t889 };
-        let t891: f64 = if c24 { t877 } else { t890 };
-        let t892 = t866 + t891;
-        let t893 = 24.0 * t867;
-        let t894 = 36.0 * t866;
-        let t895 = t893 + t894;
-        let t896 = 0.041666666666666664 * t895;
-        let t897 = t393 * t866;
-        let t898 = t392 * t878;
-        let t899 = 2.0 * t898;
-        let t900 = t897 + t899;
-        let t901 = -0.16666666666666666 * t900;
-        let t902 = t397 * t866;
-        let t903 = t396 * t881;
-        let t904 = 2.0 * t903;
-        let t905 = t902 + t904;
-        let t906 = 0.16666666666666666 * t905;
-        let t907 = -36.0 * t866;
-        let t908 = t893 + t907;
-        let t909 = 0.041666666666666664 * t908;
-        let t910: f64 = if c21 { t906 } else { t909 };
-        let t911: f64 = if c22 { 0.0 } else { t910 };
-        let t912: f64 = if c23 { t901 } else { t911 };
-        let t913: f64 = if c24 { t896 } else { t912 };
-        let t914 = t813 + t892;
-        let t915 = t429 * t914;
-        let t916 = t430 * t915;
-        let t917 = 10.0 * t916;
-        let t918 = t917 - t914;
-        let t919 = t431 * t914;
-        let t920 = t429 * t916;
-        let t921 = -4.0 * t920;
-        let t922 = t921 - t919;
-        let t923 = 3.0 * t922;
-        let t924 = t918 + t923;
-        let t925 = t431 * t915;
-        let t926 = -2.0 * t925;
-        let t927 = t430 * t916;
-        let t928 = -4.0 * t927;
-        let t929 = t926 + t928;
-        let t930 = t924 - t929;
-        let t931 = -t930;
-        let t932 = t440 * t914;
-        let t933 = t441 * t932;
-        let t934 = -10.0 * t933;
-        let t935 = t914 + t934;
-        let t936 = t442 * t914;
-        let t937 = t440 * t933;
-        let t938 = 4.0 * t937;
-        let t939 = t936 + t938;
-        let t940 = 3.0 * t939;
-        let t941 = t935 + t940;
-        let t942 = t442 * t932;
-        let t943 = 2.0 * t942;
-        let t944 = t441 * t933;
-        let t945 = 4.0 * t944;
-        let t946 = t943 + t945;
-        let t947 = t941 - t946;
-        let t948: f64 = if c25 { t947 } else { 0.0 };
-        let t949: f64 = if c26 { t914 } else { t948 };
-        let t950: f64 = if c27 { t931 } else { t949 };
-        let t951: f64 = if c28 { 0.0 } else { t950 };
-        let t952 = -t951;
-        let t953 = t813 + t866;
-        let t954 = t860 * t953;
-        let t955 = t456 * t891;
-        let t956 = t408 * t954;
-        let t957 = t955 - t956;
-        let t958 = t861 * t957;
-        let t959 = -t958;
-        let t960: f64 = if c29 { 0.0 } else { t959 };
-        let t961 = params.k * t960;
-        let t962 = t83 * t961;
-        let t963 = t862 + t962;
-        let t964 = t863 * t913;
-        let t965 = t463 * t963;
-        let t966 = t462 * t964;
-        let t967 = t965 - t966;
-        let t968 = t952 - t967;
-        let t969 = t114 * t866;
-        let t970 = t864 + t969;
-        let t971 = t466 * t964;
-        let t972 = t463 * t970;
-        let t973 = t972 - t971;
-        let t974 = t968 - t973;
-        let t975 = p_star[3][1] + t974;
-        let t976 = -t470;
-        let t977 = t115 * t470;
-        let t978 = t116 * t977;
-        let t979 = 10.0 * t978;
-        let t980 = t979 - t470;
-        let t981 = t117 * t470;
-        let t982 = t115 * t978;
+        let t791 = t66 * t785;
+        let t792 = 2.0 * t791;
+        let t793 = t65 * t786;
+        let t794 = 4.0 * t793;
+        let t795 = t792 + t794;
+        let t796: f64 = if c4 {
+            0.0
+        } else {
+            let t797: f64 = if c5 {
+                let t798 = 10.0 * t775;
+                let t799 = t798 - t382;
+                let t800 = 3.0 * t779;
+                let t801 = t799 + t800;
+                let t802 = t801 - t784;
+                let t803 = -t802;
+                t803
+            } else {
+                let t804: f64 = if c6 {
+                    t382
+                } else {
+                    let t805: f64 = if c7 {
+                        let t806 = -10.0 * t786;
+                        let t807 = t382 + t806;
+                        let t808 = 3.0 * t790;
+                        let t809 = t807 + t808;
+                        let t810 = t809 - t795;
+                        t810
+                    } else {
+                        0.0
+                    };
+                    t805
+                };
+                t804
+            };
+            t797
+        };
+        let t811 = t60 * t382;
+        let t812 = t59 * t774;
+        let t813 = -2.0 * t812;
+        let t814 = t813 - t811;
+        let t815 = t65 * t382;
+        let t816 = t64 * t785;
+        let t817 = 2.0 * t816;
+        let t818 = t815 + t817;
+        let t819: f64 = if c4 {
+            0.0
+        } else {
+            let t820: f64 = if c5 {
+                let t821 = 10.0 * t814;
+                let t822 = 4.0 * t775;
+                let t823 = t84 * t382;
+                let t824 = t59 * t814;
+                let t825 = t824 - t823;
+                let t826 = -4.0 * t825;
+                let t827 = t822 + t826;
+                let t828 = 3.0 * t827;
+                let t829 = t821 + t828;
+                let t830 = -2.0 * t779;
+                let t831 = t84 * t774;
+                let t832 = -2.0 * t831;
+                let t833 = t60 * t814;
+                let t834 = t832 + t833;
+                let t835 = -4.0 * t834;
+                let t836 = t830 + t835;
+                let t837 = t829 - t836;
+                let t838 = -t837;
+                t838
+            } else {
+                let t839: f64 = if c6 {
+                    0.0
+                } else {
+                    let t840: f64 = if c7 {
+                        let t841 = 4.0 * t786;
+                        let t842 = -10.0 * t818;
+                        let t843 = t85 * t382;
+                        let t844 = t64 * t818;
+                        let t845 = t843 + t844;
+                        let t846 = 4.0 * t845;
+                        let t847 = t841 + t846;
+                        let t848 = 3.0 * t847;
+                        let t849 = t842 + t848;
+                        let t850 = 2.0 * t790;
+                        let t851 = t85 * t785;
+                        let t852 = 2.0 * t851;
+                        let t853 = t65 * t818;
+                        let t854 = t852 + t853;
+                        let t855 = 4.0 * t854;
+                        let t856 = t850 + t855;
+                        let t857 = t849 - t856;
+                        t857
+                    } else {
+                        0.0
+                    };
+                    t840
+                };
+                t839
+            };
+            t820
+        };
+        let t858 = t456 * t456;
+        let t859 = t459 * t459;
+        let t860 = t461 * t796;
+        let t861 = t463 * t463;
+        let t862 = t382 * t819;
+        let t863 = state.r_l[1] * t563;
+        let t864 = t863 - p_star[2][1];
+        let t865 = t382 * t864;
+        let t866 = t383 * t864;
+        let t867 = t382 * t865;
+        let t868 = 2.0 * t867;
+        let t869 = t866 + t868;
+        let t870 = 4.0 * t869;
+        let t871 = 28.0 * t864;
+        let t872 = t387 * t864;
+        let t873 = t389 * t864;
+        let t874: f64 = if c21 {
+            let t875 = 36.0 * t865;
+            let t876 = t870 + t875;
+            let t877 = t876 + t871;
+            let t878 = 0.041666666666666664 * t877;
+            t878
+        } else {
+            let t879: f64 = if c22 {
+                let t880 = t388 * t872;
+                let t881 = -0.16666666666666666 * t880;
+                t881
+            } else {
+                let t882: f64 = if c23 {
+                    0.0
+                } else {
+                    let t883: f64 = if c24 {
+                        let t884 = t390 * t873;
+                        let t885 = 0.16666666666666666 * t884;
+                        t885
+                    } else {
+                        let t886 = -36.0 * t865;
+                        let t887 = t870 + t886;
+                        let t888 = t871 + t887;
+                        let t889 = 0.041666666666666664 * t888;
+                        t889
+                    };
+                    t883
+                };
+                t882
+            };
+            t879
+        };
+        let t890 = t864 + t874;
+        let t891 = 24.0 * t865;
+        let t892: f64 = if c21 {
+            let t893 = 36.0 * t864;
+            let t894 = t891 + t893;
+            let t895 = 0.041666666666666664 * t894;
+            t895
+        } else {
+            let t896: f64 = if c22 {
+                let t897 = t388 * t864;
+                let t898 = t387 * t872;
+                let t899 = 2.0 * t898;
+                let t900 = t897 + t899;
+                let t901 = -0.16666666666666666 * t900;
+                t901
+            } else {
+                let t902: f64 = if c23 {
+                    0.0
+                } else {
+                    let t903: f64 = if c24 {
+                        let t904 = t390 * t864;
+                        let t905 = t389 * t873;
+                        let t906 = 2.0 * t905;
+                        let t907 = t904 + t906;
+                        let t908 = 0.16666666666666666 * t907;
+                        t908
+                    } else {
+                        let t909 = -36.0 * t864;
+                        let t910 = t891 + t909;
+                        let t911 = 0.041666666666666664 * t910;
+                        t911
+                    };
+                    t903
+                };
+                t902
+            };
+            t896
+        };
+        let t912 = t796 + t890;
+        let t913 = t429 * t912;
+        let t914 = t430 * t913;
+        let t915 = t432 * t912;
+        let t916 = t433 * t915;
+        let t917: f64 = if c25 {
+            0.0
+        } else {
+            let t918: f64 = if c26 {
+                let t919 = 10.0 * t914;
+                let t920 = t919 - t912;
+                let t921 = t431 * t912;
+                let t922 = t429 * t914;
+                let t923 = -4.0 * t922;
+                let t924 = t923 - t921;
+                let t925 = 3.0 * t924;
+                let t926 = t920 + t925;
+                let t927 = t431 * t913;
+                let t928 = -2.0 * t927;
+                let t929 = t430 * t914;
+                let t930 = -4.0 * t929;
+                let t931 = t928 + t930;
+                let t932 = t926 - t931;
+                let t933 = -t932;
+                t933
+            } else {
+                let t934: f64 = if c27 {
+                    t912
+                } else {
+                    let t935: f64 = if c28 {
+                        let t936 = -10.0 * t916;
+                        let t937 = t912 + t936;
+                        let t938 = t434 * t912;
+                        let t939 = t432 * t916;
+                        let t940 = 4.0 * t939;
+                        let t941 = t938 + t940;
+                        let t942 = 3.0 * t941;
+                        let t943 = t937 + t942;
+                        let t944 = t434 * t915;
+                        let t945 = 2.0 * t944;
+                        let t946 = t433 * t916;
+                        let t947 = 4.0 * t946;
+                        let t948 = t945 + t947;
+                        let t949 = t943 - t948;
+                        t949
+                    } else {
+                        0.0
+                    };
+                    t935
+                };
+                t934
+            };
+            t918
+        };
+        let t950 = -t917;
+        let t951 = t796 + t864;
+        let t952 = t858 * t951;
+        let t953 = t456 * t874;
+        let t954 = t391 * t952;
+        let t955 = t953 - t954;
+        let t956 = t859 * t955;
+        let t957: f64 = if c29 {
+            0.0
+        } else {
+            let t958 = -t956;
+            t958
+        };
+        let t959 = params.k * t957;
+        let t960 = t69 * t959;
+        let t961 = t860 + t960;
+        let t962 = t861 * t892;
+        let t963 = t463 * t961;
+        let t964 = t462 * t962;
+        let t965 = t963 - t964;
+        let t966 = t950 - t965;
+        let t967 = t86 * t864;
+        let t968 = t862 + t967;
+        let t969 = t466 * t962;
+        let t970 = t463 * t968;
+        let t971 = t970 - t969;
+        let t972 = t966 - t971;
+        let t973 = p_star[3][1] + t972;
+        let t974 = t115 * t470;
+        let t975 = t116 * t974;
+        let t976 = t117 * t470;
+        let t977 = t115 * t975;
+        let t978 = -4.0 * t977;
+        let t979 = t978 - t976;
+        let t980 = t117 * t974;
+        let t981 = -2.0 * t980;
+        let t982 = t116 * t975;
         let t983 = -4.0 * t982;
-        let t984 = t983 - t981;
-        let t985 = 3.0 * t984;
-        let t986 = t980 + t985;
-        let t987 = t117 * t977;
-        let t988 = -2.0 * t987;
-        let t989 = t116 * t978;
-        let t990 = -4.0 * t989;
-        let t991 = t988 + t990;
-        let t992 = t986 - t991;
-        let t993 = -t992;
-        let t994 = t126 * t470;
-        let t995 = t127 * t994;
-        let t996 = 4.0 * t995;
-        let t997 = -10.0 * t995;
-        let t998 = t470 + t997;
-        let t999 = t128 * t470;
-        let t1000 = t126 * t995;
-        let t1001 = 4.0 * t1000;
-        let t1002 = t999 + t1001;
-        let t1003 = 3.0 * t1002;
-        let t1004 = t998 + t1003;
-        let t1005 = t128 * t994;
-        let t1006 = 2.0 * t1005;
-        let t1007 = t127 * t995;
-        let t1008 = 4.0 * t1007;
-        let t1009 = t1006 + t1008;
-        let t1010 = t1004 - t1009;
-        let t1011: f64 = if c8 { t1010 } else { 0.0 };
-        let t1012: f64 = if c9 { t470 } else { t1011 };
-        let t1013: f64 = if c10 { t993 } else { t1012 };
-        let t1014: f64 = if c11 { 0.0 } else { t1013 };
-        let t1015 = t116 * t470;
-        let t1016 = t115 * t977;
-        let t1017 = -2.0 * t1016;
-        let t1018 = t1017 - t1015;
-        let t1019 = 10.0 * t1018;
-        let t1020 = 4.0 * t978;
-        let t1021 = t140 * t470;
-        let t1022 = t115 * t1018;
-        let t1023 = t1022 - t1021;
-        let t1024 = -4.0 * t1023;
-        let t1025 = t1020 + t1024;
-        let t1026 = 3.0 * t1025;
-        let t1027 = t1019 + t1026;
-        let t1028 = -2.0 * t984;
-        let t1029 = t140 * t977;
-        let t1030 = -2.0 * t1029;
-        let t1031 = t116 * t1018;
-        let t1032 = t1030 + t1031;
-        let t1033 = -4.0 * t1032;
-        let t1034 = t1028 + t1033;
-        let t1035 = t1027 - t1034;
-        let t1036 = -t1035;
-        let t1037 = t127 * t470;
-        let t1038 = t126 * t994;
-        let t1039 = 2.0 * t1038;
-        let t1040 = t1037 + t1039;
-        let t1041 = -10.0 * t1040;
-        let t1042 = t154 * t470;
-        let t1043 = t126 * t1040;
-        let t1044 = t1042 + t1043;
-        let t1045 = 4.0 * t1044;
-        let t1046 = t996 + t1045;
-        let t1047 = 3.0 * t1046;
-        let t1048 = t1041 + t1047;
-        let t1049 = 2.0 * t1002;
-        let t1050 = t154 * t994;
-        let t1051 = 2.0 * t1050;
-        let t1052 = t127 * t1040;
-        let t1053 = t1051 + t1052;
-        let t1054 = 4.0 * t1053;
-        let t1055 = t1049 + t1054;
-        let t1056 = t1048 - t1055;
-        let t1057: f64 = if c8 { t1056 } else { 0.0 };
-        let t1058: f64 = if c9 { 0.0 } else { t1057 };
-        let t1059: f64 = if c10 { t1036 } else { t1058 };
-        let t1060: f64 = if c11 { 0.0 } else { t1059 };
-        let t1061 = t545 * t545;
-        let t1062 = t548 * t548;
-        let t1063 = t550 * t1014;
-        let t1064 = t552 * t552;
-        let t1065 = t470 * t1060;
-        let t1066 = state.r_l[2] * t563;
-        let t1067 = t1066 - params.g;
-        let t1068 = t1067 - p_star[2][2];
-        let t1069 = t470 * t1068;
-        let t1070 = t472 * t1068;
-        let t1071 = t470 * t1069;
-        let t1072 = 2.0 * t1071;
-        let t1073 = t1070 + t1072;
-        let t1074 = 4.0 * t1073;
-        let t1075 = 36.0 * t1069;
-        let t1076 = t1074 + t1075;
-        let t1077 = 28.0 * t1068;
-        let t1078 = t1076 + t1077;
-        let t1079 = 0.041666666666666664 * t1078;
-        let t1080 = t481 * t1068;
-        let t1081 = t482 * t1080;
-        let t1082 = -0.16666666666666666 * t1081;
-        let t1083 = t485 * t1068;
-        let t1084 = t486 * t1083;
-        let t1085 = 0.16666666666666666 * t1084;
-        let t1086 = -36.0 * t1069;
-        let t1087 = t1074 + t1086;
-        let t1088 = t1077 + t1087;
-        let t1089 = 0.041666666666666664 * t1088;
-        let t1090: f64 = if c30 { t1085 } else { t1089 };
-        let t1091: f64 = if c31 { 0.0 } else { t1090 };
-        let t1092: f64 = if c32 { t1082 } else { t1091 };
-        let t1093: f64 = if c33 { t1079 } else { t1092 };
-        let t1094 = t1068 + t1093;
-        let t1095 = 24.0 * t1069;
-        let t1096 = 36.0 * t1068;
-        let t1097 = t1095 + t1096;
-        let t1098 = 0.041666666666666664 * t1097;
-        let t1099 = t482 * t1068;
-        let t1100 = t481 * t1080;
-        let t1101 = 2.0 * t1100;
-        let t1102 = t1099 + t1101;
-        let t1103 = -0.16666666666666666 * t1102;
-        let t1104 = t486 * t1068;
-        let t1105 = t485 * t1083;
-        let t1106 = 2.0 * t1105;
-        let t1107 = t1104 + t1106;
-        let t1108 = 0.16666666666666666 * t1107;
-        let t1109 = -36.0 * t1068;
-        let t1110 = t1095 + t1109;
-        let t1111 = 0.041666666666666664 * t1110;
-        let t1112: f64 = if c30 { t1108 } else { t1111 };
-        let t1113: f64 = if c31 { 0.0 } else { t1112 };
-        let t1114: f64 = if c32 { t1103 } else { t1113 };
-        let t1115: f64 = if c33 { t1098 } else { t1114 };
-        let t1116 = t1014 + t1094;
-        let t1117 = t518 * t1116;
-        let t1118 = t519 * t1117;
-        let t1119 = 10.0 * t1118;
-        let t1120 = t1119 - t1116;
-        let t1121 = t520 * t1116;
-        let t1122 = t518 * t1118;
-        let t1123 = -4.0 * t1122;
-        let t1124 = t1123 - t1121;
-        let t1125 = 3.0 * t1124;
-        let t1126 = t1120 + t1125;
-        let t1127 = t520 * t1117;
-        let t1128 = -2.0 * t1127;
-        let t1129 = t519 * t1118;
-        let t1130 = -4.0 * t1129;
-        let t1131 = t1128 + t1130;
-        let t1132 = t1126 - t1131;
-        let t1133 = -t1132;
-        let t1134 = t529 * t1116;
-        let t1135 = t530 * t1134;
-        let t1136 = -10.0 * t1135;
-        let t1137 = t1116 + t1136;
-        let t1138 = t531 * t1116;
-        let t1139 = t529 * t1135;
-        let t1140 = 4.0 * t1139;
-        let t1141 = t1138 + t1140;
-        let t1142 = 3.0 * t1141;
-        let t1143 = t1137 + t1142;
-        let t1144 = t531 * t1134;
-        let t1145 = 2.0 * t1144;
-        let t1146 = t530 * t1135;
-        let t1147 = 4.0 * t1146;
-        let t1148 = t1145 + t1147;
-        let t1149 = t1143 - t1148;
-        let t1150: f64 = if c34 { t1149 } else { 0.0 };
-        let t1151: f64 = if c35 { t1116 } else { t1150 };
-        let t1152: f64 = if c36 { t1133 } else { t1151 };
-        let t1153: f64 = if c37 { 0.0 } else { t1152 };
-        let t1154 = -t1153;
-        let t1155 = t1014 + t1068;
-        let t1156 = t1061 * t1155;
-        let t1157 = t545 * t1093;
-        let t1158 = t497 * t1156;
-        let t1159 = t1157 - t1158;
-        let t1160 = t1062 * t1159;
-        let t1161 = -t1160;
-        let t1162: f64 = if c38 { 0.0 } else { t1161 };
-        let t1163 = params.k * t1162;
-        let t1164 = t139 * t1163;
-        let t1165 = t1063 + t1164;
-        let t1166 = t1064 * t1115;
-        let t1167 = t552 * t1165;
-        let t1168 = t551 * t1166;
-        let t1169 = t1167 - t1168;
-        let t1170 = t1154 - t1169;
-        let t1171 = t170 * t1068;
-        let t1172 = t1065 + t1171;
-        let t1173 = t555 * t1166;
-        let t1174 = t552 * t1172;
-        let t1175 = t1174 - t1173;
-        let t1176 = t1170 - t1175;
-        let t1177 = p_star[3][2] + t1176;
-        let t1178 = t174 * t381;
-        let t1179 = t177 * t469;
-        let t1180 = t180 * t558;
-        let t1181 = t575 * t575;
-        let t1182 = -2.0 * t1181;
-        let t1183 = t294 * t576;
-        let t1184 = -4.0 * t1183;
-        let t1185 = t575 * t576;
-        let t1186 = -4.0 * t1185;
-        let t1187 = -2.0 * t1185;
-        let t1188 = t592 * t592;
-        let t1189 = 2.0 * t1188;
-        let t1190 = t294 * t593;
-        let t1191 = 4.0 * t1190;
-        let t1192 = t592 * t593;
-        let t1193 = 4.0 * t1192;
-        let t1194 = 2.0 * t1192;
-        let t1195 = t294 * t575;
-        let t1196 = -2.0 * t1195;
-        let t1197 = t294 * t616;
-        let t1198 = t575 * t616;
-        let t1199 = -2.0 * t1198;
-        let t1200 = t294 * t592;
-        let t1201 = 2.0 * t1200;
-        let t1202 = t294 * t638;
-        let t1203 = t592 * t638;
-        let t1204 = 2.0 * t1203;
-        let t1205 = t174 * t563;
-        let t1206 = t612 * t760;
-        let t1207 = t658 * t665;
-        let t1208 = state.r_l[0] * t774;
-        let t1209 = t1178 + t1208;
-        let t1210 = state.r_l[1] * t975;
-        let t1211 = t1179 + t1210;
-        let t1212 = t1209 + t1211;
-        let t1213 = state.r_l[2] * t1177;
-        let t1214 = t1180 + t1213;
-        let t1215 = t1212 + t1214;
-        let t1216 = t3 * t665;
-        let t1217 = t1216 - t295;
-        let t1218 = t4 * t1217;
-        let t1219 = t1182 + t1218;
-        let t1220 = 10.0 * t1219;
-        let t1221 = t1220 - t665;
-        let t1222 = t5 * t665;
-        let t1223 = t1184 + t1222;
-        let t1224 = t3 * t1219;
-        let t1225 = t1224 - t1183;
-        let t1226 = -4.0 * t1225;
-        let t1227 = t1226 - t1223;
-        let t1228 = 3.0 * t1227;
-        let t1229 = t1221 + t1228;
-        let t1230 = t5 * t1217;
-        let t1231 = t1186 + t1230;
-        let t1232 = -2.0 * t1231;
-        let t1233 = t4 * t1219;
-        let t1234 = t1187 + t1233;
-        let t1235 = -4.0 * t1234;
-        let t1236 = t1232 + t1235;
-        let t1237 = t1229 - t1236;
-        let t1238 = -t1237;
-        let t1239 = t14 * t665;
-        let t1240 = t295 + t1239;
-        let t1241 = t15 * t1240;
-        let t1242 = t1189 + t1241;
-        let t1243 = 4.0 * t1242;
-        let t1244 = -10.0 * t1242;
-        let t1245 = t665 + t1244;
-        let t1246 = t16 * t665;
-        let t1247 = t1191 + t1246;
-        let t1248 = t14 * t1242;
-        let t1249 = t1190 + t1248;
-        let t1250 = 4.0 * t1249;
-        let t1251 = t1247 + t1250;
-        let t1252 = 3.0 * t1251;
-        let t1253 = t1245 + t1252;
-        let t1254 = t16 * t1240;
-        let t1255 = t1193 + t1254;
-        let t1256 = 2.0 * t1255;
-        let t1257 = t15 * t1242;
-        let t1258 = t1194 + t1257;
-        let t1259 = 4.0 * t1258;
-        let t1260 = t1256 + t1259;
-        let t1261 = t1253 - t1260;
-        let t1262: f64 = if c0 { t1261 } else { 0.0 };
-        let t1263: f64 = if c1 { t665 } else { t1262 };
-        let t1264: f64 = if c2 { t1238 } else { t1263 };
-        let t1265: f64 = if c3 { 0.0 } else { t1264 };
-        let t1266 = t4 * t665;
-        let t1267 = t1196 + t1266;
-        let t1268 = t3 * t1217;
-        let t1269 = t1268 - t1195;
-        let t1270 = -2.0 * t1269;
-        let t1271 = t1270 - t1267;
-        let t1272 = 10.0 * t1271;
-        let t1273 = 4.0 * t1219;
-        let t1274 = t28 * t665;
-        let t1275 = t1197 + t1274;
-        let t1276 = t3 * t1271;
-        let t1277 = t1276 - t1197;
-        let t1278 = t1277 - t1275;
-        let t1279 = -4.0 * t1278;
-        let t1280 = t1273 + t1279;
-        let t1281 = 3.0 * t1280;
-        let t1282 = t1272 + t1281;
-        let t1283 = -2.0 * t1227;
-        let t1284 = t28 * t1217;
-        let t1285 = t1198 + t1284;
-        let t1286 = -2.0 * t1285;
-        let t1287 = t4 * t1271;
-        let t1288 = t1199 + t1287;
-        let t1289 = t1286 + t1288;
-        let t1290 = -4.0 * t1289;
-        let t1291 = t1283 + t1290;
-        let t1292 = t1282 - t1291;
-        let t1293 = -t1292;
-        let t1294 = t15 * t665;
-        let t1295 = t1201 + t1294;
-        let t1296 = t14 * t1240;
-        let t1297 = t1200 + t1296;
-        let t1298 = 2.0 * t1297;
-        let t1299 = t1295 + t1298;
-        let t1300 = -10.0 * t1299;
-        let t1301 = t42 * t665;
-        let t1302 = t1202 + t1301;
-        let t1303 = t14 * t1299;
-        let t1304 = t1202 + t1303;
-        let t1305 = t1302 + t1304;
-        let t1306 = 4.0 * t1305;
-        let t1307 = t1243 + t1306;
-        let t1308 = 3.0 * t1307;
-        let t1309 = t1300 + t1308;
-        let t1310 = 2.0 * t1251;
-        let t1311 = t42 * t1240;
-        let t1312 = t1203 + t1311;
-        let t1313 = 2.0 * t1312;
-        let t1314 = t15 * t1299;
-        let t1315 = t1204 + t1314;
-        let t1316 = t1313 + t1315;
-        let t1317 = 4.0 * t1316;
-        let t1318 = t1310 + t1317;
-        let t1319 = t1309 - t1318;
-        let t1320: f64 = if c0 { t1319 } else { 0.0 };
-        let t1321: f64 = if c1 { 0.0 } else { t1320 };
-        let t1322: f64 = if c2 { t1293 } else { t1321 };
-        let t1323: f64 = if c3 { 0.0 } else { t1322 };
-        let t1324 = t368 * t753;
-        let t1325 = t371 * t757;
-        let t1326 = t373 * t1265;
-        let t1327 = t1206 + t1326;
-        let t1328 = t375 * t763;
-        let t1329 = t294 * t1323;
-        let t1330 = t1207 + t1329;
-        let t1331 = state.r_l[0] * t1215;
-        let t1332 = t1205 + t1331;
-        let t1333 = t1332 - p_star[3][0];
-        let t1334 = t665 * t665;
-        let t1335 = t294 * t1333;
-        let t1336 = t1334 + t1335;
-        let t1337 = t665 * t666;
+        let t984 = t981 + t983;
+        let t985 = t120 * t470;
+        let t986 = t121 * t985;
+        let t987 = t122 * t470;
+        let t988 = t120 * t986;
+        let t989 = 4.0 * t988;
+        let t990 = t987 + t989;
+        let t991 = t122 * t985;
+        let t992 = 2.0 * t991;
+        let t993 = t121 * t986;
+        let t994 = 4.0 * t993;
+        let t995 = t992 + t994;
+        let t996: f64 = if c8 {
+            0.0
+        } else {
+            let t997: f64 = if c9 {
+                let t998 = 10.0 * t975;
+                let t999 = t998 - t470;
+                let t1000 = 3.0 * t979;
+                let t1001 = t999 + t1000;
+                let t1002 = t1001 - t984;
+                let t1003 = -t1002;
+                t1003
+            } else {
+                let t1004: f64 = if c10 {
+                    t470
+                } else {
+                    let t1005: f64 = if c11 {
+                        let t1006 = -10.0 * t986;
+                        let t1007 = t470 + t1006;
+                        let t1008 = 3.0 * t990;
+                        let t1009 = t1007 + t1008;
+                        let t1010 = t1009 - t995;
+                        t1010
+                    } else {
+                        0.0
+                    };
+                    t1005
+                };
+                t1004
+            };
+            t997
+        };
+        let t1011 = t116 * t470;
+        let t1012 = t115 * t974;
+        let t1013 = -2.0 * t1012;
+        let t1014 = t1013 - t1011;
+        let t1015 = t121 * t470;
+        let t1016 = t120 * t985;
+        let t1017 = 2.0 * t1016;
+        let t1018 = t1015 + t1017;
+        let t1019: f64 = if c8 {
+            0.0
+        } else {
+            let t1020: f64 = if c9 {
+                let t1021 = 10.0 * t1014;
+                let t1022 = 4.0 * t975;
+                let t1023 = t140 * t470;
+                let t1024 = t115 * t1014;
+                let t1025 = t1024 - t1023;
+                let t1026 = -4.0 * t1025;
+                let t1027 = t1022 + t1026;
+                let t1028 = 3.0 * t1027;
+                let t1029 = t1021 + t1028;
+                let t1030 = -2.0 * t979;
+                let t1031 = t140 * t974;
+                let t1032 = -2.0 * t1031;
+                let t1033 = t116 * t1014;
+                let t1034 = t1032 + t1033;
+                let t1035 = -4.0 * t1034;
+                let t1036 = t1030 + t1035;
+                let t1037 = t1029 - t1036;
+                let t1038 = -t1037;
+                t1038
+            } else {
+                let t1039: f64 = if c10 {
+                    0.0
+                } else {
+                    let t1040: f64 = if c11 {
+                        let t1041 = 4.0 * t986;
+                        let t1042 = -10.0 * t1018;
+                        let t1043 = t141 * t470;
+                        let t1044 = t120 * t1018;
+                        let t1045 = t1043 + t1044;
+                        let t1046 = 4.0 * t1045;
+                        let t1047 = t1041 + t1046;
+                        let t1048 = 3.0 * t1047;
+                        let t1049 = t1042 + t1048;
+                        let t1050 = 2.0 * t990;
+                        let t1051 = t141 * t985;
+                        let t1052 = 2.0 * t1051;
+                        let t1053 = t121 * t1018;
+                        let t1054 = t1052 + t1053;
+                        let t1055 = 4.0 * t1054;
+                        let t1056 = t1050 + t1055;
+                        let t1057 = t1049 - t1056;
+                        t1057
+                    } else {
+                        0.0
+                    };
+                    t1040
+                };
+                t1039
+            };
+            t1020
+        };
+        let t1058 = t545 * t545;
+        let t1059 = t548 * t548;
+        let t1060 = t550 * t996;
+        let t1061 = t552 * t552;
+        let t1062 = t470 * t1019;
+        let t1063 = state.r_l[2] * t563;
+        let t1064 = t1063 - params.g;
+        let t1065 = t1064 - p_star[2][2];
+        let t1066 = t470 * t1065;
+        let t1067 = t472 * t1065;
+        let t1068 = t470 * t1066;
+        let t1069 = 2.0 * t1068;
+        let t1070 = t1067 + t1069;
+        let t1071 = 4.0 * t1070;
+        let t1072 = 28.0 * t1065;
+        let t1073 = t476 * t1065;
+        let t1074 = t478 * t1065;
+        let t1075: f64 = if c30 {
+            let t1076 = 36.0 * t1066;
+            let t1077 = t1071 + t1076;
+            let t1078 = t1077 + t1072;
+            let t1079 = 0.041666666666666664 * t1078;
+            t1079
+        } else {
+            let t1080: f64 = if c31 {
+                let t1081 = t477 * t1073;
+                let t1082 = -0.16666666666666666 * t1081;
+                t1082
+            } else {
+                let t1083: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1084: f64 = if c33 {
+                        let t1085 = t479 * t1074;
+                        let t1086 = 0.16666666666666666 * t1085;
+                        t1086
+                    } else {
+                        let t1087 = -36.0 * t1066;
+                        let t1088 = t1071 + t1087;
+                        let t1089 = t1072 + t1088;
+                        let t1090 = 0.041666666666666664 * t1089;
+                        t1090
+                    };
+                    t1084
+                };
+                t1083
+            };
+            t1080
+        };
+        let t1091 = t1065 + t1075;
+        let t1092 = 24.0 * t1066;
+        let t1093: f64 = if c30 {
+            let t1094 = 36.0 * t1065;
+            let t1095 = t1092 + t1094;
+            let t1096 = 0.041666666666666664 * t1095;
+            t1096
+        } else {
+            let t1097: f64 = if c31 {
+                let t1098 = t477 * t1065;
+                let t1099 = t476 * t1073;
+                let t1100 = 2.0 * t1099;
+                let t1101 = t1098 + t1100;
+                let t1102 = -0.16666666666666666 * t1101;
+                t1102
+            } else {
+                let t1103: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1104: f64 = if c33 {
+                        let t1105 = t479 * t1065;
+                        let t1106 = t478 * t1074;
+                        let t1107 = 2.0 * t1106;
+                        let t1108 = t1105 + t1107;
+                        let t1109 = 0.16666666666666666 * t1108;
+                        t1109
+                    } else {
+                        let t1110 = -36.0 * t1065;
+                        let t1111 = t1092 + t1110;
+                        let t1112 = 0.041666666666666664 * t1111;
+                        t1112
+                    };
+                    t1104
+                };
+                t1103
+            };
+            t1097
+        };
+        let t1113 = t996 + t1091;
+        let t1114 = t518 * t1113;
+        let t1115 = t519 * t1114;
+        let t1116 = t521 * t1113;
+        let t1117 = t522 * t1116;
+        let t1118: f64 = if c34 {
+            0.0
+        } else {
+            let t1119: f64 = if c35 {
+                let t1120 = 10.0 * t1115;
+                let t1121 = t1120 - t1113;
+                let t1122 = t520 * t1113;
+                let t1123 = t518 * t1115;
+                let t1124 = -4.0 * t1123;
+                let t1125 = t1124 - t1122;
+                let t1126 = 3.0 * t1125;
+                let t1127 = t1121 + t1126;
+                let t1128 = t520 * t1114;
+                let t1129 = -2.0 * t1128;
+                let t1130 = t519 * t1115;
+                let t1131 = -4.0 * t1130;
+                let t1132 = t1129 + t1131;
+                let t1133 = t1127 - t1132;
+                let t1134 = -t1133;
+                t1134
+            } else {
+                let t1135: f64 = if c36 {
+                    t1113
+                } else {
+                    let t1136: f64 = if c37 {
+                        let t1137 = -10.0 * t1117;
+                        let t1138 = t1113 + t1137;
+                        let t1139 = t523 * t1113;
+                        let t1140 = t521 * t1117;
+                        let t1141 = 4.0 * t1140;
+                        let t1142 = t1139 + t1141;
+                        let t1143 = 3.0 * t1142;
+                        let t1144 = t1138 + t1143;
+                        let t1145 = t523 * t1116;
+                        let t1146 = 2.0 * t1145;
+                        let t1147 = t522 * t1117;
+                        let t1148 = 4.0 * t1147;
+                        let t1149 = t1146 + t1148;
+                        let t1150 = t1144 - t1149;
+                        t1150
+                    } else {
+                        0.0
+                    };
+                    t1136
+                };
+                t1135
+            };
+            t1119
+        };
+        let t1151 = -t1118;
+        let t1152 = t996 + t1065;
+        let t1153 = t1058 * t1152;
+        let t1154 = t545 * t1075;
+        let t1155 = t480 * t1153;
+        let t1156 = t1154 - t1155;
+        let t1157 = t1059 * t1156;
+        let t1158: f64 = if c38 {
+            0.0
+        } else {
+            let t1159 = -t1157;
+            t1159
+        };
+        let t1160 = params.k * t1158;
+        let t1161 = t125 * t1160;
+        let t1162 = t1060 + t1161;
+        let t1163 = t1061 * t1093;
+        let t1164 = t552 * t1162;
+        let t1165 = t551 * t1163;
+        let t1166 = t1164 - t1165;
+        let t1167 = t1151 - t1166;
+        let t1168 = t142 * t1065;
+        let t1169 = t1062 + t1168;
+        let t1170 = t555 * t1163;
+        let t1171 = t552 * t1169;
+        let t1172 = t1171 - t1170;
+        let t1173 = t1167 - t1172;
+        let t1174 = p_star[3][2] + t1173;
+        let t1175 = t174 * t381;
+        let t1176 = t177 * t469;
+        let t1177 = t180 * t558;
+        let t1178 = t574 * t574;
+        let t1179 = -2.0 * t1178;
+        let t1180 = t294 * t575;
+        let t1181 = -4.0 * t1180;
+        let t1182 = t585 * t585;
+        let t1183 = 2.0 * t1182;
+        let t1184 = t294 * t586;
+        let t1185 = 4.0 * t1184;
+        let t1186 = t174 * t563;
+        let t1187 = t596 * t759;
+        let t1188 = t619 * t664;
+        let t1189 = state.r_l[0] * t773;
+        let t1190 = t1175 + t1189;
+        let t1191 = state.r_l[1] * t973;
+        let t1192 = t1176 + t1191;
+        let t1193 = t1190 + t1192;
+        let t1194 = state.r_l[2] * t1174;
+        let t1195 = t1177 + t1194;
+        let t1196 = t1193 + t1195;
+        let t1197 = t3 * t664;
+        let t1198 = t1197 - t295;
+        let t1199 = t4 * t1198;
+        let t1200 = t1179 + t1199;
+        let t1201 = t5 * t664;
+        let t1202 = t1181 + t1201;
+        let t1203 = t3 * t1200;
+        let t1204 = t1203 - t1180;
+        let t1205 = -4.0 * t1204;
+        let t1206 = t1205 - t1202;
+        let t1207 = t8 * t664;
+        let t1208 = t295 + t1207;
+        let t1209 = t9 * t1208;
+        let t1210 = t1183 + t1209;
+        let t1211 = t10 * t664;
+        let t1212 = t1185 + t1211;
+        let t1213 = t8 * t1210;
+        let t1214 = t1184 + t1213;
+        let t1215 = 4.0 * t1214;
+        let t1216 = t1212 + t1215;
+        let t1217: f64 = if c0 {
+            0.0
+        } else {
+            let t1218: f64 = if c1 {
+                let t1219 = t574 * t575;
+                let t1220 = -4.0 * t1219;
+                let t1221 = -2.0 * t1219;
+                let t1222 = 10.0 * t1200;
+                let t1223 = t1222 - t664;
+                let t1224 = 3.0 * t1206;
+                let t1225 = t1223 + t1224;
+                let t1226 = t5 * t1198;
+                let t1227 = t1220 + t1226;
+                let t1228 = -2.0 * t1227;
+                let t1229 = t4 * t1200;
+                let t1230 = t1221 + t1229;
+                let t1231 = -4.0 * t1230;
+                let t1232 = t1228 + t1231;
+                let t1233 = t1225 - t1232;
+                let t1234 = -t1233;
+                t1234
+            } else {
+                let t1235: f64 = if c2 {
+                    t664
+                } else {
+                    let t1236: f64 = if c3 {
+                        let t1237 = t585 * t586;
+                        let t1238 = 4.0 * t1237;
+                        let t1239 = 2.0 * t1237;
+                        let t1240 = -10.0 * t1210;
+                        let t1241 = t664 + t1240;
+                        let t1242 = 3.0 * t1216;
+                        let t1243 = t1241 + t1242;
+                        let t1244 = t10 * t1208;
+                        let t1245 = t1238 + t1244;
+                        let t1246 = 2.0 * t1245;
+                        let t1247 = t9 * t1210;
+                        let t1248 = t1239 + t1247;
+                        let t1249 = 4.0 * t1248;
+                        let t1250 = t1246 + t1249;
+                        let t1251 = t1243 - t1250;
+                        t1251
+                    } else {
+                        0.0
+                    };
+                    t1236
+                };
+                t1235
+            };
+            t1218
+        };
+        let t1252: f64 = if c0 {
+            0.0
+        } else {
+            let t1253: f64 = if c1 {
+                let t1254 = t294 * t574;
+                let t1255 = -2.0 * t1254;
+                let t1256 = t294 * t614;
+                let t1257 = t574 * t614;
+                let t1258 = -2.0 * t1257;
+                let t1259 = t4 * t664;
+                let t1260 = t1255 + t1259;
+                let t1261 = t3 * t1198;
+                let t1262 = t1261 - t1254;
+                let t1263 = -2.0 * t1262;
+                let t1264 = t1263 - t1260;
+                let t1265 = 10.0 * t1264;
+                let t1266 = 4.0 * t1200;
+                let t1267 = t28 * t664;
+                let t1268 = t1256 + t1267;
+                let t1269 = t3 * t1264;
+                let t1270 = t1269 - t1256;
+                let t1271 = t1270 - t1268;
+                let t1272 = -4.0 * t1271;
+                let t1273 = t1266 + t1272;
+                let t1274 = 3.0 * t1273;
+                let t1275 = t1265 + t1274;
+                let t1276 = -2.0 * t1206;
+                let t1277 = t28 * t1198;
+                let t1278 = t1257 + t1277;
+                let t1279 = -2.0 * t1278;
+                let t1280 = t4 * t1264;
+                let t1281 = t1258 + t1280;
+                let t1282 = t1279 + t1281;
+                let t1283 = -4.0 * t1282;
+                let t1284 = t1276 + t1283;
+                let t1285 = t1275 - t1284;
+                let t1286 = -t1285;
+                t1286
+            } else {
+                let t1287: f64 = if c2 {
+                    0.0
+                } else {
+                    let t1288: f64 = if c3 {
+                        let t1289 = t294 * t585;
+                        let t1290 = 2.0 * t1289;
+                        let t1291 = t294 * t618;
+                        let t1292 = t585 * t618;
+                        let t1293 = 2.0 * t1292;
+                        let t1294 = 4.0 * t1210;
+                        let t1295 = t9 * t664;
+                        let t1296 = t1290 + t1295;
+                        let t1297 = t8 * t1208;
+                        let t1298 = t1289 + t1297;
+                        let t1299 = 2.0 * t1298;
+                        let t1300 = t1296 + t1299;
+                        let t1301 = -10.0 * t1300;
+                        let t1302 = t29 * t664;
+                        let t1303 = t1291 + t1302;
+                        let t1304 = t8 * t1300;
+                        let t1305 = t1291 + t1304;
+                        let t1306 = t1303 + t1305;
+                        let t1307 = 4.0 * t1306;
+                        let t1308 = t1294 + t1307;
+                        let t1309 = 3.0 * t1308;
+                        let t1310 = t1301 + t1309;
+                        let t1311 = 2.0 * t1216;
+                        let t1312 = t29 * t1208;
+                        let t1313 = t1292 + t1312;
+                        let t1314 = 2.0 * t1313;
+                        let t1315 = t9 * t1300;
+                        let t1316 = t1293 + t1315;
+                        let t1317 = t1314 + t1316;
+                        let t1318 = 4.0 * t1317;
+                        let t1319 = t1311 + t1318;
+                        let t1320 = t1310 - t1319;
+                        t1320
+                    } else {
+                        0.0
+                    };
+                    t1288
+                };
+                t1287
+            };
+            t1253
+        };
+        let t1321 = t373 * t1217;
+        let t1322 = t1187 + t1321;
+        let t1323 = t375 * t762;
+        let t1324 = t294 * t1252;
+        let t1325 = t1188 + t1324;
+        let t1326 = state.r_l[0] * t1196;
+        let t1327 = t1186 + t1326;
+        let t1328 = t1327 - p_star[3][0];
+        let t1329 = t664 * t664;
+        let t1330 = t294 * t1328;
+        let t1331 = t1329 + t1330;
+        let t1332 = t664 * t665;
+        let t1333 = 2.0 * t1332;
+        let t1334 = t295 * t1328;
+        let t1335 = t1333 + t1334;
+        let t1336 = t294 * t1331;
+        let t1337 = t1332 + t1336;
         let t1338 = 2.0 * t1337;
-        let t1339 = t295 * t1333;
-        let t1340 = t1338 + t1339;
-        let t1341 = t294 * t1336;
-        let t1342 = t1337 + t1341;
-        let t1343 = 2.0 * t1342;
-        let t1344 = t1340 + t1343;
-        let t1345 = 4.0 * t1344;
-        let t1346 = 36.0 * t1336;
-        let t1347 = t1345 + t1346;
-        let t1348 = 28.0 * t1333;
-        let t1349 = t1347 + t1348;
-        let t1350 = 0.041666666666666664 * t1349;
-        let t1351 = t304 * t1333;
-        let t1352 = t1334 + t1351;
-        let t1353 = t677 * t677;
-        let t1354 = 2.0 * t1353;
-        let t1355 = t305 * t1352;
-        let t1356 = t1354 + t1355;
-        let t1357 = -0.16666666666666666 * t1356;
-        let t1358 = t308 * t1333;
-        let t1359 = t1334 + t1358;
-        let t1360 = t680 * t680;
-        let t1361 = 2.0 * t1360;
-        let t1362 = t309 * t1359;
-        let t1363 = t1361 + t1362;
-        let t1364 = 0.16666666666666666 * t1363;
-        let t1365 = -36.0 * t1336;
-        let t1366 = t1345 + t1365;
-        let t1367 = t1348 + t1366;
-        let t1368 = 0.041666666666666664 * t1367;
-        let t1369: f64 = if c12 { t1364 } else { t1368 };
-        let t1370: f64 = if c13 { 0.0 } else { t1369 };
-        let t1371: f64 = if c14 { t1357 } else { t1370 };
-        let t1372: f64 = if c15 { t1350 } else { t1371 };
-        let t1373 = t1333 + t1372;
-        let t1374 = 24.0 * t1336;
-        let t1375 = 36.0 * t1333;
-        let t1376 = t1374 + t1375;
-        let t1377 = 0.041666666666666664 * t1376;
-        let t1378 = t665 * t677;
-        let t1379 = 2.0 * t1378;
-        let t1380 = t305 * t1333;
-        let t1381 = t1379 + t1380;
-        let t1382 = t304 * t1352;
-        let t1383 = t1378 + t1382;
-        let t1384 = 2.0 * t1383;
-        let t1385 = t1381 + t1384;
-        let t1386 = -0.16666666666666666 * t1385;
-        let t1387 = t665 * t680;
-        let t1388 = 2.0 * t1387;
-        let t1389 = t309 * t1333;
-        let t1390 = t1388 + t1389;
-        let t1391 = t308 * t1359;
-        let t1392 = t1387 + t1391;
-        let t1393 = 2.0 * t1392;
-        let t1394 = t1390 + t1393;
-        let t1395 = 0.16666666666666666 * t1394;
-        let t1396 = -36.0 * t1333;
-        let t1397 = t1374 + t1396;
-        let t1398 = 0.041666666666666664 * t1397;
-        let t1399: f64 = if c12 { t1395 } else { t1398 };
-        let t1400: f64 = if c13 { 0.0 } else { t1399 };
-        let t1401: f64 = if c14 { t1386 } else { t1400 };
-        let t1402: f64 = if c15 { t1377 } else { t1401 };
-        let t1403 = t1265 + t1373;
-        let t1404 = t713 * t713;
-        let t1405 = t341 * t1403;
-        let t1406 = t1405 - t1404;
-        let t1407 = t714 * t714;
-        let t1408 = -2.0 * t1407;
-        let t1409 = t342 * t1406;
-        let t1410 = t1408 + t1409;
-        let t1411 = 10.0 * t1410;
-        let t1412 = t1411 - t1403;
-        let t1413 = t713 * t715;
-        let t1414 = -4.0 * t1413;
-        let t1415 = t343 * t1403;
-        let t1416 = t1414 + t1415;
-        let t1417 = t341 * t1410;
-        let t1418 = t1417 - t1413;
-        let t1419 = -4.0 * t1418;
-        let t1420 = t1419 - t1416;
-        let t1421 = 3.0 * t1420;
-        let t1422 = t1412 + t1421;
-        let t1423 = t714 * t715;
-        let t1424 = -4.0 * t1423;
-        let t1425 = t343 * t1406;
-        let t1426 = t1424 + t1425;
-        let t1427 = -2.0 * t1426;
-        let t1428 = -2.0 * t1423;
-        let t1429 = t342 * t1410;
-        let t1430 = t1428 + t1429;
-        let t1431 = -4.0 * t1430;
-        let t1432 = t1427 + t1431;
-        let t1433 = t1422 - t1432;
-        let t1434 = -t1433;
-        let t1435 = t352 * t1403;
-        let t1436 = t1404 + t1435;
-        let t1437 = t731 * t731;
-        let t1438 = 2.0 * t1437;
-        let t1439 = t353 * t1436;
-        let t1440 = t1438 + t1439;
-        let t1441 = -10.0 * t1440;
-        let t1442 = t1403 + t1441;
-        let t1443 = t713 * t732;
-        let t1444 = 4.0 * t1443;
-        let t1445 = t354 * t1403;
-        let t1446 = t1444 + t1445;
-        let t1447 = t352 * t1440;
-        let t1448 = t1443 + t1447;
-        let t1449 = 4.0 * t1448;
-        let t1450 = t1446 + t1449;
-        let t1451 = 3.0 * t1450;
-        let t1452 = t1442 + t1451;
-        let t1453 = t731 * t732;
-        let t1454 = 4.0 * t1453;
-        let t1455 = t354 * t1436;
-        let t1456 = t1454 + t1455;
-        let t1457 = 2.0 * t1456;
-        let t1458 = 2.0 * t1453;
-        let t1459 = t353 * t1440;
-        let t1460 = t1458 + t1459;
-        let t1461 = 4.0 * t1460;
-        let t1462 = t1457 + t1461;
-        let t1463 = t1452 - t1462;
-        let t1464: f64 = if c16 { t1463 } else { 0.0 };
-        let t1465: f64 = if c17 { t1403 } else { t1464 };
-        let t1466: f64 = if c18 { t1434 } else { t1465 };
-        let t1467: f64 = if c19 { 0.0 } else { t1466 };
-        let t1468 = -t1467;
-        let t1469 = t1265 + t1333;
-        let t1470 = t752 * t1324;
-        let t1471 = -2.0 * t1470;
-        let t1472 = t659 * t1469;
-        let t1473 = t1471 + t1472;
-        let t1474 = t690 * t753;
-        let t1475 = t368 * t1372;
-        let t1476 = t1475 - t1474;
-        let t1477 = t320 * t1473;
-        let t1478 = t1474 + t1477;
-        let t1479 = t1476 - t1478;
-        let t1480 = t756 * t1325;
-        let t1481 = -2.0 * t1480;
-        let t1482 = t660 * t1479;
-        let t1483 = t1481 + t1482;
-        let t1484 = -t1483;
-        let t1485: f64 = if c20 { 0.0 } else { t1484 };
-        let t1486 = params.k * t1485;
-        let t1487 = t27 * t1486;
-        let t1488 = t1206 + t1487;
-        let t1489 = t1327 + t1488;
-        let t1490 = t712 * t1328;
-        let t1491 = -2.0 * t1490;
-        let t1492 = t662 * t1402;
-        let t1493 = t1491 + t1492;
-        let t1494 = t762 * t763;
-        let t1495 = t375 * t1489;
-        let t1496 = t1495 - t1494;
-        let t1497 = t374 * t1493;
-        let t1498 = t1494 + t1497;
-        let t1499 = t1496 - t1498;
-        let t1500 = t1468 - t1499;
-        let t1501 = t58 * t1333;
-        let t1502 = t1207 + t1501;
-        let t1503 = t1330 + t1502;
-        let t1504 = t763 * t769;
-        let t1505 = t378 * t1493;
-        let t1506 = t1504 + t1505;
-        let t1507 = t375 * t1503;
-        let t1508 = t1507 - t1504;
-        let t1509 = t1508 - t1506;
-        let t1510 = t1500 - t1509;
-        let t1511 = p_star[4][0] + t1510;
-        let t1512 = t776 * t776;
-        let t1513 = -2.0 * t1512;
-        let t1514 = t382 * t777;
-        let t1515 = -4.0 * t1514;
-        let t1516 = t776 * t777;
-        let t1517 = -4.0 * t1516;
-        let t1518 = -2.0 * t1516;
-        let t1519 = t793 * t793;
-        let t1520 = 2.0 * t1519;
-        let t1521 = t382 * t794;
-        let t1522 = 4.0 * t1521;
-        let t1523 = t793 * t794;
-        let t1524 = 4.0 * t1523;
-        let t1525 = 2.0 * t1523;
-        let t1526 = t382 * t776;
-        let t1527 = -2.0 * t1526;
-        let t1528 = t382 * t817;
-        let t1529 = t776 * t817;
-        let t1530 = -2.0 * t1529;
-        let t1531 = t382 * t793;
-        let t1532 = 2.0 * t1531;
-        let t1533 = t382 * t839;
-        let t1534 = t793 * t839;
-        let t1535 = 2.0 * t1534;
-        let t1536 = t177 * t563;
-        let t1537 = t813 * t961;
-        let t1538 = t859 * t866;
-        let t1539 = t59 * t866;
-        let t1540 = t1539 - t383;
-        let t1541 = t60 * t1540;
-        let t1542 = t1513 + t1541;
-        let t1543 = 10.0 * t1542;
-        let t1544 = t1543 - t866;
-        let t1545 = t61 * t866;
-        let t1546 = t1515 + t1545;
-        let t1547 = t59 * t1542;
-        let t1548 = t1547 - t1514;
-        let t1549 = -4.0 * t1548;
-        let t1550 = t1549 - t1546;
-        let t1551 = 3.0 * t1550;
-        let t1552 = t1544 + t1551;
-        let t1553 = t61 * t1540;
-        let t1554 = t1517 + t1553;
-        let t1555 = -2.0 * t1554;
-        let t1556 = t60 * t1542;
-        let t1557 = t1518 + t1556;
-        let t1558 = -4.0 * t1557;
-        let t1559 = t1555 + t1558;
-        let t1560 = t1552 - t1559;
-        let t1561 = -t1560;
-        let t1562 = t70 * t866;
-        let t1563 = t383 + t1562;
-        let t1564 = t71 * t1563;
-        let t1565 = t1520 + t1564;
-        let t1566 = 4.0 * t1565;
-        let t1567 = -10.0 * t1565;
-        let t1568 = t866 + t1567;
-        let t1569 = t72 * t866;
-        let t1570 = t1522 + t1569;
-        let t1571 = t70 * t1565;
-        let t1572 = t1521 + t1571;
-        let t1573 = 4.0 * t1572;
-        let t1574 = t1570 + t1573;
-        let t1575 = 3.0 * t1574;
-        let t1576 = t1568 + t1575;
-        let t1577 = t72 * t1563;
-        let t1578 = t1524 + t1577;
-        let t1579 = 2.0 * t1578;
-        let t1580 = t71 * t1565;
-        let t1581 = t1525 + t1580;
-        let t1582 = 4.0 * t1581;
-        let t1583 = t1579 + t1582;
-        let t1584 = t1576 - t1583;
-        let t1585: f64 = if c4 { t1584 } else { 0.0 };
-        let t1586: f64 = if c5 { t866 } else { t1585 };
-        let t1587: f64 = if c6 { t1561 } else { t1586 };
-        let t1588: f64 = if c7 { 0.0 } else { t1587 };
-        let t1589 = t60 * t866;
-        let t1590 = t1527 + t1589;
-        let t1591 = t59 * t1540;
-        let t1592 = t1591 - t1526;
-        let t1593 = -2.0 * t1592;
-        let t1594 = t1593 - t1590;
-        let t1595 = 10.0 * t1594;
-        let t1596 = 4.0 * t1542;
-        let t1597 = t84 * t866;
-        let t1598 = t1528 + t1597;
-        let t1599 = t59 * t1594;
-        let t1600 = t1599 - t1528;
-        let t1601 = t1600 - t1598;
-        let t1602 = -4.0 * t1601;
-        let t1603 = t1596 + t1602;
-        let t1604 = 3.0 * t1603;
-        let t1605 = t1595 + t1604;
-        let t1606 = -2.0 * t1550;
-        let t1607 = t84 * t1540;
-        let t1608 = t1529 + t1607;
-        let t1609 = -2.0 * t1608;
-        let t1610 = t60 * t1594;
-        let t1611 = t1530 + t1610;
-        let t1612 = t1609 + t1611;
-        let t1613 = -4.0 * t1612;
-        let t1614 = t1606 + t1613;
-        let t1615 = t1605 - t1614;
-        let t1616 = -t1615;
-        let t1617 = t71 * t866;
-        let t1618 = t1532 + t1617;
-        let t1619 = t70 * t1563;
-        let t1620 = t1531 + t1619;
-        let t1621 = 2.0 * t1620;
-        let t1622 = t1618 + t1621;
-        let t1623 = -10.0 * t1622;
-        let t1624 = t98 * t866;
-        let t1625 = t1533 + t1624;
-        let t1626 = t70 * t1622;
-        let t1627 = t1533 + t1626;
-        let t1628 = t1625 + t1627;
-        let t1629 = 4.0 * t1628;
-        let t1630 = t1566 + t1629;
-        let t1631 = 3.0 * t1630;
-        let t1632 = t1623 + t1631;
-        let t1633 = 2.0 * t1574;
-        let t1634 = t98 * t1563;
-        let t1635 = t1534 + t1634;
-        let t1636 = 2.0 * t1635;
-        let t1637 = t71 * t1622;
-        let t1638 = t1535 + t1637;
-        let t1639 = t1636 + t1638;
-        let t1640 = 4.0 * t1639;
-        let t1641 = t1633 + t1640;
-        let t1642 = t1632 - t1641;
-        let t1643: f64 = if c4 { t1642 } else { 0.0 };
-        let t1644: f64 = if c5 { 0.0 } else { t1643 };
-        let t1645: f64 = if c6 { t1616 } else { t1644 };
-        let t1646: f64 = if c7 { 0.0 } else { t1645 };
-        let t1647 = t456 * t954;
-        let t1648 = t459 * t958;
-        let t1649 = t461 * t1588;
-        let t1650 = t1537 + t1649;
-        let t1651 = t463 * t964;
-        let t1652 = t382 * t1646;
-        let t1653 = t1538 + t1652;
-        let t1654 = state.r_l[1] * t1215;
-        let t1655 = t1536 + t1654;
-        let t1656 = t1655 - p_star[3][1];
-        let t1657 = t866 * t866;
-        let t1658 = t382 * t1656;
-        let t1659 = t1657 + t1658;
-        let t1660 = t866 * t867;
+        let t1339 = t1335 + t1338;
+        let t1340 = 4.0 * t1339;
+        let t1341 = 28.0 * t1328;
+        let t1342 = t299 * t1328;
+        let t1343 = t1329 + t1342;
+        let t1344 = t301 * t1328;
+        let t1345 = t1329 + t1344;
+        let t1346: f64 = if c12 {
+            let t1347 = 36.0 * t1331;
+            let t1348 = t1340 + t1347;
+            let t1349 = t1348 + t1341;
+            let t1350 = 0.041666666666666664 * t1349;
+            t1350
+        } else {
+            let t1351: f64 = if c13 {
+                let t1352 = t672 * t672;
+                let t1353 = 2.0 * t1352;
+                let t1354 = t300 * t1343;
+                let t1355 = t1353 + t1354;
+                let t1356 = -0.16666666666666666 * t1355;
+                t1356
+            } else {
+                let t1357: f64 = if c14 {
+                    0.0
+                } else {
+                    let t1358: f64 = if c15 {
+                        let t1359 = t673 * t673;
+                        let t1360 = 2.0 * t1359;
+                        let t1361 = t302 * t1345;
+                        let t1362 = t1360 + t1361;
+                        let t1363 = 0.16666666666666666 * t1362;
+                        t1363
+                    } else {
+                        let t1364 = -36.0 * t1331;
+                        let t1365 = t1340 + t1364;
+                        let t1366 = t1341 + t1365;
+                        let t1367 = 0.041666666666666664 * t1366;
+                        t1367
+                    };
+                    t1358
+                };
+                t1357
+            };
+            t1351
+        };
+        let t1368 = 24.0 * t1331;
+        let t1369: f64 = if c12 {
+            let t1370 = 36.0 * t1328;
+            let t1371 = t1368 + t1370;
+            let t1372 = 0.041666666666666664 * t1371;
+            t1372
+        } else {
+            let t1373: f64 = if c13 {
+                let t1374 = t664 * t672;
+                let t1375 = 2.0 * t1374;
+                let t1376 = t300 * t1328;
+                let t1377 = t1375 + t1376;
+                let t1378 = t299 * t1343;
+                let t1379 = t1374 + t1378;
+                let t1380 = 2.0 * t1379;
+                let t1381 = t1377 + t1380;
+                let t1382 = -0.16666666666666666 * t1381;
+                t1382
+            } else {
+                let t1383: f64 = if c14 {
+                    0.0
+                } else {
+                    let t1384: f64 = if c15 {
+                        let t1385 = t664 * t673;
+                        let t1386 = 2.0 * t1385;
+                        let t1387 = t302 * t1328;
+                        let t1388 = t1386 + t1387;
+                        let t1389 = t301 * t1345;
+                        let t1390 = t1385 + t1389;
+                        let t1391 = 2.0 * t1390;
+                        let t1392 = t1388 + t1391;
+                        let t1393 = 0.16666666666666666 * t1392;
+                        t1393
+                    } else {
+                        let t1394 = -36.0 * t1328;
+                        let t1395 = t1368 + t1394;
+                        let t1396 = 0.041666666666666664 * t1395;
+                        t1396
+                    };
+                    t1384
+                };
+                t1383
+            };
+            t1373
+        };
+        let t1397: f64 = if c16 {
+            0.0
+        } else {
+            let t1398 = t1328 + t1346;
+            let t1399 = t1217 + t1398;
+            let t1400 = t712 * t712;
+            let t1401: f64 = if c17 {
+                let t1402 = t341 * t1399;
+                let t1403 = t1402 - t1400;
+                let t1404 = t713 * t713;
+                let t1405 = -2.0 * t1404;
+                let t1406 = t342 * t1403;
+                let t1407 = t1405 + t1406;
+                let t1408 = 10.0 * t1407;
+                let t1409 = t1408 - t1399;
+                let t1410 = t712 * t714;
+                let t1411 = -4.0 * t1410;
+                let t1412 = t343 * t1399;
+                let t1413 = t1411 + t1412;
+                let t1414 = t341 * t1407;
+                let t1415 = t1414 - t1410;
+                let t1416 = -4.0 * t1415;
+                let t1417 = t1416 - t1413;
+                let t1418 = 3.0 * t1417;
+                let t1419 = t1409 + t1418;
+                let t1420 = t713 * t714;
+                let t1421 = -4.0 * t1420;
+                let t1422 = t343 * t1403;
+                let t1423 = t1421 + t1422;
+                let t1424 = -2.0 * t1423;
+                let t1425 = -2.0 * t1420;
+                let t1426 = t342 * t1407;
+                let t1427 = t1425 + t1426;
+                let t1428 = -4.0 * t1427;
+                let t1429 = t1424 + t1428;
+                let t1430 = t1419 - t1429;
+                let t1431 = -t1430;
+                t1431
+            } else {
+                let t1432: f64 = if c18 {
+                    t1399
+                } else {
+                    let t1433: f64 = if c19 {
+                        let t1434 = t344 * t1399;
+                        let t1435 = t1400 + t1434;
+                        let t1436 = t715 * t715;
+                        let t1437 = 2.0 * t1436;
+                        let t1438 = t345 * t1435;
+                        let t1439 = t1437 + t1438;
+                        let t1440 = -10.0 * t1439;
+                        let t1441 = t1399 + t1440;
+                        let t1442 = t712 * t716;
+                        let t1443 = 4.0 * t1442;
+                        let t1444 = t346 * t1399;
+                        let t1445 = t1443 + t1444;
+                        let t1446 = t344 * t1439;
+                        let t1447 = t1442 + t1446;
+                        let t1448 = 4.0 * t1447;
+                        let t1449 = t1445 + t1448;
+                        let t1450 = 3.0 * t1449;
+                        let t1451 = t1441 + t1450;
+                        let t1452 = t715 * t716;
+                        let t1453 = 4.0 * t1452;
+                        let t1454 = t346 * t1435;
+                        let t1455 = t1453 + t1454;
+                        let t1456 = 2.0 * t1455;
+                        let t1457 = 2.0 * t1452;
+                        let t1458 = t345 * t1439;
+                        let t1459 = t1457 + t1458;
+                        let t1460 = 4.0 * t1459;
+                        let t1461 = t1456 + t1460;
+                        let t1462 = t1451 - t1461;
+                        t1462
+                    } else {
+                        0.0
+                    };
+                    t1433
+                };
+                t1432
+            };
+            t1401
+        };
+        let t1463 = -t1397;
+        let t1464: f64 = if c20 {
+            0.0
+        } else {
+            let t1465 = t368 * t752;
+            let t1466 = t371 * t756;
+            let t1467 = t1217 + t1328;
+            let t1468 = t751 * t1465;
+            let t1469 = -2.0 * t1468;
+            let t1470 = t658 * t1467;
+            let t1471 = t1469 + t1470;
+            let t1472 = t674 * t752;
+            let t1473 = t368 * t1346;
+            let t1474 = t1473 - t1472;
+            let t1475 = t303 * t1471;
+            let t1476 = t1472 + t1475;
+            let t1477 = t1474 - t1476;
+            let t1478 = t755 * t1466;
+            let t1479 = -2.0 * t1478;
+            let t1480 = t659 * t1477;
+            let t1481 = t1479 + t1480;
+            let t1482 = -t1481;
+            t1482
+        };
+        let t1483 = params.k * t1464;
+        let t1484 = t13 * t1483;
+        let t1485 = t1187 + t1484;
+        let t1486 = t1322 + t1485;
+        let t1487 = t692 * t1323;
+        let t1488 = -2.0 * t1487;
+        let t1489 = t661 * t1369;
+        let t1490 = t1488 + t1489;
+        let t1491 = t761 * t762;
+        let t1492 = t375 * t1486;
+        let t1493 = t1492 - t1491;
+        let t1494 = t374 * t1490;
+        let t1495 = t1491 + t1494;
+        let t1496 = t1493 - t1495;
+        let t1497 = t1463 - t1496;
+        let t1498 = t30 * t1328;
+        let t1499 = t1188 + t1498;
+        let t1500 = t1325 + t1499;
+        let t1501 = t762 * t768;
+        let t1502 = t378 * t1490;
+        let t1503 = t1501 + t1502;
+        let t1504 = t375 * t1500;
+        let t1505 = t1504 - t1501;
+        let t1506 = t1505 - t1503;
+        let t1507 = t1497 - t1506;
+        let t1508 = p_star[4][0] + t1507;
+        let t1509 = t774 * t774;
+        let t1510 = -2.0 * t1509;
+        let t1511 = t382 * t775;
+        let t1512 = -4.0 * t1511;
+        let t1513 = t785 * t785;
+        let t1514 = 2.0 * t1513;
+        let t1515 = t382 * t786;
+        let t1516 = 4.0 * t1515;
+        let t1517 = t177 * t563;
+        let t1518 = t796 * t959;
+        let t1519 = t819 * t864;
+        let t1520 = t59 * t864;
+        let t1521 = t1520 - t383;
+        let t1522 = t60 * t1521;
+        let t1523 = t1510 + t1522;
+        let t1524 = t61 * t864;
+        let t1525 = t1512 + t1524;
+        let t1526 = t59 * t1523;
+        let t1527 = t1526 - t1511;
+        let t1528 = -4.0 * t1527;
+        let t1529 = t1528 - t1525;
+        let t1530 = t64 * t864;
+        let t1531 = t383 + t1530;
+        let t1532 = t65 * t1531;
+        let t1533 = t1514 + t1532;
+        let t1534 = t66 * t864;
+        let t1535 = t1516 + t1534;
+        let t1536 = t64 * t1533;
+        let t1537 = t1515 + t1536;
+        let t1538 = 4.0 * t1537;
+        let t1539 = t1535 + t1538;
+        let t1540: f64 = if c4 {
+            0.0
+        } else {
+            let t1541: f64 = if c5 {
+                let t1542 = t774 * t775;
+                let t1543 = -4.0 * t1542;
+                let t1544 = -2.0 * t1542;
+                let t1545 = 10.0 * t1523;
+                let t1546 = t1545 - t864;
+                let t1547 = 3.0 * t1529;
+                let t1548 = t1546 + t1547;
+                let t1549 = t61 * t1521;
+                let t1550 = t1543 + t1549;
+                let t1551 = -2.0 * t1550;
+                let t1552 = t60 * t1523;
+                let t1553 = t1544 + t1552;
+                let t1554 = -4.0 * t1553;
+                let t1555 = t1551 + t1554;
+                let t1556 = t1548 - t1555;
+                let t1557 = -t1556;
+                t1557
+            } else {
+                let t1558: f64 = if c6 {
+                    t864
+                } else {
+                    let t1559: f64 = if c7 {
+                        let t1560 = t785 * t786;
+                        let t1561 = 4.0 * t1560;
+                        let t1562 = 2.0 * t1560;
+                        let t1563 = -10.0 * t1533;
+                        let t1564 = t864 + t1563;
+                        let t1565 = 3.0 * t1539;
+                        let t1566 = t1564 + t1565;
+                        let t1567 = t66 * t1531;
+                        let t1568 = t1561 + t1567;
+                        let t1569 = 2.0 * t1568;
+                        let t1570 = t65 * t1533;
+                        let t1571 = t1562 + t1570;
+                        let t1572 = 4.0 * t1571;
+                        let t1573 = t1569 + t1572;
+                        let t1574 = t1566 - t1573;
+                        t1574
+                    } else {
+                        0.0
+                    };
+                    t1559
+                };
+                t1558
+            };
+            t1541
+        };
+        let t1575: f64 = if c4 {
+            0.0
+        } else {
+            let t1576: f64 = if c5 {
+                let t1577 = t382 * t774;
+                let t1578 = -2.0 * t1577;
+                let t1579 = t382 * t814;
+                let t1580 = t774 * t814;
+                let t1581 = -2.0 * t1580;
+                let t1582 = t60 * t864;
+                let t1583 = t1578 + t1582;
+                let t1584 = t59 * t1521;
+                let t1585 = t1584 - t1577;
+                let t1586 = -2.0 * t1585;
+                let t1587 = t1586 - t1583;
+                let t1588 = 10.0 * t1587;
+                let t1589 = 4.0 * t1523;
+                let t1590 = t84 * t864;
+                let t1591 = t1579 + t1590;
+                let t1592 = t59 * t1587;
+                let t1593 = t1592 - t1579;
+                let t1594 = t1593 - t1591;
+                let t1595 = -4.0 * t1594;
+                let t1596 = t1589 + t1595;
+                let t1597 = 3.0 * t1596;
+                let t1598 = t1588 + t1597;
+                let t1599 = -2.0 * t1529;
+                let t1600 = t84 * t1521;
+                let t1601 = t1580 + t1600;
+                let t1602 = -2.0 * t1601;
+                let t1603 = t60 * t1587;
+                let t1604 = t1581 + t1603;
+                let t1605 = t1602 + t1604;
+                let t1606 = -4.0 * t1605;
+                let t1607 = t1599 + t1606;
+                let t1608 = t1598 - t1607;
+                let t1609 = -t1608;
+                t1609
+            } else {
+                let t1610: f64 = if c6 {
+                    0.0
+                } else {
+                    let t1611: f64 = if c7 {
+                        let t1612 = t382 * t785;
+                        let t1613 = 2.0 * t1612;
+                        let t1614 = t382 * t818;
+                        let t1615 = t785 * t818;
+                        let t1616 = 2.0 * t1615;
+                        let t1617 = 4.0 * t1533;
+                        let t1618 = t65 * t864;
+                        let t1619 = t1613 + t1618;
+                        let t1620 = t64 * t1531;
+                        let t1621 = t1612 + t1620;
+                        let t1622 = 2.0 * t1621;
+                        let t1623 = t1619 + t1622;
+                        let t1624 = -10.0 * t1623;
+                        let t1625 = t85 * t864;
+                        let t1626 = t1614 + t1625;
+                        let t1627 = t64 * t1623;
+                        let t1628 = t1614 + t1627;
+                        let t1629 = t1626 + t1628;
+                        let t1630 = 4.0 * t1629;
+                        let t1631 = t1617 + t1630;
+                        let t1632 = 3.0 * t1631;
+                        let t1633 = t1624 + t1632;
+                        let t1634 = 2.0 * t1539;
+                        let t1635 = t85 * t1531;
+                        let t1636 = t1615 + t1635;
+                        let t1637 = 2.0 * t1636;
+                        let t1638 = t65 * t1623;
+                        let t1639 = t1616 + t1638;
+                        let t1640 = t1637 + t1639;
+                        let t1641 = 4.0 * t1640;
+                        let t1642 = t1634 + t1641;
+                        let t1643 = t1633 - t1642;
+                        t1643
+                    } else {
+                        0.0
+                    };
+                    t1611
+                };
+                t1610
+            };
+            t1576
+        };
+        let t1644 = t461 * t1540;
+        let t1645 = t1518 + t1644;
+        let t1646 = t463 * t962;
+        let t1647 = t382 * t1575;
+        let t1648 = t1519 + t1647;
+        let t1649 = state.r_l[1] * t1196;
+        let t1650 = t1517 + t1649;
+        let t1651 = t1650 - p_star[3][1];
+        let t1652 = t864 * t864;
+        let t1653 = t382 * t1651;
+        let t1654 = t1652 + t1653;
+        let t1655 = t864 * t865;
+        let t1656 = 2.0 * t1655;
+        let t1657 = t383 * t1651;
+        let t1658 = t1656 + t1657;
+        let t1659 = t382 * t1654;
+        let t1660 = t1655 + t1659;
         let t1661 = 2.0 * t1660;
-        let t1662 = t383 * t1656;
-        let t1663 = t1661 + t1662;
-        let t1664 = t382 * t1659;
-        let t1665 = t1660 + t1664;
-        let t1666 = 2.0 * t1665;
-        let t1667 = t1663 + t1666;
-        let t1668 = 4.0 * t1667;
-        let t1669 = 36.0 * t1659;
-        let t1670 = t1668 + t1669;
-        let t1671 = 28.0 * t1656;
-        let t1672 = t1670 + t1671;
-        let t1673 = 0.041666666666666664 * t1672;
-        let t1674 = t392 * t1656;
-        let t1675 = t1657 + t1674;
-        let t1676 = t878 * t878;
-        let t1677 = 2.0 * t1676;
-        let t1678 = t393 * t1675;
-        let t1679 = t1677 + t1678;
-        let t1680 = -0.16666666666666666 * t1679;
-        let t1681 = t396 * t1656;
-        let t1682 = t1657 + t1681;
-        let t1683 = t881 * t881;
-        let t1684 = 2.0 * t1683;
-        let t1685 = t397 * t1682;
-        let t1686 = t1684 + t1685;
-        let t1687 = 0.16666666666666666 * t1686;
-        let t1688 = -36.0 * t1659;
-        let t1689 = t1668 + t1688;
-        let t1690 = t1671 + t1689;
-        let t1691 = 0.041666666666666664 * t1690;
-        let t1692: f64 = if c21 { t1687 } else { t1691 };
-        let t1693: f64 = if c22 { 0.0 } else { t1692 };
-        let t1694: f64 = if c23 { t1680 } else { t1693 };
-        let t1695: f64 = if c24 { t1673 } else { t1694 };
-        let t1696 = t1656 + t1695;
-        let t1697 = 24.0 * t1659;
-        let t1698 = 36.0 * t1656;
-        let t1699 = t1697 + t1698;
-        let t1700 = 0.041666666666666664 * t1699;
-        let t1701 = t866 * t878;
-        let t1702 = 2.0 * t1701;
-        let t1703 = t393 * t1656;
-        let t1704 = t1702 + t1703;
-        let t1705 = t392 * t1675;
-        let t1706 = t1701 + t1705;
-        let t1707 = 2.0 * t1706;
-        let t1708 = t1704 + t1707;
-        let t1709 = -0.16666666666666666 * t1708;
-        let t1710 = t866 * t881;
-        let t1711 = 2.0 * t1710;
-        let t1712 = t397 * t1656;
-        let t1713 = t1711 + t1712;
-        let t1714 = t396 * t1682;
-        let t1715 = t1710 + t1714;
-        let t1716 = 2.0 * t1715;
-        let t1717 = t1713 + t1716;
-        let t1718 = 0.16666666666666666 * t1717;
-        let t1719 = -36.0 * t1656;
-        let t1720 = t1697 + t1719;
-        let t1721 = 0.041666666666666664 * t1720;
-        let t1722: f64 = if c21 { t1718 } else { t1721 };
-        let t1723: f64 = if c22 { 0.0 } else { t1722 };
-        let t1724: f64 = if c23 { t1709 } else { t1723 };
-        let t1725: f64 = if c24 { t1700 } else { t1724 };
-        let t1726 = t1588 + t1696;
-        let t1727 = t914 * t914;
-        let t1728 = t429 * t1726;
-        let t1729 = t1728 - t1727;
-        let t1730 = t915 * t915;
-        let t1731 = -2.0 * t1730;
-        let t1732 = t430 * t1729;
-        let t1733 = t1731 + t1732;
-        let t1734 = 10.0 * t1733;
-        let t1735 = t1734 - t1726;
-        let t1736 = t914 * t916;
-        let t1737 = -4.0 * t1736;
-        let t1738 = t431 * t1726;
-        let t1739 = t1737 + t1738;
-        let t1740 = t429 * t1733;
-        let t1741 = t1740 - t1736;
-        let t1742 = -4.0 * t1741;
-        let t1743 = t1742 - t1739;
-        let t1744 = 3.0 * t1743;
-        let t1745 = t1735 + t1744;
-        let t1746 = t915 * t916;
-        let t1747 = -4.0 * t1746;
-        let t1748 = t431 * t1729;
-        let t1749 = t1747 + t1748;
-        let t1750 = -2.0 * t1749;
-        let t1751 = -2.0 * t1746;
-        let t1752 = t430 * t1733;
-        let t1753 = t1751 + t1752;
-        let t1754 = -4.0 * t1753;
-        let t1755 = t1750 + t1754;
-        let t1756 = t1745 - t1755;
-        let t1757 = -t1756;
-        let t1758 = t440 * t1726;
-        let t1759 = t1727 + t1758;
-        let t1760 = t932 * t932;
-        let t1761 = 2.0 * t1760;
-        let t1762 = t441 * t1759;
-        let t1763 = t1761 + t1762;
-        let t1764 = -10.0 * t1763;
-        let t1765 = t1726 + t1764;
-        let t1766 = t914 * t933;
-        let t1767 = 4.0 * t1766;
-        let t1768 = t442 * t1726;
-        let t1769 = t1767 + t1768;
-        let t1770 = t440 * t1763;
-        let t1771 = t1766 + t1770;
-        let t1772 = 4.0 * t1771;
-        let t1773 = t1769 + t1772;
-        let t1774 = 3.0 * t1773;
-        let t1775 = t1765 + t1774;
-        let t1776 = t932 * t933;
-        let t1777 = 4.0 * t1776;
-        let t1778 = t442 * t1759;
-        let t1779 = t1777 + t1778;
-        let t1780 = 2.0 * t1779;
-        let t1781 = 2.0 * t1776;
-        let t1782 = t441 * t1763;
-        let t1783 = t1781 + t1782;
-        let t1784 = 4.0 * t1783;
-        let t1785 = t1780 + t1784;
-        let t1786 = t1775 - t1785;
-        let t1787: f64 = if c25 { t1786 } else { 0.0 };
-        let t1788: f64 = if c26 { t1726 } else { t1787 };
-        let t1789: f64 = if c27 { t1757 } else { t1788 };
-        let t1790: f64 = if c28 { 0.0 } else { t1789 };
-        let t1791 = -t1790;
-        let t1792 = t1588 + t1656;
-        let t1793 = t953 * t1647;
-        let t1794 = -2.0 * t1793;
-        let t1795 = t860 * t1792;
-        let t1796 = t1794 + t1795;
-        let t1797 = t891 * t954;
-        let t1798 = t456 * t1695;
-        let t1799 = t1798 - t1797;
-        let t1800 = t408 * t1796;
-        let t1801 = t1797 + t1800;
-        let t1802 = t1799 - t1801;
-        let t1803 = t957 * t1648;
-        let t1804 = -2.0 * t1803;
-        let t1805 = t861 * t1802;
-        let t1806 = t1804 + t1805;
-        let t1807 = -t1806;
-        let t1808: f64 = if c29 { 0.0 } else { t1807 };
-        let t1809 = params.k * t1808;
-        let t1810 = t83 * t1809;
-        let t1811 = t1537 + t1810;
-        let t1812 = t1650 + t1811;
-        let t1813 = t913 * t1651;
-        let t1814 = -2.0 * t1813;
-        let t1815 = t863 * t1725;
-        let t1816 = t1814 + t1815;
-        let t1817 = t963 * t964;
-        let t1818 = t463 * t1812;
-        let t1819 = t1818 - t1817;
-        let t1820 = t462 * t1816;
-        let t1821 = t1817 + t1820;
-        let t1822 = t1819 - t1821;
-        let t1823 = t1791 - t1822;
-        let t1824 = t114 * t1656;
-        let t1825 = t1538 + t1824;
-        let t1826 = t1653 + t1825;
-        let t1827 = t964 * t970;
-        let t1828 = t466 * t1816;
-        let t1829 = t1827 + t1828;
-        let t1830 = t463 * t1826;
-        let t1831 = t1830 - t1827;
-        let t1832 = t1831 - t1829;
-        let t1833 = t1823 - t1832;
-        let t1834 = p_star[4][1] + t1833;
-        let t1835 = t977 * t977;
-        let t1836 = -2.0 * t1835;
-        let t1837 = t470 * t978;
-        let t1838 = -4.0 * t1837;
-        let t1839 = t977 * t978;
-        let t1840 = -4.0 * t1839;
-        let t1841 = -2.0 * t1839;
-        let t1842 = t994 * t994;
-        let t1843 = 2.0 * t1842;
-        let t1844 = t470 * t995;
-        let t1845 = 4.0 * t1844;
-        let t1846 = t994 * t995;
-        let t1847 = 4.0 * t1846;
-        let t1848 = 2.0 * t1846;
-        let t1849 = t470 * t977;
-        let t1850 = -2.0 * t1849;
-        let t1851 = t470 * t1018;
-        let t1852 = t977 * t1018;
-        let t1853 = -2.0 * t1852;
-        let t1854 = t470 * t994;
-        let t1855 = 2.0 * t1854;
-        let t1856 = t470 * t1040;
-        let t1857 = t994 * t1040;
-        let t1858 = 2.0 * t1857;
-        let t1859 = t180 * t563;
-        let t1860 = t1014 * t1163;
-        let t1861 = t1060 * t1068;
-        let t1862 = t115 * t1068;
-        let t1863 = t1862 - t472;
-        let t1864 = t116 * t1863;
-        let t1865 = t1836 + t1864;
-        let t1866 = 10.0 * t1865;
-        let t1867 = t1866 - t1068;
-        let t1868 = t117 * t1068;
-        let t1869 = t1838 + t1868;
-        let t1870 = t115 * t1865;
-        let t1871 = t1870 - t1837;
-        let t1872 = -4.0 * t1871;
-        let t1873 = t1872 - t1869;
-        let t1874 = 3.0 * t1873;
-        let t1875 = t1867 + t1874;
-        let t1876 = t117 * t1863;
-        let t1877 = t1840 + t1876;
-        let t1878 = -2.0 * t1877;
-        let t1879 = t116 * t1865;
-        let t1880 = t1841 + t1879;
-        let t1881 = -4.0 * t1880;
-        let t1882 = t1878 + t1881;
-        let t1883 = t1875 - t1882;
-        let t1884 = -t1883;
-        let t1885 = t126 * t1068;
-        let t1886 = t472 + t1885;
-        let t1887 = t127 * t1886;
-        let t1888 = t1843 + t1887;
-        let t1889 = 4.0 * t1888;
-        let t1890 = -10.0 * t1888;
-        let t1891 = t1068 + t1890;
-        let t1892 = t128 * t1068;
-        let t1893 = t1845 + t1892;
-        let t1894 = t126 * t1888;
-        let t1895 = t1844 + t1894;
-        let t1896 = 4.0 * t1895;
-        let t1897 = t1893 + t1896;
-        let t1898 = 3.0 * t1897;
-        let t1899 = t1891 + t1898;
-        let t1900 = t128 * t1886;
-        let t1901 = t1847 + t1900;
-        let t1902 = 2.0 * t1901;
-        let t1903 = t127 * t1888;
-        let t1904 = t1848 + t1903;
-        let t1905 = 4.0 * t1904;
-        let t1906 = t1902 + t1905;
-        let t1907 = t1899 - t1906;
-        let t1908: f64 = if c8 { t1907 } else { 0.0 };
-        let t1909: f64 = if c9 { t1068 } else { t1908 };
-        let t1910: f64 = if c10 { t1884 } else { t1909 };
-        let t1911: f64 = if c11 { 0.0 } else { t1910 };
-        let t1912 = t116 * t1068;
-        let t1913 = t1850 + t1912;
-        let t1914 = t115 * t1863;
-        let t1915 = t1914 - t1849;
-        let t1916 = -2.0 * t1915;
-        let t1917 = t1916 - t1913;
-        let t1918 = 10.0 * t1917;
-        let t1919 = 4.0 * t1865;
-        let t1920 = t140 * t1068;
-        let t1921 = t1851 + t1920;
-        let t1922 = t115 * t1917;
-        let t1923 = t1922 - t1851;
-        let t1924 = t1923 - t1921;
-        let t1925 = -4.0 * t1924;
-        let t1926 = t1919 + t1925;
-        let t1927 = 3.0 * t1926;
-        let t1928 = t1918 + t1927;
-        let t1929 = -2.0 * t1873;
-        let t1930 = t140 * t1863;
-        let t1931 = t1852 + t1930;
-        let t1932 = -2.0 * t1931;
-        let t1933 = t116 * t1917;
-        let t1934 = t1853 + t1933;
-        let t1935 = t1932 + t1934;
-        let t1936 = -4.0 * t1935;
-        let t1937 = t1929 + t1936;
-        let t1938 = t1928 - t1937;
-        let t1939 = -t1938;
-        let t1940 = t127 * t1068;
-        let t1941 = t1855 + t1940;
-        let t1942 = t126 * t1886;
-        let t1943 = t1854 + t1942;
-        let t1944 = 2.0 * t1943;
-        let t1945 = t1941 + t1944;
-        let t1946 = -10.0 * t1945;
-        let t1947 = t154 * t1068;
-        let t1948 = t1856 + t1947;
-        let t1949 = t126 * t1945;
-        let t1950 = t1856 + t1949;
-        let t1951 = t1948 + t1950;
-        let t1952 = 4.0 * t1951;
-        let t1953 = t1889 + t1952;
-        let t1954 = 3.0 * t1953;
-        let t1955 = t1946 + t1954;
-        let t1956 = 2.0 * t1897;
-        let t1957 = t154 * t1886;
-        let t1958 = t1857 + t1957;
-        let t1959 = 2.0 * t1958;
-        let t1960 = t127 * t1945;
-        let t1961 = t1858 + t1960;
-        let t1962 = t1959 + t1961;
-        let t1963 = 4.0 * t1962;
-        let t1964 = t1956 + t1963;
-        let t1965 = t1955 - t1964;
-        let t1966: f64 = if c8 { t1965 } else { 0.0 };
-        let t1967: f64 = if c9 { 0.0 } else { t1966 };
-        let t1968: f64 = if c10 { t1939 } else { t1967 };
-        let t1969: f64 = if c11 { 0.0 } else { t1968 };
-        let t1970 = t545 * t1156;
-        let t1971 = t548 * t1160;
-        let t1972 = t550 * t1911;
-        let t1973 = t1860 + t1972;
-        let t1974 = t552 * t1166;
-        let t1975 = t470 * t1969;
-        let t1976 = t1861 + t1975;
-        let t1977 = state.r_l[2] * t1215;
-        let t1978 = t1859 + t1977;
-        let t1979 = t1978 - p_star[3][2];
-        let t1980 = t1068 * t1068;
-        let t1981 = t470 * t1979;
-        let t1982 = t1980 + t1981;
-        let t1983 = t1068 * t1069;
+        let t1662 = t1658 + t1661;
+        let t1663 = 4.0 * t1662;
+        let t1664 = 28.0 * t1651;
+        let t1665 = t387 * t1651;
+        let t1666 = t1652 + t1665;
+        let t1667 = t389 * t1651;
+        let t1668 = t1652 + t1667;
+        let t1669: f64 = if c21 {
+            let t1670 = 36.0 * t1654;
+            let t1671 = t1663 + t1670;
+            let t1672 = t1671 + t1664;
+            let t1673 = 0.041666666666666664 * t1672;
+            t1673
+        } else {
+            let t1674: f64 = if c22 {
+                let t1675 = t872 * t872;
+                let t1676 = 2.0 * t1675;
+                let t1677 = t388 * t1666;
+                let t1678 = t1676 + t1677;
+                let t1679 = -0.16666666666666666 * t1678;
+                t1679
+            } else {
+                let t1680: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1681: f64 = if c24 {
+                        let t1682 = t873 * t873;
+                        let t1683 = 2.0 * t1682;
+                        let t1684 = t390 * t1668;
+                        let t1685 = t1683 + t1684;
+                        let t1686 = 0.16666666666666666 * t1685;
+                        t1686
+                    } else {
+                        let t1687 = -36.0 * t1654;
+                        let t1688 = t1663 + t1687;
+                        let t1689 = t1664 + t1688;
+                        let t1690 = 0.041666666666666664 * t1689;
+                        t1690
+                    };
+                    t1681
+                };
+                t1680
+            };
+            t1674
+        };
+        let t1691 = 24.0 * t1654;
+        let t1692: f64 = if c21 {
+            let t1693 = 36.0 * t1651;
+            let t1694 = t1691 + t1693;
+            let t1695 = 0.041666666666666664 * t1694;
+            t1695
+        } else {
+            let t1696: f64 = if c22 {
+                let t1697 = t864 * t872;
+                let t1698 = 2.0 * t1697;
+                let t1699 = t388 * t1651;
+                let t1700 = t1698 + t1699;
+                let t1701 = t387 * t1666;
+                let t1702 = t1697 + t1701;
+                let t1703 = 2.0 * t1702;
+                let t1704 = t1700 + t1703;
+                let t1705 = -0.16666666666666666 * t1704;
+                t1705
+            } else {
+                let t1706: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1707: f64 = if c24 {
+                        let t1708 = t864 * t873;
+                        let t1709 = 2.0 * t1708;
+                        let t1710 = t390 * t1651;
+                        let t1711 = t1709 + t1710;
+                        let t1712 = t389 * t1668;
+                        let t1713 = t1708 + t1712;
+                        let t1714 = 2.0 * t1713;
+                        let t1715 = t1711 + t1714;
+                        let t1716 = 0.16666666666666666 * t1715;
+                        t1716
+                    } else {
+                        let t1717 = -36.0 * t1651;
+                        let t1718 = t1691 + t1717;
+                        let t1719 = 0.041666666666666664 * t1718;
+                        t1719
+                    };
+                    t1707
+                };
+                t1706
+            };
+            t1696
+        };
+        let t1720: f64 = if c25 {
+            0.0
+        } else {
+            let t1721 = t1651 + t1669;
+            let t1722 = t1540 + t1721;
+            let t1723 = t912 * t912;
+            let t1724: f64 = if c26 {
+                let t1725 = t429 * t1722;
+                let t1726 = t1725 - t1723;
+                let t1727 = t913 * t913;
+                let t1728 = -2.0 * t1727;
+                let t1729 = t430 * t1726;
+                let t1730 = t1728 + t1729;
+                let t1731 = 10.0 * t1730;
+                let t1732 = t1731 - t1722;
+                let t1733 = t912 * t914;
+                let t1734 = -4.0 * t1733;
+                let t1735 = t431 * t1722;
+                let t1736 = t1734 + t1735;
+                let t1737 = t429 * t1730;
+                let t1738 = t1737 - t1733;
+                let t1739 = -4.0 * t1738;
+                let t1740 = t1739 - t1736;
+                let t1741 = 3.0 * t1740;
+                let t1742 = t1732 + t1741;
+                let t1743 = t913 * t914;
+                let t1744 = -4.0 * t1743;
+                let t1745 = t431 * t1726;
+                let t1746 = t1744 + t1745;
+                let t1747 = -2.0 * t1746;
+                let t1748 = -2.0 * t1743;
+                let t1749 = t430 * t1730;
+                let t1750 = t1748 + t1749;
+                let t1751 = -4.0 * t1750;
+                let t1752 = t1747 + t1751;
+                let t1753 = t1742 - t1752;
+                let t1754 = -t1753;
+                t1754
+            } else {
+                let t1755: f64 = if c27 {
+                    t1722
+                } else {
+                    let t1756: f64 = if c28 {
+                        let t1757 = t432 * t1722;
+                        let t1758 = t1723 + t1757;
+                        let t1759 = t915 * t915;
+                        let t1760 = 2.0 * t1759;
+                        let t1761 = t433 * t1758;
+                        let t1762 = t1760 + t1761;
+                        let t1763 = -10.0 * t1762;
+                        let t1764 = t1722 + t1763;
+                        let t1765 = t912 * t916;
+                        let t1766 = 4.0 * t1765;
+                        let t1767 = t434 * t1722;
+                        let t1768 = t1766 + t1767;
+                        let t1769 = t432 * t1762;
+                        let t1770 = t1765 + t1769;
+                        let t1771 = 4.0 * t1770;
+                        let t1772 = t1768 + t1771;
+                        let t1773 = 3.0 * t1772;
+                        let t1774 = t1764 + t1773;
+                        let t1775 = t915 * t916;
+                        let t1776 = 4.0 * t1775;
+                        let t1777 = t434 * t1758;
+                        let t1778 = t1776 + t1777;
+                        let t1779 = 2.0 * t1778;
+                        let t1780 = 2.0 * t1775;
+                        let t1781 = t433 * t1762;
+                        let t1782 = t1780 + t1781;
+                        let t1783 = 4.0 * t1782;
+                        let t1784 = t1779 + t1783;
+                        let t1785 = t1774 - t1784;
+                        t1785
+                    } else {
+                        0.0
+                    };
+                    t1756
+                };
+                t1755
+            };
+            t1724
+        };
+        let t1786 = -t1720;
+        let t1787: f64 = if c29 {
+            0.0
+        } else {
+            let t1788 = t456 * t952;
+            let t1789 = t459 * t956;
+            let t1790 = t1540 + t1651;
+            let t1791 = t951 * t1788;
+            let t1792 = -2.0 * t1791;
+            let t1793 = t858 * t1790;
+            let t1794 = t1792 + t1793;
+            let t1795 = t874 * t952;
+            let t1796 = t456 * t1669;
+            let t1797 = t1796 - t1795;
+            let t1798 = t391 * t1794;
+            let t1799 = t1795 + t1798;
+            let t1800 = t1797 - t1799;
+            let t1801 = t955 * t1789;
+            let t1802 = -2.0 * t1801;
+            let t1803 = t859 * t1800;
+            let t1804 = t1802 + t1803;
+            let t1805 = -t1804;
+            t1805
+        };
+        let t1806 = params.k * t1787;
+        let t1807 = t69 * t1806;
+        let t1808 = t1518 + t1807;
+        let t1809 = t1645 + t1808;
+        let t1810 = t892 * t1646;
+        let t1811 = -2.0 * t1810;
+        let t1812 = t861 * t1692;
+        let t1813 = t1811 + t1812;
+        let t1814 = t961 * t962;
+        let t1815 = t463 * t1809;
+        let t1816 = t1815 - t1814;
+        let t1817 = t462 * t1813;
+        let t1818 = t1814 + t1817;
+        let t1819 = t1816 - t1818;
+        let t1820 = t1786 - t1819;
+        let t1821 = t86 * t1651;
+        let t1822 = t1519 + t1821;
+        let t1823 = t1648 + t1822;
+        let t1824 = t962 * t968;
+        let t1825 = t466 * t1813;
+        let t1826 = t1824 + t1825;
+        let t1827 = t463 * t1823;
+        let t1828 = t1827 - t1824;
+        let t1829 = t1828 - t1826;
+        let t1830 = t1820 - t1829;
+        let t1831 = p_star[4][1] + t1830;
+        let t1832 = t974 * t974;
+        let t1833 = -2.0 * t1832;
+        let t1834 = t470 * t975;
+        let t1835 = -4.0 * t1834;
+        let t1836 = t985 * t985;
+        let t1837 = 2.0 * t1836;
+        let t1838 = t470 * t986;
+        let t1839 = 4.0 * t1838;
+        let t1840 = t180 * t563;
+        let t1841 = t996 * t1160;
+        let t1842 = t1019 * t1065;
+        let t1843 = t115 * t1065;
+        let t1844 = t1843 - t472;
+        let t1845 = t116 * t1844;
+        let t1846 = t1833 + t1845;
+        let t1847 = t117 * t1065;
+        let t1848 = t1835 + t1847;
+        let t1849 = t115 * t1846;
+        let t1850 = t1849 - t1834;
+        let t1851 = -4.0 * t1850;
+        let t1852 = t1851 - t1848;
+        let t1853 = t120 * t1065;
+        let t1854 = t472 + t1853;
+        let t1855 = t121 * t1854;
+        let t1856 = t1837 + t1855;
+        let t1857 = t122 * t1065;
+        let t1858 = t1839 + t1857;
+        let t1859 = t120 * t1856;
+        let t1860 = t1838 + t1859;
+        let t1861 = 4.0 * t1860;
+        let t1862 = t1858 + t1861;
+        let t1863: f64 = if c8 {
+            0.0
+        } else {
+            let t1864: f64 = if c9 {
+                let t1865 = t974 * t975;
+                let t1866 = -4.0 * t1865;
+                let t1867 = -2.0 * t1865;
+                let t1868 = 10.0 * t1846;
+                let t1869 = t1868 - t1065;
+                let t1870 = 3.0 * t1852;
+                let t1871 = t1869 + t1870;
+                let t1872 = t117 * t1844;
+                let t1873 = t1866 + t1872;
+                let t1874 = -2.0 * t1873;
+                let t1875 = t116 * t1846;
+                let t1876 = t1867 + t1875;
+                let t1877 = -4.0 * t1876;
+                let t1878 = t1874 + t1877;
+                let t1879 = t1871 - t1878;
+                let t1880 = -t1879;
+                t1880
+            } else {
+                let t1881: f64 = if c10 {
+                    t1065
+                } else {
+                    let t1882: f64 = if c11 {
+                        let t1883 = t985 * t986;
+                        let t1884 = 4.0 * t1883;
+                        let t1885 = 2.0 * t1883;
+                        let t1886 = -10.0 * t1856;
+                        let t1887 = t1065 + t1886;
+                        let t1888 = 3.0 * t1862;
+                        let t1889 = t1887 + t1888;
+                        let t1890 = t122 * t1854;
+                        let t1891 = t1884 + t1890;
+                        let t1892 = 2.0 * t1891;
+                        let t1893 = t121 * t1856;
+                        let t1894 = t1885 + t1893;
+                        let t1895 = 4.0 * t1894;
+                        let t1896 = t1892 + t1895;
+                        let t1897 = t1889 - t1896;
+                        t1897
+                    } else {
+                        0.0
+                    };
+                    t1882
+                };
+                t1881
+            };
+            t1864
+        };
+        let t1898: f64 = if c8 {
+            0.0
+        } else {
+            let t1899: f64 = if c9 {
+                let t1900 = t470 * t974;
+                let t1901 = -2.0 * t1900;
+                let t1902 = t470 * t1014;
+                let t1903 = t974 * t1014;
+                let t1904 = -2.0 * t1903;
+                let t1905 = t116 * t1065;
+                let t1906 = t1901 + t1905;
+                let t1907 = t115 * t1844;
+                let t1908 = t1907 - t1900;
+                let t1909 = -2.0 * t1908;
+                let t1910 = t1909 - t1906;
+                let t1911 = 10.0 * t1910;
+                let t1912 = 4.0 * t1846;
+                let t1913 = t140 * t1065;
+                let t1914 = t1902 + t1913;
+                let t1915 = t115 * t1910;
+                let t1916 = t1915 - t1902;
+                let t1917 = t1916 - t1914;
+                let t1918 = -4.0 * t1917;
+                let t1919 = t1912 + t1918;
+                let t1920 = 3.0 * t1919;
+                let t1921 = t1911 + t1920;
+                let t1922 = -2.0 * t1852;
+                let t1923 = t140 * t1844;
+                let t1924 = t1903 + t1923;
+                let t1925 = -2.0 * t1924;
+                let t1926 = t116 * t1910;
+                let t1927 = t1904 + t1926;
+                let t1928 = t1925 + t1927;
+                let t1929 = -4.0 * t1928;
+                let t1930 = t1922 + t1929;
+                let t1931 = t1921 - t1930;
+                let t1932 = -t1931;
+                t1932
+            } else {
+                let t1933: f64 = if c10 {
+                    0.0
+                } else {
+                    let t1934: f64 = if c11 {
+                        let t1935 = t470 * t985;
+                        let t1936 = 2.0 * t1935;
+                        let t1937 = t470 * t1018;
+                        let t1938 = t985 * t1018;
+                        let t1939 = 2.0 * t1938;
+                        let t1940 = 4.0 * t1856;
+                        let t1941 = t121 * t1065;
+                        let t1942 = t1936 + t1941;
+                        let t1943 = t120 * t1854;
+                        let t1944 = t1935 + t1943;
+                        let t1945 = 2.0 * t1944;
+                        let t1946 = t1942 + t1945;
+                        let t1947 = -10.0 * t1946;
+                        let t1948 = t141 * t1065;
+                        let t1949 = t1937 + t1948;
+                        let t1950 = t120 * t1946;
+                        let t1951 = t1937 + t1950;
+                        let t1952 = t1949 + t1951;
+                        let t1953 = 4.0 * t1952;
+                        let t1954 = t1940 + t1953;
+                        let t1955 = 3.0 * t1954;
+                        let t1956 = t1947 + t1955;
+                        let t1957 = 2.0 * t1862;
+                        let t1958 = t141 * t1854;
+                        let t1959 = t1938 + t1958;
+                        let t1960 = 2.0 * t1959;
+                        let t1961 = t121 * t1946;
+                        let t1962 = t1939 + t1961;
+                        let t1963 = t1960 + t1962;
+                        let t1964 = 4.0 * t1963;
+                        let t1965 = t1957 + t1964;
+                        let t1966 = t1956 - t1965;
+                        t1966
+                    } else {
+                        0.0
+                    };
+                    t1934
+                };
+                t1933
+            };
+            t1899
+        };
+        let t1967 = t550 * t1863;
+        let t1968 = t1841 + t1967;
+        let t1969 = t552 * t1163;
+        let t1970 = t470 * t1898;
+        let t1971 = t1842 + t1970;
+        let t1972 = state.r_l[2] * t1196;
+        let t1973 = t1840 + t1972;
+        let t1974 = t1973 - p_star[3][2];
+        let t1975 = t1065 * t1065;
+        let t1976 = t470 * t1974;
+        let t1977 = t1975 + t1976;
+        let t1978 = t1065 * t1066;
+        let t1979 = 2.0 * t1978;
+        let t1980 = t472 * t1974;
+        let t1981 = t1979 + t1980;
+        let t1982 = t470 * t1977;
+        let t1983 = t1978 + t1982;
         let t1984 = 2.0 * t1983;
-        let t1985 = t472 * t1979;
-        let t1986 = t1984 + t1985;
-        let t1987 = t470 * t1982;
-        let t1988 = t1983 + t1987;
-        let t1989 = 2.0 * t1988;
-        let t1990 = t1986 + t1989;
-        let t1991 = 4.0 * t1990;
-        let t1992 = 36.0 * t1982;
-        let t1993 = t1991 + t1992;
-        let t1994 = 28.0 * t1979;
-        let t1995 = t1993 + t1994;
-        let t1996 = 0.041666666666666664 * t1995;
-        let t1997 = t481 * t1979;
-        let t1998 = t1980 + t1997;
-        let t1999 = t1080 * t1080;
-        let t2000 = 2.0 * t1999;
-        let t2001 = t482 * t1998;
-        let t2002 = t2000 + t2001;
-        let t2003 = -0.16666666666666666 * t2002;
-        let t2004 = t485 * t1979;
-        let t2005 = t1980 + t2004;
-        let t2006 = t1083 * t1083;
-        let t2007 = 2.0 * t2006;
-        let t2008 = t486 * t2005;
-        let t2009 = t2007 + t2008;
-        let t2010 = 0.16666666666666666 * t2009;
-        let t2011 = -36.0 * t1982;
-        let t2012 = t1991 + t2011;
-        let t2013 = t1994 + t2012;
-        let t2014 = 0.041666666666666664 * t2013;
-        let t2015: f64 = if c30 { t2010 } else { t2014 };
-        let t2016: f64 = if c31 { 0.0 } else { t2015 };
-        let t2017: f64 = if c32 { t2003 } else { t2016 };
-        let t2018: f64 = if c33 { t1996 } else { t2017 };
-        let t2019 = t1979 + t2018;
-        let t2020 = 24.0 * t1982;
-        let t2021 = 36.0 * t1979;
-        let t2022 = t2020 + t2021;
-        let t2023 = 0.041666666666666664 * t2022;
-        let t2024 = t1068 * t1080;
-        let t2025 = 2.0 * t2024;
-        let t2026 = t482 * t1979;
-        let t2027 = t2025 + t2026;
-        let t2028 = t481 * t1998;
-        let t2029 = t2024 + t2028;
-        let t2030 = 2.0 * t2029;
-        let t2031 = t2027 + t2030;
-        let t2032 = -0.16666666666666666 * t2031;
-        let t2033 = t1068 * t1083;
-        let t2034 = 2.0 * t2033;
-        let t2035 = t486 * t1979;
-        let t2036 = t2034 + t2035;
-        let t2037 = t485 * t2005;
-        let t2038 = t2033 + t2037;
-        let t2039 = 2.0 * t2038;
-        let t2040 = t2036 + t2039;
-        let t2041 = 0.16666666666666666 * t2040;
-        let t2042 = -36.0 * t1979;
-        let t2043 = t2020 + t2042;
-        let t2044 = 0.041666666666666664 * t2043;
-        let t2045: f64 = if c30 { t2041 } else { t2044 };
-        let t2046: f64 = if c31 { 0.0 } else { t2045 };
-        let t2047: f64 = if c32 { t2032 } else { t2046 };
-        let t2048: f64 = if c33 { t2023 } else { t2047 };
-        let t2049 = t1911 + t2019;
-        let t2050 = t1116 * t1116;
-        let t2051 = t518 * t2049;
-        let t2052 = t2051 - t2050;
-        let t2053 = t1117 * t1117;
-        let t2054 = -2.0 * t2053;
-        let t2055 = t519 * t2052;
-        let t2056 = t2054 + t2055;
-        let t2057 = 10.0 * t2056;
-        let t2058 = t2057 - t2049;
-        let t2059 = t1116 * t1118;
-        let t2060 = -4.0 * t2059;
-        let t2061 = t520 * t2049;
-        let t2062 = t2060 + t2061;
-        let t2063 = t518 * t2056;
-        let t2064 = t2063 - t2059;
-        let t2065 = -4.0 * t2064;
-        let t2066 = t2065 - t2062;
-        let t2067 = 3.0 * t2066;
-        let t2068 = t2058 + t2067;
-        let t2069 = t1117 * t1118;
-        let t2070 = -4.0 * t2069;
-        let t2071 = t520 * t2052;
-        let t2072 = t2070 + t2071;
-        let t2073 = -2.0 * t2072;
-        let t2074 = -2.0 * t2069;
-        let t2075 = t519 * t2056;
-        let t2076 = t2074 + t2075;
-        let t2077 = -4.0 * t2076;
-        let t2078 = t2073 + t2077;
-        let t2079 = t2068 - t2078;
-        let t2080 = -t2079;
-        let t2081 = t529 * t2049;
-        let t2082 = t2050 + t2081;
-        let t2083 = t1134 * t1134;
-        let t2084 = 2.0 * t2083;
-        let t2085 = t530 * t2082;
-        let t2086 = t2084 + t2085;
-        let t2087 = -10.0 * t2086;
-        let t2088 = t2049 + t2087;
-        let t2089 = t1116 * t1135;
-        let t2090 = 4.0 * t2089;
-        let t2091 = t531 * t2049;
-        let t2092 = t2090 + t2091;
-        let t2093 = t529 * t2086;
-        let t2094 = t2089 + t2093;
-        let t2095 = 4.0 * t2094;
-        let t2096 = t2092 + t2095;
-        let t2097 = 3.0 * t2096;
-        let t2098 = t2088 + t2097;
-        let t2099 = t1134 * t1135;
-        let t2100 = 4.0 * t2099;
-        let t2101 = t531 * t2082;
-        let t2102 = t2100 + t2101;
-        let t2103 = 2.0 * t2102;
-        let t2104 = 2.0 * t2099;
-        let t2105 = t530 * t2086;
-        let t2106 = t2104 + t2105;
-        let t2107 = 4.0 * t2106;
-        let t2108 = t2103 + t2107;
-        let t2109 = t2098 - t2108;
-        let t2110: f64 = if c34 { t2109 } else { 0.0 };
-        let t2111: f64 = if c35 { t2049 } else { t2110 };
-        let t2112: f64 = if c36 { t2080 } else { t2111 };
-        let t2113: f64 = if c37 { 0.0 } else { t2112 };
-        let t2114 = -t2113;
-        let t2115 = t1911 + t1979;
-        let t2116 = t1155 * t1970;
-        let t2117 = -2.0 * t2116;
-        let t2118 = t1061 * t2115;
-        let t2119 = t2117 + t2118;
-        let t2120 = t1093 * t1156;
-        let t2121 = t545 * t2018;
-        let t2122 = t2121 - t2120;
-        let t2123 = t497 * t2119;
-        let t2124 = t2120 + t2123;
-        let t2125 = t2122 - t2124;
-        let t2126 = t1159 * t1971;
-        let t2127 = -2.0 * t2126;
-        let t2128 = t1062 * t2125;
-        let t2129 = t2127 + t2128;
-        let t2130 = -t2129;
-        let t2131: f64 = if c38 { 0.0 } else { t2130 };
-        let t2132 = params.k * t2131;
-        let t2133 = t139 * t2132;
-        let t2134 = t1860 + t2133;
-        let t2135 = t1973 + t2134;
-        let t2136 = t1115 * t1974;
-        let t2137 = -2.0 * t2136;
-        let t2138 = t1064 * t2048;
-        let t2139 = t2137 + t2138;
-        let t2140 = t1165 * t1166;
-        let t2141 = t552 * t2135;
-        let t2142 = t2141 - t2140;
-        let t2143 = t551 * t2139;
-        let t2144 = t2140 + t2143;
-        let t2145 = t2142 - t2144;
-        let t2146 = t2114 - t2145;
-        let t2147 = t170 * t1979;
-        let t2148 = t1861 + t2147;
-        let t2149 = t1976 + t2148;
-        let t2150 = t1166 * t1172;
-        let t2151 = t555 * t2139;
-        let t2152 = t2150 + t2151;
-        let t2153 = t552 * t2149;
-        let t2154 = t2153 - t2150;
-        let t2155 = t2154 - t2152;
-        let t2156 = t2146 - t2155;
-        let t2157 = p_star[4][2] + t2156;
-        let t2158 = t570 * t570;
-        let t2159 = t381 * t774;
-        let t2160 = 2.0 * t2159;
-        let t2161 = t469 * t975;
+        let t1985 = t1981 + t1984;
+        let t1986 = 4.0 * t1985;
+        let t1987 = 28.0 * t1974;
+        let t1988 = t476 * t1974;
+        let t1989 = t1975 + t1988;
+        let t1990 = t478 * t1974;
+        let t1991 = t1975 + t1990;
+        let t1992: f64 = if c30 {
+            let t1993 = 36.0 * t1977;
+            let t1994 = t1986 + t1993;
+            let t1995 = t1994 + t1987;
+            let t1996 = 0.041666666666666664 * t1995;
+            t1996
+        } else {
+            let t1997: f64 = if c31 {
+                let t1998 = t1073 * t1073;
+                let t1999 = 2.0 * t1998;
+                let t2000 = t477 * t1989;
+                let t2001 = t1999 + t2000;
+                let t2002 = -0.16666666666666666 * t2001;
+                t2002
+            } else {
+                let t2003: f64 = if c32 {
+                    0.0
+                } else {
+                    let t2004: f64 = if c33 {
+                        let t2005 = t1074 * t1074;
+                        let t2006 = 2.0 * t2005;
+                        let t2007 = t479 * t1991;
+                        let t2008 = t2006 + t2007;
+                        let t2009 = 0.16666666666666666 * t2008;
+                        t2009
+                    } else {
+                        let t2010 = -36.0 * t1977;
+                        let t2011 = t1986 + t2010;
+                        let t2012 = t1987 + t2011;
+                        let t2013 = 0.041666666666666664 * t2012;
+                        t2013
+                    };
+                    t2004
+                };
+                t2003
+            };
+            t1997
+        };
+        let t2014 = 24.0 * t1977;
+        let t2015: f64 = if c30 {
+            let t2016 = 36.0 * t1974;
+            let t2017 = t2014 + t2016;
+            let t2018 = 0.041666666666666664 * t2017;
+            t2018
+        } else {
+            let t2019: f64 = if c31 {
+                let t2020 = t1065 * t1073;
+                let t2021 = 2.0 * t2020;
+                let t2022 = t477 * t1974;
+                let t2023 = t2021 + t2022;
+                let t2024 = t476 * t1989;
+                let t2025 = t2020 + t2024;
+                let t2026 = 2.0 * t2025;
+                let t2027 = t2023 + t2026;
+                let t2028 = -0.16666666666666666 * t2027;
+                t2028
+            } else {
+                let t2029: f64 = if c32 {
+                    0.0
+                } else {
+                    let t2030: f64 = if c33 {
+                        let t2031 = t1065 * t1074;
+                        let t2032 = 2.0 * t2031;
+                        let t2033 = t479 * t1974;
+                        let t2034 = t2032 + t2033;
+                        let t2035 = t478 * t1991;
+                        let t2036 = t2031 + t2035;
+                        let t2037 = 2.0 * t2036;
+                        let t2038 = t2034 + t2037;
+                        let t2039 = 0.16666666666666666 * t2038;
+                        t2039
+                    } else {
+                        let t2040 = -36.0 * t1974;
+                        let t2041 = t2014 + t2040;
+                        let t2042 = 0.041666666666666664 * t2041;
+                        t2042
+                    };
+                    t2030
+                };
+                t2029
+            };
+            t2019
+        };
+        let t2043: f64 = if c34 {
+            0.0
+        } else {
+            let t2044 = t1974 + t1992;
+            let t2045 = t1863 + t2044;
+            let t2046 = t1113 * t1113;
+            let t2047: f64 = if c35 {
+                let t2048 = t518 * t2045;
+                let t2049 = t2048 - t2046;
+                let t2050 = t1114 * t1114;
+                let t2051 = -2.0 * t2050;
+                let t2052 = t519 * t2049;
+                let t2053 = t2051 + t2052;
+                let t2054 = 10.0 * t2053;
+                let t2055 = t2054 - t2045;
+                let t2056 = t1113 * t1115;
+                let t2057 = -4.0 * t2056;
+                let t2058 = t520 * t2045;
+                let t2059 = t2057 + t2058;
+                let t2060 = t518 * t2053;
+                let t2061 = t2060 - t2056;
+                let t2062 = -4.0 * t2061;
+                let t2063 = t2062 - t2059;
+                let t2064 = 3.0 * t2063;
+                let t2065 = t2055 + t2064;
+                let t2066 = t1114 * t1115;
+                let t2067 = -4.0 * t2066;
+                let t2068 = t520 * t2049;
+                let t2069 = t2067 + t2068;
+                let t2070 = -2.0 * t2069;
+                let t2071 = -2.0 * t2066;
+                let t2072 = t519 * t2053;
+                let t2073 = t2071 + t2072;
+                let t2074 = -4.0 * t2073;
+                let t2075 = t2070 + t2074;
+                let t2076 = t2065 - t2075;
+                let t2077 = -t2076;
+                t2077
+            } else {
+                let t2078: f64 = if c36 {
+                    t2045
+                } else {
+                    let t2079: f64 = if c37 {
+                        let t2080 = t521 * t2045;
+                        let t2081 = t2046 + t2080;
+                        let t2082 = t1116 * t1116;
+                        let t2083 = 2.0 * t2082;
+                        let t2084 = t522 * t2081;
+                        let t2085 = t2083 + t2084;
+                        let t2086 = -10.0 * t2085;
+                        let t2087 = t2045 + t2086;
+                        let t2088 = t1113 * t1117;
+                        let t2089 = 4.0 * t2088;
+                        let t2090 = t523 * t2045;
+                        let t2091 = t2089 + t2090;
+                        let t2092 = t521 * t2085;
+                        let t2093 = t2088 + t2092;
+                        let t2094 = 4.0 * t2093;
+                        let t2095 = t2091 + t2094;
+                        let t2096 = 3.0 * t2095;
+                        let t2097 = t2087 + t2096;
+                        let t2098 = t1116 * t1117;
+                        let t2099 = 4.0 * t2098;
+                        let t2100 = t523 * t2081;
+                        let t2101 = t2099 + t2100;
+                        let t2102 = 2.0 * t2101;
+                        let t2103 = 2.0 * t2098;
+                        let t2104 = t522 * t2085;
+                        let t2105 = t2103 + t2104;
+                        let t2106 = 4.0 * t2105;
+                        let t2107 = t2102 + t2106;
+                        let t2108 = t2097 - t2107;
+                        t2108
+                    } else {
+                        0.0
+                    };
+                    t2079
+                };
+                t2078
+            };
+            t2047
+        };
+        let t2109 = -t2043;
+        let t2110: f64 = if c38 {
+            0.0
+        } else {
+            let t2111 = t545 * t1153;
+            let t2112 = t548 * t1157;
+            let t2113 = t1863 + t1974;
+            let t2114 = t1152 * t2111;
+            let t2115 = -2.0 * t2114;
+            let t2116 = t1058 * t2113;
+            let t2117 = t2115 + t2116;
+            let t2118 = t1075 * t1153;
+            let t2119 = t545 * t1992;
+            let t2120 = t2119 - t2118;
+            let t2121 = t480 * t2117;
+            let t2122 = t2118 + t2121;
+            let t2123 = t2120 - t2122;
+            let t2124 = t1156 * t2112;
+            let t2125 = -2.0 * t2124;
+            let t2126 = t1059 * t2123;
+            let t2127 = t2125 + t2126;
+            let t2128 = -t2127;
+            t2128
+        };
+        let t2129 = params.k * t2110;
+        let t2130 = t125 * t2129;
+        let t2131 = t1841 + t2130;
+        let t2132 = t1968 + t2131;
+        let t2133 = t1093 * t1969;
+        let t2134 = -2.0 * t2133;
+        let t2135 = t1061 * t2015;
+        let t2136 = t2134 + t2135;
+        let t2137 = t1162 * t1163;
+        let t2138 = t552 * t2132;
+        let t2139 = t2138 - t2137;
+        let t2140 = t551 * t2136;
+        let t2141 = t2137 + t2140;
+        let t2142 = t2139 - t2141;
+        let t2143 = t2109 - t2142;
+        let t2144 = t142 * t1974;
+        let t2145 = t1842 + t2144;
+        let t2146 = t1971 + t2145;
+        let t2147 = t1163 * t1169;
+        let t2148 = t555 * t2136;
+        let t2149 = t2147 + t2148;
+        let t2150 = t552 * t2146;
+        let t2151 = t2150 - t2147;
+        let t2152 = t2151 - t2149;
+        let t2153 = t2143 - t2152;
+        let t2154 = p_star[4][2] + t2153;
+        let t2155 = t570 * t570;
+        let t2156 = t381 * t773;
+        let t2157 = 2.0 * t2156;
+        let t2158 = t469 * t973;
+        let t2159 = 2.0 * t2158;
+        let t2160 = t2157 + t2159;
+        let t2161 = t558 * t1174;
         let t2162 = 2.0 * t2161;
         let t2163 = t2160 + t2162;
-        let t2164 = t558 * t1177;
-        let t2165 = 2.0 * t2164;
-        let t2166 = t2163 + t2165;
-        let t2167 = t570 * t2166;
-        let t2168 = t2158 * t2167;
-        let t2169 = t570 * t774;
-        let t2170 = t381 * t2168;
-        let t2171 = -0.5 * t2170;
-        let t2172 = t2169 + t2171;
-        let t2173 = t570 * t975;
-        let t2174 = t469 * t2168;
-        let t2175 = -0.5 * t2174;
-        let t2176 = t2173 + t2175;
-        let t2177 = t570 * t1177;
-        let t2178 = t558 * t2168;
-        let t2179 = -0.5 * t2178;
-        let t2180 = t2177 + t2179;
-        let t2181 = t570 * t2168;
-        let t2182 = t774 * t774;
-        let t2183 = t381 * t1511;
-        let t2184 = t2182 + t2183;
-        let t2185 = 2.0 * t2184;
-        let t2186 = t975 * t975;
-        let t2187 = t469 * t1834;
-        let t2188 = t2186 + t2187;
-        let t2189 = 2.0 * t2188;
-        let t2190 = t2185 + t2189;
-        let t2191 = t1177 * t1177;
-        let t2192 = t558 * t2157;
-        let t2193 = t2191 + t2192;
-        let t2194 = 2.0 * t2193;
-        let t2195 = t2190 + t2194;
-        let t2196 = t2166 * t2168;
-        let t2197 = -0.5 * t2196;
-        let t2198 = t570 * t2195;
-        let t2199 = t2197 + t2198;
-        let t2200 = t2167 * t2181;
-        let t2201 = t2158 * t2199;
-        let t2202 = t2201 - t2200;
-        let t2203 = t774 * t2168;
-        let t2204 = -0.5 * t2203;
-        let t2205 = t570 * t1511;
-        let t2206 = t2204 + t2205;
-        let t2207 = t381 * t2202;
-        let t2208 = t2203 + t2207;
+        let t2164 = t570 * t2163;
+        let t2165 = t2155 * t2164;
+        let t2166 = t570 * t773;
+        let t2167 = t381 * t2165;
+        let t2168 = -0.5 * t2167;
+        let t2169 = t2166 + t2168;
+        let t2170 = t570 * t973;
+        let t2171 = t469 * t2165;
+        let t2172 = -0.5 * t2171;
+        let t2173 = t2170 + t2172;
+        let t2174 = t570 * t1174;
+        let t2175 = t558 * t2165;
+        let t2176 = -0.5 * t2175;
+        let t2177 = t2174 + t2176;
+        let t2178 = t570 * t2165;
+        let t2179 = t773 * t773;
+        let t2180 = t381 * t1508;
+        let t2181 = t2179 + t2180;
+        let t2182 = 2.0 * t2181;
+        let t2183 = t973 * t973;
+        let t2184 = t469 * t1831;
+        let t2185 = t2183 + t2184;
+        let t2186 = 2.0 * t2185;
+        let t2187 = t2182 + t2186;
+        let t2188 = t1174 * t1174;
+        let t2189 = t558 * t2154;
+        let t2190 = t2188 + t2189;
+        let t2191 = 2.0 * t2190;
+        let t2192 = t2187 + t2191;
+        let t2193 = t2163 * t2165;
+        let t2194 = -0.5 * t2193;
+        let t2195 = t570 * t2192;
+        let t2196 = t2194 + t2195;
+        let t2197 = t2164 * t2178;
+        let t2198 = t2155 * t2196;
+        let t2199 = t2198 - t2197;
+        let t2200 = t773 * t2165;
+        let t2201 = -0.5 * t2200;
+        let t2202 = t570 * t1508;
+        let t2203 = t2201 + t2202;
+        let t2204 = t381 * t2199;
+        let t2205 = t2200 + t2204;
+        let t2206 = -0.5 * t2205;
+        let t2207 = t2203 + t2206;
+        let t2208 = t973 * t2165;
         let t2209 = -0.5 * t2208;
-        let t2210 = t2206 + t2209;
-        let t2211 = t975 * t2168;
-        let t2212 = -0.5 * t2211;
-        let t2213 = t570 * t1834;
-        let t2214 = t2212 + t2213;
-        let t2215 = t469 * t2202;
-        let t2216 = t2211 + t2215;
+        let t2210 = t570 * t1831;
+        let t2211 = t2209 + t2210;
+        let t2212 = t469 * t2199;
+        let t2213 = t2208 + t2212;
+        let t2214 = -0.5 * t2213;
+        let t2215 = t2211 + t2214;
+        let t2216 = t1174 * t2165;
         let t2217 = -0.5 * t2216;
-        let t2218 = t2214 + t2217;
-        let t2219 = t1177 * t2168;
-        let t2220 = -0.5 * t2219;
-        let t2221 = t570 * t2157;
-        let t2222 = t2220 + t2221;
-        let t2223 = t558 * t2202;
-        let t2224 = t2219 + t2223;
-        let t2225 = -0.5 * t2224;
-        let t2226 = t2222 + t2225;
-        let t2227 = state.r_l[1] * t573;
-        let t2228 = state.r_l[2] * t572;
-        let t2229 = t2227 - t2228;
-        let t2230 = params.k_r * t2229;
-        let t2231 = t572 * t2180;
-        let t2232 = t573 * t2176;
-        let t2233 = t2231 - t2232;
-        let t2234 = t2230 + t2233;
-        let t2235 = t171 * t569;
-        let t2236 = t427 * t428;
-        let t2237 = t516 * t517;
-        let t2238 = state.r_l[1] * t2237;
-        let t2239 = state.r_l[2] * t2236;
-        let t2240 = t2238 - t2239;
-        let t2241 = t2235 * t2240;
-        let t2242 = t2234 - t2241;
-        let t2243 = state.r_l[2] * t571;
-        let t2244 = state.r_l[0] * t573;
-        let t2245 = t2243 - t2244;
-        let t2246 = params.k_r * t2245;
-        let t2247 = t573 * t2172;
-        let t2248 = t571 * t2180;
-        let t2249 = t2247 - t2248;
-        let t2250 = t2246 + t2249;
-        let t2251 = t339 * t340;
-        let t2252 = state.r_l[2] * t2251;
-        let t2253 = state.r_l[0] * t2237;
-        let t2254 = t2252 - t2253;
-        let t2255 = t2235 * t2254;
-        let t2256 = t2250 - t2255;
-        let t2257 = state.r_l[0] * t572;
-        let t2258 = state.r_l[1] * t571;
-        let t2259 = t2257 - t2258;
-        let t2260 = params.k_r * t2259;
-        let t2261 = t571 * t2176;
-        let t2262 = t572 * t2172;
-        let t2263 = t2261 - t2262;
-        let t2264 = t2260 + t2263;
-        let t2265 = state.r_l[0] * t2236;
-        let t2266 = state.r_l[1] * t2251;
-        let t2267 = t2265 - t2266;
-        let t2268 = t2235 * t2267;
-        let t2269 = t2264 - t2268;
-        let t2270 = t177 * t573;
-        let t2271 = t180 * t572;
-        let t2272 = t177 * t2237;
-        let t2273 = t180 * t2236;
-        let t2274 = state.r_l[1] * t2180;
-        let t2275 = t2270 + t2274;
-        let t2276 = state.r_l[2] * t2176;
-        let t2277 = t2271 + t2276;
-        let t2278 = t2275 - t2277;
-        let t2279 = params.k_r * t2278;
-        let t2280 = t2176 * t2180;
-        let t2281 = t572 * t2226;
-        let t2282 = t2280 + t2281;
-        let t2283 = t573 * t2218;
-        let t2284 = t2280 + t2283;
-        let t2285 = t2282 - t2284;
-        let t2286 = t2279 + t2285;
-        let t2287 = t171 * t2167;
-        let t2288 = t428 * t913;
-        let t2289 = t427 * t914;
+        let t2218 = t570 * t2154;
+        let t2219 = t2217 + t2218;
+        let t2220 = t558 * t2199;
+        let t2221 = t2216 + t2220;
+        let t2222 = -0.5 * t2221;
+        let t2223 = t2219 + t2222;
+        let t2224 = state.r_l[1] * t573;
+        let t2225 = state.r_l[2] * t572;
+        let t2226 = t2224 - t2225;
+        let t2227 = params.k_r * t2226;
+        let t2228 = t572 * t2177;
+        let t2229 = t573 * t2173;
+        let t2230 = t2228 - t2229;
+        let t2231 = t2227 + t2230;
+        let t2232 = t171 * t569;
+        let t2233 = t427 * t428;
+        let t2234 = t516 * t517;
+        let t2235 = state.r_l[1] * t2234;
+        let t2236 = state.r_l[2] * t2233;
+        let t2237 = t2235 - t2236;
+        let t2238 = t2232 * t2237;
+        let t2239 = t2231 - t2238;
+        let t2240 = state.r_l[2] * t571;
+        let t2241 = state.r_l[0] * t573;
+        let t2242 = t2240 - t2241;
+        let t2243 = params.k_r * t2242;
+        let t2244 = t573 * t2169;
+        let t2245 = t571 * t2177;
+        let t2246 = t2244 - t2245;
+        let t2247 = t2243 + t2246;
+        let t2248 = t339 * t340;
+        let t2249 = state.r_l[2] * t2248;
+        let t2250 = state.r_l[0] * t2234;
+        let t2251 = t2249 - t2250;
+        let t2252 = t2232 * t2251;
+        let t2253 = t2247 - t2252;
+        let t2254 = state.r_l[0] * t572;
+        let t2255 = state.r_l[1] * t571;
+        let t2256 = t2254 - t2255;
+        let t2257 = params.k_r * t2256;
+        let t2258 = t571 * t2173;
+        let t2259 = t572 * t2169;
+        let t2260 = t2258 - t2259;
+        let t2261 = t2257 + t2260;
+        let t2262 = state.r_l[0] * t2233;
+        let t2263 = state.r_l[1] * t2248;
+        let t2264 = t2262 - t2263;
+        let t2265 = t2232 * t2264;
+        let t2266 = t2261 - t2265;
+        let t2267 = t177 * t573;
+        let t2268 = t180 * t572;
+        let t2269 = t177 * t2234;
+        let t2270 = t180 * t2233;
+        let t2271 = state.r_l[1] * t2177;
+        let t2272 = t2267 + t2271;
+        let t2273 = state.r_l[2] * t2173;
+        let t2274 = t2268 + t2273;
+        let t2275 = t2272 - t2274;
+        let t2276 = params.k_r * t2275;
+        let t2277 = t2173 * t2177;
+        let t2278 = t572 * t2223;
+        let t2279 = t2277 + t2278;
+        let t2280 = t573 * t2215;
+        let t2281 = t2277 + t2280;
+        let t2282 = t2279 - t2281;
+        let t2283 = t2276 + t2282;
+        let t2284 = t171 * t2164;
+        let t2285 = t428 * t892;
+        let t2286 = t427 * t912;
+        let t2287 = t2285 + t2286;
+        let t2288 = t517 * t1093;
+        let t2289 = t516 * t1113;
         let t2290 = t2288 + t2289;
-        let t2291 = t517 * t1115;
-        let t2292 = t516 * t1116;
-        let t2293 = t2291 + t2292;
-        let t2294 = state.r_l[1] * t2293;
-        let t2295 = t2272 + t2294;
-        let t2296 = state.r_l[2] * t2290;
-        let t2297 = t2273 + t2296;
-        let t2298 = t2295 - t2297;
-        let t2299 = t2240 * t2287;
-        let t2300 = 0.5 * t2299;
-        let t2301 = t2235 * t2298;
-        let t2302 = t2300 + t2301;
-        let t2303 = t2286 - t2302;
-        let t2304 = t180 * t571;
-        let t2305 = t174 * t573;
-        let t2306 = t180 * t2251;
-        let t2307 = t174 * t2237;
-        let t2308 = state.r_l[2] * t2172;
-        let t2309 = t2304 + t2308;
-        let t2310 = state.r_l[0] * t2180;
-        let t2311 = t2305 + t2310;
-        let t2312 = t2309 - t2311;
-        let t2313 = params.k_r * t2312;
-        let t2314 = t2172 * t2180;
-        let t2315 = t573 * t2210;
-        let t2316 = t2314 + t2315;
-        let t2317 = t571 * t2226;
-        let t2318 = t2314 + t2317;
-        let t2319 = t2316 - t2318;
-        let t2320 = t2313 + t2319;
-        let t2321 = t340 * t712;
-        let t2322 = t339 * t713;
-        let t2323 = t2321 + t2322;
-        let t2324 = state.r_l[2] * t2323;
-        let t2325 = t2306 + t2324;
-        let t2326 = state.r_l[0] * t2293;
-        let t2327 = t2307 + t2326;
-        let t2328 = t2325 - t2327;
-        let t2329 = t2254 * t2287;
-        let t2330 = 0.5 * t2329;
-        let t2331 = t2235 * t2328;
-        let t2332 = t2330 + t2331;
-        let t2333 = t2320 - t2332;
-        let t2334 = t174 * t572;
-        let t2335 = t177 * t571;
-        let t2336 = t174 * t2236;
-        let t2337 = t177 * t2251;
-        let t2338 = state.r_l[0] * t2176;
-        let t2339 = t2334 + t2338;
-        let t2340 = state.r_l[1] * t2172;
-        let t2341 = t2335 + t2340;
-        let t2342 = t2339 - t2341;
-        let t2343 = params.k_r * t2342;
-        let t2344 = t2172 * t2176;
-        let t2345 = t571 * t2218;
-        let t2346 = t2344 + t2345;
-        let t2347 = t572 * t2210;
-        let t2348 = t2344 + t2347;
-        let t2349 = t2346 - t2348;
-        let t2350 = t2343 + t2349;
-        let t2351 = state.r_l[0] * t2290;
-        let t2352 = t2336 + t2351;
-        let t2353 = state.r_l[1] * t2323;
-        let t2354 = t2337 + t2353;
-        let t2355 = t2352 - t2354;
-        let t2356 = t2267 * t2287;
-        let t2357 = 0.5 * t2356;
-        let t2358 = t2235 * t2355;
-        let t2359 = t2357 + t2358;
-        let t2360 = t2350 - t2359;
-        let t2361 = state.omega_l[1] - t2256;
-        let t2362 = state.omega_l[2] - t2269;
-        let t2363 = t181 * t571;
-        let t2364 = t177 * t2362;
-        let t2365 = t180 * t2361;
-        let t2366 = t2364 - t2365;
-        let t2367 = t2363 + t2366;
-        let t2368 = state.r_l[1] * t2362;
-        let t2369 = state.r_l[2] * t2361;
-        let t2370 = t2368 - t2369;
-        let t2371 = params.k_w * t2370;
-        let t2372 = t2367 + t2371;
-        let t2373 = state.r_l[1] * t2360;
-        let t2374 = state.r_l[2] * t2333;
-        let t2375 = t2373 - t2374;
-        let t2376 = t2372 - t2375;
-        let t2377 = state.omega_l[0] - t2242;
-        let t2378 = t181 * t572;
-        let t2379 = t180 * t2377;
-        let t2380 = t174 * t2362;
-        let t2381 = t2379 - t2380;
-        let t2382 = t2378 + t2381;
-        let t2383 = state.r_l[2] * t2377;
-        let t2384 = state.r_l[0] * t2362;
-        let t2385 = t2383 - t2384;
-        let t2386 = params.k_w * t2385;
-        let t2387 = t2382 + t2386;
-        let t2388 = state.r_l[2] * t2303;
-        let t2389 = state.r_l[0] * t2360;
-        let t2390 = t2388 - t2389;
-        let t2391 = t2387 - t2390;
-        let t2392 = t181 * t573;
-        let t2393 = t174 * t2361;
-        let t2394 = t177 * t2377;
-        let t2395 = t2393 - t2394;
-        let t2396 = t2392 + t2395;
-        let t2397 = state.r_l[0] * t2361;
-        let t2398 = state.r_l[1] * t2377;
-        let t2399 = t2397 - t2398;
-        let t2400 = params.k_w * t2399;
-        let t2401 = t2396 + t2400;
-        let t2402 = state.r_l[0] * t2333;
-        let t2403 = state.r_l[1] * t2303;
-        let t2404 = t2402 - t2403;
-        let t2405 = t2401 - t2404;
-        let t2406 = state.r_l[0] * t2376;
-        let t2407 = state.r_l[1] * t2391;
-        let t2408 = t2406 + t2407;
-        let t2409 = state.r_l[2] * t2405;
-        let t2410 = t2408 + t2409;
-        let t2411 = state.r_l[0] * t2410;
-        let t2412 = t2376 - t2411;
-        let t2413 = t182 * t2412;
-        let t2414 = t183 * t563;
-        let t2415 = t2414 - t189;
-        let t2416 = state.r_l[0] * t2415;
-        let t2417 = t2413 + t2416;
-        let t2418 = state.r_l[1] * t2410;
-        let t2419 = t2391 - t2418;
-        let t2420 = t182 * t2419;
-        let t2421 = state.r_l[1] * t2415;
-        let t2422 = t2420 + t2421;
-        let t2423 = state.r_l[2] * t2410;
-        let t2424 = t2405 - t2423;
-        let t2425 = t182 * t2424;
-        let t2426 = state.r_l[2] * t2415;
-        let t2427 = t2425 + t2426;
-        let t2428 = t340 * t340;
+        let t2291 = state.r_l[1] * t2290;
+        let t2292 = t2269 + t2291;
+        let t2293 = state.r_l[2] * t2287;
+        let t2294 = t2270 + t2293;
+        let t2295 = t2292 - t2294;
+        let t2296 = t2237 * t2284;
+        let t2297 = 0.5 * t2296;
+        let t2298 = t2232 * t2295;
+        let t2299 = t2297 + t2298;
+        let t2300 = t2283 - t2299;
+        let t2301 = t180 * t571;
+        let t2302 = t174 * t573;
+        let t2303 = t180 * t2248;
+        let t2304 = t174 * t2234;
+        let t2305 = state.r_l[2] * t2169;
+        let t2306 = t2301 + t2305;
+        let t2307 = state.r_l[0] * t2177;
+        let t2308 = t2302 + t2307;
+        let t2309 = t2306 - t2308;
+        let t2310 = params.k_r * t2309;
+        let t2311 = t2169 * t2177;
+        let t2312 = t573 * t2207;
+        let t2313 = t2311 + t2312;
+        let t2314 = t571 * t2223;
+        let t2315 = t2311 + t2314;
+        let t2316 = t2313 - t2315;
+        let t2317 = t2310 + t2316;
+        let t2318 = t340 * t692;
+        let t2319 = t339 * t712;
+        let t2320 = t2318 + t2319;
+        let t2321 = state.r_l[2] * t2320;
+        let t2322 = t2303 + t2321;
+        let t2323 = state.r_l[0] * t2290;
+        let t2324 = t2304 + t2323;
+        let t2325 = t2322 - t2324;
+        let t2326 = t2251 * t2284;
+        let t2327 = 0.5 * t2326;
+        let t2328 = t2232 * t2325;
+        let t2329 = t2327 + t2328;
+        let t2330 = t2317 - t2329;
+        let t2331 = t174 * t572;
+        let t2332 = t177 * t571;
+        let t2333 = t174 * t2233;
+        let t2334 = t177 * t2248;
+        let t2335 = state.r_l[0] * t2173;
+        let t2336 = t2331 + t2335;
+        let t2337 = state.r_l[1] * t2169;
+        let t2338 = t2332 + t2337;
+        let t2339 = t2336 - t2338;
+        let t2340 = params.k_r * t2339;
+        let t2341 = t2169 * t2173;
+        let t2342 = t571 * t2215;
+        let t2343 = t2341 + t2342;
+        let t2344 = t572 * t2207;
+        let t2345 = t2341 + t2344;
+        let t2346 = t2343 - t2345;
+        let t2347 = t2340 + t2346;
+        let t2348 = state.r_l[0] * t2287;
+        let t2349 = t2333 + t2348;
+        let t2350 = state.r_l[1] * t2320;
+        let t2351 = t2334 + t2350;
+        let t2352 = t2349 - t2351;
+        let t2353 = t2264 * t2284;
+        let t2354 = 0.5 * t2353;
+        let t2355 = t2232 * t2352;
+        let t2356 = t2354 + t2355;
+        let t2357 = t2347 - t2356;
+        let t2358 = state.omega_l[1] - t2253;
+        let t2359 = state.omega_l[2] - t2266;
+        let t2360 = t181 * t571;
+        let t2361 = t177 * t2359;
+        let t2362 = t180 * t2358;
+        let t2363 = t2361 - t2362;
+        let t2364 = t2360 + t2363;
+        let t2365 = state.r_l[1] * t2359;
+        let t2366 = state.r_l[2] * t2358;
+        let t2367 = t2365 - t2366;
+        let t2368 = params.k_w * t2367;
+        let t2369 = t2364 + t2368;
+        let t2370 = state.r_l[1] * t2357;
+        let t2371 = state.r_l[2] * t2330;
+        let t2372 = t2370 - t2371;
+        let t2373 = t2369 - t2372;
+        let t2374 = state.omega_l[0] - t2239;
+        let t2375 = t181 * t572;
+        let t2376 = t180 * t2374;
+        let t2377 = t174 * t2359;
+        let t2378 = t2376 - t2377;
+        let t2379 = t2375 + t2378;
+        let t2380 = state.r_l[2] * t2374;
+        let t2381 = state.r_l[0] * t2359;
+        let t2382 = t2380 - t2381;
+        let t2383 = params.k_w * t2382;
+        let t2384 = t2379 + t2383;
+        let t2385 = state.r_l[2] * t2300;
+        let t2386 = state.r_l[0] * t2357;
+        let t2387 = t2385 - t2386;
+        let t2388 = t2384 - t2387;
+        let t2389 = t181 * t573;
+        let t2390 = t174 * t2358;
+        let t2391 = t177 * t2374;
+        let t2392 = t2390 - t2391;
+        let t2393 = t2389 + t2392;
+        let t2394 = state.r_l[0] * t2358;
+        let t2395 = state.r_l[1] * t2374;
+        let t2396 = t2394 - t2395;
+        let t2397 = params.k_w * t2396;
+        let t2398 = t2393 + t2397;
+        let t2399 = state.r_l[0] * t2330;
+        let t2400 = state.r_l[1] * t2300;
+        let t2401 = t2399 - t2400;
+        let t2402 = t2398 - t2401;
+        let t2403 = state.r_l[0] * t2373;
+        let t2404 = state.r_l[1] * t2388;
+        let t2405 = t2403 + t2404;
+        let t2406 = state.r_l[2] * t2402;
+        let t2407 = t2405 + t2406;
+        let t2408 = state.r_l[0] * t2407;
+        let t2409 = t2373 - t2408;
+        let t2410 = t182 * t2409;
+        let t2411 = t183 * t563;
+        let t2412 = t2411 - t189;
+        let t2413 = state.r_l[0] * t2412;
+        let t2414 = t2410 + t2413;
+        let t2415 = state.r_l[1] * t2407;
+        let t2416 = t2388 - t2415;
+        let t2417 = t182 * t2416;
+        let t2418 = state.r_l[1] * t2412;
+        let t2419 = t2417 + t2418;
+        let t2420 = state.r_l[2] * t2407;
+        let t2421 = t2402 - t2420;
+        let t2422 = t182 * t2421;
+        let t2423 = state.r_l[2] * t2412;
+        let t2424 = t2422 + t2423;
+        let t2425 = t340 * t340;
+        let t2426 = 0.5 * t2425;
+        let t2427 = t220 + t2426;
+        let t2428 = t428 * t428;
         let t2429 = 0.5 * t2428;
-        let t2430 = t220 + t2429;
-        let t2431 = t428 * t428;
-        let t2432 = 0.5 * t2431;
-        let t2433 = t251 + t2432;
-        let t2434 = t2430 + t2433;
-        let t2435 = t517 * t517;
-        let t2436 = 0.5 * t2435;
-        let t2437 = t282 + t2436;
-        let t2438 = t2434 + t2437;
-        let t2439 = state.r_l[0] * t571;
-        let t2440 = state.r_l[1] * t572;
-        let t2441 = t2439 + t2440;
-        let t2442 = state.r_l[2] * t573;
-        let t2443 = t2441 + t2442;
-        let t2444 = 1.0 - t2443;
-        let t2445 = params.w_r * t2444;
-        let t2446 = t2438 + t2445;
-        let t2447 = t2370 * t2370;
-        let t2448 = t2385 * t2385;
-        let t2449 = t2447 + t2448;
-        let t2450 = t2399 * t2399;
-        let t2451 = t2449 + t2450;
-        let t2452 = params.w_w * t2451;
-        let t2453 = 0.5 * t2452;
-        let t2454 = t2446 + t2453;
-        let t2455 = -0.5 * t294;
-        let t2456 = t2455 - t575;
-        let t2457 = -0.5 * t582;
-        let t2458 = t2456 + t2457;
-        let t2459 = 0.5 * t589;
-        let t2460 = t2458 + t2459;
-        let t2461 = t28 * t576;
-        let t2462 = -4.0 * t2461;
-        let t2463 = t5 * t616;
-        let t2464 = t2462 + t2463;
-        let t2465 = -0.14285714285714285 * t2464;
-        let t2466 = t2460 + t2465;
-        let t2467 = t0 * t294;
-        let t2468 = 0.5 * t294;
-        let t2469 = t592 + t2468;
-        let t2470 = -0.5 * t600;
-        let t2471 = t2469 + t2470;
-        let t2472 = 0.5 * t607;
-        let t2473 = t2471 + t2472;
-        let t2474 = t42 * t593;
-        let t2475 = 4.0 * t2474;
-        let t2476 = t16 * t638;
-        let t2477 = t2475 + t2476;
-        let t2478 = -0.14285714285714285 * t2477;
-        let t2479 = t2473 + t2478;
-        let t2480: f64 = if c0 { t2479 } else { t294 };
-        let t2481: f64 = if c1 { t2467 } else { t2480 };
-        let t2482: f64 = if c2 { t2466 } else { t2481 };
-        let t2483: f64 = if c3 { t574 } else { t2482 };
-        let t2484 = params.k * t2483;
-        let t2485 = -0.5 * t382;
-        let t2486 = t2485 - t776;
-        let t2487 = -0.5 * t783;
-        let t2488 = t2486 + t2487;
-        let t2489 = 0.5 * t790;
-        let t2490 = t2488 + t2489;
-        let t2491 = t84 * t777;
-        let t2492 = -4.0 * t2491;
-        let t2493 = t61 * t817;
-        let t2494 = t2492 + t2493;
-        let t2495 = -0.14285714285714285 * t2494;
-        let t2496 = t2490 + t2495;
-        let t2497 = t1 * t382;
-        let t2498 = 0.5 * t382;
-        let t2499 = t793 + t2498;
-        let t2500 = -0.5 * t801;
-        let t2501 = t2499 + t2500;
-        let t2502 = 0.5 * t808;
-        let t2503 = t2501 + t2502;
-        let t2504 = t98 * t794;
-        let t2505 = 4.0 * t2504;
-        let t2506 = t72 * t839;
-        let t2507 = t2505 + t2506;
-        let t2508 = -0.14285714285714285 * t2507;
-        let t2509 = t2503 + t2508;
-        let t2510: f64 = if c4 { t2509 } else { t382 };
-        let t2511: f64 = if c5 { t2497 } else { t2510 };
-        let t2512: f64 = if c6 { t2496 } else { t2511 };
-        let t2513: f64 = if c7 { t775 } else { t2512 };
-        let t2514 = params.k * t2513;
-        let t2515 = -0.5 * t470;
-        let t2516 = t2515 - t977;
-        let t2517 = -0.5 * t984;
-        let t2518 = t2516 + t2517;
-        let t2519 = 0.5 * t991;
-        let t2520 = t2518 + t2519;
-        let t2521 = t140 * t978;
-        let t2522 = -4.0 * t2521;
-        let t2523 = t117 * t1018;
-        let t2524 = t2522 + t2523;
-        let t2525 = -0.14285714285714285 * t2524;
-        let t2526 = t2520 + t2525;
-        let t2527 = t2 * t470;
-        let t2528 = 0.5 * t470;
-        let t2529 = t994 + t2528;
-        let t2530 = -0.5 * t1002;
-        let t2531 = t2529 + t2530;
-        let t2532 = 0.5 * t1009;
-        let t2533 = t2531 + t2532;
-        let t2534 = t154 * t995;
-        let t2535 = 4.0 * t2534;
-        let t2536 = t128 * t1040;
-        let t2537 = t2535 + t2536;
-        let t2538 = -0.14285714285714285 * t2537;
-        let t2539 = t2533 + t2538;
-        let t2540: f64 = if c8 { t2539 } else { t470 };
-        let t2541: f64 = if c9 { t2527 } else { t2540 };
-        let t2542: f64 = if c10 { t2526 } else { t2541 };
-        let t2543: f64 = if c11 { t976 } else { t2542 };
-        let t2544 = params.k * t2543;
+        let t2430 = t251 + t2429;
+        let t2431 = t2427 + t2430;
+        let t2432 = t517 * t517;
+        let t2433 = 0.5 * t2432;
+        let t2434 = t282 + t2433;
+        let t2435 = t2431 + t2434;
+        let t2436 = state.r_l[0] * t571;
+        let t2437 = state.r_l[1] * t572;
+        let t2438 = t2436 + t2437;
+        let t2439 = state.r_l[2] * t573;
+        let t2440 = t2438 + t2439;
+        let t2441 = 1.0 - t2440;
+        let t2442 = params.w_r * t2441;
+        let t2443 = t2435 + t2442;
+        let t2444 = t2367 * t2367;
+        let t2445 = t2382 * t2382;
+        let t2446 = t2444 + t2445;
+        let t2447 = t2396 * t2396;
+        let t2448 = t2446 + t2447;
+        let t2449 = params.w_w * t2448;
+        let t2450 = 0.5 * t2449;
+        let t2451 = t2443 + t2450;
+        let t2452: f64 = if c0 {
+            let t2453 = -t294;
+            t2453
+        } else {
+            let t2454: f64 = if c1 {
+                let t2455 = -0.5 * t294;
+                let t2456 = t2455 - t574;
+                let t2457 = -0.5 * t579;
+                let t2458 = t2456 + t2457;
+                let t2459 = 0.5 * t584;
+                let t2460 = t2458 + t2459;
+                let t2461 = t28 * t575;
+                let t2462 = -4.0 * t2461;
+                let t2463 = t5 * t614;
+                let t2464 = t2462 + t2463;
+                let t2465 = -0.14285714285714285 * t2464;
+                let t2466 = t2460 + t2465;
+                t2466
+            } else {
+                let t2467: f64 = if c2 {
+                    let t2468 = t0 * t294;
+                    t2468
+                } else {
+                    let t2469: f64 = if c3 {
+                        let t2470 = 0.5 * t294;
+                        let t2471 = t585 + t2470;
+                        let t2472 = -0.5 * t590;
+                        let t2473 = t2471 + t2472;
+                        let t2474 = 0.5 * t595;
+                        let t2475 = t2473 + t2474;
+                        let t2476 = t29 * t586;
+                        let t2477 = 4.0 * t2476;
+                        let t2478 = t10 * t618;
+                        let t2479 = t2477 + t2478;
+                        let t2480 = -0.14285714285714285 * t2479;
+                        let t2481 = t2475 + t2480;
+                        t2481
+                    } else {
+                        t294
+                    };
+                    t2469
+                };
+                t2467
+            };
+            t2454
+        };
+        let t2482 = params.k * t2452;
+        let t2483: f64 = if c4 {
+            let t2484 = -t382;
+            t2484
+        } else {
+            let t2485: f64 = if c5 {
+                let t2486 = -0.5 * t382;
+                let t2487 = t2486 - t774;
+                let t2488 = -0.5 * t779;
+                let t2489 = t2487 + t2488;
+                let t2490 = 0.5 * t784;
+                let t2491 = t2489 + t2490;
+                let t2492 = t84 * t775;
+                let t2493 = -4.0 * t2492;
+                let t2494 = t61 * t814;
+                let t2495 = t2493 + t2494;
+                let t2496 = -0.14285714285714285 * t2495;
+                let t2497 = t2491 + t2496;
+                t2497
+            } else {
+                let t2498: f64 = if c6 {
+                    let t2499 = t1 * t382;
+                    t2499
+                } else {
+                    let t2500: f64 = if c7 {
+                        let t2501 = 0.5 * t382;
+                        let t2502 = t785 + t2501;
+                        let t2503 = -0.5 * t790;
+                        let t2504 = t2502 + t2503;
+                        let t2505 = 0.5 * t795;
+                        let t2506 = t2504 + t2505;
+                        let t2507 = t85 * t786;
+                        let t2508 = 4.0 * t2507;
+                        let t2509 = t66 * t818;
+                        let t2510 = t2508 + t2509;
+                        let t2511 = -0.14285714285714285 * t2510;
+                        let t2512 = t2506 + t2511;
+                        t2512
+                    } else {
+                        t382
+                    };
+                    t2500
+                };
+                t2498
+            };
+            t2485
+        };
+        let t2513 = params.k * t2483;
+        let t2514: f64 = if c8 {
+            let t2515 = -t470;
+            t2515
+        } else {
+            let t2516: f64 = if c9 {
+                let t2517 = -0.5 * t470;
+                let t2518 = t2517 - t974;
+                let t2519 = -0.5 * t979;
+                let t2520 = t2518 + t2519;
+                let t2521 = 0.5 * t984;
+                let t2522 = t2520 + t2521;
+                let t2523 = t140 * t975;
+                let t2524 = -4.0 * t2523;
+                let t2525 = t117 * t1014;
+                let t2526 = t2524 + t2525;
+                let t2527 = -0.14285714285714285 * t2526;
+                let t2528 = t2522 + t2527;
+                t2528
+            } else {
+                let t2529: f64 = if c10 {
+                    let t2530 = t2 * t470;
+                    t2530
+                } else {
+                    let t2531: f64 = if c11 {
+                        let t2532 = 0.5 * t470;
+                        let t2533 = t985 + t2532;
+                        let t2534 = -0.5 * t990;
+                        let t2535 = t2533 + t2534;
+                        let t2536 = 0.5 * t995;
+                        let t2537 = t2535 + t2536;
+                        let t2538 = t141 * t986;
+                        let t2539 = 4.0 * t2538;
+                        let t2540 = t122 * t1018;
+                        let t2541 = t2539 + t2540;
+                        let t2542 = -0.14285714285714285 * t2541;
+                        let t2543 = t2537 + t2542;
+                        t2543
+                    } else {
+                        t470
+                    };
+                    t2531
+                };
+                t2529
+            };
+            t2516
+        };
+        let t2544 = params.k * t2514;
         let t2545 = t174 * t571;
         let t2546 = t177 * t572;
         let t2547 = t180 * t573;
-        let t2548 = state.r_l[1] * t2405;
-        let t2549 = state.r_l[2] * t2391;
+        let t2548 = state.r_l[1] * t2402;
+        let t2549 = state.r_l[2] * t2388;
         let t2550 = t2548 - t2549;
-        let t2551 = state.r_l[2] * t2376;
-        let t2552 = state.r_l[0] * t2405;
+        let t2551 = state.r_l[2] * t2373;
+        let t2552 = state.r_l[0] * t2402;
         let t2553 = t2551 - t2552;
-        let t2554 = state.r_l[0] * t2391;
-        let t2555 = state.r_l[1] * t2376;
+        let t2554 = state.r_l[0] * t2388;
+        let t2555 = state.r_l[1] * t2373;
         let t2556 = t2554 - t2555;
-        let t2557 = t2553 - t2333;
-        let t2558 = t2556 - t2360;
+        let t2557 = t2553 - t2330;
+        let t2558 = t2556 - t2357;
         let t2559 = state.r_l[1] * t2558;
-        let t2560 = t2364 + t2559;
+        let t2560 = t2361 + t2559;
         let t2561 = state.r_l[2] * t2557;
-        let t2562 = t2365 + t2561;
+        let t2562 = t2362 + t2561;
         let t2563 = t2560 - t2562;
-        let t2564 = t2550 - t2303;
+        let t2564 = t2550 - t2300;
         let t2565 = state.r_l[2] * t2564;
-        let t2566 = t2379 + t2565;
+        let t2566 = t2376 + t2565;
         let t2567 = state.r_l[0] * t2558;
-        let t2568 = t2380 + t2567;
+        let t2568 = t2377 + t2567;
         let t2569 = t2566 - t2568;
         let t2570 = state.r_l[0] * t2557;
-        let t2571 = t2393 + t2570;
+        let t2571 = t2390 + t2570;
         let t2572 = state.r_l[1] * t2564;
-        let t2573 = t2394 + t2572;
+        let t2573 = t2391 + t2572;
         let t2574 = t2571 - t2573;
-        let t2575 = t340 * t713;
-        let t2576 = t2484 + t2575;
-        let t2577 = t428 * t914;
-        let t2578 = t2514 + t2577;
+        let t2575 = t340 * t712;
+        let t2576 = t2482 + t2575;
+        let t2577 = t428 * t912;
+        let t2578 = t2513 + t2577;
         let t2579 = t2576 + t2578;
-        let t2580 = t517 * t1116;
+        let t2580 = t517 * t1113;
         let t2581 = t2544 + t2580;
         let t2582 = t2579 + t2581;
-        let t2583 = state.r_l[0] * t2172;
+        let t2583 = state.r_l[0] * t2169;
         let t2584 = t2545 + t2583;
-        let t2585 = state.r_l[1] * t2176;
+        let t2585 = state.r_l[1] * t2173;
         let t2586 = t2546 + t2585;
         let t2587 = t2584 + t2586;
-        let t2588 = state.r_l[2] * t2180;
+        let t2588 = state.r_l[2] * t2177;
         let t2589 = t2547 + t2588;
         let t2590 = t2587 + t2589;
         let t2591 = params.w_r * t2590;
         let t2592 = t2582 - t2591;
-        let t2593 = t2370 * t2563;
+        let t2593 = t2367 * t2563;
         let t2594 = 2.0 * t2593;
-        let t2595 = t2385 * t2569;
+        let t2595 = t2382 * t2569;
         let t2596 = 2.0 * t2595;
         let t2597 = t2594 + t2596;
-        let t2598 = t2399 * t2574;
+        let t2598 = t2396 * t2574;
         let t2599 = 2.0 * t2598;
         let t2600 = t2597 + t2599;
         let t2601 = params.w_w * t2600;
         let t2602 = 0.5 * t2601;
         let t2603 = t2592 + t2602;
-        let t2604 = t365 * t2251;
+        let t2604 = t347 * t2248;
         let t2605 = t285 - t2604;
-        let t2606 = t453 * t2236;
+        let t2606 = t435 * t2233;
         let t2607 = t288 - t2606;
         let t2608 = t2605 + t2607;
-        let t2609 = t542 * t2237;
+        let t2609 = t524 * t2234;
         let t2610 = t291 - t2609;
         let t2611 = t2608 + t2610;
-        let t2612 = t2229 * t2229;
-        let t2613 = t2245 * t2245;
+        let t2612 = t2226 * t2226;
+        let t2613 = t2242 * t2242;
         let t2614 = t2612 + t2613;
-        let t2615 = t2259 * t2259;
+        let t2615 = t2256 * t2256;
         let t2616 = t2614 + t2615;
         let t2617 = t292 * t2616;
         let t2618 = t2611 - t2617;
-        let t2619 = t293 * t2451;
+        let t2619 = t293 * t2448;
         let t2620 = t2618 - t2619;
         Outputs {
             force_l: [t381, t469, t558],
             tension: t563,
             r_star: [t571, t572, t573],
-            force_l_dot: [t774, t975, t1177],
-            force_l_ddot: [t1511, t1834, t2157],
-            r_star_dot: [t2172, t2176, t2180],
-            r_star_ddot: [t2210, t2218, t2226],
-            omega_star: [t2242, t2256, t2269],
-            omega_star_dot: [t2303, t2333, t2360],
-            tau: [t2376, t2391, t2405],
-            vehicle_force: [t2417, t2422, t2427],
-            lyapunov: t2454,
+            force_l_dot: [t773, t973, t1174],
+            force_l_ddot: [t1508, t1831, t2154],
+            r_star_dot: [t2169, t2173, t2177],
+            r_star_ddot: [t2207, t2215, t2223],
+            omega_star: [t2239, t2253, t2266],
+            omega_star_dot: [t2300, t2330, t2357],
+            tau: [t2373, t2388, t2402],
+            vehicle_force: [t2414, t2419, t2424],
+            lyapunov: t2451,
             lyapunov_dot: t2603,
             lyapunov_dot_formula: t2620,
         }
@@ -10954,186 +14098,282 @@ pub mod bounded_c3 {
         let t0 = state.p_l[0] - p_star[0][0];
         let t1 = state.p_l[1] - p_star[0][1];
         let t2 = state.p_l[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
         let t3 = -0.5 - t0;
         let t4 = t3 * t3;
         let t5 = t4 * t4;
-        let t6 = -2.5 * t5;
-        let t7 = t6 - t0;
-        let t8 = t3 * t5;
-        let t9 = 3.0 * t8;
-        let t10 = t7 + t9;
-        let t11 = t4 * t5;
-        let t12 = t10 - t11;
-        let t13 = -t12;
-        let t14 = t0 + -0.5;
-        let t15 = t14 * t14;
-        let t16 = t15 * t15;
-        let t17 = -2.5 * t16;
-        let t18 = t0 + t17;
-        let t19 = t14 * t16;
-        let t20 = 3.0 * t19;
-        let t21 = t18 + t20;
-        let t22 = t15 * t16;
-        let t23 = t21 - t22;
-        let c0: bool = t0 <= 1.5;
-        let t24: f32 = if c0 { t23 } else { 1.0 };
-        let c1: bool = t0 <= 0.5;
-        let t25: f32 = if c1 { t0 } else { t24 };
-        let c2: bool = t0 < -0.5;
-        let t26: f32 = if c2 { t13 } else { t25 };
-        let c3: bool = t0 < -1.5;
-        let t27: f32 = if c3 { -1.0 } else { t26 };
+        let t6 = t3 * t5;
+        let t7 = t4 * t5;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t8 = t0 + -0.5;
+        let t9 = t8 * t8;
+        let t10 = t9 * t9;
+        let t11 = t8 * t10;
+        let t12 = t9 * t10;
+        let t13: f32 = if c0 {
+            -1.0
+        } else {
+            let t14: f32 = if c1 {
+                let t15 = -2.5 * t5;
+                let t16 = t15 - t0;
+                let t17 = 3.0 * t6;
+                let t18 = t16 + t17;
+                let t19 = t18 - t7;
+                let t20 = -t19;
+                t20
+            } else {
+                let t21: f32 = if c2 {
+                    t0
+                } else {
+                    let t22: f32 = if c3 {
+                        let t23 = -2.5 * t10;
+                        let t24 = t0 + t23;
+                        let t25 = 3.0 * t11;
+                        let t26 = t24 + t25;
+                        let t27 = t26 - t12;
+                        t27
+                    } else {
+                        1.0
+                    };
+                    t22
+                };
+                t21
+            };
+            t14
+        };
         let t28 = t3 * t4;
-        let t29 = 10.0 * t28;
-        let t30 = -1.0 + t29;
-        let t31 = t3 * t28;
-        let t32 = -4.0 * t31;
-        let t33 = t32 - t5;
-        let t34 = 3.0 * t33;
-        let t35 = t30 + t34;
-        let t36 = -2.0 * t8;
-        let t37 = t4 * t28;
-        let t38 = -4.0 * t37;
-        let t39 = t36 + t38;
-        let t40 = t35 - t39;
-        let t41 = -t40;
-        let t42 = t14 * t15;
-        let t43 = -10.0 * t42;
-        let t44 = 1.0 + t43;
-        let t45 = t14 * t42;
-        let t46 = 4.0 * t45;
-        let t47 = t16 + t46;
-        let t48 = 3.0 * t47;
-        let t49 = t44 + t48;
-        let t50 = 2.0 * t19;
-        let t51 = t15 * t42;
-        let t52 = 4.0 * t51;
-        let t53 = t50 + t52;
-        let t54 = t49 - t53;
-        let t55: f32 = if c0 { t54 } else { 0.0 };
-        let t56: f32 = if c1 { 1.0 } else { t55 };
-        let t57: f32 = if c2 { t41 } else { t56 };
-        let t58: f32 = if c3 { 0.0 } else { t57 };
+        let t29 = t8 * t9;
+        let t30: f32 = if c0 {
+            0.0
+        } else {
+            let t31: f32 = if c1 {
+                let t32 = 10.0 * t28;
+                let t33 = -1.0 + t32;
+                let t34 = t3 * t28;
+                let t35 = -4.0 * t34;
+                let t36 = t35 - t5;
+                let t37 = 3.0 * t36;
+                let t38 = t33 + t37;
+                let t39 = -2.0 * t6;
+                let t40 = t4 * t28;
+                let t41 = -4.0 * t40;
+                let t42 = t39 + t41;
+                let t43 = t38 - t42;
+                let t44 = -t43;
+                t44
+            } else {
+                let t45: f32 = if c2 {
+                    1.0
+                } else {
+                    let t46: f32 = if c3 {
+                        let t47 = -10.0 * t29;
+                        let t48 = 1.0 + t47;
+                        let t49 = t8 * t29;
+                        let t50 = 4.0 * t49;
+                        let t51 = t10 + t50;
+                        let t52 = 3.0 * t51;
+                        let t53 = t48 + t52;
+                        let t54 = 2.0 * t11;
+                        let t55 = t9 * t29;
+                        let t56 = 4.0 * t55;
+                        let t57 = t54 + t56;
+                        let t58 = t53 - t57;
+                        t58
+                    } else {
+                        0.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t31
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
         let t59 = -0.5 - t1;
         let t60 = t59 * t59;
         let t61 = t60 * t60;
-        let t62 = -2.5 * t61;
-        let t63 = t62 - t1;
-        let t64 = t59 * t61;
-        let t65 = 3.0 * t64;
-        let t66 = t63 + t65;
-        let t67 = t60 * t61;
-        let t68 = t66 - t67;
-        let t69 = -t68;
-        let t70 = t1 + -0.5;
-        let t71 = t70 * t70;
-        let t72 = t71 * t71;
-        let t73 = -2.5 * t72;
-        let t74 = t1 + t73;
-        let t75 = t70 * t72;
-        let t76 = 3.0 * t75;
-        let t77 = t74 + t76;
-        let t78 = t71 * t72;
-        let t79 = t77 - t78;
-        let c4: bool = t1 <= 1.5;
-        let t80: f32 = if c4 { t79 } else { 1.0 };
-        let c5: bool = t1 <= 0.5;
-        let t81: f32 = if c5 { t1 } else { t80 };
-        let c6: bool = t1 < -0.5;
-        let t82: f32 = if c6 { t69 } else { t81 };
-        let c7: bool = t1 < -1.5;
-        let t83: f32 = if c7 { -1.0 } else { t82 };
+        let t62 = t59 * t61;
+        let t63 = t60 * t61;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t64 = t1 + -0.5;
+        let t65 = t64 * t64;
+        let t66 = t65 * t65;
+        let t67 = t64 * t66;
+        let t68 = t65 * t66;
+        let t69: f32 = if c4 {
+            -1.0
+        } else {
+            let t70: f32 = if c5 {
+                let t71 = -2.5 * t61;
+                let t72 = t71 - t1;
+                let t73 = 3.0 * t62;
+                let t74 = t72 + t73;
+                let t75 = t74 - t63;
+                let t76 = -t75;
+                t76
+            } else {
+                let t77: f32 = if c6 {
+                    t1
+                } else {
+                    let t78: f32 = if c7 {
+                        let t79 = -2.5 * t66;
+                        let t80 = t1 + t79;
+                        let t81 = 3.0 * t67;
+                        let t82 = t80 + t81;
+                        let t83 = t82 - t68;
+                        t83
+                    } else {
+                        1.0
+                    };
+                    t78
+                };
+                t77
+            };
+            t70
+        };
         let t84 = t59 * t60;
-        let t85 = 10.0 * t84;
-        let t86 = -1.0 + t85;
-        let t87 = t59 * t84;
-        let t88 = -4.0 * t87;
-        let t89 = t88 - t61;
-        let t90 = 3.0 * t89;
-        let t91 = t86 + t90;
-        let t92 = -2.0 * t64;
-        let t93 = t60 * t84;
-        let t94 = -4.0 * t93;
-        let t95 = t92 + t94;
-        let t96 = t91 - t95;
-        let t97 = -t96;
-        let t98 = t70 * t71;
-        let t99 = -10.0 * t98;
-        let t100 = 1.0 + t99;
-        let t101 = t70 * t98;
-        let t102 = 4.0 * t101;
-        let t103 = t72 + t102;
-        let t104 = 3.0 * t103;
-        let t105 = t100 + t104;
-        let t106 = 2.0 * t75;
-        let t107 = t71 * t98;
-        let t108 = 4.0 * t107;
-        let t109 = t106 + t108;
-        let t110 = t105 - t109;
-        let t111: f32 = if c4 { t110 } else { 0.0 };
-        let t112: f32 = if c5 { 1.0 } else { t111 };
-        let t113: f32 = if c6 { t97 } else { t112 };
-        let t114: f32 = if c7 { 0.0 } else { t113 };
+        let t85 = t64 * t65;
+        let t86: f32 = if c4 {
+            0.0
+        } else {
+            let t87: f32 = if c5 {
+                let t88 = 10.0 * t84;
+                let t89 = -1.0 + t88;
+                let t90 = t59 * t84;
+                let t91 = -4.0 * t90;
+                let t92 = t91 - t61;
+                let t93 = 3.0 * t92;
+                let t94 = t89 + t93;
+                let t95 = -2.0 * t62;
+                let t96 = t60 * t84;
+                let t97 = -4.0 * t96;
+                let t98 = t95 + t97;
+                let t99 = t94 - t98;
+                let t100 = -t99;
+                t100
+            } else {
+                let t101: f32 = if c6 {
+                    1.0
+                } else {
+                    let t102: f32 = if c7 {
+                        let t103 = -10.0 * t85;
+                        let t104 = 1.0 + t103;
+                        let t105 = t64 * t85;
+                        let t106 = 4.0 * t105;
+                        let t107 = t66 + t106;
+                        let t108 = 3.0 * t107;
+                        let t109 = t104 + t108;
+                        let t110 = 2.0 * t67;
+                        let t111 = t65 * t85;
+                        let t112 = 4.0 * t111;
+                        let t113 = t110 + t112;
+                        let t114 = t109 - t113;
+                        t114
+                    } else {
+                        0.0
+                    };
+                    t102
+                };
+                t101
+            };
+            t87
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
         let t115 = -0.5 - t2;
         let t116 = t115 * t115;
         let t117 = t116 * t116;
-        let t118 = -2.5 * t117;
-        let t119 = t118 - t2;
-        let t120 = t115 * t117;
-        let t121 = 3.0 * t120;
-        let t122 = t119 + t121;
-        let t123 = t116 * t117;
-        let t124 = t122 - t123;
-        let t125 = -t124;
-        let t126 = t2 + -0.5;
-        let t127 = t126 * t126;
-        let t128 = t127 * t127;
-        let t129 = -2.5 * t128;
-        let t130 = t2 + t129;
-        let t131 = t126 * t128;
-        let t132 = 3.0 * t131;
-        let t133 = t130 + t132;
-        let t134 = t127 * t128;
-        let t135 = t133 - t134;
-        let c8: bool = t2 <= 1.5;
-        let t136: f32 = if c8 { t135 } else { 1.0 };
-        let c9: bool = t2 <= 0.5;
-        let t137: f32 = if c9 { t2 } else { t136 };
-        let c10: bool = t2 < -0.5;
-        let t138: f32 = if c10 { t125 } else { t137 };
-        let c11: bool = t2 < -1.5;
-        let t139: f32 = if c11 { -1.0 } else { t138 };
+        let t118 = t115 * t117;
+        let t119 = t116 * t117;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t120 = t2 + -0.5;
+        let t121 = t120 * t120;
+        let t122 = t121 * t121;
+        let t123 = t120 * t122;
+        let t124 = t121 * t122;
+        let t125: f32 = if c8 {
+            -1.0
+        } else {
+            let t126: f32 = if c9 {
+                let t127 = -2.5 * t117;
+                let t128 = t127 - t2;
+                let t129 = 3.0 * t118;
+                let t130 = t128 + t129;
+                let t131 = t130 - t119;
+                let t132 = -t131;
+                t132
+            } else {
+                let t133: f32 = if c10 {
+                    t2
+                } else {
+                    let t134: f32 = if c11 {
+                        let t135 = -2.5 * t122;
+                        let t136 = t2 + t135;
+                        let t137 = 3.0 * t123;
+                        let t138 = t136 + t137;
+                        let t139 = t138 - t124;
+                        t139
+                    } else {
+                        1.0
+                    };
+                    t134
+                };
+                t133
+            };
+            t126
+        };
         let t140 = t115 * t116;
-        let t141 = 10.0 * t140;
-        let t142 = -1.0 + t141;
-        let t143 = t115 * t140;
-        let t144 = -4.0 * t143;
-        let t145 = t144 - t117;
-        let t146 = 3.0 * t145;
-        let t147 = t142 + t146;
-        let t148 = -2.0 * t120;
-        let t149 = t116 * t140;
-        let t150 = -4.0 * t149;
-        let t151 = t148 + t150;
-        let t152 = t147 - t151;
-        let t153 = -t152;
-        let t154 = t126 * t127;
-        let t155 = -10.0 * t154;
-        let t156 = 1.0 + t155;
-        let t157 = t126 * t154;
-        let t158 = 4.0 * t157;
-        let t159 = t128 + t158;
-        let t160 = 3.0 * t159;
-        let t161 = t156 + t160;
-        let t162 = 2.0 * t131;
-        let t163 = t127 * t154;
-        let t164 = 4.0 * t163;
-        let t165 = t162 + t164;
-        let t166 = t161 - t165;
-        let t167: f32 = if c8 { t166 } else { 0.0 };
-        let t168: f32 = if c9 { 1.0 } else { t167 };
-        let t169: f32 = if c10 { t153 } else { t168 };
-        let t170: f32 = if c11 { 0.0 } else { t169 };
+        let t141 = t120 * t121;
+        let t142: f32 = if c8 {
+            0.0
+        } else {
+            let t143: f32 = if c9 {
+                let t144 = 10.0 * t140;
+                let t145 = -1.0 + t144;
+                let t146 = t115 * t140;
+                let t147 = -4.0 * t146;
+                let t148 = t147 - t117;
+                let t149 = 3.0 * t148;
+                let t150 = t145 + t149;
+                let t151 = -2.0 * t118;
+                let t152 = t116 * t140;
+                let t153 = -4.0 * t152;
+                let t154 = t151 + t153;
+                let t155 = t150 - t154;
+                let t156 = -t155;
+                t156
+            } else {
+                let t157: f32 = if c10 {
+                    1.0
+                } else {
+                    let t158: f32 = if c11 {
+                        let t159 = -10.0 * t141;
+                        let t160 = 1.0 + t159;
+                        let t161 = t120 * t141;
+                        let t162 = 4.0 * t161;
+                        let t163 = t122 + t162;
+                        let t164 = 3.0 * t163;
+                        let t165 = t160 + t164;
+                        let t166 = 2.0 * t123;
+                        let t167 = t121 * t141;
+                        let t168 = 4.0 * t167;
+                        let t169 = t166 + t168;
+                        let t170 = t165 - t169;
+                        t170
+                    } else {
+                        0.0
+                    };
+                    t158
+                };
+                t157
+            };
+            t143
+        };
         let t171 = 1.0 / params.w_r;
         let t172 = state.r_l[2] * state.omega_l[1];
         let t173 = state.r_l[1] * state.omega_l[2];
@@ -11153,399 +14393,591 @@ pub mod bounded_c3 {
         let t187 = t180 * t180;
         let t188 = t186 + t187;
         let t189 = t182 * t188;
-        let t190 = -0.51785713 - t0;
-        let t191 = 0.5 * t3;
-        let t192 = 0.125 + t191;
-        let t193 = 0.5 * t4;
-        let t194 = t192 + t193;
-        let t195 = -0.5 * t8;
-        let t196 = t194 + t195;
-        let t197 = 0.5 * t11;
-        let t198 = t196 + t197;
-        let t199 = t5 * t28;
-        let t200 = -0.14285715 * t199;
-        let t201 = t198 + t200;
-        let t202 = t0 * t0;
-        let t203 = 0.5 * t202;
-        let t204 = 0.5 * t14;
-        let t205 = 0.125 + t204;
-        let t206 = 0.5 * t15;
-        let t207 = t205 + t206;
-        let t208 = -0.5 * t19;
-        let t209 = t207 + t208;
-        let t210 = 0.5 * t22;
-        let t211 = t209 + t210;
-        let t212 = t16 * t42;
-        let t213 = -0.14285715 * t212;
-        let t214 = t211 + t213;
-        let t215 = t0 + -0.51785713;
-        let t216: f32 = if c0 { t214 } else { t215 };
-        let t217: f32 = if c1 { t203 } else { t216 };
-        let t218: f32 = if c2 { t201 } else { t217 };
-        let t219: f32 = if c3 { t190 } else { t218 };
-        let t220 = params.k * t219;
-        let t221 = -0.51785713 - t1;
-        let t222 = 0.5 * t59;
-        let t223 = 0.125 + t222;
-        let t224 = 0.5 * t60;
-        let t225 = t223 + t224;
-        let t226 = -0.5 * t64;
-        let t227 = t225 + t226;
-        let t228 = 0.5 * t67;
-        let t229 = t227 + t228;
-        let t230 = t61 * t84;
-        let t231 = -0.14285715 * t230;
-        let t232 = t229 + t231;
-        let t233 = t1 * t1;
-        let t234 = 0.5 * t233;
-        let t235 = 0.5 * t70;
-        let t236 = 0.125 + t235;
-        let t237 = 0.5 * t71;
-        let t238 = t236 + t237;
-        let t239 = -0.5 * t75;
-        let t240 = t238 + t239;
-        let t241 = 0.5 * t78;
-        let t242 = t240 + t241;
-        let t243 = t72 * t98;
-        let t244 = -0.14285715 * t243;
-        let t245 = t242 + t244;
-        let t246 = t1 + -0.51785713;
-        let t247: f32 = if c4 { t245 } else { t246 };
-        let t248: f32 = if c5 { t234 } else { t247 };
-        let t249: f32 = if c6 { t232 } else { t248 };
-        let t250: f32 = if c7 { t221 } else { t249 };
-        let t251 = params.k * t250;
-        let t252 = -0.51785713 - t2;
-        let t253 = 0.5 * t115;
-        let t254 = 0.125 + t253;
-        let t255 = 0.5 * t116;
-        let t256 = t254 + t255;
-        let t257 = -0.5 * t120;
-        let t258 = t256 + t257;
-        let t259 = 0.5 * t123;
-        let t260 = t258 + t259;
-        let t261 = t117 * t140;
-        let t262 = -0.14285715 * t261;
-        let t263 = t260 + t262;
-        let t264 = t2 * t2;
-        let t265 = 0.5 * t264;
-        let t266 = 0.5 * t126;
-        let t267 = 0.125 + t266;
-        let t268 = 0.5 * t127;
-        let t269 = t267 + t268;
-        let t270 = -0.5 * t131;
-        let t271 = t269 + t270;
-        let t272 = 0.5 * t134;
-        let t273 = t271 + t272;
-        let t274 = t128 * t154;
-        let t275 = -0.14285715 * t274;
-        let t276 = t273 + t275;
-        let t277 = t2 + -0.51785713;
-        let t278: f32 = if c8 { t276 } else { t277 };
-        let t279: f32 = if c9 { t265 } else { t278 };
-        let t280: f32 = if c10 { t263 } else { t279 };
-        let t281: f32 = if c11 { t252 } else { t280 };
-        let t282 = params.k * t281;
-        let t283 = params.k * t27;
-        let t284 = t27 * t283;
+        let t190: f32 = if c0 {
+            let t191 = -0.51785713 - t0;
+            t191
+        } else {
+            let t192: f32 = if c1 {
+                let t193 = 0.5 * t3;
+                let t194 = 0.125 + t193;
+                let t195 = 0.5 * t4;
+                let t196 = t194 + t195;
+                let t197 = -0.5 * t6;
+                let t198 = t196 + t197;
+                let t199 = 0.5 * t7;
+                let t200 = t198 + t199;
+                let t201 = t5 * t28;
+                let t202 = -0.14285715 * t201;
+                let t203 = t200 + t202;
+                t203
+            } else {
+                let t204: f32 = if c2 {
+                    let t205 = t0 * t0;
+                    let t206 = 0.5 * t205;
+                    t206
+                } else {
+                    let t207: f32 = if c3 {
+                        let t208 = 0.5 * t8;
+                        let t209 = 0.125 + t208;
+                        let t210 = 0.5 * t9;
+                        let t211 = t209 + t210;
+                        let t212 = -0.5 * t11;
+                        let t213 = t211 + t212;
+                        let t214 = 0.5 * t12;
+                        let t215 = t213 + t214;
+                        let t216 = t10 * t29;
+                        let t217 = -0.14285715 * t216;
+                        let t218 = t215 + t217;
+                        t218
+                    } else {
+                        let t219 = t0 + -0.51785713;
+                        t219
+                    };
+                    t207
+                };
+                t204
+            };
+            t192
+        };
+        let t220 = params.k * t190;
+        let t221: f32 = if c4 {
+            let t222 = -0.51785713 - t1;
+            t222
+        } else {
+            let t223: f32 = if c5 {
+                let t224 = 0.5 * t59;
+                let t225 = 0.125 + t224;
+                let t226 = 0.5 * t60;
+                let t227 = t225 + t226;
+                let t228 = -0.5 * t62;
+                let t229 = t227 + t228;
+                let t230 = 0.5 * t63;
+                let t231 = t229 + t230;
+                let t232 = t61 * t84;
+                let t233 = -0.14285715 * t232;
+                let t234 = t231 + t233;
+                t234
+            } else {
+                let t235: f32 = if c6 {
+                    let t236 = t1 * t1;
+                    let t237 = 0.5 * t236;
+                    t237
+                } else {
+                    let t238: f32 = if c7 {
+                        let t239 = 0.5 * t64;
+                        let t240 = 0.125 + t239;
+                        let t241 = 0.5 * t65;
+                        let t242 = t240 + t241;
+                        let t243 = -0.5 * t67;
+                        let t244 = t242 + t243;
+                        let t245 = 0.5 * t68;
+                        let t246 = t244 + t245;
+                        let t247 = t66 * t85;
+                        let t248 = -0.14285715 * t247;
+                        let t249 = t246 + t248;
+                        t249
+                    } else {
+                        let t250 = t1 + -0.51785713;
+                        t250
+                    };
+                    t238
+                };
+                t235
+            };
+            t223
+        };
+        let t251 = params.k * t221;
+        let t252: f32 = if c8 {
+            let t253 = -0.51785713 - t2;
+            t253
+        } else {
+            let t254: f32 = if c9 {
+                let t255 = 0.5 * t115;
+                let t256 = 0.125 + t255;
+                let t257 = 0.5 * t116;
+                let t258 = t256 + t257;
+                let t259 = -0.5 * t118;
+                let t260 = t258 + t259;
+                let t261 = 0.5 * t119;
+                let t262 = t260 + t261;
+                let t263 = t117 * t140;
+                let t264 = -0.14285715 * t263;
+                let t265 = t262 + t264;
+                t265
+            } else {
+                let t266: f32 = if c10 {
+                    let t267 = t2 * t2;
+                    let t268 = 0.5 * t267;
+                    t268
+                } else {
+                    let t269: f32 = if c11 {
+                        let t270 = 0.5 * t120;
+                        let t271 = 0.125 + t270;
+                        let t272 = 0.5 * t121;
+                        let t273 = t271 + t272;
+                        let t274 = -0.5 * t123;
+                        let t275 = t273 + t274;
+                        let t276 = 0.5 * t124;
+                        let t277 = t275 + t276;
+                        let t278 = t122 * t141;
+                        let t279 = -0.14285715 * t278;
+                        let t280 = t277 + t279;
+                        t280
+                    } else {
+                        let t281 = t2 + -0.51785713;
+                        t281
+                    };
+                    t269
+                };
+                t266
+            };
+            t254
+        };
+        let t282 = params.k * t252;
+        let t283 = params.k * t13;
+        let t284 = t13 * t283;
         let t285 = -t284;
-        let t286 = params.k * t83;
-        let t287 = t83 * t286;
+        let t286 = params.k * t69;
+        let t287 = t69 * t286;
         let t288 = -t287;
-        let t289 = params.k * t139;
-        let t290 = t139 * t289;
+        let t289 = params.k * t125;
+        let t290 = t125 * t289;
         let t291 = -t290;
         let t292 = params.k_r * params.w_r;
         let t293 = params.k_w * params.w_w;
         let t294 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t294 < -2.0;
         let t295 = t294 * t294;
         let t296 = t294 * t295;
         let t297 = 4.0 * t296;
-        let t298 = 18.0 * t295;
-        let t299 = t297 + t298;
-        let t300 = 28.0 * t294;
-        let t301 = t299 + t300;
-        let t302 = 15.0 + t301;
-        let t303 = 0.041666668 * t302;
-        let t304 = 1.0 + t294;
-        let t305 = t304 * t304;
-        let t306 = t305 * t305;
-        let t307 = -0.041666668 * t306;
-        let t308 = -1.0 + t294;
-        let t309 = t308 * t308;
-        let t310 = t309 * t309;
-        let t311 = 0.041666668 * t310;
-        let t312 = -18.0 * t295;
-        let t313 = t297 + t312;
-        let t314 = t300 + t313;
-        let t315 = -15.0 + t314;
-        let t316 = 0.041666668 * t315;
-        let c12: bool = t294 <= 2.0;
-        let t317: f32 = if c12 { t311 } else { t316 };
-        let c13: bool = t294 <= 1.0;
-        let t318: f32 = if c13 { 0.0 } else { t317 };
-        let c14: bool = t294 < -1.0;
-        let t319: f32 = if c14 { t307 } else { t318 };
-        let c15: bool = t294 < -2.0;
-        let t320: f32 = if c15 { t303 } else { t319 };
-        let t321 = t294 + t320;
+        let t298 = 28.0 * t294;
+        let c13: bool = t294 < -1.0;
+        let t299 = 1.0 + t294;
+        let t300 = t299 * t299;
+        let c14: bool = t294 <= 1.0;
+        let c15: bool = t294 <= 2.0;
+        let t301 = -1.0 + t294;
+        let t302 = t301 * t301;
+        let t303: f32 = if c12 {
+            let t304 = 18.0 * t295;
+            let t305 = t297 + t304;
+            let t306 = t305 + t298;
+            let t307 = 15.0 + t306;
+            let t308 = 0.041666668 * t307;
+            t308
+        } else {
+            let t309: f32 = if c13 {
+                let t310 = t300 * t300;
+                let t311 = -0.041666668 * t310;
+                t311
+            } else {
+                let t312: f32 = if c14 {
+                    0.0
+                } else {
+                    let t313: f32 = if c15 {
+                        let t314 = t302 * t302;
+                        let t315 = 0.041666668 * t314;
+                        t315
+                    } else {
+                        let t316 = -18.0 * t295;
+                        let t317 = t297 + t316;
+                        let t318 = t298 + t317;
+                        let t319 = -15.0 + t318;
+                        let t320 = 0.041666668 * t319;
+                        t320
+                    };
+                    t313
+                };
+                t312
+            };
+            t309
+        };
+        let t321 = t294 + t303;
         let t322 = 12.0 * t295;
-        let t323 = 36.0 * t294;
-        let t324 = t322 + t323;
-        let t325 = 28.0 + t324;
-        let t326 = 0.041666668 * t325;
-        let t327 = t304 * t305;
-        let t328 = -0.16666667 * t327;
-        let t329 = t308 * t309;
-        let t330 = 0.16666667 * t329;
-        let t331 = -36.0 * t294;
-        let t332 = t322 + t331;
-        let t333 = 28.0 + t332;
-        let t334 = 0.041666668 * t333;
-        let t335: f32 = if c12 { t330 } else { t334 };
-        let t336: f32 = if c13 { 0.0 } else { t335 };
-        let t337: f32 = if c14 { t328 } else { t336 };
-        let t338: f32 = if c15 { t326 } else { t337 };
-        let t339 = 1.0 + t338;
-        let t340 = t27 + t321;
+        let t323: f32 = if c12 {
+            let t324 = 36.0 * t294;
+            let t325 = t322 + t324;
+            let t326 = 28.0 + t325;
+            let t327 = 0.041666668 * t326;
+            t327
+        } else {
+            let t328: f32 = if c13 {
+                let t329 = t299 * t300;
+                let t330 = -0.16666667 * t329;
+                t330
+            } else {
+                let t331: f32 = if c14 {
+                    0.0
+                } else {
+                    let t332: f32 = if c15 {
+                        let t333 = t301 * t302;
+                        let t334 = 0.16666667 * t333;
+                        t334
+                    } else {
+                        let t335 = -36.0 * t294;
+                        let t336 = t322 + t335;
+                        let t337 = 28.0 + t336;
+                        let t338 = 0.041666668 * t337;
+                        t338
+                    };
+                    t332
+                };
+                t331
+            };
+            t328
+        };
+        let t339 = 1.0 + t323;
+        let t340 = t13 + t321;
+        let c16: bool = t340 < -1.5;
+        let c17: bool = t340 < -0.5;
         let t341 = -0.5 - t340;
         let t342 = t341 * t341;
         let t343 = t342 * t342;
-        let t344 = -2.5 * t343;
-        let t345 = t344 - t340;
-        let t346 = t341 * t343;
-        let t347 = 3.0 * t346;
-        let t348 = t345 + t347;
-        let t349 = t342 * t343;
-        let t350 = t348 - t349;
-        let t351 = -t350;
-        let t352 = -0.5 + t340;
-        let t353 = t352 * t352;
-        let t354 = t353 * t353;
-        let t355 = -2.5 * t354;
-        let t356 = t340 + t355;
-        let t357 = t352 * t354;
-        let t358 = 3.0 * t357;
-        let t359 = t356 + t358;
-        let t360 = t353 * t354;
-        let t361 = t359 - t360;
-        let c16: bool = t340 <= 1.5;
-        let t362: f32 = if c16 { t361 } else { 1.0 };
-        let c17: bool = t340 <= 0.5;
-        let t363: f32 = if c17 { t340 } else { t362 };
-        let c18: bool = t340 < -0.5;
-        let t364: f32 = if c18 { t351 } else { t363 };
-        let c19: bool = t340 < -1.5;
-        let t365: f32 = if c19 { -1.0 } else { t364 };
-        let t366 = -t365;
-        let t367 = t27 + t294;
+        let c18: bool = t340 <= 0.5;
+        let c19: bool = t340 <= 1.5;
+        let t344 = -0.5 + t340;
+        let t345 = t344 * t344;
+        let t346 = t345 * t345;
+        let t347: f32 = if c16 {
+            -1.0
+        } else {
+            let t348: f32 = if c17 {
+                let t349 = -2.5 * t343;
+                let t350 = t349 - t340;
+                let t351 = t341 * t343;
+                let t352 = 3.0 * t351;
+                let t353 = t350 + t352;
+                let t354 = t342 * t343;
+                let t355 = t353 - t354;
+                let t356 = -t355;
+                t356
+            } else {
+                let t357: f32 = if c18 {
+                    t340
+                } else {
+                    let t358: f32 = if c19 {
+                        let t359 = -2.5 * t346;
+                        let t360 = t340 + t359;
+                        let t361 = t344 * t346;
+                        let t362 = 3.0 * t361;
+                        let t363 = t360 + t362;
+                        let t364 = t345 * t346;
+                        let t365 = t363 - t364;
+                        t365
+                    } else {
+                        1.0
+                    };
+                    t358
+                };
+                t357
+            };
+            t348
+        };
+        let t366 = -t347;
+        let c20: bool = (t294 >= -1.0) && (c14);
+        let t367 = t13 + t294;
         let t368 = 1.0 / t367;
-        let t369 = t320 * t368;
+        let t369 = t303 * t368;
         let t370 = 1.0 + t369;
         let t371 = 1.0 / t370;
-        let c20: bool = (t294 >= -1.0) && (c13);
         let t372: f32 = if c20 { 1.0 } else { t371 };
         let t373 = params.k * t372;
-        let t374 = t27 * t373;
+        let t374 = t13 * t373;
         let t375 = 1.0 / t339;
         let t376 = t374 * t375;
         let t377 = t366 - t376;
-        let t378 = t58 * t294;
+        let t378 = t30 * t294;
         let t379 = t375 * t378;
         let t380 = t377 - t379;
         let t381 = p_star[2][0] + t380;
         let t382 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t382 < -2.0;
         let t383 = t382 * t382;
         let t384 = t382 * t383;
         let t385 = 4.0 * t384;
-        let t386 = 18.0 * t383;
-        let t387 = t385 + t386;
-        let t388 = 28.0 * t382;
-        let t389 = t387 + t388;
-        let t390 = 15.0 + t389;
-        let t391 = 0.041666668 * t390;
-        let t392 = 1.0 + t382;
-        let t393 = t392 * t392;
-        let t394 = t393 * t393;
-        let t395 = -0.041666668 * t394;
-        let t396 = -1.0 + t382;
-        let t397 = t396 * t396;
-        let t398 = t397 * t397;
-        let t399 = 0.041666668 * t398;
-        let t400 = -18.0 * t383;
-        let t401 = t385 + t400;
-        let t402 = t388 + t401;
-        let t403 = -15.0 + t402;
-        let t404 = 0.041666668 * t403;
-        let c21: bool = t382 <= 2.0;
-        let t405: f32 = if c21 { t399 } else { t404 };
-        let c22: bool = t382 <= 1.0;
-        let t406: f32 = if c22 { 0.0 } else { t405 };
-        let c23: bool = t382 < -1.0;
-        let t407: f32 = if c23 { t395 } else { t406 };
-        let c24: bool = t382 < -2.0;
-        let t408: f32 = if c24 { t391 } else { t407 };
-        let t409 = t382 + t408;
+        let t386 = 28.0 * t382;
+        let c22: bool = t382 < -1.0;
+        let t387 = 1.0 + t382;
+        let t388 = t387 * t387;
+        let c23: bool = t382 <= 1.0;
+        let c24: bool = t382 <= 2.0;
+        let t389 = -1.0 + t382;
+        let t390 = t389 * t389;
+        let t391: f32 = if c21 {
+            let t392 = 18.0 * t383;
+            let t393 = t385 + t392;
+            let t394 = t393 + t386;
+            let t395 = 15.0 + t394;
+            let t396 = 0.041666668 * t395;
+            t396
+        } else {
+            let t397: f32 = if c22 {
+                let t398 = t388 * t388;
+                let t399 = -0.041666668 * t398;
+                t399
+            } else {
+                let t400: f32 = if c23 {
+                    0.0
+                } else {
+                    let t401: f32 = if c24 {
+                        let t402 = t390 * t390;
+                        let t403 = 0.041666668 * t402;
+                        t403
+                    } else {
+                        let t404 = -18.0 * t383;
+                        let t405 = t385 + t404;
+                        let t406 = t386 + t405;
+                        let t407 = -15.0 + t406;
+                        let t408 = 0.041666668 * t407;
+                        t408
+                    };
+                    t401
+                };
+                t400
+            };
+            t397
+        };
+        let t409 = t382 + t391;
         let t410 = 12.0 * t383;
-        let t411 = 36.0 * t382;
-        let t412 = t410 + t411;
-        let t413 = 28.0 + t412;
-        let t414 = 0.041666668 * t413;
-        let t415 = t392 * t393;
-        let t416 = -0.16666667 * t415;
-        let t417 = t396 * t397;
-        let t418 = 0.16666667 * t417;
-        let t419 = -36.0 * t382;
-        let t420 = t410 + t419;
-        let t421 = 28.0 + t420;
-        let t422 = 0.041666668 * t421;
-        let t423: f32 = if c21 { t418 } else { t422 };
-        let t424: f32 = if c22 { 0.0 } else { t423 };
-        let t425: f32 = if c23 { t416 } else { t424 };
-        let t426: f32 = if c24 { t414 } else { t425 };
-        let t427 = 1.0 + t426;
-        let t428 = t83 + t409;
+        let t411: f32 = if c21 {
+            let t412 = 36.0 * t382;
+            let t413 = t410 + t412;
+            let t414 = 28.0 + t413;
+            let t415 = 0.041666668 * t414;
+            t415
+        } else {
+            let t416: f32 = if c22 {
+                let t417 = t387 * t388;
+                let t418 = -0.16666667 * t417;
+                t418
+            } else {
+                let t419: f32 = if c23 {
+                    0.0
+                } else {
+                    let t420: f32 = if c24 {
+                        let t421 = t389 * t390;
+                        let t422 = 0.16666667 * t421;
+                        t422
+                    } else {
+                        let t423 = -36.0 * t382;
+                        let t424 = t410 + t423;
+                        let t425 = 28.0 + t424;
+                        let t426 = 0.041666668 * t425;
+                        t426
+                    };
+                    t420
+                };
+                t419
+            };
+            t416
+        };
+        let t427 = 1.0 + t411;
+        let t428 = t69 + t409;
+        let c25: bool = t428 < -1.5;
+        let c26: bool = t428 < -0.5;
         let t429 = -0.5 - t428;
         let t430 = t429 * t429;
         let t431 = t430 * t430;
-        let t432 = -2.5 * t431;
-        let t433 = t432 - t428;
-        let t434 = t429 * t431;
-        let t435 = 3.0 * t434;
-        let t436 = t433 + t435;
-        let t437 = t430 * t431;
-        let t438 = t436 - t437;
-        let t439 = -t438;
-        let t440 = -0.5 + t428;
-        let t441 = t440 * t440;
-        let t442 = t441 * t441;
-        let t443 = -2.5 * t442;
-        let t444 = t428 + t443;
-        let t445 = t440 * t442;
-        let t446 = 3.0 * t445;
-        let t447 = t444 + t446;
-        let t448 = t441 * t442;
-        let t449 = t447 - t448;
-        let c25: bool = t428 <= 1.5;
-        let t450: f32 = if c25 { t449 } else { 1.0 };
-        let c26: bool = t428 <= 0.5;
-        let t451: f32 = if c26 { t428 } else { t450 };
-        let c27: bool = t428 < -0.5;
-        let t452: f32 = if c27 { t439 } else { t451 };
-        let c28: bool = t428 < -1.5;
-        let t453: f32 = if c28 { -1.0 } else { t452 };
-        let t454 = -t453;
-        let t455 = t83 + t382;
+        let c27: bool = t428 <= 0.5;
+        let c28: bool = t428 <= 1.5;
+        let t432 = -0.5 + t428;
+        let t433 = t432 * t432;
+        let t434 = t433 * t433;
+        let t435: f32 = if c25 {
+            -1.0
+        } else {
+            let t436: f32 = if c26 {
+                let t437 = -2.5 * t431;
+                let t438 = t437 - t428;
+                let t439 = t429 * t431;
+                let t440 = 3.0 * t439;
+                let t441 = t438 + t440;
+                let t442 = t430 * t431;
+                let t443 = t441 - t442;
+                let t444 = -t443;
+                t444
+            } else {
+                let t445: f32 = if c27 {
+                    t428
+                } else {
+                    let t446: f32 = if c28 {
+                        let t447 = -2.5 * t434;
+                        let t448 = t428 + t447;
+                        let t449 = t432 * t434;
+                        let t450 = 3.0 * t449;
+                        let t451 = t448 + t450;
+                        let t452 = t433 * t434;
+                        let t453 = t451 - t452;
+                        t453
+                    } else {
+                        1.0
+                    };
+                    t446
+                };
+                t445
+            };
+            t436
+        };
+        let t454 = -t435;
+        let c29: bool = (t382 >= -1.0) && (c23);
+        let t455 = t69 + t382;
         let t456 = 1.0 / t455;
-        let t457 = t408 * t456;
+        let t457 = t391 * t456;
         let t458 = 1.0 + t457;
         let t459 = 1.0 / t458;
-        let c29: bool = (t382 >= -1.0) && (c22);
         let t460: f32 = if c29 { 1.0 } else { t459 };
         let t461 = params.k * t460;
-        let t462 = t83 * t461;
+        let t462 = t69 * t461;
         let t463 = 1.0 / t427;
         let t464 = t462 * t463;
         let t465 = t454 - t464;
-        let t466 = t114 * t382;
+        let t466 = t86 * t382;
         let t467 = t463 * t466;
         let t468 = t465 - t467;
         let t469 = p_star[2][1] + t468;
         let t470 = state.v_l[2] - p_star[1][2];
         let t471 = params.g + p_star[2][2];
+        let c30: bool = t470 < -2.0;
         let t472 = t470 * t470;
         let t473 = t470 * t472;
         let t474 = 4.0 * t473;
-        let t475 = 18.0 * t472;
-        let t476 = t474 + t475;
-        let t477 = 28.0 * t470;
-        let t478 = t476 + t477;
-        let t479 = 15.0 + t478;
-        let t480 = 0.041666668 * t479;
-        let t481 = 1.0 + t470;
-        let t482 = t481 * t481;
-        let t483 = t482 * t482;
-        let t484 = -0.041666668 * t483;
-        let t485 = -1.0 + t470;
-        let t486 = t485 * t485;
-        let t487 = t486 * t486;
-        let t488 = 0.041666668 * t487;
-        let t489 = -18.0 * t472;
-        let t490 = t474 + t489;
-        let t491 = t477 + t490;
-        let t492 = -15.0 + t491;
-        let t493 = 0.041666668 * t492;
-        let c30: bool = t470 <= 2.0;
-        let t494: f32 = if c30 { t488 } else { t493 };
-        let c31: bool = t470 <= 1.0;
-        let t495: f32 = if c31 { 0.0 } else { t494 };
-        let c32: bool = t470 < -1.0;
-        let t496: f32 = if c32 { t484 } else { t495 };
-        let c33: bool = t470 < -2.0;
-        let t497: f32 = if c33 { t480 } else { t496 };
-        let t498 = t470 + t497;
+        let t475 = 28.0 * t470;
+        let c31: bool = t470 < -1.0;
+        let t476 = 1.0 + t470;
+        let t477 = t476 * t476;
+        let c32: bool = t470 <= 1.0;
+        let c33: bool = t470 <= 2.0;
+        let t478 = -1.0 + t470;
+        let t479 = t478 * t478;
+        let t480: f32 = if c30 {
+            let t481 = 18.0 * t472;
+            let t482 = t474 + t481;
+            let t483 = t482 + t475;
+            let t484 = 15.0 + t483;
+            let t485 = 0.041666668 * t484;
+            t485
+        } else {
+            let t486: f32 = if c31 {
+                let t487 = t477 * t477;
+                let t488 = -0.041666668 * t487;
+                t488
+            } else {
+                let t489: f32 = if c32 {
+                    0.0
+                } else {
+                    let t490: f32 = if c33 {
+                        let t491 = t479 * t479;
+                        let t492 = 0.041666668 * t491;
+                        t492
+                    } else {
+                        let t493 = -18.0 * t472;
+                        let t494 = t474 + t493;
+                        let t495 = t475 + t494;
+                        let t496 = -15.0 + t495;
+                        let t497 = 0.041666668 * t496;
+                        t497
+                    };
+                    t490
+                };
+                t489
+            };
+            t486
+        };
+        let t498 = t470 + t480;
         let t499 = 12.0 * t472;
-        let t500 = 36.0 * t470;
-        let t501 = t499 + t500;
-        let t502 = 28.0 + t501;
-        let t503 = 0.041666668 * t502;
-        let t504 = t481 * t482;
-        let t505 = -0.16666667 * t504;
-        let t506 = t485 * t486;
-        let t507 = 0.16666667 * t506;
-        let t508 = -36.0 * t470;
-        let t509 = t499 + t508;
-        let t510 = 28.0 + t509;
-        let t511 = 0.041666668 * t510;
-        let t512: f32 = if c30 { t507 } else { t511 };
-        let t513: f32 = if c31 { 0.0 } else { t512 };
-        let t514: f32 = if c32 { t505 } else { t513 };
-        let t515: f32 = if c33 { t503 } else { t514 };
-        let t516 = 1.0 + t515;
-        let t517 = t139 + t498;
+        let t500: f32 = if c30 {
+            let t501 = 36.0 * t470;
+            let t502 = t499 + t501;
+            let t503 = 28.0 + t502;
+            let t504 = 0.041666668 * t503;
+            t504
+        } else {
+            let t505: f32 = if c31 {
+                let t506 = t476 * t477;
+                let t507 = -0.16666667 * t506;
+                t507
+            } else {
+                let t508: f32 = if c32 {
+                    0.0
+                } else {
+                    let t509: f32 = if c33 {
+                        let t510 = t478 * t479;
+                        let t511 = 0.16666667 * t510;
+                        t511
+                    } else {
+                        let t512 = -36.0 * t470;
+                        let t513 = t499 + t512;
+                        let t514 = 28.0 + t513;
+                        let t515 = 0.041666668 * t514;
+                        t515
+                    };
+                    t509
+                };
+                t508
+            };
+            t505
+        };
+        let t516 = 1.0 + t500;
+        let t517 = t125 + t498;
+        let c34: bool = t517 < -1.5;
+        let c35: bool = t517 < -0.5;
         let t518 = -0.5 - t517;
         let t519 = t518 * t518;
         let t520 = t519 * t519;
-        let t521 = -2.5 * t520;
-        let t522 = t521 - t517;
-        let t523 = t518 * t520;
-        let t524 = 3.0 * t523;
-        let t525 = t522 + t524;
-        let t526 = t519 * t520;
-        let t527 = t525 - t526;
-        let t528 = -t527;
-        let t529 = -0.5 + t517;
-        let t530 = t529 * t529;
-        let t531 = t530 * t530;
-        let t532 = -2.5 * t531;
-        let t533 = t517 + t532;
-        let t534 = t529 * t531;
-        let t535 = 3.0 * t534;
-        let t536 = t533 + t535;
-        let t537 = t530 * t531;
-        let t538 = t536 - t537;
-        let c34: bool = t517 <= 1.5;
-        let t539: f32 = if c34 { t538 } else { 1.0 };
-        let c35: bool = t517 <= 0.5;
-        let t540: f32 = if c35 { t517 } else { t539 };
-        let c36: bool = t517 < -0.5;
-        let t541: f32 = if c36 { t528 } else { t540 };
-        let c37: bool = t517 < -1.5;
-        let t542: f32 = if c37 { -1.0 } else { t541 };
-        let t543 = -t542;
-        let t544 = t139 + t470;
+        let c36: bool = t517 <= 0.5;
+        let c37: bool = t517 <= 1.5;
+        let t521 = -0.5 + t517;
+        let t522 = t521 * t521;
+        let t523 = t522 * t522;
+        let t524: f32 = if c34 {
+            -1.0
+        } else {
+            let t525: f32 = if c35 {
+                let t526 = -2.5 * t520;
+                let t527 = t526 - t517;
+                let t528 = t518 * t520;
+                let t529 = 3.0 * t528;
+                let t530 = t527 + t529;
+                let t531 = t519 * t520;
+                let t532 = t530 - t531;
+                let t533 = -t532;
+                t533
+            } else {
+                let t534: f32 = if c36 {
+                    t517
+                } else {
+                    let t535: f32 = if c37 {
+                        let t536 = -2.5 * t523;
+                        let t537 = t517 + t536;
+                        let t538 = t521 * t523;
+                        let t539 = 3.0 * t538;
+                        let t540 = t537 + t539;
+                        let t541 = t522 * t523;
+                        let t542 = t540 - t541;
+                        t542
+                    } else {
+                        1.0
+                    };
+                    t535
+                };
+                t534
+            };
+            t525
+        };
+        let t543 = -t524;
+        let c38: bool = (t470 >= -1.0) && (c32);
+        let t544 = t125 + t470;
         let t545 = 1.0 / t544;
-        let t546 = t497 * t545;
+        let t546 = t480 * t545;
         let t547 = 1.0 + t546;
         let t548 = 1.0 / t547;
-        let c38: bool = (t470 >= -1.0) && (c31);
         let t549: f32 = if c38 { 1.0 } else { t548 };
         let t550 = params.k * t549;
-        let t551 = t139 * t550;
+        let t551 = t125 * t550;
         let t552 = 1.0 / t516;
         let t553 = t551 * t552;
         let t554 = t543 - t553;
-        let t555 = t170 * t470;
+        let t555 = t142 * t470;
         let t556 = t552 * t555;
         let t557 = t554 - t556;
         let t558 = t471 + t557;
@@ -11564,2066 +14996,2618 @@ pub mod bounded_c3 {
         let t571 = t381 * t570;
         let t572 = t469 * t570;
         let t573 = t558 * t570;
-        let t574 = -t294;
-        let t575 = t3 * t294;
-        let t576 = t4 * t575;
-        let t577 = 10.0 * t576;
-        let t578 = t577 - t294;
-        let t579 = t5 * t294;
-        let t580 = t3 * t576;
-        let t581 = -4.0 * t580;
-        let t582 = t581 - t579;
-        let t583 = 3.0 * t582;
-        let t584 = t578 + t583;
-        let t585 = t5 * t575;
-        let t586 = -2.0 * t585;
-        let t587 = t4 * t576;
-        let t588 = -4.0 * t587;
-        let t589 = t586 + t588;
-        let t590 = t584 - t589;
-        let t591 = -t590;
-        let t592 = t14 * t294;
-        let t593 = t15 * t592;
+        let t574 = t3 * t294;
+        let t575 = t4 * t574;
+        let t576 = t5 * t294;
+        let t577 = t3 * t575;
+        let t578 = -4.0 * t577;
+        let t579 = t578 - t576;
+        let t580 = t5 * t574;
+        let t581 = -2.0 * t580;
+        let t582 = t4 * t575;
+        let t583 = -4.0 * t582;
+        let t584 = t581 + t583;
+        let t585 = t8 * t294;
+        let t586 = t9 * t585;
+        let t587 = t10 * t294;
+        let t588 = t8 * t586;
+        let t589 = 4.0 * t588;
+        let t590 = t587 + t589;
+        let t591 = t10 * t585;
+        let t592 = 2.0 * t591;
+        let t593 = t9 * t586;
         let t594 = 4.0 * t593;
-        let t595 = -10.0 * t593;
-        let t596 = t294 + t595;
-        let t597 = t16 * t294;
-        let t598 = t14 * t593;
-        let t599 = 4.0 * t598;
-        let t600 = t597 + t599;
-        let t601 = 3.0 * t600;
-        let t602 = t596 + t601;
-        let t603 = t16 * t592;
-        let t604 = 2.0 * t603;
-        let t605 = t15 * t593;
-        let t606 = 4.0 * t605;
-        let t607 = t604 + t606;
-        let t608 = t602 - t607;
-        let t609: f32 = if c0 { t608 } else { 0.0 };
-        let t610: f32 = if c1 { t294 } else { t609 };
-        let t611: f32 = if c2 { t591 } else { t610 };
-        let t612: f32 = if c3 { 0.0 } else { t611 };
-        let t613 = t4 * t294;
-        let t614 = t3 * t575;
-        let t615 = -2.0 * t614;
-        let t616 = t615 - t613;
-        let t617 = 10.0 * t616;
-        let t618 = 4.0 * t576;
-        let t619 = t28 * t294;
-        let t620 = t3 * t616;
-        let t621 = t620 - t619;
-        let t622 = -4.0 * t621;
-        let t623 = t618 + t622;
-        let t624 = 3.0 * t623;
-        let t625 = t617 + t624;
-        let t626 = -2.0 * t582;
-        let t627 = t28 * t575;
-        let t628 = -2.0 * t627;
-        let t629 = t4 * t616;
-        let t630 = t628 + t629;
-        let t631 = -4.0 * t630;
-        let t632 = t626 + t631;
-        let t633 = t625 - t632;
-        let t634 = -t633;
-        let t635 = t15 * t294;
-        let t636 = t14 * t592;
-        let t637 = 2.0 * t636;
-        let t638 = t635 + t637;
-        let t639 = -10.0 * t638;
-        let t640 = t42 * t294;
-        let t641 = t14 * t638;
-        let t642 = t640 + t641;
-        let t643 = 4.0 * t642;
-        let t644 = t594 + t643;
-        let t645 = 3.0 * t644;
-        let t646 = t639 + t645;
-        let t647 = 2.0 * t600;
-        let t648 = t42 * t592;
-        let t649 = 2.0 * t648;
-        let t650 = t15 * t638;
-        let t651 = t649 + t650;
-        let t652 = 4.0 * t651;
-        let t653 = t647 + t652;
-        let t654 = t646 - t653;
-        let t655: f32 = if c0 { t654 } else { 0.0 };
-        let t656: f32 = if c1 { 0.0 } else { t655 };
-        let t657: f32 = if c2 { t634 } else { t656 };
-        let t658: f32 = if c3 { 0.0 } else { t657 };
-        let t659 = t368 * t368;
-        let t660 = t371 * t371;
-        let t661 = t373 * t612;
-        let t662 = t375 * t375;
-        let t663 = t294 * t658;
-        let t664 = state.r_l[0] * t563;
-        let t665 = t664 - p_star[2][0];
-        let t666 = t294 * t665;
-        let t667 = t295 * t665;
-        let t668 = t294 * t666;
-        let t669 = 2.0 * t668;
-        let t670 = t667 + t669;
-        let t671 = 4.0 * t670;
-        let t672 = 36.0 * t666;
-        let t673 = t671 + t672;
-        let t674 = 28.0 * t665;
-        let t675 = t673 + t674;
-        let t676 = 0.041666668 * t675;
-        let t677 = t304 * t665;
-        let t678 = t305 * t677;
-        let t679 = -0.16666667 * t678;
-        let t680 = t308 * t665;
-        let t681 = t309 * t680;
-        let t682 = 0.16666667 * t681;
-        let t683 = -36.0 * t666;
-        let t684 = t671 + t683;
-        let t685 = t674 + t684;
-        let t686 = 0.041666668 * t685;
-        let t687: f32 = if c12 { t682 } else { t686 };
-        let t688: f32 = if c13 { 0.0 } else { t687 };
-        let t689: f32 = if c14 { t679 } else { t688 };
-        let t690: f32 = if c15 { t676 } else { t689 };
-        let t691 = t665 + t690;
-        let t692 = 24.0 * t666;
-        let t693 = 36.0 * t665;
-        let t694 = t692 + t693;
-        let t695 = 0.041666668 * t694;
-        let t696 = t305 * t665;
-        let t697 = t304 * t677;
-        let t698 = 2.0 * t697;
-        let t699 = t696 + t698;
-        let t700 = -0.16666667 * t699;
-        let t701 = t309 * t665;
-        let t702 = t308 * t680;
-        let t703 = 2.0 * t702;
-        let t704 = t701 + t703;
-        let t705 = 0.16666667 * t704;
-        let t706 = -36.0 * t665;
-        let t707 = t692 + t706;
-        let t708 = 0.041666668 * t707;
-        let t709: f32 = if c12 { t705 } else { t708 };
-        let t710: f32 = if c13 { 0.0 } else { t709 };
-        let t711: f32 = if c14 { t700 } else { t710 };
-        let t712: f32 = if c15 { t695 } else { t711 };
-        let t713 = t612 + t691;
-        let t714 = t341 * t713;
-        let t715 = t342 * t714;
-        let t716 = 10.0 * t715;
-        let t717 = t716 - t713;
-        let t718 = t343 * t713;
-        let t719 = t341 * t715;
-        let t720 = -4.0 * t719;
-        let t721 = t720 - t718;
-        let t722 = 3.0 * t721;
-        let t723 = t717 + t722;
-        let t724 = t343 * t714;
-        let t725 = -2.0 * t724;
-        let t726 = t342 * t715;
-        let t727 = -4.0 * t726;
-        let t728 = t725 + t727;
-        let t729 = t723 - t728;
-        let t730 = -t729;
-        let t731 = t352 * t713;
-        let t732 = t353 * t731;
-        let t733 = -10.0 * t732;
-        let t734 = t713 + t733;
-        let t735 = t354 * t713;
-        let t736 = t352 * t732;
-        let t737 = 4.0 * t736;
-        let t738 = t735 + t737;
-        let t739 = 3.0 * t738;
-        let t740 = t734 + t739;
-        let t741 = t354 * t731;
-        let t742 = 2.0 * t741;
-        let t743 = t353 * t732;
-        let t744 = 4.0 * t743;
-        let t745 = t742 + t744;
-        let t746 = t740 - t745;
-        let t747: f32 = if c16 { t746 } else { 0.0 };
-        let t748: f32 = if c17 { t713 } else { t747 };
-        let t749: f32 = if c18 { t730 } else { t748 };
-        let t750: f32 = if c19 { 0.0 } else { t749 };
-        let t751 = -t750;
-        let t752 = t612 + t665;
-        let t753 = t659 * t752;
-        let t754 = t368 * t690;
-        let t755 = t320 * t753;
-        let t756 = t754 - t755;
-        let t757 = t660 * t756;
-        let t758 = -t757;
-        let t759: f32 = if c20 { 0.0 } else { t758 };
-        let t760 = params.k * t759;
-        let t761 = t27 * t760;
-        let t762 = t661 + t761;
-        let t763 = t662 * t712;
-        let t764 = t375 * t762;
-        let t765 = t374 * t763;
-        let t766 = t764 - t765;
-        let t767 = t751 - t766;
-        let t768 = t58 * t665;
-        let t769 = t663 + t768;
-        let t770 = t378 * t763;
-        let t771 = t375 * t769;
-        let t772 = t771 - t770;
-        let t773 = t767 - t772;
-        let t774 = p_star[3][0] + t773;
-        let t775 = -t382;
-        let t776 = t59 * t382;
-        let t777 = t60 * t776;
-        let t778 = 10.0 * t777;
-        let t779 = t778 - t382;
-        let t780 = t61 * t382;
-        let t781 = t59 * t777;
-        let t782 = -4.0 * t781;
-        let t783 = t782 - t780;
-        let t784 = 3.0 * t783;
-        let t785 = t779 + t784;
-        let t786 = t61 * t776;
-        let t787 = -2.0 * t786;
-        let t788 = t60 * t777;
-        let t789 = -4.0 * t788;
+        let t595 = t592 + t594;
+        let t596: f32 = if c0 {
+            0.0
+        } else {
+            let t597: f32 = if c1 {
+                let t598 = 10.0 * t575;
+                let t599 = t598 - t294;
+                let t600 = 3.0 * t579;
+                let t601 = t599 + t600;
+                let t602 = t601 - t584;
+                let t603 = -t602;
+                t603
+            } else {
+                let t604: f32 = if c2 {
+                    t294
+                } else {
+                    let t605: f32 = if c3 {
+                        let t606 = -10.0 * t586;
+                        let t607 = t294 + t606;
+                        let t608 = 3.0 * t590;
+                        let t609 = t607 + t608;
+                        let t610 = t609 - t595;
+                        t610
+                    } else {
+                        0.0
+                    };
+                    t605
+                };
+                t604
+            };
+            t597
+        };
+        let t611 = t4 * t294;
+        let t612 = t3 * t574;
+        let t613 = -2.0 * t612;
+        let t614 = t613 - t611;
+        let t615 = t9 * t294;
+        let t616 = t8 * t585;
+        let t617 = 2.0 * t616;
+        let t618 = t615 + t617;
+        let t619: f32 = if c0 {
+            0.0
+        } else {
+            let t620: f32 = if c1 {
+                let t621 = 10.0 * t614;
+                let t622 = 4.0 * t575;
+                let t623 = t28 * t294;
+                let t624 = t3 * t614;
+                let t625 = t624 - t623;
+                let t626 = -4.0 * t625;
+                let t627 = t622 + t626;
+                let t628 = 3.0 * t627;
+                let t629 = t621 + t628;
+                let t630 = -2.0 * t579;
+                let t631 = t28 * t574;
+                let t632 = -2.0 * t631;
+                let t633 = t4 * t614;
+                let t634 = t632 + t633;
+                let t635 = -4.0 * t634;
+                let t636 = t630 + t635;
+                let t637 = t629 - t636;
+                let t638 = -t637;
+                t638
+            } else {
+                let t639: f32 = if c2 {
+                    0.0
+                } else {
+                    let t640: f32 = if c3 {
+                        let t641 = 4.0 * t586;
+                        let t642 = -10.0 * t618;
+                        let t643 = t29 * t294;
+                        let t644 = t8 * t618;
+                        let t645 = t643 + t644;
+                        let t646 = 4.0 * t645;
+                        let t647 = t641 + t646;
+                        let t648 = 3.0 * t647;
+                        let t649 = t642 + t648;
+                        let t650 = 2.0 * t590;
+                        let t651 = t29 * t585;
+                        let t652 = 2.0 * t651;
+                        let t653 = t9 * t618;
+                        let t654 = t652 + t653;
+                        let t655 = 4.0 * t654;
+                        let t656 = t650 + t655;
+                        let t657 = t649 - t656;
+                        t657
+                    } else {
+                        0.0
+                    };
+                    t640
+                };
+                t639
+            };
+            t620
+        };
+        let t658 = t368 * t368;
+        let t659 = t371 * t371;
+        let t660 = t373 * t596;
+        let t661 = t375 * t375;
+        let t662 = t294 * t619;
+        let t663 = state.r_l[0] * t563;
+        let t664 = t663 - p_star[2][0];
+        let t665 = t294 * t664;
+        let t666 = t295 * t664;
+        let t667 = t294 * t665;
+        let t668 = 2.0 * t667;
+        let t669 = t666 + t668;
+        let t670 = 4.0 * t669;
+        let t671 = 28.0 * t664;
+        let t672 = t299 * t664;
+        let t673 = t301 * t664;
+        let t674: f32 = if c12 {
+            let t675 = 36.0 * t665;
+            let t676 = t670 + t675;
+            let t677 = t676 + t671;
+            let t678 = 0.041666668 * t677;
+            t678
+        } else {
+            let t679: f32 = if c13 {
+                let t680 = t300 * t672;
+                let t681 = -0.16666667 * t680;
+                t681
+            } else {
+                let t682: f32 = if c14 {
+                    0.0
+                } else {
+                    let t683: f32 = if c15 {
+                        let t684 = t302 * t673;
+                        let t685 = 0.16666667 * t684;
+                        t685
+                    } else {
+                        let t686 = -36.0 * t665;
+                        let t687 = t670 + t686;
+                        let t688 = t671 + t687;
+                        let t689 = 0.041666668 * t688;
+                        t689
+                    };
+                    t683
+                };
+                t682
+            };
+            t679
+        };
+        let t690 = t664 + t674;
+        let t691 = 24.0 * t665;
+        let t692: f32 = if c12 {
+            let t693 = 36.0 * t664;
+            let t694 = t691 + t693;
+            let t695 = 0.041666668 * t694;
+            t695
+        } else {
+            let t696: f32 = if c13 {
+                let t697 = t300 * t664;
+                let t698 = t299 * t672;
+                let t699 = 2.0 * t698;
+                let t700 = t697 + t699;
+                let t701 = -0.16666667 * t700;
+                t701
+            } else {
+                let t702: f32 = if c14 {
+                    0.0
+                } else {
+                    let t703: f32 = if c15 {
+                        let t704 = t302 * t664;
+                        let t705 = t301 * t673;
+                        let t706 = 2.0 * t705;
+                        let t707 = t704 + t706;
+                        let t708 = 0.16666667 * t707;
+                        t708
+                    } else {
+                        let t709 = -36.0 * t664;
+                        let t710 = t691 + t709;
+                        let t711 = 0.041666668 * t710;
+                        t711
+                    };
+                    t703
+                };
+                t702
+            };
+            t696
+        };
+        let t712 = t596 + t690;
+        let t713 = t341 * t712;
+        let t714 = t342 * t713;
+        let t715 = t344 * t712;
+        let t716 = t345 * t715;
+        let t717: f32 = if c16 {
+            0.0
+        } else {
+            let t718: f32 = if c17 {
+                let t719 = 10.0 * t714;
+                let t720 = t719 - t712;
+                let t721 = t343 * t712;
+                let t722 = t341 * t714;
+                let t723 = -4.0 * t722;
+                let t724 = t723 - t721;
+                let t725 = 3.0 * t724;
+                let t726 = t720 + t725;
+                let t727 = t343 * t713;
+                let t728 = -2.0 * t727;
+                let t729 = t342 * t714;
+                let t730 = -4.0 * t729;
+                let t731 = t728 + t730;
+                let t732 = t726 - t731;
+                let t733 = -t732;
+                t733
+            } else {
+                let t734: f32 = if c18 {
+                    t712
+                } else {
+                    let t735: f32 = if c19 {
+                        let t736 = -10.0 * t716;
+                        let t737 = t712 + t736;
+                        let t738 = t346 * t712;
+                        let t739 = t344 * t716;
+                        let t740 = 4.0 * t739;
+                        let t741 = t738 + t740;
+                        let t742 = 3.0 * t741;
+                        let t743 = t737 + t742;
+                        let t744 = t346 * t715;
+                        let t745 = 2.0 * t744;
+                        let t746 = t345 * t716;
+                        let t747 = 4.0 * t746;
+                        let t748 = t745 + t747;
+                        let t749 = t743 - t748;
+                        t749
+                    } else {
+                        0.0
+                    };
+                    t735
+                };
+                t734
+            };
+            t718
+        };
+        let t750 = -t717;
+        let t751 = t596 + t664;
+        let t752 = t658 * t751;
+        let t753 = t368 * t674;
+        let t754 = t303 * t752;
+        let t755 = t753 - t754;
+        let t756 = t659 * t755;
+        let t757: f32 = if c20 {
+            0.0
+        } else {
+            let t758 = -t756;
+            t758
+        };
+        let t759 = params.k * t757;
+        let t760 = t13 * t759;
+        let t761 = t660 + t760;
+        let t762 = t661 * t692;
+        let t763 = t375 * t761;
+        let t764 = t374 * t762;
+        let t765 = t763 - t764;
+        let t766 = t750 - t765;
+        let t767 = t30 * t664;
+        let t768 = t662 + t767;
+        let t769 = t378 * t762;
+        let t770 = t375 * t768;
+        let t771 = t770 - t769;
+        let t772 = t766 - t771;
+        let t773 = p_star[3][0] + t772;
+        let t774 = t59 * t382;
+        let t775 = t60 * t774;
+        let t776 = t61 * t382;
+        let t777 = t59 * t775;
+        let t778 = -4.0 * t777;
+        let t779 = t778 - t776;
+        let t780 = t61 * t774;
+        let t781 = -2.0 * t780;
+        let t782 = t60 * t775;
+        let t783 = -4.0 * t782;
+        let t784 = t781 + t783;
+        let t785 = t64 * t382;
+        let t786 = t65 * t785;
+        let t787 = t66 * t382;
+        let t788 = t64 * t786;
+        let t789 = 4.0 * t788;
         let t790 = t787 + t789;
-        let t791 = t785 - t790;
-        let t792 = -t791;
-        let t793 = t70 * t382;
-        let t794 = t71 * t793;
-        let t795 = 4.0 * t794;
-        let t796 = -10.0 * t794;
-        let t797 = t382 + t796;
-        let t798 = t72 * t382;
-        let t799 = t70 * t794;
-        let t800 = 4.0 * t799;
-        let t801 = t798 + t800;
-        let t802 = 3.0 * t801;
-        let t803 = t797 + t802;
-        let t804 = t72 * t793;
-        let t805 = 2.0 * t804;
-        let t806 = t71 * t794;
-        let t807 = 4.0 * t806;
-        let t808 = t805 + t807;
-        let t809 = t803 - t808;
-        let t810: f32 = if c4 { t809 } else { 0.0 };
-        let t811: f32 = if c5 { t382 } else { t810 };
-        let t812: f32 = if c6 { t792 } else { t811 };
-        let t813: f32 = if c7 { 0.0 } else { t812 };
-        let t814 = t60 * t382;
-        let t815 = t59 * t776;
-        let t816 = -2.0 * t815;
-        let t817 = t816 - t814;
-        let t818 = 10.0 * t817;
-        let t819 = 4.0 * t777;
-        let t820 = t84 * t382;
-        let t821 = t59 * t817;
-        let t822 = t821 - t820;
-        let t823 = -4.0 * t822;
-        let t824 = t819 + t823;
-        let t825 = 3.0 * t824;
-        let t826 = t818 + t825;
-        let t827 = -2.0 * t783;
-        let t828 = t84 * t776;
-        let t829 = -2.0 * t828;
-        let t830 = t60 * t817;
-        let t831 = t829 + t830;
-        let t832 = -4.0 * t831;
-        let t833 = t827 + t832;
-        let t834 = t826 - t833;
-        let t835 = -t834;
-        let t836 = t71 * t382;
-        let t837 = t70 * t793;
-        let t838 = 2.0 * t837;
-        let t839 = t836 + t838;
-        let t840 = -10.0 * t839;
-        let t841 = t98 * t382;
-        let t842 = t70 * t839;
-        let t843 = t841 + t842;
-        let t844 = 4.0 * t843;
-        let t845 = t795 + t844;
-        let t846 = 3.0 * t845;
-        let t847 = t840 + t846;
-        let t848 = 2.0 * t801;
-        let t849 = t98 * t793;
-        let t850 = 2.0 * t849;
-        let t851 = t71 * t839;
-        let t852 = t850 + t851;
-        let t853 = 4.0 * t852;
-        let t854 = t848 + t853;
-        let t855 = t847 - t854;
-        let t856: f32 = if c4 { t855 } else { 0.0 };
-        let t857: f32 = if c5 { 0.0 } else { t856 };
-        let t858: f32 = if c6 { t835 } else { t857 };
-        let t859: f32 = if c7 { 0.0 } else { t858 };
-        let t860 = t456 * t456;
-        let t861 = t459 * t459;
-        let t862 = t461 * t813;
-        let t863 = t463 * t463;
-        let t864 = t382 * t859;
-        let t865 = state.r_l[1] * t563;
-        let t866 = t865 - p_star[2][1];
-        let t867 = t382 * t866;
-        let t868 = t383 * t866;
-        let t869 = t382 * t867;
-        let t870 = 2.0 * t869;
-        let t871 = t868 + t870;
-        let t872 = 4.0 * t871;
-        let t873 = 36.0 * t867;
-        let t874 = t872 + t873;
-        let t875 = 28.0 * t866;
-        let t876 = t874 + t875;
-        let t877 = 0.041666668 * t876;
-        let t878 = t392 * t866;
-        let t879 = t393 * t878;
-        let t880 = -0.16666667 * t879;
-        let t881 = t396 * t866;
-        let t882 = t397 * t881;
-        let t883 = 0.16666667 * t882;
-        let t884 = -36.0 * t867;
-        let t885 = t872 + t884;
-        let t886 = t875 + t885;
-        let t887 = 0.041666668 * t886;
-        let t888: f32 = if c21 { t883 } else { t887 };
-        let t889: f32 = if c22 { 0.0 } else { t888 };
-        let t890: f32 = if c23 { t880 } else { t889 };
-        let t891: f32 = if c24 { t877 } else { t890 };
-        let t892 = t866 + t891;
-        let t893 = 24.0 * t867;
-        let t894 = 36.0 * t866;
-        let t895 = t893 + t894;
-        let t896 = 0.041666668 * t895;
-        let t897 = t393 * t866;
-        let t898 = t392 * t878;
-        let t899 = 2.0 * t898;
-        let t900 = t897 + t899;
-        let t901 = -0.16666667 * t900;
-        let t902 = t397 * t866;
-        let t903 = t396 * t881;
-        let t904 = 2.0 * t903;
-        let t905 = t902 + t904;
-        let t906 = 0.16666667 * t905;
-        let t907 = -36.0 * t866;
-        let t908 = t893 + t907;
-        let t909 = 0.041666668 * t908;
-        let t910: f32 = if c21 { t906 } else { t909 };
-        let t911: f32 = if c22 { 0.0 } else { t910 };
-        let t912: f32 = if c23 { t901 } else { t911 };
-        let t913: f32 = if c24 { t896 } else { t912 };
-        let t914 = t813 + t892;
-        let t915 = t429 * t914;
-        let t916 = t430 * t915;
-        let t917 = 10.0 * t916;
-        let t918 = t917 - t914;
-        let t919 = t431 * t914;
-        let t920 = t429 * t916;
-        let t921 = -4.0 * t920;
-        let t922 = t921 - t919;
-        let t923 = 3.0 * t922;
-        let t924 = t918 + t923;
-        let t925 = t431 * t915;
-        let t926 = -2.0 * t925;
-        let t927 = t430 * t916;
-        let t928 = -4.0 * t927;
-        let t929 = t926 + t928;
-        let t930 = t924 - t929;
-        let t931 = -t930;
-        let t932 = t440 * t914;
-        let t933 = t441 * t932;
-        let t934 = -10.0 * t933;
-        let t935 = t914 + t934;
-        let t936 = t442 * t914;
-        let t937 = t440 * t933;
-        let t938 = 4.0 * t937;
-        let t939 = t936 + t938;
-        let t940 = 3.0 * t939;
-        let t941 = t935 + t940;
-        let t942 = t442 * t932;
-        let t943 = 2.0 * t942;
-        let t944 = t441 * t933;
-        let t945 = 4.0 * t944;
-        let t946 = t943 + t945;
-        let t947 = t941 - t946;
-        let t948: f32 = if c25 { t947 } else { 0.0 };
-        let t949: f32 = if c26 { t914 } else { t948 };
-        let t950: f32 = if c27 { t931 } else { t949 };
-        let t951: f32 = if c28 { 0.0 } else { t950 };
-        let t952 = -t951;
-        let t953 = t813 + t866;
-        let t954 = t860 * t953;
-        let t955 = t456 * t891;
-        let t956 = t408 * t954;
-        let t957 = t955 - t956;
-        let t958 = t861 * t957;
-        let t959 = -t958;
-        let t960: f32 = if c29 { 0.0 } else { t959 };
-        let t961 = params.k * t960;
-        let t962 = t83 * t961;
-        let t963 = t862 + t962;
-        let t964 = t863 * t913;
-        let t965 = t463 * t963;
-        let t966 = t462 * t964;
-        let t967 = t965 - t966;
-        let t968 = t952 - t967;
-        let t969 = t114 * t866;
-        let t970 = t864 + t969;
-        let t971 = t466 * t964;
-        let t972 = t463 * t970;
-        let t973 = t972 - t971;
-        let t974 = t968 - t973;
-        let t975 = p_star[3][1] + t974;
-        let t976 = -t470;
-        let t977 = t115 * t470;
-        let t978 = t116 * t977;
-        let t979 = 10.0 * t978;
-        let t980 = t979 - t470;
-        let t981 = t117 * t470;
-        let t982 = t115 * t978;
+        let t791 = t66 * t785;
+        let t792 = 2.0 * t791;
+        let t793 = t65 * t786;
+        let t794 = 4.0 * t793;
+        let t795 = t792 + t794;
+        let t796: f32 = if c4 {
+            0.0
+        } else {
+            let t797: f32 = if c5 {
+                let t798 = 10.0 * t775;
+                let t799 = t798 - t382;
+                let t800 = 3.0 * t779;
+                let t801 = t799 + t800;
+                let t802 = t801 - t784;
+                let t803 = -t802;
+                t803
+            } else {
+                let t804: f32 = if c6 {
+                    t382
+                } else {
+                    let t805: f32 = if c7 {
+                        let t806 = -10.0 * t786;
+                        let t807 = t382 + t806;
+                        let t808 = 3.0 * t790;
+                        let t809 = t807 + t808;
+                        let t810 = t809 - t795;
+                        t810
+                    } else {
+                        0.0
+                    };
+                    t805
+                };
+                t804
+            };
+            t797
+        };
+        let t811 = t60 * t382;
+        let t812 = t59 * t774;
+        let t813 = -2.0 * t812;
+        let t814 = t813 - t811;
+        let t815 = t65 * t382;
+        let t816 = t64 * t785;
+        let t817 = 2.0 * t816;
+        let t818 = t815 + t817;
+        let t819: f32 = if c4 {
+            0.0
+        } else {
+            let t820: f32 = if c5 {
+                let t821 = 10.0 * t814;
+                let t822 = 4.0 * t775;
+                let t823 = t84 * t382;
+                let t824 = t59 * t814;
+                let t825 = t824 - t823;
+                let t826 = -4.0 * t825;
+                let t827 = t822 + t826;
+                let t828 = 3.0 * t827;
+                let t829 = t821 + t828;
+                let t830 = -2.0 * t779;
+                let t831 = t84 * t774;
+                let t832 = -2.0 * t831;
+                let t833 = t60 * t814;
+                let t834 = t832 + t833;
+                let t835 = -4.0 * t834;
+                let t836 = t830 + t835;
+                let t837 = t829 - t836;
+                let t838 = -t837;
+                t838
+            } else {
+                let t839: f32 = if c6 {
+                    0.0
+                } else {
+                    let t840: f32 = if c7 {
+                        let t841 = 4.0 * t786;
+                        let t842 = -10.0 * t818;
+                        let t843 = t85 * t382;
+                        let t844 = t64 * t818;
+                        let t845 = t843 + t844;
+                        let t846 = 4.0 * t845;
+                        let t847 = t841 + t846;
+                        let t848 = 3.0 * t847;
+                        let t849 = t842 + t848;
+                        let t850 = 2.0 * t790;
+                        let t851 = t85 * t785;
+                        let t852 = 2.0 * t851;
+                        let t853 = t65 * t818;
+                        let t854 = t852 + t853;
+                        let t855 = 4.0 * t854;
+                        let t856 = t850 + t855;
+                        let t857 = t849 - t856;
+                        t857
+                    } else {
+                        0.0
+                    };
+                    t840
+                };
+                t839
+            };
+            t820
+        };
+        let t858 = t456 * t456;
+        let t859 = t459 * t459;
+        let t860 = t461 * t796;
+        let t861 = t463 * t463;
+        let t862 = t382 * t819;
+        let t863 = state.r_l[1] * t563;
+        let t864 = t863 - p_star[2][1];
+        let t865 = t382 * t864;
+        let t866 = t383 * t864;
+        let t867 = t382 * t865;
+        let t868 = 2.0 * t867;
+        let t869 = t866 + t868;
+        let t870 = 4.0 * t869;
+        let t871 = 28.0 * t864;
+        let t872 = t387 * t864;
+        let t873 = t389 * t864;
+        let t874: f32 = if c21 {
+            let t875 = 36.0 * t865;
+            let t876 = t870 + t875;
+            let t877 = t876 + t871;
+            let t878 = 0.041666668 * t877;
+            t878
+        } else {
+            let t879: f32 = if c22 {
+                let t880 = t388 * t872;
+                let t881 = -0.16666667 * t880;
+                t881
+            } else {
+                let t882: f32 = if c23 {
+                    0.0
+                } else {
+                    let t883: f32 = if c24 {
+                        let t884 = t390 * t873;
+                        let t885 = 0.16666667 * t884;
+                        t885
+                    } else {
+                        let t886 = -36.0 * t865;
+                        let t887 = t870 + t886;
+                        let t888 = t871 + t887;
+                        let t889 = 0.041666668 * t888;
+                        t889
+                    };
+                    t883
+                };
+                t882
+            };
+            t879
+        };
+        let t890 = t864 + t874;
+        let t891 = 24.0 * t865;
+        let t892: f32 = if c21 {
+            let t893 = 36.0 * t864;
+            let t894 = t891 + t893;
+            let t895 = 0.041666668 * t894;
+            t895
+        } else {
+            let t896: f32 = if c22 {
+                let t897 = t388 * t864;
+                let t898 = t387 * t872;
+                let t899 = 2.0 * t898;
+                let t900 = t897 + t899;
+                let t901 = -0.16666667 * t900;
+                t901
+            } else {
+                let t902: f32 = if c23 {
+                    0.0
+                } else {
+                    let t903: f32 = if c24 {
+                        let t904 = t390 * t864;
+                        let t905 = t389 * t873;
+                        let t906 = 2.0 * t905;
+                        let t907 = t904 + t906;
+                        let t908 = 0.16666667 * t907;
+                        t908
+                    } else {
+                        let t909 = -36.0 * t864;
+                        let t910 = t891 + t909;
+                        let t911 = 0.041666668 * t910;
+                        t911
+                    };
+                    t903
+                };
+                t902
+            };
+            t896
+        };
+        let t912 = t796 + t890;
+        let t913 = t429 * t912;
+        let t914 = t430 * t913;
+        let t915 = t432 * t912;
+        let t916 = t433 * t915;
+        let t917: f32 = if c25 {
+            0.0
+        } else {
+            let t918: f32 = if c26 {
+                let t919 = 10.0 * t914;
+                let t920 = t919 - t912;
+                let t921 = t431 * t912;
+                let t922 = t429 * t914;
+                let t923 = -4.0 * t922;
+                let t924 = t923 - t921;
+                let t925 = 3.0 * t924;
+                let t926 = t920 + t925;
+                let t927 = t431 * t913;
+                let t928 = -2.0 * t927;
+                let t929 = t430 * t914;
+                let t930 = -4.0 * t929;
+                let t931 = t928 + t930;
+                let t932 = t926 - t931;
+                let t933 = -t932;
+                t933
+            } else {
+                let t934: f32 = if c27 {
+                    t912
+                } else {
+                    let t935: f32 = if c28 {
+                        let t936 = -10.0 * t916;
+                        let t937 = t912 + t936;
+                        let t938 = t434 * t912;
+                        let t939 = t432 * t916;
+                        let t940 = 4.0 * t939;
+                        let t941 = t938 + t940;
+                        let t942 = 3.0 * t941;
+                        let t943 = t937 + t942;
+                        let t944 = t434 * t915;
+                        let t945 = 2.0 * t944;
+                        let t946 = t433 * t916;
+                        let t947 = 4.0 * t946;
+                        let t948 = t945 + t947;
+                        let t949 = t943 - t948;
+                        t949
+                    } else {
+                        0.0
+                    };
+                    t935
+                };
+                t934
+            };
+            t918
+        };
+        let t950 = -t917;
+        let t951 = t796 + t864;
+        let t952 = t858 * t951;
+        let t953 = t456 * t874;
+        let t954 = t391 * t952;
+        let t955 = t953 - t954;
+        let t956 = t859 * t955;
+        let t957: f32 = if c29 {
+            0.0
+        } else {
+            let t958 = -t956;
+            t958
+        };
+        let t959 = params.k * t957;
+        let t960 = t69 * t959;
+        let t961 = t860 + t960;
+        let t962 = t861 * t892;
+        let t963 = t463 * t961;
+        let t964 = t462 * t962;
+        let t965 = t963 - t964;
+        let t966 = t950 - t965;
+        let t967 = t86 * t864;
+        let t968 = t862 + t967;
+        let t969 = t466 * t962;
+        let t970 = t463 * t968;
+        let t971 = t970 - t969;
+        let t972 = t966 - t971;
+        let t973 = p_star[3][1] + t972;
+        let t974 = t115 * t470;
+        let t975 = t116 * t974;
+        let t976 = t117 * t470;
+        let t977 = t115 * t975;
+        let t978 = -4.0 * t977;
+        let t979 = t978 - t976;
+        let t980 = t117 * t974;
+        let t981 = -2.0 * t980;
+        let t982 = t116 * t975;
         let t983 = -4.0 * t982;
-        let t984 = t983 - t981;
-        let t985 = 3.0 * t984;
-        let t986 = t980 + t985;
-        let t987 = t117 * t977;
-        let t988 = -2.0 * t987;
-        let t989 = t116 * t978;
-        let t990 = -4.0 * t989;
-        let t991 = t988 + t990;
-        let t992 = t986 - t991;
-        let t993 = -t992;
-        let t994 = t126 * t470;
-        let t995 = t127 * t994;
-        let t996 = 4.0 * t995;
-        let t997 = -10.0 * t995;
-        let t998 = t470 + t997;
-        let t999 = t128 * t470;
-        let t1000 = t126 * t995;
-        let t1001 = 4.0 * t1000;
-        let t1002 = t999 + t1001;
-        let t1003 = 3.0 * t1002;
-        let t1004 = t998 + t1003;
-        let t1005 = t128 * t994;
-        let t1006 = 2.0 * t1005;
-        let t1007 = t127 * t995;
-        let t1008 = 4.0 * t1007;
-        let t1009 = t1006 + t1008;
-        let t1010 = t1004 - t1009;
-        let t1011: f32 = if c8 { t1010 } else { 0.0 };
-        let t1012: f32 = if c9 { t470 } else { t1011 };
-        let t1013: f32 = if c10 { t993 } else { t1012 };
-        let t1014: f32 = if c11 { 0.0 } else { t1013 };
-        let t1015 = t116 * t470;
-        let t1016 = t115 * t977;
-        let t1017 = -2.0 * t1016;
-        let t1018 = t1017 - t1015;
-        let t1019 = 10.0 * t1018;
-        let t1020 = 4.0 * t978;
-        let t1021 = t140 * t470;
-        let t1022 = t115 * t1018;
-        let t1023 = t1022 - t1021;
-        let t1024 = -4.0 * t1023;
-        let t1025 = t1020 + t1024;
-        let t1026 = 3.0 * t1025;
-        let t1027 = t1019 + t1026;
-        let t1028 = -2.0 * t984;
-        let t1029 = t140 * t977;
-        let t1030 = -2.0 * t1029;
-        let t1031 = t116 * t1018;
-        let t1032 = t1030 + t1031;
-        let t1033 = -4.0 * t1032;
-        let t1034 = t1028 + t1033;
-        let t1035 = t1027 - t1034;
-        let t1036 = -t1035;
-        let t1037 = t127 * t470;
-        let t1038 = t126 * t994;
-        let t1039 = 2.0 * t1038;
-        let t1040 = t1037 + t1039;
-        let t1041 = -10.0 * t1040;
-        let t1042 = t154 * t470;
-        let t1043 = t126 * t1040;
-        let t1044 = t1042 + t1043;
-        let t1045 = 4.0 * t1044;
-        let t1046 = t996 + t1045;
-        let t1047 = 3.0 * t1046;
-        let t1048 = t1041 + t1047;
-        let t1049 = 2.0 * t1002;
-        let t1050 = t154 * t994;
-        let t1051 = 2.0 * t1050;
-        let t1052 = t127 * t1040;
-        let t1053 = t1051 + t1052;
-        let t1054 = 4.0 * t1053;
-        let t1055 = t1049 + t1054;
-        let t1056 = t1048 - t1055;
-        let t1057: f32 = if c8 { t1056 } else { 0.0 };
-        let t1058: f32 = if c9 { 0.0 } else { t1057 };
-        let t1059: f32 = if c10 { t1036 } else { t1058 };
-        let t1060: f32 = if c11 { 0.0 } else { t1059 };
-        let t1061 = t545 * t545;
-        let t1062 = t548 * t548;
-        let t1063 = t550 * t1014;
-        let t1064 = t552 * t552;
-        let t1065 = t470 * t1060;
-        let t1066 = state.r_l[2] * t563;
-        let t1067 = t1066 - params.g;
-        let t1068 = t1067 - p_star[2][2];
-        let t1069 = t470 * t1068;
-        let t1070 = t472 * t1068;
-        let t1071 = t470 * t1069;
-        let t1072 = 2.0 * t1071;
-        let t1073 = t1070 + t1072;
-        let t1074 = 4.0 * t1073;
-        let t1075 = 36.0 * t1069;
-        let t1076 = t1074 + t1075;
-        let t1077 = 28.0 * t1068;
-        let t1078 = t1076 + t1077;
-        let t1079 = 0.041666668 * t1078;
-        let t1080 = t481 * t1068;
-        let t1081 = t482 * t1080;
-        let t1082 = -0.16666667 * t1081;
-        let t1083 = t485 * t1068;
-        let t1084 = t486 * t1083;
-        let t1085 = 0.16666667 * t1084;
-        let t1086 = -36.0 * t1069;
-        let t1087 = t1074 + t1086;
-        let t1088 = t1077 + t1087;
-        let t1089 = 0.041666668 * t1088;
-        let t1090: f32 = if c30 { t1085 } else { t1089 };
-        let t1091: f32 = if c31 { 0.0 } else { t1090 };
-        let t1092: f32 = if c32 { t1082 } else { t1091 };
-        let t1093: f32 = if c33 { t1079 } else { t1092 };
-        let t1094 = t1068 + t1093;
-        let t1095 = 24.0 * t1069;
-        let t1096 = 36.0 * t1068;
-        let t1097 = t1095 + t1096;
-        let t1098 = 0.041666668 * t1097;
-        let t1099 = t482 * t1068;
-        let t1100 = t481 * t1080;
-        let t1101 = 2.0 * t1100;
-        let t1102 = t1099 + t1101;
-        let t1103 = -0.16666667 * t1102;
-        let t1104 = t486 * t1068;
-        let t1105 = t485 * t1083;
-        let t1106 = 2.0 * t1105;
-        let t1107 = t1104 + t1106;
-        let t1108 = 0.16666667 * t1107;
-        let t1109 = -36.0 * t1068;
-        let t1110 = t1095 + t1109;
-        let t1111 = 0.041666668 * t1110;
-        let t1112: f32 = if c30 { t1108 } else { t1111 };
-        let t1113: f32 = if c31 { 0.0 } else { t1112 };
-        let t1114: f32 = if c32 { t1103 } else { t1113 };
-        let t1115: f32 = if c33 { t1098 } else { t1114 };
-        let t1116 = t1014 + t1094;
-        let t1117 = t518 * t1116;
-        let t1118 = t519 * t1117;
-        let t1119 = 10.0 * t1118;
-        let t1120 = t1119 - t1116;
-        let t1121 = t520 * t1116;
-        let t1122 = t518 * t1118;
-        let t1123 = -4.0 * t1122;
-        let t1124 = t1123 - t1121;
-        let t1125 = 3.0 * t1124;
-        let t1126 = t1120 + t1125;
-        let t1127 = t520 * t1117;
-        let t1128 = -2.0 * t1127;
-        let t1129 = t519 * t1118;
-        let t1130 = -4.0 * t1129;
-        let t1131 = t1128 + t1130;
-        let t1132 = t1126 - t1131;
-        let t1133 = -t1132;
-        let t1134 = t529 * t1116;
-        let t1135 = t530 * t1134;
-        let t1136 = -10.0 * t1135;
-        let t1137 = t1116 + t1136;
-        let t1138 = t531 * t1116;
-        let t1139 = t529 * t1135;
-        let t1140 = 4.0 * t1139;
-        let t1141 = t1138 + t1140;
-        let t1142 = 3.0 * t1141;
-        let t1143 = t1137 + t1142;
-        let t1144 = t531 * t1134;
-        let t1145 = 2.0 * t1144;
-        let t1146 = t530 * t1135;
-        let t1147 = 4.0 * t1146;
-        let t1148 = t1145 + t1147;
-        let t1149 = t1143 - t1148;
-        let t1150: f32 = if c34 { t1149 } else { 0.0 };
-        let t1151: f32 = if c35 { t1116 } else { t1150 };
-        let t1152: f32 = if c36 { t1133 } else { t1151 };
-        let t1153: f32 = if c37 { 0.0 } else { t1152 };
-        let t1154 = -t1153;
-        let t1155 = t1014 + t1068;
-        let t1156 = t1061 * t1155;
-        let t1157 = t545 * t1093;
-        let t1158 = t497 * t1156;
-        let t1159 = t1157 - t1158;
-        let t1160 = t1062 * t1159;
-        let t1161 = -t1160;
-        let t1162: f32 = if c38 { 0.0 } else { t1161 };
-        let t1163 = params.k * t1162;
-        let t1164 = t139 * t1163;
-        let t1165 = t1063 + t1164;
-        let t1166 = t1064 * t1115;
-        let t1167 = t552 * t1165;
-        let t1168 = t551 * t1166;
-        let t1169 = t1167 - t1168;
-        let t1170 = t1154 - t1169;
-        let t1171 = t170 * t1068;
-        let t1172 = t1065 + t1171;
-        let t1173 = t555 * t1166;
-        let t1174 = t552 * t1172;
-        let t1175 = t1174 - t1173;
-        let t1176 = t1170 - t1175;
-        let t1177 = p_star[3][2] + t1176;
-        let t1178 = t174 * t381;
-        let t1179 = t177 * t469;
-        let t1180 = t180 * t558;
-        let t1181 = t575 * t575;
-        let t1182 = -2.0 * t1181;
-        let t1183 = t294 * t576;
-        let t1184 = -4.0 * t1183;
-        let t1185 = t575 * t576;
-        let t1186 = -4.0 * t1185;
-        let t1187 = -2.0 * t1185;
-        let t1188 = t592 * t592;
-        let t1189 = 2.0 * t1188;
-        let t1190 = t294 * t593;
-        let t1191 = 4.0 * t1190;
-        let t1192 = t592 * t593;
-        let t1193 = 4.0 * t1192;
-        let t1194 = 2.0 * t1192;
-        let t1195 = t294 * t575;
-        let t1196 = -2.0 * t1195;
-        let t1197 = t294 * t616;
-        let t1198 = t575 * t616;
-        let t1199 = -2.0 * t1198;
-        let t1200 = t294 * t592;
-        let t1201 = 2.0 * t1200;
-        let t1202 = t294 * t638;
-        let t1203 = t592 * t638;
-        let t1204 = 2.0 * t1203;
-        let t1205 = t174 * t563;
-        let t1206 = t612 * t760;
-        let t1207 = t658 * t665;
-        let t1208 = state.r_l[0] * t774;
-        let t1209 = t1178 + t1208;
-        let t1210 = state.r_l[1] * t975;
-        let t1211 = t1179 + t1210;
-        let t1212 = t1209 + t1211;
-        let t1213 = state.r_l[2] * t1177;
-        let t1214 = t1180 + t1213;
-        let t1215 = t1212 + t1214;
-        let t1216 = t3 * t665;
-        let t1217 = t1216 - t295;
-        let t1218 = t4 * t1217;
-        let t1219 = t1182 + t1218;
-        let t1220 = 10.0 * t1219;
-        let t1221 = t1220 - t665;
-        let t1222 = t5 * t665;
-        let t1223 = t1184 + t1222;
-        let t1224 = t3 * t1219;
-        let t1225 = t1224 - t1183;
-        let t1226 = -4.0 * t1225;
-        let t1227 = t1226 - t1223;
-        let t1228 = 3.0 * t1227;
-        let t1229 = t1221 + t1228;
-        let t1230 = t5 * t1217;
-        let t1231 = t1186 + t1230;
-        let t1232 = -2.0 * t1231;
-        let t1233 = t4 * t1219;
-        let t1234 = t1187 + t1233;
-        let t1235 = -4.0 * t1234;
-        let t1236 = t1232 + t1235;
-        let t1237 = t1229 - t1236;
-        let t1238 = -t1237;
-        let t1239 = t14 * t665;
-        let t1240 = t295 + t1239;
-        let t1241 = t15 * t1240;
-        let t1242 = t1189 + t1241;
-        let t1243 = 4.0 * t1242;
-        let t1244 = -10.0 * t1242;
-        let t1245 = t665 + t1244;
-        let t1246 = t16 * t665;
-        let t1247 = t1191 + t1246;
-        let t1248 = t14 * t1242;
-        let t1249 = t1190 + t1248;
-        let t1250 = 4.0 * t1249;
-        let t1251 = t1247 + t1250;
-        let t1252 = 3.0 * t1251;
-        let t1253 = t1245 + t1252;
-        let t1254 = t16 * t1240;
-        let t1255 = t1193 + t1254;
-        let t1256 = 2.0 * t1255;
-        let t1257 = t15 * t1242;
-        let t1258 = t1194 + t1257;
-        let t1259 = 4.0 * t1258;
-        let t1260 = t1256 + t1259;
-        let t1261 = t1253 - t1260;
-        let t1262: f32 = if c0 { t1261 } else { 0.0 };
-        let t1263: f32 = if c1 { t665 } else { t1262 };
-        let t1264: f32 = if c2 { t1238 } else { t1263 };
-        let t1265: f32 = if c3 { 0.0 } else { t1264 };
-        let t1266 = t4 * t665;
-        let t1267 = t1196 + t1266;
-        let t1268 = t3 * t1217;
-        let t1269 = t1268 - t1195;
-        let t1270 = -2.0 * t1269;
-        let t1271 = t1270 - t1267;
-        let t1272 = 10.0 * t1271;
-        let t1273 = 4.0 * t1219;
-        let t1274 = t28 * t665;
-        let t1275 = t1197 + t1274;
-        let t1276 = t3 * t1271;
-        let t1277 = t1276 - t1197;
-        let t1278 = t1277 - t1275;
-        let t1279 = -4.0 * t1278;
-        let t1280 = t1273 + t1279;
-        let t1281 = 3.0 * t1280;
-        let t1282 = t1272 + t1281;
-        let t1283 = -2.0 * t1227;
-        let t1284 = t28 * t1217;
-        let t1285 = t1198 + t1284;
-        let t1286 = -2.0 * t1285;
-        let t1287 = t4 * t1271;
-        let t1288 = t1199 + t1287;
-        let t1289 = t1286 + t1288;
-        let t1290 = -4.0 * t1289;
-        let t1291 = t1283 + t1290;
-        let t1292 = t1282 - t1291;
-        let t1293 = -t1292;
-        let t1294 = t15 * t665;
-        let t1295 = t1201 + t1294;
-        let t1296 = t14 * t1240;
-        let t1297 = t1200 + t1296;
-        let t1298 = 2.0 * t1297;
-        let t1299 = t1295 + t1298;
-        let t1300 = -10.0 * t1299;
-        let t1301 = t42 * t665;
-        let t1302 = t1202 + t1301;
-        let t1303 = t14 * t1299;
-        let t1304 = t1202 + t1303;
-        let t1305 = t1302 + t1304;
-        let t1306 = 4.0 * t1305;
-        let t1307 = t1243 + t1306;
-        let t1308 = 3.0 * t1307;
-        let t1309 = t1300 + t1308;
-        let t1310 = 2.0 * t1251;
-        let t1311 = t42 * t1240;
-        let t1312 = t1203 + t1311;
-        let t1313 = 2.0 * t1312;
-        let t1314 = t15 * t1299;
-        let t1315 = t1204 + t1314;
-        let t1316 = t1313 + t1315;
-        let t1317 = 4.0 * t1316;
-        let t1318 = t1310 + t1317;
-        let t1319 = t1309 - t1318;
-        let t1320: f32 = if c0 { t1319 } else { 0.0 };
-        let t1321: f32 = if c1 { 0.0 } else { t1320 };
-        let t1322: f32 = if c2 { t1293 } else { t1321 };
-        let t1323: f32 = if c3 { 0.0 } else { t1322 };
-        let t1324 = t368 * t753;
-        let t1325 = t371 * t757;
-        let t1326 = t373 * t1265;
-        let t1327 = t1206 + t1326;
-        let t1328 = t375 * t763;
-        let t1329 = t294 * t1323;
-        let t1330 = t1207 + t1329;
-        let t1331 = state.r_l[0] * t1215;
-        let t1332 = t1205 + t1331;
-        let t1333 = t1332 - p_star[3][0];
-        let t1334 = t665 * t665;
-        let t1335 = t294 * t1333;
-        let t1336 = t1334 + t1335;
-        let t1337 = t665 * t666;
+        let t984 = t981 + t983;
+        let t985 = t120 * t470;
+        let t986 = t121 * t985;
+        let t987 = t122 * t470;
+        let t988 = t120 * t986;
+        let t989 = 4.0 * t988;
+        let t990 = t987 + t989;
+        let t991 = t122 * t985;
+        let t992 = 2.0 * t991;
+        let t993 = t121 * t986;
+        let t994 = 4.0 * t993;
+        let t995 = t992 + t994;
+        let t996: f32 = if c8 {
+            0.0
+        } else {
+            let t997: f32 = if c9 {
+                let t998 = 10.0 * t975;
+                let t999 = t998 - t470;
+                let t1000 = 3.0 * t979;
+                let t1001 = t999 + t1000;
+                let t1002 = t1001 - t984;
+                let t1003 = -t1002;
+                t1003
+            } else {
+                let t1004: f32 = if c10 {
+                    t470
+                } else {
+                    let t1005: f32 = if c11 {
+                        let t1006 = -10.0 * t986;
+                        let t1007 = t470 + t1006;
+                        let t1008 = 3.0 * t990;
+                        let t1009 = t1007 + t1008;
+                        let t1010 = t1009 - t995;
+                        t1010
+                    } else {
+                        0.0
+                    };
+                    t1005
+                };
+                t1004
+            };
+            t997
+        };
+        let t1011 = t116 * t470;
+        let t1012 = t115 * t974;
+        let t1013 = -2.0 * t1012;
+        let t1014 = t1013 - t1011;
+        let t1015 = t121 * t470;
+        let t1016 = t120 * t985;
+        let t1017 = 2.0 * t1016;
+        let t1018 = t1015 + t1017;
+        let t1019: f32 = if c8 {
+            0.0
+        } else {
+            let t1020: f32 = if c9 {
+                let t1021 = 10.0 * t1014;
+                let t1022 = 4.0 * t975;
+                let t1023 = t140 * t470;
+                let t1024 = t115 * t1014;
+                let t1025 = t1024 - t1023;
+                let t1026 = -4.0 * t1025;
+                let t1027 = t1022 + t1026;
+                let t1028 = 3.0 * t1027;
+                let t1029 = t1021 + t1028;
+                let t1030 = -2.0 * t979;
+                let t1031 = t140 * t974;
+                let t1032 = -2.0 * t1031;
+                let t1033 = t116 * t1014;
+                let t1034 = t1032 + t1033;
+                let t1035 = -4.0 * t1034;
+                let t1036 = t1030 + t1035;
+                let t1037 = t1029 - t1036;
+                let t1038 = -t1037;
+                t1038
+            } else {
+                let t1039: f32 = if c10 {
+                    0.0
+                } else {
+                    let t1040: f32 = if c11 {
+                        let t1041 = 4.0 * t986;
+                        let t1042 = -10.0 * t1018;
+                        let t1043 = t141 * t470;
+                        let t1044 = t120 * t1018;
+                        let t1045 = t1043 + t1044;
+                        let t1046 = 4.0 * t1045;
+                        let t1047 = t1041 + t1046;
+                        let t1048 = 3.0 * t1047;
+                        let t1049 = t1042 + t1048;
+                        let t1050 = 2.0 * t990;
+                        let t1051 = t141 * t985;
+                        let t1052 = 2.0 * t1051;
+                        let t1053 = t121 * t1018;
+                        let t1054 = t1052 + t1053;
+                        let t1055 = 4.0 * t1054;
+                        let t1056 = t1050 + t1055;
+                        let t1057 = t1049 - t1056;
+                        t1057
+                    } else {
+                        0.0
+                    };
+                    t1040
+                };
+                t1039
+            };
+            t1020
+        };
+        let t1058 = t545 * t545;
+        let t1059 = t548 * t548;
+        let t1060 = t550 * t996;
+        let t1061 = t552 * t552;
+        let t1062 = t470 * t1019;
+        let t1063 = state.r_l[2] * t563;
+        let t1064 = t1063 - params.g;
+        let t1065 = t1064 - p_star[2][2];
+        let t1066 = t470 * t1065;
+        let t1067 = t472 * t1065;
+        let t1068 = t470 * t1066;
+        let t1069 = 2.0 * t1068;
+        let t1070 = t1067 + t1069;
+        let t1071 = 4.0 * t1070;
+        let t1072 = 28.0 * t1065;
+        let t1073 = t476 * t1065;
+        let t1074 = t478 * t1065;
+        let t1075: f32 = if c30 {
+            let t1076 = 36.0 * t1066;
+            let t1077 = t1071 + t1076;
+            let t1078 = t1077 + t1072;
+            let t1079 = 0.041666668 * t1078;
+            t1079
+        } else {
+            let t1080: f32 = if c31 {
+                let t1081 = t477 * t1073;
+                let t1082 = -0.16666667 * t1081;
+                t1082
+            } else {
+                let t1083: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1084: f32 = if c33 {
+                        let t1085 = t479 * t1074;
+                        let t1086 = 0.16666667 * t1085;
+                        t1086
+                    } else {
+                        let t1087 = -36.0 * t1066;
+                        let t1088 = t1071 + t1087;
+                        let t1089 = t1072 + t1088;
+                        let t1090 = 0.041666668 * t1089;
+                        t1090
+                    };
+                    t1084
+                };
+                t1083
+            };
+            t1080
+        };
+        let t1091 = t1065 + t1075;
+        let t1092 = 24.0 * t1066;
+        let t1093: f32 = if c30 {
+            let t1094 = 36.0 * t1065;
+            let t1095 = t1092 + t1094;
+            let t1096 = 0.041666668 * t1095;
+            t1096
+        } else {
+            let t1097: f32 = if c31 {
+                let t1098 = t477 * t1065;
+                let t1099 = t476 * t1073;
+                let t1100 = 2.0 * t1099;
+                let t1101 = t1098 + t1100;
+                let t1102 = -0.16666667 * t1101;
+                t1102
+            } else {
+                let t1103: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1104: f32 = if c33 {
+                        let t1105 = t479 * t1065;
+                        let t1106 = t478 * t1074;
+                        let t1107 = 2.0 * t1106;
+                        let t1108 = t1105 + t1107;
+                        let t1109 = 0.16666667 * t1108;
+                        t1109
+                    } else {
+                        let t1110 = -36.0 * t1065;
+                        let t1111 = t1092 + t1110;
+                        let t1112 = 0.041666668 * t1111;
+                        t1112
+                    };
+                    t1104
+                };
+                t1103
+            };
+            t1097
+        };
+        let t1113 = t996 + t1091;
+        let t1114 = t518 * t1113;
+        let t1115 = t519 * t1114;
+        let t1116 = t521 * t1113;
+        let t1117 = t522 * t1116;
+        let t1118: f32 = if c34 {
+            0.0
+        } else {
+            let t1119: f32 = if c35 {
+                let t1120 = 10.0 * t1115;
+                let t1121 = t1120 - t1113;
+                let t1122 = t520 * t1113;
+                let t1123 = t518 * t1115;
+                let t1124 = -4.0 * t1123;
+                let t1125 = t1124 - t1122;
+                let t1126 = 3.0 * t1125;
+                let t1127 = t1121 + t1126;
+                let t1128 = t520 * t1114;
+                let t1129 = -2.0 * t1128;
+                let t1130 = t519 * t1115;
+                let t1131 = -4.0 * t1130;
+                let t1132 = t1129 + t1131;
+                let t1133 = t1127 - t1132;
+                let t1134 = -t1133;
+                t1134
+            } else {
+                let t1135: f32 = if c36 {
+                    t1113
+                } else {
+                    let t1136: f32 = if c37 {
+                        let t1137 = -10.0 * t1117;
+                        let t1138 = t1113 + t1137;
+                        let t1139 = t523 * t1113;
+                        let t1140 = t521 * t1117;
+                        let t1141 = 4.0 * t1140;
+                        let t1142 = t1139 + t1141;
+                        let t1143 = 3.0 * t1142;
+                        let t1144 = t1138 + t1143;
+                        let t1145 = t523 * t1116;
+                        let t1146 = 2.0 * t1145;
+                        let t1147 = t522 * t1117;
+                        let t1148 = 4.0 * t1147;
+                        let t1149 = t1146 + t1148;
+                        let t1150 = t1144 - t1149;
+                        t1150
+                    } else {
+                        0.0
+                    };
+                    t1136
+                };
+                t1135
+            };
+            t1119
+        };
+        let t1151 = -t1118;
+        let t1152 = t996 + t1065;
+        let t1153 = t1058 * t1152;
+        let t1154 = t545 * t1075;
+        let t1155 = t480 * t1153;
+        let t1156 = t1154 - t1155;
+        let t1157 = t1059 * t1156;
+        let t1158: f32 = if c38 {
+            0.0
+        } else {
+            let t1159 = -t1157;
+            t1159
+        };
+        let t1160 = params.k * t1158;
+        let t1161 = t125 * t1160;
+        let t1162 = t1060 + t1161;
+        let t1163 = t1061 * t1093;
+        let t1164 = t552 * t1162;
+        let t1165 = t551 * t1163;
+        let t1166 = t1164 - t1165;
+        let t1167 = t1151 - t1166;
+        let t1168 = t142 * t1065;
+        let t1169 = t1062 + t1168;
+        let t1170 = t555 * t1163;
+        let t1171 = t552 * t1169;
+        let t1172 = t1171 - t1170;
+        let t1173 = t1167 - t1172;
+        let t1174 = p_star[3][2] + t1173;
+        let t1175 = t174 * t381;
+        let t1176 = t177 * t469;
+        let t1177 = t180 * t558;
+        let t1178 = t574 * t574;
+        let t1179 = -2.0 * t1178;
+        let t1180 = t294 * t575;
+        let t1181 = -4.0 * t1180;
+        let t1182 = t585 * t585;
+        let t1183 = 2.0 * t1182;
+        let t1184 = t294 * t586;
+        let t1185 = 4.0 * t1184;
+        let t1186 = t174 * t563;
+        let t1187 = t596 * t759;
+        let t1188 = t619 * t664;
+        let t1189 = state.r_l[0] * t773;
+        let t1190 = t1175 + t1189;
+        let t1191 = state.r_l[1] * t973;
+        let t1192 = t1176 + t1191;
+        let t1193 = t1190 + t1192;
+        let t1194 = state.r_l[2] * t1174;
+        let t1195 = t1177 + t1194;
+        let t1196 = t1193 + t1195;
+        let t1197 = t3 * t664;
+        let t1198 = t1197 - t295;
+        let t1199 = t4 * t1198;
+        let t1200 = t1179 + t1199;
+        let t1201 = t5 * t664;
+        let t1202 = t1181 + t1201;
+        let t1203 = t3 * t1200;
+        let t1204 = t1203 - t1180;
+        let t1205 = -4.0 * t1204;
+        let t1206 = t1205 - t1202;
+        let t1207 = t8 * t664;
+        let t1208 = t295 + t1207;
+        let t1209 = t9 * t1208;
+        let t1210 = t1183 + t1209;
+        let t1211 = t10 * t664;
+        let t1212 = t1185 + t1211;
+        let t1213 = t8 * t1210;
+        let t1214 = t1184 + t1213;
+        let t1215 = 4.0 * t1214;
+        let t1216 = t1212 + t1215;
+        let t1217: f32 = if c0 {
+            0.0
+        } else {
+            let t1218: f32 = if c1 {
+                let t1219 = t574 * t575;
+                let t1220 = -4.0 * t1219;
+                let t1221 = -2.0 * t1219;
+                let t1222 = 10.0 * t1200;
+                let t1223 = t1222 - t664;
+                let t1224 = 3.0 * t1206;
+                let t1225 = t1223 + t1224;
+                let t1226 = t5 * t1198;
+                let t1227 = t1220 + t1226;
+                let t1228 = -2.0 * t1227;
+                let t1229 = t4 * t1200;
+                let t1230 = t1221 + t1229;
+                let t1231 = -4.0 * t1230;
+                let t1232 = t1228 + t1231;
+                let t1233 = t1225 - t1232;
+                let t1234 = -t1233;
+                t1234
+            } else {
+                let t1235: f32 = if c2 {
+                    t664
+                } else {
+                    let t1236: f32 = if c3 {
+                        let t1237 = t585 * t586;
+                        let t1238 = 4.0 * t1237;
+                        let t1239 = 2.0 * t1237;
+                        let t1240 = -10.0 * t1210;
+                        let t1241 = t664 + t1240;
+                        let t1242 = 3.0 * t1216;
+                        let t1243 = t1241 + t1242;
+                        let t1244 = t10 * t1208;
+                        let t1245 = t1238 + t1244;
+                        let t1246 = 2.0 * t1245;
+                        let t1247 = t9 * t1210;
+                        let t1248 = t1239 + t1247;
+                        let t1249 = 4.0 * t1248;
+                        let t1250 = t1246 + t1249;
+                        let t1251 = t1243 - t1250;
+                        t1251
+                    } else {
+                        0.0
+                    };
+                    t1236
+                };
+                t1235
+            };
+            t1218
+        };
+        let t1252: f32 = if c0 {
+            0.0
+        } else {
+            let t1253: f32 = if c1 {
+                let t1254 = t294 * t574;
+                let t1255 = -2.0 * t1254;
+                let t1256 = t294 * t614;
+                let t1257 = t574 * t614;
+                let t1258 = -2.0 * t1257;
+                let t1259 = t4 * t664;
+                let t1260 = t1255 + t1259;
+                let t1261 = t3 * t1198;
+                let t1262 = t1261 - t1254;
+                let t1263 = -2.0 * t1262;
+                let t1264 = t1263 - t1260;
+                let t1265 = 10.0 * t1264;
+                let t1266 = 4.0 * t1200;
+                let t1267 = t28 * t664;
+                let t1268 = t1256 + t1267;
+                let t1269 = t3 * t1264;
+                let t1270 = t1269 - t1256;
+                let t1271 = t1270 - t1268;
+                let t1272 = -4.0 * t1271;
+                let t1273 = t1266 + t1272;
+                let t1274 = 3.0 * t1273;
+                let t1275 = t1265 + t1274;
+                let t1276 = -2.0 * t1206;
+                let t1277 = t28 * t1198;
+                let t1278 = t1257 + t1277;
+                let t1279 = -2.0 * t1278;
+                let t1280 = t4 * t1264;
+                let t1281 = t1258 + t1280;
+                let t1282 = t1279 + t1281;
+                let t1283 = -4.0 * t1282;
+                let t1284 = t1276 + t1283;
+                let t1285 = t1275 - t1284;
+                let t1286 = -t1285;
+                t1286
+            } else {
+                let t1287: f32 = if c2 {
+                    0.0
+                } else {
+                    let t1288: f32 = if c3 {
+                        let t1289 = t294 * t585;
+                        let t1290 = 2.0 * t1289;
+                        let t1291 = t294 * t618;
+                        let t1292 = t585 * t618;
+                        let t1293 = 2.0 * t1292;
+                        let t1294 = 4.0 * t1210;
+                        let t1295 = t9 * t664;
+                        let t1296 = t1290 + t1295;
+                        let t1297 = t8 * t1208;
+                        let t1298 = t1289 + t1297;
+                        let t1299 = 2.0 * t1298;
+                        let t1300 = t1296 + t1299;
+                        let t1301 = -10.0 * t1300;
+                        let t1302 = t29 * t664;
+                        let t1303 = t1291 + t1302;
+                        let t1304 = t8 * t1300;
+                        let t1305 = t1291 + t1304;
+                        let t1306 = t1303 + t1305;
+                        let t1307 = 4.0 * t1306;
+                        let t1308 = t1294 + t1307;
+                        let t1309 = 3.0 * t1308;
+                        let t1310 = t1301 + t1309;
+                        let t1311 = 2.0 * t1216;
+                        let t1312 = t29 * t1208;
+                        let t1313 = t1292 + t1312;
+                        let t1314 = 2.0 * t1313;
+                        let t1315 = t9 * t1300;
+                        let t1316 = t1293 + t1315;
+                        let t1317 = t1314 + t1316;
+                        let t1318 = 4.0 * t1317;
+                        let t1319 = t1311 + t1318;
+                        let t1320 = t1310 - t1319;
+                        t1320
+                    } else {
+                        0.0
+                    };
+                    t1288
+                };
+                t1287
+            };
+            t1253
+        };
+        let t1321 = t373 * t1217;
+        let t1322 = t1187 + t1321;
+        let t1323 = t375 * t762;
+        let t1324 = t294 * t1252;
+        let t1325 = t1188 + t1324;
+        let t1326 = state.r_l[0] * t1196;
+        let t1327 = t1186 + t1326;
+        let t1328 = t1327 - p_star[3][0];
+        let t1329 = t664 * t664;
+        let t1330 = t294 * t1328;
+        let t1331 = t1329 + t1330;
+        let t1332 = t664 * t665;
+        let t1333 = 2.0 * t1332;
+        let t1334 = t295 * t1328;
+        let t1335 = t1333 + t1334;
+        let t1336 = t294 * t1331;
+        let t1337 = t1332 + t1336;
         let t1338 = 2.0 * t1337;
-        let t1339 = t295 * t1333;
-        let t1340 = t1338 + t1339;
-        let t1341 = t294 * t1336;
-        let t1342 = t1337 + t1341;
-        let t1343 = 2.0 * t1342;
-        let t1344 = t1340 + t1343;
-        let t1345 = 4.0 * t1344;
-        let t1346 = 36.0 * t1336;
-        let t1347 = t1345 + t1346;
-        let t1348 = 28.0 * t1333;
-        let t1349 = t1347 + t1348;
-        let t1350 = 0.041666668 * t1349;
-        let t1351 = t304 * t1333;
-        let t1352 = t1334 + t1351;
-        let t1353 = t677 * t677;
-        let t1354 = 2.0 * t1353;
-        let t1355 = t305 * t1352;
-        let t1356 = t1354 + t1355;
-        let t1357 = -0.16666667 * t1356;
-        let t1358 = t308 * t1333;
-        let t1359 = t1334 + t1358;
-        let t1360 = t680 * t680;
-        let t1361 = 2.0 * t1360;
-        let t1362 = t309 * t1359;
-        let t1363 = t1361 + t1362;
-        let t1364 = 0.16666667 * t1363;
-        let t1365 = -36.0 * t1336;
-        let t1366 = t1345 + t1365;
-        let t1367 = t1348 + t1366;
-        let t1368 = 0.041666668 * t1367;
-        let t1369: f32 = if c12 { t1364 } else { t1368 };
-        let t1370: f32 = if c13 { 0.0 } else { t1369 };
-        let t1371: f32 = if c14 { t1357 } else { t1370 };
-        let t1372: f32 = if c15 { t1350 } else { t1371 };
-        let t1373 = t1333 + t1372;
-        let t1374 = 24.0 * t1336;
-        let t1375 = 36.0 * t1333;
-        let t1376 = t1374 + t1375;
-        let t1377 = 0.041666668 * t1376;
-        let t1378 = t665 * t677;
-        let t1379 = 2.0 * t1378;
-        let t1380 = t305 * t1333;
-        let t1381 = t1379 + t1380;
-        let t1382 = t304 * t1352;
-        let t1383 = t1378 + t1382;
-        let t1384 = 2.0 * t1383;
-        let t1385 = t1381 + t1384;
-        let t1386 = -0.16666667 * t1385;
-        let t1387 = t665 * t680;
-        let t1388 = 2.0 * t1387;
-        let t1389 = t309 * t1333;
-        let t1390 = t1388 + t1389;
-        let t1391 = t308 * t1359;
-        let t1392 = t1387 + t1391;
-        let t1393 = 2.0 * t1392;
-        let t1394 = t1390 + t1393;
-        let t1395 = 0.16666667 * t1394;
-        let t1396 = -36.0 * t1333;
-        let t1397 = t1374 + t1396;
-        let t1398 = 0.041666668 * t1397;
-        let t1399: f32 = if c12 { t1395 } else { t1398 };
-        let t1400: f32 = if c13 { 0.0 } else { t1399 };
-        let t1401: f32 = if c14 { t1386 } else { t1400 };
-        let t1402: f32 = if c15 { t1377 } else { t1401 };
-        let t1403 = t1265 + t1373;
-        let t1404 = t713 * t713;
-        let t1405 = t341 * t1403;
-        let t1406 = t1405 - t1404;
-        let t1407 = t714 * t714;
-        let t1408 = -2.0 * t1407;
-        let t1409 = t342 * t1406;
-        let t1410 = t1408 + t1409;
-        let t1411 = 10.0 * t1410;
-        let t1412 = t1411 - t1403;
-        let t1413 = t713 * t715;
-        let t1414 = -4.0 * t1413;
-        let t1415 = t343 * t1403;
-        let t1416 = t1414 + t1415;
-        let t1417 = t341 * t1410;
-        let t1418 = t1417 - t1413;
-        let t1419 = -4.0 * t1418;
-        let t1420 = t1419 - t1416;
-        let t1421 = 3.0 * t1420;
-        let t1422 = t1412 + t1421;
-        let t1423 = t714 * t715;
-        let t1424 = -4.0 * t1423;
-        let t1425 = t343 * t1406;
-        let t1426 = t1424 + t1425;
-        let t1427 = -2.0 * t1426;
-        let t1428 = -2.0 * t1423;
-        let t1429 = t342 * t1410;
-        let t1430 = t1428 + t1429;
-        let t1431 = -4.0 * t1430;
-        let t1432 = t1427 + t1431;
-        let t1433 = t1422 - t1432;
-        let t1434 = -t1433;
-        let t1435 = t352 * t1403;
-        let t1436 = t1404 + t1435;
-        let t1437 = t731 * t731;
-        let t1438 = 2.0 * t1437;
-        let t1439 = t353 * t1436;
-        let t1440 = t1438 + t1439;
-        let t1441 = -10.0 * t1440;
-        let t1442 = t1403 + t1441;
-        let t1443 = t713 * t732;
-        let t1444 = 4.0 * t1443;
-        let t1445 = t354 * t1403;
-        let t1446 = t1444 + t1445;
-        let t1447 = t352 * t1440;
-        let t1448 = t1443 + t1447;
-        let t1449 = 4.0 * t1448;
-        let t1450 = t1446 + t1449;
-        let t1451 = 3.0 * t1450;
-        let t1452 = t1442 + t1451;
-        let t1453 = t731 * t732;
-        let t1454 = 4.0 * t1453;
-        let t1455 = t354 * t1436;
-        let t1456 = t1454 + t1455;
-        let t1457 = 2.0 * t1456;
-        let t1458 = 2.0 * t1453;
-        let t1459 = t353 * t1440;
-        let t1460 = t1458 + t1459;
-        let t1461 = 4.0 * t1460;
-        let t1462 = t1457 + t1461;
-        let t1463 = t1452 - t1462;
-        let t1464: f32 = if c16 { t1463 } else { 0.0 };
-        let t1465: f32 = if c17 { t1403 } else { t1464 };
-        let t1466: f32 = if c18 { t1434 } else { t1465 };
-        let t1467: f32 = if c19 { 0.0 } else { t1466 };
-        let t1468 = -t1467;
-        let t1469 = t1265 + t1333;
-        let t1470 = t752 * t1324;
-        let t1471 = -2.0 * t1470;
-        let t1472 = t659 * t1469;
-        let t1473 = t1471 + t1472;
-        let t1474 = t690 * t753;
-        let t1475 = t368 * t1372;
-        let t1476 = t1475 - t1474;
-        let t1477 = t320 * t1473;
-        let t1478 = t1474 + t1477;
-        let t1479 = t1476 - t1478;
-        let t1480 = t756 * t1325;
-        let t1481 = -2.0 * t1480;
-        let t1482 = t660 * t1479;
-        let t1483 = t1481 + t1482;
-        let t1484 = -t1483;
-        let t1485: f32 = if c20 { 0.0 } else { t1484 };
-        let t1486 = params.k * t1485;
-        let t1487 = t27 * t1486;
-        let t1488 = t1206 + t1487;
-        let t1489 = t1327 + t1488;
-        let t1490 = t712 * t1328;
-        let t1491 = -2.0 * t1490;
-        let t1492 = t662 * t1402;
-        let t1493 = t1491 + t1492;
-        let t1494 = t762 * t763;
-        let t1495 = t375 * t1489;
-        let t1496 = t1495 - t1494;
-        let t1497 = t374 * t1493;
-        let t1498 = t1494 + t1497;
-        let t1499 = t1496 - t1498;
-        let t1500 = t1468 - t1499;
-        let t1501 = t58 * t1333;
-        let t1502 = t1207 + t1501;
-        let t1503 = t1330 + t1502;
-        let t1504 = t763 * t769;
-        let t1505 = t378 * t1493;
-        let t1506 = t1504 + t1505;
-        let t1507 = t375 * t1503;
-        let t1508 = t1507 - t1504;
-        let t1509 = t1508 - t1506;
-        let t1510 = t1500 - t1509;
-        let t1511 = p_star[4][0] + t1510;
-        let t1512 = t776 * t776;
-        let t1513 = -2.0 * t1512;
-        let t1514 = t382 * t777;
-        let t1515 = -4.0 * t1514;
-        let t1516 = t776 * t777;
-        let t1517 = -4.0 * t1516;
-        let t1518 = -2.0 * t1516;
-        let t1519 = t793 * t793;
-        let t1520 = 2.0 * t1519;
-        let t1521 = t382 * t794;
-        let t1522 = 4.0 * t1521;
-        let t1523 = t793 * t794;
-        let t1524 = 4.0 * t1523;
-        let t1525 = 2.0 * t1523;
-        let t1526 = t382 * t776;
-        let t1527 = -2.0 * t1526;
-        let t1528 = t382 * t817;
-        let t1529 = t776 * t817;
-        let t1530 = -2.0 * t1529;
-        let t1531 = t382 * t793;
-        let t1532 = 2.0 * t1531;
-        let t1533 = t382 * t839;
-        let t1534 = t793 * t839;
-        let t1535 = 2.0 * t1534;
-        let t1536 = t177 * t563;
-        let t1537 = t813 * t961;
-        let t1538 = t859 * t866;
-        let t1539 = t59 * t866;
-        let t1540 = t1539 - t383;
-        let t1541 = t60 * t1540;
-        let t1542 = t1513 + t1541;
-        let t1543 = 10.0 * t1542;
-        let t1544 = t1543 - t866;
-        let t1545 = t61 * t866;
-        let t1546 = t1515 + t1545;
-        let t1547 = t59 * t1542;
-        let t1548 = t1547 - t1514;
-        let t1549 = -4.0 * t1548;
-        let t1550 = t1549 - t1546;
-        let t1551 = 3.0 * t1550;
-        let t1552 = t1544 + t1551;
-        let t1553 = t61 * t1540;
-        let t1554 = t1517 + t1553;
-        let t1555 = -2.0 * t1554;
-        let t1556 = t60 * t1542;
-        let t1557 = t1518 + t1556;
-        let t1558 = -4.0 * t1557;
-        let t1559 = t1555 + t1558;
-        let t1560 = t1552 - t1559;
-        let t1561 = -t1560;
-        let t1562 = t70 * t866;
-        let t1563 = t383 + t1562;
-        let t1564 = t71 * t1563;
-        let t1565 = t1520 + t1564;
-        let t1566 = 4.0 * t1565;
-        let t1567 = -10.0 * t1565;
-        let t1568 = t866 + t1567;
-        let t1569 = t72 * t866;
-        let t1570 = t1522 + t1569;
-        let t1571 = t70 * t1565;
-        let t1572 = t1521 + t1571;
-        let t1573 = 4.0 * t1572;
-        let t1574 = t1570 + t1573;
-        let t1575 = 3.0 * t1574;
-        let t1576 = t1568 + t1575;
-        let t1577 = t72 * t1563;
-        let t1578 = t1524 + t1577;
-        let t1579 = 2.0 * t1578;
-        let t1580 = t71 * t1565;
-        let t1581 = t1525 + t1580;
-        let t1582 = 4.0 * t1581;
-        let t1583 = t1579 + t1582;
-        let t1584 = t1576 - t1583;
-        let t1585: f32 = if c4 { t1584 } else { 0.0 };
-        let t1586: f32 = if c5 { t866 } else { t1585 };
-        let t1587: f32 = if c6 { t1561 } else { t1586 };
-        let t1588: f32 = if c7 { 0.0 } else { t1587 };
-        let t1589 = t60 * t866;
-        let t1590 = t1527 + t1589;
-        let t1591 = t59 * t1540;
-        let t1592 = t1591 - t1526;
-        let t1593 = -2.0 * t1592;
-        let t1594 = t1593 - t1590;
-        let t1595 = 10.0 * t1594;
-        let t1596 = 4.0 * t1542;
-        let t1597 = t84 * t866;
-        let t1598 = t1528 + t1597;
-        let t1599 = t59 * t1594;
-        let t1600 = t1599 - t1528;
-        let t1601 = t1600 - t1598;
-        let t1602 = -4.0 * t1601;
-        let t1603 = t1596 + t1602;
-        let t1604 = 3.0 * t1603;
-        let t1605 = t1595 + t1604;
-        let t1606 = -2.0 * t1550;
-        let t1607 = t84 * t1540;
-        let t1608 = t1529 + t1607;
-        let t1609 = -2.0 * t1608;
-        let t1610 = t60 * t1594;
-        let t1611 = t1530 + t1610;
-        let t1612 = t1609 + t1611;
-        let t1613 = -4.0 * t1612;
-        let t1614 = t1606 + t1613;
-        let t1615 = t1605 - t1614;
-        let t1616 = -t1615;
-        let t1617 = t71 * t866;
-        let t1618 = t1532 + t1617;
-        let t1619 = t70 * t1563;
-        let t1620 = t1531 + t1619;
-        let t1621 = 2.0 * t1620;
-        let t1622 = t1618 + t1621;
-        let t1623 = -10.0 * t1622;
-        let t1624 = t98 * t866;
-        let t1625 = t1533 + t1624;
-        let t1626 = t70 * t1622;
-        let t1627 = t1533 + t1626;
-        let t1628 = t1625 + t1627;
-        let t1629 = 4.0 * t1628;
-        let t1630 = t1566 + t1629;
-        let t1631 = 3.0 * t1630;
-        let t1632 = t1623 + t1631;
-        let t1633 = 2.0 * t1574;
-        let t1634 = t98 * t1563;
-        let t1635 = t1534 + t1634;
-        let t1636 = 2.0 * t1635;
-        let t1637 = t71 * t1622;
-        let t1638 = t1535 + t1637;
-        let t1639 = t1636 + t1638;
-        let t1640 = 4.0 * t1639;
-        let t1641 = t1633 + t1640;
-        let t1642 = t1632 - t1641;
-        let t1643: f32 = if c4 { t1642 } else { 0.0 };
-        let t1644: f32 = if c5 { 0.0 } else { t1643 };
-        let t1645: f32 = if c6 { t1616 } else { t1644 };
-        let t1646: f32 = if c7 { 0.0 } else { t1645 };
-        let t1647 = t456 * t954;
-        let t1648 = t459 * t958;
-        let t1649 = t461 * t1588;
-        let t1650 = t1537 + t1649;
-        let t1651 = t463 * t964;
-        let t1652 = t382 * t1646;
-        let t1653 = t1538 + t1652;
-        let t1654 = state.r_l[1] * t1215;
-        let t1655 = t1536 + t1654;
-        let t1656 = t1655 - p_star[3][1];
-        let t1657 = t866 * t866;
-        let t1658 = t382 * t1656;
-        let t1659 = t1657 + t1658;
-        let t1660 = t866 * t867;
+        let t1339 = t1335 + t1338;
+        let t1340 = 4.0 * t1339;
+        let t1341 = 28.0 * t1328;
+        let t1342 = t299 * t1328;
+        let t1343 = t1329 + t1342;
+        let t1344 = t301 * t1328;
+        let t1345 = t1329 + t1344;
+        let t1346: f32 = if c12 {
+            let t1347 = 36.0 * t1331;
+            let t1348 = t1340 + t1347;
+            let t1349 = t1348 + t1341;
+            let t1350 = 0.041666668 * t1349;
+            t1350
+        } else {
+            let t1351: f32 = if c13 {
+                let t1352 = t672 * t672;
+                let t1353 = 2.0 * t1352;
+                let t1354 = t300 * t1343;
+                let t1355 = t1353 + t1354;
+                let t1356 = -0.16666667 * t1355;
+                t1356
+            } else {
+                let t1357: f32 = if c14 {
+                    0.0
+                } else {
+                    let t1358: f32 = if c15 {
+                        let t1359 = t673 * t673;
+                        let t1360 = 2.0 * t1359;
+                        let t1361 = t302 * t1345;
+                        let t1362 = t1360 + t1361;
+                        let t1363 = 0.16666667 * t1362;
+                        t1363
+                    } else {
+                        let t1364 = -36.0 * t1331;
+                        let t1365 = t1340 + t1364;
+                        let t1366 = t1341 + t1365;
+                        let t1367 = 0.041666668 * t1366;
+                        t1367
+                    };
+                    t1358
+                };
+                t1357
+            };
+            t1351
+        };
+        let t1368 = 24.0 * t1331;
+        let t1369: f32 = if c12 {
+            let t1370 = 36.0 * t1328;
+            let t1371 = t1368 + t1370;
+            let t1372 = 0.041666668 * t1371;
+            t1372
+        } else {
+            let t1373: f32 = if c13 {
+                let t1374 = t664 * t672;
+                let t1375 = 2.0 * t1374;
+                let t1376 = t300 * t1328;
+                let t1377 = t1375 + t1376;
+                let t1378 = t299 * t1343;
+                let t1379 = t1374 + t1378;
+                let t1380 = 2.0 * t1379;
+                let t1381 = t1377 + t1380;
+                let t1382 = -0.16666667 * t1381;
+                t1382
+            } else {
+                let t1383: f32 = if c14 {
+                    0.0
+                } else {
+                    let t1384: f32 = if c15 {
+                        let t1385 = t664 * t673;
+                        let t1386 = 2.0 * t1385;
+                        let t1387 = t302 * t1328;
+                        let t1388 = t1386 + t1387;
+                        let t1389 = t301 * t1345;
+                        let t1390 = t1385 + t1389;
+                        let t1391 = 2.0 * t1390;
+                        let t1392 = t1388 + t1391;
+                        let t1393 = 0.16666667 * t1392;
+                        t1393
+                    } else {
+                        let t1394 = -36.0 * t1328;
+                        let t1395 = t1368 + t1394;
+                        let t1396 = 0.041666668 * t1395;
+                        t1396
+                    };
+                    t1384
+                };
+                t1383
+            };
+            t1373
+        };
+        let t1397: f32 = if c16 {
+            0.0
+        } else {
+            let t1398 = t1328 + t1346;
+            let t1399 = t1217 + t1398;
+            let t1400 = t712 * t712;
+            let t1401: f32 = if c17 {
+                let t1402 = t341 * t1399;
+                let t1403 = t1402 - t1400;
+                let t1404 = t713 * t713;
+                let t1405 = -2.0 * t1404;
+                let t1406 = t342 * t1403;
+                let t1407 = t1405 + t1406;
+                let t1408 = 10.0 * t1407;
+                let t1409 = t1408 - t1399;
+                let t1410 = t712 * t714;
+                let t1411 = -4.0 * t1410;
+                let t1412 = t343 * t1399;
+                let t1413 = t1411 + t1412;
+                let t1414 = t341 * t1407;
+                let t1415 = t1414 - t1410;
+                let t1416 = -4.0 * t1415;
+                let t1417 = t1416 - t1413;
+                let t1418 = 3.0 * t1417;
+                let t1419 = t1409 + t1418;
+                let t1420 = t713 * t714;
+                let t1421 = -4.0 * t1420;
+                let t1422 = t343 * t1403;
+                let t1423 = t1421 + t1422;
+                let t1424 = -2.0 * t1423;
+                let t1425 = -2.0 * t1420;
+                let t1426 = t342 * t1407;
+                let t1427 = t1425 + t1426;
+                let t1428 = -4.0 * t1427;
+                let t1429 = t1424 + t1428;
+                let t1430 = t1419 - t1429;
+                let t1431 = -t1430;
+                t1431
+            } else {
+                let t1432: f32 = if c18 {
+                    t1399
+                } else {
+                    let t1433: f32 = if c19 {
+                        let t1434 = t344 * t1399;
+                        let t1435 = t1400 + t1434;
+                        let t1436 = t715 * t715;
+                        let t1437 = 2.0 * t1436;
+                        let t1438 = t345 * t1435;
+                        let t1439 = t1437 + t1438;
+                        let t1440 = -10.0 * t1439;
+                        let t1441 = t1399 + t1440;
+                        let t1442 = t712 * t716;
+                        let t1443 = 4.0 * t1442;
+                        let t1444 = t346 * t1399;
+                        let t1445 = t1443 + t1444;
+                        let t1446 = t344 * t1439;
+                        let t1447 = t1442 + t1446;
+                        let t1448 = 4.0 * t1447;
+                        let t1449 = t1445 + t1448;
+                        let t1450 = 3.0 * t1449;
+                        let t1451 = t1441 + t1450;
+                        let t1452 = t715 * t716;
+                        let t1453 = 4.0 * t1452;
+                        let t1454 = t346 * t1435;
+                        let t1455 = t1453 + t1454;
+                        let t1456 = 2.0 * t1455;
+                        let t1457 = 2.0 * t1452;
+                        let t1458 = t345 * t1439;
+                        let t1459 = t1457 + t1458;
+                        let t1460 = 4.0 * t1459;
+                        let t1461 = t1456 + t1460;
+                        let t1462 = t1451 - t1461;
+                        t1462
+                    } else {
+                        0.0
+                    };
+                    t1433
+                };
+                t1432
+            };
+            t1401
+        };
+        let t1463 = -t1397;
+        let t1464: f32 = if c20 {
+            0.0
+        } else {
+            let t1465 = t368 * t752;
+            let t1466 = t371 * t756;
+            let t1467 = t1217 + t1328;
+            let t1468 = t751 * t1465;
+            let t1469 = -2.0 * t1468;
+            let t1470 = t658 * t1467;
+            let t1471 = t1469 + t1470;
+            let t1472 = t674 * t752;
+            let t1473 = t368 * t1346;
+            let t1474 = t1473 - t1472;
+            let t1475 = t303 * t1471;
+            let t1476 = t1472 + t1475;
+            let t1477 = t1474 - t1476;
+            let t1478 = t755 * t1466;
+            let t1479 = -2.0 * t1478;
+            let t1480 = t659 * t1477;
+            let t1481 = t1479 + t1480;
+            let t1482 = -t1481;
+            t1482
+        };
+        let t1483 = params.k * t1464;
+        let t1484 = t13 * t1483;
+        let t1485 = t1187 + t1484;
+        let t1486 = t1322 + t1485;
+        let t1487 = t692 * t1323;
+        let t1488 = -2.0 * t1487;
+        let t1489 = t661 * t1369;
+        let t1490 = t1488 + t1489;
+        let t1491 = t761 * t762;
+        let t1492 = t375 * t1486;
+        let t1493 = t1492 - t1491;
+        let t1494 = t374 * t1490;
+        let t1495 = t1491 + t1494;
+        let t1496 = t1493 - t1495;
+        let t1497 = t1463 - t1496;
+        let t1498 = t30 * t1328;
+        let t1499 = t1188 + t1498;
+        let t1500 = t1325 + t1499;
+        let t1501 = t762 * t768;
+        let t1502 = t378 * t1490;
+        let t1503 = t1501 + t1502;
+        let t1504 = t375 * t1500;
+        let t1505 = t1504 - t1501;
+        let t1506 = t1505 - t1503;
+        let t1507 = t1497 - t1506;
+        let t1508 = p_star[4][0] + t1507;
+        let t1509 = t774 * t774;
+        let t1510 = -2.0 * t1509;
+        let t1511 = t382 * t775;
+        let t1512 = -4.0 * t1511;
+        let t1513 = t785 * t785;
+        let t1514 = 2.0 * t1513;
+        let t1515 = t382 * t786;
+        let t1516 = 4.0 * t1515;
+        let t1517 = t177 * t563;
+        let t1518 = t796 * t959;
+        let t1519 = t819 * t864;
+        let t1520 = t59 * t864;
+        let t1521 = t1520 - t383;
+        let t1522 = t60 * t1521;
+        let t1523 = t1510 + t1522;
+        let t1524 = t61 * t864;
+        let t1525 = t1512 + t1524;
+        let t1526 = t59 * t1523;
+        let t1527 = t1526 - t1511;
+        let t1528 = -4.0 * t1527;
+        let t1529 = t1528 - t1525;
+        let t1530 = t64 * t864;
+        let t1531 = t383 + t1530;
+        let t1532 = t65 * t1531;
+        let t1533 = t1514 + t1532;
+        let t1534 = t66 * t864;
+        let t1535 = t1516 + t1534;
+        let t1536 = t64 * t1533;
+        let t1537 = t1515 + t1536;
+        let t1538 = 4.0 * t1537;
+        let t1539 = t1535 + t1538;
+        let t1540: f32 = if c4 {
+            0.0
+        } else {
+            let t1541: f32 = if c5 {
+                let t1542 = t774 * t775;
+                let t1543 = -4.0 * t1542;
+                let t1544 = -2.0 * t1542;
+                let t1545 = 10.0 * t1523;
+                let t1546 = t1545 - t864;
+                let t1547 = 3.0 * t1529;
+                let t1548 = t1546 + t1547;
+                let t1549 = t61 * t1521;
+                let t1550 = t1543 + t1549;
+                let t1551 = -2.0 * t1550;
+                let t1552 = t60 * t1523;
+                let t1553 = t1544 + t1552;
+                let t1554 = -4.0 * t1553;
+                let t1555 = t1551 + t1554;
+                let t1556 = t1548 - t1555;
+                let t1557 = -t1556;
+                t1557
+            } else {
+                let t1558: f32 = if c6 {
+                    t864
+                } else {
+                    let t1559: f32 = if c7 {
+                        let t1560 = t785 * t786;
+                        let t1561 = 4.0 * t1560;
+                        let t1562 = 2.0 * t1560;
+                        let t1563 = -10.0 * t1533;
+                        let t1564 = t864 + t1563;
+                        let t1565 = 3.0 * t1539;
+                        let t1566 = t1564 + t1565;
+                        let t1567 = t66 * t1531;
+                        let t1568 = t1561 + t1567;
+                        let t1569 = 2.0 * t1568;
+                        let t1570 = t65 * t1533;
+                        let t1571 = t1562 + t1570;
+                        let t1572 = 4.0 * t1571;
+                        let t1573 = t1569 + t1572;
+                        let t1574 = t1566 - t1573;
+                        t1574
+                    } else {
+                        0.0
+                    };
+                    t1559
+                };
+                t1558
+            };
+            t1541
+        };
+        let t1575: f32 = if c4 {
+            0.0
+        } else {
+            let t1576: f32 = if c5 {
+                let t1577 = t382 * t774;
+                let t1578 = -2.0 * t1577;
+                let t1579 = t382 * t814;
+                let t1580 = t774 * t814;
+                let t1581 = -2.0 * t1580;
+                let t1582 = t60 * t864;
+                let t1583 = t1578 + t1582;
+                let t1584 = t59 * t1521;
+                let t1585 = t1584 - t1577;
+                let t1586 = -2.0 * t1585;
+                let t1587 = t1586 - t1583;
+                let t1588 = 10.0 * t1587;
+                let t1589 = 4.0 * t1523;
+                let t1590 = t84 * t864;
+                let t1591 = t1579 + t1590;
+                let t1592 = t59 * t1587;
+                let t1593 = t1592 - t1579;
+                let t1594 = t1593 - t1591;
+                let t1595 = -4.0 * t1594;
+                let t1596 = t1589 + t1595;
+                let t1597 = 3.0 * t1596;
+                let t1598 = t1588 + t1597;
+                let t1599 = -2.0 * t1529;
+                let t1600 = t84 * t1521;
+                let t1601 = t1580 + t1600;
+                let t1602 = -2.0 * t1601;
+                let t1603 = t60 * t1587;
+                let t1604 = t1581 + t1603;
+                let t1605 = t1602 + t1604;
+                let t1606 = -4.0 * t1605;
+                let t1607 = t1599 + t1606;
+                let t1608 = t1598 - t1607;
+                let t1609 = -t1608;
+                t1609
+            } else {
+                let t1610: f32 = if c6 {
+                    0.0
+                } else {
+                    let t1611: f32 = if c7 {
+                        let t1612 = t382 * t785;
+                        let t1613 = 2.0 * t1612;
+                        let t1614 = t382 * t818;
+                        let t1615 = t785 * t818;
+                        let t1616 = 2.0 * t1615;
+                        let t1617 = 4.0 * t1533;
+                        let t1618 = t65 * t864;
+                        let t1619 = t1613 + t1618;
+                        let t1620 = t64 * t1531;
+                        let t1621 = t1612 + t1620;
+                        let t1622 = 2.0 * t1621;
+                        let t1623 = t1619 + t1622;
+                        let t1624 = -10.0 * t1623;
+                        let t1625 = t85 * t864;
+                        let t1626 = t1614 + t1625;
+                        let t1627 = t64 * t1623;
+                        let t1628 = t1614 + t1627;
+                        let t1629 = t1626 + t1628;
+                        let t1630 = 4.0 * t1629;
+                        let t1631 = t1617 + t1630;
+                        let t1632 = 3.0 * t1631;
+                        let t1633 = t1624 + t1632;
+                        let t1634 = 2.0 * t1539;
+                        let t1635 = t85 * t1531;
+                        let t1636 = t1615 + t1635;
+                        let t1637 = 2.0 * t1636;
+                        let t1638 = t65 * t1623;
+                        let t1639 = t1616 + t1638;
+                        let t1640 = t1637 + t1639;
+                        let t1641 = 4.0 * t1640;
+                        let t1642 = t1634 + t1641;
+                        let t1643 = t1633 - t1642;
+                        t1643
+                    } else {
+                        0.0
+                    };
+                    t1611
+                };
+                t1610
+            };
+            t1576
+        };
+        let t1644 = t461 * t1540;
+        let t1645 = t1518 + t1644;
+        let t1646 = t463 * t962;
+        let t1647 = t382 * t1575;
+        let t1648 = t1519 + t1647;
+        let t1649 = state.r_l[1] * t1196;
+        let t1650 = t1517 + t1649;
+        let t1651 = t1650 - p_star[3][1];
+        let t1652 = t864 * t864;
+        let t1653 = t382 * t1651;
+        let t1654 = t1652 + t1653;
+        let t1655 = t864 * t865;
+        let t1656 = 2.0 * t1655;
+        let t1657 = t383 * t1651;
+        let t1658 = t1656 + t1657;
+        let t1659 = t382 * t1654;
+        let t1660 = t1655 + t1659;
         let t1661 = 2.0 * t1660;
-        let t1662 = t383 * t1656;
-        let t1663 = t1661 + t1662;
-        let t1664 = t382 * t1659;
-        let t1665 = t1660 + t1664;
-        let t1666 = 2.0 * t1665;
-        let t1667 = t1663 + t1666;
-        let t1668 = 4.0 * t1667;
-        let t1669 = 36.0 * t1659;
-        let t1670 = t1668 + t1669;
-        let t1671 = 28.0 * t1656;
-        let t1672 = t1670 + t1671;
-        let t1673 = 0.041666668 * t1672;
-        let t1674 = t392 * t1656;
-        let t1675 = t1657 + t1674;
-        let t1676 = t878 * t878;
-        let t1677 = 2.0 * t1676;
-        let t1678 = t393 * t1675;
-        let t1679 = t1677 + t1678;
-        let t1680 = -0.16666667 * t1679;
-        let t1681 = t396 * t1656;
-        let t1682 = t1657 + t1681;
-        let t1683 = t881 * t881;
-        let t1684 = 2.0 * t1683;
-        let t1685 = t397 * t1682;
-        let t1686 = t1684 + t1685;
-        let t1687 = 0.16666667 * t1686;
-        let t1688 = -36.0 * t1659;
-        let t1689 = t1668 + t1688;
-        let t1690 = t1671 + t1689;
-        let t1691 = 0.041666668 * t1690;
-        let t1692: f32 = if c21 { t1687 } else { t1691 };
-        let t1693: f32 = if c22 { 0.0 } else { t1692 };
-        let t1694: f32 = if c23 { t1680 } else { t1693 };
-        let t1695: f32 = if c24 { t1673 } else { t1694 };
-        let t1696 = t1656 + t1695;
-        let t1697 = 24.0 * t1659;
-        let t1698 = 36.0 * t1656;
-        let t1699 = t1697 + t1698;
-        let t1700 = 0.041666668 * t1699;
-        let t1701 = t866 * t878;
-        let t1702 = 2.0 * t1701;
-        let t1703 = t393 * t1656;
-        let t1704 = t1702 + t1703;
-        let t1705 = t392 * t1675;
-        let t1706 = t1701 + t1705;
-        let t1707 = 2.0 * t1706;
-        let t1708 = t1704 + t1707;
-        let t1709 = -0.16666667 * t1708;
-        let t1710 = t866 * t881;
-        let t1711 = 2.0 * t1710;
-        let t1712 = t397 * t1656;
-        let t1713 = t1711 + t1712;
-        let t1714 = t396 * t1682;
-        let t1715 = t1710 + t1714;
-        let t1716 = 2.0 * t1715;
-        let t1717 = t1713 + t1716;
-        let t1718 = 0.16666667 * t1717;
-        let t1719 = -36.0 * t1656;
-        let t1720 = t1697 + t1719;
-        let t1721 = 0.041666668 * t1720;
-        let t1722: f32 = if c21 { t1718 } else { t1721 };
-        let t1723: f32 = if c22 { 0.0 } else { t1722 };
-        let t1724: f32 = if c23 { t1709 } else { t1723 };
-        let t1725: f32 = if c24 { t1700 } else { t1724 };
-        let t1726 = t1588 + t1696;
-        let t1727 = t914 * t914;
-        let t1728 = t429 * t1726;
-        let t1729 = t1728 - t1727;
-        let t1730 = t915 * t915;
-        let t1731 = -2.0 * t1730;
-        let t1732 = t430 * t1729;
-        let t1733 = t1731 + t1732;
-        let t1734 = 10.0 * t1733;
-        let t1735 = t1734 - t1726;
-        let t1736 = t914 * t916;
-        let t1737 = -4.0 * t1736;
-        let t1738 = t431 * t1726;
-        let t1739 = t1737 + t1738;
-        let t1740 = t429 * t1733;
-        let t1741 = t1740 - t1736;
-        let t1742 = -4.0 * t1741;
-        let t1743 = t1742 - t1739;
-        let t1744 = 3.0 * t1743;
-        let t1745 = t1735 + t1744;
-        let t1746 = t915 * t916;
-        let t1747 = -4.0 * t1746;
-        let t1748 = t431 * t1729;
-        let t1749 = t1747 + t1748;
-        let t1750 = -2.0 * t1749;
-        let t1751 = -2.0 * t1746;
-        let t1752 = t430 * t1733;
-        let t1753 = t1751 + t1752;
-        let t1754 = -4.0 * t1753;
-        let t1755 = t1750 + t1754;
-        let t1756 = t1745 - t1755;
-        let t1757 = -t1756;
-        let t1758 = t440 * t1726;
-        let t1759 = t1727 + t1758;
-        let t1760 = t932 * t932;
-        let t1761 = 2.0 * t1760;
-        let t1762 = t441 * t1759;
-        let t1763 = t1761 + t1762;
-        let t1764 = -10.0 * t1763;
-        let t1765 = t1726 + t1764;
-        let t1766 = t914 * t933;
-        let t1767 = 4.0 * t1766;
-        let t1768 = t442 * t1726;
-        let t1769 = t1767 + t1768;
-        let t1770 = t440 * t1763;
-        let t1771 = t1766 + t1770;
-        let t1772 = 4.0 * t1771;
-        let t1773 = t1769 + t1772;
-        let t1774 = 3.0 * t1773;
-        let t1775 = t1765 + t1774;
-        let t1776 = t932 * t933;
-        let t1777 = 4.0 * t1776;
-        let t1778 = t442 * t1759;
-        let t1779 = t1777 + t1778;
-        let t1780 = 2.0 * t1779;
-        let t1781 = 2.0 * t1776;
-        let t1782 = t441 * t1763;
-        let t1783 = t1781 + t1782;
-        let t1784 = 4.0 * t1783;
-        let t1785 = t1780 + t1784;
-        let t1786 = t1775 - t1785;
-        let t1787: f32 = if c25 { t1786 } else { 0.0 };
-        let t1788: f32 = if c26 { t1726 } else { t1787 };
-        let t1789: f32 = if c27 { t1757 } else { t1788 };
-        let t1790: f32 = if c28 { 0.0 } else { t1789 };
-        let t1791 = -t1790;
-        let t1792 = t1588 + t1656;
-        let t1793 = t953 * t1647;
-        let t1794 = -2.0 * t1793;
-        let t1795 = t860 * t1792;
-        let t1796 = t1794 + t1795;
-        let t1797 = t891 * t954;
-        let t1798 = t456 * t1695;
-        let t1799 = t1798 - t1797;
-        let t1800 = t408 * t1796;
-        let t1801 = t1797 + t1800;
-        let t1802 = t1799 - t1801;
-        let t1803 = t957 * t1648;
-        let t1804 = -2.0 * t1803;
-        let t1805 = t861 * t1802;
-        let t1806 = t1804 + t1805;
-        let t1807 = -t1806;
-        let t1808: f32 = if c29 { 0.0 } else { t1807 };
-        let t1809 = params.k * t1808;
-        let t1810 = t83 * t1809;
-        let t1811 = t1537 + t1810;
-        let t1812 = t1650 + t1811;
-        let t1813 = t913 * t1651;
-        let t1814 = -2.0 * t1813;
-        let t1815 = t863 * t1725;
-        let t1816 = t1814 + t1815;
-        let t1817 = t963 * t964;
-        let t1818 = t463 * t1812;
-        let t1819 = t1818 - t1817;
-        let t1820 = t462 * t1816;
-        let t1821 = t1817 + t1820;
-        let t1822 = t1819 - t1821;
-        let t1823 = t1791 - t1822;
-        let t1824 = t114 * t1656;
-        let t1825 = t1538 + t1824;
-        let t1826 = t1653 + t1825;
-        let t1827 = t964 * t970;
-        let t1828 = t466 * t1816;
-        let t1829 = t1827 + t1828;
-        let t1830 = t463 * t1826;
-        let t1831 = t1830 - t1827;
-        let t1832 = t1831 - t1829;
-        let t1833 = t1823 - t1832;
-        let t1834 = p_star[4][1] + t1833;
-        let t1835 = t977 * t977;
-        let t1836 = -2.0 * t1835;
-        let t1837 = t470 * t978;
-        let t1838 = -4.0 * t1837;
-        let t1839 = t977 * t978;
-        let t1840 = -4.0 * t1839;
-        let t1841 = -2.0 * t1839;
-        let t1842 = t994 * t994;
-        let t1843 = 2.0 * t1842;
-        let t1844 = t470 * t995;
-        let t1845 = 4.0 * t1844;
-        let t1846 = t994 * t995;
-        let t1847 = 4.0 * t1846;
-        let t1848 = 2.0 * t1846;
-        let t1849 = t470 * t977;
-        let t1850 = -2.0 * t1849;
-        let t1851 = t470 * t1018;
-        let t1852 = t977 * t1018;
-        let t1853 = -2.0 * t1852;
-        let t1854 = t470 * t994;
-        let t1855 = 2.0 * t1854;
-        let t1856 = t470 * t1040;
-        let t1857 = t994 * t1040;
-        let t1858 = 2.0 * t1857;
-        let t1859 = t180 * t563;
-        let t1860 = t1014 * t1163;
-        let t1861 = t1060 * t1068;
-        let t1862 = t115 * t1068;
-        let t1863 = t1862 - t472;
-        let t1864 = t116 * t1863;
-        let t1865 = t1836 + t1864;
-        let t1866 = 10.0 * t1865;
-        let t1867 = t1866 - t1068;
-        let t1868 = t117 * t1068;
-        let t1869 = t1838 + t1868;
-        let t1870 = t115 * t1865;
-        let t1871 = t1870 - t1837;
-        let t1872 = -4.0 * t1871;
-        let t1873 = t1872 - t1869;
-        let t1874 = 3.0 * t1873;
-        let t1875 = t1867 + t1874;
-        let t1876 = t117 * t1863;
-        let t1877 = t1840 + t1876;
-        let t1878 = -2.0 * t1877;
-        let t1879 = t116 * t1865;
-        let t1880 = t1841 + t1879;
-        let t1881 = -4.0 * t1880;
-        let t1882 = t1878 + t1881;
-        let t1883 = t1875 - t1882;
-        let t1884 = -t1883;
-        let t1885 = t126 * t1068;
-        let t1886 = t472 + t1885;
-        let t1887 = t127 * t1886;
-        let t1888 = t1843 + t1887;
-        let t1889 = 4.0 * t1888;
-        let t1890 = -10.0 * t1888;
-        let t1891 = t1068 + t1890;
-        let t1892 = t128 * t1068;
-        let t1893 = t1845 + t1892;
-        let t1894 = t126 * t1888;
-        let t1895 = t1844 + t1894;
-        let t1896 = 4.0 * t1895;
-        let t1897 = t1893 + t1896;
-        let t1898 = 3.0 * t1897;
-        let t1899 = t1891 + t1898;
-        let t1900 = t128 * t1886;
-        let t1901 = t1847 + t1900;
-        let t1902 = 2.0 * t1901;
-        let t1903 = t127 * t1888;
-        let t1904 = t1848 + t1903;
-        let t1905 = 4.0 * t1904;
-        let t1906 = t1902 + t1905;
-        let t1907 = t1899 - t1906;
-        let t1908: f32 = if c8 { t1907 } else { 0.0 };
-        let t1909: f32 = if c9 { t1068 } else { t1908 };
-        let t1910: f32 = if c10 { t1884 } else { t1909 };
-        let t1911: f32 = if c11 { 0.0 } else { t1910 };
-        let t1912 = t116 * t1068;
-        let t1913 = t1850 + t1912;
-        let t1914 = t115 * t1863;
-        let t1915 = t1914 - t1849;
-        let t1916 = -2.0 * t1915;
-        let t1917 = t1916 - t1913;
-        let t1918 = 10.0 * t1917;
-        let t1919 = 4.0 * t1865;
-        let t1920 = t140 * t1068;
-        let t1921 = t1851 + t1920;
-        let t1922 = t115 * t1917;
-        let t1923 = t1922 - t1851;
-        let t1924 = t1923 - t1921;
-        let t1925 = -4.0 * t1924;
-        let t1926 = t1919 + t1925;
-        let t1927 = 3.0 * t1926;
-        let t1928 = t1918 + t1927;
-        let t1929 = -2.0 * t1873;
-        let t1930 = t140 * t1863;
-        let t1931 = t1852 + t1930;
-        let t1932 = -2.0 * t1931;
-        let t1933 = t116 * t1917;
-        let t1934 = t1853 + t1933;
-        let t1935 = t1932 + t1934;
-        let t1936 = -4.0 * t1935;
-        let t1937 = t1929 + t1936;
-        let t1938 = t1928 - t1937;
-        let t1939 = -t1938;
-        let t1940 = t127 * t1068;
-        let t1941 = t1855 + t1940;
-        let t1942 = t126 * t1886;
-        let t1943 = t1854 + t1942;
-        let t1944 = 2.0 * t1943;
-        let t1945 = t1941 + t1944;
-        let t1946 = -10.0 * t1945;
-        let t1947 = t154 * t1068;
-        let t1948 = t1856 + t1947;
-        let t1949 = t126 * t1945;
-        let t1950 = t1856 + t1949;
-        let t1951 = t1948 + t1950;
-        let t1952 = 4.0 * t1951;
-        let t1953 = t1889 + t1952;
-        let t1954 = 3.0 * t1953;
-        let t1955 = t1946 + t1954;
-        let t1956 = 2.0 * t1897;
-        let t1957 = t154 * t1886;
-        let t1958 = t1857 + t1957;
-        let t1959 = 2.0 * t1958;
-        let t1960 = t127 * t1945;
-        let t1961 = t1858 + t1960;
-        let t1962 = t1959 + t1961;
-        let t1963 = 4.0 * t1962;
-        let t1964 = t1956 + t1963;
-        let t1965 = t1955 - t1964;
-        let t1966: f32 = if c8 { t1965 } else { 0.0 };
-        let t1967: f32 = if c9 { 0.0 } else { t1966 };
-        let t1968: f32 = if c10 { t1939 } else { t1967 };
-        let t1969: f32 = if c11 { 0.0 } else { t1968 };
-        let t1970 = t545 * t1156;
-        let t1971 = t548 * t1160;
-        let t1972 = t550 * t1911;
-        let t1973 = t1860 + t1972;
-        let t1974 = t552 * t1166;
-        let t1975 = t470 * t1969;
-        let t1976 = t1861 + t1975;
-        let t1977 = state.r_l[2] * t1215;
-        let t1978 = t1859 + t1977;
-        let t1979 = t1978 - p_star[3][2];
-        let t1980 = t1068 * t1068;
-        let t1981 = t470 * t1979;
-        let t1982 = t1980 + t1981;
-        let t1983 = t1068 * t1069;
+        let t1662 = t1658 + t1661;
+        let t1663 = 4.0 * t1662;
+        let t1664 = 28.0 * t1651;
+        let t1665 = t387 * t1651;
+        let t1666 = t1652 + t1665;
+        let t1667 = t389 * t1651;
+        let t1668 = t1652 + t1667;
+        let t1669: f32 = if c21 {
+            let t1670 = 36.0 * t1654;
+            let t1671 = t1663 + t1670;
+            let t1672 = t1671 + t1664;
+            let t1673 = 0.041666668 * t1672;
+            t1673
+        } else {
+            let t1674: f32 = if c22 {
+                let t1675 = t872 * t872;
+                let t1676 = 2.0 * t1675;
+                let t1677 = t388 * t1666;
+                let t1678 = t1676 + t1677;
+                let t1679 = -0.16666667 * t1678;
+                t1679
+            } else {
+                let t1680: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1681: f32 = if c24 {
+                        let t1682 = t873 * t873;
+                        let t1683 = 2.0 * t1682;
+                        let t1684 = t390 * t1668;
+                        let t1685 = t1683 + t1684;
+                        let t1686 = 0.16666667 * t1685;
+                        t1686
+                    } else {
+                        let t1687 = -36.0 * t1654;
+                        let t1688 = t1663 + t1687;
+                        let t1689 = t1664 + t1688;
+                        let t1690 = 0.041666668 * t1689;
+                        t1690
+                    };
+                    t1681
+                };
+                t1680
+            };
+            t1674
+        };
+        let t1691 = 24.0 * t1654;
+        let t1692: f32 = if c21 {
+            let t1693 = 36.0 * t1651;
+            let t1694 = t1691 + t1693;
+            let t1695 = 0.041666668 * t1694;
+            t1695
+        } else {
+            let t1696: f32 = if c22 {
+                let t1697 = t864 * t872;
+                let t1698 = 2.0 * t1697;
+                let t1699 = t388 * t1651;
+                let t1700 = t1698 + t1699;
+                let t1701 = t387 * t1666;
+                let t1702 = t1697 + t1701;
+                let t1703 = 2.0 * t1702;
+                let t1704 = t1700 + t1703;
+                let t1705 = -0.16666667 * t1704;
+                t1705
+            } else {
+                let t1706: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1707: f32 = if c24 {
+                        let t1708 = t864 * t873;
+                        let t1709 = 2.0 * t1708;
+                        let t1710 = t390 * t1651;
+                        let t1711 = t1709 + t1710;
+                        let t1712 = t389 * t1668;
+                        let t1713 = t1708 + t1712;
+                        let t1714 = 2.0 * t1713;
+                        let t1715 = t1711 + t1714;
+                        let t1716 = 0.16666667 * t1715;
+                        t1716
+                    } else {
+                        let t1717 = -36.0 * t1651;
+                        let t1718 = t1691 + t1717;
+                        let t1719 = 0.041666668 * t1718;
+                        t1719
+                    };
+                    t1707
+                };
+                t1706
+            };
+            t1696
+        };
+        let t1720: f32 = if c25 {
+            0.0
+        } else {
+            let t1721 = t1651 + t1669;
+            let t1722 = t1540 + t1721;
+            let t1723 = t912 * t912;
+            let t1724: f32 = if c26 {
+                let t1725 = t429 * t1722;
+                let t1726 = t1725 - t1723;
+                let t1727 = t913 * t913;
+                let t1728 = -2.0 * t1727;
+                let t1729 = t430 * t1726;
+                let t1730 = t1728 + t1729;
+                let t1731 = 10.0 * t1730;
+                let t1732 = t1731 - t1722;
+                let t1733 = t912 * t914;
+                let t1734 = -4.0 * t1733;
+                let t1735 = t431 * t1722;
+                let t1736 = t1734 + t1735;
+                let t1737 = t429 * t1730;
+                let t1738 = t1737 - t1733;
+                let t1739 = -4.0 * t1738;
+                let t1740 = t1739 - t1736;
+                let t1741 = 3.0 * t1740;
+                let t1742 = t1732 + t1741;
+                let t1743 = t913 * t914;
+                let t1744 = -4.0 * t1743;
+                let t1745 = t431 * t1726;
+                let t1746 = t1744 + t1745;
+                let t1747 = -2.0 * t1746;
+                let t1748 = -2.0 * t1743;
+                let t1749 = t430 * t1730;
+                let t1750 = t1748 + t1749;
+                let t1751 = -4.0 * t1750;
+                let t1752 = t1747 + t1751;
+                let t1753 = t1742 - t1752;
+                let t1754 = -t1753;
+                t1754
+            } else {
+                let t1755: f32 = if c27 {
+                    t1722
+                } else {
+                    let t1756: f32 = if c28 {
+                        let t1757 = t432 * t1722;
+                        let t1758 = t1723 + t1757;
+                        let t1759 = t915 * t915;
+                        let t1760 = 2.0 * t1759;
+                        let t1761 = t433 * t1758;
+                        let t1762 = t1760 + t1761;
+                        let t1763 = -10.0 * t1762;
+                        let t1764 = t1722 + t1763;
+                        let t1765 = t912 * t916;
+                        let t1766 = 4.0 * t1765;
+                        let t1767 = t434 * t1722;
+                        let t1768 = t1766 + t1767;
+                        let t1769 = t432 * t1762;
+                        let t1770 = t1765 + t1769;
+                        let t1771 = 4.0 * t1770;
+                        let t1772 = t1768 + t1771;
+                        let t1773 = 3.0 * t1772;
+                        let t1774 = t1764 + t1773;
+                        let t1775 = t915 * t916;
+                        let t1776 = 4.0 * t1775;
+                        let t1777 = t434 * t1758;
+                        let t1778 = t1776 + t1777;
+                        let t1779 = 2.0 * t1778;
+                        let t1780 = 2.0 * t1775;
+                        let t1781 = t433 * t1762;
+                        let t1782 = t1780 + t1781;
+                        let t1783 = 4.0 * t1782;
+                        let t1784 = t1779 + t1783;
+                        let t1785 = t1774 - t1784;
+                        t1785
+                    } else {
+                        0.0
+                    };
+                    t1756
+                };
+                t1755
+            };
+            t1724
+        };
+        let t1786 = -t1720;
+        let t1787: f32 = if c29 {
+            0.0
+        } else {
+            let t1788 = t456 * t952;
+            let t1789 = t459 * t956;
+            let t1790 = t1540 + t1651;
+            let t1791 = t951 * t1788;
+            let t1792 = -2.0 * t1791;
+            let t1793 = t858 * t1790;
+            let t1794 = t1792 + t1793;
+            let t1795 = t874 * t952;
+            let t1796 = t456 * t1669;
+            let t1797 = t1796 - t1795;
+            let t1798 = t391 * t1794;
+            let t1799 = t1795 + t1798;
+            let t1800 = t1797 - t1799;
+            let t1801 = t955 * t1789;
+            let t1802 = -2.0 * t1801;
+            let t1803 = t859 * t1800;
+            let t1804 = t1802 + t1803;
+            let t1805 = -t1804;
+            t1805
+        };
+        let t1806 = params.k * t1787;
+        let t1807 = t69 * t1806;
+        let t1808 = t1518 + t1807;
+        let t1809 = t1645 + t1808;
+        let t1810 = t892 * t1646;
+        let t1811 = -2.0 * t1810;
+        let t1812 = t861 * t1692;
+        let t1813 = t1811 + t1812;
+        let t1814 = t961 * t962;
+        let t1815 = t463 * t1809;
+        let t1816 = t1815 - t1814;
+        let t1817 = t462 * t1813;
+        let t1818 = t1814 + t1817;
+        let t1819 = t1816 - t1818;
+        let t1820 = t1786 - t1819;
+        let t1821 = t86 * t1651;
+        let t1822 = t1519 + t1821;
+        let t1823 = t1648 + t1822;
+        let t1824 = t962 * t968;
+        let t1825 = t466 * t1813;
+        let t1826 = t1824 + t1825;
+        let t1827 = t463 * t1823;
+        let t1828 = t1827 - t1824;
+        let t1829 = t1828 - t1826;
+        let t1830 = t1820 - t1829;
+        let t1831 = p_star[4][1] + t1830;
+        let t1832 = t974 * t974;
+        let t1833 = -2.0 * t1832;
+        let t1834 = t470 * t975;
+        let t1835 = -4.0 * t1834;
+        let t1836 = t985 * t985;
+        let t1837 = 2.0 * t1836;
+        let t1838 = t470 * t986;
+        let t1839 = 4.0 * t1838;
+        let t1840 = t180 * t563;
+        let t1841 = t996 * t1160;
+        let t1842 = t1019 * t1065;
+        let t1843 = t115 * t1065;
+        let t1844 = t1843 - t472;
+        let t1845 = t116 * t1844;
+        let t1846 = t1833 + t1845;
+        let t1847 = t117 * t1065;
+        let t1848 = t1835 + t1847;
+        let t1849 = t115 * t1846;
+        let t1850 = t1849 - t1834;
+        let t1851 = -4.0 * t1850;
+        let t1852 = t1851 - t1848;
+        let t1853 = t120 * t1065;
+        let t1854 = t472 + t1853;
+        let t1855 = t121 * t1854;
+        let t1856 = t1837 + t1855;
+        let t1857 = t122 * t1065;
+        let t1858 = t1839 + t1857;
+        let t1859 = t120 * t1856;
+        let t1860 = t1838 + t1859;
+        let t1861 = 4.0 * t1860;
+        let t1862 = t1858 + t1861;
+        let t1863: f32 = if c8 {
+            0.0
+        } else {
+            let t1864: f32 = if c9 {
+                let t1865 = t974 * t975;
+                let t1866 = -4.0 * t1865;
+                let t1867 = -2.0 * t1865;
+                let t1868 = 10.0 * t1846;
+                let t1869 = t1868 - t1065;
+                let t1870 = 3.0 * t1852;
+                let t1871 = t1869 + t1870;
+                let t1872 = t117 * t1844;
+                let t1873 = t1866 + t1872;
+                let t1874 = -2.0 * t1873;
+                let t1875 = t116 * t1846;
+                let t1876 = t1867 + t1875;
+                let t1877 = -4.0 * t1876;
+                let t1878 = t1874 + t1877;
+                let t1879 = t1871 - t1878;
+                let t1880 = -t1879;
+                t1880
+            } else {
+                let t1881: f32 = if c10 {
+                    t1065
+                } else {
+                    let t1882: f32 = if c11 {
+                        let t1883 = t985 * t986;
+                        let t1884 = 4.0 * t1883;
+                        let t1885 = 2.0 * t1883;
+                        let t1886 = -10.0 * t1856;
+                        let t1887 = t1065 + t1886;
+                        let t1888 = 3.0 * t1862;
+                        let t1889 = t1887 + t1888;
+                        let t1890 = t122 * t1854;
+                        let t1891 = t1884 + t1890;
+                        let t1892 = 2.0 * t1891;
+                        let t1893 = t121 * t1856;
+                        let t1894 = t1885 + t1893;
+                        let t1895 = 4.0 * t1894;
+                        let t1896 = t1892 + t1895;
+                        let t1897 = t1889 - t1896;
+                        t1897
+                    } else {
+                        0.0
+                    };
+                    t1882
+                };
+                t1881
+            };
+            t1864
+        };
+        let t1898: f32 = if c8 {
+            0.0
+        } else {
+            let t1899: f32 = if c9 {
+                let t1900 = t470 * t974;
+                let t1901 = -2.0 * t1900;
+                let t1902 = t470 * t1014;
+                let t1903 = t974 * t1014;
+                let t1904 = -2.0 * t1903;
+                let t1905 = t116 * t1065;
+                let t1906 = t1901 + t1905;
+                let t1907 = t115 * t1844;
+                let t1908 = t1907 - t1900;
+                let t1909 = -2.0 * t1908;
+                let t1910 = t1909 - t1906;
+                let t1911 = 10.0 * t1910;
+                let t1912 = 4.0 * t1846;
+                let t1913 = t140 * t1065;
+                let t1914 = t1902 + t1913;
+                let t1915 = t115 * t1910;
+                let t1916 = t1915 - t1902;
+                let t1917 = t1916 - t1914;
+                let t1918 = -4.0 * t1917;
+                let t1919 = t1912 + t1918;
+                let t1920 = 3.0 * t1919;
+                let t1921 = t1911 + t1920;
+                let t1922 = -2.0 * t1852;
+                let t1923 = t140 * t1844;
+                let t1924 = t1903 + t1923;
+                let t1925 = -2.0 * t1924;
+                let t1926 = t116 * t1910;
+                let t1927 = t1904 + t1926;
+                let t1928 = t1925 + t1927;
+                let t1929 = -4.0 * t1928;
+                let t1930 = t1922 + t1929;
+                let t1931 = t1921 - t1930;
+                let t1932 = -t1931;
+                t1932
+            } else {
+                let t1933: f32 = if c10 {
+                    0.0
+                } else {
+                    let t1934: f32 = if c11 {
+                        let t1935 = t470 * t985;
+                        let t1936 = 2.0 * t1935;
+                        let t1937 = t470 * t1018;
+                        let t1938 = t985 * t1018;
+                        let t1939 = 2.0 * t1938;
+                        let t1940 = 4.0 * t1856;
+                        let t1941 = t121 * t1065;
+                        let t1942 = t1936 + t1941;
+                        let t1943 = t120 * t1854;
+                        let t1944 = t1935 + t1943;
+                        let t1945 = 2.0 * t1944;
+                        let t1946 = t1942 + t1945;
+                        let t1947 = -10.0 * t1946;
+                        let t1948 = t141 * t1065;
+                        let t1949 = t1937 + t1948;
+                        let t1950 = t120 * t1946;
+                        let t1951 = t1937 + t1950;
+                        let t1952 = t1949 + t1951;
+                        let t1953 = 4.0 * t1952;
+                        let t1954 = t1940 + t1953;
+                        let t1955 = 3.0 * t1954;
+                        let t1956 = t1947 + t1955;
+                        let t1957 = 2.0 * t1862;
+                        let t1958 = t141 * t1854;
+                        let t1959 = t1938 + t1958;
+                        let t1960 = 2.0 * t1959;
+                        let t1961 = t121 * t1946;
+                        let t1962 = t1939 + t1961;
+                        let t1963 = t1960 + t1962;
+                        let t1964 = 4.0 * t1963;
+                        let t1965 = t1957 + t1964;
+                        let t1966 = t1956 - t1965;
+                        t1966
+                    } else {
+                        0.0
+                    };
+                    t1934
+                };
+                t1933
+            };
+            t1899
+        };
+        let t1967 = t550 * t1863;
+        let t1968 = t1841 + t1967;
+        let t1969 = t552 * t1163;
+        let t1970 = t470 * t1898;
+        let t1971 = t1842 + t1970;
+        let t1972 = state.r_l[2] * t1196;
+        let t1973 = t1840 + t1972;
+        let t1974 = t1973 - p_star[3][2];
+        let t1975 = t1065 * t1065;
+        let t1976 = t470 * t1974;
+        let t1977 = t1975 + t1976;
+        let t1978 = t1065 * t1066;
+        let t1979 = 2.0 * t1978;
+        let t1980 = t472 * t1974;
+        let t1981 = t1979 + t1980;
+        let t1982 = t470 * t1977;
+        let t1983 = t1978 + t1982;
         let t1984 = 2.0 * t1983;
-        let t1985 = t472 * t1979;
-        let t1986 = t1984 + t1985;
-        let t1987 = t470 * t1982;
-        let t1988 = t1983 + t1987;
-        let t1989 = 2.0 * t1988;
-        let t1990 = t1986 + t1989;
-        let t1991 = 4.0 * t1990;
-        let t1992 = 36.0 * t1982;
-        let t1993 = t1991 + t1992;
-        let t1994 = 28.0 * t1979;
-        let t1995 = t1993 + t1994;
-        let t1996 = 0.041666668 * t1995;
-        let t1997 = t481 * t1979;
-        let t1998 = t1980 + t1997;
-        let t1999 = t1080 * t1080;
-        let t2000 = 2.0 * t1999;
-        let t2001 = t482 * t1998;
-        let t2002 = t2000 + t2001;
-        let t2003 = -0.16666667 * t2002;
-        let t2004 = t485 * t1979;
-        let t2005 = t1980 + t2004;
-        let t2006 = t1083 * t1083;
-        let t2007 = 2.0 * t2006;
-        let t2008 = t486 * t2005;
-        let t2009 = t2007 + t2008;
-        let t2010 = 0.16666667 * t2009;
-        let t2011 = -36.0 * t1982;
-        let t2012 = t1991 + t2011;
-        let t2013 = t1994 + t2012;
-        let t2014 = 0.041666668 * t2013;
-        let t2015: f32 = if c30 { t2010 } else { t2014 };
-        let t2016: f32 = if c31 { 0.0 } else { t2015 };
-        let t2017: f32 = if c32 { t2003 } else { t2016 };
-        let t2018: f32 = if c33 { t1996 } else { t2017 };
-        let t2019 = t1979 + t2018;
-        let t2020 = 24.0 * t1982;
-        let t2021 = 36.0 * t1979;
-        let t2022 = t2020 + t2021;
-        let t2023 = 0.041666668 * t2022;
-        let t2024 = t1068 * t1080;
-        let t2025 = 2.0 * t2024;
-        let t2026 = t482 * t1979;
-        let t2027 = t2025 + t2026;
-        let t2028 = t481 * t1998;
-        let t2029 = t2024 + t2028;
-        let t2030 = 2.0 * t2029;
-        let t2031 = t2027 + t2030;
-        let t2032 = -0.16666667 * t2031;
-        let t2033 = t1068 * t1083;
-        let t2034 = 2.0 * t2033;
-        let t2035 = t486 * t1979;
-        let t2036 = t2034 + t2035;
-        let t2037 = t485 * t2005;
-        let t2038 = t2033 + t2037;
-        let t2039 = 2.0 * t2038;
-        let t2040 = t2036 + t2039;
-        let t2041 = 0.16666667 * t2040;
-        let t2042 = -36.0 * t1979;
-        let t2043 = t2020 + t2042;
-        let t2044 = 0.041666668 * t2043;
-        let t2045: f32 = if c30 { t2041 } else { t2044 };
-        let t2046: f32 = if c31 { 0.0 } else { t2045 };
-        let t2047: f32 = if c32 { t2032 } else { t2046 };
-        let t2048: f32 = if c33 { t2023 } else { t2047 };
-        let t2049 = t1911 + t2019;
-        let t2050 = t1116 * t1116;
-        let t2051 = t518 * t2049;
-        let t2052 = t2051 - t2050;
-        let t2053 = t1117 * t1117;
-        let t2054 = -2.0 * t2053;
-        let t2055 = t519 * t2052;
-        let t2056 = t2054 + t2055;
-        let t2057 = 10.0 * t2056;
-        let t2058 = t2057 - t2049;
-        let t2059 = t1116 * t1118;
-        let t2060 = -4.0 * t2059;
-        let t2061 = t520 * t2049;
-        let t2062 = t2060 + t2061;
-        let t2063 = t518 * t2056;
-        let t2064 = t2063 - t2059;
-        let t2065 = -4.0 * t2064;
-        let t2066 = t2065 - t2062;
-        let t2067 = 3.0 * t2066;
-        let t2068 = t2058 + t2067;
-        let t2069 = t1117 * t1118;
-        let t2070 = -4.0 * t2069;
-        let t2071 = t520 * t2052;
-        let t2072 = t2070 + t2071;
-        let t2073 = -2.0 * t2072;
-        let t2074 = -2.0 * t2069;
-        let t2075 = t519 * t2056;
-        let t2076 = t2074 + t2075;
-        let t2077 = -4.0 * t2076;
-        let t2078 = t2073 + t2077;
-        let t2079 = t2068 - t2078;
-        let t2080 = -t2079;
-        let t2081 = t529 * t2049;
-        let t2082 = t2050 + t2081;
-        let t2083 = t1134 * t1134;
-        let t2084 = 2.0 * t2083;
-        let t2085 = t530 * t2082;
-        let t2086 = t2084 + t2085;
-        let t2087 = -10.0 * t2086;
-        let t2088 = t2049 + t2087;
-        let t2089 = t1116 * t1135;
-        let t2090 = 4.0 * t2089;
-        let t2091 = t531 * t2049;
-        let t2092 = t2090 + t2091;
-        let t2093 = t529 * t2086;
-        let t2094 = t2089 + t2093;
-        let t2095 = 4.0 * t2094;
-        let t2096 = t2092 + t2095;
-        let t2097 = 3.0 * t2096;
-        let t2098 = t2088 + t2097;
-        let t2099 = t1134 * t1135;
-        let t2100 = 4.0 * t2099;
-        let t2101 = t531 * t2082;
-        let t2102 = t2100 + t2101;
-        let t2103 = 2.0 * t2102;
-        let t2104 = 2.0 * t2099;
-        let t2105 = t530 * t2086;
-        let t2106 = t2104 + t2105;
-        let t2107 = 4.0 * t2106;
-        let t2108 = t2103 + t2107;
-        let t2109 = t2098 - t2108;
-        let t2110: f32 = if c34 { t2109 } else { 0.0 };
-        let t2111: f32 = if c35 { t2049 } else { t2110 };
-        let t2112: f32 = if c36 { t2080 } else { t2111 };
-        let t2113: f32 = if c37 { 0.0 } else { t2112 };
-        let t2114 = -t2113;
-        let t2115 = t1911 + t1979;
-        let t2116 = t1155 * t1970;
-        let t2117 = -2.0 * t2116;
-        let t2118 = t1061 * t2115;
-        let t2119 = t2117 + t2118;
-        let t2120 = t1093 * t1156;
-        let t2121 = t545 * t2018;
-        let t2122 = t2121 - t2120;
-        let t2123 = t497 * t2119;
-        let t2124 = t2120 + t2123;
-        let t2125 = t2122 - t2124;
-        let t2126 = t1159 * t1971;
-        let t2127 = -2.0 * t2126;
-        let t2128 = t1062 * t2125;
-        let t2129 = t2127 + t2128;
-        let t2130 = -t2129;
-        let t2131: f32 = if c38 { 0.0 } else { t2130 };
-        let t2132 = params.k * t2131;
-        let t2133 = t139 * t2132;
-        let t2134 = t1860 + t2133;
-        let t2135 = t1973 + t2134;
-        let t2136 = t1115 * t1974;
-        let t2137 = -2.0 * t2136;
-        let t2138 = t1064 * t2048;
-        let t2139 = t2137 + t2138;
-        let t2140 = t1165 * t1166;
-        let t2141 = t552 * t2135;
-        let t2142 = t2141 - t2140;
-        let t2143 = t551 * t2139;
-        let t2144 = t2140 + t2143;
-        let t2145 = t2142 - t2144;
-        let t2146 = t2114 - t2145;
-        let t2147 = t170 * t1979;
-        let t2148 = t1861 + t2147;
-        let t2149 = t1976 + t2148;
-        let t2150 = t1166 * t1172;
-        let t2151 = t555 * t2139;
-        let t2152 = t2150 + t2151;
-        let t2153 = t552 * t2149;
-        let t2154 = t2153 - t2150;
-        let t2155 = t2154 - t2152;
-        let t2156 = t2146 - t2155;
-        let t2157 = p_star[4][2] + t2156;
-        let t2158 = t570 * t570;
-        let t2159 = t381 * t774;
-        let t2160 = 2.0 * t2159;
-        let t2161 = t469 * t975;
+        let t1985 = t1981 + t1984;
+        let t1986 = 4.0 * t1985;
+        let t1987 = 28.0 * t1974;
+        let t1988 = t476 * t1974;
+        let t1989 = t1975 + t1988;
+        let t1990 = t478 * t1974;
+        let t1991 = t1975 + t1990;
+        let t1992: f32 = if c30 {
+            let t1993 = 36.0 * t1977;
+            let t1994 = t1986 + t1993;
+            let t1995 = t1994 + t1987;
+            let t1996 = 0.041666668 * t1995;
+            t1996
+        } else {
+            let t1997: f32 = if c31 {
+                let t1998 = t1073 * t1073;
+                let t1999 = 2.0 * t1998;
+                let t2000 = t477 * t1989;
+                let t2001 = t1999 + t2000;
+                let t2002 = -0.16666667 * t2001;
+                t2002
+            } else {
+                let t2003: f32 = if c32 {
+                    0.0
+                } else {
+                    let t2004: f32 = if c33 {
+                        let t2005 = t1074 * t1074;
+                        let t2006 = 2.0 * t2005;
+                        let t2007 = t479 * t1991;
+                        let t2008 = t2006 + t2007;
+                        let t2009 = 0.16666667 * t2008;
+                        t2009
+                    } else {
+                        let t2010 = -36.0 * t1977;
+                        let t2011 = t1986 + t2010;
+                        let t2012 = t1987 + t2011;
+                        let t2013 = 0.041666668 * t2012;
+                        t2013
+                    };
+                    t2004
+                };
+                t2003
+            };
+            t1997
+        };
+        let t2014 = 24.0 * t1977;
+        let t2015: f32 = if c30 {
+            let t2016 = 36.0 * t1974;
+            let t2017 = t2014 + t2016;
+            let t2018 = 0.041666668 * t2017;
+            t2018
+        } else {
+            let t2019: f32 = if c31 {
+                let t2020 = t1065 * t1073;
+                let t2021 = 2.0 * t2020;
+                let t2022 = t477 * t1974;
+                let t2023 = t2021 + t2022;
+                let t2024 = t476 * t1989;
+                let t2025 = t2020 + t2024;
+                let t2026 = 2.0 * t2025;
+                let t2027 = t2023 + t2026;
+                let t2028 = -0.16666667 * t2027;
+                t2028
+            } else {
+                let t2029: f32 = if c32 {
+                    0.0
+                } else {
+                    let t2030: f32 = if c33 {
+                        let t2031 = t1065 * t1074;
+                        let t2032 = 2.0 * t2031;
+                        let t2033 = t479 * t1974;
+                        let t2034 = t2032 + t2033;
+                        let t2035 = t478 * t1991;
+                        let t2036 = t2031 + t2035;
+                        let t2037 = 2.0 * t2036;
+                        let t2038 = t2034 + t2037;
+                        let t2039 = 0.16666667 * t2038;
+                        t2039
+                    } else {
+                        let t2040 = -36.0 * t1974;
+                        let t2041 = t2014 + t2040;
+                        let t2042 = 0.041666668 * t2041;
+                        t2042
+                    };
+                    t2030
+                };
+                t2029
+            };
+            t2019
+        };
+        let t2043: f32 = if c34 {
+            0.0
+        } else {
+            let t2044 = t1974 + t1992;
+            let t2045 = t1863 + t2044;
+            let t2046 = t1113 * t1113;
+            let t2047: f32 = if c35 {
+                let t2048 = t518 * t2045;
+                let t2049 = t2048 - t2046;
+                let t2050 = t1114 * t1114;
+                let t2051 = -2.0 * t2050;
+                let t2052 = t519 * t2049;
+                let t2053 = t2051 + t2052;
+                let t2054 = 10.0 * t2053;
+                let t2055 = t2054 - t2045;
+                let t2056 = t1113 * t1115;
+                let t2057 = -4.0 * t2056;
+                let t2058 = t520 * t2045;
+                let t2059 = t2057 + t2058;
+                let t2060 = t518 * t2053;
+                let t2061 = t2060 - t2056;
+                let t2062 = -4.0 * t2061;
+                let t2063 = t2062 - t2059;
+                let t2064 = 3.0 * t2063;
+                let t2065 = t2055 + t2064;
+                let t2066 = t1114 * t1115;
+                let t2067 = -4.0 * t2066;
+                let t2068 = t520 * t2049;
+                let t2069 = t2067 + t2068;
+                let t2070 = -2.0 * t2069;
+                let t2071 = -2.0 * t2066;
+                let t2072 = t519 * t2053;
+                let t2073 = t2071 + t2072;
+                let t2074 = -4.0 * t2073;
+                let t2075 = t2070 + t2074;
+                let t2076 = t2065 - t2075;
+                let t2077 = -t2076;
+                t2077
+            } else {
+                let t2078: f32 = if c36 {
+                    t2045
+                } else {
+                    let t2079: f32 = if c37 {
+                        let t2080 = t521 * t2045;
+                        let t2081 = t2046 + t2080;
+                        let t2082 = t1116 * t1116;
+                        let t2083 = 2.0 * t2082;
+                        let t2084 = t522 * t2081;
+                        let t2085 = t2083 + t2084;
+                        let t2086 = -10.0 * t2085;
+                        let t2087 = t2045 + t2086;
+                        let t2088 = t1113 * t1117;
+                        let t2089 = 4.0 * t2088;
+                        let t2090 = t523 * t2045;
+                        let t2091 = t2089 + t2090;
+                        let t2092 = t521 * t2085;
+                        let t2093 = t2088 + t2092;
+                        let t2094 = 4.0 * t2093;
+                        let t2095 = t2091 + t2094;
+                        let t2096 = 3.0 * t2095;
+                        let t2097 = t2087 + t2096;
+                        let t2098 = t1116 * t1117;
+                        let t2099 = 4.0 * t2098;
+                        let t2100 = t523 * t2081;
+                        let t2101 = t2099 + t2100;
+                        let t2102 = 2.0 * t2101;
+                        let t2103 = 2.0 * t2098;
+                        let t2104 = t522 * t2085;
+                        let t2105 = t2103 + t2104;
+                        let t2106 = 4.0 * t2105;
+                        let t2107 = t2102 + t2106;
+                        let t2108 = t2097 - t2107;
+                        t2108
+                    } else {
+                        0.0
+                    };
+                    t2079
+                };
+                t2078
+            };
+            t2047
+        };
+        let t2109 = -t2043;
+        let t2110: f32 = if c38 {
+            0.0
+        } else {
+            let t2111 = t545 * t1153;
+            let t2112 = t548 * t1157;
+            let t2113 = t1863 + t1974;
+            let t2114 = t1152 * t2111;
+            let t2115 = -2.0 * t2114;
+            let t2116 = t1058 * t2113;
+            let t2117 = t2115 + t2116;
+            let t2118 = t1075 * t1153;
+            let t2119 = t545 * t1992;
+            let t2120 = t2119 - t2118;
+            let t2121 = t480 * t2117;
+            let t2122 = t2118 + t2121;
+            let t2123 = t2120 - t2122;
+            let t2124 = t1156 * t2112;
+            let t2125 = -2.0 * t2124;
+            let t2126 = t1059 * t2123;
+            let t2127 = t2125 + t2126;
+            let t2128 = -t2127;
+            t2128
+        };
+        let t2129 = params.k * t2110;
+        let t2130 = t125 * t2129;
+        let t2131 = t1841 + t2130;
+        let t2132 = t1968 + t2131;
+        let t2133 = t1093 * t1969;
+        let t2134 = -2.0 * t2133;
+        let t2135 = t1061 * t2015;
+        let t2136 = t2134 + t2135;
+        let t2137 = t1162 * t1163;
+        let t2138 = t552 * t2132;
+        let t2139 = t2138 - t2137;
+        let t2140 = t551 * t2136;
+        let t2141 = t2137 + t2140;
+        let t2142 = t2139 - t2141;
+        let t2143 = t2109 - t2142;
+        let t2144 = t142 * t1974;
+        let t2145 = t1842 + t2144;
+        let t2146 = t1971 + t2145;
+        let t2147 = t1163 * t1169;
+        let t2148 = t555 * t2136;
+        let t2149 = t2147 + t2148;
+        let t2150 = t552 * t2146;
+        let t2151 = t2150 - t2147;
+        let t2152 = t2151 - t2149;
+        let t2153 = t2143 - t2152;
+        let t2154 = p_star[4][2] + t2153;
+        let t2155 = t570 * t570;
+        let t2156 = t381 * t773;
+        let t2157 = 2.0 * t2156;
+        let t2158 = t469 * t973;
+        let t2159 = 2.0 * t2158;
+        let t2160 = t2157 + t2159;
+        let t2161 = t558 * t1174;
         let t2162 = 2.0 * t2161;
         let t2163 = t2160 + t2162;
-        let t2164 = t558 * t1177;
-        let t2165 = 2.0 * t2164;
-        let t2166 = t2163 + t2165;
-        let t2167 = t570 * t2166;
-        let t2168 = t2158 * t2167;
-        let t2169 = t570 * t774;
-        let t2170 = t381 * t2168;
-        let t2171 = -0.5 * t2170;
-        let t2172 = t2169 + t2171;
-        let t2173 = t570 * t975;
-        let t2174 = t469 * t2168;
-        let t2175 = -0.5 * t2174;
-        let t2176 = t2173 + t2175;
-        let t2177 = t570 * t1177;
-        let t2178 = t558 * t2168;
-        let t2179 = -0.5 * t2178;
-        let t2180 = t2177 + t2179;
-        let t2181 = t570 * t2168;
-        let t2182 = t774 * t774;
-        let t2183 = t381 * t1511;
-        let t2184 = t2182 + t2183;
-        let t2185 = 2.0 * t2184;
-        let t2186 = t975 * t975;
-        let t2187 = t469 * t1834;
-        let t2188 = t2186 + t2187;
-        let t2189 = 2.0 * t2188;
-        let t2190 = t2185 + t2189;
-        let t2191 = t1177 * t1177;
-        let t2192 = t558 * t2157;
-        let t2193 = t2191 + t2192;
-        let t2194 = 2.0 * t2193;
-        let t2195 = t2190 + t2194;
-        let t2196 = t2166 * t2168;
-        let t2197 = -0.5 * t2196;
-        let t2198 = t570 * t2195;
-        let t2199 = t2197 + t2198;
-        let t2200 = t2167 * t2181;
-        let t2201 = t2158 * t2199;
-        let t2202 = t2201 - t2200;
-        let t2203 = t774 * t2168;
-        let t2204 = -0.5 * t2203;
-        let t2205 = t570 * t1511;
-        let t2206 = t2204 + t2205;
-        let t2207 = t381 * t2202;
-        let t2208 = t2203 + t2207;
+        let t2164 = t570 * t2163;
+        let t2165 = t2155 * t2164;
+        let t2166 = t570 * t773;
+        let t2167 = t381 * t2165;
+        let t2168 = -0.5 * t2167;
+        let t2169 = t2166 + t2168;
+        let t2170 = t570 * t973;
+        let t2171 = t469 * t2165;
+        let t2172 = -0.5 * t2171;
+        let t2173 = t2170 + t2172;
+        let t2174 = t570 * t1174;
+        let t2175 = t558 * t2165;
+        let t2176 = -0.5 * t2175;
+        let t2177 = t2174 + t2176;
+        let t2178 = t570 * t2165;
+        let t2179 = t773 * t773;
+        let t2180 = t381 * t1508;
+        let t2181 = t2179 + t2180;
+        let t2182 = 2.0 * t2181;
+        let t2183 = t973 * t973;
+        let t2184 = t469 * t1831;
+        let t2185 = t2183 + t2184;
+        let t2186 = 2.0 * t2185;
+        let t2187 = t2182 + t2186;
+        let t2188 = t1174 * t1174;
+        let t2189 = t558 * t2154;
+        let t2190 = t2188 + t2189;
+        let t2191 = 2.0 * t2190;
+        let t2192 = t2187 + t2191;
+        let t2193 = t2163 * t2165;
+        let t2194 = -0.5 * t2193;
+        let t2195 = t570 * t2192;
+        let t2196 = t2194 + t2195;
+        let t2197 = t2164 * t2178;
+        let t2198 = t2155 * t2196;
+        let t2199 = t2198 - t2197;
+        let t2200 = t773 * t2165;
+        let t2201 = -0.5 * t2200;
+        let t2202 = t570 * t1508;
+        let t2203 = t2201 + t2202;
+        let t2204 = t381 * t2199;
+        let t2205 = t2200 + t2204;
+        let t2206 = -0.5 * t2205;
+        let t2207 = t2203 + t2206;
+        let t2208 = t973 * t2165;
         let t2209 = -0.5 * t2208;
-        let t2210 = t2206 + t2209;
-        let t2211 = t975 * t2168;
-        let t2212 = -0.5 * t2211;
-        let t2213 = t570 * t1834;
-        let t2214 = t2212 + t2213;
-        let t2215 = t469 * t2202;
-        let t2216 = t2211 + t2215;
+        let t2210 = t570 * t1831;
+        let t2211 = t2209 + t2210;
+        let t2212 = t469 * t2199;
+        let t2213 = t2208 + t2212;
+        let t2214 = -0.5 * t2213;
+        let t2215 = t2211 + t2214;
+        let t2216 = t1174 * t2165;
         let t2217 = -0.5 * t2216;
-        let t2218 = t2214 + t2217;
-        let t2219 = t1177 * t2168;
-        let t2220 = -0.5 * t2219;
-        let t2221 = t570 * t2157;
-        let t2222 = t2220 + t2221;
-        let t2223 = t558 * t2202;
-        let t2224 = t2219 + t2223;
-        let t2225 = -0.5 * t2224;
-        let t2226 = t2222 + t2225;
-        let t2227 = state.r_l[1] * t573;
-        let t2228 = state.r_l[2] * t572;
-        let t2229 = t2227 - t2228;
-        let t2230 = params.k_r * t2229;
-        let t2231 = t572 * t2180;
-        let t2232 = t573 * t2176;
-        let t2233 = t2231 - t2232;
-        let t2234 = t2230 + t2233;
-        let t2235 = t171 * t569;
-        let t2236 = t427 * t428;
-        let t2237 = t516 * t517;
-        let t2238 = state.r_l[1] * t2237;
-        let t2239 = state.r_l[2] * t2236;
-        let t2240 = t2238 - t2239;
-        let t2241 = t2235 * t2240;
-        let t2242 = t2234 - t2241;
-        let t2243 = state.r_l[2] * t571;
-        let t2244 = state.r_l[0] * t573;
-        let t2245 = t2243 - t2244;
-        let t2246 = params.k_r * t2245;
-        let t2247 = t573 * t2172;
-        let t2248 = t571 * t2180;
-        let t2249 = t2247 - t2248;
-        let t2250 = t2246 + t2249;
-        let t2251 = t339 * t340;
-        let t2252 = state.r_l[2] * t2251;
-        let t2253 = state.r_l[0] * t2237;
-        let t2254 = t2252 - t2253;
-        let t2255 = t2235 * t2254;
-        let t2256 = t2250 - t2255;
-        let t2257 = state.r_l[0] * t572;
-        let t2258 = state.r_l[1] * t571;
-        let t2259 = t2257 - t2258;
-        let t2260 = params.k_r * t2259;
-        let t2261 = t571 * t2176;
-        let t2262 = t572 * t2172;
-        let t2263 = t2261 - t2262;
-        let t2264 = t2260 + t2263;
-        let t2265 = state.r_l[0] * t2236;
-        let t2266 = state.r_l[1] * t2251;
-        let t2267 = t2265 - t2266;
-        let t2268 = t2235 * t2267;
-        let t2269 = t2264 - t2268;
-        let t2270 = t177 * t573;
-        let t2271 = t180 * t572;
-        let t2272 = t177 * t2237;
-        let t2273 = t180 * t2236;
-        let t2274 = state.r_l[1] * t2180;
-        let t2275 = t2270 + t2274;
-        let t2276 = state.r_l[2] * t2176;
-        let t2277 = t2271 + t2276;
-        let t2278 = t2275 - t2277;
-        let t2279 = params.k_r * t2278;
-        let t2280 = t2176 * t2180;
-        let t2281 = t572 * t2226;
-        let t2282 = t2280 + t2281;
-        let t2283 = t573 * t2218;
-        let t2284 = t2280 + t2283;
-        let t2285 = t2282 - t2284;
-        let t2286 = t2279 + t2285;
-        let t2287 = t171 * t2167;
-        let t2288 = t428 * t913;
-        let t2289 = t427 * t914;
+        let t2218 = t570 * t2154;
+        let t2219 = t2217 + t2218;
+        let t2220 = t558 * t2199;
+        let t2221 = t2216 + t2220;
+        let t2222 = -0.5 * t2221;
+        let t2223 = t2219 + t2222;
+        let t2224 = state.r_l[1] * t573;
+        let t2225 = state.r_l[2] * t572;
+        let t2226 = t2224 - t2225;
+        let t2227 = params.k_r * t2226;
+        let t2228 = t572 * t2177;
+        let t2229 = t573 * t2173;
+        let t2230 = t2228 - t2229;
+        let t2231 = t2227 + t2230;
+        let t2232 = t171 * t569;
+        let t2233 = t427 * t428;
+        let t2234 = t516 * t517;
+        let t2235 = state.r_l[1] * t2234;
+        let t2236 = state.r_l[2] * t2233;
+        let t2237 = t2235 - t2236;
+        let t2238 = t2232 * t2237;
+        let t2239 = t2231 - t2238;
+        let t2240 = state.r_l[2] * t571;
+        let t2241 = state.r_l[0] * t573;
+        let t2242 = t2240 - t2241;
+        let t2243 = params.k_r * t2242;
+        let t2244 = t573 * t2169;
+        let t2245 = t571 * t2177;
+        let t2246 = t2244 - t2245;
+        let t2247 = t2243 + t2246;
+        let t2248 = t339 * t340;
+        let t2249 = state.r_l[2] * t2248;
+        let t2250 = state.r_l[0] * t2234;
+        let t2251 = t2249 - t2250;
+        let t2252 = t2232 * t2251;
+        let t2253 = t2247 - t2252;
+        let t2254 = state.r_l[0] * t572;
+        let t2255 = state.r_l[1] * t571;
+        let t2256 = t2254 - t2255;
+        let t2257 = params.k_r * t2256;
+        let t2258 = t571 * t2173;
+        let t2259 = t572 * t2169;
+        let t2260 = t2258 - t2259;
+        let t2261 = t2257 + t2260;
+        let t2262 = state.r_l[0] * t2233;
+        let t2263 = state.r_l[1] * t2248;
+        let t2264 = t2262 - t2263;
+        let t2265 = t2232 * t2264;
+        let t2266 = t2261 - t2265;
+        let t2267 = t177 * t573;
+        let t2268 = t180 * t572;
+        let t2269 = t177 * t2234;
+        let t2270 = t180 * t2233;
+        let t2271 = state.r_l[1] * t2177;
+        let t2272 = t2267 + t2271;
+        let t2273 = state.r_l[2] * t2173;
+        let t2274 = t2268 + t2273;
+        let t2275 = t2272 - t2274;
+        let t2276 = params.k_r * t2275;
+        let t2277 = t2173 * t2177;
+        let t2278 = t572 * t2223;
+        let t2279 = t2277 + t2278;
+        let t2280 = t573 * t2215;
+        let t2281 = t2277 + t2280;
+        let t2282 = t2279 - t2281;
+        let t2283 = t2276 + t2282;
+        let t2284 = t171 * t2164;
+        let t2285 = t428 * t892;
+        let t2286 = t427 * t912;
+        let t2287 = t2285 + t2286;
+        let t2288 = t517 * t1093;
+        let t2289 = t516 * t1113;
         let t2290 = t2288 + t2289;
-        let t2291 = t517 * t1115;
-        let t2292 = t516 * t1116;
-        let t2293 = t2291 + t2292;
-        let t2294 = state.r_l[1] * t2293;
-        let t2295 = t2272 + t2294;
-        let t2296 = state.r_l[2] * t2290;
-        let t2297 = t2273 + t2296;
-        let t2298 = t2295 - t2297;
-        let t2299 = t2240 * t2287;
-        let t2300 = 0.5 * t2299;
-        let t2301 = t2235 * t2298;
-        let t2302 = t2300 + t2301;
-        let t2303 = t2286 - t2302;
-        let t2304 = t180 * t571;
-        let t2305 = t174 * t573;
-        let t2306 = t180 * t2251;
-        let t2307 = t174 * t2237;
-        let t2308 = state.r_l[2] * t2172;
-        let t2309 = t2304 + t2308;
-        let t2310 = state.r_l[0] * t2180;
-        let t2311 = t2305 + t2310;
-        let t2312 = t2309 - t2311;
-        let t2313 = params.k_r * t2312;
-        let t2314 = t2172 * t2180;
-        let t2315 = t573 * t2210;
-        let t2316 = t2314 + t2315;
-        let t2317 = t571 * t2226;
-        let t2318 = t2314 + t2317;
-        let t2319 = t2316 - t2318;
-        let t2320 = t2313 + t2319;
-        let t2321 = t340 * t712;
-        let t2322 = t339 * t713;
-        let t2323 = t2321 + t2322;
-        let t2324 = state.r_l[2] * t2323;
-        let t2325 = t2306 + t2324;
-        let t2326 = state.r_l[0] * t2293;
-        let t2327 = t2307 + t2326;
-        let t2328 = t2325 - t2327;
-        let t2329 = t2254 * t2287;
-        let t2330 = 0.5 * t2329;
-        let t2331 = t2235 * t2328;
-        let t2332 = t2330 + t2331;
-        let t2333 = t2320 - t2332;
-        let t2334 = t174 * t572;
-        let t2335 = t177 * t571;
-        let t2336 = t174 * t2236;
-        let t2337 = t177 * t2251;
-        let t2338 = state.r_l[0] * t2176;
-        let t2339 = t2334 + t2338;
-        let t2340 = state.r_l[1] * t2172;
-        let t2341 = t2335 + t2340;
-        let t2342 = t2339 - t2341;
-        let t2343 = params.k_r * t2342;
-        let t2344 = t2172 * t2176;
-        let t2345 = t571 * t2218;
-        let t2346 = t2344 + t2345;
-        let t2347 = t572 * t2210;
-        let t2348 = t2344 + t2347;
-        let t2349 = t2346 - t2348;
-        let t2350 = t2343 + t2349;
-        let t2351 = state.r_l[0] * t2290;
-        let t2352 = t2336 + t2351;
-        let t2353 = state.r_l[1] * t2323;
-        let t2354 = t2337 + t2353;
-        let t2355 = t2352 - t2354;
-        let t2356 = t2267 * t2287;
-        let t2357 = 0.5 * t2356;
-        let t2358 = t2235 * t2355;
-        let t2359 = t2357 + t2358;
-        let t2360 = t2350 - t2359;
-        let t2361 = state.omega_l[1] - t2256;
-        let t2362 = state.omega_l[2] - t2269;
-        let t2363 = t181 * t571;
-        let t2364 = t177 * t2362;
-        let t2365 = t180 * t2361;
-        let t2366 = t2364 - t2365;
-        let t2367 = t2363 + t2366;
-        let t2368 = state.r_l[1] * t2362;
-        let t2369 = state.r_l[2] * t2361;
-        let t2370 = t2368 - t2369;
-        let t2371 = params.k_w * t2370;
-        let t2372 = t2367 + t2371;
-        let t2373 = state.r_l[1] * t2360;
-        let t2374 = state.r_l[2] * t2333;
-        let t2375 = t2373 - t2374;
-        let t2376 = t2372 - t2375;
-        let t2377 = state.omega_l[0] - t2242;
-        let t2378 = t181 * t572;
-        let t2379 = t180 * t2377;
-        let t2380 = t174 * t2362;
-        let t2381 = t2379 - t2380;
-        let t2382 = t2378 + t2381;
-        let t2383 = state.r_l[2] * t2377;
-        let t2384 = state.r_l[0] * t2362;
-        let t2385 = t2383 - t2384;
-        let t2386 = params.k_w * t2385;
-        let t2387 = t2382 + t2386;
-        let t2388 = state.r_l[2] * t2303;
-        let t2389 = state.r_l[0] * t2360;
-        let t2390 = t2388 - t2389;
-        let t2391 = t2387 - t2390;
-        let t2392 = t181 * t573;
-        let t2393 = t174 * t2361;
-        let t2394 = t177 * t2377;
-        let t2395 = t2393 - t2394;
-        let t2396 = t2392 + t2395;
-        let t2397 = state.r_l[0] * t2361;
-        let t2398 = state.r_l[1] * t2377;
-        let t2399 = t2397 - t2398;
-        let t2400 = params.k_w * t2399;
-        let t2401 = t2396 + t2400;
-        let t2402 = state.r_l[0] * t2333;
-        let t2403 = state.r_l[1] * t2303;
-        let t2404 = t2402 - t2403;
-        let t2405 = t2401 - t2404;
-        let t2406 = state.r_l[0] * t2376;
-        let t2407 = state.r_l[1] * t2391;
-        let t2408 = t2406 + t2407;
-        let t2409 = state.r_l[2] * t2405;
-        let t2410 = t2408 + t2409;
-        let t2411 = state.r_l[0] * t2410;
-        let t2412 = t2376 - t2411;
-        let t2413 = t182 * t2412;
-        let t2414 = t183 * t563;
-        let t2415 = t2414 - t189;
-        let t2416 = state.r_l[0] * t2415;
-        let t2417 = t2413 + t2416;
-        let t2418 = state.r_l[1] * t2410;
-        let t2419 = t2391 - t2418;
-        let t2420 = t182 * t2419;
-        let t2421 = state.r_l[1] * t2415;
-        let t2422 = t2420 + t2421;
-        let t2423 = state.r_l[2] * t2410;
-        let t2424 = t2405 - t2423;
-        let t2425 = t182 * t2424;
-        let t2426 = state.r_l[2] * t2415;
-        let t2427 = t2425 + t2426;
-        let t2428 = t340 * t340;
+        let t2291 = state.r_l[1] * t2290;
+        let t2292 = t2269 + t2291;
+        let t2293 = state.r_l[2] * t2287;
+        let t2294 = t2270 + t2293;
+        let t2295 = t2292 - t2294;
+        let t2296 = t2237 * t2284;
+        let t2297 = 0.5 * t2296;
+        let t2298 = t2232 * t2295;
+        let t2299 = t2297 + t2298;
+        let t2300 = t2283 - t2299;
+        let t2301 = t180 * t571;
+        let t2302 = t174 * t573;
+        let t2303 = t180 * t2248;
+        let t2304 = t174 * t2234;
+        let t2305 = state.r_l[2] * t2169;
+        let t2306 = t2301 + t2305;
+        let t2307 = state.r_l[0] * t2177;
+        let t2308 = t2302 + t2307;
+        let t2309 = t2306 - t2308;
+        let t2310 = params.k_r * t2309;
+        let t2311 = t2169 * t2177;
+        let t2312 = t573 * t2207;
+        let t2313 = t2311 + t2312;
+        let t2314 = t571 * t2223;
+        let t2315 = t2311 + t2314;
+        let t2316 = t2313 - t2315;
+        let t2317 = t2310 + t2316;
+        let t2318 = t340 * t692;
+        let t2319 = t339 * t712;
+        let t2320 = t2318 + t2319;
+        let t2321 = state.r_l[2] * t2320;
+        let t2322 = t2303 + t2321;
+        let t2323 = state.r_l[0] * t2290;
+        let t2324 = t2304 + t2323;
+        let t2325 = t2322 - t2324;
+        let t2326 = t2251 * t2284;
+        let t2327 = 0.5 * t2326;
+        let t2328 = t2232 * t2325;
+        let t2329 = t2327 + t2328;
+        let t2330 = t2317 - t2329;
+        let t2331 = t174 * t572;
+        let t2332 = t177 * t571;
+        let t2333 = t174 * t2233;
+        let t2334 = t177 * t2248;
+        let t2335 = state.r_l[0] * t2173;
+        let t2336 = t2331 + t2335;
+        let t2337 = state.r_l[1] * t2169;
+        let t2338 = t2332 + t2337;
+        let t2339 = t2336 - t2338;
+        let t2340 = params.k_r * t2339;
+        let t2341 = t2169 * t2173;
+        let t2342 = t571 * t2215;
+        let t2343 = t2341 + t2342;
+        let t2344 = t572 * t2207;
+        let t2345 = t2341 + t2344;
+        let t2346 = t2343 - t2345;
+        let t2347 = t2340 + t2346;
+        let t2348 = state.r_l[0] * t2287;
+        let t2349 = t2333 + t2348;
+        let t2350 = state.r_l[1] * t2320;
+        let t2351 = t2334 + t2350;
+        let t2352 = t2349 - t2351;
+        let t2353 = t2264 * t2284;
+        let t2354 = 0.5 * t2353;
+        let t2355 = t2232 * t2352;
+        let t2356 = t2354 + t2355;
+        let t2357 = t2347 - t2356;
+        let t2358 = state.omega_l[1] - t2253;
+        let t2359 = state.omega_l[2] - t2266;
+        let t2360 = t181 * t571;
+        let t2361 = t177 * t2359;
+        let t2362 = t180 * t2358;
+        let t2363 = t2361 - t2362;
+        let t2364 = t2360 + t2363;
+        let t2365 = state.r_l[1] * t2359;
+        let t2366 = state.r_l[2] * t2358;
+        let t2367 = t2365 - t2366;
+        let t2368 = params.k_w * t2367;
+        let t2369 = t2364 + t2368;
+        let t2370 = state.r_l[1] * t2357;
+        let t2371 = state.r_l[2] * t2330;
+        let t2372 = t2370 - t2371;
+        let t2373 = t2369 - t2372;
+        let t2374 = state.omega_l[0] - t2239;
+        let t2375 = t181 * t572;
+        let t2376 = t180 * t2374;
+        let t2377 = t174 * t2359;
+        let t2378 = t2376 - t2377;
+        let t2379 = t2375 + t2378;
+        let t2380 = state.r_l[2] * t2374;
+        let t2381 = state.r_l[0] * t2359;
+        let t2382 = t2380 - t2381;
+        let t2383 = params.k_w * t2382;
+        let t2384 = t2379 + t2383;
+        let t2385 = state.r_l[2] * t2300;
+        let t2386 = state.r_l[0] * t2357;
+        let t2387 = t2385 - t2386;
+        let t2388 = t2384 - t2387;
+        let t2389 = t181 * t573;
+        let t2390 = t174 * t2358;
+        let t2391 = t177 * t2374;
+        let t2392 = t2390 - t2391;
+        let t2393 = t2389 + t2392;
+        let t2394 = state.r_l[0] * t2358;
+        let t2395 = state.r_l[1] * t2374;
+        let t2396 = t2394 - t2395;
+        let t2397 = params.k_w * t2396;
+        let t2398 = t2393 + t2397;
+        let t2399 = state.r_l[0] * t2330;
+        let t2400 = state.r_l[1] * t2300;
+        let t2401 = t2399 - t2400;
+        let t2402 = t2398 - t2401;
+        let t2403 = state.r_l[0] * t2373;
+        let t2404 = state.r_l[1] * t2388;
+        let t2405 = t2403 + t2404;
+        let t2406 = state.r_l[2] * t2402;
+        let t2407 = t2405 + t2406;
+        let t2408 = state.r_l[0] * t2407;
+        let t2409 = t2373 - t2408;
+        let t2410 = t182 * t2409;
+        let t2411 = t183 * t563;
+        let t2412 = t2411 - t189;
+        let t2413 = state.r_l[0] * t2412;
+        let t2414 = t2410 + t2413;
+        let t2415 = state.r_l[1] * t2407;
+        let t2416 = t2388 - t2415;
+        let t2417 = t182 * t2416;
+        let t2418 = state.r_l[1] * t2412;
+        let t2419 = t2417 + t2418;
+        let t2420 = state.r_l[2] * t2407;
+        let t2421 = t2402 - t2420;
+        let t2422 = t182 * t2421;
+        let t2423 = state.r_l[2] * t2412;
+        let t2424 = t2422 + t2423;
+        let t2425 = t340 * t340;
+        let t2426 = 0.5 * t2425;
+        let t2427 = t220 + t2426;
+        let t2428 = t428 * t428;
         let t2429 = 0.5 * t2428;
-        let t2430 = t220 + t2429;
-        let t2431 = t428 * t428;
-        let t2432 = 0.5 * t2431;
-        let t2433 = t251 + t2432;
-        let t2434 = t2430 + t2433;
-        let t2435 = t517 * t517;
-        let t2436 = 0.5 * t2435;
-        let t2437 = t282 + t2436;
-        let t2438 = t2434 + t2437;
-        let t2439 = state.r_l[0] * t571;
-        let t2440 = state.r_l[1] * t572;
-        let t2441 = t2439 + t2440;
-        let t2442 = state.r_l[2] * t573;
-        let t2443 = t2441 + t2442;
-        let t2444 = 1.0 - t2443;
-        let t2445 = params.w_r * t2444;
-        let t2446 = t2438 + t2445;
-        let t2447 = t2370 * t2370;
-        let t2448 = t2385 * t2385;
-        let t2449 = t2447 + t2448;
-        let t2450 = t2399 * t2399;
-        let t2451 = t2449 + t2450;
-        let t2452 = params.w_w * t2451;
-        let t2453 = 0.5 * t2452;
-        let t2454 = t2446 + t2453;
-        let t2455 = -0.5 * t294;
-        let t2456 = t2455 - t575;
-        let t2457 = -0.5 * t582;
-        let t2458 = t2456 + t2457;
-        let t2459 = 0.5 * t589;
-        let t2460 = t2458 + t2459;
-        let t2461 = t28 * t576;
-        let t2462 = -4.0 * t2461;
-        let t2463 = t5 * t616;
-        let t2464 = t2462 + t2463;
-        let t2465 = -0.14285715 * t2464;
-        let t2466 = t2460 + t2465;
-        let t2467 = t0 * t294;
-        let t2468 = 0.5 * t294;
-        let t2469 = t592 + t2468;
-        let t2470 = -0.5 * t600;
-        let t2471 = t2469 + t2470;
-        let t2472 = 0.5 * t607;
-        let t2473 = t2471 + t2472;
-        let t2474 = t42 * t593;
-        let t2475 = 4.0 * t2474;
-        let t2476 = t16 * t638;
-        let t2477 = t2475 + t2476;
-        let t2478 = -0.14285715 * t2477;
-        let t2479 = t2473 + t2478;
-        let t2480: f32 = if c0 { t2479 } else { t294 };
-        let t2481: f32 = if c1 { t2467 } else { t2480 };
-        let t2482: f32 = if c2 { t2466 } else { t2481 };
-        let t2483: f32 = if c3 { t574 } else { t2482 };
-        let t2484 = params.k * t2483;
-        let t2485 = -0.5 * t382;
-        let t2486 = t2485 - t776;
-        let t2487 = -0.5 * t783;
-        let t2488 = t2486 + t2487;
-        let t2489 = 0.5 * t790;
-        let t2490 = t2488 + t2489;
-        let t2491 = t84 * t777;
-        let t2492 = -4.0 * t2491;
-        let t2493 = t61 * t817;
-        let t2494 = t2492 + t2493;
-        let t2495 = -0.14285715 * t2494;
-        let t2496 = t2490 + t2495;
-        let t2497 = t1 * t382;
-        let t2498 = 0.5 * t382;
-        let t2499 = t793 + t2498;
-        let t2500 = -0.5 * t801;
-        let t2501 = t2499 + t2500;
-        let t2502 = 0.5 * t808;
-        let t2503 = t2501 + t2502;
-        let t2504 = t98 * t794;
-        let t2505 = 4.0 * t2504;
-        let t2506 = t72 * t839;
-        let t2507 = t2505 + t2506;
-        let t2508 = -0.14285715 * t2507;
-        let t2509 = t2503 + t2508;
-        let t2510: f32 = if c4 { t2509 } else { t382 };
-        let t2511: f32 = if c5 { t2497 } else { t2510 };
-        let t2512: f32 = if c6 { t2496 } else { t2511 };
-        let t2513: f32 = if c7 { t775 } else { t2512 };
-        let t2514 = params.k * t2513;
-        let t2515 = -0.5 * t470;
-        let t2516 = t2515 - t977;
-        let t2517 = -0.5 * t984;
-        let t2518 = t2516 + t2517;
-        let t2519 = 0.5 * t991;
-        let t2520 = t2518 + t2519;
-        let t2521 = t140 * t978;
-        let t2522 = -4.0 * t2521;
-        let t2523 = t117 * t1018;
-        let t2524 = t2522 + t2523;
-        let t2525 = -0.14285715 * t2524;
-        let t2526 = t2520 + t2525;
-        let t2527 = t2 * t470;
-        let t2528 = 0.5 * t470;
-        let t2529 = t994 + t2528;
-        let t2530 = -0.5 * t1002;
-        let t2531 = t2529 + t2530;
-        let t2532 = 0.5 * t1009;
-        let t2533 = t2531 + t2532;
-        let t2534 = t154 * t995;
-        let t2535 = 4.0 * t2534;
-        let t2536 = t128 * t1040;
-        let t2537 = t2535 + t2536;
-        let t2538 = -0.14285715 * t2537;
-        let t2539 = t2533 + t2538;
-        let t2540: f32 = if c8 { t2539 } else { t470 };
-        let t2541: f32 = if c9 { t2527 } else { t2540 };
-        let t2542: f32 = if c10 { t2526 } else { t2541 };
-        let t2543: f32 = if c11 { t976 } else { t2542 };
-        let t2544 = params.k * t2543;
+        let t2430 = t251 + t2429;
+        let t2431 = t2427 + t2430;
+        let t2432 = t517 * t517;
+        let t2433 = 0.5 * t2432;
+        let t2434 = t282 + t2433;
+        let t2435 = t2431 + t2434;
+        let t2436 = state.r_l[0] * t571;
+        let t2437 = state.r_l[1] * t572;
+        let t2438 = t2436 + t2437;
+        let t2439 = state.r_l[2] * t573;
+        let t2440 = t2438 + t2439;
+        let t2441 = 1.0 - t2440;
+        let t2442 = params.w_r * t2441;
+        let t2443 = t2435 + t2442;
+        let t2444 = t2367 * t2367;
+        let t2445 = t2382 * t2382;
+        let t2446 = t2444 + t2445;
+        let t2447 = t2396 * t2396;
+        let t2448 = t2446 + t2447;
+        let t2449 = params.w_w * t2448;
+        let t2450 = 0.5 * t2449;
+        let t2451 = t2443 + t2450;
+        let t2452: f32 = if c0 {
+            let t2453 = -t294;
+            t2453
+        } else {
+            let t2454: f32 = if c1 {
+                let t2455 = -0.5 * t294;
+                let t2456 = t2455 - t574;
+                let t2457 = -0.5 * t579;
+                let t2458 = t2456 + t2457;
+                let t2459 = 0.5 * t584;
+                let t2460 = t2458 + t2459;
+                let t2461 = t28 * t575;
+                let t2462 = -4.0 * t2461;
+                let t2463 = t5 * t614;
+                let t2464 = t2462 + t2463;
+                let t2465 = -0.14285715 * t2464;
+                let t2466 = t2460 + t2465;
+                t2466
+            } else {
+                let t2467: f32 = if c2 {
+                    let t2468 = t0 * t294;
+                    t2468
+                } else {
+                    let t2469: f32 = if c3 {
+                        let t2470 = 0.5 * t294;
+                        let t2471 = t585 + t2470;
+                        let t2472 = -0.5 * t590;
+                        let t2473 = t2471 + t2472;
+                        let t2474 = 0.5 * t595;
+                        let t2475 = t2473 + t2474;
+                        let t2476 = t29 * t586;
+                        let t2477 = 4.0 * t2476;
+                        let t2478 = t10 * t618;
+                        let t2479 = t2477 + t2478;
+                        let t2480 = -0.14285715 * t2479;
+                        let t2481 = t2475 + t2480;
+                        t2481
+                    } else {
+                        t294
+                    };
+                    t2469
+                };
+                t2467
+            };
+            t2454
+        };
+        let t2482 = params.k * t2452;
+        let t2483: f32 = if c4 {
+            let t2484 = -t382;
+            t2484
+        } else {
+            let t2485: f32 = if c5 {
+                let t2486 = -0.5 * t382;
+                let t2487 = t2486 - t774;
+                let t2488 = -0.5 * t779;
+                let t2489 = t2487 + t2488;
+                let t2490 = 0.5 * t784;
+                let t2491 = t2489 + t2490;
+                let t2492 = t84 * t775;
+                let t2493 = -4.0 * t2492;
+                let t2494 = t61 * t814;
+                let t2495 = t2493 + t2494;
+                let t2496 = -0.14285715 * t2495;
+                let t2497 = t2491 + t2496;
+                t2497
+            } else {
+                let t2498: f32 = if c6 {
+                    let t2499 = t1 * t382;
+                    t2499
+                } else {
+                    let t2500: f32 = if c7 {
+                        let t2501 = 0.5 * t382;
+                        let t2502 = t785 + t2501;
+                        let t2503 = -0.5 * t790;
+                        let t2504 = t2502 + t2503;
+                        let t2505 = 0.5 * t795;
+                        let t2506 = t2504 + t2505;
+                        let t2507 = t85 * t786;
+                        let t2508 = 4.0 * t2507;
+                        let t2509 = t66 * t818;
+                        let t2510 = t2508 + t2509;
+                        let t2511 = -0.14285715 * t2510;
+                        let t2512 = t2506 + t2511;
+                        t2512
+                    } else {
+                        t382
+                    };
+                    t2500
+                };
+                t2498
+            };
+            t2485
+        };
+        let t2513 = params.k * t2483;
+        let t2514: f32 = if c8 {
+            let t2515 = -t470;
+            t2515
+        } else {
+            let t2516: f32 = if c9 {
+                let t2517 = -0.5 * t470;
+                let t2518 = t2517 - t974;
+                let t2519 = -0.5 * t979;
+                let t2520 = t2518 + t2519;
+                let t2521 = 0.5 * t984;
+                let t2522 = t2520 + t2521;
+                let t2523 = t140 * t975;
+                let t2524 = -4.0 * t2523;
+                let t2525 = t117 * t1014;
+                let t2526 = t2524 + t2525;
+                let t2527 = -0.14285715 * t2526;
+                let t2528 = t2522 + t2527;
+                t2528
+            } else {
+                let t2529: f32 = if c10 {
+                    let t2530 = t2 * t470;
+                    t2530
+                } else {
+                    let t2531: f32 = if c11 {
+                        let t2532 = 0.5 * t470;
+                        let t2533 = t985 + t2532;
+                        let t2534 = -0.5 * t990;
+                        let t2535 = t2533 + t2534;
+                        let t2536 = 0.5 * t995;
+                        let t2537 = t2535 + t2536;
+                        let t2538 = t141 * t986;
+                        let t2539 = 4.0 * t2538;
+                        let t2540 = t122 * t1018;
+                        let t2541 = t2539 + t2540;
+                        let t2542 = -0.14285715 * t2541;
+                        let t2543 = t2537 + t2542;
+                        t2543
+                    } else {
+                        t470
+                    };
+                    t2531
+                };
+                t2529
+            };
+            t2516
+        };
+        let t2544 = params.k * t2514;
         let t2545 = t174 * t571;
         let t2546 = t177 * t572;
         let t2547 = t180 * t573;
-        let t2548 = state.r_l[1] * t2405;
-        let t2549 = state.r_l[2] * t2391;
+        let t2548 = state.r_l[1] * t2402;
+        let t2549 = state.r_l[2] * t2388;
         let t2550 = t2548 - t2549;
-        let t2551 = state.r_l[2] * t2376;
-        let t2552 = state.r_l[0] * t2405;
+        let t2551 = state.r_l[2] * t2373;
+        let t2552 = state.r_l[0] * t2402;
         let t2553 = t2551 - t2552;
-        let t2554 = state.r_l[0] * t2391;
-        let t2555 = state.r_l[1] * t2376;
+        let t2554 = state.r_l[0] * t2388;
+        let t2555 = state.r_l[1] * t2373;
         let t2556 = t2554 - t2555;
-        let t2557 = t2553 - t2333;
-        let t2558 = t2556 - t2360;
+        let t2557 = t2553 - t2330;
+        let t2558 = t2556 - t2357;
         let t2559 = state.r_l[1] * t2558;
-        let t2560 = t2364 + t2559;
+        let t2560 = t2361 + t2559;
         let t2561 = state.r_l[2] * t2557;
-        let t2562 = t2365 + t2561;
+        let t2562 = t2362 + t2561;
         let t2563 = t2560 - t2562;
-        let t2564 = t2550 - t2303;
+        let t2564 = t2550 - t2300;
         let t2565 = state.r_l[2] * t2564;
-        let t2566 = t2379 + t2565;
+        let t2566 = t2376 + t2565;
         let t2567 = state.r_l[0] * t2558;
-        let t2568 = t2380 + t2567;
+        let t2568 = t2377 + t2567;
         let t2569 = t2566 - t2568;
         let t2570 = state.r_l[0] * t2557;
-        let t2571 = t2393 + t2570;
+        let t2571 = t2390 + t2570;
         let t2572 = state.r_l[1] * t2564;
-        let t2573 = t2394 + t2572;
+        let t2573 = t2391 + t2572;
         let t2574 = t2571 - t2573;
-        let t2575 = t340 * t713;
-        let t2576 = t2484 + t2575;
-        let t2577 = t428 * t914;
-        let t2578 = t2514 + t2577;
+        let t2575 = t340 * t712;
+        let t2576 = t2482 + t2575;
+        let t2577 = t428 * t912;
+        let t2578 = t2513 + t2577;
         let t2579 = t2576 + t2578;
-        let t2580 = t517 * t1116;
+        let t2580 = t517 * t1113;
         let t2581 = t2544 + t2580;
         let t2582 = t2579 + t2581;
-        let t2583 = state.r_l[0] * t2172;
+        let t2583 = state.r_l[0] * t2169;
         let t2584 = t2545 + t2583;
-        let t2585 = state.r_l[1] * t2176;
+        let t2585 = state.r_l[1] * t2173;
         let t2586 = t2546 + t2585;
         let t2587 = t2584 + t2586;
-        let t2588 = state.r_l[2] * t2180;
+        let t2588 = state.r_l[2] * t2177;
         let t2589 = t2547 + t2588;
         let t2590 = t2587 + t2589;
         let t2591 = params.w_r * t2590;
         let t2592 = t2582 - t2591;
-        let t2593 = t2370 * t2563;
+        let t2593 = t2367 * t2563;
         let t2594 = 2.0 * t2593;
-        let t2595 = t2385 * t2569;
+        let t2595 = t2382 * t2569;
         let t2596 = 2.0 * t2595;
         let t2597 = t2594 + t2596;
-        let t2598 = t2399 * t2574;
+        let t2598 = t2396 * t2574;
         let t2599 = 2.0 * t2598;
         let t2600 = t2597 + t2599;
         let t2601 = params.w_w * t2600;
         let t2602 = 0.5 * t2601;
         let t2603 = t2592 + t2602;
-        let t2604 = t365 * t2251;
+        let t2604 = t347 * t2248;
         let t2605 = t285 - t2604;
-        let t2606 = t453 * t2236;
+        let t2606 = t435 * t2233;
         let t2607 = t288 - t2606;
         let t2608 = t2605 + t2607;
-        let t2609 = t542 * t2237;
+        let t2609 = t524 * t2234;
         let t2610 = t291 - t2609;
         let t2611 = t2608 + t2610;
-        let t2612 = t2229 * t2229;
-        let t2613 = t2245 * t2245;
+        let t2612 = t2226 * t2226;
+        let t2613 = t2242 * t2242;
         let t2614 = t2612 + t2613;
-        let t2615 = t2259 * t2259;
+        let t2615 = t2256 * t2256;
         let t2616 = t2614 + t2615;
         let t2617 = t292 * t2616;
         let t2618 = t2611 - t2617;
-        let t2619 = t293 * t2451;
+        let t2619 = t293 * t2448;
         let t2620 = t2618 - t2619;
         Outputs {
             force_l: [t381, t469, t558],
             tension: t563,
             r_star: [t571, t572, t573],
-            force_l_dot: [t774, t975, t1177],
-            force_l_ddot: [t1511, t1834, t2157],
-            r_star_dot: [t2172, t2176, t2180],
-            r_star_ddot: [t2210, t2218, t2226],
-            omega_star: [t2242, t2256, t2269],
-            omega_star_dot: [t2303, t2333, t2360],
-            tau: [t2376, t2391, t2405],
-            vehicle_force: [t2417, t2422, t2427],
-            lyapunov: t2454,
+            force_l_dot: [t773, t973, t1174],
+            force_l_ddot: [t1508, t1831, t2154],
+            r_star_dot: [t2169, t2173, t2177],
+            r_star_ddot: [t2207, t2215, t2223],
+            omega_star: [t2239, t2253, t2266],
+            omega_star_dot: [t2300, t2330, t2357],
+            tau: [t2373, t2388, t2402],
+            vehicle_force: [t2414, t2419, t2424],
+            lyapunov: t2451,
             lyapunov_dot: t2603,
             lyapunov_dot_formula: t2620,
         }

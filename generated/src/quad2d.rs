@@ -462,304 +462,496 @@ pub mod bounded_thesis {
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
+        let c0: bool = t2 < -1.5;
+        let c1: bool = t2 < -0.5;
         let t4 = t2 * t2;
         let t5 = t4 * t4;
         let t6 = -0.5 * t5;
         let t7 = t2 * t4;
         let t8 = -2.0 * t7;
-        let t9 = t6 + t8;
-        let t10 = 2.25 * t4;
-        let t11 = -2.25 * t4;
-        let t12 = t9 + t11;
-        let t13 = -0.15625 + t12;
-        let t14 = 0.5 * t5;
-        let t15 = t8 + t14;
-        let t16 = t10 + t15;
-        let t17 = 0.15625 + t16;
-        let c0: bool = t2 <= 1.5;
-        let t18: f64 = if c0 { t17 } else { 1.0 };
-        let c1: bool = t2 <= 0.5;
-        let t19: f64 = if c1 { t2 } else { t18 };
-        let c2: bool = t2 < -0.5;
-        let t20: f64 = if c2 { t13 } else { t19 };
-        let c3: bool = t2 < -1.5;
-        let t21: f64 = if c3 { -1.0 } else { t20 };
-        let t22 = 2.0 * t7;
-        let t23 = -6.0 * t4;
-        let t24 = t8 + t23;
-        let t25 = 4.5 * t2;
-        let t26 = -4.5 * t2;
-        let t27 = t24 + t26;
-        let t28 = t22 + t23;
-        let t29 = t25 + t28;
-        let t30: f64 = if c0 { t29 } else { 0.0 };
-        let t31: f64 = if c1 { 1.0 } else { t30 };
-        let t32: f64 = if c2 { t27 } else { t31 };
-        let t33: f64 = if c3 { 0.0 } else { t32 };
+        let c2: bool = t2 <= 0.5;
+        let c3: bool = t2 <= 1.5;
+        let t9: f64 = if c0 {
+            -1.0
+        } else {
+            let t10: f64 = if c1 {
+                let t11 = t6 + t8;
+                let t12 = -2.25 * t4;
+                let t13 = t11 + t12;
+                let t14 = -0.15625 + t13;
+                t14
+            } else {
+                let t15: f64 = if c2 {
+                    t2
+                } else {
+                    let t16: f64 = if c3 {
+                        let t17 = 2.25 * t4;
+                        let t18 = 0.5 * t5;
+                        let t19 = t8 + t18;
+                        let t20 = t17 + t19;
+                        let t21 = 0.15625 + t20;
+                        t21
+                    } else {
+                        1.0
+                    };
+                    t16
+                };
+                t15
+            };
+            t10
+        };
+        let t22: f64 = if c0 {
+            0.0
+        } else {
+            let t23 = -6.0 * t4;
+            let t24: f64 = if c1 {
+                let t25 = t8 + t23;
+                let t26 = -4.5 * t2;
+                let t27 = t25 + t26;
+                t27
+            } else {
+                let t28: f64 = if c2 {
+                    1.0
+                } else {
+                    let t29: f64 = if c3 {
+                        let t30 = 2.0 * t7;
+                        let t31 = 4.5 * t2;
+                        let t32 = t30 + t23;
+                        let t33 = t31 + t32;
+                        t33
+                    } else {
+                        0.0
+                    };
+                    t29
+                };
+                t28
+            };
+            t24
+        };
+        let c4: bool = t3 < -1.5;
+        let c5: bool = t3 < -0.5;
         let t34 = t3 * t3;
         let t35 = t34 * t34;
         let t36 = -0.5 * t35;
         let t37 = t3 * t34;
         let t38 = -2.0 * t37;
-        let t39 = t36 + t38;
-        let t40 = 2.25 * t34;
-        let t41 = -2.25 * t34;
-        let t42 = t39 + t41;
-        let t43 = -0.15625 + t42;
-        let t44 = 0.5 * t35;
-        let t45 = t38 + t44;
-        let t46 = t40 + t45;
-        let t47 = 0.15625 + t46;
-        let c4: bool = t3 <= 1.5;
-        let t48: f64 = if c4 { t47 } else { 1.0 };
-        let c5: bool = t3 <= 0.5;
-        let t49: f64 = if c5 { t3 } else { t48 };
-        let c6: bool = t3 < -0.5;
-        let t50: f64 = if c6 { t43 } else { t49 };
-        let c7: bool = t3 < -1.5;
-        let t51: f64 = if c7 { -1.0 } else { t50 };
-        let t52 = 2.0 * t37;
-        let t53 = -6.0 * t34;
-        let t54 = t38 + t53;
-        let t55 = 4.5 * t3;
-        let t56 = -4.5 * t3;
-        let t57 = t54 + t56;
-        let t58 = t52 + t53;
-        let t59 = t55 + t58;
-        let t60: f64 = if c4 { t59 } else { 0.0 };
-        let t61: f64 = if c5 { 1.0 } else { t60 };
-        let t62: f64 = if c6 { t57 } else { t61 };
-        let t63: f64 = if c7 { 0.0 } else { t62 };
-        let t64 = -0.525 - t2;
-        let t65 = t2 * t5;
-        let t66 = -0.1 * t65;
-        let t67 = t6 + t66;
-        let t68 = 0.75 * t7;
-        let t69 = -0.75 * t7;
-        let t70 = t67 + t69;
-        let t71 = 0.15625 * t2;
-        let t72 = -0.15625 * t2;
-        let t73 = t70 + t72;
-        let t74 = -0.018750000000000003 + t73;
-        let t75 = 0.5 * t4;
-        let t76 = 0.1 * t65;
-        let t77 = t6 + t76;
-        let t78 = t68 + t77;
-        let t79 = t71 + t78;
-        let t80 = -0.018750000000000003 + t79;
-        let t81 = t2 + -0.525;
-        let t82: f64 = if c0 { t80 } else { t81 };
-        let t83: f64 = if c1 { t75 } else { t82 };
-        let t84: f64 = if c2 { t74 } else { t83 };
-        let t85: f64 = if c3 { t64 } else { t84 };
-        let t86 = params.k * t85;
-        let t87 = -0.525 - t3;
-        let t88 = t3 * t35;
-        let t89 = -0.1 * t88;
-        let t90 = t36 + t89;
-        let t91 = 0.75 * t37;
-        let t92 = -0.75 * t37;
-        let t93 = t90 + t92;
-        let t94 = 0.15625 * t3;
-        let t95 = -0.15625 * t3;
-        let t96 = t93 + t95;
-        let t97 = -0.018750000000000003 + t96;
-        let t98 = 0.5 * t34;
-        let t99 = 0.1 * t88;
-        let t100 = t36 + t99;
-        let t101 = t91 + t100;
-        let t102 = t94 + t101;
-        let t103 = -0.018750000000000003 + t102;
-        let t104 = t3 + -0.525;
-        let t105: f64 = if c4 { t103 } else { t104 };
-        let t106: f64 = if c5 { t98 } else { t105 };
-        let t107: f64 = if c6 { t97 } else { t106 };
-        let t108: f64 = if c7 { t87 } else { t107 };
-        let t109 = params.k * t108;
-        let t110 = params.k * t21;
-        let t111 = t21 * t110;
+        let c6: bool = t3 <= 0.5;
+        let c7: bool = t3 <= 1.5;
+        let t39: f64 = if c4 {
+            -1.0
+        } else {
+            let t40: f64 = if c5 {
+                let t41 = t36 + t38;
+                let t42 = -2.25 * t34;
+                let t43 = t41 + t42;
+                let t44 = -0.15625 + t43;
+                t44
+            } else {
+                let t45: f64 = if c6 {
+                    t3
+                } else {
+                    let t46: f64 = if c7 {
+                        let t47 = 2.25 * t34;
+                        let t48 = 0.5 * t35;
+                        let t49 = t38 + t48;
+                        let t50 = t47 + t49;
+                        let t51 = 0.15625 + t50;
+                        t51
+                    } else {
+                        1.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t40
+        };
+        let t52: f64 = if c4 {
+            0.0
+        } else {
+            let t53 = -6.0 * t34;
+            let t54: f64 = if c5 {
+                let t55 = t38 + t53;
+                let t56 = -4.5 * t3;
+                let t57 = t55 + t56;
+                t57
+            } else {
+                let t58: f64 = if c6 {
+                    1.0
+                } else {
+                    let t59: f64 = if c7 {
+                        let t60 = 2.0 * t37;
+                        let t61 = 4.5 * t3;
+                        let t62 = t60 + t53;
+                        let t63 = t61 + t62;
+                        t63
+                    } else {
+                        0.0
+                    };
+                    t59
+                };
+                t58
+            };
+            t54
+        };
+        let t64: f64 = if c0 {
+            let t65 = -0.525 - t2;
+            t65
+        } else {
+            let t66 = t2 * t5;
+            let t67: f64 = if c1 {
+                let t68 = -0.1 * t66;
+                let t69 = t6 + t68;
+                let t70 = -0.75 * t7;
+                let t71 = t69 + t70;
+                let t72 = -0.15625 * t2;
+                let t73 = t71 + t72;
+                let t74 = -0.018750000000000003 + t73;
+                t74
+            } else {
+                let t75: f64 = if c2 {
+                    let t76 = 0.5 * t4;
+                    t76
+                } else {
+                    let t77: f64 = if c3 {
+                        let t78 = 0.75 * t7;
+                        let t79 = 0.15625 * t2;
+                        let t80 = 0.1 * t66;
+                        let t81 = t6 + t80;
+                        let t82 = t78 + t81;
+                        let t83 = t79 + t82;
+                        let t84 = -0.018750000000000003 + t83;
+                        t84
+                    } else {
+                        let t85 = t2 + -0.525;
+                        t85
+                    };
+                    t77
+                };
+                t75
+            };
+            t67
+        };
+        let t86 = params.k * t64;
+        let t87: f64 = if c4 {
+            let t88 = -0.525 - t3;
+            t88
+        } else {
+            let t89 = t3 * t35;
+            let t90: f64 = if c5 {
+                let t91 = -0.1 * t89;
+                let t92 = t36 + t91;
+                let t93 = -0.75 * t37;
+                let t94 = t92 + t93;
+                let t95 = -0.15625 * t3;
+                let t96 = t94 + t95;
+                let t97 = -0.018750000000000003 + t96;
+                t97
+            } else {
+                let t98: f64 = if c6 {
+                    let t99 = 0.5 * t34;
+                    t99
+                } else {
+                    let t100: f64 = if c7 {
+                        let t101 = 0.75 * t37;
+                        let t102 = 0.15625 * t3;
+                        let t103 = 0.1 * t89;
+                        let t104 = t36 + t103;
+                        let t105 = t101 + t104;
+                        let t106 = t102 + t105;
+                        let t107 = -0.018750000000000003 + t106;
+                        t107
+                    } else {
+                        let t108 = t3 + -0.525;
+                        t108
+                    };
+                    t100
+                };
+                t98
+            };
+            t90
+        };
+        let t109 = params.k * t87;
+        let t110 = params.k * t9;
+        let t111 = t9 * t110;
         let t112 = -t111;
-        let t113 = params.k * t51;
-        let t114 = t51 * t113;
+        let t113 = params.k * t39;
+        let t114 = t39 * t113;
         let t115 = -t114;
         let t116 = params.k_r * params.w;
         let t117 = state.v[0] - p_star[1][0];
+        let c8: bool = t117 < -2.0;
         let t118 = t117 * t117;
         let t119 = t117 * t118;
         let t120 = 4.0 * t119;
-        let t121 = 18.0 * t118;
-        let t122 = t120 + t121;
-        let t123 = 28.0 * t117;
-        let t124 = t122 + t123;
-        let t125 = 15.0 + t124;
-        let t126 = 0.041666666666666664 * t125;
-        let t127 = 1.0 + t117;
-        let t128 = t127 * t127;
-        let t129 = t128 * t128;
-        let t130 = -0.041666666666666664 * t129;
-        let t131 = -1.0 + t117;
-        let t132 = t131 * t131;
-        let t133 = t132 * t132;
-        let t134 = 0.041666666666666664 * t133;
-        let t135 = -18.0 * t118;
-        let t136 = t120 + t135;
-        let t137 = t123 + t136;
-        let t138 = -15.0 + t137;
-        let t139 = 0.041666666666666664 * t138;
-        let c8: bool = t117 <= 2.0;
-        let t140: f64 = if c8 { t134 } else { t139 };
-        let c9: bool = t117 <= 1.0;
-        let t141: f64 = if c9 { 0.0 } else { t140 };
-        let c10: bool = t117 < -1.0;
-        let t142: f64 = if c10 { t130 } else { t141 };
-        let c11: bool = t117 < -2.0;
-        let t143: f64 = if c11 { t126 } else { t142 };
-        let t144 = t117 + t143;
+        let t121 = 28.0 * t117;
+        let c9: bool = t117 < -1.0;
+        let t122 = 1.0 + t117;
+        let t123 = t122 * t122;
+        let c10: bool = t117 <= 1.0;
+        let c11: bool = t117 <= 2.0;
+        let t124 = -1.0 + t117;
+        let t125 = t124 * t124;
+        let t126: f64 = if c8 {
+            let t127 = 18.0 * t118;
+            let t128 = t120 + t127;
+            let t129 = t128 + t121;
+            let t130 = 15.0 + t129;
+            let t131 = 0.041666666666666664 * t130;
+            t131
+        } else {
+            let t132: f64 = if c9 {
+                let t133 = t123 * t123;
+                let t134 = -0.041666666666666664 * t133;
+                t134
+            } else {
+                let t135: f64 = if c10 {
+                    0.0
+                } else {
+                    let t136: f64 = if c11 {
+                        let t137 = t125 * t125;
+                        let t138 = 0.041666666666666664 * t137;
+                        t138
+                    } else {
+                        let t139 = -18.0 * t118;
+                        let t140 = t120 + t139;
+                        let t141 = t121 + t140;
+                        let t142 = -15.0 + t141;
+                        let t143 = 0.041666666666666664 * t142;
+                        t143
+                    };
+                    t136
+                };
+                t135
+            };
+            t132
+        };
+        let t144 = t117 + t126;
         let t145 = 12.0 * t118;
-        let t146 = 36.0 * t117;
-        let t147 = t145 + t146;
-        let t148 = 28.0 + t147;
-        let t149 = 0.041666666666666664 * t148;
-        let t150 = t127 * t128;
-        let t151 = -0.16666666666666666 * t150;
-        let t152 = t131 * t132;
-        let t153 = 0.16666666666666666 * t152;
-        let t154 = -36.0 * t117;
-        let t155 = t145 + t154;
-        let t156 = 28.0 + t155;
-        let t157 = 0.041666666666666664 * t156;
-        let t158: f64 = if c8 { t153 } else { t157 };
-        let t159: f64 = if c9 { 0.0 } else { t158 };
-        let t160: f64 = if c10 { t151 } else { t159 };
-        let t161: f64 = if c11 { t149 } else { t160 };
-        let t162 = 1.0 + t161;
-        let t163 = t21 + t144;
+        let t146: f64 = if c8 {
+            let t147 = 36.0 * t117;
+            let t148 = t145 + t147;
+            let t149 = 28.0 + t148;
+            let t150 = 0.041666666666666664 * t149;
+            t150
+        } else {
+            let t151: f64 = if c9 {
+                let t152 = t122 * t123;
+                let t153 = -0.16666666666666666 * t152;
+                t153
+            } else {
+                let t154: f64 = if c10 {
+                    0.0
+                } else {
+                    let t155: f64 = if c11 {
+                        let t156 = t124 * t125;
+                        let t157 = 0.16666666666666666 * t156;
+                        t157
+                    } else {
+                        let t158 = -36.0 * t117;
+                        let t159 = t145 + t158;
+                        let t160 = 28.0 + t159;
+                        let t161 = 0.041666666666666664 * t160;
+                        t161
+                    };
+                    t155
+                };
+                t154
+            };
+            t151
+        };
+        let t162 = 1.0 + t146;
+        let t163 = t9 + t144;
+        let c12: bool = t163 < -1.5;
+        let c13: bool = t163 < -0.5;
         let t164 = t163 * t163;
-        let t165 = t164 * t164;
-        let t166 = -0.5 * t165;
-        let t167 = t163 * t164;
-        let t168 = -2.0 * t167;
-        let t169 = t166 + t168;
-        let t170 = 2.25 * t164;
-        let t171 = -2.25 * t164;
-        let t172 = t169 + t171;
-        let t173 = -0.15625 + t172;
-        let t174 = 0.5 * t165;
-        let t175 = t168 + t174;
-        let t176 = t170 + t175;
-        let t177 = 0.15625 + t176;
-        let c12: bool = t163 <= 1.5;
-        let t178: f64 = if c12 { t177 } else { 1.0 };
-        let c13: bool = t163 <= 0.5;
-        let t179: f64 = if c13 { t163 } else { t178 };
-        let c14: bool = t163 < -0.5;
-        let t180: f64 = if c14 { t173 } else { t179 };
-        let c15: bool = t163 < -1.5;
-        let t181: f64 = if c15 { -1.0 } else { t180 };
-        let t182 = -t181;
-        let t183 = t21 + t117;
+        let c14: bool = t163 <= 0.5;
+        let c15: bool = t163 <= 1.5;
+        let t165: f64 = if c12 {
+            -1.0
+        } else {
+            let t166 = t164 * t164;
+            let t167 = t163 * t164;
+            let t168 = -2.0 * t167;
+            let t169: f64 = if c13 {
+                let t170 = -0.5 * t166;
+                let t171 = t170 + t168;
+                let t172 = -2.25 * t164;
+                let t173 = t171 + t172;
+                let t174 = -0.15625 + t173;
+                t174
+            } else {
+                let t175: f64 = if c14 {
+                    t163
+                } else {
+                    let t176: f64 = if c15 {
+                        let t177 = 2.25 * t164;
+                        let t178 = 0.5 * t166;
+                        let t179 = t168 + t178;
+                        let t180 = t177 + t179;
+                        let t181 = 0.15625 + t180;
+                        t181
+                    } else {
+                        1.0
+                    };
+                    t176
+                };
+                t175
+            };
+            t169
+        };
+        let t182 = -t165;
+        let c16: bool = (t117 >= -1.0) && (c10);
+        let t183 = t9 + t117;
         let t184 = 1.0 / t183;
-        let t185 = t143 * t184;
+        let t185 = t126 * t184;
         let t186 = 1.0 + t185;
         let t187 = 1.0 / t186;
-        let c16: bool = (t117 >= -1.0) && (c9);
         let t188: f64 = if c16 { 1.0 } else { t187 };
         let t189 = params.k * t188;
-        let t190 = t21 * t189;
+        let t190 = t9 * t189;
         let t191 = 1.0 / t162;
         let t192 = t190 * t191;
         let t193 = t182 - t192;
-        let t194 = t33 * t117;
+        let t194 = t22 * t117;
         let t195 = t191 * t194;
         let t196 = t193 - t195;
         let t197 = p_star[2][0] + t196;
         let t198 = state.v[1] - p_star[1][1];
+        let c17: bool = t198 < -2.0;
         let t199 = t198 * t198;
         let t200 = t198 * t199;
         let t201 = 4.0 * t200;
-        let t202 = 18.0 * t199;
-        let t203 = t201 + t202;
-        let t204 = 28.0 * t198;
-        let t205 = t203 + t204;
-        let t206 = 15.0 + t205;
-        let t207 = 0.041666666666666664 * t206;
-        let t208 = 1.0 + t198;
-        let t209 = t208 * t208;
-        let t210 = t209 * t209;
-        let t211 = -0.041666666666666664 * t210;
-        let t212 = -1.0 + t198;
-        let t213 = t212 * t212;
-        let t214 = t213 * t213;
-        let t215 = 0.041666666666666664 * t214;
-        let t216 = -18.0 * t199;
-        let t217 = t201 + t216;
-        let t218 = t204 + t217;
-        let t219 = -15.0 + t218;
-        let t220 = 0.041666666666666664 * t219;
-        let c17: bool = t198 <= 2.0;
-        let t221: f64 = if c17 { t215 } else { t220 };
-        let c18: bool = t198 <= 1.0;
-        let t222: f64 = if c18 { 0.0 } else { t221 };
-        let c19: bool = t198 < -1.0;
-        let t223: f64 = if c19 { t211 } else { t222 };
-        let c20: bool = t198 < -2.0;
-        let t224: f64 = if c20 { t207 } else { t223 };
-        let t225 = t198 + t224;
+        let t202 = 28.0 * t198;
+        let c18: bool = t198 < -1.0;
+        let t203 = 1.0 + t198;
+        let t204 = t203 * t203;
+        let c19: bool = t198 <= 1.0;
+        let c20: bool = t198 <= 2.0;
+        let t205 = -1.0 + t198;
+        let t206 = t205 * t205;
+        let t207: f64 = if c17 {
+            let t208 = 18.0 * t199;
+            let t209 = t201 + t208;
+            let t210 = t209 + t202;
+            let t211 = 15.0 + t210;
+            let t212 = 0.041666666666666664 * t211;
+            t212
+        } else {
+            let t213: f64 = if c18 {
+                let t214 = t204 * t204;
+                let t215 = -0.041666666666666664 * t214;
+                t215
+            } else {
+                let t216: f64 = if c19 {
+                    0.0
+                } else {
+                    let t217: f64 = if c20 {
+                        let t218 = t206 * t206;
+                        let t219 = 0.041666666666666664 * t218;
+                        t219
+                    } else {
+                        let t220 = -18.0 * t199;
+                        let t221 = t201 + t220;
+                        let t222 = t202 + t221;
+                        let t223 = -15.0 + t222;
+                        let t224 = 0.041666666666666664 * t223;
+                        t224
+                    };
+                    t217
+                };
+                t216
+            };
+            t213
+        };
+        let t225 = t198 + t207;
         let t226 = 12.0 * t199;
-        let t227 = 36.0 * t198;
-        let t228 = t226 + t227;
-        let t229 = 28.0 + t228;
-        let t230 = 0.041666666666666664 * t229;
-        let t231 = t208 * t209;
-        let t232 = -0.16666666666666666 * t231;
-        let t233 = t212 * t213;
-        let t234 = 0.16666666666666666 * t233;
-        let t235 = -36.0 * t198;
-        let t236 = t226 + t235;
-        let t237 = 28.0 + t236;
-        let t238 = 0.041666666666666664 * t237;
-        let t239: f64 = if c17 { t234 } else { t238 };
-        let t240: f64 = if c18 { 0.0 } else { t239 };
-        let t241: f64 = if c19 { t232 } else { t240 };
-        let t242: f64 = if c20 { t230 } else { t241 };
-        let t243 = 1.0 + t242;
-        let t244 = t51 + t225;
+        let t227: f64 = if c17 {
+            let t228 = 36.0 * t198;
+            let t229 = t226 + t228;
+            let t230 = 28.0 + t229;
+            let t231 = 0.041666666666666664 * t230;
+            t231
+        } else {
+            let t232: f64 = if c18 {
+                let t233 = t203 * t204;
+                let t234 = -0.16666666666666666 * t233;
+                t234
+            } else {
+                let t235: f64 = if c19 {
+                    0.0
+                } else {
+                    let t236: f64 = if c20 {
+                        let t237 = t205 * t206;
+                        let t238 = 0.16666666666666666 * t237;
+                        t238
+                    } else {
+                        let t239 = -36.0 * t198;
+                        let t240 = t226 + t239;
+                        let t241 = 28.0 + t240;
+                        let t242 = 0.041666666666666664 * t241;
+                        t242
+                    };
+                    t236
+                };
+                t235
+            };
+            t232
+        };
+        let t243 = 1.0 + t227;
+        let t244 = t39 + t225;
+        let c21: bool = t244 < -1.5;
+        let c22: bool = t244 < -0.5;
         let t245 = t244 * t244;
-        let t246 = t245 * t245;
-        let t247 = -0.5 * t246;
-        let t248 = t244 * t245;
-        let t249 = -2.0 * t248;
-        let t250 = t247 + t249;
-        let t251 = 2.25 * t245;
-        let t252 = -2.25 * t245;
-        let t253 = t250 + t252;
-        let t254 = -0.15625 + t253;
-        let t255 = 0.5 * t246;
-        let t256 = t249 + t255;
-        let t257 = t251 + t256;
-        let t258 = 0.15625 + t257;
-        let c21: bool = t244 <= 1.5;
-        let t259: f64 = if c21 { t258 } else { 1.0 };
-        let c22: bool = t244 <= 0.5;
-        let t260: f64 = if c22 { t244 } else { t259 };
-        let c23: bool = t244 < -0.5;
-        let t261: f64 = if c23 { t254 } else { t260 };
-        let c24: bool = t244 < -1.5;
-        let t262: f64 = if c24 { -1.0 } else { t261 };
-        let t263 = -t262;
-        let t264 = t51 + t198;
+        let c23: bool = t244 <= 0.5;
+        let c24: bool = t244 <= 1.5;
+        let t246: f64 = if c21 {
+            -1.0
+        } else {
+            let t247 = t245 * t245;
+            let t248 = t244 * t245;
+            let t249 = -2.0 * t248;
+            let t250: f64 = if c22 {
+                let t251 = -0.5 * t247;
+                let t252 = t251 + t249;
+                let t253 = -2.25 * t245;
+                let t254 = t252 + t253;
+                let t255 = -0.15625 + t254;
+                t255
+            } else {
+                let t256: f64 = if c23 {
+                    t244
+                } else {
+                    let t257: f64 = if c24 {
+                        let t258 = 2.25 * t245;
+                        let t259 = 0.5 * t247;
+                        let t260 = t249 + t259;
+                        let t261 = t258 + t260;
+                        let t262 = 0.15625 + t261;
+                        t262
+                    } else {
+                        1.0
+                    };
+                    t257
+                };
+                t256
+            };
+            t250
+        };
+        let t263 = -t246;
+        let c25: bool = (t198 >= -1.0) && (c19);
+        let t264 = t39 + t198;
         let t265 = 1.0 / t264;
-        let t266 = t224 * t265;
+        let t266 = t207 * t265;
         let t267 = 1.0 + t266;
         let t268 = 1.0 / t267;
-        let c25: bool = (t198 >= -1.0) && (c18);
         let t269: f64 = if c25 { 1.0 } else { t268 };
         let t270 = params.k * t269;
-        let t271 = t51 * t270;
+        let t271 = t39 * t270;
         let t272 = 1.0 / t243;
         let t273 = t271 * t272;
         let t274 = t263 - t273;
-        let t275 = t63 * t198;
+        let t275 = t52 * t198;
         let t276 = t272 * t275;
         let t277 = t274 - t276;
         let t278 = params.g + t277;
@@ -776,129 +968,213 @@ pub mod bounded_thesis {
         let t289 = t279 * t287;
         let t290 = t2 * t117;
         let t291 = t4 * t290;
-        let t292 = 2.0 * t291;
-        let t293 = -2.0 * t291;
-        let t294 = t4 * t117;
-        let t295 = t2 * t290;
-        let t296 = 2.0 * t295;
-        let t297 = t294 + t296;
-        let t298 = -2.0 * t297;
-        let t299 = t293 + t298;
-        let t300 = 4.5 * t290;
-        let t301 = -4.5 * t290;
-        let t302 = t299 + t301;
-        let t303 = t292 + t298;
-        let t304 = t300 + t303;
-        let t305: f64 = if c0 { t304 } else { 0.0 };
-        let t306: f64 = if c1 { t117 } else { t305 };
-        let t307: f64 = if c2 { t302 } else { t306 };
-        let t308: f64 = if c3 { 0.0 } else { t307 };
-        let t309 = 2.0 * t297;
-        let t310 = -12.0 * t290;
-        let t311 = t298 + t310;
-        let t312 = 4.5 * t117;
-        let t313 = -4.5 * t117;
-        let t314 = t311 + t313;
-        let t315 = t309 + t310;
-        let t316 = t312 + t315;
-        let t317: f64 = if c0 { t316 } else { 0.0 };
-        let t318: f64 = if c1 { 0.0 } else { t317 };
-        let t319: f64 = if c2 { t314 } else { t318 };
-        let t320: f64 = if c3 { 0.0 } else { t319 };
+        let t292 = -2.0 * t291;
+        let t293 = t4 * t117;
+        let t294 = t2 * t290;
+        let t295 = 2.0 * t294;
+        let t296 = t293 + t295;
+        let t297 = -2.0 * t296;
+        let t298: f64 = if c0 {
+            0.0
+        } else {
+            let t299: f64 = if c1 {
+                let t300 = t292 + t297;
+                let t301 = -4.5 * t290;
+                let t302 = t300 + t301;
+                t302
+            } else {
+                let t303: f64 = if c2 {
+                    t117
+                } else {
+                    let t304: f64 = if c3 {
+                        let t305 = 2.0 * t291;
+                        let t306 = 4.5 * t290;
+                        let t307 = t305 + t297;
+                        let t308 = t306 + t307;
+                        t308
+                    } else {
+                        0.0
+                    };
+                    t304
+                };
+                t303
+            };
+            t299
+        };
+        let t309: f64 = if c0 {
+            0.0
+        } else {
+            let t310 = -12.0 * t290;
+            let t311: f64 = if c1 {
+                let t312 = t297 + t310;
+                let t313 = -4.5 * t117;
+                let t314 = t312 + t313;
+                t314
+            } else {
+                let t315: f64 = if c2 {
+                    0.0
+                } else {
+                    let t316: f64 = if c3 {
+                        let t317 = 2.0 * t296;
+                        let t318 = 4.5 * t117;
+                        let t319 = t317 + t310;
+                        let t320 = t318 + t319;
+                        t320
+                    } else {
+                        0.0
+                    };
+                    t316
+                };
+                t315
+            };
+            t311
+        };
         let t321 = -p_star[2][0];
-        let t322 = t184 * t184;
-        let t323 = t187 * t187;
-        let t324 = t189 * t308;
-        let t325 = t191 * t191;
-        let t326 = t117 * t320;
-        let t327 = t0 * t282;
-        let t328 = t321 - t327;
-        let t329 = t117 * t328;
-        let t330 = t118 * t328;
-        let t331 = t117 * t329;
-        let t332 = 2.0 * t331;
-        let t333 = t330 + t332;
-        let t334 = 4.0 * t333;
-        let t335 = 36.0 * t329;
-        let t336 = t334 + t335;
-        let t337 = 28.0 * t328;
-        let t338 = t336 + t337;
-        let t339 = 0.041666666666666664 * t338;
-        let t340 = t127 * t328;
-        let t341 = t128 * t340;
-        let t342 = -0.16666666666666666 * t341;
-        let t343 = t131 * t328;
-        let t344 = t132 * t343;
-        let t345 = 0.16666666666666666 * t344;
-        let t346 = -36.0 * t329;
-        let t347 = t334 + t346;
-        let t348 = t337 + t347;
-        let t349 = 0.041666666666666664 * t348;
-        let t350: f64 = if c8 { t345 } else { t349 };
-        let t351: f64 = if c9 { 0.0 } else { t350 };
-        let t352: f64 = if c10 { t342 } else { t351 };
-        let t353: f64 = if c11 { t339 } else { t352 };
-        let t354 = t328 + t353;
-        let t355 = 24.0 * t329;
-        let t356 = 36.0 * t328;
-        let t357 = t355 + t356;
-        let t358 = 0.041666666666666664 * t357;
-        let t359 = t128 * t328;
-        let t360 = t127 * t340;
-        let t361 = 2.0 * t360;
-        let t362 = t359 + t361;
-        let t363 = -0.16666666666666666 * t362;
-        let t364 = t132 * t328;
-        let t365 = t131 * t343;
-        let t366 = 2.0 * t365;
-        let t367 = t364 + t366;
-        let t368 = 0.16666666666666666 * t367;
-        let t369 = -36.0 * t328;
-        let t370 = t355 + t369;
-        let t371 = 0.041666666666666664 * t370;
-        let t372: f64 = if c8 { t368 } else { t371 };
-        let t373: f64 = if c9 { 0.0 } else { t372 };
-        let t374: f64 = if c10 { t363 } else { t373 };
-        let t375: f64 = if c11 { t358 } else { t374 };
-        let t376 = t308 + t354;
-        let t377 = t163 * t376;
-        let t378 = t164 * t377;
-        let t379 = 2.0 * t378;
-        let t380 = -2.0 * t378;
-        let t381 = t164 * t376;
-        let t382 = t163 * t377;
-        let t383 = 2.0 * t382;
-        let t384 = t381 + t383;
-        let t385 = -2.0 * t384;
-        let t386 = t380 + t385;
-        let t387 = 4.5 * t377;
-        let t388 = -4.5 * t377;
-        let t389 = t386 + t388;
-        let t390 = t379 + t385;
-        let t391 = t387 + t390;
-        let t392: f64 = if c12 { t391 } else { 0.0 };
-        let t393: f64 = if c13 { t376 } else { t392 };
-        let t394: f64 = if c14 { t389 } else { t393 };
-        let t395: f64 = if c15 { 0.0 } else { t394 };
-        let t396 = -t395;
-        let t397 = t308 + t328;
-        let t398 = t322 * t397;
-        let t399 = t184 * t353;
-        let t400 = t143 * t398;
-        let t401 = t399 - t400;
-        let t402 = t323 * t401;
-        let t403 = -t402;
-        let t404: f64 = if c16 { 0.0 } else { t403 };
-        let t405 = params.k * t404;
-        let t406 = t21 * t405;
-        let t407 = t324 + t406;
-        let t408 = t325 * t375;
+        let t322 = t189 * t298;
+        let t323 = t191 * t191;
+        let t324 = t117 * t309;
+        let t325 = t0 * t282;
+        let t326 = t321 - t325;
+        let t327 = t117 * t326;
+        let t328 = t118 * t326;
+        let t329 = t117 * t327;
+        let t330 = 2.0 * t329;
+        let t331 = t328 + t330;
+        let t332 = 4.0 * t331;
+        let t333 = 28.0 * t326;
+        let t334 = t122 * t326;
+        let t335 = t124 * t326;
+        let t336: f64 = if c8 {
+            let t337 = 36.0 * t327;
+            let t338 = t332 + t337;
+            let t339 = t338 + t333;
+            let t340 = 0.041666666666666664 * t339;
+            t340
+        } else {
+            let t341: f64 = if c9 {
+                let t342 = t123 * t334;
+                let t343 = -0.16666666666666666 * t342;
+                t343
+            } else {
+                let t344: f64 = if c10 {
+                    0.0
+                } else {
+                    let t345: f64 = if c11 {
+                        let t346 = t125 * t335;
+                        let t347 = 0.16666666666666666 * t346;
+                        t347
+                    } else {
+                        let t348 = -36.0 * t327;
+                        let t349 = t332 + t348;
+                        let t350 = t333 + t349;
+                        let t351 = 0.041666666666666664 * t350;
+                        t351
+                    };
+                    t345
+                };
+                t344
+            };
+            t341
+        };
+        let t352 = t326 + t336;
+        let t353 = 24.0 * t327;
+        let t354: f64 = if c8 {
+            let t355 = 36.0 * t326;
+            let t356 = t353 + t355;
+            let t357 = 0.041666666666666664 * t356;
+            t357
+        } else {
+            let t358: f64 = if c9 {
+                let t359 = t123 * t326;
+                let t360 = t122 * t334;
+                let t361 = 2.0 * t360;
+                let t362 = t359 + t361;
+                let t363 = -0.16666666666666666 * t362;
+                t363
+            } else {
+                let t364: f64 = if c10 {
+                    0.0
+                } else {
+                    let t365: f64 = if c11 {
+                        let t366 = t125 * t326;
+                        let t367 = t124 * t335;
+                        let t368 = 2.0 * t367;
+                        let t369 = t366 + t368;
+                        let t370 = 0.16666666666666666 * t369;
+                        t370
+                    } else {
+                        let t371 = -36.0 * t326;
+                        let t372 = t353 + t371;
+                        let t373 = 0.041666666666666664 * t372;
+                        t373
+                    };
+                    t365
+                };
+                t364
+            };
+            t358
+        };
+        let t374 = t298 + t352;
+        let t375 = t163 * t374;
+        let t376: f64 = if c12 {
+            0.0
+        } else {
+            let t377 = t164 * t375;
+            let t378 = t164 * t374;
+            let t379 = t163 * t375;
+            let t380 = 2.0 * t379;
+            let t381 = t378 + t380;
+            let t382 = -2.0 * t381;
+            let t383: f64 = if c13 {
+                let t384 = -2.0 * t377;
+                let t385 = t384 + t382;
+                let t386 = -4.5 * t375;
+                let t387 = t385 + t386;
+                t387
+            } else {
+                let t388: f64 = if c14 {
+                    t374
+                } else {
+                    let t389: f64 = if c15 {
+                        let t390 = 2.0 * t377;
+                        let t391 = 4.5 * t375;
+                        let t392 = t390 + t382;
+                        let t393 = t391 + t392;
+                        t393
+                    } else {
+                        0.0
+                    };
+                    t389
+                };
+                t388
+            };
+            t383
+        };
+        let t394 = -t376;
+        let t395: f64 = if c16 {
+            0.0
+        } else {
+            let t396 = t184 * t184;
+            let t397 = t187 * t187;
+            let t398 = t298 + t326;
+            let t399 = t396 * t398;
+            let t400 = t184 * t336;
+            let t401 = t126 * t399;
+            let t402 = t400 - t401;
+            let t403 = t397 * t402;
+            let t404 = -t403;
+            t404
+        };
+        let t405 = params.k * t395;
+        let t406 = t9 * t405;
+        let t407 = t322 + t406;
+        let t408 = t323 * t354;
         let t409 = t191 * t407;
         let t410 = t190 * t408;
         let t411 = t409 - t410;
-        let t412 = t396 - t411;
-        let t413 = t33 * t328;
-        let t414 = t326 + t413;
+        let t412 = t394 - t411;
+        let t413 = t22 * t326;
+        let t414 = t324 + t413;
         let t415 = t194 * t408;
         let t416 = t191 * t414;
         let t417 = t416 - t415;
@@ -906,129 +1182,213 @@ pub mod bounded_thesis {
         let t419 = p_star[3][0] + t418;
         let t420 = t3 * t198;
         let t421 = t34 * t420;
-        let t422 = 2.0 * t421;
-        let t423 = -2.0 * t421;
-        let t424 = t34 * t198;
-        let t425 = t3 * t420;
-        let t426 = 2.0 * t425;
-        let t427 = t424 + t426;
-        let t428 = -2.0 * t427;
-        let t429 = t423 + t428;
-        let t430 = 4.5 * t420;
-        let t431 = -4.5 * t420;
-        let t432 = t429 + t431;
-        let t433 = t422 + t428;
-        let t434 = t430 + t433;
-        let t435: f64 = if c4 { t434 } else { 0.0 };
-        let t436: f64 = if c5 { t198 } else { t435 };
-        let t437: f64 = if c6 { t432 } else { t436 };
-        let t438: f64 = if c7 { 0.0 } else { t437 };
-        let t439 = 2.0 * t427;
-        let t440 = -12.0 * t420;
-        let t441 = t428 + t440;
-        let t442 = 4.5 * t198;
-        let t443 = -4.5 * t198;
-        let t444 = t441 + t443;
-        let t445 = t439 + t440;
-        let t446 = t442 + t445;
-        let t447: f64 = if c4 { t446 } else { 0.0 };
-        let t448: f64 = if c5 { 0.0 } else { t447 };
-        let t449: f64 = if c6 { t444 } else { t448 };
-        let t450: f64 = if c7 { 0.0 } else { t449 };
-        let t451 = t265 * t265;
-        let t452 = t268 * t268;
-        let t453 = t270 * t438;
-        let t454 = t272 * t272;
-        let t455 = t198 * t450;
-        let t456 = t1 * t282;
-        let t457 = t456 - params.g;
-        let t458 = t457 - p_star[2][1];
-        let t459 = t198 * t458;
-        let t460 = t199 * t458;
-        let t461 = t198 * t459;
-        let t462 = 2.0 * t461;
-        let t463 = t460 + t462;
-        let t464 = 4.0 * t463;
-        let t465 = 36.0 * t459;
-        let t466 = t464 + t465;
-        let t467 = 28.0 * t458;
-        let t468 = t466 + t467;
-        let t469 = 0.041666666666666664 * t468;
-        let t470 = t208 * t458;
-        let t471 = t209 * t470;
-        let t472 = -0.16666666666666666 * t471;
-        let t473 = t212 * t458;
-        let t474 = t213 * t473;
-        let t475 = 0.16666666666666666 * t474;
-        let t476 = -36.0 * t459;
-        let t477 = t464 + t476;
-        let t478 = t467 + t477;
-        let t479 = 0.041666666666666664 * t478;
-        let t480: f64 = if c17 { t475 } else { t479 };
-        let t481: f64 = if c18 { 0.0 } else { t480 };
-        let t482: f64 = if c19 { t472 } else { t481 };
-        let t483: f64 = if c20 { t469 } else { t482 };
-        let t484 = t458 + t483;
-        let t485 = 24.0 * t459;
-        let t486 = 36.0 * t458;
-        let t487 = t485 + t486;
-        let t488 = 0.041666666666666664 * t487;
-        let t489 = t209 * t458;
-        let t490 = t208 * t470;
-        let t491 = 2.0 * t490;
-        let t492 = t489 + t491;
-        let t493 = -0.16666666666666666 * t492;
-        let t494 = t213 * t458;
-        let t495 = t212 * t473;
-        let t496 = 2.0 * t495;
-        let t497 = t494 + t496;
-        let t498 = 0.16666666666666666 * t497;
-        let t499 = -36.0 * t458;
-        let t500 = t485 + t499;
-        let t501 = 0.041666666666666664 * t500;
-        let t502: f64 = if c17 { t498 } else { t501 };
-        let t503: f64 = if c18 { 0.0 } else { t502 };
-        let t504: f64 = if c19 { t493 } else { t503 };
-        let t505: f64 = if c20 { t488 } else { t504 };
-        let t506 = t438 + t484;
-        let t507 = t244 * t506;
-        let t508 = t245 * t507;
-        let t509 = 2.0 * t508;
-        let t510 = -2.0 * t508;
-        let t511 = t245 * t506;
-        let t512 = t244 * t507;
-        let t513 = 2.0 * t512;
-        let t514 = t511 + t513;
-        let t515 = -2.0 * t514;
-        let t516 = t510 + t515;
-        let t517 = 4.5 * t507;
-        let t518 = -4.5 * t507;
-        let t519 = t516 + t518;
-        let t520 = t509 + t515;
-        let t521 = t517 + t520;
-        let t522: f64 = if c21 { t521 } else { 0.0 };
-        let t523: f64 = if c22 { t506 } else { t522 };
-        let t524: f64 = if c23 { t519 } else { t523 };
-        let t525: f64 = if c24 { 0.0 } else { t524 };
-        let t526 = -t525;
-        let t527 = t438 + t458;
-        let t528 = t451 * t527;
-        let t529 = t265 * t483;
-        let t530 = t224 * t528;
-        let t531 = t529 - t530;
-        let t532 = t452 * t531;
-        let t533 = -t532;
-        let t534: f64 = if c25 { 0.0 } else { t533 };
-        let t535 = params.k * t534;
-        let t536 = t51 * t535;
-        let t537 = t453 + t536;
-        let t538 = t454 * t505;
+        let t422 = -2.0 * t421;
+        let t423 = t34 * t198;
+        let t424 = t3 * t420;
+        let t425 = 2.0 * t424;
+        let t426 = t423 + t425;
+        let t427 = -2.0 * t426;
+        let t428: f64 = if c4 {
+            0.0
+        } else {
+            let t429: f64 = if c5 {
+                let t430 = t422 + t427;
+                let t431 = -4.5 * t420;
+                let t432 = t430 + t431;
+                t432
+            } else {
+                let t433: f64 = if c6 {
+                    t198
+                } else {
+                    let t434: f64 = if c7 {
+                        let t435 = 2.0 * t421;
+                        let t436 = 4.5 * t420;
+                        let t437 = t435 + t427;
+                        let t438 = t436 + t437;
+                        t438
+                    } else {
+                        0.0
+                    };
+                    t434
+                };
+                t433
+            };
+            t429
+        };
+        let t439: f64 = if c4 {
+            0.0
+        } else {
+            let t440 = -12.0 * t420;
+            let t441: f64 = if c5 {
+                let t442 = t427 + t440;
+                let t443 = -4.5 * t198;
+                let t444 = t442 + t443;
+                t444
+            } else {
+                let t445: f64 = if c6 {
+                    0.0
+                } else {
+                    let t446: f64 = if c7 {
+                        let t447 = 2.0 * t426;
+                        let t448 = 4.5 * t198;
+                        let t449 = t447 + t440;
+                        let t450 = t448 + t449;
+                        t450
+                    } else {
+                        0.0
+                    };
+                    t446
+                };
+                t445
+            };
+            t441
+        };
+        let t451 = t270 * t428;
+        let t452 = t272 * t272;
+        let t453 = t198 * t439;
+        let t454 = t1 * t282;
+        let t455 = t454 - params.g;
+        let t456 = t455 - p_star[2][1];
+        let t457 = t198 * t456;
+        let t458 = t199 * t456;
+        let t459 = t198 * t457;
+        let t460 = 2.0 * t459;
+        let t461 = t458 + t460;
+        let t462 = 4.0 * t461;
+        let t463 = 28.0 * t456;
+        let t464 = t203 * t456;
+        let t465 = t205 * t456;
+        let t466: f64 = if c17 {
+            let t467 = 36.0 * t457;
+            let t468 = t462 + t467;
+            let t469 = t468 + t463;
+            let t470 = 0.041666666666666664 * t469;
+            t470
+        } else {
+            let t471: f64 = if c18 {
+                let t472 = t204 * t464;
+                let t473 = -0.16666666666666666 * t472;
+                t473
+            } else {
+                let t474: f64 = if c19 {
+                    0.0
+                } else {
+                    let t475: f64 = if c20 {
+                        let t476 = t206 * t465;
+                        let t477 = 0.16666666666666666 * t476;
+                        t477
+                    } else {
+                        let t478 = -36.0 * t457;
+                        let t479 = t462 + t478;
+                        let t480 = t463 + t479;
+                        let t481 = 0.041666666666666664 * t480;
+                        t481
+                    };
+                    t475
+                };
+                t474
+            };
+            t471
+        };
+        let t482 = t456 + t466;
+        let t483 = 24.0 * t457;
+        let t484: f64 = if c17 {
+            let t485 = 36.0 * t456;
+            let t486 = t483 + t485;
+            let t487 = 0.041666666666666664 * t486;
+            t487
+        } else {
+            let t488: f64 = if c18 {
+                let t489 = t204 * t456;
+                let t490 = t203 * t464;
+                let t491 = 2.0 * t490;
+                let t492 = t489 + t491;
+                let t493 = -0.16666666666666666 * t492;
+                t493
+            } else {
+                let t494: f64 = if c19 {
+                    0.0
+                } else {
+                    let t495: f64 = if c20 {
+                        let t496 = t206 * t456;
+                        let t497 = t205 * t465;
+                        let t498 = 2.0 * t497;
+                        let t499 = t496 + t498;
+                        let t500 = 0.16666666666666666 * t499;
+                        t500
+                    } else {
+                        let t501 = -36.0 * t456;
+                        let t502 = t483 + t501;
+                        let t503 = 0.041666666666666664 * t502;
+                        t503
+                    };
+                    t495
+                };
+                t494
+            };
+            t488
+        };
+        let t504 = t428 + t482;
+        let t505 = t244 * t504;
+        let t506: f64 = if c21 {
+            0.0
+        } else {
+            let t507 = t245 * t505;
+            let t508 = t245 * t504;
+            let t509 = t244 * t505;
+            let t510 = 2.0 * t509;
+            let t511 = t508 + t510;
+            let t512 = -2.0 * t511;
+            let t513: f64 = if c22 {
+                let t514 = -2.0 * t507;
+                let t515 = t514 + t512;
+                let t516 = -4.5 * t505;
+                let t517 = t515 + t516;
+                t517
+            } else {
+                let t518: f64 = if c23 {
+                    t504
+                } else {
+                    let t519: f64 = if c24 {
+                        let t520 = 2.0 * t507;
+                        let t521 = 4.5 * t505;
+                        let t522 = t520 + t512;
+                        let t523 = t521 + t522;
+                        t523
+                    } else {
+                        0.0
+                    };
+                    t519
+                };
+                t518
+            };
+            t513
+        };
+        let t524 = -t506;
+        let t525: f64 = if c25 {
+            0.0
+        } else {
+            let t526 = t265 * t265;
+            let t527 = t268 * t268;
+            let t528 = t428 + t456;
+            let t529 = t526 * t528;
+            let t530 = t265 * t466;
+            let t531 = t207 * t529;
+            let t532 = t530 - t531;
+            let t533 = t527 * t532;
+            let t534 = -t533;
+            t534
+        };
+        let t535 = params.k * t525;
+        let t536 = t39 * t535;
+        let t537 = t451 + t536;
+        let t538 = t452 * t484;
         let t539 = t272 * t537;
         let t540 = t271 * t538;
         let t541 = t539 - t540;
-        let t542 = t526 - t541;
-        let t543 = t63 * t458;
-        let t544 = t455 + t543;
+        let t542 = t524 - t541;
+        let t543 = t52 * t456;
+        let t544 = t453 + t543;
         let t545 = t275 * t538;
         let t546 = t272 * t544;
         let t547 = t546 - t545;
@@ -1079,54 +1439,86 @@ pub mod bounded_thesis {
         let t592 = 1.0 - t591;
         let t593 = params.w * t592;
         let t594 = t588 + t593;
-        let t595 = -t117;
-        let t596 = t5 * t117;
-        let t597 = t2 * t291;
-        let t598 = 4.0 * t597;
-        let t599 = t596 + t598;
-        let t600 = -0.1 * t599;
-        let t601 = t293 + t600;
-        let t602 = 0.75 * t297;
-        let t603 = -0.75 * t297;
-        let t604 = t601 + t603;
-        let t605 = 0.15625 * t117;
-        let t606 = -0.15625 * t117;
-        let t607 = t604 + t606;
-        let t608 = 0.1 * t599;
-        let t609 = t293 + t608;
-        let t610 = t602 + t609;
-        let t611 = t605 + t610;
-        let t612: f64 = if c0 { t611 } else { t117 };
-        let t613: f64 = if c1 { t290 } else { t612 };
-        let t614: f64 = if c2 { t607 } else { t613 };
-        let t615: f64 = if c3 { t595 } else { t614 };
-        let t616 = params.k * t615;
-        let t617 = -t198;
-        let t618 = t35 * t198;
-        let t619 = t3 * t421;
-        let t620 = 4.0 * t619;
-        let t621 = t618 + t620;
-        let t622 = -0.1 * t621;
-        let t623 = t423 + t622;
-        let t624 = 0.75 * t427;
-        let t625 = -0.75 * t427;
-        let t626 = t623 + t625;
-        let t627 = 0.15625 * t198;
-        let t628 = -0.15625 * t198;
-        let t629 = t626 + t628;
-        let t630 = 0.1 * t621;
-        let t631 = t423 + t630;
-        let t632 = t624 + t631;
-        let t633 = t627 + t632;
-        let t634: f64 = if c4 { t633 } else { t198 };
-        let t635: f64 = if c5 { t420 } else { t634 };
-        let t636: f64 = if c6 { t629 } else { t635 };
-        let t637: f64 = if c7 { t617 } else { t636 };
-        let t638 = params.k * t637;
+        let t595: f64 = if c0 {
+            let t596 = -t117;
+            t596
+        } else {
+            let t597 = t5 * t117;
+            let t598 = t2 * t291;
+            let t599 = 4.0 * t598;
+            let t600 = t597 + t599;
+            let t601: f64 = if c1 {
+                let t602 = -0.1 * t600;
+                let t603 = t292 + t602;
+                let t604 = -0.75 * t296;
+                let t605 = t603 + t604;
+                let t606 = -0.15625 * t117;
+                let t607 = t605 + t606;
+                t607
+            } else {
+                let t608: f64 = if c2 {
+                    t290
+                } else {
+                    let t609: f64 = if c3 {
+                        let t610 = 0.75 * t296;
+                        let t611 = 0.15625 * t117;
+                        let t612 = 0.1 * t600;
+                        let t613 = t292 + t612;
+                        let t614 = t610 + t613;
+                        let t615 = t611 + t614;
+                        t615
+                    } else {
+                        t117
+                    };
+                    t609
+                };
+                t608
+            };
+            t601
+        };
+        let t616 = params.k * t595;
+        let t617: f64 = if c4 {
+            let t618 = -t198;
+            t618
+        } else {
+            let t619 = t35 * t198;
+            let t620 = t3 * t421;
+            let t621 = 4.0 * t620;
+            let t622 = t619 + t621;
+            let t623: f64 = if c5 {
+                let t624 = -0.1 * t622;
+                let t625 = t422 + t624;
+                let t626 = -0.75 * t426;
+                let t627 = t625 + t626;
+                let t628 = -0.15625 * t198;
+                let t629 = t627 + t628;
+                t629
+            } else {
+                let t630: f64 = if c6 {
+                    t420
+                } else {
+                    let t631: f64 = if c7 {
+                        let t632 = 0.75 * t426;
+                        let t633 = 0.15625 * t198;
+                        let t634 = 0.1 * t622;
+                        let t635 = t422 + t634;
+                        let t636 = t632 + t635;
+                        let t637 = t633 + t636;
+                        t637
+                    } else {
+                        t198
+                    };
+                    t631
+                };
+                t630
+            };
+            t623
+        };
+        let t638 = params.k * t617;
         let t639 = t1 * t583;
         let t640 = t0 * t583;
-        let t641 = t377 + t616;
-        let t642 = t507 + t638;
+        let t641 = t375 + t616;
+        let t642 = t505 + t638;
         let t643 = t641 + t642;
         let t644 = t288 * t639;
         let t645 = t0 * t561;
@@ -1137,9 +1529,9 @@ pub mod bounded_thesis {
         let t650 = t649 - t646;
         let t651 = params.w * t650;
         let t652 = t643 - t651;
-        let t653 = t181 * t576;
+        let t653 = t165 * t576;
         let t654 = t112 - t653;
-        let t655 = t262 * t577;
+        let t655 = t246 * t577;
         let t656 = t115 - t655;
         let t657 = t654 + t656;
         let t658 = t116 * t569;
@@ -1168,304 +1560,496 @@ pub mod bounded_thesis {
         let t1 = libm::cosf(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
+        let c0: bool = t2 < -1.5;
+        let c1: bool = t2 < -0.5;
         let t4 = t2 * t2;
         let t5 = t4 * t4;
         let t6 = -0.5 * t5;
         let t7 = t2 * t4;
         let t8 = -2.0 * t7;
-        let t9 = t6 + t8;
-        let t10 = 2.25 * t4;
-        let t11 = -2.25 * t4;
-        let t12 = t9 + t11;
-        let t13 = -0.15625 + t12;
-        let t14 = 0.5 * t5;
-        let t15 = t8 + t14;
-        let t16 = t10 + t15;
-        let t17 = 0.15625 + t16;
-        let c0: bool = t2 <= 1.5;
-        let t18: f32 = if c0 { t17 } else { 1.0 };
-        let c1: bool = t2 <= 0.5;
-        let t19: f32 = if c1 { t2 } else { t18 };
-        let c2: bool = t2 < -0.5;
-        let t20: f32 = if c2 { t13 } else { t19 };
-        let c3: bool = t2 < -1.5;
-        let t21: f32 = if c3 { -1.0 } else { t20 };
-        let t22 = 2.0 * t7;
-        let t23 = -6.0 * t4;
-        let t24 = t8 + t23;
-        let t25 = 4.5 * t2;
-        let t26 = -4.5 * t2;
-        let t27 = t24 + t26;
-        let t28 = t22 + t23;
-        let t29 = t25 + t28;
-        let t30: f32 = if c0 { t29 } else { 0.0 };
-        let t31: f32 = if c1 { 1.0 } else { t30 };
-        let t32: f32 = if c2 { t27 } else { t31 };
-        let t33: f32 = if c3 { 0.0 } else { t32 };
+        let c2: bool = t2 <= 0.5;
+        let c3: bool = t2 <= 1.5;
+        let t9: f32 = if c0 {
+            -1.0
+        } else {
+            let t10: f32 = if c1 {
+                let t11 = t6 + t8;
+                let t12 = -2.25 * t4;
+                let t13 = t11 + t12;
+                let t14 = -0.15625 + t13;
+                t14
+            } else {
+                let t15: f32 = if c2 {
+                    t2
+                } else {
+                    let t16: f32 = if c3 {
+                        let t17 = 2.25 * t4;
+                        let t18 = 0.5 * t5;
+                        let t19 = t8 + t18;
+                        let t20 = t17 + t19;
+                        let t21 = 0.15625 + t20;
+                        t21
+                    } else {
+                        1.0
+                    };
+                    t16
+                };
+                t15
+            };
+            t10
+        };
+        let t22: f32 = if c0 {
+            0.0
+        } else {
+            let t23 = -6.0 * t4;
+            let t24: f32 = if c1 {
+                let t25 = t8 + t23;
+                let t26 = -4.5 * t2;
+                let t27 = t25 + t26;
+                t27
+            } else {
+                let t28: f32 = if c2 {
+                    1.0
+                } else {
+                    let t29: f32 = if c3 {
+                        let t30 = 2.0 * t7;
+                        let t31 = 4.5 * t2;
+                        let t32 = t30 + t23;
+                        let t33 = t31 + t32;
+                        t33
+                    } else {
+                        0.0
+                    };
+                    t29
+                };
+                t28
+            };
+            t24
+        };
+        let c4: bool = t3 < -1.5;
+        let c5: bool = t3 < -0.5;
         let t34 = t3 * t3;
         let t35 = t34 * t34;
         let t36 = -0.5 * t35;
         let t37 = t3 * t34;
         let t38 = -2.0 * t37;
-        let t39 = t36 + t38;
-        let t40 = 2.25 * t34;
-        let t41 = -2.25 * t34;
-        let t42 = t39 + t41;
-        let t43 = -0.15625 + t42;
-        let t44 = 0.5 * t35;
-        let t45 = t38 + t44;
-        let t46 = t40 + t45;
-        let t47 = 0.15625 + t46;
-        let c4: bool = t3 <= 1.5;
-        let t48: f32 = if c4 { t47 } else { 1.0 };
-        let c5: bool = t3 <= 0.5;
-        let t49: f32 = if c5 { t3 } else { t48 };
-        let c6: bool = t3 < -0.5;
-        let t50: f32 = if c6 { t43 } else { t49 };
-        let c7: bool = t3 < -1.5;
-        let t51: f32 = if c7 { -1.0 } else { t50 };
-        let t52 = 2.0 * t37;
-        let t53 = -6.0 * t34;
-        let t54 = t38 + t53;
-        let t55 = 4.5 * t3;
-        let t56 = -4.5 * t3;
-        let t57 = t54 + t56;
-        let t58 = t52 + t53;
-        let t59 = t55 + t58;
-        let t60: f32 = if c4 { t59 } else { 0.0 };
-        let t61: f32 = if c5 { 1.0 } else { t60 };
-        let t62: f32 = if c6 { t57 } else { t61 };
-        let t63: f32 = if c7 { 0.0 } else { t62 };
-        let t64 = -0.525 - t2;
-        let t65 = t2 * t5;
-        let t66 = -0.1 * t65;
-        let t67 = t6 + t66;
-        let t68 = 0.75 * t7;
-        let t69 = -0.75 * t7;
-        let t70 = t67 + t69;
-        let t71 = 0.15625 * t2;
-        let t72 = -0.15625 * t2;
-        let t73 = t70 + t72;
-        let t74 = -0.01875 + t73;
-        let t75 = 0.5 * t4;
-        let t76 = 0.1 * t65;
-        let t77 = t6 + t76;
-        let t78 = t68 + t77;
-        let t79 = t71 + t78;
-        let t80 = -0.01875 + t79;
-        let t81 = t2 + -0.525;
-        let t82: f32 = if c0 { t80 } else { t81 };
-        let t83: f32 = if c1 { t75 } else { t82 };
-        let t84: f32 = if c2 { t74 } else { t83 };
-        let t85: f32 = if c3 { t64 } else { t84 };
-        let t86 = params.k * t85;
-        let t87 = -0.525 - t3;
-        let t88 = t3 * t35;
-        let t89 = -0.1 * t88;
-        let t90 = t36 + t89;
-        let t91 = 0.75 * t37;
-        let t92 = -0.75 * t37;
-        let t93 = t90 + t92;
-        let t94 = 0.15625 * t3;
-        let t95 = -0.15625 * t3;
-        let t96 = t93 + t95;
-        let t97 = -0.01875 + t96;
-        let t98 = 0.5 * t34;
-        let t99 = 0.1 * t88;
-        let t100 = t36 + t99;
-        let t101 = t91 + t100;
-        let t102 = t94 + t101;
-        let t103 = -0.01875 + t102;
-        let t104 = t3 + -0.525;
-        let t105: f32 = if c4 { t103 } else { t104 };
-        let t106: f32 = if c5 { t98 } else { t105 };
-        let t107: f32 = if c6 { t97 } else { t106 };
-        let t108: f32 = if c7 { t87 } else { t107 };
-        let t109 = params.k * t108;
-        let t110 = params.k * t21;
-        let t111 = t21 * t110;
+        let c6: bool = t3 <= 0.5;
+        let c7: bool = t3 <= 1.5;
+        let t39: f32 = if c4 {
+            -1.0
+        } else {
+            let t40: f32 = if c5 {
+                let t41 = t36 + t38;
+                let t42 = -2.25 * t34;
+                let t43 = t41 + t42;
+                let t44 = -0.15625 + t43;
+                t44
+            } else {
+                let t45: f32 = if c6 {
+                    t3
+                } else {
+                    let t46: f32 = if c7 {
+                        let t47 = 2.25 * t34;
+                        let t48 = 0.5 * t35;
+                        let t49 = t38 + t48;
+                        let t50 = t47 + t49;
+                        let t51 = 0.15625 + t50;
+                        t51
+                    } else {
+                        1.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t40
+        };
+        let t52: f32 = if c4 {
+            0.0
+        } else {
+            let t53 = -6.0 * t34;
+            let t54: f32 = if c5 {
+                let t55 = t38 + t53;
+                let t56 = -4.5 * t3;
+                let t57 = t55 + t56;
+                t57
+            } else {
+                let t58: f32 = if c6 {
+                    1.0
+                } else {
+                    let t59: f32 = if c7 {
+                        let t60 = 2.0 * t37;
+                        let t61 = 4.5 * t3;
+                        let t62 = t60 + t53;
+                        let t63 = t61 + t62;
+                        t63
+                    } else {
+                        0.0
+                    };
+                    t59
+                };
+                t58
+            };
+            t54
+        };
+        let t64: f32 = if c0 {
+            let t65 = -0.525 - t2;
+            t65
+        } else {
+            let t66 = t2 * t5;
+            let t67: f32 = if c1 {
+                let t68 = -0.1 * t66;
+                let t69 = t6 + t68;
+                let t70 = -0.75 * t7;
+                let t71 = t69 + t70;
+                let t72 = -0.15625 * t2;
+                let t73 = t71 + t72;
+                let t74 = -0.01875 + t73;
+                t74
+            } else {
+                let t75: f32 = if c2 {
+                    let t76 = 0.5 * t4;
+                    t76
+                } else {
+                    let t77: f32 = if c3 {
+                        let t78 = 0.75 * t7;
+                        let t79 = 0.15625 * t2;
+                        let t80 = 0.1 * t66;
+                        let t81 = t6 + t80;
+                        let t82 = t78 + t81;
+                        let t83 = t79 + t82;
+                        let t84 = -0.01875 + t83;
+                        t84
+                    } else {
+                        let t85 = t2 + -0.525;
+                        t85
+                    };
+                    t77
+                };
+                t75
+            };
+            t67
+        };
+        let t86 = params.k * t64;
+        let t87: f32 = if c4 {
+            let t88 = -0.525 - t3;
+            t88
+        } else {
+            let t89 = t3 * t35;
+            let t90: f32 = if c5 {
+                let t91 = -0.1 * t89;
+                let t92 = t36 + t91;
+                let t93 = -0.75 * t37;
+                let t94 = t92 + t93;
+                let t95 = -0.15625 * t3;
+                let t96 = t94 + t95;
+                let t97 = -0.01875 + t96;
+                t97
+            } else {
+                let t98: f32 = if c6 {
+                    let t99 = 0.5 * t34;
+                    t99
+                } else {
+                    let t100: f32 = if c7 {
+                        let t101 = 0.75 * t37;
+                        let t102 = 0.15625 * t3;
+                        let t103 = 0.1 * t89;
+                        let t104 = t36 + t103;
+                        let t105 = t101 + t104;
+                        let t106 = t102 + t105;
+                        let t107 = -0.01875 + t106;
+                        t107
+                    } else {
+                        let t108 = t3 + -0.525;
+                        t108
+                    };
+                    t100
+                };
+                t98
+            };
+            t90
+        };
+        let t109 = params.k * t87;
+        let t110 = params.k * t9;
+        let t111 = t9 * t110;
         let t112 = -t111;
-        let t113 = params.k * t51;
-        let t114 = t51 * t113;
+        let t113 = params.k * t39;
+        let t114 = t39 * t113;
         let t115 = -t114;
         let t116 = params.k_r * params.w;
         let t117 = state.v[0] - p_star[1][0];
+        let c8: bool = t117 < -2.0;
         let t118 = t117 * t117;
         let t119 = t117 * t118;
         let t120 = 4.0 * t119;
-        let t121 = 18.0 * t118;
-        let t122 = t120 + t121;
-        let t123 = 28.0 * t117;
-        let t124 = t122 + t123;
-        let t125 = 15.0 + t124;
-        let t126 = 0.041666668 * t125;
-        let t127 = 1.0 + t117;
-        let t128 = t127 * t127;
-        let t129 = t128 * t128;
-        let t130 = -0.041666668 * t129;
-        let t131 = -1.0 + t117;
-        let t132 = t131 * t131;
-        let t133 = t132 * t132;
-        let t134 = 0.041666668 * t133;
-        let t135 = -18.0 * t118;
-        let t136 = t120 + t135;
-        let t137 = t123 + t136;
-        let t138 = -15.0 + t137;
-        let t139 = 0.041666668 * t138;
-        let c8: bool = t117 <= 2.0;
-        let t140: f32 = if c8 { t134 } else { t139 };
-        let c9: bool = t117 <= 1.0;
-        let t141: f32 = if c9 { 0.0 } else { t140 };
-        let c10: bool = t117 < -1.0;
-        let t142: f32 = if c10 { t130 } else { t141 };
-        let c11: bool = t117 < -2.0;
-        let t143: f32 = if c11 { t126 } else { t142 };
-        let t144 = t117 + t143;
+        let t121 = 28.0 * t117;
+        let c9: bool = t117 < -1.0;
+        let t122 = 1.0 + t117;
+        let t123 = t122 * t122;
+        let c10: bool = t117 <= 1.0;
+        let c11: bool = t117 <= 2.0;
+        let t124 = -1.0 + t117;
+        let t125 = t124 * t124;
+        let t126: f32 = if c8 {
+            let t127 = 18.0 * t118;
+            let t128 = t120 + t127;
+            let t129 = t128 + t121;
+            let t130 = 15.0 + t129;
+            let t131 = 0.041666668 * t130;
+            t131
+        } else {
+            let t132: f32 = if c9 {
+                let t133 = t123 * t123;
+                let t134 = -0.041666668 * t133;
+                t134
+            } else {
+                let t135: f32 = if c10 {
+                    0.0
+                } else {
+                    let t136: f32 = if c11 {
+                        let t137 = t125 * t125;
+                        let t138 = 0.041666668 * t137;
+                        t138
+                    } else {
+                        let t139 = -18.0 * t118;
+                        let t140 = t120 + t139;
+                        let t141 = t121 + t140;
+                        let t142 = -15.0 + t141;
+                        let t143 = 0.041666668 * t142;
+                        t143
+                    };
+                    t136
+                };
+                t135
+            };
+            t132
+        };
+        let t144 = t117 + t126;
         let t145 = 12.0 * t118;
-        let t146 = 36.0 * t117;
-        let t147 = t145 + t146;
-        let t148 = 28.0 + t147;
-        let t149 = 0.041666668 * t148;
-        let t150 = t127 * t128;
-        let t151 = -0.16666667 * t150;
-        let t152 = t131 * t132;
-        let t153 = 0.16666667 * t152;
-        let t154 = -36.0 * t117;
-        let t155 = t145 + t154;
-        let t156 = 28.0 + t155;
-        let t157 = 0.041666668 * t156;
-        let t158: f32 = if c8 { t153 } else { t157 };
-        let t159: f32 = if c9 { 0.0 } else { t158 };
-        let t160: f32 = if c10 { t151 } else { t159 };
-        let t161: f32 = if c11 { t149 } else { t160 };
-        let t162 = 1.0 + t161;
-        let t163 = t21 + t144;
+        let t146: f32 = if c8 {
+            let t147 = 36.0 * t117;
+            let t148 = t145 + t147;
+            let t149 = 28.0 + t148;
+            let t150 = 0.041666668 * t149;
+            t150
+        } else {
+            let t151: f32 = if c9 {
+                let t152 = t122 * t123;
+                let t153 = -0.16666667 * t152;
+                t153
+            } else {
+                let t154: f32 = if c10 {
+                    0.0
+                } else {
+                    let t155: f32 = if c11 {
+                        let t156 = t124 * t125;
+                        let t157 = 0.16666667 * t156;
+                        t157
+                    } else {
+                        let t158 = -36.0 * t117;
+                        let t159 = t145 + t158;
+                        let t160 = 28.0 + t159;
+                        let t161 = 0.041666668 * t160;
+                        t161
+                    };
+                    t155
+                };
+                t154
+            };
+            t151
+        };
+        let t162 = 1.0 + t146;
+        let t163 = t9 + t144;
+        let c12: bool = t163 < -1.5;
+        let c13: bool = t163 < -0.5;
         let t164 = t163 * t163;
-        let t165 = t164 * t164;
-        let t166 = -0.5 * t165;
-        let t167 = t163 * t164;
-        let t168 = -2.0 * t167;
-        let t169 = t166 + t168;
-        let t170 = 2.25 * t164;
-        let t171 = -2.25 * t164;
-        let t172 = t169 + t171;
-        let t173 = -0.15625 + t172;
-        let t174 = 0.5 * t165;
-        let t175 = t168 + t174;
-        let t176 = t170 + t175;
-        let t177 = 0.15625 + t176;
-        let c12: bool = t163 <= 1.5;
-        let t178: f32 = if c12 { t177 } else { 1.0 };
-        let c13: bool = t163 <= 0.5;
-        let t179: f32 = if c13 { t163 } else { t178 };
-        let c14: bool = t163 < -0.5;
-        let t180: f32 = if c14 { t173 } else { t179 };
-        let c15: bool = t163 < -1.5;
-        let t181: f32 = if c15 { -1.0 } else { t180 };
-        let t182 = -t181;
-        let t183 = t21 + t117;
+        let c14: bool = t163 <= 0.5;
+        let c15: bool = t163 <= 1.5;
+        let t165: f32 = if c12 {
+            -1.0
+        } else {
+            let t166 = t164 * t164;
+            let t167 = t163 * t164;
+            let t168 = -2.0 * t167;
+            let t169: f32 = if c13 {
+                let t170 = -0.5 * t166;
+                let t171 = t170 + t168;
+                let t172 = -2.25 * t164;
+                let t173 = t171 + t172;
+                let t174 = -0.15625 + t173;
+                t174
+            } else {
+                let t175: f32 = if c14 {
+                    t163
+                } else {
+                    let t176: f32 = if c15 {
+                        let t177 = 2.25 * t164;
+                        let t178 = 0.5 * t166;
+                        let t179 = t168 + t178;
+                        let t180 = t177 + t179;
+                        let t181 = 0.15625 + t180;
+                        t181
+                    } else {
+                        1.0
+                    };
+                    t176
+                };
+                t175
+            };
+            t169
+        };
+        let t182 = -t165;
+        let c16: bool = (t117 >= -1.0) && (c10);
+        let t183 = t9 + t117;
         let t184 = 1.0 / t183;
-        let t185 = t143 * t184;
+        let t185 = t126 * t184;
         let t186 = 1.0 + t185;
         let t187 = 1.0 / t186;
-        let c16: bool = (t117 >= -1.0) && (c9);
         let t188: f32 = if c16 { 1.0 } else { t187 };
         let t189 = params.k * t188;
-        let t190 = t21 * t189;
+        let t190 = t9 * t189;
         let t191 = 1.0 / t162;
         let t192 = t190 * t191;
         let t193 = t182 - t192;
-        let t194 = t33 * t117;
+        let t194 = t22 * t117;
         let t195 = t191 * t194;
         let t196 = t193 - t195;
         let t197 = p_star[2][0] + t196;
         let t198 = state.v[1] - p_star[1][1];
+        let c17: bool = t198 < -2.0;
         let t199 = t198 * t198;
         let t200 = t198 * t199;
         let t201 = 4.0 * t200;
-        let t202 = 18.0 * t199;
-        let t203 = t201 + t202;
-        let t204 = 28.0 * t198;
-        let t205 = t203 + t204;
-        let t206 = 15.0 + t205;
-        let t207 = 0.041666668 * t206;
-        let t208 = 1.0 + t198;
-        let t209 = t208 * t208;
-        let t210 = t209 * t209;
-        let t211 = -0.041666668 * t210;
-        let t212 = -1.0 + t198;
-        let t213 = t212 * t212;
-        let t214 = t213 * t213;
-        let t215 = 0.041666668 * t214;
-        let t216 = -18.0 * t199;
-        let t217 = t201 + t216;
-        let t218 = t204 + t217;
-        let t219 = -15.0 + t218;
-        let t220 = 0.041666668 * t219;
-        let c17: bool = t198 <= 2.0;
-        let t221: f32 = if c17 { t215 } else { t220 };
-        let c18: bool = t198 <= 1.0;
-        let t222: f32 = if c18 { 0.0 } else { t221 };
-        let c19: bool = t198 < -1.0;
-        let t223: f32 = if c19 { t211 } else { t222 };
-        let c20: bool = t198 < -2.0;
-        let t224: f32 = if c20 { t207 } else { t223 };
-        let t225 = t198 + t224;
+        let t202 = 28.0 * t198;
+        let c18: bool = t198 < -1.0;
+        let t203 = 1.0 + t198;
+        let t204 = t203 * t203;
+        let c19: bool = t198 <= 1.0;
+        let c20: bool = t198 <= 2.0;
+        let t205 = -1.0 + t198;
+        let t206 = t205 * t205;
+        let t207: f32 = if c17 {
+            let t208 = 18.0 * t199;
+            let t209 = t201 + t208;
+            let t210 = t209 + t202;
+            let t211 = 15.0 + t210;
+            let t212 = 0.041666668 * t211;
+            t212
+        } else {
+            let t213: f32 = if c18 {
+                let t214 = t204 * t204;
+                let t215 = -0.041666668 * t214;
+                t215
+            } else {
+                let t216: f32 = if c19 {
+                    0.0
+                } else {
+                    let t217: f32 = if c20 {
+                        let t218 = t206 * t206;
+                        let t219 = 0.041666668 * t218;
+                        t219
+                    } else {
+                        let t220 = -18.0 * t199;
+                        let t221 = t201 + t220;
+                        let t222 = t202 + t221;
+                        let t223 = -15.0 + t222;
+                        let t224 = 0.041666668 * t223;
+                        t224
+                    };
+                    t217
+                };
+                t216
+            };
+            t213
+        };
+        let t225 = t198 + t207;
         let t226 = 12.0 * t199;
-        let t227 = 36.0 * t198;
-        let t228 = t226 + t227;
-        let t229 = 28.0 + t228;
-        let t230 = 0.041666668 * t229;
-        let t231 = t208 * t209;
-        let t232 = -0.16666667 * t231;
-        let t233 = t212 * t213;
-        let t234 = 0.16666667 * t233;
-        let t235 = -36.0 * t198;
-        let t236 = t226 + t235;
-        let t237 = 28.0 + t236;
-        let t238 = 0.041666668 * t237;
-        let t239: f32 = if c17 { t234 } else { t238 };
-        let t240: f32 = if c18 { 0.0 } else { t239 };
-        let t241: f32 = if c19 { t232 } else { t240 };
-        let t242: f32 = if c20 { t230 } else { t241 };
-        let t243 = 1.0 + t242;
-        let t244 = t51 + t225;
+        let t227: f32 = if c17 {
+            let t228 = 36.0 * t198;
+            let t229 = t226 + t228;
+            let t230 = 28.0 + t229;
+            let t231 = 0.041666668 * t230;
+            t231
+        } else {
+            let t232: f32 = if c18 {
+                let t233 = t203 * t204;
+                let t234 = -0.16666667 * t233;
+                t234
+            } else {
+                let t235: f32 = if c19 {
+                    0.0
+                } else {
+                    let t236: f32 = if c20 {
+                        let t237 = t205 * t206;
+                        let t238 = 0.16666667 * t237;
+                        t238
+                    } else {
+                        let t239 = -36.0 * t198;
+                        let t240 = t226 + t239;
+                        let t241 = 28.0 + t240;
+                        let t242 = 0.041666668 * t241;
+                        t242
+                    };
+                    t236
+                };
+                t235
+            };
+            t232
+        };
+        let t243 = 1.0 + t227;
+        let t244 = t39 + t225;
+        let c21: bool = t244 < -1.5;
+        let c22: bool = t244 < -0.5;
         let t245 = t244 * t244;
-        let t246 = t245 * t245;
-        let t247 = -0.5 * t246;
-        let t248 = t244 * t245;
-        let t249 = -2.0 * t248;
-        let t250 = t247 + t249;
-        let t251 = 2.25 * t245;
-        let t252 = -2.25 * t245;
-        let t253 = t250 + t252;
-        let t254 = -0.15625 + t253;
-        let t255 = 0.5 * t246;
-        let t256 = t249 + t255;
-        let t257 = t251 + t256;
-        let t258 = 0.15625 + t257;
-        let c21: bool = t244 <= 1.5;
-        let t259: f32 = if c21 { t258 } else { 1.0 };
-        let c22: bool = t244 <= 0.5;
-        let t260: f32 = if c22 { t244 } else { t259 };
-        let c23: bool = t244 < -0.5;
-        let t261: f32 = if c23 { t254 } else { t260 };
-        let c24: bool = t244 < -1.5;
-        let t262: f32 = if c24 { -1.0 } else { t261 };
-        let t263 = -t262;
-        let t264 = t51 + t198;
+        let c23: bool = t244 <= 0.5;
+        let c24: bool = t244 <= 1.5;
+        let t246: f32 = if c21 {
+            -1.0
+        } else {
+            let t247 = t245 * t245;
+            let t248 = t244 * t245;
+            let t249 = -2.0 * t248;
+            let t250: f32 = if c22 {
+                let t251 = -0.5 * t247;
+                let t252 = t251 + t249;
+                let t253 = -2.25 * t245;
+                let t254 = t252 + t253;
+                let t255 = -0.15625 + t254;
+                t255
+            } else {
+                let t256: f32 = if c23 {
+                    t244
+                } else {
+                    let t257: f32 = if c24 {
+                        let t258 = 2.25 * t245;
+                        let t259 = 0.5 * t247;
+                        let t260 = t249 + t259;
+                        let t261 = t258 + t260;
+                        let t262 = 0.15625 + t261;
+                        t262
+                    } else {
+                        1.0
+                    };
+                    t257
+                };
+                t256
+            };
+            t250
+        };
+        let t263 = -t246;
+        let c25: bool = (t198 >= -1.0) && (c19);
+        let t264 = t39 + t198;
         let t265 = 1.0 / t264;
-        let t266 = t224 * t265;
+        let t266 = t207 * t265;
         let t267 = 1.0 + t266;
         let t268 = 1.0 / t267;
-        let c25: bool = (t198 >= -1.0) && (c18);
         let t269: f32 = if c25 { 1.0 } else { t268 };
         let t270 = params.k * t269;
-        let t271 = t51 * t270;
+        let t271 = t39 * t270;
         let t272 = 1.0 / t243;
         let t273 = t271 * t272;
         let t274 = t263 - t273;
-        let t275 = t63 * t198;
+        let t275 = t52 * t198;
         let t276 = t272 * t275;
         let t277 = t274 - t276;
         let t278 = params.g + t277;
@@ -1482,129 +2066,213 @@ pub mod bounded_thesis {
         let t289 = t279 * t287;
         let t290 = t2 * t117;
         let t291 = t4 * t290;
-        let t292 = 2.0 * t291;
-        let t293 = -2.0 * t291;
-        let t294 = t4 * t117;
-        let t295 = t2 * t290;
-        let t296 = 2.0 * t295;
-        let t297 = t294 + t296;
-        let t298 = -2.0 * t297;
-        let t299 = t293 + t298;
-        let t300 = 4.5 * t290;
-        let t301 = -4.5 * t290;
-        let t302 = t299 + t301;
-        let t303 = t292 + t298;
-        let t304 = t300 + t303;
-        let t305: f32 = if c0 { t304 } else { 0.0 };
-        let t306: f32 = if c1 { t117 } else { t305 };
-        let t307: f32 = if c2 { t302 } else { t306 };
-        let t308: f32 = if c3 { 0.0 } else { t307 };
-        let t309 = 2.0 * t297;
-        let t310 = -12.0 * t290;
-        let t311 = t298 + t310;
-        let t312 = 4.5 * t117;
-        let t313 = -4.5 * t117;
-        let t314 = t311 + t313;
-        let t315 = t309 + t310;
-        let t316 = t312 + t315;
-        let t317: f32 = if c0 { t316 } else { 0.0 };
-        let t318: f32 = if c1 { 0.0 } else { t317 };
-        let t319: f32 = if c2 { t314 } else { t318 };
-        let t320: f32 = if c3 { 0.0 } else { t319 };
+        let t292 = -2.0 * t291;
+        let t293 = t4 * t117;
+        let t294 = t2 * t290;
+        let t295 = 2.0 * t294;
+        let t296 = t293 + t295;
+        let t297 = -2.0 * t296;
+        let t298: f32 = if c0 {
+            0.0
+        } else {
+            let t299: f32 = if c1 {
+                let t300 = t292 + t297;
+                let t301 = -4.5 * t290;
+                let t302 = t300 + t301;
+                t302
+            } else {
+                let t303: f32 = if c2 {
+                    t117
+                } else {
+                    let t304: f32 = if c3 {
+                        let t305 = 2.0 * t291;
+                        let t306 = 4.5 * t290;
+                        let t307 = t305 + t297;
+                        let t308 = t306 + t307;
+                        t308
+                    } else {
+                        0.0
+                    };
+                    t304
+                };
+                t303
+            };
+            t299
+        };
+        let t309: f32 = if c0 {
+            0.0
+        } else {
+            let t310 = -12.0 * t290;
+            let t311: f32 = if c1 {
+                let t312 = t297 + t310;
+                let t313 = -4.5 * t117;
+                let t314 = t312 + t313;
+                t314
+            } else {
+                let t315: f32 = if c2 {
+                    0.0
+                } else {
+                    let t316: f32 = if c3 {
+                        let t317 = 2.0 * t296;
+                        let t318 = 4.5 * t117;
+                        let t319 = t317 + t310;
+                        let t320 = t318 + t319;
+                        t320
+                    } else {
+                        0.0
+                    };
+                    t316
+                };
+                t315
+            };
+            t311
+        };
         let t321 = -p_star[2][0];
-        let t322 = t184 * t184;
-        let t323 = t187 * t187;
-        let t324 = t189 * t308;
-        let t325 = t191 * t191;
-        let t326 = t117 * t320;
-        let t327 = t0 * t282;
-        let t328 = t321 - t327;
-        let t329 = t117 * t328;
-        let t330 = t118 * t328;
-        let t331 = t117 * t329;
-        let t332 = 2.0 * t331;
-        let t333 = t330 + t332;
-        let t334 = 4.0 * t333;
-        let t335 = 36.0 * t329;
-        let t336 = t334 + t335;
-        let t337 = 28.0 * t328;
-        let t338 = t336 + t337;
-        let t339 = 0.041666668 * t338;
-        let t340 = t127 * t328;
-        let t341 = t128 * t340;
-        let t342 = -0.16666667 * t341;
-        let t343 = t131 * t328;
-        let t344 = t132 * t343;
-        let t345 = 0.16666667 * t344;
-        let t346 = -36.0 * t329;
-        let t347 = t334 + t346;
-        let t348 = t337 + t347;
-        let t349 = 0.041666668 * t348;
-        let t350: f32 = if c8 { t345 } else { t349 };
-        let t351: f32 = if c9 { 0.0 } else { t350 };
-        let t352: f32 = if c10 { t342 } else { t351 };
-        let t353: f32 = if c11 { t339 } else { t352 };
-        let t354 = t328 + t353;
-        let t355 = 24.0 * t329;
-        let t356 = 36.0 * t328;
-        let t357 = t355 + t356;
-        let t358 = 0.041666668 * t357;
-        let t359 = t128 * t328;
-        let t360 = t127 * t340;
-        let t361 = 2.0 * t360;
-        let t362 = t359 + t361;
-        let t363 = -0.16666667 * t362;
-        let t364 = t132 * t328;
-        let t365 = t131 * t343;
-        let t366 = 2.0 * t365;
-        let t367 = t364 + t366;
-        let t368 = 0.16666667 * t367;
-        let t369 = -36.0 * t328;
-        let t370 = t355 + t369;
-        let t371 = 0.041666668 * t370;
-        let t372: f32 = if c8 { t368 } else { t371 };
-        let t373: f32 = if c9 { 0.0 } else { t372 };
-        let t374: f32 = if c10 { t363 } else { t373 };
-        let t375: f32 = if c11 { t358 } else { t374 };
-        let t376 = t308 + t354;
-        let t377 = t163 * t376;
-        let t378 = t164 * t377;
-        let t379 = 2.0 * t378;
-        let t380 = -2.0 * t378;
-        let t381 = t164 * t376;
-        let t382 = t163 * t377;
-        let t383 = 2.0 * t382;
-        let t384 = t381 + t383;
-        let t385 = -2.0 * t384;
-        let t386 = t380 + t385;
-        let t387 = 4.5 * t377;
-        let t388 = -4.5 * t377;
-        let t389 = t386 + t388;
-        let t390 = t379 + t385;
-        let t391 = t387 + t390;
-        let t392: f32 = if c12 { t391 } else { 0.0 };
-        let t393: f32 = if c13 { t376 } else { t392 };
-        let t394: f32 = if c14 { t389 } else { t393 };
-        let t395: f32 = if c15 { 0.0 } else { t394 };
-        let t396 = -t395;
-        let t397 = t308 + t328;
-        let t398 = t322 * t397;
-        let t399 = t184 * t353;
-        let t400 = t143 * t398;
-        let t401 = t399 - t400;
-        let t402 = t323 * t401;
-        let t403 = -t402;
-        let t404: f32 = if c16 { 0.0 } else { t403 };
-        let t405 = params.k * t404;
-        let t406 = t21 * t405;
-        let t407 = t324 + t406;
-        let t408 = t325 * t375;
+        let t322 = t189 * t298;
+        let t323 = t191 * t191;
+        let t324 = t117 * t309;
+        let t325 = t0 * t282;
+        let t326 = t321 - t325;
+        let t327 = t117 * t326;
+        let t328 = t118 * t326;
+        let t329 = t117 * t327;
+        let t330 = 2.0 * t329;
+        let t331 = t328 + t330;
+        let t332 = 4.0 * t331;
+        let t333 = 28.0 * t326;
+        let t334 = t122 * t326;
+        let t335 = t124 * t326;
+        let t336: f32 = if c8 {
+            let t337 = 36.0 * t327;
+            let t338 = t332 + t337;
+            let t339 = t338 + t333;
+            let t340 = 0.041666668 * t339;
+            t340
+        } else {
+            let t341: f32 = if c9 {
+                let t342 = t123 * t334;
+                let t343 = -0.16666667 * t342;
+                t343
+            } else {
+                let t344: f32 = if c10 {
+                    0.0
+                } else {
+                    let t345: f32 = if c11 {
+                        let t346 = t125 * t335;
+                        let t347 = 0.16666667 * t346;
+                        t347
+                    } else {
+                        let t348 = -36.0 * t327;
+                        let t349 = t332 + t348;
+                        let t350 = t333 + t349;
+                        let t351 = 0.041666668 * t350;
+                        t351
+                    };
+                    t345
+                };
+                t344
+            };
+            t341
+        };
+        let t352 = t326 + t336;
+        let t353 = 24.0 * t327;
+        let t354: f32 = if c8 {
+            let t355 = 36.0 * t326;
+            let t356 = t353 + t355;
+            let t357 = 0.041666668 * t356;
+            t357
+        } else {
+            let t358: f32 = if c9 {
+                let t359 = t123 * t326;
+                let t360 = t122 * t334;
+                let t361 = 2.0 * t360;
+                let t362 = t359 + t361;
+                let t363 = -0.16666667 * t362;
+                t363
+            } else {
+                let t364: f32 = if c10 {
+                    0.0
+                } else {
+                    let t365: f32 = if c11 {
+                        let t366 = t125 * t326;
+                        let t367 = t124 * t335;
+                        let t368 = 2.0 * t367;
+                        let t369 = t366 + t368;
+                        let t370 = 0.16666667 * t369;
+                        t370
+                    } else {
+                        let t371 = -36.0 * t326;
+                        let t372 = t353 + t371;
+                        let t373 = 0.041666668 * t372;
+                        t373
+                    };
+                    t365
+                };
+                t364
+            };
+            t358
+        };
+        let t374 = t298 + t352;
+        let t375 = t163 * t374;
+        let t376: f32 = if c12 {
+            0.0
+        } else {
+            let t377 = t164 * t375;
+            let t378 = t164 * t374;
+            let t379 = t163 * t375;
+            let t380 = 2.0 * t379;
+            let t381 = t378 + t380;
+            let t382 = -2.0 * t381;
+            let t383: f32 = if c13 {
+                let t384 = -2.0 * t377;
+                let t385 = t384 + t382;
+                let t386 = -4.5 * t375;
+                let t387 = t385 + t386;
+                t387
+            } else {
+                let t388: f32 = if c14 {
+                    t374
+                } else {
+                    let t389: f32 = if c15 {
+                        let t390 = 2.0 * t377;
+                        let t391 = 4.5 * t375;
+                        let t392 = t390 + t382;
+                        let t393 = t391 + t392;
+                        t393
+                    } else {
+                        0.0
+                    };
+                    t389
+                };
+                t388
+            };
+            t383
+        };
+        let t394 = -t376;
+        let t395: f32 = if c16 {
+            0.0
+        } else {
+            let t396 = t184 * t184;
+            let t397 = t187 * t187;
+            let t398 = t298 + t326;
+            let t399 = t396 * t398;
+            let t400 = t184 * t336;
+            let t401 = t126 * t399;
+            let t402 = t400 - t401;
+            let t403 = t397 * t402;
+            let t404 = -t403;
+            t404
+        };
+        let t405 = params.k * t395;
+        let t406 = t9 * t405;
+        let t407 = t322 + t406;
+        let t408 = t323 * t354;
         let t409 = t191 * t407;
         let t410 = t190 * t408;
         let t411 = t409 - t410;
-        let t412 = t396 - t411;
-        let t413 = t33 * t328;
-        let t414 = t326 + t413;
+        let t412 = t394 - t411;
+        let t413 = t22 * t326;
+        let t414 = t324 + t413;
         let t415 = t194 * t408;
         let t416 = t191 * t414;
         let t417 = t416 - t415;
@@ -1612,129 +2280,213 @@ pub mod bounded_thesis {
         let t419 = p_star[3][0] + t418;
         let t420 = t3 * t198;
         let t421 = t34 * t420;
-        let t422 = 2.0 * t421;
-        let t423 = -2.0 * t421;
-        let t424 = t34 * t198;
-        let t425 = t3 * t420;
-        let t426 = 2.0 * t425;
-        let t427 = t424 + t426;
-        let t428 = -2.0 * t427;
-        let t429 = t423 + t428;
-        let t430 = 4.5 * t420;
-        let t431 = -4.5 * t420;
-        let t432 = t429 + t431;
-        let t433 = t422 + t428;
-        let t434 = t430 + t433;
-        let t435: f32 = if c4 { t434 } else { 0.0 };
-        let t436: f32 = if c5 { t198 } else { t435 };
-        let t437: f32 = if c6 { t432 } else { t436 };
-        let t438: f32 = if c7 { 0.0 } else { t437 };
-        let t439 = 2.0 * t427;
-        let t440 = -12.0 * t420;
-        let t441 = t428 + t440;
-        let t442 = 4.5 * t198;
-        let t443 = -4.5 * t198;
-        let t444 = t441 + t443;
-        let t445 = t439 + t440;
-        let t446 = t442 + t445;
-        let t447: f32 = if c4 { t446 } else { 0.0 };
-        let t448: f32 = if c5 { 0.0 } else { t447 };
-        let t449: f32 = if c6 { t444 } else { t448 };
-        let t450: f32 = if c7 { 0.0 } else { t449 };
-        let t451 = t265 * t265;
-        let t452 = t268 * t268;
-        let t453 = t270 * t438;
-        let t454 = t272 * t272;
-        let t455 = t198 * t450;
-        let t456 = t1 * t282;
-        let t457 = t456 - params.g;
-        let t458 = t457 - p_star[2][1];
-        let t459 = t198 * t458;
-        let t460 = t199 * t458;
-        let t461 = t198 * t459;
-        let t462 = 2.0 * t461;
-        let t463 = t460 + t462;
-        let t464 = 4.0 * t463;
-        let t465 = 36.0 * t459;
-        let t466 = t464 + t465;
-        let t467 = 28.0 * t458;
-        let t468 = t466 + t467;
-        let t469 = 0.041666668 * t468;
-        let t470 = t208 * t458;
-        let t471 = t209 * t470;
-        let t472 = -0.16666667 * t471;
-        let t473 = t212 * t458;
-        let t474 = t213 * t473;
-        let t475 = 0.16666667 * t474;
-        let t476 = -36.0 * t459;
-        let t477 = t464 + t476;
-        let t478 = t467 + t477;
-        let t479 = 0.041666668 * t478;
-        let t480: f32 = if c17 { t475 } else { t479 };
-        let t481: f32 = if c18 { 0.0 } else { t480 };
-        let t482: f32 = if c19 { t472 } else { t481 };
-        let t483: f32 = if c20 { t469 } else { t482 };
-        let t484 = t458 + t483;
-        let t485 = 24.0 * t459;
-        let t486 = 36.0 * t458;
-        let t487 = t485 + t486;
-        let t488 = 0.041666668 * t487;
-        let t489 = t209 * t458;
-        let t490 = t208 * t470;
-        let t491 = 2.0 * t490;
-        let t492 = t489 + t491;
-        let t493 = -0.16666667 * t492;
-        let t494 = t213 * t458;
-        let t495 = t212 * t473;
-        let t496 = 2.0 * t495;
-        let t497 = t494 + t496;
-        let t498 = 0.16666667 * t497;
-        let t499 = -36.0 * t458;
-        let t500 = t485 + t499;
-        let t501 = 0.041666668 * t500;
-        let t502: f32 = if c17 { t498 } else { t501 };
-        let t503: f32 = if c18 { 0.0 } else { t502 };
-        let t504: f32 = if c19 { t493 } else { t503 };
-        let t505: f32 = if c20 { t488 } else { t504 };
-        let t506 = t438 + t484;
-        let t507 = t244 * t506;
-        let t508 = t245 * t507;
-        let t509 = 2.0 * t508;
-        let t510 = -2.0 * t508;
-        let t511 = t245 * t506;
-        let t512 = t244 * t507;
-        let t513 = 2.0 * t512;
-        let t514 = t511 + t513;
-        let t515 = -2.0 * t514;
-        let t516 = t510 + t515;
-        let t517 = 4.5 * t507;
-        let t518 = -4.5 * t507;
-        let t519 = t516 + t518;
-        let t520 = t509 + t515;
-        let t521 = t517 + t520;
-        let t522: f32 = if c21 { t521 } else { 0.0 };
-        let t523: f32 = if c22 { t506 } else { t522 };
-        let t524: f32 = if c23 { t519 } else { t523 };
-        let t525: f32 = if c24 { 0.0 } else { t524 };
-        let t526 = -t525;
-        let t527 = t438 + t458;
-        let t528 = t451 * t527;
-        let t529 = t265 * t483;
-        let t530 = t224 * t528;
-        let t531 = t529 - t530;
-        let t532 = t452 * t531;
-        let t533 = -t532;
-        let t534: f32 = if c25 { 0.0 } else { t533 };
-        let t535 = params.k * t534;
-        let t536 = t51 * t535;
-        let t537 = t453 + t536;
-        let t538 = t454 * t505;
+        let t422 = -2.0 * t421;
+        let t423 = t34 * t198;
+        let t424 = t3 * t420;
+        let t425 = 2.0 * t424;
+        let t426 = t423 + t425;
+        let t427 = -2.0 * t426;
+        let t428: f32 = if c4 {
+            0.0
+        } else {
+            let t429: f32 = if c5 {
+                let t430 = t422 + t427;
+                let t431 = -4.5 * t420;
+                let t432 = t430 + t431;
+                t432
+            } else {
+                let t433: f32 = if c6 {
+                    t198
+                } else {
+                    let t434: f32 = if c7 {
+                        let t435 = 2.0 * t421;
+                        let t436 = 4.5 * t420;
+                        let t437 = t435 + t427;
+                        let t438 = t436 + t437;
+                        t438
+                    } else {
+                        0.0
+                    };
+                    t434
+                };
+                t433
+            };
+            t429
+        };
+        let t439: f32 = if c4 {
+            0.0
+        } else {
+            let t440 = -12.0 * t420;
+            let t441: f32 = if c5 {
+                let t442 = t427 + t440;
+                let t443 = -4.5 * t198;
+                let t444 = t442 + t443;
+                t444
+            } else {
+                let t445: f32 = if c6 {
+                    0.0
+                } else {
+                    let t446: f32 = if c7 {
+                        let t447 = 2.0 * t426;
+                        let t448 = 4.5 * t198;
+                        let t449 = t447 + t440;
+                        let t450 = t448 + t449;
+                        t450
+                    } else {
+                        0.0
+                    };
+                    t446
+                };
+                t445
+            };
+            t441
+        };
+        let t451 = t270 * t428;
+        let t452 = t272 * t272;
+        let t453 = t198 * t439;
+        let t454 = t1 * t282;
+        let t455 = t454 - params.g;
+        let t456 = t455 - p_star[2][1];
+        let t457 = t198 * t456;
+        let t458 = t199 * t456;
+        let t459 = t198 * t457;
+        let t460 = 2.0 * t459;
+        let t461 = t458 + t460;
+        let t462 = 4.0 * t461;
+        let t463 = 28.0 * t456;
+        let t464 = t203 * t456;
+        let t465 = t205 * t456;
+        let t466: f32 = if c17 {
+            let t467 = 36.0 * t457;
+            let t468 = t462 + t467;
+            let t469 = t468 + t463;
+            let t470 = 0.041666668 * t469;
+            t470
+        } else {
+            let t471: f32 = if c18 {
+                let t472 = t204 * t464;
+                let t473 = -0.16666667 * t472;
+                t473
+            } else {
+                let t474: f32 = if c19 {
+                    0.0
+                } else {
+                    let t475: f32 = if c20 {
+                        let t476 = t206 * t465;
+                        let t477 = 0.16666667 * t476;
+                        t477
+                    } else {
+                        let t478 = -36.0 * t457;
+                        let t479 = t462 + t478;
+                        let t480 = t463 + t479;
+                        let t481 = 0.041666668 * t480;
+                        t481
+                    };
+                    t475
+                };
+                t474
+            };
+            t471
+        };
+        let t482 = t456 + t466;
+        let t483 = 24.0 * t457;
+        let t484: f32 = if c17 {
+            let t485 = 36.0 * t456;
+            let t486 = t483 + t485;
+            let t487 = 0.041666668 * t486;
+            t487
+        } else {
+            let t488: f32 = if c18 {
+                let t489 = t204 * t456;
+                let t490 = t203 * t464;
+                let t491 = 2.0 * t490;
+                let t492 = t489 + t491;
+                let t493 = -0.16666667 * t492;
+                t493
+            } else {
+                let t494: f32 = if c19 {
+                    0.0
+                } else {
+                    let t495: f32 = if c20 {
+                        let t496 = t206 * t456;
+                        let t497 = t205 * t465;
+                        let t498 = 2.0 * t497;
+                        let t499 = t496 + t498;
+                        let t500 = 0.16666667 * t499;
+                        t500
+                    } else {
+                        let t501 = -36.0 * t456;
+                        let t502 = t483 + t501;
+                        let t503 = 0.041666668 * t502;
+                        t503
+                    };
+                    t495
+                };
+                t494
+            };
+            t488
+        };
+        let t504 = t428 + t482;
+        let t505 = t244 * t504;
+        let t506: f32 = if c21 {
+            0.0
+        } else {
+            let t507 = t245 * t505;
+            let t508 = t245 * t504;
+            let t509 = t244 * t505;
+            let t510 = 2.0 * t509;
+            let t511 = t508 + t510;
+            let t512 = -2.0 * t511;
+            let t513: f32 = if c22 {
+                let t514 = -2.0 * t507;
+                let t515 = t514 + t512;
+                let t516 = -4.5 * t505;
+                let t517 = t515 + t516;
+                t517
+            } else {
+                let t518: f32 = if c23 {
+                    t504
+                } else {
+                    let t519: f32 = if c24 {
+                        let t520 = 2.0 * t507;
+                        let t521 = 4.5 * t505;
+                        let t522 = t520 + t512;
+                        let t523 = t521 + t522;
+                        t523
+                    } else {
+                        0.0
+                    };
+                    t519
+                };
+                t518
+            };
+            t513
+        };
+        let t524 = -t506;
+        let t525: f32 = if c25 {
+            0.0
+        } else {
+            let t526 = t265 * t265;
+            let t527 = t268 * t268;
+            let t528 = t428 + t456;
+            let t529 = t526 * t528;
+            let t530 = t265 * t466;
+            let t531 = t207 * t529;
+            let t532 = t530 - t531;
+            let t533 = t527 * t532;
+            let t534 = -t533;
+            t534
+        };
+        let t535 = params.k * t525;
+        let t536 = t39 * t535;
+        let t537 = t451 + t536;
+        let t538 = t452 * t484;
         let t539 = t272 * t537;
         let t540 = t271 * t538;
         let t541 = t539 - t540;
-        let t542 = t526 - t541;
-        let t543 = t63 * t458;
-        let t544 = t455 + t543;
+        let t542 = t524 - t541;
+        let t543 = t52 * t456;
+        let t544 = t453 + t543;
         let t545 = t275 * t538;
         let t546 = t272 * t544;
         let t547 = t546 - t545;
@@ -1785,54 +2537,86 @@ pub mod bounded_thesis {
         let t592 = 1.0 - t591;
         let t593 = params.w * t592;
         let t594 = t588 + t593;
-        let t595 = -t117;
-        let t596 = t5 * t117;
-        let t597 = t2 * t291;
-        let t598 = 4.0 * t597;
-        let t599 = t596 + t598;
-        let t600 = -0.1 * t599;
-        let t601 = t293 + t600;
-        let t602 = 0.75 * t297;
-        let t603 = -0.75 * t297;
-        let t604 = t601 + t603;
-        let t605 = 0.15625 * t117;
-        let t606 = -0.15625 * t117;
-        let t607 = t604 + t606;
-        let t608 = 0.1 * t599;
-        let t609 = t293 + t608;
-        let t610 = t602 + t609;
-        let t611 = t605 + t610;
-        let t612: f32 = if c0 { t611 } else { t117 };
-        let t613: f32 = if c1 { t290 } else { t612 };
-        let t614: f32 = if c2 { t607 } else { t613 };
-        let t615: f32 = if c3 { t595 } else { t614 };
-        let t616 = params.k * t615;
-        let t617 = -t198;
-        let t618 = t35 * t198;
-        let t619 = t3 * t421;
-        let t620 = 4.0 * t619;
-        let t621 = t618 + t620;
-        let t622 = -0.1 * t621;
-        let t623 = t423 + t622;
-        let t624 = 0.75 * t427;
-        let t625 = -0.75 * t427;
-        let t626 = t623 + t625;
-        let t627 = 0.15625 * t198;
-        let t628 = -0.15625 * t198;
-        let t629 = t626 + t628;
-        let t630 = 0.1 * t621;
-        let t631 = t423 + t630;
-        let t632 = t624 + t631;
-        let t633 = t627 + t632;
-        let t634: f32 = if c4 { t633 } else { t198 };
-        let t635: f32 = if c5 { t420 } else { t634 };
-        let t636: f32 = if c6 { t629 } else { t635 };
-        let t637: f32 = if c7 { t617 } else { t636 };
-        let t638 = params.k * t637;
+        let t595: f32 = if c0 {
+            let t596 = -t117;
+            t596
+        } else {
+            let t597 = t5 * t117;
+            let t598 = t2 * t291;
+            let t599 = 4.0 * t598;
+            let t600 = t597 + t599;
+            let t601: f32 = if c1 {
+                let t602 = -0.1 * t600;
+                let t603 = t292 + t602;
+                let t604 = -0.75 * t296;
+                let t605 = t603 + t604;
+                let t606 = -0.15625 * t117;
+                let t607 = t605 + t606;
+                t607
+            } else {
+                let t608: f32 = if c2 {
+                    t290
+                } else {
+                    let t609: f32 = if c3 {
+                        let t610 = 0.75 * t296;
+                        let t611 = 0.15625 * t117;
+                        let t612 = 0.1 * t600;
+                        let t613 = t292 + t612;
+                        let t614 = t610 + t613;
+                        let t615 = t611 + t614;
+                        t615
+                    } else {
+                        t117
+                    };
+                    t609
+                };
+                t608
+            };
+            t601
+        };
+        let t616 = params.k * t595;
+        let t617: f32 = if c4 {
+            let t618 = -t198;
+            t618
+        } else {
+            let t619 = t35 * t198;
+            let t620 = t3 * t421;
+            let t621 = 4.0 * t620;
+            let t622 = t619 + t621;
+            let t623: f32 = if c5 {
+                let t624 = -0.1 * t622;
+                let t625 = t422 + t624;
+                let t626 = -0.75 * t426;
+                let t627 = t625 + t626;
+                let t628 = -0.15625 * t198;
+                let t629 = t627 + t628;
+                t629
+            } else {
+                let t630: f32 = if c6 {
+                    t420
+                } else {
+                    let t631: f32 = if c7 {
+                        let t632 = 0.75 * t426;
+                        let t633 = 0.15625 * t198;
+                        let t634 = 0.1 * t622;
+                        let t635 = t422 + t634;
+                        let t636 = t632 + t635;
+                        let t637 = t633 + t636;
+                        t637
+                    } else {
+                        t198
+                    };
+                    t631
+                };
+                t630
+            };
+            t623
+        };
+        let t638 = params.k * t617;
         let t639 = t1 * t583;
         let t640 = t0 * t583;
-        let t641 = t377 + t616;
-        let t642 = t507 + t638;
+        let t641 = t375 + t616;
+        let t642 = t505 + t638;
         let t643 = t641 + t642;
         let t644 = t288 * t639;
         let t645 = t0 * t561;
@@ -1843,9 +2627,9 @@ pub mod bounded_thesis {
         let t650 = t649 - t646;
         let t651 = params.w * t650;
         let t652 = t643 - t651;
-        let t653 = t181 * t576;
+        let t653 = t165 * t576;
         let t654 = t112 - t653;
-        let t655 = t262 * t577;
+        let t655 = t246 * t577;
         let t656 = t115 - t655;
         let t657 = t654 + t656;
         let t658 = t116 * t569;
@@ -1918,55 +2702,87 @@ pub mod bounded_smooth {
         let t31 = -t30;
         let t32 = params.k_r * params.w;
         let t33 = state.v[0] - p_star[1][0];
+        let c0: bool = t33 < -2.0;
         let t34 = t33 * t33;
         let t35 = t33 * t34;
         let t36 = 4.0 * t35;
-        let t37 = 18.0 * t34;
-        let t38 = t36 + t37;
-        let t39 = 28.0 * t33;
-        let t40 = t38 + t39;
-        let t41 = 15.0 + t40;
-        let t42 = 0.041666666666666664 * t41;
-        let t43 = 1.0 + t33;
-        let t44 = t43 * t43;
-        let t45 = t44 * t44;
-        let t46 = -0.041666666666666664 * t45;
-        let t47 = -1.0 + t33;
-        let t48 = t47 * t47;
-        let t49 = t48 * t48;
-        let t50 = 0.041666666666666664 * t49;
-        let t51 = -18.0 * t34;
-        let t52 = t36 + t51;
-        let t53 = t39 + t52;
-        let t54 = -15.0 + t53;
-        let t55 = 0.041666666666666664 * t54;
-        let c0: bool = t33 <= 2.0;
-        let t56: f64 = if c0 { t50 } else { t55 };
-        let c1: bool = t33 <= 1.0;
-        let t57: f64 = if c1 { 0.0 } else { t56 };
-        let c2: bool = t33 < -1.0;
-        let t58: f64 = if c2 { t46 } else { t57 };
-        let c3: bool = t33 < -2.0;
-        let t59: f64 = if c3 { t42 } else { t58 };
-        let t60 = t33 + t59;
+        let t37 = 28.0 * t33;
+        let c1: bool = t33 < -1.0;
+        let t38 = 1.0 + t33;
+        let t39 = t38 * t38;
+        let c2: bool = t33 <= 1.0;
+        let c3: bool = t33 <= 2.0;
+        let t40 = -1.0 + t33;
+        let t41 = t40 * t40;
+        let t42: f64 = if c0 {
+            let t43 = 18.0 * t34;
+            let t44 = t36 + t43;
+            let t45 = t44 + t37;
+            let t46 = 15.0 + t45;
+            let t47 = 0.041666666666666664 * t46;
+            t47
+        } else {
+            let t48: f64 = if c1 {
+                let t49 = t39 * t39;
+                let t50 = -0.041666666666666664 * t49;
+                t50
+            } else {
+                let t51: f64 = if c2 {
+                    0.0
+                } else {
+                    let t52: f64 = if c3 {
+                        let t53 = t41 * t41;
+                        let t54 = 0.041666666666666664 * t53;
+                        t54
+                    } else {
+                        let t55 = -18.0 * t34;
+                        let t56 = t36 + t55;
+                        let t57 = t37 + t56;
+                        let t58 = -15.0 + t57;
+                        let t59 = 0.041666666666666664 * t58;
+                        t59
+                    };
+                    t52
+                };
+                t51
+            };
+            t48
+        };
+        let t60 = t33 + t42;
         let t61 = 12.0 * t34;
-        let t62 = 36.0 * t33;
-        let t63 = t61 + t62;
-        let t64 = 28.0 + t63;
-        let t65 = 0.041666666666666664 * t64;
-        let t66 = t43 * t44;
-        let t67 = -0.16666666666666666 * t66;
-        let t68 = t47 * t48;
-        let t69 = 0.16666666666666666 * t68;
-        let t70 = -36.0 * t33;
-        let t71 = t61 + t70;
-        let t72 = 28.0 + t71;
-        let t73 = 0.041666666666666664 * t72;
-        let t74: f64 = if c0 { t69 } else { t73 };
-        let t75: f64 = if c1 { 0.0 } else { t74 };
-        let t76: f64 = if c2 { t67 } else { t75 };
-        let t77: f64 = if c3 { t65 } else { t76 };
-        let t78 = 1.0 + t77;
+        let t62: f64 = if c0 {
+            let t63 = 36.0 * t33;
+            let t64 = t61 + t63;
+            let t65 = 28.0 + t64;
+            let t66 = 0.041666666666666664 * t65;
+            t66
+        } else {
+            let t67: f64 = if c1 {
+                let t68 = t38 * t39;
+                let t69 = -0.16666666666666666 * t68;
+                t69
+            } else {
+                let t70: f64 = if c2 {
+                    0.0
+                } else {
+                    let t71: f64 = if c3 {
+                        let t72 = t40 * t41;
+                        let t73 = 0.16666666666666666 * t72;
+                        t73
+                    } else {
+                        let t74 = -36.0 * t33;
+                        let t75 = t61 + t74;
+                        let t76 = 28.0 + t75;
+                        let t77 = 0.041666666666666664 * t76;
+                        t77
+                    };
+                    t71
+                };
+                t70
+            };
+            t67
+        };
+        let t78 = 1.0 + t62;
         let t79 = t8 + t60;
         let t80 = t79 * t79;
         let t81 = 1.0 + t80;
@@ -1974,12 +2790,12 @@ pub mod bounded_smooth {
         let t83 = 1.0 / t82;
         let t84 = t79 * t83;
         let t85 = -t84;
+        let c4: bool = (t33 >= -1.0) && (c2);
         let t86 = t8 + t33;
         let t87 = 1.0 / t86;
-        let t88 = t59 * t87;
+        let t88 = t42 * t87;
         let t89 = 1.0 + t88;
         let t90 = 1.0 / t89;
-        let c4: bool = (t33 >= -1.0) && (c1);
         let t91: f64 = if c4 { 1.0 } else { t90 };
         let t92 = params.k * t91;
         let t93 = t8 * t92;
@@ -1991,55 +2807,87 @@ pub mod bounded_smooth {
         let t99 = t96 - t98;
         let t100 = p_star[2][0] + t99;
         let t101 = state.v[1] - p_star[1][1];
+        let c5: bool = t101 < -2.0;
         let t102 = t101 * t101;
         let t103 = t101 * t102;
         let t104 = 4.0 * t103;
-        let t105 = 18.0 * t102;
-        let t106 = t104 + t105;
-        let t107 = 28.0 * t101;
-        let t108 = t106 + t107;
-        let t109 = 15.0 + t108;
-        let t110 = 0.041666666666666664 * t109;
-        let t111 = 1.0 + t101;
-        let t112 = t111 * t111;
-        let t113 = t112 * t112;
-        let t114 = -0.041666666666666664 * t113;
-        let t115 = -1.0 + t101;
-        let t116 = t115 * t115;
-        let t117 = t116 * t116;
-        let t118 = 0.041666666666666664 * t117;
-        let t119 = -18.0 * t102;
-        let t120 = t104 + t119;
-        let t121 = t107 + t120;
-        let t122 = -15.0 + t121;
-        let t123 = 0.041666666666666664 * t122;
-        let c5: bool = t101 <= 2.0;
-        let t124: f64 = if c5 { t118 } else { t123 };
-        let c6: bool = t101 <= 1.0;
-        let t125: f64 = if c6 { 0.0 } else { t124 };
-        let c7: bool = t101 < -1.0;
-        let t126: f64 = if c7 { t114 } else { t125 };
-        let c8: bool = t101 < -2.0;
-        let t127: f64 = if c8 { t110 } else { t126 };
-        let t128 = t101 + t127;
+        let t105 = 28.0 * t101;
+        let c6: bool = t101 < -1.0;
+        let t106 = 1.0 + t101;
+        let t107 = t106 * t106;
+        let c7: bool = t101 <= 1.0;
+        let c8: bool = t101 <= 2.0;
+        let t108 = -1.0 + t101;
+        let t109 = t108 * t108;
+        let t110: f64 = if c5 {
+            let t111 = 18.0 * t102;
+            let t112 = t104 + t111;
+            let t113 = t112 + t105;
+            let t114 = 15.0 + t113;
+            let t115 = 0.041666666666666664 * t114;
+            t115
+        } else {
+            let t116: f64 = if c6 {
+                let t117 = t107 * t107;
+                let t118 = -0.041666666666666664 * t117;
+                t118
+            } else {
+                let t119: f64 = if c7 {
+                    0.0
+                } else {
+                    let t120: f64 = if c8 {
+                        let t121 = t109 * t109;
+                        let t122 = 0.041666666666666664 * t121;
+                        t122
+                    } else {
+                        let t123 = -18.0 * t102;
+                        let t124 = t104 + t123;
+                        let t125 = t105 + t124;
+                        let t126 = -15.0 + t125;
+                        let t127 = 0.041666666666666664 * t126;
+                        t127
+                    };
+                    t120
+                };
+                t119
+            };
+            t116
+        };
+        let t128 = t101 + t110;
         let t129 = 12.0 * t102;
-        let t130 = 36.0 * t101;
-        let t131 = t129 + t130;
-        let t132 = 28.0 + t131;
-        let t133 = 0.041666666666666664 * t132;
-        let t134 = t111 * t112;
-        let t135 = -0.16666666666666666 * t134;
-        let t136 = t115 * t116;
-        let t137 = 0.16666666666666666 * t136;
-        let t138 = -36.0 * t101;
-        let t139 = t129 + t138;
-        let t140 = 28.0 + t139;
-        let t141 = 0.041666666666666664 * t140;
-        let t142: f64 = if c5 { t137 } else { t141 };
-        let t143: f64 = if c6 { 0.0 } else { t142 };
-        let t144: f64 = if c7 { t135 } else { t143 };
-        let t145: f64 = if c8 { t133 } else { t144 };
-        let t146 = 1.0 + t145;
+        let t130: f64 = if c5 {
+            let t131 = 36.0 * t101;
+            let t132 = t129 + t131;
+            let t133 = 28.0 + t132;
+            let t134 = 0.041666666666666664 * t133;
+            t134
+        } else {
+            let t135: f64 = if c6 {
+                let t136 = t106 * t107;
+                let t137 = -0.16666666666666666 * t136;
+                t137
+            } else {
+                let t138: f64 = if c7 {
+                    0.0
+                } else {
+                    let t139: f64 = if c8 {
+                        let t140 = t108 * t109;
+                        let t141 = 0.16666666666666666 * t140;
+                        t141
+                    } else {
+                        let t142 = -36.0 * t101;
+                        let t143 = t129 + t142;
+                        let t144 = 28.0 + t143;
+                        let t145 = 0.041666666666666664 * t144;
+                        t145
+                    };
+                    t139
+                };
+                t138
+            };
+            t135
+        };
+        let t146 = 1.0 + t130;
         let t147 = t17 + t128;
         let t148 = t147 * t147;
         let t149 = 1.0 + t148;
@@ -2047,12 +2895,12 @@ pub mod bounded_smooth {
         let t151 = 1.0 / t150;
         let t152 = t147 * t151;
         let t153 = -t152;
+        let c9: bool = (t101 >= -1.0) && (c7);
         let t154 = t17 + t101;
         let t155 = 1.0 / t154;
-        let t156 = t127 * t155;
+        let t156 = t110 * t155;
         let t157 = 1.0 + t156;
         let t158 = 1.0 / t157;
-        let c9: bool = (t101 >= -1.0) && (c6);
         let t159: f64 = if c9 { 1.0 } else { t158 };
         let t160 = params.k * t159;
         let t161 = t17 * t160;
@@ -2092,86 +2940,122 @@ pub mod bounded_smooth {
         let t195 = t183 - t194;
         let t196 = -p_star[2][0];
         let t197 = t83 * t83;
-        let t198 = t87 * t87;
-        let t199 = t90 * t90;
-        let t200 = t92 * t186;
-        let t201 = t94 * t94;
-        let t202 = t33 * t195;
-        let t203 = t0 * t172;
-        let t204 = t196 - t203;
-        let t205 = t33 * t204;
-        let t206 = t34 * t204;
-        let t207 = t33 * t205;
-        let t208 = 2.0 * t207;
-        let t209 = t206 + t208;
-        let t210 = 4.0 * t209;
-        let t211 = 36.0 * t205;
-        let t212 = t210 + t211;
-        let t213 = 28.0 * t204;
-        let t214 = t212 + t213;
-        let t215 = 0.041666666666666664 * t214;
-        let t216 = t43 * t204;
-        let t217 = t44 * t216;
-        let t218 = -0.16666666666666666 * t217;
-        let t219 = t47 * t204;
-        let t220 = t48 * t219;
-        let t221 = 0.16666666666666666 * t220;
-        let t222 = -36.0 * t205;
-        let t223 = t210 + t222;
-        let t224 = t213 + t223;
-        let t225 = 0.041666666666666664 * t224;
-        let t226: f64 = if c0 { t221 } else { t225 };
-        let t227: f64 = if c1 { 0.0 } else { t226 };
-        let t228: f64 = if c2 { t218 } else { t227 };
-        let t229: f64 = if c3 { t215 } else { t228 };
-        let t230 = t204 + t229;
-        let t231 = 24.0 * t205;
-        let t232 = 36.0 * t204;
-        let t233 = t231 + t232;
-        let t234 = 0.041666666666666664 * t233;
-        let t235 = t44 * t204;
-        let t236 = t43 * t216;
-        let t237 = 2.0 * t236;
-        let t238 = t235 + t237;
-        let t239 = -0.16666666666666666 * t238;
-        let t240 = t48 * t204;
-        let t241 = t47 * t219;
-        let t242 = 2.0 * t241;
-        let t243 = t240 + t242;
-        let t244 = 0.16666666666666666 * t243;
-        let t245 = -36.0 * t204;
-        let t246 = t231 + t245;
-        let t247 = 0.041666666666666664 * t246;
-        let t248: f64 = if c0 { t244 } else { t247 };
-        let t249: f64 = if c1 { 0.0 } else { t248 };
-        let t250: f64 = if c2 { t239 } else { t249 };
-        let t251: f64 = if c3 { t234 } else { t250 };
-        let t252 = t186 + t230;
-        let t253 = t79 * t252;
-        let t254 = t83 * t253;
-        let t255 = t197 * t254;
-        let t256 = t83 * t252;
-        let t257 = t79 * t255;
-        let t258 = t256 - t257;
-        let t259 = -t258;
-        let t260 = t186 + t204;
-        let t261 = t198 * t260;
-        let t262 = t87 * t229;
-        let t263 = t59 * t261;
-        let t264 = t262 - t263;
-        let t265 = t199 * t264;
-        let t266 = -t265;
-        let t267: f64 = if c4 { 0.0 } else { t266 };
-        let t268 = params.k * t267;
+        let t198 = t92 * t186;
+        let t199 = t94 * t94;
+        let t200 = t33 * t195;
+        let t201 = t0 * t172;
+        let t202 = t196 - t201;
+        let t203 = t33 * t202;
+        let t204 = t34 * t202;
+        let t205 = t33 * t203;
+        let t206 = 2.0 * t205;
+        let t207 = t204 + t206;
+        let t208 = 4.0 * t207;
+        let t209 = 28.0 * t202;
+        let t210 = t38 * t202;
+        let t211 = t40 * t202;
+        let t212: f64 = if c0 {
+            let t213 = 36.0 * t203;
+            let t214 = t208 + t213;
+            let t215 = t214 + t209;
+            let t216 = 0.041666666666666664 * t215;
+            t216
+        } else {
+            let t217: f64 = if c1 {
+                let t218 = t39 * t210;
+                let t219 = -0.16666666666666666 * t218;
+                t219
+            } else {
+                let t220: f64 = if c2 {
+                    0.0
+                } else {
+                    let t221: f64 = if c3 {
+                        let t222 = t41 * t211;
+                        let t223 = 0.16666666666666666 * t222;
+                        t223
+                    } else {
+                        let t224 = -36.0 * t203;
+                        let t225 = t208 + t224;
+                        let t226 = t209 + t225;
+                        let t227 = 0.041666666666666664 * t226;
+                        t227
+                    };
+                    t221
+                };
+                t220
+            };
+            t217
+        };
+        let t228 = t202 + t212;
+        let t229 = 24.0 * t203;
+        let t230: f64 = if c0 {
+            let t231 = 36.0 * t202;
+            let t232 = t229 + t231;
+            let t233 = 0.041666666666666664 * t232;
+            t233
+        } else {
+            let t234: f64 = if c1 {
+                let t235 = t39 * t202;
+                let t236 = t38 * t210;
+                let t237 = 2.0 * t236;
+                let t238 = t235 + t237;
+                let t239 = -0.16666666666666666 * t238;
+                t239
+            } else {
+                let t240: f64 = if c2 {
+                    0.0
+                } else {
+                    let t241: f64 = if c3 {
+                        let t242 = t41 * t202;
+                        let t243 = t40 * t211;
+                        let t244 = 2.0 * t243;
+                        let t245 = t242 + t244;
+                        let t246 = 0.16666666666666666 * t245;
+                        t246
+                    } else {
+                        let t247 = -36.0 * t202;
+                        let t248 = t229 + t247;
+                        let t249 = 0.041666666666666664 * t248;
+                        t249
+                    };
+                    t241
+                };
+                t240
+            };
+            t234
+        };
+        let t250 = t186 + t228;
+        let t251 = t79 * t250;
+        let t252 = t83 * t251;
+        let t253 = t197 * t252;
+        let t254 = t83 * t250;
+        let t255 = t79 * t253;
+        let t256 = t254 - t255;
+        let t257 = -t256;
+        let t258: f64 = if c4 {
+            0.0
+        } else {
+            let t259 = t87 * t87;
+            let t260 = t90 * t90;
+            let t261 = t186 + t202;
+            let t262 = t259 * t261;
+            let t263 = t87 * t212;
+            let t264 = t42 * t262;
+            let t265 = t263 - t264;
+            let t266 = t260 * t265;
+            let t267 = -t266;
+            t267
+        };
+        let t268 = params.k * t258;
         let t269 = t8 * t268;
-        let t270 = t200 + t269;
-        let t271 = t201 * t251;
+        let t270 = t198 + t269;
+        let t271 = t199 * t230;
         let t272 = t94 * t270;
         let t273 = t93 * t271;
         let t274 = t272 - t273;
-        let t275 = t259 - t274;
-        let t276 = t12 * t204;
-        let t277 = t202 + t276;
+        let t275 = t257 - t274;
+        let t276 = t12 * t202;
+        let t277 = t200 + t276;
         let t278 = t97 * t271;
         let t279 = t94 * t277;
         let t280 = t279 - t278;
@@ -2194,87 +3078,123 @@ pub mod bounded_smooth {
         let t297 = t295 + t296;
         let t298 = t286 - t297;
         let t299 = t151 * t151;
-        let t300 = t155 * t155;
-        let t301 = t158 * t158;
-        let t302 = t160 * t289;
-        let t303 = t162 * t162;
-        let t304 = t101 * t298;
-        let t305 = t1 * t172;
-        let t306 = t305 - params.g;
-        let t307 = t306 - p_star[2][1];
-        let t308 = t101 * t307;
-        let t309 = t102 * t307;
-        let t310 = t101 * t308;
-        let t311 = 2.0 * t310;
-        let t312 = t309 + t311;
-        let t313 = 4.0 * t312;
-        let t314 = 36.0 * t308;
-        let t315 = t313 + t314;
-        let t316 = 28.0 * t307;
-        let t317 = t315 + t316;
-        let t318 = 0.041666666666666664 * t317;
-        let t319 = t111 * t307;
-        let t320 = t112 * t319;
-        let t321 = -0.16666666666666666 * t320;
-        let t322 = t115 * t307;
-        let t323 = t116 * t322;
-        let t324 = 0.16666666666666666 * t323;
-        let t325 = -36.0 * t308;
-        let t326 = t313 + t325;
-        let t327 = t316 + t326;
-        let t328 = 0.041666666666666664 * t327;
-        let t329: f64 = if c5 { t324 } else { t328 };
-        let t330: f64 = if c6 { 0.0 } else { t329 };
-        let t331: f64 = if c7 { t321 } else { t330 };
-        let t332: f64 = if c8 { t318 } else { t331 };
-        let t333 = t307 + t332;
-        let t334 = 24.0 * t308;
-        let t335 = 36.0 * t307;
-        let t336 = t334 + t335;
-        let t337 = 0.041666666666666664 * t336;
-        let t338 = t112 * t307;
-        let t339 = t111 * t319;
-        let t340 = 2.0 * t339;
-        let t341 = t338 + t340;
-        let t342 = -0.16666666666666666 * t341;
-        let t343 = t116 * t307;
-        let t344 = t115 * t322;
-        let t345 = 2.0 * t344;
-        let t346 = t343 + t345;
-        let t347 = 0.16666666666666666 * t346;
-        let t348 = -36.0 * t307;
-        let t349 = t334 + t348;
-        let t350 = 0.041666666666666664 * t349;
-        let t351: f64 = if c5 { t347 } else { t350 };
-        let t352: f64 = if c6 { 0.0 } else { t351 };
-        let t353: f64 = if c7 { t342 } else { t352 };
-        let t354: f64 = if c8 { t337 } else { t353 };
-        let t355 = t289 + t333;
-        let t356 = t147 * t355;
-        let t357 = t151 * t356;
-        let t358 = t299 * t357;
-        let t359 = t151 * t355;
-        let t360 = t147 * t358;
-        let t361 = t359 - t360;
-        let t362 = -t361;
-        let t363 = t289 + t307;
-        let t364 = t300 * t363;
-        let t365 = t155 * t332;
-        let t366 = t127 * t364;
-        let t367 = t365 - t366;
-        let t368 = t301 * t367;
-        let t369 = -t368;
-        let t370: f64 = if c9 { 0.0 } else { t369 };
-        let t371 = params.k * t370;
+        let t300 = t160 * t289;
+        let t301 = t162 * t162;
+        let t302 = t101 * t298;
+        let t303 = t1 * t172;
+        let t304 = t303 - params.g;
+        let t305 = t304 - p_star[2][1];
+        let t306 = t101 * t305;
+        let t307 = t102 * t305;
+        let t308 = t101 * t306;
+        let t309 = 2.0 * t308;
+        let t310 = t307 + t309;
+        let t311 = 4.0 * t310;
+        let t312 = 28.0 * t305;
+        let t313 = t106 * t305;
+        let t314 = t108 * t305;
+        let t315: f64 = if c5 {
+            let t316 = 36.0 * t306;
+            let t317 = t311 + t316;
+            let t318 = t317 + t312;
+            let t319 = 0.041666666666666664 * t318;
+            t319
+        } else {
+            let t320: f64 = if c6 {
+                let t321 = t107 * t313;
+                let t322 = -0.16666666666666666 * t321;
+                t322
+            } else {
+                let t323: f64 = if c7 {
+                    0.0
+                } else {
+                    let t324: f64 = if c8 {
+                        let t325 = t109 * t314;
+                        let t326 = 0.16666666666666666 * t325;
+                        t326
+                    } else {
+                        let t327 = -36.0 * t306;
+                        let t328 = t311 + t327;
+                        let t329 = t312 + t328;
+                        let t330 = 0.041666666666666664 * t329;
+                        t330
+                    };
+                    t324
+                };
+                t323
+            };
+            t320
+        };
+        let t331 = t305 + t315;
+        let t332 = 24.0 * t306;
+        let t333: f64 = if c5 {
+            let t334 = 36.0 * t305;
+            let t335 = t332 + t334;
+            let t336 = 0.041666666666666664 * t335;
+            t336
+        } else {
+            let t337: f64 = if c6 {
+                let t338 = t107 * t305;
+                let t339 = t106 * t313;
+                let t340 = 2.0 * t339;
+                let t341 = t338 + t340;
+                let t342 = -0.16666666666666666 * t341;
+                t342
+            } else {
+                let t343: f64 = if c7 {
+                    0.0
+                } else {
+                    let t344: f64 = if c8 {
+                        let t345 = t109 * t305;
+                        let t346 = t108 * t314;
+                        let t347 = 2.0 * t346;
+                        let t348 = t345 + t347;
+                        let t349 = 0.16666666666666666 * t348;
+                        t349
+                    } else {
+                        let t350 = -36.0 * t305;
+                        let t351 = t332 + t350;
+                        let t352 = 0.041666666666666664 * t351;
+                        t352
+                    };
+                    t344
+                };
+                t343
+            };
+            t337
+        };
+        let t353 = t289 + t331;
+        let t354 = t147 * t353;
+        let t355 = t151 * t354;
+        let t356 = t299 * t355;
+        let t357 = t151 * t353;
+        let t358 = t147 * t356;
+        let t359 = t357 - t358;
+        let t360 = -t359;
+        let t361: f64 = if c9 {
+            0.0
+        } else {
+            let t362 = t155 * t155;
+            let t363 = t158 * t158;
+            let t364 = t289 + t305;
+            let t365 = t362 * t364;
+            let t366 = t155 * t315;
+            let t367 = t110 * t365;
+            let t368 = t366 - t367;
+            let t369 = t363 * t368;
+            let t370 = -t369;
+            t370
+        };
+        let t371 = params.k * t361;
         let t372 = t17 * t371;
-        let t373 = t302 + t372;
-        let t374 = t303 * t354;
+        let t373 = t300 + t372;
+        let t374 = t301 * t333;
         let t375 = t162 * t373;
         let t376 = t161 * t374;
         let t377 = t375 - t376;
-        let t378 = t362 - t377;
-        let t379 = t21 * t307;
-        let t380 = t304 + t379;
+        let t378 = t360 - t377;
+        let t379 = t21 * t305;
+        let t380 = t302 + t379;
         let t381 = t165 * t374;
         let t382 = t162 * t380;
         let t383 = t382 - t381;
@@ -2329,8 +3249,8 @@ pub mod bounded_smooth {
         let t432 = params.k * t284;
         let t433 = t1 * t419;
         let t434 = t0 * t419;
-        let t435 = t253 + t431;
-        let t436 = t356 + t432;
+        let t435 = t251 + t431;
+        let t436 = t354 + t432;
         let t437 = t435 + t436;
         let t438 = t178 * t433;
         let t439 = t0 * t397;
@@ -2402,55 +3322,87 @@ pub mod bounded_smooth {
         let t31 = -t30;
         let t32 = params.k_r * params.w;
         let t33 = state.v[0] - p_star[1][0];
+        let c0: bool = t33 < -2.0;
         let t34 = t33 * t33;
         let t35 = t33 * t34;
         let t36 = 4.0 * t35;
-        let t37 = 18.0 * t34;
-        let t38 = t36 + t37;
-        let t39 = 28.0 * t33;
-        let t40 = t38 + t39;
-        let t41 = 15.0 + t40;
-        let t42 = 0.041666668 * t41;
-        let t43 = 1.0 + t33;
-        let t44 = t43 * t43;
-        let t45 = t44 * t44;
-        let t46 = -0.041666668 * t45;
-        let t47 = -1.0 + t33;
-        let t48 = t47 * t47;
-        let t49 = t48 * t48;
-        let t50 = 0.041666668 * t49;
-        let t51 = -18.0 * t34;
-        let t52 = t36 + t51;
-        let t53 = t39 + t52;
-        let t54 = -15.0 + t53;
-        let t55 = 0.041666668 * t54;
-        let c0: bool = t33 <= 2.0;
-        let t56: f32 = if c0 { t50 } else { t55 };
-        let c1: bool = t33 <= 1.0;
-        let t57: f32 = if c1 { 0.0 } else { t56 };
-        let c2: bool = t33 < -1.0;
-        let t58: f32 = if c2 { t46 } else { t57 };
-        let c3: bool = t33 < -2.0;
-        let t59: f32 = if c3 { t42 } else { t58 };
-        let t60 = t33 + t59;
+        let t37 = 28.0 * t33;
+        let c1: bool = t33 < -1.0;
+        let t38 = 1.0 + t33;
+        let t39 = t38 * t38;
+        let c2: bool = t33 <= 1.0;
+        let c3: bool = t33 <= 2.0;
+        let t40 = -1.0 + t33;
+        let t41 = t40 * t40;
+        let t42: f32 = if c0 {
+            let t43 = 18.0 * t34;
+            let t44 = t36 + t43;
+            let t45 = t44 + t37;
+            let t46 = 15.0 + t45;
+            let t47 = 0.041666668 * t46;
+            t47
+        } else {
+            let t48: f32 = if c1 {
+                let t49 = t39 * t39;
+                let t50 = -0.041666668 * t49;
+                t50
+            } else {
+                let t51: f32 = if c2 {
+                    0.0
+                } else {
+                    let t52: f32 = if c3 {
+                        let t53 = t41 * t41;
+                        let t54 = 0.041666668 * t53;
+                        t54
+                    } else {
+                        let t55 = -18.0 * t34;
+                        let t56 = t36 + t55;
+                        let t57 = t37 + t56;
+                        let t58 = -15.0 + t57;
+                        let t59 = 0.041666668 * t58;
+                        t59
+                    };
+                    t52
+                };
+                t51
+            };
+            t48
+        };
+        let t60 = t33 + t42;
         let t61 = 12.0 * t34;
-        let t62 = 36.0 * t33;
-        let t63 = t61 + t62;
-        let t64 = 28.0 + t63;
-        let t65 = 0.041666668 * t64;
-        let t66 = t43 * t44;
-        let t67 = -0.16666667 * t66;
-        let t68 = t47 * t48;
-        let t69 = 0.16666667 * t68;
-        let t70 = -36.0 * t33;
-        let t71 = t61 + t70;
-        let t72 = 28.0 + t71;
-        let t73 = 0.041666668 * t72;
-        let t74: f32 = if c0 { t69 } else { t73 };
-        let t75: f32 = if c1 { 0.0 } else { t74 };
-        let t76: f32 = if c2 { t67 } else { t75 };
-        let t77: f32 = if c3 { t65 } else { t76 };
-        let t78 = 1.0 + t77;
+        let t62: f32 = if c0 {
+            let t63 = 36.0 * t33;
+            let t64 = t61 + t63;
+            let t65 = 28.0 + t64;
+            let t66 = 0.041666668 * t65;
+            t66
+        } else {
+            let t67: f32 = if c1 {
+                let t68 = t38 * t39;
+                let t69 = -0.16666667 * t68;
+                t69
+            } else {
+                let t70: f32 = if c2 {
+                    0.0
+                } else {
+                    let t71: f32 = if c3 {
+                        let t72 = t40 * t41;
+                        let t73 = 0.16666667 * t72;
+                        t73
+                    } else {
+                        let t74 = -36.0 * t33;
+                        let t75 = t61 + t74;
+                        let t76 = 28.0 + t75;
+                        let t77 = 0.041666668 * t76;
+                        t77
+                    };
+                    t71
+                };
+                t70
+            };
+            t67
+        };
+        let t78 = 1.0 + t62;
         let t79 = t8 + t60;
         let t80 = t79 * t79;
         let t81 = 1.0 + t80;
@@ -2458,12 +3410,12 @@ pub mod bounded_smooth {
         let t83 = 1.0 / t82;
         let t84 = t79 * t83;
         let t85 = -t84;
+        let c4: bool = (t33 >= -1.0) && (c2);
         let t86 = t8 + t33;
         let t87 = 1.0 / t86;
-        let t88 = t59 * t87;
+        let t88 = t42 * t87;
         let t89 = 1.0 + t88;
         let t90 = 1.0 / t89;
-        let c4: bool = (t33 >= -1.0) && (c1);
         let t91: f32 = if c4 { 1.0 } else { t90 };
         let t92 = params.k * t91;
         let t93 = t8 * t92;
@@ -2475,55 +3427,87 @@ pub mod bounded_smooth {
         let t99 = t96 - t98;
         let t100 = p_star[2][0] + t99;
         let t101 = state.v[1] - p_star[1][1];
+        let c5: bool = t101 < -2.0;
         let t102 = t101 * t101;
         let t103 = t101 * t102;
         let t104 = 4.0 * t103;
-        let t105 = 18.0 * t102;
-        let t106 = t104 + t105;
-        let t107 = 28.0 * t101;
-        let t108 = t106 + t107;
-        let t109 = 15.0 + t108;
-        let t110 = 0.041666668 * t109;
-        let t111 = 1.0 + t101;
-        let t112 = t111 * t111;
-        let t113 = t112 * t112;
-        let t114 = -0.041666668 * t113;
-        let t115 = -1.0 + t101;
-        let t116 = t115 * t115;
-        let t117 = t116 * t116;
-        let t118 = 0.041666668 * t117;
-        let t119 = -18.0 * t102;
-        let t120 = t104 + t119;
-        let t121 = t107 + t120;
-        let t122 = -15.0 + t121;
-        let t123 = 0.041666668 * t122;
-        let c5: bool = t101 <= 2.0;
-        let t124: f32 = if c5 { t118 } else { t123 };
-        let c6: bool = t101 <= 1.0;
-        let t125: f32 = if c6 { 0.0 } else { t124 };
-        let c7: bool = t101 < -1.0;
-        let t126: f32 = if c7 { t114 } else { t125 };
-        let c8: bool = t101 < -2.0;
-        let t127: f32 = if c8 { t110 } else { t126 };
-        let t128 = t101 + t127;
+        let t105 = 28.0 * t101;
+        let c6: bool = t101 < -1.0;
+        let t106 = 1.0 + t101;
+        let t107 = t106 * t106;
+        let c7: bool = t101 <= 1.0;
+        let c8: bool = t101 <= 2.0;
+        let t108 = -1.0 + t101;
+        let t109 = t108 * t108;
+        let t110: f32 = if c5 {
+            let t111 = 18.0 * t102;
+            let t112 = t104 + t111;
+            let t113 = t112 + t105;
+            let t114 = 15.0 + t113;
+            let t115 = 0.041666668 * t114;
+            t115
+        } else {
+            let t116: f32 = if c6 {
+                let t117 = t107 * t107;
+                let t118 = -0.041666668 * t117;
+                t118
+            } else {
+                let t119: f32 = if c7 {
+                    0.0
+                } else {
+                    let t120: f32 = if c8 {
+                        let t121 = t109 * t109;
+                        let t122 = 0.041666668 * t121;
+                        t122
+                    } else {
+                        let t123 = -18.0 * t102;
+                        let t124 = t104 + t123;
+                        let t125 = t105 + t124;
+                        let t126 = -15.0 + t125;
+                        let t127 = 0.041666668 * t126;
+                        t127
+                    };
+                    t120
+                };
+                t119
+            };
+            t116
+        };
+        let t128 = t101 + t110;
         let t129 = 12.0 * t102;
-        let t130 = 36.0 * t101;
-        let t131 = t129 + t130;
-        let t132 = 28.0 + t131;
-        let t133 = 0.041666668 * t132;
-        let t134 = t111 * t112;
-        let t135 = -0.16666667 * t134;
-        let t136 = t115 * t116;
-        let t137 = 0.16666667 * t136;
-        let t138 = -36.0 * t101;
-        let t139 = t129 + t138;
-        let t140 = 28.0 + t139;
-        let t141 = 0.041666668 * t140;
-        let t142: f32 = if c5 { t137 } else { t141 };
-        let t143: f32 = if c6 { 0.0 } else { t142 };
-        let t144: f32 = if c7 { t135 } else { t143 };
-        let t145: f32 = if c8 { t133 } else { t144 };
-        let t146 = 1.0 + t145;
+        let t130: f32 = if c5 {
+            let t131 = 36.0 * t101;
+            let t132 = t129 + t131;
+            let t133 = 28.0 + t132;
+            let t134 = 0.041666668 * t133;
+            t134
+        } else {
+            let t135: f32 = if c6 {
+                let t136 = t106 * t107;
+                let t137 = -0.16666667 * t136;
+                t137
+            } else {
+                let t138: f32 = if c7 {
+                    0.0
+                } else {
+                    let t139: f32 = if c8 {
+                        let t140 = t108 * t109;
+                        let t141 = 0.16666667 * t140;
+                        t141
+                    } else {
+                        let t142 = -36.0 * t101;
+                        let t143 = t129 + t142;
+                        let t144 = 28.0 + t143;
+                        let t145 = 0.041666668 * t144;
+                        t145
+                    };
+                    t139
+                };
+                t138
+            };
+            t135
+        };
+        let t146 = 1.0 + t130;
         let t147 = t17 + t128;
         let t148 = t147 * t147;
         let t149 = 1.0 + t148;
@@ -2531,12 +3515,12 @@ pub mod bounded_smooth {
         let t151 = 1.0 / t150;
         let t152 = t147 * t151;
         let t153 = -t152;
+        let c9: bool = (t101 >= -1.0) && (c7);
         let t154 = t17 + t101;
         let t155 = 1.0 / t154;
-        let t156 = t127 * t155;
+        let t156 = t110 * t155;
         let t157 = 1.0 + t156;
         let t158 = 1.0 / t157;
-        let c9: bool = (t101 >= -1.0) && (c6);
         let t159: f32 = if c9 { 1.0 } else { t158 };
         let t160 = params.k * t159;
         let t161 = t17 * t160;
@@ -2576,86 +3560,122 @@ pub mod bounded_smooth {
         let t195 = t183 - t194;
         let t196 = -p_star[2][0];
         let t197 = t83 * t83;
-        let t198 = t87 * t87;
-        let t199 = t90 * t90;
-        let t200 = t92 * t186;
-        let t201 = t94 * t94;
-        let t202 = t33 * t195;
-        let t203 = t0 * t172;
-        let t204 = t196 - t203;
-        let t205 = t33 * t204;
-        let t206 = t34 * t204;
-        let t207 = t33 * t205;
-        let t208 = 2.0 * t207;
-        let t209 = t206 + t208;
-        let t210 = 4.0 * t209;
-        let t211 = 36.0 * t205;
-        let t212 = t210 + t211;
-        let t213 = 28.0 * t204;
-        let t214 = t212 + t213;
-        let t215 = 0.041666668 * t214;
-        let t216 = t43 * t204;
-        let t217 = t44 * t216;
-        let t218 = -0.16666667 * t217;
-        let t219 = t47 * t204;
-        let t220 = t48 * t219;
-        let t221 = 0.16666667 * t220;
-        let t222 = -36.0 * t205;
-        let t223 = t210 + t222;
-        let t224 = t213 + t223;
-        let t225 = 0.041666668 * t224;
-        let t226: f32 = if c0 { t221 } else { t225 };
-        let t227: f32 = if c1 { 0.0 } else { t226 };
-        let t228: f32 = if c2 { t218 } else { t227 };
-        let t229: f32 = if c3 { t215 } else { t228 };
-        let t230 = t204 + t229;
-        let t231 = 24.0 * t205;
-        let t232 = 36.0 * t204;
-        let t233 = t231 + t232;
-        let t234 = 0.041666668 * t233;
-        let t235 = t44 * t204;
-        let t236 = t43 * t216;
-        let t237 = 2.0 * t236;
-        let t238 = t235 + t237;
-        let t239 = -0.16666667 * t238;
-        let t240 = t48 * t204;
-        let t241 = t47 * t219;
-        let t242 = 2.0 * t241;
-        let t243 = t240 + t242;
-        let t244 = 0.16666667 * t243;
-        let t245 = -36.0 * t204;
-        let t246 = t231 + t245;
-        let t247 = 0.041666668 * t246;
-        let t248: f32 = if c0 { t244 } else { t247 };
-        let t249: f32 = if c1 { 0.0 } else { t248 };
-        let t250: f32 = if c2 { t239 } else { t249 };
-        let t251: f32 = if c3 { t234 } else { t250 };
-        let t252 = t186 + t230;
-        let t253 = t79 * t252;
-        let t254 = t83 * t253;
-        let t255 = t197 * t254;
-        let t256 = t83 * t252;
-        let t257 = t79 * t255;
-        let t258 = t256 - t257;
-        let t259 = -t258;
-        let t260 = t186 + t204;
-        let t261 = t198 * t260;
-        let t262 = t87 * t229;
-        let t263 = t59 * t261;
-        let t264 = t262 - t263;
-        let t265 = t199 * t264;
-        let t266 = -t265;
-        let t267: f32 = if c4 { 0.0 } else { t266 };
-        let t268 = params.k * t267;
+        let t198 = t92 * t186;
+        let t199 = t94 * t94;
+        let t200 = t33 * t195;
+        let t201 = t0 * t172;
+        let t202 = t196 - t201;
+        let t203 = t33 * t202;
+        let t204 = t34 * t202;
+        let t205 = t33 * t203;
+        let t206 = 2.0 * t205;
+        let t207 = t204 + t206;
+        let t208 = 4.0 * t207;
+        let t209 = 28.0 * t202;
+        let t210 = t38 * t202;
+        let t211 = t40 * t202;
+        let t212: f32 = if c0 {
+            let t213 = 36.0 * t203;
+            let t214 = t208 + t213;
+            let t215 = t214 + t209;
+            let t216 = 0.041666668 * t215;
+            t216
+        } else {
+            let t217: f32 = if c1 {
+                let t218 = t39 * t210;
+                let t219 = -0.16666667 * t218;
+                t219
+            } else {
+                let t220: f32 = if c2 {
+                    0.0
+                } else {
+                    let t221: f32 = if c3 {
+                        let t222 = t41 * t211;
+                        let t223 = 0.16666667 * t222;
+                        t223
+                    } else {
+                        let t224 = -36.0 * t203;
+                        let t225 = t208 + t224;
+                        let t226 = t209 + t225;
+                        let t227 = 0.041666668 * t226;
+                        t227
+                    };
+                    t221
+                };
+                t220
+            };
+            t217
+        };
+        let t228 = t202 + t212;
+        let t229 = 24.0 * t203;
+        let t230: f32 = if c0 {
+            let t231 = 36.0 * t202;
+            let t232 = t229 + t231;
+            let t233 = 0.041666668 * t232;
+            t233
+        } else {
+            let t234: f32 = if c1 {
+                let t235 = t39 * t202;
+                let t236 = t38 * t210;
+                let t237 = 2.0 * t236;
+                let t238 = t235 + t237;
+                let t239 = -0.16666667 * t238;
+                t239
+            } else {
+                let t240: f32 = if c2 {
+                    0.0
+                } else {
+                    let t241: f32 = if c3 {
+                        let t242 = t41 * t202;
+                        let t243 = t40 * t211;
+                        let t244 = 2.0 * t243;
+                        let t245 = t242 + t244;
+                        let t246 = 0.16666667 * t245;
+                        t246
+                    } else {
+                        let t247 = -36.0 * t202;
+                        let t248 = t229 + t247;
+                        let t249 = 0.041666668 * t248;
+                        t249
+                    };
+                    t241
+                };
+                t240
+            };
+            t234
+        };
+        let t250 = t186 + t228;
+        let t251 = t79 * t250;
+        let t252 = t83 * t251;
+        let t253 = t197 * t252;
+        let t254 = t83 * t250;
+        let t255 = t79 * t253;
+        let t256 = t254 - t255;
+        let t257 = -t256;
+        let t258: f32 = if c4 {
+            0.0
+        } else {
+            let t259 = t87 * t87;
+            let t260 = t90 * t90;
+            let t261 = t186 + t202;
+            let t262 = t259 * t261;
+            let t263 = t87 * t212;
+            let t264 = t42 * t262;
+            let t265 = t263 - t264;
+            let t266 = t260 * t265;
+            let t267 = -t266;
+            t267
+        };
+        let t268 = params.k * t258;
         let t269 = t8 * t268;
-        let t270 = t200 + t269;
-        let t271 = t201 * t251;
+        let t270 = t198 + t269;
+        let t271 = t199 * t230;
         let t272 = t94 * t270;
         let t273 = t93 * t271;
         let t274 = t272 - t273;
-        let t275 = t259 - t274;
-        let t276 = t12 * t204;
-        let t277 = t202 + t276;
+        let t275 = t257 - t274;
+        let t276 = t12 * t202;
+        let t277 = t200 + t276;
         let t278 = t97 * t271;
         let t279 = t94 * t277;
         let t280 = t279 - t278;
@@ -2678,87 +3698,123 @@ pub mod bounded_smooth {
         let t297 = t295 + t296;
         let t298 = t286 - t297;
         let t299 = t151 * t151;
-        let t300 = t155 * t155;
-        let t301 = t158 * t158;
-        let t302 = t160 * t289;
-        let t303 = t162 * t162;
-        let t304 = t101 * t298;
-        let t305 = t1 * t172;
-        let t306 = t305 - params.g;
-        let t307 = t306 - p_star[2][1];
-        let t308 = t101 * t307;
-        let t309 = t102 * t307;
-        let t310 = t101 * t308;
-        let t311 = 2.0 * t310;
-        let t312 = t309 + t311;
-        let t313 = 4.0 * t312;
-        let t314 = 36.0 * t308;
-        let t315 = t313 + t314;
-        let t316 = 28.0 * t307;
-        let t317 = t315 + t316;
-        let t318 = 0.041666668 * t317;
-        let t319 = t111 * t307;
-        let t320 = t112 * t319;
-        let t321 = -0.16666667 * t320;
-        let t322 = t115 * t307;
-        let t323 = t116 * t322;
-        let t324 = 0.16666667 * t323;
-        let t325 = -36.0 * t308;
-        let t326 = t313 + t325;
-        let t327 = t316 + t326;
-        let t328 = 0.041666668 * t327;
-        let t329: f32 = if c5 { t324 } else { t328 };
-        let t330: f32 = if c6 { 0.0 } else { t329 };
-        let t331: f32 = if c7 { t321 } else { t330 };
-        let t332: f32 = if c8 { t318 } else { t331 };
-        let t333 = t307 + t332;
-        let t334 = 24.0 * t308;
-        let t335 = 36.0 * t307;
-        let t336 = t334 + t335;
-        let t337 = 0.041666668 * t336;
-        let t338 = t112 * t307;
-        let t339 = t111 * t319;
-        let t340 = 2.0 * t339;
-        let t341 = t338 + t340;
-        let t342 = -0.16666667 * t341;
-        let t343 = t116 * t307;
-        let t344 = t115 * t322;
-        let t345 = 2.0 * t344;
-        let t346 = t343 + t345;
-        let t347 = 0.16666667 * t346;
-        let t348 = -36.0 * t307;
-        let t349 = t334 + t348;
-        let t350 = 0.041666668 * t349;
-        let t351: f32 = if c5 { t347 } else { t350 };
-        let t352: f32 = if c6 { 0.0 } else { t351 };
-        let t353: f32 = if c7 { t342 } else { t352 };
-        let t354: f32 = if c8 { t337 } else { t353 };
-        let t355 = t289 + t333;
-        let t356 = t147 * t355;
-        let t357 = t151 * t356;
-        let t358 = t299 * t357;
-        let t359 = t151 * t355;
-        let t360 = t147 * t358;
-        let t361 = t359 - t360;
-        let t362 = -t361;
-        let t363 = t289 + t307;
-        let t364 = t300 * t363;
-        let t365 = t155 * t332;
-        let t366 = t127 * t364;
-        let t367 = t365 - t366;
-        let t368 = t301 * t367;
-        let t369 = -t368;
-        let t370: f32 = if c9 { 0.0 } else { t369 };
-        let t371 = params.k * t370;
+        let t300 = t160 * t289;
+        let t301 = t162 * t162;
+        let t302 = t101 * t298;
+        let t303 = t1 * t172;
+        let t304 = t303 - params.g;
+        let t305 = t304 - p_star[2][1];
+        let t306 = t101 * t305;
+        let t307 = t102 * t305;
+        let t308 = t101 * t306;
+        let t309 = 2.0 * t308;
+        let t310 = t307 + t309;
+        let t311 = 4.0 * t310;
+        let t312 = 28.0 * t305;
+        let t313 = t106 * t305;
+        let t314 = t108 * t305;
+        let t315: f32 = if c5 {
+            let t316 = 36.0 * t306;
+            let t317 = t311 + t316;
+            let t318 = t317 + t312;
+            let t319 = 0.041666668 * t318;
+            t319
+        } else {
+            let t320: f32 = if c6 {
+                let t321 = t107 * t313;
+                let t322 = -0.16666667 * t321;
+                t322
+            } else {
+                let t323: f32 = if c7 {
+                    0.0
+                } else {
+                    let t324: f32 = if c8 {
+                        let t325 = t109 * t314;
+                        let t326 = 0.16666667 * t325;
+                        t326
+                    } else {
+                        let t327 = -36.0 * t306;
+                        let t328 = t311 + t327;
+                        let t329 = t312 + t328;
+                        let t330 = 0.041666668 * t329;
+                        t330
+                    };
+                    t324
+                };
+                t323
+            };
+            t320
+        };
+        let t331 = t305 + t315;
+        let t332 = 24.0 * t306;
+        let t333: f32 = if c5 {
+            let t334 = 36.0 * t305;
+            let t335 = t332 + t334;
+            let t336 = 0.041666668 * t335;
+            t336
+        } else {
+            let t337: f32 = if c6 {
+                let t338 = t107 * t305;
+                let t339 = t106 * t313;
+                let t340 = 2.0 * t339;
+                let t341 = t338 + t340;
+                let t342 = -0.16666667 * t341;
+                t342
+            } else {
+                let t343: f32 = if c7 {
+                    0.0
+                } else {
+                    let t344: f32 = if c8 {
+                        let t345 = t109 * t305;
+                        let t346 = t108 * t314;
+                        let t347 = 2.0 * t346;
+                        let t348 = t345 + t347;
+                        let t349 = 0.16666667 * t348;
+                        t349
+                    } else {
+                        let t350 = -36.0 * t305;
+                        let t351 = t332 + t350;
+                        let t352 = 0.041666668 * t351;
+                        t352
+                    };
+                    t344
+                };
+                t343
+            };
+            t337
+        };
+        let t353 = t289 + t331;
+        let t354 = t147 * t353;
+        let t355 = t151 * t354;
+        let t356 = t299 * t355;
+        let t357 = t151 * t353;
+        let t358 = t147 * t356;
+        let t359 = t357 - t358;
+        let t360 = -t359;
+        let t361: f32 = if c9 {
+            0.0
+        } else {
+            let t362 = t155 * t155;
+            let t363 = t158 * t158;
+            let t364 = t289 + t305;
+            let t365 = t362 * t364;
+            let t366 = t155 * t315;
+            let t367 = t110 * t365;
+            let t368 = t366 - t367;
+            let t369 = t363 * t368;
+            let t370 = -t369;
+            t370
+        };
+        let t371 = params.k * t361;
         let t372 = t17 * t371;
-        let t373 = t302 + t372;
-        let t374 = t303 * t354;
+        let t373 = t300 + t372;
+        let t374 = t301 * t333;
         let t375 = t162 * t373;
         let t376 = t161 * t374;
         let t377 = t375 - t376;
-        let t378 = t362 - t377;
-        let t379 = t21 * t307;
-        let t380 = t304 + t379;
+        let t378 = t360 - t377;
+        let t379 = t21 * t305;
+        let t380 = t302 + t379;
         let t381 = t165 * t374;
         let t382 = t162 * t380;
         let t383 = t382 - t381;
@@ -2813,8 +3869,8 @@ pub mod bounded_smooth {
         let t432 = params.k * t284;
         let t433 = t1 * t419;
         let t434 = t0 * t419;
-        let t435 = t253 + t431;
-        let t436 = t356 + t432;
+        let t435 = t251 + t431;
+        let t436 = t354 + t432;
         let t437 = t435 + t436;
         let t438 = t178 * t433;
         let t439 = t0 * t397;
@@ -2870,386 +3926,578 @@ pub mod bounded_c3 {
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
+        let c0: bool = t2 < -1.5;
+        let c1: bool = t2 < -0.5;
         let t4 = -0.5 - t2;
         let t5 = t4 * t4;
         let t6 = t5 * t5;
-        let t7 = -2.5 * t6;
-        let t8 = t7 - t2;
-        let t9 = t4 * t6;
-        let t10 = 3.0 * t9;
-        let t11 = t8 + t10;
-        let t12 = t5 * t6;
-        let t13 = t11 - t12;
-        let t14 = -t13;
-        let t15 = t2 + -0.5;
-        let t16 = t15 * t15;
-        let t17 = t16 * t16;
-        let t18 = -2.5 * t17;
-        let t19 = t2 + t18;
-        let t20 = t15 * t17;
-        let t21 = 3.0 * t20;
-        let t22 = t19 + t21;
-        let t23 = t16 * t17;
-        let t24 = t22 - t23;
-        let c0: bool = t2 <= 1.5;
-        let t25: f64 = if c0 { t24 } else { 1.0 };
-        let c1: bool = t2 <= 0.5;
-        let t26: f64 = if c1 { t2 } else { t25 };
-        let c2: bool = t2 < -0.5;
-        let t27: f64 = if c2 { t14 } else { t26 };
-        let c3: bool = t2 < -1.5;
-        let t28: f64 = if c3 { -1.0 } else { t27 };
+        let t7 = t4 * t6;
+        let t8 = t5 * t6;
+        let c2: bool = t2 <= 0.5;
+        let c3: bool = t2 <= 1.5;
+        let t9 = t2 + -0.5;
+        let t10 = t9 * t9;
+        let t11 = t10 * t10;
+        let t12 = t9 * t11;
+        let t13 = t10 * t11;
+        let t14: f64 = if c0 {
+            -1.0
+        } else {
+            let t15: f64 = if c1 {
+                let t16 = -2.5 * t6;
+                let t17 = t16 - t2;
+                let t18 = 3.0 * t7;
+                let t19 = t17 + t18;
+                let t20 = t19 - t8;
+                let t21 = -t20;
+                t21
+            } else {
+                let t22: f64 = if c2 {
+                    t2
+                } else {
+                    let t23: f64 = if c3 {
+                        let t24 = -2.5 * t11;
+                        let t25 = t2 + t24;
+                        let t26 = 3.0 * t12;
+                        let t27 = t25 + t26;
+                        let t28 = t27 - t13;
+                        t28
+                    } else {
+                        1.0
+                    };
+                    t23
+                };
+                t22
+            };
+            t15
+        };
         let t29 = t4 * t5;
-        let t30 = 10.0 * t29;
-        let t31 = -1.0 + t30;
-        let t32 = t4 * t29;
-        let t33 = -4.0 * t32;
-        let t34 = t33 - t6;
-        let t35 = 3.0 * t34;
-        let t36 = t31 + t35;
-        let t37 = -2.0 * t9;
-        let t38 = t5 * t29;
-        let t39 = -4.0 * t38;
-        let t40 = t37 + t39;
-        let t41 = t36 - t40;
-        let t42 = -t41;
-        let t43 = t15 * t16;
-        let t44 = -10.0 * t43;
-        let t45 = 1.0 + t44;
-        let t46 = t15 * t43;
-        let t47 = 4.0 * t46;
-        let t48 = t17 + t47;
-        let t49 = 3.0 * t48;
-        let t50 = t45 + t49;
-        let t51 = 2.0 * t20;
-        let t52 = t16 * t43;
-        let t53 = 4.0 * t52;
-        let t54 = t51 + t53;
-        let t55 = t50 - t54;
-        let t56: f64 = if c0 { t55 } else { 0.0 };
-        let t57: f64 = if c1 { 1.0 } else { t56 };
-        let t58: f64 = if c2 { t42 } else { t57 };
-        let t59: f64 = if c3 { 0.0 } else { t58 };
+        let t30 = t9 * t10;
+        let t31: f64 = if c0 {
+            0.0
+        } else {
+            let t32: f64 = if c1 {
+                let t33 = 10.0 * t29;
+                let t34 = -1.0 + t33;
+                let t35 = t4 * t29;
+                let t36 = -4.0 * t35;
+                let t37 = t36 - t6;
+                let t38 = 3.0 * t37;
+                let t39 = t34 + t38;
+                let t40 = -2.0 * t7;
+                let t41 = t5 * t29;
+                let t42 = -4.0 * t41;
+                let t43 = t40 + t42;
+                let t44 = t39 - t43;
+                let t45 = -t44;
+                t45
+            } else {
+                let t46: f64 = if c2 {
+                    1.0
+                } else {
+                    let t47: f64 = if c3 {
+                        let t48 = -10.0 * t30;
+                        let t49 = 1.0 + t48;
+                        let t50 = t9 * t30;
+                        let t51 = 4.0 * t50;
+                        let t52 = t11 + t51;
+                        let t53 = 3.0 * t52;
+                        let t54 = t49 + t53;
+                        let t55 = 2.0 * t12;
+                        let t56 = t10 * t30;
+                        let t57 = 4.0 * t56;
+                        let t58 = t55 + t57;
+                        let t59 = t54 - t58;
+                        t59
+                    } else {
+                        0.0
+                    };
+                    t47
+                };
+                t46
+            };
+            t32
+        };
+        let c4: bool = t3 < -1.5;
+        let c5: bool = t3 < -0.5;
         let t60 = -0.5 - t3;
         let t61 = t60 * t60;
         let t62 = t61 * t61;
-        let t63 = -2.5 * t62;
-        let t64 = t63 - t3;
-        let t65 = t60 * t62;
-        let t66 = 3.0 * t65;
-        let t67 = t64 + t66;
-        let t68 = t61 * t62;
-        let t69 = t67 - t68;
-        let t70 = -t69;
-        let t71 = t3 + -0.5;
-        let t72 = t71 * t71;
-        let t73 = t72 * t72;
-        let t74 = -2.5 * t73;
-        let t75 = t3 + t74;
-        let t76 = t71 * t73;
-        let t77 = 3.0 * t76;
-        let t78 = t75 + t77;
-        let t79 = t72 * t73;
-        let t80 = t78 - t79;
-        let c4: bool = t3 <= 1.5;
-        let t81: f64 = if c4 { t80 } else { 1.0 };
-        let c5: bool = t3 <= 0.5;
-        let t82: f64 = if c5 { t3 } else { t81 };
-        let c6: bool = t3 < -0.5;
-        let t83: f64 = if c6 { t70 } else { t82 };
-        let c7: bool = t3 < -1.5;
-        let t84: f64 = if c7 { -1.0 } else { t83 };
+        let t63 = t60 * t62;
+        let t64 = t61 * t62;
+        let c6: bool = t3 <= 0.5;
+        let c7: bool = t3 <= 1.5;
+        let t65 = t3 + -0.5;
+        let t66 = t65 * t65;
+        let t67 = t66 * t66;
+        let t68 = t65 * t67;
+        let t69 = t66 * t67;
+        let t70: f64 = if c4 {
+            -1.0
+        } else {
+            let t71: f64 = if c5 {
+                let t72 = -2.5 * t62;
+                let t73 = t72 - t3;
+                let t74 = 3.0 * t63;
+                let t75 = t73 + t74;
+                let t76 = t75 - t64;
+                let t77 = -t76;
+                t77
+            } else {
+                let t78: f64 = if c6 {
+                    t3
+                } else {
+                    let t79: f64 = if c7 {
+                        let t80 = -2.5 * t67;
+                        let t81 = t3 + t80;
+                        let t82 = 3.0 * t68;
+                        let t83 = t81 + t82;
+                        let t84 = t83 - t69;
+                        t84
+                    } else {
+                        1.0
+                    };
+                    t79
+                };
+                t78
+            };
+            t71
+        };
         let t85 = t60 * t61;
-        let t86 = 10.0 * t85;
-        let t87 = -1.0 + t86;
-        let t88 = t60 * t85;
-        let t89 = -4.0 * t88;
-        let t90 = t89 - t62;
-        let t91 = 3.0 * t90;
-        let t92 = t87 + t91;
-        let t93 = -2.0 * t65;
-        let t94 = t61 * t85;
-        let t95 = -4.0 * t94;
-        let t96 = t93 + t95;
-        let t97 = t92 - t96;
-        let t98 = -t97;
-        let t99 = t71 * t72;
-        let t100 = -10.0 * t99;
-        let t101 = 1.0 + t100;
-        let t102 = t71 * t99;
-        let t103 = 4.0 * t102;
-        let t104 = t73 + t103;
-        let t105 = 3.0 * t104;
-        let t106 = t101 + t105;
-        let t107 = 2.0 * t76;
-        let t108 = t72 * t99;
-        let t109 = 4.0 * t108;
-        let t110 = t107 + t109;
-        let t111 = t106 - t110;
-        let t112: f64 = if c4 { t111 } else { 0.0 };
-        let t113: f64 = if c5 { 1.0 } else { t112 };
-        let t114: f64 = if c6 { t98 } else { t113 };
-        let t115: f64 = if c7 { 0.0 } else { t114 };
-        let t116 = -0.5178571428571429 - t2;
-        let t117 = 0.5 * t4;
-        let t118 = 0.125 + t117;
-        let t119 = 0.5 * t5;
-        let t120 = t118 + t119;
-        let t121 = -0.5 * t9;
-        let t122 = t120 + t121;
-        let t123 = 0.5 * t12;
-        let t124 = t122 + t123;
-        let t125 = t6 * t29;
-        let t126 = -0.14285714285714285 * t125;
-        let t127 = t124 + t126;
-        let t128 = t2 * t2;
-        let t129 = 0.5 * t128;
-        let t130 = 0.5 * t15;
-        let t131 = 0.125 + t130;
-        let t132 = 0.5 * t16;
-        let t133 = t131 + t132;
-        let t134 = -0.5 * t20;
-        let t135 = t133 + t134;
-        let t136 = 0.5 * t23;
-        let t137 = t135 + t136;
-        let t138 = t17 * t43;
-        let t139 = -0.14285714285714285 * t138;
-        let t140 = t137 + t139;
-        let t141 = t2 + -0.5178571428571429;
-        let t142: f64 = if c0 { t140 } else { t141 };
-        let t143: f64 = if c1 { t129 } else { t142 };
-        let t144: f64 = if c2 { t127 } else { t143 };
-        let t145: f64 = if c3 { t116 } else { t144 };
-        let t146 = params.k * t145;
-        let t147 = -0.5178571428571429 - t3;
-        let t148 = 0.5 * t60;
-        let t149 = 0.125 + t148;
-        let t150 = 0.5 * t61;
-        let t151 = t149 + t150;
-        let t152 = -0.5 * t65;
-        let t153 = t151 + t152;
-        let t154 = 0.5 * t68;
-        let t155 = t153 + t154;
-        let t156 = t62 * t85;
-        let t157 = -0.14285714285714285 * t156;
-        let t158 = t155 + t157;
-        let t159 = t3 * t3;
-        let t160 = 0.5 * t159;
-        let t161 = 0.5 * t71;
-        let t162 = 0.125 + t161;
-        let t163 = 0.5 * t72;
-        let t164 = t162 + t163;
-        let t165 = -0.5 * t76;
-        let t166 = t164 + t165;
-        let t167 = 0.5 * t79;
-        let t168 = t166 + t167;
-        let t169 = t73 * t99;
-        let t170 = -0.14285714285714285 * t169;
-        let t171 = t168 + t170;
-        let t172 = t3 + -0.5178571428571429;
-        let t173: f64 = if c4 { t171 } else { t172 };
-        let t174: f64 = if c5 { t160 } else { t173 };
-        let t175: f64 = if c6 { t158 } else { t174 };
-        let t176: f64 = if c7 { t147 } else { t175 };
-        let t177 = params.k * t176;
-        let t178 = params.k * t28;
-        let t179 = t28 * t178;
+        let t86 = t65 * t66;
+        let t87: f64 = if c4 {
+            0.0
+        } else {
+            let t88: f64 = if c5 {
+                let t89 = 10.0 * t85;
+                let t90 = -1.0 + t89;
+                let t91 = t60 * t85;
+                let t92 = -4.0 * t91;
+                let t93 = t92 - t62;
+                let t94 = 3.0 * t93;
+                let t95 = t90 + t94;
+                let t96 = -2.0 * t63;
+                let t97 = t61 * t85;
+                let t98 = -4.0 * t97;
+                let t99 = t96 + t98;
+                let t100 = t95 - t99;
+                let t101 = -t100;
+                t101
+            } else {
+                let t102: f64 = if c6 {
+                    1.0
+                } else {
+                    let t103: f64 = if c7 {
+                        let t104 = -10.0 * t86;
+                        let t105 = 1.0 + t104;
+                        let t106 = t65 * t86;
+                        let t107 = 4.0 * t106;
+                        let t108 = t67 + t107;
+                        let t109 = 3.0 * t108;
+                        let t110 = t105 + t109;
+                        let t111 = 2.0 * t68;
+                        let t112 = t66 * t86;
+                        let t113 = 4.0 * t112;
+                        let t114 = t111 + t113;
+                        let t115 = t110 - t114;
+                        t115
+                    } else {
+                        0.0
+                    };
+                    t103
+                };
+                t102
+            };
+            t88
+        };
+        let t116: f64 = if c0 {
+            let t117 = -0.5178571428571429 - t2;
+            t117
+        } else {
+            let t118: f64 = if c1 {
+                let t119 = 0.5 * t4;
+                let t120 = 0.125 + t119;
+                let t121 = 0.5 * t5;
+                let t122 = t120 + t121;
+                let t123 = -0.5 * t7;
+                let t124 = t122 + t123;
+                let t125 = 0.5 * t8;
+                let t126 = t124 + t125;
+                let t127 = t6 * t29;
+                let t128 = -0.14285714285714285 * t127;
+                let t129 = t126 + t128;
+                t129
+            } else {
+                let t130: f64 = if c2 {
+                    let t131 = t2 * t2;
+                    let t132 = 0.5 * t131;
+                    t132
+                } else {
+                    let t133: f64 = if c3 {
+                        let t134 = 0.5 * t9;
+                        let t135 = 0.125 + t134;
+                        let t136 = 0.5 * t10;
+                        let t137 = t135 + t136;
+                        let t138 = -0.5 * t12;
+                        let t139 = t137 + t138;
+                        let t140 = 0.5 * t13;
+                        let t141 = t139 + t140;
+                        let t142 = t11 * t30;
+                        let t143 = -0.14285714285714285 * t142;
+                        let t144 = t141 + t143;
+                        t144
+                    } else {
+                        let t145 = t2 + -0.5178571428571429;
+                        t145
+                    };
+                    t133
+                };
+                t130
+            };
+            t118
+        };
+        let t146 = params.k * t116;
+        let t147: f64 = if c4 {
+            let t148 = -0.5178571428571429 - t3;
+            t148
+        } else {
+            let t149: f64 = if c5 {
+                let t150 = 0.5 * t60;
+                let t151 = 0.125 + t150;
+                let t152 = 0.5 * t61;
+                let t153 = t151 + t152;
+                let t154 = -0.5 * t63;
+                let t155 = t153 + t154;
+                let t156 = 0.5 * t64;
+                let t157 = t155 + t156;
+                let t158 = t62 * t85;
+                let t159 = -0.14285714285714285 * t158;
+                let t160 = t157 + t159;
+                t160
+            } else {
+                let t161: f64 = if c6 {
+                    let t162 = t3 * t3;
+                    let t163 = 0.5 * t162;
+                    t163
+                } else {
+                    let t164: f64 = if c7 {
+                        let t165 = 0.5 * t65;
+                        let t166 = 0.125 + t165;
+                        let t167 = 0.5 * t66;
+                        let t168 = t166 + t167;
+                        let t169 = -0.5 * t68;
+                        let t170 = t168 + t169;
+                        let t171 = 0.5 * t69;
+                        let t172 = t170 + t171;
+                        let t173 = t67 * t86;
+                        let t174 = -0.14285714285714285 * t173;
+                        let t175 = t172 + t174;
+                        t175
+                    } else {
+                        let t176 = t3 + -0.5178571428571429;
+                        t176
+                    };
+                    t164
+                };
+                t161
+            };
+            t149
+        };
+        let t177 = params.k * t147;
+        let t178 = params.k * t14;
+        let t179 = t14 * t178;
         let t180 = -t179;
-        let t181 = params.k * t84;
-        let t182 = t84 * t181;
+        let t181 = params.k * t70;
+        let t182 = t70 * t181;
         let t183 = -t182;
         let t184 = params.k_r * params.w;
         let t185 = state.v[0] - p_star[1][0];
+        let c8: bool = t185 < -2.0;
         let t186 = t185 * t185;
         let t187 = t185 * t186;
         let t188 = 4.0 * t187;
-        let t189 = 18.0 * t186;
-        let t190 = t188 + t189;
-        let t191 = 28.0 * t185;
-        let t192 = t190 + t191;
-        let t193 = 15.0 + t192;
-        let t194 = 0.041666666666666664 * t193;
-        let t195 = 1.0 + t185;
-        let t196 = t195 * t195;
-        let t197 = t196 * t196;
-        let t198 = -0.041666666666666664 * t197;
-        let t199 = -1.0 + t185;
-        let t200 = t199 * t199;
-        let t201 = t200 * t200;
-        let t202 = 0.041666666666666664 * t201;
-        let t203 = -18.0 * t186;
-        let t204 = t188 + t203;
-        let t205 = t191 + t204;
-        let t206 = -15.0 + t205;
-        let t207 = 0.041666666666666664 * t206;
-        let c8: bool = t185 <= 2.0;
-        let t208: f64 = if c8 { t202 } else { t207 };
-        let c9: bool = t185 <= 1.0;
-        let t209: f64 = if c9 { 0.0 } else { t208 };
-        let c10: bool = t185 < -1.0;
-        let t210: f64 = if c10 { t198 } else { t209 };
-        let c11: bool = t185 < -2.0;
-        let t211: f64 = if c11 { t194 } else { t210 };
-        let t212 = t185 + t211;
+        let t189 = 28.0 * t185;
+        let c9: bool = t185 < -1.0;
+        let t190 = 1.0 + t185;
+        let t191 = t190 * t190;
+        let c10: bool = t185 <= 1.0;
+        let c11: bool = t185 <= 2.0;
+        let t192 = -1.0 + t185;
+        let t193 = t192 * t192;
+        let t194: f64 = if c8 {
+            let t195 = 18.0 * t186;
+            let t196 = t188 + t195;
+            let t197 = t196 + t189;
+            let t198 = 15.0 + t197;
+            let t199 = 0.041666666666666664 * t198;
+            t199
+        } else {
+            let t200: f64 = if c9 {
+                let t201 = t191 * t191;
+                let t202 = -0.041666666666666664 * t201;
+                t202
+            } else {
+                let t203: f64 = if c10 {
+                    0.0
+                } else {
+                    let t204: f64 = if c11 {
+                        let t205 = t193 * t193;
+                        let t206 = 0.041666666666666664 * t205;
+                        t206
+                    } else {
+                        let t207 = -18.0 * t186;
+                        let t208 = t188 + t207;
+                        let t209 = t189 + t208;
+                        let t210 = -15.0 + t209;
+                        let t211 = 0.041666666666666664 * t210;
+                        t211
+                    };
+                    t204
+                };
+                t203
+            };
+            t200
+        };
+        let t212 = t185 + t194;
         let t213 = 12.0 * t186;
-        let t214 = 36.0 * t185;
-        let t215 = t213 + t214;
-        let t216 = 28.0 + t215;
-        let t217 = 0.041666666666666664 * t216;
-        let t218 = t195 * t196;
-        let t219 = -0.16666666666666666 * t218;
-        let t220 = t199 * t200;
-        let t221 = 0.16666666666666666 * t220;
-        let t222 = -36.0 * t185;
-        let t223 = t213 + t222;
-        let t224 = 28.0 + t223;
-        let t225 = 0.041666666666666664 * t224;
-        let t226: f64 = if c8 { t221 } else { t225 };
-        let t227: f64 = if c9 { 0.0 } else { t226 };
-        let t228: f64 = if c10 { t219 } else { t227 };
-        let t229: f64 = if c11 { t217 } else { t228 };
-        let t230 = 1.0 + t229;
-        let t231 = t28 + t212;
+        let t214: f64 = if c8 {
+            let t215 = 36.0 * t185;
+            let t216 = t213 + t215;
+            let t217 = 28.0 + t216;
+            let t218 = 0.041666666666666664 * t217;
+            t218
+        } else {
+            let t219: f64 = if c9 {
+                let t220 = t190 * t191;
+                let t221 = -0.16666666666666666 * t220;
+                t221
+            } else {
+                let t222: f64 = if c10 {
+                    0.0
+                } else {
+                    let t223: f64 = if c11 {
+                        let t224 = t192 * t193;
+                        let t225 = 0.16666666666666666 * t224;
+                        t225
+                    } else {
+                        let t226 = -36.0 * t185;
+                        let t227 = t213 + t226;
+                        let t228 = 28.0 + t227;
+                        let t229 = 0.041666666666666664 * t228;
+                        t229
+                    };
+                    t223
+                };
+                t222
+            };
+            t219
+        };
+        let t230 = 1.0 + t214;
+        let t231 = t14 + t212;
+        let c12: bool = t231 < -1.5;
+        let c13: bool = t231 < -0.5;
         let t232 = -0.5 - t231;
         let t233 = t232 * t232;
         let t234 = t233 * t233;
-        let t235 = -2.5 * t234;
-        let t236 = t235 - t231;
-        let t237 = t232 * t234;
-        let t238 = 3.0 * t237;
-        let t239 = t236 + t238;
-        let t240 = t233 * t234;
-        let t241 = t239 - t240;
-        let t242 = -t241;
-        let t243 = -0.5 + t231;
-        let t244 = t243 * t243;
-        let t245 = t244 * t244;
-        let t246 = -2.5 * t245;
-        let t247 = t231 + t246;
-        let t248 = t243 * t245;
-        let t249 = 3.0 * t248;
-        let t250 = t247 + t249;
-        let t251 = t244 * t245;
-        let t252 = t250 - t251;
-        let c12: bool = t231 <= 1.5;
-        let t253: f64 = if c12 { t252 } else { 1.0 };
-        let c13: bool = t231 <= 0.5;
-        let t254: f64 = if c13 { t231 } else { t253 };
-        let c14: bool = t231 < -0.5;
-        let t255: f64 = if c14 { t242 } else { t254 };
-        let c15: bool = t231 < -1.5;
-        let t256: f64 = if c15 { -1.0 } else { t255 };
-        let t257 = -t256;
-        let t258 = t28 + t185;
+        let c14: bool = t231 <= 0.5;
+        let c15: bool = t231 <= 1.5;
+        let t235 = -0.5 + t231;
+        let t236 = t235 * t235;
+        let t237 = t236 * t236;
+        let t238: f64 = if c12 {
+            -1.0
+        } else {
+            let t239: f64 = if c13 {
+                let t240 = -2.5 * t234;
+                let t241 = t240 - t231;
+                let t242 = t232 * t234;
+                let t243 = 3.0 * t242;
+                let t244 = t241 + t243;
+                let t245 = t233 * t234;
+                let t246 = t244 - t245;
+                let t247 = -t246;
+                t247
+            } else {
+                let t248: f64 = if c14 {
+                    t231
+                } else {
+                    let t249: f64 = if c15 {
+                        let t250 = -2.5 * t237;
+                        let t251 = t231 + t250;
+                        let t252 = t235 * t237;
+                        let t253 = 3.0 * t252;
+                        let t254 = t251 + t253;
+                        let t255 = t236 * t237;
+                        let t256 = t254 - t255;
+                        t256
+                    } else {
+                        1.0
+                    };
+                    t249
+                };
+                t248
+            };
+            t239
+        };
+        let t257 = -t238;
+        let c16: bool = (t185 >= -1.0) && (c10);
+        let t258 = t14 + t185;
         let t259 = 1.0 / t258;
-        let t260 = t211 * t259;
+        let t260 = t194 * t259;
         let t261 = 1.0 + t260;
         let t262 = 1.0 / t261;
-        let c16: bool = (t185 >= -1.0) && (c9);
         let t263: f64 = if c16 { 1.0 } else { t262 };
         let t264 = params.k * t263;
-        let t265 = t28 * t264;
+        let t265 = t14 * t264;
         let t266 = 1.0 / t230;
         let t267 = t265 * t266;
         let t268 = t257 - t267;
-        let t269 = t59 * t185;
+        let t269 = t31 * t185;
         let t270 = t266 * t269;
         let t271 = t268 - t270;
         let t272 = p_star[2][0] + t271;
         let t273 = state.v[1] - p_star[1][1];
+        let c17: bool = t273 < -2.0;
         let t274 = t273 * t273;
         let t275 = t273 * t274;
         let t276 = 4.0 * t275;
-        let t277 = 18.0 * t274;
-        let t278 = t276 + t277;
-        let t279 = 28.0 * t273;
-        let t280 = t278 + t279;
-        let t281 = 15.0 + t280;
-        let t282 = 0.041666666666666664 * t281;
-        let t283 = 1.0 + t273;
-        let t284 = t283 * t283;
-        let t285 = t284 * t284;
-        let t286 = -0.041666666666666664 * t285;
-        let t287 = -1.0 + t273;
-        let t288 = t287 * t287;
-        let t289 = t288 * t288;
-        let t290 = 0.041666666666666664 * t289;
-        let t291 = -18.0 * t274;
-        let t292 = t276 + t291;
-        let t293 = t279 + t292;
-        let t294 = -15.0 + t293;
-        let t295 = 0.041666666666666664 * t294;
-        let c17: bool = t273 <= 2.0;
-        let t296: f64 = if c17 { t290 } else { t295 };
-        let c18: bool = t273 <= 1.0;
-        let t297: f64 = if c18 { 0.0 } else { t296 };
-        let c19: bool = t273 < -1.0;
-        let t298: f64 = if c19 { t286 } else { t297 };
-        let c20: bool = t273 < -2.0;
-        let t299: f64 = if c20 { t282 } else { t298 };
-        let t300 = t273 + t299;
+        let t277 = 28.0 * t273;
+        let c18: bool = t273 < -1.0;
+        let t278 = 1.0 + t273;
+        let t279 = t278 * t278;
+        let c19: bool = t273 <= 1.0;
+        let c20: bool = t273 <= 2.0;
+        let t280 = -1.0 + t273;
+        let t281 = t280 * t280;
+        let t282: f64 = if c17 {
+            let t283 = 18.0 * t274;
+            let t284 = t276 + t283;
+            let t285 = t284 + t277;
+            let t286 = 15.0 + t285;
+            let t287 = 0.041666666666666664 * t286;
+            t287
+        } else {
+            let t288: f64 = if c18 {
+                let t289 = t279 * t279;
+                let t290 = -0.041666666666666664 * t289;
+                t290
+            } else {
+                let t291: f64 = if c19 {
+                    0.0
+                } else {
+                    let t292: f64 = if c20 {
+                        let t293 = t281 * t281;
+                        let t294 = 0.041666666666666664 * t293;
+                        t294
+                    } else {
+                        let t295 = -18.0 * t274;
+                        let t296 = t276 + t295;
+                        let t297 = t277 + t296;
+                        let t298 = -15.0 + t297;
+                        let t299 = 0.041666666666666664 * t298;
+                        t299
+                    };
+                    t292
+                };
+                t291
+            };
+            t288
+        };
+        let t300 = t273 + t282;
         let t301 = 12.0 * t274;
-        let t302 = 36.0 * t273;
-        let t303 = t301 + t302;
-        let t304 = 28.0 + t303;
-        let t305 = 0.041666666666666664 * t304;
-        let t306 = t283 * t284;
-        let t307 = -0.16666666666666666 * t306;
-        let t308 = t287 * t288;
-        let t309 = 0.16666666666666666 * t308;
-        let t310 = -36.0 * t273;
-        let t311 = t301 + t310;
-        let t312 = 28.0 + t311;
-        let t313 = 0.041666666666666664 * t312;
-        let t314: f64 = if c17 { t309 } else { t313 };
-        let t315: f64 = if c18 { 0.0 } else { t314 };
-        let t316: f64 = if c19 { t307 } else { t315 };
-        let t317: f64 = if c20 { t305 } else { t316 };
-        let t318 = 1.0 + t317;
-        let t319 = t84 + t300;
+        let t302: f64 = if c17 {
+            let t303 = 36.0 * t273;
+            let t304 = t301 + t303;
+            let t305 = 28.0 + t304;
+            let t306 = 0.041666666666666664 * t305;
+            t306
+        } else {
+            let t307: f64 = if c18 {
+                let t308 = t278 * t279;
+                let t309 = -0.16666666666666666 * t308;
+                t309
+            } else {
+                let t310: f64 = if c19 {
+                    0.0
+                } else {
+                    let t311: f64 = if c20 {
+                        let t312 = t280 * t281;
+                        let t313 = 0.16666666666666666 * t312;
+                        t313
+                    } else {
+                        let t314 = -36.0 * t273;
+                        let t315 = t301 + t314;
+                        let t316 = 28.0 + t315;
+                        let t317 = 0.041666666666666664 * t316;
+                        t317
+                    };
+                    t311
+                };
+                t310
+            };
+            t307
+        };
+        let t318 = 1.0 + t302;
+        let t319 = t70 + t300;
+        let c21: bool = t319 < -1.5;
+        let c22: bool = t319 < -0.5;
         let t320 = -0.5 - t319;
         let t321 = t320 * t320;
         let t322 = t321 * t321;
-        let t323 = -2.5 * t322;
-        let t324 = t323 - t319;
-        let t325 = t320 * t322;
-        let t326 = 3.0 * t325;
-        let t327 = t324 + t326;
-        let t328 = t321 * t322;
-        let t329 = t327 - t328;
-        let t330 = -t329;
-        let t331 = -0.5 + t319;
-        let t332 = t331 * t331;
-        let t333 = t332 * t332;
-        let t334 = -2.5 * t333;
-        let t335 = t319 + t334;
-        let t336 = t331 * t333;
-        let t337 = 3.0 * t336;
-        let t338 = t335 + t337;
-        let t339 = t332 * t333;
-        let t340 = t338 - t339;
-        let c21: bool = t319 <= 1.5;
-        let t341: f64 = if c21 { t340 } else { 1.0 };
-        let c22: bool = t319 <= 0.5;
-        let t342: f64 = if c22 { t319 } else { t341 };
-        let c23: bool = t319 < -0.5;
-        let t343: f64 = if c23 { t330 } else { t342 };
-        let c24: bool = t319 < -1.5;
-        let t344: f64 = if c24 { -1.0 } else { t343 };
-        let t345 = -t344;
-        let t346 = t84 + t273;
+        let c23: bool = t319 <= 0.5;
+        let c24: bool = t319 <= 1.5;
+        let t323 = -0.5 + t319;
+        let t324 = t323 * t323;
+        let t325 = t324 * t324;
+        let t326: f64 = if c21 {
+            -1.0
+        } else {
+            let t327: f64 = if c22 {
+                let t328 = -2.5 * t322;
+                let t329 = t328 - t319;
+                let t330 = t320 * t322;
+                let t331 = 3.0 * t330;
+                let t332 = t329 + t331;
+                let t333 = t321 * t322;
+                let t334 = t332 - t333;
+                let t335 = -t334;
+                t335
+            } else {
+                let t336: f64 = if c23 {
+                    t319
+                } else {
+                    let t337: f64 = if c24 {
+                        let t338 = -2.5 * t325;
+                        let t339 = t319 + t338;
+                        let t340 = t323 * t325;
+                        let t341 = 3.0 * t340;
+                        let t342 = t339 + t341;
+                        let t343 = t324 * t325;
+                        let t344 = t342 - t343;
+                        t344
+                    } else {
+                        1.0
+                    };
+                    t337
+                };
+                t336
+            };
+            t327
+        };
+        let t345 = -t326;
+        let c25: bool = (t273 >= -1.0) && (c19);
+        let t346 = t70 + t273;
         let t347 = 1.0 / t346;
-        let t348 = t299 * t347;
+        let t348 = t282 * t347;
         let t349 = 1.0 + t348;
         let t350 = 1.0 / t349;
-        let c25: bool = (t273 >= -1.0) && (c18);
         let t351: f64 = if c25 { 1.0 } else { t350 };
         let t352 = params.k * t351;
-        let t353 = t84 * t352;
+        let t353 = t70 * t352;
         let t354 = 1.0 / t318;
         let t355 = t353 * t354;
         let t356 = t345 - t355;
-        let t357 = t115 * t273;
+        let t357 = t87 * t273;
         let t358 = t354 * t357;
         let t359 = t356 - t358;
         let t360 = params.g + t359;
@@ -3264,549 +4512,749 @@ pub mod bounded_c3 {
         let t369 = 1.0 / t368;
         let t370 = t272 * t369;
         let t371 = t361 * t369;
-        let t372 = -t185;
-        let t373 = t4 * t185;
-        let t374 = t5 * t373;
-        let t375 = 10.0 * t374;
-        let t376 = t375 - t185;
-        let t377 = t6 * t185;
-        let t378 = t4 * t374;
-        let t379 = -4.0 * t378;
-        let t380 = t379 - t377;
-        let t381 = 3.0 * t380;
-        let t382 = t376 + t381;
-        let t383 = t6 * t373;
-        let t384 = -2.0 * t383;
-        let t385 = t5 * t374;
-        let t386 = -4.0 * t385;
-        let t387 = t384 + t386;
-        let t388 = t382 - t387;
-        let t389 = -t388;
-        let t390 = t15 * t185;
-        let t391 = t16 * t390;
+        let t372 = t4 * t185;
+        let t373 = t5 * t372;
+        let t374 = t6 * t185;
+        let t375 = t4 * t373;
+        let t376 = -4.0 * t375;
+        let t377 = t376 - t374;
+        let t378 = t6 * t372;
+        let t379 = -2.0 * t378;
+        let t380 = t5 * t373;
+        let t381 = -4.0 * t380;
+        let t382 = t379 + t381;
+        let t383 = t9 * t185;
+        let t384 = t10 * t383;
+        let t385 = t11 * t185;
+        let t386 = t9 * t384;
+        let t387 = 4.0 * t386;
+        let t388 = t385 + t387;
+        let t389 = t11 * t383;
+        let t390 = 2.0 * t389;
+        let t391 = t10 * t384;
         let t392 = 4.0 * t391;
-        let t393 = -10.0 * t391;
-        let t394 = t185 + t393;
-        let t395 = t17 * t185;
-        let t396 = t15 * t391;
-        let t397 = 4.0 * t396;
-        let t398 = t395 + t397;
-        let t399 = 3.0 * t398;
-        let t400 = t394 + t399;
-        let t401 = t17 * t390;
-        let t402 = 2.0 * t401;
-        let t403 = t16 * t391;
-        let t404 = 4.0 * t403;
-        let t405 = t402 + t404;
-        let t406 = t400 - t405;
-        let t407: f64 = if c0 { t406 } else { 0.0 };
-        let t408: f64 = if c1 { t185 } else { t407 };
-        let t409: f64 = if c2 { t389 } else { t408 };
-        let t410: f64 = if c3 { 0.0 } else { t409 };
-        let t411 = t5 * t185;
-        let t412 = t4 * t373;
-        let t413 = -2.0 * t412;
-        let t414 = t413 - t411;
-        let t415 = 10.0 * t414;
-        let t416 = 4.0 * t374;
-        let t417 = t29 * t185;
-        let t418 = t4 * t414;
-        let t419 = t418 - t417;
-        let t420 = -4.0 * t419;
-        let t421 = t416 + t420;
-        let t422 = 3.0 * t421;
-        let t423 = t415 + t422;
-        let t424 = -2.0 * t380;
-        let t425 = t29 * t373;
-        let t426 = -2.0 * t425;
-        let t427 = t5 * t414;
-        let t428 = t426 + t427;
-        let t429 = -4.0 * t428;
-        let t430 = t424 + t429;
-        let t431 = t423 - t430;
-        let t432 = -t431;
-        let t433 = t16 * t185;
-        let t434 = t15 * t390;
-        let t435 = 2.0 * t434;
-        let t436 = t433 + t435;
-        let t437 = -10.0 * t436;
-        let t438 = t43 * t185;
-        let t439 = t15 * t436;
-        let t440 = t438 + t439;
-        let t441 = 4.0 * t440;
-        let t442 = t392 + t441;
-        let t443 = 3.0 * t442;
-        let t444 = t437 + t443;
-        let t445 = 2.0 * t398;
-        let t446 = t43 * t390;
-        let t447 = 2.0 * t446;
-        let t448 = t16 * t436;
-        let t449 = t447 + t448;
-        let t450 = 4.0 * t449;
-        let t451 = t445 + t450;
-        let t452 = t444 - t451;
-        let t453: f64 = if c0 { t452 } else { 0.0 };
-        let t454: f64 = if c1 { 0.0 } else { t453 };
-        let t455: f64 = if c2 { t432 } else { t454 };
-        let t456: f64 = if c3 { 0.0 } else { t455 };
-        let t457 = -p_star[2][0];
-        let t458 = t259 * t259;
-        let t459 = t262 * t262;
-        let t460 = t264 * t410;
-        let t461 = t266 * t266;
-        let t462 = t185 * t456;
-        let t463 = t0 * t364;
-        let t464 = t457 - t463;
-        let t465 = t185 * t464;
-        let t466 = t186 * t464;
-        let t467 = t185 * t465;
-        let t468 = 2.0 * t467;
-        let t469 = t466 + t468;
-        let t470 = 4.0 * t469;
-        let t471 = 36.0 * t465;
-        let t472 = t470 + t471;
-        let t473 = 28.0 * t464;
-        let t474 = t472 + t473;
-        let t475 = 0.041666666666666664 * t474;
-        let t476 = t195 * t464;
-        let t477 = t196 * t476;
-        let t478 = -0.16666666666666666 * t477;
-        let t479 = t199 * t464;
-        let t480 = t200 * t479;
-        let t481 = 0.16666666666666666 * t480;
-        let t482 = -36.0 * t465;
-        let t483 = t470 + t482;
-        let t484 = t473 + t483;
-        let t485 = 0.041666666666666664 * t484;
-        let t486: f64 = if c8 { t481 } else { t485 };
-        let t487: f64 = if c9 { 0.0 } else { t486 };
-        let t488: f64 = if c10 { t478 } else { t487 };
-        let t489: f64 = if c11 { t475 } else { t488 };
-        let t490 = t464 + t489;
-        let t491 = 24.0 * t465;
-        let t492 = 36.0 * t464;
-        let t493 = t491 + t492;
-        let t494 = 0.041666666666666664 * t493;
-        let t495 = t196 * t464;
-        let t496 = t195 * t476;
-        let t497 = 2.0 * t496;
-        let t498 = t495 + t497;
-        let t499 = -0.16666666666666666 * t498;
-        let t500 = t200 * t464;
-        let t501 = t199 * t479;
-        let t502 = 2.0 * t501;
-        let t503 = t500 + t502;
-        let t504 = 0.16666666666666666 * t503;
-        let t505 = -36.0 * t464;
-        let t506 = t491 + t505;
-        let t507 = 0.041666666666666664 * t506;
-        let t508: f64 = if c8 { t504 } else { t507 };
-        let t509: f64 = if c9 { 0.0 } else { t508 };
-        let t510: f64 = if c10 { t499 } else { t509 };
-        let t511: f64 = if c11 { t494 } else { t510 };
-        let t512 = t410 + t490;
-        let t513 = t232 * t512;
-        let t514 = t233 * t513;
-        let t515 = 10.0 * t514;
-        let t516 = t515 - t512;
-        let t517 = t234 * t512;
-        let t518 = t232 * t514;
-        let t519 = -4.0 * t518;
-        let t520 = t519 - t517;
-        let t521 = 3.0 * t520;
-        let t522 = t516 + t521;
-        let t523 = t234 * t513;
-        let t524 = -2.0 * t523;
-        let t525 = t233 * t514;
-        let t526 = -4.0 * t525;
-        let t527 = t524 + t526;
-        let t528 = t522 - t527;
-        let t529 = -t528;
-        let t530 = t243 * t512;
-        let t531 = t244 * t530;
-        let t532 = -10.0 * t531;
-        let t533 = t512 + t532;
-        let t534 = t245 * t512;
-        let t535 = t243 * t531;
-        let t536 = 4.0 * t535;
-        let t537 = t534 + t536;
-        let t538 = 3.0 * t537;
-        let t539 = t533 + t538;
-        let t540 = t245 * t530;
-        let t541 = 2.0 * t540;
-        let t542 = t244 * t531;
-        let t543 = 4.0 * t542;
-        let t544 = t541 + t543;
-        let t545 = t539 - t544;
-        let t546: f64 = if c12 { t545 } else { 0.0 };
-        let t547: f64 = if c13 { t512 } else { t546 };
-        let t548: f64 = if c14 { t529 } else { t547 };
-        let t549: f64 = if c15 { 0.0 } else { t548 };
-        let t550 = -t549;
-        let t551 = t410 + t464;
-        let t552 = t458 * t551;
-        let t553 = t259 * t489;
-        let t554 = t211 * t552;
-        let t555 = t553 - t554;
-        let t556 = t459 * t555;
-        let t557 = -t556;
-        let t558: f64 = if c16 { 0.0 } else { t557 };
-        let t559 = params.k * t558;
-        let t560 = t28 * t559;
-        let t561 = t460 + t560;
-        let t562 = t461 * t511;
-        let t563 = t266 * t561;
-        let t564 = t265 * t562;
-        let t565 = t563 - t564;
-        let t566 = t550 - t565;
-        let t567 = t59 * t464;
-        let t568 = t462 + t567;
-        let t569 = t269 * t562;
-        let t570 = t266 * t568;
-        let t571 = t570 - t569;
-        let t572 = t566 - t571;
-        let t573 = p_star[3][0] + t572;
-        let t574 = -t273;
-        let t575 = t60 * t273;
-        let t576 = t61 * t575;
-        let t577 = 10.0 * t576;
-        let t578 = t577 - t273;
-        let t579 = t62 * t273;
-        let t580 = t60 * t576;
-        let t581 = -4.0 * t580;
-        let t582 = t581 - t579;
-        let t583 = 3.0 * t582;
-        let t584 = t578 + t583;
-        let t585 = t62 * t575;
-        let t586 = -2.0 * t585;
-        let t587 = t61 * t576;
-        let t588 = -4.0 * t587;
+        let t393 = t390 + t392;
+        let t394: f64 = if c0 {
+            0.0
+        } else {
+            let t395: f64 = if c1 {
+                let t396 = 10.0 * t373;
+                let t397 = t396 - t185;
+                let t398 = 3.0 * t377;
+                let t399 = t397 + t398;
+                let t400 = t399 - t382;
+                let t401 = -t400;
+                t401
+            } else {
+                let t402: f64 = if c2 {
+                    t185
+                } else {
+                    let t403: f64 = if c3 {
+                        let t404 = -10.0 * t384;
+                        let t405 = t185 + t404;
+                        let t406 = 3.0 * t388;
+                        let t407 = t405 + t406;
+                        let t408 = t407 - t393;
+                        t408
+                    } else {
+                        0.0
+                    };
+                    t403
+                };
+                t402
+            };
+            t395
+        };
+        let t409 = t5 * t185;
+        let t410 = t4 * t372;
+        let t411 = -2.0 * t410;
+        let t412 = t411 - t409;
+        let t413 = t10 * t185;
+        let t414 = t9 * t383;
+        let t415 = 2.0 * t414;
+        let t416 = t413 + t415;
+        let t417: f64 = if c0 {
+            0.0
+        } else {
+            let t418: f64 = if c1 {
+                let t419 = 10.0 * t412;
+                let t420 = 4.0 * t373;
+                let t421 = t29 * t185;
+                let t422 = t4 * t412;
+                let t423 = t422 - t421;
+                let t424 = -4.0 * t423;
+                let t425 = t420 + t424;
+                let t426 = 3.0 * t425;
+                let t427 = t419 + t426;
+                let t428 = -2.0 * t377;
+                let t429 = t29 * t372;
+                let t430 = -2.0 * t429;
+                let t431 = t5 * t412;
+                let t432 = t430 + t431;
+                let t433 = -4.0 * t432;
+                let t434 = t428 + t433;
+                let t435 = t427 - t434;
+                let t436 = -t435;
+                t436
+            } else {
+                let t437: f64 = if c2 {
+                    0.0
+                } else {
+                    let t438: f64 = if c3 {
+                        let t439 = 4.0 * t384;
+                        let t440 = -10.0 * t416;
+                        let t441 = t30 * t185;
+                        let t442 = t9 * t416;
+                        let t443 = t441 + t442;
+                        let t444 = 4.0 * t443;
+                        let t445 = t439 + t444;
+                        let t446 = 3.0 * t445;
+                        let t447 = t440 + t446;
+                        let t448 = 2.0 * t388;
+                        let t449 = t30 * t383;
+                        let t450 = 2.0 * t449;
+                        let t451 = t10 * t416;
+                        let t452 = t450 + t451;
+                        let t453 = 4.0 * t452;
+                        let t454 = t448 + t453;
+                        let t455 = t447 - t454;
+                        t455
+                    } else {
+                        0.0
+                    };
+                    t438
+                };
+                t437
+            };
+            t418
+        };
+        let t456 = -p_star[2][0];
+        let t457 = t264 * t394;
+        let t458 = t266 * t266;
+        let t459 = t185 * t417;
+        let t460 = t0 * t364;
+        let t461 = t456 - t460;
+        let t462 = t185 * t461;
+        let t463 = t186 * t461;
+        let t464 = t185 * t462;
+        let t465 = 2.0 * t464;
+        let t466 = t463 + t465;
+        let t467 = 4.0 * t466;
+        let t468 = 28.0 * t461;
+        let t469 = t190 * t461;
+        let t470 = t192 * t461;
+        let t471: f64 = if c8 {
+            let t472 = 36.0 * t462;
+            let t473 = t467 + t472;
+            let t474 = t473 + t468;
+            let t475 = 0.041666666666666664 * t474;
+            t475
+        } else {
+            let t476: f64 = if c9 {
+                let t477 = t191 * t469;
+                let t478 = -0.16666666666666666 * t477;
+                t478
+            } else {
+                let t479: f64 = if c10 {
+                    0.0
+                } else {
+                    let t480: f64 = if c11 {
+                        let t481 = t193 * t470;
+                        let t482 = 0.16666666666666666 * t481;
+                        t482
+                    } else {
+                        let t483 = -36.0 * t462;
+                        let t484 = t467 + t483;
+                        let t485 = t468 + t484;
+                        let t486 = 0.041666666666666664 * t485;
+                        t486
+                    };
+                    t480
+                };
+                t479
+            };
+            t476
+        };
+        let t487 = t461 + t471;
+        let t488 = 24.0 * t462;
+        let t489: f64 = if c8 {
+            let t490 = 36.0 * t461;
+            let t491 = t488 + t490;
+            let t492 = 0.041666666666666664 * t491;
+            t492
+        } else {
+            let t493: f64 = if c9 {
+                let t494 = t191 * t461;
+                let t495 = t190 * t469;
+                let t496 = 2.0 * t495;
+                let t497 = t494 + t496;
+                let t498 = -0.16666666666666666 * t497;
+                t498
+            } else {
+                let t499: f64 = if c10 {
+                    0.0
+                } else {
+                    let t500: f64 = if c11 {
+                        let t501 = t193 * t461;
+                        let t502 = t192 * t470;
+                        let t503 = 2.0 * t502;
+                        let t504 = t501 + t503;
+                        let t505 = 0.16666666666666666 * t504;
+                        t505
+                    } else {
+                        let t506 = -36.0 * t461;
+                        let t507 = t488 + t506;
+                        let t508 = 0.041666666666666664 * t507;
+                        t508
+                    };
+                    t500
+                };
+                t499
+            };
+            t493
+        };
+        let t509 = t394 + t487;
+        let t510: f64 = if c12 {
+            0.0
+        } else {
+            let t511: f64 = if c13 {
+                let t512 = t232 * t509;
+                let t513 = t233 * t512;
+                let t514 = 10.0 * t513;
+                let t515 = t514 - t509;
+                let t516 = t234 * t509;
+                let t517 = t232 * t513;
+                let t518 = -4.0 * t517;
+                let t519 = t518 - t516;
+                let t520 = 3.0 * t519;
+                let t521 = t515 + t520;
+                let t522 = t234 * t512;
+                let t523 = -2.0 * t522;
+                let t524 = t233 * t513;
+                let t525 = -4.0 * t524;
+                let t526 = t523 + t525;
+                let t527 = t521 - t526;
+                let t528 = -t527;
+                t528
+            } else {
+                let t529: f64 = if c14 {
+                    t509
+                } else {
+                    let t530: f64 = if c15 {
+                        let t531 = t235 * t509;
+                        let t532 = t236 * t531;
+                        let t533 = -10.0 * t532;
+                        let t534 = t509 + t533;
+                        let t535 = t237 * t509;
+                        let t536 = t235 * t532;
+                        let t537 = 4.0 * t536;
+                        let t538 = t535 + t537;
+                        let t539 = 3.0 * t538;
+                        let t540 = t534 + t539;
+                        let t541 = t237 * t531;
+                        let t542 = 2.0 * t541;
+                        let t543 = t236 * t532;
+                        let t544 = 4.0 * t543;
+                        let t545 = t542 + t544;
+                        let t546 = t540 - t545;
+                        t546
+                    } else {
+                        0.0
+                    };
+                    t530
+                };
+                t529
+            };
+            t511
+        };
+        let t547 = -t510;
+        let t548: f64 = if c16 {
+            0.0
+        } else {
+            let t549 = t259 * t259;
+            let t550 = t262 * t262;
+            let t551 = t394 + t461;
+            let t552 = t549 * t551;
+            let t553 = t259 * t471;
+            let t554 = t194 * t552;
+            let t555 = t553 - t554;
+            let t556 = t550 * t555;
+            let t557 = -t556;
+            t557
+        };
+        let t558 = params.k * t548;
+        let t559 = t14 * t558;
+        let t560 = t457 + t559;
+        let t561 = t458 * t489;
+        let t562 = t266 * t560;
+        let t563 = t265 * t561;
+        let t564 = t562 - t563;
+        let t565 = t547 - t564;
+        let t566 = t31 * t461;
+        let t567 = t459 + t566;
+        let t568 = t269 * t561;
+        let t569 = t266 * t567;
+        let t570 = t569 - t568;
+        let t571 = t565 - t570;
+        let t572 = p_star[3][0] + t571;
+        let t573 = t60 * t273;
+        let t574 = t61 * t573;
+        let t575 = t62 * t273;
+        let t576 = t60 * t574;
+        let t577 = -4.0 * t576;
+        let t578 = t577 - t575;
+        let t579 = t62 * t573;
+        let t580 = -2.0 * t579;
+        let t581 = t61 * t574;
+        let t582 = -4.0 * t581;
+        let t583 = t580 + t582;
+        let t584 = t65 * t273;
+        let t585 = t66 * t584;
+        let t586 = t67 * t273;
+        let t587 = t65 * t585;
+        let t588 = 4.0 * t587;
         let t589 = t586 + t588;
-        let t590 = t584 - t589;
-        let t591 = -t590;
-        let t592 = t71 * t273;
-        let t593 = t72 * t592;
-        let t594 = 4.0 * t593;
-        let t595 = -10.0 * t593;
-        let t596 = t273 + t595;
-        let t597 = t73 * t273;
-        let t598 = t71 * t593;
-        let t599 = 4.0 * t598;
-        let t600 = t597 + t599;
-        let t601 = 3.0 * t600;
-        let t602 = t596 + t601;
-        let t603 = t73 * t592;
-        let t604 = 2.0 * t603;
-        let t605 = t72 * t593;
-        let t606 = 4.0 * t605;
-        let t607 = t604 + t606;
-        let t608 = t602 - t607;
-        let t609: f64 = if c4 { t608 } else { 0.0 };
-        let t610: f64 = if c5 { t273 } else { t609 };
-        let t611: f64 = if c6 { t591 } else { t610 };
-        let t612: f64 = if c7 { 0.0 } else { t611 };
-        let t613 = t61 * t273;
-        let t614 = t60 * t575;
-        let t615 = -2.0 * t614;
-        let t616 = t615 - t613;
-        let t617 = 10.0 * t616;
-        let t618 = 4.0 * t576;
-        let t619 = t85 * t273;
-        let t620 = t60 * t616;
-        let t621 = t620 - t619;
-        let t622 = -4.0 * t621;
-        let t623 = t618 + t622;
-        let t624 = 3.0 * t623;
-        let t625 = t617 + t624;
-        let t626 = -2.0 * t582;
-        let t627 = t85 * t575;
-        let t628 = -2.0 * t627;
-        let t629 = t61 * t616;
-        let t630 = t628 + t629;
-        let t631 = -4.0 * t630;
-        let t632 = t626 + t631;
-        let t633 = t625 - t632;
-        let t634 = -t633;
-        let t635 = t72 * t273;
-        let t636 = t71 * t592;
-        let t637 = 2.0 * t636;
-        let t638 = t635 + t637;
-        let t639 = -10.0 * t638;
-        let t640 = t99 * t273;
-        let t641 = t71 * t638;
-        let t642 = t640 + t641;
-        let t643 = 4.0 * t642;
-        let t644 = t594 + t643;
-        let t645 = 3.0 * t644;
-        let t646 = t639 + t645;
-        let t647 = 2.0 * t600;
-        let t648 = t99 * t592;
-        let t649 = 2.0 * t648;
-        let t650 = t72 * t638;
-        let t651 = t649 + t650;
-        let t652 = 4.0 * t651;
-        let t653 = t647 + t652;
-        let t654 = t646 - t653;
-        let t655: f64 = if c4 { t654 } else { 0.0 };
-        let t656: f64 = if c5 { 0.0 } else { t655 };
-        let t657: f64 = if c6 { t634 } else { t656 };
-        let t658: f64 = if c7 { 0.0 } else { t657 };
-        let t659 = t347 * t347;
-        let t660 = t350 * t350;
-        let t661 = t352 * t612;
-        let t662 = t354 * t354;
-        let t663 = t273 * t658;
-        let t664 = t1 * t364;
-        let t665 = t664 - params.g;
-        let t666 = t665 - p_star[2][1];
-        let t667 = t273 * t666;
-        let t668 = t274 * t666;
-        let t669 = t273 * t667;
-        let t670 = 2.0 * t669;
-        let t671 = t668 + t670;
-        let t672 = 4.0 * t671;
-        let t673 = 36.0 * t667;
-        let t674 = t672 + t673;
-        let t675 = 28.0 * t666;
-        let t676 = t674 + t675;
-        let t677 = 0.041666666666666664 * t676;
-        let t678 = t283 * t666;
-        let t679 = t284 * t678;
-        let t680 = -0.16666666666666666 * t679;
-        let t681 = t287 * t666;
-        let t682 = t288 * t681;
-        let t683 = 0.16666666666666666 * t682;
-        let t684 = -36.0 * t667;
-        let t685 = t672 + t684;
-        let t686 = t675 + t685;
-        let t687 = 0.041666666666666664 * t686;
-        let t688: f64 = if c17 { t683 } else { t687 };
-        let t689: f64 = if c18 { 0.0 } else { t688 };
-        let t690: f64 = if c19 { t680 } else { t689 };
-        let t691: f64 = if c20 { t677 } else { t690 };
-        let t692 = t666 + t691;
-        let t693 = 24.0 * t667;
-        let t694 = 36.0 * t666;
-        let t695 = t693 + t694;
-        let t696 = 0.041666666666666664 * t695;
-        let t697 = t284 * t666;
-        let t698 = t283 * t678;
-        let t699 = 2.0 * t698;
-        let t700 = t697 + t699;
-        let t701 = -0.16666666666666666 * t700;
-        let t702 = t288 * t666;
-        let t703 = t287 * t681;
-        let t704 = 2.0 * t703;
-        let t705 = t702 + t704;
-        let t706 = 0.16666666666666666 * t705;
-        let t707 = -36.0 * t666;
-        let t708 = t693 + t707;
-        let t709 = 0.041666666666666664 * t708;
-        let t710: f64 = if c17 { t706 } else { t709 };
-        let t711: f64 = if c18 { 0.0 } else { t710 };
-        let t712: f64 = if c19 { t701 } else { t711 };
-        let t713: f64 = if c20 { t696 } else { t712 };
-        let t714 = t612 + t692;
-        let t715 = t320 * t714;
-        let t716 = t321 * t715;
-        let t717 = 10.0 * t716;
-        let t718 = t717 - t714;
-        let t719 = t322 * t714;
-        let t720 = t320 * t716;
-        let t721 = -4.0 * t720;
-        let t722 = t721 - t719;
-        let t723 = 3.0 * t722;
-        let t724 = t718 + t723;
-        let t725 = t322 * t715;
-        let t726 = -2.0 * t725;
-        let t727 = t321 * t716;
-        let t728 = -4.0 * t727;
-        let t729 = t726 + t728;
-        let t730 = t724 - t729;
-        let t731 = -t730;
-        let t732 = t331 * t714;
-        let t733 = t332 * t732;
-        let t734 = -10.0 * t733;
-        let t735 = t714 + t734;
-        let t736 = t333 * t714;
-        let t737 = t331 * t733;
-        let t738 = 4.0 * t737;
-        let t739 = t736 + t738;
-        let t740 = 3.0 * t739;
-        let t741 = t735 + t740;
-        let t742 = t333 * t732;
-        let t743 = 2.0 * t742;
-        let t744 = t332 * t733;
-        let t745 = 4.0 * t744;
-        let t746 = t743 + t745;
-        let t747 = t741 - t746;
-        let t748: f64 = if c21 { t747 } else { 0.0 };
-        let t749: f64 = if c22 { t714 } else { t748 };
-        let t750: f64 = if c23 { t731 } else { t749 };
-        let t751: f64 = if c24 { 0.0 } else { t750 };
-        let t752 = -t751;
-        let t753 = t612 + t666;
-        let t754 = t659 * t753;
-        let t755 = t347 * t691;
-        let t756 = t299 * t754;
-        let t757 = t755 - t756;
-        let t758 = t660 * t757;
-        let t759 = -t758;
-        let t760: f64 = if c25 { 0.0 } else { t759 };
-        let t761 = params.k * t760;
-        let t762 = t84 * t761;
-        let t763 = t661 + t762;
-        let t764 = t662 * t713;
-        let t765 = t354 * t763;
-        let t766 = t353 * t764;
-        let t767 = t765 - t766;
-        let t768 = t752 - t767;
-        let t769 = t115 * t666;
-        let t770 = t663 + t769;
-        let t771 = t357 * t764;
-        let t772 = t354 * t770;
-        let t773 = t772 - t771;
-        let t774 = t768 - t773;
-        let t775 = p_star[3][1] + t774;
-        let t776 = t369 * t369;
-        let t777 = t272 * t573;
+        let t590 = t67 * t584;
+        let t591 = 2.0 * t590;
+        let t592 = t66 * t585;
+        let t593 = 4.0 * t592;
+        let t594 = t591 + t593;
+        let t595: f64 = if c4 {
+            0.0
+        } else {
+            let t596: f64 = if c5 {
+                let t597 = 10.0 * t574;
+                let t598 = t597 - t273;
+                let t599 = 3.0 * t578;
+                let t600 = t598 + t599;
+                let t601 = t600 - t583;
+                let t602 = -t601;
+                t602
+            } else {
+                let t603: f64 = if c6 {
+                    t273
+                } else {
+                    let t604: f64 = if c7 {
+                        let t605 = -10.0 * t585;
+                        let t606 = t273 + t605;
+                        let t607 = 3.0 * t589;
+                        let t608 = t606 + t607;
+                        let t609 = t608 - t594;
+                        t609
+                    } else {
+                        0.0
+                    };
+                    t604
+                };
+                t603
+            };
+            t596
+        };
+        let t610 = t61 * t273;
+        let t611 = t60 * t573;
+        let t612 = -2.0 * t611;
+        let t613 = t612 - t610;
+        let t614 = t66 * t273;
+        let t615 = t65 * t584;
+        let t616 = 2.0 * t615;
+        let t617 = t614 + t616;
+        let t618: f64 = if c4 {
+            0.0
+        } else {
+            let t619: f64 = if c5 {
+                let t620 = 10.0 * t613;
+                let t621 = 4.0 * t574;
+                let t622 = t85 * t273;
+                let t623 = t60 * t613;
+                let t624 = t623 - t622;
+                let t625 = -4.0 * t624;
+                let t626 = t621 + t625;
+                let t627 = 3.0 * t626;
+                let t628 = t620 + t627;
+                let t629 = -2.0 * t578;
+                let t630 = t85 * t573;
+                let t631 = -2.0 * t630;
+                let t632 = t61 * t613;
+                let t633 = t631 + t632;
+                let t634 = -4.0 * t633;
+                let t635 = t629 + t634;
+                let t636 = t628 - t635;
+                let t637 = -t636;
+                t637
+            } else {
+                let t638: f64 = if c6 {
+                    0.0
+                } else {
+                    let t639: f64 = if c7 {
+                        let t640 = 4.0 * t585;
+                        let t641 = -10.0 * t617;
+                        let t642 = t86 * t273;
+                        let t643 = t65 * t617;
+                        let t644 = t642 + t643;
+                        let t645 = 4.0 * t644;
+                        let t646 = t640 + t645;
+                        let t647 = 3.0 * t646;
+                        let t648 = t641 + t647;
+                        let t649 = 2.0 * t589;
+                        let t650 = t86 * t584;
+                        let t651 = 2.0 * t650;
+                        let t652 = t66 * t617;
+                        let t653 = t651 + t652;
+                        let t654 = 4.0 * t653;
+                        let t655 = t649 + t654;
+                        let t656 = t648 - t655;
+                        t656
+                    } else {
+                        0.0
+                    };
+                    t639
+                };
+                t638
+            };
+            t619
+        };
+        let t657 = t352 * t595;
+        let t658 = t354 * t354;
+        let t659 = t273 * t618;
+        let t660 = t1 * t364;
+        let t661 = t660 - params.g;
+        let t662 = t661 - p_star[2][1];
+        let t663 = t273 * t662;
+        let t664 = t274 * t662;
+        let t665 = t273 * t663;
+        let t666 = 2.0 * t665;
+        let t667 = t664 + t666;
+        let t668 = 4.0 * t667;
+        let t669 = 28.0 * t662;
+        let t670 = t278 * t662;
+        let t671 = t280 * t662;
+        let t672: f64 = if c17 {
+            let t673 = 36.0 * t663;
+            let t674 = t668 + t673;
+            let t675 = t674 + t669;
+            let t676 = 0.041666666666666664 * t675;
+            t676
+        } else {
+            let t677: f64 = if c18 {
+                let t678 = t279 * t670;
+                let t679 = -0.16666666666666666 * t678;
+                t679
+            } else {
+                let t680: f64 = if c19 {
+                    0.0
+                } else {
+                    let t681: f64 = if c20 {
+                        let t682 = t281 * t671;
+                        let t683 = 0.16666666666666666 * t682;
+                        t683
+                    } else {
+                        let t684 = -36.0 * t663;
+                        let t685 = t668 + t684;
+                        let t686 = t669 + t685;
+                        let t687 = 0.041666666666666664 * t686;
+                        t687
+                    };
+                    t681
+                };
+                t680
+            };
+            t677
+        };
+        let t688 = t662 + t672;
+        let t689 = 24.0 * t663;
+        let t690: f64 = if c17 {
+            let t691 = 36.0 * t662;
+            let t692 = t689 + t691;
+            let t693 = 0.041666666666666664 * t692;
+            t693
+        } else {
+            let t694: f64 = if c18 {
+                let t695 = t279 * t662;
+                let t696 = t278 * t670;
+                let t697 = 2.0 * t696;
+                let t698 = t695 + t697;
+                let t699 = -0.16666666666666666 * t698;
+                t699
+            } else {
+                let t700: f64 = if c19 {
+                    0.0
+                } else {
+                    let t701: f64 = if c20 {
+                        let t702 = t281 * t662;
+                        let t703 = t280 * t671;
+                        let t704 = 2.0 * t703;
+                        let t705 = t702 + t704;
+                        let t706 = 0.16666666666666666 * t705;
+                        t706
+                    } else {
+                        let t707 = -36.0 * t662;
+                        let t708 = t689 + t707;
+                        let t709 = 0.041666666666666664 * t708;
+                        t709
+                    };
+                    t701
+                };
+                t700
+            };
+            t694
+        };
+        let t710 = t595 + t688;
+        let t711: f64 = if c21 {
+            0.0
+        } else {
+            let t712: f64 = if c22 {
+                let t713 = t320 * t710;
+                let t714 = t321 * t713;
+                let t715 = 10.0 * t714;
+                let t716 = t715 - t710;
+                let t717 = t322 * t710;
+                let t718 = t320 * t714;
+                let t719 = -4.0 * t718;
+                let t720 = t719 - t717;
+                let t721 = 3.0 * t720;
+                let t722 = t716 + t721;
+                let t723 = t322 * t713;
+                let t724 = -2.0 * t723;
+                let t725 = t321 * t714;
+                let t726 = -4.0 * t725;
+                let t727 = t724 + t726;
+                let t728 = t722 - t727;
+                let t729 = -t728;
+                t729
+            } else {
+                let t730: f64 = if c23 {
+                    t710
+                } else {
+                    let t731: f64 = if c24 {
+                        let t732 = t323 * t710;
+                        let t733 = t324 * t732;
+                        let t734 = -10.0 * t733;
+                        let t735 = t710 + t734;
+                        let t736 = t325 * t710;
+                        let t737 = t323 * t733;
+                        let t738 = 4.0 * t737;
+                        let t739 = t736 + t738;
+                        let t740 = 3.0 * t739;
+                        let t741 = t735 + t740;
+                        let t742 = t325 * t732;
+                        let t743 = 2.0 * t742;
+                        let t744 = t324 * t733;
+                        let t745 = 4.0 * t744;
+                        let t746 = t743 + t745;
+                        let t747 = t741 - t746;
+                        t747
+                    } else {
+                        0.0
+                    };
+                    t731
+                };
+                t730
+            };
+            t712
+        };
+        let t748 = -t711;
+        let t749: f64 = if c25 {
+            0.0
+        } else {
+            let t750 = t347 * t347;
+            let t751 = t350 * t350;
+            let t752 = t595 + t662;
+            let t753 = t750 * t752;
+            let t754 = t347 * t672;
+            let t755 = t282 * t753;
+            let t756 = t754 - t755;
+            let t757 = t751 * t756;
+            let t758 = -t757;
+            t758
+        };
+        let t759 = params.k * t749;
+        let t760 = t70 * t759;
+        let t761 = t657 + t760;
+        let t762 = t658 * t690;
+        let t763 = t354 * t761;
+        let t764 = t353 * t762;
+        let t765 = t763 - t764;
+        let t766 = t748 - t765;
+        let t767 = t87 * t662;
+        let t768 = t659 + t767;
+        let t769 = t357 * t762;
+        let t770 = t354 * t768;
+        let t771 = t770 - t769;
+        let t772 = t766 - t771;
+        let t773 = p_star[3][1] + t772;
+        let t774 = t369 * t369;
+        let t775 = t272 * t572;
+        let t776 = 2.0 * t775;
+        let t777 = t361 * t773;
         let t778 = 2.0 * t777;
-        let t779 = t361 * t775;
-        let t780 = 2.0 * t779;
-        let t781 = t778 + t780;
-        let t782 = t369 * t781;
-        let t783 = t776 * t782;
-        let t784 = t369 * t573;
-        let t785 = t272 * t783;
-        let t786 = -0.5 * t785;
-        let t787 = t784 + t786;
-        let t788 = t369 * t775;
-        let t789 = t361 * t783;
-        let t790 = -0.5 * t789;
-        let t791 = t788 + t790;
-        let t792 = t1 * t370;
-        let t793 = -t792;
-        let t794 = t0 * t371;
-        let t795 = t793 - t794;
-        let t796 = params.k_r * t795;
-        let t797 = t370 * t791;
-        let t798 = t371 * t787;
-        let t799 = t798 - t797;
-        let t800 = t796 - t799;
-        let t801 = t368 / params.w;
-        let t802 = t230 * t231;
-        let t803 = t318 * t319;
-        let t804 = t1 * t802;
-        let t805 = -t804;
-        let t806 = t0 * t803;
-        let t807 = t805 - t806;
-        let t808 = t801 * t807;
-        let t809 = t800 - t808;
-        let t810 = t231 * t231;
-        let t811 = 0.5 * t810;
-        let t812 = t146 + t811;
-        let t813 = t319 * t319;
-        let t814 = 0.5 * t813;
-        let t815 = t177 + t814;
-        let t816 = t812 + t815;
-        let t817 = t0 * t370;
-        let t818 = t1 * t371;
-        let t819 = t818 - t817;
-        let t820 = 1.0 - t819;
-        let t821 = params.w * t820;
-        let t822 = t816 + t821;
-        let t823 = -0.5 * t185;
-        let t824 = t823 - t373;
-        let t825 = -0.5 * t380;
-        let t826 = t824 + t825;
-        let t827 = 0.5 * t387;
-        let t828 = t826 + t827;
-        let t829 = t29 * t374;
-        let t830 = -4.0 * t829;
-        let t831 = t6 * t414;
-        let t832 = t830 + t831;
-        let t833 = -0.14285714285714285 * t832;
-        let t834 = t828 + t833;
-        let t835 = t2 * t185;
-        let t836 = 0.5 * t185;
-        let t837 = t390 + t836;
-        let t838 = -0.5 * t398;
-        let t839 = t837 + t838;
-        let t840 = 0.5 * t405;
-        let t841 = t839 + t840;
-        let t842 = t43 * t391;
-        let t843 = 4.0 * t842;
-        let t844 = t17 * t436;
-        let t845 = t843 + t844;
-        let t846 = -0.14285714285714285 * t845;
-        let t847 = t841 + t846;
-        let t848: f64 = if c0 { t847 } else { t185 };
-        let t849: f64 = if c1 { t835 } else { t848 };
-        let t850: f64 = if c2 { t834 } else { t849 };
-        let t851: f64 = if c3 { t372 } else { t850 };
-        let t852 = params.k * t851;
-        let t853 = -0.5 * t273;
-        let t854 = t853 - t575;
-        let t855 = -0.5 * t582;
-        let t856 = t854 + t855;
-        let t857 = 0.5 * t589;
-        let t858 = t856 + t857;
-        let t859 = t85 * t576;
-        let t860 = -4.0 * t859;
-        let t861 = t62 * t616;
-        let t862 = t860 + t861;
-        let t863 = -0.14285714285714285 * t862;
-        let t864 = t858 + t863;
-        let t865 = t3 * t273;
-        let t866 = 0.5 * t273;
-        let t867 = t592 + t866;
-        let t868 = -0.5 * t600;
-        let t869 = t867 + t868;
-        let t870 = 0.5 * t607;
-        let t871 = t869 + t870;
-        let t872 = t99 * t593;
-        let t873 = 4.0 * t872;
-        let t874 = t73 * t638;
-        let t875 = t873 + t874;
-        let t876 = -0.14285714285714285 * t875;
-        let t877 = t871 + t876;
-        let t878: f64 = if c4 { t877 } else { t273 };
-        let t879: f64 = if c5 { t865 } else { t878 };
-        let t880: f64 = if c6 { t864 } else { t879 };
-        let t881: f64 = if c7 { t574 } else { t880 };
-        let t882 = params.k * t881;
-        let t883 = t1 * t809;
-        let t884 = t0 * t809;
-        let t885 = t231 * t512;
-        let t886 = t852 + t885;
-        let t887 = t319 * t714;
+        let t779 = t776 + t778;
+        let t780 = t369 * t779;
+        let t781 = t774 * t780;
+        let t782 = t369 * t572;
+        let t783 = t272 * t781;
+        let t784 = -0.5 * t783;
+        let t785 = t782 + t784;
+        let t786 = t369 * t773;
+        let t787 = t361 * t781;
+        let t788 = -0.5 * t787;
+        let t789 = t786 + t788;
+        let t790 = t1 * t370;
+        let t791 = -t790;
+        let t792 = t0 * t371;
+        let t793 = t791 - t792;
+        let t794 = params.k_r * t793;
+        let t795 = t370 * t789;
+        let t796 = t371 * t785;
+        let t797 = t796 - t795;
+        let t798 = t794 - t797;
+        let t799 = t368 / params.w;
+        let t800 = t230 * t231;
+        let t801 = t318 * t319;
+        let t802 = t1 * t800;
+        let t803 = -t802;
+        let t804 = t0 * t801;
+        let t805 = t803 - t804;
+        let t806 = t799 * t805;
+        let t807 = t798 - t806;
+        let t808 = t231 * t231;
+        let t809 = 0.5 * t808;
+        let t810 = t146 + t809;
+        let t811 = t319 * t319;
+        let t812 = 0.5 * t811;
+        let t813 = t177 + t812;
+        let t814 = t810 + t813;
+        let t815 = t0 * t370;
+        let t816 = t1 * t371;
+        let t817 = t816 - t815;
+        let t818 = 1.0 - t817;
+        let t819 = params.w * t818;
+        let t820 = t814 + t819;
+        let t821: f64 = if c0 {
+            let t822 = -t185;
+            t822
+        } else {
+            let t823: f64 = if c1 {
+                let t824 = -0.5 * t185;
+                let t825 = t824 - t372;
+                let t826 = -0.5 * t377;
+                let t827 = t825 + t826;
+                let t828 = 0.5 * t382;
+                let t829 = t827 + t828;
+                let t830 = t29 * t373;
+                let t831 = -4.0 * t830;
+                let t832 = t6 * t412;
+                let t833 = t831 + t832;
+                let t834 = -0.14285714285714285 * t833;
+                let t835 = t829 + t834;
+                t835
+            } else {
+                let t836: f64 = if c2 {
+                    let t837 = t2 * t185;
+                    t837
+                } else {
+                    let t838: f64 = if c3 {
+                        let t839 = 0.5 * t185;
+                        let t840 = t383 + t839;
+                        let t841 = -0.5 * t388;
+                        let t842 = t840 + t841;
+                        let t843 = 0.5 * t393;
+                        let t844 = t842 + t843;
+                        let t845 = t30 * t384;
+                        let t846 = 4.0 * t845;
+                        let t847 = t11 * t416;
+                        let t848 = t846 + t847;
+                        let t849 = -0.14285714285714285 * t848;
+                        let t850 = t844 + t849;
+                        t850
+                    } else {
+                        t185
+                    };
+                    t838
+                };
+                t836
+            };
+            t823
+        };
+        let t851 = params.k * t821;
+        let t852: f64 = if c4 {
+            let t853 = -t273;
+            t853
+        } else {
+            let t854: f64 = if c5 {
+                let t855 = -0.5 * t273;
+                let t856 = t855 - t573;
+                let t857 = -0.5 * t578;
+                let t858 = t856 + t857;
+                let t859 = 0.5 * t583;
+                let t860 = t858 + t859;
+                let t861 = t85 * t574;
+                let t862 = -4.0 * t861;
+                let t863 = t62 * t613;
+                let t864 = t862 + t863;
+                let t865 = -0.14285714285714285 * t864;
+                let t866 = t860 + t865;
+                t866
+            } else {
+                let t867: f64 = if c6 {
+                    let t868 = t3 * t273;
+                    t868
+                } else {
+                    let t869: f64 = if c7 {
+                        let t870 = 0.5 * t273;
+                        let t871 = t584 + t870;
+                        let t872 = -0.5 * t589;
+                        let t873 = t871 + t872;
+                        let t874 = 0.5 * t594;
+                        let t875 = t873 + t874;
+                        let t876 = t86 * t585;
+                        let t877 = 4.0 * t876;
+                        let t878 = t67 * t617;
+                        let t879 = t877 + t878;
+                        let t880 = -0.14285714285714285 * t879;
+                        let t881 = t875 + t880;
+                        t881
+                    } else {
+                        t273
+                    };
+                    t869
+                };
+                t867
+            };
+            t854
+        };
+        let t882 = params.k * t852;
+        let t883 = t1 * t807;
+        let t884 = t0 * t807;
+        let t885 = t231 * t509;
+        let t886 = t851 + t885;
+        let t887 = t319 * t710;
         let t888 = t882 + t887;
         let t889 = t886 + t888;
         let t890 = t370 * t883;
-        let t891 = t0 * t787;
+        let t891 = t0 * t785;
         let t892 = t890 + t891;
         let t893 = t371 * t884;
-        let t894 = t1 * t791;
+        let t894 = t1 * t789;
         let t895 = t894 - t893;
         let t896 = t895 - t892;
         let t897 = params.w * t896;
         let t898 = t889 - t897;
-        let t899 = t256 * t802;
+        let t899 = t238 * t800;
         let t900 = t180 - t899;
-        let t901 = t344 * t803;
+        let t901 = t326 * t801;
         let t902 = t183 - t901;
         let t903 = t900 + t902;
-        let t904 = t184 * t795;
-        let t905 = t795 * t904;
+        let t904 = t184 * t793;
+        let t905 = t793 * t904;
         let t906 = t903 - t905;
         Outputs {
             force: [t272, t361],
             thrust: t364,
             r_star: [t370, t371],
-            force_dot: [t573, t775],
-            r_star_dot: [t787, t791],
-            omega: t809,
-            lyapunov: t822,
+            force_dot: [t572, t773],
+            r_star_dot: [t785, t789],
+            omega: t807,
+            lyapunov: t820,
             lyapunov_dot: t898,
             lyapunov_dot_formula: t906,
         }
@@ -3822,386 +5270,578 @@ pub mod bounded_c3 {
         let t1 = libm::cosf(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
+        let c0: bool = t2 < -1.5;
+        let c1: bool = t2 < -0.5;
         let t4 = -0.5 - t2;
         let t5 = t4 * t4;
         let t6 = t5 * t5;
-        let t7 = -2.5 * t6;
-        let t8 = t7 - t2;
-        let t9 = t4 * t6;
-        let t10 = 3.0 * t9;
-        let t11 = t8 + t10;
-        let t12 = t5 * t6;
-        let t13 = t11 - t12;
-        let t14 = -t13;
-        let t15 = t2 + -0.5;
-        let t16 = t15 * t15;
-        let t17 = t16 * t16;
-        let t18 = -2.5 * t17;
-        let t19 = t2 + t18;
-        let t20 = t15 * t17;
-        let t21 = 3.0 * t20;
-        let t22 = t19 + t21;
-        let t23 = t16 * t17;
-        let t24 = t22 - t23;
-        let c0: bool = t2 <= 1.5;
-        let t25: f32 = if c0 { t24 } else { 1.0 };
-        let c1: bool = t2 <= 0.5;
-        let t26: f32 = if c1 { t2 } else { t25 };
-        let c2: bool = t2 < -0.5;
-        let t27: f32 = if c2 { t14 } else { t26 };
-        let c3: bool = t2 < -1.5;
-        let t28: f32 = if c3 { -1.0 } else { t27 };
+        let t7 = t4 * t6;
+        let t8 = t5 * t6;
+        let c2: bool = t2 <= 0.5;
+        let c3: bool = t2 <= 1.5;
+        let t9 = t2 + -0.5;
+        let t10 = t9 * t9;
+        let t11 = t10 * t10;
+        let t12 = t9 * t11;
+        let t13 = t10 * t11;
+        let t14: f32 = if c0 {
+            -1.0
+        } else {
+            let t15: f32 = if c1 {
+                let t16 = -2.5 * t6;
+                let t17 = t16 - t2;
+                let t18 = 3.0 * t7;
+                let t19 = t17 + t18;
+                let t20 = t19 - t8;
+                let t21 = -t20;
+                t21
+            } else {
+                let t22: f32 = if c2 {
+                    t2
+                } else {
+                    let t23: f32 = if c3 {
+                        let t24 = -2.5 * t11;
+                        let t25 = t2 + t24;
+                        let t26 = 3.0 * t12;
+                        let t27 = t25 + t26;
+                        let t28 = t27 - t13;
+                        t28
+                    } else {
+                        1.0
+                    };
+                    t23
+                };
+                t22
+            };
+            t15
+        };
         let t29 = t4 * t5;
-        let t30 = 10.0 * t29;
-        let t31 = -1.0 + t30;
-        let t32 = t4 * t29;
-        let t33 = -4.0 * t32;
-        let t34 = t33 - t6;
-        let t35 = 3.0 * t34;
-        let t36 = t31 + t35;
-        let t37 = -2.0 * t9;
-        let t38 = t5 * t29;
-        let t39 = -4.0 * t38;
-        let t40 = t37 + t39;
-        let t41 = t36 - t40;
-        let t42 = -t41;
-        let t43 = t15 * t16;
-        let t44 = -10.0 * t43;
-        let t45 = 1.0 + t44;
-        let t46 = t15 * t43;
-        let t47 = 4.0 * t46;
-        let t48 = t17 + t47;
-        let t49 = 3.0 * t48;
-        let t50 = t45 + t49;
-        let t51 = 2.0 * t20;
-        let t52 = t16 * t43;
-        let t53 = 4.0 * t52;
-        let t54 = t51 + t53;
-        let t55 = t50 - t54;
-        let t56: f32 = if c0 { t55 } else { 0.0 };
-        let t57: f32 = if c1 { 1.0 } else { t56 };
-        let t58: f32 = if c2 { t42 } else { t57 };
-        let t59: f32 = if c3 { 0.0 } else { t58 };
+        let t30 = t9 * t10;
+        let t31: f32 = if c0 {
+            0.0
+        } else {
+            let t32: f32 = if c1 {
+                let t33 = 10.0 * t29;
+                let t34 = -1.0 + t33;
+                let t35 = t4 * t29;
+                let t36 = -4.0 * t35;
+                let t37 = t36 - t6;
+                let t38 = 3.0 * t37;
+                let t39 = t34 + t38;
+                let t40 = -2.0 * t7;
+                let t41 = t5 * t29;
+                let t42 = -4.0 * t41;
+                let t43 = t40 + t42;
+                let t44 = t39 - t43;
+                let t45 = -t44;
+                t45
+            } else {
+                let t46: f32 = if c2 {
+                    1.0
+                } else {
+                    let t47: f32 = if c3 {
+                        let t48 = -10.0 * t30;
+                        let t49 = 1.0 + t48;
+                        let t50 = t9 * t30;
+                        let t51 = 4.0 * t50;
+                        let t52 = t11 + t51;
+                        let t53 = 3.0 * t52;
+                        let t54 = t49 + t53;
+                        let t55 = 2.0 * t12;
+                        let t56 = t10 * t30;
+                        let t57 = 4.0 * t56;
+                        let t58 = t55 + t57;
+                        let t59 = t54 - t58;
+                        t59
+                    } else {
+                        0.0
+                    };
+                    t47
+                };
+                t46
+            };
+            t32
+        };
+        let c4: bool = t3 < -1.5;
+        let c5: bool = t3 < -0.5;
         let t60 = -0.5 - t3;
         let t61 = t60 * t60;
         let t62 = t61 * t61;
-        let t63 = -2.5 * t62;
-        let t64 = t63 - t3;
-        let t65 = t60 * t62;
-        let t66 = 3.0 * t65;
-        let t67 = t64 + t66;
-        let t68 = t61 * t62;
-        let t69 = t67 - t68;
-        let t70 = -t69;
-        let t71 = t3 + -0.5;
-        let t72 = t71 * t71;
-        let t73 = t72 * t72;
-        let t74 = -2.5 * t73;
-        let t75 = t3 + t74;
-        let t76 = t71 * t73;
-        let t77 = 3.0 * t76;
-        let t78 = t75 + t77;
-        let t79 = t72 * t73;
-        let t80 = t78 - t79;
-        let c4: bool = t3 <= 1.5;
-        let t81: f32 = if c4 { t80 } else { 1.0 };
-        let c5: bool = t3 <= 0.5;
-        let t82: f32 = if c5 { t3 } else { t81 };
-        let c6: bool = t3 < -0.5;
-        let t83: f32 = if c6 { t70 } else { t82 };
-        let c7: bool = t3 < -1.5;
-        let t84: f32 = if c7 { -1.0 } else { t83 };
+        let t63 = t60 * t62;
+        let t64 = t61 * t62;
+        let c6: bool = t3 <= 0.5;
+        let c7: bool = t3 <= 1.5;
+        let t65 = t3 + -0.5;
+        let t66 = t65 * t65;
+        let t67 = t66 * t66;
+        let t68 = t65 * t67;
+        let t69 = t66 * t67;
+        let t70: f32 = if c4 {
+            -1.0
+        } else {
+            let t71: f32 = if c5 {
+                let t72 = -2.5 * t62;
+                let t73 = t72 - t3;
+                let t74 = 3.0 * t63;
+                let t75 = t73 + t74;
+                let t76 = t75 - t64;
+                let t77 = -t76;
+                t77
+            } else {
+                let t78: f32 = if c6 {
+                    t3
+                } else {
+                    let t79: f32 = if c7 {
+                        let t80 = -2.5 * t67;
+                        let t81 = t3 + t80;
+                        let t82 = 3.0 * t68;
+                        let t83 = t81 + t82;
+                        let t84 = t83 - t69;
+                        t84
+                    } else {
+                        1.0
+                    };
+                    t79
+                };
+                t78
+            };
+            t71
+        };
         let t85 = t60 * t61;
-        let t86 = 10.0 * t85;
-        let t87 = -1.0 + t86;
-        let t88 = t60 * t85;
-        let t89 = -4.0 * t88;
-        let t90 = t89 - t62;
-        let t91 = 3.0 * t90;
-        let t92 = t87 + t91;
-        let t93 = -2.0 * t65;
-        let t94 = t61 * t85;
-        let t95 = -4.0 * t94;
-        let t96 = t93 + t95;
-        let t97 = t92 - t96;
-        let t98 = -t97;
-        let t99 = t71 * t72;
-        let t100 = -10.0 * t99;
-        let t101 = 1.0 + t100;
-        let t102 = t71 * t99;
-        let t103 = 4.0 * t102;
-        let t104 = t73 + t103;
-        let t105 = 3.0 * t104;
-        let t106 = t101 + t105;
-        let t107 = 2.0 * t76;
-        let t108 = t72 * t99;
-        let t109 = 4.0 * t108;
-        let t110 = t107 + t109;
-        let t111 = t106 - t110;
-        let t112: f32 = if c4 { t111 } else { 0.0 };
-        let t113: f32 = if c5 { 1.0 } else { t112 };
-        let t114: f32 = if c6 { t98 } else { t113 };
-        let t115: f32 = if c7 { 0.0 } else { t114 };
-        let t116 = -0.51785713 - t2;
-        let t117 = 0.5 * t4;
-        let t118 = 0.125 + t117;
-        let t119 = 0.5 * t5;
-        let t120 = t118 + t119;
-        let t121 = -0.5 * t9;
-        let t122 = t120 + t121;
-        let t123 = 0.5 * t12;
-        let t124 = t122 + t123;
-        let t125 = t6 * t29;
-        let t126 = -0.14285715 * t125;
-        let t127 = t124 + t126;
-        let t128 = t2 * t2;
-        let t129 = 0.5 * t128;
-        let t130 = 0.5 * t15;
-        let t131 = 0.125 + t130;
-        let t132 = 0.5 * t16;
-        let t133 = t131 + t132;
-        let t134 = -0.5 * t20;
-        let t135 = t133 + t134;
-        let t136 = 0.5 * t23;
-        let t137 = t135 + t136;
-        let t138 = t17 * t43;
-        let t139 = -0.14285715 * t138;
-        let t140 = t137 + t139;
-        let t141 = t2 + -0.51785713;
-        let t142: f32 = if c0 { t140 } else { t141 };
-        let t143: f32 = if c1 { t129 } else { t142 };
-        let t144: f32 = if c2 { t127 } else { t143 };
-        let t145: f32 = if c3 { t116 } else { t144 };
-        let t146 = params.k * t145;
-        let t147 = -0.51785713 - t3;
-        let t148 = 0.5 * t60;
-        let t149 = 0.125 + t148;
-        let t150 = 0.5 * t61;
-        let t151 = t149 + t150;
-        let t152 = -0.5 * t65;
-        let t153 = t151 + t152;
-        let t154 = 0.5 * t68;
-        let t155 = t153 + t154;
-        let t156 = t62 * t85;
-        let t157 = -0.14285715 * t156;
-        let t158 = t155 + t157;
-        let t159 = t3 * t3;
-        let t160 = 0.5 * t159;
-        let t161 = 0.5 * t71;
-        let t162 = 0.125 + t161;
-        let t163 = 0.5 * t72;
-        let t164 = t162 + t163;
-        let t165 = -0.5 * t76;
-        let t166 = t164 + t165;
-        let t167 = 0.5 * t79;
-        let t168 = t166 + t167;
-        let t169 = t73 * t99;
-        let t170 = -0.14285715 * t169;
-        let t171 = t168 + t170;
-        let t172 = t3 + -0.51785713;
-        let t173: f32 = if c4 { t171 } else { t172 };
-        let t174: f32 = if c5 { t160 } else { t173 };
-        let t175: f32 = if c6 { t158 } else { t174 };
-        let t176: f32 = if c7 { t147 } else { t175 };
-        let t177 = params.k * t176;
-        let t178 = params.k * t28;
-        let t179 = t28 * t178;
+        let t86 = t65 * t66;
+        let t87: f32 = if c4 {
+            0.0
+        } else {
+            let t88: f32 = if c5 {
+                let t89 = 10.0 * t85;
+                let t90 = -1.0 + t89;
+                let t91 = t60 * t85;
+                let t92 = -4.0 * t91;
+                let t93 = t92 - t62;
+                let t94 = 3.0 * t93;
+                let t95 = t90 + t94;
+                let t96 = -2.0 * t63;
+                let t97 = t61 * t85;
+                let t98 = -4.0 * t97;
+                let t99 = t96 + t98;
+                let t100 = t95 - t99;
+                let t101 = -t100;
+                t101
+            } else {
+                let t102: f32 = if c6 {
+                    1.0
+                } else {
+                    let t103: f32 = if c7 {
+                        let t104 = -10.0 * t86;
+                        let t105 = 1.0 + t104;
+                        let t106 = t65 * t86;
+                        let t107 = 4.0 * t106;
+                        let t108 = t67 + t107;
+                        let t109 = 3.0 * t108;
+                        let t110 = t105 + t109;
+                        let t111 = 2.0 * t68;
+                        let t112 = t66 * t86;
+                        let t113 = 4.0 * t112;
+                        let t114 = t111 + t113;
+                        let t115 = t110 - t114;
+                        t115
+                    } else {
+                        0.0
+                    };
+                    t103
+                };
+                t102
+            };
+            t88
+        };
+        let t116: f32 = if c0 {
+            let t117 = -0.51785713 - t2;
+            t117
+        } else {
+            let t118: f32 = if c1 {
+                let t119 = 0.5 * t4;
+                let t120 = 0.125 + t119;
+                let t121 = 0.5 * t5;
+                let t122 = t120 + t121;
+                let t123 = -0.5 * t7;
+                let t124 = t122 + t123;
+                let t125 = 0.5 * t8;
+                let t126 = t124 + t125;
+                let t127 = t6 * t29;
+                let t128 = -0.14285715 * t127;
+                let t129 = t126 + t128;
+                t129
+            } else {
+                let t130: f32 = if c2 {
+                    let t131 = t2 * t2;
+                    let t132 = 0.5 * t131;
+                    t132
+                } else {
+                    let t133: f32 = if c3 {
+                        let t134 = 0.5 * t9;
+                        let t135 = 0.125 + t134;
+                        let t136 = 0.5 * t10;
+                        let t137 = t135 + t136;
+                        let t138 = -0.5 * t12;
+                        let t139 = t137 + t138;
+                        let t140 = 0.5 * t13;
+                        let t141 = t139 + t140;
+                        let t142 = t11 * t30;
+                        let t143 = -0.14285715 * t142;
+                        let t144 = t141 + t143;
+                        t144
+                    } else {
+                        let t145 = t2 + -0.51785713;
+                        t145
+                    };
+                    t133
+                };
+                t130
+            };
+            t118
+        };
+        let t146 = params.k * t116;
+        let t147: f32 = if c4 {
+            let t148 = -0.51785713 - t3;
+            t148
+        } else {
+            let t149: f32 = if c5 {
+                let t150 = 0.5 * t60;
+                let t151 = 0.125 + t150;
+                let t152 = 0.5 * t61;
+                let t153 = t151 + t152;
+                let t154 = -0.5 * t63;
+                let t155 = t153 + t154;
+                let t156 = 0.5 * t64;
+                let t157 = t155 + t156;
+                let t158 = t62 * t85;
+                let t159 = -0.14285715 * t158;
+                let t160 = t157 + t159;
+                t160
+            } else {
+                let t161: f32 = if c6 {
+                    let t162 = t3 * t3;
+                    let t163 = 0.5 * t162;
+                    t163
+                } else {
+                    let t164: f32 = if c7 {
+                        let t165 = 0.5 * t65;
+                        let t166 = 0.125 + t165;
+                        let t167 = 0.5 * t66;
+                        let t168 = t166 + t167;
+                        let t169 = -0.5 * t68;
+                        let t170 = t168 + t169;
+                        let t171 = 0.5 * t69;
+                        let t172 = t170 + t171;
+                        let t173 = t67 * t86;
+                        let t174 = -0.14285715 * t173;
+                        let t175 = t172 + t174;
+                        t175
+                    } else {
+                        let t176 = t3 + -0.51785713;
+                        t176
+                    };
+                    t164
+                };
+                t161
+            };
+            t149
+        };
+        let t177 = params.k * t147;
+        let t178 = params.k * t14;
+        let t179 = t14 * t178;
         let t180 = -t179;
-        let t181 = params.k * t84;
-        let t182 = t84 * t181;
+        let t181 = params.k * t70;
+        let t182 = t70 * t181;
         let t183 = -t182;
         let t184 = params.k_r * params.w;
         let t185 = state.v[0] - p_star[1][0];
+        let c8: bool = t185 < -2.0;
         let t186 = t185 * t185;
         let t187 = t185 * t186;
         let t188 = 4.0 * t187;
-        let t189 = 18.0 * t186;
-        let t190 = t188 + t189;
-        let t191 = 28.0 * t185;
-        let t192 = t190 + t191;
-        let t193 = 15.0 + t192;
-        let t194 = 0.041666668 * t193;
-        let t195 = 1.0 + t185;
-        let t196 = t195 * t195;
-        let t197 = t196 * t196;
-        let t198 = -0.041666668 * t197;
-        let t199 = -1.0 + t185;
-        let t200 = t199 * t199;
-        let t201 = t200 * t200;
-        let t202 = 0.041666668 * t201;
-        let t203 = -18.0 * t186;
-        let t204 = t188 + t203;
-        let t205 = t191 + t204;
-        let t206 = -15.0 + t205;
-        let t207 = 0.041666668 * t206;
-        let c8: bool = t185 <= 2.0;
-        let t208: f32 = if c8 { t202 } else { t207 };
-        let c9: bool = t185 <= 1.0;
-        let t209: f32 = if c9 { 0.0 } else { t208 };
-        let c10: bool = t185 < -1.0;
-        let t210: f32 = if c10 { t198 } else { t209 };
-        let c11: bool = t185 < -2.0;
-        let t211: f32 = if c11 { t194 } else { t210 };
-        let t212 = t185 + t211;
+        let t189 = 28.0 * t185;
+        let c9: bool = t185 < -1.0;
+        let t190 = 1.0 + t185;
+        let t191 = t190 * t190;
+        let c10: bool = t185 <= 1.0;
+        let c11: bool = t185 <= 2.0;
+        let t192 = -1.0 + t185;
+        let t193 = t192 * t192;
+        let t194: f32 = if c8 {
+            let t195 = 18.0 * t186;
+            let t196 = t188 + t195;
+            let t197 = t196 + t189;
+            let t198 = 15.0 + t197;
+            let t199 = 0.041666668 * t198;
+            t199
+        } else {
+            let t200: f32 = if c9 {
+                let t201 = t191 * t191;
+                let t202 = -0.041666668 * t201;
+                t202
+            } else {
+                let t203: f32 = if c10 {
+                    0.0
+                } else {
+                    let t204: f32 = if c11 {
+                        let t205 = t193 * t193;
+                        let t206 = 0.041666668 * t205;
+                        t206
+                    } else {
+                        let t207 = -18.0 * t186;
+                        let t208 = t188 + t207;
+                        let t209 = t189 + t208;
+                        let t210 = -15.0 + t209;
+                        let t211 = 0.041666668 * t210;
+                        t211
+                    };
+                    t204
+                };
+                t203
+            };
+            t200
+        };
+        let t212 = t185 + t194;
         let t213 = 12.0 * t186;
-        let t214 = 36.0 * t185;
-        let t215 = t213 + t214;
-        let t216 = 28.0 + t215;
-        let t217 = 0.041666668 * t216;
-        let t218 = t195 * t196;
-        let t219 = -0.16666667 * t218;
-        let t220 = t199 * t200;
-        let t221 = 0.16666667 * t220;
-        let t222 = -36.0 * t185;
-        let t223 = t213 + t222;
-        let t224 = 28.0 + t223;
-        let t225 = 0.041666668 * t224;
-        let t226: f32 = if c8 { t221 } else { t225 };
-        let t227: f32 = if c9 { 0.0 } else { t226 };
-        let t228: f32 = if c10 { t219 } else { t227 };
-        let t229: f32 = if c11 { t217 } else { t228 };
-        let t230 = 1.0 + t229;
-        let t231 = t28 + t212;
+        let t214: f32 = if c8 {
+            let t215 = 36.0 * t185;
+            let t216 = t213 + t215;
+            let t217 = 28.0 + t216;
+            let t218 = 0.041666668 * t217;
+            t218
+        } else {
+            let t219: f32 = if c9 {
+                let t220 = t190 * t191;
+                let t221 = -0.16666667 * t220;
+                t221
+            } else {
+                let t222: f32 = if c10 {
+                    0.0
+                } else {
+                    let t223: f32 = if c11 {
+                        let t224 = t192 * t193;
+                        let t225 = 0.16666667 * t224;
+                        t225
+                    } else {
+                        let t226 = -36.0 * t185;
+                        let t227 = t213 + t226;
+                        let t228 = 28.0 + t227;
+                        let t229 = 0.041666668 * t228;
+                        t229
+                    };
+                    t223
+                };
+                t222
+            };
+            t219
+        };
+        let t230 = 1.0 + t214;
+        let t231 = t14 + t212;
+        let c12: bool = t231 < -1.5;
+        let c13: bool = t231 < -0.5;
         let t232 = -0.5 - t231;
         let t233 = t232 * t232;
         let t234 = t233 * t233;
-        let t235 = -2.5 * t234;
-        let t236 = t235 - t231;
-        let t237 = t232 * t234;
-        let t238 = 3.0 * t237;
-        let t239 = t236 + t238;
-        let t240 = t233 * t234;
-        let t241 = t239 - t240;
-        let t242 = -t241;
-        let t243 = -0.5 + t231;
-        let t244 = t243 * t243;
-        let t245 = t244 * t244;
-        let t246 = -2.5 * t245;
-        let t247 = t231 + t246;
-        let t248 = t243 * t245;
-        let t249 = 3.0 * t248;
-        let t250 = t247 + t249;
-        let t251 = t244 * t245;
-        let t252 = t250 - t251;
-        let c12: bool = t231 <= 1.5;
-        let t253: f32 = if c12 { t252 } else { 1.0 };
-        let c13: bool = t231 <= 0.5;
-        let t254: f32 = if c13 { t231 } else { t253 };
-        let c14: bool = t231 < -0.5;
-        let t255: f32 = if c14 { t242 } else { t254 };
-        let c15: bool = t231 < -1.5;
-        let t256: f32 = if c15 { -1.0 } else { t255 };
-        let t257 = -t256;
-        let t258 = t28 + t185;
+        let c14: bool = t231 <= 0.5;
+        let c15: bool = t231 <= 1.5;
+        let t235 = -0.5 + t231;
+        let t236 = t235 * t235;
+        let t237 = t236 * t236;
+        let t238: f32 = if c12 {
+            -1.0
+        } else {
+            let t239: f32 = if c13 {
+                let t240 = -2.5 * t234;
+                let t241 = t240 - t231;
+                let t242 = t232 * t234;
+                let t243 = 3.0 * t242;
+                let t244 = t241 + t243;
+                let t245 = t233 * t234;
+                let t246 = t244 - t245;
+                let t247 = -t246;
+                t247
+            } else {
+                let t248: f32 = if c14 {
+                    t231
+                } else {
+                    let t249: f32 = if c15 {
+                        let t250 = -2.5 * t237;
+                        let t251 = t231 + t250;
+                        let t252 = t235 * t237;
+                        let t253 = 3.0 * t252;
+                        let t254 = t251 + t253;
+                        let t255 = t236 * t237;
+                        let t256 = t254 - t255;
+                        t256
+                    } else {
+                        1.0
+                    };
+                    t249
+                };
+                t248
+            };
+            t239
+        };
+        let t257 = -t238;
+        let c16: bool = (t185 >= -1.0) && (c10);
+        let t258 = t14 + t185;
         let t259 = 1.0 / t258;
-        let t260 = t211 * t259;
+        let t260 = t194 * t259;
         let t261 = 1.0 + t260;
         let t262 = 1.0 / t261;
-        let c16: bool = (t185 >= -1.0) && (c9);
         let t263: f32 = if c16 { 1.0 } else { t262 };
         let t264 = params.k * t263;
-        let t265 = t28 * t264;
+        let t265 = t14 * t264;
         let t266 = 1.0 / t230;
         let t267 = t265 * t266;
         let t268 = t257 - t267;
-        let t269 = t59 * t185;
+        let t269 = t31 * t185;
         let t270 = t266 * t269;
         let t271 = t268 - t270;
         let t272 = p_star[2][0] + t271;
         let t273 = state.v[1] - p_star[1][1];
+        let c17: bool = t273 < -2.0;
         let t274 = t273 * t273;
         let t275 = t273 * t274;
         let t276 = 4.0 * t275;
-        let t277 = 18.0 * t274;
-        let t278 = t276 + t277;
-        let t279 = 28.0 * t273;
-        let t280 = t278 + t279;
-        let t281 = 15.0 + t280;
-        let t282 = 0.041666668 * t281;
-        let t283 = 1.0 + t273;
-        let t284 = t283 * t283;
-        let t285 = t284 * t284;
-        let t286 = -0.041666668 * t285;
-        let t287 = -1.0 + t273;
-        let t288 = t287 * t287;
-        let t289 = t288 * t288;
-        let t290 = 0.041666668 * t289;
-        let t291 = -18.0 * t274;
-        let t292 = t276 + t291;
-        let t293 = t279 + t292;
-        let t294 = -15.0 + t293;
-        let t295 = 0.041666668 * t294;
-        let c17: bool = t273 <= 2.0;
-        let t296: f32 = if c17 { t290 } else { t295 };
-        let c18: bool = t273 <= 1.0;
-        let t297: f32 = if c18 { 0.0 } else { t296 };
-        let c19: bool = t273 < -1.0;
-        let t298: f32 = if c19 { t286 } else { t297 };
-        let c20: bool = t273 < -2.0;
-        let t299: f32 = if c20 { t282 } else { t298 };
-        let t300 = t273 + t299;
+        let t277 = 28.0 * t273;
+        let c18: bool = t273 < -1.0;
+        let t278 = 1.0 + t273;
+        let t279 = t278 * t278;
+        let c19: bool = t273 <= 1.0;
+        let c20: bool = t273 <= 2.0;
+        let t280 = -1.0 + t273;
+        let t281 = t280 * t280;
+        let t282: f32 = if c17 {
+            let t283 = 18.0 * t274;
+            let t284 = t276 + t283;
+            let t285 = t284 + t277;
+            let t286 = 15.0 + t285;
+            let t287 = 0.041666668 * t286;
+            t287
+        } else {
+            let t288: f32 = if c18 {
+                let t289 = t279 * t279;
+                let t290 = -0.041666668 * t289;
+                t290
+            } else {
+                let t291: f32 = if c19 {
+                    0.0
+                } else {
+                    let t292: f32 = if c20 {
+                        let t293 = t281 * t281;
+                        let t294 = 0.041666668 * t293;
+                        t294
+                    } else {
+                        let t295 = -18.0 * t274;
+                        let t296 = t276 + t295;
+                        let t297 = t277 + t296;
+                        let t298 = -15.0 + t297;
+                        let t299 = 0.041666668 * t298;
+                        t299
+                    };
+                    t292
+                };
+                t291
+            };
+            t288
+        };
+        let t300 = t273 + t282;
         let t301 = 12.0 * t274;
-        let t302 = 36.0 * t273;
-        let t303 = t301 + t302;
-        let t304 = 28.0 + t303;
-        let t305 = 0.041666668 * t304;
-        let t306 = t283 * t284;
-        let t307 = -0.16666667 * t306;
-        let t308 = t287 * t288;
-        let t309 = 0.16666667 * t308;
-        let t310 = -36.0 * t273;
-        let t311 = t301 + t310;
-        let t312 = 28.0 + t311;
-        let t313 = 0.041666668 * t312;
-        let t314: f32 = if c17 { t309 } else { t313 };
-        let t315: f32 = if c18 { 0.0 } else { t314 };
-        let t316: f32 = if c19 { t307 } else { t315 };
-        let t317: f32 = if c20 { t305 } else { t316 };
-        let t318 = 1.0 + t317;
-        let t319 = t84 + t300;
+        let t302: f32 = if c17 {
+            let t303 = 36.0 * t273;
+            let t304 = t301 + t303;
+            let t305 = 28.0 + t304;
+            let t306 = 0.041666668 * t305;
+            t306
+        } else {
+            let t307: f32 = if c18 {
+                let t308 = t278 * t279;
+                let t309 = -0.16666667 * t308;
+                t309
+            } else {
+                let t310: f32 = if c19 {
+                    0.0
+                } else {
+                    let t311: f32 = if c20 {
+                        let t312 = t280 * t281;
+                        let t313 = 0.16666667 * t312;
+                        t313
+                    } else {
+                        let t314 = -36.0 * t273;
+                        let t315 = t301 + t314;
+                        let t316 = 28.0 + t315;
+                        let t317 = 0.041666668 * t316;
+                        t317
+                    };
+                    t311
+                };
+                t310
+            };
+            t307
+        };
+        let t318 = 1.0 + t302;
+        let t319 = t70 + t300;
+        let c21: bool = t319 < -1.5;
+        let c22: bool = t319 < -0.5;
         let t320 = -0.5 - t319;
         let t321 = t320 * t320;
         let t322 = t321 * t321;
-        let t323 = -2.5 * t322;
-        let t324 = t323 - t319;
-        let t325 = t320 * t322;
-        let t326 = 3.0 * t325;
-        let t327 = t324 + t326;
-        let t328 = t321 * t322;
-        let t329 = t327 - t328;
-        let t330 = -t329;
-        let t331 = -0.5 + t319;
-        let t332 = t331 * t331;
-        let t333 = t332 * t332;
-        let t334 = -2.5 * t333;
-        let t335 = t319 + t334;
-        let t336 = t331 * t333;
-        let t337 = 3.0 * t336;
-        let t338 = t335 + t337;
-        let t339 = t332 * t333;
-        let t340 = t338 - t339;
-        let c21: bool = t319 <= 1.5;
-        let t341: f32 = if c21 { t340 } else { 1.0 };
-        let c22: bool = t319 <= 0.5;
-        let t342: f32 = if c22 { t319 } else { t341 };
-        let c23: bool = t319 < -0.5;
-        let t343: f32 = if c23 { t330 } else { t342 };
-        let c24: bool = t319 < -1.5;
-        let t344: f32 = if c24 { -1.0 } else { t343 };
-        let t345 = -t344;
-        let t346 = t84 + t273;
+        let c23: bool = t319 <= 0.5;
+        let c24: bool = t319 <= 1.5;
+        let t323 = -0.5 + t319;
+        let t324 = t323 * t323;
+        let t325 = t324 * t324;
+        let t326: f32 = if c21 {
+            -1.0
+        } else {
+            let t327: f32 = if c22 {
+                let t328 = -2.5 * t322;
+                let t329 = t328 - t319;
+                let t330 = t320 * t322;
+                let t331 = 3.0 * t330;
+                let t332 = t329 + t331;
+                let t333 = t321 * t322;
+                let t334 = t332 - t333;
+                let t335 = -t334;
+                t335
+            } else {
+                let t336: f32 = if c23 {
+                    t319
+                } else {
+                    let t337: f32 = if c24 {
+                        let t338 = -2.5 * t325;
+                        let t339 = t319 + t338;
+                        let t340 = t323 * t325;
+                        let t341 = 3.0 * t340;
+                        let t342 = t339 + t341;
+                        let t343 = t324 * t325;
+                        let t344 = t342 - t343;
+                        t344
+                    } else {
+                        1.0
+                    };
+                    t337
+                };
+                t336
+            };
+            t327
+        };
+        let t345 = -t326;
+        let c25: bool = (t273 >= -1.0) && (c19);
+        let t346 = t70 + t273;
         let t347 = 1.0 / t346;
-        let t348 = t299 * t347;
+        let t348 = t282 * t347;
         let t349 = 1.0 + t348;
         let t350 = 1.0 / t349;
-        let c25: bool = (t273 >= -1.0) && (c18);
         let t351: f32 = if c25 { 1.0 } else { t350 };
         let t352 = params.k * t351;
-        let t353 = t84 * t352;
+        let t353 = t70 * t352;
         let t354 = 1.0 / t318;
         let t355 = t353 * t354;
         let t356 = t345 - t355;
-        let t357 = t115 * t273;
+        let t357 = t87 * t273;
         let t358 = t354 * t357;
         let t359 = t356 - t358;
         let t360 = params.g + t359;
@@ -4216,549 +5856,749 @@ pub mod bounded_c3 {
         let t369 = 1.0 / t368;
         let t370 = t272 * t369;
         let t371 = t361 * t369;
-        let t372 = -t185;
-        let t373 = t4 * t185;
-        let t374 = t5 * t373;
-        let t375 = 10.0 * t374;
-        let t376 = t375 - t185;
-        let t377 = t6 * t185;
-        let t378 = t4 * t374;
-        let t379 = -4.0 * t378;
-        let t380 = t379 - t377;
-        let t381 = 3.0 * t380;
-        let t382 = t376 + t381;
-        let t383 = t6 * t373;
-        let t384 = -2.0 * t383;
-        let t385 = t5 * t374;
-        let t386 = -4.0 * t385;
-        let t387 = t384 + t386;
-        let t388 = t382 - t387;
-        let t389 = -t388;
-        let t390 = t15 * t185;
-        let t391 = t16 * t390;
+        let t372 = t4 * t185;
+        let t373 = t5 * t372;
+        let t374 = t6 * t185;
+        let t375 = t4 * t373;
+        let t376 = -4.0 * t375;
+        let t377 = t376 - t374;
+        let t378 = t6 * t372;
+        let t379 = -2.0 * t378;
+        let t380 = t5 * t373;
+        let t381 = -4.0 * t380;
+        let t382 = t379 + t381;
+        let t383 = t9 * t185;
+        let t384 = t10 * t383;
+        let t385 = t11 * t185;
+        let t386 = t9 * t384;
+        let t387 = 4.0 * t386;
+        let t388 = t385 + t387;
+        let t389 = t11 * t383;
+        let t390 = 2.0 * t389;
+        let t391 = t10 * t384;
         let t392 = 4.0 * t391;
-        let t393 = -10.0 * t391;
-        let t394 = t185 + t393;
-        let t395 = t17 * t185;
-        let t396 = t15 * t391;
-        let t397 = 4.0 * t396;
-        let t398 = t395 + t397;
-        let t399 = 3.0 * t398;
-        let t400 = t394 + t399;
-        let t401 = t17 * t390;
-        let t402 = 2.0 * t401;
-        let t403 = t16 * t391;
-        let t404 = 4.0 * t403;
-        let t405 = t402 + t404;
-        let t406 = t400 - t405;
-        let t407: f32 = if c0 { t406 } else { 0.0 };
-        let t408: f32 = if c1 { t185 } else { t407 };
-        let t409: f32 = if c2 { t389 } else { t408 };
-        let t410: f32 = if c3 { 0.0 } else { t409 };
-        let t411 = t5 * t185;
-        let t412 = t4 * t373;
-        let t413 = -2.0 * t412;
-        let t414 = t413 - t411;
-        let t415 = 10.0 * t414;
-        let t416 = 4.0 * t374;
-        let t417 = t29 * t185;
-        let t418 = t4 * t414;
-        let t419 = t418 - t417;
-        let t420 = -4.0 * t419;
-        let t421 = t416 + t420;
-        let t422 = 3.0 * t421;
-        let t423 = t415 + t422;
-        let t424 = -2.0 * t380;
-        let t425 = t29 * t373;
-        let t426 = -2.0 * t425;
-        let t427 = t5 * t414;
-        let t428 = t426 + t427;
-        let t429 = -4.0 * t428;
-        let t430 = t424 + t429;
-        let t431 = t423 - t430;
-        let t432 = -t431;
-        let t433 = t16 * t185;
-        let t434 = t15 * t390;
-        let t435 = 2.0 * t434;
-        let t436 = t433 + t435;
-        let t437 = -10.0 * t436;
-        let t438 = t43 * t185;
-        let t439 = t15 * t436;
-        let t440 = t438 + t439;
-        let t441 = 4.0 * t440;
-        let t442 = t392 + t441;
-        let t443 = 3.0 * t442;
-        let t444 = t437 + t443;
-        let t445 = 2.0 * t398;
-        let t446 = t43 * t390;
-        let t447 = 2.0 * t446;
-        let t448 = t16 * t436;
-        let t449 = t447 + t448;
-        let t450 = 4.0 * t449;
-        let t451 = t445 + t450;
-        let t452 = t444 - t451;
-        let t453: f32 = if c0 { t452 } else { 0.0 };
-        let t454: f32 = if c1 { 0.0 } else { t453 };
-        let t455: f32 = if c2 { t432 } else { t454 };
-        let t456: f32 = if c3 { 0.0 } else { t455 };
-        let t457 = -p_star[2][0];
-        let t458 = t259 * t259;
-        let t459 = t262 * t262;
-        let t460 = t264 * t410;
-        let t461 = t266 * t266;
-        let t462 = t185 * t456;
-        let t463 = t0 * t364;
-        let t464 = t457 - t463;
-        let t465 = t185 * t464;
-        let t466 = t186 * t464;
-        let t467 = t185 * t465;
-        let t468 = 2.0 * t467;
-        let t469 = t466 + t468;
-        let t470 = 4.0 * t469;
-        let t471 = 36.0 * t465;
-        let t472 = t470 + t471;
-        let t473 = 28.0 * t464;
-        let t474 = t472 + t473;
-        let t475 = 0.041666668 * t474;
-        let t476 = t195 * t464;
-        let t477 = t196 * t476;
-        let t478 = -0.16666667 * t477;
-        let t479 = t199 * t464;
-        let t480 = t200 * t479;
-        let t481 = 0.16666667 * t480;
-        let t482 = -36.0 * t465;
-        let t483 = t470 + t482;
-        let t484 = t473 + t483;
-        let t485 = 0.041666668 * t484;
-        let t486: f32 = if c8 { t481 } else { t485 };
-        let t487: f32 = if c9 { 0.0 } else { t486 };
-        let t488: f32 = if c10 { t478 } else { t487 };
-        let t489: f32 = if c11 { t475 } else { t488 };
-        let t490 = t464 + t489;
-        let t491 = 24.0 * t465;
-        let t492 = 36.0 * t464;
-        let t493 = t491 + t492;
-        let t494 = 0.041666668 * t493;
-        let t495 = t196 * t464;
-        let t496 = t195 * t476;
-        let t497 = 2.0 * t496;
-        let t498 = t495 + t497;
-        let t499 = -0.16666667 * t498;
-        let t500 = t200 * t464;
-        let t501 = t199 * t479;
-        let t502 = 2.0 * t501;
-        let t503 = t500 + t502;
-        let t504 = 0.16666667 * t503;
-        let t505 = -36.0 * t464;
-        let t506 = t491 + t505;
-        let t507 = 0.041666668 * t506;
-        let t508: f32 = if c8 { t504 } else { t507 };
-        let t509: f32 = if c9 { 0.0 } else { t508 };
-        let t510: f32 = if c10 { t499 } else { t509 };
-        let t511: f32 = if c11 { t494 } else { t510 };
-        let t512 = t410 + t490;
-        let t513 = t232 * t512;
-        let t514 = t233 * t513;
-        let t515 = 10.0 * t514;
-        let t516 = t515 - t512;
-        let t517 = t234 * t512;
-        let t518 = t232 * t514;
-        let t519 = -4.0 * t518;
-        let t520 = t519 - t517;
-        let t521 = 3.0 * t520;
-        let t522 = t516 + t521;
-        let t523 = t234 * t513;
-        let t524 = -2.0 * t523;
-        let t525 = t233 * t514;
-        let t526 = -4.0 * t525;
-        let t527 = t524 + t526;
-        let t528 = t522 - t527;
-        let t529 = -t528;
-        let t530 = t243 * t512;
-        let t531 = t244 * t530;
-        let t532 = -10.0 * t531;
-        let t533 = t512 + t532;
-        let t534 = t245 * t512;
-        let t535 = t243 * t531;
-        let t536 = 4.0 * t535;
-        let t537 = t534 + t536;
-        let t538 = 3.0 * t537;
-        let t539 = t533 + t538;
-        let t540 = t245 * t530;
-        let t541 = 2.0 * t540;
-        let t542 = t244 * t531;
-        let t543 = 4.0 * t542;
-        let t544 = t541 + t543;
-        let t545 = t539 - t544;
-        let t546: f32 = if c12 { t545 } else { 0.0 };
-        let t547: f32 = if c13 { t512 } else { t546 };
-        let t548: f32 = if c14 { t529 } else { t547 };
-        let t549: f32 = if c15 { 0.0 } else { t548 };
-        let t550 = -t549;
-        let t551 = t410 + t464;
-        let t552 = t458 * t551;
-        let t553 = t259 * t489;
-        let t554 = t211 * t552;
-        let t555 = t553 - t554;
-        let t556 = t459 * t555;
-        let t557 = -t556;
-        let t558: f32 = if c16 { 0.0 } else { t557 };
-        let t559 = params.k * t558;
-        let t560 = t28 * t559;
-        let t561 = t460 + t560;
-        let t562 = t461 * t511;
-        let t563 = t266 * t561;
-        let t564 = t265 * t562;
-        let t565 = t563 - t564;
-        let t566 = t550 - t565;
-        let t567 = t59 * t464;
-        let t568 = t462 + t567;
-        let t569 = t269 * t562;
-        let t570 = t266 * t568;
-        let t571 = t570 - t569;
-        let t572 = t566 - t571;
-        let t573 = p_star[3][0] + t572;
-        let t574 = -t273;
-        let t575 = t60 * t273;
-        let t576 = t61 * t575;
-        let t577 = 10.0 * t576;
-        let t578 = t577 - t273;
-        let t579 = t62 * t273;
-        let t580 = t60 * t576;
-        let t581 = -4.0 * t580;
-        let t582 = t581 - t579;
-        let t583 = 3.0 * t582;
-        let t584 = t578 + t583;
-        let t585 = t62 * t575;
-        let t586 = -2.0 * t585;
-        let t587 = t61 * t576;
-        let t588 = -4.0 * t587;
+        let t393 = t390 + t392;
+        let t394: f32 = if c0 {
+            0.0
+        } else {
+            let t395: f32 = if c1 {
+                let t396 = 10.0 * t373;
+                let t397 = t396 - t185;
+                let t398 = 3.0 * t377;
+                let t399 = t397 + t398;
+                let t400 = t399 - t382;
+                let t401 = -t400;
+                t401
+            } else {
+                let t402: f32 = if c2 {
+                    t185
+                } else {
+                    let t403: f32 = if c3 {
+                        let t404 = -10.0 * t384;
+                        let t405 = t185 + t404;
+                        let t406 = 3.0 * t388;
+                        let t407 = t405 + t406;
+                        let t408 = t407 - t393;
+                        t408
+                    } else {
+                        0.0
+                    };
+                    t403
+                };
+                t402
+            };
+            t395
+        };
+        let t409 = t5 * t185;
+        let t410 = t4 * t372;
+        let t411 = -2.0 * t410;
+        let t412 = t411 - t409;
+        let t413 = t10 * t185;
+        let t414 = t9 * t383;
+        let t415 = 2.0 * t414;
+        let t416 = t413 + t415;
+        let t417: f32 = if c0 {
+            0.0
+        } else {
+            let t418: f32 = if c1 {
+                let t419 = 10.0 * t412;
+                let t420 = 4.0 * t373;
+                let t421 = t29 * t185;
+                let t422 = t4 * t412;
+                let t423 = t422 - t421;
+                let t424 = -4.0 * t423;
+                let t425 = t420 + t424;
+                let t426 = 3.0 * t425;
+                let t427 = t419 + t426;
+                let t428 = -2.0 * t377;
+                let t429 = t29 * t372;
+                let t430 = -2.0 * t429;
+                let t431 = t5 * t412;
+                let t432 = t430 + t431;
+                let t433 = -4.0 * t432;
+                let t434 = t428 + t433;
+                let t435 = t427 - t434;
+                let t436 = -t435;
+                t436
+            } else {
+                let t437: f32 = if c2 {
+                    0.0
+                } else {
+                    let t438: f32 = if c3 {
+                        let t439 = 4.0 * t384;
+                        let t440 = -10.0 * t416;
+                        let t441 = t30 * t185;
+                        let t442 = t9 * t416;
+                        let t443 = t441 + t442;
+                        let t444 = 4.0 * t443;
+                        let t445 = t439 + t444;
+                        let t446 = 3.0 * t445;
+                        let t447 = t440 + t446;
+                        let t448 = 2.0 * t388;
+                        let t449 = t30 * t383;
+                        let t450 = 2.0 * t449;
+                        let t451 = t10 * t416;
+                        let t452 = t450 + t451;
+                        let t453 = 4.0 * t452;
+                        let t454 = t448 + t453;
+                        let t455 = t447 - t454;
+                        t455
+                    } else {
+                        0.0
+                    };
+                    t438
+                };
+                t437
+            };
+            t418
+        };
+        let t456 = -p_star[2][0];
+        let t457 = t264 * t394;
+        let t458 = t266 * t266;
+        let t459 = t185 * t417;
+        let t460 = t0 * t364;
+        let t461 = t456 - t460;
+        let t462 = t185 * t461;
+        let t463 = t186 * t461;
+        let t464 = t185 * t462;
+        let t465 = 2.0 * t464;
+        let t466 = t463 + t465;
+        let t467 = 4.0 * t466;
+        let t468 = 28.0 * t461;
+        let t469 = t190 * t461;
+        let t470 = t192 * t461;
+        let t471: f32 = if c8 {
+            let t472 = 36.0 * t462;
+            let t473 = t467 + t472;
+            let t474 = t473 + t468;
+            let t475 = 0.041666668 * t474;
+            t475
+        } else {
+            let t476: f32 = if c9 {
+                let t477 = t191 * t469;
+                let t478 = -0.16666667 * t477;
+                t478
+            } else {
+                let t479: f32 = if c10 {
+                    0.0
+                } else {
+                    let t480: f32 = if c11 {
+                        let t481 = t193 * t470;
+                        let t482 = 0.16666667 * t481;
+                        t482
+                    } else {
+                        let t483 = -36.0 * t462;
+                        let t484 = t467 + t483;
+                        let t485 = t468 + t484;
+                        let t486 = 0.041666668 * t485;
+                        t486
+                    };
+                    t480
+                };
+                t479
+            };
+            t476
+        };
+        let t487 = t461 + t471;
+        let t488 = 24.0 * t462;
+        let t489: f32 = if c8 {
+            let t490 = 36.0 * t461;
+            let t491 = t488 + t490;
+            let t492 = 0.041666668 * t491;
+            t492
+        } else {
+            let t493: f32 = if c9 {
+                let t494 = t191 * t461;
+                let t495 = t190 * t469;
+                let t496 = 2.0 * t495;
+                let t497 = t494 + t496;
+                let t498 = -0.16666667 * t497;
+                t498
+            } else {
+                let t499: f32 = if c10 {
+                    0.0
+                } else {
+                    let t500: f32 = if c11 {
+                        let t501 = t193 * t461;
+                        let t502 = t192 * t470;
+                        let t503 = 2.0 * t502;
+                        let t504 = t501 + t503;
+                        let t505 = 0.16666667 * t504;
+                        t505
+                    } else {
+                        let t506 = -36.0 * t461;
+                        let t507 = t488 + t506;
+                        let t508 = 0.041666668 * t507;
+                        t508
+                    };
+                    t500
+                };
+                t499
+            };
+            t493
+        };
+        let t509 = t394 + t487;
+        let t510: f32 = if c12 {
+            0.0
+        } else {
+            let t511: f32 = if c13 {
+                let t512 = t232 * t509;
+                let t513 = t233 * t512;
+                let t514 = 10.0 * t513;
+                let t515 = t514 - t509;
+                let t516 = t234 * t509;
+                let t517 = t232 * t513;
+                let t518 = -4.0 * t517;
+                let t519 = t518 - t516;
+                let t520 = 3.0 * t519;
+                let t521 = t515 + t520;
+                let t522 = t234 * t512;
+                let t523 = -2.0 * t522;
+                let t524 = t233 * t513;
+                let t525 = -4.0 * t524;
+                let t526 = t523 + t525;
+                let t527 = t521 - t526;
+                let t528 = -t527;
+                t528
+            } else {
+                let t529: f32 = if c14 {
+                    t509
+                } else {
+                    let t530: f32 = if c15 {
+                        let t531 = t235 * t509;
+                        let t532 = t236 * t531;
+                        let t533 = -10.0 * t532;
+                        let t534 = t509 + t533;
+                        let t535 = t237 * t509;
+                        let t536 = t235 * t532;
+                        let t537 = 4.0 * t536;
+                        let t538 = t535 + t537;
+                        let t539 = 3.0 * t538;
+                        let t540 = t534 + t539;
+                        let t541 = t237 * t531;
+                        let t542 = 2.0 * t541;
+                        let t543 = t236 * t532;
+                        let t544 = 4.0 * t543;
+                        let t545 = t542 + t544;
+                        let t546 = t540 - t545;
+                        t546
+                    } else {
+                        0.0
+                    };
+                    t530
+                };
+                t529
+            };
+            t511
+        };
+        let t547 = -t510;
+        let t548: f32 = if c16 {
+            0.0
+        } else {
+            let t549 = t259 * t259;
+            let t550 = t262 * t262;
+            let t551 = t394 + t461;
+            let t552 = t549 * t551;
+            let t553 = t259 * t471;
+            let t554 = t194 * t552;
+            let t555 = t553 - t554;
+            let t556 = t550 * t555;
+            let t557 = -t556;
+            t557
+        };
+        let t558 = params.k * t548;
+        let t559 = t14 * t558;
+        let t560 = t457 + t559;
+        let t561 = t458 * t489;
+        let t562 = t266 * t560;
+        let t563 = t265 * t561;
+        let t564 = t562 - t563;
+        let t565 = t547 - t564;
+        let t566 = t31 * t461;
+        let t567 = t459 + t566;
+        let t568 = t269 * t561;
+        let t569 = t266 * t567;
+        let t570 = t569 - t568;
+        let t571 = t565 - t570;
+        let t572 = p_star[3][0] + t571;
+        let t573 = t60 * t273;
+        let t574 = t61 * t573;
+        let t575 = t62 * t273;
+        let t576 = t60 * t574;
+        let t577 = -4.0 * t576;
+        let t578 = t577 - t575;
+        let t579 = t62 * t573;
+        let t580 = -2.0 * t579;
+        let t581 = t61 * t574;
+        let t582 = -4.0 * t581;
+        let t583 = t580 + t582;
+        let t584 = t65 * t273;
+        let t585 = t66 * t584;
+        let t586 = t67 * t273;
+        let t587 = t65 * t585;
+        let t588 = 4.0 * t587;
         let t589 = t586 + t588;
-        let t590 = t584 - t589;
-        let t591 = -t590;
-        let t592 = t71 * t273;
-        let t593 = t72 * t592;
-        let t594 = 4.0 * t593;
-        let t595 = -10.0 * t593;
-        let t596 = t273 + t595;
-        let t597 = t73 * t273;
-        let t598 = t71 * t593;
-        let t599 = 4.0 * t598;
-        let t600 = t597 + t599;
-        let t601 = 3.0 * t600;
-        let t602 = t596 + t601;
-        let t603 = t73 * t592;
-        let t604 = 2.0 * t603;
-        let t605 = t72 * t593;
-        let t606 = 4.0 * t605;
-        let t607 = t604 + t606;
-        let t608 = t602 - t607;
-        let t609: f32 = if c4 { t608 } else { 0.0 };
-        let t610: f32 = if c5 { t273 } else { t609 };
-        let t611: f32 = if c6 { t591 } else { t610 };
-        let t612: f32 = if c7 { 0.0 } else { t611 };
-        let t613 = t61 * t273;
-        let t614 = t60 * t575;
-        let t615 = -2.0 * t614;
-        let t616 = t615 - t613;
-        let t617 = 10.0 * t616;
-        let t618 = 4.0 * t576;
-        let t619 = t85 * t273;
-        let t620 = t60 * t616;
-        let t621 = t620 - t619;
-        let t622 = -4.0 * t621;
-        let t623 = t618 + t622;
-        let t624 = 3.0 * t623;
-        let t625 = t617 + t624;
-        let t626 = -2.0 * t582;
-        let t627 = t85 * t575;
-        let t628 = -2.0 * t627;
-        let t629 = t61 * t616;
-        let t630 = t628 + t629;
-        let t631 = -4.0 * t630;
-        let t632 = t626 + t631;
-        let t633 = t625 - t632;
-        let t634 = -t633;
-        let t635 = t72 * t273;
-        let t636 = t71 * t592;
-        let t637 = 2.0 * t636;
-        let t638 = t635 + t637;
-        let t639 = -10.0 * t638;
-        let t640 = t99 * t273;
-        let t641 = t71 * t638;
-        let t642 = t640 + t641;
-        let t643 = 4.0 * t642;
-        let t644 = t594 + t643;
-        let t645 = 3.0 * t644;
-        let t646 = t639 + t645;
-        let t647 = 2.0 * t600;
-        let t648 = t99 * t592;
-        let t649 = 2.0 * t648;
-        let t650 = t72 * t638;
-        let t651 = t649 + t650;
-        let t652 = 4.0 * t651;
-        let t653 = t647 + t652;
-        let t654 = t646 - t653;
-        let t655: f32 = if c4 { t654 } else { 0.0 };
-        let t656: f32 = if c5 { 0.0 } else { t655 };
-        let t657: f32 = if c6 { t634 } else { t656 };
-        let t658: f32 = if c7 { 0.0 } else { t657 };
-        let t659 = t347 * t347;
-        let t660 = t350 * t350;
-        let t661 = t352 * t612;
-        let t662 = t354 * t354;
-        let t663 = t273 * t658;
-        let t664 = t1 * t364;
-        let t665 = t664 - params.g;
-        let t666 = t665 - p_star[2][1];
-        let t667 = t273 * t666;
-        let t668 = t274 * t666;
-        let t669 = t273 * t667;
-        let t670 = 2.0 * t669;
-        let t671 = t668 + t670;
-        let t672 = 4.0 * t671;
-        let t673 = 36.0 * t667;
-        let t674 = t672 + t673;
-        let t675 = 28.0 * t666;
-        let t676 = t674 + t675;
-        let t677 = 0.041666668 * t676;
-        let t678 = t283 * t666;
-        let t679 = t284 * t678;
-        let t680 = -0.16666667 * t679;
-        let t681 = t287 * t666;
-        let t682 = t288 * t681;
-        let t683 = 0.16666667 * t682;
-        let t684 = -36.0 * t667;
-        let t685 = t672 + t684;
-        let t686 = t675 + t685;
-        let t687 = 0.041666668 * t686;
-        let t688: f32 = if c17 { t683 } else { t687 };
-        let t689: f32 = if c18 { 0.0 } else { t688 };
-        let t690: f32 = if c19 { t680 } else { t689 };
-        let t691: f32 = if c20 { t677 } else { t690 };
-        let t692 = t666 + t691;
-        let t693 = 24.0 * t667;
-        let t694 = 36.0 * t666;
-        let t695 = t693 + t694;
-        let t696 = 0.041666668 * t695;
-        let t697 = t284 * t666;
-        let t698 = t283 * t678;
-        let t699 = 2.0 * t698;
-        let t700 = t697 + t699;
-        let t701 = -0.16666667 * t700;
-        let t702 = t288 * t666;
-        let t703 = t287 * t681;
-        let t704 = 2.0 * t703;
-        let t705 = t702 + t704;
-        let t706 = 0.16666667 * t705;
-        let t707 = -36.0 * t666;
-        let t708 = t693 + t707;
-        let t709 = 0.041666668 * t708;
-        let t710: f32 = if c17 { t706 } else { t709 };
-        let t711: f32 = if c18 { 0.0 } else { t710 };
-        let t712: f32 = if c19 { t701 } else { t711 };
-        let t713: f32 = if c20 { t696 } else { t712 };
-        let t714 = t612 + t692;
-        let t715 = t320 * t714;
-        let t716 = t321 * t715;
-        let t717 = 10.0 * t716;
-        let t718 = t717 - t714;
-        let t719 = t322 * t714;
-        let t720 = t320 * t716;
-        let t721 = -4.0 * t720;
-        let t722 = t721 - t719;
-        let t723 = 3.0 * t722;
-        let t724 = t718 + t723;
-        let t725 = t322 * t715;
-        let t726 = -2.0 * t725;
-        let t727 = t321 * t716;
-        let t728 = -4.0 * t727;
-        let t729 = t726 + t728;
-        let t730 = t724 - t729;
-        let t731 = -t730;
-        let t732 = t331 * t714;
-        let t733 = t332 * t732;
-        let t734 = -10.0 * t733;
-        let t735 = t714 + t734;
-        let t736 = t333 * t714;
-        let t737 = t331 * t733;
-        let t738 = 4.0 * t737;
-        let t739 = t736 + t738;
-        let t740 = 3.0 * t739;
-        let t741 = t735 + t740;
-        let t742 = t333 * t732;
-        let t743 = 2.0 * t742;
-        let t744 = t332 * t733;
-        let t745 = 4.0 * t744;
-        let t746 = t743 + t745;
-        let t747 = t741 - t746;
-        let t748: f32 = if c21 { t747 } else { 0.0 };
-        let t749: f32 = if c22 { t714 } else { t748 };
-        let t750: f32 = if c23 { t731 } else { t749 };
-        let t751: f32 = if c24 { 0.0 } else { t750 };
-        let t752 = -t751;
-        let t753 = t612 + t666;
-        let t754 = t659 * t753;
-        let t755 = t347 * t691;
-        let t756 = t299 * t754;
-        let t757 = t755 - t756;
-        let t758 = t660 * t757;
-        let t759 = -t758;
-        let t760: f32 = if c25 { 0.0 } else { t759 };
-        let t761 = params.k * t760;
-        let t762 = t84 * t761;
-        let t763 = t661 + t762;
-        let t764 = t662 * t713;
-        let t765 = t354 * t763;
-        let t766 = t353 * t764;
-        let t767 = t765 - t766;
-        let t768 = t752 - t767;
-        let t769 = t115 * t666;
-        let t770 = t663 + t769;
-        let t771 = t357 * t764;
-        let t772 = t354 * t770;
-        let t773 = t772 - t771;
-        let t774 = t768 - t773;
-        let t775 = p_star[3][1] + t774;
-        let t776 = t369 * t369;
-        let t777 = t272 * t573;
+        let t590 = t67 * t584;
+        let t591 = 2.0 * t590;
+        let t592 = t66 * t585;
+        let t593 = 4.0 * t592;
+        let t594 = t591 + t593;
+        let t595: f32 = if c4 {
+            0.0
+        } else {
+            let t596: f32 = if c5 {
+                let t597 = 10.0 * t574;
+                let t598 = t597 - t273;
+                let t599 = 3.0 * t578;
+                let t600 = t598 + t599;
+                let t601 = t600 - t583;
+                let t602 = -t601;
+                t602
+            } else {
+                let t603: f32 = if c6 {
+                    t273
+                } else {
+                    let t604: f32 = if c7 {
+                        let t605 = -10.0 * t585;
+                        let t606 = t273 + t605;
+                        let t607 = 3.0 * t589;
+                        let t608 = t606 + t607;
+                        let t609 = t608 - t594;
+                        t609
+                    } else {
+                        0.0
+                    };
+                    t604
+                };
+                t603
+            };
+            t596
+        };
+        let t610 = t61 * t273;
+        let t611 = t60 * t573;
+        let t612 = -2.0 * t611;
+        let t613 = t612 - t610;
+        let t614 = t66 * t273;
+        let t615 = t65 * t584;
+        let t616 = 2.0 * t615;
+        let t617 = t614 + t616;
+        let t618: f32 = if c4 {
+            0.0
+        } else {
+            let t619: f32 = if c5 {
+                let t620 = 10.0 * t613;
+                let t621 = 4.0 * t574;
+                let t622 = t85 * t273;
+                let t623 = t60 * t613;
+                let t624 = t623 - t622;
+                let t625 = -4.0 * t624;
+                let t626 = t621 + t625;
+                let t627 = 3.0 * t626;
+                let t628 = t620 + t627;
+                let t629 = -2.0 * t578;
+                let t630 = t85 * t573;
+                let t631 = -2.0 * t630;
+                let t632 = t61 * t613;
+                let t633 = t631 + t632;
+                let t634 = -4.0 * t633;
+                let t635 = t629 + t634;
+                let t636 = t628 - t635;
+                let t637 = -t636;
+                t637
+            } else {
+                let t638: f32 = if c6 {
+                    0.0
+                } else {
+                    let t639: f32 = if c7 {
+                        let t640 = 4.0 * t585;
+                        let t641 = -10.0 * t617;
+                        let t642 = t86 * t273;
+                        let t643 = t65 * t617;
+                        let t644 = t642 + t643;
+                        let t645 = 4.0 * t644;
+                        let t646 = t640 + t645;
+                        let t647 = 3.0 * t646;
+                        let t648 = t641 + t647;
+                        let t649 = 2.0 * t589;
+                        let t650 = t86 * t584;
+                        let t651 = 2.0 * t650;
+                        let t652 = t66 * t617;
+                        let t653 = t651 + t652;
+                        let t654 = 4.0 * t653;
+                        let t655 = t649 + t654;
+                        let t656 = t648 - t655;
+                        t656
+                    } else {
+                        0.0
+                    };
+                    t639
+                };
+                t638
+            };
+            t619
+        };
+        let t657 = t352 * t595;
+        let t658 = t354 * t354;
+        let t659 = t273 * t618;
+        let t660 = t1 * t364;
+        let t661 = t660 - params.g;
+        let t662 = t661 - p_star[2][1];
+        let t663 = t273 * t662;
+        let t664 = t274 * t662;
+        let t665 = t273 * t663;
+        let t666 = 2.0 * t665;
+        let t667 = t664 + t666;
+        let t668 = 4.0 * t667;
+        let t669 = 28.0 * t662;
+        let t670 = t278 * t662;
+        let t671 = t280 * t662;
+        let t672: f32 = if c17 {
+            let t673 = 36.0 * t663;
+            let t674 = t668 + t673;
+            let t675 = t674 + t669;
+            let t676 = 0.041666668 * t675;
+            t676
+        } else {
+            let t677: f32 = if c18 {
+                let t678 = t279 * t670;
+                let t679 = -0.16666667 * t678;
+                t679
+            } else {
+                let t680: f32 = if c19 {
+                    0.0
+                } else {
+                    let t681: f32 = if c20 {
+                        let t682 = t281 * t671;
+                        let t683 = 0.16666667 * t682;
+                        t683
+                    } else {
+                        let t684 = -36.0 * t663;
+                        let t685 = t668 + t684;
+                        let t686 = t669 + t685;
+                        let t687 = 0.041666668 * t686;
+                        t687
+                    };
+                    t681
+                };
+                t680
+            };
+            t677
+        };
+        let t688 = t662 + t672;
+        let t689 = 24.0 * t663;
+        let t690: f32 = if c17 {
+            let t691 = 36.0 * t662;
+            let t692 = t689 + t691;
+            let t693 = 0.041666668 * t692;
+            t693
+        } else {
+            let t694: f32 = if c18 {
+                let t695 = t279 * t662;
+                let t696 = t278 * t670;
+                let t697 = 2.0 * t696;
+                let t698 = t695 + t697;
+                let t699 = -0.16666667 * t698;
+                t699
+            } else {
+                let t700: f32 = if c19 {
+                    0.0
+                } else {
+                    let t701: f32 = if c20 {
+                        let t702 = t281 * t662;
+                        let t703 = t280 * t671;
+                        let t704 = 2.0 * t703;
+                        let t705 = t702 + t704;
+                        let t706 = 0.16666667 * t705;
+                        t706
+                    } else {
+                        let t707 = -36.0 * t662;
+                        let t708 = t689 + t707;
+                        let t709 = 0.041666668 * t708;
+                        t709
+                    };
+                    t701
+                };
+                t700
+            };
+            t694
+        };
+        let t710 = t595 + t688;
+        let t711: f32 = if c21 {
+            0.0
+        } else {
+            let t712: f32 = if c22 {
+                let t713 = t320 * t710;
+                let t714 = t321 * t713;
+                let t715 = 10.0 * t714;
+                let t716 = t715 - t710;
+                let t717 = t322 * t710;
+                let t718 = t320 * t714;
+                let t719 = -4.0 * t718;
+                let t720 = t719 - t717;
+                let t721 = 3.0 * t720;
+                let t722 = t716 + t721;
+                let t723 = t322 * t713;
+                let t724 = -2.0 * t723;
+                let t725 = t321 * t714;
+                let t726 = -4.0 * t725;
+                let t727 = t724 + t726;
+                let t728 = t722 - t727;
+                let t729 = -t728;
+                t729
+            } else {
+                let t730: f32 = if c23 {
+                    t710
+                } else {
+                    let t731: f32 = if c24 {
+                        let t732 = t323 * t710;
+                        let t733 = t324 * t732;
+                        let t734 = -10.0 * t733;
+                        let t735 = t710 + t734;
+                        let t736 = t325 * t710;
+                        let t737 = t323 * t733;
+                        let t738 = 4.0 * t737;
+                        let t739 = t736 + t738;
+                        let t740 = 3.0 * t739;
+                        let t741 = t735 + t740;
+                        let t742 = t325 * t732;
+                        let t743 = 2.0 * t742;
+                        let t744 = t324 * t733;
+                        let t745 = 4.0 * t744;
+                        let t746 = t743 + t745;
+                        let t747 = t741 - t746;
+                        t747
+                    } else {
+                        0.0
+                    };
+                    t731
+                };
+                t730
+            };
+            t712
+        };
+        let t748 = -t711;
+        let t749: f32 = if c25 {
+            0.0
+        } else {
+            let t750 = t347 * t347;
+            let t751 = t350 * t350;
+            let t752 = t595 + t662;
+            let t753 = t750 * t752;
+            let t754 = t347 * t672;
+            let t755 = t282 * t753;
+            let t756 = t754 - t755;
+            let t757 = t751 * t756;
+            let t758 = -t757;
+            t758
+        };
+        let t759 = params.k * t749;
+        let t760 = t70 * t759;
+        let t761 = t657 + t760;
+        let t762 = t658 * t690;
+        let t763 = t354 * t761;
+        let t764 = t353 * t762;
+        let t765 = t763 - t764;
+        let t766 = t748 - t765;
+        let t767 = t87 * t662;
+        let t768 = t659 + t767;
+        let t769 = t357 * t762;
+        let t770 = t354 * t768;
+        let t771 = t770 - t769;
+        let t772 = t766 - t771;
+        let t773 = p_star[3][1] + t772;
+        let t774 = t369 * t369;
+        let t775 = t272 * t572;
+        let t776 = 2.0 * t775;
+        let t777 = t361 * t773;
         let t778 = 2.0 * t777;
-        let t779 = t361 * t775;
-        let t780 = 2.0 * t779;
-        let t781 = t778 + t780;
-        let t782 = t369 * t781;
-        let t783 = t776 * t782;
-        let t784 = t369 * t573;
-        let t785 = t272 * t783;
-        let t786 = -0.5 * t785;
-        let t787 = t784 + t786;
-        let t788 = t369 * t775;
-        let t789 = t361 * t783;
-        let t790 = -0.5 * t789;
-        let t791 = t788 + t790;
-        let t792 = t1 * t370;
-        let t793 = -t792;
-        let t794 = t0 * t371;
-        let t795 = t793 - t794;
-        let t796 = params.k_r * t795;
-        let t797 = t370 * t791;
-        let t798 = t371 * t787;
-        let t799 = t798 - t797;
-        let t800 = t796 - t799;
-        let t801 = t368 / params.w;
-        let t802 = t230 * t231;
-        let t803 = t318 * t319;
-        let t804 = t1 * t802;
-        let t805 = -t804;
-        let t806 = t0 * t803;
-        let t807 = t805 - t806;
-        let t808 = t801 * t807;
-        let t809 = t800 - t808;
-        let t810 = t231 * t231;
-        let t811 = 0.5 * t810;
-        let t812 = t146 + t811;
-        let t813 = t319 * t319;
-        let t814 = 0.5 * t813;
-        let t815 = t177 + t814;
-        let t816 = t812 + t815;
-        let t817 = t0 * t370;
-        let t818 = t1 * t371;
-        let t819 = t818 - t817;
-        let t820 = 1.0 - t819;
-        let t821 = params.w * t820;
-        let t822 = t816 + t821;
-        let t823 = -0.5 * t185;
-        let t824 = t823 - t373;
-        let t825 = -0.5 * t380;
-        let t826 = t824 + t825;
-        let t827 = 0.5 * t387;
-        let t828 = t826 + t827;
-        let t829 = t29 * t374;
-        let t830 = -4.0 * t829;
-        let t831 = t6 * t414;
-        let t832 = t830 + t831;
-        let t833 = -0.14285715 * t832;
-        let t834 = t828 + t833;
-        let t835 = t2 * t185;
-        let t836 = 0.5 * t185;
-        let t837 = t390 + t836;
-        let t838 = -0.5 * t398;
-        let t839 = t837 + t838;
-        let t840 = 0.5 * t405;
-        let t841 = t839 + t840;
-        let t842 = t43 * t391;
-        let t843 = 4.0 * t842;
-        let t844 = t17 * t436;
-        let t845 = t843 + t844;
-        let t846 = -0.14285715 * t845;
-        let t847 = t841 + t846;
-        let t848: f32 = if c0 { t847 } else { t185 };
-        let t849: f32 = if c1 { t835 } else { t848 };
-        let t850: f32 = if c2 { t834 } else { t849 };
-        let t851: f32 = if c3 { t372 } else { t850 };
-        let t852 = params.k * t851;
-        let t853 = -0.5 * t273;
-        let t854 = t853 - t575;
-        let t855 = -0.5 * t582;
-        let t856 = t854 + t855;
-        let t857 = 0.5 * t589;
-        let t858 = t856 + t857;
-        let t859 = t85 * t576;
-        let t860 = -4.0 * t859;
-        let t861 = t62 * t616;
-        let t862 = t860 + t861;
-        let t863 = -0.14285715 * t862;
-        let t864 = t858 + t863;
-        let t865 = t3 * t273;
-        let t866 = 0.5 * t273;
-        let t867 = t592 + t866;
-        let t868 = -0.5 * t600;
-        let t869 = t867 + t868;
-        let t870 = 0.5 * t607;
-        let t871 = t869 + t870;
-        let t872 = t99 * t593;
-        let t873 = 4.0 * t872;
-        let t874 = t73 * t638;
-        let t875 = t873 + t874;
-        let t876 = -0.14285715 * t875;
-        let t877 = t871 + t876;
-        let t878: f32 = if c4 { t877 } else { t273 };
-        let t879: f32 = if c5 { t865 } else { t878 };
-        let t880: f32 = if c6 { t864 } else { t879 };
-        let t881: f32 = if c7 { t574 } else { t880 };
-        let t882 = params.k * t881;
-        let t883 = t1 * t809;
-        let t884 = t0 * t809;
-        let t885 = t231 * t512;
-        let t886 = t852 + t885;
-        let t887 = t319 * t714;
+        let t779 = t776 + t778;
+        let t780 = t369 * t779;
+        let t781 = t774 * t780;
+        let t782 = t369 * t572;
+        let t783 = t272 * t781;
+        let t784 = -0.5 * t783;
+        let t785 = t782 + t784;
+        let t786 = t369 * t773;
+        let t787 = t361 * t781;
+        let t788 = -0.5 * t787;
+        let t789 = t786 + t788;
+        let t790 = t1 * t370;
+        let t791 = -t790;
+        let t792 = t0 * t371;
+        let t793 = t791 - t792;
+        let t794 = params.k_r * t793;
+        let t795 = t370 * t789;
+        let t796 = t371 * t785;
+        let t797 = t796 - t795;
+        let t798 = t794 - t797;
+        let t799 = t368 / params.w;
+        let t800 = t230 * t231;
+        let t801 = t318 * t319;
+        let t802 = t1 * t800;
+        let t803 = -t802;
+        let t804 = t0 * t801;
+        let t805 = t803 - t804;
+        let t806 = t799 * t805;
+        let t807 = t798 - t806;
+        let t808 = t231 * t231;
+        let t809 = 0.5 * t808;
+        let t810 = t146 + t809;
+        let t811 = t319 * t319;
+        let t812 = 0.5 * t811;
+        let t813 = t177 + t812;
+        let t814 = t810 + t813;
+        let t815 = t0 * t370;
+        let t816 = t1 * t371;
+        let t817 = t816 - t815;
+        let t818 = 1.0 - t817;
+        let t819 = params.w * t818;
+        let t820 = t814 + t819;
+        let t821: f32 = if c0 {
+            let t822 = -t185;
+            t822
+        } else {
+            let t823: f32 = if c1 {
+                let t824 = -0.5 * t185;
+                let t825 = t824 - t372;
+                let t826 = -0.5 * t377;
+                let t827 = t825 + t826;
+                let t828 = 0.5 * t382;
+                let t829 = t827 + t828;
+                let t830 = t29 * t373;
+                let t831 = -4.0 * t830;
+                let t832 = t6 * t412;
+                let t833 = t831 + t832;
+                let t834 = -0.14285715 * t833;
+                let t835 = t829 + t834;
+                t835
+            } else {
+                let t836: f32 = if c2 {
+                    let t837 = t2 * t185;
+                    t837
+                } else {
+                    let t838: f32 = if c3 {
+                        let t839 = 0.5 * t185;
+                        let t840 = t383 + t839;
+                        let t841 = -0.5 * t388;
+                        let t842 = t840 + t841;
+                        let t843 = 0.5 * t393;
+                        let t844 = t842 + t843;
+                        let t845 = t30 * t384;
+                        let t846 = 4.0 * t845;
+                        let t847 = t11 * t416;
+                        let t848 = t846 + t847;
+                        let t849 = -0.14285715 * t848;
+                        let t850 = t844 + t849;
+                        t850
+                    } else {
+                        t185
+                    };
+                    t838
+                };
+                t836
+            };
+            t823
+        };
+        let t851 = params.k * t821;
+        let t852: f32 = if c4 {
+            let t853 = -t273;
+            t853
+        } else {
+            let t854: f32 = if c5 {
+                let t855 = -0.5 * t273;
+                let t856 = t855 - t573;
+                let t857 = -0.5 * t578;
+                let t858 = t856 + t857;
+                let t859 = 0.5 * t583;
+                let t860 = t858 + t859;
+                let t861 = t85 * t574;
+                let t862 = -4.0 * t861;
+                let t863 = t62 * t613;
+                let t864 = t862 + t863;
+                let t865 = -0.14285715 * t864;
+                let t866 = t860 + t865;
+                t866
+            } else {
+                let t867: f32 = if c6 {
+                    let t868 = t3 * t273;
+                    t868
+                } else {
+                    let t869: f32 = if c7 {
+                        let t870 = 0.5 * t273;
+                        let t871 = t584 + t870;
+                        let t872 = -0.5 * t589;
+                        let t873 = t871 + t872;
+                        let t874 = 0.5 * t594;
+                        let t875 = t873 + t874;
+                        let t876 = t86 * t585;
+                        let t877 = 4.0 * t876;
+                        let t878 = t67 * t617;
+                        let t879 = t877 + t878;
+                        let t880 = -0.14285715 * t879;
+                        let t881 = t875 + t880;
+                        t881
+                    } else {
+                        t273
+                    };
+                    t869
+                };
+                t867
+            };
+            t854
+        };
+        let t882 = params.k * t852;
+        let t883 = t1 * t807;
+        let t884 = t0 * t807;
+        let t885 = t231 * t509;
+        let t886 = t851 + t885;
+        let t887 = t319 * t710;
         let t888 = t882 + t887;
         let t889 = t886 + t888;
         let t890 = t370 * t883;
-        let t891 = t0 * t787;
+        let t891 = t0 * t785;
         let t892 = t890 + t891;
         let t893 = t371 * t884;
-        let t894 = t1 * t791;
+        let t894 = t1 * t789;
         let t895 = t894 - t893;
         let t896 = t895 - t892;
         let t897 = params.w * t896;
         let t898 = t889 - t897;
-        let t899 = t256 * t802;
+        let t899 = t238 * t800;
         let t900 = t180 - t899;
-        let t901 = t344 * t803;
+        let t901 = t326 * t801;
         let t902 = t183 - t901;
         let t903 = t900 + t902;
-        let t904 = t184 * t795;
-        let t905 = t795 * t904;
+        let t904 = t184 * t793;
+        let t905 = t793 * t904;
         let t906 = t903 - t905;
         Outputs {
             force: [t272, t361],
             thrust: t364,
             r_star: [t370, t371],
-            force_dot: [t573, t775],
-            r_star_dot: [t787, t791],
-            omega: t809,
-            lyapunov: t822,
+            force_dot: [t572, t773],
+            r_star_dot: [t785, t789],
+            omega: t807,
+            lyapunov: t820,
             lyapunov_dot: t898,
             lyapunov_dot_formula: t906,
         }

@@ -675,454 +675,742 @@ pub mod bounded_thesis {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
         let t3 = t0 * t0;
         let t4 = t3 * t3;
         let t5 = -0.5 * t4;
         let t6 = t0 * t3;
         let t7 = -2.0 * t6;
-        let t8 = t5 + t7;
-        let t9 = 2.25 * t3;
-        let t10 = -2.25 * t3;
-        let t11 = t8 + t10;
-        let t12 = -0.15625 + t11;
-        let t13 = 0.5 * t4;
-        let t14 = t7 + t13;
-        let t15 = t9 + t14;
-        let t16 = 0.15625 + t15;
-        let c0: bool = t0 <= 1.5;
-        let t17: f64 = if c0 { t16 } else { 1.0 };
-        let c1: bool = t0 <= 0.5;
-        let t18: f64 = if c1 { t0 } else { t17 };
-        let c2: bool = t0 < -0.5;
-        let t19: f64 = if c2 { t12 } else { t18 };
-        let c3: bool = t0 < -1.5;
-        let t20: f64 = if c3 { -1.0 } else { t19 };
-        let t21 = 2.0 * t6;
-        let t22 = -6.0 * t3;
-        let t23 = t7 + t22;
-        let t24 = 4.5 * t0;
-        let t25 = -4.5 * t0;
-        let t26 = t23 + t25;
-        let t27 = t21 + t22;
-        let t28 = t24 + t27;
-        let t29: f64 = if c0 { t28 } else { 0.0 };
-        let t30: f64 = if c1 { 1.0 } else { t29 };
-        let t31: f64 = if c2 { t26 } else { t30 };
-        let t32: f64 = if c3 { 0.0 } else { t31 };
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t8: f64 = if c0 {
+            -1.0
+        } else {
+            let t9: f64 = if c1 {
+                let t10 = t5 + t7;
+                let t11 = -2.25 * t3;
+                let t12 = t10 + t11;
+                let t13 = -0.15625 + t12;
+                t13
+            } else {
+                let t14: f64 = if c2 {
+                    t0
+                } else {
+                    let t15: f64 = if c3 {
+                        let t16 = 2.25 * t3;
+                        let t17 = 0.5 * t4;
+                        let t18 = t7 + t17;
+                        let t19 = t16 + t18;
+                        let t20 = 0.15625 + t19;
+                        t20
+                    } else {
+                        1.0
+                    };
+                    t15
+                };
+                t14
+            };
+            t9
+        };
+        let t21: f64 = if c0 {
+            0.0
+        } else {
+            let t22 = -6.0 * t3;
+            let t23: f64 = if c1 {
+                let t24 = t7 + t22;
+                let t25 = -4.5 * t0;
+                let t26 = t24 + t25;
+                t26
+            } else {
+                let t27: f64 = if c2 {
+                    1.0
+                } else {
+                    let t28: f64 = if c3 {
+                        let t29 = 2.0 * t6;
+                        let t30 = 4.5 * t0;
+                        let t31 = t29 + t22;
+                        let t32 = t30 + t31;
+                        t32
+                    } else {
+                        0.0
+                    };
+                    t28
+                };
+                t27
+            };
+            t23
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
         let t33 = t1 * t1;
         let t34 = t33 * t33;
         let t35 = -0.5 * t34;
         let t36 = t1 * t33;
         let t37 = -2.0 * t36;
-        let t38 = t35 + t37;
-        let t39 = 2.25 * t33;
-        let t40 = -2.25 * t33;
-        let t41 = t38 + t40;
-        let t42 = -0.15625 + t41;
-        let t43 = 0.5 * t34;
-        let t44 = t37 + t43;
-        let t45 = t39 + t44;
-        let t46 = 0.15625 + t45;
-        let c4: bool = t1 <= 1.5;
-        let t47: f64 = if c4 { t46 } else { 1.0 };
-        let c5: bool = t1 <= 0.5;
-        let t48: f64 = if c5 { t1 } else { t47 };
-        let c6: bool = t1 < -0.5;
-        let t49: f64 = if c6 { t42 } else { t48 };
-        let c7: bool = t1 < -1.5;
-        let t50: f64 = if c7 { -1.0 } else { t49 };
-        let t51 = 2.0 * t36;
-        let t52 = -6.0 * t33;
-        let t53 = t37 + t52;
-        let t54 = 4.5 * t1;
-        let t55 = -4.5 * t1;
-        let t56 = t53 + t55;
-        let t57 = t51 + t52;
-        let t58 = t54 + t57;
-        let t59: f64 = if c4 { t58 } else { 0.0 };
-        let t60: f64 = if c5 { 1.0 } else { t59 };
-        let t61: f64 = if c6 { t56 } else { t60 };
-        let t62: f64 = if c7 { 0.0 } else { t61 };
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t38: f64 = if c4 {
+            -1.0
+        } else {
+            let t39: f64 = if c5 {
+                let t40 = t35 + t37;
+                let t41 = -2.25 * t33;
+                let t42 = t40 + t41;
+                let t43 = -0.15625 + t42;
+                t43
+            } else {
+                let t44: f64 = if c6 {
+                    t1
+                } else {
+                    let t45: f64 = if c7 {
+                        let t46 = 2.25 * t33;
+                        let t47 = 0.5 * t34;
+                        let t48 = t37 + t47;
+                        let t49 = t46 + t48;
+                        let t50 = 0.15625 + t49;
+                        t50
+                    } else {
+                        1.0
+                    };
+                    t45
+                };
+                t44
+            };
+            t39
+        };
+        let t51: f64 = if c4 {
+            0.0
+        } else {
+            let t52 = -6.0 * t33;
+            let t53: f64 = if c5 {
+                let t54 = t37 + t52;
+                let t55 = -4.5 * t1;
+                let t56 = t54 + t55;
+                t56
+            } else {
+                let t57: f64 = if c6 {
+                    1.0
+                } else {
+                    let t58: f64 = if c7 {
+                        let t59 = 2.0 * t36;
+                        let t60 = 4.5 * t1;
+                        let t61 = t59 + t52;
+                        let t62 = t60 + t61;
+                        t62
+                    } else {
+                        0.0
+                    };
+                    t58
+                };
+                t57
+            };
+            t53
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
         let t63 = t2 * t2;
         let t64 = t63 * t63;
         let t65 = -0.5 * t64;
         let t66 = t2 * t63;
         let t67 = -2.0 * t66;
-        let t68 = t65 + t67;
-        let t69 = 2.25 * t63;
-        let t70 = -2.25 * t63;
-        let t71 = t68 + t70;
-        let t72 = -0.15625 + t71;
-        let t73 = 0.5 * t64;
-        let t74 = t67 + t73;
-        let t75 = t69 + t74;
-        let t76 = 0.15625 + t75;
-        let c8: bool = t2 <= 1.5;
-        let t77: f64 = if c8 { t76 } else { 1.0 };
-        let c9: bool = t2 <= 0.5;
-        let t78: f64 = if c9 { t2 } else { t77 };
-        let c10: bool = t2 < -0.5;
-        let t79: f64 = if c10 { t72 } else { t78 };
-        let c11: bool = t2 < -1.5;
-        let t80: f64 = if c11 { -1.0 } else { t79 };
-        let t81 = 2.0 * t66;
-        let t82 = -6.0 * t63;
-        let t83 = t67 + t82;
-        let t84 = 4.5 * t2;
-        let t85 = -4.5 * t2;
-        let t86 = t83 + t85;
-        let t87 = t81 + t82;
-        let t88 = t84 + t87;
-        let t89: f64 = if c8 { t88 } else { 0.0 };
-        let t90: f64 = if c9 { 1.0 } else { t89 };
-        let t91: f64 = if c10 { t86 } else { t90 };
-        let t92: f64 = if c11 { 0.0 } else { t91 };
-        let t93 = -0.525 - t0;
-        let t94 = t0 * t4;
-        let t95 = -0.1 * t94;
-        let t96 = t5 + t95;
-        let t97 = 0.75 * t6;
-        let t98 = -0.75 * t6;
-        let t99 = t96 + t98;
-        let t100 = 0.15625 * t0;
-        let t101 = -0.15625 * t0;
-        let t102 = t99 + t101;
-        let t103 = -0.018750000000000003 + t102;
-        let t104 = 0.5 * t3;
-        let t105 = 0.1 * t94;
-        let t106 = t5 + t105;
-        let t107 = t97 + t106;
-        let t108 = t100 + t107;
-        let t109 = -0.018750000000000003 + t108;
-        let t110 = t0 + -0.525;
-        let t111: f64 = if c0 { t109 } else { t110 };
-        let t112: f64 = if c1 { t104 } else { t111 };
-        let t113: f64 = if c2 { t103 } else { t112 };
-        let t114: f64 = if c3 { t93 } else { t113 };
-        let t115 = params.k * t114;
-        let t116 = -0.525 - t1;
-        let t117 = t1 * t34;
-        let t118 = -0.1 * t117;
-        let t119 = t35 + t118;
-        let t120 = 0.75 * t36;
-        let t121 = -0.75 * t36;
-        let t122 = t119 + t121;
-        let t123 = 0.15625 * t1;
-        let t124 = -0.15625 * t1;
-        let t125 = t122 + t124;
-        let t126 = -0.018750000000000003 + t125;
-        let t127 = 0.5 * t33;
-        let t128 = 0.1 * t117;
-        let t129 = t35 + t128;
-        let t130 = t120 + t129;
-        let t131 = t123 + t130;
-        let t132 = -0.018750000000000003 + t131;
-        let t133 = t1 + -0.525;
-        let t134: f64 = if c4 { t132 } else { t133 };
-        let t135: f64 = if c5 { t127 } else { t134 };
-        let t136: f64 = if c6 { t126 } else { t135 };
-        let t137: f64 = if c7 { t116 } else { t136 };
-        let t138 = params.k * t137;
-        let t139 = -0.525 - t2;
-        let t140 = t2 * t64;
-        let t141 = -0.1 * t140;
-        let t142 = t65 + t141;
-        let t143 = 0.75 * t66;
-        let t144 = -0.75 * t66;
-        let t145 = t142 + t144;
-        let t146 = 0.15625 * t2;
-        let t147 = -0.15625 * t2;
-        let t148 = t145 + t147;
-        let t149 = -0.018750000000000003 + t148;
-        let t150 = 0.5 * t63;
-        let t151 = 0.1 * t140;
-        let t152 = t65 + t151;
-        let t153 = t143 + t152;
-        let t154 = t146 + t153;
-        let t155 = -0.018750000000000003 + t154;
-        let t156 = t2 + -0.525;
-        let t157: f64 = if c8 { t155 } else { t156 };
-        let t158: f64 = if c9 { t150 } else { t157 };
-        let t159: f64 = if c10 { t149 } else { t158 };
-        let t160: f64 = if c11 { t139 } else { t159 };
-        let t161 = params.k * t160;
-        let t162 = params.k * t20;
-        let t163 = t20 * t162;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t68: f64 = if c8 {
+            -1.0
+        } else {
+            let t69: f64 = if c9 {
+                let t70 = t65 + t67;
+                let t71 = -2.25 * t63;
+                let t72 = t70 + t71;
+                let t73 = -0.15625 + t72;
+                t73
+            } else {
+                let t74: f64 = if c10 {
+                    t2
+                } else {
+                    let t75: f64 = if c11 {
+                        let t76 = 2.25 * t63;
+                        let t77 = 0.5 * t64;
+                        let t78 = t67 + t77;
+                        let t79 = t76 + t78;
+                        let t80 = 0.15625 + t79;
+                        t80
+                    } else {
+                        1.0
+                    };
+                    t75
+                };
+                t74
+            };
+            t69
+        };
+        let t81: f64 = if c8 {
+            0.0
+        } else {
+            let t82 = -6.0 * t63;
+            let t83: f64 = if c9 {
+                let t84 = t67 + t82;
+                let t85 = -4.5 * t2;
+                let t86 = t84 + t85;
+                t86
+            } else {
+                let t87: f64 = if c10 {
+                    1.0
+                } else {
+                    let t88: f64 = if c11 {
+                        let t89 = 2.0 * t66;
+                        let t90 = 4.5 * t2;
+                        let t91 = t89 + t82;
+                        let t92 = t90 + t91;
+                        t92
+                    } else {
+                        0.0
+                    };
+                    t88
+                };
+                t87
+            };
+            t83
+        };
+        let t93: f64 = if c0 {
+            let t94 = -0.525 - t0;
+            t94
+        } else {
+            let t95 = t0 * t4;
+            let t96: f64 = if c1 {
+                let t97 = -0.1 * t95;
+                let t98 = t5 + t97;
+                let t99 = -0.75 * t6;
+                let t100 = t98 + t99;
+                let t101 = -0.15625 * t0;
+                let t102 = t100 + t101;
+                let t103 = -0.018750000000000003 + t102;
+                t103
+            } else {
+                let t104: f64 = if c2 {
+                    let t105 = 0.5 * t3;
+                    t105
+                } else {
+                    let t106: f64 = if c3 {
+                        let t107 = 0.75 * t6;
+                        let t108 = 0.15625 * t0;
+                        let t109 = 0.1 * t95;
+                        let t110 = t5 + t109;
+                        let t111 = t107 + t110;
+                        let t112 = t108 + t111;
+                        let t113 = -0.018750000000000003 + t112;
+                        t113
+                    } else {
+                        let t114 = t0 + -0.525;
+                        t114
+                    };
+                    t106
+                };
+                t104
+            };
+            t96
+        };
+        let t115 = params.k * t93;
+        let t116: f64 = if c4 {
+            let t117 = -0.525 - t1;
+            t117
+        } else {
+            let t118 = t1 * t34;
+            let t119: f64 = if c5 {
+                let t120 = -0.1 * t118;
+                let t121 = t35 + t120;
+                let t122 = -0.75 * t36;
+                let t123 = t121 + t122;
+                let t124 = -0.15625 * t1;
+                let t125 = t123 + t124;
+                let t126 = -0.018750000000000003 + t125;
+                t126
+            } else {
+                let t127: f64 = if c6 {
+                    let t128 = 0.5 * t33;
+                    t128
+                } else {
+                    let t129: f64 = if c7 {
+                        let t130 = 0.75 * t36;
+                        let t131 = 0.15625 * t1;
+                        let t132 = 0.1 * t118;
+                        let t133 = t35 + t132;
+                        let t134 = t130 + t133;
+                        let t135 = t131 + t134;
+                        let t136 = -0.018750000000000003 + t135;
+                        t136
+                    } else {
+                        let t137 = t1 + -0.525;
+                        t137
+                    };
+                    t129
+                };
+                t127
+            };
+            t119
+        };
+        let t138 = params.k * t116;
+        let t139: f64 = if c8 {
+            let t140 = -0.525 - t2;
+            t140
+        } else {
+            let t141 = t2 * t64;
+            let t142: f64 = if c9 {
+                let t143 = -0.1 * t141;
+                let t144 = t65 + t143;
+                let t145 = -0.75 * t66;
+                let t146 = t144 + t145;
+                let t147 = -0.15625 * t2;
+                let t148 = t146 + t147;
+                let t149 = -0.018750000000000003 + t148;
+                t149
+            } else {
+                let t150: f64 = if c10 {
+                    let t151 = 0.5 * t63;
+                    t151
+                } else {
+                    let t152: f64 = if c11 {
+                        let t153 = 0.75 * t66;
+                        let t154 = 0.15625 * t2;
+                        let t155 = 0.1 * t141;
+                        let t156 = t65 + t155;
+                        let t157 = t153 + t156;
+                        let t158 = t154 + t157;
+                        let t159 = -0.018750000000000003 + t158;
+                        t159
+                    } else {
+                        let t160 = t2 + -0.525;
+                        t160
+                    };
+                    t152
+                };
+                t150
+            };
+            t142
+        };
+        let t161 = params.k * t139;
+        let t162 = params.k * t8;
+        let t163 = t8 * t162;
         let t164 = -t163;
-        let t165 = params.k * t50;
-        let t166 = t50 * t165;
+        let t165 = params.k * t38;
+        let t166 = t38 * t165;
         let t167 = -t166;
-        let t168 = params.k * t80;
-        let t169 = t80 * t168;
+        let t168 = params.k * t68;
+        let t169 = t68 * t168;
         let t170 = -t169;
         let t171 = params.k_r * params.w;
         let t172 = state.v[0] - p_star[1][0];
+        let c12: bool = t172 < -2.0;
         let t173 = t172 * t172;
         let t174 = t172 * t173;
         let t175 = 4.0 * t174;
-        let t176 = 18.0 * t173;
-        let t177 = t175 + t176;
-        let t178 = 28.0 * t172;
-        let t179 = t177 + t178;
-        let t180 = 15.0 + t179;
-        let t181 = 0.041666666666666664 * t180;
-        let t182 = 1.0 + t172;
-        let t183 = t182 * t182;
-        let t184 = t183 * t183;
-        let t185 = -0.041666666666666664 * t184;
-        let t186 = -1.0 + t172;
-        let t187 = t186 * t186;
-        let t188 = t187 * t187;
-        let t189 = 0.041666666666666664 * t188;
-        let t190 = -18.0 * t173;
-        let t191 = t175 + t190;
-        let t192 = t178 + t191;
-        let t193 = -15.0 + t192;
-        let t194 = 0.041666666666666664 * t193;
-        let c12: bool = t172 <= 2.0;
-        let t195: f64 = if c12 { t189 } else { t194 };
-        let c13: bool = t172 <= 1.0;
-        let t196: f64 = if c13 { 0.0 } else { t195 };
-        let c14: bool = t172 < -1.0;
-        let t197: f64 = if c14 { t185 } else { t196 };
-        let c15: bool = t172 < -2.0;
-        let t198: f64 = if c15 { t181 } else { t197 };
-        let t199 = t172 + t198;
+        let t176 = 28.0 * t172;
+        let c13: bool = t172 < -1.0;
+        let t177 = 1.0 + t172;
+        let t178 = t177 * t177;
+        let c14: bool = t172 <= 1.0;
+        let c15: bool = t172 <= 2.0;
+        let t179 = -1.0 + t172;
+        let t180 = t179 * t179;
+        let t181: f64 = if c12 {
+            let t182 = 18.0 * t173;
+            let t183 = t175 + t182;
+            let t184 = t183 + t176;
+            let t185 = 15.0 + t184;
+            let t186 = 0.041666666666666664 * t185;
+            t186
+        } else {
+            let t187: f64 = if c13 {
+                let t188 = t178 * t178;
+                let t189 = -0.041666666666666664 * t188;
+                t189
+            } else {
+                let t190: f64 = if c14 {
+                    0.0
+                } else {
+                    let t191: f64 = if c15 {
+                        let t192 = t180 * t180;
+                        let t193 = 0.041666666666666664 * t192;
+                        t193
+                    } else {
+                        let t194 = -18.0 * t173;
+                        let t195 = t175 + t194;
+                        let t196 = t176 + t195;
+                        let t197 = -15.0 + t196;
+                        let t198 = 0.041666666666666664 * t197;
+                        t198
+                    };
+                    t191
+                };
+                t190
+            };
+            t187
+        };
+        let t199 = t172 + t181;
         let t200 = 12.0 * t173;
-        let t201 = 36.0 * t172;
-        let t202 = t200 + t201;
-        let t203 = 28.0 + t202;
-        let t204 = 0.041666666666666664 * t203;
-        let t205 = t182 * t183;
-        let t206 = -0.16666666666666666 * t205;
-        let t207 = t186 * t187;
-        let t208 = 0.16666666666666666 * t207;
-        let t209 = -36.0 * t172;
-        let t210 = t200 + t209;
-        let t211 = 28.0 + t210;
-        let t212 = 0.041666666666666664 * t211;
-        let t213: f64 = if c12 { t208 } else { t212 };
-        let t214: f64 = if c13 { 0.0 } else { t213 };
-        let t215: f64 = if c14 { t206 } else { t214 };
-        let t216: f64 = if c15 { t204 } else { t215 };
-        let t217 = 1.0 + t216;
-        let t218 = t20 + t199;
+        let t201: f64 = if c12 {
+            let t202 = 36.0 * t172;
+            let t203 = t200 + t202;
+            let t204 = 28.0 + t203;
+            let t205 = 0.041666666666666664 * t204;
+            t205
+        } else {
+            let t206: f64 = if c13 {
+                let t207 = t177 * t178;
+                let t208 = -0.16666666666666666 * t207;
+                t208
+            } else {
+                let t209: f64 = if c14 {
+                    0.0
+                } else {
+                    let t210: f64 = if c15 {
+                        let t211 = t179 * t180;
+                        let t212 = 0.16666666666666666 * t211;
+                        t212
+                    } else {
+                        let t213 = -36.0 * t172;
+                        let t214 = t200 + t213;
+                        let t215 = 28.0 + t214;
+                        let t216 = 0.041666666666666664 * t215;
+                        t216
+                    };
+                    t210
+                };
+                t209
+            };
+            t206
+        };
+        let t217 = 1.0 + t201;
+        let t218 = t8 + t199;
+        let c16: bool = t218 < -1.5;
+        let c17: bool = t218 < -0.5;
         let t219 = t218 * t218;
-        let t220 = t219 * t219;
-        let t221 = -0.5 * t220;
-        let t222 = t218 * t219;
-        let t223 = -2.0 * t222;
-        let t224 = t221 + t223;
-        let t225 = 2.25 * t219;
-        let t226 = -2.25 * t219;
-        let t227 = t224 + t226;
-        let t228 = -0.15625 + t227;
-        let t229 = 0.5 * t220;
-        let t230 = t223 + t229;
-        let t231 = t225 + t230;
-        let t232 = 0.15625 + t231;
-        let c16: bool = t218 <= 1.5;
-        let t233: f64 = if c16 { t232 } else { 1.0 };
-        let c17: bool = t218 <= 0.5;
-        let t234: f64 = if c17 { t218 } else { t233 };
-        let c18: bool = t218 < -0.5;
-        let t235: f64 = if c18 { t228 } else { t234 };
-        let c19: bool = t218 < -1.5;
-        let t236: f64 = if c19 { -1.0 } else { t235 };
-        let t237 = -t236;
-        let t238 = t20 + t172;
+        let c18: bool = t218 <= 0.5;
+        let c19: bool = t218 <= 1.5;
+        let t220: f64 = if c16 {
+            -1.0
+        } else {
+            let t221 = t219 * t219;
+            let t222 = t218 * t219;
+            let t223 = -2.0 * t222;
+            let t224: f64 = if c17 {
+                let t225 = -0.5 * t221;
+                let t226 = t225 + t223;
+                let t227 = -2.25 * t219;
+                let t228 = t226 + t227;
+                let t229 = -0.15625 + t228;
+                t229
+            } else {
+                let t230: f64 = if c18 {
+                    t218
+                } else {
+                    let t231: f64 = if c19 {
+                        let t232 = 2.25 * t219;
+                        let t233 = 0.5 * t221;
+                        let t234 = t223 + t233;
+                        let t235 = t232 + t234;
+                        let t236 = 0.15625 + t235;
+                        t236
+                    } else {
+                        1.0
+                    };
+                    t231
+                };
+                t230
+            };
+            t224
+        };
+        let t237 = -t220;
+        let c20: bool = (t172 >= -1.0) && (c14);
+        let t238 = t8 + t172;
         let t239 = 1.0 / t238;
-        let t240 = t198 * t239;
+        let t240 = t181 * t239;
         let t241 = 1.0 + t240;
         let t242 = 1.0 / t241;
-        let c20: bool = (t172 >= -1.0) && (c13);
         let t243: f64 = if c20 { 1.0 } else { t242 };
         let t244 = params.k * t243;
-        let t245 = t20 * t244;
+        let t245 = t8 * t244;
         let t246 = 1.0 / t217;
         let t247 = t245 * t246;
         let t248 = t237 - t247;
-        let t249 = t32 * t172;
+        let t249 = t21 * t172;
         let t250 = t246 * t249;
         let t251 = t248 - t250;
         let t252 = p_star[2][0] + t251;
         let t253 = state.v[1] - p_star[1][1];
+        let c21: bool = t253 < -2.0;
         let t254 = t253 * t253;
         let t255 = t253 * t254;
         let t256 = 4.0 * t255;
-        let t257 = 18.0 * t254;
-        let t258 = t256 + t257;
-        let t259 = 28.0 * t253;
-        let t260 = t258 + t259;
-        let t261 = 15.0 + t260;
-        let t262 = 0.041666666666666664 * t261;
-        let t263 = 1.0 + t253;
-        let t264 = t263 * t263;
-        let t265 = t264 * t264;
-        let t266 = -0.041666666666666664 * t265;
-        let t267 = -1.0 + t253;
-        let t268 = t267 * t267;
-        let t269 = t268 * t268;
-        let t270 = 0.041666666666666664 * t269;
-        let t271 = -18.0 * t254;
-        let t272 = t256 + t271;
-        let t273 = t259 + t272;
-        let t274 = -15.0 + t273;
-        let t275 = 0.041666666666666664 * t274;
-        let c21: bool = t253 <= 2.0;
-        let t276: f64 = if c21 { t270 } else { t275 };
-        let c22: bool = t253 <= 1.0;
-        let t277: f64 = if c22 { 0.0 } else { t276 };
-        let c23: bool = t253 < -1.0;
-        let t278: f64 = if c23 { t266 } else { t277 };
-        let c24: bool = t253 < -2.0;
-        let t279: f64 = if c24 { t262 } else { t278 };
-        let t280 = t253 + t279;
+        let t257 = 28.0 * t253;
+        let c22: bool = t253 < -1.0;
+        let t258 = 1.0 + t253;
+        let t259 = t258 * t258;
+        let c23: bool = t253 <= 1.0;
+        let c24: bool = t253 <= 2.0;
+        let t260 = -1.0 + t253;
+        let t261 = t260 * t260;
+        let t262: f64 = if c21 {
+            let t263 = 18.0 * t254;
+            let t264 = t256 + t263;
+            let t265 = t264 + t257;
+            let t266 = 15.0 + t265;
+            let t267 = 0.041666666666666664 * t266;
+            t267
+        } else {
+            let t268: f64 = if c22 {
+                let t269 = t259 * t259;
+                let t270 = -0.041666666666666664 * t269;
+                t270
+            } else {
+                let t271: f64 = if c23 {
+                    0.0
+                } else {
+                    let t272: f64 = if c24 {
+                        let t273 = t261 * t261;
+                        let t274 = 0.041666666666666664 * t273;
+                        t274
+                    } else {
+                        let t275 = -18.0 * t254;
+                        let t276 = t256 + t275;
+                        let t277 = t257 + t276;
+                        let t278 = -15.0 + t277;
+                        let t279 = 0.041666666666666664 * t278;
+                        t279
+                    };
+                    t272
+                };
+                t271
+            };
+            t268
+        };
+        let t280 = t253 + t262;
         let t281 = 12.0 * t254;
-        let t282 = 36.0 * t253;
-        let t283 = t281 + t282;
-        let t284 = 28.0 + t283;
-        let t285 = 0.041666666666666664 * t284;
-        let t286 = t263 * t264;
-        let t287 = -0.16666666666666666 * t286;
-        let t288 = t267 * t268;
-        let t289 = 0.16666666666666666 * t288;
-        let t290 = -36.0 * t253;
-        let t291 = t281 + t290;
-        let t292 = 28.0 + t291;
-        let t293 = 0.041666666666666664 * t292;
-        let t294: f64 = if c21 { t289 } else { t293 };
-        let t295: f64 = if c22 { 0.0 } else { t294 };
-        let t296: f64 = if c23 { t287 } else { t295 };
-        let t297: f64 = if c24 { t285 } else { t296 };
-        let t298 = 1.0 + t297;
-        let t299 = t50 + t280;
+        let t282: f64 = if c21 {
+            let t283 = 36.0 * t253;
+            let t284 = t281 + t283;
+            let t285 = 28.0 + t284;
+            let t286 = 0.041666666666666664 * t285;
+            t286
+        } else {
+            let t287: f64 = if c22 {
+                let t288 = t258 * t259;
+                let t289 = -0.16666666666666666 * t288;
+                t289
+            } else {
+                let t290: f64 = if c23 {
+                    0.0
+                } else {
+                    let t291: f64 = if c24 {
+                        let t292 = t260 * t261;
+                        let t293 = 0.16666666666666666 * t292;
+                        t293
+                    } else {
+                        let t294 = -36.0 * t253;
+                        let t295 = t281 + t294;
+                        let t296 = 28.0 + t295;
+                        let t297 = 0.041666666666666664 * t296;
+                        t297
+                    };
+                    t291
+                };
+                t290
+            };
+            t287
+        };
+        let t298 = 1.0 + t282;
+        let t299 = t38 + t280;
+        let c25: bool = t299 < -1.5;
+        let c26: bool = t299 < -0.5;
         let t300 = t299 * t299;
-        let t301 = t300 * t300;
-        let t302 = -0.5 * t301;
-        let t303 = t299 * t300;
-        let t304 = -2.0 * t303;
-        let t305 = t302 + t304;
-        let t306 = 2.25 * t300;
-        let t307 = -2.25 * t300;
-        let t308 = t305 + t307;
-        let t309 = -0.15625 + t308;
-        let t310 = 0.5 * t301;
-        let t311 = t304 + t310;
-        let t312 = t306 + t311;
-        let t313 = 0.15625 + t312;
-        let c25: bool = t299 <= 1.5;
-        let t314: f64 = if c25 { t313 } else { 1.0 };
-        let c26: bool = t299 <= 0.5;
-        let t315: f64 = if c26 { t299 } else { t314 };
-        let c27: bool = t299 < -0.5;
-        let t316: f64 = if c27 { t309 } else { t315 };
-        let c28: bool = t299 < -1.5;
-        let t317: f64 = if c28 { -1.0 } else { t316 };
-        let t318 = -t317;
-        let t319 = t50 + t253;
+        let c27: bool = t299 <= 0.5;
+        let c28: bool = t299 <= 1.5;
+        let t301: f64 = if c25 {
+            -1.0
+        } else {
+            let t302 = t300 * t300;
+            let t303 = t299 * t300;
+            let t304 = -2.0 * t303;
+            let t305: f64 = if c26 {
+                let t306 = -0.5 * t302;
+                let t307 = t306 + t304;
+                let t308 = -2.25 * t300;
+                let t309 = t307 + t308;
+                let t310 = -0.15625 + t309;
+                t310
+            } else {
+                let t311: f64 = if c27 {
+                    t299
+                } else {
+                    let t312: f64 = if c28 {
+                        let t313 = 2.25 * t300;
+                        let t314 = 0.5 * t302;
+                        let t315 = t304 + t314;
+                        let t316 = t313 + t315;
+                        let t317 = 0.15625 + t316;
+                        t317
+                    } else {
+                        1.0
+                    };
+                    t312
+                };
+                t311
+            };
+            t305
+        };
+        let t318 = -t301;
+        let c29: bool = (t253 >= -1.0) && (c23);
+        let t319 = t38 + t253;
         let t320 = 1.0 / t319;
-        let t321 = t279 * t320;
+        let t321 = t262 * t320;
         let t322 = 1.0 + t321;
         let t323 = 1.0 / t322;
-        let c29: bool = (t253 >= -1.0) && (c22);
         let t324: f64 = if c29 { 1.0 } else { t323 };
         let t325 = params.k * t324;
-        let t326 = t50 * t325;
+        let t326 = t38 * t325;
         let t327 = 1.0 / t298;
         let t328 = t326 * t327;
         let t329 = t318 - t328;
-        let t330 = t62 * t253;
+        let t330 = t51 * t253;
         let t331 = t327 * t330;
         let t332 = t329 - t331;
         let t333 = p_star[2][1] + t332;
         let t334 = state.v[2] - p_star[1][2];
+        let c30: bool = t334 < -2.0;
         let t335 = t334 * t334;
         let t336 = t334 * t335;
         let t337 = 4.0 * t336;
-        let t338 = 18.0 * t335;
-        let t339 = t337 + t338;
-        let t340 = 28.0 * t334;
-        let t341 = t339 + t340;
-        let t342 = 15.0 + t341;
-        let t343 = 0.041666666666666664 * t342;
-        let t344 = 1.0 + t334;
-        let t345 = t344 * t344;
-        let t346 = t345 * t345;
-        let t347 = -0.041666666666666664 * t346;
-        let t348 = -1.0 + t334;
-        let t349 = t348 * t348;
-        let t350 = t349 * t349;
-        let t351 = 0.041666666666666664 * t350;
-        let t352 = -18.0 * t335;
-        let t353 = t337 + t352;
-        let t354 = t340 + t353;
-        let t355 = -15.0 + t354;
-        let t356 = 0.041666666666666664 * t355;
-        let c30: bool = t334 <= 2.0;
-        let t357: f64 = if c30 { t351 } else { t356 };
-        let c31: bool = t334 <= 1.0;
-        let t358: f64 = if c31 { 0.0 } else { t357 };
-        let c32: bool = t334 < -1.0;
-        let t359: f64 = if c32 { t347 } else { t358 };
-        let c33: bool = t334 < -2.0;
-        let t360: f64 = if c33 { t343 } else { t359 };
-        let t361 = t334 + t360;
+        let t338 = 28.0 * t334;
+        let c31: bool = t334 < -1.0;
+        let t339 = 1.0 + t334;
+        let t340 = t339 * t339;
+        let c32: bool = t334 <= 1.0;
+        let c33: bool = t334 <= 2.0;
+        let t341 = -1.0 + t334;
+        let t342 = t341 * t341;
+        let t343: f64 = if c30 {
+            let t344 = 18.0 * t335;
+            let t345 = t337 + t344;
+            let t346 = t345 + t338;
+            let t347 = 15.0 + t346;
+            let t348 = 0.041666666666666664 * t347;
+            t348
+        } else {
+            let t349: f64 = if c31 {
+                let t350 = t340 * t340;
+                let t351 = -0.041666666666666664 * t350;
+                t351
+            } else {
+                let t352: f64 = if c32 {
+                    0.0
+                } else {
+                    let t353: f64 = if c33 {
+                        let t354 = t342 * t342;
+                        let t355 = 0.041666666666666664 * t354;
+                        t355
+                    } else {
+                        let t356 = -18.0 * t335;
+                        let t357 = t337 + t356;
+                        let t358 = t338 + t357;
+                        let t359 = -15.0 + t358;
+                        let t360 = 0.041666666666666664 * t359;
+                        t360
+                    };
+                    t353
+                };
+                t352
+            };
+            t349
+        };
+        let t361 = t334 + t343;
         let t362 = 12.0 * t335;
-        let t363 = 36.0 * t334;
-        let t364 = t362 + t363;
-        let t365 = 28.0 + t364;
-        let t366 = 0.041666666666666664 * t365;
-        let t367 = t344 * t345;
-        let t368 = -0.16666666666666666 * t367;
-        let t369 = t348 * t349;
-        let t370 = 0.16666666666666666 * t369;
-        let t371 = -36.0 * t334;
-        let t372 = t362 + t371;
-        let t373 = 28.0 + t372;
-        let t374 = 0.041666666666666664 * t373;
-        let t375: f64 = if c30 { t370 } else { t374 };
-        let t376: f64 = if c31 { 0.0 } else { t375 };
-        let t377: f64 = if c32 { t368 } else { t376 };
-        let t378: f64 = if c33 { t366 } else { t377 };
-        let t379 = 1.0 + t378;
-        let t380 = t80 + t361;
+        let t363: f64 = if c30 {
+            let t364 = 36.0 * t334;
+            let t365 = t362 + t364;
+            let t366 = 28.0 + t365;
+            let t367 = 0.041666666666666664 * t366;
+            t367
+        } else {
+            let t368: f64 = if c31 {
+                let t369 = t339 * t340;
+                let t370 = -0.16666666666666666 * t369;
+                t370
+            } else {
+                let t371: f64 = if c32 {
+                    0.0
+                } else {
+                    let t372: f64 = if c33 {
+                        let t373 = t341 * t342;
+                        let t374 = 0.16666666666666666 * t373;
+                        t374
+                    } else {
+                        let t375 = -36.0 * t334;
+                        let t376 = t362 + t375;
+                        let t377 = 28.0 + t376;
+                        let t378 = 0.041666666666666664 * t377;
+                        t378
+                    };
+                    t372
+                };
+                t371
+            };
+            t368
+        };
+        let t379 = 1.0 + t363;
+        let t380 = t68 + t361;
+        let c34: bool = t380 < -1.5;
+        let c35: bool = t380 < -0.5;
         let t381 = t380 * t380;
-        let t382 = t381 * t381;
-        let t383 = -0.5 * t382;
-        let t384 = t380 * t381;
-        let t385 = -2.0 * t384;
-        let t386 = t383 + t385;
-        let t387 = 2.25 * t381;
-        let t388 = -2.25 * t381;
-        let t389 = t386 + t388;
-        let t390 = -0.15625 + t389;
-        let t391 = 0.5 * t382;
-        let t392 = t385 + t391;
-        let t393 = t387 + t392;
-        let t394 = 0.15625 + t393;
-        let c34: bool = t380 <= 1.5;
-        let t395: f64 = if c34 { t394 } else { 1.0 };
-        let c35: bool = t380 <= 0.5;
-        let t396: f64 = if c35 { t380 } else { t395 };
-        let c36: bool = t380 < -0.5;
-        let t397: f64 = if c36 { t390 } else { t396 };
-        let c37: bool = t380 < -1.5;
-        let t398: f64 = if c37 { -1.0 } else { t397 };
-        let t399 = -t398;
-        let t400 = t80 + t334;
+        let c36: bool = t380 <= 0.5;
+        let c37: bool = t380 <= 1.5;
+        let t382: f64 = if c34 {
+            -1.0
+        } else {
+            let t383 = t381 * t381;
+            let t384 = t380 * t381;
+            let t385 = -2.0 * t384;
+            let t386: f64 = if c35 {
+                let t387 = -0.5 * t383;
+                let t388 = t387 + t385;
+                let t389 = -2.25 * t381;
+                let t390 = t388 + t389;
+                let t391 = -0.15625 + t390;
+                t391
+            } else {
+                let t392: f64 = if c36 {
+                    t380
+                } else {
+                    let t393: f64 = if c37 {
+                        let t394 = 2.25 * t381;
+                        let t395 = 0.5 * t383;
+                        let t396 = t385 + t395;
+                        let t397 = t394 + t396;
+                        let t398 = 0.15625 + t397;
+                        t398
+                    } else {
+                        1.0
+                    };
+                    t393
+                };
+                t392
+            };
+            t386
+        };
+        let t399 = -t382;
+        let c38: bool = (t334 >= -1.0) && (c32);
+        let t400 = t68 + t334;
         let t401 = 1.0 / t400;
-        let t402 = t360 * t401;
+        let t402 = t343 * t401;
         let t403 = 1.0 + t402;
         let t404 = 1.0 / t403;
-        let c38: bool = (t334 >= -1.0) && (c31);
         let t405: f64 = if c38 { 1.0 } else { t404 };
         let t406 = params.k * t405;
-        let t407 = t80 * t406;
+        let t407 = t68 * t406;
         let t408 = 1.0 / t379;
         let t409 = t407 * t408;
         let t410 = t399 - t409;
-        let t411 = t92 * t334;
+        let t411 = t81 * t334;
         let t412 = t408 * t411;
         let t413 = t410 - t412;
         let t414 = params.g + t413;
@@ -1144,128 +1432,212 @@ pub mod bounded_thesis {
         let t430 = t415 * t427;
         let t431 = t0 * t172;
         let t432 = t3 * t431;
-        let t433 = 2.0 * t432;
-        let t434 = -2.0 * t432;
-        let t435 = t3 * t172;
-        let t436 = t0 * t431;
-        let t437 = 2.0 * t436;
-        let t438 = t435 + t437;
-        let t439 = -2.0 * t438;
-        let t440 = t434 + t439;
-        let t441 = 4.5 * t431;
-        let t442 = -4.5 * t431;
-        let t443 = t440 + t442;
-        let t444 = t433 + t439;
-        let t445 = t441 + t444;
-        let t446: f64 = if c0 { t445 } else { 0.0 };
-        let t447: f64 = if c1 { t172 } else { t446 };
-        let t448: f64 = if c2 { t443 } else { t447 };
-        let t449: f64 = if c3 { 0.0 } else { t448 };
-        let t450 = 2.0 * t438;
-        let t451 = -12.0 * t431;
-        let t452 = t439 + t451;
-        let t453 = 4.5 * t172;
-        let t454 = -4.5 * t172;
-        let t455 = t452 + t454;
-        let t456 = t450 + t451;
-        let t457 = t453 + t456;
-        let t458: f64 = if c0 { t457 } else { 0.0 };
-        let t459: f64 = if c1 { 0.0 } else { t458 };
-        let t460: f64 = if c2 { t455 } else { t459 };
-        let t461: f64 = if c3 { 0.0 } else { t460 };
-        let t462 = t239 * t239;
-        let t463 = t242 * t242;
-        let t464 = t244 * t449;
-        let t465 = t246 * t246;
-        let t466 = t172 * t461;
-        let t467 = state.rot[2] * t420;
-        let t468 = t467 - p_star[2][0];
-        let t469 = t172 * t468;
-        let t470 = t173 * t468;
-        let t471 = t172 * t469;
-        let t472 = 2.0 * t471;
-        let t473 = t470 + t472;
-        let t474 = 4.0 * t473;
-        let t475 = 36.0 * t469;
-        let t476 = t474 + t475;
-        let t477 = 28.0 * t468;
-        let t478 = t476 + t477;
-        let t479 = 0.041666666666666664 * t478;
-        let t480 = t182 * t468;
-        let t481 = t183 * t480;
-        let t482 = -0.16666666666666666 * t481;
-        let t483 = t186 * t468;
-        let t484 = t187 * t483;
-        let t485 = 0.16666666666666666 * t484;
-        let t486 = -36.0 * t469;
-        let t487 = t474 + t486;
-        let t488 = t477 + t487;
-        let t489 = 0.041666666666666664 * t488;
-        let t490: f64 = if c12 { t485 } else { t489 };
-        let t491: f64 = if c13 { 0.0 } else { t490 };
-        let t492: f64 = if c14 { t482 } else { t491 };
-        let t493: f64 = if c15 { t479 } else { t492 };
-        let t494 = t468 + t493;
-        let t495 = 24.0 * t469;
-        let t496 = 36.0 * t468;
-        let t497 = t495 + t496;
-        let t498 = 0.041666666666666664 * t497;
-        let t499 = t183 * t468;
-        let t500 = t182 * t480;
-        let t501 = 2.0 * t500;
-        let t502 = t499 + t501;
-        let t503 = -0.16666666666666666 * t502;
-        let t504 = t187 * t468;
-        let t505 = t186 * t483;
-        let t506 = 2.0 * t505;
-        let t507 = t504 + t506;
-        let t508 = 0.16666666666666666 * t507;
-        let t509 = -36.0 * t468;
-        let t510 = t495 + t509;
-        let t511 = 0.041666666666666664 * t510;
-        let t512: f64 = if c12 { t508 } else { t511 };
-        let t513: f64 = if c13 { 0.0 } else { t512 };
-        let t514: f64 = if c14 { t503 } else { t513 };
-        let t515: f64 = if c15 { t498 } else { t514 };
-        let t516 = t449 + t494;
-        let t517 = t218 * t516;
-        let t518 = t219 * t517;
-        let t519 = 2.0 * t518;
-        let t520 = -2.0 * t518;
-        let t521 = t219 * t516;
-        let t522 = t218 * t517;
-        let t523 = 2.0 * t522;
-        let t524 = t521 + t523;
-        let t525 = -2.0 * t524;
-        let t526 = t520 + t525;
-        let t527 = 4.5 * t517;
-        let t528 = -4.5 * t517;
-        let t529 = t526 + t528;
-        let t530 = t519 + t525;
-        let t531 = t527 + t530;
-        let t532: f64 = if c16 { t531 } else { 0.0 };
-        let t533: f64 = if c17 { t516 } else { t532 };
-        let t534: f64 = if c18 { t529 } else { t533 };
-        let t535: f64 = if c19 { 0.0 } else { t534 };
-        let t536 = -t535;
-        let t537 = t449 + t468;
-        let t538 = t462 * t537;
-        let t539 = t239 * t493;
-        let t540 = t198 * t538;
-        let t541 = t539 - t540;
-        let t542 = t463 * t541;
-        let t543 = -t542;
-        let t544: f64 = if c20 { 0.0 } else { t543 };
-        let t545 = params.k * t544;
-        let t546 = t20 * t545;
-        let t547 = t464 + t546;
-        let t548 = t465 * t515;
+        let t433 = -2.0 * t432;
+        let t434 = t3 * t172;
+        let t435 = t0 * t431;
+        let t436 = 2.0 * t435;
+        let t437 = t434 + t436;
+        let t438 = -2.0 * t437;
+        let t439: f64 = if c0 {
+            0.0
+        } else {
+            let t440: f64 = if c1 {
+                let t441 = t433 + t438;
+                let t442 = -4.5 * t431;
+                let t443 = t441 + t442;
+                t443
+            } else {
+                let t444: f64 = if c2 {
+                    t172
+                } else {
+                    let t445: f64 = if c3 {
+                        let t446 = 2.0 * t432;
+                        let t447 = 4.5 * t431;
+                        let t448 = t446 + t438;
+                        let t449 = t447 + t448;
+                        t449
+                    } else {
+                        0.0
+                    };
+                    t445
+                };
+                t444
+            };
+            t440
+        };
+        let t450: f64 = if c0 {
+            0.0
+        } else {
+            let t451 = -12.0 * t431;
+            let t452: f64 = if c1 {
+                let t453 = t438 + t451;
+                let t454 = -4.5 * t172;
+                let t455 = t453 + t454;
+                t455
+            } else {
+                let t456: f64 = if c2 {
+                    0.0
+                } else {
+                    let t457: f64 = if c3 {
+                        let t458 = 2.0 * t437;
+                        let t459 = 4.5 * t172;
+                        let t460 = t458 + t451;
+                        let t461 = t459 + t460;
+                        t461
+                    } else {
+                        0.0
+                    };
+                    t457
+                };
+                t456
+            };
+            t452
+        };
+        let t462 = t244 * t439;
+        let t463 = t246 * t246;
+        let t464 = t172 * t450;
+        let t465 = state.rot[2] * t420;
+        let t466 = t465 - p_star[2][0];
+        let t467 = t172 * t466;
+        let t468 = t173 * t466;
+        let t469 = t172 * t467;
+        let t470 = 2.0 * t469;
+        let t471 = t468 + t470;
+        let t472 = 4.0 * t471;
+        let t473 = 28.0 * t466;
+        let t474 = t177 * t466;
+        let t475 = t179 * t466;
+        let t476: f64 = if c12 {
+            let t477 = 36.0 * t467;
+            let t478 = t472 + t477;
+            let t479 = t478 + t473;
+            let t480 = 0.041666666666666664 * t479;
+            t480
+        } else {
+            let t481: f64 = if c13 {
+                let t482 = t178 * t474;
+                let t483 = -0.16666666666666666 * t482;
+                t483
+            } else {
+                let t484: f64 = if c14 {
+                    0.0
+                } else {
+                    let t485: f64 = if c15 {
+                        let t486 = t180 * t475;
+                        let t487 = 0.16666666666666666 * t486;
+                        t487
+                    } else {
+                        let t488 = -36.0 * t467;
+                        let t489 = t472 + t488;
+                        let t490 = t473 + t489;
+                        let t491 = 0.041666666666666664 * t490;
+                        t491
+                    };
+                    t485
+                };
+                t484
+            };
+            t481
+        };
+        let t492 = t466 + t476;
+        let t493 = 24.0 * t467;
+        let t494: f64 = if c12 {
+            let t495 = 36.0 * t466;
+            let t496 = t493 + t495;
+            let t497 = 0.041666666666666664 * t496;
+            t497
+        } else {
+            let t498: f64 = if c13 {
+                let t499 = t178 * t466;
+                let t500 = t177 * t474;
+                let t501 = 2.0 * t500;
+                let t502 = t499 + t501;
+                let t503 = -0.16666666666666666 * t502;
+                t503
+            } else {
+                let t504: f64 = if c14 {
+                    0.0
+                } else {
+                    let t505: f64 = if c15 {
+                        let t506 = t180 * t466;
+                        let t507 = t179 * t475;
+                        let t508 = 2.0 * t507;
+                        let t509 = t506 + t508;
+                        let t510 = 0.16666666666666666 * t509;
+                        t510
+                    } else {
+                        let t511 = -36.0 * t466;
+                        let t512 = t493 + t511;
+                        let t513 = 0.041666666666666664 * t512;
+                        t513
+                    };
+                    t505
+                };
+                t504
+            };
+            t498
+        };
+        let t514 = t439 + t492;
+        let t515 = t218 * t514;
+        let t516: f64 = if c16 {
+            0.0
+        } else {
+            let t517 = t219 * t515;
+            let t518 = t219 * t514;
+            let t519 = t218 * t515;
+            let t520 = 2.0 * t519;
+            let t521 = t518 + t520;
+            let t522 = -2.0 * t521;
+            let t523: f64 = if c17 {
+                let t524 = -2.0 * t517;
+                let t525 = t524 + t522;
+                let t526 = -4.5 * t515;
+                let t527 = t525 + t526;
+                t527
+            } else {
+                let t528: f64 = if c18 {
+                    t514
+                } else {
+                    let t529: f64 = if c19 {
+                        let t530 = 2.0 * t517;
+                        let t531 = 4.5 * t515;
+                        let t532 = t530 + t522;
+                        let t533 = t531 + t532;
+                        t533
+                    } else {
+                        0.0
+                    };
+                    t529
+                };
+                t528
+            };
+            t523
+        };
+        let t534 = -t516;
+        let t535: f64 = if c20 {
+            0.0
+        } else {
+            let t536 = t239 * t239;
+            let t537 = t242 * t242;
+            let t538 = t439 + t466;
+            let t539 = t536 * t538;
+            let t540 = t239 * t476;
+            let t541 = t181 * t539;
+            let t542 = t540 - t541;
+            let t543 = t537 * t542;
+            let t544 = -t543;
+            t544
+        };
+        let t545 = params.k * t535;
+        let t546 = t8 * t545;
+        let t547 = t462 + t546;
+        let t548 = t463 * t494;
         let t549 = t246 * t547;
         let t550 = t245 * t548;
         let t551 = t549 - t550;
-        let t552 = t536 - t551;
-        let t553 = t32 * t468;
-        let t554 = t466 + t553;
+        let t552 = t534 - t551;
+        let t553 = t21 * t466;
+        let t554 = t464 + t553;
         let t555 = t249 * t548;
         let t556 = t246 * t554;
         let t557 = t556 - t555;
@@ -1273,128 +1645,212 @@ pub mod bounded_thesis {
         let t559 = p_star[3][0] + t558;
         let t560 = t1 * t253;
         let t561 = t33 * t560;
-        let t562 = 2.0 * t561;
-        let t563 = -2.0 * t561;
-        let t564 = t33 * t253;
-        let t565 = t1 * t560;
-        let t566 = 2.0 * t565;
-        let t567 = t564 + t566;
-        let t568 = -2.0 * t567;
-        let t569 = t563 + t568;
-        let t570 = 4.5 * t560;
-        let t571 = -4.5 * t560;
-        let t572 = t569 + t571;
-        let t573 = t562 + t568;
-        let t574 = t570 + t573;
-        let t575: f64 = if c4 { t574 } else { 0.0 };
-        let t576: f64 = if c5 { t253 } else { t575 };
-        let t577: f64 = if c6 { t572 } else { t576 };
-        let t578: f64 = if c7 { 0.0 } else { t577 };
-        let t579 = 2.0 * t567;
-        let t580 = -12.0 * t560;
-        let t581 = t568 + t580;
-        let t582 = 4.5 * t253;
-        let t583 = -4.5 * t253;
-        let t584 = t581 + t583;
-        let t585 = t579 + t580;
-        let t586 = t582 + t585;
-        let t587: f64 = if c4 { t586 } else { 0.0 };
-        let t588: f64 = if c5 { 0.0 } else { t587 };
-        let t589: f64 = if c6 { t584 } else { t588 };
-        let t590: f64 = if c7 { 0.0 } else { t589 };
-        let t591 = t320 * t320;
-        let t592 = t323 * t323;
-        let t593 = t325 * t578;
-        let t594 = t327 * t327;
-        let t595 = t253 * t590;
-        let t596 = state.rot[5] * t420;
-        let t597 = t596 - p_star[2][1];
-        let t598 = t253 * t597;
-        let t599 = t254 * t597;
-        let t600 = t253 * t598;
-        let t601 = 2.0 * t600;
-        let t602 = t599 + t601;
-        let t603 = 4.0 * t602;
-        let t604 = 36.0 * t598;
-        let t605 = t603 + t604;
-        let t606 = 28.0 * t597;
-        let t607 = t605 + t606;
-        let t608 = 0.041666666666666664 * t607;
-        let t609 = t263 * t597;
-        let t610 = t264 * t609;
-        let t611 = -0.16666666666666666 * t610;
-        let t612 = t267 * t597;
-        let t613 = t268 * t612;
-        let t614 = 0.16666666666666666 * t613;
-        let t615 = -36.0 * t598;
-        let t616 = t603 + t615;
-        let t617 = t606 + t616;
-        let t618 = 0.041666666666666664 * t617;
-        let t619: f64 = if c21 { t614 } else { t618 };
-        let t620: f64 = if c22 { 0.0 } else { t619 };
-        let t621: f64 = if c23 { t611 } else { t620 };
-        let t622: f64 = if c24 { t608 } else { t621 };
-        let t623 = t597 + t622;
-        let t624 = 24.0 * t598;
-        let t625 = 36.0 * t597;
-        let t626 = t624 + t625;
-        let t627 = 0.041666666666666664 * t626;
-        let t628 = t264 * t597;
-        let t629 = t263 * t609;
-        let t630 = 2.0 * t629;
-        let t631 = t628 + t630;
-        let t632 = -0.16666666666666666 * t631;
-        let t633 = t268 * t597;
-        let t634 = t267 * t612;
-        let t635 = 2.0 * t634;
-        let t636 = t633 + t635;
-        let t637 = 0.16666666666666666 * t636;
-        let t638 = -36.0 * t597;
-        let t639 = t624 + t638;
-        let t640 = 0.041666666666666664 * t639;
-        let t641: f64 = if c21 { t637 } else { t640 };
-        let t642: f64 = if c22 { 0.0 } else { t641 };
-        let t643: f64 = if c23 { t632 } else { t642 };
-        let t644: f64 = if c24 { t627 } else { t643 };
-        let t645 = t578 + t623;
-        let t646 = t299 * t645;
-        let t647 = t300 * t646;
-        let t648 = 2.0 * t647;
-        let t649 = -2.0 * t647;
-        let t650 = t300 * t645;
-        let t651 = t299 * t646;
-        let t652 = 2.0 * t651;
-        let t653 = t650 + t652;
-        let t654 = -2.0 * t653;
-        let t655 = t649 + t654;
-        let t656 = 4.5 * t646;
-        let t657 = -4.5 * t646;
-        let t658 = t655 + t657;
-        let t659 = t648 + t654;
-        let t660 = t656 + t659;
-        let t661: f64 = if c25 { t660 } else { 0.0 };
-        let t662: f64 = if c26 { t645 } else { t661 };
-        let t663: f64 = if c27 { t658 } else { t662 };
-        let t664: f64 = if c28 { 0.0 } else { t663 };
-        let t665 = -t664;
-        let t666 = t578 + t597;
-        let t667 = t591 * t666;
-        let t668 = t320 * t622;
-        let t669 = t279 * t667;
-        let t670 = t668 - t669;
-        let t671 = t592 * t670;
-        let t672 = -t671;
-        let t673: f64 = if c29 { 0.0 } else { t672 };
-        let t674 = params.k * t673;
-        let t675 = t50 * t674;
-        let t676 = t593 + t675;
-        let t677 = t594 * t644;
+        let t562 = -2.0 * t561;
+        let t563 = t33 * t253;
+        let t564 = t1 * t560;
+        let t565 = 2.0 * t564;
+        let t566 = t563 + t565;
+        let t567 = -2.0 * t566;
+        let t568: f64 = if c4 {
+            0.0
+        } else {
+            let t569: f64 = if c5 {
+                let t570 = t562 + t567;
+                let t571 = -4.5 * t560;
+                let t572 = t570 + t571;
+                t572
+            } else {
+                let t573: f64 = if c6 {
+                    t253
+                } else {
+                    let t574: f64 = if c7 {
+                        let t575 = 2.0 * t561;
+                        let t576 = 4.5 * t560;
+                        let t577 = t575 + t567;
+                        let t578 = t576 + t577;
+                        t578
+                    } else {
+                        0.0
+                    };
+                    t574
+                };
+                t573
+            };
+            t569
+        };
+        let t579: f64 = if c4 {
+            0.0
+        } else {
+            let t580 = -12.0 * t560;
+            let t581: f64 = if c5 {
+                let t582 = t567 + t580;
+                let t583 = -4.5 * t253;
+                let t584 = t582 + t583;
+                t584
+            } else {
+                let t585: f64 = if c6 {
+                    0.0
+                } else {
+                    let t586: f64 = if c7 {
+                        let t587 = 2.0 * t566;
+                        let t588 = 4.5 * t253;
+                        let t589 = t587 + t580;
+                        let t590 = t588 + t589;
+                        t590
+                    } else {
+                        0.0
+                    };
+                    t586
+                };
+                t585
+            };
+            t581
+        };
+        let t591 = t325 * t568;
+        let t592 = t327 * t327;
+        let t593 = t253 * t579;
+        let t594 = state.rot[5] * t420;
+        let t595 = t594 - p_star[2][1];
+        let t596 = t253 * t595;
+        let t597 = t254 * t595;
+        let t598 = t253 * t596;
+        let t599 = 2.0 * t598;
+        let t600 = t597 + t599;
+        let t601 = 4.0 * t600;
+        let t602 = 28.0 * t595;
+        let t603 = t258 * t595;
+        let t604 = t260 * t595;
+        let t605: f64 = if c21 {
+            let t606 = 36.0 * t596;
+            let t607 = t601 + t606;
+            let t608 = t607 + t602;
+            let t609 = 0.041666666666666664 * t608;
+            t609
+        } else {
+            let t610: f64 = if c22 {
+                let t611 = t259 * t603;
+                let t612 = -0.16666666666666666 * t611;
+                t612
+            } else {
+                let t613: f64 = if c23 {
+                    0.0
+                } else {
+                    let t614: f64 = if c24 {
+                        let t615 = t261 * t604;
+                        let t616 = 0.16666666666666666 * t615;
+                        t616
+                    } else {
+                        let t617 = -36.0 * t596;
+                        let t618 = t601 + t617;
+                        let t619 = t602 + t618;
+                        let t620 = 0.041666666666666664 * t619;
+                        t620
+                    };
+                    t614
+                };
+                t613
+            };
+            t610
+        };
+        let t621 = t595 + t605;
+        let t622 = 24.0 * t596;
+        let t623: f64 = if c21 {
+            let t624 = 36.0 * t595;
+            let t625 = t622 + t624;
+            let t626 = 0.041666666666666664 * t625;
+            t626
+        } else {
+            let t627: f64 = if c22 {
+                let t628 = t259 * t595;
+                let t629 = t258 * t603;
+                let t630 = 2.0 * t629;
+                let t631 = t628 + t630;
+                let t632 = -0.16666666666666666 * t631;
+                t632
+            } else {
+                let t633: f64 = if c23 {
+                    0.0
+                } else {
+                    let t634: f64 = if c24 {
+                        let t635 = t261 * t595;
+                        let t636 = t260 * t604;
+                        let t637 = 2.0 * t636;
+                        let t638 = t635 + t637;
+                        let t639 = 0.16666666666666666 * t638;
+                        t639
+                    } else {
+                        let t640 = -36.0 * t595;
+                        let t641 = t622 + t640;
+                        let t642 = 0.041666666666666664 * t641;
+                        t642
+                    };
+                    t634
+                };
+                t633
+            };
+            t627
+        };
+        let t643 = t568 + t621;
+        let t644 = t299 * t643;
+        let t645: f64 = if c25 {
+            0.0
+        } else {
+            let t646 = t300 * t644;
+            let t647 = t300 * t643;
+            let t648 = t299 * t644;
+            let t649 = 2.0 * t648;
+            let t650 = t647 + t649;
+            let t651 = -2.0 * t650;
+            let t652: f64 = if c26 {
+                let t653 = -2.0 * t646;
+                let t654 = t653 + t651;
+                let t655 = -4.5 * t644;
+                let t656 = t654 + t655;
+                t656
+            } else {
+                let t657: f64 = if c27 {
+                    t643
+                } else {
+                    let t658: f64 = if c28 {
+                        let t659 = 2.0 * t646;
+                        let t660 = 4.5 * t644;
+                        let t661 = t659 + t651;
+                        let t662 = t660 + t661;
+                        t662
+                    } else {
+                        0.0
+                    };
+                    t658
+                };
+                t657
+            };
+            t652
+        };
+        let t663 = -t645;
+        let t664: f64 = if c29 {
+            0.0
+        } else {
+            let t665 = t320 * t320;
+            let t666 = t323 * t323;
+            let t667 = t568 + t595;
+            let t668 = t665 * t667;
+            let t669 = t320 * t605;
+            let t670 = t262 * t668;
+            let t671 = t669 - t670;
+            let t672 = t666 * t671;
+            let t673 = -t672;
+            t673
+        };
+        let t674 = params.k * t664;
+        let t675 = t38 * t674;
+        let t676 = t591 + t675;
+        let t677 = t592 * t623;
         let t678 = t327 * t676;
         let t679 = t326 * t677;
         let t680 = t678 - t679;
-        let t681 = t665 - t680;
-        let t682 = t62 * t597;
-        let t683 = t595 + t682;
+        let t681 = t663 - t680;
+        let t682 = t51 * t595;
+        let t683 = t593 + t682;
         let t684 = t330 * t677;
         let t685 = t327 * t683;
         let t686 = t685 - t684;
@@ -1402,129 +1858,213 @@ pub mod bounded_thesis {
         let t688 = p_star[3][1] + t687;
         let t689 = t2 * t334;
         let t690 = t63 * t689;
-        let t691 = 2.0 * t690;
-        let t692 = -2.0 * t690;
-        let t693 = t63 * t334;
-        let t694 = t2 * t689;
-        let t695 = 2.0 * t694;
-        let t696 = t693 + t695;
-        let t697 = -2.0 * t696;
-        let t698 = t692 + t697;
-        let t699 = 4.5 * t689;
-        let t700 = -4.5 * t689;
-        let t701 = t698 + t700;
-        let t702 = t691 + t697;
-        let t703 = t699 + t702;
-        let t704: f64 = if c8 { t703 } else { 0.0 };
-        let t705: f64 = if c9 { t334 } else { t704 };
-        let t706: f64 = if c10 { t701 } else { t705 };
-        let t707: f64 = if c11 { 0.0 } else { t706 };
-        let t708 = 2.0 * t696;
-        let t709 = -12.0 * t689;
-        let t710 = t697 + t709;
-        let t711 = 4.5 * t334;
-        let t712 = -4.5 * t334;
-        let t713 = t710 + t712;
-        let t714 = t708 + t709;
-        let t715 = t711 + t714;
-        let t716: f64 = if c8 { t715 } else { 0.0 };
-        let t717: f64 = if c9 { 0.0 } else { t716 };
-        let t718: f64 = if c10 { t713 } else { t717 };
-        let t719: f64 = if c11 { 0.0 } else { t718 };
-        let t720 = t401 * t401;
-        let t721 = t404 * t404;
-        let t722 = t406 * t707;
-        let t723 = t408 * t408;
-        let t724 = t334 * t719;
-        let t725 = state.rot[8] * t420;
-        let t726 = t725 - params.g;
-        let t727 = t726 - p_star[2][2];
-        let t728 = t334 * t727;
-        let t729 = t335 * t727;
-        let t730 = t334 * t728;
-        let t731 = 2.0 * t730;
-        let t732 = t729 + t731;
-        let t733 = 4.0 * t732;
-        let t734 = 36.0 * t728;
-        let t735 = t733 + t734;
-        let t736 = 28.0 * t727;
-        let t737 = t735 + t736;
-        let t738 = 0.041666666666666664 * t737;
-        let t739 = t344 * t727;
-        let t740 = t345 * t739;
-        let t741 = -0.16666666666666666 * t740;
-        let t742 = t348 * t727;
-        let t743 = t349 * t742;
-        let t744 = 0.16666666666666666 * t743;
-        let t745 = -36.0 * t728;
-        let t746 = t733 + t745;
-        let t747 = t736 + t746;
-        let t748 = 0.041666666666666664 * t747;
-        let t749: f64 = if c30 { t744 } else { t748 };
-        let t750: f64 = if c31 { 0.0 } else { t749 };
-        let t751: f64 = if c32 { t741 } else { t750 };
-        let t752: f64 = if c33 { t738 } else { t751 };
-        let t753 = t727 + t752;
-        let t754 = 24.0 * t728;
-        let t755 = 36.0 * t727;
-        let t756 = t754 + t755;
-        let t757 = 0.041666666666666664 * t756;
-        let t758 = t345 * t727;
-        let t759 = t344 * t739;
-        let t760 = 2.0 * t759;
-        let t761 = t758 + t760;
-        let t762 = -0.16666666666666666 * t761;
-        let t763 = t349 * t727;
-        let t764 = t348 * t742;
-        let t765 = 2.0 * t764;
-        let t766 = t763 + t765;
-        let t767 = 0.16666666666666666 * t766;
-        let t768 = -36.0 * t727;
-        let t769 = t754 + t768;
-        let t770 = 0.041666666666666664 * t769;
-        let t771: f64 = if c30 { t767 } else { t770 };
-        let t772: f64 = if c31 { 0.0 } else { t771 };
-        let t773: f64 = if c32 { t762 } else { t772 };
-        let t774: f64 = if c33 { t757 } else { t773 };
-        let t775 = t707 + t753;
-        let t776 = t380 * t775;
-        let t777 = t381 * t776;
-        let t778 = 2.0 * t777;
-        let t779 = -2.0 * t777;
-        let t780 = t381 * t775;
-        let t781 = t380 * t776;
-        let t782 = 2.0 * t781;
-        let t783 = t780 + t782;
-        let t784 = -2.0 * t783;
-        let t785 = t779 + t784;
-        let t786 = 4.5 * t776;
-        let t787 = -4.5 * t776;
-        let t788 = t785 + t787;
-        let t789 = t778 + t784;
-        let t790 = t786 + t789;
-        let t791: f64 = if c34 { t790 } else { 0.0 };
-        let t792: f64 = if c35 { t775 } else { t791 };
-        let t793: f64 = if c36 { t788 } else { t792 };
-        let t794: f64 = if c37 { 0.0 } else { t793 };
-        let t795 = -t794;
-        let t796 = t707 + t727;
-        let t797 = t720 * t796;
-        let t798 = t401 * t752;
-        let t799 = t360 * t797;
-        let t800 = t798 - t799;
-        let t801 = t721 * t800;
-        let t802 = -t801;
-        let t803: f64 = if c38 { 0.0 } else { t802 };
-        let t804 = params.k * t803;
-        let t805 = t80 * t804;
-        let t806 = t722 + t805;
-        let t807 = t723 * t774;
+        let t691 = -2.0 * t690;
+        let t692 = t63 * t334;
+        let t693 = t2 * t689;
+        let t694 = 2.0 * t693;
+        let t695 = t692 + t694;
+        let t696 = -2.0 * t695;
+        let t697: f64 = if c8 {
+            0.0
+        } else {
+            let t698: f64 = if c9 {
+                let t699 = t691 + t696;
+                let t700 = -4.5 * t689;
+                let t701 = t699 + t700;
+                t701
+            } else {
+                let t702: f64 = if c10 {
+                    t334
+                } else {
+                    let t703: f64 = if c11 {
+                        let t704 = 2.0 * t690;
+                        let t705 = 4.5 * t689;
+                        let t706 = t704 + t696;
+                        let t707 = t705 + t706;
+                        t707
+                    } else {
+                        0.0
+                    };
+                    t703
+                };
+                t702
+            };
+            t698
+        };
+        let t708: f64 = if c8 {
+            0.0
+        } else {
+            let t709 = -12.0 * t689;
+            let t710: f64 = if c9 {
+                let t711 = t696 + t709;
+                let t712 = -4.5 * t334;
+                let t713 = t711 + t712;
+                t713
+            } else {
+                let t714: f64 = if c10 {
+                    0.0
+                } else {
+                    let t715: f64 = if c11 {
+                        let t716 = 2.0 * t695;
+                        let t717 = 4.5 * t334;
+                        let t718 = t716 + t709;
+                        let t719 = t717 + t718;
+                        t719
+                    } else {
+                        0.0
+                    };
+                    t715
+                };
+                t714
+            };
+            t710
+        };
+        let t720 = t406 * t697;
+        let t721 = t408 * t408;
+        let t722 = t334 * t708;
+        let t723 = state.rot[8] * t420;
+        let t724 = t723 - params.g;
+        let t725 = t724 - p_star[2][2];
+        let t726 = t334 * t725;
+        let t727 = t335 * t725;
+        let t728 = t334 * t726;
+        let t729 = 2.0 * t728;
+        let t730 = t727 + t729;
+        let t731 = 4.0 * t730;
+        let t732 = 28.0 * t725;
+        let t733 = t339 * t725;
+        let t734 = t341 * t725;
+        let t735: f64 = if c30 {
+            let t736 = 36.0 * t726;
+            let t737 = t731 + t736;
+            let t738 = t737 + t732;
+            let t739 = 0.041666666666666664 * t738;
+            t739
+        } else {
+            let t740: f64 = if c31 {
+                let t741 = t340 * t733;
+                let t742 = -0.16666666666666666 * t741;
+                t742
+            } else {
+                let t743: f64 = if c32 {
+                    0.0
+                } else {
+                    let t744: f64 = if c33 {
+                        let t745 = t342 * t734;
+                        let t746 = 0.16666666666666666 * t745;
+                        t746
+                    } else {
+                        let t747 = -36.0 * t726;
+                        let t748 = t731 + t747;
+                        let t749 = t732 + t748;
+                        let t750 = 0.041666666666666664 * t749;
+                        t750
+                    };
+                    t744
+                };
+                t743
+            };
+            t740
+        };
+        let t751 = t725 + t735;
+        let t752 = 24.0 * t726;
+        let t753: f64 = if c30 {
+            let t754 = 36.0 * t725;
+            let t755 = t752 + t754;
+            let t756 = 0.041666666666666664 * t755;
+            t756
+        } else {
+            let t757: f64 = if c31 {
+                let t758 = t340 * t725;
+                let t759 = t339 * t733;
+                let t760 = 2.0 * t759;
+                let t761 = t758 + t760;
+                let t762 = -0.16666666666666666 * t761;
+                t762
+            } else {
+                let t763: f64 = if c32 {
+                    0.0
+                } else {
+                    let t764: f64 = if c33 {
+                        let t765 = t342 * t725;
+                        let t766 = t341 * t734;
+                        let t767 = 2.0 * t766;
+                        let t768 = t765 + t767;
+                        let t769 = 0.16666666666666666 * t768;
+                        t769
+                    } else {
+                        let t770 = -36.0 * t725;
+                        let t771 = t752 + t770;
+                        let t772 = 0.041666666666666664 * t771;
+                        t772
+                    };
+                    t764
+                };
+                t763
+            };
+            t757
+        };
+        let t773 = t697 + t751;
+        let t774 = t380 * t773;
+        let t775: f64 = if c34 {
+            0.0
+        } else {
+            let t776 = t381 * t774;
+            let t777 = t381 * t773;
+            let t778 = t380 * t774;
+            let t779 = 2.0 * t778;
+            let t780 = t777 + t779;
+            let t781 = -2.0 * t780;
+            let t782: f64 = if c35 {
+                let t783 = -2.0 * t776;
+                let t784 = t783 + t781;
+                let t785 = -4.5 * t774;
+                let t786 = t784 + t785;
+                t786
+            } else {
+                let t787: f64 = if c36 {
+                    t773
+                } else {
+                    let t788: f64 = if c37 {
+                        let t789 = 2.0 * t776;
+                        let t790 = 4.5 * t774;
+                        let t791 = t789 + t781;
+                        let t792 = t790 + t791;
+                        t792
+                    } else {
+                        0.0
+                    };
+                    t788
+                };
+                t787
+            };
+            t782
+        };
+        let t793 = -t775;
+        let t794: f64 = if c38 {
+            0.0
+        } else {
+            let t795 = t401 * t401;
+            let t796 = t404 * t404;
+            let t797 = t697 + t725;
+            let t798 = t795 * t797;
+            let t799 = t401 * t735;
+            let t800 = t343 * t798;
+            let t801 = t799 - t800;
+            let t802 = t796 * t801;
+            let t803 = -t802;
+            t803
+        };
+        let t804 = params.k * t794;
+        let t805 = t68 * t804;
+        let t806 = t720 + t805;
+        let t807 = t721 * t753;
         let t808 = t408 * t806;
         let t809 = t407 * t807;
         let t810 = t808 - t809;
-        let t811 = t795 - t810;
-        let t812 = t92 * t727;
-        let t813 = t724 + t812;
+        let t811 = t793 - t810;
+        let t812 = t81 * t725;
+        let t813 = t722 + t812;
         let t814 = t411 * t807;
         let t815 = t408 * t813;
         let t816 = t815 - t814;
@@ -1628,72 +2168,120 @@ pub mod bounded_thesis {
         let t914 = 1.0 - t913;
         let t915 = params.w * t914;
         let t916 = t908 + t915;
-        let t917 = -t172;
-        let t918 = t4 * t172;
-        let t919 = t0 * t432;
-        let t920 = 4.0 * t919;
-        let t921 = t918 + t920;
-        let t922 = -0.1 * t921;
-        let t923 = t434 + t922;
-        let t924 = 0.75 * t438;
-        let t925 = -0.75 * t438;
-        let t926 = t923 + t925;
-        let t927 = 0.15625 * t172;
-        let t928 = -0.15625 * t172;
-        let t929 = t926 + t928;
-        let t930 = 0.1 * t921;
-        let t931 = t434 + t930;
-        let t932 = t924 + t931;
-        let t933 = t927 + t932;
-        let t934: f64 = if c0 { t933 } else { t172 };
-        let t935: f64 = if c1 { t431 } else { t934 };
-        let t936: f64 = if c2 { t929 } else { t935 };
-        let t937: f64 = if c3 { t917 } else { t936 };
-        let t938 = params.k * t937;
-        let t939 = -t253;
-        let t940 = t34 * t253;
-        let t941 = t1 * t561;
-        let t942 = 4.0 * t941;
-        let t943 = t940 + t942;
-        let t944 = -0.1 * t943;
-        let t945 = t563 + t944;
-        let t946 = 0.75 * t567;
-        let t947 = -0.75 * t567;
-        let t948 = t945 + t947;
-        let t949 = 0.15625 * t253;
-        let t950 = -0.15625 * t253;
-        let t951 = t948 + t950;
-        let t952 = 0.1 * t943;
-        let t953 = t563 + t952;
-        let t954 = t946 + t953;
-        let t955 = t949 + t954;
-        let t956: f64 = if c4 { t955 } else { t253 };
-        let t957: f64 = if c5 { t560 } else { t956 };
-        let t958: f64 = if c6 { t951 } else { t957 };
-        let t959: f64 = if c7 { t939 } else { t958 };
-        let t960 = params.k * t959;
-        let t961 = -t334;
-        let t962 = t64 * t334;
-        let t963 = t2 * t690;
-        let t964 = 4.0 * t963;
-        let t965 = t962 + t964;
-        let t966 = -0.1 * t965;
-        let t967 = t692 + t966;
-        let t968 = 0.75 * t696;
-        let t969 = -0.75 * t696;
-        let t970 = t967 + t969;
-        let t971 = 0.15625 * t334;
-        let t972 = -0.15625 * t334;
-        let t973 = t970 + t972;
-        let t974 = 0.1 * t965;
-        let t975 = t692 + t974;
-        let t976 = t968 + t975;
-        let t977 = t971 + t976;
-        let t978: f64 = if c8 { t977 } else { t334 };
-        let t979: f64 = if c9 { t689 } else { t978 };
-        let t980: f64 = if c10 { t973 } else { t979 };
-        let t981: f64 = if c11 { t961 } else { t980 };
-        let t982 = params.k * t981;
+        let t917: f64 = if c0 {
+            let t918 = -t172;
+            t918
+        } else {
+            let t919 = t4 * t172;
+            let t920 = t0 * t432;
+            let t921 = 4.0 * t920;
+            let t922 = t919 + t921;
+            let t923: f64 = if c1 {
+                let t924 = -0.1 * t922;
+                let t925 = t433 + t924;
+                let t926 = -0.75 * t437;
+                let t927 = t925 + t926;
+                let t928 = -0.15625 * t172;
+                let t929 = t927 + t928;
+                t929
+            } else {
+                let t930: f64 = if c2 {
+                    t431
+                } else {
+                    let t931: f64 = if c3 {
+                        let t932 = 0.75 * t437;
+                        let t933 = 0.15625 * t172;
+                        let t934 = 0.1 * t922;
+                        let t935 = t433 + t934;
+                        let t936 = t932 + t935;
+                        let t937 = t933 + t936;
+                        t937
+                    } else {
+                        t172
+                    };
+                    t931
+                };
+                t930
+            };
+            t923
+        };
+        let t938 = params.k * t917;
+        let t939: f64 = if c4 {
+            let t940 = -t253;
+            t940
+        } else {
+            let t941 = t34 * t253;
+            let t942 = t1 * t561;
+            let t943 = 4.0 * t942;
+            let t944 = t941 + t943;
+            let t945: f64 = if c5 {
+                let t946 = -0.1 * t944;
+                let t947 = t562 + t946;
+                let t948 = -0.75 * t566;
+                let t949 = t947 + t948;
+                let t950 = -0.15625 * t253;
+                let t951 = t949 + t950;
+                t951
+            } else {
+                let t952: f64 = if c6 {
+                    t560
+                } else {
+                    let t953: f64 = if c7 {
+                        let t954 = 0.75 * t566;
+                        let t955 = 0.15625 * t253;
+                        let t956 = 0.1 * t944;
+                        let t957 = t562 + t956;
+                        let t958 = t954 + t957;
+                        let t959 = t955 + t958;
+                        t959
+                    } else {
+                        t253
+                    };
+                    t953
+                };
+                t952
+            };
+            t945
+        };
+        let t960 = params.k * t939;
+        let t961: f64 = if c8 {
+            let t962 = -t334;
+            t962
+        } else {
+            let t963 = t64 * t334;
+            let t964 = t2 * t690;
+            let t965 = 4.0 * t964;
+            let t966 = t963 + t965;
+            let t967: f64 = if c9 {
+                let t968 = -0.1 * t966;
+                let t969 = t691 + t968;
+                let t970 = -0.75 * t695;
+                let t971 = t969 + t970;
+                let t972 = -0.15625 * t334;
+                let t973 = t971 + t972;
+                t973
+            } else {
+                let t974: f64 = if c10 {
+                    t689
+                } else {
+                    let t975: f64 = if c11 {
+                        let t976 = 0.75 * t695;
+                        let t977 = 0.15625 * t334;
+                        let t978 = 0.1 * t966;
+                        let t979 = t691 + t978;
+                        let t980 = t976 + t979;
+                        let t981 = t977 + t980;
+                        t981
+                    } else {
+                        t334
+                    };
+                    t975
+                };
+                t974
+            };
+            t967
+        };
+        let t982 = params.k * t961;
         let t983 = state.rot[0] * t894;
         let t984 = state.rot[1] * t889;
         let t985 = t983 - t984;
@@ -1703,10 +2291,10 @@ pub mod bounded_thesis {
         let t989 = state.rot[6] * t894;
         let t990 = state.rot[7] * t889;
         let t991 = t989 - t990;
-        let t992 = t517 + t938;
-        let t993 = t646 + t960;
+        let t992 = t515 + t938;
+        let t993 = t644 + t960;
         let t994 = t992 + t993;
-        let t995 = t776 + t982;
+        let t995 = t774 + t982;
         let t996 = t994 + t995;
         let t997 = t428 * t985;
         let t998 = state.rot[2] * t833;
@@ -1721,12 +2309,12 @@ pub mod bounded_thesis {
         let t1007 = t1003 + t1006;
         let t1008 = params.w * t1007;
         let t1009 = t996 - t1008;
-        let t1010 = t236 * t867;
+        let t1010 = t220 * t867;
         let t1011 = t164 - t1010;
-        let t1012 = t317 * t868;
+        let t1012 = t301 * t868;
         let t1013 = t167 - t1012;
         let t1014 = t1011 + t1013;
-        let t1015 = t398 * t869;
+        let t1015 = t382 * t869;
         let t1016 = t170 - t1015;
         let t1017 = t1014 + t1016;
         let t1018 = t844 * t844;
@@ -1758,454 +2346,742 @@ pub mod bounded_thesis {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
         let t3 = t0 * t0;
         let t4 = t3 * t3;
         let t5 = -0.5 * t4;
         let t6 = t0 * t3;
         let t7 = -2.0 * t6;
-        let t8 = t5 + t7;
-        let t9 = 2.25 * t3;
-        let t10 = -2.25 * t3;
-        let t11 = t8 + t10;
-        let t12 = -0.15625 + t11;
-        let t13 = 0.5 * t4;
-        let t14 = t7 + t13;
-        let t15 = t9 + t14;
-        let t16 = 0.15625 + t15;
-        let c0: bool = t0 <= 1.5;
-        let t17: f32 = if c0 { t16 } else { 1.0 };
-        let c1: bool = t0 <= 0.5;
-        let t18: f32 = if c1 { t0 } else { t17 };
-        let c2: bool = t0 < -0.5;
-        let t19: f32 = if c2 { t12 } else { t18 };
-        let c3: bool = t0 < -1.5;
-        let t20: f32 = if c3 { -1.0 } else { t19 };
-        let t21 = 2.0 * t6;
-        let t22 = -6.0 * t3;
-        let t23 = t7 + t22;
-        let t24 = 4.5 * t0;
-        let t25 = -4.5 * t0;
-        let t26 = t23 + t25;
-        let t27 = t21 + t22;
-        let t28 = t24 + t27;
-        let t29: f32 = if c0 { t28 } else { 0.0 };
-        let t30: f32 = if c1 { 1.0 } else { t29 };
-        let t31: f32 = if c2 { t26 } else { t30 };
-        let t32: f32 = if c3 { 0.0 } else { t31 };
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t8: f32 = if c0 {
+            -1.0
+        } else {
+            let t9: f32 = if c1 {
+                let t10 = t5 + t7;
+                let t11 = -2.25 * t3;
+                let t12 = t10 + t11;
+                let t13 = -0.15625 + t12;
+                t13
+            } else {
+                let t14: f32 = if c2 {
+                    t0
+                } else {
+                    let t15: f32 = if c3 {
+                        let t16 = 2.25 * t3;
+                        let t17 = 0.5 * t4;
+                        let t18 = t7 + t17;
+                        let t19 = t16 + t18;
+                        let t20 = 0.15625 + t19;
+                        t20
+                    } else {
+                        1.0
+                    };
+                    t15
+                };
+                t14
+            };
+            t9
+        };
+        let t21: f32 = if c0 {
+            0.0
+        } else {
+            let t22 = -6.0 * t3;
+            let t23: f32 = if c1 {
+                let t24 = t7 + t22;
+                let t25 = -4.5 * t0;
+                let t26 = t24 + t25;
+                t26
+            } else {
+                let t27: f32 = if c2 {
+                    1.0
+                } else {
+                    let t28: f32 = if c3 {
+                        let t29 = 2.0 * t6;
+                        let t30 = 4.5 * t0;
+                        let t31 = t29 + t22;
+                        let t32 = t30 + t31;
+                        t32
+                    } else {
+                        0.0
+                    };
+                    t28
+                };
+                t27
+            };
+            t23
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
         let t33 = t1 * t1;
         let t34 = t33 * t33;
         let t35 = -0.5 * t34;
         let t36 = t1 * t33;
         let t37 = -2.0 * t36;
-        let t38 = t35 + t37;
-        let t39 = 2.25 * t33;
-        let t40 = -2.25 * t33;
-        let t41 = t38 + t40;
-        let t42 = -0.15625 + t41;
-        let t43 = 0.5 * t34;
-        let t44 = t37 + t43;
-        let t45 = t39 + t44;
-        let t46 = 0.15625 + t45;
-        let c4: bool = t1 <= 1.5;
-        let t47: f32 = if c4 { t46 } else { 1.0 };
-        let c5: bool = t1 <= 0.5;
-        let t48: f32 = if c5 { t1 } else { t47 };
-        let c6: bool = t1 < -0.5;
-        let t49: f32 = if c6 { t42 } else { t48 };
-        let c7: bool = t1 < -1.5;
-        let t50: f32 = if c7 { -1.0 } else { t49 };
-        let t51 = 2.0 * t36;
-        let t52 = -6.0 * t33;
-        let t53 = t37 + t52;
-        let t54 = 4.5 * t1;
-        let t55 = -4.5 * t1;
-        let t56 = t53 + t55;
-        let t57 = t51 + t52;
-        let t58 = t54 + t57;
-        let t59: f32 = if c4 { t58 } else { 0.0 };
-        let t60: f32 = if c5 { 1.0 } else { t59 };
-        let t61: f32 = if c6 { t56 } else { t60 };
-        let t62: f32 = if c7 { 0.0 } else { t61 };
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t38: f32 = if c4 {
+            -1.0
+        } else {
+            let t39: f32 = if c5 {
+                let t40 = t35 + t37;
+                let t41 = -2.25 * t33;
+                let t42 = t40 + t41;
+                let t43 = -0.15625 + t42;
+                t43
+            } else {
+                let t44: f32 = if c6 {
+                    t1
+                } else {
+                    let t45: f32 = if c7 {
+                        let t46 = 2.25 * t33;
+                        let t47 = 0.5 * t34;
+                        let t48 = t37 + t47;
+                        let t49 = t46 + t48;
+                        let t50 = 0.15625 + t49;
+                        t50
+                    } else {
+                        1.0
+                    };
+                    t45
+                };
+                t44
+            };
+            t39
+        };
+        let t51: f32 = if c4 {
+            0.0
+        } else {
+            let t52 = -6.0 * t33;
+            let t53: f32 = if c5 {
+                let t54 = t37 + t52;
+                let t55 = -4.5 * t1;
+                let t56 = t54 + t55;
+                t56
+            } else {
+                let t57: f32 = if c6 {
+                    1.0
+                } else {
+                    let t58: f32 = if c7 {
+                        let t59 = 2.0 * t36;
+                        let t60 = 4.5 * t1;
+                        let t61 = t59 + t52;
+                        let t62 = t60 + t61;
+                        t62
+                    } else {
+                        0.0
+                    };
+                    t58
+                };
+                t57
+            };
+            t53
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
         let t63 = t2 * t2;
         let t64 = t63 * t63;
         let t65 = -0.5 * t64;
         let t66 = t2 * t63;
         let t67 = -2.0 * t66;
-        let t68 = t65 + t67;
-        let t69 = 2.25 * t63;
-        let t70 = -2.25 * t63;
-        let t71 = t68 + t70;
-        let t72 = -0.15625 + t71;
-        let t73 = 0.5 * t64;
-        let t74 = t67 + t73;
-        let t75 = t69 + t74;
-        let t76 = 0.15625 + t75;
-        let c8: bool = t2 <= 1.5;
-        let t77: f32 = if c8 { t76 } else { 1.0 };
-        let c9: bool = t2 <= 0.5;
-        let t78: f32 = if c9 { t2 } else { t77 };
-        let c10: bool = t2 < -0.5;
-        let t79: f32 = if c10 { t72 } else { t78 };
-        let c11: bool = t2 < -1.5;
-        let t80: f32 = if c11 { -1.0 } else { t79 };
-        let t81 = 2.0 * t66;
-        let t82 = -6.0 * t63;
-        let t83 = t67 + t82;
-        let t84 = 4.5 * t2;
-        let t85 = -4.5 * t2;
-        let t86 = t83 + t85;
-        let t87 = t81 + t82;
-        let t88 = t84 + t87;
-        let t89: f32 = if c8 { t88 } else { 0.0 };
-        let t90: f32 = if c9 { 1.0 } else { t89 };
-        let t91: f32 = if c10 { t86 } else { t90 };
-        let t92: f32 = if c11 { 0.0 } else { t91 };
-        let t93 = -0.525 - t0;
-        let t94 = t0 * t4;
-        let t95 = -0.1 * t94;
-        let t96 = t5 + t95;
-        let t97 = 0.75 * t6;
-        let t98 = -0.75 * t6;
-        let t99 = t96 + t98;
-        let t100 = 0.15625 * t0;
-        let t101 = -0.15625 * t0;
-        let t102 = t99 + t101;
-        let t103 = -0.01875 + t102;
-        let t104 = 0.5 * t3;
-        let t105 = 0.1 * t94;
-        let t106 = t5 + t105;
-        let t107 = t97 + t106;
-        let t108 = t100 + t107;
-        let t109 = -0.01875 + t108;
-        let t110 = t0 + -0.525;
-        let t111: f32 = if c0 { t109 } else { t110 };
-        let t112: f32 = if c1 { t104 } else { t111 };
-        let t113: f32 = if c2 { t103 } else { t112 };
-        let t114: f32 = if c3 { t93 } else { t113 };
-        let t115 = params.k * t114;
-        let t116 = -0.525 - t1;
-        let t117 = t1 * t34;
-        let t118 = -0.1 * t117;
-        let t119 = t35 + t118;
-        let t120 = 0.75 * t36;
-        let t121 = -0.75 * t36;
-        let t122 = t119 + t121;
-        let t123 = 0.15625 * t1;
-        let t124 = -0.15625 * t1;
-        let t125 = t122 + t124;
-        let t126 = -0.01875 + t125;
-        let t127 = 0.5 * t33;
-        let t128 = 0.1 * t117;
-        let t129 = t35 + t128;
-        let t130 = t120 + t129;
-        let t131 = t123 + t130;
-        let t132 = -0.01875 + t131;
-        let t133 = t1 + -0.525;
-        let t134: f32 = if c4 { t132 } else { t133 };
-        let t135: f32 = if c5 { t127 } else { t134 };
-        let t136: f32 = if c6 { t126 } else { t135 };
-        let t137: f32 = if c7 { t116 } else { t136 };
-        let t138 = params.k * t137;
-        let t139 = -0.525 - t2;
-        let t140 = t2 * t64;
-        let t141 = -0.1 * t140;
-        let t142 = t65 + t141;
-        let t143 = 0.75 * t66;
-        let t144 = -0.75 * t66;
-        let t145 = t142 + t144;
-        let t146 = 0.15625 * t2;
-        let t147 = -0.15625 * t2;
-        let t148 = t145 + t147;
-        let t149 = -0.01875 + t148;
-        let t150 = 0.5 * t63;
-        let t151 = 0.1 * t140;
-        let t152 = t65 + t151;
-        let t153 = t143 + t152;
-        let t154 = t146 + t153;
-        let t155 = -0.01875 + t154;
-        let t156 = t2 + -0.525;
-        let t157: f32 = if c8 { t155 } else { t156 };
-        let t158: f32 = if c9 { t150 } else { t157 };
-        let t159: f32 = if c10 { t149 } else { t158 };
-        let t160: f32 = if c11 { t139 } else { t159 };
-        let t161 = params.k * t160;
-        let t162 = params.k * t20;
-        let t163 = t20 * t162;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t68: f32 = if c8 {
+            -1.0
+        } else {
+            let t69: f32 = if c9 {
+                let t70 = t65 + t67;
+                let t71 = -2.25 * t63;
+                let t72 = t70 + t71;
+                let t73 = -0.15625 + t72;
+                t73
+            } else {
+                let t74: f32 = if c10 {
+                    t2
+                } else {
+                    let t75: f32 = if c11 {
+                        let t76 = 2.25 * t63;
+                        let t77 = 0.5 * t64;
+                        let t78 = t67 + t77;
+                        let t79 = t76 + t78;
+                        let t80 = 0.15625 + t79;
+                        t80
+                    } else {
+                        1.0
+                    };
+                    t75
+                };
+                t74
+            };
+            t69
+        };
+        let t81: f32 = if c8 {
+            0.0
+        } else {
+            let t82 = -6.0 * t63;
+            let t83: f32 = if c9 {
+                let t84 = t67 + t82;
+                let t85 = -4.5 * t2;
+                let t86 = t84 + t85;
+                t86
+            } else {
+                let t87: f32 = if c10 {
+                    1.0
+                } else {
+                    let t88: f32 = if c11 {
+                        let t89 = 2.0 * t66;
+                        let t90 = 4.5 * t2;
+                        let t91 = t89 + t82;
+                        let t92 = t90 + t91;
+                        t92
+                    } else {
+                        0.0
+                    };
+                    t88
+                };
+                t87
+            };
+            t83
+        };
+        let t93: f32 = if c0 {
+            let t94 = -0.525 - t0;
+            t94
+        } else {
+            let t95 = t0 * t4;
+            let t96: f32 = if c1 {
+                let t97 = -0.1 * t95;
+                let t98 = t5 + t97;
+                let t99 = -0.75 * t6;
+                let t100 = t98 + t99;
+                let t101 = -0.15625 * t0;
+                let t102 = t100 + t101;
+                let t103 = -0.01875 + t102;
+                t103
+            } else {
+                let t104: f32 = if c2 {
+                    let t105 = 0.5 * t3;
+                    t105
+                } else {
+                    let t106: f32 = if c3 {
+                        let t107 = 0.75 * t6;
+                        let t108 = 0.15625 * t0;
+                        let t109 = 0.1 * t95;
+                        let t110 = t5 + t109;
+                        let t111 = t107 + t110;
+                        let t112 = t108 + t111;
+                        let t113 = -0.01875 + t112;
+                        t113
+                    } else {
+                        let t114 = t0 + -0.525;
+                        t114
+                    };
+                    t106
+                };
+                t104
+            };
+            t96
+        };
+        let t115 = params.k * t93;
+        let t116: f32 = if c4 {
+            let t117 = -0.525 - t1;
+            t117
+        } else {
+            let t118 = t1 * t34;
+            let t119: f32 = if c5 {
+                let t120 = -0.1 * t118;
+                let t121 = t35 + t120;
+                let t122 = -0.75 * t36;
+                let t123 = t121 + t122;
+                let t124 = -0.15625 * t1;
+                let t125 = t123 + t124;
+                let t126 = -0.01875 + t125;
+                t126
+            } else {
+                let t127: f32 = if c6 {
+                    let t128 = 0.5 * t33;
+                    t128
+                } else {
+                    let t129: f32 = if c7 {
+                        let t130 = 0.75 * t36;
+                        let t131 = 0.15625 * t1;
+                        let t132 = 0.1 * t118;
+                        let t133 = t35 + t132;
+                        let t134 = t130 + t133;
+                        let t135 = t131 + t134;
+                        let t136 = -0.01875 + t135;
+                        t136
+                    } else {
+                        let t137 = t1 + -0.525;
+                        t137
+                    };
+                    t129
+                };
+                t127
+            };
+            t119
+        };
+        let t138 = params.k * t116;
+        let t139: f32 = if c8 {
+            let t140 = -0.525 - t2;
+            t140
+        } else {
+            let t141 = t2 * t64;
+            let t142: f32 = if c9 {
+                let t143 = -0.1 * t141;
+                let t144 = t65 + t143;
+                let t145 = -0.75 * t66;
+                let t146 = t144 + t145;
+                let t147 = -0.15625 * t2;
+                let t148 = t146 + t147;
+                let t149 = -0.01875 + t148;
+                t149
+            } else {
+                let t150: f32 = if c10 {
+                    let t151 = 0.5 * t63;
+                    t151
+                } else {
+                    let t152: f32 = if c11 {
+                        let t153 = 0.75 * t66;
+                        let t154 = 0.15625 * t2;
+                        let t155 = 0.1 * t141;
+                        let t156 = t65 + t155;
+                        let t157 = t153 + t156;
+                        let t158 = t154 + t157;
+                        let t159 = -0.01875 + t158;
+                        t159
+                    } else {
+                        let t160 = t2 + -0.525;
+                        t160
+                    };
+                    t152
+                };
+                t150
+            };
+            t142
+        };
+        let t161 = params.k * t139;
+        let t162 = params.k * t8;
+        let t163 = t8 * t162;
         let t164 = -t163;
-        let t165 = params.k * t50;
-        let t166 = t50 * t165;
+        let t165 = params.k * t38;
+        let t166 = t38 * t165;
         let t167 = -t166;
-        let t168 = params.k * t80;
-        let t169 = t80 * t168;
+        let t168 = params.k * t68;
+        let t169 = t68 * t168;
         let t170 = -t169;
         let t171 = params.k_r * params.w;
         let t172 = state.v[0] - p_star[1][0];
+        let c12: bool = t172 < -2.0;
         let t173 = t172 * t172;
         let t174 = t172 * t173;
         let t175 = 4.0 * t174;
-        let t176 = 18.0 * t173;
-        let t177 = t175 + t176;
-        let t178 = 28.0 * t172;
-        let t179 = t177 + t178;
-        let t180 = 15.0 + t179;
-        let t181 = 0.041666668 * t180;
-        let t182 = 1.0 + t172;
-        let t183 = t182 * t182;
-        let t184 = t183 * t183;
-        let t185 = -0.041666668 * t184;
-        let t186 = -1.0 + t172;
-        let t187 = t186 * t186;
-        let t188 = t187 * t187;
-        let t189 = 0.041666668 * t188;
-        let t190 = -18.0 * t173;
-        let t191 = t175 + t190;
-        let t192 = t178 + t191;
-        let t193 = -15.0 + t192;
-        let t194 = 0.041666668 * t193;
-        let c12: bool = t172 <= 2.0;
-        let t195: f32 = if c12 { t189 } else { t194 };
-        let c13: bool = t172 <= 1.0;
-        let t196: f32 = if c13 { 0.0 } else { t195 };
-        let c14: bool = t172 < -1.0;
-        let t197: f32 = if c14 { t185 } else { t196 };
-        let c15: bool = t172 < -2.0;
-        let t198: f32 = if c15 { t181 } else { t197 };
-        let t199 = t172 + t198;
+        let t176 = 28.0 * t172;
+        let c13: bool = t172 < -1.0;
+        let t177 = 1.0 + t172;
+        let t178 = t177 * t177;
+        let c14: bool = t172 <= 1.0;
+        let c15: bool = t172 <= 2.0;
+        let t179 = -1.0 + t172;
+        let t180 = t179 * t179;
+        let t181: f32 = if c12 {
+            let t182 = 18.0 * t173;
+            let t183 = t175 + t182;
+            let t184 = t183 + t176;
+            let t185 = 15.0 + t184;
+            let t186 = 0.041666668 * t185;
+            t186
+        } else {
+            let t187: f32 = if c13 {
+                let t188 = t178 * t178;
+                let t189 = -0.041666668 * t188;
+                t189
+            } else {
+                let t190: f32 = if c14 {
+                    0.0
+                } else {
+                    let t191: f32 = if c15 {
+                        let t192 = t180 * t180;
+                        let t193 = 0.041666668 * t192;
+                        t193
+                    } else {
+                        let t194 = -18.0 * t173;
+                        let t195 = t175 + t194;
+                        let t196 = t176 + t195;
+                        let t197 = -15.0 + t196;
+                        let t198 = 0.041666668 * t197;
+                        t198
+                    };
+                    t191
+                };
+                t190
+            };
+            t187
+        };
+        let t199 = t172 + t181;
         let t200 = 12.0 * t173;
-        let t201 = 36.0 * t172;
-        let t202 = t200 + t201;
-        let t203 = 28.0 + t202;
-        let t204 = 0.041666668 * t203;
-        let t205 = t182 * t183;
-        let t206 = -0.16666667 * t205;
-        let t207 = t186 * t187;
-        let t208 = 0.16666667 * t207;
-        let t209 = -36.0 * t172;
-        let t210 = t200 + t209;
-        let t211 = 28.0 + t210;
-        let t212 = 0.041666668 * t211;
-        let t213: f32 = if c12 { t208 } else { t212 };
-        let t214: f32 = if c13 { 0.0 } else { t213 };
-        let t215: f32 = if c14 { t206 } else { t214 };
-        let t216: f32 = if c15 { t204 } else { t215 };
-        let t217 = 1.0 + t216;
-        let t218 = t20 + t199;
+        let t201: f32 = if c12 {
+            let t202 = 36.0 * t172;
+            let t203 = t200 + t202;
+            let t204 = 28.0 + t203;
+            let t205 = 0.041666668 * t204;
+            t205
+        } else {
+            let t206: f32 = if c13 {
+                let t207 = t177 * t178;
+                let t208 = -0.16666667 * t207;
+                t208
+            } else {
+                let t209: f32 = if c14 {
+                    0.0
+                } else {
+                    let t210: f32 = if c15 {
+                        let t211 = t179 * t180;
+                        let t212 = 0.16666667 * t211;
+                        t212
+                    } else {
+                        let t213 = -36.0 * t172;
+                        let t214 = t200 + t213;
+                        let t215 = 28.0 + t214;
+                        let t216 = 0.041666668 * t215;
+                        t216
+                    };
+                    t210
+                };
+                t209
+            };
+            t206
+        };
+        let t217 = 1.0 + t201;
+        let t218 = t8 + t199;
+        let c16: bool = t218 < -1.5;
+        let c17: bool = t218 < -0.5;
         let t219 = t218 * t218;
-        let t220 = t219 * t219;
-        let t221 = -0.5 * t220;
-        let t222 = t218 * t219;
-        let t223 = -2.0 * t222;
-        let t224 = t221 + t223;
-        let t225 = 2.25 * t219;
-        let t226 = -2.25 * t219;
-        let t227 = t224 + t226;
-        let t228 = -0.15625 + t227;
-        let t229 = 0.5 * t220;
-        let t230 = t223 + t229;
-        let t231 = t225 + t230;
-        let t232 = 0.15625 + t231;
-        let c16: bool = t218 <= 1.5;
-        let t233: f32 = if c16 { t232 } else { 1.0 };
-        let c17: bool = t218 <= 0.5;
-        let t234: f32 = if c17 { t218 } else { t233 };
-        let c18: bool = t218 < -0.5;
-        let t235: f32 = if c18 { t228 } else { t234 };
-        let c19: bool = t218 < -1.5;
-        let t236: f32 = if c19 { -1.0 } else { t235 };
-        let t237 = -t236;
-        let t238 = t20 + t172;
+        let c18: bool = t218 <= 0.5;
+        let c19: bool = t218 <= 1.5;
+        let t220: f32 = if c16 {
+            -1.0
+        } else {
+            let t221 = t219 * t219;
+            let t222 = t218 * t219;
+            let t223 = -2.0 * t222;
+            let t224: f32 = if c17 {
+                let t225 = -0.5 * t221;
+                let t226 = t225 + t223;
+                let t227 = -2.25 * t219;
+                let t228 = t226 + t227;
+                let t229 = -0.15625 + t228;
+                t229
+            } else {
+                let t230: f32 = if c18 {
+                    t218
+                } else {
+                    let t231: f32 = if c19 {
+                        let t232 = 2.25 * t219;
+                        let t233 = 0.5 * t221;
+                        let t234 = t223 + t233;
+                        let t235 = t232 + t234;
+                        let t236 = 0.15625 + t235;
+                        t236
+                    } else {
+                        1.0
+                    };
+                    t231
+                };
+                t230
+            };
+            t224
+        };
+        let t237 = -t220;
+        let c20: bool = (t172 >= -1.0) && (c14);
+        let t238 = t8 + t172;
         let t239 = 1.0 / t238;
-        let t240 = t198 * t239;
+        let t240 = t181 * t239;
         let t241 = 1.0 + t240;
         let t242 = 1.0 / t241;
-        let c20: bool = (t172 >= -1.0) && (c13);
         let t243: f32 = if c20 { 1.0 } else { t242 };
         let t244 = params.k * t243;
-        let t245 = t20 * t244;
+        let t245 = t8 * t244;
         let t246 = 1.0 / t217;
         let t247 = t245 * t246;
         let t248 = t237 - t247;
-        let t249 = t32 * t172;
+        let t249 = t21 * t172;
         let t250 = t246 * t249;
         let t251 = t248 - t250;
         let t252 = p_star[2][0] + t251;
         let t253 = state.v[1] - p_star[1][1];
+        let c21: bool = t253 < -2.0;
         let t254 = t253 * t253;
         let t255 = t253 * t254;
         let t256 = 4.0 * t255;
-        let t257 = 18.0 * t254;
-        let t258 = t256 + t257;
-        let t259 = 28.0 * t253;
-        let t260 = t258 + t259;
-        let t261 = 15.0 + t260;
-        let t262 = 0.041666668 * t261;
-        let t263 = 1.0 + t253;
-        let t264 = t263 * t263;
-        let t265 = t264 * t264;
-        let t266 = -0.041666668 * t265;
-        let t267 = -1.0 + t253;
-        let t268 = t267 * t267;
-        let t269 = t268 * t268;
-        let t270 = 0.041666668 * t269;
-        let t271 = -18.0 * t254;
-        let t272 = t256 + t271;
-        let t273 = t259 + t272;
-        let t274 = -15.0 + t273;
-        let t275 = 0.041666668 * t274;
-        let c21: bool = t253 <= 2.0;
-        let t276: f32 = if c21 { t270 } else { t275 };
-        let c22: bool = t253 <= 1.0;
-        let t277: f32 = if c22 { 0.0 } else { t276 };
-        let c23: bool = t253 < -1.0;
-        let t278: f32 = if c23 { t266 } else { t277 };
-        let c24: bool = t253 < -2.0;
-        let t279: f32 = if c24 { t262 } else { t278 };
-        let t280 = t253 + t279;
+        let t257 = 28.0 * t253;
+        let c22: bool = t253 < -1.0;
+        let t258 = 1.0 + t253;
+        let t259 = t258 * t258;
+        let c23: bool = t253 <= 1.0;
+        let c24: bool = t253 <= 2.0;
+        let t260 = -1.0 + t253;
+        let t261 = t260 * t260;
+        let t262: f32 = if c21 {
+            let t263 = 18.0 * t254;
+            let t264 = t256 + t263;
+            let t265 = t264 + t257;
+            let t266 = 15.0 + t265;
+            let t267 = 0.041666668 * t266;
+            t267
+        } else {
+            let t268: f32 = if c22 {
+                let t269 = t259 * t259;
+                let t270 = -0.041666668 * t269;
+                t270
+            } else {
+                let t271: f32 = if c23 {
+                    0.0
+                } else {
+                    let t272: f32 = if c24 {
+                        let t273 = t261 * t261;
+                        let t274 = 0.041666668 * t273;
+                        t274
+                    } else {
+                        let t275 = -18.0 * t254;
+                        let t276 = t256 + t275;
+                        let t277 = t257 + t276;
+                        let t278 = -15.0 + t277;
+                        let t279 = 0.041666668 * t278;
+                        t279
+                    };
+                    t272
+                };
+                t271
+            };
+            t268
+        };
+        let t280 = t253 + t262;
         let t281 = 12.0 * t254;
-        let t282 = 36.0 * t253;
-        let t283 = t281 + t282;
-        let t284 = 28.0 + t283;
-        let t285 = 0.041666668 * t284;
-        let t286 = t263 * t264;
-        let t287 = -0.16666667 * t286;
-        let t288 = t267 * t268;
-        let t289 = 0.16666667 * t288;
-        let t290 = -36.0 * t253;
-        let t291 = t281 + t290;
-        let t292 = 28.0 + t291;
-        let t293 = 0.041666668 * t292;
-        let t294: f32 = if c21 { t289 } else { t293 };
-        let t295: f32 = if c22 { 0.0 } else { t294 };
-        let t296: f32 = if c23 { t287 } else { t295 };
-        let t297: f32 = if c24 { t285 } else { t296 };
-        let t298 = 1.0 + t297;
-        let t299 = t50 + t280;
+        let t282: f32 = if c21 {
+            let t283 = 36.0 * t253;
+            let t284 = t281 + t283;
+            let t285 = 28.0 + t284;
+            let t286 = 0.041666668 * t285;
+            t286
+        } else {
+            let t287: f32 = if c22 {
+                let t288 = t258 * t259;
+                let t289 = -0.16666667 * t288;
+                t289
+            } else {
+                let t290: f32 = if c23 {
+                    0.0
+                } else {
+                    let t291: f32 = if c24 {
+                        let t292 = t260 * t261;
+                        let t293 = 0.16666667 * t292;
+                        t293
+                    } else {
+                        let t294 = -36.0 * t253;
+                        let t295 = t281 + t294;
+                        let t296 = 28.0 + t295;
+                        let t297 = 0.041666668 * t296;
+                        t297
+                    };
+                    t291
+                };
+                t290
+            };
+            t287
+        };
+        let t298 = 1.0 + t282;
+        let t299 = t38 + t280;
+        let c25: bool = t299 < -1.5;
+        let c26: bool = t299 < -0.5;
         let t300 = t299 * t299;
-        let t301 = t300 * t300;
-        let t302 = -0.5 * t301;
-        let t303 = t299 * t300;
-        let t304 = -2.0 * t303;
-        let t305 = t302 + t304;
-        let t306 = 2.25 * t300;
-        let t307 = -2.25 * t300;
-        let t308 = t305 + t307;
-        let t309 = -0.15625 + t308;
-        let t310 = 0.5 * t301;
-        let t311 = t304 + t310;
-        let t312 = t306 + t311;
-        let t313 = 0.15625 + t312;
-        let c25: bool = t299 <= 1.5;
-        let t314: f32 = if c25 { t313 } else { 1.0 };
-        let c26: bool = t299 <= 0.5;
-        let t315: f32 = if c26 { t299 } else { t314 };
-        let c27: bool = t299 < -0.5;
-        let t316: f32 = if c27 { t309 } else { t315 };
-        let c28: bool = t299 < -1.5;
-        let t317: f32 = if c28 { -1.0 } else { t316 };
-        let t318 = -t317;
-        let t319 = t50 + t253;
+        let c27: bool = t299 <= 0.5;
+        let c28: bool = t299 <= 1.5;
+        let t301: f32 = if c25 {
+            -1.0
+        } else {
+            let t302 = t300 * t300;
+            let t303 = t299 * t300;
+            let t304 = -2.0 * t303;
+            let t305: f32 = if c26 {
+                let t306 = -0.5 * t302;
+                let t307 = t306 + t304;
+                let t308 = -2.25 * t300;
+                let t309 = t307 + t308;
+                let t310 = -0.15625 + t309;
+                t310
+            } else {
+                let t311: f32 = if c27 {
+                    t299
+                } else {
+                    let t312: f32 = if c28 {
+                        let t313 = 2.25 * t300;
+                        let t314 = 0.5 * t302;
+                        let t315 = t304 + t314;
+                        let t316 = t313 + t315;
+                        let t317 = 0.15625 + t316;
+                        t317
+                    } else {
+                        1.0
+                    };
+                    t312
+                };
+                t311
+            };
+            t305
+        };
+        let t318 = -t301;
+        let c29: bool = (t253 >= -1.0) && (c23);
+        let t319 = t38 + t253;
         let t320 = 1.0 / t319;
-        let t321 = t279 * t320;
+        let t321 = t262 * t320;
         let t322 = 1.0 + t321;
         let t323 = 1.0 / t322;
-        let c29: bool = (t253 >= -1.0) && (c22);
         let t324: f32 = if c29 { 1.0 } else { t323 };
         let t325 = params.k * t324;
-        let t326 = t50 * t325;
+        let t326 = t38 * t325;
         let t327 = 1.0 / t298;
         let t328 = t326 * t327;
         let t329 = t318 - t328;
-        let t330 = t62 * t253;
+        let t330 = t51 * t253;
         let t331 = t327 * t330;
         let t332 = t329 - t331;
         let t333 = p_star[2][1] + t332;
         let t334 = state.v[2] - p_star[1][2];
+        let c30: bool = t334 < -2.0;
         let t335 = t334 * t334;
         let t336 = t334 * t335;
         let t337 = 4.0 * t336;
-        let t338 = 18.0 * t335;
-        let t339 = t337 + t338;
-        let t340 = 28.0 * t334;
-        let t341 = t339 + t340;
-        let t342 = 15.0 + t341;
-        let t343 = 0.041666668 * t342;
-        let t344 = 1.0 + t334;
-        let t345 = t344 * t344;
-        let t346 = t345 * t345;
-        let t347 = -0.041666668 * t346;
-        let t348 = -1.0 + t334;
-        let t349 = t348 * t348;
-        let t350 = t349 * t349;
-        let t351 = 0.041666668 * t350;
-        let t352 = -18.0 * t335;
-        let t353 = t337 + t352;
-        let t354 = t340 + t353;
-        let t355 = -15.0 + t354;
-        let t356 = 0.041666668 * t355;
-        let c30: bool = t334 <= 2.0;
-        let t357: f32 = if c30 { t351 } else { t356 };
-        let c31: bool = t334 <= 1.0;
-        let t358: f32 = if c31 { 0.0 } else { t357 };
-        let c32: bool = t334 < -1.0;
-        let t359: f32 = if c32 { t347 } else { t358 };
-        let c33: bool = t334 < -2.0;
-        let t360: f32 = if c33 { t343 } else { t359 };
-        let t361 = t334 + t360;
+        let t338 = 28.0 * t334;
+        let c31: bool = t334 < -1.0;
+        let t339 = 1.0 + t334;
+        let t340 = t339 * t339;
+        let c32: bool = t334 <= 1.0;
+        let c33: bool = t334 <= 2.0;
+        let t341 = -1.0 + t334;
+        let t342 = t341 * t341;
+        let t343: f32 = if c30 {
+            let t344 = 18.0 * t335;
+            let t345 = t337 + t344;
+            let t346 = t345 + t338;
+            let t347 = 15.0 + t346;
+            let t348 = 0.041666668 * t347;
+            t348
+        } else {
+            let t349: f32 = if c31 {
+                let t350 = t340 * t340;
+                let t351 = -0.041666668 * t350;
+                t351
+            } else {
+                let t352: f32 = if c32 {
+                    0.0
+                } else {
+                    let t353: f32 = if c33 {
+                        let t354 = t342 * t342;
+                        let t355 = 0.041666668 * t354;
+                        t355
+                    } else {
+                        let t356 = -18.0 * t335;
+                        let t357 = t337 + t356;
+                        let t358 = t338 + t357;
+                        let t359 = -15.0 + t358;
+                        let t360 = 0.041666668 * t359;
+                        t360
+                    };
+                    t353
+                };
+                t352
+            };
+            t349
+        };
+        let t361 = t334 + t343;
         let t362 = 12.0 * t335;
-        let t363 = 36.0 * t334;
-        let t364 = t362 + t363;
-        let t365 = 28.0 + t364;
-        let t366 = 0.041666668 * t365;
-        let t367 = t344 * t345;
-        let t368 = -0.16666667 * t367;
-        let t369 = t348 * t349;
-        let t370 = 0.16666667 * t369;
-        let t371 = -36.0 * t334;
-        let t372 = t362 + t371;
-        let t373 = 28.0 + t372;
-        let t374 = 0.041666668 * t373;
-        let t375: f32 = if c30 { t370 } else { t374 };
-        let t376: f32 = if c31 { 0.0 } else { t375 };
-        let t377: f32 = if c32 { t368 } else { t376 };
-        let t378: f32 = if c33 { t366 } else { t377 };
-        let t379 = 1.0 + t378;
-        let t380 = t80 + t361;
+        let t363: f32 = if c30 {
+            let t364 = 36.0 * t334;
+            let t365 = t362 + t364;
+            let t366 = 28.0 + t365;
+            let t367 = 0.041666668 * t366;
+            t367
+        } else {
+            let t368: f32 = if c31 {
+                let t369 = t339 * t340;
+                let t370 = -0.16666667 * t369;
+                t370
+            } else {
+                let t371: f32 = if c32 {
+                    0.0
+                } else {
+                    let t372: f32 = if c33 {
+                        let t373 = t341 * t342;
+                        let t374 = 0.16666667 * t373;
+                        t374
+                    } else {
+                        let t375 = -36.0 * t334;
+                        let t376 = t362 + t375;
+                        let t377 = 28.0 + t376;
+                        let t378 = 0.041666668 * t377;
+                        t378
+                    };
+                    t372
+                };
+                t371
+            };
+            t368
+        };
+        let t379 = 1.0 + t363;
+        let t380 = t68 + t361;
+        let c34: bool = t380 < -1.5;
+        let c35: bool = t380 < -0.5;
         let t381 = t380 * t380;
-        let t382 = t381 * t381;
-        let t383 = -0.5 * t382;
-        let t384 = t380 * t381;
-        let t385 = -2.0 * t384;
-        let t386 = t383 + t385;
-        let t387 = 2.25 * t381;
-        let t388 = -2.25 * t381;
-        let t389 = t386 + t388;
-        let t390 = -0.15625 + t389;
-        let t391 = 0.5 * t382;
-        let t392 = t385 + t391;
-        let t393 = t387 + t392;
-        let t394 = 0.15625 + t393;
-        let c34: bool = t380 <= 1.5;
-        let t395: f32 = if c34 { t394 } else { 1.0 };
-        let c35: bool = t380 <= 0.5;
-        let t396: f32 = if c35 { t380 } else { t395 };
-        let c36: bool = t380 < -0.5;
-        let t397: f32 = if c36 { t390 } else { t396 };
-        let c37: bool = t380 < -1.5;
-        let t398: f32 = if c37 { -1.0 } else { t397 };
-        let t399 = -t398;
-        let t400 = t80 + t334;
+        let c36: bool = t380 <= 0.5;
+        let c37: bool = t380 <= 1.5;
+        let t382: f32 = if c34 {
+            -1.0
+        } else {
+            let t383 = t381 * t381;
+            let t384 = t380 * t381;
+            let t385 = -2.0 * t384;
+            let t386: f32 = if c35 {
+                let t387 = -0.5 * t383;
+                let t388 = t387 + t385;
+                let t389 = -2.25 * t381;
+                let t390 = t388 + t389;
+                let t391 = -0.15625 + t390;
+                t391
+            } else {
+                let t392: f32 = if c36 {
+                    t380
+                } else {
+                    let t393: f32 = if c37 {
+                        let t394 = 2.25 * t381;
+                        let t395 = 0.5 * t383;
+                        let t396 = t385 + t395;
+                        let t397 = t394 + t396;
+                        let t398 = 0.15625 + t397;
+                        t398
+                    } else {
+                        1.0
+                    };
+                    t393
+                };
+                t392
+            };
+            t386
+        };
+        let t399 = -t382;
+        let c38: bool = (t334 >= -1.0) && (c32);
+        let t400 = t68 + t334;
         let t401 = 1.0 / t400;
-        let t402 = t360 * t401;
+        let t402 = t343 * t401;
         let t403 = 1.0 + t402;
         let t404 = 1.0 / t403;
-        let c38: bool = (t334 >= -1.0) && (c31);
         let t405: f32 = if c38 { 1.0 } else { t404 };
         let t406 = params.k * t405;
-        let t407 = t80 * t406;
+        let t407 = t68 * t406;
         let t408 = 1.0 / t379;
         let t409 = t407 * t408;
         let t410 = t399 - t409;
-        let t411 = t92 * t334;
+        let t411 = t81 * t334;
         let t412 = t408 * t411;
         let t413 = t410 - t412;
         let t414 = params.g + t413;
@@ -2227,128 +3103,212 @@ pub mod bounded_thesis {
         let t430 = t415 * t427;
         let t431 = t0 * t172;
         let t432 = t3 * t431;
-        let t433 = 2.0 * t432;
-        let t434 = -2.0 * t432;
-        let t435 = t3 * t172;
-        let t436 = t0 * t431;
-        let t437 = 2.0 * t436;
-        let t438 = t435 + t437;
-        let t439 = -2.0 * t438;
-        let t440 = t434 + t439;
-        let t441 = 4.5 * t431;
-        let t442 = -4.5 * t431;
-        let t443 = t440 + t442;
-        let t444 = t433 + t439;
-        let t445 = t441 + t444;
-        let t446: f32 = if c0 { t445 } else { 0.0 };
-        let t447: f32 = if c1 { t172 } else { t446 };
-        let t448: f32 = if c2 { t443 } else { t447 };
-        let t449: f32 = if c3 { 0.0 } else { t448 };
-        let t450 = 2.0 * t438;
-        let t451 = -12.0 * t431;
-        let t452 = t439 + t451;
-        let t453 = 4.5 * t172;
-        let t454 = -4.5 * t172;
-        let t455 = t452 + t454;
-        let t456 = t450 + t451;
-        let t457 = t453 + t456;
-        let t458: f32 = if c0 { t457 } else { 0.0 };
-        let t459: f32 = if c1 { 0.0 } else { t458 };
-        let t460: f32 = if c2 { t455 } else { t459 };
-        let t461: f32 = if c3 { 0.0 } else { t460 };
-        let t462 = t239 * t239;
-        let t463 = t242 * t242;
-        let t464 = t244 * t449;
-        let t465 = t246 * t246;
-        let t466 = t172 * t461;
-        let t467 = state.rot[2] * t420;
-        let t468 = t467 - p_star[2][0];
-        let t469 = t172 * t468;
-        let t470 = t173 * t468;
-        let t471 = t172 * t469;
-        let t472 = 2.0 * t471;
-        let t473 = t470 + t472;
-        let t474 = 4.0 * t473;
-        let t475 = 36.0 * t469;
-        let t476 = t474 + t475;
-        let t477 = 28.0 * t468;
-        let t478 = t476 + t477;
-        let t479 = 0.041666668 * t478;
-        let t480 = t182 * t468;
-        let t481 = t183 * t480;
-        let t482 = -0.16666667 * t481;
-        let t483 = t186 * t468;
-        let t484 = t187 * t483;
-        let t485 = 0.16666667 * t484;
-        let t486 = -36.0 * t469;
-        let t487 = t474 + t486;
-        let t488 = t477 + t487;
-        let t489 = 0.041666668 * t488;
-        let t490: f32 = if c12 { t485 } else { t489 };
-        let t491: f32 = if c13 { 0.0 } else { t490 };
-        let t492: f32 = if c14 { t482 } else { t491 };
-        let t493: f32 = if c15 { t479 } else { t492 };
-        let t494 = t468 + t493;
-        let t495 = 24.0 * t469;
-        let t496 = 36.0 * t468;
-        let t497 = t495 + t496;
-        let t498 = 0.041666668 * t497;
-        let t499 = t183 * t468;
-        let t500 = t182 * t480;
-        let t501 = 2.0 * t500;
-        let t502 = t499 + t501;
-        let t503 = -0.16666667 * t502;
-        let t504 = t187 * t468;
-        let t505 = t186 * t483;
-        let t506 = 2.0 * t505;
-        let t507 = t504 + t506;
-        let t508 = 0.16666667 * t507;
-        let t509 = -36.0 * t468;
-        let t510 = t495 + t509;
-        let t511 = 0.041666668 * t510;
-        let t512: f32 = if c12 { t508 } else { t511 };
-        let t513: f32 = if c13 { 0.0 } else { t512 };
-        let t514: f32 = if c14 { t503 } else { t513 };
-        let t515: f32 = if c15 { t498 } else { t514 };
-        let t516 = t449 + t494;
-        let t517 = t218 * t516;
-        let t518 = t219 * t517;
-        let t519 = 2.0 * t518;
-        let t520 = -2.0 * t518;
-        let t521 = t219 * t516;
-        let t522 = t218 * t517;
-        let t523 = 2.0 * t522;
-        let t524 = t521 + t523;
-        let t525 = -2.0 * t524;
-        let t526 = t520 + t525;
-        let t527 = 4.5 * t517;
-        let t528 = -4.5 * t517;
-        let t529 = t526 + t528;
-        let t530 = t519 + t525;
-        let t531 = t527 + t530;
-        let t532: f32 = if c16 { t531 } else { 0.0 };
-        let t533: f32 = if c17 { t516 } else { t532 };
-        let t534: f32 = if c18 { t529 } else { t533 };
-        let t535: f32 = if c19 { 0.0 } else { t534 };
-        let t536 = -t535;
-        let t537 = t449 + t468;
-        let t538 = t462 * t537;
-        let t539 = t239 * t493;
-        let t540 = t198 * t538;
-        let t541 = t539 - t540;
-        let t542 = t463 * t541;
-        let t543 = -t542;
-        let t544: f32 = if c20 { 0.0 } else { t543 };
-        let t545 = params.k * t544;
-        let t546 = t20 * t545;
-        let t547 = t464 + t546;
-        let t548 = t465 * t515;
+        let t433 = -2.0 * t432;
+        let t434 = t3 * t172;
+        let t435 = t0 * t431;
+        let t436 = 2.0 * t435;
+        let t437 = t434 + t436;
+        let t438 = -2.0 * t437;
+        let t439: f32 = if c0 {
+            0.0
+        } else {
+            let t440: f32 = if c1 {
+                let t441 = t433 + t438;
+                let t442 = -4.5 * t431;
+                let t443 = t441 + t442;
+                t443
+            } else {
+                let t444: f32 = if c2 {
+                    t172
+                } else {
+                    let t445: f32 = if c3 {
+                        let t446 = 2.0 * t432;
+                        let t447 = 4.5 * t431;
+                        let t448 = t446 + t438;
+                        let t449 = t447 + t448;
+                        t449
+                    } else {
+                        0.0
+                    };
+                    t445
+                };
+                t444
+            };
+            t440
+        };
+        let t450: f32 = if c0 {
+            0.0
+        } else {
+            let t451 = -12.0 * t431;
+            let t452: f32 = if c1 {
+                let t453 = t438 + t451;
+                let t454 = -4.5 * t172;
+                let t455 = t453 + t454;
+                t455
+            } else {
+                let t456: f32 = if c2 {
+                    0.0
+                } else {
+                    let t457: f32 = if c3 {
+                        let t458 = 2.0 * t437;
+                        let t459 = 4.5 * t172;
+                        let t460 = t458 + t451;
+                        let t461 = t459 + t460;
+                        t461
+                    } else {
+                        0.0
+                    };
+                    t457
+                };
+                t456
+            };
+            t452
+        };
+        let t462 = t244 * t439;
+        let t463 = t246 * t246;
+        let t464 = t172 * t450;
+        let t465 = state.rot[2] * t420;
+        let t466 = t465 - p_star[2][0];
+        let t467 = t172 * t466;
+        let t468 = t173 * t466;
+        let t469 = t172 * t467;
+        let t470 = 2.0 * t469;
+        let t471 = t468 + t470;
+        let t472 = 4.0 * t471;
+        let t473 = 28.0 * t466;
+        let t474 = t177 * t466;
+        let t475 = t179 * t466;
+        let t476: f32 = if c12 {
+            let t477 = 36.0 * t467;
+            let t478 = t472 + t477;
+            let t479 = t478 + t473;
+            let t480 = 0.041666668 * t479;
+            t480
+        } else {
+            let t481: f32 = if c13 {
+                let t482 = t178 * t474;
+                let t483 = -0.16666667 * t482;
+                t483
+            } else {
+                let t484: f32 = if c14 {
+                    0.0
+                } else {
+                    let t485: f32 = if c15 {
+                        let t486 = t180 * t475;
+                        let t487 = 0.16666667 * t486;
+                        t487
+                    } else {
+                        let t488 = -36.0 * t467;
+                        let t489 = t472 + t488;
+                        let t490 = t473 + t489;
+                        let t491 = 0.041666668 * t490;
+                        t491
+                    };
+                    t485
+                };
+                t484
+            };
+            t481
+        };
+        let t492 = t466 + t476;
+        let t493 = 24.0 * t467;
+        let t494: f32 = if c12 {
+            let t495 = 36.0 * t466;
+            let t496 = t493 + t495;
+            let t497 = 0.041666668 * t496;
+            t497
+        } else {
+            let t498: f32 = if c13 {
+                let t499 = t178 * t466;
+                let t500 = t177 * t474;
+                let t501 = 2.0 * t500;
+                let t502 = t499 + t501;
+                let t503 = -0.16666667 * t502;
+                t503
+            } else {
+                let t504: f32 = if c14 {
+                    0.0
+                } else {
+                    let t505: f32 = if c15 {
+                        let t506 = t180 * t466;
+                        let t507 = t179 * t475;
+                        let t508 = 2.0 * t507;
+                        let t509 = t506 + t508;
+                        let t510 = 0.16666667 * t509;
+                        t510
+                    } else {
+                        let t511 = -36.0 * t466;
+                        let t512 = t493 + t511;
+                        let t513 = 0.041666668 * t512;
+                        t513
+                    };
+                    t505
+                };
+                t504
+            };
+            t498
+        };
+        let t514 = t439 + t492;
+        let t515 = t218 * t514;
+        let t516: f32 = if c16 {
+            0.0
+        } else {
+            let t517 = t219 * t515;
+            let t518 = t219 * t514;
+            let t519 = t218 * t515;
+            let t520 = 2.0 * t519;
+            let t521 = t518 + t520;
+            let t522 = -2.0 * t521;
+            let t523: f32 = if c17 {
+                let t524 = -2.0 * t517;
+                let t525 = t524 + t522;
+                let t526 = -4.5 * t515;
+                let t527 = t525 + t526;
+                t527
+            } else {
+                let t528: f32 = if c18 {
+                    t514
+                } else {
+                    let t529: f32 = if c19 {
+                        let t530 = 2.0 * t517;
+                        let t531 = 4.5 * t515;
+                        let t532 = t530 + t522;
+                        let t533 = t531 + t532;
+                        t533
+                    } else {
+                        0.0
+                    };
+                    t529
+                };
+                t528
+            };
+            t523
+        };
+        let t534 = -t516;
+        let t535: f32 = if c20 {
+            0.0
+        } else {
+            let t536 = t239 * t239;
+            let t537 = t242 * t242;
+            let t538 = t439 + t466;
+            let t539 = t536 * t538;
+            let t540 = t239 * t476;
+            let t541 = t181 * t539;
+            let t542 = t540 - t541;
+            let t543 = t537 * t542;
+            let t544 = -t543;
+            t544
+        };
+        let t545 = params.k * t535;
+        let t546 = t8 * t545;
+        let t547 = t462 + t546;
+        let t548 = t463 * t494;
         let t549 = t246 * t547;
         let t550 = t245 * t548;
         let t551 = t549 - t550;
-        let t552 = t536 - t551;
-        let t553 = t32 * t468;
-        let t554 = t466 + t553;
+        let t552 = t534 - t551;
+        let t553 = t21 * t466;
+        let t554 = t464 + t553;
         let t555 = t249 * t548;
         let t556 = t246 * t554;
         let t557 = t556 - t555;
@@ -2356,128 +3316,212 @@ pub mod bounded_thesis {
         let t559 = p_star[3][0] + t558;
         let t560 = t1 * t253;
         let t561 = t33 * t560;
-        let t562 = 2.0 * t561;
-        let t563 = -2.0 * t561;
-        let t564 = t33 * t253;
-        let t565 = t1 * t560;
-        let t566 = 2.0 * t565;
-        let t567 = t564 + t566;
-        let t568 = -2.0 * t567;
-        let t569 = t563 + t568;
-        let t570 = 4.5 * t560;
-        let t571 = -4.5 * t560;
-        let t572 = t569 + t571;
-        let t573 = t562 + t568;
-        let t574 = t570 + t573;
-        let t575: f32 = if c4 { t574 } else { 0.0 };
-        let t576: f32 = if c5 { t253 } else { t575 };
-        let t577: f32 = if c6 { t572 } else { t576 };
-        let t578: f32 = if c7 { 0.0 } else { t577 };
-        let t579 = 2.0 * t567;
-        let t580 = -12.0 * t560;
-        let t581 = t568 + t580;
-        let t582 = 4.5 * t253;
-        let t583 = -4.5 * t253;
-        let t584 = t581 + t583;
-        let t585 = t579 + t580;
-        let t586 = t582 + t585;
-        let t587: f32 = if c4 { t586 } else { 0.0 };
-        let t588: f32 = if c5 { 0.0 } else { t587 };
-        let t589: f32 = if c6 { t584 } else { t588 };
-        let t590: f32 = if c7 { 0.0 } else { t589 };
-        let t591 = t320 * t320;
-        let t592 = t323 * t323;
-        let t593 = t325 * t578;
-        let t594 = t327 * t327;
-        let t595 = t253 * t590;
-        let t596 = state.rot[5] * t420;
-        let t597 = t596 - p_star[2][1];
-        let t598 = t253 * t597;
-        let t599 = t254 * t597;
-        let t600 = t253 * t598;
-        let t601 = 2.0 * t600;
-        let t602 = t599 + t601;
-        let t603 = 4.0 * t602;
-        let t604 = 36.0 * t598;
-        let t605 = t603 + t604;
-        let t606 = 28.0 * t597;
-        let t607 = t605 + t606;
-        let t608 = 0.041666668 * t607;
-        let t609 = t263 * t597;
-        let t610 = t264 * t609;
-        let t611 = -0.16666667 * t610;
-        let t612 = t267 * t597;
-        let t613 = t268 * t612;
-        let t614 = 0.16666667 * t613;
-        let t615 = -36.0 * t598;
-        let t616 = t603 + t615;
-        let t617 = t606 + t616;
-        let t618 = 0.041666668 * t617;
-        let t619: f32 = if c21 { t614 } else { t618 };
-        let t620: f32 = if c22 { 0.0 } else { t619 };
-        let t621: f32 = if c23 { t611 } else { t620 };
-        let t622: f32 = if c24 { t608 } else { t621 };
-        let t623 = t597 + t622;
-        let t624 = 24.0 * t598;
-        let t625 = 36.0 * t597;
-        let t626 = t624 + t625;
-        let t627 = 0.041666668 * t626;
-        let t628 = t264 * t597;
-        let t629 = t263 * t609;
-        let t630 = 2.0 * t629;
-        let t631 = t628 + t630;
-        let t632 = -0.16666667 * t631;
-        let t633 = t268 * t597;
-        let t634 = t267 * t612;
-        let t635 = 2.0 * t634;
-        let t636 = t633 + t635;
-        let t637 = 0.16666667 * t636;
-        let t638 = -36.0 * t597;
-        let t639 = t624 + t638;
-        let t640 = 0.041666668 * t639;
-        let t641: f32 = if c21 { t637 } else { t640 };
-        let t642: f32 = if c22 { 0.0 } else { t641 };
-        let t643: f32 = if c23 { t632 } else { t642 };
-        let t644: f32 = if c24 { t627 } else { t643 };
-        let t645 = t578 + t623;
-        let t646 = t299 * t645;
-        let t647 = t300 * t646;
-        let t648 = 2.0 * t647;
-        let t649 = -2.0 * t647;
-        let t650 = t300 * t645;
-        let t651 = t299 * t646;
-        let t652 = 2.0 * t651;
-        let t653 = t650 + t652;
-        let t654 = -2.0 * t653;
-        let t655 = t649 + t654;
-        let t656 = 4.5 * t646;
-        let t657 = -4.5 * t646;
-        let t658 = t655 + t657;
-        let t659 = t648 + t654;
-        let t660 = t656 + t659;
-        let t661: f32 = if c25 { t660 } else { 0.0 };
-        let t662: f32 = if c26 { t645 } else { t661 };
-        let t663: f32 = if c27 { t658 } else { t662 };
-        let t664: f32 = if c28 { 0.0 } else { t663 };
-        let t665 = -t664;
-        let t666 = t578 + t597;
-        let t667 = t591 * t666;
-        let t668 = t320 * t622;
-        let t669 = t279 * t667;
-        let t670 = t668 - t669;
-        let t671 = t592 * t670;
-        let t672 = -t671;
-        let t673: f32 = if c29 { 0.0 } else { t672 };
-        let t674 = params.k * t673;
-        let t675 = t50 * t674;
-        let t676 = t593 + t675;
-        let t677 = t594 * t644;
+        let t562 = -2.0 * t561;
+        let t563 = t33 * t253;
+        let t564 = t1 * t560;
+        let t565 = 2.0 * t564;
+        let t566 = t563 + t565;
+        let t567 = -2.0 * t566;
+        let t568: f32 = if c4 {
+            0.0
+        } else {
+            let t569: f32 = if c5 {
+                let t570 = t562 + t567;
+                let t571 = -4.5 * t560;
+                let t572 = t570 + t571;
+                t572
+            } else {
+                let t573: f32 = if c6 {
+                    t253
+                } else {
+                    let t574: f32 = if c7 {
+                        let t575 = 2.0 * t561;
+                        let t576 = 4.5 * t560;
+                        let t577 = t575 + t567;
+                        let t578 = t576 + t577;
+                        t578
+                    } else {
+                        0.0
+                    };
+                    t574
+                };
+                t573
+            };
+            t569
+        };
+        let t579: f32 = if c4 {
+            0.0
+        } else {
+            let t580 = -12.0 * t560;
+            let t581: f32 = if c5 {
+                let t582 = t567 + t580;
+                let t583 = -4.5 * t253;
+                let t584 = t582 + t583;
+                t584
+            } else {
+                let t585: f32 = if c6 {
+                    0.0
+                } else {
+                    let t586: f32 = if c7 {
+                        let t587 = 2.0 * t566;
+                        let t588 = 4.5 * t253;
+                        let t589 = t587 + t580;
+                        let t590 = t588 + t589;
+                        t590
+                    } else {
+                        0.0
+                    };
+                    t586
+                };
+                t585
+            };
+            t581
+        };
+        let t591 = t325 * t568;
+        let t592 = t327 * t327;
+        let t593 = t253 * t579;
+        let t594 = state.rot[5] * t420;
+        let t595 = t594 - p_star[2][1];
+        let t596 = t253 * t595;
+        let t597 = t254 * t595;
+        let t598 = t253 * t596;
+        let t599 = 2.0 * t598;
+        let t600 = t597 + t599;
+        let t601 = 4.0 * t600;
+        let t602 = 28.0 * t595;
+        let t603 = t258 * t595;
+        let t604 = t260 * t595;
+        let t605: f32 = if c21 {
+            let t606 = 36.0 * t596;
+            let t607 = t601 + t606;
+            let t608 = t607 + t602;
+            let t609 = 0.041666668 * t608;
+            t609
+        } else {
+            let t610: f32 = if c22 {
+                let t611 = t259 * t603;
+                let t612 = -0.16666667 * t611;
+                t612
+            } else {
+                let t613: f32 = if c23 {
+                    0.0
+                } else {
+                    let t614: f32 = if c24 {
+                        let t615 = t261 * t604;
+                        let t616 = 0.16666667 * t615;
+                        t616
+                    } else {
+                        let t617 = -36.0 * t596;
+                        let t618 = t601 + t617;
+                        let t619 = t602 + t618;
+                        let t620 = 0.041666668 * t619;
+                        t620
+                    };
+                    t614
+                };
+                t613
+            };
+            t610
+        };
+        let t621 = t595 + t605;
+        let t622 = 24.0 * t596;
+        let t623: f32 = if c21 {
+            let t624 = 36.0 * t595;
+            let t625 = t622 + t624;
+            let t626 = 0.041666668 * t625;
+            t626
+        } else {
+            let t627: f32 = if c22 {
+                let t628 = t259 * t595;
+                let t629 = t258 * t603;
+                let t630 = 2.0 * t629;
+                let t631 = t628 + t630;
+                let t632 = -0.16666667 * t631;
+                t632
+            } else {
+                let t633: f32 = if c23 {
+                    0.0
+                } else {
+                    let t634: f32 = if c24 {
+                        let t635 = t261 * t595;
+                        let t636 = t260 * t604;
+                        let t637 = 2.0 * t636;
+                        let t638 = t635 + t637;
+                        let t639 = 0.16666667 * t638;
+                        t639
+                    } else {
+                        let t640 = -36.0 * t595;
+                        let t641 = t622 + t640;
+                        let t642 = 0.041666668 * t641;
+                        t642
+                    };
+                    t634
+                };
+                t633
+            };
+            t627
+        };
+        let t643 = t568 + t621;
+        let t644 = t299 * t643;
+        let t645: f32 = if c25 {
+            0.0
+        } else {
+            let t646 = t300 * t644;
+            let t647 = t300 * t643;
+            let t648 = t299 * t644;
+            let t649 = 2.0 * t648;
+            let t650 = t647 + t649;
+            let t651 = -2.0 * t650;
+            let t652: f32 = if c26 {
+                let t653 = -2.0 * t646;
+                let t654 = t653 + t651;
+                let t655 = -4.5 * t644;
+                let t656 = t654 + t655;
+                t656
+            } else {
+                let t657: f32 = if c27 {
+                    t643
+                } else {
+                    let t658: f32 = if c28 {
+                        let t659 = 2.0 * t646;
+                        let t660 = 4.5 * t644;
+                        let t661 = t659 + t651;
+                        let t662 = t660 + t661;
+                        t662
+                    } else {
+                        0.0
+                    };
+                    t658
+                };
+                t657
+            };
+            t652
+        };
+        let t663 = -t645;
+        let t664: f32 = if c29 {
+            0.0
+        } else {
+            let t665 = t320 * t320;
+            let t666 = t323 * t323;
+            let t667 = t568 + t595;
+            let t668 = t665 * t667;
+            let t669 = t320 * t605;
+            let t670 = t262 * t668;
+            let t671 = t669 - t670;
+            let t672 = t666 * t671;
+            let t673 = -t672;
+            t673
+        };
+        let t674 = params.k * t664;
+        let t675 = t38 * t674;
+        let t676 = t591 + t675;
+        let t677 = t592 * t623;
         let t678 = t327 * t676;
         let t679 = t326 * t677;
         let t680 = t678 - t679;
-        let t681 = t665 - t680;
-        let t682 = t62 * t597;
-        let t683 = t595 + t682;
+        let t681 = t663 - t680;
+        let t682 = t51 * t595;
+        let t683 = t593 + t682;
         let t684 = t330 * t677;
         let t685 = t327 * t683;
         let t686 = t685 - t684;
@@ -2485,129 +3529,213 @@ pub mod bounded_thesis {
         let t688 = p_star[3][1] + t687;
         let t689 = t2 * t334;
         let t690 = t63 * t689;
-        let t691 = 2.0 * t690;
-        let t692 = -2.0 * t690;
-        let t693 = t63 * t334;
-        let t694 = t2 * t689;
-        let t695 = 2.0 * t694;
-        let t696 = t693 + t695;
-        let t697 = -2.0 * t696;
-        let t698 = t692 + t697;
-        let t699 = 4.5 * t689;
-        let t700 = -4.5 * t689;
-        let t701 = t698 + t700;
-        let t702 = t691 + t697;
-        let t703 = t699 + t702;
-        let t704: f32 = if c8 { t703 } else { 0.0 };
-        let t705: f32 = if c9 { t334 } else { t704 };
-        let t706: f32 = if c10 { t701 } else { t705 };
-        let t707: f32 = if c11 { 0.0 } else { t706 };
-        let t708 = 2.0 * t696;
-        let t709 = -12.0 * t689;
-        let t710 = t697 + t709;
-        let t711 = 4.5 * t334;
-        let t712 = -4.5 * t334;
-        let t713 = t710 + t712;
-        let t714 = t708 + t709;
-        let t715 = t711 + t714;
-        let t716: f32 = if c8 { t715 } else { 0.0 };
-        let t717: f32 = if c9 { 0.0 } else { t716 };
-        let t718: f32 = if c10 { t713 } else { t717 };
-        let t719: f32 = if c11 { 0.0 } else { t718 };
-        let t720 = t401 * t401;
-        let t721 = t404 * t404;
-        let t722 = t406 * t707;
-        let t723 = t408 * t408;
-        let t724 = t334 * t719;
-        let t725 = state.rot[8] * t420;
-        let t726 = t725 - params.g;
-        let t727 = t726 - p_star[2][2];
-        let t728 = t334 * t727;
-        let t729 = t335 * t727;
-        let t730 = t334 * t728;
-        let t731 = 2.0 * t730;
-        let t732 = t729 + t731;
-        let t733 = 4.0 * t732;
-        let t734 = 36.0 * t728;
-        let t735 = t733 + t734;
-        let t736 = 28.0 * t727;
-        let t737 = t735 + t736;
-        let t738 = 0.041666668 * t737;
-        let t739 = t344 * t727;
-        let t740 = t345 * t739;
-        let t741 = -0.16666667 * t740;
-        let t742 = t348 * t727;
-        let t743 = t349 * t742;
-        let t744 = 0.16666667 * t743;
-        let t745 = -36.0 * t728;
-        let t746 = t733 + t745;
-        let t747 = t736 + t746;
-        let t748 = 0.041666668 * t747;
-        let t749: f32 = if c30 { t744 } else { t748 };
-        let t750: f32 = if c31 { 0.0 } else { t749 };
-        let t751: f32 = if c32 { t741 } else { t750 };
-        let t752: f32 = if c33 { t738 } else { t751 };
-        let t753 = t727 + t752;
-        let t754 = 24.0 * t728;
-        let t755 = 36.0 * t727;
-        let t756 = t754 + t755;
-        let t757 = 0.041666668 * t756;
-        let t758 = t345 * t727;
-        let t759 = t344 * t739;
-        let t760 = 2.0 * t759;
-        let t761 = t758 + t760;
-        let t762 = -0.16666667 * t761;
-        let t763 = t349 * t727;
-        let t764 = t348 * t742;
-        let t765 = 2.0 * t764;
-        let t766 = t763 + t765;
-        let t767 = 0.16666667 * t766;
-        let t768 = -36.0 * t727;
-        let t769 = t754 + t768;
-        let t770 = 0.041666668 * t769;
-        let t771: f32 = if c30 { t767 } else { t770 };
-        let t772: f32 = if c31 { 0.0 } else { t771 };
-        let t773: f32 = if c32 { t762 } else { t772 };
-        let t774: f32 = if c33 { t757 } else { t773 };
-        let t775 = t707 + t753;
-        let t776 = t380 * t775;
-        let t777 = t381 * t776;
-        let t778 = 2.0 * t777;
-        let t779 = -2.0 * t777;
-        let t780 = t381 * t775;
-        let t781 = t380 * t776;
-        let t782 = 2.0 * t781;
-        let t783 = t780 + t782;
-        let t784 = -2.0 * t783;
-        let t785 = t779 + t784;
-        let t786 = 4.5 * t776;
-        let t787 = -4.5 * t776;
-        let t788 = t785 + t787;
-        let t789 = t778 + t784;
-        let t790 = t786 + t789;
-        let t791: f32 = if c34 { t790 } else { 0.0 };
-        let t792: f32 = if c35 { t775 } else { t791 };
-        let t793: f32 = if c36 { t788 } else { t792 };
-        let t794: f32 = if c37 { 0.0 } else { t793 };
-        let t795 = -t794;
-        let t796 = t707 + t727;
-        let t797 = t720 * t796;
-        let t798 = t401 * t752;
-        let t799 = t360 * t797;
-        let t800 = t798 - t799;
-        let t801 = t721 * t800;
-        let t802 = -t801;
-        let t803: f32 = if c38 { 0.0 } else { t802 };
-        let t804 = params.k * t803;
-        let t805 = t80 * t804;
-        let t806 = t722 + t805;
-        let t807 = t723 * t774;
+        let t691 = -2.0 * t690;
+        let t692 = t63 * t334;
+        let t693 = t2 * t689;
+        let t694 = 2.0 * t693;
+        let t695 = t692 + t694;
+        let t696 = -2.0 * t695;
+        let t697: f32 = if c8 {
+            0.0
+        } else {
+            let t698: f32 = if c9 {
+                let t699 = t691 + t696;
+                let t700 = -4.5 * t689;
+                let t701 = t699 + t700;
+                t701
+            } else {
+                let t702: f32 = if c10 {
+                    t334
+                } else {
+                    let t703: f32 = if c11 {
+                        let t704 = 2.0 * t690;
+                        let t705 = 4.5 * t689;
+                        let t706 = t704 + t696;
+                        let t707 = t705 + t706;
+                        t707
+                    } else {
+                        0.0
+                    };
+                    t703
+                };
+                t702
+            };
+            t698
+        };
+        let t708: f32 = if c8 {
+            0.0
+        } else {
+            let t709 = -12.0 * t689;
+            let t710: f32 = if c9 {
+                let t711 = t696 + t709;
+                let t712 = -4.5 * t334;
+                let t713 = t711 + t712;
+                t713
+            } else {
+                let t714: f32 = if c10 {
+                    0.0
+                } else {
+                    let t715: f32 = if c11 {
+                        let t716 = 2.0 * t695;
+                        let t717 = 4.5 * t334;
+                        let t718 = t716 + t709;
+                        let t719 = t717 + t718;
+                        t719
+                    } else {
+                        0.0
+                    };
+                    t715
+                };
+                t714
+            };
+            t710
+        };
+        let t720 = t406 * t697;
+        let t721 = t408 * t408;
+        let t722 = t334 * t708;
+        let t723 = state.rot[8] * t420;
+        let t724 = t723 - params.g;
+        let t725 = t724 - p_star[2][2];
+        let t726 = t334 * t725;
+        let t727 = t335 * t725;
+        let t728 = t334 * t726;
+        let t729 = 2.0 * t728;
+        let t730 = t727 + t729;
+        let t731 = 4.0 * t730;
+        let t732 = 28.0 * t725;
+        let t733 = t339 * t725;
+        let t734 = t341 * t725;
+        let t735: f32 = if c30 {
+            let t736 = 36.0 * t726;
+            let t737 = t731 + t736;
+            let t738 = t737 + t732;
+            let t739 = 0.041666668 * t738;
+            t739
+        } else {
+            let t740: f32 = if c31 {
+                let t741 = t340 * t733;
+                let t742 = -0.16666667 * t741;
+                t742
+            } else {
+                let t743: f32 = if c32 {
+                    0.0
+                } else {
+                    let t744: f32 = if c33 {
+                        let t745 = t342 * t734;
+                        let t746 = 0.16666667 * t745;
+                        t746
+                    } else {
+                        let t747 = -36.0 * t726;
+                        let t748 = t731 + t747;
+                        let t749 = t732 + t748;
+                        let t750 = 0.041666668 * t749;
+                        t750
+                    };
+                    t744
+                };
+                t743
+            };
+            t740
+        };
+        let t751 = t725 + t735;
+        let t752 = 24.0 * t726;
+        let t753: f32 = if c30 {
+            let t754 = 36.0 * t725;
+            let t755 = t752 + t754;
+            let t756 = 0.041666668 * t755;
+            t756
+        } else {
+            let t757: f32 = if c31 {
+                let t758 = t340 * t725;
+                let t759 = t339 * t733;
+                let t760 = 2.0 * t759;
+                let t761 = t758 + t760;
+                let t762 = -0.16666667 * t761;
+                t762
+            } else {
+                let t763: f32 = if c32 {
+                    0.0
+                } else {
+                    let t764: f32 = if c33 {
+                        let t765 = t342 * t725;
+                        let t766 = t341 * t734;
+                        let t767 = 2.0 * t766;
+                        let t768 = t765 + t767;
+                        let t769 = 0.16666667 * t768;
+                        t769
+                    } else {
+                        let t770 = -36.0 * t725;
+                        let t771 = t752 + t770;
+                        let t772 = 0.041666668 * t771;
+                        t772
+                    };
+                    t764
+                };
+                t763
+            };
+            t757
+        };
+        let t773 = t697 + t751;
+        let t774 = t380 * t773;
+        let t775: f32 = if c34 {
+            0.0
+        } else {
+            let t776 = t381 * t774;
+            let t777 = t381 * t773;
+            let t778 = t380 * t774;
+            let t779 = 2.0 * t778;
+            let t780 = t777 + t779;
+            let t781 = -2.0 * t780;
+            let t782: f32 = if c35 {
+                let t783 = -2.0 * t776;
+                let t784 = t783 + t781;
+                let t785 = -4.5 * t774;
+                let t786 = t784 + t785;
+                t786
+            } else {
+                let t787: f32 = if c36 {
+                    t773
+                } else {
+                    let t788: f32 = if c37 {
+                        let t789 = 2.0 * t776;
+                        let t790 = 4.5 * t774;
+                        let t791 = t789 + t781;
+                        let t792 = t790 + t791;
+                        t792
+                    } else {
+                        0.0
+                    };
+                    t788
+                };
+                t787
+            };
+            t782
+        };
+        let t793 = -t775;
+        let t794: f32 = if c38 {
+            0.0
+        } else {
+            let t795 = t401 * t401;
+            let t796 = t404 * t404;
+            let t797 = t697 + t725;
+            let t798 = t795 * t797;
+            let t799 = t401 * t735;
+            let t800 = t343 * t798;
+            let t801 = t799 - t800;
+            let t802 = t796 * t801;
+            let t803 = -t802;
+            t803
+        };
+        let t804 = params.k * t794;
+        let t805 = t68 * t804;
+        let t806 = t720 + t805;
+        let t807 = t721 * t753;
         let t808 = t408 * t806;
         let t809 = t407 * t807;
         let t810 = t808 - t809;
-        let t811 = t795 - t810;
-        let t812 = t92 * t727;
-        let t813 = t724 + t812;
+        let t811 = t793 - t810;
+        let t812 = t81 * t725;
+        let t813 = t722 + t812;
         let t814 = t411 * t807;
         let t815 = t408 * t813;
         let t816 = t815 - t814;
@@ -2711,72 +3839,120 @@ pub mod bounded_thesis {
         let t914 = 1.0 - t913;
         let t915 = params.w * t914;
         let t916 = t908 + t915;
-        let t917 = -t172;
-        let t918 = t4 * t172;
-        let t919 = t0 * t432;
-        let t920 = 4.0 * t919;
-        let t921 = t918 + t920;
-        let t922 = -0.1 * t921;
-        let t923 = t434 + t922;
-        let t924 = 0.75 * t438;
-        let t925 = -0.75 * t438;
-        let t926 = t923 + t925;
-        let t927 = 0.15625 * t172;
-        let t928 = -0.15625 * t172;
-        let t929 = t926 + t928;
-        let t930 = 0.1 * t921;
-        let t931 = t434 + t930;
-        let t932 = t924 + t931;
-        let t933 = t927 + t932;
-        let t934: f32 = if c0 { t933 } else { t172 };
-        let t935: f32 = if c1 { t431 } else { t934 };
-        let t936: f32 = if c2 { t929 } else { t935 };
-        let t937: f32 = if c3 { t917 } else { t936 };
-        let t938 = params.k * t937;
-        let t939 = -t253;
-        let t940 = t34 * t253;
-        let t941 = t1 * t561;
-        let t942 = 4.0 * t941;
-        let t943 = t940 + t942;
-        let t944 = -0.1 * t943;
-        let t945 = t563 + t944;
-        let t946 = 0.75 * t567;
-        let t947 = -0.75 * t567;
-        let t948 = t945 + t947;
-        let t949 = 0.15625 * t253;
-        let t950 = -0.15625 * t253;
-        let t951 = t948 + t950;
-        let t952 = 0.1 * t943;
-        let t953 = t563 + t952;
-        let t954 = t946 + t953;
-        let t955 = t949 + t954;
-        let t956: f32 = if c4 { t955 } else { t253 };
-        let t957: f32 = if c5 { t560 } else { t956 };
-        let t958: f32 = if c6 { t951 } else { t957 };
-        let t959: f32 = if c7 { t939 } else { t958 };
-        let t960 = params.k * t959;
-        let t961 = -t334;
-        let t962 = t64 * t334;
-        let t963 = t2 * t690;
-        let t964 = 4.0 * t963;
-        let t965 = t962 + t964;
-        let t966 = -0.1 * t965;
-        let t967 = t692 + t966;
-        let t968 = 0.75 * t696;
-        let t969 = -0.75 * t696;
-        let t970 = t967 + t969;
-        let t971 = 0.15625 * t334;
-        let t972 = -0.15625 * t334;
-        let t973 = t970 + t972;
-        let t974 = 0.1 * t965;
-        let t975 = t692 + t974;
-        let t976 = t968 + t975;
-        let t977 = t971 + t976;
-        let t978: f32 = if c8 { t977 } else { t334 };
-        let t979: f32 = if c9 { t689 } else { t978 };
-        let t980: f32 = if c10 { t973 } else { t979 };
-        let t981: f32 = if c11 { t961 } else { t980 };
-        let t982 = params.k * t981;
+        let t917: f32 = if c0 {
+            let t918 = -t172;
+            t918
+        } else {
+            let t919 = t4 * t172;
+            let t920 = t0 * t432;
+            let t921 = 4.0 * t920;
+            let t922 = t919 + t921;
+            let t923: f32 = if c1 {
+                let t924 = -0.1 * t922;
+                let t925 = t433 + t924;
+                let t926 = -0.75 * t437;
+                let t927 = t925 + t926;
+                let t928 = -0.15625 * t172;
+                let t929 = t927 + t928;
+                t929
+            } else {
+                let t930: f32 = if c2 {
+                    t431
+                } else {
+                    let t931: f32 = if c3 {
+                        let t932 = 0.75 * t437;
+                        let t933 = 0.15625 * t172;
+                        let t934 = 0.1 * t922;
+                        let t935 = t433 + t934;
+                        let t936 = t932 + t935;
+                        let t937 = t933 + t936;
+                        t937
+                    } else {
+                        t172
+                    };
+                    t931
+                };
+                t930
+            };
+            t923
+        };
+        let t938 = params.k * t917;
+        let t939: f32 = if c4 {
+            let t940 = -t253;
+            t940
+        } else {
+            let t941 = t34 * t253;
+            let t942 = t1 * t561;
+            let t943 = 4.0 * t942;
+            let t944 = t941 + t943;
+            let t945: f32 = if c5 {
+                let t946 = -0.1 * t944;
+                let t947 = t562 + t946;
+                let t948 = -0.75 * t566;
+                let t949 = t947 + t948;
+                let t950 = -0.15625 * t253;
+                let t951 = t949 + t950;
+                t951
+            } else {
+                let t952: f32 = if c6 {
+                    t560
+                } else {
+                    let t953: f32 = if c7 {
+                        let t954 = 0.75 * t566;
+                        let t955 = 0.15625 * t253;
+                        let t956 = 0.1 * t944;
+                        let t957 = t562 + t956;
+                        let t958 = t954 + t957;
+                        let t959 = t955 + t958;
+                        t959
+                    } else {
+                        t253
+                    };
+                    t953
+                };
+                t952
+            };
+            t945
+        };
+        let t960 = params.k * t939;
+        let t961: f32 = if c8 {
+            let t962 = -t334;
+            t962
+        } else {
+            let t963 = t64 * t334;
+            let t964 = t2 * t690;
+            let t965 = 4.0 * t964;
+            let t966 = t963 + t965;
+            let t967: f32 = if c9 {
+                let t968 = -0.1 * t966;
+                let t969 = t691 + t968;
+                let t970 = -0.75 * t695;
+                let t971 = t969 + t970;
+                let t972 = -0.15625 * t334;
+                let t973 = t971 + t972;
+                t973
+            } else {
+                let t974: f32 = if c10 {
+                    t689
+                } else {
+                    let t975: f32 = if c11 {
+                        let t976 = 0.75 * t695;
+                        let t977 = 0.15625 * t334;
+                        let t978 = 0.1 * t966;
+                        let t979 = t691 + t978;
+                        let t980 = t976 + t979;
+                        let t981 = t977 + t980;
+                        t981
+                    } else {
+                        t334
+                    };
+                    t975
+                };
+                t974
+            };
+            t967
+        };
+        let t982 = params.k * t961;
         let t983 = state.rot[0] * t894;
         let t984 = state.rot[1] * t889;
         let t985 = t983 - t984;
@@ -2786,10 +3962,10 @@ pub mod bounded_thesis {
         let t989 = state.rot[6] * t894;
         let t990 = state.rot[7] * t889;
         let t991 = t989 - t990;
-        let t992 = t517 + t938;
-        let t993 = t646 + t960;
+        let t992 = t515 + t938;
+        let t993 = t644 + t960;
         let t994 = t992 + t993;
-        let t995 = t776 + t982;
+        let t995 = t774 + t982;
         let t996 = t994 + t995;
         let t997 = t428 * t985;
         let t998 = state.rot[2] * t833;
@@ -2804,12 +3980,12 @@ pub mod bounded_thesis {
         let t1007 = t1003 + t1006;
         let t1008 = params.w * t1007;
         let t1009 = t996 - t1008;
-        let t1010 = t236 * t867;
+        let t1010 = t220 * t867;
         let t1011 = t164 - t1010;
-        let t1012 = t317 * t868;
+        let t1012 = t301 * t868;
         let t1013 = t167 - t1012;
         let t1014 = t1011 + t1013;
-        let t1015 = t398 * t869;
+        let t1015 = t382 * t869;
         let t1016 = t170 - t1015;
         let t1017 = t1014 + t1016;
         let t1018 = t844 * t844;
@@ -2900,55 +4076,87 @@ pub mod bounded_smooth {
         let t44 = -t43;
         let t45 = params.k_r * params.w;
         let t46 = state.v[0] - p_star[1][0];
+        let c0: bool = t46 < -2.0;
         let t47 = t46 * t46;
         let t48 = t46 * t47;
         let t49 = 4.0 * t48;
-        let t50 = 18.0 * t47;
-        let t51 = t49 + t50;
-        let t52 = 28.0 * t46;
-        let t53 = t51 + t52;
-        let t54 = 15.0 + t53;
-        let t55 = 0.041666666666666664 * t54;
-        let t56 = 1.0 + t46;
-        let t57 = t56 * t56;
-        let t58 = t57 * t57;
-        let t59 = -0.041666666666666664 * t58;
-        let t60 = -1.0 + t46;
-        let t61 = t60 * t60;
-        let t62 = t61 * t61;
-        let t63 = 0.041666666666666664 * t62;
-        let t64 = -18.0 * t47;
-        let t65 = t49 + t64;
-        let t66 = t52 + t65;
-        let t67 = -15.0 + t66;
-        let t68 = 0.041666666666666664 * t67;
-        let c0: bool = t46 <= 2.0;
-        let t69: f64 = if c0 { t63 } else { t68 };
-        let c1: bool = t46 <= 1.0;
-        let t70: f64 = if c1 { 0.0 } else { t69 };
-        let c2: bool = t46 < -1.0;
-        let t71: f64 = if c2 { t59 } else { t70 };
-        let c3: bool = t46 < -2.0;
-        let t72: f64 = if c3 { t55 } else { t71 };
-        let t73 = t46 + t72;
+        let t50 = 28.0 * t46;
+        let c1: bool = t46 < -1.0;
+        let t51 = 1.0 + t46;
+        let t52 = t51 * t51;
+        let c2: bool = t46 <= 1.0;
+        let c3: bool = t46 <= 2.0;
+        let t53 = -1.0 + t46;
+        let t54 = t53 * t53;
+        let t55: f64 = if c0 {
+            let t56 = 18.0 * t47;
+            let t57 = t49 + t56;
+            let t58 = t57 + t50;
+            let t59 = 15.0 + t58;
+            let t60 = 0.041666666666666664 * t59;
+            t60
+        } else {
+            let t61: f64 = if c1 {
+                let t62 = t52 * t52;
+                let t63 = -0.041666666666666664 * t62;
+                t63
+            } else {
+                let t64: f64 = if c2 {
+                    0.0
+                } else {
+                    let t65: f64 = if c3 {
+                        let t66 = t54 * t54;
+                        let t67 = 0.041666666666666664 * t66;
+                        t67
+                    } else {
+                        let t68 = -18.0 * t47;
+                        let t69 = t49 + t68;
+                        let t70 = t50 + t69;
+                        let t71 = -15.0 + t70;
+                        let t72 = 0.041666666666666664 * t71;
+                        t72
+                    };
+                    t65
+                };
+                t64
+            };
+            t61
+        };
+        let t73 = t46 + t55;
         let t74 = 12.0 * t47;
-        let t75 = 36.0 * t46;
-        let t76 = t74 + t75;
-        let t77 = 28.0 + t76;
-        let t78 = 0.041666666666666664 * t77;
-        let t79 = t56 * t57;
-        let t80 = -0.16666666666666666 * t79;
-        let t81 = t60 * t61;
-        let t82 = 0.16666666666666666 * t81;
-        let t83 = -36.0 * t46;
-        let t84 = t74 + t83;
-        let t85 = 28.0 + t84;
-        let t86 = 0.041666666666666664 * t85;
-        let t87: f64 = if c0 { t82 } else { t86 };
-        let t88: f64 = if c1 { 0.0 } else { t87 };
-        let t89: f64 = if c2 { t80 } else { t88 };
-        let t90: f64 = if c3 { t78 } else { t89 };
-        let t91 = 1.0 + t90;
+        let t75: f64 = if c0 {
+            let t76 = 36.0 * t46;
+            let t77 = t74 + t76;
+            let t78 = 28.0 + t77;
+            let t79 = 0.041666666666666664 * t78;
+            t79
+        } else {
+            let t80: f64 = if c1 {
+                let t81 = t51 * t52;
+                let t82 = -0.16666666666666666 * t81;
+                t82
+            } else {
+                let t83: f64 = if c2 {
+                    0.0
+                } else {
+                    let t84: f64 = if c3 {
+                        let t85 = t53 * t54;
+                        let t86 = 0.16666666666666666 * t85;
+                        t86
+                    } else {
+                        let t87 = -36.0 * t46;
+                        let t88 = t74 + t87;
+                        let t89 = 28.0 + t88;
+                        let t90 = 0.041666666666666664 * t89;
+                        t90
+                    };
+                    t84
+                };
+                t83
+            };
+            t80
+        };
+        let t91 = 1.0 + t75;
         let t92 = t7 + t73;
         let t93 = t92 * t92;
         let t94 = 1.0 + t93;
@@ -2956,12 +4164,12 @@ pub mod bounded_smooth {
         let t96 = 1.0 / t95;
         let t97 = t92 * t96;
         let t98 = -t97;
+        let c4: bool = (t46 >= -1.0) && (c2);
         let t99 = t7 + t46;
         let t100 = 1.0 / t99;
-        let t101 = t72 * t100;
+        let t101 = t55 * t100;
         let t102 = 1.0 + t101;
         let t103 = 1.0 / t102;
-        let c4: bool = (t46 >= -1.0) && (c1);
         let t104: f64 = if c4 { 1.0 } else { t103 };
         let t105 = params.k * t104;
         let t106 = t7 * t105;
@@ -2973,55 +4181,87 @@ pub mod bounded_smooth {
         let t112 = t109 - t111;
         let t113 = p_star[2][0] + t112;
         let t114 = state.v[1] - p_star[1][1];
+        let c5: bool = t114 < -2.0;
         let t115 = t114 * t114;
         let t116 = t114 * t115;
         let t117 = 4.0 * t116;
-        let t118 = 18.0 * t115;
-        let t119 = t117 + t118;
-        let t120 = 28.0 * t114;
-        let t121 = t119 + t120;
-        let t122 = 15.0 + t121;
-        let t123 = 0.041666666666666664 * t122;
-        let t124 = 1.0 + t114;
-        let t125 = t124 * t124;
-        let t126 = t125 * t125;
-        let t127 = -0.041666666666666664 * t126;
-        let t128 = -1.0 + t114;
-        let t129 = t128 * t128;
-        let t130 = t129 * t129;
-        let t131 = 0.041666666666666664 * t130;
-        let t132 = -18.0 * t115;
-        let t133 = t117 + t132;
-        let t134 = t120 + t133;
-        let t135 = -15.0 + t134;
-        let t136 = 0.041666666666666664 * t135;
-        let c5: bool = t114 <= 2.0;
-        let t137: f64 = if c5 { t131 } else { t136 };
-        let c6: bool = t114 <= 1.0;
-        let t138: f64 = if c6 { 0.0 } else { t137 };
-        let c7: bool = t114 < -1.0;
-        let t139: f64 = if c7 { t127 } else { t138 };
-        let c8: bool = t114 < -2.0;
-        let t140: f64 = if c8 { t123 } else { t139 };
-        let t141 = t114 + t140;
+        let t118 = 28.0 * t114;
+        let c6: bool = t114 < -1.0;
+        let t119 = 1.0 + t114;
+        let t120 = t119 * t119;
+        let c7: bool = t114 <= 1.0;
+        let c8: bool = t114 <= 2.0;
+        let t121 = -1.0 + t114;
+        let t122 = t121 * t121;
+        let t123: f64 = if c5 {
+            let t124 = 18.0 * t115;
+            let t125 = t117 + t124;
+            let t126 = t125 + t118;
+            let t127 = 15.0 + t126;
+            let t128 = 0.041666666666666664 * t127;
+            t128
+        } else {
+            let t129: f64 = if c6 {
+                let t130 = t120 * t120;
+                let t131 = -0.041666666666666664 * t130;
+                t131
+            } else {
+                let t132: f64 = if c7 {
+                    0.0
+                } else {
+                    let t133: f64 = if c8 {
+                        let t134 = t122 * t122;
+                        let t135 = 0.041666666666666664 * t134;
+                        t135
+                    } else {
+                        let t136 = -18.0 * t115;
+                        let t137 = t117 + t136;
+                        let t138 = t118 + t137;
+                        let t139 = -15.0 + t138;
+                        let t140 = 0.041666666666666664 * t139;
+                        t140
+                    };
+                    t133
+                };
+                t132
+            };
+            t129
+        };
+        let t141 = t114 + t123;
         let t142 = 12.0 * t115;
-        let t143 = 36.0 * t114;
-        let t144 = t142 + t143;
-        let t145 = 28.0 + t144;
-        let t146 = 0.041666666666666664 * t145;
-        let t147 = t124 * t125;
-        let t148 = -0.16666666666666666 * t147;
-        let t149 = t128 * t129;
-        let t150 = 0.16666666666666666 * t149;
-        let t151 = -36.0 * t114;
-        let t152 = t142 + t151;
-        let t153 = 28.0 + t152;
-        let t154 = 0.041666666666666664 * t153;
-        let t155: f64 = if c5 { t150 } else { t154 };
-        let t156: f64 = if c6 { 0.0 } else { t155 };
-        let t157: f64 = if c7 { t148 } else { t156 };
-        let t158: f64 = if c8 { t146 } else { t157 };
-        let t159 = 1.0 + t158;
+        let t143: f64 = if c5 {
+            let t144 = 36.0 * t114;
+            let t145 = t142 + t144;
+            let t146 = 28.0 + t145;
+            let t147 = 0.041666666666666664 * t146;
+            t147
+        } else {
+            let t148: f64 = if c6 {
+                let t149 = t119 * t120;
+                let t150 = -0.16666666666666666 * t149;
+                t150
+            } else {
+                let t151: f64 = if c7 {
+                    0.0
+                } else {
+                    let t152: f64 = if c8 {
+                        let t153 = t121 * t122;
+                        let t154 = 0.16666666666666666 * t153;
+                        t154
+                    } else {
+                        let t155 = -36.0 * t114;
+                        let t156 = t142 + t155;
+                        let t157 = 28.0 + t156;
+                        let t158 = 0.041666666666666664 * t157;
+                        t158
+                    };
+                    t152
+                };
+                t151
+            };
+            t148
+        };
+        let t159 = 1.0 + t143;
         let t160 = t16 + t141;
         let t161 = t160 * t160;
         let t162 = 1.0 + t161;
@@ -3029,12 +4269,12 @@ pub mod bounded_smooth {
         let t164 = 1.0 / t163;
         let t165 = t160 * t164;
         let t166 = -t165;
+        let c9: bool = (t114 >= -1.0) && (c7);
         let t167 = t16 + t114;
         let t168 = 1.0 / t167;
-        let t169 = t140 * t168;
+        let t169 = t123 * t168;
         let t170 = 1.0 + t169;
         let t171 = 1.0 / t170;
-        let c9: bool = (t114 >= -1.0) && (c6);
         let t172: f64 = if c9 { 1.0 } else { t171 };
         let t173 = params.k * t172;
         let t174 = t16 * t173;
@@ -3046,55 +4286,87 @@ pub mod bounded_smooth {
         let t180 = t177 - t179;
         let t181 = p_star[2][1] + t180;
         let t182 = state.v[2] - p_star[1][2];
+        let c10: bool = t182 < -2.0;
         let t183 = t182 * t182;
         let t184 = t182 * t183;
         let t185 = 4.0 * t184;
-        let t186 = 18.0 * t183;
-        let t187 = t185 + t186;
-        let t188 = 28.0 * t182;
-        let t189 = t187 + t188;
-        let t190 = 15.0 + t189;
-        let t191 = 0.041666666666666664 * t190;
-        let t192 = 1.0 + t182;
-        let t193 = t192 * t192;
-        let t194 = t193 * t193;
-        let t195 = -0.041666666666666664 * t194;
-        let t196 = -1.0 + t182;
-        let t197 = t196 * t196;
-        let t198 = t197 * t197;
-        let t199 = 0.041666666666666664 * t198;
-        let t200 = -18.0 * t183;
-        let t201 = t185 + t200;
-        let t202 = t188 + t201;
-        let t203 = -15.0 + t202;
-        let t204 = 0.041666666666666664 * t203;
-        let c10: bool = t182 <= 2.0;
-        let t205: f64 = if c10 { t199 } else { t204 };
-        let c11: bool = t182 <= 1.0;
-        let t206: f64 = if c11 { 0.0 } else { t205 };
-        let c12: bool = t182 < -1.0;
-        let t207: f64 = if c12 { t195 } else { t206 };
-        let c13: bool = t182 < -2.0;
-        let t208: f64 = if c13 { t191 } else { t207 };
-        let t209 = t182 + t208;
+        let t186 = 28.0 * t182;
+        let c11: bool = t182 < -1.0;
+        let t187 = 1.0 + t182;
+        let t188 = t187 * t187;
+        let c12: bool = t182 <= 1.0;
+        let c13: bool = t182 <= 2.0;
+        let t189 = -1.0 + t182;
+        let t190 = t189 * t189;
+        let t191: f64 = if c10 {
+            let t192 = 18.0 * t183;
+            let t193 = t185 + t192;
+            let t194 = t193 + t186;
+            let t195 = 15.0 + t194;
+            let t196 = 0.041666666666666664 * t195;
+            t196
+        } else {
+            let t197: f64 = if c11 {
+                let t198 = t188 * t188;
+                let t199 = -0.041666666666666664 * t198;
+                t199
+            } else {
+                let t200: f64 = if c12 {
+                    0.0
+                } else {
+                    let t201: f64 = if c13 {
+                        let t202 = t190 * t190;
+                        let t203 = 0.041666666666666664 * t202;
+                        t203
+                    } else {
+                        let t204 = -18.0 * t183;
+                        let t205 = t185 + t204;
+                        let t206 = t186 + t205;
+                        let t207 = -15.0 + t206;
+                        let t208 = 0.041666666666666664 * t207;
+                        t208
+                    };
+                    t201
+                };
+                t200
+            };
+            t197
+        };
+        let t209 = t182 + t191;
         let t210 = 12.0 * t183;
-        let t211 = 36.0 * t182;
-        let t212 = t210 + t211;
-        let t213 = 28.0 + t212;
-        let t214 = 0.041666666666666664 * t213;
-        let t215 = t192 * t193;
-        let t216 = -0.16666666666666666 * t215;
-        let t217 = t196 * t197;
-        let t218 = 0.16666666666666666 * t217;
-        let t219 = -36.0 * t182;
-        let t220 = t210 + t219;
-        let t221 = 28.0 + t220;
-        let t222 = 0.041666666666666664 * t221;
-        let t223: f64 = if c10 { t218 } else { t222 };
-        let t224: f64 = if c11 { 0.0 } else { t223 };
-        let t225: f64 = if c12 { t216 } else { t224 };
-        let t226: f64 = if c13 { t214 } else { t225 };
-        let t227 = 1.0 + t226;
+        let t211: f64 = if c10 {
+            let t212 = 36.0 * t182;
+            let t213 = t210 + t212;
+            let t214 = 28.0 + t213;
+            let t215 = 0.041666666666666664 * t214;
+            t215
+        } else {
+            let t216: f64 = if c11 {
+                let t217 = t187 * t188;
+                let t218 = -0.16666666666666666 * t217;
+                t218
+            } else {
+                let t219: f64 = if c12 {
+                    0.0
+                } else {
+                    let t220: f64 = if c13 {
+                        let t221 = t189 * t190;
+                        let t222 = 0.16666666666666666 * t221;
+                        t222
+                    } else {
+                        let t223 = -36.0 * t182;
+                        let t224 = t210 + t223;
+                        let t225 = 28.0 + t224;
+                        let t226 = 0.041666666666666664 * t225;
+                        t226
+                    };
+                    t220
+                };
+                t219
+            };
+            t216
+        };
+        let t227 = 1.0 + t211;
         let t228 = t25 + t209;
         let t229 = t228 * t228;
         let t230 = 1.0 + t229;
@@ -3102,12 +4374,12 @@ pub mod bounded_smooth {
         let t232 = 1.0 / t231;
         let t233 = t228 * t232;
         let t234 = -t233;
+        let c14: bool = (t182 >= -1.0) && (c12);
         let t235 = t25 + t182;
         let t236 = 1.0 / t235;
-        let t237 = t208 * t236;
+        let t237 = t191 * t236;
         let t238 = 1.0 + t237;
         let t239 = 1.0 / t238;
-        let c14: bool = (t182 >= -1.0) && (c11);
         let t240: f64 = if c14 { 1.0 } else { t239 };
         let t241 = params.k * t240;
         let t242 = t25 * t241;
@@ -3151,86 +4423,122 @@ pub mod bounded_smooth {
         let t280 = t278 + t279;
         let t281 = t269 - t280;
         let t282 = t96 * t96;
-        let t283 = t100 * t100;
-        let t284 = t103 * t103;
-        let t285 = t105 * t272;
-        let t286 = t107 * t107;
-        let t287 = t46 * t281;
-        let t288 = state.rot[2] * t255;
-        let t289 = t288 - p_star[2][0];
-        let t290 = t46 * t289;
-        let t291 = t47 * t289;
-        let t292 = t46 * t290;
-        let t293 = 2.0 * t292;
-        let t294 = t291 + t293;
-        let t295 = 4.0 * t294;
-        let t296 = 36.0 * t290;
-        let t297 = t295 + t296;
-        let t298 = 28.0 * t289;
-        let t299 = t297 + t298;
-        let t300 = 0.041666666666666664 * t299;
-        let t301 = t56 * t289;
-        let t302 = t57 * t301;
-        let t303 = -0.16666666666666666 * t302;
-        let t304 = t60 * t289;
-        let t305 = t61 * t304;
-        let t306 = 0.16666666666666666 * t305;
-        let t307 = -36.0 * t290;
-        let t308 = t295 + t307;
-        let t309 = t298 + t308;
-        let t310 = 0.041666666666666664 * t309;
-        let t311: f64 = if c0 { t306 } else { t310 };
-        let t312: f64 = if c1 { 0.0 } else { t311 };
-        let t313: f64 = if c2 { t303 } else { t312 };
-        let t314: f64 = if c3 { t300 } else { t313 };
-        let t315 = t289 + t314;
-        let t316 = 24.0 * t290;
-        let t317 = 36.0 * t289;
-        let t318 = t316 + t317;
-        let t319 = 0.041666666666666664 * t318;
-        let t320 = t57 * t289;
-        let t321 = t56 * t301;
-        let t322 = 2.0 * t321;
-        let t323 = t320 + t322;
-        let t324 = -0.16666666666666666 * t323;
-        let t325 = t61 * t289;
-        let t326 = t60 * t304;
-        let t327 = 2.0 * t326;
-        let t328 = t325 + t327;
-        let t329 = 0.16666666666666666 * t328;
-        let t330 = -36.0 * t289;
-        let t331 = t316 + t330;
-        let t332 = 0.041666666666666664 * t331;
-        let t333: f64 = if c0 { t329 } else { t332 };
-        let t334: f64 = if c1 { 0.0 } else { t333 };
-        let t335: f64 = if c2 { t324 } else { t334 };
-        let t336: f64 = if c3 { t319 } else { t335 };
-        let t337 = t272 + t315;
-        let t338 = t92 * t337;
-        let t339 = t96 * t338;
-        let t340 = t282 * t339;
-        let t341 = t96 * t337;
-        let t342 = t92 * t340;
-        let t343 = t341 - t342;
-        let t344 = -t343;
-        let t345 = t272 + t289;
-        let t346 = t283 * t345;
-        let t347 = t100 * t314;
-        let t348 = t72 * t346;
-        let t349 = t347 - t348;
-        let t350 = t284 * t349;
-        let t351 = -t350;
-        let t352: f64 = if c4 { 0.0 } else { t351 };
-        let t353 = params.k * t352;
+        let t283 = t105 * t272;
+        let t284 = t107 * t107;
+        let t285 = t46 * t281;
+        let t286 = state.rot[2] * t255;
+        let t287 = t286 - p_star[2][0];
+        let t288 = t46 * t287;
+        let t289 = t47 * t287;
+        let t290 = t46 * t288;
+        let t291 = 2.0 * t290;
+        let t292 = t289 + t291;
+        let t293 = 4.0 * t292;
+        let t294 = 28.0 * t287;
+        let t295 = t51 * t287;
+        let t296 = t53 * t287;
+        let t297: f64 = if c0 {
+            let t298 = 36.0 * t288;
+            let t299 = t293 + t298;
+            let t300 = t299 + t294;
+            let t301 = 0.041666666666666664 * t300;
+            t301
+        } else {
+            let t302: f64 = if c1 {
+                let t303 = t52 * t295;
+                let t304 = -0.16666666666666666 * t303;
+                t304
+            } else {
+                let t305: f64 = if c2 {
+                    0.0
+                } else {
+                    let t306: f64 = if c3 {
+                        let t307 = t54 * t296;
+                        let t308 = 0.16666666666666666 * t307;
+                        t308
+                    } else {
+                        let t309 = -36.0 * t288;
+                        let t310 = t293 + t309;
+                        let t311 = t294 + t310;
+                        let t312 = 0.041666666666666664 * t311;
+                        t312
+                    };
+                    t306
+                };
+                t305
+            };
+            t302
+        };
+        let t313 = t287 + t297;
+        let t314 = 24.0 * t288;
+        let t315: f64 = if c0 {
+            let t316 = 36.0 * t287;
+            let t317 = t314 + t316;
+            let t318 = 0.041666666666666664 * t317;
+            t318
+        } else {
+            let t319: f64 = if c1 {
+                let t320 = t52 * t287;
+                let t321 = t51 * t295;
+                let t322 = 2.0 * t321;
+                let t323 = t320 + t322;
+                let t324 = -0.16666666666666666 * t323;
+                t324
+            } else {
+                let t325: f64 = if c2 {
+                    0.0
+                } else {
+                    let t326: f64 = if c3 {
+                        let t327 = t54 * t287;
+                        let t328 = t53 * t296;
+                        let t329 = 2.0 * t328;
+                        let t330 = t327 + t329;
+                        let t331 = 0.16666666666666666 * t330;
+                        t331
+                    } else {
+                        let t332 = -36.0 * t287;
+                        let t333 = t314 + t332;
+                        let t334 = 0.041666666666666664 * t333;
+                        t334
+                    };
+                    t326
+                };
+                t325
+            };
+            t319
+        };
+        let t335 = t272 + t313;
+        let t336 = t92 * t335;
+        let t337 = t96 * t336;
+        let t338 = t282 * t337;
+        let t339 = t96 * t335;
+        let t340 = t92 * t338;
+        let t341 = t339 - t340;
+        let t342 = -t341;
+        let t343: f64 = if c4 {
+            0.0
+        } else {
+            let t344 = t100 * t100;
+            let t345 = t103 * t103;
+            let t346 = t272 + t287;
+            let t347 = t344 * t346;
+            let t348 = t100 * t297;
+            let t349 = t55 * t347;
+            let t350 = t348 - t349;
+            let t351 = t345 * t350;
+            let t352 = -t351;
+            t352
+        };
+        let t353 = params.k * t343;
         let t354 = t7 * t353;
-        let t355 = t285 + t354;
-        let t356 = t286 * t336;
+        let t355 = t283 + t354;
+        let t356 = t284 * t315;
         let t357 = t107 * t355;
         let t358 = t106 * t356;
         let t359 = t357 - t358;
-        let t360 = t344 - t359;
-        let t361 = t11 * t289;
-        let t362 = t287 + t361;
+        let t360 = t342 - t359;
+        let t361 = t11 * t287;
+        let t362 = t285 + t361;
         let t363 = t110 * t356;
         let t364 = t107 * t362;
         let t365 = t364 - t363;
@@ -3253,86 +4561,122 @@ pub mod bounded_smooth {
         let t382 = t380 + t381;
         let t383 = t371 - t382;
         let t384 = t164 * t164;
-        let t385 = t168 * t168;
-        let t386 = t171 * t171;
-        let t387 = t173 * t374;
-        let t388 = t175 * t175;
-        let t389 = t114 * t383;
-        let t390 = state.rot[5] * t255;
-        let t391 = t390 - p_star[2][1];
-        let t392 = t114 * t391;
-        let t393 = t115 * t391;
-        let t394 = t114 * t392;
-        let t395 = 2.0 * t394;
-        let t396 = t393 + t395;
-        let t397 = 4.0 * t396;
-        let t398 = 36.0 * t392;
-        let t399 = t397 + t398;
-        let t400 = 28.0 * t391;
-        let t401 = t399 + t400;
-        let t402 = 0.041666666666666664 * t401;
-        let t403 = t124 * t391;
-        let t404 = t125 * t403;
-        let t405 = -0.16666666666666666 * t404;
-        let t406 = t128 * t391;
-        let t407 = t129 * t406;
-        let t408 = 0.16666666666666666 * t407;
-        let t409 = -36.0 * t392;
-        let t410 = t397 + t409;
-        let t411 = t400 + t410;
-        let t412 = 0.041666666666666664 * t411;
-        let t413: f64 = if c5 { t408 } else { t412 };
-        let t414: f64 = if c6 { 0.0 } else { t413 };
-        let t415: f64 = if c7 { t405 } else { t414 };
-        let t416: f64 = if c8 { t402 } else { t415 };
-        let t417 = t391 + t416;
-        let t418 = 24.0 * t392;
-        let t419 = 36.0 * t391;
-        let t420 = t418 + t419;
-        let t421 = 0.041666666666666664 * t420;
-        let t422 = t125 * t391;
-        let t423 = t124 * t403;
-        let t424 = 2.0 * t423;
-        let t425 = t422 + t424;
-        let t426 = -0.16666666666666666 * t425;
-        let t427 = t129 * t391;
-        let t428 = t128 * t406;
-        let t429 = 2.0 * t428;
-        let t430 = t427 + t429;
-        let t431 = 0.16666666666666666 * t430;
-        let t432 = -36.0 * t391;
-        let t433 = t418 + t432;
-        let t434 = 0.041666666666666664 * t433;
-        let t435: f64 = if c5 { t431 } else { t434 };
-        let t436: f64 = if c6 { 0.0 } else { t435 };
-        let t437: f64 = if c7 { t426 } else { t436 };
-        let t438: f64 = if c8 { t421 } else { t437 };
-        let t439 = t374 + t417;
-        let t440 = t160 * t439;
-        let t441 = t164 * t440;
-        let t442 = t384 * t441;
-        let t443 = t164 * t439;
-        let t444 = t160 * t442;
-        let t445 = t443 - t444;
-        let t446 = -t445;
-        let t447 = t374 + t391;
-        let t448 = t385 * t447;
-        let t449 = t168 * t416;
-        let t450 = t140 * t448;
-        let t451 = t449 - t450;
-        let t452 = t386 * t451;
-        let t453 = -t452;
-        let t454: f64 = if c9 { 0.0 } else { t453 };
-        let t455 = params.k * t454;
+        let t385 = t173 * t374;
+        let t386 = t175 * t175;
+        let t387 = t114 * t383;
+        let t388 = state.rot[5] * t255;
+        let t389 = t388 - p_star[2][1];
+        let t390 = t114 * t389;
+        let t391 = t115 * t389;
+        let t392 = t114 * t390;
+        let t393 = 2.0 * t392;
+        let t394 = t391 + t393;
+        let t395 = 4.0 * t394;
+        let t396 = 28.0 * t389;
+        let t397 = t119 * t389;
+        let t398 = t121 * t389;
+        let t399: f64 = if c5 {
+            let t400 = 36.0 * t390;
+            let t401 = t395 + t400;
+            let t402 = t401 + t396;
+            let t403 = 0.041666666666666664 * t402;
+            t403
+        } else {
+            let t404: f64 = if c6 {
+                let t405 = t120 * t397;
+                let t406 = -0.16666666666666666 * t405;
+                t406
+            } else {
+                let t407: f64 = if c7 {
+                    0.0
+                } else {
+                    let t408: f64 = if c8 {
+                        let t409 = t122 * t398;
+                        let t410 = 0.16666666666666666 * t409;
+                        t410
+                    } else {
+                        let t411 = -36.0 * t390;
+                        let t412 = t395 + t411;
+                        let t413 = t396 + t412;
+                        let t414 = 0.041666666666666664 * t413;
+                        t414
+                    };
+                    t408
+                };
+                t407
+            };
+            t404
+        };
+        let t415 = t389 + t399;
+        let t416 = 24.0 * t390;
+        let t417: f64 = if c5 {
+            let t418 = 36.0 * t389;
+            let t419 = t416 + t418;
+            let t420 = 0.041666666666666664 * t419;
+            t420
+        } else {
+            let t421: f64 = if c6 {
+                let t422 = t120 * t389;
+                let t423 = t119 * t397;
+                let t424 = 2.0 * t423;
+                let t425 = t422 + t424;
+                let t426 = -0.16666666666666666 * t425;
+                t426
+            } else {
+                let t427: f64 = if c7 {
+                    0.0
+                } else {
+                    let t428: f64 = if c8 {
+                        let t429 = t122 * t389;
+                        let t430 = t121 * t398;
+                        let t431 = 2.0 * t430;
+                        let t432 = t429 + t431;
+                        let t433 = 0.16666666666666666 * t432;
+                        t433
+                    } else {
+                        let t434 = -36.0 * t389;
+                        let t435 = t416 + t434;
+                        let t436 = 0.041666666666666664 * t435;
+                        t436
+                    };
+                    t428
+                };
+                t427
+            };
+            t421
+        };
+        let t437 = t374 + t415;
+        let t438 = t160 * t437;
+        let t439 = t164 * t438;
+        let t440 = t384 * t439;
+        let t441 = t164 * t437;
+        let t442 = t160 * t440;
+        let t443 = t441 - t442;
+        let t444 = -t443;
+        let t445: f64 = if c9 {
+            0.0
+        } else {
+            let t446 = t168 * t168;
+            let t447 = t171 * t171;
+            let t448 = t374 + t389;
+            let t449 = t446 * t448;
+            let t450 = t168 * t399;
+            let t451 = t123 * t449;
+            let t452 = t450 - t451;
+            let t453 = t447 * t452;
+            let t454 = -t453;
+            t454
+        };
+        let t455 = params.k * t445;
         let t456 = t16 * t455;
-        let t457 = t387 + t456;
-        let t458 = t388 * t438;
+        let t457 = t385 + t456;
+        let t458 = t386 * t417;
         let t459 = t175 * t457;
         let t460 = t174 * t458;
         let t461 = t459 - t460;
-        let t462 = t446 - t461;
-        let t463 = t20 * t391;
-        let t464 = t389 + t463;
+        let t462 = t444 - t461;
+        let t463 = t20 * t389;
+        let t464 = t387 + t463;
         let t465 = t178 * t458;
         let t466 = t175 * t464;
         let t467 = t466 - t465;
@@ -3355,87 +4699,123 @@ pub mod bounded_smooth {
         let t484 = t482 + t483;
         let t485 = t473 - t484;
         let t486 = t232 * t232;
-        let t487 = t236 * t236;
-        let t488 = t239 * t239;
-        let t489 = t241 * t476;
-        let t490 = t243 * t243;
-        let t491 = t182 * t485;
-        let t492 = state.rot[8] * t255;
-        let t493 = t492 - params.g;
-        let t494 = t493 - p_star[2][2];
-        let t495 = t182 * t494;
-        let t496 = t183 * t494;
-        let t497 = t182 * t495;
-        let t498 = 2.0 * t497;
-        let t499 = t496 + t498;
-        let t500 = 4.0 * t499;
-        let t501 = 36.0 * t495;
-        let t502 = t500 + t501;
-        let t503 = 28.0 * t494;
-        let t504 = t502 + t503;
-        let t505 = 0.041666666666666664 * t504;
-        let t506 = t192 * t494;
-        let t507 = t193 * t506;
-        let t508 = -0.16666666666666666 * t507;
-        let t509 = t196 * t494;
-        let t510 = t197 * t509;
-        let t511 = 0.16666666666666666 * t510;
-        let t512 = -36.0 * t495;
-        let t513 = t500 + t512;
-        let t514 = t503 + t513;
-        let t515 = 0.041666666666666664 * t514;
-        let t516: f64 = if c10 { t511 } else { t515 };
-        let t517: f64 = if c11 { 0.0 } else { t516 };
-        let t518: f64 = if c12 { t508 } else { t517 };
-        let t519: f64 = if c13 { t505 } else { t518 };
-        let t520 = t494 + t519;
-        let t521 = 24.0 * t495;
-        let t522 = 36.0 * t494;
-        let t523 = t521 + t522;
-        let t524 = 0.041666666666666664 * t523;
-        let t525 = t193 * t494;
-        let t526 = t192 * t506;
-        let t527 = 2.0 * t526;
-        let t528 = t525 + t527;
-        let t529 = -0.16666666666666666 * t528;
-        let t530 = t197 * t494;
-        let t531 = t196 * t509;
-        let t532 = 2.0 * t531;
-        let t533 = t530 + t532;
-        let t534 = 0.16666666666666666 * t533;
-        let t535 = -36.0 * t494;
-        let t536 = t521 + t535;
-        let t537 = 0.041666666666666664 * t536;
-        let t538: f64 = if c10 { t534 } else { t537 };
-        let t539: f64 = if c11 { 0.0 } else { t538 };
-        let t540: f64 = if c12 { t529 } else { t539 };
-        let t541: f64 = if c13 { t524 } else { t540 };
-        let t542 = t476 + t520;
-        let t543 = t228 * t542;
-        let t544 = t232 * t543;
-        let t545 = t486 * t544;
-        let t546 = t232 * t542;
-        let t547 = t228 * t545;
-        let t548 = t546 - t547;
-        let t549 = -t548;
-        let t550 = t476 + t494;
-        let t551 = t487 * t550;
-        let t552 = t236 * t519;
-        let t553 = t208 * t551;
-        let t554 = t552 - t553;
-        let t555 = t488 * t554;
-        let t556 = -t555;
-        let t557: f64 = if c14 { 0.0 } else { t556 };
-        let t558 = params.k * t557;
+        let t487 = t241 * t476;
+        let t488 = t243 * t243;
+        let t489 = t182 * t485;
+        let t490 = state.rot[8] * t255;
+        let t491 = t490 - params.g;
+        let t492 = t491 - p_star[2][2];
+        let t493 = t182 * t492;
+        let t494 = t183 * t492;
+        let t495 = t182 * t493;
+        let t496 = 2.0 * t495;
+        let t497 = t494 + t496;
+        let t498 = 4.0 * t497;
+        let t499 = 28.0 * t492;
+        let t500 = t187 * t492;
+        let t501 = t189 * t492;
+        let t502: f64 = if c10 {
+            let t503 = 36.0 * t493;
+            let t504 = t498 + t503;
+            let t505 = t504 + t499;
+            let t506 = 0.041666666666666664 * t505;
+            t506
+        } else {
+            let t507: f64 = if c11 {
+                let t508 = t188 * t500;
+                let t509 = -0.16666666666666666 * t508;
+                t509
+            } else {
+                let t510: f64 = if c12 {
+                    0.0
+                } else {
+                    let t511: f64 = if c13 {
+                        let t512 = t190 * t501;
+                        let t513 = 0.16666666666666666 * t512;
+                        t513
+                    } else {
+                        let t514 = -36.0 * t493;
+                        let t515 = t498 + t514;
+                        let t516 = t499 + t515;
+                        let t517 = 0.041666666666666664 * t516;
+                        t517
+                    };
+                    t511
+                };
+                t510
+            };
+            t507
+        };
+        let t518 = t492 + t502;
+        let t519 = 24.0 * t493;
+        let t520: f64 = if c10 {
+            let t521 = 36.0 * t492;
+            let t522 = t519 + t521;
+            let t523 = 0.041666666666666664 * t522;
+            t523
+        } else {
+            let t524: f64 = if c11 {
+                let t525 = t188 * t492;
+                let t526 = t187 * t500;
+                let t527 = 2.0 * t526;
+                let t528 = t525 + t527;
+                let t529 = -0.16666666666666666 * t528;
+                t529
+            } else {
+                let t530: f64 = if c12 {
+                    0.0
+                } else {
+                    let t531: f64 = if c13 {
+                        let t532 = t190 * t492;
+                        let t533 = t189 * t501;
+                        let t534 = 2.0 * t533;
+                        let t535 = t532 + t534;
+                        let t536 = 0.16666666666666666 * t535;
+                        t536
+                    } else {
+                        let t537 = -36.0 * t492;
+                        let t538 = t519 + t537;
+                        let t539 = 0.041666666666666664 * t538;
+                        t539
+                    };
+                    t531
+                };
+                t530
+            };
+            t524
+        };
+        let t540 = t476 + t518;
+        let t541 = t228 * t540;
+        let t542 = t232 * t541;
+        let t543 = t486 * t542;
+        let t544 = t232 * t540;
+        let t545 = t228 * t543;
+        let t546 = t544 - t545;
+        let t547 = -t546;
+        let t548: f64 = if c14 {
+            0.0
+        } else {
+            let t549 = t236 * t236;
+            let t550 = t239 * t239;
+            let t551 = t476 + t492;
+            let t552 = t549 * t551;
+            let t553 = t236 * t502;
+            let t554 = t191 * t552;
+            let t555 = t553 - t554;
+            let t556 = t550 * t555;
+            let t557 = -t556;
+            t557
+        };
+        let t558 = params.k * t548;
         let t559 = t25 * t558;
-        let t560 = t489 + t559;
-        let t561 = t490 * t541;
+        let t560 = t487 + t559;
+        let t561 = t488 * t520;
         let t562 = t243 * t560;
         let t563 = t242 * t561;
         let t564 = t562 - t563;
-        let t565 = t549 - t564;
-        let t566 = t29 * t494;
-        let t567 = t491 + t566;
+        let t565 = t547 - t564;
+        let t566 = t29 * t492;
+        let t567 = t489 + t566;
         let t568 = t246 * t561;
         let t569 = t243 * t567;
         let t570 = t569 - t568;
@@ -3551,10 +4931,10 @@ pub mod bounded_smooth {
         let t680 = state.rot[6] * t648;
         let t681 = state.rot[7] * t643;
         let t682 = t680 - t681;
-        let t683 = t338 + t671;
-        let t684 = t440 + t672;
+        let t683 = t336 + t671;
+        let t684 = t438 + t672;
         let t685 = t683 + t684;
-        let t686 = t543 + t673;
+        let t686 = t541 + t673;
         let t687 = t685 + t686;
         let t688 = t263 * t676;
         let t689 = state.rot[2] * t587;
@@ -3650,55 +5030,87 @@ pub mod bounded_smooth {
         let t44 = -t43;
         let t45 = params.k_r * params.w;
         let t46 = state.v[0] - p_star[1][0];
+        let c0: bool = t46 < -2.0;
         let t47 = t46 * t46;
         let t48 = t46 * t47;
         let t49 = 4.0 * t48;
-        let t50 = 18.0 * t47;
-        let t51 = t49 + t50;
-        let t52 = 28.0 * t46;
-        let t53 = t51 + t52;
-        let t54 = 15.0 + t53;
-        let t55 = 0.041666668 * t54;
-        let t56 = 1.0 + t46;
-        let t57 = t56 * t56;
-        let t58 = t57 * t57;
-        let t59 = -0.041666668 * t58;
-        let t60 = -1.0 + t46;
-        let t61 = t60 * t60;
-        let t62 = t61 * t61;
-        let t63 = 0.041666668 * t62;
-        let t64 = -18.0 * t47;
-        let t65 = t49 + t64;
-        let t66 = t52 + t65;
-        let t67 = -15.0 + t66;
-        let t68 = 0.041666668 * t67;
-        let c0: bool = t46 <= 2.0;
-        let t69: f32 = if c0 { t63 } else { t68 };
-        let c1: bool = t46 <= 1.0;
-        let t70: f32 = if c1 { 0.0 } else { t69 };
-        let c2: bool = t46 < -1.0;
-        let t71: f32 = if c2 { t59 } else { t70 };
-        let c3: bool = t46 < -2.0;
-        let t72: f32 = if c3 { t55 } else { t71 };
-        let t73 = t46 + t72;
+        let t50 = 28.0 * t46;
+        let c1: bool = t46 < -1.0;
+        let t51 = 1.0 + t46;
+        let t52 = t51 * t51;
+        let c2: bool = t46 <= 1.0;
+        let c3: bool = t46 <= 2.0;
+        let t53 = -1.0 + t46;
+        let t54 = t53 * t53;
+        let t55: f32 = if c0 {
+            let t56 = 18.0 * t47;
+            let t57 = t49 + t56;
+            let t58 = t57 + t50;
+            let t59 = 15.0 + t58;
+            let t60 = 0.041666668 * t59;
+            t60
+        } else {
+            let t61: f32 = if c1 {
+                let t62 = t52 * t52;
+                let t63 = -0.041666668 * t62;
+                t63
+            } else {
+                let t64: f32 = if c2 {
+                    0.0
+                } else {
+                    let t65: f32 = if c3 {
+                        let t66 = t54 * t54;
+                        let t67 = 0.041666668 * t66;
+                        t67
+                    } else {
+                        let t68 = -18.0 * t47;
+                        let t69 = t49 + t68;
+                        let t70 = t50 + t69;
+                        let t71 = -15.0 + t70;
+                        let t72 = 0.041666668 * t71;
+                        t72
+                    };
+                    t65
+                };
+                t64
+            };
+            t61
+        };
+        let t73 = t46 + t55;
         let t74 = 12.0 * t47;
-        let t75 = 36.0 * t46;
-        let t76 = t74 + t75;
-        let t77 = 28.0 + t76;
-        let t78 = 0.041666668 * t77;
-        let t79 = t56 * t57;
-        let t80 = -0.16666667 * t79;
-        let t81 = t60 * t61;
-        let t82 = 0.16666667 * t81;
-        let t83 = -36.0 * t46;
-        let t84 = t74 + t83;
-        let t85 = 28.0 + t84;
-        let t86 = 0.041666668 * t85;
-        let t87: f32 = if c0 { t82 } else { t86 };
-        let t88: f32 = if c1 { 0.0 } else { t87 };
-        let t89: f32 = if c2 { t80 } else { t88 };
-        let t90: f32 = if c3 { t78 } else { t89 };
-        let t91 = 1.0 + t90;
+        let t75: f32 = if c0 {
+            let t76 = 36.0 * t46;
+            let t77 = t74 + t76;
+            let t78 = 28.0 + t77;
+            let t79 = 0.041666668 * t78;
+            t79
+        } else {
+            let t80: f32 = if c1 {
+                let t81 = t51 * t52;
+                let t82 = -0.16666667 * t81;
+                t82
+            } else {
+                let t83: f32 = if c2 {
+                    0.0
+                } else {
+                    let t84: f32 = if c3 {
+                        let t85 = t53 * t54;
+                        let t86 = 0.16666667 * t85;
+                        t86
+                    } else {
+                        let t87 = -36.0 * t46;
+                        let t88 = t74 + t87;
+                        let t89 = 28.0 + t88;
+                        let t90 = 0.041666668 * t89;
+                        t90
+                    };
+                    t84
+                };
+                t83
+            };
+            t80
+        };
+        let t91 = 1.0 + t75;
         let t92 = t7 + t73;
         let t93 = t92 * t92;
         let t94 = 1.0 + t93;
@@ -3706,12 +5118,12 @@ pub mod bounded_smooth {
         let t96 = 1.0 / t95;
         let t97 = t92 * t96;
         let t98 = -t97;
+        let c4: bool = (t46 >= -1.0) && (c2);
         let t99 = t7 + t46;
         let t100 = 1.0 / t99;
-        let t101 = t72 * t100;
+        let t101 = t55 * t100;
         let t102 = 1.0 + t101;
         let t103 = 1.0 / t102;
-        let c4: bool = (t46 >= -1.0) && (c1);
         let t104: f32 = if c4 { 1.0 } else { t103 };
         let t105 = params.k * t104;
         let t106 = t7 * t105;
@@ -3723,55 +5135,87 @@ pub mod bounded_smooth {
         let t112 = t109 - t111;
         let t113 = p_star[2][0] + t112;
         let t114 = state.v[1] - p_star[1][1];
+        let c5: bool = t114 < -2.0;
         let t115 = t114 * t114;
         let t116 = t114 * t115;
         let t117 = 4.0 * t116;
-        let t118 = 18.0 * t115;
-        let t119 = t117 + t118;
-        let t120 = 28.0 * t114;
-        let t121 = t119 + t120;
-        let t122 = 15.0 + t121;
-        let t123 = 0.041666668 * t122;
-        let t124 = 1.0 + t114;
-        let t125 = t124 * t124;
-        let t126 = t125 * t125;
-        let t127 = -0.041666668 * t126;
-        let t128 = -1.0 + t114;
-        let t129 = t128 * t128;
-        let t130 = t129 * t129;
-        let t131 = 0.041666668 * t130;
-        let t132 = -18.0 * t115;
-        let t133 = t117 + t132;
-        let t134 = t120 + t133;
-        let t135 = -15.0 + t134;
-        let t136 = 0.041666668 * t135;
-        let c5: bool = t114 <= 2.0;
-        let t137: f32 = if c5 { t131 } else { t136 };
-        let c6: bool = t114 <= 1.0;
-        let t138: f32 = if c6 { 0.0 } else { t137 };
-        let c7: bool = t114 < -1.0;
-        let t139: f32 = if c7 { t127 } else { t138 };
-        let c8: bool = t114 < -2.0;
-        let t140: f32 = if c8 { t123 } else { t139 };
-        let t141 = t114 + t140;
+        let t118 = 28.0 * t114;
+        let c6: bool = t114 < -1.0;
+        let t119 = 1.0 + t114;
+        let t120 = t119 * t119;
+        let c7: bool = t114 <= 1.0;
+        let c8: bool = t114 <= 2.0;
+        let t121 = -1.0 + t114;
+        let t122 = t121 * t121;
+        let t123: f32 = if c5 {
+            let t124 = 18.0 * t115;
+            let t125 = t117 + t124;
+            let t126 = t125 + t118;
+            let t127 = 15.0 + t126;
+            let t128 = 0.041666668 * t127;
+            t128
+        } else {
+            let t129: f32 = if c6 {
+                let t130 = t120 * t120;
+                let t131 = -0.041666668 * t130;
+                t131
+            } else {
+                let t132: f32 = if c7 {
+                    0.0
+                } else {
+                    let t133: f32 = if c8 {
+                        let t134 = t122 * t122;
+                        let t135 = 0.041666668 * t134;
+                        t135
+                    } else {
+                        let t136 = -18.0 * t115;
+                        let t137 = t117 + t136;
+                        let t138 = t118 + t137;
+                        let t139 = -15.0 + t138;
+                        let t140 = 0.041666668 * t139;
+                        t140
+                    };
+                    t133
+                };
+                t132
+            };
+            t129
+        };
+        let t141 = t114 + t123;
         let t142 = 12.0 * t115;
-        let t143 = 36.0 * t114;
-        let t144 = t142 + t143;
-        let t145 = 28.0 + t144;
-        let t146 = 0.041666668 * t145;
-        let t147 = t124 * t125;
-        let t148 = -0.16666667 * t147;
-        let t149 = t128 * t129;
-        let t150 = 0.16666667 * t149;
-        let t151 = -36.0 * t114;
-        let t152 = t142 + t151;
-        let t153 = 28.0 + t152;
-        let t154 = 0.041666668 * t153;
-        let t155: f32 = if c5 { t150 } else { t154 };
-        let t156: f32 = if c6 { 0.0 } else { t155 };
-        let t157: f32 = if c7 { t148 } else { t156 };
-        let t158: f32 = if c8 { t146 } else { t157 };
-        let t159 = 1.0 + t158;
+        let t143: f32 = if c5 {
+            let t144 = 36.0 * t114;
+            let t145 = t142 + t144;
+            let t146 = 28.0 + t145;
+            let t147 = 0.041666668 * t146;
+            t147
+        } else {
+            let t148: f32 = if c6 {
+                let t149 = t119 * t120;
+                let t150 = -0.16666667 * t149;
+                t150
+            } else {
+                let t151: f32 = if c7 {
+                    0.0
+                } else {
+                    let t152: f32 = if c8 {
+                        let t153 = t121 * t122;
+                        let t154 = 0.16666667 * t153;
+                        t154
+                    } else {
+                        let t155 = -36.0 * t114;
+                        let t156 = t142 + t155;
+                        let t157 = 28.0 + t156;
+                        let t158 = 0.041666668 * t157;
+                        t158
+                    };
+                    t152
+                };
+                t151
+            };
+            t148
+        };
+        let t159 = 1.0 + t143;
         let t160 = t16 + t141;
         let t161 = t160 * t160;
         let t162 = 1.0 + t161;
@@ -3779,12 +5223,12 @@ pub mod bounded_smooth {
         let t164 = 1.0 / t163;
         let t165 = t160 * t164;
         let t166 = -t165;
+        let c9: bool = (t114 >= -1.0) && (c7);
         let t167 = t16 + t114;
         let t168 = 1.0 / t167;
-        let t169 = t140 * t168;
+        let t169 = t123 * t168;
         let t170 = 1.0 + t169;
         let t171 = 1.0 / t170;
-        let c9: bool = (t114 >= -1.0) && (c6);
         let t172: f32 = if c9 { 1.0 } else { t171 };
         let t173 = params.k * t172;
         let t174 = t16 * t173;
@@ -3796,55 +5240,87 @@ pub mod bounded_smooth {
         let t180 = t177 - t179;
         let t181 = p_star[2][1] + t180;
         let t182 = state.v[2] - p_star[1][2];
+        let c10: bool = t182 < -2.0;
         let t183 = t182 * t182;
         let t184 = t182 * t183;
         let t185 = 4.0 * t184;
-        let t186 = 18.0 * t183;
-        let t187 = t185 + t186;
-        let t188 = 28.0 * t182;
-        let t189 = t187 + t188;
-        let t190 = 15.0 + t189;
-        let t191 = 0.041666668 * t190;
-        let t192 = 1.0 + t182;
-        let t193 = t192 * t192;
-        let t194 = t193 * t193;
-        let t195 = -0.041666668 * t194;
-        let t196 = -1.0 + t182;
-        let t197 = t196 * t196;
-        let t198 = t197 * t197;
-        let t199 = 0.041666668 * t198;
-        let t200 = -18.0 * t183;
-        let t201 = t185 + t200;
-        let t202 = t188 + t201;
-        let t203 = -15.0 + t202;
-        let t204 = 0.041666668 * t203;
-        let c10: bool = t182 <= 2.0;
-        let t205: f32 = if c10 { t199 } else { t204 };
-        let c11: bool = t182 <= 1.0;
-        let t206: f32 = if c11 { 0.0 } else { t205 };
-        let c12: bool = t182 < -1.0;
-        let t207: f32 = if c12 { t195 } else { t206 };
-        let c13: bool = t182 < -2.0;
-        let t208: f32 = if c13 { t191 } else { t207 };
-        let t209 = t182 + t208;
+        let t186 = 28.0 * t182;
+        let c11: bool = t182 < -1.0;
+        let t187 = 1.0 + t182;
+        let t188 = t187 * t187;
+        let c12: bool = t182 <= 1.0;
+        let c13: bool = t182 <= 2.0;
+        let t189 = -1.0 + t182;
+        let t190 = t189 * t189;
+        let t191: f32 = if c10 {
+            let t192 = 18.0 * t183;
+            let t193 = t185 + t192;
+            let t194 = t193 + t186;
+            let t195 = 15.0 + t194;
+            let t196 = 0.041666668 * t195;
+            t196
+        } else {
+            let t197: f32 = if c11 {
+                let t198 = t188 * t188;
+                let t199 = -0.041666668 * t198;
+                t199
+            } else {
+                let t200: f32 = if c12 {
+                    0.0
+                } else {
+                    let t201: f32 = if c13 {
+                        let t202 = t190 * t190;
+                        let t203 = 0.041666668 * t202;
+                        t203
+                    } else {
+                        let t204 = -18.0 * t183;
+                        let t205 = t185 + t204;
+                        let t206 = t186 + t205;
+                        let t207 = -15.0 + t206;
+                        let t208 = 0.041666668 * t207;
+                        t208
+                    };
+                    t201
+                };
+                t200
+            };
+            t197
+        };
+        let t209 = t182 + t191;
         let t210 = 12.0 * t183;
-        let t211 = 36.0 * t182;
-        let t212 = t210 + t211;
-        let t213 = 28.0 + t212;
-        let t214 = 0.041666668 * t213;
-        let t215 = t192 * t193;
-        let t216 = -0.16666667 * t215;
-        let t217 = t196 * t197;
-        let t218 = 0.16666667 * t217;
-        let t219 = -36.0 * t182;
-        let t220 = t210 + t219;
-        let t221 = 28.0 + t220;
-        let t222 = 0.041666668 * t221;
-        let t223: f32 = if c10 { t218 } else { t222 };
-        let t224: f32 = if c11 { 0.0 } else { t223 };
-        let t225: f32 = if c12 { t216 } else { t224 };
-        let t226: f32 = if c13 { t214 } else { t225 };
-        let t227 = 1.0 + t226;
+        let t211: f32 = if c10 {
+            let t212 = 36.0 * t182;
+            let t213 = t210 + t212;
+            let t214 = 28.0 + t213;
+            let t215 = 0.041666668 * t214;
+            t215
+        } else {
+            let t216: f32 = if c11 {
+                let t217 = t187 * t188;
+                let t218 = -0.16666667 * t217;
+                t218
+            } else {
+                let t219: f32 = if c12 {
+                    0.0
+                } else {
+                    let t220: f32 = if c13 {
+                        let t221 = t189 * t190;
+                        let t222 = 0.16666667 * t221;
+                        t222
+                    } else {
+                        let t223 = -36.0 * t182;
+                        let t224 = t210 + t223;
+                        let t225 = 28.0 + t224;
+                        let t226 = 0.041666668 * t225;
+                        t226
+                    };
+                    t220
+                };
+                t219
+            };
+            t216
+        };
+        let t227 = 1.0 + t211;
         let t228 = t25 + t209;
         let t229 = t228 * t228;
         let t230 = 1.0 + t229;
@@ -3852,12 +5328,12 @@ pub mod bounded_smooth {
         let t232 = 1.0 / t231;
         let t233 = t228 * t232;
         let t234 = -t233;
+        let c14: bool = (t182 >= -1.0) && (c12);
         let t235 = t25 + t182;
         let t236 = 1.0 / t235;
-        let t237 = t208 * t236;
+        let t237 = t191 * t236;
         let t238 = 1.0 + t237;
         let t239 = 1.0 / t238;
-        let c14: bool = (t182 >= -1.0) && (c11);
         let t240: f32 = if c14 { 1.0 } else { t239 };
         let t241 = params.k * t240;
         let t242 = t25 * t241;
@@ -3901,86 +5377,122 @@ pub mod bounded_smooth {
         let t280 = t278 + t279;
         let t281 = t269 - t280;
         let t282 = t96 * t96;
-        let t283 = t100 * t100;
-        let t284 = t103 * t103;
-        let t285 = t105 * t272;
-        let t286 = t107 * t107;
-        let t287 = t46 * t281;
-        let t288 = state.rot[2] * t255;
-        let t289 = t288 - p_star[2][0];
-        let t290 = t46 * t289;
-        let t291 = t47 * t289;
-        let t292 = t46 * t290;
-        let t293 = 2.0 * t292;
-        let t294 = t291 + t293;
-        let t295 = 4.0 * t294;
-        let t296 = 36.0 * t290;
-        let t297 = t295 + t296;
-        let t298 = 28.0 * t289;
-        let t299 = t297 + t298;
-        let t300 = 0.041666668 * t299;
-        let t301 = t56 * t289;
-        let t302 = t57 * t301;
-        let t303 = -0.16666667 * t302;
-        let t304 = t60 * t289;
-        let t305 = t61 * t304;
-        let t306 = 0.16666667 * t305;
-        let t307 = -36.0 * t290;
-        let t308 = t295 + t307;
-        let t309 = t298 + t308;
-        let t310 = 0.041666668 * t309;
-        let t311: f32 = if c0 { t306 } else { t310 };
-        let t312: f32 = if c1 { 0.0 } else { t311 };
-        let t313: f32 = if c2 { t303 } else { t312 };
-        let t314: f32 = if c3 { t300 } else { t313 };
-        let t315 = t289 + t314;
-        let t316 = 24.0 * t290;
-        let t317 = 36.0 * t289;
-        let t318 = t316 + t317;
-        let t319 = 0.041666668 * t318;
-        let t320 = t57 * t289;
-        let t321 = t56 * t301;
-        let t322 = 2.0 * t321;
-        let t323 = t320 + t322;
-        let t324 = -0.16666667 * t323;
-        let t325 = t61 * t289;
-        let t326 = t60 * t304;
-        let t327 = 2.0 * t326;
-        let t328 = t325 + t327;
-        let t329 = 0.16666667 * t328;
-        let t330 = -36.0 * t289;
-        let t331 = t316 + t330;
-        let t332 = 0.041666668 * t331;
-        let t333: f32 = if c0 { t329 } else { t332 };
-        let t334: f32 = if c1 { 0.0 } else { t333 };
-        let t335: f32 = if c2 { t324 } else { t334 };
-        let t336: f32 = if c3 { t319 } else { t335 };
-        let t337 = t272 + t315;
-        let t338 = t92 * t337;
-        let t339 = t96 * t338;
-        let t340 = t282 * t339;
-        let t341 = t96 * t337;
-        let t342 = t92 * t340;
-        let t343 = t341 - t342;
-        let t344 = -t343;
-        let t345 = t272 + t289;
-        let t346 = t283 * t345;
-        let t347 = t100 * t314;
-        let t348 = t72 * t346;
-        let t349 = t347 - t348;
-        let t350 = t284 * t349;
-        let t351 = -t350;
-        let t352: f32 = if c4 { 0.0 } else { t351 };
-        let t353 = params.k * t352;
+        let t283 = t105 * t272;
+        let t284 = t107 * t107;
+        let t285 = t46 * t281;
+        let t286 = state.rot[2] * t255;
+        let t287 = t286 - p_star[2][0];
+        let t288 = t46 * t287;
+        let t289 = t47 * t287;
+        let t290 = t46 * t288;
+        let t291 = 2.0 * t290;
+        let t292 = t289 + t291;
+        let t293 = 4.0 * t292;
+        let t294 = 28.0 * t287;
+        let t295 = t51 * t287;
+        let t296 = t53 * t287;
+        let t297: f32 = if c0 {
+            let t298 = 36.0 * t288;
+            let t299 = t293 + t298;
+            let t300 = t299 + t294;
+            let t301 = 0.041666668 * t300;
+            t301
+        } else {
+            let t302: f32 = if c1 {
+                let t303 = t52 * t295;
+                let t304 = -0.16666667 * t303;
+                t304
+            } else {
+                let t305: f32 = if c2 {
+                    0.0
+                } else {
+                    let t306: f32 = if c3 {
+                        let t307 = t54 * t296;
+                        let t308 = 0.16666667 * t307;
+                        t308
+                    } else {
+                        let t309 = -36.0 * t288;
+                        let t310 = t293 + t309;
+                        let t311 = t294 + t310;
+                        let t312 = 0.041666668 * t311;
+                        t312
+                    };
+                    t306
+                };
+                t305
+            };
+            t302
+        };
+        let t313 = t287 + t297;
+        let t314 = 24.0 * t288;
+        let t315: f32 = if c0 {
+            let t316 = 36.0 * t287;
+            let t317 = t314 + t316;
+            let t318 = 0.041666668 * t317;
+            t318
+        } else {
+            let t319: f32 = if c1 {
+                let t320 = t52 * t287;
+                let t321 = t51 * t295;
+                let t322 = 2.0 * t321;
+                let t323 = t320 + t322;
+                let t324 = -0.16666667 * t323;
+                t324
+            } else {
+                let t325: f32 = if c2 {
+                    0.0
+                } else {
+                    let t326: f32 = if c3 {
+                        let t327 = t54 * t287;
+                        let t328 = t53 * t296;
+                        let t329 = 2.0 * t328;
+                        let t330 = t327 + t329;
+                        let t331 = 0.16666667 * t330;
+                        t331
+                    } else {
+                        let t332 = -36.0 * t287;
+                        let t333 = t314 + t332;
+                        let t334 = 0.041666668 * t333;
+                        t334
+                    };
+                    t326
+                };
+                t325
+            };
+            t319
+        };
+        let t335 = t272 + t313;
+        let t336 = t92 * t335;
+        let t337 = t96 * t336;
+        let t338 = t282 * t337;
+        let t339 = t96 * t335;
+        let t340 = t92 * t338;
+        let t341 = t339 - t340;
+        let t342 = -t341;
+        let t343: f32 = if c4 {
+            0.0
+        } else {
+            let t344 = t100 * t100;
+            let t345 = t103 * t103;
+            let t346 = t272 + t287;
+            let t347 = t344 * t346;
+            let t348 = t100 * t297;
+            let t349 = t55 * t347;
+            let t350 = t348 - t349;
+            let t351 = t345 * t350;
+            let t352 = -t351;
+            t352
+        };
+        let t353 = params.k * t343;
         let t354 = t7 * t353;
-        let t355 = t285 + t354;
-        let t356 = t286 * t336;
+        let t355 = t283 + t354;
+        let t356 = t284 * t315;
         let t357 = t107 * t355;
         let t358 = t106 * t356;
         let t359 = t357 - t358;
-        let t360 = t344 - t359;
-        let t361 = t11 * t289;
-        let t362 = t287 + t361;
+        let t360 = t342 - t359;
+        let t361 = t11 * t287;
+        let t362 = t285 + t361;
         let t363 = t110 * t356;
         let t364 = t107 * t362;
         let t365 = t364 - t363;
@@ -4003,86 +5515,122 @@ pub mod bounded_smooth {
         let t382 = t380 + t381;
         let t383 = t371 - t382;
         let t384 = t164 * t164;
-        let t385 = t168 * t168;
-        let t386 = t171 * t171;
-        let t387 = t173 * t374;
-        let t388 = t175 * t175;
-        let t389 = t114 * t383;
-        let t390 = state.rot[5] * t255;
-        let t391 = t390 - p_star[2][1];
-        let t392 = t114 * t391;
-        let t393 = t115 * t391;
-        let t394 = t114 * t392;
-        let t395 = 2.0 * t394;
-        let t396 = t393 + t395;
-        let t397 = 4.0 * t396;
-        let t398 = 36.0 * t392;
-        let t399 = t397 + t398;
-        let t400 = 28.0 * t391;
-        let t401 = t399 + t400;
-        let t402 = 0.041666668 * t401;
-        let t403 = t124 * t391;
-        let t404 = t125 * t403;
-        let t405 = -0.16666667 * t404;
-        let t406 = t128 * t391;
-        let t407 = t129 * t406;
-        let t408 = 0.16666667 * t407;
-        let t409 = -36.0 * t392;
-        let t410 = t397 + t409;
-        let t411 = t400 + t410;
-        let t412 = 0.041666668 * t411;
-        let t413: f32 = if c5 { t408 } else { t412 };
-        let t414: f32 = if c6 { 0.0 } else { t413 };
-        let t415: f32 = if c7 { t405 } else { t414 };
-        let t416: f32 = if c8 { t402 } else { t415 };
-        let t417 = t391 + t416;
-        let t418 = 24.0 * t392;
-        let t419 = 36.0 * t391;
-        let t420 = t418 + t419;
-        let t421 = 0.041666668 * t420;
-        let t422 = t125 * t391;
-        let t423 = t124 * t403;
-        let t424 = 2.0 * t423;
-        let t425 = t422 + t424;
-        let t426 = -0.16666667 * t425;
-        let t427 = t129 * t391;
-        let t428 = t128 * t406;
-        let t429 = 2.0 * t428;
-        let t430 = t427 + t429;
-        let t431 = 0.16666667 * t430;
-        let t432 = -36.0 * t391;
-        let t433 = t418 + t432;
-        let t434 = 0.041666668 * t433;
-        let t435: f32 = if c5 { t431 } else { t434 };
-        let t436: f32 = if c6 { 0.0 } else { t435 };
-        let t437: f32 = if c7 { t426 } else { t436 };
-        let t438: f32 = if c8 { t421 } else { t437 };
-        let t439 = t374 + t417;
-        let t440 = t160 * t439;
-        let t441 = t164 * t440;
-        let t442 = t384 * t441;
-        let t443 = t164 * t439;
-        let t444 = t160 * t442;
-        let t445 = t443 - t444;
-        let t446 = -t445;
-        let t447 = t374 + t391;
-        let t448 = t385 * t447;
-        let t449 = t168 * t416;
-        let t450 = t140 * t448;
-        let t451 = t449 - t450;
-        let t452 = t386 * t451;
-        let t453 = -t452;
-        let t454: f32 = if c9 { 0.0 } else { t453 };
-        let t455 = params.k * t454;
+        let t385 = t173 * t374;
+        let t386 = t175 * t175;
+        let t387 = t114 * t383;
+        let t388 = state.rot[5] * t255;
+        let t389 = t388 - p_star[2][1];
+        let t390 = t114 * t389;
+        let t391 = t115 * t389;
+        let t392 = t114 * t390;
+        let t393 = 2.0 * t392;
+        let t394 = t391 + t393;
+        let t395 = 4.0 * t394;
+        let t396 = 28.0 * t389;
+        let t397 = t119 * t389;
+        let t398 = t121 * t389;
+        let t399: f32 = if c5 {
+            let t400 = 36.0 * t390;
+            let t401 = t395 + t400;
+            let t402 = t401 + t396;
+            let t403 = 0.041666668 * t402;
+            t403
+        } else {
+            let t404: f32 = if c6 {
+                let t405 = t120 * t397;
+                let t406 = -0.16666667 * t405;
+                t406
+            } else {
+                let t407: f32 = if c7 {
+                    0.0
+                } else {
+                    let t408: f32 = if c8 {
+                        let t409 = t122 * t398;
+                        let t410 = 0.16666667 * t409;
+                        t410
+                    } else {
+                        let t411 = -36.0 * t390;
+                        let t412 = t395 + t411;
+                        let t413 = t396 + t412;
+                        let t414 = 0.041666668 * t413;
+                        t414
+                    };
+                    t408
+                };
+                t407
+            };
+            t404
+        };
+        let t415 = t389 + t399;
+        let t416 = 24.0 * t390;
+        let t417: f32 = if c5 {
+            let t418 = 36.0 * t389;
+            let t419 = t416 + t418;
+            let t420 = 0.041666668 * t419;
+            t420
+        } else {
+            let t421: f32 = if c6 {
+                let t422 = t120 * t389;
+                let t423 = t119 * t397;
+                let t424 = 2.0 * t423;
+                let t425 = t422 + t424;
+                let t426 = -0.16666667 * t425;
+                t426
+            } else {
+                let t427: f32 = if c7 {
+                    0.0
+                } else {
+                    let t428: f32 = if c8 {
+                        let t429 = t122 * t389;
+                        let t430 = t121 * t398;
+                        let t431 = 2.0 * t430;
+                        let t432 = t429 + t431;
+                        let t433 = 0.16666667 * t432;
+                        t433
+                    } else {
+                        let t434 = -36.0 * t389;
+                        let t435 = t416 + t434;
+                        let t436 = 0.041666668 * t435;
+                        t436
+                    };
+                    t428
+                };
+                t427
+            };
+            t421
+        };
+        let t437 = t374 + t415;
+        let t438 = t160 * t437;
+        let t439 = t164 * t438;
+        let t440 = t384 * t439;
+        let t441 = t164 * t437;
+        let t442 = t160 * t440;
+        let t443 = t441 - t442;
+        let t444 = -t443;
+        let t445: f32 = if c9 {
+            0.0
+        } else {
+            let t446 = t168 * t168;
+            let t447 = t171 * t171;
+            let t448 = t374 + t389;
+            let t449 = t446 * t448;
+            let t450 = t168 * t399;
+            let t451 = t123 * t449;
+            let t452 = t450 - t451;
+            let t453 = t447 * t452;
+            let t454 = -t453;
+            t454
+        };
+        let t455 = params.k * t445;
         let t456 = t16 * t455;
-        let t457 = t387 + t456;
-        let t458 = t388 * t438;
+        let t457 = t385 + t456;
+        let t458 = t386 * t417;
         let t459 = t175 * t457;
         let t460 = t174 * t458;
         let t461 = t459 - t460;
-        let t462 = t446 - t461;
-        let t463 = t20 * t391;
-        let t464 = t389 + t463;
+        let t462 = t444 - t461;
+        let t463 = t20 * t389;
+        let t464 = t387 + t463;
         let t465 = t178 * t458;
         let t466 = t175 * t464;
         let t467 = t466 - t465;
@@ -4105,87 +5653,123 @@ pub mod bounded_smooth {
         let t484 = t482 + t483;
         let t485 = t473 - t484;
         let t486 = t232 * t232;
-        let t487 = t236 * t236;
-        let t488 = t239 * t239;
-        let t489 = t241 * t476;
-        let t490 = t243 * t243;
-        let t491 = t182 * t485;
-        let t492 = state.rot[8] * t255;
-        let t493 = t492 - params.g;
-        let t494 = t493 - p_star[2][2];
-        let t495 = t182 * t494;
-        let t496 = t183 * t494;
-        let t497 = t182 * t495;
-        let t498 = 2.0 * t497;
-        let t499 = t496 + t498;
-        let t500 = 4.0 * t499;
-        let t501 = 36.0 * t495;
-        let t502 = t500 + t501;
-        let t503 = 28.0 * t494;
-        let t504 = t502 + t503;
-        let t505 = 0.041666668 * t504;
-        let t506 = t192 * t494;
-        let t507 = t193 * t506;
-        let t508 = -0.16666667 * t507;
-        let t509 = t196 * t494;
-        let t510 = t197 * t509;
-        let t511 = 0.16666667 * t510;
-        let t512 = -36.0 * t495;
-        let t513 = t500 + t512;
-        let t514 = t503 + t513;
-        let t515 = 0.041666668 * t514;
-        let t516: f32 = if c10 { t511 } else { t515 };
-        let t517: f32 = if c11 { 0.0 } else { t516 };
-        let t518: f32 = if c12 { t508 } else { t517 };
-        let t519: f32 = if c13 { t505 } else { t518 };
-        let t520 = t494 + t519;
-        let t521 = 24.0 * t495;
-        let t522 = 36.0 * t494;
-        let t523 = t521 + t522;
-        let t524 = 0.041666668 * t523;
-        let t525 = t193 * t494;
-        let t526 = t192 * t506;
-        let t527 = 2.0 * t526;
-        let t528 = t525 + t527;
-        let t529 = -0.16666667 * t528;
-        let t530 = t197 * t494;
-        let t531 = t196 * t509;
-        let t532 = 2.0 * t531;
-        let t533 = t530 + t532;
-        let t534 = 0.16666667 * t533;
-        let t535 = -36.0 * t494;
-        let t536 = t521 + t535;
-        let t537 = 0.041666668 * t536;
-        let t538: f32 = if c10 { t534 } else { t537 };
-        let t539: f32 = if c11 { 0.0 } else { t538 };
-        let t540: f32 = if c12 { t529 } else { t539 };
-        let t541: f32 = if c13 { t524 } else { t540 };
-        let t542 = t476 + t520;
-        let t543 = t228 * t542;
-        let t544 = t232 * t543;
-        let t545 = t486 * t544;
-        let t546 = t232 * t542;
-        let t547 = t228 * t545;
-        let t548 = t546 - t547;
-        let t549 = -t548;
-        let t550 = t476 + t494;
-        let t551 = t487 * t550;
-        let t552 = t236 * t519;
-        let t553 = t208 * t551;
-        let t554 = t552 - t553;
-        let t555 = t488 * t554;
-        let t556 = -t555;
-        let t557: f32 = if c14 { 0.0 } else { t556 };
-        let t558 = params.k * t557;
+        let t487 = t241 * t476;
+        let t488 = t243 * t243;
+        let t489 = t182 * t485;
+        let t490 = state.rot[8] * t255;
+        let t491 = t490 - params.g;
+        let t492 = t491 - p_star[2][2];
+        let t493 = t182 * t492;
+        let t494 = t183 * t492;
+        let t495 = t182 * t493;
+        let t496 = 2.0 * t495;
+        let t497 = t494 + t496;
+        let t498 = 4.0 * t497;
+        let t499 = 28.0 * t492;
+        let t500 = t187 * t492;
+        let t501 = t189 * t492;
+        let t502: f32 = if c10 {
+            let t503 = 36.0 * t493;
+            let t504 = t498 + t503;
+            let t505 = t504 + t499;
+            let t506 = 0.041666668 * t505;
+            t506
+        } else {
+            let t507: f32 = if c11 {
+                let t508 = t188 * t500;
+                let t509 = -0.16666667 * t508;
+                t509
+            } else {
+                let t510: f32 = if c12 {
+                    0.0
+                } else {
+                    let t511: f32 = if c13 {
+                        let t512 = t190 * t501;
+                        let t513 = 0.16666667 * t512;
+                        t513
+                    } else {
+                        let t514 = -36.0 * t493;
+                        let t515 = t498 + t514;
+                        let t516 = t499 + t515;
+                        let t517 = 0.041666668 * t516;
+                        t517
+                    };
+                    t511
+                };
+                t510
+            };
+            t507
+        };
+        let t518 = t492 + t502;
+        let t519 = 24.0 * t493;
+        let t520: f32 = if c10 {
+            let t521 = 36.0 * t492;
+            let t522 = t519 + t521;
+            let t523 = 0.041666668 * t522;
+            t523
+        } else {
+            let t524: f32 = if c11 {
+                let t525 = t188 * t492;
+                let t526 = t187 * t500;
+                let t527 = 2.0 * t526;
+                let t528 = t525 + t527;
+                let t529 = -0.16666667 * t528;
+                t529
+            } else {
+                let t530: f32 = if c12 {
+                    0.0
+                } else {
+                    let t531: f32 = if c13 {
+                        let t532 = t190 * t492;
+                        let t533 = t189 * t501;
+                        let t534 = 2.0 * t533;
+                        let t535 = t532 + t534;
+                        let t536 = 0.16666667 * t535;
+                        t536
+                    } else {
+                        let t537 = -36.0 * t492;
+                        let t538 = t519 + t537;
+                        let t539 = 0.041666668 * t538;
+                        t539
+                    };
+                    t531
+                };
+                t530
+            };
+            t524
+        };
+        let t540 = t476 + t518;
+        let t541 = t228 * t540;
+        let t542 = t232 * t541;
+        let t543 = t486 * t542;
+        let t544 = t232 * t540;
+        let t545 = t228 * t543;
+        let t546 = t544 - t545;
+        let t547 = -t546;
+        let t548: f32 = if c14 {
+            0.0
+        } else {
+            let t549 = t236 * t236;
+            let t550 = t239 * t239;
+            let t551 = t476 + t492;
+            let t552 = t549 * t551;
+            let t553 = t236 * t502;
+            let t554 = t191 * t552;
+            let t555 = t553 - t554;
+            let t556 = t550 * t555;
+            let t557 = -t556;
+            t557
+        };
+        let t558 = params.k * t548;
         let t559 = t25 * t558;
-        let t560 = t489 + t559;
-        let t561 = t490 * t541;
+        let t560 = t487 + t559;
+        let t561 = t488 * t520;
         let t562 = t243 * t560;
         let t563 = t242 * t561;
         let t564 = t562 - t563;
-        let t565 = t549 - t564;
-        let t566 = t29 * t494;
-        let t567 = t491 + t566;
+        let t565 = t547 - t564;
+        let t566 = t29 * t492;
+        let t567 = t489 + t566;
         let t568 = t246 * t561;
         let t569 = t243 * t567;
         let t570 = t569 - t568;
@@ -4301,10 +5885,10 @@ pub mod bounded_smooth {
         let t680 = state.rot[6] * t648;
         let t681 = state.rot[7] * t643;
         let t682 = t680 - t681;
-        let t683 = t338 + t671;
-        let t684 = t440 + t672;
+        let t683 = t336 + t671;
+        let t684 = t438 + t672;
         let t685 = t683 + t684;
-        let t686 = t543 + t673;
+        let t686 = t541 + t673;
         let t687 = t685 + t686;
         let t688 = t263 * t676;
         let t689 = state.rot[2] * t587;
@@ -4371,577 +5955,865 @@ pub mod bounded_c3 {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
         let t3 = -0.5 - t0;
         let t4 = t3 * t3;
         let t5 = t4 * t4;
-        let t6 = -2.5 * t5;
-        let t7 = t6 - t0;
-        let t8 = t3 * t5;
-        let t9 = 3.0 * t8;
-        let t10 = t7 + t9;
-        let t11 = t4 * t5;
-        let t12 = t10 - t11;
-        let t13 = -t12;
-        let t14 = t0 + -0.5;
-        let t15 = t14 * t14;
-        let t16 = t15 * t15;
-        let t17 = -2.5 * t16;
-        let t18 = t0 + t17;
-        let t19 = t14 * t16;
-        let t20 = 3.0 * t19;
-        let t21 = t18 + t20;
-        let t22 = t15 * t16;
-        let t23 = t21 - t22;
-        let c0: bool = t0 <= 1.5;
-        let t24: f64 = if c0 { t23 } else { 1.0 };
-        let c1: bool = t0 <= 0.5;
-        let t25: f64 = if c1 { t0 } else { t24 };
-        let c2: bool = t0 < -0.5;
-        let t26: f64 = if c2 { t13 } else { t25 };
-        let c3: bool = t0 < -1.5;
-        let t27: f64 = if c3 { -1.0 } else { t26 };
+        let t6 = t3 * t5;
+        let t7 = t4 * t5;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t8 = t0 + -0.5;
+        let t9 = t8 * t8;
+        let t10 = t9 * t9;
+        let t11 = t8 * t10;
+        let t12 = t9 * t10;
+        let t13: f64 = if c0 {
+            -1.0
+        } else {
+            let t14: f64 = if c1 {
+                let t15 = -2.5 * t5;
+                let t16 = t15 - t0;
+                let t17 = 3.0 * t6;
+                let t18 = t16 + t17;
+                let t19 = t18 - t7;
+                let t20 = -t19;
+                t20
+            } else {
+                let t21: f64 = if c2 {
+                    t0
+                } else {
+                    let t22: f64 = if c3 {
+                        let t23 = -2.5 * t10;
+                        let t24 = t0 + t23;
+                        let t25 = 3.0 * t11;
+                        let t26 = t24 + t25;
+                        let t27 = t26 - t12;
+                        t27
+                    } else {
+                        1.0
+                    };
+                    t22
+                };
+                t21
+            };
+            t14
+        };
         let t28 = t3 * t4;
-        let t29 = 10.0 * t28;
-        let t30 = -1.0 + t29;
-        let t31 = t3 * t28;
-        let t32 = -4.0 * t31;
-        let t33 = t32 - t5;
-        let t34 = 3.0 * t33;
-        let t35 = t30 + t34;
-        let t36 = -2.0 * t8;
-        let t37 = t4 * t28;
-        let t38 = -4.0 * t37;
-        let t39 = t36 + t38;
-        let t40 = t35 - t39;
-        let t41 = -t40;
-        let t42 = t14 * t15;
-        let t43 = -10.0 * t42;
-        let t44 = 1.0 + t43;
-        let t45 = t14 * t42;
-        let t46 = 4.0 * t45;
-        let t47 = t16 + t46;
-        let t48 = 3.0 * t47;
-        let t49 = t44 + t48;
-        let t50 = 2.0 * t19;
-        let t51 = t15 * t42;
-        let t52 = 4.0 * t51;
-        let t53 = t50 + t52;
-        let t54 = t49 - t53;
-        let t55: f64 = if c0 { t54 } else { 0.0 };
-        let t56: f64 = if c1 { 1.0 } else { t55 };
-        let t57: f64 = if c2 { t41 } else { t56 };
-        let t58: f64 = if c3 { 0.0 } else { t57 };
+        let t29 = t8 * t9;
+        let t30: f64 = if c0 {
+            0.0
+        } else {
+            let t31: f64 = if c1 {
+                let t32 = 10.0 * t28;
+                let t33 = -1.0 + t32;
+                let t34 = t3 * t28;
+                let t35 = -4.0 * t34;
+                let t36 = t35 - t5;
+                let t37 = 3.0 * t36;
+                let t38 = t33 + t37;
+                let t39 = -2.0 * t6;
+                let t40 = t4 * t28;
+                let t41 = -4.0 * t40;
+                let t42 = t39 + t41;
+                let t43 = t38 - t42;
+                let t44 = -t43;
+                t44
+            } else {
+                let t45: f64 = if c2 {
+                    1.0
+                } else {
+                    let t46: f64 = if c3 {
+                        let t47 = -10.0 * t29;
+                        let t48 = 1.0 + t47;
+                        let t49 = t8 * t29;
+                        let t50 = 4.0 * t49;
+                        let t51 = t10 + t50;
+                        let t52 = 3.0 * t51;
+                        let t53 = t48 + t52;
+                        let t54 = 2.0 * t11;
+                        let t55 = t9 * t29;
+                        let t56 = 4.0 * t55;
+                        let t57 = t54 + t56;
+                        let t58 = t53 - t57;
+                        t58
+                    } else {
+                        0.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t31
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
         let t59 = -0.5 - t1;
         let t60 = t59 * t59;
         let t61 = t60 * t60;
-        let t62 = -2.5 * t61;
-        let t63 = t62 - t1;
-        let t64 = t59 * t61;
-        let t65 = 3.0 * t64;
-        let t66 = t63 + t65;
-        let t67 = t60 * t61;
-        let t68 = t66 - t67;
-        let t69 = -t68;
-        let t70 = t1 + -0.5;
-        let t71 = t70 * t70;
-        let t72 = t71 * t71;
-        let t73 = -2.5 * t72;
-        let t74 = t1 + t73;
-        let t75 = t70 * t72;
-        let t76 = 3.0 * t75;
-        let t77 = t74 + t76;
-        let t78 = t71 * t72;
-        let t79 = t77 - t78;
-        let c4: bool = t1 <= 1.5;
-        let t80: f64 = if c4 { t79 } else { 1.0 };
-        let c5: bool = t1 <= 0.5;
-        let t81: f64 = if c5 { t1 } else { t80 };
-        let c6: bool = t1 < -0.5;
-        let t82: f64 = if c6 { t69 } else { t81 };
-        let c7: bool = t1 < -1.5;
-        let t83: f64 = if c7 { -1.0 } else { t82 };
+        let t62 = t59 * t61;
+        let t63 = t60 * t61;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t64 = t1 + -0.5;
+        let t65 = t64 * t64;
+        let t66 = t65 * t65;
+        let t67 = t64 * t66;
+        let t68 = t65 * t66;
+        let t69: f64 = if c4 {
+            -1.0
+        } else {
+            let t70: f64 = if c5 {
+                let t71 = -2.5 * t61;
+                let t72 = t71 - t1;
+                let t73 = 3.0 * t62;
+                let t74 = t72 + t73;
+                let t75 = t74 - t63;
+                let t76 = -t75;
+                t76
+            } else {
+                let t77: f64 = if c6 {
+                    t1
+                } else {
+                    let t78: f64 = if c7 {
+                        let t79 = -2.5 * t66;
+                        let t80 = t1 + t79;
+                        let t81 = 3.0 * t67;
+                        let t82 = t80 + t81;
+                        let t83 = t82 - t68;
+                        t83
+                    } else {
+                        1.0
+                    };
+                    t78
+                };
+                t77
+            };
+            t70
+        };
         let t84 = t59 * t60;
-        let t85 = 10.0 * t84;
-        let t86 = -1.0 + t85;
-        let t87 = t59 * t84;
-        let t88 = -4.0 * t87;
-        let t89 = t88 - t61;
-        let t90 = 3.0 * t89;
-        let t91 = t86 + t90;
-        let t92 = -2.0 * t64;
-        let t93 = t60 * t84;
-        let t94 = -4.0 * t93;
-        let t95 = t92 + t94;
-        let t96 = t91 - t95;
-        let t97 = -t96;
-        let t98 = t70 * t71;
-        let t99 = -10.0 * t98;
-        let t100 = 1.0 + t99;
-        let t101 = t70 * t98;
-        let t102 = 4.0 * t101;
-        let t103 = t72 + t102;
-        let t104 = 3.0 * t103;
-        let t105 = t100 + t104;
-        let t106 = 2.0 * t75;
-        let t107 = t71 * t98;
-        let t108 = 4.0 * t107;
-        let t109 = t106 + t108;
-        let t110 = t105 - t109;
-        let t111: f64 = if c4 { t110 } else { 0.0 };
-        let t112: f64 = if c5 { 1.0 } else { t111 };
-        let t113: f64 = if c6 { t97 } else { t112 };
-        let t114: f64 = if c7 { 0.0 } else { t113 };
+        let t85 = t64 * t65;
+        let t86: f64 = if c4 {
+            0.0
+        } else {
+            let t87: f64 = if c5 {
+                let t88 = 10.0 * t84;
+                let t89 = -1.0 + t88;
+                let t90 = t59 * t84;
+                let t91 = -4.0 * t90;
+                let t92 = t91 - t61;
+                let t93 = 3.0 * t92;
+                let t94 = t89 + t93;
+                let t95 = -2.0 * t62;
+                let t96 = t60 * t84;
+                let t97 = -4.0 * t96;
+                let t98 = t95 + t97;
+                let t99 = t94 - t98;
+                let t100 = -t99;
+                t100
+            } else {
+                let t101: f64 = if c6 {
+                    1.0
+                } else {
+                    let t102: f64 = if c7 {
+                        let t103 = -10.0 * t85;
+                        let t104 = 1.0 + t103;
+                        let t105 = t64 * t85;
+                        let t106 = 4.0 * t105;
+                        let t107 = t66 + t106;
+                        let t108 = 3.0 * t107;
+                        let t109 = t104 + t108;
+                        let t110 = 2.0 * t67;
+                        let t111 = t65 * t85;
+                        let t112 = 4.0 * t111;
+                        let t113 = t110 + t112;
+                        let t114 = t109 - t113;
+                        t114
+                    } else {
+                        0.0
+                    };
+                    t102
+                };
+                t101
+            };
+            t87
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
         let t115 = -0.5 - t2;
         let t116 = t115 * t115;
         let t117 = t116 * t116;
-        let t118 = -2.5 * t117;
-        let t119 = t118 - t2;
-        let t120 = t115 * t117;
-        let t121 = 3.0 * t120;
-        let t122 = t119 + t121;
-        let t123 = t116 * t117;
-        let t124 = t122 - t123;
-        let t125 = -t124;
-        let t126 = t2 + -0.5;
-        let t127 = t126 * t126;
-        let t128 = t127 * t127;
-        let t129 = -2.5 * t128;
-        let t130 = t2 + t129;
-        let t131 = t126 * t128;
-        let t132 = 3.0 * t131;
-        let t133 = t130 + t132;
-        let t134 = t127 * t128;
-        let t135 = t133 - t134;
-        let c8: bool = t2 <= 1.5;
-        let t136: f64 = if c8 { t135 } else { 1.0 };
-        let c9: bool = t2 <= 0.5;
-        let t137: f64 = if c9 { t2 } else { t136 };
-        let c10: bool = t2 < -0.5;
-        let t138: f64 = if c10 { t125 } else { t137 };
-        let c11: bool = t2 < -1.5;
-        let t139: f64 = if c11 { -1.0 } else { t138 };
+        let t118 = t115 * t117;
+        let t119 = t116 * t117;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t120 = t2 + -0.5;
+        let t121 = t120 * t120;
+        let t122 = t121 * t121;
+        let t123 = t120 * t122;
+        let t124 = t121 * t122;
+        let t125: f64 = if c8 {
+            -1.0
+        } else {
+            let t126: f64 = if c9 {
+                let t127 = -2.5 * t117;
+                let t128 = t127 - t2;
+                let t129 = 3.0 * t118;
+                let t130 = t128 + t129;
+                let t131 = t130 - t119;
+                let t132 = -t131;
+                t132
+            } else {
+                let t133: f64 = if c10 {
+                    t2
+                } else {
+                    let t134: f64 = if c11 {
+                        let t135 = -2.5 * t122;
+                        let t136 = t2 + t135;
+                        let t137 = 3.0 * t123;
+                        let t138 = t136 + t137;
+                        let t139 = t138 - t124;
+                        t139
+                    } else {
+                        1.0
+                    };
+                    t134
+                };
+                t133
+            };
+            t126
+        };
         let t140 = t115 * t116;
-        let t141 = 10.0 * t140;
-        let t142 = -1.0 + t141;
-        let t143 = t115 * t140;
-        let t144 = -4.0 * t143;
-        let t145 = t144 - t117;
-        let t146 = 3.0 * t145;
-        let t147 = t142 + t146;
-        let t148 = -2.0 * t120;
-        let t149 = t116 * t140;
-        let t150 = -4.0 * t149;
-        let t151 = t148 + t150;
-        let t152 = t147 - t151;
-        let t153 = -t152;
-        let t154 = t126 * t127;
-        let t155 = -10.0 * t154;
-        let t156 = 1.0 + t155;
-        let t157 = t126 * t154;
-        let t158 = 4.0 * t157;
-        let t159 = t128 + t158;
-        let t160 = 3.0 * t159;
-        let t161 = t156 + t160;
-        let t162 = 2.0 * t131;
-        let t163 = t127 * t154;
-        let t164 = 4.0 * t163;
-        let t165 = t162 + t164;
-        let t166 = t161 - t165;
-        let t167: f64 = if c8 { t166 } else { 0.0 };
-        let t168: f64 = if c9 { 1.0 } else { t167 };
-        let t169: f64 = if c10 { t153 } else { t168 };
-        let t170: f64 = if c11 { 0.0 } else { t169 };
-        let t171 = -0.5178571428571429 - t0;
-        let t172 = 0.5 * t3;
-        let t173 = 0.125 + t172;
-        let t174 = 0.5 * t4;
-        let t175 = t173 + t174;
-        let t176 = -0.5 * t8;
-        let t177 = t175 + t176;
-        let t178 = 0.5 * t11;
-        let t179 = t177 + t178;
-        let t180 = t5 * t28;
-        let t181 = -0.14285714285714285 * t180;
-        let t182 = t179 + t181;
-        let t183 = t0 * t0;
-        let t184 = 0.5 * t183;
-        let t185 = 0.5 * t14;
-        let t186 = 0.125 + t185;
-        let t187 = 0.5 * t15;
-        let t188 = t186 + t187;
-        let t189 = -0.5 * t19;
-        let t190 = t188 + t189;
-        let t191 = 0.5 * t22;
-        let t192 = t190 + t191;
-        let t193 = t16 * t42;
-        let t194 = -0.14285714285714285 * t193;
-        let t195 = t192 + t194;
-        let t196 = t0 + -0.5178571428571429;
-        let t197: f64 = if c0 { t195 } else { t196 };
-        let t198: f64 = if c1 { t184 } else { t197 };
-        let t199: f64 = if c2 { t182 } else { t198 };
-        let t200: f64 = if c3 { t171 } else { t199 };
-        let t201 = params.k * t200;
-        let t202 = -0.5178571428571429 - t1;
-        let t203 = 0.5 * t59;
-        let t204 = 0.125 + t203;
-        let t205 = 0.5 * t60;
-        let t206 = t204 + t205;
-        let t207 = -0.5 * t64;
-        let t208 = t206 + t207;
-        let t209 = 0.5 * t67;
-        let t210 = t208 + t209;
-        let t211 = t61 * t84;
-        let t212 = -0.14285714285714285 * t211;
-        let t213 = t210 + t212;
-        let t214 = t1 * t1;
-        let t215 = 0.5 * t214;
-        let t216 = 0.5 * t70;
-        let t217 = 0.125 + t216;
-        let t218 = 0.5 * t71;
-        let t219 = t217 + t218;
-        let t220 = -0.5 * t75;
-        let t221 = t219 + t220;
-        let t222 = 0.5 * t78;
-        let t223 = t221 + t222;
-        let t224 = t72 * t98;
-        let t225 = -0.14285714285714285 * t224;
-        let t226 = t223 + t225;
-        let t227 = t1 + -0.5178571428571429;
-        let t228: f64 = if c4 { t226 } else { t227 };
-        let t229: f64 = if c5 { t215 } else { t228 };
-        let t230: f64 = if c6 { t213 } else { t229 };
-        let t231: f64 = if c7 { t202 } else { t230 };
-        let t232 = params.k * t231;
-        let t233 = -0.5178571428571429 - t2;
-        let t234 = 0.5 * t115;
-        let t235 = 0.125 + t234;
-        let t236 = 0.5 * t116;
-        let t237 = t235 + t236;
-        let t238 = -0.5 * t120;
-        let t239 = t237 + t238;
-        let t240 = 0.5 * t123;
-        let t241 = t239 + t240;
-        let t242 = t117 * t140;
-        let t243 = -0.14285714285714285 * t242;
-        let t244 = t241 + t243;
-        let t245 = t2 * t2;
-        let t246 = 0.5 * t245;
-        let t247 = 0.5 * t126;
-        let t248 = 0.125 + t247;
-        let t249 = 0.5 * t127;
-        let t250 = t248 + t249;
-        let t251 = -0.5 * t131;
-        let t252 = t250 + t251;
-        let t253 = 0.5 * t134;
-        let t254 = t252 + t253;
-        let t255 = t128 * t154;
-        let t256 = -0.14285714285714285 * t255;
-        let t257 = t254 + t256;
-        let t258 = t2 + -0.5178571428571429;
-        let t259: f64 = if c8 { t257 } else { t258 };
-        let t260: f64 = if c9 { t246 } else { t259 };
-        let t261: f64 = if c10 { t244 } else { t260 };
-        let t262: f64 = if c11 { t233 } else { t261 };
-        let t263 = params.k * t262;
-        let t264 = params.k * t27;
-        let t265 = t27 * t264;
+        let t141 = t120 * t121;
+        let t142: f64 = if c8 {
+            0.0
+        } else {
+            let t143: f64 = if c9 {
+                let t144 = 10.0 * t140;
+                let t145 = -1.0 + t144;
+                let t146 = t115 * t140;
+                let t147 = -4.0 * t146;
+                let t148 = t147 - t117;
+                let t149 = 3.0 * t148;
+                let t150 = t145 + t149;
+                let t151 = -2.0 * t118;
+                let t152 = t116 * t140;
+                let t153 = -4.0 * t152;
+                let t154 = t151 + t153;
+                let t155 = t150 - t154;
+                let t156 = -t155;
+                t156
+            } else {
+                let t157: f64 = if c10 {
+                    1.0
+                } else {
+                    let t158: f64 = if c11 {
+                        let t159 = -10.0 * t141;
+                        let t160 = 1.0 + t159;
+                        let t161 = t120 * t141;
+                        let t162 = 4.0 * t161;
+                        let t163 = t122 + t162;
+                        let t164 = 3.0 * t163;
+                        let t165 = t160 + t164;
+                        let t166 = 2.0 * t123;
+                        let t167 = t121 * t141;
+                        let t168 = 4.0 * t167;
+                        let t169 = t166 + t168;
+                        let t170 = t165 - t169;
+                        t170
+                    } else {
+                        0.0
+                    };
+                    t158
+                };
+                t157
+            };
+            t143
+        };
+        let t171: f64 = if c0 {
+            let t172 = -0.5178571428571429 - t0;
+            t172
+        } else {
+            let t173: f64 = if c1 {
+                let t174 = 0.5 * t3;
+                let t175 = 0.125 + t174;
+                let t176 = 0.5 * t4;
+                let t177 = t175 + t176;
+                let t178 = -0.5 * t6;
+                let t179 = t177 + t178;
+                let t180 = 0.5 * t7;
+                let t181 = t179 + t180;
+                let t182 = t5 * t28;
+                let t183 = -0.14285714285714285 * t182;
+                let t184 = t181 + t183;
+                t184
+            } else {
+                let t185: f64 = if c2 {
+                    let t186 = t0 * t0;
+                    let t187 = 0.5 * t186;
+                    t187
+                } else {
+                    let t188: f64 = if c3 {
+                        let t189 = 0.5 * t8;
+                        let t190 = 0.125 + t189;
+                        let t191 = 0.5 * t9;
+                        let t192 = t190 + t191;
+                        let t193 = -0.5 * t11;
+                        let t194 = t192 + t193;
+                        let t195 = 0.5 * t12;
+                        let t196 = t194 + t195;
+                        let t197 = t10 * t29;
+                        let t198 = -0.14285714285714285 * t197;
+                        let t199 = t196 + t198;
+                        t199
+                    } else {
+                        let t200 = t0 + -0.5178571428571429;
+                        t200
+                    };
+                    t188
+                };
+                t185
+            };
+            t173
+        };
+        let t201 = params.k * t171;
+        let t202: f64 = if c4 {
+            let t203 = -0.5178571428571429 - t1;
+            t203
+        } else {
+            let t204: f64 = if c5 {
+                let t205 = 0.5 * t59;
+                let t206 = 0.125 + t205;
+                let t207 = 0.5 * t60;
+                let t208 = t206 + t207;
+                let t209 = -0.5 * t62;
+                let t210 = t208 + t209;
+                let t211 = 0.5 * t63;
+                let t212 = t210 + t211;
+                let t213 = t61 * t84;
+                let t214 = -0.14285714285714285 * t213;
+                let t215 = t212 + t214;
+                t215
+            } else {
+                let t216: f64 = if c6 {
+                    let t217 = t1 * t1;
+                    let t218 = 0.5 * t217;
+                    t218
+                } else {
+                    let t219: f64 = if c7 {
+                        let t220 = 0.5 * t64;
+                        let t221 = 0.125 + t220;
+                        let t222 = 0.5 * t65;
+                        let t223 = t221 + t222;
+                        let t224 = -0.5 * t67;
+                        let t225 = t223 + t224;
+                        let t226 = 0.5 * t68;
+                        let t227 = t225 + t226;
+                        let t228 = t66 * t85;
+                        let t229 = -0.14285714285714285 * t228;
+                        let t230 = t227 + t229;
+                        t230
+                    } else {
+                        let t231 = t1 + -0.5178571428571429;
+                        t231
+                    };
+                    t219
+                };
+                t216
+            };
+            t204
+        };
+        let t232 = params.k * t202;
+        let t233: f64 = if c8 {
+            let t234 = -0.5178571428571429 - t2;
+            t234
+        } else {
+            let t235: f64 = if c9 {
+                let t236 = 0.5 * t115;
+                let t237 = 0.125 + t236;
+                let t238 = 0.5 * t116;
+                let t239 = t237 + t238;
+                let t240 = -0.5 * t118;
+                let t241 = t239 + t240;
+                let t242 = 0.5 * t119;
+                let t243 = t241 + t242;
+                let t244 = t117 * t140;
+                let t245 = -0.14285714285714285 * t244;
+                let t246 = t243 + t245;
+                t246
+            } else {
+                let t247: f64 = if c10 {
+                    let t248 = t2 * t2;
+                    let t249 = 0.5 * t248;
+                    t249
+                } else {
+                    let t250: f64 = if c11 {
+                        let t251 = 0.5 * t120;
+                        let t252 = 0.125 + t251;
+                        let t253 = 0.5 * t121;
+                        let t254 = t252 + t253;
+                        let t255 = -0.5 * t123;
+                        let t256 = t254 + t255;
+                        let t257 = 0.5 * t124;
+                        let t258 = t256 + t257;
+                        let t259 = t122 * t141;
+                        let t260 = -0.14285714285714285 * t259;
+                        let t261 = t258 + t260;
+                        t261
+                    } else {
+                        let t262 = t2 + -0.5178571428571429;
+                        t262
+                    };
+                    t250
+                };
+                t247
+            };
+            t235
+        };
+        let t263 = params.k * t233;
+        let t264 = params.k * t13;
+        let t265 = t13 * t264;
         let t266 = -t265;
-        let t267 = params.k * t83;
-        let t268 = t83 * t267;
+        let t267 = params.k * t69;
+        let t268 = t69 * t267;
         let t269 = -t268;
-        let t270 = params.k * t139;
-        let t271 = t139 * t270;
+        let t270 = params.k * t125;
+        let t271 = t125 * t270;
         let t272 = -t271;
         let t273 = params.k_r * params.w;
         let t274 = state.v[0] - p_star[1][0];
+        let c12: bool = t274 < -2.0;
         let t275 = t274 * t274;
         let t276 = t274 * t275;
         let t277 = 4.0 * t276;
-        let t278 = 18.0 * t275;
-        let t279 = t277 + t278;
-        let t280 = 28.0 * t274;
-        let t281 = t279 + t280;
-        let t282 = 15.0 + t281;
-        let t283 = 0.041666666666666664 * t282;
-        let t284 = 1.0 + t274;
-        let t285 = t284 * t284;
-        let t286 = t285 * t285;
-        let t287 = -0.041666666666666664 * t286;
-        let t288 = -1.0 + t274;
-        let t289 = t288 * t288;
-        let t290 = t289 * t289;
-        let t291 = 0.041666666666666664 * t290;
-        let t292 = -18.0 * t275;
-        let t293 = t277 + t292;
-        let t294 = t280 + t293;
-        let t295 = -15.0 + t294;
-        let t296 = 0.041666666666666664 * t295;
-        let c12: bool = t274 <= 2.0;
-        let t297: f64 = if c12 { t291 } else { t296 };
-        let c13: bool = t274 <= 1.0;
-        let t298: f64 = if c13 { 0.0 } else { t297 };
-        let c14: bool = t274 < -1.0;
-        let t299: f64 = if c14 { t287 } else { t298 };
-        let c15: bool = t274 < -2.0;
-        let t300: f64 = if c15 { t283 } else { t299 };
-        let t301 = t274 + t300;
+        let t278 = 28.0 * t274;
+        let c13: bool = t274 < -1.0;
+        let t279 = 1.0 + t274;
+        let t280 = t279 * t279;
+        let c14: bool = t274 <= 1.0;
+        let c15: bool = t274 <= 2.0;
+        let t281 = -1.0 + t274;
+        let t282 = t281 * t281;
+        let t283: f64 = if c12 {
+            let t284 = 18.0 * t275;
+            let t285 = t277 + t284;
+            let t286 = t285 + t278;
+            let t287 = 15.0 + t286;
+            let t288 = 0.041666666666666664 * t287;
+            t288
+        } else {
+            let t289: f64 = if c13 {
+                let t290 = t280 * t280;
+                let t291 = -0.041666666666666664 * t290;
+                t291
+            } else {
+                let t292: f64 = if c14 {
+                    0.0
+                } else {
+                    let t293: f64 = if c15 {
+                        let t294 = t282 * t282;
+                        let t295 = 0.041666666666666664 * t294;
+                        t295
+                    } else {
+                        let t296 = -18.0 * t275;
+                        let t297 = t277 + t296;
+                        let t298 = t278 + t297;
+                        let t299 = -15.0 + t298;
+                        let t300 = 0.041666666666666664 * t299;
+                        t300
+                    };
+                    t293
+                };
+                t292
+            };
+            t289
+        };
+        let t301 = t274 + t283;
         let t302 = 12.0 * t275;
-        let t303 = 36.0 * t274;
-        let t304 = t302 + t303;
-        let t305 = 28.0 + t304;
-        let t306 = 0.041666666666666664 * t305;
-        let t307 = t284 * t285;
-        let t308 = -0.16666666666666666 * t307;
-        let t309 = t288 * t289;
-        let t310 = 0.16666666666666666 * t309;
-        let t311 = -36.0 * t274;
-        let t312 = t302 + t311;
-        let t313 = 28.0 + t312;
-        let t314 = 0.041666666666666664 * t313;
-        let t315: f64 = if c12 { t310 } else { t314 };
-        let t316: f64 = if c13 { 0.0 } else { t315 };
-        let t317: f64 = if c14 { t308 } else { t316 };
-        let t318: f64 = if c15 { t306 } else { t317 };
-        let t319 = 1.0 + t318;
-        let t320 = t27 + t301;
+        let t303: f64 = if c12 {
+            let t304 = 36.0 * t274;
+            let t305 = t302 + t304;
+            let t306 = 28.0 + t305;
+            let t307 = 0.041666666666666664 * t306;
+            t307
+        } else {
+            let t308: f64 = if c13 {
+                let t309 = t279 * t280;
+                let t310 = -0.16666666666666666 * t309;
+                t310
+            } else {
+                let t311: f64 = if c14 {
+                    0.0
+                } else {
+                    let t312: f64 = if c15 {
+                        let t313 = t281 * t282;
+                        let t314 = 0.16666666666666666 * t313;
+                        t314
+                    } else {
+                        let t315 = -36.0 * t274;
+                        let t316 = t302 + t315;
+                        let t317 = 28.0 + t316;
+                        let t318 = 0.041666666666666664 * t317;
+                        t318
+                    };
+                    t312
+                };
+                t311
+            };
+            t308
+        };
+        let t319 = 1.0 + t303;
+        let t320 = t13 + t301;
+        let c16: bool = t320 < -1.5;
+        let c17: bool = t320 < -0.5;
         let t321 = -0.5 - t320;
         let t322 = t321 * t321;
         let t323 = t322 * t322;
-        let t324 = -2.5 * t323;
-        let t325 = t324 - t320;
-        let t326 = t321 * t323;
-        let t327 = 3.0 * t326;
-        let t328 = t325 + t327;
-        let t329 = t322 * t323;
-        let t330 = t328 - t329;
-        let t331 = -t330;
-        let t332 = -0.5 + t320;
-        let t333 = t332 * t332;
-        let t334 = t333 * t333;
-        let t335 = -2.5 * t334;
-        let t336 = t320 + t335;
-        let t337 = t332 * t334;
-        let t338 = 3.0 * t337;
-        let t339 = t336 + t338;
-        let t340 = t333 * t334;
-        let t341 = t339 - t340;
-        let c16: bool = t320 <= 1.5;
-        let t342: f64 = if c16 { t341 } else { 1.0 };
-        let c17: bool = t320 <= 0.5;
-        let t343: f64 = if c17 { t320 } else { t342 };
-        let c18: bool = t320 < -0.5;
-        let t344: f64 = if c18 { t331 } else { t343 };
-        let c19: bool = t320 < -1.5;
-        let t345: f64 = if c19 { -1.0 } else { t344 };
-        let t346 = -t345;
-        let t347 = t27 + t274;
+        let c18: bool = t320 <= 0.5;
+        let c19: bool = t320 <= 1.5;
+        let t324 = -0.5 + t320;
+        let t325 = t324 * t324;
+        let t326 = t325 * t325;
+        let t327: f64 = if c16 {
+            -1.0
+        } else {
+            let t328: f64 = if c17 {
+                let t329 = -2.5 * t323;
+                let t330 = t329 - t320;
+                let t331 = t321 * t323;
+                let t332 = 3.0 * t331;
+                let t333 = t330 + t332;
+                let t334 = t322 * t323;
+                let t335 = t333 - t334;
+                let t336 = -t335;
+                t336
+            } else {
+                let t337: f64 = if c18 {
+                    t320
+                } else {
+                    let t338: f64 = if c19 {
+                        let t339 = -2.5 * t326;
+                        let t340 = t320 + t339;
+                        let t341 = t324 * t326;
+                        let t342 = 3.0 * t341;
+                        let t343 = t340 + t342;
+                        let t344 = t325 * t326;
+                        let t345 = t343 - t344;
+                        t345
+                    } else {
+                        1.0
+                    };
+                    t338
+                };
+                t337
+            };
+            t328
+        };
+        let t346 = -t327;
+        let c20: bool = (t274 >= -1.0) && (c14);
+        let t347 = t13 + t274;
         let t348 = 1.0 / t347;
-        let t349 = t300 * t348;
+        let t349 = t283 * t348;
         let t350 = 1.0 + t349;
         let t351 = 1.0 / t350;
-        let c20: bool = (t274 >= -1.0) && (c13);
         let t352: f64 = if c20 { 1.0 } else { t351 };
         let t353 = params.k * t352;
-        let t354 = t27 * t353;
+        let t354 = t13 * t353;
         let t355 = 1.0 / t319;
         let t356 = t354 * t355;
         let t357 = t346 - t356;
-        let t358 = t58 * t274;
+        let t358 = t30 * t274;
         let t359 = t355 * t358;
         let t360 = t357 - t359;
         let t361 = p_star[2][0] + t360;
         let t362 = state.v[1] - p_star[1][1];
+        let c21: bool = t362 < -2.0;
         let t363 = t362 * t362;
         let t364 = t362 * t363;
         let t365 = 4.0 * t364;
-        let t366 = 18.0 * t363;
-        let t367 = t365 + t366;
-        let t368 = 28.0 * t362;
-        let t369 = t367 + t368;
-        let t370 = 15.0 + t369;
-        let t371 = 0.041666666666666664 * t370;
-        let t372 = 1.0 + t362;
-        let t373 = t372 * t372;
-        let t374 = t373 * t373;
-        let t375 = -0.041666666666666664 * t374;
-        let t376 = -1.0 + t362;
-        let t377 = t376 * t376;
-        let t378 = t377 * t377;
-        let t379 = 0.041666666666666664 * t378;
-        let t380 = -18.0 * t363;
-        let t381 = t365 + t380;
-        let t382 = t368 + t381;
-        let t383 = -15.0 + t382;
-        let t384 = 0.041666666666666664 * t383;
-        let c21: bool = t362 <= 2.0;
-        let t385: f64 = if c21 { t379 } else { t384 };
-        let c22: bool = t362 <= 1.0;
-        let t386: f64 = if c22 { 0.0 } else { t385 };
-        let c23: bool = t362 < -1.0;
-        let t387: f64 = if c23 { t375 } else { t386 };
-        let c24: bool = t362 < -2.0;
-        let t388: f64 = if c24 { t371 } else { t387 };
-        let t389 = t362 + t388;
+        let t366 = 28.0 * t362;
+        let c22: bool = t362 < -1.0;
+        let t367 = 1.0 + t362;
+        let t368 = t367 * t367;
+        let c23: bool = t362 <= 1.0;
+        let c24: bool = t362 <= 2.0;
+        let t369 = -1.0 + t362;
+        let t370 = t369 * t369;
+        let t371: f64 = if c21 {
+            let t372 = 18.0 * t363;
+            let t373 = t365 + t372;
+            let t374 = t373 + t366;
+            let t375 = 15.0 + t374;
+            let t376 = 0.041666666666666664 * t375;
+            t376
+        } else {
+            let t377: f64 = if c22 {
+                let t378 = t368 * t368;
+                let t379 = -0.041666666666666664 * t378;
+                t379
+            } else {
+                let t380: f64 = if c23 {
+                    0.0
+                } else {
+                    let t381: f64 = if c24 {
+                        let t382 = t370 * t370;
+                        let t383 = 0.041666666666666664 * t382;
+                        t383
+                    } else {
+                        let t384 = -18.0 * t363;
+                        let t385 = t365 + t384;
+                        let t386 = t366 + t385;
+                        let t387 = -15.0 + t386;
+                        let t388 = 0.041666666666666664 * t387;
+                        t388
+                    };
+                    t381
+                };
+                t380
+            };
+            t377
+        };
+        let t389 = t362 + t371;
         let t390 = 12.0 * t363;
-        let t391 = 36.0 * t362;
-        let t392 = t390 + t391;
-        let t393 = 28.0 + t392;
-        let t394 = 0.041666666666666664 * t393;
-        let t395 = t372 * t373;
-        let t396 = -0.16666666666666666 * t395;
-        let t397 = t376 * t377;
-        let t398 = 0.16666666666666666 * t397;
-        let t399 = -36.0 * t362;
-        let t400 = t390 + t399;
-        let t401 = 28.0 + t400;
-        let t402 = 0.041666666666666664 * t401;
-        let t403: f64 = if c21 { t398 } else { t402 };
-        let t404: f64 = if c22 { 0.0 } else { t403 };
-        let t405: f64 = if c23 { t396 } else { t404 };
-        let t406: f64 = if c24 { t394 } else { t405 };
-        let t407 = 1.0 + t406;
-        let t408 = t83 + t389;
+        let t391: f64 = if c21 {
+            let t392 = 36.0 * t362;
+            let t393 = t390 + t392;
+            let t394 = 28.0 + t393;
+            let t395 = 0.041666666666666664 * t394;
+            t395
+        } else {
+            let t396: f64 = if c22 {
+                let t397 = t367 * t368;
+                let t398 = -0.16666666666666666 * t397;
+                t398
+            } else {
+                let t399: f64 = if c23 {
+                    0.0
+                } else {
+                    let t400: f64 = if c24 {
+                        let t401 = t369 * t370;
+                        let t402 = 0.16666666666666666 * t401;
+                        t402
+                    } else {
+                        let t403 = -36.0 * t362;
+                        let t404 = t390 + t403;
+                        let t405 = 28.0 + t404;
+                        let t406 = 0.041666666666666664 * t405;
+                        t406
+                    };
+                    t400
+                };
+                t399
+            };
+            t396
+        };
+        let t407 = 1.0 + t391;
+        let t408 = t69 + t389;
+        let c25: bool = t408 < -1.5;
+        let c26: bool = t408 < -0.5;
         let t409 = -0.5 - t408;
         let t410 = t409 * t409;
         let t411 = t410 * t410;
-        let t412 = -2.5 * t411;
-        let t413 = t412 - t408;
-        let t414 = t409 * t411;
-        let t415 = 3.0 * t414;
-        let t416 = t413 + t415;
-        let t417 = t410 * t411;
-        let t418 = t416 - t417;
-        let t419 = -t418;
-        let t420 = -0.5 + t408;
-        let t421 = t420 * t420;
-        let t422 = t421 * t421;
-        let t423 = -2.5 * t422;
-        let t424 = t408 + t423;
-        let t425 = t420 * t422;
-        let t426 = 3.0 * t425;
-        let t427 = t424 + t426;
-        let t428 = t421 * t422;
-        let t429 = t427 - t428;
-        let c25: bool = t408 <= 1.5;
-        let t430: f64 = if c25 { t429 } else { 1.0 };
-        let c26: bool = t408 <= 0.5;
-        let t431: f64 = if c26 { t408 } else { t430 };
-        let c27: bool = t408 < -0.5;
-        let t432: f64 = if c27 { t419 } else { t431 };
-        let c28: bool = t408 < -1.5;
-        let t433: f64 = if c28 { -1.0 } else { t432 };
-        let t434 = -t433;
-        let t435 = t83 + t362;
+        let c27: bool = t408 <= 0.5;
+        let c28: bool = t408 <= 1.5;
+        let t412 = -0.5 + t408;
+        let t413 = t412 * t412;
+        let t414 = t413 * t413;
+        let t415: f64 = if c25 {
+            -1.0
+        } else {
+            let t416: f64 = if c26 {
+                let t417 = -2.5 * t411;
+                let t418 = t417 - t408;
+                let t419 = t409 * t411;
+                let t420 = 3.0 * t419;
+                let t421 = t418 + t420;
+                let t422 = t410 * t411;
+                let t423 = t421 - t422;
+                let t424 = -t423;
+                t424
+            } else {
+                let t425: f64 = if c27 {
+                    t408
+                } else {
+                    let t426: f64 = if c28 {
+                        let t427 = -2.5 * t414;
+                        let t428 = t408 + t427;
+                        let t429 = t412 * t414;
+                        let t430 = 3.0 * t429;
+                        let t431 = t428 + t430;
+                        let t432 = t413 * t414;
+                        let t433 = t431 - t432;
+                        t433
+                    } else {
+                        1.0
+                    };
+                    t426
+                };
+                t425
+            };
+            t416
+        };
+        let t434 = -t415;
+        let c29: bool = (t362 >= -1.0) && (c23);
+        let t435 = t69 + t362;
         let t436 = 1.0 / t435;
-        let t437 = t388 * t436;
+        let t437 = t371 * t436;
         let t438 = 1.0 + t437;
         let t439 = 1.0 / t438;
-        let c29: bool = (t362 >= -1.0) && (c22);
         let t440: f64 = if c29 { 1.0 } else { t439 };
         let t441 = params.k * t440;
-        let t442 = t83 * t441;
+        let t442 = t69 * t441;
         let t443 = 1.0 / t407;
         let t444 = t442 * t443;
         let t445 = t434 - t444;
-        let t446 = t114 * t362;
+        let t446 = t86 * t362;
         let t447 = t443 * t446;
         let t448 = t445 - t447;
         let t449 = p_star[2][1] + t448;
         let t450 = state.v[2] - p_star[1][2];
+        let c30: bool = t450 < -2.0;
         let t451 = t450 * t450;
         let t452 = t450 * t451;
         let t453 = 4.0 * t452;
-        let t454 = 18.0 * t451;
-        let t455 = t453 + t454;
-        let t456 = 28.0 * t450;
-        let t457 = t455 + t456;
-        let t458 = 15.0 + t457;
-        let t459 = 0.041666666666666664 * t458;
-        let t460 = 1.0 + t450;
-        let t461 = t460 * t460;
-        let t462 = t461 * t461;
-        let t463 = -0.041666666666666664 * t462;
-        let t464 = -1.0 + t450;
-        let t465 = t464 * t464;
-        let t466 = t465 * t465;
-        let t467 = 0.041666666666666664 * t466;
-        let t468 = -18.0 * t451;
-        let t469 = t453 + t468;
-        let t470 = t456 + t469;
-        let t471 = -15.0 + t470;
-        let t472 = 0.041666666666666664 * t471;
-        let c30: bool = t450 <= 2.0;
-        let t473: f64 = if c30 { t467 } else { t472 };
-        let c31: bool = t450 <= 1.0;
-        let t474: f64 = if c31 { 0.0 } else { t473 };
-        let c32: bool = t450 < -1.0;
-        let t475: f64 = if c32 { t463 } else { t474 };
-        let c33: bool = t450 < -2.0;
-        let t476: f64 = if c33 { t459 } else { t475 };
-        let t477 = t450 + t476;
+        let t454 = 28.0 * t450;
+        let c31: bool = t450 < -1.0;
+        let t455 = 1.0 + t450;
+        let t456 = t455 * t455;
+        let c32: bool = t450 <= 1.0;
+        let c33: bool = t450 <= 2.0;
+        let t457 = -1.0 + t450;
+        let t458 = t457 * t457;
+        let t459: f64 = if c30 {
+            let t460 = 18.0 * t451;
+            let t461 = t453 + t460;
+            let t462 = t461 + t454;
+            let t463 = 15.0 + t462;
+            let t464 = 0.041666666666666664 * t463;
+            t464
+        } else {
+            let t465: f64 = if c31 {
+                let t466 = t456 * t456;
+                let t467 = -0.041666666666666664 * t466;
+                t467
+            } else {
+                let t468: f64 = if c32 {
+                    0.0
+                } else {
+                    let t469: f64 = if c33 {
+                        let t470 = t458 * t458;
+                        let t471 = 0.041666666666666664 * t470;
+                        t471
+                    } else {
+                        let t472 = -18.0 * t451;
+                        let t473 = t453 + t472;
+                        let t474 = t454 + t473;
+                        let t475 = -15.0 + t474;
+                        let t476 = 0.041666666666666664 * t475;
+                        t476
+                    };
+                    t469
+                };
+                t468
+            };
+            t465
+        };
+        let t477 = t450 + t459;
         let t478 = 12.0 * t451;
-        let t479 = 36.0 * t450;
-        let t480 = t478 + t479;
-        let t481 = 28.0 + t480;
-        let t482 = 0.041666666666666664 * t481;
-        let t483 = t460 * t461;
-        let t484 = -0.16666666666666666 * t483;
-        let t485 = t464 * t465;
-        let t486 = 0.16666666666666666 * t485;
-        let t487 = -36.0 * t450;
-        let t488 = t478 + t487;
-        let t489 = 28.0 + t488;
-        let t490 = 0.041666666666666664 * t489;
-        let t491: f64 = if c30 { t486 } else { t490 };
-        let t492: f64 = if c31 { 0.0 } else { t491 };
-        let t493: f64 = if c32 { t484 } else { t492 };
-        let t494: f64 = if c33 { t482 } else { t493 };
-        let t495 = 1.0 + t494;
-        let t496 = t139 + t477;
+        let t479: f64 = if c30 {
+            let t480 = 36.0 * t450;
+            let t481 = t478 + t480;
+            let t482 = 28.0 + t481;
+            let t483 = 0.041666666666666664 * t482;
+            t483
+        } else {
+            let t484: f64 = if c31 {
+                let t485 = t455 * t456;
+                let t486 = -0.16666666666666666 * t485;
+                t486
+            } else {
+                let t487: f64 = if c32 {
+                    0.0
+                } else {
+                    let t488: f64 = if c33 {
+                        let t489 = t457 * t458;
+                        let t490 = 0.16666666666666666 * t489;
+                        t490
+                    } else {
+                        let t491 = -36.0 * t450;
+                        let t492 = t478 + t491;
+                        let t493 = 28.0 + t492;
+                        let t494 = 0.041666666666666664 * t493;
+                        t494
+                    };
+                    t488
+                };
+                t487
+            };
+            t484
+        };
+        let t495 = 1.0 + t479;
+        let t496 = t125 + t477;
+        let c34: bool = t496 < -1.5;
+        let c35: bool = t496 < -0.5;
         let t497 = -0.5 - t496;
         let t498 = t497 * t497;
         let t499 = t498 * t498;
-        let t500 = -2.5 * t499;
-        let t501 = t500 - t496;
-        let t502 = t497 * t499;
-        let t503 = 3.0 * t502;
-        let t504 = t501 + t503;
-        let t505 = t498 * t499;
-        let t506 = t504 - t505;
-        let t507 = -t506;
-        let t508 = -0.5 + t496;
-        let t509 = t508 * t508;
-        let t510 = t509 * t509;
-        let t511 = -2.5 * t510;
-        let t512 = t496 + t511;
-        let t513 = t508 * t510;
-        let t514 = 3.0 * t513;
-        let t515 = t512 + t514;
-        let t516 = t509 * t510;
-        let t517 = t515 - t516;
-        let c34: bool = t496 <= 1.5;
-        let t518: f64 = if c34 { t517 } else { 1.0 };
-        let c35: bool = t496 <= 0.5;
-        let t519: f64 = if c35 { t496 } else { t518 };
-        let c36: bool = t496 < -0.5;
-        let t520: f64 = if c36 { t507 } else { t519 };
-        let c37: bool = t496 < -1.5;
-        let t521: f64 = if c37 { -1.0 } else { t520 };
-        let t522 = -t521;
-        let t523 = t139 + t450;
+        let c36: bool = t496 <= 0.5;
+        let c37: bool = t496 <= 1.5;
+        let t500 = -0.5 + t496;
+        let t501 = t500 * t500;
+        let t502 = t501 * t501;
+        let t503: f64 = if c34 {
+            -1.0
+        } else {
+            let t504: f64 = if c35 {
+                let t505 = -2.5 * t499;
+                let t506 = t505 - t496;
+                let t507 = t497 * t499;
+                let t508 = 3.0 * t507;
+                let t509 = t506 + t508;
+                let t510 = t498 * t499;
+                let t511 = t509 - t510;
+                let t512 = -t511;
+                t512
+            } else {
+                let t513: f64 = if c36 {
+                    t496
+                } else {
+                    let t514: f64 = if c37 {
+                        let t515 = -2.5 * t502;
+                        let t516 = t496 + t515;
+                        let t517 = t500 * t502;
+                        let t518 = 3.0 * t517;
+                        let t519 = t516 + t518;
+                        let t520 = t501 * t502;
+                        let t521 = t519 - t520;
+                        t521
+                    } else {
+                        1.0
+                    };
+                    t514
+                };
+                t513
+            };
+            t504
+        };
+        let t522 = -t503;
+        let c38: bool = (t450 >= -1.0) && (c32);
+        let t523 = t125 + t450;
         let t524 = 1.0 / t523;
-        let t525 = t476 * t524;
+        let t525 = t459 * t524;
         let t526 = 1.0 + t525;
         let t527 = 1.0 / t526;
-        let c38: bool = (t450 >= -1.0) && (c31);
         let t528: f64 = if c38 { 1.0 } else { t527 };
         let t529 = params.k * t528;
-        let t530 = t139 * t529;
+        let t530 = t125 * t529;
         let t531 = 1.0 / t495;
         let t532 = t530 * t531;
         let t533 = t522 - t532;
-        let t534 = t170 * t450;
+        let t534 = t142 * t450;
         let t535 = t531 * t534;
         let t536 = t533 - t535;
         let t537 = params.g + t536;
@@ -4961,843 +6833,1143 @@ pub mod bounded_c3 {
         let t551 = t361 * t550;
         let t552 = t449 * t550;
         let t553 = t538 * t550;
-        let t554 = -t274;
-        let t555 = t3 * t274;
-        let t556 = t4 * t555;
-        let t557 = 10.0 * t556;
-        let t558 = t557 - t274;
-        let t559 = t5 * t274;
-        let t560 = t3 * t556;
-        let t561 = -4.0 * t560;
-        let t562 = t561 - t559;
-        let t563 = 3.0 * t562;
-        let t564 = t558 + t563;
-        let t565 = t5 * t555;
-        let t566 = -2.0 * t565;
-        let t567 = t4 * t556;
-        let t568 = -4.0 * t567;
-        let t569 = t566 + t568;
-        let t570 = t564 - t569;
-        let t571 = -t570;
-        let t572 = t14 * t274;
-        let t573 = t15 * t572;
+        let t554 = t3 * t274;
+        let t555 = t4 * t554;
+        let t556 = t5 * t274;
+        let t557 = t3 * t555;
+        let t558 = -4.0 * t557;
+        let t559 = t558 - t556;
+        let t560 = t5 * t554;
+        let t561 = -2.0 * t560;
+        let t562 = t4 * t555;
+        let t563 = -4.0 * t562;
+        let t564 = t561 + t563;
+        let t565 = t8 * t274;
+        let t566 = t9 * t565;
+        let t567 = t10 * t274;
+        let t568 = t8 * t566;
+        let t569 = 4.0 * t568;
+        let t570 = t567 + t569;
+        let t571 = t10 * t565;
+        let t572 = 2.0 * t571;
+        let t573 = t9 * t566;
         let t574 = 4.0 * t573;
-        let t575 = -10.0 * t573;
-        let t576 = t274 + t575;
-        let t577 = t16 * t274;
-        let t578 = t14 * t573;
-        let t579 = 4.0 * t578;
-        let t580 = t577 + t579;
-        let t581 = 3.0 * t580;
-        let t582 = t576 + t581;
-        let t583 = t16 * t572;
-        let t584 = 2.0 * t583;
-        let t585 = t15 * t573;
-        let t586 = 4.0 * t585;
-        let t587 = t584 + t586;
-        let t588 = t582 - t587;
-        let t589: f64 = if c0 { t588 } else { 0.0 };
-        let t590: f64 = if c1 { t274 } else { t589 };
-        let t591: f64 = if c2 { t571 } else { t590 };
-        let t592: f64 = if c3 { 0.0 } else { t591 };
-        let t593 = t4 * t274;
-        let t594 = t3 * t555;
-        let t595 = -2.0 * t594;
-        let t596 = t595 - t593;
-        let t597 = 10.0 * t596;
-        let t598 = 4.0 * t556;
-        let t599 = t28 * t274;
-        let t600 = t3 * t596;
-        let t601 = t600 - t599;
-        let t602 = -4.0 * t601;
-        let t603 = t598 + t602;
-        let t604 = 3.0 * t603;
-        let t605 = t597 + t604;
-        let t606 = -2.0 * t562;
-        let t607 = t28 * t555;
-        let t608 = -2.0 * t607;
-        let t609 = t4 * t596;
-        let t610 = t608 + t609;
-        let t611 = -4.0 * t610;
-        let t612 = t606 + t611;
-        let t613 = t605 - t612;
-        let t614 = -t613;
-        let t615 = t15 * t274;
-        let t616 = t14 * t572;
-        let t617 = 2.0 * t616;
-        let t618 = t615 + t617;
-        let t619 = -10.0 * t618;
-        let t620 = t42 * t274;
-        let t621 = t14 * t618;
-        let t622 = t620 + t621;
-        let t623 = 4.0 * t622;
-        let t624 = t574 + t623;
-        let t625 = 3.0 * t624;
-        let t626 = t619 + t625;
-        let t627 = 2.0 * t580;
-        let t628 = t42 * t572;
-        let t629 = 2.0 * t628;
-        let t630 = t15 * t618;
-        let t631 = t629 + t630;
-        let t632 = 4.0 * t631;
-        let t633 = t627 + t632;
-        let t634 = t626 - t633;
-        let t635: f64 = if c0 { t634 } else { 0.0 };
-        let t636: f64 = if c1 { 0.0 } else { t635 };
-        let t637: f64 = if c2 { t614 } else { t636 };
-        let t638: f64 = if c3 { 0.0 } else { t637 };
-        let t639 = t348 * t348;
-        let t640 = t351 * t351;
-        let t641 = t353 * t592;
-        let t642 = t355 * t355;
-        let t643 = t274 * t638;
-        let t644 = state.rot[2] * t543;
-        let t645 = t644 - p_star[2][0];
-        let t646 = t274 * t645;
-        let t647 = t275 * t645;
-        let t648 = t274 * t646;
-        let t649 = 2.0 * t648;
-        let t650 = t647 + t649;
-        let t651 = 4.0 * t650;
-        let t652 = 36.0 * t646;
-        let t653 = t651 + t652;
-        let t654 = 28.0 * t645;
-        let t655 = t653 + t654;
-        let t656 = 0.041666666666666664 * t655;
-        let t657 = t284 * t645;
-        let t658 = t285 * t657;
-        let t659 = -0.16666666666666666 * t658;
-        let t660 = t288 * t645;
-        let t661 = t289 * t660;
-        let t662 = 0.16666666666666666 * t661;
-        let t663 = -36.0 * t646;
-        let t664 = t651 + t663;
-        let t665 = t654 + t664;
-        let t666 = 0.041666666666666664 * t665;
-        let t667: f64 = if c12 { t662 } else { t666 };
-        let t668: f64 = if c13 { 0.0 } else { t667 };
-        let t669: f64 = if c14 { t659 } else { t668 };
-        let t670: f64 = if c15 { t656 } else { t669 };
-        let t671 = t645 + t670;
-        let t672 = 24.0 * t646;
-        let t673 = 36.0 * t645;
-        let t674 = t672 + t673;
-        let t675 = 0.041666666666666664 * t674;
-        let t676 = t285 * t645;
-        let t677 = t284 * t657;
-        let t678 = 2.0 * t677;
-        let t679 = t676 + t678;
-        let t680 = -0.16666666666666666 * t679;
-        let t681 = t289 * t645;
-        let t682 = t288 * t660;
-        let t683 = 2.0 * t682;
-        let t684 = t681 + t683;
-        let t685 = 0.16666666666666666 * t684;
-        let t686 = -36.0 * t645;
-        let t687 = t672 + t686;
-        let t688 = 0.041666666666666664 * t687;
-        let t689: f64 = if c12 { t685 } else { t688 };
-        let t690: f64 = if c13 { 0.0 } else { t689 };
-        let t691: f64 = if c14 { t680 } else { t690 };
-        let t692: f64 = if c15 { t675 } else { t691 };
-        let t693 = t592 + t671;
-        let t694 = t321 * t693;
-        let t695 = t322 * t694;
-        let t696 = 10.0 * t695;
-        let t697 = t696 - t693;
-        let t698 = t323 * t693;
-        let t699 = t321 * t695;
-        let t700 = -4.0 * t699;
-        let t701 = t700 - t698;
-        let t702 = 3.0 * t701;
-        let t703 = t697 + t702;
-        let t704 = t323 * t694;
-        let t705 = -2.0 * t704;
-        let t706 = t322 * t695;
-        let t707 = -4.0 * t706;
-        let t708 = t705 + t707;
-        let t709 = t703 - t708;
-        let t710 = -t709;
-        let t711 = t332 * t693;
-        let t712 = t333 * t711;
-        let t713 = -10.0 * t712;
-        let t714 = t693 + t713;
-        let t715 = t334 * t693;
-        let t716 = t332 * t712;
-        let t717 = 4.0 * t716;
-        let t718 = t715 + t717;
-        let t719 = 3.0 * t718;
-        let t720 = t714 + t719;
-        let t721 = t334 * t711;
-        let t722 = 2.0 * t721;
-        let t723 = t333 * t712;
-        let t724 = 4.0 * t723;
-        let t725 = t722 + t724;
-        let t726 = t720 - t725;
-        let t727: f64 = if c16 { t726 } else { 0.0 };
-        let t728: f64 = if c17 { t693 } else { t727 };
-        let t729: f64 = if c18 { t710 } else { t728 };
-        let t730: f64 = if c19 { 0.0 } else { t729 };
-        let t731 = -t730;
-        let t732 = t592 + t645;
-        let t733 = t639 * t732;
-        let t734 = t348 * t670;
-        let t735 = t300 * t733;
-        let t736 = t734 - t735;
-        let t737 = t640 * t736;
-        let t738 = -t737;
-        let t739: f64 = if c20 { 0.0 } else { t738 };
-        let t740 = params.k * t739;
-        let t741 = t27 * t740;
-        let t742 = t641 + t741;
-        let t743 = t642 * t692;
-        let t744 = t355 * t742;
-        let t745 = t354 * t743;
-        let t746 = t744 - t745;
-        let t747 = t731 - t746;
-        let t748 = t58 * t645;
-        let t749 = t643 + t748;
-        let t750 = t358 * t743;
-        let t751 = t355 * t749;
-        let t752 = t751 - t750;
-        let t753 = t747 - t752;
-        let t754 = p_star[3][0] + t753;
-        let t755 = -t362;
-        let t756 = t59 * t362;
-        let t757 = t60 * t756;
-        let t758 = 10.0 * t757;
-        let t759 = t758 - t362;
-        let t760 = t61 * t362;
-        let t761 = t59 * t757;
-        let t762 = -4.0 * t761;
-        let t763 = t762 - t760;
-        let t764 = 3.0 * t763;
-        let t765 = t759 + t764;
-        let t766 = t61 * t756;
-        let t767 = -2.0 * t766;
-        let t768 = t60 * t757;
-        let t769 = -4.0 * t768;
+        let t575 = t572 + t574;
+        let t576: f64 = if c0 {
+            0.0
+        } else {
+            let t577: f64 = if c1 {
+                let t578 = 10.0 * t555;
+                let t579 = t578 - t274;
+                let t580 = 3.0 * t559;
+                let t581 = t579 + t580;
+                let t582 = t581 - t564;
+                let t583 = -t582;
+                t583
+            } else {
+                let t584: f64 = if c2 {
+                    t274
+                } else {
+                    let t585: f64 = if c3 {
+                        let t586 = -10.0 * t566;
+                        let t587 = t274 + t586;
+                        let t588 = 3.0 * t570;
+                        let t589 = t587 + t588;
+                        let t590 = t589 - t575;
+                        t590
+                    } else {
+                        0.0
+                    };
+                    t585
+                };
+                t584
+            };
+            t577
+        };
+        let t591 = t4 * t274;
+        let t592 = t3 * t554;
+        let t593 = -2.0 * t592;
+        let t594 = t593 - t591;
+        let t595 = t9 * t274;
+        let t596 = t8 * t565;
+        let t597 = 2.0 * t596;
+        let t598 = t595 + t597;
+        let t599: f64 = if c0 {
+            0.0
+        } else {
+            let t600: f64 = if c1 {
+                let t601 = 10.0 * t594;
+                let t602 = 4.0 * t555;
+                let t603 = t28 * t274;
+                let t604 = t3 * t594;
+                let t605 = t604 - t603;
+                let t606 = -4.0 * t605;
+                let t607 = t602 + t606;
+                let t608 = 3.0 * t607;
+                let t609 = t601 + t608;
+                let t610 = -2.0 * t559;
+                let t611 = t28 * t554;
+                let t612 = -2.0 * t611;
+                let t613 = t4 * t594;
+                let t614 = t612 + t613;
+                let t615 = -4.0 * t614;
+                let t616 = t610 + t615;
+                let t617 = t609 - t616;
+                let t618 = -t617;
+                t618
+            } else {
+                let t619: f64 = if c2 {
+                    0.0
+                } else {
+                    let t620: f64 = if c3 {
+                        let t621 = 4.0 * t566;
+                        let t622 = -10.0 * t598;
+                        let t623 = t29 * t274;
+                        let t624 = t8 * t598;
+                        let t625 = t623 + t624;
+                        let t626 = 4.0 * t625;
+                        let t627 = t621 + t626;
+                        let t628 = 3.0 * t627;
+                        let t629 = t622 + t628;
+                        let t630 = 2.0 * t570;
+                        let t631 = t29 * t565;
+                        let t632 = 2.0 * t631;
+                        let t633 = t9 * t598;
+                        let t634 = t632 + t633;
+                        let t635 = 4.0 * t634;
+                        let t636 = t630 + t635;
+                        let t637 = t629 - t636;
+                        t637
+                    } else {
+                        0.0
+                    };
+                    t620
+                };
+                t619
+            };
+            t600
+        };
+        let t638 = t353 * t576;
+        let t639 = t355 * t355;
+        let t640 = t274 * t599;
+        let t641 = state.rot[2] * t543;
+        let t642 = t641 - p_star[2][0];
+        let t643 = t274 * t642;
+        let t644 = t275 * t642;
+        let t645 = t274 * t643;
+        let t646 = 2.0 * t645;
+        let t647 = t644 + t646;
+        let t648 = 4.0 * t647;
+        let t649 = 28.0 * t642;
+        let t650 = t279 * t642;
+        let t651 = t281 * t642;
+        let t652: f64 = if c12 {
+            let t653 = 36.0 * t643;
+            let t654 = t648 + t653;
+            let t655 = t654 + t649;
+            let t656 = 0.041666666666666664 * t655;
+            t656
+        } else {
+            let t657: f64 = if c13 {
+                let t658 = t280 * t650;
+                let t659 = -0.16666666666666666 * t658;
+                t659
+            } else {
+                let t660: f64 = if c14 {
+                    0.0
+                } else {
+                    let t661: f64 = if c15 {
+                        let t662 = t282 * t651;
+                        let t663 = 0.16666666666666666 * t662;
+                        t663
+                    } else {
+                        let t664 = -36.0 * t643;
+                        let t665 = t648 + t664;
+                        let t666 = t649 + t665;
+                        let t667 = 0.041666666666666664 * t666;
+                        t667
+                    };
+                    t661
+                };
+                t660
+            };
+            t657
+        };
+        let t668 = t642 + t652;
+        let t669 = 24.0 * t643;
+        let t670: f64 = if c12 {
+            let t671 = 36.0 * t642;
+            let t672 = t669 + t671;
+            let t673 = 0.041666666666666664 * t672;
+            t673
+        } else {
+            let t674: f64 = if c13 {
+                let t675 = t280 * t642;
+                let t676 = t279 * t650;
+                let t677 = 2.0 * t676;
+                let t678 = t675 + t677;
+                let t679 = -0.16666666666666666 * t678;
+                t679
+            } else {
+                let t680: f64 = if c14 {
+                    0.0
+                } else {
+                    let t681: f64 = if c15 {
+                        let t682 = t282 * t642;
+                        let t683 = t281 * t651;
+                        let t684 = 2.0 * t683;
+                        let t685 = t682 + t684;
+                        let t686 = 0.16666666666666666 * t685;
+                        t686
+                    } else {
+                        let t687 = -36.0 * t642;
+                        let t688 = t669 + t687;
+                        let t689 = 0.041666666666666664 * t688;
+                        t689
+                    };
+                    t681
+                };
+                t680
+            };
+            t674
+        };
+        let t690 = t576 + t668;
+        let t691: f64 = if c16 {
+            0.0
+        } else {
+            let t692: f64 = if c17 {
+                let t693 = t321 * t690;
+                let t694 = t322 * t693;
+                let t695 = 10.0 * t694;
+                let t696 = t695 - t690;
+                let t697 = t323 * t690;
+                let t698 = t321 * t694;
+                let t699 = -4.0 * t698;
+                let t700 = t699 - t697;
+                let t701 = 3.0 * t700;
+                let t702 = t696 + t701;
+                let t703 = t323 * t693;
+                let t704 = -2.0 * t703;
+                let t705 = t322 * t694;
+                let t706 = -4.0 * t705;
+                let t707 = t704 + t706;
+                let t708 = t702 - t707;
+                let t709 = -t708;
+                t709
+            } else {
+                let t710: f64 = if c18 {
+                    t690
+                } else {
+                    let t711: f64 = if c19 {
+                        let t712 = t324 * t690;
+                        let t713 = t325 * t712;
+                        let t714 = -10.0 * t713;
+                        let t715 = t690 + t714;
+                        let t716 = t326 * t690;
+                        let t717 = t324 * t713;
+                        let t718 = 4.0 * t717;
+                        let t719 = t716 + t718;
+                        let t720 = 3.0 * t719;
+                        let t721 = t715 + t720;
+                        let t722 = t326 * t712;
+                        let t723 = 2.0 * t722;
+                        let t724 = t325 * t713;
+                        let t725 = 4.0 * t724;
+                        let t726 = t723 + t725;
+                        let t727 = t721 - t726;
+                        t727
+                    } else {
+                        0.0
+                    };
+                    t711
+                };
+                t710
+            };
+            t692
+        };
+        let t728 = -t691;
+        let t729: f64 = if c20 {
+            0.0
+        } else {
+            let t730 = t348 * t348;
+            let t731 = t351 * t351;
+            let t732 = t576 + t642;
+            let t733 = t730 * t732;
+            let t734 = t348 * t652;
+            let t735 = t283 * t733;
+            let t736 = t734 - t735;
+            let t737 = t731 * t736;
+            let t738 = -t737;
+            t738
+        };
+        let t739 = params.k * t729;
+        let t740 = t13 * t739;
+        let t741 = t638 + t740;
+        let t742 = t639 * t670;
+        let t743 = t355 * t741;
+        let t744 = t354 * t742;
+        let t745 = t743 - t744;
+        let t746 = t728 - t745;
+        let t747 = t30 * t642;
+        let t748 = t640 + t747;
+        let t749 = t358 * t742;
+        let t750 = t355 * t748;
+        let t751 = t750 - t749;
+        let t752 = t746 - t751;
+        let t753 = p_star[3][0] + t752;
+        let t754 = t59 * t362;
+        let t755 = t60 * t754;
+        let t756 = t61 * t362;
+        let t757 = t59 * t755;
+        let t758 = -4.0 * t757;
+        let t759 = t758 - t756;
+        let t760 = t61 * t754;
+        let t761 = -2.0 * t760;
+        let t762 = t60 * t755;
+        let t763 = -4.0 * t762;
+        let t764 = t761 + t763;
+        let t765 = t64 * t362;
+        let t766 = t65 * t765;
+        let t767 = t66 * t362;
+        let t768 = t64 * t766;
+        let t769 = 4.0 * t768;
         let t770 = t767 + t769;
-        let t771 = t765 - t770;
-        let t772 = -t771;
-        let t773 = t70 * t362;
-        let t774 = t71 * t773;
-        let t775 = 4.0 * t774;
-        let t776 = -10.0 * t774;
-        let t777 = t362 + t776;
-        let t778 = t72 * t362;
-        let t779 = t70 * t774;
-        let t780 = 4.0 * t779;
-        let t781 = t778 + t780;
-        let t782 = 3.0 * t781;
-        let t783 = t777 + t782;
-        let t784 = t72 * t773;
-        let t785 = 2.0 * t784;
-        let t786 = t71 * t774;
-        let t787 = 4.0 * t786;
-        let t788 = t785 + t787;
-        let t789 = t783 - t788;
-        let t790: f64 = if c4 { t789 } else { 0.0 };
-        let t791: f64 = if c5 { t362 } else { t790 };
-        let t792: f64 = if c6 { t772 } else { t791 };
-        let t793: f64 = if c7 { 0.0 } else { t792 };
-        let t794 = t60 * t362;
-        let t795 = t59 * t756;
-        let t796 = -2.0 * t795;
-        let t797 = t796 - t794;
-        let t798 = 10.0 * t797;
-        let t799 = 4.0 * t757;
-        let t800 = t84 * t362;
-        let t801 = t59 * t797;
-        let t802 = t801 - t800;
-        let t803 = -4.0 * t802;
-        let t804 = t799 + t803;
-        let t805 = 3.0 * t804;
-        let t806 = t798 + t805;
-        let t807 = -2.0 * t763;
-        let t808 = t84 * t756;
-        let t809 = -2.0 * t808;
-        let t810 = t60 * t797;
-        let t811 = t809 + t810;
-        let t812 = -4.0 * t811;
-        let t813 = t807 + t812;
-        let t814 = t806 - t813;
-        let t815 = -t814;
-        let t816 = t71 * t362;
-        let t817 = t70 * t773;
-        let t818 = 2.0 * t817;
-        let t819 = t816 + t818;
-        let t820 = -10.0 * t819;
-        let t821 = t98 * t362;
-        let t822 = t70 * t819;
-        let t823 = t821 + t822;
-        let t824 = 4.0 * t823;
-        let t825 = t775 + t824;
-        let t826 = 3.0 * t825;
-        let t827 = t820 + t826;
-        let t828 = 2.0 * t781;
-        let t829 = t98 * t773;
-        let t830 = 2.0 * t829;
-        let t831 = t71 * t819;
-        let t832 = t830 + t831;
-        let t833 = 4.0 * t832;
-        let t834 = t828 + t833;
-        let t835 = t827 - t834;
-        let t836: f64 = if c4 { t835 } else { 0.0 };
-        let t837: f64 = if c5 { 0.0 } else { t836 };
-        let t838: f64 = if c6 { t815 } else { t837 };
-        let t839: f64 = if c7 { 0.0 } else { t838 };
-        let t840 = t436 * t436;
-        let t841 = t439 * t439;
-        let t842 = t441 * t793;
-        let t843 = t443 * t443;
-        let t844 = t362 * t839;
-        let t845 = state.rot[5] * t543;
-        let t846 = t845 - p_star[2][1];
-        let t847 = t362 * t846;
-        let t848 = t363 * t846;
-        let t849 = t362 * t847;
-        let t850 = 2.0 * t849;
-        let t851 = t848 + t850;
-        let t852 = 4.0 * t851;
-        let t853 = 36.0 * t847;
-        let t854 = t852 + t853;
-        let t855 = 28.0 * t846;
-        let t856 = t854 + t855;
-        let t857 = 0.041666666666666664 * t856;
-        let t858 = t372 * t846;
-        let t859 = t373 * t858;
-        let t860 = -0.16666666666666666 * t859;
-        let t861 = t376 * t846;
-        let t862 = t377 * t861;
-        let t863 = 0.16666666666666666 * t862;
-        let t864 = -36.0 * t847;
-        let t865 = t852 + t864;
-        let t866 = t855 + t865;
-        let t867 = 0.041666666666666664 * t866;
-        let t868: f64 = if c21 { t863 } else { t867 };
-        let t869: f64 = if c22 { 0.0 } else { t868 };
-        let t870: f64 = if c23 { t860 } else { t869 };
-        let t871: f64 = if c24 { t857 } else { t870 };
-        let t872 = t846 + t871;
-        let t873 = 24.0 * t847;
-        let t874 = 36.0 * t846;
-        let t875 = t873 + t874;
-        let t876 = 0.041666666666666664 * t875;
-        let t877 = t373 * t846;
-        let t878 = t372 * t858;
-        let t879 = 2.0 * t878;
-        let t880 = t877 + t879;
-        let t881 = -0.16666666666666666 * t880;
-        let t882 = t377 * t846;
-        let t883 = t376 * t861;
-        let t884 = 2.0 * t883;
-        let t885 = t882 + t884;
-        let t886 = 0.16666666666666666 * t885;
-        let t887 = -36.0 * t846;
-        let t888 = t873 + t887;
-        let t889 = 0.041666666666666664 * t888;
-        let t890: f64 = if c21 { t886 } else { t889 };
-        let t891: f64 = if c22 { 0.0 } else { t890 };
-        let t892: f64 = if c23 { t881 } else { t891 };
-        let t893: f64 = if c24 { t876 } else { t892 };
-        let t894 = t793 + t872;
-        let t895 = t409 * t894;
-        let t896 = t410 * t895;
-        let t897 = 10.0 * t896;
-        let t898 = t897 - t894;
-        let t899 = t411 * t894;
-        let t900 = t409 * t896;
-        let t901 = -4.0 * t900;
-        let t902 = t901 - t899;
-        let t903 = 3.0 * t902;
-        let t904 = t898 + t903;
-        let t905 = t411 * t895;
-        let t906 = -2.0 * t905;
-        let t907 = t410 * t896;
-        let t908 = -4.0 * t907;
-        let t909 = t906 + t908;
-        let t910 = t904 - t909;
-        let t911 = -t910;
-        let t912 = t420 * t894;
-        let t913 = t421 * t912;
-        let t914 = -10.0 * t913;
-        let t915 = t894 + t914;
-        let t916 = t422 * t894;
-        let t917 = t420 * t913;
-        let t918 = 4.0 * t917;
-        let t919 = t916 + t918;
-        let t920 = 3.0 * t919;
-        let t921 = t915 + t920;
-        let t922 = t422 * t912;
-        let t923 = 2.0 * t922;
-        let t924 = t421 * t913;
-        let t925 = 4.0 * t924;
-        let t926 = t923 + t925;
-        let t927 = t921 - t926;
-        let t928: f64 = if c25 { t927 } else { 0.0 };
-        let t929: f64 = if c26 { t894 } else { t928 };
-        let t930: f64 = if c27 { t911 } else { t929 };
-        let t931: f64 = if c28 { 0.0 } else { t930 };
-        let t932 = -t931;
-        let t933 = t793 + t846;
-        let t934 = t840 * t933;
-        let t935 = t436 * t871;
-        let t936 = t388 * t934;
-        let t937 = t935 - t936;
-        let t938 = t841 * t937;
-        let t939 = -t938;
-        let t940: f64 = if c29 { 0.0 } else { t939 };
-        let t941 = params.k * t940;
-        let t942 = t83 * t941;
-        let t943 = t842 + t942;
-        let t944 = t843 * t893;
-        let t945 = t443 * t943;
-        let t946 = t442 * t944;
-        let t947 = t945 - t946;
-        let t948 = t932 - t947;
-        let t949 = t114 * t846;
-        let t950 = t844 + t949;
-        let t951 = t446 * t944;
-        let t952 = t443 * t950;
-        let t953 = t952 - t951;
-        let t954 = t948 - t953;
-        let t955 = p_star[3][1] + t954;
-        let t956 = -t450;
-        let t957 = t115 * t450;
-        let t958 = t116 * t957;
-        let t959 = 10.0 * t958;
-        let t960 = t959 - t450;
-        let t961 = t117 * t450;
-        let t962 = t115 * t958;
+        let t771 = t66 * t765;
+        let t772 = 2.0 * t771;
+        let t773 = t65 * t766;
+        let t774 = 4.0 * t773;
+        let t775 = t772 + t774;
+        let t776: f64 = if c4 {
+            0.0
+        } else {
+            let t777: f64 = if c5 {
+                let t778 = 10.0 * t755;
+                let t779 = t778 - t362;
+                let t780 = 3.0 * t759;
+                let t781 = t779 + t780;
+                let t782 = t781 - t764;
+                let t783 = -t782;
+                t783
+            } else {
+                let t784: f64 = if c6 {
+                    t362
+                } else {
+                    let t785: f64 = if c7 {
+                        let t786 = -10.0 * t766;
+                        let t787 = t362 + t786;
+                        let t788 = 3.0 * t770;
+                        let t789 = t787 + t788;
+                        let t790 = t789 - t775;
+                        t790
+                    } else {
+                        0.0
+                    };
+                    t785
+                };
+                t784
+            };
+            t777
+        };
+        let t791 = t60 * t362;
+        let t792 = t59 * t754;
+        let t793 = -2.0 * t792;
+        let t794 = t793 - t791;
+        let t795 = t65 * t362;
+        let t796 = t64 * t765;
+        let t797 = 2.0 * t796;
+        let t798 = t795 + t797;
+        let t799: f64 = if c4 {
+            0.0
+        } else {
+            let t800: f64 = if c5 {
+                let t801 = 10.0 * t794;
+                let t802 = 4.0 * t755;
+                let t803 = t84 * t362;
+                let t804 = t59 * t794;
+                let t805 = t804 - t803;
+                let t806 = -4.0 * t805;
+                let t807 = t802 + t806;
+                let t808 = 3.0 * t807;
+                let t809 = t801 + t808;
+                let t810 = -2.0 * t759;
+                let t811 = t84 * t754;
+                let t812 = -2.0 * t811;
+                let t813 = t60 * t794;
+                let t814 = t812 + t813;
+                let t815 = -4.0 * t814;
+                let t816 = t810 + t815;
+                let t817 = t809 - t816;
+                let t818 = -t817;
+                t818
+            } else {
+                let t819: f64 = if c6 {
+                    0.0
+                } else {
+                    let t820: f64 = if c7 {
+                        let t821 = 4.0 * t766;
+                        let t822 = -10.0 * t798;
+                        let t823 = t85 * t362;
+                        let t824 = t64 * t798;
+                        let t825 = t823 + t824;
+                        let t826 = 4.0 * t825;
+                        let t827 = t821 + t826;
+                        let t828 = 3.0 * t827;
+                        let t829 = t822 + t828;
+                        let t830 = 2.0 * t770;
+                        let t831 = t85 * t765;
+                        let t832 = 2.0 * t831;
+                        let t833 = t65 * t798;
+                        let t834 = t832 + t833;
+                        let t835 = 4.0 * t834;
+                        let t836 = t830 + t835;
+                        let t837 = t829 - t836;
+                        t837
+                    } else {
+                        0.0
+                    };
+                    t820
+                };
+                t819
+            };
+            t800
+        };
+        let t838 = t441 * t776;
+        let t839 = t443 * t443;
+        let t840 = t362 * t799;
+        let t841 = state.rot[5] * t543;
+        let t842 = t841 - p_star[2][1];
+        let t843 = t362 * t842;
+        let t844 = t363 * t842;
+        let t845 = t362 * t843;
+        let t846 = 2.0 * t845;
+        let t847 = t844 + t846;
+        let t848 = 4.0 * t847;
+        let t849 = 28.0 * t842;
+        let t850 = t367 * t842;
+        let t851 = t369 * t842;
+        let t852: f64 = if c21 {
+            let t853 = 36.0 * t843;
+            let t854 = t848 + t853;
+            let t855 = t854 + t849;
+            let t856 = 0.041666666666666664 * t855;
+            t856
+        } else {
+            let t857: f64 = if c22 {
+                let t858 = t368 * t850;
+                let t859 = -0.16666666666666666 * t858;
+                t859
+            } else {
+                let t860: f64 = if c23 {
+                    0.0
+                } else {
+                    let t861: f64 = if c24 {
+                        let t862 = t370 * t851;
+                        let t863 = 0.16666666666666666 * t862;
+                        t863
+                    } else {
+                        let t864 = -36.0 * t843;
+                        let t865 = t848 + t864;
+                        let t866 = t849 + t865;
+                        let t867 = 0.041666666666666664 * t866;
+                        t867
+                    };
+                    t861
+                };
+                t860
+            };
+            t857
+        };
+        let t868 = t842 + t852;
+        let t869 = 24.0 * t843;
+        let t870: f64 = if c21 {
+            let t871 = 36.0 * t842;
+            let t872 = t869 + t871;
+            let t873 = 0.041666666666666664 * t872;
+            t873
+        } else {
+            let t874: f64 = if c22 {
+                let t875 = t368 * t842;
+                let t876 = t367 * t850;
+                let t877 = 2.0 * t876;
+                let t878 = t875 + t877;
+                let t879 = -0.16666666666666666 * t878;
+                t879
+            } else {
+                let t880: f64 = if c23 {
+                    0.0
+                } else {
+                    let t881: f64 = if c24 {
+                        let t882 = t370 * t842;
+                        let t883 = t369 * t851;
+                        let t884 = 2.0 * t883;
+                        let t885 = t882 + t884;
+                        let t886 = 0.16666666666666666 * t885;
+                        t886
+                    } else {
+                        let t887 = -36.0 * t842;
+                        let t888 = t869 + t887;
+                        let t889 = 0.041666666666666664 * t888;
+                        t889
+                    };
+                    t881
+                };
+                t880
+            };
+            t874
+        };
+        let t890 = t776 + t868;
+        let t891: f64 = if c25 {
+            0.0
+        } else {
+            let t892: f64 = if c26 {
+                let t893 = t409 * t890;
+                let t894 = t410 * t893;
+                let t895 = 10.0 * t894;
+                let t896 = t895 - t890;
+                let t897 = t411 * t890;
+                let t898 = t409 * t894;
+                let t899 = -4.0 * t898;
+                let t900 = t899 - t897;
+                let t901 = 3.0 * t900;
+                let t902 = t896 + t901;
+                let t903 = t411 * t893;
+                let t904 = -2.0 * t903;
+                let t905 = t410 * t894;
+                let t906 = -4.0 * t905;
+                let t907 = t904 + t906;
+                let t908 = t902 - t907;
+                let t909 = -t908;
+                t909
+            } else {
+                let t910: f64 = if c27 {
+                    t890
+                } else {
+                    let t911: f64 = if c28 {
+                        let t912 = t412 * t890;
+                        let t913 = t413 * t912;
+                        let t914 = -10.0 * t913;
+                        let t915 = t890 + t914;
+                        let t916 = t414 * t890;
+                        let t917 = t412 * t913;
+                        let t918 = 4.0 * t917;
+                        let t919 = t916 + t918;
+                        let t920 = 3.0 * t919;
+                        let t921 = t915 + t920;
+                        let t922 = t414 * t912;
+                        let t923 = 2.0 * t922;
+                        let t924 = t413 * t913;
+                        let t925 = 4.0 * t924;
+                        let t926 = t923 + t925;
+                        let t927 = t921 - t926;
+                        t927
+                    } else {
+                        0.0
+                    };
+                    t911
+                };
+                t910
+            };
+            t892
+        };
+        let t928 = -t891;
+        let t929: f64 = if c29 {
+            0.0
+        } else {
+            let t930 = t436 * t436;
+            let t931 = t439 * t439;
+            let t932 = t776 + t842;
+            let t933 = t930 * t932;
+            let t934 = t436 * t852;
+            let t935 = t371 * t933;
+            let t936 = t934 - t935;
+            let t937 = t931 * t936;
+            let t938 = -t937;
+            t938
+        };
+        let t939 = params.k * t929;
+        let t940 = t69 * t939;
+        let t941 = t838 + t940;
+        let t942 = t839 * t870;
+        let t943 = t443 * t941;
+        let t944 = t442 * t942;
+        let t945 = t943 - t944;
+        let t946 = t928 - t945;
+        let t947 = t86 * t842;
+        let t948 = t840 + t947;
+        let t949 = t446 * t942;
+        let t950 = t443 * t948;
+        let t951 = t950 - t949;
+        let t952 = t946 - t951;
+        let t953 = p_star[3][1] + t952;
+        let t954 = t115 * t450;
+        let t955 = t116 * t954;
+        let t956 = t117 * t450;
+        let t957 = t115 * t955;
+        let t958 = -4.0 * t957;
+        let t959 = t958 - t956;
+        let t960 = t117 * t954;
+        let t961 = -2.0 * t960;
+        let t962 = t116 * t955;
         let t963 = -4.0 * t962;
-        let t964 = t963 - t961;
-        let t965 = 3.0 * t964;
-        let t966 = t960 + t965;
-        let t967 = t117 * t957;
-        let t968 = -2.0 * t967;
-        let t969 = t116 * t958;
-        let t970 = -4.0 * t969;
-        let t971 = t968 + t970;
-        let t972 = t966 - t971;
-        let t973 = -t972;
-        let t974 = t126 * t450;
-        let t975 = t127 * t974;
-        let t976 = 4.0 * t975;
-        let t977 = -10.0 * t975;
-        let t978 = t450 + t977;
-        let t979 = t128 * t450;
-        let t980 = t126 * t975;
-        let t981 = 4.0 * t980;
-        let t982 = t979 + t981;
-        let t983 = 3.0 * t982;
-        let t984 = t978 + t983;
-        let t985 = t128 * t974;
-        let t986 = 2.0 * t985;
-        let t987 = t127 * t975;
-        let t988 = 4.0 * t987;
-        let t989 = t986 + t988;
-        let t990 = t984 - t989;
-        let t991: f64 = if c8 { t990 } else { 0.0 };
-        let t992: f64 = if c9 { t450 } else { t991 };
-        let t993: f64 = if c10 { t973 } else { t992 };
-        let t994: f64 = if c11 { 0.0 } else { t993 };
-        let t995 = t116 * t450;
-        let t996 = t115 * t957;
-        let t997 = -2.0 * t996;
-        let t998 = t997 - t995;
-        let t999 = 10.0 * t998;
-        let t1000 = 4.0 * t958;
-        let t1001 = t140 * t450;
-        let t1002 = t115 * t998;
-        let t1003 = t1002 - t1001;
-        let t1004 = -4.0 * t1003;
-        let t1005 = t1000 + t1004;
-        let t1006 = 3.0 * t1005;
-        let t1007 = t999 + t1006;
-        let t1008 = -2.0 * t964;
-        let t1009 = t140 * t957;
-        let t1010 = -2.0 * t1009;
-        let t1011 = t116 * t998;
-        let t1012 = t1010 + t1011;
-        let t1013 = -4.0 * t1012;
-        let t1014 = t1008 + t1013;
-        let t1015 = t1007 - t1014;
-        let t1016 = -t1015;
-        let t1017 = t127 * t450;
-        let t1018 = t126 * t974;
-        let t1019 = 2.0 * t1018;
-        let t1020 = t1017 + t1019;
-        let t1021 = -10.0 * t1020;
-        let t1022 = t154 * t450;
-        let t1023 = t126 * t1020;
-        let t1024 = t1022 + t1023;
-        let t1025 = 4.0 * t1024;
-        let t1026 = t976 + t1025;
-        let t1027 = 3.0 * t1026;
-        let t1028 = t1021 + t1027;
-        let t1029 = 2.0 * t982;
-        let t1030 = t154 * t974;
-        let t1031 = 2.0 * t1030;
-        let t1032 = t127 * t1020;
-        let t1033 = t1031 + t1032;
-        let t1034 = 4.0 * t1033;
-        let t1035 = t1029 + t1034;
-        let t1036 = t1028 - t1035;
-        let t1037: f64 = if c8 { t1036 } else { 0.0 };
-        let t1038: f64 = if c9 { 0.0 } else { t1037 };
-        let t1039: f64 = if c10 { t1016 } else { t1038 };
-        let t1040: f64 = if c11 { 0.0 } else { t1039 };
-        let t1041 = t524 * t524;
-        let t1042 = t527 * t527;
-        let t1043 = t529 * t994;
-        let t1044 = t531 * t531;
-        let t1045 = t450 * t1040;
-        let t1046 = state.rot[8] * t543;
-        let t1047 = t1046 - params.g;
-        let t1048 = t1047 - p_star[2][2];
-        let t1049 = t450 * t1048;
-        let t1050 = t451 * t1048;
-        let t1051 = t450 * t1049;
-        let t1052 = 2.0 * t1051;
-        let t1053 = t1050 + t1052;
-        let t1054 = 4.0 * t1053;
-        let t1055 = 36.0 * t1049;
-        let t1056 = t1054 + t1055;
-        let t1057 = 28.0 * t1048;
-        let t1058 = t1056 + t1057;
-        let t1059 = 0.041666666666666664 * t1058;
-        let t1060 = t460 * t1048;
-        let t1061 = t461 * t1060;
-        let t1062 = -0.16666666666666666 * t1061;
-        let t1063 = t464 * t1048;
-        let t1064 = t465 * t1063;
-        let t1065 = 0.16666666666666666 * t1064;
-        let t1066 = -36.0 * t1049;
-        let t1067 = t1054 + t1066;
-        let t1068 = t1057 + t1067;
-        let t1069 = 0.041666666666666664 * t1068;
-        let t1070: f64 = if c30 { t1065 } else { t1069 };
-        let t1071: f64 = if c31 { 0.0 } else { t1070 };
-        let t1072: f64 = if c32 { t1062 } else { t1071 };
-        let t1073: f64 = if c33 { t1059 } else { t1072 };
-        let t1074 = t1048 + t1073;
-        let t1075 = 24.0 * t1049;
-        let t1076 = 36.0 * t1048;
-        let t1077 = t1075 + t1076;
-        let t1078 = 0.041666666666666664 * t1077;
-        let t1079 = t461 * t1048;
-        let t1080 = t460 * t1060;
-        let t1081 = 2.0 * t1080;
-        let t1082 = t1079 + t1081;
-        let t1083 = -0.16666666666666666 * t1082;
-        let t1084 = t465 * t1048;
-        let t1085 = t464 * t1063;
-        let t1086 = 2.0 * t1085;
-        let t1087 = t1084 + t1086;
-        let t1088 = 0.16666666666666666 * t1087;
-        let t1089 = -36.0 * t1048;
-        let t1090 = t1075 + t1089;
-        let t1091 = 0.041666666666666664 * t1090;
-        let t1092: f64 = if c30 { t1088 } else { t1091 };
-        let t1093: f64 = if c31 { 0.0 } else { t1092 };
-        let t1094: f64 = if c32 { t1083 } else { t1093 };
-        let t1095: f64 = if c33 { t1078 } else { t1094 };
-        let t1096 = t994 + t1074;
-        let t1097 = t497 * t1096;
-        let t1098 = t498 * t1097;
-        let t1099 = 10.0 * t1098;
-        let t1100 = t1099 - t1096;
-        let t1101 = t499 * t1096;
-        let t1102 = t497 * t1098;
-        let t1103 = -4.0 * t1102;
-        let t1104 = t1103 - t1101;
-        let t1105 = 3.0 * t1104;
-        let t1106 = t1100 + t1105;
-        let t1107 = t499 * t1097;
-        let t1108 = -2.0 * t1107;
-        let t1109 = t498 * t1098;
-        let t1110 = -4.0 * t1109;
-        let t1111 = t1108 + t1110;
-        let t1112 = t1106 - t1111;
-        let t1113 = -t1112;
-        let t1114 = t508 * t1096;
-        let t1115 = t509 * t1114;
-        let t1116 = -10.0 * t1115;
-        let t1117 = t1096 + t1116;
-        let t1118 = t510 * t1096;
-        let t1119 = t508 * t1115;
-        let t1120 = 4.0 * t1119;
-        let t1121 = t1118 + t1120;
-        let t1122 = 3.0 * t1121;
-        let t1123 = t1117 + t1122;
-        let t1124 = t510 * t1114;
-        let t1125 = 2.0 * t1124;
-        let t1126 = t509 * t1115;
-        let t1127 = 4.0 * t1126;
-        let t1128 = t1125 + t1127;
-        let t1129 = t1123 - t1128;
-        let t1130: f64 = if c34 { t1129 } else { 0.0 };
-        let t1131: f64 = if c35 { t1096 } else { t1130 };
-        let t1132: f64 = if c36 { t1113 } else { t1131 };
-        let t1133: f64 = if c37 { 0.0 } else { t1132 };
-        let t1134 = -t1133;
-        let t1135 = t994 + t1048;
-        let t1136 = t1041 * t1135;
-        let t1137 = t524 * t1073;
-        let t1138 = t476 * t1136;
-        let t1139 = t1137 - t1138;
-        let t1140 = t1042 * t1139;
-        let t1141 = -t1140;
-        let t1142: f64 = if c38 { 0.0 } else { t1141 };
-        let t1143 = params.k * t1142;
-        let t1144 = t139 * t1143;
-        let t1145 = t1043 + t1144;
-        let t1146 = t1044 * t1095;
-        let t1147 = t531 * t1145;
-        let t1148 = t530 * t1146;
-        let t1149 = t1147 - t1148;
-        let t1150 = t1134 - t1149;
-        let t1151 = t170 * t1048;
-        let t1152 = t1045 + t1151;
-        let t1153 = t534 * t1146;
-        let t1154 = t531 * t1152;
-        let t1155 = t1154 - t1153;
-        let t1156 = t1150 - t1155;
-        let t1157 = p_star[3][2] + t1156;
-        let t1158 = t550 * t550;
-        let t1159 = t361 * t754;
-        let t1160 = 2.0 * t1159;
-        let t1161 = t449 * t955;
+        let t964 = t961 + t963;
+        let t965 = t120 * t450;
+        let t966 = t121 * t965;
+        let t967 = t122 * t450;
+        let t968 = t120 * t966;
+        let t969 = 4.0 * t968;
+        let t970 = t967 + t969;
+        let t971 = t122 * t965;
+        let t972 = 2.0 * t971;
+        let t973 = t121 * t966;
+        let t974 = 4.0 * t973;
+        let t975 = t972 + t974;
+        let t976: f64 = if c8 {
+            0.0
+        } else {
+            let t977: f64 = if c9 {
+                let t978 = 10.0 * t955;
+                let t979 = t978 - t450;
+                let t980 = 3.0 * t959;
+                let t981 = t979 + t980;
+                let t982 = t981 - t964;
+                let t983 = -t982;
+                t983
+            } else {
+                let t984: f64 = if c10 {
+                    t450
+                } else {
+                    let t985: f64 = if c11 {
+                        let t986 = -10.0 * t966;
+                        let t987 = t450 + t986;
+                        let t988 = 3.0 * t970;
+                        let t989 = t987 + t988;
+                        let t990 = t989 - t975;
+                        t990
+                    } else {
+                        0.0
+                    };
+                    t985
+                };
+                t984
+            };
+            t977
+        };
+        let t991 = t116 * t450;
+        let t992 = t115 * t954;
+        let t993 = -2.0 * t992;
+        let t994 = t993 - t991;
+        let t995 = t121 * t450;
+        let t996 = t120 * t965;
+        let t997 = 2.0 * t996;
+        let t998 = t995 + t997;
+        let t999: f64 = if c8 {
+            0.0
+        } else {
+            let t1000: f64 = if c9 {
+                let t1001 = 10.0 * t994;
+                let t1002 = 4.0 * t955;
+                let t1003 = t140 * t450;
+                let t1004 = t115 * t994;
+                let t1005 = t1004 - t1003;
+                let t1006 = -4.0 * t1005;
+                let t1007 = t1002 + t1006;
+                let t1008 = 3.0 * t1007;
+                let t1009 = t1001 + t1008;
+                let t1010 = -2.0 * t959;
+                let t1011 = t140 * t954;
+                let t1012 = -2.0 * t1011;
+                let t1013 = t116 * t994;
+                let t1014 = t1012 + t1013;
+                let t1015 = -4.0 * t1014;
+                let t1016 = t1010 + t1015;
+                let t1017 = t1009 - t1016;
+                let t1018 = -t1017;
+                t1018
+            } else {
+                let t1019: f64 = if c10 {
+                    0.0
+                } else {
+                    let t1020: f64 = if c11 {
+                        let t1021 = 4.0 * t966;
+                        let t1022 = -10.0 * t998;
+                        let t1023 = t141 * t450;
+                        let t1024 = t120 * t998;
+                        let t1025 = t1023 + t1024;
+                        let t1026 = 4.0 * t1025;
+                        let t1027 = t1021 + t1026;
+                        let t1028 = 3.0 * t1027;
+                        let t1029 = t1022 + t1028;
+                        let t1030 = 2.0 * t970;
+                        let t1031 = t141 * t965;
+                        let t1032 = 2.0 * t1031;
+                        let t1033 = t121 * t998;
+                        let t1034 = t1032 + t1033;
+                        let t1035 = 4.0 * t1034;
+                        let t1036 = t1030 + t1035;
+                        let t1037 = t1029 - t1036;
+                        t1037
+                    } else {
+                        0.0
+                    };
+                    t1020
+                };
+                t1019
+            };
+            t1000
+        };
+        let t1038 = t529 * t976;
+        let t1039 = t531 * t531;
+        let t1040 = t450 * t999;
+        let t1041 = state.rot[8] * t543;
+        let t1042 = t1041 - params.g;
+        let t1043 = t1042 - p_star[2][2];
+        let t1044 = t450 * t1043;
+        let t1045 = t451 * t1043;
+        let t1046 = t450 * t1044;
+        let t1047 = 2.0 * t1046;
+        let t1048 = t1045 + t1047;
+        let t1049 = 4.0 * t1048;
+        let t1050 = 28.0 * t1043;
+        let t1051 = t455 * t1043;
+        let t1052 = t457 * t1043;
+        let t1053: f64 = if c30 {
+            let t1054 = 36.0 * t1044;
+            let t1055 = t1049 + t1054;
+            let t1056 = t1055 + t1050;
+            let t1057 = 0.041666666666666664 * t1056;
+            t1057
+        } else {
+            let t1058: f64 = if c31 {
+                let t1059 = t456 * t1051;
+                let t1060 = -0.16666666666666666 * t1059;
+                t1060
+            } else {
+                let t1061: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1062: f64 = if c33 {
+                        let t1063 = t458 * t1052;
+                        let t1064 = 0.16666666666666666 * t1063;
+                        t1064
+                    } else {
+                        let t1065 = -36.0 * t1044;
+                        let t1066 = t1049 + t1065;
+                        let t1067 = t1050 + t1066;
+                        let t1068 = 0.041666666666666664 * t1067;
+                        t1068
+                    };
+                    t1062
+                };
+                t1061
+            };
+            t1058
+        };
+        let t1069 = t1043 + t1053;
+        let t1070 = 24.0 * t1044;
+        let t1071: f64 = if c30 {
+            let t1072 = 36.0 * t1043;
+            let t1073 = t1070 + t1072;
+            let t1074 = 0.041666666666666664 * t1073;
+            t1074
+        } else {
+            let t1075: f64 = if c31 {
+                let t1076 = t456 * t1043;
+                let t1077 = t455 * t1051;
+                let t1078 = 2.0 * t1077;
+                let t1079 = t1076 + t1078;
+                let t1080 = -0.16666666666666666 * t1079;
+                t1080
+            } else {
+                let t1081: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1082: f64 = if c33 {
+                        let t1083 = t458 * t1043;
+                        let t1084 = t457 * t1052;
+                        let t1085 = 2.0 * t1084;
+                        let t1086 = t1083 + t1085;
+                        let t1087 = 0.16666666666666666 * t1086;
+                        t1087
+                    } else {
+                        let t1088 = -36.0 * t1043;
+                        let t1089 = t1070 + t1088;
+                        let t1090 = 0.041666666666666664 * t1089;
+                        t1090
+                    };
+                    t1082
+                };
+                t1081
+            };
+            t1075
+        };
+        let t1091 = t976 + t1069;
+        let t1092: f64 = if c34 {
+            0.0
+        } else {
+            let t1093: f64 = if c35 {
+                let t1094 = t497 * t1091;
+                let t1095 = t498 * t1094;
+                let t1096 = 10.0 * t1095;
+                let t1097 = t1096 - t1091;
+                let t1098 = t499 * t1091;
+                let t1099 = t497 * t1095;
+                let t1100 = -4.0 * t1099;
+                let t1101 = t1100 - t1098;
+                let t1102 = 3.0 * t1101;
+                let t1103 = t1097 + t1102;
+                let t1104 = t499 * t1094;
+                let t1105 = -2.0 * t1104;
+                let t1106 = t498 * t1095;
+                let t1107 = -4.0 * t1106;
+                let t1108 = t1105 + t1107;
+                let t1109 = t1103 - t1108;
+                let t1110 = -t1109;
+                t1110
+            } else {
+                let t1111: f64 = if c36 {
+                    t1091
+                } else {
+                    let t1112: f64 = if c37 {
+                        let t1113 = t500 * t1091;
+                        let t1114 = t501 * t1113;
+                        let t1115 = -10.0 * t1114;
+                        let t1116 = t1091 + t1115;
+                        let t1117 = t502 * t1091;
+                        let t1118 = t500 * t1114;
+                        let t1119 = 4.0 * t1118;
+                        let t1120 = t1117 + t1119;
+                        let t1121 = 3.0 * t1120;
+                        let t1122 = t1116 + t1121;
+                        let t1123 = t502 * t1113;
+                        let t1124 = 2.0 * t1123;
+                        let t1125 = t501 * t1114;
+                        let t1126 = 4.0 * t1125;
+                        let t1127 = t1124 + t1126;
+                        let t1128 = t1122 - t1127;
+                        t1128
+                    } else {
+                        0.0
+                    };
+                    t1112
+                };
+                t1111
+            };
+            t1093
+        };
+        let t1129 = -t1092;
+        let t1130: f64 = if c38 {
+            0.0
+        } else {
+            let t1131 = t524 * t524;
+            let t1132 = t527 * t527;
+            let t1133 = t976 + t1043;
+            let t1134 = t1131 * t1133;
+            let t1135 = t524 * t1053;
+            let t1136 = t459 * t1134;
+            let t1137 = t1135 - t1136;
+            let t1138 = t1132 * t1137;
+            let t1139 = -t1138;
+            t1139
+        };
+        let t1140 = params.k * t1130;
+        let t1141 = t125 * t1140;
+        let t1142 = t1038 + t1141;
+        let t1143 = t1039 * t1071;
+        let t1144 = t531 * t1142;
+        let t1145 = t530 * t1143;
+        let t1146 = t1144 - t1145;
+        let t1147 = t1129 - t1146;
+        let t1148 = t142 * t1043;
+        let t1149 = t1040 + t1148;
+        let t1150 = t534 * t1143;
+        let t1151 = t531 * t1149;
+        let t1152 = t1151 - t1150;
+        let t1153 = t1147 - t1152;
+        let t1154 = p_star[3][2] + t1153;
+        let t1155 = t550 * t550;
+        let t1156 = t361 * t753;
+        let t1157 = 2.0 * t1156;
+        let t1158 = t449 * t953;
+        let t1159 = 2.0 * t1158;
+        let t1160 = t1157 + t1159;
+        let t1161 = t538 * t1154;
         let t1162 = 2.0 * t1161;
         let t1163 = t1160 + t1162;
-        let t1164 = t538 * t1157;
-        let t1165 = 2.0 * t1164;
-        let t1166 = t1163 + t1165;
-        let t1167 = t550 * t1166;
-        let t1168 = t1158 * t1167;
-        let t1169 = t550 * t754;
-        let t1170 = t361 * t1168;
-        let t1171 = -0.5 * t1170;
-        let t1172 = t1169 + t1171;
-        let t1173 = t550 * t955;
-        let t1174 = t449 * t1168;
-        let t1175 = -0.5 * t1174;
-        let t1176 = t1173 + t1175;
-        let t1177 = t550 * t1157;
-        let t1178 = t538 * t1168;
-        let t1179 = -0.5 * t1178;
-        let t1180 = t1177 + t1179;
-        let t1181 = state.rot[5] * t553;
-        let t1182 = state.rot[8] * t552;
+        let t1164 = t550 * t1163;
+        let t1165 = t1155 * t1164;
+        let t1166 = t550 * t753;
+        let t1167 = t361 * t1165;
+        let t1168 = -0.5 * t1167;
+        let t1169 = t1166 + t1168;
+        let t1170 = t550 * t953;
+        let t1171 = t449 * t1165;
+        let t1172 = -0.5 * t1171;
+        let t1173 = t1170 + t1172;
+        let t1174 = t550 * t1154;
+        let t1175 = t538 * t1165;
+        let t1176 = -0.5 * t1175;
+        let t1177 = t1174 + t1176;
+        let t1178 = state.rot[5] * t553;
+        let t1179 = state.rot[8] * t552;
+        let t1180 = t1178 - t1179;
+        let t1181 = state.rot[8] * t551;
+        let t1182 = state.rot[2] * t553;
         let t1183 = t1181 - t1182;
-        let t1184 = state.rot[8] * t551;
-        let t1185 = state.rot[2] * t553;
+        let t1184 = state.rot[2] * t552;
+        let t1185 = state.rot[5] * t551;
         let t1186 = t1184 - t1185;
-        let t1187 = state.rot[2] * t552;
-        let t1188 = state.rot[5] * t551;
-        let t1189 = t1187 - t1188;
-        let t1190 = params.k_r * t1183;
-        let t1191 = params.k_r * t1186;
-        let t1192 = params.k_r * t1189;
-        let t1193 = t552 * t1180;
-        let t1194 = t553 * t1176;
+        let t1187 = params.k_r * t1180;
+        let t1188 = params.k_r * t1183;
+        let t1189 = params.k_r * t1186;
+        let t1190 = t552 * t1177;
+        let t1191 = t553 * t1173;
+        let t1192 = t1190 - t1191;
+        let t1193 = t553 * t1169;
+        let t1194 = t551 * t1177;
         let t1195 = t1193 - t1194;
-        let t1196 = t553 * t1172;
-        let t1197 = t551 * t1180;
+        let t1196 = t551 * t1173;
+        let t1197 = t552 * t1169;
         let t1198 = t1196 - t1197;
-        let t1199 = t551 * t1176;
-        let t1200 = t552 * t1172;
-        let t1201 = t1199 - t1200;
-        let t1202 = t1190 + t1195;
-        let t1203 = t1191 + t1198;
-        let t1204 = t1192 + t1201;
-        let t1205 = t549 / params.w;
-        let t1206 = t319 * t320;
-        let t1207 = t407 * t408;
-        let t1208 = t495 * t496;
-        let t1209 = state.rot[5] * t1208;
-        let t1210 = state.rot[8] * t1207;
+        let t1199 = t1187 + t1192;
+        let t1200 = t1188 + t1195;
+        let t1201 = t1189 + t1198;
+        let t1202 = t549 / params.w;
+        let t1203 = t319 * t320;
+        let t1204 = t407 * t408;
+        let t1205 = t495 * t496;
+        let t1206 = state.rot[5] * t1205;
+        let t1207 = state.rot[8] * t1204;
+        let t1208 = t1206 - t1207;
+        let t1209 = state.rot[8] * t1203;
+        let t1210 = state.rot[2] * t1205;
         let t1211 = t1209 - t1210;
-        let t1212 = state.rot[8] * t1206;
-        let t1213 = state.rot[2] * t1208;
+        let t1212 = state.rot[2] * t1204;
+        let t1213 = state.rot[5] * t1203;
         let t1214 = t1212 - t1213;
-        let t1215 = state.rot[2] * t1207;
-        let t1216 = state.rot[5] * t1206;
-        let t1217 = t1215 - t1216;
-        let t1218 = t1205 * t1211;
-        let t1219 = t1205 * t1214;
-        let t1220 = t1205 * t1217;
-        let t1221 = t1202 - t1218;
-        let t1222 = t1203 - t1219;
-        let t1223 = t1204 - t1220;
-        let t1224 = state.rot[0] * t1221;
-        let t1225 = state.rot[3] * t1222;
-        let t1226 = t1224 + t1225;
-        let t1227 = state.rot[6] * t1223;
+        let t1215 = t1202 * t1208;
+        let t1216 = t1202 * t1211;
+        let t1217 = t1202 * t1214;
+        let t1218 = t1199 - t1215;
+        let t1219 = t1200 - t1216;
+        let t1220 = t1201 - t1217;
+        let t1221 = state.rot[0] * t1218;
+        let t1222 = state.rot[3] * t1219;
+        let t1223 = t1221 + t1222;
+        let t1224 = state.rot[6] * t1220;
+        let t1225 = t1223 + t1224;
+        let t1226 = state.rot[1] * t1218;
+        let t1227 = state.rot[4] * t1219;
         let t1228 = t1226 + t1227;
-        let t1229 = state.rot[1] * t1221;
-        let t1230 = state.rot[4] * t1222;
-        let t1231 = t1229 + t1230;
-        let t1232 = state.rot[7] * t1223;
+        let t1229 = state.rot[7] * t1220;
+        let t1230 = t1228 + t1229;
+        let t1231 = state.rot[2] * t1218;
+        let t1232 = state.rot[5] * t1219;
         let t1233 = t1231 + t1232;
-        let t1234 = state.rot[2] * t1221;
-        let t1235 = state.rot[5] * t1222;
-        let t1236 = t1234 + t1235;
-        let t1237 = state.rot[8] * t1223;
-        let t1238 = t1236 + t1237;
-        let t1239 = params.yaw_rate + t1238;
-        let t1240 = t320 * t320;
+        let t1234 = state.rot[8] * t1220;
+        let t1235 = t1233 + t1234;
+        let t1236 = params.yaw_rate + t1235;
+        let t1237 = t320 * t320;
+        let t1238 = 0.5 * t1237;
+        let t1239 = t201 + t1238;
+        let t1240 = t408 * t408;
         let t1241 = 0.5 * t1240;
-        let t1242 = t201 + t1241;
-        let t1243 = t408 * t408;
-        let t1244 = 0.5 * t1243;
-        let t1245 = t232 + t1244;
-        let t1246 = t1242 + t1245;
-        let t1247 = t496 * t496;
-        let t1248 = 0.5 * t1247;
-        let t1249 = t263 + t1248;
-        let t1250 = t1246 + t1249;
-        let t1251 = state.rot[2] * t551;
-        let t1252 = state.rot[5] * t552;
-        let t1253 = t1251 + t1252;
-        let t1254 = state.rot[8] * t553;
-        let t1255 = t1253 + t1254;
-        let t1256 = 1.0 - t1255;
-        let t1257 = params.w * t1256;
-        let t1258 = t1250 + t1257;
-        let t1259 = -0.5 * t274;
-        let t1260 = t1259 - t555;
-        let t1261 = -0.5 * t562;
-        let t1262 = t1260 + t1261;
-        let t1263 = 0.5 * t569;
-        let t1264 = t1262 + t1263;
-        let t1265 = t28 * t556;
-        let t1266 = -4.0 * t1265;
-        let t1267 = t5 * t596;
-        let t1268 = t1266 + t1267;
-        let t1269 = -0.14285714285714285 * t1268;
-        let t1270 = t1264 + t1269;
-        let t1271 = t0 * t274;
-        let t1272 = 0.5 * t274;
-        let t1273 = t572 + t1272;
-        let t1274 = -0.5 * t580;
-        let t1275 = t1273 + t1274;
-        let t1276 = 0.5 * t587;
-        let t1277 = t1275 + t1276;
-        let t1278 = t42 * t573;
-        let t1279 = 4.0 * t1278;
-        let t1280 = t16 * t618;
-        let t1281 = t1279 + t1280;
-        let t1282 = -0.14285714285714285 * t1281;
-        let t1283 = t1277 + t1282;
-        let t1284: f64 = if c0 { t1283 } else { t274 };
-        let t1285: f64 = if c1 { t1271 } else { t1284 };
-        let t1286: f64 = if c2 { t1270 } else { t1285 };
-        let t1287: f64 = if c3 { t554 } else { t1286 };
-        let t1288 = params.k * t1287;
-        let t1289 = -0.5 * t362;
-        let t1290 = t1289 - t756;
-        let t1291 = -0.5 * t763;
-        let t1292 = t1290 + t1291;
-        let t1293 = 0.5 * t770;
-        let t1294 = t1292 + t1293;
-        let t1295 = t84 * t757;
-        let t1296 = -4.0 * t1295;
-        let t1297 = t61 * t797;
-        let t1298 = t1296 + t1297;
-        let t1299 = -0.14285714285714285 * t1298;
-        let t1300 = t1294 + t1299;
-        let t1301 = t1 * t362;
-        let t1302 = 0.5 * t362;
-        let t1303 = t773 + t1302;
-        let t1304 = -0.5 * t781;
-        let t1305 = t1303 + t1304;
-        let t1306 = 0.5 * t788;
-        let t1307 = t1305 + t1306;
-        let t1308 = t98 * t774;
-        let t1309 = 4.0 * t1308;
-        let t1310 = t72 * t819;
-        let t1311 = t1309 + t1310;
-        let t1312 = -0.14285714285714285 * t1311;
-        let t1313 = t1307 + t1312;
-        let t1314: f64 = if c4 { t1313 } else { t362 };
-        let t1315: f64 = if c5 { t1301 } else { t1314 };
-        let t1316: f64 = if c6 { t1300 } else { t1315 };
-        let t1317: f64 = if c7 { t755 } else { t1316 };
-        let t1318 = params.k * t1317;
-        let t1319 = -0.5 * t450;
-        let t1320 = t1319 - t957;
-        let t1321 = -0.5 * t964;
-        let t1322 = t1320 + t1321;
-        let t1323 = 0.5 * t971;
-        let t1324 = t1322 + t1323;
-        let t1325 = t140 * t958;
-        let t1326 = -4.0 * t1325;
-        let t1327 = t117 * t998;
-        let t1328 = t1326 + t1327;
-        let t1329 = -0.14285714285714285 * t1328;
-        let t1330 = t1324 + t1329;
-        let t1331 = t2 * t450;
-        let t1332 = 0.5 * t450;
-        let t1333 = t974 + t1332;
-        let t1334 = -0.5 * t982;
-        let t1335 = t1333 + t1334;
-        let t1336 = 0.5 * t989;
-        let t1337 = t1335 + t1336;
-        let t1338 = t154 * t975;
-        let t1339 = 4.0 * t1338;
-        let t1340 = t128 * t1020;
-        let t1341 = t1339 + t1340;
-        let t1342 = -0.14285714285714285 * t1341;
-        let t1343 = t1337 + t1342;
-        let t1344: f64 = if c8 { t1343 } else { t450 };
-        let t1345: f64 = if c9 { t1331 } else { t1344 };
-        let t1346: f64 = if c10 { t1330 } else { t1345 };
-        let t1347: f64 = if c11 { t956 } else { t1346 };
-        let t1348 = params.k * t1347;
-        let t1349 = state.rot[0] * t1233;
-        let t1350 = state.rot[1] * t1228;
+        let t1242 = t232 + t1241;
+        let t1243 = t1239 + t1242;
+        let t1244 = t496 * t496;
+        let t1245 = 0.5 * t1244;
+        let t1246 = t263 + t1245;
+        let t1247 = t1243 + t1246;
+        let t1248 = state.rot[2] * t551;
+        let t1249 = state.rot[5] * t552;
+        let t1250 = t1248 + t1249;
+        let t1251 = state.rot[8] * t553;
+        let t1252 = t1250 + t1251;
+        let t1253 = 1.0 - t1252;
+        let t1254 = params.w * t1253;
+        let t1255 = t1247 + t1254;
+        let t1256: f64 = if c0 {
+            let t1257 = -t274;
+            t1257
+        } else {
+            let t1258: f64 = if c1 {
+                let t1259 = -0.5 * t274;
+                let t1260 = t1259 - t554;
+                let t1261 = -0.5 * t559;
+                let t1262 = t1260 + t1261;
+                let t1263 = 0.5 * t564;
+                let t1264 = t1262 + t1263;
+                let t1265 = t28 * t555;
+                let t1266 = -4.0 * t1265;
+                let t1267 = t5 * t594;
+                let t1268 = t1266 + t1267;
+                let t1269 = -0.14285714285714285 * t1268;
+                let t1270 = t1264 + t1269;
+                t1270
+            } else {
+                let t1271: f64 = if c2 {
+                    let t1272 = t0 * t274;
+                    t1272
+                } else {
+                    let t1273: f64 = if c3 {
+                        let t1274 = 0.5 * t274;
+                        let t1275 = t565 + t1274;
+                        let t1276 = -0.5 * t570;
+                        let t1277 = t1275 + t1276;
+                        let t1278 = 0.5 * t575;
+                        let t1279 = t1277 + t1278;
+                        let t1280 = t29 * t566;
+                        let t1281 = 4.0 * t1280;
+                        let t1282 = t10 * t598;
+                        let t1283 = t1281 + t1282;
+                        let t1284 = -0.14285714285714285 * t1283;
+                        let t1285 = t1279 + t1284;
+                        t1285
+                    } else {
+                        t274
+                    };
+                    t1273
+                };
+                t1271
+            };
+            t1258
+        };
+        let t1286 = params.k * t1256;
+        let t1287: f64 = if c4 {
+            let t1288 = -t362;
+            t1288
+        } else {
+            let t1289: f64 = if c5 {
+                let t1290 = -0.5 * t362;
+                let t1291 = t1290 - t754;
+                let t1292 = -0.5 * t759;
+                let t1293 = t1291 + t1292;
+                let t1294 = 0.5 * t764;
+                let t1295 = t1293 + t1294;
+                let t1296 = t84 * t755;
+                let t1297 = -4.0 * t1296;
+                let t1298 = t61 * t794;
+                let t1299 = t1297 + t1298;
+                let t1300 = -0.14285714285714285 * t1299;
+                let t1301 = t1295 + t1300;
+                t1301
+            } else {
+                let t1302: f64 = if c6 {
+                    let t1303 = t1 * t362;
+                    t1303
+                } else {
+                    let t1304: f64 = if c7 {
+                        let t1305 = 0.5 * t362;
+                        let t1306 = t765 + t1305;
+                        let t1307 = -0.5 * t770;
+                        let t1308 = t1306 + t1307;
+                        let t1309 = 0.5 * t775;
+                        let t1310 = t1308 + t1309;
+                        let t1311 = t85 * t766;
+                        let t1312 = 4.0 * t1311;
+                        let t1313 = t66 * t798;
+                        let t1314 = t1312 + t1313;
+                        let t1315 = -0.14285714285714285 * t1314;
+                        let t1316 = t1310 + t1315;
+                        t1316
+                    } else {
+                        t362
+                    };
+                    t1304
+                };
+                t1302
+            };
+            t1289
+        };
+        let t1317 = params.k * t1287;
+        let t1318: f64 = if c8 {
+            let t1319 = -t450;
+            t1319
+        } else {
+            let t1320: f64 = if c9 {
+                let t1321 = -0.5 * t450;
+                let t1322 = t1321 - t954;
+                let t1323 = -0.5 * t959;
+                let t1324 = t1322 + t1323;
+                let t1325 = 0.5 * t964;
+                let t1326 = t1324 + t1325;
+                let t1327 = t140 * t955;
+                let t1328 = -4.0 * t1327;
+                let t1329 = t117 * t994;
+                let t1330 = t1328 + t1329;
+                let t1331 = -0.14285714285714285 * t1330;
+                let t1332 = t1326 + t1331;
+                t1332
+            } else {
+                let t1333: f64 = if c10 {
+                    let t1334 = t2 * t450;
+                    t1334
+                } else {
+                    let t1335: f64 = if c11 {
+                        let t1336 = 0.5 * t450;
+                        let t1337 = t965 + t1336;
+                        let t1338 = -0.5 * t970;
+                        let t1339 = t1337 + t1338;
+                        let t1340 = 0.5 * t975;
+                        let t1341 = t1339 + t1340;
+                        let t1342 = t141 * t966;
+                        let t1343 = 4.0 * t1342;
+                        let t1344 = t122 * t998;
+                        let t1345 = t1343 + t1344;
+                        let t1346 = -0.14285714285714285 * t1345;
+                        let t1347 = t1341 + t1346;
+                        t1347
+                    } else {
+                        t450
+                    };
+                    t1335
+                };
+                t1333
+            };
+            t1320
+        };
+        let t1348 = params.k * t1318;
+        let t1349 = state.rot[0] * t1230;
+        let t1350 = state.rot[1] * t1225;
         let t1351 = t1349 - t1350;
-        let t1352 = state.rot[3] * t1233;
-        let t1353 = state.rot[4] * t1228;
+        let t1352 = state.rot[3] * t1230;
+        let t1353 = state.rot[4] * t1225;
         let t1354 = t1352 - t1353;
-        let t1355 = state.rot[6] * t1233;
-        let t1356 = state.rot[7] * t1228;
+        let t1355 = state.rot[6] * t1230;
+        let t1356 = state.rot[7] * t1225;
         let t1357 = t1355 - t1356;
-        let t1358 = t320 * t693;
-        let t1359 = t1288 + t1358;
-        let t1360 = t408 * t894;
-        let t1361 = t1318 + t1360;
+        let t1358 = t320 * t690;
+        let t1359 = t1286 + t1358;
+        let t1360 = t408 * t890;
+        let t1361 = t1317 + t1360;
         let t1362 = t1359 + t1361;
-        let t1363 = t496 * t1096;
+        let t1363 = t496 * t1091;
         let t1364 = t1348 + t1363;
         let t1365 = t1362 + t1364;
         let t1366 = t551 * t1351;
-        let t1367 = state.rot[2] * t1172;
+        let t1367 = state.rot[2] * t1169;
         let t1368 = t1366 + t1367;
         let t1369 = t552 * t1354;
-        let t1370 = state.rot[5] * t1176;
+        let t1370 = state.rot[5] * t1173;
         let t1371 = t1369 + t1370;
         let t1372 = t1368 + t1371;
         let t1373 = t553 * t1357;
-        let t1374 = state.rot[8] * t1180;
+        let t1374 = state.rot[8] * t1177;
         let t1375 = t1373 + t1374;
         let t1376 = t1372 + t1375;
         let t1377 = params.w * t1376;
         let t1378 = t1365 - t1377;
-        let t1379 = t345 * t1206;
+        let t1379 = t327 * t1203;
         let t1380 = t266 - t1379;
-        let t1381 = t433 * t1207;
+        let t1381 = t415 * t1204;
         let t1382 = t269 - t1381;
         let t1383 = t1380 + t1382;
-        let t1384 = t521 * t1208;
+        let t1384 = t503 * t1205;
         let t1385 = t272 - t1384;
         let t1386 = t1383 + t1385;
-        let t1387 = t1183 * t1183;
-        let t1388 = t1186 * t1186;
+        let t1387 = t1180 * t1180;
+        let t1388 = t1183 * t1183;
         let t1389 = t1387 + t1388;
-        let t1390 = t1189 * t1189;
+        let t1390 = t1186 * t1186;
         let t1391 = t1389 + t1390;
         let t1392 = t273 * t1391;
         let t1393 = t1386 - t1392;
@@ -5805,10 +7977,10 @@ pub mod bounded_c3 {
             force: [t361, t449, t538],
             thrust: t543,
             r_star: [t551, t552, t553],
-            force_dot: [t754, t955, t1157],
-            r_star_dot: [t1172, t1176, t1180],
-            omega: [t1228, t1233, t1239],
-            lyapunov: t1258,
+            force_dot: [t753, t953, t1154],
+            r_star_dot: [t1169, t1173, t1177],
+            omega: [t1225, t1230, t1236],
+            lyapunov: t1255,
             lyapunov_dot: t1378,
             lyapunov_dot_formula: t1393,
         }
@@ -5823,577 +7995,865 @@ pub mod bounded_c3 {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
         let t3 = -0.5 - t0;
         let t4 = t3 * t3;
         let t5 = t4 * t4;
-        let t6 = -2.5 * t5;
-        let t7 = t6 - t0;
-        let t8 = t3 * t5;
-        let t9 = 3.0 * t8;
-        let t10 = t7 + t9;
-        let t11 = t4 * t5;
-        let t12 = t10 - t11;
-        let t13 = -t12;
-        let t14 = t0 + -0.5;
-        let t15 = t14 * t14;
-        let t16 = t15 * t15;
-        let t17 = -2.5 * t16;
-        let t18 = t0 + t17;
-        let t19 = t14 * t16;
-        let t20 = 3.0 * t19;
-        let t21 = t18 + t20;
-        let t22 = t15 * t16;
-        let t23 = t21 - t22;
-        let c0: bool = t0 <= 1.5;
-        let t24: f32 = if c0 { t23 } else { 1.0 };
-        let c1: bool = t0 <= 0.5;
-        let t25: f32 = if c1 { t0 } else { t24 };
-        let c2: bool = t0 < -0.5;
-        let t26: f32 = if c2 { t13 } else { t25 };
-        let c3: bool = t0 < -1.5;
-        let t27: f32 = if c3 { -1.0 } else { t26 };
+        let t6 = t3 * t5;
+        let t7 = t4 * t5;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t8 = t0 + -0.5;
+        let t9 = t8 * t8;
+        let t10 = t9 * t9;
+        let t11 = t8 * t10;
+        let t12 = t9 * t10;
+        let t13: f32 = if c0 {
+            -1.0
+        } else {
+            let t14: f32 = if c1 {
+                let t15 = -2.5 * t5;
+                let t16 = t15 - t0;
+                let t17 = 3.0 * t6;
+                let t18 = t16 + t17;
+                let t19 = t18 - t7;
+                let t20 = -t19;
+                t20
+            } else {
+                let t21: f32 = if c2 {
+                    t0
+                } else {
+                    let t22: f32 = if c3 {
+                        let t23 = -2.5 * t10;
+                        let t24 = t0 + t23;
+                        let t25 = 3.0 * t11;
+                        let t26 = t24 + t25;
+                        let t27 = t26 - t12;
+                        t27
+                    } else {
+                        1.0
+                    };
+                    t22
+                };
+                t21
+            };
+            t14
+        };
         let t28 = t3 * t4;
-        let t29 = 10.0 * t28;
-        let t30 = -1.0 + t29;
-        let t31 = t3 * t28;
-        let t32 = -4.0 * t31;
-        let t33 = t32 - t5;
-        let t34 = 3.0 * t33;
-        let t35 = t30 + t34;
-        let t36 = -2.0 * t8;
-        let t37 = t4 * t28;
-        let t38 = -4.0 * t37;
-        let t39 = t36 + t38;
-        let t40 = t35 - t39;
-        let t41 = -t40;
-        let t42 = t14 * t15;
-        let t43 = -10.0 * t42;
-        let t44 = 1.0 + t43;
-        let t45 = t14 * t42;
-        let t46 = 4.0 * t45;
-        let t47 = t16 + t46;
-        let t48 = 3.0 * t47;
-        let t49 = t44 + t48;
-        let t50 = 2.0 * t19;
-        let t51 = t15 * t42;
-        let t52 = 4.0 * t51;
-        let t53 = t50 + t52;
-        let t54 = t49 - t53;
-        let t55: f32 = if c0 { t54 } else { 0.0 };
-        let t56: f32 = if c1 { 1.0 } else { t55 };
-        let t57: f32 = if c2 { t41 } else { t56 };
-        let t58: f32 = if c3 { 0.0 } else { t57 };
+        let t29 = t8 * t9;
+        let t30: f32 = if c0 {
+            0.0
+        } else {
+            let t31: f32 = if c1 {
+                let t32 = 10.0 * t28;
+                let t33 = -1.0 + t32;
+                let t34 = t3 * t28;
+                let t35 = -4.0 * t34;
+                let t36 = t35 - t5;
+                let t37 = 3.0 * t36;
+                let t38 = t33 + t37;
+                let t39 = -2.0 * t6;
+                let t40 = t4 * t28;
+                let t41 = -4.0 * t40;
+                let t42 = t39 + t41;
+                let t43 = t38 - t42;
+                let t44 = -t43;
+                t44
+            } else {
+                let t45: f32 = if c2 {
+                    1.0
+                } else {
+                    let t46: f32 = if c3 {
+                        let t47 = -10.0 * t29;
+                        let t48 = 1.0 + t47;
+                        let t49 = t8 * t29;
+                        let t50 = 4.0 * t49;
+                        let t51 = t10 + t50;
+                        let t52 = 3.0 * t51;
+                        let t53 = t48 + t52;
+                        let t54 = 2.0 * t11;
+                        let t55 = t9 * t29;
+                        let t56 = 4.0 * t55;
+                        let t57 = t54 + t56;
+                        let t58 = t53 - t57;
+                        t58
+                    } else {
+                        0.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t31
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
         let t59 = -0.5 - t1;
         let t60 = t59 * t59;
         let t61 = t60 * t60;
-        let t62 = -2.5 * t61;
-        let t63 = t62 - t1;
-        let t64 = t59 * t61;
-        let t65 = 3.0 * t64;
-        let t66 = t63 + t65;
-        let t67 = t60 * t61;
-        let t68 = t66 - t67;
-        let t69 = -t68;
-        let t70 = t1 + -0.5;
-        let t71 = t70 * t70;
-        let t72 = t71 * t71;
-        let t73 = -2.5 * t72;
-        let t74 = t1 + t73;
-        let t75 = t70 * t72;
-        let t76 = 3.0 * t75;
-        let t77 = t74 + t76;
-        let t78 = t71 * t72;
-        let t79 = t77 - t78;
-        let c4: bool = t1 <= 1.5;
-        let t80: f32 = if c4 { t79 } else { 1.0 };
-        let c5: bool = t1 <= 0.5;
-        let t81: f32 = if c5 { t1 } else { t80 };
-        let c6: bool = t1 < -0.5;
-        let t82: f32 = if c6 { t69 } else { t81 };
-        let c7: bool = t1 < -1.5;
-        let t83: f32 = if c7 { -1.0 } else { t82 };
+        let t62 = t59 * t61;
+        let t63 = t60 * t61;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t64 = t1 + -0.5;
+        let t65 = t64 * t64;
+        let t66 = t65 * t65;
+        let t67 = t64 * t66;
+        let t68 = t65 * t66;
+        let t69: f32 = if c4 {
+            -1.0
+        } else {
+            let t70: f32 = if c5 {
+                let t71 = -2.5 * t61;
+                let t72 = t71 - t1;
+                let t73 = 3.0 * t62;
+                let t74 = t72 + t73;
+                let t75 = t74 - t63;
+                let t76 = -t75;
+                t76
+            } else {
+                let t77: f32 = if c6 {
+                    t1
+                } else {
+                    let t78: f32 = if c7 {
+                        let t79 = -2.5 * t66;
+                        let t80 = t1 + t79;
+                        let t81 = 3.0 * t67;
+                        let t82 = t80 + t81;
+                        let t83 = t82 - t68;
+                        t83
+                    } else {
+                        1.0
+                    };
+                    t78
+                };
+                t77
+            };
+            t70
+        };
         let t84 = t59 * t60;
-        let t85 = 10.0 * t84;
-        let t86 = -1.0 + t85;
-        let t87 = t59 * t84;
-        let t88 = -4.0 * t87;
-        let t89 = t88 - t61;
-        let t90 = 3.0 * t89;
-        let t91 = t86 + t90;
-        let t92 = -2.0 * t64;
-        let t93 = t60 * t84;
-        let t94 = -4.0 * t93;
-        let t95 = t92 + t94;
-        let t96 = t91 - t95;
-        let t97 = -t96;
-        let t98 = t70 * t71;
-        let t99 = -10.0 * t98;
-        let t100 = 1.0 + t99;
-        let t101 = t70 * t98;
-        let t102 = 4.0 * t101;
-        let t103 = t72 + t102;
-        let t104 = 3.0 * t103;
-        let t105 = t100 + t104;
-        let t106 = 2.0 * t75;
-        let t107 = t71 * t98;
-        let t108 = 4.0 * t107;
-        let t109 = t106 + t108;
-        let t110 = t105 - t109;
-        let t111: f32 = if c4 { t110 } else { 0.0 };
-        let t112: f32 = if c5 { 1.0 } else { t111 };
-        let t113: f32 = if c6 { t97 } else { t112 };
-        let t114: f32 = if c7 { 0.0 } else { t113 };
+        let t85 = t64 * t65;
+        let t86: f32 = if c4 {
+            0.0
+        } else {
+            let t87: f32 = if c5 {
+                let t88 = 10.0 * t84;
+                let t89 = -1.0 + t88;
+                let t90 = t59 * t84;
+                let t91 = -4.0 * t90;
+                let t92 = t91 - t61;
+                let t93 = 3.0 * t92;
+                let t94 = t89 + t93;
+                let t95 = -2.0 * t62;
+                let t96 = t60 * t84;
+                let t97 = -4.0 * t96;
+                let t98 = t95 + t97;
+                let t99 = t94 - t98;
+                let t100 = -t99;
+                t100
+            } else {
+                let t101: f32 = if c6 {
+                    1.0
+                } else {
+                    let t102: f32 = if c7 {
+                        let t103 = -10.0 * t85;
+                        let t104 = 1.0 + t103;
+                        let t105 = t64 * t85;
+                        let t106 = 4.0 * t105;
+                        let t107 = t66 + t106;
+                        let t108 = 3.0 * t107;
+                        let t109 = t104 + t108;
+                        let t110 = 2.0 * t67;
+                        let t111 = t65 * t85;
+                        let t112 = 4.0 * t111;
+                        let t113 = t110 + t112;
+                        let t114 = t109 - t113;
+                        t114
+                    } else {
+                        0.0
+                    };
+                    t102
+                };
+                t101
+            };
+            t87
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
         let t115 = -0.5 - t2;
         let t116 = t115 * t115;
         let t117 = t116 * t116;
-        let t118 = -2.5 * t117;
-        let t119 = t118 - t2;
-        let t120 = t115 * t117;
-        let t121 = 3.0 * t120;
-        let t122 = t119 + t121;
-        let t123 = t116 * t117;
-        let t124 = t122 - t123;
-        let t125 = -t124;
-        let t126 = t2 + -0.5;
-        let t127 = t126 * t126;
-        let t128 = t127 * t127;
-        let t129 = -2.5 * t128;
-        let t130 = t2 + t129;
-        let t131 = t126 * t128;
-        let t132 = 3.0 * t131;
-        let t133 = t130 + t132;
-        let t134 = t127 * t128;
-        let t135 = t133 - t134;
-        let c8: bool = t2 <= 1.5;
-        let t136: f32 = if c8 { t135 } else { 1.0 };
-        let c9: bool = t2 <= 0.5;
-        let t137: f32 = if c9 { t2 } else { t136 };
-        let c10: bool = t2 < -0.5;
-        let t138: f32 = if c10 { t125 } else { t137 };
-        let c11: bool = t2 < -1.5;
-        let t139: f32 = if c11 { -1.0 } else { t138 };
+        let t118 = t115 * t117;
+        let t119 = t116 * t117;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t120 = t2 + -0.5;
+        let t121 = t120 * t120;
+        let t122 = t121 * t121;
+        let t123 = t120 * t122;
+        let t124 = t121 * t122;
+        let t125: f32 = if c8 {
+            -1.0
+        } else {
+            let t126: f32 = if c9 {
+                let t127 = -2.5 * t117;
+                let t128 = t127 - t2;
+                let t129 = 3.0 * t118;
+                let t130 = t128 + t129;
+                let t131 = t130 - t119;
+                let t132 = -t131;
+                t132
+            } else {
+                let t133: f32 = if c10 {
+                    t2
+                } else {
+                    let t134: f32 = if c11 {
+                        let t135 = -2.5 * t122;
+                        let t136 = t2 + t135;
+                        let t137 = 3.0 * t123;
+                        let t138 = t136 + t137;
+                        let t139 = t138 - t124;
+                        t139
+                    } else {
+                        1.0
+                    };
+                    t134
+                };
+                t133
+            };
+            t126
+        };
         let t140 = t115 * t116;
-        let t141 = 10.0 * t140;
-        let t142 = -1.0 + t141;
-        let t143 = t115 * t140;
-        let t144 = -4.0 * t143;
-        let t145 = t144 - t117;
-        let t146 = 3.0 * t145;
-        let t147 = t142 + t146;
-        let t148 = -2.0 * t120;
-        let t149 = t116 * t140;
-        let t150 = -4.0 * t149;
-        let t151 = t148 + t150;
-        let t152 = t147 - t151;
-        let t153 = -t152;
-        let t154 = t126 * t127;
-        let t155 = -10.0 * t154;
-        let t156 = 1.0 + t155;
-        let t157 = t126 * t154;
-        let t158 = 4.0 * t157;
-        let t159 = t128 + t158;
-        let t160 = 3.0 * t159;
-        let t161 = t156 + t160;
-        let t162 = 2.0 * t131;
-        let t163 = t127 * t154;
-        let t164 = 4.0 * t163;
-        let t165 = t162 + t164;
-        let t166 = t161 - t165;
-        let t167: f32 = if c8 { t166 } else { 0.0 };
-        let t168: f32 = if c9 { 1.0 } else { t167 };
-        let t169: f32 = if c10 { t153 } else { t168 };
-        let t170: f32 = if c11 { 0.0 } else { t169 };
-        let t171 = -0.51785713 - t0;
-        let t172 = 0.5 * t3;
-        let t173 = 0.125 + t172;
-        let t174 = 0.5 * t4;
-        let t175 = t173 + t174;
-        let t176 = -0.5 * t8;
-        let t177 = t175 + t176;
-        let t178 = 0.5 * t11;
-        let t179 = t177 + t178;
-        let t180 = t5 * t28;
-        let t181 = -0.14285715 * t180;
-        let t182 = t179 + t181;
-        let t183 = t0 * t0;
-        let t184 = 0.5 * t183;
-        let t185 = 0.5 * t14;
-        let t186 = 0.125 + t185;
-        let t187 = 0.5 * t15;
-        let t188 = t186 + t187;
-        let t189 = -0.5 * t19;
-        let t190 = t188 + t189;
-        let t191 = 0.5 * t22;
-        let t192 = t190 + t191;
-        let t193 = t16 * t42;
-        let t194 = -0.14285715 * t193;
-        let t195 = t192 + t194;
-        let t196 = t0 + -0.51785713;
-        let t197: f32 = if c0 { t195 } else { t196 };
-        let t198: f32 = if c1 { t184 } else { t197 };
-        let t199: f32 = if c2 { t182 } else { t198 };
-        let t200: f32 = if c3 { t171 } else { t199 };
-        let t201 = params.k * t200;
-        let t202 = -0.51785713 - t1;
-        let t203 = 0.5 * t59;
-        let t204 = 0.125 + t203;
-        let t205 = 0.5 * t60;
-        let t206 = t204 + t205;
-        let t207 = -0.5 * t64;
-        let t208 = t206 + t207;
-        let t209 = 0.5 * t67;
-        let t210 = t208 + t209;
-        let t211 = t61 * t84;
-        let t212 = -0.14285715 * t211;
-        let t213 = t210 + t212;
-        let t214 = t1 * t1;
-        let t215 = 0.5 * t214;
-        let t216 = 0.5 * t70;
-        let t217 = 0.125 + t216;
-        let t218 = 0.5 * t71;
-        let t219 = t217 + t218;
-        let t220 = -0.5 * t75;
-        let t221 = t219 + t220;
-        let t222 = 0.5 * t78;
-        let t223 = t221 + t222;
-        let t224 = t72 * t98;
-        let t225 = -0.14285715 * t224;
-        let t226 = t223 + t225;
-        let t227 = t1 + -0.51785713;
-        let t228: f32 = if c4 { t226 } else { t227 };
-        let t229: f32 = if c5 { t215 } else { t228 };
-        let t230: f32 = if c6 { t213 } else { t229 };
-        let t231: f32 = if c7 { t202 } else { t230 };
-        let t232 = params.k * t231;
-        let t233 = -0.51785713 - t2;
-        let t234 = 0.5 * t115;
-        let t235 = 0.125 + t234;
-        let t236 = 0.5 * t116;
-        let t237 = t235 + t236;
-        let t238 = -0.5 * t120;
-        let t239 = t237 + t238;
-        let t240 = 0.5 * t123;
-        let t241 = t239 + t240;
-        let t242 = t117 * t140;
-        let t243 = -0.14285715 * t242;
-        let t244 = t241 + t243;
-        let t245 = t2 * t2;
-        let t246 = 0.5 * t245;
-        let t247 = 0.5 * t126;
-        let t248 = 0.125 + t247;
-        let t249 = 0.5 * t127;
-        let t250 = t248 + t249;
-        let t251 = -0.5 * t131;
-        let t252 = t250 + t251;
-        let t253 = 0.5 * t134;
-        let t254 = t252 + t253;
-        let t255 = t128 * t154;
-        let t256 = -0.14285715 * t255;
-        let t257 = t254 + t256;
-        let t258 = t2 + -0.51785713;
-        let t259: f32 = if c8 { t257 } else { t258 };
-        let t260: f32 = if c9 { t246 } else { t259 };
-        let t261: f32 = if c10 { t244 } else { t260 };
-        let t262: f32 = if c11 { t233 } else { t261 };
-        let t263 = params.k * t262;
-        let t264 = params.k * t27;
-        let t265 = t27 * t264;
+        let t141 = t120 * t121;
+        let t142: f32 = if c8 {
+            0.0
+        } else {
+            let t143: f32 = if c9 {
+                let t144 = 10.0 * t140;
+                let t145 = -1.0 + t144;
+                let t146 = t115 * t140;
+                let t147 = -4.0 * t146;
+                let t148 = t147 - t117;
+                let t149 = 3.0 * t148;
+                let t150 = t145 + t149;
+                let t151 = -2.0 * t118;
+                let t152 = t116 * t140;
+                let t153 = -4.0 * t152;
+                let t154 = t151 + t153;
+                let t155 = t150 - t154;
+                let t156 = -t155;
+                t156
+            } else {
+                let t157: f32 = if c10 {
+                    1.0
+                } else {
+                    let t158: f32 = if c11 {
+                        let t159 = -10.0 * t141;
+                        let t160 = 1.0 + t159;
+                        let t161 = t120 * t141;
+                        let t162 = 4.0 * t161;
+                        let t163 = t122 + t162;
+                        let t164 = 3.0 * t163;
+                        let t165 = t160 + t164;
+                        let t166 = 2.0 * t123;
+                        let t167 = t121 * t141;
+                        let t168 = 4.0 * t167;
+                        let t169 = t166 + t168;
+                        let t170 = t165 - t169;
+                        t170
+                    } else {
+                        0.0
+                    };
+                    t158
+                };
+                t157
+            };
+            t143
+        };
+        let t171: f32 = if c0 {
+            let t172 = -0.51785713 - t0;
+            t172
+        } else {
+            let t173: f32 = if c1 {
+                let t174 = 0.5 * t3;
+                let t175 = 0.125 + t174;
+                let t176 = 0.5 * t4;
+                let t177 = t175 + t176;
+                let t178 = -0.5 * t6;
+                let t179 = t177 + t178;
+                let t180 = 0.5 * t7;
+                let t181 = t179 + t180;
+                let t182 = t5 * t28;
+                let t183 = -0.14285715 * t182;
+                let t184 = t181 + t183;
+                t184
+            } else {
+                let t185: f32 = if c2 {
+                    let t186 = t0 * t0;
+                    let t187 = 0.5 * t186;
+                    t187
+                } else {
+                    let t188: f32 = if c3 {
+                        let t189 = 0.5 * t8;
+                        let t190 = 0.125 + t189;
+                        let t191 = 0.5 * t9;
+                        let t192 = t190 + t191;
+                        let t193 = -0.5 * t11;
+                        let t194 = t192 + t193;
+                        let t195 = 0.5 * t12;
+                        let t196 = t194 + t195;
+                        let t197 = t10 * t29;
+                        let t198 = -0.14285715 * t197;
+                        let t199 = t196 + t198;
+                        t199
+                    } else {
+                        let t200 = t0 + -0.51785713;
+                        t200
+                    };
+                    t188
+                };
+                t185
+            };
+            t173
+        };
+        let t201 = params.k * t171;
+        let t202: f32 = if c4 {
+            let t203 = -0.51785713 - t1;
+            t203
+        } else {
+            let t204: f32 = if c5 {
+                let t205 = 0.5 * t59;
+                let t206 = 0.125 + t205;
+                let t207 = 0.5 * t60;
+                let t208 = t206 + t207;
+                let t209 = -0.5 * t62;
+                let t210 = t208 + t209;
+                let t211 = 0.5 * t63;
+                let t212 = t210 + t211;
+                let t213 = t61 * t84;
+                let t214 = -0.14285715 * t213;
+                let t215 = t212 + t214;
+                t215
+            } else {
+                let t216: f32 = if c6 {
+                    let t217 = t1 * t1;
+                    let t218 = 0.5 * t217;
+                    t218
+                } else {
+                    let t219: f32 = if c7 {
+                        let t220 = 0.5 * t64;
+                        let t221 = 0.125 + t220;
+                        let t222 = 0.5 * t65;
+                        let t223 = t221 + t222;
+                        let t224 = -0.5 * t67;
+                        let t225 = t223 + t224;
+                        let t226 = 0.5 * t68;
+                        let t227 = t225 + t226;
+                        let t228 = t66 * t85;
+                        let t229 = -0.14285715 * t228;
+                        let t230 = t227 + t229;
+                        t230
+                    } else {
+                        let t231 = t1 + -0.51785713;
+                        t231
+                    };
+                    t219
+                };
+                t216
+            };
+            t204
+        };
+        let t232 = params.k * t202;
+        let t233: f32 = if c8 {
+            let t234 = -0.51785713 - t2;
+            t234
+        } else {
+            let t235: f32 = if c9 {
+                let t236 = 0.5 * t115;
+                let t237 = 0.125 + t236;
+                let t238 = 0.5 * t116;
+                let t239 = t237 + t238;
+                let t240 = -0.5 * t118;
+                let t241 = t239 + t240;
+                let t242 = 0.5 * t119;
+                let t243 = t241 + t242;
+                let t244 = t117 * t140;
+                let t245 = -0.14285715 * t244;
+                let t246 = t243 + t245;
+                t246
+            } else {
+                let t247: f32 = if c10 {
+                    let t248 = t2 * t2;
+                    let t249 = 0.5 * t248;
+                    t249
+                } else {
+                    let t250: f32 = if c11 {
+                        let t251 = 0.5 * t120;
+                        let t252 = 0.125 + t251;
+                        let t253 = 0.5 * t121;
+                        let t254 = t252 + t253;
+                        let t255 = -0.5 * t123;
+                        let t256 = t254 + t255;
+                        let t257 = 0.5 * t124;
+                        let t258 = t256 + t257;
+                        let t259 = t122 * t141;
+                        let t260 = -0.14285715 * t259;
+                        let t261 = t258 + t260;
+                        t261
+                    } else {
+                        let t262 = t2 + -0.51785713;
+                        t262
+                    };
+                    t250
+                };
+                t247
+            };
+            t235
+        };
+        let t263 = params.k * t233;
+        let t264 = params.k * t13;
+        let t265 = t13 * t264;
         let t266 = -t265;
-        let t267 = params.k * t83;
-        let t268 = t83 * t267;
+        let t267 = params.k * t69;
+        let t268 = t69 * t267;
         let t269 = -t268;
-        let t270 = params.k * t139;
-        let t271 = t139 * t270;
+        let t270 = params.k * t125;
+        let t271 = t125 * t270;
         let t272 = -t271;
         let t273 = params.k_r * params.w;
         let t274 = state.v[0] - p_star[1][0];
+        let c12: bool = t274 < -2.0;
         let t275 = t274 * t274;
         let t276 = t274 * t275;
         let t277 = 4.0 * t276;
-        let t278 = 18.0 * t275;
-        let t279 = t277 + t278;
-        let t280 = 28.0 * t274;
-        let t281 = t279 + t280;
-        let t282 = 15.0 + t281;
-        let t283 = 0.041666668 * t282;
-        let t284 = 1.0 + t274;
-        let t285 = t284 * t284;
-        let t286 = t285 * t285;
-        let t287 = -0.041666668 * t286;
-        let t288 = -1.0 + t274;
-        let t289 = t288 * t288;
-        let t290 = t289 * t289;
-        let t291 = 0.041666668 * t290;
-        let t292 = -18.0 * t275;
-        let t293 = t277 + t292;
-        let t294 = t280 + t293;
-        let t295 = -15.0 + t294;
-        let t296 = 0.041666668 * t295;
-        let c12: bool = t274 <= 2.0;
-        let t297: f32 = if c12 { t291 } else { t296 };
-        let c13: bool = t274 <= 1.0;
-        let t298: f32 = if c13 { 0.0 } else { t297 };
-        let c14: bool = t274 < -1.0;
-        let t299: f32 = if c14 { t287 } else { t298 };
-        let c15: bool = t274 < -2.0;
-        let t300: f32 = if c15 { t283 } else { t299 };
-        let t301 = t274 + t300;
+        let t278 = 28.0 * t274;
+        let c13: bool = t274 < -1.0;
+        let t279 = 1.0 + t274;
+        let t280 = t279 * t279;
+        let c14: bool = t274 <= 1.0;
+        let c15: bool = t274 <= 2.0;
+        let t281 = -1.0 + t274;
+        let t282 = t281 * t281;
+        let t283: f32 = if c12 {
+            let t284 = 18.0 * t275;
+            let t285 = t277 + t284;
+            let t286 = t285 + t278;
+            let t287 = 15.0 + t286;
+            let t288 = 0.041666668 * t287;
+            t288
+        } else {
+            let t289: f32 = if c13 {
+                let t290 = t280 * t280;
+                let t291 = -0.041666668 * t290;
+                t291
+            } else {
+                let t292: f32 = if c14 {
+                    0.0
+                } else {
+                    let t293: f32 = if c15 {
+                        let t294 = t282 * t282;
+                        let t295 = 0.041666668 * t294;
+                        t295
+                    } else {
+                        let t296 = -18.0 * t275;
+                        let t297 = t277 + t296;
+                        let t298 = t278 + t297;
+                        let t299 = -15.0 + t298;
+                        let t300 = 0.041666668 * t299;
+                        t300
+                    };
+                    t293
+                };
+                t292
+            };
+            t289
+        };
+        let t301 = t274 + t283;
         let t302 = 12.0 * t275;
-        let t303 = 36.0 * t274;
-        let t304 = t302 + t303;
-        let t305 = 28.0 + t304;
-        let t306 = 0.041666668 * t305;
-        let t307 = t284 * t285;
-        let t308 = -0.16666667 * t307;
-        let t309 = t288 * t289;
-        let t310 = 0.16666667 * t309;
-        let t311 = -36.0 * t274;
-        let t312 = t302 + t311;
-        let t313 = 28.0 + t312;
-        let t314 = 0.041666668 * t313;
-        let t315: f32 = if c12 { t310 } else { t314 };
-        let t316: f32 = if c13 { 0.0 } else { t315 };
-        let t317: f32 = if c14 { t308 } else { t316 };
-        let t318: f32 = if c15 { t306 } else { t317 };
-        let t319 = 1.0 + t318;
-        let t320 = t27 + t301;
+        let t303: f32 = if c12 {
+            let t304 = 36.0 * t274;
+            let t305 = t302 + t304;
+            let t306 = 28.0 + t305;
+            let t307 = 0.041666668 * t306;
+            t307
+        } else {
+            let t308: f32 = if c13 {
+                let t309 = t279 * t280;
+                let t310 = -0.16666667 * t309;
+                t310
+            } else {
+                let t311: f32 = if c14 {
+                    0.0
+                } else {
+                    let t312: f32 = if c15 {
+                        let t313 = t281 * t282;
+                        let t314 = 0.16666667 * t313;
+                        t314
+                    } else {
+                        let t315 = -36.0 * t274;
+                        let t316 = t302 + t315;
+                        let t317 = 28.0 + t316;
+                        let t318 = 0.041666668 * t317;
+                        t318
+                    };
+                    t312
+                };
+                t311
+            };
+            t308
+        };
+        let t319 = 1.0 + t303;
+        let t320 = t13 + t301;
+        let c16: bool = t320 < -1.5;
+        let c17: bool = t320 < -0.5;
         let t321 = -0.5 - t320;
         let t322 = t321 * t321;
         let t323 = t322 * t322;
-        let t324 = -2.5 * t323;
-        let t325 = t324 - t320;
-        let t326 = t321 * t323;
-        let t327 = 3.0 * t326;
-        let t328 = t325 + t327;
-        let t329 = t322 * t323;
-        let t330 = t328 - t329;
-        let t331 = -t330;
-        let t332 = -0.5 + t320;
-        let t333 = t332 * t332;
-        let t334 = t333 * t333;
-        let t335 = -2.5 * t334;
-        let t336 = t320 + t335;
-        let t337 = t332 * t334;
-        let t338 = 3.0 * t337;
-        let t339 = t336 + t338;
-        let t340 = t333 * t334;
-        let t341 = t339 - t340;
-        let c16: bool = t320 <= 1.5;
-        let t342: f32 = if c16 { t341 } else { 1.0 };
-        let c17: bool = t320 <= 0.5;
-        let t343: f32 = if c17 { t320 } else { t342 };
-        let c18: bool = t320 < -0.5;
-        let t344: f32 = if c18 { t331 } else { t343 };
-        let c19: bool = t320 < -1.5;
-        let t345: f32 = if c19 { -1.0 } else { t344 };
-        let t346 = -t345;
-        let t347 = t27 + t274;
+        let c18: bool = t320 <= 0.5;
+        let c19: bool = t320 <= 1.5;
+        let t324 = -0.5 + t320;
+        let t325 = t324 * t324;
+        let t326 = t325 * t325;
+        let t327: f32 = if c16 {
+            -1.0
+        } else {
+            let t328: f32 = if c17 {
+                let t329 = -2.5 * t323;
+                let t330 = t329 - t320;
+                let t331 = t321 * t323;
+                let t332 = 3.0 * t331;
+                let t333 = t330 + t332;
+                let t334 = t322 * t323;
+                let t335 = t333 - t334;
+                let t336 = -t335;
+                t336
+            } else {
+                let t337: f32 = if c18 {
+                    t320
+                } else {
+                    let t338: f32 = if c19 {
+                        let t339 = -2.5 * t326;
+                        let t340 = t320 + t339;
+                        let t341 = t324 * t326;
+                        let t342 = 3.0 * t341;
+                        let t343 = t340 + t342;
+                        let t344 = t325 * t326;
+                        let t345 = t343 - t344;
+                        t345
+                    } else {
+                        1.0
+                    };
+                    t338
+                };
+                t337
+            };
+            t328
+        };
+        let t346 = -t327;
+        let c20: bool = (t274 >= -1.0) && (c14);
+        let t347 = t13 + t274;
         let t348 = 1.0 / t347;
-        let t349 = t300 * t348;
+        let t349 = t283 * t348;
         let t350 = 1.0 + t349;
         let t351 = 1.0 / t350;
-        let c20: bool = (t274 >= -1.0) && (c13);
         let t352: f32 = if c20 { 1.0 } else { t351 };
         let t353 = params.k * t352;
-        let t354 = t27 * t353;
+        let t354 = t13 * t353;
         let t355 = 1.0 / t319;
         let t356 = t354 * t355;
         let t357 = t346 - t356;
-        let t358 = t58 * t274;
+        let t358 = t30 * t274;
         let t359 = t355 * t358;
         let t360 = t357 - t359;
         let t361 = p_star[2][0] + t360;
         let t362 = state.v[1] - p_star[1][1];
+        let c21: bool = t362 < -2.0;
         let t363 = t362 * t362;
         let t364 = t362 * t363;
         let t365 = 4.0 * t364;
-        let t366 = 18.0 * t363;
-        let t367 = t365 + t366;
-        let t368 = 28.0 * t362;
-        let t369 = t367 + t368;
-        let t370 = 15.0 + t369;
-        let t371 = 0.041666668 * t370;
-        let t372 = 1.0 + t362;
-        let t373 = t372 * t372;
-        let t374 = t373 * t373;
-        let t375 = -0.041666668 * t374;
-        let t376 = -1.0 + t362;
-        let t377 = t376 * t376;
-        let t378 = t377 * t377;
-        let t379 = 0.041666668 * t378;
-        let t380 = -18.0 * t363;
-        let t381 = t365 + t380;
-        let t382 = t368 + t381;
-        let t383 = -15.0 + t382;
-        let t384 = 0.041666668 * t383;
-        let c21: bool = t362 <= 2.0;
-        let t385: f32 = if c21 { t379 } else { t384 };
-        let c22: bool = t362 <= 1.0;
-        let t386: f32 = if c22 { 0.0 } else { t385 };
-        let c23: bool = t362 < -1.0;
-        let t387: f32 = if c23 { t375 } else { t386 };
-        let c24: bool = t362 < -2.0;
-        let t388: f32 = if c24 { t371 } else { t387 };
-        let t389 = t362 + t388;
+        let t366 = 28.0 * t362;
+        let c22: bool = t362 < -1.0;
+        let t367 = 1.0 + t362;
+        let t368 = t367 * t367;
+        let c23: bool = t362 <= 1.0;
+        let c24: bool = t362 <= 2.0;
+        let t369 = -1.0 + t362;
+        let t370 = t369 * t369;
+        let t371: f32 = if c21 {
+            let t372 = 18.0 * t363;
+            let t373 = t365 + t372;
+            let t374 = t373 + t366;
+            let t375 = 15.0 + t374;
+            let t376 = 0.041666668 * t375;
+            t376
+        } else {
+            let t377: f32 = if c22 {
+                let t378 = t368 * t368;
+                let t379 = -0.041666668 * t378;
+                t379
+            } else {
+                let t380: f32 = if c23 {
+                    0.0
+                } else {
+                    let t381: f32 = if c24 {
+                        let t382 = t370 * t370;
+                        let t383 = 0.041666668 * t382;
+                        t383
+                    } else {
+                        let t384 = -18.0 * t363;
+                        let t385 = t365 + t384;
+                        let t386 = t366 + t385;
+                        let t387 = -15.0 + t386;
+                        let t388 = 0.041666668 * t387;
+                        t388
+                    };
+                    t381
+                };
+                t380
+            };
+            t377
+        };
+        let t389 = t362 + t371;
         let t390 = 12.0 * t363;
-        let t391 = 36.0 * t362;
-        let t392 = t390 + t391;
-        let t393 = 28.0 + t392;
-        let t394 = 0.041666668 * t393;
-        let t395 = t372 * t373;
-        let t396 = -0.16666667 * t395;
-        let t397 = t376 * t377;
-        let t398 = 0.16666667 * t397;
-        let t399 = -36.0 * t362;
-        let t400 = t390 + t399;
-        let t401 = 28.0 + t400;
-        let t402 = 0.041666668 * t401;
-        let t403: f32 = if c21 { t398 } else { t402 };
-        let t404: f32 = if c22 { 0.0 } else { t403 };
-        let t405: f32 = if c23 { t396 } else { t404 };
-        let t406: f32 = if c24 { t394 } else { t405 };
-        let t407 = 1.0 + t406;
-        let t408 = t83 + t389;
+        let t391: f32 = if c21 {
+            let t392 = 36.0 * t362;
+            let t393 = t390 + t392;
+            let t394 = 28.0 + t393;
+            let t395 = 0.041666668 * t394;
+            t395
+        } else {
+            let t396: f32 = if c22 {
+                let t397 = t367 * t368;
+                let t398 = -0.16666667 * t397;
+                t398
+            } else {
+                let t399: f32 = if c23 {
+                    0.0
+                } else {
+                    let t400: f32 = if c24 {
+                        let t401 = t369 * t370;
+                        let t402 = 0.16666667 * t401;
+                        t402
+                    } else {
+                        let t403 = -36.0 * t362;
+                        let t404 = t390 + t403;
+                        let t405 = 28.0 + t404;
+                        let t406 = 0.041666668 * t405;
+                        t406
+                    };
+                    t400
+                };
+                t399
+            };
+            t396
+        };
+        let t407 = 1.0 + t391;
+        let t408 = t69 + t389;
+        let c25: bool = t408 < -1.5;
+        let c26: bool = t408 < -0.5;
         let t409 = -0.5 - t408;
         let t410 = t409 * t409;
         let t411 = t410 * t410;
-        let t412 = -2.5 * t411;
-        let t413 = t412 - t408;
-        let t414 = t409 * t411;
-        let t415 = 3.0 * t414;
-        let t416 = t413 + t415;
-        let t417 = t410 * t411;
-        let t418 = t416 - t417;
-        let t419 = -t418;
-        let t420 = -0.5 + t408;
-        let t421 = t420 * t420;
-        let t422 = t421 * t421;
-        let t423 = -2.5 * t422;
-        let t424 = t408 + t423;
-        let t425 = t420 * t422;
-        let t426 = 3.0 * t425;
-        let t427 = t424 + t426;
-        let t428 = t421 * t422;
-        let t429 = t427 - t428;
-        let c25: bool = t408 <= 1.5;
-        let t430: f32 = if c25 { t429 } else { 1.0 };
-        let c26: bool = t408 <= 0.5;
-        let t431: f32 = if c26 { t408 } else { t430 };
-        let c27: bool = t408 < -0.5;
-        let t432: f32 = if c27 { t419 } else { t431 };
-        let c28: bool = t408 < -1.5;
-        let t433: f32 = if c28 { -1.0 } else { t432 };
-        let t434 = -t433;
-        let t435 = t83 + t362;
+        let c27: bool = t408 <= 0.5;
+        let c28: bool = t408 <= 1.5;
+        let t412 = -0.5 + t408;
+        let t413 = t412 * t412;
+        let t414 = t413 * t413;
+        let t415: f32 = if c25 {
+            -1.0
+        } else {
+            let t416: f32 = if c26 {
+                let t417 = -2.5 * t411;
+                let t418 = t417 - t408;
+                let t419 = t409 * t411;
+                let t420 = 3.0 * t419;
+                let t421 = t418 + t420;
+                let t422 = t410 * t411;
+                let t423 = t421 - t422;
+                let t424 = -t423;
+                t424
+            } else {
+                let t425: f32 = if c27 {
+                    t408
+                } else {
+                    let t426: f32 = if c28 {
+                        let t427 = -2.5 * t414;
+                        let t428 = t408 + t427;
+                        let t429 = t412 * t414;
+                        let t430 = 3.0 * t429;
+                        let t431 = t428 + t430;
+                        let t432 = t413 * t414;
+                        let t433 = t431 - t432;
+                        t433
+                    } else {
+                        1.0
+                    };
+                    t426
+                };
+                t425
+            };
+            t416
+        };
+        let t434 = -t415;
+        let c29: bool = (t362 >= -1.0) && (c23);
+        let t435 = t69 + t362;
         let t436 = 1.0 / t435;
-        let t437 = t388 * t436;
+        let t437 = t371 * t436;
         let t438 = 1.0 + t437;
         let t439 = 1.0 / t438;
-        let c29: bool = (t362 >= -1.0) && (c22);
         let t440: f32 = if c29 { 1.0 } else { t439 };
         let t441 = params.k * t440;
-        let t442 = t83 * t441;
+        let t442 = t69 * t441;
         let t443 = 1.0 / t407;
         let t444 = t442 * t443;
         let t445 = t434 - t444;
-        let t446 = t114 * t362;
+        let t446 = t86 * t362;
         let t447 = t443 * t446;
         let t448 = t445 - t447;
         let t449 = p_star[2][1] + t448;
         let t450 = state.v[2] - p_star[1][2];
+        let c30: bool = t450 < -2.0;
         let t451 = t450 * t450;
         let t452 = t450 * t451;
         let t453 = 4.0 * t452;
-        let t454 = 18.0 * t451;
-        let t455 = t453 + t454;
-        let t456 = 28.0 * t450;
-        let t457 = t455 + t456;
-        let t458 = 15.0 + t457;
-        let t459 = 0.041666668 * t458;
-        let t460 = 1.0 + t450;
-        let t461 = t460 * t460;
-        let t462 = t461 * t461;
-        let t463 = -0.041666668 * t462;
-        let t464 = -1.0 + t450;
-        let t465 = t464 * t464;
-        let t466 = t465 * t465;
-        let t467 = 0.041666668 * t466;
-        let t468 = -18.0 * t451;
-        let t469 = t453 + t468;
-        let t470 = t456 + t469;
-        let t471 = -15.0 + t470;
-        let t472 = 0.041666668 * t471;
-        let c30: bool = t450 <= 2.0;
-        let t473: f32 = if c30 { t467 } else { t472 };
-        let c31: bool = t450 <= 1.0;
-        let t474: f32 = if c31 { 0.0 } else { t473 };
-        let c32: bool = t450 < -1.0;
-        let t475: f32 = if c32 { t463 } else { t474 };
-        let c33: bool = t450 < -2.0;
-        let t476: f32 = if c33 { t459 } else { t475 };
-        let t477 = t450 + t476;
+        let t454 = 28.0 * t450;
+        let c31: bool = t450 < -1.0;
+        let t455 = 1.0 + t450;
+        let t456 = t455 * t455;
+        let c32: bool = t450 <= 1.0;
+        let c33: bool = t450 <= 2.0;
+        let t457 = -1.0 + t450;
+        let t458 = t457 * t457;
+        let t459: f32 = if c30 {
+            let t460 = 18.0 * t451;
+            let t461 = t453 + t460;
+            let t462 = t461 + t454;
+            let t463 = 15.0 + t462;
+            let t464 = 0.041666668 * t463;
+            t464
+        } else {
+            let t465: f32 = if c31 {
+                let t466 = t456 * t456;
+                let t467 = -0.041666668 * t466;
+                t467
+            } else {
+                let t468: f32 = if c32 {
+                    0.0
+                } else {
+                    let t469: f32 = if c33 {
+                        let t470 = t458 * t458;
+                        let t471 = 0.041666668 * t470;
+                        t471
+                    } else {
+                        let t472 = -18.0 * t451;
+                        let t473 = t453 + t472;
+                        let t474 = t454 + t473;
+                        let t475 = -15.0 + t474;
+                        let t476 = 0.041666668 * t475;
+                        t476
+                    };
+                    t469
+                };
+                t468
+            };
+            t465
+        };
+        let t477 = t450 + t459;
         let t478 = 12.0 * t451;
-        let t479 = 36.0 * t450;
-        let t480 = t478 + t479;
-        let t481 = 28.0 + t480;
-        let t482 = 0.041666668 * t481;
-        let t483 = t460 * t461;
-        let t484 = -0.16666667 * t483;
-        let t485 = t464 * t465;
-        let t486 = 0.16666667 * t485;
-        let t487 = -36.0 * t450;
-        let t488 = t478 + t487;
-        let t489 = 28.0 + t488;
-        let t490 = 0.041666668 * t489;
-        let t491: f32 = if c30 { t486 } else { t490 };
-        let t492: f32 = if c31 { 0.0 } else { t491 };
-        let t493: f32 = if c32 { t484 } else { t492 };
-        let t494: f32 = if c33 { t482 } else { t493 };
-        let t495 = 1.0 + t494;
-        let t496 = t139 + t477;
+        let t479: f32 = if c30 {
+            let t480 = 36.0 * t450;
+            let t481 = t478 + t480;
+            let t482 = 28.0 + t481;
+            let t483 = 0.041666668 * t482;
+            t483
+        } else {
+            let t484: f32 = if c31 {
+                let t485 = t455 * t456;
+                let t486 = -0.16666667 * t485;
+                t486
+            } else {
+                let t487: f32 = if c32 {
+                    0.0
+                } else {
+                    let t488: f32 = if c33 {
+                        let t489 = t457 * t458;
+                        let t490 = 0.16666667 * t489;
+                        t490
+                    } else {
+                        let t491 = -36.0 * t450;
+                        let t492 = t478 + t491;
+                        let t493 = 28.0 + t492;
+                        let t494 = 0.041666668 * t493;
+                        t494
+                    };
+                    t488
+                };
+                t487
+            };
+            t484
+        };
+        let t495 = 1.0 + t479;
+        let t496 = t125 + t477;
+        let c34: bool = t496 < -1.5;
+        let c35: bool = t496 < -0.5;
         let t497 = -0.5 - t496;
         let t498 = t497 * t497;
         let t499 = t498 * t498;
-        let t500 = -2.5 * t499;
-        let t501 = t500 - t496;
-        let t502 = t497 * t499;
-        let t503 = 3.0 * t502;
-        let t504 = t501 + t503;
-        let t505 = t498 * t499;
-        let t506 = t504 - t505;
-        let t507 = -t506;
-        let t508 = -0.5 + t496;
-        let t509 = t508 * t508;
-        let t510 = t509 * t509;
-        let t511 = -2.5 * t510;
-        let t512 = t496 + t511;
-        let t513 = t508 * t510;
-        let t514 = 3.0 * t513;
-        let t515 = t512 + t514;
-        let t516 = t509 * t510;
-        let t517 = t515 - t516;
-        let c34: bool = t496 <= 1.5;
-        let t518: f32 = if c34 { t517 } else { 1.0 };
-        let c35: bool = t496 <= 0.5;
-        let t519: f32 = if c35 { t496 } else { t518 };
-        let c36: bool = t496 < -0.5;
-        let t520: f32 = if c36 { t507 } else { t519 };
-        let c37: bool = t496 < -1.5;
-        let t521: f32 = if c37 { -1.0 } else { t520 };
-        let t522 = -t521;
-        let t523 = t139 + t450;
+        let c36: bool = t496 <= 0.5;
+        let c37: bool = t496 <= 1.5;
+        let t500 = -0.5 + t496;
+        let t501 = t500 * t500;
+        let t502 = t501 * t501;
+        let t503: f32 = if c34 {
+            -1.0
+        } else {
+            let t504: f32 = if c35 {
+                let t505 = -2.5 * t499;
+                let t506 = t505 - t496;
+                let t507 = t497 * t499;
+                let t508 = 3.0 * t507;
+                let t509 = t506 + t508;
+                let t510 = t498 * t499;
+                let t511 = t509 - t510;
+                let t512 = -t511;
+                t512
+            } else {
+                let t513: f32 = if c36 {
+                    t496
+                } else {
+                    let t514: f32 = if c37 {
+                        let t515 = -2.5 * t502;
+                        let t516 = t496 + t515;
+                        let t517 = t500 * t502;
+                        let t518 = 3.0 * t517;
+                        let t519 = t516 + t518;
+                        let t520 = t501 * t502;
+                        let t521 = t519 - t520;
+                        t521
+                    } else {
+                        1.0
+                    };
+                    t514
+                };
+                t513
+            };
+            t504
+        };
+        let t522 = -t503;
+        let c38: bool = (t450 >= -1.0) && (c32);
+        let t523 = t125 + t450;
         let t524 = 1.0 / t523;
-        let t525 = t476 * t524;
+        let t525 = t459 * t524;
         let t526 = 1.0 + t525;
         let t527 = 1.0 / t526;
-        let c38: bool = (t450 >= -1.0) && (c31);
         let t528: f32 = if c38 { 1.0 } else { t527 };
         let t529 = params.k * t528;
-        let t530 = t139 * t529;
+        let t530 = t125 * t529;
         let t531 = 1.0 / t495;
         let t532 = t530 * t531;
         let t533 = t522 - t532;
-        let t534 = t170 * t450;
+        let t534 = t142 * t450;
         let t535 = t531 * t534;
         let t536 = t533 - t535;
         let t537 = params.g + t536;
@@ -6413,843 +8873,1143 @@ pub mod bounded_c3 {
         let t551 = t361 * t550;
         let t552 = t449 * t550;
         let t553 = t538 * t550;
-        let t554 = -t274;
-        let t555 = t3 * t274;
-        let t556 = t4 * t555;
-        let t557 = 10.0 * t556;
-        let t558 = t557 - t274;
-        let t559 = t5 * t274;
-        let t560 = t3 * t556;
-        let t561 = -4.0 * t560;
-        let t562 = t561 - t559;
-        let t563 = 3.0 * t562;
-        let t564 = t558 + t563;
-        let t565 = t5 * t555;
-        let t566 = -2.0 * t565;
-        let t567 = t4 * t556;
-        let t568 = -4.0 * t567;
-        let t569 = t566 + t568;
-        let t570 = t564 - t569;
-        let t571 = -t570;
-        let t572 = t14 * t274;
-        let t573 = t15 * t572;
+        let t554 = t3 * t274;
+        let t555 = t4 * t554;
+        let t556 = t5 * t274;
+        let t557 = t3 * t555;
+        let t558 = -4.0 * t557;
+        let t559 = t558 - t556;
+        let t560 = t5 * t554;
+        let t561 = -2.0 * t560;
+        let t562 = t4 * t555;
+        let t563 = -4.0 * t562;
+        let t564 = t561 + t563;
+        let t565 = t8 * t274;
+        let t566 = t9 * t565;
+        let t567 = t10 * t274;
+        let t568 = t8 * t566;
+        let t569 = 4.0 * t568;
+        let t570 = t567 + t569;
+        let t571 = t10 * t565;
+        let t572 = 2.0 * t571;
+        let t573 = t9 * t566;
         let t574 = 4.0 * t573;
-        let t575 = -10.0 * t573;
-        let t576 = t274 + t575;
-        let t577 = t16 * t274;
-        let t578 = t14 * t573;
-        let t579 = 4.0 * t578;
-        let t580 = t577 + t579;
-        let t581 = 3.0 * t580;
-        let t582 = t576 + t581;
-        let t583 = t16 * t572;
-        let t584 = 2.0 * t583;
-        let t585 = t15 * t573;
-        let t586 = 4.0 * t585;
-        let t587 = t584 + t586;
-        let t588 = t582 - t587;
-        let t589: f32 = if c0 { t588 } else { 0.0 };
-        let t590: f32 = if c1 { t274 } else { t589 };
-        let t591: f32 = if c2 { t571 } else { t590 };
-        let t592: f32 = if c3 { 0.0 } else { t591 };
-        let t593 = t4 * t274;
-        let t594 = t3 * t555;
-        let t595 = -2.0 * t594;
-        let t596 = t595 - t593;
-        let t597 = 10.0 * t596;
-        let t598 = 4.0 * t556;
-        let t599 = t28 * t274;
-        let t600 = t3 * t596;
-        let t601 = t600 - t599;
-        let t602 = -4.0 * t601;
-        let t603 = t598 + t602;
-        let t604 = 3.0 * t603;
-        let t605 = t597 + t604;
-        let t606 = -2.0 * t562;
-        let t607 = t28 * t555;
-        let t608 = -2.0 * t607;
-        let t609 = t4 * t596;
-        let t610 = t608 + t609;
-        let t611 = -4.0 * t610;
-        let t612 = t606 + t611;
-        let t613 = t605 - t612;
-        let t614 = -t613;
-        let t615 = t15 * t274;
-        let t616 = t14 * t572;
-        let t617 = 2.0 * t616;
-        let t618 = t615 + t617;
-        let t619 = -10.0 * t618;
-        let t620 = t42 * t274;
-        let t621 = t14 * t618;
-        let t622 = t620 + t621;
-        let t623 = 4.0 * t622;
-        let t624 = t574 + t623;
-        let t625 = 3.0 * t624;
-        let t626 = t619 + t625;
-        let t627 = 2.0 * t580;
-        let t628 = t42 * t572;
-        let t629 = 2.0 * t628;
-        let t630 = t15 * t618;
-        let t631 = t629 + t630;
-        let t632 = 4.0 * t631;
-        let t633 = t627 + t632;
-        let t634 = t626 - t633;
-        let t635: f32 = if c0 { t634 } else { 0.0 };
-        let t636: f32 = if c1 { 0.0 } else { t635 };
-        let t637: f32 = if c2 { t614 } else { t636 };
-        let t638: f32 = if c3 { 0.0 } else { t637 };
-        let t639 = t348 * t348;
-        let t640 = t351 * t351;
-        let t641 = t353 * t592;
-        let t642 = t355 * t355;
-        let t643 = t274 * t638;
-        let t644 = state.rot[2] * t543;
-        let t645 = t644 - p_star[2][0];
-        let t646 = t274 * t645;
-        let t647 = t275 * t645;
-        let t648 = t274 * t646;
-        let t649 = 2.0 * t648;
-        let t650 = t647 + t649;
-        let t651 = 4.0 * t650;
-        let t652 = 36.0 * t646;
-        let t653 = t651 + t652;
-        let t654 = 28.0 * t645;
-        let t655 = t653 + t654;
-        let t656 = 0.041666668 * t655;
-        let t657 = t284 * t645;
-        let t658 = t285 * t657;
-        let t659 = -0.16666667 * t658;
-        let t660 = t288 * t645;
-        let t661 = t289 * t660;
-        let t662 = 0.16666667 * t661;
-        let t663 = -36.0 * t646;
-        let t664 = t651 + t663;
-        let t665 = t654 + t664;
-        let t666 = 0.041666668 * t665;
-        let t667: f32 = if c12 { t662 } else { t666 };
-        let t668: f32 = if c13 { 0.0 } else { t667 };
-        let t669: f32 = if c14 { t659 } else { t668 };
-        let t670: f32 = if c15 { t656 } else { t669 };
-        let t671 = t645 + t670;
-        let t672 = 24.0 * t646;
-        let t673 = 36.0 * t645;
-        let t674 = t672 + t673;
-        let t675 = 0.041666668 * t674;
-        let t676 = t285 * t645;
-        let t677 = t284 * t657;
-        let t678 = 2.0 * t677;
-        let t679 = t676 + t678;
-        let t680 = -0.16666667 * t679;
-        let t681 = t289 * t645;
-        let t682 = t288 * t660;
-        let t683 = 2.0 * t682;
-        let t684 = t681 + t683;
-        let t685 = 0.16666667 * t684;
-        let t686 = -36.0 * t645;
-        let t687 = t672 + t686;
-        let t688 = 0.041666668 * t687;
-        let t689: f32 = if c12 { t685 } else { t688 };
-        let t690: f32 = if c13 { 0.0 } else { t689 };
-        let t691: f32 = if c14 { t680 } else { t690 };
-        let t692: f32 = if c15 { t675 } else { t691 };
-        let t693 = t592 + t671;
-        let t694 = t321 * t693;
-        let t695 = t322 * t694;
-        let t696 = 10.0 * t695;
-        let t697 = t696 - t693;
-        let t698 = t323 * t693;
-        let t699 = t321 * t695;
-        let t700 = -4.0 * t699;
-        let t701 = t700 - t698;
-        let t702 = 3.0 * t701;
-        let t703 = t697 + t702;
-        let t704 = t323 * t694;
-        let t705 = -2.0 * t704;
-        let t706 = t322 * t695;
-        let t707 = -4.0 * t706;
-        let t708 = t705 + t707;
-        let t709 = t703 - t708;
-        let t710 = -t709;
-        let t711 = t332 * t693;
-        let t712 = t333 * t711;
-        let t713 = -10.0 * t712;
-        let t714 = t693 + t713;
-        let t715 = t334 * t693;
-        let t716 = t332 * t712;
-        let t717 = 4.0 * t716;
-        let t718 = t715 + t717;
-        let t719 = 3.0 * t718;
-        let t720 = t714 + t719;
-        let t721 = t334 * t711;
-        let t722 = 2.0 * t721;
-        let t723 = t333 * t712;
-        let t724 = 4.0 * t723;
-        let t725 = t722 + t724;
-        let t726 = t720 - t725;
-        let t727: f32 = if c16 { t726 } else { 0.0 };
-        let t728: f32 = if c17 { t693 } else { t727 };
-        let t729: f32 = if c18 { t710 } else { t728 };
-        let t730: f32 = if c19 { 0.0 } else { t729 };
-        let t731 = -t730;
-        let t732 = t592 + t645;
-        let t733 = t639 * t732;
-        let t734 = t348 * t670;
-        let t735 = t300 * t733;
-        let t736 = t734 - t735;
-        let t737 = t640 * t736;
-        let t738 = -t737;
-        let t739: f32 = if c20 { 0.0 } else { t738 };
-        let t740 = params.k * t739;
-        let t741 = t27 * t740;
-        let t742 = t641 + t741;
-        let t743 = t642 * t692;
-        let t744 = t355 * t742;
-        let t745 = t354 * t743;
-        let t746 = t744 - t745;
-        let t747 = t731 - t746;
-        let t748 = t58 * t645;
-        let t749 = t643 + t748;
-        let t750 = t358 * t743;
-        let t751 = t355 * t749;
-        let t752 = t751 - t750;
-        let t753 = t747 - t752;
-        let t754 = p_star[3][0] + t753;
-        let t755 = -t362;
-        let t756 = t59 * t362;
-        let t757 = t60 * t756;
-        let t758 = 10.0 * t757;
-        let t759 = t758 - t362;
-        let t760 = t61 * t362;
-        let t761 = t59 * t757;
-        let t762 = -4.0 * t761;
-        let t763 = t762 - t760;
-        let t764 = 3.0 * t763;
-        let t765 = t759 + t764;
-        let t766 = t61 * t756;
-        let t767 = -2.0 * t766;
-        let t768 = t60 * t757;
-        let t769 = -4.0 * t768;
+        let t575 = t572 + t574;
+        let t576: f32 = if c0 {
+            0.0
+        } else {
+            let t577: f32 = if c1 {
+                let t578 = 10.0 * t555;
+                let t579 = t578 - t274;
+                let t580 = 3.0 * t559;
+                let t581 = t579 + t580;
+                let t582 = t581 - t564;
+                let t583 = -t582;
+                t583
+            } else {
+                let t584: f32 = if c2 {
+                    t274
+                } else {
+                    let t585: f32 = if c3 {
+                        let t586 = -10.0 * t566;
+                        let t587 = t274 + t586;
+                        let t588 = 3.0 * t570;
+                        let t589 = t587 + t588;
+                        let t590 = t589 - t575;
+                        t590
+                    } else {
+                        0.0
+                    };
+                    t585
+                };
+                t584
+            };
+            t577
+        };
+        let t591 = t4 * t274;
+        let t592 = t3 * t554;
+        let t593 = -2.0 * t592;
+        let t594 = t593 - t591;
+        let t595 = t9 * t274;
+        let t596 = t8 * t565;
+        let t597 = 2.0 * t596;
+        let t598 = t595 + t597;
+        let t599: f32 = if c0 {
+            0.0
+        } else {
+            let t600: f32 = if c1 {
+                let t601 = 10.0 * t594;
+                let t602 = 4.0 * t555;
+                let t603 = t28 * t274;
+                let t604 = t3 * t594;
+                let t605 = t604 - t603;
+                let t606 = -4.0 * t605;
+                let t607 = t602 + t606;
+                let t608 = 3.0 * t607;
+                let t609 = t601 + t608;
+                let t610 = -2.0 * t559;
+                let t611 = t28 * t554;
+                let t612 = -2.0 * t611;
+                let t613 = t4 * t594;
+                let t614 = t612 + t613;
+                let t615 = -4.0 * t614;
+                let t616 = t610 + t615;
+                let t617 = t609 - t616;
+                let t618 = -t617;
+                t618
+            } else {
+                let t619: f32 = if c2 {
+                    0.0
+                } else {
+                    let t620: f32 = if c3 {
+                        let t621 = 4.0 * t566;
+                        let t622 = -10.0 * t598;
+                        let t623 = t29 * t274;
+                        let t624 = t8 * t598;
+                        let t625 = t623 + t624;
+                        let t626 = 4.0 * t625;
+                        let t627 = t621 + t626;
+                        let t628 = 3.0 * t627;
+                        let t629 = t622 + t628;
+                        let t630 = 2.0 * t570;
+                        let t631 = t29 * t565;
+                        let t632 = 2.0 * t631;
+                        let t633 = t9 * t598;
+                        let t634 = t632 + t633;
+                        let t635 = 4.0 * t634;
+                        let t636 = t630 + t635;
+                        let t637 = t629 - t636;
+                        t637
+                    } else {
+                        0.0
+                    };
+                    t620
+                };
+                t619
+            };
+            t600
+        };
+        let t638 = t353 * t576;
+        let t639 = t355 * t355;
+        let t640 = t274 * t599;
+        let t641 = state.rot[2] * t543;
+        let t642 = t641 - p_star[2][0];
+        let t643 = t274 * t642;
+        let t644 = t275 * t642;
+        let t645 = t274 * t643;
+        let t646 = 2.0 * t645;
+        let t647 = t644 + t646;
+        let t648 = 4.0 * t647;
+        let t649 = 28.0 * t642;
+        let t650 = t279 * t642;
+        let t651 = t281 * t642;
+        let t652: f32 = if c12 {
+            let t653 = 36.0 * t643;
+            let t654 = t648 + t653;
+            let t655 = t654 + t649;
+            let t656 = 0.041666668 * t655;
+            t656
+        } else {
+            let t657: f32 = if c13 {
+                let t658 = t280 * t650;
+                let t659 = -0.16666667 * t658;
+                t659
+            } else {
+                let t660: f32 = if c14 {
+                    0.0
+                } else {
+                    let t661: f32 = if c15 {
+                        let t662 = t282 * t651;
+                        let t663 = 0.16666667 * t662;
+                        t663
+                    } else {
+                        let t664 = -36.0 * t643;
+                        let t665 = t648 + t664;
+                        let t666 = t649 + t665;
+                        let t667 = 0.041666668 * t666;
+                        t667
+                    };
+                    t661
+                };
+                t660
+            };
+            t657
+        };
+        let t668 = t642 + t652;
+        let t669 = 24.0 * t643;
+        let t670: f32 = if c12 {
+            let t671 = 36.0 * t642;
+            let t672 = t669 + t671;
+            let t673 = 0.041666668 * t672;
+            t673
+        } else {
+            let t674: f32 = if c13 {
+                let t675 = t280 * t642;
+                let t676 = t279 * t650;
+                let t677 = 2.0 * t676;
+                let t678 = t675 + t677;
+                let t679 = -0.16666667 * t678;
+                t679
+            } else {
+                let t680: f32 = if c14 {
+                    0.0
+                } else {
+                    let t681: f32 = if c15 {
+                        let t682 = t282 * t642;
+                        let t683 = t281 * t651;
+                        let t684 = 2.0 * t683;
+                        let t685 = t682 + t684;
+                        let t686 = 0.16666667 * t685;
+                        t686
+                    } else {
+                        let t687 = -36.0 * t642;
+                        let t688 = t669 + t687;
+                        let t689 = 0.041666668 * t688;
+                        t689
+                    };
+                    t681
+                };
+                t680
+            };
+            t674
+        };
+        let t690 = t576 + t668;
+        let t691: f32 = if c16 {
+            0.0
+        } else {
+            let t692: f32 = if c17 {
+                let t693 = t321 * t690;
+                let t694 = t322 * t693;
+                let t695 = 10.0 * t694;
+                let t696 = t695 - t690;
+                let t697 = t323 * t690;
+                let t698 = t321 * t694;
+                let t699 = -4.0 * t698;
+                let t700 = t699 - t697;
+                let t701 = 3.0 * t700;
+                let t702 = t696 + t701;
+                let t703 = t323 * t693;
+                let t704 = -2.0 * t703;
+                let t705 = t322 * t694;
+                let t706 = -4.0 * t705;
+                let t707 = t704 + t706;
+                let t708 = t702 - t707;
+                let t709 = -t708;
+                t709
+            } else {
+                let t710: f32 = if c18 {
+                    t690
+                } else {
+                    let t711: f32 = if c19 {
+                        let t712 = t324 * t690;
+                        let t713 = t325 * t712;
+                        let t714 = -10.0 * t713;
+                        let t715 = t690 + t714;
+                        let t716 = t326 * t690;
+                        let t717 = t324 * t713;
+                        let t718 = 4.0 * t717;
+                        let t719 = t716 + t718;
+                        let t720 = 3.0 * t719;
+                        let t721 = t715 + t720;
+                        let t722 = t326 * t712;
+                        let t723 = 2.0 * t722;
+                        let t724 = t325 * t713;
+                        let t725 = 4.0 * t724;
+                        let t726 = t723 + t725;
+                        let t727 = t721 - t726;
+                        t727
+                    } else {
+                        0.0
+                    };
+                    t711
+                };
+                t710
+            };
+            t692
+        };
+        let t728 = -t691;
+        let t729: f32 = if c20 {
+            0.0
+        } else {
+            let t730 = t348 * t348;
+            let t731 = t351 * t351;
+            let t732 = t576 + t642;
+            let t733 = t730 * t732;
+            let t734 = t348 * t652;
+            let t735 = t283 * t733;
+            let t736 = t734 - t735;
+            let t737 = t731 * t736;
+            let t738 = -t737;
+            t738
+        };
+        let t739 = params.k * t729;
+        let t740 = t13 * t739;
+        let t741 = t638 + t740;
+        let t742 = t639 * t670;
+        let t743 = t355 * t741;
+        let t744 = t354 * t742;
+        let t745 = t743 - t744;
+        let t746 = t728 - t745;
+        let t747 = t30 * t642;
+        let t748 = t640 + t747;
+        let t749 = t358 * t742;
+        let t750 = t355 * t748;
+        let t751 = t750 - t749;
+        let t752 = t746 - t751;
+        let t753 = p_star[3][0] + t752;
+        let t754 = t59 * t362;
+        let t755 = t60 * t754;
+        let t756 = t61 * t362;
+        let t757 = t59 * t755;
+        let t758 = -4.0 * t757;
+        let t759 = t758 - t756;
+        let t760 = t61 * t754;
+        let t761 = -2.0 * t760;
+        let t762 = t60 * t755;
+        let t763 = -4.0 * t762;
+        let t764 = t761 + t763;
+        let t765 = t64 * t362;
+        let t766 = t65 * t765;
+        let t767 = t66 * t362;
+        let t768 = t64 * t766;
+        let t769 = 4.0 * t768;
         let t770 = t767 + t769;
-        let t771 = t765 - t770;
-        let t772 = -t771;
-        let t773 = t70 * t362;
-        let t774 = t71 * t773;
-        let t775 = 4.0 * t774;
-        let t776 = -10.0 * t774;
-        let t777 = t362 + t776;
-        let t778 = t72 * t362;
-        let t779 = t70 * t774;
-        let t780 = 4.0 * t779;
-        let t781 = t778 + t780;
-        let t782 = 3.0 * t781;
-        let t783 = t777 + t782;
-        let t784 = t72 * t773;
-        let t785 = 2.0 * t784;
-        let t786 = t71 * t774;
-        let t787 = 4.0 * t786;
-        let t788 = t785 + t787;
-        let t789 = t783 - t788;
-        let t790: f32 = if c4 { t789 } else { 0.0 };
-        let t791: f32 = if c5 { t362 } else { t790 };
-        let t792: f32 = if c6 { t772 } else { t791 };
-        let t793: f32 = if c7 { 0.0 } else { t792 };
-        let t794 = t60 * t362;
-        let t795 = t59 * t756;
-        let t796 = -2.0 * t795;
-        let t797 = t796 - t794;
-        let t798 = 10.0 * t797;
-        let t799 = 4.0 * t757;
-        let t800 = t84 * t362;
-        let t801 = t59 * t797;
-        let t802 = t801 - t800;
-        let t803 = -4.0 * t802;
-        let t804 = t799 + t803;
-        let t805 = 3.0 * t804;
-        let t806 = t798 + t805;
-        let t807 = -2.0 * t763;
-        let t808 = t84 * t756;
-        let t809 = -2.0 * t808;
-        let t810 = t60 * t797;
-        let t811 = t809 + t810;
-        let t812 = -4.0 * t811;
-        let t813 = t807 + t812;
-        let t814 = t806 - t813;
-        let t815 = -t814;
-        let t816 = t71 * t362;
-        let t817 = t70 * t773;
-        let t818 = 2.0 * t817;
-        let t819 = t816 + t818;
-        let t820 = -10.0 * t819;
-        let t821 = t98 * t362;
-        let t822 = t70 * t819;
-        let t823 = t821 + t822;
-        let t824 = 4.0 * t823;
-        let t825 = t775 + t824;
-        let t826 = 3.0 * t825;
-        let t827 = t820 + t826;
-        let t828 = 2.0 * t781;
-        let t829 = t98 * t773;
-        let t830 = 2.0 * t829;
-        let t831 = t71 * t819;
-        let t832 = t830 + t831;
-        let t833 = 4.0 * t832;
-        let t834 = t828 + t833;
-        let t835 = t827 - t834;
-        let t836: f32 = if c4 { t835 } else { 0.0 };
-        let t837: f32 = if c5 { 0.0 } else { t836 };
-        let t838: f32 = if c6 { t815 } else { t837 };
-        let t839: f32 = if c7 { 0.0 } else { t838 };
-        let t840 = t436 * t436;
-        let t841 = t439 * t439;
-        let t842 = t441 * t793;
-        let t843 = t443 * t443;
-        let t844 = t362 * t839;
-        let t845 = state.rot[5] * t543;
-        let t846 = t845 - p_star[2][1];
-        let t847 = t362 * t846;
-        let t848 = t363 * t846;
-        let t849 = t362 * t847;
-        let t850 = 2.0 * t849;
-        let t851 = t848 + t850;
-        let t852 = 4.0 * t851;
-        let t853 = 36.0 * t847;
-        let t854 = t852 + t853;
-        let t855 = 28.0 * t846;
-        let t856 = t854 + t855;
-        let t857 = 0.041666668 * t856;
-        let t858 = t372 * t846;
-        let t859 = t373 * t858;
-        let t860 = -0.16666667 * t859;
-        let t861 = t376 * t846;
-        let t862 = t377 * t861;
-        let t863 = 0.16666667 * t862;
-        let t864 = -36.0 * t847;
-        let t865 = t852 + t864;
-        let t866 = t855 + t865;
-        let t867 = 0.041666668 * t866;
-        let t868: f32 = if c21 { t863 } else { t867 };
-        let t869: f32 = if c22 { 0.0 } else { t868 };
-        let t870: f32 = if c23 { t860 } else { t869 };
-        let t871: f32 = if c24 { t857 } else { t870 };
-        let t872 = t846 + t871;
-        let t873 = 24.0 * t847;
-        let t874 = 36.0 * t846;
-        let t875 = t873 + t874;
-        let t876 = 0.041666668 * t875;
-        let t877 = t373 * t846;
-        let t878 = t372 * t858;
-        let t879 = 2.0 * t878;
-        let t880 = t877 + t879;
-        let t881 = -0.16666667 * t880;
-        let t882 = t377 * t846;
-        let t883 = t376 * t861;
-        let t884 = 2.0 * t883;
-        let t885 = t882 + t884;
-        let t886 = 0.16666667 * t885;
-        let t887 = -36.0 * t846;
-        let t888 = t873 + t887;
-        let t889 = 0.041666668 * t888;
-        let t890: f32 = if c21 { t886 } else { t889 };
-        let t891: f32 = if c22 { 0.0 } else { t890 };
-        let t892: f32 = if c23 { t881 } else { t891 };
-        let t893: f32 = if c24 { t876 } else { t892 };
-        let t894 = t793 + t872;
-        let t895 = t409 * t894;
-        let t896 = t410 * t895;
-        let t897 = 10.0 * t896;
-        let t898 = t897 - t894;
-        let t899 = t411 * t894;
-        let t900 = t409 * t896;
-        let t901 = -4.0 * t900;
-        let t902 = t901 - t899;
-        let t903 = 3.0 * t902;
-        let t904 = t898 + t903;
-        let t905 = t411 * t895;
-        let t906 = -2.0 * t905;
-        let t907 = t410 * t896;
-        let t908 = -4.0 * t907;
-        let t909 = t906 + t908;
-        let t910 = t904 - t909;
-        let t911 = -t910;
-        let t912 = t420 * t894;
-        let t913 = t421 * t912;
-        let t914 = -10.0 * t913;
-        let t915 = t894 + t914;
-        let t916 = t422 * t894;
-        let t917 = t420 * t913;
-        let t918 = 4.0 * t917;
-        let t919 = t916 + t918;
-        let t920 = 3.0 * t919;
-        let t921 = t915 + t920;
-        let t922 = t422 * t912;
-        let t923 = 2.0 * t922;
-        let t924 = t421 * t913;
-        let t925 = 4.0 * t924;
-        let t926 = t923 + t925;
-        let t927 = t921 - t926;
-        let t928: f32 = if c25 { t927 } else { 0.0 };
-        let t929: f32 = if c26 { t894 } else { t928 };
-        let t930: f32 = if c27 { t911 } else { t929 };
-        let t931: f32 = if c28 { 0.0 } else { t930 };
-        let t932 = -t931;
-        let t933 = t793 + t846;
-        let t934 = t840 * t933;
-        let t935 = t436 * t871;
-        let t936 = t388 * t934;
-        let t937 = t935 - t936;
-        let t938 = t841 * t937;
-        let t939 = -t938;
-        let t940: f32 = if c29 { 0.0 } else { t939 };
-        let t941 = params.k * t940;
-        let t942 = t83 * t941;
-        let t943 = t842 + t942;
-        let t944 = t843 * t893;
-        let t945 = t443 * t943;
-        let t946 = t442 * t944;
-        let t947 = t945 - t946;
-        let t948 = t932 - t947;
-        let t949 = t114 * t846;
-        let t950 = t844 + t949;
-        let t951 = t446 * t944;
-        let t952 = t443 * t950;
-        let t953 = t952 - t951;
-        let t954 = t948 - t953;
-        let t955 = p_star[3][1] + t954;
-        let t956 = -t450;
-        let t957 = t115 * t450;
-        let t958 = t116 * t957;
-        let t959 = 10.0 * t958;
-        let t960 = t959 - t450;
-        let t961 = t117 * t450;
-        let t962 = t115 * t958;
+        let t771 = t66 * t765;
+        let t772 = 2.0 * t771;
+        let t773 = t65 * t766;
+        let t774 = 4.0 * t773;
+        let t775 = t772 + t774;
+        let t776: f32 = if c4 {
+            0.0
+        } else {
+            let t777: f32 = if c5 {
+                let t778 = 10.0 * t755;
+                let t779 = t778 - t362;
+                let t780 = 3.0 * t759;
+                let t781 = t779 + t780;
+                let t782 = t781 - t764;
+                let t783 = -t782;
+                t783
+            } else {
+                let t784: f32 = if c6 {
+                    t362
+                } else {
+                    let t785: f32 = if c7 {
+                        let t786 = -10.0 * t766;
+                        let t787 = t362 + t786;
+                        let t788 = 3.0 * t770;
+                        let t789 = t787 + t788;
+                        let t790 = t789 - t775;
+                        t790
+                    } else {
+                        0.0
+                    };
+                    t785
+                };
+                t784
+            };
+            t777
+        };
+        let t791 = t60 * t362;
+        let t792 = t59 * t754;
+        let t793 = -2.0 * t792;
+        let t794 = t793 - t791;
+        let t795 = t65 * t362;
+        let t796 = t64 * t765;
+        let t797 = 2.0 * t796;
+        let t798 = t795 + t797;
+        let t799: f32 = if c4 {
+            0.0
+        } else {
+            let t800: f32 = if c5 {
+                let t801 = 10.0 * t794;
+                let t802 = 4.0 * t755;
+                let t803 = t84 * t362;
+                let t804 = t59 * t794;
+                let t805 = t804 - t803;
+                let t806 = -4.0 * t805;
+                let t807 = t802 + t806;
+                let t808 = 3.0 * t807;
+                let t809 = t801 + t808;
+                let t810 = -2.0 * t759;
+                let t811 = t84 * t754;
+                let t812 = -2.0 * t811;
+                let t813 = t60 * t794;
+                let t814 = t812 + t813;
+                let t815 = -4.0 * t814;
+                let t816 = t810 + t815;
+                let t817 = t809 - t816;
+                let t818 = -t817;
+                t818
+            } else {
+                let t819: f32 = if c6 {
+                    0.0
+                } else {
+                    let t820: f32 = if c7 {
+                        let t821 = 4.0 * t766;
+                        let t822 = -10.0 * t798;
+                        let t823 = t85 * t362;
+                        let t824 = t64 * t798;
+                        let t825 = t823 + t824;
+                        let t826 = 4.0 * t825;
+                        let t827 = t821 + t826;
+                        let t828 = 3.0 * t827;
+                        let t829 = t822 + t828;
+                        let t830 = 2.0 * t770;
+                        let t831 = t85 * t765;
+                        let t832 = 2.0 * t831;
+                        let t833 = t65 * t798;
+                        let t834 = t832 + t833;
+                        let t835 = 4.0 * t834;
+                        let t836 = t830 + t835;
+                        let t837 = t829 - t836;
+                        t837
+                    } else {
+                        0.0
+                    };
+                    t820
+                };
+                t819
+            };
+            t800
+        };
+        let t838 = t441 * t776;
+        let t839 = t443 * t443;
+        let t840 = t362 * t799;
+        let t841 = state.rot[5] * t543;
+        let t842 = t841 - p_star[2][1];
+        let t843 = t362 * t842;
+        let t844 = t363 * t842;
+        let t845 = t362 * t843;
+        let t846 = 2.0 * t845;
+        let t847 = t844 + t846;
+        let t848 = 4.0 * t847;
+        let t849 = 28.0 * t842;
+        let t850 = t367 * t842;
+        let t851 = t369 * t842;
+        let t852: f32 = if c21 {
+            let t853 = 36.0 * t843;
+            let t854 = t848 + t853;
+            let t855 = t854 + t849;
+            let t856 = 0.041666668 * t855;
+            t856
+        } else {
+            let t857: f32 = if c22 {
+                let t858 = t368 * t850;
+                let t859 = -0.16666667 * t858;
+                t859
+            } else {
+                let t860: f32 = if c23 {
+                    0.0
+                } else {
+                    let t861: f32 = if c24 {
+                        let t862 = t370 * t851;
+                        let t863 = 0.16666667 * t862;
+                        t863
+                    } else {
+                        let t864 = -36.0 * t843;
+                        let t865 = t848 + t864;
+                        let t866 = t849 + t865;
+                        let t867 = 0.041666668 * t866;
+                        t867
+                    };
+                    t861
+                };
+                t860
+            };
+            t857
+        };
+        let t868 = t842 + t852;
+        let t869 = 24.0 * t843;
+        let t870: f32 = if c21 {
+            let t871 = 36.0 * t842;
+            let t872 = t869 + t871;
+            let t873 = 0.041666668 * t872;
+            t873
+        } else {
+            let t874: f32 = if c22 {
+                let t875 = t368 * t842;
+                let t876 = t367 * t850;
+                let t877 = 2.0 * t876;
+                let t878 = t875 + t877;
+                let t879 = -0.16666667 * t878;
+                t879
+            } else {
+                let t880: f32 = if c23 {
+                    0.0
+                } else {
+                    let t881: f32 = if c24 {
+                        let t882 = t370 * t842;
+                        let t883 = t369 * t851;
+                        let t884 = 2.0 * t883;
+                        let t885 = t882 + t884;
+                        let t886 = 0.16666667 * t885;
+                        t886
+                    } else {
+                        let t887 = -36.0 * t842;
+                        let t888 = t869 + t887;
+                        let t889 = 0.041666668 * t888;
+                        t889
+                    };
+                    t881
+                };
+                t880
+            };
+            t874
+        };
+        let t890 = t776 + t868;
+        let t891: f32 = if c25 {
+            0.0
+        } else {
+            let t892: f32 = if c26 {
+                let t893 = t409 * t890;
+                let t894 = t410 * t893;
+                let t895 = 10.0 * t894;
+                let t896 = t895 - t890;
+                let t897 = t411 * t890;
+                let t898 = t409 * t894;
+                let t899 = -4.0 * t898;
+                let t900 = t899 - t897;
+                let t901 = 3.0 * t900;
+                let t902 = t896 + t901;
+                let t903 = t411 * t893;
+                let t904 = -2.0 * t903;
+                let t905 = t410 * t894;
+                let t906 = -4.0 * t905;
+                let t907 = t904 + t906;
+                let t908 = t902 - t907;
+                let t909 = -t908;
+                t909
+            } else {
+                let t910: f32 = if c27 {
+                    t890
+                } else {
+                    let t911: f32 = if c28 {
+                        let t912 = t412 * t890;
+                        let t913 = t413 * t912;
+                        let t914 = -10.0 * t913;
+                        let t915 = t890 + t914;
+                        let t916 = t414 * t890;
+                        let t917 = t412 * t913;
+                        let t918 = 4.0 * t917;
+                        let t919 = t916 + t918;
+                        let t920 = 3.0 * t919;
+                        let t921 = t915 + t920;
+                        let t922 = t414 * t912;
+                        let t923 = 2.0 * t922;
+                        let t924 = t413 * t913;
+                        let t925 = 4.0 * t924;
+                        let t926 = t923 + t925;
+                        let t927 = t921 - t926;
+                        t927
+                    } else {
+                        0.0
+                    };
+                    t911
+                };
+                t910
+            };
+            t892
+        };
+        let t928 = -t891;
+        let t929: f32 = if c29 {
+            0.0
+        } else {
+            let t930 = t436 * t436;
+            let t931 = t439 * t439;
+            let t932 = t776 + t842;
+            let t933 = t930 * t932;
+            let t934 = t436 * t852;
+            let t935 = t371 * t933;
+            let t936 = t934 - t935;
+            let t937 = t931 * t936;
+            let t938 = -t937;
+            t938
+        };
+        let t939 = params.k * t929;
+        let t940 = t69 * t939;
+        let t941 = t838 + t940;
+        let t942 = t839 * t870;
+        let t943 = t443 * t941;
+        let t944 = t442 * t942;
+        let t945 = t943 - t944;
+        let t946 = t928 - t945;
+        let t947 = t86 * t842;
+        let t948 = t840 + t947;
+        let t949 = t446 * t942;
+        let t950 = t443 * t948;
+        let t951 = t950 - t949;
+        let t952 = t946 - t951;
+        let t953 = p_star[3][1] + t952;
+        let t954 = t115 * t450;
+        let t955 = t116 * t954;
+        let t956 = t117 * t450;
+        let t957 = t115 * t955;
+        let t958 = -4.0 * t957;
+        let t959 = t958 - t956;
+        let t960 = t117 * t954;
+        let t961 = -2.0 * t960;
+        let t962 = t116 * t955;
         let t963 = -4.0 * t962;
-        let t964 = t963 - t961;
-        let t965 = 3.0 * t964;
-        let t966 = t960 + t965;
-        let t967 = t117 * t957;
-        let t968 = -2.0 * t967;
-        let t969 = t116 * t958;
-        let t970 = -4.0 * t969;
-        let t971 = t968 + t970;
-        let t972 = t966 - t971;
-        let t973 = -t972;
-        let t974 = t126 * t450;
-        let t975 = t127 * t974;
-        let t976 = 4.0 * t975;
-        let t977 = -10.0 * t975;
-        let t978 = t450 + t977;
-        let t979 = t128 * t450;
-        let t980 = t126 * t975;
-        let t981 = 4.0 * t980;
-        let t982 = t979 + t981;
-        let t983 = 3.0 * t982;
-        let t984 = t978 + t983;
-        let t985 = t128 * t974;
-        let t986 = 2.0 * t985;
-        let t987 = t127 * t975;
-        let t988 = 4.0 * t987;
-        let t989 = t986 + t988;
-        let t990 = t984 - t989;
-        let t991: f32 = if c8 { t990 } else { 0.0 };
-        let t992: f32 = if c9 { t450 } else { t991 };
-        let t993: f32 = if c10 { t973 } else { t992 };
-        let t994: f32 = if c11 { 0.0 } else { t993 };
-        let t995 = t116 * t450;
-        let t996 = t115 * t957;
-        let t997 = -2.0 * t996;
-        let t998 = t997 - t995;
-        let t999 = 10.0 * t998;
-        let t1000 = 4.0 * t958;
-        let t1001 = t140 * t450;
-        let t1002 = t115 * t998;
-        let t1003 = t1002 - t1001;
-        let t1004 = -4.0 * t1003;
-        let t1005 = t1000 + t1004;
-        let t1006 = 3.0 * t1005;
-        let t1007 = t999 + t1006;
-        let t1008 = -2.0 * t964;
-        let t1009 = t140 * t957;
-        let t1010 = -2.0 * t1009;
-        let t1011 = t116 * t998;
-        let t1012 = t1010 + t1011;
-        let t1013 = -4.0 * t1012;
-        let t1014 = t1008 + t1013;
-        let t1015 = t1007 - t1014;
-        let t1016 = -t1015;
-        let t1017 = t127 * t450;
-        let t1018 = t126 * t974;
-        let t1019 = 2.0 * t1018;
-        let t1020 = t1017 + t1019;
-        let t1021 = -10.0 * t1020;
-        let t1022 = t154 * t450;
-        let t1023 = t126 * t1020;
-        let t1024 = t1022 + t1023;
-        let t1025 = 4.0 * t1024;
-        let t1026 = t976 + t1025;
-        let t1027 = 3.0 * t1026;
-        let t1028 = t1021 + t1027;
-        let t1029 = 2.0 * t982;
-        let t1030 = t154 * t974;
-        let t1031 = 2.0 * t1030;
-        let t1032 = t127 * t1020;
-        let t1033 = t1031 + t1032;
-        let t1034 = 4.0 * t1033;
-        let t1035 = t1029 + t1034;
-        let t1036 = t1028 - t1035;
-        let t1037: f32 = if c8 { t1036 } else { 0.0 };
-        let t1038: f32 = if c9 { 0.0 } else { t1037 };
-        let t1039: f32 = if c10 { t1016 } else { t1038 };
-        let t1040: f32 = if c11 { 0.0 } else { t1039 };
-        let t1041 = t524 * t524;
-        let t1042 = t527 * t527;
-        let t1043 = t529 * t994;
-        let t1044 = t531 * t531;
-        let t1045 = t450 * t1040;
-        let t1046 = state.rot[8] * t543;
-        let t1047 = t1046 - params.g;
-        let t1048 = t1047 - p_star[2][2];
-        let t1049 = t450 * t1048;
-        let t1050 = t451 * t1048;
-        let t1051 = t450 * t1049;
-        let t1052 = 2.0 * t1051;
-        let t1053 = t1050 + t1052;
-        let t1054 = 4.0 * t1053;
-        let t1055 = 36.0 * t1049;
-        let t1056 = t1054 + t1055;
-        let t1057 = 28.0 * t1048;
-        let t1058 = t1056 + t1057;
-        let t1059 = 0.041666668 * t1058;
-        let t1060 = t460 * t1048;
-        let t1061 = t461 * t1060;
-        let t1062 = -0.16666667 * t1061;
-        let t1063 = t464 * t1048;
-        let t1064 = t465 * t1063;
-        let t1065 = 0.16666667 * t1064;
-        let t1066 = -36.0 * t1049;
-        let t1067 = t1054 + t1066;
-        let t1068 = t1057 + t1067;
-        let t1069 = 0.041666668 * t1068;
-        let t1070: f32 = if c30 { t1065 } else { t1069 };
-        let t1071: f32 = if c31 { 0.0 } else { t1070 };
-        let t1072: f32 = if c32 { t1062 } else { t1071 };
-        let t1073: f32 = if c33 { t1059 } else { t1072 };
-        let t1074 = t1048 + t1073;
-        let t1075 = 24.0 * t1049;
-        let t1076 = 36.0 * t1048;
-        let t1077 = t1075 + t1076;
-        let t1078 = 0.041666668 * t1077;
-        let t1079 = t461 * t1048;
-        let t1080 = t460 * t1060;
-        let t1081 = 2.0 * t1080;
-        let t1082 = t1079 + t1081;
-        let t1083 = -0.16666667 * t1082;
-        let t1084 = t465 * t1048;
-        let t1085 = t464 * t1063;
-        let t1086 = 2.0 * t1085;
-        let t1087 = t1084 + t1086;
-        let t1088 = 0.16666667 * t1087;
-        let t1089 = -36.0 * t1048;
-        let t1090 = t1075 + t1089;
-        let t1091 = 0.041666668 * t1090;
-        let t1092: f32 = if c30 { t1088 } else { t1091 };
-        let t1093: f32 = if c31 { 0.0 } else { t1092 };
-        let t1094: f32 = if c32 { t1083 } else { t1093 };
-        let t1095: f32 = if c33 { t1078 } else { t1094 };
-        let t1096 = t994 + t1074;
-        let t1097 = t497 * t1096;
-        let t1098 = t498 * t1097;
-        let t1099 = 10.0 * t1098;
-        let t1100 = t1099 - t1096;
-        let t1101 = t499 * t1096;
-        let t1102 = t497 * t1098;
-        let t1103 = -4.0 * t1102;
-        let t1104 = t1103 - t1101;
-        let t1105 = 3.0 * t1104;
-        let t1106 = t1100 + t1105;
-        let t1107 = t499 * t1097;
-        let t1108 = -2.0 * t1107;
-        let t1109 = t498 * t1098;
-        let t1110 = -4.0 * t1109;
-        let t1111 = t1108 + t1110;
-        let t1112 = t1106 - t1111;
-        let t1113 = -t1112;
-        let t1114 = t508 * t1096;
-        let t1115 = t509 * t1114;
-        let t1116 = -10.0 * t1115;
-        let t1117 = t1096 + t1116;
-        let t1118 = t510 * t1096;
-        let t1119 = t508 * t1115;
-        let t1120 = 4.0 * t1119;
-        let t1121 = t1118 + t1120;
-        let t1122 = 3.0 * t1121;
-        let t1123 = t1117 + t1122;
-        let t1124 = t510 * t1114;
-        let t1125 = 2.0 * t1124;
-        let t1126 = t509 * t1115;
-        let t1127 = 4.0 * t1126;
-        let t1128 = t1125 + t1127;
-        let t1129 = t1123 - t1128;
-        let t1130: f32 = if c34 { t1129 } else { 0.0 };
-        let t1131: f32 = if c35 { t1096 } else { t1130 };
-        let t1132: f32 = if c36 { t1113 } else { t1131 };
-        let t1133: f32 = if c37 { 0.0 } else { t1132 };
-        let t1134 = -t1133;
-        let t1135 = t994 + t1048;
-        let t1136 = t1041 * t1135;
-        let t1137 = t524 * t1073;
-        let t1138 = t476 * t1136;
-        let t1139 = t1137 - t1138;
-        let t1140 = t1042 * t1139;
-        let t1141 = -t1140;
-        let t1142: f32 = if c38 { 0.0 } else { t1141 };
-        let t1143 = params.k * t1142;
-        let t1144 = t139 * t1143;
-        let t1145 = t1043 + t1144;
-        let t1146 = t1044 * t1095;
-        let t1147 = t531 * t1145;
-        let t1148 = t530 * t1146;
-        let t1149 = t1147 - t1148;
-        let t1150 = t1134 - t1149;
-        let t1151 = t170 * t1048;
-        let t1152 = t1045 + t1151;
-        let t1153 = t534 * t1146;
-        let t1154 = t531 * t1152;
-        let t1155 = t1154 - t1153;
-        let t1156 = t1150 - t1155;
-        let t1157 = p_star[3][2] + t1156;
-        let t1158 = t550 * t550;
-        let t1159 = t361 * t754;
-        let t1160 = 2.0 * t1159;
-        let t1161 = t449 * t955;
+        let t964 = t961 + t963;
+        let t965 = t120 * t450;
+        let t966 = t121 * t965;
+        let t967 = t122 * t450;
+        let t968 = t120 * t966;
+        let t969 = 4.0 * t968;
+        let t970 = t967 + t969;
+        let t971 = t122 * t965;
+        let t972 = 2.0 * t971;
+        let t973 = t121 * t966;
+        let t974 = 4.0 * t973;
+        let t975 = t972 + t974;
+        let t976: f32 = if c8 {
+            0.0
+        } else {
+            let t977: f32 = if c9 {
+                let t978 = 10.0 * t955;
+                let t979 = t978 - t450;
+                let t980 = 3.0 * t959;
+                let t981 = t979 + t980;
+                let t982 = t981 - t964;
+                let t983 = -t982;
+                t983
+            } else {
+                let t984: f32 = if c10 {
+                    t450
+                } else {
+                    let t985: f32 = if c11 {
+                        let t986 = -10.0 * t966;
+                        let t987 = t450 + t986;
+                        let t988 = 3.0 * t970;
+                        let t989 = t987 + t988;
+                        let t990 = t989 - t975;
+                        t990
+                    } else {
+                        0.0
+                    };
+                    t985
+                };
+                t984
+            };
+            t977
+        };
+        let t991 = t116 * t450;
+        let t992 = t115 * t954;
+        let t993 = -2.0 * t992;
+        let t994 = t993 - t991;
+        let t995 = t121 * t450;
+        let t996 = t120 * t965;
+        let t997 = 2.0 * t996;
+        let t998 = t995 + t997;
+        let t999: f32 = if c8 {
+            0.0
+        } else {
+            let t1000: f32 = if c9 {
+                let t1001 = 10.0 * t994;
+                let t1002 = 4.0 * t955;
+                let t1003 = t140 * t450;
+                let t1004 = t115 * t994;
+                let t1005 = t1004 - t1003;
+                let t1006 = -4.0 * t1005;
+                let t1007 = t1002 + t1006;
+                let t1008 = 3.0 * t1007;
+                let t1009 = t1001 + t1008;
+                let t1010 = -2.0 * t959;
+                let t1011 = t140 * t954;
+                let t1012 = -2.0 * t1011;
+                let t1013 = t116 * t994;
+                let t1014 = t1012 + t1013;
+                let t1015 = -4.0 * t1014;
+                let t1016 = t1010 + t1015;
+                let t1017 = t1009 - t1016;
+                let t1018 = -t1017;
+                t1018
+            } else {
+                let t1019: f32 = if c10 {
+                    0.0
+                } else {
+                    let t1020: f32 = if c11 {
+                        let t1021 = 4.0 * t966;
+                        let t1022 = -10.0 * t998;
+                        let t1023 = t141 * t450;
+                        let t1024 = t120 * t998;
+                        let t1025 = t1023 + t1024;
+                        let t1026 = 4.0 * t1025;
+                        let t1027 = t1021 + t1026;
+                        let t1028 = 3.0 * t1027;
+                        let t1029 = t1022 + t1028;
+                        let t1030 = 2.0 * t970;
+                        let t1031 = t141 * t965;
+                        let t1032 = 2.0 * t1031;
+                        let t1033 = t121 * t998;
+                        let t1034 = t1032 + t1033;
+                        let t1035 = 4.0 * t1034;
+                        let t1036 = t1030 + t1035;
+                        let t1037 = t1029 - t1036;
+                        t1037
+                    } else {
+                        0.0
+                    };
+                    t1020
+                };
+                t1019
+            };
+            t1000
+        };
+        let t1038 = t529 * t976;
+        let t1039 = t531 * t531;
+        let t1040 = t450 * t999;
+        let t1041 = state.rot[8] * t543;
+        let t1042 = t1041 - params.g;
+        let t1043 = t1042 - p_star[2][2];
+        let t1044 = t450 * t1043;
+        let t1045 = t451 * t1043;
+        let t1046 = t450 * t1044;
+        let t1047 = 2.0 * t1046;
+        let t1048 = t1045 + t1047;
+        let t1049 = 4.0 * t1048;
+        let t1050 = 28.0 * t1043;
+        let t1051 = t455 * t1043;
+        let t1052 = t457 * t1043;
+        let t1053: f32 = if c30 {
+            let t1054 = 36.0 * t1044;
+            let t1055 = t1049 + t1054;
+            let t1056 = t1055 + t1050;
+            let t1057 = 0.041666668 * t1056;
+            t1057
+        } else {
+            let t1058: f32 = if c31 {
+                let t1059 = t456 * t1051;
+                let t1060 = -0.16666667 * t1059;
+                t1060
+            } else {
+                let t1061: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1062: f32 = if c33 {
+                        let t1063 = t458 * t1052;
+                        let t1064 = 0.16666667 * t1063;
+                        t1064
+                    } else {
+                        let t1065 = -36.0 * t1044;
+                        let t1066 = t1049 + t1065;
+                        let t1067 = t1050 + t1066;
+                        let t1068 = 0.041666668 * t1067;
+                        t1068
+                    };
+                    t1062
+                };
+                t1061
+            };
+            t1058
+        };
+        let t1069 = t1043 + t1053;
+        let t1070 = 24.0 * t1044;
+        let t1071: f32 = if c30 {
+            let t1072 = 36.0 * t1043;
+            let t1073 = t1070 + t1072;
+            let t1074 = 0.041666668 * t1073;
+            t1074
+        } else {
+            let t1075: f32 = if c31 {
+                let t1076 = t456 * t1043;
+                let t1077 = t455 * t1051;
+                let t1078 = 2.0 * t1077;
+                let t1079 = t1076 + t1078;
+                let t1080 = -0.16666667 * t1079;
+                t1080
+            } else {
+                let t1081: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1082: f32 = if c33 {
+                        let t1083 = t458 * t1043;
+                        let t1084 = t457 * t1052;
+                        let t1085 = 2.0 * t1084;
+                        let t1086 = t1083 + t1085;
+                        let t1087 = 0.16666667 * t1086;
+                        t1087
+                    } else {
+                        let t1088 = -36.0 * t1043;
+                        let t1089 = t1070 + t1088;
+                        let t1090 = 0.041666668 * t1089;
+                        t1090
+                    };
+                    t1082
+                };
+                t1081
+            };
+            t1075
+        };
+        let t1091 = t976 + t1069;
+        let t1092: f32 = if c34 {
+            0.0
+        } else {
+            let t1093: f32 = if c35 {
+                let t1094 = t497 * t1091;
+                let t1095 = t498 * t1094;
+                let t1096 = 10.0 * t1095;
+                let t1097 = t1096 - t1091;
+                let t1098 = t499 * t1091;
+                let t1099 = t497 * t1095;
+                let t1100 = -4.0 * t1099;
+                let t1101 = t1100 - t1098;
+                let t1102 = 3.0 * t1101;
+                let t1103 = t1097 + t1102;
+                let t1104 = t499 * t1094;
+                let t1105 = -2.0 * t1104;
+                let t1106 = t498 * t1095;
+                let t1107 = -4.0 * t1106;
+                let t1108 = t1105 + t1107;
+                let t1109 = t1103 - t1108;
+                let t1110 = -t1109;
+                t1110
+            } else {
+                let t1111: f32 = if c36 {
+                    t1091
+                } else {
+                    let t1112: f32 = if c37 {
+                        let t1113 = t500 * t1091;
+                        let t1114 = t501 * t1113;
+                        let t1115 = -10.0 * t1114;
+                        let t1116 = t1091 + t1115;
+                        let t1117 = t502 * t1091;
+                        let t1118 = t500 * t1114;
+                        let t1119 = 4.0 * t1118;
+                        let t1120 = t1117 + t1119;
+                        let t1121 = 3.0 * t1120;
+                        let t1122 = t1116 + t1121;
+                        let t1123 = t502 * t1113;
+                        let t1124 = 2.0 * t1123;
+                        let t1125 = t501 * t1114;
+                        let t1126 = 4.0 * t1125;
+                        let t1127 = t1124 + t1126;
+                        let t1128 = t1122 - t1127;
+                        t1128
+                    } else {
+                        0.0
+                    };
+                    t1112
+                };
+                t1111
+            };
+            t1093
+        };
+        let t1129 = -t1092;
+        let t1130: f32 = if c38 {
+            0.0
+        } else {
+            let t1131 = t524 * t524;
+            let t1132 = t527 * t527;
+            let t1133 = t976 + t1043;
+            let t1134 = t1131 * t1133;
+            let t1135 = t524 * t1053;
+            let t1136 = t459 * t1134;
+            let t1137 = t1135 - t1136;
+            let t1138 = t1132 * t1137;
+            let t1139 = -t1138;
+            t1139
+        };
+        let t1140 = params.k * t1130;
+        let t1141 = t125 * t1140;
+        let t1142 = t1038 + t1141;
+        let t1143 = t1039 * t1071;
+        let t1144 = t531 * t1142;
+        let t1145 = t530 * t1143;
+        let t1146 = t1144 - t1145;
+        let t1147 = t1129 - t1146;
+        let t1148 = t142 * t1043;
+        let t1149 = t1040 + t1148;
+        let t1150 = t534 * t1143;
+        let t1151 = t531 * t1149;
+        let t1152 = t1151 - t1150;
+        let t1153 = t1147 - t1152;
+        let t1154 = p_star[3][2] + t1153;
+        let t1155 = t550 * t550;
+        let t1156 = t361 * t753;
+        let t1157 = 2.0 * t1156;
+        let t1158 = t449 * t953;
+        let t1159 = 2.0 * t1158;
+        let t1160 = t1157 + t1159;
+        let t1161 = t538 * t1154;
         let t1162 = 2.0 * t1161;
         let t1163 = t1160 + t1162;
-        let t1164 = t538 * t1157;
-        let t1165 = 2.0 * t1164;
-        let t1166 = t1163 + t1165;
-        let t1167 = t550 * t1166;
-        let t1168 = t1158 * t1167;
-        let t1169 = t550 * t754;
-        let t1170 = t361 * t1168;
-        let t1171 = -0.5 * t1170;
-        let t1172 = t1169 + t1171;
-        let t1173 = t550 * t955;
-        let t1174 = t449 * t1168;
-        let t1175 = -0.5 * t1174;
-        let t1176 = t1173 + t1175;
-        let t1177 = t550 * t1157;
-        let t1178 = t538 * t1168;
-        let t1179 = -0.5 * t1178;
-        let t1180 = t1177 + t1179;
-        let t1181 = state.rot[5] * t553;
-        let t1182 = state.rot[8] * t552;
+        let t1164 = t550 * t1163;
+        let t1165 = t1155 * t1164;
+        let t1166 = t550 * t753;
+        let t1167 = t361 * t1165;
+        let t1168 = -0.5 * t1167;
+        let t1169 = t1166 + t1168;
+        let t1170 = t550 * t953;
+        let t1171 = t449 * t1165;
+        let t1172 = -0.5 * t1171;
+        let t1173 = t1170 + t1172;
+        let t1174 = t550 * t1154;
+        let t1175 = t538 * t1165;
+        let t1176 = -0.5 * t1175;
+        let t1177 = t1174 + t1176;
+        let t1178 = state.rot[5] * t553;
+        let t1179 = state.rot[8] * t552;
+        let t1180 = t1178 - t1179;
+        let t1181 = state.rot[8] * t551;
+        let t1182 = state.rot[2] * t553;
         let t1183 = t1181 - t1182;
-        let t1184 = state.rot[8] * t551;
-        let t1185 = state.rot[2] * t553;
+        let t1184 = state.rot[2] * t552;
+        let t1185 = state.rot[5] * t551;
         let t1186 = t1184 - t1185;
-        let t1187 = state.rot[2] * t552;
-        let t1188 = state.rot[5] * t551;
-        let t1189 = t1187 - t1188;
-        let t1190 = params.k_r * t1183;
-        let t1191 = params.k_r * t1186;
-        let t1192 = params.k_r * t1189;
-        let t1193 = t552 * t1180;
-        let t1194 = t553 * t1176;
+        let t1187 = params.k_r * t1180;
+        let t1188 = params.k_r * t1183;
+        let t1189 = params.k_r * t1186;
+        let t1190 = t552 * t1177;
+        let t1191 = t553 * t1173;
+        let t1192 = t1190 - t1191;
+        let t1193 = t553 * t1169;
+        let t1194 = t551 * t1177;
         let t1195 = t1193 - t1194;
-        let t1196 = t553 * t1172;
-        let t1197 = t551 * t1180;
+        let t1196 = t551 * t1173;
+        let t1197 = t552 * t1169;
         let t1198 = t1196 - t1197;
-        let t1199 = t551 * t1176;
-        let t1200 = t552 * t1172;
-        let t1201 = t1199 - t1200;
-        let t1202 = t1190 + t1195;
-        let t1203 = t1191 + t1198;
-        let t1204 = t1192 + t1201;
-        let t1205 = t549 / params.w;
-        let t1206 = t319 * t320;
-        let t1207 = t407 * t408;
-        let t1208 = t495 * t496;
-        let t1209 = state.rot[5] * t1208;
-        let t1210 = state.rot[8] * t1207;
+        let t1199 = t1187 + t1192;
+        let t1200 = t1188 + t1195;
+        let t1201 = t1189 + t1198;
+        let t1202 = t549 / params.w;
+        let t1203 = t319 * t320;
+        let t1204 = t407 * t408;
+        let t1205 = t495 * t496;
+        let t1206 = state.rot[5] * t1205;
+        let t1207 = state.rot[8] * t1204;
+        let t1208 = t1206 - t1207;
+        let t1209 = state.rot[8] * t1203;
+        let t1210 = state.rot[2] * t1205;
         let t1211 = t1209 - t1210;
-        let t1212 = state.rot[8] * t1206;
-        let t1213 = state.rot[2] * t1208;
+        let t1212 = state.rot[2] * t1204;
+        let t1213 = state.rot[5] * t1203;
         let t1214 = t1212 - t1213;
-        let t1215 = state.rot[2] * t1207;
-        let t1216 = state.rot[5] * t1206;
-        let t1217 = t1215 - t1216;
-        let t1218 = t1205 * t1211;
-        let t1219 = t1205 * t1214;
-        let t1220 = t1205 * t1217;
-        let t1221 = t1202 - t1218;
-        let t1222 = t1203 - t1219;
-        let t1223 = t1204 - t1220;
-        let t1224 = state.rot[0] * t1221;
-        let t1225 = state.rot[3] * t1222;
-        let t1226 = t1224 + t1225;
-        let t1227 = state.rot[6] * t1223;
+        let t1215 = t1202 * t1208;
+        let t1216 = t1202 * t1211;
+        let t1217 = t1202 * t1214;
+        let t1218 = t1199 - t1215;
+        let t1219 = t1200 - t1216;
+        let t1220 = t1201 - t1217;
+        let t1221 = state.rot[0] * t1218;
+        let t1222 = state.rot[3] * t1219;
+        let t1223 = t1221 + t1222;
+        let t1224 = state.rot[6] * t1220;
+        let t1225 = t1223 + t1224;
+        let t1226 = state.rot[1] * t1218;
+        let t1227 = state.rot[4] * t1219;
         let t1228 = t1226 + t1227;
-        let t1229 = state.rot[1] * t1221;
-        let t1230 = state.rot[4] * t1222;
-        let t1231 = t1229 + t1230;
-        let t1232 = state.rot[7] * t1223;
+        let t1229 = state.rot[7] * t1220;
+        let t1230 = t1228 + t1229;
+        let t1231 = state.rot[2] * t1218;
+        let t1232 = state.rot[5] * t1219;
         let t1233 = t1231 + t1232;
-        let t1234 = state.rot[2] * t1221;
-        let t1235 = state.rot[5] * t1222;
-        let t1236 = t1234 + t1235;
-        let t1237 = state.rot[8] * t1223;
-        let t1238 = t1236 + t1237;
-        let t1239 = params.yaw_rate + t1238;
-        let t1240 = t320 * t320;
+        let t1234 = state.rot[8] * t1220;
+        let t1235 = t1233 + t1234;
+        let t1236 = params.yaw_rate + t1235;
+        let t1237 = t320 * t320;
+        let t1238 = 0.5 * t1237;
+        let t1239 = t201 + t1238;
+        let t1240 = t408 * t408;
         let t1241 = 0.5 * t1240;
-        let t1242 = t201 + t1241;
-        let t1243 = t408 * t408;
-        let t1244 = 0.5 * t1243;
-        let t1245 = t232 + t1244;
-        let t1246 = t1242 + t1245;
-        let t1247 = t496 * t496;
-        let t1248 = 0.5 * t1247;
-        let t1249 = t263 + t1248;
-        let t1250 = t1246 + t1249;
-        let t1251 = state.rot[2] * t551;
-        let t1252 = state.rot[5] * t552;
-        let t1253 = t1251 + t1252;
-        let t1254 = state.rot[8] * t553;
-        let t1255 = t1253 + t1254;
-        let t1256 = 1.0 - t1255;
-        let t1257 = params.w * t1256;
-        let t1258 = t1250 + t1257;
-        let t1259 = -0.5 * t274;
-        let t1260 = t1259 - t555;
-        let t1261 = -0.5 * t562;
-        let t1262 = t1260 + t1261;
-        let t1263 = 0.5 * t569;
-        let t1264 = t1262 + t1263;
-        let t1265 = t28 * t556;
-        let t1266 = -4.0 * t1265;
-        let t1267 = t5 * t596;
-        let t1268 = t1266 + t1267;
-        let t1269 = -0.14285715 * t1268;
-        let t1270 = t1264 + t1269;
-        let t1271 = t0 * t274;
-        let t1272 = 0.5 * t274;
-        let t1273 = t572 + t1272;
-        let t1274 = -0.5 * t580;
-        let t1275 = t1273 + t1274;
-        let t1276 = 0.5 * t587;
-        let t1277 = t1275 + t1276;
-        let t1278 = t42 * t573;
-        let t1279 = 4.0 * t1278;
-        let t1280 = t16 * t618;
-        let t1281 = t1279 + t1280;
-        let t1282 = -0.14285715 * t1281;
-        let t1283 = t1277 + t1282;
-        let t1284: f32 = if c0 { t1283 } else { t274 };
-        let t1285: f32 = if c1 { t1271 } else { t1284 };
-        let t1286: f32 = if c2 { t1270 } else { t1285 };
-        let t1287: f32 = if c3 { t554 } else { t1286 };
-        let t1288 = params.k * t1287;
-        let t1289 = -0.5 * t362;
-        let t1290 = t1289 - t756;
-        let t1291 = -0.5 * t763;
-        let t1292 = t1290 + t1291;
-        let t1293 = 0.5 * t770;
-        let t1294 = t1292 + t1293;
-        let t1295 = t84 * t757;
-        let t1296 = -4.0 * t1295;
-        let t1297 = t61 * t797;
-        let t1298 = t1296 + t1297;
-        let t1299 = -0.14285715 * t1298;
-        let t1300 = t1294 + t1299;
-        let t1301 = t1 * t362;
-        let t1302 = 0.5 * t362;
-        let t1303 = t773 + t1302;
-        let t1304 = -0.5 * t781;
-        let t1305 = t1303 + t1304;
-        let t1306 = 0.5 * t788;
-        let t1307 = t1305 + t1306;
-        let t1308 = t98 * t774;
-        let t1309 = 4.0 * t1308;
-        let t1310 = t72 * t819;
-        let t1311 = t1309 + t1310;
-        let t1312 = -0.14285715 * t1311;
-        let t1313 = t1307 + t1312;
-        let t1314: f32 = if c4 { t1313 } else { t362 };
-        let t1315: f32 = if c5 { t1301 } else { t1314 };
-        let t1316: f32 = if c6 { t1300 } else { t1315 };
-        let t1317: f32 = if c7 { t755 } else { t1316 };
-        let t1318 = params.k * t1317;
-        let t1319 = -0.5 * t450;
-        let t1320 = t1319 - t957;
-        let t1321 = -0.5 * t964;
-        let t1322 = t1320 + t1321;
-        let t1323 = 0.5 * t971;
-        let t1324 = t1322 + t1323;
-        let t1325 = t140 * t958;
-        let t1326 = -4.0 * t1325;
-        let t1327 = t117 * t998;
-        let t1328 = t1326 + t1327;
-        let t1329 = -0.14285715 * t1328;
-        let t1330 = t1324 + t1329;
-        let t1331 = t2 * t450;
-        let t1332 = 0.5 * t450;
-        let t1333 = t974 + t1332;
-        let t1334 = -0.5 * t982;
-        let t1335 = t1333 + t1334;
-        let t1336 = 0.5 * t989;
-        let t1337 = t1335 + t1336;
-        let t1338 = t154 * t975;
-        let t1339 = 4.0 * t1338;
-        let t1340 = t128 * t1020;
-        let t1341 = t1339 + t1340;
-        let t1342 = -0.14285715 * t1341;
-        let t1343 = t1337 + t1342;
-        let t1344: f32 = if c8 { t1343 } else { t450 };
-        let t1345: f32 = if c9 { t1331 } else { t1344 };
-        let t1346: f32 = if c10 { t1330 } else { t1345 };
-        let t1347: f32 = if c11 { t956 } else { t1346 };
-        let t1348 = params.k * t1347;
-        let t1349 = state.rot[0] * t1233;
-        let t1350 = state.rot[1] * t1228;
+        let t1242 = t232 + t1241;
+        let t1243 = t1239 + t1242;
+        let t1244 = t496 * t496;
+        let t1245 = 0.5 * t1244;
+        let t1246 = t263 + t1245;
+        let t1247 = t1243 + t1246;
+        let t1248 = state.rot[2] * t551;
+        let t1249 = state.rot[5] * t552;
+        let t1250 = t1248 + t1249;
+        let t1251 = state.rot[8] * t553;
+        let t1252 = t1250 + t1251;
+        let t1253 = 1.0 - t1252;
+        let t1254 = params.w * t1253;
+        let t1255 = t1247 + t1254;
+        let t1256: f32 = if c0 {
+            let t1257 = -t274;
+            t1257
+        } else {
+            let t1258: f32 = if c1 {
+                let t1259 = -0.5 * t274;
+                let t1260 = t1259 - t554;
+                let t1261 = -0.5 * t559;
+                let t1262 = t1260 + t1261;
+                let t1263 = 0.5 * t564;
+                let t1264 = t1262 + t1263;
+                let t1265 = t28 * t555;
+                let t1266 = -4.0 * t1265;
+                let t1267 = t5 * t594;
+                let t1268 = t1266 + t1267;
+                let t1269 = -0.14285715 * t1268;
+                let t1270 = t1264 + t1269;
+                t1270
+            } else {
+                let t1271: f32 = if c2 {
+                    let t1272 = t0 * t274;
+                    t1272
+                } else {
+                    let t1273: f32 = if c3 {
+                        let t1274 = 0.5 * t274;
+                        let t1275 = t565 + t1274;
+                        let t1276 = -0.5 * t570;
+                        let t1277 = t1275 + t1276;
+                        let t1278 = 0.5 * t575;
+                        let t1279 = t1277 + t1278;
+                        let t1280 = t29 * t566;
+                        let t1281 = 4.0 * t1280;
+                        let t1282 = t10 * t598;
+                        let t1283 = t1281 + t1282;
+                        let t1284 = -0.14285715 * t1283;
+                        let t1285 = t1279 + t1284;
+                        t1285
+                    } else {
+                        t274
+                    };
+                    t1273
+                };
+                t1271
+            };
+            t1258
+        };
+        let t1286 = params.k * t1256;
+        let t1287: f32 = if c4 {
+            let t1288 = -t362;
+            t1288
+        } else {
+            let t1289: f32 = if c5 {
+                let t1290 = -0.5 * t362;
+                let t1291 = t1290 - t754;
+                let t1292 = -0.5 * t759;
+                let t1293 = t1291 + t1292;
+                let t1294 = 0.5 * t764;
+                let t1295 = t1293 + t1294;
+                let t1296 = t84 * t755;
+                let t1297 = -4.0 * t1296;
+                let t1298 = t61 * t794;
+                let t1299 = t1297 + t1298;
+                let t1300 = -0.14285715 * t1299;
+                let t1301 = t1295 + t1300;
+                t1301
+            } else {
+                let t1302: f32 = if c6 {
+                    let t1303 = t1 * t362;
+                    t1303
+                } else {
+                    let t1304: f32 = if c7 {
+                        let t1305 = 0.5 * t362;
+                        let t1306 = t765 + t1305;
+                        let t1307 = -0.5 * t770;
+                        let t1308 = t1306 + t1307;
+                        let t1309 = 0.5 * t775;
+                        let t1310 = t1308 + t1309;
+                        let t1311 = t85 * t766;
+                        let t1312 = 4.0 * t1311;
+                        let t1313 = t66 * t798;
+                        let t1314 = t1312 + t1313;
+                        let t1315 = -0.14285715 * t1314;
+                        let t1316 = t1310 + t1315;
+                        t1316
+                    } else {
+                        t362
+                    };
+                    t1304
+                };
+                t1302
+            };
+            t1289
+        };
+        let t1317 = params.k * t1287;
+        let t1318: f32 = if c8 {
+            let t1319 = -t450;
+            t1319
+        } else {
+            let t1320: f32 = if c9 {
+                let t1321 = -0.5 * t450;
+                let t1322 = t1321 - t954;
+                let t1323 = -0.5 * t959;
+                let t1324 = t1322 + t1323;
+                let t1325 = 0.5 * t964;
+                let t1326 = t1324 + t1325;
+                let t1327 = t140 * t955;
+                let t1328 = -4.0 * t1327;
+                let t1329 = t117 * t994;
+                let t1330 = t1328 + t1329;
+                let t1331 = -0.14285715 * t1330;
+                let t1332 = t1326 + t1331;
+                t1332
+            } else {
+                let t1333: f32 = if c10 {
+                    let t1334 = t2 * t450;
+                    t1334
+                } else {
+                    let t1335: f32 = if c11 {
+                        let t1336 = 0.5 * t450;
+                        let t1337 = t965 + t1336;
+                        let t1338 = -0.5 * t970;
+                        let t1339 = t1337 + t1338;
+                        let t1340 = 0.5 * t975;
+                        let t1341 = t1339 + t1340;
+                        let t1342 = t141 * t966;
+                        let t1343 = 4.0 * t1342;
+                        let t1344 = t122 * t998;
+                        let t1345 = t1343 + t1344;
+                        let t1346 = -0.14285715 * t1345;
+                        let t1347 = t1341 + t1346;
+                        t1347
+                    } else {
+                        t450
+                    };
+                    t1335
+                };
+                t1333
+            };
+            t1320
+        };
+        let t1348 = params.k * t1318;
+        let t1349 = state.rot[0] * t1230;
+        let t1350 = state.rot[1] * t1225;
         let t1351 = t1349 - t1350;
-        let t1352 = state.rot[3] * t1233;
-        let t1353 = state.rot[4] * t1228;
+        let t1352 = state.rot[3] * t1230;
+        let t1353 = state.rot[4] * t1225;
         let t1354 = t1352 - t1353;
-        let t1355 = state.rot[6] * t1233;
-        let t1356 = state.rot[7] * t1228;
+        let t1355 = state.rot[6] * t1230;
+        let t1356 = state.rot[7] * t1225;
         let t1357 = t1355 - t1356;
-        let t1358 = t320 * t693;
-        let t1359 = t1288 + t1358;
-        let t1360 = t408 * t894;
-        let t1361 = t1318 + t1360;
+        let t1358 = t320 * t690;
+        let t1359 = t1286 + t1358;
+        let t1360 = t408 * t890;
+        let t1361 = t1317 + t1360;
         let t1362 = t1359 + t1361;
-        let t1363 = t496 * t1096;
+        let t1363 = t496 * t1091;
         let t1364 = t1348 + t1363;
         let t1365 = t1362 + t1364;
         let t1366 = t551 * t1351;
-        let t1367 = state.rot[2] * t1172;
+        let t1367 = state.rot[2] * t1169;
         let t1368 = t1366 + t1367;
         let t1369 = t552 * t1354;
-        let t1370 = state.rot[5] * t1176;
+        let t1370 = state.rot[5] * t1173;
         let t1371 = t1369 + t1370;
         let t1372 = t1368 + t1371;
         let t1373 = t553 * t1357;
-        let t1374 = state.rot[8] * t1180;
+        let t1374 = state.rot[8] * t1177;
         let t1375 = t1373 + t1374;
         let t1376 = t1372 + t1375;
         let t1377 = params.w * t1376;
         let t1378 = t1365 - t1377;
-        let t1379 = t345 * t1206;
+        let t1379 = t327 * t1203;
         let t1380 = t266 - t1379;
-        let t1381 = t433 * t1207;
+        let t1381 = t415 * t1204;
         let t1382 = t269 - t1381;
         let t1383 = t1380 + t1382;
-        let t1384 = t521 * t1208;
+        let t1384 = t503 * t1205;
         let t1385 = t272 - t1384;
         let t1386 = t1383 + t1385;
-        let t1387 = t1183 * t1183;
-        let t1388 = t1186 * t1186;
+        let t1387 = t1180 * t1180;
+        let t1388 = t1183 * t1183;
         let t1389 = t1387 + t1388;
-        let t1390 = t1189 * t1189;
+        let t1390 = t1186 * t1186;
         let t1391 = t1389 + t1390;
         let t1392 = t273 * t1391;
         let t1393 = t1386 - t1392;
@@ -7257,10 +10017,10 @@ pub mod bounded_c3 {
             force: [t361, t449, t538],
             thrust: t543,
             r_star: [t551, t552, t553],
-            force_dot: [t754, t955, t1157],
-            r_star_dot: [t1172, t1176, t1180],
-            omega: [t1228, t1233, t1239],
-            lyapunov: t1258,
+            force_dot: [t753, t953, t1154],
+            r_star_dot: [t1169, t1173, t1177],
+            omega: [t1225, t1230, t1236],
+            lyapunov: t1255,
             lyapunov_dot: t1378,
             lyapunov_dot_formula: t1393,
         }

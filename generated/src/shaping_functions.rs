@@ -94,309 +94,589 @@ pub mod thesis {
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
+        let c0: bool = state.s < -1.5;
+        let c1: bool = state.s < -0.5;
         let t0 = state.s * state.s;
         let t1 = t0 * t0;
         let t2 = -0.5 * t1;
         let t3 = state.s * t0;
         let t4 = -2.0 * t3;
-        let t5 = t2 + t4;
-        let t6 = 2.25 * t0;
-        let t7 = -2.25 * t0;
-        let t8 = t5 + t7;
-        let t9 = -0.15625 + t8;
-        let t10 = 0.5 * t1;
-        let t11 = t4 + t10;
-        let t12 = t6 + t11;
-        let t13 = 0.15625 + t12;
-        let c0: bool = state.s <= 1.5;
-        let t14: f64 = if c0 { t13 } else { 1.0 };
-        let c1: bool = state.s <= 0.5;
-        let t15: f64 = if c1 { state.s } else { t14 };
-        let c2: bool = state.s < -0.5;
-        let t16: f64 = if c2 { t9 } else { t15 };
-        let c3: bool = state.s < -1.5;
-        let t17: f64 = if c3 { -1.0 } else { t16 };
-        let t18 = 2.0 * t3;
-        let t19 = 4.0 * t3;
-        let t20 = -6.0 * t0;
-        let t21 = t4 + t20;
-        let t22 = 4.5 * state.s;
-        let t23 = -4.5 * state.s;
-        let t24 = t21 + t23;
-        let t25 = t18 + t20;
-        let t26 = t22 + t25;
-        let t27: f64 = if c0 { t26 } else { 0.0 };
-        let t28: f64 = if c1 { 1.0 } else { t27 };
-        let t29: f64 = if c2 { t24 } else { t28 };
-        let t30: f64 = if c3 { 0.0 } else { t29 };
-        let t31 = 6.0 * t0;
-        let t32 = -12.0 * state.s;
-        let t33 = t20 + t32;
-        let t34 = -4.5 + t33;
-        let t35 = t31 + t32;
-        let t36 = 4.5 + t35;
-        let t37: f64 = if c0 { t36 } else { 0.0 };
-        let t38: f64 = if c1 { 0.0 } else { t37 };
-        let t39: f64 = if c2 { t34 } else { t38 };
-        let t40: f64 = if c3 { 0.0 } else { t39 };
-        let t41 = 12.0 * state.s;
-        let t42 = -12.0 + t32;
-        let t43 = -12.0 + t41;
-        let t44: f64 = if c0 { t43 } else { 0.0 };
-        let t45: f64 = if c1 { 0.0 } else { t44 };
-        let t46: f64 = if c2 { t42 } else { t45 };
-        let t47: f64 = if c3 { 0.0 } else { t46 };
-        let t48 = -0.525 - state.s;
-        let t49 = state.s * t1;
-        let t50 = -0.1 * t49;
-        let t51 = t2 + t50;
-        let t52 = 0.75 * t3;
-        let t53 = -0.75 * t3;
-        let t54 = t51 + t53;
-        let t55 = 0.15625 * state.s;
-        let t56 = -0.15625 * state.s;
-        let t57 = t54 + t56;
-        let t58 = -0.018750000000000003 + t57;
-        let t59 = 0.5 * t0;
-        let t60 = 0.1 * t49;
-        let t61 = t2 + t60;
-        let t62 = t52 + t61;
-        let t63 = t55 + t62;
-        let t64 = -0.018750000000000003 + t63;
-        let t65 = state.s + -0.525;
-        let t66: f64 = if c0 { t64 } else { t65 };
-        let t67: f64 = if c1 { t59 } else { t66 };
-        let t68: f64 = if c2 { t58 } else { t67 };
-        let t69: f64 = if c3 { t48 } else { t68 };
-        let t70 = 18.0 * t0;
-        let t71 = t19 + t70;
-        let t72 = 28.0 * state.s;
-        let t73 = t71 + t72;
-        let t74 = 15.0 + t73;
-        let t75 = 0.041666666666666664 * t74;
-        let t76 = state.s + 1.0;
-        let t77 = t76 * t76;
-        let t78 = t77 * t77;
-        let t79 = -0.041666666666666664 * t78;
-        let t80 = state.s + -1.0;
-        let t81 = t80 * t80;
-        let t82 = t81 * t81;
-        let t83 = 0.041666666666666664 * t82;
-        let t84 = -18.0 * t0;
-        let t85 = t19 + t84;
-        let t86 = t72 + t85;
-        let t87 = -15.0 + t86;
-        let t88 = 0.041666666666666664 * t87;
-        let c4: bool = state.s <= 2.0;
-        let t89: f64 = if c4 { t83 } else { t88 };
-        let c5: bool = state.s <= 1.0;
-        let t90: f64 = if c5 { 0.0 } else { t89 };
-        let c6: bool = state.s < -1.0;
-        let t91: f64 = if c6 { t79 } else { t90 };
-        let c7: bool = state.s < -2.0;
-        let t92: f64 = if c7 { t75 } else { t91 };
-        let t93 = state.s + t92;
+        let c2: bool = state.s <= 0.5;
+        let c3: bool = state.s <= 1.5;
+        let t5: f64 = if c0 {
+            -1.0
+        } else {
+            let t6: f64 = if c1 {
+                let t7 = t2 + t4;
+                let t8 = -2.25 * t0;
+                let t9 = t7 + t8;
+                let t10 = -0.15625 + t9;
+                t10
+            } else {
+                let t11: f64 = if c2 {
+                    state.s
+                } else {
+                    let t12: f64 = if c3 {
+                        let t13 = 2.25 * t0;
+                        let t14 = 0.5 * t1;
+                        let t15 = t4 + t14;
+                        let t16 = t13 + t15;
+                        let t17 = 0.15625 + t16;
+                        t17
+                    } else {
+                        1.0
+                    };
+                    t12
+                };
+                t11
+            };
+            t6
+        };
+        let t18 = 4.0 * t3;
+        let t19 = -6.0 * t0;
+        let t20: f64 = if c0 {
+            0.0
+        } else {
+            let t21: f64 = if c1 {
+                let t22 = t4 + t19;
+                let t23 = -4.5 * state.s;
+                let t24 = t22 + t23;
+                t24
+            } else {
+                let t25: f64 = if c2 {
+                    1.0
+                } else {
+                    let t26: f64 = if c3 {
+                        let t27 = 2.0 * t3;
+                        let t28 = 4.5 * state.s;
+                        let t29 = t27 + t19;
+                        let t30 = t28 + t29;
+                        t30
+                    } else {
+                        0.0
+                    };
+                    t26
+                };
+                t25
+            };
+            t21
+        };
+        let t31 = -12.0 * state.s;
+        let t32: f64 = if c0 {
+            0.0
+        } else {
+            let t33: f64 = if c1 {
+                let t34 = t19 + t31;
+                let t35 = -4.5 + t34;
+                t35
+            } else {
+                let t36: f64 = if c2 {
+                    0.0
+                } else {
+                    let t37: f64 = if c3 {
+                        let t38 = 6.0 * t0;
+                        let t39 = t38 + t31;
+                        let t40 = 4.5 + t39;
+                        t40
+                    } else {
+                        0.0
+                    };
+                    t37
+                };
+                t36
+            };
+            t33
+        };
+        let t41: f64 = if c0 {
+            0.0
+        } else {
+            let t42: f64 = if c1 {
+                let t43 = -12.0 + t31;
+                t43
+            } else {
+                let t44: f64 = if c2 {
+                    0.0
+                } else {
+                    let t45: f64 = if c3 {
+                        let t46 = 12.0 * state.s;
+                        let t47 = -12.0 + t46;
+                        t47
+                    } else {
+                        0.0
+                    };
+                    t45
+                };
+                t44
+            };
+            t42
+        };
+        let t48: f64 = if c0 {
+            let t49 = -0.525 - state.s;
+            t49
+        } else {
+            let t50 = state.s * t1;
+            let t51: f64 = if c1 {
+                let t52 = -0.1 * t50;
+                let t53 = t2 + t52;
+                let t54 = -0.75 * t3;
+                let t55 = t53 + t54;
+                let t56 = -0.15625 * state.s;
+                let t57 = t55 + t56;
+                let t58 = -0.018750000000000003 + t57;
+                t58
+            } else {
+                let t59: f64 = if c2 {
+                    let t60 = 0.5 * t0;
+                    t60
+                } else {
+                    let t61: f64 = if c3 {
+                        let t62 = 0.75 * t3;
+                        let t63 = 0.15625 * state.s;
+                        let t64 = 0.1 * t50;
+                        let t65 = t2 + t64;
+                        let t66 = t62 + t65;
+                        let t67 = t63 + t66;
+                        let t68 = -0.018750000000000003 + t67;
+                        t68
+                    } else {
+                        let t69 = state.s + -0.525;
+                        t69
+                    };
+                    t61
+                };
+                t59
+            };
+            t51
+        };
+        let c4: bool = state.s < -2.0;
+        let t70 = 28.0 * state.s;
+        let c5: bool = state.s < -1.0;
+        let t71 = state.s + 1.0;
+        let t72 = t71 * t71;
+        let c6: bool = state.s <= 1.0;
+        let c7: bool = state.s <= 2.0;
+        let t73 = state.s + -1.0;
+        let t74 = t73 * t73;
+        let t75: f64 = if c4 {
+            let t76 = 18.0 * t0;
+            let t77 = t18 + t76;
+            let t78 = t77 + t70;
+            let t79 = 15.0 + t78;
+            let t80 = 0.041666666666666664 * t79;
+            t80
+        } else {
+            let t81: f64 = if c5 {
+                let t82 = t72 * t72;
+                let t83 = -0.041666666666666664 * t82;
+                t83
+            } else {
+                let t84: f64 = if c6 {
+                    0.0
+                } else {
+                    let t85: f64 = if c7 {
+                        let t86 = t74 * t74;
+                        let t87 = 0.041666666666666664 * t86;
+                        t87
+                    } else {
+                        let t88 = -18.0 * t0;
+                        let t89 = t18 + t88;
+                        let t90 = t70 + t89;
+                        let t91 = -15.0 + t90;
+                        let t92 = 0.041666666666666664 * t91;
+                        t92
+                    };
+                    t85
+                };
+                t84
+            };
+            t81
+        };
+        let t93 = state.s + t75;
         let t94 = 12.0 * t0;
-        let t95 = 36.0 * state.s;
-        let t96 = t94 + t95;
-        let t97 = 28.0 + t96;
-        let t98 = 0.041666666666666664 * t97;
-        let t99 = t76 * t77;
-        let t100 = -0.16666666666666666 * t99;
-        let t101 = t80 * t81;
-        let t102 = 0.16666666666666666 * t101;
-        let t103 = -36.0 * state.s;
-        let t104 = t94 + t103;
-        let t105 = 28.0 + t104;
-        let t106 = 0.041666666666666664 * t105;
-        let t107: f64 = if c4 { t102 } else { t106 };
-        let t108: f64 = if c5 { 0.0 } else { t107 };
-        let t109: f64 = if c6 { t100 } else { t108 };
-        let t110: f64 = if c7 { t98 } else { t109 };
-        let t111 = 1.0 + t110;
+        let t95: f64 = if c4 {
+            let t96 = 36.0 * state.s;
+            let t97 = t94 + t96;
+            let t98 = 28.0 + t97;
+            let t99 = 0.041666666666666664 * t98;
+            t99
+        } else {
+            let t100: f64 = if c5 {
+                let t101 = t71 * t72;
+                let t102 = -0.16666666666666666 * t101;
+                t102
+            } else {
+                let t103: f64 = if c6 {
+                    0.0
+                } else {
+                    let t104: f64 = if c7 {
+                        let t105 = t73 * t74;
+                        let t106 = 0.16666666666666666 * t105;
+                        t106
+                    } else {
+                        let t107 = -36.0 * state.s;
+                        let t108 = t94 + t107;
+                        let t109 = 28.0 + t108;
+                        let t110 = 0.041666666666666664 * t109;
+                        t110
+                    };
+                    t104
+                };
+                t103
+            };
+            t100
+        };
+        let t111 = 1.0 + t95;
         let t112 = 24.0 * state.s;
-        let t113 = 36.0 + t112;
-        let t114 = 0.041666666666666664 * t113;
-        let t115 = -0.5 * t77;
-        let t116 = 0.5 * t81;
-        let t117 = -36.0 + t112;
-        let t118 = 0.041666666666666664 * t117;
-        let t119: f64 = if c4 { t116 } else { t118 };
-        let t120: f64 = if c5 { 0.0 } else { t119 };
-        let t121: f64 = if c6 { t115 } else { t120 };
-        let t122: f64 = if c7 { t114 } else { t121 };
-        let t123 = -t76;
-        let t124: f64 = if c4 { t80 } else { 1.0 };
-        let t125: f64 = if c5 { 0.0 } else { t124 };
-        let t126: f64 = if c6 { t123 } else { t125 };
-        let t127: f64 = if c7 { 1.0 } else { t126 };
+        let t113: f64 = if c4 {
+            let t114 = 36.0 + t112;
+            let t115 = 0.041666666666666664 * t114;
+            t115
+        } else {
+            let t116: f64 = if c5 {
+                let t117 = -0.5 * t72;
+                t117
+            } else {
+                let t118: f64 = if c6 {
+                    0.0
+                } else {
+                    let t119: f64 = if c7 {
+                        let t120 = 0.5 * t74;
+                        t120
+                    } else {
+                        let t121 = -36.0 + t112;
+                        let t122 = 0.041666666666666664 * t121;
+                        t122
+                    };
+                    t119
+                };
+                t118
+            };
+            t116
+        };
+        let t123: f64 = if c4 {
+            1.0
+        } else {
+            let t124: f64 = if c5 {
+                let t125 = -t71;
+                t125
+            } else {
+                let t126: f64 = if c6 {
+                    0.0
+                } else {
+                    let t127: f64 = if c7 { t73 } else { 1.0 };
+                    t127
+                };
+                t126
+            };
+            t124
+        };
         Outputs {
-            sigma: t17,
-            d_sigma: t30,
-            d2_sigma: t40,
-            d3_sigma: t47,
-            sigma_int: t69,
-            rho: t17,
-            d_rho: t30,
-            d2_rho: t40,
+            sigma: t5,
+            d_sigma: t20,
+            d2_sigma: t32,
+            d3_sigma: t41,
+            sigma_int: t48,
+            rho: t5,
+            d_rho: t20,
+            d2_rho: t32,
             omega: t93,
             d_omega: t111,
-            d2_omega: t122,
-            d3_omega: t127,
+            d2_omega: t113,
+            d3_omega: t123,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     #[inline]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
+        let c0: bool = state.s < -1.5;
+        let c1: bool = state.s < -0.5;
         let t0 = state.s * state.s;
         let t1 = t0 * t0;
         let t2 = -0.5 * t1;
         let t3 = state.s * t0;
         let t4 = -2.0 * t3;
-        let t5 = t2 + t4;
-        let t6 = 2.25 * t0;
-        let t7 = -2.25 * t0;
-        let t8 = t5 + t7;
-        let t9 = -0.15625 + t8;
-        let t10 = 0.5 * t1;
-        let t11 = t4 + t10;
-        let t12 = t6 + t11;
-        let t13 = 0.15625 + t12;
-        let c0: bool = state.s <= 1.5;
-        let t14: f32 = if c0 { t13 } else { 1.0 };
-        let c1: bool = state.s <= 0.5;
-        let t15: f32 = if c1 { state.s } else { t14 };
-        let c2: bool = state.s < -0.5;
-        let t16: f32 = if c2 { t9 } else { t15 };
-        let c3: bool = state.s < -1.5;
-        let t17: f32 = if c3 { -1.0 } else { t16 };
-        let t18 = 2.0 * t3;
-        let t19 = 4.0 * t3;
-        let t20 = -6.0 * t0;
-        let t21 = t4 + t20;
-        let t22 = 4.5 * state.s;
-        let t23 = -4.5 * state.s;
-        let t24 = t21 + t23;
-        let t25 = t18 + t20;
-        let t26 = t22 + t25;
-        let t27: f32 = if c0 { t26 } else { 0.0 };
-        let t28: f32 = if c1 { 1.0 } else { t27 };
-        let t29: f32 = if c2 { t24 } else { t28 };
-        let t30: f32 = if c3 { 0.0 } else { t29 };
-        let t31 = 6.0 * t0;
-        let t32 = -12.0 * state.s;
-        let t33 = t20 + t32;
-        let t34 = -4.5 + t33;
-        let t35 = t31 + t32;
-        let t36 = 4.5 + t35;
-        let t37: f32 = if c0 { t36 } else { 0.0 };
-        let t38: f32 = if c1 { 0.0 } else { t37 };
-        let t39: f32 = if c2 { t34 } else { t38 };
-        let t40: f32 = if c3 { 0.0 } else { t39 };
-        let t41 = 12.0 * state.s;
-        let t42 = -12.0 + t32;
-        let t43 = -12.0 + t41;
-        let t44: f32 = if c0 { t43 } else { 0.0 };
-        let t45: f32 = if c1 { 0.0 } else { t44 };
-        let t46: f32 = if c2 { t42 } else { t45 };
-        let t47: f32 = if c3 { 0.0 } else { t46 };
-        let t48 = -0.525 - state.s;
-        let t49 = state.s * t1;
-        let t50 = -0.1 * t49;
-        let t51 = t2 + t50;
-        let t52 = 0.75 * t3;
-        let t53 = -0.75 * t3;
-        let t54 = t51 + t53;
-        let t55 = 0.15625 * state.s;
-        let t56 = -0.15625 * state.s;
-        let t57 = t54 + t56;
-        let t58 = -0.01875 + t57;
-        let t59 = 0.5 * t0;
-        let t60 = 0.1 * t49;
-        let t61 = t2 + t60;
-        let t62 = t52 + t61;
-        let t63 = t55 + t62;
-        let t64 = -0.01875 + t63;
-        let t65 = state.s + -0.525;
-        let t66: f32 = if c0 { t64 } else { t65 };
-        let t67: f32 = if c1 { t59 } else { t66 };
-        let t68: f32 = if c2 { t58 } else { t67 };
-        let t69: f32 = if c3 { t48 } else { t68 };
-        let t70 = 18.0 * t0;
-        let t71 = t19 + t70;
-        let t72 = 28.0 * state.s;
-        let t73 = t71 + t72;
-        let t74 = 15.0 + t73;
-        let t75 = 0.041666668 * t74;
-        let t76 = state.s + 1.0;
-        let t77 = t76 * t76;
-        let t78 = t77 * t77;
-        let t79 = -0.041666668 * t78;
-        let t80 = state.s + -1.0;
-        let t81 = t80 * t80;
-        let t82 = t81 * t81;
-        let t83 = 0.041666668 * t82;
-        let t84 = -18.0 * t0;
-        let t85 = t19 + t84;
-        let t86 = t72 + t85;
-        let t87 = -15.0 + t86;
-        let t88 = 0.041666668 * t87;
-        let c4: bool = state.s <= 2.0;
-        let t89: f32 = if c4 { t83 } else { t88 };
-        let c5: bool = state.s <= 1.0;
-        let t90: f32 = if c5 { 0.0 } else { t89 };
-        let c6: bool = state.s < -1.0;
-        let t91: f32 = if c6 { t79 } else { t90 };
-        let c7: bool = state.s < -2.0;
-        let t92: f32 = if c7 { t75 } else { t91 };
-        let t93 = state.s + t92;
+        let c2: bool = state.s <= 0.5;
+        let c3: bool = state.s <= 1.5;
+        let t5: f32 = if c0 {
+            -1.0
+        } else {
+            let t6: f32 = if c1 {
+                let t7 = t2 + t4;
+                let t8 = -2.25 * t0;
+                let t9 = t7 + t8;
+                let t10 = -0.15625 + t9;
+                t10
+            } else {
+                let t11: f32 = if c2 {
+                    state.s
+                } else {
+                    let t12: f32 = if c3 {
+                        let t13 = 2.25 * t0;
+                        let t14 = 0.5 * t1;
+                        let t15 = t4 + t14;
+                        let t16 = t13 + t15;
+                        let t17 = 0.15625 + t16;
+                        t17
+                    } else {
+                        1.0
+                    };
+                    t12
+                };
+                t11
+            };
+            t6
+        };
+        let t18 = 4.0 * t3;
+        let t19 = -6.0 * t0;
+        let t20: f32 = if c0 {
+            0.0
+        } else {
+            let t21: f32 = if c1 {
+                let t22 = t4 + t19;
+                let t23 = -4.5 * state.s;
+                let t24 = t22 + t23;
+                t24
+            } else {
+                let t25: f32 = if c2 {
+                    1.0
+                } else {
+                    let t26: f32 = if c3 {
+                        let t27 = 2.0 * t3;
+                        let t28 = 4.5 * state.s;
+                        let t29 = t27 + t19;
+                        let t30 = t28 + t29;
+                        t30
+                    } else {
+                        0.0
+                    };
+                    t26
+                };
+                t25
+            };
+            t21
+        };
+        let t31 = -12.0 * state.s;
+        let t32: f32 = if c0 {
+            0.0
+        } else {
+            let t33: f32 = if c1 {
+                let t34 = t19 + t31;
+                let t35 = -4.5 + t34;
+                t35
+            } else {
+                let t36: f32 = if c2 {
+                    0.0
+                } else {
+                    let t37: f32 = if c3 {
+                        let t38 = 6.0 * t0;
+                        let t39 = t38 + t31;
+                        let t40 = 4.5 + t39;
+                        t40
+                    } else {
+                        0.0
+                    };
+                    t37
+                };
+                t36
+            };
+            t33
+        };
+        let t41: f32 = if c0 {
+            0.0
+        } else {
+            let t42: f32 = if c1 {
+                let t43 = -12.0 + t31;
+                t43
+            } else {
+                let t44: f32 = if c2 {
+                    0.0
+                } else {
+                    let t45: f32 = if c3 {
+                        let t46 = 12.0 * state.s;
+                        let t47 = -12.0 + t46;
+                        t47
+                    } else {
+                        0.0
+                    };
+                    t45
+                };
+                t44
+            };
+            t42
+        };
+        let t48: f32 = if c0 {
+            let t49 = -0.525 - state.s;
+            t49
+        } else {
+            let t50 = state.s * t1;
+            let t51: f32 = if c1 {
+                let t52 = -0.1 * t50;
+                let t53 = t2 + t52;
+                let t54 = -0.75 * t3;
+                let t55 = t53 + t54;
+                let t56 = -0.15625 * state.s;
+                let t57 = t55 + t56;
+                let t58 = -0.01875 + t57;
+                t58
+            } else {
+                let t59: f32 = if c2 {
+                    let t60 = 0.5 * t0;
+                    t60
+                } else {
+                    let t61: f32 = if c3 {
+                        let t62 = 0.75 * t3;
+                        let t63 = 0.15625 * state.s;
+                        let t64 = 0.1 * t50;
+                        let t65 = t2 + t64;
+                        let t66 = t62 + t65;
+                        let t67 = t63 + t66;
+                        let t68 = -0.01875 + t67;
+                        t68
+                    } else {
+                        let t69 = state.s + -0.525;
+                        t69
+                    };
+                    t61
+                };
+                t59
+            };
+            t51
+        };
+        let c4: bool = state.s < -2.0;
+        let t70 = 28.0 * state.s;
+        let c5: bool = state.s < -1.0;
+        let t71 = state.s + 1.0;
+        let t72 = t71 * t71;
+        let c6: bool = state.s <= 1.0;
+        let c7: bool = state.s <= 2.0;
+        let t73 = state.s + -1.0;
+        let t74 = t73 * t73;
+        let t75: f32 = if c4 {
+            let t76 = 18.0 * t0;
+            let t77 = t18 + t76;
+            let t78 = t77 + t70;
+            let t79 = 15.0 + t78;
+            let t80 = 0.041666668 * t79;
+            t80
+        } else {
+            let t81: f32 = if c5 {
+                let t82 = t72 * t72;
+                let t83 = -0.041666668 * t82;
+                t83
+            } else {
+                let t84: f32 = if c6 {
+                    0.0
+                } else {
+                    let t85: f32 = if c7 {
+                        let t86 = t74 * t74;
+                        let t87 = 0.041666668 * t86;
+                        t87
+                    } else {
+                        let t88 = -18.0 * t0;
+                        let t89 = t18 + t88;
+                        let t90 = t70 + t89;
+                        let t91 = -15.0 + t90;
+                        let t92 = 0.041666668 * t91;
+                        t92
+                    };
+                    t85
+                };
+                t84
+            };
+            t81
+        };
+        let t93 = state.s + t75;
         let t94 = 12.0 * t0;
-        let t95 = 36.0 * state.s;
-        let t96 = t94 + t95;
-        let t97 = 28.0 + t96;
-        let t98 = 0.041666668 * t97;
-        let t99 = t76 * t77;
-        let t100 = -0.16666667 * t99;
-        let t101 = t80 * t81;
-        let t102 = 0.16666667 * t101;
-        let t103 = -36.0 * state.s;
-        let t104 = t94 + t103;
-        let t105 = 28.0 + t104;
-        let t106 = 0.041666668 * t105;
-        let t107: f32 = if c4 { t102 } else { t106 };
-        let t108: f32 = if c5 { 0.0 } else { t107 };
-        let t109: f32 = if c6 { t100 } else { t108 };
-        let t110: f32 = if c7 { t98 } else { t109 };
-        let t111 = 1.0 + t110;
+        let t95: f32 = if c4 {
+            let t96 = 36.0 * state.s;
+            let t97 = t94 + t96;
+            let t98 = 28.0 + t97;
+            let t99 = 0.041666668 * t98;
+            t99
+        } else {
+            let t100: f32 = if c5 {
+                let t101 = t71 * t72;
+                let t102 = -0.16666667 * t101;
+                t102
+            } else {
+                let t103: f32 = if c6 {
+                    0.0
+                } else {
+                    let t104: f32 = if c7 {
+                        let t105 = t73 * t74;
+                        let t106 = 0.16666667 * t105;
+                        t106
+                    } else {
+                        let t107 = -36.0 * state.s;
+                        let t108 = t94 + t107;
+                        let t109 = 28.0 + t108;
+                        let t110 = 0.041666668 * t109;
+                        t110
+                    };
+                    t104
+                };
+                t103
+            };
+            t100
+        };
+        let t111 = 1.0 + t95;
         let t112 = 24.0 * state.s;
-        let t113 = 36.0 + t112;
-        let t114 = 0.041666668 * t113;
-        let t115 = -0.5 * t77;
-        let t116 = 0.5 * t81;
-        let t117 = -36.0 + t112;
-        let t118 = 0.041666668 * t117;
-        let t119: f32 = if c4 { t116 } else { t118 };
-        let t120: f32 = if c5 { 0.0 } else { t119 };
-        let t121: f32 = if c6 { t115 } else { t120 };
-        let t122: f32 = if c7 { t114 } else { t121 };
-        let t123 = -t76;
-        let t124: f32 = if c4 { t80 } else { 1.0 };
-        let t125: f32 = if c5 { 0.0 } else { t124 };
-        let t126: f32 = if c6 { t123 } else { t125 };
-        let t127: f32 = if c7 { 1.0 } else { t126 };
+        let t113: f32 = if c4 {
+            let t114 = 36.0 + t112;
+            let t115 = 0.041666668 * t114;
+            t115
+        } else {
+            let t116: f32 = if c5 {
+                let t117 = -0.5 * t72;
+                t117
+            } else {
+                let t118: f32 = if c6 {
+                    0.0
+                } else {
+                    let t119: f32 = if c7 {
+                        let t120 = 0.5 * t74;
+                        t120
+                    } else {
+                        let t121 = -36.0 + t112;
+                        let t122 = 0.041666668 * t121;
+                        t122
+                    };
+                    t119
+                };
+                t118
+            };
+            t116
+        };
+        let t123: f32 = if c4 {
+            1.0
+        } else {
+            let t124: f32 = if c5 {
+                let t125 = -t71;
+                t125
+            } else {
+                let t126: f32 = if c6 {
+                    0.0
+                } else {
+                    let t127: f32 = if c7 { t73 } else { 1.0 };
+                    t127
+                };
+                t126
+            };
+            t124
+        };
         Outputs {
-            sigma: t17,
-            d_sigma: t30,
-            d2_sigma: t40,
-            d3_sigma: t47,
-            sigma_int: t69,
-            rho: t17,
-            d_rho: t30,
-            d2_rho: t40,
+            sigma: t5,
+            d_sigma: t20,
+            d2_sigma: t32,
+            d3_sigma: t41,
+            sigma_int: t48,
+            rho: t5,
+            d_rho: t20,
+            d2_rho: t32,
             omega: t93,
             d_omega: t111,
-            d2_omega: t122,
-            d3_omega: t127,
+            d2_omega: t113,
+            d3_omega: t123,
         }
     }
 }
@@ -443,70 +723,130 @@ pub mod smooth {
         let t32 = t14 + t31;
         let t33 = t18 - t32;
         let t34 = t2 + -1.0;
+        let c0: bool = state.s < -2.0;
         let t35 = state.s * t0;
         let t36 = 4.0 * t35;
-        let t37 = 18.0 * t0;
-        let t38 = t36 + t37;
-        let t39 = 28.0 * state.s;
-        let t40 = t38 + t39;
-        let t41 = 15.0 + t40;
-        let t42 = 0.041666666666666664 * t41;
-        let t43 = state.s + 1.0;
-        let t44 = t43 * t43;
-        let t45 = t44 * t44;
-        let t46 = -0.041666666666666664 * t45;
-        let t47 = state.s + -1.0;
-        let t48 = t47 * t47;
-        let t49 = t48 * t48;
-        let t50 = 0.041666666666666664 * t49;
-        let t51 = -18.0 * t0;
-        let t52 = t36 + t51;
-        let t53 = t39 + t52;
-        let t54 = -15.0 + t53;
-        let t55 = 0.041666666666666664 * t54;
-        let c0: bool = state.s <= 2.0;
-        let t56: f64 = if c0 { t50 } else { t55 };
-        let c1: bool = state.s <= 1.0;
-        let t57: f64 = if c1 { 0.0 } else { t56 };
-        let c2: bool = state.s < -1.0;
-        let t58: f64 = if c2 { t46 } else { t57 };
-        let c3: bool = state.s < -2.0;
-        let t59: f64 = if c3 { t42 } else { t58 };
-        let t60 = state.s + t59;
+        let t37 = 28.0 * state.s;
+        let c1: bool = state.s < -1.0;
+        let t38 = state.s + 1.0;
+        let t39 = t38 * t38;
+        let c2: bool = state.s <= 1.0;
+        let c3: bool = state.s <= 2.0;
+        let t40 = state.s + -1.0;
+        let t41 = t40 * t40;
+        let t42: f64 = if c0 {
+            let t43 = 18.0 * t0;
+            let t44 = t36 + t43;
+            let t45 = t44 + t37;
+            let t46 = 15.0 + t45;
+            let t47 = 0.041666666666666664 * t46;
+            t47
+        } else {
+            let t48: f64 = if c1 {
+                let t49 = t39 * t39;
+                let t50 = -0.041666666666666664 * t49;
+                t50
+            } else {
+                let t51: f64 = if c2 {
+                    0.0
+                } else {
+                    let t52: f64 = if c3 {
+                        let t53 = t41 * t41;
+                        let t54 = 0.041666666666666664 * t53;
+                        t54
+                    } else {
+                        let t55 = -18.0 * t0;
+                        let t56 = t36 + t55;
+                        let t57 = t37 + t56;
+                        let t58 = -15.0 + t57;
+                        let t59 = 0.041666666666666664 * t58;
+                        t59
+                    };
+                    t52
+                };
+                t51
+            };
+            t48
+        };
+        let t60 = state.s + t42;
         let t61 = 12.0 * t0;
-        let t62 = 36.0 * state.s;
-        let t63 = t61 + t62;
-        let t64 = 28.0 + t63;
-        let t65 = 0.041666666666666664 * t64;
-        let t66 = t43 * t44;
-        let t67 = -0.16666666666666666 * t66;
-        let t68 = t47 * t48;
-        let t69 = 0.16666666666666666 * t68;
-        let t70 = -36.0 * state.s;
-        let t71 = t61 + t70;
-        let t72 = 28.0 + t71;
-        let t73 = 0.041666666666666664 * t72;
-        let t74: f64 = if c0 { t69 } else { t73 };
-        let t75: f64 = if c1 { 0.0 } else { t74 };
-        let t76: f64 = if c2 { t67 } else { t75 };
-        let t77: f64 = if c3 { t65 } else { t76 };
-        let t78 = 1.0 + t77;
+        let t62: f64 = if c0 {
+            let t63 = 36.0 * state.s;
+            let t64 = t61 + t63;
+            let t65 = 28.0 + t64;
+            let t66 = 0.041666666666666664 * t65;
+            t66
+        } else {
+            let t67: f64 = if c1 {
+                let t68 = t38 * t39;
+                let t69 = -0.16666666666666666 * t68;
+                t69
+            } else {
+                let t70: f64 = if c2 {
+                    0.0
+                } else {
+                    let t71: f64 = if c3 {
+                        let t72 = t40 * t41;
+                        let t73 = 0.16666666666666666 * t72;
+                        t73
+                    } else {
+                        let t74 = -36.0 * state.s;
+                        let t75 = t61 + t74;
+                        let t76 = 28.0 + t75;
+                        let t77 = 0.041666666666666664 * t76;
+                        t77
+                    };
+                    t71
+                };
+                t70
+            };
+            t67
+        };
+        let t78 = 1.0 + t62;
         let t79 = 24.0 * state.s;
-        let t80 = 36.0 + t79;
-        let t81 = 0.041666666666666664 * t80;
-        let t82 = -0.5 * t44;
-        let t83 = 0.5 * t48;
-        let t84 = -36.0 + t79;
-        let t85 = 0.041666666666666664 * t84;
-        let t86: f64 = if c0 { t83 } else { t85 };
-        let t87: f64 = if c1 { 0.0 } else { t86 };
-        let t88: f64 = if c2 { t82 } else { t87 };
-        let t89: f64 = if c3 { t81 } else { t88 };
-        let t90 = -t43;
-        let t91: f64 = if c0 { t47 } else { 1.0 };
-        let t92: f64 = if c1 { 0.0 } else { t91 };
-        let t93: f64 = if c2 { t90 } else { t92 };
-        let t94: f64 = if c3 { 1.0 } else { t93 };
+        let t80: f64 = if c0 {
+            let t81 = 36.0 + t79;
+            let t82 = 0.041666666666666664 * t81;
+            t82
+        } else {
+            let t83: f64 = if c1 {
+                let t84 = -0.5 * t39;
+                t84
+            } else {
+                let t85: f64 = if c2 {
+                    0.0
+                } else {
+                    let t86: f64 = if c3 {
+                        let t87 = 0.5 * t41;
+                        t87
+                    } else {
+                        let t88 = -36.0 + t79;
+                        let t89 = 0.041666666666666664 * t88;
+                        t89
+                    };
+                    t86
+                };
+                t85
+            };
+            t83
+        };
+        let t90: f64 = if c0 {
+            1.0
+        } else {
+            let t91: f64 = if c1 {
+                let t92 = -t38;
+                t92
+            } else {
+                let t93: f64 = if c2 {
+                    0.0
+                } else {
+                    let t94: f64 = if c3 { t40 } else { 1.0 };
+                    t94
+                };
+                t93
+            };
+            t91
+        };
         Outputs {
             sigma: t4,
             d_sigma: t9,
@@ -518,8 +858,8 @@ pub mod smooth {
             d2_rho: t17,
             omega: t60,
             d_omega: t78,
-            d2_omega: t89,
-            d3_omega: t94,
+            d2_omega: t80,
+            d3_omega: t90,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -560,70 +900,130 @@ pub mod smooth {
         let t32 = t14 + t31;
         let t33 = t18 - t32;
         let t34 = t2 + -1.0;
+        let c0: bool = state.s < -2.0;
         let t35 = state.s * t0;
         let t36 = 4.0 * t35;
-        let t37 = 18.0 * t0;
-        let t38 = t36 + t37;
-        let t39 = 28.0 * state.s;
-        let t40 = t38 + t39;
-        let t41 = 15.0 + t40;
-        let t42 = 0.041666668 * t41;
-        let t43 = state.s + 1.0;
-        let t44 = t43 * t43;
-        let t45 = t44 * t44;
-        let t46 = -0.041666668 * t45;
-        let t47 = state.s + -1.0;
-        let t48 = t47 * t47;
-        let t49 = t48 * t48;
-        let t50 = 0.041666668 * t49;
-        let t51 = -18.0 * t0;
-        let t52 = t36 + t51;
-        let t53 = t39 + t52;
-        let t54 = -15.0 + t53;
-        let t55 = 0.041666668 * t54;
-        let c0: bool = state.s <= 2.0;
-        let t56: f32 = if c0 { t50 } else { t55 };
-        let c1: bool = state.s <= 1.0;
-        let t57: f32 = if c1 { 0.0 } else { t56 };
-        let c2: bool = state.s < -1.0;
-        let t58: f32 = if c2 { t46 } else { t57 };
-        let c3: bool = state.s < -2.0;
-        let t59: f32 = if c3 { t42 } else { t58 };
-        let t60 = state.s + t59;
+        let t37 = 28.0 * state.s;
+        let c1: bool = state.s < -1.0;
+        let t38 = state.s + 1.0;
+        let t39 = t38 * t38;
+        let c2: bool = state.s <= 1.0;
+        let c3: bool = state.s <= 2.0;
+        let t40 = state.s + -1.0;
+        let t41 = t40 * t40;
+        let t42: f32 = if c0 {
+            let t43 = 18.0 * t0;
+            let t44 = t36 + t43;
+            let t45 = t44 + t37;
+            let t46 = 15.0 + t45;
+            let t47 = 0.041666668 * t46;
+            t47
+        } else {
+            let t48: f32 = if c1 {
+                let t49 = t39 * t39;
+                let t50 = -0.041666668 * t49;
+                t50
+            } else {
+                let t51: f32 = if c2 {
+                    0.0
+                } else {
+                    let t52: f32 = if c3 {
+                        let t53 = t41 * t41;
+                        let t54 = 0.041666668 * t53;
+                        t54
+                    } else {
+                        let t55 = -18.0 * t0;
+                        let t56 = t36 + t55;
+                        let t57 = t37 + t56;
+                        let t58 = -15.0 + t57;
+                        let t59 = 0.041666668 * t58;
+                        t59
+                    };
+                    t52
+                };
+                t51
+            };
+            t48
+        };
+        let t60 = state.s + t42;
         let t61 = 12.0 * t0;
-        let t62 = 36.0 * state.s;
-        let t63 = t61 + t62;
-        let t64 = 28.0 + t63;
-        let t65 = 0.041666668 * t64;
-        let t66 = t43 * t44;
-        let t67 = -0.16666667 * t66;
-        let t68 = t47 * t48;
-        let t69 = 0.16666667 * t68;
-        let t70 = -36.0 * state.s;
-        let t71 = t61 + t70;
-        let t72 = 28.0 + t71;
-        let t73 = 0.041666668 * t72;
-        let t74: f32 = if c0 { t69 } else { t73 };
-        let t75: f32 = if c1 { 0.0 } else { t74 };
-        let t76: f32 = if c2 { t67 } else { t75 };
-        let t77: f32 = if c3 { t65 } else { t76 };
-        let t78 = 1.0 + t77;
+        let t62: f32 = if c0 {
+            let t63 = 36.0 * state.s;
+            let t64 = t61 + t63;
+            let t65 = 28.0 + t64;
+            let t66 = 0.041666668 * t65;
+            t66
+        } else {
+            let t67: f32 = if c1 {
+                let t68 = t38 * t39;
+                let t69 = -0.16666667 * t68;
+                t69
+            } else {
+                let t70: f32 = if c2 {
+                    0.0
+                } else {
+                    let t71: f32 = if c3 {
+                        let t72 = t40 * t41;
+                        let t73 = 0.16666667 * t72;
+                        t73
+                    } else {
+                        let t74 = -36.0 * state.s;
+                        let t75 = t61 + t74;
+                        let t76 = 28.0 + t75;
+                        let t77 = 0.041666668 * t76;
+                        t77
+                    };
+                    t71
+                };
+                t70
+            };
+            t67
+        };
+        let t78 = 1.0 + t62;
         let t79 = 24.0 * state.s;
-        let t80 = 36.0 + t79;
-        let t81 = 0.041666668 * t80;
-        let t82 = -0.5 * t44;
-        let t83 = 0.5 * t48;
-        let t84 = -36.0 + t79;
-        let t85 = 0.041666668 * t84;
-        let t86: f32 = if c0 { t83 } else { t85 };
-        let t87: f32 = if c1 { 0.0 } else { t86 };
-        let t88: f32 = if c2 { t82 } else { t87 };
-        let t89: f32 = if c3 { t81 } else { t88 };
-        let t90 = -t43;
-        let t91: f32 = if c0 { t47 } else { 1.0 };
-        let t92: f32 = if c1 { 0.0 } else { t91 };
-        let t93: f32 = if c2 { t90 } else { t92 };
-        let t94: f32 = if c3 { 1.0 } else { t93 };
+        let t80: f32 = if c0 {
+            let t81 = 36.0 + t79;
+            let t82 = 0.041666668 * t81;
+            t82
+        } else {
+            let t83: f32 = if c1 {
+                let t84 = -0.5 * t39;
+                t84
+            } else {
+                let t85: f32 = if c2 {
+                    0.0
+                } else {
+                    let t86: f32 = if c3 {
+                        let t87 = 0.5 * t41;
+                        t87
+                    } else {
+                        let t88 = -36.0 + t79;
+                        let t89 = 0.041666668 * t88;
+                        t89
+                    };
+                    t86
+                };
+                t85
+            };
+            t83
+        };
+        let t90: f32 = if c0 {
+            1.0
+        } else {
+            let t91: f32 = if c1 {
+                let t92 = -t38;
+                t92
+            } else {
+                let t93: f32 = if c2 {
+                    0.0
+                } else {
+                    let t94: f32 = if c3 { t40 } else { 1.0 };
+                    t94
+                };
+                t93
+            };
+            t91
+        };
         Outputs {
             sigma: t4,
             d_sigma: t9,
@@ -635,8 +1035,8 @@ pub mod smooth {
             d2_rho: t17,
             omega: t60,
             d_omega: t78,
-            d2_omega: t89,
-            d3_omega: t94,
+            d2_omega: t80,
+            d3_omega: t90,
         }
     }
 }
@@ -648,425 +1048,705 @@ pub mod c3 {
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
+        let c0: bool = state.s < -1.5;
+        let c1: bool = state.s < -0.5;
         let t0 = -0.5 - state.s;
         let t1 = t0 * t0;
         let t2 = t1 * t1;
-        let t3 = -2.5 * t2;
-        let t4 = t3 - state.s;
-        let t5 = t0 * t2;
-        let t6 = 3.0 * t5;
-        let t7 = t4 + t6;
-        let t8 = t1 * t2;
-        let t9 = t7 - t8;
-        let t10 = -t9;
-        let t11 = state.s + -0.5;
-        let t12 = t11 * t11;
-        let t13 = t12 * t12;
-        let t14 = -2.5 * t13;
-        let t15 = state.s + t14;
-        let t16 = t11 * t13;
-        let t17 = 3.0 * t16;
-        let t18 = t15 + t17;
-        let t19 = t12 * t13;
-        let t20 = t18 - t19;
-        let c0: bool = state.s <= 1.5;
-        let t21: f64 = if c0 { t20 } else { 1.0 };
-        let c1: bool = state.s <= 0.5;
-        let t22: f64 = if c1 { state.s } else { t21 };
-        let c2: bool = state.s < -0.5;
-        let t23: f64 = if c2 { t10 } else { t22 };
-        let c3: bool = state.s < -1.5;
-        let t24: f64 = if c3 { -1.0 } else { t23 };
+        let t3 = t0 * t2;
+        let t4 = t1 * t2;
+        let c2: bool = state.s <= 0.5;
+        let c3: bool = state.s <= 1.5;
+        let t5 = state.s + -0.5;
+        let t6 = t5 * t5;
+        let t7 = t6 * t6;
+        let t8 = t5 * t7;
+        let t9 = t6 * t7;
+        let t10: f64 = if c0 {
+            -1.0
+        } else {
+            let t11: f64 = if c1 {
+                let t12 = -2.5 * t2;
+                let t13 = t12 - state.s;
+                let t14 = 3.0 * t3;
+                let t15 = t13 + t14;
+                let t16 = t15 - t4;
+                let t17 = -t16;
+                t17
+            } else {
+                let t18: f64 = if c2 {
+                    state.s
+                } else {
+                    let t19: f64 = if c3 {
+                        let t20 = -2.5 * t7;
+                        let t21 = state.s + t20;
+                        let t22 = 3.0 * t8;
+                        let t23 = t21 + t22;
+                        let t24 = t23 - t9;
+                        t24
+                    } else {
+                        1.0
+                    };
+                    t19
+                };
+                t18
+            };
+            t11
+        };
         let t25 = t0 * t1;
-        let t26 = 10.0 * t25;
-        let t27 = -1.0 + t26;
-        let t28 = t0 * t25;
-        let t29 = -4.0 * t28;
-        let t30 = t29 - t2;
-        let t31 = 3.0 * t30;
-        let t32 = t27 + t31;
-        let t33 = -2.0 * t5;
-        let t34 = t1 * t25;
-        let t35 = -4.0 * t34;
-        let t36 = t33 + t35;
-        let t37 = t32 - t36;
-        let t38 = -t37;
-        let t39 = t11 * t12;
-        let t40 = -10.0 * t39;
-        let t41 = 1.0 + t40;
-        let t42 = t11 * t39;
-        let t43 = 4.0 * t42;
-        let t44 = t13 + t43;
-        let t45 = 3.0 * t44;
-        let t46 = t41 + t45;
-        let t47 = 2.0 * t16;
-        let t48 = t12 * t39;
-        let t49 = 4.0 * t48;
-        let t50 = t47 + t49;
-        let t51 = t46 - t50;
-        let t52: f64 = if c0 { t51 } else { 0.0 };
-        let t53: f64 = if c1 { 1.0 } else { t52 };
-        let t54: f64 = if c2 { t38 } else { t53 };
-        let t55: f64 = if c3 { 0.0 } else { t54 };
-        let t56 = -30.0 * t1;
-        let t57 = 60.0 * t25;
-        let t58 = t56 + t57;
-        let t59 = -2.0 * t30;
-        let t60 = -2.0 * t28;
-        let t61 = -3.0 * t2;
-        let t62 = t60 + t61;
-        let t63 = -4.0 * t62;
-        let t64 = t59 + t63;
-        let t65 = t58 - t64;
-        let t66 = -t65;
-        let t67 = -30.0 * t12;
-        let t68 = 60.0 * t39;
-        let t69 = t67 + t68;
-        let t70 = 2.0 * t44;
-        let t71 = 2.0 * t42;
-        let t72 = 3.0 * t13;
-        let t73 = t71 + t72;
-        let t74 = 4.0 * t73;
-        let t75 = t70 + t74;
-        let t76 = t69 - t75;
-        let t77: f64 = if c0 { t76 } else { 0.0 };
-        let t78: f64 = if c1 { 0.0 } else { t77 };
-        let t79: f64 = if c2 { t66 } else { t78 };
-        let t80: f64 = if c3 { 0.0 } else { t79 };
-        let t81 = 60.0 * t0;
-        let t82 = -180.0 * t1;
-        let t83 = t81 + t82;
-        let t84 = 120.0 * t25;
-        let t85 = t83 + t84;
-        let t86 = -t85;
-        let t87 = -60.0 * t11;
-        let t88 = 180.0 * t12;
-        let t89 = t87 + t88;
-        let t90 = -120.0 * t39;
-        let t91 = t89 + t90;
-        let t92: f64 = if c0 { t91 } else { 0.0 };
-        let t93: f64 = if c1 { 0.0 } else { t92 };
-        let t94: f64 = if c2 { t86 } else { t93 };
-        let t95: f64 = if c3 { 0.0 } else { t94 };
-        let t96 = -0.5178571428571429 - state.s;
-        let t97 = 0.5 * t0;
-        let t98 = 0.125 + t97;
-        let t99 = 0.5 * t1;
-        let t100 = t98 + t99;
-        let t101 = -0.5 * t5;
-        let t102 = t100 + t101;
-        let t103 = 0.5 * t8;
-        let t104 = t102 + t103;
-        let t105 = t2 * t25;
-        let t106 = -0.14285714285714285 * t105;
-        let t107 = t104 + t106;
-        let t108 = state.s * state.s;
-        let t109 = 0.5 * t108;
-        let t110 = 0.5 * t11;
-        let t111 = 0.125 + t110;
-        let t112 = 0.5 * t12;
-        let t113 = t111 + t112;
-        let t114 = -0.5 * t16;
-        let t115 = t113 + t114;
-        let t116 = 0.5 * t19;
-        let t117 = t115 + t116;
-        let t118 = t13 * t39;
-        let t119 = -0.14285714285714285 * t118;
-        let t120 = t117 + t119;
-        let t121 = state.s + -0.5178571428571429;
-        let t122: f64 = if c0 { t120 } else { t121 };
-        let t123: f64 = if c1 { t109 } else { t122 };
-        let t124: f64 = if c2 { t107 } else { t123 };
-        let t125: f64 = if c3 { t96 } else { t124 };
-        let t126 = state.s * t108;
+        let t26 = t0 * t25;
+        let t27 = -4.0 * t26;
+        let t28 = t27 - t2;
+        let t29 = t5 * t6;
+        let t30 = t5 * t29;
+        let t31 = 4.0 * t30;
+        let t32 = t7 + t31;
+        let t33: f64 = if c0 {
+            0.0
+        } else {
+            let t34: f64 = if c1 {
+                let t35 = 10.0 * t25;
+                let t36 = -1.0 + t35;
+                let t37 = 3.0 * t28;
+                let t38 = t36 + t37;
+                let t39 = -2.0 * t3;
+                let t40 = t1 * t25;
+                let t41 = -4.0 * t40;
+                let t42 = t39 + t41;
+                let t43 = t38 - t42;
+                let t44 = -t43;
+                t44
+            } else {
+                let t45: f64 = if c2 {
+                    1.0
+                } else {
+                    let t46: f64 = if c3 {
+                        let t47 = -10.0 * t29;
+                        let t48 = 1.0 + t47;
+                        let t49 = 3.0 * t32;
+                        let t50 = t48 + t49;
+                        let t51 = 2.0 * t8;
+                        let t52 = t6 * t29;
+                        let t53 = 4.0 * t52;
+                        let t54 = t51 + t53;
+                        let t55 = t50 - t54;
+                        t55
+                    } else {
+                        0.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t34
+        };
+        let t56: f64 = if c0 {
+            0.0
+        } else {
+            let t57: f64 = if c1 {
+                let t58 = -30.0 * t1;
+                let t59 = 60.0 * t25;
+                let t60 = t58 + t59;
+                let t61 = -2.0 * t28;
+                let t62 = -2.0 * t26;
+                let t63 = -3.0 * t2;
+                let t64 = t62 + t63;
+                let t65 = -4.0 * t64;
+                let t66 = t61 + t65;
+                let t67 = t60 - t66;
+                let t68 = -t67;
+                t68
+            } else {
+                let t69: f64 = if c2 {
+                    0.0
+                } else {
+                    let t70: f64 = if c3 {
+                        let t71 = -30.0 * t6;
+                        let t72 = 60.0 * t29;
+                        let t73 = t71 + t72;
+                        let t74 = 2.0 * t32;
+                        let t75 = 2.0 * t30;
+                        let t76 = 3.0 * t7;
+                        let t77 = t75 + t76;
+                        let t78 = 4.0 * t77;
+                        let t79 = t74 + t78;
+                        let t80 = t73 - t79;
+                        t80
+                    } else {
+                        0.0
+                    };
+                    t70
+                };
+                t69
+            };
+            t57
+        };
+        let t81: f64 = if c0 {
+            0.0
+        } else {
+            let t82: f64 = if c1 {
+                let t83 = 60.0 * t0;
+                let t84 = -180.0 * t1;
+                let t85 = t83 + t84;
+                let t86 = 120.0 * t25;
+                let t87 = t85 + t86;
+                let t88 = -t87;
+                t88
+            } else {
+                let t89: f64 = if c2 {
+                    0.0
+                } else {
+                    let t90: f64 = if c3 {
+                        let t91 = -60.0 * t5;
+                        let t92 = 180.0 * t6;
+                        let t93 = t91 + t92;
+                        let t94 = -120.0 * t29;
+                        let t95 = t93 + t94;
+                        t95
+                    } else {
+                        0.0
+                    };
+                    t90
+                };
+                t89
+            };
+            t82
+        };
+        let t96 = state.s * state.s;
+        let t97: f64 = if c0 {
+            let t98 = -0.5178571428571429 - state.s;
+            t98
+        } else {
+            let t99: f64 = if c1 {
+                let t100 = 0.5 * t0;
+                let t101 = 0.125 + t100;
+                let t102 = 0.5 * t1;
+                let t103 = t101 + t102;
+                let t104 = -0.5 * t3;
+                let t105 = t103 + t104;
+                let t106 = 0.5 * t4;
+                let t107 = t105 + t106;
+                let t108 = t2 * t25;
+                let t109 = -0.14285714285714285 * t108;
+                let t110 = t107 + t109;
+                t110
+            } else {
+                let t111: f64 = if c2 {
+                    let t112 = 0.5 * t96;
+                    t112
+                } else {
+                    let t113: f64 = if c3 {
+                        let t114 = 0.5 * t5;
+                        let t115 = 0.125 + t114;
+                        let t116 = 0.5 * t6;
+                        let t117 = t115 + t116;
+                        let t118 = -0.5 * t8;
+                        let t119 = t117 + t118;
+                        let t120 = 0.5 * t9;
+                        let t121 = t119 + t120;
+                        let t122 = t7 * t29;
+                        let t123 = -0.14285714285714285 * t122;
+                        let t124 = t121 + t123;
+                        t124
+                    } else {
+                        let t125 = state.s + -0.5178571428571429;
+                        t125
+                    };
+                    t113
+                };
+                t111
+            };
+            t99
+        };
+        let c4: bool = state.s < -2.0;
+        let t126 = state.s * t96;
         let t127 = 4.0 * t126;
-        let t128 = 18.0 * t108;
-        let t129 = t127 + t128;
-        let t130 = 28.0 * state.s;
-        let t131 = t129 + t130;
-        let t132 = 15.0 + t131;
-        let t133 = 0.041666666666666664 * t132;
-        let t134 = state.s + 1.0;
-        let t135 = t134 * t134;
-        let t136 = t135 * t135;
-        let t137 = -0.041666666666666664 * t136;
-        let t138 = state.s + -1.0;
-        let t139 = t138 * t138;
-        let t140 = t139 * t139;
-        let t141 = 0.041666666666666664 * t140;
-        let t142 = -18.0 * t108;
-        let t143 = t127 + t142;
-        let t144 = t130 + t143;
-        let t145 = -15.0 + t144;
-        let t146 = 0.041666666666666664 * t145;
-        let c4: bool = state.s <= 2.0;
-        let t147: f64 = if c4 { t141 } else { t146 };
-        let c5: bool = state.s <= 1.0;
-        let t148: f64 = if c5 { 0.0 } else { t147 };
-        let c6: bool = state.s < -1.0;
-        let t149: f64 = if c6 { t137 } else { t148 };
-        let c7: bool = state.s < -2.0;
-        let t150: f64 = if c7 { t133 } else { t149 };
-        let t151 = state.s + t150;
-        let t152 = 12.0 * t108;
-        let t153 = 36.0 * state.s;
-        let t154 = t152 + t153;
-        let t155 = 28.0 + t154;
-        let t156 = 0.041666666666666664 * t155;
-        let t157 = t134 * t135;
-        let t158 = -0.16666666666666666 * t157;
-        let t159 = t138 * t139;
-        let t160 = 0.16666666666666666 * t159;
-        let t161 = -36.0 * state.s;
-        let t162 = t152 + t161;
-        let t163 = 28.0 + t162;
-        let t164 = 0.041666666666666664 * t163;
-        let t165: f64 = if c4 { t160 } else { t164 };
-        let t166: f64 = if c5 { 0.0 } else { t165 };
-        let t167: f64 = if c6 { t158 } else { t166 };
-        let t168: f64 = if c7 { t156 } else { t167 };
-        let t169 = 1.0 + t168;
+        let t128 = 28.0 * state.s;
+        let c5: bool = state.s < -1.0;
+        let t129 = state.s + 1.0;
+        let t130 = t129 * t129;
+        let c6: bool = state.s <= 1.0;
+        let c7: bool = state.s <= 2.0;
+        let t131 = state.s + -1.0;
+        let t132 = t131 * t131;
+        let t133: f64 = if c4 {
+            let t134 = 18.0 * t96;
+            let t135 = t127 + t134;
+            let t136 = t135 + t128;
+            let t137 = 15.0 + t136;
+            let t138 = 0.041666666666666664 * t137;
+            t138
+        } else {
+            let t139: f64 = if c5 {
+                let t140 = t130 * t130;
+                let t141 = -0.041666666666666664 * t140;
+                t141
+            } else {
+                let t142: f64 = if c6 {
+                    0.0
+                } else {
+                    let t143: f64 = if c7 {
+                        let t144 = t132 * t132;
+                        let t145 = 0.041666666666666664 * t144;
+                        t145
+                    } else {
+                        let t146 = -18.0 * t96;
+                        let t147 = t127 + t146;
+                        let t148 = t128 + t147;
+                        let t149 = -15.0 + t148;
+                        let t150 = 0.041666666666666664 * t149;
+                        t150
+                    };
+                    t143
+                };
+                t142
+            };
+            t139
+        };
+        let t151 = state.s + t133;
+        let t152 = 12.0 * t96;
+        let t153: f64 = if c4 {
+            let t154 = 36.0 * state.s;
+            let t155 = t152 + t154;
+            let t156 = 28.0 + t155;
+            let t157 = 0.041666666666666664 * t156;
+            t157
+        } else {
+            let t158: f64 = if c5 {
+                let t159 = t129 * t130;
+                let t160 = -0.16666666666666666 * t159;
+                t160
+            } else {
+                let t161: f64 = if c6 {
+                    0.0
+                } else {
+                    let t162: f64 = if c7 {
+                        let t163 = t131 * t132;
+                        let t164 = 0.16666666666666666 * t163;
+                        t164
+                    } else {
+                        let t165 = -36.0 * state.s;
+                        let t166 = t152 + t165;
+                        let t167 = 28.0 + t166;
+                        let t168 = 0.041666666666666664 * t167;
+                        t168
+                    };
+                    t162
+                };
+                t161
+            };
+            t158
+        };
+        let t169 = 1.0 + t153;
         let t170 = 24.0 * state.s;
-        let t171 = 36.0 + t170;
-        let t172 = 0.041666666666666664 * t171;
-        let t173 = -0.5 * t135;
-        let t174 = 0.5 * t139;
-        let t175 = -36.0 + t170;
-        let t176 = 0.041666666666666664 * t175;
-        let t177: f64 = if c4 { t174 } else { t176 };
-        let t178: f64 = if c5 { 0.0 } else { t177 };
-        let t179: f64 = if c6 { t173 } else { t178 };
-        let t180: f64 = if c7 { t172 } else { t179 };
-        let t181 = -t134;
-        let t182: f64 = if c4 { t138 } else { 1.0 };
-        let t183: f64 = if c5 { 0.0 } else { t182 };
-        let t184: f64 = if c6 { t181 } else { t183 };
-        let t185: f64 = if c7 { 1.0 } else { t184 };
+        let t171: f64 = if c4 {
+            let t172 = 36.0 + t170;
+            let t173 = 0.041666666666666664 * t172;
+            t173
+        } else {
+            let t174: f64 = if c5 {
+                let t175 = -0.5 * t130;
+                t175
+            } else {
+                let t176: f64 = if c6 {
+                    0.0
+                } else {
+                    let t177: f64 = if c7 {
+                        let t178 = 0.5 * t132;
+                        t178
+                    } else {
+                        let t179 = -36.0 + t170;
+                        let t180 = 0.041666666666666664 * t179;
+                        t180
+                    };
+                    t177
+                };
+                t176
+            };
+            t174
+        };
+        let t181: f64 = if c4 {
+            1.0
+        } else {
+            let t182: f64 = if c5 {
+                let t183 = -t129;
+                t183
+            } else {
+                let t184: f64 = if c6 {
+                    0.0
+                } else {
+                    let t185: f64 = if c7 { t131 } else { 1.0 };
+                    t185
+                };
+                t184
+            };
+            t182
+        };
         Outputs {
-            sigma: t24,
-            d_sigma: t55,
-            d2_sigma: t80,
-            d3_sigma: t95,
-            sigma_int: t125,
-            rho: t24,
-            d_rho: t55,
-            d2_rho: t80,
+            sigma: t10,
+            d_sigma: t33,
+            d2_sigma: t56,
+            d3_sigma: t81,
+            sigma_int: t97,
+            rho: t10,
+            d_rho: t33,
+            d2_rho: t56,
             omega: t151,
             d_omega: t169,
-            d2_omega: t180,
-            d3_omega: t185,
+            d2_omega: t171,
+            d3_omega: t181,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     #[inline]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
+        let c0: bool = state.s < -1.5;
+        let c1: bool = state.s < -0.5;
         let t0 = -0.5 - state.s;
         let t1 = t0 * t0;
         let t2 = t1 * t1;
-        let t3 = -2.5 * t2;
-        let t4 = t3 - state.s;
-        let t5 = t0 * t2;
-        let t6 = 3.0 * t5;
-        let t7 = t4 + t6;
-        let t8 = t1 * t2;
-        let t9 = t7 - t8;
-        let t10 = -t9;
-        let t11 = state.s + -0.5;
-        let t12 = t11 * t11;
-        let t13 = t12 * t12;
-        let t14 = -2.5 * t13;
-        let t15 = state.s + t14;
-        let t16 = t11 * t13;
-        let t17 = 3.0 * t16;
-        let t18 = t15 + t17;
-        let t19 = t12 * t13;
-        let t20 = t18 - t19;
-        let c0: bool = state.s <= 1.5;
-        let t21: f32 = if c0 { t20 } else { 1.0 };
-        let c1: bool = state.s <= 0.5;
-        let t22: f32 = if c1 { state.s } else { t21 };
-        let c2: bool = state.s < -0.5;
-        let t23: f32 = if c2 { t10 } else { t22 };
-        let c3: bool = state.s < -1.5;
-        let t24: f32 = if c3 { -1.0 } else { t23 };
+        let t3 = t0 * t2;
+        let t4 = t1 * t2;
+        let c2: bool = state.s <= 0.5;
+        let c3: bool = state.s <= 1.5;
+        let t5 = state.s + -0.5;
+        let t6 = t5 * t5;
+        let t7 = t6 * t6;
+        let t8 = t5 * t7;
+        let t9 = t6 * t7;
+        let t10: f32 = if c0 {
+            -1.0
+        } else {
+            let t11: f32 = if c1 {
+                let t12 = -2.5 * t2;
+                let t13 = t12 - state.s;
+                let t14 = 3.0 * t3;
+                let t15 = t13 + t14;
+                let t16 = t15 - t4;
+                let t17 = -t16;
+                t17
+            } else {
+                let t18: f32 = if c2 {
+                    state.s
+                } else {
+                    let t19: f32 = if c3 {
+                        let t20 = -2.5 * t7;
+                        let t21 = state.s + t20;
+                        let t22 = 3.0 * t8;
+                        let t23 = t21 + t22;
+                        let t24 = t23 - t9;
+                        t24
+                    } else {
+                        1.0
+                    };
+                    t19
+                };
+                t18
+            };
+            t11
+        };
         let t25 = t0 * t1;
-        let t26 = 10.0 * t25;
-        let t27 = -1.0 + t26;
-        let t28 = t0 * t25;
-        let t29 = -4.0 * t28;
-        let t30 = t29 - t2;
-        let t31 = 3.0 * t30;
-        let t32 = t27 + t31;
-        let t33 = -2.0 * t5;
-        let t34 = t1 * t25;
-        let t35 = -4.0 * t34;
-        let t36 = t33 + t35;
-        let t37 = t32 - t36;
-        let t38 = -t37;
-        let t39 = t11 * t12;
-        let t40 = -10.0 * t39;
-        let t41 = 1.0 + t40;
-        let t42 = t11 * t39;
-        let t43 = 4.0 * t42;
-        let t44 = t13 + t43;
-        let t45 = 3.0 * t44;
-        let t46 = t41 + t45;
-        let t47 = 2.0 * t16;
-        let t48 = t12 * t39;
-        let t49 = 4.0 * t48;
-        let t50 = t47 + t49;
-        let t51 = t46 - t50;
-        let t52: f32 = if c0 { t51 } else { 0.0 };
-        let t53: f32 = if c1 { 1.0 } else { t52 };
-        let t54: f32 = if c2 { t38 } else { t53 };
-        let t55: f32 = if c3 { 0.0 } else { t54 };
-        let t56 = -30.0 * t1;
-        let t57 = 60.0 * t25;
-        let t58 = t56 + t57;
-        let t59 = -2.0 * t30;
-        let t60 = -2.0 * t28;
-        let t61 = -3.0 * t2;
-        let t62 = t60 + t61;
-        let t63 = -4.0 * t62;
-        let t64 = t59 + t63;
-        let t65 = t58 - t64;
-        let t66 = -t65;
-        let t67 = -30.0 * t12;
-        let t68 = 60.0 * t39;
-        let t69 = t67 + t68;
-        let t70 = 2.0 * t44;
-        let t71 = 2.0 * t42;
-        let t72 = 3.0 * t13;
-        let t73 = t71 + t72;
-        let t74 = 4.0 * t73;
-        let t75 = t70 + t74;
-        let t76 = t69 - t75;
-        let t77: f32 = if c0 { t76 } else { 0.0 };
-        let t78: f32 = if c1 { 0.0 } else { t77 };
-        let t79: f32 = if c2 { t66 } else { t78 };
-        let t80: f32 = if c3 { 0.0 } else { t79 };
-        let t81 = 60.0 * t0;
-        let t82 = -180.0 * t1;
-        let t83 = t81 + t82;
-        let t84 = 120.0 * t25;
-        let t85 = t83 + t84;
-        let t86 = -t85;
-        let t87 = -60.0 * t11;
-        let t88 = 180.0 * t12;
-        let t89 = t87 + t88;
-        let t90 = -120.0 * t39;
-        let t91 = t89 + t90;
-        let t92: f32 = if c0 { t91 } else { 0.0 };
-        let t93: f32 = if c1 { 0.0 } else { t92 };
-        let t94: f32 = if c2 { t86 } else { t93 };
-        let t95: f32 = if c3 { 0.0 } else { t94 };
-        let t96 = -0.51785713 - state.s;
-        let t97 = 0.5 * t0;
-        let t98 = 0.125 + t97;
-        let t99 = 0.5 * t1;
-        let t100 = t98 + t99;
-        let t101 = -0.5 * t5;
-        let t102 = t100 + t101;
-        let t103 = 0.5 * t8;
-        let t104 = t102 + t103;
-        let t105 = t2 * t25;
-        let t106 = -0.14285715 * t105;
-        let t107 = t104 + t106;
-        let t108 = state.s * state.s;
-        let t109 = 0.5 * t108;
-        let t110 = 0.5 * t11;
-        let t111 = 0.125 + t110;
-        let t112 = 0.5 * t12;
-        let t113 = t111 + t112;
-        let t114 = -0.5 * t16;
-        let t115 = t113 + t114;
-        let t116 = 0.5 * t19;
-        let t117 = t115 + t116;
-        let t118 = t13 * t39;
-        let t119 = -0.14285715 * t118;
-        let t120 = t117 + t119;
-        let t121 = state.s + -0.51785713;
-        let t122: f32 = if c0 { t120 } else { t121 };
-        let t123: f32 = if c1 { t109 } else { t122 };
-        let t124: f32 = if c2 { t107 } else { t123 };
-        let t125: f32 = if c3 { t96 } else { t124 };
-        let t126 = state.s * t108;
+        let t26 = t0 * t25;
+        let t27 = -4.0 * t26;
+        let t28 = t27 - t2;
+        let t29 = t5 * t6;
+        let t30 = t5 * t29;
+        let t31 = 4.0 * t30;
+        let t32 = t7 + t31;
+        let t33: f32 = if c0 {
+            0.0
+        } else {
+            let t34: f32 = if c1 {
+                let t35 = 10.0 * t25;
+                let t36 = -1.0 + t35;
+                let t37 = 3.0 * t28;
+                let t38 = t36 + t37;
+                let t39 = -2.0 * t3;
+                let t40 = t1 * t25;
+                let t41 = -4.0 * t40;
+                let t42 = t39 + t41;
+                let t43 = t38 - t42;
+                let t44 = -t43;
+                t44
+            } else {
+                let t45: f32 = if c2 {
+                    1.0
+                } else {
+                    let t46: f32 = if c3 {
+                        let t47 = -10.0 * t29;
+                        let t48 = 1.0 + t47;
+                        let t49 = 3.0 * t32;
+                        let t50 = t48 + t49;
+                        let t51 = 2.0 * t8;
+                        let t52 = t6 * t29;
+                        let t53 = 4.0 * t52;
+                        let t54 = t51 + t53;
+                        let t55 = t50 - t54;
+                        t55
+                    } else {
+                        0.0
+                    };
+                    t46
+                };
+                t45
+            };
+            t34
+        };
+        let t56: f32 = if c0 {
+            0.0
+        } else {
+            let t57: f32 = if c1 {
+                let t58 = -30.0 * t1;
+                let t59 = 60.0 * t25;
+                let t60 = t58 + t59;
+                let t61 = -2.0 * t28;
+                let t62 = -2.0 * t26;
+                let t63 = -3.0 * t2;
+                let t64 = t62 + t63;
+                let t65 = -4.0 * t64;
+                let t66 = t61 + t65;
+                let t67 = t60 - t66;
+                let t68 = -t67;
+                t68
+            } else {
+                let t69: f32 = if c2 {
+                    0.0
+                } else {
+                    let t70: f32 = if c3 {
+                        let t71 = -30.0 * t6;
+                        let t72 = 60.0 * t29;
+                        let t73 = t71 + t72;
+                        let t74 = 2.0 * t32;
+                        let t75 = 2.0 * t30;
+                        let t76 = 3.0 * t7;
+                        let t77 = t75 + t76;
+                        let t78 = 4.0 * t77;
+                        let t79 = t74 + t78;
+                        let t80 = t73 - t79;
+                        t80
+                    } else {
+                        0.0
+                    };
+                    t70
+                };
+                t69
+            };
+            t57
+        };
+        let t81: f32 = if c0 {
+            0.0
+        } else {
+            let t82: f32 = if c1 {
+                let t83 = 60.0 * t0;
+                let t84 = -180.0 * t1;
+                let t85 = t83 + t84;
+                let t86 = 120.0 * t25;
+                let t87 = t85 + t86;
+                let t88 = -t87;
+                t88
+            } else {
+                let t89: f32 = if c2 {
+                    0.0
+                } else {
+                    let t90: f32 = if c3 {
+                        let t91 = -60.0 * t5;
+                        let t92 = 180.0 * t6;
+                        let t93 = t91 + t92;
+                        let t94 = -120.0 * t29;
+                        let t95 = t93 + t94;
+                        t95
+                    } else {
+                        0.0
+                    };
+                    t90
+                };
+                t89
+            };
+            t82
+        };
+        let t96 = state.s * state.s;
+        let t97: f32 = if c0 {
+            let t98 = -0.51785713 - state.s;
+            t98
+        } else {
+            let t99: f32 = if c1 {
+                let t100 = 0.5 * t0;
+                let t101 = 0.125 + t100;
+                let t102 = 0.5 * t1;
+                let t103 = t101 + t102;
+                let t104 = -0.5 * t3;
+                let t105 = t103 + t104;
+                let t106 = 0.5 * t4;
+                let t107 = t105 + t106;
+                let t108 = t2 * t25;
+                let t109 = -0.14285715 * t108;
+                let t110 = t107 + t109;
+                t110
+            } else {
+                let t111: f32 = if c2 {
+                    let t112 = 0.5 * t96;
+                    t112
+                } else {
+                    let t113: f32 = if c3 {
+                        let t114 = 0.5 * t5;
+                        let t115 = 0.125 + t114;
+                        let t116 = 0.5 * t6;
+                        let t117 = t115 + t116;
+                        let t118 = -0.5 * t8;
+                        let t119 = t117 + t118;
+                        let t120 = 0.5 * t9;
+                        let t121 = t119 + t120;
+                        let t122 = t7 * t29;
+                        let t123 = -0.14285715 * t122;
+                        let t124 = t121 + t123;
+                        t124
+                    } else {
+                        let t125 = state.s + -0.51785713;
+                        t125
+                    };
+                    t113
+                };
+                t111
+            };
+            t99
+        };
+        let c4: bool = state.s < -2.0;
+        let t126 = state.s * t96;
         let t127 = 4.0 * t126;
-        let t128 = 18.0 * t108;
-        let t129 = t127 + t128;
-        let t130 = 28.0 * state.s;
-        let t131 = t129 + t130;
-        let t132 = 15.0 + t131;
-        let t133 = 0.041666668 * t132;
-        let t134 = state.s + 1.0;
-        let t135 = t134 * t134;
-        let t136 = t135 * t135;
-        let t137 = -0.041666668 * t136;
-        let t138 = state.s + -1.0;
-        let t139 = t138 * t138;
-        let t140 = t139 * t139;
-        let t141 = 0.041666668 * t140;
-        let t142 = -18.0 * t108;
-        let t143 = t127 + t142;
-        let t144 = t130 + t143;
-        let t145 = -15.0 + t144;
-        let t146 = 0.041666668 * t145;
-        let c4: bool = state.s <= 2.0;
-        let t147: f32 = if c4 { t141 } else { t146 };
-        let c5: bool = state.s <= 1.0;
-        let t148: f32 = if c5 { 0.0 } else { t147 };
-        let c6: bool = state.s < -1.0;
-        let t149: f32 = if c6 { t137 } else { t148 };
-        let c7: bool = state.s < -2.0;
-        let t150: f32 = if c7 { t133 } else { t149 };
-        let t151 = state.s + t150;
-        let t152 = 12.0 * t108;
-        let t153 = 36.0 * state.s;
-        let t154 = t152 + t153;
-        let t155 = 28.0 + t154;
-        let t156 = 0.041666668 * t155;
-        let t157 = t134 * t135;
-        let t158 = -0.16666667 * t157;
-        let t159 = t138 * t139;
-        let t160 = 0.16666667 * t159;
-        let t161 = -36.0 * state.s;
-        let t162 = t152 + t161;
-        let t163 = 28.0 + t162;
-        let t164 = 0.041666668 * t163;
-        let t165: f32 = if c4 { t160 } else { t164 };
-        let t166: f32 = if c5 { 0.0 } else { t165 };
-        let t167: f32 = if c6 { t158 } else { t166 };
-        let t168: f32 = if c7 { t156 } else { t167 };
-        let t169 = 1.0 + t168;
+        let t128 = 28.0 * state.s;
+        let c5: bool = state.s < -1.0;
+        let t129 = state.s + 1.0;
+        let t130 = t129 * t129;
+        let c6: bool = state.s <= 1.0;
+        let c7: bool = state.s <= 2.0;
+        let t131 = state.s + -1.0;
+        let t132 = t131 * t131;
+        let t133: f32 = if c4 {
+            let t134 = 18.0 * t96;
+            let t135 = t127 + t134;
+            let t136 = t135 + t128;
+            let t137 = 15.0 + t136;
+            let t138 = 0.041666668 * t137;
+            t138
+        } else {
+            let t139: f32 = if c5 {
+                let t140 = t130 * t130;
+                let t141 = -0.041666668 * t140;
+                t141
+            } else {
+                let t142: f32 = if c6 {
+                    0.0
+                } else {
+                    let t143: f32 = if c7 {
+                        let t144 = t132 * t132;
+                        let t145 = 0.041666668 * t144;
+                        t145
+                    } else {
+                        let t146 = -18.0 * t96;
+                        let t147 = t127 + t146;
+                        let t148 = t128 + t147;
+                        let t149 = -15.0 + t148;
+                        let t150 = 0.041666668 * t149;
+                        t150
+                    };
+                    t143
+                };
+                t142
+            };
+            t139
+        };
+        let t151 = state.s + t133;
+        let t152 = 12.0 * t96;
+        let t153: f32 = if c4 {
+            let t154 = 36.0 * state.s;
+            let t155 = t152 + t154;
+            let t156 = 28.0 + t155;
+            let t157 = 0.041666668 * t156;
+            t157
+        } else {
+            let t158: f32 = if c5 {
+                let t159 = t129 * t130;
+                let t160 = -0.16666667 * t159;
+                t160
+            } else {
+                let t161: f32 = if c6 {
+                    0.0
+                } else {
+                    let t162: f32 = if c7 {
+                        let t163 = t131 * t132;
+                        let t164 = 0.16666667 * t163;
+                        t164
+                    } else {
+                        let t165 = -36.0 * state.s;
+                        let t166 = t152 + t165;
+                        let t167 = 28.0 + t166;
+                        let t168 = 0.041666668 * t167;
+                        t168
+                    };
+                    t162
+                };
+                t161
+            };
+            t158
+        };
+        let t169 = 1.0 + t153;
         let t170 = 24.0 * state.s;
-        let t171 = 36.0 + t170;
-        let t172 = 0.041666668 * t171;
-        let t173 = -0.5 * t135;
-        let t174 = 0.5 * t139;
-        let t175 = -36.0 + t170;
-        let t176 = 0.041666668 * t175;
-        let t177: f32 = if c4 { t174 } else { t176 };
-        let t178: f32 = if c5 { 0.0 } else { t177 };
-        let t179: f32 = if c6 { t173 } else { t178 };
-        let t180: f32 = if c7 { t172 } else { t179 };
-        let t181 = -t134;
-        let t182: f32 = if c4 { t138 } else { 1.0 };
-        let t183: f32 = if c5 { 0.0 } else { t182 };
-        let t184: f32 = if c6 { t181 } else { t183 };
-        let t185: f32 = if c7 { 1.0 } else { t184 };
+        let t171: f32 = if c4 {
+            let t172 = 36.0 + t170;
+            let t173 = 0.041666668 * t172;
+            t173
+        } else {
+            let t174: f32 = if c5 {
+                let t175 = -0.5 * t130;
+                t175
+            } else {
+                let t176: f32 = if c6 {
+                    0.0
+                } else {
+                    let t177: f32 = if c7 {
+                        let t178 = 0.5 * t132;
+                        t178
+                    } else {
+                        let t179 = -36.0 + t170;
+                        let t180 = 0.041666668 * t179;
+                        t180
+                    };
+                    t177
+                };
+                t176
+            };
+            t174
+        };
+        let t181: f32 = if c4 {
+            1.0
+        } else {
+            let t182: f32 = if c5 {
+                let t183 = -t129;
+                t183
+            } else {
+                let t184: f32 = if c6 {
+                    0.0
+                } else {
+                    let t185: f32 = if c7 { t131 } else { 1.0 };
+                    t185
+                };
+                t184
+            };
+            t182
+        };
         Outputs {
-            sigma: t24,
-            d_sigma: t55,
-            d2_sigma: t80,
-            d3_sigma: t95,
-            sigma_int: t125,
-            rho: t24,
-            d_rho: t55,
-            d2_rho: t80,
+            sigma: t10,
+            d_sigma: t33,
+            d2_sigma: t56,
+            d3_sigma: t81,
+            sigma_int: t97,
+            rho: t10,
+            d_rho: t33,
+            d2_rho: t56,
             omega: t151,
             d_omega: t169,
-            d2_omega: t180,
-            d3_omega: t185,
+            d2_omega: t171,
+            d3_omega: t181,
         }
     }
 }

@@ -1,5 +1,6 @@
 //! Subcommands of the `slung` binary.
 
+mod bench;
 mod eval;
 mod json;
 mod regen;
@@ -23,6 +24,8 @@ pub enum Command {
     Regen(regen::RegenArgs),
     /// Evaluate controllers on JSON Lines (file or `-` for stdin), one answer per line.
     Eval(eval::EvalArgs),
+    /// Time generated, hand-written and num-dual controllers on the same inputs (~10 s).
+    Bench(bench::BenchArgs),
 }
 
 /// Runs a command; returns the process exit status.
@@ -30,6 +33,7 @@ pub fn run(cli: Cli) -> i32 {
     match cli.command {
         Some(Command::Regen(a)) => regen::run(&a),
         Some(Command::Eval(a)) => eval::run(&a),
+        Some(Command::Bench(a)) => bench::run(&a),
         None => regen::run(&regen::RegenArgs::default()),
     }
 }

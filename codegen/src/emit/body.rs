@@ -149,8 +149,6 @@ struct Writer<'a> {
     inst: &'a Instance,
     float: Float,
     names: HashMap<Id, TokenStream>,
-    /// Conditions used by several selects get a `let` of their own.
-    cond_uses: HashMap<Id, usize>,
 }
 
 impl Writer<'_> {
@@ -293,36 +291,42 @@ pub fn emit(inst: &Instance, float: Float) -> Body {
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
     let (order, cond_uses) = schedule(g, &roots);
+    let mut needed = vec![false; g.len()];
+    let mut forms: HashMap<Id, Form> = HashMap::with_capacity(order.len());
+    for &(id, f) in &order {
+        needed[id.index()] = true;
+        forms.insert(id, f);
+    }
+    let scopes = super::scope::assign(g, &roots, &needed, &|id| forms[&id].operands());
+    let mut by_scope: Vec<Vec<Id>> = Vec::new();
+    for (i, &is_needed) in needed.iter().enumerate() {
+        let id = Id(i as u32);
+        let Some(s) = scopes.of[i] else { continue };
+        let shared_cond = g.node(id).is_condition() && cond_uses.get(&id).copied().unwrap_or(0) > 1;
+        if !(is_needed || shared_cond) {
+            continue;
+        }
+        if by_scope.len() <= s {
+            by_scope.resize(s + 1, Vec::new());
+        }
+        by_scope[s].push(id);
+    }
     let mut w = Writer {
         inst,
         float,
         names: HashMap::new(),
-        cond_uses,
     };
-    let mut counts = OpCounts::default();
-    let mut lets = Vec::with_capacity(order.len());
-    let ty = float.ty();
-    let mut next_cond = 0usize;
-    for (id, f) in order {
-        if let Form::Select(c, _, _) = f {
-            if w.cond_uses.get(&c).copied().unwrap_or(0) > 1 && !w.names.contains_key(&c) {
-                let name = ident(&format!("c{next_cond}"));
-                next_cond += 1;
-                let cond = w.condition(c);
-                lets.push(quote!(let #name: bool = #cond;));
-                w.names.insert(c, quote!(#name));
-            }
-        }
-        counts.record(f_kind(f));
-        let name = ident(&format!("t{}", w.names.len() - next_cond));
-        let e = w.expr(f);
-        if matches!(f, Form::Select(..)) {
-            lets.push(quote!(let #name: #ty = #e;));
-        } else {
-            lets.push(quote!(let #name = #e;));
-        }
-        w.names.insert(id, quote!(#name));
-    }
+    let mut e = Emitter {
+        w: &mut w,
+        forms: &forms,
+        scopes: &scopes,
+        by_scope: &by_scope,
+        counts: OpCounts::default(),
+        values: 0,
+        conds: 0,
+    };
+    let lets = e.scope(super::scope::ROOT);
+    let counts = e.counts;
     let fields = inst.outputs.iter().map(|o| {
         let f = ident(&o.name);
         let vals: Vec<TokenStream> = o.value.c.iter().map(|&c| w.value(c)).collect();
@@ -342,6 +346,56 @@ pub fn emit(inst: &Instance, float: Float) -> Body {
         tokens,
         counts,
         reads_params,
+    }
+}
+
+/// Writes the nodes of each scope in order, a select's branches as blocks of their own.
+struct Emitter<'a, 'w> {
+    w: &'a mut Writer<'w>,
+    forms: &'a HashMap<Id, Form>,
+    scopes: &'a super::scope::Scopes,
+    by_scope: &'a [Vec<Id>],
+    counts: OpCounts,
+    values: usize,
+    conds: usize,
+}
+
+impl Emitter<'_, '_> {
+    fn scope(&mut self, s: usize) -> Vec<TokenStream> {
+        let ids = self.by_scope.get(s).cloned().unwrap_or_default();
+        let mut lets = Vec::with_capacity(ids.len());
+        for id in ids {
+            let Some(&f) = self.forms.get(&id) else {
+                // A condition shared by several selects.
+                let name = ident(&format!("c{}", self.conds));
+                self.conds += 1;
+                let cond = self.w.condition(id);
+                lets.push(quote!(let #name: bool = #cond;));
+                self.w.names.insert(id, quote!(#name));
+                continue;
+            };
+            self.counts.record(f_kind(f));
+            let name = ident(&format!("t{}", self.values));
+            self.values += 1;
+            let stmt = match (f, self.scopes.branches[id.index()]) {
+                (Form::Select(c, a, b), Some((then_s, else_s))) => {
+                    let cond = self.w.condition(c);
+                    let then_lets = self.scope(then_s);
+                    let a = self.w.value(a);
+                    let else_lets = self.scope(else_s);
+                    let b = self.w.value(b);
+                    let ty = self.w.float.ty();
+                    quote!(let #name: #ty = if #cond { #(#then_lets)* #a } else { #(#else_lets)* #b };)
+                }
+                _ => {
+                    let e = self.w.expr(f);
+                    quote!(let #name = #e;)
+                }
+            };
+            lets.push(stmt);
+            self.w.names.insert(id, quote!(#name));
+        }
+        lets
     }
 }
 

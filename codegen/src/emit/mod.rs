@@ -4,6 +4,7 @@
 
 pub mod body;
 pub mod counts;
+mod scope;
 
 use crate::error::GenError;
 use crate::lang::{Instance, Shape};
@@ -16,7 +17,7 @@ const SYSTEM_TEMPLATE: &str = include_str!("../../templates/system.rs.tera");
 const LIB_TEMPLATE: &str = include_str!("../../templates/lib.rs.tera");
 
 /// Lints that generated code trips by construction (folded constants, long flat bodies).
-pub const GENERATED_ALLOWS: &str = "#![allow(clippy::approx_constant, clippy::excessive_precision, clippy::manual_range_contains, clippy::too_many_lines)]";
+pub const GENERATED_ALLOWS: &str = "#![allow(clippy::approx_constant, clippy::excessive_precision, clippy::manual_range_contains, clippy::too_many_lines, clippy::let_and_return)]";
 
 /// A derivation file as named in the headers.
 #[derive(Clone, Debug)]

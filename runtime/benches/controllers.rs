@@ -1,0 +1,30 @@
+//! Criterion: the full controller from state to command, generated (f64, f32) against
+//! hand-written against num-dual, each on the same 64 varied inputs.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use slung_runtime::bench::{Case, Prepared};
+use std::hint::black_box;
+
+fn controllers(c: &mut Criterion) {
+    for case in Case::ALL {
+        let p = Prepared::new(case, 64);
+        let mut group = c.benchmark_group(case.name());
+        let n = p.len();
+        group.bench_function("generated_f64", |b| {
+            b.iter(|| (0..n).map(|i| p.generated_f64(black_box(i))).sum::<f64>())
+        });
+        group.bench_function("generated_f32", |b| {
+            b.iter(|| (0..n).map(|i| p.generated_f32(black_box(i))).sum::<f64>())
+        });
+        group.bench_function("hand", |b| {
+            b.iter(|| (0..n).map(|i| p.hand(black_box(i))).sum::<f64>())
+        });
+        group.bench_function("num_dual", |b| {
+            b.iter(|| (0..n).map(|i| p.num_dual(black_box(i))).sum::<f64>())
+        });
+        group.finish();
+    }
+}
+
+criterion_group!(benches, controllers);
+criterion_main!(benches);

@@ -1,0 +1,69 @@
+//! `slung bench`: generated (f64, f32) against hand-written against num-dual, in one process, on
+//! the same inputs, interleaved trial by trial; ns per call and ratios.
+
+use clap::Args;
+use serde_json::{json, Map, Value};
+use slung_runtime::bench::{measure, Case, Timing};
+use std::time::Duration;
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Milliseconds per trial of each implementation.
+    #[arg(long, default_value_t = 60)]
+    pub trial_ms: u64,
+    /// Trials per implementation (the median is reported).
+    #[arg(long, default_value_t = 9)]
+    pub trials: usize,
+}
+
+pub fn run(a: &BenchArgs) -> i32 {
+    if cfg!(debug_assertions) {
+        eprintln!("note: a debug build; run `cargo run --release -- bench` for meaningful figures");
+    }
+    let per_trial = Duration::from_millis(a.trial_ms.max(1));
+    let results: Vec<(Case, Timing)> = Case::ALL
+        .iter()
+        .map(|&c| (c, measure(c, per_trial, a.trials.max(1))))
+        .collect();
+    if a.json {
+        let mut m = Map::new();
+        for (c, t) in &results {
+            m.insert(
+                c.name().into(),
+                json!({
+                    "generated_f64": t.generated_f64,
+                    "generated_f32": t.generated_f32,
+                    "hand": t.hand,
+                    "num_dual": t.num_dual,
+                }),
+            );
+        }
+        println!("{}", Value::Object(m));
+        return 0;
+    }
+    println!(
+        "{:<16} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12} {:>8}",
+        "controller", "gen f64", "gen f32", "hand", "num-dual", "gen/hand", "gen/num-dual", "ops"
+    );
+    for (c, t) in &results {
+        println!(
+            "{:<16} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.3} {:>12.4} {:>8}",
+            c.name(),
+            t.generated_f64,
+            t.generated_f32,
+            t.hand,
+            t.num_dual,
+            t.generated_f64 / t.hand,
+            t.generated_f64 / t.num_dual,
+            c.operations()
+        );
+    }
+    println!(
+        "(ns per call, median of {} trials of {} ms each)",
+        a.trials, a.trial_ms
+    );
+    0
+}
