@@ -241,6 +241,15 @@ impl Graph {
                 return self.mul(c, x);
             }
         }
+        // Common factors: (−x) + (−y) = −(x + y) and c·x + c·y = c·(x + y), so negations turn
+        // into subtractions and constant factors cancel (the ½ of d√s against the 2 of d(x²)).
+        if let Some(x) = ra.filter(|_| ca == cb && ca != 1.0) {
+            if let Some(y) = rb {
+                let s = self.add(x, y);
+                let c = self.constant(ca);
+                return self.mul(c, s);
+            }
+        }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Node::Add(a, b))
     }

@@ -12,11 +12,11 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `double_integrator::linear` | 7 | 19 | 2 | 4 | 0 | 0 | 0 | 32 | 72 |
-//! | `double_integrator::linear_rule2` | 10 | 24 | 1 | 4 | 0 | 0 | 0 | 39 | 86 |
-//! | `double_integrator::bounded_thesis` | 144 | 243 | 3 | 12 | 0 | 0 | 78 | 480 | 47626 |
-//! | `double_integrator::bounded_smooth` | 98 | 196 | 5 | 14 | 2 | 0 | 26 | 341 | 20189 |
-//! | `double_integrator::bounded_c3` | 217 | 401 | 3 | 23 | 0 | 0 | 78 | 722 | 152278 |
+//! | `double_integrator::linear` | 7 | 19 | 2 | 4 | 0 | 0 | 0 | 32 | 66 |
+//! | `double_integrator::linear_rule2` | 10 | 24 | 1 | 4 | 0 | 0 | 0 | 39 | 79 |
+//! | `double_integrator::bounded_thesis` | 144 | 243 | 3 | 11 | 0 | 0 | 78 | 479 | 47573 |
+//! | `double_integrator::bounded_smooth` | 98 | 196 | 5 | 10 | 2 | 0 | 26 | 337 | 20132 |
+//! | `double_integrator::bounded_c3` | 217 | 399 | 3 | 22 | 0 | 0 | 78 | 719 | 152232 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -109,9 +109,9 @@ pub mod linear {
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let t0 = -params.k1;
         let t1 = state.p * params.k1;
-        let t2 = -t1;
-        let t3 = state.v * params.k2;
-        let t4 = t2 - t3;
+        let t2 = state.v * params.k2;
+        let t3 = t1 + t2;
+        let t4 = -t3;
         let t5 = -params.k2;
         let t6 = 2.0 * params.k1;
         let t7 = params.k2 / t6;
@@ -129,15 +129,15 @@ pub mod linear {
         let t19 = -t18;
         let t20 = state.p * state.v;
         let t21 = state.v * t7;
-        let t22 = t4 * t11;
+        let t22 = t3 * t11;
         let t23 = state.v * t21;
-        let t24 = t22 + t23;
+        let t24 = t23 - t22;
         let t25 = t20 + t24;
-        let t26 = t4 * t8;
-        let t27 = t4 * t14;
+        let t26 = t3 * t8;
+        let t27 = t3 * t14;
         let t28 = state.v * t26;
         let t29 = t27 + t28;
-        let t30 = 0.5 * t29;
+        let t30 = -0.5 * t29;
         let t31 = t25 + t30;
         Outputs {
             u: t4,
@@ -156,9 +156,9 @@ pub mod linear {
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let t0 = -params.k1;
         let t1 = state.p * params.k1;
-        let t2 = -t1;
-        let t3 = state.v * params.k2;
-        let t4 = t2 - t3;
+        let t2 = state.v * params.k2;
+        let t3 = t1 + t2;
+        let t4 = -t3;
         let t5 = -params.k2;
         let t6 = 2.0 * params.k1;
         let t7 = params.k2 / t6;
@@ -176,15 +176,15 @@ pub mod linear {
         let t19 = -t18;
         let t20 = state.p * state.v;
         let t21 = state.v * t7;
-        let t22 = t4 * t11;
+        let t22 = t3 * t11;
         let t23 = state.v * t21;
-        let t24 = t22 + t23;
+        let t24 = t23 - t22;
         let t25 = t20 + t24;
-        let t26 = t4 * t8;
-        let t27 = t4 * t14;
+        let t26 = t3 * t8;
+        let t27 = t3 * t14;
         let t28 = state.v * t26;
         let t29 = t27 + t28;
-        let t30 = 0.5 * t29;
+        let t30 = -0.5 * t29;
         let t31 = t25 + t30;
         Outputs {
             u: t4,
@@ -219,9 +219,9 @@ pub mod linear_rule2 {
         let t2 = t1 / params.w2;
         let t3 = -t2;
         let t4 = state.p * t2;
-        let t5 = -t4;
-        let t6 = state.v * params.k2;
-        let t7 = t5 - t6;
+        let t5 = state.v * params.k2;
+        let t6 = t4 + t5;
+        let t7 = -t6;
         let t8 = -params.k2;
         let t9 = state.p * state.p;
         let t10 = 0.5 * t9;
@@ -237,21 +237,21 @@ pub mod linear_rule2 {
         let t20 = t19 - params.w1;
         let t21 = state.p * t18;
         let t22 = state.p * t21;
-        let t23 = -t22;
-        let t24 = state.v * t20;
-        let t25 = state.v * t24;
-        let t26 = t23 - t25;
+        let t23 = state.v * t20;
+        let t24 = state.v * t23;
+        let t25 = t22 + t24;
+        let t26 = -t25;
         let t27 = state.p * state.v;
         let t28 = state.v * params.w1;
-        let t29 = t7 * t11;
+        let t29 = t6 * t11;
         let t30 = state.v * t28;
-        let t31 = t29 + t30;
+        let t31 = t30 - t29;
         let t32 = t27 + t31;
-        let t33 = params.w2 * t7;
-        let t34 = t7 * t14;
+        let t33 = params.w2 * t6;
+        let t34 = t6 * t14;
         let t35 = state.v * t33;
         let t36 = t34 + t35;
-        let t37 = 0.5 * t36;
+        let t37 = -0.5 * t36;
         let t38 = t32 + t37;
         Outputs {
             u: t7,
@@ -273,9 +273,9 @@ pub mod linear_rule2 {
         let t2 = t1 / params.w2;
         let t3 = -t2;
         let t4 = state.p * t2;
-        let t5 = -t4;
-        let t6 = state.v * params.k2;
-        let t7 = t5 - t6;
+        let t5 = state.v * params.k2;
+        let t6 = t4 + t5;
+        let t7 = -t6;
         let t8 = -params.k2;
         let t9 = state.p * state.p;
         let t10 = 0.5 * t9;
@@ -291,21 +291,21 @@ pub mod linear_rule2 {
         let t20 = t19 - params.w1;
         let t21 = state.p * t18;
         let t22 = state.p * t21;
-        let t23 = -t22;
-        let t24 = state.v * t20;
-        let t25 = state.v * t24;
-        let t26 = t23 - t25;
+        let t23 = state.v * t20;
+        let t24 = state.v * t23;
+        let t25 = t22 + t24;
+        let t26 = -t25;
         let t27 = state.p * state.v;
         let t28 = state.v * params.w1;
-        let t29 = t7 * t11;
+        let t29 = t6 * t11;
         let t30 = state.v * t28;
-        let t31 = t29 + t30;
+        let t31 = t30 - t29;
         let t32 = t27 + t31;
-        let t33 = params.w2 * t7;
-        let t34 = t7 * t14;
+        let t33 = params.w2 * t6;
+        let t34 = t6 * t14;
         let t35 = state.v * t33;
         let t36 = t34 + t35;
-        let t37 = 0.5 * t36;
+        let t37 = -0.5 * t36;
         let t38 = t32 + t37;
         Outputs {
             u: t7,
@@ -329,7 +329,7 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 480;
+    pub const OPERATIONS: usize = 479;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
@@ -519,22 +519,22 @@ pub mod bounded_thesis {
             };
             t81
         };
-        let t94 = -t77;
         let c12: bool = (state.v >= -1.0) && (c6);
-        let t95 = state.v + t5;
-        let t96 = 1.0 / t95;
-        let t97 = t38 * t96;
-        let t98 = 1.0 + t97;
-        let t99 = 1.0 / t98;
-        let t100: f64 = if c12 { 1.0 } else { t99 };
-        let t101 = params.k * t100;
-        let t102 = t5 * t101;
-        let t103 = 1.0 / t74;
-        let t104 = t102 * t103;
-        let t105 = t94 - t104;
-        let t106 = state.v * t19;
-        let t107 = t103 * t106;
-        let t108 = t105 - t107;
+        let t94 = state.v + t5;
+        let t95 = 1.0 / t94;
+        let t96 = t38 * t95;
+        let t97 = 1.0 + t96;
+        let t98 = 1.0 / t97;
+        let t99: f64 = if c12 { 1.0 } else { t98 };
+        let t100 = params.k * t99;
+        let t101 = t5 * t100;
+        let t102 = 1.0 / t74;
+        let t103 = t101 * t102;
+        let t104 = t77 + t103;
+        let t105 = state.v * t19;
+        let t106 = t102 * t105;
+        let t107 = t104 + t106;
+        let t108 = -t107;
         let t109 = -12.0 * state.p;
         let t110: f64 = if c0 {
             0.0
@@ -570,49 +570,49 @@ pub mod bounded_thesis {
             let t123 = t75 * t119;
             let t124 = 2.0 * t123;
             let t125 = t122 + t124;
-            let t126 = -2.0 * t125;
-            let t127: f64 = if c9 {
-                let t128 = -2.0 * t121;
-                let t129 = t128 + t126;
-                let t130 = -4.5 * t119;
-                let t131 = t129 + t130;
-                t131
+            let t126: f64 = if c9 {
+                let t127 = t121 + t125;
+                let t128 = -2.0 * t127;
+                let t129 = -4.5 * t119;
+                let t130 = t128 + t129;
+                t130
             } else {
-                let t132: f64 = if c10 {
+                let t131: f64 = if c10 {
                     t19
                 } else {
-                    let t133: f64 = if c11 {
-                        let t134 = 2.0 * t121;
+                    let t132: f64 = if c11 {
+                        let t133 = 2.0 * t121;
+                        let t134 = -2.0 * t125;
                         let t135 = 4.5 * t119;
-                        let t136 = t134 + t126;
+                        let t136 = t133 + t134;
                         let t137 = t135 + t136;
                         t137
                     } else {
                         0.0
                     };
-                    t133
+                    t132
                 };
-                t132
+                t131
             };
-            t127
+            t126
         };
-        let t138 = -t120;
-        let t139 = t96 * t96;
-        let t140 = t19 * t139;
-        let t141 = t38 * t140;
-        let t142 = t99 * t99;
-        let t143 = t141 * t142;
-        let t144: f64 = if c12 { 0.0 } else { t143 };
-        let t145 = params.k * t144;
-        let t146 = t19 * t101;
-        let t147 = t5 * t145;
-        let t148 = t146 + t147;
-        let t149 = t103 * t103;
-        let t150 = t103 * t148;
-        let t151 = t138 - t150;
-        let t152 = state.v * t110;
-        let t153 = t103 * t152;
-        let t154 = t151 - t153;
+        let t138 = t95 * t95;
+        let t139 = t19 * t138;
+        let t140 = t38 * t139;
+        let t141 = t98 * t98;
+        let t142 = t140 * t141;
+        let t143: f64 = if c12 { 0.0 } else { t142 };
+        let t144 = params.k * t143;
+        let t145 = t19 * t100;
+        let t146 = t5 * t144;
+        let t147 = t145 + t146;
+        let t148 = t102 * t102;
+        let t149 = t102 * t147;
+        let t150 = t120 + t149;
+        let t151 = state.v * t110;
+        let t152 = t102 * t151;
+        let t153 = t150 + t152;
+        let t154 = -t153;
         let t155 = 24.0 * state.v;
         let t156: f64 = if c4 {
             let t157 = 36.0 + t155;
@@ -649,54 +649,54 @@ pub mod bounded_thesis {
             let t170 = t75 * t166;
             let t171 = 2.0 * t170;
             let t172 = t169 + t171;
-            let t173 = -2.0 * t172;
-            let t174: f64 = if c9 {
-                let t175 = -2.0 * t168;
-                let t176 = t175 + t173;
-                let t177 = -4.5 * t166;
-                let t178 = t176 + t177;
-                t178
+            let t173: f64 = if c9 {
+                let t174 = t168 + t172;
+                let t175 = -2.0 * t174;
+                let t176 = -4.5 * t166;
+                let t177 = t175 + t176;
+                t177
             } else {
-                let t179: f64 = if c10 {
+                let t178: f64 = if c10 {
                     t74
                 } else {
-                    let t180: f64 = if c11 {
-                        let t181 = 2.0 * t168;
+                    let t179: f64 = if c11 {
+                        let t180 = 2.0 * t168;
+                        let t181 = -2.0 * t172;
                         let t182 = 4.5 * t166;
-                        let t183 = t181 + t173;
+                        let t183 = t180 + t181;
                         let t184 = t182 + t183;
                         t184
                     } else {
                         0.0
                     };
-                    t180
+                    t179
                 };
-                t179
+                t178
             };
-            t174
+            t173
         };
-        let t185 = -t167;
-        let t186 = t58 * t96;
-        let t187 = t38 * t139;
-        let t188 = t186 - t187;
-        let t189 = t142 * t188;
-        let t190: f64 = if c12 {
+        let t185 = t58 * t95;
+        let t186 = t38 * t138;
+        let t187 = t185 - t186;
+        let t188 = t141 * t187;
+        let t189: f64 = if c12 {
             0.0
         } else {
-            let t191 = -t189;
-            t191
+            let t190 = -t188;
+            t190
         };
-        let t192 = params.k * t190;
-        let t193 = t5 * t192;
-        let t194 = t149 * t156;
-        let t195 = t103 * t193;
-        let t196 = t102 * t194;
-        let t197 = t195 - t196;
-        let t198 = t185 - t197;
-        let t199 = t106 * t194;
-        let t200 = t19 * t103;
-        let t201 = t200 - t199;
-        let t202 = t198 - t201;
+        let t191 = params.k * t189;
+        let t192 = t5 * t191;
+        let t193 = t148 * t156;
+        let t194 = t102 * t192;
+        let t195 = t101 * t193;
+        let t196 = t194 - t195;
+        let t197 = t167 + t196;
+        let t198 = t105 * t193;
+        let t199 = t19 * t102;
+        let t200 = t199 - t198;
+        let t201 = t197 + t200;
+        let t202 = -t201;
         let t203: f64 = if c0 {
             0.0
         } else {
@@ -738,61 +738,61 @@ pub mod bounded_thesis {
             let t223 = t219 + t222;
             let t224 = 2.0 * t223;
             let t225 = t221 + t224;
-            let t226 = -2.0 * t225;
-            let t227: f64 = if c9 {
-                let t228 = -2.0 * t217;
-                let t229 = t228 + t226;
-                let t230 = -4.5 * t213;
-                let t231 = t229 + t230;
-                t231
+            let t226: f64 = if c9 {
+                let t227 = t217 + t225;
+                let t228 = -2.0 * t227;
+                let t229 = -4.5 * t213;
+                let t230 = t228 + t229;
+                t230
             } else {
-                let t232: f64 = if c10 {
+                let t231: f64 = if c10 {
                     t110
                 } else {
-                    let t233: f64 = if c11 {
-                        let t234 = 2.0 * t217;
+                    let t232: f64 = if c11 {
+                        let t233 = 2.0 * t217;
+                        let t234 = -2.0 * t225;
                         let t235 = 4.5 * t213;
-                        let t236 = t234 + t226;
+                        let t236 = t233 + t234;
                         let t237 = t235 + t236;
                         t237
                     } else {
                         0.0
                     };
-                    t233
+                    t232
                 };
-                t232
+                t231
             };
-            t227
+            t226
         };
-        let t238 = -t210;
-        let t239: f64 = if c12 {
+        let t238: f64 = if c12 {
             0.0
         } else {
-            let t240 = t96 * t140;
-            let t241 = t110 * t139;
-            let t242 = t19 * t240;
-            let t243 = -2.0 * t242;
-            let t244 = t241 + t243;
-            let t245 = t38 * t244;
-            let t246 = t99 * t143;
-            let t247 = t142 * t245;
-            let t248 = t141 * t246;
-            let t249 = 2.0 * t248;
-            let t250 = t247 + t249;
-            t250
+            let t239 = t95 * t139;
+            let t240 = t110 * t138;
+            let t241 = t19 * t239;
+            let t242 = -2.0 * t241;
+            let t243 = t240 + t242;
+            let t244 = t38 * t243;
+            let t245 = t98 * t142;
+            let t246 = t141 * t244;
+            let t247 = t140 * t245;
+            let t248 = 2.0 * t247;
+            let t249 = t246 + t248;
+            t249
         };
-        let t251 = params.k * t239;
-        let t252 = t101 * t110;
-        let t253 = t19 * t145;
-        let t254 = t252 + t253;
-        let t255 = t5 * t251;
+        let t250 = params.k * t238;
+        let t251 = t100 * t110;
+        let t252 = t19 * t144;
+        let t253 = t251 + t252;
+        let t254 = t5 * t250;
+        let t255 = t252 + t254;
         let t256 = t253 + t255;
-        let t257 = t254 + t256;
-        let t258 = t103 * t257;
-        let t259 = t238 - t258;
-        let t260 = state.v * t203;
-        let t261 = t103 * t260;
-        let t262 = t259 - t261;
+        let t257 = t102 * t256;
+        let t258 = t210 + t257;
+        let t259 = state.v * t203;
+        let t260 = t102 * t259;
+        let t261 = t258 + t260;
+        let t262 = -t261;
         let t263: f64 = if c8 {
             0.0
         } else {
@@ -802,340 +802,339 @@ pub mod bounded_thesis {
             let t267 = t76 * t264;
             let t268 = t266 + t267;
             let t269 = t19 * t166;
-            let t270 = 2.0 * t269;
-            let t271 = t74 * t119;
-            let t272 = t75 * t264;
-            let t273 = t271 + t272;
-            let t274 = 2.0 * t273;
-            let t275 = t270 + t274;
-            let t276 = -2.0 * t275;
-            let t277: f64 = if c9 {
-                let t278 = -2.0 * t268;
-                let t279 = t278 + t276;
-                let t280 = -4.5 * t264;
-                let t281 = t279 + t280;
-                t281
+            let t270 = t74 * t119;
+            let t271 = t75 * t264;
+            let t272 = t270 + t271;
+            let t273 = t269 + t272;
+            let t274: f64 = if c9 {
+                let t275 = 2.0 * t273;
+                let t276 = t268 + t275;
+                let t277 = -2.0 * t276;
+                let t278 = -4.5 * t264;
+                let t279 = t277 + t278;
+                t279
             } else {
-                let t282: f64 = if c10 {
+                let t280: f64 = if c10 {
                     0.0
                 } else {
-                    let t283: f64 = if c11 {
-                        let t284 = 2.0 * t268;
-                        let t285 = 4.5 * t264;
-                        let t286 = t284 + t276;
-                        let t287 = t285 + t286;
-                        t287
+                    let t281: f64 = if c11 {
+                        let t282 = 2.0 * t268;
+                        let t283 = -4.0 * t273;
+                        let t284 = 4.5 * t264;
+                        let t285 = t282 + t283;
+                        let t286 = t284 + t285;
+                        t286
                     } else {
                         0.0
                     };
-                    t283
+                    t281
                 };
-                t282
+                t280
             };
-            t277
+            t274
         };
-        let t288 = -t263;
-        let t289 = t96 * t139;
-        let t290 = t99 * t189;
-        let t291: f64 = if c12 {
+        let t287 = t95 * t138;
+        let t288 = t98 * t188;
+        let t289: f64 = if c12 {
             0.0
         } else {
-            let t292 = t19 * t289;
-            let t293 = t58 * t140;
-            let t294 = t38 * t292;
-            let t295 = -2.0 * t294;
-            let t296 = t293 + t295;
-            let t297 = t142 * t296;
-            let t298 = t141 * t290;
-            let t299 = -2.0 * t298;
-            let t300 = t297 + t299;
-            t300
+            let t290 = t19 * t287;
+            let t291 = t58 * t139;
+            let t292 = t38 * t290;
+            let t293 = -2.0 * t292;
+            let t294 = t291 + t293;
+            let t295 = t141 * t294;
+            let t296 = t140 * t288;
+            let t297 = -2.0 * t296;
+            let t298 = t295 + t297;
+            t298
         };
-        let t301 = params.k * t291;
-        let t302 = t19 * t192;
-        let t303 = t5 * t301;
-        let t304 = t302 + t303;
-        let t305 = t148 * t194;
-        let t306 = t103 * t304;
-        let t307 = t306 - t305;
-        let t308 = t288 - t307;
-        let t309 = t152 * t194;
-        let t310 = t103 * t110;
-        let t311 = t310 - t309;
-        let t312 = t308 - t311;
-        let t313 = t103 * t194;
-        let t314: f64 = if c4 {
+        let t299 = params.k * t289;
+        let t300 = t19 * t191;
+        let t301 = t5 * t299;
+        let t302 = t300 + t301;
+        let t303 = t147 * t193;
+        let t304 = t102 * t302;
+        let t305 = t304 - t303;
+        let t306 = t263 + t305;
+        let t307 = t151 * t193;
+        let t308 = t102 * t110;
+        let t309 = t308 - t307;
+        let t310 = t306 + t309;
+        let t311 = -t310;
+        let t312 = t102 * t193;
+        let t313: f64 = if c4 {
             1.0
         } else {
-            let t315: f64 = if c5 {
-                let t316 = -t34;
-                t316
+            let t314: f64 = if c5 {
+                let t315 = -t34;
+                t315
             } else {
-                let t317: f64 = if c6 {
+                let t316: f64 = if c6 {
                     0.0
                 } else {
-                    let t318: f64 = if c7 { t36 } else { 1.0 };
-                    t318
+                    let t317: f64 = if c7 { t36 } else { 1.0 };
+                    t317
                 };
-                t317
+                t316
             };
-            t315
+            t314
         };
-        let t319: f64 = if c8 {
+        let t318: f64 = if c8 {
             0.0
         } else {
-            let t320 = t75 * t156;
-            let t321 = t74 * t74;
-            let t322 = t320 + t321;
-            let t323 = t166 * t166;
-            let t324 = 2.0 * t323;
-            let t325 = t76 * t322;
-            let t326 = t324 + t325;
-            let t327 = t76 * t156;
-            let t328 = t74 * t166;
-            let t329 = 2.0 * t328;
-            let t330 = t327 + t329;
-            let t331 = t75 * t322;
-            let t332 = t328 + t331;
-            let t333 = 2.0 * t332;
-            let t334 = t330 + t333;
-            let t335 = -2.0 * t334;
-            let t336: f64 = if c9 {
-                let t337 = -2.0 * t326;
-                let t338 = t337 + t335;
-                let t339 = -4.5 * t322;
-                let t340 = t338 + t339;
-                t340
+            let t319 = t75 * t156;
+            let t320 = t74 * t74;
+            let t321 = t319 + t320;
+            let t322 = t166 * t166;
+            let t323 = 2.0 * t322;
+            let t324 = t76 * t321;
+            let t325 = t323 + t324;
+            let t326 = t76 * t156;
+            let t327 = t74 * t166;
+            let t328 = 2.0 * t327;
+            let t329 = t326 + t328;
+            let t330 = t75 * t321;
+            let t331 = t327 + t330;
+            let t332 = 2.0 * t331;
+            let t333 = t329 + t332;
+            let t334: f64 = if c9 {
+                let t335 = t325 + t333;
+                let t336 = -2.0 * t335;
+                let t337 = -4.5 * t321;
+                let t338 = t336 + t337;
+                t338
             } else {
-                let t341: f64 = if c10 {
+                let t339: f64 = if c10 {
                     t156
                 } else {
-                    let t342: f64 = if c11 {
-                        let t343 = 2.0 * t326;
-                        let t344 = 4.5 * t322;
-                        let t345 = t343 + t335;
-                        let t346 = t344 + t345;
-                        t346
+                    let t340: f64 = if c11 {
+                        let t341 = 2.0 * t325;
+                        let t342 = -2.0 * t333;
+                        let t343 = 4.5 * t321;
+                        let t344 = t341 + t342;
+                        let t345 = t343 + t344;
+                        t345
                     } else {
                         0.0
                     };
-                    t342
+                    t340
                 };
-                t341
+                t339
             };
-            t336
+            t334
         };
-        let t347 = -t319;
-        let t348: f64 = if c12 {
+        let t346: f64 = if c12 {
             0.0
         } else {
-            let t349 = t96 * t156;
-            let t350 = t58 * t139;
-            let t351 = t349 - t350;
-            let t352 = t38 * t289;
-            let t353 = -2.0 * t352;
-            let t354 = t350 + t353;
-            let t355 = t351 - t354;
-            let t356 = t188 * t290;
-            let t357 = -2.0 * t356;
-            let t358 = t142 * t355;
-            let t359 = t357 + t358;
-            let t360 = -t359;
-            t360
+            let t347 = t95 * t156;
+            let t348 = t58 * t138;
+            let t349 = t347 - t348;
+            let t350 = t38 * t287;
+            let t351 = -2.0 * t350;
+            let t352 = t348 + t351;
+            let t353 = t349 - t352;
+            let t354 = t187 * t288;
+            let t355 = -2.0 * t354;
+            let t356 = t141 * t353;
+            let t357 = t355 + t356;
+            let t358 = -t357;
+            t358
         };
-        let t361 = params.k * t348;
-        let t362 = t5 * t361;
-        let t363 = t156 * t313;
-        let t364 = -2.0 * t363;
-        let t365 = t149 * t314;
-        let t366 = t364 + t365;
-        let t367 = t193 * t194;
-        let t368 = t103 * t362;
-        let t369 = t368 - t367;
-        let t370 = t102 * t366;
-        let t371 = t367 + t370;
-        let t372 = t369 - t371;
-        let t373 = t347 - t372;
-        let t374 = t19 * t194;
-        let t375 = t106 * t366;
-        let t376 = t374 + t375;
+        let t359 = params.k * t346;
+        let t360 = t5 * t359;
+        let t361 = t156 * t312;
+        let t362 = -2.0 * t361;
+        let t363 = t148 * t313;
+        let t364 = t362 + t363;
+        let t365 = t192 * t193;
+        let t366 = t102 * t360;
+        let t367 = t366 - t365;
+        let t368 = t101 * t364;
+        let t369 = t365 + t368;
+        let t370 = t367 - t369;
+        let t371 = t318 + t370;
+        let t372 = t19 * t193;
+        let t373 = t105 * t364;
+        let t374 = t372 + t373;
+        let t375 = t372 + t374;
+        let t376 = t371 - t375;
         let t377 = -t376;
-        let t378 = t377 - t374;
-        let t379 = t373 - t378;
-        let t380: f64 = if c0 {
-            let t381 = -0.525 - state.p;
-            t381
+        let t378: f64 = if c0 {
+            let t379 = -0.525 - state.p;
+            t379
         } else {
-            let t382 = state.p * t1;
-            let t383: f64 = if c1 {
-                let t384 = -0.1 * t382;
-                let t385 = t2 + t384;
-                let t386 = -0.75 * t3;
+            let t380 = state.p * t1;
+            let t381: f64 = if c1 {
+                let t382 = -0.1 * t380;
+                let t383 = t2 + t382;
+                let t384 = -0.75 * t3;
+                let t385 = t383 + t384;
+                let t386 = -0.15625 * state.p;
                 let t387 = t385 + t386;
-                let t388 = -0.15625 * state.p;
-                let t389 = t387 + t388;
-                let t390 = -0.018750000000000003 + t389;
-                t390
+                let t388 = -0.018750000000000003 + t387;
+                t388
             } else {
-                let t391: f64 = if c2 {
-                    let t392 = 0.5 * t0;
-                    t392
+                let t389: f64 = if c2 {
+                    let t390 = 0.5 * t0;
+                    t390
                 } else {
-                    let t393: f64 = if c3 {
-                        let t394 = 0.75 * t3;
-                        let t395 = 0.15625 * state.p;
-                        let t396 = 0.1 * t382;
-                        let t397 = t2 + t396;
-                        let t398 = t394 + t397;
-                        let t399 = t395 + t398;
-                        let t400 = -0.018750000000000003 + t399;
-                        t400
+                    let t391: f64 = if c3 {
+                        let t392 = 0.75 * t3;
+                        let t393 = 0.15625 * state.p;
+                        let t394 = 0.1 * t380;
+                        let t395 = t2 + t394;
+                        let t396 = t392 + t395;
+                        let t397 = t393 + t396;
+                        let t398 = -0.018750000000000003 + t397;
+                        t398
                     } else {
-                        let t401 = state.p + -0.525;
-                        t401
+                        let t399 = state.p + -0.525;
+                        t399
                     };
-                    t393
+                    t391
                 };
-                t391
+                t389
             };
-            t383
+            t381
         };
-        let t402 = params.k * t380;
-        let t403 = 0.5 * t76;
-        let t404 = t402 + t403;
-        let t405 = params.k * t5;
-        let t406 = t5 * t405;
+        let t400 = params.k * t378;
+        let t401 = 0.5 * t76;
+        let t402 = t400 + t401;
+        let t403 = params.k * t5;
+        let t404 = t5 * t403;
+        let t405 = t77 * t166;
+        let t406 = t404 + t405;
         let t407 = -t406;
-        let t408 = t77 * t166;
-        let t409 = t407 - t408;
-        let t410 = state.p * state.v;
-        let t411 = t0 * t410;
-        let t412 = -2.0 * t411;
-        let t413 = state.v * t0;
-        let t414 = state.p * t410;
-        let t415 = 2.0 * t414;
-        let t416 = t413 + t415;
-        let t417: f64 = if c0 {
+        let t408 = state.p * state.v;
+        let t409 = t0 * t408;
+        let t410 = state.v * t0;
+        let t411 = state.p * t408;
+        let t412 = 2.0 * t411;
+        let t413 = t410 + t412;
+        let t414: f64 = if c0 {
             0.0
         } else {
-            let t418 = -2.0 * t416;
-            let t419: f64 = if c1 {
-                let t420 = t412 + t418;
-                let t421 = -4.5 * t410;
-                let t422 = t420 + t421;
-                t422
+            let t415: f64 = if c1 {
+                let t416 = t409 + t413;
+                let t417 = -2.0 * t416;
+                let t418 = -4.5 * t408;
+                let t419 = t417 + t418;
+                t419
             } else {
-                let t423: f64 = if c2 {
+                let t420: f64 = if c2 {
                     state.v
                 } else {
-                    let t424: f64 = if c3 {
-                        let t425 = 2.0 * t411;
-                        let t426 = 4.5 * t410;
-                        let t427 = t425 + t418;
-                        let t428 = t426 + t427;
-                        t428
+                    let t421: f64 = if c3 {
+                        let t422 = 2.0 * t409;
+                        let t423 = -2.0 * t413;
+                        let t424 = 4.5 * t408;
+                        let t425 = t422 + t423;
+                        let t426 = t424 + t425;
+                        t426
                     } else {
                         0.0
                     };
-                    t424
+                    t421
                 };
-                t423
+                t420
             };
-            t419
+            t415
         };
-        let t429 = state.v * t108;
-        let t430 = t30 * t108;
-        let t431 = state.v * t429;
-        let t432 = 2.0 * t431;
-        let t433 = t430 + t432;
-        let t434 = 4.0 * t433;
-        let t435 = 28.0 * t108;
-        let t436: f64 = if c4 {
-            let t437 = 36.0 * t429;
-            let t438 = t434 + t437;
-            let t439 = t438 + t435;
-            let t440 = 0.041666666666666664 * t439;
-            t440
+        let t427 = state.v * t107;
+        let t428 = t30 * t107;
+        let t429 = state.v * t427;
+        let t430 = -2.0 * t429;
+        let t431 = t430 - t428;
+        let t432 = 4.0 * t431;
+        let t433 = -28.0 * t107;
+        let t434: f64 = if c4 {
+            let t435 = -36.0 * t427;
+            let t436 = t432 + t435;
+            let t437 = t436 + t433;
+            let t438 = 0.041666666666666664 * t437;
+            t438
         } else {
-            let t441: f64 = if c5 {
-                let t442 = t34 * t108;
-                let t443 = t35 * t442;
-                let t444 = -0.16666666666666666 * t443;
-                t444
+            let t439: f64 = if c5 {
+                let t440 = t34 * t107;
+                let t441 = t35 * t440;
+                let t442 = 0.16666666666666666 * t441;
+                t442
             } else {
-                let t445: f64 = if c6 {
+                let t443: f64 = if c6 {
                     0.0
                 } else {
-                    let t446: f64 = if c7 {
-                        let t447 = t36 * t108;
-                        let t448 = t37 * t447;
-                        let t449 = 0.16666666666666666 * t448;
-                        t449
+                    let t444: f64 = if c7 {
+                        let t445 = t36 * t107;
+                        let t446 = t37 * t445;
+                        let t447 = -0.16666666666666666 * t446;
+                        t447
                     } else {
-                        let t450 = -36.0 * t429;
-                        let t451 = t434 + t450;
-                        let t452 = t435 + t451;
-                        let t453 = 0.041666666666666664 * t452;
-                        t453
+                        let t448 = 36.0 * t427;
+                        let t449 = t432 + t448;
+                        let t450 = t433 + t449;
+                        let t451 = 0.041666666666666664 * t450;
+                        t451
                     };
-                    t446
+                    t444
                 };
-                t445
+                t443
             };
-            t441
+            t439
         };
-        let t454 = t108 + t436;
-        let t455 = t417 + t454;
-        let t456 = t75 * t455;
-        let t457: f64 = if c0 {
-            let t458 = -state.v;
-            t458
+        let t452 = t434 - t107;
+        let t453 = t414 + t452;
+        let t454 = t75 * t453;
+        let t455: f64 = if c0 {
+            let t456 = -state.v;
+            t456
         } else {
-            let t459 = state.v * t1;
-            let t460 = state.p * t411;
-            let t461 = 4.0 * t460;
-            let t462 = t459 + t461;
-            let t463: f64 = if c1 {
-                let t464 = -0.1 * t462;
-                let t465 = t412 + t464;
-                let t466 = -0.75 * t416;
-                let t467 = t465 + t466;
-                let t468 = -0.15625 * state.v;
-                let t469 = t467 + t468;
-                t469
+            let t457 = -2.0 * t409;
+            let t458 = state.v * t1;
+            let t459 = state.p * t409;
+            let t460 = 4.0 * t459;
+            let t461 = t458 + t460;
+            let t462: f64 = if c1 {
+                let t463 = -0.1 * t461;
+                let t464 = t457 + t463;
+                let t465 = -0.75 * t413;
+                let t466 = t464 + t465;
+                let t467 = -0.15625 * state.v;
+                let t468 = t466 + t467;
+                t468
             } else {
-                let t470: f64 = if c2 {
-                    t410
+                let t469: f64 = if c2 {
+                    t408
                 } else {
-                    let t471: f64 = if c3 {
-                        let t472 = 0.75 * t416;
-                        let t473 = 0.15625 * state.v;
-                        let t474 = 0.1 * t462;
-                        let t475 = t412 + t474;
+                    let t470: f64 = if c3 {
+                        let t471 = 0.75 * t413;
+                        let t472 = 0.15625 * state.v;
+                        let t473 = 0.1 * t461;
+                        let t474 = t457 + t473;
+                        let t475 = t471 + t474;
                         let t476 = t472 + t475;
-                        let t477 = t473 + t476;
-                        t477
+                        t476
                     } else {
                         state.v
                     };
-                    t471
+                    t470
                 };
-                t470
+                t469
             };
-            t463
+            t462
         };
-        let t478 = params.k * t457;
-        let t479 = t456 + t478;
+        let t477 = params.k * t455;
+        let t478 = t454 + t477;
         Outputs {
             u: t108,
             du_dp: t154,
             du_dv: t202,
             d2u_dp2: t262,
-            d2u_dpdv: t312,
-            d2u_dv2: t379,
-            lyapunov: t404,
-            lie_derivative: t479,
-            lie_derivative_formula: t409,
+            d2u_dpdv: t311,
+            d2u_dv2: t377,
+            lyapunov: t402,
+            lie_derivative: t478,
+            lie_derivative_formula: t407,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -1327,22 +1326,22 @@ pub mod bounded_thesis {
             };
             t81
         };
-        let t94 = -t77;
         let c12: bool = (state.v >= -1.0) && (c6);
-        let t95 = state.v + t5;
-        let t96 = 1.0 / t95;
-        let t97 = t38 * t96;
-        let t98 = 1.0 + t97;
-        let t99 = 1.0 / t98;
-        let t100: f32 = if c12 { 1.0 } else { t99 };
-        let t101 = params.k * t100;
-        let t102 = t5 * t101;
-        let t103 = 1.0 / t74;
-        let t104 = t102 * t103;
-        let t105 = t94 - t104;
-        let t106 = state.v * t19;
-        let t107 = t103 * t106;
-        let t108 = t105 - t107;
+        let t94 = state.v + t5;
+        let t95 = 1.0 / t94;
+        let t96 = t38 * t95;
+        let t97 = 1.0 + t96;
+        let t98 = 1.0 / t97;
+        let t99: f32 = if c12 { 1.0 } else { t98 };
+        let t100 = params.k * t99;
+        let t101 = t5 * t100;
+        let t102 = 1.0 / t74;
+        let t103 = t101 * t102;
+        let t104 = t77 + t103;
+        let t105 = state.v * t19;
+        let t106 = t102 * t105;
+        let t107 = t104 + t106;
+        let t108 = -t107;
         let t109 = -12.0 * state.p;
         let t110: f32 = if c0 {
             0.0
@@ -1378,49 +1377,49 @@ pub mod bounded_thesis {
             let t123 = t75 * t119;
             let t124 = 2.0 * t123;
             let t125 = t122 + t124;
-            let t126 = -2.0 * t125;
-            let t127: f32 = if c9 {
-                let t128 = -2.0 * t121;
-                let t129 = t128 + t126;
-                let t130 = -4.5 * t119;
-                let t131 = t129 + t130;
-                t131
+            let t126: f32 = if c9 {
+                let t127 = t121 + t125;
+                let t128 = -2.0 * t127;
+                let t129 = -4.5 * t119;
+                let t130 = t128 + t129;
+                t130
             } else {
-                let t132: f32 = if c10 {
+                let t131: f32 = if c10 {
                     t19
                 } else {
-                    let t133: f32 = if c11 {
-                        let t134 = 2.0 * t121;
+                    let t132: f32 = if c11 {
+                        let t133 = 2.0 * t121;
+                        let t134 = -2.0 * t125;
                         let t135 = 4.5 * t119;
-                        let t136 = t134 + t126;
+                        let t136 = t133 + t134;
                         let t137 = t135 + t136;
                         t137
                     } else {
                         0.0
                     };
-                    t133
+                    t132
                 };
-                t132
+                t131
             };
-            t127
+            t126
         };
-        let t138 = -t120;
-        let t139 = t96 * t96;
-        let t140 = t19 * t139;
-        let t141 = t38 * t140;
-        let t142 = t99 * t99;
-        let t143 = t141 * t142;
-        let t144: f32 = if c12 { 0.0 } else { t143 };
-        let t145 = params.k * t144;
-        let t146 = t19 * t101;
-        let t147 = t5 * t145;
-        let t148 = t146 + t147;
-        let t149 = t103 * t103;
-        let t150 = t103 * t148;
-        let t151 = t138 - t150;
-        let t152 = state.v * t110;
-        let t153 = t103 * t152;
-        let t154 = t151 - t153;
+        let t138 = t95 * t95;
+        let t139 = t19 * t138;
+        let t140 = t38 * t139;
+        let t141 = t98 * t98;
+        let t142 = t140 * t141;
+        let t143: f32 = if c12 { 0.0 } else { t142 };
+        let t144 = params.k * t143;
+        let t145 = t19 * t100;
+        let t146 = t5 * t144;
+        let t147 = t145 + t146;
+        let t148 = t102 * t102;
+        let t149 = t102 * t147;
+        let t150 = t120 + t149;
+        let t151 = state.v * t110;
+        let t152 = t102 * t151;
+        let t153 = t150 + t152;
+        let t154 = -t153;
         let t155 = 24.0 * state.v;
         let t156: f32 = if c4 {
             let t157 = 36.0 + t155;
@@ -1457,54 +1456,54 @@ pub mod bounded_thesis {
             let t170 = t75 * t166;
             let t171 = 2.0 * t170;
             let t172 = t169 + t171;
-            let t173 = -2.0 * t172;
-            let t174: f32 = if c9 {
-                let t175 = -2.0 * t168;
-                let t176 = t175 + t173;
-                let t177 = -4.5 * t166;
-                let t178 = t176 + t177;
-                t178
+            let t173: f32 = if c9 {
+                let t174 = t168 + t172;
+                let t175 = -2.0 * t174;
+                let t176 = -4.5 * t166;
+                let t177 = t175 + t176;
+                t177
             } else {
-                let t179: f32 = if c10 {
+                let t178: f32 = if c10 {
                     t74
                 } else {
-                    let t180: f32 = if c11 {
-                        let t181 = 2.0 * t168;
+                    let t179: f32 = if c11 {
+                        let t180 = 2.0 * t168;
+                        let t181 = -2.0 * t172;
                         let t182 = 4.5 * t166;
-                        let t183 = t181 + t173;
+                        let t183 = t180 + t181;
                         let t184 = t182 + t183;
                         t184
                     } else {
                         0.0
                     };
-                    t180
+                    t179
                 };
-                t179
+                t178
             };
-            t174
+            t173
         };
-        let t185 = -t167;
-        let t186 = t58 * t96;
-        let t187 = t38 * t139;
-        let t188 = t186 - t187;
-        let t189 = t142 * t188;
-        let t190: f32 = if c12 {
+        let t185 = t58 * t95;
+        let t186 = t38 * t138;
+        let t187 = t185 - t186;
+        let t188 = t141 * t187;
+        let t189: f32 = if c12 {
             0.0
         } else {
-            let t191 = -t189;
-            t191
+            let t190 = -t188;
+            t190
         };
-        let t192 = params.k * t190;
-        let t193 = t5 * t192;
-        let t194 = t149 * t156;
-        let t195 = t103 * t193;
-        let t196 = t102 * t194;
-        let t197 = t195 - t196;
-        let t198 = t185 - t197;
-        let t199 = t106 * t194;
-        let t200 = t19 * t103;
-        let t201 = t200 - t199;
-        let t202 = t198 - t201;
+        let t191 = params.k * t189;
+        let t192 = t5 * t191;
+        let t193 = t148 * t156;
+        let t194 = t102 * t192;
+        let t195 = t101 * t193;
+        let t196 = t194 - t195;
+        let t197 = t167 + t196;
+        let t198 = t105 * t193;
+        let t199 = t19 * t102;
+        let t200 = t199 - t198;
+        let t201 = t197 + t200;
+        let t202 = -t201;
         let t203: f32 = if c0 {
             0.0
         } else {
@@ -1546,61 +1545,61 @@ pub mod bounded_thesis {
             let t223 = t219 + t222;
             let t224 = 2.0 * t223;
             let t225 = t221 + t224;
-            let t226 = -2.0 * t225;
-            let t227: f32 = if c9 {
-                let t228 = -2.0 * t217;
-                let t229 = t228 + t226;
-                let t230 = -4.5 * t213;
-                let t231 = t229 + t230;
-                t231
+            let t226: f32 = if c9 {
+                let t227 = t217 + t225;
+                let t228 = -2.0 * t227;
+                let t229 = -4.5 * t213;
+                let t230 = t228 + t229;
+                t230
             } else {
-                let t232: f32 = if c10 {
+                let t231: f32 = if c10 {
                     t110
                 } else {
-                    let t233: f32 = if c11 {
-                        let t234 = 2.0 * t217;
+                    let t232: f32 = if c11 {
+                        let t233 = 2.0 * t217;
+                        let t234 = -2.0 * t225;
                         let t235 = 4.5 * t213;
-                        let t236 = t234 + t226;
+                        let t236 = t233 + t234;
                         let t237 = t235 + t236;
                         t237
                     } else {
                         0.0
                     };
-                    t233
+                    t232
                 };
-                t232
+                t231
             };
-            t227
+            t226
         };
-        let t238 = -t210;
-        let t239: f32 = if c12 {
+        let t238: f32 = if c12 {
             0.0
         } else {
-            let t240 = t96 * t140;
-            let t241 = t110 * t139;
-            let t242 = t19 * t240;
-            let t243 = -2.0 * t242;
-            let t244 = t241 + t243;
-            let t245 = t38 * t244;
-            let t246 = t99 * t143;
-            let t247 = t142 * t245;
-            let t248 = t141 * t246;
-            let t249 = 2.0 * t248;
-            let t250 = t247 + t249;
-            t250
+            let t239 = t95 * t139;
+            let t240 = t110 * t138;
+            let t241 = t19 * t239;
+            let t242 = -2.0 * t241;
+            let t243 = t240 + t242;
+            let t244 = t38 * t243;
+            let t245 = t98 * t142;
+            let t246 = t141 * t244;
+            let t247 = t140 * t245;
+            let t248 = 2.0 * t247;
+            let t249 = t246 + t248;
+            t249
         };
-        let t251 = params.k * t239;
-        let t252 = t101 * t110;
-        let t253 = t19 * t145;
-        let t254 = t252 + t253;
-        let t255 = t5 * t251;
+        let t250 = params.k * t238;
+        let t251 = t100 * t110;
+        let t252 = t19 * t144;
+        let t253 = t251 + t252;
+        let t254 = t5 * t250;
+        let t255 = t252 + t254;
         let t256 = t253 + t255;
-        let t257 = t254 + t256;
-        let t258 = t103 * t257;
-        let t259 = t238 - t258;
-        let t260 = state.v * t203;
-        let t261 = t103 * t260;
-        let t262 = t259 - t261;
+        let t257 = t102 * t256;
+        let t258 = t210 + t257;
+        let t259 = state.v * t203;
+        let t260 = t102 * t259;
+        let t261 = t258 + t260;
+        let t262 = -t261;
         let t263: f32 = if c8 {
             0.0
         } else {
@@ -1610,340 +1609,339 @@ pub mod bounded_thesis {
             let t267 = t76 * t264;
             let t268 = t266 + t267;
             let t269 = t19 * t166;
-            let t270 = 2.0 * t269;
-            let t271 = t74 * t119;
-            let t272 = t75 * t264;
-            let t273 = t271 + t272;
-            let t274 = 2.0 * t273;
-            let t275 = t270 + t274;
-            let t276 = -2.0 * t275;
-            let t277: f32 = if c9 {
-                let t278 = -2.0 * t268;
-                let t279 = t278 + t276;
-                let t280 = -4.5 * t264;
-                let t281 = t279 + t280;
-                t281
+            let t270 = t74 * t119;
+            let t271 = t75 * t264;
+            let t272 = t270 + t271;
+            let t273 = t269 + t272;
+            let t274: f32 = if c9 {
+                let t275 = 2.0 * t273;
+                let t276 = t268 + t275;
+                let t277 = -2.0 * t276;
+                let t278 = -4.5 * t264;
+                let t279 = t277 + t278;
+                t279
             } else {
-                let t282: f32 = if c10 {
+                let t280: f32 = if c10 {
                     0.0
                 } else {
-                    let t283: f32 = if c11 {
-                        let t284 = 2.0 * t268;
-                        let t285 = 4.5 * t264;
-                        let t286 = t284 + t276;
-                        let t287 = t285 + t286;
-                        t287
+                    let t281: f32 = if c11 {
+                        let t282 = 2.0 * t268;
+                        let t283 = -4.0 * t273;
+                        let t284 = 4.5 * t264;
+                        let t285 = t282 + t283;
+                        let t286 = t284 + t285;
+                        t286
                     } else {
                         0.0
                     };
-                    t283
+                    t281
                 };
-                t282
+                t280
             };
-            t277
+            t274
         };
-        let t288 = -t263;
-        let t289 = t96 * t139;
-        let t290 = t99 * t189;
-        let t291: f32 = if c12 {
+        let t287 = t95 * t138;
+        let t288 = t98 * t188;
+        let t289: f32 = if c12 {
             0.0
         } else {
-            let t292 = t19 * t289;
-            let t293 = t58 * t140;
-            let t294 = t38 * t292;
-            let t295 = -2.0 * t294;
-            let t296 = t293 + t295;
-            let t297 = t142 * t296;
-            let t298 = t141 * t290;
-            let t299 = -2.0 * t298;
-            let t300 = t297 + t299;
-            t300
+            let t290 = t19 * t287;
+            let t291 = t58 * t139;
+            let t292 = t38 * t290;
+            let t293 = -2.0 * t292;
+            let t294 = t291 + t293;
+            let t295 = t141 * t294;
+            let t296 = t140 * t288;
+            let t297 = -2.0 * t296;
+            let t298 = t295 + t297;
+            t298
         };
-        let t301 = params.k * t291;
-        let t302 = t19 * t192;
-        let t303 = t5 * t301;
-        let t304 = t302 + t303;
-        let t305 = t148 * t194;
-        let t306 = t103 * t304;
-        let t307 = t306 - t305;
-        let t308 = t288 - t307;
-        let t309 = t152 * t194;
-        let t310 = t103 * t110;
-        let t311 = t310 - t309;
-        let t312 = t308 - t311;
-        let t313 = t103 * t194;
-        let t314: f32 = if c4 {
+        let t299 = params.k * t289;
+        let t300 = t19 * t191;
+        let t301 = t5 * t299;
+        let t302 = t300 + t301;
+        let t303 = t147 * t193;
+        let t304 = t102 * t302;
+        let t305 = t304 - t303;
+        let t306 = t263 + t305;
+        let t307 = t151 * t193;
+        let t308 = t102 * t110;
+        let t309 = t308 - t307;
+        let t310 = t306 + t309;
+        let t311 = -t310;
+        let t312 = t102 * t193;
+        let t313: f32 = if c4 {
             1.0
         } else {
-            let t315: f32 = if c5 {
-                let t316 = -t34;
-                t316
+            let t314: f32 = if c5 {
+                let t315 = -t34;
+                t315
             } else {
-                let t317: f32 = if c6 {
+                let t316: f32 = if c6 {
                     0.0
                 } else {
-                    let t318: f32 = if c7 { t36 } else { 1.0 };
-                    t318
+                    let t317: f32 = if c7 { t36 } else { 1.0 };
+                    t317
                 };
-                t317
+                t316
             };
-            t315
+            t314
         };
-        let t319: f32 = if c8 {
+        let t318: f32 = if c8 {
             0.0
         } else {
-            let t320 = t75 * t156;
-            let t321 = t74 * t74;
-            let t322 = t320 + t321;
-            let t323 = t166 * t166;
-            let t324 = 2.0 * t323;
-            let t325 = t76 * t322;
-            let t326 = t324 + t325;
-            let t327 = t76 * t156;
-            let t328 = t74 * t166;
-            let t329 = 2.0 * t328;
-            let t330 = t327 + t329;
-            let t331 = t75 * t322;
-            let t332 = t328 + t331;
-            let t333 = 2.0 * t332;
-            let t334 = t330 + t333;
-            let t335 = -2.0 * t334;
-            let t336: f32 = if c9 {
-                let t337 = -2.0 * t326;
-                let t338 = t337 + t335;
-                let t339 = -4.5 * t322;
-                let t340 = t338 + t339;
-                t340
+            let t319 = t75 * t156;
+            let t320 = t74 * t74;
+            let t321 = t319 + t320;
+            let t322 = t166 * t166;
+            let t323 = 2.0 * t322;
+            let t324 = t76 * t321;
+            let t325 = t323 + t324;
+            let t326 = t76 * t156;
+            let t327 = t74 * t166;
+            let t328 = 2.0 * t327;
+            let t329 = t326 + t328;
+            let t330 = t75 * t321;
+            let t331 = t327 + t330;
+            let t332 = 2.0 * t331;
+            let t333 = t329 + t332;
+            let t334: f32 = if c9 {
+                let t335 = t325 + t333;
+                let t336 = -2.0 * t335;
+                let t337 = -4.5 * t321;
+                let t338 = t336 + t337;
+                t338
             } else {
-                let t341: f32 = if c10 {
+                let t339: f32 = if c10 {
                     t156
                 } else {
-                    let t342: f32 = if c11 {
-                        let t343 = 2.0 * t326;
-                        let t344 = 4.5 * t322;
-                        let t345 = t343 + t335;
-                        let t346 = t344 + t345;
-                        t346
+                    let t340: f32 = if c11 {
+                        let t341 = 2.0 * t325;
+                        let t342 = -2.0 * t333;
+                        let t343 = 4.5 * t321;
+                        let t344 = t341 + t342;
+                        let t345 = t343 + t344;
+                        t345
                     } else {
                         0.0
                     };
-                    t342
+                    t340
                 };
-                t341
+                t339
             };
-            t336
+            t334
         };
-        let t347 = -t319;
-        let t348: f32 = if c12 {
+        let t346: f32 = if c12 {
             0.0
         } else {
-            let t349 = t96 * t156;
-            let t350 = t58 * t139;
-            let t351 = t349 - t350;
-            let t352 = t38 * t289;
-            let t353 = -2.0 * t352;
-            let t354 = t350 + t353;
-            let t355 = t351 - t354;
-            let t356 = t188 * t290;
-            let t357 = -2.0 * t356;
-            let t358 = t142 * t355;
-            let t359 = t357 + t358;
-            let t360 = -t359;
-            t360
+            let t347 = t95 * t156;
+            let t348 = t58 * t138;
+            let t349 = t347 - t348;
+            let t350 = t38 * t287;
+            let t351 = -2.0 * t350;
+            let t352 = t348 + t351;
+            let t353 = t349 - t352;
+            let t354 = t187 * t288;
+            let t355 = -2.0 * t354;
+            let t356 = t141 * t353;
+            let t357 = t355 + t356;
+            let t358 = -t357;
+            t358
         };
-        let t361 = params.k * t348;
-        let t362 = t5 * t361;
-        let t363 = t156 * t313;
-        let t364 = -2.0 * t363;
-        let t365 = t149 * t314;
-        let t366 = t364 + t365;
-        let t367 = t193 * t194;
-        let t368 = t103 * t362;
-        let t369 = t368 - t367;
-        let t370 = t102 * t366;
-        let t371 = t367 + t370;
-        let t372 = t369 - t371;
-        let t373 = t347 - t372;
-        let t374 = t19 * t194;
-        let t375 = t106 * t366;
-        let t376 = t374 + t375;
+        let t359 = params.k * t346;
+        let t360 = t5 * t359;
+        let t361 = t156 * t312;
+        let t362 = -2.0 * t361;
+        let t363 = t148 * t313;
+        let t364 = t362 + t363;
+        let t365 = t192 * t193;
+        let t366 = t102 * t360;
+        let t367 = t366 - t365;
+        let t368 = t101 * t364;
+        let t369 = t365 + t368;
+        let t370 = t367 - t369;
+        let t371 = t318 + t370;
+        let t372 = t19 * t193;
+        let t373 = t105 * t364;
+        let t374 = t372 + t373;
+        let t375 = t372 + t374;
+        let t376 = t371 - t375;
         let t377 = -t376;
-        let t378 = t377 - t374;
-        let t379 = t373 - t378;
-        let t380: f32 = if c0 {
-            let t381 = -0.525 - state.p;
-            t381
+        let t378: f32 = if c0 {
+            let t379 = -0.525 - state.p;
+            t379
         } else {
-            let t382 = state.p * t1;
-            let t383: f32 = if c1 {
-                let t384 = -0.1 * t382;
-                let t385 = t2 + t384;
-                let t386 = -0.75 * t3;
+            let t380 = state.p * t1;
+            let t381: f32 = if c1 {
+                let t382 = -0.1 * t380;
+                let t383 = t2 + t382;
+                let t384 = -0.75 * t3;
+                let t385 = t383 + t384;
+                let t386 = -0.15625 * state.p;
                 let t387 = t385 + t386;
-                let t388 = -0.15625 * state.p;
-                let t389 = t387 + t388;
-                let t390 = -0.01875 + t389;
-                t390
+                let t388 = -0.01875 + t387;
+                t388
             } else {
-                let t391: f32 = if c2 {
-                    let t392 = 0.5 * t0;
-                    t392
+                let t389: f32 = if c2 {
+                    let t390 = 0.5 * t0;
+                    t390
                 } else {
-                    let t393: f32 = if c3 {
-                        let t394 = 0.75 * t3;
-                        let t395 = 0.15625 * state.p;
-                        let t396 = 0.1 * t382;
-                        let t397 = t2 + t396;
-                        let t398 = t394 + t397;
-                        let t399 = t395 + t398;
-                        let t400 = -0.01875 + t399;
-                        t400
+                    let t391: f32 = if c3 {
+                        let t392 = 0.75 * t3;
+                        let t393 = 0.15625 * state.p;
+                        let t394 = 0.1 * t380;
+                        let t395 = t2 + t394;
+                        let t396 = t392 + t395;
+                        let t397 = t393 + t396;
+                        let t398 = -0.01875 + t397;
+                        t398
                     } else {
-                        let t401 = state.p + -0.525;
-                        t401
+                        let t399 = state.p + -0.525;
+                        t399
                     };
-                    t393
+                    t391
                 };
-                t391
+                t389
             };
-            t383
+            t381
         };
-        let t402 = params.k * t380;
-        let t403 = 0.5 * t76;
-        let t404 = t402 + t403;
-        let t405 = params.k * t5;
-        let t406 = t5 * t405;
+        let t400 = params.k * t378;
+        let t401 = 0.5 * t76;
+        let t402 = t400 + t401;
+        let t403 = params.k * t5;
+        let t404 = t5 * t403;
+        let t405 = t77 * t166;
+        let t406 = t404 + t405;
         let t407 = -t406;
-        let t408 = t77 * t166;
-        let t409 = t407 - t408;
-        let t410 = state.p * state.v;
-        let t411 = t0 * t410;
-        let t412 = -2.0 * t411;
-        let t413 = state.v * t0;
-        let t414 = state.p * t410;
-        let t415 = 2.0 * t414;
-        let t416 = t413 + t415;
-        let t417: f32 = if c0 {
+        let t408 = state.p * state.v;
+        let t409 = t0 * t408;
+        let t410 = state.v * t0;
+        let t411 = state.p * t408;
+        let t412 = 2.0 * t411;
+        let t413 = t410 + t412;
+        let t414: f32 = if c0 {
             0.0
         } else {
-            let t418 = -2.0 * t416;
-            let t419: f32 = if c1 {
-                let t420 = t412 + t418;
-                let t421 = -4.5 * t410;
-                let t422 = t420 + t421;
-                t422
+            let t415: f32 = if c1 {
+                let t416 = t409 + t413;
+                let t417 = -2.0 * t416;
+                let t418 = -4.5 * t408;
+                let t419 = t417 + t418;
+                t419
             } else {
-                let t423: f32 = if c2 {
+                let t420: f32 = if c2 {
                     state.v
                 } else {
-                    let t424: f32 = if c3 {
-                        let t425 = 2.0 * t411;
-                        let t426 = 4.5 * t410;
-                        let t427 = t425 + t418;
-                        let t428 = t426 + t427;
-                        t428
+                    let t421: f32 = if c3 {
+                        let t422 = 2.0 * t409;
+                        let t423 = -2.0 * t413;
+                        let t424 = 4.5 * t408;
+                        let t425 = t422 + t423;
+                        let t426 = t424 + t425;
+                        t426
                     } else {
                         0.0
                     };
-                    t424
+                    t421
                 };
-                t423
+                t420
             };
-            t419
+            t415
         };
-        let t429 = state.v * t108;
-        let t430 = t30 * t108;
-        let t431 = state.v * t429;
-        let t432 = 2.0 * t431;
-        let t433 = t430 + t432;
-        let t434 = 4.0 * t433;
-        let t435 = 28.0 * t108;
-        let t436: f32 = if c4 {
-            let t437 = 36.0 * t429;
-            let t438 = t434 + t437;
-            let t439 = t438 + t435;
-            let t440 = 0.041666668 * t439;
-            t440
+        let t427 = state.v * t107;
+        let t428 = t30 * t107;
+        let t429 = state.v * t427;
+        let t430 = -2.0 * t429;
+        let t431 = t430 - t428;
+        let t432 = 4.0 * t431;
+        let t433 = -28.0 * t107;
+        let t434: f32 = if c4 {
+            let t435 = -36.0 * t427;
+            let t436 = t432 + t435;
+            let t437 = t436 + t433;
+            let t438 = 0.041666668 * t437;
+            t438
         } else {
-            let t441: f32 = if c5 {
-                let t442 = t34 * t108;
-                let t443 = t35 * t442;
-                let t444 = -0.16666667 * t443;
-                t444
+            let t439: f32 = if c5 {
+                let t440 = t34 * t107;
+                let t441 = t35 * t440;
+                let t442 = 0.16666667 * t441;
+                t442
             } else {
-                let t445: f32 = if c6 {
+                let t443: f32 = if c6 {
                     0.0
                 } else {
-                    let t446: f32 = if c7 {
-                        let t447 = t36 * t108;
-                        let t448 = t37 * t447;
-                        let t449 = 0.16666667 * t448;
-                        t449
+                    let t444: f32 = if c7 {
+                        let t445 = t36 * t107;
+                        let t446 = t37 * t445;
+                        let t447 = -0.16666667 * t446;
+                        t447
                     } else {
-                        let t450 = -36.0 * t429;
-                        let t451 = t434 + t450;
-                        let t452 = t435 + t451;
-                        let t453 = 0.041666668 * t452;
-                        t453
+                        let t448 = 36.0 * t427;
+                        let t449 = t432 + t448;
+                        let t450 = t433 + t449;
+                        let t451 = 0.041666668 * t450;
+                        t451
                     };
-                    t446
+                    t444
                 };
-                t445
+                t443
             };
-            t441
+            t439
         };
-        let t454 = t108 + t436;
-        let t455 = t417 + t454;
-        let t456 = t75 * t455;
-        let t457: f32 = if c0 {
-            let t458 = -state.v;
-            t458
+        let t452 = t434 - t107;
+        let t453 = t414 + t452;
+        let t454 = t75 * t453;
+        let t455: f32 = if c0 {
+            let t456 = -state.v;
+            t456
         } else {
-            let t459 = state.v * t1;
-            let t460 = state.p * t411;
-            let t461 = 4.0 * t460;
-            let t462 = t459 + t461;
-            let t463: f32 = if c1 {
-                let t464 = -0.1 * t462;
-                let t465 = t412 + t464;
-                let t466 = -0.75 * t416;
-                let t467 = t465 + t466;
-                let t468 = -0.15625 * state.v;
-                let t469 = t467 + t468;
-                t469
+            let t457 = -2.0 * t409;
+            let t458 = state.v * t1;
+            let t459 = state.p * t409;
+            let t460 = 4.0 * t459;
+            let t461 = t458 + t460;
+            let t462: f32 = if c1 {
+                let t463 = -0.1 * t461;
+                let t464 = t457 + t463;
+                let t465 = -0.75 * t413;
+                let t466 = t464 + t465;
+                let t467 = -0.15625 * state.v;
+                let t468 = t466 + t467;
+                t468
             } else {
-                let t470: f32 = if c2 {
-                    t410
+                let t469: f32 = if c2 {
+                    t408
                 } else {
-                    let t471: f32 = if c3 {
-                        let t472 = 0.75 * t416;
-                        let t473 = 0.15625 * state.v;
-                        let t474 = 0.1 * t462;
-                        let t475 = t412 + t474;
+                    let t470: f32 = if c3 {
+                        let t471 = 0.75 * t413;
+                        let t472 = 0.15625 * state.v;
+                        let t473 = 0.1 * t461;
+                        let t474 = t457 + t473;
+                        let t475 = t471 + t474;
                         let t476 = t472 + t475;
-                        let t477 = t473 + t476;
-                        t477
+                        t476
                     } else {
                         state.v
                     };
-                    t471
+                    t470
                 };
-                t470
+                t469
             };
-            t463
+            t462
         };
-        let t478 = params.k * t457;
-        let t479 = t456 + t478;
+        let t477 = params.k * t455;
+        let t478 = t454 + t477;
         Outputs {
             u: t108,
             du_dp: t154,
             du_dv: t202,
             d2u_dp2: t262,
-            d2u_dpdv: t312,
-            d2u_dv2: t379,
-            lyapunov: t404,
-            lie_derivative: t479,
-            lie_derivative_formula: t409,
+            d2u_dpdv: t311,
+            d2u_dv2: t377,
+            lyapunov: t402,
+            lie_derivative: t478,
+            lie_derivative_formula: t407,
         }
     }
 }
@@ -1956,7 +1954,7 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 341;
+    pub const OPERATIONS: usize = 337;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
@@ -2056,358 +2054,354 @@ pub mod bounded_smooth {
         let t57 = libm::sqrt(t56);
         let t58 = 1.0 / t57;
         let t59 = t54 * t58;
-        let t60 = -t59;
         let c4: bool = (state.v >= -1.0) && (c2);
-        let t61 = state.v + t4;
-        let t62 = 1.0 / t61;
-        let t63 = t17 * t62;
-        let t64 = 1.0 + t63;
-        let t65 = 1.0 / t64;
-        let t66: f64 = if c4 { 1.0 } else { t65 };
-        let t67 = params.k * t66;
-        let t68 = t4 * t67;
-        let t69 = 1.0 / t53;
-        let t70 = t68 * t69;
-        let t71 = t60 - t70;
-        let t72 = state.v * t8;
-        let t73 = t69 * t72;
-        let t74 = t71 - t73;
-        let t75 = -t6;
-        let t76 = t3 * t6;
-        let t77 = t5 * t8;
-        let t78 = t4 * t76;
-        let t79 = -2.0 * t78;
-        let t80 = t77 + t79;
-        let t81 = state.p * t80;
+        let t60 = state.v + t4;
+        let t61 = 1.0 / t60;
+        let t62 = t17 * t61;
+        let t63 = 1.0 + t62;
+        let t64 = 1.0 / t63;
+        let t65: f64 = if c4 { 1.0 } else { t64 };
+        let t66 = params.k * t65;
+        let t67 = t4 * t66;
+        let t68 = 1.0 / t53;
+        let t69 = t67 * t68;
+        let t70 = t59 + t69;
+        let t71 = state.v * t8;
+        let t72 = t68 * t71;
+        let t73 = t70 + t72;
+        let t74 = -t73;
+        let t75 = t3 * t6;
+        let t76 = t5 * t8;
+        let t77 = t4 * t75;
+        let t78 = -2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = state.p * t79;
+        let t81 = t6 + t80;
         let t82 = t6 + t81;
-        let t83 = t75 - t82;
-        let t84 = t8 * t54;
-        let t85 = t58 * t84;
-        let t86 = t58 * t58;
-        let t87 = t85 * t86;
-        let t88 = t8 * t58;
-        let t89 = t54 * t87;
-        let t90 = t88 - t89;
-        let t91 = -t90;
-        let t92 = t62 * t62;
-        let t93 = t8 * t92;
-        let t94 = t17 * t93;
-        let t95 = t65 * t65;
-        let t96 = t94 * t95;
-        let t97: f64 = if c4 { 0.0 } else { t96 };
-        let t98 = params.k * t97;
-        let t99 = t8 * t67;
-        let t100 = t4 * t98;
-        let t101 = t99 + t100;
-        let t102 = t69 * t69;
-        let t103 = t69 * t101;
-        let t104 = t91 - t103;
-        let t105 = state.v * t83;
-        let t106 = t69 * t105;
-        let t107 = t104 - t106;
-        let t108 = 24.0 * state.v;
-        let t109: f64 = if c0 {
-            let t110 = 36.0 + t108;
-            let t111 = 0.041666666666666664 * t110;
-            t111
+        let t83 = t8 * t54;
+        let t84 = t58 * t83;
+        let t85 = t58 * t58;
+        let t86 = t84 * t85;
+        let t87 = t8 * t58;
+        let t88 = t54 * t86;
+        let t89 = t87 - t88;
+        let t90 = t61 * t61;
+        let t91 = t8 * t90;
+        let t92 = t17 * t91;
+        let t93 = t64 * t64;
+        let t94 = t92 * t93;
+        let t95: f64 = if c4 { 0.0 } else { t94 };
+        let t96 = params.k * t95;
+        let t97 = t8 * t66;
+        let t98 = t4 * t96;
+        let t99 = t97 + t98;
+        let t100 = t68 * t68;
+        let t101 = t68 * t99;
+        let t102 = t89 + t101;
+        let t103 = state.v * t82;
+        let t104 = t68 * t103;
+        let t105 = t102 - t104;
+        let t106 = -t105;
+        let t107 = 24.0 * state.v;
+        let t108: f64 = if c0 {
+            let t109 = 36.0 + t107;
+            let t110 = 0.041666666666666664 * t109;
+            t110
         } else {
-            let t112: f64 = if c1 {
-                let t113 = -0.5 * t14;
-                t113
+            let t111: f64 = if c1 {
+                let t112 = -0.5 * t14;
+                t112
             } else {
-                let t114: f64 = if c2 {
+                let t113: f64 = if c2 {
                     0.0
                 } else {
-                    let t115: f64 = if c3 {
-                        let t116 = 0.5 * t16;
-                        t116
+                    let t114: f64 = if c3 {
+                        let t115 = 0.5 * t16;
+                        t115
                     } else {
-                        let t117 = -36.0 + t108;
-                        let t118 = 0.041666666666666664 * t117;
-                        t118
+                        let t116 = -36.0 + t107;
+                        let t117 = 0.041666666666666664 * t116;
+                        t117
                     };
-                    t115
+                    t114
                 };
-                t114
+                t113
             };
-            t112
+            t111
         };
-        let t119 = t53 * t54;
-        let t120 = t58 * t119;
-        let t121 = t86 * t120;
-        let t122 = t53 * t58;
-        let t123 = t54 * t121;
-        let t124 = t122 - t123;
-        let t125 = -t124;
-        let t126 = t37 * t62;
-        let t127 = t17 * t92;
-        let t128 = t126 - t127;
-        let t129 = t95 * t128;
-        let t130: f64 = if c4 {
+        let t118 = t53 * t54;
+        let t119 = t58 * t118;
+        let t120 = t85 * t119;
+        let t121 = t53 * t58;
+        let t122 = t54 * t120;
+        let t123 = t121 - t122;
+        let t124 = t37 * t61;
+        let t125 = t17 * t90;
+        let t126 = t124 - t125;
+        let t127 = t93 * t126;
+        let t128: f64 = if c4 {
             0.0
         } else {
-            let t131 = -t129;
-            t131
+            let t129 = -t127;
+            t129
         };
-        let t132 = params.k * t130;
-        let t133 = t4 * t132;
-        let t134 = t102 * t109;
-        let t135 = t69 * t133;
-        let t136 = t68 * t134;
-        let t137 = t135 - t136;
-        let t138 = t125 - t137;
-        let t139 = t72 * t134;
-        let t140 = t8 * t69;
-        let t141 = t140 - t139;
-        let t142 = t138 - t141;
-        let t143 = -t80;
-        let t144 = t6 * t6;
-        let t145 = t3 * t80;
-        let t146 = t145 - t144;
-        let t147 = t8 * t76;
-        let t148 = -2.0 * t147;
-        let t149 = t5 * t83;
-        let t150 = t148 + t149;
-        let t151 = t4 * t146;
-        let t152 = t147 + t151;
-        let t153 = -2.0 * t152;
-        let t154 = t150 + t153;
-        let t155 = state.p * t154;
-        let t156 = t80 + t155;
-        let t157 = t80 + t156;
-        let t158 = t143 - t157;
-        let t159 = t54 * t83;
-        let t160 = t8 * t8;
-        let t161 = t159 + t160;
-        let t162 = t84 * t87;
-        let t163 = t58 * t161;
-        let t164 = t163 - t162;
-        let t165 = t58 * t87;
-        let t166 = t86 * t164;
-        let t167 = t85 * t165;
-        let t168 = -2.0 * t167;
-        let t169 = t166 + t168;
-        let t170 = t58 * t83;
-        let t171 = t8 * t87;
-        let t172 = t170 - t171;
-        let t173 = t54 * t169;
-        let t174 = t171 + t173;
-        let t175 = t172 - t174;
-        let t176 = -t175;
-        let t177: f64 = if c4 {
+        let t130 = params.k * t128;
+        let t131 = t4 * t130;
+        let t132 = t100 * t108;
+        let t133 = t68 * t131;
+        let t134 = t67 * t132;
+        let t135 = t133 - t134;
+        let t136 = t123 + t135;
+        let t137 = t71 * t132;
+        let t138 = t8 * t68;
+        let t139 = t138 - t137;
+        let t140 = t136 + t139;
+        let t141 = -t140;
+        let t142 = t6 * t6;
+        let t143 = t3 * t79;
+        let t144 = t143 - t142;
+        let t145 = t8 * t75;
+        let t146 = -2.0 * t145;
+        let t147 = t5 * t82;
+        let t148 = t146 - t147;
+        let t149 = t4 * t144;
+        let t150 = t145 + t149;
+        let t151 = -2.0 * t150;
+        let t152 = t148 + t151;
+        let t153 = state.p * t152;
+        let t154 = t79 + t153;
+        let t155 = t79 + t154;
+        let t156 = t79 + t155;
+        let t157 = t54 * t82;
+        let t158 = t8 * t8;
+        let t159 = t158 - t157;
+        let t160 = t83 * t86;
+        let t161 = t58 * t159;
+        let t162 = t161 - t160;
+        let t163 = t58 * t86;
+        let t164 = t85 * t162;
+        let t165 = t84 * t163;
+        let t166 = -2.0 * t165;
+        let t167 = t164 + t166;
+        let t168 = t58 * t82;
+        let t169 = t8 * t86;
+        let t170 = t168 + t169;
+        let t171 = t54 * t167;
+        let t172 = t169 + t171;
+        let t173 = t170 + t172;
+        let t174: f64 = if c4 {
             0.0
         } else {
-            let t178 = t62 * t93;
-            let t179 = t83 * t92;
-            let t180 = t8 * t178;
-            let t181 = -2.0 * t180;
-            let t182 = t179 + t181;
-            let t183 = t17 * t182;
-            let t184 = t65 * t96;
-            let t185 = t95 * t183;
-            let t186 = t94 * t184;
-            let t187 = 2.0 * t186;
-            let t188 = t185 + t187;
-            t188
+            let t175 = t61 * t91;
+            let t176 = t82 * t90;
+            let t177 = t8 * t175;
+            let t178 = -2.0 * t177;
+            let t179 = t178 - t176;
+            let t180 = t17 * t179;
+            let t181 = t64 * t94;
+            let t182 = t93 * t180;
+            let t183 = t92 * t181;
+            let t184 = 2.0 * t183;
+            let t185 = t182 + t184;
+            t185
         };
-        let t189 = params.k * t177;
-        let t190 = t67 * t83;
-        let t191 = t8 * t98;
-        let t192 = t190 + t191;
-        let t193 = t4 * t189;
-        let t194 = t191 + t193;
-        let t195 = t192 + t194;
-        let t196 = t69 * t195;
-        let t197 = t176 - t196;
-        let t198 = state.v * t158;
-        let t199 = t69 * t198;
-        let t200 = t197 - t199;
-        let t201 = t8 * t53;
-        let t202 = t84 * t121;
-        let t203 = t58 * t201;
-        let t204 = t203 - t202;
-        let t205 = t58 * t121;
-        let t206 = t86 * t204;
-        let t207 = t85 * t205;
-        let t208 = -2.0 * t207;
-        let t209 = t206 + t208;
-        let t210 = t8 * t121;
-        let t211 = -t210;
-        let t212 = t53 * t87;
-        let t213 = t54 * t209;
-        let t214 = t212 + t213;
-        let t215 = t211 - t214;
-        let t216 = -t215;
-        let t217 = t62 * t92;
-        let t218 = t65 * t129;
-        let t219: f64 = if c4 {
+        let t186 = params.k * t174;
+        let t187 = t66 * t82;
+        let t188 = t8 * t96;
+        let t189 = t188 - t187;
+        let t190 = t4 * t186;
+        let t191 = t188 + t190;
+        let t192 = t189 + t191;
+        let t193 = t68 * t192;
+        let t194 = t193 - t173;
+        let t195 = state.v * t156;
+        let t196 = t68 * t195;
+        let t197 = t194 - t196;
+        let t198 = -t197;
+        let t199 = t8 * t53;
+        let t200 = t83 * t120;
+        let t201 = t58 * t199;
+        let t202 = t201 - t200;
+        let t203 = t58 * t120;
+        let t204 = t85 * t202;
+        let t205 = t84 * t203;
+        let t206 = -2.0 * t205;
+        let t207 = t204 + t206;
+        let t208 = t8 * t120;
+        let t209 = t53 * t86;
+        let t210 = t54 * t207;
+        let t211 = t209 + t210;
+        let t212 = t208 + t211;
+        let t213 = t61 * t90;
+        let t214 = t64 * t127;
+        let t215: f64 = if c4 {
             0.0
         } else {
-            let t220 = t8 * t217;
-            let t221 = t37 * t93;
-            let t222 = t17 * t220;
+            let t216 = t8 * t213;
+            let t217 = t37 * t91;
+            let t218 = t17 * t216;
+            let t219 = -2.0 * t218;
+            let t220 = t217 + t219;
+            let t221 = t93 * t220;
+            let t222 = t92 * t214;
             let t223 = -2.0 * t222;
             let t224 = t221 + t223;
-            let t225 = t95 * t224;
-            let t226 = t94 * t218;
-            let t227 = -2.0 * t226;
-            let t228 = t225 + t227;
-            t228
+            t224
         };
-        let t229 = params.k * t219;
-        let t230 = t8 * t132;
-        let t231 = t4 * t229;
-        let t232 = t230 + t231;
-        let t233 = t101 * t134;
-        let t234 = t69 * t232;
+        let t225 = params.k * t215;
+        let t226 = t8 * t130;
+        let t227 = t4 * t225;
+        let t228 = t226 + t227;
+        let t229 = t99 * t132;
+        let t230 = t68 * t228;
+        let t231 = t230 - t229;
+        let t232 = t231 - t212;
+        let t233 = t103 * t132;
+        let t234 = t68 * t82;
         let t235 = t234 - t233;
-        let t236 = t216 - t235;
-        let t237 = t105 * t134;
-        let t238 = t69 * t83;
-        let t239 = t238 - t237;
-        let t240 = t236 - t239;
-        let t241 = t69 * t134;
-        let t242: f64 = if c0 {
+        let t236 = t232 - t235;
+        let t237 = -t236;
+        let t238 = t68 * t132;
+        let t239: f64 = if c0 {
             1.0
         } else {
-            let t243: f64 = if c1 {
-                let t244 = -t13;
-                t244
+            let t240: f64 = if c1 {
+                let t241 = -t13;
+                t241
             } else {
-                let t245: f64 = if c2 {
+                let t242: f64 = if c2 {
                     0.0
                 } else {
-                    let t246: f64 = if c3 { t15 } else { 1.0 };
-                    t246
+                    let t243: f64 = if c3 { t15 } else { 1.0 };
+                    t243
                 };
-                t245
+                t242
             };
-            t243
+            t240
         };
-        let t247 = t54 * t109;
-        let t248 = t53 * t53;
-        let t249 = t247 + t248;
-        let t250 = t119 * t121;
-        let t251 = t58 * t249;
-        let t252 = t251 - t250;
-        let t253 = t120 * t205;
-        let t254 = -2.0 * t253;
-        let t255 = t86 * t252;
-        let t256 = t254 + t255;
-        let t257 = t58 * t109;
-        let t258 = t53 * t121;
-        let t259 = t257 - t258;
-        let t260 = t54 * t256;
-        let t261 = t258 + t260;
-        let t262 = t259 - t261;
-        let t263 = -t262;
-        let t264: f64 = if c4 {
+        let t244 = t54 * t108;
+        let t245 = t53 * t53;
+        let t246 = t244 + t245;
+        let t247 = t118 * t120;
+        let t248 = t58 * t246;
+        let t249 = t248 - t247;
+        let t250 = t119 * t203;
+        let t251 = -2.0 * t250;
+        let t252 = t85 * t249;
+        let t253 = t251 + t252;
+        let t254 = t58 * t108;
+        let t255 = t53 * t120;
+        let t256 = t254 - t255;
+        let t257 = t54 * t253;
+        let t258 = t255 + t257;
+        let t259 = t256 - t258;
+        let t260: f64 = if c4 {
             0.0
         } else {
-            let t265 = t62 * t109;
-            let t266 = t37 * t92;
-            let t267 = t265 - t266;
-            let t268 = t17 * t217;
+            let t261 = t61 * t108;
+            let t262 = t37 * t90;
+            let t263 = t261 - t262;
+            let t264 = t17 * t213;
+            let t265 = -2.0 * t264;
+            let t266 = t262 + t265;
+            let t267 = t263 - t266;
+            let t268 = t126 * t214;
             let t269 = -2.0 * t268;
-            let t270 = t266 + t269;
-            let t271 = t267 - t270;
-            let t272 = t128 * t218;
-            let t273 = -2.0 * t272;
-            let t274 = t95 * t271;
-            let t275 = t273 + t274;
-            let t276 = -t275;
-            t276
+            let t270 = t93 * t267;
+            let t271 = t269 + t270;
+            let t272 = -t271;
+            t272
         };
-        let t277 = params.k * t264;
-        let t278 = t4 * t277;
-        let t279 = t109 * t241;
-        let t280 = -2.0 * t279;
-        let t281 = t102 * t242;
-        let t282 = t280 + t281;
-        let t283 = t133 * t134;
-        let t284 = t69 * t278;
-        let t285 = t284 - t283;
-        let t286 = t68 * t282;
-        let t287 = t283 + t286;
-        let t288 = t285 - t287;
-        let t289 = t263 - t288;
-        let t290 = t8 * t134;
-        let t291 = t72 * t282;
-        let t292 = t290 + t291;
-        let t293 = -t292;
-        let t294 = t293 - t290;
-        let t295 = t289 - t294;
-        let t296 = -1.0 + t2;
-        let t297 = params.k * t296;
-        let t298 = 0.5 * t55;
+        let t273 = params.k * t260;
+        let t274 = t4 * t273;
+        let t275 = t108 * t238;
+        let t276 = -2.0 * t275;
+        let t277 = t100 * t239;
+        let t278 = t276 + t277;
+        let t279 = t131 * t132;
+        let t280 = t68 * t274;
+        let t281 = t280 - t279;
+        let t282 = t67 * t278;
+        let t283 = t279 + t282;
+        let t284 = t281 - t283;
+        let t285 = t259 + t284;
+        let t286 = t8 * t132;
+        let t287 = t71 * t278;
+        let t288 = t286 + t287;
+        let t289 = t286 + t288;
+        let t290 = t285 - t289;
+        let t291 = -t290;
+        let t292 = -1.0 + t2;
+        let t293 = params.k * t292;
+        let t294 = 0.5 * t55;
+        let t295 = t293 + t294;
+        let t296 = params.k * t4;
+        let t297 = t4 * t296;
+        let t298 = t59 * t118;
         let t299 = t297 + t298;
-        let t300 = params.k * t4;
-        let t301 = t4 * t300;
-        let t302 = -t301;
-        let t303 = t59 * t119;
-        let t304 = t302 - t303;
-        let t305 = state.p * state.v;
-        let t306 = t3 * t305;
-        let t307 = t5 * t306;
-        let t308 = state.v * t3;
-        let t309 = state.p * t307;
-        let t310 = t308 - t309;
-        let t311 = state.v * t74;
-        let t312 = t9 * t74;
-        let t313 = state.v * t311;
-        let t314 = 2.0 * t313;
-        let t315 = t312 + t314;
-        let t316 = 4.0 * t315;
-        let t317 = 28.0 * t74;
-        let t318: f64 = if c0 {
-            let t319 = 36.0 * t311;
-            let t320 = t316 + t319;
-            let t321 = t320 + t317;
-            let t322 = 0.041666666666666664 * t321;
-            t322
+        let t300 = -t299;
+        let t301 = state.p * state.v;
+        let t302 = t3 * t301;
+        let t303 = t5 * t302;
+        let t304 = state.v * t3;
+        let t305 = state.p * t303;
+        let t306 = t304 - t305;
+        let t307 = state.v * t73;
+        let t308 = t9 * t73;
+        let t309 = state.v * t307;
+        let t310 = -2.0 * t309;
+        let t311 = t310 - t308;
+        let t312 = 4.0 * t311;
+        let t313 = -28.0 * t73;
+        let t314: f64 = if c0 {
+            let t315 = -36.0 * t307;
+            let t316 = t312 + t315;
+            let t317 = t316 + t313;
+            let t318 = 0.041666666666666664 * t317;
+            t318
         } else {
-            let t323: f64 = if c1 {
-                let t324 = t13 * t74;
-                let t325 = t14 * t324;
-                let t326 = -0.16666666666666666 * t325;
-                t326
+            let t319: f64 = if c1 {
+                let t320 = t13 * t73;
+                let t321 = t14 * t320;
+                let t322 = 0.16666666666666666 * t321;
+                t322
             } else {
-                let t327: f64 = if c2 {
+                let t323: f64 = if c2 {
                     0.0
                 } else {
-                    let t328: f64 = if c3 {
-                        let t329 = t15 * t74;
-                        let t330 = t16 * t329;
-                        let t331 = 0.16666666666666666 * t330;
-                        t331
+                    let t324: f64 = if c3 {
+                        let t325 = t15 * t73;
+                        let t326 = t16 * t325;
+                        let t327 = -0.16666666666666666 * t326;
+                        t327
                     } else {
-                        let t332 = -36.0 * t311;
-                        let t333 = t316 + t332;
-                        let t334 = t317 + t333;
-                        let t335 = 0.041666666666666664 * t334;
-                        t335
+                        let t328 = 36.0 * t307;
+                        let t329 = t312 + t328;
+                        let t330 = t313 + t329;
+                        let t331 = 0.041666666666666664 * t330;
+                        t331
                     };
-                    t328
+                    t324
                 };
-                t327
+                t323
             };
-            t323
+            t319
         };
-        let t336 = t74 + t318;
-        let t337 = t310 + t336;
-        let t338 = t54 * t337;
-        let t339 = params.k * t306;
-        let t340 = t338 + t339;
+        let t332 = t314 - t73;
+        let t333 = t306 + t332;
+        let t334 = t54 * t333;
+        let t335 = params.k * t302;
+        let t336 = t334 + t335;
         Outputs {
             u: t74,
-            du_dp: t107,
-            du_dv: t142,
-            d2u_dp2: t200,
-            d2u_dpdv: t240,
-            d2u_dv2: t295,
-            lyapunov: t299,
-            lie_derivative: t340,
-            lie_derivative_formula: t304,
+            du_dp: t106,
+            du_dv: t141,
+            d2u_dp2: t198,
+            d2u_dpdv: t237,
+            d2u_dv2: t291,
+            lyapunov: t295,
+            lie_derivative: t336,
+            lie_derivative_formula: t300,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -2509,358 +2503,354 @@ pub mod bounded_smooth {
         let t57 = libm::sqrtf(t56);
         let t58 = 1.0 / t57;
         let t59 = t54 * t58;
-        let t60 = -t59;
         let c4: bool = (state.v >= -1.0) && (c2);
-        let t61 = state.v + t4;
-        let t62 = 1.0 / t61;
-        let t63 = t17 * t62;
-        let t64 = 1.0 + t63;
-        let t65 = 1.0 / t64;
-        let t66: f32 = if c4 { 1.0 } else { t65 };
-        let t67 = params.k * t66;
-        let t68 = t4 * t67;
-        let t69 = 1.0 / t53;
-        let t70 = t68 * t69;
-        let t71 = t60 - t70;
-        let t72 = state.v * t8;
-        let t73 = t69 * t72;
-        let t74 = t71 - t73;
-        let t75 = -t6;
-        let t76 = t3 * t6;
-        let t77 = t5 * t8;
-        let t78 = t4 * t76;
-        let t79 = -2.0 * t78;
-        let t80 = t77 + t79;
-        let t81 = state.p * t80;
+        let t60 = state.v + t4;
+        let t61 = 1.0 / t60;
+        let t62 = t17 * t61;
+        let t63 = 1.0 + t62;
+        let t64 = 1.0 / t63;
+        let t65: f32 = if c4 { 1.0 } else { t64 };
+        let t66 = params.k * t65;
+        let t67 = t4 * t66;
+        let t68 = 1.0 / t53;
+        let t69 = t67 * t68;
+        let t70 = t59 + t69;
+        let t71 = state.v * t8;
+        let t72 = t68 * t71;
+        let t73 = t70 + t72;
+        let t74 = -t73;
+        let t75 = t3 * t6;
+        let t76 = t5 * t8;
+        let t77 = t4 * t75;
+        let t78 = -2.0 * t77;
+        let t79 = t76 + t78;
+        let t80 = state.p * t79;
+        let t81 = t6 + t80;
         let t82 = t6 + t81;
-        let t83 = t75 - t82;
-        let t84 = t8 * t54;
-        let t85 = t58 * t84;
-        let t86 = t58 * t58;
-        let t87 = t85 * t86;
-        let t88 = t8 * t58;
-        let t89 = t54 * t87;
-        let t90 = t88 - t89;
-        let t91 = -t90;
-        let t92 = t62 * t62;
-        let t93 = t8 * t92;
-        let t94 = t17 * t93;
-        let t95 = t65 * t65;
-        let t96 = t94 * t95;
-        let t97: f32 = if c4 { 0.0 } else { t96 };
-        let t98 = params.k * t97;
-        let t99 = t8 * t67;
-        let t100 = t4 * t98;
-        let t101 = t99 + t100;
-        let t102 = t69 * t69;
-        let t103 = t69 * t101;
-        let t104 = t91 - t103;
-        let t105 = state.v * t83;
-        let t106 = t69 * t105;
-        let t107 = t104 - t106;
-        let t108 = 24.0 * state.v;
-        let t109: f32 = if c0 {
-            let t110 = 36.0 + t108;
-            let t111 = 0.041666668 * t110;
-            t111
+        let t83 = t8 * t54;
+        let t84 = t58 * t83;
+        let t85 = t58 * t58;
+        let t86 = t84 * t85;
+        let t87 = t8 * t58;
+        let t88 = t54 * t86;
+        let t89 = t87 - t88;
+        let t90 = t61 * t61;
+        let t91 = t8 * t90;
+        let t92 = t17 * t91;
+        let t93 = t64 * t64;
+        let t94 = t92 * t93;
+        let t95: f32 = if c4 { 0.0 } else { t94 };
+        let t96 = params.k * t95;
+        let t97 = t8 * t66;
+        let t98 = t4 * t96;
+        let t99 = t97 + t98;
+        let t100 = t68 * t68;
+        let t101 = t68 * t99;
+        let t102 = t89 + t101;
+        let t103 = state.v * t82;
+        let t104 = t68 * t103;
+        let t105 = t102 - t104;
+        let t106 = -t105;
+        let t107 = 24.0 * state.v;
+        let t108: f32 = if c0 {
+            let t109 = 36.0 + t107;
+            let t110 = 0.041666668 * t109;
+            t110
         } else {
-            let t112: f32 = if c1 {
-                let t113 = -0.5 * t14;
-                t113
+            let t111: f32 = if c1 {
+                let t112 = -0.5 * t14;
+                t112
             } else {
-                let t114: f32 = if c2 {
+                let t113: f32 = if c2 {
                     0.0
                 } else {
-                    let t115: f32 = if c3 {
-                        let t116 = 0.5 * t16;
-                        t116
+                    let t114: f32 = if c3 {
+                        let t115 = 0.5 * t16;
+                        t115
                     } else {
-                        let t117 = -36.0 + t108;
-                        let t118 = 0.041666668 * t117;
-                        t118
+                        let t116 = -36.0 + t107;
+                        let t117 = 0.041666668 * t116;
+                        t117
                     };
-                    t115
+                    t114
                 };
-                t114
+                t113
             };
-            t112
+            t111
         };
-        let t119 = t53 * t54;
-        let t120 = t58 * t119;
-        let t121 = t86 * t120;
-        let t122 = t53 * t58;
-        let t123 = t54 * t121;
-        let t124 = t122 - t123;
-        let t125 = -t124;
-        let t126 = t37 * t62;
-        let t127 = t17 * t92;
-        let t128 = t126 - t127;
-        let t129 = t95 * t128;
-        let t130: f32 = if c4 {
+        let t118 = t53 * t54;
+        let t119 = t58 * t118;
+        let t120 = t85 * t119;
+        let t121 = t53 * t58;
+        let t122 = t54 * t120;
+        let t123 = t121 - t122;
+        let t124 = t37 * t61;
+        let t125 = t17 * t90;
+        let t126 = t124 - t125;
+        let t127 = t93 * t126;
+        let t128: f32 = if c4 {
             0.0
         } else {
-            let t131 = -t129;
-            t131
+            let t129 = -t127;
+            t129
         };
-        let t132 = params.k * t130;
-        let t133 = t4 * t132;
-        let t134 = t102 * t109;
-        let t135 = t69 * t133;
-        let t136 = t68 * t134;
-        let t137 = t135 - t136;
-        let t138 = t125 - t137;
-        let t139 = t72 * t134;
-        let t140 = t8 * t69;
-        let t141 = t140 - t139;
-        let t142 = t138 - t141;
-        let t143 = -t80;
-        let t144 = t6 * t6;
-        let t145 = t3 * t80;
-        let t146 = t145 - t144;
-        let t147 = t8 * t76;
-        let t148 = -2.0 * t147;
-        let t149 = t5 * t83;
-        let t150 = t148 + t149;
-        let t151 = t4 * t146;
-        let t152 = t147 + t151;
-        let t153 = -2.0 * t152;
-        let t154 = t150 + t153;
-        let t155 = state.p * t154;
-        let t156 = t80 + t155;
-        let t157 = t80 + t156;
-        let t158 = t143 - t157;
-        let t159 = t54 * t83;
-        let t160 = t8 * t8;
-        let t161 = t159 + t160;
-        let t162 = t84 * t87;
-        let t163 = t58 * t161;
-        let t164 = t163 - t162;
-        let t165 = t58 * t87;
-        let t166 = t86 * t164;
-        let t167 = t85 * t165;
-        let t168 = -2.0 * t167;
-        let t169 = t166 + t168;
-        let t170 = t58 * t83;
-        let t171 = t8 * t87;
-        let t172 = t170 - t171;
-        let t173 = t54 * t169;
-        let t174 = t171 + t173;
-        let t175 = t172 - t174;
-        let t176 = -t175;
-        let t177: f32 = if c4 {
+        let t130 = params.k * t128;
+        let t131 = t4 * t130;
+        let t132 = t100 * t108;
+        let t133 = t68 * t131;
+        let t134 = t67 * t132;
+        let t135 = t133 - t134;
+        let t136 = t123 + t135;
+        let t137 = t71 * t132;
+        let t138 = t8 * t68;
+        let t139 = t138 - t137;
+        let t140 = t136 + t139;
+        let t141 = -t140;
+        let t142 = t6 * t6;
+        let t143 = t3 * t79;
+        let t144 = t143 - t142;
+        let t145 = t8 * t75;
+        let t146 = -2.0 * t145;
+        let t147 = t5 * t82;
+        let t148 = t146 - t147;
+        let t149 = t4 * t144;
+        let t150 = t145 + t149;
+        let t151 = -2.0 * t150;
+        let t152 = t148 + t151;
+        let t153 = state.p * t152;
+        let t154 = t79 + t153;
+        let t155 = t79 + t154;
+        let t156 = t79 + t155;
+        let t157 = t54 * t82;
+        let t158 = t8 * t8;
+        let t159 = t158 - t157;
+        let t160 = t83 * t86;
+        let t161 = t58 * t159;
+        let t162 = t161 - t160;
+        let t163 = t58 * t86;
+        let t164 = t85 * t162;
+        let t165 = t84 * t163;
+        let t166 = -2.0 * t165;
+        let t167 = t164 + t166;
+        let t168 = t58 * t82;
+        let t169 = t8 * t86;
+        let t170 = t168 + t169;
+        let t171 = t54 * t167;
+        let t172 = t169 + t171;
+        let t173 = t170 + t172;
+        let t174: f32 = if c4 {
             0.0
         } else {
-            let t178 = t62 * t93;
-            let t179 = t83 * t92;
-            let t180 = t8 * t178;
-            let t181 = -2.0 * t180;
-            let t182 = t179 + t181;
-            let t183 = t17 * t182;
-            let t184 = t65 * t96;
-            let t185 = t95 * t183;
-            let t186 = t94 * t184;
-            let t187 = 2.0 * t186;
-            let t188 = t185 + t187;
-            t188
+            let t175 = t61 * t91;
+            let t176 = t82 * t90;
+            let t177 = t8 * t175;
+            let t178 = -2.0 * t177;
+            let t179 = t178 - t176;
+            let t180 = t17 * t179;
+            let t181 = t64 * t94;
+            let t182 = t93 * t180;
+            let t183 = t92 * t181;
+            let t184 = 2.0 * t183;
+            let t185 = t182 + t184;
+            t185
         };
-        let t189 = params.k * t177;
-        let t190 = t67 * t83;
-        let t191 = t8 * t98;
-        let t192 = t190 + t191;
-        let t193 = t4 * t189;
-        let t194 = t191 + t193;
-        let t195 = t192 + t194;
-        let t196 = t69 * t195;
-        let t197 = t176 - t196;
-        let t198 = state.v * t158;
-        let t199 = t69 * t198;
-        let t200 = t197 - t199;
-        let t201 = t8 * t53;
-        let t202 = t84 * t121;
-        let t203 = t58 * t201;
-        let t204 = t203 - t202;
-        let t205 = t58 * t121;
-        let t206 = t86 * t204;
-        let t207 = t85 * t205;
-        let t208 = -2.0 * t207;
-        let t209 = t206 + t208;
-        let t210 = t8 * t121;
-        let t211 = -t210;
-        let t212 = t53 * t87;
-        let t213 = t54 * t209;
-        let t214 = t212 + t213;
-        let t215 = t211 - t214;
-        let t216 = -t215;
-        let t217 = t62 * t92;
-        let t218 = t65 * t129;
-        let t219: f32 = if c4 {
+        let t186 = params.k * t174;
+        let t187 = t66 * t82;
+        let t188 = t8 * t96;
+        let t189 = t188 - t187;
+        let t190 = t4 * t186;
+        let t191 = t188 + t190;
+        let t192 = t189 + t191;
+        let t193 = t68 * t192;
+        let t194 = t193 - t173;
+        let t195 = state.v * t156;
+        let t196 = t68 * t195;
+        let t197 = t194 - t196;
+        let t198 = -t197;
+        let t199 = t8 * t53;
+        let t200 = t83 * t120;
+        let t201 = t58 * t199;
+        let t202 = t201 - t200;
+        let t203 = t58 * t120;
+        let t204 = t85 * t202;
+        let t205 = t84 * t203;
+        let t206 = -2.0 * t205;
+        let t207 = t204 + t206;
+        let t208 = t8 * t120;
+        let t209 = t53 * t86;
+        let t210 = t54 * t207;
+        let t211 = t209 + t210;
+        let t212 = t208 + t211;
+        let t213 = t61 * t90;
+        let t214 = t64 * t127;
+        let t215: f32 = if c4 {
             0.0
         } else {
-            let t220 = t8 * t217;
-            let t221 = t37 * t93;
-            let t222 = t17 * t220;
+            let t216 = t8 * t213;
+            let t217 = t37 * t91;
+            let t218 = t17 * t216;
+            let t219 = -2.0 * t218;
+            let t220 = t217 + t219;
+            let t221 = t93 * t220;
+            let t222 = t92 * t214;
             let t223 = -2.0 * t222;
             let t224 = t221 + t223;
-            let t225 = t95 * t224;
-            let t226 = t94 * t218;
-            let t227 = -2.0 * t226;
-            let t228 = t225 + t227;
-            t228
+            t224
         };
-        let t229 = params.k * t219;
-        let t230 = t8 * t132;
-        let t231 = t4 * t229;
-        let t232 = t230 + t231;
-        let t233 = t101 * t134;
-        let t234 = t69 * t232;
+        let t225 = params.k * t215;
+        let t226 = t8 * t130;
+        let t227 = t4 * t225;
+        let t228 = t226 + t227;
+        let t229 = t99 * t132;
+        let t230 = t68 * t228;
+        let t231 = t230 - t229;
+        let t232 = t231 - t212;
+        let t233 = t103 * t132;
+        let t234 = t68 * t82;
         let t235 = t234 - t233;
-        let t236 = t216 - t235;
-        let t237 = t105 * t134;
-        let t238 = t69 * t83;
-        let t239 = t238 - t237;
-        let t240 = t236 - t239;
-        let t241 = t69 * t134;
-        let t242: f32 = if c0 {
+        let t236 = t232 - t235;
+        let t237 = -t236;
+        let t238 = t68 * t132;
+        let t239: f32 = if c0 {
             1.0
         } else {
-            let t243: f32 = if c1 {
-                let t244 = -t13;
-                t244
+            let t240: f32 = if c1 {
+                let t241 = -t13;
+                t241
             } else {
-                let t245: f32 = if c2 {
+                let t242: f32 = if c2 {
                     0.0
                 } else {
-                    let t246: f32 = if c3 { t15 } else { 1.0 };
-                    t246
+                    let t243: f32 = if c3 { t15 } else { 1.0 };
+                    t243
                 };
-                t245
+                t242
             };
-            t243
+            t240
         };
-        let t247 = t54 * t109;
-        let t248 = t53 * t53;
-        let t249 = t247 + t248;
-        let t250 = t119 * t121;
-        let t251 = t58 * t249;
-        let t252 = t251 - t250;
-        let t253 = t120 * t205;
-        let t254 = -2.0 * t253;
-        let t255 = t86 * t252;
-        let t256 = t254 + t255;
-        let t257 = t58 * t109;
-        let t258 = t53 * t121;
-        let t259 = t257 - t258;
-        let t260 = t54 * t256;
-        let t261 = t258 + t260;
-        let t262 = t259 - t261;
-        let t263 = -t262;
-        let t264: f32 = if c4 {
+        let t244 = t54 * t108;
+        let t245 = t53 * t53;
+        let t246 = t244 + t245;
+        let t247 = t118 * t120;
+        let t248 = t58 * t246;
+        let t249 = t248 - t247;
+        let t250 = t119 * t203;
+        let t251 = -2.0 * t250;
+        let t252 = t85 * t249;
+        let t253 = t251 + t252;
+        let t254 = t58 * t108;
+        let t255 = t53 * t120;
+        let t256 = t254 - t255;
+        let t257 = t54 * t253;
+        let t258 = t255 + t257;
+        let t259 = t256 - t258;
+        let t260: f32 = if c4 {
             0.0
         } else {
-            let t265 = t62 * t109;
-            let t266 = t37 * t92;
-            let t267 = t265 - t266;
-            let t268 = t17 * t217;
+            let t261 = t61 * t108;
+            let t262 = t37 * t90;
+            let t263 = t261 - t262;
+            let t264 = t17 * t213;
+            let t265 = -2.0 * t264;
+            let t266 = t262 + t265;
+            let t267 = t263 - t266;
+            let t268 = t126 * t214;
             let t269 = -2.0 * t268;
-            let t270 = t266 + t269;
-            let t271 = t267 - t270;
-            let t272 = t128 * t218;
-            let t273 = -2.0 * t272;
-            let t274 = t95 * t271;
-            let t275 = t273 + t274;
-            let t276 = -t275;
-            t276
+            let t270 = t93 * t267;
+            let t271 = t269 + t270;
+            let t272 = -t271;
+            t272
         };
-        let t277 = params.k * t264;
-        let t278 = t4 * t277;
-        let t279 = t109 * t241;
-        let t280 = -2.0 * t279;
-        let t281 = t102 * t242;
-        let t282 = t280 + t281;
-        let t283 = t133 * t134;
-        let t284 = t69 * t278;
-        let t285 = t284 - t283;
-        let t286 = t68 * t282;
-        let t287 = t283 + t286;
-        let t288 = t285 - t287;
-        let t289 = t263 - t288;
-        let t290 = t8 * t134;
-        let t291 = t72 * t282;
-        let t292 = t290 + t291;
-        let t293 = -t292;
-        let t294 = t293 - t290;
-        let t295 = t289 - t294;
-        let t296 = -1.0 + t2;
-        let t297 = params.k * t296;
-        let t298 = 0.5 * t55;
+        let t273 = params.k * t260;
+        let t274 = t4 * t273;
+        let t275 = t108 * t238;
+        let t276 = -2.0 * t275;
+        let t277 = t100 * t239;
+        let t278 = t276 + t277;
+        let t279 = t131 * t132;
+        let t280 = t68 * t274;
+        let t281 = t280 - t279;
+        let t282 = t67 * t278;
+        let t283 = t279 + t282;
+        let t284 = t281 - t283;
+        let t285 = t259 + t284;
+        let t286 = t8 * t132;
+        let t287 = t71 * t278;
+        let t288 = t286 + t287;
+        let t289 = t286 + t288;
+        let t290 = t285 - t289;
+        let t291 = -t290;
+        let t292 = -1.0 + t2;
+        let t293 = params.k * t292;
+        let t294 = 0.5 * t55;
+        let t295 = t293 + t294;
+        let t296 = params.k * t4;
+        let t297 = t4 * t296;
+        let t298 = t59 * t118;
         let t299 = t297 + t298;
-        let t300 = params.k * t4;
-        let t301 = t4 * t300;
-        let t302 = -t301;
-        let t303 = t59 * t119;
-        let t304 = t302 - t303;
-        let t305 = state.p * state.v;
-        let t306 = t3 * t305;
-        let t307 = t5 * t306;
-        let t308 = state.v * t3;
-        let t309 = state.p * t307;
-        let t310 = t308 - t309;
-        let t311 = state.v * t74;
-        let t312 = t9 * t74;
-        let t313 = state.v * t311;
-        let t314 = 2.0 * t313;
-        let t315 = t312 + t314;
-        let t316 = 4.0 * t315;
-        let t317 = 28.0 * t74;
-        let t318: f32 = if c0 {
-            let t319 = 36.0 * t311;
-            let t320 = t316 + t319;
-            let t321 = t320 + t317;
-            let t322 = 0.041666668 * t321;
-            t322
+        let t300 = -t299;
+        let t301 = state.p * state.v;
+        let t302 = t3 * t301;
+        let t303 = t5 * t302;
+        let t304 = state.v * t3;
+        let t305 = state.p * t303;
+        let t306 = t304 - t305;
+        let t307 = state.v * t73;
+        let t308 = t9 * t73;
+        let t309 = state.v * t307;
+        let t310 = -2.0 * t309;
+        let t311 = t310 - t308;
+        let t312 = 4.0 * t311;
+        let t313 = -28.0 * t73;
+        let t314: f32 = if c0 {
+            let t315 = -36.0 * t307;
+            let t316 = t312 + t315;
+            let t317 = t316 + t313;
+            let t318 = 0.041666668 * t317;
+            t318
         } else {
-            let t323: f32 = if c1 {
-                let t324 = t13 * t74;
-                let t325 = t14 * t324;
-                let t326 = -0.16666667 * t325;
-                t326
+            let t319: f32 = if c1 {
+                let t320 = t13 * t73;
+                let t321 = t14 * t320;
+                let t322 = 0.16666667 * t321;
+                t322
             } else {
-                let t327: f32 = if c2 {
+                let t323: f32 = if c2 {
                     0.0
                 } else {
-                    let t328: f32 = if c3 {
-                        let t329 = t15 * t74;
-                        let t330 = t16 * t329;
-                        let t331 = 0.16666667 * t330;
-                        t331
+                    let t324: f32 = if c3 {
+                        let t325 = t15 * t73;
+                        let t326 = t16 * t325;
+                        let t327 = -0.16666667 * t326;
+                        t327
                     } else {
-                        let t332 = -36.0 * t311;
-                        let t333 = t316 + t332;
-                        let t334 = t317 + t333;
-                        let t335 = 0.041666668 * t334;
-                        t335
+                        let t328 = 36.0 * t307;
+                        let t329 = t312 + t328;
+                        let t330 = t313 + t329;
+                        let t331 = 0.041666668 * t330;
+                        t331
                     };
-                    t328
+                    t324
                 };
-                t327
+                t323
             };
-            t323
+            t319
         };
-        let t336 = t74 + t318;
-        let t337 = t310 + t336;
-        let t338 = t54 * t337;
-        let t339 = params.k * t306;
-        let t340 = t338 + t339;
+        let t332 = t314 - t73;
+        let t333 = t306 + t332;
+        let t334 = t54 * t333;
+        let t335 = params.k * t302;
+        let t336 = t334 + t335;
         Outputs {
             u: t74,
-            du_dp: t107,
-            du_dv: t142,
-            d2u_dp2: t200,
-            d2u_dpdv: t240,
-            d2u_dv2: t295,
-            lyapunov: t299,
-            lie_derivative: t340,
-            lie_derivative_formula: t304,
+            du_dp: t106,
+            du_dv: t141,
+            d2u_dp2: t198,
+            d2u_dpdv: t237,
+            d2u_dv2: t291,
+            lyapunov: t295,
+            lie_derivative: t336,
+            lie_derivative_formula: t300,
         }
     }
 }
@@ -2873,7 +2863,7 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 722;
+    pub const OPERATIONS: usize = 719;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
@@ -3096,22 +3086,22 @@ pub mod bounded_c3 {
             };
             t109
         };
-        let t127 = -t108;
         let c12: bool = (state.v >= -1.0) && (c6);
-        let t128 = state.v + t10;
-        let t129 = 1.0 / t128;
-        let t130 = t64 * t129;
-        let t131 = 1.0 + t130;
-        let t132 = 1.0 / t131;
-        let t133: f64 = if c12 { 1.0 } else { t132 };
-        let t134 = params.k * t133;
-        let t135 = t10 * t134;
-        let t136 = 1.0 / t100;
-        let t137 = t135 * t136;
-        let t138 = t127 - t137;
-        let t139 = state.v * t33;
-        let t140 = t136 * t139;
-        let t141 = t138 - t140;
+        let t127 = state.v + t10;
+        let t128 = 1.0 / t127;
+        let t129 = t64 * t128;
+        let t130 = 1.0 + t129;
+        let t131 = 1.0 / t130;
+        let t132: f64 = if c12 { 1.0 } else { t131 };
+        let t133 = params.k * t132;
+        let t134 = t10 * t133;
+        let t135 = 1.0 / t100;
+        let t136 = t134 * t135;
+        let t137 = t108 + t136;
+        let t138 = state.v * t33;
+        let t139 = t135 * t138;
+        let t140 = t137 + t139;
+        let t141 = -t140;
         let t142: f64 = if c0 {
             0.0
         } else {
@@ -3206,23 +3196,23 @@ pub mod bounded_c3 {
             };
             t172
         };
-        let t204 = -t171;
-        let t205 = t129 * t129;
-        let t206 = t33 * t205;
-        let t207 = t64 * t206;
-        let t208 = t132 * t132;
-        let t209 = t207 * t208;
-        let t210: f64 = if c12 { 0.0 } else { t209 };
-        let t211 = params.k * t210;
-        let t212 = t33 * t134;
-        let t213 = t10 * t211;
-        let t214 = t212 + t213;
-        let t215 = t136 * t136;
-        let t216 = t136 * t214;
-        let t217 = t204 - t216;
-        let t218 = state.v * t142;
-        let t219 = t136 * t218;
-        let t220 = t217 - t219;
+        let t204 = t128 * t128;
+        let t205 = t33 * t204;
+        let t206 = t64 * t205;
+        let t207 = t131 * t131;
+        let t208 = t206 * t207;
+        let t209: f64 = if c12 { 0.0 } else { t208 };
+        let t210 = params.k * t209;
+        let t211 = t33 * t133;
+        let t212 = t10 * t210;
+        let t213 = t211 + t212;
+        let t214 = t135 * t135;
+        let t215 = t135 * t213;
+        let t216 = t171 + t215;
+        let t217 = state.v * t142;
+        let t218 = t135 * t217;
+        let t219 = t216 + t218;
+        let t220 = -t219;
         let t221 = 24.0 * state.v;
         let t222: f64 = if c4 {
             let t223 = 36.0 + t221;
@@ -3303,28 +3293,28 @@ pub mod bounded_c3 {
             };
             t237
         };
-        let t269 = -t236;
-        let t270 = t84 * t129;
-        let t271 = t64 * t205;
-        let t272 = t270 - t271;
-        let t273 = t208 * t272;
-        let t274: f64 = if c12 {
+        let t269 = t84 * t128;
+        let t270 = t64 * t204;
+        let t271 = t269 - t270;
+        let t272 = t207 * t271;
+        let t273: f64 = if c12 {
             0.0
         } else {
-            let t275 = -t273;
-            t275
+            let t274 = -t272;
+            t274
         };
-        let t276 = params.k * t274;
-        let t277 = t10 * t276;
-        let t278 = t215 * t222;
-        let t279 = t136 * t277;
-        let t280 = t135 * t278;
-        let t281 = t279 - t280;
-        let t282 = t269 - t281;
-        let t283 = t139 * t278;
-        let t284 = t33 * t136;
-        let t285 = t284 - t283;
-        let t286 = t282 - t285;
+        let t275 = params.k * t273;
+        let t276 = t10 * t275;
+        let t277 = t214 * t222;
+        let t278 = t135 * t276;
+        let t279 = t134 * t277;
+        let t280 = t278 - t279;
+        let t281 = t236 + t280;
+        let t282 = t138 * t277;
+        let t283 = t33 * t135;
+        let t284 = t283 - t282;
+        let t285 = t281 + t284;
+        let t286 = -t285;
         let t287: f64 = if c0 {
             0.0
         } else {
@@ -3436,35 +3426,35 @@ pub mod bounded_c3 {
             };
             t304
         };
-        let t366 = -t302;
-        let t367: f64 = if c12 {
+        let t366: f64 = if c12 {
             0.0
         } else {
-            let t368 = t129 * t206;
-            let t369 = t142 * t205;
-            let t370 = t33 * t368;
-            let t371 = -2.0 * t370;
-            let t372 = t369 + t371;
-            let t373 = t64 * t372;
-            let t374 = t132 * t209;
-            let t375 = t208 * t373;
-            let t376 = t207 * t374;
-            let t377 = 2.0 * t376;
-            let t378 = t375 + t377;
-            t378
+            let t367 = t128 * t205;
+            let t368 = t142 * t204;
+            let t369 = t33 * t367;
+            let t370 = -2.0 * t369;
+            let t371 = t368 + t370;
+            let t372 = t64 * t371;
+            let t373 = t131 * t208;
+            let t374 = t207 * t372;
+            let t375 = t206 * t373;
+            let t376 = 2.0 * t375;
+            let t377 = t374 + t376;
+            t377
         };
-        let t379 = params.k * t367;
-        let t380 = t134 * t142;
-        let t381 = t33 * t211;
-        let t382 = t380 + t381;
-        let t383 = t10 * t379;
+        let t378 = params.k * t366;
+        let t379 = t133 * t142;
+        let t380 = t33 * t210;
+        let t381 = t379 + t380;
+        let t382 = t10 * t378;
+        let t383 = t380 + t382;
         let t384 = t381 + t383;
-        let t385 = t382 + t384;
-        let t386 = t136 * t385;
-        let t387 = t366 - t386;
-        let t388 = state.v * t287;
-        let t389 = t136 * t388;
-        let t390 = t387 - t389;
+        let t385 = t135 * t384;
+        let t386 = t302 + t385;
+        let t387 = state.v * t287;
+        let t388 = t135 * t387;
+        let t389 = t386 + t388;
+        let t390 = -t389;
         let t391: f64 = if c8 {
             0.0
         } else {
@@ -3509,27 +3499,25 @@ pub mod bounded_c3 {
                         let t426 = t424 + t425;
                         let t427 = -10.0 * t426;
                         let t428 = t33 * t235;
-                        let t429 = 4.0 * t428;
-                        let t430 = t100 * t170;
-                        let t431 = t105 * t426;
-                        let t432 = t430 + t431;
-                        let t433 = 4.0 * t432;
-                        let t434 = t429 + t433;
-                        let t435 = 3.0 * t434;
-                        let t436 = t427 + t435;
-                        let t437 = t169 * t235;
-                        let t438 = 4.0 * t437;
-                        let t439 = t107 * t392;
-                        let t440 = t438 + t439;
+                        let t429 = t100 * t170;
+                        let t430 = t105 * t426;
+                        let t431 = t429 + t430;
+                        let t432 = t428 + t431;
+                        let t433 = 12.0 * t432;
+                        let t434 = t427 + t433;
+                        let t435 = t169 * t235;
+                        let t436 = 4.0 * t435;
+                        let t437 = t107 * t392;
+                        let t438 = t436 + t437;
+                        let t439 = 2.0 * t438;
+                        let t440 = t170 * t234;
                         let t441 = 2.0 * t440;
-                        let t442 = t170 * t234;
-                        let t443 = 2.0 * t442;
-                        let t444 = t106 * t426;
-                        let t445 = t443 + t444;
-                        let t446 = 4.0 * t445;
-                        let t447 = t441 + t446;
-                        let t448 = t436 - t447;
-                        t448
+                        let t442 = t106 * t426;
+                        let t443 = t441 + t442;
+                        let t444 = 4.0 * t443;
+                        let t445 = t439 + t444;
+                        let t446 = t434 - t445;
+                        t446
                     } else {
                         0.0
                     };
@@ -3539,389 +3527,388 @@ pub mod bounded_c3 {
             };
             t393
         };
-        let t449 = -t391;
-        let t450 = t129 * t205;
-        let t451 = t132 * t273;
-        let t452: f64 = if c12 {
+        let t447 = t128 * t204;
+        let t448 = t131 * t272;
+        let t449: f64 = if c12 {
             0.0
         } else {
-            let t453 = t33 * t450;
-            let t454 = t84 * t206;
-            let t455 = t64 * t453;
-            let t456 = -2.0 * t455;
-            let t457 = t454 + t456;
-            let t458 = t208 * t457;
-            let t459 = t207 * t451;
-            let t460 = -2.0 * t459;
-            let t461 = t458 + t460;
-            t461
+            let t450 = t33 * t447;
+            let t451 = t84 * t205;
+            let t452 = t64 * t450;
+            let t453 = -2.0 * t452;
+            let t454 = t451 + t453;
+            let t455 = t207 * t454;
+            let t456 = t206 * t448;
+            let t457 = -2.0 * t456;
+            let t458 = t455 + t457;
+            t458
         };
-        let t462 = params.k * t452;
-        let t463 = t33 * t276;
-        let t464 = t10 * t462;
-        let t465 = t463 + t464;
-        let t466 = t214 * t278;
-        let t467 = t136 * t465;
-        let t468 = t467 - t466;
-        let t469 = t449 - t468;
-        let t470 = t218 * t278;
-        let t471 = t136 * t142;
-        let t472 = t471 - t470;
-        let t473 = t469 - t472;
-        let t474 = t136 * t278;
-        let t475: f64 = if c4 {
+        let t459 = params.k * t449;
+        let t460 = t33 * t275;
+        let t461 = t10 * t459;
+        let t462 = t460 + t461;
+        let t463 = t213 * t277;
+        let t464 = t135 * t462;
+        let t465 = t464 - t463;
+        let t466 = t391 + t465;
+        let t467 = t217 * t277;
+        let t468 = t135 * t142;
+        let t469 = t468 - t467;
+        let t470 = t466 + t469;
+        let t471 = -t470;
+        let t472 = t135 * t277;
+        let t473: f64 = if c4 {
             1.0
         } else {
-            let t476: f64 = if c5 {
-                let t477 = -t60;
-                t477
+            let t474: f64 = if c5 {
+                let t475 = -t60;
+                t475
             } else {
-                let t478: f64 = if c6 {
+                let t476: f64 = if c6 {
                     0.0
                 } else {
-                    let t479: f64 = if c7 { t62 } else { 1.0 };
-                    t479
+                    let t477: f64 = if c7 { t62 } else { 1.0 };
+                    t477
                 };
-                t478
+                t476
             };
-            t476
+            t474
         };
-        let t480: f64 = if c8 {
+        let t478: f64 = if c8 {
             0.0
         } else {
-            let t481 = t100 * t100;
-            let t482: f64 = if c9 {
-                let t483 = t102 * t222;
-                let t484 = t483 - t481;
-                let t485 = t232 * t232;
-                let t486 = -2.0 * t485;
-                let t487 = t103 * t484;
-                let t488 = t486 + t487;
-                let t489 = 10.0 * t488;
-                let t490 = t489 - t222;
-                let t491 = t104 * t222;
-                let t492 = t100 * t233;
-                let t493 = -4.0 * t492;
-                let t494 = t491 + t493;
-                let t495 = t102 * t488;
+            let t479 = t100 * t100;
+            let t480: f64 = if c9 {
+                let t481 = t102 * t222;
+                let t482 = t481 - t479;
+                let t483 = t232 * t232;
+                let t484 = -2.0 * t483;
+                let t485 = t103 * t482;
+                let t486 = t484 + t485;
+                let t487 = 10.0 * t486;
+                let t488 = t487 - t222;
+                let t489 = t104 * t222;
+                let t490 = t100 * t233;
+                let t491 = -4.0 * t490;
+                let t492 = t489 + t491;
+                let t493 = t102 * t486;
+                let t494 = t493 - t490;
+                let t495 = -4.0 * t494;
                 let t496 = t495 - t492;
-                let t497 = -4.0 * t496;
-                let t498 = t497 - t494;
-                let t499 = 3.0 * t498;
-                let t500 = t490 + t499;
-                let t501 = t232 * t233;
-                let t502 = -4.0 * t501;
-                let t503 = t104 * t484;
-                let t504 = t502 + t503;
-                let t505 = -2.0 * t504;
-                let t506 = -2.0 * t501;
-                let t507 = t103 * t488;
-                let t508 = t506 + t507;
-                let t509 = -4.0 * t508;
-                let t510 = t505 + t509;
-                let t511 = t500 - t510;
-                let t512 = -t511;
-                t512
+                let t497 = 3.0 * t496;
+                let t498 = t488 + t497;
+                let t499 = t232 * t233;
+                let t500 = -4.0 * t499;
+                let t501 = t104 * t482;
+                let t502 = t500 + t501;
+                let t503 = -2.0 * t502;
+                let t504 = -2.0 * t499;
+                let t505 = t103 * t486;
+                let t506 = t504 + t505;
+                let t507 = -4.0 * t506;
+                let t508 = t503 + t507;
+                let t509 = t498 - t508;
+                let t510 = -t509;
+                t510
             } else {
-                let t513: f64 = if c10 {
+                let t511: f64 = if c10 {
                     t222
                 } else {
-                    let t514: f64 = if c11 {
-                        let t515 = t105 * t222;
-                        let t516 = t481 + t515;
-                        let t517 = t234 * t234;
-                        let t518 = 2.0 * t517;
-                        let t519 = t106 * t516;
-                        let t520 = t518 + t519;
-                        let t521 = -10.0 * t520;
-                        let t522 = t222 + t521;
-                        let t523 = t107 * t222;
-                        let t524 = t100 * t235;
-                        let t525 = 4.0 * t524;
-                        let t526 = t523 + t525;
-                        let t527 = t105 * t520;
+                    let t512: f64 = if c11 {
+                        let t513 = t105 * t222;
+                        let t514 = t479 + t513;
+                        let t515 = t234 * t234;
+                        let t516 = 2.0 * t515;
+                        let t517 = t106 * t514;
+                        let t518 = t516 + t517;
+                        let t519 = -10.0 * t518;
+                        let t520 = t222 + t519;
+                        let t521 = t107 * t222;
+                        let t522 = t100 * t235;
+                        let t523 = 4.0 * t522;
+                        let t524 = t521 + t523;
+                        let t525 = t105 * t518;
+                        let t526 = t522 + t525;
+                        let t527 = 4.0 * t526;
                         let t528 = t524 + t527;
-                        let t529 = 4.0 * t528;
-                        let t530 = t526 + t529;
-                        let t531 = 3.0 * t530;
-                        let t532 = t522 + t531;
-                        let t533 = t234 * t235;
-                        let t534 = 4.0 * t533;
-                        let t535 = t107 * t516;
-                        let t536 = t534 + t535;
-                        let t537 = 2.0 * t536;
-                        let t538 = 2.0 * t533;
-                        let t539 = t106 * t520;
-                        let t540 = t538 + t539;
-                        let t541 = 4.0 * t540;
-                        let t542 = t537 + t541;
-                        let t543 = t532 - t542;
-                        t543
+                        let t529 = 3.0 * t528;
+                        let t530 = t520 + t529;
+                        let t531 = t234 * t235;
+                        let t532 = 4.0 * t531;
+                        let t533 = t107 * t514;
+                        let t534 = t532 + t533;
+                        let t535 = 2.0 * t534;
+                        let t536 = 2.0 * t531;
+                        let t537 = t106 * t518;
+                        let t538 = t536 + t537;
+                        let t539 = 4.0 * t538;
+                        let t540 = t535 + t539;
+                        let t541 = t530 - t540;
+                        t541
                     } else {
                         0.0
                     };
-                    t514
+                    t512
                 };
-                t513
+                t511
             };
-            t482
+            t480
         };
-        let t544 = -t480;
-        let t545: f64 = if c12 {
+        let t542: f64 = if c12 {
             0.0
         } else {
-            let t546 = t129 * t222;
-            let t547 = t84 * t205;
-            let t548 = t546 - t547;
-            let t549 = t64 * t450;
-            let t550 = -2.0 * t549;
-            let t551 = t547 + t550;
-            let t552 = t548 - t551;
-            let t553 = t272 * t451;
-            let t554 = -2.0 * t553;
-            let t555 = t208 * t552;
-            let t556 = t554 + t555;
-            let t557 = -t556;
-            t557
+            let t543 = t128 * t222;
+            let t544 = t84 * t204;
+            let t545 = t543 - t544;
+            let t546 = t64 * t447;
+            let t547 = -2.0 * t546;
+            let t548 = t544 + t547;
+            let t549 = t545 - t548;
+            let t550 = t271 * t448;
+            let t551 = -2.0 * t550;
+            let t552 = t207 * t549;
+            let t553 = t551 + t552;
+            let t554 = -t553;
+            t554
         };
-        let t558 = params.k * t545;
-        let t559 = t10 * t558;
-        let t560 = t222 * t474;
-        let t561 = -2.0 * t560;
-        let t562 = t215 * t475;
-        let t563 = t561 + t562;
-        let t564 = t277 * t278;
-        let t565 = t136 * t559;
-        let t566 = t565 - t564;
-        let t567 = t135 * t563;
-        let t568 = t564 + t567;
-        let t569 = t566 - t568;
-        let t570 = t544 - t569;
-        let t571 = t33 * t278;
-        let t572 = t139 * t563;
-        let t573 = t571 + t572;
-        let t574 = -t573;
-        let t575 = t574 - t571;
-        let t576 = t570 - t575;
-        let t577: f64 = if c0 {
-            let t578 = -0.5178571428571429 - state.p;
-            t578
+        let t555 = params.k * t542;
+        let t556 = t10 * t555;
+        let t557 = t222 * t472;
+        let t558 = -2.0 * t557;
+        let t559 = t214 * t473;
+        let t560 = t558 + t559;
+        let t561 = t276 * t277;
+        let t562 = t135 * t556;
+        let t563 = t562 - t561;
+        let t564 = t134 * t560;
+        let t565 = t561 + t564;
+        let t566 = t563 - t565;
+        let t567 = t478 + t566;
+        let t568 = t33 * t277;
+        let t569 = t138 * t560;
+        let t570 = t568 + t569;
+        let t571 = t568 + t570;
+        let t572 = t567 - t571;
+        let t573 = -t572;
+        let t574: f64 = if c0 {
+            let t575 = -0.5178571428571429 - state.p;
+            t575
         } else {
-            let t579: f64 = if c1 {
-                let t580 = 0.5 * t0;
-                let t581 = 0.125 + t580;
-                let t582 = 0.5 * t1;
-                let t583 = t581 + t582;
-                let t584 = -0.5 * t3;
-                let t585 = t583 + t584;
-                let t586 = 0.5 * t4;
-                let t587 = t585 + t586;
-                let t588 = t2 * t25;
-                let t589 = -0.14285714285714285 * t588;
-                let t590 = t587 + t589;
-                t590
+            let t576: f64 = if c1 {
+                let t577 = 0.5 * t0;
+                let t578 = 0.125 + t577;
+                let t579 = 0.5 * t1;
+                let t580 = t578 + t579;
+                let t581 = -0.5 * t3;
+                let t582 = t580 + t581;
+                let t583 = 0.5 * t4;
+                let t584 = t582 + t583;
+                let t585 = t2 * t25;
+                let t586 = -0.14285714285714285 * t585;
+                let t587 = t584 + t586;
+                t587
             } else {
-                let t591: f64 = if c2 {
-                    let t592 = state.p * state.p;
-                    let t593 = 0.5 * t592;
-                    t593
+                let t588: f64 = if c2 {
+                    let t589 = state.p * state.p;
+                    let t590 = 0.5 * t589;
+                    t590
                 } else {
-                    let t594: f64 = if c3 {
-                        let t595 = 0.5 * t5;
-                        let t596 = 0.125 + t595;
-                        let t597 = 0.5 * t6;
-                        let t598 = t596 + t597;
-                        let t599 = -0.5 * t8;
-                        let t600 = t598 + t599;
-                        let t601 = 0.5 * t9;
-                        let t602 = t600 + t601;
-                        let t603 = t7 * t29;
-                        let t604 = -0.14285714285714285 * t603;
-                        let t605 = t602 + t604;
-                        t605
+                    let t591: f64 = if c3 {
+                        let t592 = 0.5 * t5;
+                        let t593 = 0.125 + t592;
+                        let t594 = 0.5 * t6;
+                        let t595 = t593 + t594;
+                        let t596 = -0.5 * t8;
+                        let t597 = t595 + t596;
+                        let t598 = 0.5 * t9;
+                        let t599 = t597 + t598;
+                        let t600 = t7 * t29;
+                        let t601 = -0.14285714285714285 * t600;
+                        let t602 = t599 + t601;
+                        t602
                     } else {
-                        let t606 = state.p + -0.5178571428571429;
-                        t606
+                        let t603 = state.p + -0.5178571428571429;
+                        t603
                     };
-                    t594
+                    t591
                 };
-                t591
+                t588
             };
-            t579
+            t576
         };
-        let t607 = params.k * t577;
-        let t608 = t101 * t101;
-        let t609 = 0.5 * t608;
-        let t610 = t607 + t609;
-        let t611 = params.k * t10;
-        let t612 = t10 * t611;
+        let t604 = params.k * t574;
+        let t605 = t101 * t101;
+        let t606 = 0.5 * t605;
+        let t607 = t604 + t606;
+        let t608 = params.k * t10;
+        let t609 = t10 * t608;
+        let t610 = t100 * t101;
+        let t611 = t108 * t610;
+        let t612 = t609 + t611;
         let t613 = -t612;
-        let t614 = t100 * t101;
-        let t615 = t108 * t614;
-        let t616 = t613 - t615;
-        let t617 = state.v * t0;
-        let t618 = t1 * t617;
-        let t619 = state.v * t2;
-        let t620 = t0 * t618;
-        let t621 = -4.0 * t620;
-        let t622 = t621 - t619;
-        let t623 = t2 * t617;
-        let t624 = -2.0 * t623;
-        let t625 = t1 * t618;
-        let t626 = -4.0 * t625;
-        let t627 = t624 + t626;
-        let t628 = state.v * t5;
-        let t629 = t6 * t628;
-        let t630 = state.v * t7;
-        let t631 = t5 * t629;
-        let t632 = 4.0 * t631;
-        let t633 = t630 + t632;
-        let t634 = t7 * t628;
-        let t635 = 2.0 * t634;
-        let t636 = t6 * t629;
-        let t637 = 4.0 * t636;
-        let t638 = t635 + t637;
-        let t639: f64 = if c0 {
+        let t614 = state.v * t0;
+        let t615 = t1 * t614;
+        let t616 = state.v * t2;
+        let t617 = t0 * t615;
+        let t618 = -4.0 * t617;
+        let t619 = t618 - t616;
+        let t620 = t2 * t614;
+        let t621 = -2.0 * t620;
+        let t622 = t1 * t615;
+        let t623 = -4.0 * t622;
+        let t624 = t621 + t623;
+        let t625 = state.v * t5;
+        let t626 = t6 * t625;
+        let t627 = state.v * t7;
+        let t628 = t5 * t626;
+        let t629 = 4.0 * t628;
+        let t630 = t627 + t629;
+        let t631 = t7 * t625;
+        let t632 = 2.0 * t631;
+        let t633 = t6 * t626;
+        let t634 = 4.0 * t633;
+        let t635 = t632 + t634;
+        let t636: f64 = if c0 {
             0.0
         } else {
-            let t640: f64 = if c1 {
-                let t641 = 10.0 * t618;
-                let t642 = t641 - state.v;
-                let t643 = 3.0 * t622;
-                let t644 = t642 + t643;
-                let t645 = t644 - t627;
-                let t646 = -t645;
-                t646
+            let t637: f64 = if c1 {
+                let t638 = 10.0 * t615;
+                let t639 = t638 - state.v;
+                let t640 = 3.0 * t619;
+                let t641 = t639 + t640;
+                let t642 = t641 - t624;
+                let t643 = -t642;
+                t643
             } else {
-                let t647: f64 = if c2 {
+                let t644: f64 = if c2 {
                     state.v
                 } else {
-                    let t648: f64 = if c3 {
-                        let t649 = -10.0 * t629;
-                        let t650 = state.v + t649;
-                        let t651 = 3.0 * t633;
-                        let t652 = t650 + t651;
-                        let t653 = t652 - t638;
-                        t653
+                    let t645: f64 = if c3 {
+                        let t646 = -10.0 * t626;
+                        let t647 = state.v + t646;
+                        let t648 = 3.0 * t630;
+                        let t649 = t647 + t648;
+                        let t650 = t649 - t635;
+                        t650
                     } else {
                         0.0
                     };
-                    t648
+                    t645
                 };
-                t647
+                t644
             };
-            t640
+            t637
         };
-        let t654 = state.v * t141;
-        let t655 = t56 * t141;
-        let t656 = state.v * t654;
-        let t657 = 2.0 * t656;
-        let t658 = t655 + t657;
-        let t659 = 4.0 * t658;
-        let t660 = 28.0 * t141;
-        let t661: f64 = if c4 {
-            let t662 = 36.0 * t654;
-            let t663 = t659 + t662;
-            let t664 = t663 + t660;
-            let t665 = 0.041666666666666664 * t664;
-            t665
+        let t651 = state.v * t140;
+        let t652 = t56 * t140;
+        let t653 = state.v * t651;
+        let t654 = -2.0 * t653;
+        let t655 = t654 - t652;
+        let t656 = 4.0 * t655;
+        let t657 = -28.0 * t140;
+        let t658: f64 = if c4 {
+            let t659 = -36.0 * t651;
+            let t660 = t656 + t659;
+            let t661 = t660 + t657;
+            let t662 = 0.041666666666666664 * t661;
+            t662
         } else {
-            let t666: f64 = if c5 {
-                let t667 = t60 * t141;
-                let t668 = t61 * t667;
-                let t669 = -0.16666666666666666 * t668;
-                t669
+            let t663: f64 = if c5 {
+                let t664 = t60 * t140;
+                let t665 = t61 * t664;
+                let t666 = 0.16666666666666666 * t665;
+                t666
             } else {
-                let t670: f64 = if c6 {
+                let t667: f64 = if c6 {
                     0.0
                 } else {
-                    let t671: f64 = if c7 {
-                        let t672 = t62 * t141;
-                        let t673 = t63 * t672;
-                        let t674 = 0.16666666666666666 * t673;
-                        t674
+                    let t668: f64 = if c7 {
+                        let t669 = t62 * t140;
+                        let t670 = t63 * t669;
+                        let t671 = -0.16666666666666666 * t670;
+                        t671
                     } else {
-                        let t675 = -36.0 * t654;
-                        let t676 = t659 + t675;
-                        let t677 = t660 + t676;
-                        let t678 = 0.041666666666666664 * t677;
-                        t678
+                        let t672 = 36.0 * t651;
+                        let t673 = t656 + t672;
+                        let t674 = t657 + t673;
+                        let t675 = 0.041666666666666664 * t674;
+                        t675
                     };
-                    t671
+                    t668
                 };
-                t670
+                t667
             };
-            t666
+            t663
         };
-        let t679 = t141 + t661;
-        let t680 = t639 + t679;
-        let t681: f64 = if c0 {
-            let t682 = -state.v;
-            t682
+        let t676 = t658 - t140;
+        let t677 = t636 + t676;
+        let t678: f64 = if c0 {
+            let t679 = -state.v;
+            t679
         } else {
-            let t683: f64 = if c1 {
-                let t684 = state.v * t1;
-                let t685 = t0 * t617;
-                let t686 = -2.0 * t685;
-                let t687 = t686 - t684;
-                let t688 = -0.5 * state.v;
-                let t689 = t688 - t617;
-                let t690 = -0.5 * t622;
-                let t691 = t689 + t690;
-                let t692 = 0.5 * t627;
-                let t693 = t691 + t692;
-                let t694 = t25 * t618;
-                let t695 = -4.0 * t694;
-                let t696 = t2 * t687;
-                let t697 = t695 + t696;
-                let t698 = -0.14285714285714285 * t697;
-                let t699 = t693 + t698;
-                t699
+            let t680: f64 = if c1 {
+                let t681 = state.v * t1;
+                let t682 = t0 * t614;
+                let t683 = -2.0 * t682;
+                let t684 = t683 - t681;
+                let t685 = -0.5 * state.v;
+                let t686 = t685 - t614;
+                let t687 = -0.5 * t619;
+                let t688 = t686 + t687;
+                let t689 = 0.5 * t624;
+                let t690 = t688 + t689;
+                let t691 = t25 * t615;
+                let t692 = -4.0 * t691;
+                let t693 = t2 * t684;
+                let t694 = t692 + t693;
+                let t695 = -0.14285714285714285 * t694;
+                let t696 = t690 + t695;
+                t696
             } else {
-                let t700: f64 = if c2 {
-                    let t701 = state.p * state.v;
-                    t701
+                let t697: f64 = if c2 {
+                    let t698 = state.p * state.v;
+                    t698
                 } else {
-                    let t702: f64 = if c3 {
-                        let t703 = state.v * t6;
-                        let t704 = t5 * t628;
-                        let t705 = 2.0 * t704;
-                        let t706 = t703 + t705;
-                        let t707 = 0.5 * state.v;
-                        let t708 = t628 + t707;
-                        let t709 = -0.5 * t633;
-                        let t710 = t708 + t709;
-                        let t711 = 0.5 * t638;
-                        let t712 = t710 + t711;
-                        let t713 = t29 * t629;
-                        let t714 = 4.0 * t713;
-                        let t715 = t7 * t706;
-                        let t716 = t714 + t715;
-                        let t717 = -0.14285714285714285 * t716;
-                        let t718 = t712 + t717;
-                        t718
+                    let t699: f64 = if c3 {
+                        let t700 = state.v * t6;
+                        let t701 = t5 * t625;
+                        let t702 = 2.0 * t701;
+                        let t703 = t700 + t702;
+                        let t704 = 0.5 * state.v;
+                        let t705 = t625 + t704;
+                        let t706 = -0.5 * t630;
+                        let t707 = t705 + t706;
+                        let t708 = 0.5 * t635;
+                        let t709 = t707 + t708;
+                        let t710 = t29 * t626;
+                        let t711 = 4.0 * t710;
+                        let t712 = t7 * t703;
+                        let t713 = t711 + t712;
+                        let t714 = -0.14285714285714285 * t713;
+                        let t715 = t709 + t714;
+                        t715
                     } else {
                         state.v
                     };
-                    t702
+                    t699
                 };
-                t700
+                t697
             };
-            t683
+            t680
         };
-        let t719 = params.k * t681;
-        let t720 = t101 * t680;
-        let t721 = t719 + t720;
+        let t716 = params.k * t678;
+        let t717 = t101 * t677;
+        let t718 = t716 + t717;
         Outputs {
             u: t141,
             du_dp: t220,
             du_dv: t286,
             d2u_dp2: t390,
-            d2u_dpdv: t473,
-            d2u_dv2: t576,
-            lyapunov: t610,
-            lie_derivative: t721,
-            lie_derivative_formula: t616,
+            d2u_dpdv: t471,
+            d2u_dv2: t573,
+            lyapunov: t607,
+            lie_derivative: t718,
+            lie_derivative_formula: t613,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -4146,22 +4133,22 @@ pub mod bounded_c3 {
             };
             t109
         };
-        let t127 = -t108;
         let c12: bool = (state.v >= -1.0) && (c6);
-        let t128 = state.v + t10;
-        let t129 = 1.0 / t128;
-        let t130 = t64 * t129;
-        let t131 = 1.0 + t130;
-        let t132 = 1.0 / t131;
-        let t133: f32 = if c12 { 1.0 } else { t132 };
-        let t134 = params.k * t133;
-        let t135 = t10 * t134;
-        let t136 = 1.0 / t100;
-        let t137 = t135 * t136;
-        let t138 = t127 - t137;
-        let t139 = state.v * t33;
-        let t140 = t136 * t139;
-        let t141 = t138 - t140;
+        let t127 = state.v + t10;
+        let t128 = 1.0 / t127;
+        let t129 = t64 * t128;
+        let t130 = 1.0 + t129;
+        let t131 = 1.0 / t130;
+        let t132: f32 = if c12 { 1.0 } else { t131 };
+        let t133 = params.k * t132;
+        let t134 = t10 * t133;
+        let t135 = 1.0 / t100;
+        let t136 = t134 * t135;
+        let t137 = t108 + t136;
+        let t138 = state.v * t33;
+        let t139 = t135 * t138;
+        let t140 = t137 + t139;
+        let t141 = -t140;
         let t142: f32 = if c0 {
             0.0
         } else {
@@ -4256,23 +4243,23 @@ pub mod bounded_c3 {
             };
             t172
         };
-        let t204 = -t171;
-        let t205 = t129 * t129;
-        let t206 = t33 * t205;
-        let t207 = t64 * t206;
-        let t208 = t132 * t132;
-        let t209 = t207 * t208;
-        let t210: f32 = if c12 { 0.0 } else { t209 };
-        let t211 = params.k * t210;
-        let t212 = t33 * t134;
-        let t213 = t10 * t211;
-        let t214 = t212 + t213;
-        let t215 = t136 * t136;
-        let t216 = t136 * t214;
-        let t217 = t204 - t216;
-        let t218 = state.v * t142;
-        let t219 = t136 * t218;
-        let t220 = t217 - t219;
+        let t204 = t128 * t128;
+        let t205 = t33 * t204;
+        let t206 = t64 * t205;
+        let t207 = t131 * t131;
+        let t208 = t206 * t207;
+        let t209: f32 = if c12 { 0.0 } else { t208 };
+        let t210 = params.k * t209;
+        let t211 = t33 * t133;
+        let t212 = t10 * t210;
+        let t213 = t211 + t212;
+        let t214 = t135 * t135;
+        let t215 = t135 * t213;
+        let t216 = t171 + t215;
+        let t217 = state.v * t142;
+        let t218 = t135 * t217;
+        let t219 = t216 + t218;
+        let t220 = -t219;
         let t221 = 24.0 * state.v;
         let t222: f32 = if c4 {
             let t223 = 36.0 + t221;
@@ -4353,28 +4340,28 @@ pub mod bounded_c3 {
             };
             t237
         };
-        let t269 = -t236;
-        let t270 = t84 * t129;
-        let t271 = t64 * t205;
-        let t272 = t270 - t271;
-        let t273 = t208 * t272;
-        let t274: f32 = if c12 {
+        let t269 = t84 * t128;
+        let t270 = t64 * t204;
+        let t271 = t269 - t270;
+        let t272 = t207 * t271;
+        let t273: f32 = if c12 {
             0.0
         } else {
-            let t275 = -t273;
-            t275
+            let t274 = -t272;
+            t274
         };
-        let t276 = params.k * t274;
-        let t277 = t10 * t276;
-        let t278 = t215 * t222;
-        let t279 = t136 * t277;
-        let t280 = t135 * t278;
-        let t281 = t279 - t280;
-        let t282 = t269 - t281;
-        let t283 = t139 * t278;
-        let t284 = t33 * t136;
-        let t285 = t284 - t283;
-        let t286 = t282 - t285;
+        let t275 = params.k * t273;
+        let t276 = t10 * t275;
+        let t277 = t214 * t222;
+        let t278 = t135 * t276;
+        let t279 = t134 * t277;
+        let t280 = t278 - t279;
+        let t281 = t236 + t280;
+        let t282 = t138 * t277;
+        let t283 = t33 * t135;
+        let t284 = t283 - t282;
+        let t285 = t281 + t284;
+        let t286 = -t285;
         let t287: f32 = if c0 {
             0.0
         } else {
@@ -4486,35 +4473,35 @@ pub mod bounded_c3 {
             };
             t304
         };
-        let t366 = -t302;
-        let t367: f32 = if c12 {
+        let t366: f32 = if c12 {
             0.0
         } else {
-            let t368 = t129 * t206;
-            let t369 = t142 * t205;
-            let t370 = t33 * t368;
-            let t371 = -2.0 * t370;
-            let t372 = t369 + t371;
-            let t373 = t64 * t372;
-            let t374 = t132 * t209;
-            let t375 = t208 * t373;
-            let t376 = t207 * t374;
-            let t377 = 2.0 * t376;
-            let t378 = t375 + t377;
-            t378
+            let t367 = t128 * t205;
+            let t368 = t142 * t204;
+            let t369 = t33 * t367;
+            let t370 = -2.0 * t369;
+            let t371 = t368 + t370;
+            let t372 = t64 * t371;
+            let t373 = t131 * t208;
+            let t374 = t207 * t372;
+            let t375 = t206 * t373;
+            let t376 = 2.0 * t375;
+            let t377 = t374 + t376;
+            t377
         };
-        let t379 = params.k * t367;
-        let t380 = t134 * t142;
-        let t381 = t33 * t211;
-        let t382 = t380 + t381;
-        let t383 = t10 * t379;
+        let t378 = params.k * t366;
+        let t379 = t133 * t142;
+        let t380 = t33 * t210;
+        let t381 = t379 + t380;
+        let t382 = t10 * t378;
+        let t383 = t380 + t382;
         let t384 = t381 + t383;
-        let t385 = t382 + t384;
-        let t386 = t136 * t385;
-        let t387 = t366 - t386;
-        let t388 = state.v * t287;
-        let t389 = t136 * t388;
-        let t390 = t387 - t389;
+        let t385 = t135 * t384;
+        let t386 = t302 + t385;
+        let t387 = state.v * t287;
+        let t388 = t135 * t387;
+        let t389 = t386 + t388;
+        let t390 = -t389;
         let t391: f32 = if c8 {
             0.0
         } else {
@@ -4559,27 +4546,25 @@ pub mod bounded_c3 {
                         let t426 = t424 + t425;
                         let t427 = -10.0 * t426;
                         let t428 = t33 * t235;
-                        let t429 = 4.0 * t428;
-                        let t430 = t100 * t170;
-                        let t431 = t105 * t426;
-                        let t432 = t430 + t431;
-                        let t433 = 4.0 * t432;
-                        let t434 = t429 + t433;
-                        let t435 = 3.0 * t434;
-                        let t436 = t427 + t435;
-                        let t437 = t169 * t235;
-                        let t438 = 4.0 * t437;
-                        let t439 = t107 * t392;
-                        let t440 = t438 + t439;
+                        let t429 = t100 * t170;
+                        let t430 = t105 * t426;
+                        let t431 = t429 + t430;
+                        let t432 = t428 + t431;
+                        let t433 = 12.0 * t432;
+                        let t434 = t427 + t433;
+                        let t435 = t169 * t235;
+                        let t436 = 4.0 * t435;
+                        let t437 = t107 * t392;
+                        let t438 = t436 + t437;
+                        let t439 = 2.0 * t438;
+                        let t440 = t170 * t234;
                         let t441 = 2.0 * t440;
-                        let t442 = t170 * t234;
-                        let t443 = 2.0 * t442;
-                        let t444 = t106 * t426;
-                        let t445 = t443 + t444;
-                        let t446 = 4.0 * t445;
-                        let t447 = t441 + t446;
-                        let t448 = t436 - t447;
-                        t448
+                        let t442 = t106 * t426;
+                        let t443 = t441 + t442;
+                        let t444 = 4.0 * t443;
+                        let t445 = t439 + t444;
+                        let t446 = t434 - t445;
+                        t446
                     } else {
                         0.0
                     };
@@ -4589,389 +4574,388 @@ pub mod bounded_c3 {
             };
             t393
         };
-        let t449 = -t391;
-        let t450 = t129 * t205;
-        let t451 = t132 * t273;
-        let t452: f32 = if c12 {
+        let t447 = t128 * t204;
+        let t448 = t131 * t272;
+        let t449: f32 = if c12 {
             0.0
         } else {
-            let t453 = t33 * t450;
-            let t454 = t84 * t206;
-            let t455 = t64 * t453;
-            let t456 = -2.0 * t455;
-            let t457 = t454 + t456;
-            let t458 = t208 * t457;
-            let t459 = t207 * t451;
-            let t460 = -2.0 * t459;
-            let t461 = t458 + t460;
-            t461
+            let t450 = t33 * t447;
+            let t451 = t84 * t205;
+            let t452 = t64 * t450;
+            let t453 = -2.0 * t452;
+            let t454 = t451 + t453;
+            let t455 = t207 * t454;
+            let t456 = t206 * t448;
+            let t457 = -2.0 * t456;
+            let t458 = t455 + t457;
+            t458
         };
-        let t462 = params.k * t452;
-        let t463 = t33 * t276;
-        let t464 = t10 * t462;
-        let t465 = t463 + t464;
-        let t466 = t214 * t278;
-        let t467 = t136 * t465;
-        let t468 = t467 - t466;
-        let t469 = t449 - t468;
-        let t470 = t218 * t278;
-        let t471 = t136 * t142;
-        let t472 = t471 - t470;
-        let t473 = t469 - t472;
-        let t474 = t136 * t278;
-        let t475: f32 = if c4 {
+        let t459 = params.k * t449;
+        let t460 = t33 * t275;
+        let t461 = t10 * t459;
+        let t462 = t460 + t461;
+        let t463 = t213 * t277;
+        let t464 = t135 * t462;
+        let t465 = t464 - t463;
+        let t466 = t391 + t465;
+        let t467 = t217 * t277;
+        let t468 = t135 * t142;
+        let t469 = t468 - t467;
+        let t470 = t466 + t469;
+        let t471 = -t470;
+        let t472 = t135 * t277;
+        let t473: f32 = if c4 {
             1.0
         } else {
-            let t476: f32 = if c5 {
-                let t477 = -t60;
-                t477
+            let t474: f32 = if c5 {
+                let t475 = -t60;
+                t475
             } else {
-                let t478: f32 = if c6 {
+                let t476: f32 = if c6 {
                     0.0
                 } else {
-                    let t479: f32 = if c7 { t62 } else { 1.0 };
-                    t479
+                    let t477: f32 = if c7 { t62 } else { 1.0 };
+                    t477
                 };
-                t478
+                t476
             };
-            t476
+            t474
         };
-        let t480: f32 = if c8 {
+        let t478: f32 = if c8 {
             0.0
         } else {
-            let t481 = t100 * t100;
-            let t482: f32 = if c9 {
-                let t483 = t102 * t222;
-                let t484 = t483 - t481;
-                let t485 = t232 * t232;
-                let t486 = -2.0 * t485;
-                let t487 = t103 * t484;
-                let t488 = t486 + t487;
-                let t489 = 10.0 * t488;
-                let t490 = t489 - t222;
-                let t491 = t104 * t222;
-                let t492 = t100 * t233;
-                let t493 = -4.0 * t492;
-                let t494 = t491 + t493;
-                let t495 = t102 * t488;
+            let t479 = t100 * t100;
+            let t480: f32 = if c9 {
+                let t481 = t102 * t222;
+                let t482 = t481 - t479;
+                let t483 = t232 * t232;
+                let t484 = -2.0 * t483;
+                let t485 = t103 * t482;
+                let t486 = t484 + t485;
+                let t487 = 10.0 * t486;
+                let t488 = t487 - t222;
+                let t489 = t104 * t222;
+                let t490 = t100 * t233;
+                let t491 = -4.0 * t490;
+                let t492 = t489 + t491;
+                let t493 = t102 * t486;
+                let t494 = t493 - t490;
+                let t495 = -4.0 * t494;
                 let t496 = t495 - t492;
-                let t497 = -4.0 * t496;
-                let t498 = t497 - t494;
-                let t499 = 3.0 * t498;
-                let t500 = t490 + t499;
-                let t501 = t232 * t233;
-                let t502 = -4.0 * t501;
-                let t503 = t104 * t484;
-                let t504 = t502 + t503;
-                let t505 = -2.0 * t504;
-                let t506 = -2.0 * t501;
-                let t507 = t103 * t488;
-                let t508 = t506 + t507;
-                let t509 = -4.0 * t508;
-                let t510 = t505 + t509;
-                let t511 = t500 - t510;
-                let t512 = -t511;
-                t512
+                let t497 = 3.0 * t496;
+                let t498 = t488 + t497;
+                let t499 = t232 * t233;
+                let t500 = -4.0 * t499;
+                let t501 = t104 * t482;
+                let t502 = t500 + t501;
+                let t503 = -2.0 * t502;
+                let t504 = -2.0 * t499;
+                let t505 = t103 * t486;
+                let t506 = t504 + t505;
+                let t507 = -4.0 * t506;
+                let t508 = t503 + t507;
+                let t509 = t498 - t508;
+                let t510 = -t509;
+                t510
             } else {
-                let t513: f32 = if c10 {
+                let t511: f32 = if c10 {
                     t222
                 } else {
-                    let t514: f32 = if c11 {
-                        let t515 = t105 * t222;
-                        let t516 = t481 + t515;
-                        let t517 = t234 * t234;
-                        let t518 = 2.0 * t517;
-                        let t519 = t106 * t516;
-                        let t520 = t518 + t519;
-                        let t521 = -10.0 * t520;
-                        let t522 = t222 + t521;
-                        let t523 = t107 * t222;
-                        let t524 = t100 * t235;
-                        let t525 = 4.0 * t524;
-                        let t526 = t523 + t525;
-                        let t527 = t105 * t520;
+                    let t512: f32 = if c11 {
+                        let t513 = t105 * t222;
+                        let t514 = t479 + t513;
+                        let t515 = t234 * t234;
+                        let t516 = 2.0 * t515;
+                        let t517 = t106 * t514;
+                        let t518 = t516 + t517;
+                        let t519 = -10.0 * t518;
+                        let t520 = t222 + t519;
+                        let t521 = t107 * t222;
+                        let t522 = t100 * t235;
+                        let t523 = 4.0 * t522;
+                        let t524 = t521 + t523;
+                        let t525 = t105 * t518;
+                        let t526 = t522 + t525;
+                        let t527 = 4.0 * t526;
                         let t528 = t524 + t527;
-                        let t529 = 4.0 * t528;
-                        let t530 = t526 + t529;
-                        let t531 = 3.0 * t530;
-                        let t532 = t522 + t531;
-                        let t533 = t234 * t235;
-                        let t534 = 4.0 * t533;
-                        let t535 = t107 * t516;
-                        let t536 = t534 + t535;
-                        let t537 = 2.0 * t536;
-                        let t538 = 2.0 * t533;
-                        let t539 = t106 * t520;
-                        let t540 = t538 + t539;
-                        let t541 = 4.0 * t540;
-                        let t542 = t537 + t541;
-                        let t543 = t532 - t542;
-                        t543
+                        let t529 = 3.0 * t528;
+                        let t530 = t520 + t529;
+                        let t531 = t234 * t235;
+                        let t532 = 4.0 * t531;
+                        let t533 = t107 * t514;
+                        let t534 = t532 + t533;
+                        let t535 = 2.0 * t534;
+                        let t536 = 2.0 * t531;
+                        let t537 = t106 * t518;
+                        let t538 = t536 + t537;
+                        let t539 = 4.0 * t538;
+                        let t540 = t535 + t539;
+                        let t541 = t530 - t540;
+                        t541
                     } else {
                         0.0
                     };
-                    t514
+                    t512
                 };
-                t513
+                t511
             };
-            t482
+            t480
         };
-        let t544 = -t480;
-        let t545: f32 = if c12 {
+        let t542: f32 = if c12 {
             0.0
         } else {
-            let t546 = t129 * t222;
-            let t547 = t84 * t205;
-            let t548 = t546 - t547;
-            let t549 = t64 * t450;
-            let t550 = -2.0 * t549;
-            let t551 = t547 + t550;
-            let t552 = t548 - t551;
-            let t553 = t272 * t451;
-            let t554 = -2.0 * t553;
-            let t555 = t208 * t552;
-            let t556 = t554 + t555;
-            let t557 = -t556;
-            t557
+            let t543 = t128 * t222;
+            let t544 = t84 * t204;
+            let t545 = t543 - t544;
+            let t546 = t64 * t447;
+            let t547 = -2.0 * t546;
+            let t548 = t544 + t547;
+            let t549 = t545 - t548;
+            let t550 = t271 * t448;
+            let t551 = -2.0 * t550;
+            let t552 = t207 * t549;
+            let t553 = t551 + t552;
+            let t554 = -t553;
+            t554
         };
-        let t558 = params.k * t545;
-        let t559 = t10 * t558;
-        let t560 = t222 * t474;
-        let t561 = -2.0 * t560;
-        let t562 = t215 * t475;
-        let t563 = t561 + t562;
-        let t564 = t277 * t278;
-        let t565 = t136 * t559;
-        let t566 = t565 - t564;
-        let t567 = t135 * t563;
-        let t568 = t564 + t567;
-        let t569 = t566 - t568;
-        let t570 = t544 - t569;
-        let t571 = t33 * t278;
-        let t572 = t139 * t563;
-        let t573 = t571 + t572;
-        let t574 = -t573;
-        let t575 = t574 - t571;
-        let t576 = t570 - t575;
-        let t577: f32 = if c0 {
-            let t578 = -0.51785713 - state.p;
-            t578
+        let t555 = params.k * t542;
+        let t556 = t10 * t555;
+        let t557 = t222 * t472;
+        let t558 = -2.0 * t557;
+        let t559 = t214 * t473;
+        let t560 = t558 + t559;
+        let t561 = t276 * t277;
+        let t562 = t135 * t556;
+        let t563 = t562 - t561;
+        let t564 = t134 * t560;
+        let t565 = t561 + t564;
+        let t566 = t563 - t565;
+        let t567 = t478 + t566;
+        let t568 = t33 * t277;
+        let t569 = t138 * t560;
+        let t570 = t568 + t569;
+        let t571 = t568 + t570;
+        let t572 = t567 - t571;
+        let t573 = -t572;
+        let t574: f32 = if c0 {
+            let t575 = -0.51785713 - state.p;
+            t575
         } else {
-            let t579: f32 = if c1 {
-                let t580 = 0.5 * t0;
-                let t581 = 0.125 + t580;
-                let t582 = 0.5 * t1;
-                let t583 = t581 + t582;
-                let t584 = -0.5 * t3;
-                let t585 = t583 + t584;
-                let t586 = 0.5 * t4;
-                let t587 = t585 + t586;
-                let t588 = t2 * t25;
-                let t589 = -0.14285715 * t588;
-                let t590 = t587 + t589;
-                t590
+            let t576: f32 = if c1 {
+                let t577 = 0.5 * t0;
+                let t578 = 0.125 + t577;
+                let t579 = 0.5 * t1;
+                let t580 = t578 + t579;
+                let t581 = -0.5 * t3;
+                let t582 = t580 + t581;
+                let t583 = 0.5 * t4;
+                let t584 = t582 + t583;
+                let t585 = t2 * t25;
+                let t586 = -0.14285715 * t585;
+                let t587 = t584 + t586;
+                t587
             } else {
-                let t591: f32 = if c2 {
-                    let t592 = state.p * state.p;
-                    let t593 = 0.5 * t592;
-                    t593
+                let t588: f32 = if c2 {
+                    let t589 = state.p * state.p;
+                    let t590 = 0.5 * t589;
+                    t590
                 } else {
-                    let t594: f32 = if c3 {
-                        let t595 = 0.5 * t5;
-                        let t596 = 0.125 + t595;
-                        let t597 = 0.5 * t6;
-                        let t598 = t596 + t597;
-                        let t599 = -0.5 * t8;
-                        let t600 = t598 + t599;
-                        let t601 = 0.5 * t9;
-                        let t602 = t600 + t601;
-                        let t603 = t7 * t29;
-                        let t604 = -0.14285715 * t603;
-                        let t605 = t602 + t604;
-                        t605
+                    let t591: f32 = if c3 {
+                        let t592 = 0.5 * t5;
+                        let t593 = 0.125 + t592;
+                        let t594 = 0.5 * t6;
+                        let t595 = t593 + t594;
+                        let t596 = -0.5 * t8;
+                        let t597 = t595 + t596;
+                        let t598 = 0.5 * t9;
+                        let t599 = t597 + t598;
+                        let t600 = t7 * t29;
+                        let t601 = -0.14285715 * t600;
+                        let t602 = t599 + t601;
+                        t602
                     } else {
-                        let t606 = state.p + -0.51785713;
-                        t606
+                        let t603 = state.p + -0.51785713;
+                        t603
                     };
-                    t594
+                    t591
                 };
-                t591
+                t588
             };
-            t579
+            t576
         };
-        let t607 = params.k * t577;
-        let t608 = t101 * t101;
-        let t609 = 0.5 * t608;
-        let t610 = t607 + t609;
-        let t611 = params.k * t10;
-        let t612 = t10 * t611;
+        let t604 = params.k * t574;
+        let t605 = t101 * t101;
+        let t606 = 0.5 * t605;
+        let t607 = t604 + t606;
+        let t608 = params.k * t10;
+        let t609 = t10 * t608;
+        let t610 = t100 * t101;
+        let t611 = t108 * t610;
+        let t612 = t609 + t611;
         let t613 = -t612;
-        let t614 = t100 * t101;
-        let t615 = t108 * t614;
-        let t616 = t613 - t615;
-        let t617 = state.v * t0;
-        let t618 = t1 * t617;
-        let t619 = state.v * t2;
-        let t620 = t0 * t618;
-        let t621 = -4.0 * t620;
-        let t622 = t621 - t619;
-        let t623 = t2 * t617;
-        let t624 = -2.0 * t623;
-        let t625 = t1 * t618;
-        let t626 = -4.0 * t625;
-        let t627 = t624 + t626;
-        let t628 = state.v * t5;
-        let t629 = t6 * t628;
-        let t630 = state.v * t7;
-        let t631 = t5 * t629;
-        let t632 = 4.0 * t631;
-        let t633 = t630 + t632;
-        let t634 = t7 * t628;
-        let t635 = 2.0 * t634;
-        let t636 = t6 * t629;
-        let t637 = 4.0 * t636;
-        let t638 = t635 + t637;
-        let t639: f32 = if c0 {
+        let t614 = state.v * t0;
+        let t615 = t1 * t614;
+        let t616 = state.v * t2;
+        let t617 = t0 * t615;
+        let t618 = -4.0 * t617;
+        let t619 = t618 - t616;
+        let t620 = t2 * t614;
+        let t621 = -2.0 * t620;
+        let t622 = t1 * t615;
+        let t623 = -4.0 * t622;
+        let t624 = t621 + t623;
+        let t625 = state.v * t5;
+        let t626 = t6 * t625;
+        let t627 = state.v * t7;
+        let t628 = t5 * t626;
+        let t629 = 4.0 * t628;
+        let t630 = t627 + t629;
+        let t631 = t7 * t625;
+        let t632 = 2.0 * t631;
+        let t633 = t6 * t626;
+        let t634 = 4.0 * t633;
+        let t635 = t632 + t634;
+        let t636: f32 = if c0 {
             0.0
         } else {
-            let t640: f32 = if c1 {
-                let t641 = 10.0 * t618;
-                let t642 = t641 - state.v;
-                let t643 = 3.0 * t622;
-                let t644 = t642 + t643;
-                let t645 = t644 - t627;
-                let t646 = -t645;
-                t646
+            let t637: f32 = if c1 {
+                let t638 = 10.0 * t615;
+                let t639 = t638 - state.v;
+                let t640 = 3.0 * t619;
+                let t641 = t639 + t640;
+                let t642 = t641 - t624;
+                let t643 = -t642;
+                t643
             } else {
-                let t647: f32 = if c2 {
+                let t644: f32 = if c2 {
                     state.v
                 } else {
-                    let t648: f32 = if c3 {
-                        let t649 = -10.0 * t629;
-                        let t650 = state.v + t649;
-                        let t651 = 3.0 * t633;
-                        let t652 = t650 + t651;
-                        let t653 = t652 - t638;
-                        t653
+                    let t645: f32 = if c3 {
+                        let t646 = -10.0 * t626;
+                        let t647 = state.v + t646;
+                        let t648 = 3.0 * t630;
+                        let t649 = t647 + t648;
+                        let t650 = t649 - t635;
+                        t650
                     } else {
                         0.0
                     };
-                    t648
+                    t645
                 };
-                t647
+                t644
             };
-            t640
+            t637
         };
-        let t654 = state.v * t141;
-        let t655 = t56 * t141;
-        let t656 = state.v * t654;
-        let t657 = 2.0 * t656;
-        let t658 = t655 + t657;
-        let t659 = 4.0 * t658;
-        let t660 = 28.0 * t141;
-        let t661: f32 = if c4 {
-            let t662 = 36.0 * t654;
-            let t663 = t659 + t662;
-            let t664 = t663 + t660;
-            let t665 = 0.041666668 * t664;
-            t665
+        let t651 = state.v * t140;
+        let t652 = t56 * t140;
+        let t653 = state.v * t651;
+        let t654 = -2.0 * t653;
+        let t655 = t654 - t652;
+        let t656 = 4.0 * t655;
+        let t657 = -28.0 * t140;
+        let t658: f32 = if c4 {
+            let t659 = -36.0 * t651;
+            let t660 = t656 + t659;
+            let t661 = t660 + t657;
+            let t662 = 0.041666668 * t661;
+            t662
         } else {
-            let t666: f32 = if c5 {
-                let t667 = t60 * t141;
-                let t668 = t61 * t667;
-                let t669 = -0.16666667 * t668;
-                t669
+            let t663: f32 = if c5 {
+                let t664 = t60 * t140;
+                let t665 = t61 * t664;
+                let t666 = 0.16666667 * t665;
+                t666
             } else {
-                let t670: f32 = if c6 {
+                let t667: f32 = if c6 {
                     0.0
                 } else {
-                    let t671: f32 = if c7 {
-                        let t672 = t62 * t141;
-                        let t673 = t63 * t672;
-                        let t674 = 0.16666667 * t673;
-                        t674
+                    let t668: f32 = if c7 {
+                        let t669 = t62 * t140;
+                        let t670 = t63 * t669;
+                        let t671 = -0.16666667 * t670;
+                        t671
                     } else {
-                        let t675 = -36.0 * t654;
-                        let t676 = t659 + t675;
-                        let t677 = t660 + t676;
-                        let t678 = 0.041666668 * t677;
-                        t678
+                        let t672 = 36.0 * t651;
+                        let t673 = t656 + t672;
+                        let t674 = t657 + t673;
+                        let t675 = 0.041666668 * t674;
+                        t675
                     };
-                    t671
+                    t668
                 };
-                t670
+                t667
             };
-            t666
+            t663
         };
-        let t679 = t141 + t661;
-        let t680 = t639 + t679;
-        let t681: f32 = if c0 {
-            let t682 = -state.v;
-            t682
+        let t676 = t658 - t140;
+        let t677 = t636 + t676;
+        let t678: f32 = if c0 {
+            let t679 = -state.v;
+            t679
         } else {
-            let t683: f32 = if c1 {
-                let t684 = state.v * t1;
-                let t685 = t0 * t617;
-                let t686 = -2.0 * t685;
-                let t687 = t686 - t684;
-                let t688 = -0.5 * state.v;
-                let t689 = t688 - t617;
-                let t690 = -0.5 * t622;
-                let t691 = t689 + t690;
-                let t692 = 0.5 * t627;
-                let t693 = t691 + t692;
-                let t694 = t25 * t618;
-                let t695 = -4.0 * t694;
-                let t696 = t2 * t687;
-                let t697 = t695 + t696;
-                let t698 = -0.14285715 * t697;
-                let t699 = t693 + t698;
-                t699
+            let t680: f32 = if c1 {
+                let t681 = state.v * t1;
+                let t682 = t0 * t614;
+                let t683 = -2.0 * t682;
+                let t684 = t683 - t681;
+                let t685 = -0.5 * state.v;
+                let t686 = t685 - t614;
+                let t687 = -0.5 * t619;
+                let t688 = t686 + t687;
+                let t689 = 0.5 * t624;
+                let t690 = t688 + t689;
+                let t691 = t25 * t615;
+                let t692 = -4.0 * t691;
+                let t693 = t2 * t684;
+                let t694 = t692 + t693;
+                let t695 = -0.14285715 * t694;
+                let t696 = t690 + t695;
+                t696
             } else {
-                let t700: f32 = if c2 {
-                    let t701 = state.p * state.v;
-                    t701
+                let t697: f32 = if c2 {
+                    let t698 = state.p * state.v;
+                    t698
                 } else {
-                    let t702: f32 = if c3 {
-                        let t703 = state.v * t6;
-                        let t704 = t5 * t628;
-                        let t705 = 2.0 * t704;
-                        let t706 = t703 + t705;
-                        let t707 = 0.5 * state.v;
-                        let t708 = t628 + t707;
-                        let t709 = -0.5 * t633;
-                        let t710 = t708 + t709;
-                        let t711 = 0.5 * t638;
-                        let t712 = t710 + t711;
-                        let t713 = t29 * t629;
-                        let t714 = 4.0 * t713;
-                        let t715 = t7 * t706;
-                        let t716 = t714 + t715;
-                        let t717 = -0.14285715 * t716;
-                        let t718 = t712 + t717;
-                        t718
+                    let t699: f32 = if c3 {
+                        let t700 = state.v * t6;
+                        let t701 = t5 * t625;
+                        let t702 = 2.0 * t701;
+                        let t703 = t700 + t702;
+                        let t704 = 0.5 * state.v;
+                        let t705 = t625 + t704;
+                        let t706 = -0.5 * t630;
+                        let t707 = t705 + t706;
+                        let t708 = 0.5 * t635;
+                        let t709 = t707 + t708;
+                        let t710 = t29 * t626;
+                        let t711 = 4.0 * t710;
+                        let t712 = t7 * t703;
+                        let t713 = t711 + t712;
+                        let t714 = -0.14285715 * t713;
+                        let t715 = t709 + t714;
+                        t715
                     } else {
                         state.v
                     };
-                    t702
+                    t699
                 };
-                t700
+                t697
             };
-            t683
+            t680
         };
-        let t719 = params.k * t681;
-        let t720 = t101 * t680;
-        let t721 = t719 + t720;
+        let t716 = params.k * t678;
+        let t717 = t101 * t677;
+        let t718 = t716 + t717;
         Outputs {
             u: t141,
             du_dp: t220,
             du_dv: t286,
             d2u_dp2: t390,
-            d2u_dpdv: t473,
-            d2u_dv2: t576,
-            lyapunov: t610,
-            lie_derivative: t721,
-            lie_derivative_formula: t616,
+            d2u_dpdv: t471,
+            d2u_dv2: t573,
+            lyapunov: t607,
+            lie_derivative: t718,
+            lie_derivative_formula: t613,
         }
     }
 }

@@ -13,10 +13,10 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `quad2d::linear` | 51 | 83 | 4 | 8 | 1 | 2 | 0 | 149 | 5649 |
-//! | `quad2d::bounded_thesis` | 209 | 328 | 8 | 13 | 1 | 2 | 100 | 661 | 38481903 |
-//! | `quad2d::bounded_smooth` | 133 | 254 | 12 | 13 | 5 | 2 | 36 | 455 | 2406515 |
-//! | `quad2d::bounded_c3` | 279 | 492 | 8 | 25 | 1 | 2 | 100 | 907 | 120003103 |
+//! | `quad2d::linear` | 51 | 79 | 4 | 1 | 1 | 2 | 0 | 138 | 5163 |
+//! | `quad2d::bounded_thesis` | 209 | 326 | 8 | 5 | 1 | 2 | 100 | 651 | 38460911 |
+//! | `quad2d::bounded_smooth` | 133 | 250 | 12 | 3 | 5 | 2 | 36 | 441 | 2397829 |
+//! | `quad2d::bounded_c3` | 279 | 484 | 8 | 17 | 1 | 2 | 100 | 891 | 119975585 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -100,7 +100,7 @@ pub mod linear {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 149;
+    pub const OPERATIONS: usize = 138;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(
@@ -113,160 +113,149 @@ pub mod linear {
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
         let t4 = t2 * params.k1;
-        let t5 = -t4;
-        let t6 = t3 * params.k1;
-        let t7 = -t6;
-        let t8 = 2.0 * params.k1;
-        let t9 = params.k2 / t8;
-        let t10 = 1.0 / params.k1;
-        let t11 = t2 * t9;
-        let t12 = t3 * t9;
-        let t13 = t2 * t2;
+        let t5 = t3 * params.k1;
+        let t6 = 2.0 * params.k1;
+        let t7 = params.k2 / t6;
+        let t8 = 1.0 / params.k1;
+        let t9 = t2 * t7;
+        let t10 = t3 * t7;
+        let t11 = t2 * t2;
+        let t12 = 0.5 * t11;
+        let t13 = t3 * t3;
         let t14 = 0.5 * t13;
-        let t15 = t3 * t3;
-        let t16 = 0.5 * t15;
-        let t17 = params.k_r * params.w;
-        let t18 = state.v[0] - p_star[1][0];
-        let t19 = params.k2 * t18;
-        let t20 = t5 - t19;
-        let t21 = p_star[2][0] + t20;
-        let t22 = state.v[1] - p_star[1][1];
-        let t23 = params.k2 * t22;
-        let t24 = t7 - t23;
-        let t25 = params.g + t24;
-        let t26 = p_star[2][1] + t25;
-        let t27 = t0 * t21;
-        let t28 = t1 * t26;
-        let t29 = t28 - t27;
-        let t30 = t21 * t21;
-        let t31 = t26 * t26;
-        let t32 = t30 + t31;
-        let t33 = libm::sqrt(t32);
-        let t34 = 1.0 / t33;
-        let t35 = t21 * t34;
-        let t36 = t26 * t34;
-        let t37 = params.k1 * t18;
-        let t38 = -t37;
-        let t39 = -p_star[2][0];
-        let t40 = t0 * t29;
-        let t41 = t39 - t40;
-        let t42 = params.k2 * t41;
-        let t43 = t38 - t42;
-        let t44 = p_star[3][0] + t43;
-        let t45 = params.k1 * t22;
-        let t46 = -t45;
-        let t47 = t1 * t29;
-        let t48 = t47 - params.g;
-        let t49 = t48 - p_star[2][1];
-        let t50 = params.k2 * t49;
-        let t51 = t46 - t50;
-        let t52 = p_star[3][1] + t51;
-        let t53 = t34 * t34;
-        let t54 = t21 * t44;
-        let t55 = 2.0 * t54;
-        let t56 = t26 * t52;
-        let t57 = 2.0 * t56;
-        let t58 = t55 + t57;
-        let t59 = t34 * t58;
-        let t60 = t53 * t59;
-        let t61 = t34 * t44;
-        let t62 = t21 * t60;
-        let t63 = -0.5 * t62;
-        let t64 = t61 + t63;
-        let t65 = t34 * t52;
-        let t66 = t26 * t60;
-        let t67 = -0.5 * t66;
-        let t68 = t65 + t67;
-        let t69 = t1 * t35;
-        let t70 = -t69;
-        let t71 = t0 * t36;
-        let t72 = t70 - t71;
-        let t73 = params.k_r * t72;
-        let t74 = t35 * t68;
-        let t75 = t36 * t64;
-        let t76 = t75 - t74;
-        let t77 = t73 - t76;
-        let t78 = t33 / params.w;
-        let t79 = t10 * t18;
-        let t80 = t11 + t79;
-        let t81 = t10 * t22;
-        let t82 = t12 + t81;
-        let t83 = t1 * t80;
-        let t84 = -t83;
-        let t85 = t0 * t82;
-        let t86 = t84 - t85;
-        let t87 = t78 * t86;
-        let t88 = t77 - t87;
-        let t89 = t11 * t18;
-        let t90 = t14 + t89;
-        let t91 = t18 * t79;
-        let t92 = 0.5 * t91;
-        let t93 = t90 + t92;
-        let t94 = t12 * t22;
-        let t95 = t16 + t94;
-        let t96 = t22 * t81;
-        let t97 = 0.5 * t96;
-        let t98 = t95 + t97;
-        let t99 = t93 + t98;
-        let t100 = t0 * t35;
-        let t101 = t1 * t36;
-        let t102 = t101 - t100;
-        let t103 = 1.0 - t102;
-        let t104 = params.w * t103;
-        let t105 = t99 + t104;
-        let t106 = t9 * t18;
-        let t107 = t9 * t22;
-        let t108 = t2 * t18;
-        let t109 = t3 * t22;
-        let t110 = t18 * t106;
-        let t111 = t22 * t107;
-        let t112 = t1 * t88;
-        let t113 = t0 * t88;
-        let t114 = t10 * t41;
-        let t115 = t10 * t49;
-        let t116 = t11 * t41;
-        let t117 = t110 + t116;
-        let t118 = t108 + t117;
-        let t119 = t41 * t79;
-        let t120 = t18 * t114;
-        let t121 = t119 + t120;
-        let t122 = 0.5 * t121;
-        let t123 = t118 + t122;
-        let t124 = t12 * t49;
-        let t125 = t111 + t124;
-        let t126 = t109 + t125;
-        let t127 = t49 * t81;
-        let t128 = t22 * t115;
-        let t129 = t127 + t128;
-        let t130 = 0.5 * t129;
-        let t131 = t126 + t130;
-        let t132 = t123 + t131;
-        let t133 = t35 * t112;
-        let t134 = t0 * t64;
-        let t135 = t133 + t134;
-        let t136 = t36 * t113;
-        let t137 = t1 * t68;
-        let t138 = t137 - t136;
-        let t139 = t138 - t135;
-        let t140 = params.w * t139;
-        let t141 = t132 - t140;
-        let t142 = params.k2 * t93;
-        let t143 = -t142;
-        let t144 = params.k2 * t98;
-        let t145 = t143 - t144;
-        let t146 = t17 * t72;
-        let t147 = t72 * t146;
-        let t148 = t145 - t147;
+        let t15 = params.k_r * params.w;
+        let t16 = state.v[0] - p_star[1][0];
+        let t17 = params.k2 * t16;
+        let t18 = t4 + t17;
+        let t19 = p_star[2][0] - t18;
+        let t20 = state.v[1] - p_star[1][1];
+        let t21 = params.k2 * t20;
+        let t22 = t5 + t21;
+        let t23 = params.g - t22;
+        let t24 = p_star[2][1] + t23;
+        let t25 = t0 * t19;
+        let t26 = t1 * t24;
+        let t27 = t26 - t25;
+        let t28 = t19 * t19;
+        let t29 = t24 * t24;
+        let t30 = t28 + t29;
+        let t31 = libm::sqrt(t30);
+        let t32 = 1.0 / t31;
+        let t33 = t19 * t32;
+        let t34 = t24 * t32;
+        let t35 = params.k1 * t16;
+        let t36 = t0 * t27;
+        let t37 = p_star[2][0] + t36;
+        let t38 = params.k2 * t37;
+        let t39 = t35 - t38;
+        let t40 = p_star[3][0] - t39;
+        let t41 = params.k1 * t20;
+        let t42 = t1 * t27;
+        let t43 = t42 - params.g;
+        let t44 = t43 - p_star[2][1];
+        let t45 = params.k2 * t44;
+        let t46 = t41 + t45;
+        let t47 = p_star[3][1] - t46;
+        let t48 = t32 * t32;
+        let t49 = t19 * t40;
+        let t50 = t24 * t47;
+        let t51 = t49 + t50;
+        let t52 = t32 * t51;
+        let t53 = t48 * t52;
+        let t54 = t32 * t40;
+        let t55 = t19 * t53;
+        let t56 = t54 - t55;
+        let t57 = t32 * t47;
+        let t58 = t24 * t53;
+        let t59 = t57 - t58;
+        let t60 = t1 * t33;
+        let t61 = t0 * t34;
+        let t62 = t60 + t61;
+        let t63 = params.k_r * t62;
+        let t64 = t33 * t59;
+        let t65 = t34 * t56;
+        let t66 = t65 - t64;
+        let t67 = t63 + t66;
+        let t68 = t31 / params.w;
+        let t69 = t8 * t16;
+        let t70 = t9 + t69;
+        let t71 = t8 * t20;
+        let t72 = t10 + t71;
+        let t73 = t1 * t70;
+        let t74 = t0 * t72;
+        let t75 = t73 + t74;
+        let t76 = t68 * t75;
+        let t77 = t76 - t67;
+        let t78 = t9 * t16;
+        let t79 = t12 + t78;
+        let t80 = t16 * t69;
+        let t81 = 0.5 * t80;
+        let t82 = t79 + t81;
+        let t83 = t10 * t20;
+        let t84 = t14 + t83;
+        let t85 = t20 * t71;
+        let t86 = 0.5 * t85;
+        let t87 = t84 + t86;
+        let t88 = t82 + t87;
+        let t89 = t0 * t33;
+        let t90 = t1 * t34;
+        let t91 = t90 - t89;
+        let t92 = 1.0 - t91;
+        let t93 = params.w * t92;
+        let t94 = t88 + t93;
+        let t95 = t7 * t16;
+        let t96 = t7 * t20;
+        let t97 = t2 * t16;
+        let t98 = t3 * t20;
+        let t99 = t16 * t95;
+        let t100 = t20 * t96;
+        let t101 = t1 * t77;
+        let t102 = t0 * t77;
+        let t103 = t8 * t37;
+        let t104 = t8 * t44;
+        let t105 = t9 * t37;
+        let t106 = t99 - t105;
+        let t107 = t97 + t106;
+        let t108 = t37 * t69;
+        let t109 = t16 * t103;
+        let t110 = t108 + t109;
+        let t111 = -0.5 * t110;
+        let t112 = t107 + t111;
+        let t113 = t10 * t44;
+        let t114 = t100 + t113;
+        let t115 = t98 + t114;
+        let t116 = t44 * t71;
+        let t117 = t20 * t104;
+        let t118 = t116 + t117;
+        let t119 = 0.5 * t118;
+        let t120 = t115 + t119;
+        let t121 = t112 + t120;
+        let t122 = t33 * t101;
+        let t123 = t0 * t56;
+        let t124 = t122 + t123;
+        let t125 = t34 * t102;
+        let t126 = t1 * t59;
+        let t127 = t126 - t125;
+        let t128 = t127 - t124;
+        let t129 = params.w * t128;
+        let t130 = t121 - t129;
+        let t131 = params.k2 * t82;
+        let t132 = params.k2 * t87;
+        let t133 = t131 + t132;
+        let t134 = t15 * t62;
+        let t135 = t62 * t134;
+        let t136 = t133 + t135;
+        let t137 = -t136;
         Outputs {
-            force: [t21, t26],
-            thrust: t29,
-            r_star: [t35, t36],
-            force_dot: [t44, t52],
-            r_star_dot: [t64, t68],
-            omega: t88,
-            lyapunov: t105,
-            lyapunov_dot: t141,
-            lyapunov_dot_formula: t148,
+            force: [t19, t24],
+            thrust: t27,
+            r_star: [t33, t34],
+            force_dot: [t40, t47],
+            r_star_dot: [t56, t59],
+            omega: t77,
+            lyapunov: t94,
+            lyapunov_dot: t130,
+            lyapunov_dot_formula: t137,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -281,160 +270,149 @@ pub mod linear {
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
         let t4 = t2 * params.k1;
-        let t5 = -t4;
-        let t6 = t3 * params.k1;
-        let t7 = -t6;
-        let t8 = 2.0 * params.k1;
-        let t9 = params.k2 / t8;
-        let t10 = 1.0 / params.k1;
-        let t11 = t2 * t9;
-        let t12 = t3 * t9;
-        let t13 = t2 * t2;
+        let t5 = t3 * params.k1;
+        let t6 = 2.0 * params.k1;
+        let t7 = params.k2 / t6;
+        let t8 = 1.0 / params.k1;
+        let t9 = t2 * t7;
+        let t10 = t3 * t7;
+        let t11 = t2 * t2;
+        let t12 = 0.5 * t11;
+        let t13 = t3 * t3;
         let t14 = 0.5 * t13;
-        let t15 = t3 * t3;
-        let t16 = 0.5 * t15;
-        let t17 = params.k_r * params.w;
-        let t18 = state.v[0] - p_star[1][0];
-        let t19 = params.k2 * t18;
-        let t20 = t5 - t19;
-        let t21 = p_star[2][0] + t20;
-        let t22 = state.v[1] - p_star[1][1];
-        let t23 = params.k2 * t22;
-        let t24 = t7 - t23;
-        let t25 = params.g + t24;
-        let t26 = p_star[2][1] + t25;
-        let t27 = t0 * t21;
-        let t28 = t1 * t26;
-        let t29 = t28 - t27;
-        let t30 = t21 * t21;
-        let t31 = t26 * t26;
-        let t32 = t30 + t31;
-        let t33 = libm::sqrtf(t32);
-        let t34 = 1.0 / t33;
-        let t35 = t21 * t34;
-        let t36 = t26 * t34;
-        let t37 = params.k1 * t18;
-        let t38 = -t37;
-        let t39 = -p_star[2][0];
-        let t40 = t0 * t29;
-        let t41 = t39 - t40;
-        let t42 = params.k2 * t41;
-        let t43 = t38 - t42;
-        let t44 = p_star[3][0] + t43;
-        let t45 = params.k1 * t22;
-        let t46 = -t45;
-        let t47 = t1 * t29;
-        let t48 = t47 - params.g;
-        let t49 = t48 - p_star[2][1];
-        let t50 = params.k2 * t49;
-        let t51 = t46 - t50;
-        let t52 = p_star[3][1] + t51;
-        let t53 = t34 * t34;
-        let t54 = t21 * t44;
-        let t55 = 2.0 * t54;
-        let t56 = t26 * t52;
-        let t57 = 2.0 * t56;
-        let t58 = t55 + t57;
-        let t59 = t34 * t58;
-        let t60 = t53 * t59;
-        let t61 = t34 * t44;
-        let t62 = t21 * t60;
-        let t63 = -0.5 * t62;
-        let t64 = t61 + t63;
-        let t65 = t34 * t52;
-        let t66 = t26 * t60;
-        let t67 = -0.5 * t66;
-        let t68 = t65 + t67;
-        let t69 = t1 * t35;
-        let t70 = -t69;
-        let t71 = t0 * t36;
-        let t72 = t70 - t71;
-        let t73 = params.k_r * t72;
-        let t74 = t35 * t68;
-        let t75 = t36 * t64;
-        let t76 = t75 - t74;
-        let t77 = t73 - t76;
-        let t78 = t33 / params.w;
-        let t79 = t10 * t18;
-        let t80 = t11 + t79;
-        let t81 = t10 * t22;
-        let t82 = t12 + t81;
-        let t83 = t1 * t80;
-        let t84 = -t83;
-        let t85 = t0 * t82;
-        let t86 = t84 - t85;
-        let t87 = t78 * t86;
-        let t88 = t77 - t87;
-        let t89 = t11 * t18;
-        let t90 = t14 + t89;
-        let t91 = t18 * t79;
-        let t92 = 0.5 * t91;
-        let t93 = t90 + t92;
-        let t94 = t12 * t22;
-        let t95 = t16 + t94;
-        let t96 = t22 * t81;
-        let t97 = 0.5 * t96;
-        let t98 = t95 + t97;
-        let t99 = t93 + t98;
-        let t100 = t0 * t35;
-        let t101 = t1 * t36;
-        let t102 = t101 - t100;
-        let t103 = 1.0 - t102;
-        let t104 = params.w * t103;
-        let t105 = t99 + t104;
-        let t106 = t9 * t18;
-        let t107 = t9 * t22;
-        let t108 = t2 * t18;
-        let t109 = t3 * t22;
-        let t110 = t18 * t106;
-        let t111 = t22 * t107;
-        let t112 = t1 * t88;
-        let t113 = t0 * t88;
-        let t114 = t10 * t41;
-        let t115 = t10 * t49;
-        let t116 = t11 * t41;
-        let t117 = t110 + t116;
-        let t118 = t108 + t117;
-        let t119 = t41 * t79;
-        let t120 = t18 * t114;
-        let t121 = t119 + t120;
-        let t122 = 0.5 * t121;
-        let t123 = t118 + t122;
-        let t124 = t12 * t49;
-        let t125 = t111 + t124;
-        let t126 = t109 + t125;
-        let t127 = t49 * t81;
-        let t128 = t22 * t115;
-        let t129 = t127 + t128;
-        let t130 = 0.5 * t129;
-        let t131 = t126 + t130;
-        let t132 = t123 + t131;
-        let t133 = t35 * t112;
-        let t134 = t0 * t64;
-        let t135 = t133 + t134;
-        let t136 = t36 * t113;
-        let t137 = t1 * t68;
-        let t138 = t137 - t136;
-        let t139 = t138 - t135;
-        let t140 = params.w * t139;
-        let t141 = t132 - t140;
-        let t142 = params.k2 * t93;
-        let t143 = -t142;
-        let t144 = params.k2 * t98;
-        let t145 = t143 - t144;
-        let t146 = t17 * t72;
-        let t147 = t72 * t146;
-        let t148 = t145 - t147;
+        let t15 = params.k_r * params.w;
+        let t16 = state.v[0] - p_star[1][0];
+        let t17 = params.k2 * t16;
+        let t18 = t4 + t17;
+        let t19 = p_star[2][0] - t18;
+        let t20 = state.v[1] - p_star[1][1];
+        let t21 = params.k2 * t20;
+        let t22 = t5 + t21;
+        let t23 = params.g - t22;
+        let t24 = p_star[2][1] + t23;
+        let t25 = t0 * t19;
+        let t26 = t1 * t24;
+        let t27 = t26 - t25;
+        let t28 = t19 * t19;
+        let t29 = t24 * t24;
+        let t30 = t28 + t29;
+        let t31 = libm::sqrtf(t30);
+        let t32 = 1.0 / t31;
+        let t33 = t19 * t32;
+        let t34 = t24 * t32;
+        let t35 = params.k1 * t16;
+        let t36 = t0 * t27;
+        let t37 = p_star[2][0] + t36;
+        let t38 = params.k2 * t37;
+        let t39 = t35 - t38;
+        let t40 = p_star[3][0] - t39;
+        let t41 = params.k1 * t20;
+        let t42 = t1 * t27;
+        let t43 = t42 - params.g;
+        let t44 = t43 - p_star[2][1];
+        let t45 = params.k2 * t44;
+        let t46 = t41 + t45;
+        let t47 = p_star[3][1] - t46;
+        let t48 = t32 * t32;
+        let t49 = t19 * t40;
+        let t50 = t24 * t47;
+        let t51 = t49 + t50;
+        let t52 = t32 * t51;
+        let t53 = t48 * t52;
+        let t54 = t32 * t40;
+        let t55 = t19 * t53;
+        let t56 = t54 - t55;
+        let t57 = t32 * t47;
+        let t58 = t24 * t53;
+        let t59 = t57 - t58;
+        let t60 = t1 * t33;
+        let t61 = t0 * t34;
+        let t62 = t60 + t61;
+        let t63 = params.k_r * t62;
+        let t64 = t33 * t59;
+        let t65 = t34 * t56;
+        let t66 = t65 - t64;
+        let t67 = t63 + t66;
+        let t68 = t31 / params.w;
+        let t69 = t8 * t16;
+        let t70 = t9 + t69;
+        let t71 = t8 * t20;
+        let t72 = t10 + t71;
+        let t73 = t1 * t70;
+        let t74 = t0 * t72;
+        let t75 = t73 + t74;
+        let t76 = t68 * t75;
+        let t77 = t76 - t67;
+        let t78 = t9 * t16;
+        let t79 = t12 + t78;
+        let t80 = t16 * t69;
+        let t81 = 0.5 * t80;
+        let t82 = t79 + t81;
+        let t83 = t10 * t20;
+        let t84 = t14 + t83;
+        let t85 = t20 * t71;
+        let t86 = 0.5 * t85;
+        let t87 = t84 + t86;
+        let t88 = t82 + t87;
+        let t89 = t0 * t33;
+        let t90 = t1 * t34;
+        let t91 = t90 - t89;
+        let t92 = 1.0 - t91;
+        let t93 = params.w * t92;
+        let t94 = t88 + t93;
+        let t95 = t7 * t16;
+        let t96 = t7 * t20;
+        let t97 = t2 * t16;
+        let t98 = t3 * t20;
+        let t99 = t16 * t95;
+        let t100 = t20 * t96;
+        let t101 = t1 * t77;
+        let t102 = t0 * t77;
+        let t103 = t8 * t37;
+        let t104 = t8 * t44;
+        let t105 = t9 * t37;
+        let t106 = t99 - t105;
+        let t107 = t97 + t106;
+        let t108 = t37 * t69;
+        let t109 = t16 * t103;
+        let t110 = t108 + t109;
+        let t111 = -0.5 * t110;
+        let t112 = t107 + t111;
+        let t113 = t10 * t44;
+        let t114 = t100 + t113;
+        let t115 = t98 + t114;
+        let t116 = t44 * t71;
+        let t117 = t20 * t104;
+        let t118 = t116 + t117;
+        let t119 = 0.5 * t118;
+        let t120 = t115 + t119;
+        let t121 = t112 + t120;
+        let t122 = t33 * t101;
+        let t123 = t0 * t56;
+        let t124 = t122 + t123;
+        let t125 = t34 * t102;
+        let t126 = t1 * t59;
+        let t127 = t126 - t125;
+        let t128 = t127 - t124;
+        let t129 = params.w * t128;
+        let t130 = t121 - t129;
+        let t131 = params.k2 * t82;
+        let t132 = params.k2 * t87;
+        let t133 = t131 + t132;
+        let t134 = t15 * t62;
+        let t135 = t62 * t134;
+        let t136 = t133 + t135;
+        let t137 = -t136;
         Outputs {
-            force: [t21, t26],
-            thrust: t29,
-            r_star: [t35, t36],
-            force_dot: [t44, t52],
-            r_star_dot: [t64, t68],
-            omega: t88,
-            lyapunov: t105,
-            lyapunov_dot: t141,
-            lyapunov_dot_formula: t148,
+            force: [t19, t24],
+            thrust: t27,
+            r_star: [t33, t34],
+            force_dot: [t40, t47],
+            r_star_dot: [t56, t59],
+            omega: t77,
+            lyapunov: t94,
+            lyapunov_dot: t130,
+            lyapunov_dot_formula: t137,
         }
     }
 }
@@ -450,7 +428,7 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 661;
+    pub const OPERATIONS: usize = 651;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(
@@ -674,879 +652,869 @@ pub mod bounded_thesis {
         let t109 = params.k * t87;
         let t110 = params.k * t9;
         let t111 = t9 * t110;
-        let t112 = -t111;
-        let t113 = params.k * t39;
-        let t114 = t39 * t113;
-        let t115 = -t114;
-        let t116 = params.k_r * params.w;
-        let t117 = state.v[0] - p_star[1][0];
-        let c8: bool = t117 < -2.0;
-        let t118 = t117 * t117;
-        let t119 = t117 * t118;
-        let t120 = 4.0 * t119;
-        let t121 = 28.0 * t117;
-        let c9: bool = t117 < -1.0;
-        let t122 = 1.0 + t117;
+        let t112 = params.k * t39;
+        let t113 = t39 * t112;
+        let t114 = params.k_r * params.w;
+        let t115 = state.v[0] - p_star[1][0];
+        let c8: bool = t115 < -2.0;
+        let t116 = t115 * t115;
+        let t117 = t115 * t116;
+        let t118 = 4.0 * t117;
+        let t119 = 28.0 * t115;
+        let c9: bool = t115 < -1.0;
+        let t120 = 1.0 + t115;
+        let t121 = t120 * t120;
+        let c10: bool = t115 <= 1.0;
+        let c11: bool = t115 <= 2.0;
+        let t122 = -1.0 + t115;
         let t123 = t122 * t122;
-        let c10: bool = t117 <= 1.0;
-        let c11: bool = t117 <= 2.0;
-        let t124 = -1.0 + t117;
-        let t125 = t124 * t124;
-        let t126: f64 = if c8 {
-            let t127 = 18.0 * t118;
-            let t128 = t120 + t127;
-            let t129 = t128 + t121;
-            let t130 = 15.0 + t129;
-            let t131 = 0.041666666666666664 * t130;
-            t131
+        let t124: f64 = if c8 {
+            let t125 = 18.0 * t116;
+            let t126 = t118 + t125;
+            let t127 = t126 + t119;
+            let t128 = 15.0 + t127;
+            let t129 = 0.041666666666666664 * t128;
+            t129
         } else {
-            let t132: f64 = if c9 {
-                let t133 = t123 * t123;
-                let t134 = -0.041666666666666664 * t133;
-                t134
+            let t130: f64 = if c9 {
+                let t131 = t121 * t121;
+                let t132 = -0.041666666666666664 * t131;
+                t132
             } else {
-                let t135: f64 = if c10 {
+                let t133: f64 = if c10 {
                     0.0
                 } else {
-                    let t136: f64 = if c11 {
-                        let t137 = t125 * t125;
-                        let t138 = 0.041666666666666664 * t137;
-                        t138
+                    let t134: f64 = if c11 {
+                        let t135 = t123 * t123;
+                        let t136 = 0.041666666666666664 * t135;
+                        t136
                     } else {
-                        let t139 = -18.0 * t118;
-                        let t140 = t120 + t139;
-                        let t141 = t121 + t140;
-                        let t142 = -15.0 + t141;
-                        let t143 = 0.041666666666666664 * t142;
-                        t143
+                        let t137 = -18.0 * t116;
+                        let t138 = t118 + t137;
+                        let t139 = t119 + t138;
+                        let t140 = -15.0 + t139;
+                        let t141 = 0.041666666666666664 * t140;
+                        t141
                     };
-                    t136
+                    t134
                 };
-                t135
+                t133
             };
-            t132
+            t130
         };
-        let t144 = t117 + t126;
-        let t145 = 12.0 * t118;
-        let t146: f64 = if c8 {
-            let t147 = 36.0 * t117;
-            let t148 = t145 + t147;
-            let t149 = 28.0 + t148;
-            let t150 = 0.041666666666666664 * t149;
-            t150
+        let t142 = t115 + t124;
+        let t143 = 12.0 * t116;
+        let t144: f64 = if c8 {
+            let t145 = 36.0 * t115;
+            let t146 = t143 + t145;
+            let t147 = 28.0 + t146;
+            let t148 = 0.041666666666666664 * t147;
+            t148
         } else {
-            let t151: f64 = if c9 {
-                let t152 = t122 * t123;
-                let t153 = -0.16666666666666666 * t152;
-                t153
+            let t149: f64 = if c9 {
+                let t150 = t120 * t121;
+                let t151 = -0.16666666666666666 * t150;
+                t151
             } else {
-                let t154: f64 = if c10 {
+                let t152: f64 = if c10 {
                     0.0
                 } else {
-                    let t155: f64 = if c11 {
-                        let t156 = t124 * t125;
-                        let t157 = 0.16666666666666666 * t156;
-                        t157
+                    let t153: f64 = if c11 {
+                        let t154 = t122 * t123;
+                        let t155 = 0.16666666666666666 * t154;
+                        t155
                     } else {
-                        let t158 = -36.0 * t117;
-                        let t159 = t145 + t158;
-                        let t160 = 28.0 + t159;
-                        let t161 = 0.041666666666666664 * t160;
-                        t161
+                        let t156 = -36.0 * t115;
+                        let t157 = t143 + t156;
+                        let t158 = 28.0 + t157;
+                        let t159 = 0.041666666666666664 * t158;
+                        t159
                     };
-                    t155
+                    t153
                 };
-                t154
+                t152
             };
-            t151
+            t149
         };
-        let t162 = 1.0 + t146;
-        let t163 = t9 + t144;
-        let c12: bool = t163 < -1.5;
-        let c13: bool = t163 < -0.5;
-        let t164 = t163 * t163;
-        let c14: bool = t163 <= 0.5;
-        let c15: bool = t163 <= 1.5;
-        let t165: f64 = if c12 {
+        let t160 = 1.0 + t144;
+        let t161 = t9 + t142;
+        let c12: bool = t161 < -1.5;
+        let c13: bool = t161 < -0.5;
+        let t162 = t161 * t161;
+        let c14: bool = t161 <= 0.5;
+        let c15: bool = t161 <= 1.5;
+        let t163: f64 = if c12 {
             -1.0
         } else {
-            let t166 = t164 * t164;
-            let t167 = t163 * t164;
-            let t168 = -2.0 * t167;
-            let t169: f64 = if c13 {
-                let t170 = -0.5 * t166;
-                let t171 = t170 + t168;
-                let t172 = -2.25 * t164;
-                let t173 = t171 + t172;
-                let t174 = -0.15625 + t173;
-                t174
+            let t164 = t162 * t162;
+            let t165 = t161 * t162;
+            let t166 = -2.0 * t165;
+            let t167: f64 = if c13 {
+                let t168 = -0.5 * t164;
+                let t169 = t168 + t166;
+                let t170 = -2.25 * t162;
+                let t171 = t169 + t170;
+                let t172 = -0.15625 + t171;
+                t172
             } else {
-                let t175: f64 = if c14 {
-                    t163
+                let t173: f64 = if c14 {
+                    t161
                 } else {
-                    let t176: f64 = if c15 {
-                        let t177 = 2.25 * t164;
-                        let t178 = 0.5 * t166;
-                        let t179 = t168 + t178;
-                        let t180 = t177 + t179;
-                        let t181 = 0.15625 + t180;
-                        t181
+                    let t174: f64 = if c15 {
+                        let t175 = 2.25 * t162;
+                        let t176 = 0.5 * t164;
+                        let t177 = t166 + t176;
+                        let t178 = t175 + t177;
+                        let t179 = 0.15625 + t178;
+                        t179
                     } else {
                         1.0
                     };
-                    t176
+                    t174
                 };
-                t175
+                t173
             };
-            t169
+            t167
         };
-        let t182 = -t165;
-        let c16: bool = (t117 >= -1.0) && (c10);
-        let t183 = t9 + t117;
+        let c16: bool = (t115 >= -1.0) && (c10);
+        let t180 = t9 + t115;
+        let t181 = 1.0 / t180;
+        let t182 = t124 * t181;
+        let t183 = 1.0 + t182;
         let t184 = 1.0 / t183;
-        let t185 = t126 * t184;
-        let t186 = 1.0 + t185;
-        let t187 = 1.0 / t186;
-        let t188: f64 = if c16 { 1.0 } else { t187 };
-        let t189 = params.k * t188;
-        let t190 = t9 * t189;
-        let t191 = 1.0 / t162;
-        let t192 = t190 * t191;
-        let t193 = t182 - t192;
-        let t194 = t22 * t117;
-        let t195 = t191 * t194;
-        let t196 = t193 - t195;
-        let t197 = p_star[2][0] + t196;
-        let t198 = state.v[1] - p_star[1][1];
-        let c17: bool = t198 < -2.0;
-        let t199 = t198 * t198;
-        let t200 = t198 * t199;
-        let t201 = 4.0 * t200;
-        let t202 = 28.0 * t198;
-        let c18: bool = t198 < -1.0;
-        let t203 = 1.0 + t198;
-        let t204 = t203 * t203;
-        let c19: bool = t198 <= 1.0;
-        let c20: bool = t198 <= 2.0;
-        let t205 = -1.0 + t198;
-        let t206 = t205 * t205;
-        let t207: f64 = if c17 {
-            let t208 = 18.0 * t199;
-            let t209 = t201 + t208;
-            let t210 = t209 + t202;
-            let t211 = 15.0 + t210;
-            let t212 = 0.041666666666666664 * t211;
-            t212
+        let t185: f64 = if c16 { 1.0 } else { t184 };
+        let t186 = params.k * t185;
+        let t187 = t9 * t186;
+        let t188 = 1.0 / t160;
+        let t189 = t187 * t188;
+        let t190 = t163 + t189;
+        let t191 = t22 * t115;
+        let t192 = t188 * t191;
+        let t193 = t190 + t192;
+        let t194 = p_star[2][0] - t193;
+        let t195 = state.v[1] - p_star[1][1];
+        let c17: bool = t195 < -2.0;
+        let t196 = t195 * t195;
+        let t197 = t195 * t196;
+        let t198 = 4.0 * t197;
+        let t199 = 28.0 * t195;
+        let c18: bool = t195 < -1.0;
+        let t200 = 1.0 + t195;
+        let t201 = t200 * t200;
+        let c19: bool = t195 <= 1.0;
+        let c20: bool = t195 <= 2.0;
+        let t202 = -1.0 + t195;
+        let t203 = t202 * t202;
+        let t204: f64 = if c17 {
+            let t205 = 18.0 * t196;
+            let t206 = t198 + t205;
+            let t207 = t206 + t199;
+            let t208 = 15.0 + t207;
+            let t209 = 0.041666666666666664 * t208;
+            t209
         } else {
-            let t213: f64 = if c18 {
-                let t214 = t204 * t204;
-                let t215 = -0.041666666666666664 * t214;
-                t215
+            let t210: f64 = if c18 {
+                let t211 = t201 * t201;
+                let t212 = -0.041666666666666664 * t211;
+                t212
             } else {
-                let t216: f64 = if c19 {
+                let t213: f64 = if c19 {
                     0.0
                 } else {
-                    let t217: f64 = if c20 {
-                        let t218 = t206 * t206;
-                        let t219 = 0.041666666666666664 * t218;
-                        t219
+                    let t214: f64 = if c20 {
+                        let t215 = t203 * t203;
+                        let t216 = 0.041666666666666664 * t215;
+                        t216
                     } else {
-                        let t220 = -18.0 * t199;
-                        let t221 = t201 + t220;
-                        let t222 = t202 + t221;
-                        let t223 = -15.0 + t222;
-                        let t224 = 0.041666666666666664 * t223;
-                        t224
+                        let t217 = -18.0 * t196;
+                        let t218 = t198 + t217;
+                        let t219 = t199 + t218;
+                        let t220 = -15.0 + t219;
+                        let t221 = 0.041666666666666664 * t220;
+                        t221
                     };
-                    t217
+                    t214
                 };
-                t216
+                t213
             };
-            t213
+            t210
         };
-        let t225 = t198 + t207;
-        let t226 = 12.0 * t199;
-        let t227: f64 = if c17 {
-            let t228 = 36.0 * t198;
-            let t229 = t226 + t228;
-            let t230 = 28.0 + t229;
-            let t231 = 0.041666666666666664 * t230;
-            t231
+        let t222 = t195 + t204;
+        let t223 = 12.0 * t196;
+        let t224: f64 = if c17 {
+            let t225 = 36.0 * t195;
+            let t226 = t223 + t225;
+            let t227 = 28.0 + t226;
+            let t228 = 0.041666666666666664 * t227;
+            t228
         } else {
-            let t232: f64 = if c18 {
-                let t233 = t203 * t204;
-                let t234 = -0.16666666666666666 * t233;
-                t234
+            let t229: f64 = if c18 {
+                let t230 = t200 * t201;
+                let t231 = -0.16666666666666666 * t230;
+                t231
             } else {
-                let t235: f64 = if c19 {
+                let t232: f64 = if c19 {
                     0.0
                 } else {
-                    let t236: f64 = if c20 {
-                        let t237 = t205 * t206;
-                        let t238 = 0.16666666666666666 * t237;
-                        t238
+                    let t233: f64 = if c20 {
+                        let t234 = t202 * t203;
+                        let t235 = 0.16666666666666666 * t234;
+                        t235
                     } else {
-                        let t239 = -36.0 * t198;
-                        let t240 = t226 + t239;
-                        let t241 = 28.0 + t240;
-                        let t242 = 0.041666666666666664 * t241;
-                        t242
+                        let t236 = -36.0 * t195;
+                        let t237 = t223 + t236;
+                        let t238 = 28.0 + t237;
+                        let t239 = 0.041666666666666664 * t238;
+                        t239
                     };
-                    t236
+                    t233
                 };
-                t235
+                t232
             };
-            t232
+            t229
         };
-        let t243 = 1.0 + t227;
-        let t244 = t39 + t225;
-        let c21: bool = t244 < -1.5;
-        let c22: bool = t244 < -0.5;
-        let t245 = t244 * t244;
-        let c23: bool = t244 <= 0.5;
-        let c24: bool = t244 <= 1.5;
-        let t246: f64 = if c21 {
+        let t240 = 1.0 + t224;
+        let t241 = t39 + t222;
+        let c21: bool = t241 < -1.5;
+        let c22: bool = t241 < -0.5;
+        let t242 = t241 * t241;
+        let c23: bool = t241 <= 0.5;
+        let c24: bool = t241 <= 1.5;
+        let t243: f64 = if c21 {
             -1.0
         } else {
-            let t247 = t245 * t245;
-            let t248 = t244 * t245;
-            let t249 = -2.0 * t248;
-            let t250: f64 = if c22 {
-                let t251 = -0.5 * t247;
-                let t252 = t251 + t249;
-                let t253 = -2.25 * t245;
-                let t254 = t252 + t253;
-                let t255 = -0.15625 + t254;
-                t255
+            let t244 = t242 * t242;
+            let t245 = t241 * t242;
+            let t246 = -2.0 * t245;
+            let t247: f64 = if c22 {
+                let t248 = -0.5 * t244;
+                let t249 = t248 + t246;
+                let t250 = -2.25 * t242;
+                let t251 = t249 + t250;
+                let t252 = -0.15625 + t251;
+                t252
             } else {
-                let t256: f64 = if c23 {
-                    t244
+                let t253: f64 = if c23 {
+                    t241
                 } else {
-                    let t257: f64 = if c24 {
-                        let t258 = 2.25 * t245;
-                        let t259 = 0.5 * t247;
-                        let t260 = t249 + t259;
-                        let t261 = t258 + t260;
-                        let t262 = 0.15625 + t261;
-                        t262
+                    let t254: f64 = if c24 {
+                        let t255 = 2.25 * t242;
+                        let t256 = 0.5 * t244;
+                        let t257 = t246 + t256;
+                        let t258 = t255 + t257;
+                        let t259 = 0.15625 + t258;
+                        t259
                     } else {
                         1.0
                     };
-                    t257
+                    t254
                 };
-                t256
+                t253
             };
-            t250
+            t247
         };
-        let t263 = -t246;
-        let c25: bool = (t198 >= -1.0) && (c19);
-        let t264 = t39 + t198;
-        let t265 = 1.0 / t264;
-        let t266 = t207 * t265;
-        let t267 = 1.0 + t266;
-        let t268 = 1.0 / t267;
-        let t269: f64 = if c25 { 1.0 } else { t268 };
-        let t270 = params.k * t269;
-        let t271 = t39 * t270;
-        let t272 = 1.0 / t243;
-        let t273 = t271 * t272;
-        let t274 = t263 - t273;
-        let t275 = t52 * t198;
-        let t276 = t272 * t275;
-        let t277 = t274 - t276;
-        let t278 = params.g + t277;
-        let t279 = p_star[2][1] + t278;
-        let t280 = t0 * t197;
-        let t281 = t1 * t279;
-        let t282 = t281 - t280;
-        let t283 = t197 * t197;
-        let t284 = t279 * t279;
-        let t285 = t283 + t284;
-        let t286 = libm::sqrt(t285);
-        let t287 = 1.0 / t286;
-        let t288 = t197 * t287;
-        let t289 = t279 * t287;
-        let t290 = t2 * t117;
-        let t291 = t4 * t290;
+        let c25: bool = (t195 >= -1.0) && (c19);
+        let t260 = t39 + t195;
+        let t261 = 1.0 / t260;
+        let t262 = t204 * t261;
+        let t263 = 1.0 + t262;
+        let t264 = 1.0 / t263;
+        let t265: f64 = if c25 { 1.0 } else { t264 };
+        let t266 = params.k * t265;
+        let t267 = t39 * t266;
+        let t268 = 1.0 / t240;
+        let t269 = t267 * t268;
+        let t270 = t243 + t269;
+        let t271 = t52 * t195;
+        let t272 = t268 * t271;
+        let t273 = t270 + t272;
+        let t274 = params.g - t273;
+        let t275 = p_star[2][1] + t274;
+        let t276 = t0 * t194;
+        let t277 = t1 * t275;
+        let t278 = t277 - t276;
+        let t279 = t194 * t194;
+        let t280 = t275 * t275;
+        let t281 = t279 + t280;
+        let t282 = libm::sqrt(t281);
+        let t283 = 1.0 / t282;
+        let t284 = t194 * t283;
+        let t285 = t275 * t283;
+        let t286 = t2 * t115;
+        let t287 = t4 * t286;
+        let t288 = t4 * t115;
+        let t289 = t2 * t286;
+        let t290 = 2.0 * t289;
+        let t291 = t288 + t290;
         let t292 = -2.0 * t291;
-        let t293 = t4 * t117;
-        let t294 = t2 * t290;
-        let t295 = 2.0 * t294;
-        let t296 = t293 + t295;
-        let t297 = -2.0 * t296;
-        let t298: f64 = if c0 {
+        let t293: f64 = if c0 {
             0.0
         } else {
-            let t299: f64 = if c1 {
-                let t300 = t292 + t297;
-                let t301 = -4.5 * t290;
-                let t302 = t300 + t301;
-                t302
+            let t294: f64 = if c1 {
+                let t295 = t287 + t291;
+                let t296 = -2.0 * t295;
+                let t297 = -4.5 * t286;
+                let t298 = t296 + t297;
+                t298
             } else {
-                let t303: f64 = if c2 {
-                    t117
+                let t299: f64 = if c2 {
+                    t115
                 } else {
-                    let t304: f64 = if c3 {
-                        let t305 = 2.0 * t291;
-                        let t306 = 4.5 * t290;
-                        let t307 = t305 + t297;
-                        let t308 = t306 + t307;
-                        t308
+                    let t300: f64 = if c3 {
+                        let t301 = 2.0 * t287;
+                        let t302 = 4.5 * t286;
+                        let t303 = t301 + t292;
+                        let t304 = t302 + t303;
+                        t304
                     } else {
                         0.0
                     };
-                    t304
+                    t300
                 };
-                t303
+                t299
             };
-            t299
+            t294
         };
-        let t309: f64 = if c0 {
+        let t305: f64 = if c0 {
             0.0
         } else {
-            let t310 = -12.0 * t290;
-            let t311: f64 = if c1 {
-                let t312 = t297 + t310;
-                let t313 = -4.5 * t117;
-                let t314 = t312 + t313;
-                t314
+            let t306 = -12.0 * t286;
+            let t307: f64 = if c1 {
+                let t308 = t292 + t306;
+                let t309 = -4.5 * t115;
+                let t310 = t308 + t309;
+                t310
             } else {
-                let t315: f64 = if c2 {
+                let t311: f64 = if c2 {
                     0.0
                 } else {
-                    let t316: f64 = if c3 {
-                        let t317 = 2.0 * t296;
-                        let t318 = 4.5 * t117;
-                        let t319 = t317 + t310;
-                        let t320 = t318 + t319;
-                        t320
+                    let t312: f64 = if c3 {
+                        let t313 = 2.0 * t291;
+                        let t314 = 4.5 * t115;
+                        let t315 = t313 + t306;
+                        let t316 = t314 + t315;
+                        t316
                     } else {
                         0.0
                     };
-                    t316
+                    t312
                 };
-                t315
+                t311
             };
-            t311
+            t307
         };
-        let t321 = -p_star[2][0];
-        let t322 = t189 * t298;
-        let t323 = t191 * t191;
-        let t324 = t117 * t309;
-        let t325 = t0 * t282;
-        let t326 = t321 - t325;
-        let t327 = t117 * t326;
-        let t328 = t118 * t326;
-        let t329 = t117 * t327;
-        let t330 = 2.0 * t329;
-        let t331 = t328 + t330;
-        let t332 = 4.0 * t331;
-        let t333 = 28.0 * t326;
-        let t334 = t122 * t326;
-        let t335 = t124 * t326;
-        let t336: f64 = if c8 {
-            let t337 = 36.0 * t327;
-            let t338 = t332 + t337;
-            let t339 = t338 + t333;
-            let t340 = 0.041666666666666664 * t339;
-            t340
+        let t317 = t186 * t293;
+        let t318 = t188 * t188;
+        let t319 = t115 * t305;
+        let t320 = t0 * t278;
+        let t321 = p_star[2][0] + t320;
+        let t322 = t115 * t321;
+        let t323 = t116 * t321;
+        let t324 = t115 * t322;
+        let t325 = -2.0 * t324;
+        let t326 = t325 - t323;
+        let t327 = 4.0 * t326;
+        let t328 = -28.0 * t321;
+        let t329 = t120 * t321;
+        let t330 = t122 * t321;
+        let t331: f64 = if c8 {
+            let t332 = -36.0 * t322;
+            let t333 = t327 + t332;
+            let t334 = t333 + t328;
+            let t335 = 0.041666666666666664 * t334;
+            t335
         } else {
-            let t341: f64 = if c9 {
-                let t342 = t123 * t334;
-                let t343 = -0.16666666666666666 * t342;
-                t343
+            let t336: f64 = if c9 {
+                let t337 = t121 * t329;
+                let t338 = 0.16666666666666666 * t337;
+                t338
             } else {
-                let t344: f64 = if c10 {
+                let t339: f64 = if c10 {
                     0.0
                 } else {
-                    let t345: f64 = if c11 {
-                        let t346 = t125 * t335;
-                        let t347 = 0.16666666666666666 * t346;
-                        t347
+                    let t340: f64 = if c11 {
+                        let t341 = t123 * t330;
+                        let t342 = -0.16666666666666666 * t341;
+                        t342
                     } else {
-                        let t348 = -36.0 * t327;
-                        let t349 = t332 + t348;
-                        let t350 = t333 + t349;
-                        let t351 = 0.041666666666666664 * t350;
-                        t351
+                        let t343 = 36.0 * t322;
+                        let t344 = t327 + t343;
+                        let t345 = t328 + t344;
+                        let t346 = 0.041666666666666664 * t345;
+                        t346
                     };
-                    t345
+                    t340
                 };
-                t344
+                t339
             };
-            t341
+            t336
         };
-        let t352 = t326 + t336;
-        let t353 = 24.0 * t327;
-        let t354: f64 = if c8 {
-            let t355 = 36.0 * t326;
-            let t356 = t353 + t355;
-            let t357 = 0.041666666666666664 * t356;
-            t357
+        let t347 = t331 - t321;
+        let t348 = -24.0 * t322;
+        let t349: f64 = if c8 {
+            let t350 = -36.0 * t321;
+            let t351 = t348 + t350;
+            let t352 = 0.041666666666666664 * t351;
+            t352
         } else {
-            let t358: f64 = if c9 {
-                let t359 = t123 * t326;
-                let t360 = t122 * t334;
-                let t361 = 2.0 * t360;
-                let t362 = t359 + t361;
-                let t363 = -0.16666666666666666 * t362;
-                t363
+            let t353: f64 = if c9 {
+                let t354 = t121 * t321;
+                let t355 = t120 * t329;
+                let t356 = -2.0 * t355;
+                let t357 = t356 - t354;
+                let t358 = -0.16666666666666666 * t357;
+                t358
             } else {
-                let t364: f64 = if c10 {
+                let t359: f64 = if c10 {
                     0.0
                 } else {
-                    let t365: f64 = if c11 {
-                        let t366 = t125 * t326;
-                        let t367 = t124 * t335;
-                        let t368 = 2.0 * t367;
-                        let t369 = t366 + t368;
-                        let t370 = 0.16666666666666666 * t369;
-                        t370
+                    let t360: f64 = if c11 {
+                        let t361 = t123 * t321;
+                        let t362 = t122 * t330;
+                        let t363 = -2.0 * t362;
+                        let t364 = t363 - t361;
+                        let t365 = 0.16666666666666666 * t364;
+                        t365
                     } else {
-                        let t371 = -36.0 * t326;
-                        let t372 = t353 + t371;
-                        let t373 = 0.041666666666666664 * t372;
-                        t373
+                        let t366 = 36.0 * t321;
+                        let t367 = t348 + t366;
+                        let t368 = 0.041666666666666664 * t367;
+                        t368
                     };
-                    t365
+                    t360
                 };
-                t364
+                t359
             };
-            t358
+            t353
         };
-        let t374 = t298 + t352;
-        let t375 = t163 * t374;
-        let t376: f64 = if c12 {
+        let t369 = t293 + t347;
+        let t370 = t161 * t369;
+        let t371: f64 = if c12 {
             0.0
         } else {
-            let t377 = t164 * t375;
-            let t378 = t164 * t374;
-            let t379 = t163 * t375;
-            let t380 = 2.0 * t379;
-            let t381 = t378 + t380;
-            let t382 = -2.0 * t381;
-            let t383: f64 = if c13 {
-                let t384 = -2.0 * t377;
-                let t385 = t384 + t382;
-                let t386 = -4.5 * t375;
-                let t387 = t385 + t386;
-                t387
+            let t372 = t162 * t370;
+            let t373 = t162 * t369;
+            let t374 = t161 * t370;
+            let t375 = 2.0 * t374;
+            let t376 = t373 + t375;
+            let t377: f64 = if c13 {
+                let t378 = t372 + t376;
+                let t379 = -2.0 * t378;
+                let t380 = -4.5 * t370;
+                let t381 = t379 + t380;
+                t381
             } else {
-                let t388: f64 = if c14 {
-                    t374
+                let t382: f64 = if c14 {
+                    t369
                 } else {
-                    let t389: f64 = if c15 {
-                        let t390 = 2.0 * t377;
-                        let t391 = 4.5 * t375;
-                        let t392 = t390 + t382;
-                        let t393 = t391 + t392;
-                        t393
+                    let t383: f64 = if c15 {
+                        let t384 = 2.0 * t372;
+                        let t385 = -2.0 * t376;
+                        let t386 = 4.5 * t370;
+                        let t387 = t384 + t385;
+                        let t388 = t386 + t387;
+                        t388
                     } else {
                         0.0
                     };
-                    t389
+                    t383
                 };
-                t388
+                t382
             };
-            t383
+            t377
         };
-        let t394 = -t376;
-        let t395: f64 = if c16 {
+        let t389: f64 = if c16 {
             0.0
         } else {
-            let t396 = t184 * t184;
-            let t397 = t187 * t187;
-            let t398 = t298 + t326;
-            let t399 = t396 * t398;
-            let t400 = t184 * t336;
-            let t401 = t126 * t399;
-            let t402 = t400 - t401;
-            let t403 = t397 * t402;
-            let t404 = -t403;
-            t404
+            let t390 = t181 * t181;
+            let t391 = t184 * t184;
+            let t392 = t293 - t321;
+            let t393 = t390 * t392;
+            let t394 = t181 * t331;
+            let t395 = t124 * t393;
+            let t396 = t394 - t395;
+            let t397 = t391 * t396;
+            let t398 = -t397;
+            t398
         };
-        let t405 = params.k * t395;
-        let t406 = t9 * t405;
-        let t407 = t322 + t406;
-        let t408 = t323 * t354;
-        let t409 = t191 * t407;
-        let t410 = t190 * t408;
-        let t411 = t409 - t410;
-        let t412 = t394 - t411;
-        let t413 = t22 * t326;
-        let t414 = t324 + t413;
-        let t415 = t194 * t408;
-        let t416 = t191 * t414;
-        let t417 = t416 - t415;
-        let t418 = t412 - t417;
-        let t419 = p_star[3][0] + t418;
-        let t420 = t3 * t198;
-        let t421 = t34 * t420;
-        let t422 = -2.0 * t421;
-        let t423 = t34 * t198;
-        let t424 = t3 * t420;
-        let t425 = 2.0 * t424;
-        let t426 = t423 + t425;
-        let t427 = -2.0 * t426;
-        let t428: f64 = if c4 {
+        let t399 = params.k * t389;
+        let t400 = t9 * t399;
+        let t401 = t317 + t400;
+        let t402 = t318 * t349;
+        let t403 = t188 * t401;
+        let t404 = t187 * t402;
+        let t405 = t403 - t404;
+        let t406 = t371 + t405;
+        let t407 = t22 * t321;
+        let t408 = t319 - t407;
+        let t409 = t191 * t402;
+        let t410 = t188 * t408;
+        let t411 = t410 - t409;
+        let t412 = t406 + t411;
+        let t413 = p_star[3][0] - t412;
+        let t414 = t3 * t195;
+        let t415 = t34 * t414;
+        let t416 = t34 * t195;
+        let t417 = t3 * t414;
+        let t418 = 2.0 * t417;
+        let t419 = t416 + t418;
+        let t420 = -2.0 * t419;
+        let t421: f64 = if c4 {
             0.0
         } else {
-            let t429: f64 = if c5 {
-                let t430 = t422 + t427;
-                let t431 = -4.5 * t420;
-                let t432 = t430 + t431;
-                t432
+            let t422: f64 = if c5 {
+                let t423 = t415 + t419;
+                let t424 = -2.0 * t423;
+                let t425 = -4.5 * t414;
+                let t426 = t424 + t425;
+                t426
             } else {
-                let t433: f64 = if c6 {
-                    t198
+                let t427: f64 = if c6 {
+                    t195
                 } else {
-                    let t434: f64 = if c7 {
-                        let t435 = 2.0 * t421;
-                        let t436 = 4.5 * t420;
-                        let t437 = t435 + t427;
-                        let t438 = t436 + t437;
-                        t438
+                    let t428: f64 = if c7 {
+                        let t429 = 2.0 * t415;
+                        let t430 = 4.5 * t414;
+                        let t431 = t429 + t420;
+                        let t432 = t430 + t431;
+                        t432
                     } else {
                         0.0
                     };
-                    t434
+                    t428
                 };
-                t433
+                t427
             };
-            t429
+            t422
         };
-        let t439: f64 = if c4 {
+        let t433: f64 = if c4 {
             0.0
         } else {
-            let t440 = -12.0 * t420;
-            let t441: f64 = if c5 {
-                let t442 = t427 + t440;
-                let t443 = -4.5 * t198;
-                let t444 = t442 + t443;
-                t444
+            let t434 = -12.0 * t414;
+            let t435: f64 = if c5 {
+                let t436 = t420 + t434;
+                let t437 = -4.5 * t195;
+                let t438 = t436 + t437;
+                t438
             } else {
-                let t445: f64 = if c6 {
+                let t439: f64 = if c6 {
                     0.0
                 } else {
-                    let t446: f64 = if c7 {
-                        let t447 = 2.0 * t426;
-                        let t448 = 4.5 * t198;
-                        let t449 = t447 + t440;
-                        let t450 = t448 + t449;
-                        t450
+                    let t440: f64 = if c7 {
+                        let t441 = 2.0 * t419;
+                        let t442 = 4.5 * t195;
+                        let t443 = t441 + t434;
+                        let t444 = t442 + t443;
+                        t444
                     } else {
                         0.0
                     };
-                    t446
+                    t440
                 };
-                t445
+                t439
             };
-            t441
+            t435
         };
-        let t451 = t270 * t428;
-        let t452 = t272 * t272;
-        let t453 = t198 * t439;
-        let t454 = t1 * t282;
-        let t455 = t454 - params.g;
-        let t456 = t455 - p_star[2][1];
-        let t457 = t198 * t456;
-        let t458 = t199 * t456;
-        let t459 = t198 * t457;
-        let t460 = 2.0 * t459;
-        let t461 = t458 + t460;
-        let t462 = 4.0 * t461;
-        let t463 = 28.0 * t456;
-        let t464 = t203 * t456;
-        let t465 = t205 * t456;
-        let t466: f64 = if c17 {
-            let t467 = 36.0 * t457;
-            let t468 = t462 + t467;
-            let t469 = t468 + t463;
-            let t470 = 0.041666666666666664 * t469;
-            t470
+        let t445 = t266 * t421;
+        let t446 = t268 * t268;
+        let t447 = t195 * t433;
+        let t448 = t1 * t278;
+        let t449 = t448 - params.g;
+        let t450 = t449 - p_star[2][1];
+        let t451 = t195 * t450;
+        let t452 = t196 * t450;
+        let t453 = t195 * t451;
+        let t454 = 2.0 * t453;
+        let t455 = t452 + t454;
+        let t456 = 4.0 * t455;
+        let t457 = 28.0 * t450;
+        let t458 = t200 * t450;
+        let t459 = t202 * t450;
+        let t460: f64 = if c17 {
+            let t461 = 36.0 * t451;
+            let t462 = t456 + t461;
+            let t463 = t462 + t457;
+            let t464 = 0.041666666666666664 * t463;
+            t464
         } else {
-            let t471: f64 = if c18 {
-                let t472 = t204 * t464;
-                let t473 = -0.16666666666666666 * t472;
-                t473
+            let t465: f64 = if c18 {
+                let t466 = t201 * t458;
+                let t467 = -0.16666666666666666 * t466;
+                t467
             } else {
-                let t474: f64 = if c19 {
+                let t468: f64 = if c19 {
                     0.0
                 } else {
-                    let t475: f64 = if c20 {
-                        let t476 = t206 * t465;
-                        let t477 = 0.16666666666666666 * t476;
-                        t477
+                    let t469: f64 = if c20 {
+                        let t470 = t203 * t459;
+                        let t471 = 0.16666666666666666 * t470;
+                        t471
                     } else {
-                        let t478 = -36.0 * t457;
-                        let t479 = t462 + t478;
-                        let t480 = t463 + t479;
-                        let t481 = 0.041666666666666664 * t480;
-                        t481
+                        let t472 = -36.0 * t451;
+                        let t473 = t456 + t472;
+                        let t474 = t457 + t473;
+                        let t475 = 0.041666666666666664 * t474;
+                        t475
                     };
-                    t475
+                    t469
                 };
-                t474
+                t468
             };
-            t471
+            t465
         };
-        let t482 = t456 + t466;
-        let t483 = 24.0 * t457;
-        let t484: f64 = if c17 {
-            let t485 = 36.0 * t456;
-            let t486 = t483 + t485;
-            let t487 = 0.041666666666666664 * t486;
-            t487
+        let t476 = t450 + t460;
+        let t477 = 24.0 * t451;
+        let t478: f64 = if c17 {
+            let t479 = 36.0 * t450;
+            let t480 = t477 + t479;
+            let t481 = 0.041666666666666664 * t480;
+            t481
         } else {
-            let t488: f64 = if c18 {
-                let t489 = t204 * t456;
-                let t490 = t203 * t464;
-                let t491 = 2.0 * t490;
-                let t492 = t489 + t491;
-                let t493 = -0.16666666666666666 * t492;
-                t493
+            let t482: f64 = if c18 {
+                let t483 = t201 * t450;
+                let t484 = t200 * t458;
+                let t485 = 2.0 * t484;
+                let t486 = t483 + t485;
+                let t487 = -0.16666666666666666 * t486;
+                t487
             } else {
-                let t494: f64 = if c19 {
+                let t488: f64 = if c19 {
                     0.0
                 } else {
-                    let t495: f64 = if c20 {
-                        let t496 = t206 * t456;
-                        let t497 = t205 * t465;
-                        let t498 = 2.0 * t497;
-                        let t499 = t496 + t498;
-                        let t500 = 0.16666666666666666 * t499;
-                        t500
+                    let t489: f64 = if c20 {
+                        let t490 = t203 * t450;
+                        let t491 = t202 * t459;
+                        let t492 = 2.0 * t491;
+                        let t493 = t490 + t492;
+                        let t494 = 0.16666666666666666 * t493;
+                        t494
                     } else {
-                        let t501 = -36.0 * t456;
-                        let t502 = t483 + t501;
-                        let t503 = 0.041666666666666664 * t502;
-                        t503
+                        let t495 = -36.0 * t450;
+                        let t496 = t477 + t495;
+                        let t497 = 0.041666666666666664 * t496;
+                        t497
                     };
-                    t495
+                    t489
                 };
-                t494
+                t488
             };
-            t488
+            t482
         };
-        let t504 = t428 + t482;
-        let t505 = t244 * t504;
-        let t506: f64 = if c21 {
+        let t498 = t421 + t476;
+        let t499 = t241 * t498;
+        let t500: f64 = if c21 {
             0.0
         } else {
-            let t507 = t245 * t505;
-            let t508 = t245 * t504;
-            let t509 = t244 * t505;
-            let t510 = 2.0 * t509;
-            let t511 = t508 + t510;
-            let t512 = -2.0 * t511;
-            let t513: f64 = if c22 {
-                let t514 = -2.0 * t507;
-                let t515 = t514 + t512;
-                let t516 = -4.5 * t505;
-                let t517 = t515 + t516;
-                t517
+            let t501 = t242 * t499;
+            let t502 = t242 * t498;
+            let t503 = t241 * t499;
+            let t504 = 2.0 * t503;
+            let t505 = t502 + t504;
+            let t506: f64 = if c22 {
+                let t507 = t501 + t505;
+                let t508 = -2.0 * t507;
+                let t509 = -4.5 * t499;
+                let t510 = t508 + t509;
+                t510
             } else {
-                let t518: f64 = if c23 {
-                    t504
+                let t511: f64 = if c23 {
+                    t498
                 } else {
-                    let t519: f64 = if c24 {
-                        let t520 = 2.0 * t507;
-                        let t521 = 4.5 * t505;
-                        let t522 = t520 + t512;
-                        let t523 = t521 + t522;
-                        t523
+                    let t512: f64 = if c24 {
+                        let t513 = 2.0 * t501;
+                        let t514 = -2.0 * t505;
+                        let t515 = 4.5 * t499;
+                        let t516 = t513 + t514;
+                        let t517 = t515 + t516;
+                        t517
                     } else {
                         0.0
                     };
-                    t519
+                    t512
                 };
-                t518
+                t511
             };
-            t513
+            t506
         };
-        let t524 = -t506;
-        let t525: f64 = if c25 {
+        let t518: f64 = if c25 {
             0.0
         } else {
-            let t526 = t265 * t265;
-            let t527 = t268 * t268;
-            let t528 = t428 + t456;
-            let t529 = t526 * t528;
-            let t530 = t265 * t466;
-            let t531 = t207 * t529;
-            let t532 = t530 - t531;
-            let t533 = t527 * t532;
-            let t534 = -t533;
-            t534
+            let t519 = t261 * t261;
+            let t520 = t264 * t264;
+            let t521 = t421 + t450;
+            let t522 = t519 * t521;
+            let t523 = t261 * t460;
+            let t524 = t204 * t522;
+            let t525 = t523 - t524;
+            let t526 = t520 * t525;
+            let t527 = -t526;
+            t527
         };
-        let t535 = params.k * t525;
-        let t536 = t39 * t535;
-        let t537 = t451 + t536;
-        let t538 = t452 * t484;
-        let t539 = t272 * t537;
-        let t540 = t271 * t538;
-        let t541 = t539 - t540;
-        let t542 = t524 - t541;
-        let t543 = t52 * t456;
-        let t544 = t453 + t543;
-        let t545 = t275 * t538;
-        let t546 = t272 * t544;
-        let t547 = t546 - t545;
-        let t548 = t542 - t547;
-        let t549 = p_star[3][1] + t548;
-        let t550 = t287 * t287;
-        let t551 = t197 * t419;
-        let t552 = 2.0 * t551;
-        let t553 = t279 * t549;
-        let t554 = 2.0 * t553;
-        let t555 = t552 + t554;
-        let t556 = t287 * t555;
-        let t557 = t550 * t556;
-        let t558 = t287 * t419;
-        let t559 = t197 * t557;
-        let t560 = -0.5 * t559;
-        let t561 = t558 + t560;
-        let t562 = t287 * t549;
-        let t563 = t279 * t557;
-        let t564 = -0.5 * t563;
-        let t565 = t562 + t564;
-        let t566 = t1 * t288;
-        let t567 = -t566;
-        let t568 = t0 * t289;
-        let t569 = t567 - t568;
-        let t570 = params.k_r * t569;
-        let t571 = t288 * t565;
-        let t572 = t289 * t561;
-        let t573 = t572 - t571;
-        let t574 = t570 - t573;
-        let t575 = t286 / params.w;
-        let t576 = t162 * t163;
-        let t577 = t243 * t244;
-        let t578 = t1 * t576;
-        let t579 = -t578;
-        let t580 = t0 * t577;
-        let t581 = t579 - t580;
-        let t582 = t575 * t581;
-        let t583 = t574 - t582;
-        let t584 = 0.5 * t164;
-        let t585 = t86 + t584;
-        let t586 = 0.5 * t245;
-        let t587 = t109 + t586;
-        let t588 = t585 + t587;
-        let t589 = t0 * t288;
-        let t590 = t1 * t289;
-        let t591 = t590 - t589;
-        let t592 = 1.0 - t591;
-        let t593 = params.w * t592;
-        let t594 = t588 + t593;
-        let t595: f64 = if c0 {
-            let t596 = -t117;
-            t596
+        let t528 = params.k * t518;
+        let t529 = t39 * t528;
+        let t530 = t445 + t529;
+        let t531 = t446 * t478;
+        let t532 = t268 * t530;
+        let t533 = t267 * t531;
+        let t534 = t532 - t533;
+        let t535 = t500 + t534;
+        let t536 = t52 * t450;
+        let t537 = t447 + t536;
+        let t538 = t271 * t531;
+        let t539 = t268 * t537;
+        let t540 = t539 - t538;
+        let t541 = t535 + t540;
+        let t542 = p_star[3][1] - t541;
+        let t543 = t283 * t283;
+        let t544 = t194 * t413;
+        let t545 = t275 * t542;
+        let t546 = t544 + t545;
+        let t547 = t283 * t546;
+        let t548 = t543 * t547;
+        let t549 = t283 * t413;
+        let t550 = t194 * t548;
+        let t551 = t549 - t550;
+        let t552 = t283 * t542;
+        let t553 = t275 * t548;
+        let t554 = t552 - t553;
+        let t555 = t1 * t284;
+        let t556 = t0 * t285;
+        let t557 = t555 + t556;
+        let t558 = params.k_r * t557;
+        let t559 = t284 * t554;
+        let t560 = t285 * t551;
+        let t561 = t560 - t559;
+        let t562 = t558 + t561;
+        let t563 = t282 / params.w;
+        let t564 = t160 * t161;
+        let t565 = t240 * t241;
+        let t566 = t1 * t564;
+        let t567 = t0 * t565;
+        let t568 = t566 + t567;
+        let t569 = t563 * t568;
+        let t570 = t569 - t562;
+        let t571 = 0.5 * t162;
+        let t572 = t86 + t571;
+        let t573 = 0.5 * t242;
+        let t574 = t109 + t573;
+        let t575 = t572 + t574;
+        let t576 = t0 * t284;
+        let t577 = t1 * t285;
+        let t578 = t577 - t576;
+        let t579 = 1.0 - t578;
+        let t580 = params.w * t579;
+        let t581 = t575 + t580;
+        let t582: f64 = if c0 {
+            let t583 = -t115;
+            t583
         } else {
-            let t597 = t5 * t117;
-            let t598 = t2 * t291;
-            let t599 = 4.0 * t598;
-            let t600 = t597 + t599;
-            let t601: f64 = if c1 {
-                let t602 = -0.1 * t600;
-                let t603 = t292 + t602;
-                let t604 = -0.75 * t296;
-                let t605 = t603 + t604;
-                let t606 = -0.15625 * t117;
-                let t607 = t605 + t606;
-                t607
+            let t584 = -2.0 * t287;
+            let t585 = t5 * t115;
+            let t586 = t2 * t287;
+            let t587 = 4.0 * t586;
+            let t588 = t585 + t587;
+            let t589: f64 = if c1 {
+                let t590 = -0.1 * t588;
+                let t591 = t584 + t590;
+                let t592 = -0.75 * t291;
+                let t593 = t591 + t592;
+                let t594 = -0.15625 * t115;
+                let t595 = t593 + t594;
+                t595
             } else {
-                let t608: f64 = if c2 {
-                    t290
+                let t596: f64 = if c2 {
+                    t286
                 } else {
-                    let t609: f64 = if c3 {
-                        let t610 = 0.75 * t296;
-                        let t611 = 0.15625 * t117;
-                        let t612 = 0.1 * t600;
-                        let t613 = t292 + t612;
-                        let t614 = t610 + t613;
-                        let t615 = t611 + t614;
-                        t615
+                    let t597: f64 = if c3 {
+                        let t598 = 0.75 * t291;
+                        let t599 = 0.15625 * t115;
+                        let t600 = 0.1 * t588;
+                        let t601 = t584 + t600;
+                        let t602 = t598 + t601;
+                        let t603 = t599 + t602;
+                        t603
                     } else {
-                        t117
+                        t115
                     };
-                    t609
+                    t597
                 };
-                t608
+                t596
             };
-            t601
+            t589
         };
-        let t616 = params.k * t595;
-        let t617: f64 = if c4 {
-            let t618 = -t198;
-            t618
+        let t604 = params.k * t582;
+        let t605: f64 = if c4 {
+            let t606 = -t195;
+            t606
         } else {
-            let t619 = t35 * t198;
-            let t620 = t3 * t421;
-            let t621 = 4.0 * t620;
-            let t622 = t619 + t621;
-            let t623: f64 = if c5 {
-                let t624 = -0.1 * t622;
-                let t625 = t422 + t624;
-                let t626 = -0.75 * t426;
-                let t627 = t625 + t626;
-                let t628 = -0.15625 * t198;
-                let t629 = t627 + t628;
-                t629
+            let t607 = -2.0 * t415;
+            let t608 = t35 * t195;
+            let t609 = t3 * t415;
+            let t610 = 4.0 * t609;
+            let t611 = t608 + t610;
+            let t612: f64 = if c5 {
+                let t613 = -0.1 * t611;
+                let t614 = t607 + t613;
+                let t615 = -0.75 * t419;
+                let t616 = t614 + t615;
+                let t617 = -0.15625 * t195;
+                let t618 = t616 + t617;
+                t618
             } else {
-                let t630: f64 = if c6 {
-                    t420
+                let t619: f64 = if c6 {
+                    t414
                 } else {
-                    let t631: f64 = if c7 {
-                        let t632 = 0.75 * t426;
-                        let t633 = 0.15625 * t198;
-                        let t634 = 0.1 * t622;
-                        let t635 = t422 + t634;
-                        let t636 = t632 + t635;
-                        let t637 = t633 + t636;
-                        t637
+                    let t620: f64 = if c7 {
+                        let t621 = 0.75 * t419;
+                        let t622 = 0.15625 * t195;
+                        let t623 = 0.1 * t611;
+                        let t624 = t607 + t623;
+                        let t625 = t621 + t624;
+                        let t626 = t622 + t625;
+                        t626
                     } else {
-                        t198
+                        t195
                     };
-                    t631
+                    t620
                 };
-                t630
+                t619
             };
-            t623
+            t612
         };
-        let t638 = params.k * t617;
-        let t639 = t1 * t583;
-        let t640 = t0 * t583;
-        let t641 = t375 + t616;
-        let t642 = t505 + t638;
-        let t643 = t641 + t642;
-        let t644 = t288 * t639;
-        let t645 = t0 * t561;
-        let t646 = t644 + t645;
-        let t647 = t289 * t640;
-        let t648 = t1 * t565;
-        let t649 = t648 - t647;
-        let t650 = t649 - t646;
-        let t651 = params.w * t650;
-        let t652 = t643 - t651;
-        let t653 = t165 * t576;
-        let t654 = t112 - t653;
-        let t655 = t246 * t577;
-        let t656 = t115 - t655;
-        let t657 = t654 + t656;
-        let t658 = t116 * t569;
-        let t659 = t569 * t658;
-        let t660 = t657 - t659;
+        let t627 = params.k * t605;
+        let t628 = t1 * t570;
+        let t629 = t0 * t570;
+        let t630 = t370 + t604;
+        let t631 = t499 + t627;
+        let t632 = t630 + t631;
+        let t633 = t284 * t628;
+        let t634 = t0 * t551;
+        let t635 = t633 + t634;
+        let t636 = t285 * t629;
+        let t637 = t1 * t554;
+        let t638 = t637 - t636;
+        let t639 = t638 - t635;
+        let t640 = params.w * t639;
+        let t641 = t632 - t640;
+        let t642 = t163 * t564;
+        let t643 = t111 + t642;
+        let t644 = t243 * t565;
+        let t645 = t113 + t644;
+        let t646 = t643 + t645;
+        let t647 = t114 * t557;
+        let t648 = t557 * t647;
+        let t649 = t646 + t648;
+        let t650 = -t649;
         Outputs {
-            force: [t197, t279],
-            thrust: t282,
-            r_star: [t288, t289],
-            force_dot: [t419, t549],
-            r_star_dot: [t561, t565],
-            omega: t583,
-            lyapunov: t594,
-            lyapunov_dot: t652,
-            lyapunov_dot_formula: t660,
+            force: [t194, t275],
+            thrust: t278,
+            r_star: [t284, t285],
+            force_dot: [t413, t542],
+            r_star_dot: [t551, t554],
+            omega: t570,
+            lyapunov: t581,
+            lyapunov_dot: t641,
+            lyapunov_dot_formula: t650,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -1772,879 +1740,869 @@ pub mod bounded_thesis {
         let t109 = params.k * t87;
         let t110 = params.k * t9;
         let t111 = t9 * t110;
-        let t112 = -t111;
-        let t113 = params.k * t39;
-        let t114 = t39 * t113;
-        let t115 = -t114;
-        let t116 = params.k_r * params.w;
-        let t117 = state.v[0] - p_star[1][0];
-        let c8: bool = t117 < -2.0;
-        let t118 = t117 * t117;
-        let t119 = t117 * t118;
-        let t120 = 4.0 * t119;
-        let t121 = 28.0 * t117;
-        let c9: bool = t117 < -1.0;
-        let t122 = 1.0 + t117;
+        let t112 = params.k * t39;
+        let t113 = t39 * t112;
+        let t114 = params.k_r * params.w;
+        let t115 = state.v[0] - p_star[1][0];
+        let c8: bool = t115 < -2.0;
+        let t116 = t115 * t115;
+        let t117 = t115 * t116;
+        let t118 = 4.0 * t117;
+        let t119 = 28.0 * t115;
+        let c9: bool = t115 < -1.0;
+        let t120 = 1.0 + t115;
+        let t121 = t120 * t120;
+        let c10: bool = t115 <= 1.0;
+        let c11: bool = t115 <= 2.0;
+        let t122 = -1.0 + t115;
         let t123 = t122 * t122;
-        let c10: bool = t117 <= 1.0;
-        let c11: bool = t117 <= 2.0;
-        let t124 = -1.0 + t117;
-        let t125 = t124 * t124;
-        let t126: f32 = if c8 {
-            let t127 = 18.0 * t118;
-            let t128 = t120 + t127;
-            let t129 = t128 + t121;
-            let t130 = 15.0 + t129;
-            let t131 = 0.041666668 * t130;
-            t131
+        let t124: f32 = if c8 {
+            let t125 = 18.0 * t116;
+            let t126 = t118 + t125;
+            let t127 = t126 + t119;
+            let t128 = 15.0 + t127;
+            let t129 = 0.041666668 * t128;
+            t129
         } else {
-            let t132: f32 = if c9 {
-                let t133 = t123 * t123;
-                let t134 = -0.041666668 * t133;
-                t134
+            let t130: f32 = if c9 {
+                let t131 = t121 * t121;
+                let t132 = -0.041666668 * t131;
+                t132
             } else {
-                let t135: f32 = if c10 {
+                let t133: f32 = if c10 {
                     0.0
                 } else {
-                    let t136: f32 = if c11 {
-                        let t137 = t125 * t125;
-                        let t138 = 0.041666668 * t137;
-                        t138
+                    let t134: f32 = if c11 {
+                        let t135 = t123 * t123;
+                        let t136 = 0.041666668 * t135;
+                        t136
                     } else {
-                        let t139 = -18.0 * t118;
-                        let t140 = t120 + t139;
-                        let t141 = t121 + t140;
-                        let t142 = -15.0 + t141;
-                        let t143 = 0.041666668 * t142;
-                        t143
+                        let t137 = -18.0 * t116;
+                        let t138 = t118 + t137;
+                        let t139 = t119 + t138;
+                        let t140 = -15.0 + t139;
+                        let t141 = 0.041666668 * t140;
+                        t141
                     };
-                    t136
+                    t134
                 };
-                t135
+                t133
             };
-            t132
+            t130
         };
-        let t144 = t117 + t126;
-        let t145 = 12.0 * t118;
-        let t146: f32 = if c8 {
-            let t147 = 36.0 * t117;
-            let t148 = t145 + t147;
-            let t149 = 28.0 + t148;
-            let t150 = 0.041666668 * t149;
-            t150
+        let t142 = t115 + t124;
+        let t143 = 12.0 * t116;
+        let t144: f32 = if c8 {
+            let t145 = 36.0 * t115;
+            let t146 = t143 + t145;
+            let t147 = 28.0 + t146;
+            let t148 = 0.041666668 * t147;
+            t148
         } else {
-            let t151: f32 = if c9 {
-                let t152 = t122 * t123;
-                let t153 = -0.16666667 * t152;
-                t153
+            let t149: f32 = if c9 {
+                let t150 = t120 * t121;
+                let t151 = -0.16666667 * t150;
+                t151
             } else {
-                let t154: f32 = if c10 {
+                let t152: f32 = if c10 {
                     0.0
                 } else {
-                    let t155: f32 = if c11 {
-                        let t156 = t124 * t125;
-                        let t157 = 0.16666667 * t156;
-                        t157
+                    let t153: f32 = if c11 {
+                        let t154 = t122 * t123;
+                        let t155 = 0.16666667 * t154;
+                        t155
                     } else {
-                        let t158 = -36.0 * t117;
-                        let t159 = t145 + t158;
-                        let t160 = 28.0 + t159;
-                        let t161 = 0.041666668 * t160;
-                        t161
+                        let t156 = -36.0 * t115;
+                        let t157 = t143 + t156;
+                        let t158 = 28.0 + t157;
+                        let t159 = 0.041666668 * t158;
+                        t159
                     };
-                    t155
+                    t153
                 };
-                t154
+                t152
             };
-            t151
+            t149
         };
-        let t162 = 1.0 + t146;
-        let t163 = t9 + t144;
-        let c12: bool = t163 < -1.5;
-        let c13: bool = t163 < -0.5;
-        let t164 = t163 * t163;
-        let c14: bool = t163 <= 0.5;
-        let c15: bool = t163 <= 1.5;
-        let t165: f32 = if c12 {
+        let t160 = 1.0 + t144;
+        let t161 = t9 + t142;
+        let c12: bool = t161 < -1.5;
+        let c13: bool = t161 < -0.5;
+        let t162 = t161 * t161;
+        let c14: bool = t161 <= 0.5;
+        let c15: bool = t161 <= 1.5;
+        let t163: f32 = if c12 {
             -1.0
         } else {
-            let t166 = t164 * t164;
-            let t167 = t163 * t164;
-            let t168 = -2.0 * t167;
-            let t169: f32 = if c13 {
-                let t170 = -0.5 * t166;
-                let t171 = t170 + t168;
-                let t172 = -2.25 * t164;
-                let t173 = t171 + t172;
-                let t174 = -0.15625 + t173;
-                t174
+            let t164 = t162 * t162;
+            let t165 = t161 * t162;
+            let t166 = -2.0 * t165;
+            let t167: f32 = if c13 {
+                let t168 = -0.5 * t164;
+                let t169 = t168 + t166;
+                let t170 = -2.25 * t162;
+                let t171 = t169 + t170;
+                let t172 = -0.15625 + t171;
+                t172
             } else {
-                let t175: f32 = if c14 {
-                    t163
+                let t173: f32 = if c14 {
+                    t161
                 } else {
-                    let t176: f32 = if c15 {
-                        let t177 = 2.25 * t164;
-                        let t178 = 0.5 * t166;
-                        let t179 = t168 + t178;
-                        let t180 = t177 + t179;
-                        let t181 = 0.15625 + t180;
-                        t181
+                    let t174: f32 = if c15 {
+                        let t175 = 2.25 * t162;
+                        let t176 = 0.5 * t164;
+                        let t177 = t166 + t176;
+                        let t178 = t175 + t177;
+                        let t179 = 0.15625 + t178;
+                        t179
                     } else {
                         1.0
                     };
-                    t176
+                    t174
                 };
-                t175
+                t173
             };
-            t169
+            t167
         };
-        let t182 = -t165;
-        let c16: bool = (t117 >= -1.0) && (c10);
-        let t183 = t9 + t117;
+        let c16: bool = (t115 >= -1.0) && (c10);
+        let t180 = t9 + t115;
+        let t181 = 1.0 / t180;
+        let t182 = t124 * t181;
+        let t183 = 1.0 + t182;
         let t184 = 1.0 / t183;
-        let t185 = t126 * t184;
-        let t186 = 1.0 + t185;
-        let t187 = 1.0 / t186;
-        let t188: f32 = if c16 { 1.0 } else { t187 };
-        let t189 = params.k * t188;
-        let t190 = t9 * t189;
-        let t191 = 1.0 / t162;
-        let t192 = t190 * t191;
-        let t193 = t182 - t192;
-        let t194 = t22 * t117;
-        let t195 = t191 * t194;
-        let t196 = t193 - t195;
-        let t197 = p_star[2][0] + t196;
-        let t198 = state.v[1] - p_star[1][1];
-        let c17: bool = t198 < -2.0;
-        let t199 = t198 * t198;
-        let t200 = t198 * t199;
-        let t201 = 4.0 * t200;
-        let t202 = 28.0 * t198;
-        let c18: bool = t198 < -1.0;
-        let t203 = 1.0 + t198;
-        let t204 = t203 * t203;
-        let c19: bool = t198 <= 1.0;
-        let c20: bool = t198 <= 2.0;
-        let t205 = -1.0 + t198;
-        let t206 = t205 * t205;
-        let t207: f32 = if c17 {
-            let t208 = 18.0 * t199;
-            let t209 = t201 + t208;
-            let t210 = t209 + t202;
-            let t211 = 15.0 + t210;
-            let t212 = 0.041666668 * t211;
-            t212
+        let t185: f32 = if c16 { 1.0 } else { t184 };
+        let t186 = params.k * t185;
+        let t187 = t9 * t186;
+        let t188 = 1.0 / t160;
+        let t189 = t187 * t188;
+        let t190 = t163 + t189;
+        let t191 = t22 * t115;
+        let t192 = t188 * t191;
+        let t193 = t190 + t192;
+        let t194 = p_star[2][0] - t193;
+        let t195 = state.v[1] - p_star[1][1];
+        let c17: bool = t195 < -2.0;
+        let t196 = t195 * t195;
+        let t197 = t195 * t196;
+        let t198 = 4.0 * t197;
+        let t199 = 28.0 * t195;
+        let c18: bool = t195 < -1.0;
+        let t200 = 1.0 + t195;
+        let t201 = t200 * t200;
+        let c19: bool = t195 <= 1.0;
+        let c20: bool = t195 <= 2.0;
+        let t202 = -1.0 + t195;
+        let t203 = t202 * t202;
+        let t204: f32 = if c17 {
+            let t205 = 18.0 * t196;
+            let t206 = t198 + t205;
+            let t207 = t206 + t199;
+            let t208 = 15.0 + t207;
+            let t209 = 0.041666668 * t208;
+            t209
         } else {
-            let t213: f32 = if c18 {
-                let t214 = t204 * t204;
-                let t215 = -0.041666668 * t214;
-                t215
+            let t210: f32 = if c18 {
+                let t211 = t201 * t201;
+                let t212 = -0.041666668 * t211;
+                t212
             } else {
-                let t216: f32 = if c19 {
+                let t213: f32 = if c19 {
                     0.0
                 } else {
-                    let t217: f32 = if c20 {
-                        let t218 = t206 * t206;
-                        let t219 = 0.041666668 * t218;
-                        t219
+                    let t214: f32 = if c20 {
+                        let t215 = t203 * t203;
+                        let t216 = 0.041666668 * t215;
+                        t216
                     } else {
-                        let t220 = -18.0 * t199;
-                        let t221 = t201 + t220;
-                        let t222 = t202 + t221;
-                        let t223 = -15.0 + t222;
-                        let t224 = 0.041666668 * t223;
-                        t224
+                        let t217 = -18.0 * t196;
+                        let t218 = t198 + t217;
+                        let t219 = t199 + t218;
+                        let t220 = -15.0 + t219;
+                        let t221 = 0.041666668 * t220;
+                        t221
                     };
-                    t217
+                    t214
                 };
-                t216
+                t213
             };
-            t213
+            t210
         };
-        let t225 = t198 + t207;
-        let t226 = 12.0 * t199;
-        let t227: f32 = if c17 {
-            let t228 = 36.0 * t198;
-            let t229 = t226 + t228;
-            let t230 = 28.0 + t229;
-            let t231 = 0.041666668 * t230;
-            t231
+        let t222 = t195 + t204;
+        let t223 = 12.0 * t196;
+        let t224: f32 = if c17 {
+            let t225 = 36.0 * t195;
+            let t226 = t223 + t225;
+            let t227 = 28.0 + t226;
+            let t228 = 0.041666668 * t227;
+            t228
         } else {
-            let t232: f32 = if c18 {
-                let t233 = t203 * t204;
-                let t234 = -0.16666667 * t233;
-                t234
+            let t229: f32 = if c18 {
+                let t230 = t200 * t201;
+                let t231 = -0.16666667 * t230;
+                t231
             } else {
-                let t235: f32 = if c19 {
+                let t232: f32 = if c19 {
                     0.0
                 } else {
-                    let t236: f32 = if c20 {
-                        let t237 = t205 * t206;
-                        let t238 = 0.16666667 * t237;
-                        t238
+                    let t233: f32 = if c20 {
+                        let t234 = t202 * t203;
+                        let t235 = 0.16666667 * t234;
+                        t235
                     } else {
-                        let t239 = -36.0 * t198;
-                        let t240 = t226 + t239;
-                        let t241 = 28.0 + t240;
-                        let t242 = 0.041666668 * t241;
-                        t242
+                        let t236 = -36.0 * t195;
+                        let t237 = t223 + t236;
+                        let t238 = 28.0 + t237;
+                        let t239 = 0.041666668 * t238;
+                        t239
                     };
-                    t236
+                    t233
                 };
-                t235
+                t232
             };
-            t232
+            t229
         };
-        let t243 = 1.0 + t227;
-        let t244 = t39 + t225;
-        let c21: bool = t244 < -1.5;
-        let c22: bool = t244 < -0.5;
-        let t245 = t244 * t244;
-        let c23: bool = t244 <= 0.5;
-        let c24: bool = t244 <= 1.5;
-        let t246: f32 = if c21 {
+        let t240 = 1.0 + t224;
+        let t241 = t39 + t222;
+        let c21: bool = t241 < -1.5;
+        let c22: bool = t241 < -0.5;
+        let t242 = t241 * t241;
+        let c23: bool = t241 <= 0.5;
+        let c24: bool = t241 <= 1.5;
+        let t243: f32 = if c21 {
             -1.0
         } else {
-            let t247 = t245 * t245;
-            let t248 = t244 * t245;
-            let t249 = -2.0 * t248;
-            let t250: f32 = if c22 {
-                let t251 = -0.5 * t247;
-                let t252 = t251 + t249;
-                let t253 = -2.25 * t245;
-                let t254 = t252 + t253;
-                let t255 = -0.15625 + t254;
-                t255
+            let t244 = t242 * t242;
+            let t245 = t241 * t242;
+            let t246 = -2.0 * t245;
+            let t247: f32 = if c22 {
+                let t248 = -0.5 * t244;
+                let t249 = t248 + t246;
+                let t250 = -2.25 * t242;
+                let t251 = t249 + t250;
+                let t252 = -0.15625 + t251;
+                t252
             } else {
-                let t256: f32 = if c23 {
-                    t244
+                let t253: f32 = if c23 {
+                    t241
                 } else {
-                    let t257: f32 = if c24 {
-                        let t258 = 2.25 * t245;
-                        let t259 = 0.5 * t247;
-                        let t260 = t249 + t259;
-                        let t261 = t258 + t260;
-                        let t262 = 0.15625 + t261;
-                        t262
+                    let t254: f32 = if c24 {
+                        let t255 = 2.25 * t242;
+                        let t256 = 0.5 * t244;
+                        let t257 = t246 + t256;
+                        let t258 = t255 + t257;
+                        let t259 = 0.15625 + t258;
+                        t259
                     } else {
                         1.0
                     };
-                    t257
+                    t254
                 };
-                t256
+                t253
             };
-            t250
+            t247
         };
-        let t263 = -t246;
-        let c25: bool = (t198 >= -1.0) && (c19);
-        let t264 = t39 + t198;
-        let t265 = 1.0 / t264;
-        let t266 = t207 * t265;
-        let t267 = 1.0 + t266;
-        let t268 = 1.0 / t267;
-        let t269: f32 = if c25 { 1.0 } else { t268 };
-        let t270 = params.k * t269;
-        let t271 = t39 * t270;
-        let t272 = 1.0 / t243;
-        let t273 = t271 * t272;
-        let t274 = t263 - t273;
-        let t275 = t52 * t198;
-        let t276 = t272 * t275;
-        let t277 = t274 - t276;
-        let t278 = params.g + t277;
-        let t279 = p_star[2][1] + t278;
-        let t280 = t0 * t197;
-        let t281 = t1 * t279;
-        let t282 = t281 - t280;
-        let t283 = t197 * t197;
-        let t284 = t279 * t279;
-        let t285 = t283 + t284;
-        let t286 = libm::sqrtf(t285);
-        let t287 = 1.0 / t286;
-        let t288 = t197 * t287;
-        let t289 = t279 * t287;
-        let t290 = t2 * t117;
-        let t291 = t4 * t290;
+        let c25: bool = (t195 >= -1.0) && (c19);
+        let t260 = t39 + t195;
+        let t261 = 1.0 / t260;
+        let t262 = t204 * t261;
+        let t263 = 1.0 + t262;
+        let t264 = 1.0 / t263;
+        let t265: f32 = if c25 { 1.0 } else { t264 };
+        let t266 = params.k * t265;
+        let t267 = t39 * t266;
+        let t268 = 1.0 / t240;
+        let t269 = t267 * t268;
+        let t270 = t243 + t269;
+        let t271 = t52 * t195;
+        let t272 = t268 * t271;
+        let t273 = t270 + t272;
+        let t274 = params.g - t273;
+        let t275 = p_star[2][1] + t274;
+        let t276 = t0 * t194;
+        let t277 = t1 * t275;
+        let t278 = t277 - t276;
+        let t279 = t194 * t194;
+        let t280 = t275 * t275;
+        let t281 = t279 + t280;
+        let t282 = libm::sqrtf(t281);
+        let t283 = 1.0 / t282;
+        let t284 = t194 * t283;
+        let t285 = t275 * t283;
+        let t286 = t2 * t115;
+        let t287 = t4 * t286;
+        let t288 = t4 * t115;
+        let t289 = t2 * t286;
+        let t290 = 2.0 * t289;
+        let t291 = t288 + t290;
         let t292 = -2.0 * t291;
-        let t293 = t4 * t117;
-        let t294 = t2 * t290;
-        let t295 = 2.0 * t294;
-        let t296 = t293 + t295;
-        let t297 = -2.0 * t296;
-        let t298: f32 = if c0 {
+        let t293: f32 = if c0 {
             0.0
         } else {
-            let t299: f32 = if c1 {
-                let t300 = t292 + t297;
-                let t301 = -4.5 * t290;
-                let t302 = t300 + t301;
-                t302
+            let t294: f32 = if c1 {
+                let t295 = t287 + t291;
+                let t296 = -2.0 * t295;
+                let t297 = -4.5 * t286;
+                let t298 = t296 + t297;
+                t298
             } else {
-                let t303: f32 = if c2 {
-                    t117
+                let t299: f32 = if c2 {
+                    t115
                 } else {
-                    let t304: f32 = if c3 {
-                        let t305 = 2.0 * t291;
-                        let t306 = 4.5 * t290;
-                        let t307 = t305 + t297;
-                        let t308 = t306 + t307;
-                        t308
+                    let t300: f32 = if c3 {
+                        let t301 = 2.0 * t287;
+                        let t302 = 4.5 * t286;
+                        let t303 = t301 + t292;
+                        let t304 = t302 + t303;
+                        t304
                     } else {
                         0.0
                     };
-                    t304
+                    t300
                 };
-                t303
+                t299
             };
-            t299
+            t294
         };
-        let t309: f32 = if c0 {
+        let t305: f32 = if c0 {
             0.0
         } else {
-            let t310 = -12.0 * t290;
-            let t311: f32 = if c1 {
-                let t312 = t297 + t310;
-                let t313 = -4.5 * t117;
-                let t314 = t312 + t313;
-                t314
+            let t306 = -12.0 * t286;
+            let t307: f32 = if c1 {
+                let t308 = t292 + t306;
+                let t309 = -4.5 * t115;
+                let t310 = t308 + t309;
+                t310
             } else {
-                let t315: f32 = if c2 {
+                let t311: f32 = if c2 {
                     0.0
                 } else {
-                    let t316: f32 = if c3 {
-                        let t317 = 2.0 * t296;
-                        let t318 = 4.5 * t117;
-                        let t319 = t317 + t310;
-                        let t320 = t318 + t319;
-                        t320
+                    let t312: f32 = if c3 {
+                        let t313 = 2.0 * t291;
+                        let t314 = 4.5 * t115;
+                        let t315 = t313 + t306;
+                        let t316 = t314 + t315;
+                        t316
                     } else {
                         0.0
                     };
-                    t316
+                    t312
                 };
-                t315
+                t311
             };
-            t311
+            t307
         };
-        let t321 = -p_star[2][0];
-        let t322 = t189 * t298;
-        let t323 = t191 * t191;
-        let t324 = t117 * t309;
-        let t325 = t0 * t282;
-        let t326 = t321 - t325;
-        let t327 = t117 * t326;
-        let t328 = t118 * t326;
-        let t329 = t117 * t327;
-        let t330 = 2.0 * t329;
-        let t331 = t328 + t330;
-        let t332 = 4.0 * t331;
-        let t333 = 28.0 * t326;
-        let t334 = t122 * t326;
-        let t335 = t124 * t326;
-        let t336: f32 = if c8 {
-            let t337 = 36.0 * t327;
-            let t338 = t332 + t337;
-            let t339 = t338 + t333;
-            let t340 = 0.041666668 * t339;
-            t340
+        let t317 = t186 * t293;
+        let t318 = t188 * t188;
+        let t319 = t115 * t305;
+        let t320 = t0 * t278;
+        let t321 = p_star[2][0] + t320;
+        let t322 = t115 * t321;
+        let t323 = t116 * t321;
+        let t324 = t115 * t322;
+        let t325 = -2.0 * t324;
+        let t326 = t325 - t323;
+        let t327 = 4.0 * t326;
+        let t328 = -28.0 * t321;
+        let t329 = t120 * t321;
+        let t330 = t122 * t321;
+        let t331: f32 = if c8 {
+            let t332 = -36.0 * t322;
+            let t333 = t327 + t332;
+            let t334 = t333 + t328;
+            let t335 = 0.041666668 * t334;
+            t335
         } else {
-            let t341: f32 = if c9 {
-                let t342 = t123 * t334;
-                let t343 = -0.16666667 * t342;
-                t343
+            let t336: f32 = if c9 {
+                let t337 = t121 * t329;
+                let t338 = 0.16666667 * t337;
+                t338
             } else {
-                let t344: f32 = if c10 {
+                let t339: f32 = if c10 {
                     0.0
                 } else {
-                    let t345: f32 = if c11 {
-                        let t346 = t125 * t335;
-                        let t347 = 0.16666667 * t346;
-                        t347
+                    let t340: f32 = if c11 {
+                        let t341 = t123 * t330;
+                        let t342 = -0.16666667 * t341;
+                        t342
                     } else {
-                        let t348 = -36.0 * t327;
-                        let t349 = t332 + t348;
-                        let t350 = t333 + t349;
-                        let t351 = 0.041666668 * t350;
-                        t351
+                        let t343 = 36.0 * t322;
+                        let t344 = t327 + t343;
+                        let t345 = t328 + t344;
+                        let t346 = 0.041666668 * t345;
+                        t346
                     };
-                    t345
+                    t340
                 };
-                t344
+                t339
             };
-            t341
+            t336
         };
-        let t352 = t326 + t336;
-        let t353 = 24.0 * t327;
-        let t354: f32 = if c8 {
-            let t355 = 36.0 * t326;
-            let t356 = t353 + t355;
-            let t357 = 0.041666668 * t356;
-            t357
+        let t347 = t331 - t321;
+        let t348 = -24.0 * t322;
+        let t349: f32 = if c8 {
+            let t350 = -36.0 * t321;
+            let t351 = t348 + t350;
+            let t352 = 0.041666668 * t351;
+            t352
         } else {
-            let t358: f32 = if c9 {
-                let t359 = t123 * t326;
-                let t360 = t122 * t334;
-                let t361 = 2.0 * t360;
-                let t362 = t359 + t361;
-                let t363 = -0.16666667 * t362;
-                t363
+            let t353: f32 = if c9 {
+                let t354 = t121 * t321;
+                let t355 = t120 * t329;
+                let t356 = -2.0 * t355;
+                let t357 = t356 - t354;
+                let t358 = -0.16666667 * t357;
+                t358
             } else {
-                let t364: f32 = if c10 {
+                let t359: f32 = if c10 {
                     0.0
                 } else {
-                    let t365: f32 = if c11 {
-                        let t366 = t125 * t326;
-                        let t367 = t124 * t335;
-                        let t368 = 2.0 * t367;
-                        let t369 = t366 + t368;
-                        let t370 = 0.16666667 * t369;
-                        t370
+                    let t360: f32 = if c11 {
+                        let t361 = t123 * t321;
+                        let t362 = t122 * t330;
+                        let t363 = -2.0 * t362;
+                        let t364 = t363 - t361;
+                        let t365 = 0.16666667 * t364;
+                        t365
                     } else {
-                        let t371 = -36.0 * t326;
-                        let t372 = t353 + t371;
-                        let t373 = 0.041666668 * t372;
-                        t373
+                        let t366 = 36.0 * t321;
+                        let t367 = t348 + t366;
+                        let t368 = 0.041666668 * t367;
+                        t368
                     };
-                    t365
+                    t360
                 };
-                t364
+                t359
             };
-            t358
+            t353
         };
-        let t374 = t298 + t352;
-        let t375 = t163 * t374;
-        let t376: f32 = if c12 {
+        let t369 = t293 + t347;
+        let t370 = t161 * t369;
+        let t371: f32 = if c12 {
             0.0
         } else {
-            let t377 = t164 * t375;
-            let t378 = t164 * t374;
-            let t379 = t163 * t375;
-            let t380 = 2.0 * t379;
-            let t381 = t378 + t380;
-            let t382 = -2.0 * t381;
-            let t383: f32 = if c13 {
-                let t384 = -2.0 * t377;
-                let t385 = t384 + t382;
-                let t386 = -4.5 * t375;
-                let t387 = t385 + t386;
-                t387
+            let t372 = t162 * t370;
+            let t373 = t162 * t369;
+            let t374 = t161 * t370;
+            let t375 = 2.0 * t374;
+            let t376 = t373 + t375;
+            let t377: f32 = if c13 {
+                let t378 = t372 + t376;
+                let t379 = -2.0 * t378;
+                let t380 = -4.5 * t370;
+                let t381 = t379 + t380;
+                t381
             } else {
-                let t388: f32 = if c14 {
-                    t374
+                let t382: f32 = if c14 {
+                    t369
                 } else {
-                    let t389: f32 = if c15 {
-                        let t390 = 2.0 * t377;
-                        let t391 = 4.5 * t375;
-                        let t392 = t390 + t382;
-                        let t393 = t391 + t392;
-                        t393
+                    let t383: f32 = if c15 {
+                        let t384 = 2.0 * t372;
+                        let t385 = -2.0 * t376;
+                        let t386 = 4.5 * t370;
+                        let t387 = t384 + t385;
+                        let t388 = t386 + t387;
+                        t388
                     } else {
                         0.0
                     };
-                    t389
+                    t383
                 };
-                t388
+                t382
             };
-            t383
+            t377
         };
-        let t394 = -t376;
-        let t395: f32 = if c16 {
+        let t389: f32 = if c16 {
             0.0
         } else {
-            let t396 = t184 * t184;
-            let t397 = t187 * t187;
-            let t398 = t298 + t326;
-            let t399 = t396 * t398;
-            let t400 = t184 * t336;
-            let t401 = t126 * t399;
-            let t402 = t400 - t401;
-            let t403 = t397 * t402;
-            let t404 = -t403;
-            t404
+            let t390 = t181 * t181;
+            let t391 = t184 * t184;
+            let t392 = t293 - t321;
+            let t393 = t390 * t392;
+            let t394 = t181 * t331;
+            let t395 = t124 * t393;
+            let t396 = t394 - t395;
+            let t397 = t391 * t396;
+            let t398 = -t397;
+            t398
         };
-        let t405 = params.k * t395;
-        let t406 = t9 * t405;
-        let t407 = t322 + t406;
-        let t408 = t323 * t354;
-        let t409 = t191 * t407;
-        let t410 = t190 * t408;
-        let t411 = t409 - t410;
-        let t412 = t394 - t411;
-        let t413 = t22 * t326;
-        let t414 = t324 + t413;
-        let t415 = t194 * t408;
-        let t416 = t191 * t414;
-        let t417 = t416 - t415;
-        let t418 = t412 - t417;
-        let t419 = p_star[3][0] + t418;
-        let t420 = t3 * t198;
-        let t421 = t34 * t420;
-        let t422 = -2.0 * t421;
-        let t423 = t34 * t198;
-        let t424 = t3 * t420;
-        let t425 = 2.0 * t424;
-        let t426 = t423 + t425;
-        let t427 = -2.0 * t426;
-        let t428: f32 = if c4 {
+        let t399 = params.k * t389;
+        let t400 = t9 * t399;
+        let t401 = t317 + t400;
+        let t402 = t318 * t349;
+        let t403 = t188 * t401;
+        let t404 = t187 * t402;
+        let t405 = t403 - t404;
+        let t406 = t371 + t405;
+        let t407 = t22 * t321;
+        let t408 = t319 - t407;
+        let t409 = t191 * t402;
+        let t410 = t188 * t408;
+        let t411 = t410 - t409;
+        let t412 = t406 + t411;
+        let t413 = p_star[3][0] - t412;
+        let t414 = t3 * t195;
+        let t415 = t34 * t414;
+        let t416 = t34 * t195;
+        let t417 = t3 * t414;
+        let t418 = 2.0 * t417;
+        let t419 = t416 + t418;
+        let t420 = -2.0 * t419;
+        let t421: f32 = if c4 {
             0.0
         } else {
-            let t429: f32 = if c5 {
-                let t430 = t422 + t427;
-                let t431 = -4.5 * t420;
-                let t432 = t430 + t431;
-                t432
+            let t422: f32 = if c5 {
+                let t423 = t415 + t419;
+                let t424 = -2.0 * t423;
+                let t425 = -4.5 * t414;
+                let t426 = t424 + t425;
+                t426
             } else {
-                let t433: f32 = if c6 {
-                    t198
+                let t427: f32 = if c6 {
+                    t195
                 } else {
-                    let t434: f32 = if c7 {
-                        let t435 = 2.0 * t421;
-                        let t436 = 4.5 * t420;
-                        let t437 = t435 + t427;
-                        let t438 = t436 + t437;
-                        t438
+                    let t428: f32 = if c7 {
+                        let t429 = 2.0 * t415;
+                        let t430 = 4.5 * t414;
+                        let t431 = t429 + t420;
+                        let t432 = t430 + t431;
+                        t432
                     } else {
                         0.0
                     };
-                    t434
+                    t428
                 };
-                t433
+                t427
             };
-            t429
+            t422
         };
-        let t439: f32 = if c4 {
+        let t433: f32 = if c4 {
             0.0
         } else {
-            let t440 = -12.0 * t420;
-            let t441: f32 = if c5 {
-                let t442 = t427 + t440;
-                let t443 = -4.5 * t198;
-                let t444 = t442 + t443;
-                t444
+            let t434 = -12.0 * t414;
+            let t435: f32 = if c5 {
+                let t436 = t420 + t434;
+                let t437 = -4.5 * t195;
+                let t438 = t436 + t437;
+                t438
             } else {
-                let t445: f32 = if c6 {
+                let t439: f32 = if c6 {
                     0.0
                 } else {
-                    let t446: f32 = if c7 {
-                        let t447 = 2.0 * t426;
-                        let t448 = 4.5 * t198;
-                        let t449 = t447 + t440;
-                        let t450 = t448 + t449;
-                        t450
+                    let t440: f32 = if c7 {
+                        let t441 = 2.0 * t419;
+                        let t442 = 4.5 * t195;
+                        let t443 = t441 + t434;
+                        let t444 = t442 + t443;
+                        t444
                     } else {
                         0.0
                     };
-                    t446
+                    t440
                 };
-                t445
+                t439
             };
-            t441
+            t435
         };
-        let t451 = t270 * t428;
-        let t452 = t272 * t272;
-        let t453 = t198 * t439;
-        let t454 = t1 * t282;
-        let t455 = t454 - params.g;
-        let t456 = t455 - p_star[2][1];
-        let t457 = t198 * t456;
-        let t458 = t199 * t456;
-        let t459 = t198 * t457;
-        let t460 = 2.0 * t459;
-        let t461 = t458 + t460;
-        let t462 = 4.0 * t461;
-        let t463 = 28.0 * t456;
-        let t464 = t203 * t456;
-        let t465 = t205 * t456;
-        let t466: f32 = if c17 {
-            let t467 = 36.0 * t457;
-            let t468 = t462 + t467;
-            let t469 = t468 + t463;
-            let t470 = 0.041666668 * t469;
-            t470
+        let t445 = t266 * t421;
+        let t446 = t268 * t268;
+        let t447 = t195 * t433;
+        let t448 = t1 * t278;
+        let t449 = t448 - params.g;
+        let t450 = t449 - p_star[2][1];
+        let t451 = t195 * t450;
+        let t452 = t196 * t450;
+        let t453 = t195 * t451;
+        let t454 = 2.0 * t453;
+        let t455 = t452 + t454;
+        let t456 = 4.0 * t455;
+        let t457 = 28.0 * t450;
+        let t458 = t200 * t450;
+        let t459 = t202 * t450;
+        let t460: f32 = if c17 {
+            let t461 = 36.0 * t451;
+            let t462 = t456 + t461;
+            let t463 = t462 + t457;
+            let t464 = 0.041666668 * t463;
+            t464
         } else {
-            let t471: f32 = if c18 {
-                let t472 = t204 * t464;
-                let t473 = -0.16666667 * t472;
-                t473
+            let t465: f32 = if c18 {
+                let t466 = t201 * t458;
+                let t467 = -0.16666667 * t466;
+                t467
             } else {
-                let t474: f32 = if c19 {
+                let t468: f32 = if c19 {
                     0.0
                 } else {
-                    let t475: f32 = if c20 {
-                        let t476 = t206 * t465;
-                        let t477 = 0.16666667 * t476;
-                        t477
+                    let t469: f32 = if c20 {
+                        let t470 = t203 * t459;
+                        let t471 = 0.16666667 * t470;
+                        t471
                     } else {
-                        let t478 = -36.0 * t457;
-                        let t479 = t462 + t478;
-                        let t480 = t463 + t479;
-                        let t481 = 0.041666668 * t480;
-                        t481
+                        let t472 = -36.0 * t451;
+                        let t473 = t456 + t472;
+                        let t474 = t457 + t473;
+                        let t475 = 0.041666668 * t474;
+                        t475
                     };
-                    t475
+                    t469
                 };
-                t474
+                t468
             };
-            t471
+            t465
         };
-        let t482 = t456 + t466;
-        let t483 = 24.0 * t457;
-        let t484: f32 = if c17 {
-            let t485 = 36.0 * t456;
-            let t486 = t483 + t485;
-            let t487 = 0.041666668 * t486;
-            t487
+        let t476 = t450 + t460;
+        let t477 = 24.0 * t451;
+        let t478: f32 = if c17 {
+            let t479 = 36.0 * t450;
+            let t480 = t477 + t479;
+            let t481 = 0.041666668 * t480;
+            t481
         } else {
-            let t488: f32 = if c18 {
-                let t489 = t204 * t456;
-                let t490 = t203 * t464;
-                let t491 = 2.0 * t490;
-                let t492 = t489 + t491;
-                let t493 = -0.16666667 * t492;
-                t493
+            let t482: f32 = if c18 {
+                let t483 = t201 * t450;
+                let t484 = t200 * t458;
+                let t485 = 2.0 * t484;
+                let t486 = t483 + t485;
+                let t487 = -0.16666667 * t486;
+                t487
             } else {
-                let t494: f32 = if c19 {
+                let t488: f32 = if c19 {
                     0.0
                 } else {
-                    let t495: f32 = if c20 {
-                        let t496 = t206 * t456;
-                        let t497 = t205 * t465;
-                        let t498 = 2.0 * t497;
-                        let t499 = t496 + t498;
-                        let t500 = 0.16666667 * t499;
-                        t500
+                    let t489: f32 = if c20 {
+                        let t490 = t203 * t450;
+                        let t491 = t202 * t459;
+                        let t492 = 2.0 * t491;
+                        let t493 = t490 + t492;
+                        let t494 = 0.16666667 * t493;
+                        t494
                     } else {
-                        let t501 = -36.0 * t456;
-                        let t502 = t483 + t501;
-                        let t503 = 0.041666668 * t502;
-                        t503
+                        let t495 = -36.0 * t450;
+                        let t496 = t477 + t495;
+                        let t497 = 0.041666668 * t496;
+                        t497
                     };
-                    t495
+                    t489
                 };
-                t494
+                t488
             };
-            t488
+            t482
         };
-        let t504 = t428 + t482;
-        let t505 = t244 * t504;
-        let t506: f32 = if c21 {
+        let t498 = t421 + t476;
+        let t499 = t241 * t498;
+        let t500: f32 = if c21 {
             0.0
         } else {
-            let t507 = t245 * t505;
-            let t508 = t245 * t504;
-            let t509 = t244 * t505;
-            let t510 = 2.0 * t509;
-            let t511 = t508 + t510;
-            let t512 = -2.0 * t511;
-            let t513: f32 = if c22 {
-                let t514 = -2.0 * t507;
-                let t515 = t514 + t512;
-                let t516 = -4.5 * t505;
-                let t517 = t515 + t516;
-                t517
+            let t501 = t242 * t499;
+            let t502 = t242 * t498;
+            let t503 = t241 * t499;
+            let t504 = 2.0 * t503;
+            let t505 = t502 + t504;
+            let t506: f32 = if c22 {
+                let t507 = t501 + t505;
+                let t508 = -2.0 * t507;
+                let t509 = -4.5 * t499;
+                let t510 = t508 + t509;
+                t510
             } else {
-                let t518: f32 = if c23 {
-                    t504
+                let t511: f32 = if c23 {
+                    t498
                 } else {
-                    let t519: f32 = if c24 {
-                        let t520 = 2.0 * t507;
-                        let t521 = 4.5 * t505;
-                        let t522 = t520 + t512;
-                        let t523 = t521 + t522;
-                        t523
+                    let t512: f32 = if c24 {
+                        let t513 = 2.0 * t501;
+                        let t514 = -2.0 * t505;
+                        let t515 = 4.5 * t499;
+                        let t516 = t513 + t514;
+                        let t517 = t515 + t516;
+                        t517
                     } else {
                         0.0
                     };
-                    t519
+                    t512
                 };
-                t518
+                t511
             };
-            t513
+            t506
         };
-        let t524 = -t506;
-        let t525: f32 = if c25 {
+        let t518: f32 = if c25 {
             0.0
         } else {
-            let t526 = t265 * t265;
-            let t527 = t268 * t268;
-            let t528 = t428 + t456;
-            let t529 = t526 * t528;
-            let t530 = t265 * t466;
-            let t531 = t207 * t529;
-            let t532 = t530 - t531;
-            let t533 = t527 * t532;
-            let t534 = -t533;
-            t534
+            let t519 = t261 * t261;
+            let t520 = t264 * t264;
+            let t521 = t421 + t450;
+            let t522 = t519 * t521;
+            let t523 = t261 * t460;
+            let t524 = t204 * t522;
+            let t525 = t523 - t524;
+            let t526 = t520 * t525;
+            let t527 = -t526;
+            t527
         };
-        let t535 = params.k * t525;
-        let t536 = t39 * t535;
-        let t537 = t451 + t536;
-        let t538 = t452 * t484;
-        let t539 = t272 * t537;
-        let t540 = t271 * t538;
-        let t541 = t539 - t540;
-        let t542 = t524 - t541;
-        let t543 = t52 * t456;
-        let t544 = t453 + t543;
-        let t545 = t275 * t538;
-        let t546 = t272 * t544;
-        let t547 = t546 - t545;
-        let t548 = t542 - t547;
-        let t549 = p_star[3][1] + t548;
-        let t550 = t287 * t287;
-        let t551 = t197 * t419;
-        let t552 = 2.0 * t551;
-        let t553 = t279 * t549;
-        let t554 = 2.0 * t553;
-        let t555 = t552 + t554;
-        let t556 = t287 * t555;
-        let t557 = t550 * t556;
-        let t558 = t287 * t419;
-        let t559 = t197 * t557;
-        let t560 = -0.5 * t559;
-        let t561 = t558 + t560;
-        let t562 = t287 * t549;
-        let t563 = t279 * t557;
-        let t564 = -0.5 * t563;
-        let t565 = t562 + t564;
-        let t566 = t1 * t288;
-        let t567 = -t566;
-        let t568 = t0 * t289;
-        let t569 = t567 - t568;
-        let t570 = params.k_r * t569;
-        let t571 = t288 * t565;
-        let t572 = t289 * t561;
-        let t573 = t572 - t571;
-        let t574 = t570 - t573;
-        let t575 = t286 / params.w;
-        let t576 = t162 * t163;
-        let t577 = t243 * t244;
-        let t578 = t1 * t576;
-        let t579 = -t578;
-        let t580 = t0 * t577;
-        let t581 = t579 - t580;
-        let t582 = t575 * t581;
-        let t583 = t574 - t582;
-        let t584 = 0.5 * t164;
-        let t585 = t86 + t584;
-        let t586 = 0.5 * t245;
-        let t587 = t109 + t586;
-        let t588 = t585 + t587;
-        let t589 = t0 * t288;
-        let t590 = t1 * t289;
-        let t591 = t590 - t589;
-        let t592 = 1.0 - t591;
-        let t593 = params.w * t592;
-        let t594 = t588 + t593;
-        let t595: f32 = if c0 {
-            let t596 = -t117;
-            t596
+        let t528 = params.k * t518;
+        let t529 = t39 * t528;
+        let t530 = t445 + t529;
+        let t531 = t446 * t478;
+        let t532 = t268 * t530;
+        let t533 = t267 * t531;
+        let t534 = t532 - t533;
+        let t535 = t500 + t534;
+        let t536 = t52 * t450;
+        let t537 = t447 + t536;
+        let t538 = t271 * t531;
+        let t539 = t268 * t537;
+        let t540 = t539 - t538;
+        let t541 = t535 + t540;
+        let t542 = p_star[3][1] - t541;
+        let t543 = t283 * t283;
+        let t544 = t194 * t413;
+        let t545 = t275 * t542;
+        let t546 = t544 + t545;
+        let t547 = t283 * t546;
+        let t548 = t543 * t547;
+        let t549 = t283 * t413;
+        let t550 = t194 * t548;
+        let t551 = t549 - t550;
+        let t552 = t283 * t542;
+        let t553 = t275 * t548;
+        let t554 = t552 - t553;
+        let t555 = t1 * t284;
+        let t556 = t0 * t285;
+        let t557 = t555 + t556;
+        let t558 = params.k_r * t557;
+        let t559 = t284 * t554;
+        let t560 = t285 * t551;
+        let t561 = t560 - t559;
+        let t562 = t558 + t561;
+        let t563 = t282 / params.w;
+        let t564 = t160 * t161;
+        let t565 = t240 * t241;
+        let t566 = t1 * t564;
+        let t567 = t0 * t565;
+        let t568 = t566 + t567;
+        let t569 = t563 * t568;
+        let t570 = t569 - t562;
+        let t571 = 0.5 * t162;
+        let t572 = t86 + t571;
+        let t573 = 0.5 * t242;
+        let t574 = t109 + t573;
+        let t575 = t572 + t574;
+        let t576 = t0 * t284;
+        let t577 = t1 * t285;
+        let t578 = t577 - t576;
+        let t579 = 1.0 - t578;
+        let t580 = params.w * t579;
+        let t581 = t575 + t580;
+        let t582: f32 = if c0 {
+            let t583 = -t115;
+            t583
         } else {
-            let t597 = t5 * t117;
-            let t598 = t2 * t291;
-            let t599 = 4.0 * t598;
-            let t600 = t597 + t599;
-            let t601: f32 = if c1 {
-                let t602 = -0.1 * t600;
-                let t603 = t292 + t602;
-                let t604 = -0.75 * t296;
-                let t605 = t603 + t604;
-                let t606 = -0.15625 * t117;
-                let t607 = t605 + t606;
-                t607
+            let t584 = -2.0 * t287;
+            let t585 = t5 * t115;
+            let t586 = t2 * t287;
+            let t587 = 4.0 * t586;
+            let t588 = t585 + t587;
+            let t589: f32 = if c1 {
+                let t590 = -0.1 * t588;
+                let t591 = t584 + t590;
+                let t592 = -0.75 * t291;
+                let t593 = t591 + t592;
+                let t594 = -0.15625 * t115;
+                let t595 = t593 + t594;
+                t595
             } else {
-                let t608: f32 = if c2 {
-                    t290
+                let t596: f32 = if c2 {
+                    t286
                 } else {
-                    let t609: f32 = if c3 {
-                        let t610 = 0.75 * t296;
-                        let t611 = 0.15625 * t117;
-                        let t612 = 0.1 * t600;
-                        let t613 = t292 + t612;
-                        let t614 = t610 + t613;
-                        let t615 = t611 + t614;
-                        t615
+                    let t597: f32 = if c3 {
+                        let t598 = 0.75 * t291;
+                        let t599 = 0.15625 * t115;
+                        let t600 = 0.1 * t588;
+                        let t601 = t584 + t600;
+                        let t602 = t598 + t601;
+                        let t603 = t599 + t602;
+                        t603
                     } else {
-                        t117
+                        t115
                     };
-                    t609
+                    t597
                 };
-                t608
+                t596
             };
-            t601
+            t589
         };
-        let t616 = params.k * t595;
-        let t617: f32 = if c4 {
-            let t618 = -t198;
-            t618
+        let t604 = params.k * t582;
+        let t605: f32 = if c4 {
+            let t606 = -t195;
+            t606
         } else {
-            let t619 = t35 * t198;
-            let t620 = t3 * t421;
-            let t621 = 4.0 * t620;
-            let t622 = t619 + t621;
-            let t623: f32 = if c5 {
-                let t624 = -0.1 * t622;
-                let t625 = t422 + t624;
-                let t626 = -0.75 * t426;
-                let t627 = t625 + t626;
-                let t628 = -0.15625 * t198;
-                let t629 = t627 + t628;
-                t629
+            let t607 = -2.0 * t415;
+            let t608 = t35 * t195;
+            let t609 = t3 * t415;
+            let t610 = 4.0 * t609;
+            let t611 = t608 + t610;
+            let t612: f32 = if c5 {
+                let t613 = -0.1 * t611;
+                let t614 = t607 + t613;
+                let t615 = -0.75 * t419;
+                let t616 = t614 + t615;
+                let t617 = -0.15625 * t195;
+                let t618 = t616 + t617;
+                t618
             } else {
-                let t630: f32 = if c6 {
-                    t420
+                let t619: f32 = if c6 {
+                    t414
                 } else {
-                    let t631: f32 = if c7 {
-                        let t632 = 0.75 * t426;
-                        let t633 = 0.15625 * t198;
-                        let t634 = 0.1 * t622;
-                        let t635 = t422 + t634;
-                        let t636 = t632 + t635;
-                        let t637 = t633 + t636;
-                        t637
+                    let t620: f32 = if c7 {
+                        let t621 = 0.75 * t419;
+                        let t622 = 0.15625 * t195;
+                        let t623 = 0.1 * t611;
+                        let t624 = t607 + t623;
+                        let t625 = t621 + t624;
+                        let t626 = t622 + t625;
+                        t626
                     } else {
-                        t198
+                        t195
                     };
-                    t631
+                    t620
                 };
-                t630
+                t619
             };
-            t623
+            t612
         };
-        let t638 = params.k * t617;
-        let t639 = t1 * t583;
-        let t640 = t0 * t583;
-        let t641 = t375 + t616;
-        let t642 = t505 + t638;
-        let t643 = t641 + t642;
-        let t644 = t288 * t639;
-        let t645 = t0 * t561;
-        let t646 = t644 + t645;
-        let t647 = t289 * t640;
-        let t648 = t1 * t565;
-        let t649 = t648 - t647;
-        let t650 = t649 - t646;
-        let t651 = params.w * t650;
-        let t652 = t643 - t651;
-        let t653 = t165 * t576;
-        let t654 = t112 - t653;
-        let t655 = t246 * t577;
-        let t656 = t115 - t655;
-        let t657 = t654 + t656;
-        let t658 = t116 * t569;
-        let t659 = t569 * t658;
-        let t660 = t657 - t659;
+        let t627 = params.k * t605;
+        let t628 = t1 * t570;
+        let t629 = t0 * t570;
+        let t630 = t370 + t604;
+        let t631 = t499 + t627;
+        let t632 = t630 + t631;
+        let t633 = t284 * t628;
+        let t634 = t0 * t551;
+        let t635 = t633 + t634;
+        let t636 = t285 * t629;
+        let t637 = t1 * t554;
+        let t638 = t637 - t636;
+        let t639 = t638 - t635;
+        let t640 = params.w * t639;
+        let t641 = t632 - t640;
+        let t642 = t163 * t564;
+        let t643 = t111 + t642;
+        let t644 = t243 * t565;
+        let t645 = t113 + t644;
+        let t646 = t643 + t645;
+        let t647 = t114 * t557;
+        let t648 = t557 * t647;
+        let t649 = t646 + t648;
+        let t650 = -t649;
         Outputs {
-            force: [t197, t279],
-            thrust: t282,
-            r_star: [t288, t289],
-            force_dot: [t419, t549],
-            r_star_dot: [t561, t565],
-            omega: t583,
-            lyapunov: t594,
-            lyapunov_dot: t652,
-            lyapunov_dot_formula: t660,
+            force: [t194, t275],
+            thrust: t278,
+            r_star: [t284, t285],
+            force_dot: [t413, t542],
+            r_star_dot: [t551, t554],
+            omega: t570,
+            lyapunov: t581,
+            lyapunov_dot: t641,
+            lyapunov_dot_formula: t650,
         }
     }
 }
@@ -2660,7 +2618,7 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 455;
+    pub const OPERATIONS: usize = 441;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(
@@ -2696,589 +2654,575 @@ pub mod bounded_smooth {
         let t25 = params.k * t24;
         let t26 = params.k * t8;
         let t27 = t8 * t26;
-        let t28 = -t27;
-        let t29 = params.k * t17;
-        let t30 = t17 * t29;
-        let t31 = -t30;
-        let t32 = params.k_r * params.w;
-        let t33 = state.v[0] - p_star[1][0];
-        let c0: bool = t33 < -2.0;
-        let t34 = t33 * t33;
-        let t35 = t33 * t34;
-        let t36 = 4.0 * t35;
-        let t37 = 28.0 * t33;
-        let c1: bool = t33 < -1.0;
-        let t38 = 1.0 + t33;
+        let t28 = params.k * t17;
+        let t29 = t17 * t28;
+        let t30 = params.k_r * params.w;
+        let t31 = state.v[0] - p_star[1][0];
+        let c0: bool = t31 < -2.0;
+        let t32 = t31 * t31;
+        let t33 = t31 * t32;
+        let t34 = 4.0 * t33;
+        let t35 = 28.0 * t31;
+        let c1: bool = t31 < -1.0;
+        let t36 = 1.0 + t31;
+        let t37 = t36 * t36;
+        let c2: bool = t31 <= 1.0;
+        let c3: bool = t31 <= 2.0;
+        let t38 = -1.0 + t31;
         let t39 = t38 * t38;
-        let c2: bool = t33 <= 1.0;
-        let c3: bool = t33 <= 2.0;
-        let t40 = -1.0 + t33;
-        let t41 = t40 * t40;
-        let t42: f64 = if c0 {
-            let t43 = 18.0 * t34;
-            let t44 = t36 + t43;
-            let t45 = t44 + t37;
-            let t46 = 15.0 + t45;
-            let t47 = 0.041666666666666664 * t46;
-            t47
+        let t40: f64 = if c0 {
+            let t41 = 18.0 * t32;
+            let t42 = t34 + t41;
+            let t43 = t42 + t35;
+            let t44 = 15.0 + t43;
+            let t45 = 0.041666666666666664 * t44;
+            t45
         } else {
-            let t48: f64 = if c1 {
-                let t49 = t39 * t39;
-                let t50 = -0.041666666666666664 * t49;
-                t50
+            let t46: f64 = if c1 {
+                let t47 = t37 * t37;
+                let t48 = -0.041666666666666664 * t47;
+                t48
             } else {
-                let t51: f64 = if c2 {
+                let t49: f64 = if c2 {
                     0.0
                 } else {
-                    let t52: f64 = if c3 {
-                        let t53 = t41 * t41;
-                        let t54 = 0.041666666666666664 * t53;
-                        t54
+                    let t50: f64 = if c3 {
+                        let t51 = t39 * t39;
+                        let t52 = 0.041666666666666664 * t51;
+                        t52
                     } else {
-                        let t55 = -18.0 * t34;
-                        let t56 = t36 + t55;
-                        let t57 = t37 + t56;
-                        let t58 = -15.0 + t57;
-                        let t59 = 0.041666666666666664 * t58;
-                        t59
+                        let t53 = -18.0 * t32;
+                        let t54 = t34 + t53;
+                        let t55 = t35 + t54;
+                        let t56 = -15.0 + t55;
+                        let t57 = 0.041666666666666664 * t56;
+                        t57
                     };
-                    t52
+                    t50
                 };
-                t51
+                t49
             };
-            t48
+            t46
         };
-        let t60 = t33 + t42;
-        let t61 = 12.0 * t34;
-        let t62: f64 = if c0 {
-            let t63 = 36.0 * t33;
-            let t64 = t61 + t63;
-            let t65 = 28.0 + t64;
-            let t66 = 0.041666666666666664 * t65;
-            t66
+        let t58 = t31 + t40;
+        let t59 = 12.0 * t32;
+        let t60: f64 = if c0 {
+            let t61 = 36.0 * t31;
+            let t62 = t59 + t61;
+            let t63 = 28.0 + t62;
+            let t64 = 0.041666666666666664 * t63;
+            t64
         } else {
-            let t67: f64 = if c1 {
-                let t68 = t38 * t39;
-                let t69 = -0.16666666666666666 * t68;
-                t69
+            let t65: f64 = if c1 {
+                let t66 = t36 * t37;
+                let t67 = -0.16666666666666666 * t66;
+                t67
             } else {
-                let t70: f64 = if c2 {
+                let t68: f64 = if c2 {
                     0.0
                 } else {
-                    let t71: f64 = if c3 {
-                        let t72 = t40 * t41;
-                        let t73 = 0.16666666666666666 * t72;
-                        t73
+                    let t69: f64 = if c3 {
+                        let t70 = t38 * t39;
+                        let t71 = 0.16666666666666666 * t70;
+                        t71
                     } else {
-                        let t74 = -36.0 * t33;
-                        let t75 = t61 + t74;
-                        let t76 = 28.0 + t75;
-                        let t77 = 0.041666666666666664 * t76;
-                        t77
+                        let t72 = -36.0 * t31;
+                        let t73 = t59 + t72;
+                        let t74 = 28.0 + t73;
+                        let t75 = 0.041666666666666664 * t74;
+                        t75
                     };
-                    t71
+                    t69
                 };
-                t70
+                t68
             };
-            t67
+            t65
         };
-        let t78 = 1.0 + t62;
-        let t79 = t8 + t60;
-        let t80 = t79 * t79;
-        let t81 = 1.0 + t80;
-        let t82 = libm::sqrt(t81);
-        let t83 = 1.0 / t82;
-        let t84 = t79 * t83;
-        let t85 = -t84;
-        let c4: bool = (t33 >= -1.0) && (c2);
-        let t86 = t8 + t33;
+        let t76 = 1.0 + t60;
+        let t77 = t8 + t58;
+        let t78 = t77 * t77;
+        let t79 = 1.0 + t78;
+        let t80 = libm::sqrt(t79);
+        let t81 = 1.0 / t80;
+        let t82 = t77 * t81;
+        let c4: bool = (t31 >= -1.0) && (c2);
+        let t83 = t8 + t31;
+        let t84 = 1.0 / t83;
+        let t85 = t40 * t84;
+        let t86 = 1.0 + t85;
         let t87 = 1.0 / t86;
-        let t88 = t42 * t87;
-        let t89 = 1.0 + t88;
-        let t90 = 1.0 / t89;
-        let t91: f64 = if c4 { 1.0 } else { t90 };
-        let t92 = params.k * t91;
-        let t93 = t8 * t92;
-        let t94 = 1.0 / t78;
-        let t95 = t93 * t94;
-        let t96 = t85 - t95;
-        let t97 = t12 * t33;
-        let t98 = t94 * t97;
-        let t99 = t96 - t98;
-        let t100 = p_star[2][0] + t99;
-        let t101 = state.v[1] - p_star[1][1];
-        let c5: bool = t101 < -2.0;
-        let t102 = t101 * t101;
-        let t103 = t101 * t102;
-        let t104 = 4.0 * t103;
-        let t105 = 28.0 * t101;
-        let c6: bool = t101 < -1.0;
-        let t106 = 1.0 + t101;
-        let t107 = t106 * t106;
-        let c7: bool = t101 <= 1.0;
-        let c8: bool = t101 <= 2.0;
-        let t108 = -1.0 + t101;
-        let t109 = t108 * t108;
-        let t110: f64 = if c5 {
-            let t111 = 18.0 * t102;
-            let t112 = t104 + t111;
-            let t113 = t112 + t105;
-            let t114 = 15.0 + t113;
-            let t115 = 0.041666666666666664 * t114;
-            t115
+        let t88: f64 = if c4 { 1.0 } else { t87 };
+        let t89 = params.k * t88;
+        let t90 = t8 * t89;
+        let t91 = 1.0 / t76;
+        let t92 = t90 * t91;
+        let t93 = t82 + t92;
+        let t94 = t12 * t31;
+        let t95 = t91 * t94;
+        let t96 = t93 + t95;
+        let t97 = p_star[2][0] - t96;
+        let t98 = state.v[1] - p_star[1][1];
+        let c5: bool = t98 < -2.0;
+        let t99 = t98 * t98;
+        let t100 = t98 * t99;
+        let t101 = 4.0 * t100;
+        let t102 = 28.0 * t98;
+        let c6: bool = t98 < -1.0;
+        let t103 = 1.0 + t98;
+        let t104 = t103 * t103;
+        let c7: bool = t98 <= 1.0;
+        let c8: bool = t98 <= 2.0;
+        let t105 = -1.0 + t98;
+        let t106 = t105 * t105;
+        let t107: f64 = if c5 {
+            let t108 = 18.0 * t99;
+            let t109 = t101 + t108;
+            let t110 = t109 + t102;
+            let t111 = 15.0 + t110;
+            let t112 = 0.041666666666666664 * t111;
+            t112
         } else {
-            let t116: f64 = if c6 {
-                let t117 = t107 * t107;
-                let t118 = -0.041666666666666664 * t117;
-                t118
+            let t113: f64 = if c6 {
+                let t114 = t104 * t104;
+                let t115 = -0.041666666666666664 * t114;
+                t115
             } else {
-                let t119: f64 = if c7 {
+                let t116: f64 = if c7 {
                     0.0
                 } else {
-                    let t120: f64 = if c8 {
-                        let t121 = t109 * t109;
-                        let t122 = 0.041666666666666664 * t121;
-                        t122
+                    let t117: f64 = if c8 {
+                        let t118 = t106 * t106;
+                        let t119 = 0.041666666666666664 * t118;
+                        t119
                     } else {
-                        let t123 = -18.0 * t102;
-                        let t124 = t104 + t123;
-                        let t125 = t105 + t124;
-                        let t126 = -15.0 + t125;
-                        let t127 = 0.041666666666666664 * t126;
-                        t127
+                        let t120 = -18.0 * t99;
+                        let t121 = t101 + t120;
+                        let t122 = t102 + t121;
+                        let t123 = -15.0 + t122;
+                        let t124 = 0.041666666666666664 * t123;
+                        t124
                     };
-                    t120
+                    t117
                 };
-                t119
+                t116
             };
-            t116
+            t113
         };
-        let t128 = t101 + t110;
-        let t129 = 12.0 * t102;
-        let t130: f64 = if c5 {
-            let t131 = 36.0 * t101;
-            let t132 = t129 + t131;
-            let t133 = 28.0 + t132;
-            let t134 = 0.041666666666666664 * t133;
-            t134
+        let t125 = t98 + t107;
+        let t126 = 12.0 * t99;
+        let t127: f64 = if c5 {
+            let t128 = 36.0 * t98;
+            let t129 = t126 + t128;
+            let t130 = 28.0 + t129;
+            let t131 = 0.041666666666666664 * t130;
+            t131
         } else {
-            let t135: f64 = if c6 {
-                let t136 = t106 * t107;
-                let t137 = -0.16666666666666666 * t136;
-                t137
+            let t132: f64 = if c6 {
+                let t133 = t103 * t104;
+                let t134 = -0.16666666666666666 * t133;
+                t134
             } else {
-                let t138: f64 = if c7 {
+                let t135: f64 = if c7 {
                     0.0
                 } else {
-                    let t139: f64 = if c8 {
-                        let t140 = t108 * t109;
-                        let t141 = 0.16666666666666666 * t140;
-                        t141
+                    let t136: f64 = if c8 {
+                        let t137 = t105 * t106;
+                        let t138 = 0.16666666666666666 * t137;
+                        t138
                     } else {
-                        let t142 = -36.0 * t101;
-                        let t143 = t129 + t142;
-                        let t144 = 28.0 + t143;
-                        let t145 = 0.041666666666666664 * t144;
-                        t145
+                        let t139 = -36.0 * t98;
+                        let t140 = t126 + t139;
+                        let t141 = 28.0 + t140;
+                        let t142 = 0.041666666666666664 * t141;
+                        t142
                     };
-                    t139
+                    t136
                 };
-                t138
+                t135
             };
-            t135
+            t132
         };
-        let t146 = 1.0 + t130;
-        let t147 = t17 + t128;
-        let t148 = t147 * t147;
-        let t149 = 1.0 + t148;
-        let t150 = libm::sqrt(t149);
+        let t143 = 1.0 + t127;
+        let t144 = t17 + t125;
+        let t145 = t144 * t144;
+        let t146 = 1.0 + t145;
+        let t147 = libm::sqrt(t146);
+        let t148 = 1.0 / t147;
+        let t149 = t144 * t148;
+        let c9: bool = (t98 >= -1.0) && (c7);
+        let t150 = t17 + t98;
         let t151 = 1.0 / t150;
-        let t152 = t147 * t151;
-        let t153 = -t152;
-        let c9: bool = (t101 >= -1.0) && (c7);
-        let t154 = t17 + t101;
-        let t155 = 1.0 / t154;
-        let t156 = t110 * t155;
-        let t157 = 1.0 + t156;
-        let t158 = 1.0 / t157;
-        let t159: f64 = if c9 { 1.0 } else { t158 };
-        let t160 = params.k * t159;
-        let t161 = t17 * t160;
-        let t162 = 1.0 / t146;
-        let t163 = t161 * t162;
-        let t164 = t153 - t163;
-        let t165 = t21 * t101;
-        let t166 = t162 * t165;
-        let t167 = t164 - t166;
-        let t168 = params.g + t167;
-        let t169 = p_star[2][1] + t168;
-        let t170 = t0 * t100;
-        let t171 = t1 * t169;
-        let t172 = t171 - t170;
-        let t173 = t100 * t100;
-        let t174 = t169 * t169;
-        let t175 = t173 + t174;
-        let t176 = libm::sqrt(t175);
-        let t177 = 1.0 / t176;
-        let t178 = t100 * t177;
-        let t179 = t169 * t177;
-        let t180 = t2 * t33;
-        let t181 = t7 * t180;
-        let t182 = t9 * t181;
-        let t183 = -t182;
-        let t184 = t7 * t33;
-        let t185 = t2 * t182;
-        let t186 = t184 - t185;
-        let t187 = t7 * t182;
-        let t188 = t9 * t186;
-        let t189 = t8 * t187;
-        let t190 = -2.0 * t189;
-        let t191 = t188 + t190;
-        let t192 = t10 * t33;
-        let t193 = t2 * t191;
-        let t194 = t192 + t193;
-        let t195 = t183 - t194;
-        let t196 = -p_star[2][0];
-        let t197 = t83 * t83;
-        let t198 = t92 * t186;
-        let t199 = t94 * t94;
-        let t200 = t33 * t195;
-        let t201 = t0 * t172;
-        let t202 = t196 - t201;
-        let t203 = t33 * t202;
-        let t204 = t34 * t202;
-        let t205 = t33 * t203;
-        let t206 = 2.0 * t205;
-        let t207 = t204 + t206;
-        let t208 = 4.0 * t207;
-        let t209 = 28.0 * t202;
-        let t210 = t38 * t202;
-        let t211 = t40 * t202;
-        let t212: f64 = if c0 {
-            let t213 = 36.0 * t203;
-            let t214 = t208 + t213;
-            let t215 = t214 + t209;
-            let t216 = 0.041666666666666664 * t215;
-            t216
+        let t152 = t107 * t151;
+        let t153 = 1.0 + t152;
+        let t154 = 1.0 / t153;
+        let t155: f64 = if c9 { 1.0 } else { t154 };
+        let t156 = params.k * t155;
+        let t157 = t17 * t156;
+        let t158 = 1.0 / t143;
+        let t159 = t157 * t158;
+        let t160 = t149 + t159;
+        let t161 = t21 * t98;
+        let t162 = t158 * t161;
+        let t163 = t160 + t162;
+        let t164 = params.g - t163;
+        let t165 = p_star[2][1] + t164;
+        let t166 = t0 * t97;
+        let t167 = t1 * t165;
+        let t168 = t167 - t166;
+        let t169 = t97 * t97;
+        let t170 = t165 * t165;
+        let t171 = t169 + t170;
+        let t172 = libm::sqrt(t171);
+        let t173 = 1.0 / t172;
+        let t174 = t97 * t173;
+        let t175 = t165 * t173;
+        let t176 = t2 * t31;
+        let t177 = t7 * t176;
+        let t178 = t9 * t177;
+        let t179 = t7 * t31;
+        let t180 = t2 * t178;
+        let t181 = t179 - t180;
+        let t182 = t7 * t178;
+        let t183 = t9 * t181;
+        let t184 = t8 * t182;
+        let t185 = -2.0 * t184;
+        let t186 = t183 + t185;
+        let t187 = t10 * t31;
+        let t188 = t2 * t186;
+        let t189 = t187 + t188;
+        let t190 = t178 + t189;
+        let t191 = t81 * t81;
+        let t192 = t89 * t181;
+        let t193 = t91 * t91;
+        let t194 = t31 * t190;
+        let t195 = t0 * t168;
+        let t196 = p_star[2][0] + t195;
+        let t197 = t31 * t196;
+        let t198 = t32 * t196;
+        let t199 = t31 * t197;
+        let t200 = -2.0 * t199;
+        let t201 = t200 - t198;
+        let t202 = 4.0 * t201;
+        let t203 = -28.0 * t196;
+        let t204 = t36 * t196;
+        let t205 = t38 * t196;
+        let t206: f64 = if c0 {
+            let t207 = -36.0 * t197;
+            let t208 = t202 + t207;
+            let t209 = t208 + t203;
+            let t210 = 0.041666666666666664 * t209;
+            t210
         } else {
-            let t217: f64 = if c1 {
-                let t218 = t39 * t210;
-                let t219 = -0.16666666666666666 * t218;
-                t219
+            let t211: f64 = if c1 {
+                let t212 = t37 * t204;
+                let t213 = 0.16666666666666666 * t212;
+                t213
             } else {
-                let t220: f64 = if c2 {
+                let t214: f64 = if c2 {
                     0.0
                 } else {
-                    let t221: f64 = if c3 {
-                        let t222 = t41 * t211;
-                        let t223 = 0.16666666666666666 * t222;
-                        t223
+                    let t215: f64 = if c3 {
+                        let t216 = t39 * t205;
+                        let t217 = -0.16666666666666666 * t216;
+                        t217
                     } else {
-                        let t224 = -36.0 * t203;
-                        let t225 = t208 + t224;
-                        let t226 = t209 + t225;
-                        let t227 = 0.041666666666666664 * t226;
-                        t227
+                        let t218 = 36.0 * t197;
+                        let t219 = t202 + t218;
+                        let t220 = t203 + t219;
+                        let t221 = 0.041666666666666664 * t220;
+                        t221
                     };
-                    t221
+                    t215
                 };
-                t220
+                t214
             };
-            t217
+            t211
         };
-        let t228 = t202 + t212;
-        let t229 = 24.0 * t203;
-        let t230: f64 = if c0 {
-            let t231 = 36.0 * t202;
-            let t232 = t229 + t231;
-            let t233 = 0.041666666666666664 * t232;
-            t233
+        let t222 = t206 - t196;
+        let t223 = -24.0 * t197;
+        let t224: f64 = if c0 {
+            let t225 = -36.0 * t196;
+            let t226 = t223 + t225;
+            let t227 = 0.041666666666666664 * t226;
+            t227
         } else {
-            let t234: f64 = if c1 {
-                let t235 = t39 * t202;
-                let t236 = t38 * t210;
-                let t237 = 2.0 * t236;
-                let t238 = t235 + t237;
-                let t239 = -0.16666666666666666 * t238;
-                t239
+            let t228: f64 = if c1 {
+                let t229 = t37 * t196;
+                let t230 = t36 * t204;
+                let t231 = -2.0 * t230;
+                let t232 = t231 - t229;
+                let t233 = -0.16666666666666666 * t232;
+                t233
             } else {
-                let t240: f64 = if c2 {
+                let t234: f64 = if c2 {
                     0.0
                 } else {
-                    let t241: f64 = if c3 {
-                        let t242 = t41 * t202;
-                        let t243 = t40 * t211;
-                        let t244 = 2.0 * t243;
-                        let t245 = t242 + t244;
-                        let t246 = 0.16666666666666666 * t245;
-                        t246
+                    let t235: f64 = if c3 {
+                        let t236 = t39 * t196;
+                        let t237 = t38 * t205;
+                        let t238 = -2.0 * t237;
+                        let t239 = t238 - t236;
+                        let t240 = 0.16666666666666666 * t239;
+                        t240
                     } else {
-                        let t247 = -36.0 * t202;
-                        let t248 = t229 + t247;
-                        let t249 = 0.041666666666666664 * t248;
-                        t249
+                        let t241 = 36.0 * t196;
+                        let t242 = t223 + t241;
+                        let t243 = 0.041666666666666664 * t242;
+                        t243
                     };
-                    t241
+                    t235
                 };
-                t240
+                t234
             };
-            t234
+            t228
         };
-        let t250 = t186 + t228;
-        let t251 = t79 * t250;
-        let t252 = t83 * t251;
-        let t253 = t197 * t252;
-        let t254 = t83 * t250;
-        let t255 = t79 * t253;
-        let t256 = t254 - t255;
-        let t257 = -t256;
-        let t258: f64 = if c4 {
+        let t244 = t181 + t222;
+        let t245 = t77 * t244;
+        let t246 = t81 * t245;
+        let t247 = t191 * t246;
+        let t248 = t81 * t244;
+        let t249 = t77 * t247;
+        let t250 = t248 - t249;
+        let t251: f64 = if c4 {
             0.0
         } else {
-            let t259 = t87 * t87;
-            let t260 = t90 * t90;
-            let t261 = t186 + t202;
-            let t262 = t259 * t261;
-            let t263 = t87 * t212;
-            let t264 = t42 * t262;
-            let t265 = t263 - t264;
-            let t266 = t260 * t265;
-            let t267 = -t266;
-            t267
+            let t252 = t84 * t84;
+            let t253 = t87 * t87;
+            let t254 = t181 - t196;
+            let t255 = t252 * t254;
+            let t256 = t84 * t206;
+            let t257 = t40 * t255;
+            let t258 = t256 - t257;
+            let t259 = t253 * t258;
+            let t260 = -t259;
+            t260
         };
-        let t268 = params.k * t258;
-        let t269 = t8 * t268;
-        let t270 = t198 + t269;
-        let t271 = t199 * t230;
-        let t272 = t94 * t270;
-        let t273 = t93 * t271;
-        let t274 = t272 - t273;
-        let t275 = t257 - t274;
-        let t276 = t12 * t202;
-        let t277 = t200 + t276;
-        let t278 = t97 * t271;
-        let t279 = t94 * t277;
-        let t280 = t279 - t278;
-        let t281 = t275 - t280;
-        let t282 = p_star[3][0] + t281;
-        let t283 = t3 * t101;
-        let t284 = t16 * t283;
-        let t285 = t18 * t284;
-        let t286 = -t285;
-        let t287 = t16 * t101;
-        let t288 = t3 * t285;
-        let t289 = t287 - t288;
-        let t290 = t16 * t285;
-        let t291 = t18 * t289;
-        let t292 = t17 * t290;
-        let t293 = -2.0 * t292;
-        let t294 = t291 + t293;
-        let t295 = t19 * t101;
-        let t296 = t3 * t294;
-        let t297 = t295 + t296;
-        let t298 = t286 - t297;
-        let t299 = t151 * t151;
-        let t300 = t160 * t289;
-        let t301 = t162 * t162;
-        let t302 = t101 * t298;
-        let t303 = t1 * t172;
-        let t304 = t303 - params.g;
-        let t305 = t304 - p_star[2][1];
-        let t306 = t101 * t305;
-        let t307 = t102 * t305;
-        let t308 = t101 * t306;
-        let t309 = 2.0 * t308;
-        let t310 = t307 + t309;
-        let t311 = 4.0 * t310;
-        let t312 = 28.0 * t305;
-        let t313 = t106 * t305;
-        let t314 = t108 * t305;
-        let t315: f64 = if c5 {
-            let t316 = 36.0 * t306;
-            let t317 = t311 + t316;
-            let t318 = t317 + t312;
-            let t319 = 0.041666666666666664 * t318;
-            t319
+        let t261 = params.k * t251;
+        let t262 = t8 * t261;
+        let t263 = t192 + t262;
+        let t264 = t193 * t224;
+        let t265 = t91 * t263;
+        let t266 = t90 * t264;
+        let t267 = t265 - t266;
+        let t268 = t250 + t267;
+        let t269 = t12 * t196;
+        let t270 = t194 + t269;
+        let t271 = t94 * t264;
+        let t272 = t91 * t270;
+        let t273 = t271 + t272;
+        let t274 = t268 - t273;
+        let t275 = p_star[3][0] - t274;
+        let t276 = t3 * t98;
+        let t277 = t16 * t276;
+        let t278 = t18 * t277;
+        let t279 = t16 * t98;
+        let t280 = t3 * t278;
+        let t281 = t279 - t280;
+        let t282 = t16 * t278;
+        let t283 = t18 * t281;
+        let t284 = t17 * t282;
+        let t285 = -2.0 * t284;
+        let t286 = t283 + t285;
+        let t287 = t19 * t98;
+        let t288 = t3 * t286;
+        let t289 = t287 + t288;
+        let t290 = t278 + t289;
+        let t291 = t148 * t148;
+        let t292 = t156 * t281;
+        let t293 = t158 * t158;
+        let t294 = t98 * t290;
+        let t295 = t1 * t168;
+        let t296 = t295 - params.g;
+        let t297 = t296 - p_star[2][1];
+        let t298 = t98 * t297;
+        let t299 = t99 * t297;
+        let t300 = t98 * t298;
+        let t301 = 2.0 * t300;
+        let t302 = t299 + t301;
+        let t303 = 4.0 * t302;
+        let t304 = 28.0 * t297;
+        let t305 = t103 * t297;
+        let t306 = t105 * t297;
+        let t307: f64 = if c5 {
+            let t308 = 36.0 * t298;
+            let t309 = t303 + t308;
+            let t310 = t309 + t304;
+            let t311 = 0.041666666666666664 * t310;
+            t311
         } else {
-            let t320: f64 = if c6 {
-                let t321 = t107 * t313;
-                let t322 = -0.16666666666666666 * t321;
-                t322
+            let t312: f64 = if c6 {
+                let t313 = t104 * t305;
+                let t314 = -0.16666666666666666 * t313;
+                t314
             } else {
-                let t323: f64 = if c7 {
+                let t315: f64 = if c7 {
                     0.0
                 } else {
-                    let t324: f64 = if c8 {
-                        let t325 = t109 * t314;
-                        let t326 = 0.16666666666666666 * t325;
-                        t326
+                    let t316: f64 = if c8 {
+                        let t317 = t106 * t306;
+                        let t318 = 0.16666666666666666 * t317;
+                        t318
                     } else {
-                        let t327 = -36.0 * t306;
-                        let t328 = t311 + t327;
-                        let t329 = t312 + t328;
-                        let t330 = 0.041666666666666664 * t329;
-                        t330
+                        let t319 = -36.0 * t298;
+                        let t320 = t303 + t319;
+                        let t321 = t304 + t320;
+                        let t322 = 0.041666666666666664 * t321;
+                        t322
                     };
-                    t324
+                    t316
                 };
-                t323
+                t315
             };
-            t320
+            t312
         };
-        let t331 = t305 + t315;
-        let t332 = 24.0 * t306;
-        let t333: f64 = if c5 {
-            let t334 = 36.0 * t305;
-            let t335 = t332 + t334;
-            let t336 = 0.041666666666666664 * t335;
-            t336
+        let t323 = t297 + t307;
+        let t324 = 24.0 * t298;
+        let t325: f64 = if c5 {
+            let t326 = 36.0 * t297;
+            let t327 = t324 + t326;
+            let t328 = 0.041666666666666664 * t327;
+            t328
         } else {
-            let t337: f64 = if c6 {
-                let t338 = t107 * t305;
-                let t339 = t106 * t313;
-                let t340 = 2.0 * t339;
-                let t341 = t338 + t340;
-                let t342 = -0.16666666666666666 * t341;
-                t342
+            let t329: f64 = if c6 {
+                let t330 = t104 * t297;
+                let t331 = t103 * t305;
+                let t332 = 2.0 * t331;
+                let t333 = t330 + t332;
+                let t334 = -0.16666666666666666 * t333;
+                t334
             } else {
-                let t343: f64 = if c7 {
+                let t335: f64 = if c7 {
                     0.0
                 } else {
-                    let t344: f64 = if c8 {
-                        let t345 = t109 * t305;
-                        let t346 = t108 * t314;
-                        let t347 = 2.0 * t346;
-                        let t348 = t345 + t347;
-                        let t349 = 0.16666666666666666 * t348;
-                        t349
+                    let t336: f64 = if c8 {
+                        let t337 = t106 * t297;
+                        let t338 = t105 * t306;
+                        let t339 = 2.0 * t338;
+                        let t340 = t337 + t339;
+                        let t341 = 0.16666666666666666 * t340;
+                        t341
                     } else {
-                        let t350 = -36.0 * t305;
-                        let t351 = t332 + t350;
-                        let t352 = 0.041666666666666664 * t351;
-                        t352
+                        let t342 = -36.0 * t297;
+                        let t343 = t324 + t342;
+                        let t344 = 0.041666666666666664 * t343;
+                        t344
                     };
-                    t344
+                    t336
                 };
-                t343
+                t335
             };
-            t337
+            t329
         };
-        let t353 = t289 + t331;
-        let t354 = t147 * t353;
-        let t355 = t151 * t354;
-        let t356 = t299 * t355;
-        let t357 = t151 * t353;
-        let t358 = t147 * t356;
-        let t359 = t357 - t358;
-        let t360 = -t359;
-        let t361: f64 = if c9 {
+        let t345 = t281 + t323;
+        let t346 = t144 * t345;
+        let t347 = t148 * t346;
+        let t348 = t291 * t347;
+        let t349 = t148 * t345;
+        let t350 = t144 * t348;
+        let t351 = t349 - t350;
+        let t352: f64 = if c9 {
             0.0
         } else {
-            let t362 = t155 * t155;
-            let t363 = t158 * t158;
-            let t364 = t289 + t305;
-            let t365 = t362 * t364;
-            let t366 = t155 * t315;
-            let t367 = t110 * t365;
-            let t368 = t366 - t367;
-            let t369 = t363 * t368;
-            let t370 = -t369;
-            t370
+            let t353 = t151 * t151;
+            let t354 = t154 * t154;
+            let t355 = t281 + t297;
+            let t356 = t353 * t355;
+            let t357 = t151 * t307;
+            let t358 = t107 * t356;
+            let t359 = t357 - t358;
+            let t360 = t354 * t359;
+            let t361 = -t360;
+            t361
         };
-        let t371 = params.k * t361;
-        let t372 = t17 * t371;
-        let t373 = t300 + t372;
-        let t374 = t301 * t333;
-        let t375 = t162 * t373;
-        let t376 = t161 * t374;
-        let t377 = t375 - t376;
-        let t378 = t360 - t377;
-        let t379 = t21 * t305;
-        let t380 = t302 + t379;
-        let t381 = t165 * t374;
-        let t382 = t162 * t380;
-        let t383 = t382 - t381;
-        let t384 = t378 - t383;
-        let t385 = p_star[3][1] + t384;
-        let t386 = t177 * t177;
-        let t387 = t100 * t282;
-        let t388 = 2.0 * t387;
-        let t389 = t169 * t385;
-        let t390 = 2.0 * t389;
-        let t391 = t388 + t390;
-        let t392 = t177 * t391;
-        let t393 = t386 * t392;
-        let t394 = t177 * t282;
-        let t395 = t100 * t393;
-        let t396 = -0.5 * t395;
-        let t397 = t394 + t396;
-        let t398 = t177 * t385;
-        let t399 = t169 * t393;
-        let t400 = -0.5 * t399;
-        let t401 = t398 + t400;
-        let t402 = t1 * t178;
-        let t403 = -t402;
-        let t404 = t0 * t179;
-        let t405 = t403 - t404;
-        let t406 = params.k_r * t405;
-        let t407 = t178 * t401;
-        let t408 = t179 * t397;
-        let t409 = t408 - t407;
-        let t410 = t406 - t409;
-        let t411 = t176 / params.w;
-        let t412 = t78 * t79;
-        let t413 = t146 * t147;
-        let t414 = t1 * t412;
-        let t415 = -t414;
-        let t416 = t0 * t413;
-        let t417 = t415 - t416;
-        let t418 = t411 * t417;
-        let t419 = t410 - t418;
-        let t420 = 0.5 * t80;
-        let t421 = t23 + t420;
-        let t422 = 0.5 * t148;
-        let t423 = t25 + t422;
-        let t424 = t421 + t423;
-        let t425 = t0 * t178;
-        let t426 = t1 * t179;
-        let t427 = t426 - t425;
-        let t428 = 1.0 - t427;
-        let t429 = params.w * t428;
-        let t430 = t424 + t429;
-        let t431 = params.k * t181;
-        let t432 = params.k * t284;
-        let t433 = t1 * t419;
-        let t434 = t0 * t419;
-        let t435 = t251 + t431;
-        let t436 = t354 + t432;
-        let t437 = t435 + t436;
-        let t438 = t178 * t433;
-        let t439 = t0 * t397;
-        let t440 = t438 + t439;
-        let t441 = t179 * t434;
-        let t442 = t1 * t401;
-        let t443 = t442 - t441;
-        let t444 = t443 - t440;
-        let t445 = params.w * t444;
-        let t446 = t437 - t445;
-        let t447 = t84 * t412;
-        let t448 = t28 - t447;
-        let t449 = t152 * t413;
-        let t450 = t31 - t449;
-        let t451 = t448 + t450;
-        let t452 = t32 * t405;
-        let t453 = t405 * t452;
-        let t454 = t451 - t453;
+        let t362 = params.k * t352;
+        let t363 = t17 * t362;
+        let t364 = t292 + t363;
+        let t365 = t293 * t325;
+        let t366 = t158 * t364;
+        let t367 = t157 * t365;
+        let t368 = t366 - t367;
+        let t369 = t351 + t368;
+        let t370 = t21 * t297;
+        let t371 = t370 - t294;
+        let t372 = t161 * t365;
+        let t373 = t158 * t371;
+        let t374 = t373 - t372;
+        let t375 = t369 + t374;
+        let t376 = p_star[3][1] - t375;
+        let t377 = t173 * t173;
+        let t378 = t97 * t275;
+        let t379 = t165 * t376;
+        let t380 = t378 + t379;
+        let t381 = t173 * t380;
+        let t382 = t377 * t381;
+        let t383 = t173 * t275;
+        let t384 = t97 * t382;
+        let t385 = t383 - t384;
+        let t386 = t173 * t376;
+        let t387 = t165 * t382;
+        let t388 = t386 - t387;
+        let t389 = t1 * t174;
+        let t390 = t0 * t175;
+        let t391 = t389 + t390;
+        let t392 = params.k_r * t391;
+        let t393 = t174 * t388;
+        let t394 = t175 * t385;
+        let t395 = t394 - t393;
+        let t396 = t392 + t395;
+        let t397 = t172 / params.w;
+        let t398 = t76 * t77;
+        let t399 = t143 * t144;
+        let t400 = t1 * t398;
+        let t401 = t0 * t399;
+        let t402 = t400 + t401;
+        let t403 = t397 * t402;
+        let t404 = t403 - t396;
+        let t405 = 0.5 * t78;
+        let t406 = t23 + t405;
+        let t407 = 0.5 * t145;
+        let t408 = t25 + t407;
+        let t409 = t406 + t408;
+        let t410 = t0 * t174;
+        let t411 = t1 * t175;
+        let t412 = t411 - t410;
+        let t413 = 1.0 - t412;
+        let t414 = params.w * t413;
+        let t415 = t409 + t414;
+        let t416 = params.k * t177;
+        let t417 = params.k * t277;
+        let t418 = t1 * t404;
+        let t419 = t0 * t404;
+        let t420 = t245 + t416;
+        let t421 = t346 + t417;
+        let t422 = t420 + t421;
+        let t423 = t174 * t418;
+        let t424 = t0 * t385;
+        let t425 = t423 + t424;
+        let t426 = t175 * t419;
+        let t427 = t1 * t388;
+        let t428 = t427 - t426;
+        let t429 = t428 - t425;
+        let t430 = params.w * t429;
+        let t431 = t422 - t430;
+        let t432 = t82 * t398;
+        let t433 = t27 + t432;
+        let t434 = t149 * t399;
+        let t435 = t29 + t434;
+        let t436 = t433 + t435;
+        let t437 = t30 * t391;
+        let t438 = t391 * t437;
+        let t439 = t436 + t438;
+        let t440 = -t439;
         Outputs {
-            force: [t100, t169],
-            thrust: t172,
-            r_star: [t178, t179],
-            force_dot: [t282, t385],
-            r_star_dot: [t397, t401],
-            omega: t419,
-            lyapunov: t430,
-            lyapunov_dot: t446,
-            lyapunov_dot_formula: t454,
+            force: [t97, t165],
+            thrust: t168,
+            r_star: [t174, t175],
+            force_dot: [t275, t376],
+            r_star_dot: [t385, t388],
+            omega: t404,
+            lyapunov: t415,
+            lyapunov_dot: t431,
+            lyapunov_dot_formula: t440,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -3316,589 +3260,575 @@ pub mod bounded_smooth {
         let t25 = params.k * t24;
         let t26 = params.k * t8;
         let t27 = t8 * t26;
-        let t28 = -t27;
-        let t29 = params.k * t17;
-        let t30 = t17 * t29;
-        let t31 = -t30;
-        let t32 = params.k_r * params.w;
-        let t33 = state.v[0] - p_star[1][0];
-        let c0: bool = t33 < -2.0;
-        let t34 = t33 * t33;
-        let t35 = t33 * t34;
-        let t36 = 4.0 * t35;
-        let t37 = 28.0 * t33;
-        let c1: bool = t33 < -1.0;
-        let t38 = 1.0 + t33;
+        let t28 = params.k * t17;
+        let t29 = t17 * t28;
+        let t30 = params.k_r * params.w;
+        let t31 = state.v[0] - p_star[1][0];
+        let c0: bool = t31 < -2.0;
+        let t32 = t31 * t31;
+        let t33 = t31 * t32;
+        let t34 = 4.0 * t33;
+        let t35 = 28.0 * t31;
+        let c1: bool = t31 < -1.0;
+        let t36 = 1.0 + t31;
+        let t37 = t36 * t36;
+        let c2: bool = t31 <= 1.0;
+        let c3: bool = t31 <= 2.0;
+        let t38 = -1.0 + t31;
         let t39 = t38 * t38;
-        let c2: bool = t33 <= 1.0;
-        let c3: bool = t33 <= 2.0;
-        let t40 = -1.0 + t33;
-        let t41 = t40 * t40;
-        let t42: f32 = if c0 {
-            let t43 = 18.0 * t34;
-            let t44 = t36 + t43;
-            let t45 = t44 + t37;
-            let t46 = 15.0 + t45;
-            let t47 = 0.041666668 * t46;
-            t47
+        let t40: f32 = if c0 {
+            let t41 = 18.0 * t32;
+            let t42 = t34 + t41;
+            let t43 = t42 + t35;
+            let t44 = 15.0 + t43;
+            let t45 = 0.041666668 * t44;
+            t45
         } else {
-            let t48: f32 = if c1 {
-                let t49 = t39 * t39;
-                let t50 = -0.041666668 * t49;
-                t50
+            let t46: f32 = if c1 {
+                let t47 = t37 * t37;
+                let t48 = -0.041666668 * t47;
+                t48
             } else {
-                let t51: f32 = if c2 {
+                let t49: f32 = if c2 {
                     0.0
                 } else {
-                    let t52: f32 = if c3 {
-                        let t53 = t41 * t41;
-                        let t54 = 0.041666668 * t53;
-                        t54
+                    let t50: f32 = if c3 {
+                        let t51 = t39 * t39;
+                        let t52 = 0.041666668 * t51;
+                        t52
                     } else {
-                        let t55 = -18.0 * t34;
-                        let t56 = t36 + t55;
-                        let t57 = t37 + t56;
-                        let t58 = -15.0 + t57;
-                        let t59 = 0.041666668 * t58;
-                        t59
+                        let t53 = -18.0 * t32;
+                        let t54 = t34 + t53;
+                        let t55 = t35 + t54;
+                        let t56 = -15.0 + t55;
+                        let t57 = 0.041666668 * t56;
+                        t57
                     };
-                    t52
+                    t50
                 };
-                t51
+                t49
             };
-            t48
+            t46
         };
-        let t60 = t33 + t42;
-        let t61 = 12.0 * t34;
-        let t62: f32 = if c0 {
-            let t63 = 36.0 * t33;
-            let t64 = t61 + t63;
-            let t65 = 28.0 + t64;
-            let t66 = 0.041666668 * t65;
-            t66
+        let t58 = t31 + t40;
+        let t59 = 12.0 * t32;
+        let t60: f32 = if c0 {
+            let t61 = 36.0 * t31;
+            let t62 = t59 + t61;
+            let t63 = 28.0 + t62;
+            let t64 = 0.041666668 * t63;
+            t64
         } else {
-            let t67: f32 = if c1 {
-                let t68 = t38 * t39;
-                let t69 = -0.16666667 * t68;
-                t69
+            let t65: f32 = if c1 {
+                let t66 = t36 * t37;
+                let t67 = -0.16666667 * t66;
+                t67
             } else {
-                let t70: f32 = if c2 {
+                let t68: f32 = if c2 {
                     0.0
                 } else {
-                    let t71: f32 = if c3 {
-                        let t72 = t40 * t41;
-                        let t73 = 0.16666667 * t72;
-                        t73
+                    let t69: f32 = if c3 {
+                        let t70 = t38 * t39;
+                        let t71 = 0.16666667 * t70;
+                        t71
                     } else {
-                        let t74 = -36.0 * t33;
-                        let t75 = t61 + t74;
-                        let t76 = 28.0 + t75;
-                        let t77 = 0.041666668 * t76;
-                        t77
+                        let t72 = -36.0 * t31;
+                        let t73 = t59 + t72;
+                        let t74 = 28.0 + t73;
+                        let t75 = 0.041666668 * t74;
+                        t75
                     };
-                    t71
+                    t69
                 };
-                t70
+                t68
             };
-            t67
+            t65
         };
-        let t78 = 1.0 + t62;
-        let t79 = t8 + t60;
-        let t80 = t79 * t79;
-        let t81 = 1.0 + t80;
-        let t82 = libm::sqrtf(t81);
-        let t83 = 1.0 / t82;
-        let t84 = t79 * t83;
-        let t85 = -t84;
-        let c4: bool = (t33 >= -1.0) && (c2);
-        let t86 = t8 + t33;
+        let t76 = 1.0 + t60;
+        let t77 = t8 + t58;
+        let t78 = t77 * t77;
+        let t79 = 1.0 + t78;
+        let t80 = libm::sqrtf(t79);
+        let t81 = 1.0 / t80;
+        let t82 = t77 * t81;
+        let c4: bool = (t31 >= -1.0) && (c2);
+        let t83 = t8 + t31;
+        let t84 = 1.0 / t83;
+        let t85 = t40 * t84;
+        let t86 = 1.0 + t85;
         let t87 = 1.0 / t86;
-        let t88 = t42 * t87;
-        let t89 = 1.0 + t88;
-        let t90 = 1.0 / t89;
-        let t91: f32 = if c4 { 1.0 } else { t90 };
-        let t92 = params.k * t91;
-        let t93 = t8 * t92;
-        let t94 = 1.0 / t78;
-        let t95 = t93 * t94;
-        let t96 = t85 - t95;
-        let t97 = t12 * t33;
-        let t98 = t94 * t97;
-        let t99 = t96 - t98;
-        let t100 = p_star[2][0] + t99;
-        let t101 = state.v[1] - p_star[1][1];
-        let c5: bool = t101 < -2.0;
-        let t102 = t101 * t101;
-        let t103 = t101 * t102;
-        let t104 = 4.0 * t103;
-        let t105 = 28.0 * t101;
-        let c6: bool = t101 < -1.0;
-        let t106 = 1.0 + t101;
-        let t107 = t106 * t106;
-        let c7: bool = t101 <= 1.0;
-        let c8: bool = t101 <= 2.0;
-        let t108 = -1.0 + t101;
-        let t109 = t108 * t108;
-        let t110: f32 = if c5 {
-            let t111 = 18.0 * t102;
-            let t112 = t104 + t111;
-            let t113 = t112 + t105;
-            let t114 = 15.0 + t113;
-            let t115 = 0.041666668 * t114;
-            t115
+        let t88: f32 = if c4 { 1.0 } else { t87 };
+        let t89 = params.k * t88;
+        let t90 = t8 * t89;
+        let t91 = 1.0 / t76;
+        let t92 = t90 * t91;
+        let t93 = t82 + t92;
+        let t94 = t12 * t31;
+        let t95 = t91 * t94;
+        let t96 = t93 + t95;
+        let t97 = p_star[2][0] - t96;
+        let t98 = state.v[1] - p_star[1][1];
+        let c5: bool = t98 < -2.0;
+        let t99 = t98 * t98;
+        let t100 = t98 * t99;
+        let t101 = 4.0 * t100;
+        let t102 = 28.0 * t98;
+        let c6: bool = t98 < -1.0;
+        let t103 = 1.0 + t98;
+        let t104 = t103 * t103;
+        let c7: bool = t98 <= 1.0;
+        let c8: bool = t98 <= 2.0;
+        let t105 = -1.0 + t98;
+        let t106 = t105 * t105;
+        let t107: f32 = if c5 {
+            let t108 = 18.0 * t99;
+            let t109 = t101 + t108;
+            let t110 = t109 + t102;
+            let t111 = 15.0 + t110;
+            let t112 = 0.041666668 * t111;
+            t112
         } else {
-            let t116: f32 = if c6 {
-                let t117 = t107 * t107;
-                let t118 = -0.041666668 * t117;
-                t118
+            let t113: f32 = if c6 {
+                let t114 = t104 * t104;
+                let t115 = -0.041666668 * t114;
+                t115
             } else {
-                let t119: f32 = if c7 {
+                let t116: f32 = if c7 {
                     0.0
                 } else {
-                    let t120: f32 = if c8 {
-                        let t121 = t109 * t109;
-                        let t122 = 0.041666668 * t121;
-                        t122
+                    let t117: f32 = if c8 {
+                        let t118 = t106 * t106;
+                        let t119 = 0.041666668 * t118;
+                        t119
                     } else {
-                        let t123 = -18.0 * t102;
-                        let t124 = t104 + t123;
-                        let t125 = t105 + t124;
-                        let t126 = -15.0 + t125;
-                        let t127 = 0.041666668 * t126;
-                        t127
+                        let t120 = -18.0 * t99;
+                        let t121 = t101 + t120;
+                        let t122 = t102 + t121;
+                        let t123 = -15.0 + t122;
+                        let t124 = 0.041666668 * t123;
+                        t124
                     };
-                    t120
+                    t117
                 };
-                t119
+                t116
             };
-            t116
+            t113
         };
-        let t128 = t101 + t110;
-        let t129 = 12.0 * t102;
-        let t130: f32 = if c5 {
-            let t131 = 36.0 * t101;
-            let t132 = t129 + t131;
-            let t133 = 28.0 + t132;
-            let t134 = 0.041666668 * t133;
-            t134
+        let t125 = t98 + t107;
+        let t126 = 12.0 * t99;
+        let t127: f32 = if c5 {
+            let t128 = 36.0 * t98;
+            let t129 = t126 + t128;
+            let t130 = 28.0 + t129;
+            let t131 = 0.041666668 * t130;
+            t131
         } else {
-            let t135: f32 = if c6 {
-                let t136 = t106 * t107;
-                let t137 = -0.16666667 * t136;
-                t137
+            let t132: f32 = if c6 {
+                let t133 = t103 * t104;
+                let t134 = -0.16666667 * t133;
+                t134
             } else {
-                let t138: f32 = if c7 {
+                let t135: f32 = if c7 {
                     0.0
                 } else {
-                    let t139: f32 = if c8 {
-                        let t140 = t108 * t109;
-                        let t141 = 0.16666667 * t140;
-                        t141
+                    let t136: f32 = if c8 {
+                        let t137 = t105 * t106;
+                        let t138 = 0.16666667 * t137;
+                        t138
                     } else {
-                        let t142 = -36.0 * t101;
-                        let t143 = t129 + t142;
-                        let t144 = 28.0 + t143;
-                        let t145 = 0.041666668 * t144;
-                        t145
+                        let t139 = -36.0 * t98;
+                        let t140 = t126 + t139;
+                        let t141 = 28.0 + t140;
+                        let t142 = 0.041666668 * t141;
+                        t142
                     };
-                    t139
+                    t136
                 };
-                t138
+                t135
             };
-            t135
+            t132
         };
-        let t146 = 1.0 + t130;
-        let t147 = t17 + t128;
-        let t148 = t147 * t147;
-        let t149 = 1.0 + t148;
-        let t150 = libm::sqrtf(t149);
+        let t143 = 1.0 + t127;
+        let t144 = t17 + t125;
+        let t145 = t144 * t144;
+        let t146 = 1.0 + t145;
+        let t147 = libm::sqrtf(t146);
+        let t148 = 1.0 / t147;
+        let t149 = t144 * t148;
+        let c9: bool = (t98 >= -1.0) && (c7);
+        let t150 = t17 + t98;
         let t151 = 1.0 / t150;
-        let t152 = t147 * t151;
-        let t153 = -t152;
-        let c9: bool = (t101 >= -1.0) && (c7);
-        let t154 = t17 + t101;
-        let t155 = 1.0 / t154;
-        let t156 = t110 * t155;
-        let t157 = 1.0 + t156;
-        let t158 = 1.0 / t157;
-        let t159: f32 = if c9 { 1.0 } else { t158 };
-        let t160 = params.k * t159;
-        let t161 = t17 * t160;
-        let t162 = 1.0 / t146;
-        let t163 = t161 * t162;
-        let t164 = t153 - t163;
-        let t165 = t21 * t101;
-        let t166 = t162 * t165;
-        let t167 = t164 - t166;
-        let t168 = params.g + t167;
-        let t169 = p_star[2][1] + t168;
-        let t170 = t0 * t100;
-        let t171 = t1 * t169;
-        let t172 = t171 - t170;
-        let t173 = t100 * t100;
-        let t174 = t169 * t169;
-        let t175 = t173 + t174;
-        let t176 = libm::sqrtf(t175);
-        let t177 = 1.0 / t176;
-        let t178 = t100 * t177;
-        let t179 = t169 * t177;
-        let t180 = t2 * t33;
-        let t181 = t7 * t180;
-        let t182 = t9 * t181;
-        let t183 = -t182;
-        let t184 = t7 * t33;
-        let t185 = t2 * t182;
-        let t186 = t184 - t185;
-        let t187 = t7 * t182;
-        let t188 = t9 * t186;
-        let t189 = t8 * t187;
-        let t190 = -2.0 * t189;
-        let t191 = t188 + t190;
-        let t192 = t10 * t33;
-        let t193 = t2 * t191;
-        let t194 = t192 + t193;
-        let t195 = t183 - t194;
-        let t196 = -p_star[2][0];
-        let t197 = t83 * t83;
-        let t198 = t92 * t186;
-        let t199 = t94 * t94;
-        let t200 = t33 * t195;
-        let t201 = t0 * t172;
-        let t202 = t196 - t201;
-        let t203 = t33 * t202;
-        let t204 = t34 * t202;
-        let t205 = t33 * t203;
-        let t206 = 2.0 * t205;
-        let t207 = t204 + t206;
-        let t208 = 4.0 * t207;
-        let t209 = 28.0 * t202;
-        let t210 = t38 * t202;
-        let t211 = t40 * t202;
-        let t212: f32 = if c0 {
-            let t213 = 36.0 * t203;
-            let t214 = t208 + t213;
-            let t215 = t214 + t209;
-            let t216 = 0.041666668 * t215;
-            t216
+        let t152 = t107 * t151;
+        let t153 = 1.0 + t152;
+        let t154 = 1.0 / t153;
+        let t155: f32 = if c9 { 1.0 } else { t154 };
+        let t156 = params.k * t155;
+        let t157 = t17 * t156;
+        let t158 = 1.0 / t143;
+        let t159 = t157 * t158;
+        let t160 = t149 + t159;
+        let t161 = t21 * t98;
+        let t162 = t158 * t161;
+        let t163 = t160 + t162;
+        let t164 = params.g - t163;
+        let t165 = p_star[2][1] + t164;
+        let t166 = t0 * t97;
+        let t167 = t1 * t165;
+        let t168 = t167 - t166;
+        let t169 = t97 * t97;
+        let t170 = t165 * t165;
+        let t171 = t169 + t170;
+        let t172 = libm::sqrtf(t171);
+        let t173 = 1.0 / t172;
+        let t174 = t97 * t173;
+        let t175 = t165 * t173;
+        let t176 = t2 * t31;
+        let t177 = t7 * t176;
+        let t178 = t9 * t177;
+        let t179 = t7 * t31;
+        let t180 = t2 * t178;
+        let t181 = t179 - t180;
+        let t182 = t7 * t178;
+        let t183 = t9 * t181;
+        let t184 = t8 * t182;
+        let t185 = -2.0 * t184;
+        let t186 = t183 + t185;
+        let t187 = t10 * t31;
+        let t188 = t2 * t186;
+        let t189 = t187 + t188;
+        let t190 = t178 + t189;
+        let t191 = t81 * t81;
+        let t192 = t89 * t181;
+        let t193 = t91 * t91;
+        let t194 = t31 * t190;
+        let t195 = t0 * t168;
+        let t196 = p_star[2][0] + t195;
+        let t197 = t31 * t196;
+        let t198 = t32 * t196;
+        let t199 = t31 * t197;
+        let t200 = -2.0 * t199;
+        let t201 = t200 - t198;
+        let t202 = 4.0 * t201;
+        let t203 = -28.0 * t196;
+        let t204 = t36 * t196;
+        let t205 = t38 * t196;
+        let t206: f32 = if c0 {
+            let t207 = -36.0 * t197;
+            let t208 = t202 + t207;
+            let t209 = t208 + t203;
+            let t210 = 0.041666668 * t209;
+            t210
         } else {
-            let t217: f32 = if c1 {
-                let t218 = t39 * t210;
-                let t219 = -0.16666667 * t218;
-                t219
+            let t211: f32 = if c1 {
+                let t212 = t37 * t204;
+                let t213 = 0.16666667 * t212;
+                t213
             } else {
-                let t220: f32 = if c2 {
+                let t214: f32 = if c2 {
                     0.0
                 } else {
-                    let t221: f32 = if c3 {
-                        let t222 = t41 * t211;
-                        let t223 = 0.16666667 * t222;
-                        t223
+                    let t215: f32 = if c3 {
+                        let t216 = t39 * t205;
+                        let t217 = -0.16666667 * t216;
+                        t217
                     } else {
-                        let t224 = -36.0 * t203;
-                        let t225 = t208 + t224;
-                        let t226 = t209 + t225;
-                        let t227 = 0.041666668 * t226;
-                        t227
+                        let t218 = 36.0 * t197;
+                        let t219 = t202 + t218;
+                        let t220 = t203 + t219;
+                        let t221 = 0.041666668 * t220;
+                        t221
                     };
-                    t221
+                    t215
                 };
-                t220
+                t214
             };
-            t217
+            t211
         };
-        let t228 = t202 + t212;
-        let t229 = 24.0 * t203;
-        let t230: f32 = if c0 {
-            let t231 = 36.0 * t202;
-            let t232 = t229 + t231;
-            let t233 = 0.041666668 * t232;
-            t233
+        let t222 = t206 - t196;
+        let t223 = -24.0 * t197;
+        let t224: f32 = if c0 {
+            let t225 = -36.0 * t196;
+            let t226 = t223 + t225;
+            let t227 = 0.041666668 * t226;
+            t227
         } else {
-            let t234: f32 = if c1 {
-                let t235 = t39 * t202;
-                let t236 = t38 * t210;
-                let t237 = 2.0 * t236;
-                let t238 = t235 + t237;
-                let t239 = -0.16666667 * t238;
-                t239
+            let t228: f32 = if c1 {
+                let t229 = t37 * t196;
+                let t230 = t36 * t204;
+                let t231 = -2.0 * t230;
+                let t232 = t231 - t229;
+                let t233 = -0.16666667 * t232;
+                t233
             } else {
-                let t240: f32 = if c2 {
+                let t234: f32 = if c2 {
                     0.0
                 } else {
-                    let t241: f32 = if c3 {
-                        let t242 = t41 * t202;
-                        let t243 = t40 * t211;
-                        let t244 = 2.0 * t243;
-                        let t245 = t242 + t244;
-                        let t246 = 0.16666667 * t245;
-                        t246
+                    let t235: f32 = if c3 {
+                        let t236 = t39 * t196;
+                        let t237 = t38 * t205;
+                        let t238 = -2.0 * t237;
+                        let t239 = t238 - t236;
+                        let t240 = 0.16666667 * t239;
+                        t240
                     } else {
-                        let t247 = -36.0 * t202;
-                        let t248 = t229 + t247;
-                        let t249 = 0.041666668 * t248;
-                        t249
+                        let t241 = 36.0 * t196;
+                        let t242 = t223 + t241;
+                        let t243 = 0.041666668 * t242;
+                        t243
                     };
-                    t241
+                    t235
                 };
-                t240
+                t234
             };
-            t234
+            t228
         };
-        let t250 = t186 + t228;
-        let t251 = t79 * t250;
-        let t252 = t83 * t251;
-        let t253 = t197 * t252;
-        let t254 = t83 * t250;
-        let t255 = t79 * t253;
-        let t256 = t254 - t255;
-        let t257 = -t256;
-        let t258: f32 = if c4 {
+        let t244 = t181 + t222;
+        let t245 = t77 * t244;
+        let t246 = t81 * t245;
+        let t247 = t191 * t246;
+        let t248 = t81 * t244;
+        let t249 = t77 * t247;
+        let t250 = t248 - t249;
+        let t251: f32 = if c4 {
             0.0
         } else {
-            let t259 = t87 * t87;
-            let t260 = t90 * t90;
-            let t261 = t186 + t202;
-            let t262 = t259 * t261;
-            let t263 = t87 * t212;
-            let t264 = t42 * t262;
-            let t265 = t263 - t264;
-            let t266 = t260 * t265;
-            let t267 = -t266;
-            t267
+            let t252 = t84 * t84;
+            let t253 = t87 * t87;
+            let t254 = t181 - t196;
+            let t255 = t252 * t254;
+            let t256 = t84 * t206;
+            let t257 = t40 * t255;
+            let t258 = t256 - t257;
+            let t259 = t253 * t258;
+            let t260 = -t259;
+            t260
         };
-        let t268 = params.k * t258;
-        let t269 = t8 * t268;
-        let t270 = t198 + t269;
-        let t271 = t199 * t230;
-        let t272 = t94 * t270;
-        let t273 = t93 * t271;
-        let t274 = t272 - t273;
-        let t275 = t257 - t274;
-        let t276 = t12 * t202;
-        let t277 = t200 + t276;
-        let t278 = t97 * t271;
-        let t279 = t94 * t277;
-        let t280 = t279 - t278;
-        let t281 = t275 - t280;
-        let t282 = p_star[3][0] + t281;
-        let t283 = t3 * t101;
-        let t284 = t16 * t283;
-        let t285 = t18 * t284;
-        let t286 = -t285;
-        let t287 = t16 * t101;
-        let t288 = t3 * t285;
-        let t289 = t287 - t288;
-        let t290 = t16 * t285;
-        let t291 = t18 * t289;
-        let t292 = t17 * t290;
-        let t293 = -2.0 * t292;
-        let t294 = t291 + t293;
-        let t295 = t19 * t101;
-        let t296 = t3 * t294;
-        let t297 = t295 + t296;
-        let t298 = t286 - t297;
-        let t299 = t151 * t151;
-        let t300 = t160 * t289;
-        let t301 = t162 * t162;
-        let t302 = t101 * t298;
-        let t303 = t1 * t172;
-        let t304 = t303 - params.g;
-        let t305 = t304 - p_star[2][1];
-        let t306 = t101 * t305;
-        let t307 = t102 * t305;
-        let t308 = t101 * t306;
-        let t309 = 2.0 * t308;
-        let t310 = t307 + t309;
-        let t311 = 4.0 * t310;
-        let t312 = 28.0 * t305;
-        let t313 = t106 * t305;
-        let t314 = t108 * t305;
-        let t315: f32 = if c5 {
-            let t316 = 36.0 * t306;
-            let t317 = t311 + t316;
-            let t318 = t317 + t312;
-            let t319 = 0.041666668 * t318;
-            t319
+        let t261 = params.k * t251;
+        let t262 = t8 * t261;
+        let t263 = t192 + t262;
+        let t264 = t193 * t224;
+        let t265 = t91 * t263;
+        let t266 = t90 * t264;
+        let t267 = t265 - t266;
+        let t268 = t250 + t267;
+        let t269 = t12 * t196;
+        let t270 = t194 + t269;
+        let t271 = t94 * t264;
+        let t272 = t91 * t270;
+        let t273 = t271 + t272;
+        let t274 = t268 - t273;
+        let t275 = p_star[3][0] - t274;
+        let t276 = t3 * t98;
+        let t277 = t16 * t276;
+        let t278 = t18 * t277;
+        let t279 = t16 * t98;
+        let t280 = t3 * t278;
+        let t281 = t279 - t280;
+        let t282 = t16 * t278;
+        let t283 = t18 * t281;
+        let t284 = t17 * t282;
+        let t285 = -2.0 * t284;
+        let t286 = t283 + t285;
+        let t287 = t19 * t98;
+        let t288 = t3 * t286;
+        let t289 = t287 + t288;
+        let t290 = t278 + t289;
+        let t291 = t148 * t148;
+        let t292 = t156 * t281;
+        let t293 = t158 * t158;
+        let t294 = t98 * t290;
+        let t295 = t1 * t168;
+        let t296 = t295 - params.g;
+        let t297 = t296 - p_star[2][1];
+        let t298 = t98 * t297;
+        let t299 = t99 * t297;
+        let t300 = t98 * t298;
+        let t301 = 2.0 * t300;
+        let t302 = t299 + t301;
+        let t303 = 4.0 * t302;
+        let t304 = 28.0 * t297;
+        let t305 = t103 * t297;
+        let t306 = t105 * t297;
+        let t307: f32 = if c5 {
+            let t308 = 36.0 * t298;
+            let t309 = t303 + t308;
+            let t310 = t309 + t304;
+            let t311 = 0.041666668 * t310;
+            t311
         } else {
-            let t320: f32 = if c6 {
-                let t321 = t107 * t313;
-                let t322 = -0.16666667 * t321;
-                t322
+            let t312: f32 = if c6 {
+                let t313 = t104 * t305;
+                let t314 = -0.16666667 * t313;
+                t314
             } else {
-                let t323: f32 = if c7 {
+                let t315: f32 = if c7 {
                     0.0
                 } else {
-                    let t324: f32 = if c8 {
-                        let t325 = t109 * t314;
-                        let t326 = 0.16666667 * t325;
-                        t326
+                    let t316: f32 = if c8 {
+                        let t317 = t106 * t306;
+                        let t318 = 0.16666667 * t317;
+                        t318
                     } else {
-                        let t327 = -36.0 * t306;
-                        let t328 = t311 + t327;
-                        let t329 = t312 + t328;
-                        let t330 = 0.041666668 * t329;
-                        t330
+                        let t319 = -36.0 * t298;
+                        let t320 = t303 + t319;
+                        let t321 = t304 + t320;
+                        let t322 = 0.041666668 * t321;
+                        t322
                     };
-                    t324
+                    t316
                 };
-                t323
+                t315
             };
-            t320
+            t312
         };
-        let t331 = t305 + t315;
-        let t332 = 24.0 * t306;
-        let t333: f32 = if c5 {
-            let t334 = 36.0 * t305;
-            let t335 = t332 + t334;
-            let t336 = 0.041666668 * t335;
-            t336
+        let t323 = t297 + t307;
+        let t324 = 24.0 * t298;
+        let t325: f32 = if c5 {
+            let t326 = 36.0 * t297;
+            let t327 = t324 + t326;
+            let t328 = 0.041666668 * t327;
+            t328
         } else {
-            let t337: f32 = if c6 {
-                let t338 = t107 * t305;
-                let t339 = t106 * t313;
-                let t340 = 2.0 * t339;
-                let t341 = t338 + t340;
-                let t342 = -0.16666667 * t341;
-                t342
+            let t329: f32 = if c6 {
+                let t330 = t104 * t297;
+                let t331 = t103 * t305;
+                let t332 = 2.0 * t331;
+                let t333 = t330 + t332;
+                let t334 = -0.16666667 * t333;
+                t334
             } else {
-                let t343: f32 = if c7 {
+                let t335: f32 = if c7 {
                     0.0
                 } else {
-                    let t344: f32 = if c8 {
-                        let t345 = t109 * t305;
-                        let t346 = t108 * t314;
-                        let t347 = 2.0 * t346;
-                        let t348 = t345 + t347;
-                        let t349 = 0.16666667 * t348;
-                        t349
+                    let t336: f32 = if c8 {
+                        let t337 = t106 * t297;
+                        let t338 = t105 * t306;
+                        let t339 = 2.0 * t338;
+                        let t340 = t337 + t339;
+                        let t341 = 0.16666667 * t340;
+                        t341
                     } else {
-                        let t350 = -36.0 * t305;
-                        let t351 = t332 + t350;
-                        let t352 = 0.041666668 * t351;
-                        t352
+                        let t342 = -36.0 * t297;
+                        let t343 = t324 + t342;
+                        let t344 = 0.041666668 * t343;
+                        t344
                     };
-                    t344
+                    t336
                 };
-                t343
+                t335
             };
-            t337
+            t329
         };
-        let t353 = t289 + t331;
-        let t354 = t147 * t353;
-        let t355 = t151 * t354;
-        let t356 = t299 * t355;
-        let t357 = t151 * t353;
-        let t358 = t147 * t356;
-        let t359 = t357 - t358;
-        let t360 = -t359;
-        let t361: f32 = if c9 {
+        let t345 = t281 + t323;
+        let t346 = t144 * t345;
+        let t347 = t148 * t346;
+        let t348 = t291 * t347;
+        let t349 = t148 * t345;
+        let t350 = t144 * t348;
+        let t351 = t349 - t350;
+        let t352: f32 = if c9 {
             0.0
         } else {
-            let t362 = t155 * t155;
-            let t363 = t158 * t158;
-            let t364 = t289 + t305;
-            let t365 = t362 * t364;
-            let t366 = t155 * t315;
-            let t367 = t110 * t365;
-            let t368 = t366 - t367;
-            let t369 = t363 * t368;
-            let t370 = -t369;
-            t370
+            let t353 = t151 * t151;
+            let t354 = t154 * t154;
+            let t355 = t281 + t297;
+            let t356 = t353 * t355;
+            let t357 = t151 * t307;
+            let t358 = t107 * t356;
+            let t359 = t357 - t358;
+            let t360 = t354 * t359;
+            let t361 = -t360;
+            t361
         };
-        let t371 = params.k * t361;
-        let t372 = t17 * t371;
-        let t373 = t300 + t372;
-        let t374 = t301 * t333;
-        let t375 = t162 * t373;
-        let t376 = t161 * t374;
-        let t377 = t375 - t376;
-        let t378 = t360 - t377;
-        let t379 = t21 * t305;
-        let t380 = t302 + t379;
-        let t381 = t165 * t374;
-        let t382 = t162 * t380;
-        let t383 = t382 - t381;
-        let t384 = t378 - t383;
-        let t385 = p_star[3][1] + t384;
-        let t386 = t177 * t177;
-        let t387 = t100 * t282;
-        let t388 = 2.0 * t387;
-        let t389 = t169 * t385;
-        let t390 = 2.0 * t389;
-        let t391 = t388 + t390;
-        let t392 = t177 * t391;
-        let t393 = t386 * t392;
-        let t394 = t177 * t282;
-        let t395 = t100 * t393;
-        let t396 = -0.5 * t395;
-        let t397 = t394 + t396;
-        let t398 = t177 * t385;
-        let t399 = t169 * t393;
-        let t400 = -0.5 * t399;
-        let t401 = t398 + t400;
-        let t402 = t1 * t178;
-        let t403 = -t402;
-        let t404 = t0 * t179;
-        let t405 = t403 - t404;
-        let t406 = params.k_r * t405;
-        let t407 = t178 * t401;
-        let t408 = t179 * t397;
-        let t409 = t408 - t407;
-        let t410 = t406 - t409;
-        let t411 = t176 / params.w;
-        let t412 = t78 * t79;
-        let t413 = t146 * t147;
-        let t414 = t1 * t412;
-        let t415 = -t414;
-        let t416 = t0 * t413;
-        let t417 = t415 - t416;
-        let t418 = t411 * t417;
-        let t419 = t410 - t418;
-        let t420 = 0.5 * t80;
-        let t421 = t23 + t420;
-        let t422 = 0.5 * t148;
-        let t423 = t25 + t422;
-        let t424 = t421 + t423;
-        let t425 = t0 * t178;
-        let t426 = t1 * t179;
-        let t427 = t426 - t425;
-        let t428 = 1.0 - t427;
-        let t429 = params.w * t428;
-        let t430 = t424 + t429;
-        let t431 = params.k * t181;
-        let t432 = params.k * t284;
-        let t433 = t1 * t419;
-        let t434 = t0 * t419;
-        let t435 = t251 + t431;
-        let t436 = t354 + t432;
-        let t437 = t435 + t436;
-        let t438 = t178 * t433;
-        let t439 = t0 * t397;
-        let t440 = t438 + t439;
-        let t441 = t179 * t434;
-        let t442 = t1 * t401;
-        let t443 = t442 - t441;
-        let t444 = t443 - t440;
-        let t445 = params.w * t444;
-        let t446 = t437 - t445;
-        let t447 = t84 * t412;
-        let t448 = t28 - t447;
-        let t449 = t152 * t413;
-        let t450 = t31 - t449;
-        let t451 = t448 + t450;
-        let t452 = t32 * t405;
-        let t453 = t405 * t452;
-        let t454 = t451 - t453;
+        let t362 = params.k * t352;
+        let t363 = t17 * t362;
+        let t364 = t292 + t363;
+        let t365 = t293 * t325;
+        let t366 = t158 * t364;
+        let t367 = t157 * t365;
+        let t368 = t366 - t367;
+        let t369 = t351 + t368;
+        let t370 = t21 * t297;
+        let t371 = t370 - t294;
+        let t372 = t161 * t365;
+        let t373 = t158 * t371;
+        let t374 = t373 - t372;
+        let t375 = t369 + t374;
+        let t376 = p_star[3][1] - t375;
+        let t377 = t173 * t173;
+        let t378 = t97 * t275;
+        let t379 = t165 * t376;
+        let t380 = t378 + t379;
+        let t381 = t173 * t380;
+        let t382 = t377 * t381;
+        let t383 = t173 * t275;
+        let t384 = t97 * t382;
+        let t385 = t383 - t384;
+        let t386 = t173 * t376;
+        let t387 = t165 * t382;
+        let t388 = t386 - t387;
+        let t389 = t1 * t174;
+        let t390 = t0 * t175;
+        let t391 = t389 + t390;
+        let t392 = params.k_r * t391;
+        let t393 = t174 * t388;
+        let t394 = t175 * t385;
+        let t395 = t394 - t393;
+        let t396 = t392 + t395;
+        let t397 = t172 / params.w;
+        let t398 = t76 * t77;
+        let t399 = t143 * t144;
+        let t400 = t1 * t398;
+        let t401 = t0 * t399;
+        let t402 = t400 + t401;
+        let t403 = t397 * t402;
+        let t404 = t403 - t396;
+        let t405 = 0.5 * t78;
+        let t406 = t23 + t405;
+        let t407 = 0.5 * t145;
+        let t408 = t25 + t407;
+        let t409 = t406 + t408;
+        let t410 = t0 * t174;
+        let t411 = t1 * t175;
+        let t412 = t411 - t410;
+        let t413 = 1.0 - t412;
+        let t414 = params.w * t413;
+        let t415 = t409 + t414;
+        let t416 = params.k * t177;
+        let t417 = params.k * t277;
+        let t418 = t1 * t404;
+        let t419 = t0 * t404;
+        let t420 = t245 + t416;
+        let t421 = t346 + t417;
+        let t422 = t420 + t421;
+        let t423 = t174 * t418;
+        let t424 = t0 * t385;
+        let t425 = t423 + t424;
+        let t426 = t175 * t419;
+        let t427 = t1 * t388;
+        let t428 = t427 - t426;
+        let t429 = t428 - t425;
+        let t430 = params.w * t429;
+        let t431 = t422 - t430;
+        let t432 = t82 * t398;
+        let t433 = t27 + t432;
+        let t434 = t149 * t399;
+        let t435 = t29 + t434;
+        let t436 = t433 + t435;
+        let t437 = t30 * t391;
+        let t438 = t391 * t437;
+        let t439 = t436 + t438;
+        let t440 = -t439;
         Outputs {
-            force: [t100, t169],
-            thrust: t172,
-            r_star: [t178, t179],
-            force_dot: [t282, t385],
-            r_star_dot: [t397, t401],
-            omega: t419,
-            lyapunov: t430,
-            lyapunov_dot: t446,
-            lyapunov_dot_formula: t454,
+            force: [t97, t165],
+            thrust: t168,
+            r_star: [t174, t175],
+            force_dot: [t275, t376],
+            r_star_dot: [t385, t388],
+            omega: t404,
+            lyapunov: t415,
+            lyapunov_dot: t431,
+            lyapunov_dot_formula: t440,
         }
     }
 }
@@ -3914,7 +3844,7 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 907;
+    pub const OPERATIONS: usize = 891;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(
@@ -4206,1057 +4136,1041 @@ pub mod bounded_c3 {
         let t177 = params.k * t147;
         let t178 = params.k * t14;
         let t179 = t14 * t178;
-        let t180 = -t179;
-        let t181 = params.k * t70;
-        let t182 = t70 * t181;
-        let t183 = -t182;
-        let t184 = params.k_r * params.w;
-        let t185 = state.v[0] - p_star[1][0];
-        let c8: bool = t185 < -2.0;
-        let t186 = t185 * t185;
-        let t187 = t185 * t186;
-        let t188 = 4.0 * t187;
-        let t189 = 28.0 * t185;
-        let c9: bool = t185 < -1.0;
-        let t190 = 1.0 + t185;
+        let t180 = params.k * t70;
+        let t181 = t70 * t180;
+        let t182 = params.k_r * params.w;
+        let t183 = state.v[0] - p_star[1][0];
+        let c8: bool = t183 < -2.0;
+        let t184 = t183 * t183;
+        let t185 = t183 * t184;
+        let t186 = 4.0 * t185;
+        let t187 = 28.0 * t183;
+        let c9: bool = t183 < -1.0;
+        let t188 = 1.0 + t183;
+        let t189 = t188 * t188;
+        let c10: bool = t183 <= 1.0;
+        let c11: bool = t183 <= 2.0;
+        let t190 = -1.0 + t183;
         let t191 = t190 * t190;
-        let c10: bool = t185 <= 1.0;
-        let c11: bool = t185 <= 2.0;
-        let t192 = -1.0 + t185;
-        let t193 = t192 * t192;
-        let t194: f64 = if c8 {
-            let t195 = 18.0 * t186;
-            let t196 = t188 + t195;
-            let t197 = t196 + t189;
-            let t198 = 15.0 + t197;
-            let t199 = 0.041666666666666664 * t198;
-            t199
+        let t192: f64 = if c8 {
+            let t193 = 18.0 * t184;
+            let t194 = t186 + t193;
+            let t195 = t194 + t187;
+            let t196 = 15.0 + t195;
+            let t197 = 0.041666666666666664 * t196;
+            t197
         } else {
-            let t200: f64 = if c9 {
-                let t201 = t191 * t191;
-                let t202 = -0.041666666666666664 * t201;
-                t202
+            let t198: f64 = if c9 {
+                let t199 = t189 * t189;
+                let t200 = -0.041666666666666664 * t199;
+                t200
             } else {
-                let t203: f64 = if c10 {
+                let t201: f64 = if c10 {
                     0.0
                 } else {
-                    let t204: f64 = if c11 {
-                        let t205 = t193 * t193;
-                        let t206 = 0.041666666666666664 * t205;
-                        t206
+                    let t202: f64 = if c11 {
+                        let t203 = t191 * t191;
+                        let t204 = 0.041666666666666664 * t203;
+                        t204
                     } else {
-                        let t207 = -18.0 * t186;
-                        let t208 = t188 + t207;
-                        let t209 = t189 + t208;
-                        let t210 = -15.0 + t209;
-                        let t211 = 0.041666666666666664 * t210;
-                        t211
+                        let t205 = -18.0 * t184;
+                        let t206 = t186 + t205;
+                        let t207 = t187 + t206;
+                        let t208 = -15.0 + t207;
+                        let t209 = 0.041666666666666664 * t208;
+                        t209
                     };
-                    t204
+                    t202
                 };
-                t203
+                t201
             };
-            t200
+            t198
         };
-        let t212 = t185 + t194;
-        let t213 = 12.0 * t186;
-        let t214: f64 = if c8 {
-            let t215 = 36.0 * t185;
-            let t216 = t213 + t215;
-            let t217 = 28.0 + t216;
-            let t218 = 0.041666666666666664 * t217;
-            t218
+        let t210 = t183 + t192;
+        let t211 = 12.0 * t184;
+        let t212: f64 = if c8 {
+            let t213 = 36.0 * t183;
+            let t214 = t211 + t213;
+            let t215 = 28.0 + t214;
+            let t216 = 0.041666666666666664 * t215;
+            t216
         } else {
-            let t219: f64 = if c9 {
-                let t220 = t190 * t191;
-                let t221 = -0.16666666666666666 * t220;
-                t221
+            let t217: f64 = if c9 {
+                let t218 = t188 * t189;
+                let t219 = -0.16666666666666666 * t218;
+                t219
             } else {
-                let t222: f64 = if c10 {
+                let t220: f64 = if c10 {
                     0.0
                 } else {
-                    let t223: f64 = if c11 {
-                        let t224 = t192 * t193;
-                        let t225 = 0.16666666666666666 * t224;
-                        t225
+                    let t221: f64 = if c11 {
+                        let t222 = t190 * t191;
+                        let t223 = 0.16666666666666666 * t222;
+                        t223
                     } else {
-                        let t226 = -36.0 * t185;
-                        let t227 = t213 + t226;
-                        let t228 = 28.0 + t227;
-                        let t229 = 0.041666666666666664 * t228;
-                        t229
+                        let t224 = -36.0 * t183;
+                        let t225 = t211 + t224;
+                        let t226 = 28.0 + t225;
+                        let t227 = 0.041666666666666664 * t226;
+                        t227
                     };
-                    t223
+                    t221
                 };
-                t222
+                t220
             };
-            t219
+            t217
         };
-        let t230 = 1.0 + t214;
-        let t231 = t14 + t212;
-        let c12: bool = t231 < -1.5;
-        let c13: bool = t231 < -0.5;
-        let t232 = -0.5 - t231;
-        let t233 = t232 * t232;
+        let t228 = 1.0 + t212;
+        let t229 = t14 + t210;
+        let c12: bool = t229 < -1.5;
+        let c13: bool = t229 < -0.5;
+        let t230 = -0.5 - t229;
+        let t231 = t230 * t230;
+        let t232 = t231 * t231;
+        let c14: bool = t229 <= 0.5;
+        let c15: bool = t229 <= 1.5;
+        let t233 = -0.5 + t229;
         let t234 = t233 * t233;
-        let c14: bool = t231 <= 0.5;
-        let c15: bool = t231 <= 1.5;
-        let t235 = -0.5 + t231;
-        let t236 = t235 * t235;
-        let t237 = t236 * t236;
-        let t238: f64 = if c12 {
+        let t235 = t234 * t234;
+        let t236: f64 = if c12 {
             -1.0
         } else {
-            let t239: f64 = if c13 {
-                let t240 = -2.5 * t234;
-                let t241 = t240 - t231;
-                let t242 = t232 * t234;
-                let t243 = 3.0 * t242;
-                let t244 = t241 + t243;
-                let t245 = t233 * t234;
-                let t246 = t244 - t245;
-                let t247 = -t246;
-                t247
+            let t237: f64 = if c13 {
+                let t238 = -2.5 * t232;
+                let t239 = t238 - t229;
+                let t240 = t230 * t232;
+                let t241 = 3.0 * t240;
+                let t242 = t239 + t241;
+                let t243 = t231 * t232;
+                let t244 = t242 - t243;
+                let t245 = -t244;
+                t245
             } else {
-                let t248: f64 = if c14 {
-                    t231
+                let t246: f64 = if c14 {
+                    t229
                 } else {
-                    let t249: f64 = if c15 {
-                        let t250 = -2.5 * t237;
-                        let t251 = t231 + t250;
-                        let t252 = t235 * t237;
-                        let t253 = 3.0 * t252;
-                        let t254 = t251 + t253;
-                        let t255 = t236 * t237;
-                        let t256 = t254 - t255;
-                        t256
+                    let t247: f64 = if c15 {
+                        let t248 = -2.5 * t235;
+                        let t249 = t229 + t248;
+                        let t250 = t233 * t235;
+                        let t251 = 3.0 * t250;
+                        let t252 = t249 + t251;
+                        let t253 = t234 * t235;
+                        let t254 = t252 - t253;
+                        t254
                     } else {
                         1.0
                     };
-                    t249
+                    t247
                 };
-                t248
+                t246
             };
-            t239
+            t237
         };
-        let t257 = -t238;
-        let c16: bool = (t185 >= -1.0) && (c10);
-        let t258 = t14 + t185;
+        let c16: bool = (t183 >= -1.0) && (c10);
+        let t255 = t14 + t183;
+        let t256 = 1.0 / t255;
+        let t257 = t192 * t256;
+        let t258 = 1.0 + t257;
         let t259 = 1.0 / t258;
-        let t260 = t194 * t259;
-        let t261 = 1.0 + t260;
-        let t262 = 1.0 / t261;
-        let t263: f64 = if c16 { 1.0 } else { t262 };
-        let t264 = params.k * t263;
-        let t265 = t14 * t264;
-        let t266 = 1.0 / t230;
-        let t267 = t265 * t266;
-        let t268 = t257 - t267;
-        let t269 = t31 * t185;
-        let t270 = t266 * t269;
-        let t271 = t268 - t270;
-        let t272 = p_star[2][0] + t271;
-        let t273 = state.v[1] - p_star[1][1];
-        let c17: bool = t273 < -2.0;
-        let t274 = t273 * t273;
-        let t275 = t273 * t274;
-        let t276 = 4.0 * t275;
-        let t277 = 28.0 * t273;
-        let c18: bool = t273 < -1.0;
-        let t278 = 1.0 + t273;
-        let t279 = t278 * t278;
-        let c19: bool = t273 <= 1.0;
-        let c20: bool = t273 <= 2.0;
-        let t280 = -1.0 + t273;
-        let t281 = t280 * t280;
-        let t282: f64 = if c17 {
-            let t283 = 18.0 * t274;
-            let t284 = t276 + t283;
-            let t285 = t284 + t277;
-            let t286 = 15.0 + t285;
-            let t287 = 0.041666666666666664 * t286;
-            t287
+        let t260: f64 = if c16 { 1.0 } else { t259 };
+        let t261 = params.k * t260;
+        let t262 = t14 * t261;
+        let t263 = 1.0 / t228;
+        let t264 = t262 * t263;
+        let t265 = t236 + t264;
+        let t266 = t31 * t183;
+        let t267 = t263 * t266;
+        let t268 = t265 + t267;
+        let t269 = p_star[2][0] - t268;
+        let t270 = state.v[1] - p_star[1][1];
+        let c17: bool = t270 < -2.0;
+        let t271 = t270 * t270;
+        let t272 = t270 * t271;
+        let t273 = 4.0 * t272;
+        let t274 = 28.0 * t270;
+        let c18: bool = t270 < -1.0;
+        let t275 = 1.0 + t270;
+        let t276 = t275 * t275;
+        let c19: bool = t270 <= 1.0;
+        let c20: bool = t270 <= 2.0;
+        let t277 = -1.0 + t270;
+        let t278 = t277 * t277;
+        let t279: f64 = if c17 {
+            let t280 = 18.0 * t271;
+            let t281 = t273 + t280;
+            let t282 = t281 + t274;
+            let t283 = 15.0 + t282;
+            let t284 = 0.041666666666666664 * t283;
+            t284
         } else {
-            let t288: f64 = if c18 {
-                let t289 = t279 * t279;
-                let t290 = -0.041666666666666664 * t289;
-                t290
+            let t285: f64 = if c18 {
+                let t286 = t276 * t276;
+                let t287 = -0.041666666666666664 * t286;
+                t287
             } else {
-                let t291: f64 = if c19 {
+                let t288: f64 = if c19 {
                     0.0
                 } else {
-                    let t292: f64 = if c20 {
-                        let t293 = t281 * t281;
-                        let t294 = 0.041666666666666664 * t293;
-                        t294
+                    let t289: f64 = if c20 {
+                        let t290 = t278 * t278;
+                        let t291 = 0.041666666666666664 * t290;
+                        t291
                     } else {
-                        let t295 = -18.0 * t274;
-                        let t296 = t276 + t295;
-                        let t297 = t277 + t296;
-                        let t298 = -15.0 + t297;
-                        let t299 = 0.041666666666666664 * t298;
-                        t299
+                        let t292 = -18.0 * t271;
+                        let t293 = t273 + t292;
+                        let t294 = t274 + t293;
+                        let t295 = -15.0 + t294;
+                        let t296 = 0.041666666666666664 * t295;
+                        t296
                     };
-                    t292
+                    t289
                 };
-                t291
+                t288
             };
-            t288
+            t285
         };
-        let t300 = t273 + t282;
-        let t301 = 12.0 * t274;
-        let t302: f64 = if c17 {
-            let t303 = 36.0 * t273;
-            let t304 = t301 + t303;
-            let t305 = 28.0 + t304;
-            let t306 = 0.041666666666666664 * t305;
-            t306
+        let t297 = t270 + t279;
+        let t298 = 12.0 * t271;
+        let t299: f64 = if c17 {
+            let t300 = 36.0 * t270;
+            let t301 = t298 + t300;
+            let t302 = 28.0 + t301;
+            let t303 = 0.041666666666666664 * t302;
+            t303
         } else {
-            let t307: f64 = if c18 {
-                let t308 = t278 * t279;
-                let t309 = -0.16666666666666666 * t308;
-                t309
+            let t304: f64 = if c18 {
+                let t305 = t275 * t276;
+                let t306 = -0.16666666666666666 * t305;
+                t306
             } else {
-                let t310: f64 = if c19 {
+                let t307: f64 = if c19 {
                     0.0
                 } else {
-                    let t311: f64 = if c20 {
-                        let t312 = t280 * t281;
-                        let t313 = 0.16666666666666666 * t312;
-                        t313
+                    let t308: f64 = if c20 {
+                        let t309 = t277 * t278;
+                        let t310 = 0.16666666666666666 * t309;
+                        t310
                     } else {
-                        let t314 = -36.0 * t273;
-                        let t315 = t301 + t314;
-                        let t316 = 28.0 + t315;
-                        let t317 = 0.041666666666666664 * t316;
-                        t317
+                        let t311 = -36.0 * t270;
+                        let t312 = t298 + t311;
+                        let t313 = 28.0 + t312;
+                        let t314 = 0.041666666666666664 * t313;
+                        t314
                     };
-                    t311
+                    t308
                 };
-                t310
+                t307
             };
-            t307
+            t304
         };
-        let t318 = 1.0 + t302;
-        let t319 = t70 + t300;
-        let c21: bool = t319 < -1.5;
-        let c22: bool = t319 < -0.5;
-        let t320 = -0.5 - t319;
+        let t315 = 1.0 + t299;
+        let t316 = t70 + t297;
+        let c21: bool = t316 < -1.5;
+        let c22: bool = t316 < -0.5;
+        let t317 = -0.5 - t316;
+        let t318 = t317 * t317;
+        let t319 = t318 * t318;
+        let c23: bool = t316 <= 0.5;
+        let c24: bool = t316 <= 1.5;
+        let t320 = -0.5 + t316;
         let t321 = t320 * t320;
         let t322 = t321 * t321;
-        let c23: bool = t319 <= 0.5;
-        let c24: bool = t319 <= 1.5;
-        let t323 = -0.5 + t319;
-        let t324 = t323 * t323;
-        let t325 = t324 * t324;
-        let t326: f64 = if c21 {
+        let t323: f64 = if c21 {
             -1.0
         } else {
-            let t327: f64 = if c22 {
-                let t328 = -2.5 * t322;
-                let t329 = t328 - t319;
-                let t330 = t320 * t322;
-                let t331 = 3.0 * t330;
-                let t332 = t329 + t331;
-                let t333 = t321 * t322;
-                let t334 = t332 - t333;
-                let t335 = -t334;
-                t335
+            let t324: f64 = if c22 {
+                let t325 = -2.5 * t319;
+                let t326 = t325 - t316;
+                let t327 = t317 * t319;
+                let t328 = 3.0 * t327;
+                let t329 = t326 + t328;
+                let t330 = t318 * t319;
+                let t331 = t329 - t330;
+                let t332 = -t331;
+                t332
             } else {
-                let t336: f64 = if c23 {
-                    t319
+                let t333: f64 = if c23 {
+                    t316
                 } else {
-                    let t337: f64 = if c24 {
-                        let t338 = -2.5 * t325;
-                        let t339 = t319 + t338;
-                        let t340 = t323 * t325;
-                        let t341 = 3.0 * t340;
-                        let t342 = t339 + t341;
-                        let t343 = t324 * t325;
-                        let t344 = t342 - t343;
-                        t344
+                    let t334: f64 = if c24 {
+                        let t335 = -2.5 * t322;
+                        let t336 = t316 + t335;
+                        let t337 = t320 * t322;
+                        let t338 = 3.0 * t337;
+                        let t339 = t336 + t338;
+                        let t340 = t321 * t322;
+                        let t341 = t339 - t340;
+                        t341
                     } else {
                         1.0
                     };
-                    t337
+                    t334
                 };
-                t336
+                t333
             };
-            t327
+            t324
         };
-        let t345 = -t326;
-        let c25: bool = (t273 >= -1.0) && (c19);
-        let t346 = t70 + t273;
-        let t347 = 1.0 / t346;
-        let t348 = t282 * t347;
-        let t349 = 1.0 + t348;
-        let t350 = 1.0 / t349;
-        let t351: f64 = if c25 { 1.0 } else { t350 };
-        let t352 = params.k * t351;
-        let t353 = t70 * t352;
-        let t354 = 1.0 / t318;
-        let t355 = t353 * t354;
-        let t356 = t345 - t355;
-        let t357 = t87 * t273;
-        let t358 = t354 * t357;
-        let t359 = t356 - t358;
-        let t360 = params.g + t359;
-        let t361 = p_star[2][1] + t360;
-        let t362 = t0 * t272;
-        let t363 = t1 * t361;
-        let t364 = t363 - t362;
-        let t365 = t272 * t272;
-        let t366 = t361 * t361;
-        let t367 = t365 + t366;
-        let t368 = libm::sqrt(t367);
-        let t369 = 1.0 / t368;
-        let t370 = t272 * t369;
-        let t371 = t361 * t369;
-        let t372 = t4 * t185;
-        let t373 = t5 * t372;
-        let t374 = t6 * t185;
-        let t375 = t4 * t373;
-        let t376 = -4.0 * t375;
-        let t377 = t376 - t374;
-        let t378 = t6 * t372;
-        let t379 = -2.0 * t378;
-        let t380 = t5 * t373;
-        let t381 = -4.0 * t380;
-        let t382 = t379 + t381;
-        let t383 = t9 * t185;
-        let t384 = t10 * t383;
-        let t385 = t11 * t185;
-        let t386 = t9 * t384;
-        let t387 = 4.0 * t386;
-        let t388 = t385 + t387;
-        let t389 = t11 * t383;
-        let t390 = 2.0 * t389;
-        let t391 = t10 * t384;
-        let t392 = 4.0 * t391;
-        let t393 = t390 + t392;
-        let t394: f64 = if c0 {
+        let c25: bool = (t270 >= -1.0) && (c19);
+        let t342 = t70 + t270;
+        let t343 = 1.0 / t342;
+        let t344 = t279 * t343;
+        let t345 = 1.0 + t344;
+        let t346 = 1.0 / t345;
+        let t347: f64 = if c25 { 1.0 } else { t346 };
+        let t348 = params.k * t347;
+        let t349 = t70 * t348;
+        let t350 = 1.0 / t315;
+        let t351 = t349 * t350;
+        let t352 = t323 + t351;
+        let t353 = t87 * t270;
+        let t354 = t350 * t353;
+        let t355 = t352 + t354;
+        let t356 = params.g - t355;
+        let t357 = p_star[2][1] + t356;
+        let t358 = t0 * t269;
+        let t359 = t1 * t357;
+        let t360 = t359 - t358;
+        let t361 = t269 * t269;
+        let t362 = t357 * t357;
+        let t363 = t361 + t362;
+        let t364 = libm::sqrt(t363);
+        let t365 = 1.0 / t364;
+        let t366 = t269 * t365;
+        let t367 = t357 * t365;
+        let t368 = t4 * t183;
+        let t369 = t5 * t368;
+        let t370 = t6 * t183;
+        let t371 = t4 * t369;
+        let t372 = -4.0 * t371;
+        let t373 = t372 - t370;
+        let t374 = t6 * t368;
+        let t375 = -2.0 * t374;
+        let t376 = t5 * t369;
+        let t377 = -4.0 * t376;
+        let t378 = t375 + t377;
+        let t379 = t9 * t183;
+        let t380 = t10 * t379;
+        let t381 = t11 * t183;
+        let t382 = t9 * t380;
+        let t383 = 4.0 * t382;
+        let t384 = t381 + t383;
+        let t385 = t11 * t379;
+        let t386 = 2.0 * t385;
+        let t387 = t10 * t380;
+        let t388 = 4.0 * t387;
+        let t389 = t386 + t388;
+        let t390: f64 = if c0 {
             0.0
         } else {
-            let t395: f64 = if c1 {
-                let t396 = 10.0 * t373;
-                let t397 = t396 - t185;
-                let t398 = 3.0 * t377;
-                let t399 = t397 + t398;
-                let t400 = t399 - t382;
-                let t401 = -t400;
-                t401
+            let t391: f64 = if c1 {
+                let t392 = 10.0 * t369;
+                let t393 = t392 - t183;
+                let t394 = 3.0 * t373;
+                let t395 = t393 + t394;
+                let t396 = t395 - t378;
+                let t397 = -t396;
+                t397
             } else {
-                let t402: f64 = if c2 {
-                    t185
+                let t398: f64 = if c2 {
+                    t183
                 } else {
-                    let t403: f64 = if c3 {
-                        let t404 = -10.0 * t384;
-                        let t405 = t185 + t404;
-                        let t406 = 3.0 * t388;
-                        let t407 = t405 + t406;
-                        let t408 = t407 - t393;
-                        t408
+                    let t399: f64 = if c3 {
+                        let t400 = -10.0 * t380;
+                        let t401 = t183 + t400;
+                        let t402 = 3.0 * t384;
+                        let t403 = t401 + t402;
+                        let t404 = t403 - t389;
+                        t404
                     } else {
                         0.0
                     };
-                    t403
+                    t399
                 };
-                t402
+                t398
             };
-            t395
+            t391
         };
-        let t409 = t5 * t185;
-        let t410 = t4 * t372;
-        let t411 = -2.0 * t410;
-        let t412 = t411 - t409;
-        let t413 = t10 * t185;
-        let t414 = t9 * t383;
-        let t415 = 2.0 * t414;
-        let t416 = t413 + t415;
-        let t417: f64 = if c0 {
+        let t405 = t5 * t183;
+        let t406 = t4 * t368;
+        let t407 = -2.0 * t406;
+        let t408 = t407 - t405;
+        let t409 = t10 * t183;
+        let t410 = t9 * t379;
+        let t411 = 2.0 * t410;
+        let t412 = t409 + t411;
+        let t413: f64 = if c0 {
             0.0
         } else {
-            let t418: f64 = if c1 {
-                let t419 = 10.0 * t412;
-                let t420 = 4.0 * t373;
-                let t421 = t29 * t185;
-                let t422 = t4 * t412;
-                let t423 = t422 - t421;
-                let t424 = -4.0 * t423;
-                let t425 = t420 + t424;
-                let t426 = 3.0 * t425;
-                let t427 = t419 + t426;
-                let t428 = -2.0 * t377;
-                let t429 = t29 * t372;
-                let t430 = -2.0 * t429;
-                let t431 = t5 * t412;
-                let t432 = t430 + t431;
-                let t433 = -4.0 * t432;
-                let t434 = t428 + t433;
-                let t435 = t427 - t434;
-                let t436 = -t435;
-                t436
+            let t414: f64 = if c1 {
+                let t415 = 10.0 * t408;
+                let t416 = 4.0 * t369;
+                let t417 = t29 * t183;
+                let t418 = t4 * t408;
+                let t419 = t418 - t417;
+                let t420 = -4.0 * t419;
+                let t421 = t416 + t420;
+                let t422 = 3.0 * t421;
+                let t423 = t415 + t422;
+                let t424 = -2.0 * t373;
+                let t425 = t29 * t368;
+                let t426 = -2.0 * t425;
+                let t427 = t5 * t408;
+                let t428 = t426 + t427;
+                let t429 = -4.0 * t428;
+                let t430 = t424 + t429;
+                let t431 = t423 - t430;
+                let t432 = -t431;
+                t432
             } else {
-                let t437: f64 = if c2 {
+                let t433: f64 = if c2 {
                     0.0
                 } else {
-                    let t438: f64 = if c3 {
-                        let t439 = 4.0 * t384;
-                        let t440 = -10.0 * t416;
-                        let t441 = t30 * t185;
-                        let t442 = t9 * t416;
-                        let t443 = t441 + t442;
-                        let t444 = 4.0 * t443;
-                        let t445 = t439 + t444;
-                        let t446 = 3.0 * t445;
-                        let t447 = t440 + t446;
-                        let t448 = 2.0 * t388;
-                        let t449 = t30 * t383;
-                        let t450 = 2.0 * t449;
-                        let t451 = t10 * t416;
-                        let t452 = t450 + t451;
-                        let t453 = 4.0 * t452;
-                        let t454 = t448 + t453;
-                        let t455 = t447 - t454;
-                        t455
+                    let t434: f64 = if c3 {
+                        let t435 = -10.0 * t412;
+                        let t436 = t30 * t183;
+                        let t437 = t9 * t412;
+                        let t438 = t436 + t437;
+                        let t439 = t380 + t438;
+                        let t440 = 12.0 * t439;
+                        let t441 = t435 + t440;
+                        let t442 = 2.0 * t384;
+                        let t443 = t30 * t379;
+                        let t444 = 2.0 * t443;
+                        let t445 = t10 * t412;
+                        let t446 = t444 + t445;
+                        let t447 = 4.0 * t446;
+                        let t448 = t442 + t447;
+                        let t449 = t441 - t448;
+                        t449
                     } else {
                         0.0
                     };
-                    t438
+                    t434
                 };
-                t437
+                t433
             };
-            t418
+            t414
         };
-        let t456 = -p_star[2][0];
-        let t457 = t264 * t394;
-        let t458 = t266 * t266;
-        let t459 = t185 * t417;
-        let t460 = t0 * t364;
-        let t461 = t456 - t460;
-        let t462 = t185 * t461;
-        let t463 = t186 * t461;
-        let t464 = t185 * t462;
-        let t465 = 2.0 * t464;
-        let t466 = t463 + t465;
-        let t467 = 4.0 * t466;
-        let t468 = 28.0 * t461;
-        let t469 = t190 * t461;
-        let t470 = t192 * t461;
-        let t471: f64 = if c8 {
-            let t472 = 36.0 * t462;
-            let t473 = t467 + t472;
-            let t474 = t473 + t468;
-            let t475 = 0.041666666666666664 * t474;
-            t475
+        let t450 = t261 * t390;
+        let t451 = t263 * t263;
+        let t452 = t183 * t413;
+        let t453 = t0 * t360;
+        let t454 = p_star[2][0] + t453;
+        let t455 = t183 * t454;
+        let t456 = t184 * t454;
+        let t457 = t183 * t455;
+        let t458 = -2.0 * t457;
+        let t459 = t458 - t456;
+        let t460 = 4.0 * t459;
+        let t461 = -28.0 * t454;
+        let t462 = t188 * t454;
+        let t463 = t190 * t454;
+        let t464: f64 = if c8 {
+            let t465 = -36.0 * t455;
+            let t466 = t460 + t465;
+            let t467 = t466 + t461;
+            let t468 = 0.041666666666666664 * t467;
+            t468
         } else {
-            let t476: f64 = if c9 {
-                let t477 = t191 * t469;
-                let t478 = -0.16666666666666666 * t477;
-                t478
+            let t469: f64 = if c9 {
+                let t470 = t189 * t462;
+                let t471 = 0.16666666666666666 * t470;
+                t471
             } else {
-                let t479: f64 = if c10 {
+                let t472: f64 = if c10 {
                     0.0
                 } else {
-                    let t480: f64 = if c11 {
-                        let t481 = t193 * t470;
-                        let t482 = 0.16666666666666666 * t481;
-                        t482
+                    let t473: f64 = if c11 {
+                        let t474 = t191 * t463;
+                        let t475 = -0.16666666666666666 * t474;
+                        t475
                     } else {
-                        let t483 = -36.0 * t462;
-                        let t484 = t467 + t483;
-                        let t485 = t468 + t484;
-                        let t486 = 0.041666666666666664 * t485;
-                        t486
+                        let t476 = 36.0 * t455;
+                        let t477 = t460 + t476;
+                        let t478 = t461 + t477;
+                        let t479 = 0.041666666666666664 * t478;
+                        t479
                     };
-                    t480
+                    t473
                 };
-                t479
+                t472
             };
-            t476
+            t469
         };
-        let t487 = t461 + t471;
-        let t488 = 24.0 * t462;
-        let t489: f64 = if c8 {
-            let t490 = 36.0 * t461;
-            let t491 = t488 + t490;
-            let t492 = 0.041666666666666664 * t491;
-            t492
+        let t480 = t464 - t454;
+        let t481 = -24.0 * t455;
+        let t482: f64 = if c8 {
+            let t483 = -36.0 * t454;
+            let t484 = t481 + t483;
+            let t485 = 0.041666666666666664 * t484;
+            t485
         } else {
-            let t493: f64 = if c9 {
-                let t494 = t191 * t461;
-                let t495 = t190 * t469;
-                let t496 = 2.0 * t495;
-                let t497 = t494 + t496;
-                let t498 = -0.16666666666666666 * t497;
-                t498
+            let t486: f64 = if c9 {
+                let t487 = t189 * t454;
+                let t488 = t188 * t462;
+                let t489 = -2.0 * t488;
+                let t490 = t489 - t487;
+                let t491 = -0.16666666666666666 * t490;
+                t491
             } else {
-                let t499: f64 = if c10 {
+                let t492: f64 = if c10 {
                     0.0
                 } else {
-                    let t500: f64 = if c11 {
-                        let t501 = t193 * t461;
-                        let t502 = t192 * t470;
-                        let t503 = 2.0 * t502;
-                        let t504 = t501 + t503;
-                        let t505 = 0.16666666666666666 * t504;
-                        t505
+                    let t493: f64 = if c11 {
+                        let t494 = t191 * t454;
+                        let t495 = t190 * t463;
+                        let t496 = -2.0 * t495;
+                        let t497 = t496 - t494;
+                        let t498 = 0.16666666666666666 * t497;
+                        t498
                     } else {
-                        let t506 = -36.0 * t461;
-                        let t507 = t488 + t506;
-                        let t508 = 0.041666666666666664 * t507;
-                        t508
+                        let t499 = 36.0 * t454;
+                        let t500 = t481 + t499;
+                        let t501 = 0.041666666666666664 * t500;
+                        t501
                     };
-                    t500
+                    t493
                 };
-                t499
+                t492
             };
-            t493
+            t486
         };
-        let t509 = t394 + t487;
-        let t510: f64 = if c12 {
+        let t502 = t390 + t480;
+        let t503: f64 = if c12 {
             0.0
         } else {
-            let t511: f64 = if c13 {
-                let t512 = t232 * t509;
-                let t513 = t233 * t512;
-                let t514 = 10.0 * t513;
-                let t515 = t514 - t509;
-                let t516 = t234 * t509;
-                let t517 = t232 * t513;
+            let t504: f64 = if c13 {
+                let t505 = t230 * t502;
+                let t506 = t231 * t505;
+                let t507 = 10.0 * t506;
+                let t508 = t507 - t502;
+                let t509 = t232 * t502;
+                let t510 = t230 * t506;
+                let t511 = -4.0 * t510;
+                let t512 = t511 - t509;
+                let t513 = 3.0 * t512;
+                let t514 = t508 + t513;
+                let t515 = t232 * t505;
+                let t516 = -2.0 * t515;
+                let t517 = t231 * t506;
                 let t518 = -4.0 * t517;
-                let t519 = t518 - t516;
-                let t520 = 3.0 * t519;
-                let t521 = t515 + t520;
-                let t522 = t234 * t512;
-                let t523 = -2.0 * t522;
-                let t524 = t233 * t513;
-                let t525 = -4.0 * t524;
-                let t526 = t523 + t525;
-                let t527 = t521 - t526;
-                let t528 = -t527;
-                t528
+                let t519 = t516 + t518;
+                let t520 = t514 - t519;
+                let t521 = -t520;
+                t521
             } else {
-                let t529: f64 = if c14 {
-                    t509
+                let t522: f64 = if c14 {
+                    t502
                 } else {
-                    let t530: f64 = if c15 {
-                        let t531 = t235 * t509;
-                        let t532 = t236 * t531;
-                        let t533 = -10.0 * t532;
-                        let t534 = t509 + t533;
-                        let t535 = t237 * t509;
-                        let t536 = t235 * t532;
+                    let t523: f64 = if c15 {
+                        let t524 = t233 * t502;
+                        let t525 = t234 * t524;
+                        let t526 = -10.0 * t525;
+                        let t527 = t502 + t526;
+                        let t528 = t235 * t502;
+                        let t529 = t233 * t525;
+                        let t530 = 4.0 * t529;
+                        let t531 = t528 + t530;
+                        let t532 = 3.0 * t531;
+                        let t533 = t527 + t532;
+                        let t534 = t235 * t524;
+                        let t535 = 2.0 * t534;
+                        let t536 = t234 * t525;
                         let t537 = 4.0 * t536;
                         let t538 = t535 + t537;
-                        let t539 = 3.0 * t538;
-                        let t540 = t534 + t539;
-                        let t541 = t237 * t531;
-                        let t542 = 2.0 * t541;
-                        let t543 = t236 * t532;
-                        let t544 = 4.0 * t543;
-                        let t545 = t542 + t544;
-                        let t546 = t540 - t545;
-                        t546
+                        let t539 = t533 - t538;
+                        t539
                     } else {
                         0.0
                     };
-                    t530
+                    t523
                 };
-                t529
+                t522
             };
-            t511
+            t504
         };
-        let t547 = -t510;
-        let t548: f64 = if c16 {
+        let t540: f64 = if c16 {
             0.0
         } else {
-            let t549 = t259 * t259;
-            let t550 = t262 * t262;
-            let t551 = t394 + t461;
-            let t552 = t549 * t551;
-            let t553 = t259 * t471;
-            let t554 = t194 * t552;
-            let t555 = t553 - t554;
-            let t556 = t550 * t555;
-            let t557 = -t556;
-            t557
+            let t541 = t256 * t256;
+            let t542 = t259 * t259;
+            let t543 = t390 - t454;
+            let t544 = t541 * t543;
+            let t545 = t256 * t464;
+            let t546 = t192 * t544;
+            let t547 = t545 - t546;
+            let t548 = t542 * t547;
+            let t549 = -t548;
+            t549
         };
-        let t558 = params.k * t548;
-        let t559 = t14 * t558;
-        let t560 = t457 + t559;
-        let t561 = t458 * t489;
-        let t562 = t266 * t560;
-        let t563 = t265 * t561;
-        let t564 = t562 - t563;
-        let t565 = t547 - t564;
-        let t566 = t31 * t461;
-        let t567 = t459 + t566;
-        let t568 = t269 * t561;
-        let t569 = t266 * t567;
-        let t570 = t569 - t568;
-        let t571 = t565 - t570;
-        let t572 = p_star[3][0] + t571;
-        let t573 = t60 * t273;
-        let t574 = t61 * t573;
-        let t575 = t62 * t273;
-        let t576 = t60 * t574;
-        let t577 = -4.0 * t576;
-        let t578 = t577 - t575;
-        let t579 = t62 * t573;
-        let t580 = -2.0 * t579;
-        let t581 = t61 * t574;
-        let t582 = -4.0 * t581;
-        let t583 = t580 + t582;
-        let t584 = t65 * t273;
-        let t585 = t66 * t584;
-        let t586 = t67 * t273;
-        let t587 = t65 * t585;
-        let t588 = 4.0 * t587;
-        let t589 = t586 + t588;
-        let t590 = t67 * t584;
-        let t591 = 2.0 * t590;
-        let t592 = t66 * t585;
-        let t593 = 4.0 * t592;
-        let t594 = t591 + t593;
-        let t595: f64 = if c4 {
+        let t550 = params.k * t540;
+        let t551 = t14 * t550;
+        let t552 = t450 + t551;
+        let t553 = t451 * t482;
+        let t554 = t263 * t552;
+        let t555 = t262 * t553;
+        let t556 = t554 - t555;
+        let t557 = t503 + t556;
+        let t558 = t31 * t454;
+        let t559 = t452 - t558;
+        let t560 = t266 * t553;
+        let t561 = t263 * t559;
+        let t562 = t561 - t560;
+        let t563 = t557 + t562;
+        let t564 = p_star[3][0] - t563;
+        let t565 = t60 * t270;
+        let t566 = t61 * t565;
+        let t567 = t62 * t270;
+        let t568 = t60 * t566;
+        let t569 = -4.0 * t568;
+        let t570 = t569 - t567;
+        let t571 = t62 * t565;
+        let t572 = -2.0 * t571;
+        let t573 = t61 * t566;
+        let t574 = -4.0 * t573;
+        let t575 = t572 + t574;
+        let t576 = t65 * t270;
+        let t577 = t66 * t576;
+        let t578 = t67 * t270;
+        let t579 = t65 * t577;
+        let t580 = 4.0 * t579;
+        let t581 = t578 + t580;
+        let t582 = t67 * t576;
+        let t583 = 2.0 * t582;
+        let t584 = t66 * t577;
+        let t585 = 4.0 * t584;
+        let t586 = t583 + t585;
+        let t587: f64 = if c4 {
             0.0
         } else {
-            let t596: f64 = if c5 {
-                let t597 = 10.0 * t574;
-                let t598 = t597 - t273;
-                let t599 = 3.0 * t578;
-                let t600 = t598 + t599;
-                let t601 = t600 - t583;
-                let t602 = -t601;
-                t602
+            let t588: f64 = if c5 {
+                let t589 = 10.0 * t566;
+                let t590 = t589 - t270;
+                let t591 = 3.0 * t570;
+                let t592 = t590 + t591;
+                let t593 = t592 - t575;
+                let t594 = -t593;
+                t594
             } else {
-                let t603: f64 = if c6 {
-                    t273
+                let t595: f64 = if c6 {
+                    t270
                 } else {
-                    let t604: f64 = if c7 {
-                        let t605 = -10.0 * t585;
-                        let t606 = t273 + t605;
-                        let t607 = 3.0 * t589;
-                        let t608 = t606 + t607;
-                        let t609 = t608 - t594;
-                        t609
+                    let t596: f64 = if c7 {
+                        let t597 = -10.0 * t577;
+                        let t598 = t270 + t597;
+                        let t599 = 3.0 * t581;
+                        let t600 = t598 + t599;
+                        let t601 = t600 - t586;
+                        t601
                     } else {
                         0.0
                     };
-                    t604
+                    t596
                 };
-                t603
+                t595
             };
-            t596
+            t588
         };
-        let t610 = t61 * t273;
-        let t611 = t60 * t573;
-        let t612 = -2.0 * t611;
-        let t613 = t612 - t610;
-        let t614 = t66 * t273;
-        let t615 = t65 * t584;
-        let t616 = 2.0 * t615;
-        let t617 = t614 + t616;
-        let t618: f64 = if c4 {
+        let t602 = t61 * t270;
+        let t603 = t60 * t565;
+        let t604 = -2.0 * t603;
+        let t605 = t604 - t602;
+        let t606 = t66 * t270;
+        let t607 = t65 * t576;
+        let t608 = 2.0 * t607;
+        let t609 = t606 + t608;
+        let t610: f64 = if c4 {
             0.0
         } else {
-            let t619: f64 = if c5 {
-                let t620 = 10.0 * t613;
-                let t621 = 4.0 * t574;
-                let t622 = t85 * t273;
-                let t623 = t60 * t613;
-                let t624 = t623 - t622;
-                let t625 = -4.0 * t624;
-                let t626 = t621 + t625;
-                let t627 = 3.0 * t626;
-                let t628 = t620 + t627;
-                let t629 = -2.0 * t578;
-                let t630 = t85 * t573;
-                let t631 = -2.0 * t630;
-                let t632 = t61 * t613;
-                let t633 = t631 + t632;
-                let t634 = -4.0 * t633;
-                let t635 = t629 + t634;
-                let t636 = t628 - t635;
-                let t637 = -t636;
-                t637
+            let t611: f64 = if c5 {
+                let t612 = 10.0 * t605;
+                let t613 = 4.0 * t566;
+                let t614 = t85 * t270;
+                let t615 = t60 * t605;
+                let t616 = t615 - t614;
+                let t617 = -4.0 * t616;
+                let t618 = t613 + t617;
+                let t619 = 3.0 * t618;
+                let t620 = t612 + t619;
+                let t621 = -2.0 * t570;
+                let t622 = t85 * t565;
+                let t623 = -2.0 * t622;
+                let t624 = t61 * t605;
+                let t625 = t623 + t624;
+                let t626 = -4.0 * t625;
+                let t627 = t621 + t626;
+                let t628 = t620 - t627;
+                let t629 = -t628;
+                t629
             } else {
-                let t638: f64 = if c6 {
+                let t630: f64 = if c6 {
                     0.0
                 } else {
-                    let t639: f64 = if c7 {
-                        let t640 = 4.0 * t585;
-                        let t641 = -10.0 * t617;
-                        let t642 = t86 * t273;
-                        let t643 = t65 * t617;
-                        let t644 = t642 + t643;
-                        let t645 = 4.0 * t644;
-                        let t646 = t640 + t645;
-                        let t647 = 3.0 * t646;
-                        let t648 = t641 + t647;
-                        let t649 = 2.0 * t589;
-                        let t650 = t86 * t584;
-                        let t651 = 2.0 * t650;
-                        let t652 = t66 * t617;
-                        let t653 = t651 + t652;
-                        let t654 = 4.0 * t653;
-                        let t655 = t649 + t654;
-                        let t656 = t648 - t655;
-                        t656
+                    let t631: f64 = if c7 {
+                        let t632 = -10.0 * t609;
+                        let t633 = t86 * t270;
+                        let t634 = t65 * t609;
+                        let t635 = t633 + t634;
+                        let t636 = t577 + t635;
+                        let t637 = 12.0 * t636;
+                        let t638 = t632 + t637;
+                        let t639 = 2.0 * t581;
+                        let t640 = t86 * t576;
+                        let t641 = 2.0 * t640;
+                        let t642 = t66 * t609;
+                        let t643 = t641 + t642;
+                        let t644 = 4.0 * t643;
+                        let t645 = t639 + t644;
+                        let t646 = t638 - t645;
+                        t646
                     } else {
                         0.0
                     };
-                    t639
+                    t631
                 };
-                t638
+                t630
             };
-            t619
+            t611
         };
-        let t657 = t352 * t595;
-        let t658 = t354 * t354;
-        let t659 = t273 * t618;
-        let t660 = t1 * t364;
-        let t661 = t660 - params.g;
-        let t662 = t661 - p_star[2][1];
-        let t663 = t273 * t662;
-        let t664 = t274 * t662;
-        let t665 = t273 * t663;
-        let t666 = 2.0 * t665;
-        let t667 = t664 + t666;
-        let t668 = 4.0 * t667;
-        let t669 = 28.0 * t662;
-        let t670 = t278 * t662;
-        let t671 = t280 * t662;
-        let t672: f64 = if c17 {
-            let t673 = 36.0 * t663;
-            let t674 = t668 + t673;
-            let t675 = t674 + t669;
-            let t676 = 0.041666666666666664 * t675;
-            t676
+        let t647 = t348 * t587;
+        let t648 = t350 * t350;
+        let t649 = t270 * t610;
+        let t650 = t1 * t360;
+        let t651 = t650 - params.g;
+        let t652 = t651 - p_star[2][1];
+        let t653 = t270 * t652;
+        let t654 = t271 * t652;
+        let t655 = t270 * t653;
+        let t656 = 2.0 * t655;
+        let t657 = t654 + t656;
+        let t658 = 4.0 * t657;
+        let t659 = 28.0 * t652;
+        let t660 = t275 * t652;
+        let t661 = t277 * t652;
+        let t662: f64 = if c17 {
+            let t663 = 36.0 * t653;
+            let t664 = t658 + t663;
+            let t665 = t664 + t659;
+            let t666 = 0.041666666666666664 * t665;
+            t666
         } else {
-            let t677: f64 = if c18 {
-                let t678 = t279 * t670;
-                let t679 = -0.16666666666666666 * t678;
-                t679
+            let t667: f64 = if c18 {
+                let t668 = t276 * t660;
+                let t669 = -0.16666666666666666 * t668;
+                t669
             } else {
-                let t680: f64 = if c19 {
+                let t670: f64 = if c19 {
                     0.0
                 } else {
-                    let t681: f64 = if c20 {
-                        let t682 = t281 * t671;
-                        let t683 = 0.16666666666666666 * t682;
-                        t683
+                    let t671: f64 = if c20 {
+                        let t672 = t278 * t661;
+                        let t673 = 0.16666666666666666 * t672;
+                        t673
                     } else {
-                        let t684 = -36.0 * t663;
-                        let t685 = t668 + t684;
-                        let t686 = t669 + t685;
-                        let t687 = 0.041666666666666664 * t686;
-                        t687
+                        let t674 = -36.0 * t653;
+                        let t675 = t658 + t674;
+                        let t676 = t659 + t675;
+                        let t677 = 0.041666666666666664 * t676;
+                        t677
                     };
-                    t681
+                    t671
                 };
-                t680
+                t670
             };
-            t677
+            t667
         };
-        let t688 = t662 + t672;
-        let t689 = 24.0 * t663;
-        let t690: f64 = if c17 {
-            let t691 = 36.0 * t662;
-            let t692 = t689 + t691;
-            let t693 = 0.041666666666666664 * t692;
-            t693
+        let t678 = t652 + t662;
+        let t679 = 24.0 * t653;
+        let t680: f64 = if c17 {
+            let t681 = 36.0 * t652;
+            let t682 = t679 + t681;
+            let t683 = 0.041666666666666664 * t682;
+            t683
         } else {
-            let t694: f64 = if c18 {
-                let t695 = t279 * t662;
-                let t696 = t278 * t670;
-                let t697 = 2.0 * t696;
-                let t698 = t695 + t697;
-                let t699 = -0.16666666666666666 * t698;
-                t699
+            let t684: f64 = if c18 {
+                let t685 = t276 * t652;
+                let t686 = t275 * t660;
+                let t687 = 2.0 * t686;
+                let t688 = t685 + t687;
+                let t689 = -0.16666666666666666 * t688;
+                t689
             } else {
-                let t700: f64 = if c19 {
+                let t690: f64 = if c19 {
                     0.0
                 } else {
-                    let t701: f64 = if c20 {
-                        let t702 = t281 * t662;
-                        let t703 = t280 * t671;
-                        let t704 = 2.0 * t703;
-                        let t705 = t702 + t704;
-                        let t706 = 0.16666666666666666 * t705;
-                        t706
+                    let t691: f64 = if c20 {
+                        let t692 = t278 * t652;
+                        let t693 = t277 * t661;
+                        let t694 = 2.0 * t693;
+                        let t695 = t692 + t694;
+                        let t696 = 0.16666666666666666 * t695;
+                        t696
                     } else {
-                        let t707 = -36.0 * t662;
-                        let t708 = t689 + t707;
-                        let t709 = 0.041666666666666664 * t708;
-                        t709
+                        let t697 = -36.0 * t652;
+                        let t698 = t679 + t697;
+                        let t699 = 0.041666666666666664 * t698;
+                        t699
                     };
-                    t701
+                    t691
                 };
-                t700
+                t690
             };
-            t694
+            t684
         };
-        let t710 = t595 + t688;
-        let t711: f64 = if c21 {
+        let t700 = t587 + t678;
+        let t701: f64 = if c21 {
             0.0
         } else {
-            let t712: f64 = if c22 {
-                let t713 = t320 * t710;
-                let t714 = t321 * t713;
-                let t715 = 10.0 * t714;
-                let t716 = t715 - t710;
-                let t717 = t322 * t710;
-                let t718 = t320 * t714;
-                let t719 = -4.0 * t718;
-                let t720 = t719 - t717;
-                let t721 = 3.0 * t720;
-                let t722 = t716 + t721;
-                let t723 = t322 * t713;
-                let t724 = -2.0 * t723;
-                let t725 = t321 * t714;
-                let t726 = -4.0 * t725;
-                let t727 = t724 + t726;
-                let t728 = t722 - t727;
-                let t729 = -t728;
-                t729
+            let t702: f64 = if c22 {
+                let t703 = t317 * t700;
+                let t704 = t318 * t703;
+                let t705 = 10.0 * t704;
+                let t706 = t705 - t700;
+                let t707 = t319 * t700;
+                let t708 = t317 * t704;
+                let t709 = -4.0 * t708;
+                let t710 = t709 - t707;
+                let t711 = 3.0 * t710;
+                let t712 = t706 + t711;
+                let t713 = t319 * t703;
+                let t714 = -2.0 * t713;
+                let t715 = t318 * t704;
+                let t716 = -4.0 * t715;
+                let t717 = t714 + t716;
+                let t718 = t712 - t717;
+                let t719 = -t718;
+                t719
             } else {
-                let t730: f64 = if c23 {
-                    t710
+                let t720: f64 = if c23 {
+                    t700
                 } else {
-                    let t731: f64 = if c24 {
-                        let t732 = t323 * t710;
-                        let t733 = t324 * t732;
-                        let t734 = -10.0 * t733;
-                        let t735 = t710 + t734;
-                        let t736 = t325 * t710;
-                        let t737 = t323 * t733;
-                        let t738 = 4.0 * t737;
-                        let t739 = t736 + t738;
-                        let t740 = 3.0 * t739;
-                        let t741 = t735 + t740;
-                        let t742 = t325 * t732;
-                        let t743 = 2.0 * t742;
-                        let t744 = t324 * t733;
-                        let t745 = 4.0 * t744;
-                        let t746 = t743 + t745;
-                        let t747 = t741 - t746;
-                        t747
+                    let t721: f64 = if c24 {
+                        let t722 = t320 * t700;
+                        let t723 = t321 * t722;
+                        let t724 = -10.0 * t723;
+                        let t725 = t700 + t724;
+                        let t726 = t322 * t700;
+                        let t727 = t320 * t723;
+                        let t728 = 4.0 * t727;
+                        let t729 = t726 + t728;
+                        let t730 = 3.0 * t729;
+                        let t731 = t725 + t730;
+                        let t732 = t322 * t722;
+                        let t733 = 2.0 * t732;
+                        let t734 = t321 * t723;
+                        let t735 = 4.0 * t734;
+                        let t736 = t733 + t735;
+                        let t737 = t731 - t736;
+                        t737
                     } else {
                         0.0
                     };
-                    t731
+                    t721
                 };
-                t730
+                t720
             };
-            t712
+            t702
         };
-        let t748 = -t711;
-        let t749: f64 = if c25 {
+        let t738: f64 = if c25 {
             0.0
         } else {
-            let t750 = t347 * t347;
-            let t751 = t350 * t350;
-            let t752 = t595 + t662;
-            let t753 = t750 * t752;
-            let t754 = t347 * t672;
-            let t755 = t282 * t753;
-            let t756 = t754 - t755;
-            let t757 = t751 * t756;
-            let t758 = -t757;
-            t758
+            let t739 = t343 * t343;
+            let t740 = t346 * t346;
+            let t741 = t587 + t652;
+            let t742 = t739 * t741;
+            let t743 = t343 * t662;
+            let t744 = t279 * t742;
+            let t745 = t743 - t744;
+            let t746 = t740 * t745;
+            let t747 = -t746;
+            t747
         };
-        let t759 = params.k * t749;
-        let t760 = t70 * t759;
-        let t761 = t657 + t760;
-        let t762 = t658 * t690;
-        let t763 = t354 * t761;
-        let t764 = t353 * t762;
-        let t765 = t763 - t764;
-        let t766 = t748 - t765;
-        let t767 = t87 * t662;
-        let t768 = t659 + t767;
-        let t769 = t357 * t762;
-        let t770 = t354 * t768;
-        let t771 = t770 - t769;
-        let t772 = t766 - t771;
-        let t773 = p_star[3][1] + t772;
-        let t774 = t369 * t369;
-        let t775 = t272 * t572;
-        let t776 = 2.0 * t775;
-        let t777 = t361 * t773;
-        let t778 = 2.0 * t777;
-        let t779 = t776 + t778;
-        let t780 = t369 * t779;
-        let t781 = t774 * t780;
-        let t782 = t369 * t572;
-        let t783 = t272 * t781;
-        let t784 = -0.5 * t783;
-        let t785 = t782 + t784;
-        let t786 = t369 * t773;
-        let t787 = t361 * t781;
-        let t788 = -0.5 * t787;
-        let t789 = t786 + t788;
-        let t790 = t1 * t370;
-        let t791 = -t790;
-        let t792 = t0 * t371;
-        let t793 = t791 - t792;
-        let t794 = params.k_r * t793;
-        let t795 = t370 * t789;
-        let t796 = t371 * t785;
-        let t797 = t796 - t795;
-        let t798 = t794 - t797;
-        let t799 = t368 / params.w;
-        let t800 = t230 * t231;
-        let t801 = t318 * t319;
-        let t802 = t1 * t800;
-        let t803 = -t802;
-        let t804 = t0 * t801;
-        let t805 = t803 - t804;
-        let t806 = t799 * t805;
-        let t807 = t798 - t806;
-        let t808 = t231 * t231;
-        let t809 = 0.5 * t808;
-        let t810 = t146 + t809;
-        let t811 = t319 * t319;
-        let t812 = 0.5 * t811;
-        let t813 = t177 + t812;
-        let t814 = t810 + t813;
-        let t815 = t0 * t370;
-        let t816 = t1 * t371;
-        let t817 = t816 - t815;
-        let t818 = 1.0 - t817;
-        let t819 = params.w * t818;
-        let t820 = t814 + t819;
-        let t821: f64 = if c0 {
-            let t822 = -t185;
-            t822
+        let t748 = params.k * t738;
+        let t749 = t70 * t748;
+        let t750 = t647 + t749;
+        let t751 = t648 * t680;
+        let t752 = t350 * t750;
+        let t753 = t349 * t751;
+        let t754 = t752 - t753;
+        let t755 = t701 + t754;
+        let t756 = t87 * t652;
+        let t757 = t649 + t756;
+        let t758 = t353 * t751;
+        let t759 = t350 * t757;
+        let t760 = t759 - t758;
+        let t761 = t755 + t760;
+        let t762 = p_star[3][1] - t761;
+        let t763 = t365 * t365;
+        let t764 = t269 * t564;
+        let t765 = t357 * t762;
+        let t766 = t764 + t765;
+        let t767 = t365 * t766;
+        let t768 = t763 * t767;
+        let t769 = t365 * t564;
+        let t770 = t269 * t768;
+        let t771 = t769 - t770;
+        let t772 = t365 * t762;
+        let t773 = t357 * t768;
+        let t774 = t772 - t773;
+        let t775 = t1 * t366;
+        let t776 = t0 * t367;
+        let t777 = t775 + t776;
+        let t778 = params.k_r * t777;
+        let t779 = t366 * t774;
+        let t780 = t367 * t771;
+        let t781 = t780 - t779;
+        let t782 = t778 + t781;
+        let t783 = t364 / params.w;
+        let t784 = t228 * t229;
+        let t785 = t315 * t316;
+        let t786 = t1 * t784;
+        let t787 = t0 * t785;
+        let t788 = t786 + t787;
+        let t789 = t783 * t788;
+        let t790 = t789 - t782;
+        let t791 = t229 * t229;
+        let t792 = 0.5 * t791;
+        let t793 = t146 + t792;
+        let t794 = t316 * t316;
+        let t795 = 0.5 * t794;
+        let t796 = t177 + t795;
+        let t797 = t793 + t796;
+        let t798 = t0 * t366;
+        let t799 = t1 * t367;
+        let t800 = t799 - t798;
+        let t801 = 1.0 - t800;
+        let t802 = params.w * t801;
+        let t803 = t797 + t802;
+        let t804: f64 = if c0 {
+            let t805 = -t183;
+            t805
         } else {
-            let t823: f64 = if c1 {
-                let t824 = -0.5 * t185;
-                let t825 = t824 - t372;
-                let t826 = -0.5 * t377;
-                let t827 = t825 + t826;
-                let t828 = 0.5 * t382;
-                let t829 = t827 + t828;
-                let t830 = t29 * t373;
-                let t831 = -4.0 * t830;
-                let t832 = t6 * t412;
-                let t833 = t831 + t832;
-                let t834 = -0.14285714285714285 * t833;
-                let t835 = t829 + t834;
-                t835
+            let t806: f64 = if c1 {
+                let t807 = -0.5 * t183;
+                let t808 = t807 - t368;
+                let t809 = -0.5 * t373;
+                let t810 = t808 + t809;
+                let t811 = 0.5 * t378;
+                let t812 = t810 + t811;
+                let t813 = t29 * t369;
+                let t814 = -4.0 * t813;
+                let t815 = t6 * t408;
+                let t816 = t814 + t815;
+                let t817 = -0.14285714285714285 * t816;
+                let t818 = t812 + t817;
+                t818
             } else {
-                let t836: f64 = if c2 {
-                    let t837 = t2 * t185;
-                    t837
+                let t819: f64 = if c2 {
+                    let t820 = t2 * t183;
+                    t820
                 } else {
-                    let t838: f64 = if c3 {
-                        let t839 = 0.5 * t185;
-                        let t840 = t383 + t839;
-                        let t841 = -0.5 * t388;
-                        let t842 = t840 + t841;
-                        let t843 = 0.5 * t393;
-                        let t844 = t842 + t843;
-                        let t845 = t30 * t384;
-                        let t846 = 4.0 * t845;
-                        let t847 = t11 * t416;
-                        let t848 = t846 + t847;
-                        let t849 = -0.14285714285714285 * t848;
-                        let t850 = t844 + t849;
-                        t850
+                    let t821: f64 = if c3 {
+                        let t822 = 0.5 * t183;
+                        let t823 = t379 + t822;
+                        let t824 = -0.5 * t384;
+                        let t825 = t823 + t824;
+                        let t826 = 0.5 * t389;
+                        let t827 = t825 + t826;
+                        let t828 = t30 * t380;
+                        let t829 = 4.0 * t828;
+                        let t830 = t11 * t412;
+                        let t831 = t829 + t830;
+                        let t832 = -0.14285714285714285 * t831;
+                        let t833 = t827 + t832;
+                        t833
                     } else {
-                        t185
+                        t183
                     };
-                    t838
+                    t821
                 };
-                t836
+                t819
             };
-            t823
+            t806
         };
-        let t851 = params.k * t821;
-        let t852: f64 = if c4 {
-            let t853 = -t273;
-            t853
+        let t834 = params.k * t804;
+        let t835: f64 = if c4 {
+            let t836 = -t270;
+            t836
         } else {
-            let t854: f64 = if c5 {
-                let t855 = -0.5 * t273;
-                let t856 = t855 - t573;
-                let t857 = -0.5 * t578;
-                let t858 = t856 + t857;
-                let t859 = 0.5 * t583;
-                let t860 = t858 + t859;
-                let t861 = t85 * t574;
-                let t862 = -4.0 * t861;
-                let t863 = t62 * t613;
-                let t864 = t862 + t863;
-                let t865 = -0.14285714285714285 * t864;
-                let t866 = t860 + t865;
-                t866
+            let t837: f64 = if c5 {
+                let t838 = -0.5 * t270;
+                let t839 = t838 - t565;
+                let t840 = -0.5 * t570;
+                let t841 = t839 + t840;
+                let t842 = 0.5 * t575;
+                let t843 = t841 + t842;
+                let t844 = t85 * t566;
+                let t845 = -4.0 * t844;
+                let t846 = t62 * t605;
+                let t847 = t845 + t846;
+                let t848 = -0.14285714285714285 * t847;
+                let t849 = t843 + t848;
+                t849
             } else {
-                let t867: f64 = if c6 {
-                    let t868 = t3 * t273;
-                    t868
+                let t850: f64 = if c6 {
+                    let t851 = t3 * t270;
+                    t851
                 } else {
-                    let t869: f64 = if c7 {
-                        let t870 = 0.5 * t273;
-                        let t871 = t584 + t870;
-                        let t872 = -0.5 * t589;
-                        let t873 = t871 + t872;
-                        let t874 = 0.5 * t594;
-                        let t875 = t873 + t874;
-                        let t876 = t86 * t585;
-                        let t877 = 4.0 * t876;
-                        let t878 = t67 * t617;
-                        let t879 = t877 + t878;
-                        let t880 = -0.14285714285714285 * t879;
-                        let t881 = t875 + t880;
-                        t881
+                    let t852: f64 = if c7 {
+                        let t853 = 0.5 * t270;
+                        let t854 = t576 + t853;
+                        let t855 = -0.5 * t581;
+                        let t856 = t854 + t855;
+                        let t857 = 0.5 * t586;
+                        let t858 = t856 + t857;
+                        let t859 = t86 * t577;
+                        let t860 = 4.0 * t859;
+                        let t861 = t67 * t609;
+                        let t862 = t860 + t861;
+                        let t863 = -0.14285714285714285 * t862;
+                        let t864 = t858 + t863;
+                        t864
                     } else {
-                        t273
+                        t270
                     };
-                    t869
+                    t852
                 };
-                t867
+                t850
             };
-            t854
+            t837
         };
-        let t882 = params.k * t852;
-        let t883 = t1 * t807;
-        let t884 = t0 * t807;
-        let t885 = t231 * t509;
-        let t886 = t851 + t885;
-        let t887 = t319 * t710;
-        let t888 = t882 + t887;
+        let t865 = params.k * t835;
+        let t866 = t1 * t790;
+        let t867 = t0 * t790;
+        let t868 = t229 * t502;
+        let t869 = t834 + t868;
+        let t870 = t316 * t700;
+        let t871 = t865 + t870;
+        let t872 = t869 + t871;
+        let t873 = t366 * t866;
+        let t874 = t0 * t771;
+        let t875 = t873 + t874;
+        let t876 = t367 * t867;
+        let t877 = t1 * t774;
+        let t878 = t877 - t876;
+        let t879 = t878 - t875;
+        let t880 = params.w * t879;
+        let t881 = t872 - t880;
+        let t882 = t236 * t784;
+        let t883 = t179 + t882;
+        let t884 = t323 * t785;
+        let t885 = t181 + t884;
+        let t886 = t883 + t885;
+        let t887 = t182 * t777;
+        let t888 = t777 * t887;
         let t889 = t886 + t888;
-        let t890 = t370 * t883;
-        let t891 = t0 * t785;
-        let t892 = t890 + t891;
-        let t893 = t371 * t884;
-        let t894 = t1 * t789;
-        let t895 = t894 - t893;
-        let t896 = t895 - t892;
-        let t897 = params.w * t896;
-        let t898 = t889 - t897;
-        let t899 = t238 * t800;
-        let t900 = t180 - t899;
-        let t901 = t326 * t801;
-        let t902 = t183 - t901;
-        let t903 = t900 + t902;
-        let t904 = t184 * t793;
-        let t905 = t793 * t904;
-        let t906 = t903 - t905;
+        let t890 = -t889;
         Outputs {
-            force: [t272, t361],
-            thrust: t364,
-            r_star: [t370, t371],
-            force_dot: [t572, t773],
-            r_star_dot: [t785, t789],
-            omega: t807,
-            lyapunov: t820,
-            lyapunov_dot: t898,
-            lyapunov_dot_formula: t906,
+            force: [t269, t357],
+            thrust: t360,
+            r_star: [t366, t367],
+            force_dot: [t564, t762],
+            r_star_dot: [t771, t774],
+            omega: t790,
+            lyapunov: t803,
+            lyapunov_dot: t881,
+            lyapunov_dot_formula: t890,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -5550,1057 +5464,1041 @@ pub mod bounded_c3 {
         let t177 = params.k * t147;
         let t178 = params.k * t14;
         let t179 = t14 * t178;
-        let t180 = -t179;
-        let t181 = params.k * t70;
-        let t182 = t70 * t181;
-        let t183 = -t182;
-        let t184 = params.k_r * params.w;
-        let t185 = state.v[0] - p_star[1][0];
-        let c8: bool = t185 < -2.0;
-        let t186 = t185 * t185;
-        let t187 = t185 * t186;
-        let t188 = 4.0 * t187;
-        let t189 = 28.0 * t185;
-        let c9: bool = t185 < -1.0;
-        let t190 = 1.0 + t185;
+        let t180 = params.k * t70;
+        let t181 = t70 * t180;
+        let t182 = params.k_r * params.w;
+        let t183 = state.v[0] - p_star[1][0];
+        let c8: bool = t183 < -2.0;
+        let t184 = t183 * t183;
+        let t185 = t183 * t184;
+        let t186 = 4.0 * t185;
+        let t187 = 28.0 * t183;
+        let c9: bool = t183 < -1.0;
+        let t188 = 1.0 + t183;
+        let t189 = t188 * t188;
+        let c10: bool = t183 <= 1.0;
+        let c11: bool = t183 <= 2.0;
+        let t190 = -1.0 + t183;
         let t191 = t190 * t190;
-        let c10: bool = t185 <= 1.0;
-        let c11: bool = t185 <= 2.0;
-        let t192 = -1.0 + t185;
-        let t193 = t192 * t192;
-        let t194: f32 = if c8 {
-            let t195 = 18.0 * t186;
-            let t196 = t188 + t195;
-            let t197 = t196 + t189;
-            let t198 = 15.0 + t197;
-            let t199 = 0.041666668 * t198;
-            t199
+        let t192: f32 = if c8 {
+            let t193 = 18.0 * t184;
+            let t194 = t186 + t193;
+            let t195 = t194 + t187;
+            let t196 = 15.0 + t195;
+            let t197 = 0.041666668 * t196;
+            t197
         } else {
-            let t200: f32 = if c9 {
-                let t201 = t191 * t191;
-                let t202 = -0.041666668 * t201;
-                t202
+            let t198: f32 = if c9 {
+                let t199 = t189 * t189;
+                let t200 = -0.041666668 * t199;
+                t200
             } else {
-                let t203: f32 = if c10 {
+                let t201: f32 = if c10 {
                     0.0
                 } else {
-                    let t204: f32 = if c11 {
-                        let t205 = t193 * t193;
-                        let t206 = 0.041666668 * t205;
-                        t206
+                    let t202: f32 = if c11 {
+                        let t203 = t191 * t191;
+                        let t204 = 0.041666668 * t203;
+                        t204
                     } else {
-                        let t207 = -18.0 * t186;
-                        let t208 = t188 + t207;
-                        let t209 = t189 + t208;
-                        let t210 = -15.0 + t209;
-                        let t211 = 0.041666668 * t210;
-                        t211
+                        let t205 = -18.0 * t184;
+                        let t206 = t186 + t205;
+                        let t207 = t187 + t206;
+                        let t208 = -15.0 + t207;
+                        let t209 = 0.041666668 * t208;
+                        t209
                     };
-                    t204
+                    t202
                 };
-                t203
+                t201
             };
-            t200
+            t198
         };
-        let t212 = t185 + t194;
-        let t213 = 12.0 * t186;
-        let t214: f32 = if c8 {
-            let t215 = 36.0 * t185;
-            let t216 = t213 + t215;
-            let t217 = 28.0 + t216;
-            let t218 = 0.041666668 * t217;
-            t218
+        let t210 = t183 + t192;
+        let t211 = 12.0 * t184;
+        let t212: f32 = if c8 {
+            let t213 = 36.0 * t183;
+            let t214 = t211 + t213;
+            let t215 = 28.0 + t214;
+            let t216 = 0.041666668 * t215;
+            t216
         } else {
-            let t219: f32 = if c9 {
-                let t220 = t190 * t191;
-                let t221 = -0.16666667 * t220;
-                t221
+            let t217: f32 = if c9 {
+                let t218 = t188 * t189;
+                let t219 = -0.16666667 * t218;
+                t219
             } else {
-                let t222: f32 = if c10 {
+                let t220: f32 = if c10 {
                     0.0
                 } else {
-                    let t223: f32 = if c11 {
-                        let t224 = t192 * t193;
-                        let t225 = 0.16666667 * t224;
-                        t225
+                    let t221: f32 = if c11 {
+                        let t222 = t190 * t191;
+                        let t223 = 0.16666667 * t222;
+                        t223
                     } else {
-                        let t226 = -36.0 * t185;
-                        let t227 = t213 + t226;
-                        let t228 = 28.0 + t227;
-                        let t229 = 0.041666668 * t228;
-                        t229
+                        let t224 = -36.0 * t183;
+                        let t225 = t211 + t224;
+                        let t226 = 28.0 + t225;
+                        let t227 = 0.041666668 * t226;
+                        t227
                     };
-                    t223
+                    t221
                 };
-                t222
+                t220
             };
-            t219
+            t217
         };
-        let t230 = 1.0 + t214;
-        let t231 = t14 + t212;
-        let c12: bool = t231 < -1.5;
-        let c13: bool = t231 < -0.5;
-        let t232 = -0.5 - t231;
-        let t233 = t232 * t232;
+        let t228 = 1.0 + t212;
+        let t229 = t14 + t210;
+        let c12: bool = t229 < -1.5;
+        let c13: bool = t229 < -0.5;
+        let t230 = -0.5 - t229;
+        let t231 = t230 * t230;
+        let t232 = t231 * t231;
+        let c14: bool = t229 <= 0.5;
+        let c15: bool = t229 <= 1.5;
+        let t233 = -0.5 + t229;
         let t234 = t233 * t233;
-        let c14: bool = t231 <= 0.5;
-        let c15: bool = t231 <= 1.5;
-        let t235 = -0.5 + t231;
-        let t236 = t235 * t235;
-        let t237 = t236 * t236;
-        let t238: f32 = if c12 {
+        let t235 = t234 * t234;
+        let t236: f32 = if c12 {
             -1.0
         } else {
-            let t239: f32 = if c13 {
-                let t240 = -2.5 * t234;
-                let t241 = t240 - t231;
-                let t242 = t232 * t234;
-                let t243 = 3.0 * t242;
-                let t244 = t241 + t243;
-                let t245 = t233 * t234;
-                let t246 = t244 - t245;
-                let t247 = -t246;
-                t247
+            let t237: f32 = if c13 {
+                let t238 = -2.5 * t232;
+                let t239 = t238 - t229;
+                let t240 = t230 * t232;
+                let t241 = 3.0 * t240;
+                let t242 = t239 + t241;
+                let t243 = t231 * t232;
+                let t244 = t242 - t243;
+                let t245 = -t244;
+                t245
             } else {
-                let t248: f32 = if c14 {
-                    t231
+                let t246: f32 = if c14 {
+                    t229
                 } else {
-                    let t249: f32 = if c15 {
-                        let t250 = -2.5 * t237;
-                        let t251 = t231 + t250;
-                        let t252 = t235 * t237;
-                        let t253 = 3.0 * t252;
-                        let t254 = t251 + t253;
-                        let t255 = t236 * t237;
-                        let t256 = t254 - t255;
-                        t256
+                    let t247: f32 = if c15 {
+                        let t248 = -2.5 * t235;
+                        let t249 = t229 + t248;
+                        let t250 = t233 * t235;
+                        let t251 = 3.0 * t250;
+                        let t252 = t249 + t251;
+                        let t253 = t234 * t235;
+                        let t254 = t252 - t253;
+                        t254
                     } else {
                         1.0
                     };
-                    t249
+                    t247
                 };
-                t248
+                t246
             };
-            t239
+            t237
         };
-        let t257 = -t238;
-        let c16: bool = (t185 >= -1.0) && (c10);
-        let t258 = t14 + t185;
+        let c16: bool = (t183 >= -1.0) && (c10);
+        let t255 = t14 + t183;
+        let t256 = 1.0 / t255;
+        let t257 = t192 * t256;
+        let t258 = 1.0 + t257;
         let t259 = 1.0 / t258;
-        let t260 = t194 * t259;
-        let t261 = 1.0 + t260;
-        let t262 = 1.0 / t261;
-        let t263: f32 = if c16 { 1.0 } else { t262 };
-        let t264 = params.k * t263;
-        let t265 = t14 * t264;
-        let t266 = 1.0 / t230;
-        let t267 = t265 * t266;
-        let t268 = t257 - t267;
-        let t269 = t31 * t185;
-        let t270 = t266 * t269;
-        let t271 = t268 - t270;
-        let t272 = p_star[2][0] + t271;
-        let t273 = state.v[1] - p_star[1][1];
-        let c17: bool = t273 < -2.0;
-        let t274 = t273 * t273;
-        let t275 = t273 * t274;
-        let t276 = 4.0 * t275;
-        let t277 = 28.0 * t273;
-        let c18: bool = t273 < -1.0;
-        let t278 = 1.0 + t273;
-        let t279 = t278 * t278;
-        let c19: bool = t273 <= 1.0;
-        let c20: bool = t273 <= 2.0;
-        let t280 = -1.0 + t273;
-        let t281 = t280 * t280;
-        let t282: f32 = if c17 {
-            let t283 = 18.0 * t274;
-            let t284 = t276 + t283;
-            let t285 = t284 + t277;
-            let t286 = 15.0 + t285;
-            let t287 = 0.041666668 * t286;
-            t287
+        let t260: f32 = if c16 { 1.0 } else { t259 };
+        let t261 = params.k * t260;
+        let t262 = t14 * t261;
+        let t263 = 1.0 / t228;
+        let t264 = t262 * t263;
+        let t265 = t236 + t264;
+        let t266 = t31 * t183;
+        let t267 = t263 * t266;
+        let t268 = t265 + t267;
+        let t269 = p_star[2][0] - t268;
+        let t270 = state.v[1] - p_star[1][1];
+        let c17: bool = t270 < -2.0;
+        let t271 = t270 * t270;
+        let t272 = t270 * t271;
+        let t273 = 4.0 * t272;
+        let t274 = 28.0 * t270;
+        let c18: bool = t270 < -1.0;
+        let t275 = 1.0 + t270;
+        let t276 = t275 * t275;
+        let c19: bool = t270 <= 1.0;
+        let c20: bool = t270 <= 2.0;
+        let t277 = -1.0 + t270;
+        let t278 = t277 * t277;
+        let t279: f32 = if c17 {
+            let t280 = 18.0 * t271;
+            let t281 = t273 + t280;
+            let t282 = t281 + t274;
+            let t283 = 15.0 + t282;
+            let t284 = 0.041666668 * t283;
+            t284
         } else {
-            let t288: f32 = if c18 {
-                let t289 = t279 * t279;
-                let t290 = -0.041666668 * t289;
-                t290
+            let t285: f32 = if c18 {
+                let t286 = t276 * t276;
+                let t287 = -0.041666668 * t286;
+                t287
             } else {
-                let t291: f32 = if c19 {
+                let t288: f32 = if c19 {
                     0.0
                 } else {
-                    let t292: f32 = if c20 {
-                        let t293 = t281 * t281;
-                        let t294 = 0.041666668 * t293;
-                        t294
+                    let t289: f32 = if c20 {
+                        let t290 = t278 * t278;
+                        let t291 = 0.041666668 * t290;
+                        t291
                     } else {
-                        let t295 = -18.0 * t274;
-                        let t296 = t276 + t295;
-                        let t297 = t277 + t296;
-                        let t298 = -15.0 + t297;
-                        let t299 = 0.041666668 * t298;
-                        t299
+                        let t292 = -18.0 * t271;
+                        let t293 = t273 + t292;
+                        let t294 = t274 + t293;
+                        let t295 = -15.0 + t294;
+                        let t296 = 0.041666668 * t295;
+                        t296
                     };
-                    t292
+                    t289
                 };
-                t291
+                t288
             };
-            t288
+            t285
         };
-        let t300 = t273 + t282;
-        let t301 = 12.0 * t274;
-        let t302: f32 = if c17 {
-            let t303 = 36.0 * t273;
-            let t304 = t301 + t303;
-            let t305 = 28.0 + t304;
-            let t306 = 0.041666668 * t305;
-            t306
+        let t297 = t270 + t279;
+        let t298 = 12.0 * t271;
+        let t299: f32 = if c17 {
+            let t300 = 36.0 * t270;
+            let t301 = t298 + t300;
+            let t302 = 28.0 + t301;
+            let t303 = 0.041666668 * t302;
+            t303
         } else {
-            let t307: f32 = if c18 {
-                let t308 = t278 * t279;
-                let t309 = -0.16666667 * t308;
-                t309
+            let t304: f32 = if c18 {
+                let t305 = t275 * t276;
+                let t306 = -0.16666667 * t305;
+                t306
             } else {
-                let t310: f32 = if c19 {
+                let t307: f32 = if c19 {
                     0.0
                 } else {
-                    let t311: f32 = if c20 {
-                        let t312 = t280 * t281;
-                        let t313 = 0.16666667 * t312;
-                        t313
+                    let t308: f32 = if c20 {
+                        let t309 = t277 * t278;
+                        let t310 = 0.16666667 * t309;
+                        t310
                     } else {
-                        let t314 = -36.0 * t273;
-                        let t315 = t301 + t314;
-                        let t316 = 28.0 + t315;
-                        let t317 = 0.041666668 * t316;
-                        t317
+                        let t311 = -36.0 * t270;
+                        let t312 = t298 + t311;
+                        let t313 = 28.0 + t312;
+                        let t314 = 0.041666668 * t313;
+                        t314
                     };
-                    t311
+                    t308
                 };
-                t310
+                t307
             };
-            t307
+            t304
         };
-        let t318 = 1.0 + t302;
-        let t319 = t70 + t300;
-        let c21: bool = t319 < -1.5;
-        let c22: bool = t319 < -0.5;
-        let t320 = -0.5 - t319;
+        let t315 = 1.0 + t299;
+        let t316 = t70 + t297;
+        let c21: bool = t316 < -1.5;
+        let c22: bool = t316 < -0.5;
+        let t317 = -0.5 - t316;
+        let t318 = t317 * t317;
+        let t319 = t318 * t318;
+        let c23: bool = t316 <= 0.5;
+        let c24: bool = t316 <= 1.5;
+        let t320 = -0.5 + t316;
         let t321 = t320 * t320;
         let t322 = t321 * t321;
-        let c23: bool = t319 <= 0.5;
-        let c24: bool = t319 <= 1.5;
-        let t323 = -0.5 + t319;
-        let t324 = t323 * t323;
-        let t325 = t324 * t324;
-        let t326: f32 = if c21 {
+        let t323: f32 = if c21 {
             -1.0
         } else {
-            let t327: f32 = if c22 {
-                let t328 = -2.5 * t322;
-                let t329 = t328 - t319;
-                let t330 = t320 * t322;
-                let t331 = 3.0 * t330;
-                let t332 = t329 + t331;
-                let t333 = t321 * t322;
-                let t334 = t332 - t333;
-                let t335 = -t334;
-                t335
+            let t324: f32 = if c22 {
+                let t325 = -2.5 * t319;
+                let t326 = t325 - t316;
+                let t327 = t317 * t319;
+                let t328 = 3.0 * t327;
+                let t329 = t326 + t328;
+                let t330 = t318 * t319;
+                let t331 = t329 - t330;
+                let t332 = -t331;
+                t332
             } else {
-                let t336: f32 = if c23 {
-                    t319
+                let t333: f32 = if c23 {
+                    t316
                 } else {
-                    let t337: f32 = if c24 {
-                        let t338 = -2.5 * t325;
-                        let t339 = t319 + t338;
-                        let t340 = t323 * t325;
-                        let t341 = 3.0 * t340;
-                        let t342 = t339 + t341;
-                        let t343 = t324 * t325;
-                        let t344 = t342 - t343;
-                        t344
+                    let t334: f32 = if c24 {
+                        let t335 = -2.5 * t322;
+                        let t336 = t316 + t335;
+                        let t337 = t320 * t322;
+                        let t338 = 3.0 * t337;
+                        let t339 = t336 + t338;
+                        let t340 = t321 * t322;
+                        let t341 = t339 - t340;
+                        t341
                     } else {
                         1.0
                     };
-                    t337
+                    t334
                 };
-                t336
+                t333
             };
-            t327
+            t324
         };
-        let t345 = -t326;
-        let c25: bool = (t273 >= -1.0) && (c19);
-        let t346 = t70 + t273;
-        let t347 = 1.0 / t346;
-        let t348 = t282 * t347;
-        let t349 = 1.0 + t348;
-        let t350 = 1.0 / t349;
-        let t351: f32 = if c25 { 1.0 } else { t350 };
-        let t352 = params.k * t351;
-        let t353 = t70 * t352;
-        let t354 = 1.0 / t318;
-        let t355 = t353 * t354;
-        let t356 = t345 - t355;
-        let t357 = t87 * t273;
-        let t358 = t354 * t357;
-        let t359 = t356 - t358;
-        let t360 = params.g + t359;
-        let t361 = p_star[2][1] + t360;
-        let t362 = t0 * t272;
-        let t363 = t1 * t361;
-        let t364 = t363 - t362;
-        let t365 = t272 * t272;
-        let t366 = t361 * t361;
-        let t367 = t365 + t366;
-        let t368 = libm::sqrtf(t367);
-        let t369 = 1.0 / t368;
-        let t370 = t272 * t369;
-        let t371 = t361 * t369;
-        let t372 = t4 * t185;
-        let t373 = t5 * t372;
-        let t374 = t6 * t185;
-        let t375 = t4 * t373;
-        let t376 = -4.0 * t375;
-        let t377 = t376 - t374;
-        let t378 = t6 * t372;
-        let t379 = -2.0 * t378;
-        let t380 = t5 * t373;
-        let t381 = -4.0 * t380;
-        let t382 = t379 + t381;
-        let t383 = t9 * t185;
-        let t384 = t10 * t383;
-        let t385 = t11 * t185;
-        let t386 = t9 * t384;
-        let t387 = 4.0 * t386;
-        let t388 = t385 + t387;
-        let t389 = t11 * t383;
-        let t390 = 2.0 * t389;
-        let t391 = t10 * t384;
-        let t392 = 4.0 * t391;
-        let t393 = t390 + t392;
-        let t394: f32 = if c0 {
+        let c25: bool = (t270 >= -1.0) && (c19);
+        let t342 = t70 + t270;
+        let t343 = 1.0 / t342;
+        let t344 = t279 * t343;
+        let t345 = 1.0 + t344;
+        let t346 = 1.0 / t345;
+        let t347: f32 = if c25 { 1.0 } else { t346 };
+        let t348 = params.k * t347;
+        let t349 = t70 * t348;
+        let t350 = 1.0 / t315;
+        let t351 = t349 * t350;
+        let t352 = t323 + t351;
+        let t353 = t87 * t270;
+        let t354 = t350 * t353;
+        let t355 = t352 + t354;
+        let t356 = params.g - t355;
+        let t357 = p_star[2][1] + t356;
+        let t358 = t0 * t269;
+        let t359 = t1 * t357;
+        let t360 = t359 - t358;
+        let t361 = t269 * t269;
+        let t362 = t357 * t357;
+        let t363 = t361 + t362;
+        let t364 = libm::sqrtf(t363);
+        let t365 = 1.0 / t364;
+        let t366 = t269 * t365;
+        let t367 = t357 * t365;
+        let t368 = t4 * t183;
+        let t369 = t5 * t368;
+        let t370 = t6 * t183;
+        let t371 = t4 * t369;
+        let t372 = -4.0 * t371;
+        let t373 = t372 - t370;
+        let t374 = t6 * t368;
+        let t375 = -2.0 * t374;
+        let t376 = t5 * t369;
+        let t377 = -4.0 * t376;
+        let t378 = t375 + t377;
+        let t379 = t9 * t183;
+        let t380 = t10 * t379;
+        let t381 = t11 * t183;
+        let t382 = t9 * t380;
+        let t383 = 4.0 * t382;
+        let t384 = t381 + t383;
+        let t385 = t11 * t379;
+        let t386 = 2.0 * t385;
+        let t387 = t10 * t380;
+        let t388 = 4.0 * t387;
+        let t389 = t386 + t388;
+        let t390: f32 = if c0 {
             0.0
         } else {
-            let t395: f32 = if c1 {
-                let t396 = 10.0 * t373;
-                let t397 = t396 - t185;
-                let t398 = 3.0 * t377;
-                let t399 = t397 + t398;
-                let t400 = t399 - t382;
-                let t401 = -t400;
-                t401
+            let t391: f32 = if c1 {
+                let t392 = 10.0 * t369;
+                let t393 = t392 - t183;
+                let t394 = 3.0 * t373;
+                let t395 = t393 + t394;
+                let t396 = t395 - t378;
+                let t397 = -t396;
+                t397
             } else {
-                let t402: f32 = if c2 {
-                    t185
+                let t398: f32 = if c2 {
+                    t183
                 } else {
-                    let t403: f32 = if c3 {
-                        let t404 = -10.0 * t384;
-                        let t405 = t185 + t404;
-                        let t406 = 3.0 * t388;
-                        let t407 = t405 + t406;
-                        let t408 = t407 - t393;
-                        t408
+                    let t399: f32 = if c3 {
+                        let t400 = -10.0 * t380;
+                        let t401 = t183 + t400;
+                        let t402 = 3.0 * t384;
+                        let t403 = t401 + t402;
+                        let t404 = t403 - t389;
+                        t404
                     } else {
                         0.0
                     };
-                    t403
+                    t399
                 };
-                t402
+                t398
             };
-            t395
+            t391
         };
-        let t409 = t5 * t185;
-        let t410 = t4 * t372;
-        let t411 = -2.0 * t410;
-        let t412 = t411 - t409;
-        let t413 = t10 * t185;
-        let t414 = t9 * t383;
-        let t415 = 2.0 * t414;
-        let t416 = t413 + t415;
-        let t417: f32 = if c0 {
+        let t405 = t5 * t183;
+        let t406 = t4 * t368;
+        let t407 = -2.0 * t406;
+        let t408 = t407 - t405;
+        let t409 = t10 * t183;
+        let t410 = t9 * t379;
+        let t411 = 2.0 * t410;
+        let t412 = t409 + t411;
+        let t413: f32 = if c0 {
             0.0
         } else {
-            let t418: f32 = if c1 {
-                let t419 = 10.0 * t412;
-                let t420 = 4.0 * t373;
-                let t421 = t29 * t185;
-                let t422 = t4 * t412;
-                let t423 = t422 - t421;
-                let t424 = -4.0 * t423;
-                let t425 = t420 + t424;
-                let t426 = 3.0 * t425;
-                let t427 = t419 + t426;
-                let t428 = -2.0 * t377;
-                let t429 = t29 * t372;
-                let t430 = -2.0 * t429;
-                let t431 = t5 * t412;
-                let t432 = t430 + t431;
-                let t433 = -4.0 * t432;
-                let t434 = t428 + t433;
-                let t435 = t427 - t434;
-                let t436 = -t435;
-                t436
+            let t414: f32 = if c1 {
+                let t415 = 10.0 * t408;
+                let t416 = 4.0 * t369;
+                let t417 = t29 * t183;
+                let t418 = t4 * t408;
+                let t419 = t418 - t417;
+                let t420 = -4.0 * t419;
+                let t421 = t416 + t420;
+                let t422 = 3.0 * t421;
+                let t423 = t415 + t422;
+                let t424 = -2.0 * t373;
+                let t425 = t29 * t368;
+                let t426 = -2.0 * t425;
+                let t427 = t5 * t408;
+                let t428 = t426 + t427;
+                let t429 = -4.0 * t428;
+                let t430 = t424 + t429;
+                let t431 = t423 - t430;
+                let t432 = -t431;
+                t432
             } else {
-                let t437: f32 = if c2 {
+                let t433: f32 = if c2 {
                     0.0
                 } else {
-                    let t438: f32 = if c3 {
-                        let t439 = 4.0 * t384;
-                        let t440 = -10.0 * t416;
-                        let t441 = t30 * t185;
-                        let t442 = t9 * t416;
-                        let t443 = t441 + t442;
-                        let t444 = 4.0 * t443;
-                        let t445 = t439 + t444;
-                        let t446 = 3.0 * t445;
-                        let t447 = t440 + t446;
-                        let t448 = 2.0 * t388;
-                        let t449 = t30 * t383;
-                        let t450 = 2.0 * t449;
-                        let t451 = t10 * t416;
-                        let t452 = t450 + t451;
-                        let t453 = 4.0 * t452;
-                        let t454 = t448 + t453;
-                        let t455 = t447 - t454;
-                        t455
+                    let t434: f32 = if c3 {
+                        let t435 = -10.0 * t412;
+                        let t436 = t30 * t183;
+                        let t437 = t9 * t412;
+                        let t438 = t436 + t437;
+                        let t439 = t380 + t438;
+                        let t440 = 12.0 * t439;
+                        let t441 = t435 + t440;
+                        let t442 = 2.0 * t384;
+                        let t443 = t30 * t379;
+                        let t444 = 2.0 * t443;
+                        let t445 = t10 * t412;
+                        let t446 = t444 + t445;
+                        let t447 = 4.0 * t446;
+                        let t448 = t442 + t447;
+                        let t449 = t441 - t448;
+                        t449
                     } else {
                         0.0
                     };
-                    t438
+                    t434
                 };
-                t437
+                t433
             };
-            t418
+            t414
         };
-        let t456 = -p_star[2][0];
-        let t457 = t264 * t394;
-        let t458 = t266 * t266;
-        let t459 = t185 * t417;
-        let t460 = t0 * t364;
-        let t461 = t456 - t460;
-        let t462 = t185 * t461;
-        let t463 = t186 * t461;
-        let t464 = t185 * t462;
-        let t465 = 2.0 * t464;
-        let t466 = t463 + t465;
-        let t467 = 4.0 * t466;
-        let t468 = 28.0 * t461;
-        let t469 = t190 * t461;
-        let t470 = t192 * t461;
-        let t471: f32 = if c8 {
-            let t472 = 36.0 * t462;
-            let t473 = t467 + t472;
-            let t474 = t473 + t468;
-            let t475 = 0.041666668 * t474;
-            t475
+        let t450 = t261 * t390;
+        let t451 = t263 * t263;
+        let t452 = t183 * t413;
+        let t453 = t0 * t360;
+        let t454 = p_star[2][0] + t453;
+        let t455 = t183 * t454;
+        let t456 = t184 * t454;
+        let t457 = t183 * t455;
+        let t458 = -2.0 * t457;
+        let t459 = t458 - t456;
+        let t460 = 4.0 * t459;
+        let t461 = -28.0 * t454;
+        let t462 = t188 * t454;
+        let t463 = t190 * t454;
+        let t464: f32 = if c8 {
+            let t465 = -36.0 * t455;
+            let t466 = t460 + t465;
+            let t467 = t466 + t461;
+            let t468 = 0.041666668 * t467;
+            t468
         } else {
-            let t476: f32 = if c9 {
-                let t477 = t191 * t469;
-                let t478 = -0.16666667 * t477;
-                t478
+            let t469: f32 = if c9 {
+                let t470 = t189 * t462;
+                let t471 = 0.16666667 * t470;
+                t471
             } else {
-                let t479: f32 = if c10 {
+                let t472: f32 = if c10 {
                     0.0
                 } else {
-                    let t480: f32 = if c11 {
-                        let t481 = t193 * t470;
-                        let t482 = 0.16666667 * t481;
-                        t482
+                    let t473: f32 = if c11 {
+                        let t474 = t191 * t463;
+                        let t475 = -0.16666667 * t474;
+                        t475
                     } else {
-                        let t483 = -36.0 * t462;
-                        let t484 = t467 + t483;
-                        let t485 = t468 + t484;
-                        let t486 = 0.041666668 * t485;
-                        t486
+                        let t476 = 36.0 * t455;
+                        let t477 = t460 + t476;
+                        let t478 = t461 + t477;
+                        let t479 = 0.041666668 * t478;
+                        t479
                     };
-                    t480
+                    t473
                 };
-                t479
+                t472
             };
-            t476
+            t469
         };
-        let t487 = t461 + t471;
-        let t488 = 24.0 * t462;
-        let t489: f32 = if c8 {
-            let t490 = 36.0 * t461;
-            let t491 = t488 + t490;
-            let t492 = 0.041666668 * t491;
-            t492
+        let t480 = t464 - t454;
+        let t481 = -24.0 * t455;
+        let t482: f32 = if c8 {
+            let t483 = -36.0 * t454;
+            let t484 = t481 + t483;
+            let t485 = 0.041666668 * t484;
+            t485
         } else {
-            let t493: f32 = if c9 {
-                let t494 = t191 * t461;
-                let t495 = t190 * t469;
-                let t496 = 2.0 * t495;
-                let t497 = t494 + t496;
-                let t498 = -0.16666667 * t497;
-                t498
+            let t486: f32 = if c9 {
+                let t487 = t189 * t454;
+                let t488 = t188 * t462;
+                let t489 = -2.0 * t488;
+                let t490 = t489 - t487;
+                let t491 = -0.16666667 * t490;
+                t491
             } else {
-                let t499: f32 = if c10 {
+                let t492: f32 = if c10 {
                     0.0
                 } else {
-                    let t500: f32 = if c11 {
-                        let t501 = t193 * t461;
-                        let t502 = t192 * t470;
-                        let t503 = 2.0 * t502;
-                        let t504 = t501 + t503;
-                        let t505 = 0.16666667 * t504;
-                        t505
+                    let t493: f32 = if c11 {
+                        let t494 = t191 * t454;
+                        let t495 = t190 * t463;
+                        let t496 = -2.0 * t495;
+                        let t497 = t496 - t494;
+                        let t498 = 0.16666667 * t497;
+                        t498
                     } else {
-                        let t506 = -36.0 * t461;
-                        let t507 = t488 + t506;
-                        let t508 = 0.041666668 * t507;
-                        t508
+                        let t499 = 36.0 * t454;
+                        let t500 = t481 + t499;
+                        let t501 = 0.041666668 * t500;
+                        t501
                     };
-                    t500
+                    t493
                 };
-                t499
+                t492
             };
-            t493
+            t486
         };
-        let t509 = t394 + t487;
-        let t510: f32 = if c12 {
+        let t502 = t390 + t480;
+        let t503: f32 = if c12 {
             0.0
         } else {
-            let t511: f32 = if c13 {
-                let t512 = t232 * t509;
-                let t513 = t233 * t512;
-                let t514 = 10.0 * t513;
-                let t515 = t514 - t509;
-                let t516 = t234 * t509;
-                let t517 = t232 * t513;
+            let t504: f32 = if c13 {
+                let t505 = t230 * t502;
+                let t506 = t231 * t505;
+                let t507 = 10.0 * t506;
+                let t508 = t507 - t502;
+                let t509 = t232 * t502;
+                let t510 = t230 * t506;
+                let t511 = -4.0 * t510;
+                let t512 = t511 - t509;
+                let t513 = 3.0 * t512;
+                let t514 = t508 + t513;
+                let t515 = t232 * t505;
+                let t516 = -2.0 * t515;
+                let t517 = t231 * t506;
                 let t518 = -4.0 * t517;
-                let t519 = t518 - t516;
-                let t520 = 3.0 * t519;
-                let t521 = t515 + t520;
-                let t522 = t234 * t512;
-                let t523 = -2.0 * t522;
-                let t524 = t233 * t513;
-                let t525 = -4.0 * t524;
-                let t526 = t523 + t525;
-                let t527 = t521 - t526;
-                let t528 = -t527;
-                t528
+                let t519 = t516 + t518;
+                let t520 = t514 - t519;
+                let t521 = -t520;
+                t521
             } else {
-                let t529: f32 = if c14 {
-                    t509
+                let t522: f32 = if c14 {
+                    t502
                 } else {
-                    let t530: f32 = if c15 {
-                        let t531 = t235 * t509;
-                        let t532 = t236 * t531;
-                        let t533 = -10.0 * t532;
-                        let t534 = t509 + t533;
-                        let t535 = t237 * t509;
-                        let t536 = t235 * t532;
+                    let t523: f32 = if c15 {
+                        let t524 = t233 * t502;
+                        let t525 = t234 * t524;
+                        let t526 = -10.0 * t525;
+                        let t527 = t502 + t526;
+                        let t528 = t235 * t502;
+                        let t529 = t233 * t525;
+                        let t530 = 4.0 * t529;
+                        let t531 = t528 + t530;
+                        let t532 = 3.0 * t531;
+                        let t533 = t527 + t532;
+                        let t534 = t235 * t524;
+                        let t535 = 2.0 * t534;
+                        let t536 = t234 * t525;
                         let t537 = 4.0 * t536;
                         let t538 = t535 + t537;
-                        let t539 = 3.0 * t538;
-                        let t540 = t534 + t539;
-                        let t541 = t237 * t531;
-                        let t542 = 2.0 * t541;
-                        let t543 = t236 * t532;
-                        let t544 = 4.0 * t543;
-                        let t545 = t542 + t544;
-                        let t546 = t540 - t545;
-                        t546
+                        let t539 = t533 - t538;
+                        t539
                     } else {
                         0.0
                     };
-                    t530
+                    t523
                 };
-                t529
+                t522
             };
-            t511
+            t504
         };
-        let t547 = -t510;
-        let t548: f32 = if c16 {
+        let t540: f32 = if c16 {
             0.0
         } else {
-            let t549 = t259 * t259;
-            let t550 = t262 * t262;
-            let t551 = t394 + t461;
-            let t552 = t549 * t551;
-            let t553 = t259 * t471;
-            let t554 = t194 * t552;
-            let t555 = t553 - t554;
-            let t556 = t550 * t555;
-            let t557 = -t556;
-            t557
+            let t541 = t256 * t256;
+            let t542 = t259 * t259;
+            let t543 = t390 - t454;
+            let t544 = t541 * t543;
+            let t545 = t256 * t464;
+            let t546 = t192 * t544;
+            let t547 = t545 - t546;
+            let t548 = t542 * t547;
+            let t549 = -t548;
+            t549
         };
-        let t558 = params.k * t548;
-        let t559 = t14 * t558;
-        let t560 = t457 + t559;
-        let t561 = t458 * t489;
-        let t562 = t266 * t560;
-        let t563 = t265 * t561;
-        let t564 = t562 - t563;
-        let t565 = t547 - t564;
-        let t566 = t31 * t461;
-        let t567 = t459 + t566;
-        let t568 = t269 * t561;
-        let t569 = t266 * t567;
-        let t570 = t569 - t568;
-        let t571 = t565 - t570;
-        let t572 = p_star[3][0] + t571;
-        let t573 = t60 * t273;
-        let t574 = t61 * t573;
-        let t575 = t62 * t273;
-        let t576 = t60 * t574;
-        let t577 = -4.0 * t576;
-        let t578 = t577 - t575;
-        let t579 = t62 * t573;
-        let t580 = -2.0 * t579;
-        let t581 = t61 * t574;
-        let t582 = -4.0 * t581;
-        let t583 = t580 + t582;
-        let t584 = t65 * t273;
-        let t585 = t66 * t584;
-        let t586 = t67 * t273;
-        let t587 = t65 * t585;
-        let t588 = 4.0 * t587;
-        let t589 = t586 + t588;
-        let t590 = t67 * t584;
-        let t591 = 2.0 * t590;
-        let t592 = t66 * t585;
-        let t593 = 4.0 * t592;
-        let t594 = t591 + t593;
-        let t595: f32 = if c4 {
+        let t550 = params.k * t540;
+        let t551 = t14 * t550;
+        let t552 = t450 + t551;
+        let t553 = t451 * t482;
+        let t554 = t263 * t552;
+        let t555 = t262 * t553;
+        let t556 = t554 - t555;
+        let t557 = t503 + t556;
+        let t558 = t31 * t454;
+        let t559 = t452 - t558;
+        let t560 = t266 * t553;
+        let t561 = t263 * t559;
+        let t562 = t561 - t560;
+        let t563 = t557 + t562;
+        let t564 = p_star[3][0] - t563;
+        let t565 = t60 * t270;
+        let t566 = t61 * t565;
+        let t567 = t62 * t270;
+        let t568 = t60 * t566;
+        let t569 = -4.0 * t568;
+        let t570 = t569 - t567;
+        let t571 = t62 * t565;
+        let t572 = -2.0 * t571;
+        let t573 = t61 * t566;
+        let t574 = -4.0 * t573;
+        let t575 = t572 + t574;
+        let t576 = t65 * t270;
+        let t577 = t66 * t576;
+        let t578 = t67 * t270;
+        let t579 = t65 * t577;
+        let t580 = 4.0 * t579;
+        let t581 = t578 + t580;
+        let t582 = t67 * t576;
+        let t583 = 2.0 * t582;
+        let t584 = t66 * t577;
+        let t585 = 4.0 * t584;
+        let t586 = t583 + t585;
+        let t587: f32 = if c4 {
             0.0
         } else {
-            let t596: f32 = if c5 {
-                let t597 = 10.0 * t574;
-                let t598 = t597 - t273;
-                let t599 = 3.0 * t578;
-                let t600 = t598 + t599;
-                let t601 = t600 - t583;
-                let t602 = -t601;
-                t602
+            let t588: f32 = if c5 {
+                let t589 = 10.0 * t566;
+                let t590 = t589 - t270;
+                let t591 = 3.0 * t570;
+                let t592 = t590 + t591;
+                let t593 = t592 - t575;
+                let t594 = -t593;
+                t594
             } else {
-                let t603: f32 = if c6 {
-                    t273
+                let t595: f32 = if c6 {
+                    t270
                 } else {
-                    let t604: f32 = if c7 {
-                        let t605 = -10.0 * t585;
-                        let t606 = t273 + t605;
-                        let t607 = 3.0 * t589;
-                        let t608 = t606 + t607;
-                        let t609 = t608 - t594;
-                        t609
+                    let t596: f32 = if c7 {
+                        let t597 = -10.0 * t577;
+                        let t598 = t270 + t597;
+                        let t599 = 3.0 * t581;
+                        let t600 = t598 + t599;
+                        let t601 = t600 - t586;
+                        t601
                     } else {
                         0.0
                     };
-                    t604
+                    t596
                 };
-                t603
+                t595
             };
-            t596
+            t588
         };
-        let t610 = t61 * t273;
-        let t611 = t60 * t573;
-        let t612 = -2.0 * t611;
-        let t613 = t612 - t610;
-        let t614 = t66 * t273;
-        let t615 = t65 * t584;
-        let t616 = 2.0 * t615;
-        let t617 = t614 + t616;
-        let t618: f32 = if c4 {
+        let t602 = t61 * t270;
+        let t603 = t60 * t565;
+        let t604 = -2.0 * t603;
+        let t605 = t604 - t602;
+        let t606 = t66 * t270;
+        let t607 = t65 * t576;
+        let t608 = 2.0 * t607;
+        let t609 = t606 + t608;
+        let t610: f32 = if c4 {
             0.0
         } else {
-            let t619: f32 = if c5 {
-                let t620 = 10.0 * t613;
-                let t621 = 4.0 * t574;
-                let t622 = t85 * t273;
-                let t623 = t60 * t613;
-                let t624 = t623 - t622;
-                let t625 = -4.0 * t624;
-                let t626 = t621 + t625;
-                let t627 = 3.0 * t626;
-                let t628 = t620 + t627;
-                let t629 = -2.0 * t578;
-                let t630 = t85 * t573;
-                let t631 = -2.0 * t630;
-                let t632 = t61 * t613;
-                let t633 = t631 + t632;
-                let t634 = -4.0 * t633;
-                let t635 = t629 + t634;
-                let t636 = t628 - t635;
-                let t637 = -t636;
-                t637
+            let t611: f32 = if c5 {
+                let t612 = 10.0 * t605;
+                let t613 = 4.0 * t566;
+                let t614 = t85 * t270;
+                let t615 = t60 * t605;
+                let t616 = t615 - t614;
+                let t617 = -4.0 * t616;
+                let t618 = t613 + t617;
+                let t619 = 3.0 * t618;
+                let t620 = t612 + t619;
+                let t621 = -2.0 * t570;
+                let t622 = t85 * t565;
+                let t623 = -2.0 * t622;
+                let t624 = t61 * t605;
+                let t625 = t623 + t624;
+                let t626 = -4.0 * t625;
+                let t627 = t621 + t626;
+                let t628 = t620 - t627;
+                let t629 = -t628;
+                t629
             } else {
-                let t638: f32 = if c6 {
+                let t630: f32 = if c6 {
                     0.0
                 } else {
-                    let t639: f32 = if c7 {
-                        let t640 = 4.0 * t585;
-                        let t641 = -10.0 * t617;
-                        let t642 = t86 * t273;
-                        let t643 = t65 * t617;
-                        let t644 = t642 + t643;
-                        let t645 = 4.0 * t644;
-                        let t646 = t640 + t645;
-                        let t647 = 3.0 * t646;
-                        let t648 = t641 + t647;
-                        let t649 = 2.0 * t589;
-                        let t650 = t86 * t584;
-                        let t651 = 2.0 * t650;
-                        let t652 = t66 * t617;
-                        let t653 = t651 + t652;
-                        let t654 = 4.0 * t653;
-                        let t655 = t649 + t654;
-                        let t656 = t648 - t655;
-                        t656
+                    let t631: f32 = if c7 {
+                        let t632 = -10.0 * t609;
+                        let t633 = t86 * t270;
+                        let t634 = t65 * t609;
+                        let t635 = t633 + t634;
+                        let t636 = t577 + t635;
+                        let t637 = 12.0 * t636;
+                        let t638 = t632 + t637;
+                        let t639 = 2.0 * t581;
+                        let t640 = t86 * t576;
+                        let t641 = 2.0 * t640;
+                        let t642 = t66 * t609;
+                        let t643 = t641 + t642;
+                        let t644 = 4.0 * t643;
+                        let t645 = t639 + t644;
+                        let t646 = t638 - t645;
+                        t646
                     } else {
                         0.0
                     };
-                    t639
+                    t631
                 };
-                t638
+                t630
             };
-            t619
+            t611
         };
-        let t657 = t352 * t595;
-        let t658 = t354 * t354;
-        let t659 = t273 * t618;
-        let t660 = t1 * t364;
-        let t661 = t660 - params.g;
-        let t662 = t661 - p_star[2][1];
-        let t663 = t273 * t662;
-        let t664 = t274 * t662;
-        let t665 = t273 * t663;
-        let t666 = 2.0 * t665;
-        let t667 = t664 + t666;
-        let t668 = 4.0 * t667;
-        let t669 = 28.0 * t662;
-        let t670 = t278 * t662;
-        let t671 = t280 * t662;
-        let t672: f32 = if c17 {
-            let t673 = 36.0 * t663;
-            let t674 = t668 + t673;
-            let t675 = t674 + t669;
-            let t676 = 0.041666668 * t675;
-            t676
+        let t647 = t348 * t587;
+        let t648 = t350 * t350;
+        let t649 = t270 * t610;
+        let t650 = t1 * t360;
+        let t651 = t650 - params.g;
+        let t652 = t651 - p_star[2][1];
+        let t653 = t270 * t652;
+        let t654 = t271 * t652;
+        let t655 = t270 * t653;
+        let t656 = 2.0 * t655;
+        let t657 = t654 + t656;
+        let t658 = 4.0 * t657;
+        let t659 = 28.0 * t652;
+        let t660 = t275 * t652;
+        let t661 = t277 * t652;
+        let t662: f32 = if c17 {
+            let t663 = 36.0 * t653;
+            let t664 = t658 + t663;
+            let t665 = t664 + t659;
+            let t666 = 0.041666668 * t665;
+            t666
         } else {
-            let t677: f32 = if c18 {
-                let t678 = t279 * t670;
-                let t679 = -0.16666667 * t678;
-                t679
+            let t667: f32 = if c18 {
+                let t668 = t276 * t660;
+                let t669 = -0.16666667 * t668;
+                t669
             } else {
-                let t680: f32 = if c19 {
+                let t670: f32 = if c19 {
                     0.0
                 } else {
-                    let t681: f32 = if c20 {
-                        let t682 = t281 * t671;
-                        let t683 = 0.16666667 * t682;
-                        t683
+                    let t671: f32 = if c20 {
+                        let t672 = t278 * t661;
+                        let t673 = 0.16666667 * t672;
+                        t673
                     } else {
-                        let t684 = -36.0 * t663;
-                        let t685 = t668 + t684;
-                        let t686 = t669 + t685;
-                        let t687 = 0.041666668 * t686;
-                        t687
+                        let t674 = -36.0 * t653;
+                        let t675 = t658 + t674;
+                        let t676 = t659 + t675;
+                        let t677 = 0.041666668 * t676;
+                        t677
                     };
-                    t681
+                    t671
                 };
-                t680
+                t670
             };
-            t677
+            t667
         };
-        let t688 = t662 + t672;
-        let t689 = 24.0 * t663;
-        let t690: f32 = if c17 {
-            let t691 = 36.0 * t662;
-            let t692 = t689 + t691;
-            let t693 = 0.041666668 * t692;
-            t693
+        let t678 = t652 + t662;
+        let t679 = 24.0 * t653;
+        let t680: f32 = if c17 {
+            let t681 = 36.0 * t652;
+            let t682 = t679 + t681;
+            let t683 = 0.041666668 * t682;
+            t683
         } else {
-            let t694: f32 = if c18 {
-                let t695 = t279 * t662;
-                let t696 = t278 * t670;
-                let t697 = 2.0 * t696;
-                let t698 = t695 + t697;
-                let t699 = -0.16666667 * t698;
-                t699
+            let t684: f32 = if c18 {
+                let t685 = t276 * t652;
+                let t686 = t275 * t660;
+                let t687 = 2.0 * t686;
+                let t688 = t685 + t687;
+                let t689 = -0.16666667 * t688;
+                t689
             } else {
-                let t700: f32 = if c19 {
+                let t690: f32 = if c19 {
                     0.0
                 } else {
-                    let t701: f32 = if c20 {
-                        let t702 = t281 * t662;
-                        let t703 = t280 * t671;
-                        let t704 = 2.0 * t703;
-                        let t705 = t702 + t704;
-                        let t706 = 0.16666667 * t705;
-                        t706
+                    let t691: f32 = if c20 {
+                        let t692 = t278 * t652;
+                        let t693 = t277 * t661;
+                        let t694 = 2.0 * t693;
+                        let t695 = t692 + t694;
+                        let t696 = 0.16666667 * t695;
+                        t696
                     } else {
-                        let t707 = -36.0 * t662;
-                        let t708 = t689 + t707;
-                        let t709 = 0.041666668 * t708;
-                        t709
+                        let t697 = -36.0 * t652;
+                        let t698 = t679 + t697;
+                        let t699 = 0.041666668 * t698;
+                        t699
                     };
-                    t701
+                    t691
                 };
-                t700
+                t690
             };
-            t694
+            t684
         };
-        let t710 = t595 + t688;
-        let t711: f32 = if c21 {
+        let t700 = t587 + t678;
+        let t701: f32 = if c21 {
             0.0
         } else {
-            let t712: f32 = if c22 {
-                let t713 = t320 * t710;
-                let t714 = t321 * t713;
-                let t715 = 10.0 * t714;
-                let t716 = t715 - t710;
-                let t717 = t322 * t710;
-                let t718 = t320 * t714;
-                let t719 = -4.0 * t718;
-                let t720 = t719 - t717;
-                let t721 = 3.0 * t720;
-                let t722 = t716 + t721;
-                let t723 = t322 * t713;
-                let t724 = -2.0 * t723;
-                let t725 = t321 * t714;
-                let t726 = -4.0 * t725;
-                let t727 = t724 + t726;
-                let t728 = t722 - t727;
-                let t729 = -t728;
-                t729
+            let t702: f32 = if c22 {
+                let t703 = t317 * t700;
+                let t704 = t318 * t703;
+                let t705 = 10.0 * t704;
+                let t706 = t705 - t700;
+                let t707 = t319 * t700;
+                let t708 = t317 * t704;
+                let t709 = -4.0 * t708;
+                let t710 = t709 - t707;
+                let t711 = 3.0 * t710;
+                let t712 = t706 + t711;
+                let t713 = t319 * t703;
+                let t714 = -2.0 * t713;
+                let t715 = t318 * t704;
+                let t716 = -4.0 * t715;
+                let t717 = t714 + t716;
+                let t718 = t712 - t717;
+                let t719 = -t718;
+                t719
             } else {
-                let t730: f32 = if c23 {
-                    t710
+                let t720: f32 = if c23 {
+                    t700
                 } else {
-                    let t731: f32 = if c24 {
-                        let t732 = t323 * t710;
-                        let t733 = t324 * t732;
-                        let t734 = -10.0 * t733;
-                        let t735 = t710 + t734;
-                        let t736 = t325 * t710;
-                        let t737 = t323 * t733;
-                        let t738 = 4.0 * t737;
-                        let t739 = t736 + t738;
-                        let t740 = 3.0 * t739;
-                        let t741 = t735 + t740;
-                        let t742 = t325 * t732;
-                        let t743 = 2.0 * t742;
-                        let t744 = t324 * t733;
-                        let t745 = 4.0 * t744;
-                        let t746 = t743 + t745;
-                        let t747 = t741 - t746;
-                        t747
+                    let t721: f32 = if c24 {
+                        let t722 = t320 * t700;
+                        let t723 = t321 * t722;
+                        let t724 = -10.0 * t723;
+                        let t725 = t700 + t724;
+                        let t726 = t322 * t700;
+                        let t727 = t320 * t723;
+                        let t728 = 4.0 * t727;
+                        let t729 = t726 + t728;
+                        let t730 = 3.0 * t729;
+                        let t731 = t725 + t730;
+                        let t732 = t322 * t722;
+                        let t733 = 2.0 * t732;
+                        let t734 = t321 * t723;
+                        let t735 = 4.0 * t734;
+                        let t736 = t733 + t735;
+                        let t737 = t731 - t736;
+                        t737
                     } else {
                         0.0
                     };
-                    t731
+                    t721
                 };
-                t730
+                t720
             };
-            t712
+            t702
         };
-        let t748 = -t711;
-        let t749: f32 = if c25 {
+        let t738: f32 = if c25 {
             0.0
         } else {
-            let t750 = t347 * t347;
-            let t751 = t350 * t350;
-            let t752 = t595 + t662;
-            let t753 = t750 * t752;
-            let t754 = t347 * t672;
-            let t755 = t282 * t753;
-            let t756 = t754 - t755;
-            let t757 = t751 * t756;
-            let t758 = -t757;
-            t758
+            let t739 = t343 * t343;
+            let t740 = t346 * t346;
+            let t741 = t587 + t652;
+            let t742 = t739 * t741;
+            let t743 = t343 * t662;
+            let t744 = t279 * t742;
+            let t745 = t743 - t744;
+            let t746 = t740 * t745;
+            let t747 = -t746;
+            t747
         };
-        let t759 = params.k * t749;
-        let t760 = t70 * t759;
-        let t761 = t657 + t760;
-        let t762 = t658 * t690;
-        let t763 = t354 * t761;
-        let t764 = t353 * t762;
-        let t765 = t763 - t764;
-        let t766 = t748 - t765;
-        let t767 = t87 * t662;
-        let t768 = t659 + t767;
-        let t769 = t357 * t762;
-        let t770 = t354 * t768;
-        let t771 = t770 - t769;
-        let t772 = t766 - t771;
-        let t773 = p_star[3][1] + t772;
-        let t774 = t369 * t369;
-        let t775 = t272 * t572;
-        let t776 = 2.0 * t775;
-        let t777 = t361 * t773;
-        let t778 = 2.0 * t777;
-        let t779 = t776 + t778;
-        let t780 = t369 * t779;
-        let t781 = t774 * t780;
-        let t782 = t369 * t572;
-        let t783 = t272 * t781;
-        let t784 = -0.5 * t783;
-        let t785 = t782 + t784;
-        let t786 = t369 * t773;
-        let t787 = t361 * t781;
-        let t788 = -0.5 * t787;
-        let t789 = t786 + t788;
-        let t790 = t1 * t370;
-        let t791 = -t790;
-        let t792 = t0 * t371;
-        let t793 = t791 - t792;
-        let t794 = params.k_r * t793;
-        let t795 = t370 * t789;
-        let t796 = t371 * t785;
-        let t797 = t796 - t795;
-        let t798 = t794 - t797;
-        let t799 = t368 / params.w;
-        let t800 = t230 * t231;
-        let t801 = t318 * t319;
-        let t802 = t1 * t800;
-        let t803 = -t802;
-        let t804 = t0 * t801;
-        let t805 = t803 - t804;
-        let t806 = t799 * t805;
-        let t807 = t798 - t806;
-        let t808 = t231 * t231;
-        let t809 = 0.5 * t808;
-        let t810 = t146 + t809;
-        let t811 = t319 * t319;
-        let t812 = 0.5 * t811;
-        let t813 = t177 + t812;
-        let t814 = t810 + t813;
-        let t815 = t0 * t370;
-        let t816 = t1 * t371;
-        let t817 = t816 - t815;
-        let t818 = 1.0 - t817;
-        let t819 = params.w * t818;
-        let t820 = t814 + t819;
-        let t821: f32 = if c0 {
-            let t822 = -t185;
-            t822
+        let t748 = params.k * t738;
+        let t749 = t70 * t748;
+        let t750 = t647 + t749;
+        let t751 = t648 * t680;
+        let t752 = t350 * t750;
+        let t753 = t349 * t751;
+        let t754 = t752 - t753;
+        let t755 = t701 + t754;
+        let t756 = t87 * t652;
+        let t757 = t649 + t756;
+        let t758 = t353 * t751;
+        let t759 = t350 * t757;
+        let t760 = t759 - t758;
+        let t761 = t755 + t760;
+        let t762 = p_star[3][1] - t761;
+        let t763 = t365 * t365;
+        let t764 = t269 * t564;
+        let t765 = t357 * t762;
+        let t766 = t764 + t765;
+        let t767 = t365 * t766;
+        let t768 = t763 * t767;
+        let t769 = t365 * t564;
+        let t770 = t269 * t768;
+        let t771 = t769 - t770;
+        let t772 = t365 * t762;
+        let t773 = t357 * t768;
+        let t774 = t772 - t773;
+        let t775 = t1 * t366;
+        let t776 = t0 * t367;
+        let t777 = t775 + t776;
+        let t778 = params.k_r * t777;
+        let t779 = t366 * t774;
+        let t780 = t367 * t771;
+        let t781 = t780 - t779;
+        let t782 = t778 + t781;
+        let t783 = t364 / params.w;
+        let t784 = t228 * t229;
+        let t785 = t315 * t316;
+        let t786 = t1 * t784;
+        let t787 = t0 * t785;
+        let t788 = t786 + t787;
+        let t789 = t783 * t788;
+        let t790 = t789 - t782;
+        let t791 = t229 * t229;
+        let t792 = 0.5 * t791;
+        let t793 = t146 + t792;
+        let t794 = t316 * t316;
+        let t795 = 0.5 * t794;
+        let t796 = t177 + t795;
+        let t797 = t793 + t796;
+        let t798 = t0 * t366;
+        let t799 = t1 * t367;
+        let t800 = t799 - t798;
+        let t801 = 1.0 - t800;
+        let t802 = params.w * t801;
+        let t803 = t797 + t802;
+        let t804: f32 = if c0 {
+            let t805 = -t183;
+            t805
         } else {
-            let t823: f32 = if c1 {
-                let t824 = -0.5 * t185;
-                let t825 = t824 - t372;
-                let t826 = -0.5 * t377;
-                let t827 = t825 + t826;
-                let t828 = 0.5 * t382;
-                let t829 = t827 + t828;
-                let t830 = t29 * t373;
-                let t831 = -4.0 * t830;
-                let t832 = t6 * t412;
-                let t833 = t831 + t832;
-                let t834 = -0.14285715 * t833;
-                let t835 = t829 + t834;
-                t835
+            let t806: f32 = if c1 {
+                let t807 = -0.5 * t183;
+                let t808 = t807 - t368;
+                let t809 = -0.5 * t373;
+                let t810 = t808 + t809;
+                let t811 = 0.5 * t378;
+                let t812 = t810 + t811;
+                let t813 = t29 * t369;
+                let t814 = -4.0 * t813;
+                let t815 = t6 * t408;
+                let t816 = t814 + t815;
+                let t817 = -0.14285715 * t816;
+                let t818 = t812 + t817;
+                t818
             } else {
-                let t836: f32 = if c2 {
-                    let t837 = t2 * t185;
-                    t837
+                let t819: f32 = if c2 {
+                    let t820 = t2 * t183;
+                    t820
                 } else {
-                    let t838: f32 = if c3 {
-                        let t839 = 0.5 * t185;
-                        let t840 = t383 + t839;
-                        let t841 = -0.5 * t388;
-                        let t842 = t840 + t841;
-                        let t843 = 0.5 * t393;
-                        let t844 = t842 + t843;
-                        let t845 = t30 * t384;
-                        let t846 = 4.0 * t845;
-                        let t847 = t11 * t416;
-                        let t848 = t846 + t847;
-                        let t849 = -0.14285715 * t848;
-                        let t850 = t844 + t849;
-                        t850
+                    let t821: f32 = if c3 {
+                        let t822 = 0.5 * t183;
+                        let t823 = t379 + t822;
+                        let t824 = -0.5 * t384;
+                        let t825 = t823 + t824;
+                        let t826 = 0.5 * t389;
+                        let t827 = t825 + t826;
+                        let t828 = t30 * t380;
+                        let t829 = 4.0 * t828;
+                        let t830 = t11 * t412;
+                        let t831 = t829 + t830;
+                        let t832 = -0.14285715 * t831;
+                        let t833 = t827 + t832;
+                        t833
                     } else {
-                        t185
+                        t183
                     };
-                    t838
+                    t821
                 };
-                t836
+                t819
             };
-            t823
+            t806
         };
-        let t851 = params.k * t821;
-        let t852: f32 = if c4 {
-            let t853 = -t273;
-            t853
+        let t834 = params.k * t804;
+        let t835: f32 = if c4 {
+            let t836 = -t270;
+            t836
         } else {
-            let t854: f32 = if c5 {
-                let t855 = -0.5 * t273;
-                let t856 = t855 - t573;
-                let t857 = -0.5 * t578;
-                let t858 = t856 + t857;
-                let t859 = 0.5 * t583;
-                let t860 = t858 + t859;
-                let t861 = t85 * t574;
-                let t862 = -4.0 * t861;
-                let t863 = t62 * t613;
-                let t864 = t862 + t863;
-                let t865 = -0.14285715 * t864;
-                let t866 = t860 + t865;
-                t866
+            let t837: f32 = if c5 {
+                let t838 = -0.5 * t270;
+                let t839 = t838 - t565;
+                let t840 = -0.5 * t570;
+                let t841 = t839 + t840;
+                let t842 = 0.5 * t575;
+                let t843 = t841 + t842;
+                let t844 = t85 * t566;
+                let t845 = -4.0 * t844;
+                let t846 = t62 * t605;
+                let t847 = t845 + t846;
+                let t848 = -0.14285715 * t847;
+                let t849 = t843 + t848;
+                t849
             } else {
-                let t867: f32 = if c6 {
-                    let t868 = t3 * t273;
-                    t868
+                let t850: f32 = if c6 {
+                    let t851 = t3 * t270;
+                    t851
                 } else {
-                    let t869: f32 = if c7 {
-                        let t870 = 0.5 * t273;
-                        let t871 = t584 + t870;
-                        let t872 = -0.5 * t589;
-                        let t873 = t871 + t872;
-                        let t874 = 0.5 * t594;
-                        let t875 = t873 + t874;
-                        let t876 = t86 * t585;
-                        let t877 = 4.0 * t876;
-                        let t878 = t67 * t617;
-                        let t879 = t877 + t878;
-                        let t880 = -0.14285715 * t879;
-                        let t881 = t875 + t880;
-                        t881
+                    let t852: f32 = if c7 {
+                        let t853 = 0.5 * t270;
+                        let t854 = t576 + t853;
+                        let t855 = -0.5 * t581;
+                        let t856 = t854 + t855;
+                        let t857 = 0.5 * t586;
+                        let t858 = t856 + t857;
+                        let t859 = t86 * t577;
+                        let t860 = 4.0 * t859;
+                        let t861 = t67 * t609;
+                        let t862 = t860 + t861;
+                        let t863 = -0.14285715 * t862;
+                        let t864 = t858 + t863;
+                        t864
                     } else {
-                        t273
+                        t270
                     };
-                    t869
+                    t852
                 };
-                t867
+                t850
             };
-            t854
+            t837
         };
-        let t882 = params.k * t852;
-        let t883 = t1 * t807;
-        let t884 = t0 * t807;
-        let t885 = t231 * t509;
-        let t886 = t851 + t885;
-        let t887 = t319 * t710;
-        let t888 = t882 + t887;
+        let t865 = params.k * t835;
+        let t866 = t1 * t790;
+        let t867 = t0 * t790;
+        let t868 = t229 * t502;
+        let t869 = t834 + t868;
+        let t870 = t316 * t700;
+        let t871 = t865 + t870;
+        let t872 = t869 + t871;
+        let t873 = t366 * t866;
+        let t874 = t0 * t771;
+        let t875 = t873 + t874;
+        let t876 = t367 * t867;
+        let t877 = t1 * t774;
+        let t878 = t877 - t876;
+        let t879 = t878 - t875;
+        let t880 = params.w * t879;
+        let t881 = t872 - t880;
+        let t882 = t236 * t784;
+        let t883 = t179 + t882;
+        let t884 = t323 * t785;
+        let t885 = t181 + t884;
+        let t886 = t883 + t885;
+        let t887 = t182 * t777;
+        let t888 = t777 * t887;
         let t889 = t886 + t888;
-        let t890 = t370 * t883;
-        let t891 = t0 * t785;
-        let t892 = t890 + t891;
-        let t893 = t371 * t884;
-        let t894 = t1 * t789;
-        let t895 = t894 - t893;
-        let t896 = t895 - t892;
-        let t897 = params.w * t896;
-        let t898 = t889 - t897;
-        let t899 = t238 * t800;
-        let t900 = t180 - t899;
-        let t901 = t326 * t801;
-        let t902 = t183 - t901;
-        let t903 = t900 + t902;
-        let t904 = t184 * t793;
-        let t905 = t793 * t904;
-        let t906 = t903 - t905;
+        let t890 = -t889;
         Outputs {
-            force: [t272, t361],
-            thrust: t364,
-            r_star: [t370, t371],
-            force_dot: [t572, t773],
-            r_star_dot: [t785, t789],
-            omega: t807,
-            lyapunov: t820,
-            lyapunov_dot: t898,
-            lyapunov_dot_formula: t906,
+            force: [t269, t357],
+            thrust: t360,
+            r_star: [t366, t367],
+            force_dot: [t564, t762],
+            r_star_dot: [t771, t774],
+            omega: t790,
+            lyapunov: t803,
+            lyapunov_dot: t881,
+            lyapunov_dot_formula: t890,
         }
     }
 }

@@ -13,10 +13,10 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `quad3d::linear` | 97 | 146 | 4 | 7 | 1 | 0 | 0 | 255 | 45637 |
-//! | `quad3d::bounded_thesis` | 334 | 514 | 11 | 15 | 1 | 0 | 150 | 1025 | 431403872 |
-//! | `quad3d::bounded_smooth` | 220 | 403 | 17 | 15 | 7 | 0 | 54 | 716 | 26101889 |
-//! | `quad3d::bounded_c3` | 439 | 760 | 11 | 33 | 1 | 0 | 150 | 1394 | 1350576992 |
+//! | `quad3d::linear` | 97 | 140 | 4 | 1 | 1 | 0 | 0 | 243 | 41704 |
+//! | `quad3d::bounded_thesis` | 334 | 511 | 11 | 7 | 1 | 0 | 150 | 1014 | 431209415 |
+//! | `quad3d::bounded_smooth` | 220 | 397 | 17 | 4 | 7 | 0 | 54 | 699 | 26022374 |
+//! | `quad3d::bounded_c3` | 439 | 748 | 11 | 25 | 1 | 0 | 150 | 1374 | 1350320816 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -101,7 +101,7 @@ pub mod linear {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 255;
+    pub const OPERATIONS: usize = 243;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(
@@ -113,267 +113,255 @@ pub mod linear {
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
         let t3 = t0 * params.k1;
-        let t4 = -t3;
-        let t5 = t1 * params.k1;
-        let t6 = -t5;
-        let t7 = t2 * params.k1;
-        let t8 = -t7;
-        let t9 = 2.0 * params.k1;
-        let t10 = params.k2 / t9;
-        let t11 = 1.0 / params.k1;
-        let t12 = t0 * t10;
-        let t13 = t1 * t10;
-        let t14 = t2 * t10;
-        let t15 = t0 * t0;
-        let t16 = 0.5 * t15;
-        let t17 = t1 * t1;
-        let t18 = 0.5 * t17;
-        let t19 = t2 * t2;
-        let t20 = 0.5 * t19;
-        let t21 = params.k_r * params.w;
-        let t22 = state.v[0] - p_star[1][0];
-        let t23 = params.k2 * t22;
-        let t24 = t4 - t23;
-        let t25 = p_star[2][0] + t24;
-        let t26 = state.v[1] - p_star[1][1];
-        let t27 = params.k2 * t26;
-        let t28 = t6 - t27;
-        let t29 = p_star[2][1] + t28;
-        let t30 = state.v[2] - p_star[1][2];
-        let t31 = params.k2 * t30;
-        let t32 = t8 - t31;
-        let t33 = params.g + t32;
-        let t34 = p_star[2][2] + t33;
-        let t35 = state.rot[2] * t25;
-        let t36 = state.rot[5] * t29;
-        let t37 = t35 + t36;
-        let t38 = state.rot[8] * t34;
+        let t4 = t1 * params.k1;
+        let t5 = t2 * params.k1;
+        let t6 = 2.0 * params.k1;
+        let t7 = params.k2 / t6;
+        let t8 = 1.0 / params.k1;
+        let t9 = t0 * t7;
+        let t10 = t1 * t7;
+        let t11 = t2 * t7;
+        let t12 = t0 * t0;
+        let t13 = 0.5 * t12;
+        let t14 = t1 * t1;
+        let t15 = 0.5 * t14;
+        let t16 = t2 * t2;
+        let t17 = 0.5 * t16;
+        let t18 = params.k_r * params.w;
+        let t19 = state.v[0] - p_star[1][0];
+        let t20 = params.k2 * t19;
+        let t21 = t3 + t20;
+        let t22 = p_star[2][0] - t21;
+        let t23 = state.v[1] - p_star[1][1];
+        let t24 = params.k2 * t23;
+        let t25 = t4 + t24;
+        let t26 = p_star[2][1] - t25;
+        let t27 = state.v[2] - p_star[1][2];
+        let t28 = params.k2 * t27;
+        let t29 = t5 + t28;
+        let t30 = params.g - t29;
+        let t31 = p_star[2][2] + t30;
+        let t32 = state.rot[2] * t22;
+        let t33 = state.rot[5] * t26;
+        let t34 = t32 + t33;
+        let t35 = state.rot[8] * t31;
+        let t36 = t34 + t35;
+        let t37 = t22 * t22;
+        let t38 = t26 * t26;
         let t39 = t37 + t38;
-        let t40 = t25 * t25;
-        let t41 = t29 * t29;
-        let t42 = t40 + t41;
-        let t43 = t34 * t34;
-        let t44 = t42 + t43;
-        let t45 = libm::sqrt(t44);
-        let t46 = 1.0 / t45;
-        let t47 = t25 * t46;
-        let t48 = t29 * t46;
-        let t49 = t34 * t46;
-        let t50 = params.k1 * t22;
-        let t51 = -t50;
-        let t52 = state.rot[2] * t39;
-        let t53 = t52 - p_star[2][0];
-        let t54 = params.k2 * t53;
-        let t55 = t51 - t54;
-        let t56 = p_star[3][0] + t55;
-        let t57 = params.k1 * t26;
-        let t58 = -t57;
-        let t59 = state.rot[5] * t39;
-        let t60 = t59 - p_star[2][1];
-        let t61 = params.k2 * t60;
-        let t62 = t58 - t61;
-        let t63 = p_star[3][1] + t62;
-        let t64 = params.k1 * t30;
-        let t65 = -t64;
-        let t66 = state.rot[8] * t39;
-        let t67 = t66 - params.g;
-        let t68 = t67 - p_star[2][2];
-        let t69 = params.k2 * t68;
-        let t70 = t65 - t69;
-        let t71 = p_star[3][2] + t70;
-        let t72 = t46 * t46;
-        let t73 = t25 * t56;
-        let t74 = 2.0 * t73;
-        let t75 = t29 * t63;
-        let t76 = 2.0 * t75;
-        let t77 = t74 + t76;
-        let t78 = t34 * t71;
-        let t79 = 2.0 * t78;
-        let t80 = t77 + t79;
-        let t81 = t46 * t80;
-        let t82 = t72 * t81;
-        let t83 = t46 * t56;
-        let t84 = t25 * t82;
-        let t85 = -0.5 * t84;
-        let t86 = t83 + t85;
-        let t87 = t46 * t63;
-        let t88 = t29 * t82;
-        let t89 = -0.5 * t88;
-        let t90 = t87 + t89;
-        let t91 = t46 * t71;
-        let t92 = t34 * t82;
-        let t93 = -0.5 * t92;
-        let t94 = t91 + t93;
-        let t95 = state.rot[5] * t49;
-        let t96 = state.rot[8] * t48;
+        let t40 = t31 * t31;
+        let t41 = t39 + t40;
+        let t42 = libm::sqrt(t41);
+        let t43 = 1.0 / t42;
+        let t44 = t22 * t43;
+        let t45 = t26 * t43;
+        let t46 = t31 * t43;
+        let t47 = params.k1 * t19;
+        let t48 = state.rot[2] * t36;
+        let t49 = t48 - p_star[2][0];
+        let t50 = params.k2 * t49;
+        let t51 = t47 + t50;
+        let t52 = p_star[3][0] - t51;
+        let t53 = params.k1 * t23;
+        let t54 = state.rot[5] * t36;
+        let t55 = t54 - p_star[2][1];
+        let t56 = params.k2 * t55;
+        let t57 = t53 + t56;
+        let t58 = p_star[3][1] - t57;
+        let t59 = params.k1 * t27;
+        let t60 = state.rot[8] * t36;
+        let t61 = t60 - params.g;
+        let t62 = t61 - p_star[2][2];
+        let t63 = params.k2 * t62;
+        let t64 = t59 + t63;
+        let t65 = p_star[3][2] - t64;
+        let t66 = t43 * t43;
+        let t67 = t22 * t52;
+        let t68 = t26 * t58;
+        let t69 = t67 + t68;
+        let t70 = t31 * t65;
+        let t71 = t69 + t70;
+        let t72 = t43 * t71;
+        let t73 = t66 * t72;
+        let t74 = t43 * t52;
+        let t75 = t22 * t73;
+        let t76 = t74 - t75;
+        let t77 = t43 * t58;
+        let t78 = t26 * t73;
+        let t79 = t77 - t78;
+        let t80 = t43 * t65;
+        let t81 = t31 * t73;
+        let t82 = t80 - t81;
+        let t83 = state.rot[5] * t46;
+        let t84 = state.rot[8] * t45;
+        let t85 = t83 - t84;
+        let t86 = state.rot[8] * t44;
+        let t87 = state.rot[2] * t46;
+        let t88 = t86 - t87;
+        let t89 = state.rot[2] * t45;
+        let t90 = state.rot[5] * t44;
+        let t91 = t89 - t90;
+        let t92 = params.k_r * t85;
+        let t93 = params.k_r * t88;
+        let t94 = params.k_r * t91;
+        let t95 = t45 * t82;
+        let t96 = t46 * t79;
         let t97 = t95 - t96;
-        let t98 = state.rot[8] * t47;
-        let t99 = state.rot[2] * t49;
+        let t98 = t46 * t76;
+        let t99 = t44 * t82;
         let t100 = t98 - t99;
-        let t101 = state.rot[2] * t48;
-        let t102 = state.rot[5] * t47;
+        let t101 = t44 * t79;
+        let t102 = t45 * t76;
         let t103 = t101 - t102;
-        let t104 = params.k_r * t97;
-        let t105 = params.k_r * t100;
-        let t106 = params.k_r * t103;
-        let t107 = t48 * t94;
-        let t108 = t49 * t90;
-        let t109 = t107 - t108;
-        let t110 = t49 * t86;
-        let t111 = t47 * t94;
-        let t112 = t110 - t111;
-        let t113 = t47 * t90;
-        let t114 = t48 * t86;
-        let t115 = t113 - t114;
-        let t116 = t104 + t109;
-        let t117 = t105 + t112;
-        let t118 = t106 + t115;
-        let t119 = t45 / params.w;
-        let t120 = t11 * t22;
-        let t121 = t12 + t120;
-        let t122 = t11 * t26;
-        let t123 = t13 + t122;
-        let t124 = t11 * t30;
-        let t125 = t14 + t124;
-        let t126 = state.rot[5] * t125;
-        let t127 = state.rot[8] * t123;
-        let t128 = t126 - t127;
-        let t129 = state.rot[8] * t121;
-        let t130 = state.rot[2] * t125;
-        let t131 = t129 - t130;
-        let t132 = state.rot[2] * t123;
-        let t133 = state.rot[5] * t121;
-        let t134 = t132 - t133;
-        let t135 = t119 * t128;
-        let t136 = t119 * t131;
-        let t137 = t119 * t134;
-        let t138 = t116 - t135;
-        let t139 = t117 - t136;
-        let t140 = t118 - t137;
-        let t141 = state.rot[0] * t138;
-        let t142 = state.rot[3] * t139;
+        let t104 = t92 + t97;
+        let t105 = t93 + t100;
+        let t106 = t94 + t103;
+        let t107 = t42 / params.w;
+        let t108 = t8 * t19;
+        let t109 = t9 + t108;
+        let t110 = t8 * t23;
+        let t111 = t10 + t110;
+        let t112 = t8 * t27;
+        let t113 = t11 + t112;
+        let t114 = state.rot[5] * t113;
+        let t115 = state.rot[8] * t111;
+        let t116 = t114 - t115;
+        let t117 = state.rot[8] * t109;
+        let t118 = state.rot[2] * t113;
+        let t119 = t117 - t118;
+        let t120 = state.rot[2] * t111;
+        let t121 = state.rot[5] * t109;
+        let t122 = t120 - t121;
+        let t123 = t107 * t116;
+        let t124 = t107 * t119;
+        let t125 = t107 * t122;
+        let t126 = t104 - t123;
+        let t127 = t105 - t124;
+        let t128 = t106 - t125;
+        let t129 = state.rot[0] * t126;
+        let t130 = state.rot[3] * t127;
+        let t131 = t129 + t130;
+        let t132 = state.rot[6] * t128;
+        let t133 = t131 + t132;
+        let t134 = state.rot[1] * t126;
+        let t135 = state.rot[4] * t127;
+        let t136 = t134 + t135;
+        let t137 = state.rot[7] * t128;
+        let t138 = t136 + t137;
+        let t139 = state.rot[2] * t126;
+        let t140 = state.rot[5] * t127;
+        let t141 = t139 + t140;
+        let t142 = state.rot[8] * t128;
         let t143 = t141 + t142;
-        let t144 = state.rot[6] * t140;
-        let t145 = t143 + t144;
-        let t146 = state.rot[1] * t138;
-        let t147 = state.rot[4] * t139;
-        let t148 = t146 + t147;
-        let t149 = state.rot[7] * t140;
-        let t150 = t148 + t149;
-        let t151 = state.rot[2] * t138;
-        let t152 = state.rot[5] * t139;
-        let t153 = t151 + t152;
-        let t154 = state.rot[8] * t140;
-        let t155 = t153 + t154;
-        let t156 = params.yaw_rate + t155;
-        let t157 = t12 * t22;
-        let t158 = t16 + t157;
-        let t159 = t22 * t120;
-        let t160 = 0.5 * t159;
-        let t161 = t158 + t160;
-        let t162 = t13 * t26;
-        let t163 = t18 + t162;
-        let t164 = t26 * t122;
-        let t165 = 0.5 * t164;
-        let t166 = t163 + t165;
-        let t167 = t161 + t166;
-        let t168 = t14 * t30;
-        let t169 = t20 + t168;
-        let t170 = t30 * t124;
-        let t171 = 0.5 * t170;
-        let t172 = t169 + t171;
-        let t173 = t167 + t172;
-        let t174 = state.rot[2] * t47;
-        let t175 = state.rot[5] * t48;
-        let t176 = t174 + t175;
-        let t177 = state.rot[8] * t49;
-        let t178 = t176 + t177;
-        let t179 = 1.0 - t178;
-        let t180 = params.w * t179;
-        let t181 = t173 + t180;
-        let t182 = t10 * t22;
-        let t183 = t10 * t26;
-        let t184 = t10 * t30;
-        let t185 = t0 * t22;
-        let t186 = t1 * t26;
-        let t187 = t2 * t30;
-        let t188 = t22 * t182;
-        let t189 = t26 * t183;
-        let t190 = t30 * t184;
-        let t191 = state.rot[0] * t150;
-        let t192 = state.rot[1] * t145;
-        let t193 = t191 - t192;
-        let t194 = state.rot[3] * t150;
-        let t195 = state.rot[4] * t145;
-        let t196 = t194 - t195;
-        let t197 = state.rot[6] * t150;
-        let t198 = state.rot[7] * t145;
-        let t199 = t197 - t198;
-        let t200 = t11 * t53;
-        let t201 = t11 * t60;
-        let t202 = t11 * t68;
-        let t203 = t12 * t53;
-        let t204 = t188 + t203;
-        let t205 = t185 + t204;
-        let t206 = t53 * t120;
-        let t207 = t22 * t200;
-        let t208 = t206 + t207;
-        let t209 = 0.5 * t208;
-        let t210 = t205 + t209;
-        let t211 = t13 * t60;
-        let t212 = t189 + t211;
-        let t213 = t186 + t212;
-        let t214 = t60 * t122;
-        let t215 = t26 * t201;
-        let t216 = t214 + t215;
-        let t217 = 0.5 * t216;
-        let t218 = t213 + t217;
-        let t219 = t210 + t218;
-        let t220 = t14 * t68;
-        let t221 = t190 + t220;
-        let t222 = t187 + t221;
-        let t223 = t68 * t124;
-        let t224 = t30 * t202;
-        let t225 = t223 + t224;
-        let t226 = 0.5 * t225;
-        let t227 = t222 + t226;
-        let t228 = t219 + t227;
-        let t229 = t47 * t193;
-        let t230 = state.rot[2] * t86;
-        let t231 = t229 + t230;
-        let t232 = t48 * t196;
-        let t233 = state.rot[5] * t90;
+        let t144 = params.yaw_rate + t143;
+        let t145 = t9 * t19;
+        let t146 = t13 + t145;
+        let t147 = t19 * t108;
+        let t148 = 0.5 * t147;
+        let t149 = t146 + t148;
+        let t150 = t10 * t23;
+        let t151 = t15 + t150;
+        let t152 = t23 * t110;
+        let t153 = 0.5 * t152;
+        let t154 = t151 + t153;
+        let t155 = t149 + t154;
+        let t156 = t11 * t27;
+        let t157 = t17 + t156;
+        let t158 = t27 * t112;
+        let t159 = 0.5 * t158;
+        let t160 = t157 + t159;
+        let t161 = t155 + t160;
+        let t162 = state.rot[2] * t44;
+        let t163 = state.rot[5] * t45;
+        let t164 = t162 + t163;
+        let t165 = state.rot[8] * t46;
+        let t166 = t164 + t165;
+        let t167 = 1.0 - t166;
+        let t168 = params.w * t167;
+        let t169 = t161 + t168;
+        let t170 = t7 * t19;
+        let t171 = t7 * t23;
+        let t172 = t7 * t27;
+        let t173 = t0 * t19;
+        let t174 = t1 * t23;
+        let t175 = t2 * t27;
+        let t176 = t19 * t170;
+        let t177 = t23 * t171;
+        let t178 = t27 * t172;
+        let t179 = state.rot[0] * t138;
+        let t180 = state.rot[1] * t133;
+        let t181 = t179 - t180;
+        let t182 = state.rot[3] * t138;
+        let t183 = state.rot[4] * t133;
+        let t184 = t182 - t183;
+        let t185 = state.rot[6] * t138;
+        let t186 = state.rot[7] * t133;
+        let t187 = t185 - t186;
+        let t188 = t8 * t49;
+        let t189 = t8 * t55;
+        let t190 = t8 * t62;
+        let t191 = t9 * t49;
+        let t192 = t176 + t191;
+        let t193 = t173 + t192;
+        let t194 = t49 * t108;
+        let t195 = t19 * t188;
+        let t196 = t194 + t195;
+        let t197 = 0.5 * t196;
+        let t198 = t193 + t197;
+        let t199 = t10 * t55;
+        let t200 = t177 + t199;
+        let t201 = t174 + t200;
+        let t202 = t55 * t110;
+        let t203 = t23 * t189;
+        let t204 = t202 + t203;
+        let t205 = 0.5 * t204;
+        let t206 = t201 + t205;
+        let t207 = t198 + t206;
+        let t208 = t11 * t62;
+        let t209 = t178 + t208;
+        let t210 = t175 + t209;
+        let t211 = t62 * t112;
+        let t212 = t27 * t190;
+        let t213 = t211 + t212;
+        let t214 = 0.5 * t213;
+        let t215 = t210 + t214;
+        let t216 = t207 + t215;
+        let t217 = t44 * t181;
+        let t218 = state.rot[2] * t76;
+        let t219 = t217 + t218;
+        let t220 = t45 * t184;
+        let t221 = state.rot[5] * t79;
+        let t222 = t220 + t221;
+        let t223 = t219 + t222;
+        let t224 = t46 * t187;
+        let t225 = state.rot[8] * t82;
+        let t226 = t224 + t225;
+        let t227 = t223 + t226;
+        let t228 = params.w * t227;
+        let t229 = t216 - t228;
+        let t230 = params.k2 * t149;
+        let t231 = params.k2 * t154;
+        let t232 = t230 + t231;
+        let t233 = params.k2 * t160;
         let t234 = t232 + t233;
-        let t235 = t231 + t234;
-        let t236 = t49 * t199;
-        let t237 = state.rot[8] * t94;
-        let t238 = t236 + t237;
-        let t239 = t235 + t238;
-        let t240 = params.w * t239;
-        let t241 = t228 - t240;
-        let t242 = params.k2 * t161;
-        let t243 = -t242;
-        let t244 = params.k2 * t166;
-        let t245 = t243 - t244;
-        let t246 = params.k2 * t172;
-        let t247 = t245 - t246;
-        let t248 = t97 * t97;
-        let t249 = t100 * t100;
-        let t250 = t248 + t249;
-        let t251 = t103 * t103;
-        let t252 = t250 + t251;
-        let t253 = t21 * t252;
-        let t254 = t247 - t253;
+        let t235 = t85 * t85;
+        let t236 = t88 * t88;
+        let t237 = t235 + t236;
+        let t238 = t91 * t91;
+        let t239 = t237 + t238;
+        let t240 = t18 * t239;
+        let t241 = t234 + t240;
+        let t242 = -t241;
         Outputs {
-            force: [t25, t29, t34],
-            thrust: t39,
-            r_star: [t47, t48, t49],
-            force_dot: [t56, t63, t71],
-            r_star_dot: [t86, t90, t94],
-            omega: [t145, t150, t156],
-            lyapunov: t181,
-            lyapunov_dot: t241,
-            lyapunov_dot_formula: t254,
+            force: [t22, t26, t31],
+            thrust: t36,
+            r_star: [t44, t45, t46],
+            force_dot: [t52, t58, t65],
+            r_star_dot: [t76, t79, t82],
+            omega: [t133, t138, t144],
+            lyapunov: t169,
+            lyapunov_dot: t229,
+            lyapunov_dot_formula: t242,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -387,267 +375,255 @@ pub mod linear {
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
         let t3 = t0 * params.k1;
-        let t4 = -t3;
-        let t5 = t1 * params.k1;
-        let t6 = -t5;
-        let t7 = t2 * params.k1;
-        let t8 = -t7;
-        let t9 = 2.0 * params.k1;
-        let t10 = params.k2 / t9;
-        let t11 = 1.0 / params.k1;
-        let t12 = t0 * t10;
-        let t13 = t1 * t10;
-        let t14 = t2 * t10;
-        let t15 = t0 * t0;
-        let t16 = 0.5 * t15;
-        let t17 = t1 * t1;
-        let t18 = 0.5 * t17;
-        let t19 = t2 * t2;
-        let t20 = 0.5 * t19;
-        let t21 = params.k_r * params.w;
-        let t22 = state.v[0] - p_star[1][0];
-        let t23 = params.k2 * t22;
-        let t24 = t4 - t23;
-        let t25 = p_star[2][0] + t24;
-        let t26 = state.v[1] - p_star[1][1];
-        let t27 = params.k2 * t26;
-        let t28 = t6 - t27;
-        let t29 = p_star[2][1] + t28;
-        let t30 = state.v[2] - p_star[1][2];
-        let t31 = params.k2 * t30;
-        let t32 = t8 - t31;
-        let t33 = params.g + t32;
-        let t34 = p_star[2][2] + t33;
-        let t35 = state.rot[2] * t25;
-        let t36 = state.rot[5] * t29;
-        let t37 = t35 + t36;
-        let t38 = state.rot[8] * t34;
+        let t4 = t1 * params.k1;
+        let t5 = t2 * params.k1;
+        let t6 = 2.0 * params.k1;
+        let t7 = params.k2 / t6;
+        let t8 = 1.0 / params.k1;
+        let t9 = t0 * t7;
+        let t10 = t1 * t7;
+        let t11 = t2 * t7;
+        let t12 = t0 * t0;
+        let t13 = 0.5 * t12;
+        let t14 = t1 * t1;
+        let t15 = 0.5 * t14;
+        let t16 = t2 * t2;
+        let t17 = 0.5 * t16;
+        let t18 = params.k_r * params.w;
+        let t19 = state.v[0] - p_star[1][0];
+        let t20 = params.k2 * t19;
+        let t21 = t3 + t20;
+        let t22 = p_star[2][0] - t21;
+        let t23 = state.v[1] - p_star[1][1];
+        let t24 = params.k2 * t23;
+        let t25 = t4 + t24;
+        let t26 = p_star[2][1] - t25;
+        let t27 = state.v[2] - p_star[1][2];
+        let t28 = params.k2 * t27;
+        let t29 = t5 + t28;
+        let t30 = params.g - t29;
+        let t31 = p_star[2][2] + t30;
+        let t32 = state.rot[2] * t22;
+        let t33 = state.rot[5] * t26;
+        let t34 = t32 + t33;
+        let t35 = state.rot[8] * t31;
+        let t36 = t34 + t35;
+        let t37 = t22 * t22;
+        let t38 = t26 * t26;
         let t39 = t37 + t38;
-        let t40 = t25 * t25;
-        let t41 = t29 * t29;
-        let t42 = t40 + t41;
-        let t43 = t34 * t34;
-        let t44 = t42 + t43;
-        let t45 = libm::sqrtf(t44);
-        let t46 = 1.0 / t45;
-        let t47 = t25 * t46;
-        let t48 = t29 * t46;
-        let t49 = t34 * t46;
-        let t50 = params.k1 * t22;
-        let t51 = -t50;
-        let t52 = state.rot[2] * t39;
-        let t53 = t52 - p_star[2][0];
-        let t54 = params.k2 * t53;
-        let t55 = t51 - t54;
-        let t56 = p_star[3][0] + t55;
-        let t57 = params.k1 * t26;
-        let t58 = -t57;
-        let t59 = state.rot[5] * t39;
-        let t60 = t59 - p_star[2][1];
-        let t61 = params.k2 * t60;
-        let t62 = t58 - t61;
-        let t63 = p_star[3][1] + t62;
-        let t64 = params.k1 * t30;
-        let t65 = -t64;
-        let t66 = state.rot[8] * t39;
-        let t67 = t66 - params.g;
-        let t68 = t67 - p_star[2][2];
-        let t69 = params.k2 * t68;
-        let t70 = t65 - t69;
-        let t71 = p_star[3][2] + t70;
-        let t72 = t46 * t46;
-        let t73 = t25 * t56;
-        let t74 = 2.0 * t73;
-        let t75 = t29 * t63;
-        let t76 = 2.0 * t75;
-        let t77 = t74 + t76;
-        let t78 = t34 * t71;
-        let t79 = 2.0 * t78;
-        let t80 = t77 + t79;
-        let t81 = t46 * t80;
-        let t82 = t72 * t81;
-        let t83 = t46 * t56;
-        let t84 = t25 * t82;
-        let t85 = -0.5 * t84;
-        let t86 = t83 + t85;
-        let t87 = t46 * t63;
-        let t88 = t29 * t82;
-        let t89 = -0.5 * t88;
-        let t90 = t87 + t89;
-        let t91 = t46 * t71;
-        let t92 = t34 * t82;
-        let t93 = -0.5 * t92;
-        let t94 = t91 + t93;
-        let t95 = state.rot[5] * t49;
-        let t96 = state.rot[8] * t48;
+        let t40 = t31 * t31;
+        let t41 = t39 + t40;
+        let t42 = libm::sqrtf(t41);
+        let t43 = 1.0 / t42;
+        let t44 = t22 * t43;
+        let t45 = t26 * t43;
+        let t46 = t31 * t43;
+        let t47 = params.k1 * t19;
+        let t48 = state.rot[2] * t36;
+        let t49 = t48 - p_star[2][0];
+        let t50 = params.k2 * t49;
+        let t51 = t47 + t50;
+        let t52 = p_star[3][0] - t51;
+        let t53 = params.k1 * t23;
+        let t54 = state.rot[5] * t36;
+        let t55 = t54 - p_star[2][1];
+        let t56 = params.k2 * t55;
+        let t57 = t53 + t56;
+        let t58 = p_star[3][1] - t57;
+        let t59 = params.k1 * t27;
+        let t60 = state.rot[8] * t36;
+        let t61 = t60 - params.g;
+        let t62 = t61 - p_star[2][2];
+        let t63 = params.k2 * t62;
+        let t64 = t59 + t63;
+        let t65 = p_star[3][2] - t64;
+        let t66 = t43 * t43;
+        let t67 = t22 * t52;
+        let t68 = t26 * t58;
+        let t69 = t67 + t68;
+        let t70 = t31 * t65;
+        let t71 = t69 + t70;
+        let t72 = t43 * t71;
+        let t73 = t66 * t72;
+        let t74 = t43 * t52;
+        let t75 = t22 * t73;
+        let t76 = t74 - t75;
+        let t77 = t43 * t58;
+        let t78 = t26 * t73;
+        let t79 = t77 - t78;
+        let t80 = t43 * t65;
+        let t81 = t31 * t73;
+        let t82 = t80 - t81;
+        let t83 = state.rot[5] * t46;
+        let t84 = state.rot[8] * t45;
+        let t85 = t83 - t84;
+        let t86 = state.rot[8] * t44;
+        let t87 = state.rot[2] * t46;
+        let t88 = t86 - t87;
+        let t89 = state.rot[2] * t45;
+        let t90 = state.rot[5] * t44;
+        let t91 = t89 - t90;
+        let t92 = params.k_r * t85;
+        let t93 = params.k_r * t88;
+        let t94 = params.k_r * t91;
+        let t95 = t45 * t82;
+        let t96 = t46 * t79;
         let t97 = t95 - t96;
-        let t98 = state.rot[8] * t47;
-        let t99 = state.rot[2] * t49;
+        let t98 = t46 * t76;
+        let t99 = t44 * t82;
         let t100 = t98 - t99;
-        let t101 = state.rot[2] * t48;
-        let t102 = state.rot[5] * t47;
+        let t101 = t44 * t79;
+        let t102 = t45 * t76;
         let t103 = t101 - t102;
-        let t104 = params.k_r * t97;
-        let t105 = params.k_r * t100;
-        let t106 = params.k_r * t103;
-        let t107 = t48 * t94;
-        let t108 = t49 * t90;
-        let t109 = t107 - t108;
-        let t110 = t49 * t86;
-        let t111 = t47 * t94;
-        let t112 = t110 - t111;
-        let t113 = t47 * t90;
-        let t114 = t48 * t86;
-        let t115 = t113 - t114;
-        let t116 = t104 + t109;
-        let t117 = t105 + t112;
-        let t118 = t106 + t115;
-        let t119 = t45 / params.w;
-        let t120 = t11 * t22;
-        let t121 = t12 + t120;
-        let t122 = t11 * t26;
-        let t123 = t13 + t122;
-        let t124 = t11 * t30;
-        let t125 = t14 + t124;
-        let t126 = state.rot[5] * t125;
-        let t127 = state.rot[8] * t123;
-        let t128 = t126 - t127;
-        let t129 = state.rot[8] * t121;
-        let t130 = state.rot[2] * t125;
-        let t131 = t129 - t130;
-        let t132 = state.rot[2] * t123;
-        let t133 = state.rot[5] * t121;
-        let t134 = t132 - t133;
-        let t135 = t119 * t128;
-        let t136 = t119 * t131;
-        let t137 = t119 * t134;
-        let t138 = t116 - t135;
-        let t139 = t117 - t136;
-        let t140 = t118 - t137;
-        let t141 = state.rot[0] * t138;
-        let t142 = state.rot[3] * t139;
+        let t104 = t92 + t97;
+        let t105 = t93 + t100;
+        let t106 = t94 + t103;
+        let t107 = t42 / params.w;
+        let t108 = t8 * t19;
+        let t109 = t9 + t108;
+        let t110 = t8 * t23;
+        let t111 = t10 + t110;
+        let t112 = t8 * t27;
+        let t113 = t11 + t112;
+        let t114 = state.rot[5] * t113;
+        let t115 = state.rot[8] * t111;
+        let t116 = t114 - t115;
+        let t117 = state.rot[8] * t109;
+        let t118 = state.rot[2] * t113;
+        let t119 = t117 - t118;
+        let t120 = state.rot[2] * t111;
+        let t121 = state.rot[5] * t109;
+        let t122 = t120 - t121;
+        let t123 = t107 * t116;
+        let t124 = t107 * t119;
+        let t125 = t107 * t122;
+        let t126 = t104 - t123;
+        let t127 = t105 - t124;
+        let t128 = t106 - t125;
+        let t129 = state.rot[0] * t126;
+        let t130 = state.rot[3] * t127;
+        let t131 = t129 + t130;
+        let t132 = state.rot[6] * t128;
+        let t133 = t131 + t132;
+        let t134 = state.rot[1] * t126;
+        let t135 = state.rot[4] * t127;
+        let t136 = t134 + t135;
+        let t137 = state.rot[7] * t128;
+        let t138 = t136 + t137;
+        let t139 = state.rot[2] * t126;
+        let t140 = state.rot[5] * t127;
+        let t141 = t139 + t140;
+        let t142 = state.rot[8] * t128;
         let t143 = t141 + t142;
-        let t144 = state.rot[6] * t140;
-        let t145 = t143 + t144;
-        let t146 = state.rot[1] * t138;
-        let t147 = state.rot[4] * t139;
-        let t148 = t146 + t147;
-        let t149 = state.rot[7] * t140;
-        let t150 = t148 + t149;
-        let t151 = state.rot[2] * t138;
-        let t152 = state.rot[5] * t139;
-        let t153 = t151 + t152;
-        let t154 = state.rot[8] * t140;
-        let t155 = t153 + t154;
-        let t156 = params.yaw_rate + t155;
-        let t157 = t12 * t22;
-        let t158 = t16 + t157;
-        let t159 = t22 * t120;
-        let t160 = 0.5 * t159;
-        let t161 = t158 + t160;
-        let t162 = t13 * t26;
-        let t163 = t18 + t162;
-        let t164 = t26 * t122;
-        let t165 = 0.5 * t164;
-        let t166 = t163 + t165;
-        let t167 = t161 + t166;
-        let t168 = t14 * t30;
-        let t169 = t20 + t168;
-        let t170 = t30 * t124;
-        let t171 = 0.5 * t170;
-        let t172 = t169 + t171;
-        let t173 = t167 + t172;
-        let t174 = state.rot[2] * t47;
-        let t175 = state.rot[5] * t48;
-        let t176 = t174 + t175;
-        let t177 = state.rot[8] * t49;
-        let t178 = t176 + t177;
-        let t179 = 1.0 - t178;
-        let t180 = params.w * t179;
-        let t181 = t173 + t180;
-        let t182 = t10 * t22;
-        let t183 = t10 * t26;
-        let t184 = t10 * t30;
-        let t185 = t0 * t22;
-        let t186 = t1 * t26;
-        let t187 = t2 * t30;
-        let t188 = t22 * t182;
-        let t189 = t26 * t183;
-        let t190 = t30 * t184;
-        let t191 = state.rot[0] * t150;
-        let t192 = state.rot[1] * t145;
-        let t193 = t191 - t192;
-        let t194 = state.rot[3] * t150;
-        let t195 = state.rot[4] * t145;
-        let t196 = t194 - t195;
-        let t197 = state.rot[6] * t150;
-        let t198 = state.rot[7] * t145;
-        let t199 = t197 - t198;
-        let t200 = t11 * t53;
-        let t201 = t11 * t60;
-        let t202 = t11 * t68;
-        let t203 = t12 * t53;
-        let t204 = t188 + t203;
-        let t205 = t185 + t204;
-        let t206 = t53 * t120;
-        let t207 = t22 * t200;
-        let t208 = t206 + t207;
-        let t209 = 0.5 * t208;
-        let t210 = t205 + t209;
-        let t211 = t13 * t60;
-        let t212 = t189 + t211;
-        let t213 = t186 + t212;
-        let t214 = t60 * t122;
-        let t215 = t26 * t201;
-        let t216 = t214 + t215;
-        let t217 = 0.5 * t216;
-        let t218 = t213 + t217;
-        let t219 = t210 + t218;
-        let t220 = t14 * t68;
-        let t221 = t190 + t220;
-        let t222 = t187 + t221;
-        let t223 = t68 * t124;
-        let t224 = t30 * t202;
-        let t225 = t223 + t224;
-        let t226 = 0.5 * t225;
-        let t227 = t222 + t226;
-        let t228 = t219 + t227;
-        let t229 = t47 * t193;
-        let t230 = state.rot[2] * t86;
-        let t231 = t229 + t230;
-        let t232 = t48 * t196;
-        let t233 = state.rot[5] * t90;
+        let t144 = params.yaw_rate + t143;
+        let t145 = t9 * t19;
+        let t146 = t13 + t145;
+        let t147 = t19 * t108;
+        let t148 = 0.5 * t147;
+        let t149 = t146 + t148;
+        let t150 = t10 * t23;
+        let t151 = t15 + t150;
+        let t152 = t23 * t110;
+        let t153 = 0.5 * t152;
+        let t154 = t151 + t153;
+        let t155 = t149 + t154;
+        let t156 = t11 * t27;
+        let t157 = t17 + t156;
+        let t158 = t27 * t112;
+        let t159 = 0.5 * t158;
+        let t160 = t157 + t159;
+        let t161 = t155 + t160;
+        let t162 = state.rot[2] * t44;
+        let t163 = state.rot[5] * t45;
+        let t164 = t162 + t163;
+        let t165 = state.rot[8] * t46;
+        let t166 = t164 + t165;
+        let t167 = 1.0 - t166;
+        let t168 = params.w * t167;
+        let t169 = t161 + t168;
+        let t170 = t7 * t19;
+        let t171 = t7 * t23;
+        let t172 = t7 * t27;
+        let t173 = t0 * t19;
+        let t174 = t1 * t23;
+        let t175 = t2 * t27;
+        let t176 = t19 * t170;
+        let t177 = t23 * t171;
+        let t178 = t27 * t172;
+        let t179 = state.rot[0] * t138;
+        let t180 = state.rot[1] * t133;
+        let t181 = t179 - t180;
+        let t182 = state.rot[3] * t138;
+        let t183 = state.rot[4] * t133;
+        let t184 = t182 - t183;
+        let t185 = state.rot[6] * t138;
+        let t186 = state.rot[7] * t133;
+        let t187 = t185 - t186;
+        let t188 = t8 * t49;
+        let t189 = t8 * t55;
+        let t190 = t8 * t62;
+        let t191 = t9 * t49;
+        let t192 = t176 + t191;
+        let t193 = t173 + t192;
+        let t194 = t49 * t108;
+        let t195 = t19 * t188;
+        let t196 = t194 + t195;
+        let t197 = 0.5 * t196;
+        let t198 = t193 + t197;
+        let t199 = t10 * t55;
+        let t200 = t177 + t199;
+        let t201 = t174 + t200;
+        let t202 = t55 * t110;
+        let t203 = t23 * t189;
+        let t204 = t202 + t203;
+        let t205 = 0.5 * t204;
+        let t206 = t201 + t205;
+        let t207 = t198 + t206;
+        let t208 = t11 * t62;
+        let t209 = t178 + t208;
+        let t210 = t175 + t209;
+        let t211 = t62 * t112;
+        let t212 = t27 * t190;
+        let t213 = t211 + t212;
+        let t214 = 0.5 * t213;
+        let t215 = t210 + t214;
+        let t216 = t207 + t215;
+        let t217 = t44 * t181;
+        let t218 = state.rot[2] * t76;
+        let t219 = t217 + t218;
+        let t220 = t45 * t184;
+        let t221 = state.rot[5] * t79;
+        let t222 = t220 + t221;
+        let t223 = t219 + t222;
+        let t224 = t46 * t187;
+        let t225 = state.rot[8] * t82;
+        let t226 = t224 + t225;
+        let t227 = t223 + t226;
+        let t228 = params.w * t227;
+        let t229 = t216 - t228;
+        let t230 = params.k2 * t149;
+        let t231 = params.k2 * t154;
+        let t232 = t230 + t231;
+        let t233 = params.k2 * t160;
         let t234 = t232 + t233;
-        let t235 = t231 + t234;
-        let t236 = t49 * t199;
-        let t237 = state.rot[8] * t94;
-        let t238 = t236 + t237;
-        let t239 = t235 + t238;
-        let t240 = params.w * t239;
-        let t241 = t228 - t240;
-        let t242 = params.k2 * t161;
-        let t243 = -t242;
-        let t244 = params.k2 * t166;
-        let t245 = t243 - t244;
-        let t246 = params.k2 * t172;
-        let t247 = t245 - t246;
-        let t248 = t97 * t97;
-        let t249 = t100 * t100;
-        let t250 = t248 + t249;
-        let t251 = t103 * t103;
-        let t252 = t250 + t251;
-        let t253 = t21 * t252;
-        let t254 = t247 - t253;
+        let t235 = t85 * t85;
+        let t236 = t88 * t88;
+        let t237 = t235 + t236;
+        let t238 = t91 * t91;
+        let t239 = t237 + t238;
+        let t240 = t18 * t239;
+        let t241 = t234 + t240;
+        let t242 = -t241;
         Outputs {
-            force: [t25, t29, t34],
-            thrust: t39,
-            r_star: [t47, t48, t49],
-            force_dot: [t56, t63, t71],
-            r_star_dot: [t86, t90, t94],
-            omega: [t145, t150, t156],
-            lyapunov: t181,
-            lyapunov_dot: t241,
-            lyapunov_dot_formula: t254,
+            force: [t22, t26, t31],
+            thrust: t36,
+            r_star: [t44, t45, t46],
+            force_dot: [t52, t58, t65],
+            r_star_dot: [t76, t79, t82],
+            omega: [t133, t138, t144],
+            lyapunov: t169,
+            lyapunov_dot: t229,
+            lyapunov_dot_formula: t242,
         }
     }
 }
@@ -664,7 +640,7 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 1025;
+    pub const OPERATIONS: usize = 1014;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(
@@ -992,1348 +968,1337 @@ pub mod bounded_thesis {
         let t161 = params.k * t139;
         let t162 = params.k * t8;
         let t163 = t8 * t162;
-        let t164 = -t163;
-        let t165 = params.k * t38;
-        let t166 = t38 * t165;
-        let t167 = -t166;
-        let t168 = params.k * t68;
-        let t169 = t68 * t168;
-        let t170 = -t169;
-        let t171 = params.k_r * params.w;
-        let t172 = state.v[0] - p_star[1][0];
-        let c12: bool = t172 < -2.0;
-        let t173 = t172 * t172;
-        let t174 = t172 * t173;
-        let t175 = 4.0 * t174;
-        let t176 = 28.0 * t172;
-        let c13: bool = t172 < -1.0;
-        let t177 = 1.0 + t172;
-        let t178 = t177 * t177;
-        let c14: bool = t172 <= 1.0;
-        let c15: bool = t172 <= 2.0;
-        let t179 = -1.0 + t172;
-        let t180 = t179 * t179;
-        let t181: f64 = if c12 {
-            let t182 = 18.0 * t173;
-            let t183 = t175 + t182;
-            let t184 = t183 + t176;
-            let t185 = 15.0 + t184;
-            let t186 = 0.041666666666666664 * t185;
-            t186
+        let t164 = params.k * t38;
+        let t165 = t38 * t164;
+        let t166 = params.k * t68;
+        let t167 = t68 * t166;
+        let t168 = params.k_r * params.w;
+        let t169 = state.v[0] - p_star[1][0];
+        let c12: bool = t169 < -2.0;
+        let t170 = t169 * t169;
+        let t171 = t169 * t170;
+        let t172 = 4.0 * t171;
+        let t173 = 28.0 * t169;
+        let c13: bool = t169 < -1.0;
+        let t174 = 1.0 + t169;
+        let t175 = t174 * t174;
+        let c14: bool = t169 <= 1.0;
+        let c15: bool = t169 <= 2.0;
+        let t176 = -1.0 + t169;
+        let t177 = t176 * t176;
+        let t178: f64 = if c12 {
+            let t179 = 18.0 * t170;
+            let t180 = t172 + t179;
+            let t181 = t180 + t173;
+            let t182 = 15.0 + t181;
+            let t183 = 0.041666666666666664 * t182;
+            t183
         } else {
-            let t187: f64 = if c13 {
-                let t188 = t178 * t178;
-                let t189 = -0.041666666666666664 * t188;
-                t189
+            let t184: f64 = if c13 {
+                let t185 = t175 * t175;
+                let t186 = -0.041666666666666664 * t185;
+                t186
             } else {
-                let t190: f64 = if c14 {
+                let t187: f64 = if c14 {
                     0.0
                 } else {
-                    let t191: f64 = if c15 {
-                        let t192 = t180 * t180;
-                        let t193 = 0.041666666666666664 * t192;
-                        t193
+                    let t188: f64 = if c15 {
+                        let t189 = t177 * t177;
+                        let t190 = 0.041666666666666664 * t189;
+                        t190
                     } else {
-                        let t194 = -18.0 * t173;
-                        let t195 = t175 + t194;
-                        let t196 = t176 + t195;
-                        let t197 = -15.0 + t196;
-                        let t198 = 0.041666666666666664 * t197;
-                        t198
+                        let t191 = -18.0 * t170;
+                        let t192 = t172 + t191;
+                        let t193 = t173 + t192;
+                        let t194 = -15.0 + t193;
+                        let t195 = 0.041666666666666664 * t194;
+                        t195
                     };
-                    t191
+                    t188
                 };
-                t190
+                t187
             };
-            t187
+            t184
         };
-        let t199 = t172 + t181;
-        let t200 = 12.0 * t173;
-        let t201: f64 = if c12 {
-            let t202 = 36.0 * t172;
-            let t203 = t200 + t202;
-            let t204 = 28.0 + t203;
-            let t205 = 0.041666666666666664 * t204;
-            t205
+        let t196 = t169 + t178;
+        let t197 = 12.0 * t170;
+        let t198: f64 = if c12 {
+            let t199 = 36.0 * t169;
+            let t200 = t197 + t199;
+            let t201 = 28.0 + t200;
+            let t202 = 0.041666666666666664 * t201;
+            t202
         } else {
-            let t206: f64 = if c13 {
-                let t207 = t177 * t178;
-                let t208 = -0.16666666666666666 * t207;
-                t208
+            let t203: f64 = if c13 {
+                let t204 = t174 * t175;
+                let t205 = -0.16666666666666666 * t204;
+                t205
             } else {
-                let t209: f64 = if c14 {
+                let t206: f64 = if c14 {
                     0.0
                 } else {
-                    let t210: f64 = if c15 {
-                        let t211 = t179 * t180;
-                        let t212 = 0.16666666666666666 * t211;
-                        t212
+                    let t207: f64 = if c15 {
+                        let t208 = t176 * t177;
+                        let t209 = 0.16666666666666666 * t208;
+                        t209
                     } else {
-                        let t213 = -36.0 * t172;
-                        let t214 = t200 + t213;
-                        let t215 = 28.0 + t214;
-                        let t216 = 0.041666666666666664 * t215;
-                        t216
+                        let t210 = -36.0 * t169;
+                        let t211 = t197 + t210;
+                        let t212 = 28.0 + t211;
+                        let t213 = 0.041666666666666664 * t212;
+                        t213
                     };
-                    t210
+                    t207
                 };
-                t209
+                t206
             };
-            t206
+            t203
         };
-        let t217 = 1.0 + t201;
-        let t218 = t8 + t199;
-        let c16: bool = t218 < -1.5;
-        let c17: bool = t218 < -0.5;
-        let t219 = t218 * t218;
-        let c18: bool = t218 <= 0.5;
-        let c19: bool = t218 <= 1.5;
-        let t220: f64 = if c16 {
+        let t214 = 1.0 + t198;
+        let t215 = t8 + t196;
+        let c16: bool = t215 < -1.5;
+        let c17: bool = t215 < -0.5;
+        let t216 = t215 * t215;
+        let c18: bool = t215 <= 0.5;
+        let c19: bool = t215 <= 1.5;
+        let t217: f64 = if c16 {
             -1.0
         } else {
-            let t221 = t219 * t219;
-            let t222 = t218 * t219;
-            let t223 = -2.0 * t222;
-            let t224: f64 = if c17 {
-                let t225 = -0.5 * t221;
-                let t226 = t225 + t223;
-                let t227 = -2.25 * t219;
-                let t228 = t226 + t227;
-                let t229 = -0.15625 + t228;
-                t229
+            let t218 = t216 * t216;
+            let t219 = t215 * t216;
+            let t220 = -2.0 * t219;
+            let t221: f64 = if c17 {
+                let t222 = -0.5 * t218;
+                let t223 = t222 + t220;
+                let t224 = -2.25 * t216;
+                let t225 = t223 + t224;
+                let t226 = -0.15625 + t225;
+                t226
             } else {
-                let t230: f64 = if c18 {
-                    t218
+                let t227: f64 = if c18 {
+                    t215
                 } else {
-                    let t231: f64 = if c19 {
-                        let t232 = 2.25 * t219;
-                        let t233 = 0.5 * t221;
-                        let t234 = t223 + t233;
-                        let t235 = t232 + t234;
-                        let t236 = 0.15625 + t235;
-                        t236
+                    let t228: f64 = if c19 {
+                        let t229 = 2.25 * t216;
+                        let t230 = 0.5 * t218;
+                        let t231 = t220 + t230;
+                        let t232 = t229 + t231;
+                        let t233 = 0.15625 + t232;
+                        t233
                     } else {
                         1.0
                     };
-                    t231
+                    t228
                 };
-                t230
+                t227
             };
-            t224
+            t221
         };
-        let t237 = -t220;
-        let c20: bool = (t172 >= -1.0) && (c14);
-        let t238 = t8 + t172;
-        let t239 = 1.0 / t238;
-        let t240 = t181 * t239;
-        let t241 = 1.0 + t240;
-        let t242 = 1.0 / t241;
-        let t243: f64 = if c20 { 1.0 } else { t242 };
-        let t244 = params.k * t243;
-        let t245 = t8 * t244;
-        let t246 = 1.0 / t217;
-        let t247 = t245 * t246;
-        let t248 = t237 - t247;
-        let t249 = t21 * t172;
-        let t250 = t246 * t249;
-        let t251 = t248 - t250;
-        let t252 = p_star[2][0] + t251;
-        let t253 = state.v[1] - p_star[1][1];
-        let c21: bool = t253 < -2.0;
-        let t254 = t253 * t253;
-        let t255 = t253 * t254;
-        let t256 = 4.0 * t255;
-        let t257 = 28.0 * t253;
-        let c22: bool = t253 < -1.0;
-        let t258 = 1.0 + t253;
-        let t259 = t258 * t258;
-        let c23: bool = t253 <= 1.0;
-        let c24: bool = t253 <= 2.0;
-        let t260 = -1.0 + t253;
-        let t261 = t260 * t260;
-        let t262: f64 = if c21 {
-            let t263 = 18.0 * t254;
-            let t264 = t256 + t263;
-            let t265 = t264 + t257;
-            let t266 = 15.0 + t265;
-            let t267 = 0.041666666666666664 * t266;
-            t267
+        let c20: bool = (t169 >= -1.0) && (c14);
+        let t234 = t8 + t169;
+        let t235 = 1.0 / t234;
+        let t236 = t178 * t235;
+        let t237 = 1.0 + t236;
+        let t238 = 1.0 / t237;
+        let t239: f64 = if c20 { 1.0 } else { t238 };
+        let t240 = params.k * t239;
+        let t241 = t8 * t240;
+        let t242 = 1.0 / t214;
+        let t243 = t241 * t242;
+        let t244 = t217 + t243;
+        let t245 = t21 * t169;
+        let t246 = t242 * t245;
+        let t247 = t244 + t246;
+        let t248 = p_star[2][0] - t247;
+        let t249 = state.v[1] - p_star[1][1];
+        let c21: bool = t249 < -2.0;
+        let t250 = t249 * t249;
+        let t251 = t249 * t250;
+        let t252 = 4.0 * t251;
+        let t253 = 28.0 * t249;
+        let c22: bool = t249 < -1.0;
+        let t254 = 1.0 + t249;
+        let t255 = t254 * t254;
+        let c23: bool = t249 <= 1.0;
+        let c24: bool = t249 <= 2.0;
+        let t256 = -1.0 + t249;
+        let t257 = t256 * t256;
+        let t258: f64 = if c21 {
+            let t259 = 18.0 * t250;
+            let t260 = t252 + t259;
+            let t261 = t260 + t253;
+            let t262 = 15.0 + t261;
+            let t263 = 0.041666666666666664 * t262;
+            t263
         } else {
-            let t268: f64 = if c22 {
-                let t269 = t259 * t259;
-                let t270 = -0.041666666666666664 * t269;
-                t270
+            let t264: f64 = if c22 {
+                let t265 = t255 * t255;
+                let t266 = -0.041666666666666664 * t265;
+                t266
             } else {
-                let t271: f64 = if c23 {
+                let t267: f64 = if c23 {
                     0.0
                 } else {
-                    let t272: f64 = if c24 {
-                        let t273 = t261 * t261;
-                        let t274 = 0.041666666666666664 * t273;
-                        t274
+                    let t268: f64 = if c24 {
+                        let t269 = t257 * t257;
+                        let t270 = 0.041666666666666664 * t269;
+                        t270
                     } else {
-                        let t275 = -18.0 * t254;
-                        let t276 = t256 + t275;
-                        let t277 = t257 + t276;
-                        let t278 = -15.0 + t277;
-                        let t279 = 0.041666666666666664 * t278;
-                        t279
+                        let t271 = -18.0 * t250;
+                        let t272 = t252 + t271;
+                        let t273 = t253 + t272;
+                        let t274 = -15.0 + t273;
+                        let t275 = 0.041666666666666664 * t274;
+                        t275
                     };
-                    t272
+                    t268
                 };
-                t271
+                t267
             };
-            t268
+            t264
         };
-        let t280 = t253 + t262;
-        let t281 = 12.0 * t254;
-        let t282: f64 = if c21 {
-            let t283 = 36.0 * t253;
-            let t284 = t281 + t283;
-            let t285 = 28.0 + t284;
-            let t286 = 0.041666666666666664 * t285;
-            t286
+        let t276 = t249 + t258;
+        let t277 = 12.0 * t250;
+        let t278: f64 = if c21 {
+            let t279 = 36.0 * t249;
+            let t280 = t277 + t279;
+            let t281 = 28.0 + t280;
+            let t282 = 0.041666666666666664 * t281;
+            t282
         } else {
-            let t287: f64 = if c22 {
-                let t288 = t258 * t259;
-                let t289 = -0.16666666666666666 * t288;
-                t289
+            let t283: f64 = if c22 {
+                let t284 = t254 * t255;
+                let t285 = -0.16666666666666666 * t284;
+                t285
             } else {
-                let t290: f64 = if c23 {
+                let t286: f64 = if c23 {
                     0.0
                 } else {
-                    let t291: f64 = if c24 {
-                        let t292 = t260 * t261;
-                        let t293 = 0.16666666666666666 * t292;
+                    let t287: f64 = if c24 {
+                        let t288 = t256 * t257;
+                        let t289 = 0.16666666666666666 * t288;
+                        t289
+                    } else {
+                        let t290 = -36.0 * t249;
+                        let t291 = t277 + t290;
+                        let t292 = 28.0 + t291;
+                        let t293 = 0.041666666666666664 * t292;
                         t293
-                    } else {
-                        let t294 = -36.0 * t253;
-                        let t295 = t281 + t294;
-                        let t296 = 28.0 + t295;
-                        let t297 = 0.041666666666666664 * t296;
-                        t297
                     };
-                    t291
+                    t287
                 };
-                t290
+                t286
             };
-            t287
+            t283
         };
-        let t298 = 1.0 + t282;
-        let t299 = t38 + t280;
-        let c25: bool = t299 < -1.5;
-        let c26: bool = t299 < -0.5;
-        let t300 = t299 * t299;
-        let c27: bool = t299 <= 0.5;
-        let c28: bool = t299 <= 1.5;
-        let t301: f64 = if c25 {
+        let t294 = 1.0 + t278;
+        let t295 = t38 + t276;
+        let c25: bool = t295 < -1.5;
+        let c26: bool = t295 < -0.5;
+        let t296 = t295 * t295;
+        let c27: bool = t295 <= 0.5;
+        let c28: bool = t295 <= 1.5;
+        let t297: f64 = if c25 {
             -1.0
         } else {
-            let t302 = t300 * t300;
-            let t303 = t299 * t300;
-            let t304 = -2.0 * t303;
-            let t305: f64 = if c26 {
-                let t306 = -0.5 * t302;
-                let t307 = t306 + t304;
-                let t308 = -2.25 * t300;
-                let t309 = t307 + t308;
-                let t310 = -0.15625 + t309;
-                t310
+            let t298 = t296 * t296;
+            let t299 = t295 * t296;
+            let t300 = -2.0 * t299;
+            let t301: f64 = if c26 {
+                let t302 = -0.5 * t298;
+                let t303 = t302 + t300;
+                let t304 = -2.25 * t296;
+                let t305 = t303 + t304;
+                let t306 = -0.15625 + t305;
+                t306
             } else {
-                let t311: f64 = if c27 {
-                    t299
+                let t307: f64 = if c27 {
+                    t295
                 } else {
-                    let t312: f64 = if c28 {
-                        let t313 = 2.25 * t300;
-                        let t314 = 0.5 * t302;
-                        let t315 = t304 + t314;
-                        let t316 = t313 + t315;
-                        let t317 = 0.15625 + t316;
-                        t317
+                    let t308: f64 = if c28 {
+                        let t309 = 2.25 * t296;
+                        let t310 = 0.5 * t298;
+                        let t311 = t300 + t310;
+                        let t312 = t309 + t311;
+                        let t313 = 0.15625 + t312;
+                        t313
                     } else {
                         1.0
                     };
-                    t312
+                    t308
                 };
-                t311
+                t307
             };
-            t305
+            t301
         };
-        let t318 = -t301;
-        let c29: bool = (t253 >= -1.0) && (c23);
-        let t319 = t38 + t253;
-        let t320 = 1.0 / t319;
-        let t321 = t262 * t320;
-        let t322 = 1.0 + t321;
-        let t323 = 1.0 / t322;
-        let t324: f64 = if c29 { 1.0 } else { t323 };
-        let t325 = params.k * t324;
-        let t326 = t38 * t325;
-        let t327 = 1.0 / t298;
-        let t328 = t326 * t327;
-        let t329 = t318 - t328;
-        let t330 = t51 * t253;
-        let t331 = t327 * t330;
-        let t332 = t329 - t331;
-        let t333 = p_star[2][1] + t332;
-        let t334 = state.v[2] - p_star[1][2];
-        let c30: bool = t334 < -2.0;
+        let c29: bool = (t249 >= -1.0) && (c23);
+        let t314 = t38 + t249;
+        let t315 = 1.0 / t314;
+        let t316 = t258 * t315;
+        let t317 = 1.0 + t316;
+        let t318 = 1.0 / t317;
+        let t319: f64 = if c29 { 1.0 } else { t318 };
+        let t320 = params.k * t319;
+        let t321 = t38 * t320;
+        let t322 = 1.0 / t294;
+        let t323 = t321 * t322;
+        let t324 = t297 + t323;
+        let t325 = t51 * t249;
+        let t326 = t322 * t325;
+        let t327 = t324 + t326;
+        let t328 = p_star[2][1] - t327;
+        let t329 = state.v[2] - p_star[1][2];
+        let c30: bool = t329 < -2.0;
+        let t330 = t329 * t329;
+        let t331 = t329 * t330;
+        let t332 = 4.0 * t331;
+        let t333 = 28.0 * t329;
+        let c31: bool = t329 < -1.0;
+        let t334 = 1.0 + t329;
         let t335 = t334 * t334;
-        let t336 = t334 * t335;
-        let t337 = 4.0 * t336;
-        let t338 = 28.0 * t334;
-        let c31: bool = t334 < -1.0;
-        let t339 = 1.0 + t334;
-        let t340 = t339 * t339;
-        let c32: bool = t334 <= 1.0;
-        let c33: bool = t334 <= 2.0;
-        let t341 = -1.0 + t334;
-        let t342 = t341 * t341;
-        let t343: f64 = if c30 {
-            let t344 = 18.0 * t335;
-            let t345 = t337 + t344;
-            let t346 = t345 + t338;
-            let t347 = 15.0 + t346;
-            let t348 = 0.041666666666666664 * t347;
-            t348
+        let c32: bool = t329 <= 1.0;
+        let c33: bool = t329 <= 2.0;
+        let t336 = -1.0 + t329;
+        let t337 = t336 * t336;
+        let t338: f64 = if c30 {
+            let t339 = 18.0 * t330;
+            let t340 = t332 + t339;
+            let t341 = t340 + t333;
+            let t342 = 15.0 + t341;
+            let t343 = 0.041666666666666664 * t342;
+            t343
         } else {
-            let t349: f64 = if c31 {
-                let t350 = t340 * t340;
-                let t351 = -0.041666666666666664 * t350;
-                t351
+            let t344: f64 = if c31 {
+                let t345 = t335 * t335;
+                let t346 = -0.041666666666666664 * t345;
+                t346
             } else {
-                let t352: f64 = if c32 {
+                let t347: f64 = if c32 {
                     0.0
                 } else {
-                    let t353: f64 = if c33 {
-                        let t354 = t342 * t342;
+                    let t348: f64 = if c33 {
+                        let t349 = t337 * t337;
+                        let t350 = 0.041666666666666664 * t349;
+                        t350
+                    } else {
+                        let t351 = -18.0 * t330;
+                        let t352 = t332 + t351;
+                        let t353 = t333 + t352;
+                        let t354 = -15.0 + t353;
                         let t355 = 0.041666666666666664 * t354;
                         t355
-                    } else {
-                        let t356 = -18.0 * t335;
-                        let t357 = t337 + t356;
-                        let t358 = t338 + t357;
-                        let t359 = -15.0 + t358;
-                        let t360 = 0.041666666666666664 * t359;
-                        t360
                     };
-                    t353
+                    t348
                 };
-                t352
+                t347
             };
-            t349
+            t344
         };
-        let t361 = t334 + t343;
-        let t362 = 12.0 * t335;
-        let t363: f64 = if c30 {
-            let t364 = 36.0 * t334;
-            let t365 = t362 + t364;
-            let t366 = 28.0 + t365;
-            let t367 = 0.041666666666666664 * t366;
-            t367
+        let t356 = t329 + t338;
+        let t357 = 12.0 * t330;
+        let t358: f64 = if c30 {
+            let t359 = 36.0 * t329;
+            let t360 = t357 + t359;
+            let t361 = 28.0 + t360;
+            let t362 = 0.041666666666666664 * t361;
+            t362
         } else {
-            let t368: f64 = if c31 {
-                let t369 = t339 * t340;
-                let t370 = -0.16666666666666666 * t369;
-                t370
+            let t363: f64 = if c31 {
+                let t364 = t334 * t335;
+                let t365 = -0.16666666666666666 * t364;
+                t365
             } else {
-                let t371: f64 = if c32 {
+                let t366: f64 = if c32 {
                     0.0
                 } else {
-                    let t372: f64 = if c33 {
-                        let t373 = t341 * t342;
-                        let t374 = 0.16666666666666666 * t373;
-                        t374
+                    let t367: f64 = if c33 {
+                        let t368 = t336 * t337;
+                        let t369 = 0.16666666666666666 * t368;
+                        t369
                     } else {
-                        let t375 = -36.0 * t334;
-                        let t376 = t362 + t375;
-                        let t377 = 28.0 + t376;
-                        let t378 = 0.041666666666666664 * t377;
-                        t378
+                        let t370 = -36.0 * t329;
+                        let t371 = t357 + t370;
+                        let t372 = 28.0 + t371;
+                        let t373 = 0.041666666666666664 * t372;
+                        t373
                     };
-                    t372
+                    t367
                 };
-                t371
+                t366
             };
-            t368
+            t363
         };
-        let t379 = 1.0 + t363;
-        let t380 = t68 + t361;
-        let c34: bool = t380 < -1.5;
-        let c35: bool = t380 < -0.5;
-        let t381 = t380 * t380;
-        let c36: bool = t380 <= 0.5;
-        let c37: bool = t380 <= 1.5;
-        let t382: f64 = if c34 {
+        let t374 = 1.0 + t358;
+        let t375 = t68 + t356;
+        let c34: bool = t375 < -1.5;
+        let c35: bool = t375 < -0.5;
+        let t376 = t375 * t375;
+        let c36: bool = t375 <= 0.5;
+        let c37: bool = t375 <= 1.5;
+        let t377: f64 = if c34 {
             -1.0
         } else {
-            let t383 = t381 * t381;
-            let t384 = t380 * t381;
-            let t385 = -2.0 * t384;
-            let t386: f64 = if c35 {
-                let t387 = -0.5 * t383;
-                let t388 = t387 + t385;
-                let t389 = -2.25 * t381;
-                let t390 = t388 + t389;
-                let t391 = -0.15625 + t390;
-                t391
+            let t378 = t376 * t376;
+            let t379 = t375 * t376;
+            let t380 = -2.0 * t379;
+            let t381: f64 = if c35 {
+                let t382 = -0.5 * t378;
+                let t383 = t382 + t380;
+                let t384 = -2.25 * t376;
+                let t385 = t383 + t384;
+                let t386 = -0.15625 + t385;
+                t386
             } else {
-                let t392: f64 = if c36 {
-                    t380
+                let t387: f64 = if c36 {
+                    t375
                 } else {
-                    let t393: f64 = if c37 {
-                        let t394 = 2.25 * t381;
-                        let t395 = 0.5 * t383;
-                        let t396 = t385 + t395;
-                        let t397 = t394 + t396;
-                        let t398 = 0.15625 + t397;
-                        t398
+                    let t388: f64 = if c37 {
+                        let t389 = 2.25 * t376;
+                        let t390 = 0.5 * t378;
+                        let t391 = t380 + t390;
+                        let t392 = t389 + t391;
+                        let t393 = 0.15625 + t392;
+                        t393
                     } else {
                         1.0
                     };
-                    t393
+                    t388
                 };
-                t392
+                t387
             };
-            t386
+            t381
         };
-        let t399 = -t382;
-        let c38: bool = (t334 >= -1.0) && (c32);
-        let t400 = t68 + t334;
-        let t401 = 1.0 / t400;
-        let t402 = t343 * t401;
-        let t403 = 1.0 + t402;
-        let t404 = 1.0 / t403;
-        let t405: f64 = if c38 { 1.0 } else { t404 };
-        let t406 = params.k * t405;
-        let t407 = t68 * t406;
-        let t408 = 1.0 / t379;
-        let t409 = t407 * t408;
-        let t410 = t399 - t409;
-        let t411 = t81 * t334;
-        let t412 = t408 * t411;
-        let t413 = t410 - t412;
-        let t414 = params.g + t413;
-        let t415 = p_star[2][2] + t414;
-        let t416 = state.rot[2] * t252;
-        let t417 = state.rot[5] * t333;
-        let t418 = t416 + t417;
-        let t419 = state.rot[8] * t415;
-        let t420 = t418 + t419;
-        let t421 = t252 * t252;
-        let t422 = t333 * t333;
-        let t423 = t421 + t422;
-        let t424 = t415 * t415;
-        let t425 = t423 + t424;
-        let t426 = libm::sqrt(t425);
-        let t427 = 1.0 / t426;
-        let t428 = t252 * t427;
-        let t429 = t333 * t427;
-        let t430 = t415 * t427;
-        let t431 = t0 * t172;
-        let t432 = t3 * t431;
-        let t433 = -2.0 * t432;
-        let t434 = t3 * t172;
-        let t435 = t0 * t431;
-        let t436 = 2.0 * t435;
-        let t437 = t434 + t436;
-        let t438 = -2.0 * t437;
-        let t439: f64 = if c0 {
+        let c38: bool = (t329 >= -1.0) && (c32);
+        let t394 = t68 + t329;
+        let t395 = 1.0 / t394;
+        let t396 = t338 * t395;
+        let t397 = 1.0 + t396;
+        let t398 = 1.0 / t397;
+        let t399: f64 = if c38 { 1.0 } else { t398 };
+        let t400 = params.k * t399;
+        let t401 = t68 * t400;
+        let t402 = 1.0 / t374;
+        let t403 = t401 * t402;
+        let t404 = t377 + t403;
+        let t405 = t81 * t329;
+        let t406 = t402 * t405;
+        let t407 = t404 + t406;
+        let t408 = params.g - t407;
+        let t409 = p_star[2][2] + t408;
+        let t410 = state.rot[2] * t248;
+        let t411 = state.rot[5] * t328;
+        let t412 = t410 + t411;
+        let t413 = state.rot[8] * t409;
+        let t414 = t412 + t413;
+        let t415 = t248 * t248;
+        let t416 = t328 * t328;
+        let t417 = t415 + t416;
+        let t418 = t409 * t409;
+        let t419 = t417 + t418;
+        let t420 = libm::sqrt(t419);
+        let t421 = 1.0 / t420;
+        let t422 = t248 * t421;
+        let t423 = t328 * t421;
+        let t424 = t409 * t421;
+        let t425 = t0 * t169;
+        let t426 = t3 * t425;
+        let t427 = t3 * t169;
+        let t428 = t0 * t425;
+        let t429 = 2.0 * t428;
+        let t430 = t427 + t429;
+        let t431 = -2.0 * t430;
+        let t432: f64 = if c0 {
             0.0
         } else {
-            let t440: f64 = if c1 {
-                let t441 = t433 + t438;
-                let t442 = -4.5 * t431;
-                let t443 = t441 + t442;
-                t443
+            let t433: f64 = if c1 {
+                let t434 = t426 + t430;
+                let t435 = -2.0 * t434;
+                let t436 = -4.5 * t425;
+                let t437 = t435 + t436;
+                t437
             } else {
-                let t444: f64 = if c2 {
-                    t172
+                let t438: f64 = if c2 {
+                    t169
                 } else {
-                    let t445: f64 = if c3 {
-                        let t446 = 2.0 * t432;
-                        let t447 = 4.5 * t431;
-                        let t448 = t446 + t438;
-                        let t449 = t447 + t448;
-                        t449
+                    let t439: f64 = if c3 {
+                        let t440 = 2.0 * t426;
+                        let t441 = 4.5 * t425;
+                        let t442 = t440 + t431;
+                        let t443 = t441 + t442;
+                        t443
                     } else {
                         0.0
                     };
-                    t445
+                    t439
                 };
-                t444
+                t438
             };
-            t440
+            t433
         };
-        let t450: f64 = if c0 {
+        let t444: f64 = if c0 {
             0.0
         } else {
-            let t451 = -12.0 * t431;
-            let t452: f64 = if c1 {
-                let t453 = t438 + t451;
-                let t454 = -4.5 * t172;
-                let t455 = t453 + t454;
-                t455
+            let t445 = -12.0 * t425;
+            let t446: f64 = if c1 {
+                let t447 = t431 + t445;
+                let t448 = -4.5 * t169;
+                let t449 = t447 + t448;
+                t449
             } else {
-                let t456: f64 = if c2 {
+                let t450: f64 = if c2 {
                     0.0
                 } else {
-                    let t457: f64 = if c3 {
-                        let t458 = 2.0 * t437;
-                        let t459 = 4.5 * t172;
-                        let t460 = t458 + t451;
-                        let t461 = t459 + t460;
-                        t461
+                    let t451: f64 = if c3 {
+                        let t452 = 2.0 * t430;
+                        let t453 = 4.5 * t169;
+                        let t454 = t452 + t445;
+                        let t455 = t453 + t454;
+                        t455
                     } else {
                         0.0
                     };
-                    t457
+                    t451
                 };
-                t456
+                t450
             };
-            t452
+            t446
         };
-        let t462 = t244 * t439;
-        let t463 = t246 * t246;
-        let t464 = t172 * t450;
-        let t465 = state.rot[2] * t420;
-        let t466 = t465 - p_star[2][0];
-        let t467 = t172 * t466;
-        let t468 = t173 * t466;
-        let t469 = t172 * t467;
-        let t470 = 2.0 * t469;
-        let t471 = t468 + t470;
-        let t472 = 4.0 * t471;
-        let t473 = 28.0 * t466;
-        let t474 = t177 * t466;
-        let t475 = t179 * t466;
-        let t476: f64 = if c12 {
-            let t477 = 36.0 * t467;
-            let t478 = t472 + t477;
-            let t479 = t478 + t473;
-            let t480 = 0.041666666666666664 * t479;
-            t480
+        let t456 = t240 * t432;
+        let t457 = t242 * t242;
+        let t458 = t169 * t444;
+        let t459 = state.rot[2] * t414;
+        let t460 = t459 - p_star[2][0];
+        let t461 = t169 * t460;
+        let t462 = t170 * t460;
+        let t463 = t169 * t461;
+        let t464 = 2.0 * t463;
+        let t465 = t462 + t464;
+        let t466 = 4.0 * t465;
+        let t467 = 28.0 * t460;
+        let t468 = t174 * t460;
+        let t469 = t176 * t460;
+        let t470: f64 = if c12 {
+            let t471 = 36.0 * t461;
+            let t472 = t466 + t471;
+            let t473 = t472 + t467;
+            let t474 = 0.041666666666666664 * t473;
+            t474
         } else {
-            let t481: f64 = if c13 {
-                let t482 = t178 * t474;
-                let t483 = -0.16666666666666666 * t482;
-                t483
+            let t475: f64 = if c13 {
+                let t476 = t175 * t468;
+                let t477 = -0.16666666666666666 * t476;
+                t477
             } else {
-                let t484: f64 = if c14 {
+                let t478: f64 = if c14 {
                     0.0
                 } else {
-                    let t485: f64 = if c15 {
-                        let t486 = t180 * t475;
-                        let t487 = 0.16666666666666666 * t486;
-                        t487
+                    let t479: f64 = if c15 {
+                        let t480 = t177 * t469;
+                        let t481 = 0.16666666666666666 * t480;
+                        t481
                     } else {
-                        let t488 = -36.0 * t467;
-                        let t489 = t472 + t488;
-                        let t490 = t473 + t489;
-                        let t491 = 0.041666666666666664 * t490;
-                        t491
+                        let t482 = -36.0 * t461;
+                        let t483 = t466 + t482;
+                        let t484 = t467 + t483;
+                        let t485 = 0.041666666666666664 * t484;
+                        t485
                     };
-                    t485
+                    t479
                 };
-                t484
+                t478
             };
-            t481
+            t475
         };
-        let t492 = t466 + t476;
-        let t493 = 24.0 * t467;
-        let t494: f64 = if c12 {
-            let t495 = 36.0 * t466;
-            let t496 = t493 + t495;
-            let t497 = 0.041666666666666664 * t496;
-            t497
+        let t486 = t460 + t470;
+        let t487 = 24.0 * t461;
+        let t488: f64 = if c12 {
+            let t489 = 36.0 * t460;
+            let t490 = t487 + t489;
+            let t491 = 0.041666666666666664 * t490;
+            t491
         } else {
-            let t498: f64 = if c13 {
-                let t499 = t178 * t466;
-                let t500 = t177 * t474;
-                let t501 = 2.0 * t500;
-                let t502 = t499 + t501;
-                let t503 = -0.16666666666666666 * t502;
-                t503
+            let t492: f64 = if c13 {
+                let t493 = t175 * t460;
+                let t494 = t174 * t468;
+                let t495 = 2.0 * t494;
+                let t496 = t493 + t495;
+                let t497 = -0.16666666666666666 * t496;
+                t497
             } else {
-                let t504: f64 = if c14 {
+                let t498: f64 = if c14 {
                     0.0
                 } else {
-                    let t505: f64 = if c15 {
-                        let t506 = t180 * t466;
-                        let t507 = t179 * t475;
-                        let t508 = 2.0 * t507;
-                        let t509 = t506 + t508;
-                        let t510 = 0.16666666666666666 * t509;
-                        t510
+                    let t499: f64 = if c15 {
+                        let t500 = t177 * t460;
+                        let t501 = t176 * t469;
+                        let t502 = 2.0 * t501;
+                        let t503 = t500 + t502;
+                        let t504 = 0.16666666666666666 * t503;
+                        t504
                     } else {
-                        let t511 = -36.0 * t466;
-                        let t512 = t493 + t511;
-                        let t513 = 0.041666666666666664 * t512;
-                        t513
+                        let t505 = -36.0 * t460;
+                        let t506 = t487 + t505;
+                        let t507 = 0.041666666666666664 * t506;
+                        t507
                     };
-                    t505
+                    t499
                 };
-                t504
+                t498
             };
-            t498
+            t492
         };
-        let t514 = t439 + t492;
-        let t515 = t218 * t514;
-        let t516: f64 = if c16 {
+        let t508 = t432 + t486;
+        let t509 = t215 * t508;
+        let t510: f64 = if c16 {
             0.0
         } else {
-            let t517 = t219 * t515;
-            let t518 = t219 * t514;
-            let t519 = t218 * t515;
-            let t520 = 2.0 * t519;
-            let t521 = t518 + t520;
-            let t522 = -2.0 * t521;
-            let t523: f64 = if c17 {
-                let t524 = -2.0 * t517;
-                let t525 = t524 + t522;
-                let t526 = -4.5 * t515;
-                let t527 = t525 + t526;
-                t527
+            let t511 = t216 * t509;
+            let t512 = t216 * t508;
+            let t513 = t215 * t509;
+            let t514 = 2.0 * t513;
+            let t515 = t512 + t514;
+            let t516: f64 = if c17 {
+                let t517 = t511 + t515;
+                let t518 = -2.0 * t517;
+                let t519 = -4.5 * t509;
+                let t520 = t518 + t519;
+                t520
             } else {
-                let t528: f64 = if c18 {
-                    t514
+                let t521: f64 = if c18 {
+                    t508
                 } else {
-                    let t529: f64 = if c19 {
-                        let t530 = 2.0 * t517;
-                        let t531 = 4.5 * t515;
-                        let t532 = t530 + t522;
-                        let t533 = t531 + t532;
-                        t533
+                    let t522: f64 = if c19 {
+                        let t523 = 2.0 * t511;
+                        let t524 = -2.0 * t515;
+                        let t525 = 4.5 * t509;
+                        let t526 = t523 + t524;
+                        let t527 = t525 + t526;
+                        t527
                     } else {
                         0.0
                     };
-                    t529
+                    t522
                 };
-                t528
+                t521
             };
-            t523
+            t516
         };
-        let t534 = -t516;
-        let t535: f64 = if c20 {
+        let t528: f64 = if c20 {
             0.0
         } else {
-            let t536 = t239 * t239;
-            let t537 = t242 * t242;
-            let t538 = t439 + t466;
-            let t539 = t536 * t538;
-            let t540 = t239 * t476;
-            let t541 = t181 * t539;
-            let t542 = t540 - t541;
-            let t543 = t537 * t542;
-            let t544 = -t543;
-            t544
+            let t529 = t235 * t235;
+            let t530 = t238 * t238;
+            let t531 = t432 + t460;
+            let t532 = t529 * t531;
+            let t533 = t235 * t470;
+            let t534 = t178 * t532;
+            let t535 = t533 - t534;
+            let t536 = t530 * t535;
+            let t537 = -t536;
+            t537
         };
-        let t545 = params.k * t535;
-        let t546 = t8 * t545;
-        let t547 = t462 + t546;
-        let t548 = t463 * t494;
-        let t549 = t246 * t547;
-        let t550 = t245 * t548;
-        let t551 = t549 - t550;
-        let t552 = t534 - t551;
-        let t553 = t21 * t466;
-        let t554 = t464 + t553;
-        let t555 = t249 * t548;
-        let t556 = t246 * t554;
-        let t557 = t556 - t555;
-        let t558 = t552 - t557;
-        let t559 = p_star[3][0] + t558;
-        let t560 = t1 * t253;
-        let t561 = t33 * t560;
-        let t562 = -2.0 * t561;
-        let t563 = t33 * t253;
-        let t564 = t1 * t560;
-        let t565 = 2.0 * t564;
-        let t566 = t563 + t565;
-        let t567 = -2.0 * t566;
-        let t568: f64 = if c4 {
+        let t538 = params.k * t528;
+        let t539 = t8 * t538;
+        let t540 = t456 + t539;
+        let t541 = t457 * t488;
+        let t542 = t242 * t540;
+        let t543 = t241 * t541;
+        let t544 = t542 - t543;
+        let t545 = t510 + t544;
+        let t546 = t21 * t460;
+        let t547 = t458 + t546;
+        let t548 = t245 * t541;
+        let t549 = t242 * t547;
+        let t550 = t549 - t548;
+        let t551 = t545 + t550;
+        let t552 = p_star[3][0] - t551;
+        let t553 = t1 * t249;
+        let t554 = t33 * t553;
+        let t555 = t33 * t249;
+        let t556 = t1 * t553;
+        let t557 = 2.0 * t556;
+        let t558 = t555 + t557;
+        let t559 = -2.0 * t558;
+        let t560: f64 = if c4 {
             0.0
         } else {
-            let t569: f64 = if c5 {
-                let t570 = t562 + t567;
-                let t571 = -4.5 * t560;
-                let t572 = t570 + t571;
-                t572
+            let t561: f64 = if c5 {
+                let t562 = t554 + t558;
+                let t563 = -2.0 * t562;
+                let t564 = -4.5 * t553;
+                let t565 = t563 + t564;
+                t565
             } else {
-                let t573: f64 = if c6 {
-                    t253
+                let t566: f64 = if c6 {
+                    t249
                 } else {
-                    let t574: f64 = if c7 {
-                        let t575 = 2.0 * t561;
-                        let t576 = 4.5 * t560;
-                        let t577 = t575 + t567;
-                        let t578 = t576 + t577;
-                        t578
+                    let t567: f64 = if c7 {
+                        let t568 = 2.0 * t554;
+                        let t569 = 4.5 * t553;
+                        let t570 = t568 + t559;
+                        let t571 = t569 + t570;
+                        t571
                     } else {
                         0.0
                     };
-                    t574
+                    t567
                 };
-                t573
+                t566
             };
-            t569
+            t561
         };
-        let t579: f64 = if c4 {
+        let t572: f64 = if c4 {
             0.0
         } else {
-            let t580 = -12.0 * t560;
-            let t581: f64 = if c5 {
-                let t582 = t567 + t580;
-                let t583 = -4.5 * t253;
-                let t584 = t582 + t583;
-                t584
+            let t573 = -12.0 * t553;
+            let t574: f64 = if c5 {
+                let t575 = t559 + t573;
+                let t576 = -4.5 * t249;
+                let t577 = t575 + t576;
+                t577
             } else {
-                let t585: f64 = if c6 {
+                let t578: f64 = if c6 {
                     0.0
                 } else {
-                    let t586: f64 = if c7 {
-                        let t587 = 2.0 * t566;
-                        let t588 = 4.5 * t253;
-                        let t589 = t587 + t580;
-                        let t590 = t588 + t589;
-                        t590
+                    let t579: f64 = if c7 {
+                        let t580 = 2.0 * t558;
+                        let t581 = 4.5 * t249;
+                        let t582 = t580 + t573;
+                        let t583 = t581 + t582;
+                        t583
                     } else {
                         0.0
                     };
-                    t586
+                    t579
                 };
-                t585
+                t578
             };
-            t581
+            t574
         };
-        let t591 = t325 * t568;
-        let t592 = t327 * t327;
-        let t593 = t253 * t579;
-        let t594 = state.rot[5] * t420;
-        let t595 = t594 - p_star[2][1];
-        let t596 = t253 * t595;
-        let t597 = t254 * t595;
-        let t598 = t253 * t596;
-        let t599 = 2.0 * t598;
-        let t600 = t597 + t599;
-        let t601 = 4.0 * t600;
-        let t602 = 28.0 * t595;
-        let t603 = t258 * t595;
-        let t604 = t260 * t595;
-        let t605: f64 = if c21 {
-            let t606 = 36.0 * t596;
-            let t607 = t601 + t606;
-            let t608 = t607 + t602;
-            let t609 = 0.041666666666666664 * t608;
-            t609
+        let t584 = t320 * t560;
+        let t585 = t322 * t322;
+        let t586 = t249 * t572;
+        let t587 = state.rot[5] * t414;
+        let t588 = t587 - p_star[2][1];
+        let t589 = t249 * t588;
+        let t590 = t250 * t588;
+        let t591 = t249 * t589;
+        let t592 = 2.0 * t591;
+        let t593 = t590 + t592;
+        let t594 = 4.0 * t593;
+        let t595 = 28.0 * t588;
+        let t596 = t254 * t588;
+        let t597 = t256 * t588;
+        let t598: f64 = if c21 {
+            let t599 = 36.0 * t589;
+            let t600 = t594 + t599;
+            let t601 = t600 + t595;
+            let t602 = 0.041666666666666664 * t601;
+            t602
         } else {
-            let t610: f64 = if c22 {
-                let t611 = t259 * t603;
-                let t612 = -0.16666666666666666 * t611;
-                t612
+            let t603: f64 = if c22 {
+                let t604 = t255 * t596;
+                let t605 = -0.16666666666666666 * t604;
+                t605
             } else {
-                let t613: f64 = if c23 {
+                let t606: f64 = if c23 {
                     0.0
                 } else {
-                    let t614: f64 = if c24 {
-                        let t615 = t261 * t604;
-                        let t616 = 0.16666666666666666 * t615;
-                        t616
+                    let t607: f64 = if c24 {
+                        let t608 = t257 * t597;
+                        let t609 = 0.16666666666666666 * t608;
+                        t609
                     } else {
-                        let t617 = -36.0 * t596;
-                        let t618 = t601 + t617;
-                        let t619 = t602 + t618;
-                        let t620 = 0.041666666666666664 * t619;
-                        t620
+                        let t610 = -36.0 * t589;
+                        let t611 = t594 + t610;
+                        let t612 = t595 + t611;
+                        let t613 = 0.041666666666666664 * t612;
+                        t613
                     };
-                    t614
+                    t607
                 };
-                t613
+                t606
             };
-            t610
+            t603
         };
-        let t621 = t595 + t605;
-        let t622 = 24.0 * t596;
-        let t623: f64 = if c21 {
-            let t624 = 36.0 * t595;
-            let t625 = t622 + t624;
-            let t626 = 0.041666666666666664 * t625;
-            t626
+        let t614 = t588 + t598;
+        let t615 = 24.0 * t589;
+        let t616: f64 = if c21 {
+            let t617 = 36.0 * t588;
+            let t618 = t615 + t617;
+            let t619 = 0.041666666666666664 * t618;
+            t619
         } else {
-            let t627: f64 = if c22 {
-                let t628 = t259 * t595;
-                let t629 = t258 * t603;
-                let t630 = 2.0 * t629;
-                let t631 = t628 + t630;
-                let t632 = -0.16666666666666666 * t631;
-                t632
+            let t620: f64 = if c22 {
+                let t621 = t255 * t588;
+                let t622 = t254 * t596;
+                let t623 = 2.0 * t622;
+                let t624 = t621 + t623;
+                let t625 = -0.16666666666666666 * t624;
+                t625
             } else {
-                let t633: f64 = if c23 {
+                let t626: f64 = if c23 {
                     0.0
                 } else {
-                    let t634: f64 = if c24 {
-                        let t635 = t261 * t595;
-                        let t636 = t260 * t604;
-                        let t637 = 2.0 * t636;
-                        let t638 = t635 + t637;
-                        let t639 = 0.16666666666666666 * t638;
-                        t639
+                    let t627: f64 = if c24 {
+                        let t628 = t257 * t588;
+                        let t629 = t256 * t597;
+                        let t630 = 2.0 * t629;
+                        let t631 = t628 + t630;
+                        let t632 = 0.16666666666666666 * t631;
+                        t632
                     } else {
-                        let t640 = -36.0 * t595;
-                        let t641 = t622 + t640;
-                        let t642 = 0.041666666666666664 * t641;
-                        t642
+                        let t633 = -36.0 * t588;
+                        let t634 = t615 + t633;
+                        let t635 = 0.041666666666666664 * t634;
+                        t635
                     };
-                    t634
+                    t627
                 };
-                t633
+                t626
             };
-            t627
+            t620
         };
-        let t643 = t568 + t621;
-        let t644 = t299 * t643;
-        let t645: f64 = if c25 {
+        let t636 = t560 + t614;
+        let t637 = t295 * t636;
+        let t638: f64 = if c25 {
             0.0
         } else {
-            let t646 = t300 * t644;
-            let t647 = t300 * t643;
-            let t648 = t299 * t644;
-            let t649 = 2.0 * t648;
-            let t650 = t647 + t649;
-            let t651 = -2.0 * t650;
-            let t652: f64 = if c26 {
-                let t653 = -2.0 * t646;
-                let t654 = t653 + t651;
-                let t655 = -4.5 * t644;
-                let t656 = t654 + t655;
-                t656
+            let t639 = t296 * t637;
+            let t640 = t296 * t636;
+            let t641 = t295 * t637;
+            let t642 = 2.0 * t641;
+            let t643 = t640 + t642;
+            let t644: f64 = if c26 {
+                let t645 = t639 + t643;
+                let t646 = -2.0 * t645;
+                let t647 = -4.5 * t637;
+                let t648 = t646 + t647;
+                t648
             } else {
-                let t657: f64 = if c27 {
-                    t643
+                let t649: f64 = if c27 {
+                    t636
                 } else {
-                    let t658: f64 = if c28 {
-                        let t659 = 2.0 * t646;
-                        let t660 = 4.5 * t644;
-                        let t661 = t659 + t651;
-                        let t662 = t660 + t661;
-                        t662
+                    let t650: f64 = if c28 {
+                        let t651 = 2.0 * t639;
+                        let t652 = -2.0 * t643;
+                        let t653 = 4.5 * t637;
+                        let t654 = t651 + t652;
+                        let t655 = t653 + t654;
+                        t655
                     } else {
                         0.0
                     };
-                    t658
+                    t650
                 };
-                t657
+                t649
             };
-            t652
+            t644
         };
-        let t663 = -t645;
-        let t664: f64 = if c29 {
+        let t656: f64 = if c29 {
             0.0
         } else {
-            let t665 = t320 * t320;
-            let t666 = t323 * t323;
-            let t667 = t568 + t595;
-            let t668 = t665 * t667;
-            let t669 = t320 * t605;
-            let t670 = t262 * t668;
-            let t671 = t669 - t670;
-            let t672 = t666 * t671;
-            let t673 = -t672;
-            t673
+            let t657 = t315 * t315;
+            let t658 = t318 * t318;
+            let t659 = t560 + t588;
+            let t660 = t657 * t659;
+            let t661 = t315 * t598;
+            let t662 = t258 * t660;
+            let t663 = t661 - t662;
+            let t664 = t658 * t663;
+            let t665 = -t664;
+            t665
         };
-        let t674 = params.k * t664;
-        let t675 = t38 * t674;
-        let t676 = t591 + t675;
-        let t677 = t592 * t623;
-        let t678 = t327 * t676;
-        let t679 = t326 * t677;
-        let t680 = t678 - t679;
-        let t681 = t663 - t680;
-        let t682 = t51 * t595;
-        let t683 = t593 + t682;
-        let t684 = t330 * t677;
-        let t685 = t327 * t683;
-        let t686 = t685 - t684;
-        let t687 = t681 - t686;
-        let t688 = p_star[3][1] + t687;
-        let t689 = t2 * t334;
-        let t690 = t63 * t689;
-        let t691 = -2.0 * t690;
-        let t692 = t63 * t334;
-        let t693 = t2 * t689;
-        let t694 = 2.0 * t693;
-        let t695 = t692 + t694;
-        let t696 = -2.0 * t695;
-        let t697: f64 = if c8 {
+        let t666 = params.k * t656;
+        let t667 = t38 * t666;
+        let t668 = t584 + t667;
+        let t669 = t585 * t616;
+        let t670 = t322 * t668;
+        let t671 = t321 * t669;
+        let t672 = t670 - t671;
+        let t673 = t638 + t672;
+        let t674 = t51 * t588;
+        let t675 = t586 + t674;
+        let t676 = t325 * t669;
+        let t677 = t322 * t675;
+        let t678 = t677 - t676;
+        let t679 = t673 + t678;
+        let t680 = p_star[3][1] - t679;
+        let t681 = t2 * t329;
+        let t682 = t63 * t681;
+        let t683 = t63 * t329;
+        let t684 = t2 * t681;
+        let t685 = 2.0 * t684;
+        let t686 = t683 + t685;
+        let t687 = -2.0 * t686;
+        let t688: f64 = if c8 {
             0.0
         } else {
-            let t698: f64 = if c9 {
-                let t699 = t691 + t696;
-                let t700 = -4.5 * t689;
-                let t701 = t699 + t700;
-                t701
+            let t689: f64 = if c9 {
+                let t690 = t682 + t686;
+                let t691 = -2.0 * t690;
+                let t692 = -4.5 * t681;
+                let t693 = t691 + t692;
+                t693
             } else {
-                let t702: f64 = if c10 {
-                    t334
+                let t694: f64 = if c10 {
+                    t329
                 } else {
-                    let t703: f64 = if c11 {
-                        let t704 = 2.0 * t690;
-                        let t705 = 4.5 * t689;
-                        let t706 = t704 + t696;
-                        let t707 = t705 + t706;
-                        t707
+                    let t695: f64 = if c11 {
+                        let t696 = 2.0 * t682;
+                        let t697 = 4.5 * t681;
+                        let t698 = t696 + t687;
+                        let t699 = t697 + t698;
+                        t699
                     } else {
                         0.0
                     };
-                    t703
+                    t695
                 };
-                t702
+                t694
             };
-            t698
+            t689
         };
-        let t708: f64 = if c8 {
+        let t700: f64 = if c8 {
             0.0
         } else {
-            let t709 = -12.0 * t689;
-            let t710: f64 = if c9 {
-                let t711 = t696 + t709;
-                let t712 = -4.5 * t334;
-                let t713 = t711 + t712;
-                t713
+            let t701 = -12.0 * t681;
+            let t702: f64 = if c9 {
+                let t703 = t687 + t701;
+                let t704 = -4.5 * t329;
+                let t705 = t703 + t704;
+                t705
             } else {
-                let t714: f64 = if c10 {
+                let t706: f64 = if c10 {
                     0.0
                 } else {
-                    let t715: f64 = if c11 {
-                        let t716 = 2.0 * t695;
-                        let t717 = 4.5 * t334;
-                        let t718 = t716 + t709;
-                        let t719 = t717 + t718;
-                        t719
+                    let t707: f64 = if c11 {
+                        let t708 = 2.0 * t686;
+                        let t709 = 4.5 * t329;
+                        let t710 = t708 + t701;
+                        let t711 = t709 + t710;
+                        t711
                     } else {
                         0.0
                     };
-                    t715
+                    t707
                 };
-                t714
+                t706
             };
-            t710
+            t702
         };
-        let t720 = t406 * t697;
-        let t721 = t408 * t408;
-        let t722 = t334 * t708;
-        let t723 = state.rot[8] * t420;
-        let t724 = t723 - params.g;
-        let t725 = t724 - p_star[2][2];
-        let t726 = t334 * t725;
-        let t727 = t335 * t725;
-        let t728 = t334 * t726;
-        let t729 = 2.0 * t728;
-        let t730 = t727 + t729;
-        let t731 = 4.0 * t730;
-        let t732 = 28.0 * t725;
-        let t733 = t339 * t725;
-        let t734 = t341 * t725;
-        let t735: f64 = if c30 {
-            let t736 = 36.0 * t726;
-            let t737 = t731 + t736;
-            let t738 = t737 + t732;
-            let t739 = 0.041666666666666664 * t738;
-            t739
+        let t712 = t400 * t688;
+        let t713 = t402 * t402;
+        let t714 = t329 * t700;
+        let t715 = state.rot[8] * t414;
+        let t716 = t715 - params.g;
+        let t717 = t716 - p_star[2][2];
+        let t718 = t329 * t717;
+        let t719 = t330 * t717;
+        let t720 = t329 * t718;
+        let t721 = 2.0 * t720;
+        let t722 = t719 + t721;
+        let t723 = 4.0 * t722;
+        let t724 = 28.0 * t717;
+        let t725 = t334 * t717;
+        let t726 = t336 * t717;
+        let t727: f64 = if c30 {
+            let t728 = 36.0 * t718;
+            let t729 = t723 + t728;
+            let t730 = t729 + t724;
+            let t731 = 0.041666666666666664 * t730;
+            t731
         } else {
-            let t740: f64 = if c31 {
-                let t741 = t340 * t733;
-                let t742 = -0.16666666666666666 * t741;
-                t742
+            let t732: f64 = if c31 {
+                let t733 = t335 * t725;
+                let t734 = -0.16666666666666666 * t733;
+                t734
             } else {
-                let t743: f64 = if c32 {
+                let t735: f64 = if c32 {
                     0.0
                 } else {
-                    let t744: f64 = if c33 {
-                        let t745 = t342 * t734;
-                        let t746 = 0.16666666666666666 * t745;
-                        t746
+                    let t736: f64 = if c33 {
+                        let t737 = t337 * t726;
+                        let t738 = 0.16666666666666666 * t737;
+                        t738
                     } else {
-                        let t747 = -36.0 * t726;
-                        let t748 = t731 + t747;
-                        let t749 = t732 + t748;
-                        let t750 = 0.041666666666666664 * t749;
-                        t750
+                        let t739 = -36.0 * t718;
+                        let t740 = t723 + t739;
+                        let t741 = t724 + t740;
+                        let t742 = 0.041666666666666664 * t741;
+                        t742
                     };
-                    t744
+                    t736
                 };
-                t743
+                t735
             };
-            t740
+            t732
         };
-        let t751 = t725 + t735;
-        let t752 = 24.0 * t726;
-        let t753: f64 = if c30 {
-            let t754 = 36.0 * t725;
-            let t755 = t752 + t754;
-            let t756 = 0.041666666666666664 * t755;
-            t756
+        let t743 = t717 + t727;
+        let t744 = 24.0 * t718;
+        let t745: f64 = if c30 {
+            let t746 = 36.0 * t717;
+            let t747 = t744 + t746;
+            let t748 = 0.041666666666666664 * t747;
+            t748
         } else {
-            let t757: f64 = if c31 {
-                let t758 = t340 * t725;
-                let t759 = t339 * t733;
-                let t760 = 2.0 * t759;
-                let t761 = t758 + t760;
-                let t762 = -0.16666666666666666 * t761;
-                t762
+            let t749: f64 = if c31 {
+                let t750 = t335 * t717;
+                let t751 = t334 * t725;
+                let t752 = 2.0 * t751;
+                let t753 = t750 + t752;
+                let t754 = -0.16666666666666666 * t753;
+                t754
             } else {
-                let t763: f64 = if c32 {
+                let t755: f64 = if c32 {
                     0.0
                 } else {
-                    let t764: f64 = if c33 {
-                        let t765 = t342 * t725;
-                        let t766 = t341 * t734;
-                        let t767 = 2.0 * t766;
-                        let t768 = t765 + t767;
-                        let t769 = 0.16666666666666666 * t768;
-                        t769
+                    let t756: f64 = if c33 {
+                        let t757 = t337 * t717;
+                        let t758 = t336 * t726;
+                        let t759 = 2.0 * t758;
+                        let t760 = t757 + t759;
+                        let t761 = 0.16666666666666666 * t760;
+                        t761
                     } else {
-                        let t770 = -36.0 * t725;
-                        let t771 = t752 + t770;
-                        let t772 = 0.041666666666666664 * t771;
-                        t772
+                        let t762 = -36.0 * t717;
+                        let t763 = t744 + t762;
+                        let t764 = 0.041666666666666664 * t763;
+                        t764
                     };
-                    t764
+                    t756
                 };
-                t763
+                t755
             };
-            t757
+            t749
         };
-        let t773 = t697 + t751;
-        let t774 = t380 * t773;
-        let t775: f64 = if c34 {
+        let t765 = t688 + t743;
+        let t766 = t375 * t765;
+        let t767: f64 = if c34 {
             0.0
         } else {
-            let t776 = t381 * t774;
-            let t777 = t381 * t773;
-            let t778 = t380 * t774;
-            let t779 = 2.0 * t778;
-            let t780 = t777 + t779;
-            let t781 = -2.0 * t780;
-            let t782: f64 = if c35 {
-                let t783 = -2.0 * t776;
-                let t784 = t783 + t781;
-                let t785 = -4.5 * t774;
-                let t786 = t784 + t785;
-                t786
+            let t768 = t376 * t766;
+            let t769 = t376 * t765;
+            let t770 = t375 * t766;
+            let t771 = 2.0 * t770;
+            let t772 = t769 + t771;
+            let t773: f64 = if c35 {
+                let t774 = t768 + t772;
+                let t775 = -2.0 * t774;
+                let t776 = -4.5 * t766;
+                let t777 = t775 + t776;
+                t777
             } else {
-                let t787: f64 = if c36 {
-                    t773
+                let t778: f64 = if c36 {
+                    t765
                 } else {
-                    let t788: f64 = if c37 {
-                        let t789 = 2.0 * t776;
-                        let t790 = 4.5 * t774;
-                        let t791 = t789 + t781;
-                        let t792 = t790 + t791;
-                        t792
+                    let t779: f64 = if c37 {
+                        let t780 = 2.0 * t768;
+                        let t781 = -2.0 * t772;
+                        let t782 = 4.5 * t766;
+                        let t783 = t780 + t781;
+                        let t784 = t782 + t783;
+                        t784
                     } else {
                         0.0
                     };
-                    t788
+                    t779
                 };
-                t787
+                t778
             };
-            t782
+            t773
         };
-        let t793 = -t775;
-        let t794: f64 = if c38 {
+        let t785: f64 = if c38 {
             0.0
         } else {
-            let t795 = t401 * t401;
-            let t796 = t404 * t404;
-            let t797 = t697 + t725;
-            let t798 = t795 * t797;
-            let t799 = t401 * t735;
-            let t800 = t343 * t798;
-            let t801 = t799 - t800;
-            let t802 = t796 * t801;
-            let t803 = -t802;
-            t803
+            let t786 = t395 * t395;
+            let t787 = t398 * t398;
+            let t788 = t688 + t717;
+            let t789 = t786 * t788;
+            let t790 = t395 * t727;
+            let t791 = t338 * t789;
+            let t792 = t790 - t791;
+            let t793 = t787 * t792;
+            let t794 = -t793;
+            t794
         };
-        let t804 = params.k * t794;
-        let t805 = t68 * t804;
-        let t806 = t720 + t805;
-        let t807 = t721 * t753;
-        let t808 = t408 * t806;
-        let t809 = t407 * t807;
-        let t810 = t808 - t809;
-        let t811 = t793 - t810;
-        let t812 = t81 * t725;
-        let t813 = t722 + t812;
-        let t814 = t411 * t807;
-        let t815 = t408 * t813;
-        let t816 = t815 - t814;
-        let t817 = t811 - t816;
-        let t818 = p_star[3][2] + t817;
-        let t819 = t427 * t427;
-        let t820 = t252 * t559;
-        let t821 = 2.0 * t820;
-        let t822 = t333 * t688;
-        let t823 = 2.0 * t822;
-        let t824 = t821 + t823;
-        let t825 = t415 * t818;
-        let t826 = 2.0 * t825;
-        let t827 = t824 + t826;
-        let t828 = t427 * t827;
-        let t829 = t819 * t828;
-        let t830 = t427 * t559;
-        let t831 = t252 * t829;
-        let t832 = -0.5 * t831;
-        let t833 = t830 + t832;
-        let t834 = t427 * t688;
-        let t835 = t333 * t829;
-        let t836 = -0.5 * t835;
-        let t837 = t834 + t836;
-        let t838 = t427 * t818;
-        let t839 = t415 * t829;
-        let t840 = -0.5 * t839;
-        let t841 = t838 + t840;
-        let t842 = state.rot[5] * t430;
-        let t843 = state.rot[8] * t429;
+        let t795 = params.k * t785;
+        let t796 = t68 * t795;
+        let t797 = t712 + t796;
+        let t798 = t713 * t745;
+        let t799 = t402 * t797;
+        let t800 = t401 * t798;
+        let t801 = t799 - t800;
+        let t802 = t767 + t801;
+        let t803 = t81 * t717;
+        let t804 = t714 + t803;
+        let t805 = t405 * t798;
+        let t806 = t402 * t804;
+        let t807 = t806 - t805;
+        let t808 = t802 + t807;
+        let t809 = p_star[3][2] - t808;
+        let t810 = t421 * t421;
+        let t811 = t248 * t552;
+        let t812 = t328 * t680;
+        let t813 = t811 + t812;
+        let t814 = t409 * t809;
+        let t815 = t813 + t814;
+        let t816 = t421 * t815;
+        let t817 = t810 * t816;
+        let t818 = t421 * t552;
+        let t819 = t248 * t817;
+        let t820 = t818 - t819;
+        let t821 = t421 * t680;
+        let t822 = t328 * t817;
+        let t823 = t821 - t822;
+        let t824 = t421 * t809;
+        let t825 = t409 * t817;
+        let t826 = t824 - t825;
+        let t827 = state.rot[5] * t424;
+        let t828 = state.rot[8] * t423;
+        let t829 = t827 - t828;
+        let t830 = state.rot[8] * t422;
+        let t831 = state.rot[2] * t424;
+        let t832 = t830 - t831;
+        let t833 = state.rot[2] * t423;
+        let t834 = state.rot[5] * t422;
+        let t835 = t833 - t834;
+        let t836 = params.k_r * t829;
+        let t837 = params.k_r * t832;
+        let t838 = params.k_r * t835;
+        let t839 = t423 * t826;
+        let t840 = t424 * t823;
+        let t841 = t839 - t840;
+        let t842 = t424 * t820;
+        let t843 = t422 * t826;
         let t844 = t842 - t843;
-        let t845 = state.rot[8] * t428;
-        let t846 = state.rot[2] * t430;
+        let t845 = t422 * t823;
+        let t846 = t423 * t820;
         let t847 = t845 - t846;
-        let t848 = state.rot[2] * t429;
-        let t849 = state.rot[5] * t428;
-        let t850 = t848 - t849;
-        let t851 = params.k_r * t844;
-        let t852 = params.k_r * t847;
-        let t853 = params.k_r * t850;
-        let t854 = t429 * t841;
-        let t855 = t430 * t837;
-        let t856 = t854 - t855;
-        let t857 = t430 * t833;
-        let t858 = t428 * t841;
-        let t859 = t857 - t858;
-        let t860 = t428 * t837;
-        let t861 = t429 * t833;
-        let t862 = t860 - t861;
-        let t863 = t851 + t856;
-        let t864 = t852 + t859;
-        let t865 = t853 + t862;
-        let t866 = t426 / params.w;
-        let t867 = t217 * t218;
-        let t868 = t298 * t299;
-        let t869 = t379 * t380;
-        let t870 = state.rot[5] * t869;
-        let t871 = state.rot[8] * t868;
-        let t872 = t870 - t871;
-        let t873 = state.rot[8] * t867;
-        let t874 = state.rot[2] * t869;
-        let t875 = t873 - t874;
-        let t876 = state.rot[2] * t868;
-        let t877 = state.rot[5] * t867;
-        let t878 = t876 - t877;
-        let t879 = t866 * t872;
-        let t880 = t866 * t875;
-        let t881 = t866 * t878;
-        let t882 = t863 - t879;
-        let t883 = t864 - t880;
-        let t884 = t865 - t881;
-        let t885 = state.rot[0] * t882;
-        let t886 = state.rot[3] * t883;
-        let t887 = t885 + t886;
-        let t888 = state.rot[6] * t884;
-        let t889 = t887 + t888;
-        let t890 = state.rot[1] * t882;
-        let t891 = state.rot[4] * t883;
-        let t892 = t890 + t891;
-        let t893 = state.rot[7] * t884;
-        let t894 = t892 + t893;
-        let t895 = state.rot[2] * t882;
-        let t896 = state.rot[5] * t883;
-        let t897 = t895 + t896;
-        let t898 = state.rot[8] * t884;
-        let t899 = t897 + t898;
-        let t900 = params.yaw_rate + t899;
-        let t901 = 0.5 * t219;
-        let t902 = t115 + t901;
-        let t903 = 0.5 * t300;
-        let t904 = t138 + t903;
-        let t905 = t902 + t904;
-        let t906 = 0.5 * t381;
-        let t907 = t161 + t906;
-        let t908 = t905 + t907;
-        let t909 = state.rot[2] * t428;
-        let t910 = state.rot[5] * t429;
-        let t911 = t909 + t910;
-        let t912 = state.rot[8] * t430;
-        let t913 = t911 + t912;
-        let t914 = 1.0 - t913;
-        let t915 = params.w * t914;
-        let t916 = t908 + t915;
-        let t917: f64 = if c0 {
-            let t918 = -t172;
-            t918
+        let t848 = t836 + t841;
+        let t849 = t837 + t844;
+        let t850 = t838 + t847;
+        let t851 = t420 / params.w;
+        let t852 = t214 * t215;
+        let t853 = t294 * t295;
+        let t854 = t374 * t375;
+        let t855 = state.rot[5] * t854;
+        let t856 = state.rot[8] * t853;
+        let t857 = t855 - t856;
+        let t858 = state.rot[8] * t852;
+        let t859 = state.rot[2] * t854;
+        let t860 = t858 - t859;
+        let t861 = state.rot[2] * t853;
+        let t862 = state.rot[5] * t852;
+        let t863 = t861 - t862;
+        let t864 = t851 * t857;
+        let t865 = t851 * t860;
+        let t866 = t851 * t863;
+        let t867 = t848 - t864;
+        let t868 = t849 - t865;
+        let t869 = t850 - t866;
+        let t870 = state.rot[0] * t867;
+        let t871 = state.rot[3] * t868;
+        let t872 = t870 + t871;
+        let t873 = state.rot[6] * t869;
+        let t874 = t872 + t873;
+        let t875 = state.rot[1] * t867;
+        let t876 = state.rot[4] * t868;
+        let t877 = t875 + t876;
+        let t878 = state.rot[7] * t869;
+        let t879 = t877 + t878;
+        let t880 = state.rot[2] * t867;
+        let t881 = state.rot[5] * t868;
+        let t882 = t880 + t881;
+        let t883 = state.rot[8] * t869;
+        let t884 = t882 + t883;
+        let t885 = params.yaw_rate + t884;
+        let t886 = 0.5 * t216;
+        let t887 = t115 + t886;
+        let t888 = 0.5 * t296;
+        let t889 = t138 + t888;
+        let t890 = t887 + t889;
+        let t891 = 0.5 * t376;
+        let t892 = t161 + t891;
+        let t893 = t890 + t892;
+        let t894 = state.rot[2] * t422;
+        let t895 = state.rot[5] * t423;
+        let t896 = t894 + t895;
+        let t897 = state.rot[8] * t424;
+        let t898 = t896 + t897;
+        let t899 = 1.0 - t898;
+        let t900 = params.w * t899;
+        let t901 = t893 + t900;
+        let t902: f64 = if c0 {
+            let t903 = -t169;
+            t903
         } else {
-            let t919 = t4 * t172;
-            let t920 = t0 * t432;
-            let t921 = 4.0 * t920;
-            let t922 = t919 + t921;
-            let t923: f64 = if c1 {
-                let t924 = -0.1 * t922;
-                let t925 = t433 + t924;
-                let t926 = -0.75 * t437;
-                let t927 = t925 + t926;
-                let t928 = -0.15625 * t172;
-                let t929 = t927 + t928;
-                t929
+            let t904 = -2.0 * t426;
+            let t905 = t4 * t169;
+            let t906 = t0 * t426;
+            let t907 = 4.0 * t906;
+            let t908 = t905 + t907;
+            let t909: f64 = if c1 {
+                let t910 = -0.1 * t908;
+                let t911 = t904 + t910;
+                let t912 = -0.75 * t430;
+                let t913 = t911 + t912;
+                let t914 = -0.15625 * t169;
+                let t915 = t913 + t914;
+                t915
             } else {
-                let t930: f64 = if c2 {
-                    t431
+                let t916: f64 = if c2 {
+                    t425
                 } else {
-                    let t931: f64 = if c3 {
-                        let t932 = 0.75 * t437;
-                        let t933 = 0.15625 * t172;
-                        let t934 = 0.1 * t922;
-                        let t935 = t433 + t934;
-                        let t936 = t932 + t935;
-                        let t937 = t933 + t936;
-                        t937
+                    let t917: f64 = if c3 {
+                        let t918 = 0.75 * t430;
+                        let t919 = 0.15625 * t169;
+                        let t920 = 0.1 * t908;
+                        let t921 = t904 + t920;
+                        let t922 = t918 + t921;
+                        let t923 = t919 + t922;
+                        t923
                     } else {
-                        t172
+                        t169
                     };
-                    t931
+                    t917
                 };
-                t930
+                t916
             };
-            t923
+            t909
         };
-        let t938 = params.k * t917;
-        let t939: f64 = if c4 {
-            let t940 = -t253;
-            t940
+        let t924 = params.k * t902;
+        let t925: f64 = if c4 {
+            let t926 = -t249;
+            t926
         } else {
-            let t941 = t34 * t253;
-            let t942 = t1 * t561;
-            let t943 = 4.0 * t942;
-            let t944 = t941 + t943;
-            let t945: f64 = if c5 {
-                let t946 = -0.1 * t944;
-                let t947 = t562 + t946;
-                let t948 = -0.75 * t566;
-                let t949 = t947 + t948;
-                let t950 = -0.15625 * t253;
-                let t951 = t949 + t950;
-                t951
+            let t927 = -2.0 * t554;
+            let t928 = t34 * t249;
+            let t929 = t1 * t554;
+            let t930 = 4.0 * t929;
+            let t931 = t928 + t930;
+            let t932: f64 = if c5 {
+                let t933 = -0.1 * t931;
+                let t934 = t927 + t933;
+                let t935 = -0.75 * t558;
+                let t936 = t934 + t935;
+                let t937 = -0.15625 * t249;
+                let t938 = t936 + t937;
+                t938
             } else {
-                let t952: f64 = if c6 {
-                    t560
+                let t939: f64 = if c6 {
+                    t553
                 } else {
-                    let t953: f64 = if c7 {
-                        let t954 = 0.75 * t566;
-                        let t955 = 0.15625 * t253;
-                        let t956 = 0.1 * t944;
-                        let t957 = t562 + t956;
-                        let t958 = t954 + t957;
-                        let t959 = t955 + t958;
-                        t959
+                    let t940: f64 = if c7 {
+                        let t941 = 0.75 * t558;
+                        let t942 = 0.15625 * t249;
+                        let t943 = 0.1 * t931;
+                        let t944 = t927 + t943;
+                        let t945 = t941 + t944;
+                        let t946 = t942 + t945;
+                        t946
                     } else {
-                        t253
+                        t249
                     };
-                    t953
+                    t940
                 };
-                t952
+                t939
             };
-            t945
+            t932
         };
-        let t960 = params.k * t939;
-        let t961: f64 = if c8 {
-            let t962 = -t334;
-            t962
+        let t947 = params.k * t925;
+        let t948: f64 = if c8 {
+            let t949 = -t329;
+            t949
         } else {
-            let t963 = t64 * t334;
-            let t964 = t2 * t690;
-            let t965 = 4.0 * t964;
-            let t966 = t963 + t965;
-            let t967: f64 = if c9 {
-                let t968 = -0.1 * t966;
-                let t969 = t691 + t968;
-                let t970 = -0.75 * t695;
-                let t971 = t969 + t970;
-                let t972 = -0.15625 * t334;
-                let t973 = t971 + t972;
-                t973
+            let t950 = -2.0 * t682;
+            let t951 = t64 * t329;
+            let t952 = t2 * t682;
+            let t953 = 4.0 * t952;
+            let t954 = t951 + t953;
+            let t955: f64 = if c9 {
+                let t956 = -0.1 * t954;
+                let t957 = t950 + t956;
+                let t958 = -0.75 * t686;
+                let t959 = t957 + t958;
+                let t960 = -0.15625 * t329;
+                let t961 = t959 + t960;
+                t961
             } else {
-                let t974: f64 = if c10 {
-                    t689
+                let t962: f64 = if c10 {
+                    t681
                 } else {
-                    let t975: f64 = if c11 {
-                        let t976 = 0.75 * t695;
-                        let t977 = 0.15625 * t334;
-                        let t978 = 0.1 * t966;
-                        let t979 = t691 + t978;
-                        let t980 = t976 + t979;
-                        let t981 = t977 + t980;
-                        t981
+                    let t963: f64 = if c11 {
+                        let t964 = 0.75 * t686;
+                        let t965 = 0.15625 * t329;
+                        let t966 = 0.1 * t954;
+                        let t967 = t950 + t966;
+                        let t968 = t964 + t967;
+                        let t969 = t965 + t968;
+                        t969
                     } else {
-                        t334
+                        t329
                     };
-                    t975
+                    t963
                 };
-                t974
+                t962
             };
-            t967
+            t955
         };
-        let t982 = params.k * t961;
-        let t983 = state.rot[0] * t894;
-        let t984 = state.rot[1] * t889;
-        let t985 = t983 - t984;
-        let t986 = state.rot[3] * t894;
-        let t987 = state.rot[4] * t889;
-        let t988 = t986 - t987;
-        let t989 = state.rot[6] * t894;
-        let t990 = state.rot[7] * t889;
-        let t991 = t989 - t990;
-        let t992 = t515 + t938;
-        let t993 = t644 + t960;
+        let t970 = params.k * t948;
+        let t971 = state.rot[0] * t879;
+        let t972 = state.rot[1] * t874;
+        let t973 = t971 - t972;
+        let t974 = state.rot[3] * t879;
+        let t975 = state.rot[4] * t874;
+        let t976 = t974 - t975;
+        let t977 = state.rot[6] * t879;
+        let t978 = state.rot[7] * t874;
+        let t979 = t977 - t978;
+        let t980 = t509 + t924;
+        let t981 = t637 + t947;
+        let t982 = t980 + t981;
+        let t983 = t766 + t970;
+        let t984 = t982 + t983;
+        let t985 = t422 * t973;
+        let t986 = state.rot[2] * t820;
+        let t987 = t985 + t986;
+        let t988 = t423 * t976;
+        let t989 = state.rot[5] * t823;
+        let t990 = t988 + t989;
+        let t991 = t987 + t990;
+        let t992 = t424 * t979;
+        let t993 = state.rot[8] * t826;
         let t994 = t992 + t993;
-        let t995 = t774 + t982;
-        let t996 = t994 + t995;
-        let t997 = t428 * t985;
-        let t998 = state.rot[2] * t833;
-        let t999 = t997 + t998;
-        let t1000 = t429 * t988;
-        let t1001 = state.rot[5] * t837;
-        let t1002 = t1000 + t1001;
-        let t1003 = t999 + t1002;
-        let t1004 = t430 * t991;
-        let t1005 = state.rot[8] * t841;
-        let t1006 = t1004 + t1005;
-        let t1007 = t1003 + t1006;
-        let t1008 = params.w * t1007;
-        let t1009 = t996 - t1008;
-        let t1010 = t220 * t867;
-        let t1011 = t164 - t1010;
-        let t1012 = t301 * t868;
-        let t1013 = t167 - t1012;
-        let t1014 = t1011 + t1013;
-        let t1015 = t382 * t869;
-        let t1016 = t170 - t1015;
-        let t1017 = t1014 + t1016;
-        let t1018 = t844 * t844;
-        let t1019 = t847 * t847;
-        let t1020 = t1018 + t1019;
-        let t1021 = t850 * t850;
-        let t1022 = t1020 + t1021;
-        let t1023 = t171 * t1022;
-        let t1024 = t1017 - t1023;
+        let t995 = t991 + t994;
+        let t996 = params.w * t995;
+        let t997 = t984 - t996;
+        let t998 = t217 * t852;
+        let t999 = t163 + t998;
+        let t1000 = t297 * t853;
+        let t1001 = t165 + t1000;
+        let t1002 = t999 + t1001;
+        let t1003 = t377 * t854;
+        let t1004 = t167 + t1003;
+        let t1005 = t1002 + t1004;
+        let t1006 = t829 * t829;
+        let t1007 = t832 * t832;
+        let t1008 = t1006 + t1007;
+        let t1009 = t835 * t835;
+        let t1010 = t1008 + t1009;
+        let t1011 = t168 * t1010;
+        let t1012 = t1005 + t1011;
+        let t1013 = -t1012;
         Outputs {
-            force: [t252, t333, t415],
-            thrust: t420,
-            r_star: [t428, t429, t430],
-            force_dot: [t559, t688, t818],
-            r_star_dot: [t833, t837, t841],
-            omega: [t889, t894, t900],
-            lyapunov: t916,
-            lyapunov_dot: t1009,
-            lyapunov_dot_formula: t1024,
+            force: [t248, t328, t409],
+            thrust: t414,
+            r_star: [t422, t423, t424],
+            force_dot: [t552, t680, t809],
+            r_star_dot: [t820, t823, t826],
+            omega: [t874, t879, t885],
+            lyapunov: t901,
+            lyapunov_dot: t997,
+            lyapunov_dot_formula: t1013,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -2663,1348 +2628,1337 @@ pub mod bounded_thesis {
         let t161 = params.k * t139;
         let t162 = params.k * t8;
         let t163 = t8 * t162;
-        let t164 = -t163;
-        let t165 = params.k * t38;
-        let t166 = t38 * t165;
-        let t167 = -t166;
-        let t168 = params.k * t68;
-        let t169 = t68 * t168;
-        let t170 = -t169;
-        let t171 = params.k_r * params.w;
-        let t172 = state.v[0] - p_star[1][0];
-        let c12: bool = t172 < -2.0;
-        let t173 = t172 * t172;
-        let t174 = t172 * t173;
-        let t175 = 4.0 * t174;
-        let t176 = 28.0 * t172;
-        let c13: bool = t172 < -1.0;
-        let t177 = 1.0 + t172;
-        let t178 = t177 * t177;
-        let c14: bool = t172 <= 1.0;
-        let c15: bool = t172 <= 2.0;
-        let t179 = -1.0 + t172;
-        let t180 = t179 * t179;
-        let t181: f32 = if c12 {
-            let t182 = 18.0 * t173;
-            let t183 = t175 + t182;
-            let t184 = t183 + t176;
-            let t185 = 15.0 + t184;
-            let t186 = 0.041666668 * t185;
-            t186
+        let t164 = params.k * t38;
+        let t165 = t38 * t164;
+        let t166 = params.k * t68;
+        let t167 = t68 * t166;
+        let t168 = params.k_r * params.w;
+        let t169 = state.v[0] - p_star[1][0];
+        let c12: bool = t169 < -2.0;
+        let t170 = t169 * t169;
+        let t171 = t169 * t170;
+        let t172 = 4.0 * t171;
+        let t173 = 28.0 * t169;
+        let c13: bool = t169 < -1.0;
+        let t174 = 1.0 + t169;
+        let t175 = t174 * t174;
+        let c14: bool = t169 <= 1.0;
+        let c15: bool = t169 <= 2.0;
+        let t176 = -1.0 + t169;
+        let t177 = t176 * t176;
+        let t178: f32 = if c12 {
+            let t179 = 18.0 * t170;
+            let t180 = t172 + t179;
+            let t181 = t180 + t173;
+            let t182 = 15.0 + t181;
+            let t183 = 0.041666668 * t182;
+            t183
         } else {
-            let t187: f32 = if c13 {
-                let t188 = t178 * t178;
-                let t189 = -0.041666668 * t188;
-                t189
+            let t184: f32 = if c13 {
+                let t185 = t175 * t175;
+                let t186 = -0.041666668 * t185;
+                t186
             } else {
-                let t190: f32 = if c14 {
+                let t187: f32 = if c14 {
                     0.0
                 } else {
-                    let t191: f32 = if c15 {
-                        let t192 = t180 * t180;
-                        let t193 = 0.041666668 * t192;
-                        t193
+                    let t188: f32 = if c15 {
+                        let t189 = t177 * t177;
+                        let t190 = 0.041666668 * t189;
+                        t190
                     } else {
-                        let t194 = -18.0 * t173;
-                        let t195 = t175 + t194;
-                        let t196 = t176 + t195;
-                        let t197 = -15.0 + t196;
-                        let t198 = 0.041666668 * t197;
-                        t198
+                        let t191 = -18.0 * t170;
+                        let t192 = t172 + t191;
+                        let t193 = t173 + t192;
+                        let t194 = -15.0 + t193;
+                        let t195 = 0.041666668 * t194;
+                        t195
                     };
-                    t191
+                    t188
                 };
-                t190
+                t187
             };
-            t187
+            t184
         };
-        let t199 = t172 + t181;
-        let t200 = 12.0 * t173;
-        let t201: f32 = if c12 {
-            let t202 = 36.0 * t172;
-            let t203 = t200 + t202;
-            let t204 = 28.0 + t203;
-            let t205 = 0.041666668 * t204;
-            t205
+        let t196 = t169 + t178;
+        let t197 = 12.0 * t170;
+        let t198: f32 = if c12 {
+            let t199 = 36.0 * t169;
+            let t200 = t197 + t199;
+            let t201 = 28.0 + t200;
+            let t202 = 0.041666668 * t201;
+            t202
         } else {
-            let t206: f32 = if c13 {
-                let t207 = t177 * t178;
-                let t208 = -0.16666667 * t207;
-                t208
+            let t203: f32 = if c13 {
+                let t204 = t174 * t175;
+                let t205 = -0.16666667 * t204;
+                t205
             } else {
-                let t209: f32 = if c14 {
+                let t206: f32 = if c14 {
                     0.0
                 } else {
-                    let t210: f32 = if c15 {
-                        let t211 = t179 * t180;
-                        let t212 = 0.16666667 * t211;
-                        t212
+                    let t207: f32 = if c15 {
+                        let t208 = t176 * t177;
+                        let t209 = 0.16666667 * t208;
+                        t209
                     } else {
-                        let t213 = -36.0 * t172;
-                        let t214 = t200 + t213;
-                        let t215 = 28.0 + t214;
-                        let t216 = 0.041666668 * t215;
-                        t216
+                        let t210 = -36.0 * t169;
+                        let t211 = t197 + t210;
+                        let t212 = 28.0 + t211;
+                        let t213 = 0.041666668 * t212;
+                        t213
                     };
-                    t210
+                    t207
                 };
-                t209
+                t206
             };
-            t206
+            t203
         };
-        let t217 = 1.0 + t201;
-        let t218 = t8 + t199;
-        let c16: bool = t218 < -1.5;
-        let c17: bool = t218 < -0.5;
-        let t219 = t218 * t218;
-        let c18: bool = t218 <= 0.5;
-        let c19: bool = t218 <= 1.5;
-        let t220: f32 = if c16 {
+        let t214 = 1.0 + t198;
+        let t215 = t8 + t196;
+        let c16: bool = t215 < -1.5;
+        let c17: bool = t215 < -0.5;
+        let t216 = t215 * t215;
+        let c18: bool = t215 <= 0.5;
+        let c19: bool = t215 <= 1.5;
+        let t217: f32 = if c16 {
             -1.0
         } else {
-            let t221 = t219 * t219;
-            let t222 = t218 * t219;
-            let t223 = -2.0 * t222;
-            let t224: f32 = if c17 {
-                let t225 = -0.5 * t221;
-                let t226 = t225 + t223;
-                let t227 = -2.25 * t219;
-                let t228 = t226 + t227;
-                let t229 = -0.15625 + t228;
-                t229
+            let t218 = t216 * t216;
+            let t219 = t215 * t216;
+            let t220 = -2.0 * t219;
+            let t221: f32 = if c17 {
+                let t222 = -0.5 * t218;
+                let t223 = t222 + t220;
+                let t224 = -2.25 * t216;
+                let t225 = t223 + t224;
+                let t226 = -0.15625 + t225;
+                t226
             } else {
-                let t230: f32 = if c18 {
-                    t218
+                let t227: f32 = if c18 {
+                    t215
                 } else {
-                    let t231: f32 = if c19 {
-                        let t232 = 2.25 * t219;
-                        let t233 = 0.5 * t221;
-                        let t234 = t223 + t233;
-                        let t235 = t232 + t234;
-                        let t236 = 0.15625 + t235;
-                        t236
+                    let t228: f32 = if c19 {
+                        let t229 = 2.25 * t216;
+                        let t230 = 0.5 * t218;
+                        let t231 = t220 + t230;
+                        let t232 = t229 + t231;
+                        let t233 = 0.15625 + t232;
+                        t233
                     } else {
                         1.0
                     };
-                    t231
+                    t228
                 };
-                t230
+                t227
             };
-            t224
+            t221
         };
-        let t237 = -t220;
-        let c20: bool = (t172 >= -1.0) && (c14);
-        let t238 = t8 + t172;
-        let t239 = 1.0 / t238;
-        let t240 = t181 * t239;
-        let t241 = 1.0 + t240;
-        let t242 = 1.0 / t241;
-        let t243: f32 = if c20 { 1.0 } else { t242 };
-        let t244 = params.k * t243;
-        let t245 = t8 * t244;
-        let t246 = 1.0 / t217;
-        let t247 = t245 * t246;
-        let t248 = t237 - t247;
-        let t249 = t21 * t172;
-        let t250 = t246 * t249;
-        let t251 = t248 - t250;
-        let t252 = p_star[2][0] + t251;
-        let t253 = state.v[1] - p_star[1][1];
-        let c21: bool = t253 < -2.0;
-        let t254 = t253 * t253;
-        let t255 = t253 * t254;
-        let t256 = 4.0 * t255;
-        let t257 = 28.0 * t253;
-        let c22: bool = t253 < -1.0;
-        let t258 = 1.0 + t253;
-        let t259 = t258 * t258;
-        let c23: bool = t253 <= 1.0;
-        let c24: bool = t253 <= 2.0;
-        let t260 = -1.0 + t253;
-        let t261 = t260 * t260;
-        let t262: f32 = if c21 {
-            let t263 = 18.0 * t254;
-            let t264 = t256 + t263;
-            let t265 = t264 + t257;
-            let t266 = 15.0 + t265;
-            let t267 = 0.041666668 * t266;
-            t267
+        let c20: bool = (t169 >= -1.0) && (c14);
+        let t234 = t8 + t169;
+        let t235 = 1.0 / t234;
+        let t236 = t178 * t235;
+        let t237 = 1.0 + t236;
+        let t238 = 1.0 / t237;
+        let t239: f32 = if c20 { 1.0 } else { t238 };
+        let t240 = params.k * t239;
+        let t241 = t8 * t240;
+        let t242 = 1.0 / t214;
+        let t243 = t241 * t242;
+        let t244 = t217 + t243;
+        let t245 = t21 * t169;
+        let t246 = t242 * t245;
+        let t247 = t244 + t246;
+        let t248 = p_star[2][0] - t247;
+        let t249 = state.v[1] - p_star[1][1];
+        let c21: bool = t249 < -2.0;
+        let t250 = t249 * t249;
+        let t251 = t249 * t250;
+        let t252 = 4.0 * t251;
+        let t253 = 28.0 * t249;
+        let c22: bool = t249 < -1.0;
+        let t254 = 1.0 + t249;
+        let t255 = t254 * t254;
+        let c23: bool = t249 <= 1.0;
+        let c24: bool = t249 <= 2.0;
+        let t256 = -1.0 + t249;
+        let t257 = t256 * t256;
+        let t258: f32 = if c21 {
+            let t259 = 18.0 * t250;
+            let t260 = t252 + t259;
+            let t261 = t260 + t253;
+            let t262 = 15.0 + t261;
+            let t263 = 0.041666668 * t262;
+            t263
         } else {
-            let t268: f32 = if c22 {
-                let t269 = t259 * t259;
-                let t270 = -0.041666668 * t269;
-                t270
+            let t264: f32 = if c22 {
+                let t265 = t255 * t255;
+                let t266 = -0.041666668 * t265;
+                t266
             } else {
-                let t271: f32 = if c23 {
+                let t267: f32 = if c23 {
                     0.0
                 } else {
-                    let t272: f32 = if c24 {
-                        let t273 = t261 * t261;
-                        let t274 = 0.041666668 * t273;
-                        t274
+                    let t268: f32 = if c24 {
+                        let t269 = t257 * t257;
+                        let t270 = 0.041666668 * t269;
+                        t270
                     } else {
-                        let t275 = -18.0 * t254;
-                        let t276 = t256 + t275;
-                        let t277 = t257 + t276;
-                        let t278 = -15.0 + t277;
-                        let t279 = 0.041666668 * t278;
-                        t279
+                        let t271 = -18.0 * t250;
+                        let t272 = t252 + t271;
+                        let t273 = t253 + t272;
+                        let t274 = -15.0 + t273;
+                        let t275 = 0.041666668 * t274;
+                        t275
                     };
-                    t272
+                    t268
                 };
-                t271
+                t267
             };
-            t268
+            t264
         };
-        let t280 = t253 + t262;
-        let t281 = 12.0 * t254;
-        let t282: f32 = if c21 {
-            let t283 = 36.0 * t253;
-            let t284 = t281 + t283;
-            let t285 = 28.0 + t284;
-            let t286 = 0.041666668 * t285;
-            t286
+        let t276 = t249 + t258;
+        let t277 = 12.0 * t250;
+        let t278: f32 = if c21 {
+            let t279 = 36.0 * t249;
+            let t280 = t277 + t279;
+            let t281 = 28.0 + t280;
+            let t282 = 0.041666668 * t281;
+            t282
         } else {
-            let t287: f32 = if c22 {
-                let t288 = t258 * t259;
-                let t289 = -0.16666667 * t288;
-                t289
+            let t283: f32 = if c22 {
+                let t284 = t254 * t255;
+                let t285 = -0.16666667 * t284;
+                t285
             } else {
-                let t290: f32 = if c23 {
+                let t286: f32 = if c23 {
                     0.0
                 } else {
-                    let t291: f32 = if c24 {
-                        let t292 = t260 * t261;
-                        let t293 = 0.16666667 * t292;
+                    let t287: f32 = if c24 {
+                        let t288 = t256 * t257;
+                        let t289 = 0.16666667 * t288;
+                        t289
+                    } else {
+                        let t290 = -36.0 * t249;
+                        let t291 = t277 + t290;
+                        let t292 = 28.0 + t291;
+                        let t293 = 0.041666668 * t292;
                         t293
-                    } else {
-                        let t294 = -36.0 * t253;
-                        let t295 = t281 + t294;
-                        let t296 = 28.0 + t295;
-                        let t297 = 0.041666668 * t296;
-                        t297
                     };
-                    t291
+                    t287
                 };
-                t290
+                t286
             };
-            t287
+            t283
         };
-        let t298 = 1.0 + t282;
-        let t299 = t38 + t280;
-        let c25: bool = t299 < -1.5;
-        let c26: bool = t299 < -0.5;
-        let t300 = t299 * t299;
-        let c27: bool = t299 <= 0.5;
-        let c28: bool = t299 <= 1.5;
-        let t301: f32 = if c25 {
+        let t294 = 1.0 + t278;
+        let t295 = t38 + t276;
+        let c25: bool = t295 < -1.5;
+        let c26: bool = t295 < -0.5;
+        let t296 = t295 * t295;
+        let c27: bool = t295 <= 0.5;
+        let c28: bool = t295 <= 1.5;
+        let t297: f32 = if c25 {
             -1.0
         } else {
-            let t302 = t300 * t300;
-            let t303 = t299 * t300;
-            let t304 = -2.0 * t303;
-            let t305: f32 = if c26 {
-                let t306 = -0.5 * t302;
-                let t307 = t306 + t304;
-                let t308 = -2.25 * t300;
-                let t309 = t307 + t308;
-                let t310 = -0.15625 + t309;
-                t310
+            let t298 = t296 * t296;
+            let t299 = t295 * t296;
+            let t300 = -2.0 * t299;
+            let t301: f32 = if c26 {
+                let t302 = -0.5 * t298;
+                let t303 = t302 + t300;
+                let t304 = -2.25 * t296;
+                let t305 = t303 + t304;
+                let t306 = -0.15625 + t305;
+                t306
             } else {
-                let t311: f32 = if c27 {
-                    t299
+                let t307: f32 = if c27 {
+                    t295
                 } else {
-                    let t312: f32 = if c28 {
-                        let t313 = 2.25 * t300;
-                        let t314 = 0.5 * t302;
-                        let t315 = t304 + t314;
-                        let t316 = t313 + t315;
-                        let t317 = 0.15625 + t316;
-                        t317
+                    let t308: f32 = if c28 {
+                        let t309 = 2.25 * t296;
+                        let t310 = 0.5 * t298;
+                        let t311 = t300 + t310;
+                        let t312 = t309 + t311;
+                        let t313 = 0.15625 + t312;
+                        t313
                     } else {
                         1.0
                     };
-                    t312
+                    t308
                 };
-                t311
+                t307
             };
-            t305
+            t301
         };
-        let t318 = -t301;
-        let c29: bool = (t253 >= -1.0) && (c23);
-        let t319 = t38 + t253;
-        let t320 = 1.0 / t319;
-        let t321 = t262 * t320;
-        let t322 = 1.0 + t321;
-        let t323 = 1.0 / t322;
-        let t324: f32 = if c29 { 1.0 } else { t323 };
-        let t325 = params.k * t324;
-        let t326 = t38 * t325;
-        let t327 = 1.0 / t298;
-        let t328 = t326 * t327;
-        let t329 = t318 - t328;
-        let t330 = t51 * t253;
-        let t331 = t327 * t330;
-        let t332 = t329 - t331;
-        let t333 = p_star[2][1] + t332;
-        let t334 = state.v[2] - p_star[1][2];
-        let c30: bool = t334 < -2.0;
+        let c29: bool = (t249 >= -1.0) && (c23);
+        let t314 = t38 + t249;
+        let t315 = 1.0 / t314;
+        let t316 = t258 * t315;
+        let t317 = 1.0 + t316;
+        let t318 = 1.0 / t317;
+        let t319: f32 = if c29 { 1.0 } else { t318 };
+        let t320 = params.k * t319;
+        let t321 = t38 * t320;
+        let t322 = 1.0 / t294;
+        let t323 = t321 * t322;
+        let t324 = t297 + t323;
+        let t325 = t51 * t249;
+        let t326 = t322 * t325;
+        let t327 = t324 + t326;
+        let t328 = p_star[2][1] - t327;
+        let t329 = state.v[2] - p_star[1][2];
+        let c30: bool = t329 < -2.0;
+        let t330 = t329 * t329;
+        let t331 = t329 * t330;
+        let t332 = 4.0 * t331;
+        let t333 = 28.0 * t329;
+        let c31: bool = t329 < -1.0;
+        let t334 = 1.0 + t329;
         let t335 = t334 * t334;
-        let t336 = t334 * t335;
-        let t337 = 4.0 * t336;
-        let t338 = 28.0 * t334;
-        let c31: bool = t334 < -1.0;
-        let t339 = 1.0 + t334;
-        let t340 = t339 * t339;
-        let c32: bool = t334 <= 1.0;
-        let c33: bool = t334 <= 2.0;
-        let t341 = -1.0 + t334;
-        let t342 = t341 * t341;
-        let t343: f32 = if c30 {
-            let t344 = 18.0 * t335;
-            let t345 = t337 + t344;
-            let t346 = t345 + t338;
-            let t347 = 15.0 + t346;
-            let t348 = 0.041666668 * t347;
-            t348
+        let c32: bool = t329 <= 1.0;
+        let c33: bool = t329 <= 2.0;
+        let t336 = -1.0 + t329;
+        let t337 = t336 * t336;
+        let t338: f32 = if c30 {
+            let t339 = 18.0 * t330;
+            let t340 = t332 + t339;
+            let t341 = t340 + t333;
+            let t342 = 15.0 + t341;
+            let t343 = 0.041666668 * t342;
+            t343
         } else {
-            let t349: f32 = if c31 {
-                let t350 = t340 * t340;
-                let t351 = -0.041666668 * t350;
-                t351
+            let t344: f32 = if c31 {
+                let t345 = t335 * t335;
+                let t346 = -0.041666668 * t345;
+                t346
             } else {
-                let t352: f32 = if c32 {
+                let t347: f32 = if c32 {
                     0.0
                 } else {
-                    let t353: f32 = if c33 {
-                        let t354 = t342 * t342;
+                    let t348: f32 = if c33 {
+                        let t349 = t337 * t337;
+                        let t350 = 0.041666668 * t349;
+                        t350
+                    } else {
+                        let t351 = -18.0 * t330;
+                        let t352 = t332 + t351;
+                        let t353 = t333 + t352;
+                        let t354 = -15.0 + t353;
                         let t355 = 0.041666668 * t354;
                         t355
-                    } else {
-                        let t356 = -18.0 * t335;
-                        let t357 = t337 + t356;
-                        let t358 = t338 + t357;
-                        let t359 = -15.0 + t358;
-                        let t360 = 0.041666668 * t359;
-                        t360
                     };
-                    t353
+                    t348
                 };
-                t352
+                t347
             };
-            t349
+            t344
         };
-        let t361 = t334 + t343;
-        let t362 = 12.0 * t335;
-        let t363: f32 = if c30 {
-            let t364 = 36.0 * t334;
-            let t365 = t362 + t364;
-            let t366 = 28.0 + t365;
-            let t367 = 0.041666668 * t366;
-            t367
+        let t356 = t329 + t338;
+        let t357 = 12.0 * t330;
+        let t358: f32 = if c30 {
+            let t359 = 36.0 * t329;
+            let t360 = t357 + t359;
+            let t361 = 28.0 + t360;
+            let t362 = 0.041666668 * t361;
+            t362
         } else {
-            let t368: f32 = if c31 {
-                let t369 = t339 * t340;
-                let t370 = -0.16666667 * t369;
-                t370
+            let t363: f32 = if c31 {
+                let t364 = t334 * t335;
+                let t365 = -0.16666667 * t364;
+                t365
             } else {
-                let t371: f32 = if c32 {
+                let t366: f32 = if c32 {
                     0.0
                 } else {
-                    let t372: f32 = if c33 {
-                        let t373 = t341 * t342;
-                        let t374 = 0.16666667 * t373;
-                        t374
+                    let t367: f32 = if c33 {
+                        let t368 = t336 * t337;
+                        let t369 = 0.16666667 * t368;
+                        t369
                     } else {
-                        let t375 = -36.0 * t334;
-                        let t376 = t362 + t375;
-                        let t377 = 28.0 + t376;
-                        let t378 = 0.041666668 * t377;
-                        t378
+                        let t370 = -36.0 * t329;
+                        let t371 = t357 + t370;
+                        let t372 = 28.0 + t371;
+                        let t373 = 0.041666668 * t372;
+                        t373
                     };
-                    t372
+                    t367
                 };
-                t371
+                t366
             };
-            t368
+            t363
         };
-        let t379 = 1.0 + t363;
-        let t380 = t68 + t361;
-        let c34: bool = t380 < -1.5;
-        let c35: bool = t380 < -0.5;
-        let t381 = t380 * t380;
-        let c36: bool = t380 <= 0.5;
-        let c37: bool = t380 <= 1.5;
-        let t382: f32 = if c34 {
+        let t374 = 1.0 + t358;
+        let t375 = t68 + t356;
+        let c34: bool = t375 < -1.5;
+        let c35: bool = t375 < -0.5;
+        let t376 = t375 * t375;
+        let c36: bool = t375 <= 0.5;
+        let c37: bool = t375 <= 1.5;
+        let t377: f32 = if c34 {
             -1.0
         } else {
-            let t383 = t381 * t381;
-            let t384 = t380 * t381;
-            let t385 = -2.0 * t384;
-            let t386: f32 = if c35 {
-                let t387 = -0.5 * t383;
-                let t388 = t387 + t385;
-                let t389 = -2.25 * t381;
-                let t390 = t388 + t389;
-                let t391 = -0.15625 + t390;
-                t391
+            let t378 = t376 * t376;
+            let t379 = t375 * t376;
+            let t380 = -2.0 * t379;
+            let t381: f32 = if c35 {
+                let t382 = -0.5 * t378;
+                let t383 = t382 + t380;
+                let t384 = -2.25 * t376;
+                let t385 = t383 + t384;
+                let t386 = -0.15625 + t385;
+                t386
             } else {
-                let t392: f32 = if c36 {
-                    t380
+                let t387: f32 = if c36 {
+                    t375
                 } else {
-                    let t393: f32 = if c37 {
-                        let t394 = 2.25 * t381;
-                        let t395 = 0.5 * t383;
-                        let t396 = t385 + t395;
-                        let t397 = t394 + t396;
-                        let t398 = 0.15625 + t397;
-                        t398
+                    let t388: f32 = if c37 {
+                        let t389 = 2.25 * t376;
+                        let t390 = 0.5 * t378;
+                        let t391 = t380 + t390;
+                        let t392 = t389 + t391;
+                        let t393 = 0.15625 + t392;
+                        t393
                     } else {
                         1.0
                     };
-                    t393
+                    t388
                 };
-                t392
+                t387
             };
-            t386
+            t381
         };
-        let t399 = -t382;
-        let c38: bool = (t334 >= -1.0) && (c32);
-        let t400 = t68 + t334;
-        let t401 = 1.0 / t400;
-        let t402 = t343 * t401;
-        let t403 = 1.0 + t402;
-        let t404 = 1.0 / t403;
-        let t405: f32 = if c38 { 1.0 } else { t404 };
-        let t406 = params.k * t405;
-        let t407 = t68 * t406;
-        let t408 = 1.0 / t379;
-        let t409 = t407 * t408;
-        let t410 = t399 - t409;
-        let t411 = t81 * t334;
-        let t412 = t408 * t411;
-        let t413 = t410 - t412;
-        let t414 = params.g + t413;
-        let t415 = p_star[2][2] + t414;
-        let t416 = state.rot[2] * t252;
-        let t417 = state.rot[5] * t333;
-        let t418 = t416 + t417;
-        let t419 = state.rot[8] * t415;
-        let t420 = t418 + t419;
-        let t421 = t252 * t252;
-        let t422 = t333 * t333;
-        let t423 = t421 + t422;
-        let t424 = t415 * t415;
-        let t425 = t423 + t424;
-        let t426 = libm::sqrtf(t425);
-        let t427 = 1.0 / t426;
-        let t428 = t252 * t427;
-        let t429 = t333 * t427;
-        let t430 = t415 * t427;
-        let t431 = t0 * t172;
-        let t432 = t3 * t431;
-        let t433 = -2.0 * t432;
-        let t434 = t3 * t172;
-        let t435 = t0 * t431;
-        let t436 = 2.0 * t435;
-        let t437 = t434 + t436;
-        let t438 = -2.0 * t437;
-        let t439: f32 = if c0 {
+        let c38: bool = (t329 >= -1.0) && (c32);
+        let t394 = t68 + t329;
+        let t395 = 1.0 / t394;
+        let t396 = t338 * t395;
+        let t397 = 1.0 + t396;
+        let t398 = 1.0 / t397;
+        let t399: f32 = if c38 { 1.0 } else { t398 };
+        let t400 = params.k * t399;
+        let t401 = t68 * t400;
+        let t402 = 1.0 / t374;
+        let t403 = t401 * t402;
+        let t404 = t377 + t403;
+        let t405 = t81 * t329;
+        let t406 = t402 * t405;
+        let t407 = t404 + t406;
+        let t408 = params.g - t407;
+        let t409 = p_star[2][2] + t408;
+        let t410 = state.rot[2] * t248;
+        let t411 = state.rot[5] * t328;
+        let t412 = t410 + t411;
+        let t413 = state.rot[8] * t409;
+        let t414 = t412 + t413;
+        let t415 = t248 * t248;
+        let t416 = t328 * t328;
+        let t417 = t415 + t416;
+        let t418 = t409 * t409;
+        let t419 = t417 + t418;
+        let t420 = libm::sqrtf(t419);
+        let t421 = 1.0 / t420;
+        let t422 = t248 * t421;
+        let t423 = t328 * t421;
+        let t424 = t409 * t421;
+        let t425 = t0 * t169;
+        let t426 = t3 * t425;
+        let t427 = t3 * t169;
+        let t428 = t0 * t425;
+        let t429 = 2.0 * t428;
+        let t430 = t427 + t429;
+        let t431 = -2.0 * t430;
+        let t432: f32 = if c0 {
             0.0
         } else {
-            let t440: f32 = if c1 {
-                let t441 = t433 + t438;
-                let t442 = -4.5 * t431;
-                let t443 = t441 + t442;
-                t443
+            let t433: f32 = if c1 {
+                let t434 = t426 + t430;
+                let t435 = -2.0 * t434;
+                let t436 = -4.5 * t425;
+                let t437 = t435 + t436;
+                t437
             } else {
-                let t444: f32 = if c2 {
-                    t172
+                let t438: f32 = if c2 {
+                    t169
                 } else {
-                    let t445: f32 = if c3 {
-                        let t446 = 2.0 * t432;
-                        let t447 = 4.5 * t431;
-                        let t448 = t446 + t438;
-                        let t449 = t447 + t448;
-                        t449
+                    let t439: f32 = if c3 {
+                        let t440 = 2.0 * t426;
+                        let t441 = 4.5 * t425;
+                        let t442 = t440 + t431;
+                        let t443 = t441 + t442;
+                        t443
                     } else {
                         0.0
                     };
-                    t445
+                    t439
                 };
-                t444
+                t438
             };
-            t440
+            t433
         };
-        let t450: f32 = if c0 {
+        let t444: f32 = if c0 {
             0.0
         } else {
-            let t451 = -12.0 * t431;
-            let t452: f32 = if c1 {
-                let t453 = t438 + t451;
-                let t454 = -4.5 * t172;
-                let t455 = t453 + t454;
-                t455
+            let t445 = -12.0 * t425;
+            let t446: f32 = if c1 {
+                let t447 = t431 + t445;
+                let t448 = -4.5 * t169;
+                let t449 = t447 + t448;
+                t449
             } else {
-                let t456: f32 = if c2 {
+                let t450: f32 = if c2 {
                     0.0
                 } else {
-                    let t457: f32 = if c3 {
-                        let t458 = 2.0 * t437;
-                        let t459 = 4.5 * t172;
-                        let t460 = t458 + t451;
-                        let t461 = t459 + t460;
-                        t461
+                    let t451: f32 = if c3 {
+                        let t452 = 2.0 * t430;
+                        let t453 = 4.5 * t169;
+                        let t454 = t452 + t445;
+                        let t455 = t453 + t454;
+                        t455
                     } else {
                         0.0
                     };
-                    t457
+                    t451
                 };
-                t456
+                t450
             };
-            t452
+            t446
         };
-        let t462 = t244 * t439;
-        let t463 = t246 * t246;
-        let t464 = t172 * t450;
-        let t465 = state.rot[2] * t420;
-        let t466 = t465 - p_star[2][0];
-        let t467 = t172 * t466;
-        let t468 = t173 * t466;
-        let t469 = t172 * t467;
-        let t470 = 2.0 * t469;
-        let t471 = t468 + t470;
-        let t472 = 4.0 * t471;
-        let t473 = 28.0 * t466;
-        let t474 = t177 * t466;
-        let t475 = t179 * t466;
-        let t476: f32 = if c12 {
-            let t477 = 36.0 * t467;
-            let t478 = t472 + t477;
-            let t479 = t478 + t473;
-            let t480 = 0.041666668 * t479;
-            t480
+        let t456 = t240 * t432;
+        let t457 = t242 * t242;
+        let t458 = t169 * t444;
+        let t459 = state.rot[2] * t414;
+        let t460 = t459 - p_star[2][0];
+        let t461 = t169 * t460;
+        let t462 = t170 * t460;
+        let t463 = t169 * t461;
+        let t464 = 2.0 * t463;
+        let t465 = t462 + t464;
+        let t466 = 4.0 * t465;
+        let t467 = 28.0 * t460;
+        let t468 = t174 * t460;
+        let t469 = t176 * t460;
+        let t470: f32 = if c12 {
+            let t471 = 36.0 * t461;
+            let t472 = t466 + t471;
+            let t473 = t472 + t467;
+            let t474 = 0.041666668 * t473;
+            t474
         } else {
-            let t481: f32 = if c13 {
-                let t482 = t178 * t474;
-                let t483 = -0.16666667 * t482;
-                t483
+            let t475: f32 = if c13 {
+                let t476 = t175 * t468;
+                let t477 = -0.16666667 * t476;
+                t477
             } else {
-                let t484: f32 = if c14 {
+                let t478: f32 = if c14 {
                     0.0
                 } else {
-                    let t485: f32 = if c15 {
-                        let t486 = t180 * t475;
-                        let t487 = 0.16666667 * t486;
-                        t487
+                    let t479: f32 = if c15 {
+                        let t480 = t177 * t469;
+                        let t481 = 0.16666667 * t480;
+                        t481
                     } else {
-                        let t488 = -36.0 * t467;
-                        let t489 = t472 + t488;
-                        let t490 = t473 + t489;
-                        let t491 = 0.041666668 * t490;
-                        t491
+                        let t482 = -36.0 * t461;
+                        let t483 = t466 + t482;
+                        let t484 = t467 + t483;
+                        let t485 = 0.041666668 * t484;
+                        t485
                     };
-                    t485
+                    t479
                 };
-                t484
+                t478
             };
-            t481
+            t475
         };
-        let t492 = t466 + t476;
-        let t493 = 24.0 * t467;
-        let t494: f32 = if c12 {
-            let t495 = 36.0 * t466;
-            let t496 = t493 + t495;
-            let t497 = 0.041666668 * t496;
-            t497
+        let t486 = t460 + t470;
+        let t487 = 24.0 * t461;
+        let t488: f32 = if c12 {
+            let t489 = 36.0 * t460;
+            let t490 = t487 + t489;
+            let t491 = 0.041666668 * t490;
+            t491
         } else {
-            let t498: f32 = if c13 {
-                let t499 = t178 * t466;
-                let t500 = t177 * t474;
-                let t501 = 2.0 * t500;
-                let t502 = t499 + t501;
-                let t503 = -0.16666667 * t502;
-                t503
+            let t492: f32 = if c13 {
+                let t493 = t175 * t460;
+                let t494 = t174 * t468;
+                let t495 = 2.0 * t494;
+                let t496 = t493 + t495;
+                let t497 = -0.16666667 * t496;
+                t497
             } else {
-                let t504: f32 = if c14 {
+                let t498: f32 = if c14 {
                     0.0
                 } else {
-                    let t505: f32 = if c15 {
-                        let t506 = t180 * t466;
-                        let t507 = t179 * t475;
-                        let t508 = 2.0 * t507;
-                        let t509 = t506 + t508;
-                        let t510 = 0.16666667 * t509;
-                        t510
+                    let t499: f32 = if c15 {
+                        let t500 = t177 * t460;
+                        let t501 = t176 * t469;
+                        let t502 = 2.0 * t501;
+                        let t503 = t500 + t502;
+                        let t504 = 0.16666667 * t503;
+                        t504
                     } else {
-                        let t511 = -36.0 * t466;
-                        let t512 = t493 + t511;
-                        let t513 = 0.041666668 * t512;
-                        t513
+                        let t505 = -36.0 * t460;
+                        let t506 = t487 + t505;
+                        let t507 = 0.041666668 * t506;
+                        t507
                     };
-                    t505
+                    t499
                 };
-                t504
+                t498
             };
-            t498
+            t492
         };
-        let t514 = t439 + t492;
-        let t515 = t218 * t514;
-        let t516: f32 = if c16 {
+        let t508 = t432 + t486;
+        let t509 = t215 * t508;
+        let t510: f32 = if c16 {
             0.0
         } else {
-            let t517 = t219 * t515;
-            let t518 = t219 * t514;
-            let t519 = t218 * t515;
-            let t520 = 2.0 * t519;
-            let t521 = t518 + t520;
-            let t522 = -2.0 * t521;
-            let t523: f32 = if c17 {
-                let t524 = -2.0 * t517;
-                let t525 = t524 + t522;
-                let t526 = -4.5 * t515;
-                let t527 = t525 + t526;
-                t527
+            let t511 = t216 * t509;
+            let t512 = t216 * t508;
+            let t513 = t215 * t509;
+            let t514 = 2.0 * t513;
+            let t515 = t512 + t514;
+            let t516: f32 = if c17 {
+                let t517 = t511 + t515;
+                let t518 = -2.0 * t517;
+                let t519 = -4.5 * t509;
+                let t520 = t518 + t519;
+                t520
             } else {
-                let t528: f32 = if c18 {
-                    t514
+                let t521: f32 = if c18 {
+                    t508
                 } else {
-                    let t529: f32 = if c19 {
-                        let t530 = 2.0 * t517;
-                        let t531 = 4.5 * t515;
-                        let t532 = t530 + t522;
-                        let t533 = t531 + t532;
-                        t533
+                    let t522: f32 = if c19 {
+                        let t523 = 2.0 * t511;
+                        let t524 = -2.0 * t515;
+                        let t525 = 4.5 * t509;
+                        let t526 = t523 + t524;
+                        let t527 = t525 + t526;
+                        t527
                     } else {
                         0.0
                     };
-                    t529
+                    t522
                 };
-                t528
+                t521
             };
-            t523
+            t516
         };
-        let t534 = -t516;
-        let t535: f32 = if c20 {
+        let t528: f32 = if c20 {
             0.0
         } else {
-            let t536 = t239 * t239;
-            let t537 = t242 * t242;
-            let t538 = t439 + t466;
-            let t539 = t536 * t538;
-            let t540 = t239 * t476;
-            let t541 = t181 * t539;
-            let t542 = t540 - t541;
-            let t543 = t537 * t542;
-            let t544 = -t543;
-            t544
+            let t529 = t235 * t235;
+            let t530 = t238 * t238;
+            let t531 = t432 + t460;
+            let t532 = t529 * t531;
+            let t533 = t235 * t470;
+            let t534 = t178 * t532;
+            let t535 = t533 - t534;
+            let t536 = t530 * t535;
+            let t537 = -t536;
+            t537
         };
-        let t545 = params.k * t535;
-        let t546 = t8 * t545;
-        let t547 = t462 + t546;
-        let t548 = t463 * t494;
-        let t549 = t246 * t547;
-        let t550 = t245 * t548;
-        let t551 = t549 - t550;
-        let t552 = t534 - t551;
-        let t553 = t21 * t466;
-        let t554 = t464 + t553;
-        let t555 = t249 * t548;
-        let t556 = t246 * t554;
-        let t557 = t556 - t555;
-        let t558 = t552 - t557;
-        let t559 = p_star[3][0] + t558;
-        let t560 = t1 * t253;
-        let t561 = t33 * t560;
-        let t562 = -2.0 * t561;
-        let t563 = t33 * t253;
-        let t564 = t1 * t560;
-        let t565 = 2.0 * t564;
-        let t566 = t563 + t565;
-        let t567 = -2.0 * t566;
-        let t568: f32 = if c4 {
+        let t538 = params.k * t528;
+        let t539 = t8 * t538;
+        let t540 = t456 + t539;
+        let t541 = t457 * t488;
+        let t542 = t242 * t540;
+        let t543 = t241 * t541;
+        let t544 = t542 - t543;
+        let t545 = t510 + t544;
+        let t546 = t21 * t460;
+        let t547 = t458 + t546;
+        let t548 = t245 * t541;
+        let t549 = t242 * t547;
+        let t550 = t549 - t548;
+        let t551 = t545 + t550;
+        let t552 = p_star[3][0] - t551;
+        let t553 = t1 * t249;
+        let t554 = t33 * t553;
+        let t555 = t33 * t249;
+        let t556 = t1 * t553;
+        let t557 = 2.0 * t556;
+        let t558 = t555 + t557;
+        let t559 = -2.0 * t558;
+        let t560: f32 = if c4 {
             0.0
         } else {
-            let t569: f32 = if c5 {
-                let t570 = t562 + t567;
-                let t571 = -4.5 * t560;
-                let t572 = t570 + t571;
-                t572
+            let t561: f32 = if c5 {
+                let t562 = t554 + t558;
+                let t563 = -2.0 * t562;
+                let t564 = -4.5 * t553;
+                let t565 = t563 + t564;
+                t565
             } else {
-                let t573: f32 = if c6 {
-                    t253
+                let t566: f32 = if c6 {
+                    t249
                 } else {
-                    let t574: f32 = if c7 {
-                        let t575 = 2.0 * t561;
-                        let t576 = 4.5 * t560;
-                        let t577 = t575 + t567;
-                        let t578 = t576 + t577;
-                        t578
+                    let t567: f32 = if c7 {
+                        let t568 = 2.0 * t554;
+                        let t569 = 4.5 * t553;
+                        let t570 = t568 + t559;
+                        let t571 = t569 + t570;
+                        t571
                     } else {
                         0.0
                     };
-                    t574
+                    t567
                 };
-                t573
+                t566
             };
-            t569
+            t561
         };
-        let t579: f32 = if c4 {
+        let t572: f32 = if c4 {
             0.0
         } else {
-            let t580 = -12.0 * t560;
-            let t581: f32 = if c5 {
-                let t582 = t567 + t580;
-                let t583 = -4.5 * t253;
-                let t584 = t582 + t583;
-                t584
+            let t573 = -12.0 * t553;
+            let t574: f32 = if c5 {
+                let t575 = t559 + t573;
+                let t576 = -4.5 * t249;
+                let t577 = t575 + t576;
+                t577
             } else {
-                let t585: f32 = if c6 {
+                let t578: f32 = if c6 {
                     0.0
                 } else {
-                    let t586: f32 = if c7 {
-                        let t587 = 2.0 * t566;
-                        let t588 = 4.5 * t253;
-                        let t589 = t587 + t580;
-                        let t590 = t588 + t589;
-                        t590
+                    let t579: f32 = if c7 {
+                        let t580 = 2.0 * t558;
+                        let t581 = 4.5 * t249;
+                        let t582 = t580 + t573;
+                        let t583 = t581 + t582;
+                        t583
                     } else {
                         0.0
                     };
-                    t586
+                    t579
                 };
-                t585
+                t578
             };
-            t581
+            t574
         };
-        let t591 = t325 * t568;
-        let t592 = t327 * t327;
-        let t593 = t253 * t579;
-        let t594 = state.rot[5] * t420;
-        let t595 = t594 - p_star[2][1];
-        let t596 = t253 * t595;
-        let t597 = t254 * t595;
-        let t598 = t253 * t596;
-        let t599 = 2.0 * t598;
-        let t600 = t597 + t599;
-        let t601 = 4.0 * t600;
-        let t602 = 28.0 * t595;
-        let t603 = t258 * t595;
-        let t604 = t260 * t595;
-        let t605: f32 = if c21 {
-            let t606 = 36.0 * t596;
-            let t607 = t601 + t606;
-            let t608 = t607 + t602;
-            let t609 = 0.041666668 * t608;
-            t609
+        let t584 = t320 * t560;
+        let t585 = t322 * t322;
+        let t586 = t249 * t572;
+        let t587 = state.rot[5] * t414;
+        let t588 = t587 - p_star[2][1];
+        let t589 = t249 * t588;
+        let t590 = t250 * t588;
+        let t591 = t249 * t589;
+        let t592 = 2.0 * t591;
+        let t593 = t590 + t592;
+        let t594 = 4.0 * t593;
+        let t595 = 28.0 * t588;
+        let t596 = t254 * t588;
+        let t597 = t256 * t588;
+        let t598: f32 = if c21 {
+            let t599 = 36.0 * t589;
+            let t600 = t594 + t599;
+            let t601 = t600 + t595;
+            let t602 = 0.041666668 * t601;
+            t602
         } else {
-            let t610: f32 = if c22 {
-                let t611 = t259 * t603;
-                let t612 = -0.16666667 * t611;
-                t612
+            let t603: f32 = if c22 {
+                let t604 = t255 * t596;
+                let t605 = -0.16666667 * t604;
+                t605
             } else {
-                let t613: f32 = if c23 {
+                let t606: f32 = if c23 {
                     0.0
                 } else {
-                    let t614: f32 = if c24 {
-                        let t615 = t261 * t604;
-                        let t616 = 0.16666667 * t615;
-                        t616
+                    let t607: f32 = if c24 {
+                        let t608 = t257 * t597;
+                        let t609 = 0.16666667 * t608;
+                        t609
                     } else {
-                        let t617 = -36.0 * t596;
-                        let t618 = t601 + t617;
-                        let t619 = t602 + t618;
-                        let t620 = 0.041666668 * t619;
-                        t620
+                        let t610 = -36.0 * t589;
+                        let t611 = t594 + t610;
+                        let t612 = t595 + t611;
+                        let t613 = 0.041666668 * t612;
+                        t613
                     };
-                    t614
+                    t607
                 };
-                t613
+                t606
             };
-            t610
+            t603
         };
-        let t621 = t595 + t605;
-        let t622 = 24.0 * t596;
-        let t623: f32 = if c21 {
-            let t624 = 36.0 * t595;
-            let t625 = t622 + t624;
-            let t626 = 0.041666668 * t625;
-            t626
+        let t614 = t588 + t598;
+        let t615 = 24.0 * t589;
+        let t616: f32 = if c21 {
+            let t617 = 36.0 * t588;
+            let t618 = t615 + t617;
+            let t619 = 0.041666668 * t618;
+            t619
         } else {
-            let t627: f32 = if c22 {
-                let t628 = t259 * t595;
-                let t629 = t258 * t603;
-                let t630 = 2.0 * t629;
-                let t631 = t628 + t630;
-                let t632 = -0.16666667 * t631;
-                t632
+            let t620: f32 = if c22 {
+                let t621 = t255 * t588;
+                let t622 = t254 * t596;
+                let t623 = 2.0 * t622;
+                let t624 = t621 + t623;
+                let t625 = -0.16666667 * t624;
+                t625
             } else {
-                let t633: f32 = if c23 {
+                let t626: f32 = if c23 {
                     0.0
                 } else {
-                    let t634: f32 = if c24 {
-                        let t635 = t261 * t595;
-                        let t636 = t260 * t604;
-                        let t637 = 2.0 * t636;
-                        let t638 = t635 + t637;
-                        let t639 = 0.16666667 * t638;
-                        t639
+                    let t627: f32 = if c24 {
+                        let t628 = t257 * t588;
+                        let t629 = t256 * t597;
+                        let t630 = 2.0 * t629;
+                        let t631 = t628 + t630;
+                        let t632 = 0.16666667 * t631;
+                        t632
                     } else {
-                        let t640 = -36.0 * t595;
-                        let t641 = t622 + t640;
-                        let t642 = 0.041666668 * t641;
-                        t642
+                        let t633 = -36.0 * t588;
+                        let t634 = t615 + t633;
+                        let t635 = 0.041666668 * t634;
+                        t635
                     };
-                    t634
+                    t627
                 };
-                t633
+                t626
             };
-            t627
+            t620
         };
-        let t643 = t568 + t621;
-        let t644 = t299 * t643;
-        let t645: f32 = if c25 {
+        let t636 = t560 + t614;
+        let t637 = t295 * t636;
+        let t638: f32 = if c25 {
             0.0
         } else {
-            let t646 = t300 * t644;
-            let t647 = t300 * t643;
-            let t648 = t299 * t644;
-            let t649 = 2.0 * t648;
-            let t650 = t647 + t649;
-            let t651 = -2.0 * t650;
-            let t652: f32 = if c26 {
-                let t653 = -2.0 * t646;
-                let t654 = t653 + t651;
-                let t655 = -4.5 * t644;
-                let t656 = t654 + t655;
-                t656
+            let t639 = t296 * t637;
+            let t640 = t296 * t636;
+            let t641 = t295 * t637;
+            let t642 = 2.0 * t641;
+            let t643 = t640 + t642;
+            let t644: f32 = if c26 {
+                let t645 = t639 + t643;
+                let t646 = -2.0 * t645;
+                let t647 = -4.5 * t637;
+                let t648 = t646 + t647;
+                t648
             } else {
-                let t657: f32 = if c27 {
-                    t643
+                let t649: f32 = if c27 {
+                    t636
                 } else {
-                    let t658: f32 = if c28 {
-                        let t659 = 2.0 * t646;
-                        let t660 = 4.5 * t644;
-                        let t661 = t659 + t651;
-                        let t662 = t660 + t661;
-                        t662
+                    let t650: f32 = if c28 {
+                        let t651 = 2.0 * t639;
+                        let t652 = -2.0 * t643;
+                        let t653 = 4.5 * t637;
+                        let t654 = t651 + t652;
+                        let t655 = t653 + t654;
+                        t655
                     } else {
                         0.0
                     };
-                    t658
+                    t650
                 };
-                t657
+                t649
             };
-            t652
+            t644
         };
-        let t663 = -t645;
-        let t664: f32 = if c29 {
+        let t656: f32 = if c29 {
             0.0
         } else {
-            let t665 = t320 * t320;
-            let t666 = t323 * t323;
-            let t667 = t568 + t595;
-            let t668 = t665 * t667;
-            let t669 = t320 * t605;
-            let t670 = t262 * t668;
-            let t671 = t669 - t670;
-            let t672 = t666 * t671;
-            let t673 = -t672;
-            t673
+            let t657 = t315 * t315;
+            let t658 = t318 * t318;
+            let t659 = t560 + t588;
+            let t660 = t657 * t659;
+            let t661 = t315 * t598;
+            let t662 = t258 * t660;
+            let t663 = t661 - t662;
+            let t664 = t658 * t663;
+            let t665 = -t664;
+            t665
         };
-        let t674 = params.k * t664;
-        let t675 = t38 * t674;
-        let t676 = t591 + t675;
-        let t677 = t592 * t623;
-        let t678 = t327 * t676;
-        let t679 = t326 * t677;
-        let t680 = t678 - t679;
-        let t681 = t663 - t680;
-        let t682 = t51 * t595;
-        let t683 = t593 + t682;
-        let t684 = t330 * t677;
-        let t685 = t327 * t683;
-        let t686 = t685 - t684;
-        let t687 = t681 - t686;
-        let t688 = p_star[3][1] + t687;
-        let t689 = t2 * t334;
-        let t690 = t63 * t689;
-        let t691 = -2.0 * t690;
-        let t692 = t63 * t334;
-        let t693 = t2 * t689;
-        let t694 = 2.0 * t693;
-        let t695 = t692 + t694;
-        let t696 = -2.0 * t695;
-        let t697: f32 = if c8 {
+        let t666 = params.k * t656;
+        let t667 = t38 * t666;
+        let t668 = t584 + t667;
+        let t669 = t585 * t616;
+        let t670 = t322 * t668;
+        let t671 = t321 * t669;
+        let t672 = t670 - t671;
+        let t673 = t638 + t672;
+        let t674 = t51 * t588;
+        let t675 = t586 + t674;
+        let t676 = t325 * t669;
+        let t677 = t322 * t675;
+        let t678 = t677 - t676;
+        let t679 = t673 + t678;
+        let t680 = p_star[3][1] - t679;
+        let t681 = t2 * t329;
+        let t682 = t63 * t681;
+        let t683 = t63 * t329;
+        let t684 = t2 * t681;
+        let t685 = 2.0 * t684;
+        let t686 = t683 + t685;
+        let t687 = -2.0 * t686;
+        let t688: f32 = if c8 {
             0.0
         } else {
-            let t698: f32 = if c9 {
-                let t699 = t691 + t696;
-                let t700 = -4.5 * t689;
-                let t701 = t699 + t700;
-                t701
+            let t689: f32 = if c9 {
+                let t690 = t682 + t686;
+                let t691 = -2.0 * t690;
+                let t692 = -4.5 * t681;
+                let t693 = t691 + t692;
+                t693
             } else {
-                let t702: f32 = if c10 {
-                    t334
+                let t694: f32 = if c10 {
+                    t329
                 } else {
-                    let t703: f32 = if c11 {
-                        let t704 = 2.0 * t690;
-                        let t705 = 4.5 * t689;
-                        let t706 = t704 + t696;
-                        let t707 = t705 + t706;
-                        t707
+                    let t695: f32 = if c11 {
+                        let t696 = 2.0 * t682;
+                        let t697 = 4.5 * t681;
+                        let t698 = t696 + t687;
+                        let t699 = t697 + t698;
+                        t699
                     } else {
                         0.0
                     };
-                    t703
+                    t695
                 };
-                t702
+                t694
             };
-            t698
+            t689
         };
-        let t708: f32 = if c8 {
+        let t700: f32 = if c8 {
             0.0
         } else {
-            let t709 = -12.0 * t689;
-            let t710: f32 = if c9 {
-                let t711 = t696 + t709;
-                let t712 = -4.5 * t334;
-                let t713 = t711 + t712;
-                t713
+            let t701 = -12.0 * t681;
+            let t702: f32 = if c9 {
+                let t703 = t687 + t701;
+                let t704 = -4.5 * t329;
+                let t705 = t703 + t704;
+                t705
             } else {
-                let t714: f32 = if c10 {
+                let t706: f32 = if c10 {
                     0.0
                 } else {
-                    let t715: f32 = if c11 {
-                        let t716 = 2.0 * t695;
-                        let t717 = 4.5 * t334;
-                        let t718 = t716 + t709;
-                        let t719 = t717 + t718;
-                        t719
+                    let t707: f32 = if c11 {
+                        let t708 = 2.0 * t686;
+                        let t709 = 4.5 * t329;
+                        let t710 = t708 + t701;
+                        let t711 = t709 + t710;
+                        t711
                     } else {
                         0.0
                     };
-                    t715
+                    t707
                 };
-                t714
+                t706
             };
-            t710
+            t702
         };
-        let t720 = t406 * t697;
-        let t721 = t408 * t408;
-        let t722 = t334 * t708;
-        let t723 = state.rot[8] * t420;
-        let t724 = t723 - params.g;
-        let t725 = t724 - p_star[2][2];
-        let t726 = t334 * t725;
-        let t727 = t335 * t725;
-        let t728 = t334 * t726;
-        let t729 = 2.0 * t728;
-        let t730 = t727 + t729;
-        let t731 = 4.0 * t730;
-        let t732 = 28.0 * t725;
-        let t733 = t339 * t725;
-        let t734 = t341 * t725;
-        let t735: f32 = if c30 {
-            let t736 = 36.0 * t726;
-            let t737 = t731 + t736;
-            let t738 = t737 + t732;
-            let t739 = 0.041666668 * t738;
-            t739
+        let t712 = t400 * t688;
+        let t713 = t402 * t402;
+        let t714 = t329 * t700;
+        let t715 = state.rot[8] * t414;
+        let t716 = t715 - params.g;
+        let t717 = t716 - p_star[2][2];
+        let t718 = t329 * t717;
+        let t719 = t330 * t717;
+        let t720 = t329 * t718;
+        let t721 = 2.0 * t720;
+        let t722 = t719 + t721;
+        let t723 = 4.0 * t722;
+        let t724 = 28.0 * t717;
+        let t725 = t334 * t717;
+        let t726 = t336 * t717;
+        let t727: f32 = if c30 {
+            let t728 = 36.0 * t718;
+            let t729 = t723 + t728;
+            let t730 = t729 + t724;
+            let t731 = 0.041666668 * t730;
+            t731
         } else {
-            let t740: f32 = if c31 {
-                let t741 = t340 * t733;
-                let t742 = -0.16666667 * t741;
-                t742
+            let t732: f32 = if c31 {
+                let t733 = t335 * t725;
+                let t734 = -0.16666667 * t733;
+                t734
             } else {
-                let t743: f32 = if c32 {
+                let t735: f32 = if c32 {
                     0.0
                 } else {
-                    let t744: f32 = if c33 {
-                        let t745 = t342 * t734;
-                        let t746 = 0.16666667 * t745;
-                        t746
+                    let t736: f32 = if c33 {
+                        let t737 = t337 * t726;
+                        let t738 = 0.16666667 * t737;
+                        t738
                     } else {
-                        let t747 = -36.0 * t726;
-                        let t748 = t731 + t747;
-                        let t749 = t732 + t748;
-                        let t750 = 0.041666668 * t749;
-                        t750
+                        let t739 = -36.0 * t718;
+                        let t740 = t723 + t739;
+                        let t741 = t724 + t740;
+                        let t742 = 0.041666668 * t741;
+                        t742
                     };
-                    t744
+                    t736
                 };
-                t743
+                t735
             };
-            t740
+            t732
         };
-        let t751 = t725 + t735;
-        let t752 = 24.0 * t726;
-        let t753: f32 = if c30 {
-            let t754 = 36.0 * t725;
-            let t755 = t752 + t754;
-            let t756 = 0.041666668 * t755;
-            t756
+        let t743 = t717 + t727;
+        let t744 = 24.0 * t718;
+        let t745: f32 = if c30 {
+            let t746 = 36.0 * t717;
+            let t747 = t744 + t746;
+            let t748 = 0.041666668 * t747;
+            t748
         } else {
-            let t757: f32 = if c31 {
-                let t758 = t340 * t725;
-                let t759 = t339 * t733;
-                let t760 = 2.0 * t759;
-                let t761 = t758 + t760;
-                let t762 = -0.16666667 * t761;
-                t762
+            let t749: f32 = if c31 {
+                let t750 = t335 * t717;
+                let t751 = t334 * t725;
+                let t752 = 2.0 * t751;
+                let t753 = t750 + t752;
+                let t754 = -0.16666667 * t753;
+                t754
             } else {
-                let t763: f32 = if c32 {
+                let t755: f32 = if c32 {
                     0.0
                 } else {
-                    let t764: f32 = if c33 {
-                        let t765 = t342 * t725;
-                        let t766 = t341 * t734;
-                        let t767 = 2.0 * t766;
-                        let t768 = t765 + t767;
-                        let t769 = 0.16666667 * t768;
-                        t769
+                    let t756: f32 = if c33 {
+                        let t757 = t337 * t717;
+                        let t758 = t336 * t726;
+                        let t759 = 2.0 * t758;
+                        let t760 = t757 + t759;
+                        let t761 = 0.16666667 * t760;
+                        t761
                     } else {
-                        let t770 = -36.0 * t725;
-                        let t771 = t752 + t770;
-                        let t772 = 0.041666668 * t771;
-                        t772
+                        let t762 = -36.0 * t717;
+                        let t763 = t744 + t762;
+                        let t764 = 0.041666668 * t763;
+                        t764
                     };
-                    t764
+                    t756
                 };
-                t763
+                t755
             };
-            t757
+            t749
         };
-        let t773 = t697 + t751;
-        let t774 = t380 * t773;
-        let t775: f32 = if c34 {
+        let t765 = t688 + t743;
+        let t766 = t375 * t765;
+        let t767: f32 = if c34 {
             0.0
         } else {
-            let t776 = t381 * t774;
-            let t777 = t381 * t773;
-            let t778 = t380 * t774;
-            let t779 = 2.0 * t778;
-            let t780 = t777 + t779;
-            let t781 = -2.0 * t780;
-            let t782: f32 = if c35 {
-                let t783 = -2.0 * t776;
-                let t784 = t783 + t781;
-                let t785 = -4.5 * t774;
-                let t786 = t784 + t785;
-                t786
+            let t768 = t376 * t766;
+            let t769 = t376 * t765;
+            let t770 = t375 * t766;
+            let t771 = 2.0 * t770;
+            let t772 = t769 + t771;
+            let t773: f32 = if c35 {
+                let t774 = t768 + t772;
+                let t775 = -2.0 * t774;
+                let t776 = -4.5 * t766;
+                let t777 = t775 + t776;
+                t777
             } else {
-                let t787: f32 = if c36 {
-                    t773
+                let t778: f32 = if c36 {
+                    t765
                 } else {
-                    let t788: f32 = if c37 {
-                        let t789 = 2.0 * t776;
-                        let t790 = 4.5 * t774;
-                        let t791 = t789 + t781;
-                        let t792 = t790 + t791;
-                        t792
+                    let t779: f32 = if c37 {
+                        let t780 = 2.0 * t768;
+                        let t781 = -2.0 * t772;
+                        let t782 = 4.5 * t766;
+                        let t783 = t780 + t781;
+                        let t784 = t782 + t783;
+                        t784
                     } else {
                         0.0
                     };
-                    t788
+                    t779
                 };
-                t787
+                t778
             };
-            t782
+            t773
         };
-        let t793 = -t775;
-        let t794: f32 = if c38 {
+        let t785: f32 = if c38 {
             0.0
         } else {
-            let t795 = t401 * t401;
-            let t796 = t404 * t404;
-            let t797 = t697 + t725;
-            let t798 = t795 * t797;
-            let t799 = t401 * t735;
-            let t800 = t343 * t798;
-            let t801 = t799 - t800;
-            let t802 = t796 * t801;
-            let t803 = -t802;
-            t803
+            let t786 = t395 * t395;
+            let t787 = t398 * t398;
+            let t788 = t688 + t717;
+            let t789 = t786 * t788;
+            let t790 = t395 * t727;
+            let t791 = t338 * t789;
+            let t792 = t790 - t791;
+            let t793 = t787 * t792;
+            let t794 = -t793;
+            t794
         };
-        let t804 = params.k * t794;
-        let t805 = t68 * t804;
-        let t806 = t720 + t805;
-        let t807 = t721 * t753;
-        let t808 = t408 * t806;
-        let t809 = t407 * t807;
-        let t810 = t808 - t809;
-        let t811 = t793 - t810;
-        let t812 = t81 * t725;
-        let t813 = t722 + t812;
-        let t814 = t411 * t807;
-        let t815 = t408 * t813;
-        let t816 = t815 - t814;
-        let t817 = t811 - t816;
-        let t818 = p_star[3][2] + t817;
-        let t819 = t427 * t427;
-        let t820 = t252 * t559;
-        let t821 = 2.0 * t820;
-        let t822 = t333 * t688;
-        let t823 = 2.0 * t822;
-        let t824 = t821 + t823;
-        let t825 = t415 * t818;
-        let t826 = 2.0 * t825;
-        let t827 = t824 + t826;
-        let t828 = t427 * t827;
-        let t829 = t819 * t828;
-        let t830 = t427 * t559;
-        let t831 = t252 * t829;
-        let t832 = -0.5 * t831;
-        let t833 = t830 + t832;
-        let t834 = t427 * t688;
-        let t835 = t333 * t829;
-        let t836 = -0.5 * t835;
-        let t837 = t834 + t836;
-        let t838 = t427 * t818;
-        let t839 = t415 * t829;
-        let t840 = -0.5 * t839;
-        let t841 = t838 + t840;
-        let t842 = state.rot[5] * t430;
-        let t843 = state.rot[8] * t429;
+        let t795 = params.k * t785;
+        let t796 = t68 * t795;
+        let t797 = t712 + t796;
+        let t798 = t713 * t745;
+        let t799 = t402 * t797;
+        let t800 = t401 * t798;
+        let t801 = t799 - t800;
+        let t802 = t767 + t801;
+        let t803 = t81 * t717;
+        let t804 = t714 + t803;
+        let t805 = t405 * t798;
+        let t806 = t402 * t804;
+        let t807 = t806 - t805;
+        let t808 = t802 + t807;
+        let t809 = p_star[3][2] - t808;
+        let t810 = t421 * t421;
+        let t811 = t248 * t552;
+        let t812 = t328 * t680;
+        let t813 = t811 + t812;
+        let t814 = t409 * t809;
+        let t815 = t813 + t814;
+        let t816 = t421 * t815;
+        let t817 = t810 * t816;
+        let t818 = t421 * t552;
+        let t819 = t248 * t817;
+        let t820 = t818 - t819;
+        let t821 = t421 * t680;
+        let t822 = t328 * t817;
+        let t823 = t821 - t822;
+        let t824 = t421 * t809;
+        let t825 = t409 * t817;
+        let t826 = t824 - t825;
+        let t827 = state.rot[5] * t424;
+        let t828 = state.rot[8] * t423;
+        let t829 = t827 - t828;
+        let t830 = state.rot[8] * t422;
+        let t831 = state.rot[2] * t424;
+        let t832 = t830 - t831;
+        let t833 = state.rot[2] * t423;
+        let t834 = state.rot[5] * t422;
+        let t835 = t833 - t834;
+        let t836 = params.k_r * t829;
+        let t837 = params.k_r * t832;
+        let t838 = params.k_r * t835;
+        let t839 = t423 * t826;
+        let t840 = t424 * t823;
+        let t841 = t839 - t840;
+        let t842 = t424 * t820;
+        let t843 = t422 * t826;
         let t844 = t842 - t843;
-        let t845 = state.rot[8] * t428;
-        let t846 = state.rot[2] * t430;
+        let t845 = t422 * t823;
+        let t846 = t423 * t820;
         let t847 = t845 - t846;
-        let t848 = state.rot[2] * t429;
-        let t849 = state.rot[5] * t428;
-        let t850 = t848 - t849;
-        let t851 = params.k_r * t844;
-        let t852 = params.k_r * t847;
-        let t853 = params.k_r * t850;
-        let t854 = t429 * t841;
-        let t855 = t430 * t837;
-        let t856 = t854 - t855;
-        let t857 = t430 * t833;
-        let t858 = t428 * t841;
-        let t859 = t857 - t858;
-        let t860 = t428 * t837;
-        let t861 = t429 * t833;
-        let t862 = t860 - t861;
-        let t863 = t851 + t856;
-        let t864 = t852 + t859;
-        let t865 = t853 + t862;
-        let t866 = t426 / params.w;
-        let t867 = t217 * t218;
-        let t868 = t298 * t299;
-        let t869 = t379 * t380;
-        let t870 = state.rot[5] * t869;
-        let t871 = state.rot[8] * t868;
-        let t872 = t870 - t871;
-        let t873 = state.rot[8] * t867;
-        let t874 = state.rot[2] * t869;
-        let t875 = t873 - t874;
-        let t876 = state.rot[2] * t868;
-        let t877 = state.rot[5] * t867;
-        let t878 = t876 - t877;
-        let t879 = t866 * t872;
-        let t880 = t866 * t875;
-        let t881 = t866 * t878;
-        let t882 = t863 - t879;
-        let t883 = t864 - t880;
-        let t884 = t865 - t881;
-        let t885 = state.rot[0] * t882;
-        let t886 = state.rot[3] * t883;
-        let t887 = t885 + t886;
-        let t888 = state.rot[6] * t884;
-        let t889 = t887 + t888;
-        let t890 = state.rot[1] * t882;
-        let t891 = state.rot[4] * t883;
-        let t892 = t890 + t891;
-        let t893 = state.rot[7] * t884;
-        let t894 = t892 + t893;
-        let t895 = state.rot[2] * t882;
-        let t896 = state.rot[5] * t883;
-        let t897 = t895 + t896;
-        let t898 = state.rot[8] * t884;
-        let t899 = t897 + t898;
-        let t900 = params.yaw_rate + t899;
-        let t901 = 0.5 * t219;
-        let t902 = t115 + t901;
-        let t903 = 0.5 * t300;
-        let t904 = t138 + t903;
-        let t905 = t902 + t904;
-        let t906 = 0.5 * t381;
-        let t907 = t161 + t906;
-        let t908 = t905 + t907;
-        let t909 = state.rot[2] * t428;
-        let t910 = state.rot[5] * t429;
-        let t911 = t909 + t910;
-        let t912 = state.rot[8] * t430;
-        let t913 = t911 + t912;
-        let t914 = 1.0 - t913;
-        let t915 = params.w * t914;
-        let t916 = t908 + t915;
-        let t917: f32 = if c0 {
-            let t918 = -t172;
-            t918
+        let t848 = t836 + t841;
+        let t849 = t837 + t844;
+        let t850 = t838 + t847;
+        let t851 = t420 / params.w;
+        let t852 = t214 * t215;
+        let t853 = t294 * t295;
+        let t854 = t374 * t375;
+        let t855 = state.rot[5] * t854;
+        let t856 = state.rot[8] * t853;
+        let t857 = t855 - t856;
+        let t858 = state.rot[8] * t852;
+        let t859 = state.rot[2] * t854;
+        let t860 = t858 - t859;
+        let t861 = state.rot[2] * t853;
+        let t862 = state.rot[5] * t852;
+        let t863 = t861 - t862;
+        let t864 = t851 * t857;
+        let t865 = t851 * t860;
+        let t866 = t851 * t863;
+        let t867 = t848 - t864;
+        let t868 = t849 - t865;
+        let t869 = t850 - t866;
+        let t870 = state.rot[0] * t867;
+        let t871 = state.rot[3] * t868;
+        let t872 = t870 + t871;
+        let t873 = state.rot[6] * t869;
+        let t874 = t872 + t873;
+        let t875 = state.rot[1] * t867;
+        let t876 = state.rot[4] * t868;
+        let t877 = t875 + t876;
+        let t878 = state.rot[7] * t869;
+        let t879 = t877 + t878;
+        let t880 = state.rot[2] * t867;
+        let t881 = state.rot[5] * t868;
+        let t882 = t880 + t881;
+        let t883 = state.rot[8] * t869;
+        let t884 = t882 + t883;
+        let t885 = params.yaw_rate + t884;
+        let t886 = 0.5 * t216;
+        let t887 = t115 + t886;
+        let t888 = 0.5 * t296;
+        let t889 = t138 + t888;
+        let t890 = t887 + t889;
+        let t891 = 0.5 * t376;
+        let t892 = t161 + t891;
+        let t893 = t890 + t892;
+        let t894 = state.rot[2] * t422;
+        let t895 = state.rot[5] * t423;
+        let t896 = t894 + t895;
+        let t897 = state.rot[8] * t424;
+        let t898 = t896 + t897;
+        let t899 = 1.0 - t898;
+        let t900 = params.w * t899;
+        let t901 = t893 + t900;
+        let t902: f32 = if c0 {
+            let t903 = -t169;
+            t903
         } else {
-            let t919 = t4 * t172;
-            let t920 = t0 * t432;
-            let t921 = 4.0 * t920;
-            let t922 = t919 + t921;
-            let t923: f32 = if c1 {
-                let t924 = -0.1 * t922;
-                let t925 = t433 + t924;
-                let t926 = -0.75 * t437;
-                let t927 = t925 + t926;
-                let t928 = -0.15625 * t172;
-                let t929 = t927 + t928;
-                t929
+            let t904 = -2.0 * t426;
+            let t905 = t4 * t169;
+            let t906 = t0 * t426;
+            let t907 = 4.0 * t906;
+            let t908 = t905 + t907;
+            let t909: f32 = if c1 {
+                let t910 = -0.1 * t908;
+                let t911 = t904 + t910;
+                let t912 = -0.75 * t430;
+                let t913 = t911 + t912;
+                let t914 = -0.15625 * t169;
+                let t915 = t913 + t914;
+                t915
             } else {
-                let t930: f32 = if c2 {
-                    t431
+                let t916: f32 = if c2 {
+                    t425
                 } else {
-                    let t931: f32 = if c3 {
-                        let t932 = 0.75 * t437;
-                        let t933 = 0.15625 * t172;
-                        let t934 = 0.1 * t922;
-                        let t935 = t433 + t934;
-                        let t936 = t932 + t935;
-                        let t937 = t933 + t936;
-                        t937
+                    let t917: f32 = if c3 {
+                        let t918 = 0.75 * t430;
+                        let t919 = 0.15625 * t169;
+                        let t920 = 0.1 * t908;
+                        let t921 = t904 + t920;
+                        let t922 = t918 + t921;
+                        let t923 = t919 + t922;
+                        t923
                     } else {
-                        t172
+                        t169
                     };
-                    t931
+                    t917
                 };
-                t930
+                t916
             };
-            t923
+            t909
         };
-        let t938 = params.k * t917;
-        let t939: f32 = if c4 {
-            let t940 = -t253;
-            t940
+        let t924 = params.k * t902;
+        let t925: f32 = if c4 {
+            let t926 = -t249;
+            t926
         } else {
-            let t941 = t34 * t253;
-            let t942 = t1 * t561;
-            let t943 = 4.0 * t942;
-            let t944 = t941 + t943;
-            let t945: f32 = if c5 {
-                let t946 = -0.1 * t944;
-                let t947 = t562 + t946;
-                let t948 = -0.75 * t566;
-                let t949 = t947 + t948;
-                let t950 = -0.15625 * t253;
-                let t951 = t949 + t950;
-                t951
+            let t927 = -2.0 * t554;
+            let t928 = t34 * t249;
+            let t929 = t1 * t554;
+            let t930 = 4.0 * t929;
+            let t931 = t928 + t930;
+            let t932: f32 = if c5 {
+                let t933 = -0.1 * t931;
+                let t934 = t927 + t933;
+                let t935 = -0.75 * t558;
+                let t936 = t934 + t935;
+                let t937 = -0.15625 * t249;
+                let t938 = t936 + t937;
+                t938
             } else {
-                let t952: f32 = if c6 {
-                    t560
+                let t939: f32 = if c6 {
+                    t553
                 } else {
-                    let t953: f32 = if c7 {
-                        let t954 = 0.75 * t566;
-                        let t955 = 0.15625 * t253;
-                        let t956 = 0.1 * t944;
-                        let t957 = t562 + t956;
-                        let t958 = t954 + t957;
-                        let t959 = t955 + t958;
-                        t959
+                    let t940: f32 = if c7 {
+                        let t941 = 0.75 * t558;
+                        let t942 = 0.15625 * t249;
+                        let t943 = 0.1 * t931;
+                        let t944 = t927 + t943;
+                        let t945 = t941 + t944;
+                        let t946 = t942 + t945;
+                        t946
                     } else {
-                        t253
+                        t249
                     };
-                    t953
+                    t940
                 };
-                t952
+                t939
             };
-            t945
+            t932
         };
-        let t960 = params.k * t939;
-        let t961: f32 = if c8 {
-            let t962 = -t334;
-            t962
+        let t947 = params.k * t925;
+        let t948: f32 = if c8 {
+            let t949 = -t329;
+            t949
         } else {
-            let t963 = t64 * t334;
-            let t964 = t2 * t690;
-            let t965 = 4.0 * t964;
-            let t966 = t963 + t965;
-            let t967: f32 = if c9 {
-                let t968 = -0.1 * t966;
-                let t969 = t691 + t968;
-                let t970 = -0.75 * t695;
-                let t971 = t969 + t970;
-                let t972 = -0.15625 * t334;
-                let t973 = t971 + t972;
-                t973
+            let t950 = -2.0 * t682;
+            let t951 = t64 * t329;
+            let t952 = t2 * t682;
+            let t953 = 4.0 * t952;
+            let t954 = t951 + t953;
+            let t955: f32 = if c9 {
+                let t956 = -0.1 * t954;
+                let t957 = t950 + t956;
+                let t958 = -0.75 * t686;
+                let t959 = t957 + t958;
+                let t960 = -0.15625 * t329;
+                let t961 = t959 + t960;
+                t961
             } else {
-                let t974: f32 = if c10 {
-                    t689
+                let t962: f32 = if c10 {
+                    t681
                 } else {
-                    let t975: f32 = if c11 {
-                        let t976 = 0.75 * t695;
-                        let t977 = 0.15625 * t334;
-                        let t978 = 0.1 * t966;
-                        let t979 = t691 + t978;
-                        let t980 = t976 + t979;
-                        let t981 = t977 + t980;
-                        t981
+                    let t963: f32 = if c11 {
+                        let t964 = 0.75 * t686;
+                        let t965 = 0.15625 * t329;
+                        let t966 = 0.1 * t954;
+                        let t967 = t950 + t966;
+                        let t968 = t964 + t967;
+                        let t969 = t965 + t968;
+                        t969
                     } else {
-                        t334
+                        t329
                     };
-                    t975
+                    t963
                 };
-                t974
+                t962
             };
-            t967
+            t955
         };
-        let t982 = params.k * t961;
-        let t983 = state.rot[0] * t894;
-        let t984 = state.rot[1] * t889;
-        let t985 = t983 - t984;
-        let t986 = state.rot[3] * t894;
-        let t987 = state.rot[4] * t889;
-        let t988 = t986 - t987;
-        let t989 = state.rot[6] * t894;
-        let t990 = state.rot[7] * t889;
-        let t991 = t989 - t990;
-        let t992 = t515 + t938;
-        let t993 = t644 + t960;
+        let t970 = params.k * t948;
+        let t971 = state.rot[0] * t879;
+        let t972 = state.rot[1] * t874;
+        let t973 = t971 - t972;
+        let t974 = state.rot[3] * t879;
+        let t975 = state.rot[4] * t874;
+        let t976 = t974 - t975;
+        let t977 = state.rot[6] * t879;
+        let t978 = state.rot[7] * t874;
+        let t979 = t977 - t978;
+        let t980 = t509 + t924;
+        let t981 = t637 + t947;
+        let t982 = t980 + t981;
+        let t983 = t766 + t970;
+        let t984 = t982 + t983;
+        let t985 = t422 * t973;
+        let t986 = state.rot[2] * t820;
+        let t987 = t985 + t986;
+        let t988 = t423 * t976;
+        let t989 = state.rot[5] * t823;
+        let t990 = t988 + t989;
+        let t991 = t987 + t990;
+        let t992 = t424 * t979;
+        let t993 = state.rot[8] * t826;
         let t994 = t992 + t993;
-        let t995 = t774 + t982;
-        let t996 = t994 + t995;
-        let t997 = t428 * t985;
-        let t998 = state.rot[2] * t833;
-        let t999 = t997 + t998;
-        let t1000 = t429 * t988;
-        let t1001 = state.rot[5] * t837;
-        let t1002 = t1000 + t1001;
-        let t1003 = t999 + t1002;
-        let t1004 = t430 * t991;
-        let t1005 = state.rot[8] * t841;
-        let t1006 = t1004 + t1005;
-        let t1007 = t1003 + t1006;
-        let t1008 = params.w * t1007;
-        let t1009 = t996 - t1008;
-        let t1010 = t220 * t867;
-        let t1011 = t164 - t1010;
-        let t1012 = t301 * t868;
-        let t1013 = t167 - t1012;
-        let t1014 = t1011 + t1013;
-        let t1015 = t382 * t869;
-        let t1016 = t170 - t1015;
-        let t1017 = t1014 + t1016;
-        let t1018 = t844 * t844;
-        let t1019 = t847 * t847;
-        let t1020 = t1018 + t1019;
-        let t1021 = t850 * t850;
-        let t1022 = t1020 + t1021;
-        let t1023 = t171 * t1022;
-        let t1024 = t1017 - t1023;
+        let t995 = t991 + t994;
+        let t996 = params.w * t995;
+        let t997 = t984 - t996;
+        let t998 = t217 * t852;
+        let t999 = t163 + t998;
+        let t1000 = t297 * t853;
+        let t1001 = t165 + t1000;
+        let t1002 = t999 + t1001;
+        let t1003 = t377 * t854;
+        let t1004 = t167 + t1003;
+        let t1005 = t1002 + t1004;
+        let t1006 = t829 * t829;
+        let t1007 = t832 * t832;
+        let t1008 = t1006 + t1007;
+        let t1009 = t835 * t835;
+        let t1010 = t1008 + t1009;
+        let t1011 = t168 * t1010;
+        let t1012 = t1005 + t1011;
+        let t1013 = -t1012;
         Outputs {
-            force: [t252, t333, t415],
-            thrust: t420,
-            r_star: [t428, t429, t430],
-            force_dot: [t559, t688, t818],
-            r_star_dot: [t833, t837, t841],
-            omega: [t889, t894, t900],
-            lyapunov: t916,
-            lyapunov_dot: t1009,
-            lyapunov_dot_formula: t1024,
+            force: [t248, t328, t409],
+            thrust: t414,
+            r_star: [t422, t423, t424],
+            force_dot: [t552, t680, t809],
+            r_star_dot: [t820, t823, t826],
+            omega: [t874, t879, t885],
+            lyapunov: t901,
+            lyapunov_dot: t997,
+            lyapunov_dot_formula: t1013,
         }
     }
 }
@@ -4021,7 +3975,7 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 716;
+    pub const OPERATIONS: usize = 699;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(
@@ -4067,913 +4021,896 @@ pub mod bounded_smooth {
         let t35 = params.k * t34;
         let t36 = params.k * t7;
         let t37 = t7 * t36;
-        let t38 = -t37;
-        let t39 = params.k * t16;
-        let t40 = t16 * t39;
-        let t41 = -t40;
-        let t42 = params.k * t25;
-        let t43 = t25 * t42;
-        let t44 = -t43;
-        let t45 = params.k_r * params.w;
-        let t46 = state.v[0] - p_star[1][0];
-        let c0: bool = t46 < -2.0;
-        let t47 = t46 * t46;
-        let t48 = t46 * t47;
-        let t49 = 4.0 * t48;
-        let t50 = 28.0 * t46;
-        let c1: bool = t46 < -1.0;
-        let t51 = 1.0 + t46;
-        let t52 = t51 * t51;
-        let c2: bool = t46 <= 1.0;
-        let c3: bool = t46 <= 2.0;
-        let t53 = -1.0 + t46;
-        let t54 = t53 * t53;
-        let t55: f64 = if c0 {
-            let t56 = 18.0 * t47;
-            let t57 = t49 + t56;
-            let t58 = t57 + t50;
-            let t59 = 15.0 + t58;
-            let t60 = 0.041666666666666664 * t59;
-            t60
+        let t38 = params.k * t16;
+        let t39 = t16 * t38;
+        let t40 = params.k * t25;
+        let t41 = t25 * t40;
+        let t42 = params.k_r * params.w;
+        let t43 = state.v[0] - p_star[1][0];
+        let c0: bool = t43 < -2.0;
+        let t44 = t43 * t43;
+        let t45 = t43 * t44;
+        let t46 = 4.0 * t45;
+        let t47 = 28.0 * t43;
+        let c1: bool = t43 < -1.0;
+        let t48 = 1.0 + t43;
+        let t49 = t48 * t48;
+        let c2: bool = t43 <= 1.0;
+        let c3: bool = t43 <= 2.0;
+        let t50 = -1.0 + t43;
+        let t51 = t50 * t50;
+        let t52: f64 = if c0 {
+            let t53 = 18.0 * t44;
+            let t54 = t46 + t53;
+            let t55 = t54 + t47;
+            let t56 = 15.0 + t55;
+            let t57 = 0.041666666666666664 * t56;
+            t57
         } else {
-            let t61: f64 = if c1 {
-                let t62 = t52 * t52;
-                let t63 = -0.041666666666666664 * t62;
-                t63
+            let t58: f64 = if c1 {
+                let t59 = t49 * t49;
+                let t60 = -0.041666666666666664 * t59;
+                t60
             } else {
-                let t64: f64 = if c2 {
+                let t61: f64 = if c2 {
                     0.0
                 } else {
-                    let t65: f64 = if c3 {
-                        let t66 = t54 * t54;
-                        let t67 = 0.041666666666666664 * t66;
-                        t67
+                    let t62: f64 = if c3 {
+                        let t63 = t51 * t51;
+                        let t64 = 0.041666666666666664 * t63;
+                        t64
                     } else {
-                        let t68 = -18.0 * t47;
-                        let t69 = t49 + t68;
-                        let t70 = t50 + t69;
-                        let t71 = -15.0 + t70;
-                        let t72 = 0.041666666666666664 * t71;
-                        t72
+                        let t65 = -18.0 * t44;
+                        let t66 = t46 + t65;
+                        let t67 = t47 + t66;
+                        let t68 = -15.0 + t67;
+                        let t69 = 0.041666666666666664 * t68;
+                        t69
                     };
-                    t65
+                    t62
                 };
-                t64
+                t61
             };
-            t61
+            t58
         };
-        let t73 = t46 + t55;
-        let t74 = 12.0 * t47;
-        let t75: f64 = if c0 {
-            let t76 = 36.0 * t46;
-            let t77 = t74 + t76;
-            let t78 = 28.0 + t77;
-            let t79 = 0.041666666666666664 * t78;
-            t79
+        let t70 = t43 + t52;
+        let t71 = 12.0 * t44;
+        let t72: f64 = if c0 {
+            let t73 = 36.0 * t43;
+            let t74 = t71 + t73;
+            let t75 = 28.0 + t74;
+            let t76 = 0.041666666666666664 * t75;
+            t76
         } else {
-            let t80: f64 = if c1 {
-                let t81 = t51 * t52;
-                let t82 = -0.16666666666666666 * t81;
-                t82
+            let t77: f64 = if c1 {
+                let t78 = t48 * t49;
+                let t79 = -0.16666666666666666 * t78;
+                t79
             } else {
-                let t83: f64 = if c2 {
+                let t80: f64 = if c2 {
                     0.0
                 } else {
-                    let t84: f64 = if c3 {
-                        let t85 = t53 * t54;
-                        let t86 = 0.16666666666666666 * t85;
-                        t86
+                    let t81: f64 = if c3 {
+                        let t82 = t50 * t51;
+                        let t83 = 0.16666666666666666 * t82;
+                        t83
                     } else {
-                        let t87 = -36.0 * t46;
-                        let t88 = t74 + t87;
-                        let t89 = 28.0 + t88;
-                        let t90 = 0.041666666666666664 * t89;
-                        t90
+                        let t84 = -36.0 * t43;
+                        let t85 = t71 + t84;
+                        let t86 = 28.0 + t85;
+                        let t87 = 0.041666666666666664 * t86;
+                        t87
                     };
-                    t84
+                    t81
                 };
-                t83
+                t80
             };
-            t80
+            t77
         };
-        let t91 = 1.0 + t75;
-        let t92 = t7 + t73;
-        let t93 = t92 * t92;
-        let t94 = 1.0 + t93;
-        let t95 = libm::sqrt(t94);
+        let t88 = 1.0 + t72;
+        let t89 = t7 + t70;
+        let t90 = t89 * t89;
+        let t91 = 1.0 + t90;
+        let t92 = libm::sqrt(t91);
+        let t93 = 1.0 / t92;
+        let t94 = t89 * t93;
+        let c4: bool = (t43 >= -1.0) && (c2);
+        let t95 = t7 + t43;
         let t96 = 1.0 / t95;
-        let t97 = t92 * t96;
-        let t98 = -t97;
-        let c4: bool = (t46 >= -1.0) && (c2);
-        let t99 = t7 + t46;
-        let t100 = 1.0 / t99;
-        let t101 = t55 * t100;
-        let t102 = 1.0 + t101;
-        let t103 = 1.0 / t102;
-        let t104: f64 = if c4 { 1.0 } else { t103 };
-        let t105 = params.k * t104;
-        let t106 = t7 * t105;
-        let t107 = 1.0 / t91;
-        let t108 = t106 * t107;
-        let t109 = t98 - t108;
-        let t110 = t11 * t46;
-        let t111 = t107 * t110;
-        let t112 = t109 - t111;
-        let t113 = p_star[2][0] + t112;
-        let t114 = state.v[1] - p_star[1][1];
-        let c5: bool = t114 < -2.0;
-        let t115 = t114 * t114;
-        let t116 = t114 * t115;
-        let t117 = 4.0 * t116;
-        let t118 = 28.0 * t114;
-        let c6: bool = t114 < -1.0;
-        let t119 = 1.0 + t114;
-        let t120 = t119 * t119;
-        let c7: bool = t114 <= 1.0;
-        let c8: bool = t114 <= 2.0;
-        let t121 = -1.0 + t114;
-        let t122 = t121 * t121;
-        let t123: f64 = if c5 {
-            let t124 = 18.0 * t115;
-            let t125 = t117 + t124;
-            let t126 = t125 + t118;
-            let t127 = 15.0 + t126;
-            let t128 = 0.041666666666666664 * t127;
-            t128
+        let t97 = t52 * t96;
+        let t98 = 1.0 + t97;
+        let t99 = 1.0 / t98;
+        let t100: f64 = if c4 { 1.0 } else { t99 };
+        let t101 = params.k * t100;
+        let t102 = t7 * t101;
+        let t103 = 1.0 / t88;
+        let t104 = t102 * t103;
+        let t105 = t94 + t104;
+        let t106 = t11 * t43;
+        let t107 = t103 * t106;
+        let t108 = t105 + t107;
+        let t109 = p_star[2][0] - t108;
+        let t110 = state.v[1] - p_star[1][1];
+        let c5: bool = t110 < -2.0;
+        let t111 = t110 * t110;
+        let t112 = t110 * t111;
+        let t113 = 4.0 * t112;
+        let t114 = 28.0 * t110;
+        let c6: bool = t110 < -1.0;
+        let t115 = 1.0 + t110;
+        let t116 = t115 * t115;
+        let c7: bool = t110 <= 1.0;
+        let c8: bool = t110 <= 2.0;
+        let t117 = -1.0 + t110;
+        let t118 = t117 * t117;
+        let t119: f64 = if c5 {
+            let t120 = 18.0 * t111;
+            let t121 = t113 + t120;
+            let t122 = t121 + t114;
+            let t123 = 15.0 + t122;
+            let t124 = 0.041666666666666664 * t123;
+            t124
         } else {
-            let t129: f64 = if c6 {
-                let t130 = t120 * t120;
-                let t131 = -0.041666666666666664 * t130;
-                t131
+            let t125: f64 = if c6 {
+                let t126 = t116 * t116;
+                let t127 = -0.041666666666666664 * t126;
+                t127
             } else {
-                let t132: f64 = if c7 {
+                let t128: f64 = if c7 {
                     0.0
                 } else {
-                    let t133: f64 = if c8 {
-                        let t134 = t122 * t122;
-                        let t135 = 0.041666666666666664 * t134;
-                        t135
+                    let t129: f64 = if c8 {
+                        let t130 = t118 * t118;
+                        let t131 = 0.041666666666666664 * t130;
+                        t131
                     } else {
-                        let t136 = -18.0 * t115;
-                        let t137 = t117 + t136;
-                        let t138 = t118 + t137;
-                        let t139 = -15.0 + t138;
-                        let t140 = 0.041666666666666664 * t139;
-                        t140
+                        let t132 = -18.0 * t111;
+                        let t133 = t113 + t132;
+                        let t134 = t114 + t133;
+                        let t135 = -15.0 + t134;
+                        let t136 = 0.041666666666666664 * t135;
+                        t136
                     };
-                    t133
+                    t129
                 };
-                t132
+                t128
             };
-            t129
+            t125
         };
-        let t141 = t114 + t123;
-        let t142 = 12.0 * t115;
-        let t143: f64 = if c5 {
-            let t144 = 36.0 * t114;
-            let t145 = t142 + t144;
-            let t146 = 28.0 + t145;
-            let t147 = 0.041666666666666664 * t146;
-            t147
+        let t137 = t110 + t119;
+        let t138 = 12.0 * t111;
+        let t139: f64 = if c5 {
+            let t140 = 36.0 * t110;
+            let t141 = t138 + t140;
+            let t142 = 28.0 + t141;
+            let t143 = 0.041666666666666664 * t142;
+            t143
         } else {
-            let t148: f64 = if c6 {
-                let t149 = t119 * t120;
-                let t150 = -0.16666666666666666 * t149;
-                t150
+            let t144: f64 = if c6 {
+                let t145 = t115 * t116;
+                let t146 = -0.16666666666666666 * t145;
+                t146
             } else {
-                let t151: f64 = if c7 {
+                let t147: f64 = if c7 {
                     0.0
                 } else {
-                    let t152: f64 = if c8 {
-                        let t153 = t121 * t122;
-                        let t154 = 0.16666666666666666 * t153;
+                    let t148: f64 = if c8 {
+                        let t149 = t117 * t118;
+                        let t150 = 0.16666666666666666 * t149;
+                        t150
+                    } else {
+                        let t151 = -36.0 * t110;
+                        let t152 = t138 + t151;
+                        let t153 = 28.0 + t152;
+                        let t154 = 0.041666666666666664 * t153;
                         t154
-                    } else {
-                        let t155 = -36.0 * t114;
-                        let t156 = t142 + t155;
-                        let t157 = 28.0 + t156;
-                        let t158 = 0.041666666666666664 * t157;
-                        t158
                     };
-                    t152
+                    t148
                 };
-                t151
+                t147
             };
-            t148
+            t144
         };
-        let t159 = 1.0 + t143;
-        let t160 = t16 + t141;
-        let t161 = t160 * t160;
-        let t162 = 1.0 + t161;
-        let t163 = libm::sqrt(t162);
-        let t164 = 1.0 / t163;
-        let t165 = t160 * t164;
-        let t166 = -t165;
-        let c9: bool = (t114 >= -1.0) && (c7);
-        let t167 = t16 + t114;
-        let t168 = 1.0 / t167;
-        let t169 = t123 * t168;
-        let t170 = 1.0 + t169;
-        let t171 = 1.0 / t170;
-        let t172: f64 = if c9 { 1.0 } else { t171 };
-        let t173 = params.k * t172;
-        let t174 = t16 * t173;
-        let t175 = 1.0 / t159;
-        let t176 = t174 * t175;
-        let t177 = t166 - t176;
-        let t178 = t20 * t114;
-        let t179 = t175 * t178;
-        let t180 = t177 - t179;
-        let t181 = p_star[2][1] + t180;
-        let t182 = state.v[2] - p_star[1][2];
-        let c10: bool = t182 < -2.0;
+        let t155 = 1.0 + t139;
+        let t156 = t16 + t137;
+        let t157 = t156 * t156;
+        let t158 = 1.0 + t157;
+        let t159 = libm::sqrt(t158);
+        let t160 = 1.0 / t159;
+        let t161 = t156 * t160;
+        let c9: bool = (t110 >= -1.0) && (c7);
+        let t162 = t16 + t110;
+        let t163 = 1.0 / t162;
+        let t164 = t119 * t163;
+        let t165 = 1.0 + t164;
+        let t166 = 1.0 / t165;
+        let t167: f64 = if c9 { 1.0 } else { t166 };
+        let t168 = params.k * t167;
+        let t169 = t16 * t168;
+        let t170 = 1.0 / t155;
+        let t171 = t169 * t170;
+        let t172 = t161 + t171;
+        let t173 = t20 * t110;
+        let t174 = t170 * t173;
+        let t175 = t172 + t174;
+        let t176 = p_star[2][1] - t175;
+        let t177 = state.v[2] - p_star[1][2];
+        let c10: bool = t177 < -2.0;
+        let t178 = t177 * t177;
+        let t179 = t177 * t178;
+        let t180 = 4.0 * t179;
+        let t181 = 28.0 * t177;
+        let c11: bool = t177 < -1.0;
+        let t182 = 1.0 + t177;
         let t183 = t182 * t182;
-        let t184 = t182 * t183;
-        let t185 = 4.0 * t184;
-        let t186 = 28.0 * t182;
-        let c11: bool = t182 < -1.0;
-        let t187 = 1.0 + t182;
-        let t188 = t187 * t187;
-        let c12: bool = t182 <= 1.0;
-        let c13: bool = t182 <= 2.0;
-        let t189 = -1.0 + t182;
-        let t190 = t189 * t189;
-        let t191: f64 = if c10 {
-            let t192 = 18.0 * t183;
-            let t193 = t185 + t192;
-            let t194 = t193 + t186;
-            let t195 = 15.0 + t194;
-            let t196 = 0.041666666666666664 * t195;
-            t196
+        let c12: bool = t177 <= 1.0;
+        let c13: bool = t177 <= 2.0;
+        let t184 = -1.0 + t177;
+        let t185 = t184 * t184;
+        let t186: f64 = if c10 {
+            let t187 = 18.0 * t178;
+            let t188 = t180 + t187;
+            let t189 = t188 + t181;
+            let t190 = 15.0 + t189;
+            let t191 = 0.041666666666666664 * t190;
+            t191
         } else {
-            let t197: f64 = if c11 {
-                let t198 = t188 * t188;
-                let t199 = -0.041666666666666664 * t198;
-                t199
+            let t192: f64 = if c11 {
+                let t193 = t183 * t183;
+                let t194 = -0.041666666666666664 * t193;
+                t194
             } else {
-                let t200: f64 = if c12 {
+                let t195: f64 = if c12 {
                     0.0
                 } else {
-                    let t201: f64 = if c13 {
-                        let t202 = t190 * t190;
+                    let t196: f64 = if c13 {
+                        let t197 = t185 * t185;
+                        let t198 = 0.041666666666666664 * t197;
+                        t198
+                    } else {
+                        let t199 = -18.0 * t178;
+                        let t200 = t180 + t199;
+                        let t201 = t181 + t200;
+                        let t202 = -15.0 + t201;
                         let t203 = 0.041666666666666664 * t202;
                         t203
-                    } else {
-                        let t204 = -18.0 * t183;
-                        let t205 = t185 + t204;
-                        let t206 = t186 + t205;
-                        let t207 = -15.0 + t206;
-                        let t208 = 0.041666666666666664 * t207;
-                        t208
                     };
-                    t201
+                    t196
                 };
-                t200
+                t195
             };
-            t197
+            t192
         };
-        let t209 = t182 + t191;
-        let t210 = 12.0 * t183;
-        let t211: f64 = if c10 {
-            let t212 = 36.0 * t182;
-            let t213 = t210 + t212;
-            let t214 = 28.0 + t213;
-            let t215 = 0.041666666666666664 * t214;
-            t215
+        let t204 = t177 + t186;
+        let t205 = 12.0 * t178;
+        let t206: f64 = if c10 {
+            let t207 = 36.0 * t177;
+            let t208 = t205 + t207;
+            let t209 = 28.0 + t208;
+            let t210 = 0.041666666666666664 * t209;
+            t210
         } else {
-            let t216: f64 = if c11 {
-                let t217 = t187 * t188;
-                let t218 = -0.16666666666666666 * t217;
-                t218
+            let t211: f64 = if c11 {
+                let t212 = t182 * t183;
+                let t213 = -0.16666666666666666 * t212;
+                t213
             } else {
-                let t219: f64 = if c12 {
+                let t214: f64 = if c12 {
                     0.0
                 } else {
-                    let t220: f64 = if c13 {
-                        let t221 = t189 * t190;
-                        let t222 = 0.16666666666666666 * t221;
-                        t222
+                    let t215: f64 = if c13 {
+                        let t216 = t184 * t185;
+                        let t217 = 0.16666666666666666 * t216;
+                        t217
                     } else {
-                        let t223 = -36.0 * t182;
-                        let t224 = t210 + t223;
-                        let t225 = 28.0 + t224;
-                        let t226 = 0.041666666666666664 * t225;
-                        t226
+                        let t218 = -36.0 * t177;
+                        let t219 = t205 + t218;
+                        let t220 = 28.0 + t219;
+                        let t221 = 0.041666666666666664 * t220;
+                        t221
                     };
-                    t220
+                    t215
                 };
-                t219
+                t214
             };
-            t216
+            t211
         };
-        let t227 = 1.0 + t211;
-        let t228 = t25 + t209;
-        let t229 = t228 * t228;
-        let t230 = 1.0 + t229;
-        let t231 = libm::sqrt(t230);
-        let t232 = 1.0 / t231;
-        let t233 = t228 * t232;
-        let t234 = -t233;
-        let c14: bool = (t182 >= -1.0) && (c12);
-        let t235 = t25 + t182;
-        let t236 = 1.0 / t235;
-        let t237 = t191 * t236;
-        let t238 = 1.0 + t237;
-        let t239 = 1.0 / t238;
-        let t240: f64 = if c14 { 1.0 } else { t239 };
-        let t241 = params.k * t240;
-        let t242 = t25 * t241;
-        let t243 = 1.0 / t227;
-        let t244 = t242 * t243;
-        let t245 = t234 - t244;
-        let t246 = t29 * t182;
-        let t247 = t243 * t246;
-        let t248 = t245 - t247;
-        let t249 = params.g + t248;
-        let t250 = p_star[2][2] + t249;
-        let t251 = state.rot[2] * t113;
-        let t252 = state.rot[5] * t181;
-        let t253 = t251 + t252;
-        let t254 = state.rot[8] * t250;
-        let t255 = t253 + t254;
-        let t256 = t113 * t113;
-        let t257 = t181 * t181;
-        let t258 = t256 + t257;
-        let t259 = t250 * t250;
-        let t260 = t258 + t259;
-        let t261 = libm::sqrt(t260);
-        let t262 = 1.0 / t261;
-        let t263 = t113 * t262;
-        let t264 = t181 * t262;
-        let t265 = t250 * t262;
-        let t266 = t0 * t46;
-        let t267 = t6 * t266;
-        let t268 = t8 * t267;
-        let t269 = -t268;
-        let t270 = t6 * t46;
-        let t271 = t0 * t268;
-        let t272 = t270 - t271;
-        let t273 = t6 * t268;
-        let t274 = t8 * t272;
-        let t275 = t7 * t273;
-        let t276 = -2.0 * t275;
-        let t277 = t274 + t276;
-        let t278 = t9 * t46;
-        let t279 = t0 * t277;
-        let t280 = t278 + t279;
-        let t281 = t269 - t280;
-        let t282 = t96 * t96;
-        let t283 = t105 * t272;
-        let t284 = t107 * t107;
-        let t285 = t46 * t281;
-        let t286 = state.rot[2] * t255;
-        let t287 = t286 - p_star[2][0];
-        let t288 = t46 * t287;
-        let t289 = t47 * t287;
-        let t290 = t46 * t288;
-        let t291 = 2.0 * t290;
-        let t292 = t289 + t291;
-        let t293 = 4.0 * t292;
-        let t294 = 28.0 * t287;
-        let t295 = t51 * t287;
-        let t296 = t53 * t287;
-        let t297: f64 = if c0 {
-            let t298 = 36.0 * t288;
-            let t299 = t293 + t298;
-            let t300 = t299 + t294;
-            let t301 = 0.041666666666666664 * t300;
-            t301
+        let t222 = 1.0 + t206;
+        let t223 = t25 + t204;
+        let t224 = t223 * t223;
+        let t225 = 1.0 + t224;
+        let t226 = libm::sqrt(t225);
+        let t227 = 1.0 / t226;
+        let t228 = t223 * t227;
+        let c14: bool = (t177 >= -1.0) && (c12);
+        let t229 = t25 + t177;
+        let t230 = 1.0 / t229;
+        let t231 = t186 * t230;
+        let t232 = 1.0 + t231;
+        let t233 = 1.0 / t232;
+        let t234: f64 = if c14 { 1.0 } else { t233 };
+        let t235 = params.k * t234;
+        let t236 = t25 * t235;
+        let t237 = 1.0 / t222;
+        let t238 = t236 * t237;
+        let t239 = t228 + t238;
+        let t240 = t29 * t177;
+        let t241 = t237 * t240;
+        let t242 = t239 + t241;
+        let t243 = params.g - t242;
+        let t244 = p_star[2][2] + t243;
+        let t245 = state.rot[2] * t109;
+        let t246 = state.rot[5] * t176;
+        let t247 = t245 + t246;
+        let t248 = state.rot[8] * t244;
+        let t249 = t247 + t248;
+        let t250 = t109 * t109;
+        let t251 = t176 * t176;
+        let t252 = t250 + t251;
+        let t253 = t244 * t244;
+        let t254 = t252 + t253;
+        let t255 = libm::sqrt(t254);
+        let t256 = 1.0 / t255;
+        let t257 = t109 * t256;
+        let t258 = t176 * t256;
+        let t259 = t244 * t256;
+        let t260 = t0 * t43;
+        let t261 = t6 * t260;
+        let t262 = t8 * t261;
+        let t263 = t6 * t43;
+        let t264 = t0 * t262;
+        let t265 = t263 - t264;
+        let t266 = t6 * t262;
+        let t267 = t8 * t265;
+        let t268 = t7 * t266;
+        let t269 = -2.0 * t268;
+        let t270 = t267 + t269;
+        let t271 = t9 * t43;
+        let t272 = t0 * t270;
+        let t273 = t271 + t272;
+        let t274 = t262 + t273;
+        let t275 = t93 * t93;
+        let t276 = t101 * t265;
+        let t277 = t103 * t103;
+        let t278 = t43 * t274;
+        let t279 = state.rot[2] * t249;
+        let t280 = t279 - p_star[2][0];
+        let t281 = t43 * t280;
+        let t282 = t44 * t280;
+        let t283 = t43 * t281;
+        let t284 = 2.0 * t283;
+        let t285 = t282 + t284;
+        let t286 = 4.0 * t285;
+        let t287 = 28.0 * t280;
+        let t288 = t48 * t280;
+        let t289 = t50 * t280;
+        let t290: f64 = if c0 {
+            let t291 = 36.0 * t281;
+            let t292 = t286 + t291;
+            let t293 = t292 + t287;
+            let t294 = 0.041666666666666664 * t293;
+            t294
         } else {
-            let t302: f64 = if c1 {
-                let t303 = t52 * t295;
-                let t304 = -0.16666666666666666 * t303;
-                t304
+            let t295: f64 = if c1 {
+                let t296 = t49 * t288;
+                let t297 = -0.16666666666666666 * t296;
+                t297
             } else {
-                let t305: f64 = if c2 {
+                let t298: f64 = if c2 {
                     0.0
                 } else {
-                    let t306: f64 = if c3 {
-                        let t307 = t54 * t296;
-                        let t308 = 0.16666666666666666 * t307;
-                        t308
+                    let t299: f64 = if c3 {
+                        let t300 = t51 * t289;
+                        let t301 = 0.16666666666666666 * t300;
+                        t301
                     } else {
-                        let t309 = -36.0 * t288;
-                        let t310 = t293 + t309;
-                        let t311 = t294 + t310;
-                        let t312 = 0.041666666666666664 * t311;
-                        t312
+                        let t302 = -36.0 * t281;
+                        let t303 = t286 + t302;
+                        let t304 = t287 + t303;
+                        let t305 = 0.041666666666666664 * t304;
+                        t305
                     };
-                    t306
+                    t299
                 };
-                t305
+                t298
             };
-            t302
+            t295
         };
-        let t313 = t287 + t297;
-        let t314 = 24.0 * t288;
-        let t315: f64 = if c0 {
-            let t316 = 36.0 * t287;
-            let t317 = t314 + t316;
-            let t318 = 0.041666666666666664 * t317;
-            t318
+        let t306 = t280 + t290;
+        let t307 = 24.0 * t281;
+        let t308: f64 = if c0 {
+            let t309 = 36.0 * t280;
+            let t310 = t307 + t309;
+            let t311 = 0.041666666666666664 * t310;
+            t311
         } else {
-            let t319: f64 = if c1 {
-                let t320 = t52 * t287;
-                let t321 = t51 * t295;
-                let t322 = 2.0 * t321;
-                let t323 = t320 + t322;
-                let t324 = -0.16666666666666666 * t323;
-                t324
+            let t312: f64 = if c1 {
+                let t313 = t49 * t280;
+                let t314 = t48 * t288;
+                let t315 = 2.0 * t314;
+                let t316 = t313 + t315;
+                let t317 = -0.16666666666666666 * t316;
+                t317
             } else {
-                let t325: f64 = if c2 {
+                let t318: f64 = if c2 {
                     0.0
                 } else {
-                    let t326: f64 = if c3 {
-                        let t327 = t54 * t287;
-                        let t328 = t53 * t296;
-                        let t329 = 2.0 * t328;
-                        let t330 = t327 + t329;
-                        let t331 = 0.16666666666666666 * t330;
-                        t331
+                    let t319: f64 = if c3 {
+                        let t320 = t51 * t280;
+                        let t321 = t50 * t289;
+                        let t322 = 2.0 * t321;
+                        let t323 = t320 + t322;
+                        let t324 = 0.16666666666666666 * t323;
+                        t324
                     } else {
-                        let t332 = -36.0 * t287;
-                        let t333 = t314 + t332;
-                        let t334 = 0.041666666666666664 * t333;
-                        t334
+                        let t325 = -36.0 * t280;
+                        let t326 = t307 + t325;
+                        let t327 = 0.041666666666666664 * t326;
+                        t327
                     };
-                    t326
+                    t319
                 };
-                t325
+                t318
             };
-            t319
+            t312
         };
-        let t335 = t272 + t313;
-        let t336 = t92 * t335;
-        let t337 = t96 * t336;
-        let t338 = t282 * t337;
-        let t339 = t96 * t335;
-        let t340 = t92 * t338;
-        let t341 = t339 - t340;
-        let t342 = -t341;
-        let t343: f64 = if c4 {
+        let t328 = t265 + t306;
+        let t329 = t89 * t328;
+        let t330 = t93 * t329;
+        let t331 = t275 * t330;
+        let t332 = t93 * t328;
+        let t333 = t89 * t331;
+        let t334 = t332 - t333;
+        let t335: f64 = if c4 {
             0.0
         } else {
-            let t344 = t100 * t100;
-            let t345 = t103 * t103;
-            let t346 = t272 + t287;
-            let t347 = t344 * t346;
-            let t348 = t100 * t297;
-            let t349 = t55 * t347;
-            let t350 = t348 - t349;
-            let t351 = t345 * t350;
-            let t352 = -t351;
-            t352
+            let t336 = t96 * t96;
+            let t337 = t99 * t99;
+            let t338 = t265 + t280;
+            let t339 = t336 * t338;
+            let t340 = t96 * t290;
+            let t341 = t52 * t339;
+            let t342 = t340 - t341;
+            let t343 = t337 * t342;
+            let t344 = -t343;
+            t344
         };
-        let t353 = params.k * t343;
-        let t354 = t7 * t353;
-        let t355 = t283 + t354;
-        let t356 = t284 * t315;
-        let t357 = t107 * t355;
-        let t358 = t106 * t356;
-        let t359 = t357 - t358;
-        let t360 = t342 - t359;
-        let t361 = t11 * t287;
-        let t362 = t285 + t361;
-        let t363 = t110 * t356;
-        let t364 = t107 * t362;
-        let t365 = t364 - t363;
-        let t366 = t360 - t365;
-        let t367 = p_star[3][0] + t366;
-        let t368 = t1 * t114;
-        let t369 = t15 * t368;
-        let t370 = t17 * t369;
-        let t371 = -t370;
-        let t372 = t15 * t114;
-        let t373 = t1 * t370;
-        let t374 = t372 - t373;
-        let t375 = t15 * t370;
-        let t376 = t17 * t374;
-        let t377 = t16 * t375;
-        let t378 = -2.0 * t377;
-        let t379 = t376 + t378;
-        let t380 = t18 * t114;
-        let t381 = t1 * t379;
-        let t382 = t380 + t381;
-        let t383 = t371 - t382;
-        let t384 = t164 * t164;
-        let t385 = t173 * t374;
-        let t386 = t175 * t175;
-        let t387 = t114 * t383;
-        let t388 = state.rot[5] * t255;
-        let t389 = t388 - p_star[2][1];
-        let t390 = t114 * t389;
-        let t391 = t115 * t389;
-        let t392 = t114 * t390;
-        let t393 = 2.0 * t392;
-        let t394 = t391 + t393;
-        let t395 = 4.0 * t394;
-        let t396 = 28.0 * t389;
-        let t397 = t119 * t389;
-        let t398 = t121 * t389;
-        let t399: f64 = if c5 {
-            let t400 = 36.0 * t390;
-            let t401 = t395 + t400;
-            let t402 = t401 + t396;
-            let t403 = 0.041666666666666664 * t402;
-            t403
+        let t345 = params.k * t335;
+        let t346 = t7 * t345;
+        let t347 = t276 + t346;
+        let t348 = t277 * t308;
+        let t349 = t103 * t347;
+        let t350 = t102 * t348;
+        let t351 = t349 - t350;
+        let t352 = t334 + t351;
+        let t353 = t11 * t280;
+        let t354 = t353 - t278;
+        let t355 = t106 * t348;
+        let t356 = t103 * t354;
+        let t357 = t356 - t355;
+        let t358 = t352 + t357;
+        let t359 = p_star[3][0] - t358;
+        let t360 = t1 * t110;
+        let t361 = t15 * t360;
+        let t362 = t17 * t361;
+        let t363 = t15 * t110;
+        let t364 = t1 * t362;
+        let t365 = t363 - t364;
+        let t366 = t15 * t362;
+        let t367 = t17 * t365;
+        let t368 = t16 * t366;
+        let t369 = -2.0 * t368;
+        let t370 = t367 + t369;
+        let t371 = t18 * t110;
+        let t372 = t1 * t370;
+        let t373 = t371 + t372;
+        let t374 = t362 + t373;
+        let t375 = t160 * t160;
+        let t376 = t168 * t365;
+        let t377 = t170 * t170;
+        let t378 = t110 * t374;
+        let t379 = state.rot[5] * t249;
+        let t380 = t379 - p_star[2][1];
+        let t381 = t110 * t380;
+        let t382 = t111 * t380;
+        let t383 = t110 * t381;
+        let t384 = 2.0 * t383;
+        let t385 = t382 + t384;
+        let t386 = 4.0 * t385;
+        let t387 = 28.0 * t380;
+        let t388 = t115 * t380;
+        let t389 = t117 * t380;
+        let t390: f64 = if c5 {
+            let t391 = 36.0 * t381;
+            let t392 = t386 + t391;
+            let t393 = t392 + t387;
+            let t394 = 0.041666666666666664 * t393;
+            t394
         } else {
-            let t404: f64 = if c6 {
-                let t405 = t120 * t397;
-                let t406 = -0.16666666666666666 * t405;
-                t406
+            let t395: f64 = if c6 {
+                let t396 = t116 * t388;
+                let t397 = -0.16666666666666666 * t396;
+                t397
             } else {
-                let t407: f64 = if c7 {
+                let t398: f64 = if c7 {
                     0.0
                 } else {
-                    let t408: f64 = if c8 {
-                        let t409 = t122 * t398;
-                        let t410 = 0.16666666666666666 * t409;
-                        t410
+                    let t399: f64 = if c8 {
+                        let t400 = t118 * t389;
+                        let t401 = 0.16666666666666666 * t400;
+                        t401
                     } else {
-                        let t411 = -36.0 * t390;
-                        let t412 = t395 + t411;
-                        let t413 = t396 + t412;
-                        let t414 = 0.041666666666666664 * t413;
-                        t414
+                        let t402 = -36.0 * t381;
+                        let t403 = t386 + t402;
+                        let t404 = t387 + t403;
+                        let t405 = 0.041666666666666664 * t404;
+                        t405
                     };
-                    t408
+                    t399
                 };
-                t407
+                t398
             };
-            t404
+            t395
         };
-        let t415 = t389 + t399;
-        let t416 = 24.0 * t390;
-        let t417: f64 = if c5 {
-            let t418 = 36.0 * t389;
-            let t419 = t416 + t418;
-            let t420 = 0.041666666666666664 * t419;
-            t420
+        let t406 = t380 + t390;
+        let t407 = 24.0 * t381;
+        let t408: f64 = if c5 {
+            let t409 = 36.0 * t380;
+            let t410 = t407 + t409;
+            let t411 = 0.041666666666666664 * t410;
+            t411
         } else {
-            let t421: f64 = if c6 {
-                let t422 = t120 * t389;
-                let t423 = t119 * t397;
-                let t424 = 2.0 * t423;
-                let t425 = t422 + t424;
-                let t426 = -0.16666666666666666 * t425;
-                t426
+            let t412: f64 = if c6 {
+                let t413 = t116 * t380;
+                let t414 = t115 * t388;
+                let t415 = 2.0 * t414;
+                let t416 = t413 + t415;
+                let t417 = -0.16666666666666666 * t416;
+                t417
             } else {
-                let t427: f64 = if c7 {
+                let t418: f64 = if c7 {
                     0.0
                 } else {
-                    let t428: f64 = if c8 {
-                        let t429 = t122 * t389;
-                        let t430 = t121 * t398;
-                        let t431 = 2.0 * t430;
-                        let t432 = t429 + t431;
-                        let t433 = 0.16666666666666666 * t432;
-                        t433
+                    let t419: f64 = if c8 {
+                        let t420 = t118 * t380;
+                        let t421 = t117 * t389;
+                        let t422 = 2.0 * t421;
+                        let t423 = t420 + t422;
+                        let t424 = 0.16666666666666666 * t423;
+                        t424
                     } else {
-                        let t434 = -36.0 * t389;
-                        let t435 = t416 + t434;
-                        let t436 = 0.041666666666666664 * t435;
-                        t436
+                        let t425 = -36.0 * t380;
+                        let t426 = t407 + t425;
+                        let t427 = 0.041666666666666664 * t426;
+                        t427
                     };
-                    t428
+                    t419
                 };
-                t427
+                t418
             };
-            t421
+            t412
         };
-        let t437 = t374 + t415;
-        let t438 = t160 * t437;
-        let t439 = t164 * t438;
-        let t440 = t384 * t439;
-        let t441 = t164 * t437;
-        let t442 = t160 * t440;
-        let t443 = t441 - t442;
-        let t444 = -t443;
-        let t445: f64 = if c9 {
+        let t428 = t365 + t406;
+        let t429 = t156 * t428;
+        let t430 = t160 * t429;
+        let t431 = t375 * t430;
+        let t432 = t160 * t428;
+        let t433 = t156 * t431;
+        let t434 = t432 - t433;
+        let t435: f64 = if c9 {
             0.0
         } else {
-            let t446 = t168 * t168;
-            let t447 = t171 * t171;
-            let t448 = t374 + t389;
-            let t449 = t446 * t448;
-            let t450 = t168 * t399;
-            let t451 = t123 * t449;
-            let t452 = t450 - t451;
-            let t453 = t447 * t452;
-            let t454 = -t453;
-            t454
+            let t436 = t163 * t163;
+            let t437 = t166 * t166;
+            let t438 = t365 + t380;
+            let t439 = t436 * t438;
+            let t440 = t163 * t390;
+            let t441 = t119 * t439;
+            let t442 = t440 - t441;
+            let t443 = t437 * t442;
+            let t444 = -t443;
+            t444
         };
-        let t455 = params.k * t445;
-        let t456 = t16 * t455;
-        let t457 = t385 + t456;
-        let t458 = t386 * t417;
-        let t459 = t175 * t457;
-        let t460 = t174 * t458;
-        let t461 = t459 - t460;
-        let t462 = t444 - t461;
-        let t463 = t20 * t389;
-        let t464 = t387 + t463;
-        let t465 = t178 * t458;
-        let t466 = t175 * t464;
-        let t467 = t466 - t465;
-        let t468 = t462 - t467;
-        let t469 = p_star[3][1] + t468;
-        let t470 = t2 * t182;
-        let t471 = t24 * t470;
-        let t472 = t26 * t471;
-        let t473 = -t472;
-        let t474 = t24 * t182;
-        let t475 = t2 * t472;
-        let t476 = t474 - t475;
-        let t477 = t24 * t472;
-        let t478 = t26 * t476;
-        let t479 = t25 * t477;
-        let t480 = -2.0 * t479;
-        let t481 = t478 + t480;
-        let t482 = t27 * t182;
-        let t483 = t2 * t481;
-        let t484 = t482 + t483;
-        let t485 = t473 - t484;
-        let t486 = t232 * t232;
-        let t487 = t241 * t476;
-        let t488 = t243 * t243;
-        let t489 = t182 * t485;
-        let t490 = state.rot[8] * t255;
-        let t491 = t490 - params.g;
-        let t492 = t491 - p_star[2][2];
-        let t493 = t182 * t492;
-        let t494 = t183 * t492;
-        let t495 = t182 * t493;
-        let t496 = 2.0 * t495;
-        let t497 = t494 + t496;
-        let t498 = 4.0 * t497;
-        let t499 = 28.0 * t492;
-        let t500 = t187 * t492;
-        let t501 = t189 * t492;
-        let t502: f64 = if c10 {
-            let t503 = 36.0 * t493;
-            let t504 = t498 + t503;
-            let t505 = t504 + t499;
-            let t506 = 0.041666666666666664 * t505;
-            t506
+        let t445 = params.k * t435;
+        let t446 = t16 * t445;
+        let t447 = t376 + t446;
+        let t448 = t377 * t408;
+        let t449 = t170 * t447;
+        let t450 = t169 * t448;
+        let t451 = t449 - t450;
+        let t452 = t434 + t451;
+        let t453 = t20 * t380;
+        let t454 = t453 - t378;
+        let t455 = t173 * t448;
+        let t456 = t170 * t454;
+        let t457 = t456 - t455;
+        let t458 = t452 + t457;
+        let t459 = p_star[3][1] - t458;
+        let t460 = t2 * t177;
+        let t461 = t24 * t460;
+        let t462 = t26 * t461;
+        let t463 = t24 * t177;
+        let t464 = t2 * t462;
+        let t465 = t463 - t464;
+        let t466 = t24 * t462;
+        let t467 = t26 * t465;
+        let t468 = t25 * t466;
+        let t469 = -2.0 * t468;
+        let t470 = t467 + t469;
+        let t471 = t27 * t177;
+        let t472 = t2 * t470;
+        let t473 = t471 + t472;
+        let t474 = t462 + t473;
+        let t475 = t227 * t227;
+        let t476 = t235 * t465;
+        let t477 = t237 * t237;
+        let t478 = t177 * t474;
+        let t479 = state.rot[8] * t249;
+        let t480 = t479 - params.g;
+        let t481 = t480 - p_star[2][2];
+        let t482 = t177 * t481;
+        let t483 = t178 * t481;
+        let t484 = t177 * t482;
+        let t485 = 2.0 * t484;
+        let t486 = t483 + t485;
+        let t487 = 4.0 * t486;
+        let t488 = 28.0 * t481;
+        let t489 = t182 * t481;
+        let t490 = t184 * t481;
+        let t491: f64 = if c10 {
+            let t492 = 36.0 * t482;
+            let t493 = t487 + t492;
+            let t494 = t493 + t488;
+            let t495 = 0.041666666666666664 * t494;
+            t495
         } else {
-            let t507: f64 = if c11 {
-                let t508 = t188 * t500;
-                let t509 = -0.16666666666666666 * t508;
-                t509
+            let t496: f64 = if c11 {
+                let t497 = t183 * t489;
+                let t498 = -0.16666666666666666 * t497;
+                t498
             } else {
-                let t510: f64 = if c12 {
+                let t499: f64 = if c12 {
                     0.0
                 } else {
-                    let t511: f64 = if c13 {
-                        let t512 = t190 * t501;
-                        let t513 = 0.16666666666666666 * t512;
-                        t513
+                    let t500: f64 = if c13 {
+                        let t501 = t185 * t490;
+                        let t502 = 0.16666666666666666 * t501;
+                        t502
                     } else {
-                        let t514 = -36.0 * t493;
-                        let t515 = t498 + t514;
-                        let t516 = t499 + t515;
-                        let t517 = 0.041666666666666664 * t516;
-                        t517
+                        let t503 = -36.0 * t482;
+                        let t504 = t487 + t503;
+                        let t505 = t488 + t504;
+                        let t506 = 0.041666666666666664 * t505;
+                        t506
                     };
-                    t511
+                    t500
                 };
-                t510
+                t499
             };
-            t507
+            t496
         };
-        let t518 = t492 + t502;
-        let t519 = 24.0 * t493;
-        let t520: f64 = if c10 {
-            let t521 = 36.0 * t492;
-            let t522 = t519 + t521;
-            let t523 = 0.041666666666666664 * t522;
-            t523
+        let t507 = t481 + t491;
+        let t508 = 24.0 * t482;
+        let t509: f64 = if c10 {
+            let t510 = 36.0 * t481;
+            let t511 = t508 + t510;
+            let t512 = 0.041666666666666664 * t511;
+            t512
         } else {
-            let t524: f64 = if c11 {
-                let t525 = t188 * t492;
-                let t526 = t187 * t500;
-                let t527 = 2.0 * t526;
-                let t528 = t525 + t527;
-                let t529 = -0.16666666666666666 * t528;
-                t529
+            let t513: f64 = if c11 {
+                let t514 = t183 * t481;
+                let t515 = t182 * t489;
+                let t516 = 2.0 * t515;
+                let t517 = t514 + t516;
+                let t518 = -0.16666666666666666 * t517;
+                t518
             } else {
-                let t530: f64 = if c12 {
+                let t519: f64 = if c12 {
                     0.0
                 } else {
-                    let t531: f64 = if c13 {
-                        let t532 = t190 * t492;
-                        let t533 = t189 * t501;
-                        let t534 = 2.0 * t533;
-                        let t535 = t532 + t534;
-                        let t536 = 0.16666666666666666 * t535;
-                        t536
+                    let t520: f64 = if c13 {
+                        let t521 = t185 * t481;
+                        let t522 = t184 * t490;
+                        let t523 = 2.0 * t522;
+                        let t524 = t521 + t523;
+                        let t525 = 0.16666666666666666 * t524;
+                        t525
                     } else {
-                        let t537 = -36.0 * t492;
-                        let t538 = t519 + t537;
-                        let t539 = 0.041666666666666664 * t538;
-                        t539
+                        let t526 = -36.0 * t481;
+                        let t527 = t508 + t526;
+                        let t528 = 0.041666666666666664 * t527;
+                        t528
                     };
-                    t531
+                    t520
                 };
-                t530
+                t519
             };
-            t524
+            t513
         };
-        let t540 = t476 + t518;
-        let t541 = t228 * t540;
-        let t542 = t232 * t541;
-        let t543 = t486 * t542;
-        let t544 = t232 * t540;
-        let t545 = t228 * t543;
-        let t546 = t544 - t545;
-        let t547 = -t546;
-        let t548: f64 = if c14 {
+        let t529 = t465 + t507;
+        let t530 = t223 * t529;
+        let t531 = t227 * t530;
+        let t532 = t475 * t531;
+        let t533 = t227 * t529;
+        let t534 = t223 * t532;
+        let t535 = t533 - t534;
+        let t536: f64 = if c14 {
             0.0
         } else {
-            let t549 = t236 * t236;
-            let t550 = t239 * t239;
-            let t551 = t476 + t492;
-            let t552 = t549 * t551;
-            let t553 = t236 * t502;
-            let t554 = t191 * t552;
-            let t555 = t553 - t554;
-            let t556 = t550 * t555;
-            let t557 = -t556;
-            t557
+            let t537 = t230 * t230;
+            let t538 = t233 * t233;
+            let t539 = t465 + t481;
+            let t540 = t537 * t539;
+            let t541 = t230 * t491;
+            let t542 = t186 * t540;
+            let t543 = t541 - t542;
+            let t544 = t538 * t543;
+            let t545 = -t544;
+            t545
         };
-        let t558 = params.k * t548;
-        let t559 = t25 * t558;
-        let t560 = t487 + t559;
-        let t561 = t488 * t520;
-        let t562 = t243 * t560;
-        let t563 = t242 * t561;
-        let t564 = t562 - t563;
-        let t565 = t547 - t564;
-        let t566 = t29 * t492;
-        let t567 = t489 + t566;
-        let t568 = t246 * t561;
-        let t569 = t243 * t567;
-        let t570 = t569 - t568;
-        let t571 = t565 - t570;
-        let t572 = p_star[3][2] + t571;
-        let t573 = t262 * t262;
-        let t574 = t113 * t367;
-        let t575 = 2.0 * t574;
-        let t576 = t181 * t469;
-        let t577 = 2.0 * t576;
-        let t578 = t575 + t577;
-        let t579 = t250 * t572;
-        let t580 = 2.0 * t579;
-        let t581 = t578 + t580;
-        let t582 = t262 * t581;
-        let t583 = t573 * t582;
-        let t584 = t262 * t367;
-        let t585 = t113 * t583;
-        let t586 = -0.5 * t585;
-        let t587 = t584 + t586;
-        let t588 = t262 * t469;
-        let t589 = t181 * t583;
-        let t590 = -0.5 * t589;
-        let t591 = t588 + t590;
-        let t592 = t262 * t572;
-        let t593 = t250 * t583;
-        let t594 = -0.5 * t593;
-        let t595 = t592 + t594;
-        let t596 = state.rot[5] * t265;
-        let t597 = state.rot[8] * t264;
+        let t546 = params.k * t536;
+        let t547 = t25 * t546;
+        let t548 = t476 + t547;
+        let t549 = t477 * t509;
+        let t550 = t237 * t548;
+        let t551 = t236 * t549;
+        let t552 = t550 - t551;
+        let t553 = t535 + t552;
+        let t554 = t29 * t481;
+        let t555 = t554 - t478;
+        let t556 = t240 * t549;
+        let t557 = t237 * t555;
+        let t558 = t557 - t556;
+        let t559 = t553 + t558;
+        let t560 = p_star[3][2] - t559;
+        let t561 = t256 * t256;
+        let t562 = t109 * t359;
+        let t563 = t176 * t459;
+        let t564 = t562 + t563;
+        let t565 = t244 * t560;
+        let t566 = t564 + t565;
+        let t567 = t256 * t566;
+        let t568 = t561 * t567;
+        let t569 = t256 * t359;
+        let t570 = t109 * t568;
+        let t571 = t569 - t570;
+        let t572 = t256 * t459;
+        let t573 = t176 * t568;
+        let t574 = t572 - t573;
+        let t575 = t256 * t560;
+        let t576 = t244 * t568;
+        let t577 = t575 - t576;
+        let t578 = state.rot[5] * t259;
+        let t579 = state.rot[8] * t258;
+        let t580 = t578 - t579;
+        let t581 = state.rot[8] * t257;
+        let t582 = state.rot[2] * t259;
+        let t583 = t581 - t582;
+        let t584 = state.rot[2] * t258;
+        let t585 = state.rot[5] * t257;
+        let t586 = t584 - t585;
+        let t587 = params.k_r * t580;
+        let t588 = params.k_r * t583;
+        let t589 = params.k_r * t586;
+        let t590 = t258 * t577;
+        let t591 = t259 * t574;
+        let t592 = t590 - t591;
+        let t593 = t259 * t571;
+        let t594 = t257 * t577;
+        let t595 = t593 - t594;
+        let t596 = t257 * t574;
+        let t597 = t258 * t571;
         let t598 = t596 - t597;
-        let t599 = state.rot[8] * t263;
-        let t600 = state.rot[2] * t265;
-        let t601 = t599 - t600;
-        let t602 = state.rot[2] * t264;
-        let t603 = state.rot[5] * t263;
-        let t604 = t602 - t603;
-        let t605 = params.k_r * t598;
-        let t606 = params.k_r * t601;
-        let t607 = params.k_r * t604;
-        let t608 = t264 * t595;
-        let t609 = t265 * t591;
-        let t610 = t608 - t609;
-        let t611 = t265 * t587;
-        let t612 = t263 * t595;
-        let t613 = t611 - t612;
-        let t614 = t263 * t591;
-        let t615 = t264 * t587;
-        let t616 = t614 - t615;
-        let t617 = t605 + t610;
-        let t618 = t606 + t613;
-        let t619 = t607 + t616;
-        let t620 = t261 / params.w;
-        let t621 = t91 * t92;
-        let t622 = t159 * t160;
-        let t623 = t227 * t228;
-        let t624 = state.rot[5] * t623;
-        let t625 = state.rot[8] * t622;
-        let t626 = t624 - t625;
-        let t627 = state.rot[8] * t621;
-        let t628 = state.rot[2] * t623;
-        let t629 = t627 - t628;
-        let t630 = state.rot[2] * t622;
-        let t631 = state.rot[5] * t621;
-        let t632 = t630 - t631;
-        let t633 = t620 * t626;
-        let t634 = t620 * t629;
-        let t635 = t620 * t632;
-        let t636 = t617 - t633;
-        let t637 = t618 - t634;
-        let t638 = t619 - t635;
-        let t639 = state.rot[0] * t636;
-        let t640 = state.rot[3] * t637;
-        let t641 = t639 + t640;
-        let t642 = state.rot[6] * t638;
-        let t643 = t641 + t642;
-        let t644 = state.rot[1] * t636;
-        let t645 = state.rot[4] * t637;
-        let t646 = t644 + t645;
-        let t647 = state.rot[7] * t638;
-        let t648 = t646 + t647;
-        let t649 = state.rot[2] * t636;
-        let t650 = state.rot[5] * t637;
-        let t651 = t649 + t650;
-        let t652 = state.rot[8] * t638;
-        let t653 = t651 + t652;
-        let t654 = params.yaw_rate + t653;
-        let t655 = 0.5 * t93;
-        let t656 = t31 + t655;
-        let t657 = 0.5 * t161;
-        let t658 = t33 + t657;
-        let t659 = t656 + t658;
-        let t660 = 0.5 * t229;
-        let t661 = t35 + t660;
-        let t662 = t659 + t661;
-        let t663 = state.rot[2] * t263;
-        let t664 = state.rot[5] * t264;
-        let t665 = t663 + t664;
-        let t666 = state.rot[8] * t265;
+        let t599 = t587 + t592;
+        let t600 = t588 + t595;
+        let t601 = t589 + t598;
+        let t602 = t255 / params.w;
+        let t603 = t88 * t89;
+        let t604 = t155 * t156;
+        let t605 = t222 * t223;
+        let t606 = state.rot[5] * t605;
+        let t607 = state.rot[8] * t604;
+        let t608 = t606 - t607;
+        let t609 = state.rot[8] * t603;
+        let t610 = state.rot[2] * t605;
+        let t611 = t609 - t610;
+        let t612 = state.rot[2] * t604;
+        let t613 = state.rot[5] * t603;
+        let t614 = t612 - t613;
+        let t615 = t602 * t608;
+        let t616 = t602 * t611;
+        let t617 = t602 * t614;
+        let t618 = t599 - t615;
+        let t619 = t600 - t616;
+        let t620 = t601 - t617;
+        let t621 = state.rot[0] * t618;
+        let t622 = state.rot[3] * t619;
+        let t623 = t621 + t622;
+        let t624 = state.rot[6] * t620;
+        let t625 = t623 + t624;
+        let t626 = state.rot[1] * t618;
+        let t627 = state.rot[4] * t619;
+        let t628 = t626 + t627;
+        let t629 = state.rot[7] * t620;
+        let t630 = t628 + t629;
+        let t631 = state.rot[2] * t618;
+        let t632 = state.rot[5] * t619;
+        let t633 = t631 + t632;
+        let t634 = state.rot[8] * t620;
+        let t635 = t633 + t634;
+        let t636 = params.yaw_rate + t635;
+        let t637 = 0.5 * t90;
+        let t638 = t31 + t637;
+        let t639 = 0.5 * t157;
+        let t640 = t33 + t639;
+        let t641 = t638 + t640;
+        let t642 = 0.5 * t224;
+        let t643 = t35 + t642;
+        let t644 = t641 + t643;
+        let t645 = state.rot[2] * t257;
+        let t646 = state.rot[5] * t258;
+        let t647 = t645 + t646;
+        let t648 = state.rot[8] * t259;
+        let t649 = t647 + t648;
+        let t650 = 1.0 - t649;
+        let t651 = params.w * t650;
+        let t652 = t644 + t651;
+        let t653 = params.k * t261;
+        let t654 = params.k * t361;
+        let t655 = params.k * t461;
+        let t656 = state.rot[0] * t630;
+        let t657 = state.rot[1] * t625;
+        let t658 = t656 - t657;
+        let t659 = state.rot[3] * t630;
+        let t660 = state.rot[4] * t625;
+        let t661 = t659 - t660;
+        let t662 = state.rot[6] * t630;
+        let t663 = state.rot[7] * t625;
+        let t664 = t662 - t663;
+        let t665 = t329 + t653;
+        let t666 = t429 + t654;
         let t667 = t665 + t666;
-        let t668 = 1.0 - t667;
-        let t669 = params.w * t668;
-        let t670 = t662 + t669;
-        let t671 = params.k * t267;
-        let t672 = params.k * t369;
-        let t673 = params.k * t471;
-        let t674 = state.rot[0] * t648;
-        let t675 = state.rot[1] * t643;
-        let t676 = t674 - t675;
-        let t677 = state.rot[3] * t648;
-        let t678 = state.rot[4] * t643;
-        let t679 = t677 - t678;
-        let t680 = state.rot[6] * t648;
-        let t681 = state.rot[7] * t643;
-        let t682 = t680 - t681;
-        let t683 = t336 + t671;
-        let t684 = t438 + t672;
-        let t685 = t683 + t684;
-        let t686 = t541 + t673;
-        let t687 = t685 + t686;
-        let t688 = t263 * t676;
-        let t689 = state.rot[2] * t587;
-        let t690 = t688 + t689;
-        let t691 = t264 * t679;
-        let t692 = state.rot[5] * t591;
+        let t668 = t530 + t655;
+        let t669 = t667 + t668;
+        let t670 = t257 * t658;
+        let t671 = state.rot[2] * t571;
+        let t672 = t670 + t671;
+        let t673 = t258 * t661;
+        let t674 = state.rot[5] * t574;
+        let t675 = t673 + t674;
+        let t676 = t672 + t675;
+        let t677 = t259 * t664;
+        let t678 = state.rot[8] * t577;
+        let t679 = t677 + t678;
+        let t680 = t676 + t679;
+        let t681 = params.w * t680;
+        let t682 = t669 - t681;
+        let t683 = t94 * t603;
+        let t684 = t37 + t683;
+        let t685 = t161 * t604;
+        let t686 = t39 + t685;
+        let t687 = t684 + t686;
+        let t688 = t228 * t605;
+        let t689 = t41 + t688;
+        let t690 = t687 + t689;
+        let t691 = t580 * t580;
+        let t692 = t583 * t583;
         let t693 = t691 + t692;
-        let t694 = t690 + t693;
-        let t695 = t265 * t682;
-        let t696 = state.rot[8] * t595;
-        let t697 = t695 + t696;
-        let t698 = t694 + t697;
-        let t699 = params.w * t698;
-        let t700 = t687 - t699;
-        let t701 = t97 * t621;
-        let t702 = t38 - t701;
-        let t703 = t165 * t622;
-        let t704 = t41 - t703;
-        let t705 = t702 + t704;
-        let t706 = t233 * t623;
-        let t707 = t44 - t706;
-        let t708 = t705 + t707;
-        let t709 = t598 * t598;
-        let t710 = t601 * t601;
-        let t711 = t709 + t710;
-        let t712 = t604 * t604;
-        let t713 = t711 + t712;
-        let t714 = t45 * t713;
-        let t715 = t708 - t714;
+        let t694 = t586 * t586;
+        let t695 = t693 + t694;
+        let t696 = t42 * t695;
+        let t697 = t690 + t696;
+        let t698 = -t697;
         Outputs {
-            force: [t113, t181, t250],
-            thrust: t255,
-            r_star: [t263, t264, t265],
-            force_dot: [t367, t469, t572],
-            r_star_dot: [t587, t591, t595],
-            omega: [t643, t648, t654],
-            lyapunov: t670,
-            lyapunov_dot: t700,
-            lyapunov_dot_formula: t715,
+            force: [t109, t176, t244],
+            thrust: t249,
+            r_star: [t257, t258, t259],
+            force_dot: [t359, t459, t560],
+            r_star_dot: [t571, t574, t577],
+            omega: [t625, t630, t636],
+            lyapunov: t652,
+            lyapunov_dot: t682,
+            lyapunov_dot_formula: t698,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -5021,913 +4958,896 @@ pub mod bounded_smooth {
         let t35 = params.k * t34;
         let t36 = params.k * t7;
         let t37 = t7 * t36;
-        let t38 = -t37;
-        let t39 = params.k * t16;
-        let t40 = t16 * t39;
-        let t41 = -t40;
-        let t42 = params.k * t25;
-        let t43 = t25 * t42;
-        let t44 = -t43;
-        let t45 = params.k_r * params.w;
-        let t46 = state.v[0] - p_star[1][0];
-        let c0: bool = t46 < -2.0;
-        let t47 = t46 * t46;
-        let t48 = t46 * t47;
-        let t49 = 4.0 * t48;
-        let t50 = 28.0 * t46;
-        let c1: bool = t46 < -1.0;
-        let t51 = 1.0 + t46;
-        let t52 = t51 * t51;
-        let c2: bool = t46 <= 1.0;
-        let c3: bool = t46 <= 2.0;
-        let t53 = -1.0 + t46;
-        let t54 = t53 * t53;
-        let t55: f32 = if c0 {
-            let t56 = 18.0 * t47;
-            let t57 = t49 + t56;
-            let t58 = t57 + t50;
-            let t59 = 15.0 + t58;
-            let t60 = 0.041666668 * t59;
-            t60
+        let t38 = params.k * t16;
+        let t39 = t16 * t38;
+        let t40 = params.k * t25;
+        let t41 = t25 * t40;
+        let t42 = params.k_r * params.w;
+        let t43 = state.v[0] - p_star[1][0];
+        let c0: bool = t43 < -2.0;
+        let t44 = t43 * t43;
+        let t45 = t43 * t44;
+        let t46 = 4.0 * t45;
+        let t47 = 28.0 * t43;
+        let c1: bool = t43 < -1.0;
+        let t48 = 1.0 + t43;
+        let t49 = t48 * t48;
+        let c2: bool = t43 <= 1.0;
+        let c3: bool = t43 <= 2.0;
+        let t50 = -1.0 + t43;
+        let t51 = t50 * t50;
+        let t52: f32 = if c0 {
+            let t53 = 18.0 * t44;
+            let t54 = t46 + t53;
+            let t55 = t54 + t47;
+            let t56 = 15.0 + t55;
+            let t57 = 0.041666668 * t56;
+            t57
         } else {
-            let t61: f32 = if c1 {
-                let t62 = t52 * t52;
-                let t63 = -0.041666668 * t62;
-                t63
+            let t58: f32 = if c1 {
+                let t59 = t49 * t49;
+                let t60 = -0.041666668 * t59;
+                t60
             } else {
-                let t64: f32 = if c2 {
+                let t61: f32 = if c2 {
                     0.0
                 } else {
-                    let t65: f32 = if c3 {
-                        let t66 = t54 * t54;
-                        let t67 = 0.041666668 * t66;
-                        t67
+                    let t62: f32 = if c3 {
+                        let t63 = t51 * t51;
+                        let t64 = 0.041666668 * t63;
+                        t64
                     } else {
-                        let t68 = -18.0 * t47;
-                        let t69 = t49 + t68;
-                        let t70 = t50 + t69;
-                        let t71 = -15.0 + t70;
-                        let t72 = 0.041666668 * t71;
-                        t72
+                        let t65 = -18.0 * t44;
+                        let t66 = t46 + t65;
+                        let t67 = t47 + t66;
+                        let t68 = -15.0 + t67;
+                        let t69 = 0.041666668 * t68;
+                        t69
                     };
-                    t65
+                    t62
                 };
-                t64
+                t61
             };
-            t61
+            t58
         };
-        let t73 = t46 + t55;
-        let t74 = 12.0 * t47;
-        let t75: f32 = if c0 {
-            let t76 = 36.0 * t46;
-            let t77 = t74 + t76;
-            let t78 = 28.0 + t77;
-            let t79 = 0.041666668 * t78;
-            t79
+        let t70 = t43 + t52;
+        let t71 = 12.0 * t44;
+        let t72: f32 = if c0 {
+            let t73 = 36.0 * t43;
+            let t74 = t71 + t73;
+            let t75 = 28.0 + t74;
+            let t76 = 0.041666668 * t75;
+            t76
         } else {
-            let t80: f32 = if c1 {
-                let t81 = t51 * t52;
-                let t82 = -0.16666667 * t81;
-                t82
+            let t77: f32 = if c1 {
+                let t78 = t48 * t49;
+                let t79 = -0.16666667 * t78;
+                t79
             } else {
-                let t83: f32 = if c2 {
+                let t80: f32 = if c2 {
                     0.0
                 } else {
-                    let t84: f32 = if c3 {
-                        let t85 = t53 * t54;
-                        let t86 = 0.16666667 * t85;
-                        t86
+                    let t81: f32 = if c3 {
+                        let t82 = t50 * t51;
+                        let t83 = 0.16666667 * t82;
+                        t83
                     } else {
-                        let t87 = -36.0 * t46;
-                        let t88 = t74 + t87;
-                        let t89 = 28.0 + t88;
-                        let t90 = 0.041666668 * t89;
-                        t90
+                        let t84 = -36.0 * t43;
+                        let t85 = t71 + t84;
+                        let t86 = 28.0 + t85;
+                        let t87 = 0.041666668 * t86;
+                        t87
                     };
-                    t84
+                    t81
                 };
-                t83
+                t80
             };
-            t80
+            t77
         };
-        let t91 = 1.0 + t75;
-        let t92 = t7 + t73;
-        let t93 = t92 * t92;
-        let t94 = 1.0 + t93;
-        let t95 = libm::sqrtf(t94);
+        let t88 = 1.0 + t72;
+        let t89 = t7 + t70;
+        let t90 = t89 * t89;
+        let t91 = 1.0 + t90;
+        let t92 = libm::sqrtf(t91);
+        let t93 = 1.0 / t92;
+        let t94 = t89 * t93;
+        let c4: bool = (t43 >= -1.0) && (c2);
+        let t95 = t7 + t43;
         let t96 = 1.0 / t95;
-        let t97 = t92 * t96;
-        let t98 = -t97;
-        let c4: bool = (t46 >= -1.0) && (c2);
-        let t99 = t7 + t46;
-        let t100 = 1.0 / t99;
-        let t101 = t55 * t100;
-        let t102 = 1.0 + t101;
-        let t103 = 1.0 / t102;
-        let t104: f32 = if c4 { 1.0 } else { t103 };
-        let t105 = params.k * t104;
-        let t106 = t7 * t105;
-        let t107 = 1.0 / t91;
-        let t108 = t106 * t107;
-        let t109 = t98 - t108;
-        let t110 = t11 * t46;
-        let t111 = t107 * t110;
-        let t112 = t109 - t111;
-        let t113 = p_star[2][0] + t112;
-        let t114 = state.v[1] - p_star[1][1];
-        let c5: bool = t114 < -2.0;
-        let t115 = t114 * t114;
-        let t116 = t114 * t115;
-        let t117 = 4.0 * t116;
-        let t118 = 28.0 * t114;
-        let c6: bool = t114 < -1.0;
-        let t119 = 1.0 + t114;
-        let t120 = t119 * t119;
-        let c7: bool = t114 <= 1.0;
-        let c8: bool = t114 <= 2.0;
-        let t121 = -1.0 + t114;
-        let t122 = t121 * t121;
-        let t123: f32 = if c5 {
-            let t124 = 18.0 * t115;
-            let t125 = t117 + t124;
-            let t126 = t125 + t118;
-            let t127 = 15.0 + t126;
-            let t128 = 0.041666668 * t127;
-            t128
+        let t97 = t52 * t96;
+        let t98 = 1.0 + t97;
+        let t99 = 1.0 / t98;
+        let t100: f32 = if c4 { 1.0 } else { t99 };
+        let t101 = params.k * t100;
+        let t102 = t7 * t101;
+        let t103 = 1.0 / t88;
+        let t104 = t102 * t103;
+        let t105 = t94 + t104;
+        let t106 = t11 * t43;
+        let t107 = t103 * t106;
+        let t108 = t105 + t107;
+        let t109 = p_star[2][0] - t108;
+        let t110 = state.v[1] - p_star[1][1];
+        let c5: bool = t110 < -2.0;
+        let t111 = t110 * t110;
+        let t112 = t110 * t111;
+        let t113 = 4.0 * t112;
+        let t114 = 28.0 * t110;
+        let c6: bool = t110 < -1.0;
+        let t115 = 1.0 + t110;
+        let t116 = t115 * t115;
+        let c7: bool = t110 <= 1.0;
+        let c8: bool = t110 <= 2.0;
+        let t117 = -1.0 + t110;
+        let t118 = t117 * t117;
+        let t119: f32 = if c5 {
+            let t120 = 18.0 * t111;
+            let t121 = t113 + t120;
+            let t122 = t121 + t114;
+            let t123 = 15.0 + t122;
+            let t124 = 0.041666668 * t123;
+            t124
         } else {
-            let t129: f32 = if c6 {
-                let t130 = t120 * t120;
-                let t131 = -0.041666668 * t130;
-                t131
+            let t125: f32 = if c6 {
+                let t126 = t116 * t116;
+                let t127 = -0.041666668 * t126;
+                t127
             } else {
-                let t132: f32 = if c7 {
+                let t128: f32 = if c7 {
                     0.0
                 } else {
-                    let t133: f32 = if c8 {
-                        let t134 = t122 * t122;
-                        let t135 = 0.041666668 * t134;
-                        t135
+                    let t129: f32 = if c8 {
+                        let t130 = t118 * t118;
+                        let t131 = 0.041666668 * t130;
+                        t131
                     } else {
-                        let t136 = -18.0 * t115;
-                        let t137 = t117 + t136;
-                        let t138 = t118 + t137;
-                        let t139 = -15.0 + t138;
-                        let t140 = 0.041666668 * t139;
-                        t140
+                        let t132 = -18.0 * t111;
+                        let t133 = t113 + t132;
+                        let t134 = t114 + t133;
+                        let t135 = -15.0 + t134;
+                        let t136 = 0.041666668 * t135;
+                        t136
                     };
-                    t133
+                    t129
                 };
-                t132
+                t128
             };
-            t129
+            t125
         };
-        let t141 = t114 + t123;
-        let t142 = 12.0 * t115;
-        let t143: f32 = if c5 {
-            let t144 = 36.0 * t114;
-            let t145 = t142 + t144;
-            let t146 = 28.0 + t145;
-            let t147 = 0.041666668 * t146;
-            t147
+        let t137 = t110 + t119;
+        let t138 = 12.0 * t111;
+        let t139: f32 = if c5 {
+            let t140 = 36.0 * t110;
+            let t141 = t138 + t140;
+            let t142 = 28.0 + t141;
+            let t143 = 0.041666668 * t142;
+            t143
         } else {
-            let t148: f32 = if c6 {
-                let t149 = t119 * t120;
-                let t150 = -0.16666667 * t149;
-                t150
+            let t144: f32 = if c6 {
+                let t145 = t115 * t116;
+                let t146 = -0.16666667 * t145;
+                t146
             } else {
-                let t151: f32 = if c7 {
+                let t147: f32 = if c7 {
                     0.0
                 } else {
-                    let t152: f32 = if c8 {
-                        let t153 = t121 * t122;
-                        let t154 = 0.16666667 * t153;
+                    let t148: f32 = if c8 {
+                        let t149 = t117 * t118;
+                        let t150 = 0.16666667 * t149;
+                        t150
+                    } else {
+                        let t151 = -36.0 * t110;
+                        let t152 = t138 + t151;
+                        let t153 = 28.0 + t152;
+                        let t154 = 0.041666668 * t153;
                         t154
-                    } else {
-                        let t155 = -36.0 * t114;
-                        let t156 = t142 + t155;
-                        let t157 = 28.0 + t156;
-                        let t158 = 0.041666668 * t157;
-                        t158
                     };
-                    t152
+                    t148
                 };
-                t151
+                t147
             };
-            t148
+            t144
         };
-        let t159 = 1.0 + t143;
-        let t160 = t16 + t141;
-        let t161 = t160 * t160;
-        let t162 = 1.0 + t161;
-        let t163 = libm::sqrtf(t162);
-        let t164 = 1.0 / t163;
-        let t165 = t160 * t164;
-        let t166 = -t165;
-        let c9: bool = (t114 >= -1.0) && (c7);
-        let t167 = t16 + t114;
-        let t168 = 1.0 / t167;
-        let t169 = t123 * t168;
-        let t170 = 1.0 + t169;
-        let t171 = 1.0 / t170;
-        let t172: f32 = if c9 { 1.0 } else { t171 };
-        let t173 = params.k * t172;
-        let t174 = t16 * t173;
-        let t175 = 1.0 / t159;
-        let t176 = t174 * t175;
-        let t177 = t166 - t176;
-        let t178 = t20 * t114;
-        let t179 = t175 * t178;
-        let t180 = t177 - t179;
-        let t181 = p_star[2][1] + t180;
-        let t182 = state.v[2] - p_star[1][2];
-        let c10: bool = t182 < -2.0;
+        let t155 = 1.0 + t139;
+        let t156 = t16 + t137;
+        let t157 = t156 * t156;
+        let t158 = 1.0 + t157;
+        let t159 = libm::sqrtf(t158);
+        let t160 = 1.0 / t159;
+        let t161 = t156 * t160;
+        let c9: bool = (t110 >= -1.0) && (c7);
+        let t162 = t16 + t110;
+        let t163 = 1.0 / t162;
+        let t164 = t119 * t163;
+        let t165 = 1.0 + t164;
+        let t166 = 1.0 / t165;
+        let t167: f32 = if c9 { 1.0 } else { t166 };
+        let t168 = params.k * t167;
+        let t169 = t16 * t168;
+        let t170 = 1.0 / t155;
+        let t171 = t169 * t170;
+        let t172 = t161 + t171;
+        let t173 = t20 * t110;
+        let t174 = t170 * t173;
+        let t175 = t172 + t174;
+        let t176 = p_star[2][1] - t175;
+        let t177 = state.v[2] - p_star[1][2];
+        let c10: bool = t177 < -2.0;
+        let t178 = t177 * t177;
+        let t179 = t177 * t178;
+        let t180 = 4.0 * t179;
+        let t181 = 28.0 * t177;
+        let c11: bool = t177 < -1.0;
+        let t182 = 1.0 + t177;
         let t183 = t182 * t182;
-        let t184 = t182 * t183;
-        let t185 = 4.0 * t184;
-        let t186 = 28.0 * t182;
-        let c11: bool = t182 < -1.0;
-        let t187 = 1.0 + t182;
-        let t188 = t187 * t187;
-        let c12: bool = t182 <= 1.0;
-        let c13: bool = t182 <= 2.0;
-        let t189 = -1.0 + t182;
-        let t190 = t189 * t189;
-        let t191: f32 = if c10 {
-            let t192 = 18.0 * t183;
-            let t193 = t185 + t192;
-            let t194 = t193 + t186;
-            let t195 = 15.0 + t194;
-            let t196 = 0.041666668 * t195;
-            t196
+        let c12: bool = t177 <= 1.0;
+        let c13: bool = t177 <= 2.0;
+        let t184 = -1.0 + t177;
+        let t185 = t184 * t184;
+        let t186: f32 = if c10 {
+            let t187 = 18.0 * t178;
+            let t188 = t180 + t187;
+            let t189 = t188 + t181;
+            let t190 = 15.0 + t189;
+            let t191 = 0.041666668 * t190;
+            t191
         } else {
-            let t197: f32 = if c11 {
-                let t198 = t188 * t188;
-                let t199 = -0.041666668 * t198;
-                t199
+            let t192: f32 = if c11 {
+                let t193 = t183 * t183;
+                let t194 = -0.041666668 * t193;
+                t194
             } else {
-                let t200: f32 = if c12 {
+                let t195: f32 = if c12 {
                     0.0
                 } else {
-                    let t201: f32 = if c13 {
-                        let t202 = t190 * t190;
+                    let t196: f32 = if c13 {
+                        let t197 = t185 * t185;
+                        let t198 = 0.041666668 * t197;
+                        t198
+                    } else {
+                        let t199 = -18.0 * t178;
+                        let t200 = t180 + t199;
+                        let t201 = t181 + t200;
+                        let t202 = -15.0 + t201;
                         let t203 = 0.041666668 * t202;
                         t203
-                    } else {
-                        let t204 = -18.0 * t183;
-                        let t205 = t185 + t204;
-                        let t206 = t186 + t205;
-                        let t207 = -15.0 + t206;
-                        let t208 = 0.041666668 * t207;
-                        t208
                     };
-                    t201
+                    t196
                 };
-                t200
+                t195
             };
-            t197
+            t192
         };
-        let t209 = t182 + t191;
-        let t210 = 12.0 * t183;
-        let t211: f32 = if c10 {
-            let t212 = 36.0 * t182;
-            let t213 = t210 + t212;
-            let t214 = 28.0 + t213;
-            let t215 = 0.041666668 * t214;
-            t215
+        let t204 = t177 + t186;
+        let t205 = 12.0 * t178;
+        let t206: f32 = if c10 {
+            let t207 = 36.0 * t177;
+            let t208 = t205 + t207;
+            let t209 = 28.0 + t208;
+            let t210 = 0.041666668 * t209;
+            t210
         } else {
-            let t216: f32 = if c11 {
-                let t217 = t187 * t188;
-                let t218 = -0.16666667 * t217;
-                t218
+            let t211: f32 = if c11 {
+                let t212 = t182 * t183;
+                let t213 = -0.16666667 * t212;
+                t213
             } else {
-                let t219: f32 = if c12 {
+                let t214: f32 = if c12 {
                     0.0
                 } else {
-                    let t220: f32 = if c13 {
-                        let t221 = t189 * t190;
-                        let t222 = 0.16666667 * t221;
-                        t222
+                    let t215: f32 = if c13 {
+                        let t216 = t184 * t185;
+                        let t217 = 0.16666667 * t216;
+                        t217
                     } else {
-                        let t223 = -36.0 * t182;
-                        let t224 = t210 + t223;
-                        let t225 = 28.0 + t224;
-                        let t226 = 0.041666668 * t225;
-                        t226
+                        let t218 = -36.0 * t177;
+                        let t219 = t205 + t218;
+                        let t220 = 28.0 + t219;
+                        let t221 = 0.041666668 * t220;
+                        t221
                     };
-                    t220
+                    t215
                 };
-                t219
+                t214
             };
-            t216
+            t211
         };
-        let t227 = 1.0 + t211;
-        let t228 = t25 + t209;
-        let t229 = t228 * t228;
-        let t230 = 1.0 + t229;
-        let t231 = libm::sqrtf(t230);
-        let t232 = 1.0 / t231;
-        let t233 = t228 * t232;
-        let t234 = -t233;
-        let c14: bool = (t182 >= -1.0) && (c12);
-        let t235 = t25 + t182;
-        let t236 = 1.0 / t235;
-        let t237 = t191 * t236;
-        let t238 = 1.0 + t237;
-        let t239 = 1.0 / t238;
-        let t240: f32 = if c14 { 1.0 } else { t239 };
-        let t241 = params.k * t240;
-        let t242 = t25 * t241;
-        let t243 = 1.0 / t227;
-        let t244 = t242 * t243;
-        let t245 = t234 - t244;
-        let t246 = t29 * t182;
-        let t247 = t243 * t246;
-        let t248 = t245 - t247;
-        let t249 = params.g + t248;
-        let t250 = p_star[2][2] + t249;
-        let t251 = state.rot[2] * t113;
-        let t252 = state.rot[5] * t181;
-        let t253 = t251 + t252;
-        let t254 = state.rot[8] * t250;
-        let t255 = t253 + t254;
-        let t256 = t113 * t113;
-        let t257 = t181 * t181;
-        let t258 = t256 + t257;
-        let t259 = t250 * t250;
-        let t260 = t258 + t259;
-        let t261 = libm::sqrtf(t260);
-        let t262 = 1.0 / t261;
-        let t263 = t113 * t262;
-        let t264 = t181 * t262;
-        let t265 = t250 * t262;
-        let t266 = t0 * t46;
-        let t267 = t6 * t266;
-        let t268 = t8 * t267;
-        let t269 = -t268;
-        let t270 = t6 * t46;
-        let t271 = t0 * t268;
-        let t272 = t270 - t271;
-        let t273 = t6 * t268;
-        let t274 = t8 * t272;
-        let t275 = t7 * t273;
-        let t276 = -2.0 * t275;
-        let t277 = t274 + t276;
-        let t278 = t9 * t46;
-        let t279 = t0 * t277;
-        let t280 = t278 + t279;
-        let t281 = t269 - t280;
-        let t282 = t96 * t96;
-        let t283 = t105 * t272;
-        let t284 = t107 * t107;
-        let t285 = t46 * t281;
-        let t286 = state.rot[2] * t255;
-        let t287 = t286 - p_star[2][0];
-        let t288 = t46 * t287;
-        let t289 = t47 * t287;
-        let t290 = t46 * t288;
-        let t291 = 2.0 * t290;
-        let t292 = t289 + t291;
-        let t293 = 4.0 * t292;
-        let t294 = 28.0 * t287;
-        let t295 = t51 * t287;
-        let t296 = t53 * t287;
-        let t297: f32 = if c0 {
-            let t298 = 36.0 * t288;
-            let t299 = t293 + t298;
-            let t300 = t299 + t294;
-            let t301 = 0.041666668 * t300;
-            t301
+        let t222 = 1.0 + t206;
+        let t223 = t25 + t204;
+        let t224 = t223 * t223;
+        let t225 = 1.0 + t224;
+        let t226 = libm::sqrtf(t225);
+        let t227 = 1.0 / t226;
+        let t228 = t223 * t227;
+        let c14: bool = (t177 >= -1.0) && (c12);
+        let t229 = t25 + t177;
+        let t230 = 1.0 / t229;
+        let t231 = t186 * t230;
+        let t232 = 1.0 + t231;
+        let t233 = 1.0 / t232;
+        let t234: f32 = if c14 { 1.0 } else { t233 };
+        let t235 = params.k * t234;
+        let t236 = t25 * t235;
+        let t237 = 1.0 / t222;
+        let t238 = t236 * t237;
+        let t239 = t228 + t238;
+        let t240 = t29 * t177;
+        let t241 = t237 * t240;
+        let t242 = t239 + t241;
+        let t243 = params.g - t242;
+        let t244 = p_star[2][2] + t243;
+        let t245 = state.rot[2] * t109;
+        let t246 = state.rot[5] * t176;
+        let t247 = t245 + t246;
+        let t248 = state.rot[8] * t244;
+        let t249 = t247 + t248;
+        let t250 = t109 * t109;
+        let t251 = t176 * t176;
+        let t252 = t250 + t251;
+        let t253 = t244 * t244;
+        let t254 = t252 + t253;
+        let t255 = libm::sqrtf(t254);
+        let t256 = 1.0 / t255;
+        let t257 = t109 * t256;
+        let t258 = t176 * t256;
+        let t259 = t244 * t256;
+        let t260 = t0 * t43;
+        let t261 = t6 * t260;
+        let t262 = t8 * t261;
+        let t263 = t6 * t43;
+        let t264 = t0 * t262;
+        let t265 = t263 - t264;
+        let t266 = t6 * t262;
+        let t267 = t8 * t265;
+        let t268 = t7 * t266;
+        let t269 = -2.0 * t268;
+        let t270 = t267 + t269;
+        let t271 = t9 * t43;
+        let t272 = t0 * t270;
+        let t273 = t271 + t272;
+        let t274 = t262 + t273;
+        let t275 = t93 * t93;
+        let t276 = t101 * t265;
+        let t277 = t103 * t103;
+        let t278 = t43 * t274;
+        let t279 = state.rot[2] * t249;
+        let t280 = t279 - p_star[2][0];
+        let t281 = t43 * t280;
+        let t282 = t44 * t280;
+        let t283 = t43 * t281;
+        let t284 = 2.0 * t283;
+        let t285 = t282 + t284;
+        let t286 = 4.0 * t285;
+        let t287 = 28.0 * t280;
+        let t288 = t48 * t280;
+        let t289 = t50 * t280;
+        let t290: f32 = if c0 {
+            let t291 = 36.0 * t281;
+            let t292 = t286 + t291;
+            let t293 = t292 + t287;
+            let t294 = 0.041666668 * t293;
+            t294
         } else {
-            let t302: f32 = if c1 {
-                let t303 = t52 * t295;
-                let t304 = -0.16666667 * t303;
-                t304
+            let t295: f32 = if c1 {
+                let t296 = t49 * t288;
+                let t297 = -0.16666667 * t296;
+                t297
             } else {
-                let t305: f32 = if c2 {
+                let t298: f32 = if c2 {
                     0.0
                 } else {
-                    let t306: f32 = if c3 {
-                        let t307 = t54 * t296;
-                        let t308 = 0.16666667 * t307;
-                        t308
+                    let t299: f32 = if c3 {
+                        let t300 = t51 * t289;
+                        let t301 = 0.16666667 * t300;
+                        t301
                     } else {
-                        let t309 = -36.0 * t288;
-                        let t310 = t293 + t309;
-                        let t311 = t294 + t310;
-                        let t312 = 0.041666668 * t311;
-                        t312
+                        let t302 = -36.0 * t281;
+                        let t303 = t286 + t302;
+                        let t304 = t287 + t303;
+                        let t305 = 0.041666668 * t304;
+                        t305
                     };
-                    t306
+                    t299
                 };
-                t305
+                t298
             };
-            t302
+            t295
         };
-        let t313 = t287 + t297;
-        let t314 = 24.0 * t288;
-        let t315: f32 = if c0 {
-            let t316 = 36.0 * t287;
-            let t317 = t314 + t316;
-            let t318 = 0.041666668 * t317;
-            t318
+        let t306 = t280 + t290;
+        let t307 = 24.0 * t281;
+        let t308: f32 = if c0 {
+            let t309 = 36.0 * t280;
+            let t310 = t307 + t309;
+            let t311 = 0.041666668 * t310;
+            t311
         } else {
-            let t319: f32 = if c1 {
-                let t320 = t52 * t287;
-                let t321 = t51 * t295;
-                let t322 = 2.0 * t321;
-                let t323 = t320 + t322;
-                let t324 = -0.16666667 * t323;
-                t324
+            let t312: f32 = if c1 {
+                let t313 = t49 * t280;
+                let t314 = t48 * t288;
+                let t315 = 2.0 * t314;
+                let t316 = t313 + t315;
+                let t317 = -0.16666667 * t316;
+                t317
             } else {
-                let t325: f32 = if c2 {
+                let t318: f32 = if c2 {
                     0.0
                 } else {
-                    let t326: f32 = if c3 {
-                        let t327 = t54 * t287;
-                        let t328 = t53 * t296;
-                        let t329 = 2.0 * t328;
-                        let t330 = t327 + t329;
-                        let t331 = 0.16666667 * t330;
-                        t331
+                    let t319: f32 = if c3 {
+                        let t320 = t51 * t280;
+                        let t321 = t50 * t289;
+                        let t322 = 2.0 * t321;
+                        let t323 = t320 + t322;
+                        let t324 = 0.16666667 * t323;
+                        t324
                     } else {
-                        let t332 = -36.0 * t287;
-                        let t333 = t314 + t332;
-                        let t334 = 0.041666668 * t333;
-                        t334
+                        let t325 = -36.0 * t280;
+                        let t326 = t307 + t325;
+                        let t327 = 0.041666668 * t326;
+                        t327
                     };
-                    t326
+                    t319
                 };
-                t325
+                t318
             };
-            t319
+            t312
         };
-        let t335 = t272 + t313;
-        let t336 = t92 * t335;
-        let t337 = t96 * t336;
-        let t338 = t282 * t337;
-        let t339 = t96 * t335;
-        let t340 = t92 * t338;
-        let t341 = t339 - t340;
-        let t342 = -t341;
-        let t343: f32 = if c4 {
+        let t328 = t265 + t306;
+        let t329 = t89 * t328;
+        let t330 = t93 * t329;
+        let t331 = t275 * t330;
+        let t332 = t93 * t328;
+        let t333 = t89 * t331;
+        let t334 = t332 - t333;
+        let t335: f32 = if c4 {
             0.0
         } else {
-            let t344 = t100 * t100;
-            let t345 = t103 * t103;
-            let t346 = t272 + t287;
-            let t347 = t344 * t346;
-            let t348 = t100 * t297;
-            let t349 = t55 * t347;
-            let t350 = t348 - t349;
-            let t351 = t345 * t350;
-            let t352 = -t351;
-            t352
+            let t336 = t96 * t96;
+            let t337 = t99 * t99;
+            let t338 = t265 + t280;
+            let t339 = t336 * t338;
+            let t340 = t96 * t290;
+            let t341 = t52 * t339;
+            let t342 = t340 - t341;
+            let t343 = t337 * t342;
+            let t344 = -t343;
+            t344
         };
-        let t353 = params.k * t343;
-        let t354 = t7 * t353;
-        let t355 = t283 + t354;
-        let t356 = t284 * t315;
-        let t357 = t107 * t355;
-        let t358 = t106 * t356;
-        let t359 = t357 - t358;
-        let t360 = t342 - t359;
-        let t361 = t11 * t287;
-        let t362 = t285 + t361;
-        let t363 = t110 * t356;
-        let t364 = t107 * t362;
-        let t365 = t364 - t363;
-        let t366 = t360 - t365;
-        let t367 = p_star[3][0] + t366;
-        let t368 = t1 * t114;
-        let t369 = t15 * t368;
-        let t370 = t17 * t369;
-        let t371 = -t370;
-        let t372 = t15 * t114;
-        let t373 = t1 * t370;
-        let t374 = t372 - t373;
-        let t375 = t15 * t370;
-        let t376 = t17 * t374;
-        let t377 = t16 * t375;
-        let t378 = -2.0 * t377;
-        let t379 = t376 + t378;
-        let t380 = t18 * t114;
-        let t381 = t1 * t379;
-        let t382 = t380 + t381;
-        let t383 = t371 - t382;
-        let t384 = t164 * t164;
-        let t385 = t173 * t374;
-        let t386 = t175 * t175;
-        let t387 = t114 * t383;
-        let t388 = state.rot[5] * t255;
-        let t389 = t388 - p_star[2][1];
-        let t390 = t114 * t389;
-        let t391 = t115 * t389;
-        let t392 = t114 * t390;
-        let t393 = 2.0 * t392;
-        let t394 = t391 + t393;
-        let t395 = 4.0 * t394;
-        let t396 = 28.0 * t389;
-        let t397 = t119 * t389;
-        let t398 = t121 * t389;
-        let t399: f32 = if c5 {
-            let t400 = 36.0 * t390;
-            let t401 = t395 + t400;
-            let t402 = t401 + t396;
-            let t403 = 0.041666668 * t402;
-            t403
+        let t345 = params.k * t335;
+        let t346 = t7 * t345;
+        let t347 = t276 + t346;
+        let t348 = t277 * t308;
+        let t349 = t103 * t347;
+        let t350 = t102 * t348;
+        let t351 = t349 - t350;
+        let t352 = t334 + t351;
+        let t353 = t11 * t280;
+        let t354 = t353 - t278;
+        let t355 = t106 * t348;
+        let t356 = t103 * t354;
+        let t357 = t356 - t355;
+        let t358 = t352 + t357;
+        let t359 = p_star[3][0] - t358;
+        let t360 = t1 * t110;
+        let t361 = t15 * t360;
+        let t362 = t17 * t361;
+        let t363 = t15 * t110;
+        let t364 = t1 * t362;
+        let t365 = t363 - t364;
+        let t366 = t15 * t362;
+        let t367 = t17 * t365;
+        let t368 = t16 * t366;
+        let t369 = -2.0 * t368;
+        let t370 = t367 + t369;
+        let t371 = t18 * t110;
+        let t372 = t1 * t370;
+        let t373 = t371 + t372;
+        let t374 = t362 + t373;
+        let t375 = t160 * t160;
+        let t376 = t168 * t365;
+        let t377 = t170 * t170;
+        let t378 = t110 * t374;
+        let t379 = state.rot[5] * t249;
+        let t380 = t379 - p_star[2][1];
+        let t381 = t110 * t380;
+        let t382 = t111 * t380;
+        let t383 = t110 * t381;
+        let t384 = 2.0 * t383;
+        let t385 = t382 + t384;
+        let t386 = 4.0 * t385;
+        let t387 = 28.0 * t380;
+        let t388 = t115 * t380;
+        let t389 = t117 * t380;
+        let t390: f32 = if c5 {
+            let t391 = 36.0 * t381;
+            let t392 = t386 + t391;
+            let t393 = t392 + t387;
+            let t394 = 0.041666668 * t393;
+            t394
         } else {
-            let t404: f32 = if c6 {
-                let t405 = t120 * t397;
-                let t406 = -0.16666667 * t405;
-                t406
+            let t395: f32 = if c6 {
+                let t396 = t116 * t388;
+                let t397 = -0.16666667 * t396;
+                t397
             } else {
-                let t407: f32 = if c7 {
+                let t398: f32 = if c7 {
                     0.0
                 } else {
-                    let t408: f32 = if c8 {
-                        let t409 = t122 * t398;
-                        let t410 = 0.16666667 * t409;
-                        t410
+                    let t399: f32 = if c8 {
+                        let t400 = t118 * t389;
+                        let t401 = 0.16666667 * t400;
+                        t401
                     } else {
-                        let t411 = -36.0 * t390;
-                        let t412 = t395 + t411;
-                        let t413 = t396 + t412;
-                        let t414 = 0.041666668 * t413;
-                        t414
+                        let t402 = -36.0 * t381;
+                        let t403 = t386 + t402;
+                        let t404 = t387 + t403;
+                        let t405 = 0.041666668 * t404;
+                        t405
                     };
-                    t408
+                    t399
                 };
-                t407
+                t398
             };
-            t404
+            t395
         };
-        let t415 = t389 + t399;
-        let t416 = 24.0 * t390;
-        let t417: f32 = if c5 {
-            let t418 = 36.0 * t389;
-            let t419 = t416 + t418;
-            let t420 = 0.041666668 * t419;
-            t420
+        let t406 = t380 + t390;
+        let t407 = 24.0 * t381;
+        let t408: f32 = if c5 {
+            let t409 = 36.0 * t380;
+            let t410 = t407 + t409;
+            let t411 = 0.041666668 * t410;
+            t411
         } else {
-            let t421: f32 = if c6 {
-                let t422 = t120 * t389;
-                let t423 = t119 * t397;
-                let t424 = 2.0 * t423;
-                let t425 = t422 + t424;
-                let t426 = -0.16666667 * t425;
-                t426
+            let t412: f32 = if c6 {
+                let t413 = t116 * t380;
+                let t414 = t115 * t388;
+                let t415 = 2.0 * t414;
+                let t416 = t413 + t415;
+                let t417 = -0.16666667 * t416;
+                t417
             } else {
-                let t427: f32 = if c7 {
+                let t418: f32 = if c7 {
                     0.0
                 } else {
-                    let t428: f32 = if c8 {
-                        let t429 = t122 * t389;
-                        let t430 = t121 * t398;
-                        let t431 = 2.0 * t430;
-                        let t432 = t429 + t431;
-                        let t433 = 0.16666667 * t432;
-                        t433
+                    let t419: f32 = if c8 {
+                        let t420 = t118 * t380;
+                        let t421 = t117 * t389;
+                        let t422 = 2.0 * t421;
+                        let t423 = t420 + t422;
+                        let t424 = 0.16666667 * t423;
+                        t424
                     } else {
-                        let t434 = -36.0 * t389;
-                        let t435 = t416 + t434;
-                        let t436 = 0.041666668 * t435;
-                        t436
+                        let t425 = -36.0 * t380;
+                        let t426 = t407 + t425;
+                        let t427 = 0.041666668 * t426;
+                        t427
                     };
-                    t428
+                    t419
                 };
-                t427
+                t418
             };
-            t421
+            t412
         };
-        let t437 = t374 + t415;
-        let t438 = t160 * t437;
-        let t439 = t164 * t438;
-        let t440 = t384 * t439;
-        let t441 = t164 * t437;
-        let t442 = t160 * t440;
-        let t443 = t441 - t442;
-        let t444 = -t443;
-        let t445: f32 = if c9 {
+        let t428 = t365 + t406;
+        let t429 = t156 * t428;
+        let t430 = t160 * t429;
+        let t431 = t375 * t430;
+        let t432 = t160 * t428;
+        let t433 = t156 * t431;
+        let t434 = t432 - t433;
+        let t435: f32 = if c9 {
             0.0
         } else {
-            let t446 = t168 * t168;
-            let t447 = t171 * t171;
-            let t448 = t374 + t389;
-            let t449 = t446 * t448;
-            let t450 = t168 * t399;
-            let t451 = t123 * t449;
-            let t452 = t450 - t451;
-            let t453 = t447 * t452;
-            let t454 = -t453;
-            t454
+            let t436 = t163 * t163;
+            let t437 = t166 * t166;
+            let t438 = t365 + t380;
+            let t439 = t436 * t438;
+            let t440 = t163 * t390;
+            let t441 = t119 * t439;
+            let t442 = t440 - t441;
+            let t443 = t437 * t442;
+            let t444 = -t443;
+            t444
         };
-        let t455 = params.k * t445;
-        let t456 = t16 * t455;
-        let t457 = t385 + t456;
-        let t458 = t386 * t417;
-        let t459 = t175 * t457;
-        let t460 = t174 * t458;
-        let t461 = t459 - t460;
-        let t462 = t444 - t461;
-        let t463 = t20 * t389;
-        let t464 = t387 + t463;
-        let t465 = t178 * t458;
-        let t466 = t175 * t464;
-        let t467 = t466 - t465;
-        let t468 = t462 - t467;
-        let t469 = p_star[3][1] + t468;
-        let t470 = t2 * t182;
-        let t471 = t24 * t470;
-        let t472 = t26 * t471;
-        let t473 = -t472;
-        let t474 = t24 * t182;
-        let t475 = t2 * t472;
-        let t476 = t474 - t475;
-        let t477 = t24 * t472;
-        let t478 = t26 * t476;
-        let t479 = t25 * t477;
-        let t480 = -2.0 * t479;
-        let t481 = t478 + t480;
-        let t482 = t27 * t182;
-        let t483 = t2 * t481;
-        let t484 = t482 + t483;
-        let t485 = t473 - t484;
-        let t486 = t232 * t232;
-        let t487 = t241 * t476;
-        let t488 = t243 * t243;
-        let t489 = t182 * t485;
-        let t490 = state.rot[8] * t255;
-        let t491 = t490 - params.g;
-        let t492 = t491 - p_star[2][2];
-        let t493 = t182 * t492;
-        let t494 = t183 * t492;
-        let t495 = t182 * t493;
-        let t496 = 2.0 * t495;
-        let t497 = t494 + t496;
-        let t498 = 4.0 * t497;
-        let t499 = 28.0 * t492;
-        let t500 = t187 * t492;
-        let t501 = t189 * t492;
-        let t502: f32 = if c10 {
-            let t503 = 36.0 * t493;
-            let t504 = t498 + t503;
-            let t505 = t504 + t499;
-            let t506 = 0.041666668 * t505;
-            t506
+        let t445 = params.k * t435;
+        let t446 = t16 * t445;
+        let t447 = t376 + t446;
+        let t448 = t377 * t408;
+        let t449 = t170 * t447;
+        let t450 = t169 * t448;
+        let t451 = t449 - t450;
+        let t452 = t434 + t451;
+        let t453 = t20 * t380;
+        let t454 = t453 - t378;
+        let t455 = t173 * t448;
+        let t456 = t170 * t454;
+        let t457 = t456 - t455;
+        let t458 = t452 + t457;
+        let t459 = p_star[3][1] - t458;
+        let t460 = t2 * t177;
+        let t461 = t24 * t460;
+        let t462 = t26 * t461;
+        let t463 = t24 * t177;
+        let t464 = t2 * t462;
+        let t465 = t463 - t464;
+        let t466 = t24 * t462;
+        let t467 = t26 * t465;
+        let t468 = t25 * t466;
+        let t469 = -2.0 * t468;
+        let t470 = t467 + t469;
+        let t471 = t27 * t177;
+        let t472 = t2 * t470;
+        let t473 = t471 + t472;
+        let t474 = t462 + t473;
+        let t475 = t227 * t227;
+        let t476 = t235 * t465;
+        let t477 = t237 * t237;
+        let t478 = t177 * t474;
+        let t479 = state.rot[8] * t249;
+        let t480 = t479 - params.g;
+        let t481 = t480 - p_star[2][2];
+        let t482 = t177 * t481;
+        let t483 = t178 * t481;
+        let t484 = t177 * t482;
+        let t485 = 2.0 * t484;
+        let t486 = t483 + t485;
+        let t487 = 4.0 * t486;
+        let t488 = 28.0 * t481;
+        let t489 = t182 * t481;
+        let t490 = t184 * t481;
+        let t491: f32 = if c10 {
+            let t492 = 36.0 * t482;
+            let t493 = t487 + t492;
+            let t494 = t493 + t488;
+            let t495 = 0.041666668 * t494;
+            t495
         } else {
-            let t507: f32 = if c11 {
-                let t508 = t188 * t500;
-                let t509 = -0.16666667 * t508;
-                t509
+            let t496: f32 = if c11 {
+                let t497 = t183 * t489;
+                let t498 = -0.16666667 * t497;
+                t498
             } else {
-                let t510: f32 = if c12 {
+                let t499: f32 = if c12 {
                     0.0
                 } else {
-                    let t511: f32 = if c13 {
-                        let t512 = t190 * t501;
-                        let t513 = 0.16666667 * t512;
-                        t513
+                    let t500: f32 = if c13 {
+                        let t501 = t185 * t490;
+                        let t502 = 0.16666667 * t501;
+                        t502
                     } else {
-                        let t514 = -36.0 * t493;
-                        let t515 = t498 + t514;
-                        let t516 = t499 + t515;
-                        let t517 = 0.041666668 * t516;
-                        t517
+                        let t503 = -36.0 * t482;
+                        let t504 = t487 + t503;
+                        let t505 = t488 + t504;
+                        let t506 = 0.041666668 * t505;
+                        t506
                     };
-                    t511
+                    t500
                 };
-                t510
+                t499
             };
-            t507
+            t496
         };
-        let t518 = t492 + t502;
-        let t519 = 24.0 * t493;
-        let t520: f32 = if c10 {
-            let t521 = 36.0 * t492;
-            let t522 = t519 + t521;
-            let t523 = 0.041666668 * t522;
-            t523
+        let t507 = t481 + t491;
+        let t508 = 24.0 * t482;
+        let t509: f32 = if c10 {
+            let t510 = 36.0 * t481;
+            let t511 = t508 + t510;
+            let t512 = 0.041666668 * t511;
+            t512
         } else {
-            let t524: f32 = if c11 {
-                let t525 = t188 * t492;
-                let t526 = t187 * t500;
-                let t527 = 2.0 * t526;
-                let t528 = t525 + t527;
-                let t529 = -0.16666667 * t528;
-                t529
+            let t513: f32 = if c11 {
+                let t514 = t183 * t481;
+                let t515 = t182 * t489;
+                let t516 = 2.0 * t515;
+                let t517 = t514 + t516;
+                let t518 = -0.16666667 * t517;
+                t518
             } else {
-                let t530: f32 = if c12 {
+                let t519: f32 = if c12 {
                     0.0
                 } else {
-                    let t531: f32 = if c13 {
-                        let t532 = t190 * t492;
-                        let t533 = t189 * t501;
-                        let t534 = 2.0 * t533;
-                        let t535 = t532 + t534;
-                        let t536 = 0.16666667 * t535;
-                        t536
+                    let t520: f32 = if c13 {
+                        let t521 = t185 * t481;
+                        let t522 = t184 * t490;
+                        let t523 = 2.0 * t522;
+                        let t524 = t521 + t523;
+                        let t525 = 0.16666667 * t524;
+                        t525
                     } else {
-                        let t537 = -36.0 * t492;
-                        let t538 = t519 + t537;
-                        let t539 = 0.041666668 * t538;
-                        t539
+                        let t526 = -36.0 * t481;
+                        let t527 = t508 + t526;
+                        let t528 = 0.041666668 * t527;
+                        t528
                     };
-                    t531
+                    t520
                 };
-                t530
+                t519
             };
-            t524
+            t513
         };
-        let t540 = t476 + t518;
-        let t541 = t228 * t540;
-        let t542 = t232 * t541;
-        let t543 = t486 * t542;
-        let t544 = t232 * t540;
-        let t545 = t228 * t543;
-        let t546 = t544 - t545;
-        let t547 = -t546;
-        let t548: f32 = if c14 {
+        let t529 = t465 + t507;
+        let t530 = t223 * t529;
+        let t531 = t227 * t530;
+        let t532 = t475 * t531;
+        let t533 = t227 * t529;
+        let t534 = t223 * t532;
+        let t535 = t533 - t534;
+        let t536: f32 = if c14 {
             0.0
         } else {
-            let t549 = t236 * t236;
-            let t550 = t239 * t239;
-            let t551 = t476 + t492;
-            let t552 = t549 * t551;
-            let t553 = t236 * t502;
-            let t554 = t191 * t552;
-            let t555 = t553 - t554;
-            let t556 = t550 * t555;
-            let t557 = -t556;
-            t557
+            let t537 = t230 * t230;
+            let t538 = t233 * t233;
+            let t539 = t465 + t481;
+            let t540 = t537 * t539;
+            let t541 = t230 * t491;
+            let t542 = t186 * t540;
+            let t543 = t541 - t542;
+            let t544 = t538 * t543;
+            let t545 = -t544;
+            t545
         };
-        let t558 = params.k * t548;
-        let t559 = t25 * t558;
-        let t560 = t487 + t559;
-        let t561 = t488 * t520;
-        let t562 = t243 * t560;
-        let t563 = t242 * t561;
-        let t564 = t562 - t563;
-        let t565 = t547 - t564;
-        let t566 = t29 * t492;
-        let t567 = t489 + t566;
-        let t568 = t246 * t561;
-        let t569 = t243 * t567;
-        let t570 = t569 - t568;
-        let t571 = t565 - t570;
-        let t572 = p_star[3][2] + t571;
-        let t573 = t262 * t262;
-        let t574 = t113 * t367;
-        let t575 = 2.0 * t574;
-        let t576 = t181 * t469;
-        let t577 = 2.0 * t576;
-        let t578 = t575 + t577;
-        let t579 = t250 * t572;
-        let t580 = 2.0 * t579;
-        let t581 = t578 + t580;
-        let t582 = t262 * t581;
-        let t583 = t573 * t582;
-        let t584 = t262 * t367;
-        let t585 = t113 * t583;
-        let t586 = -0.5 * t585;
-        let t587 = t584 + t586;
-        let t588 = t262 * t469;
-        let t589 = t181 * t583;
-        let t590 = -0.5 * t589;
-        let t591 = t588 + t590;
-        let t592 = t262 * t572;
-        let t593 = t250 * t583;
-        let t594 = -0.5 * t593;
-        let t595 = t592 + t594;
-        let t596 = state.rot[5] * t265;
-        let t597 = state.rot[8] * t264;
+        let t546 = params.k * t536;
+        let t547 = t25 * t546;
+        let t548 = t476 + t547;
+        let t549 = t477 * t509;
+        let t550 = t237 * t548;
+        let t551 = t236 * t549;
+        let t552 = t550 - t551;
+        let t553 = t535 + t552;
+        let t554 = t29 * t481;
+        let t555 = t554 - t478;
+        let t556 = t240 * t549;
+        let t557 = t237 * t555;
+        let t558 = t557 - t556;
+        let t559 = t553 + t558;
+        let t560 = p_star[3][2] - t559;
+        let t561 = t256 * t256;
+        let t562 = t109 * t359;
+        let t563 = t176 * t459;
+        let t564 = t562 + t563;
+        let t565 = t244 * t560;
+        let t566 = t564 + t565;
+        let t567 = t256 * t566;
+        let t568 = t561 * t567;
+        let t569 = t256 * t359;
+        let t570 = t109 * t568;
+        let t571 = t569 - t570;
+        let t572 = t256 * t459;
+        let t573 = t176 * t568;
+        let t574 = t572 - t573;
+        let t575 = t256 * t560;
+        let t576 = t244 * t568;
+        let t577 = t575 - t576;
+        let t578 = state.rot[5] * t259;
+        let t579 = state.rot[8] * t258;
+        let t580 = t578 - t579;
+        let t581 = state.rot[8] * t257;
+        let t582 = state.rot[2] * t259;
+        let t583 = t581 - t582;
+        let t584 = state.rot[2] * t258;
+        let t585 = state.rot[5] * t257;
+        let t586 = t584 - t585;
+        let t587 = params.k_r * t580;
+        let t588 = params.k_r * t583;
+        let t589 = params.k_r * t586;
+        let t590 = t258 * t577;
+        let t591 = t259 * t574;
+        let t592 = t590 - t591;
+        let t593 = t259 * t571;
+        let t594 = t257 * t577;
+        let t595 = t593 - t594;
+        let t596 = t257 * t574;
+        let t597 = t258 * t571;
         let t598 = t596 - t597;
-        let t599 = state.rot[8] * t263;
-        let t600 = state.rot[2] * t265;
-        let t601 = t599 - t600;
-        let t602 = state.rot[2] * t264;
-        let t603 = state.rot[5] * t263;
-        let t604 = t602 - t603;
-        let t605 = params.k_r * t598;
-        let t606 = params.k_r * t601;
-        let t607 = params.k_r * t604;
-        let t608 = t264 * t595;
-        let t609 = t265 * t591;
-        let t610 = t608 - t609;
-        let t611 = t265 * t587;
-        let t612 = t263 * t595;
-        let t613 = t611 - t612;
-        let t614 = t263 * t591;
-        let t615 = t264 * t587;
-        let t616 = t614 - t615;
-        let t617 = t605 + t610;
-        let t618 = t606 + t613;
-        let t619 = t607 + t616;
-        let t620 = t261 / params.w;
-        let t621 = t91 * t92;
-        let t622 = t159 * t160;
-        let t623 = t227 * t228;
-        let t624 = state.rot[5] * t623;
-        let t625 = state.rot[8] * t622;
-        let t626 = t624 - t625;
-        let t627 = state.rot[8] * t621;
-        let t628 = state.rot[2] * t623;
-        let t629 = t627 - t628;
-        let t630 = state.rot[2] * t622;
-        let t631 = state.rot[5] * t621;
-        let t632 = t630 - t631;
-        let t633 = t620 * t626;
-        let t634 = t620 * t629;
-        let t635 = t620 * t632;
-        let t636 = t617 - t633;
-        let t637 = t618 - t634;
-        let t638 = t619 - t635;
-        let t639 = state.rot[0] * t636;
-        let t640 = state.rot[3] * t637;
-        let t641 = t639 + t640;
-        let t642 = state.rot[6] * t638;
-        let t643 = t641 + t642;
-        let t644 = state.rot[1] * t636;
-        let t645 = state.rot[4] * t637;
-        let t646 = t644 + t645;
-        let t647 = state.rot[7] * t638;
-        let t648 = t646 + t647;
-        let t649 = state.rot[2] * t636;
-        let t650 = state.rot[5] * t637;
-        let t651 = t649 + t650;
-        let t652 = state.rot[8] * t638;
-        let t653 = t651 + t652;
-        let t654 = params.yaw_rate + t653;
-        let t655 = 0.5 * t93;
-        let t656 = t31 + t655;
-        let t657 = 0.5 * t161;
-        let t658 = t33 + t657;
-        let t659 = t656 + t658;
-        let t660 = 0.5 * t229;
-        let t661 = t35 + t660;
-        let t662 = t659 + t661;
-        let t663 = state.rot[2] * t263;
-        let t664 = state.rot[5] * t264;
-        let t665 = t663 + t664;
-        let t666 = state.rot[8] * t265;
+        let t599 = t587 + t592;
+        let t600 = t588 + t595;
+        let t601 = t589 + t598;
+        let t602 = t255 / params.w;
+        let t603 = t88 * t89;
+        let t604 = t155 * t156;
+        let t605 = t222 * t223;
+        let t606 = state.rot[5] * t605;
+        let t607 = state.rot[8] * t604;
+        let t608 = t606 - t607;
+        let t609 = state.rot[8] * t603;
+        let t610 = state.rot[2] * t605;
+        let t611 = t609 - t610;
+        let t612 = state.rot[2] * t604;
+        let t613 = state.rot[5] * t603;
+        let t614 = t612 - t613;
+        let t615 = t602 * t608;
+        let t616 = t602 * t611;
+        let t617 = t602 * t614;
+        let t618 = t599 - t615;
+        let t619 = t600 - t616;
+        let t620 = t601 - t617;
+        let t621 = state.rot[0] * t618;
+        let t622 = state.rot[3] * t619;
+        let t623 = t621 + t622;
+        let t624 = state.rot[6] * t620;
+        let t625 = t623 + t624;
+        let t626 = state.rot[1] * t618;
+        let t627 = state.rot[4] * t619;
+        let t628 = t626 + t627;
+        let t629 = state.rot[7] * t620;
+        let t630 = t628 + t629;
+        let t631 = state.rot[2] * t618;
+        let t632 = state.rot[5] * t619;
+        let t633 = t631 + t632;
+        let t634 = state.rot[8] * t620;
+        let t635 = t633 + t634;
+        let t636 = params.yaw_rate + t635;
+        let t637 = 0.5 * t90;
+        let t638 = t31 + t637;
+        let t639 = 0.5 * t157;
+        let t640 = t33 + t639;
+        let t641 = t638 + t640;
+        let t642 = 0.5 * t224;
+        let t643 = t35 + t642;
+        let t644 = t641 + t643;
+        let t645 = state.rot[2] * t257;
+        let t646 = state.rot[5] * t258;
+        let t647 = t645 + t646;
+        let t648 = state.rot[8] * t259;
+        let t649 = t647 + t648;
+        let t650 = 1.0 - t649;
+        let t651 = params.w * t650;
+        let t652 = t644 + t651;
+        let t653 = params.k * t261;
+        let t654 = params.k * t361;
+        let t655 = params.k * t461;
+        let t656 = state.rot[0] * t630;
+        let t657 = state.rot[1] * t625;
+        let t658 = t656 - t657;
+        let t659 = state.rot[3] * t630;
+        let t660 = state.rot[4] * t625;
+        let t661 = t659 - t660;
+        let t662 = state.rot[6] * t630;
+        let t663 = state.rot[7] * t625;
+        let t664 = t662 - t663;
+        let t665 = t329 + t653;
+        let t666 = t429 + t654;
         let t667 = t665 + t666;
-        let t668 = 1.0 - t667;
-        let t669 = params.w * t668;
-        let t670 = t662 + t669;
-        let t671 = params.k * t267;
-        let t672 = params.k * t369;
-        let t673 = params.k * t471;
-        let t674 = state.rot[0] * t648;
-        let t675 = state.rot[1] * t643;
-        let t676 = t674 - t675;
-        let t677 = state.rot[3] * t648;
-        let t678 = state.rot[4] * t643;
-        let t679 = t677 - t678;
-        let t680 = state.rot[6] * t648;
-        let t681 = state.rot[7] * t643;
-        let t682 = t680 - t681;
-        let t683 = t336 + t671;
-        let t684 = t438 + t672;
-        let t685 = t683 + t684;
-        let t686 = t541 + t673;
-        let t687 = t685 + t686;
-        let t688 = t263 * t676;
-        let t689 = state.rot[2] * t587;
-        let t690 = t688 + t689;
-        let t691 = t264 * t679;
-        let t692 = state.rot[5] * t591;
+        let t668 = t530 + t655;
+        let t669 = t667 + t668;
+        let t670 = t257 * t658;
+        let t671 = state.rot[2] * t571;
+        let t672 = t670 + t671;
+        let t673 = t258 * t661;
+        let t674 = state.rot[5] * t574;
+        let t675 = t673 + t674;
+        let t676 = t672 + t675;
+        let t677 = t259 * t664;
+        let t678 = state.rot[8] * t577;
+        let t679 = t677 + t678;
+        let t680 = t676 + t679;
+        let t681 = params.w * t680;
+        let t682 = t669 - t681;
+        let t683 = t94 * t603;
+        let t684 = t37 + t683;
+        let t685 = t161 * t604;
+        let t686 = t39 + t685;
+        let t687 = t684 + t686;
+        let t688 = t228 * t605;
+        let t689 = t41 + t688;
+        let t690 = t687 + t689;
+        let t691 = t580 * t580;
+        let t692 = t583 * t583;
         let t693 = t691 + t692;
-        let t694 = t690 + t693;
-        let t695 = t265 * t682;
-        let t696 = state.rot[8] * t595;
-        let t697 = t695 + t696;
-        let t698 = t694 + t697;
-        let t699 = params.w * t698;
-        let t700 = t687 - t699;
-        let t701 = t97 * t621;
-        let t702 = t38 - t701;
-        let t703 = t165 * t622;
-        let t704 = t41 - t703;
-        let t705 = t702 + t704;
-        let t706 = t233 * t623;
-        let t707 = t44 - t706;
-        let t708 = t705 + t707;
-        let t709 = t598 * t598;
-        let t710 = t601 * t601;
-        let t711 = t709 + t710;
-        let t712 = t604 * t604;
-        let t713 = t711 + t712;
-        let t714 = t45 * t713;
-        let t715 = t708 - t714;
+        let t694 = t586 * t586;
+        let t695 = t693 + t694;
+        let t696 = t42 * t695;
+        let t697 = t690 + t696;
+        let t698 = -t697;
         Outputs {
-            force: [t113, t181, t250],
-            thrust: t255,
-            r_star: [t263, t264, t265],
-            force_dot: [t367, t469, t572],
-            r_star_dot: [t587, t591, t595],
-            omega: [t643, t648, t654],
-            lyapunov: t670,
-            lyapunov_dot: t700,
-            lyapunov_dot_formula: t715,
+            force: [t109, t176, t244],
+            thrust: t249,
+            r_star: [t257, t258, t259],
+            force_dot: [t359, t459, t560],
+            r_star_dot: [t571, t574, t577],
+            omega: [t625, t630, t636],
+            lyapunov: t652,
+            lyapunov_dot: t682,
+            lyapunov_dot_formula: t698,
         }
     }
 }
@@ -5944,7 +5864,7 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 1394;
+    pub const OPERATIONS: usize = 1374;
     /// Evaluates every output in `f64`.
     #[inline]
     pub fn eval(
@@ -6374,1615 +6294,1595 @@ pub mod bounded_c3 {
         let t263 = params.k * t233;
         let t264 = params.k * t13;
         let t265 = t13 * t264;
-        let t266 = -t265;
-        let t267 = params.k * t69;
-        let t268 = t69 * t267;
-        let t269 = -t268;
-        let t270 = params.k * t125;
-        let t271 = t125 * t270;
-        let t272 = -t271;
-        let t273 = params.k_r * params.w;
-        let t274 = state.v[0] - p_star[1][0];
-        let c12: bool = t274 < -2.0;
-        let t275 = t274 * t274;
-        let t276 = t274 * t275;
-        let t277 = 4.0 * t276;
-        let t278 = 28.0 * t274;
-        let c13: bool = t274 < -1.0;
-        let t279 = 1.0 + t274;
-        let t280 = t279 * t279;
-        let c14: bool = t274 <= 1.0;
-        let c15: bool = t274 <= 2.0;
-        let t281 = -1.0 + t274;
-        let t282 = t281 * t281;
-        let t283: f64 = if c12 {
-            let t284 = 18.0 * t275;
-            let t285 = t277 + t284;
-            let t286 = t285 + t278;
-            let t287 = 15.0 + t286;
-            let t288 = 0.041666666666666664 * t287;
-            t288
+        let t266 = params.k * t69;
+        let t267 = t69 * t266;
+        let t268 = params.k * t125;
+        let t269 = t125 * t268;
+        let t270 = params.k_r * params.w;
+        let t271 = state.v[0] - p_star[1][0];
+        let c12: bool = t271 < -2.0;
+        let t272 = t271 * t271;
+        let t273 = t271 * t272;
+        let t274 = 4.0 * t273;
+        let t275 = 28.0 * t271;
+        let c13: bool = t271 < -1.0;
+        let t276 = 1.0 + t271;
+        let t277 = t276 * t276;
+        let c14: bool = t271 <= 1.0;
+        let c15: bool = t271 <= 2.0;
+        let t278 = -1.0 + t271;
+        let t279 = t278 * t278;
+        let t280: f64 = if c12 {
+            let t281 = 18.0 * t272;
+            let t282 = t274 + t281;
+            let t283 = t282 + t275;
+            let t284 = 15.0 + t283;
+            let t285 = 0.041666666666666664 * t284;
+            t285
         } else {
-            let t289: f64 = if c13 {
-                let t290 = t280 * t280;
-                let t291 = -0.041666666666666664 * t290;
-                t291
+            let t286: f64 = if c13 {
+                let t287 = t277 * t277;
+                let t288 = -0.041666666666666664 * t287;
+                t288
             } else {
-                let t292: f64 = if c14 {
+                let t289: f64 = if c14 {
                     0.0
                 } else {
-                    let t293: f64 = if c15 {
-                        let t294 = t282 * t282;
-                        let t295 = 0.041666666666666664 * t294;
-                        t295
+                    let t290: f64 = if c15 {
+                        let t291 = t279 * t279;
+                        let t292 = 0.041666666666666664 * t291;
+                        t292
                     } else {
-                        let t296 = -18.0 * t275;
-                        let t297 = t277 + t296;
-                        let t298 = t278 + t297;
-                        let t299 = -15.0 + t298;
-                        let t300 = 0.041666666666666664 * t299;
-                        t300
+                        let t293 = -18.0 * t272;
+                        let t294 = t274 + t293;
+                        let t295 = t275 + t294;
+                        let t296 = -15.0 + t295;
+                        let t297 = 0.041666666666666664 * t296;
+                        t297
                     };
-                    t293
+                    t290
                 };
-                t292
+                t289
             };
-            t289
+            t286
         };
-        let t301 = t274 + t283;
-        let t302 = 12.0 * t275;
-        let t303: f64 = if c12 {
-            let t304 = 36.0 * t274;
-            let t305 = t302 + t304;
-            let t306 = 28.0 + t305;
-            let t307 = 0.041666666666666664 * t306;
-            t307
+        let t298 = t271 + t280;
+        let t299 = 12.0 * t272;
+        let t300: f64 = if c12 {
+            let t301 = 36.0 * t271;
+            let t302 = t299 + t301;
+            let t303 = 28.0 + t302;
+            let t304 = 0.041666666666666664 * t303;
+            t304
         } else {
-            let t308: f64 = if c13 {
-                let t309 = t279 * t280;
-                let t310 = -0.16666666666666666 * t309;
-                t310
+            let t305: f64 = if c13 {
+                let t306 = t276 * t277;
+                let t307 = -0.16666666666666666 * t306;
+                t307
             } else {
-                let t311: f64 = if c14 {
+                let t308: f64 = if c14 {
                     0.0
                 } else {
-                    let t312: f64 = if c15 {
-                        let t313 = t281 * t282;
-                        let t314 = 0.16666666666666666 * t313;
-                        t314
+                    let t309: f64 = if c15 {
+                        let t310 = t278 * t279;
+                        let t311 = 0.16666666666666666 * t310;
+                        t311
                     } else {
-                        let t315 = -36.0 * t274;
-                        let t316 = t302 + t315;
-                        let t317 = 28.0 + t316;
-                        let t318 = 0.041666666666666664 * t317;
-                        t318
+                        let t312 = -36.0 * t271;
+                        let t313 = t299 + t312;
+                        let t314 = 28.0 + t313;
+                        let t315 = 0.041666666666666664 * t314;
+                        t315
                     };
-                    t312
+                    t309
                 };
-                t311
+                t308
             };
-            t308
+            t305
         };
-        let t319 = 1.0 + t303;
-        let t320 = t13 + t301;
-        let c16: bool = t320 < -1.5;
-        let c17: bool = t320 < -0.5;
-        let t321 = -0.5 - t320;
+        let t316 = 1.0 + t300;
+        let t317 = t13 + t298;
+        let c16: bool = t317 < -1.5;
+        let c17: bool = t317 < -0.5;
+        let t318 = -0.5 - t317;
+        let t319 = t318 * t318;
+        let t320 = t319 * t319;
+        let c18: bool = t317 <= 0.5;
+        let c19: bool = t317 <= 1.5;
+        let t321 = -0.5 + t317;
         let t322 = t321 * t321;
         let t323 = t322 * t322;
-        let c18: bool = t320 <= 0.5;
-        let c19: bool = t320 <= 1.5;
-        let t324 = -0.5 + t320;
-        let t325 = t324 * t324;
-        let t326 = t325 * t325;
-        let t327: f64 = if c16 {
+        let t324: f64 = if c16 {
             -1.0
         } else {
-            let t328: f64 = if c17 {
-                let t329 = -2.5 * t323;
-                let t330 = t329 - t320;
-                let t331 = t321 * t323;
-                let t332 = 3.0 * t331;
-                let t333 = t330 + t332;
-                let t334 = t322 * t323;
-                let t335 = t333 - t334;
-                let t336 = -t335;
-                t336
+            let t325: f64 = if c17 {
+                let t326 = -2.5 * t320;
+                let t327 = t326 - t317;
+                let t328 = t318 * t320;
+                let t329 = 3.0 * t328;
+                let t330 = t327 + t329;
+                let t331 = t319 * t320;
+                let t332 = t330 - t331;
+                let t333 = -t332;
+                t333
             } else {
-                let t337: f64 = if c18 {
-                    t320
+                let t334: f64 = if c18 {
+                    t317
                 } else {
-                    let t338: f64 = if c19 {
-                        let t339 = -2.5 * t326;
-                        let t340 = t320 + t339;
-                        let t341 = t324 * t326;
-                        let t342 = 3.0 * t341;
-                        let t343 = t340 + t342;
-                        let t344 = t325 * t326;
-                        let t345 = t343 - t344;
-                        t345
+                    let t335: f64 = if c19 {
+                        let t336 = -2.5 * t323;
+                        let t337 = t317 + t336;
+                        let t338 = t321 * t323;
+                        let t339 = 3.0 * t338;
+                        let t340 = t337 + t339;
+                        let t341 = t322 * t323;
+                        let t342 = t340 - t341;
+                        t342
                     } else {
                         1.0
                     };
-                    t338
+                    t335
                 };
-                t337
+                t334
             };
-            t328
+            t325
         };
-        let t346 = -t327;
-        let c20: bool = (t274 >= -1.0) && (c14);
-        let t347 = t13 + t274;
-        let t348 = 1.0 / t347;
-        let t349 = t283 * t348;
-        let t350 = 1.0 + t349;
-        let t351 = 1.0 / t350;
-        let t352: f64 = if c20 { 1.0 } else { t351 };
-        let t353 = params.k * t352;
-        let t354 = t13 * t353;
-        let t355 = 1.0 / t319;
-        let t356 = t354 * t355;
-        let t357 = t346 - t356;
-        let t358 = t30 * t274;
-        let t359 = t355 * t358;
-        let t360 = t357 - t359;
-        let t361 = p_star[2][0] + t360;
-        let t362 = state.v[1] - p_star[1][1];
-        let c21: bool = t362 < -2.0;
-        let t363 = t362 * t362;
-        let t364 = t362 * t363;
-        let t365 = 4.0 * t364;
-        let t366 = 28.0 * t362;
-        let c22: bool = t362 < -1.0;
-        let t367 = 1.0 + t362;
-        let t368 = t367 * t367;
-        let c23: bool = t362 <= 1.0;
-        let c24: bool = t362 <= 2.0;
-        let t369 = -1.0 + t362;
-        let t370 = t369 * t369;
-        let t371: f64 = if c21 {
-            let t372 = 18.0 * t363;
-            let t373 = t365 + t372;
-            let t374 = t373 + t366;
-            let t375 = 15.0 + t374;
-            let t376 = 0.041666666666666664 * t375;
-            t376
+        let c20: bool = (t271 >= -1.0) && (c14);
+        let t343 = t13 + t271;
+        let t344 = 1.0 / t343;
+        let t345 = t280 * t344;
+        let t346 = 1.0 + t345;
+        let t347 = 1.0 / t346;
+        let t348: f64 = if c20 { 1.0 } else { t347 };
+        let t349 = params.k * t348;
+        let t350 = t13 * t349;
+        let t351 = 1.0 / t316;
+        let t352 = t350 * t351;
+        let t353 = t324 + t352;
+        let t354 = t30 * t271;
+        let t355 = t351 * t354;
+        let t356 = t353 + t355;
+        let t357 = p_star[2][0] - t356;
+        let t358 = state.v[1] - p_star[1][1];
+        let c21: bool = t358 < -2.0;
+        let t359 = t358 * t358;
+        let t360 = t358 * t359;
+        let t361 = 4.0 * t360;
+        let t362 = 28.0 * t358;
+        let c22: bool = t358 < -1.0;
+        let t363 = 1.0 + t358;
+        let t364 = t363 * t363;
+        let c23: bool = t358 <= 1.0;
+        let c24: bool = t358 <= 2.0;
+        let t365 = -1.0 + t358;
+        let t366 = t365 * t365;
+        let t367: f64 = if c21 {
+            let t368 = 18.0 * t359;
+            let t369 = t361 + t368;
+            let t370 = t369 + t362;
+            let t371 = 15.0 + t370;
+            let t372 = 0.041666666666666664 * t371;
+            t372
         } else {
-            let t377: f64 = if c22 {
-                let t378 = t368 * t368;
-                let t379 = -0.041666666666666664 * t378;
-                t379
+            let t373: f64 = if c22 {
+                let t374 = t364 * t364;
+                let t375 = -0.041666666666666664 * t374;
+                t375
             } else {
-                let t380: f64 = if c23 {
+                let t376: f64 = if c23 {
                     0.0
                 } else {
-                    let t381: f64 = if c24 {
-                        let t382 = t370 * t370;
-                        let t383 = 0.041666666666666664 * t382;
-                        t383
+                    let t377: f64 = if c24 {
+                        let t378 = t366 * t366;
+                        let t379 = 0.041666666666666664 * t378;
+                        t379
                     } else {
-                        let t384 = -18.0 * t363;
-                        let t385 = t365 + t384;
-                        let t386 = t366 + t385;
-                        let t387 = -15.0 + t386;
-                        let t388 = 0.041666666666666664 * t387;
-                        t388
+                        let t380 = -18.0 * t359;
+                        let t381 = t361 + t380;
+                        let t382 = t362 + t381;
+                        let t383 = -15.0 + t382;
+                        let t384 = 0.041666666666666664 * t383;
+                        t384
                     };
-                    t381
+                    t377
                 };
-                t380
+                t376
             };
-            t377
+            t373
         };
-        let t389 = t362 + t371;
-        let t390 = 12.0 * t363;
-        let t391: f64 = if c21 {
-            let t392 = 36.0 * t362;
-            let t393 = t390 + t392;
-            let t394 = 28.0 + t393;
-            let t395 = 0.041666666666666664 * t394;
-            t395
+        let t385 = t358 + t367;
+        let t386 = 12.0 * t359;
+        let t387: f64 = if c21 {
+            let t388 = 36.0 * t358;
+            let t389 = t386 + t388;
+            let t390 = 28.0 + t389;
+            let t391 = 0.041666666666666664 * t390;
+            t391
         } else {
-            let t396: f64 = if c22 {
-                let t397 = t367 * t368;
-                let t398 = -0.16666666666666666 * t397;
-                t398
+            let t392: f64 = if c22 {
+                let t393 = t363 * t364;
+                let t394 = -0.16666666666666666 * t393;
+                t394
             } else {
-                let t399: f64 = if c23 {
+                let t395: f64 = if c23 {
                     0.0
                 } else {
-                    let t400: f64 = if c24 {
-                        let t401 = t369 * t370;
-                        let t402 = 0.16666666666666666 * t401;
+                    let t396: f64 = if c24 {
+                        let t397 = t365 * t366;
+                        let t398 = 0.16666666666666666 * t397;
+                        t398
+                    } else {
+                        let t399 = -36.0 * t358;
+                        let t400 = t386 + t399;
+                        let t401 = 28.0 + t400;
+                        let t402 = 0.041666666666666664 * t401;
                         t402
-                    } else {
-                        let t403 = -36.0 * t362;
-                        let t404 = t390 + t403;
-                        let t405 = 28.0 + t404;
-                        let t406 = 0.041666666666666664 * t405;
-                        t406
                     };
-                    t400
+                    t396
                 };
-                t399
+                t395
             };
-            t396
+            t392
         };
-        let t407 = 1.0 + t391;
-        let t408 = t69 + t389;
-        let c25: bool = t408 < -1.5;
-        let c26: bool = t408 < -0.5;
-        let t409 = -0.5 - t408;
+        let t403 = 1.0 + t387;
+        let t404 = t69 + t385;
+        let c25: bool = t404 < -1.5;
+        let c26: bool = t404 < -0.5;
+        let t405 = -0.5 - t404;
+        let t406 = t405 * t405;
+        let t407 = t406 * t406;
+        let c27: bool = t404 <= 0.5;
+        let c28: bool = t404 <= 1.5;
+        let t408 = -0.5 + t404;
+        let t409 = t408 * t408;
         let t410 = t409 * t409;
-        let t411 = t410 * t410;
-        let c27: bool = t408 <= 0.5;
-        let c28: bool = t408 <= 1.5;
-        let t412 = -0.5 + t408;
-        let t413 = t412 * t412;
-        let t414 = t413 * t413;
-        let t415: f64 = if c25 {
+        let t411: f64 = if c25 {
             -1.0
         } else {
-            let t416: f64 = if c26 {
-                let t417 = -2.5 * t411;
-                let t418 = t417 - t408;
-                let t419 = t409 * t411;
-                let t420 = 3.0 * t419;
-                let t421 = t418 + t420;
-                let t422 = t410 * t411;
-                let t423 = t421 - t422;
-                let t424 = -t423;
-                t424
+            let t412: f64 = if c26 {
+                let t413 = -2.5 * t407;
+                let t414 = t413 - t404;
+                let t415 = t405 * t407;
+                let t416 = 3.0 * t415;
+                let t417 = t414 + t416;
+                let t418 = t406 * t407;
+                let t419 = t417 - t418;
+                let t420 = -t419;
+                t420
             } else {
-                let t425: f64 = if c27 {
-                    t408
+                let t421: f64 = if c27 {
+                    t404
                 } else {
-                    let t426: f64 = if c28 {
-                        let t427 = -2.5 * t414;
-                        let t428 = t408 + t427;
-                        let t429 = t412 * t414;
-                        let t430 = 3.0 * t429;
-                        let t431 = t428 + t430;
-                        let t432 = t413 * t414;
-                        let t433 = t431 - t432;
-                        t433
+                    let t422: f64 = if c28 {
+                        let t423 = -2.5 * t410;
+                        let t424 = t404 + t423;
+                        let t425 = t408 * t410;
+                        let t426 = 3.0 * t425;
+                        let t427 = t424 + t426;
+                        let t428 = t409 * t410;
+                        let t429 = t427 - t428;
+                        t429
                     } else {
                         1.0
                     };
-                    t426
+                    t422
                 };
-                t425
+                t421
             };
-            t416
+            t412
         };
-        let t434 = -t415;
-        let c29: bool = (t362 >= -1.0) && (c23);
-        let t435 = t69 + t362;
-        let t436 = 1.0 / t435;
-        let t437 = t371 * t436;
-        let t438 = 1.0 + t437;
-        let t439 = 1.0 / t438;
-        let t440: f64 = if c29 { 1.0 } else { t439 };
-        let t441 = params.k * t440;
-        let t442 = t69 * t441;
-        let t443 = 1.0 / t407;
-        let t444 = t442 * t443;
-        let t445 = t434 - t444;
-        let t446 = t86 * t362;
-        let t447 = t443 * t446;
-        let t448 = t445 - t447;
-        let t449 = p_star[2][1] + t448;
-        let t450 = state.v[2] - p_star[1][2];
-        let c30: bool = t450 < -2.0;
+        let c29: bool = (t358 >= -1.0) && (c23);
+        let t430 = t69 + t358;
+        let t431 = 1.0 / t430;
+        let t432 = t367 * t431;
+        let t433 = 1.0 + t432;
+        let t434 = 1.0 / t433;
+        let t435: f64 = if c29 { 1.0 } else { t434 };
+        let t436 = params.k * t435;
+        let t437 = t69 * t436;
+        let t438 = 1.0 / t403;
+        let t439 = t437 * t438;
+        let t440 = t411 + t439;
+        let t441 = t86 * t358;
+        let t442 = t438 * t441;
+        let t443 = t440 + t442;
+        let t444 = p_star[2][1] - t443;
+        let t445 = state.v[2] - p_star[1][2];
+        let c30: bool = t445 < -2.0;
+        let t446 = t445 * t445;
+        let t447 = t445 * t446;
+        let t448 = 4.0 * t447;
+        let t449 = 28.0 * t445;
+        let c31: bool = t445 < -1.0;
+        let t450 = 1.0 + t445;
         let t451 = t450 * t450;
-        let t452 = t450 * t451;
-        let t453 = 4.0 * t452;
-        let t454 = 28.0 * t450;
-        let c31: bool = t450 < -1.0;
-        let t455 = 1.0 + t450;
-        let t456 = t455 * t455;
-        let c32: bool = t450 <= 1.0;
-        let c33: bool = t450 <= 2.0;
-        let t457 = -1.0 + t450;
-        let t458 = t457 * t457;
-        let t459: f64 = if c30 {
-            let t460 = 18.0 * t451;
-            let t461 = t453 + t460;
-            let t462 = t461 + t454;
-            let t463 = 15.0 + t462;
-            let t464 = 0.041666666666666664 * t463;
-            t464
+        let c32: bool = t445 <= 1.0;
+        let c33: bool = t445 <= 2.0;
+        let t452 = -1.0 + t445;
+        let t453 = t452 * t452;
+        let t454: f64 = if c30 {
+            let t455 = 18.0 * t446;
+            let t456 = t448 + t455;
+            let t457 = t456 + t449;
+            let t458 = 15.0 + t457;
+            let t459 = 0.041666666666666664 * t458;
+            t459
         } else {
-            let t465: f64 = if c31 {
-                let t466 = t456 * t456;
-                let t467 = -0.041666666666666664 * t466;
-                t467
+            let t460: f64 = if c31 {
+                let t461 = t451 * t451;
+                let t462 = -0.041666666666666664 * t461;
+                t462
             } else {
-                let t468: f64 = if c32 {
+                let t463: f64 = if c32 {
                     0.0
                 } else {
-                    let t469: f64 = if c33 {
-                        let t470 = t458 * t458;
+                    let t464: f64 = if c33 {
+                        let t465 = t453 * t453;
+                        let t466 = 0.041666666666666664 * t465;
+                        t466
+                    } else {
+                        let t467 = -18.0 * t446;
+                        let t468 = t448 + t467;
+                        let t469 = t449 + t468;
+                        let t470 = -15.0 + t469;
                         let t471 = 0.041666666666666664 * t470;
                         t471
-                    } else {
-                        let t472 = -18.0 * t451;
-                        let t473 = t453 + t472;
-                        let t474 = t454 + t473;
-                        let t475 = -15.0 + t474;
-                        let t476 = 0.041666666666666664 * t475;
-                        t476
                     };
-                    t469
+                    t464
                 };
-                t468
+                t463
             };
-            t465
+            t460
         };
-        let t477 = t450 + t459;
-        let t478 = 12.0 * t451;
-        let t479: f64 = if c30 {
-            let t480 = 36.0 * t450;
-            let t481 = t478 + t480;
-            let t482 = 28.0 + t481;
-            let t483 = 0.041666666666666664 * t482;
-            t483
+        let t472 = t445 + t454;
+        let t473 = 12.0 * t446;
+        let t474: f64 = if c30 {
+            let t475 = 36.0 * t445;
+            let t476 = t473 + t475;
+            let t477 = 28.0 + t476;
+            let t478 = 0.041666666666666664 * t477;
+            t478
         } else {
-            let t484: f64 = if c31 {
-                let t485 = t455 * t456;
-                let t486 = -0.16666666666666666 * t485;
-                t486
+            let t479: f64 = if c31 {
+                let t480 = t450 * t451;
+                let t481 = -0.16666666666666666 * t480;
+                t481
             } else {
-                let t487: f64 = if c32 {
+                let t482: f64 = if c32 {
                     0.0
                 } else {
-                    let t488: f64 = if c33 {
-                        let t489 = t457 * t458;
-                        let t490 = 0.16666666666666666 * t489;
-                        t490
+                    let t483: f64 = if c33 {
+                        let t484 = t452 * t453;
+                        let t485 = 0.16666666666666666 * t484;
+                        t485
                     } else {
-                        let t491 = -36.0 * t450;
-                        let t492 = t478 + t491;
-                        let t493 = 28.0 + t492;
-                        let t494 = 0.041666666666666664 * t493;
-                        t494
+                        let t486 = -36.0 * t445;
+                        let t487 = t473 + t486;
+                        let t488 = 28.0 + t487;
+                        let t489 = 0.041666666666666664 * t488;
+                        t489
                     };
-                    t488
+                    t483
                 };
-                t487
+                t482
             };
-            t484
+            t479
         };
-        let t495 = 1.0 + t479;
-        let t496 = t125 + t477;
-        let c34: bool = t496 < -1.5;
-        let c35: bool = t496 < -0.5;
-        let t497 = -0.5 - t496;
-        let t498 = t497 * t497;
-        let t499 = t498 * t498;
-        let c36: bool = t496 <= 0.5;
-        let c37: bool = t496 <= 1.5;
-        let t500 = -0.5 + t496;
-        let t501 = t500 * t500;
-        let t502 = t501 * t501;
-        let t503: f64 = if c34 {
+        let t490 = 1.0 + t474;
+        let t491 = t125 + t472;
+        let c34: bool = t491 < -1.5;
+        let c35: bool = t491 < -0.5;
+        let t492 = -0.5 - t491;
+        let t493 = t492 * t492;
+        let t494 = t493 * t493;
+        let c36: bool = t491 <= 0.5;
+        let c37: bool = t491 <= 1.5;
+        let t495 = -0.5 + t491;
+        let t496 = t495 * t495;
+        let t497 = t496 * t496;
+        let t498: f64 = if c34 {
             -1.0
         } else {
-            let t504: f64 = if c35 {
-                let t505 = -2.5 * t499;
-                let t506 = t505 - t496;
-                let t507 = t497 * t499;
-                let t508 = 3.0 * t507;
-                let t509 = t506 + t508;
-                let t510 = t498 * t499;
-                let t511 = t509 - t510;
-                let t512 = -t511;
-                t512
+            let t499: f64 = if c35 {
+                let t500 = -2.5 * t494;
+                let t501 = t500 - t491;
+                let t502 = t492 * t494;
+                let t503 = 3.0 * t502;
+                let t504 = t501 + t503;
+                let t505 = t493 * t494;
+                let t506 = t504 - t505;
+                let t507 = -t506;
+                t507
             } else {
-                let t513: f64 = if c36 {
-                    t496
+                let t508: f64 = if c36 {
+                    t491
                 } else {
-                    let t514: f64 = if c37 {
-                        let t515 = -2.5 * t502;
-                        let t516 = t496 + t515;
-                        let t517 = t500 * t502;
-                        let t518 = 3.0 * t517;
-                        let t519 = t516 + t518;
-                        let t520 = t501 * t502;
-                        let t521 = t519 - t520;
-                        t521
+                    let t509: f64 = if c37 {
+                        let t510 = -2.5 * t497;
+                        let t511 = t491 + t510;
+                        let t512 = t495 * t497;
+                        let t513 = 3.0 * t512;
+                        let t514 = t511 + t513;
+                        let t515 = t496 * t497;
+                        let t516 = t514 - t515;
+                        t516
                     } else {
                         1.0
                     };
-                    t514
+                    t509
                 };
-                t513
+                t508
             };
-            t504
+            t499
         };
-        let t522 = -t503;
-        let c38: bool = (t450 >= -1.0) && (c32);
-        let t523 = t125 + t450;
-        let t524 = 1.0 / t523;
-        let t525 = t459 * t524;
-        let t526 = 1.0 + t525;
-        let t527 = 1.0 / t526;
-        let t528: f64 = if c38 { 1.0 } else { t527 };
-        let t529 = params.k * t528;
-        let t530 = t125 * t529;
-        let t531 = 1.0 / t495;
-        let t532 = t530 * t531;
-        let t533 = t522 - t532;
-        let t534 = t142 * t450;
-        let t535 = t531 * t534;
-        let t536 = t533 - t535;
-        let t537 = params.g + t536;
-        let t538 = p_star[2][2] + t537;
-        let t539 = state.rot[2] * t361;
-        let t540 = state.rot[5] * t449;
-        let t541 = t539 + t540;
-        let t542 = state.rot[8] * t538;
-        let t543 = t541 + t542;
-        let t544 = t361 * t361;
-        let t545 = t449 * t449;
-        let t546 = t544 + t545;
-        let t547 = t538 * t538;
-        let t548 = t546 + t547;
-        let t549 = libm::sqrt(t548);
-        let t550 = 1.0 / t549;
-        let t551 = t361 * t550;
-        let t552 = t449 * t550;
-        let t553 = t538 * t550;
-        let t554 = t3 * t274;
-        let t555 = t4 * t554;
-        let t556 = t5 * t274;
-        let t557 = t3 * t555;
-        let t558 = -4.0 * t557;
-        let t559 = t558 - t556;
-        let t560 = t5 * t554;
-        let t561 = -2.0 * t560;
-        let t562 = t4 * t555;
-        let t563 = -4.0 * t562;
+        let c38: bool = (t445 >= -1.0) && (c32);
+        let t517 = t125 + t445;
+        let t518 = 1.0 / t517;
+        let t519 = t454 * t518;
+        let t520 = 1.0 + t519;
+        let t521 = 1.0 / t520;
+        let t522: f64 = if c38 { 1.0 } else { t521 };
+        let t523 = params.k * t522;
+        let t524 = t125 * t523;
+        let t525 = 1.0 / t490;
+        let t526 = t524 * t525;
+        let t527 = t498 + t526;
+        let t528 = t142 * t445;
+        let t529 = t525 * t528;
+        let t530 = t527 + t529;
+        let t531 = params.g - t530;
+        let t532 = p_star[2][2] + t531;
+        let t533 = state.rot[2] * t357;
+        let t534 = state.rot[5] * t444;
+        let t535 = t533 + t534;
+        let t536 = state.rot[8] * t532;
+        let t537 = t535 + t536;
+        let t538 = t357 * t357;
+        let t539 = t444 * t444;
+        let t540 = t538 + t539;
+        let t541 = t532 * t532;
+        let t542 = t540 + t541;
+        let t543 = libm::sqrt(t542);
+        let t544 = 1.0 / t543;
+        let t545 = t357 * t544;
+        let t546 = t444 * t544;
+        let t547 = t532 * t544;
+        let t548 = t3 * t271;
+        let t549 = t4 * t548;
+        let t550 = t5 * t271;
+        let t551 = t3 * t549;
+        let t552 = -4.0 * t551;
+        let t553 = t552 - t550;
+        let t554 = t5 * t548;
+        let t555 = -2.0 * t554;
+        let t556 = t4 * t549;
+        let t557 = -4.0 * t556;
+        let t558 = t555 + t557;
+        let t559 = t8 * t271;
+        let t560 = t9 * t559;
+        let t561 = t10 * t271;
+        let t562 = t8 * t560;
+        let t563 = 4.0 * t562;
         let t564 = t561 + t563;
-        let t565 = t8 * t274;
-        let t566 = t9 * t565;
-        let t567 = t10 * t274;
-        let t568 = t8 * t566;
-        let t569 = 4.0 * t568;
-        let t570 = t567 + t569;
-        let t571 = t10 * t565;
-        let t572 = 2.0 * t571;
-        let t573 = t9 * t566;
-        let t574 = 4.0 * t573;
-        let t575 = t572 + t574;
-        let t576: f64 = if c0 {
+        let t565 = t10 * t559;
+        let t566 = 2.0 * t565;
+        let t567 = t9 * t560;
+        let t568 = 4.0 * t567;
+        let t569 = t566 + t568;
+        let t570: f64 = if c0 {
             0.0
         } else {
-            let t577: f64 = if c1 {
-                let t578 = 10.0 * t555;
-                let t579 = t578 - t274;
-                let t580 = 3.0 * t559;
-                let t581 = t579 + t580;
-                let t582 = t581 - t564;
-                let t583 = -t582;
-                t583
+            let t571: f64 = if c1 {
+                let t572 = 10.0 * t549;
+                let t573 = t572 - t271;
+                let t574 = 3.0 * t553;
+                let t575 = t573 + t574;
+                let t576 = t575 - t558;
+                let t577 = -t576;
+                t577
             } else {
-                let t584: f64 = if c2 {
-                    t274
+                let t578: f64 = if c2 {
+                    t271
                 } else {
-                    let t585: f64 = if c3 {
-                        let t586 = -10.0 * t566;
-                        let t587 = t274 + t586;
-                        let t588 = 3.0 * t570;
-                        let t589 = t587 + t588;
-                        let t590 = t589 - t575;
-                        t590
+                    let t579: f64 = if c3 {
+                        let t580 = -10.0 * t560;
+                        let t581 = t271 + t580;
+                        let t582 = 3.0 * t564;
+                        let t583 = t581 + t582;
+                        let t584 = t583 - t569;
+                        t584
                     } else {
                         0.0
                     };
-                    t585
+                    t579
                 };
-                t584
+                t578
             };
-            t577
+            t571
         };
-        let t591 = t4 * t274;
-        let t592 = t3 * t554;
-        let t593 = -2.0 * t592;
-        let t594 = t593 - t591;
-        let t595 = t9 * t274;
-        let t596 = t8 * t565;
-        let t597 = 2.0 * t596;
-        let t598 = t595 + t597;
-        let t599: f64 = if c0 {
+        let t585 = t4 * t271;
+        let t586 = t3 * t548;
+        let t587 = -2.0 * t586;
+        let t588 = t587 - t585;
+        let t589 = t9 * t271;
+        let t590 = t8 * t559;
+        let t591 = 2.0 * t590;
+        let t592 = t589 + t591;
+        let t593: f64 = if c0 {
             0.0
         } else {
-            let t600: f64 = if c1 {
-                let t601 = 10.0 * t594;
-                let t602 = 4.0 * t555;
-                let t603 = t28 * t274;
-                let t604 = t3 * t594;
-                let t605 = t604 - t603;
-                let t606 = -4.0 * t605;
-                let t607 = t602 + t606;
-                let t608 = 3.0 * t607;
-                let t609 = t601 + t608;
-                let t610 = -2.0 * t559;
-                let t611 = t28 * t554;
-                let t612 = -2.0 * t611;
-                let t613 = t4 * t594;
-                let t614 = t612 + t613;
-                let t615 = -4.0 * t614;
-                let t616 = t610 + t615;
-                let t617 = t609 - t616;
-                let t618 = -t617;
-                t618
+            let t594: f64 = if c1 {
+                let t595 = 10.0 * t588;
+                let t596 = 4.0 * t549;
+                let t597 = t28 * t271;
+                let t598 = t3 * t588;
+                let t599 = t598 - t597;
+                let t600 = -4.0 * t599;
+                let t601 = t596 + t600;
+                let t602 = 3.0 * t601;
+                let t603 = t595 + t602;
+                let t604 = -2.0 * t553;
+                let t605 = t28 * t548;
+                let t606 = -2.0 * t605;
+                let t607 = t4 * t588;
+                let t608 = t606 + t607;
+                let t609 = -4.0 * t608;
+                let t610 = t604 + t609;
+                let t611 = t603 - t610;
+                let t612 = -t611;
+                t612
             } else {
-                let t619: f64 = if c2 {
+                let t613: f64 = if c2 {
                     0.0
                 } else {
-                    let t620: f64 = if c3 {
-                        let t621 = 4.0 * t566;
-                        let t622 = -10.0 * t598;
-                        let t623 = t29 * t274;
-                        let t624 = t8 * t598;
-                        let t625 = t623 + t624;
-                        let t626 = 4.0 * t625;
-                        let t627 = t621 + t626;
-                        let t628 = 3.0 * t627;
-                        let t629 = t622 + t628;
-                        let t630 = 2.0 * t570;
-                        let t631 = t29 * t565;
-                        let t632 = 2.0 * t631;
-                        let t633 = t9 * t598;
-                        let t634 = t632 + t633;
-                        let t635 = 4.0 * t634;
-                        let t636 = t630 + t635;
-                        let t637 = t629 - t636;
-                        t637
+                    let t614: f64 = if c3 {
+                        let t615 = -10.0 * t592;
+                        let t616 = t29 * t271;
+                        let t617 = t8 * t592;
+                        let t618 = t616 + t617;
+                        let t619 = t560 + t618;
+                        let t620 = 12.0 * t619;
+                        let t621 = t615 + t620;
+                        let t622 = 2.0 * t564;
+                        let t623 = t29 * t559;
+                        let t624 = 2.0 * t623;
+                        let t625 = t9 * t592;
+                        let t626 = t624 + t625;
+                        let t627 = 4.0 * t626;
+                        let t628 = t622 + t627;
+                        let t629 = t621 - t628;
+                        t629
                     } else {
                         0.0
                     };
-                    t620
+                    t614
                 };
-                t619
+                t613
             };
-            t600
+            t594
         };
-        let t638 = t353 * t576;
-        let t639 = t355 * t355;
-        let t640 = t274 * t599;
-        let t641 = state.rot[2] * t543;
-        let t642 = t641 - p_star[2][0];
-        let t643 = t274 * t642;
-        let t644 = t275 * t642;
-        let t645 = t274 * t643;
-        let t646 = 2.0 * t645;
-        let t647 = t644 + t646;
-        let t648 = 4.0 * t647;
-        let t649 = 28.0 * t642;
-        let t650 = t279 * t642;
-        let t651 = t281 * t642;
-        let t652: f64 = if c12 {
-            let t653 = 36.0 * t643;
-            let t654 = t648 + t653;
-            let t655 = t654 + t649;
-            let t656 = 0.041666666666666664 * t655;
-            t656
+        let t630 = t349 * t570;
+        let t631 = t351 * t351;
+        let t632 = t271 * t593;
+        let t633 = state.rot[2] * t537;
+        let t634 = t633 - p_star[2][0];
+        let t635 = t271 * t634;
+        let t636 = t272 * t634;
+        let t637 = t271 * t635;
+        let t638 = 2.0 * t637;
+        let t639 = t636 + t638;
+        let t640 = 4.0 * t639;
+        let t641 = 28.0 * t634;
+        let t642 = t276 * t634;
+        let t643 = t278 * t634;
+        let t644: f64 = if c12 {
+            let t645 = 36.0 * t635;
+            let t646 = t640 + t645;
+            let t647 = t646 + t641;
+            let t648 = 0.041666666666666664 * t647;
+            t648
         } else {
-            let t657: f64 = if c13 {
-                let t658 = t280 * t650;
-                let t659 = -0.16666666666666666 * t658;
-                t659
+            let t649: f64 = if c13 {
+                let t650 = t277 * t642;
+                let t651 = -0.16666666666666666 * t650;
+                t651
             } else {
-                let t660: f64 = if c14 {
+                let t652: f64 = if c14 {
                     0.0
                 } else {
-                    let t661: f64 = if c15 {
-                        let t662 = t282 * t651;
-                        let t663 = 0.16666666666666666 * t662;
-                        t663
+                    let t653: f64 = if c15 {
+                        let t654 = t279 * t643;
+                        let t655 = 0.16666666666666666 * t654;
+                        t655
                     } else {
-                        let t664 = -36.0 * t643;
-                        let t665 = t648 + t664;
-                        let t666 = t649 + t665;
-                        let t667 = 0.041666666666666664 * t666;
-                        t667
+                        let t656 = -36.0 * t635;
+                        let t657 = t640 + t656;
+                        let t658 = t641 + t657;
+                        let t659 = 0.041666666666666664 * t658;
+                        t659
                     };
-                    t661
+                    t653
                 };
-                t660
+                t652
             };
-            t657
+            t649
         };
-        let t668 = t642 + t652;
-        let t669 = 24.0 * t643;
-        let t670: f64 = if c12 {
-            let t671 = 36.0 * t642;
-            let t672 = t669 + t671;
-            let t673 = 0.041666666666666664 * t672;
-            t673
+        let t660 = t634 + t644;
+        let t661 = 24.0 * t635;
+        let t662: f64 = if c12 {
+            let t663 = 36.0 * t634;
+            let t664 = t661 + t663;
+            let t665 = 0.041666666666666664 * t664;
+            t665
         } else {
-            let t674: f64 = if c13 {
-                let t675 = t280 * t642;
-                let t676 = t279 * t650;
-                let t677 = 2.0 * t676;
-                let t678 = t675 + t677;
-                let t679 = -0.16666666666666666 * t678;
-                t679
+            let t666: f64 = if c13 {
+                let t667 = t277 * t634;
+                let t668 = t276 * t642;
+                let t669 = 2.0 * t668;
+                let t670 = t667 + t669;
+                let t671 = -0.16666666666666666 * t670;
+                t671
             } else {
-                let t680: f64 = if c14 {
+                let t672: f64 = if c14 {
                     0.0
                 } else {
-                    let t681: f64 = if c15 {
-                        let t682 = t282 * t642;
-                        let t683 = t281 * t651;
-                        let t684 = 2.0 * t683;
-                        let t685 = t682 + t684;
-                        let t686 = 0.16666666666666666 * t685;
-                        t686
+                    let t673: f64 = if c15 {
+                        let t674 = t279 * t634;
+                        let t675 = t278 * t643;
+                        let t676 = 2.0 * t675;
+                        let t677 = t674 + t676;
+                        let t678 = 0.16666666666666666 * t677;
+                        t678
                     } else {
-                        let t687 = -36.0 * t642;
-                        let t688 = t669 + t687;
-                        let t689 = 0.041666666666666664 * t688;
-                        t689
+                        let t679 = -36.0 * t634;
+                        let t680 = t661 + t679;
+                        let t681 = 0.041666666666666664 * t680;
+                        t681
                     };
-                    t681
+                    t673
                 };
-                t680
+                t672
             };
-            t674
+            t666
         };
-        let t690 = t576 + t668;
-        let t691: f64 = if c16 {
+        let t682 = t570 + t660;
+        let t683: f64 = if c16 {
             0.0
         } else {
-            let t692: f64 = if c17 {
-                let t693 = t321 * t690;
-                let t694 = t322 * t693;
-                let t695 = 10.0 * t694;
-                let t696 = t695 - t690;
-                let t697 = t323 * t690;
-                let t698 = t321 * t694;
-                let t699 = -4.0 * t698;
-                let t700 = t699 - t697;
-                let t701 = 3.0 * t700;
-                let t702 = t696 + t701;
-                let t703 = t323 * t693;
-                let t704 = -2.0 * t703;
-                let t705 = t322 * t694;
-                let t706 = -4.0 * t705;
-                let t707 = t704 + t706;
-                let t708 = t702 - t707;
-                let t709 = -t708;
-                t709
+            let t684: f64 = if c17 {
+                let t685 = t318 * t682;
+                let t686 = t319 * t685;
+                let t687 = 10.0 * t686;
+                let t688 = t687 - t682;
+                let t689 = t320 * t682;
+                let t690 = t318 * t686;
+                let t691 = -4.0 * t690;
+                let t692 = t691 - t689;
+                let t693 = 3.0 * t692;
+                let t694 = t688 + t693;
+                let t695 = t320 * t685;
+                let t696 = -2.0 * t695;
+                let t697 = t319 * t686;
+                let t698 = -4.0 * t697;
+                let t699 = t696 + t698;
+                let t700 = t694 - t699;
+                let t701 = -t700;
+                t701
             } else {
-                let t710: f64 = if c18 {
-                    t690
+                let t702: f64 = if c18 {
+                    t682
                 } else {
-                    let t711: f64 = if c19 {
-                        let t712 = t324 * t690;
-                        let t713 = t325 * t712;
-                        let t714 = -10.0 * t713;
-                        let t715 = t690 + t714;
-                        let t716 = t326 * t690;
-                        let t717 = t324 * t713;
-                        let t718 = 4.0 * t717;
-                        let t719 = t716 + t718;
-                        let t720 = 3.0 * t719;
-                        let t721 = t715 + t720;
-                        let t722 = t326 * t712;
-                        let t723 = 2.0 * t722;
-                        let t724 = t325 * t713;
-                        let t725 = 4.0 * t724;
-                        let t726 = t723 + t725;
-                        let t727 = t721 - t726;
-                        t727
+                    let t703: f64 = if c19 {
+                        let t704 = t321 * t682;
+                        let t705 = t322 * t704;
+                        let t706 = -10.0 * t705;
+                        let t707 = t682 + t706;
+                        let t708 = t323 * t682;
+                        let t709 = t321 * t705;
+                        let t710 = 4.0 * t709;
+                        let t711 = t708 + t710;
+                        let t712 = 3.0 * t711;
+                        let t713 = t707 + t712;
+                        let t714 = t323 * t704;
+                        let t715 = 2.0 * t714;
+                        let t716 = t322 * t705;
+                        let t717 = 4.0 * t716;
+                        let t718 = t715 + t717;
+                        let t719 = t713 - t718;
+                        t719
                     } else {
                         0.0
                     };
-                    t711
+                    t703
                 };
-                t710
+                t702
             };
-            t692
+            t684
         };
-        let t728 = -t691;
-        let t729: f64 = if c20 {
+        let t720: f64 = if c20 {
             0.0
         } else {
-            let t730 = t348 * t348;
-            let t731 = t351 * t351;
-            let t732 = t576 + t642;
-            let t733 = t730 * t732;
-            let t734 = t348 * t652;
-            let t735 = t283 * t733;
-            let t736 = t734 - t735;
-            let t737 = t731 * t736;
-            let t738 = -t737;
-            t738
+            let t721 = t344 * t344;
+            let t722 = t347 * t347;
+            let t723 = t570 + t634;
+            let t724 = t721 * t723;
+            let t725 = t344 * t644;
+            let t726 = t280 * t724;
+            let t727 = t725 - t726;
+            let t728 = t722 * t727;
+            let t729 = -t728;
+            t729
         };
-        let t739 = params.k * t729;
-        let t740 = t13 * t739;
-        let t741 = t638 + t740;
-        let t742 = t639 * t670;
-        let t743 = t355 * t741;
-        let t744 = t354 * t742;
-        let t745 = t743 - t744;
-        let t746 = t728 - t745;
-        let t747 = t30 * t642;
-        let t748 = t640 + t747;
-        let t749 = t358 * t742;
-        let t750 = t355 * t748;
-        let t751 = t750 - t749;
-        let t752 = t746 - t751;
-        let t753 = p_star[3][0] + t752;
-        let t754 = t59 * t362;
-        let t755 = t60 * t754;
-        let t756 = t61 * t362;
-        let t757 = t59 * t755;
-        let t758 = -4.0 * t757;
-        let t759 = t758 - t756;
-        let t760 = t61 * t754;
-        let t761 = -2.0 * t760;
-        let t762 = t60 * t755;
-        let t763 = -4.0 * t762;
-        let t764 = t761 + t763;
-        let t765 = t64 * t362;
-        let t766 = t65 * t765;
-        let t767 = t66 * t362;
-        let t768 = t64 * t766;
-        let t769 = 4.0 * t768;
-        let t770 = t767 + t769;
-        let t771 = t66 * t765;
-        let t772 = 2.0 * t771;
-        let t773 = t65 * t766;
-        let t774 = 4.0 * t773;
-        let t775 = t772 + t774;
-        let t776: f64 = if c4 {
+        let t730 = params.k * t720;
+        let t731 = t13 * t730;
+        let t732 = t630 + t731;
+        let t733 = t631 * t662;
+        let t734 = t351 * t732;
+        let t735 = t350 * t733;
+        let t736 = t734 - t735;
+        let t737 = t683 + t736;
+        let t738 = t30 * t634;
+        let t739 = t632 + t738;
+        let t740 = t354 * t733;
+        let t741 = t351 * t739;
+        let t742 = t741 - t740;
+        let t743 = t737 + t742;
+        let t744 = p_star[3][0] - t743;
+        let t745 = t59 * t358;
+        let t746 = t60 * t745;
+        let t747 = t61 * t358;
+        let t748 = t59 * t746;
+        let t749 = -4.0 * t748;
+        let t750 = t749 - t747;
+        let t751 = t61 * t745;
+        let t752 = -2.0 * t751;
+        let t753 = t60 * t746;
+        let t754 = -4.0 * t753;
+        let t755 = t752 + t754;
+        let t756 = t64 * t358;
+        let t757 = t65 * t756;
+        let t758 = t66 * t358;
+        let t759 = t64 * t757;
+        let t760 = 4.0 * t759;
+        let t761 = t758 + t760;
+        let t762 = t66 * t756;
+        let t763 = 2.0 * t762;
+        let t764 = t65 * t757;
+        let t765 = 4.0 * t764;
+        let t766 = t763 + t765;
+        let t767: f64 = if c4 {
             0.0
         } else {
-            let t777: f64 = if c5 {
-                let t778 = 10.0 * t755;
-                let t779 = t778 - t362;
-                let t780 = 3.0 * t759;
-                let t781 = t779 + t780;
-                let t782 = t781 - t764;
-                let t783 = -t782;
-                t783
+            let t768: f64 = if c5 {
+                let t769 = 10.0 * t746;
+                let t770 = t769 - t358;
+                let t771 = 3.0 * t750;
+                let t772 = t770 + t771;
+                let t773 = t772 - t755;
+                let t774 = -t773;
+                t774
             } else {
-                let t784: f64 = if c6 {
-                    t362
+                let t775: f64 = if c6 {
+                    t358
                 } else {
-                    let t785: f64 = if c7 {
-                        let t786 = -10.0 * t766;
-                        let t787 = t362 + t786;
-                        let t788 = 3.0 * t770;
-                        let t789 = t787 + t788;
-                        let t790 = t789 - t775;
-                        t790
+                    let t776: f64 = if c7 {
+                        let t777 = -10.0 * t757;
+                        let t778 = t358 + t777;
+                        let t779 = 3.0 * t761;
+                        let t780 = t778 + t779;
+                        let t781 = t780 - t766;
+                        t781
                     } else {
                         0.0
                     };
-                    t785
+                    t776
                 };
-                t784
+                t775
             };
-            t777
+            t768
         };
-        let t791 = t60 * t362;
-        let t792 = t59 * t754;
-        let t793 = -2.0 * t792;
-        let t794 = t793 - t791;
-        let t795 = t65 * t362;
-        let t796 = t64 * t765;
-        let t797 = 2.0 * t796;
-        let t798 = t795 + t797;
-        let t799: f64 = if c4 {
+        let t782 = t60 * t358;
+        let t783 = t59 * t745;
+        let t784 = -2.0 * t783;
+        let t785 = t784 - t782;
+        let t786 = t65 * t358;
+        let t787 = t64 * t756;
+        let t788 = 2.0 * t787;
+        let t789 = t786 + t788;
+        let t790: f64 = if c4 {
             0.0
         } else {
-            let t800: f64 = if c5 {
-                let t801 = 10.0 * t794;
-                let t802 = 4.0 * t755;
-                let t803 = t84 * t362;
-                let t804 = t59 * t794;
-                let t805 = t804 - t803;
+            let t791: f64 = if c5 {
+                let t792 = 10.0 * t785;
+                let t793 = 4.0 * t746;
+                let t794 = t84 * t358;
+                let t795 = t59 * t785;
+                let t796 = t795 - t794;
+                let t797 = -4.0 * t796;
+                let t798 = t793 + t797;
+                let t799 = 3.0 * t798;
+                let t800 = t792 + t799;
+                let t801 = -2.0 * t750;
+                let t802 = t84 * t745;
+                let t803 = -2.0 * t802;
+                let t804 = t60 * t785;
+                let t805 = t803 + t804;
                 let t806 = -4.0 * t805;
-                let t807 = t802 + t806;
-                let t808 = 3.0 * t807;
-                let t809 = t801 + t808;
-                let t810 = -2.0 * t759;
-                let t811 = t84 * t754;
-                let t812 = -2.0 * t811;
-                let t813 = t60 * t794;
-                let t814 = t812 + t813;
-                let t815 = -4.0 * t814;
-                let t816 = t810 + t815;
-                let t817 = t809 - t816;
-                let t818 = -t817;
-                t818
+                let t807 = t801 + t806;
+                let t808 = t800 - t807;
+                let t809 = -t808;
+                t809
             } else {
-                let t819: f64 = if c6 {
+                let t810: f64 = if c6 {
                     0.0
                 } else {
-                    let t820: f64 = if c7 {
-                        let t821 = 4.0 * t766;
-                        let t822 = -10.0 * t798;
-                        let t823 = t85 * t362;
-                        let t824 = t64 * t798;
-                        let t825 = t823 + t824;
-                        let t826 = 4.0 * t825;
-                        let t827 = t821 + t826;
-                        let t828 = 3.0 * t827;
-                        let t829 = t822 + t828;
-                        let t830 = 2.0 * t770;
-                        let t831 = t85 * t765;
-                        let t832 = 2.0 * t831;
-                        let t833 = t65 * t798;
-                        let t834 = t832 + t833;
-                        let t835 = 4.0 * t834;
-                        let t836 = t830 + t835;
-                        let t837 = t829 - t836;
-                        t837
+                    let t811: f64 = if c7 {
+                        let t812 = -10.0 * t789;
+                        let t813 = t85 * t358;
+                        let t814 = t64 * t789;
+                        let t815 = t813 + t814;
+                        let t816 = t757 + t815;
+                        let t817 = 12.0 * t816;
+                        let t818 = t812 + t817;
+                        let t819 = 2.0 * t761;
+                        let t820 = t85 * t756;
+                        let t821 = 2.0 * t820;
+                        let t822 = t65 * t789;
+                        let t823 = t821 + t822;
+                        let t824 = 4.0 * t823;
+                        let t825 = t819 + t824;
+                        let t826 = t818 - t825;
+                        t826
                     } else {
                         0.0
                     };
-                    t820
+                    t811
                 };
-                t819
+                t810
             };
-            t800
+            t791
         };
-        let t838 = t441 * t776;
-        let t839 = t443 * t443;
-        let t840 = t362 * t799;
-        let t841 = state.rot[5] * t543;
-        let t842 = t841 - p_star[2][1];
-        let t843 = t362 * t842;
-        let t844 = t363 * t842;
-        let t845 = t362 * t843;
-        let t846 = 2.0 * t845;
-        let t847 = t844 + t846;
-        let t848 = 4.0 * t847;
-        let t849 = 28.0 * t842;
-        let t850 = t367 * t842;
-        let t851 = t369 * t842;
-        let t852: f64 = if c21 {
-            let t853 = 36.0 * t843;
-            let t854 = t848 + t853;
-            let t855 = t854 + t849;
-            let t856 = 0.041666666666666664 * t855;
-            t856
+        let t827 = t436 * t767;
+        let t828 = t438 * t438;
+        let t829 = t358 * t790;
+        let t830 = state.rot[5] * t537;
+        let t831 = t830 - p_star[2][1];
+        let t832 = t358 * t831;
+        let t833 = t359 * t831;
+        let t834 = t358 * t832;
+        let t835 = 2.0 * t834;
+        let t836 = t833 + t835;
+        let t837 = 4.0 * t836;
+        let t838 = 28.0 * t831;
+        let t839 = t363 * t831;
+        let t840 = t365 * t831;
+        let t841: f64 = if c21 {
+            let t842 = 36.0 * t832;
+            let t843 = t837 + t842;
+            let t844 = t843 + t838;
+            let t845 = 0.041666666666666664 * t844;
+            t845
         } else {
-            let t857: f64 = if c22 {
-                let t858 = t368 * t850;
-                let t859 = -0.16666666666666666 * t858;
-                t859
+            let t846: f64 = if c22 {
+                let t847 = t364 * t839;
+                let t848 = -0.16666666666666666 * t847;
+                t848
             } else {
-                let t860: f64 = if c23 {
+                let t849: f64 = if c23 {
                     0.0
                 } else {
-                    let t861: f64 = if c24 {
-                        let t862 = t370 * t851;
-                        let t863 = 0.16666666666666666 * t862;
-                        t863
+                    let t850: f64 = if c24 {
+                        let t851 = t366 * t840;
+                        let t852 = 0.16666666666666666 * t851;
+                        t852
                     } else {
-                        let t864 = -36.0 * t843;
-                        let t865 = t848 + t864;
-                        let t866 = t849 + t865;
-                        let t867 = 0.041666666666666664 * t866;
-                        t867
+                        let t853 = -36.0 * t832;
+                        let t854 = t837 + t853;
+                        let t855 = t838 + t854;
+                        let t856 = 0.041666666666666664 * t855;
+                        t856
                     };
-                    t861
+                    t850
                 };
-                t860
+                t849
             };
-            t857
+            t846
         };
-        let t868 = t842 + t852;
-        let t869 = 24.0 * t843;
-        let t870: f64 = if c21 {
-            let t871 = 36.0 * t842;
-            let t872 = t869 + t871;
-            let t873 = 0.041666666666666664 * t872;
-            t873
+        let t857 = t831 + t841;
+        let t858 = 24.0 * t832;
+        let t859: f64 = if c21 {
+            let t860 = 36.0 * t831;
+            let t861 = t858 + t860;
+            let t862 = 0.041666666666666664 * t861;
+            t862
         } else {
-            let t874: f64 = if c22 {
-                let t875 = t368 * t842;
-                let t876 = t367 * t850;
-                let t877 = 2.0 * t876;
-                let t878 = t875 + t877;
-                let t879 = -0.16666666666666666 * t878;
-                t879
+            let t863: f64 = if c22 {
+                let t864 = t364 * t831;
+                let t865 = t363 * t839;
+                let t866 = 2.0 * t865;
+                let t867 = t864 + t866;
+                let t868 = -0.16666666666666666 * t867;
+                t868
             } else {
-                let t880: f64 = if c23 {
+                let t869: f64 = if c23 {
                     0.0
                 } else {
-                    let t881: f64 = if c24 {
-                        let t882 = t370 * t842;
-                        let t883 = t369 * t851;
-                        let t884 = 2.0 * t883;
-                        let t885 = t882 + t884;
-                        let t886 = 0.16666666666666666 * t885;
-                        t886
+                    let t870: f64 = if c24 {
+                        let t871 = t366 * t831;
+                        let t872 = t365 * t840;
+                        let t873 = 2.0 * t872;
+                        let t874 = t871 + t873;
+                        let t875 = 0.16666666666666666 * t874;
+                        t875
                     } else {
-                        let t887 = -36.0 * t842;
-                        let t888 = t869 + t887;
-                        let t889 = 0.041666666666666664 * t888;
-                        t889
+                        let t876 = -36.0 * t831;
+                        let t877 = t858 + t876;
+                        let t878 = 0.041666666666666664 * t877;
+                        t878
                     };
-                    t881
+                    t870
                 };
-                t880
+                t869
             };
-            t874
+            t863
         };
-        let t890 = t776 + t868;
-        let t891: f64 = if c25 {
+        let t879 = t767 + t857;
+        let t880: f64 = if c25 {
             0.0
         } else {
-            let t892: f64 = if c26 {
-                let t893 = t409 * t890;
-                let t894 = t410 * t893;
-                let t895 = 10.0 * t894;
-                let t896 = t895 - t890;
-                let t897 = t411 * t890;
-                let t898 = t409 * t894;
-                let t899 = -4.0 * t898;
-                let t900 = t899 - t897;
-                let t901 = 3.0 * t900;
-                let t902 = t896 + t901;
-                let t903 = t411 * t893;
-                let t904 = -2.0 * t903;
-                let t905 = t410 * t894;
-                let t906 = -4.0 * t905;
-                let t907 = t904 + t906;
-                let t908 = t902 - t907;
-                let t909 = -t908;
-                t909
+            let t881: f64 = if c26 {
+                let t882 = t405 * t879;
+                let t883 = t406 * t882;
+                let t884 = 10.0 * t883;
+                let t885 = t884 - t879;
+                let t886 = t407 * t879;
+                let t887 = t405 * t883;
+                let t888 = -4.0 * t887;
+                let t889 = t888 - t886;
+                let t890 = 3.0 * t889;
+                let t891 = t885 + t890;
+                let t892 = t407 * t882;
+                let t893 = -2.0 * t892;
+                let t894 = t406 * t883;
+                let t895 = -4.0 * t894;
+                let t896 = t893 + t895;
+                let t897 = t891 - t896;
+                let t898 = -t897;
+                t898
             } else {
-                let t910: f64 = if c27 {
-                    t890
+                let t899: f64 = if c27 {
+                    t879
                 } else {
-                    let t911: f64 = if c28 {
-                        let t912 = t412 * t890;
-                        let t913 = t413 * t912;
-                        let t914 = -10.0 * t913;
-                        let t915 = t890 + t914;
-                        let t916 = t414 * t890;
-                        let t917 = t412 * t913;
-                        let t918 = 4.0 * t917;
-                        let t919 = t916 + t918;
-                        let t920 = 3.0 * t919;
-                        let t921 = t915 + t920;
-                        let t922 = t414 * t912;
-                        let t923 = 2.0 * t922;
-                        let t924 = t413 * t913;
-                        let t925 = 4.0 * t924;
-                        let t926 = t923 + t925;
-                        let t927 = t921 - t926;
-                        t927
+                    let t900: f64 = if c28 {
+                        let t901 = t408 * t879;
+                        let t902 = t409 * t901;
+                        let t903 = -10.0 * t902;
+                        let t904 = t879 + t903;
+                        let t905 = t410 * t879;
+                        let t906 = t408 * t902;
+                        let t907 = 4.0 * t906;
+                        let t908 = t905 + t907;
+                        let t909 = 3.0 * t908;
+                        let t910 = t904 + t909;
+                        let t911 = t410 * t901;
+                        let t912 = 2.0 * t911;
+                        let t913 = t409 * t902;
+                        let t914 = 4.0 * t913;
+                        let t915 = t912 + t914;
+                        let t916 = t910 - t915;
+                        t916
                     } else {
                         0.0
                     };
-                    t911
+                    t900
                 };
-                t910
+                t899
             };
-            t892
+            t881
         };
-        let t928 = -t891;
-        let t929: f64 = if c29 {
+        let t917: f64 = if c29 {
             0.0
         } else {
-            let t930 = t436 * t436;
-            let t931 = t439 * t439;
-            let t932 = t776 + t842;
-            let t933 = t930 * t932;
-            let t934 = t436 * t852;
-            let t935 = t371 * t933;
-            let t936 = t934 - t935;
-            let t937 = t931 * t936;
-            let t938 = -t937;
-            t938
+            let t918 = t431 * t431;
+            let t919 = t434 * t434;
+            let t920 = t767 + t831;
+            let t921 = t918 * t920;
+            let t922 = t431 * t841;
+            let t923 = t367 * t921;
+            let t924 = t922 - t923;
+            let t925 = t919 * t924;
+            let t926 = -t925;
+            t926
         };
-        let t939 = params.k * t929;
-        let t940 = t69 * t939;
-        let t941 = t838 + t940;
-        let t942 = t839 * t870;
-        let t943 = t443 * t941;
-        let t944 = t442 * t942;
-        let t945 = t943 - t944;
-        let t946 = t928 - t945;
-        let t947 = t86 * t842;
-        let t948 = t840 + t947;
-        let t949 = t446 * t942;
-        let t950 = t443 * t948;
-        let t951 = t950 - t949;
-        let t952 = t946 - t951;
-        let t953 = p_star[3][1] + t952;
-        let t954 = t115 * t450;
-        let t955 = t116 * t954;
-        let t956 = t117 * t450;
-        let t957 = t115 * t955;
-        let t958 = -4.0 * t957;
-        let t959 = t958 - t956;
-        let t960 = t117 * t954;
-        let t961 = -2.0 * t960;
-        let t962 = t116 * t955;
-        let t963 = -4.0 * t962;
-        let t964 = t961 + t963;
-        let t965 = t120 * t450;
-        let t966 = t121 * t965;
-        let t967 = t122 * t450;
-        let t968 = t120 * t966;
-        let t969 = 4.0 * t968;
-        let t970 = t967 + t969;
-        let t971 = t122 * t965;
-        let t972 = 2.0 * t971;
-        let t973 = t121 * t966;
-        let t974 = 4.0 * t973;
-        let t975 = t972 + t974;
-        let t976: f64 = if c8 {
+        let t927 = params.k * t917;
+        let t928 = t69 * t927;
+        let t929 = t827 + t928;
+        let t930 = t828 * t859;
+        let t931 = t438 * t929;
+        let t932 = t437 * t930;
+        let t933 = t931 - t932;
+        let t934 = t880 + t933;
+        let t935 = t86 * t831;
+        let t936 = t829 + t935;
+        let t937 = t441 * t930;
+        let t938 = t438 * t936;
+        let t939 = t938 - t937;
+        let t940 = t934 + t939;
+        let t941 = p_star[3][1] - t940;
+        let t942 = t115 * t445;
+        let t943 = t116 * t942;
+        let t944 = t117 * t445;
+        let t945 = t115 * t943;
+        let t946 = -4.0 * t945;
+        let t947 = t946 - t944;
+        let t948 = t117 * t942;
+        let t949 = -2.0 * t948;
+        let t950 = t116 * t943;
+        let t951 = -4.0 * t950;
+        let t952 = t949 + t951;
+        let t953 = t120 * t445;
+        let t954 = t121 * t953;
+        let t955 = t122 * t445;
+        let t956 = t120 * t954;
+        let t957 = 4.0 * t956;
+        let t958 = t955 + t957;
+        let t959 = t122 * t953;
+        let t960 = 2.0 * t959;
+        let t961 = t121 * t954;
+        let t962 = 4.0 * t961;
+        let t963 = t960 + t962;
+        let t964: f64 = if c8 {
             0.0
         } else {
-            let t977: f64 = if c9 {
-                let t978 = 10.0 * t955;
-                let t979 = t978 - t450;
-                let t980 = 3.0 * t959;
-                let t981 = t979 + t980;
-                let t982 = t981 - t964;
-                let t983 = -t982;
-                t983
+            let t965: f64 = if c9 {
+                let t966 = 10.0 * t943;
+                let t967 = t966 - t445;
+                let t968 = 3.0 * t947;
+                let t969 = t967 + t968;
+                let t970 = t969 - t952;
+                let t971 = -t970;
+                t971
             } else {
-                let t984: f64 = if c10 {
-                    t450
+                let t972: f64 = if c10 {
+                    t445
                 } else {
-                    let t985: f64 = if c11 {
-                        let t986 = -10.0 * t966;
-                        let t987 = t450 + t986;
-                        let t988 = 3.0 * t970;
-                        let t989 = t987 + t988;
-                        let t990 = t989 - t975;
-                        t990
+                    let t973: f64 = if c11 {
+                        let t974 = -10.0 * t954;
+                        let t975 = t445 + t974;
+                        let t976 = 3.0 * t958;
+                        let t977 = t975 + t976;
+                        let t978 = t977 - t963;
+                        t978
                     } else {
                         0.0
                     };
-                    t985
+                    t973
                 };
-                t984
+                t972
             };
-            t977
+            t965
         };
-        let t991 = t116 * t450;
-        let t992 = t115 * t954;
-        let t993 = -2.0 * t992;
-        let t994 = t993 - t991;
-        let t995 = t121 * t450;
-        let t996 = t120 * t965;
-        let t997 = 2.0 * t996;
-        let t998 = t995 + t997;
-        let t999: f64 = if c8 {
+        let t979 = t116 * t445;
+        let t980 = t115 * t942;
+        let t981 = -2.0 * t980;
+        let t982 = t981 - t979;
+        let t983 = t121 * t445;
+        let t984 = t120 * t953;
+        let t985 = 2.0 * t984;
+        let t986 = t983 + t985;
+        let t987: f64 = if c8 {
             0.0
         } else {
-            let t1000: f64 = if c9 {
-                let t1001 = 10.0 * t994;
-                let t1002 = 4.0 * t955;
-                let t1003 = t140 * t450;
-                let t1004 = t115 * t994;
-                let t1005 = t1004 - t1003;
-                let t1006 = -4.0 * t1005;
-                let t1007 = t1002 + t1006;
-                let t1008 = 3.0 * t1007;
-                let t1009 = t1001 + t1008;
-                let t1010 = -2.0 * t959;
-                let t1011 = t140 * t954;
-                let t1012 = -2.0 * t1011;
-                let t1013 = t116 * t994;
-                let t1014 = t1012 + t1013;
-                let t1015 = -4.0 * t1014;
-                let t1016 = t1010 + t1015;
-                let t1017 = t1009 - t1016;
-                let t1018 = -t1017;
-                t1018
+            let t988: f64 = if c9 {
+                let t989 = 10.0 * t982;
+                let t990 = 4.0 * t943;
+                let t991 = t140 * t445;
+                let t992 = t115 * t982;
+                let t993 = t992 - t991;
+                let t994 = -4.0 * t993;
+                let t995 = t990 + t994;
+                let t996 = 3.0 * t995;
+                let t997 = t989 + t996;
+                let t998 = -2.0 * t947;
+                let t999 = t140 * t942;
+                let t1000 = -2.0 * t999;
+                let t1001 = t116 * t982;
+                let t1002 = t1000 + t1001;
+                let t1003 = -4.0 * t1002;
+                let t1004 = t998 + t1003;
+                let t1005 = t997 - t1004;
+                let t1006 = -t1005;
+                t1006
             } else {
-                let t1019: f64 = if c10 {
+                let t1007: f64 = if c10 {
                     0.0
                 } else {
-                    let t1020: f64 = if c11 {
-                        let t1021 = 4.0 * t966;
-                        let t1022 = -10.0 * t998;
-                        let t1023 = t141 * t450;
-                        let t1024 = t120 * t998;
-                        let t1025 = t1023 + t1024;
-                        let t1026 = 4.0 * t1025;
-                        let t1027 = t1021 + t1026;
-                        let t1028 = 3.0 * t1027;
-                        let t1029 = t1022 + t1028;
-                        let t1030 = 2.0 * t970;
-                        let t1031 = t141 * t965;
-                        let t1032 = 2.0 * t1031;
-                        let t1033 = t121 * t998;
-                        let t1034 = t1032 + t1033;
-                        let t1035 = 4.0 * t1034;
-                        let t1036 = t1030 + t1035;
-                        let t1037 = t1029 - t1036;
-                        t1037
+                    let t1008: f64 = if c11 {
+                        let t1009 = -10.0 * t986;
+                        let t1010 = t141 * t445;
+                        let t1011 = t120 * t986;
+                        let t1012 = t1010 + t1011;
+                        let t1013 = t954 + t1012;
+                        let t1014 = 12.0 * t1013;
+                        let t1015 = t1009 + t1014;
+                        let t1016 = 2.0 * t958;
+                        let t1017 = t141 * t953;
+                        let t1018 = 2.0 * t1017;
+                        let t1019 = t121 * t986;
+                        let t1020 = t1018 + t1019;
+                        let t1021 = 4.0 * t1020;
+                        let t1022 = t1016 + t1021;
+                        let t1023 = t1015 - t1022;
+                        t1023
                     } else {
                         0.0
                     };
-                    t1020
+                    t1008
                 };
-                t1019
+                t1007
             };
-            t1000
+            t988
         };
-        let t1038 = t529 * t976;
-        let t1039 = t531 * t531;
-        let t1040 = t450 * t999;
-        let t1041 = state.rot[8] * t543;
-        let t1042 = t1041 - params.g;
-        let t1043 = t1042 - p_star[2][2];
-        let t1044 = t450 * t1043;
-        let t1045 = t451 * t1043;
-        let t1046 = t450 * t1044;
-        let t1047 = 2.0 * t1046;
-        let t1048 = t1045 + t1047;
-        let t1049 = 4.0 * t1048;
-        let t1050 = 28.0 * t1043;
-        let t1051 = t455 * t1043;
-        let t1052 = t457 * t1043;
-        let t1053: f64 = if c30 {
-            let t1054 = 36.0 * t1044;
-            let t1055 = t1049 + t1054;
-            let t1056 = t1055 + t1050;
-            let t1057 = 0.041666666666666664 * t1056;
-            t1057
+        let t1024 = t523 * t964;
+        let t1025 = t525 * t525;
+        let t1026 = t445 * t987;
+        let t1027 = state.rot[8] * t537;
+        let t1028 = t1027 - params.g;
+        let t1029 = t1028 - p_star[2][2];
+        let t1030 = t445 * t1029;
+        let t1031 = t446 * t1029;
+        let t1032 = t445 * t1030;
+        let t1033 = 2.0 * t1032;
+        let t1034 = t1031 + t1033;
+        let t1035 = 4.0 * t1034;
+        let t1036 = 28.0 * t1029;
+        let t1037 = t450 * t1029;
+        let t1038 = t452 * t1029;
+        let t1039: f64 = if c30 {
+            let t1040 = 36.0 * t1030;
+            let t1041 = t1035 + t1040;
+            let t1042 = t1041 + t1036;
+            let t1043 = 0.041666666666666664 * t1042;
+            t1043
         } else {
-            let t1058: f64 = if c31 {
-                let t1059 = t456 * t1051;
-                let t1060 = -0.16666666666666666 * t1059;
-                t1060
+            let t1044: f64 = if c31 {
+                let t1045 = t451 * t1037;
+                let t1046 = -0.16666666666666666 * t1045;
+                t1046
             } else {
-                let t1061: f64 = if c32 {
+                let t1047: f64 = if c32 {
                     0.0
                 } else {
-                    let t1062: f64 = if c33 {
-                        let t1063 = t458 * t1052;
-                        let t1064 = 0.16666666666666666 * t1063;
-                        t1064
+                    let t1048: f64 = if c33 {
+                        let t1049 = t453 * t1038;
+                        let t1050 = 0.16666666666666666 * t1049;
+                        t1050
                     } else {
-                        let t1065 = -36.0 * t1044;
-                        let t1066 = t1049 + t1065;
-                        let t1067 = t1050 + t1066;
-                        let t1068 = 0.041666666666666664 * t1067;
-                        t1068
+                        let t1051 = -36.0 * t1030;
+                        let t1052 = t1035 + t1051;
+                        let t1053 = t1036 + t1052;
+                        let t1054 = 0.041666666666666664 * t1053;
+                        t1054
                     };
-                    t1062
+                    t1048
                 };
-                t1061
+                t1047
             };
-            t1058
+            t1044
         };
-        let t1069 = t1043 + t1053;
-        let t1070 = 24.0 * t1044;
-        let t1071: f64 = if c30 {
-            let t1072 = 36.0 * t1043;
-            let t1073 = t1070 + t1072;
-            let t1074 = 0.041666666666666664 * t1073;
-            t1074
+        let t1055 = t1029 + t1039;
+        let t1056 = 24.0 * t1030;
+        let t1057: f64 = if c30 {
+            let t1058 = 36.0 * t1029;
+            let t1059 = t1056 + t1058;
+            let t1060 = 0.041666666666666664 * t1059;
+            t1060
         } else {
-            let t1075: f64 = if c31 {
-                let t1076 = t456 * t1043;
-                let t1077 = t455 * t1051;
-                let t1078 = 2.0 * t1077;
-                let t1079 = t1076 + t1078;
-                let t1080 = -0.16666666666666666 * t1079;
-                t1080
+            let t1061: f64 = if c31 {
+                let t1062 = t451 * t1029;
+                let t1063 = t450 * t1037;
+                let t1064 = 2.0 * t1063;
+                let t1065 = t1062 + t1064;
+                let t1066 = -0.16666666666666666 * t1065;
+                t1066
             } else {
-                let t1081: f64 = if c32 {
+                let t1067: f64 = if c32 {
                     0.0
                 } else {
-                    let t1082: f64 = if c33 {
-                        let t1083 = t458 * t1043;
-                        let t1084 = t457 * t1052;
-                        let t1085 = 2.0 * t1084;
-                        let t1086 = t1083 + t1085;
-                        let t1087 = 0.16666666666666666 * t1086;
-                        t1087
+                    let t1068: f64 = if c33 {
+                        let t1069 = t453 * t1029;
+                        let t1070 = t452 * t1038;
+                        let t1071 = 2.0 * t1070;
+                        let t1072 = t1069 + t1071;
+                        let t1073 = 0.16666666666666666 * t1072;
+                        t1073
                     } else {
-                        let t1088 = -36.0 * t1043;
-                        let t1089 = t1070 + t1088;
-                        let t1090 = 0.041666666666666664 * t1089;
-                        t1090
+                        let t1074 = -36.0 * t1029;
+                        let t1075 = t1056 + t1074;
+                        let t1076 = 0.041666666666666664 * t1075;
+                        t1076
                     };
-                    t1082
+                    t1068
                 };
-                t1081
+                t1067
             };
-            t1075
+            t1061
         };
-        let t1091 = t976 + t1069;
-        let t1092: f64 = if c34 {
+        let t1077 = t964 + t1055;
+        let t1078: f64 = if c34 {
             0.0
         } else {
-            let t1093: f64 = if c35 {
-                let t1094 = t497 * t1091;
-                let t1095 = t498 * t1094;
-                let t1096 = 10.0 * t1095;
-                let t1097 = t1096 - t1091;
-                let t1098 = t499 * t1091;
-                let t1099 = t497 * t1095;
-                let t1100 = -4.0 * t1099;
-                let t1101 = t1100 - t1098;
-                let t1102 = 3.0 * t1101;
-                let t1103 = t1097 + t1102;
-                let t1104 = t499 * t1094;
-                let t1105 = -2.0 * t1104;
-                let t1106 = t498 * t1095;
-                let t1107 = -4.0 * t1106;
-                let t1108 = t1105 + t1107;
-                let t1109 = t1103 - t1108;
-                let t1110 = -t1109;
-                t1110
+            let t1079: f64 = if c35 {
+                let t1080 = t492 * t1077;
+                let t1081 = t493 * t1080;
+                let t1082 = 10.0 * t1081;
+                let t1083 = t1082 - t1077;
+                let t1084 = t494 * t1077;
+                let t1085 = t492 * t1081;
+                let t1086 = -4.0 * t1085;
+                let t1087 = t1086 - t1084;
+                let t1088 = 3.0 * t1087;
+                let t1089 = t1083 + t1088;
+                let t1090 = t494 * t1080;
+                let t1091 = -2.0 * t1090;
+                let t1092 = t493 * t1081;
+                let t1093 = -4.0 * t1092;
+                let t1094 = t1091 + t1093;
+                let t1095 = t1089 - t1094;
+                let t1096 = -t1095;
+                t1096
             } else {
-                let t1111: f64 = if c36 {
-                    t1091
+                let t1097: f64 = if c36 {
+                    t1077
                 } else {
-                    let t1112: f64 = if c37 {
-                        let t1113 = t500 * t1091;
-                        let t1114 = t501 * t1113;
-                        let t1115 = -10.0 * t1114;
-                        let t1116 = t1091 + t1115;
-                        let t1117 = t502 * t1091;
-                        let t1118 = t500 * t1114;
-                        let t1119 = 4.0 * t1118;
-                        let t1120 = t1117 + t1119;
-                        let t1121 = 3.0 * t1120;
-                        let t1122 = t1116 + t1121;
-                        let t1123 = t502 * t1113;
-                        let t1124 = 2.0 * t1123;
-                        let t1125 = t501 * t1114;
-                        let t1126 = 4.0 * t1125;
-                        let t1127 = t1124 + t1126;
-                        let t1128 = t1122 - t1127;
-                        t1128
+                    let t1098: f64 = if c37 {
+                        let t1099 = t495 * t1077;
+                        let t1100 = t496 * t1099;
+                        let t1101 = -10.0 * t1100;
+                        let t1102 = t1077 + t1101;
+                        let t1103 = t497 * t1077;
+                        let t1104 = t495 * t1100;
+                        let t1105 = 4.0 * t1104;
+                        let t1106 = t1103 + t1105;
+                        let t1107 = 3.0 * t1106;
+                        let t1108 = t1102 + t1107;
+                        let t1109 = t497 * t1099;
+                        let t1110 = 2.0 * t1109;
+                        let t1111 = t496 * t1100;
+                        let t1112 = 4.0 * t1111;
+                        let t1113 = t1110 + t1112;
+                        let t1114 = t1108 - t1113;
+                        t1114
                     } else {
                         0.0
                     };
-                    t1112
+                    t1098
                 };
-                t1111
+                t1097
             };
-            t1093
+            t1079
         };
-        let t1129 = -t1092;
-        let t1130: f64 = if c38 {
+        let t1115: f64 = if c38 {
             0.0
         } else {
-            let t1131 = t524 * t524;
-            let t1132 = t527 * t527;
-            let t1133 = t976 + t1043;
-            let t1134 = t1131 * t1133;
-            let t1135 = t524 * t1053;
-            let t1136 = t459 * t1134;
-            let t1137 = t1135 - t1136;
-            let t1138 = t1132 * t1137;
-            let t1139 = -t1138;
-            t1139
+            let t1116 = t518 * t518;
+            let t1117 = t521 * t521;
+            let t1118 = t964 + t1029;
+            let t1119 = t1116 * t1118;
+            let t1120 = t518 * t1039;
+            let t1121 = t454 * t1119;
+            let t1122 = t1120 - t1121;
+            let t1123 = t1117 * t1122;
+            let t1124 = -t1123;
+            t1124
         };
-        let t1140 = params.k * t1130;
-        let t1141 = t125 * t1140;
-        let t1142 = t1038 + t1141;
-        let t1143 = t1039 * t1071;
-        let t1144 = t531 * t1142;
-        let t1145 = t530 * t1143;
-        let t1146 = t1144 - t1145;
-        let t1147 = t1129 - t1146;
-        let t1148 = t142 * t1043;
-        let t1149 = t1040 + t1148;
-        let t1150 = t534 * t1143;
-        let t1151 = t531 * t1149;
-        let t1152 = t1151 - t1150;
-        let t1153 = t1147 - t1152;
-        let t1154 = p_star[3][2] + t1153;
-        let t1155 = t550 * t550;
-        let t1156 = t361 * t753;
-        let t1157 = 2.0 * t1156;
-        let t1158 = t449 * t953;
-        let t1159 = 2.0 * t1158;
-        let t1160 = t1157 + t1159;
-        let t1161 = t538 * t1154;
-        let t1162 = 2.0 * t1161;
-        let t1163 = t1160 + t1162;
-        let t1164 = t550 * t1163;
-        let t1165 = t1155 * t1164;
-        let t1166 = t550 * t753;
-        let t1167 = t361 * t1165;
-        let t1168 = -0.5 * t1167;
-        let t1169 = t1166 + t1168;
-        let t1170 = t550 * t953;
-        let t1171 = t449 * t1165;
-        let t1172 = -0.5 * t1171;
-        let t1173 = t1170 + t1172;
-        let t1174 = t550 * t1154;
-        let t1175 = t538 * t1165;
-        let t1176 = -0.5 * t1175;
-        let t1177 = t1174 + t1176;
-        let t1178 = state.rot[5] * t553;
-        let t1179 = state.rot[8] * t552;
-        let t1180 = t1178 - t1179;
-        let t1181 = state.rot[8] * t551;
-        let t1182 = state.rot[2] * t553;
-        let t1183 = t1181 - t1182;
-        let t1184 = state.rot[2] * t552;
-        let t1185 = state.rot[5] * t551;
-        let t1186 = t1184 - t1185;
-        let t1187 = params.k_r * t1180;
-        let t1188 = params.k_r * t1183;
-        let t1189 = params.k_r * t1186;
-        let t1190 = t552 * t1177;
-        let t1191 = t553 * t1173;
-        let t1192 = t1190 - t1191;
-        let t1193 = t553 * t1169;
-        let t1194 = t551 * t1177;
-        let t1195 = t1193 - t1194;
-        let t1196 = t551 * t1173;
-        let t1197 = t552 * t1169;
-        let t1198 = t1196 - t1197;
-        let t1199 = t1187 + t1192;
-        let t1200 = t1188 + t1195;
-        let t1201 = t1189 + t1198;
-        let t1202 = t549 / params.w;
-        let t1203 = t319 * t320;
-        let t1204 = t407 * t408;
-        let t1205 = t495 * t496;
-        let t1206 = state.rot[5] * t1205;
-        let t1207 = state.rot[8] * t1204;
-        let t1208 = t1206 - t1207;
-        let t1209 = state.rot[8] * t1203;
-        let t1210 = state.rot[2] * t1205;
-        let t1211 = t1209 - t1210;
-        let t1212 = state.rot[2] * t1204;
-        let t1213 = state.rot[5] * t1203;
-        let t1214 = t1212 - t1213;
-        let t1215 = t1202 * t1208;
-        let t1216 = t1202 * t1211;
-        let t1217 = t1202 * t1214;
-        let t1218 = t1199 - t1215;
-        let t1219 = t1200 - t1216;
-        let t1220 = t1201 - t1217;
-        let t1221 = state.rot[0] * t1218;
-        let t1222 = state.rot[3] * t1219;
-        let t1223 = t1221 + t1222;
-        let t1224 = state.rot[6] * t1220;
-        let t1225 = t1223 + t1224;
-        let t1226 = state.rot[1] * t1218;
-        let t1227 = state.rot[4] * t1219;
-        let t1228 = t1226 + t1227;
-        let t1229 = state.rot[7] * t1220;
-        let t1230 = t1228 + t1229;
-        let t1231 = state.rot[2] * t1218;
-        let t1232 = state.rot[5] * t1219;
-        let t1233 = t1231 + t1232;
-        let t1234 = state.rot[8] * t1220;
-        let t1235 = t1233 + t1234;
-        let t1236 = params.yaw_rate + t1235;
-        let t1237 = t320 * t320;
-        let t1238 = 0.5 * t1237;
-        let t1239 = t201 + t1238;
-        let t1240 = t408 * t408;
-        let t1241 = 0.5 * t1240;
-        let t1242 = t232 + t1241;
-        let t1243 = t1239 + t1242;
-        let t1244 = t496 * t496;
-        let t1245 = 0.5 * t1244;
-        let t1246 = t263 + t1245;
-        let t1247 = t1243 + t1246;
-        let t1248 = state.rot[2] * t551;
-        let t1249 = state.rot[5] * t552;
-        let t1250 = t1248 + t1249;
-        let t1251 = state.rot[8] * t553;
-        let t1252 = t1250 + t1251;
-        let t1253 = 1.0 - t1252;
-        let t1254 = params.w * t1253;
-        let t1255 = t1247 + t1254;
-        let t1256: f64 = if c0 {
-            let t1257 = -t274;
-            t1257
+        let t1125 = params.k * t1115;
+        let t1126 = t125 * t1125;
+        let t1127 = t1024 + t1126;
+        let t1128 = t1025 * t1057;
+        let t1129 = t525 * t1127;
+        let t1130 = t524 * t1128;
+        let t1131 = t1129 - t1130;
+        let t1132 = t1078 + t1131;
+        let t1133 = t142 * t1029;
+        let t1134 = t1026 + t1133;
+        let t1135 = t528 * t1128;
+        let t1136 = t525 * t1134;
+        let t1137 = t1136 - t1135;
+        let t1138 = t1132 + t1137;
+        let t1139 = p_star[3][2] - t1138;
+        let t1140 = t544 * t544;
+        let t1141 = t357 * t744;
+        let t1142 = t444 * t941;
+        let t1143 = t1141 + t1142;
+        let t1144 = t532 * t1139;
+        let t1145 = t1143 + t1144;
+        let t1146 = t544 * t1145;
+        let t1147 = t1140 * t1146;
+        let t1148 = t544 * t744;
+        let t1149 = t357 * t1147;
+        let t1150 = t1148 - t1149;
+        let t1151 = t544 * t941;
+        let t1152 = t444 * t1147;
+        let t1153 = t1151 - t1152;
+        let t1154 = t544 * t1139;
+        let t1155 = t532 * t1147;
+        let t1156 = t1154 - t1155;
+        let t1157 = state.rot[5] * t547;
+        let t1158 = state.rot[8] * t546;
+        let t1159 = t1157 - t1158;
+        let t1160 = state.rot[8] * t545;
+        let t1161 = state.rot[2] * t547;
+        let t1162 = t1160 - t1161;
+        let t1163 = state.rot[2] * t546;
+        let t1164 = state.rot[5] * t545;
+        let t1165 = t1163 - t1164;
+        let t1166 = params.k_r * t1159;
+        let t1167 = params.k_r * t1162;
+        let t1168 = params.k_r * t1165;
+        let t1169 = t546 * t1156;
+        let t1170 = t547 * t1153;
+        let t1171 = t1169 - t1170;
+        let t1172 = t547 * t1150;
+        let t1173 = t545 * t1156;
+        let t1174 = t1172 - t1173;
+        let t1175 = t545 * t1153;
+        let t1176 = t546 * t1150;
+        let t1177 = t1175 - t1176;
+        let t1178 = t1166 + t1171;
+        let t1179 = t1167 + t1174;
+        let t1180 = t1168 + t1177;
+        let t1181 = t543 / params.w;
+        let t1182 = t316 * t317;
+        let t1183 = t403 * t404;
+        let t1184 = t490 * t491;
+        let t1185 = state.rot[5] * t1184;
+        let t1186 = state.rot[8] * t1183;
+        let t1187 = t1185 - t1186;
+        let t1188 = state.rot[8] * t1182;
+        let t1189 = state.rot[2] * t1184;
+        let t1190 = t1188 - t1189;
+        let t1191 = state.rot[2] * t1183;
+        let t1192 = state.rot[5] * t1182;
+        let t1193 = t1191 - t1192;
+        let t1194 = t1181 * t1187;
+        let t1195 = t1181 * t1190;
+        let t1196 = t1181 * t1193;
+        let t1197 = t1178 - t1194;
+        let t1198 = t1179 - t1195;
+        let t1199 = t1180 - t1196;
+        let t1200 = state.rot[0] * t1197;
+        let t1201 = state.rot[3] * t1198;
+        let t1202 = t1200 + t1201;
+        let t1203 = state.rot[6] * t1199;
+        let t1204 = t1202 + t1203;
+        let t1205 = state.rot[1] * t1197;
+        let t1206 = state.rot[4] * t1198;
+        let t1207 = t1205 + t1206;
+        let t1208 = state.rot[7] * t1199;
+        let t1209 = t1207 + t1208;
+        let t1210 = state.rot[2] * t1197;
+        let t1211 = state.rot[5] * t1198;
+        let t1212 = t1210 + t1211;
+        let t1213 = state.rot[8] * t1199;
+        let t1214 = t1212 + t1213;
+        let t1215 = params.yaw_rate + t1214;
+        let t1216 = t317 * t317;
+        let t1217 = 0.5 * t1216;
+        let t1218 = t201 + t1217;
+        let t1219 = t404 * t404;
+        let t1220 = 0.5 * t1219;
+        let t1221 = t232 + t1220;
+        let t1222 = t1218 + t1221;
+        let t1223 = t491 * t491;
+        let t1224 = 0.5 * t1223;
+        let t1225 = t263 + t1224;
+        let t1226 = t1222 + t1225;
+        let t1227 = state.rot[2] * t545;
+        let t1228 = state.rot[5] * t546;
+        let t1229 = t1227 + t1228;
+        let t1230 = state.rot[8] * t547;
+        let t1231 = t1229 + t1230;
+        let t1232 = 1.0 - t1231;
+        let t1233 = params.w * t1232;
+        let t1234 = t1226 + t1233;
+        let t1235: f64 = if c0 {
+            let t1236 = -t271;
+            t1236
         } else {
-            let t1258: f64 = if c1 {
-                let t1259 = -0.5 * t274;
-                let t1260 = t1259 - t554;
-                let t1261 = -0.5 * t559;
-                let t1262 = t1260 + t1261;
-                let t1263 = 0.5 * t564;
-                let t1264 = t1262 + t1263;
-                let t1265 = t28 * t555;
-                let t1266 = -4.0 * t1265;
-                let t1267 = t5 * t594;
-                let t1268 = t1266 + t1267;
-                let t1269 = -0.14285714285714285 * t1268;
-                let t1270 = t1264 + t1269;
-                t1270
+            let t1237: f64 = if c1 {
+                let t1238 = -0.5 * t271;
+                let t1239 = t1238 - t548;
+                let t1240 = -0.5 * t553;
+                let t1241 = t1239 + t1240;
+                let t1242 = 0.5 * t558;
+                let t1243 = t1241 + t1242;
+                let t1244 = t28 * t549;
+                let t1245 = -4.0 * t1244;
+                let t1246 = t5 * t588;
+                let t1247 = t1245 + t1246;
+                let t1248 = -0.14285714285714285 * t1247;
+                let t1249 = t1243 + t1248;
+                t1249
             } else {
-                let t1271: f64 = if c2 {
-                    let t1272 = t0 * t274;
-                    t1272
+                let t1250: f64 = if c2 {
+                    let t1251 = t0 * t271;
+                    t1251
                 } else {
-                    let t1273: f64 = if c3 {
-                        let t1274 = 0.5 * t274;
-                        let t1275 = t565 + t1274;
-                        let t1276 = -0.5 * t570;
-                        let t1277 = t1275 + t1276;
-                        let t1278 = 0.5 * t575;
-                        let t1279 = t1277 + t1278;
-                        let t1280 = t29 * t566;
-                        let t1281 = 4.0 * t1280;
-                        let t1282 = t10 * t598;
-                        let t1283 = t1281 + t1282;
-                        let t1284 = -0.14285714285714285 * t1283;
-                        let t1285 = t1279 + t1284;
-                        t1285
+                    let t1252: f64 = if c3 {
+                        let t1253 = 0.5 * t271;
+                        let t1254 = t559 + t1253;
+                        let t1255 = -0.5 * t564;
+                        let t1256 = t1254 + t1255;
+                        let t1257 = 0.5 * t569;
+                        let t1258 = t1256 + t1257;
+                        let t1259 = t29 * t560;
+                        let t1260 = 4.0 * t1259;
+                        let t1261 = t10 * t592;
+                        let t1262 = t1260 + t1261;
+                        let t1263 = -0.14285714285714285 * t1262;
+                        let t1264 = t1258 + t1263;
+                        t1264
                     } else {
-                        t274
+                        t271
                     };
-                    t1273
+                    t1252
                 };
-                t1271
+                t1250
             };
-            t1258
+            t1237
         };
-        let t1286 = params.k * t1256;
-        let t1287: f64 = if c4 {
-            let t1288 = -t362;
-            t1288
+        let t1265 = params.k * t1235;
+        let t1266: f64 = if c4 {
+            let t1267 = -t358;
+            t1267
         } else {
-            let t1289: f64 = if c5 {
-                let t1290 = -0.5 * t362;
-                let t1291 = t1290 - t754;
-                let t1292 = -0.5 * t759;
-                let t1293 = t1291 + t1292;
-                let t1294 = 0.5 * t764;
-                let t1295 = t1293 + t1294;
-                let t1296 = t84 * t755;
-                let t1297 = -4.0 * t1296;
-                let t1298 = t61 * t794;
-                let t1299 = t1297 + t1298;
-                let t1300 = -0.14285714285714285 * t1299;
-                let t1301 = t1295 + t1300;
-                t1301
+            let t1268: f64 = if c5 {
+                let t1269 = -0.5 * t358;
+                let t1270 = t1269 - t745;
+                let t1271 = -0.5 * t750;
+                let t1272 = t1270 + t1271;
+                let t1273 = 0.5 * t755;
+                let t1274 = t1272 + t1273;
+                let t1275 = t84 * t746;
+                let t1276 = -4.0 * t1275;
+                let t1277 = t61 * t785;
+                let t1278 = t1276 + t1277;
+                let t1279 = -0.14285714285714285 * t1278;
+                let t1280 = t1274 + t1279;
+                t1280
             } else {
-                let t1302: f64 = if c6 {
-                    let t1303 = t1 * t362;
-                    t1303
+                let t1281: f64 = if c6 {
+                    let t1282 = t1 * t358;
+                    t1282
                 } else {
-                    let t1304: f64 = if c7 {
-                        let t1305 = 0.5 * t362;
-                        let t1306 = t765 + t1305;
-                        let t1307 = -0.5 * t770;
-                        let t1308 = t1306 + t1307;
-                        let t1309 = 0.5 * t775;
-                        let t1310 = t1308 + t1309;
-                        let t1311 = t85 * t766;
-                        let t1312 = 4.0 * t1311;
-                        let t1313 = t66 * t798;
-                        let t1314 = t1312 + t1313;
-                        let t1315 = -0.14285714285714285 * t1314;
-                        let t1316 = t1310 + t1315;
-                        t1316
+                    let t1283: f64 = if c7 {
+                        let t1284 = 0.5 * t358;
+                        let t1285 = t756 + t1284;
+                        let t1286 = -0.5 * t761;
+                        let t1287 = t1285 + t1286;
+                        let t1288 = 0.5 * t766;
+                        let t1289 = t1287 + t1288;
+                        let t1290 = t85 * t757;
+                        let t1291 = 4.0 * t1290;
+                        let t1292 = t66 * t789;
+                        let t1293 = t1291 + t1292;
+                        let t1294 = -0.14285714285714285 * t1293;
+                        let t1295 = t1289 + t1294;
+                        t1295
                     } else {
-                        t362
+                        t358
                     };
-                    t1304
+                    t1283
                 };
-                t1302
+                t1281
             };
-            t1289
+            t1268
         };
-        let t1317 = params.k * t1287;
-        let t1318: f64 = if c8 {
-            let t1319 = -t450;
-            t1319
+        let t1296 = params.k * t1266;
+        let t1297: f64 = if c8 {
+            let t1298 = -t445;
+            t1298
         } else {
-            let t1320: f64 = if c9 {
-                let t1321 = -0.5 * t450;
-                let t1322 = t1321 - t954;
-                let t1323 = -0.5 * t959;
-                let t1324 = t1322 + t1323;
-                let t1325 = 0.5 * t964;
-                let t1326 = t1324 + t1325;
-                let t1327 = t140 * t955;
-                let t1328 = -4.0 * t1327;
-                let t1329 = t117 * t994;
-                let t1330 = t1328 + t1329;
-                let t1331 = -0.14285714285714285 * t1330;
-                let t1332 = t1326 + t1331;
-                t1332
+            let t1299: f64 = if c9 {
+                let t1300 = -0.5 * t445;
+                let t1301 = t1300 - t942;
+                let t1302 = -0.5 * t947;
+                let t1303 = t1301 + t1302;
+                let t1304 = 0.5 * t952;
+                let t1305 = t1303 + t1304;
+                let t1306 = t140 * t943;
+                let t1307 = -4.0 * t1306;
+                let t1308 = t117 * t982;
+                let t1309 = t1307 + t1308;
+                let t1310 = -0.14285714285714285 * t1309;
+                let t1311 = t1305 + t1310;
+                t1311
             } else {
-                let t1333: f64 = if c10 {
-                    let t1334 = t2 * t450;
-                    t1334
+                let t1312: f64 = if c10 {
+                    let t1313 = t2 * t445;
+                    t1313
                 } else {
-                    let t1335: f64 = if c11 {
-                        let t1336 = 0.5 * t450;
-                        let t1337 = t965 + t1336;
-                        let t1338 = -0.5 * t970;
-                        let t1339 = t1337 + t1338;
-                        let t1340 = 0.5 * t975;
-                        let t1341 = t1339 + t1340;
-                        let t1342 = t141 * t966;
-                        let t1343 = 4.0 * t1342;
-                        let t1344 = t122 * t998;
-                        let t1345 = t1343 + t1344;
-                        let t1346 = -0.14285714285714285 * t1345;
-                        let t1347 = t1341 + t1346;
-                        t1347
+                    let t1314: f64 = if c11 {
+                        let t1315 = 0.5 * t445;
+                        let t1316 = t953 + t1315;
+                        let t1317 = -0.5 * t958;
+                        let t1318 = t1316 + t1317;
+                        let t1319 = 0.5 * t963;
+                        let t1320 = t1318 + t1319;
+                        let t1321 = t141 * t954;
+                        let t1322 = 4.0 * t1321;
+                        let t1323 = t122 * t986;
+                        let t1324 = t1322 + t1323;
+                        let t1325 = -0.14285714285714285 * t1324;
+                        let t1326 = t1320 + t1325;
+                        t1326
                     } else {
-                        t450
+                        t445
                     };
-                    t1335
+                    t1314
                 };
-                t1333
+                t1312
             };
-            t1320
+            t1299
         };
-        let t1348 = params.k * t1318;
-        let t1349 = state.rot[0] * t1230;
-        let t1350 = state.rot[1] * t1225;
-        let t1351 = t1349 - t1350;
-        let t1352 = state.rot[3] * t1230;
-        let t1353 = state.rot[4] * t1225;
-        let t1354 = t1352 - t1353;
-        let t1355 = state.rot[6] * t1230;
-        let t1356 = state.rot[7] * t1225;
-        let t1357 = t1355 - t1356;
-        let t1358 = t320 * t690;
-        let t1359 = t1286 + t1358;
-        let t1360 = t408 * t890;
-        let t1361 = t1317 + t1360;
+        let t1327 = params.k * t1297;
+        let t1328 = state.rot[0] * t1209;
+        let t1329 = state.rot[1] * t1204;
+        let t1330 = t1328 - t1329;
+        let t1331 = state.rot[3] * t1209;
+        let t1332 = state.rot[4] * t1204;
+        let t1333 = t1331 - t1332;
+        let t1334 = state.rot[6] * t1209;
+        let t1335 = state.rot[7] * t1204;
+        let t1336 = t1334 - t1335;
+        let t1337 = t317 * t682;
+        let t1338 = t1265 + t1337;
+        let t1339 = t404 * t879;
+        let t1340 = t1296 + t1339;
+        let t1341 = t1338 + t1340;
+        let t1342 = t491 * t1077;
+        let t1343 = t1327 + t1342;
+        let t1344 = t1341 + t1343;
+        let t1345 = t545 * t1330;
+        let t1346 = state.rot[2] * t1150;
+        let t1347 = t1345 + t1346;
+        let t1348 = t546 * t1333;
+        let t1349 = state.rot[5] * t1153;
+        let t1350 = t1348 + t1349;
+        let t1351 = t1347 + t1350;
+        let t1352 = t547 * t1336;
+        let t1353 = state.rot[8] * t1156;
+        let t1354 = t1352 + t1353;
+        let t1355 = t1351 + t1354;
+        let t1356 = params.w * t1355;
+        let t1357 = t1344 - t1356;
+        let t1358 = t324 * t1182;
+        let t1359 = t265 + t1358;
+        let t1360 = t411 * t1183;
+        let t1361 = t267 + t1360;
         let t1362 = t1359 + t1361;
-        let t1363 = t496 * t1091;
-        let t1364 = t1348 + t1363;
+        let t1363 = t498 * t1184;
+        let t1364 = t269 + t1363;
         let t1365 = t1362 + t1364;
-        let t1366 = t551 * t1351;
-        let t1367 = state.rot[2] * t1169;
+        let t1366 = t1159 * t1159;
+        let t1367 = t1162 * t1162;
         let t1368 = t1366 + t1367;
-        let t1369 = t552 * t1354;
-        let t1370 = state.rot[5] * t1173;
-        let t1371 = t1369 + t1370;
-        let t1372 = t1368 + t1371;
-        let t1373 = t553 * t1357;
-        let t1374 = state.rot[8] * t1177;
-        let t1375 = t1373 + t1374;
-        let t1376 = t1372 + t1375;
-        let t1377 = params.w * t1376;
-        let t1378 = t1365 - t1377;
-        let t1379 = t327 * t1203;
-        let t1380 = t266 - t1379;
-        let t1381 = t415 * t1204;
-        let t1382 = t269 - t1381;
-        let t1383 = t1380 + t1382;
-        let t1384 = t503 * t1205;
-        let t1385 = t272 - t1384;
-        let t1386 = t1383 + t1385;
-        let t1387 = t1180 * t1180;
-        let t1388 = t1183 * t1183;
-        let t1389 = t1387 + t1388;
-        let t1390 = t1186 * t1186;
-        let t1391 = t1389 + t1390;
-        let t1392 = t273 * t1391;
-        let t1393 = t1386 - t1392;
+        let t1369 = t1165 * t1165;
+        let t1370 = t1368 + t1369;
+        let t1371 = t270 * t1370;
+        let t1372 = t1365 + t1371;
+        let t1373 = -t1372;
         Outputs {
-            force: [t361, t449, t538],
-            thrust: t543,
-            r_star: [t551, t552, t553],
-            force_dot: [t753, t953, t1154],
-            r_star_dot: [t1169, t1173, t1177],
-            omega: [t1225, t1230, t1236],
-            lyapunov: t1255,
-            lyapunov_dot: t1378,
-            lyapunov_dot_formula: t1393,
+            force: [t357, t444, t532],
+            thrust: t537,
+            r_star: [t545, t546, t547],
+            force_dot: [t744, t941, t1139],
+            r_star_dot: [t1150, t1153, t1156],
+            omega: [t1204, t1209, t1215],
+            lyapunov: t1234,
+            lyapunov_dot: t1357,
+            lyapunov_dot_formula: t1373,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -8414,1615 +8314,1595 @@ pub mod bounded_c3 {
         let t263 = params.k * t233;
         let t264 = params.k * t13;
         let t265 = t13 * t264;
-        let t266 = -t265;
-        let t267 = params.k * t69;
-        let t268 = t69 * t267;
-        let t269 = -t268;
-        let t270 = params.k * t125;
-        let t271 = t125 * t270;
-        let t272 = -t271;
-        let t273 = params.k_r * params.w;
-        let t274 = state.v[0] - p_star[1][0];
-        let c12: bool = t274 < -2.0;
-        let t275 = t274 * t274;
-        let t276 = t274 * t275;
-        let t277 = 4.0 * t276;
-        let t278 = 28.0 * t274;
-        let c13: bool = t274 < -1.0;
-        let t279 = 1.0 + t274;
-        let t280 = t279 * t279;
-        let c14: bool = t274 <= 1.0;
-        let c15: bool = t274 <= 2.0;
-        let t281 = -1.0 + t274;
-        let t282 = t281 * t281;
-        let t283: f32 = if c12 {
-            let t284 = 18.0 * t275;
-            let t285 = t277 + t284;
-            let t286 = t285 + t278;
-            let t287 = 15.0 + t286;
-            let t288 = 0.041666668 * t287;
-            t288
+        let t266 = params.k * t69;
+        let t267 = t69 * t266;
+        let t268 = params.k * t125;
+        let t269 = t125 * t268;
+        let t270 = params.k_r * params.w;
+        let t271 = state.v[0] - p_star[1][0];
+        let c12: bool = t271 < -2.0;
+        let t272 = t271 * t271;
+        let t273 = t271 * t272;
+        let t274 = 4.0 * t273;
+        let t275 = 28.0 * t271;
+        let c13: bool = t271 < -1.0;
+        let t276 = 1.0 + t271;
+        let t277 = t276 * t276;
+        let c14: bool = t271 <= 1.0;
+        let c15: bool = t271 <= 2.0;
+        let t278 = -1.0 + t271;
+        let t279 = t278 * t278;
+        let t280: f32 = if c12 {
+            let t281 = 18.0 * t272;
+            let t282 = t274 + t281;
+            let t283 = t282 + t275;
+            let t284 = 15.0 + t283;
+            let t285 = 0.041666668 * t284;
+            t285
         } else {
-            let t289: f32 = if c13 {
-                let t290 = t280 * t280;
-                let t291 = -0.041666668 * t290;
-                t291
+            let t286: f32 = if c13 {
+                let t287 = t277 * t277;
+                let t288 = -0.041666668 * t287;
+                t288
             } else {
-                let t292: f32 = if c14 {
+                let t289: f32 = if c14 {
                     0.0
                 } else {
-                    let t293: f32 = if c15 {
-                        let t294 = t282 * t282;
-                        let t295 = 0.041666668 * t294;
-                        t295
+                    let t290: f32 = if c15 {
+                        let t291 = t279 * t279;
+                        let t292 = 0.041666668 * t291;
+                        t292
                     } else {
-                        let t296 = -18.0 * t275;
-                        let t297 = t277 + t296;
-                        let t298 = t278 + t297;
-                        let t299 = -15.0 + t298;
-                        let t300 = 0.041666668 * t299;
-                        t300
+                        let t293 = -18.0 * t272;
+                        let t294 = t274 + t293;
+                        let t295 = t275 + t294;
+                        let t296 = -15.0 + t295;
+                        let t297 = 0.041666668 * t296;
+                        t297
                     };
-                    t293
+                    t290
                 };
-                t292
+                t289
             };
-            t289
+            t286
         };
-        let t301 = t274 + t283;
-        let t302 = 12.0 * t275;
-        let t303: f32 = if c12 {
-            let t304 = 36.0 * t274;
-            let t305 = t302 + t304;
-            let t306 = 28.0 + t305;
-            let t307 = 0.041666668 * t306;
-            t307
+        let t298 = t271 + t280;
+        let t299 = 12.0 * t272;
+        let t300: f32 = if c12 {
+            let t301 = 36.0 * t271;
+            let t302 = t299 + t301;
+            let t303 = 28.0 + t302;
+            let t304 = 0.041666668 * t303;
+            t304
         } else {
-            let t308: f32 = if c13 {
-                let t309 = t279 * t280;
-                let t310 = -0.16666667 * t309;
-                t310
+            let t305: f32 = if c13 {
+                let t306 = t276 * t277;
+                let t307 = -0.16666667 * t306;
+                t307
             } else {
-                let t311: f32 = if c14 {
+                let t308: f32 = if c14 {
                     0.0
                 } else {
-                    let t312: f32 = if c15 {
-                        let t313 = t281 * t282;
-                        let t314 = 0.16666667 * t313;
-                        t314
+                    let t309: f32 = if c15 {
+                        let t310 = t278 * t279;
+                        let t311 = 0.16666667 * t310;
+                        t311
                     } else {
-                        let t315 = -36.0 * t274;
-                        let t316 = t302 + t315;
-                        let t317 = 28.0 + t316;
-                        let t318 = 0.041666668 * t317;
-                        t318
+                        let t312 = -36.0 * t271;
+                        let t313 = t299 + t312;
+                        let t314 = 28.0 + t313;
+                        let t315 = 0.041666668 * t314;
+                        t315
                     };
-                    t312
+                    t309
                 };
-                t311
+                t308
             };
-            t308
+            t305
         };
-        let t319 = 1.0 + t303;
-        let t320 = t13 + t301;
-        let c16: bool = t320 < -1.5;
-        let c17: bool = t320 < -0.5;
-        let t321 = -0.5 - t320;
+        let t316 = 1.0 + t300;
+        let t317 = t13 + t298;
+        let c16: bool = t317 < -1.5;
+        let c17: bool = t317 < -0.5;
+        let t318 = -0.5 - t317;
+        let t319 = t318 * t318;
+        let t320 = t319 * t319;
+        let c18: bool = t317 <= 0.5;
+        let c19: bool = t317 <= 1.5;
+        let t321 = -0.5 + t317;
         let t322 = t321 * t321;
         let t323 = t322 * t322;
-        let c18: bool = t320 <= 0.5;
-        let c19: bool = t320 <= 1.5;
-        let t324 = -0.5 + t320;
-        let t325 = t324 * t324;
-        let t326 = t325 * t325;
-        let t327: f32 = if c16 {
+        let t324: f32 = if c16 {
             -1.0
         } else {
-            let t328: f32 = if c17 {
-                let t329 = -2.5 * t323;
-                let t330 = t329 - t320;
-                let t331 = t321 * t323;
-                let t332 = 3.0 * t331;
-                let t333 = t330 + t332;
-                let t334 = t322 * t323;
-                let t335 = t333 - t334;
-                let t336 = -t335;
-                t336
+            let t325: f32 = if c17 {
+                let t326 = -2.5 * t320;
+                let t327 = t326 - t317;
+                let t328 = t318 * t320;
+                let t329 = 3.0 * t328;
+                let t330 = t327 + t329;
+                let t331 = t319 * t320;
+                let t332 = t330 - t331;
+                let t333 = -t332;
+                t333
             } else {
-                let t337: f32 = if c18 {
-                    t320
+                let t334: f32 = if c18 {
+                    t317
                 } else {
-                    let t338: f32 = if c19 {
-                        let t339 = -2.5 * t326;
-                        let t340 = t320 + t339;
-                        let t341 = t324 * t326;
-                        let t342 = 3.0 * t341;
-                        let t343 = t340 + t342;
-                        let t344 = t325 * t326;
-                        let t345 = t343 - t344;
-                        t345
+                    let t335: f32 = if c19 {
+                        let t336 = -2.5 * t323;
+                        let t337 = t317 + t336;
+                        let t338 = t321 * t323;
+                        let t339 = 3.0 * t338;
+                        let t340 = t337 + t339;
+                        let t341 = t322 * t323;
+                        let t342 = t340 - t341;
+                        t342
                     } else {
                         1.0
                     };
-                    t338
+                    t335
                 };
-                t337
+                t334
             };
-            t328
+            t325
         };
-        let t346 = -t327;
-        let c20: bool = (t274 >= -1.0) && (c14);
-        let t347 = t13 + t274;
-        let t348 = 1.0 / t347;
-        let t349 = t283 * t348;
-        let t350 = 1.0 + t349;
-        let t351 = 1.0 / t350;
-        let t352: f32 = if c20 { 1.0 } else { t351 };
-        let t353 = params.k * t352;
-        let t354 = t13 * t353;
-        let t355 = 1.0 / t319;
-        let t356 = t354 * t355;
-        let t357 = t346 - t356;
-        let t358 = t30 * t274;
-        let t359 = t355 * t358;
-        let t360 = t357 - t359;
-        let t361 = p_star[2][0] + t360;
-        let t362 = state.v[1] - p_star[1][1];
-        let c21: bool = t362 < -2.0;
-        let t363 = t362 * t362;
-        let t364 = t362 * t363;
-        let t365 = 4.0 * t364;
-        let t366 = 28.0 * t362;
-        let c22: bool = t362 < -1.0;
-        let t367 = 1.0 + t362;
-        let t368 = t367 * t367;
-        let c23: bool = t362 <= 1.0;
-        let c24: bool = t362 <= 2.0;
-        let t369 = -1.0 + t362;
-        let t370 = t369 * t369;
-        let t371: f32 = if c21 {
-            let t372 = 18.0 * t363;
-            let t373 = t365 + t372;
-            let t374 = t373 + t366;
-            let t375 = 15.0 + t374;
-            let t376 = 0.041666668 * t375;
-            t376
+        let c20: bool = (t271 >= -1.0) && (c14);
+        let t343 = t13 + t271;
+        let t344 = 1.0 / t343;
+        let t345 = t280 * t344;
+        let t346 = 1.0 + t345;
+        let t347 = 1.0 / t346;
+        let t348: f32 = if c20 { 1.0 } else { t347 };
+        let t349 = params.k * t348;
+        let t350 = t13 * t349;
+        let t351 = 1.0 / t316;
+        let t352 = t350 * t351;
+        let t353 = t324 + t352;
+        let t354 = t30 * t271;
+        let t355 = t351 * t354;
+        let t356 = t353 + t355;
+        let t357 = p_star[2][0] - t356;
+        let t358 = state.v[1] - p_star[1][1];
+        let c21: bool = t358 < -2.0;
+        let t359 = t358 * t358;
+        let t360 = t358 * t359;
+        let t361 = 4.0 * t360;
+        let t362 = 28.0 * t358;
+        let c22: bool = t358 < -1.0;
+        let t363 = 1.0 + t358;
+        let t364 = t363 * t363;
+        let c23: bool = t358 <= 1.0;
+        let c24: bool = t358 <= 2.0;
+        let t365 = -1.0 + t358;
+        let t366 = t365 * t365;
+        let t367: f32 = if c21 {
+            let t368 = 18.0 * t359;
+            let t369 = t361 + t368;
+            let t370 = t369 + t362;
+            let t371 = 15.0 + t370;
+            let t372 = 0.041666668 * t371;
+            t372
         } else {
-            let t377: f32 = if c22 {
-                let t378 = t368 * t368;
-                let t379 = -0.041666668 * t378;
-                t379
+            let t373: f32 = if c22 {
+                let t374 = t364 * t364;
+                let t375 = -0.041666668 * t374;
+                t375
             } else {
-                let t380: f32 = if c23 {
+                let t376: f32 = if c23 {
                     0.0
                 } else {
-                    let t381: f32 = if c24 {
-                        let t382 = t370 * t370;
-                        let t383 = 0.041666668 * t382;
-                        t383
+                    let t377: f32 = if c24 {
+                        let t378 = t366 * t366;
+                        let t379 = 0.041666668 * t378;
+                        t379
                     } else {
-                        let t384 = -18.0 * t363;
-                        let t385 = t365 + t384;
-                        let t386 = t366 + t385;
-                        let t387 = -15.0 + t386;
-                        let t388 = 0.041666668 * t387;
-                        t388
+                        let t380 = -18.0 * t359;
+                        let t381 = t361 + t380;
+                        let t382 = t362 + t381;
+                        let t383 = -15.0 + t382;
+                        let t384 = 0.041666668 * t383;
+                        t384
                     };
-                    t381
+                    t377
                 };
-                t380
+                t376
             };
-            t377
+            t373
         };
-        let t389 = t362 + t371;
-        let t390 = 12.0 * t363;
-        let t391: f32 = if c21 {
-            let t392 = 36.0 * t362;
-            let t393 = t390 + t392;
-            let t394 = 28.0 + t393;
-            let t395 = 0.041666668 * t394;
-            t395
+        let t385 = t358 + t367;
+        let t386 = 12.0 * t359;
+        let t387: f32 = if c21 {
+            let t388 = 36.0 * t358;
+            let t389 = t386 + t388;
+            let t390 = 28.0 + t389;
+            let t391 = 0.041666668 * t390;
+            t391
         } else {
-            let t396: f32 = if c22 {
-                let t397 = t367 * t368;
-                let t398 = -0.16666667 * t397;
-                t398
+            let t392: f32 = if c22 {
+                let t393 = t363 * t364;
+                let t394 = -0.16666667 * t393;
+                t394
             } else {
-                let t399: f32 = if c23 {
+                let t395: f32 = if c23 {
                     0.0
                 } else {
-                    let t400: f32 = if c24 {
-                        let t401 = t369 * t370;
-                        let t402 = 0.16666667 * t401;
+                    let t396: f32 = if c24 {
+                        let t397 = t365 * t366;
+                        let t398 = 0.16666667 * t397;
+                        t398
+                    } else {
+                        let t399 = -36.0 * t358;
+                        let t400 = t386 + t399;
+                        let t401 = 28.0 + t400;
+                        let t402 = 0.041666668 * t401;
                         t402
-                    } else {
-                        let t403 = -36.0 * t362;
-                        let t404 = t390 + t403;
-                        let t405 = 28.0 + t404;
-                        let t406 = 0.041666668 * t405;
-                        t406
                     };
-                    t400
+                    t396
                 };
-                t399
+                t395
             };
-            t396
+            t392
         };
-        let t407 = 1.0 + t391;
-        let t408 = t69 + t389;
-        let c25: bool = t408 < -1.5;
-        let c26: bool = t408 < -0.5;
-        let t409 = -0.5 - t408;
+        let t403 = 1.0 + t387;
+        let t404 = t69 + t385;
+        let c25: bool = t404 < -1.5;
+        let c26: bool = t404 < -0.5;
+        let t405 = -0.5 - t404;
+        let t406 = t405 * t405;
+        let t407 = t406 * t406;
+        let c27: bool = t404 <= 0.5;
+        let c28: bool = t404 <= 1.5;
+        let t408 = -0.5 + t404;
+        let t409 = t408 * t408;
         let t410 = t409 * t409;
-        let t411 = t410 * t410;
-        let c27: bool = t408 <= 0.5;
-        let c28: bool = t408 <= 1.5;
-        let t412 = -0.5 + t408;
-        let t413 = t412 * t412;
-        let t414 = t413 * t413;
-        let t415: f32 = if c25 {
+        let t411: f32 = if c25 {
             -1.0
         } else {
-            let t416: f32 = if c26 {
-                let t417 = -2.5 * t411;
-                let t418 = t417 - t408;
-                let t419 = t409 * t411;
-                let t420 = 3.0 * t419;
-                let t421 = t418 + t420;
-                let t422 = t410 * t411;
-                let t423 = t421 - t422;
-                let t424 = -t423;
-                t424
+            let t412: f32 = if c26 {
+                let t413 = -2.5 * t407;
+                let t414 = t413 - t404;
+                let t415 = t405 * t407;
+                let t416 = 3.0 * t415;
+                let t417 = t414 + t416;
+                let t418 = t406 * t407;
+                let t419 = t417 - t418;
+                let t420 = -t419;
+                t420
             } else {
-                let t425: f32 = if c27 {
-                    t408
+                let t421: f32 = if c27 {
+                    t404
                 } else {
-                    let t426: f32 = if c28 {
-                        let t427 = -2.5 * t414;
-                        let t428 = t408 + t427;
-                        let t429 = t412 * t414;
-                        let t430 = 3.0 * t429;
-                        let t431 = t428 + t430;
-                        let t432 = t413 * t414;
-                        let t433 = t431 - t432;
-                        t433
+                    let t422: f32 = if c28 {
+                        let t423 = -2.5 * t410;
+                        let t424 = t404 + t423;
+                        let t425 = t408 * t410;
+                        let t426 = 3.0 * t425;
+                        let t427 = t424 + t426;
+                        let t428 = t409 * t410;
+                        let t429 = t427 - t428;
+                        t429
                     } else {
                         1.0
                     };
-                    t426
+                    t422
                 };
-                t425
+                t421
             };
-            t416
+            t412
         };
-        let t434 = -t415;
-        let c29: bool = (t362 >= -1.0) && (c23);
-        let t435 = t69 + t362;
-        let t436 = 1.0 / t435;
-        let t437 = t371 * t436;
-        let t438 = 1.0 + t437;
-        let t439 = 1.0 / t438;
-        let t440: f32 = if c29 { 1.0 } else { t439 };
-        let t441 = params.k * t440;
-        let t442 = t69 * t441;
-        let t443 = 1.0 / t407;
-        let t444 = t442 * t443;
-        let t445 = t434 - t444;
-        let t446 = t86 * t362;
-        let t447 = t443 * t446;
-        let t448 = t445 - t447;
-        let t449 = p_star[2][1] + t448;
-        let t450 = state.v[2] - p_star[1][2];
-        let c30: bool = t450 < -2.0;
+        let c29: bool = (t358 >= -1.0) && (c23);
+        let t430 = t69 + t358;
+        let t431 = 1.0 / t430;
+        let t432 = t367 * t431;
+        let t433 = 1.0 + t432;
+        let t434 = 1.0 / t433;
+        let t435: f32 = if c29 { 1.0 } else { t434 };
+        let t436 = params.k * t435;
+        let t437 = t69 * t436;
+        let t438 = 1.0 / t403;
+        let t439 = t437 * t438;
+        let t440 = t411 + t439;
+        let t441 = t86 * t358;
+        let t442 = t438 * t441;
+        let t443 = t440 + t442;
+        let t444 = p_star[2][1] - t443;
+        let t445 = state.v[2] - p_star[1][2];
+        let c30: bool = t445 < -2.0;
+        let t446 = t445 * t445;
+        let t447 = t445 * t446;
+        let t448 = 4.0 * t447;
+        let t449 = 28.0 * t445;
+        let c31: bool = t445 < -1.0;
+        let t450 = 1.0 + t445;
         let t451 = t450 * t450;
-        let t452 = t450 * t451;
-        let t453 = 4.0 * t452;
-        let t454 = 28.0 * t450;
-        let c31: bool = t450 < -1.0;
-        let t455 = 1.0 + t450;
-        let t456 = t455 * t455;
-        let c32: bool = t450 <= 1.0;
-        let c33: bool = t450 <= 2.0;
-        let t457 = -1.0 + t450;
-        let t458 = t457 * t457;
-        let t459: f32 = if c30 {
-            let t460 = 18.0 * t451;
-            let t461 = t453 + t460;
-            let t462 = t461 + t454;
-            let t463 = 15.0 + t462;
-            let t464 = 0.041666668 * t463;
-            t464
+        let c32: bool = t445 <= 1.0;
+        let c33: bool = t445 <= 2.0;
+        let t452 = -1.0 + t445;
+        let t453 = t452 * t452;
+        let t454: f32 = if c30 {
+            let t455 = 18.0 * t446;
+            let t456 = t448 + t455;
+            let t457 = t456 + t449;
+            let t458 = 15.0 + t457;
+            let t459 = 0.041666668 * t458;
+            t459
         } else {
-            let t465: f32 = if c31 {
-                let t466 = t456 * t456;
-                let t467 = -0.041666668 * t466;
-                t467
+            let t460: f32 = if c31 {
+                let t461 = t451 * t451;
+                let t462 = -0.041666668 * t461;
+                t462
             } else {
-                let t468: f32 = if c32 {
+                let t463: f32 = if c32 {
                     0.0
                 } else {
-                    let t469: f32 = if c33 {
-                        let t470 = t458 * t458;
+                    let t464: f32 = if c33 {
+                        let t465 = t453 * t453;
+                        let t466 = 0.041666668 * t465;
+                        t466
+                    } else {
+                        let t467 = -18.0 * t446;
+                        let t468 = t448 + t467;
+                        let t469 = t449 + t468;
+                        let t470 = -15.0 + t469;
                         let t471 = 0.041666668 * t470;
                         t471
-                    } else {
-                        let t472 = -18.0 * t451;
-                        let t473 = t453 + t472;
-                        let t474 = t454 + t473;
-                        let t475 = -15.0 + t474;
-                        let t476 = 0.041666668 * t475;
-                        t476
                     };
-                    t469
+                    t464
                 };
-                t468
+                t463
             };
-            t465
+            t460
         };
-        let t477 = t450 + t459;
-        let t478 = 12.0 * t451;
-        let t479: f32 = if c30 {
-            let t480 = 36.0 * t450;
-            let t481 = t478 + t480;
-            let t482 = 28.0 + t481;
-            let t483 = 0.041666668 * t482;
-            t483
+        let t472 = t445 + t454;
+        let t473 = 12.0 * t446;
+        let t474: f32 = if c30 {
+            let t475 = 36.0 * t445;
+            let t476 = t473 + t475;
+            let t477 = 28.0 + t476;
+            let t478 = 0.041666668 * t477;
+            t478
         } else {
-            let t484: f32 = if c31 {
-                let t485 = t455 * t456;
-                let t486 = -0.16666667 * t485;
-                t486
+            let t479: f32 = if c31 {
+                let t480 = t450 * t451;
+                let t481 = -0.16666667 * t480;
+                t481
             } else {
-                let t487: f32 = if c32 {
+                let t482: f32 = if c32 {
                     0.0
                 } else {
-                    let t488: f32 = if c33 {
-                        let t489 = t457 * t458;
-                        let t490 = 0.16666667 * t489;
-                        t490
+                    let t483: f32 = if c33 {
+                        let t484 = t452 * t453;
+                        let t485 = 0.16666667 * t484;
+                        t485
                     } else {
-                        let t491 = -36.0 * t450;
-                        let t492 = t478 + t491;
-                        let t493 = 28.0 + t492;
-                        let t494 = 0.041666668 * t493;
-                        t494
+                        let t486 = -36.0 * t445;
+                        let t487 = t473 + t486;
+                        let t488 = 28.0 + t487;
+                        let t489 = 0.041666668 * t488;
+                        t489
                     };
-                    t488
+                    t483
                 };
-                t487
+                t482
             };
-            t484
+            t479
         };
-        let t495 = 1.0 + t479;
-        let t496 = t125 + t477;
-        let c34: bool = t496 < -1.5;
-        let c35: bool = t496 < -0.5;
-        let t497 = -0.5 - t496;
-        let t498 = t497 * t497;
-        let t499 = t498 * t498;
-        let c36: bool = t496 <= 0.5;
-        let c37: bool = t496 <= 1.5;
-        let t500 = -0.5 + t496;
-        let t501 = t500 * t500;
-        let t502 = t501 * t501;
-        let t503: f32 = if c34 {
+        let t490 = 1.0 + t474;
+        let t491 = t125 + t472;
+        let c34: bool = t491 < -1.5;
+        let c35: bool = t491 < -0.5;
+        let t492 = -0.5 - t491;
+        let t493 = t492 * t492;
+        let t494 = t493 * t493;
+        let c36: bool = t491 <= 0.5;
+        let c37: bool = t491 <= 1.5;
+        let t495 = -0.5 + t491;
+        let t496 = t495 * t495;
+        let t497 = t496 * t496;
+        let t498: f32 = if c34 {
             -1.0
         } else {
-            let t504: f32 = if c35 {
-                let t505 = -2.5 * t499;
-                let t506 = t505 - t496;
-                let t507 = t497 * t499;
-                let t508 = 3.0 * t507;
-                let t509 = t506 + t508;
-                let t510 = t498 * t499;
-                let t511 = t509 - t510;
-                let t512 = -t511;
-                t512
+            let t499: f32 = if c35 {
+                let t500 = -2.5 * t494;
+                let t501 = t500 - t491;
+                let t502 = t492 * t494;
+                let t503 = 3.0 * t502;
+                let t504 = t501 + t503;
+                let t505 = t493 * t494;
+                let t506 = t504 - t505;
+                let t507 = -t506;
+                t507
             } else {
-                let t513: f32 = if c36 {
-                    t496
+                let t508: f32 = if c36 {
+                    t491
                 } else {
-                    let t514: f32 = if c37 {
-                        let t515 = -2.5 * t502;
-                        let t516 = t496 + t515;
-                        let t517 = t500 * t502;
-                        let t518 = 3.0 * t517;
-                        let t519 = t516 + t518;
-                        let t520 = t501 * t502;
-                        let t521 = t519 - t520;
-                        t521
+                    let t509: f32 = if c37 {
+                        let t510 = -2.5 * t497;
+                        let t511 = t491 + t510;
+                        let t512 = t495 * t497;
+                        let t513 = 3.0 * t512;
+                        let t514 = t511 + t513;
+                        let t515 = t496 * t497;
+                        let t516 = t514 - t515;
+                        t516
                     } else {
                         1.0
                     };
-                    t514
+                    t509
                 };
-                t513
+                t508
             };
-            t504
+            t499
         };
-        let t522 = -t503;
-        let c38: bool = (t450 >= -1.0) && (c32);
-        let t523 = t125 + t450;
-        let t524 = 1.0 / t523;
-        let t525 = t459 * t524;
-        let t526 = 1.0 + t525;
-        let t527 = 1.0 / t526;
-        let t528: f32 = if c38 { 1.0 } else { t527 };
-        let t529 = params.k * t528;
-        let t530 = t125 * t529;
-        let t531 = 1.0 / t495;
-        let t532 = t530 * t531;
-        let t533 = t522 - t532;
-        let t534 = t142 * t450;
-        let t535 = t531 * t534;
-        let t536 = t533 - t535;
-        let t537 = params.g + t536;
-        let t538 = p_star[2][2] + t537;
-        let t539 = state.rot[2] * t361;
-        let t540 = state.rot[5] * t449;
-        let t541 = t539 + t540;
-        let t542 = state.rot[8] * t538;
-        let t543 = t541 + t542;
-        let t544 = t361 * t361;
-        let t545 = t449 * t449;
-        let t546 = t544 + t545;
-        let t547 = t538 * t538;
-        let t548 = t546 + t547;
-        let t549 = libm::sqrtf(t548);
-        let t550 = 1.0 / t549;
-        let t551 = t361 * t550;
-        let t552 = t449 * t550;
-        let t553 = t538 * t550;
-        let t554 = t3 * t274;
-        let t555 = t4 * t554;
-        let t556 = t5 * t274;
-        let t557 = t3 * t555;
-        let t558 = -4.0 * t557;
-        let t559 = t558 - t556;
-        let t560 = t5 * t554;
-        let t561 = -2.0 * t560;
-        let t562 = t4 * t555;
-        let t563 = -4.0 * t562;
+        let c38: bool = (t445 >= -1.0) && (c32);
+        let t517 = t125 + t445;
+        let t518 = 1.0 / t517;
+        let t519 = t454 * t518;
+        let t520 = 1.0 + t519;
+        let t521 = 1.0 / t520;
+        let t522: f32 = if c38 { 1.0 } else { t521 };
+        let t523 = params.k * t522;
+        let t524 = t125 * t523;
+        let t525 = 1.0 / t490;
+        let t526 = t524 * t525;
+        let t527 = t498 + t526;
+        let t528 = t142 * t445;
+        let t529 = t525 * t528;
+        let t530 = t527 + t529;
+        let t531 = params.g - t530;
+        let t532 = p_star[2][2] + t531;
+        let t533 = state.rot[2] * t357;
+        let t534 = state.rot[5] * t444;
+        let t535 = t533 + t534;
+        let t536 = state.rot[8] * t532;
+        let t537 = t535 + t536;
+        let t538 = t357 * t357;
+        let t539 = t444 * t444;
+        let t540 = t538 + t539;
+        let t541 = t532 * t532;
+        let t542 = t540 + t541;
+        let t543 = libm::sqrtf(t542);
+        let t544 = 1.0 / t543;
+        let t545 = t357 * t544;
+        let t546 = t444 * t544;
+        let t547 = t532 * t544;
+        let t548 = t3 * t271;
+        let t549 = t4 * t548;
+        let t550 = t5 * t271;
+        let t551 = t3 * t549;
+        let t552 = -4.0 * t551;
+        let t553 = t552 - t550;
+        let t554 = t5 * t548;
+        let t555 = -2.0 * t554;
+        let t556 = t4 * t549;
+        let t557 = -4.0 * t556;
+        let t558 = t555 + t557;
+        let t559 = t8 * t271;
+        let t560 = t9 * t559;
+        let t561 = t10 * t271;
+        let t562 = t8 * t560;
+        let t563 = 4.0 * t562;
         let t564 = t561 + t563;
-        let t565 = t8 * t274;
-        let t566 = t9 * t565;
-        let t567 = t10 * t274;
-        let t568 = t8 * t566;
-        let t569 = 4.0 * t568;
-        let t570 = t567 + t569;
-        let t571 = t10 * t565;
-        let t572 = 2.0 * t571;
-        let t573 = t9 * t566;
-        let t574 = 4.0 * t573;
-        let t575 = t572 + t574;
-        let t576: f32 = if c0 {
+        let t565 = t10 * t559;
+        let t566 = 2.0 * t565;
+        let t567 = t9 * t560;
+        let t568 = 4.0 * t567;
+        let t569 = t566 + t568;
+        let t570: f32 = if c0 {
             0.0
         } else {
-            let t577: f32 = if c1 {
-                let t578 = 10.0 * t555;
-                let t579 = t578 - t274;
-                let t580 = 3.0 * t559;
-                let t581 = t579 + t580;
-                let t582 = t581 - t564;
-                let t583 = -t582;
-                t583
+            let t571: f32 = if c1 {
+                let t572 = 10.0 * t549;
+                let t573 = t572 - t271;
+                let t574 = 3.0 * t553;
+                let t575 = t573 + t574;
+                let t576 = t575 - t558;
+                let t577 = -t576;
+                t577
             } else {
-                let t584: f32 = if c2 {
-                    t274
+                let t578: f32 = if c2 {
+                    t271
                 } else {
-                    let t585: f32 = if c3 {
-                        let t586 = -10.0 * t566;
-                        let t587 = t274 + t586;
-                        let t588 = 3.0 * t570;
-                        let t589 = t587 + t588;
-                        let t590 = t589 - t575;
-                        t590
+                    let t579: f32 = if c3 {
+                        let t580 = -10.0 * t560;
+                        let t581 = t271 + t580;
+                        let t582 = 3.0 * t564;
+                        let t583 = t581 + t582;
+                        let t584 = t583 - t569;
+                        t584
                     } else {
                         0.0
                     };
-                    t585
+                    t579
                 };
-                t584
+                t578
             };
-            t577
+            t571
         };
-        let t591 = t4 * t274;
-        let t592 = t3 * t554;
-        let t593 = -2.0 * t592;
-        let t594 = t593 - t591;
-        let t595 = t9 * t274;
-        let t596 = t8 * t565;
-        let t597 = 2.0 * t596;
-        let t598 = t595 + t597;
-        let t599: f32 = if c0 {
+        let t585 = t4 * t271;
+        let t586 = t3 * t548;
+        let t587 = -2.0 * t586;
+        let t588 = t587 - t585;
+        let t589 = t9 * t271;
+        let t590 = t8 * t559;
+        let t591 = 2.0 * t590;
+        let t592 = t589 + t591;
+        let t593: f32 = if c0 {
             0.0
         } else {
-            let t600: f32 = if c1 {
-                let t601 = 10.0 * t594;
-                let t602 = 4.0 * t555;
-                let t603 = t28 * t274;
-                let t604 = t3 * t594;
-                let t605 = t604 - t603;
-                let t606 = -4.0 * t605;
-                let t607 = t602 + t606;
-                let t608 = 3.0 * t607;
-                let t609 = t601 + t608;
-                let t610 = -2.0 * t559;
-                let t611 = t28 * t554;
-                let t612 = -2.0 * t611;
-                let t613 = t4 * t594;
-                let t614 = t612 + t613;
-                let t615 = -4.0 * t614;
-                let t616 = t610 + t615;
-                let t617 = t609 - t616;
-                let t618 = -t617;
-                t618
+            let t594: f32 = if c1 {
+                let t595 = 10.0 * t588;
+                let t596 = 4.0 * t549;
+                let t597 = t28 * t271;
+                let t598 = t3 * t588;
+                let t599 = t598 - t597;
+                let t600 = -4.0 * t599;
+                let t601 = t596 + t600;
+                let t602 = 3.0 * t601;
+                let t603 = t595 + t602;
+                let t604 = -2.0 * t553;
+                let t605 = t28 * t548;
+                let t606 = -2.0 * t605;
+                let t607 = t4 * t588;
+                let t608 = t606 + t607;
+                let t609 = -4.0 * t608;
+                let t610 = t604 + t609;
+                let t611 = t603 - t610;
+                let t612 = -t611;
+                t612
             } else {
-                let t619: f32 = if c2 {
+                let t613: f32 = if c2 {
                     0.0
                 } else {
-                    let t620: f32 = if c3 {
-                        let t621 = 4.0 * t566;
-                        let t622 = -10.0 * t598;
-                        let t623 = t29 * t274;
-                        let t624 = t8 * t598;
-                        let t625 = t623 + t624;
-                        let t626 = 4.0 * t625;
-                        let t627 = t621 + t626;
-                        let t628 = 3.0 * t627;
-                        let t629 = t622 + t628;
-                        let t630 = 2.0 * t570;
-                        let t631 = t29 * t565;
-                        let t632 = 2.0 * t631;
-                        let t633 = t9 * t598;
-                        let t634 = t632 + t633;
-                        let t635 = 4.0 * t634;
-                        let t636 = t630 + t635;
-                        let t637 = t629 - t636;
-                        t637
+                    let t614: f32 = if c3 {
+                        let t615 = -10.0 * t592;
+                        let t616 = t29 * t271;
+                        let t617 = t8 * t592;
+                        let t618 = t616 + t617;
+                        let t619 = t560 + t618;
+                        let t620 = 12.0 * t619;
+                        let t621 = t615 + t620;
+                        let t622 = 2.0 * t564;
+                        let t623 = t29 * t559;
+                        let t624 = 2.0 * t623;
+                        let t625 = t9 * t592;
+                        let t626 = t624 + t625;
+                        let t627 = 4.0 * t626;
+                        let t628 = t622 + t627;
+                        let t629 = t621 - t628;
+                        t629
                     } else {
                         0.0
                     };
-                    t620
+                    t614
                 };
-                t619
+                t613
             };
-            t600
+            t594
         };
-        let t638 = t353 * t576;
-        let t639 = t355 * t355;
-        let t640 = t274 * t599;
-        let t641 = state.rot[2] * t543;
-        let t642 = t641 - p_star[2][0];
-        let t643 = t274 * t642;
-        let t644 = t275 * t642;
-        let t645 = t274 * t643;
-        let t646 = 2.0 * t645;
-        let t647 = t644 + t646;
-        let t648 = 4.0 * t647;
-        let t649 = 28.0 * t642;
-        let t650 = t279 * t642;
-        let t651 = t281 * t642;
-        let t652: f32 = if c12 {
-            let t653 = 36.0 * t643;
-            let t654 = t648 + t653;
-            let t655 = t654 + t649;
-            let t656 = 0.041666668 * t655;
-            t656
+        let t630 = t349 * t570;
+        let t631 = t351 * t351;
+        let t632 = t271 * t593;
+        let t633 = state.rot[2] * t537;
+        let t634 = t633 - p_star[2][0];
+        let t635 = t271 * t634;
+        let t636 = t272 * t634;
+        let t637 = t271 * t635;
+        let t638 = 2.0 * t637;
+        let t639 = t636 + t638;
+        let t640 = 4.0 * t639;
+        let t641 = 28.0 * t634;
+        let t642 = t276 * t634;
+        let t643 = t278 * t634;
+        let t644: f32 = if c12 {
+            let t645 = 36.0 * t635;
+            let t646 = t640 + t645;
+            let t647 = t646 + t641;
+            let t648 = 0.041666668 * t647;
+            t648
         } else {
-            let t657: f32 = if c13 {
-                let t658 = t280 * t650;
-                let t659 = -0.16666667 * t658;
-                t659
+            let t649: f32 = if c13 {
+                let t650 = t277 * t642;
+                let t651 = -0.16666667 * t650;
+                t651
             } else {
-                let t660: f32 = if c14 {
+                let t652: f32 = if c14 {
                     0.0
                 } else {
-                    let t661: f32 = if c15 {
-                        let t662 = t282 * t651;
-                        let t663 = 0.16666667 * t662;
-                        t663
+                    let t653: f32 = if c15 {
+                        let t654 = t279 * t643;
+                        let t655 = 0.16666667 * t654;
+                        t655
                     } else {
-                        let t664 = -36.0 * t643;
-                        let t665 = t648 + t664;
-                        let t666 = t649 + t665;
-                        let t667 = 0.041666668 * t666;
-                        t667
+                        let t656 = -36.0 * t635;
+                        let t657 = t640 + t656;
+                        let t658 = t641 + t657;
+                        let t659 = 0.041666668 * t658;
+                        t659
                     };
-                    t661
+                    t653
                 };
-                t660
+                t652
             };
-            t657
+            t649
         };
-        let t668 = t642 + t652;
-        let t669 = 24.0 * t643;
-        let t670: f32 = if c12 {
-            let t671 = 36.0 * t642;
-            let t672 = t669 + t671;
-            let t673 = 0.041666668 * t672;
-            t673
+        let t660 = t634 + t644;
+        let t661 = 24.0 * t635;
+        let t662: f32 = if c12 {
+            let t663 = 36.0 * t634;
+            let t664 = t661 + t663;
+            let t665 = 0.041666668 * t664;
+            t665
         } else {
-            let t674: f32 = if c13 {
-                let t675 = t280 * t642;
-                let t676 = t279 * t650;
-                let t677 = 2.0 * t676;
-                let t678 = t675 + t677;
-                let t679 = -0.16666667 * t678;
-                t679
+            let t666: f32 = if c13 {
+                let t667 = t277 * t634;
+                let t668 = t276 * t642;
+                let t669 = 2.0 * t668;
+                let t670 = t667 + t669;
+                let t671 = -0.16666667 * t670;
+                t671
             } else {
-                let t680: f32 = if c14 {
+                let t672: f32 = if c14 {
                     0.0
                 } else {
-                    let t681: f32 = if c15 {
-                        let t682 = t282 * t642;
-                        let t683 = t281 * t651;
-                        let t684 = 2.0 * t683;
-                        let t685 = t682 + t684;
-                        let t686 = 0.16666667 * t685;
-                        t686
+                    let t673: f32 = if c15 {
+                        let t674 = t279 * t634;
+                        let t675 = t278 * t643;
+                        let t676 = 2.0 * t675;
+                        let t677 = t674 + t676;
+                        let t678 = 0.16666667 * t677;
+                        t678
                     } else {
-                        let t687 = -36.0 * t642;
-                        let t688 = t669 + t687;
-                        let t689 = 0.041666668 * t688;
-                        t689
+                        let t679 = -36.0 * t634;
+                        let t680 = t661 + t679;
+                        let t681 = 0.041666668 * t680;
+                        t681
                     };
-                    t681
+                    t673
                 };
-                t680
+                t672
             };
-            t674
+            t666
         };
-        let t690 = t576 + t668;
-        let t691: f32 = if c16 {
+        let t682 = t570 + t660;
+        let t683: f32 = if c16 {
             0.0
         } else {
-            let t692: f32 = if c17 {
-                let t693 = t321 * t690;
-                let t694 = t322 * t693;
-                let t695 = 10.0 * t694;
-                let t696 = t695 - t690;
-                let t697 = t323 * t690;
-                let t698 = t321 * t694;
-                let t699 = -4.0 * t698;
-                let t700 = t699 - t697;
-                let t701 = 3.0 * t700;
-                let t702 = t696 + t701;
-                let t703 = t323 * t693;
-                let t704 = -2.0 * t703;
-                let t705 = t322 * t694;
-                let t706 = -4.0 * t705;
-                let t707 = t704 + t706;
-                let t708 = t702 - t707;
-                let t709 = -t708;
-                t709
+            let t684: f32 = if c17 {
+                let t685 = t318 * t682;
+                let t686 = t319 * t685;
+                let t687 = 10.0 * t686;
+                let t688 = t687 - t682;
+                let t689 = t320 * t682;
+                let t690 = t318 * t686;
+                let t691 = -4.0 * t690;
+                let t692 = t691 - t689;
+                let t693 = 3.0 * t692;
+                let t694 = t688 + t693;
+                let t695 = t320 * t685;
+                let t696 = -2.0 * t695;
+                let t697 = t319 * t686;
+                let t698 = -4.0 * t697;
+                let t699 = t696 + t698;
+                let t700 = t694 - t699;
+                let t701 = -t700;
+                t701
             } else {
-                let t710: f32 = if c18 {
-                    t690
+                let t702: f32 = if c18 {
+                    t682
                 } else {
-                    let t711: f32 = if c19 {
-                        let t712 = t324 * t690;
-                        let t713 = t325 * t712;
-                        let t714 = -10.0 * t713;
-                        let t715 = t690 + t714;
-                        let t716 = t326 * t690;
-                        let t717 = t324 * t713;
-                        let t718 = 4.0 * t717;
-                        let t719 = t716 + t718;
-                        let t720 = 3.0 * t719;
-                        let t721 = t715 + t720;
-                        let t722 = t326 * t712;
-                        let t723 = 2.0 * t722;
-                        let t724 = t325 * t713;
-                        let t725 = 4.0 * t724;
-                        let t726 = t723 + t725;
-                        let t727 = t721 - t726;
-                        t727
+                    let t703: f32 = if c19 {
+                        let t704 = t321 * t682;
+                        let t705 = t322 * t704;
+                        let t706 = -10.0 * t705;
+                        let t707 = t682 + t706;
+                        let t708 = t323 * t682;
+                        let t709 = t321 * t705;
+                        let t710 = 4.0 * t709;
+                        let t711 = t708 + t710;
+                        let t712 = 3.0 * t711;
+                        let t713 = t707 + t712;
+                        let t714 = t323 * t704;
+                        let t715 = 2.0 * t714;
+                        let t716 = t322 * t705;
+                        let t717 = 4.0 * t716;
+                        let t718 = t715 + t717;
+                        let t719 = t713 - t718;
+                        t719
                     } else {
                         0.0
                     };
-                    t711
+                    t703
                 };
-                t710
+                t702
             };
-            t692
+            t684
         };
-        let t728 = -t691;
-        let t729: f32 = if c20 {
+        let t720: f32 = if c20 {
             0.0
         } else {
-            let t730 = t348 * t348;
-            let t731 = t351 * t351;
-            let t732 = t576 + t642;
-            let t733 = t730 * t732;
-            let t734 = t348 * t652;
-            let t735 = t283 * t733;
-            let t736 = t734 - t735;
-            let t737 = t731 * t736;
-            let t738 = -t737;
-            t738
+            let t721 = t344 * t344;
+            let t722 = t347 * t347;
+            let t723 = t570 + t634;
+            let t724 = t721 * t723;
+            let t725 = t344 * t644;
+            let t726 = t280 * t724;
+            let t727 = t725 - t726;
+            let t728 = t722 * t727;
+            let t729 = -t728;
+            t729
         };
-        let t739 = params.k * t729;
-        let t740 = t13 * t739;
-        let t741 = t638 + t740;
-        let t742 = t639 * t670;
-        let t743 = t355 * t741;
-        let t744 = t354 * t742;
-        let t745 = t743 - t744;
-        let t746 = t728 - t745;
-        let t747 = t30 * t642;
-        let t748 = t640 + t747;
-        let t749 = t358 * t742;
-        let t750 = t355 * t748;
-        let t751 = t750 - t749;
-        let t752 = t746 - t751;
-        let t753 = p_star[3][0] + t752;
-        let t754 = t59 * t362;
-        let t755 = t60 * t754;
-        let t756 = t61 * t362;
-        let t757 = t59 * t755;
-        let t758 = -4.0 * t757;
-        let t759 = t758 - t756;
-        let t760 = t61 * t754;
-        let t761 = -2.0 * t760;
-        let t762 = t60 * t755;
-        let t763 = -4.0 * t762;
-        let t764 = t761 + t763;
-        let t765 = t64 * t362;
-        let t766 = t65 * t765;
-        let t767 = t66 * t362;
-        let t768 = t64 * t766;
-        let t769 = 4.0 * t768;
-        let t770 = t767 + t769;
-        let t771 = t66 * t765;
-        let t772 = 2.0 * t771;
-        let t773 = t65 * t766;
-        let t774 = 4.0 * t773;
-        let t775 = t772 + t774;
-        let t776: f32 = if c4 {
+        let t730 = params.k * t720;
+        let t731 = t13 * t730;
+        let t732 = t630 + t731;
+        let t733 = t631 * t662;
+        let t734 = t351 * t732;
+        let t735 = t350 * t733;
+        let t736 = t734 - t735;
+        let t737 = t683 + t736;
+        let t738 = t30 * t634;
+        let t739 = t632 + t738;
+        let t740 = t354 * t733;
+        let t741 = t351 * t739;
+        let t742 = t741 - t740;
+        let t743 = t737 + t742;
+        let t744 = p_star[3][0] - t743;
+        let t745 = t59 * t358;
+        let t746 = t60 * t745;
+        let t747 = t61 * t358;
+        let t748 = t59 * t746;
+        let t749 = -4.0 * t748;
+        let t750 = t749 - t747;
+        let t751 = t61 * t745;
+        let t752 = -2.0 * t751;
+        let t753 = t60 * t746;
+        let t754 = -4.0 * t753;
+        let t755 = t752 + t754;
+        let t756 = t64 * t358;
+        let t757 = t65 * t756;
+        let t758 = t66 * t358;
+        let t759 = t64 * t757;
+        let t760 = 4.0 * t759;
+        let t761 = t758 + t760;
+        let t762 = t66 * t756;
+        let t763 = 2.0 * t762;
+        let t764 = t65 * t757;
+        let t765 = 4.0 * t764;
+        let t766 = t763 + t765;
+        let t767: f32 = if c4 {
             0.0
         } else {
-            let t777: f32 = if c5 {
-                let t778 = 10.0 * t755;
-                let t779 = t778 - t362;
-                let t780 = 3.0 * t759;
-                let t781 = t779 + t780;
-                let t782 = t781 - t764;
-                let t783 = -t782;
-                t783
+            let t768: f32 = if c5 {
+                let t769 = 10.0 * t746;
+                let t770 = t769 - t358;
+                let t771 = 3.0 * t750;
+                let t772 = t770 + t771;
+                let t773 = t772 - t755;
+                let t774 = -t773;
+                t774
             } else {
-                let t784: f32 = if c6 {
-                    t362
+                let t775: f32 = if c6 {
+                    t358
                 } else {
-                    let t785: f32 = if c7 {
-                        let t786 = -10.0 * t766;
-                        let t787 = t362 + t786;
-                        let t788 = 3.0 * t770;
-                        let t789 = t787 + t788;
-                        let t790 = t789 - t775;
-                        t790
+                    let t776: f32 = if c7 {
+                        let t777 = -10.0 * t757;
+                        let t778 = t358 + t777;
+                        let t779 = 3.0 * t761;
+                        let t780 = t778 + t779;
+                        let t781 = t780 - t766;
+                        t781
                     } else {
                         0.0
                     };
-                    t785
+                    t776
                 };
-                t784
+                t775
             };
-            t777
+            t768
         };
-        let t791 = t60 * t362;
-        let t792 = t59 * t754;
-        let t793 = -2.0 * t792;
-        let t794 = t793 - t791;
-        let t795 = t65 * t362;
-        let t796 = t64 * t765;
-        let t797 = 2.0 * t796;
-        let t798 = t795 + t797;
-        let t799: f32 = if c4 {
+        let t782 = t60 * t358;
+        let t783 = t59 * t745;
+        let t784 = -2.0 * t783;
+        let t785 = t784 - t782;
+        let t786 = t65 * t358;
+        let t787 = t64 * t756;
+        let t788 = 2.0 * t787;
+        let t789 = t786 + t788;
+        let t790: f32 = if c4 {
             0.0
         } else {
-            let t800: f32 = if c5 {
-                let t801 = 10.0 * t794;
-                let t802 = 4.0 * t755;
-                let t803 = t84 * t362;
-                let t804 = t59 * t794;
-                let t805 = t804 - t803;
+            let t791: f32 = if c5 {
+                let t792 = 10.0 * t785;
+                let t793 = 4.0 * t746;
+                let t794 = t84 * t358;
+                let t795 = t59 * t785;
+                let t796 = t795 - t794;
+                let t797 = -4.0 * t796;
+                let t798 = t793 + t797;
+                let t799 = 3.0 * t798;
+                let t800 = t792 + t799;
+                let t801 = -2.0 * t750;
+                let t802 = t84 * t745;
+                let t803 = -2.0 * t802;
+                let t804 = t60 * t785;
+                let t805 = t803 + t804;
                 let t806 = -4.0 * t805;
-                let t807 = t802 + t806;
-                let t808 = 3.0 * t807;
-                let t809 = t801 + t808;
-                let t810 = -2.0 * t759;
-                let t811 = t84 * t754;
-                let t812 = -2.0 * t811;
-                let t813 = t60 * t794;
-                let t814 = t812 + t813;
-                let t815 = -4.0 * t814;
-                let t816 = t810 + t815;
-                let t817 = t809 - t816;
-                let t818 = -t817;
-                t818
+                let t807 = t801 + t806;
+                let t808 = t800 - t807;
+                let t809 = -t808;
+                t809
             } else {
-                let t819: f32 = if c6 {
+                let t810: f32 = if c6 {
                     0.0
                 } else {
-                    let t820: f32 = if c7 {
-                        let t821 = 4.0 * t766;
-                        let t822 = -10.0 * t798;
-                        let t823 = t85 * t362;
-                        let t824 = t64 * t798;
-                        let t825 = t823 + t824;
-                        let t826 = 4.0 * t825;
-                        let t827 = t821 + t826;
-                        let t828 = 3.0 * t827;
-                        let t829 = t822 + t828;
-                        let t830 = 2.0 * t770;
-                        let t831 = t85 * t765;
-                        let t832 = 2.0 * t831;
-                        let t833 = t65 * t798;
-                        let t834 = t832 + t833;
-                        let t835 = 4.0 * t834;
-                        let t836 = t830 + t835;
-                        let t837 = t829 - t836;
-                        t837
+                    let t811: f32 = if c7 {
+                        let t812 = -10.0 * t789;
+                        let t813 = t85 * t358;
+                        let t814 = t64 * t789;
+                        let t815 = t813 + t814;
+                        let t816 = t757 + t815;
+                        let t817 = 12.0 * t816;
+                        let t818 = t812 + t817;
+                        let t819 = 2.0 * t761;
+                        let t820 = t85 * t756;
+                        let t821 = 2.0 * t820;
+                        let t822 = t65 * t789;
+                        let t823 = t821 + t822;
+                        let t824 = 4.0 * t823;
+                        let t825 = t819 + t824;
+                        let t826 = t818 - t825;
+                        t826
                     } else {
                         0.0
                     };
-                    t820
+                    t811
                 };
-                t819
+                t810
             };
-            t800
+            t791
         };
-        let t838 = t441 * t776;
-        let t839 = t443 * t443;
-        let t840 = t362 * t799;
-        let t841 = state.rot[5] * t543;
-        let t842 = t841 - p_star[2][1];
-        let t843 = t362 * t842;
-        let t844 = t363 * t842;
-        let t845 = t362 * t843;
-        let t846 = 2.0 * t845;
-        let t847 = t844 + t846;
-        let t848 = 4.0 * t847;
-        let t849 = 28.0 * t842;
-        let t850 = t367 * t842;
-        let t851 = t369 * t842;
-        let t852: f32 = if c21 {
-            let t853 = 36.0 * t843;
-            let t854 = t848 + t853;
-            let t855 = t854 + t849;
-            let t856 = 0.041666668 * t855;
-            t856
+        let t827 = t436 * t767;
+        let t828 = t438 * t438;
+        let t829 = t358 * t790;
+        let t830 = state.rot[5] * t537;
+        let t831 = t830 - p_star[2][1];
+        let t832 = t358 * t831;
+        let t833 = t359 * t831;
+        let t834 = t358 * t832;
+        let t835 = 2.0 * t834;
+        let t836 = t833 + t835;
+        let t837 = 4.0 * t836;
+        let t838 = 28.0 * t831;
+        let t839 = t363 * t831;
+        let t840 = t365 * t831;
+        let t841: f32 = if c21 {
+            let t842 = 36.0 * t832;
+            let t843 = t837 + t842;
+            let t844 = t843 + t838;
+            let t845 = 0.041666668 * t844;
+            t845
         } else {
-            let t857: f32 = if c22 {
-                let t858 = t368 * t850;
-                let t859 = -0.16666667 * t858;
-                t859
+            let t846: f32 = if c22 {
+                let t847 = t364 * t839;
+                let t848 = -0.16666667 * t847;
+                t848
             } else {
-                let t860: f32 = if c23 {
+                let t849: f32 = if c23 {
                     0.0
                 } else {
-                    let t861: f32 = if c24 {
-                        let t862 = t370 * t851;
-                        let t863 = 0.16666667 * t862;
-                        t863
+                    let t850: f32 = if c24 {
+                        let t851 = t366 * t840;
+                        let t852 = 0.16666667 * t851;
+                        t852
                     } else {
-                        let t864 = -36.0 * t843;
-                        let t865 = t848 + t864;
-                        let t866 = t849 + t865;
-                        let t867 = 0.041666668 * t866;
-                        t867
+                        let t853 = -36.0 * t832;
+                        let t854 = t837 + t853;
+                        let t855 = t838 + t854;
+                        let t856 = 0.041666668 * t855;
+                        t856
                     };
-                    t861
+                    t850
                 };
-                t860
+                t849
             };
-            t857
+            t846
         };
-        let t868 = t842 + t852;
-        let t869 = 24.0 * t843;
-        let t870: f32 = if c21 {
-            let t871 = 36.0 * t842;
-            let t872 = t869 + t871;
-            let t873 = 0.041666668 * t872;
-            t873
+        let t857 = t831 + t841;
+        let t858 = 24.0 * t832;
+        let t859: f32 = if c21 {
+            let t860 = 36.0 * t831;
+            let t861 = t858 + t860;
+            let t862 = 0.041666668 * t861;
+            t862
         } else {
-            let t874: f32 = if c22 {
-                let t875 = t368 * t842;
-                let t876 = t367 * t850;
-                let t877 = 2.0 * t876;
-                let t878 = t875 + t877;
-                let t879 = -0.16666667 * t878;
-                t879
+            let t863: f32 = if c22 {
+                let t864 = t364 * t831;
+                let t865 = t363 * t839;
+                let t866 = 2.0 * t865;
+                let t867 = t864 + t866;
+                let t868 = -0.16666667 * t867;
+                t868
             } else {
-                let t880: f32 = if c23 {
+                let t869: f32 = if c23 {
                     0.0
                 } else {
-                    let t881: f32 = if c24 {
-                        let t882 = t370 * t842;
-                        let t883 = t369 * t851;
-                        let t884 = 2.0 * t883;
-                        let t885 = t882 + t884;
-                        let t886 = 0.16666667 * t885;
-                        t886
+                    let t870: f32 = if c24 {
+                        let t871 = t366 * t831;
+                        let t872 = t365 * t840;
+                        let t873 = 2.0 * t872;
+                        let t874 = t871 + t873;
+                        let t875 = 0.16666667 * t874;
+                        t875
                     } else {
-                        let t887 = -36.0 * t842;
-                        let t888 = t869 + t887;
-                        let t889 = 0.041666668 * t888;
-                        t889
+                        let t876 = -36.0 * t831;
+                        let t877 = t858 + t876;
+                        let t878 = 0.041666668 * t877;
+                        t878
                     };
-                    t881
+                    t870
                 };
-                t880
+                t869
             };
-            t874
+            t863
         };
-        let t890 = t776 + t868;
-        let t891: f32 = if c25 {
+        let t879 = t767 + t857;
+        let t880: f32 = if c25 {
             0.0
         } else {
-            let t892: f32 = if c26 {
-                let t893 = t409 * t890;
-                let t894 = t410 * t893;
-                let t895 = 10.0 * t894;
-                let t896 = t895 - t890;
-                let t897 = t411 * t890;
-                let t898 = t409 * t894;
-                let t899 = -4.0 * t898;
-                let t900 = t899 - t897;
-                let t901 = 3.0 * t900;
-                let t902 = t896 + t901;
-                let t903 = t411 * t893;
-                let t904 = -2.0 * t903;
-                let t905 = t410 * t894;
-                let t906 = -4.0 * t905;
-                let t907 = t904 + t906;
-                let t908 = t902 - t907;
-                let t909 = -t908;
-                t909
+            let t881: f32 = if c26 {
+                let t882 = t405 * t879;
+                let t883 = t406 * t882;
+                let t884 = 10.0 * t883;
+                let t885 = t884 - t879;
+                let t886 = t407 * t879;
+                let t887 = t405 * t883;
+                let t888 = -4.0 * t887;
+                let t889 = t888 - t886;
+                let t890 = 3.0 * t889;
+                let t891 = t885 + t890;
+                let t892 = t407 * t882;
+                let t893 = -2.0 * t892;
+                let t894 = t406 * t883;
+                let t895 = -4.0 * t894;
+                let t896 = t893 + t895;
+                let t897 = t891 - t896;
+                let t898 = -t897;
+                t898
             } else {
-                let t910: f32 = if c27 {
-                    t890
+                let t899: f32 = if c27 {
+                    t879
                 } else {
-                    let t911: f32 = if c28 {
-                        let t912 = t412 * t890;
-                        let t913 = t413 * t912;
-                        let t914 = -10.0 * t913;
-                        let t915 = t890 + t914;
-                        let t916 = t414 * t890;
-                        let t917 = t412 * t913;
-                        let t918 = 4.0 * t917;
-                        let t919 = t916 + t918;
-                        let t920 = 3.0 * t919;
-                        let t921 = t915 + t920;
-                        let t922 = t414 * t912;
-                        let t923 = 2.0 * t922;
-                        let t924 = t413 * t913;
-                        let t925 = 4.0 * t924;
-                        let t926 = t923 + t925;
-                        let t927 = t921 - t926;
-                        t927
+                    let t900: f32 = if c28 {
+                        let t901 = t408 * t879;
+                        let t902 = t409 * t901;
+                        let t903 = -10.0 * t902;
+                        let t904 = t879 + t903;
+                        let t905 = t410 * t879;
+                        let t906 = t408 * t902;
+                        let t907 = 4.0 * t906;
+                        let t908 = t905 + t907;
+                        let t909 = 3.0 * t908;
+                        let t910 = t904 + t909;
+                        let t911 = t410 * t901;
+                        let t912 = 2.0 * t911;
+                        let t913 = t409 * t902;
+                        let t914 = 4.0 * t913;
+                        let t915 = t912 + t914;
+                        let t916 = t910 - t915;
+                        t916
                     } else {
                         0.0
                     };
-                    t911
+                    t900
                 };
-                t910
+                t899
             };
-            t892
+            t881
         };
-        let t928 = -t891;
-        let t929: f32 = if c29 {
+        let t917: f32 = if c29 {
             0.0
         } else {
-            let t930 = t436 * t436;
-            let t931 = t439 * t439;
-            let t932 = t776 + t842;
-            let t933 = t930 * t932;
-            let t934 = t436 * t852;
-            let t935 = t371 * t933;
-            let t936 = t934 - t935;
-            let t937 = t931 * t936;
-            let t938 = -t937;
-            t938
+            let t918 = t431 * t431;
+            let t919 = t434 * t434;
+            let t920 = t767 + t831;
+            let t921 = t918 * t920;
+            let t922 = t431 * t841;
+            let t923 = t367 * t921;
+            let t924 = t922 - t923;
+            let t925 = t919 * t924;
+            let t926 = -t925;
+            t926
         };
-        let t939 = params.k * t929;
-        let t940 = t69 * t939;
-        let t941 = t838 + t940;
-        let t942 = t839 * t870;
-        let t943 = t443 * t941;
-        let t944 = t442 * t942;
-        let t945 = t943 - t944;
-        let t946 = t928 - t945;
-        let t947 = t86 * t842;
-        let t948 = t840 + t947;
-        let t949 = t446 * t942;
-        let t950 = t443 * t948;
-        let t951 = t950 - t949;
-        let t952 = t946 - t951;
-        let t953 = p_star[3][1] + t952;
-        let t954 = t115 * t450;
-        let t955 = t116 * t954;
-        let t956 = t117 * t450;
-        let t957 = t115 * t955;
-        let t958 = -4.0 * t957;
-        let t959 = t958 - t956;
-        let t960 = t117 * t954;
-        let t961 = -2.0 * t960;
-        let t962 = t116 * t955;
-        let t963 = -4.0 * t962;
-        let t964 = t961 + t963;
-        let t965 = t120 * t450;
-        let t966 = t121 * t965;
-        let t967 = t122 * t450;
-        let t968 = t120 * t966;
-        let t969 = 4.0 * t968;
-        let t970 = t967 + t969;
-        let t971 = t122 * t965;
-        let t972 = 2.0 * t971;
-        let t973 = t121 * t966;
-        let t974 = 4.0 * t973;
-        let t975 = t972 + t974;
-        let t976: f32 = if c8 {
+        let t927 = params.k * t917;
+        let t928 = t69 * t927;
+        let t929 = t827 + t928;
+        let t930 = t828 * t859;
+        let t931 = t438 * t929;
+        let t932 = t437 * t930;
+        let t933 = t931 - t932;
+        let t934 = t880 + t933;
+        let t935 = t86 * t831;
+        let t936 = t829 + t935;
+        let t937 = t441 * t930;
+        let t938 = t438 * t936;
+        let t939 = t938 - t937;
+        let t940 = t934 + t939;
+        let t941 = p_star[3][1] - t940;
+        let t942 = t115 * t445;
+        let t943 = t116 * t942;
+        let t944 = t117 * t445;
+        let t945 = t115 * t943;
+        let t946 = -4.0 * t945;
+        let t947 = t946 - t944;
+        let t948 = t117 * t942;
+        let t949 = -2.0 * t948;
+        let t950 = t116 * t943;
+        let t951 = -4.0 * t950;
+        let t952 = t949 + t951;
+        let t953 = t120 * t445;
+        let t954 = t121 * t953;
+        let t955 = t122 * t445;
+        let t956 = t120 * t954;
+        let t957 = 4.0 * t956;
+        let t958 = t955 + t957;
+        let t959 = t122 * t953;
+        let t960 = 2.0 * t959;
+        let t961 = t121 * t954;
+        let t962 = 4.0 * t961;
+        let t963 = t960 + t962;
+        let t964: f32 = if c8 {
             0.0
         } else {
-            let t977: f32 = if c9 {
-                let t978 = 10.0 * t955;
-                let t979 = t978 - t450;
-                let t980 = 3.0 * t959;
-                let t981 = t979 + t980;
-                let t982 = t981 - t964;
-                let t983 = -t982;
-                t983
+            let t965: f32 = if c9 {
+                let t966 = 10.0 * t943;
+                let t967 = t966 - t445;
+                let t968 = 3.0 * t947;
+                let t969 = t967 + t968;
+                let t970 = t969 - t952;
+                let t971 = -t970;
+                t971
             } else {
-                let t984: f32 = if c10 {
-                    t450
+                let t972: f32 = if c10 {
+                    t445
                 } else {
-                    let t985: f32 = if c11 {
-                        let t986 = -10.0 * t966;
-                        let t987 = t450 + t986;
-                        let t988 = 3.0 * t970;
-                        let t989 = t987 + t988;
-                        let t990 = t989 - t975;
-                        t990
+                    let t973: f32 = if c11 {
+                        let t974 = -10.0 * t954;
+                        let t975 = t445 + t974;
+                        let t976 = 3.0 * t958;
+                        let t977 = t975 + t976;
+                        let t978 = t977 - t963;
+                        t978
                     } else {
                         0.0
                     };
-                    t985
+                    t973
                 };
-                t984
+                t972
             };
-            t977
+            t965
         };
-        let t991 = t116 * t450;
-        let t992 = t115 * t954;
-        let t993 = -2.0 * t992;
-        let t994 = t993 - t991;
-        let t995 = t121 * t450;
-        let t996 = t120 * t965;
-        let t997 = 2.0 * t996;
-        let t998 = t995 + t997;
-        let t999: f32 = if c8 {
+        let t979 = t116 * t445;
+        let t980 = t115 * t942;
+        let t981 = -2.0 * t980;
+        let t982 = t981 - t979;
+        let t983 = t121 * t445;
+        let t984 = t120 * t953;
+        let t985 = 2.0 * t984;
+        let t986 = t983 + t985;
+        let t987: f32 = if c8 {
             0.0
         } else {
-            let t1000: f32 = if c9 {
-                let t1001 = 10.0 * t994;
-                let t1002 = 4.0 * t955;
-                let t1003 = t140 * t450;
-                let t1004 = t115 * t994;
-                let t1005 = t1004 - t1003;
-                let t1006 = -4.0 * t1005;
-                let t1007 = t1002 + t1006;
-                let t1008 = 3.0 * t1007;
-                let t1009 = t1001 + t1008;
-                let t1010 = -2.0 * t959;
-                let t1011 = t140 * t954;
-                let t1012 = -2.0 * t1011;
-                let t1013 = t116 * t994;
-                let t1014 = t1012 + t1013;
-                let t1015 = -4.0 * t1014;
-                let t1016 = t1010 + t1015;
-                let t1017 = t1009 - t1016;
-                let t1018 = -t1017;
-                t1018
+            let t988: f32 = if c9 {
+                let t989 = 10.0 * t982;
+                let t990 = 4.0 * t943;
+                let t991 = t140 * t445;
+                let t992 = t115 * t982;
+                let t993 = t992 - t991;
+                let t994 = -4.0 * t993;
+                let t995 = t990 + t994;
+                let t996 = 3.0 * t995;
+                let t997 = t989 + t996;
+                let t998 = -2.0 * t947;
+                let t999 = t140 * t942;
+                let t1000 = -2.0 * t999;
+                let t1001 = t116 * t982;
+                let t1002 = t1000 + t1001;
+                let t1003 = -4.0 * t1002;
+                let t1004 = t998 + t1003;
+                let t1005 = t997 - t1004;
+                let t1006 = -t1005;
+                t1006
             } else {
-                let t1019: f32 = if c10 {
+                let t1007: f32 = if c10 {
                     0.0
                 } else {
-                    let t1020: f32 = if c11 {
-                        let t1021 = 4.0 * t966;
-                        let t1022 = -10.0 * t998;
-                        let t1023 = t141 * t450;
-                        let t1024 = t120 * t998;
-                        let t1025 = t1023 + t1024;
-                        let t1026 = 4.0 * t1025;
-                        let t1027 = t1021 + t1026;
-                        let t1028 = 3.0 * t1027;
-                        let t1029 = t1022 + t1028;
-                        let t1030 = 2.0 * t970;
-                        let t1031 = t141 * t965;
-                        let t1032 = 2.0 * t1031;
-                        let t1033 = t121 * t998;
-                        let t1034 = t1032 + t1033;
-                        let t1035 = 4.0 * t1034;
-                        let t1036 = t1030 + t1035;
-                        let t1037 = t1029 - t1036;
-                        t1037
+                    let t1008: f32 = if c11 {
+                        let t1009 = -10.0 * t986;
+                        let t1010 = t141 * t445;
+                        let t1011 = t120 * t986;
+                        let t1012 = t1010 + t1011;
+                        let t1013 = t954 + t1012;
+                        let t1014 = 12.0 * t1013;
+                        let t1015 = t1009 + t1014;
+                        let t1016 = 2.0 * t958;
+                        let t1017 = t141 * t953;
+                        let t1018 = 2.0 * t1017;
+                        let t1019 = t121 * t986;
+                        let t1020 = t1018 + t1019;
+                        let t1021 = 4.0 * t1020;
+                        let t1022 = t1016 + t1021;
+                        let t1023 = t1015 - t1022;
+                        t1023
                     } else {
                         0.0
                     };
-                    t1020
+                    t1008
                 };
-                t1019
+                t1007
             };
-            t1000
+            t988
         };
-        let t1038 = t529 * t976;
-        let t1039 = t531 * t531;
-        let t1040 = t450 * t999;
-        let t1041 = state.rot[8] * t543;
-        let t1042 = t1041 - params.g;
-        let t1043 = t1042 - p_star[2][2];
-        let t1044 = t450 * t1043;
-        let t1045 = t451 * t1043;
-        let t1046 = t450 * t1044;
-        let t1047 = 2.0 * t1046;
-        let t1048 = t1045 + t1047;
-        let t1049 = 4.0 * t1048;
-        let t1050 = 28.0 * t1043;
-        let t1051 = t455 * t1043;
-        let t1052 = t457 * t1043;
-        let t1053: f32 = if c30 {
-            let t1054 = 36.0 * t1044;
-            let t1055 = t1049 + t1054;
-            let t1056 = t1055 + t1050;
-            let t1057 = 0.041666668 * t1056;
-            t1057
+        let t1024 = t523 * t964;
+        let t1025 = t525 * t525;
+        let t1026 = t445 * t987;
+        let t1027 = state.rot[8] * t537;
+        let t1028 = t1027 - params.g;
+        let t1029 = t1028 - p_star[2][2];
+        let t1030 = t445 * t1029;
+        let t1031 = t446 * t1029;
+        let t1032 = t445 * t1030;
+        let t1033 = 2.0 * t1032;
+        let t1034 = t1031 + t1033;
+        let t1035 = 4.0 * t1034;
+        let t1036 = 28.0 * t1029;
+        let t1037 = t450 * t1029;
+        let t1038 = t452 * t1029;
+        let t1039: f32 = if c30 {
+            let t1040 = 36.0 * t1030;
+            let t1041 = t1035 + t1040;
+            let t1042 = t1041 + t1036;
+            let t1043 = 0.041666668 * t1042;
+            t1043
         } else {
-            let t1058: f32 = if c31 {
-                let t1059 = t456 * t1051;
-                let t1060 = -0.16666667 * t1059;
-                t1060
+            let t1044: f32 = if c31 {
+                let t1045 = t451 * t1037;
+                let t1046 = -0.16666667 * t1045;
+                t1046
             } else {
-                let t1061: f32 = if c32 {
+                let t1047: f32 = if c32 {
                     0.0
                 } else {
-                    let t1062: f32 = if c33 {
-                        let t1063 = t458 * t1052;
-                        let t1064 = 0.16666667 * t1063;
-                        t1064
+                    let t1048: f32 = if c33 {
+                        let t1049 = t453 * t1038;
+                        let t1050 = 0.16666667 * t1049;
+                        t1050
                     } else {
-                        let t1065 = -36.0 * t1044;
-                        let t1066 = t1049 + t1065;
-                        let t1067 = t1050 + t1066;
-                        let t1068 = 0.041666668 * t1067;
-                        t1068
+                        let t1051 = -36.0 * t1030;
+                        let t1052 = t1035 + t1051;
+                        let t1053 = t1036 + t1052;
+                        let t1054 = 0.041666668 * t1053;
+                        t1054
                     };
-                    t1062
+                    t1048
                 };
-                t1061
+                t1047
             };
-            t1058
+            t1044
         };
-        let t1069 = t1043 + t1053;
-        let t1070 = 24.0 * t1044;
-        let t1071: f32 = if c30 {
-            let t1072 = 36.0 * t1043;
-            let t1073 = t1070 + t1072;
-            let t1074 = 0.041666668 * t1073;
-            t1074
+        let t1055 = t1029 + t1039;
+        let t1056 = 24.0 * t1030;
+        let t1057: f32 = if c30 {
+            let t1058 = 36.0 * t1029;
+            let t1059 = t1056 + t1058;
+            let t1060 = 0.041666668 * t1059;
+            t1060
         } else {
-            let t1075: f32 = if c31 {
-                let t1076 = t456 * t1043;
-                let t1077 = t455 * t1051;
-                let t1078 = 2.0 * t1077;
-                let t1079 = t1076 + t1078;
-                let t1080 = -0.16666667 * t1079;
-                t1080
+            let t1061: f32 = if c31 {
+                let t1062 = t451 * t1029;
+                let t1063 = t450 * t1037;
+                let t1064 = 2.0 * t1063;
+                let t1065 = t1062 + t1064;
+                let t1066 = -0.16666667 * t1065;
+                t1066
             } else {
-                let t1081: f32 = if c32 {
+                let t1067: f32 = if c32 {
                     0.0
                 } else {
-                    let t1082: f32 = if c33 {
-                        let t1083 = t458 * t1043;
-                        let t1084 = t457 * t1052;
-                        let t1085 = 2.0 * t1084;
-                        let t1086 = t1083 + t1085;
-                        let t1087 = 0.16666667 * t1086;
-                        t1087
+                    let t1068: f32 = if c33 {
+                        let t1069 = t453 * t1029;
+                        let t1070 = t452 * t1038;
+                        let t1071 = 2.0 * t1070;
+                        let t1072 = t1069 + t1071;
+                        let t1073 = 0.16666667 * t1072;
+                        t1073
                     } else {
-                        let t1088 = -36.0 * t1043;
-                        let t1089 = t1070 + t1088;
-                        let t1090 = 0.041666668 * t1089;
-                        t1090
+                        let t1074 = -36.0 * t1029;
+                        let t1075 = t1056 + t1074;
+                        let t1076 = 0.041666668 * t1075;
+                        t1076
                     };
-                    t1082
+                    t1068
                 };
-                t1081
+                t1067
             };
-            t1075
+            t1061
         };
-        let t1091 = t976 + t1069;
-        let t1092: f32 = if c34 {
+        let t1077 = t964 + t1055;
+        let t1078: f32 = if c34 {
             0.0
         } else {
-            let t1093: f32 = if c35 {
-                let t1094 = t497 * t1091;
-                let t1095 = t498 * t1094;
-                let t1096 = 10.0 * t1095;
-                let t1097 = t1096 - t1091;
-                let t1098 = t499 * t1091;
-                let t1099 = t497 * t1095;
-                let t1100 = -4.0 * t1099;
-                let t1101 = t1100 - t1098;
-                let t1102 = 3.0 * t1101;
-                let t1103 = t1097 + t1102;
-                let t1104 = t499 * t1094;
-                let t1105 = -2.0 * t1104;
-                let t1106 = t498 * t1095;
-                let t1107 = -4.0 * t1106;
-                let t1108 = t1105 + t1107;
-                let t1109 = t1103 - t1108;
-                let t1110 = -t1109;
-                t1110
+            let t1079: f32 = if c35 {
+                let t1080 = t492 * t1077;
+                let t1081 = t493 * t1080;
+                let t1082 = 10.0 * t1081;
+                let t1083 = t1082 - t1077;
+                let t1084 = t494 * t1077;
+                let t1085 = t492 * t1081;
+                let t1086 = -4.0 * t1085;
+                let t1087 = t1086 - t1084;
+                let t1088 = 3.0 * t1087;
+                let t1089 = t1083 + t1088;
+                let t1090 = t494 * t1080;
+                let t1091 = -2.0 * t1090;
+                let t1092 = t493 * t1081;
+                let t1093 = -4.0 * t1092;
+                let t1094 = t1091 + t1093;
+                let t1095 = t1089 - t1094;
+                let t1096 = -t1095;
+                t1096
             } else {
-                let t1111: f32 = if c36 {
-                    t1091
+                let t1097: f32 = if c36 {
+                    t1077
                 } else {
-                    let t1112: f32 = if c37 {
-                        let t1113 = t500 * t1091;
-                        let t1114 = t501 * t1113;
-                        let t1115 = -10.0 * t1114;
-                        let t1116 = t1091 + t1115;
-                        let t1117 = t502 * t1091;
-                        let t1118 = t500 * t1114;
-                        let t1119 = 4.0 * t1118;
-                        let t1120 = t1117 + t1119;
-                        let t1121 = 3.0 * t1120;
-                        let t1122 = t1116 + t1121;
-                        let t1123 = t502 * t1113;
-                        let t1124 = 2.0 * t1123;
-                        let t1125 = t501 * t1114;
-                        let t1126 = 4.0 * t1125;
-                        let t1127 = t1124 + t1126;
-                        let t1128 = t1122 - t1127;
-                        t1128
+                    let t1098: f32 = if c37 {
+                        let t1099 = t495 * t1077;
+                        let t1100 = t496 * t1099;
+                        let t1101 = -10.0 * t1100;
+                        let t1102 = t1077 + t1101;
+                        let t1103 = t497 * t1077;
+                        let t1104 = t495 * t1100;
+                        let t1105 = 4.0 * t1104;
+                        let t1106 = t1103 + t1105;
+                        let t1107 = 3.0 * t1106;
+                        let t1108 = t1102 + t1107;
+                        let t1109 = t497 * t1099;
+                        let t1110 = 2.0 * t1109;
+                        let t1111 = t496 * t1100;
+                        let t1112 = 4.0 * t1111;
+                        let t1113 = t1110 + t1112;
+                        let t1114 = t1108 - t1113;
+                        t1114
                     } else {
                         0.0
                     };
-                    t1112
+                    t1098
                 };
-                t1111
+                t1097
             };
-            t1093
+            t1079
         };
-        let t1129 = -t1092;
-        let t1130: f32 = if c38 {
+        let t1115: f32 = if c38 {
             0.0
         } else {
-            let t1131 = t524 * t524;
-            let t1132 = t527 * t527;
-            let t1133 = t976 + t1043;
-            let t1134 = t1131 * t1133;
-            let t1135 = t524 * t1053;
-            let t1136 = t459 * t1134;
-            let t1137 = t1135 - t1136;
-            let t1138 = t1132 * t1137;
-            let t1139 = -t1138;
-            t1139
+            let t1116 = t518 * t518;
+            let t1117 = t521 * t521;
+            let t1118 = t964 + t1029;
+            let t1119 = t1116 * t1118;
+            let t1120 = t518 * t1039;
+            let t1121 = t454 * t1119;
+            let t1122 = t1120 - t1121;
+            let t1123 = t1117 * t1122;
+            let t1124 = -t1123;
+            t1124
         };
-        let t1140 = params.k * t1130;
-        let t1141 = t125 * t1140;
-        let t1142 = t1038 + t1141;
-        let t1143 = t1039 * t1071;
-        let t1144 = t531 * t1142;
-        let t1145 = t530 * t1143;
-        let t1146 = t1144 - t1145;
-        let t1147 = t1129 - t1146;
-        let t1148 = t142 * t1043;
-        let t1149 = t1040 + t1148;
-        let t1150 = t534 * t1143;
-        let t1151 = t531 * t1149;
-        let t1152 = t1151 - t1150;
-        let t1153 = t1147 - t1152;
-        let t1154 = p_star[3][2] + t1153;
-        let t1155 = t550 * t550;
-        let t1156 = t361 * t753;
-        let t1157 = 2.0 * t1156;
-        let t1158 = t449 * t953;
-        let t1159 = 2.0 * t1158;
-        let t1160 = t1157 + t1159;
-        let t1161 = t538 * t1154;
-        let t1162 = 2.0 * t1161;
-        let t1163 = t1160 + t1162;
-        let t1164 = t550 * t1163;
-        let t1165 = t1155 * t1164;
-        let t1166 = t550 * t753;
-        let t1167 = t361 * t1165;
-        let t1168 = -0.5 * t1167;
-        let t1169 = t1166 + t1168;
-        let t1170 = t550 * t953;
-        let t1171 = t449 * t1165;
-        let t1172 = -0.5 * t1171;
-        let t1173 = t1170 + t1172;
-        let t1174 = t550 * t1154;
-        let t1175 = t538 * t1165;
-        let t1176 = -0.5 * t1175;
-        let t1177 = t1174 + t1176;
-        let t1178 = state.rot[5] * t553;
-        let t1179 = state.rot[8] * t552;
-        let t1180 = t1178 - t1179;
-        let t1181 = state.rot[8] * t551;
-        let t1182 = state.rot[2] * t553;
-        let t1183 = t1181 - t1182;
-        let t1184 = state.rot[2] * t552;
-        let t1185 = state.rot[5] * t551;
-        let t1186 = t1184 - t1185;
-        let t1187 = params.k_r * t1180;
-        let t1188 = params.k_r * t1183;
-        let t1189 = params.k_r * t1186;
-        let t1190 = t552 * t1177;
-        let t1191 = t553 * t1173;
-        let t1192 = t1190 - t1191;
-        let t1193 = t553 * t1169;
-        let t1194 = t551 * t1177;
-        let t1195 = t1193 - t1194;
-        let t1196 = t551 * t1173;
-        let t1197 = t552 * t1169;
-        let t1198 = t1196 - t1197;
-        let t1199 = t1187 + t1192;
-        let t1200 = t1188 + t1195;
-        let t1201 = t1189 + t1198;
-        let t1202 = t549 / params.w;
-        let t1203 = t319 * t320;
-        let t1204 = t407 * t408;
-        let t1205 = t495 * t496;
-        let t1206 = state.rot[5] * t1205;
-        let t1207 = state.rot[8] * t1204;
-        let t1208 = t1206 - t1207;
-        let t1209 = state.rot[8] * t1203;
-        let t1210 = state.rot[2] * t1205;
-        let t1211 = t1209 - t1210;
-        let t1212 = state.rot[2] * t1204;
-        let t1213 = state.rot[5] * t1203;
-        let t1214 = t1212 - t1213;
-        let t1215 = t1202 * t1208;
-        let t1216 = t1202 * t1211;
-        let t1217 = t1202 * t1214;
-        let t1218 = t1199 - t1215;
-        let t1219 = t1200 - t1216;
-        let t1220 = t1201 - t1217;
-        let t1221 = state.rot[0] * t1218;
-        let t1222 = state.rot[3] * t1219;
-        let t1223 = t1221 + t1222;
-        let t1224 = state.rot[6] * t1220;
-        let t1225 = t1223 + t1224;
-        let t1226 = state.rot[1] * t1218;
-        let t1227 = state.rot[4] * t1219;
-        let t1228 = t1226 + t1227;
-        let t1229 = state.rot[7] * t1220;
-        let t1230 = t1228 + t1229;
-        let t1231 = state.rot[2] * t1218;
-        let t1232 = state.rot[5] * t1219;
-        let t1233 = t1231 + t1232;
-        let t1234 = state.rot[8] * t1220;
-        let t1235 = t1233 + t1234;
-        let t1236 = params.yaw_rate + t1235;
-        let t1237 = t320 * t320;
-        let t1238 = 0.5 * t1237;
-        let t1239 = t201 + t1238;
-        let t1240 = t408 * t408;
-        let t1241 = 0.5 * t1240;
-        let t1242 = t232 + t1241;
-        let t1243 = t1239 + t1242;
-        let t1244 = t496 * t496;
-        let t1245 = 0.5 * t1244;
-        let t1246 = t263 + t1245;
-        let t1247 = t1243 + t1246;
-        let t1248 = state.rot[2] * t551;
-        let t1249 = state.rot[5] * t552;
-        let t1250 = t1248 + t1249;
-        let t1251 = state.rot[8] * t553;
-        let t1252 = t1250 + t1251;
-        let t1253 = 1.0 - t1252;
-        let t1254 = params.w * t1253;
-        let t1255 = t1247 + t1254;
-        let t1256: f32 = if c0 {
-            let t1257 = -t274;
-            t1257
+        let t1125 = params.k * t1115;
+        let t1126 = t125 * t1125;
+        let t1127 = t1024 + t1126;
+        let t1128 = t1025 * t1057;
+        let t1129 = t525 * t1127;
+        let t1130 = t524 * t1128;
+        let t1131 = t1129 - t1130;
+        let t1132 = t1078 + t1131;
+        let t1133 = t142 * t1029;
+        let t1134 = t1026 + t1133;
+        let t1135 = t528 * t1128;
+        let t1136 = t525 * t1134;
+        let t1137 = t1136 - t1135;
+        let t1138 = t1132 + t1137;
+        let t1139 = p_star[3][2] - t1138;
+        let t1140 = t544 * t544;
+        let t1141 = t357 * t744;
+        let t1142 = t444 * t941;
+        let t1143 = t1141 + t1142;
+        let t1144 = t532 * t1139;
+        let t1145 = t1143 + t1144;
+        let t1146 = t544 * t1145;
+        let t1147 = t1140 * t1146;
+        let t1148 = t544 * t744;
+        let t1149 = t357 * t1147;
+        let t1150 = t1148 - t1149;
+        let t1151 = t544 * t941;
+        let t1152 = t444 * t1147;
+        let t1153 = t1151 - t1152;
+        let t1154 = t544 * t1139;
+        let t1155 = t532 * t1147;
+        let t1156 = t1154 - t1155;
+        let t1157 = state.rot[5] * t547;
+        let t1158 = state.rot[8] * t546;
+        let t1159 = t1157 - t1158;
+        let t1160 = state.rot[8] * t545;
+        let t1161 = state.rot[2] * t547;
+        let t1162 = t1160 - t1161;
+        let t1163 = state.rot[2] * t546;
+        let t1164 = state.rot[5] * t545;
+        let t1165 = t1163 - t1164;
+        let t1166 = params.k_r * t1159;
+        let t1167 = params.k_r * t1162;
+        let t1168 = params.k_r * t1165;
+        let t1169 = t546 * t1156;
+        let t1170 = t547 * t1153;
+        let t1171 = t1169 - t1170;
+        let t1172 = t547 * t1150;
+        let t1173 = t545 * t1156;
+        let t1174 = t1172 - t1173;
+        let t1175 = t545 * t1153;
+        let t1176 = t546 * t1150;
+        let t1177 = t1175 - t1176;
+        let t1178 = t1166 + t1171;
+        let t1179 = t1167 + t1174;
+        let t1180 = t1168 + t1177;
+        let t1181 = t543 / params.w;
+        let t1182 = t316 * t317;
+        let t1183 = t403 * t404;
+        let t1184 = t490 * t491;
+        let t1185 = state.rot[5] * t1184;
+        let t1186 = state.rot[8] * t1183;
+        let t1187 = t1185 - t1186;
+        let t1188 = state.rot[8] * t1182;
+        let t1189 = state.rot[2] * t1184;
+        let t1190 = t1188 - t1189;
+        let t1191 = state.rot[2] * t1183;
+        let t1192 = state.rot[5] * t1182;
+        let t1193 = t1191 - t1192;
+        let t1194 = t1181 * t1187;
+        let t1195 = t1181 * t1190;
+        let t1196 = t1181 * t1193;
+        let t1197 = t1178 - t1194;
+        let t1198 = t1179 - t1195;
+        let t1199 = t1180 - t1196;
+        let t1200 = state.rot[0] * t1197;
+        let t1201 = state.rot[3] * t1198;
+        let t1202 = t1200 + t1201;
+        let t1203 = state.rot[6] * t1199;
+        let t1204 = t1202 + t1203;
+        let t1205 = state.rot[1] * t1197;
+        let t1206 = state.rot[4] * t1198;
+        let t1207 = t1205 + t1206;
+        let t1208 = state.rot[7] * t1199;
+        let t1209 = t1207 + t1208;
+        let t1210 = state.rot[2] * t1197;
+        let t1211 = state.rot[5] * t1198;
+        let t1212 = t1210 + t1211;
+        let t1213 = state.rot[8] * t1199;
+        let t1214 = t1212 + t1213;
+        let t1215 = params.yaw_rate + t1214;
+        let t1216 = t317 * t317;
+        let t1217 = 0.5 * t1216;
+        let t1218 = t201 + t1217;
+        let t1219 = t404 * t404;
+        let t1220 = 0.5 * t1219;
+        let t1221 = t232 + t1220;
+        let t1222 = t1218 + t1221;
+        let t1223 = t491 * t491;
+        let t1224 = 0.5 * t1223;
+        let t1225 = t263 + t1224;
+        let t1226 = t1222 + t1225;
+        let t1227 = state.rot[2] * t545;
+        let t1228 = state.rot[5] * t546;
+        let t1229 = t1227 + t1228;
+        let t1230 = state.rot[8] * t547;
+        let t1231 = t1229 + t1230;
+        let t1232 = 1.0 - t1231;
+        let t1233 = params.w * t1232;
+        let t1234 = t1226 + t1233;
+        let t1235: f32 = if c0 {
+            let t1236 = -t271;
+            t1236
         } else {
-            let t1258: f32 = if c1 {
-                let t1259 = -0.5 * t274;
-                let t1260 = t1259 - t554;
-                let t1261 = -0.5 * t559;
-                let t1262 = t1260 + t1261;
-                let t1263 = 0.5 * t564;
-                let t1264 = t1262 + t1263;
-                let t1265 = t28 * t555;
-                let t1266 = -4.0 * t1265;
-                let t1267 = t5 * t594;
-                let t1268 = t1266 + t1267;
-                let t1269 = -0.14285715 * t1268;
-                let t1270 = t1264 + t1269;
-                t1270
+            let t1237: f32 = if c1 {
+                let t1238 = -0.5 * t271;
+                let t1239 = t1238 - t548;
+                let t1240 = -0.5 * t553;
+                let t1241 = t1239 + t1240;
+                let t1242 = 0.5 * t558;
+                let t1243 = t1241 + t1242;
+                let t1244 = t28 * t549;
+                let t1245 = -4.0 * t1244;
+                let t1246 = t5 * t588;
+                let t1247 = t1245 + t1246;
+                let t1248 = -0.14285715 * t1247;
+                let t1249 = t1243 + t1248;
+                t1249
             } else {
-                let t1271: f32 = if c2 {
-                    let t1272 = t0 * t274;
-                    t1272
+                let t1250: f32 = if c2 {
+                    let t1251 = t0 * t271;
+                    t1251
                 } else {
-                    let t1273: f32 = if c3 {
-                        let t1274 = 0.5 * t274;
-                        let t1275 = t565 + t1274;
-                        let t1276 = -0.5 * t570;
-                        let t1277 = t1275 + t1276;
-                        let t1278 = 0.5 * t575;
-                        let t1279 = t1277 + t1278;
-                        let t1280 = t29 * t566;
-                        let t1281 = 4.0 * t1280;
-                        let t1282 = t10 * t598;
-                        let t1283 = t1281 + t1282;
-                        let t1284 = -0.14285715 * t1283;
-                        let t1285 = t1279 + t1284;
-                        t1285
+                    let t1252: f32 = if c3 {
+                        let t1253 = 0.5 * t271;
+                        let t1254 = t559 + t1253;
+                        let t1255 = -0.5 * t564;
+                        let t1256 = t1254 + t1255;
+                        let t1257 = 0.5 * t569;
+                        let t1258 = t1256 + t1257;
+                        let t1259 = t29 * t560;
+                        let t1260 = 4.0 * t1259;
+                        let t1261 = t10 * t592;
+                        let t1262 = t1260 + t1261;
+                        let t1263 = -0.14285715 * t1262;
+                        let t1264 = t1258 + t1263;
+                        t1264
                     } else {
-                        t274
+                        t271
                     };
-                    t1273
+                    t1252
                 };
-                t1271
+                t1250
             };
-            t1258
+            t1237
         };
-        let t1286 = params.k * t1256;
-        let t1287: f32 = if c4 {
-            let t1288 = -t362;
-            t1288
+        let t1265 = params.k * t1235;
+        let t1266: f32 = if c4 {
+            let t1267 = -t358;
+            t1267
         } else {
-            let t1289: f32 = if c5 {
-                let t1290 = -0.5 * t362;
-                let t1291 = t1290 - t754;
-                let t1292 = -0.5 * t759;
-                let t1293 = t1291 + t1292;
-                let t1294 = 0.5 * t764;
-                let t1295 = t1293 + t1294;
-                let t1296 = t84 * t755;
-                let t1297 = -4.0 * t1296;
-                let t1298 = t61 * t794;
-                let t1299 = t1297 + t1298;
-                let t1300 = -0.14285715 * t1299;
-                let t1301 = t1295 + t1300;
-                t1301
+            let t1268: f32 = if c5 {
+                let t1269 = -0.5 * t358;
+                let t1270 = t1269 - t745;
+                let t1271 = -0.5 * t750;
+                let t1272 = t1270 + t1271;
+                let t1273 = 0.5 * t755;
+                let t1274 = t1272 + t1273;
+                let t1275 = t84 * t746;
+                let t1276 = -4.0 * t1275;
+                let t1277 = t61 * t785;
+                let t1278 = t1276 + t1277;
+                let t1279 = -0.14285715 * t1278;
+                let t1280 = t1274 + t1279;
+                t1280
             } else {
-                let t1302: f32 = if c6 {
-                    let t1303 = t1 * t362;
-                    t1303
+                let t1281: f32 = if c6 {
+                    let t1282 = t1 * t358;
+                    t1282
                 } else {
-                    let t1304: f32 = if c7 {
-                        let t1305 = 0.5 * t362;
-                        let t1306 = t765 + t1305;
-                        let t1307 = -0.5 * t770;
-                        let t1308 = t1306 + t1307;
-                        let t1309 = 0.5 * t775;
-                        let t1310 = t1308 + t1309;
-                        let t1311 = t85 * t766;
-                        let t1312 = 4.0 * t1311;
-                        let t1313 = t66 * t798;
-                        let t1314 = t1312 + t1313;
-                        let t1315 = -0.14285715 * t1314;
-                        let t1316 = t1310 + t1315;
-                        t1316
+                    let t1283: f32 = if c7 {
+                        let t1284 = 0.5 * t358;
+                        let t1285 = t756 + t1284;
+                        let t1286 = -0.5 * t761;
+                        let t1287 = t1285 + t1286;
+                        let t1288 = 0.5 * t766;
+                        let t1289 = t1287 + t1288;
+                        let t1290 = t85 * t757;
+                        let t1291 = 4.0 * t1290;
+                        let t1292 = t66 * t789;
+                        let t1293 = t1291 + t1292;
+                        let t1294 = -0.14285715 * t1293;
+                        let t1295 = t1289 + t1294;
+                        t1295
                     } else {
-                        t362
+                        t358
                     };
-                    t1304
+                    t1283
                 };
-                t1302
+                t1281
             };
-            t1289
+            t1268
         };
-        let t1317 = params.k * t1287;
-        let t1318: f32 = if c8 {
-            let t1319 = -t450;
-            t1319
+        let t1296 = params.k * t1266;
+        let t1297: f32 = if c8 {
+            let t1298 = -t445;
+            t1298
         } else {
-            let t1320: f32 = if c9 {
-                let t1321 = -0.5 * t450;
-                let t1322 = t1321 - t954;
-                let t1323 = -0.5 * t959;
-                let t1324 = t1322 + t1323;
-                let t1325 = 0.5 * t964;
-                let t1326 = t1324 + t1325;
-                let t1327 = t140 * t955;
-                let t1328 = -4.0 * t1327;
-                let t1329 = t117 * t994;
-                let t1330 = t1328 + t1329;
-                let t1331 = -0.14285715 * t1330;
-                let t1332 = t1326 + t1331;
-                t1332
+            let t1299: f32 = if c9 {
+                let t1300 = -0.5 * t445;
+                let t1301 = t1300 - t942;
+                let t1302 = -0.5 * t947;
+                let t1303 = t1301 + t1302;
+                let t1304 = 0.5 * t952;
+                let t1305 = t1303 + t1304;
+                let t1306 = t140 * t943;
+                let t1307 = -4.0 * t1306;
+                let t1308 = t117 * t982;
+                let t1309 = t1307 + t1308;
+                let t1310 = -0.14285715 * t1309;
+                let t1311 = t1305 + t1310;
+                t1311
             } else {
-                let t1333: f32 = if c10 {
-                    let t1334 = t2 * t450;
-                    t1334
+                let t1312: f32 = if c10 {
+                    let t1313 = t2 * t445;
+                    t1313
                 } else {
-                    let t1335: f32 = if c11 {
-                        let t1336 = 0.5 * t450;
-                        let t1337 = t965 + t1336;
-                        let t1338 = -0.5 * t970;
-                        let t1339 = t1337 + t1338;
-                        let t1340 = 0.5 * t975;
-                        let t1341 = t1339 + t1340;
-                        let t1342 = t141 * t966;
-                        let t1343 = 4.0 * t1342;
-                        let t1344 = t122 * t998;
-                        let t1345 = t1343 + t1344;
-                        let t1346 = -0.14285715 * t1345;
-                        let t1347 = t1341 + t1346;
-                        t1347
+                    let t1314: f32 = if c11 {
+                        let t1315 = 0.5 * t445;
+                        let t1316 = t953 + t1315;
+                        let t1317 = -0.5 * t958;
+                        let t1318 = t1316 + t1317;
+                        let t1319 = 0.5 * t963;
+                        let t1320 = t1318 + t1319;
+                        let t1321 = t141 * t954;
+                        let t1322 = 4.0 * t1321;
+                        let t1323 = t122 * t986;
+                        let t1324 = t1322 + t1323;
+                        let t1325 = -0.14285715 * t1324;
+                        let t1326 = t1320 + t1325;
+                        t1326
                     } else {
-                        t450
+                        t445
                     };
-                    t1335
+                    t1314
                 };
-                t1333
+                t1312
             };
-            t1320
+            t1299
         };
-        let t1348 = params.k * t1318;
-        let t1349 = state.rot[0] * t1230;
-        let t1350 = state.rot[1] * t1225;
-        let t1351 = t1349 - t1350;
-        let t1352 = state.rot[3] * t1230;
-        let t1353 = state.rot[4] * t1225;
-        let t1354 = t1352 - t1353;
-        let t1355 = state.rot[6] * t1230;
-        let t1356 = state.rot[7] * t1225;
-        let t1357 = t1355 - t1356;
-        let t1358 = t320 * t690;
-        let t1359 = t1286 + t1358;
-        let t1360 = t408 * t890;
-        let t1361 = t1317 + t1360;
+        let t1327 = params.k * t1297;
+        let t1328 = state.rot[0] * t1209;
+        let t1329 = state.rot[1] * t1204;
+        let t1330 = t1328 - t1329;
+        let t1331 = state.rot[3] * t1209;
+        let t1332 = state.rot[4] * t1204;
+        let t1333 = t1331 - t1332;
+        let t1334 = state.rot[6] * t1209;
+        let t1335 = state.rot[7] * t1204;
+        let t1336 = t1334 - t1335;
+        let t1337 = t317 * t682;
+        let t1338 = t1265 + t1337;
+        let t1339 = t404 * t879;
+        let t1340 = t1296 + t1339;
+        let t1341 = t1338 + t1340;
+        let t1342 = t491 * t1077;
+        let t1343 = t1327 + t1342;
+        let t1344 = t1341 + t1343;
+        let t1345 = t545 * t1330;
+        let t1346 = state.rot[2] * t1150;
+        let t1347 = t1345 + t1346;
+        let t1348 = t546 * t1333;
+        let t1349 = state.rot[5] * t1153;
+        let t1350 = t1348 + t1349;
+        let t1351 = t1347 + t1350;
+        let t1352 = t547 * t1336;
+        let t1353 = state.rot[8] * t1156;
+        let t1354 = t1352 + t1353;
+        let t1355 = t1351 + t1354;
+        let t1356 = params.w * t1355;
+        let t1357 = t1344 - t1356;
+        let t1358 = t324 * t1182;
+        let t1359 = t265 + t1358;
+        let t1360 = t411 * t1183;
+        let t1361 = t267 + t1360;
         let t1362 = t1359 + t1361;
-        let t1363 = t496 * t1091;
-        let t1364 = t1348 + t1363;
+        let t1363 = t498 * t1184;
+        let t1364 = t269 + t1363;
         let t1365 = t1362 + t1364;
-        let t1366 = t551 * t1351;
-        let t1367 = state.rot[2] * t1169;
+        let t1366 = t1159 * t1159;
+        let t1367 = t1162 * t1162;
         let t1368 = t1366 + t1367;
-        let t1369 = t552 * t1354;
-        let t1370 = state.rot[5] * t1173;
-        let t1371 = t1369 + t1370;
-        let t1372 = t1368 + t1371;
-        let t1373 = t553 * t1357;
-        let t1374 = state.rot[8] * t1177;
-        let t1375 = t1373 + t1374;
-        let t1376 = t1372 + t1375;
-        let t1377 = params.w * t1376;
-        let t1378 = t1365 - t1377;
-        let t1379 = t327 * t1203;
-        let t1380 = t266 - t1379;
-        let t1381 = t415 * t1204;
-        let t1382 = t269 - t1381;
-        let t1383 = t1380 + t1382;
-        let t1384 = t503 * t1205;
-        let t1385 = t272 - t1384;
-        let t1386 = t1383 + t1385;
-        let t1387 = t1180 * t1180;
-        let t1388 = t1183 * t1183;
-        let t1389 = t1387 + t1388;
-        let t1390 = t1186 * t1186;
-        let t1391 = t1389 + t1390;
-        let t1392 = t273 * t1391;
-        let t1393 = t1386 - t1392;
+        let t1369 = t1165 * t1165;
+        let t1370 = t1368 + t1369;
+        let t1371 = t270 * t1370;
+        let t1372 = t1365 + t1371;
+        let t1373 = -t1372;
         Outputs {
-            force: [t361, t449, t538],
-            thrust: t543,
-            r_star: [t551, t552, t553],
-            force_dot: [t753, t953, t1154],
-            r_star_dot: [t1169, t1173, t1177],
-            omega: [t1225, t1230, t1236],
-            lyapunov: t1255,
-            lyapunov_dot: t1378,
-            lyapunov_dot_formula: t1393,
+            force: [t357, t444, t532],
+            thrust: t537,
+            r_star: [t545, t546, t547],
+            force_dot: [t744, t941, t1139],
+            r_star_dot: [t1150, t1153, t1156],
+            omega: [t1204, t1209, t1215],
+            lyapunov: t1234,
+            lyapunov_dot: t1357,
+            lyapunov_dot_formula: t1373,
         }
     }
 }

@@ -12,7 +12,7 @@
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `shaping_functions::thesis` | 42 | 49 | 0 | 1 | 0 | 0 | 36 | 128 | 318 |
-//! | `shaping_functions::smooth` | 29 | 45 | 1 | 3 | 1 | 0 | 16 | 95 | 845 |
+//! | `shaping_functions::smooth` | 29 | 45 | 1 | 3 | 1 | 0 | 16 | 95 | 841 |
 //! | `shaping_functions::c3` | 58 | 87 | 0 | 5 | 0 | 0 | 36 | 186 | 976 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
@@ -695,33 +695,33 @@ pub mod smooth {
         let t4 = state.s * t3;
         let t5 = t3 * t3;
         let t6 = t4 * t5;
-        let t7 = -t6;
-        let t8 = state.s * t6;
-        let t9 = t3 - t8;
-        let t10 = t3 * t6;
-        let t11 = t5 * t9;
-        let t12 = t4 * t10;
-        let t13 = -2.0 * t12;
-        let t14 = t11 + t13;
-        let t15 = state.s * t14;
+        let t7 = state.s * t6;
+        let t8 = t3 - t7;
+        let t9 = t3 * t6;
+        let t10 = t5 * t8;
+        let t11 = t4 * t9;
+        let t12 = -2.0 * t11;
+        let t13 = t10 + t12;
+        let t14 = state.s * t13;
+        let t15 = t6 + t14;
         let t16 = t6 + t15;
-        let t17 = t7 - t16;
-        let t18 = -t14;
-        let t19 = t6 * t6;
-        let t20 = t3 * t14;
-        let t21 = t20 - t19;
-        let t22 = t9 * t10;
-        let t23 = -2.0 * t22;
-        let t24 = t5 * t17;
-        let t25 = t23 + t24;
-        let t26 = t4 * t21;
-        let t27 = t22 + t26;
-        let t28 = -2.0 * t27;
-        let t29 = t25 + t28;
-        let t30 = state.s * t29;
-        let t31 = t14 + t30;
-        let t32 = t14 + t31;
-        let t33 = t18 - t32;
+        let t17 = -t16;
+        let t18 = t6 * t6;
+        let t19 = t3 * t13;
+        let t20 = t19 - t18;
+        let t21 = t8 * t9;
+        let t22 = -2.0 * t21;
+        let t23 = t5 * t16;
+        let t24 = t22 - t23;
+        let t25 = t4 * t20;
+        let t26 = t21 + t25;
+        let t27 = -2.0 * t26;
+        let t28 = t24 + t27;
+        let t29 = state.s * t28;
+        let t30 = t13 + t29;
+        let t31 = t13 + t30;
+        let t32 = t13 + t31;
+        let t33 = -t32;
         let t34 = t2 + -1.0;
         let c0: bool = state.s < -2.0;
         let t35 = state.s * t0;
@@ -849,12 +849,12 @@ pub mod smooth {
         };
         Outputs {
             sigma: t4,
-            d_sigma: t9,
+            d_sigma: t8,
             d2_sigma: t17,
             d3_sigma: t33,
             sigma_int: t34,
             rho: t4,
-            d_rho: t9,
+            d_rho: t8,
             d2_rho: t17,
             omega: t60,
             d_omega: t78,
@@ -872,33 +872,33 @@ pub mod smooth {
         let t4 = state.s * t3;
         let t5 = t3 * t3;
         let t6 = t4 * t5;
-        let t7 = -t6;
-        let t8 = state.s * t6;
-        let t9 = t3 - t8;
-        let t10 = t3 * t6;
-        let t11 = t5 * t9;
-        let t12 = t4 * t10;
-        let t13 = -2.0 * t12;
-        let t14 = t11 + t13;
-        let t15 = state.s * t14;
+        let t7 = state.s * t6;
+        let t8 = t3 - t7;
+        let t9 = t3 * t6;
+        let t10 = t5 * t8;
+        let t11 = t4 * t9;
+        let t12 = -2.0 * t11;
+        let t13 = t10 + t12;
+        let t14 = state.s * t13;
+        let t15 = t6 + t14;
         let t16 = t6 + t15;
-        let t17 = t7 - t16;
-        let t18 = -t14;
-        let t19 = t6 * t6;
-        let t20 = t3 * t14;
-        let t21 = t20 - t19;
-        let t22 = t9 * t10;
-        let t23 = -2.0 * t22;
-        let t24 = t5 * t17;
-        let t25 = t23 + t24;
-        let t26 = t4 * t21;
-        let t27 = t22 + t26;
-        let t28 = -2.0 * t27;
-        let t29 = t25 + t28;
-        let t30 = state.s * t29;
-        let t31 = t14 + t30;
-        let t32 = t14 + t31;
-        let t33 = t18 - t32;
+        let t17 = -t16;
+        let t18 = t6 * t6;
+        let t19 = t3 * t13;
+        let t20 = t19 - t18;
+        let t21 = t8 * t9;
+        let t22 = -2.0 * t21;
+        let t23 = t5 * t16;
+        let t24 = t22 - t23;
+        let t25 = t4 * t20;
+        let t26 = t21 + t25;
+        let t27 = -2.0 * t26;
+        let t28 = t24 + t27;
+        let t29 = state.s * t28;
+        let t30 = t13 + t29;
+        let t31 = t13 + t30;
+        let t32 = t13 + t31;
+        let t33 = -t32;
         let t34 = t2 + -1.0;
         let c0: bool = state.s < -2.0;
         let t35 = state.s * t0;
@@ -1026,12 +1026,12 @@ pub mod smooth {
         };
         Outputs {
             sigma: t4,
-            d_sigma: t9,
+            d_sigma: t8,
             d2_sigma: t17,
             d3_sigma: t33,
             sigma_int: t34,
             rho: t4,
-            d_rho: t9,
+            d_rho: t8,
             d2_rho: t17,
             omega: t60,
             d_omega: t78,
