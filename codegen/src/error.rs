@@ -11,6 +11,8 @@ pub struct SourceFile {
     pub path: String,
     pub text: Arc<String>,
     line_starts: Vec<usize>,
+    /// Whether each line is ASCII (then a column is a byte offset).
+    ascii_lines: Vec<bool>,
 }
 
 impl SourceFile {
@@ -18,10 +20,12 @@ impl SourceFile {
         let line_starts = std::iter::once(0)
             .chain(text.match_indices('\n').map(|(i, _)| i + 1))
             .collect();
+        let ascii_lines = text.split('\n').map(str::is_ascii).collect();
         Self {
             path,
             text: Arc::new(text),
             line_starts,
+            ascii_lines,
         }
     }
 
@@ -30,6 +34,9 @@ impl SourceFile {
         let Some(&start) = self.line_starts.get(line.saturating_sub(1)) else {
             return self.text.len();
         };
+        if self.ascii_lines.get(line.saturating_sub(1)) == Some(&true) {
+            return (start + column).min(self.text.len());
+        }
         let rest = &self.text[start..];
         start
             + rest
@@ -93,6 +100,9 @@ pub enum GenError {
     #[error("{0}")]
     #[diagnostic(code(slung::limit))]
     Limit(String),
+    #[error("internal error in the generator (please report): {0}")]
+    #[diagnostic(code(slung::internal))]
+    Internal(String),
 }
 
 impl GenError {

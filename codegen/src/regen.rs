@@ -50,8 +50,32 @@ fn sha256_hex(text: &str) -> String {
     digest.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// Generates everything from derivation sources, in memory.
+/// Stack for the generator's thread: parsing, elaboration and dropping syn trees recurse on
+/// the nesting of the input (bounded by the limits in `lang`).
+const STACK_BYTES: usize = 512 << 20;
+
+/// Generates everything from derivation sources, in memory, on a thread with a large stack; a
+/// bug that panics is reported as an error, never passed on.
 pub fn generate(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
+    let worker = std::thread::Builder::new()
+        .name("slung-codegen".into())
+        .stack_size(STACK_BYTES)
+        .spawn(move || generate_here(sources))
+        .map_err(|e| GenError::io("starting the generator thread", e))?;
+    match worker.join() {
+        Ok(result) => result,
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            Err(GenError::Internal(what))
+        }
+    }
+}
+
+fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
     let prog = Program::parse(sources)?;
     let instances = instantiate_all(&prog)?;
     let mut by_system: BTreeMap<String, Vec<usize>> = BTreeMap::new();

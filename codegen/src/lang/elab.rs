@@ -13,9 +13,29 @@ pub(super) type R<T> = Result<T, GenError>;
 /// Limits that keep hostile derivations from exhausting time or memory.
 pub const MAX_NODES: usize = 4_000_000;
 pub const MAX_INLINE_DEPTH: usize = 64;
+/// Deepest expression tree elaborated (a long chain `a + b + … ` nests to the left).
+pub const MAX_EXPR_DEPTH: usize = 50_000;
 
 /// The name of a `let`, its declared shape (with where it is written) and where the name is.
 pub(super) type LetTarget = (String, Option<(Shape, Loc)>, Loc);
+
+/// A place for an error message: a location, or a syntax node whose location is only
+/// computed when an error is reported (spans of large expressions cost time to join).
+pub(super) trait At {
+    fn resolve(self, e: &Elab<'_>) -> Loc;
+}
+
+impl At for Loc {
+    fn resolve(self, _: &Elab<'_>) -> Loc {
+        self
+    }
+}
+
+impl<T: Spanned> At for (&Ctx, &T) {
+    fn resolve(self, e: &Elab<'_>) -> Loc {
+        e.loc(self.0, self.1)
+    }
+}
 
 /// What a name in scope stands for.
 #[derive(Clone)]
@@ -144,6 +164,7 @@ pub(super) struct Elab<'p> {
     pub select_tags: HashMap<Id, SelectTag>,
     call_stack: Vec<(String, String)>,
     next_sym: u32,
+    depth: usize,
     pub dt_memo: HashMap<Id, Id>,
     pub subst_memo: HashMap<Id, Id>,
 }
@@ -166,6 +187,7 @@ impl<'p> Elab<'p> {
             select_tags: HashMap::new(),
             call_stack: Vec::new(),
             next_sym: 0,
+            depth: 0,
             dt_memo: HashMap::new(),
             subst_memo: HashMap::new(),
         }
@@ -175,23 +197,25 @@ impl<'p> Elab<'p> {
         spanned_loc(&self.prog.files, cx.file, t)
     }
 
-    pub fn err(&self, loc: Loc, msg: impl Into<String>, label: impl Into<String>) -> GenError {
+    pub fn err(&self, at: impl At, msg: impl Into<String>, label: impl Into<String>) -> GenError {
+        let loc = at.resolve(self);
         self.prog.reporter().error(loc, msg, label, None)
     }
 
     pub fn err_help(
         &self,
-        loc: Loc,
+        at: impl At,
         msg: impl Into<String>,
         label: impl Into<String>,
         help: impl Into<String>,
     ) -> GenError {
+        let loc = at.resolve(self);
         self.prog
             .reporter()
             .error(loc, msg, label, Some(help.into()))
     }
 
-    pub fn check_size(&self, loc: Loc) -> R<()> {
+    pub fn check_size(&self, loc: impl At) -> R<()> {
         if self.g.len() > MAX_NODES {
             return Err(self.err_help(
                 loc,
@@ -285,7 +309,23 @@ impl<'p> Elab<'p> {
     // ---------------------------------------------------------------- expressions
 
     pub fn expr(&mut self, e: &syn::Expr, sc: &mut Scope, cx: &Ctx) -> R<Value> {
-        let loc = self.loc(cx, e);
+        if self.depth >= MAX_EXPR_DEPTH {
+            let loc = self.loc(cx, e);
+            return Err(self.err_help(
+                loc,
+                format!("the expression nests more than {MAX_EXPR_DEPTH} operations deep"),
+                "too deep",
+                "split it with `let` bindings",
+            ));
+        }
+        self.depth += 1;
+        let v = self.expr_inner(e, sc, cx);
+        self.depth -= 1;
+        v
+    }
+
+    fn expr_inner(&mut self, e: &syn::Expr, sc: &mut Scope, cx: &Ctx) -> R<Value> {
+        let loc = (cx, e);
         let v = match e {
             syn::Expr::Lit(l) => Value::scalar(self.literal(&l.lit, cx)?),
             syn::Expr::Paren(p) => self.expr(&p.expr, sc, cx)?,
@@ -374,7 +414,7 @@ impl<'p> Elab<'p> {
     }
 
     fn binary(&mut self, b: &syn::ExprBinary, sc: &mut Scope, cx: &Ctx) -> R<Value> {
-        let loc = self.loc(cx, b);
+        let loc = (cx, b);
         use syn::BinOp as B;
         if matches!(
             b.op,
@@ -464,7 +504,7 @@ impl<'p> Elab<'p> {
     }
 
     fn field(&mut self, f: &syn::ExprField, sc: &mut Scope, cx: &Ctx) -> R<Value> {
-        let loc = self.loc(cx, f);
+        let loc = (cx, f);
         let v = self.expr(&f.base, sc, cx)?;
         let i = match &f.member {
             syn::Member::Named(id) => match id.to_string().as_str() {
@@ -486,7 +526,7 @@ impl<'p> Elab<'p> {
     }
 
     fn index(&mut self, ix: &syn::ExprIndex, sc: &mut Scope, cx: &Ctx) -> R<Value> {
-        let loc = self.loc(cx, ix);
+        let loc = (cx, ix);
         let v = self.expr(&ix.expr, sc, cx)?;
         let i = int_literal(&ix.index).and_then(|i| usize::try_from(i).ok());
         match i {
@@ -590,7 +630,7 @@ impl<'p> Elab<'p> {
     // ---------------------------------------------------------------- conditions
 
     fn if_chain(&mut self, i: &syn::ExprIf, sc: &mut Scope, cx: &Ctx) -> R<Value> {
-        let loc = self.loc(cx, i);
+        let loc = (cx, i);
         let cond = self.condition(&i.cond, sc, cx)?;
         let then = self.block(&i.then_branch, sc, cx)?;
         let Some((_, other)) = &i.else_branch else {
@@ -658,7 +698,7 @@ impl<'p> Elab<'p> {
     }
 
     fn condition(&mut self, e: &syn::Expr, sc: &mut Scope, cx: &Ctx) -> R<Id> {
-        let loc = self.loc(cx, e);
+        let loc = (cx, e);
         use syn::BinOp as B;
         match e {
             syn::Expr::Paren(p) => self.condition(&p.expr, sc, cx),
@@ -730,7 +770,7 @@ impl<'p> Elab<'p> {
     }
 
     fn call(&mut self, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
-        let loc = self.loc(cx, c);
+        let loc = (cx, c);
         let syn::Expr::Path(p) = &*c.func else {
             return Err(self.err(
                 loc,
@@ -775,7 +815,12 @@ impl<'p> Elab<'p> {
 
     /// Calls a user function: its body is built once with placeholders, then the arguments are
     /// substituted for them.
-    fn inline(&mut self, key: &(String, String), args: Vec<Value>, loc: Loc) -> R<Value> {
+    fn inline(
+        &mut self,
+        key: &(String, String),
+        args: Vec<Value>,
+        loc: impl At + Copy,
+    ) -> R<Value> {
         let prog = self.prog;
         let def = &prog.fns[key];
         if args.len() != def.params.len() {
@@ -906,7 +951,7 @@ impl<'p> Elab<'p> {
         Ok(())
     }
 
-    fn expect_shape(&self, v: &Value, shape: Shape, what: &str, loc: Loc) -> R<()> {
+    fn expect_shape(&self, v: &Value, shape: Shape, what: &str, loc: impl At) -> R<()> {
         if v.shape != shape {
             return Err(self.err(
                 loc,
@@ -929,7 +974,7 @@ impl<'p> Elab<'p> {
         sc: &mut Scope,
         cx: &Ctx,
     ) -> R<Option<Value>> {
-        let loc = self.loc(cx, c);
+        let loc = (cx, c);
         let arity = match name {
             "vec2" | "dot" | "cross" | "outer" => 2,
             "vec3" | "mat3_rows" | "mat3_cols" => 3,
@@ -951,7 +996,7 @@ impl<'p> Elab<'p> {
     }
 
     fn powi_exponent(&self, e: &syn::Expr, cx: &Ctx) -> R<i32> {
-        let loc = self.loc(cx, e);
+        let loc = (cx, e);
         match int_literal(e).and_then(|n| i32::try_from(n).ok()) {
             Some(n) if n.unsigned_abs() <= 64 => Ok(n),
             _ => Err(self.err(
@@ -962,7 +1007,7 @@ impl<'p> Elab<'p> {
         }
     }
 
-    fn apply_builtin(&mut self, name: &str, a: &[Value], loc: Loc) -> R<Value> {
+    fn apply_builtin(&mut self, name: &str, a: &[Value], loc: impl At + Copy) -> R<Value> {
         let scalar = |s: &Self, v: &Value| s.expect_shape(v, Shape::Scalar, name, loc);
         Ok(match name {
             "vec2" | "vec3" => {
@@ -1097,7 +1142,7 @@ impl<'p> Elab<'p> {
     }
 
     fn method(&mut self, m: &syn::ExprMethodCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
-        let loc = self.loc(cx, m);
+        let loc = (cx, m);
         let name = m.method.to_string();
         let recv = self.expr(&m.receiver, sc, cx)?;
         let want = match name.as_str() {

@@ -6,6 +6,11 @@ use crate::error::{GenError, Loc, Reporter, SourceFile};
 use proc_macro2::Span;
 use std::collections::BTreeMap;
 
+/// Largest derivation file accepted.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+/// Deepest bracket nesting accepted (parsing and elaboration recurse on it).
+pub const MAX_NESTING: usize = 128;
+
 /// A function that the generator inlines wherever it is called.
 #[derive(Clone)]
 pub struct FnDef {
@@ -79,6 +84,7 @@ impl Program {
         };
         for index in 0..prog.files.len() {
             let text = prog.files[index].text.clone();
+            prog.check_limits(index)?;
             let ast = syn::parse_file(&text).map_err(|e| {
                 let loc = loc_of(&prog.files, index, e.span());
                 prog.reporter()
@@ -89,6 +95,40 @@ impl Program {
             }
         }
         Ok(prog)
+    }
+
+    /// Refuses files too large or too deeply nested to parse in bounded time and stack.
+    fn check_limits(&self, file: usize) -> Result<(), GenError> {
+        let text = &self.files[file].text;
+        if text.len() > MAX_FILE_BYTES {
+            return Err(GenError::Limit(format!(
+                "{}: the file has {} bytes; derivation files are limited to {MAX_FILE_BYTES}",
+                self.files[file].path,
+                text.len()
+            )));
+        }
+        let mut depth = 0usize;
+        for (i, c) in text.char_indices() {
+            match c {
+                '(' | '[' | '{' => depth += 1,
+                ')' | ']' | '}' => depth = depth.saturating_sub(1),
+                _ => continue,
+            }
+            if depth > MAX_NESTING {
+                let loc = Loc {
+                    file,
+                    start: i,
+                    end: i + 1,
+                };
+                return Err(self.reporter().error(
+                    loc,
+                    format!("brackets nest more than {MAX_NESTING} deep"),
+                    "too deep",
+                    Some("split the expression with `let` bindings".into()),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn err(&self, loc: Loc, msg: impl Into<String>, label: &str) -> GenError {

@@ -1,0 +1,241 @@
+//! The generator takes any input without crashing: mutated real derivation files and random
+//! token streams either generate or give an error; never a panic, never a hang.
+//! `cargo test --release --test fuzz_generator -- --ignored` runs a longer campaign.
+
+use proptest::prelude::*;
+use slung_codegen::error::SourceFile;
+use slung_codegen::regen::{generate, read_derivations};
+use slung_codegen::GenError;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn originals() -> Vec<SourceFile> {
+    read_derivations(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("derivations")).unwrap()
+}
+
+/// Runs the generator and fails on a panic (reported as an internal error) or a slow run.
+fn survives(files: Vec<SourceFile>) -> Result<(), TestCaseError> {
+    let start = Instant::now();
+    let result = generate(files);
+    prop_assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "took {:?}",
+        start.elapsed()
+    );
+    if let Err(GenError::Internal(what)) = &result {
+        return Err(TestCaseError::fail(format!("generator panicked: {what}")));
+    }
+    if let Err(e) = &result {
+        // Every error renders, with its location where it has one.
+        let text = format!("{:?}", miette::Report::msg(e.to_string()));
+        prop_assert!(!text.is_empty());
+    }
+    Ok(())
+}
+
+#[derive(Debug, Clone)]
+enum Mutation {
+    Delete(usize, usize),
+    Insert(usize, &'static str),
+    Duplicate(usize, usize),
+    Swap(usize, usize),
+}
+
+const FRAGMENTS: &[&str] = &[
+    "(",
+    ")",
+    "{",
+    "}",
+    "[",
+    "]",
+    ";",
+    ",",
+    "+",
+    "-",
+    "*",
+    "/",
+    "<",
+    "<=",
+    "&&",
+    "!",
+    "=",
+    "::",
+    "dt(",
+    "grad(",
+    "fn ",
+    "let ",
+    "if ",
+    "else ",
+    "mod ",
+    "#[system]",
+    "#[continuous]",
+    "output(",
+    "dynamics(",
+    "state()",
+    "param()",
+    "reference(99)",
+    "reference(-1)",
+    ".powi(1000000)",
+    ".powi(-3)",
+    ".sqrt()",
+    ".x",
+    ".col(7)",
+    "[9]",
+    "1e309",
+    "0.0 / 0.0",
+    "law::",
+    "shaping::",
+    "super::",
+    "vec3(",
+    "Mat3",
+    "Vec2",
+    "f64",
+    "u_pv3",
+    "sigma",
+    "x",
+    "\u{3c9}",
+    "\"",
+    "'",
+    "//",
+    "/*",
+    "\n",
+];
+
+fn mutation(len: usize) -> impl Strategy<Value = Mutation> {
+    let at = 0..len.max(1);
+    prop_oneof![
+        (at.clone(), 1usize..40).prop_map(|(a, n)| Mutation::Delete(a, n)),
+        (at.clone(), prop::sample::select(FRAGMENTS)).prop_map(|(a, f)| Mutation::Insert(a, f)),
+        (at.clone(), 1usize..200).prop_map(|(a, n)| Mutation::Duplicate(a, n)),
+        (at.clone(), at).prop_map(|(a, b)| Mutation::Swap(a, b)),
+    ]
+}
+
+fn boundary(text: &str, mut i: usize) -> usize {
+    i = i.min(text.len());
+    while !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+fn apply(text: &str, m: &Mutation) -> String {
+    match *m {
+        Mutation::Delete(a, n) => {
+            let (a, b) = (boundary(text, a), boundary(text, a + n));
+            format!("{}{}", &text[..a], &text[b..])
+        }
+        Mutation::Insert(a, f) => {
+            let a = boundary(text, a);
+            format!("{}{f}{}", &text[..a], &text[a..])
+        }
+        Mutation::Duplicate(a, n) => {
+            let (a, b) = (boundary(text, a), boundary(text, a + n));
+            format!("{}{}{}", &text[..b], &text[a..b], &text[b..])
+        }
+        Mutation::Swap(a, b) => {
+            let (a, b) = (boundary(text, a.min(b)), boundary(text, a.max(b)));
+            let la = boundary(text, a + 8).min(b);
+            let lb = boundary(text, b + 8);
+            format!(
+                "{}{}{}{}{}",
+                &text[..a],
+                &text[b..lb],
+                &text[la..b],
+                &text[a..la],
+                &text[lb..]
+            )
+        }
+    }
+}
+
+fn token_stream() -> impl Strategy<Value = String> {
+    prop::collection::vec(prop::sample::select(FRAGMENTS), 0..120).prop_map(|v| v.join(" "))
+}
+
+fn mutated_case() -> impl Strategy<Value = (usize, Vec<Mutation>)> {
+    (0usize..6).prop_flat_map(|which| (Just(which), prop::collection::vec(mutation(6000), 1..4)))
+}
+
+/// A mutated file among all the others (so references across files still resolve).
+fn run_mutated(which: usize, ms: &[Mutation]) -> Result<(), TestCaseError> {
+    let mut files = originals();
+    let k = which % files.len();
+    let mut text = files[k].text.to_string();
+    for m in ms {
+        text = apply(&text, m);
+    }
+    files[k] = SourceFile::new(files[k].path.clone(), text);
+    survives(files)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_derivations_never_crash((which, ms) in mutated_case()) {
+        run_mutated(which, &ms)?;
+    }
+
+    #[test]
+    fn random_token_streams_never_crash(text in token_stream()) {
+        survives(vec![SourceFile::new("fuzz/input.rs".into(), text)])?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+    #[test]
+    #[ignore = "long fuzzing campaign; run in release"]
+    fn long_campaign_mutated((which, ms) in mutated_case()) {
+        run_mutated(which, &ms)?;
+    }
+
+    #[test]
+    #[ignore = "long fuzzing campaign; run in release"]
+    fn long_campaign_tokens(text in token_stream()) {
+        survives(vec![SourceFile::new("fuzz/input.rs".into(), text)])?;
+    }
+}
+
+/// Pathological but valid, or refused with a limit message, in bounded time.
+#[test]
+fn pathological_derivations_are_bounded() {
+    let deep_parens = format!(
+        "#[system]\nfn s() {{\n    let x: f64 = state();\n    let y = {}x{};\n    output(y);\n}}\n",
+        "(".repeat(5000),
+        ")".repeat(5000)
+    );
+    let long_chain = format!(
+        "#[system]\nfn s() {{\n    let x: f64 = state();\n    let y = x{};\n    output(y);\n}}\n",
+        " + x * 1.5".repeat(20000)
+    );
+    let many_params: String = (0..1000)
+        .map(|i| format!("const p{i}: f64 = param();\n"))
+        .collect::<String>()
+        + "#[system]\nfn s() {\n    let x: f64 = state();\n    let y = x"
+        + &(0..1000)
+            .map(|i| format!(" + p{i} * x"))
+            .collect::<String>()
+        + ";\n    output(y);\n}\n";
+    let dt6 = "#[system]\nfn s() {\n    let k = param();\n    let x: Vec3 = state();\n    let v: Vec3 = state();\n    let r: Vec3 = reference(8);\n    let u = -k * (x - r) / (1.0 + norm_squared(x - r)).sqrt() - v + dt(dt(r));\n    dynamics(x, v);\n    dynamics(v, u);\n    let d6 = dt(dt(dt(dt(dt(dt(u))))));\n    output(d6);\n}\n".to_string();
+    for (name, src, ok) in [
+        ("deep_parens", deep_parens, false),
+        ("long_chain", long_chain, true),
+        ("many_params", many_params, true),
+        ("dt6", dt6, true),
+    ] {
+        let start = Instant::now();
+        let r = generate(vec![SourceFile::new(format!("fuzz/{name}.rs"), src)]);
+        let took = start.elapsed();
+        assert!(took < Duration::from_secs(30), "{name} took {took:?}");
+        match (r, ok) {
+            (Ok(_), true) => {}
+            (Err(e), false) => assert!(e.to_string().contains("nest"), "{name}: {e}"),
+            (Ok(_), false) => panic!("{name} should have been refused"),
+            (Err(e), true) => panic!("{name} should generate: {e}"),
+        }
+        println!("{name}: {took:?}");
+    }
+}
