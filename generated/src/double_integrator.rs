@@ -105,7 +105,6 @@ pub mod linear {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 32;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let t0 = -params.k1;
         let t1 = state.p * params.k1;
@@ -152,7 +151,6 @@ pub mod linear {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let t0 = -params.k1;
         let t1 = state.p * params.k1;
@@ -212,7 +210,6 @@ pub mod linear_rule2 {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 39;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let t0 = params.w1 * params.k2;
         let t1 = 1.0 - t0;
@@ -266,7 +263,6 @@ pub mod linear_rule2 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let t0 = params.w1 * params.k2;
         let t1 = 1.0 - t0;
@@ -331,7 +327,6 @@ pub mod bounded_thesis {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 479;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let c0: bool = state.p < -1.5;
         let c1: bool = state.p < -0.5;
@@ -1138,7 +1133,6 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let c0: bool = state.p < -1.5;
         let c1: bool = state.p < -0.5;
@@ -1956,7 +1950,6 @@ pub mod bounded_smooth {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 337;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let t0 = state.p * state.p;
         let t1 = 1.0 + t0;
@@ -2405,7 +2398,6 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let t0 = state.p * state.p;
         let t1 = 1.0 + t0;
@@ -2865,7 +2857,6 @@ pub mod bounded_c3 {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 719;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let c0: bool = state.p < -1.5;
         let c1: bool = state.p < -0.5;
@@ -3912,7 +3903,6 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let c0: bool = state.p < -1.5;
         let c1: bool = state.p < -0.5;

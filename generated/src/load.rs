@@ -138,7 +138,6 @@ pub mod linear {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 503;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -665,7 +664,6 @@ pub mod linear {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -1211,7 +1209,6 @@ pub mod bounded_thesis {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 1835;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -3949,7 +3946,6 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -6706,7 +6702,6 @@ pub mod bounded_smooth {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 1469;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -8526,7 +8521,6 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -10365,7 +10359,6 @@ pub mod bounded_c3 {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 2576;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -13844,7 +13837,6 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,

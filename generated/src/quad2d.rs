@@ -102,7 +102,6 @@ pub mod linear {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 138;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -259,7 +258,6 @@ pub mod linear {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -430,7 +428,6 @@ pub mod bounded_thesis {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 651;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -1518,7 +1515,6 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -2620,7 +2616,6 @@ pub mod bounded_smooth {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 441;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -3226,7 +3221,6 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -3846,7 +3840,6 @@ pub mod bounded_c3 {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 891;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -5174,7 +5167,6 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,

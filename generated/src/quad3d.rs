@@ -103,7 +103,6 @@ pub mod linear {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 243;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -365,7 +364,6 @@ pub mod linear {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -642,7 +640,6 @@ pub mod bounded_thesis {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 1014;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -2302,7 +2299,6 @@ pub mod bounded_thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -3977,7 +3973,6 @@ pub mod bounded_smooth {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 699;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -4914,7 +4909,6 @@ pub mod bounded_smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,
@@ -5866,7 +5860,6 @@ pub mod bounded_c3 {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 1374;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(
         params: &Params<f64>,
         state: &State<f64>,
@@ -7886,7 +7879,6 @@ pub mod bounded_c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(
         params: &Params<f32>,
         state: &State<f32>,

@@ -92,7 +92,6 @@ pub mod thesis {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 128;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
         let c0: bool = state.s < -1.5;
         let c1: bool = state.s < -0.5;
@@ -386,7 +385,6 @@ pub mod thesis {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let c0: bool = state.s < -1.5;
         let c1: bool = state.s < -0.5;
@@ -686,7 +684,6 @@ pub mod smooth {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 95;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
         let t0 = state.s * state.s;
         let t1 = 1.0 + t0;
@@ -863,7 +860,6 @@ pub mod smooth {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let t0 = state.s * state.s;
         let t1 = 1.0 + t0;
@@ -1046,7 +1042,6 @@ pub mod c3 {
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 186;
     /// Evaluates every output in `f64`.
-    #[inline]
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
         let c0: bool = state.s < -1.5;
         let c1: bool = state.s < -0.5;
@@ -1398,7 +1393,6 @@ pub mod c3 {
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
-    #[inline]
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let c0: bool = state.s < -1.5;
         let c1: bool = state.s < -0.5;

@@ -210,10 +210,8 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
             /// Arithmetic operations, square roots, trigonometric calls and branches per call.
             pub const OPERATIONS: usize = #ops;
             /// Evaluates every output in `f64`.
-            #[inline]
             pub fn eval #s64 { #t64 }
             /// Evaluates every output in `f32`, computing in `f32` throughout.
-            #[inline]
             pub fn eval_f32 #s32 { #t32 }
         }
     };
