@@ -235,59 +235,30 @@ fn load_generated(p: &load::Params, s: &load::State, r: &load::Reference) -> Gen
     };
     let j64: [[f64; 3]; 5] = core::array::from_fn(|k| arr(&r.jet[k]));
     let j32 = j64.map(f32s);
+    // The generated parameters of variant `$m` in float type `$t`, with the law's fields.
+    macro_rules! params {
+        ($m:ident, $t:ty, $($f:ident),*) => {
+            gen::load::$m::Params::<$t> {
+                g: p.g as $t,
+                m: p.m as $t,
+                m_l: p.m_l as $t,
+                rope_length: p.rope_length as $t,
+                k_r: p.k_r as $t,
+                w_r: p.w_r as $t,
+                k_w: p.k_w as $t,
+                w_w: p.w_w as $t,
+                $($f: $f as $t),*
+            }
+        };
+    }
     let params = match p.law {
         PositionLaw::Linear { k1, k2 } => {
-            let g = gen::load::linear::Params {
-                g: p.g,
-                m: p.m,
-                m_l: p.m_l,
-                rope_length: p.rope_length,
-                k_r: p.k_r,
-                w_r: p.w_r,
-                k_w: p.k_w,
-                w_w: p.w_w,
-                k1,
-                k2,
-            };
-            let f = gen::load::linear::Params {
-                g: g.g as f32,
-                m: g.m as f32,
-                m_l: g.m_l as f32,
-                rope_length: g.rope_length as f32,
-                k_r: g.k_r as f32,
-                w_r: g.w_r as f32,
-                k_w: g.k_w as f32,
-                w_w: g.w_w as f32,
-                k1: k1 as f32,
-                k2: k2 as f32,
-            };
-            LoadParamsGen::Linear(g, f)
+            LoadParamsGen::Linear(params!(linear, f64, k1, k2), params!(linear, f32, k1, k2))
         }
-        PositionLaw::Bounded { k, .. } => {
-            let g = gen::load::bounded_thesis::Params {
-                g: p.g,
-                m: p.m,
-                m_l: p.m_l,
-                rope_length: p.rope_length,
-                k_r: p.k_r,
-                w_r: p.w_r,
-                k_w: p.k_w,
-                w_w: p.w_w,
-                k,
-            };
-            let f = gen::load::bounded_thesis::Params {
-                g: g.g as f32,
-                m: g.m as f32,
-                m_l: g.m_l as f32,
-                rope_length: g.rope_length as f32,
-                k_r: g.k_r as f32,
-                w_r: g.w_r as f32,
-                k_w: g.k_w as f32,
-                w_w: g.w_w as f32,
-                k: k as f32,
-            };
-            LoadParamsGen::Bounded(g, f)
-        }
+        PositionLaw::Bounded { k, .. } => LoadParamsGen::Bounded(
+            params!(bounded_thesis, f64, k),
+            params!(bounded_thesis, f32, k),
+        ),
     };
     Generated::Load(s64, s32, j64, j32, params)
 }
