@@ -190,24 +190,28 @@ impl Case {
             Case::Quad2d(p, s, r) => {
                 let c = quad2d::Controller::new(*p).map_err(|e| e.to_string())?;
                 let c = c.control(s, r).map_err(|e| e.to_string())?;
-                m.vec("U", c.force.as_slice());
-                m.num("T", c.thrust);
-                m.vec("r_star", c.r_star.as_slice());
-                m.vec("dU", c.force_dot.as_slice());
-                m.vec("dr_star", c.r_star_dot.as_slice());
+                m.quadcopter(QuadOutputs {
+                    force: c.force.as_slice(),
+                    thrust: c.thrust,
+                    r_star: c.r_star.as_slice(),
+                    force_dot: c.force_dot.as_slice(),
+                    r_star_dot: c.r_star_dot.as_slice(),
+                    lyapunov: [c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula],
+                });
                 m.num("omega", c.omega);
-                m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
             }
             Case::Quad3d(p, s, r) => {
                 let c = quad3d::Controller::new(*p).map_err(|e| e.to_string())?;
                 let c = c.control(s, r).map_err(|e| e.to_string())?;
-                m.vec("U", c.force.as_slice());
-                m.num("T", c.thrust);
-                m.vec("r_star", c.r_star.as_slice());
-                m.vec("dU", c.force_dot.as_slice());
-                m.vec("dr_star", c.r_star_dot.as_slice());
+                m.quadcopter(QuadOutputs {
+                    force: c.force.as_slice(),
+                    thrust: c.thrust,
+                    r_star: c.r_star.as_slice(),
+                    force_dot: c.force_dot.as_slice(),
+                    r_star_dot: c.r_star_dot.as_slice(),
+                    lyapunov: [c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula],
+                });
                 m.vec("omega", c.omega.as_slice());
-                m.lyapunov(c.lyapunov, c.lyapunov_dot, c.lyapunov_dot_formula);
             }
             Case::Load(p, s, r) => {
                 let c = load::Controller::new(*p).map_err(|e| e.to_string())?;
@@ -231,6 +235,16 @@ impl Case {
     }
 }
 
+/// What the two quadcopter commands have in common, in the plane or in space.
+struct QuadOutputs<'a> {
+    force: &'a [f64],
+    thrust: f64,
+    r_star: &'a [f64],
+    force_dot: &'a [f64],
+    r_star_dot: &'a [f64],
+    lyapunov: [f64; 3],
+}
+
 /// The `outputs` object being built.
 #[derive(Default)]
 struct Outputs(Map<String, Value>);
@@ -245,6 +259,16 @@ impl Outputs {
             name.into(),
             Value::Array(v.iter().map(|&x| Value::from(x)).collect()),
         );
+    }
+
+    fn quadcopter(&mut self, q: QuadOutputs<'_>) {
+        self.vec("U", q.force);
+        self.num("T", q.thrust);
+        self.vec("r_star", q.r_star);
+        self.vec("dU", q.force_dot);
+        self.vec("dr_star", q.r_star_dot);
+        let [v, dv, formula] = q.lyapunov;
+        self.lyapunov(v, dv, formula);
     }
 
     fn lyapunov(&mut self, v: f64, dv: f64, formula: f64) {
