@@ -31,15 +31,23 @@ fn omega_1_excess(s: f64) -> f64 {
 /// The thesis's piecewise-polynomial σ = ρ (§4.2): identity on [−½, ½], ±1 beyond ±3/2.
 /// Only C²: its third derivative jumps at ±½ and ±3/2 (ERRATA item 5).
 mod thesis {
+    /// The thesis's quartic ½s⁴ − 2s³ + (9/4)s² + 5/32 on (½, 3/2], written in u = s − 3/2 (its
+    /// triple root) as 1 + u³ + ½u⁴: the same polynomial, but it cannot round past 1 next to
+    /// the saturation, where Ψ needs v + σ ≠ 0 for |v| > 1.
+    fn knee(s: f64) -> f64 {
+        let u = s - 1.5;
+        1.0 + u.powi(3) + 0.5 * u.powi(4)
+    }
+
     fn sigma(s: f64) -> f64 {
         if s < -1.5 {
             -1.0
         } else if s < -0.5 {
-            -0.5 * s.powi(4) - 2.0 * s.powi(3) - 2.25 * s.powi(2) - 5.0 / 32.0
+            -knee(-s)
         } else if s <= 0.5 {
             s
         } else if s <= 1.5 {
-            0.5 * s.powi(4) - 2.0 * s.powi(3) + 2.25 * s.powi(2) + 5.0 / 32.0
+            knee(s)
         } else {
             1.0
         }
@@ -100,8 +108,10 @@ mod smooth {
 /// (1 − t)³(6t² + 3t + 1) is non-negative. Continuous to the third derivative, so the load's
 /// τ (which uses σ‴) is continuous.
 mod c3 {
+    /// ½ + t − (5/2)t⁴ + 3t⁵ − t⁶ factored at its quadruple root t = 1 (the saturation) as
+    /// 1 − (1 − t)⁴(t² + t + ½), so that it cannot round past 1 there.
     fn rise(t: f64) -> f64 {
-        0.5 + t - 2.5 * t.powi(4) + 3.0 * t.powi(5) - t.powi(6)
+        1.0 - (1.0 - t).powi(4) * (t * t + t + 0.5)
     }
 
     fn rise_int(t: f64) -> f64 {

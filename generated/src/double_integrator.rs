@@ -5,7 +5,7 @@
 //!
 //! Sources:
 //! - `derivations/position_laws.rs` (sha256 `e92df51b2466c104ffd62045456914db0998bebcf9e91e6205bfc9776bfb6c9a`)
-//! - `derivations/shaping.rs` (sha256 `1b7a2e311db9ab499246510eb16df0413d3fa1d1ce230fb493358bf05c05e844`)
+//! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`), and what the same outputs would cost written as trees without sharing:
@@ -14,9 +14,9 @@
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `double_integrator::linear` | 7 | 19 | 2 | 4 | 0 | 0 | 0 | 32 | 66 |
 //! | `double_integrator::linear_rule2` | 10 | 24 | 1 | 4 | 0 | 0 | 0 | 39 | 79 |
-//! | `double_integrator::bounded_thesis` | 144 | 243 | 3 | 11 | 0 | 0 | 78 | 479 | 47573 |
+//! | `double_integrator::bounded_thesis` | 145 | 278 | 3 | 20 | 0 | 0 | 78 | 524 | 50310 |
 //! | `double_integrator::bounded_smooth` | 98 | 196 | 5 | 10 | 2 | 0 | 26 | 337 | 20132 |
-//! | `double_integrator::bounded_c3` | 217 | 399 | 3 | 22 | 0 | 0 | 78 | 719 | 152232 |
+//! | `double_integrator::bounded_c3` | 181 | 355 | 3 | 22 | 0 | 0 | 78 | 639 | 75716 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -325,72 +325,72 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 479;
+    pub const OPERATIONS: usize = 524;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let c0: bool = state.p < -1.5;
         let c1: bool = state.p < -0.5;
-        let t0 = state.p * state.p;
+        let t0 = -1.5 - state.p;
         let t1 = t0 * t0;
-        let t2 = -0.5 * t1;
-        let t3 = state.p * t0;
-        let t4 = -2.0 * t3;
+        let t2 = t0 * t1;
         let c2: bool = state.p <= 0.5;
         let c3: bool = state.p <= 1.5;
-        let t5: f64 = if c0 {
+        let t3 = state.p + -1.5;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let t6: f64 = if c0 {
             -1.0
         } else {
-            let t6: f64 = if c1 {
-                let t7 = t2 + t4;
-                let t8 = -2.25 * t0;
-                let t9 = t7 + t8;
-                let t10 = -0.15625 + t9;
-                t10
+            let t7: f64 = if c1 {
+                let t8 = 1.0 + t2;
+                let t9 = t1 * t1;
+                let t10 = 0.5 * t9;
+                let t11 = t8 + t10;
+                let t12 = -t11;
+                t12
             } else {
-                let t11: f64 = if c2 {
+                let t13: f64 = if c2 {
                     state.p
                 } else {
-                    let t12: f64 = if c3 {
-                        let t13 = 2.25 * t0;
-                        let t14 = 0.5 * t1;
-                        let t15 = t4 + t14;
-                        let t16 = t13 + t15;
-                        let t17 = 0.15625 + t16;
-                        t17
+                    let t14: f64 = if c3 {
+                        let t15 = 1.0 + t5;
+                        let t16 = t4 * t4;
+                        let t17 = 0.5 * t16;
+                        let t18 = t15 + t17;
+                        t18
                     } else {
                         1.0
                     };
-                    t12
+                    t14
                 };
-                t11
+                t13
             };
-            t6
+            t7
         };
-        let t18 = -6.0 * t0;
         let t19: f64 = if c0 {
             0.0
         } else {
             let t20: f64 = if c1 {
-                let t21 = t4 + t18;
-                let t22 = -4.5 * state.p;
+                let t21 = -3.0 * t1;
+                let t22 = -2.0 * t2;
                 let t23 = t21 + t22;
-                t23
+                let t24 = -t23;
+                t24
             } else {
-                let t24: f64 = if c2 {
+                let t25: f64 = if c2 {
                     1.0
                 } else {
-                    let t25: f64 = if c3 {
-                        let t26 = 2.0 * t3;
-                        let t27 = 4.5 * state.p;
-                        let t28 = t26 + t18;
+                    let t26: f64 = if c3 {
+                        let t27 = 3.0 * t4;
+                        let t28 = 2.0 * t5;
                         let t29 = t27 + t28;
                         t29
                     } else {
                         0.0
                     };
-                    t25
+                    t26
                 };
-                t24
+                t25
             };
             t20
         };
@@ -475,78 +475,77 @@ pub mod bounded_thesis {
             t63
         };
         let t74 = 1.0 + t58;
-        let t75 = t5 + t56;
+        let t75 = t6 + t56;
         let c8: bool = t75 < -1.5;
         let c9: bool = t75 < -0.5;
-        let t76 = t75 * t75;
+        let t76 = -1.5 - t75;
+        let t77 = t76 * t76;
         let c10: bool = t75 <= 0.5;
         let c11: bool = t75 <= 1.5;
-        let t77: f64 = if c8 {
+        let t78 = -1.5 + t75;
+        let t79 = t78 * t78;
+        let t80: f64 = if c8 {
             -1.0
         } else {
-            let t78 = t76 * t76;
-            let t79 = t75 * t76;
-            let t80 = -2.0 * t79;
             let t81: f64 = if c9 {
-                let t82 = -0.5 * t78;
-                let t83 = t82 + t80;
-                let t84 = -2.25 * t76;
-                let t85 = t83 + t84;
-                let t86 = -0.15625 + t85;
-                t86
+                let t82 = t76 * t77;
+                let t83 = 1.0 + t82;
+                let t84 = t77 * t77;
+                let t85 = 0.5 * t84;
+                let t86 = t83 + t85;
+                let t87 = -t86;
+                t87
             } else {
-                let t87: f64 = if c10 {
+                let t88: f64 = if c10 {
                     t75
                 } else {
-                    let t88: f64 = if c11 {
-                        let t89 = 2.25 * t76;
-                        let t90 = 0.5 * t78;
-                        let t91 = t80 + t90;
-                        let t92 = t89 + t91;
-                        let t93 = 0.15625 + t92;
-                        t93
+                    let t89: f64 = if c11 {
+                        let t90 = t78 * t79;
+                        let t91 = 1.0 + t90;
+                        let t92 = t79 * t79;
+                        let t93 = 0.5 * t92;
+                        let t94 = t91 + t93;
+                        t94
                     } else {
                         1.0
                     };
-                    t88
+                    t89
                 };
-                t87
+                t88
             };
             t81
         };
         let c12: bool = (state.v >= -1.0) && (c6);
-        let t94 = state.v + t5;
-        let t95 = 1.0 / t94;
-        let t96 = t38 * t95;
-        let t97 = 1.0 + t96;
-        let t98 = 1.0 / t97;
-        let t99: f64 = if c12 { 1.0 } else { t98 };
-        let t100 = params.k * t99;
-        let t101 = t5 * t100;
-        let t102 = 1.0 / t74;
-        let t103 = t101 * t102;
-        let t104 = t77 + t103;
-        let t105 = state.v * t19;
-        let t106 = t102 * t105;
-        let t107 = t104 + t106;
-        let t108 = -t107;
-        let t109 = -12.0 * state.p;
+        let t95 = state.v + t6;
+        let t96 = 1.0 / t95;
+        let t97 = t38 * t96;
+        let t98 = 1.0 + t97;
+        let t99 = 1.0 / t98;
+        let t100: f64 = if c12 { 1.0 } else { t99 };
+        let t101 = params.k * t100;
+        let t102 = t6 * t101;
+        let t103 = 1.0 / t74;
+        let t104 = t102 * t103;
+        let t105 = t80 + t104;
+        let t106 = state.v * t19;
+        let t107 = t103 * t106;
+        let t108 = t105 + t107;
+        let t109 = -t108;
         let t110: f64 = if c0 {
             0.0
         } else {
             let t111: f64 = if c1 {
-                let t112 = t18 + t109;
-                let t113 = -4.5 + t112;
+                let t112 = t0 + t1;
+                let t113 = -6.0 * t112;
                 t113
             } else {
                 let t114: f64 = if c2 {
                     0.0
                 } else {
                     let t115: f64 = if c3 {
-                        let t116 = 6.0 * t0;
-                        let t117 = t116 + t109;
-                        let t118 = 4.5 + t117;
-                        t118
+                        let t116 = t3 + t4;
+                        let t117 = 6.0 * t116;
+                        t117
                     } else {
                         0.0
                     };
@@ -556,647 +555,693 @@ pub mod bounded_thesis {
             };
             t111
         };
-        let t119 = t19 * t75;
+        let t118 = t19 * t76;
+        let t119 = t19 * t78;
         let t120: f64 = if c8 {
             0.0
         } else {
-            let t121 = t76 * t119;
-            let t122 = t19 * t76;
-            let t123 = t75 * t119;
-            let t124 = 2.0 * t123;
-            let t125 = t122 + t124;
-            let t126: f64 = if c9 {
-                let t127 = t121 + t125;
-                let t128 = -2.0 * t127;
-                let t129 = -4.5 * t119;
-                let t130 = t128 + t129;
-                t130
+            let t121: f64 = if c9 {
+                let t122 = t19 * t77;
+                let t123 = t76 * t118;
+                let t124 = -2.0 * t123;
+                let t125 = t124 - t122;
+                let t126 = t77 * t118;
+                let t127 = -2.0 * t126;
+                let t128 = t125 + t127;
+                let t129 = -t128;
+                t129
             } else {
-                let t131: f64 = if c10 {
+                let t130: f64 = if c10 {
                     t19
                 } else {
-                    let t132: f64 = if c11 {
-                        let t133 = 2.0 * t121;
-                        let t134 = -2.0 * t125;
-                        let t135 = 4.5 * t119;
-                        let t136 = t133 + t134;
-                        let t137 = t135 + t136;
-                        t137
+                    let t131: f64 = if c11 {
+                        let t132 = t19 * t79;
+                        let t133 = t78 * t119;
+                        let t134 = 2.0 * t133;
+                        let t135 = t132 + t134;
+                        let t136 = t79 * t119;
+                        let t137 = 2.0 * t136;
+                        let t138 = t135 + t137;
+                        t138
                     } else {
                         0.0
                     };
-                    t132
+                    t131
                 };
-                t131
+                t130
             };
-            t126
+            t121
         };
-        let t138 = t95 * t95;
-        let t139 = t19 * t138;
-        let t140 = t38 * t139;
-        let t141 = t98 * t98;
-        let t142 = t140 * t141;
-        let t143: f64 = if c12 { 0.0 } else { t142 };
-        let t144 = params.k * t143;
-        let t145 = t19 * t100;
-        let t146 = t5 * t144;
-        let t147 = t145 + t146;
-        let t148 = t102 * t102;
-        let t149 = t102 * t147;
-        let t150 = t120 + t149;
-        let t151 = state.v * t110;
-        let t152 = t102 * t151;
-        let t153 = t150 + t152;
-        let t154 = -t153;
-        let t155 = 24.0 * state.v;
-        let t156: f64 = if c4 {
-            let t157 = 36.0 + t155;
-            let t158 = 0.041666666666666664 * t157;
-            t158
+        let t139 = t96 * t96;
+        let t140 = t19 * t139;
+        let t141 = t38 * t140;
+        let t142 = t99 * t99;
+        let t143 = t141 * t142;
+        let t144: f64 = if c12 { 0.0 } else { t143 };
+        let t145 = params.k * t144;
+        let t146 = t19 * t101;
+        let t147 = t6 * t145;
+        let t148 = t146 + t147;
+        let t149 = t103 * t103;
+        let t150 = t103 * t148;
+        let t151 = t120 + t150;
+        let t152 = state.v * t110;
+        let t153 = t103 * t152;
+        let t154 = t151 + t153;
+        let t155 = -t154;
+        let t156 = 24.0 * state.v;
+        let t157: f64 = if c4 {
+            let t158 = 36.0 + t156;
+            let t159 = 0.041666666666666664 * t158;
+            t159
         } else {
-            let t159: f64 = if c5 {
-                let t160 = -0.5 * t35;
-                t160
+            let t160: f64 = if c5 {
+                let t161 = -0.5 * t35;
+                t161
             } else {
-                let t161: f64 = if c6 {
+                let t162: f64 = if c6 {
                     0.0
                 } else {
-                    let t162: f64 = if c7 {
-                        let t163 = 0.5 * t37;
-                        t163
+                    let t163: f64 = if c7 {
+                        let t164 = 0.5 * t37;
+                        t164
                     } else {
-                        let t164 = -36.0 + t155;
-                        let t165 = 0.041666666666666664 * t164;
-                        t165
+                        let t165 = -36.0 + t156;
+                        let t166 = 0.041666666666666664 * t165;
+                        t166
                     };
-                    t162
+                    t163
                 };
-                t161
+                t162
             };
-            t159
+            t160
         };
-        let t166 = t74 * t75;
-        let t167: f64 = if c8 {
+        let t167 = t74 * t76;
+        let t168 = t74 * t78;
+        let t169: f64 = if c8 {
             0.0
         } else {
-            let t168 = t76 * t166;
-            let t169 = t74 * t76;
-            let t170 = t75 * t166;
-            let t171 = 2.0 * t170;
-            let t172 = t169 + t171;
-            let t173: f64 = if c9 {
-                let t174 = t168 + t172;
-                let t175 = -2.0 * t174;
-                let t176 = -4.5 * t166;
-                let t177 = t175 + t176;
-                t177
+            let t170: f64 = if c9 {
+                let t171 = t74 * t77;
+                let t172 = t76 * t167;
+                let t173 = -2.0 * t172;
+                let t174 = t173 - t171;
+                let t175 = t77 * t167;
+                let t176 = -2.0 * t175;
+                let t177 = t174 + t176;
+                let t178 = -t177;
+                t178
             } else {
-                let t178: f64 = if c10 {
+                let t179: f64 = if c10 {
                     t74
                 } else {
-                    let t179: f64 = if c11 {
-                        let t180 = 2.0 * t168;
-                        let t181 = -2.0 * t172;
-                        let t182 = 4.5 * t166;
-                        let t183 = t180 + t181;
-                        let t184 = t182 + t183;
-                        t184
+                    let t180: f64 = if c11 {
+                        let t181 = t74 * t79;
+                        let t182 = t78 * t168;
+                        let t183 = 2.0 * t182;
+                        let t184 = t181 + t183;
+                        let t185 = t79 * t168;
+                        let t186 = 2.0 * t185;
+                        let t187 = t184 + t186;
+                        t187
                     } else {
                         0.0
                     };
-                    t179
+                    t180
                 };
-                t178
+                t179
             };
-            t173
+            t170
         };
-        let t185 = t58 * t95;
-        let t186 = t38 * t138;
-        let t187 = t185 - t186;
-        let t188 = t141 * t187;
-        let t189: f64 = if c12 {
+        let t188 = t58 * t96;
+        let t189 = t38 * t139;
+        let t190 = t188 - t189;
+        let t191 = t142 * t190;
+        let t192: f64 = if c12 {
             0.0
         } else {
-            let t190 = -t188;
-            t190
+            let t193 = -t191;
+            t193
         };
-        let t191 = params.k * t189;
-        let t192 = t5 * t191;
-        let t193 = t148 * t156;
-        let t194 = t102 * t192;
-        let t195 = t101 * t193;
-        let t196 = t194 - t195;
-        let t197 = t167 + t196;
-        let t198 = t105 * t193;
-        let t199 = t19 * t102;
-        let t200 = t199 - t198;
-        let t201 = t197 + t200;
-        let t202 = -t201;
-        let t203: f64 = if c0 {
+        let t194 = params.k * t192;
+        let t195 = t6 * t194;
+        let t196 = t149 * t157;
+        let t197 = t103 * t195;
+        let t198 = t102 * t196;
+        let t199 = t197 - t198;
+        let t200 = t169 + t199;
+        let t201 = t106 * t196;
+        let t202 = t19 * t103;
+        let t203 = t202 - t201;
+        let t204 = t200 + t203;
+        let t205 = -t204;
+        let t206: f64 = if c0 {
             0.0
         } else {
-            let t204: f64 = if c1 {
-                let t205 = -12.0 + t109;
-                t205
+            let t207: f64 = if c1 {
+                let t208 = -2.0 * t0;
+                let t209 = -1.0 + t208;
+                let t210 = -6.0 * t209;
+                t210
             } else {
-                let t206: f64 = if c2 {
+                let t211: f64 = if c2 {
                     0.0
                 } else {
-                    let t207: f64 = if c3 {
-                        let t208 = 12.0 * state.p;
-                        let t209 = -12.0 + t208;
-                        t209
+                    let t212: f64 = if c3 {
+                        let t213 = 2.0 * t3;
+                        let t214 = 1.0 + t213;
+                        let t215 = 6.0 * t214;
+                        t215
                     } else {
                         0.0
                     };
-                    t207
+                    t212
                 };
-                t206
+                t211
             };
-            t204
+            t207
         };
-        let t210: f64 = if c8 {
+        let t216: f64 = if c8 {
             0.0
         } else {
-            let t211 = t75 * t110;
-            let t212 = t19 * t19;
-            let t213 = t211 + t212;
-            let t214 = t119 * t119;
-            let t215 = 2.0 * t214;
-            let t216 = t76 * t213;
-            let t217 = t215 + t216;
-            let t218 = t76 * t110;
-            let t219 = t19 * t119;
-            let t220 = 2.0 * t219;
-            let t221 = t218 + t220;
-            let t222 = t75 * t213;
-            let t223 = t219 + t222;
-            let t224 = 2.0 * t223;
-            let t225 = t221 + t224;
-            let t226: f64 = if c9 {
-                let t227 = t217 + t225;
-                let t228 = -2.0 * t227;
-                let t229 = -4.5 * t213;
-                let t230 = t228 + t229;
-                t230
+            let t217 = t19 * t19;
+            let t218: f64 = if c9 {
+                let t219 = t76 * t110;
+                let t220 = t219 - t217;
+                let t221 = t77 * t110;
+                let t222 = t19 * t118;
+                let t223 = -2.0 * t222;
+                let t224 = t221 + t223;
+                let t225 = t76 * t220;
+                let t226 = t225 - t222;
+                let t227 = -2.0 * t226;
+                let t228 = t227 - t224;
+                let t229 = t118 * t118;
+                let t230 = -2.0 * t229;
+                let t231 = t77 * t220;
+                let t232 = t230 + t231;
+                let t233 = -2.0 * t232;
+                let t234 = t228 + t233;
+                let t235 = -t234;
+                t235
             } else {
-                let t231: f64 = if c10 {
+                let t236: f64 = if c10 {
                     t110
                 } else {
-                    let t232: f64 = if c11 {
-                        let t233 = 2.0 * t217;
-                        let t234 = -2.0 * t225;
-                        let t235 = 4.5 * t213;
-                        let t236 = t233 + t234;
-                        let t237 = t235 + t236;
-                        t237
+                    let t237: f64 = if c11 {
+                        let t238 = t78 * t110;
+                        let t239 = t217 + t238;
+                        let t240 = t79 * t110;
+                        let t241 = t19 * t119;
+                        let t242 = 2.0 * t241;
+                        let t243 = t240 + t242;
+                        let t244 = t78 * t239;
+                        let t245 = t241 + t244;
+                        let t246 = 2.0 * t245;
+                        let t247 = t243 + t246;
+                        let t248 = t119 * t119;
+                        let t249 = 2.0 * t248;
+                        let t250 = t79 * t239;
+                        let t251 = t249 + t250;
+                        let t252 = 2.0 * t251;
+                        let t253 = t247 + t252;
+                        t253
                     } else {
                         0.0
                     };
-                    t232
+                    t237
                 };
-                t231
+                t236
             };
-            t226
+            t218
         };
-        let t238: f64 = if c12 {
+        let t254: f64 = if c12 {
             0.0
         } else {
-            let t239 = t95 * t139;
-            let t240 = t110 * t138;
-            let t241 = t19 * t239;
-            let t242 = -2.0 * t241;
-            let t243 = t240 + t242;
-            let t244 = t38 * t243;
-            let t245 = t98 * t142;
-            let t246 = t141 * t244;
-            let t247 = t140 * t245;
-            let t248 = 2.0 * t247;
-            let t249 = t246 + t248;
-            t249
+            let t255 = t96 * t140;
+            let t256 = t110 * t139;
+            let t257 = t19 * t255;
+            let t258 = -2.0 * t257;
+            let t259 = t256 + t258;
+            let t260 = t38 * t259;
+            let t261 = t99 * t143;
+            let t262 = t142 * t260;
+            let t263 = t141 * t261;
+            let t264 = 2.0 * t263;
+            let t265 = t262 + t264;
+            t265
         };
-        let t250 = params.k * t238;
-        let t251 = t100 * t110;
-        let t252 = t19 * t144;
-        let t253 = t251 + t252;
-        let t254 = t5 * t250;
-        let t255 = t252 + t254;
-        let t256 = t253 + t255;
-        let t257 = t102 * t256;
-        let t258 = t210 + t257;
-        let t259 = state.v * t203;
-        let t260 = t102 * t259;
-        let t261 = t258 + t260;
-        let t262 = -t261;
-        let t263: f64 = if c8 {
+        let t266 = params.k * t254;
+        let t267 = t101 * t110;
+        let t268 = t19 * t145;
+        let t269 = t267 + t268;
+        let t270 = t6 * t266;
+        let t271 = t268 + t270;
+        let t272 = t269 + t271;
+        let t273 = t103 * t272;
+        let t274 = t216 + t273;
+        let t275 = state.v * t206;
+        let t276 = t103 * t275;
+        let t277 = t274 + t276;
+        let t278 = -t277;
+        let t279: f64 = if c8 {
             0.0
         } else {
-            let t264 = t19 * t74;
-            let t265 = t119 * t166;
-            let t266 = 2.0 * t265;
-            let t267 = t76 * t264;
-            let t268 = t266 + t267;
-            let t269 = t19 * t166;
-            let t270 = t74 * t119;
-            let t271 = t75 * t264;
-            let t272 = t270 + t271;
-            let t273 = t269 + t272;
-            let t274: f64 = if c9 {
-                let t275 = 2.0 * t273;
-                let t276 = t268 + t275;
-                let t277 = -2.0 * t276;
-                let t278 = -4.5 * t264;
-                let t279 = t277 + t278;
-                t279
+            let t280 = t19 * t74;
+            let t281: f64 = if c9 {
+                let t282 = t19 * t167;
+                let t283 = t74 * t118;
+                let t284 = t76 * t280;
+                let t285 = t283 + t284;
+                let t286 = t282 + t285;
+                let t287 = 2.0 * t286;
+                let t288 = t118 * t167;
+                let t289 = -2.0 * t288;
+                let t290 = t77 * t280;
+                let t291 = t289 - t290;
+                let t292 = -2.0 * t291;
+                let t293 = t287 + t292;
+                let t294 = -t293;
+                t294
             } else {
-                let t280: f64 = if c10 {
+                let t295: f64 = if c10 {
                     0.0
                 } else {
-                    let t281: f64 = if c11 {
-                        let t282 = 2.0 * t268;
-                        let t283 = -4.0 * t273;
-                        let t284 = 4.5 * t264;
-                        let t285 = t282 + t283;
-                        let t286 = t284 + t285;
-                        t286
+                    let t296: f64 = if c11 {
+                        let t297 = t19 * t168;
+                        let t298 = t74 * t119;
+                        let t299 = t78 * t280;
+                        let t300 = t298 + t299;
+                        let t301 = t297 + t300;
+                        let t302 = t119 * t168;
+                        let t303 = 2.0 * t302;
+                        let t304 = t79 * t280;
+                        let t305 = t303 + t304;
+                        let t306 = t301 + t305;
+                        let t307 = 2.0 * t306;
+                        t307
                     } else {
                         0.0
                     };
-                    t281
+                    t296
                 };
-                t280
+                t295
             };
-            t274
+            t281
         };
-        let t287 = t95 * t138;
-        let t288 = t98 * t188;
-        let t289: f64 = if c12 {
+        let t308 = t96 * t139;
+        let t309 = t99 * t191;
+        let t310: f64 = if c12 {
             0.0
         } else {
-            let t290 = t19 * t287;
-            let t291 = t58 * t139;
-            let t292 = t38 * t290;
-            let t293 = -2.0 * t292;
-            let t294 = t291 + t293;
-            let t295 = t141 * t294;
-            let t296 = t140 * t288;
-            let t297 = -2.0 * t296;
-            let t298 = t295 + t297;
-            t298
+            let t311 = t19 * t308;
+            let t312 = t58 * t140;
+            let t313 = t38 * t311;
+            let t314 = -2.0 * t313;
+            let t315 = t312 + t314;
+            let t316 = t142 * t315;
+            let t317 = t141 * t309;
+            let t318 = -2.0 * t317;
+            let t319 = t316 + t318;
+            t319
         };
-        let t299 = params.k * t289;
-        let t300 = t19 * t191;
-        let t301 = t5 * t299;
-        let t302 = t300 + t301;
-        let t303 = t147 * t193;
-        let t304 = t102 * t302;
-        let t305 = t304 - t303;
-        let t306 = t263 + t305;
-        let t307 = t151 * t193;
-        let t308 = t102 * t110;
-        let t309 = t308 - t307;
-        let t310 = t306 + t309;
-        let t311 = -t310;
-        let t312 = t102 * t193;
-        let t313: f64 = if c4 {
+        let t320 = params.k * t310;
+        let t321 = t19 * t194;
+        let t322 = t6 * t320;
+        let t323 = t321 + t322;
+        let t324 = t148 * t196;
+        let t325 = t103 * t323;
+        let t326 = t325 - t324;
+        let t327 = t279 + t326;
+        let t328 = t152 * t196;
+        let t329 = t103 * t110;
+        let t330 = t329 - t328;
+        let t331 = t327 + t330;
+        let t332 = -t331;
+        let t333 = t103 * t196;
+        let t334: f64 = if c4 {
             1.0
         } else {
-            let t314: f64 = if c5 {
-                let t315 = -t34;
-                t315
+            let t335: f64 = if c5 {
+                let t336 = -t34;
+                t336
             } else {
-                let t316: f64 = if c6 {
+                let t337: f64 = if c6 {
                     0.0
                 } else {
-                    let t317: f64 = if c7 { t36 } else { 1.0 };
-                    t317
+                    let t338: f64 = if c7 { t36 } else { 1.0 };
+                    t338
                 };
-                t316
+                t337
             };
-            t314
+            t335
         };
-        let t318: f64 = if c8 {
+        let t339: f64 = if c8 {
             0.0
         } else {
-            let t319 = t75 * t156;
-            let t320 = t74 * t74;
-            let t321 = t319 + t320;
-            let t322 = t166 * t166;
-            let t323 = 2.0 * t322;
-            let t324 = t76 * t321;
-            let t325 = t323 + t324;
-            let t326 = t76 * t156;
-            let t327 = t74 * t166;
-            let t328 = 2.0 * t327;
-            let t329 = t326 + t328;
-            let t330 = t75 * t321;
-            let t331 = t327 + t330;
-            let t332 = 2.0 * t331;
-            let t333 = t329 + t332;
-            let t334: f64 = if c9 {
-                let t335 = t325 + t333;
-                let t336 = -2.0 * t335;
-                let t337 = -4.5 * t321;
-                let t338 = t336 + t337;
-                t338
+            let t340 = t74 * t74;
+            let t341: f64 = if c9 {
+                let t342 = t76 * t157;
+                let t343 = t342 - t340;
+                let t344 = t77 * t157;
+                let t345 = t74 * t167;
+                let t346 = -2.0 * t345;
+                let t347 = t344 + t346;
+                let t348 = t76 * t343;
+                let t349 = t348 - t345;
+                let t350 = -2.0 * t349;
+                let t351 = t350 - t347;
+                let t352 = t167 * t167;
+                let t353 = -2.0 * t352;
+                let t354 = t77 * t343;
+                let t355 = t353 + t354;
+                let t356 = -2.0 * t355;
+                let t357 = t351 + t356;
+                let t358 = -t357;
+                t358
             } else {
-                let t339: f64 = if c10 {
-                    t156
+                let t359: f64 = if c10 {
+                    t157
                 } else {
-                    let t340: f64 = if c11 {
-                        let t341 = 2.0 * t325;
-                        let t342 = -2.0 * t333;
-                        let t343 = 4.5 * t321;
-                        let t344 = t341 + t342;
-                        let t345 = t343 + t344;
-                        t345
+                    let t360: f64 = if c11 {
+                        let t361 = t78 * t157;
+                        let t362 = t340 + t361;
+                        let t363 = t79 * t157;
+                        let t364 = t74 * t168;
+                        let t365 = 2.0 * t364;
+                        let t366 = t363 + t365;
+                        let t367 = t78 * t362;
+                        let t368 = t364 + t367;
+                        let t369 = 2.0 * t368;
+                        let t370 = t366 + t369;
+                        let t371 = t168 * t168;
+                        let t372 = 2.0 * t371;
+                        let t373 = t79 * t362;
+                        let t374 = t372 + t373;
+                        let t375 = 2.0 * t374;
+                        let t376 = t370 + t375;
+                        t376
                     } else {
                         0.0
                     };
-                    t340
+                    t360
                 };
-                t339
+                t359
             };
-            t334
+            t341
         };
-        let t346: f64 = if c12 {
+        let t377: f64 = if c12 {
             0.0
         } else {
-            let t347 = t95 * t156;
-            let t348 = t58 * t138;
-            let t349 = t347 - t348;
-            let t350 = t38 * t287;
-            let t351 = -2.0 * t350;
-            let t352 = t348 + t351;
-            let t353 = t349 - t352;
-            let t354 = t187 * t288;
-            let t355 = -2.0 * t354;
-            let t356 = t141 * t353;
-            let t357 = t355 + t356;
-            let t358 = -t357;
-            t358
+            let t378 = t96 * t157;
+            let t379 = t58 * t139;
+            let t380 = t378 - t379;
+            let t381 = t38 * t308;
+            let t382 = -2.0 * t381;
+            let t383 = t379 + t382;
+            let t384 = t380 - t383;
+            let t385 = t190 * t309;
+            let t386 = -2.0 * t385;
+            let t387 = t142 * t384;
+            let t388 = t386 + t387;
+            let t389 = -t388;
+            t389
         };
-        let t359 = params.k * t346;
-        let t360 = t5 * t359;
-        let t361 = t156 * t312;
-        let t362 = -2.0 * t361;
-        let t363 = t148 * t313;
-        let t364 = t362 + t363;
-        let t365 = t192 * t193;
-        let t366 = t102 * t360;
-        let t367 = t366 - t365;
-        let t368 = t101 * t364;
-        let t369 = t365 + t368;
-        let t370 = t367 - t369;
-        let t371 = t318 + t370;
-        let t372 = t19 * t193;
-        let t373 = t105 * t364;
-        let t374 = t372 + t373;
-        let t375 = t372 + t374;
-        let t376 = t371 - t375;
-        let t377 = -t376;
-        let t378: f64 = if c0 {
-            let t379 = -0.525 - state.p;
-            t379
+        let t390 = params.k * t377;
+        let t391 = t6 * t390;
+        let t392 = t157 * t333;
+        let t393 = -2.0 * t392;
+        let t394 = t149 * t334;
+        let t395 = t393 + t394;
+        let t396 = t195 * t196;
+        let t397 = t103 * t391;
+        let t398 = t397 - t396;
+        let t399 = t102 * t395;
+        let t400 = t396 + t399;
+        let t401 = t398 - t400;
+        let t402 = t339 + t401;
+        let t403 = t19 * t196;
+        let t404 = t106 * t395;
+        let t405 = t403 + t404;
+        let t406 = t403 + t405;
+        let t407 = t402 - t406;
+        let t408 = -t407;
+        let t409 = state.p * state.p;
+        let t410 = t409 * t409;
+        let t411: f64 = if c0 {
+            let t412 = -0.525 - state.p;
+            t412
         } else {
-            let t380 = state.p * t1;
-            let t381: f64 = if c1 {
-                let t382 = -0.1 * t380;
-                let t383 = t2 + t382;
-                let t384 = -0.75 * t3;
-                let t385 = t383 + t384;
-                let t386 = -0.15625 * state.p;
-                let t387 = t385 + t386;
-                let t388 = -0.018750000000000003 + t387;
-                t388
+            let t413 = state.p * t410;
+            let t414 = -0.5 * t410;
+            let t415 = state.p * t409;
+            let t416: f64 = if c1 {
+                let t417 = -0.1 * t413;
+                let t418 = t417 + t414;
+                let t419 = -0.75 * t415;
+                let t420 = t418 + t419;
+                let t421 = -0.15625 * state.p;
+                let t422 = t420 + t421;
+                let t423 = -0.018750000000000003 + t422;
+                t423
             } else {
-                let t389: f64 = if c2 {
-                    let t390 = 0.5 * t0;
-                    t390
+                let t424: f64 = if c2 {
+                    let t425 = 0.5 * t409;
+                    t425
                 } else {
-                    let t391: f64 = if c3 {
-                        let t392 = 0.75 * t3;
-                        let t393 = 0.15625 * state.p;
-                        let t394 = 0.1 * t380;
-                        let t395 = t2 + t394;
-                        let t396 = t392 + t395;
-                        let t397 = t393 + t396;
-                        let t398 = -0.018750000000000003 + t397;
-                        t398
+                    let t426: f64 = if c3 {
+                        let t427 = 0.75 * t415;
+                        let t428 = 0.15625 * state.p;
+                        let t429 = 0.1 * t413;
+                        let t430 = t414 + t429;
+                        let t431 = t427 + t430;
+                        let t432 = t428 + t431;
+                        let t433 = -0.018750000000000003 + t432;
+                        t433
                     } else {
-                        let t399 = state.p + -0.525;
-                        t399
+                        let t434 = state.p + -0.525;
+                        t434
                     };
-                    t391
+                    t426
                 };
-                t389
+                t424
             };
-            t381
+            t416
         };
-        let t400 = params.k * t378;
-        let t401 = 0.5 * t76;
-        let t402 = t400 + t401;
-        let t403 = params.k * t5;
-        let t404 = t5 * t403;
-        let t405 = t77 * t166;
-        let t406 = t404 + t405;
-        let t407 = -t406;
-        let t408 = state.p * state.v;
-        let t409 = t0 * t408;
-        let t410 = state.v * t0;
-        let t411 = state.p * t408;
-        let t412 = 2.0 * t411;
-        let t413 = t410 + t412;
-        let t414: f64 = if c0 {
+        let t435 = params.k * t411;
+        let t436 = t75 * t75;
+        let t437 = 0.5 * t436;
+        let t438 = t435 + t437;
+        let t439 = params.k * t6;
+        let t440 = t6 * t439;
+        let t441 = t74 * t75;
+        let t442 = t80 * t441;
+        let t443 = t440 + t442;
+        let t444 = -t443;
+        let t445: f64 = if c0 {
             0.0
         } else {
-            let t415: f64 = if c1 {
-                let t416 = t409 + t413;
-                let t417 = -2.0 * t416;
-                let t418 = -4.5 * t408;
-                let t419 = t417 + t418;
-                t419
+            let t446: f64 = if c1 {
+                let t447 = state.v * t0;
+                let t448 = state.v * t1;
+                let t449 = t0 * t447;
+                let t450 = -2.0 * t449;
+                let t451 = t450 - t448;
+                let t452 = t1 * t447;
+                let t453 = -2.0 * t452;
+                let t454 = t451 + t453;
+                let t455 = -t454;
+                t455
             } else {
-                let t420: f64 = if c2 {
+                let t456: f64 = if c2 {
                     state.v
                 } else {
-                    let t421: f64 = if c3 {
-                        let t422 = 2.0 * t409;
-                        let t423 = -2.0 * t413;
-                        let t424 = 4.5 * t408;
-                        let t425 = t422 + t423;
-                        let t426 = t424 + t425;
-                        t426
+                    let t457: f64 = if c3 {
+                        let t458 = state.v * t3;
+                        let t459 = state.v * t4;
+                        let t460 = t3 * t458;
+                        let t461 = 2.0 * t460;
+                        let t462 = t459 + t461;
+                        let t463 = t4 * t458;
+                        let t464 = 2.0 * t463;
+                        let t465 = t462 + t464;
+                        t465
                     } else {
                         0.0
                     };
-                    t421
+                    t457
                 };
-                t420
+                t456
             };
-            t415
+            t446
         };
-        let t427 = state.v * t107;
-        let t428 = t30 * t107;
-        let t429 = state.v * t427;
-        let t430 = -2.0 * t429;
-        let t431 = t430 - t428;
-        let t432 = 4.0 * t431;
-        let t433 = -28.0 * t107;
-        let t434: f64 = if c4 {
-            let t435 = -36.0 * t427;
-            let t436 = t432 + t435;
-            let t437 = t436 + t433;
-            let t438 = 0.041666666666666664 * t437;
-            t438
+        let t466 = state.v * t108;
+        let t467 = t30 * t108;
+        let t468 = state.v * t466;
+        let t469 = -2.0 * t468;
+        let t470 = t469 - t467;
+        let t471 = 4.0 * t470;
+        let t472 = -28.0 * t108;
+        let t473: f64 = if c4 {
+            let t474 = -36.0 * t466;
+            let t475 = t471 + t474;
+            let t476 = t475 + t472;
+            let t477 = 0.041666666666666664 * t476;
+            t477
         } else {
-            let t439: f64 = if c5 {
-                let t440 = t34 * t107;
-                let t441 = t35 * t440;
-                let t442 = 0.16666666666666666 * t441;
-                t442
+            let t478: f64 = if c5 {
+                let t479 = t34 * t108;
+                let t480 = t35 * t479;
+                let t481 = 0.16666666666666666 * t480;
+                t481
             } else {
-                let t443: f64 = if c6 {
+                let t482: f64 = if c6 {
                     0.0
                 } else {
-                    let t444: f64 = if c7 {
-                        let t445 = t36 * t107;
-                        let t446 = t37 * t445;
-                        let t447 = -0.16666666666666666 * t446;
-                        t447
+                    let t483: f64 = if c7 {
+                        let t484 = t36 * t108;
+                        let t485 = t37 * t484;
+                        let t486 = -0.16666666666666666 * t485;
+                        t486
                     } else {
-                        let t448 = 36.0 * t427;
-                        let t449 = t432 + t448;
-                        let t450 = t433 + t449;
-                        let t451 = 0.041666666666666664 * t450;
-                        t451
+                        let t487 = 36.0 * t466;
+                        let t488 = t471 + t487;
+                        let t489 = t472 + t488;
+                        let t490 = 0.041666666666666664 * t489;
+                        t490
                     };
-                    t444
+                    t483
                 };
-                t443
+                t482
             };
-            t439
+            t478
         };
-        let t452 = t434 - t107;
-        let t453 = t414 + t452;
-        let t454 = t75 * t453;
-        let t455: f64 = if c0 {
-            let t456 = -state.v;
-            t456
+        let t491 = t473 - t108;
+        let t492 = t445 + t491;
+        let t493: f64 = if c0 {
+            let t494 = -state.v;
+            t494
         } else {
-            let t457 = -2.0 * t409;
-            let t458 = state.v * t1;
-            let t459 = state.p * t409;
-            let t460 = 4.0 * t459;
-            let t461 = t458 + t460;
-            let t462: f64 = if c1 {
-                let t463 = -0.1 * t461;
-                let t464 = t457 + t463;
-                let t465 = -0.75 * t413;
-                let t466 = t464 + t465;
-                let t467 = -0.15625 * state.v;
-                let t468 = t466 + t467;
-                t468
+            let t495 = state.p * state.v;
+            let t496 = t409 * t495;
+            let t497 = state.v * t410;
+            let t498 = state.p * t496;
+            let t499 = 4.0 * t498;
+            let t500 = t497 + t499;
+            let t501 = -2.0 * t496;
+            let t502 = state.v * t409;
+            let t503 = state.p * t495;
+            let t504 = 2.0 * t503;
+            let t505 = t502 + t504;
+            let t506: f64 = if c1 {
+                let t507 = -0.1 * t500;
+                let t508 = t507 + t501;
+                let t509 = -0.75 * t505;
+                let t510 = t508 + t509;
+                let t511 = -0.15625 * state.v;
+                let t512 = t510 + t511;
+                t512
             } else {
-                let t469: f64 = if c2 {
-                    t408
+                let t513: f64 = if c2 {
+                    t495
                 } else {
-                    let t470: f64 = if c3 {
-                        let t471 = 0.75 * t413;
-                        let t472 = 0.15625 * state.v;
-                        let t473 = 0.1 * t461;
-                        let t474 = t457 + t473;
-                        let t475 = t471 + t474;
-                        let t476 = t472 + t475;
-                        t476
+                    let t514: f64 = if c3 {
+                        let t515 = 0.75 * t505;
+                        let t516 = 0.15625 * state.v;
+                        let t517 = 0.1 * t500;
+                        let t518 = t501 + t517;
+                        let t519 = t515 + t518;
+                        let t520 = t516 + t519;
+                        t520
                     } else {
                         state.v
                     };
-                    t470
+                    t514
                 };
-                t469
+                t513
             };
-            t462
+            t506
         };
-        let t477 = params.k * t455;
-        let t478 = t454 + t477;
+        let t521 = params.k * t493;
+        let t522 = t75 * t492;
+        let t523 = t521 + t522;
         Outputs {
-            u: t108,
-            du_dp: t154,
-            du_dv: t202,
-            d2u_dp2: t262,
-            d2u_dpdv: t311,
-            d2u_dv2: t377,
-            lyapunov: t402,
-            lie_derivative: t478,
-            lie_derivative_formula: t407,
+            u: t109,
+            du_dp: t155,
+            du_dv: t205,
+            d2u_dp2: t278,
+            d2u_dpdv: t332,
+            d2u_dv2: t408,
+            lyapunov: t438,
+            lie_derivative: t523,
+            lie_derivative_formula: t444,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
         let c0: bool = state.p < -1.5;
         let c1: bool = state.p < -0.5;
-        let t0 = state.p * state.p;
+        let t0 = -1.5 - state.p;
         let t1 = t0 * t0;
-        let t2 = -0.5 * t1;
-        let t3 = state.p * t0;
-        let t4 = -2.0 * t3;
+        let t2 = t0 * t1;
         let c2: bool = state.p <= 0.5;
         let c3: bool = state.p <= 1.5;
-        let t5: f32 = if c0 {
+        let t3 = state.p + -1.5;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let t6: f32 = if c0 {
             -1.0
         } else {
-            let t6: f32 = if c1 {
-                let t7 = t2 + t4;
-                let t8 = -2.25 * t0;
-                let t9 = t7 + t8;
-                let t10 = -0.15625 + t9;
-                t10
+            let t7: f32 = if c1 {
+                let t8 = 1.0 + t2;
+                let t9 = t1 * t1;
+                let t10 = 0.5 * t9;
+                let t11 = t8 + t10;
+                let t12 = -t11;
+                t12
             } else {
-                let t11: f32 = if c2 {
+                let t13: f32 = if c2 {
                     state.p
                 } else {
-                    let t12: f32 = if c3 {
-                        let t13 = 2.25 * t0;
-                        let t14 = 0.5 * t1;
-                        let t15 = t4 + t14;
-                        let t16 = t13 + t15;
-                        let t17 = 0.15625 + t16;
-                        t17
+                    let t14: f32 = if c3 {
+                        let t15 = 1.0 + t5;
+                        let t16 = t4 * t4;
+                        let t17 = 0.5 * t16;
+                        let t18 = t15 + t17;
+                        t18
                     } else {
                         1.0
                     };
-                    t12
+                    t14
                 };
-                t11
+                t13
             };
-            t6
+            t7
         };
-        let t18 = -6.0 * t0;
         let t19: f32 = if c0 {
             0.0
         } else {
             let t20: f32 = if c1 {
-                let t21 = t4 + t18;
-                let t22 = -4.5 * state.p;
+                let t21 = -3.0 * t1;
+                let t22 = -2.0 * t2;
                 let t23 = t21 + t22;
-                t23
+                let t24 = -t23;
+                t24
             } else {
-                let t24: f32 = if c2 {
+                let t25: f32 = if c2 {
                     1.0
                 } else {
-                    let t25: f32 = if c3 {
-                        let t26 = 2.0 * t3;
-                        let t27 = 4.5 * state.p;
-                        let t28 = t26 + t18;
+                    let t26: f32 = if c3 {
+                        let t27 = 3.0 * t4;
+                        let t28 = 2.0 * t5;
                         let t29 = t27 + t28;
                         t29
                     } else {
                         0.0
                     };
-                    t25
+                    t26
                 };
-                t24
+                t25
             };
             t20
         };
@@ -1281,78 +1326,77 @@ pub mod bounded_thesis {
             t63
         };
         let t74 = 1.0 + t58;
-        let t75 = t5 + t56;
+        let t75 = t6 + t56;
         let c8: bool = t75 < -1.5;
         let c9: bool = t75 < -0.5;
-        let t76 = t75 * t75;
+        let t76 = -1.5 - t75;
+        let t77 = t76 * t76;
         let c10: bool = t75 <= 0.5;
         let c11: bool = t75 <= 1.5;
-        let t77: f32 = if c8 {
+        let t78 = -1.5 + t75;
+        let t79 = t78 * t78;
+        let t80: f32 = if c8 {
             -1.0
         } else {
-            let t78 = t76 * t76;
-            let t79 = t75 * t76;
-            let t80 = -2.0 * t79;
             let t81: f32 = if c9 {
-                let t82 = -0.5 * t78;
-                let t83 = t82 + t80;
-                let t84 = -2.25 * t76;
-                let t85 = t83 + t84;
-                let t86 = -0.15625 + t85;
-                t86
+                let t82 = t76 * t77;
+                let t83 = 1.0 + t82;
+                let t84 = t77 * t77;
+                let t85 = 0.5 * t84;
+                let t86 = t83 + t85;
+                let t87 = -t86;
+                t87
             } else {
-                let t87: f32 = if c10 {
+                let t88: f32 = if c10 {
                     t75
                 } else {
-                    let t88: f32 = if c11 {
-                        let t89 = 2.25 * t76;
-                        let t90 = 0.5 * t78;
-                        let t91 = t80 + t90;
-                        let t92 = t89 + t91;
-                        let t93 = 0.15625 + t92;
-                        t93
+                    let t89: f32 = if c11 {
+                        let t90 = t78 * t79;
+                        let t91 = 1.0 + t90;
+                        let t92 = t79 * t79;
+                        let t93 = 0.5 * t92;
+                        let t94 = t91 + t93;
+                        t94
                     } else {
                         1.0
                     };
-                    t88
+                    t89
                 };
-                t87
+                t88
             };
             t81
         };
         let c12: bool = (state.v >= -1.0) && (c6);
-        let t94 = state.v + t5;
-        let t95 = 1.0 / t94;
-        let t96 = t38 * t95;
-        let t97 = 1.0 + t96;
-        let t98 = 1.0 / t97;
-        let t99: f32 = if c12 { 1.0 } else { t98 };
-        let t100 = params.k * t99;
-        let t101 = t5 * t100;
-        let t102 = 1.0 / t74;
-        let t103 = t101 * t102;
-        let t104 = t77 + t103;
-        let t105 = state.v * t19;
-        let t106 = t102 * t105;
-        let t107 = t104 + t106;
-        let t108 = -t107;
-        let t109 = -12.0 * state.p;
+        let t95 = state.v + t6;
+        let t96 = 1.0 / t95;
+        let t97 = t38 * t96;
+        let t98 = 1.0 + t97;
+        let t99 = 1.0 / t98;
+        let t100: f32 = if c12 { 1.0 } else { t99 };
+        let t101 = params.k * t100;
+        let t102 = t6 * t101;
+        let t103 = 1.0 / t74;
+        let t104 = t102 * t103;
+        let t105 = t80 + t104;
+        let t106 = state.v * t19;
+        let t107 = t103 * t106;
+        let t108 = t105 + t107;
+        let t109 = -t108;
         let t110: f32 = if c0 {
             0.0
         } else {
             let t111: f32 = if c1 {
-                let t112 = t18 + t109;
-                let t113 = -4.5 + t112;
+                let t112 = t0 + t1;
+                let t113 = -6.0 * t112;
                 t113
             } else {
                 let t114: f32 = if c2 {
                     0.0
                 } else {
                     let t115: f32 = if c3 {
-                        let t116 = 6.0 * t0;
-                        let t117 = t116 + t109;
-                        let t118 = 4.5 + t117;
-                        t118
+                        let t116 = t3 + t4;
+                        let t117 = 6.0 * t116;
+                        t117
                     } else {
                         0.0
                     };
@@ -1362,580 +1406,626 @@ pub mod bounded_thesis {
             };
             t111
         };
-        let t119 = t19 * t75;
+        let t118 = t19 * t76;
+        let t119 = t19 * t78;
         let t120: f32 = if c8 {
             0.0
         } else {
-            let t121 = t76 * t119;
-            let t122 = t19 * t76;
-            let t123 = t75 * t119;
-            let t124 = 2.0 * t123;
-            let t125 = t122 + t124;
-            let t126: f32 = if c9 {
-                let t127 = t121 + t125;
-                let t128 = -2.0 * t127;
-                let t129 = -4.5 * t119;
-                let t130 = t128 + t129;
-                t130
+            let t121: f32 = if c9 {
+                let t122 = t19 * t77;
+                let t123 = t76 * t118;
+                let t124 = -2.0 * t123;
+                let t125 = t124 - t122;
+                let t126 = t77 * t118;
+                let t127 = -2.0 * t126;
+                let t128 = t125 + t127;
+                let t129 = -t128;
+                t129
             } else {
-                let t131: f32 = if c10 {
+                let t130: f32 = if c10 {
                     t19
                 } else {
-                    let t132: f32 = if c11 {
-                        let t133 = 2.0 * t121;
-                        let t134 = -2.0 * t125;
-                        let t135 = 4.5 * t119;
-                        let t136 = t133 + t134;
-                        let t137 = t135 + t136;
-                        t137
+                    let t131: f32 = if c11 {
+                        let t132 = t19 * t79;
+                        let t133 = t78 * t119;
+                        let t134 = 2.0 * t133;
+                        let t135 = t132 + t134;
+                        let t136 = t79 * t119;
+                        let t137 = 2.0 * t136;
+                        let t138 = t135 + t137;
+                        t138
                     } else {
                         0.0
                     };
-                    t132
+                    t131
                 };
-                t131
+                t130
             };
-            t126
+            t121
         };
-        let t138 = t95 * t95;
-        let t139 = t19 * t138;
-        let t140 = t38 * t139;
-        let t141 = t98 * t98;
-        let t142 = t140 * t141;
-        let t143: f32 = if c12 { 0.0 } else { t142 };
-        let t144 = params.k * t143;
-        let t145 = t19 * t100;
-        let t146 = t5 * t144;
-        let t147 = t145 + t146;
-        let t148 = t102 * t102;
-        let t149 = t102 * t147;
-        let t150 = t120 + t149;
-        let t151 = state.v * t110;
-        let t152 = t102 * t151;
-        let t153 = t150 + t152;
-        let t154 = -t153;
-        let t155 = 24.0 * state.v;
-        let t156: f32 = if c4 {
-            let t157 = 36.0 + t155;
-            let t158 = 0.041666668 * t157;
-            t158
+        let t139 = t96 * t96;
+        let t140 = t19 * t139;
+        let t141 = t38 * t140;
+        let t142 = t99 * t99;
+        let t143 = t141 * t142;
+        let t144: f32 = if c12 { 0.0 } else { t143 };
+        let t145 = params.k * t144;
+        let t146 = t19 * t101;
+        let t147 = t6 * t145;
+        let t148 = t146 + t147;
+        let t149 = t103 * t103;
+        let t150 = t103 * t148;
+        let t151 = t120 + t150;
+        let t152 = state.v * t110;
+        let t153 = t103 * t152;
+        let t154 = t151 + t153;
+        let t155 = -t154;
+        let t156 = 24.0 * state.v;
+        let t157: f32 = if c4 {
+            let t158 = 36.0 + t156;
+            let t159 = 0.041666668 * t158;
+            t159
         } else {
-            let t159: f32 = if c5 {
-                let t160 = -0.5 * t35;
-                t160
+            let t160: f32 = if c5 {
+                let t161 = -0.5 * t35;
+                t161
             } else {
-                let t161: f32 = if c6 {
+                let t162: f32 = if c6 {
                     0.0
                 } else {
-                    let t162: f32 = if c7 {
-                        let t163 = 0.5 * t37;
-                        t163
+                    let t163: f32 = if c7 {
+                        let t164 = 0.5 * t37;
+                        t164
                     } else {
-                        let t164 = -36.0 + t155;
-                        let t165 = 0.041666668 * t164;
-                        t165
+                        let t165 = -36.0 + t156;
+                        let t166 = 0.041666668 * t165;
+                        t166
                     };
-                    t162
+                    t163
                 };
-                t161
+                t162
             };
-            t159
+            t160
         };
-        let t166 = t74 * t75;
-        let t167: f32 = if c8 {
+        let t167 = t74 * t76;
+        let t168 = t74 * t78;
+        let t169: f32 = if c8 {
             0.0
         } else {
-            let t168 = t76 * t166;
-            let t169 = t74 * t76;
-            let t170 = t75 * t166;
-            let t171 = 2.0 * t170;
-            let t172 = t169 + t171;
-            let t173: f32 = if c9 {
-                let t174 = t168 + t172;
-                let t175 = -2.0 * t174;
-                let t176 = -4.5 * t166;
-                let t177 = t175 + t176;
-                t177
+            let t170: f32 = if c9 {
+                let t171 = t74 * t77;
+                let t172 = t76 * t167;
+                let t173 = -2.0 * t172;
+                let t174 = t173 - t171;
+                let t175 = t77 * t167;
+                let t176 = -2.0 * t175;
+                let t177 = t174 + t176;
+                let t178 = -t177;
+                t178
             } else {
-                let t178: f32 = if c10 {
+                let t179: f32 = if c10 {
                     t74
                 } else {
-                    let t179: f32 = if c11 {
-                        let t180 = 2.0 * t168;
-                        let t181 = -2.0 * t172;
-                        let t182 = 4.5 * t166;
-                        let t183 = t180 + t181;
-                        let t184 = t182 + t183;
-                        t184
+                    let t180: f32 = if c11 {
+                        let t181 = t74 * t79;
+                        let t182 = t78 * t168;
+                        let t183 = 2.0 * t182;
+                        let t184 = t181 + t183;
+                        let t185 = t79 * t168;
+                        let t186 = 2.0 * t185;
+                        let t187 = t184 + t186;
+                        t187
                     } else {
                         0.0
                     };
-                    t179
+                    t180
                 };
-                t178
+                t179
             };
-            t173
+            t170
         };
-        let t185 = t58 * t95;
-        let t186 = t38 * t138;
-        let t187 = t185 - t186;
-        let t188 = t141 * t187;
-        let t189: f32 = if c12 {
+        let t188 = t58 * t96;
+        let t189 = t38 * t139;
+        let t190 = t188 - t189;
+        let t191 = t142 * t190;
+        let t192: f32 = if c12 {
             0.0
         } else {
-            let t190 = -t188;
-            t190
+            let t193 = -t191;
+            t193
         };
-        let t191 = params.k * t189;
-        let t192 = t5 * t191;
-        let t193 = t148 * t156;
-        let t194 = t102 * t192;
-        let t195 = t101 * t193;
-        let t196 = t194 - t195;
-        let t197 = t167 + t196;
-        let t198 = t105 * t193;
-        let t199 = t19 * t102;
-        let t200 = t199 - t198;
-        let t201 = t197 + t200;
-        let t202 = -t201;
-        let t203: f32 = if c0 {
+        let t194 = params.k * t192;
+        let t195 = t6 * t194;
+        let t196 = t149 * t157;
+        let t197 = t103 * t195;
+        let t198 = t102 * t196;
+        let t199 = t197 - t198;
+        let t200 = t169 + t199;
+        let t201 = t106 * t196;
+        let t202 = t19 * t103;
+        let t203 = t202 - t201;
+        let t204 = t200 + t203;
+        let t205 = -t204;
+        let t206: f32 = if c0 {
             0.0
         } else {
-            let t204: f32 = if c1 {
-                let t205 = -12.0 + t109;
-                t205
+            let t207: f32 = if c1 {
+                let t208 = -2.0 * t0;
+                let t209 = -1.0 + t208;
+                let t210 = -6.0 * t209;
+                t210
             } else {
-                let t206: f32 = if c2 {
+                let t211: f32 = if c2 {
                     0.0
                 } else {
-                    let t207: f32 = if c3 {
-                        let t208 = 12.0 * state.p;
-                        let t209 = -12.0 + t208;
-                        t209
+                    let t212: f32 = if c3 {
+                        let t213 = 2.0 * t3;
+                        let t214 = 1.0 + t213;
+                        let t215 = 6.0 * t214;
+                        t215
                     } else {
                         0.0
                     };
-                    t207
+                    t212
                 };
-                t206
+                t211
             };
-            t204
+            t207
         };
-        let t210: f32 = if c8 {
+        let t216: f32 = if c8 {
             0.0
         } else {
-            let t211 = t75 * t110;
-            let t212 = t19 * t19;
-            let t213 = t211 + t212;
-            let t214 = t119 * t119;
-            let t215 = 2.0 * t214;
-            let t216 = t76 * t213;
-            let t217 = t215 + t216;
-            let t218 = t76 * t110;
-            let t219 = t19 * t119;
-            let t220 = 2.0 * t219;
-            let t221 = t218 + t220;
-            let t222 = t75 * t213;
-            let t223 = t219 + t222;
-            let t224 = 2.0 * t223;
-            let t225 = t221 + t224;
-            let t226: f32 = if c9 {
-                let t227 = t217 + t225;
-                let t228 = -2.0 * t227;
-                let t229 = -4.5 * t213;
-                let t230 = t228 + t229;
-                t230
+            let t217 = t19 * t19;
+            let t218: f32 = if c9 {
+                let t219 = t76 * t110;
+                let t220 = t219 - t217;
+                let t221 = t77 * t110;
+                let t222 = t19 * t118;
+                let t223 = -2.0 * t222;
+                let t224 = t221 + t223;
+                let t225 = t76 * t220;
+                let t226 = t225 - t222;
+                let t227 = -2.0 * t226;
+                let t228 = t227 - t224;
+                let t229 = t118 * t118;
+                let t230 = -2.0 * t229;
+                let t231 = t77 * t220;
+                let t232 = t230 + t231;
+                let t233 = -2.0 * t232;
+                let t234 = t228 + t233;
+                let t235 = -t234;
+                t235
             } else {
-                let t231: f32 = if c10 {
+                let t236: f32 = if c10 {
                     t110
                 } else {
-                    let t232: f32 = if c11 {
-                        let t233 = 2.0 * t217;
-                        let t234 = -2.0 * t225;
-                        let t235 = 4.5 * t213;
-                        let t236 = t233 + t234;
-                        let t237 = t235 + t236;
-                        t237
+                    let t237: f32 = if c11 {
+                        let t238 = t78 * t110;
+                        let t239 = t217 + t238;
+                        let t240 = t79 * t110;
+                        let t241 = t19 * t119;
+                        let t242 = 2.0 * t241;
+                        let t243 = t240 + t242;
+                        let t244 = t78 * t239;
+                        let t245 = t241 + t244;
+                        let t246 = 2.0 * t245;
+                        let t247 = t243 + t246;
+                        let t248 = t119 * t119;
+                        let t249 = 2.0 * t248;
+                        let t250 = t79 * t239;
+                        let t251 = t249 + t250;
+                        let t252 = 2.0 * t251;
+                        let t253 = t247 + t252;
+                        t253
                     } else {
                         0.0
                     };
-                    t232
+                    t237
                 };
-                t231
+                t236
             };
-            t226
+            t218
         };
-        let t238: f32 = if c12 {
+        let t254: f32 = if c12 {
             0.0
         } else {
-            let t239 = t95 * t139;
-            let t240 = t110 * t138;
-            let t241 = t19 * t239;
-            let t242 = -2.0 * t241;
-            let t243 = t240 + t242;
-            let t244 = t38 * t243;
-            let t245 = t98 * t142;
-            let t246 = t141 * t244;
-            let t247 = t140 * t245;
-            let t248 = 2.0 * t247;
-            let t249 = t246 + t248;
-            t249
+            let t255 = t96 * t140;
+            let t256 = t110 * t139;
+            let t257 = t19 * t255;
+            let t258 = -2.0 * t257;
+            let t259 = t256 + t258;
+            let t260 = t38 * t259;
+            let t261 = t99 * t143;
+            let t262 = t142 * t260;
+            let t263 = t141 * t261;
+            let t264 = 2.0 * t263;
+            let t265 = t262 + t264;
+            t265
         };
-        let t250 = params.k * t238;
-        let t251 = t100 * t110;
-        let t252 = t19 * t144;
-        let t253 = t251 + t252;
-        let t254 = t5 * t250;
-        let t255 = t252 + t254;
-        let t256 = t253 + t255;
-        let t257 = t102 * t256;
-        let t258 = t210 + t257;
-        let t259 = state.v * t203;
-        let t260 = t102 * t259;
-        let t261 = t258 + t260;
-        let t262 = -t261;
-        let t263: f32 = if c8 {
+        let t266 = params.k * t254;
+        let t267 = t101 * t110;
+        let t268 = t19 * t145;
+        let t269 = t267 + t268;
+        let t270 = t6 * t266;
+        let t271 = t268 + t270;
+        let t272 = t269 + t271;
+        let t273 = t103 * t272;
+        let t274 = t216 + t273;
+        let t275 = state.v * t206;
+        let t276 = t103 * t275;
+        let t277 = t274 + t276;
+        let t278 = -t277;
+        let t279: f32 = if c8 {
             0.0
         } else {
-            let t264 = t19 * t74;
-            let t265 = t119 * t166;
-            let t266 = 2.0 * t265;
-            let t267 = t76 * t264;
-            let t268 = t266 + t267;
-            let t269 = t19 * t166;
-            let t270 = t74 * t119;
-            let t271 = t75 * t264;
-            let t272 = t270 + t271;
-            let t273 = t269 + t272;
-            let t274: f32 = if c9 {
-                let t275 = 2.0 * t273;
-                let t276 = t268 + t275;
-                let t277 = -2.0 * t276;
-                let t278 = -4.5 * t264;
-                let t279 = t277 + t278;
-                t279
+            let t280 = t19 * t74;
+            let t281: f32 = if c9 {
+                let t282 = t19 * t167;
+                let t283 = t74 * t118;
+                let t284 = t76 * t280;
+                let t285 = t283 + t284;
+                let t286 = t282 + t285;
+                let t287 = 2.0 * t286;
+                let t288 = t118 * t167;
+                let t289 = -2.0 * t288;
+                let t290 = t77 * t280;
+                let t291 = t289 - t290;
+                let t292 = -2.0 * t291;
+                let t293 = t287 + t292;
+                let t294 = -t293;
+                t294
             } else {
-                let t280: f32 = if c10 {
+                let t295: f32 = if c10 {
                     0.0
                 } else {
-                    let t281: f32 = if c11 {
-                        let t282 = 2.0 * t268;
-                        let t283 = -4.0 * t273;
-                        let t284 = 4.5 * t264;
-                        let t285 = t282 + t283;
-                        let t286 = t284 + t285;
-                        t286
+                    let t296: f32 = if c11 {
+                        let t297 = t19 * t168;
+                        let t298 = t74 * t119;
+                        let t299 = t78 * t280;
+                        let t300 = t298 + t299;
+                        let t301 = t297 + t300;
+                        let t302 = t119 * t168;
+                        let t303 = 2.0 * t302;
+                        let t304 = t79 * t280;
+                        let t305 = t303 + t304;
+                        let t306 = t301 + t305;
+                        let t307 = 2.0 * t306;
+                        t307
                     } else {
                         0.0
                     };
-                    t281
+                    t296
                 };
-                t280
+                t295
             };
-            t274
+            t281
         };
-        let t287 = t95 * t138;
-        let t288 = t98 * t188;
-        let t289: f32 = if c12 {
+        let t308 = t96 * t139;
+        let t309 = t99 * t191;
+        let t310: f32 = if c12 {
             0.0
         } else {
-            let t290 = t19 * t287;
-            let t291 = t58 * t139;
-            let t292 = t38 * t290;
-            let t293 = -2.0 * t292;
-            let t294 = t291 + t293;
-            let t295 = t141 * t294;
-            let t296 = t140 * t288;
-            let t297 = -2.0 * t296;
-            let t298 = t295 + t297;
-            t298
+            let t311 = t19 * t308;
+            let t312 = t58 * t140;
+            let t313 = t38 * t311;
+            let t314 = -2.0 * t313;
+            let t315 = t312 + t314;
+            let t316 = t142 * t315;
+            let t317 = t141 * t309;
+            let t318 = -2.0 * t317;
+            let t319 = t316 + t318;
+            t319
         };
-        let t299 = params.k * t289;
-        let t300 = t19 * t191;
-        let t301 = t5 * t299;
-        let t302 = t300 + t301;
-        let t303 = t147 * t193;
-        let t304 = t102 * t302;
-        let t305 = t304 - t303;
-        let t306 = t263 + t305;
-        let t307 = t151 * t193;
-        let t308 = t102 * t110;
-        let t309 = t308 - t307;
-        let t310 = t306 + t309;
-        let t311 = -t310;
-        let t312 = t102 * t193;
-        let t313: f32 = if c4 {
+        let t320 = params.k * t310;
+        let t321 = t19 * t194;
+        let t322 = t6 * t320;
+        let t323 = t321 + t322;
+        let t324 = t148 * t196;
+        let t325 = t103 * t323;
+        let t326 = t325 - t324;
+        let t327 = t279 + t326;
+        let t328 = t152 * t196;
+        let t329 = t103 * t110;
+        let t330 = t329 - t328;
+        let t331 = t327 + t330;
+        let t332 = -t331;
+        let t333 = t103 * t196;
+        let t334: f32 = if c4 {
             1.0
         } else {
-            let t314: f32 = if c5 {
-                let t315 = -t34;
-                t315
+            let t335: f32 = if c5 {
+                let t336 = -t34;
+                t336
             } else {
-                let t316: f32 = if c6 {
+                let t337: f32 = if c6 {
                     0.0
                 } else {
-                    let t317: f32 = if c7 { t36 } else { 1.0 };
-                    t317
+                    let t338: f32 = if c7 { t36 } else { 1.0 };
+                    t338
                 };
-                t316
+                t337
             };
-            t314
+            t335
         };
-        let t318: f32 = if c8 {
+        let t339: f32 = if c8 {
             0.0
         } else {
-            let t319 = t75 * t156;
-            let t320 = t74 * t74;
-            let t321 = t319 + t320;
-            let t322 = t166 * t166;
-            let t323 = 2.0 * t322;
-            let t324 = t76 * t321;
-            let t325 = t323 + t324;
-            let t326 = t76 * t156;
-            let t327 = t74 * t166;
-            let t328 = 2.0 * t327;
-            let t329 = t326 + t328;
-            let t330 = t75 * t321;
-            let t331 = t327 + t330;
-            let t332 = 2.0 * t331;
-            let t333 = t329 + t332;
-            let t334: f32 = if c9 {
-                let t335 = t325 + t333;
-                let t336 = -2.0 * t335;
-                let t337 = -4.5 * t321;
-                let t338 = t336 + t337;
-                t338
+            let t340 = t74 * t74;
+            let t341: f32 = if c9 {
+                let t342 = t76 * t157;
+                let t343 = t342 - t340;
+                let t344 = t77 * t157;
+                let t345 = t74 * t167;
+                let t346 = -2.0 * t345;
+                let t347 = t344 + t346;
+                let t348 = t76 * t343;
+                let t349 = t348 - t345;
+                let t350 = -2.0 * t349;
+                let t351 = t350 - t347;
+                let t352 = t167 * t167;
+                let t353 = -2.0 * t352;
+                let t354 = t77 * t343;
+                let t355 = t353 + t354;
+                let t356 = -2.0 * t355;
+                let t357 = t351 + t356;
+                let t358 = -t357;
+                t358
             } else {
-                let t339: f32 = if c10 {
-                    t156
+                let t359: f32 = if c10 {
+                    t157
                 } else {
-                    let t340: f32 = if c11 {
-                        let t341 = 2.0 * t325;
-                        let t342 = -2.0 * t333;
-                        let t343 = 4.5 * t321;
-                        let t344 = t341 + t342;
-                        let t345 = t343 + t344;
-                        t345
+                    let t360: f32 = if c11 {
+                        let t361 = t78 * t157;
+                        let t362 = t340 + t361;
+                        let t363 = t79 * t157;
+                        let t364 = t74 * t168;
+                        let t365 = 2.0 * t364;
+                        let t366 = t363 + t365;
+                        let t367 = t78 * t362;
+                        let t368 = t364 + t367;
+                        let t369 = 2.0 * t368;
+                        let t370 = t366 + t369;
+                        let t371 = t168 * t168;
+                        let t372 = 2.0 * t371;
+                        let t373 = t79 * t362;
+                        let t374 = t372 + t373;
+                        let t375 = 2.0 * t374;
+                        let t376 = t370 + t375;
+                        t376
                     } else {
                         0.0
                     };
-                    t340
+                    t360
                 };
-                t339
+                t359
             };
-            t334
+            t341
         };
-        let t346: f32 = if c12 {
+        let t377: f32 = if c12 {
             0.0
         } else {
-            let t347 = t95 * t156;
-            let t348 = t58 * t138;
-            let t349 = t347 - t348;
-            let t350 = t38 * t287;
-            let t351 = -2.0 * t350;
-            let t352 = t348 + t351;
-            let t353 = t349 - t352;
-            let t354 = t187 * t288;
-            let t355 = -2.0 * t354;
-            let t356 = t141 * t353;
-            let t357 = t355 + t356;
-            let t358 = -t357;
-            t358
+            let t378 = t96 * t157;
+            let t379 = t58 * t139;
+            let t380 = t378 - t379;
+            let t381 = t38 * t308;
+            let t382 = -2.0 * t381;
+            let t383 = t379 + t382;
+            let t384 = t380 - t383;
+            let t385 = t190 * t309;
+            let t386 = -2.0 * t385;
+            let t387 = t142 * t384;
+            let t388 = t386 + t387;
+            let t389 = -t388;
+            t389
         };
-        let t359 = params.k * t346;
-        let t360 = t5 * t359;
-        let t361 = t156 * t312;
-        let t362 = -2.0 * t361;
-        let t363 = t148 * t313;
-        let t364 = t362 + t363;
-        let t365 = t192 * t193;
-        let t366 = t102 * t360;
-        let t367 = t366 - t365;
-        let t368 = t101 * t364;
-        let t369 = t365 + t368;
-        let t370 = t367 - t369;
-        let t371 = t318 + t370;
-        let t372 = t19 * t193;
-        let t373 = t105 * t364;
-        let t374 = t372 + t373;
-        let t375 = t372 + t374;
-        let t376 = t371 - t375;
-        let t377 = -t376;
-        let t378: f32 = if c0 {
-            let t379 = -0.525 - state.p;
-            t379
+        let t390 = params.k * t377;
+        let t391 = t6 * t390;
+        let t392 = t157 * t333;
+        let t393 = -2.0 * t392;
+        let t394 = t149 * t334;
+        let t395 = t393 + t394;
+        let t396 = t195 * t196;
+        let t397 = t103 * t391;
+        let t398 = t397 - t396;
+        let t399 = t102 * t395;
+        let t400 = t396 + t399;
+        let t401 = t398 - t400;
+        let t402 = t339 + t401;
+        let t403 = t19 * t196;
+        let t404 = t106 * t395;
+        let t405 = t403 + t404;
+        let t406 = t403 + t405;
+        let t407 = t402 - t406;
+        let t408 = -t407;
+        let t409 = state.p * state.p;
+        let t410 = t409 * t409;
+        let t411: f32 = if c0 {
+            let t412 = -0.525 - state.p;
+            t412
         } else {
-            let t380 = state.p * t1;
-            let t381: f32 = if c1 {
-                let t382 = -0.1 * t380;
-                let t383 = t2 + t382;
-                let t384 = -0.75 * t3;
-                let t385 = t383 + t384;
-                let t386 = -0.15625 * state.p;
-                let t387 = t385 + t386;
-                let t388 = -0.01875 + t387;
-                t388
+            let t413 = state.p * t410;
+            let t414 = -0.5 * t410;
+            let t415 = state.p * t409;
+            let t416: f32 = if c1 {
+                let t417 = -0.1 * t413;
+                let t418 = t417 + t414;
+                let t419 = -0.75 * t415;
+                let t420 = t418 + t419;
+                let t421 = -0.15625 * state.p;
+                let t422 = t420 + t421;
+                let t423 = -0.01875 + t422;
+                t423
             } else {
-                let t389: f32 = if c2 {
-                    let t390 = 0.5 * t0;
-                    t390
+                let t424: f32 = if c2 {
+                    let t425 = 0.5 * t409;
+                    t425
                 } else {
-                    let t391: f32 = if c3 {
-                        let t392 = 0.75 * t3;
-                        let t393 = 0.15625 * state.p;
-                        let t394 = 0.1 * t380;
-                        let t395 = t2 + t394;
-                        let t396 = t392 + t395;
-                        let t397 = t393 + t396;
-                        let t398 = -0.01875 + t397;
-                        t398
+                    let t426: f32 = if c3 {
+                        let t427 = 0.75 * t415;
+                        let t428 = 0.15625 * state.p;
+                        let t429 = 0.1 * t413;
+                        let t430 = t414 + t429;
+                        let t431 = t427 + t430;
+                        let t432 = t428 + t431;
+                        let t433 = -0.01875 + t432;
+                        t433
                     } else {
-                        let t399 = state.p + -0.525;
-                        t399
+                        let t434 = state.p + -0.525;
+                        t434
                     };
-                    t391
+                    t426
                 };
-                t389
+                t424
             };
-            t381
+            t416
         };
-        let t400 = params.k * t378;
-        let t401 = 0.5 * t76;
-        let t402 = t400 + t401;
-        let t403 = params.k * t5;
-        let t404 = t5 * t403;
-        let t405 = t77 * t166;
-        let t406 = t404 + t405;
-        let t407 = -t406;
-        let t408 = state.p * state.v;
-        let t409 = t0 * t408;
-        let t410 = state.v * t0;
-        let t411 = state.p * t408;
-        let t412 = 2.0 * t411;
-        let t413 = t410 + t412;
-        let t414: f32 = if c0 {
+        let t435 = params.k * t411;
+        let t436 = t75 * t75;
+        let t437 = 0.5 * t436;
+        let t438 = t435 + t437;
+        let t439 = params.k * t6;
+        let t440 = t6 * t439;
+        let t441 = t74 * t75;
+        let t442 = t80 * t441;
+        let t443 = t440 + t442;
+        let t444 = -t443;
+        let t445: f32 = if c0 {
             0.0
         } else {
-            let t415: f32 = if c1 {
-                let t416 = t409 + t413;
-                let t417 = -2.0 * t416;
-                let t418 = -4.5 * t408;
-                let t419 = t417 + t418;
-                t419
+            let t446: f32 = if c1 {
+                let t447 = state.v * t0;
+                let t448 = state.v * t1;
+                let t449 = t0 * t447;
+                let t450 = -2.0 * t449;
+                let t451 = t450 - t448;
+                let t452 = t1 * t447;
+                let t453 = -2.0 * t452;
+                let t454 = t451 + t453;
+                let t455 = -t454;
+                t455
             } else {
-                let t420: f32 = if c2 {
+                let t456: f32 = if c2 {
                     state.v
                 } else {
-                    let t421: f32 = if c3 {
-                        let t422 = 2.0 * t409;
-                        let t423 = -2.0 * t413;
-                        let t424 = 4.5 * t408;
-                        let t425 = t422 + t423;
-                        let t426 = t424 + t425;
-                        t426
+                    let t457: f32 = if c3 {
+                        let t458 = state.v * t3;
+                        let t459 = state.v * t4;
+                        let t460 = t3 * t458;
+                        let t461 = 2.0 * t460;
+                        let t462 = t459 + t461;
+                        let t463 = t4 * t458;
+                        let t464 = 2.0 * t463;
+                        let t465 = t462 + t464;
+                        t465
                     } else {
                         0.0
                     };
-                    t421
+                    t457
                 };
-                t420
+                t456
             };
-            t415
+            t446
         };
-        let t427 = state.v * t107;
-        let t428 = t30 * t107;
-        let t429 = state.v * t427;
-        let t430 = -2.0 * t429;
-        let t431 = t430 - t428;
-        let t432 = 4.0 * t431;
-        let t433 = -28.0 * t107;
-        let t434: f32 = if c4 {
-            let t435 = -36.0 * t427;
-            let t436 = t432 + t435;
-            let t437 = t436 + t433;
-            let t438 = 0.041666668 * t437;
-            t438
+        let t466 = state.v * t108;
+        let t467 = t30 * t108;
+        let t468 = state.v * t466;
+        let t469 = -2.0 * t468;
+        let t470 = t469 - t467;
+        let t471 = 4.0 * t470;
+        let t472 = -28.0 * t108;
+        let t473: f32 = if c4 {
+            let t474 = -36.0 * t466;
+            let t475 = t471 + t474;
+            let t476 = t475 + t472;
+            let t477 = 0.041666668 * t476;
+            t477
         } else {
-            let t439: f32 = if c5 {
-                let t440 = t34 * t107;
-                let t441 = t35 * t440;
-                let t442 = 0.16666667 * t441;
-                t442
+            let t478: f32 = if c5 {
+                let t479 = t34 * t108;
+                let t480 = t35 * t479;
+                let t481 = 0.16666667 * t480;
+                t481
             } else {
-                let t443: f32 = if c6 {
+                let t482: f32 = if c6 {
                     0.0
                 } else {
-                    let t444: f32 = if c7 {
-                        let t445 = t36 * t107;
-                        let t446 = t37 * t445;
-                        let t447 = -0.16666667 * t446;
-                        t447
+                    let t483: f32 = if c7 {
+                        let t484 = t36 * t108;
+                        let t485 = t37 * t484;
+                        let t486 = -0.16666667 * t485;
+                        t486
                     } else {
-                        let t448 = 36.0 * t427;
-                        let t449 = t432 + t448;
-                        let t450 = t433 + t449;
-                        let t451 = 0.041666668 * t450;
-                        t451
+                        let t487 = 36.0 * t466;
+                        let t488 = t471 + t487;
+                        let t489 = t472 + t488;
+                        let t490 = 0.041666668 * t489;
+                        t490
                     };
-                    t444
+                    t483
                 };
-                t443
+                t482
             };
-            t439
+            t478
         };
-        let t452 = t434 - t107;
-        let t453 = t414 + t452;
-        let t454 = t75 * t453;
-        let t455: f32 = if c0 {
-            let t456 = -state.v;
-            t456
+        let t491 = t473 - t108;
+        let t492 = t445 + t491;
+        let t493: f32 = if c0 {
+            let t494 = -state.v;
+            t494
         } else {
-            let t457 = -2.0 * t409;
-            let t458 = state.v * t1;
-            let t459 = state.p * t409;
-            let t460 = 4.0 * t459;
-            let t461 = t458 + t460;
-            let t462: f32 = if c1 {
-                let t463 = -0.1 * t461;
-                let t464 = t457 + t463;
-                let t465 = -0.75 * t413;
-                let t466 = t464 + t465;
-                let t467 = -0.15625 * state.v;
-                let t468 = t466 + t467;
-                t468
+            let t495 = state.p * state.v;
+            let t496 = t409 * t495;
+            let t497 = state.v * t410;
+            let t498 = state.p * t496;
+            let t499 = 4.0 * t498;
+            let t500 = t497 + t499;
+            let t501 = -2.0 * t496;
+            let t502 = state.v * t409;
+            let t503 = state.p * t495;
+            let t504 = 2.0 * t503;
+            let t505 = t502 + t504;
+            let t506: f32 = if c1 {
+                let t507 = -0.1 * t500;
+                let t508 = t507 + t501;
+                let t509 = -0.75 * t505;
+                let t510 = t508 + t509;
+                let t511 = -0.15625 * state.v;
+                let t512 = t510 + t511;
+                t512
             } else {
-                let t469: f32 = if c2 {
-                    t408
+                let t513: f32 = if c2 {
+                    t495
                 } else {
-                    let t470: f32 = if c3 {
-                        let t471 = 0.75 * t413;
-                        let t472 = 0.15625 * state.v;
-                        let t473 = 0.1 * t461;
-                        let t474 = t457 + t473;
-                        let t475 = t471 + t474;
-                        let t476 = t472 + t475;
-                        t476
+                    let t514: f32 = if c3 {
+                        let t515 = 0.75 * t505;
+                        let t516 = 0.15625 * state.v;
+                        let t517 = 0.1 * t500;
+                        let t518 = t501 + t517;
+                        let t519 = t515 + t518;
+                        let t520 = t516 + t519;
+                        t520
                     } else {
                         state.v
                     };
-                    t470
+                    t514
                 };
-                t469
+                t513
             };
-            t462
+            t506
         };
-        let t477 = params.k * t455;
-        let t478 = t454 + t477;
+        let t521 = params.k * t493;
+        let t522 = t75 * t492;
+        let t523 = t521 + t522;
         Outputs {
-            u: t108,
-            du_dp: t154,
-            du_dv: t202,
-            d2u_dp2: t262,
-            d2u_dpdv: t311,
-            d2u_dv2: t377,
-            lyapunov: t402,
-            lie_derivative: t478,
-            lie_derivative_formula: t407,
+            u: t109,
+            du_dp: t155,
+            du_dv: t205,
+            d2u_dp2: t278,
+            d2u_dpdv: t332,
+            d2u_dv2: t408,
+            lyapunov: t438,
+            lie_derivative: t523,
+            lie_derivative_formula: t444,
         }
     }
 }
@@ -2855,479 +2945,509 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 719;
+    pub const OPERATIONS: usize = 639;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let c0: bool = state.p < -1.5;
         let c1: bool = state.p < -0.5;
         let t0 = -0.5 - state.p;
-        let t1 = t0 * t0;
+        let t1 = 1.0 - t0;
         let t2 = t1 * t1;
-        let t3 = t0 * t2;
-        let t4 = t1 * t2;
+        let t3 = t2 * t2;
+        let t4 = t0 * t0;
+        let t5 = t0 + t4;
+        let t6 = 0.5 + t5;
         let c2: bool = state.p <= 0.5;
         let c3: bool = state.p <= 1.5;
-        let t5 = state.p + -0.5;
-        let t6 = t5 * t5;
-        let t7 = t6 * t6;
-        let t8 = t5 * t7;
-        let t9 = t6 * t7;
-        let t10: f64 = if c0 {
+        let t7 = state.p + -0.5;
+        let t8 = 1.0 - t7;
+        let t9 = t8 * t8;
+        let t10 = t9 * t9;
+        let t11 = t7 * t7;
+        let t12 = t7 + t11;
+        let t13 = 0.5 + t12;
+        let t14: f64 = if c0 {
             -1.0
         } else {
-            let t11: f64 = if c1 {
-                let t12 = -2.5 * t2;
-                let t13 = t12 - state.p;
-                let t14 = 3.0 * t3;
-                let t15 = t13 + t14;
-                let t16 = t15 - t4;
-                let t17 = -t16;
-                t17
+            let t15: f64 = if c1 {
+                let t16 = t3 * t6;
+                let t17 = 1.0 - t16;
+                let t18 = -t17;
+                t18
             } else {
-                let t18: f64 = if c2 {
+                let t19: f64 = if c2 {
                     state.p
                 } else {
-                    let t19: f64 = if c3 {
-                        let t20 = -2.5 * t7;
-                        let t21 = state.p + t20;
-                        let t22 = 3.0 * t8;
-                        let t23 = t21 + t22;
-                        let t24 = t23 - t9;
-                        t24
+                    let t20: f64 = if c3 {
+                        let t21 = t10 * t13;
+                        let t22 = 1.0 - t21;
+                        t22
                     } else {
                         1.0
                     };
-                    t19
+                    t20
                 };
-                t18
+                t19
             };
-            t11
+            t15
         };
-        let t25 = t0 * t1;
-        let t26 = t0 * t25;
-        let t27 = -4.0 * t26;
-        let t28 = t27 - t2;
-        let t29 = t5 * t6;
-        let t30 = t5 * t29;
-        let t31 = 4.0 * t30;
-        let t32 = t7 + t31;
-        let t33: f64 = if c0 {
+        let t23 = t1 * t2;
+        let t24 = -2.0 * t0;
+        let t25 = -1.0 + t24;
+        let t26 = t8 * t9;
+        let t27 = 2.0 * t7;
+        let t28 = 1.0 + t27;
+        let t29: f64 = if c0 {
             0.0
         } else {
-            let t34: f64 = if c1 {
-                let t35 = 10.0 * t25;
-                let t36 = -1.0 + t35;
-                let t37 = 3.0 * t28;
-                let t38 = t36 + t37;
-                let t39 = -2.0 * t3;
-                let t40 = t1 * t25;
-                let t41 = -4.0 * t40;
-                let t42 = t39 + t41;
-                let t43 = t38 - t42;
-                let t44 = -t43;
-                t44
+            let t30: f64 = if c1 {
+                let t31 = t6 * t23;
+                let t32 = 4.0 * t31;
+                let t33 = t3 * t25;
+                let t34 = t32 + t33;
+                t34
             } else {
-                let t45: f64 = if c2 {
+                let t35: f64 = if c2 {
                     1.0
                 } else {
-                    let t46: f64 = if c3 {
-                        let t47 = -10.0 * t29;
-                        let t48 = 1.0 + t47;
-                        let t49 = 3.0 * t32;
-                        let t50 = t48 + t49;
-                        let t51 = 2.0 * t8;
-                        let t52 = t6 * t29;
-                        let t53 = 4.0 * t52;
-                        let t54 = t51 + t53;
-                        let t55 = t50 - t54;
-                        t55
+                    let t36: f64 = if c3 {
+                        let t37 = t13 * t26;
+                        let t38 = -4.0 * t37;
+                        let t39 = t10 * t28;
+                        let t40 = t38 + t39;
+                        let t41 = -t40;
+                        t41
                     } else {
                         0.0
                     };
-                    t46
+                    t36
                 };
-                t45
+                t35
             };
-            t34
+            t30
         };
         let c4: bool = state.v < -2.0;
-        let t56 = state.v * state.v;
-        let t57 = state.v * t56;
-        let t58 = 4.0 * t57;
-        let t59 = 28.0 * state.v;
+        let t42 = state.v * state.v;
+        let t43 = state.v * t42;
+        let t44 = 4.0 * t43;
+        let t45 = 28.0 * state.v;
         let c5: bool = state.v < -1.0;
-        let t60 = state.v + 1.0;
-        let t61 = t60 * t60;
+        let t46 = state.v + 1.0;
+        let t47 = t46 * t46;
         let c6: bool = state.v <= 1.0;
         let c7: bool = state.v <= 2.0;
-        let t62 = state.v + -1.0;
-        let t63 = t62 * t62;
-        let t64: f64 = if c4 {
-            let t65 = 18.0 * t56;
-            let t66 = t58 + t65;
-            let t67 = t66 + t59;
-            let t68 = 15.0 + t67;
-            let t69 = 0.041666666666666664 * t68;
-            t69
+        let t48 = state.v + -1.0;
+        let t49 = t48 * t48;
+        let t50: f64 = if c4 {
+            let t51 = 18.0 * t42;
+            let t52 = t44 + t51;
+            let t53 = t52 + t45;
+            let t54 = 15.0 + t53;
+            let t55 = 0.041666666666666664 * t54;
+            t55
         } else {
-            let t70: f64 = if c5 {
-                let t71 = t61 * t61;
-                let t72 = -0.041666666666666664 * t71;
-                t72
+            let t56: f64 = if c5 {
+                let t57 = t47 * t47;
+                let t58 = -0.041666666666666664 * t57;
+                t58
             } else {
-                let t73: f64 = if c6 {
+                let t59: f64 = if c6 {
                     0.0
                 } else {
-                    let t74: f64 = if c7 {
-                        let t75 = t63 * t63;
-                        let t76 = 0.041666666666666664 * t75;
-                        t76
+                    let t60: f64 = if c7 {
+                        let t61 = t49 * t49;
+                        let t62 = 0.041666666666666664 * t61;
+                        t62
                     } else {
-                        let t77 = -18.0 * t56;
-                        let t78 = t58 + t77;
-                        let t79 = t59 + t78;
-                        let t80 = -15.0 + t79;
-                        let t81 = 0.041666666666666664 * t80;
+                        let t63 = -18.0 * t42;
+                        let t64 = t44 + t63;
+                        let t65 = t45 + t64;
+                        let t66 = -15.0 + t65;
+                        let t67 = 0.041666666666666664 * t66;
+                        t67
+                    };
+                    t60
+                };
+                t59
+            };
+            t56
+        };
+        let t68 = state.v + t50;
+        let t69 = 12.0 * t42;
+        let t70: f64 = if c4 {
+            let t71 = 36.0 * state.v;
+            let t72 = t69 + t71;
+            let t73 = 28.0 + t72;
+            let t74 = 0.041666666666666664 * t73;
+            t74
+        } else {
+            let t75: f64 = if c5 {
+                let t76 = t46 * t47;
+                let t77 = -0.16666666666666666 * t76;
+                t77
+            } else {
+                let t78: f64 = if c6 {
+                    0.0
+                } else {
+                    let t79: f64 = if c7 {
+                        let t80 = t48 * t49;
+                        let t81 = 0.16666666666666666 * t80;
                         t81
-                    };
-                    t74
-                };
-                t73
-            };
-            t70
-        };
-        let t82 = state.v + t64;
-        let t83 = 12.0 * t56;
-        let t84: f64 = if c4 {
-            let t85 = 36.0 * state.v;
-            let t86 = t83 + t85;
-            let t87 = 28.0 + t86;
-            let t88 = 0.041666666666666664 * t87;
-            t88
-        } else {
-            let t89: f64 = if c5 {
-                let t90 = t60 * t61;
-                let t91 = -0.16666666666666666 * t90;
-                t91
-            } else {
-                let t92: f64 = if c6 {
-                    0.0
-                } else {
-                    let t93: f64 = if c7 {
-                        let t94 = t62 * t63;
-                        let t95 = 0.16666666666666666 * t94;
-                        t95
                     } else {
-                        let t96 = -36.0 * state.v;
-                        let t97 = t83 + t96;
-                        let t98 = 28.0 + t97;
-                        let t99 = 0.041666666666666664 * t98;
-                        t99
+                        let t82 = -36.0 * state.v;
+                        let t83 = t69 + t82;
+                        let t84 = 28.0 + t83;
+                        let t85 = 0.041666666666666664 * t84;
+                        t85
                     };
-                    t93
+                    t79
                 };
-                t92
+                t78
             };
-            t89
+            t75
         };
-        let t100 = 1.0 + t84;
-        let t101 = t10 + t82;
-        let c8: bool = t101 < -1.5;
-        let c9: bool = t101 < -0.5;
-        let t102 = -0.5 - t101;
-        let t103 = t102 * t102;
-        let t104 = t103 * t103;
-        let c10: bool = t101 <= 0.5;
-        let c11: bool = t101 <= 1.5;
-        let t105 = -0.5 + t101;
-        let t106 = t105 * t105;
-        let t107 = t106 * t106;
-        let t108: f64 = if c8 {
+        let t86 = 1.0 + t70;
+        let t87 = t14 + t68;
+        let c8: bool = t87 < -1.5;
+        let c9: bool = t87 < -0.5;
+        let t88 = -0.5 - t87;
+        let t89 = 1.0 - t88;
+        let t90 = t89 * t89;
+        let t91 = t90 * t90;
+        let t92 = t88 * t88;
+        let t93 = t88 + t92;
+        let t94 = 0.5 + t93;
+        let c10: bool = t87 <= 0.5;
+        let c11: bool = t87 <= 1.5;
+        let t95 = -0.5 + t87;
+        let t96 = 1.0 - t95;
+        let t97 = t96 * t96;
+        let t98 = t97 * t97;
+        let t99 = t95 * t95;
+        let t100 = t95 + t99;
+        let t101 = 0.5 + t100;
+        let t102: f64 = if c8 {
             -1.0
         } else {
-            let t109: f64 = if c9 {
-                let t110 = -2.5 * t104;
-                let t111 = t110 - t101;
-                let t112 = t102 * t104;
-                let t113 = 3.0 * t112;
-                let t114 = t111 + t113;
-                let t115 = t103 * t104;
-                let t116 = t114 - t115;
-                let t117 = -t116;
-                t117
+            let t103: f64 = if c9 {
+                let t104 = t91 * t94;
+                let t105 = 1.0 - t104;
+                let t106 = -t105;
+                t106
             } else {
-                let t118: f64 = if c10 {
-                    t101
+                let t107: f64 = if c10 {
+                    t87
                 } else {
-                    let t119: f64 = if c11 {
-                        let t120 = -2.5 * t107;
-                        let t121 = t101 + t120;
-                        let t122 = t105 * t107;
-                        let t123 = 3.0 * t122;
-                        let t124 = t121 + t123;
-                        let t125 = t106 * t107;
-                        let t126 = t124 - t125;
-                        t126
+                    let t108: f64 = if c11 {
+                        let t109 = t98 * t101;
+                        let t110 = 1.0 - t109;
+                        t110
                     } else {
                         1.0
                     };
-                    t119
+                    t108
                 };
-                t118
+                t107
             };
-            t109
+            t103
         };
         let c12: bool = (state.v >= -1.0) && (c6);
-        let t127 = state.v + t10;
-        let t128 = 1.0 / t127;
-        let t129 = t64 * t128;
-        let t130 = 1.0 + t129;
-        let t131 = 1.0 / t130;
-        let t132: f64 = if c12 { 1.0 } else { t131 };
-        let t133 = params.k * t132;
-        let t134 = t10 * t133;
-        let t135 = 1.0 / t100;
-        let t136 = t134 * t135;
-        let t137 = t108 + t136;
-        let t138 = state.v * t33;
-        let t139 = t135 * t138;
-        let t140 = t137 + t139;
-        let t141 = -t140;
-        let t142: f64 = if c0 {
+        let t111 = state.v + t14;
+        let t112 = 1.0 / t111;
+        let t113 = t50 * t112;
+        let t114 = 1.0 + t113;
+        let t115 = 1.0 / t114;
+        let t116: f64 = if c12 { 1.0 } else { t115 };
+        let t117 = params.k * t116;
+        let t118 = t14 * t117;
+        let t119 = 1.0 / t86;
+        let t120 = t118 * t119;
+        let t121 = t102 + t120;
+        let t122 = state.v * t29;
+        let t123 = t119 * t122;
+        let t124 = t121 + t123;
+        let t125 = -t124;
+        let t126: f64 = if c0 {
             0.0
         } else {
-            let t143: f64 = if c1 {
-                let t144 = -30.0 * t1;
-                let t145 = 60.0 * t25;
-                let t146 = t144 + t145;
-                let t147 = -2.0 * t28;
-                let t148 = -2.0 * t26;
-                let t149 = -3.0 * t2;
-                let t150 = t148 + t149;
-                let t151 = -4.0 * t150;
-                let t152 = t147 + t151;
-                let t153 = t146 - t152;
-                let t154 = -t153;
-                t154
+            let t127: f64 = if c1 {
+                let t128 = t23 * t25;
+                let t129 = t2 * t6;
+                let t130 = 3.0 * t129;
+                let t131 = t128 + t130;
+                let t132 = 4.0 * t131;
+                let t133 = 4.0 * t128;
+                let t134 = 2.0 * t3;
+                let t135 = t133 + t134;
+                let t136 = t132 + t135;
+                t136
             } else {
-                let t155: f64 = if c2 {
+                let t137: f64 = if c2 {
                     0.0
                 } else {
-                    let t156: f64 = if c3 {
-                        let t157 = -30.0 * t6;
-                        let t158 = 60.0 * t29;
-                        let t159 = t157 + t158;
-                        let t160 = 2.0 * t32;
-                        let t161 = 2.0 * t30;
-                        let t162 = 3.0 * t7;
-                        let t163 = t161 + t162;
-                        let t164 = 4.0 * t163;
-                        let t165 = t160 + t164;
-                        let t166 = t159 - t165;
-                        t166
+                    let t138: f64 = if c3 {
+                        let t139 = t26 * t28;
+                        let t140 = t9 * t13;
+                        let t141 = -3.0 * t140;
+                        let t142 = t139 + t141;
+                        let t143 = -4.0 * t142;
+                        let t144 = -4.0 * t139;
+                        let t145 = 2.0 * t10;
+                        let t146 = t144 + t145;
+                        let t147 = t143 + t146;
+                        let t148 = -t147;
+                        t148
                     } else {
                         0.0
                     };
-                    t156
+                    t138
                 };
-                t155
+                t137
             };
-            t143
+            t127
         };
-        let t167 = t33 * t102;
-        let t168 = t103 * t167;
-        let t169 = t33 * t105;
-        let t170 = t106 * t169;
-        let t171: f64 = if c8 {
+        let t149 = t29 * t89;
+        let t150 = t90 * t149;
+        let t151 = t29 * t88;
+        let t152 = -2.0 * t151;
+        let t153 = t152 - t29;
+        let t154 = t29 * t96;
+        let t155 = t97 * t154;
+        let t156 = t29 * t95;
+        let t157 = 2.0 * t156;
+        let t158 = t29 + t157;
+        let t159: f64 = if c8 {
             0.0
         } else {
-            let t172: f64 = if c9 {
-                let t173 = 10.0 * t168;
-                let t174 = t173 - t33;
-                let t175 = t33 * t104;
-                let t176 = t102 * t168;
-                let t177 = -4.0 * t176;
-                let t178 = t177 - t175;
-                let t179 = 3.0 * t178;
-                let t180 = t174 + t179;
-                let t181 = t104 * t167;
-                let t182 = -2.0 * t181;
-                let t183 = t103 * t168;
-                let t184 = -4.0 * t183;
-                let t185 = t182 + t184;
-                let t186 = t180 - t185;
-                let t187 = -t186;
-                t187
+            let t160: f64 = if c9 {
+                let t161 = t94 * t150;
+                let t162 = 4.0 * t161;
+                let t163 = t91 * t153;
+                let t164 = t162 + t163;
+                t164
             } else {
-                let t188: f64 = if c10 {
-                    t33
+                let t165: f64 = if c10 {
+                    t29
                 } else {
-                    let t189: f64 = if c11 {
-                        let t190 = -10.0 * t170;
-                        let t191 = t33 + t190;
-                        let t192 = t33 * t107;
-                        let t193 = t105 * t170;
-                        let t194 = 4.0 * t193;
-                        let t195 = t192 + t194;
-                        let t196 = 3.0 * t195;
-                        let t197 = t191 + t196;
-                        let t198 = t107 * t169;
-                        let t199 = 2.0 * t198;
-                        let t200 = t106 * t170;
-                        let t201 = 4.0 * t200;
-                        let t202 = t199 + t201;
-                        let t203 = t197 - t202;
-                        t203
+                    let t166: f64 = if c11 {
+                        let t167 = t101 * t155;
+                        let t168 = -4.0 * t167;
+                        let t169 = t98 * t158;
+                        let t170 = t168 + t169;
+                        let t171 = -t170;
+                        t171
                     } else {
                         0.0
                     };
-                    t189
+                    t166
                 };
-                t188
+                t165
             };
-            t172
+            t160
         };
-        let t204 = t128 * t128;
-        let t205 = t33 * t204;
-        let t206 = t64 * t205;
-        let t207 = t131 * t131;
-        let t208 = t206 * t207;
-        let t209: f64 = if c12 { 0.0 } else { t208 };
-        let t210 = params.k * t209;
-        let t211 = t33 * t133;
-        let t212 = t10 * t210;
-        let t213 = t211 + t212;
-        let t214 = t135 * t135;
-        let t215 = t135 * t213;
-        let t216 = t171 + t215;
-        let t217 = state.v * t142;
-        let t218 = t135 * t217;
-        let t219 = t216 + t218;
-        let t220 = -t219;
-        let t221 = 24.0 * state.v;
-        let t222: f64 = if c4 {
-            let t223 = 36.0 + t221;
-            let t224 = 0.041666666666666664 * t223;
-            t224
+        let t172 = t112 * t112;
+        let t173 = t29 * t172;
+        let t174 = t50 * t173;
+        let t175 = t115 * t115;
+        let t176 = t174 * t175;
+        let t177: f64 = if c12 { 0.0 } else { t176 };
+        let t178 = params.k * t177;
+        let t179 = t29 * t117;
+        let t180 = t14 * t178;
+        let t181 = t179 + t180;
+        let t182 = t119 * t119;
+        let t183 = t119 * t181;
+        let t184 = t159 + t183;
+        let t185 = state.v * t126;
+        let t186 = t119 * t185;
+        let t187 = t184 + t186;
+        let t188 = -t187;
+        let t189 = 24.0 * state.v;
+        let t190: f64 = if c4 {
+            let t191 = 36.0 + t189;
+            let t192 = 0.041666666666666664 * t191;
+            t192
         } else {
-            let t225: f64 = if c5 {
-                let t226 = -0.5 * t61;
-                t226
+            let t193: f64 = if c5 {
+                let t194 = -0.5 * t47;
+                t194
             } else {
-                let t227: f64 = if c6 {
+                let t195: f64 = if c6 {
                     0.0
                 } else {
-                    let t228: f64 = if c7 {
-                        let t229 = 0.5 * t63;
-                        t229
+                    let t196: f64 = if c7 {
+                        let t197 = 0.5 * t49;
+                        t197
                     } else {
-                        let t230 = -36.0 + t221;
-                        let t231 = 0.041666666666666664 * t230;
-                        t231
+                        let t198 = -36.0 + t189;
+                        let t199 = 0.041666666666666664 * t198;
+                        t199
                     };
-                    t228
+                    t196
                 };
-                t227
+                t195
             };
-            t225
+            t193
         };
-        let t232 = t100 * t102;
-        let t233 = t103 * t232;
-        let t234 = t100 * t105;
-        let t235 = t106 * t234;
-        let t236: f64 = if c8 {
+        let t200 = t86 * t89;
+        let t201 = t90 * t200;
+        let t202 = t86 * t88;
+        let t203 = -2.0 * t202;
+        let t204 = t203 - t86;
+        let t205 = t86 * t96;
+        let t206 = t97 * t205;
+        let t207 = t86 * t95;
+        let t208 = 2.0 * t207;
+        let t209 = t86 + t208;
+        let t210: f64 = if c8 {
             0.0
         } else {
-            let t237: f64 = if c9 {
-                let t238 = 10.0 * t233;
-                let t239 = t238 - t100;
-                let t240 = t100 * t104;
-                let t241 = t102 * t233;
-                let t242 = -4.0 * t241;
-                let t243 = t242 - t240;
-                let t244 = 3.0 * t243;
-                let t245 = t239 + t244;
-                let t246 = t104 * t232;
-                let t247 = -2.0 * t246;
-                let t248 = t103 * t233;
-                let t249 = -4.0 * t248;
-                let t250 = t247 + t249;
-                let t251 = t245 - t250;
-                let t252 = -t251;
-                t252
+            let t211: f64 = if c9 {
+                let t212 = t94 * t201;
+                let t213 = 4.0 * t212;
+                let t214 = t91 * t204;
+                let t215 = t213 + t214;
+                t215
             } else {
-                let t253: f64 = if c10 {
-                    t100
+                let t216: f64 = if c10 {
+                    t86
                 } else {
-                    let t254: f64 = if c11 {
-                        let t255 = -10.0 * t235;
-                        let t256 = t100 + t255;
-                        let t257 = t100 * t107;
-                        let t258 = t105 * t235;
-                        let t259 = 4.0 * t258;
-                        let t260 = t257 + t259;
-                        let t261 = 3.0 * t260;
-                        let t262 = t256 + t261;
-                        let t263 = t107 * t234;
-                        let t264 = 2.0 * t263;
-                        let t265 = t106 * t235;
-                        let t266 = 4.0 * t265;
-                        let t267 = t264 + t266;
-                        let t268 = t262 - t267;
-                        t268
+                    let t217: f64 = if c11 {
+                        let t218 = t101 * t206;
+                        let t219 = -4.0 * t218;
+                        let t220 = t98 * t209;
+                        let t221 = t219 + t220;
+                        let t222 = -t221;
+                        t222
                     } else {
                         0.0
                     };
-                    t254
+                    t217
                 };
-                t253
+                t216
             };
-            t237
+            t211
         };
-        let t269 = t84 * t128;
-        let t270 = t64 * t204;
-        let t271 = t269 - t270;
-        let t272 = t207 * t271;
-        let t273: f64 = if c12 {
+        let t223 = t70 * t112;
+        let t224 = t50 * t172;
+        let t225 = t223 - t224;
+        let t226 = t175 * t225;
+        let t227: f64 = if c12 {
             0.0
         } else {
-            let t274 = -t272;
-            t274
+            let t228 = -t226;
+            t228
         };
-        let t275 = params.k * t273;
-        let t276 = t10 * t275;
-        let t277 = t214 * t222;
-        let t278 = t135 * t276;
-        let t279 = t134 * t277;
-        let t280 = t278 - t279;
-        let t281 = t236 + t280;
-        let t282 = t138 * t277;
-        let t283 = t33 * t135;
-        let t284 = t283 - t282;
-        let t285 = t281 + t284;
-        let t286 = -t285;
-        let t287: f64 = if c0 {
+        let t229 = params.k * t227;
+        let t230 = t14 * t229;
+        let t231 = t182 * t190;
+        let t232 = t119 * t230;
+        let t233 = t118 * t231;
+        let t234 = t232 - t233;
+        let t235 = t210 + t234;
+        let t236 = t122 * t231;
+        let t237 = t29 * t119;
+        let t238 = t237 - t236;
+        let t239 = t235 + t238;
+        let t240 = -t239;
+        let t241: f64 = if c0 {
             0.0
         } else {
-            let t288: f64 = if c1 {
-                let t289 = 60.0 * t0;
-                let t290 = -180.0 * t1;
-                let t291 = t289 + t290;
-                let t292 = 120.0 * t25;
+            let t242: f64 = if c1 {
+                let t243 = 2.0 * t23;
+                let t244 = t2 * t25;
+                let t245 = 3.0 * t244;
+                let t246 = t243 + t245;
+                let t247 = t1 * t6;
+                let t248 = 2.0 * t247;
+                let t249 = t244 + t248;
+                let t250 = 3.0 * t249;
+                let t251 = t246 + t250;
+                let t252 = 4.0 * t251;
+                let t253 = 4.0 * t246;
+                let t254 = 8.0 * t23;
+                let t255 = t253 + t254;
+                let t256 = t252 + t255;
+                t256
+            } else {
+                let t257: f64 = if c2 {
+                    0.0
+                } else {
+                    let t258: f64 = if c3 {
+                        let t259 = t9 * t28;
+                        let t260 = -3.0 * t259;
+                        let t261 = 2.0 * t26;
+                        let t262 = t260 + t261;
+                        let t263 = t8 * t13;
+                        let t264 = -2.0 * t263;
+                        let t265 = t259 + t264;
+                        let t266 = -3.0 * t265;
+                        let t267 = t262 + t266;
+                        let t268 = -4.0 * t267;
+                        let t269 = -4.0 * t262;
+                        let t270 = -8.0 * t26;
+                        let t271 = t269 + t270;
+                        let t272 = t268 + t271;
+                        let t273 = -t272;
+                        t273
+                    } else {
+                        0.0
+                    };
+                    t258
+                };
+                t257
+            };
+            t242
+        };
+        let t274: f64 = if c8 {
+            0.0
+        } else {
+            let t275 = t29 * t29;
+            let t276: f64 = if c9 {
+                let t277 = t89 * t126;
+                let t278 = t277 + t275;
+                let t279 = t149 * t149;
+                let t280 = 2.0 * t279;
+                let t281 = t90 * t278;
+                let t282 = t280 + t281;
+                let t283 = t88 * t126;
+                let t284 = t283 - t275;
+                let t285 = -2.0 * t284;
+                let t286 = t285 - t126;
+                let t287 = t150 * t153;
+                let t288 = t94 * t282;
+                let t289 = t287 + t288;
+                let t290 = 4.0 * t289;
+                let t291 = 4.0 * t287;
+                let t292 = t91 * t286;
                 let t293 = t291 + t292;
-                let t294 = -t293;
+                let t294 = t290 + t293;
                 t294
             } else {
-                let t295: f64 = if c2 {
-                    0.0
+                let t295: f64 = if c10 {
+                    t126
                 } else {
-                    let t296: f64 = if c3 {
-                        let t297 = -60.0 * t5;
-                        let t298 = 180.0 * t6;
-                        let t299 = t297 + t298;
-                        let t300 = -120.0 * t29;
-                        let t301 = t299 + t300;
-                        t301
+                    let t296: f64 = if c11 {
+                        let t297 = t96 * t126;
+                        let t298 = t297 - t275;
+                        let t299 = t154 * t154;
+                        let t300 = -2.0 * t299;
+                        let t301 = t97 * t298;
+                        let t302 = t300 + t301;
+                        let t303 = t95 * t126;
+                        let t304 = t275 + t303;
+                        let t305 = 2.0 * t304;
+                        let t306 = t126 + t305;
+                        let t307 = t155 * t158;
+                        let t308 = t101 * t302;
+                        let t309 = t307 + t308;
+                        let t310 = -4.0 * t309;
+                        let t311 = -4.0 * t307;
+                        let t312 = t98 * t306;
+                        let t313 = t311 + t312;
+                        let t314 = t310 + t313;
+                        let t315 = -t314;
+                        t315
                     } else {
                         0.0
                     };
@@ -3335,571 +3455,461 @@ pub mod bounded_c3 {
                 };
                 t295
             };
-            t288
+            t276
         };
-        let t302: f64 = if c8 {
+        let t316: f64 = if c12 {
             0.0
         } else {
-            let t303 = t33 * t33;
-            let t304: f64 = if c9 {
-                let t305 = t102 * t142;
-                let t306 = t305 - t303;
-                let t307 = t167 * t167;
-                let t308 = -2.0 * t307;
-                let t309 = t103 * t306;
-                let t310 = t308 + t309;
-                let t311 = 10.0 * t310;
-                let t312 = t311 - t142;
-                let t313 = t104 * t142;
-                let t314 = t33 * t168;
-                let t315 = -4.0 * t314;
-                let t316 = t313 + t315;
-                let t317 = t102 * t310;
-                let t318 = t317 - t314;
-                let t319 = -4.0 * t318;
-                let t320 = t319 - t316;
-                let t321 = 3.0 * t320;
-                let t322 = t312 + t321;
-                let t323 = t167 * t168;
-                let t324 = -4.0 * t323;
-                let t325 = t104 * t306;
-                let t326 = t324 + t325;
-                let t327 = -2.0 * t326;
-                let t328 = -2.0 * t323;
-                let t329 = t103 * t310;
-                let t330 = t328 + t329;
-                let t331 = -4.0 * t330;
-                let t332 = t327 + t331;
-                let t333 = t322 - t332;
-                let t334 = -t333;
-                t334
+            let t317 = t112 * t173;
+            let t318 = t126 * t172;
+            let t319 = t29 * t317;
+            let t320 = -2.0 * t319;
+            let t321 = t318 + t320;
+            let t322 = t50 * t321;
+            let t323 = t115 * t176;
+            let t324 = t175 * t322;
+            let t325 = t174 * t323;
+            let t326 = 2.0 * t325;
+            let t327 = t324 + t326;
+            t327
+        };
+        let t328 = params.k * t316;
+        let t329 = t117 * t126;
+        let t330 = t29 * t178;
+        let t331 = t329 + t330;
+        let t332 = t14 * t328;
+        let t333 = t330 + t332;
+        let t334 = t331 + t333;
+        let t335 = t119 * t334;
+        let t336 = t274 + t335;
+        let t337 = state.v * t241;
+        let t338 = t119 * t337;
+        let t339 = t336 + t338;
+        let t340 = -t339;
+        let t341: f64 = if c8 {
+            0.0
+        } else {
+            let t342 = t29 * t86;
+            let t343: f64 = if c9 {
+                let t344 = t149 * t200;
+                let t345 = 2.0 * t344;
+                let t346 = t90 * t342;
+                let t347 = t345 + t346;
+                let t348 = t150 * t204;
+                let t349 = t94 * t347;
+                let t350 = t348 + t349;
+                let t351 = 4.0 * t350;
+                let t352 = t153 * t201;
+                let t353 = 4.0 * t352;
+                let t354 = t91 * t342;
+                let t355 = 2.0 * t354;
+                let t356 = t353 + t355;
+                let t357 = t351 + t356;
+                t357
             } else {
-                let t335: f64 = if c10 {
-                    t142
-                } else {
-                    let t336: f64 = if c11 {
-                        let t337 = t105 * t142;
-                        let t338 = t303 + t337;
-                        let t339 = t169 * t169;
-                        let t340 = 2.0 * t339;
-                        let t341 = t106 * t338;
-                        let t342 = t340 + t341;
-                        let t343 = -10.0 * t342;
-                        let t344 = t142 + t343;
-                        let t345 = t107 * t142;
-                        let t346 = t33 * t170;
-                        let t347 = 4.0 * t346;
-                        let t348 = t345 + t347;
-                        let t349 = t105 * t342;
-                        let t350 = t346 + t349;
-                        let t351 = 4.0 * t350;
-                        let t352 = t348 + t351;
-                        let t353 = 3.0 * t352;
-                        let t354 = t344 + t353;
-                        let t355 = t169 * t170;
-                        let t356 = 4.0 * t355;
-                        let t357 = t107 * t338;
-                        let t358 = t356 + t357;
-                        let t359 = 2.0 * t358;
-                        let t360 = 2.0 * t355;
-                        let t361 = t106 * t342;
-                        let t362 = t360 + t361;
-                        let t363 = 4.0 * t362;
-                        let t364 = t359 + t363;
-                        let t365 = t354 - t364;
-                        t365
-                    } else {
-                        0.0
-                    };
-                    t336
-                };
-                t335
-            };
-            t304
-        };
-        let t366: f64 = if c12 {
-            0.0
-        } else {
-            let t367 = t128 * t205;
-            let t368 = t142 * t204;
-            let t369 = t33 * t367;
-            let t370 = -2.0 * t369;
-            let t371 = t368 + t370;
-            let t372 = t64 * t371;
-            let t373 = t131 * t208;
-            let t374 = t207 * t372;
-            let t375 = t206 * t373;
-            let t376 = 2.0 * t375;
-            let t377 = t374 + t376;
-            t377
-        };
-        let t378 = params.k * t366;
-        let t379 = t133 * t142;
-        let t380 = t33 * t210;
-        let t381 = t379 + t380;
-        let t382 = t10 * t378;
-        let t383 = t380 + t382;
-        let t384 = t381 + t383;
-        let t385 = t135 * t384;
-        let t386 = t302 + t385;
-        let t387 = state.v * t287;
-        let t388 = t135 * t387;
-        let t389 = t386 + t388;
-        let t390 = -t389;
-        let t391: f64 = if c8 {
-            0.0
-        } else {
-            let t392 = t33 * t100;
-            let t393: f64 = if c9 {
-                let t394 = t167 * t232;
-                let t395 = -2.0 * t394;
-                let t396 = t103 * t392;
-                let t397 = t395 - t396;
-                let t398 = 10.0 * t397;
-                let t399 = t33 * t233;
-                let t400 = 4.0 * t399;
-                let t401 = t100 * t168;
-                let t402 = t102 * t397;
-                let t403 = t402 - t401;
-                let t404 = -4.0 * t403;
-                let t405 = t400 + t404;
-                let t406 = 3.0 * t405;
-                let t407 = t398 + t406;
-                let t408 = t167 * t233;
-                let t409 = -4.0 * t408;
-                let t410 = t104 * t392;
-                let t411 = t409 - t410;
-                let t412 = -2.0 * t411;
-                let t413 = t168 * t232;
-                let t414 = -2.0 * t413;
-                let t415 = t103 * t397;
-                let t416 = t414 + t415;
-                let t417 = -4.0 * t416;
-                let t418 = t412 + t417;
-                let t419 = t407 - t418;
-                let t420 = -t419;
-                t420
-            } else {
-                let t421: f64 = if c10 {
+                let t358: f64 = if c10 {
                     0.0
                 } else {
-                    let t422: f64 = if c11 {
-                        let t423 = t169 * t234;
-                        let t424 = 2.0 * t423;
-                        let t425 = t106 * t392;
-                        let t426 = t424 + t425;
-                        let t427 = -10.0 * t426;
-                        let t428 = t33 * t235;
-                        let t429 = t100 * t170;
-                        let t430 = t105 * t426;
-                        let t431 = t429 + t430;
-                        let t432 = t428 + t431;
-                        let t433 = 12.0 * t432;
-                        let t434 = t427 + t433;
-                        let t435 = t169 * t235;
-                        let t436 = 4.0 * t435;
-                        let t437 = t107 * t392;
-                        let t438 = t436 + t437;
-                        let t439 = 2.0 * t438;
-                        let t440 = t170 * t234;
-                        let t441 = 2.0 * t440;
-                        let t442 = t106 * t426;
-                        let t443 = t441 + t442;
-                        let t444 = 4.0 * t443;
-                        let t445 = t439 + t444;
-                        let t446 = t434 - t445;
-                        t446
+                    let t359: f64 = if c11 {
+                        let t360 = t154 * t205;
+                        let t361 = -2.0 * t360;
+                        let t362 = t97 * t342;
+                        let t363 = t361 - t362;
+                        let t364 = t155 * t209;
+                        let t365 = t101 * t363;
+                        let t366 = t364 + t365;
+                        let t367 = -4.0 * t366;
+                        let t368 = t158 * t206;
+                        let t369 = -4.0 * t368;
+                        let t370 = t98 * t342;
+                        let t371 = 2.0 * t370;
+                        let t372 = t369 + t371;
+                        let t373 = t367 + t372;
+                        let t374 = -t373;
+                        t374
                     } else {
                         0.0
                     };
-                    t422
+                    t359
                 };
-                t421
+                t358
             };
-            t393
+            t343
         };
-        let t447 = t128 * t204;
-        let t448 = t131 * t272;
-        let t449: f64 = if c12 {
+        let t375 = t112 * t172;
+        let t376 = t115 * t226;
+        let t377: f64 = if c12 {
             0.0
         } else {
-            let t450 = t33 * t447;
-            let t451 = t84 * t205;
-            let t452 = t64 * t450;
-            let t453 = -2.0 * t452;
-            let t454 = t451 + t453;
-            let t455 = t207 * t454;
-            let t456 = t206 * t448;
-            let t457 = -2.0 * t456;
-            let t458 = t455 + t457;
-            t458
+            let t378 = t29 * t375;
+            let t379 = t70 * t173;
+            let t380 = t50 * t378;
+            let t381 = -2.0 * t380;
+            let t382 = t379 + t381;
+            let t383 = t175 * t382;
+            let t384 = t174 * t376;
+            let t385 = -2.0 * t384;
+            let t386 = t383 + t385;
+            t386
         };
-        let t459 = params.k * t449;
-        let t460 = t33 * t275;
-        let t461 = t10 * t459;
-        let t462 = t460 + t461;
-        let t463 = t213 * t277;
-        let t464 = t135 * t462;
-        let t465 = t464 - t463;
-        let t466 = t391 + t465;
-        let t467 = t217 * t277;
-        let t468 = t135 * t142;
-        let t469 = t468 - t467;
-        let t470 = t466 + t469;
-        let t471 = -t470;
-        let t472 = t135 * t277;
-        let t473: f64 = if c4 {
+        let t387 = params.k * t377;
+        let t388 = t29 * t229;
+        let t389 = t14 * t387;
+        let t390 = t388 + t389;
+        let t391 = t181 * t231;
+        let t392 = t119 * t390;
+        let t393 = t392 - t391;
+        let t394 = t341 + t393;
+        let t395 = t185 * t231;
+        let t396 = t119 * t126;
+        let t397 = t396 - t395;
+        let t398 = t394 + t397;
+        let t399 = -t398;
+        let t400 = t119 * t231;
+        let t401: f64 = if c4 {
             1.0
         } else {
-            let t474: f64 = if c5 {
-                let t475 = -t60;
-                t475
+            let t402: f64 = if c5 {
+                let t403 = -t46;
+                t403
             } else {
-                let t476: f64 = if c6 {
+                let t404: f64 = if c6 {
                     0.0
                 } else {
-                    let t477: f64 = if c7 { t62 } else { 1.0 };
-                    t477
+                    let t405: f64 = if c7 { t48 } else { 1.0 };
+                    t405
                 };
-                t476
+                t404
             };
-            t474
+            t402
         };
-        let t478: f64 = if c8 {
+        let t406: f64 = if c8 {
             0.0
         } else {
-            let t479 = t100 * t100;
-            let t480: f64 = if c9 {
-                let t481 = t102 * t222;
-                let t482 = t481 - t479;
-                let t483 = t232 * t232;
-                let t484 = -2.0 * t483;
-                let t485 = t103 * t482;
-                let t486 = t484 + t485;
-                let t487 = 10.0 * t486;
-                let t488 = t487 - t222;
-                let t489 = t104 * t222;
-                let t490 = t100 * t233;
-                let t491 = -4.0 * t490;
-                let t492 = t489 + t491;
-                let t493 = t102 * t486;
-                let t494 = t493 - t490;
-                let t495 = -4.0 * t494;
-                let t496 = t495 - t492;
-                let t497 = 3.0 * t496;
-                let t498 = t488 + t497;
-                let t499 = t232 * t233;
-                let t500 = -4.0 * t499;
-                let t501 = t104 * t482;
-                let t502 = t500 + t501;
-                let t503 = -2.0 * t502;
-                let t504 = -2.0 * t499;
-                let t505 = t103 * t486;
-                let t506 = t504 + t505;
-                let t507 = -4.0 * t506;
-                let t508 = t503 + t507;
-                let t509 = t498 - t508;
-                let t510 = -t509;
-                t510
+            let t407 = t86 * t86;
+            let t408: f64 = if c9 {
+                let t409 = t89 * t190;
+                let t410 = t409 + t407;
+                let t411 = t200 * t200;
+                let t412 = 2.0 * t411;
+                let t413 = t90 * t410;
+                let t414 = t412 + t413;
+                let t415 = t88 * t190;
+                let t416 = t415 - t407;
+                let t417 = -2.0 * t416;
+                let t418 = t417 - t190;
+                let t419 = t201 * t204;
+                let t420 = t94 * t414;
+                let t421 = t419 + t420;
+                let t422 = 4.0 * t421;
+                let t423 = 4.0 * t419;
+                let t424 = t91 * t418;
+                let t425 = t423 + t424;
+                let t426 = t422 + t425;
+                t426
             } else {
-                let t511: f64 = if c10 {
-                    t222
+                let t427: f64 = if c10 {
+                    t190
                 } else {
-                    let t512: f64 = if c11 {
-                        let t513 = t105 * t222;
-                        let t514 = t479 + t513;
-                        let t515 = t234 * t234;
-                        let t516 = 2.0 * t515;
-                        let t517 = t106 * t514;
-                        let t518 = t516 + t517;
-                        let t519 = -10.0 * t518;
-                        let t520 = t222 + t519;
-                        let t521 = t107 * t222;
-                        let t522 = t100 * t235;
-                        let t523 = 4.0 * t522;
-                        let t524 = t521 + t523;
-                        let t525 = t105 * t518;
-                        let t526 = t522 + t525;
-                        let t527 = 4.0 * t526;
-                        let t528 = t524 + t527;
-                        let t529 = 3.0 * t528;
-                        let t530 = t520 + t529;
-                        let t531 = t234 * t235;
-                        let t532 = 4.0 * t531;
-                        let t533 = t107 * t514;
-                        let t534 = t532 + t533;
-                        let t535 = 2.0 * t534;
-                        let t536 = 2.0 * t531;
-                        let t537 = t106 * t518;
-                        let t538 = t536 + t537;
-                        let t539 = 4.0 * t538;
-                        let t540 = t535 + t539;
-                        let t541 = t530 - t540;
-                        t541
+                    let t428: f64 = if c11 {
+                        let t429 = t96 * t190;
+                        let t430 = t429 - t407;
+                        let t431 = t205 * t205;
+                        let t432 = -2.0 * t431;
+                        let t433 = t97 * t430;
+                        let t434 = t432 + t433;
+                        let t435 = t95 * t190;
+                        let t436 = t407 + t435;
+                        let t437 = 2.0 * t436;
+                        let t438 = t190 + t437;
+                        let t439 = t206 * t209;
+                        let t440 = t101 * t434;
+                        let t441 = t439 + t440;
+                        let t442 = -4.0 * t441;
+                        let t443 = -4.0 * t439;
+                        let t444 = t98 * t438;
+                        let t445 = t443 + t444;
+                        let t446 = t442 + t445;
+                        let t447 = -t446;
+                        t447
                     } else {
                         0.0
                     };
-                    t512
+                    t428
                 };
-                t511
+                t427
             };
-            t480
+            t408
         };
-        let t542: f64 = if c12 {
+        let t448: f64 = if c12 {
             0.0
         } else {
-            let t543 = t128 * t222;
-            let t544 = t84 * t204;
-            let t545 = t543 - t544;
-            let t546 = t64 * t447;
-            let t547 = -2.0 * t546;
-            let t548 = t544 + t547;
-            let t549 = t545 - t548;
-            let t550 = t271 * t448;
-            let t551 = -2.0 * t550;
-            let t552 = t207 * t549;
-            let t553 = t551 + t552;
-            let t554 = -t553;
-            t554
+            let t449 = t112 * t190;
+            let t450 = t70 * t172;
+            let t451 = t449 - t450;
+            let t452 = t50 * t375;
+            let t453 = -2.0 * t452;
+            let t454 = t450 + t453;
+            let t455 = t451 - t454;
+            let t456 = t225 * t376;
+            let t457 = -2.0 * t456;
+            let t458 = t175 * t455;
+            let t459 = t457 + t458;
+            let t460 = -t459;
+            t460
         };
-        let t555 = params.k * t542;
-        let t556 = t10 * t555;
-        let t557 = t222 * t472;
-        let t558 = -2.0 * t557;
-        let t559 = t214 * t473;
-        let t560 = t558 + t559;
-        let t561 = t276 * t277;
-        let t562 = t135 * t556;
-        let t563 = t562 - t561;
-        let t564 = t134 * t560;
-        let t565 = t561 + t564;
-        let t566 = t563 - t565;
-        let t567 = t478 + t566;
-        let t568 = t33 * t277;
-        let t569 = t138 * t560;
-        let t570 = t568 + t569;
-        let t571 = t568 + t570;
-        let t572 = t567 - t571;
-        let t573 = -t572;
-        let t574: f64 = if c0 {
-            let t575 = -0.5178571428571429 - state.p;
-            t575
+        let t461 = params.k * t448;
+        let t462 = t14 * t461;
+        let t463 = t190 * t400;
+        let t464 = -2.0 * t463;
+        let t465 = t182 * t401;
+        let t466 = t464 + t465;
+        let t467 = t230 * t231;
+        let t468 = t119 * t462;
+        let t469 = t468 - t467;
+        let t470 = t118 * t466;
+        let t471 = t467 + t470;
+        let t472 = t469 - t471;
+        let t473 = t406 + t472;
+        let t474 = t29 * t231;
+        let t475 = t122 * t466;
+        let t476 = t474 + t475;
+        let t477 = t474 + t476;
+        let t478 = t473 - t477;
+        let t479 = -t478;
+        let t480 = t4 * t4;
+        let t481 = t0 * t4;
+        let t482 = t11 * t11;
+        let t483 = t7 * t11;
+        let t484: f64 = if c0 {
+            let t485 = -0.5178571428571429 - state.p;
+            t485
         } else {
-            let t576: f64 = if c1 {
-                let t577 = 0.5 * t0;
-                let t578 = 0.125 + t577;
-                let t579 = 0.5 * t1;
-                let t580 = t578 + t579;
-                let t581 = -0.5 * t3;
-                let t582 = t580 + t581;
-                let t583 = 0.5 * t4;
-                let t584 = t582 + t583;
-                let t585 = t2 * t25;
-                let t586 = -0.14285714285714285 * t585;
-                let t587 = t584 + t586;
-                t587
+            let t486: f64 = if c1 {
+                let t487 = 0.5 * t0;
+                let t488 = 0.125 + t487;
+                let t489 = 0.5 * t4;
+                let t490 = t488 + t489;
+                let t491 = t0 * t480;
+                let t492 = -0.5 * t491;
+                let t493 = t490 + t492;
+                let t494 = t4 * t480;
+                let t495 = 0.5 * t494;
+                let t496 = t493 + t495;
+                let t497 = t480 * t481;
+                let t498 = -0.14285714285714285 * t497;
+                let t499 = t496 + t498;
+                t499
             } else {
-                let t588: f64 = if c2 {
-                    let t589 = state.p * state.p;
-                    let t590 = 0.5 * t589;
-                    t590
+                let t500: f64 = if c2 {
+                    let t501 = state.p * state.p;
+                    let t502 = 0.5 * t501;
+                    t502
                 } else {
-                    let t591: f64 = if c3 {
-                        let t592 = 0.5 * t5;
-                        let t593 = 0.125 + t592;
-                        let t594 = 0.5 * t6;
-                        let t595 = t593 + t594;
-                        let t596 = -0.5 * t8;
-                        let t597 = t595 + t596;
-                        let t598 = 0.5 * t9;
-                        let t599 = t597 + t598;
-                        let t600 = t7 * t29;
-                        let t601 = -0.14285714285714285 * t600;
-                        let t602 = t599 + t601;
-                        t602
+                    let t503: f64 = if c3 {
+                        let t504 = 0.5 * t7;
+                        let t505 = 0.125 + t504;
+                        let t506 = 0.5 * t11;
+                        let t507 = t505 + t506;
+                        let t508 = t7 * t482;
+                        let t509 = -0.5 * t508;
+                        let t510 = t507 + t509;
+                        let t511 = t11 * t482;
+                        let t512 = 0.5 * t511;
+                        let t513 = t510 + t512;
+                        let t514 = t482 * t483;
+                        let t515 = -0.14285714285714285 * t514;
+                        let t516 = t513 + t515;
+                        t516
                     } else {
-                        let t603 = state.p + -0.5178571428571429;
-                        t603
+                        let t517 = state.p + -0.5178571428571429;
+                        t517
                     };
-                    t591
+                    t503
                 };
-                t588
+                t500
             };
-            t576
+            t486
         };
-        let t604 = params.k * t574;
-        let t605 = t101 * t101;
-        let t606 = 0.5 * t605;
-        let t607 = t604 + t606;
-        let t608 = params.k * t10;
-        let t609 = t10 * t608;
-        let t610 = t100 * t101;
-        let t611 = t108 * t610;
-        let t612 = t609 + t611;
-        let t613 = -t612;
-        let t614 = state.v * t0;
-        let t615 = t1 * t614;
-        let t616 = state.v * t2;
-        let t617 = t0 * t615;
-        let t618 = -4.0 * t617;
-        let t619 = t618 - t616;
-        let t620 = t2 * t614;
-        let t621 = -2.0 * t620;
-        let t622 = t1 * t615;
-        let t623 = -4.0 * t622;
-        let t624 = t621 + t623;
-        let t625 = state.v * t5;
-        let t626 = t6 * t625;
-        let t627 = state.v * t7;
-        let t628 = t5 * t626;
-        let t629 = 4.0 * t628;
-        let t630 = t627 + t629;
-        let t631 = t7 * t625;
-        let t632 = 2.0 * t631;
-        let t633 = t6 * t626;
-        let t634 = 4.0 * t633;
-        let t635 = t632 + t634;
-        let t636: f64 = if c0 {
+        let t518 = params.k * t484;
+        let t519 = t87 * t87;
+        let t520 = 0.5 * t519;
+        let t521 = t518 + t520;
+        let t522 = params.k * t14;
+        let t523 = t14 * t522;
+        let t524 = t86 * t87;
+        let t525 = t102 * t524;
+        let t526 = t523 + t525;
+        let t527 = -t526;
+        let t528 = state.v * t0;
+        let t529 = state.v * t7;
+        let t530: f64 = if c0 {
             0.0
         } else {
-            let t637: f64 = if c1 {
-                let t638 = 10.0 * t615;
-                let t639 = t638 - state.v;
-                let t640 = 3.0 * t619;
-                let t641 = t639 + t640;
-                let t642 = t641 - t624;
-                let t643 = -t642;
-                t643
+            let t531: f64 = if c1 {
+                let t532 = state.v * t1;
+                let t533 = t2 * t532;
+                let t534 = -2.0 * t528;
+                let t535 = t534 - state.v;
+                let t536 = t6 * t533;
+                let t537 = 4.0 * t536;
+                let t538 = t3 * t535;
+                let t539 = t537 + t538;
+                t539
             } else {
-                let t644: f64 = if c2 {
+                let t540: f64 = if c2 {
                     state.v
                 } else {
-                    let t645: f64 = if c3 {
-                        let t646 = -10.0 * t626;
-                        let t647 = state.v + t646;
-                        let t648 = 3.0 * t630;
-                        let t649 = t647 + t648;
-                        let t650 = t649 - t635;
-                        t650
+                    let t541: f64 = if c3 {
+                        let t542 = state.v * t8;
+                        let t543 = t9 * t542;
+                        let t544 = 2.0 * t529;
+                        let t545 = state.v + t544;
+                        let t546 = t13 * t543;
+                        let t547 = -4.0 * t546;
+                        let t548 = t10 * t545;
+                        let t549 = t547 + t548;
+                        let t550 = -t549;
+                        t550
                     } else {
                         0.0
                     };
-                    t645
+                    t541
                 };
-                t644
+                t540
             };
-            t637
+            t531
         };
-        let t651 = state.v * t140;
-        let t652 = t56 * t140;
-        let t653 = state.v * t651;
-        let t654 = -2.0 * t653;
-        let t655 = t654 - t652;
-        let t656 = 4.0 * t655;
-        let t657 = -28.0 * t140;
-        let t658: f64 = if c4 {
-            let t659 = -36.0 * t651;
-            let t660 = t656 + t659;
-            let t661 = t660 + t657;
-            let t662 = 0.041666666666666664 * t661;
-            t662
+        let t551 = state.v * t124;
+        let t552 = t42 * t124;
+        let t553 = state.v * t551;
+        let t554 = -2.0 * t553;
+        let t555 = t554 - t552;
+        let t556 = 4.0 * t555;
+        let t557 = -28.0 * t124;
+        let t558: f64 = if c4 {
+            let t559 = -36.0 * t551;
+            let t560 = t556 + t559;
+            let t561 = t560 + t557;
+            let t562 = 0.041666666666666664 * t561;
+            t562
         } else {
-            let t663: f64 = if c5 {
-                let t664 = t60 * t140;
-                let t665 = t61 * t664;
-                let t666 = 0.16666666666666666 * t665;
-                t666
+            let t563: f64 = if c5 {
+                let t564 = t46 * t124;
+                let t565 = t47 * t564;
+                let t566 = 0.16666666666666666 * t565;
+                t566
             } else {
-                let t667: f64 = if c6 {
+                let t567: f64 = if c6 {
                     0.0
                 } else {
-                    let t668: f64 = if c7 {
-                        let t669 = t62 * t140;
-                        let t670 = t63 * t669;
-                        let t671 = -0.16666666666666666 * t670;
-                        t671
+                    let t568: f64 = if c7 {
+                        let t569 = t48 * t124;
+                        let t570 = t49 * t569;
+                        let t571 = -0.16666666666666666 * t570;
+                        t571
                     } else {
-                        let t672 = 36.0 * t651;
-                        let t673 = t656 + t672;
-                        let t674 = t657 + t673;
-                        let t675 = 0.041666666666666664 * t674;
-                        t675
+                        let t572 = 36.0 * t551;
+                        let t573 = t556 + t572;
+                        let t574 = t557 + t573;
+                        let t575 = 0.041666666666666664 * t574;
+                        t575
                     };
-                    t668
+                    t568
                 };
-                t667
+                t567
             };
-            t663
+            t563
         };
-        let t676 = t658 - t140;
-        let t677 = t636 + t676;
-        let t678: f64 = if c0 {
-            let t679 = -state.v;
-            t679
+        let t576 = t558 - t124;
+        let t577 = t530 + t576;
+        let t578: f64 = if c0 {
+            let t579 = -state.v;
+            t579
         } else {
-            let t680: f64 = if c1 {
-                let t681 = state.v * t1;
-                let t682 = t0 * t614;
-                let t683 = -2.0 * t682;
-                let t684 = t683 - t681;
-                let t685 = -0.5 * state.v;
-                let t686 = t685 - t614;
-                let t687 = -0.5 * t619;
-                let t688 = t686 + t687;
-                let t689 = 0.5 * t624;
-                let t690 = t688 + t689;
-                let t691 = t25 * t615;
-                let t692 = -4.0 * t691;
-                let t693 = t2 * t684;
-                let t694 = t692 + t693;
-                let t695 = -0.14285714285714285 * t694;
-                let t696 = t690 + t695;
-                t696
+            let t580: f64 = if c1 {
+                let t581 = -0.5 * state.v;
+                let t582 = t581 - t528;
+                let t583 = t4 * t528;
+                let t584 = state.v * t480;
+                let t585 = t0 * t583;
+                let t586 = -4.0 * t585;
+                let t587 = t586 - t584;
+                let t588 = -0.5 * t587;
+                let t589 = t582 + t588;
+                let t590 = t480 * t528;
+                let t591 = -2.0 * t590;
+                let t592 = t4 * t583;
+                let t593 = -4.0 * t592;
+                let t594 = t591 + t593;
+                let t595 = 0.5 * t594;
+                let t596 = t589 + t595;
+                let t597 = state.v * t4;
+                let t598 = t0 * t528;
+                let t599 = -2.0 * t598;
+                let t600 = t599 - t597;
+                let t601 = t481 * t583;
+                let t602 = -4.0 * t601;
+                let t603 = t480 * t600;
+                let t604 = t602 + t603;
+                let t605 = -0.14285714285714285 * t604;
+                let t606 = t596 + t605;
+                t606
             } else {
-                let t697: f64 = if c2 {
-                    let t698 = state.p * state.v;
-                    t698
+                let t607: f64 = if c2 {
+                    let t608 = state.p * state.v;
+                    t608
                 } else {
-                    let t699: f64 = if c3 {
-                        let t700 = state.v * t6;
-                        let t701 = t5 * t625;
-                        let t702 = 2.0 * t701;
-                        let t703 = t700 + t702;
-                        let t704 = 0.5 * state.v;
-                        let t705 = t625 + t704;
-                        let t706 = -0.5 * t630;
-                        let t707 = t705 + t706;
-                        let t708 = 0.5 * t635;
-                        let t709 = t707 + t708;
-                        let t710 = t29 * t626;
-                        let t711 = 4.0 * t710;
-                        let t712 = t7 * t703;
-                        let t713 = t711 + t712;
-                        let t714 = -0.14285714285714285 * t713;
-                        let t715 = t709 + t714;
-                        t715
+                    let t609: f64 = if c3 {
+                        let t610 = 0.5 * state.v;
+                        let t611 = t529 + t610;
+                        let t612 = t11 * t529;
+                        let t613 = state.v * t482;
+                        let t614 = t7 * t612;
+                        let t615 = 4.0 * t614;
+                        let t616 = t613 + t615;
+                        let t617 = -0.5 * t616;
+                        let t618 = t611 + t617;
+                        let t619 = t482 * t529;
+                        let t620 = 2.0 * t619;
+                        let t621 = t11 * t612;
+                        let t622 = 4.0 * t621;
+                        let t623 = t620 + t622;
+                        let t624 = 0.5 * t623;
+                        let t625 = t618 + t624;
+                        let t626 = state.v * t11;
+                        let t627 = t7 * t529;
+                        let t628 = 2.0 * t627;
+                        let t629 = t626 + t628;
+                        let t630 = t483 * t612;
+                        let t631 = 4.0 * t630;
+                        let t632 = t482 * t629;
+                        let t633 = t631 + t632;
+                        let t634 = -0.14285714285714285 * t633;
+                        let t635 = t625 + t634;
+                        t635
                     } else {
                         state.v
                     };
-                    t699
+                    t609
                 };
-                t697
+                t607
             };
-            t680
+            t580
         };
-        let t716 = params.k * t678;
-        let t717 = t101 * t677;
-        let t718 = t716 + t717;
+        let t636 = params.k * t578;
+        let t637 = t87 * t577;
+        let t638 = t636 + t637;
         Outputs {
-            u: t141,
-            du_dp: t220,
-            du_dv: t286,
-            d2u_dp2: t390,
-            d2u_dpdv: t471,
-            d2u_dv2: t573,
-            lyapunov: t607,
-            lie_derivative: t718,
-            lie_derivative_formula: t613,
+            u: t125,
+            du_dp: t188,
+            du_dv: t240,
+            d2u_dp2: t340,
+            d2u_dpdv: t399,
+            d2u_dv2: t479,
+            lyapunov: t521,
+            lie_derivative: t638,
+            lie_derivative_formula: t527,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -3907,473 +3917,503 @@ pub mod bounded_c3 {
         let c0: bool = state.p < -1.5;
         let c1: bool = state.p < -0.5;
         let t0 = -0.5 - state.p;
-        let t1 = t0 * t0;
+        let t1 = 1.0 - t0;
         let t2 = t1 * t1;
-        let t3 = t0 * t2;
-        let t4 = t1 * t2;
+        let t3 = t2 * t2;
+        let t4 = t0 * t0;
+        let t5 = t0 + t4;
+        let t6 = 0.5 + t5;
         let c2: bool = state.p <= 0.5;
         let c3: bool = state.p <= 1.5;
-        let t5 = state.p + -0.5;
-        let t6 = t5 * t5;
-        let t7 = t6 * t6;
-        let t8 = t5 * t7;
-        let t9 = t6 * t7;
-        let t10: f32 = if c0 {
+        let t7 = state.p + -0.5;
+        let t8 = 1.0 - t7;
+        let t9 = t8 * t8;
+        let t10 = t9 * t9;
+        let t11 = t7 * t7;
+        let t12 = t7 + t11;
+        let t13 = 0.5 + t12;
+        let t14: f32 = if c0 {
             -1.0
         } else {
-            let t11: f32 = if c1 {
-                let t12 = -2.5 * t2;
-                let t13 = t12 - state.p;
-                let t14 = 3.0 * t3;
-                let t15 = t13 + t14;
-                let t16 = t15 - t4;
-                let t17 = -t16;
-                t17
+            let t15: f32 = if c1 {
+                let t16 = t3 * t6;
+                let t17 = 1.0 - t16;
+                let t18 = -t17;
+                t18
             } else {
-                let t18: f32 = if c2 {
+                let t19: f32 = if c2 {
                     state.p
                 } else {
-                    let t19: f32 = if c3 {
-                        let t20 = -2.5 * t7;
-                        let t21 = state.p + t20;
-                        let t22 = 3.0 * t8;
-                        let t23 = t21 + t22;
-                        let t24 = t23 - t9;
-                        t24
+                    let t20: f32 = if c3 {
+                        let t21 = t10 * t13;
+                        let t22 = 1.0 - t21;
+                        t22
                     } else {
                         1.0
                     };
-                    t19
+                    t20
                 };
-                t18
+                t19
             };
-            t11
+            t15
         };
-        let t25 = t0 * t1;
-        let t26 = t0 * t25;
-        let t27 = -4.0 * t26;
-        let t28 = t27 - t2;
-        let t29 = t5 * t6;
-        let t30 = t5 * t29;
-        let t31 = 4.0 * t30;
-        let t32 = t7 + t31;
-        let t33: f32 = if c0 {
+        let t23 = t1 * t2;
+        let t24 = -2.0 * t0;
+        let t25 = -1.0 + t24;
+        let t26 = t8 * t9;
+        let t27 = 2.0 * t7;
+        let t28 = 1.0 + t27;
+        let t29: f32 = if c0 {
             0.0
         } else {
-            let t34: f32 = if c1 {
-                let t35 = 10.0 * t25;
-                let t36 = -1.0 + t35;
-                let t37 = 3.0 * t28;
-                let t38 = t36 + t37;
-                let t39 = -2.0 * t3;
-                let t40 = t1 * t25;
-                let t41 = -4.0 * t40;
-                let t42 = t39 + t41;
-                let t43 = t38 - t42;
-                let t44 = -t43;
-                t44
+            let t30: f32 = if c1 {
+                let t31 = t6 * t23;
+                let t32 = 4.0 * t31;
+                let t33 = t3 * t25;
+                let t34 = t32 + t33;
+                t34
             } else {
-                let t45: f32 = if c2 {
+                let t35: f32 = if c2 {
                     1.0
                 } else {
-                    let t46: f32 = if c3 {
-                        let t47 = -10.0 * t29;
-                        let t48 = 1.0 + t47;
-                        let t49 = 3.0 * t32;
-                        let t50 = t48 + t49;
-                        let t51 = 2.0 * t8;
-                        let t52 = t6 * t29;
-                        let t53 = 4.0 * t52;
-                        let t54 = t51 + t53;
-                        let t55 = t50 - t54;
-                        t55
+                    let t36: f32 = if c3 {
+                        let t37 = t13 * t26;
+                        let t38 = -4.0 * t37;
+                        let t39 = t10 * t28;
+                        let t40 = t38 + t39;
+                        let t41 = -t40;
+                        t41
                     } else {
                         0.0
                     };
-                    t46
+                    t36
                 };
-                t45
+                t35
             };
-            t34
+            t30
         };
         let c4: bool = state.v < -2.0;
-        let t56 = state.v * state.v;
-        let t57 = state.v * t56;
-        let t58 = 4.0 * t57;
-        let t59 = 28.0 * state.v;
+        let t42 = state.v * state.v;
+        let t43 = state.v * t42;
+        let t44 = 4.0 * t43;
+        let t45 = 28.0 * state.v;
         let c5: bool = state.v < -1.0;
-        let t60 = state.v + 1.0;
-        let t61 = t60 * t60;
+        let t46 = state.v + 1.0;
+        let t47 = t46 * t46;
         let c6: bool = state.v <= 1.0;
         let c7: bool = state.v <= 2.0;
-        let t62 = state.v + -1.0;
-        let t63 = t62 * t62;
-        let t64: f32 = if c4 {
-            let t65 = 18.0 * t56;
-            let t66 = t58 + t65;
-            let t67 = t66 + t59;
-            let t68 = 15.0 + t67;
-            let t69 = 0.041666668 * t68;
-            t69
+        let t48 = state.v + -1.0;
+        let t49 = t48 * t48;
+        let t50: f32 = if c4 {
+            let t51 = 18.0 * t42;
+            let t52 = t44 + t51;
+            let t53 = t52 + t45;
+            let t54 = 15.0 + t53;
+            let t55 = 0.041666668 * t54;
+            t55
         } else {
-            let t70: f32 = if c5 {
-                let t71 = t61 * t61;
-                let t72 = -0.041666668 * t71;
-                t72
+            let t56: f32 = if c5 {
+                let t57 = t47 * t47;
+                let t58 = -0.041666668 * t57;
+                t58
             } else {
-                let t73: f32 = if c6 {
+                let t59: f32 = if c6 {
                     0.0
                 } else {
-                    let t74: f32 = if c7 {
-                        let t75 = t63 * t63;
-                        let t76 = 0.041666668 * t75;
-                        t76
+                    let t60: f32 = if c7 {
+                        let t61 = t49 * t49;
+                        let t62 = 0.041666668 * t61;
+                        t62
                     } else {
-                        let t77 = -18.0 * t56;
-                        let t78 = t58 + t77;
-                        let t79 = t59 + t78;
-                        let t80 = -15.0 + t79;
-                        let t81 = 0.041666668 * t80;
+                        let t63 = -18.0 * t42;
+                        let t64 = t44 + t63;
+                        let t65 = t45 + t64;
+                        let t66 = -15.0 + t65;
+                        let t67 = 0.041666668 * t66;
+                        t67
+                    };
+                    t60
+                };
+                t59
+            };
+            t56
+        };
+        let t68 = state.v + t50;
+        let t69 = 12.0 * t42;
+        let t70: f32 = if c4 {
+            let t71 = 36.0 * state.v;
+            let t72 = t69 + t71;
+            let t73 = 28.0 + t72;
+            let t74 = 0.041666668 * t73;
+            t74
+        } else {
+            let t75: f32 = if c5 {
+                let t76 = t46 * t47;
+                let t77 = -0.16666667 * t76;
+                t77
+            } else {
+                let t78: f32 = if c6 {
+                    0.0
+                } else {
+                    let t79: f32 = if c7 {
+                        let t80 = t48 * t49;
+                        let t81 = 0.16666667 * t80;
                         t81
-                    };
-                    t74
-                };
-                t73
-            };
-            t70
-        };
-        let t82 = state.v + t64;
-        let t83 = 12.0 * t56;
-        let t84: f32 = if c4 {
-            let t85 = 36.0 * state.v;
-            let t86 = t83 + t85;
-            let t87 = 28.0 + t86;
-            let t88 = 0.041666668 * t87;
-            t88
-        } else {
-            let t89: f32 = if c5 {
-                let t90 = t60 * t61;
-                let t91 = -0.16666667 * t90;
-                t91
-            } else {
-                let t92: f32 = if c6 {
-                    0.0
-                } else {
-                    let t93: f32 = if c7 {
-                        let t94 = t62 * t63;
-                        let t95 = 0.16666667 * t94;
-                        t95
                     } else {
-                        let t96 = -36.0 * state.v;
-                        let t97 = t83 + t96;
-                        let t98 = 28.0 + t97;
-                        let t99 = 0.041666668 * t98;
-                        t99
+                        let t82 = -36.0 * state.v;
+                        let t83 = t69 + t82;
+                        let t84 = 28.0 + t83;
+                        let t85 = 0.041666668 * t84;
+                        t85
                     };
-                    t93
+                    t79
                 };
-                t92
+                t78
             };
-            t89
+            t75
         };
-        let t100 = 1.0 + t84;
-        let t101 = t10 + t82;
-        let c8: bool = t101 < -1.5;
-        let c9: bool = t101 < -0.5;
-        let t102 = -0.5 - t101;
-        let t103 = t102 * t102;
-        let t104 = t103 * t103;
-        let c10: bool = t101 <= 0.5;
-        let c11: bool = t101 <= 1.5;
-        let t105 = -0.5 + t101;
-        let t106 = t105 * t105;
-        let t107 = t106 * t106;
-        let t108: f32 = if c8 {
+        let t86 = 1.0 + t70;
+        let t87 = t14 + t68;
+        let c8: bool = t87 < -1.5;
+        let c9: bool = t87 < -0.5;
+        let t88 = -0.5 - t87;
+        let t89 = 1.0 - t88;
+        let t90 = t89 * t89;
+        let t91 = t90 * t90;
+        let t92 = t88 * t88;
+        let t93 = t88 + t92;
+        let t94 = 0.5 + t93;
+        let c10: bool = t87 <= 0.5;
+        let c11: bool = t87 <= 1.5;
+        let t95 = -0.5 + t87;
+        let t96 = 1.0 - t95;
+        let t97 = t96 * t96;
+        let t98 = t97 * t97;
+        let t99 = t95 * t95;
+        let t100 = t95 + t99;
+        let t101 = 0.5 + t100;
+        let t102: f32 = if c8 {
             -1.0
         } else {
-            let t109: f32 = if c9 {
-                let t110 = -2.5 * t104;
-                let t111 = t110 - t101;
-                let t112 = t102 * t104;
-                let t113 = 3.0 * t112;
-                let t114 = t111 + t113;
-                let t115 = t103 * t104;
-                let t116 = t114 - t115;
-                let t117 = -t116;
-                t117
+            let t103: f32 = if c9 {
+                let t104 = t91 * t94;
+                let t105 = 1.0 - t104;
+                let t106 = -t105;
+                t106
             } else {
-                let t118: f32 = if c10 {
-                    t101
+                let t107: f32 = if c10 {
+                    t87
                 } else {
-                    let t119: f32 = if c11 {
-                        let t120 = -2.5 * t107;
-                        let t121 = t101 + t120;
-                        let t122 = t105 * t107;
-                        let t123 = 3.0 * t122;
-                        let t124 = t121 + t123;
-                        let t125 = t106 * t107;
-                        let t126 = t124 - t125;
-                        t126
+                    let t108: f32 = if c11 {
+                        let t109 = t98 * t101;
+                        let t110 = 1.0 - t109;
+                        t110
                     } else {
                         1.0
                     };
-                    t119
+                    t108
                 };
-                t118
+                t107
             };
-            t109
+            t103
         };
         let c12: bool = (state.v >= -1.0) && (c6);
-        let t127 = state.v + t10;
-        let t128 = 1.0 / t127;
-        let t129 = t64 * t128;
-        let t130 = 1.0 + t129;
-        let t131 = 1.0 / t130;
-        let t132: f32 = if c12 { 1.0 } else { t131 };
-        let t133 = params.k * t132;
-        let t134 = t10 * t133;
-        let t135 = 1.0 / t100;
-        let t136 = t134 * t135;
-        let t137 = t108 + t136;
-        let t138 = state.v * t33;
-        let t139 = t135 * t138;
-        let t140 = t137 + t139;
-        let t141 = -t140;
-        let t142: f32 = if c0 {
+        let t111 = state.v + t14;
+        let t112 = 1.0 / t111;
+        let t113 = t50 * t112;
+        let t114 = 1.0 + t113;
+        let t115 = 1.0 / t114;
+        let t116: f32 = if c12 { 1.0 } else { t115 };
+        let t117 = params.k * t116;
+        let t118 = t14 * t117;
+        let t119 = 1.0 / t86;
+        let t120 = t118 * t119;
+        let t121 = t102 + t120;
+        let t122 = state.v * t29;
+        let t123 = t119 * t122;
+        let t124 = t121 + t123;
+        let t125 = -t124;
+        let t126: f32 = if c0 {
             0.0
         } else {
-            let t143: f32 = if c1 {
-                let t144 = -30.0 * t1;
-                let t145 = 60.0 * t25;
-                let t146 = t144 + t145;
-                let t147 = -2.0 * t28;
-                let t148 = -2.0 * t26;
-                let t149 = -3.0 * t2;
-                let t150 = t148 + t149;
-                let t151 = -4.0 * t150;
-                let t152 = t147 + t151;
-                let t153 = t146 - t152;
-                let t154 = -t153;
-                t154
+            let t127: f32 = if c1 {
+                let t128 = t23 * t25;
+                let t129 = t2 * t6;
+                let t130 = 3.0 * t129;
+                let t131 = t128 + t130;
+                let t132 = 4.0 * t131;
+                let t133 = 4.0 * t128;
+                let t134 = 2.0 * t3;
+                let t135 = t133 + t134;
+                let t136 = t132 + t135;
+                t136
             } else {
-                let t155: f32 = if c2 {
+                let t137: f32 = if c2 {
                     0.0
                 } else {
-                    let t156: f32 = if c3 {
-                        let t157 = -30.0 * t6;
-                        let t158 = 60.0 * t29;
-                        let t159 = t157 + t158;
-                        let t160 = 2.0 * t32;
-                        let t161 = 2.0 * t30;
-                        let t162 = 3.0 * t7;
-                        let t163 = t161 + t162;
-                        let t164 = 4.0 * t163;
-                        let t165 = t160 + t164;
-                        let t166 = t159 - t165;
-                        t166
+                    let t138: f32 = if c3 {
+                        let t139 = t26 * t28;
+                        let t140 = t9 * t13;
+                        let t141 = -3.0 * t140;
+                        let t142 = t139 + t141;
+                        let t143 = -4.0 * t142;
+                        let t144 = -4.0 * t139;
+                        let t145 = 2.0 * t10;
+                        let t146 = t144 + t145;
+                        let t147 = t143 + t146;
+                        let t148 = -t147;
+                        t148
                     } else {
                         0.0
                     };
-                    t156
+                    t138
                 };
-                t155
+                t137
             };
-            t143
+            t127
         };
-        let t167 = t33 * t102;
-        let t168 = t103 * t167;
-        let t169 = t33 * t105;
-        let t170 = t106 * t169;
-        let t171: f32 = if c8 {
+        let t149 = t29 * t89;
+        let t150 = t90 * t149;
+        let t151 = t29 * t88;
+        let t152 = -2.0 * t151;
+        let t153 = t152 - t29;
+        let t154 = t29 * t96;
+        let t155 = t97 * t154;
+        let t156 = t29 * t95;
+        let t157 = 2.0 * t156;
+        let t158 = t29 + t157;
+        let t159: f32 = if c8 {
             0.0
         } else {
-            let t172: f32 = if c9 {
-                let t173 = 10.0 * t168;
-                let t174 = t173 - t33;
-                let t175 = t33 * t104;
-                let t176 = t102 * t168;
-                let t177 = -4.0 * t176;
-                let t178 = t177 - t175;
-                let t179 = 3.0 * t178;
-                let t180 = t174 + t179;
-                let t181 = t104 * t167;
-                let t182 = -2.0 * t181;
-                let t183 = t103 * t168;
-                let t184 = -4.0 * t183;
-                let t185 = t182 + t184;
-                let t186 = t180 - t185;
-                let t187 = -t186;
-                t187
+            let t160: f32 = if c9 {
+                let t161 = t94 * t150;
+                let t162 = 4.0 * t161;
+                let t163 = t91 * t153;
+                let t164 = t162 + t163;
+                t164
             } else {
-                let t188: f32 = if c10 {
-                    t33
+                let t165: f32 = if c10 {
+                    t29
                 } else {
-                    let t189: f32 = if c11 {
-                        let t190 = -10.0 * t170;
-                        let t191 = t33 + t190;
-                        let t192 = t33 * t107;
-                        let t193 = t105 * t170;
-                        let t194 = 4.0 * t193;
-                        let t195 = t192 + t194;
-                        let t196 = 3.0 * t195;
-                        let t197 = t191 + t196;
-                        let t198 = t107 * t169;
-                        let t199 = 2.0 * t198;
-                        let t200 = t106 * t170;
-                        let t201 = 4.0 * t200;
-                        let t202 = t199 + t201;
-                        let t203 = t197 - t202;
-                        t203
+                    let t166: f32 = if c11 {
+                        let t167 = t101 * t155;
+                        let t168 = -4.0 * t167;
+                        let t169 = t98 * t158;
+                        let t170 = t168 + t169;
+                        let t171 = -t170;
+                        t171
                     } else {
                         0.0
                     };
-                    t189
+                    t166
                 };
-                t188
+                t165
             };
-            t172
+            t160
         };
-        let t204 = t128 * t128;
-        let t205 = t33 * t204;
-        let t206 = t64 * t205;
-        let t207 = t131 * t131;
-        let t208 = t206 * t207;
-        let t209: f32 = if c12 { 0.0 } else { t208 };
-        let t210 = params.k * t209;
-        let t211 = t33 * t133;
-        let t212 = t10 * t210;
-        let t213 = t211 + t212;
-        let t214 = t135 * t135;
-        let t215 = t135 * t213;
-        let t216 = t171 + t215;
-        let t217 = state.v * t142;
-        let t218 = t135 * t217;
-        let t219 = t216 + t218;
-        let t220 = -t219;
-        let t221 = 24.0 * state.v;
-        let t222: f32 = if c4 {
-            let t223 = 36.0 + t221;
-            let t224 = 0.041666668 * t223;
-            t224
+        let t172 = t112 * t112;
+        let t173 = t29 * t172;
+        let t174 = t50 * t173;
+        let t175 = t115 * t115;
+        let t176 = t174 * t175;
+        let t177: f32 = if c12 { 0.0 } else { t176 };
+        let t178 = params.k * t177;
+        let t179 = t29 * t117;
+        let t180 = t14 * t178;
+        let t181 = t179 + t180;
+        let t182 = t119 * t119;
+        let t183 = t119 * t181;
+        let t184 = t159 + t183;
+        let t185 = state.v * t126;
+        let t186 = t119 * t185;
+        let t187 = t184 + t186;
+        let t188 = -t187;
+        let t189 = 24.0 * state.v;
+        let t190: f32 = if c4 {
+            let t191 = 36.0 + t189;
+            let t192 = 0.041666668 * t191;
+            t192
         } else {
-            let t225: f32 = if c5 {
-                let t226 = -0.5 * t61;
-                t226
+            let t193: f32 = if c5 {
+                let t194 = -0.5 * t47;
+                t194
             } else {
-                let t227: f32 = if c6 {
+                let t195: f32 = if c6 {
                     0.0
                 } else {
-                    let t228: f32 = if c7 {
-                        let t229 = 0.5 * t63;
-                        t229
+                    let t196: f32 = if c7 {
+                        let t197 = 0.5 * t49;
+                        t197
                     } else {
-                        let t230 = -36.0 + t221;
-                        let t231 = 0.041666668 * t230;
-                        t231
+                        let t198 = -36.0 + t189;
+                        let t199 = 0.041666668 * t198;
+                        t199
                     };
-                    t228
+                    t196
                 };
-                t227
+                t195
             };
-            t225
+            t193
         };
-        let t232 = t100 * t102;
-        let t233 = t103 * t232;
-        let t234 = t100 * t105;
-        let t235 = t106 * t234;
-        let t236: f32 = if c8 {
+        let t200 = t86 * t89;
+        let t201 = t90 * t200;
+        let t202 = t86 * t88;
+        let t203 = -2.0 * t202;
+        let t204 = t203 - t86;
+        let t205 = t86 * t96;
+        let t206 = t97 * t205;
+        let t207 = t86 * t95;
+        let t208 = 2.0 * t207;
+        let t209 = t86 + t208;
+        let t210: f32 = if c8 {
             0.0
         } else {
-            let t237: f32 = if c9 {
-                let t238 = 10.0 * t233;
-                let t239 = t238 - t100;
-                let t240 = t100 * t104;
-                let t241 = t102 * t233;
-                let t242 = -4.0 * t241;
-                let t243 = t242 - t240;
-                let t244 = 3.0 * t243;
-                let t245 = t239 + t244;
-                let t246 = t104 * t232;
-                let t247 = -2.0 * t246;
-                let t248 = t103 * t233;
-                let t249 = -4.0 * t248;
-                let t250 = t247 + t249;
-                let t251 = t245 - t250;
-                let t252 = -t251;
-                t252
+            let t211: f32 = if c9 {
+                let t212 = t94 * t201;
+                let t213 = 4.0 * t212;
+                let t214 = t91 * t204;
+                let t215 = t213 + t214;
+                t215
             } else {
-                let t253: f32 = if c10 {
-                    t100
+                let t216: f32 = if c10 {
+                    t86
                 } else {
-                    let t254: f32 = if c11 {
-                        let t255 = -10.0 * t235;
-                        let t256 = t100 + t255;
-                        let t257 = t100 * t107;
-                        let t258 = t105 * t235;
-                        let t259 = 4.0 * t258;
-                        let t260 = t257 + t259;
-                        let t261 = 3.0 * t260;
-                        let t262 = t256 + t261;
-                        let t263 = t107 * t234;
-                        let t264 = 2.0 * t263;
-                        let t265 = t106 * t235;
-                        let t266 = 4.0 * t265;
-                        let t267 = t264 + t266;
-                        let t268 = t262 - t267;
-                        t268
+                    let t217: f32 = if c11 {
+                        let t218 = t101 * t206;
+                        let t219 = -4.0 * t218;
+                        let t220 = t98 * t209;
+                        let t221 = t219 + t220;
+                        let t222 = -t221;
+                        t222
                     } else {
                         0.0
                     };
-                    t254
+                    t217
                 };
-                t253
+                t216
             };
-            t237
+            t211
         };
-        let t269 = t84 * t128;
-        let t270 = t64 * t204;
-        let t271 = t269 - t270;
-        let t272 = t207 * t271;
-        let t273: f32 = if c12 {
+        let t223 = t70 * t112;
+        let t224 = t50 * t172;
+        let t225 = t223 - t224;
+        let t226 = t175 * t225;
+        let t227: f32 = if c12 {
             0.0
         } else {
-            let t274 = -t272;
-            t274
+            let t228 = -t226;
+            t228
         };
-        let t275 = params.k * t273;
-        let t276 = t10 * t275;
-        let t277 = t214 * t222;
-        let t278 = t135 * t276;
-        let t279 = t134 * t277;
-        let t280 = t278 - t279;
-        let t281 = t236 + t280;
-        let t282 = t138 * t277;
-        let t283 = t33 * t135;
-        let t284 = t283 - t282;
-        let t285 = t281 + t284;
-        let t286 = -t285;
-        let t287: f32 = if c0 {
+        let t229 = params.k * t227;
+        let t230 = t14 * t229;
+        let t231 = t182 * t190;
+        let t232 = t119 * t230;
+        let t233 = t118 * t231;
+        let t234 = t232 - t233;
+        let t235 = t210 + t234;
+        let t236 = t122 * t231;
+        let t237 = t29 * t119;
+        let t238 = t237 - t236;
+        let t239 = t235 + t238;
+        let t240 = -t239;
+        let t241: f32 = if c0 {
             0.0
         } else {
-            let t288: f32 = if c1 {
-                let t289 = 60.0 * t0;
-                let t290 = -180.0 * t1;
-                let t291 = t289 + t290;
-                let t292 = 120.0 * t25;
+            let t242: f32 = if c1 {
+                let t243 = 2.0 * t23;
+                let t244 = t2 * t25;
+                let t245 = 3.0 * t244;
+                let t246 = t243 + t245;
+                let t247 = t1 * t6;
+                let t248 = 2.0 * t247;
+                let t249 = t244 + t248;
+                let t250 = 3.0 * t249;
+                let t251 = t246 + t250;
+                let t252 = 4.0 * t251;
+                let t253 = 4.0 * t246;
+                let t254 = 8.0 * t23;
+                let t255 = t253 + t254;
+                let t256 = t252 + t255;
+                t256
+            } else {
+                let t257: f32 = if c2 {
+                    0.0
+                } else {
+                    let t258: f32 = if c3 {
+                        let t259 = t9 * t28;
+                        let t260 = -3.0 * t259;
+                        let t261 = 2.0 * t26;
+                        let t262 = t260 + t261;
+                        let t263 = t8 * t13;
+                        let t264 = -2.0 * t263;
+                        let t265 = t259 + t264;
+                        let t266 = -3.0 * t265;
+                        let t267 = t262 + t266;
+                        let t268 = -4.0 * t267;
+                        let t269 = -4.0 * t262;
+                        let t270 = -8.0 * t26;
+                        let t271 = t269 + t270;
+                        let t272 = t268 + t271;
+                        let t273 = -t272;
+                        t273
+                    } else {
+                        0.0
+                    };
+                    t258
+                };
+                t257
+            };
+            t242
+        };
+        let t274: f32 = if c8 {
+            0.0
+        } else {
+            let t275 = t29 * t29;
+            let t276: f32 = if c9 {
+                let t277 = t89 * t126;
+                let t278 = t277 + t275;
+                let t279 = t149 * t149;
+                let t280 = 2.0 * t279;
+                let t281 = t90 * t278;
+                let t282 = t280 + t281;
+                let t283 = t88 * t126;
+                let t284 = t283 - t275;
+                let t285 = -2.0 * t284;
+                let t286 = t285 - t126;
+                let t287 = t150 * t153;
+                let t288 = t94 * t282;
+                let t289 = t287 + t288;
+                let t290 = 4.0 * t289;
+                let t291 = 4.0 * t287;
+                let t292 = t91 * t286;
                 let t293 = t291 + t292;
-                let t294 = -t293;
+                let t294 = t290 + t293;
                 t294
             } else {
-                let t295: f32 = if c2 {
-                    0.0
+                let t295: f32 = if c10 {
+                    t126
                 } else {
-                    let t296: f32 = if c3 {
-                        let t297 = -60.0 * t5;
-                        let t298 = 180.0 * t6;
-                        let t299 = t297 + t298;
-                        let t300 = -120.0 * t29;
-                        let t301 = t299 + t300;
-                        t301
+                    let t296: f32 = if c11 {
+                        let t297 = t96 * t126;
+                        let t298 = t297 - t275;
+                        let t299 = t154 * t154;
+                        let t300 = -2.0 * t299;
+                        let t301 = t97 * t298;
+                        let t302 = t300 + t301;
+                        let t303 = t95 * t126;
+                        let t304 = t275 + t303;
+                        let t305 = 2.0 * t304;
+                        let t306 = t126 + t305;
+                        let t307 = t155 * t158;
+                        let t308 = t101 * t302;
+                        let t309 = t307 + t308;
+                        let t310 = -4.0 * t309;
+                        let t311 = -4.0 * t307;
+                        let t312 = t98 * t306;
+                        let t313 = t311 + t312;
+                        let t314 = t310 + t313;
+                        let t315 = -t314;
+                        t315
                     } else {
                         0.0
                     };
@@ -4381,571 +4421,461 @@ pub mod bounded_c3 {
                 };
                 t295
             };
-            t288
+            t276
         };
-        let t302: f32 = if c8 {
+        let t316: f32 = if c12 {
             0.0
         } else {
-            let t303 = t33 * t33;
-            let t304: f32 = if c9 {
-                let t305 = t102 * t142;
-                let t306 = t305 - t303;
-                let t307 = t167 * t167;
-                let t308 = -2.0 * t307;
-                let t309 = t103 * t306;
-                let t310 = t308 + t309;
-                let t311 = 10.0 * t310;
-                let t312 = t311 - t142;
-                let t313 = t104 * t142;
-                let t314 = t33 * t168;
-                let t315 = -4.0 * t314;
-                let t316 = t313 + t315;
-                let t317 = t102 * t310;
-                let t318 = t317 - t314;
-                let t319 = -4.0 * t318;
-                let t320 = t319 - t316;
-                let t321 = 3.0 * t320;
-                let t322 = t312 + t321;
-                let t323 = t167 * t168;
-                let t324 = -4.0 * t323;
-                let t325 = t104 * t306;
-                let t326 = t324 + t325;
-                let t327 = -2.0 * t326;
-                let t328 = -2.0 * t323;
-                let t329 = t103 * t310;
-                let t330 = t328 + t329;
-                let t331 = -4.0 * t330;
-                let t332 = t327 + t331;
-                let t333 = t322 - t332;
-                let t334 = -t333;
-                t334
+            let t317 = t112 * t173;
+            let t318 = t126 * t172;
+            let t319 = t29 * t317;
+            let t320 = -2.0 * t319;
+            let t321 = t318 + t320;
+            let t322 = t50 * t321;
+            let t323 = t115 * t176;
+            let t324 = t175 * t322;
+            let t325 = t174 * t323;
+            let t326 = 2.0 * t325;
+            let t327 = t324 + t326;
+            t327
+        };
+        let t328 = params.k * t316;
+        let t329 = t117 * t126;
+        let t330 = t29 * t178;
+        let t331 = t329 + t330;
+        let t332 = t14 * t328;
+        let t333 = t330 + t332;
+        let t334 = t331 + t333;
+        let t335 = t119 * t334;
+        let t336 = t274 + t335;
+        let t337 = state.v * t241;
+        let t338 = t119 * t337;
+        let t339 = t336 + t338;
+        let t340 = -t339;
+        let t341: f32 = if c8 {
+            0.0
+        } else {
+            let t342 = t29 * t86;
+            let t343: f32 = if c9 {
+                let t344 = t149 * t200;
+                let t345 = 2.0 * t344;
+                let t346 = t90 * t342;
+                let t347 = t345 + t346;
+                let t348 = t150 * t204;
+                let t349 = t94 * t347;
+                let t350 = t348 + t349;
+                let t351 = 4.0 * t350;
+                let t352 = t153 * t201;
+                let t353 = 4.0 * t352;
+                let t354 = t91 * t342;
+                let t355 = 2.0 * t354;
+                let t356 = t353 + t355;
+                let t357 = t351 + t356;
+                t357
             } else {
-                let t335: f32 = if c10 {
-                    t142
-                } else {
-                    let t336: f32 = if c11 {
-                        let t337 = t105 * t142;
-                        let t338 = t303 + t337;
-                        let t339 = t169 * t169;
-                        let t340 = 2.0 * t339;
-                        let t341 = t106 * t338;
-                        let t342 = t340 + t341;
-                        let t343 = -10.0 * t342;
-                        let t344 = t142 + t343;
-                        let t345 = t107 * t142;
-                        let t346 = t33 * t170;
-                        let t347 = 4.0 * t346;
-                        let t348 = t345 + t347;
-                        let t349 = t105 * t342;
-                        let t350 = t346 + t349;
-                        let t351 = 4.0 * t350;
-                        let t352 = t348 + t351;
-                        let t353 = 3.0 * t352;
-                        let t354 = t344 + t353;
-                        let t355 = t169 * t170;
-                        let t356 = 4.0 * t355;
-                        let t357 = t107 * t338;
-                        let t358 = t356 + t357;
-                        let t359 = 2.0 * t358;
-                        let t360 = 2.0 * t355;
-                        let t361 = t106 * t342;
-                        let t362 = t360 + t361;
-                        let t363 = 4.0 * t362;
-                        let t364 = t359 + t363;
-                        let t365 = t354 - t364;
-                        t365
-                    } else {
-                        0.0
-                    };
-                    t336
-                };
-                t335
-            };
-            t304
-        };
-        let t366: f32 = if c12 {
-            0.0
-        } else {
-            let t367 = t128 * t205;
-            let t368 = t142 * t204;
-            let t369 = t33 * t367;
-            let t370 = -2.0 * t369;
-            let t371 = t368 + t370;
-            let t372 = t64 * t371;
-            let t373 = t131 * t208;
-            let t374 = t207 * t372;
-            let t375 = t206 * t373;
-            let t376 = 2.0 * t375;
-            let t377 = t374 + t376;
-            t377
-        };
-        let t378 = params.k * t366;
-        let t379 = t133 * t142;
-        let t380 = t33 * t210;
-        let t381 = t379 + t380;
-        let t382 = t10 * t378;
-        let t383 = t380 + t382;
-        let t384 = t381 + t383;
-        let t385 = t135 * t384;
-        let t386 = t302 + t385;
-        let t387 = state.v * t287;
-        let t388 = t135 * t387;
-        let t389 = t386 + t388;
-        let t390 = -t389;
-        let t391: f32 = if c8 {
-            0.0
-        } else {
-            let t392 = t33 * t100;
-            let t393: f32 = if c9 {
-                let t394 = t167 * t232;
-                let t395 = -2.0 * t394;
-                let t396 = t103 * t392;
-                let t397 = t395 - t396;
-                let t398 = 10.0 * t397;
-                let t399 = t33 * t233;
-                let t400 = 4.0 * t399;
-                let t401 = t100 * t168;
-                let t402 = t102 * t397;
-                let t403 = t402 - t401;
-                let t404 = -4.0 * t403;
-                let t405 = t400 + t404;
-                let t406 = 3.0 * t405;
-                let t407 = t398 + t406;
-                let t408 = t167 * t233;
-                let t409 = -4.0 * t408;
-                let t410 = t104 * t392;
-                let t411 = t409 - t410;
-                let t412 = -2.0 * t411;
-                let t413 = t168 * t232;
-                let t414 = -2.0 * t413;
-                let t415 = t103 * t397;
-                let t416 = t414 + t415;
-                let t417 = -4.0 * t416;
-                let t418 = t412 + t417;
-                let t419 = t407 - t418;
-                let t420 = -t419;
-                t420
-            } else {
-                let t421: f32 = if c10 {
+                let t358: f32 = if c10 {
                     0.0
                 } else {
-                    let t422: f32 = if c11 {
-                        let t423 = t169 * t234;
-                        let t424 = 2.0 * t423;
-                        let t425 = t106 * t392;
-                        let t426 = t424 + t425;
-                        let t427 = -10.0 * t426;
-                        let t428 = t33 * t235;
-                        let t429 = t100 * t170;
-                        let t430 = t105 * t426;
-                        let t431 = t429 + t430;
-                        let t432 = t428 + t431;
-                        let t433 = 12.0 * t432;
-                        let t434 = t427 + t433;
-                        let t435 = t169 * t235;
-                        let t436 = 4.0 * t435;
-                        let t437 = t107 * t392;
-                        let t438 = t436 + t437;
-                        let t439 = 2.0 * t438;
-                        let t440 = t170 * t234;
-                        let t441 = 2.0 * t440;
-                        let t442 = t106 * t426;
-                        let t443 = t441 + t442;
-                        let t444 = 4.0 * t443;
-                        let t445 = t439 + t444;
-                        let t446 = t434 - t445;
-                        t446
+                    let t359: f32 = if c11 {
+                        let t360 = t154 * t205;
+                        let t361 = -2.0 * t360;
+                        let t362 = t97 * t342;
+                        let t363 = t361 - t362;
+                        let t364 = t155 * t209;
+                        let t365 = t101 * t363;
+                        let t366 = t364 + t365;
+                        let t367 = -4.0 * t366;
+                        let t368 = t158 * t206;
+                        let t369 = -4.0 * t368;
+                        let t370 = t98 * t342;
+                        let t371 = 2.0 * t370;
+                        let t372 = t369 + t371;
+                        let t373 = t367 + t372;
+                        let t374 = -t373;
+                        t374
                     } else {
                         0.0
                     };
-                    t422
+                    t359
                 };
-                t421
+                t358
             };
-            t393
+            t343
         };
-        let t447 = t128 * t204;
-        let t448 = t131 * t272;
-        let t449: f32 = if c12 {
+        let t375 = t112 * t172;
+        let t376 = t115 * t226;
+        let t377: f32 = if c12 {
             0.0
         } else {
-            let t450 = t33 * t447;
-            let t451 = t84 * t205;
-            let t452 = t64 * t450;
-            let t453 = -2.0 * t452;
-            let t454 = t451 + t453;
-            let t455 = t207 * t454;
-            let t456 = t206 * t448;
-            let t457 = -2.0 * t456;
-            let t458 = t455 + t457;
-            t458
+            let t378 = t29 * t375;
+            let t379 = t70 * t173;
+            let t380 = t50 * t378;
+            let t381 = -2.0 * t380;
+            let t382 = t379 + t381;
+            let t383 = t175 * t382;
+            let t384 = t174 * t376;
+            let t385 = -2.0 * t384;
+            let t386 = t383 + t385;
+            t386
         };
-        let t459 = params.k * t449;
-        let t460 = t33 * t275;
-        let t461 = t10 * t459;
-        let t462 = t460 + t461;
-        let t463 = t213 * t277;
-        let t464 = t135 * t462;
-        let t465 = t464 - t463;
-        let t466 = t391 + t465;
-        let t467 = t217 * t277;
-        let t468 = t135 * t142;
-        let t469 = t468 - t467;
-        let t470 = t466 + t469;
-        let t471 = -t470;
-        let t472 = t135 * t277;
-        let t473: f32 = if c4 {
+        let t387 = params.k * t377;
+        let t388 = t29 * t229;
+        let t389 = t14 * t387;
+        let t390 = t388 + t389;
+        let t391 = t181 * t231;
+        let t392 = t119 * t390;
+        let t393 = t392 - t391;
+        let t394 = t341 + t393;
+        let t395 = t185 * t231;
+        let t396 = t119 * t126;
+        let t397 = t396 - t395;
+        let t398 = t394 + t397;
+        let t399 = -t398;
+        let t400 = t119 * t231;
+        let t401: f32 = if c4 {
             1.0
         } else {
-            let t474: f32 = if c5 {
-                let t475 = -t60;
-                t475
+            let t402: f32 = if c5 {
+                let t403 = -t46;
+                t403
             } else {
-                let t476: f32 = if c6 {
+                let t404: f32 = if c6 {
                     0.0
                 } else {
-                    let t477: f32 = if c7 { t62 } else { 1.0 };
-                    t477
+                    let t405: f32 = if c7 { t48 } else { 1.0 };
+                    t405
                 };
-                t476
+                t404
             };
-            t474
+            t402
         };
-        let t478: f32 = if c8 {
+        let t406: f32 = if c8 {
             0.0
         } else {
-            let t479 = t100 * t100;
-            let t480: f32 = if c9 {
-                let t481 = t102 * t222;
-                let t482 = t481 - t479;
-                let t483 = t232 * t232;
-                let t484 = -2.0 * t483;
-                let t485 = t103 * t482;
-                let t486 = t484 + t485;
-                let t487 = 10.0 * t486;
-                let t488 = t487 - t222;
-                let t489 = t104 * t222;
-                let t490 = t100 * t233;
-                let t491 = -4.0 * t490;
-                let t492 = t489 + t491;
-                let t493 = t102 * t486;
-                let t494 = t493 - t490;
-                let t495 = -4.0 * t494;
-                let t496 = t495 - t492;
-                let t497 = 3.0 * t496;
-                let t498 = t488 + t497;
-                let t499 = t232 * t233;
-                let t500 = -4.0 * t499;
-                let t501 = t104 * t482;
-                let t502 = t500 + t501;
-                let t503 = -2.0 * t502;
-                let t504 = -2.0 * t499;
-                let t505 = t103 * t486;
-                let t506 = t504 + t505;
-                let t507 = -4.0 * t506;
-                let t508 = t503 + t507;
-                let t509 = t498 - t508;
-                let t510 = -t509;
-                t510
+            let t407 = t86 * t86;
+            let t408: f32 = if c9 {
+                let t409 = t89 * t190;
+                let t410 = t409 + t407;
+                let t411 = t200 * t200;
+                let t412 = 2.0 * t411;
+                let t413 = t90 * t410;
+                let t414 = t412 + t413;
+                let t415 = t88 * t190;
+                let t416 = t415 - t407;
+                let t417 = -2.0 * t416;
+                let t418 = t417 - t190;
+                let t419 = t201 * t204;
+                let t420 = t94 * t414;
+                let t421 = t419 + t420;
+                let t422 = 4.0 * t421;
+                let t423 = 4.0 * t419;
+                let t424 = t91 * t418;
+                let t425 = t423 + t424;
+                let t426 = t422 + t425;
+                t426
             } else {
-                let t511: f32 = if c10 {
-                    t222
+                let t427: f32 = if c10 {
+                    t190
                 } else {
-                    let t512: f32 = if c11 {
-                        let t513 = t105 * t222;
-                        let t514 = t479 + t513;
-                        let t515 = t234 * t234;
-                        let t516 = 2.0 * t515;
-                        let t517 = t106 * t514;
-                        let t518 = t516 + t517;
-                        let t519 = -10.0 * t518;
-                        let t520 = t222 + t519;
-                        let t521 = t107 * t222;
-                        let t522 = t100 * t235;
-                        let t523 = 4.0 * t522;
-                        let t524 = t521 + t523;
-                        let t525 = t105 * t518;
-                        let t526 = t522 + t525;
-                        let t527 = 4.0 * t526;
-                        let t528 = t524 + t527;
-                        let t529 = 3.0 * t528;
-                        let t530 = t520 + t529;
-                        let t531 = t234 * t235;
-                        let t532 = 4.0 * t531;
-                        let t533 = t107 * t514;
-                        let t534 = t532 + t533;
-                        let t535 = 2.0 * t534;
-                        let t536 = 2.0 * t531;
-                        let t537 = t106 * t518;
-                        let t538 = t536 + t537;
-                        let t539 = 4.0 * t538;
-                        let t540 = t535 + t539;
-                        let t541 = t530 - t540;
-                        t541
+                    let t428: f32 = if c11 {
+                        let t429 = t96 * t190;
+                        let t430 = t429 - t407;
+                        let t431 = t205 * t205;
+                        let t432 = -2.0 * t431;
+                        let t433 = t97 * t430;
+                        let t434 = t432 + t433;
+                        let t435 = t95 * t190;
+                        let t436 = t407 + t435;
+                        let t437 = 2.0 * t436;
+                        let t438 = t190 + t437;
+                        let t439 = t206 * t209;
+                        let t440 = t101 * t434;
+                        let t441 = t439 + t440;
+                        let t442 = -4.0 * t441;
+                        let t443 = -4.0 * t439;
+                        let t444 = t98 * t438;
+                        let t445 = t443 + t444;
+                        let t446 = t442 + t445;
+                        let t447 = -t446;
+                        t447
                     } else {
                         0.0
                     };
-                    t512
+                    t428
                 };
-                t511
+                t427
             };
-            t480
+            t408
         };
-        let t542: f32 = if c12 {
+        let t448: f32 = if c12 {
             0.0
         } else {
-            let t543 = t128 * t222;
-            let t544 = t84 * t204;
-            let t545 = t543 - t544;
-            let t546 = t64 * t447;
-            let t547 = -2.0 * t546;
-            let t548 = t544 + t547;
-            let t549 = t545 - t548;
-            let t550 = t271 * t448;
-            let t551 = -2.0 * t550;
-            let t552 = t207 * t549;
-            let t553 = t551 + t552;
-            let t554 = -t553;
-            t554
+            let t449 = t112 * t190;
+            let t450 = t70 * t172;
+            let t451 = t449 - t450;
+            let t452 = t50 * t375;
+            let t453 = -2.0 * t452;
+            let t454 = t450 + t453;
+            let t455 = t451 - t454;
+            let t456 = t225 * t376;
+            let t457 = -2.0 * t456;
+            let t458 = t175 * t455;
+            let t459 = t457 + t458;
+            let t460 = -t459;
+            t460
         };
-        let t555 = params.k * t542;
-        let t556 = t10 * t555;
-        let t557 = t222 * t472;
-        let t558 = -2.0 * t557;
-        let t559 = t214 * t473;
-        let t560 = t558 + t559;
-        let t561 = t276 * t277;
-        let t562 = t135 * t556;
-        let t563 = t562 - t561;
-        let t564 = t134 * t560;
-        let t565 = t561 + t564;
-        let t566 = t563 - t565;
-        let t567 = t478 + t566;
-        let t568 = t33 * t277;
-        let t569 = t138 * t560;
-        let t570 = t568 + t569;
-        let t571 = t568 + t570;
-        let t572 = t567 - t571;
-        let t573 = -t572;
-        let t574: f32 = if c0 {
-            let t575 = -0.51785713 - state.p;
-            t575
+        let t461 = params.k * t448;
+        let t462 = t14 * t461;
+        let t463 = t190 * t400;
+        let t464 = -2.0 * t463;
+        let t465 = t182 * t401;
+        let t466 = t464 + t465;
+        let t467 = t230 * t231;
+        let t468 = t119 * t462;
+        let t469 = t468 - t467;
+        let t470 = t118 * t466;
+        let t471 = t467 + t470;
+        let t472 = t469 - t471;
+        let t473 = t406 + t472;
+        let t474 = t29 * t231;
+        let t475 = t122 * t466;
+        let t476 = t474 + t475;
+        let t477 = t474 + t476;
+        let t478 = t473 - t477;
+        let t479 = -t478;
+        let t480 = t4 * t4;
+        let t481 = t0 * t4;
+        let t482 = t11 * t11;
+        let t483 = t7 * t11;
+        let t484: f32 = if c0 {
+            let t485 = -0.51785713 - state.p;
+            t485
         } else {
-            let t576: f32 = if c1 {
-                let t577 = 0.5 * t0;
-                let t578 = 0.125 + t577;
-                let t579 = 0.5 * t1;
-                let t580 = t578 + t579;
-                let t581 = -0.5 * t3;
-                let t582 = t580 + t581;
-                let t583 = 0.5 * t4;
-                let t584 = t582 + t583;
-                let t585 = t2 * t25;
-                let t586 = -0.14285715 * t585;
-                let t587 = t584 + t586;
-                t587
+            let t486: f32 = if c1 {
+                let t487 = 0.5 * t0;
+                let t488 = 0.125 + t487;
+                let t489 = 0.5 * t4;
+                let t490 = t488 + t489;
+                let t491 = t0 * t480;
+                let t492 = -0.5 * t491;
+                let t493 = t490 + t492;
+                let t494 = t4 * t480;
+                let t495 = 0.5 * t494;
+                let t496 = t493 + t495;
+                let t497 = t480 * t481;
+                let t498 = -0.14285715 * t497;
+                let t499 = t496 + t498;
+                t499
             } else {
-                let t588: f32 = if c2 {
-                    let t589 = state.p * state.p;
-                    let t590 = 0.5 * t589;
-                    t590
+                let t500: f32 = if c2 {
+                    let t501 = state.p * state.p;
+                    let t502 = 0.5 * t501;
+                    t502
                 } else {
-                    let t591: f32 = if c3 {
-                        let t592 = 0.5 * t5;
-                        let t593 = 0.125 + t592;
-                        let t594 = 0.5 * t6;
-                        let t595 = t593 + t594;
-                        let t596 = -0.5 * t8;
-                        let t597 = t595 + t596;
-                        let t598 = 0.5 * t9;
-                        let t599 = t597 + t598;
-                        let t600 = t7 * t29;
-                        let t601 = -0.14285715 * t600;
-                        let t602 = t599 + t601;
-                        t602
+                    let t503: f32 = if c3 {
+                        let t504 = 0.5 * t7;
+                        let t505 = 0.125 + t504;
+                        let t506 = 0.5 * t11;
+                        let t507 = t505 + t506;
+                        let t508 = t7 * t482;
+                        let t509 = -0.5 * t508;
+                        let t510 = t507 + t509;
+                        let t511 = t11 * t482;
+                        let t512 = 0.5 * t511;
+                        let t513 = t510 + t512;
+                        let t514 = t482 * t483;
+                        let t515 = -0.14285715 * t514;
+                        let t516 = t513 + t515;
+                        t516
                     } else {
-                        let t603 = state.p + -0.51785713;
-                        t603
+                        let t517 = state.p + -0.51785713;
+                        t517
                     };
-                    t591
+                    t503
                 };
-                t588
+                t500
             };
-            t576
+            t486
         };
-        let t604 = params.k * t574;
-        let t605 = t101 * t101;
-        let t606 = 0.5 * t605;
-        let t607 = t604 + t606;
-        let t608 = params.k * t10;
-        let t609 = t10 * t608;
-        let t610 = t100 * t101;
-        let t611 = t108 * t610;
-        let t612 = t609 + t611;
-        let t613 = -t612;
-        let t614 = state.v * t0;
-        let t615 = t1 * t614;
-        let t616 = state.v * t2;
-        let t617 = t0 * t615;
-        let t618 = -4.0 * t617;
-        let t619 = t618 - t616;
-        let t620 = t2 * t614;
-        let t621 = -2.0 * t620;
-        let t622 = t1 * t615;
-        let t623 = -4.0 * t622;
-        let t624 = t621 + t623;
-        let t625 = state.v * t5;
-        let t626 = t6 * t625;
-        let t627 = state.v * t7;
-        let t628 = t5 * t626;
-        let t629 = 4.0 * t628;
-        let t630 = t627 + t629;
-        let t631 = t7 * t625;
-        let t632 = 2.0 * t631;
-        let t633 = t6 * t626;
-        let t634 = 4.0 * t633;
-        let t635 = t632 + t634;
-        let t636: f32 = if c0 {
+        let t518 = params.k * t484;
+        let t519 = t87 * t87;
+        let t520 = 0.5 * t519;
+        let t521 = t518 + t520;
+        let t522 = params.k * t14;
+        let t523 = t14 * t522;
+        let t524 = t86 * t87;
+        let t525 = t102 * t524;
+        let t526 = t523 + t525;
+        let t527 = -t526;
+        let t528 = state.v * t0;
+        let t529 = state.v * t7;
+        let t530: f32 = if c0 {
             0.0
         } else {
-            let t637: f32 = if c1 {
-                let t638 = 10.0 * t615;
-                let t639 = t638 - state.v;
-                let t640 = 3.0 * t619;
-                let t641 = t639 + t640;
-                let t642 = t641 - t624;
-                let t643 = -t642;
-                t643
+            let t531: f32 = if c1 {
+                let t532 = state.v * t1;
+                let t533 = t2 * t532;
+                let t534 = -2.0 * t528;
+                let t535 = t534 - state.v;
+                let t536 = t6 * t533;
+                let t537 = 4.0 * t536;
+                let t538 = t3 * t535;
+                let t539 = t537 + t538;
+                t539
             } else {
-                let t644: f32 = if c2 {
+                let t540: f32 = if c2 {
                     state.v
                 } else {
-                    let t645: f32 = if c3 {
-                        let t646 = -10.0 * t626;
-                        let t647 = state.v + t646;
-                        let t648 = 3.0 * t630;
-                        let t649 = t647 + t648;
-                        let t650 = t649 - t635;
-                        t650
+                    let t541: f32 = if c3 {
+                        let t542 = state.v * t8;
+                        let t543 = t9 * t542;
+                        let t544 = 2.0 * t529;
+                        let t545 = state.v + t544;
+                        let t546 = t13 * t543;
+                        let t547 = -4.0 * t546;
+                        let t548 = t10 * t545;
+                        let t549 = t547 + t548;
+                        let t550 = -t549;
+                        t550
                     } else {
                         0.0
                     };
-                    t645
+                    t541
                 };
-                t644
+                t540
             };
-            t637
+            t531
         };
-        let t651 = state.v * t140;
-        let t652 = t56 * t140;
-        let t653 = state.v * t651;
-        let t654 = -2.0 * t653;
-        let t655 = t654 - t652;
-        let t656 = 4.0 * t655;
-        let t657 = -28.0 * t140;
-        let t658: f32 = if c4 {
-            let t659 = -36.0 * t651;
-            let t660 = t656 + t659;
-            let t661 = t660 + t657;
-            let t662 = 0.041666668 * t661;
-            t662
+        let t551 = state.v * t124;
+        let t552 = t42 * t124;
+        let t553 = state.v * t551;
+        let t554 = -2.0 * t553;
+        let t555 = t554 - t552;
+        let t556 = 4.0 * t555;
+        let t557 = -28.0 * t124;
+        let t558: f32 = if c4 {
+            let t559 = -36.0 * t551;
+            let t560 = t556 + t559;
+            let t561 = t560 + t557;
+            let t562 = 0.041666668 * t561;
+            t562
         } else {
-            let t663: f32 = if c5 {
-                let t664 = t60 * t140;
-                let t665 = t61 * t664;
-                let t666 = 0.16666667 * t665;
-                t666
+            let t563: f32 = if c5 {
+                let t564 = t46 * t124;
+                let t565 = t47 * t564;
+                let t566 = 0.16666667 * t565;
+                t566
             } else {
-                let t667: f32 = if c6 {
+                let t567: f32 = if c6 {
                     0.0
                 } else {
-                    let t668: f32 = if c7 {
-                        let t669 = t62 * t140;
-                        let t670 = t63 * t669;
-                        let t671 = -0.16666667 * t670;
-                        t671
+                    let t568: f32 = if c7 {
+                        let t569 = t48 * t124;
+                        let t570 = t49 * t569;
+                        let t571 = -0.16666667 * t570;
+                        t571
                     } else {
-                        let t672 = 36.0 * t651;
-                        let t673 = t656 + t672;
-                        let t674 = t657 + t673;
-                        let t675 = 0.041666668 * t674;
-                        t675
+                        let t572 = 36.0 * t551;
+                        let t573 = t556 + t572;
+                        let t574 = t557 + t573;
+                        let t575 = 0.041666668 * t574;
+                        t575
                     };
-                    t668
+                    t568
                 };
-                t667
+                t567
             };
-            t663
+            t563
         };
-        let t676 = t658 - t140;
-        let t677 = t636 + t676;
-        let t678: f32 = if c0 {
-            let t679 = -state.v;
-            t679
+        let t576 = t558 - t124;
+        let t577 = t530 + t576;
+        let t578: f32 = if c0 {
+            let t579 = -state.v;
+            t579
         } else {
-            let t680: f32 = if c1 {
-                let t681 = state.v * t1;
-                let t682 = t0 * t614;
-                let t683 = -2.0 * t682;
-                let t684 = t683 - t681;
-                let t685 = -0.5 * state.v;
-                let t686 = t685 - t614;
-                let t687 = -0.5 * t619;
-                let t688 = t686 + t687;
-                let t689 = 0.5 * t624;
-                let t690 = t688 + t689;
-                let t691 = t25 * t615;
-                let t692 = -4.0 * t691;
-                let t693 = t2 * t684;
-                let t694 = t692 + t693;
-                let t695 = -0.14285715 * t694;
-                let t696 = t690 + t695;
-                t696
+            let t580: f32 = if c1 {
+                let t581 = -0.5 * state.v;
+                let t582 = t581 - t528;
+                let t583 = t4 * t528;
+                let t584 = state.v * t480;
+                let t585 = t0 * t583;
+                let t586 = -4.0 * t585;
+                let t587 = t586 - t584;
+                let t588 = -0.5 * t587;
+                let t589 = t582 + t588;
+                let t590 = t480 * t528;
+                let t591 = -2.0 * t590;
+                let t592 = t4 * t583;
+                let t593 = -4.0 * t592;
+                let t594 = t591 + t593;
+                let t595 = 0.5 * t594;
+                let t596 = t589 + t595;
+                let t597 = state.v * t4;
+                let t598 = t0 * t528;
+                let t599 = -2.0 * t598;
+                let t600 = t599 - t597;
+                let t601 = t481 * t583;
+                let t602 = -4.0 * t601;
+                let t603 = t480 * t600;
+                let t604 = t602 + t603;
+                let t605 = -0.14285715 * t604;
+                let t606 = t596 + t605;
+                t606
             } else {
-                let t697: f32 = if c2 {
-                    let t698 = state.p * state.v;
-                    t698
+                let t607: f32 = if c2 {
+                    let t608 = state.p * state.v;
+                    t608
                 } else {
-                    let t699: f32 = if c3 {
-                        let t700 = state.v * t6;
-                        let t701 = t5 * t625;
-                        let t702 = 2.0 * t701;
-                        let t703 = t700 + t702;
-                        let t704 = 0.5 * state.v;
-                        let t705 = t625 + t704;
-                        let t706 = -0.5 * t630;
-                        let t707 = t705 + t706;
-                        let t708 = 0.5 * t635;
-                        let t709 = t707 + t708;
-                        let t710 = t29 * t626;
-                        let t711 = 4.0 * t710;
-                        let t712 = t7 * t703;
-                        let t713 = t711 + t712;
-                        let t714 = -0.14285715 * t713;
-                        let t715 = t709 + t714;
-                        t715
+                    let t609: f32 = if c3 {
+                        let t610 = 0.5 * state.v;
+                        let t611 = t529 + t610;
+                        let t612 = t11 * t529;
+                        let t613 = state.v * t482;
+                        let t614 = t7 * t612;
+                        let t615 = 4.0 * t614;
+                        let t616 = t613 + t615;
+                        let t617 = -0.5 * t616;
+                        let t618 = t611 + t617;
+                        let t619 = t482 * t529;
+                        let t620 = 2.0 * t619;
+                        let t621 = t11 * t612;
+                        let t622 = 4.0 * t621;
+                        let t623 = t620 + t622;
+                        let t624 = 0.5 * t623;
+                        let t625 = t618 + t624;
+                        let t626 = state.v * t11;
+                        let t627 = t7 * t529;
+                        let t628 = 2.0 * t627;
+                        let t629 = t626 + t628;
+                        let t630 = t483 * t612;
+                        let t631 = 4.0 * t630;
+                        let t632 = t482 * t629;
+                        let t633 = t631 + t632;
+                        let t634 = -0.14285715 * t633;
+                        let t635 = t625 + t634;
+                        t635
                     } else {
                         state.v
                     };
-                    t699
+                    t609
                 };
-                t697
+                t607
             };
-            t680
+            t580
         };
-        let t716 = params.k * t678;
-        let t717 = t101 * t677;
-        let t718 = t716 + t717;
+        let t636 = params.k * t578;
+        let t637 = t87 * t577;
+        let t638 = t636 + t637;
         Outputs {
-            u: t141,
-            du_dp: t220,
-            du_dv: t286,
-            d2u_dp2: t390,
-            d2u_dpdv: t471,
-            d2u_dv2: t573,
-            lyapunov: t607,
-            lie_derivative: t718,
-            lie_derivative_formula: t613,
+            u: t125,
+            du_dp: t188,
+            du_dv: t240,
+            d2u_dp2: t340,
+            d2u_dpdv: t399,
+            d2u_dv2: t479,
+            lyapunov: t521,
+            lie_derivative: t638,
+            lie_derivative_formula: t527,
         }
     }
 }

@@ -6,7 +6,7 @@
 //! Sources:
 //! - `derivations/load.rs` (sha256 `2784631f2772ce20c2d3c8bc0846f63af1106a485b5be457dec56bebb559c604`)
 //! - `derivations/position_laws.rs` (sha256 `e92df51b2466c104ffd62045456914db0998bebcf9e91e6205bfc9776bfb6c9a`)
-//! - `derivations/shaping.rs` (sha256 `1b7a2e311db9ab499246510eb16df0413d3fa1d1ce230fb493358bf05c05e844`)
+//! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`), and what the same outputs would cost written as trees without sharing:
@@ -14,9 +14,9 @@
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `load::linear` | 217 | 279 | 5 | 1 | 1 | 0 | 0 | 503 | 902088 |
-//! | `load::bounded_thesis` | 646 | 953 | 12 | 10 | 1 | 0 | 213 | 1835 | 358845963333 |
+//! | `load::bounded_thesis` | 643 | 1034 | 12 | 37 | 1 | 0 | 213 | 1940 | 218092115370 |
 //! | `load::bounded_smooth` | 526 | 830 | 18 | 7 | 7 | 0 | 81 | 1469 | 8897039709 |
-//! | `load::bounded_c3` | 895 | 1418 | 12 | 37 | 1 | 0 | 213 | 2576 | 1.51e12 |
+//! | `load::bounded_c3` | 787 | 1304 | 12 | 37 | 1 | 0 | 213 | 2354 | 245427044348 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -1207,7 +1207,7 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 1835;
+    pub const OPERATIONS: usize = 1940;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -1219,199 +1219,199 @@ pub mod bounded_thesis {
         let t2 = state.p_l[2] - p_star[0][2];
         let c0: bool = t0 < -1.5;
         let c1: bool = t0 < -0.5;
-        let t3 = t0 * t0;
+        let t3 = -1.5 - t0;
         let t4 = t3 * t3;
-        let t5 = -0.5 * t4;
-        let t6 = t0 * t3;
-        let t7 = -2.0 * t6;
+        let t5 = t3 * t4;
         let c2: bool = t0 <= 0.5;
         let c3: bool = t0 <= 1.5;
-        let t8: f64 = if c0 {
+        let t6 = t0 + -1.5;
+        let t7 = t6 * t6;
+        let t8 = t6 * t7;
+        let t9: f64 = if c0 {
             -1.0
         } else {
-            let t9: f64 = if c1 {
-                let t10 = t5 + t7;
-                let t11 = -2.25 * t3;
-                let t12 = t10 + t11;
-                let t13 = -0.15625 + t12;
-                t13
+            let t10: f64 = if c1 {
+                let t11 = 1.0 + t5;
+                let t12 = t4 * t4;
+                let t13 = 0.5 * t12;
+                let t14 = t11 + t13;
+                let t15 = -t14;
+                t15
             } else {
-                let t14: f64 = if c2 {
+                let t16: f64 = if c2 {
                     t0
                 } else {
-                    let t15: f64 = if c3 {
-                        let t16 = 2.25 * t3;
-                        let t17 = 0.5 * t4;
-                        let t18 = t7 + t17;
-                        let t19 = t16 + t18;
-                        let t20 = 0.15625 + t19;
-                        t20
+                    let t17: f64 = if c3 {
+                        let t18 = 1.0 + t8;
+                        let t19 = t7 * t7;
+                        let t20 = 0.5 * t19;
+                        let t21 = t18 + t20;
+                        t21
                     } else {
                         1.0
                     };
-                    t15
+                    t17
                 };
-                t14
+                t16
             };
-            t9
+            t10
         };
-        let t21: f64 = if c0 {
+        let t22: f64 = if c0 {
             0.0
         } else {
-            let t22 = -6.0 * t3;
             let t23: f64 = if c1 {
-                let t24 = t7 + t22;
-                let t25 = -4.5 * t0;
+                let t24 = -3.0 * t4;
+                let t25 = -2.0 * t5;
                 let t26 = t24 + t25;
-                t26
+                let t27 = -t26;
+                t27
             } else {
-                let t27: f64 = if c2 {
+                let t28: f64 = if c2 {
                     1.0
                 } else {
-                    let t28: f64 = if c3 {
-                        let t29 = 2.0 * t6;
-                        let t30 = 4.5 * t0;
-                        let t31 = t29 + t22;
+                    let t29: f64 = if c3 {
+                        let t30 = 3.0 * t7;
+                        let t31 = 2.0 * t8;
                         let t32 = t30 + t31;
                         t32
                     } else {
                         0.0
                     };
-                    t28
+                    t29
                 };
-                t27
+                t28
             };
             t23
         };
         let c4: bool = t1 < -1.5;
         let c5: bool = t1 < -0.5;
-        let t33 = t1 * t1;
+        let t33 = -1.5 - t1;
         let t34 = t33 * t33;
-        let t35 = -0.5 * t34;
-        let t36 = t1 * t33;
-        let t37 = -2.0 * t36;
+        let t35 = t33 * t34;
         let c6: bool = t1 <= 0.5;
         let c7: bool = t1 <= 1.5;
-        let t38: f64 = if c4 {
+        let t36 = t1 + -1.5;
+        let t37 = t36 * t36;
+        let t38 = t36 * t37;
+        let t39: f64 = if c4 {
             -1.0
         } else {
-            let t39: f64 = if c5 {
-                let t40 = t35 + t37;
-                let t41 = -2.25 * t33;
-                let t42 = t40 + t41;
-                let t43 = -0.15625 + t42;
-                t43
+            let t40: f64 = if c5 {
+                let t41 = 1.0 + t35;
+                let t42 = t34 * t34;
+                let t43 = 0.5 * t42;
+                let t44 = t41 + t43;
+                let t45 = -t44;
+                t45
             } else {
-                let t44: f64 = if c6 {
+                let t46: f64 = if c6 {
                     t1
                 } else {
-                    let t45: f64 = if c7 {
-                        let t46 = 2.25 * t33;
-                        let t47 = 0.5 * t34;
-                        let t48 = t37 + t47;
-                        let t49 = t46 + t48;
-                        let t50 = 0.15625 + t49;
-                        t50
+                    let t47: f64 = if c7 {
+                        let t48 = 1.0 + t38;
+                        let t49 = t37 * t37;
+                        let t50 = 0.5 * t49;
+                        let t51 = t48 + t50;
+                        t51
                     } else {
                         1.0
                     };
-                    t45
+                    t47
                 };
-                t44
+                t46
             };
-            t39
+            t40
         };
-        let t51: f64 = if c4 {
+        let t52: f64 = if c4 {
             0.0
         } else {
-            let t52 = -6.0 * t33;
             let t53: f64 = if c5 {
-                let t54 = t37 + t52;
-                let t55 = -4.5 * t1;
+                let t54 = -3.0 * t34;
+                let t55 = -2.0 * t35;
                 let t56 = t54 + t55;
-                t56
+                let t57 = -t56;
+                t57
             } else {
-                let t57: f64 = if c6 {
+                let t58: f64 = if c6 {
                     1.0
                 } else {
-                    let t58: f64 = if c7 {
-                        let t59 = 2.0 * t36;
-                        let t60 = 4.5 * t1;
-                        let t61 = t59 + t52;
+                    let t59: f64 = if c7 {
+                        let t60 = 3.0 * t37;
+                        let t61 = 2.0 * t38;
                         let t62 = t60 + t61;
                         t62
                     } else {
                         0.0
                     };
-                    t58
+                    t59
                 };
-                t57
+                t58
             };
             t53
         };
         let c8: bool = t2 < -1.5;
         let c9: bool = t2 < -0.5;
-        let t63 = t2 * t2;
+        let t63 = -1.5 - t2;
         let t64 = t63 * t63;
-        let t65 = -0.5 * t64;
-        let t66 = t2 * t63;
-        let t67 = -2.0 * t66;
+        let t65 = t63 * t64;
         let c10: bool = t2 <= 0.5;
         let c11: bool = t2 <= 1.5;
-        let t68: f64 = if c8 {
+        let t66 = t2 + -1.5;
+        let t67 = t66 * t66;
+        let t68 = t66 * t67;
+        let t69: f64 = if c8 {
             -1.0
         } else {
-            let t69: f64 = if c9 {
-                let t70 = t65 + t67;
-                let t71 = -2.25 * t63;
-                let t72 = t70 + t71;
-                let t73 = -0.15625 + t72;
-                t73
+            let t70: f64 = if c9 {
+                let t71 = 1.0 + t65;
+                let t72 = t64 * t64;
+                let t73 = 0.5 * t72;
+                let t74 = t71 + t73;
+                let t75 = -t74;
+                t75
             } else {
-                let t74: f64 = if c10 {
+                let t76: f64 = if c10 {
                     t2
                 } else {
-                    let t75: f64 = if c11 {
-                        let t76 = 2.25 * t63;
-                        let t77 = 0.5 * t64;
-                        let t78 = t67 + t77;
-                        let t79 = t76 + t78;
-                        let t80 = 0.15625 + t79;
-                        t80
+                    let t77: f64 = if c11 {
+                        let t78 = 1.0 + t68;
+                        let t79 = t67 * t67;
+                        let t80 = 0.5 * t79;
+                        let t81 = t78 + t80;
+                        t81
                     } else {
                         1.0
                     };
-                    t75
+                    t77
                 };
-                t74
+                t76
             };
-            t69
+            t70
         };
-        let t81: f64 = if c8 {
+        let t82: f64 = if c8 {
             0.0
         } else {
-            let t82 = -6.0 * t63;
             let t83: f64 = if c9 {
-                let t84 = t67 + t82;
-                let t85 = -4.5 * t2;
+                let t84 = -3.0 * t64;
+                let t85 = -2.0 * t65;
                 let t86 = t84 + t85;
-                t86
+                let t87 = -t86;
+                t87
             } else {
-                let t87: f64 = if c10 {
+                let t88: f64 = if c10 {
                     1.0
                 } else {
-                    let t88: f64 = if c11 {
-                        let t89 = 2.0 * t66;
-                        let t90 = 4.5 * t2;
-                        let t91 = t89 + t82;
+                    let t89: f64 = if c11 {
+                        let t90 = 3.0 * t67;
+                        let t91 = 2.0 * t68;
                         let t92 = t90 + t91;
                         t92
                     } else {
                         0.0
                     };
-                    t88
+                    t89
                 };
-                t87
+                t88
             };
             t83
         };
@@ -1434,2515 +1434,2620 @@ pub mod bounded_thesis {
         let t109 = t102 * t102;
         let t110 = t108 + t109;
         let t111 = t104 * t110;
-        let t112: f64 = if c0 {
-            let t113 = -0.525 - t0;
-            t113
-        } else {
-            let t114 = t0 * t4;
-            let t115: f64 = if c1 {
-                let t116 = -0.1 * t114;
-                let t117 = t5 + t116;
-                let t118 = -0.75 * t6;
-                let t119 = t117 + t118;
-                let t120 = -0.15625 * t0;
-                let t121 = t119 + t120;
-                let t122 = -0.018750000000000003 + t121;
-                t122
-            } else {
-                let t123: f64 = if c2 {
-                    let t124 = 0.5 * t3;
-                    t124
-                } else {
-                    let t125: f64 = if c3 {
-                        let t126 = 0.75 * t6;
-                        let t127 = 0.15625 * t0;
-                        let t128 = 0.1 * t114;
-                        let t129 = t5 + t128;
-                        let t130 = t126 + t129;
-                        let t131 = t127 + t130;
-                        let t132 = -0.018750000000000003 + t131;
-                        t132
-                    } else {
-                        let t133 = t0 + -0.525;
-                        t133
-                    };
-                    t125
-                };
-                t123
-            };
+        let t112 = t0 * t0;
+        let t113 = t112 * t112;
+        let t114: f64 = if c0 {
+            let t115 = -0.525 - t0;
             t115
-        };
-        let t134 = params.k * t112;
-        let t135: f64 = if c4 {
-            let t136 = -0.525 - t1;
-            t136
         } else {
-            let t137 = t1 * t34;
-            let t138: f64 = if c5 {
-                let t139 = -0.1 * t137;
-                let t140 = t35 + t139;
-                let t141 = -0.75 * t36;
-                let t142 = t140 + t141;
-                let t143 = -0.15625 * t1;
-                let t144 = t142 + t143;
-                let t145 = -0.018750000000000003 + t144;
-                t145
+            let t116 = t0 * t113;
+            let t117 = -0.5 * t113;
+            let t118 = t0 * t112;
+            let t119: f64 = if c1 {
+                let t120 = -0.1 * t116;
+                let t121 = t120 + t117;
+                let t122 = -0.75 * t118;
+                let t123 = t121 + t122;
+                let t124 = -0.15625 * t0;
+                let t125 = t123 + t124;
+                let t126 = -0.018750000000000003 + t125;
+                t126
             } else {
-                let t146: f64 = if c6 {
-                    let t147 = 0.5 * t33;
-                    t147
+                let t127: f64 = if c2 {
+                    let t128 = 0.5 * t112;
+                    t128
                 } else {
-                    let t148: f64 = if c7 {
-                        let t149 = 0.75 * t36;
-                        let t150 = 0.15625 * t1;
-                        let t151 = 0.1 * t137;
-                        let t152 = t35 + t151;
-                        let t153 = t149 + t152;
-                        let t154 = t150 + t153;
-                        let t155 = -0.018750000000000003 + t154;
-                        t155
+                    let t129: f64 = if c3 {
+                        let t130 = 0.75 * t118;
+                        let t131 = 0.15625 * t0;
+                        let t132 = 0.1 * t116;
+                        let t133 = t117 + t132;
+                        let t134 = t130 + t133;
+                        let t135 = t131 + t134;
+                        let t136 = -0.018750000000000003 + t135;
+                        t136
                     } else {
-                        let t156 = t1 + -0.525;
-                        t156
+                        let t137 = t0 + -0.525;
+                        t137
                     };
-                    t148
+                    t129
                 };
-                t146
+                t127
             };
-            t138
+            t119
         };
-        let t157 = params.k * t135;
-        let t158: f64 = if c8 {
-            let t159 = -0.525 - t2;
-            t159
+        let t138 = params.k * t114;
+        let t139 = t1 * t1;
+        let t140 = t139 * t139;
+        let t141: f64 = if c4 {
+            let t142 = -0.525 - t1;
+            t142
         } else {
-            let t160 = t2 * t64;
-            let t161: f64 = if c9 {
-                let t162 = -0.1 * t160;
-                let t163 = t65 + t162;
-                let t164 = -0.75 * t66;
-                let t165 = t163 + t164;
-                let t166 = -0.15625 * t2;
-                let t167 = t165 + t166;
-                let t168 = -0.018750000000000003 + t167;
-                t168
+            let t143 = t1 * t140;
+            let t144 = -0.5 * t140;
+            let t145 = t1 * t139;
+            let t146: f64 = if c5 {
+                let t147 = -0.1 * t143;
+                let t148 = t147 + t144;
+                let t149 = -0.75 * t145;
+                let t150 = t148 + t149;
+                let t151 = -0.15625 * t1;
+                let t152 = t150 + t151;
+                let t153 = -0.018750000000000003 + t152;
+                t153
             } else {
-                let t169: f64 = if c10 {
-                    let t170 = 0.5 * t63;
-                    t170
+                let t154: f64 = if c6 {
+                    let t155 = 0.5 * t139;
+                    t155
                 } else {
-                    let t171: f64 = if c11 {
-                        let t172 = 0.75 * t66;
-                        let t173 = 0.15625 * t2;
-                        let t174 = 0.1 * t160;
-                        let t175 = t65 + t174;
-                        let t176 = t172 + t175;
-                        let t177 = t173 + t176;
-                        let t178 = -0.018750000000000003 + t177;
-                        t178
+                    let t156: f64 = if c7 {
+                        let t157 = 0.75 * t145;
+                        let t158 = 0.15625 * t1;
+                        let t159 = 0.1 * t143;
+                        let t160 = t144 + t159;
+                        let t161 = t157 + t160;
+                        let t162 = t158 + t161;
+                        let t163 = -0.018750000000000003 + t162;
+                        t163
                     } else {
-                        let t179 = t2 + -0.525;
-                        t179
+                        let t164 = t1 + -0.525;
+                        t164
                     };
-                    t171
+                    t156
                 };
-                t169
+                t154
             };
-            t161
+            t146
         };
-        let t180 = params.k * t158;
-        let t181 = params.k * t8;
-        let t182 = t8 * t181;
-        let t183 = params.k * t38;
-        let t184 = t38 * t183;
-        let t185 = params.k * t68;
-        let t186 = t68 * t185;
-        let t187 = params.k_r * params.w_r;
-        let t188 = params.k_w * params.w_w;
-        let t189 = state.v_l[0] - p_star[1][0];
-        let c12: bool = t189 < -2.0;
-        let t190 = t189 * t189;
-        let t191 = t189 * t190;
-        let t192 = 4.0 * t191;
-        let t193 = 28.0 * t189;
-        let c13: bool = t189 < -1.0;
-        let t194 = 1.0 + t189;
-        let t195 = t194 * t194;
-        let c14: bool = t189 <= 1.0;
-        let c15: bool = t189 <= 2.0;
-        let t196 = -1.0 + t189;
-        let t197 = t196 * t196;
-        let t198: f64 = if c12 {
-            let t199 = 18.0 * t190;
-            let t200 = t192 + t199;
-            let t201 = t200 + t193;
-            let t202 = 15.0 + t201;
-            let t203 = 0.041666666666666664 * t202;
-            t203
+        let t165 = params.k * t141;
+        let t166 = t2 * t2;
+        let t167 = t166 * t166;
+        let t168: f64 = if c8 {
+            let t169 = -0.525 - t2;
+            t169
         } else {
-            let t204: f64 = if c13 {
-                let t205 = t195 * t195;
-                let t206 = -0.041666666666666664 * t205;
-                t206
+            let t170 = t2 * t167;
+            let t171 = -0.5 * t167;
+            let t172 = t2 * t166;
+            let t173: f64 = if c9 {
+                let t174 = -0.1 * t170;
+                let t175 = t174 + t171;
+                let t176 = -0.75 * t172;
+                let t177 = t175 + t176;
+                let t178 = -0.15625 * t2;
+                let t179 = t177 + t178;
+                let t180 = -0.018750000000000003 + t179;
+                t180
             } else {
-                let t207: f64 = if c14 {
+                let t181: f64 = if c10 {
+                    let t182 = 0.5 * t166;
+                    t182
+                } else {
+                    let t183: f64 = if c11 {
+                        let t184 = 0.75 * t172;
+                        let t185 = 0.15625 * t2;
+                        let t186 = 0.1 * t170;
+                        let t187 = t171 + t186;
+                        let t188 = t184 + t187;
+                        let t189 = t185 + t188;
+                        let t190 = -0.018750000000000003 + t189;
+                        t190
+                    } else {
+                        let t191 = t2 + -0.525;
+                        t191
+                    };
+                    t183
+                };
+                t181
+            };
+            t173
+        };
+        let t192 = params.k * t168;
+        let t193 = params.k * t9;
+        let t194 = t9 * t193;
+        let t195 = params.k * t39;
+        let t196 = t39 * t195;
+        let t197 = params.k * t69;
+        let t198 = t69 * t197;
+        let t199 = params.k_r * params.w_r;
+        let t200 = params.k_w * params.w_w;
+        let t201 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t201 < -2.0;
+        let t202 = t201 * t201;
+        let t203 = t201 * t202;
+        let t204 = 4.0 * t203;
+        let t205 = 28.0 * t201;
+        let c13: bool = t201 < -1.0;
+        let t206 = 1.0 + t201;
+        let t207 = t206 * t206;
+        let c14: bool = t201 <= 1.0;
+        let c15: bool = t201 <= 2.0;
+        let t208 = -1.0 + t201;
+        let t209 = t208 * t208;
+        let t210: f64 = if c12 {
+            let t211 = 18.0 * t202;
+            let t212 = t204 + t211;
+            let t213 = t212 + t205;
+            let t214 = 15.0 + t213;
+            let t215 = 0.041666666666666664 * t214;
+            t215
+        } else {
+            let t216: f64 = if c13 {
+                let t217 = t207 * t207;
+                let t218 = -0.041666666666666664 * t217;
+                t218
+            } else {
+                let t219: f64 = if c14 {
                     0.0
                 } else {
-                    let t208: f64 = if c15 {
-                        let t209 = t197 * t197;
-                        let t210 = 0.041666666666666664 * t209;
-                        t210
+                    let t220: f64 = if c15 {
+                        let t221 = t209 * t209;
+                        let t222 = 0.041666666666666664 * t221;
+                        t222
                     } else {
-                        let t211 = -18.0 * t190;
-                        let t212 = t192 + t211;
-                        let t213 = t193 + t212;
-                        let t214 = -15.0 + t213;
-                        let t215 = 0.041666666666666664 * t214;
-                        t215
+                        let t223 = -18.0 * t202;
+                        let t224 = t204 + t223;
+                        let t225 = t205 + t224;
+                        let t226 = -15.0 + t225;
+                        let t227 = 0.041666666666666664 * t226;
+                        t227
                     };
-                    t208
+                    t220
                 };
-                t207
+                t219
             };
-            t204
+            t216
         };
-        let t216 = t189 + t198;
-        let t217 = 12.0 * t190;
-        let t218: f64 = if c12 {
-            let t219 = 36.0 * t189;
-            let t220 = t217 + t219;
-            let t221 = 28.0 + t220;
-            let t222 = 0.041666666666666664 * t221;
-            t222
+        let t228 = t201 + t210;
+        let t229 = 12.0 * t202;
+        let t230: f64 = if c12 {
+            let t231 = 36.0 * t201;
+            let t232 = t229 + t231;
+            let t233 = 28.0 + t232;
+            let t234 = 0.041666666666666664 * t233;
+            t234
         } else {
-            let t223: f64 = if c13 {
-                let t224 = t194 * t195;
-                let t225 = -0.16666666666666666 * t224;
-                t225
+            let t235: f64 = if c13 {
+                let t236 = t206 * t207;
+                let t237 = -0.16666666666666666 * t236;
+                t237
             } else {
-                let t226: f64 = if c14 {
+                let t238: f64 = if c14 {
                     0.0
                 } else {
-                    let t227: f64 = if c15 {
-                        let t228 = t196 * t197;
-                        let t229 = 0.16666666666666666 * t228;
-                        t229
+                    let t239: f64 = if c15 {
+                        let t240 = t208 * t209;
+                        let t241 = 0.16666666666666666 * t240;
+                        t241
                     } else {
-                        let t230 = -36.0 * t189;
-                        let t231 = t217 + t230;
-                        let t232 = 28.0 + t231;
-                        let t233 = 0.041666666666666664 * t232;
-                        t233
+                        let t242 = -36.0 * t201;
+                        let t243 = t229 + t242;
+                        let t244 = 28.0 + t243;
+                        let t245 = 0.041666666666666664 * t244;
+                        t245
                     };
-                    t227
+                    t239
                 };
-                t226
+                t238
             };
-            t223
+            t235
         };
-        let t234 = 1.0 + t218;
-        let t235 = t8 + t216;
-        let c16: bool = t235 < -1.5;
-        let c17: bool = t235 < -0.5;
-        let t236 = t235 * t235;
-        let c18: bool = t235 <= 0.5;
-        let c19: bool = t235 <= 1.5;
-        let t237: f64 = if c16 {
+        let t246 = 1.0 + t230;
+        let t247 = t9 + t228;
+        let c16: bool = t247 < -1.5;
+        let c17: bool = t247 < -0.5;
+        let t248 = -1.5 - t247;
+        let t249 = t248 * t248;
+        let c18: bool = t247 <= 0.5;
+        let c19: bool = t247 <= 1.5;
+        let t250 = -1.5 + t247;
+        let t251 = t250 * t250;
+        let t252: f64 = if c16 {
             -1.0
         } else {
-            let t238 = t236 * t236;
-            let t239 = t235 * t236;
-            let t240 = -2.0 * t239;
-            let t241: f64 = if c17 {
-                let t242 = -0.5 * t238;
-                let t243 = t242 + t240;
-                let t244 = -2.25 * t236;
-                let t245 = t243 + t244;
-                let t246 = -0.15625 + t245;
-                t246
+            let t253: f64 = if c17 {
+                let t254 = t248 * t249;
+                let t255 = 1.0 + t254;
+                let t256 = t249 * t249;
+                let t257 = 0.5 * t256;
+                let t258 = t255 + t257;
+                let t259 = -t258;
+                t259
             } else {
-                let t247: f64 = if c18 {
-                    t235
+                let t260: f64 = if c18 {
+                    t247
                 } else {
-                    let t248: f64 = if c19 {
-                        let t249 = 2.25 * t236;
-                        let t250 = 0.5 * t238;
-                        let t251 = t240 + t250;
-                        let t252 = t249 + t251;
-                        let t253 = 0.15625 + t252;
-                        t253
+                    let t261: f64 = if c19 {
+                        let t262 = t250 * t251;
+                        let t263 = 1.0 + t262;
+                        let t264 = t251 * t251;
+                        let t265 = 0.5 * t264;
+                        let t266 = t263 + t265;
+                        t266
                     } else {
                         1.0
                     };
-                    t248
+                    t261
                 };
-                t247
+                t260
             };
-            t241
+            t253
         };
-        let c20: bool = (t189 >= -1.0) && (c14);
-        let t254 = t8 + t189;
-        let t255 = 1.0 / t254;
-        let t256 = t198 * t255;
-        let t257 = 1.0 + t256;
-        let t258 = 1.0 / t257;
-        let t259: f64 = if c20 { 1.0 } else { t258 };
-        let t260 = params.k * t259;
-        let t261 = t8 * t260;
-        let t262 = 1.0 / t234;
-        let t263 = t261 * t262;
-        let t264 = t237 + t263;
-        let t265 = t21 * t189;
-        let t266 = t262 * t265;
-        let t267 = t264 + t266;
-        let t268 = p_star[2][0] - t267;
-        let t269 = state.v_l[1] - p_star[1][1];
-        let c21: bool = t269 < -2.0;
-        let t270 = t269 * t269;
-        let t271 = t269 * t270;
-        let t272 = 4.0 * t271;
-        let t273 = 28.0 * t269;
-        let c22: bool = t269 < -1.0;
-        let t274 = 1.0 + t269;
-        let t275 = t274 * t274;
-        let c23: bool = t269 <= 1.0;
-        let c24: bool = t269 <= 2.0;
-        let t276 = -1.0 + t269;
-        let t277 = t276 * t276;
-        let t278: f64 = if c21 {
-            let t279 = 18.0 * t270;
-            let t280 = t272 + t279;
-            let t281 = t280 + t273;
-            let t282 = 15.0 + t281;
-            let t283 = 0.041666666666666664 * t282;
-            t283
+        let c20: bool = (t201 >= -1.0) && (c14);
+        let t267 = t9 + t201;
+        let t268 = 1.0 / t267;
+        let t269 = t210 * t268;
+        let t270 = 1.0 + t269;
+        let t271 = 1.0 / t270;
+        let t272: f64 = if c20 { 1.0 } else { t271 };
+        let t273 = params.k * t272;
+        let t274 = t9 * t273;
+        let t275 = 1.0 / t246;
+        let t276 = t274 * t275;
+        let t277 = t252 + t276;
+        let t278 = t22 * t201;
+        let t279 = t275 * t278;
+        let t280 = t277 + t279;
+        let t281 = p_star[2][0] - t280;
+        let t282 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t282 < -2.0;
+        let t283 = t282 * t282;
+        let t284 = t282 * t283;
+        let t285 = 4.0 * t284;
+        let t286 = 28.0 * t282;
+        let c22: bool = t282 < -1.0;
+        let t287 = 1.0 + t282;
+        let t288 = t287 * t287;
+        let c23: bool = t282 <= 1.0;
+        let c24: bool = t282 <= 2.0;
+        let t289 = -1.0 + t282;
+        let t290 = t289 * t289;
+        let t291: f64 = if c21 {
+            let t292 = 18.0 * t283;
+            let t293 = t285 + t292;
+            let t294 = t293 + t286;
+            let t295 = 15.0 + t294;
+            let t296 = 0.041666666666666664 * t295;
+            t296
         } else {
-            let t284: f64 = if c22 {
-                let t285 = t275 * t275;
-                let t286 = -0.041666666666666664 * t285;
-                t286
+            let t297: f64 = if c22 {
+                let t298 = t288 * t288;
+                let t299 = -0.041666666666666664 * t298;
+                t299
             } else {
-                let t287: f64 = if c23 {
+                let t300: f64 = if c23 {
                     0.0
                 } else {
-                    let t288: f64 = if c24 {
-                        let t289 = t277 * t277;
-                        let t290 = 0.041666666666666664 * t289;
-                        t290
+                    let t301: f64 = if c24 {
+                        let t302 = t290 * t290;
+                        let t303 = 0.041666666666666664 * t302;
+                        t303
                     } else {
-                        let t291 = -18.0 * t270;
-                        let t292 = t272 + t291;
-                        let t293 = t273 + t292;
-                        let t294 = -15.0 + t293;
-                        let t295 = 0.041666666666666664 * t294;
-                        t295
+                        let t304 = -18.0 * t283;
+                        let t305 = t285 + t304;
+                        let t306 = t286 + t305;
+                        let t307 = -15.0 + t306;
+                        let t308 = 0.041666666666666664 * t307;
+                        t308
                     };
-                    t288
+                    t301
                 };
-                t287
+                t300
             };
-            t284
+            t297
         };
-        let t296 = t269 + t278;
-        let t297 = 12.0 * t270;
-        let t298: f64 = if c21 {
-            let t299 = 36.0 * t269;
-            let t300 = t297 + t299;
-            let t301 = 28.0 + t300;
-            let t302 = 0.041666666666666664 * t301;
-            t302
+        let t309 = t282 + t291;
+        let t310 = 12.0 * t283;
+        let t311: f64 = if c21 {
+            let t312 = 36.0 * t282;
+            let t313 = t310 + t312;
+            let t314 = 28.0 + t313;
+            let t315 = 0.041666666666666664 * t314;
+            t315
         } else {
-            let t303: f64 = if c22 {
-                let t304 = t274 * t275;
-                let t305 = -0.16666666666666666 * t304;
-                t305
+            let t316: f64 = if c22 {
+                let t317 = t287 * t288;
+                let t318 = -0.16666666666666666 * t317;
+                t318
             } else {
-                let t306: f64 = if c23 {
+                let t319: f64 = if c23 {
                     0.0
                 } else {
-                    let t307: f64 = if c24 {
-                        let t308 = t276 * t277;
-                        let t309 = 0.16666666666666666 * t308;
-                        t309
+                    let t320: f64 = if c24 {
+                        let t321 = t289 * t290;
+                        let t322 = 0.16666666666666666 * t321;
+                        t322
                     } else {
-                        let t310 = -36.0 * t269;
-                        let t311 = t297 + t310;
-                        let t312 = 28.0 + t311;
-                        let t313 = 0.041666666666666664 * t312;
-                        t313
+                        let t323 = -36.0 * t282;
+                        let t324 = t310 + t323;
+                        let t325 = 28.0 + t324;
+                        let t326 = 0.041666666666666664 * t325;
+                        t326
                     };
-                    t307
+                    t320
                 };
-                t306
+                t319
             };
-            t303
+            t316
         };
-        let t314 = 1.0 + t298;
-        let t315 = t38 + t296;
-        let c25: bool = t315 < -1.5;
-        let c26: bool = t315 < -0.5;
-        let t316 = t315 * t315;
-        let c27: bool = t315 <= 0.5;
-        let c28: bool = t315 <= 1.5;
-        let t317: f64 = if c25 {
+        let t327 = 1.0 + t311;
+        let t328 = t39 + t309;
+        let c25: bool = t328 < -1.5;
+        let c26: bool = t328 < -0.5;
+        let t329 = -1.5 - t328;
+        let t330 = t329 * t329;
+        let c27: bool = t328 <= 0.5;
+        let c28: bool = t328 <= 1.5;
+        let t331 = -1.5 + t328;
+        let t332 = t331 * t331;
+        let t333: f64 = if c25 {
             -1.0
         } else {
-            let t318 = t316 * t316;
-            let t319 = t315 * t316;
-            let t320 = -2.0 * t319;
-            let t321: f64 = if c26 {
-                let t322 = -0.5 * t318;
-                let t323 = t322 + t320;
-                let t324 = -2.25 * t316;
-                let t325 = t323 + t324;
-                let t326 = -0.15625 + t325;
-                t326
+            let t334: f64 = if c26 {
+                let t335 = t329 * t330;
+                let t336 = 1.0 + t335;
+                let t337 = t330 * t330;
+                let t338 = 0.5 * t337;
+                let t339 = t336 + t338;
+                let t340 = -t339;
+                t340
             } else {
-                let t327: f64 = if c27 {
-                    t315
-                } else {
-                    let t328: f64 = if c28 {
-                        let t329 = 2.25 * t316;
-                        let t330 = 0.5 * t318;
-                        let t331 = t320 + t330;
-                        let t332 = t329 + t331;
-                        let t333 = 0.15625 + t332;
-                        t333
-                    } else {
-                        1.0
-                    };
+                let t341: f64 = if c27 {
                     t328
-                };
-                t327
-            };
-            t321
-        };
-        let c29: bool = (t269 >= -1.0) && (c23);
-        let t334 = t38 + t269;
-        let t335 = 1.0 / t334;
-        let t336 = t278 * t335;
-        let t337 = 1.0 + t336;
-        let t338 = 1.0 / t337;
-        let t339: f64 = if c29 { 1.0 } else { t338 };
-        let t340 = params.k * t339;
-        let t341 = t38 * t340;
-        let t342 = 1.0 / t314;
-        let t343 = t341 * t342;
-        let t344 = t317 + t343;
-        let t345 = t51 * t269;
-        let t346 = t342 * t345;
-        let t347 = t344 + t346;
-        let t348 = p_star[2][1] - t347;
-        let t349 = state.v_l[2] - p_star[1][2];
-        let t350 = params.g + p_star[2][2];
-        let c30: bool = t349 < -2.0;
-        let t351 = t349 * t349;
-        let t352 = t349 * t351;
-        let t353 = 4.0 * t352;
-        let t354 = 28.0 * t349;
-        let c31: bool = t349 < -1.0;
-        let t355 = 1.0 + t349;
-        let t356 = t355 * t355;
-        let c32: bool = t349 <= 1.0;
-        let c33: bool = t349 <= 2.0;
-        let t357 = -1.0 + t349;
-        let t358 = t357 * t357;
-        let t359: f64 = if c30 {
-            let t360 = 18.0 * t351;
-            let t361 = t353 + t360;
-            let t362 = t361 + t354;
-            let t363 = 15.0 + t362;
-            let t364 = 0.041666666666666664 * t363;
-            t364
-        } else {
-            let t365: f64 = if c31 {
-                let t366 = t356 * t356;
-                let t367 = -0.041666666666666664 * t366;
-                t367
-            } else {
-                let t368: f64 = if c32 {
-                    0.0
                 } else {
-                    let t369: f64 = if c33 {
-                        let t370 = t358 * t358;
-                        let t371 = 0.041666666666666664 * t370;
-                        t371
-                    } else {
-                        let t372 = -18.0 * t351;
-                        let t373 = t353 + t372;
-                        let t374 = t354 + t373;
-                        let t375 = -15.0 + t374;
-                        let t376 = 0.041666666666666664 * t375;
-                        t376
-                    };
-                    t369
-                };
-                t368
-            };
-            t365
-        };
-        let t377 = t349 + t359;
-        let t378 = 12.0 * t351;
-        let t379: f64 = if c30 {
-            let t380 = 36.0 * t349;
-            let t381 = t378 + t380;
-            let t382 = 28.0 + t381;
-            let t383 = 0.041666666666666664 * t382;
-            t383
-        } else {
-            let t384: f64 = if c31 {
-                let t385 = t355 * t356;
-                let t386 = -0.16666666666666666 * t385;
-                t386
-            } else {
-                let t387: f64 = if c32 {
-                    0.0
-                } else {
-                    let t388: f64 = if c33 {
-                        let t389 = t357 * t358;
-                        let t390 = 0.16666666666666666 * t389;
-                        t390
-                    } else {
-                        let t391 = -36.0 * t349;
-                        let t392 = t378 + t391;
-                        let t393 = 28.0 + t392;
-                        let t394 = 0.041666666666666664 * t393;
-                        t394
-                    };
-                    t388
-                };
-                t387
-            };
-            t384
-        };
-        let t395 = 1.0 + t379;
-        let t396 = t68 + t377;
-        let c34: bool = t396 < -1.5;
-        let c35: bool = t396 < -0.5;
-        let t397 = t396 * t396;
-        let c36: bool = t396 <= 0.5;
-        let c37: bool = t396 <= 1.5;
-        let t398: f64 = if c34 {
-            -1.0
-        } else {
-            let t399 = t397 * t397;
-            let t400 = t396 * t397;
-            let t401 = -2.0 * t400;
-            let t402: f64 = if c35 {
-                let t403 = -0.5 * t399;
-                let t404 = t403 + t401;
-                let t405 = -2.25 * t397;
-                let t406 = t404 + t405;
-                let t407 = -0.15625 + t406;
-                t407
-            } else {
-                let t408: f64 = if c36 {
-                    t396
-                } else {
-                    let t409: f64 = if c37 {
-                        let t410 = 2.25 * t397;
-                        let t411 = 0.5 * t399;
-                        let t412 = t401 + t411;
-                        let t413 = t410 + t412;
-                        let t414 = 0.15625 + t413;
-                        t414
+                    let t342: f64 = if c28 {
+                        let t343 = t331 * t332;
+                        let t344 = 1.0 + t343;
+                        let t345 = t332 * t332;
+                        let t346 = 0.5 * t345;
+                        let t347 = t344 + t346;
+                        t347
                     } else {
                         1.0
                     };
-                    t409
+                    t342
                 };
-                t408
+                t341
             };
-            t402
+            t334
         };
-        let c38: bool = (t349 >= -1.0) && (c32);
-        let t415 = t68 + t349;
-        let t416 = 1.0 / t415;
-        let t417 = t359 * t416;
-        let t418 = 1.0 + t417;
-        let t419 = 1.0 / t418;
-        let t420: f64 = if c38 { 1.0 } else { t419 };
-        let t421 = params.k * t420;
-        let t422 = t68 * t421;
-        let t423 = 1.0 / t395;
-        let t424 = t422 * t423;
-        let t425 = t398 + t424;
-        let t426 = t81 * t349;
-        let t427 = t423 * t426;
-        let t428 = t425 + t427;
-        let t429 = t350 - t428;
-        let t430 = state.r_l[0] * t268;
-        let t431 = state.r_l[1] * t348;
-        let t432 = t430 + t431;
-        let t433 = state.r_l[2] * t429;
-        let t434 = t432 + t433;
-        let t435 = t268 * t268;
-        let t436 = t348 * t348;
-        let t437 = t435 + t436;
-        let t438 = t429 * t429;
-        let t439 = t437 + t438;
-        let t440 = libm::sqrt(t439);
-        let t441 = 1.0 / t440;
-        let t442 = t268 * t441;
-        let t443 = t348 * t441;
-        let t444 = t429 * t441;
-        let t445 = t0 * t189;
-        let t446 = t3 * t445;
-        let t447 = t3 * t189;
-        let t448 = t0 * t445;
-        let t449 = 2.0 * t448;
-        let t450 = t447 + t449;
-        let t451 = -2.0 * t450;
-        let t452: f64 = if c0 {
+        let c29: bool = (t282 >= -1.0) && (c23);
+        let t348 = t39 + t282;
+        let t349 = 1.0 / t348;
+        let t350 = t291 * t349;
+        let t351 = 1.0 + t350;
+        let t352 = 1.0 / t351;
+        let t353: f64 = if c29 { 1.0 } else { t352 };
+        let t354 = params.k * t353;
+        let t355 = t39 * t354;
+        let t356 = 1.0 / t327;
+        let t357 = t355 * t356;
+        let t358 = t333 + t357;
+        let t359 = t52 * t282;
+        let t360 = t356 * t359;
+        let t361 = t358 + t360;
+        let t362 = p_star[2][1] - t361;
+        let t363 = state.v_l[2] - p_star[1][2];
+        let t364 = params.g + p_star[2][2];
+        let c30: bool = t363 < -2.0;
+        let t365 = t363 * t363;
+        let t366 = t363 * t365;
+        let t367 = 4.0 * t366;
+        let t368 = 28.0 * t363;
+        let c31: bool = t363 < -1.0;
+        let t369 = 1.0 + t363;
+        let t370 = t369 * t369;
+        let c32: bool = t363 <= 1.0;
+        let c33: bool = t363 <= 2.0;
+        let t371 = -1.0 + t363;
+        let t372 = t371 * t371;
+        let t373: f64 = if c30 {
+            let t374 = 18.0 * t365;
+            let t375 = t367 + t374;
+            let t376 = t375 + t368;
+            let t377 = 15.0 + t376;
+            let t378 = 0.041666666666666664 * t377;
+            t378
+        } else {
+            let t379: f64 = if c31 {
+                let t380 = t370 * t370;
+                let t381 = -0.041666666666666664 * t380;
+                t381
+            } else {
+                let t382: f64 = if c32 {
+                    0.0
+                } else {
+                    let t383: f64 = if c33 {
+                        let t384 = t372 * t372;
+                        let t385 = 0.041666666666666664 * t384;
+                        t385
+                    } else {
+                        let t386 = -18.0 * t365;
+                        let t387 = t367 + t386;
+                        let t388 = t368 + t387;
+                        let t389 = -15.0 + t388;
+                        let t390 = 0.041666666666666664 * t389;
+                        t390
+                    };
+                    t383
+                };
+                t382
+            };
+            t379
+        };
+        let t391 = t363 + t373;
+        let t392 = 12.0 * t365;
+        let t393: f64 = if c30 {
+            let t394 = 36.0 * t363;
+            let t395 = t392 + t394;
+            let t396 = 28.0 + t395;
+            let t397 = 0.041666666666666664 * t396;
+            t397
+        } else {
+            let t398: f64 = if c31 {
+                let t399 = t369 * t370;
+                let t400 = -0.16666666666666666 * t399;
+                t400
+            } else {
+                let t401: f64 = if c32 {
+                    0.0
+                } else {
+                    let t402: f64 = if c33 {
+                        let t403 = t371 * t372;
+                        let t404 = 0.16666666666666666 * t403;
+                        t404
+                    } else {
+                        let t405 = -36.0 * t363;
+                        let t406 = t392 + t405;
+                        let t407 = 28.0 + t406;
+                        let t408 = 0.041666666666666664 * t407;
+                        t408
+                    };
+                    t402
+                };
+                t401
+            };
+            t398
+        };
+        let t409 = 1.0 + t393;
+        let t410 = t69 + t391;
+        let c34: bool = t410 < -1.5;
+        let c35: bool = t410 < -0.5;
+        let t411 = -1.5 - t410;
+        let t412 = t411 * t411;
+        let c36: bool = t410 <= 0.5;
+        let c37: bool = t410 <= 1.5;
+        let t413 = -1.5 + t410;
+        let t414 = t413 * t413;
+        let t415: f64 = if c34 {
+            -1.0
+        } else {
+            let t416: f64 = if c35 {
+                let t417 = t411 * t412;
+                let t418 = 1.0 + t417;
+                let t419 = t412 * t412;
+                let t420 = 0.5 * t419;
+                let t421 = t418 + t420;
+                let t422 = -t421;
+                t422
+            } else {
+                let t423: f64 = if c36 {
+                    t410
+                } else {
+                    let t424: f64 = if c37 {
+                        let t425 = t413 * t414;
+                        let t426 = 1.0 + t425;
+                        let t427 = t414 * t414;
+                        let t428 = 0.5 * t427;
+                        let t429 = t426 + t428;
+                        t429
+                    } else {
+                        1.0
+                    };
+                    t424
+                };
+                t423
+            };
+            t416
+        };
+        let c38: bool = (t363 >= -1.0) && (c32);
+        let t430 = t69 + t363;
+        let t431 = 1.0 / t430;
+        let t432 = t373 * t431;
+        let t433 = 1.0 + t432;
+        let t434 = 1.0 / t433;
+        let t435: f64 = if c38 { 1.0 } else { t434 };
+        let t436 = params.k * t435;
+        let t437 = t69 * t436;
+        let t438 = 1.0 / t409;
+        let t439 = t437 * t438;
+        let t440 = t415 + t439;
+        let t441 = t82 * t363;
+        let t442 = t438 * t441;
+        let t443 = t440 + t442;
+        let t444 = t364 - t443;
+        let t445 = state.r_l[0] * t281;
+        let t446 = state.r_l[1] * t362;
+        let t447 = t445 + t446;
+        let t448 = state.r_l[2] * t444;
+        let t449 = t447 + t448;
+        let t450 = t281 * t281;
+        let t451 = t362 * t362;
+        let t452 = t450 + t451;
+        let t453 = t444 * t444;
+        let t454 = t452 + t453;
+        let t455 = libm::sqrt(t454);
+        let t456 = 1.0 / t455;
+        let t457 = t281 * t456;
+        let t458 = t362 * t456;
+        let t459 = t444 * t456;
+        let t460 = t3 * t201;
+        let t461 = t4 * t201;
+        let t462 = t3 * t460;
+        let t463 = -2.0 * t462;
+        let t464 = t463 - t461;
+        let t465 = t6 * t201;
+        let t466 = t7 * t201;
+        let t467 = t6 * t465;
+        let t468 = 2.0 * t467;
+        let t469 = t466 + t468;
+        let t470: f64 = if c0 {
             0.0
         } else {
-            let t453: f64 = if c1 {
-                let t454 = t446 + t450;
-                let t455 = -2.0 * t454;
-                let t456 = -4.5 * t445;
-                let t457 = t455 + t456;
-                t457
+            let t471: f64 = if c1 {
+                let t472 = t4 * t460;
+                let t473 = -2.0 * t472;
+                let t474 = t464 + t473;
+                let t475 = -t474;
+                t475
             } else {
-                let t458: f64 = if c2 {
-                    t189
+                let t476: f64 = if c2 {
+                    t201
                 } else {
-                    let t459: f64 = if c3 {
-                        let t460 = 2.0 * t446;
-                        let t461 = 4.5 * t445;
-                        let t462 = t460 + t451;
-                        let t463 = t461 + t462;
-                        t463
+                    let t477: f64 = if c3 {
+                        let t478 = t7 * t465;
+                        let t479 = 2.0 * t478;
+                        let t480 = t469 + t479;
+                        t480
                     } else {
                         0.0
                     };
-                    t459
+                    t477
                 };
-                t458
+                t476
             };
-            t453
+            t471
         };
-        let t464: f64 = if c0 {
+        let t481: f64 = if c0 {
             0.0
         } else {
-            let t465 = -12.0 * t445;
-            let t466: f64 = if c1 {
-                let t467 = t451 + t465;
-                let t468 = -4.5 * t189;
-                let t469 = t467 + t468;
-                t469
+            let t482: f64 = if c1 {
+                let t483 = 6.0 * t460;
+                let t484 = -2.0 * t464;
+                let t485 = t483 + t484;
+                let t486 = -t485;
+                t486
             } else {
-                let t470: f64 = if c2 {
+                let t487: f64 = if c2 {
                     0.0
                 } else {
-                    let t471: f64 = if c3 {
-                        let t472 = 2.0 * t450;
-                        let t473 = 4.5 * t189;
-                        let t474 = t472 + t465;
-                        let t475 = t473 + t474;
-                        t475
+                    let t488: f64 = if c3 {
+                        let t489 = 6.0 * t465;
+                        let t490 = 2.0 * t469;
+                        let t491 = t489 + t490;
+                        t491
                     } else {
                         0.0
                     };
-                    t471
+                    t488
                 };
-                t470
+                t487
             };
-            t466
+            t482
         };
-        let t476 = t255 * t255;
-        let t477 = t258 * t258;
-        let t478 = t260 * t452;
-        let t479 = t262 * t262;
-        let t480 = t189 * t464;
-        let t481 = state.r_l[0] * t434;
-        let t482 = t481 - p_star[2][0];
-        let t483 = t189 * t482;
-        let t484 = t190 * t482;
-        let t485 = t189 * t483;
-        let t486 = 2.0 * t485;
-        let t487 = t484 + t486;
-        let t488 = 4.0 * t487;
-        let t489 = 28.0 * t482;
-        let t490 = t194 * t482;
-        let t491 = t196 * t482;
-        let t492: f64 = if c12 {
-            let t493 = 36.0 * t483;
-            let t494 = t488 + t493;
-            let t495 = t494 + t489;
-            let t496 = 0.041666666666666664 * t495;
-            t496
+        let t492 = t268 * t268;
+        let t493 = t271 * t271;
+        let t494 = t273 * t470;
+        let t495 = t275 * t275;
+        let t496 = t201 * t481;
+        let t497 = state.r_l[0] * t449;
+        let t498 = t497 - p_star[2][0];
+        let t499 = t201 * t498;
+        let t500 = t202 * t498;
+        let t501 = t201 * t499;
+        let t502 = 2.0 * t501;
+        let t503 = t500 + t502;
+        let t504 = 4.0 * t503;
+        let t505 = 28.0 * t498;
+        let t506 = t206 * t498;
+        let t507 = t208 * t498;
+        let t508: f64 = if c12 {
+            let t509 = 36.0 * t499;
+            let t510 = t504 + t509;
+            let t511 = t510 + t505;
+            let t512 = 0.041666666666666664 * t511;
+            t512
         } else {
-            let t497: f64 = if c13 {
-                let t498 = t195 * t490;
-                let t499 = -0.16666666666666666 * t498;
-                t499
+            let t513: f64 = if c13 {
+                let t514 = t207 * t506;
+                let t515 = -0.16666666666666666 * t514;
+                t515
             } else {
-                let t500: f64 = if c14 {
+                let t516: f64 = if c14 {
                     0.0
                 } else {
-                    let t501: f64 = if c15 {
-                        let t502 = t197 * t491;
-                        let t503 = 0.16666666666666666 * t502;
-                        t503
+                    let t517: f64 = if c15 {
+                        let t518 = t209 * t507;
+                        let t519 = 0.16666666666666666 * t518;
+                        t519
                     } else {
-                        let t504 = -36.0 * t483;
-                        let t505 = t488 + t504;
-                        let t506 = t489 + t505;
-                        let t507 = 0.041666666666666664 * t506;
-                        t507
+                        let t520 = -36.0 * t499;
+                        let t521 = t504 + t520;
+                        let t522 = t505 + t521;
+                        let t523 = 0.041666666666666664 * t522;
+                        t523
                     };
-                    t501
+                    t517
                 };
-                t500
+                t516
             };
-            t497
-        };
-        let t508 = t482 + t492;
-        let t509 = 24.0 * t483;
-        let t510: f64 = if c12 {
-            let t511 = 36.0 * t482;
-            let t512 = t509 + t511;
-            let t513 = 0.041666666666666664 * t512;
             t513
+        };
+        let t524 = t498 + t508;
+        let t525 = 24.0 * t499;
+        let t526: f64 = if c12 {
+            let t527 = 36.0 * t498;
+            let t528 = t525 + t527;
+            let t529 = 0.041666666666666664 * t528;
+            t529
         } else {
-            let t514: f64 = if c13 {
-                let t515 = t195 * t482;
-                let t516 = t194 * t490;
-                let t517 = 2.0 * t516;
-                let t518 = t515 + t517;
-                let t519 = -0.16666666666666666 * t518;
-                t519
+            let t530: f64 = if c13 {
+                let t531 = t207 * t498;
+                let t532 = t206 * t506;
+                let t533 = 2.0 * t532;
+                let t534 = t531 + t533;
+                let t535 = -0.16666666666666666 * t534;
+                t535
             } else {
-                let t520: f64 = if c14 {
+                let t536: f64 = if c14 {
                     0.0
                 } else {
-                    let t521: f64 = if c15 {
-                        let t522 = t197 * t482;
-                        let t523 = t196 * t491;
-                        let t524 = 2.0 * t523;
-                        let t525 = t522 + t524;
-                        let t526 = 0.16666666666666666 * t525;
-                        t526
+                    let t537: f64 = if c15 {
+                        let t538 = t209 * t498;
+                        let t539 = t208 * t507;
+                        let t540 = 2.0 * t539;
+                        let t541 = t538 + t540;
+                        let t542 = 0.16666666666666666 * t541;
+                        t542
                     } else {
-                        let t527 = -36.0 * t482;
-                        let t528 = t509 + t527;
-                        let t529 = 0.041666666666666664 * t528;
-                        t529
+                        let t543 = -36.0 * t498;
+                        let t544 = t525 + t543;
+                        let t545 = 0.041666666666666664 * t544;
+                        t545
                     };
-                    t521
+                    t537
                 };
-                t520
+                t536
             };
-            t514
+            t530
         };
-        let t530 = t452 + t508;
-        let t531 = t235 * t530;
-        let t532: f64 = if c16 {
+        let t546 = t470 + t524;
+        let t547 = t248 * t546;
+        let t548 = t250 * t546;
+        let t549: f64 = if c16 {
             0.0
         } else {
-            let t533 = t236 * t531;
-            let t534 = t236 * t530;
-            let t535 = t235 * t531;
-            let t536 = 2.0 * t535;
-            let t537 = t534 + t536;
-            let t538: f64 = if c17 {
-                let t539 = t533 + t537;
-                let t540 = -2.0 * t539;
-                let t541 = -4.5 * t531;
-                let t542 = t540 + t541;
-                t542
+            let t550: f64 = if c17 {
+                let t551 = t249 * t546;
+                let t552 = t248 * t547;
+                let t553 = -2.0 * t552;
+                let t554 = t553 - t551;
+                let t555 = t249 * t547;
+                let t556 = -2.0 * t555;
+                let t557 = t554 + t556;
+                let t558 = -t557;
+                t558
             } else {
-                let t543: f64 = if c18 {
-                    t530
+                let t559: f64 = if c18 {
+                    t546
                 } else {
-                    let t544: f64 = if c19 {
-                        let t545 = 2.0 * t533;
-                        let t546 = -2.0 * t537;
-                        let t547 = 4.5 * t531;
-                        let t548 = t545 + t546;
-                        let t549 = t547 + t548;
-                        t549
+                    let t560: f64 = if c19 {
+                        let t561 = t251 * t546;
+                        let t562 = t250 * t548;
+                        let t563 = 2.0 * t562;
+                        let t564 = t561 + t563;
+                        let t565 = t251 * t548;
+                        let t566 = 2.0 * t565;
+                        let t567 = t564 + t566;
+                        t567
                     } else {
                         0.0
                     };
-                    t544
+                    t560
                 };
-                t543
+                t559
             };
-            t538
+            t550
         };
-        let t550 = t452 + t482;
-        let t551 = t476 * t550;
-        let t552 = t255 * t492;
-        let t553 = t198 * t551;
-        let t554 = t552 - t553;
-        let t555 = t477 * t554;
-        let t556: f64 = if c20 {
+        let t568 = t470 + t498;
+        let t569 = t492 * t568;
+        let t570 = t268 * t508;
+        let t571 = t210 * t569;
+        let t572 = t570 - t571;
+        let t573 = t493 * t572;
+        let t574: f64 = if c20 {
             0.0
         } else {
-            let t557 = -t555;
-            t557
+            let t575 = -t573;
+            t575
         };
-        let t558 = params.k * t556;
-        let t559 = t8 * t558;
-        let t560 = t478 + t559;
-        let t561 = t479 * t510;
-        let t562 = t262 * t560;
-        let t563 = t261 * t561;
-        let t564 = t562 - t563;
-        let t565 = t532 + t564;
-        let t566 = t21 * t482;
-        let t567 = t480 + t566;
-        let t568 = t265 * t561;
-        let t569 = t262 * t567;
-        let t570 = t569 - t568;
-        let t571 = t565 + t570;
-        let t572 = p_star[3][0] - t571;
-        let t573 = t1 * t269;
-        let t574 = t33 * t573;
-        let t575 = t33 * t269;
-        let t576 = t1 * t573;
-        let t577 = 2.0 * t576;
-        let t578 = t575 + t577;
-        let t579 = -2.0 * t578;
-        let t580: f64 = if c4 {
+        let t576 = params.k * t574;
+        let t577 = t9 * t576;
+        let t578 = t494 + t577;
+        let t579 = t495 * t526;
+        let t580 = t275 * t578;
+        let t581 = t274 * t579;
+        let t582 = t580 - t581;
+        let t583 = t549 + t582;
+        let t584 = t22 * t498;
+        let t585 = t496 + t584;
+        let t586 = t278 * t579;
+        let t587 = t275 * t585;
+        let t588 = t587 - t586;
+        let t589 = t583 + t588;
+        let t590 = p_star[3][0] - t589;
+        let t591 = t33 * t282;
+        let t592 = t34 * t282;
+        let t593 = t33 * t591;
+        let t594 = -2.0 * t593;
+        let t595 = t594 - t592;
+        let t596 = t36 * t282;
+        let t597 = t37 * t282;
+        let t598 = t36 * t596;
+        let t599 = 2.0 * t598;
+        let t600 = t597 + t599;
+        let t601: f64 = if c4 {
             0.0
         } else {
-            let t581: f64 = if c5 {
-                let t582 = t574 + t578;
-                let t583 = -2.0 * t582;
-                let t584 = -4.5 * t573;
-                let t585 = t583 + t584;
-                t585
+            let t602: f64 = if c5 {
+                let t603 = t34 * t591;
+                let t604 = -2.0 * t603;
+                let t605 = t595 + t604;
+                let t606 = -t605;
+                t606
             } else {
-                let t586: f64 = if c6 {
-                    t269
+                let t607: f64 = if c6 {
+                    t282
                 } else {
-                    let t587: f64 = if c7 {
-                        let t588 = 2.0 * t574;
-                        let t589 = 4.5 * t573;
-                        let t590 = t588 + t579;
-                        let t591 = t589 + t590;
-                        t591
+                    let t608: f64 = if c7 {
+                        let t609 = t37 * t596;
+                        let t610 = 2.0 * t609;
+                        let t611 = t600 + t610;
+                        t611
                     } else {
                         0.0
                     };
-                    t587
+                    t608
                 };
-                t586
+                t607
             };
-            t581
+            t602
         };
-        let t592: f64 = if c4 {
+        let t612: f64 = if c4 {
             0.0
         } else {
-            let t593 = -12.0 * t573;
-            let t594: f64 = if c5 {
-                let t595 = t579 + t593;
-                let t596 = -4.5 * t269;
-                let t597 = t595 + t596;
-                t597
+            let t613: f64 = if c5 {
+                let t614 = 6.0 * t591;
+                let t615 = -2.0 * t595;
+                let t616 = t614 + t615;
+                let t617 = -t616;
+                t617
             } else {
-                let t598: f64 = if c6 {
+                let t618: f64 = if c6 {
                     0.0
                 } else {
-                    let t599: f64 = if c7 {
-                        let t600 = 2.0 * t578;
-                        let t601 = 4.5 * t269;
-                        let t602 = t600 + t593;
-                        let t603 = t601 + t602;
-                        t603
+                    let t619: f64 = if c7 {
+                        let t620 = 6.0 * t596;
+                        let t621 = 2.0 * t600;
+                        let t622 = t620 + t621;
+                        t622
                     } else {
                         0.0
                     };
-                    t599
+                    t619
                 };
-                t598
+                t618
             };
-            t594
+            t613
         };
-        let t604 = t335 * t335;
-        let t605 = t338 * t338;
-        let t606 = t340 * t580;
-        let t607 = t342 * t342;
-        let t608 = t269 * t592;
-        let t609 = state.r_l[1] * t434;
-        let t610 = t609 - p_star[2][1];
-        let t611 = t269 * t610;
-        let t612 = t270 * t610;
-        let t613 = t269 * t611;
-        let t614 = 2.0 * t613;
-        let t615 = t612 + t614;
-        let t616 = 4.0 * t615;
-        let t617 = 28.0 * t610;
-        let t618 = t274 * t610;
-        let t619 = t276 * t610;
-        let t620: f64 = if c21 {
-            let t621 = 36.0 * t611;
-            let t622 = t616 + t621;
-            let t623 = t622 + t617;
-            let t624 = 0.041666666666666664 * t623;
-            t624
+        let t623 = t349 * t349;
+        let t624 = t352 * t352;
+        let t625 = t354 * t601;
+        let t626 = t356 * t356;
+        let t627 = t282 * t612;
+        let t628 = state.r_l[1] * t449;
+        let t629 = t628 - p_star[2][1];
+        let t630 = t282 * t629;
+        let t631 = t283 * t629;
+        let t632 = t282 * t630;
+        let t633 = 2.0 * t632;
+        let t634 = t631 + t633;
+        let t635 = 4.0 * t634;
+        let t636 = 28.0 * t629;
+        let t637 = t287 * t629;
+        let t638 = t289 * t629;
+        let t639: f64 = if c21 {
+            let t640 = 36.0 * t630;
+            let t641 = t635 + t640;
+            let t642 = t641 + t636;
+            let t643 = 0.041666666666666664 * t642;
+            t643
         } else {
-            let t625: f64 = if c22 {
-                let t626 = t275 * t618;
-                let t627 = -0.16666666666666666 * t626;
-                t627
+            let t644: f64 = if c22 {
+                let t645 = t288 * t637;
+                let t646 = -0.16666666666666666 * t645;
+                t646
             } else {
-                let t628: f64 = if c23 {
+                let t647: f64 = if c23 {
                     0.0
                 } else {
-                    let t629: f64 = if c24 {
-                        let t630 = t277 * t619;
-                        let t631 = 0.16666666666666666 * t630;
-                        t631
+                    let t648: f64 = if c24 {
+                        let t649 = t290 * t638;
+                        let t650 = 0.16666666666666666 * t649;
+                        t650
                     } else {
-                        let t632 = -36.0 * t611;
-                        let t633 = t616 + t632;
-                        let t634 = t617 + t633;
-                        let t635 = 0.041666666666666664 * t634;
-                        t635
-                    };
-                    t629
-                };
-                t628
-            };
-            t625
-        };
-        let t636 = t610 + t620;
-        let t637 = 24.0 * t611;
-        let t638: f64 = if c21 {
-            let t639 = 36.0 * t610;
-            let t640 = t637 + t639;
-            let t641 = 0.041666666666666664 * t640;
-            t641
-        } else {
-            let t642: f64 = if c22 {
-                let t643 = t275 * t610;
-                let t644 = t274 * t618;
-                let t645 = 2.0 * t644;
-                let t646 = t643 + t645;
-                let t647 = -0.16666666666666666 * t646;
-                t647
-            } else {
-                let t648: f64 = if c23 {
-                    0.0
-                } else {
-                    let t649: f64 = if c24 {
-                        let t650 = t277 * t610;
-                        let t651 = t276 * t619;
-                        let t652 = 2.0 * t651;
-                        let t653 = t650 + t652;
-                        let t654 = 0.16666666666666666 * t653;
+                        let t651 = -36.0 * t630;
+                        let t652 = t635 + t651;
+                        let t653 = t636 + t652;
+                        let t654 = 0.041666666666666664 * t653;
                         t654
-                    } else {
-                        let t655 = -36.0 * t610;
-                        let t656 = t637 + t655;
-                        let t657 = 0.041666666666666664 * t656;
-                        t657
                     };
-                    t649
+                    t648
                 };
-                t648
+                t647
             };
-            t642
+            t644
         };
-        let t658 = t580 + t636;
-        let t659 = t315 * t658;
-        let t660: f64 = if c25 {
+        let t655 = t629 + t639;
+        let t656 = 24.0 * t630;
+        let t657: f64 = if c21 {
+            let t658 = 36.0 * t629;
+            let t659 = t656 + t658;
+            let t660 = 0.041666666666666664 * t659;
+            t660
+        } else {
+            let t661: f64 = if c22 {
+                let t662 = t288 * t629;
+                let t663 = t287 * t637;
+                let t664 = 2.0 * t663;
+                let t665 = t662 + t664;
+                let t666 = -0.16666666666666666 * t665;
+                t666
+            } else {
+                let t667: f64 = if c23 {
+                    0.0
+                } else {
+                    let t668: f64 = if c24 {
+                        let t669 = t290 * t629;
+                        let t670 = t289 * t638;
+                        let t671 = 2.0 * t670;
+                        let t672 = t669 + t671;
+                        let t673 = 0.16666666666666666 * t672;
+                        t673
+                    } else {
+                        let t674 = -36.0 * t629;
+                        let t675 = t656 + t674;
+                        let t676 = 0.041666666666666664 * t675;
+                        t676
+                    };
+                    t668
+                };
+                t667
+            };
+            t661
+        };
+        let t677 = t601 + t655;
+        let t678 = t329 * t677;
+        let t679 = t331 * t677;
+        let t680: f64 = if c25 {
             0.0
         } else {
-            let t661 = t316 * t659;
-            let t662 = t316 * t658;
-            let t663 = t315 * t659;
-            let t664 = 2.0 * t663;
-            let t665 = t662 + t664;
-            let t666: f64 = if c26 {
-                let t667 = t661 + t665;
-                let t668 = -2.0 * t667;
-                let t669 = -4.5 * t659;
-                let t670 = t668 + t669;
-                t670
+            let t681: f64 = if c26 {
+                let t682 = t330 * t677;
+                let t683 = t329 * t678;
+                let t684 = -2.0 * t683;
+                let t685 = t684 - t682;
+                let t686 = t330 * t678;
+                let t687 = -2.0 * t686;
+                let t688 = t685 + t687;
+                let t689 = -t688;
+                t689
             } else {
-                let t671: f64 = if c27 {
-                    t658
+                let t690: f64 = if c27 {
+                    t677
                 } else {
-                    let t672: f64 = if c28 {
-                        let t673 = 2.0 * t661;
-                        let t674 = -2.0 * t665;
-                        let t675 = 4.5 * t659;
-                        let t676 = t673 + t674;
-                        let t677 = t675 + t676;
-                        t677
+                    let t691: f64 = if c28 {
+                        let t692 = t332 * t677;
+                        let t693 = t331 * t679;
+                        let t694 = 2.0 * t693;
+                        let t695 = t692 + t694;
+                        let t696 = t332 * t679;
+                        let t697 = 2.0 * t696;
+                        let t698 = t695 + t697;
+                        t698
                     } else {
                         0.0
                     };
-                    t672
+                    t691
                 };
-                t671
+                t690
             };
-            t666
+            t681
         };
-        let t678 = t580 + t610;
-        let t679 = t604 * t678;
-        let t680 = t335 * t620;
-        let t681 = t278 * t679;
-        let t682 = t680 - t681;
-        let t683 = t605 * t682;
-        let t684: f64 = if c29 {
+        let t699 = t601 + t629;
+        let t700 = t623 * t699;
+        let t701 = t349 * t639;
+        let t702 = t291 * t700;
+        let t703 = t701 - t702;
+        let t704 = t624 * t703;
+        let t705: f64 = if c29 {
             0.0
         } else {
-            let t685 = -t683;
-            t685
+            let t706 = -t704;
+            t706
         };
-        let t686 = params.k * t684;
-        let t687 = t38 * t686;
-        let t688 = t606 + t687;
-        let t689 = t607 * t638;
-        let t690 = t342 * t688;
-        let t691 = t341 * t689;
-        let t692 = t690 - t691;
-        let t693 = t660 + t692;
-        let t694 = t51 * t610;
-        let t695 = t608 + t694;
-        let t696 = t345 * t689;
-        let t697 = t342 * t695;
-        let t698 = t697 - t696;
-        let t699 = t693 + t698;
-        let t700 = p_star[3][1] - t699;
-        let t701 = t2 * t349;
-        let t702 = t63 * t701;
-        let t703 = t63 * t349;
-        let t704 = t2 * t701;
-        let t705 = 2.0 * t704;
-        let t706 = t703 + t705;
-        let t707 = -2.0 * t706;
-        let t708: f64 = if c8 {
+        let t707 = params.k * t705;
+        let t708 = t39 * t707;
+        let t709 = t625 + t708;
+        let t710 = t626 * t657;
+        let t711 = t356 * t709;
+        let t712 = t355 * t710;
+        let t713 = t711 - t712;
+        let t714 = t680 + t713;
+        let t715 = t52 * t629;
+        let t716 = t627 + t715;
+        let t717 = t359 * t710;
+        let t718 = t356 * t716;
+        let t719 = t718 - t717;
+        let t720 = t714 + t719;
+        let t721 = p_star[3][1] - t720;
+        let t722 = t63 * t363;
+        let t723 = t64 * t363;
+        let t724 = t63 * t722;
+        let t725 = -2.0 * t724;
+        let t726 = t725 - t723;
+        let t727 = t66 * t363;
+        let t728 = t67 * t363;
+        let t729 = t66 * t727;
+        let t730 = 2.0 * t729;
+        let t731 = t728 + t730;
+        let t732: f64 = if c8 {
             0.0
         } else {
-            let t709: f64 = if c9 {
-                let t710 = t702 + t706;
-                let t711 = -2.0 * t710;
-                let t712 = -4.5 * t701;
-                let t713 = t711 + t712;
-                t713
+            let t733: f64 = if c9 {
+                let t734 = t64 * t722;
+                let t735 = -2.0 * t734;
+                let t736 = t726 + t735;
+                let t737 = -t736;
+                t737
             } else {
-                let t714: f64 = if c10 {
-                    t349
+                let t738: f64 = if c10 {
+                    t363
                 } else {
-                    let t715: f64 = if c11 {
-                        let t716 = 2.0 * t702;
-                        let t717 = 4.5 * t701;
-                        let t718 = t716 + t707;
-                        let t719 = t717 + t718;
-                        t719
+                    let t739: f64 = if c11 {
+                        let t740 = t67 * t727;
+                        let t741 = 2.0 * t740;
+                        let t742 = t731 + t741;
+                        t742
                     } else {
                         0.0
                     };
-                    t715
+                    t739
                 };
-                t714
+                t738
             };
-            t709
+            t733
         };
-        let t720: f64 = if c8 {
+        let t743: f64 = if c8 {
             0.0
         } else {
-            let t721 = -12.0 * t701;
-            let t722: f64 = if c9 {
-                let t723 = t707 + t721;
-                let t724 = -4.5 * t349;
-                let t725 = t723 + t724;
-                t725
+            let t744: f64 = if c9 {
+                let t745 = 6.0 * t722;
+                let t746 = -2.0 * t726;
+                let t747 = t745 + t746;
+                let t748 = -t747;
+                t748
             } else {
-                let t726: f64 = if c10 {
+                let t749: f64 = if c10 {
                     0.0
                 } else {
-                    let t727: f64 = if c11 {
-                        let t728 = 2.0 * t706;
-                        let t729 = 4.5 * t349;
-                        let t730 = t728 + t721;
-                        let t731 = t729 + t730;
-                        t731
+                    let t750: f64 = if c11 {
+                        let t751 = 6.0 * t727;
+                        let t752 = 2.0 * t731;
+                        let t753 = t751 + t752;
+                        t753
                     } else {
                         0.0
                     };
-                    t727
+                    t750
                 };
-                t726
+                t749
             };
-            t722
+            t744
         };
-        let t732 = t416 * t416;
-        let t733 = t419 * t419;
-        let t734 = t421 * t708;
-        let t735 = t423 * t423;
-        let t736 = t349 * t720;
-        let t737 = state.r_l[2] * t434;
-        let t738 = t737 - params.g;
-        let t739 = t738 - p_star[2][2];
-        let t740 = t349 * t739;
-        let t741 = t351 * t739;
-        let t742 = t349 * t740;
-        let t743 = 2.0 * t742;
-        let t744 = t741 + t743;
-        let t745 = 4.0 * t744;
-        let t746 = 28.0 * t739;
-        let t747 = t355 * t739;
-        let t748 = t357 * t739;
-        let t749: f64 = if c30 {
-            let t750 = 36.0 * t740;
-            let t751 = t745 + t750;
-            let t752 = t751 + t746;
-            let t753 = 0.041666666666666664 * t752;
-            t753
+        let t754 = t431 * t431;
+        let t755 = t434 * t434;
+        let t756 = t436 * t732;
+        let t757 = t438 * t438;
+        let t758 = t363 * t743;
+        let t759 = state.r_l[2] * t449;
+        let t760 = t759 - params.g;
+        let t761 = t760 - p_star[2][2];
+        let t762 = t363 * t761;
+        let t763 = t365 * t761;
+        let t764 = t363 * t762;
+        let t765 = 2.0 * t764;
+        let t766 = t763 + t765;
+        let t767 = 4.0 * t766;
+        let t768 = 28.0 * t761;
+        let t769 = t369 * t761;
+        let t770 = t371 * t761;
+        let t771: f64 = if c30 {
+            let t772 = 36.0 * t762;
+            let t773 = t767 + t772;
+            let t774 = t773 + t768;
+            let t775 = 0.041666666666666664 * t774;
+            t775
         } else {
-            let t754: f64 = if c31 {
-                let t755 = t356 * t747;
-                let t756 = -0.16666666666666666 * t755;
-                t756
+            let t776: f64 = if c31 {
+                let t777 = t370 * t769;
+                let t778 = -0.16666666666666666 * t777;
+                t778
             } else {
-                let t757: f64 = if c32 {
+                let t779: f64 = if c32 {
                     0.0
                 } else {
-                    let t758: f64 = if c33 {
-                        let t759 = t358 * t748;
-                        let t760 = 0.16666666666666666 * t759;
-                        t760
+                    let t780: f64 = if c33 {
+                        let t781 = t372 * t770;
+                        let t782 = 0.16666666666666666 * t781;
+                        t782
                     } else {
-                        let t761 = -36.0 * t740;
-                        let t762 = t745 + t761;
-                        let t763 = t746 + t762;
-                        let t764 = 0.041666666666666664 * t763;
-                        t764
-                    };
-                    t758
-                };
-                t757
-            };
-            t754
-        };
-        let t765 = t739 + t749;
-        let t766 = 24.0 * t740;
-        let t767: f64 = if c30 {
-            let t768 = 36.0 * t739;
-            let t769 = t766 + t768;
-            let t770 = 0.041666666666666664 * t769;
-            t770
-        } else {
-            let t771: f64 = if c31 {
-                let t772 = t356 * t739;
-                let t773 = t355 * t747;
-                let t774 = 2.0 * t773;
-                let t775 = t772 + t774;
-                let t776 = -0.16666666666666666 * t775;
-                t776
-            } else {
-                let t777: f64 = if c32 {
-                    0.0
-                } else {
-                    let t778: f64 = if c33 {
-                        let t779 = t358 * t739;
-                        let t780 = t357 * t748;
-                        let t781 = 2.0 * t780;
-                        let t782 = t779 + t781;
-                        let t783 = 0.16666666666666666 * t782;
-                        t783
-                    } else {
-                        let t784 = -36.0 * t739;
-                        let t785 = t766 + t784;
+                        let t783 = -36.0 * t762;
+                        let t784 = t767 + t783;
+                        let t785 = t768 + t784;
                         let t786 = 0.041666666666666664 * t785;
                         t786
                     };
-                    t778
+                    t780
                 };
-                t777
+                t779
             };
-            t771
+            t776
         };
-        let t787 = t708 + t765;
-        let t788 = t396 * t787;
-        let t789: f64 = if c34 {
-            0.0
+        let t787 = t761 + t771;
+        let t788 = 24.0 * t762;
+        let t789: f64 = if c30 {
+            let t790 = 36.0 * t761;
+            let t791 = t788 + t790;
+            let t792 = 0.041666666666666664 * t791;
+            t792
         } else {
-            let t790 = t397 * t788;
-            let t791 = t397 * t787;
-            let t792 = t396 * t788;
-            let t793 = 2.0 * t792;
-            let t794 = t791 + t793;
-            let t795: f64 = if c35 {
-                let t796 = t790 + t794;
-                let t797 = -2.0 * t796;
-                let t798 = -4.5 * t788;
-                let t799 = t797 + t798;
+            let t793: f64 = if c31 {
+                let t794 = t370 * t761;
+                let t795 = t369 * t769;
+                let t796 = 2.0 * t795;
+                let t797 = t794 + t796;
+                let t798 = -0.16666666666666666 * t797;
+                t798
+            } else {
+                let t799: f64 = if c32 {
+                    0.0
+                } else {
+                    let t800: f64 = if c33 {
+                        let t801 = t372 * t761;
+                        let t802 = t371 * t770;
+                        let t803 = 2.0 * t802;
+                        let t804 = t801 + t803;
+                        let t805 = 0.16666666666666666 * t804;
+                        t805
+                    } else {
+                        let t806 = -36.0 * t761;
+                        let t807 = t788 + t806;
+                        let t808 = 0.041666666666666664 * t807;
+                        t808
+                    };
+                    t800
+                };
                 t799
+            };
+            t793
+        };
+        let t809 = t732 + t787;
+        let t810 = t411 * t809;
+        let t811 = t413 * t809;
+        let t812: f64 = if c34 {
+            0.0
+        } else {
+            let t813: f64 = if c35 {
+                let t814 = t412 * t809;
+                let t815 = t411 * t810;
+                let t816 = -2.0 * t815;
+                let t817 = t816 - t814;
+                let t818 = t412 * t810;
+                let t819 = -2.0 * t818;
+                let t820 = t817 + t819;
+                let t821 = -t820;
+                t821
             } else {
-                let t800: f64 = if c36 {
-                    t787
+                let t822: f64 = if c36 {
+                    t809
                 } else {
-                    let t801: f64 = if c37 {
-                        let t802 = 2.0 * t790;
-                        let t803 = -2.0 * t794;
-                        let t804 = 4.5 * t788;
-                        let t805 = t802 + t803;
-                        let t806 = t804 + t805;
-                        t806
+                    let t823: f64 = if c37 {
+                        let t824 = t414 * t809;
+                        let t825 = t413 * t811;
+                        let t826 = 2.0 * t825;
+                        let t827 = t824 + t826;
+                        let t828 = t414 * t811;
+                        let t829 = 2.0 * t828;
+                        let t830 = t827 + t829;
+                        t830
                     } else {
                         0.0
                     };
-                    t801
+                    t823
                 };
-                t800
+                t822
             };
-            t795
+            t813
         };
-        let t807 = t708 + t739;
-        let t808 = t732 * t807;
-        let t809 = t416 * t749;
-        let t810 = t359 * t808;
-        let t811 = t809 - t810;
-        let t812 = t733 * t811;
-        let t813: f64 = if c38 {
+        let t831 = t732 + t761;
+        let t832 = t754 * t831;
+        let t833 = t431 * t771;
+        let t834 = t373 * t832;
+        let t835 = t833 - t834;
+        let t836 = t755 * t835;
+        let t837: f64 = if c38 {
             0.0
         } else {
-            let t814 = -t812;
-            t814
+            let t838 = -t836;
+            t838
         };
-        let t815 = params.k * t813;
-        let t816 = t68 * t815;
-        let t817 = t734 + t816;
-        let t818 = t735 * t767;
-        let t819 = t423 * t817;
-        let t820 = t422 * t818;
-        let t821 = t819 - t820;
-        let t822 = t789 + t821;
-        let t823 = t81 * t739;
-        let t824 = t736 + t823;
-        let t825 = t426 * t818;
-        let t826 = t423 * t824;
-        let t827 = t826 - t825;
-        let t828 = t822 + t827;
-        let t829 = p_star[3][2] - t828;
-        let t830 = t96 * t268;
-        let t831 = t99 * t348;
-        let t832 = t102 * t429;
-        let t833 = t189 * t445;
-        let t834 = 2.0 * t833;
-        let t835 = t96 * t434;
-        let t836 = t452 * t558;
-        let t837 = t464 * t482;
-        let t838 = state.r_l[0] * t572;
-        let t839 = t830 + t838;
-        let t840 = state.r_l[1] * t700;
-        let t841 = t831 + t840;
-        let t842 = t839 + t841;
-        let t843 = state.r_l[2] * t829;
-        let t844 = t832 + t843;
-        let t845 = t842 + t844;
-        let t846 = t0 * t482;
-        let t847 = t190 + t846;
-        let t848 = t3 * t482;
-        let t849 = t834 + t848;
-        let t850 = t0 * t847;
-        let t851 = t833 + t850;
-        let t852 = 2.0 * t851;
-        let t853 = t849 + t852;
-        let t854 = -2.0 * t853;
-        let t855: f64 = if c0 {
+        let t839 = params.k * t837;
+        let t840 = t69 * t839;
+        let t841 = t756 + t840;
+        let t842 = t757 * t789;
+        let t843 = t438 * t841;
+        let t844 = t437 * t842;
+        let t845 = t843 - t844;
+        let t846 = t812 + t845;
+        let t847 = t82 * t761;
+        let t848 = t758 + t847;
+        let t849 = t441 * t842;
+        let t850 = t438 * t848;
+        let t851 = t850 - t849;
+        let t852 = t846 + t851;
+        let t853 = p_star[3][2] - t852;
+        let t854 = t96 * t281;
+        let t855 = t99 * t362;
+        let t856 = t102 * t444;
+        let t857 = t201 * t460;
+        let t858 = -2.0 * t857;
+        let t859 = t201 * t465;
+        let t860 = 2.0 * t859;
+        let t861 = t96 * t449;
+        let t862 = t470 * t576;
+        let t863 = t481 * t498;
+        let t864 = state.r_l[0] * t590;
+        let t865 = t854 + t864;
+        let t866 = state.r_l[1] * t721;
+        let t867 = t855 + t866;
+        let t868 = t865 + t867;
+        let t869 = state.r_l[2] * t853;
+        let t870 = t856 + t869;
+        let t871 = t868 + t870;
+        let t872 = t3 * t498;
+        let t873 = t872 - t202;
+        let t874 = t4 * t498;
+        let t875 = t858 + t874;
+        let t876 = t3 * t873;
+        let t877 = t876 - t857;
+        let t878 = -2.0 * t877;
+        let t879 = t878 - t875;
+        let t880 = t6 * t498;
+        let t881 = t202 + t880;
+        let t882 = t7 * t498;
+        let t883 = t860 + t882;
+        let t884 = t6 * t881;
+        let t885 = t859 + t884;
+        let t886 = 2.0 * t885;
+        let t887 = t883 + t886;
+        let t888: f64 = if c0 {
             0.0
         } else {
-            let t856 = t445 * t445;
-            let t857 = 2.0 * t856;
-            let t858 = t3 * t847;
-            let t859 = t857 + t858;
-            let t860: f64 = if c1 {
-                let t861 = t859 + t853;
-                let t862 = -2.0 * t861;
-                let t863 = -4.5 * t847;
-                let t864 = t862 + t863;
-                t864
+            let t889: f64 = if c1 {
+                let t890 = t460 * t460;
+                let t891 = -2.0 * t890;
+                let t892 = t4 * t873;
+                let t893 = t891 + t892;
+                let t894 = -2.0 * t893;
+                let t895 = t879 + t894;
+                let t896 = -t895;
+                t896
             } else {
-                let t865: f64 = if c2 {
-                    t482
+                let t897: f64 = if c2 {
+                    t498
                 } else {
-                    let t866: f64 = if c3 {
-                        let t867 = 2.0 * t859;
-                        let t868 = 4.5 * t847;
-                        let t869 = t867 + t854;
-                        let t870 = t868 + t869;
-                        t870
+                    let t898: f64 = if c3 {
+                        let t899 = t465 * t465;
+                        let t900 = 2.0 * t899;
+                        let t901 = t7 * t881;
+                        let t902 = t900 + t901;
+                        let t903 = 2.0 * t902;
+                        let t904 = t887 + t903;
+                        t904
                     } else {
                         0.0
                     };
-                    t866
+                    t898
                 };
-                t865
+                t897
             };
-            t860
+            t889
         };
-        let t871: f64 = if c0 {
+        let t905: f64 = if c0 {
             0.0
         } else {
-            let t872 = -12.0 * t847;
-            let t873: f64 = if c1 {
-                let t874 = t854 + t872;
-                let t875 = -4.5 * t482;
-                let t876 = t874 + t875;
-                t876
+            let t906: f64 = if c1 {
+                let t907 = 6.0 * t873;
+                let t908 = -2.0 * t879;
+                let t909 = t907 + t908;
+                let t910 = -t909;
+                t910
             } else {
-                let t877: f64 = if c2 {
+                let t911: f64 = if c2 {
                     0.0
                 } else {
-                    let t878: f64 = if c3 {
-                        let t879 = 2.0 * t853;
-                        let t880 = 4.5 * t482;
-                        let t881 = t879 + t872;
-                        let t882 = t880 + t881;
-                        t882
+                    let t912: f64 = if c3 {
+                        let t913 = 6.0 * t881;
+                        let t914 = 2.0 * t887;
+                        let t915 = t913 + t914;
+                        t915
                     } else {
                         0.0
                     };
-                    t878
+                    t912
                 };
-                t877
+                t911
             };
-            t873
+            t906
         };
-        let t883 = t260 * t855;
-        let t884 = t836 + t883;
-        let t885 = t262 * t561;
-        let t886 = t189 * t871;
-        let t887 = t837 + t886;
-        let t888 = state.r_l[0] * t845;
-        let t889 = t835 + t888;
-        let t890 = t889 - p_star[3][0];
-        let t891 = t482 * t482;
-        let t892 = t189 * t890;
-        let t893 = t891 + t892;
-        let t894 = t482 * t483;
-        let t895 = 2.0 * t894;
-        let t896 = t190 * t890;
-        let t897 = t895 + t896;
-        let t898 = t189 * t893;
-        let t899 = t894 + t898;
-        let t900 = 2.0 * t899;
-        let t901 = t897 + t900;
-        let t902 = 4.0 * t901;
-        let t903 = 28.0 * t890;
-        let t904 = t194 * t890;
-        let t905 = t891 + t904;
-        let t906 = t196 * t890;
-        let t907 = t891 + t906;
-        let t908: f64 = if c12 {
-            let t909 = 36.0 * t893;
-            let t910 = t902 + t909;
-            let t911 = t910 + t903;
-            let t912 = 0.041666666666666664 * t911;
-            t912
+        let t916 = t273 * t888;
+        let t917 = t862 + t916;
+        let t918 = t275 * t579;
+        let t919 = t201 * t905;
+        let t920 = t863 + t919;
+        let t921 = state.r_l[0] * t871;
+        let t922 = t861 + t921;
+        let t923 = t922 - p_star[3][0];
+        let t924 = t498 * t498;
+        let t925 = t201 * t923;
+        let t926 = t924 + t925;
+        let t927 = t498 * t499;
+        let t928 = 2.0 * t927;
+        let t929 = t202 * t923;
+        let t930 = t928 + t929;
+        let t931 = t201 * t926;
+        let t932 = t927 + t931;
+        let t933 = 2.0 * t932;
+        let t934 = t930 + t933;
+        let t935 = 4.0 * t934;
+        let t936 = 28.0 * t923;
+        let t937 = t206 * t923;
+        let t938 = t924 + t937;
+        let t939 = t208 * t923;
+        let t940 = t924 + t939;
+        let t941: f64 = if c12 {
+            let t942 = 36.0 * t926;
+            let t943 = t935 + t942;
+            let t944 = t943 + t936;
+            let t945 = 0.041666666666666664 * t944;
+            t945
         } else {
-            let t913: f64 = if c13 {
-                let t914 = t490 * t490;
-                let t915 = 2.0 * t914;
-                let t916 = t195 * t905;
-                let t917 = t915 + t916;
-                let t918 = -0.16666666666666666 * t917;
-                t918
+            let t946: f64 = if c13 {
+                let t947 = t506 * t506;
+                let t948 = 2.0 * t947;
+                let t949 = t207 * t938;
+                let t950 = t948 + t949;
+                let t951 = -0.16666666666666666 * t950;
+                t951
             } else {
-                let t919: f64 = if c14 {
+                let t952: f64 = if c14 {
                     0.0
                 } else {
-                    let t920: f64 = if c15 {
-                        let t921 = t491 * t491;
-                        let t922 = 2.0 * t921;
-                        let t923 = t197 * t907;
-                        let t924 = t922 + t923;
-                        let t925 = 0.16666666666666666 * t924;
-                        t925
-                    } else {
-                        let t926 = -36.0 * t893;
-                        let t927 = t902 + t926;
-                        let t928 = t903 + t927;
-                        let t929 = 0.041666666666666664 * t928;
-                        t929
-                    };
-                    t920
-                };
-                t919
-            };
-            t913
-        };
-        let t930 = 24.0 * t893;
-        let t931: f64 = if c12 {
-            let t932 = 36.0 * t890;
-            let t933 = t930 + t932;
-            let t934 = 0.041666666666666664 * t933;
-            t934
-        } else {
-            let t935: f64 = if c13 {
-                let t936 = t482 * t490;
-                let t937 = 2.0 * t936;
-                let t938 = t195 * t890;
-                let t939 = t937 + t938;
-                let t940 = t194 * t905;
-                let t941 = t936 + t940;
-                let t942 = 2.0 * t941;
-                let t943 = t939 + t942;
-                let t944 = -0.16666666666666666 * t943;
-                t944
-            } else {
-                let t945: f64 = if c14 {
-                    0.0
-                } else {
-                    let t946: f64 = if c15 {
-                        let t947 = t482 * t491;
-                        let t948 = 2.0 * t947;
-                        let t949 = t197 * t890;
-                        let t950 = t948 + t949;
-                        let t951 = t196 * t907;
-                        let t952 = t947 + t951;
-                        let t953 = 2.0 * t952;
-                        let t954 = t950 + t953;
-                        let t955 = 0.16666666666666666 * t954;
-                        t955
-                    } else {
-                        let t956 = -36.0 * t890;
-                        let t957 = t930 + t956;
-                        let t958 = 0.041666666666666664 * t957;
+                    let t953: f64 = if c15 {
+                        let t954 = t507 * t507;
+                        let t955 = 2.0 * t954;
+                        let t956 = t209 * t940;
+                        let t957 = t955 + t956;
+                        let t958 = 0.16666666666666666 * t957;
                         t958
+                    } else {
+                        let t959 = -36.0 * t926;
+                        let t960 = t935 + t959;
+                        let t961 = t936 + t960;
+                        let t962 = 0.041666666666666664 * t961;
+                        t962
                     };
-                    t946
+                    t953
                 };
-                t945
+                t952
             };
-            t935
+            t946
         };
-        let t959: f64 = if c16 {
-            0.0
+        let t963 = 24.0 * t926;
+        let t964: f64 = if c12 {
+            let t965 = 36.0 * t923;
+            let t966 = t963 + t965;
+            let t967 = 0.041666666666666664 * t966;
+            t967
         } else {
-            let t960 = t890 + t908;
-            let t961 = t855 + t960;
-            let t962 = t530 * t530;
-            let t963 = t235 * t961;
-            let t964 = t962 + t963;
-            let t965 = t531 * t531;
-            let t966 = 2.0 * t965;
-            let t967 = t236 * t964;
-            let t968 = t966 + t967;
-            let t969 = t530 * t531;
-            let t970 = 2.0 * t969;
-            let t971 = t236 * t961;
-            let t972 = t970 + t971;
-            let t973 = t235 * t964;
-            let t974 = t969 + t973;
-            let t975 = 2.0 * t974;
-            let t976 = t972 + t975;
-            let t977: f64 = if c17 {
-                let t978 = t968 + t976;
-                let t979 = -2.0 * t978;
-                let t980 = -4.5 * t964;
-                let t981 = t979 + t980;
-                t981
+            let t968: f64 = if c13 {
+                let t969 = t498 * t506;
+                let t970 = 2.0 * t969;
+                let t971 = t207 * t923;
+                let t972 = t970 + t971;
+                let t973 = t206 * t938;
+                let t974 = t969 + t973;
+                let t975 = 2.0 * t974;
+                let t976 = t972 + t975;
+                let t977 = -0.16666666666666666 * t976;
+                t977
             } else {
-                let t982: f64 = if c18 {
-                    t961
+                let t978: f64 = if c14 {
+                    0.0
                 } else {
-                    let t983: f64 = if c19 {
-                        let t984 = 2.0 * t968;
-                        let t985 = -2.0 * t976;
-                        let t986 = 4.5 * t964;
-                        let t987 = t984 + t985;
-                        let t988 = t986 + t987;
+                    let t979: f64 = if c15 {
+                        let t980 = t498 * t507;
+                        let t981 = 2.0 * t980;
+                        let t982 = t209 * t923;
+                        let t983 = t981 + t982;
+                        let t984 = t208 * t940;
+                        let t985 = t980 + t984;
+                        let t986 = 2.0 * t985;
+                        let t987 = t983 + t986;
+                        let t988 = 0.16666666666666666 * t987;
                         t988
                     } else {
-                        0.0
+                        let t989 = -36.0 * t923;
+                        let t990 = t963 + t989;
+                        let t991 = 0.041666666666666664 * t990;
+                        t991
                     };
-                    t983
+                    t979
                 };
-                t982
+                t978
             };
-            t977
+            t968
         };
-        let t989: f64 = if c20 {
+        let t992: f64 = if c16 {
             0.0
         } else {
-            let t990 = t255 * t551;
-            let t991 = t258 * t555;
-            let t992 = t855 + t890;
-            let t993 = t550 * t990;
-            let t994 = -2.0 * t993;
-            let t995 = t476 * t992;
-            let t996 = t994 + t995;
-            let t997 = t492 * t551;
-            let t998 = t255 * t908;
-            let t999 = t998 - t997;
-            let t1000 = t198 * t996;
-            let t1001 = t997 + t1000;
-            let t1002 = t999 - t1001;
-            let t1003 = t554 * t991;
-            let t1004 = -2.0 * t1003;
-            let t1005 = t477 * t1002;
-            let t1006 = t1004 + t1005;
-            let t1007 = -t1006;
-            t1007
-        };
-        let t1008 = params.k * t989;
-        let t1009 = t8 * t1008;
-        let t1010 = t836 + t1009;
-        let t1011 = t884 + t1010;
-        let t1012 = t510 * t885;
-        let t1013 = -2.0 * t1012;
-        let t1014 = t479 * t931;
-        let t1015 = t1013 + t1014;
-        let t1016 = t560 * t561;
-        let t1017 = t262 * t1011;
-        let t1018 = t1017 - t1016;
-        let t1019 = t261 * t1015;
-        let t1020 = t1016 + t1019;
-        let t1021 = t1018 - t1020;
-        let t1022 = t959 + t1021;
-        let t1023 = t21 * t890;
-        let t1024 = t837 + t1023;
-        let t1025 = t887 + t1024;
-        let t1026 = t561 * t567;
-        let t1027 = t265 * t1015;
-        let t1028 = t1026 + t1027;
-        let t1029 = t262 * t1025;
-        let t1030 = t1029 - t1026;
-        let t1031 = t1030 - t1028;
-        let t1032 = t1022 + t1031;
-        let t1033 = p_star[4][0] - t1032;
-        let t1034 = t269 * t573;
-        let t1035 = 2.0 * t1034;
-        let t1036 = t99 * t434;
-        let t1037 = t580 * t686;
-        let t1038 = t592 * t610;
-        let t1039 = t1 * t610;
-        let t1040 = t270 + t1039;
-        let t1041 = t33 * t610;
-        let t1042 = t1035 + t1041;
-        let t1043 = t1 * t1040;
-        let t1044 = t1034 + t1043;
-        let t1045 = 2.0 * t1044;
-        let t1046 = t1042 + t1045;
-        let t1047 = -2.0 * t1046;
-        let t1048: f64 = if c4 {
-            0.0
-        } else {
-            let t1049 = t573 * t573;
-            let t1050 = 2.0 * t1049;
-            let t1051 = t33 * t1040;
-            let t1052 = t1050 + t1051;
-            let t1053: f64 = if c5 {
-                let t1054 = t1052 + t1046;
-                let t1055 = -2.0 * t1054;
-                let t1056 = -4.5 * t1040;
-                let t1057 = t1055 + t1056;
-                t1057
+            let t993 = t923 + t941;
+            let t994 = t888 + t993;
+            let t995 = t546 * t546;
+            let t996: f64 = if c17 {
+                let t997 = t248 * t994;
+                let t998 = t997 - t995;
+                let t999 = t546 * t547;
+                let t1000 = -2.0 * t999;
+                let t1001 = t249 * t994;
+                let t1002 = t1000 + t1001;
+                let t1003 = t248 * t998;
+                let t1004 = t1003 - t999;
+                let t1005 = -2.0 * t1004;
+                let t1006 = t1005 - t1002;
+                let t1007 = t547 * t547;
+                let t1008 = -2.0 * t1007;
+                let t1009 = t249 * t998;
+                let t1010 = t1008 + t1009;
+                let t1011 = -2.0 * t1010;
+                let t1012 = t1006 + t1011;
+                let t1013 = -t1012;
+                t1013
             } else {
-                let t1058: f64 = if c6 {
-                    t610
+                let t1014: f64 = if c18 {
+                    t994
                 } else {
-                    let t1059: f64 = if c7 {
-                        let t1060 = 2.0 * t1052;
-                        let t1061 = 4.5 * t1040;
-                        let t1062 = t1060 + t1047;
-                        let t1063 = t1061 + t1062;
-                        t1063
+                    let t1015: f64 = if c19 {
+                        let t1016 = t250 * t994;
+                        let t1017 = t995 + t1016;
+                        let t1018 = t546 * t548;
+                        let t1019 = 2.0 * t1018;
+                        let t1020 = t251 * t994;
+                        let t1021 = t1019 + t1020;
+                        let t1022 = t250 * t1017;
+                        let t1023 = t1018 + t1022;
+                        let t1024 = 2.0 * t1023;
+                        let t1025 = t1021 + t1024;
+                        let t1026 = t548 * t548;
+                        let t1027 = 2.0 * t1026;
+                        let t1028 = t251 * t1017;
+                        let t1029 = t1027 + t1028;
+                        let t1030 = 2.0 * t1029;
+                        let t1031 = t1025 + t1030;
+                        t1031
                     } else {
                         0.0
                     };
-                    t1059
+                    t1015
                 };
-                t1058
+                t1014
             };
-            t1053
+            t996
         };
-        let t1064: f64 = if c4 {
+        let t1032: f64 = if c20 {
             0.0
         } else {
-            let t1065 = -12.0 * t1040;
-            let t1066: f64 = if c5 {
-                let t1067 = t1047 + t1065;
-                let t1068 = -4.5 * t610;
-                let t1069 = t1067 + t1068;
-                t1069
-            } else {
-                let t1070: f64 = if c6 {
-                    0.0
-                } else {
-                    let t1071: f64 = if c7 {
-                        let t1072 = 2.0 * t1046;
-                        let t1073 = 4.5 * t610;
-                        let t1074 = t1072 + t1065;
-                        let t1075 = t1073 + t1074;
-                        t1075
-                    } else {
-                        0.0
-                    };
-                    t1071
-                };
-                t1070
-            };
-            t1066
+            let t1033 = t268 * t569;
+            let t1034 = t271 * t573;
+            let t1035 = t888 + t923;
+            let t1036 = t568 * t1033;
+            let t1037 = -2.0 * t1036;
+            let t1038 = t492 * t1035;
+            let t1039 = t1037 + t1038;
+            let t1040 = t508 * t569;
+            let t1041 = t268 * t941;
+            let t1042 = t1041 - t1040;
+            let t1043 = t210 * t1039;
+            let t1044 = t1040 + t1043;
+            let t1045 = t1042 - t1044;
+            let t1046 = t572 * t1034;
+            let t1047 = -2.0 * t1046;
+            let t1048 = t493 * t1045;
+            let t1049 = t1047 + t1048;
+            let t1050 = -t1049;
+            t1050
         };
-        let t1076 = t340 * t1048;
-        let t1077 = t1037 + t1076;
-        let t1078 = t342 * t689;
-        let t1079 = t269 * t1064;
-        let t1080 = t1038 + t1079;
-        let t1081 = state.r_l[1] * t845;
-        let t1082 = t1036 + t1081;
-        let t1083 = t1082 - p_star[3][1];
-        let t1084 = t610 * t610;
-        let t1085 = t269 * t1083;
-        let t1086 = t1084 + t1085;
-        let t1087 = t610 * t611;
-        let t1088 = 2.0 * t1087;
-        let t1089 = t270 * t1083;
-        let t1090 = t1088 + t1089;
-        let t1091 = t269 * t1086;
-        let t1092 = t1087 + t1091;
-        let t1093 = 2.0 * t1092;
-        let t1094 = t1090 + t1093;
-        let t1095 = 4.0 * t1094;
-        let t1096 = 28.0 * t1083;
-        let t1097 = t274 * t1083;
-        let t1098 = t1084 + t1097;
-        let t1099 = t276 * t1083;
-        let t1100 = t1084 + t1099;
-        let t1101: f64 = if c21 {
-            let t1102 = 36.0 * t1086;
-            let t1103 = t1095 + t1102;
-            let t1104 = t1103 + t1096;
-            let t1105 = 0.041666666666666664 * t1104;
-            t1105
+        let t1051 = params.k * t1032;
+        let t1052 = t9 * t1051;
+        let t1053 = t862 + t1052;
+        let t1054 = t917 + t1053;
+        let t1055 = t526 * t918;
+        let t1056 = -2.0 * t1055;
+        let t1057 = t495 * t964;
+        let t1058 = t1056 + t1057;
+        let t1059 = t578 * t579;
+        let t1060 = t275 * t1054;
+        let t1061 = t1060 - t1059;
+        let t1062 = t274 * t1058;
+        let t1063 = t1059 + t1062;
+        let t1064 = t1061 - t1063;
+        let t1065 = t992 + t1064;
+        let t1066 = t22 * t923;
+        let t1067 = t863 + t1066;
+        let t1068 = t920 + t1067;
+        let t1069 = t579 * t585;
+        let t1070 = t278 * t1058;
+        let t1071 = t1069 + t1070;
+        let t1072 = t275 * t1068;
+        let t1073 = t1072 - t1069;
+        let t1074 = t1073 - t1071;
+        let t1075 = t1065 + t1074;
+        let t1076 = p_star[4][0] - t1075;
+        let t1077 = t282 * t591;
+        let t1078 = -2.0 * t1077;
+        let t1079 = t282 * t596;
+        let t1080 = 2.0 * t1079;
+        let t1081 = t99 * t449;
+        let t1082 = t601 * t707;
+        let t1083 = t612 * t629;
+        let t1084 = t33 * t629;
+        let t1085 = t1084 - t283;
+        let t1086 = t34 * t629;
+        let t1087 = t1078 + t1086;
+        let t1088 = t33 * t1085;
+        let t1089 = t1088 - t1077;
+        let t1090 = -2.0 * t1089;
+        let t1091 = t1090 - t1087;
+        let t1092 = t36 * t629;
+        let t1093 = t283 + t1092;
+        let t1094 = t37 * t629;
+        let t1095 = t1080 + t1094;
+        let t1096 = t36 * t1093;
+        let t1097 = t1079 + t1096;
+        let t1098 = 2.0 * t1097;
+        let t1099 = t1095 + t1098;
+        let t1100: f64 = if c4 {
+            0.0
         } else {
-            let t1106: f64 = if c22 {
-                let t1107 = t618 * t618;
-                let t1108 = 2.0 * t1107;
-                let t1109 = t275 * t1098;
-                let t1110 = t1108 + t1109;
-                let t1111 = -0.16666666666666666 * t1110;
-                t1111
+            let t1101: f64 = if c5 {
+                let t1102 = t591 * t591;
+                let t1103 = -2.0 * t1102;
+                let t1104 = t34 * t1085;
+                let t1105 = t1103 + t1104;
+                let t1106 = -2.0 * t1105;
+                let t1107 = t1091 + t1106;
+                let t1108 = -t1107;
+                t1108
             } else {
-                let t1112: f64 = if c23 {
-                    0.0
+                let t1109: f64 = if c6 {
+                    t629
                 } else {
-                    let t1113: f64 = if c24 {
-                        let t1114 = t619 * t619;
+                    let t1110: f64 = if c7 {
+                        let t1111 = t596 * t596;
+                        let t1112 = 2.0 * t1111;
+                        let t1113 = t37 * t1093;
+                        let t1114 = t1112 + t1113;
                         let t1115 = 2.0 * t1114;
-                        let t1116 = t277 * t1100;
-                        let t1117 = t1115 + t1116;
-                        let t1118 = 0.16666666666666666 * t1117;
-                        t1118
+                        let t1116 = t1099 + t1115;
+                        t1116
                     } else {
-                        let t1119 = -36.0 * t1086;
-                        let t1120 = t1095 + t1119;
-                        let t1121 = t1096 + t1120;
-                        let t1122 = 0.041666666666666664 * t1121;
-                        t1122
+                        0.0
                     };
-                    t1113
+                    t1110
                 };
-                t1112
+                t1109
             };
-            t1106
+            t1101
         };
-        let t1123 = 24.0 * t1086;
-        let t1124: f64 = if c21 {
-            let t1125 = 36.0 * t1083;
-            let t1126 = t1123 + t1125;
-            let t1127 = 0.041666666666666664 * t1126;
-            t1127
+        let t1117: f64 = if c4 {
+            0.0
         } else {
-            let t1128: f64 = if c22 {
-                let t1129 = t610 * t618;
-                let t1130 = 2.0 * t1129;
-                let t1131 = t275 * t1083;
-                let t1132 = t1130 + t1131;
-                let t1133 = t274 * t1098;
-                let t1134 = t1129 + t1133;
-                let t1135 = 2.0 * t1134;
-                let t1136 = t1132 + t1135;
-                let t1137 = -0.16666666666666666 * t1136;
-                t1137
+            let t1118: f64 = if c5 {
+                let t1119 = 6.0 * t1085;
+                let t1120 = -2.0 * t1091;
+                let t1121 = t1119 + t1120;
+                let t1122 = -t1121;
+                t1122
             } else {
-                let t1138: f64 = if c23 {
+                let t1123: f64 = if c6 {
                     0.0
                 } else {
-                    let t1139: f64 = if c24 {
-                        let t1140 = t610 * t619;
-                        let t1141 = 2.0 * t1140;
-                        let t1142 = t277 * t1083;
-                        let t1143 = t1141 + t1142;
-                        let t1144 = t276 * t1100;
-                        let t1145 = t1140 + t1144;
-                        let t1146 = 2.0 * t1145;
-                        let t1147 = t1143 + t1146;
-                        let t1148 = 0.16666666666666666 * t1147;
-                        t1148
-                    } else {
-                        let t1149 = -36.0 * t1083;
-                        let t1150 = t1123 + t1149;
-                        let t1151 = 0.041666666666666664 * t1150;
-                        t1151
-                    };
-                    t1139
-                };
-                t1138
-            };
-            t1128
-        };
-        let t1152: f64 = if c25 {
-            0.0
-        } else {
-            let t1153 = t1083 + t1101;
-            let t1154 = t1048 + t1153;
-            let t1155 = t658 * t658;
-            let t1156 = t315 * t1154;
-            let t1157 = t1155 + t1156;
-            let t1158 = t659 * t659;
-            let t1159 = 2.0 * t1158;
-            let t1160 = t316 * t1157;
-            let t1161 = t1159 + t1160;
-            let t1162 = t658 * t659;
-            let t1163 = 2.0 * t1162;
-            let t1164 = t316 * t1154;
-            let t1165 = t1163 + t1164;
-            let t1166 = t315 * t1157;
-            let t1167 = t1162 + t1166;
-            let t1168 = 2.0 * t1167;
-            let t1169 = t1165 + t1168;
-            let t1170: f64 = if c26 {
-                let t1171 = t1161 + t1169;
-                let t1172 = -2.0 * t1171;
-                let t1173 = -4.5 * t1157;
-                let t1174 = t1172 + t1173;
-                t1174
-            } else {
-                let t1175: f64 = if c27 {
-                    t1154
-                } else {
-                    let t1176: f64 = if c28 {
-                        let t1177 = 2.0 * t1161;
-                        let t1178 = -2.0 * t1169;
-                        let t1179 = 4.5 * t1157;
-                        let t1180 = t1177 + t1178;
-                        let t1181 = t1179 + t1180;
-                        t1181
+                    let t1124: f64 = if c7 {
+                        let t1125 = 6.0 * t1093;
+                        let t1126 = 2.0 * t1099;
+                        let t1127 = t1125 + t1126;
+                        t1127
                     } else {
                         0.0
                     };
-                    t1176
+                    t1124
                 };
-                t1175
+                t1123
             };
-            t1170
+            t1118
         };
-        let t1182: f64 = if c29 {
-            0.0
+        let t1128 = t354 * t1100;
+        let t1129 = t1082 + t1128;
+        let t1130 = t356 * t710;
+        let t1131 = t282 * t1117;
+        let t1132 = t1083 + t1131;
+        let t1133 = state.r_l[1] * t871;
+        let t1134 = t1081 + t1133;
+        let t1135 = t1134 - p_star[3][1];
+        let t1136 = t629 * t629;
+        let t1137 = t282 * t1135;
+        let t1138 = t1136 + t1137;
+        let t1139 = t629 * t630;
+        let t1140 = 2.0 * t1139;
+        let t1141 = t283 * t1135;
+        let t1142 = t1140 + t1141;
+        let t1143 = t282 * t1138;
+        let t1144 = t1139 + t1143;
+        let t1145 = 2.0 * t1144;
+        let t1146 = t1142 + t1145;
+        let t1147 = 4.0 * t1146;
+        let t1148 = 28.0 * t1135;
+        let t1149 = t287 * t1135;
+        let t1150 = t1136 + t1149;
+        let t1151 = t289 * t1135;
+        let t1152 = t1136 + t1151;
+        let t1153: f64 = if c21 {
+            let t1154 = 36.0 * t1138;
+            let t1155 = t1147 + t1154;
+            let t1156 = t1155 + t1148;
+            let t1157 = 0.041666666666666664 * t1156;
+            t1157
         } else {
-            let t1183 = t335 * t679;
-            let t1184 = t338 * t683;
-            let t1185 = t1048 + t1083;
-            let t1186 = t678 * t1183;
-            let t1187 = -2.0 * t1186;
-            let t1188 = t604 * t1185;
-            let t1189 = t1187 + t1188;
-            let t1190 = t620 * t679;
-            let t1191 = t335 * t1101;
-            let t1192 = t1191 - t1190;
-            let t1193 = t278 * t1189;
-            let t1194 = t1190 + t1193;
-            let t1195 = t1192 - t1194;
-            let t1196 = t682 * t1184;
-            let t1197 = -2.0 * t1196;
-            let t1198 = t605 * t1195;
-            let t1199 = t1197 + t1198;
-            let t1200 = -t1199;
-            t1200
-        };
-        let t1201 = params.k * t1182;
-        let t1202 = t38 * t1201;
-        let t1203 = t1037 + t1202;
-        let t1204 = t1077 + t1203;
-        let t1205 = t638 * t1078;
-        let t1206 = -2.0 * t1205;
-        let t1207 = t607 * t1124;
-        let t1208 = t1206 + t1207;
-        let t1209 = t688 * t689;
-        let t1210 = t342 * t1204;
-        let t1211 = t1210 - t1209;
-        let t1212 = t341 * t1208;
-        let t1213 = t1209 + t1212;
-        let t1214 = t1211 - t1213;
-        let t1215 = t1152 + t1214;
-        let t1216 = t51 * t1083;
-        let t1217 = t1038 + t1216;
-        let t1218 = t1080 + t1217;
-        let t1219 = t689 * t695;
-        let t1220 = t345 * t1208;
-        let t1221 = t1219 + t1220;
-        let t1222 = t342 * t1218;
-        let t1223 = t1222 - t1219;
-        let t1224 = t1223 - t1221;
-        let t1225 = t1215 + t1224;
-        let t1226 = p_star[4][1] - t1225;
-        let t1227 = t349 * t701;
-        let t1228 = 2.0 * t1227;
-        let t1229 = t102 * t434;
-        let t1230 = t708 * t815;
-        let t1231 = t720 * t739;
-        let t1232 = t2 * t739;
-        let t1233 = t351 + t1232;
-        let t1234 = t63 * t739;
-        let t1235 = t1228 + t1234;
-        let t1236 = t2 * t1233;
-        let t1237 = t1227 + t1236;
-        let t1238 = 2.0 * t1237;
-        let t1239 = t1235 + t1238;
-        let t1240 = -2.0 * t1239;
-        let t1241: f64 = if c8 {
-            0.0
-        } else {
-            let t1242 = t701 * t701;
-            let t1243 = 2.0 * t1242;
-            let t1244 = t63 * t1233;
-            let t1245 = t1243 + t1244;
-            let t1246: f64 = if c9 {
-                let t1247 = t1245 + t1239;
-                let t1248 = -2.0 * t1247;
-                let t1249 = -4.5 * t1233;
-                let t1250 = t1248 + t1249;
-                t1250
+            let t1158: f64 = if c22 {
+                let t1159 = t637 * t637;
+                let t1160 = 2.0 * t1159;
+                let t1161 = t288 * t1150;
+                let t1162 = t1160 + t1161;
+                let t1163 = -0.16666666666666666 * t1162;
+                t1163
             } else {
-                let t1251: f64 = if c10 {
-                    t739
-                } else {
-                    let t1252: f64 = if c11 {
-                        let t1253 = 2.0 * t1245;
-                        let t1254 = 4.5 * t1233;
-                        let t1255 = t1253 + t1240;
-                        let t1256 = t1254 + t1255;
-                        t1256
-                    } else {
-                        0.0
-                    };
-                    t1252
-                };
-                t1251
-            };
-            t1246
-        };
-        let t1257: f64 = if c8 {
-            0.0
-        } else {
-            let t1258 = -12.0 * t1233;
-            let t1259: f64 = if c9 {
-                let t1260 = t1240 + t1258;
-                let t1261 = -4.5 * t739;
-                let t1262 = t1260 + t1261;
-                t1262
-            } else {
-                let t1263: f64 = if c10 {
+                let t1164: f64 = if c23 {
                     0.0
                 } else {
-                    let t1264: f64 = if c11 {
-                        let t1265 = 2.0 * t1239;
-                        let t1266 = 4.5 * t739;
-                        let t1267 = t1265 + t1258;
-                        let t1268 = t1266 + t1267;
-                        t1268
+                    let t1165: f64 = if c24 {
+                        let t1166 = t638 * t638;
+                        let t1167 = 2.0 * t1166;
+                        let t1168 = t290 * t1152;
+                        let t1169 = t1167 + t1168;
+                        let t1170 = 0.16666666666666666 * t1169;
+                        t1170
+                    } else {
+                        let t1171 = -36.0 * t1138;
+                        let t1172 = t1147 + t1171;
+                        let t1173 = t1148 + t1172;
+                        let t1174 = 0.041666666666666664 * t1173;
+                        t1174
+                    };
+                    t1165
+                };
+                t1164
+            };
+            t1158
+        };
+        let t1175 = 24.0 * t1138;
+        let t1176: f64 = if c21 {
+            let t1177 = 36.0 * t1135;
+            let t1178 = t1175 + t1177;
+            let t1179 = 0.041666666666666664 * t1178;
+            t1179
+        } else {
+            let t1180: f64 = if c22 {
+                let t1181 = t629 * t637;
+                let t1182 = 2.0 * t1181;
+                let t1183 = t288 * t1135;
+                let t1184 = t1182 + t1183;
+                let t1185 = t287 * t1150;
+                let t1186 = t1181 + t1185;
+                let t1187 = 2.0 * t1186;
+                let t1188 = t1184 + t1187;
+                let t1189 = -0.16666666666666666 * t1188;
+                t1189
+            } else {
+                let t1190: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1191: f64 = if c24 {
+                        let t1192 = t629 * t638;
+                        let t1193 = 2.0 * t1192;
+                        let t1194 = t290 * t1135;
+                        let t1195 = t1193 + t1194;
+                        let t1196 = t289 * t1152;
+                        let t1197 = t1192 + t1196;
+                        let t1198 = 2.0 * t1197;
+                        let t1199 = t1195 + t1198;
+                        let t1200 = 0.16666666666666666 * t1199;
+                        t1200
+                    } else {
+                        let t1201 = -36.0 * t1135;
+                        let t1202 = t1175 + t1201;
+                        let t1203 = 0.041666666666666664 * t1202;
+                        t1203
+                    };
+                    t1191
+                };
+                t1190
+            };
+            t1180
+        };
+        let t1204: f64 = if c25 {
+            0.0
+        } else {
+            let t1205 = t1135 + t1153;
+            let t1206 = t1100 + t1205;
+            let t1207 = t677 * t677;
+            let t1208: f64 = if c26 {
+                let t1209 = t329 * t1206;
+                let t1210 = t1209 - t1207;
+                let t1211 = t677 * t678;
+                let t1212 = -2.0 * t1211;
+                let t1213 = t330 * t1206;
+                let t1214 = t1212 + t1213;
+                let t1215 = t329 * t1210;
+                let t1216 = t1215 - t1211;
+                let t1217 = -2.0 * t1216;
+                let t1218 = t1217 - t1214;
+                let t1219 = t678 * t678;
+                let t1220 = -2.0 * t1219;
+                let t1221 = t330 * t1210;
+                let t1222 = t1220 + t1221;
+                let t1223 = -2.0 * t1222;
+                let t1224 = t1218 + t1223;
+                let t1225 = -t1224;
+                t1225
+            } else {
+                let t1226: f64 = if c27 {
+                    t1206
+                } else {
+                    let t1227: f64 = if c28 {
+                        let t1228 = t331 * t1206;
+                        let t1229 = t1207 + t1228;
+                        let t1230 = t677 * t679;
+                        let t1231 = 2.0 * t1230;
+                        let t1232 = t332 * t1206;
+                        let t1233 = t1231 + t1232;
+                        let t1234 = t331 * t1229;
+                        let t1235 = t1230 + t1234;
+                        let t1236 = 2.0 * t1235;
+                        let t1237 = t1233 + t1236;
+                        let t1238 = t679 * t679;
+                        let t1239 = 2.0 * t1238;
+                        let t1240 = t332 * t1229;
+                        let t1241 = t1239 + t1240;
+                        let t1242 = 2.0 * t1241;
+                        let t1243 = t1237 + t1242;
+                        t1243
                     } else {
                         0.0
                     };
-                    t1264
+                    t1227
                 };
-                t1263
+                t1226
             };
-            t1259
+            t1208
         };
-        let t1269 = t421 * t1241;
-        let t1270 = t1230 + t1269;
-        let t1271 = t423 * t818;
-        let t1272 = t349 * t1257;
-        let t1273 = t1231 + t1272;
-        let t1274 = state.r_l[2] * t845;
-        let t1275 = t1229 + t1274;
-        let t1276 = t1275 - p_star[3][2];
-        let t1277 = t739 * t739;
-        let t1278 = t349 * t1276;
-        let t1279 = t1277 + t1278;
-        let t1280 = t739 * t740;
-        let t1281 = 2.0 * t1280;
-        let t1282 = t351 * t1276;
+        let t1244: f64 = if c29 {
+            0.0
+        } else {
+            let t1245 = t349 * t700;
+            let t1246 = t352 * t704;
+            let t1247 = t1100 + t1135;
+            let t1248 = t699 * t1245;
+            let t1249 = -2.0 * t1248;
+            let t1250 = t623 * t1247;
+            let t1251 = t1249 + t1250;
+            let t1252 = t639 * t700;
+            let t1253 = t349 * t1153;
+            let t1254 = t1253 - t1252;
+            let t1255 = t291 * t1251;
+            let t1256 = t1252 + t1255;
+            let t1257 = t1254 - t1256;
+            let t1258 = t703 * t1246;
+            let t1259 = -2.0 * t1258;
+            let t1260 = t624 * t1257;
+            let t1261 = t1259 + t1260;
+            let t1262 = -t1261;
+            t1262
+        };
+        let t1263 = params.k * t1244;
+        let t1264 = t39 * t1263;
+        let t1265 = t1082 + t1264;
+        let t1266 = t1129 + t1265;
+        let t1267 = t657 * t1130;
+        let t1268 = -2.0 * t1267;
+        let t1269 = t626 * t1176;
+        let t1270 = t1268 + t1269;
+        let t1271 = t709 * t710;
+        let t1272 = t356 * t1266;
+        let t1273 = t1272 - t1271;
+        let t1274 = t355 * t1270;
+        let t1275 = t1271 + t1274;
+        let t1276 = t1273 - t1275;
+        let t1277 = t1204 + t1276;
+        let t1278 = t52 * t1135;
+        let t1279 = t1083 + t1278;
+        let t1280 = t1132 + t1279;
+        let t1281 = t710 * t716;
+        let t1282 = t359 * t1270;
         let t1283 = t1281 + t1282;
-        let t1284 = t349 * t1279;
-        let t1285 = t1280 + t1284;
-        let t1286 = 2.0 * t1285;
-        let t1287 = t1283 + t1286;
-        let t1288 = 4.0 * t1287;
-        let t1289 = 28.0 * t1276;
-        let t1290 = t355 * t1276;
-        let t1291 = t1277 + t1290;
-        let t1292 = t357 * t1276;
-        let t1293 = t1277 + t1292;
-        let t1294: f64 = if c30 {
-            let t1295 = 36.0 * t1279;
-            let t1296 = t1288 + t1295;
-            let t1297 = t1296 + t1289;
-            let t1298 = 0.041666666666666664 * t1297;
-            t1298
-        } else {
-            let t1299: f64 = if c31 {
-                let t1300 = t747 * t747;
-                let t1301 = 2.0 * t1300;
-                let t1302 = t356 * t1291;
-                let t1303 = t1301 + t1302;
-                let t1304 = -0.16666666666666666 * t1303;
-                t1304
-            } else {
-                let t1305: f64 = if c32 {
-                    0.0
-                } else {
-                    let t1306: f64 = if c33 {
-                        let t1307 = t748 * t748;
-                        let t1308 = 2.0 * t1307;
-                        let t1309 = t358 * t1293;
-                        let t1310 = t1308 + t1309;
-                        let t1311 = 0.16666666666666666 * t1310;
-                        t1311
-                    } else {
-                        let t1312 = -36.0 * t1279;
-                        let t1313 = t1288 + t1312;
-                        let t1314 = t1289 + t1313;
-                        let t1315 = 0.041666666666666664 * t1314;
-                        t1315
-                    };
-                    t1306
-                };
-                t1305
-            };
-            t1299
-        };
-        let t1316 = 24.0 * t1279;
-        let t1317: f64 = if c30 {
-            let t1318 = 36.0 * t1276;
-            let t1319 = t1316 + t1318;
-            let t1320 = 0.041666666666666664 * t1319;
-            t1320
-        } else {
-            let t1321: f64 = if c31 {
-                let t1322 = t739 * t747;
-                let t1323 = 2.0 * t1322;
-                let t1324 = t356 * t1276;
-                let t1325 = t1323 + t1324;
-                let t1326 = t355 * t1291;
-                let t1327 = t1322 + t1326;
-                let t1328 = 2.0 * t1327;
-                let t1329 = t1325 + t1328;
-                let t1330 = -0.16666666666666666 * t1329;
-                t1330
-            } else {
-                let t1331: f64 = if c32 {
-                    0.0
-                } else {
-                    let t1332: f64 = if c33 {
-                        let t1333 = t739 * t748;
-                        let t1334 = 2.0 * t1333;
-                        let t1335 = t358 * t1276;
-                        let t1336 = t1334 + t1335;
-                        let t1337 = t357 * t1293;
-                        let t1338 = t1333 + t1337;
-                        let t1339 = 2.0 * t1338;
-                        let t1340 = t1336 + t1339;
-                        let t1341 = 0.16666666666666666 * t1340;
-                        t1341
-                    } else {
-                        let t1342 = -36.0 * t1276;
-                        let t1343 = t1316 + t1342;
-                        let t1344 = 0.041666666666666664 * t1343;
-                        t1344
-                    };
-                    t1332
-                };
-                t1331
-            };
-            t1321
-        };
-        let t1345: f64 = if c34 {
+        let t1284 = t356 * t1280;
+        let t1285 = t1284 - t1281;
+        let t1286 = t1285 - t1283;
+        let t1287 = t1277 + t1286;
+        let t1288 = p_star[4][1] - t1287;
+        let t1289 = t363 * t722;
+        let t1290 = -2.0 * t1289;
+        let t1291 = t363 * t727;
+        let t1292 = 2.0 * t1291;
+        let t1293 = t102 * t449;
+        let t1294 = t732 * t839;
+        let t1295 = t743 * t761;
+        let t1296 = t63 * t761;
+        let t1297 = t1296 - t365;
+        let t1298 = t64 * t761;
+        let t1299 = t1290 + t1298;
+        let t1300 = t63 * t1297;
+        let t1301 = t1300 - t1289;
+        let t1302 = -2.0 * t1301;
+        let t1303 = t1302 - t1299;
+        let t1304 = t66 * t761;
+        let t1305 = t365 + t1304;
+        let t1306 = t67 * t761;
+        let t1307 = t1292 + t1306;
+        let t1308 = t66 * t1305;
+        let t1309 = t1291 + t1308;
+        let t1310 = 2.0 * t1309;
+        let t1311 = t1307 + t1310;
+        let t1312: f64 = if c8 {
             0.0
         } else {
-            let t1346 = t1276 + t1294;
-            let t1347 = t1241 + t1346;
-            let t1348 = t787 * t787;
-            let t1349 = t396 * t1347;
-            let t1350 = t1348 + t1349;
-            let t1351 = t788 * t788;
-            let t1352 = 2.0 * t1351;
-            let t1353 = t397 * t1350;
-            let t1354 = t1352 + t1353;
-            let t1355 = t787 * t788;
-            let t1356 = 2.0 * t1355;
-            let t1357 = t397 * t1347;
-            let t1358 = t1356 + t1357;
-            let t1359 = t396 * t1350;
-            let t1360 = t1355 + t1359;
-            let t1361 = 2.0 * t1360;
-            let t1362 = t1358 + t1361;
-            let t1363: f64 = if c35 {
-                let t1364 = t1354 + t1362;
-                let t1365 = -2.0 * t1364;
-                let t1366 = -4.5 * t1350;
-                let t1367 = t1365 + t1366;
-                t1367
+            let t1313: f64 = if c9 {
+                let t1314 = t722 * t722;
+                let t1315 = -2.0 * t1314;
+                let t1316 = t64 * t1297;
+                let t1317 = t1315 + t1316;
+                let t1318 = -2.0 * t1317;
+                let t1319 = t1303 + t1318;
+                let t1320 = -t1319;
+                t1320
             } else {
-                let t1368: f64 = if c36 {
-                    t1347
+                let t1321: f64 = if c10 {
+                    t761
                 } else {
-                    let t1369: f64 = if c37 {
-                        let t1370 = 2.0 * t1354;
-                        let t1371 = -2.0 * t1362;
-                        let t1372 = 4.5 * t1350;
-                        let t1373 = t1370 + t1371;
-                        let t1374 = t1372 + t1373;
-                        t1374
+                    let t1322: f64 = if c11 {
+                        let t1323 = t727 * t727;
+                        let t1324 = 2.0 * t1323;
+                        let t1325 = t67 * t1305;
+                        let t1326 = t1324 + t1325;
+                        let t1327 = 2.0 * t1326;
+                        let t1328 = t1311 + t1327;
+                        t1328
                     } else {
                         0.0
                     };
-                    t1369
+                    t1322
                 };
-                t1368
+                t1321
             };
-            t1363
+            t1313
         };
-        let t1375: f64 = if c38 {
+        let t1329: f64 = if c8 {
             0.0
         } else {
-            let t1376 = t416 * t808;
-            let t1377 = t419 * t812;
-            let t1378 = t1241 + t1276;
-            let t1379 = t807 * t1376;
-            let t1380 = -2.0 * t1379;
-            let t1381 = t732 * t1378;
-            let t1382 = t1380 + t1381;
-            let t1383 = t749 * t808;
-            let t1384 = t416 * t1294;
-            let t1385 = t1384 - t1383;
-            let t1386 = t359 * t1382;
-            let t1387 = t1383 + t1386;
-            let t1388 = t1385 - t1387;
-            let t1389 = t811 * t1377;
-            let t1390 = -2.0 * t1389;
-            let t1391 = t733 * t1388;
-            let t1392 = t1390 + t1391;
-            let t1393 = -t1392;
-            t1393
+            let t1330: f64 = if c9 {
+                let t1331 = 6.0 * t1297;
+                let t1332 = -2.0 * t1303;
+                let t1333 = t1331 + t1332;
+                let t1334 = -t1333;
+                t1334
+            } else {
+                let t1335: f64 = if c10 {
+                    0.0
+                } else {
+                    let t1336: f64 = if c11 {
+                        let t1337 = 6.0 * t1305;
+                        let t1338 = 2.0 * t1311;
+                        let t1339 = t1337 + t1338;
+                        t1339
+                    } else {
+                        0.0
+                    };
+                    t1336
+                };
+                t1335
+            };
+            t1330
         };
-        let t1394 = params.k * t1375;
-        let t1395 = t68 * t1394;
-        let t1396 = t1230 + t1395;
-        let t1397 = t1270 + t1396;
-        let t1398 = t767 * t1271;
-        let t1399 = -2.0 * t1398;
-        let t1400 = t735 * t1317;
-        let t1401 = t1399 + t1400;
-        let t1402 = t817 * t818;
-        let t1403 = t423 * t1397;
-        let t1404 = t1403 - t1402;
-        let t1405 = t422 * t1401;
-        let t1406 = t1402 + t1405;
-        let t1407 = t1404 - t1406;
-        let t1408 = t1345 + t1407;
-        let t1409 = t81 * t1276;
-        let t1410 = t1231 + t1409;
-        let t1411 = t1273 + t1410;
-        let t1412 = t818 * t824;
-        let t1413 = t426 * t1401;
-        let t1414 = t1412 + t1413;
-        let t1415 = t423 * t1411;
-        let t1416 = t1415 - t1412;
-        let t1417 = t1416 - t1414;
-        let t1418 = t1408 + t1417;
-        let t1419 = p_star[4][2] - t1418;
-        let t1420 = t441 * t441;
-        let t1421 = t268 * t572;
-        let t1422 = t348 * t700;
-        let t1423 = t1421 + t1422;
-        let t1424 = t429 * t829;
-        let t1425 = t1423 + t1424;
-        let t1426 = t441 * t1425;
-        let t1427 = t1420 * t1426;
-        let t1428 = t441 * t572;
-        let t1429 = t268 * t1427;
-        let t1430 = t1428 - t1429;
-        let t1431 = t441 * t700;
-        let t1432 = t348 * t1427;
-        let t1433 = t1431 - t1432;
-        let t1434 = t441 * t829;
-        let t1435 = t429 * t1427;
-        let t1436 = t1434 - t1435;
-        let t1437 = t441 * t1427;
-        let t1438 = t572 * t572;
-        let t1439 = t268 * t1033;
-        let t1440 = t1438 + t1439;
-        let t1441 = t700 * t700;
-        let t1442 = t348 * t1226;
-        let t1443 = t1441 + t1442;
-        let t1444 = t1440 + t1443;
-        let t1445 = t829 * t829;
-        let t1446 = t429 * t1419;
-        let t1447 = t1445 + t1446;
-        let t1448 = t1444 + t1447;
-        let t1449 = t1425 * t1427;
-        let t1450 = t441 * t1448;
-        let t1451 = t1450 - t1449;
-        let t1452 = t1426 * t1437;
-        let t1453 = -2.0 * t1452;
-        let t1454 = t1420 * t1451;
-        let t1455 = t1453 + t1454;
-        let t1456 = t572 * t1427;
-        let t1457 = t441 * t1033;
-        let t1458 = t1457 - t1456;
-        let t1459 = t268 * t1455;
-        let t1460 = t1456 + t1459;
-        let t1461 = t1458 - t1460;
-        let t1462 = t700 * t1427;
-        let t1463 = t441 * t1226;
-        let t1464 = t1463 - t1462;
-        let t1465 = t348 * t1455;
-        let t1466 = t1462 + t1465;
-        let t1467 = t1464 - t1466;
-        let t1468 = t829 * t1427;
-        let t1469 = t441 * t1419;
-        let t1470 = t1469 - t1468;
-        let t1471 = t429 * t1455;
-        let t1472 = t1468 + t1471;
-        let t1473 = t1470 - t1472;
-        let t1474 = state.r_l[1] * t444;
-        let t1475 = state.r_l[2] * t443;
-        let t1476 = t1474 - t1475;
-        let t1477 = params.k_r * t1476;
-        let t1478 = t443 * t1436;
-        let t1479 = t444 * t1433;
-        let t1480 = t1478 - t1479;
-        let t1481 = t1477 + t1480;
-        let t1482 = t93 * t440;
-        let t1483 = t314 * t315;
-        let t1484 = t395 * t396;
-        let t1485 = state.r_l[1] * t1484;
-        let t1486 = state.r_l[2] * t1483;
-        let t1487 = t1485 - t1486;
-        let t1488 = t1482 * t1487;
-        let t1489 = t1481 - t1488;
-        let t1490 = state.r_l[2] * t442;
-        let t1491 = state.r_l[0] * t444;
-        let t1492 = t1490 - t1491;
-        let t1493 = params.k_r * t1492;
-        let t1494 = t444 * t1430;
-        let t1495 = t442 * t1436;
-        let t1496 = t1494 - t1495;
-        let t1497 = t1493 + t1496;
-        let t1498 = t234 * t235;
-        let t1499 = state.r_l[2] * t1498;
-        let t1500 = state.r_l[0] * t1484;
-        let t1501 = t1499 - t1500;
-        let t1502 = t1482 * t1501;
-        let t1503 = t1497 - t1502;
-        let t1504 = state.r_l[0] * t443;
-        let t1505 = state.r_l[1] * t442;
-        let t1506 = t1504 - t1505;
-        let t1507 = params.k_r * t1506;
-        let t1508 = t442 * t1433;
-        let t1509 = t443 * t1430;
-        let t1510 = t1508 - t1509;
-        let t1511 = t1507 + t1510;
-        let t1512 = state.r_l[0] * t1483;
-        let t1513 = state.r_l[1] * t1498;
+        let t1340 = t436 * t1312;
+        let t1341 = t1294 + t1340;
+        let t1342 = t438 * t842;
+        let t1343 = t363 * t1329;
+        let t1344 = t1295 + t1343;
+        let t1345 = state.r_l[2] * t871;
+        let t1346 = t1293 + t1345;
+        let t1347 = t1346 - p_star[3][2];
+        let t1348 = t761 * t761;
+        let t1349 = t363 * t1347;
+        let t1350 = t1348 + t1349;
+        let t1351 = t761 * t762;
+        let t1352 = 2.0 * t1351;
+        let t1353 = t365 * t1347;
+        let t1354 = t1352 + t1353;
+        let t1355 = t363 * t1350;
+        let t1356 = t1351 + t1355;
+        let t1357 = 2.0 * t1356;
+        let t1358 = t1354 + t1357;
+        let t1359 = 4.0 * t1358;
+        let t1360 = 28.0 * t1347;
+        let t1361 = t369 * t1347;
+        let t1362 = t1348 + t1361;
+        let t1363 = t371 * t1347;
+        let t1364 = t1348 + t1363;
+        let t1365: f64 = if c30 {
+            let t1366 = 36.0 * t1350;
+            let t1367 = t1359 + t1366;
+            let t1368 = t1367 + t1360;
+            let t1369 = 0.041666666666666664 * t1368;
+            t1369
+        } else {
+            let t1370: f64 = if c31 {
+                let t1371 = t769 * t769;
+                let t1372 = 2.0 * t1371;
+                let t1373 = t370 * t1362;
+                let t1374 = t1372 + t1373;
+                let t1375 = -0.16666666666666666 * t1374;
+                t1375
+            } else {
+                let t1376: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1377: f64 = if c33 {
+                        let t1378 = t770 * t770;
+                        let t1379 = 2.0 * t1378;
+                        let t1380 = t372 * t1364;
+                        let t1381 = t1379 + t1380;
+                        let t1382 = 0.16666666666666666 * t1381;
+                        t1382
+                    } else {
+                        let t1383 = -36.0 * t1350;
+                        let t1384 = t1359 + t1383;
+                        let t1385 = t1360 + t1384;
+                        let t1386 = 0.041666666666666664 * t1385;
+                        t1386
+                    };
+                    t1377
+                };
+                t1376
+            };
+            t1370
+        };
+        let t1387 = 24.0 * t1350;
+        let t1388: f64 = if c30 {
+            let t1389 = 36.0 * t1347;
+            let t1390 = t1387 + t1389;
+            let t1391 = 0.041666666666666664 * t1390;
+            t1391
+        } else {
+            let t1392: f64 = if c31 {
+                let t1393 = t761 * t769;
+                let t1394 = 2.0 * t1393;
+                let t1395 = t370 * t1347;
+                let t1396 = t1394 + t1395;
+                let t1397 = t369 * t1362;
+                let t1398 = t1393 + t1397;
+                let t1399 = 2.0 * t1398;
+                let t1400 = t1396 + t1399;
+                let t1401 = -0.16666666666666666 * t1400;
+                t1401
+            } else {
+                let t1402: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1403: f64 = if c33 {
+                        let t1404 = t761 * t770;
+                        let t1405 = 2.0 * t1404;
+                        let t1406 = t372 * t1347;
+                        let t1407 = t1405 + t1406;
+                        let t1408 = t371 * t1364;
+                        let t1409 = t1404 + t1408;
+                        let t1410 = 2.0 * t1409;
+                        let t1411 = t1407 + t1410;
+                        let t1412 = 0.16666666666666666 * t1411;
+                        t1412
+                    } else {
+                        let t1413 = -36.0 * t1347;
+                        let t1414 = t1387 + t1413;
+                        let t1415 = 0.041666666666666664 * t1414;
+                        t1415
+                    };
+                    t1403
+                };
+                t1402
+            };
+            t1392
+        };
+        let t1416: f64 = if c34 {
+            0.0
+        } else {
+            let t1417 = t1347 + t1365;
+            let t1418 = t1312 + t1417;
+            let t1419 = t809 * t809;
+            let t1420: f64 = if c35 {
+                let t1421 = t411 * t1418;
+                let t1422 = t1421 - t1419;
+                let t1423 = t809 * t810;
+                let t1424 = -2.0 * t1423;
+                let t1425 = t412 * t1418;
+                let t1426 = t1424 + t1425;
+                let t1427 = t411 * t1422;
+                let t1428 = t1427 - t1423;
+                let t1429 = -2.0 * t1428;
+                let t1430 = t1429 - t1426;
+                let t1431 = t810 * t810;
+                let t1432 = -2.0 * t1431;
+                let t1433 = t412 * t1422;
+                let t1434 = t1432 + t1433;
+                let t1435 = -2.0 * t1434;
+                let t1436 = t1430 + t1435;
+                let t1437 = -t1436;
+                t1437
+            } else {
+                let t1438: f64 = if c36 {
+                    t1418
+                } else {
+                    let t1439: f64 = if c37 {
+                        let t1440 = t413 * t1418;
+                        let t1441 = t1419 + t1440;
+                        let t1442 = t809 * t811;
+                        let t1443 = 2.0 * t1442;
+                        let t1444 = t414 * t1418;
+                        let t1445 = t1443 + t1444;
+                        let t1446 = t413 * t1441;
+                        let t1447 = t1442 + t1446;
+                        let t1448 = 2.0 * t1447;
+                        let t1449 = t1445 + t1448;
+                        let t1450 = t811 * t811;
+                        let t1451 = 2.0 * t1450;
+                        let t1452 = t414 * t1441;
+                        let t1453 = t1451 + t1452;
+                        let t1454 = 2.0 * t1453;
+                        let t1455 = t1449 + t1454;
+                        t1455
+                    } else {
+                        0.0
+                    };
+                    t1439
+                };
+                t1438
+            };
+            t1420
+        };
+        let t1456: f64 = if c38 {
+            0.0
+        } else {
+            let t1457 = t431 * t832;
+            let t1458 = t434 * t836;
+            let t1459 = t1312 + t1347;
+            let t1460 = t831 * t1457;
+            let t1461 = -2.0 * t1460;
+            let t1462 = t754 * t1459;
+            let t1463 = t1461 + t1462;
+            let t1464 = t771 * t832;
+            let t1465 = t431 * t1365;
+            let t1466 = t1465 - t1464;
+            let t1467 = t373 * t1463;
+            let t1468 = t1464 + t1467;
+            let t1469 = t1466 - t1468;
+            let t1470 = t835 * t1458;
+            let t1471 = -2.0 * t1470;
+            let t1472 = t755 * t1469;
+            let t1473 = t1471 + t1472;
+            let t1474 = -t1473;
+            t1474
+        };
+        let t1475 = params.k * t1456;
+        let t1476 = t69 * t1475;
+        let t1477 = t1294 + t1476;
+        let t1478 = t1341 + t1477;
+        let t1479 = t789 * t1342;
+        let t1480 = -2.0 * t1479;
+        let t1481 = t757 * t1388;
+        let t1482 = t1480 + t1481;
+        let t1483 = t841 * t842;
+        let t1484 = t438 * t1478;
+        let t1485 = t1484 - t1483;
+        let t1486 = t437 * t1482;
+        let t1487 = t1483 + t1486;
+        let t1488 = t1485 - t1487;
+        let t1489 = t1416 + t1488;
+        let t1490 = t82 * t1347;
+        let t1491 = t1295 + t1490;
+        let t1492 = t1344 + t1491;
+        let t1493 = t842 * t848;
+        let t1494 = t441 * t1482;
+        let t1495 = t1493 + t1494;
+        let t1496 = t438 * t1492;
+        let t1497 = t1496 - t1493;
+        let t1498 = t1497 - t1495;
+        let t1499 = t1489 + t1498;
+        let t1500 = p_star[4][2] - t1499;
+        let t1501 = t456 * t456;
+        let t1502 = t281 * t590;
+        let t1503 = t362 * t721;
+        let t1504 = t1502 + t1503;
+        let t1505 = t444 * t853;
+        let t1506 = t1504 + t1505;
+        let t1507 = t456 * t1506;
+        let t1508 = t1501 * t1507;
+        let t1509 = t456 * t590;
+        let t1510 = t281 * t1508;
+        let t1511 = t1509 - t1510;
+        let t1512 = t456 * t721;
+        let t1513 = t362 * t1508;
         let t1514 = t1512 - t1513;
-        let t1515 = t1482 * t1514;
-        let t1516 = t1511 - t1515;
-        let t1517 = t99 * t444;
-        let t1518 = t102 * t443;
-        let t1519 = t99 * t1484;
-        let t1520 = t102 * t1483;
-        let t1521 = state.r_l[1] * t1436;
-        let t1522 = t1517 + t1521;
-        let t1523 = state.r_l[2] * t1433;
-        let t1524 = t1518 + t1523;
-        let t1525 = t1522 - t1524;
-        let t1526 = params.k_r * t1525;
-        let t1527 = t1433 * t1436;
-        let t1528 = t443 * t1473;
-        let t1529 = t1527 + t1528;
-        let t1530 = t444 * t1467;
-        let t1531 = t1527 + t1530;
-        let t1532 = t1529 - t1531;
-        let t1533 = t1526 + t1532;
-        let t1534 = t93 * t1426;
-        let t1535 = t315 * t638;
-        let t1536 = t314 * t658;
-        let t1537 = t1535 + t1536;
-        let t1538 = t396 * t767;
-        let t1539 = t395 * t787;
-        let t1540 = t1538 + t1539;
-        let t1541 = state.r_l[1] * t1540;
-        let t1542 = t1519 + t1541;
-        let t1543 = state.r_l[2] * t1537;
-        let t1544 = t1520 + t1543;
-        let t1545 = t1542 - t1544;
-        let t1546 = t1487 * t1534;
-        let t1547 = t1482 * t1545;
-        let t1548 = t1546 + t1547;
-        let t1549 = t1533 - t1548;
-        let t1550 = t102 * t442;
-        let t1551 = t96 * t444;
-        let t1552 = t102 * t1498;
-        let t1553 = t96 * t1484;
-        let t1554 = state.r_l[2] * t1430;
-        let t1555 = t1550 + t1554;
-        let t1556 = state.r_l[0] * t1436;
-        let t1557 = t1551 + t1556;
-        let t1558 = t1555 - t1557;
-        let t1559 = params.k_r * t1558;
-        let t1560 = t1430 * t1436;
-        let t1561 = t444 * t1461;
-        let t1562 = t1560 + t1561;
-        let t1563 = t442 * t1473;
-        let t1564 = t1560 + t1563;
-        let t1565 = t1562 - t1564;
-        let t1566 = t1559 + t1565;
-        let t1567 = t235 * t510;
-        let t1568 = t234 * t530;
-        let t1569 = t1567 + t1568;
-        let t1570 = state.r_l[2] * t1569;
-        let t1571 = t1552 + t1570;
-        let t1572 = state.r_l[0] * t1540;
-        let t1573 = t1553 + t1572;
-        let t1574 = t1571 - t1573;
-        let t1575 = t1501 * t1534;
-        let t1576 = t1482 * t1574;
-        let t1577 = t1575 + t1576;
-        let t1578 = t1566 - t1577;
-        let t1579 = t96 * t443;
-        let t1580 = t99 * t442;
-        let t1581 = t96 * t1483;
-        let t1582 = t99 * t1498;
-        let t1583 = state.r_l[0] * t1433;
-        let t1584 = t1579 + t1583;
-        let t1585 = state.r_l[1] * t1430;
-        let t1586 = t1580 + t1585;
-        let t1587 = t1584 - t1586;
+        let t1515 = t456 * t853;
+        let t1516 = t444 * t1508;
+        let t1517 = t1515 - t1516;
+        let t1518 = t456 * t1508;
+        let t1519 = t590 * t590;
+        let t1520 = t281 * t1076;
+        let t1521 = t1519 + t1520;
+        let t1522 = t721 * t721;
+        let t1523 = t362 * t1288;
+        let t1524 = t1522 + t1523;
+        let t1525 = t1521 + t1524;
+        let t1526 = t853 * t853;
+        let t1527 = t444 * t1500;
+        let t1528 = t1526 + t1527;
+        let t1529 = t1525 + t1528;
+        let t1530 = t1506 * t1508;
+        let t1531 = t456 * t1529;
+        let t1532 = t1531 - t1530;
+        let t1533 = t1507 * t1518;
+        let t1534 = -2.0 * t1533;
+        let t1535 = t1501 * t1532;
+        let t1536 = t1534 + t1535;
+        let t1537 = t590 * t1508;
+        let t1538 = t456 * t1076;
+        let t1539 = t1538 - t1537;
+        let t1540 = t281 * t1536;
+        let t1541 = t1537 + t1540;
+        let t1542 = t1539 - t1541;
+        let t1543 = t721 * t1508;
+        let t1544 = t456 * t1288;
+        let t1545 = t1544 - t1543;
+        let t1546 = t362 * t1536;
+        let t1547 = t1543 + t1546;
+        let t1548 = t1545 - t1547;
+        let t1549 = t853 * t1508;
+        let t1550 = t456 * t1500;
+        let t1551 = t1550 - t1549;
+        let t1552 = t444 * t1536;
+        let t1553 = t1549 + t1552;
+        let t1554 = t1551 - t1553;
+        let t1555 = state.r_l[1] * t459;
+        let t1556 = state.r_l[2] * t458;
+        let t1557 = t1555 - t1556;
+        let t1558 = params.k_r * t1557;
+        let t1559 = t458 * t1517;
+        let t1560 = t459 * t1514;
+        let t1561 = t1559 - t1560;
+        let t1562 = t1558 + t1561;
+        let t1563 = t93 * t455;
+        let t1564 = t327 * t328;
+        let t1565 = t409 * t410;
+        let t1566 = state.r_l[1] * t1565;
+        let t1567 = state.r_l[2] * t1564;
+        let t1568 = t1566 - t1567;
+        let t1569 = t1563 * t1568;
+        let t1570 = t1562 - t1569;
+        let t1571 = state.r_l[2] * t457;
+        let t1572 = state.r_l[0] * t459;
+        let t1573 = t1571 - t1572;
+        let t1574 = params.k_r * t1573;
+        let t1575 = t459 * t1511;
+        let t1576 = t457 * t1517;
+        let t1577 = t1575 - t1576;
+        let t1578 = t1574 + t1577;
+        let t1579 = t246 * t247;
+        let t1580 = state.r_l[2] * t1579;
+        let t1581 = state.r_l[0] * t1565;
+        let t1582 = t1580 - t1581;
+        let t1583 = t1563 * t1582;
+        let t1584 = t1578 - t1583;
+        let t1585 = state.r_l[0] * t458;
+        let t1586 = state.r_l[1] * t457;
+        let t1587 = t1585 - t1586;
         let t1588 = params.k_r * t1587;
-        let t1589 = t1430 * t1433;
-        let t1590 = t442 * t1467;
-        let t1591 = t1589 + t1590;
-        let t1592 = t443 * t1461;
-        let t1593 = t1589 + t1592;
-        let t1594 = t1591 - t1593;
-        let t1595 = t1588 + t1594;
-        let t1596 = state.r_l[0] * t1537;
-        let t1597 = t1581 + t1596;
-        let t1598 = state.r_l[1] * t1569;
-        let t1599 = t1582 + t1598;
-        let t1600 = t1597 - t1599;
-        let t1601 = t1514 * t1534;
-        let t1602 = t1482 * t1600;
-        let t1603 = t1601 + t1602;
-        let t1604 = t1595 - t1603;
-        let t1605 = state.omega_l[1] - t1503;
-        let t1606 = state.omega_l[2] - t1516;
-        let t1607 = t103 * t442;
-        let t1608 = t99 * t1606;
-        let t1609 = t102 * t1605;
-        let t1610 = t1608 - t1609;
-        let t1611 = t1607 + t1610;
-        let t1612 = state.r_l[1] * t1606;
-        let t1613 = state.r_l[2] * t1605;
-        let t1614 = t1612 - t1613;
-        let t1615 = params.k_w * t1614;
-        let t1616 = t1611 + t1615;
-        let t1617 = state.r_l[1] * t1604;
-        let t1618 = state.r_l[2] * t1578;
-        let t1619 = t1617 - t1618;
-        let t1620 = t1616 - t1619;
-        let t1621 = state.omega_l[0] - t1489;
-        let t1622 = t103 * t443;
-        let t1623 = t102 * t1621;
-        let t1624 = t96 * t1606;
-        let t1625 = t1623 - t1624;
-        let t1626 = t1622 + t1625;
-        let t1627 = state.r_l[2] * t1621;
-        let t1628 = state.r_l[0] * t1606;
-        let t1629 = t1627 - t1628;
-        let t1630 = params.k_w * t1629;
-        let t1631 = t1626 + t1630;
-        let t1632 = state.r_l[2] * t1549;
-        let t1633 = state.r_l[0] * t1604;
-        let t1634 = t1632 - t1633;
-        let t1635 = t1631 - t1634;
-        let t1636 = t103 * t444;
-        let t1637 = t96 * t1605;
-        let t1638 = t99 * t1621;
-        let t1639 = t1637 - t1638;
-        let t1640 = t1636 + t1639;
-        let t1641 = state.r_l[0] * t1605;
-        let t1642 = state.r_l[1] * t1621;
-        let t1643 = t1641 - t1642;
-        let t1644 = params.k_w * t1643;
-        let t1645 = t1640 + t1644;
-        let t1646 = state.r_l[0] * t1578;
-        let t1647 = state.r_l[1] * t1549;
-        let t1648 = t1646 - t1647;
-        let t1649 = t1645 - t1648;
-        let t1650 = state.r_l[0] * t1620;
-        let t1651 = state.r_l[1] * t1635;
-        let t1652 = t1650 + t1651;
-        let t1653 = state.r_l[2] * t1649;
-        let t1654 = t1652 + t1653;
-        let t1655 = state.r_l[0] * t1654;
-        let t1656 = t1620 - t1655;
-        let t1657 = t104 * t1656;
-        let t1658 = t105 * t434;
-        let t1659 = t1658 - t111;
-        let t1660 = state.r_l[0] * t1659;
-        let t1661 = t1657 + t1660;
-        let t1662 = state.r_l[1] * t1654;
-        let t1663 = t1635 - t1662;
-        let t1664 = t104 * t1663;
-        let t1665 = state.r_l[1] * t1659;
-        let t1666 = t1664 + t1665;
-        let t1667 = state.r_l[2] * t1654;
-        let t1668 = t1649 - t1667;
-        let t1669 = t104 * t1668;
-        let t1670 = state.r_l[2] * t1659;
-        let t1671 = t1669 + t1670;
-        let t1672 = 0.5 * t236;
-        let t1673 = t134 + t1672;
-        let t1674 = 0.5 * t316;
-        let t1675 = t157 + t1674;
-        let t1676 = t1673 + t1675;
-        let t1677 = 0.5 * t397;
-        let t1678 = t180 + t1677;
-        let t1679 = t1676 + t1678;
-        let t1680 = state.r_l[0] * t442;
-        let t1681 = state.r_l[1] * t443;
-        let t1682 = t1680 + t1681;
-        let t1683 = state.r_l[2] * t444;
+        let t1589 = t457 * t1514;
+        let t1590 = t458 * t1511;
+        let t1591 = t1589 - t1590;
+        let t1592 = t1588 + t1591;
+        let t1593 = state.r_l[0] * t1564;
+        let t1594 = state.r_l[1] * t1579;
+        let t1595 = t1593 - t1594;
+        let t1596 = t1563 * t1595;
+        let t1597 = t1592 - t1596;
+        let t1598 = t99 * t459;
+        let t1599 = t102 * t458;
+        let t1600 = t99 * t1565;
+        let t1601 = t102 * t1564;
+        let t1602 = state.r_l[1] * t1517;
+        let t1603 = t1598 + t1602;
+        let t1604 = state.r_l[2] * t1514;
+        let t1605 = t1599 + t1604;
+        let t1606 = t1603 - t1605;
+        let t1607 = params.k_r * t1606;
+        let t1608 = t1514 * t1517;
+        let t1609 = t458 * t1554;
+        let t1610 = t1608 + t1609;
+        let t1611 = t459 * t1548;
+        let t1612 = t1608 + t1611;
+        let t1613 = t1610 - t1612;
+        let t1614 = t1607 + t1613;
+        let t1615 = t93 * t1507;
+        let t1616 = t328 * t657;
+        let t1617 = t327 * t677;
+        let t1618 = t1616 + t1617;
+        let t1619 = t410 * t789;
+        let t1620 = t409 * t809;
+        let t1621 = t1619 + t1620;
+        let t1622 = state.r_l[1] * t1621;
+        let t1623 = t1600 + t1622;
+        let t1624 = state.r_l[2] * t1618;
+        let t1625 = t1601 + t1624;
+        let t1626 = t1623 - t1625;
+        let t1627 = t1568 * t1615;
+        let t1628 = t1563 * t1626;
+        let t1629 = t1627 + t1628;
+        let t1630 = t1614 - t1629;
+        let t1631 = t102 * t457;
+        let t1632 = t96 * t459;
+        let t1633 = t102 * t1579;
+        let t1634 = t96 * t1565;
+        let t1635 = state.r_l[2] * t1511;
+        let t1636 = t1631 + t1635;
+        let t1637 = state.r_l[0] * t1517;
+        let t1638 = t1632 + t1637;
+        let t1639 = t1636 - t1638;
+        let t1640 = params.k_r * t1639;
+        let t1641 = t1511 * t1517;
+        let t1642 = t459 * t1542;
+        let t1643 = t1641 + t1642;
+        let t1644 = t457 * t1554;
+        let t1645 = t1641 + t1644;
+        let t1646 = t1643 - t1645;
+        let t1647 = t1640 + t1646;
+        let t1648 = t247 * t526;
+        let t1649 = t246 * t546;
+        let t1650 = t1648 + t1649;
+        let t1651 = state.r_l[2] * t1650;
+        let t1652 = t1633 + t1651;
+        let t1653 = state.r_l[0] * t1621;
+        let t1654 = t1634 + t1653;
+        let t1655 = t1652 - t1654;
+        let t1656 = t1582 * t1615;
+        let t1657 = t1563 * t1655;
+        let t1658 = t1656 + t1657;
+        let t1659 = t1647 - t1658;
+        let t1660 = t96 * t458;
+        let t1661 = t99 * t457;
+        let t1662 = t96 * t1564;
+        let t1663 = t99 * t1579;
+        let t1664 = state.r_l[0] * t1514;
+        let t1665 = t1660 + t1664;
+        let t1666 = state.r_l[1] * t1511;
+        let t1667 = t1661 + t1666;
+        let t1668 = t1665 - t1667;
+        let t1669 = params.k_r * t1668;
+        let t1670 = t1511 * t1514;
+        let t1671 = t457 * t1548;
+        let t1672 = t1670 + t1671;
+        let t1673 = t458 * t1542;
+        let t1674 = t1670 + t1673;
+        let t1675 = t1672 - t1674;
+        let t1676 = t1669 + t1675;
+        let t1677 = state.r_l[0] * t1618;
+        let t1678 = t1662 + t1677;
+        let t1679 = state.r_l[1] * t1650;
+        let t1680 = t1663 + t1679;
+        let t1681 = t1678 - t1680;
+        let t1682 = t1595 * t1615;
+        let t1683 = t1563 * t1681;
         let t1684 = t1682 + t1683;
-        let t1685 = 1.0 - t1684;
-        let t1686 = params.w_r * t1685;
-        let t1687 = t1679 + t1686;
-        let t1688 = t1614 * t1614;
-        let t1689 = t1629 * t1629;
-        let t1690 = t1688 + t1689;
-        let t1691 = t1643 * t1643;
-        let t1692 = t1690 + t1691;
-        let t1693 = params.w_w * t1692;
-        let t1694 = 0.5 * t1693;
-        let t1695 = t1687 + t1694;
-        let t1696: f64 = if c0 {
-            let t1697 = -t189;
-            t1697
+        let t1685 = t1676 - t1684;
+        let t1686 = state.omega_l[1] - t1584;
+        let t1687 = state.omega_l[2] - t1597;
+        let t1688 = t103 * t457;
+        let t1689 = t99 * t1687;
+        let t1690 = t102 * t1686;
+        let t1691 = t1689 - t1690;
+        let t1692 = t1688 + t1691;
+        let t1693 = state.r_l[1] * t1687;
+        let t1694 = state.r_l[2] * t1686;
+        let t1695 = t1693 - t1694;
+        let t1696 = params.k_w * t1695;
+        let t1697 = t1692 + t1696;
+        let t1698 = state.r_l[1] * t1685;
+        let t1699 = state.r_l[2] * t1659;
+        let t1700 = t1698 - t1699;
+        let t1701 = t1697 - t1700;
+        let t1702 = state.omega_l[0] - t1570;
+        let t1703 = t103 * t458;
+        let t1704 = t102 * t1702;
+        let t1705 = t96 * t1687;
+        let t1706 = t1704 - t1705;
+        let t1707 = t1703 + t1706;
+        let t1708 = state.r_l[2] * t1702;
+        let t1709 = state.r_l[0] * t1687;
+        let t1710 = t1708 - t1709;
+        let t1711 = params.k_w * t1710;
+        let t1712 = t1707 + t1711;
+        let t1713 = state.r_l[2] * t1630;
+        let t1714 = state.r_l[0] * t1685;
+        let t1715 = t1713 - t1714;
+        let t1716 = t1712 - t1715;
+        let t1717 = t103 * t459;
+        let t1718 = t96 * t1686;
+        let t1719 = t99 * t1702;
+        let t1720 = t1718 - t1719;
+        let t1721 = t1717 + t1720;
+        let t1722 = state.r_l[0] * t1686;
+        let t1723 = state.r_l[1] * t1702;
+        let t1724 = t1722 - t1723;
+        let t1725 = params.k_w * t1724;
+        let t1726 = t1721 + t1725;
+        let t1727 = state.r_l[0] * t1659;
+        let t1728 = state.r_l[1] * t1630;
+        let t1729 = t1727 - t1728;
+        let t1730 = t1726 - t1729;
+        let t1731 = state.r_l[0] * t1701;
+        let t1732 = state.r_l[1] * t1716;
+        let t1733 = t1731 + t1732;
+        let t1734 = state.r_l[2] * t1730;
+        let t1735 = t1733 + t1734;
+        let t1736 = state.r_l[0] * t1735;
+        let t1737 = t1701 - t1736;
+        let t1738 = t104 * t1737;
+        let t1739 = t105 * t449;
+        let t1740 = t1739 - t111;
+        let t1741 = state.r_l[0] * t1740;
+        let t1742 = t1738 + t1741;
+        let t1743 = state.r_l[1] * t1735;
+        let t1744 = t1716 - t1743;
+        let t1745 = t104 * t1744;
+        let t1746 = state.r_l[1] * t1740;
+        let t1747 = t1745 + t1746;
+        let t1748 = state.r_l[2] * t1735;
+        let t1749 = t1730 - t1748;
+        let t1750 = t104 * t1749;
+        let t1751 = state.r_l[2] * t1740;
+        let t1752 = t1750 + t1751;
+        let t1753 = t247 * t247;
+        let t1754 = 0.5 * t1753;
+        let t1755 = t138 + t1754;
+        let t1756 = t328 * t328;
+        let t1757 = 0.5 * t1756;
+        let t1758 = t165 + t1757;
+        let t1759 = t1755 + t1758;
+        let t1760 = t410 * t410;
+        let t1761 = 0.5 * t1760;
+        let t1762 = t192 + t1761;
+        let t1763 = t1759 + t1762;
+        let t1764 = state.r_l[0] * t457;
+        let t1765 = state.r_l[1] * t458;
+        let t1766 = t1764 + t1765;
+        let t1767 = state.r_l[2] * t459;
+        let t1768 = t1766 + t1767;
+        let t1769 = 1.0 - t1768;
+        let t1770 = params.w_r * t1769;
+        let t1771 = t1763 + t1770;
+        let t1772 = t1695 * t1695;
+        let t1773 = t1710 * t1710;
+        let t1774 = t1772 + t1773;
+        let t1775 = t1724 * t1724;
+        let t1776 = t1774 + t1775;
+        let t1777 = params.w_w * t1776;
+        let t1778 = 0.5 * t1777;
+        let t1779 = t1771 + t1778;
+        let t1780: f64 = if c0 {
+            let t1781 = -t201;
+            t1781
         } else {
-            let t1698 = -2.0 * t446;
-            let t1699 = t4 * t189;
-            let t1700 = t0 * t446;
-            let t1701 = 4.0 * t1700;
-            let t1702 = t1699 + t1701;
-            let t1703: f64 = if c1 {
-                let t1704 = -0.1 * t1702;
-                let t1705 = t1698 + t1704;
-                let t1706 = -0.75 * t450;
-                let t1707 = t1705 + t1706;
-                let t1708 = -0.15625 * t189;
-                let t1709 = t1707 + t1708;
-                t1709
+            let t1782 = t0 * t201;
+            let t1783 = t112 * t1782;
+            let t1784 = t113 * t201;
+            let t1785 = t0 * t1783;
+            let t1786 = 4.0 * t1785;
+            let t1787 = t1784 + t1786;
+            let t1788 = -2.0 * t1783;
+            let t1789 = t112 * t201;
+            let t1790 = t0 * t1782;
+            let t1791 = 2.0 * t1790;
+            let t1792 = t1789 + t1791;
+            let t1793: f64 = if c1 {
+                let t1794 = -0.1 * t1787;
+                let t1795 = t1794 + t1788;
+                let t1796 = -0.75 * t1792;
+                let t1797 = t1795 + t1796;
+                let t1798 = -0.15625 * t201;
+                let t1799 = t1797 + t1798;
+                t1799
             } else {
-                let t1710: f64 = if c2 {
-                    t445
+                let t1800: f64 = if c2 {
+                    t1782
                 } else {
-                    let t1711: f64 = if c3 {
-                        let t1712 = 0.75 * t450;
-                        let t1713 = 0.15625 * t189;
-                        let t1714 = 0.1 * t1702;
-                        let t1715 = t1698 + t1714;
-                        let t1716 = t1712 + t1715;
-                        let t1717 = t1713 + t1716;
-                        t1717
+                    let t1801: f64 = if c3 {
+                        let t1802 = 0.75 * t1792;
+                        let t1803 = 0.15625 * t201;
+                        let t1804 = 0.1 * t1787;
+                        let t1805 = t1788 + t1804;
+                        let t1806 = t1802 + t1805;
+                        let t1807 = t1803 + t1806;
+                        t1807
                     } else {
-                        t189
+                        t201
                     };
-                    t1711
+                    t1801
                 };
-                t1710
+                t1800
             };
-            t1703
+            t1793
         };
-        let t1718 = params.k * t1696;
-        let t1719: f64 = if c4 {
-            let t1720 = -t269;
-            t1720
+        let t1808 = params.k * t1780;
+        let t1809: f64 = if c4 {
+            let t1810 = -t282;
+            t1810
         } else {
-            let t1721 = -2.0 * t574;
-            let t1722 = t34 * t269;
-            let t1723 = t1 * t574;
-            let t1724 = 4.0 * t1723;
-            let t1725 = t1722 + t1724;
-            let t1726: f64 = if c5 {
-                let t1727 = -0.1 * t1725;
-                let t1728 = t1721 + t1727;
-                let t1729 = -0.75 * t578;
-                let t1730 = t1728 + t1729;
-                let t1731 = -0.15625 * t269;
-                let t1732 = t1730 + t1731;
-                t1732
+            let t1811 = t1 * t282;
+            let t1812 = t139 * t1811;
+            let t1813 = t140 * t282;
+            let t1814 = t1 * t1812;
+            let t1815 = 4.0 * t1814;
+            let t1816 = t1813 + t1815;
+            let t1817 = -2.0 * t1812;
+            let t1818 = t139 * t282;
+            let t1819 = t1 * t1811;
+            let t1820 = 2.0 * t1819;
+            let t1821 = t1818 + t1820;
+            let t1822: f64 = if c5 {
+                let t1823 = -0.1 * t1816;
+                let t1824 = t1823 + t1817;
+                let t1825 = -0.75 * t1821;
+                let t1826 = t1824 + t1825;
+                let t1827 = -0.15625 * t282;
+                let t1828 = t1826 + t1827;
+                t1828
             } else {
-                let t1733: f64 = if c6 {
-                    t573
+                let t1829: f64 = if c6 {
+                    t1811
                 } else {
-                    let t1734: f64 = if c7 {
-                        let t1735 = 0.75 * t578;
-                        let t1736 = 0.15625 * t269;
-                        let t1737 = 0.1 * t1725;
-                        let t1738 = t1721 + t1737;
-                        let t1739 = t1735 + t1738;
-                        let t1740 = t1736 + t1739;
-                        t1740
+                    let t1830: f64 = if c7 {
+                        let t1831 = 0.75 * t1821;
+                        let t1832 = 0.15625 * t282;
+                        let t1833 = 0.1 * t1816;
+                        let t1834 = t1817 + t1833;
+                        let t1835 = t1831 + t1834;
+                        let t1836 = t1832 + t1835;
+                        t1836
                     } else {
-                        t269
+                        t282
                     };
-                    t1734
+                    t1830
                 };
-                t1733
+                t1829
             };
-            t1726
+            t1822
         };
-        let t1741 = params.k * t1719;
-        let t1742: f64 = if c8 {
-            let t1743 = -t349;
-            t1743
+        let t1837 = params.k * t1809;
+        let t1838: f64 = if c8 {
+            let t1839 = -t363;
+            t1839
         } else {
-            let t1744 = -2.0 * t702;
-            let t1745 = t64 * t349;
-            let t1746 = t2 * t702;
-            let t1747 = 4.0 * t1746;
-            let t1748 = t1745 + t1747;
-            let t1749: f64 = if c9 {
-                let t1750 = -0.1 * t1748;
-                let t1751 = t1744 + t1750;
-                let t1752 = -0.75 * t706;
-                let t1753 = t1751 + t1752;
-                let t1754 = -0.15625 * t349;
-                let t1755 = t1753 + t1754;
-                t1755
+            let t1840 = t2 * t363;
+            let t1841 = t166 * t1840;
+            let t1842 = t167 * t363;
+            let t1843 = t2 * t1841;
+            let t1844 = 4.0 * t1843;
+            let t1845 = t1842 + t1844;
+            let t1846 = -2.0 * t1841;
+            let t1847 = t166 * t363;
+            let t1848 = t2 * t1840;
+            let t1849 = 2.0 * t1848;
+            let t1850 = t1847 + t1849;
+            let t1851: f64 = if c9 {
+                let t1852 = -0.1 * t1845;
+                let t1853 = t1852 + t1846;
+                let t1854 = -0.75 * t1850;
+                let t1855 = t1853 + t1854;
+                let t1856 = -0.15625 * t363;
+                let t1857 = t1855 + t1856;
+                t1857
             } else {
-                let t1756: f64 = if c10 {
-                    t701
+                let t1858: f64 = if c10 {
+                    t1840
                 } else {
-                    let t1757: f64 = if c11 {
-                        let t1758 = 0.75 * t706;
-                        let t1759 = 0.15625 * t349;
-                        let t1760 = 0.1 * t1748;
-                        let t1761 = t1744 + t1760;
-                        let t1762 = t1758 + t1761;
-                        let t1763 = t1759 + t1762;
-                        t1763
+                    let t1859: f64 = if c11 {
+                        let t1860 = 0.75 * t1850;
+                        let t1861 = 0.15625 * t363;
+                        let t1862 = 0.1 * t1845;
+                        let t1863 = t1846 + t1862;
+                        let t1864 = t1860 + t1863;
+                        let t1865 = t1861 + t1864;
+                        t1865
                     } else {
-                        t349
+                        t363
                     };
-                    t1757
+                    t1859
                 };
-                t1756
+                t1858
             };
-            t1749
+            t1851
         };
-        let t1764 = params.k * t1742;
-        let t1765 = t96 * t442;
-        let t1766 = t99 * t443;
-        let t1767 = t102 * t444;
-        let t1768 = state.r_l[1] * t1649;
-        let t1769 = state.r_l[2] * t1635;
-        let t1770 = t1768 - t1769;
-        let t1771 = state.r_l[2] * t1620;
-        let t1772 = state.r_l[0] * t1649;
-        let t1773 = t1771 - t1772;
-        let t1774 = state.r_l[0] * t1635;
-        let t1775 = state.r_l[1] * t1620;
-        let t1776 = t1774 - t1775;
-        let t1777 = t1773 - t1578;
-        let t1778 = t1776 - t1604;
-        let t1779 = state.r_l[1] * t1778;
-        let t1780 = t1608 + t1779;
-        let t1781 = state.r_l[2] * t1777;
-        let t1782 = t1609 + t1781;
-        let t1783 = t1780 - t1782;
-        let t1784 = t1770 - t1549;
-        let t1785 = state.r_l[2] * t1784;
-        let t1786 = t1623 + t1785;
-        let t1787 = state.r_l[0] * t1778;
-        let t1788 = t1624 + t1787;
-        let t1789 = t1786 - t1788;
-        let t1790 = state.r_l[0] * t1777;
-        let t1791 = t1637 + t1790;
-        let t1792 = state.r_l[1] * t1784;
-        let t1793 = t1638 + t1792;
-        let t1794 = t1791 - t1793;
-        let t1795 = t531 + t1718;
-        let t1796 = t659 + t1741;
-        let t1797 = t1795 + t1796;
-        let t1798 = t788 + t1764;
-        let t1799 = t1797 + t1798;
-        let t1800 = state.r_l[0] * t1430;
-        let t1801 = t1765 + t1800;
-        let t1802 = state.r_l[1] * t1433;
-        let t1803 = t1766 + t1802;
-        let t1804 = t1801 + t1803;
-        let t1805 = state.r_l[2] * t1436;
-        let t1806 = t1767 + t1805;
-        let t1807 = t1804 + t1806;
-        let t1808 = params.w_r * t1807;
-        let t1809 = t1799 - t1808;
-        let t1810 = t1614 * t1783;
-        let t1811 = t1629 * t1789;
-        let t1812 = t1810 + t1811;
-        let t1813 = t1643 * t1794;
-        let t1814 = t1812 + t1813;
-        let t1815 = params.w_w * t1814;
-        let t1816 = t1809 + t1815;
-        let t1817 = t237 * t1498;
-        let t1818 = t182 + t1817;
-        let t1819 = t317 * t1483;
-        let t1820 = t184 + t1819;
-        let t1821 = t1818 + t1820;
-        let t1822 = t398 * t1484;
-        let t1823 = t186 + t1822;
-        let t1824 = t1821 + t1823;
-        let t1825 = t1476 * t1476;
-        let t1826 = t1492 * t1492;
-        let t1827 = t1825 + t1826;
-        let t1828 = t1506 * t1506;
-        let t1829 = t1827 + t1828;
-        let t1830 = t187 * t1829;
-        let t1831 = t1824 + t1830;
-        let t1832 = t188 * t1692;
-        let t1833 = t1831 + t1832;
-        let t1834 = -t1833;
+        let t1866 = params.k * t1838;
+        let t1867 = t96 * t457;
+        let t1868 = t99 * t458;
+        let t1869 = t102 * t459;
+        let t1870 = state.r_l[1] * t1730;
+        let t1871 = state.r_l[2] * t1716;
+        let t1872 = t1870 - t1871;
+        let t1873 = state.r_l[2] * t1701;
+        let t1874 = state.r_l[0] * t1730;
+        let t1875 = t1873 - t1874;
+        let t1876 = state.r_l[0] * t1716;
+        let t1877 = state.r_l[1] * t1701;
+        let t1878 = t1876 - t1877;
+        let t1879 = t1875 - t1659;
+        let t1880 = t1878 - t1685;
+        let t1881 = state.r_l[1] * t1880;
+        let t1882 = t1689 + t1881;
+        let t1883 = state.r_l[2] * t1879;
+        let t1884 = t1690 + t1883;
+        let t1885 = t1882 - t1884;
+        let t1886 = t1872 - t1630;
+        let t1887 = state.r_l[2] * t1886;
+        let t1888 = t1704 + t1887;
+        let t1889 = state.r_l[0] * t1880;
+        let t1890 = t1705 + t1889;
+        let t1891 = t1888 - t1890;
+        let t1892 = state.r_l[0] * t1879;
+        let t1893 = t1718 + t1892;
+        let t1894 = state.r_l[1] * t1886;
+        let t1895 = t1719 + t1894;
+        let t1896 = t1893 - t1895;
+        let t1897 = t247 * t546;
+        let t1898 = t1808 + t1897;
+        let t1899 = t328 * t677;
+        let t1900 = t1837 + t1899;
+        let t1901 = t1898 + t1900;
+        let t1902 = t410 * t809;
+        let t1903 = t1866 + t1902;
+        let t1904 = t1901 + t1903;
+        let t1905 = state.r_l[0] * t1511;
+        let t1906 = t1867 + t1905;
+        let t1907 = state.r_l[1] * t1514;
+        let t1908 = t1868 + t1907;
+        let t1909 = t1906 + t1908;
+        let t1910 = state.r_l[2] * t1517;
+        let t1911 = t1869 + t1910;
+        let t1912 = t1909 + t1911;
+        let t1913 = params.w_r * t1912;
+        let t1914 = t1904 - t1913;
+        let t1915 = t1695 * t1885;
+        let t1916 = t1710 * t1891;
+        let t1917 = t1915 + t1916;
+        let t1918 = t1724 * t1896;
+        let t1919 = t1917 + t1918;
+        let t1920 = params.w_w * t1919;
+        let t1921 = t1914 + t1920;
+        let t1922 = t252 * t1579;
+        let t1923 = t194 + t1922;
+        let t1924 = t333 * t1564;
+        let t1925 = t196 + t1924;
+        let t1926 = t1923 + t1925;
+        let t1927 = t415 * t1565;
+        let t1928 = t198 + t1927;
+        let t1929 = t1926 + t1928;
+        let t1930 = t1557 * t1557;
+        let t1931 = t1573 * t1573;
+        let t1932 = t1930 + t1931;
+        let t1933 = t1587 * t1587;
+        let t1934 = t1932 + t1933;
+        let t1935 = t199 * t1934;
+        let t1936 = t1929 + t1935;
+        let t1937 = t200 * t1776;
+        let t1938 = t1936 + t1937;
+        let t1939 = -t1938;
         Outputs {
-            force_l: [t268, t348, t429],
-            tension: t434,
-            r_star: [t442, t443, t444],
-            force_l_dot: [t572, t700, t829],
-            force_l_ddot: [t1033, t1226, t1419],
-            r_star_dot: [t1430, t1433, t1436],
-            r_star_ddot: [t1461, t1467, t1473],
-            omega_star: [t1489, t1503, t1516],
-            omega_star_dot: [t1549, t1578, t1604],
-            tau: [t1620, t1635, t1649],
-            vehicle_force: [t1661, t1666, t1671],
-            lyapunov: t1695,
-            lyapunov_dot: t1816,
-            lyapunov_dot_formula: t1834,
+            force_l: [t281, t362, t444],
+            tension: t449,
+            r_star: [t457, t458, t459],
+            force_l_dot: [t590, t721, t853],
+            force_l_ddot: [t1076, t1288, t1500],
+            r_star_dot: [t1511, t1514, t1517],
+            r_star_ddot: [t1542, t1548, t1554],
+            omega_star: [t1570, t1584, t1597],
+            omega_star_dot: [t1630, t1659, t1685],
+            tau: [t1701, t1716, t1730],
+            vehicle_force: [t1742, t1747, t1752],
+            lyapunov: t1779,
+            lyapunov_dot: t1921,
+            lyapunov_dot_formula: t1939,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -3956,199 +4061,199 @@ pub mod bounded_thesis {
         let t2 = state.p_l[2] - p_star[0][2];
         let c0: bool = t0 < -1.5;
         let c1: bool = t0 < -0.5;
-        let t3 = t0 * t0;
+        let t3 = -1.5 - t0;
         let t4 = t3 * t3;
-        let t5 = -0.5 * t4;
-        let t6 = t0 * t3;
-        let t7 = -2.0 * t6;
+        let t5 = t3 * t4;
         let c2: bool = t0 <= 0.5;
         let c3: bool = t0 <= 1.5;
-        let t8: f32 = if c0 {
+        let t6 = t0 + -1.5;
+        let t7 = t6 * t6;
+        let t8 = t6 * t7;
+        let t9: f32 = if c0 {
             -1.0
         } else {
-            let t9: f32 = if c1 {
-                let t10 = t5 + t7;
-                let t11 = -2.25 * t3;
-                let t12 = t10 + t11;
-                let t13 = -0.15625 + t12;
-                t13
+            let t10: f32 = if c1 {
+                let t11 = 1.0 + t5;
+                let t12 = t4 * t4;
+                let t13 = 0.5 * t12;
+                let t14 = t11 + t13;
+                let t15 = -t14;
+                t15
             } else {
-                let t14: f32 = if c2 {
+                let t16: f32 = if c2 {
                     t0
                 } else {
-                    let t15: f32 = if c3 {
-                        let t16 = 2.25 * t3;
-                        let t17 = 0.5 * t4;
-                        let t18 = t7 + t17;
-                        let t19 = t16 + t18;
-                        let t20 = 0.15625 + t19;
-                        t20
+                    let t17: f32 = if c3 {
+                        let t18 = 1.0 + t8;
+                        let t19 = t7 * t7;
+                        let t20 = 0.5 * t19;
+                        let t21 = t18 + t20;
+                        t21
                     } else {
                         1.0
                     };
-                    t15
+                    t17
                 };
-                t14
+                t16
             };
-            t9
+            t10
         };
-        let t21: f32 = if c0 {
+        let t22: f32 = if c0 {
             0.0
         } else {
-            let t22 = -6.0 * t3;
             let t23: f32 = if c1 {
-                let t24 = t7 + t22;
-                let t25 = -4.5 * t0;
+                let t24 = -3.0 * t4;
+                let t25 = -2.0 * t5;
                 let t26 = t24 + t25;
-                t26
+                let t27 = -t26;
+                t27
             } else {
-                let t27: f32 = if c2 {
+                let t28: f32 = if c2 {
                     1.0
                 } else {
-                    let t28: f32 = if c3 {
-                        let t29 = 2.0 * t6;
-                        let t30 = 4.5 * t0;
-                        let t31 = t29 + t22;
+                    let t29: f32 = if c3 {
+                        let t30 = 3.0 * t7;
+                        let t31 = 2.0 * t8;
                         let t32 = t30 + t31;
                         t32
                     } else {
                         0.0
                     };
-                    t28
+                    t29
                 };
-                t27
+                t28
             };
             t23
         };
         let c4: bool = t1 < -1.5;
         let c5: bool = t1 < -0.5;
-        let t33 = t1 * t1;
+        let t33 = -1.5 - t1;
         let t34 = t33 * t33;
-        let t35 = -0.5 * t34;
-        let t36 = t1 * t33;
-        let t37 = -2.0 * t36;
+        let t35 = t33 * t34;
         let c6: bool = t1 <= 0.5;
         let c7: bool = t1 <= 1.5;
-        let t38: f32 = if c4 {
+        let t36 = t1 + -1.5;
+        let t37 = t36 * t36;
+        let t38 = t36 * t37;
+        let t39: f32 = if c4 {
             -1.0
         } else {
-            let t39: f32 = if c5 {
-                let t40 = t35 + t37;
-                let t41 = -2.25 * t33;
-                let t42 = t40 + t41;
-                let t43 = -0.15625 + t42;
-                t43
+            let t40: f32 = if c5 {
+                let t41 = 1.0 + t35;
+                let t42 = t34 * t34;
+                let t43 = 0.5 * t42;
+                let t44 = t41 + t43;
+                let t45 = -t44;
+                t45
             } else {
-                let t44: f32 = if c6 {
+                let t46: f32 = if c6 {
                     t1
                 } else {
-                    let t45: f32 = if c7 {
-                        let t46 = 2.25 * t33;
-                        let t47 = 0.5 * t34;
-                        let t48 = t37 + t47;
-                        let t49 = t46 + t48;
-                        let t50 = 0.15625 + t49;
-                        t50
+                    let t47: f32 = if c7 {
+                        let t48 = 1.0 + t38;
+                        let t49 = t37 * t37;
+                        let t50 = 0.5 * t49;
+                        let t51 = t48 + t50;
+                        t51
                     } else {
                         1.0
                     };
-                    t45
+                    t47
                 };
-                t44
+                t46
             };
-            t39
+            t40
         };
-        let t51: f32 = if c4 {
+        let t52: f32 = if c4 {
             0.0
         } else {
-            let t52 = -6.0 * t33;
             let t53: f32 = if c5 {
-                let t54 = t37 + t52;
-                let t55 = -4.5 * t1;
+                let t54 = -3.0 * t34;
+                let t55 = -2.0 * t35;
                 let t56 = t54 + t55;
-                t56
+                let t57 = -t56;
+                t57
             } else {
-                let t57: f32 = if c6 {
+                let t58: f32 = if c6 {
                     1.0
                 } else {
-                    let t58: f32 = if c7 {
-                        let t59 = 2.0 * t36;
-                        let t60 = 4.5 * t1;
-                        let t61 = t59 + t52;
+                    let t59: f32 = if c7 {
+                        let t60 = 3.0 * t37;
+                        let t61 = 2.0 * t38;
                         let t62 = t60 + t61;
                         t62
                     } else {
                         0.0
                     };
-                    t58
+                    t59
                 };
-                t57
+                t58
             };
             t53
         };
         let c8: bool = t2 < -1.5;
         let c9: bool = t2 < -0.5;
-        let t63 = t2 * t2;
+        let t63 = -1.5 - t2;
         let t64 = t63 * t63;
-        let t65 = -0.5 * t64;
-        let t66 = t2 * t63;
-        let t67 = -2.0 * t66;
+        let t65 = t63 * t64;
         let c10: bool = t2 <= 0.5;
         let c11: bool = t2 <= 1.5;
-        let t68: f32 = if c8 {
+        let t66 = t2 + -1.5;
+        let t67 = t66 * t66;
+        let t68 = t66 * t67;
+        let t69: f32 = if c8 {
             -1.0
         } else {
-            let t69: f32 = if c9 {
-                let t70 = t65 + t67;
-                let t71 = -2.25 * t63;
-                let t72 = t70 + t71;
-                let t73 = -0.15625 + t72;
-                t73
+            let t70: f32 = if c9 {
+                let t71 = 1.0 + t65;
+                let t72 = t64 * t64;
+                let t73 = 0.5 * t72;
+                let t74 = t71 + t73;
+                let t75 = -t74;
+                t75
             } else {
-                let t74: f32 = if c10 {
+                let t76: f32 = if c10 {
                     t2
                 } else {
-                    let t75: f32 = if c11 {
-                        let t76 = 2.25 * t63;
-                        let t77 = 0.5 * t64;
-                        let t78 = t67 + t77;
-                        let t79 = t76 + t78;
-                        let t80 = 0.15625 + t79;
-                        t80
+                    let t77: f32 = if c11 {
+                        let t78 = 1.0 + t68;
+                        let t79 = t67 * t67;
+                        let t80 = 0.5 * t79;
+                        let t81 = t78 + t80;
+                        t81
                     } else {
                         1.0
                     };
-                    t75
+                    t77
                 };
-                t74
+                t76
             };
-            t69
+            t70
         };
-        let t81: f32 = if c8 {
+        let t82: f32 = if c8 {
             0.0
         } else {
-            let t82 = -6.0 * t63;
             let t83: f32 = if c9 {
-                let t84 = t67 + t82;
-                let t85 = -4.5 * t2;
+                let t84 = -3.0 * t64;
+                let t85 = -2.0 * t65;
                 let t86 = t84 + t85;
-                t86
+                let t87 = -t86;
+                t87
             } else {
-                let t87: f32 = if c10 {
+                let t88: f32 = if c10 {
                     1.0
                 } else {
-                    let t88: f32 = if c11 {
-                        let t89 = 2.0 * t66;
-                        let t90 = 4.5 * t2;
-                        let t91 = t89 + t82;
+                    let t89: f32 = if c11 {
+                        let t90 = 3.0 * t67;
+                        let t91 = 2.0 * t68;
                         let t92 = t90 + t91;
                         t92
                     } else {
                         0.0
                     };
-                    t88
+                    t89
                 };
-                t87
+                t88
             };
             t83
         };
@@ -4171,2515 +4276,2620 @@ pub mod bounded_thesis {
         let t109 = t102 * t102;
         let t110 = t108 + t109;
         let t111 = t104 * t110;
-        let t112: f32 = if c0 {
-            let t113 = -0.525 - t0;
-            t113
-        } else {
-            let t114 = t0 * t4;
-            let t115: f32 = if c1 {
-                let t116 = -0.1 * t114;
-                let t117 = t5 + t116;
-                let t118 = -0.75 * t6;
-                let t119 = t117 + t118;
-                let t120 = -0.15625 * t0;
-                let t121 = t119 + t120;
-                let t122 = -0.01875 + t121;
-                t122
-            } else {
-                let t123: f32 = if c2 {
-                    let t124 = 0.5 * t3;
-                    t124
-                } else {
-                    let t125: f32 = if c3 {
-                        let t126 = 0.75 * t6;
-                        let t127 = 0.15625 * t0;
-                        let t128 = 0.1 * t114;
-                        let t129 = t5 + t128;
-                        let t130 = t126 + t129;
-                        let t131 = t127 + t130;
-                        let t132 = -0.01875 + t131;
-                        t132
-                    } else {
-                        let t133 = t0 + -0.525;
-                        t133
-                    };
-                    t125
-                };
-                t123
-            };
+        let t112 = t0 * t0;
+        let t113 = t112 * t112;
+        let t114: f32 = if c0 {
+            let t115 = -0.525 - t0;
             t115
-        };
-        let t134 = params.k * t112;
-        let t135: f32 = if c4 {
-            let t136 = -0.525 - t1;
-            t136
         } else {
-            let t137 = t1 * t34;
-            let t138: f32 = if c5 {
-                let t139 = -0.1 * t137;
-                let t140 = t35 + t139;
-                let t141 = -0.75 * t36;
-                let t142 = t140 + t141;
-                let t143 = -0.15625 * t1;
-                let t144 = t142 + t143;
-                let t145 = -0.01875 + t144;
-                t145
+            let t116 = t0 * t113;
+            let t117 = -0.5 * t113;
+            let t118 = t0 * t112;
+            let t119: f32 = if c1 {
+                let t120 = -0.1 * t116;
+                let t121 = t120 + t117;
+                let t122 = -0.75 * t118;
+                let t123 = t121 + t122;
+                let t124 = -0.15625 * t0;
+                let t125 = t123 + t124;
+                let t126 = -0.01875 + t125;
+                t126
             } else {
-                let t146: f32 = if c6 {
-                    let t147 = 0.5 * t33;
-                    t147
+                let t127: f32 = if c2 {
+                    let t128 = 0.5 * t112;
+                    t128
                 } else {
-                    let t148: f32 = if c7 {
-                        let t149 = 0.75 * t36;
-                        let t150 = 0.15625 * t1;
-                        let t151 = 0.1 * t137;
-                        let t152 = t35 + t151;
-                        let t153 = t149 + t152;
-                        let t154 = t150 + t153;
-                        let t155 = -0.01875 + t154;
-                        t155
+                    let t129: f32 = if c3 {
+                        let t130 = 0.75 * t118;
+                        let t131 = 0.15625 * t0;
+                        let t132 = 0.1 * t116;
+                        let t133 = t117 + t132;
+                        let t134 = t130 + t133;
+                        let t135 = t131 + t134;
+                        let t136 = -0.01875 + t135;
+                        t136
                     } else {
-                        let t156 = t1 + -0.525;
-                        t156
+                        let t137 = t0 + -0.525;
+                        t137
                     };
-                    t148
+                    t129
                 };
-                t146
+                t127
             };
-            t138
+            t119
         };
-        let t157 = params.k * t135;
-        let t158: f32 = if c8 {
-            let t159 = -0.525 - t2;
-            t159
+        let t138 = params.k * t114;
+        let t139 = t1 * t1;
+        let t140 = t139 * t139;
+        let t141: f32 = if c4 {
+            let t142 = -0.525 - t1;
+            t142
         } else {
-            let t160 = t2 * t64;
-            let t161: f32 = if c9 {
-                let t162 = -0.1 * t160;
-                let t163 = t65 + t162;
-                let t164 = -0.75 * t66;
-                let t165 = t163 + t164;
-                let t166 = -0.15625 * t2;
-                let t167 = t165 + t166;
-                let t168 = -0.01875 + t167;
-                t168
+            let t143 = t1 * t140;
+            let t144 = -0.5 * t140;
+            let t145 = t1 * t139;
+            let t146: f32 = if c5 {
+                let t147 = -0.1 * t143;
+                let t148 = t147 + t144;
+                let t149 = -0.75 * t145;
+                let t150 = t148 + t149;
+                let t151 = -0.15625 * t1;
+                let t152 = t150 + t151;
+                let t153 = -0.01875 + t152;
+                t153
             } else {
-                let t169: f32 = if c10 {
-                    let t170 = 0.5 * t63;
-                    t170
+                let t154: f32 = if c6 {
+                    let t155 = 0.5 * t139;
+                    t155
                 } else {
-                    let t171: f32 = if c11 {
-                        let t172 = 0.75 * t66;
-                        let t173 = 0.15625 * t2;
-                        let t174 = 0.1 * t160;
-                        let t175 = t65 + t174;
-                        let t176 = t172 + t175;
-                        let t177 = t173 + t176;
-                        let t178 = -0.01875 + t177;
-                        t178
+                    let t156: f32 = if c7 {
+                        let t157 = 0.75 * t145;
+                        let t158 = 0.15625 * t1;
+                        let t159 = 0.1 * t143;
+                        let t160 = t144 + t159;
+                        let t161 = t157 + t160;
+                        let t162 = t158 + t161;
+                        let t163 = -0.01875 + t162;
+                        t163
                     } else {
-                        let t179 = t2 + -0.525;
-                        t179
+                        let t164 = t1 + -0.525;
+                        t164
                     };
-                    t171
+                    t156
                 };
-                t169
+                t154
             };
-            t161
+            t146
         };
-        let t180 = params.k * t158;
-        let t181 = params.k * t8;
-        let t182 = t8 * t181;
-        let t183 = params.k * t38;
-        let t184 = t38 * t183;
-        let t185 = params.k * t68;
-        let t186 = t68 * t185;
-        let t187 = params.k_r * params.w_r;
-        let t188 = params.k_w * params.w_w;
-        let t189 = state.v_l[0] - p_star[1][0];
-        let c12: bool = t189 < -2.0;
-        let t190 = t189 * t189;
-        let t191 = t189 * t190;
-        let t192 = 4.0 * t191;
-        let t193 = 28.0 * t189;
-        let c13: bool = t189 < -1.0;
-        let t194 = 1.0 + t189;
-        let t195 = t194 * t194;
-        let c14: bool = t189 <= 1.0;
-        let c15: bool = t189 <= 2.0;
-        let t196 = -1.0 + t189;
-        let t197 = t196 * t196;
-        let t198: f32 = if c12 {
-            let t199 = 18.0 * t190;
-            let t200 = t192 + t199;
-            let t201 = t200 + t193;
-            let t202 = 15.0 + t201;
-            let t203 = 0.041666668 * t202;
-            t203
+        let t165 = params.k * t141;
+        let t166 = t2 * t2;
+        let t167 = t166 * t166;
+        let t168: f32 = if c8 {
+            let t169 = -0.525 - t2;
+            t169
         } else {
-            let t204: f32 = if c13 {
-                let t205 = t195 * t195;
-                let t206 = -0.041666668 * t205;
-                t206
+            let t170 = t2 * t167;
+            let t171 = -0.5 * t167;
+            let t172 = t2 * t166;
+            let t173: f32 = if c9 {
+                let t174 = -0.1 * t170;
+                let t175 = t174 + t171;
+                let t176 = -0.75 * t172;
+                let t177 = t175 + t176;
+                let t178 = -0.15625 * t2;
+                let t179 = t177 + t178;
+                let t180 = -0.01875 + t179;
+                t180
             } else {
-                let t207: f32 = if c14 {
+                let t181: f32 = if c10 {
+                    let t182 = 0.5 * t166;
+                    t182
+                } else {
+                    let t183: f32 = if c11 {
+                        let t184 = 0.75 * t172;
+                        let t185 = 0.15625 * t2;
+                        let t186 = 0.1 * t170;
+                        let t187 = t171 + t186;
+                        let t188 = t184 + t187;
+                        let t189 = t185 + t188;
+                        let t190 = -0.01875 + t189;
+                        t190
+                    } else {
+                        let t191 = t2 + -0.525;
+                        t191
+                    };
+                    t183
+                };
+                t181
+            };
+            t173
+        };
+        let t192 = params.k * t168;
+        let t193 = params.k * t9;
+        let t194 = t9 * t193;
+        let t195 = params.k * t39;
+        let t196 = t39 * t195;
+        let t197 = params.k * t69;
+        let t198 = t69 * t197;
+        let t199 = params.k_r * params.w_r;
+        let t200 = params.k_w * params.w_w;
+        let t201 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t201 < -2.0;
+        let t202 = t201 * t201;
+        let t203 = t201 * t202;
+        let t204 = 4.0 * t203;
+        let t205 = 28.0 * t201;
+        let c13: bool = t201 < -1.0;
+        let t206 = 1.0 + t201;
+        let t207 = t206 * t206;
+        let c14: bool = t201 <= 1.0;
+        let c15: bool = t201 <= 2.0;
+        let t208 = -1.0 + t201;
+        let t209 = t208 * t208;
+        let t210: f32 = if c12 {
+            let t211 = 18.0 * t202;
+            let t212 = t204 + t211;
+            let t213 = t212 + t205;
+            let t214 = 15.0 + t213;
+            let t215 = 0.041666668 * t214;
+            t215
+        } else {
+            let t216: f32 = if c13 {
+                let t217 = t207 * t207;
+                let t218 = -0.041666668 * t217;
+                t218
+            } else {
+                let t219: f32 = if c14 {
                     0.0
                 } else {
-                    let t208: f32 = if c15 {
-                        let t209 = t197 * t197;
-                        let t210 = 0.041666668 * t209;
-                        t210
+                    let t220: f32 = if c15 {
+                        let t221 = t209 * t209;
+                        let t222 = 0.041666668 * t221;
+                        t222
                     } else {
-                        let t211 = -18.0 * t190;
-                        let t212 = t192 + t211;
-                        let t213 = t193 + t212;
-                        let t214 = -15.0 + t213;
-                        let t215 = 0.041666668 * t214;
-                        t215
+                        let t223 = -18.0 * t202;
+                        let t224 = t204 + t223;
+                        let t225 = t205 + t224;
+                        let t226 = -15.0 + t225;
+                        let t227 = 0.041666668 * t226;
+                        t227
                     };
-                    t208
+                    t220
                 };
-                t207
+                t219
             };
-            t204
+            t216
         };
-        let t216 = t189 + t198;
-        let t217 = 12.0 * t190;
-        let t218: f32 = if c12 {
-            let t219 = 36.0 * t189;
-            let t220 = t217 + t219;
-            let t221 = 28.0 + t220;
-            let t222 = 0.041666668 * t221;
-            t222
+        let t228 = t201 + t210;
+        let t229 = 12.0 * t202;
+        let t230: f32 = if c12 {
+            let t231 = 36.0 * t201;
+            let t232 = t229 + t231;
+            let t233 = 28.0 + t232;
+            let t234 = 0.041666668 * t233;
+            t234
         } else {
-            let t223: f32 = if c13 {
-                let t224 = t194 * t195;
-                let t225 = -0.16666667 * t224;
-                t225
+            let t235: f32 = if c13 {
+                let t236 = t206 * t207;
+                let t237 = -0.16666667 * t236;
+                t237
             } else {
-                let t226: f32 = if c14 {
+                let t238: f32 = if c14 {
                     0.0
                 } else {
-                    let t227: f32 = if c15 {
-                        let t228 = t196 * t197;
-                        let t229 = 0.16666667 * t228;
-                        t229
+                    let t239: f32 = if c15 {
+                        let t240 = t208 * t209;
+                        let t241 = 0.16666667 * t240;
+                        t241
                     } else {
-                        let t230 = -36.0 * t189;
-                        let t231 = t217 + t230;
-                        let t232 = 28.0 + t231;
-                        let t233 = 0.041666668 * t232;
-                        t233
+                        let t242 = -36.0 * t201;
+                        let t243 = t229 + t242;
+                        let t244 = 28.0 + t243;
+                        let t245 = 0.041666668 * t244;
+                        t245
                     };
-                    t227
+                    t239
                 };
-                t226
+                t238
             };
-            t223
+            t235
         };
-        let t234 = 1.0 + t218;
-        let t235 = t8 + t216;
-        let c16: bool = t235 < -1.5;
-        let c17: bool = t235 < -0.5;
-        let t236 = t235 * t235;
-        let c18: bool = t235 <= 0.5;
-        let c19: bool = t235 <= 1.5;
-        let t237: f32 = if c16 {
+        let t246 = 1.0 + t230;
+        let t247 = t9 + t228;
+        let c16: bool = t247 < -1.5;
+        let c17: bool = t247 < -0.5;
+        let t248 = -1.5 - t247;
+        let t249 = t248 * t248;
+        let c18: bool = t247 <= 0.5;
+        let c19: bool = t247 <= 1.5;
+        let t250 = -1.5 + t247;
+        let t251 = t250 * t250;
+        let t252: f32 = if c16 {
             -1.0
         } else {
-            let t238 = t236 * t236;
-            let t239 = t235 * t236;
-            let t240 = -2.0 * t239;
-            let t241: f32 = if c17 {
-                let t242 = -0.5 * t238;
-                let t243 = t242 + t240;
-                let t244 = -2.25 * t236;
-                let t245 = t243 + t244;
-                let t246 = -0.15625 + t245;
-                t246
+            let t253: f32 = if c17 {
+                let t254 = t248 * t249;
+                let t255 = 1.0 + t254;
+                let t256 = t249 * t249;
+                let t257 = 0.5 * t256;
+                let t258 = t255 + t257;
+                let t259 = -t258;
+                t259
             } else {
-                let t247: f32 = if c18 {
-                    t235
+                let t260: f32 = if c18 {
+                    t247
                 } else {
-                    let t248: f32 = if c19 {
-                        let t249 = 2.25 * t236;
-                        let t250 = 0.5 * t238;
-                        let t251 = t240 + t250;
-                        let t252 = t249 + t251;
-                        let t253 = 0.15625 + t252;
-                        t253
+                    let t261: f32 = if c19 {
+                        let t262 = t250 * t251;
+                        let t263 = 1.0 + t262;
+                        let t264 = t251 * t251;
+                        let t265 = 0.5 * t264;
+                        let t266 = t263 + t265;
+                        t266
                     } else {
                         1.0
                     };
-                    t248
+                    t261
                 };
-                t247
+                t260
             };
-            t241
+            t253
         };
-        let c20: bool = (t189 >= -1.0) && (c14);
-        let t254 = t8 + t189;
-        let t255 = 1.0 / t254;
-        let t256 = t198 * t255;
-        let t257 = 1.0 + t256;
-        let t258 = 1.0 / t257;
-        let t259: f32 = if c20 { 1.0 } else { t258 };
-        let t260 = params.k * t259;
-        let t261 = t8 * t260;
-        let t262 = 1.0 / t234;
-        let t263 = t261 * t262;
-        let t264 = t237 + t263;
-        let t265 = t21 * t189;
-        let t266 = t262 * t265;
-        let t267 = t264 + t266;
-        let t268 = p_star[2][0] - t267;
-        let t269 = state.v_l[1] - p_star[1][1];
-        let c21: bool = t269 < -2.0;
-        let t270 = t269 * t269;
-        let t271 = t269 * t270;
-        let t272 = 4.0 * t271;
-        let t273 = 28.0 * t269;
-        let c22: bool = t269 < -1.0;
-        let t274 = 1.0 + t269;
-        let t275 = t274 * t274;
-        let c23: bool = t269 <= 1.0;
-        let c24: bool = t269 <= 2.0;
-        let t276 = -1.0 + t269;
-        let t277 = t276 * t276;
-        let t278: f32 = if c21 {
-            let t279 = 18.0 * t270;
-            let t280 = t272 + t279;
-            let t281 = t280 + t273;
-            let t282 = 15.0 + t281;
-            let t283 = 0.041666668 * t282;
-            t283
+        let c20: bool = (t201 >= -1.0) && (c14);
+        let t267 = t9 + t201;
+        let t268 = 1.0 / t267;
+        let t269 = t210 * t268;
+        let t270 = 1.0 + t269;
+        let t271 = 1.0 / t270;
+        let t272: f32 = if c20 { 1.0 } else { t271 };
+        let t273 = params.k * t272;
+        let t274 = t9 * t273;
+        let t275 = 1.0 / t246;
+        let t276 = t274 * t275;
+        let t277 = t252 + t276;
+        let t278 = t22 * t201;
+        let t279 = t275 * t278;
+        let t280 = t277 + t279;
+        let t281 = p_star[2][0] - t280;
+        let t282 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t282 < -2.0;
+        let t283 = t282 * t282;
+        let t284 = t282 * t283;
+        let t285 = 4.0 * t284;
+        let t286 = 28.0 * t282;
+        let c22: bool = t282 < -1.0;
+        let t287 = 1.0 + t282;
+        let t288 = t287 * t287;
+        let c23: bool = t282 <= 1.0;
+        let c24: bool = t282 <= 2.0;
+        let t289 = -1.0 + t282;
+        let t290 = t289 * t289;
+        let t291: f32 = if c21 {
+            let t292 = 18.0 * t283;
+            let t293 = t285 + t292;
+            let t294 = t293 + t286;
+            let t295 = 15.0 + t294;
+            let t296 = 0.041666668 * t295;
+            t296
         } else {
-            let t284: f32 = if c22 {
-                let t285 = t275 * t275;
-                let t286 = -0.041666668 * t285;
-                t286
+            let t297: f32 = if c22 {
+                let t298 = t288 * t288;
+                let t299 = -0.041666668 * t298;
+                t299
             } else {
-                let t287: f32 = if c23 {
+                let t300: f32 = if c23 {
                     0.0
                 } else {
-                    let t288: f32 = if c24 {
-                        let t289 = t277 * t277;
-                        let t290 = 0.041666668 * t289;
-                        t290
+                    let t301: f32 = if c24 {
+                        let t302 = t290 * t290;
+                        let t303 = 0.041666668 * t302;
+                        t303
                     } else {
-                        let t291 = -18.0 * t270;
-                        let t292 = t272 + t291;
-                        let t293 = t273 + t292;
-                        let t294 = -15.0 + t293;
-                        let t295 = 0.041666668 * t294;
-                        t295
+                        let t304 = -18.0 * t283;
+                        let t305 = t285 + t304;
+                        let t306 = t286 + t305;
+                        let t307 = -15.0 + t306;
+                        let t308 = 0.041666668 * t307;
+                        t308
                     };
-                    t288
+                    t301
                 };
-                t287
+                t300
             };
-            t284
+            t297
         };
-        let t296 = t269 + t278;
-        let t297 = 12.0 * t270;
-        let t298: f32 = if c21 {
-            let t299 = 36.0 * t269;
-            let t300 = t297 + t299;
-            let t301 = 28.0 + t300;
-            let t302 = 0.041666668 * t301;
-            t302
+        let t309 = t282 + t291;
+        let t310 = 12.0 * t283;
+        let t311: f32 = if c21 {
+            let t312 = 36.0 * t282;
+            let t313 = t310 + t312;
+            let t314 = 28.0 + t313;
+            let t315 = 0.041666668 * t314;
+            t315
         } else {
-            let t303: f32 = if c22 {
-                let t304 = t274 * t275;
-                let t305 = -0.16666667 * t304;
-                t305
+            let t316: f32 = if c22 {
+                let t317 = t287 * t288;
+                let t318 = -0.16666667 * t317;
+                t318
             } else {
-                let t306: f32 = if c23 {
+                let t319: f32 = if c23 {
                     0.0
                 } else {
-                    let t307: f32 = if c24 {
-                        let t308 = t276 * t277;
-                        let t309 = 0.16666667 * t308;
-                        t309
+                    let t320: f32 = if c24 {
+                        let t321 = t289 * t290;
+                        let t322 = 0.16666667 * t321;
+                        t322
                     } else {
-                        let t310 = -36.0 * t269;
-                        let t311 = t297 + t310;
-                        let t312 = 28.0 + t311;
-                        let t313 = 0.041666668 * t312;
-                        t313
+                        let t323 = -36.0 * t282;
+                        let t324 = t310 + t323;
+                        let t325 = 28.0 + t324;
+                        let t326 = 0.041666668 * t325;
+                        t326
                     };
-                    t307
+                    t320
                 };
-                t306
+                t319
             };
-            t303
+            t316
         };
-        let t314 = 1.0 + t298;
-        let t315 = t38 + t296;
-        let c25: bool = t315 < -1.5;
-        let c26: bool = t315 < -0.5;
-        let t316 = t315 * t315;
-        let c27: bool = t315 <= 0.5;
-        let c28: bool = t315 <= 1.5;
-        let t317: f32 = if c25 {
+        let t327 = 1.0 + t311;
+        let t328 = t39 + t309;
+        let c25: bool = t328 < -1.5;
+        let c26: bool = t328 < -0.5;
+        let t329 = -1.5 - t328;
+        let t330 = t329 * t329;
+        let c27: bool = t328 <= 0.5;
+        let c28: bool = t328 <= 1.5;
+        let t331 = -1.5 + t328;
+        let t332 = t331 * t331;
+        let t333: f32 = if c25 {
             -1.0
         } else {
-            let t318 = t316 * t316;
-            let t319 = t315 * t316;
-            let t320 = -2.0 * t319;
-            let t321: f32 = if c26 {
-                let t322 = -0.5 * t318;
-                let t323 = t322 + t320;
-                let t324 = -2.25 * t316;
-                let t325 = t323 + t324;
-                let t326 = -0.15625 + t325;
-                t326
+            let t334: f32 = if c26 {
+                let t335 = t329 * t330;
+                let t336 = 1.0 + t335;
+                let t337 = t330 * t330;
+                let t338 = 0.5 * t337;
+                let t339 = t336 + t338;
+                let t340 = -t339;
+                t340
             } else {
-                let t327: f32 = if c27 {
-                    t315
-                } else {
-                    let t328: f32 = if c28 {
-                        let t329 = 2.25 * t316;
-                        let t330 = 0.5 * t318;
-                        let t331 = t320 + t330;
-                        let t332 = t329 + t331;
-                        let t333 = 0.15625 + t332;
-                        t333
-                    } else {
-                        1.0
-                    };
+                let t341: f32 = if c27 {
                     t328
-                };
-                t327
-            };
-            t321
-        };
-        let c29: bool = (t269 >= -1.0) && (c23);
-        let t334 = t38 + t269;
-        let t335 = 1.0 / t334;
-        let t336 = t278 * t335;
-        let t337 = 1.0 + t336;
-        let t338 = 1.0 / t337;
-        let t339: f32 = if c29 { 1.0 } else { t338 };
-        let t340 = params.k * t339;
-        let t341 = t38 * t340;
-        let t342 = 1.0 / t314;
-        let t343 = t341 * t342;
-        let t344 = t317 + t343;
-        let t345 = t51 * t269;
-        let t346 = t342 * t345;
-        let t347 = t344 + t346;
-        let t348 = p_star[2][1] - t347;
-        let t349 = state.v_l[2] - p_star[1][2];
-        let t350 = params.g + p_star[2][2];
-        let c30: bool = t349 < -2.0;
-        let t351 = t349 * t349;
-        let t352 = t349 * t351;
-        let t353 = 4.0 * t352;
-        let t354 = 28.0 * t349;
-        let c31: bool = t349 < -1.0;
-        let t355 = 1.0 + t349;
-        let t356 = t355 * t355;
-        let c32: bool = t349 <= 1.0;
-        let c33: bool = t349 <= 2.0;
-        let t357 = -1.0 + t349;
-        let t358 = t357 * t357;
-        let t359: f32 = if c30 {
-            let t360 = 18.0 * t351;
-            let t361 = t353 + t360;
-            let t362 = t361 + t354;
-            let t363 = 15.0 + t362;
-            let t364 = 0.041666668 * t363;
-            t364
-        } else {
-            let t365: f32 = if c31 {
-                let t366 = t356 * t356;
-                let t367 = -0.041666668 * t366;
-                t367
-            } else {
-                let t368: f32 = if c32 {
-                    0.0
                 } else {
-                    let t369: f32 = if c33 {
-                        let t370 = t358 * t358;
-                        let t371 = 0.041666668 * t370;
-                        t371
-                    } else {
-                        let t372 = -18.0 * t351;
-                        let t373 = t353 + t372;
-                        let t374 = t354 + t373;
-                        let t375 = -15.0 + t374;
-                        let t376 = 0.041666668 * t375;
-                        t376
-                    };
-                    t369
-                };
-                t368
-            };
-            t365
-        };
-        let t377 = t349 + t359;
-        let t378 = 12.0 * t351;
-        let t379: f32 = if c30 {
-            let t380 = 36.0 * t349;
-            let t381 = t378 + t380;
-            let t382 = 28.0 + t381;
-            let t383 = 0.041666668 * t382;
-            t383
-        } else {
-            let t384: f32 = if c31 {
-                let t385 = t355 * t356;
-                let t386 = -0.16666667 * t385;
-                t386
-            } else {
-                let t387: f32 = if c32 {
-                    0.0
-                } else {
-                    let t388: f32 = if c33 {
-                        let t389 = t357 * t358;
-                        let t390 = 0.16666667 * t389;
-                        t390
-                    } else {
-                        let t391 = -36.0 * t349;
-                        let t392 = t378 + t391;
-                        let t393 = 28.0 + t392;
-                        let t394 = 0.041666668 * t393;
-                        t394
-                    };
-                    t388
-                };
-                t387
-            };
-            t384
-        };
-        let t395 = 1.0 + t379;
-        let t396 = t68 + t377;
-        let c34: bool = t396 < -1.5;
-        let c35: bool = t396 < -0.5;
-        let t397 = t396 * t396;
-        let c36: bool = t396 <= 0.5;
-        let c37: bool = t396 <= 1.5;
-        let t398: f32 = if c34 {
-            -1.0
-        } else {
-            let t399 = t397 * t397;
-            let t400 = t396 * t397;
-            let t401 = -2.0 * t400;
-            let t402: f32 = if c35 {
-                let t403 = -0.5 * t399;
-                let t404 = t403 + t401;
-                let t405 = -2.25 * t397;
-                let t406 = t404 + t405;
-                let t407 = -0.15625 + t406;
-                t407
-            } else {
-                let t408: f32 = if c36 {
-                    t396
-                } else {
-                    let t409: f32 = if c37 {
-                        let t410 = 2.25 * t397;
-                        let t411 = 0.5 * t399;
-                        let t412 = t401 + t411;
-                        let t413 = t410 + t412;
-                        let t414 = 0.15625 + t413;
-                        t414
+                    let t342: f32 = if c28 {
+                        let t343 = t331 * t332;
+                        let t344 = 1.0 + t343;
+                        let t345 = t332 * t332;
+                        let t346 = 0.5 * t345;
+                        let t347 = t344 + t346;
+                        t347
                     } else {
                         1.0
                     };
-                    t409
+                    t342
                 };
-                t408
+                t341
             };
-            t402
+            t334
         };
-        let c38: bool = (t349 >= -1.0) && (c32);
-        let t415 = t68 + t349;
-        let t416 = 1.0 / t415;
-        let t417 = t359 * t416;
-        let t418 = 1.0 + t417;
-        let t419 = 1.0 / t418;
-        let t420: f32 = if c38 { 1.0 } else { t419 };
-        let t421 = params.k * t420;
-        let t422 = t68 * t421;
-        let t423 = 1.0 / t395;
-        let t424 = t422 * t423;
-        let t425 = t398 + t424;
-        let t426 = t81 * t349;
-        let t427 = t423 * t426;
-        let t428 = t425 + t427;
-        let t429 = t350 - t428;
-        let t430 = state.r_l[0] * t268;
-        let t431 = state.r_l[1] * t348;
-        let t432 = t430 + t431;
-        let t433 = state.r_l[2] * t429;
-        let t434 = t432 + t433;
-        let t435 = t268 * t268;
-        let t436 = t348 * t348;
-        let t437 = t435 + t436;
-        let t438 = t429 * t429;
-        let t439 = t437 + t438;
-        let t440 = libm::sqrtf(t439);
-        let t441 = 1.0 / t440;
-        let t442 = t268 * t441;
-        let t443 = t348 * t441;
-        let t444 = t429 * t441;
-        let t445 = t0 * t189;
-        let t446 = t3 * t445;
-        let t447 = t3 * t189;
-        let t448 = t0 * t445;
-        let t449 = 2.0 * t448;
-        let t450 = t447 + t449;
-        let t451 = -2.0 * t450;
-        let t452: f32 = if c0 {
+        let c29: bool = (t282 >= -1.0) && (c23);
+        let t348 = t39 + t282;
+        let t349 = 1.0 / t348;
+        let t350 = t291 * t349;
+        let t351 = 1.0 + t350;
+        let t352 = 1.0 / t351;
+        let t353: f32 = if c29 { 1.0 } else { t352 };
+        let t354 = params.k * t353;
+        let t355 = t39 * t354;
+        let t356 = 1.0 / t327;
+        let t357 = t355 * t356;
+        let t358 = t333 + t357;
+        let t359 = t52 * t282;
+        let t360 = t356 * t359;
+        let t361 = t358 + t360;
+        let t362 = p_star[2][1] - t361;
+        let t363 = state.v_l[2] - p_star[1][2];
+        let t364 = params.g + p_star[2][2];
+        let c30: bool = t363 < -2.0;
+        let t365 = t363 * t363;
+        let t366 = t363 * t365;
+        let t367 = 4.0 * t366;
+        let t368 = 28.0 * t363;
+        let c31: bool = t363 < -1.0;
+        let t369 = 1.0 + t363;
+        let t370 = t369 * t369;
+        let c32: bool = t363 <= 1.0;
+        let c33: bool = t363 <= 2.0;
+        let t371 = -1.0 + t363;
+        let t372 = t371 * t371;
+        let t373: f32 = if c30 {
+            let t374 = 18.0 * t365;
+            let t375 = t367 + t374;
+            let t376 = t375 + t368;
+            let t377 = 15.0 + t376;
+            let t378 = 0.041666668 * t377;
+            t378
+        } else {
+            let t379: f32 = if c31 {
+                let t380 = t370 * t370;
+                let t381 = -0.041666668 * t380;
+                t381
+            } else {
+                let t382: f32 = if c32 {
+                    0.0
+                } else {
+                    let t383: f32 = if c33 {
+                        let t384 = t372 * t372;
+                        let t385 = 0.041666668 * t384;
+                        t385
+                    } else {
+                        let t386 = -18.0 * t365;
+                        let t387 = t367 + t386;
+                        let t388 = t368 + t387;
+                        let t389 = -15.0 + t388;
+                        let t390 = 0.041666668 * t389;
+                        t390
+                    };
+                    t383
+                };
+                t382
+            };
+            t379
+        };
+        let t391 = t363 + t373;
+        let t392 = 12.0 * t365;
+        let t393: f32 = if c30 {
+            let t394 = 36.0 * t363;
+            let t395 = t392 + t394;
+            let t396 = 28.0 + t395;
+            let t397 = 0.041666668 * t396;
+            t397
+        } else {
+            let t398: f32 = if c31 {
+                let t399 = t369 * t370;
+                let t400 = -0.16666667 * t399;
+                t400
+            } else {
+                let t401: f32 = if c32 {
+                    0.0
+                } else {
+                    let t402: f32 = if c33 {
+                        let t403 = t371 * t372;
+                        let t404 = 0.16666667 * t403;
+                        t404
+                    } else {
+                        let t405 = -36.0 * t363;
+                        let t406 = t392 + t405;
+                        let t407 = 28.0 + t406;
+                        let t408 = 0.041666668 * t407;
+                        t408
+                    };
+                    t402
+                };
+                t401
+            };
+            t398
+        };
+        let t409 = 1.0 + t393;
+        let t410 = t69 + t391;
+        let c34: bool = t410 < -1.5;
+        let c35: bool = t410 < -0.5;
+        let t411 = -1.5 - t410;
+        let t412 = t411 * t411;
+        let c36: bool = t410 <= 0.5;
+        let c37: bool = t410 <= 1.5;
+        let t413 = -1.5 + t410;
+        let t414 = t413 * t413;
+        let t415: f32 = if c34 {
+            -1.0
+        } else {
+            let t416: f32 = if c35 {
+                let t417 = t411 * t412;
+                let t418 = 1.0 + t417;
+                let t419 = t412 * t412;
+                let t420 = 0.5 * t419;
+                let t421 = t418 + t420;
+                let t422 = -t421;
+                t422
+            } else {
+                let t423: f32 = if c36 {
+                    t410
+                } else {
+                    let t424: f32 = if c37 {
+                        let t425 = t413 * t414;
+                        let t426 = 1.0 + t425;
+                        let t427 = t414 * t414;
+                        let t428 = 0.5 * t427;
+                        let t429 = t426 + t428;
+                        t429
+                    } else {
+                        1.0
+                    };
+                    t424
+                };
+                t423
+            };
+            t416
+        };
+        let c38: bool = (t363 >= -1.0) && (c32);
+        let t430 = t69 + t363;
+        let t431 = 1.0 / t430;
+        let t432 = t373 * t431;
+        let t433 = 1.0 + t432;
+        let t434 = 1.0 / t433;
+        let t435: f32 = if c38 { 1.0 } else { t434 };
+        let t436 = params.k * t435;
+        let t437 = t69 * t436;
+        let t438 = 1.0 / t409;
+        let t439 = t437 * t438;
+        let t440 = t415 + t439;
+        let t441 = t82 * t363;
+        let t442 = t438 * t441;
+        let t443 = t440 + t442;
+        let t444 = t364 - t443;
+        let t445 = state.r_l[0] * t281;
+        let t446 = state.r_l[1] * t362;
+        let t447 = t445 + t446;
+        let t448 = state.r_l[2] * t444;
+        let t449 = t447 + t448;
+        let t450 = t281 * t281;
+        let t451 = t362 * t362;
+        let t452 = t450 + t451;
+        let t453 = t444 * t444;
+        let t454 = t452 + t453;
+        let t455 = libm::sqrtf(t454);
+        let t456 = 1.0 / t455;
+        let t457 = t281 * t456;
+        let t458 = t362 * t456;
+        let t459 = t444 * t456;
+        let t460 = t3 * t201;
+        let t461 = t4 * t201;
+        let t462 = t3 * t460;
+        let t463 = -2.0 * t462;
+        let t464 = t463 - t461;
+        let t465 = t6 * t201;
+        let t466 = t7 * t201;
+        let t467 = t6 * t465;
+        let t468 = 2.0 * t467;
+        let t469 = t466 + t468;
+        let t470: f32 = if c0 {
             0.0
         } else {
-            let t453: f32 = if c1 {
-                let t454 = t446 + t450;
-                let t455 = -2.0 * t454;
-                let t456 = -4.5 * t445;
-                let t457 = t455 + t456;
-                t457
+            let t471: f32 = if c1 {
+                let t472 = t4 * t460;
+                let t473 = -2.0 * t472;
+                let t474 = t464 + t473;
+                let t475 = -t474;
+                t475
             } else {
-                let t458: f32 = if c2 {
-                    t189
+                let t476: f32 = if c2 {
+                    t201
                 } else {
-                    let t459: f32 = if c3 {
-                        let t460 = 2.0 * t446;
-                        let t461 = 4.5 * t445;
-                        let t462 = t460 + t451;
-                        let t463 = t461 + t462;
-                        t463
+                    let t477: f32 = if c3 {
+                        let t478 = t7 * t465;
+                        let t479 = 2.0 * t478;
+                        let t480 = t469 + t479;
+                        t480
                     } else {
                         0.0
                     };
-                    t459
+                    t477
                 };
-                t458
+                t476
             };
-            t453
+            t471
         };
-        let t464: f32 = if c0 {
+        let t481: f32 = if c0 {
             0.0
         } else {
-            let t465 = -12.0 * t445;
-            let t466: f32 = if c1 {
-                let t467 = t451 + t465;
-                let t468 = -4.5 * t189;
-                let t469 = t467 + t468;
-                t469
+            let t482: f32 = if c1 {
+                let t483 = 6.0 * t460;
+                let t484 = -2.0 * t464;
+                let t485 = t483 + t484;
+                let t486 = -t485;
+                t486
             } else {
-                let t470: f32 = if c2 {
+                let t487: f32 = if c2 {
                     0.0
                 } else {
-                    let t471: f32 = if c3 {
-                        let t472 = 2.0 * t450;
-                        let t473 = 4.5 * t189;
-                        let t474 = t472 + t465;
-                        let t475 = t473 + t474;
-                        t475
+                    let t488: f32 = if c3 {
+                        let t489 = 6.0 * t465;
+                        let t490 = 2.0 * t469;
+                        let t491 = t489 + t490;
+                        t491
                     } else {
                         0.0
                     };
-                    t471
+                    t488
                 };
-                t470
+                t487
             };
-            t466
+            t482
         };
-        let t476 = t255 * t255;
-        let t477 = t258 * t258;
-        let t478 = t260 * t452;
-        let t479 = t262 * t262;
-        let t480 = t189 * t464;
-        let t481 = state.r_l[0] * t434;
-        let t482 = t481 - p_star[2][0];
-        let t483 = t189 * t482;
-        let t484 = t190 * t482;
-        let t485 = t189 * t483;
-        let t486 = 2.0 * t485;
-        let t487 = t484 + t486;
-        let t488 = 4.0 * t487;
-        let t489 = 28.0 * t482;
-        let t490 = t194 * t482;
-        let t491 = t196 * t482;
-        let t492: f32 = if c12 {
-            let t493 = 36.0 * t483;
-            let t494 = t488 + t493;
-            let t495 = t494 + t489;
-            let t496 = 0.041666668 * t495;
-            t496
+        let t492 = t268 * t268;
+        let t493 = t271 * t271;
+        let t494 = t273 * t470;
+        let t495 = t275 * t275;
+        let t496 = t201 * t481;
+        let t497 = state.r_l[0] * t449;
+        let t498 = t497 - p_star[2][0];
+        let t499 = t201 * t498;
+        let t500 = t202 * t498;
+        let t501 = t201 * t499;
+        let t502 = 2.0 * t501;
+        let t503 = t500 + t502;
+        let t504 = 4.0 * t503;
+        let t505 = 28.0 * t498;
+        let t506 = t206 * t498;
+        let t507 = t208 * t498;
+        let t508: f32 = if c12 {
+            let t509 = 36.0 * t499;
+            let t510 = t504 + t509;
+            let t511 = t510 + t505;
+            let t512 = 0.041666668 * t511;
+            t512
         } else {
-            let t497: f32 = if c13 {
-                let t498 = t195 * t490;
-                let t499 = -0.16666667 * t498;
-                t499
+            let t513: f32 = if c13 {
+                let t514 = t207 * t506;
+                let t515 = -0.16666667 * t514;
+                t515
             } else {
-                let t500: f32 = if c14 {
+                let t516: f32 = if c14 {
                     0.0
                 } else {
-                    let t501: f32 = if c15 {
-                        let t502 = t197 * t491;
-                        let t503 = 0.16666667 * t502;
-                        t503
+                    let t517: f32 = if c15 {
+                        let t518 = t209 * t507;
+                        let t519 = 0.16666667 * t518;
+                        t519
                     } else {
-                        let t504 = -36.0 * t483;
-                        let t505 = t488 + t504;
-                        let t506 = t489 + t505;
-                        let t507 = 0.041666668 * t506;
-                        t507
+                        let t520 = -36.0 * t499;
+                        let t521 = t504 + t520;
+                        let t522 = t505 + t521;
+                        let t523 = 0.041666668 * t522;
+                        t523
                     };
-                    t501
+                    t517
                 };
-                t500
+                t516
             };
-            t497
-        };
-        let t508 = t482 + t492;
-        let t509 = 24.0 * t483;
-        let t510: f32 = if c12 {
-            let t511 = 36.0 * t482;
-            let t512 = t509 + t511;
-            let t513 = 0.041666668 * t512;
             t513
+        };
+        let t524 = t498 + t508;
+        let t525 = 24.0 * t499;
+        let t526: f32 = if c12 {
+            let t527 = 36.0 * t498;
+            let t528 = t525 + t527;
+            let t529 = 0.041666668 * t528;
+            t529
         } else {
-            let t514: f32 = if c13 {
-                let t515 = t195 * t482;
-                let t516 = t194 * t490;
-                let t517 = 2.0 * t516;
-                let t518 = t515 + t517;
-                let t519 = -0.16666667 * t518;
-                t519
+            let t530: f32 = if c13 {
+                let t531 = t207 * t498;
+                let t532 = t206 * t506;
+                let t533 = 2.0 * t532;
+                let t534 = t531 + t533;
+                let t535 = -0.16666667 * t534;
+                t535
             } else {
-                let t520: f32 = if c14 {
+                let t536: f32 = if c14 {
                     0.0
                 } else {
-                    let t521: f32 = if c15 {
-                        let t522 = t197 * t482;
-                        let t523 = t196 * t491;
-                        let t524 = 2.0 * t523;
-                        let t525 = t522 + t524;
-                        let t526 = 0.16666667 * t525;
-                        t526
+                    let t537: f32 = if c15 {
+                        let t538 = t209 * t498;
+                        let t539 = t208 * t507;
+                        let t540 = 2.0 * t539;
+                        let t541 = t538 + t540;
+                        let t542 = 0.16666667 * t541;
+                        t542
                     } else {
-                        let t527 = -36.0 * t482;
-                        let t528 = t509 + t527;
-                        let t529 = 0.041666668 * t528;
-                        t529
+                        let t543 = -36.0 * t498;
+                        let t544 = t525 + t543;
+                        let t545 = 0.041666668 * t544;
+                        t545
                     };
-                    t521
+                    t537
                 };
-                t520
+                t536
             };
-            t514
+            t530
         };
-        let t530 = t452 + t508;
-        let t531 = t235 * t530;
-        let t532: f32 = if c16 {
+        let t546 = t470 + t524;
+        let t547 = t248 * t546;
+        let t548 = t250 * t546;
+        let t549: f32 = if c16 {
             0.0
         } else {
-            let t533 = t236 * t531;
-            let t534 = t236 * t530;
-            let t535 = t235 * t531;
-            let t536 = 2.0 * t535;
-            let t537 = t534 + t536;
-            let t538: f32 = if c17 {
-                let t539 = t533 + t537;
-                let t540 = -2.0 * t539;
-                let t541 = -4.5 * t531;
-                let t542 = t540 + t541;
-                t542
+            let t550: f32 = if c17 {
+                let t551 = t249 * t546;
+                let t552 = t248 * t547;
+                let t553 = -2.0 * t552;
+                let t554 = t553 - t551;
+                let t555 = t249 * t547;
+                let t556 = -2.0 * t555;
+                let t557 = t554 + t556;
+                let t558 = -t557;
+                t558
             } else {
-                let t543: f32 = if c18 {
-                    t530
+                let t559: f32 = if c18 {
+                    t546
                 } else {
-                    let t544: f32 = if c19 {
-                        let t545 = 2.0 * t533;
-                        let t546 = -2.0 * t537;
-                        let t547 = 4.5 * t531;
-                        let t548 = t545 + t546;
-                        let t549 = t547 + t548;
-                        t549
+                    let t560: f32 = if c19 {
+                        let t561 = t251 * t546;
+                        let t562 = t250 * t548;
+                        let t563 = 2.0 * t562;
+                        let t564 = t561 + t563;
+                        let t565 = t251 * t548;
+                        let t566 = 2.0 * t565;
+                        let t567 = t564 + t566;
+                        t567
                     } else {
                         0.0
                     };
-                    t544
+                    t560
                 };
-                t543
+                t559
             };
-            t538
+            t550
         };
-        let t550 = t452 + t482;
-        let t551 = t476 * t550;
-        let t552 = t255 * t492;
-        let t553 = t198 * t551;
-        let t554 = t552 - t553;
-        let t555 = t477 * t554;
-        let t556: f32 = if c20 {
+        let t568 = t470 + t498;
+        let t569 = t492 * t568;
+        let t570 = t268 * t508;
+        let t571 = t210 * t569;
+        let t572 = t570 - t571;
+        let t573 = t493 * t572;
+        let t574: f32 = if c20 {
             0.0
         } else {
-            let t557 = -t555;
-            t557
+            let t575 = -t573;
+            t575
         };
-        let t558 = params.k * t556;
-        let t559 = t8 * t558;
-        let t560 = t478 + t559;
-        let t561 = t479 * t510;
-        let t562 = t262 * t560;
-        let t563 = t261 * t561;
-        let t564 = t562 - t563;
-        let t565 = t532 + t564;
-        let t566 = t21 * t482;
-        let t567 = t480 + t566;
-        let t568 = t265 * t561;
-        let t569 = t262 * t567;
-        let t570 = t569 - t568;
-        let t571 = t565 + t570;
-        let t572 = p_star[3][0] - t571;
-        let t573 = t1 * t269;
-        let t574 = t33 * t573;
-        let t575 = t33 * t269;
-        let t576 = t1 * t573;
-        let t577 = 2.0 * t576;
-        let t578 = t575 + t577;
-        let t579 = -2.0 * t578;
-        let t580: f32 = if c4 {
+        let t576 = params.k * t574;
+        let t577 = t9 * t576;
+        let t578 = t494 + t577;
+        let t579 = t495 * t526;
+        let t580 = t275 * t578;
+        let t581 = t274 * t579;
+        let t582 = t580 - t581;
+        let t583 = t549 + t582;
+        let t584 = t22 * t498;
+        let t585 = t496 + t584;
+        let t586 = t278 * t579;
+        let t587 = t275 * t585;
+        let t588 = t587 - t586;
+        let t589 = t583 + t588;
+        let t590 = p_star[3][0] - t589;
+        let t591 = t33 * t282;
+        let t592 = t34 * t282;
+        let t593 = t33 * t591;
+        let t594 = -2.0 * t593;
+        let t595 = t594 - t592;
+        let t596 = t36 * t282;
+        let t597 = t37 * t282;
+        let t598 = t36 * t596;
+        let t599 = 2.0 * t598;
+        let t600 = t597 + t599;
+        let t601: f32 = if c4 {
             0.0
         } else {
-            let t581: f32 = if c5 {
-                let t582 = t574 + t578;
-                let t583 = -2.0 * t582;
-                let t584 = -4.5 * t573;
-                let t585 = t583 + t584;
-                t585
+            let t602: f32 = if c5 {
+                let t603 = t34 * t591;
+                let t604 = -2.0 * t603;
+                let t605 = t595 + t604;
+                let t606 = -t605;
+                t606
             } else {
-                let t586: f32 = if c6 {
-                    t269
+                let t607: f32 = if c6 {
+                    t282
                 } else {
-                    let t587: f32 = if c7 {
-                        let t588 = 2.0 * t574;
-                        let t589 = 4.5 * t573;
-                        let t590 = t588 + t579;
-                        let t591 = t589 + t590;
-                        t591
+                    let t608: f32 = if c7 {
+                        let t609 = t37 * t596;
+                        let t610 = 2.0 * t609;
+                        let t611 = t600 + t610;
+                        t611
                     } else {
                         0.0
                     };
-                    t587
+                    t608
                 };
-                t586
+                t607
             };
-            t581
+            t602
         };
-        let t592: f32 = if c4 {
+        let t612: f32 = if c4 {
             0.0
         } else {
-            let t593 = -12.0 * t573;
-            let t594: f32 = if c5 {
-                let t595 = t579 + t593;
-                let t596 = -4.5 * t269;
-                let t597 = t595 + t596;
-                t597
+            let t613: f32 = if c5 {
+                let t614 = 6.0 * t591;
+                let t615 = -2.0 * t595;
+                let t616 = t614 + t615;
+                let t617 = -t616;
+                t617
             } else {
-                let t598: f32 = if c6 {
+                let t618: f32 = if c6 {
                     0.0
                 } else {
-                    let t599: f32 = if c7 {
-                        let t600 = 2.0 * t578;
-                        let t601 = 4.5 * t269;
-                        let t602 = t600 + t593;
-                        let t603 = t601 + t602;
-                        t603
+                    let t619: f32 = if c7 {
+                        let t620 = 6.0 * t596;
+                        let t621 = 2.0 * t600;
+                        let t622 = t620 + t621;
+                        t622
                     } else {
                         0.0
                     };
-                    t599
+                    t619
                 };
-                t598
+                t618
             };
-            t594
+            t613
         };
-        let t604 = t335 * t335;
-        let t605 = t338 * t338;
-        let t606 = t340 * t580;
-        let t607 = t342 * t342;
-        let t608 = t269 * t592;
-        let t609 = state.r_l[1] * t434;
-        let t610 = t609 - p_star[2][1];
-        let t611 = t269 * t610;
-        let t612 = t270 * t610;
-        let t613 = t269 * t611;
-        let t614 = 2.0 * t613;
-        let t615 = t612 + t614;
-        let t616 = 4.0 * t615;
-        let t617 = 28.0 * t610;
-        let t618 = t274 * t610;
-        let t619 = t276 * t610;
-        let t620: f32 = if c21 {
-            let t621 = 36.0 * t611;
-            let t622 = t616 + t621;
-            let t623 = t622 + t617;
-            let t624 = 0.041666668 * t623;
-            t624
+        let t623 = t349 * t349;
+        let t624 = t352 * t352;
+        let t625 = t354 * t601;
+        let t626 = t356 * t356;
+        let t627 = t282 * t612;
+        let t628 = state.r_l[1] * t449;
+        let t629 = t628 - p_star[2][1];
+        let t630 = t282 * t629;
+        let t631 = t283 * t629;
+        let t632 = t282 * t630;
+        let t633 = 2.0 * t632;
+        let t634 = t631 + t633;
+        let t635 = 4.0 * t634;
+        let t636 = 28.0 * t629;
+        let t637 = t287 * t629;
+        let t638 = t289 * t629;
+        let t639: f32 = if c21 {
+            let t640 = 36.0 * t630;
+            let t641 = t635 + t640;
+            let t642 = t641 + t636;
+            let t643 = 0.041666668 * t642;
+            t643
         } else {
-            let t625: f32 = if c22 {
-                let t626 = t275 * t618;
-                let t627 = -0.16666667 * t626;
-                t627
+            let t644: f32 = if c22 {
+                let t645 = t288 * t637;
+                let t646 = -0.16666667 * t645;
+                t646
             } else {
-                let t628: f32 = if c23 {
+                let t647: f32 = if c23 {
                     0.0
                 } else {
-                    let t629: f32 = if c24 {
-                        let t630 = t277 * t619;
-                        let t631 = 0.16666667 * t630;
-                        t631
+                    let t648: f32 = if c24 {
+                        let t649 = t290 * t638;
+                        let t650 = 0.16666667 * t649;
+                        t650
                     } else {
-                        let t632 = -36.0 * t611;
-                        let t633 = t616 + t632;
-                        let t634 = t617 + t633;
-                        let t635 = 0.041666668 * t634;
-                        t635
-                    };
-                    t629
-                };
-                t628
-            };
-            t625
-        };
-        let t636 = t610 + t620;
-        let t637 = 24.0 * t611;
-        let t638: f32 = if c21 {
-            let t639 = 36.0 * t610;
-            let t640 = t637 + t639;
-            let t641 = 0.041666668 * t640;
-            t641
-        } else {
-            let t642: f32 = if c22 {
-                let t643 = t275 * t610;
-                let t644 = t274 * t618;
-                let t645 = 2.0 * t644;
-                let t646 = t643 + t645;
-                let t647 = -0.16666667 * t646;
-                t647
-            } else {
-                let t648: f32 = if c23 {
-                    0.0
-                } else {
-                    let t649: f32 = if c24 {
-                        let t650 = t277 * t610;
-                        let t651 = t276 * t619;
-                        let t652 = 2.0 * t651;
-                        let t653 = t650 + t652;
-                        let t654 = 0.16666667 * t653;
+                        let t651 = -36.0 * t630;
+                        let t652 = t635 + t651;
+                        let t653 = t636 + t652;
+                        let t654 = 0.041666668 * t653;
                         t654
-                    } else {
-                        let t655 = -36.0 * t610;
-                        let t656 = t637 + t655;
-                        let t657 = 0.041666668 * t656;
-                        t657
                     };
-                    t649
+                    t648
                 };
-                t648
+                t647
             };
-            t642
+            t644
         };
-        let t658 = t580 + t636;
-        let t659 = t315 * t658;
-        let t660: f32 = if c25 {
+        let t655 = t629 + t639;
+        let t656 = 24.0 * t630;
+        let t657: f32 = if c21 {
+            let t658 = 36.0 * t629;
+            let t659 = t656 + t658;
+            let t660 = 0.041666668 * t659;
+            t660
+        } else {
+            let t661: f32 = if c22 {
+                let t662 = t288 * t629;
+                let t663 = t287 * t637;
+                let t664 = 2.0 * t663;
+                let t665 = t662 + t664;
+                let t666 = -0.16666667 * t665;
+                t666
+            } else {
+                let t667: f32 = if c23 {
+                    0.0
+                } else {
+                    let t668: f32 = if c24 {
+                        let t669 = t290 * t629;
+                        let t670 = t289 * t638;
+                        let t671 = 2.0 * t670;
+                        let t672 = t669 + t671;
+                        let t673 = 0.16666667 * t672;
+                        t673
+                    } else {
+                        let t674 = -36.0 * t629;
+                        let t675 = t656 + t674;
+                        let t676 = 0.041666668 * t675;
+                        t676
+                    };
+                    t668
+                };
+                t667
+            };
+            t661
+        };
+        let t677 = t601 + t655;
+        let t678 = t329 * t677;
+        let t679 = t331 * t677;
+        let t680: f32 = if c25 {
             0.0
         } else {
-            let t661 = t316 * t659;
-            let t662 = t316 * t658;
-            let t663 = t315 * t659;
-            let t664 = 2.0 * t663;
-            let t665 = t662 + t664;
-            let t666: f32 = if c26 {
-                let t667 = t661 + t665;
-                let t668 = -2.0 * t667;
-                let t669 = -4.5 * t659;
-                let t670 = t668 + t669;
-                t670
+            let t681: f32 = if c26 {
+                let t682 = t330 * t677;
+                let t683 = t329 * t678;
+                let t684 = -2.0 * t683;
+                let t685 = t684 - t682;
+                let t686 = t330 * t678;
+                let t687 = -2.0 * t686;
+                let t688 = t685 + t687;
+                let t689 = -t688;
+                t689
             } else {
-                let t671: f32 = if c27 {
-                    t658
+                let t690: f32 = if c27 {
+                    t677
                 } else {
-                    let t672: f32 = if c28 {
-                        let t673 = 2.0 * t661;
-                        let t674 = -2.0 * t665;
-                        let t675 = 4.5 * t659;
-                        let t676 = t673 + t674;
-                        let t677 = t675 + t676;
-                        t677
+                    let t691: f32 = if c28 {
+                        let t692 = t332 * t677;
+                        let t693 = t331 * t679;
+                        let t694 = 2.0 * t693;
+                        let t695 = t692 + t694;
+                        let t696 = t332 * t679;
+                        let t697 = 2.0 * t696;
+                        let t698 = t695 + t697;
+                        t698
                     } else {
                         0.0
                     };
-                    t672
+                    t691
                 };
-                t671
+                t690
             };
-            t666
+            t681
         };
-        let t678 = t580 + t610;
-        let t679 = t604 * t678;
-        let t680 = t335 * t620;
-        let t681 = t278 * t679;
-        let t682 = t680 - t681;
-        let t683 = t605 * t682;
-        let t684: f32 = if c29 {
+        let t699 = t601 + t629;
+        let t700 = t623 * t699;
+        let t701 = t349 * t639;
+        let t702 = t291 * t700;
+        let t703 = t701 - t702;
+        let t704 = t624 * t703;
+        let t705: f32 = if c29 {
             0.0
         } else {
-            let t685 = -t683;
-            t685
+            let t706 = -t704;
+            t706
         };
-        let t686 = params.k * t684;
-        let t687 = t38 * t686;
-        let t688 = t606 + t687;
-        let t689 = t607 * t638;
-        let t690 = t342 * t688;
-        let t691 = t341 * t689;
-        let t692 = t690 - t691;
-        let t693 = t660 + t692;
-        let t694 = t51 * t610;
-        let t695 = t608 + t694;
-        let t696 = t345 * t689;
-        let t697 = t342 * t695;
-        let t698 = t697 - t696;
-        let t699 = t693 + t698;
-        let t700 = p_star[3][1] - t699;
-        let t701 = t2 * t349;
-        let t702 = t63 * t701;
-        let t703 = t63 * t349;
-        let t704 = t2 * t701;
-        let t705 = 2.0 * t704;
-        let t706 = t703 + t705;
-        let t707 = -2.0 * t706;
-        let t708: f32 = if c8 {
+        let t707 = params.k * t705;
+        let t708 = t39 * t707;
+        let t709 = t625 + t708;
+        let t710 = t626 * t657;
+        let t711 = t356 * t709;
+        let t712 = t355 * t710;
+        let t713 = t711 - t712;
+        let t714 = t680 + t713;
+        let t715 = t52 * t629;
+        let t716 = t627 + t715;
+        let t717 = t359 * t710;
+        let t718 = t356 * t716;
+        let t719 = t718 - t717;
+        let t720 = t714 + t719;
+        let t721 = p_star[3][1] - t720;
+        let t722 = t63 * t363;
+        let t723 = t64 * t363;
+        let t724 = t63 * t722;
+        let t725 = -2.0 * t724;
+        let t726 = t725 - t723;
+        let t727 = t66 * t363;
+        let t728 = t67 * t363;
+        let t729 = t66 * t727;
+        let t730 = 2.0 * t729;
+        let t731 = t728 + t730;
+        let t732: f32 = if c8 {
             0.0
         } else {
-            let t709: f32 = if c9 {
-                let t710 = t702 + t706;
-                let t711 = -2.0 * t710;
-                let t712 = -4.5 * t701;
-                let t713 = t711 + t712;
-                t713
+            let t733: f32 = if c9 {
+                let t734 = t64 * t722;
+                let t735 = -2.0 * t734;
+                let t736 = t726 + t735;
+                let t737 = -t736;
+                t737
             } else {
-                let t714: f32 = if c10 {
-                    t349
+                let t738: f32 = if c10 {
+                    t363
                 } else {
-                    let t715: f32 = if c11 {
-                        let t716 = 2.0 * t702;
-                        let t717 = 4.5 * t701;
-                        let t718 = t716 + t707;
-                        let t719 = t717 + t718;
-                        t719
+                    let t739: f32 = if c11 {
+                        let t740 = t67 * t727;
+                        let t741 = 2.0 * t740;
+                        let t742 = t731 + t741;
+                        t742
                     } else {
                         0.0
                     };
-                    t715
+                    t739
                 };
-                t714
+                t738
             };
-            t709
+            t733
         };
-        let t720: f32 = if c8 {
+        let t743: f32 = if c8 {
             0.0
         } else {
-            let t721 = -12.0 * t701;
-            let t722: f32 = if c9 {
-                let t723 = t707 + t721;
-                let t724 = -4.5 * t349;
-                let t725 = t723 + t724;
-                t725
+            let t744: f32 = if c9 {
+                let t745 = 6.0 * t722;
+                let t746 = -2.0 * t726;
+                let t747 = t745 + t746;
+                let t748 = -t747;
+                t748
             } else {
-                let t726: f32 = if c10 {
+                let t749: f32 = if c10 {
                     0.0
                 } else {
-                    let t727: f32 = if c11 {
-                        let t728 = 2.0 * t706;
-                        let t729 = 4.5 * t349;
-                        let t730 = t728 + t721;
-                        let t731 = t729 + t730;
-                        t731
+                    let t750: f32 = if c11 {
+                        let t751 = 6.0 * t727;
+                        let t752 = 2.0 * t731;
+                        let t753 = t751 + t752;
+                        t753
                     } else {
                         0.0
                     };
-                    t727
+                    t750
                 };
-                t726
+                t749
             };
-            t722
+            t744
         };
-        let t732 = t416 * t416;
-        let t733 = t419 * t419;
-        let t734 = t421 * t708;
-        let t735 = t423 * t423;
-        let t736 = t349 * t720;
-        let t737 = state.r_l[2] * t434;
-        let t738 = t737 - params.g;
-        let t739 = t738 - p_star[2][2];
-        let t740 = t349 * t739;
-        let t741 = t351 * t739;
-        let t742 = t349 * t740;
-        let t743 = 2.0 * t742;
-        let t744 = t741 + t743;
-        let t745 = 4.0 * t744;
-        let t746 = 28.0 * t739;
-        let t747 = t355 * t739;
-        let t748 = t357 * t739;
-        let t749: f32 = if c30 {
-            let t750 = 36.0 * t740;
-            let t751 = t745 + t750;
-            let t752 = t751 + t746;
-            let t753 = 0.041666668 * t752;
-            t753
+        let t754 = t431 * t431;
+        let t755 = t434 * t434;
+        let t756 = t436 * t732;
+        let t757 = t438 * t438;
+        let t758 = t363 * t743;
+        let t759 = state.r_l[2] * t449;
+        let t760 = t759 - params.g;
+        let t761 = t760 - p_star[2][2];
+        let t762 = t363 * t761;
+        let t763 = t365 * t761;
+        let t764 = t363 * t762;
+        let t765 = 2.0 * t764;
+        let t766 = t763 + t765;
+        let t767 = 4.0 * t766;
+        let t768 = 28.0 * t761;
+        let t769 = t369 * t761;
+        let t770 = t371 * t761;
+        let t771: f32 = if c30 {
+            let t772 = 36.0 * t762;
+            let t773 = t767 + t772;
+            let t774 = t773 + t768;
+            let t775 = 0.041666668 * t774;
+            t775
         } else {
-            let t754: f32 = if c31 {
-                let t755 = t356 * t747;
-                let t756 = -0.16666667 * t755;
-                t756
+            let t776: f32 = if c31 {
+                let t777 = t370 * t769;
+                let t778 = -0.16666667 * t777;
+                t778
             } else {
-                let t757: f32 = if c32 {
+                let t779: f32 = if c32 {
                     0.0
                 } else {
-                    let t758: f32 = if c33 {
-                        let t759 = t358 * t748;
-                        let t760 = 0.16666667 * t759;
-                        t760
+                    let t780: f32 = if c33 {
+                        let t781 = t372 * t770;
+                        let t782 = 0.16666667 * t781;
+                        t782
                     } else {
-                        let t761 = -36.0 * t740;
-                        let t762 = t745 + t761;
-                        let t763 = t746 + t762;
-                        let t764 = 0.041666668 * t763;
-                        t764
-                    };
-                    t758
-                };
-                t757
-            };
-            t754
-        };
-        let t765 = t739 + t749;
-        let t766 = 24.0 * t740;
-        let t767: f32 = if c30 {
-            let t768 = 36.0 * t739;
-            let t769 = t766 + t768;
-            let t770 = 0.041666668 * t769;
-            t770
-        } else {
-            let t771: f32 = if c31 {
-                let t772 = t356 * t739;
-                let t773 = t355 * t747;
-                let t774 = 2.0 * t773;
-                let t775 = t772 + t774;
-                let t776 = -0.16666667 * t775;
-                t776
-            } else {
-                let t777: f32 = if c32 {
-                    0.0
-                } else {
-                    let t778: f32 = if c33 {
-                        let t779 = t358 * t739;
-                        let t780 = t357 * t748;
-                        let t781 = 2.0 * t780;
-                        let t782 = t779 + t781;
-                        let t783 = 0.16666667 * t782;
-                        t783
-                    } else {
-                        let t784 = -36.0 * t739;
-                        let t785 = t766 + t784;
+                        let t783 = -36.0 * t762;
+                        let t784 = t767 + t783;
+                        let t785 = t768 + t784;
                         let t786 = 0.041666668 * t785;
                         t786
                     };
-                    t778
+                    t780
                 };
-                t777
+                t779
             };
-            t771
+            t776
         };
-        let t787 = t708 + t765;
-        let t788 = t396 * t787;
-        let t789: f32 = if c34 {
-            0.0
+        let t787 = t761 + t771;
+        let t788 = 24.0 * t762;
+        let t789: f32 = if c30 {
+            let t790 = 36.0 * t761;
+            let t791 = t788 + t790;
+            let t792 = 0.041666668 * t791;
+            t792
         } else {
-            let t790 = t397 * t788;
-            let t791 = t397 * t787;
-            let t792 = t396 * t788;
-            let t793 = 2.0 * t792;
-            let t794 = t791 + t793;
-            let t795: f32 = if c35 {
-                let t796 = t790 + t794;
-                let t797 = -2.0 * t796;
-                let t798 = -4.5 * t788;
-                let t799 = t797 + t798;
+            let t793: f32 = if c31 {
+                let t794 = t370 * t761;
+                let t795 = t369 * t769;
+                let t796 = 2.0 * t795;
+                let t797 = t794 + t796;
+                let t798 = -0.16666667 * t797;
+                t798
+            } else {
+                let t799: f32 = if c32 {
+                    0.0
+                } else {
+                    let t800: f32 = if c33 {
+                        let t801 = t372 * t761;
+                        let t802 = t371 * t770;
+                        let t803 = 2.0 * t802;
+                        let t804 = t801 + t803;
+                        let t805 = 0.16666667 * t804;
+                        t805
+                    } else {
+                        let t806 = -36.0 * t761;
+                        let t807 = t788 + t806;
+                        let t808 = 0.041666668 * t807;
+                        t808
+                    };
+                    t800
+                };
                 t799
+            };
+            t793
+        };
+        let t809 = t732 + t787;
+        let t810 = t411 * t809;
+        let t811 = t413 * t809;
+        let t812: f32 = if c34 {
+            0.0
+        } else {
+            let t813: f32 = if c35 {
+                let t814 = t412 * t809;
+                let t815 = t411 * t810;
+                let t816 = -2.0 * t815;
+                let t817 = t816 - t814;
+                let t818 = t412 * t810;
+                let t819 = -2.0 * t818;
+                let t820 = t817 + t819;
+                let t821 = -t820;
+                t821
             } else {
-                let t800: f32 = if c36 {
-                    t787
+                let t822: f32 = if c36 {
+                    t809
                 } else {
-                    let t801: f32 = if c37 {
-                        let t802 = 2.0 * t790;
-                        let t803 = -2.0 * t794;
-                        let t804 = 4.5 * t788;
-                        let t805 = t802 + t803;
-                        let t806 = t804 + t805;
-                        t806
+                    let t823: f32 = if c37 {
+                        let t824 = t414 * t809;
+                        let t825 = t413 * t811;
+                        let t826 = 2.0 * t825;
+                        let t827 = t824 + t826;
+                        let t828 = t414 * t811;
+                        let t829 = 2.0 * t828;
+                        let t830 = t827 + t829;
+                        t830
                     } else {
                         0.0
                     };
-                    t801
+                    t823
                 };
-                t800
+                t822
             };
-            t795
+            t813
         };
-        let t807 = t708 + t739;
-        let t808 = t732 * t807;
-        let t809 = t416 * t749;
-        let t810 = t359 * t808;
-        let t811 = t809 - t810;
-        let t812 = t733 * t811;
-        let t813: f32 = if c38 {
+        let t831 = t732 + t761;
+        let t832 = t754 * t831;
+        let t833 = t431 * t771;
+        let t834 = t373 * t832;
+        let t835 = t833 - t834;
+        let t836 = t755 * t835;
+        let t837: f32 = if c38 {
             0.0
         } else {
-            let t814 = -t812;
-            t814
+            let t838 = -t836;
+            t838
         };
-        let t815 = params.k * t813;
-        let t816 = t68 * t815;
-        let t817 = t734 + t816;
-        let t818 = t735 * t767;
-        let t819 = t423 * t817;
-        let t820 = t422 * t818;
-        let t821 = t819 - t820;
-        let t822 = t789 + t821;
-        let t823 = t81 * t739;
-        let t824 = t736 + t823;
-        let t825 = t426 * t818;
-        let t826 = t423 * t824;
-        let t827 = t826 - t825;
-        let t828 = t822 + t827;
-        let t829 = p_star[3][2] - t828;
-        let t830 = t96 * t268;
-        let t831 = t99 * t348;
-        let t832 = t102 * t429;
-        let t833 = t189 * t445;
-        let t834 = 2.0 * t833;
-        let t835 = t96 * t434;
-        let t836 = t452 * t558;
-        let t837 = t464 * t482;
-        let t838 = state.r_l[0] * t572;
-        let t839 = t830 + t838;
-        let t840 = state.r_l[1] * t700;
-        let t841 = t831 + t840;
-        let t842 = t839 + t841;
-        let t843 = state.r_l[2] * t829;
-        let t844 = t832 + t843;
-        let t845 = t842 + t844;
-        let t846 = t0 * t482;
-        let t847 = t190 + t846;
-        let t848 = t3 * t482;
-        let t849 = t834 + t848;
-        let t850 = t0 * t847;
-        let t851 = t833 + t850;
-        let t852 = 2.0 * t851;
-        let t853 = t849 + t852;
-        let t854 = -2.0 * t853;
-        let t855: f32 = if c0 {
+        let t839 = params.k * t837;
+        let t840 = t69 * t839;
+        let t841 = t756 + t840;
+        let t842 = t757 * t789;
+        let t843 = t438 * t841;
+        let t844 = t437 * t842;
+        let t845 = t843 - t844;
+        let t846 = t812 + t845;
+        let t847 = t82 * t761;
+        let t848 = t758 + t847;
+        let t849 = t441 * t842;
+        let t850 = t438 * t848;
+        let t851 = t850 - t849;
+        let t852 = t846 + t851;
+        let t853 = p_star[3][2] - t852;
+        let t854 = t96 * t281;
+        let t855 = t99 * t362;
+        let t856 = t102 * t444;
+        let t857 = t201 * t460;
+        let t858 = -2.0 * t857;
+        let t859 = t201 * t465;
+        let t860 = 2.0 * t859;
+        let t861 = t96 * t449;
+        let t862 = t470 * t576;
+        let t863 = t481 * t498;
+        let t864 = state.r_l[0] * t590;
+        let t865 = t854 + t864;
+        let t866 = state.r_l[1] * t721;
+        let t867 = t855 + t866;
+        let t868 = t865 + t867;
+        let t869 = state.r_l[2] * t853;
+        let t870 = t856 + t869;
+        let t871 = t868 + t870;
+        let t872 = t3 * t498;
+        let t873 = t872 - t202;
+        let t874 = t4 * t498;
+        let t875 = t858 + t874;
+        let t876 = t3 * t873;
+        let t877 = t876 - t857;
+        let t878 = -2.0 * t877;
+        let t879 = t878 - t875;
+        let t880 = t6 * t498;
+        let t881 = t202 + t880;
+        let t882 = t7 * t498;
+        let t883 = t860 + t882;
+        let t884 = t6 * t881;
+        let t885 = t859 + t884;
+        let t886 = 2.0 * t885;
+        let t887 = t883 + t886;
+        let t888: f32 = if c0 {
             0.0
         } else {
-            let t856 = t445 * t445;
-            let t857 = 2.0 * t856;
-            let t858 = t3 * t847;
-            let t859 = t857 + t858;
-            let t860: f32 = if c1 {
-                let t861 = t859 + t853;
-                let t862 = -2.0 * t861;
-                let t863 = -4.5 * t847;
-                let t864 = t862 + t863;
-                t864
+            let t889: f32 = if c1 {
+                let t890 = t460 * t460;
+                let t891 = -2.0 * t890;
+                let t892 = t4 * t873;
+                let t893 = t891 + t892;
+                let t894 = -2.0 * t893;
+                let t895 = t879 + t894;
+                let t896 = -t895;
+                t896
             } else {
-                let t865: f32 = if c2 {
-                    t482
+                let t897: f32 = if c2 {
+                    t498
                 } else {
-                    let t866: f32 = if c3 {
-                        let t867 = 2.0 * t859;
-                        let t868 = 4.5 * t847;
-                        let t869 = t867 + t854;
-                        let t870 = t868 + t869;
-                        t870
+                    let t898: f32 = if c3 {
+                        let t899 = t465 * t465;
+                        let t900 = 2.0 * t899;
+                        let t901 = t7 * t881;
+                        let t902 = t900 + t901;
+                        let t903 = 2.0 * t902;
+                        let t904 = t887 + t903;
+                        t904
                     } else {
                         0.0
                     };
-                    t866
+                    t898
                 };
-                t865
+                t897
             };
-            t860
+            t889
         };
-        let t871: f32 = if c0 {
+        let t905: f32 = if c0 {
             0.0
         } else {
-            let t872 = -12.0 * t847;
-            let t873: f32 = if c1 {
-                let t874 = t854 + t872;
-                let t875 = -4.5 * t482;
-                let t876 = t874 + t875;
-                t876
+            let t906: f32 = if c1 {
+                let t907 = 6.0 * t873;
+                let t908 = -2.0 * t879;
+                let t909 = t907 + t908;
+                let t910 = -t909;
+                t910
             } else {
-                let t877: f32 = if c2 {
+                let t911: f32 = if c2 {
                     0.0
                 } else {
-                    let t878: f32 = if c3 {
-                        let t879 = 2.0 * t853;
-                        let t880 = 4.5 * t482;
-                        let t881 = t879 + t872;
-                        let t882 = t880 + t881;
-                        t882
+                    let t912: f32 = if c3 {
+                        let t913 = 6.0 * t881;
+                        let t914 = 2.0 * t887;
+                        let t915 = t913 + t914;
+                        t915
                     } else {
                         0.0
                     };
-                    t878
+                    t912
                 };
-                t877
+                t911
             };
-            t873
+            t906
         };
-        let t883 = t260 * t855;
-        let t884 = t836 + t883;
-        let t885 = t262 * t561;
-        let t886 = t189 * t871;
-        let t887 = t837 + t886;
-        let t888 = state.r_l[0] * t845;
-        let t889 = t835 + t888;
-        let t890 = t889 - p_star[3][0];
-        let t891 = t482 * t482;
-        let t892 = t189 * t890;
-        let t893 = t891 + t892;
-        let t894 = t482 * t483;
-        let t895 = 2.0 * t894;
-        let t896 = t190 * t890;
-        let t897 = t895 + t896;
-        let t898 = t189 * t893;
-        let t899 = t894 + t898;
-        let t900 = 2.0 * t899;
-        let t901 = t897 + t900;
-        let t902 = 4.0 * t901;
-        let t903 = 28.0 * t890;
-        let t904 = t194 * t890;
-        let t905 = t891 + t904;
-        let t906 = t196 * t890;
-        let t907 = t891 + t906;
-        let t908: f32 = if c12 {
-            let t909 = 36.0 * t893;
-            let t910 = t902 + t909;
-            let t911 = t910 + t903;
-            let t912 = 0.041666668 * t911;
-            t912
+        let t916 = t273 * t888;
+        let t917 = t862 + t916;
+        let t918 = t275 * t579;
+        let t919 = t201 * t905;
+        let t920 = t863 + t919;
+        let t921 = state.r_l[0] * t871;
+        let t922 = t861 + t921;
+        let t923 = t922 - p_star[3][0];
+        let t924 = t498 * t498;
+        let t925 = t201 * t923;
+        let t926 = t924 + t925;
+        let t927 = t498 * t499;
+        let t928 = 2.0 * t927;
+        let t929 = t202 * t923;
+        let t930 = t928 + t929;
+        let t931 = t201 * t926;
+        let t932 = t927 + t931;
+        let t933 = 2.0 * t932;
+        let t934 = t930 + t933;
+        let t935 = 4.0 * t934;
+        let t936 = 28.0 * t923;
+        let t937 = t206 * t923;
+        let t938 = t924 + t937;
+        let t939 = t208 * t923;
+        let t940 = t924 + t939;
+        let t941: f32 = if c12 {
+            let t942 = 36.0 * t926;
+            let t943 = t935 + t942;
+            let t944 = t943 + t936;
+            let t945 = 0.041666668 * t944;
+            t945
         } else {
-            let t913: f32 = if c13 {
-                let t914 = t490 * t490;
-                let t915 = 2.0 * t914;
-                let t916 = t195 * t905;
-                let t917 = t915 + t916;
-                let t918 = -0.16666667 * t917;
-                t918
+            let t946: f32 = if c13 {
+                let t947 = t506 * t506;
+                let t948 = 2.0 * t947;
+                let t949 = t207 * t938;
+                let t950 = t948 + t949;
+                let t951 = -0.16666667 * t950;
+                t951
             } else {
-                let t919: f32 = if c14 {
+                let t952: f32 = if c14 {
                     0.0
                 } else {
-                    let t920: f32 = if c15 {
-                        let t921 = t491 * t491;
-                        let t922 = 2.0 * t921;
-                        let t923 = t197 * t907;
-                        let t924 = t922 + t923;
-                        let t925 = 0.16666667 * t924;
-                        t925
-                    } else {
-                        let t926 = -36.0 * t893;
-                        let t927 = t902 + t926;
-                        let t928 = t903 + t927;
-                        let t929 = 0.041666668 * t928;
-                        t929
-                    };
-                    t920
-                };
-                t919
-            };
-            t913
-        };
-        let t930 = 24.0 * t893;
-        let t931: f32 = if c12 {
-            let t932 = 36.0 * t890;
-            let t933 = t930 + t932;
-            let t934 = 0.041666668 * t933;
-            t934
-        } else {
-            let t935: f32 = if c13 {
-                let t936 = t482 * t490;
-                let t937 = 2.0 * t936;
-                let t938 = t195 * t890;
-                let t939 = t937 + t938;
-                let t940 = t194 * t905;
-                let t941 = t936 + t940;
-                let t942 = 2.0 * t941;
-                let t943 = t939 + t942;
-                let t944 = -0.16666667 * t943;
-                t944
-            } else {
-                let t945: f32 = if c14 {
-                    0.0
-                } else {
-                    let t946: f32 = if c15 {
-                        let t947 = t482 * t491;
-                        let t948 = 2.0 * t947;
-                        let t949 = t197 * t890;
-                        let t950 = t948 + t949;
-                        let t951 = t196 * t907;
-                        let t952 = t947 + t951;
-                        let t953 = 2.0 * t952;
-                        let t954 = t950 + t953;
-                        let t955 = 0.16666667 * t954;
-                        t955
-                    } else {
-                        let t956 = -36.0 * t890;
-                        let t957 = t930 + t956;
-                        let t958 = 0.041666668 * t957;
+                    let t953: f32 = if c15 {
+                        let t954 = t507 * t507;
+                        let t955 = 2.0 * t954;
+                        let t956 = t209 * t940;
+                        let t957 = t955 + t956;
+                        let t958 = 0.16666667 * t957;
                         t958
+                    } else {
+                        let t959 = -36.0 * t926;
+                        let t960 = t935 + t959;
+                        let t961 = t936 + t960;
+                        let t962 = 0.041666668 * t961;
+                        t962
                     };
-                    t946
+                    t953
                 };
-                t945
+                t952
             };
-            t935
+            t946
         };
-        let t959: f32 = if c16 {
-            0.0
+        let t963 = 24.0 * t926;
+        let t964: f32 = if c12 {
+            let t965 = 36.0 * t923;
+            let t966 = t963 + t965;
+            let t967 = 0.041666668 * t966;
+            t967
         } else {
-            let t960 = t890 + t908;
-            let t961 = t855 + t960;
-            let t962 = t530 * t530;
-            let t963 = t235 * t961;
-            let t964 = t962 + t963;
-            let t965 = t531 * t531;
-            let t966 = 2.0 * t965;
-            let t967 = t236 * t964;
-            let t968 = t966 + t967;
-            let t969 = t530 * t531;
-            let t970 = 2.0 * t969;
-            let t971 = t236 * t961;
-            let t972 = t970 + t971;
-            let t973 = t235 * t964;
-            let t974 = t969 + t973;
-            let t975 = 2.0 * t974;
-            let t976 = t972 + t975;
-            let t977: f32 = if c17 {
-                let t978 = t968 + t976;
-                let t979 = -2.0 * t978;
-                let t980 = -4.5 * t964;
-                let t981 = t979 + t980;
-                t981
+            let t968: f32 = if c13 {
+                let t969 = t498 * t506;
+                let t970 = 2.0 * t969;
+                let t971 = t207 * t923;
+                let t972 = t970 + t971;
+                let t973 = t206 * t938;
+                let t974 = t969 + t973;
+                let t975 = 2.0 * t974;
+                let t976 = t972 + t975;
+                let t977 = -0.16666667 * t976;
+                t977
             } else {
-                let t982: f32 = if c18 {
-                    t961
+                let t978: f32 = if c14 {
+                    0.0
                 } else {
-                    let t983: f32 = if c19 {
-                        let t984 = 2.0 * t968;
-                        let t985 = -2.0 * t976;
-                        let t986 = 4.5 * t964;
-                        let t987 = t984 + t985;
-                        let t988 = t986 + t987;
+                    let t979: f32 = if c15 {
+                        let t980 = t498 * t507;
+                        let t981 = 2.0 * t980;
+                        let t982 = t209 * t923;
+                        let t983 = t981 + t982;
+                        let t984 = t208 * t940;
+                        let t985 = t980 + t984;
+                        let t986 = 2.0 * t985;
+                        let t987 = t983 + t986;
+                        let t988 = 0.16666667 * t987;
                         t988
                     } else {
-                        0.0
+                        let t989 = -36.0 * t923;
+                        let t990 = t963 + t989;
+                        let t991 = 0.041666668 * t990;
+                        t991
                     };
-                    t983
+                    t979
                 };
-                t982
+                t978
             };
-            t977
+            t968
         };
-        let t989: f32 = if c20 {
+        let t992: f32 = if c16 {
             0.0
         } else {
-            let t990 = t255 * t551;
-            let t991 = t258 * t555;
-            let t992 = t855 + t890;
-            let t993 = t550 * t990;
-            let t994 = -2.0 * t993;
-            let t995 = t476 * t992;
-            let t996 = t994 + t995;
-            let t997 = t492 * t551;
-            let t998 = t255 * t908;
-            let t999 = t998 - t997;
-            let t1000 = t198 * t996;
-            let t1001 = t997 + t1000;
-            let t1002 = t999 - t1001;
-            let t1003 = t554 * t991;
-            let t1004 = -2.0 * t1003;
-            let t1005 = t477 * t1002;
-            let t1006 = t1004 + t1005;
-            let t1007 = -t1006;
-            t1007
-        };
-        let t1008 = params.k * t989;
-        let t1009 = t8 * t1008;
-        let t1010 = t836 + t1009;
-        let t1011 = t884 + t1010;
-        let t1012 = t510 * t885;
-        let t1013 = -2.0 * t1012;
-        let t1014 = t479 * t931;
-        let t1015 = t1013 + t1014;
-        let t1016 = t560 * t561;
-        let t1017 = t262 * t1011;
-        let t1018 = t1017 - t1016;
-        let t1019 = t261 * t1015;
-        let t1020 = t1016 + t1019;
-        let t1021 = t1018 - t1020;
-        let t1022 = t959 + t1021;
-        let t1023 = t21 * t890;
-        let t1024 = t837 + t1023;
-        let t1025 = t887 + t1024;
-        let t1026 = t561 * t567;
-        let t1027 = t265 * t1015;
-        let t1028 = t1026 + t1027;
-        let t1029 = t262 * t1025;
-        let t1030 = t1029 - t1026;
-        let t1031 = t1030 - t1028;
-        let t1032 = t1022 + t1031;
-        let t1033 = p_star[4][0] - t1032;
-        let t1034 = t269 * t573;
-        let t1035 = 2.0 * t1034;
-        let t1036 = t99 * t434;
-        let t1037 = t580 * t686;
-        let t1038 = t592 * t610;
-        let t1039 = t1 * t610;
-        let t1040 = t270 + t1039;
-        let t1041 = t33 * t610;
-        let t1042 = t1035 + t1041;
-        let t1043 = t1 * t1040;
-        let t1044 = t1034 + t1043;
-        let t1045 = 2.0 * t1044;
-        let t1046 = t1042 + t1045;
-        let t1047 = -2.0 * t1046;
-        let t1048: f32 = if c4 {
-            0.0
-        } else {
-            let t1049 = t573 * t573;
-            let t1050 = 2.0 * t1049;
-            let t1051 = t33 * t1040;
-            let t1052 = t1050 + t1051;
-            let t1053: f32 = if c5 {
-                let t1054 = t1052 + t1046;
-                let t1055 = -2.0 * t1054;
-                let t1056 = -4.5 * t1040;
-                let t1057 = t1055 + t1056;
-                t1057
+            let t993 = t923 + t941;
+            let t994 = t888 + t993;
+            let t995 = t546 * t546;
+            let t996: f32 = if c17 {
+                let t997 = t248 * t994;
+                let t998 = t997 - t995;
+                let t999 = t546 * t547;
+                let t1000 = -2.0 * t999;
+                let t1001 = t249 * t994;
+                let t1002 = t1000 + t1001;
+                let t1003 = t248 * t998;
+                let t1004 = t1003 - t999;
+                let t1005 = -2.0 * t1004;
+                let t1006 = t1005 - t1002;
+                let t1007 = t547 * t547;
+                let t1008 = -2.0 * t1007;
+                let t1009 = t249 * t998;
+                let t1010 = t1008 + t1009;
+                let t1011 = -2.0 * t1010;
+                let t1012 = t1006 + t1011;
+                let t1013 = -t1012;
+                t1013
             } else {
-                let t1058: f32 = if c6 {
-                    t610
+                let t1014: f32 = if c18 {
+                    t994
                 } else {
-                    let t1059: f32 = if c7 {
-                        let t1060 = 2.0 * t1052;
-                        let t1061 = 4.5 * t1040;
-                        let t1062 = t1060 + t1047;
-                        let t1063 = t1061 + t1062;
-                        t1063
+                    let t1015: f32 = if c19 {
+                        let t1016 = t250 * t994;
+                        let t1017 = t995 + t1016;
+                        let t1018 = t546 * t548;
+                        let t1019 = 2.0 * t1018;
+                        let t1020 = t251 * t994;
+                        let t1021 = t1019 + t1020;
+                        let t1022 = t250 * t1017;
+                        let t1023 = t1018 + t1022;
+                        let t1024 = 2.0 * t1023;
+                        let t1025 = t1021 + t1024;
+                        let t1026 = t548 * t548;
+                        let t1027 = 2.0 * t1026;
+                        let t1028 = t251 * t1017;
+                        let t1029 = t1027 + t1028;
+                        let t1030 = 2.0 * t1029;
+                        let t1031 = t1025 + t1030;
+                        t1031
                     } else {
                         0.0
                     };
-                    t1059
+                    t1015
                 };
-                t1058
+                t1014
             };
-            t1053
+            t996
         };
-        let t1064: f32 = if c4 {
+        let t1032: f32 = if c20 {
             0.0
         } else {
-            let t1065 = -12.0 * t1040;
-            let t1066: f32 = if c5 {
-                let t1067 = t1047 + t1065;
-                let t1068 = -4.5 * t610;
-                let t1069 = t1067 + t1068;
-                t1069
-            } else {
-                let t1070: f32 = if c6 {
-                    0.0
-                } else {
-                    let t1071: f32 = if c7 {
-                        let t1072 = 2.0 * t1046;
-                        let t1073 = 4.5 * t610;
-                        let t1074 = t1072 + t1065;
-                        let t1075 = t1073 + t1074;
-                        t1075
-                    } else {
-                        0.0
-                    };
-                    t1071
-                };
-                t1070
-            };
-            t1066
+            let t1033 = t268 * t569;
+            let t1034 = t271 * t573;
+            let t1035 = t888 + t923;
+            let t1036 = t568 * t1033;
+            let t1037 = -2.0 * t1036;
+            let t1038 = t492 * t1035;
+            let t1039 = t1037 + t1038;
+            let t1040 = t508 * t569;
+            let t1041 = t268 * t941;
+            let t1042 = t1041 - t1040;
+            let t1043 = t210 * t1039;
+            let t1044 = t1040 + t1043;
+            let t1045 = t1042 - t1044;
+            let t1046 = t572 * t1034;
+            let t1047 = -2.0 * t1046;
+            let t1048 = t493 * t1045;
+            let t1049 = t1047 + t1048;
+            let t1050 = -t1049;
+            t1050
         };
-        let t1076 = t340 * t1048;
-        let t1077 = t1037 + t1076;
-        let t1078 = t342 * t689;
-        let t1079 = t269 * t1064;
-        let t1080 = t1038 + t1079;
-        let t1081 = state.r_l[1] * t845;
-        let t1082 = t1036 + t1081;
-        let t1083 = t1082 - p_star[3][1];
-        let t1084 = t610 * t610;
-        let t1085 = t269 * t1083;
-        let t1086 = t1084 + t1085;
-        let t1087 = t610 * t611;
-        let t1088 = 2.0 * t1087;
-        let t1089 = t270 * t1083;
-        let t1090 = t1088 + t1089;
-        let t1091 = t269 * t1086;
-        let t1092 = t1087 + t1091;
-        let t1093 = 2.0 * t1092;
-        let t1094 = t1090 + t1093;
-        let t1095 = 4.0 * t1094;
-        let t1096 = 28.0 * t1083;
-        let t1097 = t274 * t1083;
-        let t1098 = t1084 + t1097;
-        let t1099 = t276 * t1083;
-        let t1100 = t1084 + t1099;
-        let t1101: f32 = if c21 {
-            let t1102 = 36.0 * t1086;
-            let t1103 = t1095 + t1102;
-            let t1104 = t1103 + t1096;
-            let t1105 = 0.041666668 * t1104;
-            t1105
+        let t1051 = params.k * t1032;
+        let t1052 = t9 * t1051;
+        let t1053 = t862 + t1052;
+        let t1054 = t917 + t1053;
+        let t1055 = t526 * t918;
+        let t1056 = -2.0 * t1055;
+        let t1057 = t495 * t964;
+        let t1058 = t1056 + t1057;
+        let t1059 = t578 * t579;
+        let t1060 = t275 * t1054;
+        let t1061 = t1060 - t1059;
+        let t1062 = t274 * t1058;
+        let t1063 = t1059 + t1062;
+        let t1064 = t1061 - t1063;
+        let t1065 = t992 + t1064;
+        let t1066 = t22 * t923;
+        let t1067 = t863 + t1066;
+        let t1068 = t920 + t1067;
+        let t1069 = t579 * t585;
+        let t1070 = t278 * t1058;
+        let t1071 = t1069 + t1070;
+        let t1072 = t275 * t1068;
+        let t1073 = t1072 - t1069;
+        let t1074 = t1073 - t1071;
+        let t1075 = t1065 + t1074;
+        let t1076 = p_star[4][0] - t1075;
+        let t1077 = t282 * t591;
+        let t1078 = -2.0 * t1077;
+        let t1079 = t282 * t596;
+        let t1080 = 2.0 * t1079;
+        let t1081 = t99 * t449;
+        let t1082 = t601 * t707;
+        let t1083 = t612 * t629;
+        let t1084 = t33 * t629;
+        let t1085 = t1084 - t283;
+        let t1086 = t34 * t629;
+        let t1087 = t1078 + t1086;
+        let t1088 = t33 * t1085;
+        let t1089 = t1088 - t1077;
+        let t1090 = -2.0 * t1089;
+        let t1091 = t1090 - t1087;
+        let t1092 = t36 * t629;
+        let t1093 = t283 + t1092;
+        let t1094 = t37 * t629;
+        let t1095 = t1080 + t1094;
+        let t1096 = t36 * t1093;
+        let t1097 = t1079 + t1096;
+        let t1098 = 2.0 * t1097;
+        let t1099 = t1095 + t1098;
+        let t1100: f32 = if c4 {
+            0.0
         } else {
-            let t1106: f32 = if c22 {
-                let t1107 = t618 * t618;
-                let t1108 = 2.0 * t1107;
-                let t1109 = t275 * t1098;
-                let t1110 = t1108 + t1109;
-                let t1111 = -0.16666667 * t1110;
-                t1111
+            let t1101: f32 = if c5 {
+                let t1102 = t591 * t591;
+                let t1103 = -2.0 * t1102;
+                let t1104 = t34 * t1085;
+                let t1105 = t1103 + t1104;
+                let t1106 = -2.0 * t1105;
+                let t1107 = t1091 + t1106;
+                let t1108 = -t1107;
+                t1108
             } else {
-                let t1112: f32 = if c23 {
-                    0.0
+                let t1109: f32 = if c6 {
+                    t629
                 } else {
-                    let t1113: f32 = if c24 {
-                        let t1114 = t619 * t619;
+                    let t1110: f32 = if c7 {
+                        let t1111 = t596 * t596;
+                        let t1112 = 2.0 * t1111;
+                        let t1113 = t37 * t1093;
+                        let t1114 = t1112 + t1113;
                         let t1115 = 2.0 * t1114;
-                        let t1116 = t277 * t1100;
-                        let t1117 = t1115 + t1116;
-                        let t1118 = 0.16666667 * t1117;
-                        t1118
+                        let t1116 = t1099 + t1115;
+                        t1116
                     } else {
-                        let t1119 = -36.0 * t1086;
-                        let t1120 = t1095 + t1119;
-                        let t1121 = t1096 + t1120;
-                        let t1122 = 0.041666668 * t1121;
-                        t1122
+                        0.0
                     };
-                    t1113
+                    t1110
                 };
-                t1112
+                t1109
             };
-            t1106
+            t1101
         };
-        let t1123 = 24.0 * t1086;
-        let t1124: f32 = if c21 {
-            let t1125 = 36.0 * t1083;
-            let t1126 = t1123 + t1125;
-            let t1127 = 0.041666668 * t1126;
-            t1127
+        let t1117: f32 = if c4 {
+            0.0
         } else {
-            let t1128: f32 = if c22 {
-                let t1129 = t610 * t618;
-                let t1130 = 2.0 * t1129;
-                let t1131 = t275 * t1083;
-                let t1132 = t1130 + t1131;
-                let t1133 = t274 * t1098;
-                let t1134 = t1129 + t1133;
-                let t1135 = 2.0 * t1134;
-                let t1136 = t1132 + t1135;
-                let t1137 = -0.16666667 * t1136;
-                t1137
+            let t1118: f32 = if c5 {
+                let t1119 = 6.0 * t1085;
+                let t1120 = -2.0 * t1091;
+                let t1121 = t1119 + t1120;
+                let t1122 = -t1121;
+                t1122
             } else {
-                let t1138: f32 = if c23 {
+                let t1123: f32 = if c6 {
                     0.0
                 } else {
-                    let t1139: f32 = if c24 {
-                        let t1140 = t610 * t619;
-                        let t1141 = 2.0 * t1140;
-                        let t1142 = t277 * t1083;
-                        let t1143 = t1141 + t1142;
-                        let t1144 = t276 * t1100;
-                        let t1145 = t1140 + t1144;
-                        let t1146 = 2.0 * t1145;
-                        let t1147 = t1143 + t1146;
-                        let t1148 = 0.16666667 * t1147;
-                        t1148
-                    } else {
-                        let t1149 = -36.0 * t1083;
-                        let t1150 = t1123 + t1149;
-                        let t1151 = 0.041666668 * t1150;
-                        t1151
-                    };
-                    t1139
-                };
-                t1138
-            };
-            t1128
-        };
-        let t1152: f32 = if c25 {
-            0.0
-        } else {
-            let t1153 = t1083 + t1101;
-            let t1154 = t1048 + t1153;
-            let t1155 = t658 * t658;
-            let t1156 = t315 * t1154;
-            let t1157 = t1155 + t1156;
-            let t1158 = t659 * t659;
-            let t1159 = 2.0 * t1158;
-            let t1160 = t316 * t1157;
-            let t1161 = t1159 + t1160;
-            let t1162 = t658 * t659;
-            let t1163 = 2.0 * t1162;
-            let t1164 = t316 * t1154;
-            let t1165 = t1163 + t1164;
-            let t1166 = t315 * t1157;
-            let t1167 = t1162 + t1166;
-            let t1168 = 2.0 * t1167;
-            let t1169 = t1165 + t1168;
-            let t1170: f32 = if c26 {
-                let t1171 = t1161 + t1169;
-                let t1172 = -2.0 * t1171;
-                let t1173 = -4.5 * t1157;
-                let t1174 = t1172 + t1173;
-                t1174
-            } else {
-                let t1175: f32 = if c27 {
-                    t1154
-                } else {
-                    let t1176: f32 = if c28 {
-                        let t1177 = 2.0 * t1161;
-                        let t1178 = -2.0 * t1169;
-                        let t1179 = 4.5 * t1157;
-                        let t1180 = t1177 + t1178;
-                        let t1181 = t1179 + t1180;
-                        t1181
+                    let t1124: f32 = if c7 {
+                        let t1125 = 6.0 * t1093;
+                        let t1126 = 2.0 * t1099;
+                        let t1127 = t1125 + t1126;
+                        t1127
                     } else {
                         0.0
                     };
-                    t1176
+                    t1124
                 };
-                t1175
+                t1123
             };
-            t1170
+            t1118
         };
-        let t1182: f32 = if c29 {
-            0.0
+        let t1128 = t354 * t1100;
+        let t1129 = t1082 + t1128;
+        let t1130 = t356 * t710;
+        let t1131 = t282 * t1117;
+        let t1132 = t1083 + t1131;
+        let t1133 = state.r_l[1] * t871;
+        let t1134 = t1081 + t1133;
+        let t1135 = t1134 - p_star[3][1];
+        let t1136 = t629 * t629;
+        let t1137 = t282 * t1135;
+        let t1138 = t1136 + t1137;
+        let t1139 = t629 * t630;
+        let t1140 = 2.0 * t1139;
+        let t1141 = t283 * t1135;
+        let t1142 = t1140 + t1141;
+        let t1143 = t282 * t1138;
+        let t1144 = t1139 + t1143;
+        let t1145 = 2.0 * t1144;
+        let t1146 = t1142 + t1145;
+        let t1147 = 4.0 * t1146;
+        let t1148 = 28.0 * t1135;
+        let t1149 = t287 * t1135;
+        let t1150 = t1136 + t1149;
+        let t1151 = t289 * t1135;
+        let t1152 = t1136 + t1151;
+        let t1153: f32 = if c21 {
+            let t1154 = 36.0 * t1138;
+            let t1155 = t1147 + t1154;
+            let t1156 = t1155 + t1148;
+            let t1157 = 0.041666668 * t1156;
+            t1157
         } else {
-            let t1183 = t335 * t679;
-            let t1184 = t338 * t683;
-            let t1185 = t1048 + t1083;
-            let t1186 = t678 * t1183;
-            let t1187 = -2.0 * t1186;
-            let t1188 = t604 * t1185;
-            let t1189 = t1187 + t1188;
-            let t1190 = t620 * t679;
-            let t1191 = t335 * t1101;
-            let t1192 = t1191 - t1190;
-            let t1193 = t278 * t1189;
-            let t1194 = t1190 + t1193;
-            let t1195 = t1192 - t1194;
-            let t1196 = t682 * t1184;
-            let t1197 = -2.0 * t1196;
-            let t1198 = t605 * t1195;
-            let t1199 = t1197 + t1198;
-            let t1200 = -t1199;
-            t1200
-        };
-        let t1201 = params.k * t1182;
-        let t1202 = t38 * t1201;
-        let t1203 = t1037 + t1202;
-        let t1204 = t1077 + t1203;
-        let t1205 = t638 * t1078;
-        let t1206 = -2.0 * t1205;
-        let t1207 = t607 * t1124;
-        let t1208 = t1206 + t1207;
-        let t1209 = t688 * t689;
-        let t1210 = t342 * t1204;
-        let t1211 = t1210 - t1209;
-        let t1212 = t341 * t1208;
-        let t1213 = t1209 + t1212;
-        let t1214 = t1211 - t1213;
-        let t1215 = t1152 + t1214;
-        let t1216 = t51 * t1083;
-        let t1217 = t1038 + t1216;
-        let t1218 = t1080 + t1217;
-        let t1219 = t689 * t695;
-        let t1220 = t345 * t1208;
-        let t1221 = t1219 + t1220;
-        let t1222 = t342 * t1218;
-        let t1223 = t1222 - t1219;
-        let t1224 = t1223 - t1221;
-        let t1225 = t1215 + t1224;
-        let t1226 = p_star[4][1] - t1225;
-        let t1227 = t349 * t701;
-        let t1228 = 2.0 * t1227;
-        let t1229 = t102 * t434;
-        let t1230 = t708 * t815;
-        let t1231 = t720 * t739;
-        let t1232 = t2 * t739;
-        let t1233 = t351 + t1232;
-        let t1234 = t63 * t739;
-        let t1235 = t1228 + t1234;
-        let t1236 = t2 * t1233;
-        let t1237 = t1227 + t1236;
-        let t1238 = 2.0 * t1237;
-        let t1239 = t1235 + t1238;
-        let t1240 = -2.0 * t1239;
-        let t1241: f32 = if c8 {
-            0.0
-        } else {
-            let t1242 = t701 * t701;
-            let t1243 = 2.0 * t1242;
-            let t1244 = t63 * t1233;
-            let t1245 = t1243 + t1244;
-            let t1246: f32 = if c9 {
-                let t1247 = t1245 + t1239;
-                let t1248 = -2.0 * t1247;
-                let t1249 = -4.5 * t1233;
-                let t1250 = t1248 + t1249;
-                t1250
+            let t1158: f32 = if c22 {
+                let t1159 = t637 * t637;
+                let t1160 = 2.0 * t1159;
+                let t1161 = t288 * t1150;
+                let t1162 = t1160 + t1161;
+                let t1163 = -0.16666667 * t1162;
+                t1163
             } else {
-                let t1251: f32 = if c10 {
-                    t739
-                } else {
-                    let t1252: f32 = if c11 {
-                        let t1253 = 2.0 * t1245;
-                        let t1254 = 4.5 * t1233;
-                        let t1255 = t1253 + t1240;
-                        let t1256 = t1254 + t1255;
-                        t1256
-                    } else {
-                        0.0
-                    };
-                    t1252
-                };
-                t1251
-            };
-            t1246
-        };
-        let t1257: f32 = if c8 {
-            0.0
-        } else {
-            let t1258 = -12.0 * t1233;
-            let t1259: f32 = if c9 {
-                let t1260 = t1240 + t1258;
-                let t1261 = -4.5 * t739;
-                let t1262 = t1260 + t1261;
-                t1262
-            } else {
-                let t1263: f32 = if c10 {
+                let t1164: f32 = if c23 {
                     0.0
                 } else {
-                    let t1264: f32 = if c11 {
-                        let t1265 = 2.0 * t1239;
-                        let t1266 = 4.5 * t739;
-                        let t1267 = t1265 + t1258;
-                        let t1268 = t1266 + t1267;
-                        t1268
+                    let t1165: f32 = if c24 {
+                        let t1166 = t638 * t638;
+                        let t1167 = 2.0 * t1166;
+                        let t1168 = t290 * t1152;
+                        let t1169 = t1167 + t1168;
+                        let t1170 = 0.16666667 * t1169;
+                        t1170
+                    } else {
+                        let t1171 = -36.0 * t1138;
+                        let t1172 = t1147 + t1171;
+                        let t1173 = t1148 + t1172;
+                        let t1174 = 0.041666668 * t1173;
+                        t1174
+                    };
+                    t1165
+                };
+                t1164
+            };
+            t1158
+        };
+        let t1175 = 24.0 * t1138;
+        let t1176: f32 = if c21 {
+            let t1177 = 36.0 * t1135;
+            let t1178 = t1175 + t1177;
+            let t1179 = 0.041666668 * t1178;
+            t1179
+        } else {
+            let t1180: f32 = if c22 {
+                let t1181 = t629 * t637;
+                let t1182 = 2.0 * t1181;
+                let t1183 = t288 * t1135;
+                let t1184 = t1182 + t1183;
+                let t1185 = t287 * t1150;
+                let t1186 = t1181 + t1185;
+                let t1187 = 2.0 * t1186;
+                let t1188 = t1184 + t1187;
+                let t1189 = -0.16666667 * t1188;
+                t1189
+            } else {
+                let t1190: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1191: f32 = if c24 {
+                        let t1192 = t629 * t638;
+                        let t1193 = 2.0 * t1192;
+                        let t1194 = t290 * t1135;
+                        let t1195 = t1193 + t1194;
+                        let t1196 = t289 * t1152;
+                        let t1197 = t1192 + t1196;
+                        let t1198 = 2.0 * t1197;
+                        let t1199 = t1195 + t1198;
+                        let t1200 = 0.16666667 * t1199;
+                        t1200
+                    } else {
+                        let t1201 = -36.0 * t1135;
+                        let t1202 = t1175 + t1201;
+                        let t1203 = 0.041666668 * t1202;
+                        t1203
+                    };
+                    t1191
+                };
+                t1190
+            };
+            t1180
+        };
+        let t1204: f32 = if c25 {
+            0.0
+        } else {
+            let t1205 = t1135 + t1153;
+            let t1206 = t1100 + t1205;
+            let t1207 = t677 * t677;
+            let t1208: f32 = if c26 {
+                let t1209 = t329 * t1206;
+                let t1210 = t1209 - t1207;
+                let t1211 = t677 * t678;
+                let t1212 = -2.0 * t1211;
+                let t1213 = t330 * t1206;
+                let t1214 = t1212 + t1213;
+                let t1215 = t329 * t1210;
+                let t1216 = t1215 - t1211;
+                let t1217 = -2.0 * t1216;
+                let t1218 = t1217 - t1214;
+                let t1219 = t678 * t678;
+                let t1220 = -2.0 * t1219;
+                let t1221 = t330 * t1210;
+                let t1222 = t1220 + t1221;
+                let t1223 = -2.0 * t1222;
+                let t1224 = t1218 + t1223;
+                let t1225 = -t1224;
+                t1225
+            } else {
+                let t1226: f32 = if c27 {
+                    t1206
+                } else {
+                    let t1227: f32 = if c28 {
+                        let t1228 = t331 * t1206;
+                        let t1229 = t1207 + t1228;
+                        let t1230 = t677 * t679;
+                        let t1231 = 2.0 * t1230;
+                        let t1232 = t332 * t1206;
+                        let t1233 = t1231 + t1232;
+                        let t1234 = t331 * t1229;
+                        let t1235 = t1230 + t1234;
+                        let t1236 = 2.0 * t1235;
+                        let t1237 = t1233 + t1236;
+                        let t1238 = t679 * t679;
+                        let t1239 = 2.0 * t1238;
+                        let t1240 = t332 * t1229;
+                        let t1241 = t1239 + t1240;
+                        let t1242 = 2.0 * t1241;
+                        let t1243 = t1237 + t1242;
+                        t1243
                     } else {
                         0.0
                     };
-                    t1264
+                    t1227
                 };
-                t1263
+                t1226
             };
-            t1259
+            t1208
         };
-        let t1269 = t421 * t1241;
-        let t1270 = t1230 + t1269;
-        let t1271 = t423 * t818;
-        let t1272 = t349 * t1257;
-        let t1273 = t1231 + t1272;
-        let t1274 = state.r_l[2] * t845;
-        let t1275 = t1229 + t1274;
-        let t1276 = t1275 - p_star[3][2];
-        let t1277 = t739 * t739;
-        let t1278 = t349 * t1276;
-        let t1279 = t1277 + t1278;
-        let t1280 = t739 * t740;
-        let t1281 = 2.0 * t1280;
-        let t1282 = t351 * t1276;
+        let t1244: f32 = if c29 {
+            0.0
+        } else {
+            let t1245 = t349 * t700;
+            let t1246 = t352 * t704;
+            let t1247 = t1100 + t1135;
+            let t1248 = t699 * t1245;
+            let t1249 = -2.0 * t1248;
+            let t1250 = t623 * t1247;
+            let t1251 = t1249 + t1250;
+            let t1252 = t639 * t700;
+            let t1253 = t349 * t1153;
+            let t1254 = t1253 - t1252;
+            let t1255 = t291 * t1251;
+            let t1256 = t1252 + t1255;
+            let t1257 = t1254 - t1256;
+            let t1258 = t703 * t1246;
+            let t1259 = -2.0 * t1258;
+            let t1260 = t624 * t1257;
+            let t1261 = t1259 + t1260;
+            let t1262 = -t1261;
+            t1262
+        };
+        let t1263 = params.k * t1244;
+        let t1264 = t39 * t1263;
+        let t1265 = t1082 + t1264;
+        let t1266 = t1129 + t1265;
+        let t1267 = t657 * t1130;
+        let t1268 = -2.0 * t1267;
+        let t1269 = t626 * t1176;
+        let t1270 = t1268 + t1269;
+        let t1271 = t709 * t710;
+        let t1272 = t356 * t1266;
+        let t1273 = t1272 - t1271;
+        let t1274 = t355 * t1270;
+        let t1275 = t1271 + t1274;
+        let t1276 = t1273 - t1275;
+        let t1277 = t1204 + t1276;
+        let t1278 = t52 * t1135;
+        let t1279 = t1083 + t1278;
+        let t1280 = t1132 + t1279;
+        let t1281 = t710 * t716;
+        let t1282 = t359 * t1270;
         let t1283 = t1281 + t1282;
-        let t1284 = t349 * t1279;
-        let t1285 = t1280 + t1284;
-        let t1286 = 2.0 * t1285;
-        let t1287 = t1283 + t1286;
-        let t1288 = 4.0 * t1287;
-        let t1289 = 28.0 * t1276;
-        let t1290 = t355 * t1276;
-        let t1291 = t1277 + t1290;
-        let t1292 = t357 * t1276;
-        let t1293 = t1277 + t1292;
-        let t1294: f32 = if c30 {
-            let t1295 = 36.0 * t1279;
-            let t1296 = t1288 + t1295;
-            let t1297 = t1296 + t1289;
-            let t1298 = 0.041666668 * t1297;
-            t1298
-        } else {
-            let t1299: f32 = if c31 {
-                let t1300 = t747 * t747;
-                let t1301 = 2.0 * t1300;
-                let t1302 = t356 * t1291;
-                let t1303 = t1301 + t1302;
-                let t1304 = -0.16666667 * t1303;
-                t1304
-            } else {
-                let t1305: f32 = if c32 {
-                    0.0
-                } else {
-                    let t1306: f32 = if c33 {
-                        let t1307 = t748 * t748;
-                        let t1308 = 2.0 * t1307;
-                        let t1309 = t358 * t1293;
-                        let t1310 = t1308 + t1309;
-                        let t1311 = 0.16666667 * t1310;
-                        t1311
-                    } else {
-                        let t1312 = -36.0 * t1279;
-                        let t1313 = t1288 + t1312;
-                        let t1314 = t1289 + t1313;
-                        let t1315 = 0.041666668 * t1314;
-                        t1315
-                    };
-                    t1306
-                };
-                t1305
-            };
-            t1299
-        };
-        let t1316 = 24.0 * t1279;
-        let t1317: f32 = if c30 {
-            let t1318 = 36.0 * t1276;
-            let t1319 = t1316 + t1318;
-            let t1320 = 0.041666668 * t1319;
-            t1320
-        } else {
-            let t1321: f32 = if c31 {
-                let t1322 = t739 * t747;
-                let t1323 = 2.0 * t1322;
-                let t1324 = t356 * t1276;
-                let t1325 = t1323 + t1324;
-                let t1326 = t355 * t1291;
-                let t1327 = t1322 + t1326;
-                let t1328 = 2.0 * t1327;
-                let t1329 = t1325 + t1328;
-                let t1330 = -0.16666667 * t1329;
-                t1330
-            } else {
-                let t1331: f32 = if c32 {
-                    0.0
-                } else {
-                    let t1332: f32 = if c33 {
-                        let t1333 = t739 * t748;
-                        let t1334 = 2.0 * t1333;
-                        let t1335 = t358 * t1276;
-                        let t1336 = t1334 + t1335;
-                        let t1337 = t357 * t1293;
-                        let t1338 = t1333 + t1337;
-                        let t1339 = 2.0 * t1338;
-                        let t1340 = t1336 + t1339;
-                        let t1341 = 0.16666667 * t1340;
-                        t1341
-                    } else {
-                        let t1342 = -36.0 * t1276;
-                        let t1343 = t1316 + t1342;
-                        let t1344 = 0.041666668 * t1343;
-                        t1344
-                    };
-                    t1332
-                };
-                t1331
-            };
-            t1321
-        };
-        let t1345: f32 = if c34 {
+        let t1284 = t356 * t1280;
+        let t1285 = t1284 - t1281;
+        let t1286 = t1285 - t1283;
+        let t1287 = t1277 + t1286;
+        let t1288 = p_star[4][1] - t1287;
+        let t1289 = t363 * t722;
+        let t1290 = -2.0 * t1289;
+        let t1291 = t363 * t727;
+        let t1292 = 2.0 * t1291;
+        let t1293 = t102 * t449;
+        let t1294 = t732 * t839;
+        let t1295 = t743 * t761;
+        let t1296 = t63 * t761;
+        let t1297 = t1296 - t365;
+        let t1298 = t64 * t761;
+        let t1299 = t1290 + t1298;
+        let t1300 = t63 * t1297;
+        let t1301 = t1300 - t1289;
+        let t1302 = -2.0 * t1301;
+        let t1303 = t1302 - t1299;
+        let t1304 = t66 * t761;
+        let t1305 = t365 + t1304;
+        let t1306 = t67 * t761;
+        let t1307 = t1292 + t1306;
+        let t1308 = t66 * t1305;
+        let t1309 = t1291 + t1308;
+        let t1310 = 2.0 * t1309;
+        let t1311 = t1307 + t1310;
+        let t1312: f32 = if c8 {
             0.0
         } else {
-            let t1346 = t1276 + t1294;
-            let t1347 = t1241 + t1346;
-            let t1348 = t787 * t787;
-            let t1349 = t396 * t1347;
-            let t1350 = t1348 + t1349;
-            let t1351 = t788 * t788;
-            let t1352 = 2.0 * t1351;
-            let t1353 = t397 * t1350;
-            let t1354 = t1352 + t1353;
-            let t1355 = t787 * t788;
-            let t1356 = 2.0 * t1355;
-            let t1357 = t397 * t1347;
-            let t1358 = t1356 + t1357;
-            let t1359 = t396 * t1350;
-            let t1360 = t1355 + t1359;
-            let t1361 = 2.0 * t1360;
-            let t1362 = t1358 + t1361;
-            let t1363: f32 = if c35 {
-                let t1364 = t1354 + t1362;
-                let t1365 = -2.0 * t1364;
-                let t1366 = -4.5 * t1350;
-                let t1367 = t1365 + t1366;
-                t1367
+            let t1313: f32 = if c9 {
+                let t1314 = t722 * t722;
+                let t1315 = -2.0 * t1314;
+                let t1316 = t64 * t1297;
+                let t1317 = t1315 + t1316;
+                let t1318 = -2.0 * t1317;
+                let t1319 = t1303 + t1318;
+                let t1320 = -t1319;
+                t1320
             } else {
-                let t1368: f32 = if c36 {
-                    t1347
+                let t1321: f32 = if c10 {
+                    t761
                 } else {
-                    let t1369: f32 = if c37 {
-                        let t1370 = 2.0 * t1354;
-                        let t1371 = -2.0 * t1362;
-                        let t1372 = 4.5 * t1350;
-                        let t1373 = t1370 + t1371;
-                        let t1374 = t1372 + t1373;
-                        t1374
+                    let t1322: f32 = if c11 {
+                        let t1323 = t727 * t727;
+                        let t1324 = 2.0 * t1323;
+                        let t1325 = t67 * t1305;
+                        let t1326 = t1324 + t1325;
+                        let t1327 = 2.0 * t1326;
+                        let t1328 = t1311 + t1327;
+                        t1328
                     } else {
                         0.0
                     };
-                    t1369
+                    t1322
                 };
-                t1368
+                t1321
             };
-            t1363
+            t1313
         };
-        let t1375: f32 = if c38 {
+        let t1329: f32 = if c8 {
             0.0
         } else {
-            let t1376 = t416 * t808;
-            let t1377 = t419 * t812;
-            let t1378 = t1241 + t1276;
-            let t1379 = t807 * t1376;
-            let t1380 = -2.0 * t1379;
-            let t1381 = t732 * t1378;
-            let t1382 = t1380 + t1381;
-            let t1383 = t749 * t808;
-            let t1384 = t416 * t1294;
-            let t1385 = t1384 - t1383;
-            let t1386 = t359 * t1382;
-            let t1387 = t1383 + t1386;
-            let t1388 = t1385 - t1387;
-            let t1389 = t811 * t1377;
-            let t1390 = -2.0 * t1389;
-            let t1391 = t733 * t1388;
-            let t1392 = t1390 + t1391;
-            let t1393 = -t1392;
-            t1393
+            let t1330: f32 = if c9 {
+                let t1331 = 6.0 * t1297;
+                let t1332 = -2.0 * t1303;
+                let t1333 = t1331 + t1332;
+                let t1334 = -t1333;
+                t1334
+            } else {
+                let t1335: f32 = if c10 {
+                    0.0
+                } else {
+                    let t1336: f32 = if c11 {
+                        let t1337 = 6.0 * t1305;
+                        let t1338 = 2.0 * t1311;
+                        let t1339 = t1337 + t1338;
+                        t1339
+                    } else {
+                        0.0
+                    };
+                    t1336
+                };
+                t1335
+            };
+            t1330
         };
-        let t1394 = params.k * t1375;
-        let t1395 = t68 * t1394;
-        let t1396 = t1230 + t1395;
-        let t1397 = t1270 + t1396;
-        let t1398 = t767 * t1271;
-        let t1399 = -2.0 * t1398;
-        let t1400 = t735 * t1317;
-        let t1401 = t1399 + t1400;
-        let t1402 = t817 * t818;
-        let t1403 = t423 * t1397;
-        let t1404 = t1403 - t1402;
-        let t1405 = t422 * t1401;
-        let t1406 = t1402 + t1405;
-        let t1407 = t1404 - t1406;
-        let t1408 = t1345 + t1407;
-        let t1409 = t81 * t1276;
-        let t1410 = t1231 + t1409;
-        let t1411 = t1273 + t1410;
-        let t1412 = t818 * t824;
-        let t1413 = t426 * t1401;
-        let t1414 = t1412 + t1413;
-        let t1415 = t423 * t1411;
-        let t1416 = t1415 - t1412;
-        let t1417 = t1416 - t1414;
-        let t1418 = t1408 + t1417;
-        let t1419 = p_star[4][2] - t1418;
-        let t1420 = t441 * t441;
-        let t1421 = t268 * t572;
-        let t1422 = t348 * t700;
-        let t1423 = t1421 + t1422;
-        let t1424 = t429 * t829;
-        let t1425 = t1423 + t1424;
-        let t1426 = t441 * t1425;
-        let t1427 = t1420 * t1426;
-        let t1428 = t441 * t572;
-        let t1429 = t268 * t1427;
-        let t1430 = t1428 - t1429;
-        let t1431 = t441 * t700;
-        let t1432 = t348 * t1427;
-        let t1433 = t1431 - t1432;
-        let t1434 = t441 * t829;
-        let t1435 = t429 * t1427;
-        let t1436 = t1434 - t1435;
-        let t1437 = t441 * t1427;
-        let t1438 = t572 * t572;
-        let t1439 = t268 * t1033;
-        let t1440 = t1438 + t1439;
-        let t1441 = t700 * t700;
-        let t1442 = t348 * t1226;
-        let t1443 = t1441 + t1442;
-        let t1444 = t1440 + t1443;
-        let t1445 = t829 * t829;
-        let t1446 = t429 * t1419;
-        let t1447 = t1445 + t1446;
-        let t1448 = t1444 + t1447;
-        let t1449 = t1425 * t1427;
-        let t1450 = t441 * t1448;
-        let t1451 = t1450 - t1449;
-        let t1452 = t1426 * t1437;
-        let t1453 = -2.0 * t1452;
-        let t1454 = t1420 * t1451;
-        let t1455 = t1453 + t1454;
-        let t1456 = t572 * t1427;
-        let t1457 = t441 * t1033;
-        let t1458 = t1457 - t1456;
-        let t1459 = t268 * t1455;
-        let t1460 = t1456 + t1459;
-        let t1461 = t1458 - t1460;
-        let t1462 = t700 * t1427;
-        let t1463 = t441 * t1226;
-        let t1464 = t1463 - t1462;
-        let t1465 = t348 * t1455;
-        let t1466 = t1462 + t1465;
-        let t1467 = t1464 - t1466;
-        let t1468 = t829 * t1427;
-        let t1469 = t441 * t1419;
-        let t1470 = t1469 - t1468;
-        let t1471 = t429 * t1455;
-        let t1472 = t1468 + t1471;
-        let t1473 = t1470 - t1472;
-        let t1474 = state.r_l[1] * t444;
-        let t1475 = state.r_l[2] * t443;
-        let t1476 = t1474 - t1475;
-        let t1477 = params.k_r * t1476;
-        let t1478 = t443 * t1436;
-        let t1479 = t444 * t1433;
-        let t1480 = t1478 - t1479;
-        let t1481 = t1477 + t1480;
-        let t1482 = t93 * t440;
-        let t1483 = t314 * t315;
-        let t1484 = t395 * t396;
-        let t1485 = state.r_l[1] * t1484;
-        let t1486 = state.r_l[2] * t1483;
-        let t1487 = t1485 - t1486;
-        let t1488 = t1482 * t1487;
-        let t1489 = t1481 - t1488;
-        let t1490 = state.r_l[2] * t442;
-        let t1491 = state.r_l[0] * t444;
-        let t1492 = t1490 - t1491;
-        let t1493 = params.k_r * t1492;
-        let t1494 = t444 * t1430;
-        let t1495 = t442 * t1436;
-        let t1496 = t1494 - t1495;
-        let t1497 = t1493 + t1496;
-        let t1498 = t234 * t235;
-        let t1499 = state.r_l[2] * t1498;
-        let t1500 = state.r_l[0] * t1484;
-        let t1501 = t1499 - t1500;
-        let t1502 = t1482 * t1501;
-        let t1503 = t1497 - t1502;
-        let t1504 = state.r_l[0] * t443;
-        let t1505 = state.r_l[1] * t442;
-        let t1506 = t1504 - t1505;
-        let t1507 = params.k_r * t1506;
-        let t1508 = t442 * t1433;
-        let t1509 = t443 * t1430;
-        let t1510 = t1508 - t1509;
-        let t1511 = t1507 + t1510;
-        let t1512 = state.r_l[0] * t1483;
-        let t1513 = state.r_l[1] * t1498;
+        let t1340 = t436 * t1312;
+        let t1341 = t1294 + t1340;
+        let t1342 = t438 * t842;
+        let t1343 = t363 * t1329;
+        let t1344 = t1295 + t1343;
+        let t1345 = state.r_l[2] * t871;
+        let t1346 = t1293 + t1345;
+        let t1347 = t1346 - p_star[3][2];
+        let t1348 = t761 * t761;
+        let t1349 = t363 * t1347;
+        let t1350 = t1348 + t1349;
+        let t1351 = t761 * t762;
+        let t1352 = 2.0 * t1351;
+        let t1353 = t365 * t1347;
+        let t1354 = t1352 + t1353;
+        let t1355 = t363 * t1350;
+        let t1356 = t1351 + t1355;
+        let t1357 = 2.0 * t1356;
+        let t1358 = t1354 + t1357;
+        let t1359 = 4.0 * t1358;
+        let t1360 = 28.0 * t1347;
+        let t1361 = t369 * t1347;
+        let t1362 = t1348 + t1361;
+        let t1363 = t371 * t1347;
+        let t1364 = t1348 + t1363;
+        let t1365: f32 = if c30 {
+            let t1366 = 36.0 * t1350;
+            let t1367 = t1359 + t1366;
+            let t1368 = t1367 + t1360;
+            let t1369 = 0.041666668 * t1368;
+            t1369
+        } else {
+            let t1370: f32 = if c31 {
+                let t1371 = t769 * t769;
+                let t1372 = 2.0 * t1371;
+                let t1373 = t370 * t1362;
+                let t1374 = t1372 + t1373;
+                let t1375 = -0.16666667 * t1374;
+                t1375
+            } else {
+                let t1376: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1377: f32 = if c33 {
+                        let t1378 = t770 * t770;
+                        let t1379 = 2.0 * t1378;
+                        let t1380 = t372 * t1364;
+                        let t1381 = t1379 + t1380;
+                        let t1382 = 0.16666667 * t1381;
+                        t1382
+                    } else {
+                        let t1383 = -36.0 * t1350;
+                        let t1384 = t1359 + t1383;
+                        let t1385 = t1360 + t1384;
+                        let t1386 = 0.041666668 * t1385;
+                        t1386
+                    };
+                    t1377
+                };
+                t1376
+            };
+            t1370
+        };
+        let t1387 = 24.0 * t1350;
+        let t1388: f32 = if c30 {
+            let t1389 = 36.0 * t1347;
+            let t1390 = t1387 + t1389;
+            let t1391 = 0.041666668 * t1390;
+            t1391
+        } else {
+            let t1392: f32 = if c31 {
+                let t1393 = t761 * t769;
+                let t1394 = 2.0 * t1393;
+                let t1395 = t370 * t1347;
+                let t1396 = t1394 + t1395;
+                let t1397 = t369 * t1362;
+                let t1398 = t1393 + t1397;
+                let t1399 = 2.0 * t1398;
+                let t1400 = t1396 + t1399;
+                let t1401 = -0.16666667 * t1400;
+                t1401
+            } else {
+                let t1402: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1403: f32 = if c33 {
+                        let t1404 = t761 * t770;
+                        let t1405 = 2.0 * t1404;
+                        let t1406 = t372 * t1347;
+                        let t1407 = t1405 + t1406;
+                        let t1408 = t371 * t1364;
+                        let t1409 = t1404 + t1408;
+                        let t1410 = 2.0 * t1409;
+                        let t1411 = t1407 + t1410;
+                        let t1412 = 0.16666667 * t1411;
+                        t1412
+                    } else {
+                        let t1413 = -36.0 * t1347;
+                        let t1414 = t1387 + t1413;
+                        let t1415 = 0.041666668 * t1414;
+                        t1415
+                    };
+                    t1403
+                };
+                t1402
+            };
+            t1392
+        };
+        let t1416: f32 = if c34 {
+            0.0
+        } else {
+            let t1417 = t1347 + t1365;
+            let t1418 = t1312 + t1417;
+            let t1419 = t809 * t809;
+            let t1420: f32 = if c35 {
+                let t1421 = t411 * t1418;
+                let t1422 = t1421 - t1419;
+                let t1423 = t809 * t810;
+                let t1424 = -2.0 * t1423;
+                let t1425 = t412 * t1418;
+                let t1426 = t1424 + t1425;
+                let t1427 = t411 * t1422;
+                let t1428 = t1427 - t1423;
+                let t1429 = -2.0 * t1428;
+                let t1430 = t1429 - t1426;
+                let t1431 = t810 * t810;
+                let t1432 = -2.0 * t1431;
+                let t1433 = t412 * t1422;
+                let t1434 = t1432 + t1433;
+                let t1435 = -2.0 * t1434;
+                let t1436 = t1430 + t1435;
+                let t1437 = -t1436;
+                t1437
+            } else {
+                let t1438: f32 = if c36 {
+                    t1418
+                } else {
+                    let t1439: f32 = if c37 {
+                        let t1440 = t413 * t1418;
+                        let t1441 = t1419 + t1440;
+                        let t1442 = t809 * t811;
+                        let t1443 = 2.0 * t1442;
+                        let t1444 = t414 * t1418;
+                        let t1445 = t1443 + t1444;
+                        let t1446 = t413 * t1441;
+                        let t1447 = t1442 + t1446;
+                        let t1448 = 2.0 * t1447;
+                        let t1449 = t1445 + t1448;
+                        let t1450 = t811 * t811;
+                        let t1451 = 2.0 * t1450;
+                        let t1452 = t414 * t1441;
+                        let t1453 = t1451 + t1452;
+                        let t1454 = 2.0 * t1453;
+                        let t1455 = t1449 + t1454;
+                        t1455
+                    } else {
+                        0.0
+                    };
+                    t1439
+                };
+                t1438
+            };
+            t1420
+        };
+        let t1456: f32 = if c38 {
+            0.0
+        } else {
+            let t1457 = t431 * t832;
+            let t1458 = t434 * t836;
+            let t1459 = t1312 + t1347;
+            let t1460 = t831 * t1457;
+            let t1461 = -2.0 * t1460;
+            let t1462 = t754 * t1459;
+            let t1463 = t1461 + t1462;
+            let t1464 = t771 * t832;
+            let t1465 = t431 * t1365;
+            let t1466 = t1465 - t1464;
+            let t1467 = t373 * t1463;
+            let t1468 = t1464 + t1467;
+            let t1469 = t1466 - t1468;
+            let t1470 = t835 * t1458;
+            let t1471 = -2.0 * t1470;
+            let t1472 = t755 * t1469;
+            let t1473 = t1471 + t1472;
+            let t1474 = -t1473;
+            t1474
+        };
+        let t1475 = params.k * t1456;
+        let t1476 = t69 * t1475;
+        let t1477 = t1294 + t1476;
+        let t1478 = t1341 + t1477;
+        let t1479 = t789 * t1342;
+        let t1480 = -2.0 * t1479;
+        let t1481 = t757 * t1388;
+        let t1482 = t1480 + t1481;
+        let t1483 = t841 * t842;
+        let t1484 = t438 * t1478;
+        let t1485 = t1484 - t1483;
+        let t1486 = t437 * t1482;
+        let t1487 = t1483 + t1486;
+        let t1488 = t1485 - t1487;
+        let t1489 = t1416 + t1488;
+        let t1490 = t82 * t1347;
+        let t1491 = t1295 + t1490;
+        let t1492 = t1344 + t1491;
+        let t1493 = t842 * t848;
+        let t1494 = t441 * t1482;
+        let t1495 = t1493 + t1494;
+        let t1496 = t438 * t1492;
+        let t1497 = t1496 - t1493;
+        let t1498 = t1497 - t1495;
+        let t1499 = t1489 + t1498;
+        let t1500 = p_star[4][2] - t1499;
+        let t1501 = t456 * t456;
+        let t1502 = t281 * t590;
+        let t1503 = t362 * t721;
+        let t1504 = t1502 + t1503;
+        let t1505 = t444 * t853;
+        let t1506 = t1504 + t1505;
+        let t1507 = t456 * t1506;
+        let t1508 = t1501 * t1507;
+        let t1509 = t456 * t590;
+        let t1510 = t281 * t1508;
+        let t1511 = t1509 - t1510;
+        let t1512 = t456 * t721;
+        let t1513 = t362 * t1508;
         let t1514 = t1512 - t1513;
-        let t1515 = t1482 * t1514;
-        let t1516 = t1511 - t1515;
-        let t1517 = t99 * t444;
-        let t1518 = t102 * t443;
-        let t1519 = t99 * t1484;
-        let t1520 = t102 * t1483;
-        let t1521 = state.r_l[1] * t1436;
-        let t1522 = t1517 + t1521;
-        let t1523 = state.r_l[2] * t1433;
-        let t1524 = t1518 + t1523;
-        let t1525 = t1522 - t1524;
-        let t1526 = params.k_r * t1525;
-        let t1527 = t1433 * t1436;
-        let t1528 = t443 * t1473;
-        let t1529 = t1527 + t1528;
-        let t1530 = t444 * t1467;
-        let t1531 = t1527 + t1530;
-        let t1532 = t1529 - t1531;
-        let t1533 = t1526 + t1532;
-        let t1534 = t93 * t1426;
-        let t1535 = t315 * t638;
-        let t1536 = t314 * t658;
-        let t1537 = t1535 + t1536;
-        let t1538 = t396 * t767;
-        let t1539 = t395 * t787;
-        let t1540 = t1538 + t1539;
-        let t1541 = state.r_l[1] * t1540;
-        let t1542 = t1519 + t1541;
-        let t1543 = state.r_l[2] * t1537;
-        let t1544 = t1520 + t1543;
-        let t1545 = t1542 - t1544;
-        let t1546 = t1487 * t1534;
-        let t1547 = t1482 * t1545;
-        let t1548 = t1546 + t1547;
-        let t1549 = t1533 - t1548;
-        let t1550 = t102 * t442;
-        let t1551 = t96 * t444;
-        let t1552 = t102 * t1498;
-        let t1553 = t96 * t1484;
-        let t1554 = state.r_l[2] * t1430;
-        let t1555 = t1550 + t1554;
-        let t1556 = state.r_l[0] * t1436;
-        let t1557 = t1551 + t1556;
-        let t1558 = t1555 - t1557;
-        let t1559 = params.k_r * t1558;
-        let t1560 = t1430 * t1436;
-        let t1561 = t444 * t1461;
-        let t1562 = t1560 + t1561;
-        let t1563 = t442 * t1473;
-        let t1564 = t1560 + t1563;
-        let t1565 = t1562 - t1564;
-        let t1566 = t1559 + t1565;
-        let t1567 = t235 * t510;
-        let t1568 = t234 * t530;
-        let t1569 = t1567 + t1568;
-        let t1570 = state.r_l[2] * t1569;
-        let t1571 = t1552 + t1570;
-        let t1572 = state.r_l[0] * t1540;
-        let t1573 = t1553 + t1572;
-        let t1574 = t1571 - t1573;
-        let t1575 = t1501 * t1534;
-        let t1576 = t1482 * t1574;
-        let t1577 = t1575 + t1576;
-        let t1578 = t1566 - t1577;
-        let t1579 = t96 * t443;
-        let t1580 = t99 * t442;
-        let t1581 = t96 * t1483;
-        let t1582 = t99 * t1498;
-        let t1583 = state.r_l[0] * t1433;
-        let t1584 = t1579 + t1583;
-        let t1585 = state.r_l[1] * t1430;
-        let t1586 = t1580 + t1585;
-        let t1587 = t1584 - t1586;
+        let t1515 = t456 * t853;
+        let t1516 = t444 * t1508;
+        let t1517 = t1515 - t1516;
+        let t1518 = t456 * t1508;
+        let t1519 = t590 * t590;
+        let t1520 = t281 * t1076;
+        let t1521 = t1519 + t1520;
+        let t1522 = t721 * t721;
+        let t1523 = t362 * t1288;
+        let t1524 = t1522 + t1523;
+        let t1525 = t1521 + t1524;
+        let t1526 = t853 * t853;
+        let t1527 = t444 * t1500;
+        let t1528 = t1526 + t1527;
+        let t1529 = t1525 + t1528;
+        let t1530 = t1506 * t1508;
+        let t1531 = t456 * t1529;
+        let t1532 = t1531 - t1530;
+        let t1533 = t1507 * t1518;
+        let t1534 = -2.0 * t1533;
+        let t1535 = t1501 * t1532;
+        let t1536 = t1534 + t1535;
+        let t1537 = t590 * t1508;
+        let t1538 = t456 * t1076;
+        let t1539 = t1538 - t1537;
+        let t1540 = t281 * t1536;
+        let t1541 = t1537 + t1540;
+        let t1542 = t1539 - t1541;
+        let t1543 = t721 * t1508;
+        let t1544 = t456 * t1288;
+        let t1545 = t1544 - t1543;
+        let t1546 = t362 * t1536;
+        let t1547 = t1543 + t1546;
+        let t1548 = t1545 - t1547;
+        let t1549 = t853 * t1508;
+        let t1550 = t456 * t1500;
+        let t1551 = t1550 - t1549;
+        let t1552 = t444 * t1536;
+        let t1553 = t1549 + t1552;
+        let t1554 = t1551 - t1553;
+        let t1555 = state.r_l[1] * t459;
+        let t1556 = state.r_l[2] * t458;
+        let t1557 = t1555 - t1556;
+        let t1558 = params.k_r * t1557;
+        let t1559 = t458 * t1517;
+        let t1560 = t459 * t1514;
+        let t1561 = t1559 - t1560;
+        let t1562 = t1558 + t1561;
+        let t1563 = t93 * t455;
+        let t1564 = t327 * t328;
+        let t1565 = t409 * t410;
+        let t1566 = state.r_l[1] * t1565;
+        let t1567 = state.r_l[2] * t1564;
+        let t1568 = t1566 - t1567;
+        let t1569 = t1563 * t1568;
+        let t1570 = t1562 - t1569;
+        let t1571 = state.r_l[2] * t457;
+        let t1572 = state.r_l[0] * t459;
+        let t1573 = t1571 - t1572;
+        let t1574 = params.k_r * t1573;
+        let t1575 = t459 * t1511;
+        let t1576 = t457 * t1517;
+        let t1577 = t1575 - t1576;
+        let t1578 = t1574 + t1577;
+        let t1579 = t246 * t247;
+        let t1580 = state.r_l[2] * t1579;
+        let t1581 = state.r_l[0] * t1565;
+        let t1582 = t1580 - t1581;
+        let t1583 = t1563 * t1582;
+        let t1584 = t1578 - t1583;
+        let t1585 = state.r_l[0] * t458;
+        let t1586 = state.r_l[1] * t457;
+        let t1587 = t1585 - t1586;
         let t1588 = params.k_r * t1587;
-        let t1589 = t1430 * t1433;
-        let t1590 = t442 * t1467;
-        let t1591 = t1589 + t1590;
-        let t1592 = t443 * t1461;
-        let t1593 = t1589 + t1592;
-        let t1594 = t1591 - t1593;
-        let t1595 = t1588 + t1594;
-        let t1596 = state.r_l[0] * t1537;
-        let t1597 = t1581 + t1596;
-        let t1598 = state.r_l[1] * t1569;
-        let t1599 = t1582 + t1598;
-        let t1600 = t1597 - t1599;
-        let t1601 = t1514 * t1534;
-        let t1602 = t1482 * t1600;
-        let t1603 = t1601 + t1602;
-        let t1604 = t1595 - t1603;
-        let t1605 = state.omega_l[1] - t1503;
-        let t1606 = state.omega_l[2] - t1516;
-        let t1607 = t103 * t442;
-        let t1608 = t99 * t1606;
-        let t1609 = t102 * t1605;
-        let t1610 = t1608 - t1609;
-        let t1611 = t1607 + t1610;
-        let t1612 = state.r_l[1] * t1606;
-        let t1613 = state.r_l[2] * t1605;
-        let t1614 = t1612 - t1613;
-        let t1615 = params.k_w * t1614;
-        let t1616 = t1611 + t1615;
-        let t1617 = state.r_l[1] * t1604;
-        let t1618 = state.r_l[2] * t1578;
-        let t1619 = t1617 - t1618;
-        let t1620 = t1616 - t1619;
-        let t1621 = state.omega_l[0] - t1489;
-        let t1622 = t103 * t443;
-        let t1623 = t102 * t1621;
-        let t1624 = t96 * t1606;
-        let t1625 = t1623 - t1624;
-        let t1626 = t1622 + t1625;
-        let t1627 = state.r_l[2] * t1621;
-        let t1628 = state.r_l[0] * t1606;
-        let t1629 = t1627 - t1628;
-        let t1630 = params.k_w * t1629;
-        let t1631 = t1626 + t1630;
-        let t1632 = state.r_l[2] * t1549;
-        let t1633 = state.r_l[0] * t1604;
-        let t1634 = t1632 - t1633;
-        let t1635 = t1631 - t1634;
-        let t1636 = t103 * t444;
-        let t1637 = t96 * t1605;
-        let t1638 = t99 * t1621;
-        let t1639 = t1637 - t1638;
-        let t1640 = t1636 + t1639;
-        let t1641 = state.r_l[0] * t1605;
-        let t1642 = state.r_l[1] * t1621;
-        let t1643 = t1641 - t1642;
-        let t1644 = params.k_w * t1643;
-        let t1645 = t1640 + t1644;
-        let t1646 = state.r_l[0] * t1578;
-        let t1647 = state.r_l[1] * t1549;
-        let t1648 = t1646 - t1647;
-        let t1649 = t1645 - t1648;
-        let t1650 = state.r_l[0] * t1620;
-        let t1651 = state.r_l[1] * t1635;
-        let t1652 = t1650 + t1651;
-        let t1653 = state.r_l[2] * t1649;
-        let t1654 = t1652 + t1653;
-        let t1655 = state.r_l[0] * t1654;
-        let t1656 = t1620 - t1655;
-        let t1657 = t104 * t1656;
-        let t1658 = t105 * t434;
-        let t1659 = t1658 - t111;
-        let t1660 = state.r_l[0] * t1659;
-        let t1661 = t1657 + t1660;
-        let t1662 = state.r_l[1] * t1654;
-        let t1663 = t1635 - t1662;
-        let t1664 = t104 * t1663;
-        let t1665 = state.r_l[1] * t1659;
-        let t1666 = t1664 + t1665;
-        let t1667 = state.r_l[2] * t1654;
-        let t1668 = t1649 - t1667;
-        let t1669 = t104 * t1668;
-        let t1670 = state.r_l[2] * t1659;
-        let t1671 = t1669 + t1670;
-        let t1672 = 0.5 * t236;
-        let t1673 = t134 + t1672;
-        let t1674 = 0.5 * t316;
-        let t1675 = t157 + t1674;
-        let t1676 = t1673 + t1675;
-        let t1677 = 0.5 * t397;
-        let t1678 = t180 + t1677;
-        let t1679 = t1676 + t1678;
-        let t1680 = state.r_l[0] * t442;
-        let t1681 = state.r_l[1] * t443;
-        let t1682 = t1680 + t1681;
-        let t1683 = state.r_l[2] * t444;
+        let t1589 = t457 * t1514;
+        let t1590 = t458 * t1511;
+        let t1591 = t1589 - t1590;
+        let t1592 = t1588 + t1591;
+        let t1593 = state.r_l[0] * t1564;
+        let t1594 = state.r_l[1] * t1579;
+        let t1595 = t1593 - t1594;
+        let t1596 = t1563 * t1595;
+        let t1597 = t1592 - t1596;
+        let t1598 = t99 * t459;
+        let t1599 = t102 * t458;
+        let t1600 = t99 * t1565;
+        let t1601 = t102 * t1564;
+        let t1602 = state.r_l[1] * t1517;
+        let t1603 = t1598 + t1602;
+        let t1604 = state.r_l[2] * t1514;
+        let t1605 = t1599 + t1604;
+        let t1606 = t1603 - t1605;
+        let t1607 = params.k_r * t1606;
+        let t1608 = t1514 * t1517;
+        let t1609 = t458 * t1554;
+        let t1610 = t1608 + t1609;
+        let t1611 = t459 * t1548;
+        let t1612 = t1608 + t1611;
+        let t1613 = t1610 - t1612;
+        let t1614 = t1607 + t1613;
+        let t1615 = t93 * t1507;
+        let t1616 = t328 * t657;
+        let t1617 = t327 * t677;
+        let t1618 = t1616 + t1617;
+        let t1619 = t410 * t789;
+        let t1620 = t409 * t809;
+        let t1621 = t1619 + t1620;
+        let t1622 = state.r_l[1] * t1621;
+        let t1623 = t1600 + t1622;
+        let t1624 = state.r_l[2] * t1618;
+        let t1625 = t1601 + t1624;
+        let t1626 = t1623 - t1625;
+        let t1627 = t1568 * t1615;
+        let t1628 = t1563 * t1626;
+        let t1629 = t1627 + t1628;
+        let t1630 = t1614 - t1629;
+        let t1631 = t102 * t457;
+        let t1632 = t96 * t459;
+        let t1633 = t102 * t1579;
+        let t1634 = t96 * t1565;
+        let t1635 = state.r_l[2] * t1511;
+        let t1636 = t1631 + t1635;
+        let t1637 = state.r_l[0] * t1517;
+        let t1638 = t1632 + t1637;
+        let t1639 = t1636 - t1638;
+        let t1640 = params.k_r * t1639;
+        let t1641 = t1511 * t1517;
+        let t1642 = t459 * t1542;
+        let t1643 = t1641 + t1642;
+        let t1644 = t457 * t1554;
+        let t1645 = t1641 + t1644;
+        let t1646 = t1643 - t1645;
+        let t1647 = t1640 + t1646;
+        let t1648 = t247 * t526;
+        let t1649 = t246 * t546;
+        let t1650 = t1648 + t1649;
+        let t1651 = state.r_l[2] * t1650;
+        let t1652 = t1633 + t1651;
+        let t1653 = state.r_l[0] * t1621;
+        let t1654 = t1634 + t1653;
+        let t1655 = t1652 - t1654;
+        let t1656 = t1582 * t1615;
+        let t1657 = t1563 * t1655;
+        let t1658 = t1656 + t1657;
+        let t1659 = t1647 - t1658;
+        let t1660 = t96 * t458;
+        let t1661 = t99 * t457;
+        let t1662 = t96 * t1564;
+        let t1663 = t99 * t1579;
+        let t1664 = state.r_l[0] * t1514;
+        let t1665 = t1660 + t1664;
+        let t1666 = state.r_l[1] * t1511;
+        let t1667 = t1661 + t1666;
+        let t1668 = t1665 - t1667;
+        let t1669 = params.k_r * t1668;
+        let t1670 = t1511 * t1514;
+        let t1671 = t457 * t1548;
+        let t1672 = t1670 + t1671;
+        let t1673 = t458 * t1542;
+        let t1674 = t1670 + t1673;
+        let t1675 = t1672 - t1674;
+        let t1676 = t1669 + t1675;
+        let t1677 = state.r_l[0] * t1618;
+        let t1678 = t1662 + t1677;
+        let t1679 = state.r_l[1] * t1650;
+        let t1680 = t1663 + t1679;
+        let t1681 = t1678 - t1680;
+        let t1682 = t1595 * t1615;
+        let t1683 = t1563 * t1681;
         let t1684 = t1682 + t1683;
-        let t1685 = 1.0 - t1684;
-        let t1686 = params.w_r * t1685;
-        let t1687 = t1679 + t1686;
-        let t1688 = t1614 * t1614;
-        let t1689 = t1629 * t1629;
-        let t1690 = t1688 + t1689;
-        let t1691 = t1643 * t1643;
-        let t1692 = t1690 + t1691;
-        let t1693 = params.w_w * t1692;
-        let t1694 = 0.5 * t1693;
-        let t1695 = t1687 + t1694;
-        let t1696: f32 = if c0 {
-            let t1697 = -t189;
-            t1697
+        let t1685 = t1676 - t1684;
+        let t1686 = state.omega_l[1] - t1584;
+        let t1687 = state.omega_l[2] - t1597;
+        let t1688 = t103 * t457;
+        let t1689 = t99 * t1687;
+        let t1690 = t102 * t1686;
+        let t1691 = t1689 - t1690;
+        let t1692 = t1688 + t1691;
+        let t1693 = state.r_l[1] * t1687;
+        let t1694 = state.r_l[2] * t1686;
+        let t1695 = t1693 - t1694;
+        let t1696 = params.k_w * t1695;
+        let t1697 = t1692 + t1696;
+        let t1698 = state.r_l[1] * t1685;
+        let t1699 = state.r_l[2] * t1659;
+        let t1700 = t1698 - t1699;
+        let t1701 = t1697 - t1700;
+        let t1702 = state.omega_l[0] - t1570;
+        let t1703 = t103 * t458;
+        let t1704 = t102 * t1702;
+        let t1705 = t96 * t1687;
+        let t1706 = t1704 - t1705;
+        let t1707 = t1703 + t1706;
+        let t1708 = state.r_l[2] * t1702;
+        let t1709 = state.r_l[0] * t1687;
+        let t1710 = t1708 - t1709;
+        let t1711 = params.k_w * t1710;
+        let t1712 = t1707 + t1711;
+        let t1713 = state.r_l[2] * t1630;
+        let t1714 = state.r_l[0] * t1685;
+        let t1715 = t1713 - t1714;
+        let t1716 = t1712 - t1715;
+        let t1717 = t103 * t459;
+        let t1718 = t96 * t1686;
+        let t1719 = t99 * t1702;
+        let t1720 = t1718 - t1719;
+        let t1721 = t1717 + t1720;
+        let t1722 = state.r_l[0] * t1686;
+        let t1723 = state.r_l[1] * t1702;
+        let t1724 = t1722 - t1723;
+        let t1725 = params.k_w * t1724;
+        let t1726 = t1721 + t1725;
+        let t1727 = state.r_l[0] * t1659;
+        let t1728 = state.r_l[1] * t1630;
+        let t1729 = t1727 - t1728;
+        let t1730 = t1726 - t1729;
+        let t1731 = state.r_l[0] * t1701;
+        let t1732 = state.r_l[1] * t1716;
+        let t1733 = t1731 + t1732;
+        let t1734 = state.r_l[2] * t1730;
+        let t1735 = t1733 + t1734;
+        let t1736 = state.r_l[0] * t1735;
+        let t1737 = t1701 - t1736;
+        let t1738 = t104 * t1737;
+        let t1739 = t105 * t449;
+        let t1740 = t1739 - t111;
+        let t1741 = state.r_l[0] * t1740;
+        let t1742 = t1738 + t1741;
+        let t1743 = state.r_l[1] * t1735;
+        let t1744 = t1716 - t1743;
+        let t1745 = t104 * t1744;
+        let t1746 = state.r_l[1] * t1740;
+        let t1747 = t1745 + t1746;
+        let t1748 = state.r_l[2] * t1735;
+        let t1749 = t1730 - t1748;
+        let t1750 = t104 * t1749;
+        let t1751 = state.r_l[2] * t1740;
+        let t1752 = t1750 + t1751;
+        let t1753 = t247 * t247;
+        let t1754 = 0.5 * t1753;
+        let t1755 = t138 + t1754;
+        let t1756 = t328 * t328;
+        let t1757 = 0.5 * t1756;
+        let t1758 = t165 + t1757;
+        let t1759 = t1755 + t1758;
+        let t1760 = t410 * t410;
+        let t1761 = 0.5 * t1760;
+        let t1762 = t192 + t1761;
+        let t1763 = t1759 + t1762;
+        let t1764 = state.r_l[0] * t457;
+        let t1765 = state.r_l[1] * t458;
+        let t1766 = t1764 + t1765;
+        let t1767 = state.r_l[2] * t459;
+        let t1768 = t1766 + t1767;
+        let t1769 = 1.0 - t1768;
+        let t1770 = params.w_r * t1769;
+        let t1771 = t1763 + t1770;
+        let t1772 = t1695 * t1695;
+        let t1773 = t1710 * t1710;
+        let t1774 = t1772 + t1773;
+        let t1775 = t1724 * t1724;
+        let t1776 = t1774 + t1775;
+        let t1777 = params.w_w * t1776;
+        let t1778 = 0.5 * t1777;
+        let t1779 = t1771 + t1778;
+        let t1780: f32 = if c0 {
+            let t1781 = -t201;
+            t1781
         } else {
-            let t1698 = -2.0 * t446;
-            let t1699 = t4 * t189;
-            let t1700 = t0 * t446;
-            let t1701 = 4.0 * t1700;
-            let t1702 = t1699 + t1701;
-            let t1703: f32 = if c1 {
-                let t1704 = -0.1 * t1702;
-                let t1705 = t1698 + t1704;
-                let t1706 = -0.75 * t450;
-                let t1707 = t1705 + t1706;
-                let t1708 = -0.15625 * t189;
-                let t1709 = t1707 + t1708;
-                t1709
+            let t1782 = t0 * t201;
+            let t1783 = t112 * t1782;
+            let t1784 = t113 * t201;
+            let t1785 = t0 * t1783;
+            let t1786 = 4.0 * t1785;
+            let t1787 = t1784 + t1786;
+            let t1788 = -2.0 * t1783;
+            let t1789 = t112 * t201;
+            let t1790 = t0 * t1782;
+            let t1791 = 2.0 * t1790;
+            let t1792 = t1789 + t1791;
+            let t1793: f32 = if c1 {
+                let t1794 = -0.1 * t1787;
+                let t1795 = t1794 + t1788;
+                let t1796 = -0.75 * t1792;
+                let t1797 = t1795 + t1796;
+                let t1798 = -0.15625 * t201;
+                let t1799 = t1797 + t1798;
+                t1799
             } else {
-                let t1710: f32 = if c2 {
-                    t445
+                let t1800: f32 = if c2 {
+                    t1782
                 } else {
-                    let t1711: f32 = if c3 {
-                        let t1712 = 0.75 * t450;
-                        let t1713 = 0.15625 * t189;
-                        let t1714 = 0.1 * t1702;
-                        let t1715 = t1698 + t1714;
-                        let t1716 = t1712 + t1715;
-                        let t1717 = t1713 + t1716;
-                        t1717
+                    let t1801: f32 = if c3 {
+                        let t1802 = 0.75 * t1792;
+                        let t1803 = 0.15625 * t201;
+                        let t1804 = 0.1 * t1787;
+                        let t1805 = t1788 + t1804;
+                        let t1806 = t1802 + t1805;
+                        let t1807 = t1803 + t1806;
+                        t1807
                     } else {
-                        t189
+                        t201
                     };
-                    t1711
+                    t1801
                 };
-                t1710
+                t1800
             };
-            t1703
+            t1793
         };
-        let t1718 = params.k * t1696;
-        let t1719: f32 = if c4 {
-            let t1720 = -t269;
-            t1720
+        let t1808 = params.k * t1780;
+        let t1809: f32 = if c4 {
+            let t1810 = -t282;
+            t1810
         } else {
-            let t1721 = -2.0 * t574;
-            let t1722 = t34 * t269;
-            let t1723 = t1 * t574;
-            let t1724 = 4.0 * t1723;
-            let t1725 = t1722 + t1724;
-            let t1726: f32 = if c5 {
-                let t1727 = -0.1 * t1725;
-                let t1728 = t1721 + t1727;
-                let t1729 = -0.75 * t578;
-                let t1730 = t1728 + t1729;
-                let t1731 = -0.15625 * t269;
-                let t1732 = t1730 + t1731;
-                t1732
+            let t1811 = t1 * t282;
+            let t1812 = t139 * t1811;
+            let t1813 = t140 * t282;
+            let t1814 = t1 * t1812;
+            let t1815 = 4.0 * t1814;
+            let t1816 = t1813 + t1815;
+            let t1817 = -2.0 * t1812;
+            let t1818 = t139 * t282;
+            let t1819 = t1 * t1811;
+            let t1820 = 2.0 * t1819;
+            let t1821 = t1818 + t1820;
+            let t1822: f32 = if c5 {
+                let t1823 = -0.1 * t1816;
+                let t1824 = t1823 + t1817;
+                let t1825 = -0.75 * t1821;
+                let t1826 = t1824 + t1825;
+                let t1827 = -0.15625 * t282;
+                let t1828 = t1826 + t1827;
+                t1828
             } else {
-                let t1733: f32 = if c6 {
-                    t573
+                let t1829: f32 = if c6 {
+                    t1811
                 } else {
-                    let t1734: f32 = if c7 {
-                        let t1735 = 0.75 * t578;
-                        let t1736 = 0.15625 * t269;
-                        let t1737 = 0.1 * t1725;
-                        let t1738 = t1721 + t1737;
-                        let t1739 = t1735 + t1738;
-                        let t1740 = t1736 + t1739;
-                        t1740
+                    let t1830: f32 = if c7 {
+                        let t1831 = 0.75 * t1821;
+                        let t1832 = 0.15625 * t282;
+                        let t1833 = 0.1 * t1816;
+                        let t1834 = t1817 + t1833;
+                        let t1835 = t1831 + t1834;
+                        let t1836 = t1832 + t1835;
+                        t1836
                     } else {
-                        t269
+                        t282
                     };
-                    t1734
+                    t1830
                 };
-                t1733
+                t1829
             };
-            t1726
+            t1822
         };
-        let t1741 = params.k * t1719;
-        let t1742: f32 = if c8 {
-            let t1743 = -t349;
-            t1743
+        let t1837 = params.k * t1809;
+        let t1838: f32 = if c8 {
+            let t1839 = -t363;
+            t1839
         } else {
-            let t1744 = -2.0 * t702;
-            let t1745 = t64 * t349;
-            let t1746 = t2 * t702;
-            let t1747 = 4.0 * t1746;
-            let t1748 = t1745 + t1747;
-            let t1749: f32 = if c9 {
-                let t1750 = -0.1 * t1748;
-                let t1751 = t1744 + t1750;
-                let t1752 = -0.75 * t706;
-                let t1753 = t1751 + t1752;
-                let t1754 = -0.15625 * t349;
-                let t1755 = t1753 + t1754;
-                t1755
+            let t1840 = t2 * t363;
+            let t1841 = t166 * t1840;
+            let t1842 = t167 * t363;
+            let t1843 = t2 * t1841;
+            let t1844 = 4.0 * t1843;
+            let t1845 = t1842 + t1844;
+            let t1846 = -2.0 * t1841;
+            let t1847 = t166 * t363;
+            let t1848 = t2 * t1840;
+            let t1849 = 2.0 * t1848;
+            let t1850 = t1847 + t1849;
+            let t1851: f32 = if c9 {
+                let t1852 = -0.1 * t1845;
+                let t1853 = t1852 + t1846;
+                let t1854 = -0.75 * t1850;
+                let t1855 = t1853 + t1854;
+                let t1856 = -0.15625 * t363;
+                let t1857 = t1855 + t1856;
+                t1857
             } else {
-                let t1756: f32 = if c10 {
-                    t701
+                let t1858: f32 = if c10 {
+                    t1840
                 } else {
-                    let t1757: f32 = if c11 {
-                        let t1758 = 0.75 * t706;
-                        let t1759 = 0.15625 * t349;
-                        let t1760 = 0.1 * t1748;
-                        let t1761 = t1744 + t1760;
-                        let t1762 = t1758 + t1761;
-                        let t1763 = t1759 + t1762;
-                        t1763
+                    let t1859: f32 = if c11 {
+                        let t1860 = 0.75 * t1850;
+                        let t1861 = 0.15625 * t363;
+                        let t1862 = 0.1 * t1845;
+                        let t1863 = t1846 + t1862;
+                        let t1864 = t1860 + t1863;
+                        let t1865 = t1861 + t1864;
+                        t1865
                     } else {
-                        t349
+                        t363
                     };
-                    t1757
+                    t1859
                 };
-                t1756
+                t1858
             };
-            t1749
+            t1851
         };
-        let t1764 = params.k * t1742;
-        let t1765 = t96 * t442;
-        let t1766 = t99 * t443;
-        let t1767 = t102 * t444;
-        let t1768 = state.r_l[1] * t1649;
-        let t1769 = state.r_l[2] * t1635;
-        let t1770 = t1768 - t1769;
-        let t1771 = state.r_l[2] * t1620;
-        let t1772 = state.r_l[0] * t1649;
-        let t1773 = t1771 - t1772;
-        let t1774 = state.r_l[0] * t1635;
-        let t1775 = state.r_l[1] * t1620;
-        let t1776 = t1774 - t1775;
-        let t1777 = t1773 - t1578;
-        let t1778 = t1776 - t1604;
-        let t1779 = state.r_l[1] * t1778;
-        let t1780 = t1608 + t1779;
-        let t1781 = state.r_l[2] * t1777;
-        let t1782 = t1609 + t1781;
-        let t1783 = t1780 - t1782;
-        let t1784 = t1770 - t1549;
-        let t1785 = state.r_l[2] * t1784;
-        let t1786 = t1623 + t1785;
-        let t1787 = state.r_l[0] * t1778;
-        let t1788 = t1624 + t1787;
-        let t1789 = t1786 - t1788;
-        let t1790 = state.r_l[0] * t1777;
-        let t1791 = t1637 + t1790;
-        let t1792 = state.r_l[1] * t1784;
-        let t1793 = t1638 + t1792;
-        let t1794 = t1791 - t1793;
-        let t1795 = t531 + t1718;
-        let t1796 = t659 + t1741;
-        let t1797 = t1795 + t1796;
-        let t1798 = t788 + t1764;
-        let t1799 = t1797 + t1798;
-        let t1800 = state.r_l[0] * t1430;
-        let t1801 = t1765 + t1800;
-        let t1802 = state.r_l[1] * t1433;
-        let t1803 = t1766 + t1802;
-        let t1804 = t1801 + t1803;
-        let t1805 = state.r_l[2] * t1436;
-        let t1806 = t1767 + t1805;
-        let t1807 = t1804 + t1806;
-        let t1808 = params.w_r * t1807;
-        let t1809 = t1799 - t1808;
-        let t1810 = t1614 * t1783;
-        let t1811 = t1629 * t1789;
-        let t1812 = t1810 + t1811;
-        let t1813 = t1643 * t1794;
-        let t1814 = t1812 + t1813;
-        let t1815 = params.w_w * t1814;
-        let t1816 = t1809 + t1815;
-        let t1817 = t237 * t1498;
-        let t1818 = t182 + t1817;
-        let t1819 = t317 * t1483;
-        let t1820 = t184 + t1819;
-        let t1821 = t1818 + t1820;
-        let t1822 = t398 * t1484;
-        let t1823 = t186 + t1822;
-        let t1824 = t1821 + t1823;
-        let t1825 = t1476 * t1476;
-        let t1826 = t1492 * t1492;
-        let t1827 = t1825 + t1826;
-        let t1828 = t1506 * t1506;
-        let t1829 = t1827 + t1828;
-        let t1830 = t187 * t1829;
-        let t1831 = t1824 + t1830;
-        let t1832 = t188 * t1692;
-        let t1833 = t1831 + t1832;
-        let t1834 = -t1833;
+        let t1866 = params.k * t1838;
+        let t1867 = t96 * t457;
+        let t1868 = t99 * t458;
+        let t1869 = t102 * t459;
+        let t1870 = state.r_l[1] * t1730;
+        let t1871 = state.r_l[2] * t1716;
+        let t1872 = t1870 - t1871;
+        let t1873 = state.r_l[2] * t1701;
+        let t1874 = state.r_l[0] * t1730;
+        let t1875 = t1873 - t1874;
+        let t1876 = state.r_l[0] * t1716;
+        let t1877 = state.r_l[1] * t1701;
+        let t1878 = t1876 - t1877;
+        let t1879 = t1875 - t1659;
+        let t1880 = t1878 - t1685;
+        let t1881 = state.r_l[1] * t1880;
+        let t1882 = t1689 + t1881;
+        let t1883 = state.r_l[2] * t1879;
+        let t1884 = t1690 + t1883;
+        let t1885 = t1882 - t1884;
+        let t1886 = t1872 - t1630;
+        let t1887 = state.r_l[2] * t1886;
+        let t1888 = t1704 + t1887;
+        let t1889 = state.r_l[0] * t1880;
+        let t1890 = t1705 + t1889;
+        let t1891 = t1888 - t1890;
+        let t1892 = state.r_l[0] * t1879;
+        let t1893 = t1718 + t1892;
+        let t1894 = state.r_l[1] * t1886;
+        let t1895 = t1719 + t1894;
+        let t1896 = t1893 - t1895;
+        let t1897 = t247 * t546;
+        let t1898 = t1808 + t1897;
+        let t1899 = t328 * t677;
+        let t1900 = t1837 + t1899;
+        let t1901 = t1898 + t1900;
+        let t1902 = t410 * t809;
+        let t1903 = t1866 + t1902;
+        let t1904 = t1901 + t1903;
+        let t1905 = state.r_l[0] * t1511;
+        let t1906 = t1867 + t1905;
+        let t1907 = state.r_l[1] * t1514;
+        let t1908 = t1868 + t1907;
+        let t1909 = t1906 + t1908;
+        let t1910 = state.r_l[2] * t1517;
+        let t1911 = t1869 + t1910;
+        let t1912 = t1909 + t1911;
+        let t1913 = params.w_r * t1912;
+        let t1914 = t1904 - t1913;
+        let t1915 = t1695 * t1885;
+        let t1916 = t1710 * t1891;
+        let t1917 = t1915 + t1916;
+        let t1918 = t1724 * t1896;
+        let t1919 = t1917 + t1918;
+        let t1920 = params.w_w * t1919;
+        let t1921 = t1914 + t1920;
+        let t1922 = t252 * t1579;
+        let t1923 = t194 + t1922;
+        let t1924 = t333 * t1564;
+        let t1925 = t196 + t1924;
+        let t1926 = t1923 + t1925;
+        let t1927 = t415 * t1565;
+        let t1928 = t198 + t1927;
+        let t1929 = t1926 + t1928;
+        let t1930 = t1557 * t1557;
+        let t1931 = t1573 * t1573;
+        let t1932 = t1930 + t1931;
+        let t1933 = t1587 * t1587;
+        let t1934 = t1932 + t1933;
+        let t1935 = t199 * t1934;
+        let t1936 = t1929 + t1935;
+        let t1937 = t200 * t1776;
+        let t1938 = t1936 + t1937;
+        let t1939 = -t1938;
         Outputs {
-            force_l: [t268, t348, t429],
-            tension: t434,
-            r_star: [t442, t443, t444],
-            force_l_dot: [t572, t700, t829],
-            force_l_ddot: [t1033, t1226, t1419],
-            r_star_dot: [t1430, t1433, t1436],
-            r_star_ddot: [t1461, t1467, t1473],
-            omega_star: [t1489, t1503, t1516],
-            omega_star_dot: [t1549, t1578, t1604],
-            tau: [t1620, t1635, t1649],
-            vehicle_force: [t1661, t1666, t1671],
-            lyapunov: t1695,
-            lyapunov_dot: t1816,
-            lyapunov_dot_formula: t1834,
+            force_l: [t281, t362, t444],
+            tension: t449,
+            r_star: [t457, t458, t459],
+            force_l_dot: [t590, t721, t853],
+            force_l_ddot: [t1076, t1288, t1500],
+            r_star_dot: [t1511, t1514, t1517],
+            r_star_ddot: [t1542, t1548, t1554],
+            omega_star: [t1570, t1584, t1597],
+            omega_star_dot: [t1630, t1659, t1685],
+            tau: [t1701, t1716, t1730],
+            vehicle_force: [t1742, t1747, t1752],
+            lyapunov: t1779,
+            lyapunov_dot: t1921,
+            lyapunov_dot_formula: t1939,
         }
     }
 }
@@ -10357,7 +10567,7 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 2576;
+    pub const OPERATIONS: usize = 2354;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -10370,2310 +10580,2357 @@ pub mod bounded_c3 {
         let c0: bool = t0 < -1.5;
         let c1: bool = t0 < -0.5;
         let t3 = -0.5 - t0;
-        let t4 = t3 * t3;
+        let t4 = 1.0 - t3;
         let t5 = t4 * t4;
-        let t6 = t3 * t5;
-        let t7 = t4 * t5;
+        let t6 = t5 * t5;
+        let t7 = t3 * t3;
+        let t8 = t3 + t7;
+        let t9 = 0.5 + t8;
         let c2: bool = t0 <= 0.5;
         let c3: bool = t0 <= 1.5;
-        let t8 = t0 + -0.5;
-        let t9 = t8 * t8;
-        let t10 = t9 * t9;
-        let t11 = t8 * t10;
-        let t12 = t9 * t10;
-        let t13: f64 = if c0 {
+        let t10 = t0 + -0.5;
+        let t11 = 1.0 - t10;
+        let t12 = t11 * t11;
+        let t13 = t12 * t12;
+        let t14 = t10 * t10;
+        let t15 = t10 + t14;
+        let t16 = 0.5 + t15;
+        let t17: f64 = if c0 {
             -1.0
         } else {
-            let t14: f64 = if c1 {
-                let t15 = -2.5 * t5;
-                let t16 = t15 - t0;
-                let t17 = 3.0 * t6;
-                let t18 = t16 + t17;
-                let t19 = t18 - t7;
-                let t20 = -t19;
-                t20
+            let t18: f64 = if c1 {
+                let t19 = t6 * t9;
+                let t20 = 1.0 - t19;
+                let t21 = -t20;
+                t21
             } else {
-                let t21: f64 = if c2 {
+                let t22: f64 = if c2 {
                     t0
                 } else {
-                    let t22: f64 = if c3 {
-                        let t23 = -2.5 * t10;
-                        let t24 = t0 + t23;
-                        let t25 = 3.0 * t11;
-                        let t26 = t24 + t25;
-                        let t27 = t26 - t12;
-                        t27
+                    let t23: f64 = if c3 {
+                        let t24 = t13 * t16;
+                        let t25 = 1.0 - t24;
+                        t25
                     } else {
                         1.0
                     };
-                    t22
+                    t23
                 };
-                t21
+                t22
             };
-            t14
+            t18
         };
-        let t28 = t3 * t4;
-        let t29 = t8 * t9;
-        let t30: f64 = if c0 {
+        let t26 = t4 * t5;
+        let t27 = -2.0 * t3;
+        let t28 = -1.0 + t27;
+        let t29 = t11 * t12;
+        let t30 = 2.0 * t10;
+        let t31 = 1.0 + t30;
+        let t32: f64 = if c0 {
             0.0
         } else {
-            let t31: f64 = if c1 {
-                let t32 = 10.0 * t28;
-                let t33 = -1.0 + t32;
-                let t34 = t3 * t28;
-                let t35 = -4.0 * t34;
-                let t36 = t35 - t5;
-                let t37 = 3.0 * t36;
-                let t38 = t33 + t37;
-                let t39 = -2.0 * t6;
-                let t40 = t4 * t28;
-                let t41 = -4.0 * t40;
-                let t42 = t39 + t41;
-                let t43 = t38 - t42;
-                let t44 = -t43;
-                t44
+            let t33: f64 = if c1 {
+                let t34 = t9 * t26;
+                let t35 = 4.0 * t34;
+                let t36 = t6 * t28;
+                let t37 = t35 + t36;
+                t37
             } else {
-                let t45: f64 = if c2 {
+                let t38: f64 = if c2 {
                     1.0
                 } else {
-                    let t46: f64 = if c3 {
-                        let t47 = -10.0 * t29;
-                        let t48 = 1.0 + t47;
-                        let t49 = t8 * t29;
-                        let t50 = 4.0 * t49;
-                        let t51 = t10 + t50;
-                        let t52 = 3.0 * t51;
-                        let t53 = t48 + t52;
-                        let t54 = 2.0 * t11;
-                        let t55 = t9 * t29;
-                        let t56 = 4.0 * t55;
-                        let t57 = t54 + t56;
-                        let t58 = t53 - t57;
-                        t58
+                    let t39: f64 = if c3 {
+                        let t40 = t16 * t29;
+                        let t41 = -4.0 * t40;
+                        let t42 = t13 * t31;
+                        let t43 = t41 + t42;
+                        let t44 = -t43;
+                        t44
                     } else {
                         0.0
                     };
-                    t46
+                    t39
                 };
-                t45
+                t38
             };
-            t31
+            t33
         };
         let c4: bool = t1 < -1.5;
         let c5: bool = t1 < -0.5;
-        let t59 = -0.5 - t1;
-        let t60 = t59 * t59;
-        let t61 = t60 * t60;
-        let t62 = t59 * t61;
-        let t63 = t60 * t61;
+        let t45 = -0.5 - t1;
+        let t46 = 1.0 - t45;
+        let t47 = t46 * t46;
+        let t48 = t47 * t47;
+        let t49 = t45 * t45;
+        let t50 = t45 + t49;
+        let t51 = 0.5 + t50;
         let c6: bool = t1 <= 0.5;
         let c7: bool = t1 <= 1.5;
-        let t64 = t1 + -0.5;
-        let t65 = t64 * t64;
-        let t66 = t65 * t65;
-        let t67 = t64 * t66;
-        let t68 = t65 * t66;
-        let t69: f64 = if c4 {
+        let t52 = t1 + -0.5;
+        let t53 = 1.0 - t52;
+        let t54 = t53 * t53;
+        let t55 = t54 * t54;
+        let t56 = t52 * t52;
+        let t57 = t52 + t56;
+        let t58 = 0.5 + t57;
+        let t59: f64 = if c4 {
             -1.0
         } else {
-            let t70: f64 = if c5 {
-                let t71 = -2.5 * t61;
-                let t72 = t71 - t1;
-                let t73 = 3.0 * t62;
-                let t74 = t72 + t73;
-                let t75 = t74 - t63;
-                let t76 = -t75;
-                t76
+            let t60: f64 = if c5 {
+                let t61 = t48 * t51;
+                let t62 = 1.0 - t61;
+                let t63 = -t62;
+                t63
             } else {
-                let t77: f64 = if c6 {
+                let t64: f64 = if c6 {
                     t1
                 } else {
-                    let t78: f64 = if c7 {
-                        let t79 = -2.5 * t66;
-                        let t80 = t1 + t79;
-                        let t81 = 3.0 * t67;
-                        let t82 = t80 + t81;
-                        let t83 = t82 - t68;
-                        t83
+                    let t65: f64 = if c7 {
+                        let t66 = t55 * t58;
+                        let t67 = 1.0 - t66;
+                        t67
                     } else {
                         1.0
                     };
-                    t78
+                    t65
                 };
-                t77
+                t64
             };
-            t70
+            t60
         };
-        let t84 = t59 * t60;
-        let t85 = t64 * t65;
-        let t86: f64 = if c4 {
+        let t68 = t46 * t47;
+        let t69 = -2.0 * t45;
+        let t70 = -1.0 + t69;
+        let t71 = t53 * t54;
+        let t72 = 2.0 * t52;
+        let t73 = 1.0 + t72;
+        let t74: f64 = if c4 {
             0.0
         } else {
-            let t87: f64 = if c5 {
-                let t88 = 10.0 * t84;
-                let t89 = -1.0 + t88;
-                let t90 = t59 * t84;
-                let t91 = -4.0 * t90;
-                let t92 = t91 - t61;
-                let t93 = 3.0 * t92;
-                let t94 = t89 + t93;
-                let t95 = -2.0 * t62;
-                let t96 = t60 * t84;
-                let t97 = -4.0 * t96;
-                let t98 = t95 + t97;
-                let t99 = t94 - t98;
-                let t100 = -t99;
-                t100
+            let t75: f64 = if c5 {
+                let t76 = t51 * t68;
+                let t77 = 4.0 * t76;
+                let t78 = t48 * t70;
+                let t79 = t77 + t78;
+                t79
             } else {
-                let t101: f64 = if c6 {
+                let t80: f64 = if c6 {
                     1.0
                 } else {
-                    let t102: f64 = if c7 {
-                        let t103 = -10.0 * t85;
-                        let t104 = 1.0 + t103;
-                        let t105 = t64 * t85;
-                        let t106 = 4.0 * t105;
-                        let t107 = t66 + t106;
-                        let t108 = 3.0 * t107;
-                        let t109 = t104 + t108;
-                        let t110 = 2.0 * t67;
-                        let t111 = t65 * t85;
-                        let t112 = 4.0 * t111;
-                        let t113 = t110 + t112;
-                        let t114 = t109 - t113;
-                        t114
+                    let t81: f64 = if c7 {
+                        let t82 = t58 * t71;
+                        let t83 = -4.0 * t82;
+                        let t84 = t55 * t73;
+                        let t85 = t83 + t84;
+                        let t86 = -t85;
+                        t86
                     } else {
                         0.0
                     };
-                    t102
+                    t81
                 };
-                t101
+                t80
             };
-            t87
+            t75
         };
         let c8: bool = t2 < -1.5;
         let c9: bool = t2 < -0.5;
-        let t115 = -0.5 - t2;
-        let t116 = t115 * t115;
-        let t117 = t116 * t116;
-        let t118 = t115 * t117;
-        let t119 = t116 * t117;
+        let t87 = -0.5 - t2;
+        let t88 = 1.0 - t87;
+        let t89 = t88 * t88;
+        let t90 = t89 * t89;
+        let t91 = t87 * t87;
+        let t92 = t87 + t91;
+        let t93 = 0.5 + t92;
         let c10: bool = t2 <= 0.5;
         let c11: bool = t2 <= 1.5;
-        let t120 = t2 + -0.5;
-        let t121 = t120 * t120;
-        let t122 = t121 * t121;
-        let t123 = t120 * t122;
-        let t124 = t121 * t122;
-        let t125: f64 = if c8 {
+        let t94 = t2 + -0.5;
+        let t95 = 1.0 - t94;
+        let t96 = t95 * t95;
+        let t97 = t96 * t96;
+        let t98 = t94 * t94;
+        let t99 = t94 + t98;
+        let t100 = 0.5 + t99;
+        let t101: f64 = if c8 {
             -1.0
         } else {
-            let t126: f64 = if c9 {
-                let t127 = -2.5 * t117;
-                let t128 = t127 - t2;
-                let t129 = 3.0 * t118;
-                let t130 = t128 + t129;
-                let t131 = t130 - t119;
-                let t132 = -t131;
-                t132
+            let t102: f64 = if c9 {
+                let t103 = t90 * t93;
+                let t104 = 1.0 - t103;
+                let t105 = -t104;
+                t105
             } else {
-                let t133: f64 = if c10 {
+                let t106: f64 = if c10 {
                     t2
                 } else {
-                    let t134: f64 = if c11 {
-                        let t135 = -2.5 * t122;
-                        let t136 = t2 + t135;
-                        let t137 = 3.0 * t123;
-                        let t138 = t136 + t137;
-                        let t139 = t138 - t124;
-                        t139
+                    let t107: f64 = if c11 {
+                        let t108 = t97 * t100;
+                        let t109 = 1.0 - t108;
+                        t109
                     } else {
                         1.0
                     };
-                    t134
+                    t107
                 };
-                t133
+                t106
             };
-            t126
+            t102
         };
-        let t140 = t115 * t116;
-        let t141 = t120 * t121;
-        let t142: f64 = if c8 {
+        let t110 = t88 * t89;
+        let t111 = -2.0 * t87;
+        let t112 = -1.0 + t111;
+        let t113 = t95 * t96;
+        let t114 = 2.0 * t94;
+        let t115 = 1.0 + t114;
+        let t116: f64 = if c8 {
             0.0
         } else {
-            let t143: f64 = if c9 {
-                let t144 = 10.0 * t140;
-                let t145 = -1.0 + t144;
-                let t146 = t115 * t140;
-                let t147 = -4.0 * t146;
-                let t148 = t147 - t117;
-                let t149 = 3.0 * t148;
-                let t150 = t145 + t149;
-                let t151 = -2.0 * t118;
-                let t152 = t116 * t140;
-                let t153 = -4.0 * t152;
-                let t154 = t151 + t153;
-                let t155 = t150 - t154;
-                let t156 = -t155;
-                t156
+            let t117: f64 = if c9 {
+                let t118 = t93 * t110;
+                let t119 = 4.0 * t118;
+                let t120 = t90 * t112;
+                let t121 = t119 + t120;
+                t121
             } else {
-                let t157: f64 = if c10 {
+                let t122: f64 = if c10 {
                     1.0
                 } else {
-                    let t158: f64 = if c11 {
-                        let t159 = -10.0 * t141;
-                        let t160 = 1.0 + t159;
-                        let t161 = t120 * t141;
-                        let t162 = 4.0 * t161;
-                        let t163 = t122 + t162;
-                        let t164 = 3.0 * t163;
-                        let t165 = t160 + t164;
-                        let t166 = 2.0 * t123;
-                        let t167 = t121 * t141;
-                        let t168 = 4.0 * t167;
-                        let t169 = t166 + t168;
-                        let t170 = t165 - t169;
-                        t170
+                    let t123: f64 = if c11 {
+                        let t124 = t100 * t113;
+                        let t125 = -4.0 * t124;
+                        let t126 = t97 * t115;
+                        let t127 = t125 + t126;
+                        let t128 = -t127;
+                        t128
                     } else {
                         0.0
                     };
-                    t158
+                    t123
                 };
-                t157
+                t122
             };
-            t143
+            t117
         };
-        let t171 = 1.0 / params.w_r;
-        let t172 = state.r_l[2] * state.omega_l[1];
-        let t173 = state.r_l[1] * state.omega_l[2];
-        let t174 = t172 - t173;
-        let t175 = state.r_l[0] * state.omega_l[2];
-        let t176 = state.r_l[2] * state.omega_l[0];
-        let t177 = t175 - t176;
-        let t178 = state.r_l[1] * state.omega_l[0];
-        let t179 = state.r_l[0] * state.omega_l[1];
-        let t180 = t178 - t179;
-        let t181 = params.w_r / params.w_w;
-        let t182 = params.m * params.rope_length;
-        let t183 = params.m + params.m_l;
-        let t184 = t174 * t174;
-        let t185 = t177 * t177;
-        let t186 = t184 + t185;
-        let t187 = t180 * t180;
-        let t188 = t186 + t187;
-        let t189 = t182 * t188;
-        let t190: f64 = if c0 {
-            let t191 = -0.5178571428571429 - t0;
-            t191
+        let t129 = 1.0 / params.w_r;
+        let t130 = state.r_l[2] * state.omega_l[1];
+        let t131 = state.r_l[1] * state.omega_l[2];
+        let t132 = t130 - t131;
+        let t133 = state.r_l[0] * state.omega_l[2];
+        let t134 = state.r_l[2] * state.omega_l[0];
+        let t135 = t133 - t134;
+        let t136 = state.r_l[1] * state.omega_l[0];
+        let t137 = state.r_l[0] * state.omega_l[1];
+        let t138 = t136 - t137;
+        let t139 = params.w_r / params.w_w;
+        let t140 = params.m * params.rope_length;
+        let t141 = params.m + params.m_l;
+        let t142 = t132 * t132;
+        let t143 = t135 * t135;
+        let t144 = t142 + t143;
+        let t145 = t138 * t138;
+        let t146 = t144 + t145;
+        let t147 = t140 * t146;
+        let t148 = t7 * t7;
+        let t149 = t3 * t7;
+        let t150 = t14 * t14;
+        let t151 = t10 * t14;
+        let t152: f64 = if c0 {
+            let t153 = -0.5178571428571429 - t0;
+            t153
         } else {
-            let t192: f64 = if c1 {
-                let t193 = 0.5 * t3;
-                let t194 = 0.125 + t193;
-                let t195 = 0.5 * t4;
-                let t196 = t194 + t195;
-                let t197 = -0.5 * t6;
-                let t198 = t196 + t197;
-                let t199 = 0.5 * t7;
-                let t200 = t198 + t199;
-                let t201 = t5 * t28;
-                let t202 = -0.14285714285714285 * t201;
-                let t203 = t200 + t202;
-                t203
+            let t154: f64 = if c1 {
+                let t155 = 0.5 * t3;
+                let t156 = 0.125 + t155;
+                let t157 = 0.5 * t7;
+                let t158 = t156 + t157;
+                let t159 = t3 * t148;
+                let t160 = -0.5 * t159;
+                let t161 = t158 + t160;
+                let t162 = t7 * t148;
+                let t163 = 0.5 * t162;
+                let t164 = t161 + t163;
+                let t165 = t148 * t149;
+                let t166 = -0.14285714285714285 * t165;
+                let t167 = t164 + t166;
+                t167
             } else {
-                let t204: f64 = if c2 {
-                    let t205 = t0 * t0;
-                    let t206 = 0.5 * t205;
-                    t206
+                let t168: f64 = if c2 {
+                    let t169 = t0 * t0;
+                    let t170 = 0.5 * t169;
+                    t170
                 } else {
-                    let t207: f64 = if c3 {
-                        let t208 = 0.5 * t8;
-                        let t209 = 0.125 + t208;
-                        let t210 = 0.5 * t9;
-                        let t211 = t209 + t210;
-                        let t212 = -0.5 * t11;
-                        let t213 = t211 + t212;
-                        let t214 = 0.5 * t12;
-                        let t215 = t213 + t214;
-                        let t216 = t10 * t29;
-                        let t217 = -0.14285714285714285 * t216;
-                        let t218 = t215 + t217;
-                        t218
+                    let t171: f64 = if c3 {
+                        let t172 = 0.5 * t10;
+                        let t173 = 0.125 + t172;
+                        let t174 = 0.5 * t14;
+                        let t175 = t173 + t174;
+                        let t176 = t10 * t150;
+                        let t177 = -0.5 * t176;
+                        let t178 = t175 + t177;
+                        let t179 = t14 * t150;
+                        let t180 = 0.5 * t179;
+                        let t181 = t178 + t180;
+                        let t182 = t150 * t151;
+                        let t183 = -0.14285714285714285 * t182;
+                        let t184 = t181 + t183;
+                        t184
                     } else {
-                        let t219 = t0 + -0.5178571428571429;
-                        t219
+                        let t185 = t0 + -0.5178571428571429;
+                        t185
                     };
-                    t207
+                    t171
                 };
-                t204
+                t168
             };
+            t154
+        };
+        let t186 = params.k * t152;
+        let t187 = t49 * t49;
+        let t188 = t45 * t49;
+        let t189 = t56 * t56;
+        let t190 = t52 * t56;
+        let t191: f64 = if c4 {
+            let t192 = -0.5178571428571429 - t1;
             t192
-        };
-        let t220 = params.k * t190;
-        let t221: f64 = if c4 {
-            let t222 = -0.5178571428571429 - t1;
-            t222
         } else {
-            let t223: f64 = if c5 {
-                let t224 = 0.5 * t59;
-                let t225 = 0.125 + t224;
-                let t226 = 0.5 * t60;
-                let t227 = t225 + t226;
-                let t228 = -0.5 * t62;
-                let t229 = t227 + t228;
-                let t230 = 0.5 * t63;
-                let t231 = t229 + t230;
-                let t232 = t61 * t84;
-                let t233 = -0.14285714285714285 * t232;
-                let t234 = t231 + t233;
-                t234
+            let t193: f64 = if c5 {
+                let t194 = 0.5 * t45;
+                let t195 = 0.125 + t194;
+                let t196 = 0.5 * t49;
+                let t197 = t195 + t196;
+                let t198 = t45 * t187;
+                let t199 = -0.5 * t198;
+                let t200 = t197 + t199;
+                let t201 = t49 * t187;
+                let t202 = 0.5 * t201;
+                let t203 = t200 + t202;
+                let t204 = t187 * t188;
+                let t205 = -0.14285714285714285 * t204;
+                let t206 = t203 + t205;
+                t206
             } else {
-                let t235: f64 = if c6 {
-                    let t236 = t1 * t1;
-                    let t237 = 0.5 * t236;
-                    t237
+                let t207: f64 = if c6 {
+                    let t208 = t1 * t1;
+                    let t209 = 0.5 * t208;
+                    t209
                 } else {
-                    let t238: f64 = if c7 {
-                        let t239 = 0.5 * t64;
-                        let t240 = 0.125 + t239;
-                        let t241 = 0.5 * t65;
-                        let t242 = t240 + t241;
-                        let t243 = -0.5 * t67;
-                        let t244 = t242 + t243;
-                        let t245 = 0.5 * t68;
-                        let t246 = t244 + t245;
-                        let t247 = t66 * t85;
-                        let t248 = -0.14285714285714285 * t247;
-                        let t249 = t246 + t248;
-                        t249
+                    let t210: f64 = if c7 {
+                        let t211 = 0.5 * t52;
+                        let t212 = 0.125 + t211;
+                        let t213 = 0.5 * t56;
+                        let t214 = t212 + t213;
+                        let t215 = t52 * t189;
+                        let t216 = -0.5 * t215;
+                        let t217 = t214 + t216;
+                        let t218 = t56 * t189;
+                        let t219 = 0.5 * t218;
+                        let t220 = t217 + t219;
+                        let t221 = t189 * t190;
+                        let t222 = -0.14285714285714285 * t221;
+                        let t223 = t220 + t222;
+                        t223
                     } else {
-                        let t250 = t1 + -0.5178571428571429;
-                        t250
+                        let t224 = t1 + -0.5178571428571429;
+                        t224
                     };
-                    t238
+                    t210
                 };
-                t235
+                t207
             };
-            t223
+            t193
         };
-        let t251 = params.k * t221;
-        let t252: f64 = if c8 {
-            let t253 = -0.5178571428571429 - t2;
-            t253
+        let t225 = params.k * t191;
+        let t226 = t91 * t91;
+        let t227 = t87 * t91;
+        let t228 = t98 * t98;
+        let t229 = t94 * t98;
+        let t230: f64 = if c8 {
+            let t231 = -0.5178571428571429 - t2;
+            t231
         } else {
-            let t254: f64 = if c9 {
-                let t255 = 0.5 * t115;
-                let t256 = 0.125 + t255;
-                let t257 = 0.5 * t116;
-                let t258 = t256 + t257;
-                let t259 = -0.5 * t118;
-                let t260 = t258 + t259;
-                let t261 = 0.5 * t119;
-                let t262 = t260 + t261;
-                let t263 = t117 * t140;
-                let t264 = -0.14285714285714285 * t263;
-                let t265 = t262 + t264;
-                t265
+            let t232: f64 = if c9 {
+                let t233 = 0.5 * t87;
+                let t234 = 0.125 + t233;
+                let t235 = 0.5 * t91;
+                let t236 = t234 + t235;
+                let t237 = t87 * t226;
+                let t238 = -0.5 * t237;
+                let t239 = t236 + t238;
+                let t240 = t91 * t226;
+                let t241 = 0.5 * t240;
+                let t242 = t239 + t241;
+                let t243 = t226 * t227;
+                let t244 = -0.14285714285714285 * t243;
+                let t245 = t242 + t244;
+                t245
             } else {
-                let t266: f64 = if c10 {
-                    let t267 = t2 * t2;
-                    let t268 = 0.5 * t267;
-                    t268
+                let t246: f64 = if c10 {
+                    let t247 = t2 * t2;
+                    let t248 = 0.5 * t247;
+                    t248
                 } else {
-                    let t269: f64 = if c11 {
-                        let t270 = 0.5 * t120;
-                        let t271 = 0.125 + t270;
-                        let t272 = 0.5 * t121;
-                        let t273 = t271 + t272;
-                        let t274 = -0.5 * t123;
-                        let t275 = t273 + t274;
-                        let t276 = 0.5 * t124;
-                        let t277 = t275 + t276;
-                        let t278 = t122 * t141;
-                        let t279 = -0.14285714285714285 * t278;
-                        let t280 = t277 + t279;
-                        t280
+                    let t249: f64 = if c11 {
+                        let t250 = 0.5 * t94;
+                        let t251 = 0.125 + t250;
+                        let t252 = 0.5 * t98;
+                        let t253 = t251 + t252;
+                        let t254 = t94 * t228;
+                        let t255 = -0.5 * t254;
+                        let t256 = t253 + t255;
+                        let t257 = t98 * t228;
+                        let t258 = 0.5 * t257;
+                        let t259 = t256 + t258;
+                        let t260 = t228 * t229;
+                        let t261 = -0.14285714285714285 * t260;
+                        let t262 = t259 + t261;
+                        t262
                     } else {
-                        let t281 = t2 + -0.5178571428571429;
-                        t281
+                        let t263 = t2 + -0.5178571428571429;
+                        t263
                     };
-                    t269
+                    t249
                 };
-                t266
+                t246
             };
-            t254
+            t232
         };
-        let t282 = params.k * t252;
-        let t283 = params.k * t13;
-        let t284 = t13 * t283;
-        let t285 = params.k * t69;
-        let t286 = t69 * t285;
-        let t287 = params.k * t125;
-        let t288 = t125 * t287;
-        let t289 = params.k_r * params.w_r;
-        let t290 = params.k_w * params.w_w;
-        let t291 = state.v_l[0] - p_star[1][0];
-        let c12: bool = t291 < -2.0;
-        let t292 = t291 * t291;
-        let t293 = t291 * t292;
-        let t294 = 4.0 * t293;
-        let t295 = 28.0 * t291;
-        let c13: bool = t291 < -1.0;
-        let t296 = 1.0 + t291;
-        let t297 = t296 * t296;
-        let c14: bool = t291 <= 1.0;
-        let c15: bool = t291 <= 2.0;
-        let t298 = -1.0 + t291;
-        let t299 = t298 * t298;
-        let t300: f64 = if c12 {
-            let t301 = 18.0 * t292;
-            let t302 = t294 + t301;
-            let t303 = t302 + t295;
-            let t304 = 15.0 + t303;
-            let t305 = 0.041666666666666664 * t304;
-            t305
+        let t264 = params.k * t230;
+        let t265 = params.k * t17;
+        let t266 = t17 * t265;
+        let t267 = params.k * t59;
+        let t268 = t59 * t267;
+        let t269 = params.k * t101;
+        let t270 = t101 * t269;
+        let t271 = params.k_r * params.w_r;
+        let t272 = params.k_w * params.w_w;
+        let t273 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t273 < -2.0;
+        let t274 = t273 * t273;
+        let t275 = t273 * t274;
+        let t276 = 4.0 * t275;
+        let t277 = 28.0 * t273;
+        let c13: bool = t273 < -1.0;
+        let t278 = 1.0 + t273;
+        let t279 = t278 * t278;
+        let c14: bool = t273 <= 1.0;
+        let c15: bool = t273 <= 2.0;
+        let t280 = -1.0 + t273;
+        let t281 = t280 * t280;
+        let t282: f64 = if c12 {
+            let t283 = 18.0 * t274;
+            let t284 = t276 + t283;
+            let t285 = t284 + t277;
+            let t286 = 15.0 + t285;
+            let t287 = 0.041666666666666664 * t286;
+            t287
         } else {
-            let t306: f64 = if c13 {
-                let t307 = t297 * t297;
-                let t308 = -0.041666666666666664 * t307;
-                t308
+            let t288: f64 = if c13 {
+                let t289 = t279 * t279;
+                let t290 = -0.041666666666666664 * t289;
+                t290
             } else {
-                let t309: f64 = if c14 {
+                let t291: f64 = if c14 {
                     0.0
                 } else {
-                    let t310: f64 = if c15 {
-                        let t311 = t299 * t299;
-                        let t312 = 0.041666666666666664 * t311;
-                        t312
+                    let t292: f64 = if c15 {
+                        let t293 = t281 * t281;
+                        let t294 = 0.041666666666666664 * t293;
+                        t294
                     } else {
-                        let t313 = -18.0 * t292;
-                        let t314 = t294 + t313;
-                        let t315 = t295 + t314;
-                        let t316 = -15.0 + t315;
+                        let t295 = -18.0 * t274;
+                        let t296 = t276 + t295;
+                        let t297 = t277 + t296;
+                        let t298 = -15.0 + t297;
+                        let t299 = 0.041666666666666664 * t298;
+                        t299
+                    };
+                    t292
+                };
+                t291
+            };
+            t288
+        };
+        let t300 = t273 + t282;
+        let t301 = 12.0 * t274;
+        let t302: f64 = if c12 {
+            let t303 = 36.0 * t273;
+            let t304 = t301 + t303;
+            let t305 = 28.0 + t304;
+            let t306 = 0.041666666666666664 * t305;
+            t306
+        } else {
+            let t307: f64 = if c13 {
+                let t308 = t278 * t279;
+                let t309 = -0.16666666666666666 * t308;
+                t309
+            } else {
+                let t310: f64 = if c14 {
+                    0.0
+                } else {
+                    let t311: f64 = if c15 {
+                        let t312 = t280 * t281;
+                        let t313 = 0.16666666666666666 * t312;
+                        t313
+                    } else {
+                        let t314 = -36.0 * t273;
+                        let t315 = t301 + t314;
+                        let t316 = 28.0 + t315;
                         let t317 = 0.041666666666666664 * t316;
                         t317
                     };
-                    t310
+                    t311
                 };
-                t309
+                t310
             };
-            t306
+            t307
         };
-        let t318 = t291 + t300;
-        let t319 = 12.0 * t292;
-        let t320: f64 = if c12 {
-            let t321 = 36.0 * t291;
-            let t322 = t319 + t321;
-            let t323 = 28.0 + t322;
-            let t324 = 0.041666666666666664 * t323;
-            t324
-        } else {
-            let t325: f64 = if c13 {
-                let t326 = t296 * t297;
-                let t327 = -0.16666666666666666 * t326;
-                t327
-            } else {
-                let t328: f64 = if c14 {
-                    0.0
-                } else {
-                    let t329: f64 = if c15 {
-                        let t330 = t298 * t299;
-                        let t331 = 0.16666666666666666 * t330;
-                        t331
-                    } else {
-                        let t332 = -36.0 * t291;
-                        let t333 = t319 + t332;
-                        let t334 = 28.0 + t333;
-                        let t335 = 0.041666666666666664 * t334;
-                        t335
-                    };
-                    t329
-                };
-                t328
-            };
-            t325
-        };
-        let t336 = 1.0 + t320;
-        let t337 = t13 + t318;
-        let c16: bool = t337 < -1.5;
-        let c17: bool = t337 < -0.5;
-        let t338 = -0.5 - t337;
-        let t339 = t338 * t338;
-        let t340 = t339 * t339;
-        let c18: bool = t337 <= 0.5;
-        let c19: bool = t337 <= 1.5;
-        let t341 = -0.5 + t337;
-        let t342 = t341 * t341;
-        let t343 = t342 * t342;
-        let t344: f64 = if c16 {
+        let t318 = 1.0 + t302;
+        let t319 = t17 + t300;
+        let c16: bool = t319 < -1.5;
+        let c17: bool = t319 < -0.5;
+        let t320 = -0.5 - t319;
+        let t321 = 1.0 - t320;
+        let t322 = t321 * t321;
+        let t323 = t322 * t322;
+        let t324 = t320 * t320;
+        let t325 = t320 + t324;
+        let t326 = 0.5 + t325;
+        let c18: bool = t319 <= 0.5;
+        let c19: bool = t319 <= 1.5;
+        let t327 = -0.5 + t319;
+        let t328 = 1.0 - t327;
+        let t329 = t328 * t328;
+        let t330 = t329 * t329;
+        let t331 = t327 * t327;
+        let t332 = t327 + t331;
+        let t333 = 0.5 + t332;
+        let t334: f64 = if c16 {
             -1.0
         } else {
-            let t345: f64 = if c17 {
-                let t346 = -2.5 * t340;
-                let t347 = t346 - t337;
-                let t348 = t338 * t340;
-                let t349 = 3.0 * t348;
-                let t350 = t347 + t349;
-                let t351 = t339 * t340;
-                let t352 = t350 - t351;
-                let t353 = -t352;
-                t353
+            let t335: f64 = if c17 {
+                let t336 = t323 * t326;
+                let t337 = 1.0 - t336;
+                let t338 = -t337;
+                t338
             } else {
-                let t354: f64 = if c18 {
-                    t337
+                let t339: f64 = if c18 {
+                    t319
                 } else {
-                    let t355: f64 = if c19 {
-                        let t356 = -2.5 * t343;
-                        let t357 = t337 + t356;
-                        let t358 = t341 * t343;
-                        let t359 = 3.0 * t358;
-                        let t360 = t357 + t359;
-                        let t361 = t342 * t343;
-                        let t362 = t360 - t361;
-                        t362
+                    let t340: f64 = if c19 {
+                        let t341 = t330 * t333;
+                        let t342 = 1.0 - t341;
+                        t342
                     } else {
                         1.0
                     };
-                    t355
+                    t340
                 };
-                t354
+                t339
             };
-            t345
+            t335
         };
-        let c20: bool = (t291 >= -1.0) && (c14);
-        let t363 = t13 + t291;
-        let t364 = 1.0 / t363;
-        let t365 = t300 * t364;
-        let t366 = 1.0 + t365;
-        let t367 = 1.0 / t366;
-        let t368: f64 = if c20 { 1.0 } else { t367 };
-        let t369 = params.k * t368;
-        let t370 = t13 * t369;
-        let t371 = 1.0 / t336;
-        let t372 = t370 * t371;
-        let t373 = t344 + t372;
-        let t374 = t30 * t291;
-        let t375 = t371 * t374;
-        let t376 = t373 + t375;
-        let t377 = p_star[2][0] - t376;
-        let t378 = state.v_l[1] - p_star[1][1];
-        let c21: bool = t378 < -2.0;
-        let t379 = t378 * t378;
-        let t380 = t378 * t379;
-        let t381 = 4.0 * t380;
-        let t382 = 28.0 * t378;
-        let c22: bool = t378 < -1.0;
-        let t383 = 1.0 + t378;
-        let t384 = t383 * t383;
-        let c23: bool = t378 <= 1.0;
-        let c24: bool = t378 <= 2.0;
-        let t385 = -1.0 + t378;
-        let t386 = t385 * t385;
+        let c20: bool = (t273 >= -1.0) && (c14);
+        let t343 = t17 + t273;
+        let t344 = 1.0 / t343;
+        let t345 = t282 * t344;
+        let t346 = 1.0 + t345;
+        let t347 = 1.0 / t346;
+        let t348: f64 = if c20 { 1.0 } else { t347 };
+        let t349 = params.k * t348;
+        let t350 = t17 * t349;
+        let t351 = 1.0 / t318;
+        let t352 = t350 * t351;
+        let t353 = t334 + t352;
+        let t354 = t32 * t273;
+        let t355 = t351 * t354;
+        let t356 = t353 + t355;
+        let t357 = p_star[2][0] - t356;
+        let t358 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t358 < -2.0;
+        let t359 = t358 * t358;
+        let t360 = t358 * t359;
+        let t361 = 4.0 * t360;
+        let t362 = 28.0 * t358;
+        let c22: bool = t358 < -1.0;
+        let t363 = 1.0 + t358;
+        let t364 = t363 * t363;
+        let c23: bool = t358 <= 1.0;
+        let c24: bool = t358 <= 2.0;
+        let t365 = -1.0 + t358;
+        let t366 = t365 * t365;
+        let t367: f64 = if c21 {
+            let t368 = 18.0 * t359;
+            let t369 = t361 + t368;
+            let t370 = t369 + t362;
+            let t371 = 15.0 + t370;
+            let t372 = 0.041666666666666664 * t371;
+            t372
+        } else {
+            let t373: f64 = if c22 {
+                let t374 = t364 * t364;
+                let t375 = -0.041666666666666664 * t374;
+                t375
+            } else {
+                let t376: f64 = if c23 {
+                    0.0
+                } else {
+                    let t377: f64 = if c24 {
+                        let t378 = t366 * t366;
+                        let t379 = 0.041666666666666664 * t378;
+                        t379
+                    } else {
+                        let t380 = -18.0 * t359;
+                        let t381 = t361 + t380;
+                        let t382 = t362 + t381;
+                        let t383 = -15.0 + t382;
+                        let t384 = 0.041666666666666664 * t383;
+                        t384
+                    };
+                    t377
+                };
+                t376
+            };
+            t373
+        };
+        let t385 = t358 + t367;
+        let t386 = 12.0 * t359;
         let t387: f64 = if c21 {
-            let t388 = 18.0 * t379;
-            let t389 = t381 + t388;
-            let t390 = t389 + t382;
-            let t391 = 15.0 + t390;
-            let t392 = 0.041666666666666664 * t391;
-            t392
+            let t388 = 36.0 * t358;
+            let t389 = t386 + t388;
+            let t390 = 28.0 + t389;
+            let t391 = 0.041666666666666664 * t390;
+            t391
         } else {
-            let t393: f64 = if c22 {
-                let t394 = t384 * t384;
-                let t395 = -0.041666666666666664 * t394;
+            let t392: f64 = if c22 {
+                let t393 = t363 * t364;
+                let t394 = -0.16666666666666666 * t393;
+                t394
+            } else {
+                let t395: f64 = if c23 {
+                    0.0
+                } else {
+                    let t396: f64 = if c24 {
+                        let t397 = t365 * t366;
+                        let t398 = 0.16666666666666666 * t397;
+                        t398
+                    } else {
+                        let t399 = -36.0 * t358;
+                        let t400 = t386 + t399;
+                        let t401 = 28.0 + t400;
+                        let t402 = 0.041666666666666664 * t401;
+                        t402
+                    };
+                    t396
+                };
                 t395
-            } else {
-                let t396: f64 = if c23 {
-                    0.0
-                } else {
-                    let t397: f64 = if c24 {
-                        let t398 = t386 * t386;
-                        let t399 = 0.041666666666666664 * t398;
-                        t399
-                    } else {
-                        let t400 = -18.0 * t379;
-                        let t401 = t381 + t400;
-                        let t402 = t382 + t401;
-                        let t403 = -15.0 + t402;
-                        let t404 = 0.041666666666666664 * t403;
-                        t404
-                    };
-                    t397
-                };
-                t396
             };
-            t393
+            t392
         };
-        let t405 = t378 + t387;
-        let t406 = 12.0 * t379;
-        let t407: f64 = if c21 {
-            let t408 = 36.0 * t378;
-            let t409 = t406 + t408;
-            let t410 = 28.0 + t409;
-            let t411 = 0.041666666666666664 * t410;
-            t411
-        } else {
-            let t412: f64 = if c22 {
-                let t413 = t383 * t384;
-                let t414 = -0.16666666666666666 * t413;
-                t414
-            } else {
-                let t415: f64 = if c23 {
-                    0.0
-                } else {
-                    let t416: f64 = if c24 {
-                        let t417 = t385 * t386;
-                        let t418 = 0.16666666666666666 * t417;
-                        t418
-                    } else {
-                        let t419 = -36.0 * t378;
-                        let t420 = t406 + t419;
-                        let t421 = 28.0 + t420;
-                        let t422 = 0.041666666666666664 * t421;
-                        t422
-                    };
-                    t416
-                };
-                t415
-            };
-            t412
-        };
-        let t423 = 1.0 + t407;
-        let t424 = t69 + t405;
-        let c25: bool = t424 < -1.5;
-        let c26: bool = t424 < -0.5;
-        let t425 = -0.5 - t424;
-        let t426 = t425 * t425;
-        let t427 = t426 * t426;
-        let c27: bool = t424 <= 0.5;
-        let c28: bool = t424 <= 1.5;
-        let t428 = -0.5 + t424;
-        let t429 = t428 * t428;
-        let t430 = t429 * t429;
-        let t431: f64 = if c25 {
+        let t403 = 1.0 + t387;
+        let t404 = t59 + t385;
+        let c25: bool = t404 < -1.5;
+        let c26: bool = t404 < -0.5;
+        let t405 = -0.5 - t404;
+        let t406 = 1.0 - t405;
+        let t407 = t406 * t406;
+        let t408 = t407 * t407;
+        let t409 = t405 * t405;
+        let t410 = t405 + t409;
+        let t411 = 0.5 + t410;
+        let c27: bool = t404 <= 0.5;
+        let c28: bool = t404 <= 1.5;
+        let t412 = -0.5 + t404;
+        let t413 = 1.0 - t412;
+        let t414 = t413 * t413;
+        let t415 = t414 * t414;
+        let t416 = t412 * t412;
+        let t417 = t412 + t416;
+        let t418 = 0.5 + t417;
+        let t419: f64 = if c25 {
             -1.0
         } else {
-            let t432: f64 = if c26 {
-                let t433 = -2.5 * t427;
-                let t434 = t433 - t424;
-                let t435 = t425 * t427;
-                let t436 = 3.0 * t435;
-                let t437 = t434 + t436;
-                let t438 = t426 * t427;
-                let t439 = t437 - t438;
-                let t440 = -t439;
-                t440
+            let t420: f64 = if c26 {
+                let t421 = t408 * t411;
+                let t422 = 1.0 - t421;
+                let t423 = -t422;
+                t423
             } else {
-                let t441: f64 = if c27 {
-                    t424
+                let t424: f64 = if c27 {
+                    t404
                 } else {
-                    let t442: f64 = if c28 {
-                        let t443 = -2.5 * t430;
-                        let t444 = t424 + t443;
-                        let t445 = t428 * t430;
-                        let t446 = 3.0 * t445;
-                        let t447 = t444 + t446;
-                        let t448 = t429 * t430;
-                        let t449 = t447 - t448;
-                        t449
+                    let t425: f64 = if c28 {
+                        let t426 = t415 * t418;
+                        let t427 = 1.0 - t426;
+                        t427
                     } else {
                         1.0
                     };
-                    t442
+                    t425
                 };
-                t441
+                t424
             };
-            t432
+            t420
         };
-        let c29: bool = (t378 >= -1.0) && (c23);
-        let t450 = t69 + t378;
-        let t451 = 1.0 / t450;
-        let t452 = t387 * t451;
-        let t453 = 1.0 + t452;
-        let t454 = 1.0 / t453;
-        let t455: f64 = if c29 { 1.0 } else { t454 };
-        let t456 = params.k * t455;
-        let t457 = t69 * t456;
-        let t458 = 1.0 / t423;
-        let t459 = t457 * t458;
-        let t460 = t431 + t459;
-        let t461 = t86 * t378;
-        let t462 = t458 * t461;
-        let t463 = t460 + t462;
-        let t464 = p_star[2][1] - t463;
-        let t465 = state.v_l[2] - p_star[1][2];
-        let t466 = params.g + p_star[2][2];
-        let c30: bool = t465 < -2.0;
-        let t467 = t465 * t465;
-        let t468 = t465 * t467;
-        let t469 = 4.0 * t468;
-        let t470 = 28.0 * t465;
-        let c31: bool = t465 < -1.0;
-        let t471 = 1.0 + t465;
-        let t472 = t471 * t471;
-        let c32: bool = t465 <= 1.0;
-        let c33: bool = t465 <= 2.0;
-        let t473 = -1.0 + t465;
-        let t474 = t473 * t473;
-        let t475: f64 = if c30 {
-            let t476 = 18.0 * t467;
-            let t477 = t469 + t476;
-            let t478 = t477 + t470;
-            let t479 = 15.0 + t478;
-            let t480 = 0.041666666666666664 * t479;
-            t480
+        let c29: bool = (t358 >= -1.0) && (c23);
+        let t428 = t59 + t358;
+        let t429 = 1.0 / t428;
+        let t430 = t367 * t429;
+        let t431 = 1.0 + t430;
+        let t432 = 1.0 / t431;
+        let t433: f64 = if c29 { 1.0 } else { t432 };
+        let t434 = params.k * t433;
+        let t435 = t59 * t434;
+        let t436 = 1.0 / t403;
+        let t437 = t435 * t436;
+        let t438 = t419 + t437;
+        let t439 = t74 * t358;
+        let t440 = t436 * t439;
+        let t441 = t438 + t440;
+        let t442 = p_star[2][1] - t441;
+        let t443 = state.v_l[2] - p_star[1][2];
+        let t444 = params.g + p_star[2][2];
+        let c30: bool = t443 < -2.0;
+        let t445 = t443 * t443;
+        let t446 = t443 * t445;
+        let t447 = 4.0 * t446;
+        let t448 = 28.0 * t443;
+        let c31: bool = t443 < -1.0;
+        let t449 = 1.0 + t443;
+        let t450 = t449 * t449;
+        let c32: bool = t443 <= 1.0;
+        let c33: bool = t443 <= 2.0;
+        let t451 = -1.0 + t443;
+        let t452 = t451 * t451;
+        let t453: f64 = if c30 {
+            let t454 = 18.0 * t445;
+            let t455 = t447 + t454;
+            let t456 = t455 + t448;
+            let t457 = 15.0 + t456;
+            let t458 = 0.041666666666666664 * t457;
+            t458
         } else {
-            let t481: f64 = if c31 {
-                let t482 = t472 * t472;
-                let t483 = -0.041666666666666664 * t482;
-                t483
+            let t459: f64 = if c31 {
+                let t460 = t450 * t450;
+                let t461 = -0.041666666666666664 * t460;
+                t461
             } else {
-                let t484: f64 = if c32 {
+                let t462: f64 = if c32 {
                     0.0
                 } else {
-                    let t485: f64 = if c33 {
-                        let t486 = t474 * t474;
-                        let t487 = 0.041666666666666664 * t486;
-                        t487
+                    let t463: f64 = if c33 {
+                        let t464 = t452 * t452;
+                        let t465 = 0.041666666666666664 * t464;
+                        t465
                     } else {
-                        let t488 = -18.0 * t467;
-                        let t489 = t469 + t488;
-                        let t490 = t470 + t489;
-                        let t491 = -15.0 + t490;
-                        let t492 = 0.041666666666666664 * t491;
-                        t492
+                        let t466 = -18.0 * t445;
+                        let t467 = t447 + t466;
+                        let t468 = t448 + t467;
+                        let t469 = -15.0 + t468;
+                        let t470 = 0.041666666666666664 * t469;
+                        t470
                     };
-                    t485
+                    t463
                 };
-                t484
+                t462
             };
-            t481
+            t459
         };
-        let t493 = t465 + t475;
-        let t494 = 12.0 * t467;
-        let t495: f64 = if c30 {
-            let t496 = 36.0 * t465;
-            let t497 = t494 + t496;
-            let t498 = 28.0 + t497;
-            let t499 = 0.041666666666666664 * t498;
-            t499
+        let t471 = t443 + t453;
+        let t472 = 12.0 * t445;
+        let t473: f64 = if c30 {
+            let t474 = 36.0 * t443;
+            let t475 = t472 + t474;
+            let t476 = 28.0 + t475;
+            let t477 = 0.041666666666666664 * t476;
+            t477
         } else {
-            let t500: f64 = if c31 {
-                let t501 = t471 * t472;
-                let t502 = -0.16666666666666666 * t501;
-                t502
+            let t478: f64 = if c31 {
+                let t479 = t449 * t450;
+                let t480 = -0.16666666666666666 * t479;
+                t480
             } else {
-                let t503: f64 = if c32 {
+                let t481: f64 = if c32 {
                     0.0
                 } else {
-                    let t504: f64 = if c33 {
-                        let t505 = t473 * t474;
-                        let t506 = 0.16666666666666666 * t505;
-                        t506
+                    let t482: f64 = if c33 {
+                        let t483 = t451 * t452;
+                        let t484 = 0.16666666666666666 * t483;
+                        t484
                     } else {
-                        let t507 = -36.0 * t465;
-                        let t508 = t494 + t507;
-                        let t509 = 28.0 + t508;
-                        let t510 = 0.041666666666666664 * t509;
-                        t510
+                        let t485 = -36.0 * t443;
+                        let t486 = t472 + t485;
+                        let t487 = 28.0 + t486;
+                        let t488 = 0.041666666666666664 * t487;
+                        t488
                     };
-                    t504
+                    t482
                 };
-                t503
+                t481
             };
-            t500
+            t478
         };
-        let t511 = 1.0 + t495;
-        let t512 = t125 + t493;
-        let c34: bool = t512 < -1.5;
-        let c35: bool = t512 < -0.5;
-        let t513 = -0.5 - t512;
-        let t514 = t513 * t513;
-        let t515 = t514 * t514;
-        let c36: bool = t512 <= 0.5;
-        let c37: bool = t512 <= 1.5;
-        let t516 = -0.5 + t512;
-        let t517 = t516 * t516;
-        let t518 = t517 * t517;
-        let t519: f64 = if c34 {
+        let t489 = 1.0 + t473;
+        let t490 = t101 + t471;
+        let c34: bool = t490 < -1.5;
+        let c35: bool = t490 < -0.5;
+        let t491 = -0.5 - t490;
+        let t492 = 1.0 - t491;
+        let t493 = t492 * t492;
+        let t494 = t493 * t493;
+        let t495 = t491 * t491;
+        let t496 = t491 + t495;
+        let t497 = 0.5 + t496;
+        let c36: bool = t490 <= 0.5;
+        let c37: bool = t490 <= 1.5;
+        let t498 = -0.5 + t490;
+        let t499 = 1.0 - t498;
+        let t500 = t499 * t499;
+        let t501 = t500 * t500;
+        let t502 = t498 * t498;
+        let t503 = t498 + t502;
+        let t504 = 0.5 + t503;
+        let t505: f64 = if c34 {
             -1.0
         } else {
-            let t520: f64 = if c35 {
-                let t521 = -2.5 * t515;
-                let t522 = t521 - t512;
-                let t523 = t513 * t515;
-                let t524 = 3.0 * t523;
-                let t525 = t522 + t524;
-                let t526 = t514 * t515;
-                let t527 = t525 - t526;
-                let t528 = -t527;
-                t528
+            let t506: f64 = if c35 {
+                let t507 = t494 * t497;
+                let t508 = 1.0 - t507;
+                let t509 = -t508;
+                t509
             } else {
-                let t529: f64 = if c36 {
-                    t512
+                let t510: f64 = if c36 {
+                    t490
                 } else {
-                    let t530: f64 = if c37 {
-                        let t531 = -2.5 * t518;
-                        let t532 = t512 + t531;
-                        let t533 = t516 * t518;
-                        let t534 = 3.0 * t533;
-                        let t535 = t532 + t534;
-                        let t536 = t517 * t518;
-                        let t537 = t535 - t536;
-                        t537
+                    let t511: f64 = if c37 {
+                        let t512 = t501 * t504;
+                        let t513 = 1.0 - t512;
+                        t513
                     } else {
                         1.0
                     };
-                    t530
+                    t511
                 };
-                t529
+                t510
             };
-            t520
+            t506
         };
-        let c38: bool = (t465 >= -1.0) && (c32);
-        let t538 = t125 + t465;
-        let t539 = 1.0 / t538;
-        let t540 = t475 * t539;
-        let t541 = 1.0 + t540;
-        let t542 = 1.0 / t541;
-        let t543: f64 = if c38 { 1.0 } else { t542 };
-        let t544 = params.k * t543;
-        let t545 = t125 * t544;
-        let t546 = 1.0 / t511;
-        let t547 = t545 * t546;
-        let t548 = t519 + t547;
-        let t549 = t142 * t465;
-        let t550 = t546 * t549;
-        let t551 = t548 + t550;
-        let t552 = t466 - t551;
-        let t553 = state.r_l[0] * t377;
-        let t554 = state.r_l[1] * t464;
-        let t555 = t553 + t554;
-        let t556 = state.r_l[2] * t552;
-        let t557 = t555 + t556;
-        let t558 = t377 * t377;
-        let t559 = t464 * t464;
-        let t560 = t558 + t559;
-        let t561 = t552 * t552;
-        let t562 = t560 + t561;
-        let t563 = libm::sqrt(t562);
-        let t564 = 1.0 / t563;
-        let t565 = t377 * t564;
-        let t566 = t464 * t564;
-        let t567 = t552 * t564;
-        let t568 = t3 * t291;
-        let t569 = t4 * t568;
-        let t570 = t5 * t291;
-        let t571 = t3 * t569;
-        let t572 = -4.0 * t571;
-        let t573 = t572 - t570;
-        let t574 = t5 * t568;
-        let t575 = -2.0 * t574;
-        let t576 = t4 * t569;
-        let t577 = -4.0 * t576;
-        let t578 = t575 + t577;
-        let t579 = t8 * t291;
-        let t580 = t9 * t579;
-        let t581 = t10 * t291;
-        let t582 = t8 * t580;
-        let t583 = 4.0 * t582;
-        let t584 = t581 + t583;
-        let t585 = t10 * t579;
-        let t586 = 2.0 * t585;
-        let t587 = t9 * t580;
-        let t588 = 4.0 * t587;
-        let t589 = t586 + t588;
-        let t590: f64 = if c0 {
+        let c38: bool = (t443 >= -1.0) && (c32);
+        let t514 = t101 + t443;
+        let t515 = 1.0 / t514;
+        let t516 = t453 * t515;
+        let t517 = 1.0 + t516;
+        let t518 = 1.0 / t517;
+        let t519: f64 = if c38 { 1.0 } else { t518 };
+        let t520 = params.k * t519;
+        let t521 = t101 * t520;
+        let t522 = 1.0 / t489;
+        let t523 = t521 * t522;
+        let t524 = t505 + t523;
+        let t525 = t116 * t443;
+        let t526 = t522 * t525;
+        let t527 = t524 + t526;
+        let t528 = t444 - t527;
+        let t529 = state.r_l[0] * t357;
+        let t530 = state.r_l[1] * t442;
+        let t531 = t529 + t530;
+        let t532 = state.r_l[2] * t528;
+        let t533 = t531 + t532;
+        let t534 = t357 * t357;
+        let t535 = t442 * t442;
+        let t536 = t534 + t535;
+        let t537 = t528 * t528;
+        let t538 = t536 + t537;
+        let t539 = libm::sqrt(t538);
+        let t540 = 1.0 / t539;
+        let t541 = t357 * t540;
+        let t542 = t442 * t540;
+        let t543 = t528 * t540;
+        let t544 = t4 * t273;
+        let t545 = t5 * t544;
+        let t546 = t3 * t273;
+        let t547 = -2.0 * t546;
+        let t548 = t547 - t273;
+        let t549 = t11 * t273;
+        let t550 = t12 * t549;
+        let t551 = t10 * t273;
+        let t552 = 2.0 * t551;
+        let t553 = t273 + t552;
+        let t554: f64 = if c0 {
             0.0
         } else {
-            let t591: f64 = if c1 {
-                let t592 = 10.0 * t569;
-                let t593 = t592 - t291;
-                let t594 = 3.0 * t573;
-                let t595 = t593 + t594;
-                let t596 = t595 - t578;
-                let t597 = -t596;
-                t597
+            let t555: f64 = if c1 {
+                let t556 = t9 * t545;
+                let t557 = 4.0 * t556;
+                let t558 = t6 * t548;
+                let t559 = t557 + t558;
+                t559
             } else {
-                let t598: f64 = if c2 {
-                    t291
+                let t560: f64 = if c2 {
+                    t273
                 } else {
-                    let t599: f64 = if c3 {
-                        let t600 = -10.0 * t580;
-                        let t601 = t291 + t600;
-                        let t602 = 3.0 * t584;
-                        let t603 = t601 + t602;
-                        let t604 = t603 - t589;
-                        t604
+                    let t561: f64 = if c3 {
+                        let t562 = t16 * t550;
+                        let t563 = -4.0 * t562;
+                        let t564 = t13 * t553;
+                        let t565 = t563 + t564;
+                        let t566 = -t565;
+                        t566
                     } else {
                         0.0
                     };
-                    t599
+                    t561
                 };
-                t598
+                t560
             };
-            t591
+            t555
         };
-        let t605 = t4 * t291;
-        let t606 = t3 * t568;
-        let t607 = -2.0 * t606;
-        let t608 = t607 - t605;
-        let t609 = t9 * t291;
-        let t610 = t8 * t579;
-        let t611 = 2.0 * t610;
-        let t612 = t609 + t611;
-        let t613: f64 = if c0 {
+        let t567 = t5 * t273;
+        let t568 = t4 * t544;
+        let t569 = 2.0 * t568;
+        let t570 = t567 + t569;
+        let t571 = t12 * t273;
+        let t572 = t11 * t549;
+        let t573 = -2.0 * t572;
+        let t574 = t573 - t571;
+        let t575: f64 = if c0 {
             0.0
         } else {
-            let t614: f64 = if c1 {
-                let t615 = 10.0 * t608;
-                let t616 = 4.0 * t569;
-                let t617 = t28 * t291;
-                let t618 = t3 * t608;
-                let t619 = t618 - t617;
-                let t620 = -4.0 * t619;
-                let t621 = t616 + t620;
-                let t622 = 3.0 * t621;
-                let t623 = t615 + t622;
-                let t624 = -2.0 * t573;
-                let t625 = t28 * t568;
-                let t626 = -2.0 * t625;
-                let t627 = t4 * t608;
-                let t628 = t626 + t627;
-                let t629 = -4.0 * t628;
-                let t630 = t624 + t629;
-                let t631 = t623 - t630;
-                let t632 = -t631;
-                t632
+            let t576: f64 = if c1 {
+                let t577 = t26 * t548;
+                let t578 = t9 * t570;
+                let t579 = t577 + t578;
+                let t580 = 4.0 * t579;
+                let t581 = t28 * t545;
+                let t582 = 4.0 * t581;
+                let t583 = t6 * t273;
+                let t584 = 2.0 * t583;
+                let t585 = t582 + t584;
+                let t586 = t580 + t585;
+                t586
             } else {
-                let t633: f64 = if c2 {
+                let t587: f64 = if c2 {
                     0.0
                 } else {
-                    let t634: f64 = if c3 {
-                        let t635 = -10.0 * t612;
-                        let t636 = t29 * t291;
-                        let t637 = t8 * t612;
-                        let t638 = t636 + t637;
-                        let t639 = t580 + t638;
-                        let t640 = 12.0 * t639;
-                        let t641 = t635 + t640;
-                        let t642 = 2.0 * t584;
-                        let t643 = t29 * t579;
-                        let t644 = 2.0 * t643;
-                        let t645 = t9 * t612;
-                        let t646 = t644 + t645;
-                        let t647 = 4.0 * t646;
-                        let t648 = t642 + t647;
-                        let t649 = t641 - t648;
-                        t649
+                    let t588: f64 = if c3 {
+                        let t589 = t29 * t553;
+                        let t590 = t16 * t574;
+                        let t591 = t589 + t590;
+                        let t592 = -4.0 * t591;
+                        let t593 = t31 * t550;
+                        let t594 = -4.0 * t593;
+                        let t595 = t13 * t273;
+                        let t596 = 2.0 * t595;
+                        let t597 = t594 + t596;
+                        let t598 = t592 + t597;
+                        let t599 = -t598;
+                        t599
                     } else {
                         0.0
                     };
-                    t634
+                    t588
                 };
-                t633
+                t587
             };
-            t614
+            t576
         };
-        let t650 = t364 * t364;
-        let t651 = t367 * t367;
-        let t652 = t369 * t590;
-        let t653 = t371 * t371;
-        let t654 = t291 * t613;
-        let t655 = state.r_l[0] * t557;
-        let t656 = t655 - p_star[2][0];
-        let t657 = t291 * t656;
-        let t658 = t292 * t656;
-        let t659 = t291 * t657;
-        let t660 = 2.0 * t659;
-        let t661 = t658 + t660;
-        let t662 = 4.0 * t661;
-        let t663 = 28.0 * t656;
-        let t664 = t296 * t656;
-        let t665 = t298 * t656;
-        let t666: f64 = if c12 {
-            let t667 = 36.0 * t657;
-            let t668 = t662 + t667;
-            let t669 = t668 + t663;
-            let t670 = 0.041666666666666664 * t669;
-            t670
+        let t600 = t344 * t344;
+        let t601 = t347 * t347;
+        let t602 = t349 * t554;
+        let t603 = t351 * t351;
+        let t604 = t273 * t575;
+        let t605 = state.r_l[0] * t533;
+        let t606 = t605 - p_star[2][0];
+        let t607 = t273 * t606;
+        let t608 = t274 * t606;
+        let t609 = t273 * t607;
+        let t610 = 2.0 * t609;
+        let t611 = t608 + t610;
+        let t612 = 4.0 * t611;
+        let t613 = 28.0 * t606;
+        let t614 = t278 * t606;
+        let t615 = t280 * t606;
+        let t616: f64 = if c12 {
+            let t617 = 36.0 * t607;
+            let t618 = t612 + t617;
+            let t619 = t618 + t613;
+            let t620 = 0.041666666666666664 * t619;
+            t620
         } else {
-            let t671: f64 = if c13 {
-                let t672 = t297 * t664;
-                let t673 = -0.16666666666666666 * t672;
-                t673
+            let t621: f64 = if c13 {
+                let t622 = t279 * t614;
+                let t623 = -0.16666666666666666 * t622;
+                t623
             } else {
-                let t674: f64 = if c14 {
+                let t624: f64 = if c14 {
                     0.0
                 } else {
-                    let t675: f64 = if c15 {
-                        let t676 = t299 * t665;
-                        let t677 = 0.16666666666666666 * t676;
+                    let t625: f64 = if c15 {
+                        let t626 = t281 * t615;
+                        let t627 = 0.16666666666666666 * t626;
+                        t627
+                    } else {
+                        let t628 = -36.0 * t607;
+                        let t629 = t612 + t628;
+                        let t630 = t613 + t629;
+                        let t631 = 0.041666666666666664 * t630;
+                        t631
+                    };
+                    t625
+                };
+                t624
+            };
+            t621
+        };
+        let t632 = t606 + t616;
+        let t633 = 24.0 * t607;
+        let t634: f64 = if c12 {
+            let t635 = 36.0 * t606;
+            let t636 = t633 + t635;
+            let t637 = 0.041666666666666664 * t636;
+            t637
+        } else {
+            let t638: f64 = if c13 {
+                let t639 = t279 * t606;
+                let t640 = t278 * t614;
+                let t641 = 2.0 * t640;
+                let t642 = t639 + t641;
+                let t643 = -0.16666666666666666 * t642;
+                t643
+            } else {
+                let t644: f64 = if c14 {
+                    0.0
+                } else {
+                    let t645: f64 = if c15 {
+                        let t646 = t281 * t606;
+                        let t647 = t280 * t615;
+                        let t648 = 2.0 * t647;
+                        let t649 = t646 + t648;
+                        let t650 = 0.16666666666666666 * t649;
+                        t650
+                    } else {
+                        let t651 = -36.0 * t606;
+                        let t652 = t633 + t651;
+                        let t653 = 0.041666666666666664 * t652;
+                        t653
+                    };
+                    t645
+                };
+                t644
+            };
+            t638
+        };
+        let t654 = t554 + t632;
+        let t655 = t321 * t654;
+        let t656 = t322 * t655;
+        let t657 = t320 * t654;
+        let t658 = -2.0 * t657;
+        let t659 = t658 - t654;
+        let t660 = t328 * t654;
+        let t661 = t329 * t660;
+        let t662 = t327 * t654;
+        let t663 = 2.0 * t662;
+        let t664 = t654 + t663;
+        let t665: f64 = if c16 {
+            0.0
+        } else {
+            let t666: f64 = if c17 {
+                let t667 = t326 * t656;
+                let t668 = 4.0 * t667;
+                let t669 = t323 * t659;
+                let t670 = t668 + t669;
+                t670
+            } else {
+                let t671: f64 = if c18 {
+                    t654
+                } else {
+                    let t672: f64 = if c19 {
+                        let t673 = t333 * t661;
+                        let t674 = -4.0 * t673;
+                        let t675 = t330 * t664;
+                        let t676 = t674 + t675;
+                        let t677 = -t676;
                         t677
                     } else {
-                        let t678 = -36.0 * t657;
-                        let t679 = t662 + t678;
-                        let t680 = t663 + t679;
-                        let t681 = 0.041666666666666664 * t680;
-                        t681
+                        0.0
                     };
-                    t675
+                    t672
                 };
-                t674
+                t671
             };
-            t671
+            t666
         };
-        let t682 = t656 + t666;
-        let t683 = 24.0 * t657;
-        let t684: f64 = if c12 {
-            let t685 = 36.0 * t656;
-            let t686 = t683 + t685;
-            let t687 = 0.041666666666666664 * t686;
-            t687
-        } else {
-            let t688: f64 = if c13 {
-                let t689 = t297 * t656;
-                let t690 = t296 * t664;
-                let t691 = 2.0 * t690;
-                let t692 = t689 + t691;
-                let t693 = -0.16666666666666666 * t692;
-                t693
-            } else {
-                let t694: f64 = if c14 {
-                    0.0
-                } else {
-                    let t695: f64 = if c15 {
-                        let t696 = t299 * t656;
-                        let t697 = t298 * t665;
-                        let t698 = 2.0 * t697;
-                        let t699 = t696 + t698;
-                        let t700 = 0.16666666666666666 * t699;
-                        t700
-                    } else {
-                        let t701 = -36.0 * t656;
-                        let t702 = t683 + t701;
-                        let t703 = 0.041666666666666664 * t702;
-                        t703
-                    };
-                    t695
-                };
-                t694
-            };
-            t688
-        };
-        let t704 = t590 + t682;
-        let t705 = t338 * t704;
-        let t706 = t339 * t705;
-        let t707 = t341 * t704;
-        let t708 = t342 * t707;
-        let t709: f64 = if c16 {
+        let t678 = t554 + t606;
+        let t679 = t600 * t678;
+        let t680 = t344 * t616;
+        let t681 = t282 * t679;
+        let t682 = t680 - t681;
+        let t683 = t601 * t682;
+        let t684: f64 = if c20 {
             0.0
         } else {
-            let t710: f64 = if c17 {
-                let t711 = 10.0 * t706;
-                let t712 = t711 - t704;
-                let t713 = t340 * t704;
-                let t714 = t338 * t706;
-                let t715 = -4.0 * t714;
-                let t716 = t715 - t713;
-                let t717 = 3.0 * t716;
-                let t718 = t712 + t717;
-                let t719 = t340 * t705;
-                let t720 = -2.0 * t719;
-                let t721 = t339 * t706;
-                let t722 = -4.0 * t721;
-                let t723 = t720 + t722;
-                let t724 = t718 - t723;
-                let t725 = -t724;
-                t725
+            let t685 = -t683;
+            t685
+        };
+        let t686 = params.k * t684;
+        let t687 = t17 * t686;
+        let t688 = t602 + t687;
+        let t689 = t603 * t634;
+        let t690 = t351 * t688;
+        let t691 = t350 * t689;
+        let t692 = t690 - t691;
+        let t693 = t665 + t692;
+        let t694 = t32 * t606;
+        let t695 = t604 + t694;
+        let t696 = t354 * t689;
+        let t697 = t351 * t695;
+        let t698 = t697 - t696;
+        let t699 = t693 + t698;
+        let t700 = p_star[3][0] - t699;
+        let t701 = t46 * t358;
+        let t702 = t47 * t701;
+        let t703 = t45 * t358;
+        let t704 = -2.0 * t703;
+        let t705 = t704 - t358;
+        let t706 = t53 * t358;
+        let t707 = t54 * t706;
+        let t708 = t52 * t358;
+        let t709 = 2.0 * t708;
+        let t710 = t358 + t709;
+        let t711: f64 = if c4 {
+            0.0
+        } else {
+            let t712: f64 = if c5 {
+                let t713 = t51 * t702;
+                let t714 = 4.0 * t713;
+                let t715 = t48 * t705;
+                let t716 = t714 + t715;
+                t716
             } else {
-                let t726: f64 = if c18 {
-                    t704
+                let t717: f64 = if c6 {
+                    t358
                 } else {
-                    let t727: f64 = if c19 {
-                        let t728 = -10.0 * t708;
-                        let t729 = t704 + t728;
-                        let t730 = t343 * t704;
-                        let t731 = t341 * t708;
-                        let t732 = 4.0 * t731;
-                        let t733 = t730 + t732;
-                        let t734 = 3.0 * t733;
-                        let t735 = t729 + t734;
-                        let t736 = t343 * t707;
-                        let t737 = 2.0 * t736;
-                        let t738 = t342 * t708;
-                        let t739 = 4.0 * t738;
-                        let t740 = t737 + t739;
-                        let t741 = t735 - t740;
-                        t741
+                    let t718: f64 = if c7 {
+                        let t719 = t58 * t707;
+                        let t720 = -4.0 * t719;
+                        let t721 = t55 * t710;
+                        let t722 = t720 + t721;
+                        let t723 = -t722;
+                        t723
                     } else {
                         0.0
                     };
-                    t727
+                    t718
                 };
-                t726
+                t717
             };
-            t710
+            t712
         };
-        let t742 = t590 + t656;
-        let t743 = t650 * t742;
-        let t744 = t364 * t666;
-        let t745 = t300 * t743;
-        let t746 = t744 - t745;
-        let t747 = t651 * t746;
-        let t748: f64 = if c20 {
+        let t724 = t47 * t358;
+        let t725 = t46 * t701;
+        let t726 = 2.0 * t725;
+        let t727 = t724 + t726;
+        let t728 = t54 * t358;
+        let t729 = t53 * t706;
+        let t730 = -2.0 * t729;
+        let t731 = t730 - t728;
+        let t732: f64 = if c4 {
             0.0
         } else {
-            let t749 = -t747;
-            t749
-        };
-        let t750 = params.k * t748;
-        let t751 = t13 * t750;
-        let t752 = t652 + t751;
-        let t753 = t653 * t684;
-        let t754 = t371 * t752;
-        let t755 = t370 * t753;
-        let t756 = t754 - t755;
-        let t757 = t709 + t756;
-        let t758 = t30 * t656;
-        let t759 = t654 + t758;
-        let t760 = t374 * t753;
-        let t761 = t371 * t759;
-        let t762 = t761 - t760;
-        let t763 = t757 + t762;
-        let t764 = p_star[3][0] - t763;
-        let t765 = t59 * t378;
-        let t766 = t60 * t765;
-        let t767 = t61 * t378;
-        let t768 = t59 * t766;
-        let t769 = -4.0 * t768;
-        let t770 = t769 - t767;
-        let t771 = t61 * t765;
-        let t772 = -2.0 * t771;
-        let t773 = t60 * t766;
-        let t774 = -4.0 * t773;
-        let t775 = t772 + t774;
-        let t776 = t64 * t378;
-        let t777 = t65 * t776;
-        let t778 = t66 * t378;
-        let t779 = t64 * t777;
-        let t780 = 4.0 * t779;
-        let t781 = t778 + t780;
-        let t782 = t66 * t776;
-        let t783 = 2.0 * t782;
-        let t784 = t65 * t777;
-        let t785 = 4.0 * t784;
-        let t786 = t783 + t785;
-        let t787: f64 = if c4 {
-            0.0
-        } else {
-            let t788: f64 = if c5 {
-                let t789 = 10.0 * t766;
-                let t790 = t789 - t378;
-                let t791 = 3.0 * t770;
-                let t792 = t790 + t791;
-                let t793 = t792 - t775;
-                let t794 = -t793;
-                t794
+            let t733: f64 = if c5 {
+                let t734 = t68 * t705;
+                let t735 = t51 * t727;
+                let t736 = t734 + t735;
+                let t737 = 4.0 * t736;
+                let t738 = t70 * t702;
+                let t739 = 4.0 * t738;
+                let t740 = t48 * t358;
+                let t741 = 2.0 * t740;
+                let t742 = t739 + t741;
+                let t743 = t737 + t742;
+                t743
             } else {
-                let t795: f64 = if c6 {
-                    t378
+                let t744: f64 = if c6 {
+                    0.0
                 } else {
-                    let t796: f64 = if c7 {
-                        let t797 = -10.0 * t777;
-                        let t798 = t378 + t797;
-                        let t799 = 3.0 * t781;
-                        let t800 = t798 + t799;
-                        let t801 = t800 - t786;
-                        t801
+                    let t745: f64 = if c7 {
+                        let t746 = t71 * t710;
+                        let t747 = t58 * t731;
+                        let t748 = t746 + t747;
+                        let t749 = -4.0 * t748;
+                        let t750 = t73 * t707;
+                        let t751 = -4.0 * t750;
+                        let t752 = t55 * t358;
+                        let t753 = 2.0 * t752;
+                        let t754 = t751 + t753;
+                        let t755 = t749 + t754;
+                        let t756 = -t755;
+                        t756
                     } else {
                         0.0
                     };
-                    t796
+                    t745
                 };
-                t795
+                t744
             };
-            t788
+            t733
         };
-        let t802 = t60 * t378;
-        let t803 = t59 * t765;
-        let t804 = -2.0 * t803;
-        let t805 = t804 - t802;
-        let t806 = t65 * t378;
-        let t807 = t64 * t776;
-        let t808 = 2.0 * t807;
-        let t809 = t806 + t808;
-        let t810: f64 = if c4 {
-            0.0
+        let t757 = t429 * t429;
+        let t758 = t432 * t432;
+        let t759 = t434 * t711;
+        let t760 = t436 * t436;
+        let t761 = t358 * t732;
+        let t762 = state.r_l[1] * t533;
+        let t763 = t762 - p_star[2][1];
+        let t764 = t358 * t763;
+        let t765 = t359 * t763;
+        let t766 = t358 * t764;
+        let t767 = 2.0 * t766;
+        let t768 = t765 + t767;
+        let t769 = 4.0 * t768;
+        let t770 = 28.0 * t763;
+        let t771 = t363 * t763;
+        let t772 = t365 * t763;
+        let t773: f64 = if c21 {
+            let t774 = 36.0 * t764;
+            let t775 = t769 + t774;
+            let t776 = t775 + t770;
+            let t777 = 0.041666666666666664 * t776;
+            t777
         } else {
-            let t811: f64 = if c5 {
-                let t812 = 10.0 * t805;
-                let t813 = 4.0 * t766;
-                let t814 = t84 * t378;
-                let t815 = t59 * t805;
-                let t816 = t815 - t814;
-                let t817 = -4.0 * t816;
-                let t818 = t813 + t817;
-                let t819 = 3.0 * t818;
-                let t820 = t812 + t819;
-                let t821 = -2.0 * t770;
-                let t822 = t84 * t765;
-                let t823 = -2.0 * t822;
-                let t824 = t60 * t805;
-                let t825 = t823 + t824;
-                let t826 = -4.0 * t825;
-                let t827 = t821 + t826;
-                let t828 = t820 - t827;
-                let t829 = -t828;
-                t829
+            let t778: f64 = if c22 {
+                let t779 = t364 * t771;
+                let t780 = -0.16666666666666666 * t779;
+                t780
             } else {
-                let t830: f64 = if c6 {
+                let t781: f64 = if c23 {
                     0.0
                 } else {
-                    let t831: f64 = if c7 {
-                        let t832 = -10.0 * t809;
-                        let t833 = t85 * t378;
-                        let t834 = t64 * t809;
-                        let t835 = t833 + t834;
-                        let t836 = t777 + t835;
-                        let t837 = 12.0 * t836;
-                        let t838 = t832 + t837;
-                        let t839 = 2.0 * t781;
-                        let t840 = t85 * t776;
-                        let t841 = 2.0 * t840;
-                        let t842 = t65 * t809;
-                        let t843 = t841 + t842;
-                        let t844 = 4.0 * t843;
-                        let t845 = t839 + t844;
-                        let t846 = t838 - t845;
-                        t846
+                    let t782: f64 = if c24 {
+                        let t783 = t366 * t772;
+                        let t784 = 0.16666666666666666 * t783;
+                        t784
+                    } else {
+                        let t785 = -36.0 * t764;
+                        let t786 = t769 + t785;
+                        let t787 = t770 + t786;
+                        let t788 = 0.041666666666666664 * t787;
+                        t788
+                    };
+                    t782
+                };
+                t781
+            };
+            t778
+        };
+        let t789 = t763 + t773;
+        let t790 = 24.0 * t764;
+        let t791: f64 = if c21 {
+            let t792 = 36.0 * t763;
+            let t793 = t790 + t792;
+            let t794 = 0.041666666666666664 * t793;
+            t794
+        } else {
+            let t795: f64 = if c22 {
+                let t796 = t364 * t763;
+                let t797 = t363 * t771;
+                let t798 = 2.0 * t797;
+                let t799 = t796 + t798;
+                let t800 = -0.16666666666666666 * t799;
+                t800
+            } else {
+                let t801: f64 = if c23 {
+                    0.0
+                } else {
+                    let t802: f64 = if c24 {
+                        let t803 = t366 * t763;
+                        let t804 = t365 * t772;
+                        let t805 = 2.0 * t804;
+                        let t806 = t803 + t805;
+                        let t807 = 0.16666666666666666 * t806;
+                        t807
+                    } else {
+                        let t808 = -36.0 * t763;
+                        let t809 = t790 + t808;
+                        let t810 = 0.041666666666666664 * t809;
+                        t810
+                    };
+                    t802
+                };
+                t801
+            };
+            t795
+        };
+        let t811 = t711 + t789;
+        let t812 = t406 * t811;
+        let t813 = t407 * t812;
+        let t814 = t405 * t811;
+        let t815 = -2.0 * t814;
+        let t816 = t815 - t811;
+        let t817 = t413 * t811;
+        let t818 = t414 * t817;
+        let t819 = t412 * t811;
+        let t820 = 2.0 * t819;
+        let t821 = t811 + t820;
+        let t822: f64 = if c25 {
+            0.0
+        } else {
+            let t823: f64 = if c26 {
+                let t824 = t411 * t813;
+                let t825 = 4.0 * t824;
+                let t826 = t408 * t816;
+                let t827 = t825 + t826;
+                t827
+            } else {
+                let t828: f64 = if c27 {
+                    t811
+                } else {
+                    let t829: f64 = if c28 {
+                        let t830 = t418 * t818;
+                        let t831 = -4.0 * t830;
+                        let t832 = t415 * t821;
+                        let t833 = t831 + t832;
+                        let t834 = -t833;
+                        t834
                     } else {
                         0.0
                     };
-                    t831
+                    t829
                 };
-                t830
+                t828
             };
-            t811
+            t823
         };
-        let t847 = t451 * t451;
-        let t848 = t454 * t454;
-        let t849 = t456 * t787;
-        let t850 = t458 * t458;
-        let t851 = t378 * t810;
-        let t852 = state.r_l[1] * t557;
-        let t853 = t852 - p_star[2][1];
-        let t854 = t378 * t853;
-        let t855 = t379 * t853;
-        let t856 = t378 * t854;
-        let t857 = 2.0 * t856;
-        let t858 = t855 + t857;
-        let t859 = 4.0 * t858;
-        let t860 = 28.0 * t853;
-        let t861 = t383 * t853;
-        let t862 = t385 * t853;
-        let t863: f64 = if c21 {
-            let t864 = 36.0 * t854;
-            let t865 = t859 + t864;
-            let t866 = t865 + t860;
-            let t867 = 0.041666666666666664 * t866;
-            t867
-        } else {
-            let t868: f64 = if c22 {
-                let t869 = t384 * t861;
-                let t870 = -0.16666666666666666 * t869;
-                t870
-            } else {
-                let t871: f64 = if c23 {
-                    0.0
-                } else {
-                    let t872: f64 = if c24 {
-                        let t873 = t386 * t862;
-                        let t874 = 0.16666666666666666 * t873;
-                        t874
-                    } else {
-                        let t875 = -36.0 * t854;
-                        let t876 = t859 + t875;
-                        let t877 = t860 + t876;
-                        let t878 = 0.041666666666666664 * t877;
-                        t878
-                    };
-                    t872
-                };
-                t871
-            };
-            t868
-        };
-        let t879 = t853 + t863;
-        let t880 = 24.0 * t854;
-        let t881: f64 = if c21 {
-            let t882 = 36.0 * t853;
-            let t883 = t880 + t882;
-            let t884 = 0.041666666666666664 * t883;
-            t884
-        } else {
-            let t885: f64 = if c22 {
-                let t886 = t384 * t853;
-                let t887 = t383 * t861;
-                let t888 = 2.0 * t887;
-                let t889 = t886 + t888;
-                let t890 = -0.16666666666666666 * t889;
-                t890
-            } else {
-                let t891: f64 = if c23 {
-                    0.0
-                } else {
-                    let t892: f64 = if c24 {
-                        let t893 = t386 * t853;
-                        let t894 = t385 * t862;
-                        let t895 = 2.0 * t894;
-                        let t896 = t893 + t895;
-                        let t897 = 0.16666666666666666 * t896;
-                        t897
-                    } else {
-                        let t898 = -36.0 * t853;
-                        let t899 = t880 + t898;
-                        let t900 = 0.041666666666666664 * t899;
-                        t900
-                    };
-                    t892
-                };
-                t891
-            };
-            t885
-        };
-        let t901 = t787 + t879;
-        let t902 = t425 * t901;
-        let t903 = t426 * t902;
-        let t904 = t428 * t901;
-        let t905 = t429 * t904;
-        let t906: f64 = if c25 {
+        let t835 = t711 + t763;
+        let t836 = t757 * t835;
+        let t837 = t429 * t773;
+        let t838 = t367 * t836;
+        let t839 = t837 - t838;
+        let t840 = t758 * t839;
+        let t841: f64 = if c29 {
             0.0
         } else {
-            let t907: f64 = if c26 {
-                let t908 = 10.0 * t903;
-                let t909 = t908 - t901;
-                let t910 = t427 * t901;
-                let t911 = t425 * t903;
-                let t912 = -4.0 * t911;
-                let t913 = t912 - t910;
-                let t914 = 3.0 * t913;
-                let t915 = t909 + t914;
-                let t916 = t427 * t902;
-                let t917 = -2.0 * t916;
-                let t918 = t426 * t903;
-                let t919 = -4.0 * t918;
-                let t920 = t917 + t919;
-                let t921 = t915 - t920;
-                let t922 = -t921;
-                t922
+            let t842 = -t840;
+            t842
+        };
+        let t843 = params.k * t841;
+        let t844 = t59 * t843;
+        let t845 = t759 + t844;
+        let t846 = t760 * t791;
+        let t847 = t436 * t845;
+        let t848 = t435 * t846;
+        let t849 = t847 - t848;
+        let t850 = t822 + t849;
+        let t851 = t74 * t763;
+        let t852 = t761 + t851;
+        let t853 = t439 * t846;
+        let t854 = t436 * t852;
+        let t855 = t854 - t853;
+        let t856 = t850 + t855;
+        let t857 = p_star[3][1] - t856;
+        let t858 = t88 * t443;
+        let t859 = t89 * t858;
+        let t860 = t87 * t443;
+        let t861 = -2.0 * t860;
+        let t862 = t861 - t443;
+        let t863 = t95 * t443;
+        let t864 = t96 * t863;
+        let t865 = t94 * t443;
+        let t866 = 2.0 * t865;
+        let t867 = t443 + t866;
+        let t868: f64 = if c8 {
+            0.0
+        } else {
+            let t869: f64 = if c9 {
+                let t870 = t93 * t859;
+                let t871 = 4.0 * t870;
+                let t872 = t90 * t862;
+                let t873 = t871 + t872;
+                t873
             } else {
-                let t923: f64 = if c27 {
-                    t901
+                let t874: f64 = if c10 {
+                    t443
                 } else {
-                    let t924: f64 = if c28 {
-                        let t925 = -10.0 * t905;
-                        let t926 = t901 + t925;
-                        let t927 = t430 * t901;
-                        let t928 = t428 * t905;
-                        let t929 = 4.0 * t928;
-                        let t930 = t927 + t929;
-                        let t931 = 3.0 * t930;
-                        let t932 = t926 + t931;
-                        let t933 = t430 * t904;
-                        let t934 = 2.0 * t933;
-                        let t935 = t429 * t905;
-                        let t936 = 4.0 * t935;
-                        let t937 = t934 + t936;
-                        let t938 = t932 - t937;
-                        t938
+                    let t875: f64 = if c11 {
+                        let t876 = t100 * t864;
+                        let t877 = -4.0 * t876;
+                        let t878 = t97 * t867;
+                        let t879 = t877 + t878;
+                        let t880 = -t879;
+                        t880
                     } else {
                         0.0
                     };
-                    t924
+                    t875
                 };
-                t923
+                t874
             };
-            t907
+            t869
         };
-        let t939 = t787 + t853;
-        let t940 = t847 * t939;
-        let t941 = t451 * t863;
-        let t942 = t387 * t940;
-        let t943 = t941 - t942;
-        let t944 = t848 * t943;
-        let t945: f64 = if c29 {
+        let t881 = t89 * t443;
+        let t882 = t88 * t858;
+        let t883 = 2.0 * t882;
+        let t884 = t881 + t883;
+        let t885 = t96 * t443;
+        let t886 = t95 * t863;
+        let t887 = -2.0 * t886;
+        let t888 = t887 - t885;
+        let t889: f64 = if c8 {
             0.0
         } else {
-            let t946 = -t944;
-            t946
-        };
-        let t947 = params.k * t945;
-        let t948 = t69 * t947;
-        let t949 = t849 + t948;
-        let t950 = t850 * t881;
-        let t951 = t458 * t949;
-        let t952 = t457 * t950;
-        let t953 = t951 - t952;
-        let t954 = t906 + t953;
-        let t955 = t86 * t853;
-        let t956 = t851 + t955;
-        let t957 = t461 * t950;
-        let t958 = t458 * t956;
-        let t959 = t958 - t957;
-        let t960 = t954 + t959;
-        let t961 = p_star[3][1] - t960;
-        let t962 = t115 * t465;
-        let t963 = t116 * t962;
-        let t964 = t117 * t465;
-        let t965 = t115 * t963;
-        let t966 = -4.0 * t965;
-        let t967 = t966 - t964;
-        let t968 = t117 * t962;
-        let t969 = -2.0 * t968;
-        let t970 = t116 * t963;
-        let t971 = -4.0 * t970;
-        let t972 = t969 + t971;
-        let t973 = t120 * t465;
-        let t974 = t121 * t973;
-        let t975 = t122 * t465;
-        let t976 = t120 * t974;
-        let t977 = 4.0 * t976;
-        let t978 = t975 + t977;
-        let t979 = t122 * t973;
-        let t980 = 2.0 * t979;
-        let t981 = t121 * t974;
-        let t982 = 4.0 * t981;
-        let t983 = t980 + t982;
-        let t984: f64 = if c8 {
-            0.0
-        } else {
-            let t985: f64 = if c9 {
-                let t986 = 10.0 * t963;
-                let t987 = t986 - t465;
-                let t988 = 3.0 * t967;
-                let t989 = t987 + t988;
-                let t990 = t989 - t972;
-                let t991 = -t990;
-                t991
+            let t890: f64 = if c9 {
+                let t891 = t110 * t862;
+                let t892 = t93 * t884;
+                let t893 = t891 + t892;
+                let t894 = 4.0 * t893;
+                let t895 = t112 * t859;
+                let t896 = 4.0 * t895;
+                let t897 = t90 * t443;
+                let t898 = 2.0 * t897;
+                let t899 = t896 + t898;
+                let t900 = t894 + t899;
+                t900
             } else {
-                let t992: f64 = if c10 {
-                    t465
+                let t901: f64 = if c10 {
+                    0.0
                 } else {
-                    let t993: f64 = if c11 {
-                        let t994 = -10.0 * t974;
-                        let t995 = t465 + t994;
-                        let t996 = 3.0 * t978;
-                        let t997 = t995 + t996;
-                        let t998 = t997 - t983;
-                        t998
+                    let t902: f64 = if c11 {
+                        let t903 = t113 * t867;
+                        let t904 = t100 * t888;
+                        let t905 = t903 + t904;
+                        let t906 = -4.0 * t905;
+                        let t907 = t115 * t864;
+                        let t908 = -4.0 * t907;
+                        let t909 = t97 * t443;
+                        let t910 = 2.0 * t909;
+                        let t911 = t908 + t910;
+                        let t912 = t906 + t911;
+                        let t913 = -t912;
+                        t913
                     } else {
                         0.0
                     };
-                    t993
+                    t902
                 };
-                t992
+                t901
             };
-            t985
+            t890
         };
-        let t999 = t116 * t465;
-        let t1000 = t115 * t962;
-        let t1001 = -2.0 * t1000;
-        let t1002 = t1001 - t999;
-        let t1003 = t121 * t465;
-        let t1004 = t120 * t973;
-        let t1005 = 2.0 * t1004;
-        let t1006 = t1003 + t1005;
-        let t1007: f64 = if c8 {
-            0.0
+        let t914 = t515 * t515;
+        let t915 = t518 * t518;
+        let t916 = t520 * t868;
+        let t917 = t522 * t522;
+        let t918 = t443 * t889;
+        let t919 = state.r_l[2] * t533;
+        let t920 = t919 - params.g;
+        let t921 = t920 - p_star[2][2];
+        let t922 = t443 * t921;
+        let t923 = t445 * t921;
+        let t924 = t443 * t922;
+        let t925 = 2.0 * t924;
+        let t926 = t923 + t925;
+        let t927 = 4.0 * t926;
+        let t928 = 28.0 * t921;
+        let t929 = t449 * t921;
+        let t930 = t451 * t921;
+        let t931: f64 = if c30 {
+            let t932 = 36.0 * t922;
+            let t933 = t927 + t932;
+            let t934 = t933 + t928;
+            let t935 = 0.041666666666666664 * t934;
+            t935
         } else {
-            let t1008: f64 = if c9 {
-                let t1009 = 10.0 * t1002;
-                let t1010 = 4.0 * t963;
-                let t1011 = t140 * t465;
-                let t1012 = t115 * t1002;
-                let t1013 = t1012 - t1011;
-                let t1014 = -4.0 * t1013;
-                let t1015 = t1010 + t1014;
-                let t1016 = 3.0 * t1015;
-                let t1017 = t1009 + t1016;
-                let t1018 = -2.0 * t967;
-                let t1019 = t140 * t962;
-                let t1020 = -2.0 * t1019;
-                let t1021 = t116 * t1002;
-                let t1022 = t1020 + t1021;
-                let t1023 = -4.0 * t1022;
-                let t1024 = t1018 + t1023;
-                let t1025 = t1017 - t1024;
-                let t1026 = -t1025;
-                t1026
+            let t936: f64 = if c31 {
+                let t937 = t450 * t929;
+                let t938 = -0.16666666666666666 * t937;
+                t938
             } else {
-                let t1027: f64 = if c10 {
+                let t939: f64 = if c32 {
                     0.0
                 } else {
-                    let t1028: f64 = if c11 {
-                        let t1029 = -10.0 * t1006;
-                        let t1030 = t141 * t465;
-                        let t1031 = t120 * t1006;
-                        let t1032 = t1030 + t1031;
-                        let t1033 = t974 + t1032;
-                        let t1034 = 12.0 * t1033;
-                        let t1035 = t1029 + t1034;
-                        let t1036 = 2.0 * t978;
-                        let t1037 = t141 * t973;
-                        let t1038 = 2.0 * t1037;
-                        let t1039 = t121 * t1006;
-                        let t1040 = t1038 + t1039;
-                        let t1041 = 4.0 * t1040;
-                        let t1042 = t1036 + t1041;
-                        let t1043 = t1035 - t1042;
-                        t1043
+                    let t940: f64 = if c33 {
+                        let t941 = t452 * t930;
+                        let t942 = 0.16666666666666666 * t941;
+                        t942
+                    } else {
+                        let t943 = -36.0 * t922;
+                        let t944 = t927 + t943;
+                        let t945 = t928 + t944;
+                        let t946 = 0.041666666666666664 * t945;
+                        t946
+                    };
+                    t940
+                };
+                t939
+            };
+            t936
+        };
+        let t947 = t921 + t931;
+        let t948 = 24.0 * t922;
+        let t949: f64 = if c30 {
+            let t950 = 36.0 * t921;
+            let t951 = t948 + t950;
+            let t952 = 0.041666666666666664 * t951;
+            t952
+        } else {
+            let t953: f64 = if c31 {
+                let t954 = t450 * t921;
+                let t955 = t449 * t929;
+                let t956 = 2.0 * t955;
+                let t957 = t954 + t956;
+                let t958 = -0.16666666666666666 * t957;
+                t958
+            } else {
+                let t959: f64 = if c32 {
+                    0.0
+                } else {
+                    let t960: f64 = if c33 {
+                        let t961 = t452 * t921;
+                        let t962 = t451 * t930;
+                        let t963 = 2.0 * t962;
+                        let t964 = t961 + t963;
+                        let t965 = 0.16666666666666666 * t964;
+                        t965
+                    } else {
+                        let t966 = -36.0 * t921;
+                        let t967 = t948 + t966;
+                        let t968 = 0.041666666666666664 * t967;
+                        t968
+                    };
+                    t960
+                };
+                t959
+            };
+            t953
+        };
+        let t969 = t868 + t947;
+        let t970 = t492 * t969;
+        let t971 = t493 * t970;
+        let t972 = t491 * t969;
+        let t973 = -2.0 * t972;
+        let t974 = t973 - t969;
+        let t975 = t499 * t969;
+        let t976 = t500 * t975;
+        let t977 = t498 * t969;
+        let t978 = 2.0 * t977;
+        let t979 = t969 + t978;
+        let t980: f64 = if c34 {
+            0.0
+        } else {
+            let t981: f64 = if c35 {
+                let t982 = t497 * t971;
+                let t983 = 4.0 * t982;
+                let t984 = t494 * t974;
+                let t985 = t983 + t984;
+                t985
+            } else {
+                let t986: f64 = if c36 {
+                    t969
+                } else {
+                    let t987: f64 = if c37 {
+                        let t988 = t504 * t976;
+                        let t989 = -4.0 * t988;
+                        let t990 = t501 * t979;
+                        let t991 = t989 + t990;
+                        let t992 = -t991;
+                        t992
                     } else {
                         0.0
                     };
-                    t1028
+                    t987
                 };
-                t1027
+                t986
             };
-            t1008
+            t981
         };
-        let t1044 = t539 * t539;
-        let t1045 = t542 * t542;
-        let t1046 = t544 * t984;
-        let t1047 = t546 * t546;
-        let t1048 = t465 * t1007;
-        let t1049 = state.r_l[2] * t557;
-        let t1050 = t1049 - params.g;
-        let t1051 = t1050 - p_star[2][2];
-        let t1052 = t465 * t1051;
-        let t1053 = t467 * t1051;
-        let t1054 = t465 * t1052;
-        let t1055 = 2.0 * t1054;
-        let t1056 = t1053 + t1055;
-        let t1057 = 4.0 * t1056;
-        let t1058 = 28.0 * t1051;
-        let t1059 = t471 * t1051;
-        let t1060 = t473 * t1051;
-        let t1061: f64 = if c30 {
-            let t1062 = 36.0 * t1052;
-            let t1063 = t1057 + t1062;
-            let t1064 = t1063 + t1058;
-            let t1065 = 0.041666666666666664 * t1064;
-            t1065
-        } else {
-            let t1066: f64 = if c31 {
-                let t1067 = t472 * t1059;
-                let t1068 = -0.16666666666666666 * t1067;
-                t1068
-            } else {
-                let t1069: f64 = if c32 {
-                    0.0
-                } else {
-                    let t1070: f64 = if c33 {
-                        let t1071 = t474 * t1060;
-                        let t1072 = 0.16666666666666666 * t1071;
-                        t1072
-                    } else {
-                        let t1073 = -36.0 * t1052;
-                        let t1074 = t1057 + t1073;
-                        let t1075 = t1058 + t1074;
-                        let t1076 = 0.041666666666666664 * t1075;
-                        t1076
-                    };
-                    t1070
-                };
-                t1069
-            };
-            t1066
-        };
-        let t1077 = t1051 + t1061;
-        let t1078 = 24.0 * t1052;
-        let t1079: f64 = if c30 {
-            let t1080 = 36.0 * t1051;
-            let t1081 = t1078 + t1080;
-            let t1082 = 0.041666666666666664 * t1081;
-            t1082
-        } else {
-            let t1083: f64 = if c31 {
-                let t1084 = t472 * t1051;
-                let t1085 = t471 * t1059;
-                let t1086 = 2.0 * t1085;
-                let t1087 = t1084 + t1086;
-                let t1088 = -0.16666666666666666 * t1087;
-                t1088
-            } else {
-                let t1089: f64 = if c32 {
-                    0.0
-                } else {
-                    let t1090: f64 = if c33 {
-                        let t1091 = t474 * t1051;
-                        let t1092 = t473 * t1060;
-                        let t1093 = 2.0 * t1092;
-                        let t1094 = t1091 + t1093;
-                        let t1095 = 0.16666666666666666 * t1094;
-                        t1095
-                    } else {
-                        let t1096 = -36.0 * t1051;
-                        let t1097 = t1078 + t1096;
-                        let t1098 = 0.041666666666666664 * t1097;
-                        t1098
-                    };
-                    t1090
-                };
-                t1089
-            };
-            t1083
-        };
-        let t1099 = t984 + t1077;
-        let t1100 = t513 * t1099;
-        let t1101 = t514 * t1100;
-        let t1102 = t516 * t1099;
-        let t1103 = t517 * t1102;
-        let t1104: f64 = if c34 {
+        let t993 = t868 + t921;
+        let t994 = t914 * t993;
+        let t995 = t515 * t931;
+        let t996 = t453 * t994;
+        let t997 = t995 - t996;
+        let t998 = t915 * t997;
+        let t999: f64 = if c38 {
             0.0
         } else {
-            let t1105: f64 = if c35 {
-                let t1106 = 10.0 * t1101;
-                let t1107 = t1106 - t1099;
-                let t1108 = t515 * t1099;
-                let t1109 = t513 * t1101;
-                let t1110 = -4.0 * t1109;
-                let t1111 = t1110 - t1108;
-                let t1112 = 3.0 * t1111;
-                let t1113 = t1107 + t1112;
-                let t1114 = t515 * t1100;
-                let t1115 = -2.0 * t1114;
-                let t1116 = t514 * t1101;
-                let t1117 = -4.0 * t1116;
-                let t1118 = t1115 + t1117;
-                let t1119 = t1113 - t1118;
-                let t1120 = -t1119;
-                t1120
+            let t1000 = -t998;
+            t1000
+        };
+        let t1001 = params.k * t999;
+        let t1002 = t101 * t1001;
+        let t1003 = t916 + t1002;
+        let t1004 = t917 * t949;
+        let t1005 = t522 * t1003;
+        let t1006 = t521 * t1004;
+        let t1007 = t1005 - t1006;
+        let t1008 = t980 + t1007;
+        let t1009 = t116 * t921;
+        let t1010 = t918 + t1009;
+        let t1011 = t525 * t1004;
+        let t1012 = t522 * t1010;
+        let t1013 = t1012 - t1011;
+        let t1014 = t1008 + t1013;
+        let t1015 = p_star[3][2] - t1014;
+        let t1016 = t132 * t357;
+        let t1017 = t135 * t442;
+        let t1018 = t138 * t528;
+        let t1019 = t544 * t544;
+        let t1020 = 2.0 * t1019;
+        let t1021 = t549 * t549;
+        let t1022 = -2.0 * t1021;
+        let t1023 = t132 * t533;
+        let t1024 = t554 * t686;
+        let t1025 = t575 * t606;
+        let t1026 = state.r_l[0] * t700;
+        let t1027 = t1016 + t1026;
+        let t1028 = state.r_l[1] * t857;
+        let t1029 = t1017 + t1028;
+        let t1030 = t1027 + t1029;
+        let t1031 = state.r_l[2] * t1015;
+        let t1032 = t1018 + t1031;
+        let t1033 = t1030 + t1032;
+        let t1034 = t4 * t606;
+        let t1035 = t274 + t1034;
+        let t1036 = t5 * t1035;
+        let t1037 = t1020 + t1036;
+        let t1038 = t3 * t606;
+        let t1039 = t1038 - t274;
+        let t1040 = -2.0 * t1039;
+        let t1041 = t1040 - t606;
+        let t1042 = t11 * t606;
+        let t1043 = t1042 - t274;
+        let t1044 = t12 * t1043;
+        let t1045 = t1022 + t1044;
+        let t1046 = t10 * t606;
+        let t1047 = t274 + t1046;
+        let t1048 = 2.0 * t1047;
+        let t1049 = t606 + t1048;
+        let t1050: f64 = if c0 {
+            0.0
+        } else {
+            let t1051: f64 = if c1 {
+                let t1052 = t545 * t548;
+                let t1053 = 4.0 * t1052;
+                let t1054 = t9 * t1037;
+                let t1055 = t1052 + t1054;
+                let t1056 = 4.0 * t1055;
+                let t1057 = t6 * t1041;
+                let t1058 = t1053 + t1057;
+                let t1059 = t1056 + t1058;
+                t1059
             } else {
-                let t1121: f64 = if c36 {
-                    t1099
+                let t1060: f64 = if c2 {
+                    t606
                 } else {
-                    let t1122: f64 = if c37 {
-                        let t1123 = -10.0 * t1103;
-                        let t1124 = t1099 + t1123;
-                        let t1125 = t518 * t1099;
-                        let t1126 = t516 * t1103;
-                        let t1127 = 4.0 * t1126;
-                        let t1128 = t1125 + t1127;
-                        let t1129 = 3.0 * t1128;
-                        let t1130 = t1124 + t1129;
-                        let t1131 = t518 * t1102;
-                        let t1132 = 2.0 * t1131;
-                        let t1133 = t517 * t1103;
-                        let t1134 = 4.0 * t1133;
-                        let t1135 = t1132 + t1134;
-                        let t1136 = t1130 - t1135;
-                        t1136
+                    let t1061: f64 = if c3 {
+                        let t1062 = t550 * t553;
+                        let t1063 = -4.0 * t1062;
+                        let t1064 = t16 * t1045;
+                        let t1065 = t1062 + t1064;
+                        let t1066 = -4.0 * t1065;
+                        let t1067 = t13 * t1049;
+                        let t1068 = t1063 + t1067;
+                        let t1069 = t1066 + t1068;
+                        let t1070 = -t1069;
+                        t1070
                     } else {
                         0.0
                     };
-                    t1122
+                    t1061
                 };
-                t1121
+                t1060
             };
-            t1105
+            t1051
         };
-        let t1137 = t984 + t1051;
-        let t1138 = t1044 * t1137;
-        let t1139 = t539 * t1061;
-        let t1140 = t475 * t1138;
-        let t1141 = t1139 - t1140;
-        let t1142 = t1045 * t1141;
-        let t1143: f64 = if c38 {
+        let t1071: f64 = if c0 {
             0.0
         } else {
-            let t1144 = -t1142;
-            t1144
-        };
-        let t1145 = params.k * t1143;
-        let t1146 = t125 * t1145;
-        let t1147 = t1046 + t1146;
-        let t1148 = t1047 * t1079;
-        let t1149 = t546 * t1147;
-        let t1150 = t545 * t1148;
-        let t1151 = t1149 - t1150;
-        let t1152 = t1104 + t1151;
-        let t1153 = t142 * t1051;
-        let t1154 = t1048 + t1153;
-        let t1155 = t549 * t1148;
-        let t1156 = t546 * t1154;
-        let t1157 = t1156 - t1155;
-        let t1158 = t1152 + t1157;
-        let t1159 = p_star[3][2] - t1158;
-        let t1160 = t174 * t377;
-        let t1161 = t177 * t464;
-        let t1162 = t180 * t552;
-        let t1163 = t568 * t568;
-        let t1164 = -2.0 * t1163;
-        let t1165 = t291 * t569;
-        let t1166 = -4.0 * t1165;
-        let t1167 = t579 * t579;
-        let t1168 = 2.0 * t1167;
-        let t1169 = t291 * t580;
-        let t1170 = 4.0 * t1169;
-        let t1171 = t174 * t557;
-        let t1172 = t590 * t750;
-        let t1173 = t613 * t656;
-        let t1174 = state.r_l[0] * t764;
-        let t1175 = t1160 + t1174;
-        let t1176 = state.r_l[1] * t961;
-        let t1177 = t1161 + t1176;
-        let t1178 = t1175 + t1177;
-        let t1179 = state.r_l[2] * t1159;
-        let t1180 = t1162 + t1179;
-        let t1181 = t1178 + t1180;
-        let t1182 = t3 * t656;
-        let t1183 = t1182 - t292;
-        let t1184 = t4 * t1183;
-        let t1185 = t1164 + t1184;
-        let t1186 = t5 * t656;
-        let t1187 = t1166 + t1186;
-        let t1188 = t3 * t1185;
-        let t1189 = t1188 - t1165;
-        let t1190 = -4.0 * t1189;
-        let t1191 = t1190 - t1187;
-        let t1192 = t8 * t656;
-        let t1193 = t292 + t1192;
-        let t1194 = t9 * t1193;
-        let t1195 = t1168 + t1194;
-        let t1196 = t10 * t656;
-        let t1197 = t1170 + t1196;
-        let t1198 = t8 * t1195;
-        let t1199 = t1169 + t1198;
-        let t1200 = 4.0 * t1199;
-        let t1201 = t1197 + t1200;
-        let t1202: f64 = if c0 {
-            0.0
-        } else {
-            let t1203: f64 = if c1 {
-                let t1204 = t568 * t569;
-                let t1205 = -4.0 * t1204;
-                let t1206 = -2.0 * t1204;
-                let t1207 = 10.0 * t1185;
-                let t1208 = t1207 - t656;
-                let t1209 = 3.0 * t1191;
-                let t1210 = t1208 + t1209;
-                let t1211 = t5 * t1183;
-                let t1212 = t1205 + t1211;
-                let t1213 = -2.0 * t1212;
-                let t1214 = t4 * t1185;
-                let t1215 = t1206 + t1214;
-                let t1216 = -4.0 * t1215;
-                let t1217 = t1213 + t1216;
-                let t1218 = t1210 - t1217;
-                let t1219 = -t1218;
-                t1219
+            let t1072: f64 = if c1 {
+                let t1073 = t273 * t544;
+                let t1074 = 2.0 * t1073;
+                let t1075 = t548 * t570;
+                let t1076 = t273 * t545;
+                let t1077 = 2.0 * t1076;
+                let t1078 = 4.0 * t1076;
+                let t1079 = t5 * t606;
+                let t1080 = t1074 + t1079;
+                let t1081 = t4 * t1035;
+                let t1082 = t1073 + t1081;
+                let t1083 = 2.0 * t1082;
+                let t1084 = t1080 + t1083;
+                let t1085 = t26 * t1041;
+                let t1086 = t1075 + t1085;
+                let t1087 = t9 * t1084;
+                let t1088 = t1075 + t1087;
+                let t1089 = t1086 + t1088;
+                let t1090 = 4.0 * t1089;
+                let t1091 = t28 * t1037;
+                let t1092 = t1077 + t1091;
+                let t1093 = 4.0 * t1092;
+                let t1094 = t6 * t606;
+                let t1095 = t1078 + t1094;
+                let t1096 = 2.0 * t1095;
+                let t1097 = t1093 + t1096;
+                let t1098 = t1090 + t1097;
+                t1098
             } else {
-                let t1220: f64 = if c2 {
-                    t656
+                let t1099: f64 = if c2 {
+                    0.0
                 } else {
-                    let t1221: f64 = if c3 {
-                        let t1222 = t579 * t580;
-                        let t1223 = 4.0 * t1222;
-                        let t1224 = 2.0 * t1222;
-                        let t1225 = -10.0 * t1195;
-                        let t1226 = t656 + t1225;
-                        let t1227 = 3.0 * t1201;
-                        let t1228 = t1226 + t1227;
-                        let t1229 = t10 * t1193;
-                        let t1230 = t1223 + t1229;
-                        let t1231 = 2.0 * t1230;
-                        let t1232 = t9 * t1195;
-                        let t1233 = t1224 + t1232;
-                        let t1234 = 4.0 * t1233;
-                        let t1235 = t1231 + t1234;
-                        let t1236 = t1228 - t1235;
-                        t1236
+                    let t1100: f64 = if c3 {
+                        let t1101 = t273 * t549;
+                        let t1102 = -2.0 * t1101;
+                        let t1103 = t553 * t574;
+                        let t1104 = t273 * t550;
+                        let t1105 = 2.0 * t1104;
+                        let t1106 = -4.0 * t1104;
+                        let t1107 = t12 * t606;
+                        let t1108 = t1102 + t1107;
+                        let t1109 = t11 * t1043;
+                        let t1110 = t1109 - t1101;
+                        let t1111 = -2.0 * t1110;
+                        let t1112 = t1111 - t1108;
+                        let t1113 = t29 * t1049;
+                        let t1114 = t1103 + t1113;
+                        let t1115 = t16 * t1112;
+                        let t1116 = t1103 + t1115;
+                        let t1117 = t1114 + t1116;
+                        let t1118 = -4.0 * t1117;
+                        let t1119 = t31 * t1045;
+                        let t1120 = t1105 + t1119;
+                        let t1121 = -4.0 * t1120;
+                        let t1122 = t13 * t606;
+                        let t1123 = t1106 + t1122;
+                        let t1124 = 2.0 * t1123;
+                        let t1125 = t1121 + t1124;
+                        let t1126 = t1118 + t1125;
+                        let t1127 = -t1126;
+                        t1127
                     } else {
                         0.0
                     };
-                    t1221
+                    t1100
                 };
-                t1220
+                t1099
             };
-            t1203
+            t1072
         };
-        let t1237: f64 = if c0 {
-            0.0
+        let t1128 = t349 * t1050;
+        let t1129 = t1024 + t1128;
+        let t1130 = t351 * t689;
+        let t1131 = t273 * t1071;
+        let t1132 = t1025 + t1131;
+        let t1133 = state.r_l[0] * t1033;
+        let t1134 = t1023 + t1133;
+        let t1135 = t1134 - p_star[3][0];
+        let t1136 = t606 * t606;
+        let t1137 = t273 * t1135;
+        let t1138 = t1136 + t1137;
+        let t1139 = t606 * t607;
+        let t1140 = 2.0 * t1139;
+        let t1141 = t274 * t1135;
+        let t1142 = t1140 + t1141;
+        let t1143 = t273 * t1138;
+        let t1144 = t1139 + t1143;
+        let t1145 = 2.0 * t1144;
+        let t1146 = t1142 + t1145;
+        let t1147 = 4.0 * t1146;
+        let t1148 = 28.0 * t1135;
+        let t1149 = t278 * t1135;
+        let t1150 = t1136 + t1149;
+        let t1151 = t280 * t1135;
+        let t1152 = t1136 + t1151;
+        let t1153: f64 = if c12 {
+            let t1154 = 36.0 * t1138;
+            let t1155 = t1147 + t1154;
+            let t1156 = t1155 + t1148;
+            let t1157 = 0.041666666666666664 * t1156;
+            t1157
         } else {
-            let t1238: f64 = if c1 {
-                let t1239 = t291 * t568;
-                let t1240 = -2.0 * t1239;
-                let t1241 = t291 * t608;
-                let t1242 = t568 * t608;
-                let t1243 = -2.0 * t1242;
-                let t1244 = t4 * t656;
-                let t1245 = t1240 + t1244;
-                let t1246 = t3 * t1183;
-                let t1247 = t1246 - t1239;
-                let t1248 = -2.0 * t1247;
-                let t1249 = t1248 - t1245;
-                let t1250 = 10.0 * t1249;
-                let t1251 = 4.0 * t1185;
-                let t1252 = t28 * t656;
-                let t1253 = t1241 + t1252;
-                let t1254 = t3 * t1249;
-                let t1255 = t1254 - t1241;
-                let t1256 = t1255 - t1253;
-                let t1257 = -4.0 * t1256;
-                let t1258 = t1251 + t1257;
-                let t1259 = 3.0 * t1258;
-                let t1260 = t1250 + t1259;
-                let t1261 = -2.0 * t1191;
-                let t1262 = t28 * t1183;
-                let t1263 = t1242 + t1262;
-                let t1264 = -2.0 * t1263;
-                let t1265 = t4 * t1249;
-                let t1266 = t1243 + t1265;
-                let t1267 = t1264 + t1266;
-                let t1268 = -4.0 * t1267;
-                let t1269 = t1261 + t1268;
-                let t1270 = t1260 - t1269;
-                let t1271 = -t1270;
-                t1271
+            let t1158: f64 = if c13 {
+                let t1159 = t614 * t614;
+                let t1160 = 2.0 * t1159;
+                let t1161 = t279 * t1150;
+                let t1162 = t1160 + t1161;
+                let t1163 = -0.16666666666666666 * t1162;
+                t1163
             } else {
-                let t1272: f64 = if c2 {
+                let t1164: f64 = if c14 {
                     0.0
                 } else {
-                    let t1273: f64 = if c3 {
-                        let t1274 = t291 * t579;
-                        let t1275 = 2.0 * t1274;
-                        let t1276 = t291 * t612;
-                        let t1277 = t579 * t612;
-                        let t1278 = 2.0 * t1277;
-                        let t1279 = t9 * t656;
-                        let t1280 = t1275 + t1279;
-                        let t1281 = t8 * t1193;
-                        let t1282 = t1274 + t1281;
-                        let t1283 = 2.0 * t1282;
-                        let t1284 = t1280 + t1283;
-                        let t1285 = -10.0 * t1284;
-                        let t1286 = t29 * t656;
-                        let t1287 = t1276 + t1286;
-                        let t1288 = t8 * t1284;
-                        let t1289 = t1276 + t1288;
-                        let t1290 = t1287 + t1289;
-                        let t1291 = t1195 + t1290;
-                        let t1292 = 12.0 * t1291;
-                        let t1293 = t1285 + t1292;
-                        let t1294 = 2.0 * t1201;
-                        let t1295 = t29 * t1193;
-                        let t1296 = t1277 + t1295;
-                        let t1297 = 2.0 * t1296;
-                        let t1298 = t9 * t1284;
-                        let t1299 = t1278 + t1298;
-                        let t1300 = t1297 + t1299;
-                        let t1301 = 4.0 * t1300;
-                        let t1302 = t1294 + t1301;
-                        let t1303 = t1293 - t1302;
-                        t1303
+                    let t1165: f64 = if c15 {
+                        let t1166 = t615 * t615;
+                        let t1167 = 2.0 * t1166;
+                        let t1168 = t281 * t1152;
+                        let t1169 = t1167 + t1168;
+                        let t1170 = 0.16666666666666666 * t1169;
+                        t1170
+                    } else {
+                        let t1171 = -36.0 * t1138;
+                        let t1172 = t1147 + t1171;
+                        let t1173 = t1148 + t1172;
+                        let t1174 = 0.041666666666666664 * t1173;
+                        t1174
+                    };
+                    t1165
+                };
+                t1164
+            };
+            t1158
+        };
+        let t1175 = 24.0 * t1138;
+        let t1176: f64 = if c12 {
+            let t1177 = 36.0 * t1135;
+            let t1178 = t1175 + t1177;
+            let t1179 = 0.041666666666666664 * t1178;
+            t1179
+        } else {
+            let t1180: f64 = if c13 {
+                let t1181 = t606 * t614;
+                let t1182 = 2.0 * t1181;
+                let t1183 = t279 * t1135;
+                let t1184 = t1182 + t1183;
+                let t1185 = t278 * t1150;
+                let t1186 = t1181 + t1185;
+                let t1187 = 2.0 * t1186;
+                let t1188 = t1184 + t1187;
+                let t1189 = -0.16666666666666666 * t1188;
+                t1189
+            } else {
+                let t1190: f64 = if c14 {
+                    0.0
+                } else {
+                    let t1191: f64 = if c15 {
+                        let t1192 = t606 * t615;
+                        let t1193 = 2.0 * t1192;
+                        let t1194 = t281 * t1135;
+                        let t1195 = t1193 + t1194;
+                        let t1196 = t280 * t1152;
+                        let t1197 = t1192 + t1196;
+                        let t1198 = 2.0 * t1197;
+                        let t1199 = t1195 + t1198;
+                        let t1200 = 0.16666666666666666 * t1199;
+                        t1200
+                    } else {
+                        let t1201 = -36.0 * t1135;
+                        let t1202 = t1175 + t1201;
+                        let t1203 = 0.041666666666666664 * t1202;
+                        t1203
+                    };
+                    t1191
+                };
+                t1190
+            };
+            t1180
+        };
+        let t1204: f64 = if c16 {
+            0.0
+        } else {
+            let t1205 = t1135 + t1153;
+            let t1206 = t1050 + t1205;
+            let t1207 = t654 * t654;
+            let t1208: f64 = if c17 {
+                let t1209 = t321 * t1206;
+                let t1210 = t1207 + t1209;
+                let t1211 = t655 * t655;
+                let t1212 = 2.0 * t1211;
+                let t1213 = t322 * t1210;
+                let t1214 = t1212 + t1213;
+                let t1215 = t320 * t1206;
+                let t1216 = t1215 - t1207;
+                let t1217 = -2.0 * t1216;
+                let t1218 = t1217 - t1206;
+                let t1219 = t656 * t659;
+                let t1220 = t326 * t1214;
+                let t1221 = t1219 + t1220;
+                let t1222 = 4.0 * t1221;
+                let t1223 = 4.0 * t1219;
+                let t1224 = t323 * t1218;
+                let t1225 = t1223 + t1224;
+                let t1226 = t1222 + t1225;
+                t1226
+            } else {
+                let t1227: f64 = if c18 {
+                    t1206
+                } else {
+                    let t1228: f64 = if c19 {
+                        let t1229 = t328 * t1206;
+                        let t1230 = t1229 - t1207;
+                        let t1231 = t660 * t660;
+                        let t1232 = -2.0 * t1231;
+                        let t1233 = t329 * t1230;
+                        let t1234 = t1232 + t1233;
+                        let t1235 = t327 * t1206;
+                        let t1236 = t1207 + t1235;
+                        let t1237 = 2.0 * t1236;
+                        let t1238 = t1206 + t1237;
+                        let t1239 = t661 * t664;
+                        let t1240 = t333 * t1234;
+                        let t1241 = t1239 + t1240;
+                        let t1242 = -4.0 * t1241;
+                        let t1243 = -4.0 * t1239;
+                        let t1244 = t330 * t1238;
+                        let t1245 = t1243 + t1244;
+                        let t1246 = t1242 + t1245;
+                        let t1247 = -t1246;
+                        t1247
                     } else {
                         0.0
                     };
-                    t1273
+                    t1228
                 };
-                t1272
+                t1227
             };
-            t1238
+            t1208
         };
-        let t1304 = t369 * t1202;
-        let t1305 = t1172 + t1304;
-        let t1306 = t371 * t753;
-        let t1307 = t291 * t1237;
-        let t1308 = t1173 + t1307;
-        let t1309 = state.r_l[0] * t1181;
-        let t1310 = t1171 + t1309;
-        let t1311 = t1310 - p_star[3][0];
-        let t1312 = t656 * t656;
-        let t1313 = t291 * t1311;
-        let t1314 = t1312 + t1313;
-        let t1315 = t656 * t657;
-        let t1316 = 2.0 * t1315;
-        let t1317 = t292 * t1311;
-        let t1318 = t1316 + t1317;
-        let t1319 = t291 * t1314;
-        let t1320 = t1315 + t1319;
-        let t1321 = 2.0 * t1320;
-        let t1322 = t1318 + t1321;
-        let t1323 = 4.0 * t1322;
-        let t1324 = 28.0 * t1311;
-        let t1325 = t296 * t1311;
-        let t1326 = t1312 + t1325;
-        let t1327 = t298 * t1311;
-        let t1328 = t1312 + t1327;
-        let t1329: f64 = if c12 {
-            let t1330 = 36.0 * t1314;
-            let t1331 = t1323 + t1330;
-            let t1332 = t1331 + t1324;
-            let t1333 = 0.041666666666666664 * t1332;
-            t1333
+        let t1248: f64 = if c20 {
+            0.0
         } else {
-            let t1334: f64 = if c13 {
-                let t1335 = t664 * t664;
-                let t1336 = 2.0 * t1335;
-                let t1337 = t297 * t1326;
-                let t1338 = t1336 + t1337;
-                let t1339 = -0.16666666666666666 * t1338;
-                t1339
+            let t1249 = t344 * t679;
+            let t1250 = t347 * t683;
+            let t1251 = t1050 + t1135;
+            let t1252 = t678 * t1249;
+            let t1253 = -2.0 * t1252;
+            let t1254 = t600 * t1251;
+            let t1255 = t1253 + t1254;
+            let t1256 = t616 * t679;
+            let t1257 = t344 * t1153;
+            let t1258 = t1257 - t1256;
+            let t1259 = t282 * t1255;
+            let t1260 = t1256 + t1259;
+            let t1261 = t1258 - t1260;
+            let t1262 = t682 * t1250;
+            let t1263 = -2.0 * t1262;
+            let t1264 = t601 * t1261;
+            let t1265 = t1263 + t1264;
+            let t1266 = -t1265;
+            t1266
+        };
+        let t1267 = params.k * t1248;
+        let t1268 = t17 * t1267;
+        let t1269 = t1024 + t1268;
+        let t1270 = t1129 + t1269;
+        let t1271 = t634 * t1130;
+        let t1272 = -2.0 * t1271;
+        let t1273 = t603 * t1176;
+        let t1274 = t1272 + t1273;
+        let t1275 = t688 * t689;
+        let t1276 = t351 * t1270;
+        let t1277 = t1276 - t1275;
+        let t1278 = t350 * t1274;
+        let t1279 = t1275 + t1278;
+        let t1280 = t1277 - t1279;
+        let t1281 = t1204 + t1280;
+        let t1282 = t32 * t1135;
+        let t1283 = t1025 + t1282;
+        let t1284 = t1132 + t1283;
+        let t1285 = t689 * t695;
+        let t1286 = t354 * t1274;
+        let t1287 = t1285 + t1286;
+        let t1288 = t351 * t1284;
+        let t1289 = t1288 - t1285;
+        let t1290 = t1289 - t1287;
+        let t1291 = t1281 + t1290;
+        let t1292 = p_star[4][0] - t1291;
+        let t1293 = t701 * t701;
+        let t1294 = 2.0 * t1293;
+        let t1295 = t706 * t706;
+        let t1296 = -2.0 * t1295;
+        let t1297 = t135 * t533;
+        let t1298 = t711 * t843;
+        let t1299 = t732 * t763;
+        let t1300 = t46 * t763;
+        let t1301 = t359 + t1300;
+        let t1302 = t47 * t1301;
+        let t1303 = t1294 + t1302;
+        let t1304 = t45 * t763;
+        let t1305 = t1304 - t359;
+        let t1306 = -2.0 * t1305;
+        let t1307 = t1306 - t763;
+        let t1308 = t53 * t763;
+        let t1309 = t1308 - t359;
+        let t1310 = t54 * t1309;
+        let t1311 = t1296 + t1310;
+        let t1312 = t52 * t763;
+        let t1313 = t359 + t1312;
+        let t1314 = 2.0 * t1313;
+        let t1315 = t763 + t1314;
+        let t1316: f64 = if c4 {
+            0.0
+        } else {
+            let t1317: f64 = if c5 {
+                let t1318 = t702 * t705;
+                let t1319 = 4.0 * t1318;
+                let t1320 = t51 * t1303;
+                let t1321 = t1318 + t1320;
+                let t1322 = 4.0 * t1321;
+                let t1323 = t48 * t1307;
+                let t1324 = t1319 + t1323;
+                let t1325 = t1322 + t1324;
+                t1325
             } else {
-                let t1340: f64 = if c14 {
+                let t1326: f64 = if c6 {
+                    t763
+                } else {
+                    let t1327: f64 = if c7 {
+                        let t1328 = t707 * t710;
+                        let t1329 = -4.0 * t1328;
+                        let t1330 = t58 * t1311;
+                        let t1331 = t1328 + t1330;
+                        let t1332 = -4.0 * t1331;
+                        let t1333 = t55 * t1315;
+                        let t1334 = t1329 + t1333;
+                        let t1335 = t1332 + t1334;
+                        let t1336 = -t1335;
+                        t1336
+                    } else {
+                        0.0
+                    };
+                    t1327
+                };
+                t1326
+            };
+            t1317
+        };
+        let t1337: f64 = if c4 {
+            0.0
+        } else {
+            let t1338: f64 = if c5 {
+                let t1339 = t358 * t701;
+                let t1340 = 2.0 * t1339;
+                let t1341 = t705 * t727;
+                let t1342 = t358 * t702;
+                let t1343 = 2.0 * t1342;
+                let t1344 = 4.0 * t1342;
+                let t1345 = t47 * t763;
+                let t1346 = t1340 + t1345;
+                let t1347 = t46 * t1301;
+                let t1348 = t1339 + t1347;
+                let t1349 = 2.0 * t1348;
+                let t1350 = t1346 + t1349;
+                let t1351 = t68 * t1307;
+                let t1352 = t1341 + t1351;
+                let t1353 = t51 * t1350;
+                let t1354 = t1341 + t1353;
+                let t1355 = t1352 + t1354;
+                let t1356 = 4.0 * t1355;
+                let t1357 = t70 * t1303;
+                let t1358 = t1343 + t1357;
+                let t1359 = 4.0 * t1358;
+                let t1360 = t48 * t763;
+                let t1361 = t1344 + t1360;
+                let t1362 = 2.0 * t1361;
+                let t1363 = t1359 + t1362;
+                let t1364 = t1356 + t1363;
+                t1364
+            } else {
+                let t1365: f64 = if c6 {
                     0.0
                 } else {
-                    let t1341: f64 = if c15 {
-                        let t1342 = t665 * t665;
-                        let t1343 = 2.0 * t1342;
-                        let t1344 = t299 * t1328;
-                        let t1345 = t1343 + t1344;
-                        let t1346 = 0.16666666666666666 * t1345;
-                        t1346
+                    let t1366: f64 = if c7 {
+                        let t1367 = t358 * t706;
+                        let t1368 = -2.0 * t1367;
+                        let t1369 = t710 * t731;
+                        let t1370 = t358 * t707;
+                        let t1371 = 2.0 * t1370;
+                        let t1372 = -4.0 * t1370;
+                        let t1373 = t54 * t763;
+                        let t1374 = t1368 + t1373;
+                        let t1375 = t53 * t1309;
+                        let t1376 = t1375 - t1367;
+                        let t1377 = -2.0 * t1376;
+                        let t1378 = t1377 - t1374;
+                        let t1379 = t71 * t1315;
+                        let t1380 = t1369 + t1379;
+                        let t1381 = t58 * t1378;
+                        let t1382 = t1369 + t1381;
+                        let t1383 = t1380 + t1382;
+                        let t1384 = -4.0 * t1383;
+                        let t1385 = t73 * t1311;
+                        let t1386 = t1371 + t1385;
+                        let t1387 = -4.0 * t1386;
+                        let t1388 = t55 * t763;
+                        let t1389 = t1372 + t1388;
+                        let t1390 = 2.0 * t1389;
+                        let t1391 = t1387 + t1390;
+                        let t1392 = t1384 + t1391;
+                        let t1393 = -t1392;
+                        t1393
                     } else {
-                        let t1347 = -36.0 * t1314;
-                        let t1348 = t1323 + t1347;
-                        let t1349 = t1324 + t1348;
-                        let t1350 = 0.041666666666666664 * t1349;
-                        t1350
+                        0.0
                     };
-                    t1341
+                    t1366
                 };
-                t1340
-            };
-            t1334
-        };
-        let t1351 = 24.0 * t1314;
-        let t1352: f64 = if c12 {
-            let t1353 = 36.0 * t1311;
-            let t1354 = t1351 + t1353;
-            let t1355 = 0.041666666666666664 * t1354;
-            t1355
-        } else {
-            let t1356: f64 = if c13 {
-                let t1357 = t656 * t664;
-                let t1358 = 2.0 * t1357;
-                let t1359 = t297 * t1311;
-                let t1360 = t1358 + t1359;
-                let t1361 = t296 * t1326;
-                let t1362 = t1357 + t1361;
-                let t1363 = 2.0 * t1362;
-                let t1364 = t1360 + t1363;
-                let t1365 = -0.16666666666666666 * t1364;
                 t1365
+            };
+            t1338
+        };
+        let t1394 = t434 * t1316;
+        let t1395 = t1298 + t1394;
+        let t1396 = t436 * t846;
+        let t1397 = t358 * t1337;
+        let t1398 = t1299 + t1397;
+        let t1399 = state.r_l[1] * t1033;
+        let t1400 = t1297 + t1399;
+        let t1401 = t1400 - p_star[3][1];
+        let t1402 = t763 * t763;
+        let t1403 = t358 * t1401;
+        let t1404 = t1402 + t1403;
+        let t1405 = t763 * t764;
+        let t1406 = 2.0 * t1405;
+        let t1407 = t359 * t1401;
+        let t1408 = t1406 + t1407;
+        let t1409 = t358 * t1404;
+        let t1410 = t1405 + t1409;
+        let t1411 = 2.0 * t1410;
+        let t1412 = t1408 + t1411;
+        let t1413 = 4.0 * t1412;
+        let t1414 = 28.0 * t1401;
+        let t1415 = t363 * t1401;
+        let t1416 = t1402 + t1415;
+        let t1417 = t365 * t1401;
+        let t1418 = t1402 + t1417;
+        let t1419: f64 = if c21 {
+            let t1420 = 36.0 * t1404;
+            let t1421 = t1413 + t1420;
+            let t1422 = t1421 + t1414;
+            let t1423 = 0.041666666666666664 * t1422;
+            t1423
+        } else {
+            let t1424: f64 = if c22 {
+                let t1425 = t771 * t771;
+                let t1426 = 2.0 * t1425;
+                let t1427 = t364 * t1416;
+                let t1428 = t1426 + t1427;
+                let t1429 = -0.16666666666666666 * t1428;
+                t1429
             } else {
-                let t1366: f64 = if c14 {
+                let t1430: f64 = if c23 {
                     0.0
                 } else {
-                    let t1367: f64 = if c15 {
-                        let t1368 = t656 * t665;
-                        let t1369 = 2.0 * t1368;
-                        let t1370 = t299 * t1311;
-                        let t1371 = t1369 + t1370;
-                        let t1372 = t298 * t1328;
-                        let t1373 = t1368 + t1372;
-                        let t1374 = 2.0 * t1373;
-                        let t1375 = t1371 + t1374;
-                        let t1376 = 0.16666666666666666 * t1375;
-                        t1376
+                    let t1431: f64 = if c24 {
+                        let t1432 = t772 * t772;
+                        let t1433 = 2.0 * t1432;
+                        let t1434 = t366 * t1418;
+                        let t1435 = t1433 + t1434;
+                        let t1436 = 0.16666666666666666 * t1435;
+                        t1436
                     } else {
-                        let t1377 = -36.0 * t1311;
-                        let t1378 = t1351 + t1377;
-                        let t1379 = 0.041666666666666664 * t1378;
-                        t1379
+                        let t1437 = -36.0 * t1404;
+                        let t1438 = t1413 + t1437;
+                        let t1439 = t1414 + t1438;
+                        let t1440 = 0.041666666666666664 * t1439;
+                        t1440
                     };
-                    t1367
+                    t1431
                 };
-                t1366
+                t1430
             };
-            t1356
+            t1424
         };
-        let t1380: f64 = if c16 {
+        let t1441 = 24.0 * t1404;
+        let t1442: f64 = if c21 {
+            let t1443 = 36.0 * t1401;
+            let t1444 = t1441 + t1443;
+            let t1445 = 0.041666666666666664 * t1444;
+            t1445
+        } else {
+            let t1446: f64 = if c22 {
+                let t1447 = t763 * t771;
+                let t1448 = 2.0 * t1447;
+                let t1449 = t364 * t1401;
+                let t1450 = t1448 + t1449;
+                let t1451 = t363 * t1416;
+                let t1452 = t1447 + t1451;
+                let t1453 = 2.0 * t1452;
+                let t1454 = t1450 + t1453;
+                let t1455 = -0.16666666666666666 * t1454;
+                t1455
+            } else {
+                let t1456: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1457: f64 = if c24 {
+                        let t1458 = t763 * t772;
+                        let t1459 = 2.0 * t1458;
+                        let t1460 = t366 * t1401;
+                        let t1461 = t1459 + t1460;
+                        let t1462 = t365 * t1418;
+                        let t1463 = t1458 + t1462;
+                        let t1464 = 2.0 * t1463;
+                        let t1465 = t1461 + t1464;
+                        let t1466 = 0.16666666666666666 * t1465;
+                        t1466
+                    } else {
+                        let t1467 = -36.0 * t1401;
+                        let t1468 = t1441 + t1467;
+                        let t1469 = 0.041666666666666664 * t1468;
+                        t1469
+                    };
+                    t1457
+                };
+                t1456
+            };
+            t1446
+        };
+        let t1470: f64 = if c25 {
             0.0
         } else {
-            let t1381 = t1311 + t1329;
-            let t1382 = t1202 + t1381;
-            let t1383 = t704 * t704;
-            let t1384: f64 = if c17 {
-                let t1385 = t338 * t1382;
-                let t1386 = t1385 - t1383;
-                let t1387 = t705 * t705;
-                let t1388 = -2.0 * t1387;
-                let t1389 = t339 * t1386;
-                let t1390 = t1388 + t1389;
-                let t1391 = 10.0 * t1390;
-                let t1392 = t1391 - t1382;
-                let t1393 = t704 * t706;
-                let t1394 = -4.0 * t1393;
-                let t1395 = t340 * t1382;
-                let t1396 = t1394 + t1395;
-                let t1397 = t338 * t1390;
-                let t1398 = t1397 - t1393;
-                let t1399 = -4.0 * t1398;
-                let t1400 = t1399 - t1396;
-                let t1401 = 3.0 * t1400;
-                let t1402 = t1392 + t1401;
-                let t1403 = t705 * t706;
-                let t1404 = -4.0 * t1403;
-                let t1405 = t340 * t1386;
-                let t1406 = t1404 + t1405;
-                let t1407 = -2.0 * t1406;
-                let t1408 = -2.0 * t1403;
-                let t1409 = t339 * t1390;
-                let t1410 = t1408 + t1409;
-                let t1411 = -4.0 * t1410;
-                let t1412 = t1407 + t1411;
-                let t1413 = t1402 - t1412;
-                let t1414 = -t1413;
-                t1414
+            let t1471 = t1401 + t1419;
+            let t1472 = t1316 + t1471;
+            let t1473 = t811 * t811;
+            let t1474: f64 = if c26 {
+                let t1475 = t406 * t1472;
+                let t1476 = t1473 + t1475;
+                let t1477 = t812 * t812;
+                let t1478 = 2.0 * t1477;
+                let t1479 = t407 * t1476;
+                let t1480 = t1478 + t1479;
+                let t1481 = t405 * t1472;
+                let t1482 = t1481 - t1473;
+                let t1483 = -2.0 * t1482;
+                let t1484 = t1483 - t1472;
+                let t1485 = t813 * t816;
+                let t1486 = t411 * t1480;
+                let t1487 = t1485 + t1486;
+                let t1488 = 4.0 * t1487;
+                let t1489 = 4.0 * t1485;
+                let t1490 = t408 * t1484;
+                let t1491 = t1489 + t1490;
+                let t1492 = t1488 + t1491;
+                t1492
             } else {
-                let t1415: f64 = if c18 {
-                    t1382
+                let t1493: f64 = if c27 {
+                    t1472
                 } else {
-                    let t1416: f64 = if c19 {
-                        let t1417 = t341 * t1382;
-                        let t1418 = t1383 + t1417;
-                        let t1419 = t707 * t707;
-                        let t1420 = 2.0 * t1419;
-                        let t1421 = t342 * t1418;
-                        let t1422 = t1420 + t1421;
-                        let t1423 = -10.0 * t1422;
-                        let t1424 = t1382 + t1423;
-                        let t1425 = t704 * t708;
-                        let t1426 = 4.0 * t1425;
-                        let t1427 = t343 * t1382;
-                        let t1428 = t1426 + t1427;
-                        let t1429 = t341 * t1422;
-                        let t1430 = t1425 + t1429;
-                        let t1431 = 4.0 * t1430;
-                        let t1432 = t1428 + t1431;
-                        let t1433 = 3.0 * t1432;
-                        let t1434 = t1424 + t1433;
-                        let t1435 = t707 * t708;
-                        let t1436 = 4.0 * t1435;
-                        let t1437 = t343 * t1418;
-                        let t1438 = t1436 + t1437;
-                        let t1439 = 2.0 * t1438;
-                        let t1440 = 2.0 * t1435;
-                        let t1441 = t342 * t1422;
-                        let t1442 = t1440 + t1441;
-                        let t1443 = 4.0 * t1442;
-                        let t1444 = t1439 + t1443;
-                        let t1445 = t1434 - t1444;
-                        t1445
+                    let t1494: f64 = if c28 {
+                        let t1495 = t413 * t1472;
+                        let t1496 = t1495 - t1473;
+                        let t1497 = t817 * t817;
+                        let t1498 = -2.0 * t1497;
+                        let t1499 = t414 * t1496;
+                        let t1500 = t1498 + t1499;
+                        let t1501 = t412 * t1472;
+                        let t1502 = t1473 + t1501;
+                        let t1503 = 2.0 * t1502;
+                        let t1504 = t1472 + t1503;
+                        let t1505 = t818 * t821;
+                        let t1506 = t418 * t1500;
+                        let t1507 = t1505 + t1506;
+                        let t1508 = -4.0 * t1507;
+                        let t1509 = -4.0 * t1505;
+                        let t1510 = t415 * t1504;
+                        let t1511 = t1509 + t1510;
+                        let t1512 = t1508 + t1511;
+                        let t1513 = -t1512;
+                        t1513
                     } else {
                         0.0
                     };
-                    t1416
+                    t1494
                 };
-                t1415
+                t1493
             };
-            t1384
+            t1474
         };
-        let t1446: f64 = if c20 {
+        let t1514: f64 = if c29 {
             0.0
         } else {
-            let t1447 = t364 * t743;
-            let t1448 = t367 * t747;
-            let t1449 = t1202 + t1311;
-            let t1450 = t742 * t1447;
-            let t1451 = -2.0 * t1450;
-            let t1452 = t650 * t1449;
-            let t1453 = t1451 + t1452;
-            let t1454 = t666 * t743;
-            let t1455 = t364 * t1329;
-            let t1456 = t1455 - t1454;
-            let t1457 = t300 * t1453;
-            let t1458 = t1454 + t1457;
-            let t1459 = t1456 - t1458;
-            let t1460 = t746 * t1448;
-            let t1461 = -2.0 * t1460;
-            let t1462 = t651 * t1459;
-            let t1463 = t1461 + t1462;
-            let t1464 = -t1463;
-            t1464
+            let t1515 = t429 * t836;
+            let t1516 = t432 * t840;
+            let t1517 = t1316 + t1401;
+            let t1518 = t835 * t1515;
+            let t1519 = -2.0 * t1518;
+            let t1520 = t757 * t1517;
+            let t1521 = t1519 + t1520;
+            let t1522 = t773 * t836;
+            let t1523 = t429 * t1419;
+            let t1524 = t1523 - t1522;
+            let t1525 = t367 * t1521;
+            let t1526 = t1522 + t1525;
+            let t1527 = t1524 - t1526;
+            let t1528 = t839 * t1516;
+            let t1529 = -2.0 * t1528;
+            let t1530 = t758 * t1527;
+            let t1531 = t1529 + t1530;
+            let t1532 = -t1531;
+            t1532
         };
-        let t1465 = params.k * t1446;
-        let t1466 = t13 * t1465;
-        let t1467 = t1172 + t1466;
-        let t1468 = t1305 + t1467;
-        let t1469 = t684 * t1306;
-        let t1470 = -2.0 * t1469;
-        let t1471 = t653 * t1352;
-        let t1472 = t1470 + t1471;
-        let t1473 = t752 * t753;
-        let t1474 = t371 * t1468;
-        let t1475 = t1474 - t1473;
-        let t1476 = t370 * t1472;
-        let t1477 = t1473 + t1476;
-        let t1478 = t1475 - t1477;
-        let t1479 = t1380 + t1478;
-        let t1480 = t30 * t1311;
-        let t1481 = t1173 + t1480;
-        let t1482 = t1308 + t1481;
-        let t1483 = t753 * t759;
-        let t1484 = t374 * t1472;
-        let t1485 = t1483 + t1484;
-        let t1486 = t371 * t1482;
-        let t1487 = t1486 - t1483;
-        let t1488 = t1487 - t1485;
-        let t1489 = t1479 + t1488;
-        let t1490 = p_star[4][0] - t1489;
-        let t1491 = t765 * t765;
-        let t1492 = -2.0 * t1491;
-        let t1493 = t378 * t766;
-        let t1494 = -4.0 * t1493;
-        let t1495 = t776 * t776;
-        let t1496 = 2.0 * t1495;
-        let t1497 = t378 * t777;
-        let t1498 = 4.0 * t1497;
-        let t1499 = t177 * t557;
-        let t1500 = t787 * t947;
-        let t1501 = t810 * t853;
-        let t1502 = t59 * t853;
-        let t1503 = t1502 - t379;
-        let t1504 = t60 * t1503;
-        let t1505 = t1492 + t1504;
-        let t1506 = t61 * t853;
-        let t1507 = t1494 + t1506;
-        let t1508 = t59 * t1505;
-        let t1509 = t1508 - t1493;
-        let t1510 = -4.0 * t1509;
-        let t1511 = t1510 - t1507;
-        let t1512 = t64 * t853;
-        let t1513 = t379 + t1512;
-        let t1514 = t65 * t1513;
-        let t1515 = t1496 + t1514;
-        let t1516 = t66 * t853;
-        let t1517 = t1498 + t1516;
-        let t1518 = t64 * t1515;
-        let t1519 = t1497 + t1518;
-        let t1520 = 4.0 * t1519;
-        let t1521 = t1517 + t1520;
-        let t1522: f64 = if c4 {
+        let t1533 = params.k * t1514;
+        let t1534 = t59 * t1533;
+        let t1535 = t1298 + t1534;
+        let t1536 = t1395 + t1535;
+        let t1537 = t791 * t1396;
+        let t1538 = -2.0 * t1537;
+        let t1539 = t760 * t1442;
+        let t1540 = t1538 + t1539;
+        let t1541 = t845 * t846;
+        let t1542 = t436 * t1536;
+        let t1543 = t1542 - t1541;
+        let t1544 = t435 * t1540;
+        let t1545 = t1541 + t1544;
+        let t1546 = t1543 - t1545;
+        let t1547 = t1470 + t1546;
+        let t1548 = t74 * t1401;
+        let t1549 = t1299 + t1548;
+        let t1550 = t1398 + t1549;
+        let t1551 = t846 * t852;
+        let t1552 = t439 * t1540;
+        let t1553 = t1551 + t1552;
+        let t1554 = t436 * t1550;
+        let t1555 = t1554 - t1551;
+        let t1556 = t1555 - t1553;
+        let t1557 = t1547 + t1556;
+        let t1558 = p_star[4][1] - t1557;
+        let t1559 = t858 * t858;
+        let t1560 = 2.0 * t1559;
+        let t1561 = t863 * t863;
+        let t1562 = -2.0 * t1561;
+        let t1563 = t138 * t533;
+        let t1564 = t868 * t1001;
+        let t1565 = t889 * t921;
+        let t1566 = t88 * t921;
+        let t1567 = t445 + t1566;
+        let t1568 = t89 * t1567;
+        let t1569 = t1560 + t1568;
+        let t1570 = t87 * t921;
+        let t1571 = t1570 - t445;
+        let t1572 = -2.0 * t1571;
+        let t1573 = t1572 - t921;
+        let t1574 = t95 * t921;
+        let t1575 = t1574 - t445;
+        let t1576 = t96 * t1575;
+        let t1577 = t1562 + t1576;
+        let t1578 = t94 * t921;
+        let t1579 = t445 + t1578;
+        let t1580 = 2.0 * t1579;
+        let t1581 = t921 + t1580;
+        let t1582: f64 = if c8 {
             0.0
         } else {
-            let t1523: f64 = if c5 {
-                let t1524 = t765 * t766;
-                let t1525 = -4.0 * t1524;
-                let t1526 = -2.0 * t1524;
-                let t1527 = 10.0 * t1505;
-                let t1528 = t1527 - t853;
-                let t1529 = 3.0 * t1511;
-                let t1530 = t1528 + t1529;
-                let t1531 = t61 * t1503;
-                let t1532 = t1525 + t1531;
-                let t1533 = -2.0 * t1532;
-                let t1534 = t60 * t1505;
-                let t1535 = t1526 + t1534;
-                let t1536 = -4.0 * t1535;
-                let t1537 = t1533 + t1536;
-                let t1538 = t1530 - t1537;
-                let t1539 = -t1538;
-                t1539
-            } else {
-                let t1540: f64 = if c6 {
-                    t853
-                } else {
-                    let t1541: f64 = if c7 {
-                        let t1542 = t776 * t777;
-                        let t1543 = 4.0 * t1542;
-                        let t1544 = 2.0 * t1542;
-                        let t1545 = -10.0 * t1515;
-                        let t1546 = t853 + t1545;
-                        let t1547 = 3.0 * t1521;
-                        let t1548 = t1546 + t1547;
-                        let t1549 = t66 * t1513;
-                        let t1550 = t1543 + t1549;
-                        let t1551 = 2.0 * t1550;
-                        let t1552 = t65 * t1515;
-                        let t1553 = t1544 + t1552;
-                        let t1554 = 4.0 * t1553;
-                        let t1555 = t1551 + t1554;
-                        let t1556 = t1548 - t1555;
-                        t1556
-                    } else {
-                        0.0
-                    };
-                    t1541
-                };
-                t1540
-            };
-            t1523
-        };
-        let t1557: f64 = if c4 {
-            0.0
-        } else {
-            let t1558: f64 = if c5 {
-                let t1559 = t378 * t765;
-                let t1560 = -2.0 * t1559;
-                let t1561 = t378 * t805;
-                let t1562 = t765 * t805;
-                let t1563 = -2.0 * t1562;
-                let t1564 = t60 * t853;
-                let t1565 = t1560 + t1564;
-                let t1566 = t59 * t1503;
-                let t1567 = t1566 - t1559;
-                let t1568 = -2.0 * t1567;
-                let t1569 = t1568 - t1565;
-                let t1570 = 10.0 * t1569;
-                let t1571 = 4.0 * t1505;
-                let t1572 = t84 * t853;
-                let t1573 = t1561 + t1572;
-                let t1574 = t59 * t1569;
-                let t1575 = t1574 - t1561;
-                let t1576 = t1575 - t1573;
-                let t1577 = -4.0 * t1576;
-                let t1578 = t1571 + t1577;
-                let t1579 = 3.0 * t1578;
-                let t1580 = t1570 + t1579;
-                let t1581 = -2.0 * t1511;
-                let t1582 = t84 * t1503;
-                let t1583 = t1562 + t1582;
-                let t1584 = -2.0 * t1583;
-                let t1585 = t60 * t1569;
-                let t1586 = t1563 + t1585;
+            let t1583: f64 = if c9 {
+                let t1584 = t859 * t862;
+                let t1585 = 4.0 * t1584;
+                let t1586 = t93 * t1569;
                 let t1587 = t1584 + t1586;
-                let t1588 = -4.0 * t1587;
-                let t1589 = t1581 + t1588;
-                let t1590 = t1580 - t1589;
-                let t1591 = -t1590;
+                let t1588 = 4.0 * t1587;
+                let t1589 = t90 * t1573;
+                let t1590 = t1585 + t1589;
+                let t1591 = t1588 + t1590;
                 t1591
             } else {
-                let t1592: f64 = if c6 {
-                    0.0
+                let t1592: f64 = if c10 {
+                    t921
                 } else {
-                    let t1593: f64 = if c7 {
-                        let t1594 = t378 * t776;
-                        let t1595 = 2.0 * t1594;
-                        let t1596 = t378 * t809;
-                        let t1597 = t776 * t809;
-                        let t1598 = 2.0 * t1597;
-                        let t1599 = t65 * t853;
+                    let t1593: f64 = if c11 {
+                        let t1594 = t864 * t867;
+                        let t1595 = -4.0 * t1594;
+                        let t1596 = t100 * t1577;
+                        let t1597 = t1594 + t1596;
+                        let t1598 = -4.0 * t1597;
+                        let t1599 = t97 * t1581;
                         let t1600 = t1595 + t1599;
-                        let t1601 = t64 * t1513;
-                        let t1602 = t1594 + t1601;
-                        let t1603 = 2.0 * t1602;
-                        let t1604 = t1600 + t1603;
-                        let t1605 = -10.0 * t1604;
-                        let t1606 = t85 * t853;
-                        let t1607 = t1596 + t1606;
-                        let t1608 = t64 * t1604;
-                        let t1609 = t1596 + t1608;
-                        let t1610 = t1607 + t1609;
-                        let t1611 = t1515 + t1610;
-                        let t1612 = 12.0 * t1611;
-                        let t1613 = t1605 + t1612;
-                        let t1614 = 2.0 * t1521;
-                        let t1615 = t85 * t1513;
-                        let t1616 = t1597 + t1615;
-                        let t1617 = 2.0 * t1616;
-                        let t1618 = t65 * t1604;
-                        let t1619 = t1598 + t1618;
-                        let t1620 = t1617 + t1619;
-                        let t1621 = 4.0 * t1620;
-                        let t1622 = t1614 + t1621;
-                        let t1623 = t1613 - t1622;
-                        t1623
+                        let t1601 = t1598 + t1600;
+                        let t1602 = -t1601;
+                        t1602
                     } else {
                         0.0
                     };
@@ -12681,1159 +12938,890 @@ pub mod bounded_c3 {
                 };
                 t1592
             };
-            t1558
+            t1583
         };
-        let t1624 = t456 * t1522;
-        let t1625 = t1500 + t1624;
-        let t1626 = t458 * t950;
-        let t1627 = t378 * t1557;
-        let t1628 = t1501 + t1627;
-        let t1629 = state.r_l[1] * t1181;
-        let t1630 = t1499 + t1629;
-        let t1631 = t1630 - p_star[3][1];
-        let t1632 = t853 * t853;
-        let t1633 = t378 * t1631;
-        let t1634 = t1632 + t1633;
-        let t1635 = t853 * t854;
-        let t1636 = 2.0 * t1635;
-        let t1637 = t379 * t1631;
-        let t1638 = t1636 + t1637;
-        let t1639 = t378 * t1634;
-        let t1640 = t1635 + t1639;
-        let t1641 = 2.0 * t1640;
-        let t1642 = t1638 + t1641;
-        let t1643 = 4.0 * t1642;
-        let t1644 = 28.0 * t1631;
-        let t1645 = t383 * t1631;
-        let t1646 = t1632 + t1645;
-        let t1647 = t385 * t1631;
-        let t1648 = t1632 + t1647;
-        let t1649: f64 = if c21 {
-            let t1650 = 36.0 * t1634;
-            let t1651 = t1643 + t1650;
-            let t1652 = t1651 + t1644;
-            let t1653 = 0.041666666666666664 * t1652;
-            t1653
-        } else {
-            let t1654: f64 = if c22 {
-                let t1655 = t861 * t861;
-                let t1656 = 2.0 * t1655;
-                let t1657 = t384 * t1646;
-                let t1658 = t1656 + t1657;
-                let t1659 = -0.16666666666666666 * t1658;
-                t1659
-            } else {
-                let t1660: f64 = if c23 {
-                    0.0
-                } else {
-                    let t1661: f64 = if c24 {
-                        let t1662 = t862 * t862;
-                        let t1663 = 2.0 * t1662;
-                        let t1664 = t386 * t1648;
-                        let t1665 = t1663 + t1664;
-                        let t1666 = 0.16666666666666666 * t1665;
-                        t1666
-                    } else {
-                        let t1667 = -36.0 * t1634;
-                        let t1668 = t1643 + t1667;
-                        let t1669 = t1644 + t1668;
-                        let t1670 = 0.041666666666666664 * t1669;
-                        t1670
-                    };
-                    t1661
-                };
-                t1660
-            };
-            t1654
-        };
-        let t1671 = 24.0 * t1634;
-        let t1672: f64 = if c21 {
-            let t1673 = 36.0 * t1631;
-            let t1674 = t1671 + t1673;
-            let t1675 = 0.041666666666666664 * t1674;
-            t1675
-        } else {
-            let t1676: f64 = if c22 {
-                let t1677 = t853 * t861;
-                let t1678 = 2.0 * t1677;
-                let t1679 = t384 * t1631;
-                let t1680 = t1678 + t1679;
-                let t1681 = t383 * t1646;
-                let t1682 = t1677 + t1681;
-                let t1683 = 2.0 * t1682;
-                let t1684 = t1680 + t1683;
-                let t1685 = -0.16666666666666666 * t1684;
-                t1685
-            } else {
-                let t1686: f64 = if c23 {
-                    0.0
-                } else {
-                    let t1687: f64 = if c24 {
-                        let t1688 = t853 * t862;
-                        let t1689 = 2.0 * t1688;
-                        let t1690 = t386 * t1631;
-                        let t1691 = t1689 + t1690;
-                        let t1692 = t385 * t1648;
-                        let t1693 = t1688 + t1692;
-                        let t1694 = 2.0 * t1693;
-                        let t1695 = t1691 + t1694;
-                        let t1696 = 0.16666666666666666 * t1695;
-                        t1696
-                    } else {
-                        let t1697 = -36.0 * t1631;
-                        let t1698 = t1671 + t1697;
-                        let t1699 = 0.041666666666666664 * t1698;
-                        t1699
-                    };
-                    t1687
-                };
-                t1686
-            };
-            t1676
-        };
-        let t1700: f64 = if c25 {
+        let t1603: f64 = if c8 {
             0.0
         } else {
-            let t1701 = t1631 + t1649;
-            let t1702 = t1522 + t1701;
-            let t1703 = t901 * t901;
-            let t1704: f64 = if c26 {
-                let t1705 = t425 * t1702;
-                let t1706 = t1705 - t1703;
-                let t1707 = t902 * t902;
-                let t1708 = -2.0 * t1707;
-                let t1709 = t426 * t1706;
-                let t1710 = t1708 + t1709;
-                let t1711 = 10.0 * t1710;
-                let t1712 = t1711 - t1702;
-                let t1713 = t901 * t903;
-                let t1714 = -4.0 * t1713;
-                let t1715 = t427 * t1702;
+            let t1604: f64 = if c9 {
+                let t1605 = t443 * t858;
+                let t1606 = 2.0 * t1605;
+                let t1607 = t862 * t884;
+                let t1608 = t443 * t859;
+                let t1609 = 2.0 * t1608;
+                let t1610 = 4.0 * t1608;
+                let t1611 = t89 * t921;
+                let t1612 = t1606 + t1611;
+                let t1613 = t88 * t1567;
+                let t1614 = t1605 + t1613;
+                let t1615 = 2.0 * t1614;
+                let t1616 = t1612 + t1615;
+                let t1617 = t110 * t1573;
+                let t1618 = t1607 + t1617;
+                let t1619 = t93 * t1616;
+                let t1620 = t1607 + t1619;
+                let t1621 = t1618 + t1620;
+                let t1622 = 4.0 * t1621;
+                let t1623 = t112 * t1569;
+                let t1624 = t1609 + t1623;
+                let t1625 = 4.0 * t1624;
+                let t1626 = t90 * t921;
+                let t1627 = t1610 + t1626;
+                let t1628 = 2.0 * t1627;
+                let t1629 = t1625 + t1628;
+                let t1630 = t1622 + t1629;
+                t1630
+            } else {
+                let t1631: f64 = if c10 {
+                    0.0
+                } else {
+                    let t1632: f64 = if c11 {
+                        let t1633 = t443 * t863;
+                        let t1634 = -2.0 * t1633;
+                        let t1635 = t867 * t888;
+                        let t1636 = t443 * t864;
+                        let t1637 = 2.0 * t1636;
+                        let t1638 = -4.0 * t1636;
+                        let t1639 = t96 * t921;
+                        let t1640 = t1634 + t1639;
+                        let t1641 = t95 * t1575;
+                        let t1642 = t1641 - t1633;
+                        let t1643 = -2.0 * t1642;
+                        let t1644 = t1643 - t1640;
+                        let t1645 = t113 * t1581;
+                        let t1646 = t1635 + t1645;
+                        let t1647 = t100 * t1644;
+                        let t1648 = t1635 + t1647;
+                        let t1649 = t1646 + t1648;
+                        let t1650 = -4.0 * t1649;
+                        let t1651 = t115 * t1577;
+                        let t1652 = t1637 + t1651;
+                        let t1653 = -4.0 * t1652;
+                        let t1654 = t97 * t921;
+                        let t1655 = t1638 + t1654;
+                        let t1656 = 2.0 * t1655;
+                        let t1657 = t1653 + t1656;
+                        let t1658 = t1650 + t1657;
+                        let t1659 = -t1658;
+                        t1659
+                    } else {
+                        0.0
+                    };
+                    t1632
+                };
+                t1631
+            };
+            t1604
+        };
+        let t1660 = t520 * t1582;
+        let t1661 = t1564 + t1660;
+        let t1662 = t522 * t1004;
+        let t1663 = t443 * t1603;
+        let t1664 = t1565 + t1663;
+        let t1665 = state.r_l[2] * t1033;
+        let t1666 = t1563 + t1665;
+        let t1667 = t1666 - p_star[3][2];
+        let t1668 = t921 * t921;
+        let t1669 = t443 * t1667;
+        let t1670 = t1668 + t1669;
+        let t1671 = t921 * t922;
+        let t1672 = 2.0 * t1671;
+        let t1673 = t445 * t1667;
+        let t1674 = t1672 + t1673;
+        let t1675 = t443 * t1670;
+        let t1676 = t1671 + t1675;
+        let t1677 = 2.0 * t1676;
+        let t1678 = t1674 + t1677;
+        let t1679 = 4.0 * t1678;
+        let t1680 = 28.0 * t1667;
+        let t1681 = t449 * t1667;
+        let t1682 = t1668 + t1681;
+        let t1683 = t451 * t1667;
+        let t1684 = t1668 + t1683;
+        let t1685: f64 = if c30 {
+            let t1686 = 36.0 * t1670;
+            let t1687 = t1679 + t1686;
+            let t1688 = t1687 + t1680;
+            let t1689 = 0.041666666666666664 * t1688;
+            t1689
+        } else {
+            let t1690: f64 = if c31 {
+                let t1691 = t929 * t929;
+                let t1692 = 2.0 * t1691;
+                let t1693 = t450 * t1682;
+                let t1694 = t1692 + t1693;
+                let t1695 = -0.16666666666666666 * t1694;
+                t1695
+            } else {
+                let t1696: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1697: f64 = if c33 {
+                        let t1698 = t930 * t930;
+                        let t1699 = 2.0 * t1698;
+                        let t1700 = t452 * t1684;
+                        let t1701 = t1699 + t1700;
+                        let t1702 = 0.16666666666666666 * t1701;
+                        t1702
+                    } else {
+                        let t1703 = -36.0 * t1670;
+                        let t1704 = t1679 + t1703;
+                        let t1705 = t1680 + t1704;
+                        let t1706 = 0.041666666666666664 * t1705;
+                        t1706
+                    };
+                    t1697
+                };
+                t1696
+            };
+            t1690
+        };
+        let t1707 = 24.0 * t1670;
+        let t1708: f64 = if c30 {
+            let t1709 = 36.0 * t1667;
+            let t1710 = t1707 + t1709;
+            let t1711 = 0.041666666666666664 * t1710;
+            t1711
+        } else {
+            let t1712: f64 = if c31 {
+                let t1713 = t921 * t929;
+                let t1714 = 2.0 * t1713;
+                let t1715 = t450 * t1667;
                 let t1716 = t1714 + t1715;
-                let t1717 = t425 * t1710;
-                let t1718 = t1717 - t1713;
-                let t1719 = -4.0 * t1718;
-                let t1720 = t1719 - t1716;
-                let t1721 = 3.0 * t1720;
-                let t1722 = t1712 + t1721;
-                let t1723 = t902 * t903;
-                let t1724 = -4.0 * t1723;
-                let t1725 = t427 * t1706;
-                let t1726 = t1724 + t1725;
-                let t1727 = -2.0 * t1726;
-                let t1728 = -2.0 * t1723;
-                let t1729 = t426 * t1710;
-                let t1730 = t1728 + t1729;
-                let t1731 = -4.0 * t1730;
-                let t1732 = t1727 + t1731;
-                let t1733 = t1722 - t1732;
-                let t1734 = -t1733;
-                t1734
+                let t1717 = t449 * t1682;
+                let t1718 = t1713 + t1717;
+                let t1719 = 2.0 * t1718;
+                let t1720 = t1716 + t1719;
+                let t1721 = -0.16666666666666666 * t1720;
+                t1721
             } else {
-                let t1735: f64 = if c27 {
-                    t1702
-                } else {
-                    let t1736: f64 = if c28 {
-                        let t1737 = t428 * t1702;
-                        let t1738 = t1703 + t1737;
-                        let t1739 = t904 * t904;
-                        let t1740 = 2.0 * t1739;
-                        let t1741 = t429 * t1738;
-                        let t1742 = t1740 + t1741;
-                        let t1743 = -10.0 * t1742;
-                        let t1744 = t1702 + t1743;
-                        let t1745 = t901 * t905;
-                        let t1746 = 4.0 * t1745;
-                        let t1747 = t430 * t1702;
-                        let t1748 = t1746 + t1747;
-                        let t1749 = t428 * t1742;
-                        let t1750 = t1745 + t1749;
-                        let t1751 = 4.0 * t1750;
-                        let t1752 = t1748 + t1751;
-                        let t1753 = 3.0 * t1752;
-                        let t1754 = t1744 + t1753;
-                        let t1755 = t904 * t905;
-                        let t1756 = 4.0 * t1755;
-                        let t1757 = t430 * t1738;
-                        let t1758 = t1756 + t1757;
-                        let t1759 = 2.0 * t1758;
-                        let t1760 = 2.0 * t1755;
-                        let t1761 = t429 * t1742;
-                        let t1762 = t1760 + t1761;
-                        let t1763 = 4.0 * t1762;
-                        let t1764 = t1759 + t1763;
-                        let t1765 = t1754 - t1764;
-                        t1765
-                    } else {
-                        0.0
-                    };
-                    t1736
-                };
-                t1735
-            };
-            t1704
-        };
-        let t1766: f64 = if c29 {
-            0.0
-        } else {
-            let t1767 = t451 * t940;
-            let t1768 = t454 * t944;
-            let t1769 = t1522 + t1631;
-            let t1770 = t939 * t1767;
-            let t1771 = -2.0 * t1770;
-            let t1772 = t847 * t1769;
-            let t1773 = t1771 + t1772;
-            let t1774 = t863 * t940;
-            let t1775 = t451 * t1649;
-            let t1776 = t1775 - t1774;
-            let t1777 = t387 * t1773;
-            let t1778 = t1774 + t1777;
-            let t1779 = t1776 - t1778;
-            let t1780 = t943 * t1768;
-            let t1781 = -2.0 * t1780;
-            let t1782 = t848 * t1779;
-            let t1783 = t1781 + t1782;
-            let t1784 = -t1783;
-            t1784
-        };
-        let t1785 = params.k * t1766;
-        let t1786 = t69 * t1785;
-        let t1787 = t1500 + t1786;
-        let t1788 = t1625 + t1787;
-        let t1789 = t881 * t1626;
-        let t1790 = -2.0 * t1789;
-        let t1791 = t850 * t1672;
-        let t1792 = t1790 + t1791;
-        let t1793 = t949 * t950;
-        let t1794 = t458 * t1788;
-        let t1795 = t1794 - t1793;
-        let t1796 = t457 * t1792;
-        let t1797 = t1793 + t1796;
-        let t1798 = t1795 - t1797;
-        let t1799 = t1700 + t1798;
-        let t1800 = t86 * t1631;
-        let t1801 = t1501 + t1800;
-        let t1802 = t1628 + t1801;
-        let t1803 = t950 * t956;
-        let t1804 = t461 * t1792;
-        let t1805 = t1803 + t1804;
-        let t1806 = t458 * t1802;
-        let t1807 = t1806 - t1803;
-        let t1808 = t1807 - t1805;
-        let t1809 = t1799 + t1808;
-        let t1810 = p_star[4][1] - t1809;
-        let t1811 = t962 * t962;
-        let t1812 = -2.0 * t1811;
-        let t1813 = t465 * t963;
-        let t1814 = -4.0 * t1813;
-        let t1815 = t973 * t973;
-        let t1816 = 2.0 * t1815;
-        let t1817 = t465 * t974;
-        let t1818 = 4.0 * t1817;
-        let t1819 = t180 * t557;
-        let t1820 = t984 * t1145;
-        let t1821 = t1007 * t1051;
-        let t1822 = t115 * t1051;
-        let t1823 = t1822 - t467;
-        let t1824 = t116 * t1823;
-        let t1825 = t1812 + t1824;
-        let t1826 = t117 * t1051;
-        let t1827 = t1814 + t1826;
-        let t1828 = t115 * t1825;
-        let t1829 = t1828 - t1813;
-        let t1830 = -4.0 * t1829;
-        let t1831 = t1830 - t1827;
-        let t1832 = t120 * t1051;
-        let t1833 = t467 + t1832;
-        let t1834 = t121 * t1833;
-        let t1835 = t1816 + t1834;
-        let t1836 = t122 * t1051;
-        let t1837 = t1818 + t1836;
-        let t1838 = t120 * t1835;
-        let t1839 = t1817 + t1838;
-        let t1840 = 4.0 * t1839;
-        let t1841 = t1837 + t1840;
-        let t1842: f64 = if c8 {
-            0.0
-        } else {
-            let t1843: f64 = if c9 {
-                let t1844 = t962 * t963;
-                let t1845 = -4.0 * t1844;
-                let t1846 = -2.0 * t1844;
-                let t1847 = 10.0 * t1825;
-                let t1848 = t1847 - t1051;
-                let t1849 = 3.0 * t1831;
-                let t1850 = t1848 + t1849;
-                let t1851 = t117 * t1823;
-                let t1852 = t1845 + t1851;
-                let t1853 = -2.0 * t1852;
-                let t1854 = t116 * t1825;
-                let t1855 = t1846 + t1854;
-                let t1856 = -4.0 * t1855;
-                let t1857 = t1853 + t1856;
-                let t1858 = t1850 - t1857;
-                let t1859 = -t1858;
-                t1859
-            } else {
-                let t1860: f64 = if c10 {
-                    t1051
-                } else {
-                    let t1861: f64 = if c11 {
-                        let t1862 = t973 * t974;
-                        let t1863 = 4.0 * t1862;
-                        let t1864 = 2.0 * t1862;
-                        let t1865 = -10.0 * t1835;
-                        let t1866 = t1051 + t1865;
-                        let t1867 = 3.0 * t1841;
-                        let t1868 = t1866 + t1867;
-                        let t1869 = t122 * t1833;
-                        let t1870 = t1863 + t1869;
-                        let t1871 = 2.0 * t1870;
-                        let t1872 = t121 * t1835;
-                        let t1873 = t1864 + t1872;
-                        let t1874 = 4.0 * t1873;
-                        let t1875 = t1871 + t1874;
-                        let t1876 = t1868 - t1875;
-                        t1876
-                    } else {
-                        0.0
-                    };
-                    t1861
-                };
-                t1860
-            };
-            t1843
-        };
-        let t1877: f64 = if c8 {
-            0.0
-        } else {
-            let t1878: f64 = if c9 {
-                let t1879 = t465 * t962;
-                let t1880 = -2.0 * t1879;
-                let t1881 = t465 * t1002;
-                let t1882 = t962 * t1002;
-                let t1883 = -2.0 * t1882;
-                let t1884 = t116 * t1051;
-                let t1885 = t1880 + t1884;
-                let t1886 = t115 * t1823;
-                let t1887 = t1886 - t1879;
-                let t1888 = -2.0 * t1887;
-                let t1889 = t1888 - t1885;
-                let t1890 = 10.0 * t1889;
-                let t1891 = 4.0 * t1825;
-                let t1892 = t140 * t1051;
-                let t1893 = t1881 + t1892;
-                let t1894 = t115 * t1889;
-                let t1895 = t1894 - t1881;
-                let t1896 = t1895 - t1893;
-                let t1897 = -4.0 * t1896;
-                let t1898 = t1891 + t1897;
-                let t1899 = 3.0 * t1898;
-                let t1900 = t1890 + t1899;
-                let t1901 = -2.0 * t1831;
-                let t1902 = t140 * t1823;
-                let t1903 = t1882 + t1902;
-                let t1904 = -2.0 * t1903;
-                let t1905 = t116 * t1889;
-                let t1906 = t1883 + t1905;
-                let t1907 = t1904 + t1906;
-                let t1908 = -4.0 * t1907;
-                let t1909 = t1901 + t1908;
-                let t1910 = t1900 - t1909;
-                let t1911 = -t1910;
-                t1911
-            } else {
-                let t1912: f64 = if c10 {
+                let t1722: f64 = if c32 {
                     0.0
                 } else {
-                    let t1913: f64 = if c11 {
-                        let t1914 = t465 * t973;
-                        let t1915 = 2.0 * t1914;
-                        let t1916 = t465 * t1006;
-                        let t1917 = t973 * t1006;
-                        let t1918 = 2.0 * t1917;
-                        let t1919 = t121 * t1051;
-                        let t1920 = t1915 + t1919;
-                        let t1921 = t120 * t1833;
-                        let t1922 = t1914 + t1921;
-                        let t1923 = 2.0 * t1922;
-                        let t1924 = t1920 + t1923;
-                        let t1925 = -10.0 * t1924;
-                        let t1926 = t141 * t1051;
-                        let t1927 = t1916 + t1926;
-                        let t1928 = t120 * t1924;
-                        let t1929 = t1916 + t1928;
-                        let t1930 = t1927 + t1929;
-                        let t1931 = t1835 + t1930;
-                        let t1932 = 12.0 * t1931;
-                        let t1933 = t1925 + t1932;
-                        let t1934 = 2.0 * t1841;
-                        let t1935 = t141 * t1833;
-                        let t1936 = t1917 + t1935;
-                        let t1937 = 2.0 * t1936;
-                        let t1938 = t121 * t1924;
-                        let t1939 = t1918 + t1938;
-                        let t1940 = t1937 + t1939;
-                        let t1941 = 4.0 * t1940;
-                        let t1942 = t1934 + t1941;
-                        let t1943 = t1933 - t1942;
-                        t1943
+                    let t1723: f64 = if c33 {
+                        let t1724 = t921 * t930;
+                        let t1725 = 2.0 * t1724;
+                        let t1726 = t452 * t1667;
+                        let t1727 = t1725 + t1726;
+                        let t1728 = t451 * t1684;
+                        let t1729 = t1724 + t1728;
+                        let t1730 = 2.0 * t1729;
+                        let t1731 = t1727 + t1730;
+                        let t1732 = 0.16666666666666666 * t1731;
+                        t1732
+                    } else {
+                        let t1733 = -36.0 * t1667;
+                        let t1734 = t1707 + t1733;
+                        let t1735 = 0.041666666666666664 * t1734;
+                        t1735
+                    };
+                    t1723
+                };
+                t1722
+            };
+            t1712
+        };
+        let t1736: f64 = if c34 {
+            0.0
+        } else {
+            let t1737 = t1667 + t1685;
+            let t1738 = t1582 + t1737;
+            let t1739 = t969 * t969;
+            let t1740: f64 = if c35 {
+                let t1741 = t492 * t1738;
+                let t1742 = t1739 + t1741;
+                let t1743 = t970 * t970;
+                let t1744 = 2.0 * t1743;
+                let t1745 = t493 * t1742;
+                let t1746 = t1744 + t1745;
+                let t1747 = t491 * t1738;
+                let t1748 = t1747 - t1739;
+                let t1749 = -2.0 * t1748;
+                let t1750 = t1749 - t1738;
+                let t1751 = t971 * t974;
+                let t1752 = t497 * t1746;
+                let t1753 = t1751 + t1752;
+                let t1754 = 4.0 * t1753;
+                let t1755 = 4.0 * t1751;
+                let t1756 = t494 * t1750;
+                let t1757 = t1755 + t1756;
+                let t1758 = t1754 + t1757;
+                t1758
+            } else {
+                let t1759: f64 = if c36 {
+                    t1738
+                } else {
+                    let t1760: f64 = if c37 {
+                        let t1761 = t499 * t1738;
+                        let t1762 = t1761 - t1739;
+                        let t1763 = t975 * t975;
+                        let t1764 = -2.0 * t1763;
+                        let t1765 = t500 * t1762;
+                        let t1766 = t1764 + t1765;
+                        let t1767 = t498 * t1738;
+                        let t1768 = t1739 + t1767;
+                        let t1769 = 2.0 * t1768;
+                        let t1770 = t1738 + t1769;
+                        let t1771 = t976 * t979;
+                        let t1772 = t504 * t1766;
+                        let t1773 = t1771 + t1772;
+                        let t1774 = -4.0 * t1773;
+                        let t1775 = -4.0 * t1771;
+                        let t1776 = t501 * t1770;
+                        let t1777 = t1775 + t1776;
+                        let t1778 = t1774 + t1777;
+                        let t1779 = -t1778;
+                        t1779
                     } else {
                         0.0
                     };
-                    t1913
+                    t1760
                 };
-                t1912
+                t1759
             };
-            t1878
+            t1740
         };
-        let t1944 = t544 * t1842;
-        let t1945 = t1820 + t1944;
-        let t1946 = t546 * t1148;
-        let t1947 = t465 * t1877;
-        let t1948 = t1821 + t1947;
-        let t1949 = state.r_l[2] * t1181;
-        let t1950 = t1819 + t1949;
-        let t1951 = t1950 - p_star[3][2];
-        let t1952 = t1051 * t1051;
-        let t1953 = t465 * t1951;
-        let t1954 = t1952 + t1953;
-        let t1955 = t1051 * t1052;
-        let t1956 = 2.0 * t1955;
-        let t1957 = t467 * t1951;
-        let t1958 = t1956 + t1957;
-        let t1959 = t465 * t1954;
+        let t1780: f64 = if c38 {
+            0.0
+        } else {
+            let t1781 = t515 * t994;
+            let t1782 = t518 * t998;
+            let t1783 = t1582 + t1667;
+            let t1784 = t993 * t1781;
+            let t1785 = -2.0 * t1784;
+            let t1786 = t914 * t1783;
+            let t1787 = t1785 + t1786;
+            let t1788 = t931 * t994;
+            let t1789 = t515 * t1685;
+            let t1790 = t1789 - t1788;
+            let t1791 = t453 * t1787;
+            let t1792 = t1788 + t1791;
+            let t1793 = t1790 - t1792;
+            let t1794 = t997 * t1782;
+            let t1795 = -2.0 * t1794;
+            let t1796 = t915 * t1793;
+            let t1797 = t1795 + t1796;
+            let t1798 = -t1797;
+            t1798
+        };
+        let t1799 = params.k * t1780;
+        let t1800 = t101 * t1799;
+        let t1801 = t1564 + t1800;
+        let t1802 = t1661 + t1801;
+        let t1803 = t949 * t1662;
+        let t1804 = -2.0 * t1803;
+        let t1805 = t917 * t1708;
+        let t1806 = t1804 + t1805;
+        let t1807 = t1003 * t1004;
+        let t1808 = t522 * t1802;
+        let t1809 = t1808 - t1807;
+        let t1810 = t521 * t1806;
+        let t1811 = t1807 + t1810;
+        let t1812 = t1809 - t1811;
+        let t1813 = t1736 + t1812;
+        let t1814 = t116 * t1667;
+        let t1815 = t1565 + t1814;
+        let t1816 = t1664 + t1815;
+        let t1817 = t1004 * t1010;
+        let t1818 = t525 * t1806;
+        let t1819 = t1817 + t1818;
+        let t1820 = t522 * t1816;
+        let t1821 = t1820 - t1817;
+        let t1822 = t1821 - t1819;
+        let t1823 = t1813 + t1822;
+        let t1824 = p_star[4][2] - t1823;
+        let t1825 = t540 * t540;
+        let t1826 = t357 * t700;
+        let t1827 = t442 * t857;
+        let t1828 = t1826 + t1827;
+        let t1829 = t528 * t1015;
+        let t1830 = t1828 + t1829;
+        let t1831 = t540 * t1830;
+        let t1832 = t1825 * t1831;
+        let t1833 = t540 * t700;
+        let t1834 = t357 * t1832;
+        let t1835 = t1833 - t1834;
+        let t1836 = t540 * t857;
+        let t1837 = t442 * t1832;
+        let t1838 = t1836 - t1837;
+        let t1839 = t540 * t1015;
+        let t1840 = t528 * t1832;
+        let t1841 = t1839 - t1840;
+        let t1842 = t540 * t1832;
+        let t1843 = t700 * t700;
+        let t1844 = t357 * t1292;
+        let t1845 = t1843 + t1844;
+        let t1846 = t857 * t857;
+        let t1847 = t442 * t1558;
+        let t1848 = t1846 + t1847;
+        let t1849 = t1845 + t1848;
+        let t1850 = t1015 * t1015;
+        let t1851 = t528 * t1824;
+        let t1852 = t1850 + t1851;
+        let t1853 = t1849 + t1852;
+        let t1854 = t1830 * t1832;
+        let t1855 = t540 * t1853;
+        let t1856 = t1855 - t1854;
+        let t1857 = t1831 * t1842;
+        let t1858 = -2.0 * t1857;
+        let t1859 = t1825 * t1856;
+        let t1860 = t1858 + t1859;
+        let t1861 = t700 * t1832;
+        let t1862 = t540 * t1292;
+        let t1863 = t1862 - t1861;
+        let t1864 = t357 * t1860;
+        let t1865 = t1861 + t1864;
+        let t1866 = t1863 - t1865;
+        let t1867 = t857 * t1832;
+        let t1868 = t540 * t1558;
+        let t1869 = t1868 - t1867;
+        let t1870 = t442 * t1860;
+        let t1871 = t1867 + t1870;
+        let t1872 = t1869 - t1871;
+        let t1873 = t1015 * t1832;
+        let t1874 = t540 * t1824;
+        let t1875 = t1874 - t1873;
+        let t1876 = t528 * t1860;
+        let t1877 = t1873 + t1876;
+        let t1878 = t1875 - t1877;
+        let t1879 = state.r_l[1] * t543;
+        let t1880 = state.r_l[2] * t542;
+        let t1881 = t1879 - t1880;
+        let t1882 = params.k_r * t1881;
+        let t1883 = t542 * t1841;
+        let t1884 = t543 * t1838;
+        let t1885 = t1883 - t1884;
+        let t1886 = t1882 + t1885;
+        let t1887 = t129 * t539;
+        let t1888 = t403 * t404;
+        let t1889 = t489 * t490;
+        let t1890 = state.r_l[1] * t1889;
+        let t1891 = state.r_l[2] * t1888;
+        let t1892 = t1890 - t1891;
+        let t1893 = t1887 * t1892;
+        let t1894 = t1886 - t1893;
+        let t1895 = state.r_l[2] * t541;
+        let t1896 = state.r_l[0] * t543;
+        let t1897 = t1895 - t1896;
+        let t1898 = params.k_r * t1897;
+        let t1899 = t543 * t1835;
+        let t1900 = t541 * t1841;
+        let t1901 = t1899 - t1900;
+        let t1902 = t1898 + t1901;
+        let t1903 = t318 * t319;
+        let t1904 = state.r_l[2] * t1903;
+        let t1905 = state.r_l[0] * t1889;
+        let t1906 = t1904 - t1905;
+        let t1907 = t1887 * t1906;
+        let t1908 = t1902 - t1907;
+        let t1909 = state.r_l[0] * t542;
+        let t1910 = state.r_l[1] * t541;
+        let t1911 = t1909 - t1910;
+        let t1912 = params.k_r * t1911;
+        let t1913 = t541 * t1838;
+        let t1914 = t542 * t1835;
+        let t1915 = t1913 - t1914;
+        let t1916 = t1912 + t1915;
+        let t1917 = state.r_l[0] * t1888;
+        let t1918 = state.r_l[1] * t1903;
+        let t1919 = t1917 - t1918;
+        let t1920 = t1887 * t1919;
+        let t1921 = t1916 - t1920;
+        let t1922 = t135 * t543;
+        let t1923 = t138 * t542;
+        let t1924 = t135 * t1889;
+        let t1925 = t138 * t1888;
+        let t1926 = state.r_l[1] * t1841;
+        let t1927 = t1922 + t1926;
+        let t1928 = state.r_l[2] * t1838;
+        let t1929 = t1923 + t1928;
+        let t1930 = t1927 - t1929;
+        let t1931 = params.k_r * t1930;
+        let t1932 = t1838 * t1841;
+        let t1933 = t542 * t1878;
+        let t1934 = t1932 + t1933;
+        let t1935 = t543 * t1872;
+        let t1936 = t1932 + t1935;
+        let t1937 = t1934 - t1936;
+        let t1938 = t1931 + t1937;
+        let t1939 = t129 * t1831;
+        let t1940 = t404 * t791;
+        let t1941 = t403 * t811;
+        let t1942 = t1940 + t1941;
+        let t1943 = t490 * t949;
+        let t1944 = t489 * t969;
+        let t1945 = t1943 + t1944;
+        let t1946 = state.r_l[1] * t1945;
+        let t1947 = t1924 + t1946;
+        let t1948 = state.r_l[2] * t1942;
+        let t1949 = t1925 + t1948;
+        let t1950 = t1947 - t1949;
+        let t1951 = t1892 * t1939;
+        let t1952 = t1887 * t1950;
+        let t1953 = t1951 + t1952;
+        let t1954 = t1938 - t1953;
+        let t1955 = t138 * t541;
+        let t1956 = t132 * t543;
+        let t1957 = t138 * t1903;
+        let t1958 = t132 * t1889;
+        let t1959 = state.r_l[2] * t1835;
         let t1960 = t1955 + t1959;
-        let t1961 = 2.0 * t1960;
-        let t1962 = t1958 + t1961;
-        let t1963 = 4.0 * t1962;
-        let t1964 = 28.0 * t1951;
-        let t1965 = t471 * t1951;
-        let t1966 = t1952 + t1965;
-        let t1967 = t473 * t1951;
-        let t1968 = t1952 + t1967;
-        let t1969: f64 = if c30 {
-            let t1970 = 36.0 * t1954;
-            let t1971 = t1963 + t1970;
-            let t1972 = t1971 + t1964;
-            let t1973 = 0.041666666666666664 * t1972;
-            t1973
+        let t1961 = state.r_l[0] * t1841;
+        let t1962 = t1956 + t1961;
+        let t1963 = t1960 - t1962;
+        let t1964 = params.k_r * t1963;
+        let t1965 = t1835 * t1841;
+        let t1966 = t543 * t1866;
+        let t1967 = t1965 + t1966;
+        let t1968 = t541 * t1878;
+        let t1969 = t1965 + t1968;
+        let t1970 = t1967 - t1969;
+        let t1971 = t1964 + t1970;
+        let t1972 = t319 * t634;
+        let t1973 = t318 * t654;
+        let t1974 = t1972 + t1973;
+        let t1975 = state.r_l[2] * t1974;
+        let t1976 = t1957 + t1975;
+        let t1977 = state.r_l[0] * t1945;
+        let t1978 = t1958 + t1977;
+        let t1979 = t1976 - t1978;
+        let t1980 = t1906 * t1939;
+        let t1981 = t1887 * t1979;
+        let t1982 = t1980 + t1981;
+        let t1983 = t1971 - t1982;
+        let t1984 = t132 * t542;
+        let t1985 = t135 * t541;
+        let t1986 = t132 * t1888;
+        let t1987 = t135 * t1903;
+        let t1988 = state.r_l[0] * t1838;
+        let t1989 = t1984 + t1988;
+        let t1990 = state.r_l[1] * t1835;
+        let t1991 = t1985 + t1990;
+        let t1992 = t1989 - t1991;
+        let t1993 = params.k_r * t1992;
+        let t1994 = t1835 * t1838;
+        let t1995 = t541 * t1872;
+        let t1996 = t1994 + t1995;
+        let t1997 = t542 * t1866;
+        let t1998 = t1994 + t1997;
+        let t1999 = t1996 - t1998;
+        let t2000 = t1993 + t1999;
+        let t2001 = state.r_l[0] * t1942;
+        let t2002 = t1986 + t2001;
+        let t2003 = state.r_l[1] * t1974;
+        let t2004 = t1987 + t2003;
+        let t2005 = t2002 - t2004;
+        let t2006 = t1919 * t1939;
+        let t2007 = t1887 * t2005;
+        let t2008 = t2006 + t2007;
+        let t2009 = t2000 - t2008;
+        let t2010 = state.omega_l[1] - t1908;
+        let t2011 = state.omega_l[2] - t1921;
+        let t2012 = t139 * t541;
+        let t2013 = t135 * t2011;
+        let t2014 = t138 * t2010;
+        let t2015 = t2013 - t2014;
+        let t2016 = t2012 + t2015;
+        let t2017 = state.r_l[1] * t2011;
+        let t2018 = state.r_l[2] * t2010;
+        let t2019 = t2017 - t2018;
+        let t2020 = params.k_w * t2019;
+        let t2021 = t2016 + t2020;
+        let t2022 = state.r_l[1] * t2009;
+        let t2023 = state.r_l[2] * t1983;
+        let t2024 = t2022 - t2023;
+        let t2025 = t2021 - t2024;
+        let t2026 = state.omega_l[0] - t1894;
+        let t2027 = t139 * t542;
+        let t2028 = t138 * t2026;
+        let t2029 = t132 * t2011;
+        let t2030 = t2028 - t2029;
+        let t2031 = t2027 + t2030;
+        let t2032 = state.r_l[2] * t2026;
+        let t2033 = state.r_l[0] * t2011;
+        let t2034 = t2032 - t2033;
+        let t2035 = params.k_w * t2034;
+        let t2036 = t2031 + t2035;
+        let t2037 = state.r_l[2] * t1954;
+        let t2038 = state.r_l[0] * t2009;
+        let t2039 = t2037 - t2038;
+        let t2040 = t2036 - t2039;
+        let t2041 = t139 * t543;
+        let t2042 = t132 * t2010;
+        let t2043 = t135 * t2026;
+        let t2044 = t2042 - t2043;
+        let t2045 = t2041 + t2044;
+        let t2046 = state.r_l[0] * t2010;
+        let t2047 = state.r_l[1] * t2026;
+        let t2048 = t2046 - t2047;
+        let t2049 = params.k_w * t2048;
+        let t2050 = t2045 + t2049;
+        let t2051 = state.r_l[0] * t1983;
+        let t2052 = state.r_l[1] * t1954;
+        let t2053 = t2051 - t2052;
+        let t2054 = t2050 - t2053;
+        let t2055 = state.r_l[0] * t2025;
+        let t2056 = state.r_l[1] * t2040;
+        let t2057 = t2055 + t2056;
+        let t2058 = state.r_l[2] * t2054;
+        let t2059 = t2057 + t2058;
+        let t2060 = state.r_l[0] * t2059;
+        let t2061 = t2025 - t2060;
+        let t2062 = t140 * t2061;
+        let t2063 = t141 * t533;
+        let t2064 = t2063 - t147;
+        let t2065 = state.r_l[0] * t2064;
+        let t2066 = t2062 + t2065;
+        let t2067 = state.r_l[1] * t2059;
+        let t2068 = t2040 - t2067;
+        let t2069 = t140 * t2068;
+        let t2070 = state.r_l[1] * t2064;
+        let t2071 = t2069 + t2070;
+        let t2072 = state.r_l[2] * t2059;
+        let t2073 = t2054 - t2072;
+        let t2074 = t140 * t2073;
+        let t2075 = state.r_l[2] * t2064;
+        let t2076 = t2074 + t2075;
+        let t2077 = t319 * t319;
+        let t2078 = 0.5 * t2077;
+        let t2079 = t186 + t2078;
+        let t2080 = t404 * t404;
+        let t2081 = 0.5 * t2080;
+        let t2082 = t225 + t2081;
+        let t2083 = t2079 + t2082;
+        let t2084 = t490 * t490;
+        let t2085 = 0.5 * t2084;
+        let t2086 = t264 + t2085;
+        let t2087 = t2083 + t2086;
+        let t2088 = state.r_l[0] * t541;
+        let t2089 = state.r_l[1] * t542;
+        let t2090 = t2088 + t2089;
+        let t2091 = state.r_l[2] * t543;
+        let t2092 = t2090 + t2091;
+        let t2093 = 1.0 - t2092;
+        let t2094 = params.w_r * t2093;
+        let t2095 = t2087 + t2094;
+        let t2096 = t2019 * t2019;
+        let t2097 = t2034 * t2034;
+        let t2098 = t2096 + t2097;
+        let t2099 = t2048 * t2048;
+        let t2100 = t2098 + t2099;
+        let t2101 = params.w_w * t2100;
+        let t2102 = 0.5 * t2101;
+        let t2103 = t2095 + t2102;
+        let t2104: f64 = if c0 {
+            let t2105 = -t273;
+            t2105
         } else {
-            let t1974: f64 = if c31 {
-                let t1975 = t1059 * t1059;
-                let t1976 = 2.0 * t1975;
-                let t1977 = t472 * t1966;
-                let t1978 = t1976 + t1977;
-                let t1979 = -0.16666666666666666 * t1978;
-                t1979
+            let t2106: f64 = if c1 {
+                let t2107 = -0.5 * t273;
+                let t2108 = t2107 - t546;
+                let t2109 = t7 * t546;
+                let t2110 = t148 * t273;
+                let t2111 = t3 * t2109;
+                let t2112 = -4.0 * t2111;
+                let t2113 = t2112 - t2110;
+                let t2114 = -0.5 * t2113;
+                let t2115 = t2108 + t2114;
+                let t2116 = t148 * t546;
+                let t2117 = -2.0 * t2116;
+                let t2118 = t7 * t2109;
+                let t2119 = -4.0 * t2118;
+                let t2120 = t2117 + t2119;
+                let t2121 = 0.5 * t2120;
+                let t2122 = t2115 + t2121;
+                let t2123 = t7 * t273;
+                let t2124 = t3 * t546;
+                let t2125 = -2.0 * t2124;
+                let t2126 = t2125 - t2123;
+                let t2127 = t149 * t2109;
+                let t2128 = -4.0 * t2127;
+                let t2129 = t148 * t2126;
+                let t2130 = t2128 + t2129;
+                let t2131 = -0.14285714285714285 * t2130;
+                let t2132 = t2122 + t2131;
+                t2132
             } else {
-                let t1980: f64 = if c32 {
-                    0.0
+                let t2133: f64 = if c2 {
+                    let t2134 = t0 * t273;
+                    t2134
                 } else {
-                    let t1981: f64 = if c33 {
-                        let t1982 = t1060 * t1060;
-                        let t1983 = 2.0 * t1982;
-                        let t1984 = t474 * t1968;
-                        let t1985 = t1983 + t1984;
-                        let t1986 = 0.16666666666666666 * t1985;
-                        t1986
+                    let t2135: f64 = if c3 {
+                        let t2136 = 0.5 * t273;
+                        let t2137 = t551 + t2136;
+                        let t2138 = t14 * t551;
+                        let t2139 = t150 * t273;
+                        let t2140 = t10 * t2138;
+                        let t2141 = 4.0 * t2140;
+                        let t2142 = t2139 + t2141;
+                        let t2143 = -0.5 * t2142;
+                        let t2144 = t2137 + t2143;
+                        let t2145 = t150 * t551;
+                        let t2146 = 2.0 * t2145;
+                        let t2147 = t14 * t2138;
+                        let t2148 = 4.0 * t2147;
+                        let t2149 = t2146 + t2148;
+                        let t2150 = 0.5 * t2149;
+                        let t2151 = t2144 + t2150;
+                        let t2152 = t14 * t273;
+                        let t2153 = t10 * t551;
+                        let t2154 = 2.0 * t2153;
+                        let t2155 = t2152 + t2154;
+                        let t2156 = t151 * t2138;
+                        let t2157 = 4.0 * t2156;
+                        let t2158 = t150 * t2155;
+                        let t2159 = t2157 + t2158;
+                        let t2160 = -0.14285714285714285 * t2159;
+                        let t2161 = t2151 + t2160;
+                        t2161
                     } else {
-                        let t1987 = -36.0 * t1954;
-                        let t1988 = t1963 + t1987;
-                        let t1989 = t1964 + t1988;
-                        let t1990 = 0.041666666666666664 * t1989;
-                        t1990
+                        t273
                     };
-                    t1981
+                    t2135
                 };
-                t1980
+                t2133
             };
-            t1974
+            t2106
         };
-        let t1991 = 24.0 * t1954;
-        let t1992: f64 = if c30 {
-            let t1993 = 36.0 * t1951;
-            let t1994 = t1991 + t1993;
-            let t1995 = 0.041666666666666664 * t1994;
-            t1995
+        let t2162 = params.k * t2104;
+        let t2163: f64 = if c4 {
+            let t2164 = -t358;
+            t2164
         } else {
-            let t1996: f64 = if c31 {
-                let t1997 = t1051 * t1059;
-                let t1998 = 2.0 * t1997;
-                let t1999 = t472 * t1951;
-                let t2000 = t1998 + t1999;
-                let t2001 = t471 * t1966;
-                let t2002 = t1997 + t2001;
-                let t2003 = 2.0 * t2002;
-                let t2004 = t2000 + t2003;
-                let t2005 = -0.16666666666666666 * t2004;
-                t2005
+            let t2165: f64 = if c5 {
+                let t2166 = -0.5 * t358;
+                let t2167 = t2166 - t703;
+                let t2168 = t49 * t703;
+                let t2169 = t187 * t358;
+                let t2170 = t45 * t2168;
+                let t2171 = -4.0 * t2170;
+                let t2172 = t2171 - t2169;
+                let t2173 = -0.5 * t2172;
+                let t2174 = t2167 + t2173;
+                let t2175 = t187 * t703;
+                let t2176 = -2.0 * t2175;
+                let t2177 = t49 * t2168;
+                let t2178 = -4.0 * t2177;
+                let t2179 = t2176 + t2178;
+                let t2180 = 0.5 * t2179;
+                let t2181 = t2174 + t2180;
+                let t2182 = t49 * t358;
+                let t2183 = t45 * t703;
+                let t2184 = -2.0 * t2183;
+                let t2185 = t2184 - t2182;
+                let t2186 = t188 * t2168;
+                let t2187 = -4.0 * t2186;
+                let t2188 = t187 * t2185;
+                let t2189 = t2187 + t2188;
+                let t2190 = -0.14285714285714285 * t2189;
+                let t2191 = t2181 + t2190;
+                t2191
             } else {
-                let t2006: f64 = if c32 {
-                    0.0
+                let t2192: f64 = if c6 {
+                    let t2193 = t1 * t358;
+                    t2193
                 } else {
-                    let t2007: f64 = if c33 {
-                        let t2008 = t1051 * t1060;
-                        let t2009 = 2.0 * t2008;
-                        let t2010 = t474 * t1951;
-                        let t2011 = t2009 + t2010;
-                        let t2012 = t473 * t1968;
-                        let t2013 = t2008 + t2012;
-                        let t2014 = 2.0 * t2013;
-                        let t2015 = t2011 + t2014;
-                        let t2016 = 0.16666666666666666 * t2015;
-                        t2016
+                    let t2194: f64 = if c7 {
+                        let t2195 = 0.5 * t358;
+                        let t2196 = t708 + t2195;
+                        let t2197 = t56 * t708;
+                        let t2198 = t189 * t358;
+                        let t2199 = t52 * t2197;
+                        let t2200 = 4.0 * t2199;
+                        let t2201 = t2198 + t2200;
+                        let t2202 = -0.5 * t2201;
+                        let t2203 = t2196 + t2202;
+                        let t2204 = t189 * t708;
+                        let t2205 = 2.0 * t2204;
+                        let t2206 = t56 * t2197;
+                        let t2207 = 4.0 * t2206;
+                        let t2208 = t2205 + t2207;
+                        let t2209 = 0.5 * t2208;
+                        let t2210 = t2203 + t2209;
+                        let t2211 = t56 * t358;
+                        let t2212 = t52 * t708;
+                        let t2213 = 2.0 * t2212;
+                        let t2214 = t2211 + t2213;
+                        let t2215 = t190 * t2197;
+                        let t2216 = 4.0 * t2215;
+                        let t2217 = t189 * t2214;
+                        let t2218 = t2216 + t2217;
+                        let t2219 = -0.14285714285714285 * t2218;
+                        let t2220 = t2210 + t2219;
+                        t2220
                     } else {
-                        let t2017 = -36.0 * t1951;
-                        let t2018 = t1991 + t2017;
-                        let t2019 = 0.041666666666666664 * t2018;
-                        t2019
+                        t358
                     };
-                    t2007
+                    t2194
                 };
-                t2006
+                t2192
             };
-            t1996
+            t2165
         };
-        let t2020: f64 = if c34 {
-            0.0
+        let t2221 = params.k * t2163;
+        let t2222: f64 = if c8 {
+            let t2223 = -t443;
+            t2223
         } else {
-            let t2021 = t1951 + t1969;
-            let t2022 = t1842 + t2021;
-            let t2023 = t1099 * t1099;
-            let t2024: f64 = if c35 {
-                let t2025 = t513 * t2022;
-                let t2026 = t2025 - t2023;
-                let t2027 = t1100 * t1100;
-                let t2028 = -2.0 * t2027;
-                let t2029 = t514 * t2026;
-                let t2030 = t2028 + t2029;
-                let t2031 = 10.0 * t2030;
-                let t2032 = t2031 - t2022;
-                let t2033 = t1099 * t1101;
-                let t2034 = -4.0 * t2033;
-                let t2035 = t515 * t2022;
-                let t2036 = t2034 + t2035;
-                let t2037 = t513 * t2030;
-                let t2038 = t2037 - t2033;
-                let t2039 = -4.0 * t2038;
-                let t2040 = t2039 - t2036;
-                let t2041 = 3.0 * t2040;
-                let t2042 = t2032 + t2041;
-                let t2043 = t1100 * t1101;
-                let t2044 = -4.0 * t2043;
-                let t2045 = t515 * t2026;
-                let t2046 = t2044 + t2045;
-                let t2047 = -2.0 * t2046;
-                let t2048 = -2.0 * t2043;
-                let t2049 = t514 * t2030;
-                let t2050 = t2048 + t2049;
-                let t2051 = -4.0 * t2050;
-                let t2052 = t2047 + t2051;
-                let t2053 = t2042 - t2052;
-                let t2054 = -t2053;
-                t2054
+            let t2224: f64 = if c9 {
+                let t2225 = -0.5 * t443;
+                let t2226 = t2225 - t860;
+                let t2227 = t91 * t860;
+                let t2228 = t226 * t443;
+                let t2229 = t87 * t2227;
+                let t2230 = -4.0 * t2229;
+                let t2231 = t2230 - t2228;
+                let t2232 = -0.5 * t2231;
+                let t2233 = t2226 + t2232;
+                let t2234 = t226 * t860;
+                let t2235 = -2.0 * t2234;
+                let t2236 = t91 * t2227;
+                let t2237 = -4.0 * t2236;
+                let t2238 = t2235 + t2237;
+                let t2239 = 0.5 * t2238;
+                let t2240 = t2233 + t2239;
+                let t2241 = t91 * t443;
+                let t2242 = t87 * t860;
+                let t2243 = -2.0 * t2242;
+                let t2244 = t2243 - t2241;
+                let t2245 = t227 * t2227;
+                let t2246 = -4.0 * t2245;
+                let t2247 = t226 * t2244;
+                let t2248 = t2246 + t2247;
+                let t2249 = -0.14285714285714285 * t2248;
+                let t2250 = t2240 + t2249;
+                t2250
             } else {
-                let t2055: f64 = if c36 {
-                    t2022
+                let t2251: f64 = if c10 {
+                    let t2252 = t2 * t443;
+                    t2252
                 } else {
-                    let t2056: f64 = if c37 {
-                        let t2057 = t516 * t2022;
-                        let t2058 = t2023 + t2057;
-                        let t2059 = t1102 * t1102;
-                        let t2060 = 2.0 * t2059;
-                        let t2061 = t517 * t2058;
-                        let t2062 = t2060 + t2061;
-                        let t2063 = -10.0 * t2062;
-                        let t2064 = t2022 + t2063;
-                        let t2065 = t1099 * t1103;
-                        let t2066 = 4.0 * t2065;
-                        let t2067 = t518 * t2022;
-                        let t2068 = t2066 + t2067;
-                        let t2069 = t516 * t2062;
-                        let t2070 = t2065 + t2069;
-                        let t2071 = 4.0 * t2070;
-                        let t2072 = t2068 + t2071;
-                        let t2073 = 3.0 * t2072;
-                        let t2074 = t2064 + t2073;
-                        let t2075 = t1102 * t1103;
-                        let t2076 = 4.0 * t2075;
-                        let t2077 = t518 * t2058;
-                        let t2078 = t2076 + t2077;
-                        let t2079 = 2.0 * t2078;
-                        let t2080 = 2.0 * t2075;
-                        let t2081 = t517 * t2062;
-                        let t2082 = t2080 + t2081;
-                        let t2083 = 4.0 * t2082;
-                        let t2084 = t2079 + t2083;
-                        let t2085 = t2074 - t2084;
-                        t2085
+                    let t2253: f64 = if c11 {
+                        let t2254 = 0.5 * t443;
+                        let t2255 = t865 + t2254;
+                        let t2256 = t98 * t865;
+                        let t2257 = t228 * t443;
+                        let t2258 = t94 * t2256;
+                        let t2259 = 4.0 * t2258;
+                        let t2260 = t2257 + t2259;
+                        let t2261 = -0.5 * t2260;
+                        let t2262 = t2255 + t2261;
+                        let t2263 = t228 * t865;
+                        let t2264 = 2.0 * t2263;
+                        let t2265 = t98 * t2256;
+                        let t2266 = 4.0 * t2265;
+                        let t2267 = t2264 + t2266;
+                        let t2268 = 0.5 * t2267;
+                        let t2269 = t2262 + t2268;
+                        let t2270 = t98 * t443;
+                        let t2271 = t94 * t865;
+                        let t2272 = 2.0 * t2271;
+                        let t2273 = t2270 + t2272;
+                        let t2274 = t229 * t2256;
+                        let t2275 = 4.0 * t2274;
+                        let t2276 = t228 * t2273;
+                        let t2277 = t2275 + t2276;
+                        let t2278 = -0.14285714285714285 * t2277;
+                        let t2279 = t2269 + t2278;
+                        t2279
                     } else {
-                        0.0
+                        t443
                     };
-                    t2056
+                    t2253
                 };
-                t2055
+                t2251
             };
-            t2024
+            t2224
         };
-        let t2086: f64 = if c38 {
-            0.0
-        } else {
-            let t2087 = t539 * t1138;
-            let t2088 = t542 * t1142;
-            let t2089 = t1842 + t1951;
-            let t2090 = t1137 * t2087;
-            let t2091 = -2.0 * t2090;
-            let t2092 = t1044 * t2089;
-            let t2093 = t2091 + t2092;
-            let t2094 = t1061 * t1138;
-            let t2095 = t539 * t1969;
-            let t2096 = t2095 - t2094;
-            let t2097 = t475 * t2093;
-            let t2098 = t2094 + t2097;
-            let t2099 = t2096 - t2098;
-            let t2100 = t1141 * t2088;
-            let t2101 = -2.0 * t2100;
-            let t2102 = t1045 * t2099;
-            let t2103 = t2101 + t2102;
-            let t2104 = -t2103;
-            t2104
-        };
-        let t2105 = params.k * t2086;
-        let t2106 = t125 * t2105;
-        let t2107 = t1820 + t2106;
-        let t2108 = t1945 + t2107;
-        let t2109 = t1079 * t1946;
-        let t2110 = -2.0 * t2109;
-        let t2111 = t1047 * t1992;
-        let t2112 = t2110 + t2111;
-        let t2113 = t1147 * t1148;
-        let t2114 = t546 * t2108;
-        let t2115 = t2114 - t2113;
-        let t2116 = t545 * t2112;
-        let t2117 = t2113 + t2116;
-        let t2118 = t2115 - t2117;
-        let t2119 = t2020 + t2118;
-        let t2120 = t142 * t1951;
-        let t2121 = t1821 + t2120;
-        let t2122 = t1948 + t2121;
-        let t2123 = t1148 * t1154;
-        let t2124 = t549 * t2112;
-        let t2125 = t2123 + t2124;
-        let t2126 = t546 * t2122;
-        let t2127 = t2126 - t2123;
-        let t2128 = t2127 - t2125;
-        let t2129 = t2119 + t2128;
-        let t2130 = p_star[4][2] - t2129;
-        let t2131 = t564 * t564;
-        let t2132 = t377 * t764;
-        let t2133 = t464 * t961;
-        let t2134 = t2132 + t2133;
-        let t2135 = t552 * t1159;
-        let t2136 = t2134 + t2135;
-        let t2137 = t564 * t2136;
-        let t2138 = t2131 * t2137;
-        let t2139 = t564 * t764;
-        let t2140 = t377 * t2138;
-        let t2141 = t2139 - t2140;
-        let t2142 = t564 * t961;
-        let t2143 = t464 * t2138;
-        let t2144 = t2142 - t2143;
-        let t2145 = t564 * t1159;
-        let t2146 = t552 * t2138;
-        let t2147 = t2145 - t2146;
-        let t2148 = t564 * t2138;
-        let t2149 = t764 * t764;
-        let t2150 = t377 * t1490;
-        let t2151 = t2149 + t2150;
-        let t2152 = t961 * t961;
-        let t2153 = t464 * t1810;
-        let t2154 = t2152 + t2153;
-        let t2155 = t2151 + t2154;
-        let t2156 = t1159 * t1159;
-        let t2157 = t552 * t2130;
-        let t2158 = t2156 + t2157;
-        let t2159 = t2155 + t2158;
-        let t2160 = t2136 * t2138;
-        let t2161 = t564 * t2159;
-        let t2162 = t2161 - t2160;
-        let t2163 = t2137 * t2148;
-        let t2164 = -2.0 * t2163;
-        let t2165 = t2131 * t2162;
-        let t2166 = t2164 + t2165;
-        let t2167 = t764 * t2138;
-        let t2168 = t564 * t1490;
-        let t2169 = t2168 - t2167;
-        let t2170 = t377 * t2166;
-        let t2171 = t2167 + t2170;
-        let t2172 = t2169 - t2171;
-        let t2173 = t961 * t2138;
-        let t2174 = t564 * t1810;
-        let t2175 = t2174 - t2173;
-        let t2176 = t464 * t2166;
-        let t2177 = t2173 + t2176;
-        let t2178 = t2175 - t2177;
-        let t2179 = t1159 * t2138;
-        let t2180 = t564 * t2130;
-        let t2181 = t2180 - t2179;
-        let t2182 = t552 * t2166;
-        let t2183 = t2179 + t2182;
-        let t2184 = t2181 - t2183;
-        let t2185 = state.r_l[1] * t567;
-        let t2186 = state.r_l[2] * t566;
-        let t2187 = t2185 - t2186;
-        let t2188 = params.k_r * t2187;
-        let t2189 = t566 * t2147;
-        let t2190 = t567 * t2144;
-        let t2191 = t2189 - t2190;
-        let t2192 = t2188 + t2191;
-        let t2193 = t171 * t563;
-        let t2194 = t423 * t424;
-        let t2195 = t511 * t512;
-        let t2196 = state.r_l[1] * t2195;
-        let t2197 = state.r_l[2] * t2194;
-        let t2198 = t2196 - t2197;
-        let t2199 = t2193 * t2198;
-        let t2200 = t2192 - t2199;
-        let t2201 = state.r_l[2] * t565;
-        let t2202 = state.r_l[0] * t567;
-        let t2203 = t2201 - t2202;
-        let t2204 = params.k_r * t2203;
-        let t2205 = t567 * t2141;
-        let t2206 = t565 * t2147;
-        let t2207 = t2205 - t2206;
-        let t2208 = t2204 + t2207;
-        let t2209 = t336 * t337;
-        let t2210 = state.r_l[2] * t2209;
-        let t2211 = state.r_l[0] * t2195;
-        let t2212 = t2210 - t2211;
-        let t2213 = t2193 * t2212;
-        let t2214 = t2208 - t2213;
-        let t2215 = state.r_l[0] * t566;
-        let t2216 = state.r_l[1] * t565;
-        let t2217 = t2215 - t2216;
-        let t2218 = params.k_r * t2217;
-        let t2219 = t565 * t2144;
-        let t2220 = t566 * t2141;
-        let t2221 = t2219 - t2220;
-        let t2222 = t2218 + t2221;
-        let t2223 = state.r_l[0] * t2194;
-        let t2224 = state.r_l[1] * t2209;
-        let t2225 = t2223 - t2224;
-        let t2226 = t2193 * t2225;
-        let t2227 = t2222 - t2226;
-        let t2228 = t177 * t567;
-        let t2229 = t180 * t566;
-        let t2230 = t177 * t2195;
-        let t2231 = t180 * t2194;
-        let t2232 = state.r_l[1] * t2147;
-        let t2233 = t2228 + t2232;
-        let t2234 = state.r_l[2] * t2144;
-        let t2235 = t2229 + t2234;
-        let t2236 = t2233 - t2235;
-        let t2237 = params.k_r * t2236;
-        let t2238 = t2144 * t2147;
-        let t2239 = t566 * t2184;
-        let t2240 = t2238 + t2239;
-        let t2241 = t567 * t2178;
-        let t2242 = t2238 + t2241;
-        let t2243 = t2240 - t2242;
-        let t2244 = t2237 + t2243;
-        let t2245 = t171 * t2137;
-        let t2246 = t424 * t881;
-        let t2247 = t423 * t901;
-        let t2248 = t2246 + t2247;
-        let t2249 = t512 * t1079;
-        let t2250 = t511 * t1099;
-        let t2251 = t2249 + t2250;
-        let t2252 = state.r_l[1] * t2251;
-        let t2253 = t2230 + t2252;
-        let t2254 = state.r_l[2] * t2248;
-        let t2255 = t2231 + t2254;
-        let t2256 = t2253 - t2255;
-        let t2257 = t2198 * t2245;
-        let t2258 = t2193 * t2256;
-        let t2259 = t2257 + t2258;
-        let t2260 = t2244 - t2259;
-        let t2261 = t180 * t565;
-        let t2262 = t174 * t567;
-        let t2263 = t180 * t2209;
-        let t2264 = t174 * t2195;
-        let t2265 = state.r_l[2] * t2141;
-        let t2266 = t2261 + t2265;
-        let t2267 = state.r_l[0] * t2147;
-        let t2268 = t2262 + t2267;
-        let t2269 = t2266 - t2268;
-        let t2270 = params.k_r * t2269;
-        let t2271 = t2141 * t2147;
-        let t2272 = t567 * t2172;
-        let t2273 = t2271 + t2272;
-        let t2274 = t565 * t2184;
-        let t2275 = t2271 + t2274;
-        let t2276 = t2273 - t2275;
-        let t2277 = t2270 + t2276;
-        let t2278 = t337 * t684;
-        let t2279 = t336 * t704;
-        let t2280 = t2278 + t2279;
-        let t2281 = state.r_l[2] * t2280;
-        let t2282 = t2263 + t2281;
-        let t2283 = state.r_l[0] * t2251;
-        let t2284 = t2264 + t2283;
-        let t2285 = t2282 - t2284;
-        let t2286 = t2212 * t2245;
-        let t2287 = t2193 * t2285;
-        let t2288 = t2286 + t2287;
-        let t2289 = t2277 - t2288;
-        let t2290 = t174 * t566;
-        let t2291 = t177 * t565;
-        let t2292 = t174 * t2194;
-        let t2293 = t177 * t2209;
-        let t2294 = state.r_l[0] * t2144;
-        let t2295 = t2290 + t2294;
-        let t2296 = state.r_l[1] * t2141;
-        let t2297 = t2291 + t2296;
-        let t2298 = t2295 - t2297;
-        let t2299 = params.k_r * t2298;
-        let t2300 = t2141 * t2144;
-        let t2301 = t565 * t2178;
-        let t2302 = t2300 + t2301;
-        let t2303 = t566 * t2172;
-        let t2304 = t2300 + t2303;
+        let t2280 = params.k * t2222;
+        let t2281 = t132 * t541;
+        let t2282 = t135 * t542;
+        let t2283 = t138 * t543;
+        let t2284 = state.r_l[1] * t2054;
+        let t2285 = state.r_l[2] * t2040;
+        let t2286 = t2284 - t2285;
+        let t2287 = state.r_l[2] * t2025;
+        let t2288 = state.r_l[0] * t2054;
+        let t2289 = t2287 - t2288;
+        let t2290 = state.r_l[0] * t2040;
+        let t2291 = state.r_l[1] * t2025;
+        let t2292 = t2290 - t2291;
+        let t2293 = t2289 - t1983;
+        let t2294 = t2292 - t2009;
+        let t2295 = state.r_l[1] * t2294;
+        let t2296 = t2013 + t2295;
+        let t2297 = state.r_l[2] * t2293;
+        let t2298 = t2014 + t2297;
+        let t2299 = t2296 - t2298;
+        let t2300 = t2286 - t1954;
+        let t2301 = state.r_l[2] * t2300;
+        let t2302 = t2028 + t2301;
+        let t2303 = state.r_l[0] * t2294;
+        let t2304 = t2029 + t2303;
         let t2305 = t2302 - t2304;
-        let t2306 = t2299 + t2305;
-        let t2307 = state.r_l[0] * t2248;
-        let t2308 = t2292 + t2307;
-        let t2309 = state.r_l[1] * t2280;
-        let t2310 = t2293 + t2309;
-        let t2311 = t2308 - t2310;
-        let t2312 = t2225 * t2245;
-        let t2313 = t2193 * t2311;
-        let t2314 = t2312 + t2313;
-        let t2315 = t2306 - t2314;
-        let t2316 = state.omega_l[1] - t2214;
-        let t2317 = state.omega_l[2] - t2227;
-        let t2318 = t181 * t565;
-        let t2319 = t177 * t2317;
-        let t2320 = t180 * t2316;
-        let t2321 = t2319 - t2320;
-        let t2322 = t2318 + t2321;
-        let t2323 = state.r_l[1] * t2317;
-        let t2324 = state.r_l[2] * t2316;
-        let t2325 = t2323 - t2324;
-        let t2326 = params.k_w * t2325;
-        let t2327 = t2322 + t2326;
-        let t2328 = state.r_l[1] * t2315;
-        let t2329 = state.r_l[2] * t2289;
-        let t2330 = t2328 - t2329;
-        let t2331 = t2327 - t2330;
-        let t2332 = state.omega_l[0] - t2200;
-        let t2333 = t181 * t566;
-        let t2334 = t180 * t2332;
-        let t2335 = t174 * t2317;
-        let t2336 = t2334 - t2335;
-        let t2337 = t2333 + t2336;
-        let t2338 = state.r_l[2] * t2332;
-        let t2339 = state.r_l[0] * t2317;
-        let t2340 = t2338 - t2339;
-        let t2341 = params.k_w * t2340;
-        let t2342 = t2337 + t2341;
-        let t2343 = state.r_l[2] * t2260;
-        let t2344 = state.r_l[0] * t2315;
-        let t2345 = t2343 - t2344;
-        let t2346 = t2342 - t2345;
-        let t2347 = t181 * t567;
-        let t2348 = t174 * t2316;
-        let t2349 = t177 * t2332;
-        let t2350 = t2348 - t2349;
-        let t2351 = t2347 + t2350;
-        let t2352 = state.r_l[0] * t2316;
-        let t2353 = state.r_l[1] * t2332;
-        let t2354 = t2352 - t2353;
-        let t2355 = params.k_w * t2354;
-        let t2356 = t2351 + t2355;
-        let t2357 = state.r_l[0] * t2289;
-        let t2358 = state.r_l[1] * t2260;
-        let t2359 = t2357 - t2358;
-        let t2360 = t2356 - t2359;
-        let t2361 = state.r_l[0] * t2331;
-        let t2362 = state.r_l[1] * t2346;
-        let t2363 = t2361 + t2362;
-        let t2364 = state.r_l[2] * t2360;
-        let t2365 = t2363 + t2364;
-        let t2366 = state.r_l[0] * t2365;
-        let t2367 = t2331 - t2366;
-        let t2368 = t182 * t2367;
-        let t2369 = t183 * t557;
-        let t2370 = t2369 - t189;
-        let t2371 = state.r_l[0] * t2370;
-        let t2372 = t2368 + t2371;
-        let t2373 = state.r_l[1] * t2365;
-        let t2374 = t2346 - t2373;
-        let t2375 = t182 * t2374;
-        let t2376 = state.r_l[1] * t2370;
-        let t2377 = t2375 + t2376;
-        let t2378 = state.r_l[2] * t2365;
-        let t2379 = t2360 - t2378;
-        let t2380 = t182 * t2379;
-        let t2381 = state.r_l[2] * t2370;
-        let t2382 = t2380 + t2381;
-        let t2383 = t337 * t337;
-        let t2384 = 0.5 * t2383;
-        let t2385 = t220 + t2384;
-        let t2386 = t424 * t424;
-        let t2387 = 0.5 * t2386;
-        let t2388 = t251 + t2387;
-        let t2389 = t2385 + t2388;
-        let t2390 = t512 * t512;
-        let t2391 = 0.5 * t2390;
-        let t2392 = t282 + t2391;
-        let t2393 = t2389 + t2392;
-        let t2394 = state.r_l[0] * t565;
-        let t2395 = state.r_l[1] * t566;
-        let t2396 = t2394 + t2395;
-        let t2397 = state.r_l[2] * t567;
-        let t2398 = t2396 + t2397;
-        let t2399 = 1.0 - t2398;
-        let t2400 = params.w_r * t2399;
-        let t2401 = t2393 + t2400;
-        let t2402 = t2325 * t2325;
-        let t2403 = t2340 * t2340;
-        let t2404 = t2402 + t2403;
-        let t2405 = t2354 * t2354;
-        let t2406 = t2404 + t2405;
-        let t2407 = params.w_w * t2406;
-        let t2408 = 0.5 * t2407;
-        let t2409 = t2401 + t2408;
-        let t2410: f64 = if c0 {
-            let t2411 = -t291;
-            t2411
-        } else {
-            let t2412: f64 = if c1 {
-                let t2413 = -0.5 * t291;
-                let t2414 = t2413 - t568;
-                let t2415 = -0.5 * t573;
-                let t2416 = t2414 + t2415;
-                let t2417 = 0.5 * t578;
-                let t2418 = t2416 + t2417;
-                let t2419 = t28 * t569;
-                let t2420 = -4.0 * t2419;
-                let t2421 = t5 * t608;
-                let t2422 = t2420 + t2421;
-                let t2423 = -0.14285714285714285 * t2422;
-                let t2424 = t2418 + t2423;
-                t2424
-            } else {
-                let t2425: f64 = if c2 {
-                    let t2426 = t0 * t291;
-                    t2426
-                } else {
-                    let t2427: f64 = if c3 {
-                        let t2428 = 0.5 * t291;
-                        let t2429 = t579 + t2428;
-                        let t2430 = -0.5 * t584;
-                        let t2431 = t2429 + t2430;
-                        let t2432 = 0.5 * t589;
-                        let t2433 = t2431 + t2432;
-                        let t2434 = t29 * t580;
-                        let t2435 = 4.0 * t2434;
-                        let t2436 = t10 * t612;
-                        let t2437 = t2435 + t2436;
-                        let t2438 = -0.14285714285714285 * t2437;
-                        let t2439 = t2433 + t2438;
-                        t2439
-                    } else {
-                        t291
-                    };
-                    t2427
-                };
-                t2425
-            };
-            t2412
-        };
-        let t2440 = params.k * t2410;
-        let t2441: f64 = if c4 {
-            let t2442 = -t378;
-            t2442
-        } else {
-            let t2443: f64 = if c5 {
-                let t2444 = -0.5 * t378;
-                let t2445 = t2444 - t765;
-                let t2446 = -0.5 * t770;
-                let t2447 = t2445 + t2446;
-                let t2448 = 0.5 * t775;
-                let t2449 = t2447 + t2448;
-                let t2450 = t84 * t766;
-                let t2451 = -4.0 * t2450;
-                let t2452 = t61 * t805;
-                let t2453 = t2451 + t2452;
-                let t2454 = -0.14285714285714285 * t2453;
-                let t2455 = t2449 + t2454;
-                t2455
-            } else {
-                let t2456: f64 = if c6 {
-                    let t2457 = t1 * t378;
-                    t2457
-                } else {
-                    let t2458: f64 = if c7 {
-                        let t2459 = 0.5 * t378;
-                        let t2460 = t776 + t2459;
-                        let t2461 = -0.5 * t781;
-                        let t2462 = t2460 + t2461;
-                        let t2463 = 0.5 * t786;
-                        let t2464 = t2462 + t2463;
-                        let t2465 = t85 * t777;
-                        let t2466 = 4.0 * t2465;
-                        let t2467 = t66 * t809;
-                        let t2468 = t2466 + t2467;
-                        let t2469 = -0.14285714285714285 * t2468;
-                        let t2470 = t2464 + t2469;
-                        t2470
-                    } else {
-                        t378
-                    };
-                    t2458
-                };
-                t2456
-            };
-            t2443
-        };
-        let t2471 = params.k * t2441;
-        let t2472: f64 = if c8 {
-            let t2473 = -t465;
-            t2473
-        } else {
-            let t2474: f64 = if c9 {
-                let t2475 = -0.5 * t465;
-                let t2476 = t2475 - t962;
-                let t2477 = -0.5 * t967;
-                let t2478 = t2476 + t2477;
-                let t2479 = 0.5 * t972;
-                let t2480 = t2478 + t2479;
-                let t2481 = t140 * t963;
-                let t2482 = -4.0 * t2481;
-                let t2483 = t117 * t1002;
-                let t2484 = t2482 + t2483;
-                let t2485 = -0.14285714285714285 * t2484;
-                let t2486 = t2480 + t2485;
-                t2486
-            } else {
-                let t2487: f64 = if c10 {
-                    let t2488 = t2 * t465;
-                    t2488
-                } else {
-                    let t2489: f64 = if c11 {
-                        let t2490 = 0.5 * t465;
-                        let t2491 = t973 + t2490;
-                        let t2492 = -0.5 * t978;
-                        let t2493 = t2491 + t2492;
-                        let t2494 = 0.5 * t983;
-                        let t2495 = t2493 + t2494;
-                        let t2496 = t141 * t974;
-                        let t2497 = 4.0 * t2496;
-                        let t2498 = t122 * t1006;
-                        let t2499 = t2497 + t2498;
-                        let t2500 = -0.14285714285714285 * t2499;
-                        let t2501 = t2495 + t2500;
-                        t2501
-                    } else {
-                        t465
-                    };
-                    t2489
-                };
-                t2487
-            };
-            t2474
-        };
-        let t2502 = params.k * t2472;
-        let t2503 = t174 * t565;
-        let t2504 = t177 * t566;
-        let t2505 = t180 * t567;
-        let t2506 = state.r_l[1] * t2360;
-        let t2507 = state.r_l[2] * t2346;
-        let t2508 = t2506 - t2507;
-        let t2509 = state.r_l[2] * t2331;
-        let t2510 = state.r_l[0] * t2360;
-        let t2511 = t2509 - t2510;
-        let t2512 = state.r_l[0] * t2346;
-        let t2513 = state.r_l[1] * t2331;
-        let t2514 = t2512 - t2513;
-        let t2515 = t2511 - t2289;
-        let t2516 = t2514 - t2315;
-        let t2517 = state.r_l[1] * t2516;
-        let t2518 = t2319 + t2517;
-        let t2519 = state.r_l[2] * t2515;
-        let t2520 = t2320 + t2519;
-        let t2521 = t2518 - t2520;
-        let t2522 = t2508 - t2260;
-        let t2523 = state.r_l[2] * t2522;
-        let t2524 = t2334 + t2523;
-        let t2525 = state.r_l[0] * t2516;
-        let t2526 = t2335 + t2525;
-        let t2527 = t2524 - t2526;
-        let t2528 = state.r_l[0] * t2515;
-        let t2529 = t2348 + t2528;
-        let t2530 = state.r_l[1] * t2522;
-        let t2531 = t2349 + t2530;
-        let t2532 = t2529 - t2531;
-        let t2533 = t337 * t704;
-        let t2534 = t2440 + t2533;
-        let t2535 = t424 * t901;
-        let t2536 = t2471 + t2535;
-        let t2537 = t2534 + t2536;
-        let t2538 = t512 * t1099;
-        let t2539 = t2502 + t2538;
-        let t2540 = t2537 + t2539;
-        let t2541 = state.r_l[0] * t2141;
-        let t2542 = t2503 + t2541;
-        let t2543 = state.r_l[1] * t2144;
-        let t2544 = t2504 + t2543;
-        let t2545 = t2542 + t2544;
-        let t2546 = state.r_l[2] * t2147;
-        let t2547 = t2505 + t2546;
-        let t2548 = t2545 + t2547;
-        let t2549 = params.w_r * t2548;
-        let t2550 = t2540 - t2549;
-        let t2551 = t2325 * t2521;
-        let t2552 = t2340 * t2527;
-        let t2553 = t2551 + t2552;
-        let t2554 = t2354 * t2532;
-        let t2555 = t2553 + t2554;
-        let t2556 = params.w_w * t2555;
-        let t2557 = t2550 + t2556;
-        let t2558 = t344 * t2209;
-        let t2559 = t284 + t2558;
-        let t2560 = t431 * t2194;
-        let t2561 = t286 + t2560;
-        let t2562 = t2559 + t2561;
-        let t2563 = t519 * t2195;
-        let t2564 = t288 + t2563;
-        let t2565 = t2562 + t2564;
-        let t2566 = t2187 * t2187;
-        let t2567 = t2203 * t2203;
-        let t2568 = t2566 + t2567;
-        let t2569 = t2217 * t2217;
-        let t2570 = t2568 + t2569;
-        let t2571 = t289 * t2570;
-        let t2572 = t2565 + t2571;
-        let t2573 = t290 * t2406;
-        let t2574 = t2572 + t2573;
-        let t2575 = -t2574;
+        let t2306 = state.r_l[0] * t2293;
+        let t2307 = t2042 + t2306;
+        let t2308 = state.r_l[1] * t2300;
+        let t2309 = t2043 + t2308;
+        let t2310 = t2307 - t2309;
+        let t2311 = t319 * t654;
+        let t2312 = t2162 + t2311;
+        let t2313 = t404 * t811;
+        let t2314 = t2221 + t2313;
+        let t2315 = t2312 + t2314;
+        let t2316 = t490 * t969;
+        let t2317 = t2280 + t2316;
+        let t2318 = t2315 + t2317;
+        let t2319 = state.r_l[0] * t1835;
+        let t2320 = t2281 + t2319;
+        let t2321 = state.r_l[1] * t1838;
+        let t2322 = t2282 + t2321;
+        let t2323 = t2320 + t2322;
+        let t2324 = state.r_l[2] * t1841;
+        let t2325 = t2283 + t2324;
+        let t2326 = t2323 + t2325;
+        let t2327 = params.w_r * t2326;
+        let t2328 = t2318 - t2327;
+        let t2329 = t2019 * t2299;
+        let t2330 = t2034 * t2305;
+        let t2331 = t2329 + t2330;
+        let t2332 = t2048 * t2310;
+        let t2333 = t2331 + t2332;
+        let t2334 = params.w_w * t2333;
+        let t2335 = t2328 + t2334;
+        let t2336 = t334 * t1903;
+        let t2337 = t266 + t2336;
+        let t2338 = t419 * t1888;
+        let t2339 = t268 + t2338;
+        let t2340 = t2337 + t2339;
+        let t2341 = t505 * t1889;
+        let t2342 = t270 + t2341;
+        let t2343 = t2340 + t2342;
+        let t2344 = t1881 * t1881;
+        let t2345 = t1897 * t1897;
+        let t2346 = t2344 + t2345;
+        let t2347 = t1911 * t1911;
+        let t2348 = t2346 + t2347;
+        let t2349 = t271 * t2348;
+        let t2350 = t2343 + t2349;
+        let t2351 = t272 * t2100;
+        let t2352 = t2350 + t2351;
+        let t2353 = -t2352;
         Outputs {
-            force_l: [t377, t464, t552],
-            tension: t557,
-            r_star: [t565, t566, t567],
-            force_l_dot: [t764, t961, t1159],
-            force_l_ddot: [t1490, t1810, t2130],
-            r_star_dot: [t2141, t2144, t2147],
-            r_star_ddot: [t2172, t2178, t2184],
-            omega_star: [t2200, t2214, t2227],
-            omega_star_dot: [t2260, t2289, t2315],
-            tau: [t2331, t2346, t2360],
-            vehicle_force: [t2372, t2377, t2382],
-            lyapunov: t2409,
-            lyapunov_dot: t2557,
-            lyapunov_dot_formula: t2575,
+            force_l: [t357, t442, t528],
+            tension: t533,
+            r_star: [t541, t542, t543],
+            force_l_dot: [t700, t857, t1015],
+            force_l_ddot: [t1292, t1558, t1824],
+            r_star_dot: [t1835, t1838, t1841],
+            r_star_ddot: [t1866, t1872, t1878],
+            omega_star: [t1894, t1908, t1921],
+            omega_star_dot: [t1954, t1983, t2009],
+            tau: [t2025, t2040, t2054],
+            vehicle_force: [t2066, t2071, t2076],
+            lyapunov: t2103,
+            lyapunov_dot: t2335,
+            lyapunov_dot_formula: t2353,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -13848,2310 +13836,2357 @@ pub mod bounded_c3 {
         let c0: bool = t0 < -1.5;
         let c1: bool = t0 < -0.5;
         let t3 = -0.5 - t0;
-        let t4 = t3 * t3;
+        let t4 = 1.0 - t3;
         let t5 = t4 * t4;
-        let t6 = t3 * t5;
-        let t7 = t4 * t5;
+        let t6 = t5 * t5;
+        let t7 = t3 * t3;
+        let t8 = t3 + t7;
+        let t9 = 0.5 + t8;
         let c2: bool = t0 <= 0.5;
         let c3: bool = t0 <= 1.5;
-        let t8 = t0 + -0.5;
-        let t9 = t8 * t8;
-        let t10 = t9 * t9;
-        let t11 = t8 * t10;
-        let t12 = t9 * t10;
-        let t13: f32 = if c0 {
+        let t10 = t0 + -0.5;
+        let t11 = 1.0 - t10;
+        let t12 = t11 * t11;
+        let t13 = t12 * t12;
+        let t14 = t10 * t10;
+        let t15 = t10 + t14;
+        let t16 = 0.5 + t15;
+        let t17: f32 = if c0 {
             -1.0
         } else {
-            let t14: f32 = if c1 {
-                let t15 = -2.5 * t5;
-                let t16 = t15 - t0;
-                let t17 = 3.0 * t6;
-                let t18 = t16 + t17;
-                let t19 = t18 - t7;
-                let t20 = -t19;
-                t20
+            let t18: f32 = if c1 {
+                let t19 = t6 * t9;
+                let t20 = 1.0 - t19;
+                let t21 = -t20;
+                t21
             } else {
-                let t21: f32 = if c2 {
+                let t22: f32 = if c2 {
                     t0
                 } else {
-                    let t22: f32 = if c3 {
-                        let t23 = -2.5 * t10;
-                        let t24 = t0 + t23;
-                        let t25 = 3.0 * t11;
-                        let t26 = t24 + t25;
-                        let t27 = t26 - t12;
-                        t27
+                    let t23: f32 = if c3 {
+                        let t24 = t13 * t16;
+                        let t25 = 1.0 - t24;
+                        t25
                     } else {
                         1.0
                     };
-                    t22
+                    t23
                 };
-                t21
+                t22
             };
-            t14
+            t18
         };
-        let t28 = t3 * t4;
-        let t29 = t8 * t9;
-        let t30: f32 = if c0 {
+        let t26 = t4 * t5;
+        let t27 = -2.0 * t3;
+        let t28 = -1.0 + t27;
+        let t29 = t11 * t12;
+        let t30 = 2.0 * t10;
+        let t31 = 1.0 + t30;
+        let t32: f32 = if c0 {
             0.0
         } else {
-            let t31: f32 = if c1 {
-                let t32 = 10.0 * t28;
-                let t33 = -1.0 + t32;
-                let t34 = t3 * t28;
-                let t35 = -4.0 * t34;
-                let t36 = t35 - t5;
-                let t37 = 3.0 * t36;
-                let t38 = t33 + t37;
-                let t39 = -2.0 * t6;
-                let t40 = t4 * t28;
-                let t41 = -4.0 * t40;
-                let t42 = t39 + t41;
-                let t43 = t38 - t42;
-                let t44 = -t43;
-                t44
+            let t33: f32 = if c1 {
+                let t34 = t9 * t26;
+                let t35 = 4.0 * t34;
+                let t36 = t6 * t28;
+                let t37 = t35 + t36;
+                t37
             } else {
-                let t45: f32 = if c2 {
+                let t38: f32 = if c2 {
                     1.0
                 } else {
-                    let t46: f32 = if c3 {
-                        let t47 = -10.0 * t29;
-                        let t48 = 1.0 + t47;
-                        let t49 = t8 * t29;
-                        let t50 = 4.0 * t49;
-                        let t51 = t10 + t50;
-                        let t52 = 3.0 * t51;
-                        let t53 = t48 + t52;
-                        let t54 = 2.0 * t11;
-                        let t55 = t9 * t29;
-                        let t56 = 4.0 * t55;
-                        let t57 = t54 + t56;
-                        let t58 = t53 - t57;
-                        t58
+                    let t39: f32 = if c3 {
+                        let t40 = t16 * t29;
+                        let t41 = -4.0 * t40;
+                        let t42 = t13 * t31;
+                        let t43 = t41 + t42;
+                        let t44 = -t43;
+                        t44
                     } else {
                         0.0
                     };
-                    t46
+                    t39
                 };
-                t45
+                t38
             };
-            t31
+            t33
         };
         let c4: bool = t1 < -1.5;
         let c5: bool = t1 < -0.5;
-        let t59 = -0.5 - t1;
-        let t60 = t59 * t59;
-        let t61 = t60 * t60;
-        let t62 = t59 * t61;
-        let t63 = t60 * t61;
+        let t45 = -0.5 - t1;
+        let t46 = 1.0 - t45;
+        let t47 = t46 * t46;
+        let t48 = t47 * t47;
+        let t49 = t45 * t45;
+        let t50 = t45 + t49;
+        let t51 = 0.5 + t50;
         let c6: bool = t1 <= 0.5;
         let c7: bool = t1 <= 1.5;
-        let t64 = t1 + -0.5;
-        let t65 = t64 * t64;
-        let t66 = t65 * t65;
-        let t67 = t64 * t66;
-        let t68 = t65 * t66;
-        let t69: f32 = if c4 {
+        let t52 = t1 + -0.5;
+        let t53 = 1.0 - t52;
+        let t54 = t53 * t53;
+        let t55 = t54 * t54;
+        let t56 = t52 * t52;
+        let t57 = t52 + t56;
+        let t58 = 0.5 + t57;
+        let t59: f32 = if c4 {
             -1.0
         } else {
-            let t70: f32 = if c5 {
-                let t71 = -2.5 * t61;
-                let t72 = t71 - t1;
-                let t73 = 3.0 * t62;
-                let t74 = t72 + t73;
-                let t75 = t74 - t63;
-                let t76 = -t75;
-                t76
+            let t60: f32 = if c5 {
+                let t61 = t48 * t51;
+                let t62 = 1.0 - t61;
+                let t63 = -t62;
+                t63
             } else {
-                let t77: f32 = if c6 {
+                let t64: f32 = if c6 {
                     t1
                 } else {
-                    let t78: f32 = if c7 {
-                        let t79 = -2.5 * t66;
-                        let t80 = t1 + t79;
-                        let t81 = 3.0 * t67;
-                        let t82 = t80 + t81;
-                        let t83 = t82 - t68;
-                        t83
+                    let t65: f32 = if c7 {
+                        let t66 = t55 * t58;
+                        let t67 = 1.0 - t66;
+                        t67
                     } else {
                         1.0
                     };
-                    t78
+                    t65
                 };
-                t77
+                t64
             };
-            t70
+            t60
         };
-        let t84 = t59 * t60;
-        let t85 = t64 * t65;
-        let t86: f32 = if c4 {
+        let t68 = t46 * t47;
+        let t69 = -2.0 * t45;
+        let t70 = -1.0 + t69;
+        let t71 = t53 * t54;
+        let t72 = 2.0 * t52;
+        let t73 = 1.0 + t72;
+        let t74: f32 = if c4 {
             0.0
         } else {
-            let t87: f32 = if c5 {
-                let t88 = 10.0 * t84;
-                let t89 = -1.0 + t88;
-                let t90 = t59 * t84;
-                let t91 = -4.0 * t90;
-                let t92 = t91 - t61;
-                let t93 = 3.0 * t92;
-                let t94 = t89 + t93;
-                let t95 = -2.0 * t62;
-                let t96 = t60 * t84;
-                let t97 = -4.0 * t96;
-                let t98 = t95 + t97;
-                let t99 = t94 - t98;
-                let t100 = -t99;
-                t100
+            let t75: f32 = if c5 {
+                let t76 = t51 * t68;
+                let t77 = 4.0 * t76;
+                let t78 = t48 * t70;
+                let t79 = t77 + t78;
+                t79
             } else {
-                let t101: f32 = if c6 {
+                let t80: f32 = if c6 {
                     1.0
                 } else {
-                    let t102: f32 = if c7 {
-                        let t103 = -10.0 * t85;
-                        let t104 = 1.0 + t103;
-                        let t105 = t64 * t85;
-                        let t106 = 4.0 * t105;
-                        let t107 = t66 + t106;
-                        let t108 = 3.0 * t107;
-                        let t109 = t104 + t108;
-                        let t110 = 2.0 * t67;
-                        let t111 = t65 * t85;
-                        let t112 = 4.0 * t111;
-                        let t113 = t110 + t112;
-                        let t114 = t109 - t113;
-                        t114
+                    let t81: f32 = if c7 {
+                        let t82 = t58 * t71;
+                        let t83 = -4.0 * t82;
+                        let t84 = t55 * t73;
+                        let t85 = t83 + t84;
+                        let t86 = -t85;
+                        t86
                     } else {
                         0.0
                     };
-                    t102
+                    t81
                 };
-                t101
+                t80
             };
-            t87
+            t75
         };
         let c8: bool = t2 < -1.5;
         let c9: bool = t2 < -0.5;
-        let t115 = -0.5 - t2;
-        let t116 = t115 * t115;
-        let t117 = t116 * t116;
-        let t118 = t115 * t117;
-        let t119 = t116 * t117;
+        let t87 = -0.5 - t2;
+        let t88 = 1.0 - t87;
+        let t89 = t88 * t88;
+        let t90 = t89 * t89;
+        let t91 = t87 * t87;
+        let t92 = t87 + t91;
+        let t93 = 0.5 + t92;
         let c10: bool = t2 <= 0.5;
         let c11: bool = t2 <= 1.5;
-        let t120 = t2 + -0.5;
-        let t121 = t120 * t120;
-        let t122 = t121 * t121;
-        let t123 = t120 * t122;
-        let t124 = t121 * t122;
-        let t125: f32 = if c8 {
+        let t94 = t2 + -0.5;
+        let t95 = 1.0 - t94;
+        let t96 = t95 * t95;
+        let t97 = t96 * t96;
+        let t98 = t94 * t94;
+        let t99 = t94 + t98;
+        let t100 = 0.5 + t99;
+        let t101: f32 = if c8 {
             -1.0
         } else {
-            let t126: f32 = if c9 {
-                let t127 = -2.5 * t117;
-                let t128 = t127 - t2;
-                let t129 = 3.0 * t118;
-                let t130 = t128 + t129;
-                let t131 = t130 - t119;
-                let t132 = -t131;
-                t132
+            let t102: f32 = if c9 {
+                let t103 = t90 * t93;
+                let t104 = 1.0 - t103;
+                let t105 = -t104;
+                t105
             } else {
-                let t133: f32 = if c10 {
+                let t106: f32 = if c10 {
                     t2
                 } else {
-                    let t134: f32 = if c11 {
-                        let t135 = -2.5 * t122;
-                        let t136 = t2 + t135;
-                        let t137 = 3.0 * t123;
-                        let t138 = t136 + t137;
-                        let t139 = t138 - t124;
-                        t139
+                    let t107: f32 = if c11 {
+                        let t108 = t97 * t100;
+                        let t109 = 1.0 - t108;
+                        t109
                     } else {
                         1.0
                     };
-                    t134
+                    t107
                 };
-                t133
+                t106
             };
-            t126
+            t102
         };
-        let t140 = t115 * t116;
-        let t141 = t120 * t121;
-        let t142: f32 = if c8 {
+        let t110 = t88 * t89;
+        let t111 = -2.0 * t87;
+        let t112 = -1.0 + t111;
+        let t113 = t95 * t96;
+        let t114 = 2.0 * t94;
+        let t115 = 1.0 + t114;
+        let t116: f32 = if c8 {
             0.0
         } else {
-            let t143: f32 = if c9 {
-                let t144 = 10.0 * t140;
-                let t145 = -1.0 + t144;
-                let t146 = t115 * t140;
-                let t147 = -4.0 * t146;
-                let t148 = t147 - t117;
-                let t149 = 3.0 * t148;
-                let t150 = t145 + t149;
-                let t151 = -2.0 * t118;
-                let t152 = t116 * t140;
-                let t153 = -4.0 * t152;
-                let t154 = t151 + t153;
-                let t155 = t150 - t154;
-                let t156 = -t155;
-                t156
+            let t117: f32 = if c9 {
+                let t118 = t93 * t110;
+                let t119 = 4.0 * t118;
+                let t120 = t90 * t112;
+                let t121 = t119 + t120;
+                t121
             } else {
-                let t157: f32 = if c10 {
+                let t122: f32 = if c10 {
                     1.0
                 } else {
-                    let t158: f32 = if c11 {
-                        let t159 = -10.0 * t141;
-                        let t160 = 1.0 + t159;
-                        let t161 = t120 * t141;
-                        let t162 = 4.0 * t161;
-                        let t163 = t122 + t162;
-                        let t164 = 3.0 * t163;
-                        let t165 = t160 + t164;
-                        let t166 = 2.0 * t123;
-                        let t167 = t121 * t141;
-                        let t168 = 4.0 * t167;
-                        let t169 = t166 + t168;
-                        let t170 = t165 - t169;
-                        t170
+                    let t123: f32 = if c11 {
+                        let t124 = t100 * t113;
+                        let t125 = -4.0 * t124;
+                        let t126 = t97 * t115;
+                        let t127 = t125 + t126;
+                        let t128 = -t127;
+                        t128
                     } else {
                         0.0
                     };
-                    t158
+                    t123
                 };
-                t157
+                t122
             };
-            t143
+            t117
         };
-        let t171 = 1.0 / params.w_r;
-        let t172 = state.r_l[2] * state.omega_l[1];
-        let t173 = state.r_l[1] * state.omega_l[2];
-        let t174 = t172 - t173;
-        let t175 = state.r_l[0] * state.omega_l[2];
-        let t176 = state.r_l[2] * state.omega_l[0];
-        let t177 = t175 - t176;
-        let t178 = state.r_l[1] * state.omega_l[0];
-        let t179 = state.r_l[0] * state.omega_l[1];
-        let t180 = t178 - t179;
-        let t181 = params.w_r / params.w_w;
-        let t182 = params.m * params.rope_length;
-        let t183 = params.m + params.m_l;
-        let t184 = t174 * t174;
-        let t185 = t177 * t177;
-        let t186 = t184 + t185;
-        let t187 = t180 * t180;
-        let t188 = t186 + t187;
-        let t189 = t182 * t188;
-        let t190: f32 = if c0 {
-            let t191 = -0.51785713 - t0;
-            t191
+        let t129 = 1.0 / params.w_r;
+        let t130 = state.r_l[2] * state.omega_l[1];
+        let t131 = state.r_l[1] * state.omega_l[2];
+        let t132 = t130 - t131;
+        let t133 = state.r_l[0] * state.omega_l[2];
+        let t134 = state.r_l[2] * state.omega_l[0];
+        let t135 = t133 - t134;
+        let t136 = state.r_l[1] * state.omega_l[0];
+        let t137 = state.r_l[0] * state.omega_l[1];
+        let t138 = t136 - t137;
+        let t139 = params.w_r / params.w_w;
+        let t140 = params.m * params.rope_length;
+        let t141 = params.m + params.m_l;
+        let t142 = t132 * t132;
+        let t143 = t135 * t135;
+        let t144 = t142 + t143;
+        let t145 = t138 * t138;
+        let t146 = t144 + t145;
+        let t147 = t140 * t146;
+        let t148 = t7 * t7;
+        let t149 = t3 * t7;
+        let t150 = t14 * t14;
+        let t151 = t10 * t14;
+        let t152: f32 = if c0 {
+            let t153 = -0.51785713 - t0;
+            t153
         } else {
-            let t192: f32 = if c1 {
-                let t193 = 0.5 * t3;
-                let t194 = 0.125 + t193;
-                let t195 = 0.5 * t4;
-                let t196 = t194 + t195;
-                let t197 = -0.5 * t6;
-                let t198 = t196 + t197;
-                let t199 = 0.5 * t7;
-                let t200 = t198 + t199;
-                let t201 = t5 * t28;
-                let t202 = -0.14285715 * t201;
-                let t203 = t200 + t202;
-                t203
+            let t154: f32 = if c1 {
+                let t155 = 0.5 * t3;
+                let t156 = 0.125 + t155;
+                let t157 = 0.5 * t7;
+                let t158 = t156 + t157;
+                let t159 = t3 * t148;
+                let t160 = -0.5 * t159;
+                let t161 = t158 + t160;
+                let t162 = t7 * t148;
+                let t163 = 0.5 * t162;
+                let t164 = t161 + t163;
+                let t165 = t148 * t149;
+                let t166 = -0.14285715 * t165;
+                let t167 = t164 + t166;
+                t167
             } else {
-                let t204: f32 = if c2 {
-                    let t205 = t0 * t0;
-                    let t206 = 0.5 * t205;
-                    t206
+                let t168: f32 = if c2 {
+                    let t169 = t0 * t0;
+                    let t170 = 0.5 * t169;
+                    t170
                 } else {
-                    let t207: f32 = if c3 {
-                        let t208 = 0.5 * t8;
-                        let t209 = 0.125 + t208;
-                        let t210 = 0.5 * t9;
-                        let t211 = t209 + t210;
-                        let t212 = -0.5 * t11;
-                        let t213 = t211 + t212;
-                        let t214 = 0.5 * t12;
-                        let t215 = t213 + t214;
-                        let t216 = t10 * t29;
-                        let t217 = -0.14285715 * t216;
-                        let t218 = t215 + t217;
-                        t218
+                    let t171: f32 = if c3 {
+                        let t172 = 0.5 * t10;
+                        let t173 = 0.125 + t172;
+                        let t174 = 0.5 * t14;
+                        let t175 = t173 + t174;
+                        let t176 = t10 * t150;
+                        let t177 = -0.5 * t176;
+                        let t178 = t175 + t177;
+                        let t179 = t14 * t150;
+                        let t180 = 0.5 * t179;
+                        let t181 = t178 + t180;
+                        let t182 = t150 * t151;
+                        let t183 = -0.14285715 * t182;
+                        let t184 = t181 + t183;
+                        t184
                     } else {
-                        let t219 = t0 + -0.51785713;
-                        t219
+                        let t185 = t0 + -0.51785713;
+                        t185
                     };
-                    t207
+                    t171
                 };
-                t204
+                t168
             };
+            t154
+        };
+        let t186 = params.k * t152;
+        let t187 = t49 * t49;
+        let t188 = t45 * t49;
+        let t189 = t56 * t56;
+        let t190 = t52 * t56;
+        let t191: f32 = if c4 {
+            let t192 = -0.51785713 - t1;
             t192
-        };
-        let t220 = params.k * t190;
-        let t221: f32 = if c4 {
-            let t222 = -0.51785713 - t1;
-            t222
         } else {
-            let t223: f32 = if c5 {
-                let t224 = 0.5 * t59;
-                let t225 = 0.125 + t224;
-                let t226 = 0.5 * t60;
-                let t227 = t225 + t226;
-                let t228 = -0.5 * t62;
-                let t229 = t227 + t228;
-                let t230 = 0.5 * t63;
-                let t231 = t229 + t230;
-                let t232 = t61 * t84;
-                let t233 = -0.14285715 * t232;
-                let t234 = t231 + t233;
-                t234
+            let t193: f32 = if c5 {
+                let t194 = 0.5 * t45;
+                let t195 = 0.125 + t194;
+                let t196 = 0.5 * t49;
+                let t197 = t195 + t196;
+                let t198 = t45 * t187;
+                let t199 = -0.5 * t198;
+                let t200 = t197 + t199;
+                let t201 = t49 * t187;
+                let t202 = 0.5 * t201;
+                let t203 = t200 + t202;
+                let t204 = t187 * t188;
+                let t205 = -0.14285715 * t204;
+                let t206 = t203 + t205;
+                t206
             } else {
-                let t235: f32 = if c6 {
-                    let t236 = t1 * t1;
-                    let t237 = 0.5 * t236;
-                    t237
+                let t207: f32 = if c6 {
+                    let t208 = t1 * t1;
+                    let t209 = 0.5 * t208;
+                    t209
                 } else {
-                    let t238: f32 = if c7 {
-                        let t239 = 0.5 * t64;
-                        let t240 = 0.125 + t239;
-                        let t241 = 0.5 * t65;
-                        let t242 = t240 + t241;
-                        let t243 = -0.5 * t67;
-                        let t244 = t242 + t243;
-                        let t245 = 0.5 * t68;
-                        let t246 = t244 + t245;
-                        let t247 = t66 * t85;
-                        let t248 = -0.14285715 * t247;
-                        let t249 = t246 + t248;
-                        t249
+                    let t210: f32 = if c7 {
+                        let t211 = 0.5 * t52;
+                        let t212 = 0.125 + t211;
+                        let t213 = 0.5 * t56;
+                        let t214 = t212 + t213;
+                        let t215 = t52 * t189;
+                        let t216 = -0.5 * t215;
+                        let t217 = t214 + t216;
+                        let t218 = t56 * t189;
+                        let t219 = 0.5 * t218;
+                        let t220 = t217 + t219;
+                        let t221 = t189 * t190;
+                        let t222 = -0.14285715 * t221;
+                        let t223 = t220 + t222;
+                        t223
                     } else {
-                        let t250 = t1 + -0.51785713;
-                        t250
+                        let t224 = t1 + -0.51785713;
+                        t224
                     };
-                    t238
+                    t210
                 };
-                t235
+                t207
             };
-            t223
+            t193
         };
-        let t251 = params.k * t221;
-        let t252: f32 = if c8 {
-            let t253 = -0.51785713 - t2;
-            t253
+        let t225 = params.k * t191;
+        let t226 = t91 * t91;
+        let t227 = t87 * t91;
+        let t228 = t98 * t98;
+        let t229 = t94 * t98;
+        let t230: f32 = if c8 {
+            let t231 = -0.51785713 - t2;
+            t231
         } else {
-            let t254: f32 = if c9 {
-                let t255 = 0.5 * t115;
-                let t256 = 0.125 + t255;
-                let t257 = 0.5 * t116;
-                let t258 = t256 + t257;
-                let t259 = -0.5 * t118;
-                let t260 = t258 + t259;
-                let t261 = 0.5 * t119;
-                let t262 = t260 + t261;
-                let t263 = t117 * t140;
-                let t264 = -0.14285715 * t263;
-                let t265 = t262 + t264;
-                t265
+            let t232: f32 = if c9 {
+                let t233 = 0.5 * t87;
+                let t234 = 0.125 + t233;
+                let t235 = 0.5 * t91;
+                let t236 = t234 + t235;
+                let t237 = t87 * t226;
+                let t238 = -0.5 * t237;
+                let t239 = t236 + t238;
+                let t240 = t91 * t226;
+                let t241 = 0.5 * t240;
+                let t242 = t239 + t241;
+                let t243 = t226 * t227;
+                let t244 = -0.14285715 * t243;
+                let t245 = t242 + t244;
+                t245
             } else {
-                let t266: f32 = if c10 {
-                    let t267 = t2 * t2;
-                    let t268 = 0.5 * t267;
-                    t268
+                let t246: f32 = if c10 {
+                    let t247 = t2 * t2;
+                    let t248 = 0.5 * t247;
+                    t248
                 } else {
-                    let t269: f32 = if c11 {
-                        let t270 = 0.5 * t120;
-                        let t271 = 0.125 + t270;
-                        let t272 = 0.5 * t121;
-                        let t273 = t271 + t272;
-                        let t274 = -0.5 * t123;
-                        let t275 = t273 + t274;
-                        let t276 = 0.5 * t124;
-                        let t277 = t275 + t276;
-                        let t278 = t122 * t141;
-                        let t279 = -0.14285715 * t278;
-                        let t280 = t277 + t279;
-                        t280
+                    let t249: f32 = if c11 {
+                        let t250 = 0.5 * t94;
+                        let t251 = 0.125 + t250;
+                        let t252 = 0.5 * t98;
+                        let t253 = t251 + t252;
+                        let t254 = t94 * t228;
+                        let t255 = -0.5 * t254;
+                        let t256 = t253 + t255;
+                        let t257 = t98 * t228;
+                        let t258 = 0.5 * t257;
+                        let t259 = t256 + t258;
+                        let t260 = t228 * t229;
+                        let t261 = -0.14285715 * t260;
+                        let t262 = t259 + t261;
+                        t262
                     } else {
-                        let t281 = t2 + -0.51785713;
-                        t281
+                        let t263 = t2 + -0.51785713;
+                        t263
                     };
-                    t269
+                    t249
                 };
-                t266
+                t246
             };
-            t254
+            t232
         };
-        let t282 = params.k * t252;
-        let t283 = params.k * t13;
-        let t284 = t13 * t283;
-        let t285 = params.k * t69;
-        let t286 = t69 * t285;
-        let t287 = params.k * t125;
-        let t288 = t125 * t287;
-        let t289 = params.k_r * params.w_r;
-        let t290 = params.k_w * params.w_w;
-        let t291 = state.v_l[0] - p_star[1][0];
-        let c12: bool = t291 < -2.0;
-        let t292 = t291 * t291;
-        let t293 = t291 * t292;
-        let t294 = 4.0 * t293;
-        let t295 = 28.0 * t291;
-        let c13: bool = t291 < -1.0;
-        let t296 = 1.0 + t291;
-        let t297 = t296 * t296;
-        let c14: bool = t291 <= 1.0;
-        let c15: bool = t291 <= 2.0;
-        let t298 = -1.0 + t291;
-        let t299 = t298 * t298;
-        let t300: f32 = if c12 {
-            let t301 = 18.0 * t292;
-            let t302 = t294 + t301;
-            let t303 = t302 + t295;
-            let t304 = 15.0 + t303;
-            let t305 = 0.041666668 * t304;
-            t305
+        let t264 = params.k * t230;
+        let t265 = params.k * t17;
+        let t266 = t17 * t265;
+        let t267 = params.k * t59;
+        let t268 = t59 * t267;
+        let t269 = params.k * t101;
+        let t270 = t101 * t269;
+        let t271 = params.k_r * params.w_r;
+        let t272 = params.k_w * params.w_w;
+        let t273 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t273 < -2.0;
+        let t274 = t273 * t273;
+        let t275 = t273 * t274;
+        let t276 = 4.0 * t275;
+        let t277 = 28.0 * t273;
+        let c13: bool = t273 < -1.0;
+        let t278 = 1.0 + t273;
+        let t279 = t278 * t278;
+        let c14: bool = t273 <= 1.0;
+        let c15: bool = t273 <= 2.0;
+        let t280 = -1.0 + t273;
+        let t281 = t280 * t280;
+        let t282: f32 = if c12 {
+            let t283 = 18.0 * t274;
+            let t284 = t276 + t283;
+            let t285 = t284 + t277;
+            let t286 = 15.0 + t285;
+            let t287 = 0.041666668 * t286;
+            t287
         } else {
-            let t306: f32 = if c13 {
-                let t307 = t297 * t297;
-                let t308 = -0.041666668 * t307;
-                t308
+            let t288: f32 = if c13 {
+                let t289 = t279 * t279;
+                let t290 = -0.041666668 * t289;
+                t290
             } else {
-                let t309: f32 = if c14 {
+                let t291: f32 = if c14 {
                     0.0
                 } else {
-                    let t310: f32 = if c15 {
-                        let t311 = t299 * t299;
-                        let t312 = 0.041666668 * t311;
-                        t312
+                    let t292: f32 = if c15 {
+                        let t293 = t281 * t281;
+                        let t294 = 0.041666668 * t293;
+                        t294
                     } else {
-                        let t313 = -18.0 * t292;
-                        let t314 = t294 + t313;
-                        let t315 = t295 + t314;
-                        let t316 = -15.0 + t315;
+                        let t295 = -18.0 * t274;
+                        let t296 = t276 + t295;
+                        let t297 = t277 + t296;
+                        let t298 = -15.0 + t297;
+                        let t299 = 0.041666668 * t298;
+                        t299
+                    };
+                    t292
+                };
+                t291
+            };
+            t288
+        };
+        let t300 = t273 + t282;
+        let t301 = 12.0 * t274;
+        let t302: f32 = if c12 {
+            let t303 = 36.0 * t273;
+            let t304 = t301 + t303;
+            let t305 = 28.0 + t304;
+            let t306 = 0.041666668 * t305;
+            t306
+        } else {
+            let t307: f32 = if c13 {
+                let t308 = t278 * t279;
+                let t309 = -0.16666667 * t308;
+                t309
+            } else {
+                let t310: f32 = if c14 {
+                    0.0
+                } else {
+                    let t311: f32 = if c15 {
+                        let t312 = t280 * t281;
+                        let t313 = 0.16666667 * t312;
+                        t313
+                    } else {
+                        let t314 = -36.0 * t273;
+                        let t315 = t301 + t314;
+                        let t316 = 28.0 + t315;
                         let t317 = 0.041666668 * t316;
                         t317
                     };
-                    t310
+                    t311
                 };
-                t309
+                t310
             };
-            t306
+            t307
         };
-        let t318 = t291 + t300;
-        let t319 = 12.0 * t292;
-        let t320: f32 = if c12 {
-            let t321 = 36.0 * t291;
-            let t322 = t319 + t321;
-            let t323 = 28.0 + t322;
-            let t324 = 0.041666668 * t323;
-            t324
-        } else {
-            let t325: f32 = if c13 {
-                let t326 = t296 * t297;
-                let t327 = -0.16666667 * t326;
-                t327
-            } else {
-                let t328: f32 = if c14 {
-                    0.0
-                } else {
-                    let t329: f32 = if c15 {
-                        let t330 = t298 * t299;
-                        let t331 = 0.16666667 * t330;
-                        t331
-                    } else {
-                        let t332 = -36.0 * t291;
-                        let t333 = t319 + t332;
-                        let t334 = 28.0 + t333;
-                        let t335 = 0.041666668 * t334;
-                        t335
-                    };
-                    t329
-                };
-                t328
-            };
-            t325
-        };
-        let t336 = 1.0 + t320;
-        let t337 = t13 + t318;
-        let c16: bool = t337 < -1.5;
-        let c17: bool = t337 < -0.5;
-        let t338 = -0.5 - t337;
-        let t339 = t338 * t338;
-        let t340 = t339 * t339;
-        let c18: bool = t337 <= 0.5;
-        let c19: bool = t337 <= 1.5;
-        let t341 = -0.5 + t337;
-        let t342 = t341 * t341;
-        let t343 = t342 * t342;
-        let t344: f32 = if c16 {
+        let t318 = 1.0 + t302;
+        let t319 = t17 + t300;
+        let c16: bool = t319 < -1.5;
+        let c17: bool = t319 < -0.5;
+        let t320 = -0.5 - t319;
+        let t321 = 1.0 - t320;
+        let t322 = t321 * t321;
+        let t323 = t322 * t322;
+        let t324 = t320 * t320;
+        let t325 = t320 + t324;
+        let t326 = 0.5 + t325;
+        let c18: bool = t319 <= 0.5;
+        let c19: bool = t319 <= 1.5;
+        let t327 = -0.5 + t319;
+        let t328 = 1.0 - t327;
+        let t329 = t328 * t328;
+        let t330 = t329 * t329;
+        let t331 = t327 * t327;
+        let t332 = t327 + t331;
+        let t333 = 0.5 + t332;
+        let t334: f32 = if c16 {
             -1.0
         } else {
-            let t345: f32 = if c17 {
-                let t346 = -2.5 * t340;
-                let t347 = t346 - t337;
-                let t348 = t338 * t340;
-                let t349 = 3.0 * t348;
-                let t350 = t347 + t349;
-                let t351 = t339 * t340;
-                let t352 = t350 - t351;
-                let t353 = -t352;
-                t353
+            let t335: f32 = if c17 {
+                let t336 = t323 * t326;
+                let t337 = 1.0 - t336;
+                let t338 = -t337;
+                t338
             } else {
-                let t354: f32 = if c18 {
-                    t337
+                let t339: f32 = if c18 {
+                    t319
                 } else {
-                    let t355: f32 = if c19 {
-                        let t356 = -2.5 * t343;
-                        let t357 = t337 + t356;
-                        let t358 = t341 * t343;
-                        let t359 = 3.0 * t358;
-                        let t360 = t357 + t359;
-                        let t361 = t342 * t343;
-                        let t362 = t360 - t361;
-                        t362
+                    let t340: f32 = if c19 {
+                        let t341 = t330 * t333;
+                        let t342 = 1.0 - t341;
+                        t342
                     } else {
                         1.0
                     };
-                    t355
+                    t340
                 };
-                t354
+                t339
             };
-            t345
+            t335
         };
-        let c20: bool = (t291 >= -1.0) && (c14);
-        let t363 = t13 + t291;
-        let t364 = 1.0 / t363;
-        let t365 = t300 * t364;
-        let t366 = 1.0 + t365;
-        let t367 = 1.0 / t366;
-        let t368: f32 = if c20 { 1.0 } else { t367 };
-        let t369 = params.k * t368;
-        let t370 = t13 * t369;
-        let t371 = 1.0 / t336;
-        let t372 = t370 * t371;
-        let t373 = t344 + t372;
-        let t374 = t30 * t291;
-        let t375 = t371 * t374;
-        let t376 = t373 + t375;
-        let t377 = p_star[2][0] - t376;
-        let t378 = state.v_l[1] - p_star[1][1];
-        let c21: bool = t378 < -2.0;
-        let t379 = t378 * t378;
-        let t380 = t378 * t379;
-        let t381 = 4.0 * t380;
-        let t382 = 28.0 * t378;
-        let c22: bool = t378 < -1.0;
-        let t383 = 1.0 + t378;
-        let t384 = t383 * t383;
-        let c23: bool = t378 <= 1.0;
-        let c24: bool = t378 <= 2.0;
-        let t385 = -1.0 + t378;
-        let t386 = t385 * t385;
+        let c20: bool = (t273 >= -1.0) && (c14);
+        let t343 = t17 + t273;
+        let t344 = 1.0 / t343;
+        let t345 = t282 * t344;
+        let t346 = 1.0 + t345;
+        let t347 = 1.0 / t346;
+        let t348: f32 = if c20 { 1.0 } else { t347 };
+        let t349 = params.k * t348;
+        let t350 = t17 * t349;
+        let t351 = 1.0 / t318;
+        let t352 = t350 * t351;
+        let t353 = t334 + t352;
+        let t354 = t32 * t273;
+        let t355 = t351 * t354;
+        let t356 = t353 + t355;
+        let t357 = p_star[2][0] - t356;
+        let t358 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t358 < -2.0;
+        let t359 = t358 * t358;
+        let t360 = t358 * t359;
+        let t361 = 4.0 * t360;
+        let t362 = 28.0 * t358;
+        let c22: bool = t358 < -1.0;
+        let t363 = 1.0 + t358;
+        let t364 = t363 * t363;
+        let c23: bool = t358 <= 1.0;
+        let c24: bool = t358 <= 2.0;
+        let t365 = -1.0 + t358;
+        let t366 = t365 * t365;
+        let t367: f32 = if c21 {
+            let t368 = 18.0 * t359;
+            let t369 = t361 + t368;
+            let t370 = t369 + t362;
+            let t371 = 15.0 + t370;
+            let t372 = 0.041666668 * t371;
+            t372
+        } else {
+            let t373: f32 = if c22 {
+                let t374 = t364 * t364;
+                let t375 = -0.041666668 * t374;
+                t375
+            } else {
+                let t376: f32 = if c23 {
+                    0.0
+                } else {
+                    let t377: f32 = if c24 {
+                        let t378 = t366 * t366;
+                        let t379 = 0.041666668 * t378;
+                        t379
+                    } else {
+                        let t380 = -18.0 * t359;
+                        let t381 = t361 + t380;
+                        let t382 = t362 + t381;
+                        let t383 = -15.0 + t382;
+                        let t384 = 0.041666668 * t383;
+                        t384
+                    };
+                    t377
+                };
+                t376
+            };
+            t373
+        };
+        let t385 = t358 + t367;
+        let t386 = 12.0 * t359;
         let t387: f32 = if c21 {
-            let t388 = 18.0 * t379;
-            let t389 = t381 + t388;
-            let t390 = t389 + t382;
-            let t391 = 15.0 + t390;
-            let t392 = 0.041666668 * t391;
-            t392
+            let t388 = 36.0 * t358;
+            let t389 = t386 + t388;
+            let t390 = 28.0 + t389;
+            let t391 = 0.041666668 * t390;
+            t391
         } else {
-            let t393: f32 = if c22 {
-                let t394 = t384 * t384;
-                let t395 = -0.041666668 * t394;
+            let t392: f32 = if c22 {
+                let t393 = t363 * t364;
+                let t394 = -0.16666667 * t393;
+                t394
+            } else {
+                let t395: f32 = if c23 {
+                    0.0
+                } else {
+                    let t396: f32 = if c24 {
+                        let t397 = t365 * t366;
+                        let t398 = 0.16666667 * t397;
+                        t398
+                    } else {
+                        let t399 = -36.0 * t358;
+                        let t400 = t386 + t399;
+                        let t401 = 28.0 + t400;
+                        let t402 = 0.041666668 * t401;
+                        t402
+                    };
+                    t396
+                };
                 t395
-            } else {
-                let t396: f32 = if c23 {
-                    0.0
-                } else {
-                    let t397: f32 = if c24 {
-                        let t398 = t386 * t386;
-                        let t399 = 0.041666668 * t398;
-                        t399
-                    } else {
-                        let t400 = -18.0 * t379;
-                        let t401 = t381 + t400;
-                        let t402 = t382 + t401;
-                        let t403 = -15.0 + t402;
-                        let t404 = 0.041666668 * t403;
-                        t404
-                    };
-                    t397
-                };
-                t396
             };
-            t393
+            t392
         };
-        let t405 = t378 + t387;
-        let t406 = 12.0 * t379;
-        let t407: f32 = if c21 {
-            let t408 = 36.0 * t378;
-            let t409 = t406 + t408;
-            let t410 = 28.0 + t409;
-            let t411 = 0.041666668 * t410;
-            t411
-        } else {
-            let t412: f32 = if c22 {
-                let t413 = t383 * t384;
-                let t414 = -0.16666667 * t413;
-                t414
-            } else {
-                let t415: f32 = if c23 {
-                    0.0
-                } else {
-                    let t416: f32 = if c24 {
-                        let t417 = t385 * t386;
-                        let t418 = 0.16666667 * t417;
-                        t418
-                    } else {
-                        let t419 = -36.0 * t378;
-                        let t420 = t406 + t419;
-                        let t421 = 28.0 + t420;
-                        let t422 = 0.041666668 * t421;
-                        t422
-                    };
-                    t416
-                };
-                t415
-            };
-            t412
-        };
-        let t423 = 1.0 + t407;
-        let t424 = t69 + t405;
-        let c25: bool = t424 < -1.5;
-        let c26: bool = t424 < -0.5;
-        let t425 = -0.5 - t424;
-        let t426 = t425 * t425;
-        let t427 = t426 * t426;
-        let c27: bool = t424 <= 0.5;
-        let c28: bool = t424 <= 1.5;
-        let t428 = -0.5 + t424;
-        let t429 = t428 * t428;
-        let t430 = t429 * t429;
-        let t431: f32 = if c25 {
+        let t403 = 1.0 + t387;
+        let t404 = t59 + t385;
+        let c25: bool = t404 < -1.5;
+        let c26: bool = t404 < -0.5;
+        let t405 = -0.5 - t404;
+        let t406 = 1.0 - t405;
+        let t407 = t406 * t406;
+        let t408 = t407 * t407;
+        let t409 = t405 * t405;
+        let t410 = t405 + t409;
+        let t411 = 0.5 + t410;
+        let c27: bool = t404 <= 0.5;
+        let c28: bool = t404 <= 1.5;
+        let t412 = -0.5 + t404;
+        let t413 = 1.0 - t412;
+        let t414 = t413 * t413;
+        let t415 = t414 * t414;
+        let t416 = t412 * t412;
+        let t417 = t412 + t416;
+        let t418 = 0.5 + t417;
+        let t419: f32 = if c25 {
             -1.0
         } else {
-            let t432: f32 = if c26 {
-                let t433 = -2.5 * t427;
-                let t434 = t433 - t424;
-                let t435 = t425 * t427;
-                let t436 = 3.0 * t435;
-                let t437 = t434 + t436;
-                let t438 = t426 * t427;
-                let t439 = t437 - t438;
-                let t440 = -t439;
-                t440
+            let t420: f32 = if c26 {
+                let t421 = t408 * t411;
+                let t422 = 1.0 - t421;
+                let t423 = -t422;
+                t423
             } else {
-                let t441: f32 = if c27 {
-                    t424
+                let t424: f32 = if c27 {
+                    t404
                 } else {
-                    let t442: f32 = if c28 {
-                        let t443 = -2.5 * t430;
-                        let t444 = t424 + t443;
-                        let t445 = t428 * t430;
-                        let t446 = 3.0 * t445;
-                        let t447 = t444 + t446;
-                        let t448 = t429 * t430;
-                        let t449 = t447 - t448;
-                        t449
+                    let t425: f32 = if c28 {
+                        let t426 = t415 * t418;
+                        let t427 = 1.0 - t426;
+                        t427
                     } else {
                         1.0
                     };
-                    t442
+                    t425
                 };
-                t441
+                t424
             };
-            t432
+            t420
         };
-        let c29: bool = (t378 >= -1.0) && (c23);
-        let t450 = t69 + t378;
-        let t451 = 1.0 / t450;
-        let t452 = t387 * t451;
-        let t453 = 1.0 + t452;
-        let t454 = 1.0 / t453;
-        let t455: f32 = if c29 { 1.0 } else { t454 };
-        let t456 = params.k * t455;
-        let t457 = t69 * t456;
-        let t458 = 1.0 / t423;
-        let t459 = t457 * t458;
-        let t460 = t431 + t459;
-        let t461 = t86 * t378;
-        let t462 = t458 * t461;
-        let t463 = t460 + t462;
-        let t464 = p_star[2][1] - t463;
-        let t465 = state.v_l[2] - p_star[1][2];
-        let t466 = params.g + p_star[2][2];
-        let c30: bool = t465 < -2.0;
-        let t467 = t465 * t465;
-        let t468 = t465 * t467;
-        let t469 = 4.0 * t468;
-        let t470 = 28.0 * t465;
-        let c31: bool = t465 < -1.0;
-        let t471 = 1.0 + t465;
-        let t472 = t471 * t471;
-        let c32: bool = t465 <= 1.0;
-        let c33: bool = t465 <= 2.0;
-        let t473 = -1.0 + t465;
-        let t474 = t473 * t473;
-        let t475: f32 = if c30 {
-            let t476 = 18.0 * t467;
-            let t477 = t469 + t476;
-            let t478 = t477 + t470;
-            let t479 = 15.0 + t478;
-            let t480 = 0.041666668 * t479;
-            t480
+        let c29: bool = (t358 >= -1.0) && (c23);
+        let t428 = t59 + t358;
+        let t429 = 1.0 / t428;
+        let t430 = t367 * t429;
+        let t431 = 1.0 + t430;
+        let t432 = 1.0 / t431;
+        let t433: f32 = if c29 { 1.0 } else { t432 };
+        let t434 = params.k * t433;
+        let t435 = t59 * t434;
+        let t436 = 1.0 / t403;
+        let t437 = t435 * t436;
+        let t438 = t419 + t437;
+        let t439 = t74 * t358;
+        let t440 = t436 * t439;
+        let t441 = t438 + t440;
+        let t442 = p_star[2][1] - t441;
+        let t443 = state.v_l[2] - p_star[1][2];
+        let t444 = params.g + p_star[2][2];
+        let c30: bool = t443 < -2.0;
+        let t445 = t443 * t443;
+        let t446 = t443 * t445;
+        let t447 = 4.0 * t446;
+        let t448 = 28.0 * t443;
+        let c31: bool = t443 < -1.0;
+        let t449 = 1.0 + t443;
+        let t450 = t449 * t449;
+        let c32: bool = t443 <= 1.0;
+        let c33: bool = t443 <= 2.0;
+        let t451 = -1.0 + t443;
+        let t452 = t451 * t451;
+        let t453: f32 = if c30 {
+            let t454 = 18.0 * t445;
+            let t455 = t447 + t454;
+            let t456 = t455 + t448;
+            let t457 = 15.0 + t456;
+            let t458 = 0.041666668 * t457;
+            t458
         } else {
-            let t481: f32 = if c31 {
-                let t482 = t472 * t472;
-                let t483 = -0.041666668 * t482;
-                t483
+            let t459: f32 = if c31 {
+                let t460 = t450 * t450;
+                let t461 = -0.041666668 * t460;
+                t461
             } else {
-                let t484: f32 = if c32 {
+                let t462: f32 = if c32 {
                     0.0
                 } else {
-                    let t485: f32 = if c33 {
-                        let t486 = t474 * t474;
-                        let t487 = 0.041666668 * t486;
-                        t487
+                    let t463: f32 = if c33 {
+                        let t464 = t452 * t452;
+                        let t465 = 0.041666668 * t464;
+                        t465
                     } else {
-                        let t488 = -18.0 * t467;
-                        let t489 = t469 + t488;
-                        let t490 = t470 + t489;
-                        let t491 = -15.0 + t490;
-                        let t492 = 0.041666668 * t491;
-                        t492
+                        let t466 = -18.0 * t445;
+                        let t467 = t447 + t466;
+                        let t468 = t448 + t467;
+                        let t469 = -15.0 + t468;
+                        let t470 = 0.041666668 * t469;
+                        t470
                     };
-                    t485
+                    t463
                 };
-                t484
+                t462
             };
-            t481
+            t459
         };
-        let t493 = t465 + t475;
-        let t494 = 12.0 * t467;
-        let t495: f32 = if c30 {
-            let t496 = 36.0 * t465;
-            let t497 = t494 + t496;
-            let t498 = 28.0 + t497;
-            let t499 = 0.041666668 * t498;
-            t499
+        let t471 = t443 + t453;
+        let t472 = 12.0 * t445;
+        let t473: f32 = if c30 {
+            let t474 = 36.0 * t443;
+            let t475 = t472 + t474;
+            let t476 = 28.0 + t475;
+            let t477 = 0.041666668 * t476;
+            t477
         } else {
-            let t500: f32 = if c31 {
-                let t501 = t471 * t472;
-                let t502 = -0.16666667 * t501;
-                t502
+            let t478: f32 = if c31 {
+                let t479 = t449 * t450;
+                let t480 = -0.16666667 * t479;
+                t480
             } else {
-                let t503: f32 = if c32 {
+                let t481: f32 = if c32 {
                     0.0
                 } else {
-                    let t504: f32 = if c33 {
-                        let t505 = t473 * t474;
-                        let t506 = 0.16666667 * t505;
-                        t506
+                    let t482: f32 = if c33 {
+                        let t483 = t451 * t452;
+                        let t484 = 0.16666667 * t483;
+                        t484
                     } else {
-                        let t507 = -36.0 * t465;
-                        let t508 = t494 + t507;
-                        let t509 = 28.0 + t508;
-                        let t510 = 0.041666668 * t509;
-                        t510
+                        let t485 = -36.0 * t443;
+                        let t486 = t472 + t485;
+                        let t487 = 28.0 + t486;
+                        let t488 = 0.041666668 * t487;
+                        t488
                     };
-                    t504
+                    t482
                 };
-                t503
+                t481
             };
-            t500
+            t478
         };
-        let t511 = 1.0 + t495;
-        let t512 = t125 + t493;
-        let c34: bool = t512 < -1.5;
-        let c35: bool = t512 < -0.5;
-        let t513 = -0.5 - t512;
-        let t514 = t513 * t513;
-        let t515 = t514 * t514;
-        let c36: bool = t512 <= 0.5;
-        let c37: bool = t512 <= 1.5;
-        let t516 = -0.5 + t512;
-        let t517 = t516 * t516;
-        let t518 = t517 * t517;
-        let t519: f32 = if c34 {
+        let t489 = 1.0 + t473;
+        let t490 = t101 + t471;
+        let c34: bool = t490 < -1.5;
+        let c35: bool = t490 < -0.5;
+        let t491 = -0.5 - t490;
+        let t492 = 1.0 - t491;
+        let t493 = t492 * t492;
+        let t494 = t493 * t493;
+        let t495 = t491 * t491;
+        let t496 = t491 + t495;
+        let t497 = 0.5 + t496;
+        let c36: bool = t490 <= 0.5;
+        let c37: bool = t490 <= 1.5;
+        let t498 = -0.5 + t490;
+        let t499 = 1.0 - t498;
+        let t500 = t499 * t499;
+        let t501 = t500 * t500;
+        let t502 = t498 * t498;
+        let t503 = t498 + t502;
+        let t504 = 0.5 + t503;
+        let t505: f32 = if c34 {
             -1.0
         } else {
-            let t520: f32 = if c35 {
-                let t521 = -2.5 * t515;
-                let t522 = t521 - t512;
-                let t523 = t513 * t515;
-                let t524 = 3.0 * t523;
-                let t525 = t522 + t524;
-                let t526 = t514 * t515;
-                let t527 = t525 - t526;
-                let t528 = -t527;
-                t528
+            let t506: f32 = if c35 {
+                let t507 = t494 * t497;
+                let t508 = 1.0 - t507;
+                let t509 = -t508;
+                t509
             } else {
-                let t529: f32 = if c36 {
-                    t512
+                let t510: f32 = if c36 {
+                    t490
                 } else {
-                    let t530: f32 = if c37 {
-                        let t531 = -2.5 * t518;
-                        let t532 = t512 + t531;
-                        let t533 = t516 * t518;
-                        let t534 = 3.0 * t533;
-                        let t535 = t532 + t534;
-                        let t536 = t517 * t518;
-                        let t537 = t535 - t536;
-                        t537
+                    let t511: f32 = if c37 {
+                        let t512 = t501 * t504;
+                        let t513 = 1.0 - t512;
+                        t513
                     } else {
                         1.0
                     };
-                    t530
+                    t511
                 };
-                t529
+                t510
             };
-            t520
+            t506
         };
-        let c38: bool = (t465 >= -1.0) && (c32);
-        let t538 = t125 + t465;
-        let t539 = 1.0 / t538;
-        let t540 = t475 * t539;
-        let t541 = 1.0 + t540;
-        let t542 = 1.0 / t541;
-        let t543: f32 = if c38 { 1.0 } else { t542 };
-        let t544 = params.k * t543;
-        let t545 = t125 * t544;
-        let t546 = 1.0 / t511;
-        let t547 = t545 * t546;
-        let t548 = t519 + t547;
-        let t549 = t142 * t465;
-        let t550 = t546 * t549;
-        let t551 = t548 + t550;
-        let t552 = t466 - t551;
-        let t553 = state.r_l[0] * t377;
-        let t554 = state.r_l[1] * t464;
-        let t555 = t553 + t554;
-        let t556 = state.r_l[2] * t552;
-        let t557 = t555 + t556;
-        let t558 = t377 * t377;
-        let t559 = t464 * t464;
-        let t560 = t558 + t559;
-        let t561 = t552 * t552;
-        let t562 = t560 + t561;
-        let t563 = libm::sqrtf(t562);
-        let t564 = 1.0 / t563;
-        let t565 = t377 * t564;
-        let t566 = t464 * t564;
-        let t567 = t552 * t564;
-        let t568 = t3 * t291;
-        let t569 = t4 * t568;
-        let t570 = t5 * t291;
-        let t571 = t3 * t569;
-        let t572 = -4.0 * t571;
-        let t573 = t572 - t570;
-        let t574 = t5 * t568;
-        let t575 = -2.0 * t574;
-        let t576 = t4 * t569;
-        let t577 = -4.0 * t576;
-        let t578 = t575 + t577;
-        let t579 = t8 * t291;
-        let t580 = t9 * t579;
-        let t581 = t10 * t291;
-        let t582 = t8 * t580;
-        let t583 = 4.0 * t582;
-        let t584 = t581 + t583;
-        let t585 = t10 * t579;
-        let t586 = 2.0 * t585;
-        let t587 = t9 * t580;
-        let t588 = 4.0 * t587;
-        let t589 = t586 + t588;
-        let t590: f32 = if c0 {
+        let c38: bool = (t443 >= -1.0) && (c32);
+        let t514 = t101 + t443;
+        let t515 = 1.0 / t514;
+        let t516 = t453 * t515;
+        let t517 = 1.0 + t516;
+        let t518 = 1.0 / t517;
+        let t519: f32 = if c38 { 1.0 } else { t518 };
+        let t520 = params.k * t519;
+        let t521 = t101 * t520;
+        let t522 = 1.0 / t489;
+        let t523 = t521 * t522;
+        let t524 = t505 + t523;
+        let t525 = t116 * t443;
+        let t526 = t522 * t525;
+        let t527 = t524 + t526;
+        let t528 = t444 - t527;
+        let t529 = state.r_l[0] * t357;
+        let t530 = state.r_l[1] * t442;
+        let t531 = t529 + t530;
+        let t532 = state.r_l[2] * t528;
+        let t533 = t531 + t532;
+        let t534 = t357 * t357;
+        let t535 = t442 * t442;
+        let t536 = t534 + t535;
+        let t537 = t528 * t528;
+        let t538 = t536 + t537;
+        let t539 = libm::sqrtf(t538);
+        let t540 = 1.0 / t539;
+        let t541 = t357 * t540;
+        let t542 = t442 * t540;
+        let t543 = t528 * t540;
+        let t544 = t4 * t273;
+        let t545 = t5 * t544;
+        let t546 = t3 * t273;
+        let t547 = -2.0 * t546;
+        let t548 = t547 - t273;
+        let t549 = t11 * t273;
+        let t550 = t12 * t549;
+        let t551 = t10 * t273;
+        let t552 = 2.0 * t551;
+        let t553 = t273 + t552;
+        let t554: f32 = if c0 {
             0.0
         } else {
-            let t591: f32 = if c1 {
-                let t592 = 10.0 * t569;
-                let t593 = t592 - t291;
-                let t594 = 3.0 * t573;
-                let t595 = t593 + t594;
-                let t596 = t595 - t578;
-                let t597 = -t596;
-                t597
+            let t555: f32 = if c1 {
+                let t556 = t9 * t545;
+                let t557 = 4.0 * t556;
+                let t558 = t6 * t548;
+                let t559 = t557 + t558;
+                t559
             } else {
-                let t598: f32 = if c2 {
-                    t291
+                let t560: f32 = if c2 {
+                    t273
                 } else {
-                    let t599: f32 = if c3 {
-                        let t600 = -10.0 * t580;
-                        let t601 = t291 + t600;
-                        let t602 = 3.0 * t584;
-                        let t603 = t601 + t602;
-                        let t604 = t603 - t589;
-                        t604
+                    let t561: f32 = if c3 {
+                        let t562 = t16 * t550;
+                        let t563 = -4.0 * t562;
+                        let t564 = t13 * t553;
+                        let t565 = t563 + t564;
+                        let t566 = -t565;
+                        t566
                     } else {
                         0.0
                     };
-                    t599
+                    t561
                 };
-                t598
+                t560
             };
-            t591
+            t555
         };
-        let t605 = t4 * t291;
-        let t606 = t3 * t568;
-        let t607 = -2.0 * t606;
-        let t608 = t607 - t605;
-        let t609 = t9 * t291;
-        let t610 = t8 * t579;
-        let t611 = 2.0 * t610;
-        let t612 = t609 + t611;
-        let t613: f32 = if c0 {
+        let t567 = t5 * t273;
+        let t568 = t4 * t544;
+        let t569 = 2.0 * t568;
+        let t570 = t567 + t569;
+        let t571 = t12 * t273;
+        let t572 = t11 * t549;
+        let t573 = -2.0 * t572;
+        let t574 = t573 - t571;
+        let t575: f32 = if c0 {
             0.0
         } else {
-            let t614: f32 = if c1 {
-                let t615 = 10.0 * t608;
-                let t616 = 4.0 * t569;
-                let t617 = t28 * t291;
-                let t618 = t3 * t608;
-                let t619 = t618 - t617;
-                let t620 = -4.0 * t619;
-                let t621 = t616 + t620;
-                let t622 = 3.0 * t621;
-                let t623 = t615 + t622;
-                let t624 = -2.0 * t573;
-                let t625 = t28 * t568;
-                let t626 = -2.0 * t625;
-                let t627 = t4 * t608;
-                let t628 = t626 + t627;
-                let t629 = -4.0 * t628;
-                let t630 = t624 + t629;
-                let t631 = t623 - t630;
-                let t632 = -t631;
-                t632
+            let t576: f32 = if c1 {
+                let t577 = t26 * t548;
+                let t578 = t9 * t570;
+                let t579 = t577 + t578;
+                let t580 = 4.0 * t579;
+                let t581 = t28 * t545;
+                let t582 = 4.0 * t581;
+                let t583 = t6 * t273;
+                let t584 = 2.0 * t583;
+                let t585 = t582 + t584;
+                let t586 = t580 + t585;
+                t586
             } else {
-                let t633: f32 = if c2 {
+                let t587: f32 = if c2 {
                     0.0
                 } else {
-                    let t634: f32 = if c3 {
-                        let t635 = -10.0 * t612;
-                        let t636 = t29 * t291;
-                        let t637 = t8 * t612;
-                        let t638 = t636 + t637;
-                        let t639 = t580 + t638;
-                        let t640 = 12.0 * t639;
-                        let t641 = t635 + t640;
-                        let t642 = 2.0 * t584;
-                        let t643 = t29 * t579;
-                        let t644 = 2.0 * t643;
-                        let t645 = t9 * t612;
-                        let t646 = t644 + t645;
-                        let t647 = 4.0 * t646;
-                        let t648 = t642 + t647;
-                        let t649 = t641 - t648;
-                        t649
+                    let t588: f32 = if c3 {
+                        let t589 = t29 * t553;
+                        let t590 = t16 * t574;
+                        let t591 = t589 + t590;
+                        let t592 = -4.0 * t591;
+                        let t593 = t31 * t550;
+                        let t594 = -4.0 * t593;
+                        let t595 = t13 * t273;
+                        let t596 = 2.0 * t595;
+                        let t597 = t594 + t596;
+                        let t598 = t592 + t597;
+                        let t599 = -t598;
+                        t599
                     } else {
                         0.0
                     };
-                    t634
+                    t588
                 };
-                t633
+                t587
             };
-            t614
+            t576
         };
-        let t650 = t364 * t364;
-        let t651 = t367 * t367;
-        let t652 = t369 * t590;
-        let t653 = t371 * t371;
-        let t654 = t291 * t613;
-        let t655 = state.r_l[0] * t557;
-        let t656 = t655 - p_star[2][0];
-        let t657 = t291 * t656;
-        let t658 = t292 * t656;
-        let t659 = t291 * t657;
-        let t660 = 2.0 * t659;
-        let t661 = t658 + t660;
-        let t662 = 4.0 * t661;
-        let t663 = 28.0 * t656;
-        let t664 = t296 * t656;
-        let t665 = t298 * t656;
-        let t666: f32 = if c12 {
-            let t667 = 36.0 * t657;
-            let t668 = t662 + t667;
-            let t669 = t668 + t663;
-            let t670 = 0.041666668 * t669;
-            t670
+        let t600 = t344 * t344;
+        let t601 = t347 * t347;
+        let t602 = t349 * t554;
+        let t603 = t351 * t351;
+        let t604 = t273 * t575;
+        let t605 = state.r_l[0] * t533;
+        let t606 = t605 - p_star[2][0];
+        let t607 = t273 * t606;
+        let t608 = t274 * t606;
+        let t609 = t273 * t607;
+        let t610 = 2.0 * t609;
+        let t611 = t608 + t610;
+        let t612 = 4.0 * t611;
+        let t613 = 28.0 * t606;
+        let t614 = t278 * t606;
+        let t615 = t280 * t606;
+        let t616: f32 = if c12 {
+            let t617 = 36.0 * t607;
+            let t618 = t612 + t617;
+            let t619 = t618 + t613;
+            let t620 = 0.041666668 * t619;
+            t620
         } else {
-            let t671: f32 = if c13 {
-                let t672 = t297 * t664;
-                let t673 = -0.16666667 * t672;
-                t673
+            let t621: f32 = if c13 {
+                let t622 = t279 * t614;
+                let t623 = -0.16666667 * t622;
+                t623
             } else {
-                let t674: f32 = if c14 {
+                let t624: f32 = if c14 {
                     0.0
                 } else {
-                    let t675: f32 = if c15 {
-                        let t676 = t299 * t665;
-                        let t677 = 0.16666667 * t676;
+                    let t625: f32 = if c15 {
+                        let t626 = t281 * t615;
+                        let t627 = 0.16666667 * t626;
+                        t627
+                    } else {
+                        let t628 = -36.0 * t607;
+                        let t629 = t612 + t628;
+                        let t630 = t613 + t629;
+                        let t631 = 0.041666668 * t630;
+                        t631
+                    };
+                    t625
+                };
+                t624
+            };
+            t621
+        };
+        let t632 = t606 + t616;
+        let t633 = 24.0 * t607;
+        let t634: f32 = if c12 {
+            let t635 = 36.0 * t606;
+            let t636 = t633 + t635;
+            let t637 = 0.041666668 * t636;
+            t637
+        } else {
+            let t638: f32 = if c13 {
+                let t639 = t279 * t606;
+                let t640 = t278 * t614;
+                let t641 = 2.0 * t640;
+                let t642 = t639 + t641;
+                let t643 = -0.16666667 * t642;
+                t643
+            } else {
+                let t644: f32 = if c14 {
+                    0.0
+                } else {
+                    let t645: f32 = if c15 {
+                        let t646 = t281 * t606;
+                        let t647 = t280 * t615;
+                        let t648 = 2.0 * t647;
+                        let t649 = t646 + t648;
+                        let t650 = 0.16666667 * t649;
+                        t650
+                    } else {
+                        let t651 = -36.0 * t606;
+                        let t652 = t633 + t651;
+                        let t653 = 0.041666668 * t652;
+                        t653
+                    };
+                    t645
+                };
+                t644
+            };
+            t638
+        };
+        let t654 = t554 + t632;
+        let t655 = t321 * t654;
+        let t656 = t322 * t655;
+        let t657 = t320 * t654;
+        let t658 = -2.0 * t657;
+        let t659 = t658 - t654;
+        let t660 = t328 * t654;
+        let t661 = t329 * t660;
+        let t662 = t327 * t654;
+        let t663 = 2.0 * t662;
+        let t664 = t654 + t663;
+        let t665: f32 = if c16 {
+            0.0
+        } else {
+            let t666: f32 = if c17 {
+                let t667 = t326 * t656;
+                let t668 = 4.0 * t667;
+                let t669 = t323 * t659;
+                let t670 = t668 + t669;
+                t670
+            } else {
+                let t671: f32 = if c18 {
+                    t654
+                } else {
+                    let t672: f32 = if c19 {
+                        let t673 = t333 * t661;
+                        let t674 = -4.0 * t673;
+                        let t675 = t330 * t664;
+                        let t676 = t674 + t675;
+                        let t677 = -t676;
                         t677
                     } else {
-                        let t678 = -36.0 * t657;
-                        let t679 = t662 + t678;
-                        let t680 = t663 + t679;
-                        let t681 = 0.041666668 * t680;
-                        t681
+                        0.0
                     };
-                    t675
+                    t672
                 };
-                t674
+                t671
             };
-            t671
+            t666
         };
-        let t682 = t656 + t666;
-        let t683 = 24.0 * t657;
-        let t684: f32 = if c12 {
-            let t685 = 36.0 * t656;
-            let t686 = t683 + t685;
-            let t687 = 0.041666668 * t686;
-            t687
-        } else {
-            let t688: f32 = if c13 {
-                let t689 = t297 * t656;
-                let t690 = t296 * t664;
-                let t691 = 2.0 * t690;
-                let t692 = t689 + t691;
-                let t693 = -0.16666667 * t692;
-                t693
-            } else {
-                let t694: f32 = if c14 {
-                    0.0
-                } else {
-                    let t695: f32 = if c15 {
-                        let t696 = t299 * t656;
-                        let t697 = t298 * t665;
-                        let t698 = 2.0 * t697;
-                        let t699 = t696 + t698;
-                        let t700 = 0.16666667 * t699;
-                        t700
-                    } else {
-                        let t701 = -36.0 * t656;
-                        let t702 = t683 + t701;
-                        let t703 = 0.041666668 * t702;
-                        t703
-                    };
-                    t695
-                };
-                t694
-            };
-            t688
-        };
-        let t704 = t590 + t682;
-        let t705 = t338 * t704;
-        let t706 = t339 * t705;
-        let t707 = t341 * t704;
-        let t708 = t342 * t707;
-        let t709: f32 = if c16 {
+        let t678 = t554 + t606;
+        let t679 = t600 * t678;
+        let t680 = t344 * t616;
+        let t681 = t282 * t679;
+        let t682 = t680 - t681;
+        let t683 = t601 * t682;
+        let t684: f32 = if c20 {
             0.0
         } else {
-            let t710: f32 = if c17 {
-                let t711 = 10.0 * t706;
-                let t712 = t711 - t704;
-                let t713 = t340 * t704;
-                let t714 = t338 * t706;
-                let t715 = -4.0 * t714;
-                let t716 = t715 - t713;
-                let t717 = 3.0 * t716;
-                let t718 = t712 + t717;
-                let t719 = t340 * t705;
-                let t720 = -2.0 * t719;
-                let t721 = t339 * t706;
-                let t722 = -4.0 * t721;
-                let t723 = t720 + t722;
-                let t724 = t718 - t723;
-                let t725 = -t724;
-                t725
+            let t685 = -t683;
+            t685
+        };
+        let t686 = params.k * t684;
+        let t687 = t17 * t686;
+        let t688 = t602 + t687;
+        let t689 = t603 * t634;
+        let t690 = t351 * t688;
+        let t691 = t350 * t689;
+        let t692 = t690 - t691;
+        let t693 = t665 + t692;
+        let t694 = t32 * t606;
+        let t695 = t604 + t694;
+        let t696 = t354 * t689;
+        let t697 = t351 * t695;
+        let t698 = t697 - t696;
+        let t699 = t693 + t698;
+        let t700 = p_star[3][0] - t699;
+        let t701 = t46 * t358;
+        let t702 = t47 * t701;
+        let t703 = t45 * t358;
+        let t704 = -2.0 * t703;
+        let t705 = t704 - t358;
+        let t706 = t53 * t358;
+        let t707 = t54 * t706;
+        let t708 = t52 * t358;
+        let t709 = 2.0 * t708;
+        let t710 = t358 + t709;
+        let t711: f32 = if c4 {
+            0.0
+        } else {
+            let t712: f32 = if c5 {
+                let t713 = t51 * t702;
+                let t714 = 4.0 * t713;
+                let t715 = t48 * t705;
+                let t716 = t714 + t715;
+                t716
             } else {
-                let t726: f32 = if c18 {
-                    t704
+                let t717: f32 = if c6 {
+                    t358
                 } else {
-                    let t727: f32 = if c19 {
-                        let t728 = -10.0 * t708;
-                        let t729 = t704 + t728;
-                        let t730 = t343 * t704;
-                        let t731 = t341 * t708;
-                        let t732 = 4.0 * t731;
-                        let t733 = t730 + t732;
-                        let t734 = 3.0 * t733;
-                        let t735 = t729 + t734;
-                        let t736 = t343 * t707;
-                        let t737 = 2.0 * t736;
-                        let t738 = t342 * t708;
-                        let t739 = 4.0 * t738;
-                        let t740 = t737 + t739;
-                        let t741 = t735 - t740;
-                        t741
+                    let t718: f32 = if c7 {
+                        let t719 = t58 * t707;
+                        let t720 = -4.0 * t719;
+                        let t721 = t55 * t710;
+                        let t722 = t720 + t721;
+                        let t723 = -t722;
+                        t723
                     } else {
                         0.0
                     };
-                    t727
+                    t718
                 };
-                t726
+                t717
             };
-            t710
+            t712
         };
-        let t742 = t590 + t656;
-        let t743 = t650 * t742;
-        let t744 = t364 * t666;
-        let t745 = t300 * t743;
-        let t746 = t744 - t745;
-        let t747 = t651 * t746;
-        let t748: f32 = if c20 {
+        let t724 = t47 * t358;
+        let t725 = t46 * t701;
+        let t726 = 2.0 * t725;
+        let t727 = t724 + t726;
+        let t728 = t54 * t358;
+        let t729 = t53 * t706;
+        let t730 = -2.0 * t729;
+        let t731 = t730 - t728;
+        let t732: f32 = if c4 {
             0.0
         } else {
-            let t749 = -t747;
-            t749
-        };
-        let t750 = params.k * t748;
-        let t751 = t13 * t750;
-        let t752 = t652 + t751;
-        let t753 = t653 * t684;
-        let t754 = t371 * t752;
-        let t755 = t370 * t753;
-        let t756 = t754 - t755;
-        let t757 = t709 + t756;
-        let t758 = t30 * t656;
-        let t759 = t654 + t758;
-        let t760 = t374 * t753;
-        let t761 = t371 * t759;
-        let t762 = t761 - t760;
-        let t763 = t757 + t762;
-        let t764 = p_star[3][0] - t763;
-        let t765 = t59 * t378;
-        let t766 = t60 * t765;
-        let t767 = t61 * t378;
-        let t768 = t59 * t766;
-        let t769 = -4.0 * t768;
-        let t770 = t769 - t767;
-        let t771 = t61 * t765;
-        let t772 = -2.0 * t771;
-        let t773 = t60 * t766;
-        let t774 = -4.0 * t773;
-        let t775 = t772 + t774;
-        let t776 = t64 * t378;
-        let t777 = t65 * t776;
-        let t778 = t66 * t378;
-        let t779 = t64 * t777;
-        let t780 = 4.0 * t779;
-        let t781 = t778 + t780;
-        let t782 = t66 * t776;
-        let t783 = 2.0 * t782;
-        let t784 = t65 * t777;
-        let t785 = 4.0 * t784;
-        let t786 = t783 + t785;
-        let t787: f32 = if c4 {
-            0.0
-        } else {
-            let t788: f32 = if c5 {
-                let t789 = 10.0 * t766;
-                let t790 = t789 - t378;
-                let t791 = 3.0 * t770;
-                let t792 = t790 + t791;
-                let t793 = t792 - t775;
-                let t794 = -t793;
-                t794
+            let t733: f32 = if c5 {
+                let t734 = t68 * t705;
+                let t735 = t51 * t727;
+                let t736 = t734 + t735;
+                let t737 = 4.0 * t736;
+                let t738 = t70 * t702;
+                let t739 = 4.0 * t738;
+                let t740 = t48 * t358;
+                let t741 = 2.0 * t740;
+                let t742 = t739 + t741;
+                let t743 = t737 + t742;
+                t743
             } else {
-                let t795: f32 = if c6 {
-                    t378
+                let t744: f32 = if c6 {
+                    0.0
                 } else {
-                    let t796: f32 = if c7 {
-                        let t797 = -10.0 * t777;
-                        let t798 = t378 + t797;
-                        let t799 = 3.0 * t781;
-                        let t800 = t798 + t799;
-                        let t801 = t800 - t786;
-                        t801
+                    let t745: f32 = if c7 {
+                        let t746 = t71 * t710;
+                        let t747 = t58 * t731;
+                        let t748 = t746 + t747;
+                        let t749 = -4.0 * t748;
+                        let t750 = t73 * t707;
+                        let t751 = -4.0 * t750;
+                        let t752 = t55 * t358;
+                        let t753 = 2.0 * t752;
+                        let t754 = t751 + t753;
+                        let t755 = t749 + t754;
+                        let t756 = -t755;
+                        t756
                     } else {
                         0.0
                     };
-                    t796
+                    t745
                 };
-                t795
+                t744
             };
-            t788
+            t733
         };
-        let t802 = t60 * t378;
-        let t803 = t59 * t765;
-        let t804 = -2.0 * t803;
-        let t805 = t804 - t802;
-        let t806 = t65 * t378;
-        let t807 = t64 * t776;
-        let t808 = 2.0 * t807;
-        let t809 = t806 + t808;
-        let t810: f32 = if c4 {
-            0.0
+        let t757 = t429 * t429;
+        let t758 = t432 * t432;
+        let t759 = t434 * t711;
+        let t760 = t436 * t436;
+        let t761 = t358 * t732;
+        let t762 = state.r_l[1] * t533;
+        let t763 = t762 - p_star[2][1];
+        let t764 = t358 * t763;
+        let t765 = t359 * t763;
+        let t766 = t358 * t764;
+        let t767 = 2.0 * t766;
+        let t768 = t765 + t767;
+        let t769 = 4.0 * t768;
+        let t770 = 28.0 * t763;
+        let t771 = t363 * t763;
+        let t772 = t365 * t763;
+        let t773: f32 = if c21 {
+            let t774 = 36.0 * t764;
+            let t775 = t769 + t774;
+            let t776 = t775 + t770;
+            let t777 = 0.041666668 * t776;
+            t777
         } else {
-            let t811: f32 = if c5 {
-                let t812 = 10.0 * t805;
-                let t813 = 4.0 * t766;
-                let t814 = t84 * t378;
-                let t815 = t59 * t805;
-                let t816 = t815 - t814;
-                let t817 = -4.0 * t816;
-                let t818 = t813 + t817;
-                let t819 = 3.0 * t818;
-                let t820 = t812 + t819;
-                let t821 = -2.0 * t770;
-                let t822 = t84 * t765;
-                let t823 = -2.0 * t822;
-                let t824 = t60 * t805;
-                let t825 = t823 + t824;
-                let t826 = -4.0 * t825;
-                let t827 = t821 + t826;
-                let t828 = t820 - t827;
-                let t829 = -t828;
-                t829
+            let t778: f32 = if c22 {
+                let t779 = t364 * t771;
+                let t780 = -0.16666667 * t779;
+                t780
             } else {
-                let t830: f32 = if c6 {
+                let t781: f32 = if c23 {
                     0.0
                 } else {
-                    let t831: f32 = if c7 {
-                        let t832 = -10.0 * t809;
-                        let t833 = t85 * t378;
-                        let t834 = t64 * t809;
-                        let t835 = t833 + t834;
-                        let t836 = t777 + t835;
-                        let t837 = 12.0 * t836;
-                        let t838 = t832 + t837;
-                        let t839 = 2.0 * t781;
-                        let t840 = t85 * t776;
-                        let t841 = 2.0 * t840;
-                        let t842 = t65 * t809;
-                        let t843 = t841 + t842;
-                        let t844 = 4.0 * t843;
-                        let t845 = t839 + t844;
-                        let t846 = t838 - t845;
-                        t846
+                    let t782: f32 = if c24 {
+                        let t783 = t366 * t772;
+                        let t784 = 0.16666667 * t783;
+                        t784
+                    } else {
+                        let t785 = -36.0 * t764;
+                        let t786 = t769 + t785;
+                        let t787 = t770 + t786;
+                        let t788 = 0.041666668 * t787;
+                        t788
+                    };
+                    t782
+                };
+                t781
+            };
+            t778
+        };
+        let t789 = t763 + t773;
+        let t790 = 24.0 * t764;
+        let t791: f32 = if c21 {
+            let t792 = 36.0 * t763;
+            let t793 = t790 + t792;
+            let t794 = 0.041666668 * t793;
+            t794
+        } else {
+            let t795: f32 = if c22 {
+                let t796 = t364 * t763;
+                let t797 = t363 * t771;
+                let t798 = 2.0 * t797;
+                let t799 = t796 + t798;
+                let t800 = -0.16666667 * t799;
+                t800
+            } else {
+                let t801: f32 = if c23 {
+                    0.0
+                } else {
+                    let t802: f32 = if c24 {
+                        let t803 = t366 * t763;
+                        let t804 = t365 * t772;
+                        let t805 = 2.0 * t804;
+                        let t806 = t803 + t805;
+                        let t807 = 0.16666667 * t806;
+                        t807
+                    } else {
+                        let t808 = -36.0 * t763;
+                        let t809 = t790 + t808;
+                        let t810 = 0.041666668 * t809;
+                        t810
+                    };
+                    t802
+                };
+                t801
+            };
+            t795
+        };
+        let t811 = t711 + t789;
+        let t812 = t406 * t811;
+        let t813 = t407 * t812;
+        let t814 = t405 * t811;
+        let t815 = -2.0 * t814;
+        let t816 = t815 - t811;
+        let t817 = t413 * t811;
+        let t818 = t414 * t817;
+        let t819 = t412 * t811;
+        let t820 = 2.0 * t819;
+        let t821 = t811 + t820;
+        let t822: f32 = if c25 {
+            0.0
+        } else {
+            let t823: f32 = if c26 {
+                let t824 = t411 * t813;
+                let t825 = 4.0 * t824;
+                let t826 = t408 * t816;
+                let t827 = t825 + t826;
+                t827
+            } else {
+                let t828: f32 = if c27 {
+                    t811
+                } else {
+                    let t829: f32 = if c28 {
+                        let t830 = t418 * t818;
+                        let t831 = -4.0 * t830;
+                        let t832 = t415 * t821;
+                        let t833 = t831 + t832;
+                        let t834 = -t833;
+                        t834
                     } else {
                         0.0
                     };
-                    t831
+                    t829
                 };
-                t830
+                t828
             };
-            t811
+            t823
         };
-        let t847 = t451 * t451;
-        let t848 = t454 * t454;
-        let t849 = t456 * t787;
-        let t850 = t458 * t458;
-        let t851 = t378 * t810;
-        let t852 = state.r_l[1] * t557;
-        let t853 = t852 - p_star[2][1];
-        let t854 = t378 * t853;
-        let t855 = t379 * t853;
-        let t856 = t378 * t854;
-        let t857 = 2.0 * t856;
-        let t858 = t855 + t857;
-        let t859 = 4.0 * t858;
-        let t860 = 28.0 * t853;
-        let t861 = t383 * t853;
-        let t862 = t385 * t853;
-        let t863: f32 = if c21 {
-            let t864 = 36.0 * t854;
-            let t865 = t859 + t864;
-            let t866 = t865 + t860;
-            let t867 = 0.041666668 * t866;
-            t867
-        } else {
-            let t868: f32 = if c22 {
-                let t869 = t384 * t861;
-                let t870 = -0.16666667 * t869;
-                t870
-            } else {
-                let t871: f32 = if c23 {
-                    0.0
-                } else {
-                    let t872: f32 = if c24 {
-                        let t873 = t386 * t862;
-                        let t874 = 0.16666667 * t873;
-                        t874
-                    } else {
-                        let t875 = -36.0 * t854;
-                        let t876 = t859 + t875;
-                        let t877 = t860 + t876;
-                        let t878 = 0.041666668 * t877;
-                        t878
-                    };
-                    t872
-                };
-                t871
-            };
-            t868
-        };
-        let t879 = t853 + t863;
-        let t880 = 24.0 * t854;
-        let t881: f32 = if c21 {
-            let t882 = 36.0 * t853;
-            let t883 = t880 + t882;
-            let t884 = 0.041666668 * t883;
-            t884
-        } else {
-            let t885: f32 = if c22 {
-                let t886 = t384 * t853;
-                let t887 = t383 * t861;
-                let t888 = 2.0 * t887;
-                let t889 = t886 + t888;
-                let t890 = -0.16666667 * t889;
-                t890
-            } else {
-                let t891: f32 = if c23 {
-                    0.0
-                } else {
-                    let t892: f32 = if c24 {
-                        let t893 = t386 * t853;
-                        let t894 = t385 * t862;
-                        let t895 = 2.0 * t894;
-                        let t896 = t893 + t895;
-                        let t897 = 0.16666667 * t896;
-                        t897
-                    } else {
-                        let t898 = -36.0 * t853;
-                        let t899 = t880 + t898;
-                        let t900 = 0.041666668 * t899;
-                        t900
-                    };
-                    t892
-                };
-                t891
-            };
-            t885
-        };
-        let t901 = t787 + t879;
-        let t902 = t425 * t901;
-        let t903 = t426 * t902;
-        let t904 = t428 * t901;
-        let t905 = t429 * t904;
-        let t906: f32 = if c25 {
+        let t835 = t711 + t763;
+        let t836 = t757 * t835;
+        let t837 = t429 * t773;
+        let t838 = t367 * t836;
+        let t839 = t837 - t838;
+        let t840 = t758 * t839;
+        let t841: f32 = if c29 {
             0.0
         } else {
-            let t907: f32 = if c26 {
-                let t908 = 10.0 * t903;
-                let t909 = t908 - t901;
-                let t910 = t427 * t901;
-                let t911 = t425 * t903;
-                let t912 = -4.0 * t911;
-                let t913 = t912 - t910;
-                let t914 = 3.0 * t913;
-                let t915 = t909 + t914;
-                let t916 = t427 * t902;
-                let t917 = -2.0 * t916;
-                let t918 = t426 * t903;
-                let t919 = -4.0 * t918;
-                let t920 = t917 + t919;
-                let t921 = t915 - t920;
-                let t922 = -t921;
-                t922
+            let t842 = -t840;
+            t842
+        };
+        let t843 = params.k * t841;
+        let t844 = t59 * t843;
+        let t845 = t759 + t844;
+        let t846 = t760 * t791;
+        let t847 = t436 * t845;
+        let t848 = t435 * t846;
+        let t849 = t847 - t848;
+        let t850 = t822 + t849;
+        let t851 = t74 * t763;
+        let t852 = t761 + t851;
+        let t853 = t439 * t846;
+        let t854 = t436 * t852;
+        let t855 = t854 - t853;
+        let t856 = t850 + t855;
+        let t857 = p_star[3][1] - t856;
+        let t858 = t88 * t443;
+        let t859 = t89 * t858;
+        let t860 = t87 * t443;
+        let t861 = -2.0 * t860;
+        let t862 = t861 - t443;
+        let t863 = t95 * t443;
+        let t864 = t96 * t863;
+        let t865 = t94 * t443;
+        let t866 = 2.0 * t865;
+        let t867 = t443 + t866;
+        let t868: f32 = if c8 {
+            0.0
+        } else {
+            let t869: f32 = if c9 {
+                let t870 = t93 * t859;
+                let t871 = 4.0 * t870;
+                let t872 = t90 * t862;
+                let t873 = t871 + t872;
+                t873
             } else {
-                let t923: f32 = if c27 {
-                    t901
+                let t874: f32 = if c10 {
+                    t443
                 } else {
-                    let t924: f32 = if c28 {
-                        let t925 = -10.0 * t905;
-                        let t926 = t901 + t925;
-                        let t927 = t430 * t901;
-                        let t928 = t428 * t905;
-                        let t929 = 4.0 * t928;
-                        let t930 = t927 + t929;
-                        let t931 = 3.0 * t930;
-                        let t932 = t926 + t931;
-                        let t933 = t430 * t904;
-                        let t934 = 2.0 * t933;
-                        let t935 = t429 * t905;
-                        let t936 = 4.0 * t935;
-                        let t937 = t934 + t936;
-                        let t938 = t932 - t937;
-                        t938
+                    let t875: f32 = if c11 {
+                        let t876 = t100 * t864;
+                        let t877 = -4.0 * t876;
+                        let t878 = t97 * t867;
+                        let t879 = t877 + t878;
+                        let t880 = -t879;
+                        t880
                     } else {
                         0.0
                     };
-                    t924
+                    t875
                 };
-                t923
+                t874
             };
-            t907
+            t869
         };
-        let t939 = t787 + t853;
-        let t940 = t847 * t939;
-        let t941 = t451 * t863;
-        let t942 = t387 * t940;
-        let t943 = t941 - t942;
-        let t944 = t848 * t943;
-        let t945: f32 = if c29 {
+        let t881 = t89 * t443;
+        let t882 = t88 * t858;
+        let t883 = 2.0 * t882;
+        let t884 = t881 + t883;
+        let t885 = t96 * t443;
+        let t886 = t95 * t863;
+        let t887 = -2.0 * t886;
+        let t888 = t887 - t885;
+        let t889: f32 = if c8 {
             0.0
         } else {
-            let t946 = -t944;
-            t946
-        };
-        let t947 = params.k * t945;
-        let t948 = t69 * t947;
-        let t949 = t849 + t948;
-        let t950 = t850 * t881;
-        let t951 = t458 * t949;
-        let t952 = t457 * t950;
-        let t953 = t951 - t952;
-        let t954 = t906 + t953;
-        let t955 = t86 * t853;
-        let t956 = t851 + t955;
-        let t957 = t461 * t950;
-        let t958 = t458 * t956;
-        let t959 = t958 - t957;
-        let t960 = t954 + t959;
-        let t961 = p_star[3][1] - t960;
-        let t962 = t115 * t465;
-        let t963 = t116 * t962;
-        let t964 = t117 * t465;
-        let t965 = t115 * t963;
-        let t966 = -4.0 * t965;
-        let t967 = t966 - t964;
-        let t968 = t117 * t962;
-        let t969 = -2.0 * t968;
-        let t970 = t116 * t963;
-        let t971 = -4.0 * t970;
-        let t972 = t969 + t971;
-        let t973 = t120 * t465;
-        let t974 = t121 * t973;
-        let t975 = t122 * t465;
-        let t976 = t120 * t974;
-        let t977 = 4.0 * t976;
-        let t978 = t975 + t977;
-        let t979 = t122 * t973;
-        let t980 = 2.0 * t979;
-        let t981 = t121 * t974;
-        let t982 = 4.0 * t981;
-        let t983 = t980 + t982;
-        let t984: f32 = if c8 {
-            0.0
-        } else {
-            let t985: f32 = if c9 {
-                let t986 = 10.0 * t963;
-                let t987 = t986 - t465;
-                let t988 = 3.0 * t967;
-                let t989 = t987 + t988;
-                let t990 = t989 - t972;
-                let t991 = -t990;
-                t991
+            let t890: f32 = if c9 {
+                let t891 = t110 * t862;
+                let t892 = t93 * t884;
+                let t893 = t891 + t892;
+                let t894 = 4.0 * t893;
+                let t895 = t112 * t859;
+                let t896 = 4.0 * t895;
+                let t897 = t90 * t443;
+                let t898 = 2.0 * t897;
+                let t899 = t896 + t898;
+                let t900 = t894 + t899;
+                t900
             } else {
-                let t992: f32 = if c10 {
-                    t465
+                let t901: f32 = if c10 {
+                    0.0
                 } else {
-                    let t993: f32 = if c11 {
-                        let t994 = -10.0 * t974;
-                        let t995 = t465 + t994;
-                        let t996 = 3.0 * t978;
-                        let t997 = t995 + t996;
-                        let t998 = t997 - t983;
-                        t998
+                    let t902: f32 = if c11 {
+                        let t903 = t113 * t867;
+                        let t904 = t100 * t888;
+                        let t905 = t903 + t904;
+                        let t906 = -4.0 * t905;
+                        let t907 = t115 * t864;
+                        let t908 = -4.0 * t907;
+                        let t909 = t97 * t443;
+                        let t910 = 2.0 * t909;
+                        let t911 = t908 + t910;
+                        let t912 = t906 + t911;
+                        let t913 = -t912;
+                        t913
                     } else {
                         0.0
                     };
-                    t993
+                    t902
                 };
-                t992
+                t901
             };
-            t985
+            t890
         };
-        let t999 = t116 * t465;
-        let t1000 = t115 * t962;
-        let t1001 = -2.0 * t1000;
-        let t1002 = t1001 - t999;
-        let t1003 = t121 * t465;
-        let t1004 = t120 * t973;
-        let t1005 = 2.0 * t1004;
-        let t1006 = t1003 + t1005;
-        let t1007: f32 = if c8 {
-            0.0
+        let t914 = t515 * t515;
+        let t915 = t518 * t518;
+        let t916 = t520 * t868;
+        let t917 = t522 * t522;
+        let t918 = t443 * t889;
+        let t919 = state.r_l[2] * t533;
+        let t920 = t919 - params.g;
+        let t921 = t920 - p_star[2][2];
+        let t922 = t443 * t921;
+        let t923 = t445 * t921;
+        let t924 = t443 * t922;
+        let t925 = 2.0 * t924;
+        let t926 = t923 + t925;
+        let t927 = 4.0 * t926;
+        let t928 = 28.0 * t921;
+        let t929 = t449 * t921;
+        let t930 = t451 * t921;
+        let t931: f32 = if c30 {
+            let t932 = 36.0 * t922;
+            let t933 = t927 + t932;
+            let t934 = t933 + t928;
+            let t935 = 0.041666668 * t934;
+            t935
         } else {
-            let t1008: f32 = if c9 {
-                let t1009 = 10.0 * t1002;
-                let t1010 = 4.0 * t963;
-                let t1011 = t140 * t465;
-                let t1012 = t115 * t1002;
-                let t1013 = t1012 - t1011;
-                let t1014 = -4.0 * t1013;
-                let t1015 = t1010 + t1014;
-                let t1016 = 3.0 * t1015;
-                let t1017 = t1009 + t1016;
-                let t1018 = -2.0 * t967;
-                let t1019 = t140 * t962;
-                let t1020 = -2.0 * t1019;
-                let t1021 = t116 * t1002;
-                let t1022 = t1020 + t1021;
-                let t1023 = -4.0 * t1022;
-                let t1024 = t1018 + t1023;
-                let t1025 = t1017 - t1024;
-                let t1026 = -t1025;
-                t1026
+            let t936: f32 = if c31 {
+                let t937 = t450 * t929;
+                let t938 = -0.16666667 * t937;
+                t938
             } else {
-                let t1027: f32 = if c10 {
+                let t939: f32 = if c32 {
                     0.0
                 } else {
-                    let t1028: f32 = if c11 {
-                        let t1029 = -10.0 * t1006;
-                        let t1030 = t141 * t465;
-                        let t1031 = t120 * t1006;
-                        let t1032 = t1030 + t1031;
-                        let t1033 = t974 + t1032;
-                        let t1034 = 12.0 * t1033;
-                        let t1035 = t1029 + t1034;
-                        let t1036 = 2.0 * t978;
-                        let t1037 = t141 * t973;
-                        let t1038 = 2.0 * t1037;
-                        let t1039 = t121 * t1006;
-                        let t1040 = t1038 + t1039;
-                        let t1041 = 4.0 * t1040;
-                        let t1042 = t1036 + t1041;
-                        let t1043 = t1035 - t1042;
-                        t1043
+                    let t940: f32 = if c33 {
+                        let t941 = t452 * t930;
+                        let t942 = 0.16666667 * t941;
+                        t942
+                    } else {
+                        let t943 = -36.0 * t922;
+                        let t944 = t927 + t943;
+                        let t945 = t928 + t944;
+                        let t946 = 0.041666668 * t945;
+                        t946
+                    };
+                    t940
+                };
+                t939
+            };
+            t936
+        };
+        let t947 = t921 + t931;
+        let t948 = 24.0 * t922;
+        let t949: f32 = if c30 {
+            let t950 = 36.0 * t921;
+            let t951 = t948 + t950;
+            let t952 = 0.041666668 * t951;
+            t952
+        } else {
+            let t953: f32 = if c31 {
+                let t954 = t450 * t921;
+                let t955 = t449 * t929;
+                let t956 = 2.0 * t955;
+                let t957 = t954 + t956;
+                let t958 = -0.16666667 * t957;
+                t958
+            } else {
+                let t959: f32 = if c32 {
+                    0.0
+                } else {
+                    let t960: f32 = if c33 {
+                        let t961 = t452 * t921;
+                        let t962 = t451 * t930;
+                        let t963 = 2.0 * t962;
+                        let t964 = t961 + t963;
+                        let t965 = 0.16666667 * t964;
+                        t965
+                    } else {
+                        let t966 = -36.0 * t921;
+                        let t967 = t948 + t966;
+                        let t968 = 0.041666668 * t967;
+                        t968
+                    };
+                    t960
+                };
+                t959
+            };
+            t953
+        };
+        let t969 = t868 + t947;
+        let t970 = t492 * t969;
+        let t971 = t493 * t970;
+        let t972 = t491 * t969;
+        let t973 = -2.0 * t972;
+        let t974 = t973 - t969;
+        let t975 = t499 * t969;
+        let t976 = t500 * t975;
+        let t977 = t498 * t969;
+        let t978 = 2.0 * t977;
+        let t979 = t969 + t978;
+        let t980: f32 = if c34 {
+            0.0
+        } else {
+            let t981: f32 = if c35 {
+                let t982 = t497 * t971;
+                let t983 = 4.0 * t982;
+                let t984 = t494 * t974;
+                let t985 = t983 + t984;
+                t985
+            } else {
+                let t986: f32 = if c36 {
+                    t969
+                } else {
+                    let t987: f32 = if c37 {
+                        let t988 = t504 * t976;
+                        let t989 = -4.0 * t988;
+                        let t990 = t501 * t979;
+                        let t991 = t989 + t990;
+                        let t992 = -t991;
+                        t992
                     } else {
                         0.0
                     };
-                    t1028
+                    t987
                 };
-                t1027
+                t986
             };
-            t1008
+            t981
         };
-        let t1044 = t539 * t539;
-        let t1045 = t542 * t542;
-        let t1046 = t544 * t984;
-        let t1047 = t546 * t546;
-        let t1048 = t465 * t1007;
-        let t1049 = state.r_l[2] * t557;
-        let t1050 = t1049 - params.g;
-        let t1051 = t1050 - p_star[2][2];
-        let t1052 = t465 * t1051;
-        let t1053 = t467 * t1051;
-        let t1054 = t465 * t1052;
-        let t1055 = 2.0 * t1054;
-        let t1056 = t1053 + t1055;
-        let t1057 = 4.0 * t1056;
-        let t1058 = 28.0 * t1051;
-        let t1059 = t471 * t1051;
-        let t1060 = t473 * t1051;
-        let t1061: f32 = if c30 {
-            let t1062 = 36.0 * t1052;
-            let t1063 = t1057 + t1062;
-            let t1064 = t1063 + t1058;
-            let t1065 = 0.041666668 * t1064;
-            t1065
-        } else {
-            let t1066: f32 = if c31 {
-                let t1067 = t472 * t1059;
-                let t1068 = -0.16666667 * t1067;
-                t1068
-            } else {
-                let t1069: f32 = if c32 {
-                    0.0
-                } else {
-                    let t1070: f32 = if c33 {
-                        let t1071 = t474 * t1060;
-                        let t1072 = 0.16666667 * t1071;
-                        t1072
-                    } else {
-                        let t1073 = -36.0 * t1052;
-                        let t1074 = t1057 + t1073;
-                        let t1075 = t1058 + t1074;
-                        let t1076 = 0.041666668 * t1075;
-                        t1076
-                    };
-                    t1070
-                };
-                t1069
-            };
-            t1066
-        };
-        let t1077 = t1051 + t1061;
-        let t1078 = 24.0 * t1052;
-        let t1079: f32 = if c30 {
-            let t1080 = 36.0 * t1051;
-            let t1081 = t1078 + t1080;
-            let t1082 = 0.041666668 * t1081;
-            t1082
-        } else {
-            let t1083: f32 = if c31 {
-                let t1084 = t472 * t1051;
-                let t1085 = t471 * t1059;
-                let t1086 = 2.0 * t1085;
-                let t1087 = t1084 + t1086;
-                let t1088 = -0.16666667 * t1087;
-                t1088
-            } else {
-                let t1089: f32 = if c32 {
-                    0.0
-                } else {
-                    let t1090: f32 = if c33 {
-                        let t1091 = t474 * t1051;
-                        let t1092 = t473 * t1060;
-                        let t1093 = 2.0 * t1092;
-                        let t1094 = t1091 + t1093;
-                        let t1095 = 0.16666667 * t1094;
-                        t1095
-                    } else {
-                        let t1096 = -36.0 * t1051;
-                        let t1097 = t1078 + t1096;
-                        let t1098 = 0.041666668 * t1097;
-                        t1098
-                    };
-                    t1090
-                };
-                t1089
-            };
-            t1083
-        };
-        let t1099 = t984 + t1077;
-        let t1100 = t513 * t1099;
-        let t1101 = t514 * t1100;
-        let t1102 = t516 * t1099;
-        let t1103 = t517 * t1102;
-        let t1104: f32 = if c34 {
+        let t993 = t868 + t921;
+        let t994 = t914 * t993;
+        let t995 = t515 * t931;
+        let t996 = t453 * t994;
+        let t997 = t995 - t996;
+        let t998 = t915 * t997;
+        let t999: f32 = if c38 {
             0.0
         } else {
-            let t1105: f32 = if c35 {
-                let t1106 = 10.0 * t1101;
-                let t1107 = t1106 - t1099;
-                let t1108 = t515 * t1099;
-                let t1109 = t513 * t1101;
-                let t1110 = -4.0 * t1109;
-                let t1111 = t1110 - t1108;
-                let t1112 = 3.0 * t1111;
-                let t1113 = t1107 + t1112;
-                let t1114 = t515 * t1100;
-                let t1115 = -2.0 * t1114;
-                let t1116 = t514 * t1101;
-                let t1117 = -4.0 * t1116;
-                let t1118 = t1115 + t1117;
-                let t1119 = t1113 - t1118;
-                let t1120 = -t1119;
-                t1120
+            let t1000 = -t998;
+            t1000
+        };
+        let t1001 = params.k * t999;
+        let t1002 = t101 * t1001;
+        let t1003 = t916 + t1002;
+        let t1004 = t917 * t949;
+        let t1005 = t522 * t1003;
+        let t1006 = t521 * t1004;
+        let t1007 = t1005 - t1006;
+        let t1008 = t980 + t1007;
+        let t1009 = t116 * t921;
+        let t1010 = t918 + t1009;
+        let t1011 = t525 * t1004;
+        let t1012 = t522 * t1010;
+        let t1013 = t1012 - t1011;
+        let t1014 = t1008 + t1013;
+        let t1015 = p_star[3][2] - t1014;
+        let t1016 = t132 * t357;
+        let t1017 = t135 * t442;
+        let t1018 = t138 * t528;
+        let t1019 = t544 * t544;
+        let t1020 = 2.0 * t1019;
+        let t1021 = t549 * t549;
+        let t1022 = -2.0 * t1021;
+        let t1023 = t132 * t533;
+        let t1024 = t554 * t686;
+        let t1025 = t575 * t606;
+        let t1026 = state.r_l[0] * t700;
+        let t1027 = t1016 + t1026;
+        let t1028 = state.r_l[1] * t857;
+        let t1029 = t1017 + t1028;
+        let t1030 = t1027 + t1029;
+        let t1031 = state.r_l[2] * t1015;
+        let t1032 = t1018 + t1031;
+        let t1033 = t1030 + t1032;
+        let t1034 = t4 * t606;
+        let t1035 = t274 + t1034;
+        let t1036 = t5 * t1035;
+        let t1037 = t1020 + t1036;
+        let t1038 = t3 * t606;
+        let t1039 = t1038 - t274;
+        let t1040 = -2.0 * t1039;
+        let t1041 = t1040 - t606;
+        let t1042 = t11 * t606;
+        let t1043 = t1042 - t274;
+        let t1044 = t12 * t1043;
+        let t1045 = t1022 + t1044;
+        let t1046 = t10 * t606;
+        let t1047 = t274 + t1046;
+        let t1048 = 2.0 * t1047;
+        let t1049 = t606 + t1048;
+        let t1050: f32 = if c0 {
+            0.0
+        } else {
+            let t1051: f32 = if c1 {
+                let t1052 = t545 * t548;
+                let t1053 = 4.0 * t1052;
+                let t1054 = t9 * t1037;
+                let t1055 = t1052 + t1054;
+                let t1056 = 4.0 * t1055;
+                let t1057 = t6 * t1041;
+                let t1058 = t1053 + t1057;
+                let t1059 = t1056 + t1058;
+                t1059
             } else {
-                let t1121: f32 = if c36 {
-                    t1099
+                let t1060: f32 = if c2 {
+                    t606
                 } else {
-                    let t1122: f32 = if c37 {
-                        let t1123 = -10.0 * t1103;
-                        let t1124 = t1099 + t1123;
-                        let t1125 = t518 * t1099;
-                        let t1126 = t516 * t1103;
-                        let t1127 = 4.0 * t1126;
-                        let t1128 = t1125 + t1127;
-                        let t1129 = 3.0 * t1128;
-                        let t1130 = t1124 + t1129;
-                        let t1131 = t518 * t1102;
-                        let t1132 = 2.0 * t1131;
-                        let t1133 = t517 * t1103;
-                        let t1134 = 4.0 * t1133;
-                        let t1135 = t1132 + t1134;
-                        let t1136 = t1130 - t1135;
-                        t1136
+                    let t1061: f32 = if c3 {
+                        let t1062 = t550 * t553;
+                        let t1063 = -4.0 * t1062;
+                        let t1064 = t16 * t1045;
+                        let t1065 = t1062 + t1064;
+                        let t1066 = -4.0 * t1065;
+                        let t1067 = t13 * t1049;
+                        let t1068 = t1063 + t1067;
+                        let t1069 = t1066 + t1068;
+                        let t1070 = -t1069;
+                        t1070
                     } else {
                         0.0
                     };
-                    t1122
+                    t1061
                 };
-                t1121
+                t1060
             };
-            t1105
+            t1051
         };
-        let t1137 = t984 + t1051;
-        let t1138 = t1044 * t1137;
-        let t1139 = t539 * t1061;
-        let t1140 = t475 * t1138;
-        let t1141 = t1139 - t1140;
-        let t1142 = t1045 * t1141;
-        let t1143: f32 = if c38 {
+        let t1071: f32 = if c0 {
             0.0
         } else {
-            let t1144 = -t1142;
-            t1144
-        };
-        let t1145 = params.k * t1143;
-        let t1146 = t125 * t1145;
-        let t1147 = t1046 + t1146;
-        let t1148 = t1047 * t1079;
-        let t1149 = t546 * t1147;
-        let t1150 = t545 * t1148;
-        let t1151 = t1149 - t1150;
-        let t1152 = t1104 + t1151;
-        let t1153 = t142 * t1051;
-        let t1154 = t1048 + t1153;
-        let t1155 = t549 * t1148;
-        let t1156 = t546 * t1154;
-        let t1157 = t1156 - t1155;
-        let t1158 = t1152 + t1157;
-        let t1159 = p_star[3][2] - t1158;
-        let t1160 = t174 * t377;
-        let t1161 = t177 * t464;
-        let t1162 = t180 * t552;
-        let t1163 = t568 * t568;
-        let t1164 = -2.0 * t1163;
-        let t1165 = t291 * t569;
-        let t1166 = -4.0 * t1165;
-        let t1167 = t579 * t579;
-        let t1168 = 2.0 * t1167;
-        let t1169 = t291 * t580;
-        let t1170 = 4.0 * t1169;
-        let t1171 = t174 * t557;
-        let t1172 = t590 * t750;
-        let t1173 = t613 * t656;
-        let t1174 = state.r_l[0] * t764;
-        let t1175 = t1160 + t1174;
-        let t1176 = state.r_l[1] * t961;
-        let t1177 = t1161 + t1176;
-        let t1178 = t1175 + t1177;
-        let t1179 = state.r_l[2] * t1159;
-        let t1180 = t1162 + t1179;
-        let t1181 = t1178 + t1180;
-        let t1182 = t3 * t656;
-        let t1183 = t1182 - t292;
-        let t1184 = t4 * t1183;
-        let t1185 = t1164 + t1184;
-        let t1186 = t5 * t656;
-        let t1187 = t1166 + t1186;
-        let t1188 = t3 * t1185;
-        let t1189 = t1188 - t1165;
-        let t1190 = -4.0 * t1189;
-        let t1191 = t1190 - t1187;
-        let t1192 = t8 * t656;
-        let t1193 = t292 + t1192;
-        let t1194 = t9 * t1193;
-        let t1195 = t1168 + t1194;
-        let t1196 = t10 * t656;
-        let t1197 = t1170 + t1196;
-        let t1198 = t8 * t1195;
-        let t1199 = t1169 + t1198;
-        let t1200 = 4.0 * t1199;
-        let t1201 = t1197 + t1200;
-        let t1202: f32 = if c0 {
-            0.0
-        } else {
-            let t1203: f32 = if c1 {
-                let t1204 = t568 * t569;
-                let t1205 = -4.0 * t1204;
-                let t1206 = -2.0 * t1204;
-                let t1207 = 10.0 * t1185;
-                let t1208 = t1207 - t656;
-                let t1209 = 3.0 * t1191;
-                let t1210 = t1208 + t1209;
-                let t1211 = t5 * t1183;
-                let t1212 = t1205 + t1211;
-                let t1213 = -2.0 * t1212;
-                let t1214 = t4 * t1185;
-                let t1215 = t1206 + t1214;
-                let t1216 = -4.0 * t1215;
-                let t1217 = t1213 + t1216;
-                let t1218 = t1210 - t1217;
-                let t1219 = -t1218;
-                t1219
+            let t1072: f32 = if c1 {
+                let t1073 = t273 * t544;
+                let t1074 = 2.0 * t1073;
+                let t1075 = t548 * t570;
+                let t1076 = t273 * t545;
+                let t1077 = 2.0 * t1076;
+                let t1078 = 4.0 * t1076;
+                let t1079 = t5 * t606;
+                let t1080 = t1074 + t1079;
+                let t1081 = t4 * t1035;
+                let t1082 = t1073 + t1081;
+                let t1083 = 2.0 * t1082;
+                let t1084 = t1080 + t1083;
+                let t1085 = t26 * t1041;
+                let t1086 = t1075 + t1085;
+                let t1087 = t9 * t1084;
+                let t1088 = t1075 + t1087;
+                let t1089 = t1086 + t1088;
+                let t1090 = 4.0 * t1089;
+                let t1091 = t28 * t1037;
+                let t1092 = t1077 + t1091;
+                let t1093 = 4.0 * t1092;
+                let t1094 = t6 * t606;
+                let t1095 = t1078 + t1094;
+                let t1096 = 2.0 * t1095;
+                let t1097 = t1093 + t1096;
+                let t1098 = t1090 + t1097;
+                t1098
             } else {
-                let t1220: f32 = if c2 {
-                    t656
+                let t1099: f32 = if c2 {
+                    0.0
                 } else {
-                    let t1221: f32 = if c3 {
-                        let t1222 = t579 * t580;
-                        let t1223 = 4.0 * t1222;
-                        let t1224 = 2.0 * t1222;
-                        let t1225 = -10.0 * t1195;
-                        let t1226 = t656 + t1225;
-                        let t1227 = 3.0 * t1201;
-                        let t1228 = t1226 + t1227;
-                        let t1229 = t10 * t1193;
-                        let t1230 = t1223 + t1229;
-                        let t1231 = 2.0 * t1230;
-                        let t1232 = t9 * t1195;
-                        let t1233 = t1224 + t1232;
-                        let t1234 = 4.0 * t1233;
-                        let t1235 = t1231 + t1234;
-                        let t1236 = t1228 - t1235;
-                        t1236
+                    let t1100: f32 = if c3 {
+                        let t1101 = t273 * t549;
+                        let t1102 = -2.0 * t1101;
+                        let t1103 = t553 * t574;
+                        let t1104 = t273 * t550;
+                        let t1105 = 2.0 * t1104;
+                        let t1106 = -4.0 * t1104;
+                        let t1107 = t12 * t606;
+                        let t1108 = t1102 + t1107;
+                        let t1109 = t11 * t1043;
+                        let t1110 = t1109 - t1101;
+                        let t1111 = -2.0 * t1110;
+                        let t1112 = t1111 - t1108;
+                        let t1113 = t29 * t1049;
+                        let t1114 = t1103 + t1113;
+                        let t1115 = t16 * t1112;
+                        let t1116 = t1103 + t1115;
+                        let t1117 = t1114 + t1116;
+                        let t1118 = -4.0 * t1117;
+                        let t1119 = t31 * t1045;
+                        let t1120 = t1105 + t1119;
+                        let t1121 = -4.0 * t1120;
+                        let t1122 = t13 * t606;
+                        let t1123 = t1106 + t1122;
+                        let t1124 = 2.0 * t1123;
+                        let t1125 = t1121 + t1124;
+                        let t1126 = t1118 + t1125;
+                        let t1127 = -t1126;
+                        t1127
                     } else {
                         0.0
                     };
-                    t1221
+                    t1100
                 };
-                t1220
+                t1099
             };
-            t1203
+            t1072
         };
-        let t1237: f32 = if c0 {
-            0.0
+        let t1128 = t349 * t1050;
+        let t1129 = t1024 + t1128;
+        let t1130 = t351 * t689;
+        let t1131 = t273 * t1071;
+        let t1132 = t1025 + t1131;
+        let t1133 = state.r_l[0] * t1033;
+        let t1134 = t1023 + t1133;
+        let t1135 = t1134 - p_star[3][0];
+        let t1136 = t606 * t606;
+        let t1137 = t273 * t1135;
+        let t1138 = t1136 + t1137;
+        let t1139 = t606 * t607;
+        let t1140 = 2.0 * t1139;
+        let t1141 = t274 * t1135;
+        let t1142 = t1140 + t1141;
+        let t1143 = t273 * t1138;
+        let t1144 = t1139 + t1143;
+        let t1145 = 2.0 * t1144;
+        let t1146 = t1142 + t1145;
+        let t1147 = 4.0 * t1146;
+        let t1148 = 28.0 * t1135;
+        let t1149 = t278 * t1135;
+        let t1150 = t1136 + t1149;
+        let t1151 = t280 * t1135;
+        let t1152 = t1136 + t1151;
+        let t1153: f32 = if c12 {
+            let t1154 = 36.0 * t1138;
+            let t1155 = t1147 + t1154;
+            let t1156 = t1155 + t1148;
+            let t1157 = 0.041666668 * t1156;
+            t1157
         } else {
-            let t1238: f32 = if c1 {
-                let t1239 = t291 * t568;
-                let t1240 = -2.0 * t1239;
-                let t1241 = t291 * t608;
-                let t1242 = t568 * t608;
-                let t1243 = -2.0 * t1242;
-                let t1244 = t4 * t656;
-                let t1245 = t1240 + t1244;
-                let t1246 = t3 * t1183;
-                let t1247 = t1246 - t1239;
-                let t1248 = -2.0 * t1247;
-                let t1249 = t1248 - t1245;
-                let t1250 = 10.0 * t1249;
-                let t1251 = 4.0 * t1185;
-                let t1252 = t28 * t656;
-                let t1253 = t1241 + t1252;
-                let t1254 = t3 * t1249;
-                let t1255 = t1254 - t1241;
-                let t1256 = t1255 - t1253;
-                let t1257 = -4.0 * t1256;
-                let t1258 = t1251 + t1257;
-                let t1259 = 3.0 * t1258;
-                let t1260 = t1250 + t1259;
-                let t1261 = -2.0 * t1191;
-                let t1262 = t28 * t1183;
-                let t1263 = t1242 + t1262;
-                let t1264 = -2.0 * t1263;
-                let t1265 = t4 * t1249;
-                let t1266 = t1243 + t1265;
-                let t1267 = t1264 + t1266;
-                let t1268 = -4.0 * t1267;
-                let t1269 = t1261 + t1268;
-                let t1270 = t1260 - t1269;
-                let t1271 = -t1270;
-                t1271
+            let t1158: f32 = if c13 {
+                let t1159 = t614 * t614;
+                let t1160 = 2.0 * t1159;
+                let t1161 = t279 * t1150;
+                let t1162 = t1160 + t1161;
+                let t1163 = -0.16666667 * t1162;
+                t1163
             } else {
-                let t1272: f32 = if c2 {
+                let t1164: f32 = if c14 {
                     0.0
                 } else {
-                    let t1273: f32 = if c3 {
-                        let t1274 = t291 * t579;
-                        let t1275 = 2.0 * t1274;
-                        let t1276 = t291 * t612;
-                        let t1277 = t579 * t612;
-                        let t1278 = 2.0 * t1277;
-                        let t1279 = t9 * t656;
-                        let t1280 = t1275 + t1279;
-                        let t1281 = t8 * t1193;
-                        let t1282 = t1274 + t1281;
-                        let t1283 = 2.0 * t1282;
-                        let t1284 = t1280 + t1283;
-                        let t1285 = -10.0 * t1284;
-                        let t1286 = t29 * t656;
-                        let t1287 = t1276 + t1286;
-                        let t1288 = t8 * t1284;
-                        let t1289 = t1276 + t1288;
-                        let t1290 = t1287 + t1289;
-                        let t1291 = t1195 + t1290;
-                        let t1292 = 12.0 * t1291;
-                        let t1293 = t1285 + t1292;
-                        let t1294 = 2.0 * t1201;
-                        let t1295 = t29 * t1193;
-                        let t1296 = t1277 + t1295;
-                        let t1297 = 2.0 * t1296;
-                        let t1298 = t9 * t1284;
-                        let t1299 = t1278 + t1298;
-                        let t1300 = t1297 + t1299;
-                        let t1301 = 4.0 * t1300;
-                        let t1302 = t1294 + t1301;
-                        let t1303 = t1293 - t1302;
-                        t1303
+                    let t1165: f32 = if c15 {
+                        let t1166 = t615 * t615;
+                        let t1167 = 2.0 * t1166;
+                        let t1168 = t281 * t1152;
+                        let t1169 = t1167 + t1168;
+                        let t1170 = 0.16666667 * t1169;
+                        t1170
+                    } else {
+                        let t1171 = -36.0 * t1138;
+                        let t1172 = t1147 + t1171;
+                        let t1173 = t1148 + t1172;
+                        let t1174 = 0.041666668 * t1173;
+                        t1174
+                    };
+                    t1165
+                };
+                t1164
+            };
+            t1158
+        };
+        let t1175 = 24.0 * t1138;
+        let t1176: f32 = if c12 {
+            let t1177 = 36.0 * t1135;
+            let t1178 = t1175 + t1177;
+            let t1179 = 0.041666668 * t1178;
+            t1179
+        } else {
+            let t1180: f32 = if c13 {
+                let t1181 = t606 * t614;
+                let t1182 = 2.0 * t1181;
+                let t1183 = t279 * t1135;
+                let t1184 = t1182 + t1183;
+                let t1185 = t278 * t1150;
+                let t1186 = t1181 + t1185;
+                let t1187 = 2.0 * t1186;
+                let t1188 = t1184 + t1187;
+                let t1189 = -0.16666667 * t1188;
+                t1189
+            } else {
+                let t1190: f32 = if c14 {
+                    0.0
+                } else {
+                    let t1191: f32 = if c15 {
+                        let t1192 = t606 * t615;
+                        let t1193 = 2.0 * t1192;
+                        let t1194 = t281 * t1135;
+                        let t1195 = t1193 + t1194;
+                        let t1196 = t280 * t1152;
+                        let t1197 = t1192 + t1196;
+                        let t1198 = 2.0 * t1197;
+                        let t1199 = t1195 + t1198;
+                        let t1200 = 0.16666667 * t1199;
+                        t1200
+                    } else {
+                        let t1201 = -36.0 * t1135;
+                        let t1202 = t1175 + t1201;
+                        let t1203 = 0.041666668 * t1202;
+                        t1203
+                    };
+                    t1191
+                };
+                t1190
+            };
+            t1180
+        };
+        let t1204: f32 = if c16 {
+            0.0
+        } else {
+            let t1205 = t1135 + t1153;
+            let t1206 = t1050 + t1205;
+            let t1207 = t654 * t654;
+            let t1208: f32 = if c17 {
+                let t1209 = t321 * t1206;
+                let t1210 = t1207 + t1209;
+                let t1211 = t655 * t655;
+                let t1212 = 2.0 * t1211;
+                let t1213 = t322 * t1210;
+                let t1214 = t1212 + t1213;
+                let t1215 = t320 * t1206;
+                let t1216 = t1215 - t1207;
+                let t1217 = -2.0 * t1216;
+                let t1218 = t1217 - t1206;
+                let t1219 = t656 * t659;
+                let t1220 = t326 * t1214;
+                let t1221 = t1219 + t1220;
+                let t1222 = 4.0 * t1221;
+                let t1223 = 4.0 * t1219;
+                let t1224 = t323 * t1218;
+                let t1225 = t1223 + t1224;
+                let t1226 = t1222 + t1225;
+                t1226
+            } else {
+                let t1227: f32 = if c18 {
+                    t1206
+                } else {
+                    let t1228: f32 = if c19 {
+                        let t1229 = t328 * t1206;
+                        let t1230 = t1229 - t1207;
+                        let t1231 = t660 * t660;
+                        let t1232 = -2.0 * t1231;
+                        let t1233 = t329 * t1230;
+                        let t1234 = t1232 + t1233;
+                        let t1235 = t327 * t1206;
+                        let t1236 = t1207 + t1235;
+                        let t1237 = 2.0 * t1236;
+                        let t1238 = t1206 + t1237;
+                        let t1239 = t661 * t664;
+                        let t1240 = t333 * t1234;
+                        let t1241 = t1239 + t1240;
+                        let t1242 = -4.0 * t1241;
+                        let t1243 = -4.0 * t1239;
+                        let t1244 = t330 * t1238;
+                        let t1245 = t1243 + t1244;
+                        let t1246 = t1242 + t1245;
+                        let t1247 = -t1246;
+                        t1247
                     } else {
                         0.0
                     };
-                    t1273
+                    t1228
                 };
-                t1272
+                t1227
             };
-            t1238
+            t1208
         };
-        let t1304 = t369 * t1202;
-        let t1305 = t1172 + t1304;
-        let t1306 = t371 * t753;
-        let t1307 = t291 * t1237;
-        let t1308 = t1173 + t1307;
-        let t1309 = state.r_l[0] * t1181;
-        let t1310 = t1171 + t1309;
-        let t1311 = t1310 - p_star[3][0];
-        let t1312 = t656 * t656;
-        let t1313 = t291 * t1311;
-        let t1314 = t1312 + t1313;
-        let t1315 = t656 * t657;
-        let t1316 = 2.0 * t1315;
-        let t1317 = t292 * t1311;
-        let t1318 = t1316 + t1317;
-        let t1319 = t291 * t1314;
-        let t1320 = t1315 + t1319;
-        let t1321 = 2.0 * t1320;
-        let t1322 = t1318 + t1321;
-        let t1323 = 4.0 * t1322;
-        let t1324 = 28.0 * t1311;
-        let t1325 = t296 * t1311;
-        let t1326 = t1312 + t1325;
-        let t1327 = t298 * t1311;
-        let t1328 = t1312 + t1327;
-        let t1329: f32 = if c12 {
-            let t1330 = 36.0 * t1314;
-            let t1331 = t1323 + t1330;
-            let t1332 = t1331 + t1324;
-            let t1333 = 0.041666668 * t1332;
-            t1333
+        let t1248: f32 = if c20 {
+            0.0
         } else {
-            let t1334: f32 = if c13 {
-                let t1335 = t664 * t664;
-                let t1336 = 2.0 * t1335;
-                let t1337 = t297 * t1326;
-                let t1338 = t1336 + t1337;
-                let t1339 = -0.16666667 * t1338;
-                t1339
+            let t1249 = t344 * t679;
+            let t1250 = t347 * t683;
+            let t1251 = t1050 + t1135;
+            let t1252 = t678 * t1249;
+            let t1253 = -2.0 * t1252;
+            let t1254 = t600 * t1251;
+            let t1255 = t1253 + t1254;
+            let t1256 = t616 * t679;
+            let t1257 = t344 * t1153;
+            let t1258 = t1257 - t1256;
+            let t1259 = t282 * t1255;
+            let t1260 = t1256 + t1259;
+            let t1261 = t1258 - t1260;
+            let t1262 = t682 * t1250;
+            let t1263 = -2.0 * t1262;
+            let t1264 = t601 * t1261;
+            let t1265 = t1263 + t1264;
+            let t1266 = -t1265;
+            t1266
+        };
+        let t1267 = params.k * t1248;
+        let t1268 = t17 * t1267;
+        let t1269 = t1024 + t1268;
+        let t1270 = t1129 + t1269;
+        let t1271 = t634 * t1130;
+        let t1272 = -2.0 * t1271;
+        let t1273 = t603 * t1176;
+        let t1274 = t1272 + t1273;
+        let t1275 = t688 * t689;
+        let t1276 = t351 * t1270;
+        let t1277 = t1276 - t1275;
+        let t1278 = t350 * t1274;
+        let t1279 = t1275 + t1278;
+        let t1280 = t1277 - t1279;
+        let t1281 = t1204 + t1280;
+        let t1282 = t32 * t1135;
+        let t1283 = t1025 + t1282;
+        let t1284 = t1132 + t1283;
+        let t1285 = t689 * t695;
+        let t1286 = t354 * t1274;
+        let t1287 = t1285 + t1286;
+        let t1288 = t351 * t1284;
+        let t1289 = t1288 - t1285;
+        let t1290 = t1289 - t1287;
+        let t1291 = t1281 + t1290;
+        let t1292 = p_star[4][0] - t1291;
+        let t1293 = t701 * t701;
+        let t1294 = 2.0 * t1293;
+        let t1295 = t706 * t706;
+        let t1296 = -2.0 * t1295;
+        let t1297 = t135 * t533;
+        let t1298 = t711 * t843;
+        let t1299 = t732 * t763;
+        let t1300 = t46 * t763;
+        let t1301 = t359 + t1300;
+        let t1302 = t47 * t1301;
+        let t1303 = t1294 + t1302;
+        let t1304 = t45 * t763;
+        let t1305 = t1304 - t359;
+        let t1306 = -2.0 * t1305;
+        let t1307 = t1306 - t763;
+        let t1308 = t53 * t763;
+        let t1309 = t1308 - t359;
+        let t1310 = t54 * t1309;
+        let t1311 = t1296 + t1310;
+        let t1312 = t52 * t763;
+        let t1313 = t359 + t1312;
+        let t1314 = 2.0 * t1313;
+        let t1315 = t763 + t1314;
+        let t1316: f32 = if c4 {
+            0.0
+        } else {
+            let t1317: f32 = if c5 {
+                let t1318 = t702 * t705;
+                let t1319 = 4.0 * t1318;
+                let t1320 = t51 * t1303;
+                let t1321 = t1318 + t1320;
+                let t1322 = 4.0 * t1321;
+                let t1323 = t48 * t1307;
+                let t1324 = t1319 + t1323;
+                let t1325 = t1322 + t1324;
+                t1325
             } else {
-                let t1340: f32 = if c14 {
+                let t1326: f32 = if c6 {
+                    t763
+                } else {
+                    let t1327: f32 = if c7 {
+                        let t1328 = t707 * t710;
+                        let t1329 = -4.0 * t1328;
+                        let t1330 = t58 * t1311;
+                        let t1331 = t1328 + t1330;
+                        let t1332 = -4.0 * t1331;
+                        let t1333 = t55 * t1315;
+                        let t1334 = t1329 + t1333;
+                        let t1335 = t1332 + t1334;
+                        let t1336 = -t1335;
+                        t1336
+                    } else {
+                        0.0
+                    };
+                    t1327
+                };
+                t1326
+            };
+            t1317
+        };
+        let t1337: f32 = if c4 {
+            0.0
+        } else {
+            let t1338: f32 = if c5 {
+                let t1339 = t358 * t701;
+                let t1340 = 2.0 * t1339;
+                let t1341 = t705 * t727;
+                let t1342 = t358 * t702;
+                let t1343 = 2.0 * t1342;
+                let t1344 = 4.0 * t1342;
+                let t1345 = t47 * t763;
+                let t1346 = t1340 + t1345;
+                let t1347 = t46 * t1301;
+                let t1348 = t1339 + t1347;
+                let t1349 = 2.0 * t1348;
+                let t1350 = t1346 + t1349;
+                let t1351 = t68 * t1307;
+                let t1352 = t1341 + t1351;
+                let t1353 = t51 * t1350;
+                let t1354 = t1341 + t1353;
+                let t1355 = t1352 + t1354;
+                let t1356 = 4.0 * t1355;
+                let t1357 = t70 * t1303;
+                let t1358 = t1343 + t1357;
+                let t1359 = 4.0 * t1358;
+                let t1360 = t48 * t763;
+                let t1361 = t1344 + t1360;
+                let t1362 = 2.0 * t1361;
+                let t1363 = t1359 + t1362;
+                let t1364 = t1356 + t1363;
+                t1364
+            } else {
+                let t1365: f32 = if c6 {
                     0.0
                 } else {
-                    let t1341: f32 = if c15 {
-                        let t1342 = t665 * t665;
-                        let t1343 = 2.0 * t1342;
-                        let t1344 = t299 * t1328;
-                        let t1345 = t1343 + t1344;
-                        let t1346 = 0.16666667 * t1345;
-                        t1346
+                    let t1366: f32 = if c7 {
+                        let t1367 = t358 * t706;
+                        let t1368 = -2.0 * t1367;
+                        let t1369 = t710 * t731;
+                        let t1370 = t358 * t707;
+                        let t1371 = 2.0 * t1370;
+                        let t1372 = -4.0 * t1370;
+                        let t1373 = t54 * t763;
+                        let t1374 = t1368 + t1373;
+                        let t1375 = t53 * t1309;
+                        let t1376 = t1375 - t1367;
+                        let t1377 = -2.0 * t1376;
+                        let t1378 = t1377 - t1374;
+                        let t1379 = t71 * t1315;
+                        let t1380 = t1369 + t1379;
+                        let t1381 = t58 * t1378;
+                        let t1382 = t1369 + t1381;
+                        let t1383 = t1380 + t1382;
+                        let t1384 = -4.0 * t1383;
+                        let t1385 = t73 * t1311;
+                        let t1386 = t1371 + t1385;
+                        let t1387 = -4.0 * t1386;
+                        let t1388 = t55 * t763;
+                        let t1389 = t1372 + t1388;
+                        let t1390 = 2.0 * t1389;
+                        let t1391 = t1387 + t1390;
+                        let t1392 = t1384 + t1391;
+                        let t1393 = -t1392;
+                        t1393
                     } else {
-                        let t1347 = -36.0 * t1314;
-                        let t1348 = t1323 + t1347;
-                        let t1349 = t1324 + t1348;
-                        let t1350 = 0.041666668 * t1349;
-                        t1350
+                        0.0
                     };
-                    t1341
+                    t1366
                 };
-                t1340
-            };
-            t1334
-        };
-        let t1351 = 24.0 * t1314;
-        let t1352: f32 = if c12 {
-            let t1353 = 36.0 * t1311;
-            let t1354 = t1351 + t1353;
-            let t1355 = 0.041666668 * t1354;
-            t1355
-        } else {
-            let t1356: f32 = if c13 {
-                let t1357 = t656 * t664;
-                let t1358 = 2.0 * t1357;
-                let t1359 = t297 * t1311;
-                let t1360 = t1358 + t1359;
-                let t1361 = t296 * t1326;
-                let t1362 = t1357 + t1361;
-                let t1363 = 2.0 * t1362;
-                let t1364 = t1360 + t1363;
-                let t1365 = -0.16666667 * t1364;
                 t1365
+            };
+            t1338
+        };
+        let t1394 = t434 * t1316;
+        let t1395 = t1298 + t1394;
+        let t1396 = t436 * t846;
+        let t1397 = t358 * t1337;
+        let t1398 = t1299 + t1397;
+        let t1399 = state.r_l[1] * t1033;
+        let t1400 = t1297 + t1399;
+        let t1401 = t1400 - p_star[3][1];
+        let t1402 = t763 * t763;
+        let t1403 = t358 * t1401;
+        let t1404 = t1402 + t1403;
+        let t1405 = t763 * t764;
+        let t1406 = 2.0 * t1405;
+        let t1407 = t359 * t1401;
+        let t1408 = t1406 + t1407;
+        let t1409 = t358 * t1404;
+        let t1410 = t1405 + t1409;
+        let t1411 = 2.0 * t1410;
+        let t1412 = t1408 + t1411;
+        let t1413 = 4.0 * t1412;
+        let t1414 = 28.0 * t1401;
+        let t1415 = t363 * t1401;
+        let t1416 = t1402 + t1415;
+        let t1417 = t365 * t1401;
+        let t1418 = t1402 + t1417;
+        let t1419: f32 = if c21 {
+            let t1420 = 36.0 * t1404;
+            let t1421 = t1413 + t1420;
+            let t1422 = t1421 + t1414;
+            let t1423 = 0.041666668 * t1422;
+            t1423
+        } else {
+            let t1424: f32 = if c22 {
+                let t1425 = t771 * t771;
+                let t1426 = 2.0 * t1425;
+                let t1427 = t364 * t1416;
+                let t1428 = t1426 + t1427;
+                let t1429 = -0.16666667 * t1428;
+                t1429
             } else {
-                let t1366: f32 = if c14 {
+                let t1430: f32 = if c23 {
                     0.0
                 } else {
-                    let t1367: f32 = if c15 {
-                        let t1368 = t656 * t665;
-                        let t1369 = 2.0 * t1368;
-                        let t1370 = t299 * t1311;
-                        let t1371 = t1369 + t1370;
-                        let t1372 = t298 * t1328;
-                        let t1373 = t1368 + t1372;
-                        let t1374 = 2.0 * t1373;
-                        let t1375 = t1371 + t1374;
-                        let t1376 = 0.16666667 * t1375;
-                        t1376
+                    let t1431: f32 = if c24 {
+                        let t1432 = t772 * t772;
+                        let t1433 = 2.0 * t1432;
+                        let t1434 = t366 * t1418;
+                        let t1435 = t1433 + t1434;
+                        let t1436 = 0.16666667 * t1435;
+                        t1436
                     } else {
-                        let t1377 = -36.0 * t1311;
-                        let t1378 = t1351 + t1377;
-                        let t1379 = 0.041666668 * t1378;
-                        t1379
+                        let t1437 = -36.0 * t1404;
+                        let t1438 = t1413 + t1437;
+                        let t1439 = t1414 + t1438;
+                        let t1440 = 0.041666668 * t1439;
+                        t1440
                     };
-                    t1367
+                    t1431
                 };
-                t1366
+                t1430
             };
-            t1356
+            t1424
         };
-        let t1380: f32 = if c16 {
+        let t1441 = 24.0 * t1404;
+        let t1442: f32 = if c21 {
+            let t1443 = 36.0 * t1401;
+            let t1444 = t1441 + t1443;
+            let t1445 = 0.041666668 * t1444;
+            t1445
+        } else {
+            let t1446: f32 = if c22 {
+                let t1447 = t763 * t771;
+                let t1448 = 2.0 * t1447;
+                let t1449 = t364 * t1401;
+                let t1450 = t1448 + t1449;
+                let t1451 = t363 * t1416;
+                let t1452 = t1447 + t1451;
+                let t1453 = 2.0 * t1452;
+                let t1454 = t1450 + t1453;
+                let t1455 = -0.16666667 * t1454;
+                t1455
+            } else {
+                let t1456: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1457: f32 = if c24 {
+                        let t1458 = t763 * t772;
+                        let t1459 = 2.0 * t1458;
+                        let t1460 = t366 * t1401;
+                        let t1461 = t1459 + t1460;
+                        let t1462 = t365 * t1418;
+                        let t1463 = t1458 + t1462;
+                        let t1464 = 2.0 * t1463;
+                        let t1465 = t1461 + t1464;
+                        let t1466 = 0.16666667 * t1465;
+                        t1466
+                    } else {
+                        let t1467 = -36.0 * t1401;
+                        let t1468 = t1441 + t1467;
+                        let t1469 = 0.041666668 * t1468;
+                        t1469
+                    };
+                    t1457
+                };
+                t1456
+            };
+            t1446
+        };
+        let t1470: f32 = if c25 {
             0.0
         } else {
-            let t1381 = t1311 + t1329;
-            let t1382 = t1202 + t1381;
-            let t1383 = t704 * t704;
-            let t1384: f32 = if c17 {
-                let t1385 = t338 * t1382;
-                let t1386 = t1385 - t1383;
-                let t1387 = t705 * t705;
-                let t1388 = -2.0 * t1387;
-                let t1389 = t339 * t1386;
-                let t1390 = t1388 + t1389;
-                let t1391 = 10.0 * t1390;
-                let t1392 = t1391 - t1382;
-                let t1393 = t704 * t706;
-                let t1394 = -4.0 * t1393;
-                let t1395 = t340 * t1382;
-                let t1396 = t1394 + t1395;
-                let t1397 = t338 * t1390;
-                let t1398 = t1397 - t1393;
-                let t1399 = -4.0 * t1398;
-                let t1400 = t1399 - t1396;
-                let t1401 = 3.0 * t1400;
-                let t1402 = t1392 + t1401;
-                let t1403 = t705 * t706;
-                let t1404 = -4.0 * t1403;
-                let t1405 = t340 * t1386;
-                let t1406 = t1404 + t1405;
-                let t1407 = -2.0 * t1406;
-                let t1408 = -2.0 * t1403;
-                let t1409 = t339 * t1390;
-                let t1410 = t1408 + t1409;
-                let t1411 = -4.0 * t1410;
-                let t1412 = t1407 + t1411;
-                let t1413 = t1402 - t1412;
-                let t1414 = -t1413;
-                t1414
+            let t1471 = t1401 + t1419;
+            let t1472 = t1316 + t1471;
+            let t1473 = t811 * t811;
+            let t1474: f32 = if c26 {
+                let t1475 = t406 * t1472;
+                let t1476 = t1473 + t1475;
+                let t1477 = t812 * t812;
+                let t1478 = 2.0 * t1477;
+                let t1479 = t407 * t1476;
+                let t1480 = t1478 + t1479;
+                let t1481 = t405 * t1472;
+                let t1482 = t1481 - t1473;
+                let t1483 = -2.0 * t1482;
+                let t1484 = t1483 - t1472;
+                let t1485 = t813 * t816;
+                let t1486 = t411 * t1480;
+                let t1487 = t1485 + t1486;
+                let t1488 = 4.0 * t1487;
+                let t1489 = 4.0 * t1485;
+                let t1490 = t408 * t1484;
+                let t1491 = t1489 + t1490;
+                let t1492 = t1488 + t1491;
+                t1492
             } else {
-                let t1415: f32 = if c18 {
-                    t1382
+                let t1493: f32 = if c27 {
+                    t1472
                 } else {
-                    let t1416: f32 = if c19 {
-                        let t1417 = t341 * t1382;
-                        let t1418 = t1383 + t1417;
-                        let t1419 = t707 * t707;
-                        let t1420 = 2.0 * t1419;
-                        let t1421 = t342 * t1418;
-                        let t1422 = t1420 + t1421;
-                        let t1423 = -10.0 * t1422;
-                        let t1424 = t1382 + t1423;
-                        let t1425 = t704 * t708;
-                        let t1426 = 4.0 * t1425;
-                        let t1427 = t343 * t1382;
-                        let t1428 = t1426 + t1427;
-                        let t1429 = t341 * t1422;
-                        let t1430 = t1425 + t1429;
-                        let t1431 = 4.0 * t1430;
-                        let t1432 = t1428 + t1431;
-                        let t1433 = 3.0 * t1432;
-                        let t1434 = t1424 + t1433;
-                        let t1435 = t707 * t708;
-                        let t1436 = 4.0 * t1435;
-                        let t1437 = t343 * t1418;
-                        let t1438 = t1436 + t1437;
-                        let t1439 = 2.0 * t1438;
-                        let t1440 = 2.0 * t1435;
-                        let t1441 = t342 * t1422;
-                        let t1442 = t1440 + t1441;
-                        let t1443 = 4.0 * t1442;
-                        let t1444 = t1439 + t1443;
-                        let t1445 = t1434 - t1444;
-                        t1445
+                    let t1494: f32 = if c28 {
+                        let t1495 = t413 * t1472;
+                        let t1496 = t1495 - t1473;
+                        let t1497 = t817 * t817;
+                        let t1498 = -2.0 * t1497;
+                        let t1499 = t414 * t1496;
+                        let t1500 = t1498 + t1499;
+                        let t1501 = t412 * t1472;
+                        let t1502 = t1473 + t1501;
+                        let t1503 = 2.0 * t1502;
+                        let t1504 = t1472 + t1503;
+                        let t1505 = t818 * t821;
+                        let t1506 = t418 * t1500;
+                        let t1507 = t1505 + t1506;
+                        let t1508 = -4.0 * t1507;
+                        let t1509 = -4.0 * t1505;
+                        let t1510 = t415 * t1504;
+                        let t1511 = t1509 + t1510;
+                        let t1512 = t1508 + t1511;
+                        let t1513 = -t1512;
+                        t1513
                     } else {
                         0.0
                     };
-                    t1416
+                    t1494
                 };
-                t1415
+                t1493
             };
-            t1384
+            t1474
         };
-        let t1446: f32 = if c20 {
+        let t1514: f32 = if c29 {
             0.0
         } else {
-            let t1447 = t364 * t743;
-            let t1448 = t367 * t747;
-            let t1449 = t1202 + t1311;
-            let t1450 = t742 * t1447;
-            let t1451 = -2.0 * t1450;
-            let t1452 = t650 * t1449;
-            let t1453 = t1451 + t1452;
-            let t1454 = t666 * t743;
-            let t1455 = t364 * t1329;
-            let t1456 = t1455 - t1454;
-            let t1457 = t300 * t1453;
-            let t1458 = t1454 + t1457;
-            let t1459 = t1456 - t1458;
-            let t1460 = t746 * t1448;
-            let t1461 = -2.0 * t1460;
-            let t1462 = t651 * t1459;
-            let t1463 = t1461 + t1462;
-            let t1464 = -t1463;
-            t1464
+            let t1515 = t429 * t836;
+            let t1516 = t432 * t840;
+            let t1517 = t1316 + t1401;
+            let t1518 = t835 * t1515;
+            let t1519 = -2.0 * t1518;
+            let t1520 = t757 * t1517;
+            let t1521 = t1519 + t1520;
+            let t1522 = t773 * t836;
+            let t1523 = t429 * t1419;
+            let t1524 = t1523 - t1522;
+            let t1525 = t367 * t1521;
+            let t1526 = t1522 + t1525;
+            let t1527 = t1524 - t1526;
+            let t1528 = t839 * t1516;
+            let t1529 = -2.0 * t1528;
+            let t1530 = t758 * t1527;
+            let t1531 = t1529 + t1530;
+            let t1532 = -t1531;
+            t1532
         };
-        let t1465 = params.k * t1446;
-        let t1466 = t13 * t1465;
-        let t1467 = t1172 + t1466;
-        let t1468 = t1305 + t1467;
-        let t1469 = t684 * t1306;
-        let t1470 = -2.0 * t1469;
-        let t1471 = t653 * t1352;
-        let t1472 = t1470 + t1471;
-        let t1473 = t752 * t753;
-        let t1474 = t371 * t1468;
-        let t1475 = t1474 - t1473;
-        let t1476 = t370 * t1472;
-        let t1477 = t1473 + t1476;
-        let t1478 = t1475 - t1477;
-        let t1479 = t1380 + t1478;
-        let t1480 = t30 * t1311;
-        let t1481 = t1173 + t1480;
-        let t1482 = t1308 + t1481;
-        let t1483 = t753 * t759;
-        let t1484 = t374 * t1472;
-        let t1485 = t1483 + t1484;
-        let t1486 = t371 * t1482;
-        let t1487 = t1486 - t1483;
-        let t1488 = t1487 - t1485;
-        let t1489 = t1479 + t1488;
-        let t1490 = p_star[4][0] - t1489;
-        let t1491 = t765 * t765;
-        let t1492 = -2.0 * t1491;
-        let t1493 = t378 * t766;
-        let t1494 = -4.0 * t1493;
-        let t1495 = t776 * t776;
-        let t1496 = 2.0 * t1495;
-        let t1497 = t378 * t777;
-        let t1498 = 4.0 * t1497;
-        let t1499 = t177 * t557;
-        let t1500 = t787 * t947;
-        let t1501 = t810 * t853;
-        let t1502 = t59 * t853;
-        let t1503 = t1502 - t379;
-        let t1504 = t60 * t1503;
-        let t1505 = t1492 + t1504;
-        let t1506 = t61 * t853;
-        let t1507 = t1494 + t1506;
-        let t1508 = t59 * t1505;
-        let t1509 = t1508 - t1493;
-        let t1510 = -4.0 * t1509;
-        let t1511 = t1510 - t1507;
-        let t1512 = t64 * t853;
-        let t1513 = t379 + t1512;
-        let t1514 = t65 * t1513;
-        let t1515 = t1496 + t1514;
-        let t1516 = t66 * t853;
-        let t1517 = t1498 + t1516;
-        let t1518 = t64 * t1515;
-        let t1519 = t1497 + t1518;
-        let t1520 = 4.0 * t1519;
-        let t1521 = t1517 + t1520;
-        let t1522: f32 = if c4 {
+        let t1533 = params.k * t1514;
+        let t1534 = t59 * t1533;
+        let t1535 = t1298 + t1534;
+        let t1536 = t1395 + t1535;
+        let t1537 = t791 * t1396;
+        let t1538 = -2.0 * t1537;
+        let t1539 = t760 * t1442;
+        let t1540 = t1538 + t1539;
+        let t1541 = t845 * t846;
+        let t1542 = t436 * t1536;
+        let t1543 = t1542 - t1541;
+        let t1544 = t435 * t1540;
+        let t1545 = t1541 + t1544;
+        let t1546 = t1543 - t1545;
+        let t1547 = t1470 + t1546;
+        let t1548 = t74 * t1401;
+        let t1549 = t1299 + t1548;
+        let t1550 = t1398 + t1549;
+        let t1551 = t846 * t852;
+        let t1552 = t439 * t1540;
+        let t1553 = t1551 + t1552;
+        let t1554 = t436 * t1550;
+        let t1555 = t1554 - t1551;
+        let t1556 = t1555 - t1553;
+        let t1557 = t1547 + t1556;
+        let t1558 = p_star[4][1] - t1557;
+        let t1559 = t858 * t858;
+        let t1560 = 2.0 * t1559;
+        let t1561 = t863 * t863;
+        let t1562 = -2.0 * t1561;
+        let t1563 = t138 * t533;
+        let t1564 = t868 * t1001;
+        let t1565 = t889 * t921;
+        let t1566 = t88 * t921;
+        let t1567 = t445 + t1566;
+        let t1568 = t89 * t1567;
+        let t1569 = t1560 + t1568;
+        let t1570 = t87 * t921;
+        let t1571 = t1570 - t445;
+        let t1572 = -2.0 * t1571;
+        let t1573 = t1572 - t921;
+        let t1574 = t95 * t921;
+        let t1575 = t1574 - t445;
+        let t1576 = t96 * t1575;
+        let t1577 = t1562 + t1576;
+        let t1578 = t94 * t921;
+        let t1579 = t445 + t1578;
+        let t1580 = 2.0 * t1579;
+        let t1581 = t921 + t1580;
+        let t1582: f32 = if c8 {
             0.0
         } else {
-            let t1523: f32 = if c5 {
-                let t1524 = t765 * t766;
-                let t1525 = -4.0 * t1524;
-                let t1526 = -2.0 * t1524;
-                let t1527 = 10.0 * t1505;
-                let t1528 = t1527 - t853;
-                let t1529 = 3.0 * t1511;
-                let t1530 = t1528 + t1529;
-                let t1531 = t61 * t1503;
-                let t1532 = t1525 + t1531;
-                let t1533 = -2.0 * t1532;
-                let t1534 = t60 * t1505;
-                let t1535 = t1526 + t1534;
-                let t1536 = -4.0 * t1535;
-                let t1537 = t1533 + t1536;
-                let t1538 = t1530 - t1537;
-                let t1539 = -t1538;
-                t1539
-            } else {
-                let t1540: f32 = if c6 {
-                    t853
-                } else {
-                    let t1541: f32 = if c7 {
-                        let t1542 = t776 * t777;
-                        let t1543 = 4.0 * t1542;
-                        let t1544 = 2.0 * t1542;
-                        let t1545 = -10.0 * t1515;
-                        let t1546 = t853 + t1545;
-                        let t1547 = 3.0 * t1521;
-                        let t1548 = t1546 + t1547;
-                        let t1549 = t66 * t1513;
-                        let t1550 = t1543 + t1549;
-                        let t1551 = 2.0 * t1550;
-                        let t1552 = t65 * t1515;
-                        let t1553 = t1544 + t1552;
-                        let t1554 = 4.0 * t1553;
-                        let t1555 = t1551 + t1554;
-                        let t1556 = t1548 - t1555;
-                        t1556
-                    } else {
-                        0.0
-                    };
-                    t1541
-                };
-                t1540
-            };
-            t1523
-        };
-        let t1557: f32 = if c4 {
-            0.0
-        } else {
-            let t1558: f32 = if c5 {
-                let t1559 = t378 * t765;
-                let t1560 = -2.0 * t1559;
-                let t1561 = t378 * t805;
-                let t1562 = t765 * t805;
-                let t1563 = -2.0 * t1562;
-                let t1564 = t60 * t853;
-                let t1565 = t1560 + t1564;
-                let t1566 = t59 * t1503;
-                let t1567 = t1566 - t1559;
-                let t1568 = -2.0 * t1567;
-                let t1569 = t1568 - t1565;
-                let t1570 = 10.0 * t1569;
-                let t1571 = 4.0 * t1505;
-                let t1572 = t84 * t853;
-                let t1573 = t1561 + t1572;
-                let t1574 = t59 * t1569;
-                let t1575 = t1574 - t1561;
-                let t1576 = t1575 - t1573;
-                let t1577 = -4.0 * t1576;
-                let t1578 = t1571 + t1577;
-                let t1579 = 3.0 * t1578;
-                let t1580 = t1570 + t1579;
-                let t1581 = -2.0 * t1511;
-                let t1582 = t84 * t1503;
-                let t1583 = t1562 + t1582;
-                let t1584 = -2.0 * t1583;
-                let t1585 = t60 * t1569;
-                let t1586 = t1563 + t1585;
+            let t1583: f32 = if c9 {
+                let t1584 = t859 * t862;
+                let t1585 = 4.0 * t1584;
+                let t1586 = t93 * t1569;
                 let t1587 = t1584 + t1586;
-                let t1588 = -4.0 * t1587;
-                let t1589 = t1581 + t1588;
-                let t1590 = t1580 - t1589;
-                let t1591 = -t1590;
+                let t1588 = 4.0 * t1587;
+                let t1589 = t90 * t1573;
+                let t1590 = t1585 + t1589;
+                let t1591 = t1588 + t1590;
                 t1591
             } else {
-                let t1592: f32 = if c6 {
-                    0.0
+                let t1592: f32 = if c10 {
+                    t921
                 } else {
-                    let t1593: f32 = if c7 {
-                        let t1594 = t378 * t776;
-                        let t1595 = 2.0 * t1594;
-                        let t1596 = t378 * t809;
-                        let t1597 = t776 * t809;
-                        let t1598 = 2.0 * t1597;
-                        let t1599 = t65 * t853;
+                    let t1593: f32 = if c11 {
+                        let t1594 = t864 * t867;
+                        let t1595 = -4.0 * t1594;
+                        let t1596 = t100 * t1577;
+                        let t1597 = t1594 + t1596;
+                        let t1598 = -4.0 * t1597;
+                        let t1599 = t97 * t1581;
                         let t1600 = t1595 + t1599;
-                        let t1601 = t64 * t1513;
-                        let t1602 = t1594 + t1601;
-                        let t1603 = 2.0 * t1602;
-                        let t1604 = t1600 + t1603;
-                        let t1605 = -10.0 * t1604;
-                        let t1606 = t85 * t853;
-                        let t1607 = t1596 + t1606;
-                        let t1608 = t64 * t1604;
-                        let t1609 = t1596 + t1608;
-                        let t1610 = t1607 + t1609;
-                        let t1611 = t1515 + t1610;
-                        let t1612 = 12.0 * t1611;
-                        let t1613 = t1605 + t1612;
-                        let t1614 = 2.0 * t1521;
-                        let t1615 = t85 * t1513;
-                        let t1616 = t1597 + t1615;
-                        let t1617 = 2.0 * t1616;
-                        let t1618 = t65 * t1604;
-                        let t1619 = t1598 + t1618;
-                        let t1620 = t1617 + t1619;
-                        let t1621 = 4.0 * t1620;
-                        let t1622 = t1614 + t1621;
-                        let t1623 = t1613 - t1622;
-                        t1623
+                        let t1601 = t1598 + t1600;
+                        let t1602 = -t1601;
+                        t1602
                     } else {
                         0.0
                     };
@@ -16159,1159 +16194,890 @@ pub mod bounded_c3 {
                 };
                 t1592
             };
-            t1558
+            t1583
         };
-        let t1624 = t456 * t1522;
-        let t1625 = t1500 + t1624;
-        let t1626 = t458 * t950;
-        let t1627 = t378 * t1557;
-        let t1628 = t1501 + t1627;
-        let t1629 = state.r_l[1] * t1181;
-        let t1630 = t1499 + t1629;
-        let t1631 = t1630 - p_star[3][1];
-        let t1632 = t853 * t853;
-        let t1633 = t378 * t1631;
-        let t1634 = t1632 + t1633;
-        let t1635 = t853 * t854;
-        let t1636 = 2.0 * t1635;
-        let t1637 = t379 * t1631;
-        let t1638 = t1636 + t1637;
-        let t1639 = t378 * t1634;
-        let t1640 = t1635 + t1639;
-        let t1641 = 2.0 * t1640;
-        let t1642 = t1638 + t1641;
-        let t1643 = 4.0 * t1642;
-        let t1644 = 28.0 * t1631;
-        let t1645 = t383 * t1631;
-        let t1646 = t1632 + t1645;
-        let t1647 = t385 * t1631;
-        let t1648 = t1632 + t1647;
-        let t1649: f32 = if c21 {
-            let t1650 = 36.0 * t1634;
-            let t1651 = t1643 + t1650;
-            let t1652 = t1651 + t1644;
-            let t1653 = 0.041666668 * t1652;
-            t1653
-        } else {
-            let t1654: f32 = if c22 {
-                let t1655 = t861 * t861;
-                let t1656 = 2.0 * t1655;
-                let t1657 = t384 * t1646;
-                let t1658 = t1656 + t1657;
-                let t1659 = -0.16666667 * t1658;
-                t1659
-            } else {
-                let t1660: f32 = if c23 {
-                    0.0
-                } else {
-                    let t1661: f32 = if c24 {
-                        let t1662 = t862 * t862;
-                        let t1663 = 2.0 * t1662;
-                        let t1664 = t386 * t1648;
-                        let t1665 = t1663 + t1664;
-                        let t1666 = 0.16666667 * t1665;
-                        t1666
-                    } else {
-                        let t1667 = -36.0 * t1634;
-                        let t1668 = t1643 + t1667;
-                        let t1669 = t1644 + t1668;
-                        let t1670 = 0.041666668 * t1669;
-                        t1670
-                    };
-                    t1661
-                };
-                t1660
-            };
-            t1654
-        };
-        let t1671 = 24.0 * t1634;
-        let t1672: f32 = if c21 {
-            let t1673 = 36.0 * t1631;
-            let t1674 = t1671 + t1673;
-            let t1675 = 0.041666668 * t1674;
-            t1675
-        } else {
-            let t1676: f32 = if c22 {
-                let t1677 = t853 * t861;
-                let t1678 = 2.0 * t1677;
-                let t1679 = t384 * t1631;
-                let t1680 = t1678 + t1679;
-                let t1681 = t383 * t1646;
-                let t1682 = t1677 + t1681;
-                let t1683 = 2.0 * t1682;
-                let t1684 = t1680 + t1683;
-                let t1685 = -0.16666667 * t1684;
-                t1685
-            } else {
-                let t1686: f32 = if c23 {
-                    0.0
-                } else {
-                    let t1687: f32 = if c24 {
-                        let t1688 = t853 * t862;
-                        let t1689 = 2.0 * t1688;
-                        let t1690 = t386 * t1631;
-                        let t1691 = t1689 + t1690;
-                        let t1692 = t385 * t1648;
-                        let t1693 = t1688 + t1692;
-                        let t1694 = 2.0 * t1693;
-                        let t1695 = t1691 + t1694;
-                        let t1696 = 0.16666667 * t1695;
-                        t1696
-                    } else {
-                        let t1697 = -36.0 * t1631;
-                        let t1698 = t1671 + t1697;
-                        let t1699 = 0.041666668 * t1698;
-                        t1699
-                    };
-                    t1687
-                };
-                t1686
-            };
-            t1676
-        };
-        let t1700: f32 = if c25 {
+        let t1603: f32 = if c8 {
             0.0
         } else {
-            let t1701 = t1631 + t1649;
-            let t1702 = t1522 + t1701;
-            let t1703 = t901 * t901;
-            let t1704: f32 = if c26 {
-                let t1705 = t425 * t1702;
-                let t1706 = t1705 - t1703;
-                let t1707 = t902 * t902;
-                let t1708 = -2.0 * t1707;
-                let t1709 = t426 * t1706;
-                let t1710 = t1708 + t1709;
-                let t1711 = 10.0 * t1710;
-                let t1712 = t1711 - t1702;
-                let t1713 = t901 * t903;
-                let t1714 = -4.0 * t1713;
-                let t1715 = t427 * t1702;
+            let t1604: f32 = if c9 {
+                let t1605 = t443 * t858;
+                let t1606 = 2.0 * t1605;
+                let t1607 = t862 * t884;
+                let t1608 = t443 * t859;
+                let t1609 = 2.0 * t1608;
+                let t1610 = 4.0 * t1608;
+                let t1611 = t89 * t921;
+                let t1612 = t1606 + t1611;
+                let t1613 = t88 * t1567;
+                let t1614 = t1605 + t1613;
+                let t1615 = 2.0 * t1614;
+                let t1616 = t1612 + t1615;
+                let t1617 = t110 * t1573;
+                let t1618 = t1607 + t1617;
+                let t1619 = t93 * t1616;
+                let t1620 = t1607 + t1619;
+                let t1621 = t1618 + t1620;
+                let t1622 = 4.0 * t1621;
+                let t1623 = t112 * t1569;
+                let t1624 = t1609 + t1623;
+                let t1625 = 4.0 * t1624;
+                let t1626 = t90 * t921;
+                let t1627 = t1610 + t1626;
+                let t1628 = 2.0 * t1627;
+                let t1629 = t1625 + t1628;
+                let t1630 = t1622 + t1629;
+                t1630
+            } else {
+                let t1631: f32 = if c10 {
+                    0.0
+                } else {
+                    let t1632: f32 = if c11 {
+                        let t1633 = t443 * t863;
+                        let t1634 = -2.0 * t1633;
+                        let t1635 = t867 * t888;
+                        let t1636 = t443 * t864;
+                        let t1637 = 2.0 * t1636;
+                        let t1638 = -4.0 * t1636;
+                        let t1639 = t96 * t921;
+                        let t1640 = t1634 + t1639;
+                        let t1641 = t95 * t1575;
+                        let t1642 = t1641 - t1633;
+                        let t1643 = -2.0 * t1642;
+                        let t1644 = t1643 - t1640;
+                        let t1645 = t113 * t1581;
+                        let t1646 = t1635 + t1645;
+                        let t1647 = t100 * t1644;
+                        let t1648 = t1635 + t1647;
+                        let t1649 = t1646 + t1648;
+                        let t1650 = -4.0 * t1649;
+                        let t1651 = t115 * t1577;
+                        let t1652 = t1637 + t1651;
+                        let t1653 = -4.0 * t1652;
+                        let t1654 = t97 * t921;
+                        let t1655 = t1638 + t1654;
+                        let t1656 = 2.0 * t1655;
+                        let t1657 = t1653 + t1656;
+                        let t1658 = t1650 + t1657;
+                        let t1659 = -t1658;
+                        t1659
+                    } else {
+                        0.0
+                    };
+                    t1632
+                };
+                t1631
+            };
+            t1604
+        };
+        let t1660 = t520 * t1582;
+        let t1661 = t1564 + t1660;
+        let t1662 = t522 * t1004;
+        let t1663 = t443 * t1603;
+        let t1664 = t1565 + t1663;
+        let t1665 = state.r_l[2] * t1033;
+        let t1666 = t1563 + t1665;
+        let t1667 = t1666 - p_star[3][2];
+        let t1668 = t921 * t921;
+        let t1669 = t443 * t1667;
+        let t1670 = t1668 + t1669;
+        let t1671 = t921 * t922;
+        let t1672 = 2.0 * t1671;
+        let t1673 = t445 * t1667;
+        let t1674 = t1672 + t1673;
+        let t1675 = t443 * t1670;
+        let t1676 = t1671 + t1675;
+        let t1677 = 2.0 * t1676;
+        let t1678 = t1674 + t1677;
+        let t1679 = 4.0 * t1678;
+        let t1680 = 28.0 * t1667;
+        let t1681 = t449 * t1667;
+        let t1682 = t1668 + t1681;
+        let t1683 = t451 * t1667;
+        let t1684 = t1668 + t1683;
+        let t1685: f32 = if c30 {
+            let t1686 = 36.0 * t1670;
+            let t1687 = t1679 + t1686;
+            let t1688 = t1687 + t1680;
+            let t1689 = 0.041666668 * t1688;
+            t1689
+        } else {
+            let t1690: f32 = if c31 {
+                let t1691 = t929 * t929;
+                let t1692 = 2.0 * t1691;
+                let t1693 = t450 * t1682;
+                let t1694 = t1692 + t1693;
+                let t1695 = -0.16666667 * t1694;
+                t1695
+            } else {
+                let t1696: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1697: f32 = if c33 {
+                        let t1698 = t930 * t930;
+                        let t1699 = 2.0 * t1698;
+                        let t1700 = t452 * t1684;
+                        let t1701 = t1699 + t1700;
+                        let t1702 = 0.16666667 * t1701;
+                        t1702
+                    } else {
+                        let t1703 = -36.0 * t1670;
+                        let t1704 = t1679 + t1703;
+                        let t1705 = t1680 + t1704;
+                        let t1706 = 0.041666668 * t1705;
+                        t1706
+                    };
+                    t1697
+                };
+                t1696
+            };
+            t1690
+        };
+        let t1707 = 24.0 * t1670;
+        let t1708: f32 = if c30 {
+            let t1709 = 36.0 * t1667;
+            let t1710 = t1707 + t1709;
+            let t1711 = 0.041666668 * t1710;
+            t1711
+        } else {
+            let t1712: f32 = if c31 {
+                let t1713 = t921 * t929;
+                let t1714 = 2.0 * t1713;
+                let t1715 = t450 * t1667;
                 let t1716 = t1714 + t1715;
-                let t1717 = t425 * t1710;
-                let t1718 = t1717 - t1713;
-                let t1719 = -4.0 * t1718;
-                let t1720 = t1719 - t1716;
-                let t1721 = 3.0 * t1720;
-                let t1722 = t1712 + t1721;
-                let t1723 = t902 * t903;
-                let t1724 = -4.0 * t1723;
-                let t1725 = t427 * t1706;
-                let t1726 = t1724 + t1725;
-                let t1727 = -2.0 * t1726;
-                let t1728 = -2.0 * t1723;
-                let t1729 = t426 * t1710;
-                let t1730 = t1728 + t1729;
-                let t1731 = -4.0 * t1730;
-                let t1732 = t1727 + t1731;
-                let t1733 = t1722 - t1732;
-                let t1734 = -t1733;
-                t1734
+                let t1717 = t449 * t1682;
+                let t1718 = t1713 + t1717;
+                let t1719 = 2.0 * t1718;
+                let t1720 = t1716 + t1719;
+                let t1721 = -0.16666667 * t1720;
+                t1721
             } else {
-                let t1735: f32 = if c27 {
-                    t1702
-                } else {
-                    let t1736: f32 = if c28 {
-                        let t1737 = t428 * t1702;
-                        let t1738 = t1703 + t1737;
-                        let t1739 = t904 * t904;
-                        let t1740 = 2.0 * t1739;
-                        let t1741 = t429 * t1738;
-                        let t1742 = t1740 + t1741;
-                        let t1743 = -10.0 * t1742;
-                        let t1744 = t1702 + t1743;
-                        let t1745 = t901 * t905;
-                        let t1746 = 4.0 * t1745;
-                        let t1747 = t430 * t1702;
-                        let t1748 = t1746 + t1747;
-                        let t1749 = t428 * t1742;
-                        let t1750 = t1745 + t1749;
-                        let t1751 = 4.0 * t1750;
-                        let t1752 = t1748 + t1751;
-                        let t1753 = 3.0 * t1752;
-                        let t1754 = t1744 + t1753;
-                        let t1755 = t904 * t905;
-                        let t1756 = 4.0 * t1755;
-                        let t1757 = t430 * t1738;
-                        let t1758 = t1756 + t1757;
-                        let t1759 = 2.0 * t1758;
-                        let t1760 = 2.0 * t1755;
-                        let t1761 = t429 * t1742;
-                        let t1762 = t1760 + t1761;
-                        let t1763 = 4.0 * t1762;
-                        let t1764 = t1759 + t1763;
-                        let t1765 = t1754 - t1764;
-                        t1765
-                    } else {
-                        0.0
-                    };
-                    t1736
-                };
-                t1735
-            };
-            t1704
-        };
-        let t1766: f32 = if c29 {
-            0.0
-        } else {
-            let t1767 = t451 * t940;
-            let t1768 = t454 * t944;
-            let t1769 = t1522 + t1631;
-            let t1770 = t939 * t1767;
-            let t1771 = -2.0 * t1770;
-            let t1772 = t847 * t1769;
-            let t1773 = t1771 + t1772;
-            let t1774 = t863 * t940;
-            let t1775 = t451 * t1649;
-            let t1776 = t1775 - t1774;
-            let t1777 = t387 * t1773;
-            let t1778 = t1774 + t1777;
-            let t1779 = t1776 - t1778;
-            let t1780 = t943 * t1768;
-            let t1781 = -2.0 * t1780;
-            let t1782 = t848 * t1779;
-            let t1783 = t1781 + t1782;
-            let t1784 = -t1783;
-            t1784
-        };
-        let t1785 = params.k * t1766;
-        let t1786 = t69 * t1785;
-        let t1787 = t1500 + t1786;
-        let t1788 = t1625 + t1787;
-        let t1789 = t881 * t1626;
-        let t1790 = -2.0 * t1789;
-        let t1791 = t850 * t1672;
-        let t1792 = t1790 + t1791;
-        let t1793 = t949 * t950;
-        let t1794 = t458 * t1788;
-        let t1795 = t1794 - t1793;
-        let t1796 = t457 * t1792;
-        let t1797 = t1793 + t1796;
-        let t1798 = t1795 - t1797;
-        let t1799 = t1700 + t1798;
-        let t1800 = t86 * t1631;
-        let t1801 = t1501 + t1800;
-        let t1802 = t1628 + t1801;
-        let t1803 = t950 * t956;
-        let t1804 = t461 * t1792;
-        let t1805 = t1803 + t1804;
-        let t1806 = t458 * t1802;
-        let t1807 = t1806 - t1803;
-        let t1808 = t1807 - t1805;
-        let t1809 = t1799 + t1808;
-        let t1810 = p_star[4][1] - t1809;
-        let t1811 = t962 * t962;
-        let t1812 = -2.0 * t1811;
-        let t1813 = t465 * t963;
-        let t1814 = -4.0 * t1813;
-        let t1815 = t973 * t973;
-        let t1816 = 2.0 * t1815;
-        let t1817 = t465 * t974;
-        let t1818 = 4.0 * t1817;
-        let t1819 = t180 * t557;
-        let t1820 = t984 * t1145;
-        let t1821 = t1007 * t1051;
-        let t1822 = t115 * t1051;
-        let t1823 = t1822 - t467;
-        let t1824 = t116 * t1823;
-        let t1825 = t1812 + t1824;
-        let t1826 = t117 * t1051;
-        let t1827 = t1814 + t1826;
-        let t1828 = t115 * t1825;
-        let t1829 = t1828 - t1813;
-        let t1830 = -4.0 * t1829;
-        let t1831 = t1830 - t1827;
-        let t1832 = t120 * t1051;
-        let t1833 = t467 + t1832;
-        let t1834 = t121 * t1833;
-        let t1835 = t1816 + t1834;
-        let t1836 = t122 * t1051;
-        let t1837 = t1818 + t1836;
-        let t1838 = t120 * t1835;
-        let t1839 = t1817 + t1838;
-        let t1840 = 4.0 * t1839;
-        let t1841 = t1837 + t1840;
-        let t1842: f32 = if c8 {
-            0.0
-        } else {
-            let t1843: f32 = if c9 {
-                let t1844 = t962 * t963;
-                let t1845 = -4.0 * t1844;
-                let t1846 = -2.0 * t1844;
-                let t1847 = 10.0 * t1825;
-                let t1848 = t1847 - t1051;
-                let t1849 = 3.0 * t1831;
-                let t1850 = t1848 + t1849;
-                let t1851 = t117 * t1823;
-                let t1852 = t1845 + t1851;
-                let t1853 = -2.0 * t1852;
-                let t1854 = t116 * t1825;
-                let t1855 = t1846 + t1854;
-                let t1856 = -4.0 * t1855;
-                let t1857 = t1853 + t1856;
-                let t1858 = t1850 - t1857;
-                let t1859 = -t1858;
-                t1859
-            } else {
-                let t1860: f32 = if c10 {
-                    t1051
-                } else {
-                    let t1861: f32 = if c11 {
-                        let t1862 = t973 * t974;
-                        let t1863 = 4.0 * t1862;
-                        let t1864 = 2.0 * t1862;
-                        let t1865 = -10.0 * t1835;
-                        let t1866 = t1051 + t1865;
-                        let t1867 = 3.0 * t1841;
-                        let t1868 = t1866 + t1867;
-                        let t1869 = t122 * t1833;
-                        let t1870 = t1863 + t1869;
-                        let t1871 = 2.0 * t1870;
-                        let t1872 = t121 * t1835;
-                        let t1873 = t1864 + t1872;
-                        let t1874 = 4.0 * t1873;
-                        let t1875 = t1871 + t1874;
-                        let t1876 = t1868 - t1875;
-                        t1876
-                    } else {
-                        0.0
-                    };
-                    t1861
-                };
-                t1860
-            };
-            t1843
-        };
-        let t1877: f32 = if c8 {
-            0.0
-        } else {
-            let t1878: f32 = if c9 {
-                let t1879 = t465 * t962;
-                let t1880 = -2.0 * t1879;
-                let t1881 = t465 * t1002;
-                let t1882 = t962 * t1002;
-                let t1883 = -2.0 * t1882;
-                let t1884 = t116 * t1051;
-                let t1885 = t1880 + t1884;
-                let t1886 = t115 * t1823;
-                let t1887 = t1886 - t1879;
-                let t1888 = -2.0 * t1887;
-                let t1889 = t1888 - t1885;
-                let t1890 = 10.0 * t1889;
-                let t1891 = 4.0 * t1825;
-                let t1892 = t140 * t1051;
-                let t1893 = t1881 + t1892;
-                let t1894 = t115 * t1889;
-                let t1895 = t1894 - t1881;
-                let t1896 = t1895 - t1893;
-                let t1897 = -4.0 * t1896;
-                let t1898 = t1891 + t1897;
-                let t1899 = 3.0 * t1898;
-                let t1900 = t1890 + t1899;
-                let t1901 = -2.0 * t1831;
-                let t1902 = t140 * t1823;
-                let t1903 = t1882 + t1902;
-                let t1904 = -2.0 * t1903;
-                let t1905 = t116 * t1889;
-                let t1906 = t1883 + t1905;
-                let t1907 = t1904 + t1906;
-                let t1908 = -4.0 * t1907;
-                let t1909 = t1901 + t1908;
-                let t1910 = t1900 - t1909;
-                let t1911 = -t1910;
-                t1911
-            } else {
-                let t1912: f32 = if c10 {
+                let t1722: f32 = if c32 {
                     0.0
                 } else {
-                    let t1913: f32 = if c11 {
-                        let t1914 = t465 * t973;
-                        let t1915 = 2.0 * t1914;
-                        let t1916 = t465 * t1006;
-                        let t1917 = t973 * t1006;
-                        let t1918 = 2.0 * t1917;
-                        let t1919 = t121 * t1051;
-                        let t1920 = t1915 + t1919;
-                        let t1921 = t120 * t1833;
-                        let t1922 = t1914 + t1921;
-                        let t1923 = 2.0 * t1922;
-                        let t1924 = t1920 + t1923;
-                        let t1925 = -10.0 * t1924;
-                        let t1926 = t141 * t1051;
-                        let t1927 = t1916 + t1926;
-                        let t1928 = t120 * t1924;
-                        let t1929 = t1916 + t1928;
-                        let t1930 = t1927 + t1929;
-                        let t1931 = t1835 + t1930;
-                        let t1932 = 12.0 * t1931;
-                        let t1933 = t1925 + t1932;
-                        let t1934 = 2.0 * t1841;
-                        let t1935 = t141 * t1833;
-                        let t1936 = t1917 + t1935;
-                        let t1937 = 2.0 * t1936;
-                        let t1938 = t121 * t1924;
-                        let t1939 = t1918 + t1938;
-                        let t1940 = t1937 + t1939;
-                        let t1941 = 4.0 * t1940;
-                        let t1942 = t1934 + t1941;
-                        let t1943 = t1933 - t1942;
-                        t1943
+                    let t1723: f32 = if c33 {
+                        let t1724 = t921 * t930;
+                        let t1725 = 2.0 * t1724;
+                        let t1726 = t452 * t1667;
+                        let t1727 = t1725 + t1726;
+                        let t1728 = t451 * t1684;
+                        let t1729 = t1724 + t1728;
+                        let t1730 = 2.0 * t1729;
+                        let t1731 = t1727 + t1730;
+                        let t1732 = 0.16666667 * t1731;
+                        t1732
+                    } else {
+                        let t1733 = -36.0 * t1667;
+                        let t1734 = t1707 + t1733;
+                        let t1735 = 0.041666668 * t1734;
+                        t1735
+                    };
+                    t1723
+                };
+                t1722
+            };
+            t1712
+        };
+        let t1736: f32 = if c34 {
+            0.0
+        } else {
+            let t1737 = t1667 + t1685;
+            let t1738 = t1582 + t1737;
+            let t1739 = t969 * t969;
+            let t1740: f32 = if c35 {
+                let t1741 = t492 * t1738;
+                let t1742 = t1739 + t1741;
+                let t1743 = t970 * t970;
+                let t1744 = 2.0 * t1743;
+                let t1745 = t493 * t1742;
+                let t1746 = t1744 + t1745;
+                let t1747 = t491 * t1738;
+                let t1748 = t1747 - t1739;
+                let t1749 = -2.0 * t1748;
+                let t1750 = t1749 - t1738;
+                let t1751 = t971 * t974;
+                let t1752 = t497 * t1746;
+                let t1753 = t1751 + t1752;
+                let t1754 = 4.0 * t1753;
+                let t1755 = 4.0 * t1751;
+                let t1756 = t494 * t1750;
+                let t1757 = t1755 + t1756;
+                let t1758 = t1754 + t1757;
+                t1758
+            } else {
+                let t1759: f32 = if c36 {
+                    t1738
+                } else {
+                    let t1760: f32 = if c37 {
+                        let t1761 = t499 * t1738;
+                        let t1762 = t1761 - t1739;
+                        let t1763 = t975 * t975;
+                        let t1764 = -2.0 * t1763;
+                        let t1765 = t500 * t1762;
+                        let t1766 = t1764 + t1765;
+                        let t1767 = t498 * t1738;
+                        let t1768 = t1739 + t1767;
+                        let t1769 = 2.0 * t1768;
+                        let t1770 = t1738 + t1769;
+                        let t1771 = t976 * t979;
+                        let t1772 = t504 * t1766;
+                        let t1773 = t1771 + t1772;
+                        let t1774 = -4.0 * t1773;
+                        let t1775 = -4.0 * t1771;
+                        let t1776 = t501 * t1770;
+                        let t1777 = t1775 + t1776;
+                        let t1778 = t1774 + t1777;
+                        let t1779 = -t1778;
+                        t1779
                     } else {
                         0.0
                     };
-                    t1913
+                    t1760
                 };
-                t1912
+                t1759
             };
-            t1878
+            t1740
         };
-        let t1944 = t544 * t1842;
-        let t1945 = t1820 + t1944;
-        let t1946 = t546 * t1148;
-        let t1947 = t465 * t1877;
-        let t1948 = t1821 + t1947;
-        let t1949 = state.r_l[2] * t1181;
-        let t1950 = t1819 + t1949;
-        let t1951 = t1950 - p_star[3][2];
-        let t1952 = t1051 * t1051;
-        let t1953 = t465 * t1951;
-        let t1954 = t1952 + t1953;
-        let t1955 = t1051 * t1052;
-        let t1956 = 2.0 * t1955;
-        let t1957 = t467 * t1951;
-        let t1958 = t1956 + t1957;
-        let t1959 = t465 * t1954;
+        let t1780: f32 = if c38 {
+            0.0
+        } else {
+            let t1781 = t515 * t994;
+            let t1782 = t518 * t998;
+            let t1783 = t1582 + t1667;
+            let t1784 = t993 * t1781;
+            let t1785 = -2.0 * t1784;
+            let t1786 = t914 * t1783;
+            let t1787 = t1785 + t1786;
+            let t1788 = t931 * t994;
+            let t1789 = t515 * t1685;
+            let t1790 = t1789 - t1788;
+            let t1791 = t453 * t1787;
+            let t1792 = t1788 + t1791;
+            let t1793 = t1790 - t1792;
+            let t1794 = t997 * t1782;
+            let t1795 = -2.0 * t1794;
+            let t1796 = t915 * t1793;
+            let t1797 = t1795 + t1796;
+            let t1798 = -t1797;
+            t1798
+        };
+        let t1799 = params.k * t1780;
+        let t1800 = t101 * t1799;
+        let t1801 = t1564 + t1800;
+        let t1802 = t1661 + t1801;
+        let t1803 = t949 * t1662;
+        let t1804 = -2.0 * t1803;
+        let t1805 = t917 * t1708;
+        let t1806 = t1804 + t1805;
+        let t1807 = t1003 * t1004;
+        let t1808 = t522 * t1802;
+        let t1809 = t1808 - t1807;
+        let t1810 = t521 * t1806;
+        let t1811 = t1807 + t1810;
+        let t1812 = t1809 - t1811;
+        let t1813 = t1736 + t1812;
+        let t1814 = t116 * t1667;
+        let t1815 = t1565 + t1814;
+        let t1816 = t1664 + t1815;
+        let t1817 = t1004 * t1010;
+        let t1818 = t525 * t1806;
+        let t1819 = t1817 + t1818;
+        let t1820 = t522 * t1816;
+        let t1821 = t1820 - t1817;
+        let t1822 = t1821 - t1819;
+        let t1823 = t1813 + t1822;
+        let t1824 = p_star[4][2] - t1823;
+        let t1825 = t540 * t540;
+        let t1826 = t357 * t700;
+        let t1827 = t442 * t857;
+        let t1828 = t1826 + t1827;
+        let t1829 = t528 * t1015;
+        let t1830 = t1828 + t1829;
+        let t1831 = t540 * t1830;
+        let t1832 = t1825 * t1831;
+        let t1833 = t540 * t700;
+        let t1834 = t357 * t1832;
+        let t1835 = t1833 - t1834;
+        let t1836 = t540 * t857;
+        let t1837 = t442 * t1832;
+        let t1838 = t1836 - t1837;
+        let t1839 = t540 * t1015;
+        let t1840 = t528 * t1832;
+        let t1841 = t1839 - t1840;
+        let t1842 = t540 * t1832;
+        let t1843 = t700 * t700;
+        let t1844 = t357 * t1292;
+        let t1845 = t1843 + t1844;
+        let t1846 = t857 * t857;
+        let t1847 = t442 * t1558;
+        let t1848 = t1846 + t1847;
+        let t1849 = t1845 + t1848;
+        let t1850 = t1015 * t1015;
+        let t1851 = t528 * t1824;
+        let t1852 = t1850 + t1851;
+        let t1853 = t1849 + t1852;
+        let t1854 = t1830 * t1832;
+        let t1855 = t540 * t1853;
+        let t1856 = t1855 - t1854;
+        let t1857 = t1831 * t1842;
+        let t1858 = -2.0 * t1857;
+        let t1859 = t1825 * t1856;
+        let t1860 = t1858 + t1859;
+        let t1861 = t700 * t1832;
+        let t1862 = t540 * t1292;
+        let t1863 = t1862 - t1861;
+        let t1864 = t357 * t1860;
+        let t1865 = t1861 + t1864;
+        let t1866 = t1863 - t1865;
+        let t1867 = t857 * t1832;
+        let t1868 = t540 * t1558;
+        let t1869 = t1868 - t1867;
+        let t1870 = t442 * t1860;
+        let t1871 = t1867 + t1870;
+        let t1872 = t1869 - t1871;
+        let t1873 = t1015 * t1832;
+        let t1874 = t540 * t1824;
+        let t1875 = t1874 - t1873;
+        let t1876 = t528 * t1860;
+        let t1877 = t1873 + t1876;
+        let t1878 = t1875 - t1877;
+        let t1879 = state.r_l[1] * t543;
+        let t1880 = state.r_l[2] * t542;
+        let t1881 = t1879 - t1880;
+        let t1882 = params.k_r * t1881;
+        let t1883 = t542 * t1841;
+        let t1884 = t543 * t1838;
+        let t1885 = t1883 - t1884;
+        let t1886 = t1882 + t1885;
+        let t1887 = t129 * t539;
+        let t1888 = t403 * t404;
+        let t1889 = t489 * t490;
+        let t1890 = state.r_l[1] * t1889;
+        let t1891 = state.r_l[2] * t1888;
+        let t1892 = t1890 - t1891;
+        let t1893 = t1887 * t1892;
+        let t1894 = t1886 - t1893;
+        let t1895 = state.r_l[2] * t541;
+        let t1896 = state.r_l[0] * t543;
+        let t1897 = t1895 - t1896;
+        let t1898 = params.k_r * t1897;
+        let t1899 = t543 * t1835;
+        let t1900 = t541 * t1841;
+        let t1901 = t1899 - t1900;
+        let t1902 = t1898 + t1901;
+        let t1903 = t318 * t319;
+        let t1904 = state.r_l[2] * t1903;
+        let t1905 = state.r_l[0] * t1889;
+        let t1906 = t1904 - t1905;
+        let t1907 = t1887 * t1906;
+        let t1908 = t1902 - t1907;
+        let t1909 = state.r_l[0] * t542;
+        let t1910 = state.r_l[1] * t541;
+        let t1911 = t1909 - t1910;
+        let t1912 = params.k_r * t1911;
+        let t1913 = t541 * t1838;
+        let t1914 = t542 * t1835;
+        let t1915 = t1913 - t1914;
+        let t1916 = t1912 + t1915;
+        let t1917 = state.r_l[0] * t1888;
+        let t1918 = state.r_l[1] * t1903;
+        let t1919 = t1917 - t1918;
+        let t1920 = t1887 * t1919;
+        let t1921 = t1916 - t1920;
+        let t1922 = t135 * t543;
+        let t1923 = t138 * t542;
+        let t1924 = t135 * t1889;
+        let t1925 = t138 * t1888;
+        let t1926 = state.r_l[1] * t1841;
+        let t1927 = t1922 + t1926;
+        let t1928 = state.r_l[2] * t1838;
+        let t1929 = t1923 + t1928;
+        let t1930 = t1927 - t1929;
+        let t1931 = params.k_r * t1930;
+        let t1932 = t1838 * t1841;
+        let t1933 = t542 * t1878;
+        let t1934 = t1932 + t1933;
+        let t1935 = t543 * t1872;
+        let t1936 = t1932 + t1935;
+        let t1937 = t1934 - t1936;
+        let t1938 = t1931 + t1937;
+        let t1939 = t129 * t1831;
+        let t1940 = t404 * t791;
+        let t1941 = t403 * t811;
+        let t1942 = t1940 + t1941;
+        let t1943 = t490 * t949;
+        let t1944 = t489 * t969;
+        let t1945 = t1943 + t1944;
+        let t1946 = state.r_l[1] * t1945;
+        let t1947 = t1924 + t1946;
+        let t1948 = state.r_l[2] * t1942;
+        let t1949 = t1925 + t1948;
+        let t1950 = t1947 - t1949;
+        let t1951 = t1892 * t1939;
+        let t1952 = t1887 * t1950;
+        let t1953 = t1951 + t1952;
+        let t1954 = t1938 - t1953;
+        let t1955 = t138 * t541;
+        let t1956 = t132 * t543;
+        let t1957 = t138 * t1903;
+        let t1958 = t132 * t1889;
+        let t1959 = state.r_l[2] * t1835;
         let t1960 = t1955 + t1959;
-        let t1961 = 2.0 * t1960;
-        let t1962 = t1958 + t1961;
-        let t1963 = 4.0 * t1962;
-        let t1964 = 28.0 * t1951;
-        let t1965 = t471 * t1951;
-        let t1966 = t1952 + t1965;
-        let t1967 = t473 * t1951;
-        let t1968 = t1952 + t1967;
-        let t1969: f32 = if c30 {
-            let t1970 = 36.0 * t1954;
-            let t1971 = t1963 + t1970;
-            let t1972 = t1971 + t1964;
-            let t1973 = 0.041666668 * t1972;
-            t1973
+        let t1961 = state.r_l[0] * t1841;
+        let t1962 = t1956 + t1961;
+        let t1963 = t1960 - t1962;
+        let t1964 = params.k_r * t1963;
+        let t1965 = t1835 * t1841;
+        let t1966 = t543 * t1866;
+        let t1967 = t1965 + t1966;
+        let t1968 = t541 * t1878;
+        let t1969 = t1965 + t1968;
+        let t1970 = t1967 - t1969;
+        let t1971 = t1964 + t1970;
+        let t1972 = t319 * t634;
+        let t1973 = t318 * t654;
+        let t1974 = t1972 + t1973;
+        let t1975 = state.r_l[2] * t1974;
+        let t1976 = t1957 + t1975;
+        let t1977 = state.r_l[0] * t1945;
+        let t1978 = t1958 + t1977;
+        let t1979 = t1976 - t1978;
+        let t1980 = t1906 * t1939;
+        let t1981 = t1887 * t1979;
+        let t1982 = t1980 + t1981;
+        let t1983 = t1971 - t1982;
+        let t1984 = t132 * t542;
+        let t1985 = t135 * t541;
+        let t1986 = t132 * t1888;
+        let t1987 = t135 * t1903;
+        let t1988 = state.r_l[0] * t1838;
+        let t1989 = t1984 + t1988;
+        let t1990 = state.r_l[1] * t1835;
+        let t1991 = t1985 + t1990;
+        let t1992 = t1989 - t1991;
+        let t1993 = params.k_r * t1992;
+        let t1994 = t1835 * t1838;
+        let t1995 = t541 * t1872;
+        let t1996 = t1994 + t1995;
+        let t1997 = t542 * t1866;
+        let t1998 = t1994 + t1997;
+        let t1999 = t1996 - t1998;
+        let t2000 = t1993 + t1999;
+        let t2001 = state.r_l[0] * t1942;
+        let t2002 = t1986 + t2001;
+        let t2003 = state.r_l[1] * t1974;
+        let t2004 = t1987 + t2003;
+        let t2005 = t2002 - t2004;
+        let t2006 = t1919 * t1939;
+        let t2007 = t1887 * t2005;
+        let t2008 = t2006 + t2007;
+        let t2009 = t2000 - t2008;
+        let t2010 = state.omega_l[1] - t1908;
+        let t2011 = state.omega_l[2] - t1921;
+        let t2012 = t139 * t541;
+        let t2013 = t135 * t2011;
+        let t2014 = t138 * t2010;
+        let t2015 = t2013 - t2014;
+        let t2016 = t2012 + t2015;
+        let t2017 = state.r_l[1] * t2011;
+        let t2018 = state.r_l[2] * t2010;
+        let t2019 = t2017 - t2018;
+        let t2020 = params.k_w * t2019;
+        let t2021 = t2016 + t2020;
+        let t2022 = state.r_l[1] * t2009;
+        let t2023 = state.r_l[2] * t1983;
+        let t2024 = t2022 - t2023;
+        let t2025 = t2021 - t2024;
+        let t2026 = state.omega_l[0] - t1894;
+        let t2027 = t139 * t542;
+        let t2028 = t138 * t2026;
+        let t2029 = t132 * t2011;
+        let t2030 = t2028 - t2029;
+        let t2031 = t2027 + t2030;
+        let t2032 = state.r_l[2] * t2026;
+        let t2033 = state.r_l[0] * t2011;
+        let t2034 = t2032 - t2033;
+        let t2035 = params.k_w * t2034;
+        let t2036 = t2031 + t2035;
+        let t2037 = state.r_l[2] * t1954;
+        let t2038 = state.r_l[0] * t2009;
+        let t2039 = t2037 - t2038;
+        let t2040 = t2036 - t2039;
+        let t2041 = t139 * t543;
+        let t2042 = t132 * t2010;
+        let t2043 = t135 * t2026;
+        let t2044 = t2042 - t2043;
+        let t2045 = t2041 + t2044;
+        let t2046 = state.r_l[0] * t2010;
+        let t2047 = state.r_l[1] * t2026;
+        let t2048 = t2046 - t2047;
+        let t2049 = params.k_w * t2048;
+        let t2050 = t2045 + t2049;
+        let t2051 = state.r_l[0] * t1983;
+        let t2052 = state.r_l[1] * t1954;
+        let t2053 = t2051 - t2052;
+        let t2054 = t2050 - t2053;
+        let t2055 = state.r_l[0] * t2025;
+        let t2056 = state.r_l[1] * t2040;
+        let t2057 = t2055 + t2056;
+        let t2058 = state.r_l[2] * t2054;
+        let t2059 = t2057 + t2058;
+        let t2060 = state.r_l[0] * t2059;
+        let t2061 = t2025 - t2060;
+        let t2062 = t140 * t2061;
+        let t2063 = t141 * t533;
+        let t2064 = t2063 - t147;
+        let t2065 = state.r_l[0] * t2064;
+        let t2066 = t2062 + t2065;
+        let t2067 = state.r_l[1] * t2059;
+        let t2068 = t2040 - t2067;
+        let t2069 = t140 * t2068;
+        let t2070 = state.r_l[1] * t2064;
+        let t2071 = t2069 + t2070;
+        let t2072 = state.r_l[2] * t2059;
+        let t2073 = t2054 - t2072;
+        let t2074 = t140 * t2073;
+        let t2075 = state.r_l[2] * t2064;
+        let t2076 = t2074 + t2075;
+        let t2077 = t319 * t319;
+        let t2078 = 0.5 * t2077;
+        let t2079 = t186 + t2078;
+        let t2080 = t404 * t404;
+        let t2081 = 0.5 * t2080;
+        let t2082 = t225 + t2081;
+        let t2083 = t2079 + t2082;
+        let t2084 = t490 * t490;
+        let t2085 = 0.5 * t2084;
+        let t2086 = t264 + t2085;
+        let t2087 = t2083 + t2086;
+        let t2088 = state.r_l[0] * t541;
+        let t2089 = state.r_l[1] * t542;
+        let t2090 = t2088 + t2089;
+        let t2091 = state.r_l[2] * t543;
+        let t2092 = t2090 + t2091;
+        let t2093 = 1.0 - t2092;
+        let t2094 = params.w_r * t2093;
+        let t2095 = t2087 + t2094;
+        let t2096 = t2019 * t2019;
+        let t2097 = t2034 * t2034;
+        let t2098 = t2096 + t2097;
+        let t2099 = t2048 * t2048;
+        let t2100 = t2098 + t2099;
+        let t2101 = params.w_w * t2100;
+        let t2102 = 0.5 * t2101;
+        let t2103 = t2095 + t2102;
+        let t2104: f32 = if c0 {
+            let t2105 = -t273;
+            t2105
         } else {
-            let t1974: f32 = if c31 {
-                let t1975 = t1059 * t1059;
-                let t1976 = 2.0 * t1975;
-                let t1977 = t472 * t1966;
-                let t1978 = t1976 + t1977;
-                let t1979 = -0.16666667 * t1978;
-                t1979
+            let t2106: f32 = if c1 {
+                let t2107 = -0.5 * t273;
+                let t2108 = t2107 - t546;
+                let t2109 = t7 * t546;
+                let t2110 = t148 * t273;
+                let t2111 = t3 * t2109;
+                let t2112 = -4.0 * t2111;
+                let t2113 = t2112 - t2110;
+                let t2114 = -0.5 * t2113;
+                let t2115 = t2108 + t2114;
+                let t2116 = t148 * t546;
+                let t2117 = -2.0 * t2116;
+                let t2118 = t7 * t2109;
+                let t2119 = -4.0 * t2118;
+                let t2120 = t2117 + t2119;
+                let t2121 = 0.5 * t2120;
+                let t2122 = t2115 + t2121;
+                let t2123 = t7 * t273;
+                let t2124 = t3 * t546;
+                let t2125 = -2.0 * t2124;
+                let t2126 = t2125 - t2123;
+                let t2127 = t149 * t2109;
+                let t2128 = -4.0 * t2127;
+                let t2129 = t148 * t2126;
+                let t2130 = t2128 + t2129;
+                let t2131 = -0.14285715 * t2130;
+                let t2132 = t2122 + t2131;
+                t2132
             } else {
-                let t1980: f32 = if c32 {
-                    0.0
+                let t2133: f32 = if c2 {
+                    let t2134 = t0 * t273;
+                    t2134
                 } else {
-                    let t1981: f32 = if c33 {
-                        let t1982 = t1060 * t1060;
-                        let t1983 = 2.0 * t1982;
-                        let t1984 = t474 * t1968;
-                        let t1985 = t1983 + t1984;
-                        let t1986 = 0.16666667 * t1985;
-                        t1986
+                    let t2135: f32 = if c3 {
+                        let t2136 = 0.5 * t273;
+                        let t2137 = t551 + t2136;
+                        let t2138 = t14 * t551;
+                        let t2139 = t150 * t273;
+                        let t2140 = t10 * t2138;
+                        let t2141 = 4.0 * t2140;
+                        let t2142 = t2139 + t2141;
+                        let t2143 = -0.5 * t2142;
+                        let t2144 = t2137 + t2143;
+                        let t2145 = t150 * t551;
+                        let t2146 = 2.0 * t2145;
+                        let t2147 = t14 * t2138;
+                        let t2148 = 4.0 * t2147;
+                        let t2149 = t2146 + t2148;
+                        let t2150 = 0.5 * t2149;
+                        let t2151 = t2144 + t2150;
+                        let t2152 = t14 * t273;
+                        let t2153 = t10 * t551;
+                        let t2154 = 2.0 * t2153;
+                        let t2155 = t2152 + t2154;
+                        let t2156 = t151 * t2138;
+                        let t2157 = 4.0 * t2156;
+                        let t2158 = t150 * t2155;
+                        let t2159 = t2157 + t2158;
+                        let t2160 = -0.14285715 * t2159;
+                        let t2161 = t2151 + t2160;
+                        t2161
                     } else {
-                        let t1987 = -36.0 * t1954;
-                        let t1988 = t1963 + t1987;
-                        let t1989 = t1964 + t1988;
-                        let t1990 = 0.041666668 * t1989;
-                        t1990
+                        t273
                     };
-                    t1981
+                    t2135
                 };
-                t1980
+                t2133
             };
-            t1974
+            t2106
         };
-        let t1991 = 24.0 * t1954;
-        let t1992: f32 = if c30 {
-            let t1993 = 36.0 * t1951;
-            let t1994 = t1991 + t1993;
-            let t1995 = 0.041666668 * t1994;
-            t1995
+        let t2162 = params.k * t2104;
+        let t2163: f32 = if c4 {
+            let t2164 = -t358;
+            t2164
         } else {
-            let t1996: f32 = if c31 {
-                let t1997 = t1051 * t1059;
-                let t1998 = 2.0 * t1997;
-                let t1999 = t472 * t1951;
-                let t2000 = t1998 + t1999;
-                let t2001 = t471 * t1966;
-                let t2002 = t1997 + t2001;
-                let t2003 = 2.0 * t2002;
-                let t2004 = t2000 + t2003;
-                let t2005 = -0.16666667 * t2004;
-                t2005
+            let t2165: f32 = if c5 {
+                let t2166 = -0.5 * t358;
+                let t2167 = t2166 - t703;
+                let t2168 = t49 * t703;
+                let t2169 = t187 * t358;
+                let t2170 = t45 * t2168;
+                let t2171 = -4.0 * t2170;
+                let t2172 = t2171 - t2169;
+                let t2173 = -0.5 * t2172;
+                let t2174 = t2167 + t2173;
+                let t2175 = t187 * t703;
+                let t2176 = -2.0 * t2175;
+                let t2177 = t49 * t2168;
+                let t2178 = -4.0 * t2177;
+                let t2179 = t2176 + t2178;
+                let t2180 = 0.5 * t2179;
+                let t2181 = t2174 + t2180;
+                let t2182 = t49 * t358;
+                let t2183 = t45 * t703;
+                let t2184 = -2.0 * t2183;
+                let t2185 = t2184 - t2182;
+                let t2186 = t188 * t2168;
+                let t2187 = -4.0 * t2186;
+                let t2188 = t187 * t2185;
+                let t2189 = t2187 + t2188;
+                let t2190 = -0.14285715 * t2189;
+                let t2191 = t2181 + t2190;
+                t2191
             } else {
-                let t2006: f32 = if c32 {
-                    0.0
+                let t2192: f32 = if c6 {
+                    let t2193 = t1 * t358;
+                    t2193
                 } else {
-                    let t2007: f32 = if c33 {
-                        let t2008 = t1051 * t1060;
-                        let t2009 = 2.0 * t2008;
-                        let t2010 = t474 * t1951;
-                        let t2011 = t2009 + t2010;
-                        let t2012 = t473 * t1968;
-                        let t2013 = t2008 + t2012;
-                        let t2014 = 2.0 * t2013;
-                        let t2015 = t2011 + t2014;
-                        let t2016 = 0.16666667 * t2015;
-                        t2016
+                    let t2194: f32 = if c7 {
+                        let t2195 = 0.5 * t358;
+                        let t2196 = t708 + t2195;
+                        let t2197 = t56 * t708;
+                        let t2198 = t189 * t358;
+                        let t2199 = t52 * t2197;
+                        let t2200 = 4.0 * t2199;
+                        let t2201 = t2198 + t2200;
+                        let t2202 = -0.5 * t2201;
+                        let t2203 = t2196 + t2202;
+                        let t2204 = t189 * t708;
+                        let t2205 = 2.0 * t2204;
+                        let t2206 = t56 * t2197;
+                        let t2207 = 4.0 * t2206;
+                        let t2208 = t2205 + t2207;
+                        let t2209 = 0.5 * t2208;
+                        let t2210 = t2203 + t2209;
+                        let t2211 = t56 * t358;
+                        let t2212 = t52 * t708;
+                        let t2213 = 2.0 * t2212;
+                        let t2214 = t2211 + t2213;
+                        let t2215 = t190 * t2197;
+                        let t2216 = 4.0 * t2215;
+                        let t2217 = t189 * t2214;
+                        let t2218 = t2216 + t2217;
+                        let t2219 = -0.14285715 * t2218;
+                        let t2220 = t2210 + t2219;
+                        t2220
                     } else {
-                        let t2017 = -36.0 * t1951;
-                        let t2018 = t1991 + t2017;
-                        let t2019 = 0.041666668 * t2018;
-                        t2019
+                        t358
                     };
-                    t2007
+                    t2194
                 };
-                t2006
+                t2192
             };
-            t1996
+            t2165
         };
-        let t2020: f32 = if c34 {
-            0.0
+        let t2221 = params.k * t2163;
+        let t2222: f32 = if c8 {
+            let t2223 = -t443;
+            t2223
         } else {
-            let t2021 = t1951 + t1969;
-            let t2022 = t1842 + t2021;
-            let t2023 = t1099 * t1099;
-            let t2024: f32 = if c35 {
-                let t2025 = t513 * t2022;
-                let t2026 = t2025 - t2023;
-                let t2027 = t1100 * t1100;
-                let t2028 = -2.0 * t2027;
-                let t2029 = t514 * t2026;
-                let t2030 = t2028 + t2029;
-                let t2031 = 10.0 * t2030;
-                let t2032 = t2031 - t2022;
-                let t2033 = t1099 * t1101;
-                let t2034 = -4.0 * t2033;
-                let t2035 = t515 * t2022;
-                let t2036 = t2034 + t2035;
-                let t2037 = t513 * t2030;
-                let t2038 = t2037 - t2033;
-                let t2039 = -4.0 * t2038;
-                let t2040 = t2039 - t2036;
-                let t2041 = 3.0 * t2040;
-                let t2042 = t2032 + t2041;
-                let t2043 = t1100 * t1101;
-                let t2044 = -4.0 * t2043;
-                let t2045 = t515 * t2026;
-                let t2046 = t2044 + t2045;
-                let t2047 = -2.0 * t2046;
-                let t2048 = -2.0 * t2043;
-                let t2049 = t514 * t2030;
-                let t2050 = t2048 + t2049;
-                let t2051 = -4.0 * t2050;
-                let t2052 = t2047 + t2051;
-                let t2053 = t2042 - t2052;
-                let t2054 = -t2053;
-                t2054
+            let t2224: f32 = if c9 {
+                let t2225 = -0.5 * t443;
+                let t2226 = t2225 - t860;
+                let t2227 = t91 * t860;
+                let t2228 = t226 * t443;
+                let t2229 = t87 * t2227;
+                let t2230 = -4.0 * t2229;
+                let t2231 = t2230 - t2228;
+                let t2232 = -0.5 * t2231;
+                let t2233 = t2226 + t2232;
+                let t2234 = t226 * t860;
+                let t2235 = -2.0 * t2234;
+                let t2236 = t91 * t2227;
+                let t2237 = -4.0 * t2236;
+                let t2238 = t2235 + t2237;
+                let t2239 = 0.5 * t2238;
+                let t2240 = t2233 + t2239;
+                let t2241 = t91 * t443;
+                let t2242 = t87 * t860;
+                let t2243 = -2.0 * t2242;
+                let t2244 = t2243 - t2241;
+                let t2245 = t227 * t2227;
+                let t2246 = -4.0 * t2245;
+                let t2247 = t226 * t2244;
+                let t2248 = t2246 + t2247;
+                let t2249 = -0.14285715 * t2248;
+                let t2250 = t2240 + t2249;
+                t2250
             } else {
-                let t2055: f32 = if c36 {
-                    t2022
+                let t2251: f32 = if c10 {
+                    let t2252 = t2 * t443;
+                    t2252
                 } else {
-                    let t2056: f32 = if c37 {
-                        let t2057 = t516 * t2022;
-                        let t2058 = t2023 + t2057;
-                        let t2059 = t1102 * t1102;
-                        let t2060 = 2.0 * t2059;
-                        let t2061 = t517 * t2058;
-                        let t2062 = t2060 + t2061;
-                        let t2063 = -10.0 * t2062;
-                        let t2064 = t2022 + t2063;
-                        let t2065 = t1099 * t1103;
-                        let t2066 = 4.0 * t2065;
-                        let t2067 = t518 * t2022;
-                        let t2068 = t2066 + t2067;
-                        let t2069 = t516 * t2062;
-                        let t2070 = t2065 + t2069;
-                        let t2071 = 4.0 * t2070;
-                        let t2072 = t2068 + t2071;
-                        let t2073 = 3.0 * t2072;
-                        let t2074 = t2064 + t2073;
-                        let t2075 = t1102 * t1103;
-                        let t2076 = 4.0 * t2075;
-                        let t2077 = t518 * t2058;
-                        let t2078 = t2076 + t2077;
-                        let t2079 = 2.0 * t2078;
-                        let t2080 = 2.0 * t2075;
-                        let t2081 = t517 * t2062;
-                        let t2082 = t2080 + t2081;
-                        let t2083 = 4.0 * t2082;
-                        let t2084 = t2079 + t2083;
-                        let t2085 = t2074 - t2084;
-                        t2085
+                    let t2253: f32 = if c11 {
+                        let t2254 = 0.5 * t443;
+                        let t2255 = t865 + t2254;
+                        let t2256 = t98 * t865;
+                        let t2257 = t228 * t443;
+                        let t2258 = t94 * t2256;
+                        let t2259 = 4.0 * t2258;
+                        let t2260 = t2257 + t2259;
+                        let t2261 = -0.5 * t2260;
+                        let t2262 = t2255 + t2261;
+                        let t2263 = t228 * t865;
+                        let t2264 = 2.0 * t2263;
+                        let t2265 = t98 * t2256;
+                        let t2266 = 4.0 * t2265;
+                        let t2267 = t2264 + t2266;
+                        let t2268 = 0.5 * t2267;
+                        let t2269 = t2262 + t2268;
+                        let t2270 = t98 * t443;
+                        let t2271 = t94 * t865;
+                        let t2272 = 2.0 * t2271;
+                        let t2273 = t2270 + t2272;
+                        let t2274 = t229 * t2256;
+                        let t2275 = 4.0 * t2274;
+                        let t2276 = t228 * t2273;
+                        let t2277 = t2275 + t2276;
+                        let t2278 = -0.14285715 * t2277;
+                        let t2279 = t2269 + t2278;
+                        t2279
                     } else {
-                        0.0
+                        t443
                     };
-                    t2056
+                    t2253
                 };
-                t2055
+                t2251
             };
-            t2024
+            t2224
         };
-        let t2086: f32 = if c38 {
-            0.0
-        } else {
-            let t2087 = t539 * t1138;
-            let t2088 = t542 * t1142;
-            let t2089 = t1842 + t1951;
-            let t2090 = t1137 * t2087;
-            let t2091 = -2.0 * t2090;
-            let t2092 = t1044 * t2089;
-            let t2093 = t2091 + t2092;
-            let t2094 = t1061 * t1138;
-            let t2095 = t539 * t1969;
-            let t2096 = t2095 - t2094;
-            let t2097 = t475 * t2093;
-            let t2098 = t2094 + t2097;
-            let t2099 = t2096 - t2098;
-            let t2100 = t1141 * t2088;
-            let t2101 = -2.0 * t2100;
-            let t2102 = t1045 * t2099;
-            let t2103 = t2101 + t2102;
-            let t2104 = -t2103;
-            t2104
-        };
-        let t2105 = params.k * t2086;
-        let t2106 = t125 * t2105;
-        let t2107 = t1820 + t2106;
-        let t2108 = t1945 + t2107;
-        let t2109 = t1079 * t1946;
-        let t2110 = -2.0 * t2109;
-        let t2111 = t1047 * t1992;
-        let t2112 = t2110 + t2111;
-        let t2113 = t1147 * t1148;
-        let t2114 = t546 * t2108;
-        let t2115 = t2114 - t2113;
-        let t2116 = t545 * t2112;
-        let t2117 = t2113 + t2116;
-        let t2118 = t2115 - t2117;
-        let t2119 = t2020 + t2118;
-        let t2120 = t142 * t1951;
-        let t2121 = t1821 + t2120;
-        let t2122 = t1948 + t2121;
-        let t2123 = t1148 * t1154;
-        let t2124 = t549 * t2112;
-        let t2125 = t2123 + t2124;
-        let t2126 = t546 * t2122;
-        let t2127 = t2126 - t2123;
-        let t2128 = t2127 - t2125;
-        let t2129 = t2119 + t2128;
-        let t2130 = p_star[4][2] - t2129;
-        let t2131 = t564 * t564;
-        let t2132 = t377 * t764;
-        let t2133 = t464 * t961;
-        let t2134 = t2132 + t2133;
-        let t2135 = t552 * t1159;
-        let t2136 = t2134 + t2135;
-        let t2137 = t564 * t2136;
-        let t2138 = t2131 * t2137;
-        let t2139 = t564 * t764;
-        let t2140 = t377 * t2138;
-        let t2141 = t2139 - t2140;
-        let t2142 = t564 * t961;
-        let t2143 = t464 * t2138;
-        let t2144 = t2142 - t2143;
-        let t2145 = t564 * t1159;
-        let t2146 = t552 * t2138;
-        let t2147 = t2145 - t2146;
-        let t2148 = t564 * t2138;
-        let t2149 = t764 * t764;
-        let t2150 = t377 * t1490;
-        let t2151 = t2149 + t2150;
-        let t2152 = t961 * t961;
-        let t2153 = t464 * t1810;
-        let t2154 = t2152 + t2153;
-        let t2155 = t2151 + t2154;
-        let t2156 = t1159 * t1159;
-        let t2157 = t552 * t2130;
-        let t2158 = t2156 + t2157;
-        let t2159 = t2155 + t2158;
-        let t2160 = t2136 * t2138;
-        let t2161 = t564 * t2159;
-        let t2162 = t2161 - t2160;
-        let t2163 = t2137 * t2148;
-        let t2164 = -2.0 * t2163;
-        let t2165 = t2131 * t2162;
-        let t2166 = t2164 + t2165;
-        let t2167 = t764 * t2138;
-        let t2168 = t564 * t1490;
-        let t2169 = t2168 - t2167;
-        let t2170 = t377 * t2166;
-        let t2171 = t2167 + t2170;
-        let t2172 = t2169 - t2171;
-        let t2173 = t961 * t2138;
-        let t2174 = t564 * t1810;
-        let t2175 = t2174 - t2173;
-        let t2176 = t464 * t2166;
-        let t2177 = t2173 + t2176;
-        let t2178 = t2175 - t2177;
-        let t2179 = t1159 * t2138;
-        let t2180 = t564 * t2130;
-        let t2181 = t2180 - t2179;
-        let t2182 = t552 * t2166;
-        let t2183 = t2179 + t2182;
-        let t2184 = t2181 - t2183;
-        let t2185 = state.r_l[1] * t567;
-        let t2186 = state.r_l[2] * t566;
-        let t2187 = t2185 - t2186;
-        let t2188 = params.k_r * t2187;
-        let t2189 = t566 * t2147;
-        let t2190 = t567 * t2144;
-        let t2191 = t2189 - t2190;
-        let t2192 = t2188 + t2191;
-        let t2193 = t171 * t563;
-        let t2194 = t423 * t424;
-        let t2195 = t511 * t512;
-        let t2196 = state.r_l[1] * t2195;
-        let t2197 = state.r_l[2] * t2194;
-        let t2198 = t2196 - t2197;
-        let t2199 = t2193 * t2198;
-        let t2200 = t2192 - t2199;
-        let t2201 = state.r_l[2] * t565;
-        let t2202 = state.r_l[0] * t567;
-        let t2203 = t2201 - t2202;
-        let t2204 = params.k_r * t2203;
-        let t2205 = t567 * t2141;
-        let t2206 = t565 * t2147;
-        let t2207 = t2205 - t2206;
-        let t2208 = t2204 + t2207;
-        let t2209 = t336 * t337;
-        let t2210 = state.r_l[2] * t2209;
-        let t2211 = state.r_l[0] * t2195;
-        let t2212 = t2210 - t2211;
-        let t2213 = t2193 * t2212;
-        let t2214 = t2208 - t2213;
-        let t2215 = state.r_l[0] * t566;
-        let t2216 = state.r_l[1] * t565;
-        let t2217 = t2215 - t2216;
-        let t2218 = params.k_r * t2217;
-        let t2219 = t565 * t2144;
-        let t2220 = t566 * t2141;
-        let t2221 = t2219 - t2220;
-        let t2222 = t2218 + t2221;
-        let t2223 = state.r_l[0] * t2194;
-        let t2224 = state.r_l[1] * t2209;
-        let t2225 = t2223 - t2224;
-        let t2226 = t2193 * t2225;
-        let t2227 = t2222 - t2226;
-        let t2228 = t177 * t567;
-        let t2229 = t180 * t566;
-        let t2230 = t177 * t2195;
-        let t2231 = t180 * t2194;
-        let t2232 = state.r_l[1] * t2147;
-        let t2233 = t2228 + t2232;
-        let t2234 = state.r_l[2] * t2144;
-        let t2235 = t2229 + t2234;
-        let t2236 = t2233 - t2235;
-        let t2237 = params.k_r * t2236;
-        let t2238 = t2144 * t2147;
-        let t2239 = t566 * t2184;
-        let t2240 = t2238 + t2239;
-        let t2241 = t567 * t2178;
-        let t2242 = t2238 + t2241;
-        let t2243 = t2240 - t2242;
-        let t2244 = t2237 + t2243;
-        let t2245 = t171 * t2137;
-        let t2246 = t424 * t881;
-        let t2247 = t423 * t901;
-        let t2248 = t2246 + t2247;
-        let t2249 = t512 * t1079;
-        let t2250 = t511 * t1099;
-        let t2251 = t2249 + t2250;
-        let t2252 = state.r_l[1] * t2251;
-        let t2253 = t2230 + t2252;
-        let t2254 = state.r_l[2] * t2248;
-        let t2255 = t2231 + t2254;
-        let t2256 = t2253 - t2255;
-        let t2257 = t2198 * t2245;
-        let t2258 = t2193 * t2256;
-        let t2259 = t2257 + t2258;
-        let t2260 = t2244 - t2259;
-        let t2261 = t180 * t565;
-        let t2262 = t174 * t567;
-        let t2263 = t180 * t2209;
-        let t2264 = t174 * t2195;
-        let t2265 = state.r_l[2] * t2141;
-        let t2266 = t2261 + t2265;
-        let t2267 = state.r_l[0] * t2147;
-        let t2268 = t2262 + t2267;
-        let t2269 = t2266 - t2268;
-        let t2270 = params.k_r * t2269;
-        let t2271 = t2141 * t2147;
-        let t2272 = t567 * t2172;
-        let t2273 = t2271 + t2272;
-        let t2274 = t565 * t2184;
-        let t2275 = t2271 + t2274;
-        let t2276 = t2273 - t2275;
-        let t2277 = t2270 + t2276;
-        let t2278 = t337 * t684;
-        let t2279 = t336 * t704;
-        let t2280 = t2278 + t2279;
-        let t2281 = state.r_l[2] * t2280;
-        let t2282 = t2263 + t2281;
-        let t2283 = state.r_l[0] * t2251;
-        let t2284 = t2264 + t2283;
-        let t2285 = t2282 - t2284;
-        let t2286 = t2212 * t2245;
-        let t2287 = t2193 * t2285;
-        let t2288 = t2286 + t2287;
-        let t2289 = t2277 - t2288;
-        let t2290 = t174 * t566;
-        let t2291 = t177 * t565;
-        let t2292 = t174 * t2194;
-        let t2293 = t177 * t2209;
-        let t2294 = state.r_l[0] * t2144;
-        let t2295 = t2290 + t2294;
-        let t2296 = state.r_l[1] * t2141;
-        let t2297 = t2291 + t2296;
-        let t2298 = t2295 - t2297;
-        let t2299 = params.k_r * t2298;
-        let t2300 = t2141 * t2144;
-        let t2301 = t565 * t2178;
-        let t2302 = t2300 + t2301;
-        let t2303 = t566 * t2172;
-        let t2304 = t2300 + t2303;
+        let t2280 = params.k * t2222;
+        let t2281 = t132 * t541;
+        let t2282 = t135 * t542;
+        let t2283 = t138 * t543;
+        let t2284 = state.r_l[1] * t2054;
+        let t2285 = state.r_l[2] * t2040;
+        let t2286 = t2284 - t2285;
+        let t2287 = state.r_l[2] * t2025;
+        let t2288 = state.r_l[0] * t2054;
+        let t2289 = t2287 - t2288;
+        let t2290 = state.r_l[0] * t2040;
+        let t2291 = state.r_l[1] * t2025;
+        let t2292 = t2290 - t2291;
+        let t2293 = t2289 - t1983;
+        let t2294 = t2292 - t2009;
+        let t2295 = state.r_l[1] * t2294;
+        let t2296 = t2013 + t2295;
+        let t2297 = state.r_l[2] * t2293;
+        let t2298 = t2014 + t2297;
+        let t2299 = t2296 - t2298;
+        let t2300 = t2286 - t1954;
+        let t2301 = state.r_l[2] * t2300;
+        let t2302 = t2028 + t2301;
+        let t2303 = state.r_l[0] * t2294;
+        let t2304 = t2029 + t2303;
         let t2305 = t2302 - t2304;
-        let t2306 = t2299 + t2305;
-        let t2307 = state.r_l[0] * t2248;
-        let t2308 = t2292 + t2307;
-        let t2309 = state.r_l[1] * t2280;
-        let t2310 = t2293 + t2309;
-        let t2311 = t2308 - t2310;
-        let t2312 = t2225 * t2245;
-        let t2313 = t2193 * t2311;
-        let t2314 = t2312 + t2313;
-        let t2315 = t2306 - t2314;
-        let t2316 = state.omega_l[1] - t2214;
-        let t2317 = state.omega_l[2] - t2227;
-        let t2318 = t181 * t565;
-        let t2319 = t177 * t2317;
-        let t2320 = t180 * t2316;
-        let t2321 = t2319 - t2320;
-        let t2322 = t2318 + t2321;
-        let t2323 = state.r_l[1] * t2317;
-        let t2324 = state.r_l[2] * t2316;
-        let t2325 = t2323 - t2324;
-        let t2326 = params.k_w * t2325;
-        let t2327 = t2322 + t2326;
-        let t2328 = state.r_l[1] * t2315;
-        let t2329 = state.r_l[2] * t2289;
-        let t2330 = t2328 - t2329;
-        let t2331 = t2327 - t2330;
-        let t2332 = state.omega_l[0] - t2200;
-        let t2333 = t181 * t566;
-        let t2334 = t180 * t2332;
-        let t2335 = t174 * t2317;
-        let t2336 = t2334 - t2335;
-        let t2337 = t2333 + t2336;
-        let t2338 = state.r_l[2] * t2332;
-        let t2339 = state.r_l[0] * t2317;
-        let t2340 = t2338 - t2339;
-        let t2341 = params.k_w * t2340;
-        let t2342 = t2337 + t2341;
-        let t2343 = state.r_l[2] * t2260;
-        let t2344 = state.r_l[0] * t2315;
-        let t2345 = t2343 - t2344;
-        let t2346 = t2342 - t2345;
-        let t2347 = t181 * t567;
-        let t2348 = t174 * t2316;
-        let t2349 = t177 * t2332;
-        let t2350 = t2348 - t2349;
-        let t2351 = t2347 + t2350;
-        let t2352 = state.r_l[0] * t2316;
-        let t2353 = state.r_l[1] * t2332;
-        let t2354 = t2352 - t2353;
-        let t2355 = params.k_w * t2354;
-        let t2356 = t2351 + t2355;
-        let t2357 = state.r_l[0] * t2289;
-        let t2358 = state.r_l[1] * t2260;
-        let t2359 = t2357 - t2358;
-        let t2360 = t2356 - t2359;
-        let t2361 = state.r_l[0] * t2331;
-        let t2362 = state.r_l[1] * t2346;
-        let t2363 = t2361 + t2362;
-        let t2364 = state.r_l[2] * t2360;
-        let t2365 = t2363 + t2364;
-        let t2366 = state.r_l[0] * t2365;
-        let t2367 = t2331 - t2366;
-        let t2368 = t182 * t2367;
-        let t2369 = t183 * t557;
-        let t2370 = t2369 - t189;
-        let t2371 = state.r_l[0] * t2370;
-        let t2372 = t2368 + t2371;
-        let t2373 = state.r_l[1] * t2365;
-        let t2374 = t2346 - t2373;
-        let t2375 = t182 * t2374;
-        let t2376 = state.r_l[1] * t2370;
-        let t2377 = t2375 + t2376;
-        let t2378 = state.r_l[2] * t2365;
-        let t2379 = t2360 - t2378;
-        let t2380 = t182 * t2379;
-        let t2381 = state.r_l[2] * t2370;
-        let t2382 = t2380 + t2381;
-        let t2383 = t337 * t337;
-        let t2384 = 0.5 * t2383;
-        let t2385 = t220 + t2384;
-        let t2386 = t424 * t424;
-        let t2387 = 0.5 * t2386;
-        let t2388 = t251 + t2387;
-        let t2389 = t2385 + t2388;
-        let t2390 = t512 * t512;
-        let t2391 = 0.5 * t2390;
-        let t2392 = t282 + t2391;
-        let t2393 = t2389 + t2392;
-        let t2394 = state.r_l[0] * t565;
-        let t2395 = state.r_l[1] * t566;
-        let t2396 = t2394 + t2395;
-        let t2397 = state.r_l[2] * t567;
-        let t2398 = t2396 + t2397;
-        let t2399 = 1.0 - t2398;
-        let t2400 = params.w_r * t2399;
-        let t2401 = t2393 + t2400;
-        let t2402 = t2325 * t2325;
-        let t2403 = t2340 * t2340;
-        let t2404 = t2402 + t2403;
-        let t2405 = t2354 * t2354;
-        let t2406 = t2404 + t2405;
-        let t2407 = params.w_w * t2406;
-        let t2408 = 0.5 * t2407;
-        let t2409 = t2401 + t2408;
-        let t2410: f32 = if c0 {
-            let t2411 = -t291;
-            t2411
-        } else {
-            let t2412: f32 = if c1 {
-                let t2413 = -0.5 * t291;
-                let t2414 = t2413 - t568;
-                let t2415 = -0.5 * t573;
-                let t2416 = t2414 + t2415;
-                let t2417 = 0.5 * t578;
-                let t2418 = t2416 + t2417;
-                let t2419 = t28 * t569;
-                let t2420 = -4.0 * t2419;
-                let t2421 = t5 * t608;
-                let t2422 = t2420 + t2421;
-                let t2423 = -0.14285715 * t2422;
-                let t2424 = t2418 + t2423;
-                t2424
-            } else {
-                let t2425: f32 = if c2 {
-                    let t2426 = t0 * t291;
-                    t2426
-                } else {
-                    let t2427: f32 = if c3 {
-                        let t2428 = 0.5 * t291;
-                        let t2429 = t579 + t2428;
-                        let t2430 = -0.5 * t584;
-                        let t2431 = t2429 + t2430;
-                        let t2432 = 0.5 * t589;
-                        let t2433 = t2431 + t2432;
-                        let t2434 = t29 * t580;
-                        let t2435 = 4.0 * t2434;
-                        let t2436 = t10 * t612;
-                        let t2437 = t2435 + t2436;
-                        let t2438 = -0.14285715 * t2437;
-                        let t2439 = t2433 + t2438;
-                        t2439
-                    } else {
-                        t291
-                    };
-                    t2427
-                };
-                t2425
-            };
-            t2412
-        };
-        let t2440 = params.k * t2410;
-        let t2441: f32 = if c4 {
-            let t2442 = -t378;
-            t2442
-        } else {
-            let t2443: f32 = if c5 {
-                let t2444 = -0.5 * t378;
-                let t2445 = t2444 - t765;
-                let t2446 = -0.5 * t770;
-                let t2447 = t2445 + t2446;
-                let t2448 = 0.5 * t775;
-                let t2449 = t2447 + t2448;
-                let t2450 = t84 * t766;
-                let t2451 = -4.0 * t2450;
-                let t2452 = t61 * t805;
-                let t2453 = t2451 + t2452;
-                let t2454 = -0.14285715 * t2453;
-                let t2455 = t2449 + t2454;
-                t2455
-            } else {
-                let t2456: f32 = if c6 {
-                    let t2457 = t1 * t378;
-                    t2457
-                } else {
-                    let t2458: f32 = if c7 {
-                        let t2459 = 0.5 * t378;
-                        let t2460 = t776 + t2459;
-                        let t2461 = -0.5 * t781;
-                        let t2462 = t2460 + t2461;
-                        let t2463 = 0.5 * t786;
-                        let t2464 = t2462 + t2463;
-                        let t2465 = t85 * t777;
-                        let t2466 = 4.0 * t2465;
-                        let t2467 = t66 * t809;
-                        let t2468 = t2466 + t2467;
-                        let t2469 = -0.14285715 * t2468;
-                        let t2470 = t2464 + t2469;
-                        t2470
-                    } else {
-                        t378
-                    };
-                    t2458
-                };
-                t2456
-            };
-            t2443
-        };
-        let t2471 = params.k * t2441;
-        let t2472: f32 = if c8 {
-            let t2473 = -t465;
-            t2473
-        } else {
-            let t2474: f32 = if c9 {
-                let t2475 = -0.5 * t465;
-                let t2476 = t2475 - t962;
-                let t2477 = -0.5 * t967;
-                let t2478 = t2476 + t2477;
-                let t2479 = 0.5 * t972;
-                let t2480 = t2478 + t2479;
-                let t2481 = t140 * t963;
-                let t2482 = -4.0 * t2481;
-                let t2483 = t117 * t1002;
-                let t2484 = t2482 + t2483;
-                let t2485 = -0.14285715 * t2484;
-                let t2486 = t2480 + t2485;
-                t2486
-            } else {
-                let t2487: f32 = if c10 {
-                    let t2488 = t2 * t465;
-                    t2488
-                } else {
-                    let t2489: f32 = if c11 {
-                        let t2490 = 0.5 * t465;
-                        let t2491 = t973 + t2490;
-                        let t2492 = -0.5 * t978;
-                        let t2493 = t2491 + t2492;
-                        let t2494 = 0.5 * t983;
-                        let t2495 = t2493 + t2494;
-                        let t2496 = t141 * t974;
-                        let t2497 = 4.0 * t2496;
-                        let t2498 = t122 * t1006;
-                        let t2499 = t2497 + t2498;
-                        let t2500 = -0.14285715 * t2499;
-                        let t2501 = t2495 + t2500;
-                        t2501
-                    } else {
-                        t465
-                    };
-                    t2489
-                };
-                t2487
-            };
-            t2474
-        };
-        let t2502 = params.k * t2472;
-        let t2503 = t174 * t565;
-        let t2504 = t177 * t566;
-        let t2505 = t180 * t567;
-        let t2506 = state.r_l[1] * t2360;
-        let t2507 = state.r_l[2] * t2346;
-        let t2508 = t2506 - t2507;
-        let t2509 = state.r_l[2] * t2331;
-        let t2510 = state.r_l[0] * t2360;
-        let t2511 = t2509 - t2510;
-        let t2512 = state.r_l[0] * t2346;
-        let t2513 = state.r_l[1] * t2331;
-        let t2514 = t2512 - t2513;
-        let t2515 = t2511 - t2289;
-        let t2516 = t2514 - t2315;
-        let t2517 = state.r_l[1] * t2516;
-        let t2518 = t2319 + t2517;
-        let t2519 = state.r_l[2] * t2515;
-        let t2520 = t2320 + t2519;
-        let t2521 = t2518 - t2520;
-        let t2522 = t2508 - t2260;
-        let t2523 = state.r_l[2] * t2522;
-        let t2524 = t2334 + t2523;
-        let t2525 = state.r_l[0] * t2516;
-        let t2526 = t2335 + t2525;
-        let t2527 = t2524 - t2526;
-        let t2528 = state.r_l[0] * t2515;
-        let t2529 = t2348 + t2528;
-        let t2530 = state.r_l[1] * t2522;
-        let t2531 = t2349 + t2530;
-        let t2532 = t2529 - t2531;
-        let t2533 = t337 * t704;
-        let t2534 = t2440 + t2533;
-        let t2535 = t424 * t901;
-        let t2536 = t2471 + t2535;
-        let t2537 = t2534 + t2536;
-        let t2538 = t512 * t1099;
-        let t2539 = t2502 + t2538;
-        let t2540 = t2537 + t2539;
-        let t2541 = state.r_l[0] * t2141;
-        let t2542 = t2503 + t2541;
-        let t2543 = state.r_l[1] * t2144;
-        let t2544 = t2504 + t2543;
-        let t2545 = t2542 + t2544;
-        let t2546 = state.r_l[2] * t2147;
-        let t2547 = t2505 + t2546;
-        let t2548 = t2545 + t2547;
-        let t2549 = params.w_r * t2548;
-        let t2550 = t2540 - t2549;
-        let t2551 = t2325 * t2521;
-        let t2552 = t2340 * t2527;
-        let t2553 = t2551 + t2552;
-        let t2554 = t2354 * t2532;
-        let t2555 = t2553 + t2554;
-        let t2556 = params.w_w * t2555;
-        let t2557 = t2550 + t2556;
-        let t2558 = t344 * t2209;
-        let t2559 = t284 + t2558;
-        let t2560 = t431 * t2194;
-        let t2561 = t286 + t2560;
-        let t2562 = t2559 + t2561;
-        let t2563 = t519 * t2195;
-        let t2564 = t288 + t2563;
-        let t2565 = t2562 + t2564;
-        let t2566 = t2187 * t2187;
-        let t2567 = t2203 * t2203;
-        let t2568 = t2566 + t2567;
-        let t2569 = t2217 * t2217;
-        let t2570 = t2568 + t2569;
-        let t2571 = t289 * t2570;
-        let t2572 = t2565 + t2571;
-        let t2573 = t290 * t2406;
-        let t2574 = t2572 + t2573;
-        let t2575 = -t2574;
+        let t2306 = state.r_l[0] * t2293;
+        let t2307 = t2042 + t2306;
+        let t2308 = state.r_l[1] * t2300;
+        let t2309 = t2043 + t2308;
+        let t2310 = t2307 - t2309;
+        let t2311 = t319 * t654;
+        let t2312 = t2162 + t2311;
+        let t2313 = t404 * t811;
+        let t2314 = t2221 + t2313;
+        let t2315 = t2312 + t2314;
+        let t2316 = t490 * t969;
+        let t2317 = t2280 + t2316;
+        let t2318 = t2315 + t2317;
+        let t2319 = state.r_l[0] * t1835;
+        let t2320 = t2281 + t2319;
+        let t2321 = state.r_l[1] * t1838;
+        let t2322 = t2282 + t2321;
+        let t2323 = t2320 + t2322;
+        let t2324 = state.r_l[2] * t1841;
+        let t2325 = t2283 + t2324;
+        let t2326 = t2323 + t2325;
+        let t2327 = params.w_r * t2326;
+        let t2328 = t2318 - t2327;
+        let t2329 = t2019 * t2299;
+        let t2330 = t2034 * t2305;
+        let t2331 = t2329 + t2330;
+        let t2332 = t2048 * t2310;
+        let t2333 = t2331 + t2332;
+        let t2334 = params.w_w * t2333;
+        let t2335 = t2328 + t2334;
+        let t2336 = t334 * t1903;
+        let t2337 = t266 + t2336;
+        let t2338 = t419 * t1888;
+        let t2339 = t268 + t2338;
+        let t2340 = t2337 + t2339;
+        let t2341 = t505 * t1889;
+        let t2342 = t270 + t2341;
+        let t2343 = t2340 + t2342;
+        let t2344 = t1881 * t1881;
+        let t2345 = t1897 * t1897;
+        let t2346 = t2344 + t2345;
+        let t2347 = t1911 * t1911;
+        let t2348 = t2346 + t2347;
+        let t2349 = t271 * t2348;
+        let t2350 = t2343 + t2349;
+        let t2351 = t272 * t2100;
+        let t2352 = t2350 + t2351;
+        let t2353 = -t2352;
         Outputs {
-            force_l: [t377, t464, t552],
-            tension: t557,
-            r_star: [t565, t566, t567],
-            force_l_dot: [t764, t961, t1159],
-            force_l_ddot: [t1490, t1810, t2130],
-            r_star_dot: [t2141, t2144, t2147],
-            r_star_ddot: [t2172, t2178, t2184],
-            omega_star: [t2200, t2214, t2227],
-            omega_star_dot: [t2260, t2289, t2315],
-            tau: [t2331, t2346, t2360],
-            vehicle_force: [t2372, t2377, t2382],
-            lyapunov: t2409,
-            lyapunov_dot: t2557,
-            lyapunov_dot_formula: t2575,
+            force_l: [t357, t442, t528],
+            tension: t533,
+            r_star: [t541, t542, t543],
+            force_l_dot: [t700, t857, t1015],
+            force_l_ddot: [t1292, t1558, t1824],
+            r_star_dot: [t1835, t1838, t1841],
+            r_star_ddot: [t1866, t1872, t1878],
+            omega_star: [t1894, t1908, t1921],
+            omega_star_dot: [t1954, t1983, t2009],
+            tau: [t2025, t2040, t2054],
+            vehicle_force: [t2066, t2071, t2076],
+            lyapunov: t2103,
+            lyapunov_dot: t2335,
+            lyapunov_dot_formula: t2353,
         }
     }
 }

@@ -6,7 +6,7 @@
 //! Sources:
 //! - `derivations/position_laws.rs` (sha256 `e92df51b2466c104ffd62045456914db0998bebcf9e91e6205bfc9776bfb6c9a`)
 //! - `derivations/quad2d.rs` (sha256 `90f856e481420e21da13f2b1bd262030f0e306f2fe746bfb7fb9940ff92a5418`)
-//! - `derivations/shaping.rs` (sha256 `1b7a2e311db9ab499246510eb16df0413d3fa1d1ce230fb493358bf05c05e844`)
+//! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`), and what the same outputs would cost written as trees without sharing:
@@ -14,9 +14,9 @@
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `quad2d::linear` | 51 | 79 | 4 | 1 | 1 | 2 | 0 | 138 | 5163 |
-//! | `quad2d::bounded_thesis` | 209 | 326 | 8 | 5 | 1 | 2 | 100 | 651 | 38460911 |
+//! | `quad2d::bounded_thesis` | 199 | 356 | 8 | 17 | 1 | 2 | 100 | 683 | 28227323 |
 //! | `quad2d::bounded_smooth` | 133 | 250 | 12 | 3 | 5 | 2 | 36 | 441 | 2397829 |
-//! | `quad2d::bounded_c3` | 279 | 484 | 8 | 17 | 1 | 2 | 100 | 891 | 119975585 |
+//! | `quad2d::bounded_c3` | 251 | 472 | 8 | 17 | 1 | 2 | 100 | 851 | 31740857 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -426,7 +426,7 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 651;
+    pub const OPERATIONS: usize = 683;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -439,1079 +439,1111 @@ pub mod bounded_thesis {
         let t3 = state.p[1] - p_star[0][1];
         let c0: bool = t2 < -1.5;
         let c1: bool = t2 < -0.5;
-        let t4 = t2 * t2;
+        let t4 = -1.5 - t2;
         let t5 = t4 * t4;
-        let t6 = -0.5 * t5;
-        let t7 = t2 * t4;
-        let t8 = -2.0 * t7;
+        let t6 = t4 * t5;
         let c2: bool = t2 <= 0.5;
         let c3: bool = t2 <= 1.5;
-        let t9: f64 = if c0 {
+        let t7 = t2 + -1.5;
+        let t8 = t7 * t7;
+        let t9 = t7 * t8;
+        let t10: f64 = if c0 {
             -1.0
         } else {
-            let t10: f64 = if c1 {
-                let t11 = t6 + t8;
-                let t12 = -2.25 * t4;
-                let t13 = t11 + t12;
-                let t14 = -0.15625 + t13;
-                t14
+            let t11: f64 = if c1 {
+                let t12 = 1.0 + t6;
+                let t13 = t5 * t5;
+                let t14 = 0.5 * t13;
+                let t15 = t12 + t14;
+                let t16 = -t15;
+                t16
             } else {
-                let t15: f64 = if c2 {
+                let t17: f64 = if c2 {
                     t2
                 } else {
-                    let t16: f64 = if c3 {
-                        let t17 = 2.25 * t4;
-                        let t18 = 0.5 * t5;
-                        let t19 = t8 + t18;
-                        let t20 = t17 + t19;
-                        let t21 = 0.15625 + t20;
-                        t21
+                    let t18: f64 = if c3 {
+                        let t19 = 1.0 + t9;
+                        let t20 = t8 * t8;
+                        let t21 = 0.5 * t20;
+                        let t22 = t19 + t21;
+                        t22
                     } else {
                         1.0
                     };
-                    t16
+                    t18
                 };
-                t15
+                t17
             };
-            t10
+            t11
         };
-        let t22: f64 = if c0 {
+        let t23: f64 = if c0 {
             0.0
         } else {
-            let t23 = -6.0 * t4;
             let t24: f64 = if c1 {
-                let t25 = t8 + t23;
-                let t26 = -4.5 * t2;
+                let t25 = -3.0 * t5;
+                let t26 = -2.0 * t6;
                 let t27 = t25 + t26;
-                t27
+                let t28 = -t27;
+                t28
             } else {
-                let t28: f64 = if c2 {
+                let t29: f64 = if c2 {
                     1.0
                 } else {
-                    let t29: f64 = if c3 {
-                        let t30 = 2.0 * t7;
-                        let t31 = 4.5 * t2;
-                        let t32 = t30 + t23;
+                    let t30: f64 = if c3 {
+                        let t31 = 3.0 * t8;
+                        let t32 = 2.0 * t9;
                         let t33 = t31 + t32;
                         t33
                     } else {
                         0.0
                     };
-                    t29
+                    t30
                 };
-                t28
+                t29
             };
             t24
         };
         let c4: bool = t3 < -1.5;
         let c5: bool = t3 < -0.5;
-        let t34 = t3 * t3;
+        let t34 = -1.5 - t3;
         let t35 = t34 * t34;
-        let t36 = -0.5 * t35;
-        let t37 = t3 * t34;
-        let t38 = -2.0 * t37;
+        let t36 = t34 * t35;
         let c6: bool = t3 <= 0.5;
         let c7: bool = t3 <= 1.5;
-        let t39: f64 = if c4 {
+        let t37 = t3 + -1.5;
+        let t38 = t37 * t37;
+        let t39 = t37 * t38;
+        let t40: f64 = if c4 {
             -1.0
         } else {
-            let t40: f64 = if c5 {
-                let t41 = t36 + t38;
-                let t42 = -2.25 * t34;
-                let t43 = t41 + t42;
-                let t44 = -0.15625 + t43;
-                t44
+            let t41: f64 = if c5 {
+                let t42 = 1.0 + t36;
+                let t43 = t35 * t35;
+                let t44 = 0.5 * t43;
+                let t45 = t42 + t44;
+                let t46 = -t45;
+                t46
             } else {
-                let t45: f64 = if c6 {
+                let t47: f64 = if c6 {
                     t3
                 } else {
-                    let t46: f64 = if c7 {
-                        let t47 = 2.25 * t34;
-                        let t48 = 0.5 * t35;
-                        let t49 = t38 + t48;
-                        let t50 = t47 + t49;
-                        let t51 = 0.15625 + t50;
-                        t51
+                    let t48: f64 = if c7 {
+                        let t49 = 1.0 + t39;
+                        let t50 = t38 * t38;
+                        let t51 = 0.5 * t50;
+                        let t52 = t49 + t51;
+                        t52
                     } else {
                         1.0
                     };
-                    t46
+                    t48
                 };
-                t45
+                t47
             };
-            t40
+            t41
         };
-        let t52: f64 = if c4 {
+        let t53: f64 = if c4 {
             0.0
         } else {
-            let t53 = -6.0 * t34;
             let t54: f64 = if c5 {
-                let t55 = t38 + t53;
-                let t56 = -4.5 * t3;
+                let t55 = -3.0 * t35;
+                let t56 = -2.0 * t36;
                 let t57 = t55 + t56;
-                t57
+                let t58 = -t57;
+                t58
             } else {
-                let t58: f64 = if c6 {
+                let t59: f64 = if c6 {
                     1.0
                 } else {
-                    let t59: f64 = if c7 {
-                        let t60 = 2.0 * t37;
-                        let t61 = 4.5 * t3;
-                        let t62 = t60 + t53;
+                    let t60: f64 = if c7 {
+                        let t61 = 3.0 * t38;
+                        let t62 = 2.0 * t39;
                         let t63 = t61 + t62;
                         t63
                     } else {
                         0.0
                     };
-                    t59
+                    t60
                 };
-                t58
+                t59
             };
             t54
         };
-        let t64: f64 = if c0 {
-            let t65 = -0.525 - t2;
-            t65
-        } else {
-            let t66 = t2 * t5;
-            let t67: f64 = if c1 {
-                let t68 = -0.1 * t66;
-                let t69 = t6 + t68;
-                let t70 = -0.75 * t7;
-                let t71 = t69 + t70;
-                let t72 = -0.15625 * t2;
-                let t73 = t71 + t72;
-                let t74 = -0.018750000000000003 + t73;
-                t74
-            } else {
-                let t75: f64 = if c2 {
-                    let t76 = 0.5 * t4;
-                    t76
-                } else {
-                    let t77: f64 = if c3 {
-                        let t78 = 0.75 * t7;
-                        let t79 = 0.15625 * t2;
-                        let t80 = 0.1 * t66;
-                        let t81 = t6 + t80;
-                        let t82 = t78 + t81;
-                        let t83 = t79 + t82;
-                        let t84 = -0.018750000000000003 + t83;
-                        t84
-                    } else {
-                        let t85 = t2 + -0.525;
-                        t85
-                    };
-                    t77
-                };
-                t75
-            };
+        let t64 = t2 * t2;
+        let t65 = t64 * t64;
+        let t66: f64 = if c0 {
+            let t67 = -0.525 - t2;
             t67
-        };
-        let t86 = params.k * t64;
-        let t87: f64 = if c4 {
-            let t88 = -0.525 - t3;
-            t88
         } else {
-            let t89 = t3 * t35;
-            let t90: f64 = if c5 {
-                let t91 = -0.1 * t89;
-                let t92 = t36 + t91;
-                let t93 = -0.75 * t37;
-                let t94 = t92 + t93;
-                let t95 = -0.15625 * t3;
-                let t96 = t94 + t95;
-                let t97 = -0.018750000000000003 + t96;
-                t97
+            let t68 = t2 * t65;
+            let t69 = -0.5 * t65;
+            let t70 = t2 * t64;
+            let t71: f64 = if c1 {
+                let t72 = -0.1 * t68;
+                let t73 = t72 + t69;
+                let t74 = -0.75 * t70;
+                let t75 = t73 + t74;
+                let t76 = -0.15625 * t2;
+                let t77 = t75 + t76;
+                let t78 = -0.018750000000000003 + t77;
+                t78
             } else {
-                let t98: f64 = if c6 {
-                    let t99 = 0.5 * t34;
-                    t99
+                let t79: f64 = if c2 {
+                    let t80 = 0.5 * t64;
+                    t80
                 } else {
-                    let t100: f64 = if c7 {
-                        let t101 = 0.75 * t37;
-                        let t102 = 0.15625 * t3;
-                        let t103 = 0.1 * t89;
-                        let t104 = t36 + t103;
-                        let t105 = t101 + t104;
-                        let t106 = t102 + t105;
-                        let t107 = -0.018750000000000003 + t106;
-                        t107
+                    let t81: f64 = if c3 {
+                        let t82 = 0.75 * t70;
+                        let t83 = 0.15625 * t2;
+                        let t84 = 0.1 * t68;
+                        let t85 = t69 + t84;
+                        let t86 = t82 + t85;
+                        let t87 = t83 + t86;
+                        let t88 = -0.018750000000000003 + t87;
+                        t88
                     } else {
-                        let t108 = t3 + -0.525;
-                        t108
+                        let t89 = t2 + -0.525;
+                        t89
                     };
-                    t100
+                    t81
                 };
-                t98
+                t79
             };
-            t90
+            t71
         };
-        let t109 = params.k * t87;
-        let t110 = params.k * t9;
-        let t111 = t9 * t110;
-        let t112 = params.k * t39;
-        let t113 = t39 * t112;
-        let t114 = params.k_r * params.w;
-        let t115 = state.v[0] - p_star[1][0];
-        let c8: bool = t115 < -2.0;
-        let t116 = t115 * t115;
-        let t117 = t115 * t116;
-        let t118 = 4.0 * t117;
-        let t119 = 28.0 * t115;
-        let c9: bool = t115 < -1.0;
-        let t120 = 1.0 + t115;
-        let t121 = t120 * t120;
-        let c10: bool = t115 <= 1.0;
-        let c11: bool = t115 <= 2.0;
-        let t122 = -1.0 + t115;
-        let t123 = t122 * t122;
-        let t124: f64 = if c8 {
-            let t125 = 18.0 * t116;
-            let t126 = t118 + t125;
-            let t127 = t126 + t119;
-            let t128 = 15.0 + t127;
-            let t129 = 0.041666666666666664 * t128;
-            t129
+        let t90 = params.k * t66;
+        let t91 = t3 * t3;
+        let t92 = t91 * t91;
+        let t93: f64 = if c4 {
+            let t94 = -0.525 - t3;
+            t94
         } else {
-            let t130: f64 = if c9 {
-                let t131 = t121 * t121;
-                let t132 = -0.041666666666666664 * t131;
-                t132
+            let t95 = t3 * t92;
+            let t96 = -0.5 * t92;
+            let t97 = t3 * t91;
+            let t98: f64 = if c5 {
+                let t99 = -0.1 * t95;
+                let t100 = t99 + t96;
+                let t101 = -0.75 * t97;
+                let t102 = t100 + t101;
+                let t103 = -0.15625 * t3;
+                let t104 = t102 + t103;
+                let t105 = -0.018750000000000003 + t104;
+                t105
             } else {
-                let t133: f64 = if c10 {
+                let t106: f64 = if c6 {
+                    let t107 = 0.5 * t91;
+                    t107
+                } else {
+                    let t108: f64 = if c7 {
+                        let t109 = 0.75 * t97;
+                        let t110 = 0.15625 * t3;
+                        let t111 = 0.1 * t95;
+                        let t112 = t96 + t111;
+                        let t113 = t109 + t112;
+                        let t114 = t110 + t113;
+                        let t115 = -0.018750000000000003 + t114;
+                        t115
+                    } else {
+                        let t116 = t3 + -0.525;
+                        t116
+                    };
+                    t108
+                };
+                t106
+            };
+            t98
+        };
+        let t117 = params.k * t93;
+        let t118 = params.k * t10;
+        let t119 = t10 * t118;
+        let t120 = params.k * t40;
+        let t121 = t40 * t120;
+        let t122 = params.k_r * params.w;
+        let t123 = state.v[0] - p_star[1][0];
+        let c8: bool = t123 < -2.0;
+        let t124 = t123 * t123;
+        let t125 = t123 * t124;
+        let t126 = 4.0 * t125;
+        let t127 = 28.0 * t123;
+        let c9: bool = t123 < -1.0;
+        let t128 = 1.0 + t123;
+        let t129 = t128 * t128;
+        let c10: bool = t123 <= 1.0;
+        let c11: bool = t123 <= 2.0;
+        let t130 = -1.0 + t123;
+        let t131 = t130 * t130;
+        let t132: f64 = if c8 {
+            let t133 = 18.0 * t124;
+            let t134 = t126 + t133;
+            let t135 = t134 + t127;
+            let t136 = 15.0 + t135;
+            let t137 = 0.041666666666666664 * t136;
+            t137
+        } else {
+            let t138: f64 = if c9 {
+                let t139 = t129 * t129;
+                let t140 = -0.041666666666666664 * t139;
+                t140
+            } else {
+                let t141: f64 = if c10 {
                     0.0
                 } else {
-                    let t134: f64 = if c11 {
-                        let t135 = t123 * t123;
-                        let t136 = 0.041666666666666664 * t135;
-                        t136
+                    let t142: f64 = if c11 {
+                        let t143 = t131 * t131;
+                        let t144 = 0.041666666666666664 * t143;
+                        t144
                     } else {
-                        let t137 = -18.0 * t116;
-                        let t138 = t118 + t137;
-                        let t139 = t119 + t138;
-                        let t140 = -15.0 + t139;
-                        let t141 = 0.041666666666666664 * t140;
-                        t141
+                        let t145 = -18.0 * t124;
+                        let t146 = t126 + t145;
+                        let t147 = t127 + t146;
+                        let t148 = -15.0 + t147;
+                        let t149 = 0.041666666666666664 * t148;
+                        t149
                     };
-                    t134
+                    t142
                 };
-                t133
+                t141
             };
-            t130
+            t138
         };
-        let t142 = t115 + t124;
-        let t143 = 12.0 * t116;
-        let t144: f64 = if c8 {
-            let t145 = 36.0 * t115;
-            let t146 = t143 + t145;
-            let t147 = 28.0 + t146;
-            let t148 = 0.041666666666666664 * t147;
-            t148
+        let t150 = t123 + t132;
+        let t151 = 12.0 * t124;
+        let t152: f64 = if c8 {
+            let t153 = 36.0 * t123;
+            let t154 = t151 + t153;
+            let t155 = 28.0 + t154;
+            let t156 = 0.041666666666666664 * t155;
+            t156
         } else {
-            let t149: f64 = if c9 {
-                let t150 = t120 * t121;
-                let t151 = -0.16666666666666666 * t150;
-                t151
+            let t157: f64 = if c9 {
+                let t158 = t128 * t129;
+                let t159 = -0.16666666666666666 * t158;
+                t159
             } else {
-                let t152: f64 = if c10 {
+                let t160: f64 = if c10 {
                     0.0
                 } else {
-                    let t153: f64 = if c11 {
-                        let t154 = t122 * t123;
-                        let t155 = 0.16666666666666666 * t154;
-                        t155
+                    let t161: f64 = if c11 {
+                        let t162 = t130 * t131;
+                        let t163 = 0.16666666666666666 * t162;
+                        t163
                     } else {
-                        let t156 = -36.0 * t115;
-                        let t157 = t143 + t156;
-                        let t158 = 28.0 + t157;
-                        let t159 = 0.041666666666666664 * t158;
-                        t159
+                        let t164 = -36.0 * t123;
+                        let t165 = t151 + t164;
+                        let t166 = 28.0 + t165;
+                        let t167 = 0.041666666666666664 * t166;
+                        t167
                     };
-                    t153
-                };
-                t152
-            };
-            t149
-        };
-        let t160 = 1.0 + t144;
-        let t161 = t9 + t142;
-        let c12: bool = t161 < -1.5;
-        let c13: bool = t161 < -0.5;
-        let t162 = t161 * t161;
-        let c14: bool = t161 <= 0.5;
-        let c15: bool = t161 <= 1.5;
-        let t163: f64 = if c12 {
-            -1.0
-        } else {
-            let t164 = t162 * t162;
-            let t165 = t161 * t162;
-            let t166 = -2.0 * t165;
-            let t167: f64 = if c13 {
-                let t168 = -0.5 * t164;
-                let t169 = t168 + t166;
-                let t170 = -2.25 * t162;
-                let t171 = t169 + t170;
-                let t172 = -0.15625 + t171;
-                t172
-            } else {
-                let t173: f64 = if c14 {
                     t161
-                } else {
-                    let t174: f64 = if c15 {
-                        let t175 = 2.25 * t162;
-                        let t176 = 0.5 * t164;
-                        let t177 = t166 + t176;
-                        let t178 = t175 + t177;
-                        let t179 = 0.15625 + t178;
-                        t179
-                    } else {
-                        1.0
-                    };
-                    t174
                 };
-                t173
+                t160
             };
-            t167
+            t157
         };
-        let c16: bool = (t115 >= -1.0) && (c10);
-        let t180 = t9 + t115;
-        let t181 = 1.0 / t180;
-        let t182 = t124 * t181;
-        let t183 = 1.0 + t182;
-        let t184 = 1.0 / t183;
-        let t185: f64 = if c16 { 1.0 } else { t184 };
-        let t186 = params.k * t185;
-        let t187 = t9 * t186;
-        let t188 = 1.0 / t160;
-        let t189 = t187 * t188;
-        let t190 = t163 + t189;
-        let t191 = t22 * t115;
-        let t192 = t188 * t191;
-        let t193 = t190 + t192;
-        let t194 = p_star[2][0] - t193;
-        let t195 = state.v[1] - p_star[1][1];
-        let c17: bool = t195 < -2.0;
-        let t196 = t195 * t195;
-        let t197 = t195 * t196;
-        let t198 = 4.0 * t197;
-        let t199 = 28.0 * t195;
-        let c18: bool = t195 < -1.0;
-        let t200 = 1.0 + t195;
-        let t201 = t200 * t200;
-        let c19: bool = t195 <= 1.0;
-        let c20: bool = t195 <= 2.0;
-        let t202 = -1.0 + t195;
-        let t203 = t202 * t202;
-        let t204: f64 = if c17 {
-            let t205 = 18.0 * t196;
-            let t206 = t198 + t205;
-            let t207 = t206 + t199;
-            let t208 = 15.0 + t207;
-            let t209 = 0.041666666666666664 * t208;
-            t209
-        } else {
-            let t210: f64 = if c18 {
-                let t211 = t201 * t201;
-                let t212 = -0.041666666666666664 * t211;
-                t212
-            } else {
-                let t213: f64 = if c19 {
-                    0.0
-                } else {
-                    let t214: f64 = if c20 {
-                        let t215 = t203 * t203;
-                        let t216 = 0.041666666666666664 * t215;
-                        t216
-                    } else {
-                        let t217 = -18.0 * t196;
-                        let t218 = t198 + t217;
-                        let t219 = t199 + t218;
-                        let t220 = -15.0 + t219;
-                        let t221 = 0.041666666666666664 * t220;
-                        t221
-                    };
-                    t214
-                };
-                t213
-            };
-            t210
-        };
-        let t222 = t195 + t204;
-        let t223 = 12.0 * t196;
-        let t224: f64 = if c17 {
-            let t225 = 36.0 * t195;
-            let t226 = t223 + t225;
-            let t227 = 28.0 + t226;
-            let t228 = 0.041666666666666664 * t227;
-            t228
-        } else {
-            let t229: f64 = if c18 {
-                let t230 = t200 * t201;
-                let t231 = -0.16666666666666666 * t230;
-                t231
-            } else {
-                let t232: f64 = if c19 {
-                    0.0
-                } else {
-                    let t233: f64 = if c20 {
-                        let t234 = t202 * t203;
-                        let t235 = 0.16666666666666666 * t234;
-                        t235
-                    } else {
-                        let t236 = -36.0 * t195;
-                        let t237 = t223 + t236;
-                        let t238 = 28.0 + t237;
-                        let t239 = 0.041666666666666664 * t238;
-                        t239
-                    };
-                    t233
-                };
-                t232
-            };
-            t229
-        };
-        let t240 = 1.0 + t224;
-        let t241 = t39 + t222;
-        let c21: bool = t241 < -1.5;
-        let c22: bool = t241 < -0.5;
-        let t242 = t241 * t241;
-        let c23: bool = t241 <= 0.5;
-        let c24: bool = t241 <= 1.5;
-        let t243: f64 = if c21 {
+        let t168 = 1.0 + t152;
+        let t169 = t10 + t150;
+        let c12: bool = t169 < -1.5;
+        let c13: bool = t169 < -0.5;
+        let t170 = -1.5 - t169;
+        let t171 = t170 * t170;
+        let c14: bool = t169 <= 0.5;
+        let c15: bool = t169 <= 1.5;
+        let t172 = -1.5 + t169;
+        let t173 = t172 * t172;
+        let t174: f64 = if c12 {
             -1.0
         } else {
-            let t244 = t242 * t242;
-            let t245 = t241 * t242;
-            let t246 = -2.0 * t245;
-            let t247: f64 = if c22 {
-                let t248 = -0.5 * t244;
-                let t249 = t248 + t246;
-                let t250 = -2.25 * t242;
-                let t251 = t249 + t250;
-                let t252 = -0.15625 + t251;
-                t252
+            let t175: f64 = if c13 {
+                let t176 = t170 * t171;
+                let t177 = 1.0 + t176;
+                let t178 = t171 * t171;
+                let t179 = 0.5 * t178;
+                let t180 = t177 + t179;
+                let t181 = -t180;
+                t181
             } else {
-                let t253: f64 = if c23 {
-                    t241
+                let t182: f64 = if c14 {
+                    t169
                 } else {
-                    let t254: f64 = if c24 {
-                        let t255 = 2.25 * t242;
-                        let t256 = 0.5 * t244;
-                        let t257 = t246 + t256;
-                        let t258 = t255 + t257;
-                        let t259 = 0.15625 + t258;
-                        t259
+                    let t183: f64 = if c15 {
+                        let t184 = t172 * t173;
+                        let t185 = 1.0 + t184;
+                        let t186 = t173 * t173;
+                        let t187 = 0.5 * t186;
+                        let t188 = t185 + t187;
+                        t188
                     } else {
                         1.0
                     };
-                    t254
+                    t183
                 };
-                t253
+                t182
             };
-            t247
+            t175
         };
-        let c25: bool = (t195 >= -1.0) && (c19);
-        let t260 = t39 + t195;
-        let t261 = 1.0 / t260;
-        let t262 = t204 * t261;
-        let t263 = 1.0 + t262;
-        let t264 = 1.0 / t263;
-        let t265: f64 = if c25 { 1.0 } else { t264 };
-        let t266 = params.k * t265;
-        let t267 = t39 * t266;
-        let t268 = 1.0 / t240;
-        let t269 = t267 * t268;
-        let t270 = t243 + t269;
-        let t271 = t52 * t195;
-        let t272 = t268 * t271;
-        let t273 = t270 + t272;
-        let t274 = params.g - t273;
-        let t275 = p_star[2][1] + t274;
-        let t276 = t0 * t194;
-        let t277 = t1 * t275;
-        let t278 = t277 - t276;
-        let t279 = t194 * t194;
-        let t280 = t275 * t275;
-        let t281 = t279 + t280;
-        let t282 = libm::sqrt(t281);
-        let t283 = 1.0 / t282;
-        let t284 = t194 * t283;
-        let t285 = t275 * t283;
-        let t286 = t2 * t115;
-        let t287 = t4 * t286;
-        let t288 = t4 * t115;
-        let t289 = t2 * t286;
-        let t290 = 2.0 * t289;
-        let t291 = t288 + t290;
-        let t292 = -2.0 * t291;
-        let t293: f64 = if c0 {
-            0.0
+        let c16: bool = (t123 >= -1.0) && (c10);
+        let t189 = t10 + t123;
+        let t190 = 1.0 / t189;
+        let t191 = t132 * t190;
+        let t192 = 1.0 + t191;
+        let t193 = 1.0 / t192;
+        let t194: f64 = if c16 { 1.0 } else { t193 };
+        let t195 = params.k * t194;
+        let t196 = t10 * t195;
+        let t197 = 1.0 / t168;
+        let t198 = t196 * t197;
+        let t199 = t174 + t198;
+        let t200 = t23 * t123;
+        let t201 = t197 * t200;
+        let t202 = t199 + t201;
+        let t203 = p_star[2][0] - t202;
+        let t204 = state.v[1] - p_star[1][1];
+        let c17: bool = t204 < -2.0;
+        let t205 = t204 * t204;
+        let t206 = t204 * t205;
+        let t207 = 4.0 * t206;
+        let t208 = 28.0 * t204;
+        let c18: bool = t204 < -1.0;
+        let t209 = 1.0 + t204;
+        let t210 = t209 * t209;
+        let c19: bool = t204 <= 1.0;
+        let c20: bool = t204 <= 2.0;
+        let t211 = -1.0 + t204;
+        let t212 = t211 * t211;
+        let t213: f64 = if c17 {
+            let t214 = 18.0 * t205;
+            let t215 = t207 + t214;
+            let t216 = t215 + t208;
+            let t217 = 15.0 + t216;
+            let t218 = 0.041666666666666664 * t217;
+            t218
         } else {
-            let t294: f64 = if c1 {
-                let t295 = t287 + t291;
-                let t296 = -2.0 * t295;
-                let t297 = -4.5 * t286;
-                let t298 = t296 + t297;
-                t298
+            let t219: f64 = if c18 {
+                let t220 = t210 * t210;
+                let t221 = -0.041666666666666664 * t220;
+                t221
             } else {
-                let t299: f64 = if c2 {
-                    t115
-                } else {
-                    let t300: f64 = if c3 {
-                        let t301 = 2.0 * t287;
-                        let t302 = 4.5 * t286;
-                        let t303 = t301 + t292;
-                        let t304 = t302 + t303;
-                        t304
-                    } else {
-                        0.0
-                    };
-                    t300
-                };
-                t299
-            };
-            t294
-        };
-        let t305: f64 = if c0 {
-            0.0
-        } else {
-            let t306 = -12.0 * t286;
-            let t307: f64 = if c1 {
-                let t308 = t292 + t306;
-                let t309 = -4.5 * t115;
-                let t310 = t308 + t309;
-                t310
-            } else {
-                let t311: f64 = if c2 {
+                let t222: f64 = if c19 {
                     0.0
                 } else {
-                    let t312: f64 = if c3 {
-                        let t313 = 2.0 * t291;
-                        let t314 = 4.5 * t115;
-                        let t315 = t313 + t306;
-                        let t316 = t314 + t315;
+                    let t223: f64 = if c20 {
+                        let t224 = t212 * t212;
+                        let t225 = 0.041666666666666664 * t224;
+                        t225
+                    } else {
+                        let t226 = -18.0 * t205;
+                        let t227 = t207 + t226;
+                        let t228 = t208 + t227;
+                        let t229 = -15.0 + t228;
+                        let t230 = 0.041666666666666664 * t229;
+                        t230
+                    };
+                    t223
+                };
+                t222
+            };
+            t219
+        };
+        let t231 = t204 + t213;
+        let t232 = 12.0 * t205;
+        let t233: f64 = if c17 {
+            let t234 = 36.0 * t204;
+            let t235 = t232 + t234;
+            let t236 = 28.0 + t235;
+            let t237 = 0.041666666666666664 * t236;
+            t237
+        } else {
+            let t238: f64 = if c18 {
+                let t239 = t209 * t210;
+                let t240 = -0.16666666666666666 * t239;
+                t240
+            } else {
+                let t241: f64 = if c19 {
+                    0.0
+                } else {
+                    let t242: f64 = if c20 {
+                        let t243 = t211 * t212;
+                        let t244 = 0.16666666666666666 * t243;
+                        t244
+                    } else {
+                        let t245 = -36.0 * t204;
+                        let t246 = t232 + t245;
+                        let t247 = 28.0 + t246;
+                        let t248 = 0.041666666666666664 * t247;
+                        t248
+                    };
+                    t242
+                };
+                t241
+            };
+            t238
+        };
+        let t249 = 1.0 + t233;
+        let t250 = t40 + t231;
+        let c21: bool = t250 < -1.5;
+        let c22: bool = t250 < -0.5;
+        let t251 = -1.5 - t250;
+        let t252 = t251 * t251;
+        let c23: bool = t250 <= 0.5;
+        let c24: bool = t250 <= 1.5;
+        let t253 = -1.5 + t250;
+        let t254 = t253 * t253;
+        let t255: f64 = if c21 {
+            -1.0
+        } else {
+            let t256: f64 = if c22 {
+                let t257 = t251 * t252;
+                let t258 = 1.0 + t257;
+                let t259 = t252 * t252;
+                let t260 = 0.5 * t259;
+                let t261 = t258 + t260;
+                let t262 = -t261;
+                t262
+            } else {
+                let t263: f64 = if c23 {
+                    t250
+                } else {
+                    let t264: f64 = if c24 {
+                        let t265 = t253 * t254;
+                        let t266 = 1.0 + t265;
+                        let t267 = t254 * t254;
+                        let t268 = 0.5 * t267;
+                        let t269 = t266 + t268;
+                        t269
+                    } else {
+                        1.0
+                    };
+                    t264
+                };
+                t263
+            };
+            t256
+        };
+        let c25: bool = (t204 >= -1.0) && (c19);
+        let t270 = t40 + t204;
+        let t271 = 1.0 / t270;
+        let t272 = t213 * t271;
+        let t273 = 1.0 + t272;
+        let t274 = 1.0 / t273;
+        let t275: f64 = if c25 { 1.0 } else { t274 };
+        let t276 = params.k * t275;
+        let t277 = t40 * t276;
+        let t278 = 1.0 / t249;
+        let t279 = t277 * t278;
+        let t280 = t255 + t279;
+        let t281 = t53 * t204;
+        let t282 = t278 * t281;
+        let t283 = t280 + t282;
+        let t284 = params.g - t283;
+        let t285 = p_star[2][1] + t284;
+        let t286 = t0 * t203;
+        let t287 = t1 * t285;
+        let t288 = t287 - t286;
+        let t289 = t203 * t203;
+        let t290 = t285 * t285;
+        let t291 = t289 + t290;
+        let t292 = libm::sqrt(t291);
+        let t293 = 1.0 / t292;
+        let t294 = t203 * t293;
+        let t295 = t285 * t293;
+        let t296 = t4 * t123;
+        let t297 = t5 * t123;
+        let t298 = t4 * t296;
+        let t299 = -2.0 * t298;
+        let t300 = t299 - t297;
+        let t301 = t7 * t123;
+        let t302 = t8 * t123;
+        let t303 = t7 * t301;
+        let t304 = 2.0 * t303;
+        let t305 = t302 + t304;
+        let t306: f64 = if c0 {
+            0.0
+        } else {
+            let t307: f64 = if c1 {
+                let t308 = t5 * t296;
+                let t309 = -2.0 * t308;
+                let t310 = t300 + t309;
+                let t311 = -t310;
+                t311
+            } else {
+                let t312: f64 = if c2 {
+                    t123
+                } else {
+                    let t313: f64 = if c3 {
+                        let t314 = t8 * t301;
+                        let t315 = 2.0 * t314;
+                        let t316 = t305 + t315;
                         t316
                     } else {
                         0.0
                     };
-                    t312
+                    t313
                 };
-                t311
+                t312
             };
             t307
         };
-        let t317 = t186 * t293;
-        let t318 = t188 * t188;
-        let t319 = t115 * t305;
-        let t320 = t0 * t278;
-        let t321 = p_star[2][0] + t320;
-        let t322 = t115 * t321;
-        let t323 = t116 * t321;
-        let t324 = t115 * t322;
-        let t325 = -2.0 * t324;
-        let t326 = t325 - t323;
-        let t327 = 4.0 * t326;
-        let t328 = -28.0 * t321;
-        let t329 = t120 * t321;
-        let t330 = t122 * t321;
-        let t331: f64 = if c8 {
-            let t332 = -36.0 * t322;
-            let t333 = t327 + t332;
-            let t334 = t333 + t328;
-            let t335 = 0.041666666666666664 * t334;
-            t335
-        } else {
-            let t336: f64 = if c9 {
-                let t337 = t121 * t329;
-                let t338 = 0.16666666666666666 * t337;
-                t338
-            } else {
-                let t339: f64 = if c10 {
-                    0.0
-                } else {
-                    let t340: f64 = if c11 {
-                        let t341 = t123 * t330;
-                        let t342 = -0.16666666666666666 * t341;
-                        t342
-                    } else {
-                        let t343 = 36.0 * t322;
-                        let t344 = t327 + t343;
-                        let t345 = t328 + t344;
-                        let t346 = 0.041666666666666664 * t345;
-                        t346
-                    };
-                    t340
-                };
-                t339
-            };
-            t336
-        };
-        let t347 = t331 - t321;
-        let t348 = -24.0 * t322;
-        let t349: f64 = if c8 {
-            let t350 = -36.0 * t321;
-            let t351 = t348 + t350;
-            let t352 = 0.041666666666666664 * t351;
-            t352
-        } else {
-            let t353: f64 = if c9 {
-                let t354 = t121 * t321;
-                let t355 = t120 * t329;
-                let t356 = -2.0 * t355;
-                let t357 = t356 - t354;
-                let t358 = -0.16666666666666666 * t357;
-                t358
-            } else {
-                let t359: f64 = if c10 {
-                    0.0
-                } else {
-                    let t360: f64 = if c11 {
-                        let t361 = t123 * t321;
-                        let t362 = t122 * t330;
-                        let t363 = -2.0 * t362;
-                        let t364 = t363 - t361;
-                        let t365 = 0.16666666666666666 * t364;
-                        t365
-                    } else {
-                        let t366 = 36.0 * t321;
-                        let t367 = t348 + t366;
-                        let t368 = 0.041666666666666664 * t367;
-                        t368
-                    };
-                    t360
-                };
-                t359
-            };
-            t353
-        };
-        let t369 = t293 + t347;
-        let t370 = t161 * t369;
-        let t371: f64 = if c12 {
+        let t317: f64 = if c0 {
             0.0
         } else {
-            let t372 = t162 * t370;
-            let t373 = t162 * t369;
-            let t374 = t161 * t370;
-            let t375 = 2.0 * t374;
-            let t376 = t373 + t375;
-            let t377: f64 = if c13 {
-                let t378 = t372 + t376;
-                let t379 = -2.0 * t378;
-                let t380 = -4.5 * t370;
-                let t381 = t379 + t380;
-                t381
+            let t318: f64 = if c1 {
+                let t319 = 6.0 * t296;
+                let t320 = -2.0 * t300;
+                let t321 = t319 + t320;
+                let t322 = -t321;
+                t322
             } else {
-                let t382: f64 = if c14 {
-                    t369
+                let t323: f64 = if c2 {
+                    0.0
                 } else {
-                    let t383: f64 = if c15 {
-                        let t384 = 2.0 * t372;
-                        let t385 = -2.0 * t376;
-                        let t386 = 4.5 * t370;
-                        let t387 = t384 + t385;
-                        let t388 = t386 + t387;
-                        t388
+                    let t324: f64 = if c3 {
+                        let t325 = 6.0 * t301;
+                        let t326 = 2.0 * t305;
+                        let t327 = t325 + t326;
+                        t327
                     } else {
                         0.0
                     };
-                    t383
+                    t324
                 };
-                t382
+                t323
             };
-            t377
+            t318
         };
-        let t389: f64 = if c16 {
-            0.0
+        let t328 = t195 * t306;
+        let t329 = t197 * t197;
+        let t330 = t123 * t317;
+        let t331 = t0 * t288;
+        let t332 = p_star[2][0] + t331;
+        let t333 = t123 * t332;
+        let t334 = t124 * t332;
+        let t335 = t123 * t333;
+        let t336 = -2.0 * t335;
+        let t337 = t336 - t334;
+        let t338 = 4.0 * t337;
+        let t339 = -28.0 * t332;
+        let t340 = t128 * t332;
+        let t341 = t130 * t332;
+        let t342: f64 = if c8 {
+            let t343 = -36.0 * t333;
+            let t344 = t338 + t343;
+            let t345 = t344 + t339;
+            let t346 = 0.041666666666666664 * t345;
+            t346
         } else {
-            let t390 = t181 * t181;
-            let t391 = t184 * t184;
-            let t392 = t293 - t321;
-            let t393 = t390 * t392;
-            let t394 = t181 * t331;
-            let t395 = t124 * t393;
-            let t396 = t394 - t395;
-            let t397 = t391 * t396;
-            let t398 = -t397;
-            t398
-        };
-        let t399 = params.k * t389;
-        let t400 = t9 * t399;
-        let t401 = t317 + t400;
-        let t402 = t318 * t349;
-        let t403 = t188 * t401;
-        let t404 = t187 * t402;
-        let t405 = t403 - t404;
-        let t406 = t371 + t405;
-        let t407 = t22 * t321;
-        let t408 = t319 - t407;
-        let t409 = t191 * t402;
-        let t410 = t188 * t408;
-        let t411 = t410 - t409;
-        let t412 = t406 + t411;
-        let t413 = p_star[3][0] - t412;
-        let t414 = t3 * t195;
-        let t415 = t34 * t414;
-        let t416 = t34 * t195;
-        let t417 = t3 * t414;
-        let t418 = 2.0 * t417;
-        let t419 = t416 + t418;
-        let t420 = -2.0 * t419;
-        let t421: f64 = if c4 {
-            0.0
-        } else {
-            let t422: f64 = if c5 {
-                let t423 = t415 + t419;
-                let t424 = -2.0 * t423;
-                let t425 = -4.5 * t414;
-                let t426 = t424 + t425;
-                t426
+            let t347: f64 = if c9 {
+                let t348 = t129 * t340;
+                let t349 = 0.16666666666666666 * t348;
+                t349
             } else {
-                let t427: f64 = if c6 {
-                    t195
+                let t350: f64 = if c10 {
+                    0.0
                 } else {
-                    let t428: f64 = if c7 {
-                        let t429 = 2.0 * t415;
-                        let t430 = 4.5 * t414;
-                        let t431 = t429 + t420;
-                        let t432 = t430 + t431;
-                        t432
+                    let t351: f64 = if c11 {
+                        let t352 = t131 * t341;
+                        let t353 = -0.16666666666666666 * t352;
+                        t353
+                    } else {
+                        let t354 = 36.0 * t333;
+                        let t355 = t338 + t354;
+                        let t356 = t339 + t355;
+                        let t357 = 0.041666666666666664 * t356;
+                        t357
+                    };
+                    t351
+                };
+                t350
+            };
+            t347
+        };
+        let t358 = t342 - t332;
+        let t359 = -24.0 * t333;
+        let t360: f64 = if c8 {
+            let t361 = -36.0 * t332;
+            let t362 = t359 + t361;
+            let t363 = 0.041666666666666664 * t362;
+            t363
+        } else {
+            let t364: f64 = if c9 {
+                let t365 = t129 * t332;
+                let t366 = t128 * t340;
+                let t367 = -2.0 * t366;
+                let t368 = t367 - t365;
+                let t369 = -0.16666666666666666 * t368;
+                t369
+            } else {
+                let t370: f64 = if c10 {
+                    0.0
+                } else {
+                    let t371: f64 = if c11 {
+                        let t372 = t131 * t332;
+                        let t373 = t130 * t341;
+                        let t374 = -2.0 * t373;
+                        let t375 = t374 - t372;
+                        let t376 = 0.16666666666666666 * t375;
+                        t376
+                    } else {
+                        let t377 = 36.0 * t332;
+                        let t378 = t359 + t377;
+                        let t379 = 0.041666666666666664 * t378;
+                        t379
+                    };
+                    t371
+                };
+                t370
+            };
+            t364
+        };
+        let t380 = t306 + t358;
+        let t381: f64 = if c12 {
+            0.0
+        } else {
+            let t382: f64 = if c13 {
+                let t383 = t170 * t380;
+                let t384 = t171 * t380;
+                let t385 = t170 * t383;
+                let t386 = -2.0 * t385;
+                let t387 = t386 - t384;
+                let t388 = t171 * t383;
+                let t389 = -2.0 * t388;
+                let t390 = t387 + t389;
+                let t391 = -t390;
+                t391
+            } else {
+                let t392: f64 = if c14 {
+                    t380
+                } else {
+                    let t393: f64 = if c15 {
+                        let t394 = t172 * t380;
+                        let t395 = t173 * t380;
+                        let t396 = t172 * t394;
+                        let t397 = 2.0 * t396;
+                        let t398 = t395 + t397;
+                        let t399 = t173 * t394;
+                        let t400 = 2.0 * t399;
+                        let t401 = t398 + t400;
+                        t401
                     } else {
                         0.0
                     };
-                    t428
+                    t393
                 };
-                t427
+                t392
             };
-            t422
+            t382
         };
-        let t433: f64 = if c4 {
+        let t402: f64 = if c16 {
             0.0
         } else {
-            let t434 = -12.0 * t414;
-            let t435: f64 = if c5 {
-                let t436 = t420 + t434;
-                let t437 = -4.5 * t195;
-                let t438 = t436 + t437;
-                t438
+            let t403 = t190 * t190;
+            let t404 = t193 * t193;
+            let t405 = t306 - t332;
+            let t406 = t403 * t405;
+            let t407 = t190 * t342;
+            let t408 = t132 * t406;
+            let t409 = t407 - t408;
+            let t410 = t404 * t409;
+            let t411 = -t410;
+            t411
+        };
+        let t412 = params.k * t402;
+        let t413 = t10 * t412;
+        let t414 = t328 + t413;
+        let t415 = t329 * t360;
+        let t416 = t197 * t414;
+        let t417 = t196 * t415;
+        let t418 = t416 - t417;
+        let t419 = t381 + t418;
+        let t420 = t23 * t332;
+        let t421 = t330 - t420;
+        let t422 = t200 * t415;
+        let t423 = t197 * t421;
+        let t424 = t423 - t422;
+        let t425 = t419 + t424;
+        let t426 = p_star[3][0] - t425;
+        let t427 = t34 * t204;
+        let t428 = t35 * t204;
+        let t429 = t34 * t427;
+        let t430 = -2.0 * t429;
+        let t431 = t430 - t428;
+        let t432 = t37 * t204;
+        let t433 = t38 * t204;
+        let t434 = t37 * t432;
+        let t435 = 2.0 * t434;
+        let t436 = t433 + t435;
+        let t437: f64 = if c4 {
+            0.0
+        } else {
+            let t438: f64 = if c5 {
+                let t439 = t35 * t427;
+                let t440 = -2.0 * t439;
+                let t441 = t431 + t440;
+                let t442 = -t441;
+                t442
             } else {
-                let t439: f64 = if c6 {
-                    0.0
+                let t443: f64 = if c6 {
+                    t204
                 } else {
-                    let t440: f64 = if c7 {
-                        let t441 = 2.0 * t419;
-                        let t442 = 4.5 * t195;
-                        let t443 = t441 + t434;
-                        let t444 = t442 + t443;
-                        t444
+                    let t444: f64 = if c7 {
+                        let t445 = t38 * t432;
+                        let t446 = 2.0 * t445;
+                        let t447 = t436 + t446;
+                        t447
                     } else {
                         0.0
                     };
-                    t440
+                    t444
                 };
-                t439
+                t443
             };
-            t435
+            t438
         };
-        let t445 = t266 * t421;
-        let t446 = t268 * t268;
-        let t447 = t195 * t433;
-        let t448 = t1 * t278;
-        let t449 = t448 - params.g;
-        let t450 = t449 - p_star[2][1];
-        let t451 = t195 * t450;
-        let t452 = t196 * t450;
-        let t453 = t195 * t451;
-        let t454 = 2.0 * t453;
-        let t455 = t452 + t454;
-        let t456 = 4.0 * t455;
-        let t457 = 28.0 * t450;
-        let t458 = t200 * t450;
-        let t459 = t202 * t450;
-        let t460: f64 = if c17 {
-            let t461 = 36.0 * t451;
-            let t462 = t456 + t461;
-            let t463 = t462 + t457;
-            let t464 = 0.041666666666666664 * t463;
-            t464
-        } else {
-            let t465: f64 = if c18 {
-                let t466 = t201 * t458;
-                let t467 = -0.16666666666666666 * t466;
-                t467
-            } else {
-                let t468: f64 = if c19 {
-                    0.0
-                } else {
-                    let t469: f64 = if c20 {
-                        let t470 = t203 * t459;
-                        let t471 = 0.16666666666666666 * t470;
-                        t471
-                    } else {
-                        let t472 = -36.0 * t451;
-                        let t473 = t456 + t472;
-                        let t474 = t457 + t473;
-                        let t475 = 0.041666666666666664 * t474;
-                        t475
-                    };
-                    t469
-                };
-                t468
-            };
-            t465
-        };
-        let t476 = t450 + t460;
-        let t477 = 24.0 * t451;
-        let t478: f64 = if c17 {
-            let t479 = 36.0 * t450;
-            let t480 = t477 + t479;
-            let t481 = 0.041666666666666664 * t480;
-            t481
-        } else {
-            let t482: f64 = if c18 {
-                let t483 = t201 * t450;
-                let t484 = t200 * t458;
-                let t485 = 2.0 * t484;
-                let t486 = t483 + t485;
-                let t487 = -0.16666666666666666 * t486;
-                t487
-            } else {
-                let t488: f64 = if c19 {
-                    0.0
-                } else {
-                    let t489: f64 = if c20 {
-                        let t490 = t203 * t450;
-                        let t491 = t202 * t459;
-                        let t492 = 2.0 * t491;
-                        let t493 = t490 + t492;
-                        let t494 = 0.16666666666666666 * t493;
-                        t494
-                    } else {
-                        let t495 = -36.0 * t450;
-                        let t496 = t477 + t495;
-                        let t497 = 0.041666666666666664 * t496;
-                        t497
-                    };
-                    t489
-                };
-                t488
-            };
-            t482
-        };
-        let t498 = t421 + t476;
-        let t499 = t241 * t498;
-        let t500: f64 = if c21 {
+        let t448: f64 = if c4 {
             0.0
         } else {
-            let t501 = t242 * t499;
-            let t502 = t242 * t498;
-            let t503 = t241 * t499;
-            let t504 = 2.0 * t503;
-            let t505 = t502 + t504;
-            let t506: f64 = if c22 {
-                let t507 = t501 + t505;
-                let t508 = -2.0 * t507;
-                let t509 = -4.5 * t499;
-                let t510 = t508 + t509;
-                t510
+            let t449: f64 = if c5 {
+                let t450 = 6.0 * t427;
+                let t451 = -2.0 * t431;
+                let t452 = t450 + t451;
+                let t453 = -t452;
+                t453
             } else {
-                let t511: f64 = if c23 {
-                    t498
+                let t454: f64 = if c6 {
+                    0.0
                 } else {
-                    let t512: f64 = if c24 {
-                        let t513 = 2.0 * t501;
-                        let t514 = -2.0 * t505;
-                        let t515 = 4.5 * t499;
-                        let t516 = t513 + t514;
-                        let t517 = t515 + t516;
-                        t517
+                    let t455: f64 = if c7 {
+                        let t456 = 6.0 * t432;
+                        let t457 = 2.0 * t436;
+                        let t458 = t456 + t457;
+                        t458
                     } else {
                         0.0
                     };
+                    t455
+                };
+                t454
+            };
+            t449
+        };
+        let t459 = t276 * t437;
+        let t460 = t278 * t278;
+        let t461 = t204 * t448;
+        let t462 = t1 * t288;
+        let t463 = t462 - params.g;
+        let t464 = t463 - p_star[2][1];
+        let t465 = t204 * t464;
+        let t466 = t205 * t464;
+        let t467 = t204 * t465;
+        let t468 = 2.0 * t467;
+        let t469 = t466 + t468;
+        let t470 = 4.0 * t469;
+        let t471 = 28.0 * t464;
+        let t472 = t209 * t464;
+        let t473 = t211 * t464;
+        let t474: f64 = if c17 {
+            let t475 = 36.0 * t465;
+            let t476 = t470 + t475;
+            let t477 = t476 + t471;
+            let t478 = 0.041666666666666664 * t477;
+            t478
+        } else {
+            let t479: f64 = if c18 {
+                let t480 = t210 * t472;
+                let t481 = -0.16666666666666666 * t480;
+                t481
+            } else {
+                let t482: f64 = if c19 {
+                    0.0
+                } else {
+                    let t483: f64 = if c20 {
+                        let t484 = t212 * t473;
+                        let t485 = 0.16666666666666666 * t484;
+                        t485
+                    } else {
+                        let t486 = -36.0 * t465;
+                        let t487 = t470 + t486;
+                        let t488 = t471 + t487;
+                        let t489 = 0.041666666666666664 * t488;
+                        t489
+                    };
+                    t483
+                };
+                t482
+            };
+            t479
+        };
+        let t490 = t464 + t474;
+        let t491 = 24.0 * t465;
+        let t492: f64 = if c17 {
+            let t493 = 36.0 * t464;
+            let t494 = t491 + t493;
+            let t495 = 0.041666666666666664 * t494;
+            t495
+        } else {
+            let t496: f64 = if c18 {
+                let t497 = t210 * t464;
+                let t498 = t209 * t472;
+                let t499 = 2.0 * t498;
+                let t500 = t497 + t499;
+                let t501 = -0.16666666666666666 * t500;
+                t501
+            } else {
+                let t502: f64 = if c19 {
+                    0.0
+                } else {
+                    let t503: f64 = if c20 {
+                        let t504 = t212 * t464;
+                        let t505 = t211 * t473;
+                        let t506 = 2.0 * t505;
+                        let t507 = t504 + t506;
+                        let t508 = 0.16666666666666666 * t507;
+                        t508
+                    } else {
+                        let t509 = -36.0 * t464;
+                        let t510 = t491 + t509;
+                        let t511 = 0.041666666666666664 * t510;
+                        t511
+                    };
+                    t503
+                };
+                t502
+            };
+            t496
+        };
+        let t512 = t437 + t490;
+        let t513: f64 = if c21 {
+            0.0
+        } else {
+            let t514: f64 = if c22 {
+                let t515 = t251 * t512;
+                let t516 = t252 * t512;
+                let t517 = t251 * t515;
+                let t518 = -2.0 * t517;
+                let t519 = t518 - t516;
+                let t520 = t252 * t515;
+                let t521 = -2.0 * t520;
+                let t522 = t519 + t521;
+                let t523 = -t522;
+                t523
+            } else {
+                let t524: f64 = if c23 {
                     t512
+                } else {
+                    let t525: f64 = if c24 {
+                        let t526 = t253 * t512;
+                        let t527 = t254 * t512;
+                        let t528 = t253 * t526;
+                        let t529 = 2.0 * t528;
+                        let t530 = t527 + t529;
+                        let t531 = t254 * t526;
+                        let t532 = 2.0 * t531;
+                        let t533 = t530 + t532;
+                        t533
+                    } else {
+                        0.0
+                    };
+                    t525
                 };
-                t511
+                t524
             };
-            t506
+            t514
         };
-        let t518: f64 = if c25 {
+        let t534: f64 = if c25 {
             0.0
         } else {
-            let t519 = t261 * t261;
-            let t520 = t264 * t264;
-            let t521 = t421 + t450;
-            let t522 = t519 * t521;
-            let t523 = t261 * t460;
-            let t524 = t204 * t522;
-            let t525 = t523 - t524;
-            let t526 = t520 * t525;
-            let t527 = -t526;
-            t527
+            let t535 = t271 * t271;
+            let t536 = t274 * t274;
+            let t537 = t437 + t464;
+            let t538 = t535 * t537;
+            let t539 = t271 * t474;
+            let t540 = t213 * t538;
+            let t541 = t539 - t540;
+            let t542 = t536 * t541;
+            let t543 = -t542;
+            t543
         };
-        let t528 = params.k * t518;
-        let t529 = t39 * t528;
-        let t530 = t445 + t529;
-        let t531 = t446 * t478;
-        let t532 = t268 * t530;
-        let t533 = t267 * t531;
-        let t534 = t532 - t533;
-        let t535 = t500 + t534;
-        let t536 = t52 * t450;
-        let t537 = t447 + t536;
-        let t538 = t271 * t531;
-        let t539 = t268 * t537;
-        let t540 = t539 - t538;
-        let t541 = t535 + t540;
-        let t542 = p_star[3][1] - t541;
-        let t543 = t283 * t283;
-        let t544 = t194 * t413;
-        let t545 = t275 * t542;
-        let t546 = t544 + t545;
-        let t547 = t283 * t546;
-        let t548 = t543 * t547;
-        let t549 = t283 * t413;
-        let t550 = t194 * t548;
-        let t551 = t549 - t550;
-        let t552 = t283 * t542;
-        let t553 = t275 * t548;
-        let t554 = t552 - t553;
-        let t555 = t1 * t284;
-        let t556 = t0 * t285;
-        let t557 = t555 + t556;
-        let t558 = params.k_r * t557;
-        let t559 = t284 * t554;
-        let t560 = t285 * t551;
-        let t561 = t560 - t559;
-        let t562 = t558 + t561;
-        let t563 = t282 / params.w;
-        let t564 = t160 * t161;
-        let t565 = t240 * t241;
-        let t566 = t1 * t564;
-        let t567 = t0 * t565;
-        let t568 = t566 + t567;
-        let t569 = t563 * t568;
-        let t570 = t569 - t562;
-        let t571 = 0.5 * t162;
-        let t572 = t86 + t571;
-        let t573 = 0.5 * t242;
-        let t574 = t109 + t573;
-        let t575 = t572 + t574;
-        let t576 = t0 * t284;
-        let t577 = t1 * t285;
-        let t578 = t577 - t576;
-        let t579 = 1.0 - t578;
-        let t580 = params.w * t579;
-        let t581 = t575 + t580;
-        let t582: f64 = if c0 {
-            let t583 = -t115;
-            t583
+        let t544 = params.k * t534;
+        let t545 = t40 * t544;
+        let t546 = t459 + t545;
+        let t547 = t460 * t492;
+        let t548 = t278 * t546;
+        let t549 = t277 * t547;
+        let t550 = t548 - t549;
+        let t551 = t513 + t550;
+        let t552 = t53 * t464;
+        let t553 = t461 + t552;
+        let t554 = t281 * t547;
+        let t555 = t278 * t553;
+        let t556 = t555 - t554;
+        let t557 = t551 + t556;
+        let t558 = p_star[3][1] - t557;
+        let t559 = t293 * t293;
+        let t560 = t203 * t426;
+        let t561 = t285 * t558;
+        let t562 = t560 + t561;
+        let t563 = t293 * t562;
+        let t564 = t559 * t563;
+        let t565 = t293 * t426;
+        let t566 = t203 * t564;
+        let t567 = t565 - t566;
+        let t568 = t293 * t558;
+        let t569 = t285 * t564;
+        let t570 = t568 - t569;
+        let t571 = t1 * t294;
+        let t572 = t0 * t295;
+        let t573 = t571 + t572;
+        let t574 = params.k_r * t573;
+        let t575 = t294 * t570;
+        let t576 = t295 * t567;
+        let t577 = t576 - t575;
+        let t578 = t574 + t577;
+        let t579 = t292 / params.w;
+        let t580 = t168 * t169;
+        let t581 = t249 * t250;
+        let t582 = t1 * t580;
+        let t583 = t0 * t581;
+        let t584 = t582 + t583;
+        let t585 = t579 * t584;
+        let t586 = t585 - t578;
+        let t587 = t169 * t169;
+        let t588 = 0.5 * t587;
+        let t589 = t90 + t588;
+        let t590 = t250 * t250;
+        let t591 = 0.5 * t590;
+        let t592 = t117 + t591;
+        let t593 = t589 + t592;
+        let t594 = t0 * t294;
+        let t595 = t1 * t295;
+        let t596 = t595 - t594;
+        let t597 = 1.0 - t596;
+        let t598 = params.w * t597;
+        let t599 = t593 + t598;
+        let t600: f64 = if c0 {
+            let t601 = -t123;
+            t601
         } else {
-            let t584 = -2.0 * t287;
-            let t585 = t5 * t115;
-            let t586 = t2 * t287;
-            let t587 = 4.0 * t586;
-            let t588 = t585 + t587;
-            let t589: f64 = if c1 {
-                let t590 = -0.1 * t588;
-                let t591 = t584 + t590;
-                let t592 = -0.75 * t291;
-                let t593 = t591 + t592;
-                let t594 = -0.15625 * t115;
-                let t595 = t593 + t594;
-                t595
-            } else {
-                let t596: f64 = if c2 {
-                    t286
-                } else {
-                    let t597: f64 = if c3 {
-                        let t598 = 0.75 * t291;
-                        let t599 = 0.15625 * t115;
-                        let t600 = 0.1 * t588;
-                        let t601 = t584 + t600;
-                        let t602 = t598 + t601;
-                        let t603 = t599 + t602;
-                        t603
-                    } else {
-                        t115
-                    };
-                    t597
-                };
-                t596
-            };
-            t589
-        };
-        let t604 = params.k * t582;
-        let t605: f64 = if c4 {
-            let t606 = -t195;
-            t606
-        } else {
-            let t607 = -2.0 * t415;
-            let t608 = t35 * t195;
-            let t609 = t3 * t415;
-            let t610 = 4.0 * t609;
-            let t611 = t608 + t610;
-            let t612: f64 = if c5 {
-                let t613 = -0.1 * t611;
-                let t614 = t607 + t613;
-                let t615 = -0.75 * t419;
-                let t616 = t614 + t615;
-                let t617 = -0.15625 * t195;
-                let t618 = t616 + t617;
-                t618
-            } else {
-                let t619: f64 = if c6 {
-                    t414
-                } else {
-                    let t620: f64 = if c7 {
-                        let t621 = 0.75 * t419;
-                        let t622 = 0.15625 * t195;
-                        let t623 = 0.1 * t611;
-                        let t624 = t607 + t623;
-                        let t625 = t621 + t624;
-                        let t626 = t622 + t625;
-                        t626
-                    } else {
-                        t195
-                    };
-                    t620
-                };
+            let t602 = t2 * t123;
+            let t603 = t64 * t602;
+            let t604 = t65 * t123;
+            let t605 = t2 * t603;
+            let t606 = 4.0 * t605;
+            let t607 = t604 + t606;
+            let t608 = -2.0 * t603;
+            let t609 = t64 * t123;
+            let t610 = t2 * t602;
+            let t611 = 2.0 * t610;
+            let t612 = t609 + t611;
+            let t613: f64 = if c1 {
+                let t614 = -0.1 * t607;
+                let t615 = t614 + t608;
+                let t616 = -0.75 * t612;
+                let t617 = t615 + t616;
+                let t618 = -0.15625 * t123;
+                let t619 = t617 + t618;
                 t619
+            } else {
+                let t620: f64 = if c2 {
+                    t602
+                } else {
+                    let t621: f64 = if c3 {
+                        let t622 = 0.75 * t612;
+                        let t623 = 0.15625 * t123;
+                        let t624 = 0.1 * t607;
+                        let t625 = t608 + t624;
+                        let t626 = t622 + t625;
+                        let t627 = t623 + t626;
+                        t627
+                    } else {
+                        t123
+                    };
+                    t621
+                };
+                t620
             };
-            t612
+            t613
         };
-        let t627 = params.k * t605;
-        let t628 = t1 * t570;
-        let t629 = t0 * t570;
-        let t630 = t370 + t604;
-        let t631 = t499 + t627;
-        let t632 = t630 + t631;
-        let t633 = t284 * t628;
-        let t634 = t0 * t551;
-        let t635 = t633 + t634;
-        let t636 = t285 * t629;
-        let t637 = t1 * t554;
-        let t638 = t637 - t636;
-        let t639 = t638 - t635;
-        let t640 = params.w * t639;
-        let t641 = t632 - t640;
-        let t642 = t163 * t564;
-        let t643 = t111 + t642;
-        let t644 = t243 * t565;
-        let t645 = t113 + t644;
-        let t646 = t643 + t645;
-        let t647 = t114 * t557;
-        let t648 = t557 * t647;
-        let t649 = t646 + t648;
-        let t650 = -t649;
+        let t628 = params.k * t600;
+        let t629: f64 = if c4 {
+            let t630 = -t204;
+            t630
+        } else {
+            let t631 = t3 * t204;
+            let t632 = t91 * t631;
+            let t633 = t92 * t204;
+            let t634 = t3 * t632;
+            let t635 = 4.0 * t634;
+            let t636 = t633 + t635;
+            let t637 = -2.0 * t632;
+            let t638 = t91 * t204;
+            let t639 = t3 * t631;
+            let t640 = 2.0 * t639;
+            let t641 = t638 + t640;
+            let t642: f64 = if c5 {
+                let t643 = -0.1 * t636;
+                let t644 = t643 + t637;
+                let t645 = -0.75 * t641;
+                let t646 = t644 + t645;
+                let t647 = -0.15625 * t204;
+                let t648 = t646 + t647;
+                t648
+            } else {
+                let t649: f64 = if c6 {
+                    t631
+                } else {
+                    let t650: f64 = if c7 {
+                        let t651 = 0.75 * t641;
+                        let t652 = 0.15625 * t204;
+                        let t653 = 0.1 * t636;
+                        let t654 = t637 + t653;
+                        let t655 = t651 + t654;
+                        let t656 = t652 + t655;
+                        t656
+                    } else {
+                        t204
+                    };
+                    t650
+                };
+                t649
+            };
+            t642
+        };
+        let t657 = params.k * t629;
+        let t658 = t1 * t586;
+        let t659 = t0 * t586;
+        let t660 = t169 * t380;
+        let t661 = t628 + t660;
+        let t662 = t250 * t512;
+        let t663 = t657 + t662;
+        let t664 = t661 + t663;
+        let t665 = t294 * t658;
+        let t666 = t0 * t567;
+        let t667 = t665 + t666;
+        let t668 = t295 * t659;
+        let t669 = t1 * t570;
+        let t670 = t669 - t668;
+        let t671 = t670 - t667;
+        let t672 = params.w * t671;
+        let t673 = t664 - t672;
+        let t674 = t174 * t580;
+        let t675 = t119 + t674;
+        let t676 = t255 * t581;
+        let t677 = t121 + t676;
+        let t678 = t675 + t677;
+        let t679 = t122 * t573;
+        let t680 = t573 * t679;
+        let t681 = t678 + t680;
+        let t682 = -t681;
         Outputs {
-            force: [t194, t275],
-            thrust: t278,
-            r_star: [t284, t285],
-            force_dot: [t413, t542],
-            r_star_dot: [t551, t554],
-            omega: t570,
-            lyapunov: t581,
-            lyapunov_dot: t641,
-            lyapunov_dot_formula: t650,
+            force: [t203, t285],
+            thrust: t288,
+            r_star: [t294, t295],
+            force_dot: [t426, t558],
+            r_star_dot: [t567, t570],
+            omega: t586,
+            lyapunov: t599,
+            lyapunov_dot: t673,
+            lyapunov_dot_formula: t682,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -1526,1079 +1558,1111 @@ pub mod bounded_thesis {
         let t3 = state.p[1] - p_star[0][1];
         let c0: bool = t2 < -1.5;
         let c1: bool = t2 < -0.5;
-        let t4 = t2 * t2;
+        let t4 = -1.5 - t2;
         let t5 = t4 * t4;
-        let t6 = -0.5 * t5;
-        let t7 = t2 * t4;
-        let t8 = -2.0 * t7;
+        let t6 = t4 * t5;
         let c2: bool = t2 <= 0.5;
         let c3: bool = t2 <= 1.5;
-        let t9: f32 = if c0 {
+        let t7 = t2 + -1.5;
+        let t8 = t7 * t7;
+        let t9 = t7 * t8;
+        let t10: f32 = if c0 {
             -1.0
         } else {
-            let t10: f32 = if c1 {
-                let t11 = t6 + t8;
-                let t12 = -2.25 * t4;
-                let t13 = t11 + t12;
-                let t14 = -0.15625 + t13;
-                t14
+            let t11: f32 = if c1 {
+                let t12 = 1.0 + t6;
+                let t13 = t5 * t5;
+                let t14 = 0.5 * t13;
+                let t15 = t12 + t14;
+                let t16 = -t15;
+                t16
             } else {
-                let t15: f32 = if c2 {
+                let t17: f32 = if c2 {
                     t2
                 } else {
-                    let t16: f32 = if c3 {
-                        let t17 = 2.25 * t4;
-                        let t18 = 0.5 * t5;
-                        let t19 = t8 + t18;
-                        let t20 = t17 + t19;
-                        let t21 = 0.15625 + t20;
-                        t21
+                    let t18: f32 = if c3 {
+                        let t19 = 1.0 + t9;
+                        let t20 = t8 * t8;
+                        let t21 = 0.5 * t20;
+                        let t22 = t19 + t21;
+                        t22
                     } else {
                         1.0
                     };
-                    t16
+                    t18
                 };
-                t15
+                t17
             };
-            t10
+            t11
         };
-        let t22: f32 = if c0 {
+        let t23: f32 = if c0 {
             0.0
         } else {
-            let t23 = -6.0 * t4;
             let t24: f32 = if c1 {
-                let t25 = t8 + t23;
-                let t26 = -4.5 * t2;
+                let t25 = -3.0 * t5;
+                let t26 = -2.0 * t6;
                 let t27 = t25 + t26;
-                t27
+                let t28 = -t27;
+                t28
             } else {
-                let t28: f32 = if c2 {
+                let t29: f32 = if c2 {
                     1.0
                 } else {
-                    let t29: f32 = if c3 {
-                        let t30 = 2.0 * t7;
-                        let t31 = 4.5 * t2;
-                        let t32 = t30 + t23;
+                    let t30: f32 = if c3 {
+                        let t31 = 3.0 * t8;
+                        let t32 = 2.0 * t9;
                         let t33 = t31 + t32;
                         t33
                     } else {
                         0.0
                     };
-                    t29
+                    t30
                 };
-                t28
+                t29
             };
             t24
         };
         let c4: bool = t3 < -1.5;
         let c5: bool = t3 < -0.5;
-        let t34 = t3 * t3;
+        let t34 = -1.5 - t3;
         let t35 = t34 * t34;
-        let t36 = -0.5 * t35;
-        let t37 = t3 * t34;
-        let t38 = -2.0 * t37;
+        let t36 = t34 * t35;
         let c6: bool = t3 <= 0.5;
         let c7: bool = t3 <= 1.5;
-        let t39: f32 = if c4 {
+        let t37 = t3 + -1.5;
+        let t38 = t37 * t37;
+        let t39 = t37 * t38;
+        let t40: f32 = if c4 {
             -1.0
         } else {
-            let t40: f32 = if c5 {
-                let t41 = t36 + t38;
-                let t42 = -2.25 * t34;
-                let t43 = t41 + t42;
-                let t44 = -0.15625 + t43;
-                t44
+            let t41: f32 = if c5 {
+                let t42 = 1.0 + t36;
+                let t43 = t35 * t35;
+                let t44 = 0.5 * t43;
+                let t45 = t42 + t44;
+                let t46 = -t45;
+                t46
             } else {
-                let t45: f32 = if c6 {
+                let t47: f32 = if c6 {
                     t3
                 } else {
-                    let t46: f32 = if c7 {
-                        let t47 = 2.25 * t34;
-                        let t48 = 0.5 * t35;
-                        let t49 = t38 + t48;
-                        let t50 = t47 + t49;
-                        let t51 = 0.15625 + t50;
-                        t51
+                    let t48: f32 = if c7 {
+                        let t49 = 1.0 + t39;
+                        let t50 = t38 * t38;
+                        let t51 = 0.5 * t50;
+                        let t52 = t49 + t51;
+                        t52
                     } else {
                         1.0
                     };
-                    t46
+                    t48
                 };
-                t45
+                t47
             };
-            t40
+            t41
         };
-        let t52: f32 = if c4 {
+        let t53: f32 = if c4 {
             0.0
         } else {
-            let t53 = -6.0 * t34;
             let t54: f32 = if c5 {
-                let t55 = t38 + t53;
-                let t56 = -4.5 * t3;
+                let t55 = -3.0 * t35;
+                let t56 = -2.0 * t36;
                 let t57 = t55 + t56;
-                t57
+                let t58 = -t57;
+                t58
             } else {
-                let t58: f32 = if c6 {
+                let t59: f32 = if c6 {
                     1.0
                 } else {
-                    let t59: f32 = if c7 {
-                        let t60 = 2.0 * t37;
-                        let t61 = 4.5 * t3;
-                        let t62 = t60 + t53;
+                    let t60: f32 = if c7 {
+                        let t61 = 3.0 * t38;
+                        let t62 = 2.0 * t39;
                         let t63 = t61 + t62;
                         t63
                     } else {
                         0.0
                     };
-                    t59
+                    t60
                 };
-                t58
+                t59
             };
             t54
         };
-        let t64: f32 = if c0 {
-            let t65 = -0.525 - t2;
-            t65
-        } else {
-            let t66 = t2 * t5;
-            let t67: f32 = if c1 {
-                let t68 = -0.1 * t66;
-                let t69 = t6 + t68;
-                let t70 = -0.75 * t7;
-                let t71 = t69 + t70;
-                let t72 = -0.15625 * t2;
-                let t73 = t71 + t72;
-                let t74 = -0.01875 + t73;
-                t74
-            } else {
-                let t75: f32 = if c2 {
-                    let t76 = 0.5 * t4;
-                    t76
-                } else {
-                    let t77: f32 = if c3 {
-                        let t78 = 0.75 * t7;
-                        let t79 = 0.15625 * t2;
-                        let t80 = 0.1 * t66;
-                        let t81 = t6 + t80;
-                        let t82 = t78 + t81;
-                        let t83 = t79 + t82;
-                        let t84 = -0.01875 + t83;
-                        t84
-                    } else {
-                        let t85 = t2 + -0.525;
-                        t85
-                    };
-                    t77
-                };
-                t75
-            };
+        let t64 = t2 * t2;
+        let t65 = t64 * t64;
+        let t66: f32 = if c0 {
+            let t67 = -0.525 - t2;
             t67
-        };
-        let t86 = params.k * t64;
-        let t87: f32 = if c4 {
-            let t88 = -0.525 - t3;
-            t88
         } else {
-            let t89 = t3 * t35;
-            let t90: f32 = if c5 {
-                let t91 = -0.1 * t89;
-                let t92 = t36 + t91;
-                let t93 = -0.75 * t37;
-                let t94 = t92 + t93;
-                let t95 = -0.15625 * t3;
-                let t96 = t94 + t95;
-                let t97 = -0.01875 + t96;
-                t97
+            let t68 = t2 * t65;
+            let t69 = -0.5 * t65;
+            let t70 = t2 * t64;
+            let t71: f32 = if c1 {
+                let t72 = -0.1 * t68;
+                let t73 = t72 + t69;
+                let t74 = -0.75 * t70;
+                let t75 = t73 + t74;
+                let t76 = -0.15625 * t2;
+                let t77 = t75 + t76;
+                let t78 = -0.01875 + t77;
+                t78
             } else {
-                let t98: f32 = if c6 {
-                    let t99 = 0.5 * t34;
-                    t99
+                let t79: f32 = if c2 {
+                    let t80 = 0.5 * t64;
+                    t80
                 } else {
-                    let t100: f32 = if c7 {
-                        let t101 = 0.75 * t37;
-                        let t102 = 0.15625 * t3;
-                        let t103 = 0.1 * t89;
-                        let t104 = t36 + t103;
-                        let t105 = t101 + t104;
-                        let t106 = t102 + t105;
-                        let t107 = -0.01875 + t106;
-                        t107
+                    let t81: f32 = if c3 {
+                        let t82 = 0.75 * t70;
+                        let t83 = 0.15625 * t2;
+                        let t84 = 0.1 * t68;
+                        let t85 = t69 + t84;
+                        let t86 = t82 + t85;
+                        let t87 = t83 + t86;
+                        let t88 = -0.01875 + t87;
+                        t88
                     } else {
-                        let t108 = t3 + -0.525;
-                        t108
+                        let t89 = t2 + -0.525;
+                        t89
                     };
-                    t100
+                    t81
                 };
-                t98
+                t79
             };
-            t90
+            t71
         };
-        let t109 = params.k * t87;
-        let t110 = params.k * t9;
-        let t111 = t9 * t110;
-        let t112 = params.k * t39;
-        let t113 = t39 * t112;
-        let t114 = params.k_r * params.w;
-        let t115 = state.v[0] - p_star[1][0];
-        let c8: bool = t115 < -2.0;
-        let t116 = t115 * t115;
-        let t117 = t115 * t116;
-        let t118 = 4.0 * t117;
-        let t119 = 28.0 * t115;
-        let c9: bool = t115 < -1.0;
-        let t120 = 1.0 + t115;
-        let t121 = t120 * t120;
-        let c10: bool = t115 <= 1.0;
-        let c11: bool = t115 <= 2.0;
-        let t122 = -1.0 + t115;
-        let t123 = t122 * t122;
-        let t124: f32 = if c8 {
-            let t125 = 18.0 * t116;
-            let t126 = t118 + t125;
-            let t127 = t126 + t119;
-            let t128 = 15.0 + t127;
-            let t129 = 0.041666668 * t128;
-            t129
+        let t90 = params.k * t66;
+        let t91 = t3 * t3;
+        let t92 = t91 * t91;
+        let t93: f32 = if c4 {
+            let t94 = -0.525 - t3;
+            t94
         } else {
-            let t130: f32 = if c9 {
-                let t131 = t121 * t121;
-                let t132 = -0.041666668 * t131;
-                t132
+            let t95 = t3 * t92;
+            let t96 = -0.5 * t92;
+            let t97 = t3 * t91;
+            let t98: f32 = if c5 {
+                let t99 = -0.1 * t95;
+                let t100 = t99 + t96;
+                let t101 = -0.75 * t97;
+                let t102 = t100 + t101;
+                let t103 = -0.15625 * t3;
+                let t104 = t102 + t103;
+                let t105 = -0.01875 + t104;
+                t105
             } else {
-                let t133: f32 = if c10 {
+                let t106: f32 = if c6 {
+                    let t107 = 0.5 * t91;
+                    t107
+                } else {
+                    let t108: f32 = if c7 {
+                        let t109 = 0.75 * t97;
+                        let t110 = 0.15625 * t3;
+                        let t111 = 0.1 * t95;
+                        let t112 = t96 + t111;
+                        let t113 = t109 + t112;
+                        let t114 = t110 + t113;
+                        let t115 = -0.01875 + t114;
+                        t115
+                    } else {
+                        let t116 = t3 + -0.525;
+                        t116
+                    };
+                    t108
+                };
+                t106
+            };
+            t98
+        };
+        let t117 = params.k * t93;
+        let t118 = params.k * t10;
+        let t119 = t10 * t118;
+        let t120 = params.k * t40;
+        let t121 = t40 * t120;
+        let t122 = params.k_r * params.w;
+        let t123 = state.v[0] - p_star[1][0];
+        let c8: bool = t123 < -2.0;
+        let t124 = t123 * t123;
+        let t125 = t123 * t124;
+        let t126 = 4.0 * t125;
+        let t127 = 28.0 * t123;
+        let c9: bool = t123 < -1.0;
+        let t128 = 1.0 + t123;
+        let t129 = t128 * t128;
+        let c10: bool = t123 <= 1.0;
+        let c11: bool = t123 <= 2.0;
+        let t130 = -1.0 + t123;
+        let t131 = t130 * t130;
+        let t132: f32 = if c8 {
+            let t133 = 18.0 * t124;
+            let t134 = t126 + t133;
+            let t135 = t134 + t127;
+            let t136 = 15.0 + t135;
+            let t137 = 0.041666668 * t136;
+            t137
+        } else {
+            let t138: f32 = if c9 {
+                let t139 = t129 * t129;
+                let t140 = -0.041666668 * t139;
+                t140
+            } else {
+                let t141: f32 = if c10 {
                     0.0
                 } else {
-                    let t134: f32 = if c11 {
-                        let t135 = t123 * t123;
-                        let t136 = 0.041666668 * t135;
-                        t136
+                    let t142: f32 = if c11 {
+                        let t143 = t131 * t131;
+                        let t144 = 0.041666668 * t143;
+                        t144
                     } else {
-                        let t137 = -18.0 * t116;
-                        let t138 = t118 + t137;
-                        let t139 = t119 + t138;
-                        let t140 = -15.0 + t139;
-                        let t141 = 0.041666668 * t140;
-                        t141
+                        let t145 = -18.0 * t124;
+                        let t146 = t126 + t145;
+                        let t147 = t127 + t146;
+                        let t148 = -15.0 + t147;
+                        let t149 = 0.041666668 * t148;
+                        t149
                     };
-                    t134
+                    t142
                 };
-                t133
+                t141
             };
-            t130
+            t138
         };
-        let t142 = t115 + t124;
-        let t143 = 12.0 * t116;
-        let t144: f32 = if c8 {
-            let t145 = 36.0 * t115;
-            let t146 = t143 + t145;
-            let t147 = 28.0 + t146;
-            let t148 = 0.041666668 * t147;
-            t148
+        let t150 = t123 + t132;
+        let t151 = 12.0 * t124;
+        let t152: f32 = if c8 {
+            let t153 = 36.0 * t123;
+            let t154 = t151 + t153;
+            let t155 = 28.0 + t154;
+            let t156 = 0.041666668 * t155;
+            t156
         } else {
-            let t149: f32 = if c9 {
-                let t150 = t120 * t121;
-                let t151 = -0.16666667 * t150;
-                t151
+            let t157: f32 = if c9 {
+                let t158 = t128 * t129;
+                let t159 = -0.16666667 * t158;
+                t159
             } else {
-                let t152: f32 = if c10 {
+                let t160: f32 = if c10 {
                     0.0
                 } else {
-                    let t153: f32 = if c11 {
-                        let t154 = t122 * t123;
-                        let t155 = 0.16666667 * t154;
-                        t155
+                    let t161: f32 = if c11 {
+                        let t162 = t130 * t131;
+                        let t163 = 0.16666667 * t162;
+                        t163
                     } else {
-                        let t156 = -36.0 * t115;
-                        let t157 = t143 + t156;
-                        let t158 = 28.0 + t157;
-                        let t159 = 0.041666668 * t158;
-                        t159
+                        let t164 = -36.0 * t123;
+                        let t165 = t151 + t164;
+                        let t166 = 28.0 + t165;
+                        let t167 = 0.041666668 * t166;
+                        t167
                     };
-                    t153
-                };
-                t152
-            };
-            t149
-        };
-        let t160 = 1.0 + t144;
-        let t161 = t9 + t142;
-        let c12: bool = t161 < -1.5;
-        let c13: bool = t161 < -0.5;
-        let t162 = t161 * t161;
-        let c14: bool = t161 <= 0.5;
-        let c15: bool = t161 <= 1.5;
-        let t163: f32 = if c12 {
-            -1.0
-        } else {
-            let t164 = t162 * t162;
-            let t165 = t161 * t162;
-            let t166 = -2.0 * t165;
-            let t167: f32 = if c13 {
-                let t168 = -0.5 * t164;
-                let t169 = t168 + t166;
-                let t170 = -2.25 * t162;
-                let t171 = t169 + t170;
-                let t172 = -0.15625 + t171;
-                t172
-            } else {
-                let t173: f32 = if c14 {
                     t161
-                } else {
-                    let t174: f32 = if c15 {
-                        let t175 = 2.25 * t162;
-                        let t176 = 0.5 * t164;
-                        let t177 = t166 + t176;
-                        let t178 = t175 + t177;
-                        let t179 = 0.15625 + t178;
-                        t179
-                    } else {
-                        1.0
-                    };
-                    t174
                 };
-                t173
+                t160
             };
-            t167
+            t157
         };
-        let c16: bool = (t115 >= -1.0) && (c10);
-        let t180 = t9 + t115;
-        let t181 = 1.0 / t180;
-        let t182 = t124 * t181;
-        let t183 = 1.0 + t182;
-        let t184 = 1.0 / t183;
-        let t185: f32 = if c16 { 1.0 } else { t184 };
-        let t186 = params.k * t185;
-        let t187 = t9 * t186;
-        let t188 = 1.0 / t160;
-        let t189 = t187 * t188;
-        let t190 = t163 + t189;
-        let t191 = t22 * t115;
-        let t192 = t188 * t191;
-        let t193 = t190 + t192;
-        let t194 = p_star[2][0] - t193;
-        let t195 = state.v[1] - p_star[1][1];
-        let c17: bool = t195 < -2.0;
-        let t196 = t195 * t195;
-        let t197 = t195 * t196;
-        let t198 = 4.0 * t197;
-        let t199 = 28.0 * t195;
-        let c18: bool = t195 < -1.0;
-        let t200 = 1.0 + t195;
-        let t201 = t200 * t200;
-        let c19: bool = t195 <= 1.0;
-        let c20: bool = t195 <= 2.0;
-        let t202 = -1.0 + t195;
-        let t203 = t202 * t202;
-        let t204: f32 = if c17 {
-            let t205 = 18.0 * t196;
-            let t206 = t198 + t205;
-            let t207 = t206 + t199;
-            let t208 = 15.0 + t207;
-            let t209 = 0.041666668 * t208;
-            t209
-        } else {
-            let t210: f32 = if c18 {
-                let t211 = t201 * t201;
-                let t212 = -0.041666668 * t211;
-                t212
-            } else {
-                let t213: f32 = if c19 {
-                    0.0
-                } else {
-                    let t214: f32 = if c20 {
-                        let t215 = t203 * t203;
-                        let t216 = 0.041666668 * t215;
-                        t216
-                    } else {
-                        let t217 = -18.0 * t196;
-                        let t218 = t198 + t217;
-                        let t219 = t199 + t218;
-                        let t220 = -15.0 + t219;
-                        let t221 = 0.041666668 * t220;
-                        t221
-                    };
-                    t214
-                };
-                t213
-            };
-            t210
-        };
-        let t222 = t195 + t204;
-        let t223 = 12.0 * t196;
-        let t224: f32 = if c17 {
-            let t225 = 36.0 * t195;
-            let t226 = t223 + t225;
-            let t227 = 28.0 + t226;
-            let t228 = 0.041666668 * t227;
-            t228
-        } else {
-            let t229: f32 = if c18 {
-                let t230 = t200 * t201;
-                let t231 = -0.16666667 * t230;
-                t231
-            } else {
-                let t232: f32 = if c19 {
-                    0.0
-                } else {
-                    let t233: f32 = if c20 {
-                        let t234 = t202 * t203;
-                        let t235 = 0.16666667 * t234;
-                        t235
-                    } else {
-                        let t236 = -36.0 * t195;
-                        let t237 = t223 + t236;
-                        let t238 = 28.0 + t237;
-                        let t239 = 0.041666668 * t238;
-                        t239
-                    };
-                    t233
-                };
-                t232
-            };
-            t229
-        };
-        let t240 = 1.0 + t224;
-        let t241 = t39 + t222;
-        let c21: bool = t241 < -1.5;
-        let c22: bool = t241 < -0.5;
-        let t242 = t241 * t241;
-        let c23: bool = t241 <= 0.5;
-        let c24: bool = t241 <= 1.5;
-        let t243: f32 = if c21 {
+        let t168 = 1.0 + t152;
+        let t169 = t10 + t150;
+        let c12: bool = t169 < -1.5;
+        let c13: bool = t169 < -0.5;
+        let t170 = -1.5 - t169;
+        let t171 = t170 * t170;
+        let c14: bool = t169 <= 0.5;
+        let c15: bool = t169 <= 1.5;
+        let t172 = -1.5 + t169;
+        let t173 = t172 * t172;
+        let t174: f32 = if c12 {
             -1.0
         } else {
-            let t244 = t242 * t242;
-            let t245 = t241 * t242;
-            let t246 = -2.0 * t245;
-            let t247: f32 = if c22 {
-                let t248 = -0.5 * t244;
-                let t249 = t248 + t246;
-                let t250 = -2.25 * t242;
-                let t251 = t249 + t250;
-                let t252 = -0.15625 + t251;
-                t252
+            let t175: f32 = if c13 {
+                let t176 = t170 * t171;
+                let t177 = 1.0 + t176;
+                let t178 = t171 * t171;
+                let t179 = 0.5 * t178;
+                let t180 = t177 + t179;
+                let t181 = -t180;
+                t181
             } else {
-                let t253: f32 = if c23 {
-                    t241
+                let t182: f32 = if c14 {
+                    t169
                 } else {
-                    let t254: f32 = if c24 {
-                        let t255 = 2.25 * t242;
-                        let t256 = 0.5 * t244;
-                        let t257 = t246 + t256;
-                        let t258 = t255 + t257;
-                        let t259 = 0.15625 + t258;
-                        t259
+                    let t183: f32 = if c15 {
+                        let t184 = t172 * t173;
+                        let t185 = 1.0 + t184;
+                        let t186 = t173 * t173;
+                        let t187 = 0.5 * t186;
+                        let t188 = t185 + t187;
+                        t188
                     } else {
                         1.0
                     };
-                    t254
+                    t183
                 };
-                t253
+                t182
             };
-            t247
+            t175
         };
-        let c25: bool = (t195 >= -1.0) && (c19);
-        let t260 = t39 + t195;
-        let t261 = 1.0 / t260;
-        let t262 = t204 * t261;
-        let t263 = 1.0 + t262;
-        let t264 = 1.0 / t263;
-        let t265: f32 = if c25 { 1.0 } else { t264 };
-        let t266 = params.k * t265;
-        let t267 = t39 * t266;
-        let t268 = 1.0 / t240;
-        let t269 = t267 * t268;
-        let t270 = t243 + t269;
-        let t271 = t52 * t195;
-        let t272 = t268 * t271;
-        let t273 = t270 + t272;
-        let t274 = params.g - t273;
-        let t275 = p_star[2][1] + t274;
-        let t276 = t0 * t194;
-        let t277 = t1 * t275;
-        let t278 = t277 - t276;
-        let t279 = t194 * t194;
-        let t280 = t275 * t275;
-        let t281 = t279 + t280;
-        let t282 = libm::sqrtf(t281);
-        let t283 = 1.0 / t282;
-        let t284 = t194 * t283;
-        let t285 = t275 * t283;
-        let t286 = t2 * t115;
-        let t287 = t4 * t286;
-        let t288 = t4 * t115;
-        let t289 = t2 * t286;
-        let t290 = 2.0 * t289;
-        let t291 = t288 + t290;
-        let t292 = -2.0 * t291;
-        let t293: f32 = if c0 {
-            0.0
+        let c16: bool = (t123 >= -1.0) && (c10);
+        let t189 = t10 + t123;
+        let t190 = 1.0 / t189;
+        let t191 = t132 * t190;
+        let t192 = 1.0 + t191;
+        let t193 = 1.0 / t192;
+        let t194: f32 = if c16 { 1.0 } else { t193 };
+        let t195 = params.k * t194;
+        let t196 = t10 * t195;
+        let t197 = 1.0 / t168;
+        let t198 = t196 * t197;
+        let t199 = t174 + t198;
+        let t200 = t23 * t123;
+        let t201 = t197 * t200;
+        let t202 = t199 + t201;
+        let t203 = p_star[2][0] - t202;
+        let t204 = state.v[1] - p_star[1][1];
+        let c17: bool = t204 < -2.0;
+        let t205 = t204 * t204;
+        let t206 = t204 * t205;
+        let t207 = 4.0 * t206;
+        let t208 = 28.0 * t204;
+        let c18: bool = t204 < -1.0;
+        let t209 = 1.0 + t204;
+        let t210 = t209 * t209;
+        let c19: bool = t204 <= 1.0;
+        let c20: bool = t204 <= 2.0;
+        let t211 = -1.0 + t204;
+        let t212 = t211 * t211;
+        let t213: f32 = if c17 {
+            let t214 = 18.0 * t205;
+            let t215 = t207 + t214;
+            let t216 = t215 + t208;
+            let t217 = 15.0 + t216;
+            let t218 = 0.041666668 * t217;
+            t218
         } else {
-            let t294: f32 = if c1 {
-                let t295 = t287 + t291;
-                let t296 = -2.0 * t295;
-                let t297 = -4.5 * t286;
-                let t298 = t296 + t297;
-                t298
+            let t219: f32 = if c18 {
+                let t220 = t210 * t210;
+                let t221 = -0.041666668 * t220;
+                t221
             } else {
-                let t299: f32 = if c2 {
-                    t115
-                } else {
-                    let t300: f32 = if c3 {
-                        let t301 = 2.0 * t287;
-                        let t302 = 4.5 * t286;
-                        let t303 = t301 + t292;
-                        let t304 = t302 + t303;
-                        t304
-                    } else {
-                        0.0
-                    };
-                    t300
-                };
-                t299
-            };
-            t294
-        };
-        let t305: f32 = if c0 {
-            0.0
-        } else {
-            let t306 = -12.0 * t286;
-            let t307: f32 = if c1 {
-                let t308 = t292 + t306;
-                let t309 = -4.5 * t115;
-                let t310 = t308 + t309;
-                t310
-            } else {
-                let t311: f32 = if c2 {
+                let t222: f32 = if c19 {
                     0.0
                 } else {
-                    let t312: f32 = if c3 {
-                        let t313 = 2.0 * t291;
-                        let t314 = 4.5 * t115;
-                        let t315 = t313 + t306;
-                        let t316 = t314 + t315;
+                    let t223: f32 = if c20 {
+                        let t224 = t212 * t212;
+                        let t225 = 0.041666668 * t224;
+                        t225
+                    } else {
+                        let t226 = -18.0 * t205;
+                        let t227 = t207 + t226;
+                        let t228 = t208 + t227;
+                        let t229 = -15.0 + t228;
+                        let t230 = 0.041666668 * t229;
+                        t230
+                    };
+                    t223
+                };
+                t222
+            };
+            t219
+        };
+        let t231 = t204 + t213;
+        let t232 = 12.0 * t205;
+        let t233: f32 = if c17 {
+            let t234 = 36.0 * t204;
+            let t235 = t232 + t234;
+            let t236 = 28.0 + t235;
+            let t237 = 0.041666668 * t236;
+            t237
+        } else {
+            let t238: f32 = if c18 {
+                let t239 = t209 * t210;
+                let t240 = -0.16666667 * t239;
+                t240
+            } else {
+                let t241: f32 = if c19 {
+                    0.0
+                } else {
+                    let t242: f32 = if c20 {
+                        let t243 = t211 * t212;
+                        let t244 = 0.16666667 * t243;
+                        t244
+                    } else {
+                        let t245 = -36.0 * t204;
+                        let t246 = t232 + t245;
+                        let t247 = 28.0 + t246;
+                        let t248 = 0.041666668 * t247;
+                        t248
+                    };
+                    t242
+                };
+                t241
+            };
+            t238
+        };
+        let t249 = 1.0 + t233;
+        let t250 = t40 + t231;
+        let c21: bool = t250 < -1.5;
+        let c22: bool = t250 < -0.5;
+        let t251 = -1.5 - t250;
+        let t252 = t251 * t251;
+        let c23: bool = t250 <= 0.5;
+        let c24: bool = t250 <= 1.5;
+        let t253 = -1.5 + t250;
+        let t254 = t253 * t253;
+        let t255: f32 = if c21 {
+            -1.0
+        } else {
+            let t256: f32 = if c22 {
+                let t257 = t251 * t252;
+                let t258 = 1.0 + t257;
+                let t259 = t252 * t252;
+                let t260 = 0.5 * t259;
+                let t261 = t258 + t260;
+                let t262 = -t261;
+                t262
+            } else {
+                let t263: f32 = if c23 {
+                    t250
+                } else {
+                    let t264: f32 = if c24 {
+                        let t265 = t253 * t254;
+                        let t266 = 1.0 + t265;
+                        let t267 = t254 * t254;
+                        let t268 = 0.5 * t267;
+                        let t269 = t266 + t268;
+                        t269
+                    } else {
+                        1.0
+                    };
+                    t264
+                };
+                t263
+            };
+            t256
+        };
+        let c25: bool = (t204 >= -1.0) && (c19);
+        let t270 = t40 + t204;
+        let t271 = 1.0 / t270;
+        let t272 = t213 * t271;
+        let t273 = 1.0 + t272;
+        let t274 = 1.0 / t273;
+        let t275: f32 = if c25 { 1.0 } else { t274 };
+        let t276 = params.k * t275;
+        let t277 = t40 * t276;
+        let t278 = 1.0 / t249;
+        let t279 = t277 * t278;
+        let t280 = t255 + t279;
+        let t281 = t53 * t204;
+        let t282 = t278 * t281;
+        let t283 = t280 + t282;
+        let t284 = params.g - t283;
+        let t285 = p_star[2][1] + t284;
+        let t286 = t0 * t203;
+        let t287 = t1 * t285;
+        let t288 = t287 - t286;
+        let t289 = t203 * t203;
+        let t290 = t285 * t285;
+        let t291 = t289 + t290;
+        let t292 = libm::sqrtf(t291);
+        let t293 = 1.0 / t292;
+        let t294 = t203 * t293;
+        let t295 = t285 * t293;
+        let t296 = t4 * t123;
+        let t297 = t5 * t123;
+        let t298 = t4 * t296;
+        let t299 = -2.0 * t298;
+        let t300 = t299 - t297;
+        let t301 = t7 * t123;
+        let t302 = t8 * t123;
+        let t303 = t7 * t301;
+        let t304 = 2.0 * t303;
+        let t305 = t302 + t304;
+        let t306: f32 = if c0 {
+            0.0
+        } else {
+            let t307: f32 = if c1 {
+                let t308 = t5 * t296;
+                let t309 = -2.0 * t308;
+                let t310 = t300 + t309;
+                let t311 = -t310;
+                t311
+            } else {
+                let t312: f32 = if c2 {
+                    t123
+                } else {
+                    let t313: f32 = if c3 {
+                        let t314 = t8 * t301;
+                        let t315 = 2.0 * t314;
+                        let t316 = t305 + t315;
                         t316
                     } else {
                         0.0
                     };
-                    t312
+                    t313
                 };
-                t311
+                t312
             };
             t307
         };
-        let t317 = t186 * t293;
-        let t318 = t188 * t188;
-        let t319 = t115 * t305;
-        let t320 = t0 * t278;
-        let t321 = p_star[2][0] + t320;
-        let t322 = t115 * t321;
-        let t323 = t116 * t321;
-        let t324 = t115 * t322;
-        let t325 = -2.0 * t324;
-        let t326 = t325 - t323;
-        let t327 = 4.0 * t326;
-        let t328 = -28.0 * t321;
-        let t329 = t120 * t321;
-        let t330 = t122 * t321;
-        let t331: f32 = if c8 {
-            let t332 = -36.0 * t322;
-            let t333 = t327 + t332;
-            let t334 = t333 + t328;
-            let t335 = 0.041666668 * t334;
-            t335
-        } else {
-            let t336: f32 = if c9 {
-                let t337 = t121 * t329;
-                let t338 = 0.16666667 * t337;
-                t338
-            } else {
-                let t339: f32 = if c10 {
-                    0.0
-                } else {
-                    let t340: f32 = if c11 {
-                        let t341 = t123 * t330;
-                        let t342 = -0.16666667 * t341;
-                        t342
-                    } else {
-                        let t343 = 36.0 * t322;
-                        let t344 = t327 + t343;
-                        let t345 = t328 + t344;
-                        let t346 = 0.041666668 * t345;
-                        t346
-                    };
-                    t340
-                };
-                t339
-            };
-            t336
-        };
-        let t347 = t331 - t321;
-        let t348 = -24.0 * t322;
-        let t349: f32 = if c8 {
-            let t350 = -36.0 * t321;
-            let t351 = t348 + t350;
-            let t352 = 0.041666668 * t351;
-            t352
-        } else {
-            let t353: f32 = if c9 {
-                let t354 = t121 * t321;
-                let t355 = t120 * t329;
-                let t356 = -2.0 * t355;
-                let t357 = t356 - t354;
-                let t358 = -0.16666667 * t357;
-                t358
-            } else {
-                let t359: f32 = if c10 {
-                    0.0
-                } else {
-                    let t360: f32 = if c11 {
-                        let t361 = t123 * t321;
-                        let t362 = t122 * t330;
-                        let t363 = -2.0 * t362;
-                        let t364 = t363 - t361;
-                        let t365 = 0.16666667 * t364;
-                        t365
-                    } else {
-                        let t366 = 36.0 * t321;
-                        let t367 = t348 + t366;
-                        let t368 = 0.041666668 * t367;
-                        t368
-                    };
-                    t360
-                };
-                t359
-            };
-            t353
-        };
-        let t369 = t293 + t347;
-        let t370 = t161 * t369;
-        let t371: f32 = if c12 {
+        let t317: f32 = if c0 {
             0.0
         } else {
-            let t372 = t162 * t370;
-            let t373 = t162 * t369;
-            let t374 = t161 * t370;
-            let t375 = 2.0 * t374;
-            let t376 = t373 + t375;
-            let t377: f32 = if c13 {
-                let t378 = t372 + t376;
-                let t379 = -2.0 * t378;
-                let t380 = -4.5 * t370;
-                let t381 = t379 + t380;
-                t381
+            let t318: f32 = if c1 {
+                let t319 = 6.0 * t296;
+                let t320 = -2.0 * t300;
+                let t321 = t319 + t320;
+                let t322 = -t321;
+                t322
             } else {
-                let t382: f32 = if c14 {
-                    t369
+                let t323: f32 = if c2 {
+                    0.0
                 } else {
-                    let t383: f32 = if c15 {
-                        let t384 = 2.0 * t372;
-                        let t385 = -2.0 * t376;
-                        let t386 = 4.5 * t370;
-                        let t387 = t384 + t385;
-                        let t388 = t386 + t387;
-                        t388
+                    let t324: f32 = if c3 {
+                        let t325 = 6.0 * t301;
+                        let t326 = 2.0 * t305;
+                        let t327 = t325 + t326;
+                        t327
                     } else {
                         0.0
                     };
-                    t383
+                    t324
                 };
-                t382
+                t323
             };
-            t377
+            t318
         };
-        let t389: f32 = if c16 {
-            0.0
+        let t328 = t195 * t306;
+        let t329 = t197 * t197;
+        let t330 = t123 * t317;
+        let t331 = t0 * t288;
+        let t332 = p_star[2][0] + t331;
+        let t333 = t123 * t332;
+        let t334 = t124 * t332;
+        let t335 = t123 * t333;
+        let t336 = -2.0 * t335;
+        let t337 = t336 - t334;
+        let t338 = 4.0 * t337;
+        let t339 = -28.0 * t332;
+        let t340 = t128 * t332;
+        let t341 = t130 * t332;
+        let t342: f32 = if c8 {
+            let t343 = -36.0 * t333;
+            let t344 = t338 + t343;
+            let t345 = t344 + t339;
+            let t346 = 0.041666668 * t345;
+            t346
         } else {
-            let t390 = t181 * t181;
-            let t391 = t184 * t184;
-            let t392 = t293 - t321;
-            let t393 = t390 * t392;
-            let t394 = t181 * t331;
-            let t395 = t124 * t393;
-            let t396 = t394 - t395;
-            let t397 = t391 * t396;
-            let t398 = -t397;
-            t398
-        };
-        let t399 = params.k * t389;
-        let t400 = t9 * t399;
-        let t401 = t317 + t400;
-        let t402 = t318 * t349;
-        let t403 = t188 * t401;
-        let t404 = t187 * t402;
-        let t405 = t403 - t404;
-        let t406 = t371 + t405;
-        let t407 = t22 * t321;
-        let t408 = t319 - t407;
-        let t409 = t191 * t402;
-        let t410 = t188 * t408;
-        let t411 = t410 - t409;
-        let t412 = t406 + t411;
-        let t413 = p_star[3][0] - t412;
-        let t414 = t3 * t195;
-        let t415 = t34 * t414;
-        let t416 = t34 * t195;
-        let t417 = t3 * t414;
-        let t418 = 2.0 * t417;
-        let t419 = t416 + t418;
-        let t420 = -2.0 * t419;
-        let t421: f32 = if c4 {
-            0.0
-        } else {
-            let t422: f32 = if c5 {
-                let t423 = t415 + t419;
-                let t424 = -2.0 * t423;
-                let t425 = -4.5 * t414;
-                let t426 = t424 + t425;
-                t426
+            let t347: f32 = if c9 {
+                let t348 = t129 * t340;
+                let t349 = 0.16666667 * t348;
+                t349
             } else {
-                let t427: f32 = if c6 {
-                    t195
+                let t350: f32 = if c10 {
+                    0.0
                 } else {
-                    let t428: f32 = if c7 {
-                        let t429 = 2.0 * t415;
-                        let t430 = 4.5 * t414;
-                        let t431 = t429 + t420;
-                        let t432 = t430 + t431;
-                        t432
+                    let t351: f32 = if c11 {
+                        let t352 = t131 * t341;
+                        let t353 = -0.16666667 * t352;
+                        t353
+                    } else {
+                        let t354 = 36.0 * t333;
+                        let t355 = t338 + t354;
+                        let t356 = t339 + t355;
+                        let t357 = 0.041666668 * t356;
+                        t357
+                    };
+                    t351
+                };
+                t350
+            };
+            t347
+        };
+        let t358 = t342 - t332;
+        let t359 = -24.0 * t333;
+        let t360: f32 = if c8 {
+            let t361 = -36.0 * t332;
+            let t362 = t359 + t361;
+            let t363 = 0.041666668 * t362;
+            t363
+        } else {
+            let t364: f32 = if c9 {
+                let t365 = t129 * t332;
+                let t366 = t128 * t340;
+                let t367 = -2.0 * t366;
+                let t368 = t367 - t365;
+                let t369 = -0.16666667 * t368;
+                t369
+            } else {
+                let t370: f32 = if c10 {
+                    0.0
+                } else {
+                    let t371: f32 = if c11 {
+                        let t372 = t131 * t332;
+                        let t373 = t130 * t341;
+                        let t374 = -2.0 * t373;
+                        let t375 = t374 - t372;
+                        let t376 = 0.16666667 * t375;
+                        t376
+                    } else {
+                        let t377 = 36.0 * t332;
+                        let t378 = t359 + t377;
+                        let t379 = 0.041666668 * t378;
+                        t379
+                    };
+                    t371
+                };
+                t370
+            };
+            t364
+        };
+        let t380 = t306 + t358;
+        let t381: f32 = if c12 {
+            0.0
+        } else {
+            let t382: f32 = if c13 {
+                let t383 = t170 * t380;
+                let t384 = t171 * t380;
+                let t385 = t170 * t383;
+                let t386 = -2.0 * t385;
+                let t387 = t386 - t384;
+                let t388 = t171 * t383;
+                let t389 = -2.0 * t388;
+                let t390 = t387 + t389;
+                let t391 = -t390;
+                t391
+            } else {
+                let t392: f32 = if c14 {
+                    t380
+                } else {
+                    let t393: f32 = if c15 {
+                        let t394 = t172 * t380;
+                        let t395 = t173 * t380;
+                        let t396 = t172 * t394;
+                        let t397 = 2.0 * t396;
+                        let t398 = t395 + t397;
+                        let t399 = t173 * t394;
+                        let t400 = 2.0 * t399;
+                        let t401 = t398 + t400;
+                        t401
                     } else {
                         0.0
                     };
-                    t428
+                    t393
                 };
-                t427
+                t392
             };
-            t422
+            t382
         };
-        let t433: f32 = if c4 {
+        let t402: f32 = if c16 {
             0.0
         } else {
-            let t434 = -12.0 * t414;
-            let t435: f32 = if c5 {
-                let t436 = t420 + t434;
-                let t437 = -4.5 * t195;
-                let t438 = t436 + t437;
-                t438
+            let t403 = t190 * t190;
+            let t404 = t193 * t193;
+            let t405 = t306 - t332;
+            let t406 = t403 * t405;
+            let t407 = t190 * t342;
+            let t408 = t132 * t406;
+            let t409 = t407 - t408;
+            let t410 = t404 * t409;
+            let t411 = -t410;
+            t411
+        };
+        let t412 = params.k * t402;
+        let t413 = t10 * t412;
+        let t414 = t328 + t413;
+        let t415 = t329 * t360;
+        let t416 = t197 * t414;
+        let t417 = t196 * t415;
+        let t418 = t416 - t417;
+        let t419 = t381 + t418;
+        let t420 = t23 * t332;
+        let t421 = t330 - t420;
+        let t422 = t200 * t415;
+        let t423 = t197 * t421;
+        let t424 = t423 - t422;
+        let t425 = t419 + t424;
+        let t426 = p_star[3][0] - t425;
+        let t427 = t34 * t204;
+        let t428 = t35 * t204;
+        let t429 = t34 * t427;
+        let t430 = -2.0 * t429;
+        let t431 = t430 - t428;
+        let t432 = t37 * t204;
+        let t433 = t38 * t204;
+        let t434 = t37 * t432;
+        let t435 = 2.0 * t434;
+        let t436 = t433 + t435;
+        let t437: f32 = if c4 {
+            0.0
+        } else {
+            let t438: f32 = if c5 {
+                let t439 = t35 * t427;
+                let t440 = -2.0 * t439;
+                let t441 = t431 + t440;
+                let t442 = -t441;
+                t442
             } else {
-                let t439: f32 = if c6 {
-                    0.0
+                let t443: f32 = if c6 {
+                    t204
                 } else {
-                    let t440: f32 = if c7 {
-                        let t441 = 2.0 * t419;
-                        let t442 = 4.5 * t195;
-                        let t443 = t441 + t434;
-                        let t444 = t442 + t443;
-                        t444
+                    let t444: f32 = if c7 {
+                        let t445 = t38 * t432;
+                        let t446 = 2.0 * t445;
+                        let t447 = t436 + t446;
+                        t447
                     } else {
                         0.0
                     };
-                    t440
+                    t444
                 };
-                t439
+                t443
             };
-            t435
+            t438
         };
-        let t445 = t266 * t421;
-        let t446 = t268 * t268;
-        let t447 = t195 * t433;
-        let t448 = t1 * t278;
-        let t449 = t448 - params.g;
-        let t450 = t449 - p_star[2][1];
-        let t451 = t195 * t450;
-        let t452 = t196 * t450;
-        let t453 = t195 * t451;
-        let t454 = 2.0 * t453;
-        let t455 = t452 + t454;
-        let t456 = 4.0 * t455;
-        let t457 = 28.0 * t450;
-        let t458 = t200 * t450;
-        let t459 = t202 * t450;
-        let t460: f32 = if c17 {
-            let t461 = 36.0 * t451;
-            let t462 = t456 + t461;
-            let t463 = t462 + t457;
-            let t464 = 0.041666668 * t463;
-            t464
-        } else {
-            let t465: f32 = if c18 {
-                let t466 = t201 * t458;
-                let t467 = -0.16666667 * t466;
-                t467
-            } else {
-                let t468: f32 = if c19 {
-                    0.0
-                } else {
-                    let t469: f32 = if c20 {
-                        let t470 = t203 * t459;
-                        let t471 = 0.16666667 * t470;
-                        t471
-                    } else {
-                        let t472 = -36.0 * t451;
-                        let t473 = t456 + t472;
-                        let t474 = t457 + t473;
-                        let t475 = 0.041666668 * t474;
-                        t475
-                    };
-                    t469
-                };
-                t468
-            };
-            t465
-        };
-        let t476 = t450 + t460;
-        let t477 = 24.0 * t451;
-        let t478: f32 = if c17 {
-            let t479 = 36.0 * t450;
-            let t480 = t477 + t479;
-            let t481 = 0.041666668 * t480;
-            t481
-        } else {
-            let t482: f32 = if c18 {
-                let t483 = t201 * t450;
-                let t484 = t200 * t458;
-                let t485 = 2.0 * t484;
-                let t486 = t483 + t485;
-                let t487 = -0.16666667 * t486;
-                t487
-            } else {
-                let t488: f32 = if c19 {
-                    0.0
-                } else {
-                    let t489: f32 = if c20 {
-                        let t490 = t203 * t450;
-                        let t491 = t202 * t459;
-                        let t492 = 2.0 * t491;
-                        let t493 = t490 + t492;
-                        let t494 = 0.16666667 * t493;
-                        t494
-                    } else {
-                        let t495 = -36.0 * t450;
-                        let t496 = t477 + t495;
-                        let t497 = 0.041666668 * t496;
-                        t497
-                    };
-                    t489
-                };
-                t488
-            };
-            t482
-        };
-        let t498 = t421 + t476;
-        let t499 = t241 * t498;
-        let t500: f32 = if c21 {
+        let t448: f32 = if c4 {
             0.0
         } else {
-            let t501 = t242 * t499;
-            let t502 = t242 * t498;
-            let t503 = t241 * t499;
-            let t504 = 2.0 * t503;
-            let t505 = t502 + t504;
-            let t506: f32 = if c22 {
-                let t507 = t501 + t505;
-                let t508 = -2.0 * t507;
-                let t509 = -4.5 * t499;
-                let t510 = t508 + t509;
-                t510
+            let t449: f32 = if c5 {
+                let t450 = 6.0 * t427;
+                let t451 = -2.0 * t431;
+                let t452 = t450 + t451;
+                let t453 = -t452;
+                t453
             } else {
-                let t511: f32 = if c23 {
-                    t498
+                let t454: f32 = if c6 {
+                    0.0
                 } else {
-                    let t512: f32 = if c24 {
-                        let t513 = 2.0 * t501;
-                        let t514 = -2.0 * t505;
-                        let t515 = 4.5 * t499;
-                        let t516 = t513 + t514;
-                        let t517 = t515 + t516;
-                        t517
+                    let t455: f32 = if c7 {
+                        let t456 = 6.0 * t432;
+                        let t457 = 2.0 * t436;
+                        let t458 = t456 + t457;
+                        t458
                     } else {
                         0.0
                     };
+                    t455
+                };
+                t454
+            };
+            t449
+        };
+        let t459 = t276 * t437;
+        let t460 = t278 * t278;
+        let t461 = t204 * t448;
+        let t462 = t1 * t288;
+        let t463 = t462 - params.g;
+        let t464 = t463 - p_star[2][1];
+        let t465 = t204 * t464;
+        let t466 = t205 * t464;
+        let t467 = t204 * t465;
+        let t468 = 2.0 * t467;
+        let t469 = t466 + t468;
+        let t470 = 4.0 * t469;
+        let t471 = 28.0 * t464;
+        let t472 = t209 * t464;
+        let t473 = t211 * t464;
+        let t474: f32 = if c17 {
+            let t475 = 36.0 * t465;
+            let t476 = t470 + t475;
+            let t477 = t476 + t471;
+            let t478 = 0.041666668 * t477;
+            t478
+        } else {
+            let t479: f32 = if c18 {
+                let t480 = t210 * t472;
+                let t481 = -0.16666667 * t480;
+                t481
+            } else {
+                let t482: f32 = if c19 {
+                    0.0
+                } else {
+                    let t483: f32 = if c20 {
+                        let t484 = t212 * t473;
+                        let t485 = 0.16666667 * t484;
+                        t485
+                    } else {
+                        let t486 = -36.0 * t465;
+                        let t487 = t470 + t486;
+                        let t488 = t471 + t487;
+                        let t489 = 0.041666668 * t488;
+                        t489
+                    };
+                    t483
+                };
+                t482
+            };
+            t479
+        };
+        let t490 = t464 + t474;
+        let t491 = 24.0 * t465;
+        let t492: f32 = if c17 {
+            let t493 = 36.0 * t464;
+            let t494 = t491 + t493;
+            let t495 = 0.041666668 * t494;
+            t495
+        } else {
+            let t496: f32 = if c18 {
+                let t497 = t210 * t464;
+                let t498 = t209 * t472;
+                let t499 = 2.0 * t498;
+                let t500 = t497 + t499;
+                let t501 = -0.16666667 * t500;
+                t501
+            } else {
+                let t502: f32 = if c19 {
+                    0.0
+                } else {
+                    let t503: f32 = if c20 {
+                        let t504 = t212 * t464;
+                        let t505 = t211 * t473;
+                        let t506 = 2.0 * t505;
+                        let t507 = t504 + t506;
+                        let t508 = 0.16666667 * t507;
+                        t508
+                    } else {
+                        let t509 = -36.0 * t464;
+                        let t510 = t491 + t509;
+                        let t511 = 0.041666668 * t510;
+                        t511
+                    };
+                    t503
+                };
+                t502
+            };
+            t496
+        };
+        let t512 = t437 + t490;
+        let t513: f32 = if c21 {
+            0.0
+        } else {
+            let t514: f32 = if c22 {
+                let t515 = t251 * t512;
+                let t516 = t252 * t512;
+                let t517 = t251 * t515;
+                let t518 = -2.0 * t517;
+                let t519 = t518 - t516;
+                let t520 = t252 * t515;
+                let t521 = -2.0 * t520;
+                let t522 = t519 + t521;
+                let t523 = -t522;
+                t523
+            } else {
+                let t524: f32 = if c23 {
                     t512
+                } else {
+                    let t525: f32 = if c24 {
+                        let t526 = t253 * t512;
+                        let t527 = t254 * t512;
+                        let t528 = t253 * t526;
+                        let t529 = 2.0 * t528;
+                        let t530 = t527 + t529;
+                        let t531 = t254 * t526;
+                        let t532 = 2.0 * t531;
+                        let t533 = t530 + t532;
+                        t533
+                    } else {
+                        0.0
+                    };
+                    t525
                 };
-                t511
+                t524
             };
-            t506
+            t514
         };
-        let t518: f32 = if c25 {
+        let t534: f32 = if c25 {
             0.0
         } else {
-            let t519 = t261 * t261;
-            let t520 = t264 * t264;
-            let t521 = t421 + t450;
-            let t522 = t519 * t521;
-            let t523 = t261 * t460;
-            let t524 = t204 * t522;
-            let t525 = t523 - t524;
-            let t526 = t520 * t525;
-            let t527 = -t526;
-            t527
+            let t535 = t271 * t271;
+            let t536 = t274 * t274;
+            let t537 = t437 + t464;
+            let t538 = t535 * t537;
+            let t539 = t271 * t474;
+            let t540 = t213 * t538;
+            let t541 = t539 - t540;
+            let t542 = t536 * t541;
+            let t543 = -t542;
+            t543
         };
-        let t528 = params.k * t518;
-        let t529 = t39 * t528;
-        let t530 = t445 + t529;
-        let t531 = t446 * t478;
-        let t532 = t268 * t530;
-        let t533 = t267 * t531;
-        let t534 = t532 - t533;
-        let t535 = t500 + t534;
-        let t536 = t52 * t450;
-        let t537 = t447 + t536;
-        let t538 = t271 * t531;
-        let t539 = t268 * t537;
-        let t540 = t539 - t538;
-        let t541 = t535 + t540;
-        let t542 = p_star[3][1] - t541;
-        let t543 = t283 * t283;
-        let t544 = t194 * t413;
-        let t545 = t275 * t542;
-        let t546 = t544 + t545;
-        let t547 = t283 * t546;
-        let t548 = t543 * t547;
-        let t549 = t283 * t413;
-        let t550 = t194 * t548;
-        let t551 = t549 - t550;
-        let t552 = t283 * t542;
-        let t553 = t275 * t548;
-        let t554 = t552 - t553;
-        let t555 = t1 * t284;
-        let t556 = t0 * t285;
-        let t557 = t555 + t556;
-        let t558 = params.k_r * t557;
-        let t559 = t284 * t554;
-        let t560 = t285 * t551;
-        let t561 = t560 - t559;
-        let t562 = t558 + t561;
-        let t563 = t282 / params.w;
-        let t564 = t160 * t161;
-        let t565 = t240 * t241;
-        let t566 = t1 * t564;
-        let t567 = t0 * t565;
-        let t568 = t566 + t567;
-        let t569 = t563 * t568;
-        let t570 = t569 - t562;
-        let t571 = 0.5 * t162;
-        let t572 = t86 + t571;
-        let t573 = 0.5 * t242;
-        let t574 = t109 + t573;
-        let t575 = t572 + t574;
-        let t576 = t0 * t284;
-        let t577 = t1 * t285;
-        let t578 = t577 - t576;
-        let t579 = 1.0 - t578;
-        let t580 = params.w * t579;
-        let t581 = t575 + t580;
-        let t582: f32 = if c0 {
-            let t583 = -t115;
-            t583
+        let t544 = params.k * t534;
+        let t545 = t40 * t544;
+        let t546 = t459 + t545;
+        let t547 = t460 * t492;
+        let t548 = t278 * t546;
+        let t549 = t277 * t547;
+        let t550 = t548 - t549;
+        let t551 = t513 + t550;
+        let t552 = t53 * t464;
+        let t553 = t461 + t552;
+        let t554 = t281 * t547;
+        let t555 = t278 * t553;
+        let t556 = t555 - t554;
+        let t557 = t551 + t556;
+        let t558 = p_star[3][1] - t557;
+        let t559 = t293 * t293;
+        let t560 = t203 * t426;
+        let t561 = t285 * t558;
+        let t562 = t560 + t561;
+        let t563 = t293 * t562;
+        let t564 = t559 * t563;
+        let t565 = t293 * t426;
+        let t566 = t203 * t564;
+        let t567 = t565 - t566;
+        let t568 = t293 * t558;
+        let t569 = t285 * t564;
+        let t570 = t568 - t569;
+        let t571 = t1 * t294;
+        let t572 = t0 * t295;
+        let t573 = t571 + t572;
+        let t574 = params.k_r * t573;
+        let t575 = t294 * t570;
+        let t576 = t295 * t567;
+        let t577 = t576 - t575;
+        let t578 = t574 + t577;
+        let t579 = t292 / params.w;
+        let t580 = t168 * t169;
+        let t581 = t249 * t250;
+        let t582 = t1 * t580;
+        let t583 = t0 * t581;
+        let t584 = t582 + t583;
+        let t585 = t579 * t584;
+        let t586 = t585 - t578;
+        let t587 = t169 * t169;
+        let t588 = 0.5 * t587;
+        let t589 = t90 + t588;
+        let t590 = t250 * t250;
+        let t591 = 0.5 * t590;
+        let t592 = t117 + t591;
+        let t593 = t589 + t592;
+        let t594 = t0 * t294;
+        let t595 = t1 * t295;
+        let t596 = t595 - t594;
+        let t597 = 1.0 - t596;
+        let t598 = params.w * t597;
+        let t599 = t593 + t598;
+        let t600: f32 = if c0 {
+            let t601 = -t123;
+            t601
         } else {
-            let t584 = -2.0 * t287;
-            let t585 = t5 * t115;
-            let t586 = t2 * t287;
-            let t587 = 4.0 * t586;
-            let t588 = t585 + t587;
-            let t589: f32 = if c1 {
-                let t590 = -0.1 * t588;
-                let t591 = t584 + t590;
-                let t592 = -0.75 * t291;
-                let t593 = t591 + t592;
-                let t594 = -0.15625 * t115;
-                let t595 = t593 + t594;
-                t595
-            } else {
-                let t596: f32 = if c2 {
-                    t286
-                } else {
-                    let t597: f32 = if c3 {
-                        let t598 = 0.75 * t291;
-                        let t599 = 0.15625 * t115;
-                        let t600 = 0.1 * t588;
-                        let t601 = t584 + t600;
-                        let t602 = t598 + t601;
-                        let t603 = t599 + t602;
-                        t603
-                    } else {
-                        t115
-                    };
-                    t597
-                };
-                t596
-            };
-            t589
-        };
-        let t604 = params.k * t582;
-        let t605: f32 = if c4 {
-            let t606 = -t195;
-            t606
-        } else {
-            let t607 = -2.0 * t415;
-            let t608 = t35 * t195;
-            let t609 = t3 * t415;
-            let t610 = 4.0 * t609;
-            let t611 = t608 + t610;
-            let t612: f32 = if c5 {
-                let t613 = -0.1 * t611;
-                let t614 = t607 + t613;
-                let t615 = -0.75 * t419;
-                let t616 = t614 + t615;
-                let t617 = -0.15625 * t195;
-                let t618 = t616 + t617;
-                t618
-            } else {
-                let t619: f32 = if c6 {
-                    t414
-                } else {
-                    let t620: f32 = if c7 {
-                        let t621 = 0.75 * t419;
-                        let t622 = 0.15625 * t195;
-                        let t623 = 0.1 * t611;
-                        let t624 = t607 + t623;
-                        let t625 = t621 + t624;
-                        let t626 = t622 + t625;
-                        t626
-                    } else {
-                        t195
-                    };
-                    t620
-                };
+            let t602 = t2 * t123;
+            let t603 = t64 * t602;
+            let t604 = t65 * t123;
+            let t605 = t2 * t603;
+            let t606 = 4.0 * t605;
+            let t607 = t604 + t606;
+            let t608 = -2.0 * t603;
+            let t609 = t64 * t123;
+            let t610 = t2 * t602;
+            let t611 = 2.0 * t610;
+            let t612 = t609 + t611;
+            let t613: f32 = if c1 {
+                let t614 = -0.1 * t607;
+                let t615 = t614 + t608;
+                let t616 = -0.75 * t612;
+                let t617 = t615 + t616;
+                let t618 = -0.15625 * t123;
+                let t619 = t617 + t618;
                 t619
+            } else {
+                let t620: f32 = if c2 {
+                    t602
+                } else {
+                    let t621: f32 = if c3 {
+                        let t622 = 0.75 * t612;
+                        let t623 = 0.15625 * t123;
+                        let t624 = 0.1 * t607;
+                        let t625 = t608 + t624;
+                        let t626 = t622 + t625;
+                        let t627 = t623 + t626;
+                        t627
+                    } else {
+                        t123
+                    };
+                    t621
+                };
+                t620
             };
-            t612
+            t613
         };
-        let t627 = params.k * t605;
-        let t628 = t1 * t570;
-        let t629 = t0 * t570;
-        let t630 = t370 + t604;
-        let t631 = t499 + t627;
-        let t632 = t630 + t631;
-        let t633 = t284 * t628;
-        let t634 = t0 * t551;
-        let t635 = t633 + t634;
-        let t636 = t285 * t629;
-        let t637 = t1 * t554;
-        let t638 = t637 - t636;
-        let t639 = t638 - t635;
-        let t640 = params.w * t639;
-        let t641 = t632 - t640;
-        let t642 = t163 * t564;
-        let t643 = t111 + t642;
-        let t644 = t243 * t565;
-        let t645 = t113 + t644;
-        let t646 = t643 + t645;
-        let t647 = t114 * t557;
-        let t648 = t557 * t647;
-        let t649 = t646 + t648;
-        let t650 = -t649;
+        let t628 = params.k * t600;
+        let t629: f32 = if c4 {
+            let t630 = -t204;
+            t630
+        } else {
+            let t631 = t3 * t204;
+            let t632 = t91 * t631;
+            let t633 = t92 * t204;
+            let t634 = t3 * t632;
+            let t635 = 4.0 * t634;
+            let t636 = t633 + t635;
+            let t637 = -2.0 * t632;
+            let t638 = t91 * t204;
+            let t639 = t3 * t631;
+            let t640 = 2.0 * t639;
+            let t641 = t638 + t640;
+            let t642: f32 = if c5 {
+                let t643 = -0.1 * t636;
+                let t644 = t643 + t637;
+                let t645 = -0.75 * t641;
+                let t646 = t644 + t645;
+                let t647 = -0.15625 * t204;
+                let t648 = t646 + t647;
+                t648
+            } else {
+                let t649: f32 = if c6 {
+                    t631
+                } else {
+                    let t650: f32 = if c7 {
+                        let t651 = 0.75 * t641;
+                        let t652 = 0.15625 * t204;
+                        let t653 = 0.1 * t636;
+                        let t654 = t637 + t653;
+                        let t655 = t651 + t654;
+                        let t656 = t652 + t655;
+                        t656
+                    } else {
+                        t204
+                    };
+                    t650
+                };
+                t649
+            };
+            t642
+        };
+        let t657 = params.k * t629;
+        let t658 = t1 * t586;
+        let t659 = t0 * t586;
+        let t660 = t169 * t380;
+        let t661 = t628 + t660;
+        let t662 = t250 * t512;
+        let t663 = t657 + t662;
+        let t664 = t661 + t663;
+        let t665 = t294 * t658;
+        let t666 = t0 * t567;
+        let t667 = t665 + t666;
+        let t668 = t295 * t659;
+        let t669 = t1 * t570;
+        let t670 = t669 - t668;
+        let t671 = t670 - t667;
+        let t672 = params.w * t671;
+        let t673 = t664 - t672;
+        let t674 = t174 * t580;
+        let t675 = t119 + t674;
+        let t676 = t255 * t581;
+        let t677 = t121 + t676;
+        let t678 = t675 + t677;
+        let t679 = t122 * t573;
+        let t680 = t573 * t679;
+        let t681 = t678 + t680;
+        let t682 = -t681;
         Outputs {
-            force: [t194, t275],
-            thrust: t278,
-            r_star: [t284, t285],
-            force_dot: [t413, t542],
-            r_star_dot: [t551, t554],
-            omega: t570,
-            lyapunov: t581,
-            lyapunov_dot: t641,
-            lyapunov_dot_formula: t650,
+            force: [t203, t285],
+            thrust: t288,
+            r_star: [t294, t295],
+            force_dot: [t426, t558],
+            r_star_dot: [t567, t570],
+            omega: t586,
+            lyapunov: t599,
+            lyapunov_dot: t673,
+            lyapunov_dot_formula: t682,
         }
     }
 }
@@ -3838,7 +3902,7 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 891;
+    pub const OPERATIONS: usize = 851;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -3852,971 +3916,1014 @@ pub mod bounded_c3 {
         let c0: bool = t2 < -1.5;
         let c1: bool = t2 < -0.5;
         let t4 = -0.5 - t2;
-        let t5 = t4 * t4;
+        let t5 = 1.0 - t4;
         let t6 = t5 * t5;
-        let t7 = t4 * t6;
-        let t8 = t5 * t6;
+        let t7 = t6 * t6;
+        let t8 = t4 * t4;
+        let t9 = t4 + t8;
+        let t10 = 0.5 + t9;
         let c2: bool = t2 <= 0.5;
         let c3: bool = t2 <= 1.5;
-        let t9 = t2 + -0.5;
-        let t10 = t9 * t9;
-        let t11 = t10 * t10;
-        let t12 = t9 * t11;
-        let t13 = t10 * t11;
-        let t14: f64 = if c0 {
+        let t11 = t2 + -0.5;
+        let t12 = 1.0 - t11;
+        let t13 = t12 * t12;
+        let t14 = t13 * t13;
+        let t15 = t11 * t11;
+        let t16 = t11 + t15;
+        let t17 = 0.5 + t16;
+        let t18: f64 = if c0 {
             -1.0
         } else {
-            let t15: f64 = if c1 {
-                let t16 = -2.5 * t6;
-                let t17 = t16 - t2;
-                let t18 = 3.0 * t7;
-                let t19 = t17 + t18;
-                let t20 = t19 - t8;
-                let t21 = -t20;
-                t21
+            let t19: f64 = if c1 {
+                let t20 = t7 * t10;
+                let t21 = 1.0 - t20;
+                let t22 = -t21;
+                t22
             } else {
-                let t22: f64 = if c2 {
+                let t23: f64 = if c2 {
                     t2
                 } else {
-                    let t23: f64 = if c3 {
-                        let t24 = -2.5 * t11;
-                        let t25 = t2 + t24;
-                        let t26 = 3.0 * t12;
-                        let t27 = t25 + t26;
-                        let t28 = t27 - t13;
-                        t28
+                    let t24: f64 = if c3 {
+                        let t25 = t14 * t17;
+                        let t26 = 1.0 - t25;
+                        t26
                     } else {
                         1.0
                     };
-                    t23
+                    t24
                 };
-                t22
+                t23
             };
-            t15
+            t19
         };
-        let t29 = t4 * t5;
-        let t30 = t9 * t10;
-        let t31: f64 = if c0 {
+        let t27 = t5 * t6;
+        let t28 = -2.0 * t4;
+        let t29 = -1.0 + t28;
+        let t30 = t12 * t13;
+        let t31 = 2.0 * t11;
+        let t32 = 1.0 + t31;
+        let t33: f64 = if c0 {
             0.0
         } else {
-            let t32: f64 = if c1 {
-                let t33 = 10.0 * t29;
-                let t34 = -1.0 + t33;
-                let t35 = t4 * t29;
-                let t36 = -4.0 * t35;
-                let t37 = t36 - t6;
-                let t38 = 3.0 * t37;
-                let t39 = t34 + t38;
-                let t40 = -2.0 * t7;
-                let t41 = t5 * t29;
-                let t42 = -4.0 * t41;
-                let t43 = t40 + t42;
-                let t44 = t39 - t43;
-                let t45 = -t44;
-                t45
+            let t34: f64 = if c1 {
+                let t35 = t10 * t27;
+                let t36 = 4.0 * t35;
+                let t37 = t7 * t29;
+                let t38 = t36 + t37;
+                t38
             } else {
-                let t46: f64 = if c2 {
+                let t39: f64 = if c2 {
                     1.0
                 } else {
-                    let t47: f64 = if c3 {
-                        let t48 = -10.0 * t30;
-                        let t49 = 1.0 + t48;
-                        let t50 = t9 * t30;
-                        let t51 = 4.0 * t50;
-                        let t52 = t11 + t51;
-                        let t53 = 3.0 * t52;
-                        let t54 = t49 + t53;
-                        let t55 = 2.0 * t12;
-                        let t56 = t10 * t30;
-                        let t57 = 4.0 * t56;
-                        let t58 = t55 + t57;
-                        let t59 = t54 - t58;
-                        t59
+                    let t40: f64 = if c3 {
+                        let t41 = t17 * t30;
+                        let t42 = -4.0 * t41;
+                        let t43 = t14 * t32;
+                        let t44 = t42 + t43;
+                        let t45 = -t44;
+                        t45
                     } else {
                         0.0
                     };
-                    t47
+                    t40
                 };
-                t46
+                t39
             };
-            t32
+            t34
         };
         let c4: bool = t3 < -1.5;
         let c5: bool = t3 < -0.5;
-        let t60 = -0.5 - t3;
-        let t61 = t60 * t60;
-        let t62 = t61 * t61;
-        let t63 = t60 * t62;
-        let t64 = t61 * t62;
+        let t46 = -0.5 - t3;
+        let t47 = 1.0 - t46;
+        let t48 = t47 * t47;
+        let t49 = t48 * t48;
+        let t50 = t46 * t46;
+        let t51 = t46 + t50;
+        let t52 = 0.5 + t51;
         let c6: bool = t3 <= 0.5;
         let c7: bool = t3 <= 1.5;
-        let t65 = t3 + -0.5;
-        let t66 = t65 * t65;
-        let t67 = t66 * t66;
-        let t68 = t65 * t67;
-        let t69 = t66 * t67;
-        let t70: f64 = if c4 {
+        let t53 = t3 + -0.5;
+        let t54 = 1.0 - t53;
+        let t55 = t54 * t54;
+        let t56 = t55 * t55;
+        let t57 = t53 * t53;
+        let t58 = t53 + t57;
+        let t59 = 0.5 + t58;
+        let t60: f64 = if c4 {
             -1.0
         } else {
-            let t71: f64 = if c5 {
-                let t72 = -2.5 * t62;
-                let t73 = t72 - t3;
-                let t74 = 3.0 * t63;
-                let t75 = t73 + t74;
-                let t76 = t75 - t64;
-                let t77 = -t76;
-                t77
+            let t61: f64 = if c5 {
+                let t62 = t49 * t52;
+                let t63 = 1.0 - t62;
+                let t64 = -t63;
+                t64
             } else {
-                let t78: f64 = if c6 {
+                let t65: f64 = if c6 {
                     t3
                 } else {
-                    let t79: f64 = if c7 {
-                        let t80 = -2.5 * t67;
-                        let t81 = t3 + t80;
-                        let t82 = 3.0 * t68;
-                        let t83 = t81 + t82;
-                        let t84 = t83 - t69;
-                        t84
+                    let t66: f64 = if c7 {
+                        let t67 = t56 * t59;
+                        let t68 = 1.0 - t67;
+                        t68
                     } else {
                         1.0
                     };
-                    t79
+                    t66
                 };
-                t78
+                t65
             };
-            t71
+            t61
         };
-        let t85 = t60 * t61;
-        let t86 = t65 * t66;
-        let t87: f64 = if c4 {
+        let t69 = t47 * t48;
+        let t70 = -2.0 * t46;
+        let t71 = -1.0 + t70;
+        let t72 = t54 * t55;
+        let t73 = 2.0 * t53;
+        let t74 = 1.0 + t73;
+        let t75: f64 = if c4 {
             0.0
         } else {
-            let t88: f64 = if c5 {
-                let t89 = 10.0 * t85;
-                let t90 = -1.0 + t89;
-                let t91 = t60 * t85;
-                let t92 = -4.0 * t91;
-                let t93 = t92 - t62;
-                let t94 = 3.0 * t93;
-                let t95 = t90 + t94;
-                let t96 = -2.0 * t63;
-                let t97 = t61 * t85;
-                let t98 = -4.0 * t97;
-                let t99 = t96 + t98;
-                let t100 = t95 - t99;
-                let t101 = -t100;
-                t101
+            let t76: f64 = if c5 {
+                let t77 = t52 * t69;
+                let t78 = 4.0 * t77;
+                let t79 = t49 * t71;
+                let t80 = t78 + t79;
+                t80
             } else {
-                let t102: f64 = if c6 {
+                let t81: f64 = if c6 {
                     1.0
                 } else {
-                    let t103: f64 = if c7 {
-                        let t104 = -10.0 * t86;
-                        let t105 = 1.0 + t104;
-                        let t106 = t65 * t86;
-                        let t107 = 4.0 * t106;
-                        let t108 = t67 + t107;
-                        let t109 = 3.0 * t108;
-                        let t110 = t105 + t109;
-                        let t111 = 2.0 * t68;
-                        let t112 = t66 * t86;
-                        let t113 = 4.0 * t112;
-                        let t114 = t111 + t113;
-                        let t115 = t110 - t114;
-                        t115
+                    let t82: f64 = if c7 {
+                        let t83 = t59 * t72;
+                        let t84 = -4.0 * t83;
+                        let t85 = t56 * t74;
+                        let t86 = t84 + t85;
+                        let t87 = -t86;
+                        t87
                     } else {
                         0.0
                     };
-                    t103
+                    t82
                 };
-                t102
+                t81
             };
-            t88
+            t76
         };
-        let t116: f64 = if c0 {
-            let t117 = -0.5178571428571429 - t2;
-            t117
+        let t88 = t8 * t8;
+        let t89 = t4 * t8;
+        let t90 = t15 * t15;
+        let t91 = t11 * t15;
+        let t92: f64 = if c0 {
+            let t93 = -0.5178571428571429 - t2;
+            t93
         } else {
-            let t118: f64 = if c1 {
-                let t119 = 0.5 * t4;
-                let t120 = 0.125 + t119;
-                let t121 = 0.5 * t5;
-                let t122 = t120 + t121;
-                let t123 = -0.5 * t7;
-                let t124 = t122 + t123;
-                let t125 = 0.5 * t8;
-                let t126 = t124 + t125;
-                let t127 = t6 * t29;
-                let t128 = -0.14285714285714285 * t127;
-                let t129 = t126 + t128;
-                t129
+            let t94: f64 = if c1 {
+                let t95 = 0.5 * t4;
+                let t96 = 0.125 + t95;
+                let t97 = 0.5 * t8;
+                let t98 = t96 + t97;
+                let t99 = t4 * t88;
+                let t100 = -0.5 * t99;
+                let t101 = t98 + t100;
+                let t102 = t8 * t88;
+                let t103 = 0.5 * t102;
+                let t104 = t101 + t103;
+                let t105 = t88 * t89;
+                let t106 = -0.14285714285714285 * t105;
+                let t107 = t104 + t106;
+                t107
             } else {
-                let t130: f64 = if c2 {
-                    let t131 = t2 * t2;
-                    let t132 = 0.5 * t131;
-                    t132
+                let t108: f64 = if c2 {
+                    let t109 = t2 * t2;
+                    let t110 = 0.5 * t109;
+                    t110
                 } else {
-                    let t133: f64 = if c3 {
-                        let t134 = 0.5 * t9;
-                        let t135 = 0.125 + t134;
-                        let t136 = 0.5 * t10;
-                        let t137 = t135 + t136;
-                        let t138 = -0.5 * t12;
-                        let t139 = t137 + t138;
-                        let t140 = 0.5 * t13;
-                        let t141 = t139 + t140;
-                        let t142 = t11 * t30;
-                        let t143 = -0.14285714285714285 * t142;
-                        let t144 = t141 + t143;
-                        t144
+                    let t111: f64 = if c3 {
+                        let t112 = 0.5 * t11;
+                        let t113 = 0.125 + t112;
+                        let t114 = 0.5 * t15;
+                        let t115 = t113 + t114;
+                        let t116 = t11 * t90;
+                        let t117 = -0.5 * t116;
+                        let t118 = t115 + t117;
+                        let t119 = t15 * t90;
+                        let t120 = 0.5 * t119;
+                        let t121 = t118 + t120;
+                        let t122 = t90 * t91;
+                        let t123 = -0.14285714285714285 * t122;
+                        let t124 = t121 + t123;
+                        t124
                     } else {
-                        let t145 = t2 + -0.5178571428571429;
-                        t145
+                        let t125 = t2 + -0.5178571428571429;
+                        t125
                     };
-                    t133
+                    t111
                 };
-                t130
+                t108
             };
-            t118
+            t94
         };
-        let t146 = params.k * t116;
-        let t147: f64 = if c4 {
-            let t148 = -0.5178571428571429 - t3;
-            t148
+        let t126 = params.k * t92;
+        let t127 = t50 * t50;
+        let t128 = t46 * t50;
+        let t129 = t57 * t57;
+        let t130 = t53 * t57;
+        let t131: f64 = if c4 {
+            let t132 = -0.5178571428571429 - t3;
+            t132
         } else {
-            let t149: f64 = if c5 {
-                let t150 = 0.5 * t60;
-                let t151 = 0.125 + t150;
-                let t152 = 0.5 * t61;
-                let t153 = t151 + t152;
-                let t154 = -0.5 * t63;
-                let t155 = t153 + t154;
-                let t156 = 0.5 * t64;
-                let t157 = t155 + t156;
-                let t158 = t62 * t85;
-                let t159 = -0.14285714285714285 * t158;
-                let t160 = t157 + t159;
-                t160
+            let t133: f64 = if c5 {
+                let t134 = 0.5 * t46;
+                let t135 = 0.125 + t134;
+                let t136 = 0.5 * t50;
+                let t137 = t135 + t136;
+                let t138 = t46 * t127;
+                let t139 = -0.5 * t138;
+                let t140 = t137 + t139;
+                let t141 = t50 * t127;
+                let t142 = 0.5 * t141;
+                let t143 = t140 + t142;
+                let t144 = t127 * t128;
+                let t145 = -0.14285714285714285 * t144;
+                let t146 = t143 + t145;
+                t146
             } else {
-                let t161: f64 = if c6 {
-                    let t162 = t3 * t3;
-                    let t163 = 0.5 * t162;
-                    t163
+                let t147: f64 = if c6 {
+                    let t148 = t3 * t3;
+                    let t149 = 0.5 * t148;
+                    t149
                 } else {
-                    let t164: f64 = if c7 {
-                        let t165 = 0.5 * t65;
-                        let t166 = 0.125 + t165;
-                        let t167 = 0.5 * t66;
-                        let t168 = t166 + t167;
-                        let t169 = -0.5 * t68;
-                        let t170 = t168 + t169;
-                        let t171 = 0.5 * t69;
-                        let t172 = t170 + t171;
-                        let t173 = t67 * t86;
-                        let t174 = -0.14285714285714285 * t173;
-                        let t175 = t172 + t174;
-                        t175
+                    let t150: f64 = if c7 {
+                        let t151 = 0.5 * t53;
+                        let t152 = 0.125 + t151;
+                        let t153 = 0.5 * t57;
+                        let t154 = t152 + t153;
+                        let t155 = t53 * t129;
+                        let t156 = -0.5 * t155;
+                        let t157 = t154 + t156;
+                        let t158 = t57 * t129;
+                        let t159 = 0.5 * t158;
+                        let t160 = t157 + t159;
+                        let t161 = t129 * t130;
+                        let t162 = -0.14285714285714285 * t161;
+                        let t163 = t160 + t162;
+                        t163
                     } else {
-                        let t176 = t3 + -0.5178571428571429;
-                        t176
+                        let t164 = t3 + -0.5178571428571429;
+                        t164
                     };
-                    t164
+                    t150
                 };
-                t161
+                t147
             };
-            t149
+            t133
         };
-        let t177 = params.k * t147;
-        let t178 = params.k * t14;
-        let t179 = t14 * t178;
-        let t180 = params.k * t70;
-        let t181 = t70 * t180;
-        let t182 = params.k_r * params.w;
-        let t183 = state.v[0] - p_star[1][0];
-        let c8: bool = t183 < -2.0;
-        let t184 = t183 * t183;
-        let t185 = t183 * t184;
-        let t186 = 4.0 * t185;
-        let t187 = 28.0 * t183;
-        let c9: bool = t183 < -1.0;
-        let t188 = 1.0 + t183;
-        let t189 = t188 * t188;
-        let c10: bool = t183 <= 1.0;
-        let c11: bool = t183 <= 2.0;
-        let t190 = -1.0 + t183;
-        let t191 = t190 * t190;
-        let t192: f64 = if c8 {
-            let t193 = 18.0 * t184;
-            let t194 = t186 + t193;
-            let t195 = t194 + t187;
-            let t196 = 15.0 + t195;
-            let t197 = 0.041666666666666664 * t196;
-            t197
+        let t165 = params.k * t131;
+        let t166 = params.k * t18;
+        let t167 = t18 * t166;
+        let t168 = params.k * t60;
+        let t169 = t60 * t168;
+        let t170 = params.k_r * params.w;
+        let t171 = state.v[0] - p_star[1][0];
+        let c8: bool = t171 < -2.0;
+        let t172 = t171 * t171;
+        let t173 = t171 * t172;
+        let t174 = 4.0 * t173;
+        let t175 = 28.0 * t171;
+        let c9: bool = t171 < -1.0;
+        let t176 = 1.0 + t171;
+        let t177 = t176 * t176;
+        let c10: bool = t171 <= 1.0;
+        let c11: bool = t171 <= 2.0;
+        let t178 = -1.0 + t171;
+        let t179 = t178 * t178;
+        let t180: f64 = if c8 {
+            let t181 = 18.0 * t172;
+            let t182 = t174 + t181;
+            let t183 = t182 + t175;
+            let t184 = 15.0 + t183;
+            let t185 = 0.041666666666666664 * t184;
+            t185
         } else {
-            let t198: f64 = if c9 {
-                let t199 = t189 * t189;
-                let t200 = -0.041666666666666664 * t199;
-                t200
+            let t186: f64 = if c9 {
+                let t187 = t177 * t177;
+                let t188 = -0.041666666666666664 * t187;
+                t188
             } else {
-                let t201: f64 = if c10 {
+                let t189: f64 = if c10 {
                     0.0
                 } else {
-                    let t202: f64 = if c11 {
-                        let t203 = t191 * t191;
-                        let t204 = 0.041666666666666664 * t203;
-                        t204
+                    let t190: f64 = if c11 {
+                        let t191 = t179 * t179;
+                        let t192 = 0.041666666666666664 * t191;
+                        t192
                     } else {
-                        let t205 = -18.0 * t184;
-                        let t206 = t186 + t205;
-                        let t207 = t187 + t206;
-                        let t208 = -15.0 + t207;
-                        let t209 = 0.041666666666666664 * t208;
-                        t209
+                        let t193 = -18.0 * t172;
+                        let t194 = t174 + t193;
+                        let t195 = t175 + t194;
+                        let t196 = -15.0 + t195;
+                        let t197 = 0.041666666666666664 * t196;
+                        t197
                     };
-                    t202
+                    t190
                 };
-                t201
+                t189
             };
-            t198
+            t186
         };
-        let t210 = t183 + t192;
-        let t211 = 12.0 * t184;
-        let t212: f64 = if c8 {
-            let t213 = 36.0 * t183;
-            let t214 = t211 + t213;
-            let t215 = 28.0 + t214;
-            let t216 = 0.041666666666666664 * t215;
-            t216
+        let t198 = t171 + t180;
+        let t199 = 12.0 * t172;
+        let t200: f64 = if c8 {
+            let t201 = 36.0 * t171;
+            let t202 = t199 + t201;
+            let t203 = 28.0 + t202;
+            let t204 = 0.041666666666666664 * t203;
+            t204
         } else {
-            let t217: f64 = if c9 {
-                let t218 = t188 * t189;
-                let t219 = -0.16666666666666666 * t218;
-                t219
+            let t205: f64 = if c9 {
+                let t206 = t176 * t177;
+                let t207 = -0.16666666666666666 * t206;
+                t207
             } else {
-                let t220: f64 = if c10 {
+                let t208: f64 = if c10 {
                     0.0
                 } else {
-                    let t221: f64 = if c11 {
-                        let t222 = t190 * t191;
-                        let t223 = 0.16666666666666666 * t222;
-                        t223
+                    let t209: f64 = if c11 {
+                        let t210 = t178 * t179;
+                        let t211 = 0.16666666666666666 * t210;
+                        t211
                     } else {
-                        let t224 = -36.0 * t183;
-                        let t225 = t211 + t224;
-                        let t226 = 28.0 + t225;
-                        let t227 = 0.041666666666666664 * t226;
-                        t227
+                        let t212 = -36.0 * t171;
+                        let t213 = t199 + t212;
+                        let t214 = 28.0 + t213;
+                        let t215 = 0.041666666666666664 * t214;
+                        t215
                     };
-                    t221
+                    t209
                 };
-                t220
+                t208
             };
-            t217
+            t205
         };
-        let t228 = 1.0 + t212;
-        let t229 = t14 + t210;
-        let c12: bool = t229 < -1.5;
-        let c13: bool = t229 < -0.5;
-        let t230 = -0.5 - t229;
-        let t231 = t230 * t230;
-        let t232 = t231 * t231;
-        let c14: bool = t229 <= 0.5;
-        let c15: bool = t229 <= 1.5;
-        let t233 = -0.5 + t229;
-        let t234 = t233 * t233;
-        let t235 = t234 * t234;
-        let t236: f64 = if c12 {
+        let t216 = 1.0 + t200;
+        let t217 = t18 + t198;
+        let c12: bool = t217 < -1.5;
+        let c13: bool = t217 < -0.5;
+        let t218 = -0.5 - t217;
+        let t219 = 1.0 - t218;
+        let t220 = t219 * t219;
+        let t221 = t220 * t220;
+        let t222 = t218 * t218;
+        let t223 = t218 + t222;
+        let t224 = 0.5 + t223;
+        let c14: bool = t217 <= 0.5;
+        let c15: bool = t217 <= 1.5;
+        let t225 = -0.5 + t217;
+        let t226 = 1.0 - t225;
+        let t227 = t226 * t226;
+        let t228 = t227 * t227;
+        let t229 = t225 * t225;
+        let t230 = t225 + t229;
+        let t231 = 0.5 + t230;
+        let t232: f64 = if c12 {
             -1.0
         } else {
-            let t237: f64 = if c13 {
-                let t238 = -2.5 * t232;
-                let t239 = t238 - t229;
-                let t240 = t230 * t232;
-                let t241 = 3.0 * t240;
-                let t242 = t239 + t241;
-                let t243 = t231 * t232;
-                let t244 = t242 - t243;
-                let t245 = -t244;
-                t245
+            let t233: f64 = if c13 {
+                let t234 = t221 * t224;
+                let t235 = 1.0 - t234;
+                let t236 = -t235;
+                t236
             } else {
-                let t246: f64 = if c14 {
-                    t229
+                let t237: f64 = if c14 {
+                    t217
                 } else {
-                    let t247: f64 = if c15 {
-                        let t248 = -2.5 * t235;
-                        let t249 = t229 + t248;
-                        let t250 = t233 * t235;
-                        let t251 = 3.0 * t250;
-                        let t252 = t249 + t251;
-                        let t253 = t234 * t235;
-                        let t254 = t252 - t253;
-                        t254
+                    let t238: f64 = if c15 {
+                        let t239 = t228 * t231;
+                        let t240 = 1.0 - t239;
+                        t240
                     } else {
                         1.0
                     };
-                    t247
+                    t238
                 };
-                t246
+                t237
             };
-            t237
+            t233
         };
-        let c16: bool = (t183 >= -1.0) && (c10);
-        let t255 = t14 + t183;
-        let t256 = 1.0 / t255;
-        let t257 = t192 * t256;
-        let t258 = 1.0 + t257;
-        let t259 = 1.0 / t258;
-        let t260: f64 = if c16 { 1.0 } else { t259 };
-        let t261 = params.k * t260;
-        let t262 = t14 * t261;
-        let t263 = 1.0 / t228;
-        let t264 = t262 * t263;
-        let t265 = t236 + t264;
-        let t266 = t31 * t183;
-        let t267 = t263 * t266;
-        let t268 = t265 + t267;
-        let t269 = p_star[2][0] - t268;
-        let t270 = state.v[1] - p_star[1][1];
-        let c17: bool = t270 < -2.0;
-        let t271 = t270 * t270;
-        let t272 = t270 * t271;
-        let t273 = 4.0 * t272;
-        let t274 = 28.0 * t270;
-        let c18: bool = t270 < -1.0;
-        let t275 = 1.0 + t270;
-        let t276 = t275 * t275;
-        let c19: bool = t270 <= 1.0;
-        let c20: bool = t270 <= 2.0;
-        let t277 = -1.0 + t270;
-        let t278 = t277 * t277;
-        let t279: f64 = if c17 {
-            let t280 = 18.0 * t271;
-            let t281 = t273 + t280;
-            let t282 = t281 + t274;
-            let t283 = 15.0 + t282;
-            let t284 = 0.041666666666666664 * t283;
-            t284
+        let c16: bool = (t171 >= -1.0) && (c10);
+        let t241 = t18 + t171;
+        let t242 = 1.0 / t241;
+        let t243 = t180 * t242;
+        let t244 = 1.0 + t243;
+        let t245 = 1.0 / t244;
+        let t246: f64 = if c16 { 1.0 } else { t245 };
+        let t247 = params.k * t246;
+        let t248 = t18 * t247;
+        let t249 = 1.0 / t216;
+        let t250 = t248 * t249;
+        let t251 = t232 + t250;
+        let t252 = t33 * t171;
+        let t253 = t249 * t252;
+        let t254 = t251 + t253;
+        let t255 = p_star[2][0] - t254;
+        let t256 = state.v[1] - p_star[1][1];
+        let c17: bool = t256 < -2.0;
+        let t257 = t256 * t256;
+        let t258 = t256 * t257;
+        let t259 = 4.0 * t258;
+        let t260 = 28.0 * t256;
+        let c18: bool = t256 < -1.0;
+        let t261 = 1.0 + t256;
+        let t262 = t261 * t261;
+        let c19: bool = t256 <= 1.0;
+        let c20: bool = t256 <= 2.0;
+        let t263 = -1.0 + t256;
+        let t264 = t263 * t263;
+        let t265: f64 = if c17 {
+            let t266 = 18.0 * t257;
+            let t267 = t259 + t266;
+            let t268 = t267 + t260;
+            let t269 = 15.0 + t268;
+            let t270 = 0.041666666666666664 * t269;
+            t270
         } else {
-            let t285: f64 = if c18 {
-                let t286 = t276 * t276;
-                let t287 = -0.041666666666666664 * t286;
-                t287
+            let t271: f64 = if c18 {
+                let t272 = t262 * t262;
+                let t273 = -0.041666666666666664 * t272;
+                t273
             } else {
-                let t288: f64 = if c19 {
+                let t274: f64 = if c19 {
                     0.0
                 } else {
-                    let t289: f64 = if c20 {
-                        let t290 = t278 * t278;
-                        let t291 = 0.041666666666666664 * t290;
-                        t291
+                    let t275: f64 = if c20 {
+                        let t276 = t264 * t264;
+                        let t277 = 0.041666666666666664 * t276;
+                        t277
                     } else {
-                        let t292 = -18.0 * t271;
-                        let t293 = t273 + t292;
-                        let t294 = t274 + t293;
-                        let t295 = -15.0 + t294;
-                        let t296 = 0.041666666666666664 * t295;
+                        let t278 = -18.0 * t257;
+                        let t279 = t259 + t278;
+                        let t280 = t260 + t279;
+                        let t281 = -15.0 + t280;
+                        let t282 = 0.041666666666666664 * t281;
+                        t282
+                    };
+                    t275
+                };
+                t274
+            };
+            t271
+        };
+        let t283 = t256 + t265;
+        let t284 = 12.0 * t257;
+        let t285: f64 = if c17 {
+            let t286 = 36.0 * t256;
+            let t287 = t284 + t286;
+            let t288 = 28.0 + t287;
+            let t289 = 0.041666666666666664 * t288;
+            t289
+        } else {
+            let t290: f64 = if c18 {
+                let t291 = t261 * t262;
+                let t292 = -0.16666666666666666 * t291;
+                t292
+            } else {
+                let t293: f64 = if c19 {
+                    0.0
+                } else {
+                    let t294: f64 = if c20 {
+                        let t295 = t263 * t264;
+                        let t296 = 0.16666666666666666 * t295;
                         t296
-                    };
-                    t289
-                };
-                t288
-            };
-            t285
-        };
-        let t297 = t270 + t279;
-        let t298 = 12.0 * t271;
-        let t299: f64 = if c17 {
-            let t300 = 36.0 * t270;
-            let t301 = t298 + t300;
-            let t302 = 28.0 + t301;
-            let t303 = 0.041666666666666664 * t302;
-            t303
-        } else {
-            let t304: f64 = if c18 {
-                let t305 = t275 * t276;
-                let t306 = -0.16666666666666666 * t305;
-                t306
-            } else {
-                let t307: f64 = if c19 {
-                    0.0
-                } else {
-                    let t308: f64 = if c20 {
-                        let t309 = t277 * t278;
-                        let t310 = 0.16666666666666666 * t309;
-                        t310
                     } else {
-                        let t311 = -36.0 * t270;
-                        let t312 = t298 + t311;
-                        let t313 = 28.0 + t312;
-                        let t314 = 0.041666666666666664 * t313;
-                        t314
+                        let t297 = -36.0 * t256;
+                        let t298 = t284 + t297;
+                        let t299 = 28.0 + t298;
+                        let t300 = 0.041666666666666664 * t299;
+                        t300
                     };
-                    t308
+                    t294
                 };
-                t307
+                t293
             };
-            t304
+            t290
         };
-        let t315 = 1.0 + t299;
-        let t316 = t70 + t297;
-        let c21: bool = t316 < -1.5;
-        let c22: bool = t316 < -0.5;
-        let t317 = -0.5 - t316;
-        let t318 = t317 * t317;
-        let t319 = t318 * t318;
-        let c23: bool = t316 <= 0.5;
-        let c24: bool = t316 <= 1.5;
-        let t320 = -0.5 + t316;
-        let t321 = t320 * t320;
-        let t322 = t321 * t321;
-        let t323: f64 = if c21 {
+        let t301 = 1.0 + t285;
+        let t302 = t60 + t283;
+        let c21: bool = t302 < -1.5;
+        let c22: bool = t302 < -0.5;
+        let t303 = -0.5 - t302;
+        let t304 = 1.0 - t303;
+        let t305 = t304 * t304;
+        let t306 = t305 * t305;
+        let t307 = t303 * t303;
+        let t308 = t303 + t307;
+        let t309 = 0.5 + t308;
+        let c23: bool = t302 <= 0.5;
+        let c24: bool = t302 <= 1.5;
+        let t310 = -0.5 + t302;
+        let t311 = 1.0 - t310;
+        let t312 = t311 * t311;
+        let t313 = t312 * t312;
+        let t314 = t310 * t310;
+        let t315 = t310 + t314;
+        let t316 = 0.5 + t315;
+        let t317: f64 = if c21 {
             -1.0
         } else {
-            let t324: f64 = if c22 {
-                let t325 = -2.5 * t319;
-                let t326 = t325 - t316;
-                let t327 = t317 * t319;
-                let t328 = 3.0 * t327;
-                let t329 = t326 + t328;
-                let t330 = t318 * t319;
-                let t331 = t329 - t330;
-                let t332 = -t331;
-                t332
+            let t318: f64 = if c22 {
+                let t319 = t306 * t309;
+                let t320 = 1.0 - t319;
+                let t321 = -t320;
+                t321
             } else {
-                let t333: f64 = if c23 {
-                    t316
+                let t322: f64 = if c23 {
+                    t302
                 } else {
-                    let t334: f64 = if c24 {
-                        let t335 = -2.5 * t322;
-                        let t336 = t316 + t335;
-                        let t337 = t320 * t322;
-                        let t338 = 3.0 * t337;
-                        let t339 = t336 + t338;
-                        let t340 = t321 * t322;
-                        let t341 = t339 - t340;
-                        t341
+                    let t323: f64 = if c24 {
+                        let t324 = t313 * t316;
+                        let t325 = 1.0 - t324;
+                        t325
                     } else {
                         1.0
                     };
-                    t334
+                    t323
                 };
-                t333
+                t322
             };
-            t324
+            t318
         };
-        let c25: bool = (t270 >= -1.0) && (c19);
-        let t342 = t70 + t270;
-        let t343 = 1.0 / t342;
-        let t344 = t279 * t343;
-        let t345 = 1.0 + t344;
-        let t346 = 1.0 / t345;
-        let t347: f64 = if c25 { 1.0 } else { t346 };
-        let t348 = params.k * t347;
-        let t349 = t70 * t348;
-        let t350 = 1.0 / t315;
-        let t351 = t349 * t350;
-        let t352 = t323 + t351;
-        let t353 = t87 * t270;
-        let t354 = t350 * t353;
-        let t355 = t352 + t354;
-        let t356 = params.g - t355;
-        let t357 = p_star[2][1] + t356;
-        let t358 = t0 * t269;
-        let t359 = t1 * t357;
-        let t360 = t359 - t358;
-        let t361 = t269 * t269;
-        let t362 = t357 * t357;
-        let t363 = t361 + t362;
-        let t364 = libm::sqrt(t363);
-        let t365 = 1.0 / t364;
-        let t366 = t269 * t365;
-        let t367 = t357 * t365;
-        let t368 = t4 * t183;
-        let t369 = t5 * t368;
-        let t370 = t6 * t183;
-        let t371 = t4 * t369;
-        let t372 = -4.0 * t371;
-        let t373 = t372 - t370;
-        let t374 = t6 * t368;
-        let t375 = -2.0 * t374;
-        let t376 = t5 * t369;
-        let t377 = -4.0 * t376;
-        let t378 = t375 + t377;
-        let t379 = t9 * t183;
-        let t380 = t10 * t379;
-        let t381 = t11 * t183;
-        let t382 = t9 * t380;
-        let t383 = 4.0 * t382;
-        let t384 = t381 + t383;
-        let t385 = t11 * t379;
-        let t386 = 2.0 * t385;
-        let t387 = t10 * t380;
-        let t388 = 4.0 * t387;
-        let t389 = t386 + t388;
-        let t390: f64 = if c0 {
+        let c25: bool = (t256 >= -1.0) && (c19);
+        let t326 = t60 + t256;
+        let t327 = 1.0 / t326;
+        let t328 = t265 * t327;
+        let t329 = 1.0 + t328;
+        let t330 = 1.0 / t329;
+        let t331: f64 = if c25 { 1.0 } else { t330 };
+        let t332 = params.k * t331;
+        let t333 = t60 * t332;
+        let t334 = 1.0 / t301;
+        let t335 = t333 * t334;
+        let t336 = t317 + t335;
+        let t337 = t75 * t256;
+        let t338 = t334 * t337;
+        let t339 = t336 + t338;
+        let t340 = params.g - t339;
+        let t341 = p_star[2][1] + t340;
+        let t342 = t0 * t255;
+        let t343 = t1 * t341;
+        let t344 = t343 - t342;
+        let t345 = t255 * t255;
+        let t346 = t341 * t341;
+        let t347 = t345 + t346;
+        let t348 = libm::sqrt(t347);
+        let t349 = 1.0 / t348;
+        let t350 = t255 * t349;
+        let t351 = t341 * t349;
+        let t352 = t5 * t171;
+        let t353 = t6 * t352;
+        let t354 = t4 * t171;
+        let t355 = -2.0 * t354;
+        let t356 = t355 - t171;
+        let t357 = t12 * t171;
+        let t358 = t13 * t357;
+        let t359 = t11 * t171;
+        let t360 = 2.0 * t359;
+        let t361 = t171 + t360;
+        let t362: f64 = if c0 {
             0.0
         } else {
-            let t391: f64 = if c1 {
-                let t392 = 10.0 * t369;
-                let t393 = t392 - t183;
-                let t394 = 3.0 * t373;
-                let t395 = t393 + t394;
-                let t396 = t395 - t378;
-                let t397 = -t396;
-                t397
+            let t363: f64 = if c1 {
+                let t364 = t10 * t353;
+                let t365 = 4.0 * t364;
+                let t366 = t7 * t356;
+                let t367 = t365 + t366;
+                t367
             } else {
-                let t398: f64 = if c2 {
-                    t183
+                let t368: f64 = if c2 {
+                    t171
                 } else {
-                    let t399: f64 = if c3 {
-                        let t400 = -10.0 * t380;
-                        let t401 = t183 + t400;
-                        let t402 = 3.0 * t384;
-                        let t403 = t401 + t402;
-                        let t404 = t403 - t389;
-                        t404
+                    let t369: f64 = if c3 {
+                        let t370 = t17 * t358;
+                        let t371 = -4.0 * t370;
+                        let t372 = t14 * t361;
+                        let t373 = t371 + t372;
+                        let t374 = -t373;
+                        t374
                     } else {
                         0.0
                     };
-                    t399
+                    t369
                 };
-                t398
+                t368
             };
-            t391
+            t363
         };
-        let t405 = t5 * t183;
-        let t406 = t4 * t368;
-        let t407 = -2.0 * t406;
-        let t408 = t407 - t405;
-        let t409 = t10 * t183;
-        let t410 = t9 * t379;
-        let t411 = 2.0 * t410;
-        let t412 = t409 + t411;
-        let t413: f64 = if c0 {
+        let t375: f64 = if c0 {
             0.0
         } else {
-            let t414: f64 = if c1 {
-                let t415 = 10.0 * t408;
-                let t416 = 4.0 * t369;
-                let t417 = t29 * t183;
-                let t418 = t4 * t408;
-                let t419 = t418 - t417;
-                let t420 = -4.0 * t419;
-                let t421 = t416 + t420;
-                let t422 = 3.0 * t421;
-                let t423 = t415 + t422;
-                let t424 = -2.0 * t373;
-                let t425 = t29 * t368;
-                let t426 = -2.0 * t425;
-                let t427 = t5 * t408;
-                let t428 = t426 + t427;
-                let t429 = -4.0 * t428;
-                let t430 = t424 + t429;
-                let t431 = t423 - t430;
-                let t432 = -t431;
-                t432
+            let t376: f64 = if c1 {
+                let t377 = t6 * t171;
+                let t378 = t5 * t352;
+                let t379 = 2.0 * t378;
+                let t380 = t377 + t379;
+                let t381 = t27 * t356;
+                let t382 = t10 * t380;
+                let t383 = t381 + t382;
+                let t384 = 4.0 * t383;
+                let t385 = t29 * t353;
+                let t386 = 4.0 * t385;
+                let t387 = t7 * t171;
+                let t388 = 2.0 * t387;
+                let t389 = t386 + t388;
+                let t390 = t384 + t389;
+                t390
             } else {
-                let t433: f64 = if c2 {
+                let t391: f64 = if c2 {
                     0.0
                 } else {
-                    let t434: f64 = if c3 {
-                        let t435 = -10.0 * t412;
-                        let t436 = t30 * t183;
-                        let t437 = t9 * t412;
-                        let t438 = t436 + t437;
-                        let t439 = t380 + t438;
-                        let t440 = 12.0 * t439;
-                        let t441 = t435 + t440;
-                        let t442 = 2.0 * t384;
-                        let t443 = t30 * t379;
-                        let t444 = 2.0 * t443;
-                        let t445 = t10 * t412;
-                        let t446 = t444 + t445;
-                        let t447 = 4.0 * t446;
-                        let t448 = t442 + t447;
-                        let t449 = t441 - t448;
-                        t449
+                    let t392: f64 = if c3 {
+                        let t393 = t13 * t171;
+                        let t394 = t12 * t357;
+                        let t395 = -2.0 * t394;
+                        let t396 = t395 - t393;
+                        let t397 = t30 * t361;
+                        let t398 = t17 * t396;
+                        let t399 = t397 + t398;
+                        let t400 = -4.0 * t399;
+                        let t401 = t32 * t358;
+                        let t402 = -4.0 * t401;
+                        let t403 = t14 * t171;
+                        let t404 = 2.0 * t403;
+                        let t405 = t402 + t404;
+                        let t406 = t400 + t405;
+                        let t407 = -t406;
+                        t407
                     } else {
                         0.0
                     };
-                    t434
+                    t392
                 };
-                t433
+                t391
             };
-            t414
+            t376
         };
-        let t450 = t261 * t390;
-        let t451 = t263 * t263;
-        let t452 = t183 * t413;
-        let t453 = t0 * t360;
-        let t454 = p_star[2][0] + t453;
-        let t455 = t183 * t454;
-        let t456 = t184 * t454;
-        let t457 = t183 * t455;
-        let t458 = -2.0 * t457;
-        let t459 = t458 - t456;
-        let t460 = 4.0 * t459;
-        let t461 = -28.0 * t454;
-        let t462 = t188 * t454;
-        let t463 = t190 * t454;
-        let t464: f64 = if c8 {
-            let t465 = -36.0 * t455;
-            let t466 = t460 + t465;
-            let t467 = t466 + t461;
-            let t468 = 0.041666666666666664 * t467;
-            t468
+        let t408 = t247 * t362;
+        let t409 = t249 * t249;
+        let t410 = t171 * t375;
+        let t411 = t0 * t344;
+        let t412 = p_star[2][0] + t411;
+        let t413 = t171 * t412;
+        let t414 = t172 * t412;
+        let t415 = t171 * t413;
+        let t416 = -2.0 * t415;
+        let t417 = t416 - t414;
+        let t418 = 4.0 * t417;
+        let t419 = -28.0 * t412;
+        let t420 = t176 * t412;
+        let t421 = t178 * t412;
+        let t422: f64 = if c8 {
+            let t423 = -36.0 * t413;
+            let t424 = t418 + t423;
+            let t425 = t424 + t419;
+            let t426 = 0.041666666666666664 * t425;
+            t426
         } else {
-            let t469: f64 = if c9 {
-                let t470 = t189 * t462;
-                let t471 = 0.16666666666666666 * t470;
+            let t427: f64 = if c9 {
+                let t428 = t177 * t420;
+                let t429 = 0.16666666666666666 * t428;
+                t429
+            } else {
+                let t430: f64 = if c10 {
+                    0.0
+                } else {
+                    let t431: f64 = if c11 {
+                        let t432 = t179 * t421;
+                        let t433 = -0.16666666666666666 * t432;
+                        t433
+                    } else {
+                        let t434 = 36.0 * t413;
+                        let t435 = t418 + t434;
+                        let t436 = t419 + t435;
+                        let t437 = 0.041666666666666664 * t436;
+                        t437
+                    };
+                    t431
+                };
+                t430
+            };
+            t427
+        };
+        let t438 = t422 - t412;
+        let t439 = -24.0 * t413;
+        let t440: f64 = if c8 {
+            let t441 = -36.0 * t412;
+            let t442 = t439 + t441;
+            let t443 = 0.041666666666666664 * t442;
+            t443
+        } else {
+            let t444: f64 = if c9 {
+                let t445 = t177 * t412;
+                let t446 = t176 * t420;
+                let t447 = -2.0 * t446;
+                let t448 = t447 - t445;
+                let t449 = -0.16666666666666666 * t448;
+                t449
+            } else {
+                let t450: f64 = if c10 {
+                    0.0
+                } else {
+                    let t451: f64 = if c11 {
+                        let t452 = t179 * t412;
+                        let t453 = t178 * t421;
+                        let t454 = -2.0 * t453;
+                        let t455 = t454 - t452;
+                        let t456 = 0.16666666666666666 * t455;
+                        t456
+                    } else {
+                        let t457 = 36.0 * t412;
+                        let t458 = t439 + t457;
+                        let t459 = 0.041666666666666664 * t458;
+                        t459
+                    };
+                    t451
+                };
+                t450
+            };
+            t444
+        };
+        let t460 = t362 + t438;
+        let t461: f64 = if c12 {
+            0.0
+        } else {
+            let t462: f64 = if c13 {
+                let t463 = t219 * t460;
+                let t464 = t220 * t463;
+                let t465 = t218 * t460;
+                let t466 = -2.0 * t465;
+                let t467 = t466 - t460;
+                let t468 = t224 * t464;
+                let t469 = 4.0 * t468;
+                let t470 = t221 * t467;
+                let t471 = t469 + t470;
                 t471
             } else {
-                let t472: f64 = if c10 {
-                    0.0
+                let t472: f64 = if c14 {
+                    t460
                 } else {
-                    let t473: f64 = if c11 {
-                        let t474 = t191 * t463;
-                        let t475 = -0.16666666666666666 * t474;
-                        t475
+                    let t473: f64 = if c15 {
+                        let t474 = t226 * t460;
+                        let t475 = t227 * t474;
+                        let t476 = t225 * t460;
+                        let t477 = 2.0 * t476;
+                        let t478 = t460 + t477;
+                        let t479 = t231 * t475;
+                        let t480 = -4.0 * t479;
+                        let t481 = t228 * t478;
+                        let t482 = t480 + t481;
+                        let t483 = -t482;
+                        t483
                     } else {
-                        let t476 = 36.0 * t455;
-                        let t477 = t460 + t476;
-                        let t478 = t461 + t477;
-                        let t479 = 0.041666666666666664 * t478;
-                        t479
+                        0.0
                     };
                     t473
                 };
                 t472
             };
-            t469
+            t462
         };
-        let t480 = t464 - t454;
-        let t481 = -24.0 * t455;
-        let t482: f64 = if c8 {
-            let t483 = -36.0 * t454;
-            let t484 = t481 + t483;
-            let t485 = 0.041666666666666664 * t484;
-            t485
+        let t484: f64 = if c16 {
+            0.0
         } else {
-            let t486: f64 = if c9 {
-                let t487 = t189 * t454;
-                let t488 = t188 * t462;
-                let t489 = -2.0 * t488;
-                let t490 = t489 - t487;
-                let t491 = -0.16666666666666666 * t490;
-                t491
+            let t485 = t242 * t242;
+            let t486 = t245 * t245;
+            let t487 = t362 - t412;
+            let t488 = t485 * t487;
+            let t489 = t242 * t422;
+            let t490 = t180 * t488;
+            let t491 = t489 - t490;
+            let t492 = t486 * t491;
+            let t493 = -t492;
+            t493
+        };
+        let t494 = params.k * t484;
+        let t495 = t18 * t494;
+        let t496 = t408 + t495;
+        let t497 = t409 * t440;
+        let t498 = t249 * t496;
+        let t499 = t248 * t497;
+        let t500 = t498 - t499;
+        let t501 = t461 + t500;
+        let t502 = t33 * t412;
+        let t503 = t410 - t502;
+        let t504 = t252 * t497;
+        let t505 = t249 * t503;
+        let t506 = t505 - t504;
+        let t507 = t501 + t506;
+        let t508 = p_star[3][0] - t507;
+        let t509 = t47 * t256;
+        let t510 = t48 * t509;
+        let t511 = t46 * t256;
+        let t512 = -2.0 * t511;
+        let t513 = t512 - t256;
+        let t514 = t54 * t256;
+        let t515 = t55 * t514;
+        let t516 = t53 * t256;
+        let t517 = 2.0 * t516;
+        let t518 = t256 + t517;
+        let t519: f64 = if c4 {
+            0.0
+        } else {
+            let t520: f64 = if c5 {
+                let t521 = t52 * t510;
+                let t522 = 4.0 * t521;
+                let t523 = t49 * t513;
+                let t524 = t522 + t523;
+                t524
             } else {
-                let t492: f64 = if c10 {
+                let t525: f64 = if c6 {
+                    t256
+                } else {
+                    let t526: f64 = if c7 {
+                        let t527 = t59 * t515;
+                        let t528 = -4.0 * t527;
+                        let t529 = t56 * t518;
+                        let t530 = t528 + t529;
+                        let t531 = -t530;
+                        t531
+                    } else {
+                        0.0
+                    };
+                    t526
+                };
+                t525
+            };
+            t520
+        };
+        let t532: f64 = if c4 {
+            0.0
+        } else {
+            let t533: f64 = if c5 {
+                let t534 = t48 * t256;
+                let t535 = t47 * t509;
+                let t536 = 2.0 * t535;
+                let t537 = t534 + t536;
+                let t538 = t69 * t513;
+                let t539 = t52 * t537;
+                let t540 = t538 + t539;
+                let t541 = 4.0 * t540;
+                let t542 = t71 * t510;
+                let t543 = 4.0 * t542;
+                let t544 = t49 * t256;
+                let t545 = 2.0 * t544;
+                let t546 = t543 + t545;
+                let t547 = t541 + t546;
+                t547
+            } else {
+                let t548: f64 = if c6 {
                     0.0
                 } else {
-                    let t493: f64 = if c11 {
-                        let t494 = t191 * t454;
-                        let t495 = t190 * t463;
-                        let t496 = -2.0 * t495;
-                        let t497 = t496 - t494;
-                        let t498 = 0.16666666666666666 * t497;
-                        t498
-                    } else {
-                        let t499 = 36.0 * t454;
-                        let t500 = t481 + t499;
-                        let t501 = 0.041666666666666664 * t500;
-                        t501
-                    };
-                    t493
-                };
-                t492
-            };
-            t486
-        };
-        let t502 = t390 + t480;
-        let t503: f64 = if c12 {
-            0.0
-        } else {
-            let t504: f64 = if c13 {
-                let t505 = t230 * t502;
-                let t506 = t231 * t505;
-                let t507 = 10.0 * t506;
-                let t508 = t507 - t502;
-                let t509 = t232 * t502;
-                let t510 = t230 * t506;
-                let t511 = -4.0 * t510;
-                let t512 = t511 - t509;
-                let t513 = 3.0 * t512;
-                let t514 = t508 + t513;
-                let t515 = t232 * t505;
-                let t516 = -2.0 * t515;
-                let t517 = t231 * t506;
-                let t518 = -4.0 * t517;
-                let t519 = t516 + t518;
-                let t520 = t514 - t519;
-                let t521 = -t520;
-                t521
-            } else {
-                let t522: f64 = if c14 {
-                    t502
-                } else {
-                    let t523: f64 = if c15 {
-                        let t524 = t233 * t502;
-                        let t525 = t234 * t524;
-                        let t526 = -10.0 * t525;
-                        let t527 = t502 + t526;
-                        let t528 = t235 * t502;
-                        let t529 = t233 * t525;
-                        let t530 = 4.0 * t529;
-                        let t531 = t528 + t530;
-                        let t532 = 3.0 * t531;
-                        let t533 = t527 + t532;
-                        let t534 = t235 * t524;
-                        let t535 = 2.0 * t534;
-                        let t536 = t234 * t525;
-                        let t537 = 4.0 * t536;
-                        let t538 = t535 + t537;
-                        let t539 = t533 - t538;
-                        t539
+                    let t549: f64 = if c7 {
+                        let t550 = t55 * t256;
+                        let t551 = t54 * t514;
+                        let t552 = -2.0 * t551;
+                        let t553 = t552 - t550;
+                        let t554 = t72 * t518;
+                        let t555 = t59 * t553;
+                        let t556 = t554 + t555;
+                        let t557 = -4.0 * t556;
+                        let t558 = t74 * t515;
+                        let t559 = -4.0 * t558;
+                        let t560 = t56 * t256;
+                        let t561 = 2.0 * t560;
+                        let t562 = t559 + t561;
+                        let t563 = t557 + t562;
+                        let t564 = -t563;
+                        t564
                     } else {
                         0.0
                     };
-                    t523
+                    t549
                 };
-                t522
+                t548
             };
-            t504
+            t533
         };
-        let t540: f64 = if c16 {
-            0.0
-        } else {
-            let t541 = t256 * t256;
-            let t542 = t259 * t259;
-            let t543 = t390 - t454;
-            let t544 = t541 * t543;
-            let t545 = t256 * t464;
-            let t546 = t192 * t544;
-            let t547 = t545 - t546;
-            let t548 = t542 * t547;
-            let t549 = -t548;
-            t549
-        };
-        let t550 = params.k * t540;
-        let t551 = t14 * t550;
-        let t552 = t450 + t551;
-        let t553 = t451 * t482;
-        let t554 = t263 * t552;
-        let t555 = t262 * t553;
-        let t556 = t554 - t555;
-        let t557 = t503 + t556;
-        let t558 = t31 * t454;
-        let t559 = t452 - t558;
-        let t560 = t266 * t553;
-        let t561 = t263 * t559;
-        let t562 = t561 - t560;
-        let t563 = t557 + t562;
-        let t564 = p_star[3][0] - t563;
-        let t565 = t60 * t270;
-        let t566 = t61 * t565;
-        let t567 = t62 * t270;
-        let t568 = t60 * t566;
-        let t569 = -4.0 * t568;
-        let t570 = t569 - t567;
-        let t571 = t62 * t565;
-        let t572 = -2.0 * t571;
-        let t573 = t61 * t566;
-        let t574 = -4.0 * t573;
+        let t565 = t332 * t519;
+        let t566 = t334 * t334;
+        let t567 = t256 * t532;
+        let t568 = t1 * t344;
+        let t569 = t568 - params.g;
+        let t570 = t569 - p_star[2][1];
+        let t571 = t256 * t570;
+        let t572 = t257 * t570;
+        let t573 = t256 * t571;
+        let t574 = 2.0 * t573;
         let t575 = t572 + t574;
-        let t576 = t65 * t270;
-        let t577 = t66 * t576;
-        let t578 = t67 * t270;
-        let t579 = t65 * t577;
-        let t580 = 4.0 * t579;
-        let t581 = t578 + t580;
-        let t582 = t67 * t576;
-        let t583 = 2.0 * t582;
-        let t584 = t66 * t577;
-        let t585 = 4.0 * t584;
-        let t586 = t583 + t585;
-        let t587: f64 = if c4 {
-            0.0
+        let t576 = 4.0 * t575;
+        let t577 = 28.0 * t570;
+        let t578 = t261 * t570;
+        let t579 = t263 * t570;
+        let t580: f64 = if c17 {
+            let t581 = 36.0 * t571;
+            let t582 = t576 + t581;
+            let t583 = t582 + t577;
+            let t584 = 0.041666666666666664 * t583;
+            t584
         } else {
-            let t588: f64 = if c5 {
-                let t589 = 10.0 * t566;
-                let t590 = t589 - t270;
-                let t591 = 3.0 * t570;
-                let t592 = t590 + t591;
-                let t593 = t592 - t575;
-                let t594 = -t593;
-                t594
+            let t585: f64 = if c18 {
+                let t586 = t262 * t578;
+                let t587 = -0.16666666666666666 * t586;
+                t587
             } else {
-                let t595: f64 = if c6 {
-                    t270
+                let t588: f64 = if c19 {
+                    0.0
                 } else {
-                    let t596: f64 = if c7 {
-                        let t597 = -10.0 * t577;
-                        let t598 = t270 + t597;
-                        let t599 = 3.0 * t581;
-                        let t600 = t598 + t599;
-                        let t601 = t600 - t586;
-                        t601
+                    let t589: f64 = if c20 {
+                        let t590 = t264 * t579;
+                        let t591 = 0.16666666666666666 * t590;
+                        t591
                     } else {
-                        0.0
+                        let t592 = -36.0 * t571;
+                        let t593 = t576 + t592;
+                        let t594 = t577 + t593;
+                        let t595 = 0.041666666666666664 * t594;
+                        t595
                     };
-                    t596
+                    t589
                 };
-                t595
+                t588
             };
-            t588
+            t585
         };
-        let t602 = t61 * t270;
-        let t603 = t60 * t565;
-        let t604 = -2.0 * t603;
-        let t605 = t604 - t602;
-        let t606 = t66 * t270;
-        let t607 = t65 * t576;
-        let t608 = 2.0 * t607;
-        let t609 = t606 + t608;
-        let t610: f64 = if c4 {
+        let t596 = t570 + t580;
+        let t597 = 24.0 * t571;
+        let t598: f64 = if c17 {
+            let t599 = 36.0 * t570;
+            let t600 = t597 + t599;
+            let t601 = 0.041666666666666664 * t600;
+            t601
+        } else {
+            let t602: f64 = if c18 {
+                let t603 = t262 * t570;
+                let t604 = t261 * t578;
+                let t605 = 2.0 * t604;
+                let t606 = t603 + t605;
+                let t607 = -0.16666666666666666 * t606;
+                t607
+            } else {
+                let t608: f64 = if c19 {
+                    0.0
+                } else {
+                    let t609: f64 = if c20 {
+                        let t610 = t264 * t570;
+                        let t611 = t263 * t579;
+                        let t612 = 2.0 * t611;
+                        let t613 = t610 + t612;
+                        let t614 = 0.16666666666666666 * t613;
+                        t614
+                    } else {
+                        let t615 = -36.0 * t570;
+                        let t616 = t597 + t615;
+                        let t617 = 0.041666666666666664 * t616;
+                        t617
+                    };
+                    t609
+                };
+                t608
+            };
+            t602
+        };
+        let t618 = t519 + t596;
+        let t619: f64 = if c21 {
             0.0
         } else {
-            let t611: f64 = if c5 {
-                let t612 = 10.0 * t605;
-                let t613 = 4.0 * t566;
-                let t614 = t85 * t270;
-                let t615 = t60 * t605;
-                let t616 = t615 - t614;
-                let t617 = -4.0 * t616;
-                let t618 = t613 + t617;
-                let t619 = 3.0 * t618;
-                let t620 = t612 + t619;
-                let t621 = -2.0 * t570;
-                let t622 = t85 * t565;
-                let t623 = -2.0 * t622;
-                let t624 = t61 * t605;
-                let t625 = t623 + t624;
-                let t626 = -4.0 * t625;
-                let t627 = t621 + t626;
-                let t628 = t620 - t627;
-                let t629 = -t628;
+            let t620: f64 = if c22 {
+                let t621 = t304 * t618;
+                let t622 = t305 * t621;
+                let t623 = t303 * t618;
+                let t624 = -2.0 * t623;
+                let t625 = t624 - t618;
+                let t626 = t309 * t622;
+                let t627 = 4.0 * t626;
+                let t628 = t306 * t625;
+                let t629 = t627 + t628;
                 t629
             } else {
-                let t630: f64 = if c6 {
-                    0.0
+                let t630: f64 = if c23 {
+                    t618
                 } else {
-                    let t631: f64 = if c7 {
-                        let t632 = -10.0 * t609;
-                        let t633 = t86 * t270;
-                        let t634 = t65 * t609;
-                        let t635 = t633 + t634;
-                        let t636 = t577 + t635;
-                        let t637 = 12.0 * t636;
-                        let t638 = t632 + t637;
-                        let t639 = 2.0 * t581;
-                        let t640 = t86 * t576;
-                        let t641 = 2.0 * t640;
-                        let t642 = t66 * t609;
-                        let t643 = t641 + t642;
-                        let t644 = 4.0 * t643;
-                        let t645 = t639 + t644;
-                        let t646 = t638 - t645;
-                        t646
+                    let t631: f64 = if c24 {
+                        let t632 = t311 * t618;
+                        let t633 = t312 * t632;
+                        let t634 = t310 * t618;
+                        let t635 = 2.0 * t634;
+                        let t636 = t618 + t635;
+                        let t637 = t316 * t633;
+                        let t638 = -4.0 * t637;
+                        let t639 = t313 * t636;
+                        let t640 = t638 + t639;
+                        let t641 = -t640;
+                        t641
                     } else {
                         0.0
                     };
@@ -4824,346 +4931,263 @@ pub mod bounded_c3 {
                 };
                 t630
             };
-            t611
+            t620
         };
-        let t647 = t348 * t587;
-        let t648 = t350 * t350;
-        let t649 = t270 * t610;
-        let t650 = t1 * t360;
-        let t651 = t650 - params.g;
-        let t652 = t651 - p_star[2][1];
-        let t653 = t270 * t652;
-        let t654 = t271 * t652;
-        let t655 = t270 * t653;
-        let t656 = 2.0 * t655;
-        let t657 = t654 + t656;
-        let t658 = 4.0 * t657;
-        let t659 = 28.0 * t652;
-        let t660 = t275 * t652;
-        let t661 = t277 * t652;
-        let t662: f64 = if c17 {
-            let t663 = 36.0 * t653;
-            let t664 = t658 + t663;
-            let t665 = t664 + t659;
-            let t666 = 0.041666666666666664 * t665;
-            t666
-        } else {
-            let t667: f64 = if c18 {
-                let t668 = t276 * t660;
-                let t669 = -0.16666666666666666 * t668;
-                t669
-            } else {
-                let t670: f64 = if c19 {
-                    0.0
-                } else {
-                    let t671: f64 = if c20 {
-                        let t672 = t278 * t661;
-                        let t673 = 0.16666666666666666 * t672;
-                        t673
-                    } else {
-                        let t674 = -36.0 * t653;
-                        let t675 = t658 + t674;
-                        let t676 = t659 + t675;
-                        let t677 = 0.041666666666666664 * t676;
-                        t677
-                    };
-                    t671
-                };
-                t670
-            };
-            t667
-        };
-        let t678 = t652 + t662;
-        let t679 = 24.0 * t653;
-        let t680: f64 = if c17 {
-            let t681 = 36.0 * t652;
-            let t682 = t679 + t681;
-            let t683 = 0.041666666666666664 * t682;
-            t683
-        } else {
-            let t684: f64 = if c18 {
-                let t685 = t276 * t652;
-                let t686 = t275 * t660;
-                let t687 = 2.0 * t686;
-                let t688 = t685 + t687;
-                let t689 = -0.16666666666666666 * t688;
-                t689
-            } else {
-                let t690: f64 = if c19 {
-                    0.0
-                } else {
-                    let t691: f64 = if c20 {
-                        let t692 = t278 * t652;
-                        let t693 = t277 * t661;
-                        let t694 = 2.0 * t693;
-                        let t695 = t692 + t694;
-                        let t696 = 0.16666666666666666 * t695;
-                        t696
-                    } else {
-                        let t697 = -36.0 * t652;
-                        let t698 = t679 + t697;
-                        let t699 = 0.041666666666666664 * t698;
-                        t699
-                    };
-                    t691
-                };
-                t690
-            };
-            t684
-        };
-        let t700 = t587 + t678;
-        let t701: f64 = if c21 {
+        let t642: f64 = if c25 {
             0.0
         } else {
-            let t702: f64 = if c22 {
-                let t703 = t317 * t700;
-                let t704 = t318 * t703;
-                let t705 = 10.0 * t704;
-                let t706 = t705 - t700;
-                let t707 = t319 * t700;
-                let t708 = t317 * t704;
-                let t709 = -4.0 * t708;
-                let t710 = t709 - t707;
-                let t711 = 3.0 * t710;
-                let t712 = t706 + t711;
-                let t713 = t319 * t703;
-                let t714 = -2.0 * t713;
-                let t715 = t318 * t704;
+            let t643 = t327 * t327;
+            let t644 = t330 * t330;
+            let t645 = t519 + t570;
+            let t646 = t643 * t645;
+            let t647 = t327 * t580;
+            let t648 = t265 * t646;
+            let t649 = t647 - t648;
+            let t650 = t644 * t649;
+            let t651 = -t650;
+            t651
+        };
+        let t652 = params.k * t642;
+        let t653 = t60 * t652;
+        let t654 = t565 + t653;
+        let t655 = t566 * t598;
+        let t656 = t334 * t654;
+        let t657 = t333 * t655;
+        let t658 = t656 - t657;
+        let t659 = t619 + t658;
+        let t660 = t75 * t570;
+        let t661 = t567 + t660;
+        let t662 = t337 * t655;
+        let t663 = t334 * t661;
+        let t664 = t663 - t662;
+        let t665 = t659 + t664;
+        let t666 = p_star[3][1] - t665;
+        let t667 = t349 * t349;
+        let t668 = t255 * t508;
+        let t669 = t341 * t666;
+        let t670 = t668 + t669;
+        let t671 = t349 * t670;
+        let t672 = t667 * t671;
+        let t673 = t349 * t508;
+        let t674 = t255 * t672;
+        let t675 = t673 - t674;
+        let t676 = t349 * t666;
+        let t677 = t341 * t672;
+        let t678 = t676 - t677;
+        let t679 = t1 * t350;
+        let t680 = t0 * t351;
+        let t681 = t679 + t680;
+        let t682 = params.k_r * t681;
+        let t683 = t350 * t678;
+        let t684 = t351 * t675;
+        let t685 = t684 - t683;
+        let t686 = t682 + t685;
+        let t687 = t348 / params.w;
+        let t688 = t216 * t217;
+        let t689 = t301 * t302;
+        let t690 = t1 * t688;
+        let t691 = t0 * t689;
+        let t692 = t690 + t691;
+        let t693 = t687 * t692;
+        let t694 = t693 - t686;
+        let t695 = t217 * t217;
+        let t696 = 0.5 * t695;
+        let t697 = t126 + t696;
+        let t698 = t302 * t302;
+        let t699 = 0.5 * t698;
+        let t700 = t165 + t699;
+        let t701 = t697 + t700;
+        let t702 = t0 * t350;
+        let t703 = t1 * t351;
+        let t704 = t703 - t702;
+        let t705 = 1.0 - t704;
+        let t706 = params.w * t705;
+        let t707 = t701 + t706;
+        let t708: f64 = if c0 {
+            let t709 = -t171;
+            t709
+        } else {
+            let t710: f64 = if c1 {
+                let t711 = -0.5 * t171;
+                let t712 = t711 - t354;
+                let t713 = t8 * t354;
+                let t714 = t88 * t171;
+                let t715 = t4 * t713;
                 let t716 = -4.0 * t715;
-                let t717 = t714 + t716;
-                let t718 = t712 - t717;
-                let t719 = -t718;
-                t719
+                let t717 = t716 - t714;
+                let t718 = -0.5 * t717;
+                let t719 = t712 + t718;
+                let t720 = t88 * t354;
+                let t721 = -2.0 * t720;
+                let t722 = t8 * t713;
+                let t723 = -4.0 * t722;
+                let t724 = t721 + t723;
+                let t725 = 0.5 * t724;
+                let t726 = t719 + t725;
+                let t727 = t8 * t171;
+                let t728 = t4 * t354;
+                let t729 = -2.0 * t728;
+                let t730 = t729 - t727;
+                let t731 = t89 * t713;
+                let t732 = -4.0 * t731;
+                let t733 = t88 * t730;
+                let t734 = t732 + t733;
+                let t735 = -0.14285714285714285 * t734;
+                let t736 = t726 + t735;
+                t736
             } else {
-                let t720: f64 = if c23 {
-                    t700
+                let t737: f64 = if c2 {
+                    let t738 = t2 * t171;
+                    t738
                 } else {
-                    let t721: f64 = if c24 {
-                        let t722 = t320 * t700;
-                        let t723 = t321 * t722;
-                        let t724 = -10.0 * t723;
-                        let t725 = t700 + t724;
-                        let t726 = t322 * t700;
-                        let t727 = t320 * t723;
-                        let t728 = 4.0 * t727;
-                        let t729 = t726 + t728;
-                        let t730 = 3.0 * t729;
-                        let t731 = t725 + t730;
-                        let t732 = t322 * t722;
-                        let t733 = 2.0 * t732;
-                        let t734 = t321 * t723;
-                        let t735 = 4.0 * t734;
-                        let t736 = t733 + t735;
-                        let t737 = t731 - t736;
-                        t737
+                    let t739: f64 = if c3 {
+                        let t740 = 0.5 * t171;
+                        let t741 = t359 + t740;
+                        let t742 = t15 * t359;
+                        let t743 = t90 * t171;
+                        let t744 = t11 * t742;
+                        let t745 = 4.0 * t744;
+                        let t746 = t743 + t745;
+                        let t747 = -0.5 * t746;
+                        let t748 = t741 + t747;
+                        let t749 = t90 * t359;
+                        let t750 = 2.0 * t749;
+                        let t751 = t15 * t742;
+                        let t752 = 4.0 * t751;
+                        let t753 = t750 + t752;
+                        let t754 = 0.5 * t753;
+                        let t755 = t748 + t754;
+                        let t756 = t15 * t171;
+                        let t757 = t11 * t359;
+                        let t758 = 2.0 * t757;
+                        let t759 = t756 + t758;
+                        let t760 = t91 * t742;
+                        let t761 = 4.0 * t760;
+                        let t762 = t90 * t759;
+                        let t763 = t761 + t762;
+                        let t764 = -0.14285714285714285 * t763;
+                        let t765 = t755 + t764;
+                        t765
                     } else {
-                        0.0
+                        t171
                     };
-                    t721
+                    t739
                 };
-                t720
+                t737
             };
-            t702
+            t710
         };
-        let t738: f64 = if c25 {
-            0.0
+        let t766 = params.k * t708;
+        let t767: f64 = if c4 {
+            let t768 = -t256;
+            t768
         } else {
-            let t739 = t343 * t343;
-            let t740 = t346 * t346;
-            let t741 = t587 + t652;
-            let t742 = t739 * t741;
-            let t743 = t343 * t662;
-            let t744 = t279 * t742;
-            let t745 = t743 - t744;
-            let t746 = t740 * t745;
-            let t747 = -t746;
-            t747
-        };
-        let t748 = params.k * t738;
-        let t749 = t70 * t748;
-        let t750 = t647 + t749;
-        let t751 = t648 * t680;
-        let t752 = t350 * t750;
-        let t753 = t349 * t751;
-        let t754 = t752 - t753;
-        let t755 = t701 + t754;
-        let t756 = t87 * t652;
-        let t757 = t649 + t756;
-        let t758 = t353 * t751;
-        let t759 = t350 * t757;
-        let t760 = t759 - t758;
-        let t761 = t755 + t760;
-        let t762 = p_star[3][1] - t761;
-        let t763 = t365 * t365;
-        let t764 = t269 * t564;
-        let t765 = t357 * t762;
-        let t766 = t764 + t765;
-        let t767 = t365 * t766;
-        let t768 = t763 * t767;
-        let t769 = t365 * t564;
-        let t770 = t269 * t768;
-        let t771 = t769 - t770;
-        let t772 = t365 * t762;
-        let t773 = t357 * t768;
-        let t774 = t772 - t773;
-        let t775 = t1 * t366;
-        let t776 = t0 * t367;
-        let t777 = t775 + t776;
-        let t778 = params.k_r * t777;
-        let t779 = t366 * t774;
-        let t780 = t367 * t771;
-        let t781 = t780 - t779;
-        let t782 = t778 + t781;
-        let t783 = t364 / params.w;
-        let t784 = t228 * t229;
-        let t785 = t315 * t316;
-        let t786 = t1 * t784;
-        let t787 = t0 * t785;
-        let t788 = t786 + t787;
-        let t789 = t783 * t788;
-        let t790 = t789 - t782;
-        let t791 = t229 * t229;
-        let t792 = 0.5 * t791;
-        let t793 = t146 + t792;
-        let t794 = t316 * t316;
-        let t795 = 0.5 * t794;
-        let t796 = t177 + t795;
-        let t797 = t793 + t796;
-        let t798 = t0 * t366;
-        let t799 = t1 * t367;
-        let t800 = t799 - t798;
-        let t801 = 1.0 - t800;
-        let t802 = params.w * t801;
-        let t803 = t797 + t802;
-        let t804: f64 = if c0 {
-            let t805 = -t183;
-            t805
-        } else {
-            let t806: f64 = if c1 {
-                let t807 = -0.5 * t183;
-                let t808 = t807 - t368;
-                let t809 = -0.5 * t373;
-                let t810 = t808 + t809;
-                let t811 = 0.5 * t378;
-                let t812 = t810 + t811;
-                let t813 = t29 * t369;
-                let t814 = -4.0 * t813;
-                let t815 = t6 * t408;
-                let t816 = t814 + t815;
-                let t817 = -0.14285714285714285 * t816;
-                let t818 = t812 + t817;
-                t818
+            let t769: f64 = if c5 {
+                let t770 = -0.5 * t256;
+                let t771 = t770 - t511;
+                let t772 = t50 * t511;
+                let t773 = t127 * t256;
+                let t774 = t46 * t772;
+                let t775 = -4.0 * t774;
+                let t776 = t775 - t773;
+                let t777 = -0.5 * t776;
+                let t778 = t771 + t777;
+                let t779 = t127 * t511;
+                let t780 = -2.0 * t779;
+                let t781 = t50 * t772;
+                let t782 = -4.0 * t781;
+                let t783 = t780 + t782;
+                let t784 = 0.5 * t783;
+                let t785 = t778 + t784;
+                let t786 = t50 * t256;
+                let t787 = t46 * t511;
+                let t788 = -2.0 * t787;
+                let t789 = t788 - t786;
+                let t790 = t128 * t772;
+                let t791 = -4.0 * t790;
+                let t792 = t127 * t789;
+                let t793 = t791 + t792;
+                let t794 = -0.14285714285714285 * t793;
+                let t795 = t785 + t794;
+                t795
             } else {
-                let t819: f64 = if c2 {
-                    let t820 = t2 * t183;
-                    t820
+                let t796: f64 = if c6 {
+                    let t797 = t3 * t256;
+                    t797
                 } else {
-                    let t821: f64 = if c3 {
-                        let t822 = 0.5 * t183;
-                        let t823 = t379 + t822;
-                        let t824 = -0.5 * t384;
-                        let t825 = t823 + t824;
-                        let t826 = 0.5 * t389;
-                        let t827 = t825 + t826;
-                        let t828 = t30 * t380;
-                        let t829 = 4.0 * t828;
-                        let t830 = t11 * t412;
-                        let t831 = t829 + t830;
-                        let t832 = -0.14285714285714285 * t831;
-                        let t833 = t827 + t832;
-                        t833
+                    let t798: f64 = if c7 {
+                        let t799 = 0.5 * t256;
+                        let t800 = t516 + t799;
+                        let t801 = t57 * t516;
+                        let t802 = t129 * t256;
+                        let t803 = t53 * t801;
+                        let t804 = 4.0 * t803;
+                        let t805 = t802 + t804;
+                        let t806 = -0.5 * t805;
+                        let t807 = t800 + t806;
+                        let t808 = t129 * t516;
+                        let t809 = 2.0 * t808;
+                        let t810 = t57 * t801;
+                        let t811 = 4.0 * t810;
+                        let t812 = t809 + t811;
+                        let t813 = 0.5 * t812;
+                        let t814 = t807 + t813;
+                        let t815 = t57 * t256;
+                        let t816 = t53 * t516;
+                        let t817 = 2.0 * t816;
+                        let t818 = t815 + t817;
+                        let t819 = t130 * t801;
+                        let t820 = 4.0 * t819;
+                        let t821 = t129 * t818;
+                        let t822 = t820 + t821;
+                        let t823 = -0.14285714285714285 * t822;
+                        let t824 = t814 + t823;
+                        t824
                     } else {
-                        t183
+                        t256
                     };
-                    t821
+                    t798
                 };
-                t819
+                t796
             };
-            t806
+            t769
         };
-        let t834 = params.k * t804;
-        let t835: f64 = if c4 {
-            let t836 = -t270;
-            t836
-        } else {
-            let t837: f64 = if c5 {
-                let t838 = -0.5 * t270;
-                let t839 = t838 - t565;
-                let t840 = -0.5 * t570;
-                let t841 = t839 + t840;
-                let t842 = 0.5 * t575;
-                let t843 = t841 + t842;
-                let t844 = t85 * t566;
-                let t845 = -4.0 * t844;
-                let t846 = t62 * t605;
-                let t847 = t845 + t846;
-                let t848 = -0.14285714285714285 * t847;
-                let t849 = t843 + t848;
-                t849
-            } else {
-                let t850: f64 = if c6 {
-                    let t851 = t3 * t270;
-                    t851
-                } else {
-                    let t852: f64 = if c7 {
-                        let t853 = 0.5 * t270;
-                        let t854 = t576 + t853;
-                        let t855 = -0.5 * t581;
-                        let t856 = t854 + t855;
-                        let t857 = 0.5 * t586;
-                        let t858 = t856 + t857;
-                        let t859 = t86 * t577;
-                        let t860 = 4.0 * t859;
-                        let t861 = t67 * t609;
-                        let t862 = t860 + t861;
-                        let t863 = -0.14285714285714285 * t862;
-                        let t864 = t858 + t863;
-                        t864
-                    } else {
-                        t270
-                    };
-                    t852
-                };
-                t850
-            };
-            t837
-        };
-        let t865 = params.k * t835;
-        let t866 = t1 * t790;
-        let t867 = t0 * t790;
-        let t868 = t229 * t502;
-        let t869 = t834 + t868;
-        let t870 = t316 * t700;
-        let t871 = t865 + t870;
-        let t872 = t869 + t871;
-        let t873 = t366 * t866;
-        let t874 = t0 * t771;
-        let t875 = t873 + t874;
-        let t876 = t367 * t867;
-        let t877 = t1 * t774;
-        let t878 = t877 - t876;
-        let t879 = t878 - t875;
-        let t880 = params.w * t879;
-        let t881 = t872 - t880;
-        let t882 = t236 * t784;
-        let t883 = t179 + t882;
-        let t884 = t323 * t785;
-        let t885 = t181 + t884;
-        let t886 = t883 + t885;
-        let t887 = t182 * t777;
-        let t888 = t777 * t887;
-        let t889 = t886 + t888;
-        let t890 = -t889;
+        let t825 = params.k * t767;
+        let t826 = t1 * t694;
+        let t827 = t0 * t694;
+        let t828 = t217 * t460;
+        let t829 = t766 + t828;
+        let t830 = t302 * t618;
+        let t831 = t825 + t830;
+        let t832 = t829 + t831;
+        let t833 = t350 * t826;
+        let t834 = t0 * t675;
+        let t835 = t833 + t834;
+        let t836 = t351 * t827;
+        let t837 = t1 * t678;
+        let t838 = t837 - t836;
+        let t839 = t838 - t835;
+        let t840 = params.w * t839;
+        let t841 = t832 - t840;
+        let t842 = t232 * t688;
+        let t843 = t167 + t842;
+        let t844 = t317 * t689;
+        let t845 = t169 + t844;
+        let t846 = t843 + t845;
+        let t847 = t170 * t681;
+        let t848 = t681 * t847;
+        let t849 = t846 + t848;
+        let t850 = -t849;
         Outputs {
-            force: [t269, t357],
-            thrust: t360,
-            r_star: [t366, t367],
-            force_dot: [t564, t762],
-            r_star_dot: [t771, t774],
-            omega: t790,
-            lyapunov: t803,
-            lyapunov_dot: t881,
-            lyapunov_dot_formula: t890,
+            force: [t255, t341],
+            thrust: t344,
+            r_star: [t350, t351],
+            force_dot: [t508, t666],
+            r_star_dot: [t675, t678],
+            omega: t694,
+            lyapunov: t707,
+            lyapunov_dot: t841,
+            lyapunov_dot_formula: t850,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -5179,971 +5203,1014 @@ pub mod bounded_c3 {
         let c0: bool = t2 < -1.5;
         let c1: bool = t2 < -0.5;
         let t4 = -0.5 - t2;
-        let t5 = t4 * t4;
+        let t5 = 1.0 - t4;
         let t6 = t5 * t5;
-        let t7 = t4 * t6;
-        let t8 = t5 * t6;
+        let t7 = t6 * t6;
+        let t8 = t4 * t4;
+        let t9 = t4 + t8;
+        let t10 = 0.5 + t9;
         let c2: bool = t2 <= 0.5;
         let c3: bool = t2 <= 1.5;
-        let t9 = t2 + -0.5;
-        let t10 = t9 * t9;
-        let t11 = t10 * t10;
-        let t12 = t9 * t11;
-        let t13 = t10 * t11;
-        let t14: f32 = if c0 {
+        let t11 = t2 + -0.5;
+        let t12 = 1.0 - t11;
+        let t13 = t12 * t12;
+        let t14 = t13 * t13;
+        let t15 = t11 * t11;
+        let t16 = t11 + t15;
+        let t17 = 0.5 + t16;
+        let t18: f32 = if c0 {
             -1.0
         } else {
-            let t15: f32 = if c1 {
-                let t16 = -2.5 * t6;
-                let t17 = t16 - t2;
-                let t18 = 3.0 * t7;
-                let t19 = t17 + t18;
-                let t20 = t19 - t8;
-                let t21 = -t20;
-                t21
+            let t19: f32 = if c1 {
+                let t20 = t7 * t10;
+                let t21 = 1.0 - t20;
+                let t22 = -t21;
+                t22
             } else {
-                let t22: f32 = if c2 {
+                let t23: f32 = if c2 {
                     t2
                 } else {
-                    let t23: f32 = if c3 {
-                        let t24 = -2.5 * t11;
-                        let t25 = t2 + t24;
-                        let t26 = 3.0 * t12;
-                        let t27 = t25 + t26;
-                        let t28 = t27 - t13;
-                        t28
+                    let t24: f32 = if c3 {
+                        let t25 = t14 * t17;
+                        let t26 = 1.0 - t25;
+                        t26
                     } else {
                         1.0
                     };
-                    t23
+                    t24
                 };
-                t22
+                t23
             };
-            t15
+            t19
         };
-        let t29 = t4 * t5;
-        let t30 = t9 * t10;
-        let t31: f32 = if c0 {
+        let t27 = t5 * t6;
+        let t28 = -2.0 * t4;
+        let t29 = -1.0 + t28;
+        let t30 = t12 * t13;
+        let t31 = 2.0 * t11;
+        let t32 = 1.0 + t31;
+        let t33: f32 = if c0 {
             0.0
         } else {
-            let t32: f32 = if c1 {
-                let t33 = 10.0 * t29;
-                let t34 = -1.0 + t33;
-                let t35 = t4 * t29;
-                let t36 = -4.0 * t35;
-                let t37 = t36 - t6;
-                let t38 = 3.0 * t37;
-                let t39 = t34 + t38;
-                let t40 = -2.0 * t7;
-                let t41 = t5 * t29;
-                let t42 = -4.0 * t41;
-                let t43 = t40 + t42;
-                let t44 = t39 - t43;
-                let t45 = -t44;
-                t45
+            let t34: f32 = if c1 {
+                let t35 = t10 * t27;
+                let t36 = 4.0 * t35;
+                let t37 = t7 * t29;
+                let t38 = t36 + t37;
+                t38
             } else {
-                let t46: f32 = if c2 {
+                let t39: f32 = if c2 {
                     1.0
                 } else {
-                    let t47: f32 = if c3 {
-                        let t48 = -10.0 * t30;
-                        let t49 = 1.0 + t48;
-                        let t50 = t9 * t30;
-                        let t51 = 4.0 * t50;
-                        let t52 = t11 + t51;
-                        let t53 = 3.0 * t52;
-                        let t54 = t49 + t53;
-                        let t55 = 2.0 * t12;
-                        let t56 = t10 * t30;
-                        let t57 = 4.0 * t56;
-                        let t58 = t55 + t57;
-                        let t59 = t54 - t58;
-                        t59
+                    let t40: f32 = if c3 {
+                        let t41 = t17 * t30;
+                        let t42 = -4.0 * t41;
+                        let t43 = t14 * t32;
+                        let t44 = t42 + t43;
+                        let t45 = -t44;
+                        t45
                     } else {
                         0.0
                     };
-                    t47
+                    t40
                 };
-                t46
+                t39
             };
-            t32
+            t34
         };
         let c4: bool = t3 < -1.5;
         let c5: bool = t3 < -0.5;
-        let t60 = -0.5 - t3;
-        let t61 = t60 * t60;
-        let t62 = t61 * t61;
-        let t63 = t60 * t62;
-        let t64 = t61 * t62;
+        let t46 = -0.5 - t3;
+        let t47 = 1.0 - t46;
+        let t48 = t47 * t47;
+        let t49 = t48 * t48;
+        let t50 = t46 * t46;
+        let t51 = t46 + t50;
+        let t52 = 0.5 + t51;
         let c6: bool = t3 <= 0.5;
         let c7: bool = t3 <= 1.5;
-        let t65 = t3 + -0.5;
-        let t66 = t65 * t65;
-        let t67 = t66 * t66;
-        let t68 = t65 * t67;
-        let t69 = t66 * t67;
-        let t70: f32 = if c4 {
+        let t53 = t3 + -0.5;
+        let t54 = 1.0 - t53;
+        let t55 = t54 * t54;
+        let t56 = t55 * t55;
+        let t57 = t53 * t53;
+        let t58 = t53 + t57;
+        let t59 = 0.5 + t58;
+        let t60: f32 = if c4 {
             -1.0
         } else {
-            let t71: f32 = if c5 {
-                let t72 = -2.5 * t62;
-                let t73 = t72 - t3;
-                let t74 = 3.0 * t63;
-                let t75 = t73 + t74;
-                let t76 = t75 - t64;
-                let t77 = -t76;
-                t77
+            let t61: f32 = if c5 {
+                let t62 = t49 * t52;
+                let t63 = 1.0 - t62;
+                let t64 = -t63;
+                t64
             } else {
-                let t78: f32 = if c6 {
+                let t65: f32 = if c6 {
                     t3
                 } else {
-                    let t79: f32 = if c7 {
-                        let t80 = -2.5 * t67;
-                        let t81 = t3 + t80;
-                        let t82 = 3.0 * t68;
-                        let t83 = t81 + t82;
-                        let t84 = t83 - t69;
-                        t84
+                    let t66: f32 = if c7 {
+                        let t67 = t56 * t59;
+                        let t68 = 1.0 - t67;
+                        t68
                     } else {
                         1.0
                     };
-                    t79
+                    t66
                 };
-                t78
+                t65
             };
-            t71
+            t61
         };
-        let t85 = t60 * t61;
-        let t86 = t65 * t66;
-        let t87: f32 = if c4 {
+        let t69 = t47 * t48;
+        let t70 = -2.0 * t46;
+        let t71 = -1.0 + t70;
+        let t72 = t54 * t55;
+        let t73 = 2.0 * t53;
+        let t74 = 1.0 + t73;
+        let t75: f32 = if c4 {
             0.0
         } else {
-            let t88: f32 = if c5 {
-                let t89 = 10.0 * t85;
-                let t90 = -1.0 + t89;
-                let t91 = t60 * t85;
-                let t92 = -4.0 * t91;
-                let t93 = t92 - t62;
-                let t94 = 3.0 * t93;
-                let t95 = t90 + t94;
-                let t96 = -2.0 * t63;
-                let t97 = t61 * t85;
-                let t98 = -4.0 * t97;
-                let t99 = t96 + t98;
-                let t100 = t95 - t99;
-                let t101 = -t100;
-                t101
+            let t76: f32 = if c5 {
+                let t77 = t52 * t69;
+                let t78 = 4.0 * t77;
+                let t79 = t49 * t71;
+                let t80 = t78 + t79;
+                t80
             } else {
-                let t102: f32 = if c6 {
+                let t81: f32 = if c6 {
                     1.0
                 } else {
-                    let t103: f32 = if c7 {
-                        let t104 = -10.0 * t86;
-                        let t105 = 1.0 + t104;
-                        let t106 = t65 * t86;
-                        let t107 = 4.0 * t106;
-                        let t108 = t67 + t107;
-                        let t109 = 3.0 * t108;
-                        let t110 = t105 + t109;
-                        let t111 = 2.0 * t68;
-                        let t112 = t66 * t86;
-                        let t113 = 4.0 * t112;
-                        let t114 = t111 + t113;
-                        let t115 = t110 - t114;
-                        t115
+                    let t82: f32 = if c7 {
+                        let t83 = t59 * t72;
+                        let t84 = -4.0 * t83;
+                        let t85 = t56 * t74;
+                        let t86 = t84 + t85;
+                        let t87 = -t86;
+                        t87
                     } else {
                         0.0
                     };
-                    t103
+                    t82
                 };
-                t102
+                t81
             };
-            t88
+            t76
         };
-        let t116: f32 = if c0 {
-            let t117 = -0.51785713 - t2;
-            t117
+        let t88 = t8 * t8;
+        let t89 = t4 * t8;
+        let t90 = t15 * t15;
+        let t91 = t11 * t15;
+        let t92: f32 = if c0 {
+            let t93 = -0.51785713 - t2;
+            t93
         } else {
-            let t118: f32 = if c1 {
-                let t119 = 0.5 * t4;
-                let t120 = 0.125 + t119;
-                let t121 = 0.5 * t5;
-                let t122 = t120 + t121;
-                let t123 = -0.5 * t7;
-                let t124 = t122 + t123;
-                let t125 = 0.5 * t8;
-                let t126 = t124 + t125;
-                let t127 = t6 * t29;
-                let t128 = -0.14285715 * t127;
-                let t129 = t126 + t128;
-                t129
+            let t94: f32 = if c1 {
+                let t95 = 0.5 * t4;
+                let t96 = 0.125 + t95;
+                let t97 = 0.5 * t8;
+                let t98 = t96 + t97;
+                let t99 = t4 * t88;
+                let t100 = -0.5 * t99;
+                let t101 = t98 + t100;
+                let t102 = t8 * t88;
+                let t103 = 0.5 * t102;
+                let t104 = t101 + t103;
+                let t105 = t88 * t89;
+                let t106 = -0.14285715 * t105;
+                let t107 = t104 + t106;
+                t107
             } else {
-                let t130: f32 = if c2 {
-                    let t131 = t2 * t2;
-                    let t132 = 0.5 * t131;
-                    t132
+                let t108: f32 = if c2 {
+                    let t109 = t2 * t2;
+                    let t110 = 0.5 * t109;
+                    t110
                 } else {
-                    let t133: f32 = if c3 {
-                        let t134 = 0.5 * t9;
-                        let t135 = 0.125 + t134;
-                        let t136 = 0.5 * t10;
-                        let t137 = t135 + t136;
-                        let t138 = -0.5 * t12;
-                        let t139 = t137 + t138;
-                        let t140 = 0.5 * t13;
-                        let t141 = t139 + t140;
-                        let t142 = t11 * t30;
-                        let t143 = -0.14285715 * t142;
-                        let t144 = t141 + t143;
-                        t144
+                    let t111: f32 = if c3 {
+                        let t112 = 0.5 * t11;
+                        let t113 = 0.125 + t112;
+                        let t114 = 0.5 * t15;
+                        let t115 = t113 + t114;
+                        let t116 = t11 * t90;
+                        let t117 = -0.5 * t116;
+                        let t118 = t115 + t117;
+                        let t119 = t15 * t90;
+                        let t120 = 0.5 * t119;
+                        let t121 = t118 + t120;
+                        let t122 = t90 * t91;
+                        let t123 = -0.14285715 * t122;
+                        let t124 = t121 + t123;
+                        t124
                     } else {
-                        let t145 = t2 + -0.51785713;
-                        t145
+                        let t125 = t2 + -0.51785713;
+                        t125
                     };
-                    t133
+                    t111
                 };
-                t130
+                t108
             };
-            t118
+            t94
         };
-        let t146 = params.k * t116;
-        let t147: f32 = if c4 {
-            let t148 = -0.51785713 - t3;
-            t148
+        let t126 = params.k * t92;
+        let t127 = t50 * t50;
+        let t128 = t46 * t50;
+        let t129 = t57 * t57;
+        let t130 = t53 * t57;
+        let t131: f32 = if c4 {
+            let t132 = -0.51785713 - t3;
+            t132
         } else {
-            let t149: f32 = if c5 {
-                let t150 = 0.5 * t60;
-                let t151 = 0.125 + t150;
-                let t152 = 0.5 * t61;
-                let t153 = t151 + t152;
-                let t154 = -0.5 * t63;
-                let t155 = t153 + t154;
-                let t156 = 0.5 * t64;
-                let t157 = t155 + t156;
-                let t158 = t62 * t85;
-                let t159 = -0.14285715 * t158;
-                let t160 = t157 + t159;
-                t160
+            let t133: f32 = if c5 {
+                let t134 = 0.5 * t46;
+                let t135 = 0.125 + t134;
+                let t136 = 0.5 * t50;
+                let t137 = t135 + t136;
+                let t138 = t46 * t127;
+                let t139 = -0.5 * t138;
+                let t140 = t137 + t139;
+                let t141 = t50 * t127;
+                let t142 = 0.5 * t141;
+                let t143 = t140 + t142;
+                let t144 = t127 * t128;
+                let t145 = -0.14285715 * t144;
+                let t146 = t143 + t145;
+                t146
             } else {
-                let t161: f32 = if c6 {
-                    let t162 = t3 * t3;
-                    let t163 = 0.5 * t162;
-                    t163
+                let t147: f32 = if c6 {
+                    let t148 = t3 * t3;
+                    let t149 = 0.5 * t148;
+                    t149
                 } else {
-                    let t164: f32 = if c7 {
-                        let t165 = 0.5 * t65;
-                        let t166 = 0.125 + t165;
-                        let t167 = 0.5 * t66;
-                        let t168 = t166 + t167;
-                        let t169 = -0.5 * t68;
-                        let t170 = t168 + t169;
-                        let t171 = 0.5 * t69;
-                        let t172 = t170 + t171;
-                        let t173 = t67 * t86;
-                        let t174 = -0.14285715 * t173;
-                        let t175 = t172 + t174;
-                        t175
+                    let t150: f32 = if c7 {
+                        let t151 = 0.5 * t53;
+                        let t152 = 0.125 + t151;
+                        let t153 = 0.5 * t57;
+                        let t154 = t152 + t153;
+                        let t155 = t53 * t129;
+                        let t156 = -0.5 * t155;
+                        let t157 = t154 + t156;
+                        let t158 = t57 * t129;
+                        let t159 = 0.5 * t158;
+                        let t160 = t157 + t159;
+                        let t161 = t129 * t130;
+                        let t162 = -0.14285715 * t161;
+                        let t163 = t160 + t162;
+                        t163
                     } else {
-                        let t176 = t3 + -0.51785713;
-                        t176
+                        let t164 = t3 + -0.51785713;
+                        t164
                     };
-                    t164
+                    t150
                 };
-                t161
+                t147
             };
-            t149
+            t133
         };
-        let t177 = params.k * t147;
-        let t178 = params.k * t14;
-        let t179 = t14 * t178;
-        let t180 = params.k * t70;
-        let t181 = t70 * t180;
-        let t182 = params.k_r * params.w;
-        let t183 = state.v[0] - p_star[1][0];
-        let c8: bool = t183 < -2.0;
-        let t184 = t183 * t183;
-        let t185 = t183 * t184;
-        let t186 = 4.0 * t185;
-        let t187 = 28.0 * t183;
-        let c9: bool = t183 < -1.0;
-        let t188 = 1.0 + t183;
-        let t189 = t188 * t188;
-        let c10: bool = t183 <= 1.0;
-        let c11: bool = t183 <= 2.0;
-        let t190 = -1.0 + t183;
-        let t191 = t190 * t190;
-        let t192: f32 = if c8 {
-            let t193 = 18.0 * t184;
-            let t194 = t186 + t193;
-            let t195 = t194 + t187;
-            let t196 = 15.0 + t195;
-            let t197 = 0.041666668 * t196;
-            t197
+        let t165 = params.k * t131;
+        let t166 = params.k * t18;
+        let t167 = t18 * t166;
+        let t168 = params.k * t60;
+        let t169 = t60 * t168;
+        let t170 = params.k_r * params.w;
+        let t171 = state.v[0] - p_star[1][0];
+        let c8: bool = t171 < -2.0;
+        let t172 = t171 * t171;
+        let t173 = t171 * t172;
+        let t174 = 4.0 * t173;
+        let t175 = 28.0 * t171;
+        let c9: bool = t171 < -1.0;
+        let t176 = 1.0 + t171;
+        let t177 = t176 * t176;
+        let c10: bool = t171 <= 1.0;
+        let c11: bool = t171 <= 2.0;
+        let t178 = -1.0 + t171;
+        let t179 = t178 * t178;
+        let t180: f32 = if c8 {
+            let t181 = 18.0 * t172;
+            let t182 = t174 + t181;
+            let t183 = t182 + t175;
+            let t184 = 15.0 + t183;
+            let t185 = 0.041666668 * t184;
+            t185
         } else {
-            let t198: f32 = if c9 {
-                let t199 = t189 * t189;
-                let t200 = -0.041666668 * t199;
-                t200
+            let t186: f32 = if c9 {
+                let t187 = t177 * t177;
+                let t188 = -0.041666668 * t187;
+                t188
             } else {
-                let t201: f32 = if c10 {
+                let t189: f32 = if c10 {
                     0.0
                 } else {
-                    let t202: f32 = if c11 {
-                        let t203 = t191 * t191;
-                        let t204 = 0.041666668 * t203;
-                        t204
+                    let t190: f32 = if c11 {
+                        let t191 = t179 * t179;
+                        let t192 = 0.041666668 * t191;
+                        t192
                     } else {
-                        let t205 = -18.0 * t184;
-                        let t206 = t186 + t205;
-                        let t207 = t187 + t206;
-                        let t208 = -15.0 + t207;
-                        let t209 = 0.041666668 * t208;
-                        t209
+                        let t193 = -18.0 * t172;
+                        let t194 = t174 + t193;
+                        let t195 = t175 + t194;
+                        let t196 = -15.0 + t195;
+                        let t197 = 0.041666668 * t196;
+                        t197
                     };
-                    t202
+                    t190
                 };
-                t201
+                t189
             };
-            t198
+            t186
         };
-        let t210 = t183 + t192;
-        let t211 = 12.0 * t184;
-        let t212: f32 = if c8 {
-            let t213 = 36.0 * t183;
-            let t214 = t211 + t213;
-            let t215 = 28.0 + t214;
-            let t216 = 0.041666668 * t215;
-            t216
+        let t198 = t171 + t180;
+        let t199 = 12.0 * t172;
+        let t200: f32 = if c8 {
+            let t201 = 36.0 * t171;
+            let t202 = t199 + t201;
+            let t203 = 28.0 + t202;
+            let t204 = 0.041666668 * t203;
+            t204
         } else {
-            let t217: f32 = if c9 {
-                let t218 = t188 * t189;
-                let t219 = -0.16666667 * t218;
-                t219
+            let t205: f32 = if c9 {
+                let t206 = t176 * t177;
+                let t207 = -0.16666667 * t206;
+                t207
             } else {
-                let t220: f32 = if c10 {
+                let t208: f32 = if c10 {
                     0.0
                 } else {
-                    let t221: f32 = if c11 {
-                        let t222 = t190 * t191;
-                        let t223 = 0.16666667 * t222;
-                        t223
+                    let t209: f32 = if c11 {
+                        let t210 = t178 * t179;
+                        let t211 = 0.16666667 * t210;
+                        t211
                     } else {
-                        let t224 = -36.0 * t183;
-                        let t225 = t211 + t224;
-                        let t226 = 28.0 + t225;
-                        let t227 = 0.041666668 * t226;
-                        t227
+                        let t212 = -36.0 * t171;
+                        let t213 = t199 + t212;
+                        let t214 = 28.0 + t213;
+                        let t215 = 0.041666668 * t214;
+                        t215
                     };
-                    t221
+                    t209
                 };
-                t220
+                t208
             };
-            t217
+            t205
         };
-        let t228 = 1.0 + t212;
-        let t229 = t14 + t210;
-        let c12: bool = t229 < -1.5;
-        let c13: bool = t229 < -0.5;
-        let t230 = -0.5 - t229;
-        let t231 = t230 * t230;
-        let t232 = t231 * t231;
-        let c14: bool = t229 <= 0.5;
-        let c15: bool = t229 <= 1.5;
-        let t233 = -0.5 + t229;
-        let t234 = t233 * t233;
-        let t235 = t234 * t234;
-        let t236: f32 = if c12 {
+        let t216 = 1.0 + t200;
+        let t217 = t18 + t198;
+        let c12: bool = t217 < -1.5;
+        let c13: bool = t217 < -0.5;
+        let t218 = -0.5 - t217;
+        let t219 = 1.0 - t218;
+        let t220 = t219 * t219;
+        let t221 = t220 * t220;
+        let t222 = t218 * t218;
+        let t223 = t218 + t222;
+        let t224 = 0.5 + t223;
+        let c14: bool = t217 <= 0.5;
+        let c15: bool = t217 <= 1.5;
+        let t225 = -0.5 + t217;
+        let t226 = 1.0 - t225;
+        let t227 = t226 * t226;
+        let t228 = t227 * t227;
+        let t229 = t225 * t225;
+        let t230 = t225 + t229;
+        let t231 = 0.5 + t230;
+        let t232: f32 = if c12 {
             -1.0
         } else {
-            let t237: f32 = if c13 {
-                let t238 = -2.5 * t232;
-                let t239 = t238 - t229;
-                let t240 = t230 * t232;
-                let t241 = 3.0 * t240;
-                let t242 = t239 + t241;
-                let t243 = t231 * t232;
-                let t244 = t242 - t243;
-                let t245 = -t244;
-                t245
+            let t233: f32 = if c13 {
+                let t234 = t221 * t224;
+                let t235 = 1.0 - t234;
+                let t236 = -t235;
+                t236
             } else {
-                let t246: f32 = if c14 {
-                    t229
+                let t237: f32 = if c14 {
+                    t217
                 } else {
-                    let t247: f32 = if c15 {
-                        let t248 = -2.5 * t235;
-                        let t249 = t229 + t248;
-                        let t250 = t233 * t235;
-                        let t251 = 3.0 * t250;
-                        let t252 = t249 + t251;
-                        let t253 = t234 * t235;
-                        let t254 = t252 - t253;
-                        t254
+                    let t238: f32 = if c15 {
+                        let t239 = t228 * t231;
+                        let t240 = 1.0 - t239;
+                        t240
                     } else {
                         1.0
                     };
-                    t247
+                    t238
                 };
-                t246
+                t237
             };
-            t237
+            t233
         };
-        let c16: bool = (t183 >= -1.0) && (c10);
-        let t255 = t14 + t183;
-        let t256 = 1.0 / t255;
-        let t257 = t192 * t256;
-        let t258 = 1.0 + t257;
-        let t259 = 1.0 / t258;
-        let t260: f32 = if c16 { 1.0 } else { t259 };
-        let t261 = params.k * t260;
-        let t262 = t14 * t261;
-        let t263 = 1.0 / t228;
-        let t264 = t262 * t263;
-        let t265 = t236 + t264;
-        let t266 = t31 * t183;
-        let t267 = t263 * t266;
-        let t268 = t265 + t267;
-        let t269 = p_star[2][0] - t268;
-        let t270 = state.v[1] - p_star[1][1];
-        let c17: bool = t270 < -2.0;
-        let t271 = t270 * t270;
-        let t272 = t270 * t271;
-        let t273 = 4.0 * t272;
-        let t274 = 28.0 * t270;
-        let c18: bool = t270 < -1.0;
-        let t275 = 1.0 + t270;
-        let t276 = t275 * t275;
-        let c19: bool = t270 <= 1.0;
-        let c20: bool = t270 <= 2.0;
-        let t277 = -1.0 + t270;
-        let t278 = t277 * t277;
-        let t279: f32 = if c17 {
-            let t280 = 18.0 * t271;
-            let t281 = t273 + t280;
-            let t282 = t281 + t274;
-            let t283 = 15.0 + t282;
-            let t284 = 0.041666668 * t283;
-            t284
+        let c16: bool = (t171 >= -1.0) && (c10);
+        let t241 = t18 + t171;
+        let t242 = 1.0 / t241;
+        let t243 = t180 * t242;
+        let t244 = 1.0 + t243;
+        let t245 = 1.0 / t244;
+        let t246: f32 = if c16 { 1.0 } else { t245 };
+        let t247 = params.k * t246;
+        let t248 = t18 * t247;
+        let t249 = 1.0 / t216;
+        let t250 = t248 * t249;
+        let t251 = t232 + t250;
+        let t252 = t33 * t171;
+        let t253 = t249 * t252;
+        let t254 = t251 + t253;
+        let t255 = p_star[2][0] - t254;
+        let t256 = state.v[1] - p_star[1][1];
+        let c17: bool = t256 < -2.0;
+        let t257 = t256 * t256;
+        let t258 = t256 * t257;
+        let t259 = 4.0 * t258;
+        let t260 = 28.0 * t256;
+        let c18: bool = t256 < -1.0;
+        let t261 = 1.0 + t256;
+        let t262 = t261 * t261;
+        let c19: bool = t256 <= 1.0;
+        let c20: bool = t256 <= 2.0;
+        let t263 = -1.0 + t256;
+        let t264 = t263 * t263;
+        let t265: f32 = if c17 {
+            let t266 = 18.0 * t257;
+            let t267 = t259 + t266;
+            let t268 = t267 + t260;
+            let t269 = 15.0 + t268;
+            let t270 = 0.041666668 * t269;
+            t270
         } else {
-            let t285: f32 = if c18 {
-                let t286 = t276 * t276;
-                let t287 = -0.041666668 * t286;
-                t287
+            let t271: f32 = if c18 {
+                let t272 = t262 * t262;
+                let t273 = -0.041666668 * t272;
+                t273
             } else {
-                let t288: f32 = if c19 {
+                let t274: f32 = if c19 {
                     0.0
                 } else {
-                    let t289: f32 = if c20 {
-                        let t290 = t278 * t278;
-                        let t291 = 0.041666668 * t290;
-                        t291
+                    let t275: f32 = if c20 {
+                        let t276 = t264 * t264;
+                        let t277 = 0.041666668 * t276;
+                        t277
                     } else {
-                        let t292 = -18.0 * t271;
-                        let t293 = t273 + t292;
-                        let t294 = t274 + t293;
-                        let t295 = -15.0 + t294;
-                        let t296 = 0.041666668 * t295;
+                        let t278 = -18.0 * t257;
+                        let t279 = t259 + t278;
+                        let t280 = t260 + t279;
+                        let t281 = -15.0 + t280;
+                        let t282 = 0.041666668 * t281;
+                        t282
+                    };
+                    t275
+                };
+                t274
+            };
+            t271
+        };
+        let t283 = t256 + t265;
+        let t284 = 12.0 * t257;
+        let t285: f32 = if c17 {
+            let t286 = 36.0 * t256;
+            let t287 = t284 + t286;
+            let t288 = 28.0 + t287;
+            let t289 = 0.041666668 * t288;
+            t289
+        } else {
+            let t290: f32 = if c18 {
+                let t291 = t261 * t262;
+                let t292 = -0.16666667 * t291;
+                t292
+            } else {
+                let t293: f32 = if c19 {
+                    0.0
+                } else {
+                    let t294: f32 = if c20 {
+                        let t295 = t263 * t264;
+                        let t296 = 0.16666667 * t295;
                         t296
-                    };
-                    t289
-                };
-                t288
-            };
-            t285
-        };
-        let t297 = t270 + t279;
-        let t298 = 12.0 * t271;
-        let t299: f32 = if c17 {
-            let t300 = 36.0 * t270;
-            let t301 = t298 + t300;
-            let t302 = 28.0 + t301;
-            let t303 = 0.041666668 * t302;
-            t303
-        } else {
-            let t304: f32 = if c18 {
-                let t305 = t275 * t276;
-                let t306 = -0.16666667 * t305;
-                t306
-            } else {
-                let t307: f32 = if c19 {
-                    0.0
-                } else {
-                    let t308: f32 = if c20 {
-                        let t309 = t277 * t278;
-                        let t310 = 0.16666667 * t309;
-                        t310
                     } else {
-                        let t311 = -36.0 * t270;
-                        let t312 = t298 + t311;
-                        let t313 = 28.0 + t312;
-                        let t314 = 0.041666668 * t313;
-                        t314
+                        let t297 = -36.0 * t256;
+                        let t298 = t284 + t297;
+                        let t299 = 28.0 + t298;
+                        let t300 = 0.041666668 * t299;
+                        t300
                     };
-                    t308
+                    t294
                 };
-                t307
+                t293
             };
-            t304
+            t290
         };
-        let t315 = 1.0 + t299;
-        let t316 = t70 + t297;
-        let c21: bool = t316 < -1.5;
-        let c22: bool = t316 < -0.5;
-        let t317 = -0.5 - t316;
-        let t318 = t317 * t317;
-        let t319 = t318 * t318;
-        let c23: bool = t316 <= 0.5;
-        let c24: bool = t316 <= 1.5;
-        let t320 = -0.5 + t316;
-        let t321 = t320 * t320;
-        let t322 = t321 * t321;
-        let t323: f32 = if c21 {
+        let t301 = 1.0 + t285;
+        let t302 = t60 + t283;
+        let c21: bool = t302 < -1.5;
+        let c22: bool = t302 < -0.5;
+        let t303 = -0.5 - t302;
+        let t304 = 1.0 - t303;
+        let t305 = t304 * t304;
+        let t306 = t305 * t305;
+        let t307 = t303 * t303;
+        let t308 = t303 + t307;
+        let t309 = 0.5 + t308;
+        let c23: bool = t302 <= 0.5;
+        let c24: bool = t302 <= 1.5;
+        let t310 = -0.5 + t302;
+        let t311 = 1.0 - t310;
+        let t312 = t311 * t311;
+        let t313 = t312 * t312;
+        let t314 = t310 * t310;
+        let t315 = t310 + t314;
+        let t316 = 0.5 + t315;
+        let t317: f32 = if c21 {
             -1.0
         } else {
-            let t324: f32 = if c22 {
-                let t325 = -2.5 * t319;
-                let t326 = t325 - t316;
-                let t327 = t317 * t319;
-                let t328 = 3.0 * t327;
-                let t329 = t326 + t328;
-                let t330 = t318 * t319;
-                let t331 = t329 - t330;
-                let t332 = -t331;
-                t332
+            let t318: f32 = if c22 {
+                let t319 = t306 * t309;
+                let t320 = 1.0 - t319;
+                let t321 = -t320;
+                t321
             } else {
-                let t333: f32 = if c23 {
-                    t316
+                let t322: f32 = if c23 {
+                    t302
                 } else {
-                    let t334: f32 = if c24 {
-                        let t335 = -2.5 * t322;
-                        let t336 = t316 + t335;
-                        let t337 = t320 * t322;
-                        let t338 = 3.0 * t337;
-                        let t339 = t336 + t338;
-                        let t340 = t321 * t322;
-                        let t341 = t339 - t340;
-                        t341
+                    let t323: f32 = if c24 {
+                        let t324 = t313 * t316;
+                        let t325 = 1.0 - t324;
+                        t325
                     } else {
                         1.0
                     };
-                    t334
+                    t323
                 };
-                t333
+                t322
             };
-            t324
+            t318
         };
-        let c25: bool = (t270 >= -1.0) && (c19);
-        let t342 = t70 + t270;
-        let t343 = 1.0 / t342;
-        let t344 = t279 * t343;
-        let t345 = 1.0 + t344;
-        let t346 = 1.0 / t345;
-        let t347: f32 = if c25 { 1.0 } else { t346 };
-        let t348 = params.k * t347;
-        let t349 = t70 * t348;
-        let t350 = 1.0 / t315;
-        let t351 = t349 * t350;
-        let t352 = t323 + t351;
-        let t353 = t87 * t270;
-        let t354 = t350 * t353;
-        let t355 = t352 + t354;
-        let t356 = params.g - t355;
-        let t357 = p_star[2][1] + t356;
-        let t358 = t0 * t269;
-        let t359 = t1 * t357;
-        let t360 = t359 - t358;
-        let t361 = t269 * t269;
-        let t362 = t357 * t357;
-        let t363 = t361 + t362;
-        let t364 = libm::sqrtf(t363);
-        let t365 = 1.0 / t364;
-        let t366 = t269 * t365;
-        let t367 = t357 * t365;
-        let t368 = t4 * t183;
-        let t369 = t5 * t368;
-        let t370 = t6 * t183;
-        let t371 = t4 * t369;
-        let t372 = -4.0 * t371;
-        let t373 = t372 - t370;
-        let t374 = t6 * t368;
-        let t375 = -2.0 * t374;
-        let t376 = t5 * t369;
-        let t377 = -4.0 * t376;
-        let t378 = t375 + t377;
-        let t379 = t9 * t183;
-        let t380 = t10 * t379;
-        let t381 = t11 * t183;
-        let t382 = t9 * t380;
-        let t383 = 4.0 * t382;
-        let t384 = t381 + t383;
-        let t385 = t11 * t379;
-        let t386 = 2.0 * t385;
-        let t387 = t10 * t380;
-        let t388 = 4.0 * t387;
-        let t389 = t386 + t388;
-        let t390: f32 = if c0 {
+        let c25: bool = (t256 >= -1.0) && (c19);
+        let t326 = t60 + t256;
+        let t327 = 1.0 / t326;
+        let t328 = t265 * t327;
+        let t329 = 1.0 + t328;
+        let t330 = 1.0 / t329;
+        let t331: f32 = if c25 { 1.0 } else { t330 };
+        let t332 = params.k * t331;
+        let t333 = t60 * t332;
+        let t334 = 1.0 / t301;
+        let t335 = t333 * t334;
+        let t336 = t317 + t335;
+        let t337 = t75 * t256;
+        let t338 = t334 * t337;
+        let t339 = t336 + t338;
+        let t340 = params.g - t339;
+        let t341 = p_star[2][1] + t340;
+        let t342 = t0 * t255;
+        let t343 = t1 * t341;
+        let t344 = t343 - t342;
+        let t345 = t255 * t255;
+        let t346 = t341 * t341;
+        let t347 = t345 + t346;
+        let t348 = libm::sqrtf(t347);
+        let t349 = 1.0 / t348;
+        let t350 = t255 * t349;
+        let t351 = t341 * t349;
+        let t352 = t5 * t171;
+        let t353 = t6 * t352;
+        let t354 = t4 * t171;
+        let t355 = -2.0 * t354;
+        let t356 = t355 - t171;
+        let t357 = t12 * t171;
+        let t358 = t13 * t357;
+        let t359 = t11 * t171;
+        let t360 = 2.0 * t359;
+        let t361 = t171 + t360;
+        let t362: f32 = if c0 {
             0.0
         } else {
-            let t391: f32 = if c1 {
-                let t392 = 10.0 * t369;
-                let t393 = t392 - t183;
-                let t394 = 3.0 * t373;
-                let t395 = t393 + t394;
-                let t396 = t395 - t378;
-                let t397 = -t396;
-                t397
+            let t363: f32 = if c1 {
+                let t364 = t10 * t353;
+                let t365 = 4.0 * t364;
+                let t366 = t7 * t356;
+                let t367 = t365 + t366;
+                t367
             } else {
-                let t398: f32 = if c2 {
-                    t183
+                let t368: f32 = if c2 {
+                    t171
                 } else {
-                    let t399: f32 = if c3 {
-                        let t400 = -10.0 * t380;
-                        let t401 = t183 + t400;
-                        let t402 = 3.0 * t384;
-                        let t403 = t401 + t402;
-                        let t404 = t403 - t389;
-                        t404
+                    let t369: f32 = if c3 {
+                        let t370 = t17 * t358;
+                        let t371 = -4.0 * t370;
+                        let t372 = t14 * t361;
+                        let t373 = t371 + t372;
+                        let t374 = -t373;
+                        t374
                     } else {
                         0.0
                     };
-                    t399
+                    t369
                 };
-                t398
+                t368
             };
-            t391
+            t363
         };
-        let t405 = t5 * t183;
-        let t406 = t4 * t368;
-        let t407 = -2.0 * t406;
-        let t408 = t407 - t405;
-        let t409 = t10 * t183;
-        let t410 = t9 * t379;
-        let t411 = 2.0 * t410;
-        let t412 = t409 + t411;
-        let t413: f32 = if c0 {
+        let t375: f32 = if c0 {
             0.0
         } else {
-            let t414: f32 = if c1 {
-                let t415 = 10.0 * t408;
-                let t416 = 4.0 * t369;
-                let t417 = t29 * t183;
-                let t418 = t4 * t408;
-                let t419 = t418 - t417;
-                let t420 = -4.0 * t419;
-                let t421 = t416 + t420;
-                let t422 = 3.0 * t421;
-                let t423 = t415 + t422;
-                let t424 = -2.0 * t373;
-                let t425 = t29 * t368;
-                let t426 = -2.0 * t425;
-                let t427 = t5 * t408;
-                let t428 = t426 + t427;
-                let t429 = -4.0 * t428;
-                let t430 = t424 + t429;
-                let t431 = t423 - t430;
-                let t432 = -t431;
-                t432
+            let t376: f32 = if c1 {
+                let t377 = t6 * t171;
+                let t378 = t5 * t352;
+                let t379 = 2.0 * t378;
+                let t380 = t377 + t379;
+                let t381 = t27 * t356;
+                let t382 = t10 * t380;
+                let t383 = t381 + t382;
+                let t384 = 4.0 * t383;
+                let t385 = t29 * t353;
+                let t386 = 4.0 * t385;
+                let t387 = t7 * t171;
+                let t388 = 2.0 * t387;
+                let t389 = t386 + t388;
+                let t390 = t384 + t389;
+                t390
             } else {
-                let t433: f32 = if c2 {
+                let t391: f32 = if c2 {
                     0.0
                 } else {
-                    let t434: f32 = if c3 {
-                        let t435 = -10.0 * t412;
-                        let t436 = t30 * t183;
-                        let t437 = t9 * t412;
-                        let t438 = t436 + t437;
-                        let t439 = t380 + t438;
-                        let t440 = 12.0 * t439;
-                        let t441 = t435 + t440;
-                        let t442 = 2.0 * t384;
-                        let t443 = t30 * t379;
-                        let t444 = 2.0 * t443;
-                        let t445 = t10 * t412;
-                        let t446 = t444 + t445;
-                        let t447 = 4.0 * t446;
-                        let t448 = t442 + t447;
-                        let t449 = t441 - t448;
-                        t449
+                    let t392: f32 = if c3 {
+                        let t393 = t13 * t171;
+                        let t394 = t12 * t357;
+                        let t395 = -2.0 * t394;
+                        let t396 = t395 - t393;
+                        let t397 = t30 * t361;
+                        let t398 = t17 * t396;
+                        let t399 = t397 + t398;
+                        let t400 = -4.0 * t399;
+                        let t401 = t32 * t358;
+                        let t402 = -4.0 * t401;
+                        let t403 = t14 * t171;
+                        let t404 = 2.0 * t403;
+                        let t405 = t402 + t404;
+                        let t406 = t400 + t405;
+                        let t407 = -t406;
+                        t407
                     } else {
                         0.0
                     };
-                    t434
+                    t392
                 };
-                t433
+                t391
             };
-            t414
+            t376
         };
-        let t450 = t261 * t390;
-        let t451 = t263 * t263;
-        let t452 = t183 * t413;
-        let t453 = t0 * t360;
-        let t454 = p_star[2][0] + t453;
-        let t455 = t183 * t454;
-        let t456 = t184 * t454;
-        let t457 = t183 * t455;
-        let t458 = -2.0 * t457;
-        let t459 = t458 - t456;
-        let t460 = 4.0 * t459;
-        let t461 = -28.0 * t454;
-        let t462 = t188 * t454;
-        let t463 = t190 * t454;
-        let t464: f32 = if c8 {
-            let t465 = -36.0 * t455;
-            let t466 = t460 + t465;
-            let t467 = t466 + t461;
-            let t468 = 0.041666668 * t467;
-            t468
+        let t408 = t247 * t362;
+        let t409 = t249 * t249;
+        let t410 = t171 * t375;
+        let t411 = t0 * t344;
+        let t412 = p_star[2][0] + t411;
+        let t413 = t171 * t412;
+        let t414 = t172 * t412;
+        let t415 = t171 * t413;
+        let t416 = -2.0 * t415;
+        let t417 = t416 - t414;
+        let t418 = 4.0 * t417;
+        let t419 = -28.0 * t412;
+        let t420 = t176 * t412;
+        let t421 = t178 * t412;
+        let t422: f32 = if c8 {
+            let t423 = -36.0 * t413;
+            let t424 = t418 + t423;
+            let t425 = t424 + t419;
+            let t426 = 0.041666668 * t425;
+            t426
         } else {
-            let t469: f32 = if c9 {
-                let t470 = t189 * t462;
-                let t471 = 0.16666667 * t470;
+            let t427: f32 = if c9 {
+                let t428 = t177 * t420;
+                let t429 = 0.16666667 * t428;
+                t429
+            } else {
+                let t430: f32 = if c10 {
+                    0.0
+                } else {
+                    let t431: f32 = if c11 {
+                        let t432 = t179 * t421;
+                        let t433 = -0.16666667 * t432;
+                        t433
+                    } else {
+                        let t434 = 36.0 * t413;
+                        let t435 = t418 + t434;
+                        let t436 = t419 + t435;
+                        let t437 = 0.041666668 * t436;
+                        t437
+                    };
+                    t431
+                };
+                t430
+            };
+            t427
+        };
+        let t438 = t422 - t412;
+        let t439 = -24.0 * t413;
+        let t440: f32 = if c8 {
+            let t441 = -36.0 * t412;
+            let t442 = t439 + t441;
+            let t443 = 0.041666668 * t442;
+            t443
+        } else {
+            let t444: f32 = if c9 {
+                let t445 = t177 * t412;
+                let t446 = t176 * t420;
+                let t447 = -2.0 * t446;
+                let t448 = t447 - t445;
+                let t449 = -0.16666667 * t448;
+                t449
+            } else {
+                let t450: f32 = if c10 {
+                    0.0
+                } else {
+                    let t451: f32 = if c11 {
+                        let t452 = t179 * t412;
+                        let t453 = t178 * t421;
+                        let t454 = -2.0 * t453;
+                        let t455 = t454 - t452;
+                        let t456 = 0.16666667 * t455;
+                        t456
+                    } else {
+                        let t457 = 36.0 * t412;
+                        let t458 = t439 + t457;
+                        let t459 = 0.041666668 * t458;
+                        t459
+                    };
+                    t451
+                };
+                t450
+            };
+            t444
+        };
+        let t460 = t362 + t438;
+        let t461: f32 = if c12 {
+            0.0
+        } else {
+            let t462: f32 = if c13 {
+                let t463 = t219 * t460;
+                let t464 = t220 * t463;
+                let t465 = t218 * t460;
+                let t466 = -2.0 * t465;
+                let t467 = t466 - t460;
+                let t468 = t224 * t464;
+                let t469 = 4.0 * t468;
+                let t470 = t221 * t467;
+                let t471 = t469 + t470;
                 t471
             } else {
-                let t472: f32 = if c10 {
-                    0.0
+                let t472: f32 = if c14 {
+                    t460
                 } else {
-                    let t473: f32 = if c11 {
-                        let t474 = t191 * t463;
-                        let t475 = -0.16666667 * t474;
-                        t475
+                    let t473: f32 = if c15 {
+                        let t474 = t226 * t460;
+                        let t475 = t227 * t474;
+                        let t476 = t225 * t460;
+                        let t477 = 2.0 * t476;
+                        let t478 = t460 + t477;
+                        let t479 = t231 * t475;
+                        let t480 = -4.0 * t479;
+                        let t481 = t228 * t478;
+                        let t482 = t480 + t481;
+                        let t483 = -t482;
+                        t483
                     } else {
-                        let t476 = 36.0 * t455;
-                        let t477 = t460 + t476;
-                        let t478 = t461 + t477;
-                        let t479 = 0.041666668 * t478;
-                        t479
+                        0.0
                     };
                     t473
                 };
                 t472
             };
-            t469
+            t462
         };
-        let t480 = t464 - t454;
-        let t481 = -24.0 * t455;
-        let t482: f32 = if c8 {
-            let t483 = -36.0 * t454;
-            let t484 = t481 + t483;
-            let t485 = 0.041666668 * t484;
-            t485
+        let t484: f32 = if c16 {
+            0.0
         } else {
-            let t486: f32 = if c9 {
-                let t487 = t189 * t454;
-                let t488 = t188 * t462;
-                let t489 = -2.0 * t488;
-                let t490 = t489 - t487;
-                let t491 = -0.16666667 * t490;
-                t491
+            let t485 = t242 * t242;
+            let t486 = t245 * t245;
+            let t487 = t362 - t412;
+            let t488 = t485 * t487;
+            let t489 = t242 * t422;
+            let t490 = t180 * t488;
+            let t491 = t489 - t490;
+            let t492 = t486 * t491;
+            let t493 = -t492;
+            t493
+        };
+        let t494 = params.k * t484;
+        let t495 = t18 * t494;
+        let t496 = t408 + t495;
+        let t497 = t409 * t440;
+        let t498 = t249 * t496;
+        let t499 = t248 * t497;
+        let t500 = t498 - t499;
+        let t501 = t461 + t500;
+        let t502 = t33 * t412;
+        let t503 = t410 - t502;
+        let t504 = t252 * t497;
+        let t505 = t249 * t503;
+        let t506 = t505 - t504;
+        let t507 = t501 + t506;
+        let t508 = p_star[3][0] - t507;
+        let t509 = t47 * t256;
+        let t510 = t48 * t509;
+        let t511 = t46 * t256;
+        let t512 = -2.0 * t511;
+        let t513 = t512 - t256;
+        let t514 = t54 * t256;
+        let t515 = t55 * t514;
+        let t516 = t53 * t256;
+        let t517 = 2.0 * t516;
+        let t518 = t256 + t517;
+        let t519: f32 = if c4 {
+            0.0
+        } else {
+            let t520: f32 = if c5 {
+                let t521 = t52 * t510;
+                let t522 = 4.0 * t521;
+                let t523 = t49 * t513;
+                let t524 = t522 + t523;
+                t524
             } else {
-                let t492: f32 = if c10 {
+                let t525: f32 = if c6 {
+                    t256
+                } else {
+                    let t526: f32 = if c7 {
+                        let t527 = t59 * t515;
+                        let t528 = -4.0 * t527;
+                        let t529 = t56 * t518;
+                        let t530 = t528 + t529;
+                        let t531 = -t530;
+                        t531
+                    } else {
+                        0.0
+                    };
+                    t526
+                };
+                t525
+            };
+            t520
+        };
+        let t532: f32 = if c4 {
+            0.0
+        } else {
+            let t533: f32 = if c5 {
+                let t534 = t48 * t256;
+                let t535 = t47 * t509;
+                let t536 = 2.0 * t535;
+                let t537 = t534 + t536;
+                let t538 = t69 * t513;
+                let t539 = t52 * t537;
+                let t540 = t538 + t539;
+                let t541 = 4.0 * t540;
+                let t542 = t71 * t510;
+                let t543 = 4.0 * t542;
+                let t544 = t49 * t256;
+                let t545 = 2.0 * t544;
+                let t546 = t543 + t545;
+                let t547 = t541 + t546;
+                t547
+            } else {
+                let t548: f32 = if c6 {
                     0.0
                 } else {
-                    let t493: f32 = if c11 {
-                        let t494 = t191 * t454;
-                        let t495 = t190 * t463;
-                        let t496 = -2.0 * t495;
-                        let t497 = t496 - t494;
-                        let t498 = 0.16666667 * t497;
-                        t498
-                    } else {
-                        let t499 = 36.0 * t454;
-                        let t500 = t481 + t499;
-                        let t501 = 0.041666668 * t500;
-                        t501
-                    };
-                    t493
-                };
-                t492
-            };
-            t486
-        };
-        let t502 = t390 + t480;
-        let t503: f32 = if c12 {
-            0.0
-        } else {
-            let t504: f32 = if c13 {
-                let t505 = t230 * t502;
-                let t506 = t231 * t505;
-                let t507 = 10.0 * t506;
-                let t508 = t507 - t502;
-                let t509 = t232 * t502;
-                let t510 = t230 * t506;
-                let t511 = -4.0 * t510;
-                let t512 = t511 - t509;
-                let t513 = 3.0 * t512;
-                let t514 = t508 + t513;
-                let t515 = t232 * t505;
-                let t516 = -2.0 * t515;
-                let t517 = t231 * t506;
-                let t518 = -4.0 * t517;
-                let t519 = t516 + t518;
-                let t520 = t514 - t519;
-                let t521 = -t520;
-                t521
-            } else {
-                let t522: f32 = if c14 {
-                    t502
-                } else {
-                    let t523: f32 = if c15 {
-                        let t524 = t233 * t502;
-                        let t525 = t234 * t524;
-                        let t526 = -10.0 * t525;
-                        let t527 = t502 + t526;
-                        let t528 = t235 * t502;
-                        let t529 = t233 * t525;
-                        let t530 = 4.0 * t529;
-                        let t531 = t528 + t530;
-                        let t532 = 3.0 * t531;
-                        let t533 = t527 + t532;
-                        let t534 = t235 * t524;
-                        let t535 = 2.0 * t534;
-                        let t536 = t234 * t525;
-                        let t537 = 4.0 * t536;
-                        let t538 = t535 + t537;
-                        let t539 = t533 - t538;
-                        t539
+                    let t549: f32 = if c7 {
+                        let t550 = t55 * t256;
+                        let t551 = t54 * t514;
+                        let t552 = -2.0 * t551;
+                        let t553 = t552 - t550;
+                        let t554 = t72 * t518;
+                        let t555 = t59 * t553;
+                        let t556 = t554 + t555;
+                        let t557 = -4.0 * t556;
+                        let t558 = t74 * t515;
+                        let t559 = -4.0 * t558;
+                        let t560 = t56 * t256;
+                        let t561 = 2.0 * t560;
+                        let t562 = t559 + t561;
+                        let t563 = t557 + t562;
+                        let t564 = -t563;
+                        t564
                     } else {
                         0.0
                     };
-                    t523
+                    t549
                 };
-                t522
+                t548
             };
-            t504
+            t533
         };
-        let t540: f32 = if c16 {
-            0.0
-        } else {
-            let t541 = t256 * t256;
-            let t542 = t259 * t259;
-            let t543 = t390 - t454;
-            let t544 = t541 * t543;
-            let t545 = t256 * t464;
-            let t546 = t192 * t544;
-            let t547 = t545 - t546;
-            let t548 = t542 * t547;
-            let t549 = -t548;
-            t549
-        };
-        let t550 = params.k * t540;
-        let t551 = t14 * t550;
-        let t552 = t450 + t551;
-        let t553 = t451 * t482;
-        let t554 = t263 * t552;
-        let t555 = t262 * t553;
-        let t556 = t554 - t555;
-        let t557 = t503 + t556;
-        let t558 = t31 * t454;
-        let t559 = t452 - t558;
-        let t560 = t266 * t553;
-        let t561 = t263 * t559;
-        let t562 = t561 - t560;
-        let t563 = t557 + t562;
-        let t564 = p_star[3][0] - t563;
-        let t565 = t60 * t270;
-        let t566 = t61 * t565;
-        let t567 = t62 * t270;
-        let t568 = t60 * t566;
-        let t569 = -4.0 * t568;
-        let t570 = t569 - t567;
-        let t571 = t62 * t565;
-        let t572 = -2.0 * t571;
-        let t573 = t61 * t566;
-        let t574 = -4.0 * t573;
+        let t565 = t332 * t519;
+        let t566 = t334 * t334;
+        let t567 = t256 * t532;
+        let t568 = t1 * t344;
+        let t569 = t568 - params.g;
+        let t570 = t569 - p_star[2][1];
+        let t571 = t256 * t570;
+        let t572 = t257 * t570;
+        let t573 = t256 * t571;
+        let t574 = 2.0 * t573;
         let t575 = t572 + t574;
-        let t576 = t65 * t270;
-        let t577 = t66 * t576;
-        let t578 = t67 * t270;
-        let t579 = t65 * t577;
-        let t580 = 4.0 * t579;
-        let t581 = t578 + t580;
-        let t582 = t67 * t576;
-        let t583 = 2.0 * t582;
-        let t584 = t66 * t577;
-        let t585 = 4.0 * t584;
-        let t586 = t583 + t585;
-        let t587: f32 = if c4 {
-            0.0
+        let t576 = 4.0 * t575;
+        let t577 = 28.0 * t570;
+        let t578 = t261 * t570;
+        let t579 = t263 * t570;
+        let t580: f32 = if c17 {
+            let t581 = 36.0 * t571;
+            let t582 = t576 + t581;
+            let t583 = t582 + t577;
+            let t584 = 0.041666668 * t583;
+            t584
         } else {
-            let t588: f32 = if c5 {
-                let t589 = 10.0 * t566;
-                let t590 = t589 - t270;
-                let t591 = 3.0 * t570;
-                let t592 = t590 + t591;
-                let t593 = t592 - t575;
-                let t594 = -t593;
-                t594
+            let t585: f32 = if c18 {
+                let t586 = t262 * t578;
+                let t587 = -0.16666667 * t586;
+                t587
             } else {
-                let t595: f32 = if c6 {
-                    t270
+                let t588: f32 = if c19 {
+                    0.0
                 } else {
-                    let t596: f32 = if c7 {
-                        let t597 = -10.0 * t577;
-                        let t598 = t270 + t597;
-                        let t599 = 3.0 * t581;
-                        let t600 = t598 + t599;
-                        let t601 = t600 - t586;
-                        t601
+                    let t589: f32 = if c20 {
+                        let t590 = t264 * t579;
+                        let t591 = 0.16666667 * t590;
+                        t591
                     } else {
-                        0.0
+                        let t592 = -36.0 * t571;
+                        let t593 = t576 + t592;
+                        let t594 = t577 + t593;
+                        let t595 = 0.041666668 * t594;
+                        t595
                     };
-                    t596
+                    t589
                 };
-                t595
+                t588
             };
-            t588
+            t585
         };
-        let t602 = t61 * t270;
-        let t603 = t60 * t565;
-        let t604 = -2.0 * t603;
-        let t605 = t604 - t602;
-        let t606 = t66 * t270;
-        let t607 = t65 * t576;
-        let t608 = 2.0 * t607;
-        let t609 = t606 + t608;
-        let t610: f32 = if c4 {
+        let t596 = t570 + t580;
+        let t597 = 24.0 * t571;
+        let t598: f32 = if c17 {
+            let t599 = 36.0 * t570;
+            let t600 = t597 + t599;
+            let t601 = 0.041666668 * t600;
+            t601
+        } else {
+            let t602: f32 = if c18 {
+                let t603 = t262 * t570;
+                let t604 = t261 * t578;
+                let t605 = 2.0 * t604;
+                let t606 = t603 + t605;
+                let t607 = -0.16666667 * t606;
+                t607
+            } else {
+                let t608: f32 = if c19 {
+                    0.0
+                } else {
+                    let t609: f32 = if c20 {
+                        let t610 = t264 * t570;
+                        let t611 = t263 * t579;
+                        let t612 = 2.0 * t611;
+                        let t613 = t610 + t612;
+                        let t614 = 0.16666667 * t613;
+                        t614
+                    } else {
+                        let t615 = -36.0 * t570;
+                        let t616 = t597 + t615;
+                        let t617 = 0.041666668 * t616;
+                        t617
+                    };
+                    t609
+                };
+                t608
+            };
+            t602
+        };
+        let t618 = t519 + t596;
+        let t619: f32 = if c21 {
             0.0
         } else {
-            let t611: f32 = if c5 {
-                let t612 = 10.0 * t605;
-                let t613 = 4.0 * t566;
-                let t614 = t85 * t270;
-                let t615 = t60 * t605;
-                let t616 = t615 - t614;
-                let t617 = -4.0 * t616;
-                let t618 = t613 + t617;
-                let t619 = 3.0 * t618;
-                let t620 = t612 + t619;
-                let t621 = -2.0 * t570;
-                let t622 = t85 * t565;
-                let t623 = -2.0 * t622;
-                let t624 = t61 * t605;
-                let t625 = t623 + t624;
-                let t626 = -4.0 * t625;
-                let t627 = t621 + t626;
-                let t628 = t620 - t627;
-                let t629 = -t628;
+            let t620: f32 = if c22 {
+                let t621 = t304 * t618;
+                let t622 = t305 * t621;
+                let t623 = t303 * t618;
+                let t624 = -2.0 * t623;
+                let t625 = t624 - t618;
+                let t626 = t309 * t622;
+                let t627 = 4.0 * t626;
+                let t628 = t306 * t625;
+                let t629 = t627 + t628;
                 t629
             } else {
-                let t630: f32 = if c6 {
-                    0.0
+                let t630: f32 = if c23 {
+                    t618
                 } else {
-                    let t631: f32 = if c7 {
-                        let t632 = -10.0 * t609;
-                        let t633 = t86 * t270;
-                        let t634 = t65 * t609;
-                        let t635 = t633 + t634;
-                        let t636 = t577 + t635;
-                        let t637 = 12.0 * t636;
-                        let t638 = t632 + t637;
-                        let t639 = 2.0 * t581;
-                        let t640 = t86 * t576;
-                        let t641 = 2.0 * t640;
-                        let t642 = t66 * t609;
-                        let t643 = t641 + t642;
-                        let t644 = 4.0 * t643;
-                        let t645 = t639 + t644;
-                        let t646 = t638 - t645;
-                        t646
+                    let t631: f32 = if c24 {
+                        let t632 = t311 * t618;
+                        let t633 = t312 * t632;
+                        let t634 = t310 * t618;
+                        let t635 = 2.0 * t634;
+                        let t636 = t618 + t635;
+                        let t637 = t316 * t633;
+                        let t638 = -4.0 * t637;
+                        let t639 = t313 * t636;
+                        let t640 = t638 + t639;
+                        let t641 = -t640;
+                        t641
                     } else {
                         0.0
                     };
@@ -6151,346 +6218,263 @@ pub mod bounded_c3 {
                 };
                 t630
             };
-            t611
+            t620
         };
-        let t647 = t348 * t587;
-        let t648 = t350 * t350;
-        let t649 = t270 * t610;
-        let t650 = t1 * t360;
-        let t651 = t650 - params.g;
-        let t652 = t651 - p_star[2][1];
-        let t653 = t270 * t652;
-        let t654 = t271 * t652;
-        let t655 = t270 * t653;
-        let t656 = 2.0 * t655;
-        let t657 = t654 + t656;
-        let t658 = 4.0 * t657;
-        let t659 = 28.0 * t652;
-        let t660 = t275 * t652;
-        let t661 = t277 * t652;
-        let t662: f32 = if c17 {
-            let t663 = 36.0 * t653;
-            let t664 = t658 + t663;
-            let t665 = t664 + t659;
-            let t666 = 0.041666668 * t665;
-            t666
-        } else {
-            let t667: f32 = if c18 {
-                let t668 = t276 * t660;
-                let t669 = -0.16666667 * t668;
-                t669
-            } else {
-                let t670: f32 = if c19 {
-                    0.0
-                } else {
-                    let t671: f32 = if c20 {
-                        let t672 = t278 * t661;
-                        let t673 = 0.16666667 * t672;
-                        t673
-                    } else {
-                        let t674 = -36.0 * t653;
-                        let t675 = t658 + t674;
-                        let t676 = t659 + t675;
-                        let t677 = 0.041666668 * t676;
-                        t677
-                    };
-                    t671
-                };
-                t670
-            };
-            t667
-        };
-        let t678 = t652 + t662;
-        let t679 = 24.0 * t653;
-        let t680: f32 = if c17 {
-            let t681 = 36.0 * t652;
-            let t682 = t679 + t681;
-            let t683 = 0.041666668 * t682;
-            t683
-        } else {
-            let t684: f32 = if c18 {
-                let t685 = t276 * t652;
-                let t686 = t275 * t660;
-                let t687 = 2.0 * t686;
-                let t688 = t685 + t687;
-                let t689 = -0.16666667 * t688;
-                t689
-            } else {
-                let t690: f32 = if c19 {
-                    0.0
-                } else {
-                    let t691: f32 = if c20 {
-                        let t692 = t278 * t652;
-                        let t693 = t277 * t661;
-                        let t694 = 2.0 * t693;
-                        let t695 = t692 + t694;
-                        let t696 = 0.16666667 * t695;
-                        t696
-                    } else {
-                        let t697 = -36.0 * t652;
-                        let t698 = t679 + t697;
-                        let t699 = 0.041666668 * t698;
-                        t699
-                    };
-                    t691
-                };
-                t690
-            };
-            t684
-        };
-        let t700 = t587 + t678;
-        let t701: f32 = if c21 {
+        let t642: f32 = if c25 {
             0.0
         } else {
-            let t702: f32 = if c22 {
-                let t703 = t317 * t700;
-                let t704 = t318 * t703;
-                let t705 = 10.0 * t704;
-                let t706 = t705 - t700;
-                let t707 = t319 * t700;
-                let t708 = t317 * t704;
-                let t709 = -4.0 * t708;
-                let t710 = t709 - t707;
-                let t711 = 3.0 * t710;
-                let t712 = t706 + t711;
-                let t713 = t319 * t703;
-                let t714 = -2.0 * t713;
-                let t715 = t318 * t704;
+            let t643 = t327 * t327;
+            let t644 = t330 * t330;
+            let t645 = t519 + t570;
+            let t646 = t643 * t645;
+            let t647 = t327 * t580;
+            let t648 = t265 * t646;
+            let t649 = t647 - t648;
+            let t650 = t644 * t649;
+            let t651 = -t650;
+            t651
+        };
+        let t652 = params.k * t642;
+        let t653 = t60 * t652;
+        let t654 = t565 + t653;
+        let t655 = t566 * t598;
+        let t656 = t334 * t654;
+        let t657 = t333 * t655;
+        let t658 = t656 - t657;
+        let t659 = t619 + t658;
+        let t660 = t75 * t570;
+        let t661 = t567 + t660;
+        let t662 = t337 * t655;
+        let t663 = t334 * t661;
+        let t664 = t663 - t662;
+        let t665 = t659 + t664;
+        let t666 = p_star[3][1] - t665;
+        let t667 = t349 * t349;
+        let t668 = t255 * t508;
+        let t669 = t341 * t666;
+        let t670 = t668 + t669;
+        let t671 = t349 * t670;
+        let t672 = t667 * t671;
+        let t673 = t349 * t508;
+        let t674 = t255 * t672;
+        let t675 = t673 - t674;
+        let t676 = t349 * t666;
+        let t677 = t341 * t672;
+        let t678 = t676 - t677;
+        let t679 = t1 * t350;
+        let t680 = t0 * t351;
+        let t681 = t679 + t680;
+        let t682 = params.k_r * t681;
+        let t683 = t350 * t678;
+        let t684 = t351 * t675;
+        let t685 = t684 - t683;
+        let t686 = t682 + t685;
+        let t687 = t348 / params.w;
+        let t688 = t216 * t217;
+        let t689 = t301 * t302;
+        let t690 = t1 * t688;
+        let t691 = t0 * t689;
+        let t692 = t690 + t691;
+        let t693 = t687 * t692;
+        let t694 = t693 - t686;
+        let t695 = t217 * t217;
+        let t696 = 0.5 * t695;
+        let t697 = t126 + t696;
+        let t698 = t302 * t302;
+        let t699 = 0.5 * t698;
+        let t700 = t165 + t699;
+        let t701 = t697 + t700;
+        let t702 = t0 * t350;
+        let t703 = t1 * t351;
+        let t704 = t703 - t702;
+        let t705 = 1.0 - t704;
+        let t706 = params.w * t705;
+        let t707 = t701 + t706;
+        let t708: f32 = if c0 {
+            let t709 = -t171;
+            t709
+        } else {
+            let t710: f32 = if c1 {
+                let t711 = -0.5 * t171;
+                let t712 = t711 - t354;
+                let t713 = t8 * t354;
+                let t714 = t88 * t171;
+                let t715 = t4 * t713;
                 let t716 = -4.0 * t715;
-                let t717 = t714 + t716;
-                let t718 = t712 - t717;
-                let t719 = -t718;
-                t719
+                let t717 = t716 - t714;
+                let t718 = -0.5 * t717;
+                let t719 = t712 + t718;
+                let t720 = t88 * t354;
+                let t721 = -2.0 * t720;
+                let t722 = t8 * t713;
+                let t723 = -4.0 * t722;
+                let t724 = t721 + t723;
+                let t725 = 0.5 * t724;
+                let t726 = t719 + t725;
+                let t727 = t8 * t171;
+                let t728 = t4 * t354;
+                let t729 = -2.0 * t728;
+                let t730 = t729 - t727;
+                let t731 = t89 * t713;
+                let t732 = -4.0 * t731;
+                let t733 = t88 * t730;
+                let t734 = t732 + t733;
+                let t735 = -0.14285715 * t734;
+                let t736 = t726 + t735;
+                t736
             } else {
-                let t720: f32 = if c23 {
-                    t700
+                let t737: f32 = if c2 {
+                    let t738 = t2 * t171;
+                    t738
                 } else {
-                    let t721: f32 = if c24 {
-                        let t722 = t320 * t700;
-                        let t723 = t321 * t722;
-                        let t724 = -10.0 * t723;
-                        let t725 = t700 + t724;
-                        let t726 = t322 * t700;
-                        let t727 = t320 * t723;
-                        let t728 = 4.0 * t727;
-                        let t729 = t726 + t728;
-                        let t730 = 3.0 * t729;
-                        let t731 = t725 + t730;
-                        let t732 = t322 * t722;
-                        let t733 = 2.0 * t732;
-                        let t734 = t321 * t723;
-                        let t735 = 4.0 * t734;
-                        let t736 = t733 + t735;
-                        let t737 = t731 - t736;
-                        t737
+                    let t739: f32 = if c3 {
+                        let t740 = 0.5 * t171;
+                        let t741 = t359 + t740;
+                        let t742 = t15 * t359;
+                        let t743 = t90 * t171;
+                        let t744 = t11 * t742;
+                        let t745 = 4.0 * t744;
+                        let t746 = t743 + t745;
+                        let t747 = -0.5 * t746;
+                        let t748 = t741 + t747;
+                        let t749 = t90 * t359;
+                        let t750 = 2.0 * t749;
+                        let t751 = t15 * t742;
+                        let t752 = 4.0 * t751;
+                        let t753 = t750 + t752;
+                        let t754 = 0.5 * t753;
+                        let t755 = t748 + t754;
+                        let t756 = t15 * t171;
+                        let t757 = t11 * t359;
+                        let t758 = 2.0 * t757;
+                        let t759 = t756 + t758;
+                        let t760 = t91 * t742;
+                        let t761 = 4.0 * t760;
+                        let t762 = t90 * t759;
+                        let t763 = t761 + t762;
+                        let t764 = -0.14285715 * t763;
+                        let t765 = t755 + t764;
+                        t765
                     } else {
-                        0.0
+                        t171
                     };
-                    t721
+                    t739
                 };
-                t720
+                t737
             };
-            t702
+            t710
         };
-        let t738: f32 = if c25 {
-            0.0
+        let t766 = params.k * t708;
+        let t767: f32 = if c4 {
+            let t768 = -t256;
+            t768
         } else {
-            let t739 = t343 * t343;
-            let t740 = t346 * t346;
-            let t741 = t587 + t652;
-            let t742 = t739 * t741;
-            let t743 = t343 * t662;
-            let t744 = t279 * t742;
-            let t745 = t743 - t744;
-            let t746 = t740 * t745;
-            let t747 = -t746;
-            t747
-        };
-        let t748 = params.k * t738;
-        let t749 = t70 * t748;
-        let t750 = t647 + t749;
-        let t751 = t648 * t680;
-        let t752 = t350 * t750;
-        let t753 = t349 * t751;
-        let t754 = t752 - t753;
-        let t755 = t701 + t754;
-        let t756 = t87 * t652;
-        let t757 = t649 + t756;
-        let t758 = t353 * t751;
-        let t759 = t350 * t757;
-        let t760 = t759 - t758;
-        let t761 = t755 + t760;
-        let t762 = p_star[3][1] - t761;
-        let t763 = t365 * t365;
-        let t764 = t269 * t564;
-        let t765 = t357 * t762;
-        let t766 = t764 + t765;
-        let t767 = t365 * t766;
-        let t768 = t763 * t767;
-        let t769 = t365 * t564;
-        let t770 = t269 * t768;
-        let t771 = t769 - t770;
-        let t772 = t365 * t762;
-        let t773 = t357 * t768;
-        let t774 = t772 - t773;
-        let t775 = t1 * t366;
-        let t776 = t0 * t367;
-        let t777 = t775 + t776;
-        let t778 = params.k_r * t777;
-        let t779 = t366 * t774;
-        let t780 = t367 * t771;
-        let t781 = t780 - t779;
-        let t782 = t778 + t781;
-        let t783 = t364 / params.w;
-        let t784 = t228 * t229;
-        let t785 = t315 * t316;
-        let t786 = t1 * t784;
-        let t787 = t0 * t785;
-        let t788 = t786 + t787;
-        let t789 = t783 * t788;
-        let t790 = t789 - t782;
-        let t791 = t229 * t229;
-        let t792 = 0.5 * t791;
-        let t793 = t146 + t792;
-        let t794 = t316 * t316;
-        let t795 = 0.5 * t794;
-        let t796 = t177 + t795;
-        let t797 = t793 + t796;
-        let t798 = t0 * t366;
-        let t799 = t1 * t367;
-        let t800 = t799 - t798;
-        let t801 = 1.0 - t800;
-        let t802 = params.w * t801;
-        let t803 = t797 + t802;
-        let t804: f32 = if c0 {
-            let t805 = -t183;
-            t805
-        } else {
-            let t806: f32 = if c1 {
-                let t807 = -0.5 * t183;
-                let t808 = t807 - t368;
-                let t809 = -0.5 * t373;
-                let t810 = t808 + t809;
-                let t811 = 0.5 * t378;
-                let t812 = t810 + t811;
-                let t813 = t29 * t369;
-                let t814 = -4.0 * t813;
-                let t815 = t6 * t408;
-                let t816 = t814 + t815;
-                let t817 = -0.14285715 * t816;
-                let t818 = t812 + t817;
-                t818
+            let t769: f32 = if c5 {
+                let t770 = -0.5 * t256;
+                let t771 = t770 - t511;
+                let t772 = t50 * t511;
+                let t773 = t127 * t256;
+                let t774 = t46 * t772;
+                let t775 = -4.0 * t774;
+                let t776 = t775 - t773;
+                let t777 = -0.5 * t776;
+                let t778 = t771 + t777;
+                let t779 = t127 * t511;
+                let t780 = -2.0 * t779;
+                let t781 = t50 * t772;
+                let t782 = -4.0 * t781;
+                let t783 = t780 + t782;
+                let t784 = 0.5 * t783;
+                let t785 = t778 + t784;
+                let t786 = t50 * t256;
+                let t787 = t46 * t511;
+                let t788 = -2.0 * t787;
+                let t789 = t788 - t786;
+                let t790 = t128 * t772;
+                let t791 = -4.0 * t790;
+                let t792 = t127 * t789;
+                let t793 = t791 + t792;
+                let t794 = -0.14285715 * t793;
+                let t795 = t785 + t794;
+                t795
             } else {
-                let t819: f32 = if c2 {
-                    let t820 = t2 * t183;
-                    t820
+                let t796: f32 = if c6 {
+                    let t797 = t3 * t256;
+                    t797
                 } else {
-                    let t821: f32 = if c3 {
-                        let t822 = 0.5 * t183;
-                        let t823 = t379 + t822;
-                        let t824 = -0.5 * t384;
-                        let t825 = t823 + t824;
-                        let t826 = 0.5 * t389;
-                        let t827 = t825 + t826;
-                        let t828 = t30 * t380;
-                        let t829 = 4.0 * t828;
-                        let t830 = t11 * t412;
-                        let t831 = t829 + t830;
-                        let t832 = -0.14285715 * t831;
-                        let t833 = t827 + t832;
-                        t833
+                    let t798: f32 = if c7 {
+                        let t799 = 0.5 * t256;
+                        let t800 = t516 + t799;
+                        let t801 = t57 * t516;
+                        let t802 = t129 * t256;
+                        let t803 = t53 * t801;
+                        let t804 = 4.0 * t803;
+                        let t805 = t802 + t804;
+                        let t806 = -0.5 * t805;
+                        let t807 = t800 + t806;
+                        let t808 = t129 * t516;
+                        let t809 = 2.0 * t808;
+                        let t810 = t57 * t801;
+                        let t811 = 4.0 * t810;
+                        let t812 = t809 + t811;
+                        let t813 = 0.5 * t812;
+                        let t814 = t807 + t813;
+                        let t815 = t57 * t256;
+                        let t816 = t53 * t516;
+                        let t817 = 2.0 * t816;
+                        let t818 = t815 + t817;
+                        let t819 = t130 * t801;
+                        let t820 = 4.0 * t819;
+                        let t821 = t129 * t818;
+                        let t822 = t820 + t821;
+                        let t823 = -0.14285715 * t822;
+                        let t824 = t814 + t823;
+                        t824
                     } else {
-                        t183
+                        t256
                     };
-                    t821
+                    t798
                 };
-                t819
+                t796
             };
-            t806
+            t769
         };
-        let t834 = params.k * t804;
-        let t835: f32 = if c4 {
-            let t836 = -t270;
-            t836
-        } else {
-            let t837: f32 = if c5 {
-                let t838 = -0.5 * t270;
-                let t839 = t838 - t565;
-                let t840 = -0.5 * t570;
-                let t841 = t839 + t840;
-                let t842 = 0.5 * t575;
-                let t843 = t841 + t842;
-                let t844 = t85 * t566;
-                let t845 = -4.0 * t844;
-                let t846 = t62 * t605;
-                let t847 = t845 + t846;
-                let t848 = -0.14285715 * t847;
-                let t849 = t843 + t848;
-                t849
-            } else {
-                let t850: f32 = if c6 {
-                    let t851 = t3 * t270;
-                    t851
-                } else {
-                    let t852: f32 = if c7 {
-                        let t853 = 0.5 * t270;
-                        let t854 = t576 + t853;
-                        let t855 = -0.5 * t581;
-                        let t856 = t854 + t855;
-                        let t857 = 0.5 * t586;
-                        let t858 = t856 + t857;
-                        let t859 = t86 * t577;
-                        let t860 = 4.0 * t859;
-                        let t861 = t67 * t609;
-                        let t862 = t860 + t861;
-                        let t863 = -0.14285715 * t862;
-                        let t864 = t858 + t863;
-                        t864
-                    } else {
-                        t270
-                    };
-                    t852
-                };
-                t850
-            };
-            t837
-        };
-        let t865 = params.k * t835;
-        let t866 = t1 * t790;
-        let t867 = t0 * t790;
-        let t868 = t229 * t502;
-        let t869 = t834 + t868;
-        let t870 = t316 * t700;
-        let t871 = t865 + t870;
-        let t872 = t869 + t871;
-        let t873 = t366 * t866;
-        let t874 = t0 * t771;
-        let t875 = t873 + t874;
-        let t876 = t367 * t867;
-        let t877 = t1 * t774;
-        let t878 = t877 - t876;
-        let t879 = t878 - t875;
-        let t880 = params.w * t879;
-        let t881 = t872 - t880;
-        let t882 = t236 * t784;
-        let t883 = t179 + t882;
-        let t884 = t323 * t785;
-        let t885 = t181 + t884;
-        let t886 = t883 + t885;
-        let t887 = t182 * t777;
-        let t888 = t777 * t887;
-        let t889 = t886 + t888;
-        let t890 = -t889;
+        let t825 = params.k * t767;
+        let t826 = t1 * t694;
+        let t827 = t0 * t694;
+        let t828 = t217 * t460;
+        let t829 = t766 + t828;
+        let t830 = t302 * t618;
+        let t831 = t825 + t830;
+        let t832 = t829 + t831;
+        let t833 = t350 * t826;
+        let t834 = t0 * t675;
+        let t835 = t833 + t834;
+        let t836 = t351 * t827;
+        let t837 = t1 * t678;
+        let t838 = t837 - t836;
+        let t839 = t838 - t835;
+        let t840 = params.w * t839;
+        let t841 = t832 - t840;
+        let t842 = t232 * t688;
+        let t843 = t167 + t842;
+        let t844 = t317 * t689;
+        let t845 = t169 + t844;
+        let t846 = t843 + t845;
+        let t847 = t170 * t681;
+        let t848 = t681 * t847;
+        let t849 = t846 + t848;
+        let t850 = -t849;
         Outputs {
-            force: [t269, t357],
-            thrust: t360,
-            r_star: [t366, t367],
-            force_dot: [t564, t762],
-            r_star_dot: [t771, t774],
-            omega: t790,
-            lyapunov: t803,
-            lyapunov_dot: t881,
-            lyapunov_dot_formula: t890,
+            force: [t255, t341],
+            thrust: t344,
+            r_star: [t350, t351],
+            force_dot: [t508, t666],
+            r_star_dot: [t675, t678],
+            omega: t694,
+            lyapunov: t707,
+            lyapunov_dot: t841,
+            lyapunov_dot_formula: t850,
         }
     }
 }

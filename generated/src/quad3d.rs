@@ -6,7 +6,7 @@
 //! Sources:
 //! - `derivations/position_laws.rs` (sha256 `e92df51b2466c104ffd62045456914db0998bebcf9e91e6205bfc9776bfb6c9a`)
 //! - `derivations/quad3d.rs` (sha256 `38ea745d822005ff8d3b7cde87359d27b2ded30c1556d2e122879cbca159d239`)
-//! - `derivations/shaping.rs` (sha256 `1b7a2e311db9ab499246510eb16df0413d3fa1d1ce230fb493358bf05c05e844`)
+//! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`), and what the same outputs would cost written as trees without sharing:
@@ -14,9 +14,9 @@
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `quad3d::linear` | 97 | 140 | 4 | 1 | 1 | 0 | 0 | 243 | 41704 |
-//! | `quad3d::bounded_thesis` | 334 | 511 | 11 | 7 | 1 | 0 | 150 | 1014 | 431209415 |
+//! | `quad3d::bounded_thesis` | 319 | 556 | 11 | 25 | 1 | 0 | 150 | 1062 | 315433532 |
 //! | `quad3d::bounded_smooth` | 220 | 397 | 17 | 4 | 7 | 0 | 54 | 699 | 26022374 |
-//! | `quad3d::bounded_c3` | 439 | 748 | 11 | 25 | 1 | 0 | 150 | 1374 | 1350320816 |
+//! | `quad3d::bounded_c3` | 397 | 730 | 11 | 25 | 1 | 0 | 150 | 1314 | 354458108 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -638,7 +638,7 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 1014;
+    pub const OPERATIONS: usize = 1062;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -650,1652 +650,1700 @@ pub mod bounded_thesis {
         let t2 = state.p[2] - p_star[0][2];
         let c0: bool = t0 < -1.5;
         let c1: bool = t0 < -0.5;
-        let t3 = t0 * t0;
+        let t3 = -1.5 - t0;
         let t4 = t3 * t3;
-        let t5 = -0.5 * t4;
-        let t6 = t0 * t3;
-        let t7 = -2.0 * t6;
+        let t5 = t3 * t4;
         let c2: bool = t0 <= 0.5;
         let c3: bool = t0 <= 1.5;
-        let t8: f64 = if c0 {
+        let t6 = t0 + -1.5;
+        let t7 = t6 * t6;
+        let t8 = t6 * t7;
+        let t9: f64 = if c0 {
             -1.0
         } else {
-            let t9: f64 = if c1 {
-                let t10 = t5 + t7;
-                let t11 = -2.25 * t3;
-                let t12 = t10 + t11;
-                let t13 = -0.15625 + t12;
-                t13
+            let t10: f64 = if c1 {
+                let t11 = 1.0 + t5;
+                let t12 = t4 * t4;
+                let t13 = 0.5 * t12;
+                let t14 = t11 + t13;
+                let t15 = -t14;
+                t15
             } else {
-                let t14: f64 = if c2 {
+                let t16: f64 = if c2 {
                     t0
                 } else {
-                    let t15: f64 = if c3 {
-                        let t16 = 2.25 * t3;
-                        let t17 = 0.5 * t4;
-                        let t18 = t7 + t17;
-                        let t19 = t16 + t18;
-                        let t20 = 0.15625 + t19;
-                        t20
+                    let t17: f64 = if c3 {
+                        let t18 = 1.0 + t8;
+                        let t19 = t7 * t7;
+                        let t20 = 0.5 * t19;
+                        let t21 = t18 + t20;
+                        t21
                     } else {
                         1.0
                     };
-                    t15
+                    t17
                 };
-                t14
+                t16
             };
-            t9
+            t10
         };
-        let t21: f64 = if c0 {
+        let t22: f64 = if c0 {
             0.0
         } else {
-            let t22 = -6.0 * t3;
             let t23: f64 = if c1 {
-                let t24 = t7 + t22;
-                let t25 = -4.5 * t0;
+                let t24 = -3.0 * t4;
+                let t25 = -2.0 * t5;
                 let t26 = t24 + t25;
-                t26
+                let t27 = -t26;
+                t27
             } else {
-                let t27: f64 = if c2 {
+                let t28: f64 = if c2 {
                     1.0
                 } else {
-                    let t28: f64 = if c3 {
-                        let t29 = 2.0 * t6;
-                        let t30 = 4.5 * t0;
-                        let t31 = t29 + t22;
+                    let t29: f64 = if c3 {
+                        let t30 = 3.0 * t7;
+                        let t31 = 2.0 * t8;
                         let t32 = t30 + t31;
                         t32
                     } else {
                         0.0
                     };
-                    t28
+                    t29
                 };
-                t27
+                t28
             };
             t23
         };
         let c4: bool = t1 < -1.5;
         let c5: bool = t1 < -0.5;
-        let t33 = t1 * t1;
+        let t33 = -1.5 - t1;
         let t34 = t33 * t33;
-        let t35 = -0.5 * t34;
-        let t36 = t1 * t33;
-        let t37 = -2.0 * t36;
+        let t35 = t33 * t34;
         let c6: bool = t1 <= 0.5;
         let c7: bool = t1 <= 1.5;
-        let t38: f64 = if c4 {
+        let t36 = t1 + -1.5;
+        let t37 = t36 * t36;
+        let t38 = t36 * t37;
+        let t39: f64 = if c4 {
             -1.0
         } else {
-            let t39: f64 = if c5 {
-                let t40 = t35 + t37;
-                let t41 = -2.25 * t33;
-                let t42 = t40 + t41;
-                let t43 = -0.15625 + t42;
-                t43
+            let t40: f64 = if c5 {
+                let t41 = 1.0 + t35;
+                let t42 = t34 * t34;
+                let t43 = 0.5 * t42;
+                let t44 = t41 + t43;
+                let t45 = -t44;
+                t45
             } else {
-                let t44: f64 = if c6 {
+                let t46: f64 = if c6 {
                     t1
                 } else {
-                    let t45: f64 = if c7 {
-                        let t46 = 2.25 * t33;
-                        let t47 = 0.5 * t34;
-                        let t48 = t37 + t47;
-                        let t49 = t46 + t48;
-                        let t50 = 0.15625 + t49;
-                        t50
+                    let t47: f64 = if c7 {
+                        let t48 = 1.0 + t38;
+                        let t49 = t37 * t37;
+                        let t50 = 0.5 * t49;
+                        let t51 = t48 + t50;
+                        t51
                     } else {
                         1.0
                     };
-                    t45
+                    t47
                 };
-                t44
+                t46
             };
-            t39
+            t40
         };
-        let t51: f64 = if c4 {
+        let t52: f64 = if c4 {
             0.0
         } else {
-            let t52 = -6.0 * t33;
             let t53: f64 = if c5 {
-                let t54 = t37 + t52;
-                let t55 = -4.5 * t1;
+                let t54 = -3.0 * t34;
+                let t55 = -2.0 * t35;
                 let t56 = t54 + t55;
-                t56
+                let t57 = -t56;
+                t57
             } else {
-                let t57: f64 = if c6 {
+                let t58: f64 = if c6 {
                     1.0
                 } else {
-                    let t58: f64 = if c7 {
-                        let t59 = 2.0 * t36;
-                        let t60 = 4.5 * t1;
-                        let t61 = t59 + t52;
+                    let t59: f64 = if c7 {
+                        let t60 = 3.0 * t37;
+                        let t61 = 2.0 * t38;
                         let t62 = t60 + t61;
                         t62
                     } else {
                         0.0
                     };
-                    t58
+                    t59
                 };
-                t57
+                t58
             };
             t53
         };
         let c8: bool = t2 < -1.5;
         let c9: bool = t2 < -0.5;
-        let t63 = t2 * t2;
+        let t63 = -1.5 - t2;
         let t64 = t63 * t63;
-        let t65 = -0.5 * t64;
-        let t66 = t2 * t63;
-        let t67 = -2.0 * t66;
+        let t65 = t63 * t64;
         let c10: bool = t2 <= 0.5;
         let c11: bool = t2 <= 1.5;
-        let t68: f64 = if c8 {
+        let t66 = t2 + -1.5;
+        let t67 = t66 * t66;
+        let t68 = t66 * t67;
+        let t69: f64 = if c8 {
             -1.0
         } else {
-            let t69: f64 = if c9 {
-                let t70 = t65 + t67;
-                let t71 = -2.25 * t63;
-                let t72 = t70 + t71;
-                let t73 = -0.15625 + t72;
-                t73
+            let t70: f64 = if c9 {
+                let t71 = 1.0 + t65;
+                let t72 = t64 * t64;
+                let t73 = 0.5 * t72;
+                let t74 = t71 + t73;
+                let t75 = -t74;
+                t75
             } else {
-                let t74: f64 = if c10 {
+                let t76: f64 = if c10 {
                     t2
                 } else {
-                    let t75: f64 = if c11 {
-                        let t76 = 2.25 * t63;
-                        let t77 = 0.5 * t64;
-                        let t78 = t67 + t77;
-                        let t79 = t76 + t78;
-                        let t80 = 0.15625 + t79;
-                        t80
+                    let t77: f64 = if c11 {
+                        let t78 = 1.0 + t68;
+                        let t79 = t67 * t67;
+                        let t80 = 0.5 * t79;
+                        let t81 = t78 + t80;
+                        t81
                     } else {
                         1.0
                     };
-                    t75
+                    t77
                 };
-                t74
+                t76
             };
-            t69
+            t70
         };
-        let t81: f64 = if c8 {
+        let t82: f64 = if c8 {
             0.0
         } else {
-            let t82 = -6.0 * t63;
             let t83: f64 = if c9 {
-                let t84 = t67 + t82;
-                let t85 = -4.5 * t2;
+                let t84 = -3.0 * t64;
+                let t85 = -2.0 * t65;
                 let t86 = t84 + t85;
-                t86
+                let t87 = -t86;
+                t87
             } else {
-                let t87: f64 = if c10 {
+                let t88: f64 = if c10 {
                     1.0
                 } else {
-                    let t88: f64 = if c11 {
-                        let t89 = 2.0 * t66;
-                        let t90 = 4.5 * t2;
-                        let t91 = t89 + t82;
+                    let t89: f64 = if c11 {
+                        let t90 = 3.0 * t67;
+                        let t91 = 2.0 * t68;
                         let t92 = t90 + t91;
                         t92
                     } else {
                         0.0
                     };
-                    t88
+                    t89
                 };
-                t87
+                t88
             };
             t83
         };
-        let t93: f64 = if c0 {
-            let t94 = -0.525 - t0;
-            t94
-        } else {
-            let t95 = t0 * t4;
-            let t96: f64 = if c1 {
-                let t97 = -0.1 * t95;
-                let t98 = t5 + t97;
-                let t99 = -0.75 * t6;
-                let t100 = t98 + t99;
-                let t101 = -0.15625 * t0;
-                let t102 = t100 + t101;
-                let t103 = -0.018750000000000003 + t102;
-                t103
-            } else {
-                let t104: f64 = if c2 {
-                    let t105 = 0.5 * t3;
-                    t105
-                } else {
-                    let t106: f64 = if c3 {
-                        let t107 = 0.75 * t6;
-                        let t108 = 0.15625 * t0;
-                        let t109 = 0.1 * t95;
-                        let t110 = t5 + t109;
-                        let t111 = t107 + t110;
-                        let t112 = t108 + t111;
-                        let t113 = -0.018750000000000003 + t112;
-                        t113
-                    } else {
-                        let t114 = t0 + -0.525;
-                        t114
-                    };
-                    t106
-                };
-                t104
-            };
+        let t93 = t0 * t0;
+        let t94 = t93 * t93;
+        let t95: f64 = if c0 {
+            let t96 = -0.525 - t0;
             t96
-        };
-        let t115 = params.k * t93;
-        let t116: f64 = if c4 {
-            let t117 = -0.525 - t1;
-            t117
         } else {
-            let t118 = t1 * t34;
-            let t119: f64 = if c5 {
-                let t120 = -0.1 * t118;
-                let t121 = t35 + t120;
-                let t122 = -0.75 * t36;
-                let t123 = t121 + t122;
-                let t124 = -0.15625 * t1;
-                let t125 = t123 + t124;
-                let t126 = -0.018750000000000003 + t125;
-                t126
+            let t97 = t0 * t94;
+            let t98 = -0.5 * t94;
+            let t99 = t0 * t93;
+            let t100: f64 = if c1 {
+                let t101 = -0.1 * t97;
+                let t102 = t101 + t98;
+                let t103 = -0.75 * t99;
+                let t104 = t102 + t103;
+                let t105 = -0.15625 * t0;
+                let t106 = t104 + t105;
+                let t107 = -0.018750000000000003 + t106;
+                t107
             } else {
-                let t127: f64 = if c6 {
-                    let t128 = 0.5 * t33;
-                    t128
+                let t108: f64 = if c2 {
+                    let t109 = 0.5 * t93;
+                    t109
                 } else {
-                    let t129: f64 = if c7 {
-                        let t130 = 0.75 * t36;
-                        let t131 = 0.15625 * t1;
-                        let t132 = 0.1 * t118;
-                        let t133 = t35 + t132;
-                        let t134 = t130 + t133;
-                        let t135 = t131 + t134;
-                        let t136 = -0.018750000000000003 + t135;
-                        t136
+                    let t110: f64 = if c3 {
+                        let t111 = 0.75 * t99;
+                        let t112 = 0.15625 * t0;
+                        let t113 = 0.1 * t97;
+                        let t114 = t98 + t113;
+                        let t115 = t111 + t114;
+                        let t116 = t112 + t115;
+                        let t117 = -0.018750000000000003 + t116;
+                        t117
                     } else {
-                        let t137 = t1 + -0.525;
-                        t137
+                        let t118 = t0 + -0.525;
+                        t118
                     };
-                    t129
+                    t110
                 };
-                t127
+                t108
             };
-            t119
+            t100
         };
-        let t138 = params.k * t116;
-        let t139: f64 = if c8 {
-            let t140 = -0.525 - t2;
-            t140
+        let t119 = params.k * t95;
+        let t120 = t1 * t1;
+        let t121 = t120 * t120;
+        let t122: f64 = if c4 {
+            let t123 = -0.525 - t1;
+            t123
         } else {
-            let t141 = t2 * t64;
-            let t142: f64 = if c9 {
-                let t143 = -0.1 * t141;
-                let t144 = t65 + t143;
-                let t145 = -0.75 * t66;
-                let t146 = t144 + t145;
-                let t147 = -0.15625 * t2;
-                let t148 = t146 + t147;
-                let t149 = -0.018750000000000003 + t148;
-                t149
+            let t124 = t1 * t121;
+            let t125 = -0.5 * t121;
+            let t126 = t1 * t120;
+            let t127: f64 = if c5 {
+                let t128 = -0.1 * t124;
+                let t129 = t128 + t125;
+                let t130 = -0.75 * t126;
+                let t131 = t129 + t130;
+                let t132 = -0.15625 * t1;
+                let t133 = t131 + t132;
+                let t134 = -0.018750000000000003 + t133;
+                t134
             } else {
-                let t150: f64 = if c10 {
-                    let t151 = 0.5 * t63;
-                    t151
+                let t135: f64 = if c6 {
+                    let t136 = 0.5 * t120;
+                    t136
                 } else {
-                    let t152: f64 = if c11 {
-                        let t153 = 0.75 * t66;
-                        let t154 = 0.15625 * t2;
-                        let t155 = 0.1 * t141;
-                        let t156 = t65 + t155;
-                        let t157 = t153 + t156;
-                        let t158 = t154 + t157;
-                        let t159 = -0.018750000000000003 + t158;
-                        t159
+                    let t137: f64 = if c7 {
+                        let t138 = 0.75 * t126;
+                        let t139 = 0.15625 * t1;
+                        let t140 = 0.1 * t124;
+                        let t141 = t125 + t140;
+                        let t142 = t138 + t141;
+                        let t143 = t139 + t142;
+                        let t144 = -0.018750000000000003 + t143;
+                        t144
                     } else {
-                        let t160 = t2 + -0.525;
-                        t160
+                        let t145 = t1 + -0.525;
+                        t145
                     };
-                    t152
+                    t137
                 };
-                t150
+                t135
             };
-            t142
+            t127
         };
-        let t161 = params.k * t139;
-        let t162 = params.k * t8;
-        let t163 = t8 * t162;
-        let t164 = params.k * t38;
-        let t165 = t38 * t164;
-        let t166 = params.k * t68;
-        let t167 = t68 * t166;
-        let t168 = params.k_r * params.w;
-        let t169 = state.v[0] - p_star[1][0];
-        let c12: bool = t169 < -2.0;
-        let t170 = t169 * t169;
-        let t171 = t169 * t170;
-        let t172 = 4.0 * t171;
-        let t173 = 28.0 * t169;
-        let c13: bool = t169 < -1.0;
-        let t174 = 1.0 + t169;
-        let t175 = t174 * t174;
-        let c14: bool = t169 <= 1.0;
-        let c15: bool = t169 <= 2.0;
-        let t176 = -1.0 + t169;
-        let t177 = t176 * t176;
-        let t178: f64 = if c12 {
-            let t179 = 18.0 * t170;
-            let t180 = t172 + t179;
-            let t181 = t180 + t173;
-            let t182 = 15.0 + t181;
-            let t183 = 0.041666666666666664 * t182;
-            t183
+        let t146 = params.k * t122;
+        let t147 = t2 * t2;
+        let t148 = t147 * t147;
+        let t149: f64 = if c8 {
+            let t150 = -0.525 - t2;
+            t150
         } else {
-            let t184: f64 = if c13 {
-                let t185 = t175 * t175;
-                let t186 = -0.041666666666666664 * t185;
-                t186
+            let t151 = t2 * t148;
+            let t152 = -0.5 * t148;
+            let t153 = t2 * t147;
+            let t154: f64 = if c9 {
+                let t155 = -0.1 * t151;
+                let t156 = t155 + t152;
+                let t157 = -0.75 * t153;
+                let t158 = t156 + t157;
+                let t159 = -0.15625 * t2;
+                let t160 = t158 + t159;
+                let t161 = -0.018750000000000003 + t160;
+                t161
             } else {
-                let t187: f64 = if c14 {
+                let t162: f64 = if c10 {
+                    let t163 = 0.5 * t147;
+                    t163
+                } else {
+                    let t164: f64 = if c11 {
+                        let t165 = 0.75 * t153;
+                        let t166 = 0.15625 * t2;
+                        let t167 = 0.1 * t151;
+                        let t168 = t152 + t167;
+                        let t169 = t165 + t168;
+                        let t170 = t166 + t169;
+                        let t171 = -0.018750000000000003 + t170;
+                        t171
+                    } else {
+                        let t172 = t2 + -0.525;
+                        t172
+                    };
+                    t164
+                };
+                t162
+            };
+            t154
+        };
+        let t173 = params.k * t149;
+        let t174 = params.k * t9;
+        let t175 = t9 * t174;
+        let t176 = params.k * t39;
+        let t177 = t39 * t176;
+        let t178 = params.k * t69;
+        let t179 = t69 * t178;
+        let t180 = params.k_r * params.w;
+        let t181 = state.v[0] - p_star[1][0];
+        let c12: bool = t181 < -2.0;
+        let t182 = t181 * t181;
+        let t183 = t181 * t182;
+        let t184 = 4.0 * t183;
+        let t185 = 28.0 * t181;
+        let c13: bool = t181 < -1.0;
+        let t186 = 1.0 + t181;
+        let t187 = t186 * t186;
+        let c14: bool = t181 <= 1.0;
+        let c15: bool = t181 <= 2.0;
+        let t188 = -1.0 + t181;
+        let t189 = t188 * t188;
+        let t190: f64 = if c12 {
+            let t191 = 18.0 * t182;
+            let t192 = t184 + t191;
+            let t193 = t192 + t185;
+            let t194 = 15.0 + t193;
+            let t195 = 0.041666666666666664 * t194;
+            t195
+        } else {
+            let t196: f64 = if c13 {
+                let t197 = t187 * t187;
+                let t198 = -0.041666666666666664 * t197;
+                t198
+            } else {
+                let t199: f64 = if c14 {
                     0.0
                 } else {
-                    let t188: f64 = if c15 {
-                        let t189 = t177 * t177;
-                        let t190 = 0.041666666666666664 * t189;
-                        t190
+                    let t200: f64 = if c15 {
+                        let t201 = t189 * t189;
+                        let t202 = 0.041666666666666664 * t201;
+                        t202
                     } else {
-                        let t191 = -18.0 * t170;
-                        let t192 = t172 + t191;
-                        let t193 = t173 + t192;
-                        let t194 = -15.0 + t193;
-                        let t195 = 0.041666666666666664 * t194;
-                        t195
+                        let t203 = -18.0 * t182;
+                        let t204 = t184 + t203;
+                        let t205 = t185 + t204;
+                        let t206 = -15.0 + t205;
+                        let t207 = 0.041666666666666664 * t206;
+                        t207
                     };
-                    t188
+                    t200
                 };
-                t187
+                t199
             };
-            t184
+            t196
         };
-        let t196 = t169 + t178;
-        let t197 = 12.0 * t170;
-        let t198: f64 = if c12 {
-            let t199 = 36.0 * t169;
-            let t200 = t197 + t199;
-            let t201 = 28.0 + t200;
-            let t202 = 0.041666666666666664 * t201;
-            t202
+        let t208 = t181 + t190;
+        let t209 = 12.0 * t182;
+        let t210: f64 = if c12 {
+            let t211 = 36.0 * t181;
+            let t212 = t209 + t211;
+            let t213 = 28.0 + t212;
+            let t214 = 0.041666666666666664 * t213;
+            t214
         } else {
-            let t203: f64 = if c13 {
-                let t204 = t174 * t175;
-                let t205 = -0.16666666666666666 * t204;
-                t205
+            let t215: f64 = if c13 {
+                let t216 = t186 * t187;
+                let t217 = -0.16666666666666666 * t216;
+                t217
             } else {
-                let t206: f64 = if c14 {
+                let t218: f64 = if c14 {
                     0.0
                 } else {
-                    let t207: f64 = if c15 {
-                        let t208 = t176 * t177;
-                        let t209 = 0.16666666666666666 * t208;
-                        t209
+                    let t219: f64 = if c15 {
+                        let t220 = t188 * t189;
+                        let t221 = 0.16666666666666666 * t220;
+                        t221
                     } else {
-                        let t210 = -36.0 * t169;
-                        let t211 = t197 + t210;
-                        let t212 = 28.0 + t211;
-                        let t213 = 0.041666666666666664 * t212;
-                        t213
+                        let t222 = -36.0 * t181;
+                        let t223 = t209 + t222;
+                        let t224 = 28.0 + t223;
+                        let t225 = 0.041666666666666664 * t224;
+                        t225
                     };
-                    t207
+                    t219
                 };
-                t206
+                t218
             };
-            t203
+            t215
         };
-        let t214 = 1.0 + t198;
-        let t215 = t8 + t196;
-        let c16: bool = t215 < -1.5;
-        let c17: bool = t215 < -0.5;
-        let t216 = t215 * t215;
-        let c18: bool = t215 <= 0.5;
-        let c19: bool = t215 <= 1.5;
-        let t217: f64 = if c16 {
+        let t226 = 1.0 + t210;
+        let t227 = t9 + t208;
+        let c16: bool = t227 < -1.5;
+        let c17: bool = t227 < -0.5;
+        let t228 = -1.5 - t227;
+        let t229 = t228 * t228;
+        let c18: bool = t227 <= 0.5;
+        let c19: bool = t227 <= 1.5;
+        let t230 = -1.5 + t227;
+        let t231 = t230 * t230;
+        let t232: f64 = if c16 {
             -1.0
         } else {
-            let t218 = t216 * t216;
-            let t219 = t215 * t216;
-            let t220 = -2.0 * t219;
-            let t221: f64 = if c17 {
-                let t222 = -0.5 * t218;
-                let t223 = t222 + t220;
-                let t224 = -2.25 * t216;
-                let t225 = t223 + t224;
-                let t226 = -0.15625 + t225;
-                t226
+            let t233: f64 = if c17 {
+                let t234 = t228 * t229;
+                let t235 = 1.0 + t234;
+                let t236 = t229 * t229;
+                let t237 = 0.5 * t236;
+                let t238 = t235 + t237;
+                let t239 = -t238;
+                t239
             } else {
-                let t227: f64 = if c18 {
-                    t215
+                let t240: f64 = if c18 {
+                    t227
                 } else {
-                    let t228: f64 = if c19 {
-                        let t229 = 2.25 * t216;
-                        let t230 = 0.5 * t218;
-                        let t231 = t220 + t230;
-                        let t232 = t229 + t231;
-                        let t233 = 0.15625 + t232;
-                        t233
+                    let t241: f64 = if c19 {
+                        let t242 = t230 * t231;
+                        let t243 = 1.0 + t242;
+                        let t244 = t231 * t231;
+                        let t245 = 0.5 * t244;
+                        let t246 = t243 + t245;
+                        t246
                     } else {
                         1.0
                     };
-                    t228
+                    t241
                 };
-                t227
+                t240
             };
-            t221
+            t233
         };
-        let c20: bool = (t169 >= -1.0) && (c14);
-        let t234 = t8 + t169;
-        let t235 = 1.0 / t234;
-        let t236 = t178 * t235;
-        let t237 = 1.0 + t236;
-        let t238 = 1.0 / t237;
-        let t239: f64 = if c20 { 1.0 } else { t238 };
-        let t240 = params.k * t239;
-        let t241 = t8 * t240;
-        let t242 = 1.0 / t214;
-        let t243 = t241 * t242;
-        let t244 = t217 + t243;
-        let t245 = t21 * t169;
-        let t246 = t242 * t245;
-        let t247 = t244 + t246;
-        let t248 = p_star[2][0] - t247;
-        let t249 = state.v[1] - p_star[1][1];
-        let c21: bool = t249 < -2.0;
-        let t250 = t249 * t249;
-        let t251 = t249 * t250;
-        let t252 = 4.0 * t251;
-        let t253 = 28.0 * t249;
-        let c22: bool = t249 < -1.0;
-        let t254 = 1.0 + t249;
-        let t255 = t254 * t254;
-        let c23: bool = t249 <= 1.0;
-        let c24: bool = t249 <= 2.0;
-        let t256 = -1.0 + t249;
-        let t257 = t256 * t256;
-        let t258: f64 = if c21 {
-            let t259 = 18.0 * t250;
-            let t260 = t252 + t259;
-            let t261 = t260 + t253;
-            let t262 = 15.0 + t261;
-            let t263 = 0.041666666666666664 * t262;
-            t263
+        let c20: bool = (t181 >= -1.0) && (c14);
+        let t247 = t9 + t181;
+        let t248 = 1.0 / t247;
+        let t249 = t190 * t248;
+        let t250 = 1.0 + t249;
+        let t251 = 1.0 / t250;
+        let t252: f64 = if c20 { 1.0 } else { t251 };
+        let t253 = params.k * t252;
+        let t254 = t9 * t253;
+        let t255 = 1.0 / t226;
+        let t256 = t254 * t255;
+        let t257 = t232 + t256;
+        let t258 = t22 * t181;
+        let t259 = t255 * t258;
+        let t260 = t257 + t259;
+        let t261 = p_star[2][0] - t260;
+        let t262 = state.v[1] - p_star[1][1];
+        let c21: bool = t262 < -2.0;
+        let t263 = t262 * t262;
+        let t264 = t262 * t263;
+        let t265 = 4.0 * t264;
+        let t266 = 28.0 * t262;
+        let c22: bool = t262 < -1.0;
+        let t267 = 1.0 + t262;
+        let t268 = t267 * t267;
+        let c23: bool = t262 <= 1.0;
+        let c24: bool = t262 <= 2.0;
+        let t269 = -1.0 + t262;
+        let t270 = t269 * t269;
+        let t271: f64 = if c21 {
+            let t272 = 18.0 * t263;
+            let t273 = t265 + t272;
+            let t274 = t273 + t266;
+            let t275 = 15.0 + t274;
+            let t276 = 0.041666666666666664 * t275;
+            t276
         } else {
-            let t264: f64 = if c22 {
-                let t265 = t255 * t255;
-                let t266 = -0.041666666666666664 * t265;
-                t266
+            let t277: f64 = if c22 {
+                let t278 = t268 * t268;
+                let t279 = -0.041666666666666664 * t278;
+                t279
             } else {
-                let t267: f64 = if c23 {
+                let t280: f64 = if c23 {
                     0.0
                 } else {
-                    let t268: f64 = if c24 {
-                        let t269 = t257 * t257;
-                        let t270 = 0.041666666666666664 * t269;
-                        t270
+                    let t281: f64 = if c24 {
+                        let t282 = t270 * t270;
+                        let t283 = 0.041666666666666664 * t282;
+                        t283
                     } else {
-                        let t271 = -18.0 * t250;
-                        let t272 = t252 + t271;
-                        let t273 = t253 + t272;
-                        let t274 = -15.0 + t273;
-                        let t275 = 0.041666666666666664 * t274;
-                        t275
+                        let t284 = -18.0 * t263;
+                        let t285 = t265 + t284;
+                        let t286 = t266 + t285;
+                        let t287 = -15.0 + t286;
+                        let t288 = 0.041666666666666664 * t287;
+                        t288
                     };
-                    t268
+                    t281
                 };
-                t267
+                t280
             };
-            t264
+            t277
         };
-        let t276 = t249 + t258;
-        let t277 = 12.0 * t250;
-        let t278: f64 = if c21 {
-            let t279 = 36.0 * t249;
-            let t280 = t277 + t279;
-            let t281 = 28.0 + t280;
-            let t282 = 0.041666666666666664 * t281;
-            t282
+        let t289 = t262 + t271;
+        let t290 = 12.0 * t263;
+        let t291: f64 = if c21 {
+            let t292 = 36.0 * t262;
+            let t293 = t290 + t292;
+            let t294 = 28.0 + t293;
+            let t295 = 0.041666666666666664 * t294;
+            t295
         } else {
-            let t283: f64 = if c22 {
-                let t284 = t254 * t255;
-                let t285 = -0.16666666666666666 * t284;
-                t285
+            let t296: f64 = if c22 {
+                let t297 = t267 * t268;
+                let t298 = -0.16666666666666666 * t297;
+                t298
             } else {
-                let t286: f64 = if c23 {
+                let t299: f64 = if c23 {
                     0.0
                 } else {
-                    let t287: f64 = if c24 {
-                        let t288 = t256 * t257;
-                        let t289 = 0.16666666666666666 * t288;
-                        t289
+                    let t300: f64 = if c24 {
+                        let t301 = t269 * t270;
+                        let t302 = 0.16666666666666666 * t301;
+                        t302
                     } else {
-                        let t290 = -36.0 * t249;
-                        let t291 = t277 + t290;
-                        let t292 = 28.0 + t291;
-                        let t293 = 0.041666666666666664 * t292;
-                        t293
+                        let t303 = -36.0 * t262;
+                        let t304 = t290 + t303;
+                        let t305 = 28.0 + t304;
+                        let t306 = 0.041666666666666664 * t305;
+                        t306
                     };
-                    t287
+                    t300
                 };
-                t286
+                t299
             };
-            t283
+            t296
         };
-        let t294 = 1.0 + t278;
-        let t295 = t38 + t276;
-        let c25: bool = t295 < -1.5;
-        let c26: bool = t295 < -0.5;
-        let t296 = t295 * t295;
-        let c27: bool = t295 <= 0.5;
-        let c28: bool = t295 <= 1.5;
-        let t297: f64 = if c25 {
+        let t307 = 1.0 + t291;
+        let t308 = t39 + t289;
+        let c25: bool = t308 < -1.5;
+        let c26: bool = t308 < -0.5;
+        let t309 = -1.5 - t308;
+        let t310 = t309 * t309;
+        let c27: bool = t308 <= 0.5;
+        let c28: bool = t308 <= 1.5;
+        let t311 = -1.5 + t308;
+        let t312 = t311 * t311;
+        let t313: f64 = if c25 {
             -1.0
         } else {
-            let t298 = t296 * t296;
-            let t299 = t295 * t296;
-            let t300 = -2.0 * t299;
-            let t301: f64 = if c26 {
-                let t302 = -0.5 * t298;
-                let t303 = t302 + t300;
-                let t304 = -2.25 * t296;
-                let t305 = t303 + t304;
-                let t306 = -0.15625 + t305;
-                t306
+            let t314: f64 = if c26 {
+                let t315 = t309 * t310;
+                let t316 = 1.0 + t315;
+                let t317 = t310 * t310;
+                let t318 = 0.5 * t317;
+                let t319 = t316 + t318;
+                let t320 = -t319;
+                t320
             } else {
-                let t307: f64 = if c27 {
-                    t295
-                } else {
-                    let t308: f64 = if c28 {
-                        let t309 = 2.25 * t296;
-                        let t310 = 0.5 * t298;
-                        let t311 = t300 + t310;
-                        let t312 = t309 + t311;
-                        let t313 = 0.15625 + t312;
-                        t313
-                    } else {
-                        1.0
-                    };
+                let t321: f64 = if c27 {
                     t308
-                };
-                t307
-            };
-            t301
-        };
-        let c29: bool = (t249 >= -1.0) && (c23);
-        let t314 = t38 + t249;
-        let t315 = 1.0 / t314;
-        let t316 = t258 * t315;
-        let t317 = 1.0 + t316;
-        let t318 = 1.0 / t317;
-        let t319: f64 = if c29 { 1.0 } else { t318 };
-        let t320 = params.k * t319;
-        let t321 = t38 * t320;
-        let t322 = 1.0 / t294;
-        let t323 = t321 * t322;
-        let t324 = t297 + t323;
-        let t325 = t51 * t249;
-        let t326 = t322 * t325;
-        let t327 = t324 + t326;
-        let t328 = p_star[2][1] - t327;
-        let t329 = state.v[2] - p_star[1][2];
-        let c30: bool = t329 < -2.0;
-        let t330 = t329 * t329;
-        let t331 = t329 * t330;
-        let t332 = 4.0 * t331;
-        let t333 = 28.0 * t329;
-        let c31: bool = t329 < -1.0;
-        let t334 = 1.0 + t329;
-        let t335 = t334 * t334;
-        let c32: bool = t329 <= 1.0;
-        let c33: bool = t329 <= 2.0;
-        let t336 = -1.0 + t329;
-        let t337 = t336 * t336;
-        let t338: f64 = if c30 {
-            let t339 = 18.0 * t330;
-            let t340 = t332 + t339;
-            let t341 = t340 + t333;
-            let t342 = 15.0 + t341;
-            let t343 = 0.041666666666666664 * t342;
-            t343
-        } else {
-            let t344: f64 = if c31 {
-                let t345 = t335 * t335;
-                let t346 = -0.041666666666666664 * t345;
-                t346
-            } else {
-                let t347: f64 = if c32 {
-                    0.0
                 } else {
-                    let t348: f64 = if c33 {
-                        let t349 = t337 * t337;
-                        let t350 = 0.041666666666666664 * t349;
-                        t350
-                    } else {
-                        let t351 = -18.0 * t330;
-                        let t352 = t332 + t351;
-                        let t353 = t333 + t352;
-                        let t354 = -15.0 + t353;
-                        let t355 = 0.041666666666666664 * t354;
-                        t355
-                    };
-                    t348
-                };
-                t347
-            };
-            t344
-        };
-        let t356 = t329 + t338;
-        let t357 = 12.0 * t330;
-        let t358: f64 = if c30 {
-            let t359 = 36.0 * t329;
-            let t360 = t357 + t359;
-            let t361 = 28.0 + t360;
-            let t362 = 0.041666666666666664 * t361;
-            t362
-        } else {
-            let t363: f64 = if c31 {
-                let t364 = t334 * t335;
-                let t365 = -0.16666666666666666 * t364;
-                t365
-            } else {
-                let t366: f64 = if c32 {
-                    0.0
-                } else {
-                    let t367: f64 = if c33 {
-                        let t368 = t336 * t337;
-                        let t369 = 0.16666666666666666 * t368;
-                        t369
-                    } else {
-                        let t370 = -36.0 * t329;
-                        let t371 = t357 + t370;
-                        let t372 = 28.0 + t371;
-                        let t373 = 0.041666666666666664 * t372;
-                        t373
-                    };
-                    t367
-                };
-                t366
-            };
-            t363
-        };
-        let t374 = 1.0 + t358;
-        let t375 = t68 + t356;
-        let c34: bool = t375 < -1.5;
-        let c35: bool = t375 < -0.5;
-        let t376 = t375 * t375;
-        let c36: bool = t375 <= 0.5;
-        let c37: bool = t375 <= 1.5;
-        let t377: f64 = if c34 {
-            -1.0
-        } else {
-            let t378 = t376 * t376;
-            let t379 = t375 * t376;
-            let t380 = -2.0 * t379;
-            let t381: f64 = if c35 {
-                let t382 = -0.5 * t378;
-                let t383 = t382 + t380;
-                let t384 = -2.25 * t376;
-                let t385 = t383 + t384;
-                let t386 = -0.15625 + t385;
-                t386
-            } else {
-                let t387: f64 = if c36 {
-                    t375
-                } else {
-                    let t388: f64 = if c37 {
-                        let t389 = 2.25 * t376;
-                        let t390 = 0.5 * t378;
-                        let t391 = t380 + t390;
-                        let t392 = t389 + t391;
-                        let t393 = 0.15625 + t392;
-                        t393
+                    let t322: f64 = if c28 {
+                        let t323 = t311 * t312;
+                        let t324 = 1.0 + t323;
+                        let t325 = t312 * t312;
+                        let t326 = 0.5 * t325;
+                        let t327 = t324 + t326;
+                        t327
                     } else {
                         1.0
                     };
-                    t388
+                    t322
                 };
-                t387
+                t321
             };
-            t381
+            t314
         };
-        let c38: bool = (t329 >= -1.0) && (c32);
-        let t394 = t68 + t329;
-        let t395 = 1.0 / t394;
-        let t396 = t338 * t395;
-        let t397 = 1.0 + t396;
-        let t398 = 1.0 / t397;
-        let t399: f64 = if c38 { 1.0 } else { t398 };
-        let t400 = params.k * t399;
-        let t401 = t68 * t400;
-        let t402 = 1.0 / t374;
-        let t403 = t401 * t402;
-        let t404 = t377 + t403;
-        let t405 = t81 * t329;
-        let t406 = t402 * t405;
-        let t407 = t404 + t406;
-        let t408 = params.g - t407;
-        let t409 = p_star[2][2] + t408;
-        let t410 = state.rot[2] * t248;
-        let t411 = state.rot[5] * t328;
-        let t412 = t410 + t411;
-        let t413 = state.rot[8] * t409;
-        let t414 = t412 + t413;
-        let t415 = t248 * t248;
-        let t416 = t328 * t328;
-        let t417 = t415 + t416;
-        let t418 = t409 * t409;
-        let t419 = t417 + t418;
-        let t420 = libm::sqrt(t419);
-        let t421 = 1.0 / t420;
-        let t422 = t248 * t421;
-        let t423 = t328 * t421;
-        let t424 = t409 * t421;
-        let t425 = t0 * t169;
-        let t426 = t3 * t425;
-        let t427 = t3 * t169;
-        let t428 = t0 * t425;
-        let t429 = 2.0 * t428;
-        let t430 = t427 + t429;
-        let t431 = -2.0 * t430;
-        let t432: f64 = if c0 {
+        let c29: bool = (t262 >= -1.0) && (c23);
+        let t328 = t39 + t262;
+        let t329 = 1.0 / t328;
+        let t330 = t271 * t329;
+        let t331 = 1.0 + t330;
+        let t332 = 1.0 / t331;
+        let t333: f64 = if c29 { 1.0 } else { t332 };
+        let t334 = params.k * t333;
+        let t335 = t39 * t334;
+        let t336 = 1.0 / t307;
+        let t337 = t335 * t336;
+        let t338 = t313 + t337;
+        let t339 = t52 * t262;
+        let t340 = t336 * t339;
+        let t341 = t338 + t340;
+        let t342 = p_star[2][1] - t341;
+        let t343 = state.v[2] - p_star[1][2];
+        let c30: bool = t343 < -2.0;
+        let t344 = t343 * t343;
+        let t345 = t343 * t344;
+        let t346 = 4.0 * t345;
+        let t347 = 28.0 * t343;
+        let c31: bool = t343 < -1.0;
+        let t348 = 1.0 + t343;
+        let t349 = t348 * t348;
+        let c32: bool = t343 <= 1.0;
+        let c33: bool = t343 <= 2.0;
+        let t350 = -1.0 + t343;
+        let t351 = t350 * t350;
+        let t352: f64 = if c30 {
+            let t353 = 18.0 * t344;
+            let t354 = t346 + t353;
+            let t355 = t354 + t347;
+            let t356 = 15.0 + t355;
+            let t357 = 0.041666666666666664 * t356;
+            t357
+        } else {
+            let t358: f64 = if c31 {
+                let t359 = t349 * t349;
+                let t360 = -0.041666666666666664 * t359;
+                t360
+            } else {
+                let t361: f64 = if c32 {
+                    0.0
+                } else {
+                    let t362: f64 = if c33 {
+                        let t363 = t351 * t351;
+                        let t364 = 0.041666666666666664 * t363;
+                        t364
+                    } else {
+                        let t365 = -18.0 * t344;
+                        let t366 = t346 + t365;
+                        let t367 = t347 + t366;
+                        let t368 = -15.0 + t367;
+                        let t369 = 0.041666666666666664 * t368;
+                        t369
+                    };
+                    t362
+                };
+                t361
+            };
+            t358
+        };
+        let t370 = t343 + t352;
+        let t371 = 12.0 * t344;
+        let t372: f64 = if c30 {
+            let t373 = 36.0 * t343;
+            let t374 = t371 + t373;
+            let t375 = 28.0 + t374;
+            let t376 = 0.041666666666666664 * t375;
+            t376
+        } else {
+            let t377: f64 = if c31 {
+                let t378 = t348 * t349;
+                let t379 = -0.16666666666666666 * t378;
+                t379
+            } else {
+                let t380: f64 = if c32 {
+                    0.0
+                } else {
+                    let t381: f64 = if c33 {
+                        let t382 = t350 * t351;
+                        let t383 = 0.16666666666666666 * t382;
+                        t383
+                    } else {
+                        let t384 = -36.0 * t343;
+                        let t385 = t371 + t384;
+                        let t386 = 28.0 + t385;
+                        let t387 = 0.041666666666666664 * t386;
+                        t387
+                    };
+                    t381
+                };
+                t380
+            };
+            t377
+        };
+        let t388 = 1.0 + t372;
+        let t389 = t69 + t370;
+        let c34: bool = t389 < -1.5;
+        let c35: bool = t389 < -0.5;
+        let t390 = -1.5 - t389;
+        let t391 = t390 * t390;
+        let c36: bool = t389 <= 0.5;
+        let c37: bool = t389 <= 1.5;
+        let t392 = -1.5 + t389;
+        let t393 = t392 * t392;
+        let t394: f64 = if c34 {
+            -1.0
+        } else {
+            let t395: f64 = if c35 {
+                let t396 = t390 * t391;
+                let t397 = 1.0 + t396;
+                let t398 = t391 * t391;
+                let t399 = 0.5 * t398;
+                let t400 = t397 + t399;
+                let t401 = -t400;
+                t401
+            } else {
+                let t402: f64 = if c36 {
+                    t389
+                } else {
+                    let t403: f64 = if c37 {
+                        let t404 = t392 * t393;
+                        let t405 = 1.0 + t404;
+                        let t406 = t393 * t393;
+                        let t407 = 0.5 * t406;
+                        let t408 = t405 + t407;
+                        t408
+                    } else {
+                        1.0
+                    };
+                    t403
+                };
+                t402
+            };
+            t395
+        };
+        let c38: bool = (t343 >= -1.0) && (c32);
+        let t409 = t69 + t343;
+        let t410 = 1.0 / t409;
+        let t411 = t352 * t410;
+        let t412 = 1.0 + t411;
+        let t413 = 1.0 / t412;
+        let t414: f64 = if c38 { 1.0 } else { t413 };
+        let t415 = params.k * t414;
+        let t416 = t69 * t415;
+        let t417 = 1.0 / t388;
+        let t418 = t416 * t417;
+        let t419 = t394 + t418;
+        let t420 = t82 * t343;
+        let t421 = t417 * t420;
+        let t422 = t419 + t421;
+        let t423 = params.g - t422;
+        let t424 = p_star[2][2] + t423;
+        let t425 = state.rot[2] * t261;
+        let t426 = state.rot[5] * t342;
+        let t427 = t425 + t426;
+        let t428 = state.rot[8] * t424;
+        let t429 = t427 + t428;
+        let t430 = t261 * t261;
+        let t431 = t342 * t342;
+        let t432 = t430 + t431;
+        let t433 = t424 * t424;
+        let t434 = t432 + t433;
+        let t435 = libm::sqrt(t434);
+        let t436 = 1.0 / t435;
+        let t437 = t261 * t436;
+        let t438 = t342 * t436;
+        let t439 = t424 * t436;
+        let t440 = t3 * t181;
+        let t441 = t4 * t181;
+        let t442 = t3 * t440;
+        let t443 = -2.0 * t442;
+        let t444 = t443 - t441;
+        let t445 = t6 * t181;
+        let t446 = t7 * t181;
+        let t447 = t6 * t445;
+        let t448 = 2.0 * t447;
+        let t449 = t446 + t448;
+        let t450: f64 = if c0 {
             0.0
         } else {
-            let t433: f64 = if c1 {
-                let t434 = t426 + t430;
-                let t435 = -2.0 * t434;
-                let t436 = -4.5 * t425;
-                let t437 = t435 + t436;
-                t437
+            let t451: f64 = if c1 {
+                let t452 = t4 * t440;
+                let t453 = -2.0 * t452;
+                let t454 = t444 + t453;
+                let t455 = -t454;
+                t455
             } else {
-                let t438: f64 = if c2 {
-                    t169
+                let t456: f64 = if c2 {
+                    t181
                 } else {
-                    let t439: f64 = if c3 {
-                        let t440 = 2.0 * t426;
-                        let t441 = 4.5 * t425;
-                        let t442 = t440 + t431;
-                        let t443 = t441 + t442;
-                        t443
+                    let t457: f64 = if c3 {
+                        let t458 = t7 * t445;
+                        let t459 = 2.0 * t458;
+                        let t460 = t449 + t459;
+                        t460
                     } else {
                         0.0
                     };
-                    t439
+                    t457
                 };
-                t438
+                t456
             };
-            t433
+            t451
         };
-        let t444: f64 = if c0 {
+        let t461: f64 = if c0 {
             0.0
         } else {
-            let t445 = -12.0 * t425;
-            let t446: f64 = if c1 {
-                let t447 = t431 + t445;
-                let t448 = -4.5 * t169;
-                let t449 = t447 + t448;
-                t449
+            let t462: f64 = if c1 {
+                let t463 = 6.0 * t440;
+                let t464 = -2.0 * t444;
+                let t465 = t463 + t464;
+                let t466 = -t465;
+                t466
             } else {
-                let t450: f64 = if c2 {
+                let t467: f64 = if c2 {
                     0.0
                 } else {
-                    let t451: f64 = if c3 {
-                        let t452 = 2.0 * t430;
-                        let t453 = 4.5 * t169;
-                        let t454 = t452 + t445;
-                        let t455 = t453 + t454;
-                        t455
+                    let t468: f64 = if c3 {
+                        let t469 = 6.0 * t445;
+                        let t470 = 2.0 * t449;
+                        let t471 = t469 + t470;
+                        t471
                     } else {
                         0.0
                     };
-                    t451
+                    t468
                 };
-                t450
+                t467
             };
-            t446
+            t462
         };
-        let t456 = t240 * t432;
-        let t457 = t242 * t242;
-        let t458 = t169 * t444;
-        let t459 = state.rot[2] * t414;
-        let t460 = t459 - p_star[2][0];
-        let t461 = t169 * t460;
-        let t462 = t170 * t460;
-        let t463 = t169 * t461;
-        let t464 = 2.0 * t463;
-        let t465 = t462 + t464;
-        let t466 = 4.0 * t465;
-        let t467 = 28.0 * t460;
-        let t468 = t174 * t460;
-        let t469 = t176 * t460;
-        let t470: f64 = if c12 {
-            let t471 = 36.0 * t461;
-            let t472 = t466 + t471;
-            let t473 = t472 + t467;
-            let t474 = 0.041666666666666664 * t473;
-            t474
+        let t472 = t253 * t450;
+        let t473 = t255 * t255;
+        let t474 = t181 * t461;
+        let t475 = state.rot[2] * t429;
+        let t476 = t475 - p_star[2][0];
+        let t477 = t181 * t476;
+        let t478 = t182 * t476;
+        let t479 = t181 * t477;
+        let t480 = 2.0 * t479;
+        let t481 = t478 + t480;
+        let t482 = 4.0 * t481;
+        let t483 = 28.0 * t476;
+        let t484 = t186 * t476;
+        let t485 = t188 * t476;
+        let t486: f64 = if c12 {
+            let t487 = 36.0 * t477;
+            let t488 = t482 + t487;
+            let t489 = t488 + t483;
+            let t490 = 0.041666666666666664 * t489;
+            t490
         } else {
-            let t475: f64 = if c13 {
-                let t476 = t175 * t468;
-                let t477 = -0.16666666666666666 * t476;
-                t477
+            let t491: f64 = if c13 {
+                let t492 = t187 * t484;
+                let t493 = -0.16666666666666666 * t492;
+                t493
             } else {
-                let t478: f64 = if c14 {
+                let t494: f64 = if c14 {
                     0.0
                 } else {
-                    let t479: f64 = if c15 {
-                        let t480 = t177 * t469;
-                        let t481 = 0.16666666666666666 * t480;
-                        t481
+                    let t495: f64 = if c15 {
+                        let t496 = t189 * t485;
+                        let t497 = 0.16666666666666666 * t496;
+                        t497
                     } else {
-                        let t482 = -36.0 * t461;
-                        let t483 = t466 + t482;
-                        let t484 = t467 + t483;
-                        let t485 = 0.041666666666666664 * t484;
-                        t485
+                        let t498 = -36.0 * t477;
+                        let t499 = t482 + t498;
+                        let t500 = t483 + t499;
+                        let t501 = 0.041666666666666664 * t500;
+                        t501
                     };
-                    t479
+                    t495
                 };
-                t478
+                t494
             };
-            t475
-        };
-        let t486 = t460 + t470;
-        let t487 = 24.0 * t461;
-        let t488: f64 = if c12 {
-            let t489 = 36.0 * t460;
-            let t490 = t487 + t489;
-            let t491 = 0.041666666666666664 * t490;
             t491
+        };
+        let t502 = t476 + t486;
+        let t503 = 24.0 * t477;
+        let t504: f64 = if c12 {
+            let t505 = 36.0 * t476;
+            let t506 = t503 + t505;
+            let t507 = 0.041666666666666664 * t506;
+            t507
         } else {
-            let t492: f64 = if c13 {
-                let t493 = t175 * t460;
-                let t494 = t174 * t468;
-                let t495 = 2.0 * t494;
-                let t496 = t493 + t495;
-                let t497 = -0.16666666666666666 * t496;
-                t497
+            let t508: f64 = if c13 {
+                let t509 = t187 * t476;
+                let t510 = t186 * t484;
+                let t511 = 2.0 * t510;
+                let t512 = t509 + t511;
+                let t513 = -0.16666666666666666 * t512;
+                t513
             } else {
-                let t498: f64 = if c14 {
+                let t514: f64 = if c14 {
                     0.0
                 } else {
-                    let t499: f64 = if c15 {
-                        let t500 = t177 * t460;
-                        let t501 = t176 * t469;
-                        let t502 = 2.0 * t501;
-                        let t503 = t500 + t502;
-                        let t504 = 0.16666666666666666 * t503;
-                        t504
+                    let t515: f64 = if c15 {
+                        let t516 = t189 * t476;
+                        let t517 = t188 * t485;
+                        let t518 = 2.0 * t517;
+                        let t519 = t516 + t518;
+                        let t520 = 0.16666666666666666 * t519;
+                        t520
                     } else {
-                        let t505 = -36.0 * t460;
-                        let t506 = t487 + t505;
-                        let t507 = 0.041666666666666664 * t506;
-                        t507
+                        let t521 = -36.0 * t476;
+                        let t522 = t503 + t521;
+                        let t523 = 0.041666666666666664 * t522;
+                        t523
                     };
-                    t499
+                    t515
                 };
-                t498
+                t514
             };
-            t492
+            t508
         };
-        let t508 = t432 + t486;
-        let t509 = t215 * t508;
-        let t510: f64 = if c16 {
+        let t524 = t450 + t502;
+        let t525: f64 = if c16 {
             0.0
         } else {
-            let t511 = t216 * t509;
-            let t512 = t216 * t508;
-            let t513 = t215 * t509;
-            let t514 = 2.0 * t513;
-            let t515 = t512 + t514;
-            let t516: f64 = if c17 {
-                let t517 = t511 + t515;
-                let t518 = -2.0 * t517;
-                let t519 = -4.5 * t509;
-                let t520 = t518 + t519;
-                t520
+            let t526: f64 = if c17 {
+                let t527 = t228 * t524;
+                let t528 = t229 * t524;
+                let t529 = t228 * t527;
+                let t530 = -2.0 * t529;
+                let t531 = t530 - t528;
+                let t532 = t229 * t527;
+                let t533 = -2.0 * t532;
+                let t534 = t531 + t533;
+                let t535 = -t534;
+                t535
             } else {
-                let t521: f64 = if c18 {
-                    t508
+                let t536: f64 = if c18 {
+                    t524
                 } else {
-                    let t522: f64 = if c19 {
-                        let t523 = 2.0 * t511;
-                        let t524 = -2.0 * t515;
-                        let t525 = 4.5 * t509;
-                        let t526 = t523 + t524;
-                        let t527 = t525 + t526;
-                        t527
+                    let t537: f64 = if c19 {
+                        let t538 = t230 * t524;
+                        let t539 = t231 * t524;
+                        let t540 = t230 * t538;
+                        let t541 = 2.0 * t540;
+                        let t542 = t539 + t541;
+                        let t543 = t231 * t538;
+                        let t544 = 2.0 * t543;
+                        let t545 = t542 + t544;
+                        t545
                     } else {
                         0.0
                     };
-                    t522
+                    t537
                 };
-                t521
+                t536
             };
-            t516
+            t526
         };
-        let t528: f64 = if c20 {
+        let t546: f64 = if c20 {
             0.0
         } else {
-            let t529 = t235 * t235;
-            let t530 = t238 * t238;
-            let t531 = t432 + t460;
-            let t532 = t529 * t531;
-            let t533 = t235 * t470;
-            let t534 = t178 * t532;
-            let t535 = t533 - t534;
-            let t536 = t530 * t535;
-            let t537 = -t536;
-            t537
+            let t547 = t248 * t248;
+            let t548 = t251 * t251;
+            let t549 = t450 + t476;
+            let t550 = t547 * t549;
+            let t551 = t248 * t486;
+            let t552 = t190 * t550;
+            let t553 = t551 - t552;
+            let t554 = t548 * t553;
+            let t555 = -t554;
+            t555
         };
-        let t538 = params.k * t528;
-        let t539 = t8 * t538;
-        let t540 = t456 + t539;
-        let t541 = t457 * t488;
-        let t542 = t242 * t540;
-        let t543 = t241 * t541;
-        let t544 = t542 - t543;
-        let t545 = t510 + t544;
-        let t546 = t21 * t460;
-        let t547 = t458 + t546;
-        let t548 = t245 * t541;
-        let t549 = t242 * t547;
-        let t550 = t549 - t548;
-        let t551 = t545 + t550;
-        let t552 = p_star[3][0] - t551;
-        let t553 = t1 * t249;
-        let t554 = t33 * t553;
-        let t555 = t33 * t249;
-        let t556 = t1 * t553;
-        let t557 = 2.0 * t556;
-        let t558 = t555 + t557;
-        let t559 = -2.0 * t558;
-        let t560: f64 = if c4 {
+        let t556 = params.k * t546;
+        let t557 = t9 * t556;
+        let t558 = t472 + t557;
+        let t559 = t473 * t504;
+        let t560 = t255 * t558;
+        let t561 = t254 * t559;
+        let t562 = t560 - t561;
+        let t563 = t525 + t562;
+        let t564 = t22 * t476;
+        let t565 = t474 + t564;
+        let t566 = t258 * t559;
+        let t567 = t255 * t565;
+        let t568 = t567 - t566;
+        let t569 = t563 + t568;
+        let t570 = p_star[3][0] - t569;
+        let t571 = t33 * t262;
+        let t572 = t34 * t262;
+        let t573 = t33 * t571;
+        let t574 = -2.0 * t573;
+        let t575 = t574 - t572;
+        let t576 = t36 * t262;
+        let t577 = t37 * t262;
+        let t578 = t36 * t576;
+        let t579 = 2.0 * t578;
+        let t580 = t577 + t579;
+        let t581: f64 = if c4 {
             0.0
         } else {
-            let t561: f64 = if c5 {
-                let t562 = t554 + t558;
-                let t563 = -2.0 * t562;
-                let t564 = -4.5 * t553;
-                let t565 = t563 + t564;
-                t565
+            let t582: f64 = if c5 {
+                let t583 = t34 * t571;
+                let t584 = -2.0 * t583;
+                let t585 = t575 + t584;
+                let t586 = -t585;
+                t586
             } else {
-                let t566: f64 = if c6 {
-                    t249
+                let t587: f64 = if c6 {
+                    t262
                 } else {
-                    let t567: f64 = if c7 {
-                        let t568 = 2.0 * t554;
-                        let t569 = 4.5 * t553;
-                        let t570 = t568 + t559;
-                        let t571 = t569 + t570;
-                        t571
+                    let t588: f64 = if c7 {
+                        let t589 = t37 * t576;
+                        let t590 = 2.0 * t589;
+                        let t591 = t580 + t590;
+                        t591
                     } else {
                         0.0
                     };
-                    t567
+                    t588
                 };
-                t566
+                t587
             };
-            t561
+            t582
         };
-        let t572: f64 = if c4 {
+        let t592: f64 = if c4 {
             0.0
         } else {
-            let t573 = -12.0 * t553;
-            let t574: f64 = if c5 {
-                let t575 = t559 + t573;
-                let t576 = -4.5 * t249;
-                let t577 = t575 + t576;
-                t577
+            let t593: f64 = if c5 {
+                let t594 = 6.0 * t571;
+                let t595 = -2.0 * t575;
+                let t596 = t594 + t595;
+                let t597 = -t596;
+                t597
             } else {
-                let t578: f64 = if c6 {
+                let t598: f64 = if c6 {
                     0.0
                 } else {
-                    let t579: f64 = if c7 {
-                        let t580 = 2.0 * t558;
-                        let t581 = 4.5 * t249;
-                        let t582 = t580 + t573;
-                        let t583 = t581 + t582;
-                        t583
+                    let t599: f64 = if c7 {
+                        let t600 = 6.0 * t576;
+                        let t601 = 2.0 * t580;
+                        let t602 = t600 + t601;
+                        t602
                     } else {
                         0.0
                     };
-                    t579
+                    t599
                 };
-                t578
+                t598
             };
-            t574
+            t593
         };
-        let t584 = t320 * t560;
-        let t585 = t322 * t322;
-        let t586 = t249 * t572;
-        let t587 = state.rot[5] * t414;
-        let t588 = t587 - p_star[2][1];
-        let t589 = t249 * t588;
-        let t590 = t250 * t588;
-        let t591 = t249 * t589;
-        let t592 = 2.0 * t591;
-        let t593 = t590 + t592;
-        let t594 = 4.0 * t593;
-        let t595 = 28.0 * t588;
-        let t596 = t254 * t588;
-        let t597 = t256 * t588;
-        let t598: f64 = if c21 {
-            let t599 = 36.0 * t589;
-            let t600 = t594 + t599;
-            let t601 = t600 + t595;
-            let t602 = 0.041666666666666664 * t601;
-            t602
+        let t603 = t334 * t581;
+        let t604 = t336 * t336;
+        let t605 = t262 * t592;
+        let t606 = state.rot[5] * t429;
+        let t607 = t606 - p_star[2][1];
+        let t608 = t262 * t607;
+        let t609 = t263 * t607;
+        let t610 = t262 * t608;
+        let t611 = 2.0 * t610;
+        let t612 = t609 + t611;
+        let t613 = 4.0 * t612;
+        let t614 = 28.0 * t607;
+        let t615 = t267 * t607;
+        let t616 = t269 * t607;
+        let t617: f64 = if c21 {
+            let t618 = 36.0 * t608;
+            let t619 = t613 + t618;
+            let t620 = t619 + t614;
+            let t621 = 0.041666666666666664 * t620;
+            t621
         } else {
-            let t603: f64 = if c22 {
-                let t604 = t255 * t596;
-                let t605 = -0.16666666666666666 * t604;
-                t605
+            let t622: f64 = if c22 {
+                let t623 = t268 * t615;
+                let t624 = -0.16666666666666666 * t623;
+                t624
             } else {
-                let t606: f64 = if c23 {
+                let t625: f64 = if c23 {
                     0.0
                 } else {
-                    let t607: f64 = if c24 {
-                        let t608 = t257 * t597;
-                        let t609 = 0.16666666666666666 * t608;
-                        t609
+                    let t626: f64 = if c24 {
+                        let t627 = t270 * t616;
+                        let t628 = 0.16666666666666666 * t627;
+                        t628
                     } else {
-                        let t610 = -36.0 * t589;
-                        let t611 = t594 + t610;
-                        let t612 = t595 + t611;
-                        let t613 = 0.041666666666666664 * t612;
-                        t613
-                    };
-                    t607
-                };
-                t606
-            };
-            t603
-        };
-        let t614 = t588 + t598;
-        let t615 = 24.0 * t589;
-        let t616: f64 = if c21 {
-            let t617 = 36.0 * t588;
-            let t618 = t615 + t617;
-            let t619 = 0.041666666666666664 * t618;
-            t619
-        } else {
-            let t620: f64 = if c22 {
-                let t621 = t255 * t588;
-                let t622 = t254 * t596;
-                let t623 = 2.0 * t622;
-                let t624 = t621 + t623;
-                let t625 = -0.16666666666666666 * t624;
-                t625
-            } else {
-                let t626: f64 = if c23 {
-                    0.0
-                } else {
-                    let t627: f64 = if c24 {
-                        let t628 = t257 * t588;
-                        let t629 = t256 * t597;
-                        let t630 = 2.0 * t629;
-                        let t631 = t628 + t630;
-                        let t632 = 0.16666666666666666 * t631;
+                        let t629 = -36.0 * t608;
+                        let t630 = t613 + t629;
+                        let t631 = t614 + t630;
+                        let t632 = 0.041666666666666664 * t631;
                         t632
-                    } else {
-                        let t633 = -36.0 * t588;
-                        let t634 = t615 + t633;
-                        let t635 = 0.041666666666666664 * t634;
-                        t635
                     };
-                    t627
+                    t626
                 };
-                t626
+                t625
             };
-            t620
+            t622
         };
-        let t636 = t560 + t614;
-        let t637 = t295 * t636;
-        let t638: f64 = if c25 {
+        let t633 = t607 + t617;
+        let t634 = 24.0 * t608;
+        let t635: f64 = if c21 {
+            let t636 = 36.0 * t607;
+            let t637 = t634 + t636;
+            let t638 = 0.041666666666666664 * t637;
+            t638
+        } else {
+            let t639: f64 = if c22 {
+                let t640 = t268 * t607;
+                let t641 = t267 * t615;
+                let t642 = 2.0 * t641;
+                let t643 = t640 + t642;
+                let t644 = -0.16666666666666666 * t643;
+                t644
+            } else {
+                let t645: f64 = if c23 {
+                    0.0
+                } else {
+                    let t646: f64 = if c24 {
+                        let t647 = t270 * t607;
+                        let t648 = t269 * t616;
+                        let t649 = 2.0 * t648;
+                        let t650 = t647 + t649;
+                        let t651 = 0.16666666666666666 * t650;
+                        t651
+                    } else {
+                        let t652 = -36.0 * t607;
+                        let t653 = t634 + t652;
+                        let t654 = 0.041666666666666664 * t653;
+                        t654
+                    };
+                    t646
+                };
+                t645
+            };
+            t639
+        };
+        let t655 = t581 + t633;
+        let t656: f64 = if c25 {
             0.0
         } else {
-            let t639 = t296 * t637;
-            let t640 = t296 * t636;
-            let t641 = t295 * t637;
-            let t642 = 2.0 * t641;
-            let t643 = t640 + t642;
-            let t644: f64 = if c26 {
-                let t645 = t639 + t643;
-                let t646 = -2.0 * t645;
-                let t647 = -4.5 * t637;
-                let t648 = t646 + t647;
-                t648
+            let t657: f64 = if c26 {
+                let t658 = t309 * t655;
+                let t659 = t310 * t655;
+                let t660 = t309 * t658;
+                let t661 = -2.0 * t660;
+                let t662 = t661 - t659;
+                let t663 = t310 * t658;
+                let t664 = -2.0 * t663;
+                let t665 = t662 + t664;
+                let t666 = -t665;
+                t666
             } else {
-                let t649: f64 = if c27 {
-                    t636
+                let t667: f64 = if c27 {
+                    t655
                 } else {
-                    let t650: f64 = if c28 {
-                        let t651 = 2.0 * t639;
-                        let t652 = -2.0 * t643;
-                        let t653 = 4.5 * t637;
-                        let t654 = t651 + t652;
-                        let t655 = t653 + t654;
-                        t655
+                    let t668: f64 = if c28 {
+                        let t669 = t311 * t655;
+                        let t670 = t312 * t655;
+                        let t671 = t311 * t669;
+                        let t672 = 2.0 * t671;
+                        let t673 = t670 + t672;
+                        let t674 = t312 * t669;
+                        let t675 = 2.0 * t674;
+                        let t676 = t673 + t675;
+                        t676
                     } else {
                         0.0
                     };
-                    t650
+                    t668
                 };
-                t649
+                t667
             };
-            t644
+            t657
         };
-        let t656: f64 = if c29 {
+        let t677: f64 = if c29 {
             0.0
         } else {
-            let t657 = t315 * t315;
-            let t658 = t318 * t318;
-            let t659 = t560 + t588;
-            let t660 = t657 * t659;
-            let t661 = t315 * t598;
-            let t662 = t258 * t660;
-            let t663 = t661 - t662;
-            let t664 = t658 * t663;
-            let t665 = -t664;
-            t665
+            let t678 = t329 * t329;
+            let t679 = t332 * t332;
+            let t680 = t581 + t607;
+            let t681 = t678 * t680;
+            let t682 = t329 * t617;
+            let t683 = t271 * t681;
+            let t684 = t682 - t683;
+            let t685 = t679 * t684;
+            let t686 = -t685;
+            t686
         };
-        let t666 = params.k * t656;
-        let t667 = t38 * t666;
-        let t668 = t584 + t667;
-        let t669 = t585 * t616;
-        let t670 = t322 * t668;
-        let t671 = t321 * t669;
-        let t672 = t670 - t671;
-        let t673 = t638 + t672;
-        let t674 = t51 * t588;
-        let t675 = t586 + t674;
-        let t676 = t325 * t669;
-        let t677 = t322 * t675;
-        let t678 = t677 - t676;
-        let t679 = t673 + t678;
-        let t680 = p_star[3][1] - t679;
-        let t681 = t2 * t329;
-        let t682 = t63 * t681;
-        let t683 = t63 * t329;
-        let t684 = t2 * t681;
-        let t685 = 2.0 * t684;
-        let t686 = t683 + t685;
-        let t687 = -2.0 * t686;
-        let t688: f64 = if c8 {
+        let t687 = params.k * t677;
+        let t688 = t39 * t687;
+        let t689 = t603 + t688;
+        let t690 = t604 * t635;
+        let t691 = t336 * t689;
+        let t692 = t335 * t690;
+        let t693 = t691 - t692;
+        let t694 = t656 + t693;
+        let t695 = t52 * t607;
+        let t696 = t605 + t695;
+        let t697 = t339 * t690;
+        let t698 = t336 * t696;
+        let t699 = t698 - t697;
+        let t700 = t694 + t699;
+        let t701 = p_star[3][1] - t700;
+        let t702 = t63 * t343;
+        let t703 = t64 * t343;
+        let t704 = t63 * t702;
+        let t705 = -2.0 * t704;
+        let t706 = t705 - t703;
+        let t707 = t66 * t343;
+        let t708 = t67 * t343;
+        let t709 = t66 * t707;
+        let t710 = 2.0 * t709;
+        let t711 = t708 + t710;
+        let t712: f64 = if c8 {
             0.0
         } else {
-            let t689: f64 = if c9 {
-                let t690 = t682 + t686;
-                let t691 = -2.0 * t690;
-                let t692 = -4.5 * t681;
-                let t693 = t691 + t692;
-                t693
+            let t713: f64 = if c9 {
+                let t714 = t64 * t702;
+                let t715 = -2.0 * t714;
+                let t716 = t706 + t715;
+                let t717 = -t716;
+                t717
             } else {
-                let t694: f64 = if c10 {
-                    t329
+                let t718: f64 = if c10 {
+                    t343
                 } else {
-                    let t695: f64 = if c11 {
-                        let t696 = 2.0 * t682;
-                        let t697 = 4.5 * t681;
-                        let t698 = t696 + t687;
-                        let t699 = t697 + t698;
-                        t699
+                    let t719: f64 = if c11 {
+                        let t720 = t67 * t707;
+                        let t721 = 2.0 * t720;
+                        let t722 = t711 + t721;
+                        t722
                     } else {
                         0.0
                     };
-                    t695
+                    t719
                 };
-                t694
+                t718
             };
-            t689
+            t713
         };
-        let t700: f64 = if c8 {
+        let t723: f64 = if c8 {
             0.0
         } else {
-            let t701 = -12.0 * t681;
-            let t702: f64 = if c9 {
-                let t703 = t687 + t701;
-                let t704 = -4.5 * t329;
-                let t705 = t703 + t704;
-                t705
+            let t724: f64 = if c9 {
+                let t725 = 6.0 * t702;
+                let t726 = -2.0 * t706;
+                let t727 = t725 + t726;
+                let t728 = -t727;
+                t728
             } else {
-                let t706: f64 = if c10 {
+                let t729: f64 = if c10 {
                     0.0
                 } else {
-                    let t707: f64 = if c11 {
-                        let t708 = 2.0 * t686;
-                        let t709 = 4.5 * t329;
-                        let t710 = t708 + t701;
-                        let t711 = t709 + t710;
-                        t711
+                    let t730: f64 = if c11 {
+                        let t731 = 6.0 * t707;
+                        let t732 = 2.0 * t711;
+                        let t733 = t731 + t732;
+                        t733
                     } else {
                         0.0
                     };
-                    t707
+                    t730
                 };
-                t706
+                t729
             };
-            t702
+            t724
         };
-        let t712 = t400 * t688;
-        let t713 = t402 * t402;
-        let t714 = t329 * t700;
-        let t715 = state.rot[8] * t414;
-        let t716 = t715 - params.g;
-        let t717 = t716 - p_star[2][2];
-        let t718 = t329 * t717;
-        let t719 = t330 * t717;
-        let t720 = t329 * t718;
-        let t721 = 2.0 * t720;
-        let t722 = t719 + t721;
-        let t723 = 4.0 * t722;
-        let t724 = 28.0 * t717;
-        let t725 = t334 * t717;
-        let t726 = t336 * t717;
-        let t727: f64 = if c30 {
-            let t728 = 36.0 * t718;
-            let t729 = t723 + t728;
-            let t730 = t729 + t724;
-            let t731 = 0.041666666666666664 * t730;
-            t731
+        let t734 = t415 * t712;
+        let t735 = t417 * t417;
+        let t736 = t343 * t723;
+        let t737 = state.rot[8] * t429;
+        let t738 = t737 - params.g;
+        let t739 = t738 - p_star[2][2];
+        let t740 = t343 * t739;
+        let t741 = t344 * t739;
+        let t742 = t343 * t740;
+        let t743 = 2.0 * t742;
+        let t744 = t741 + t743;
+        let t745 = 4.0 * t744;
+        let t746 = 28.0 * t739;
+        let t747 = t348 * t739;
+        let t748 = t350 * t739;
+        let t749: f64 = if c30 {
+            let t750 = 36.0 * t740;
+            let t751 = t745 + t750;
+            let t752 = t751 + t746;
+            let t753 = 0.041666666666666664 * t752;
+            t753
         } else {
-            let t732: f64 = if c31 {
-                let t733 = t335 * t725;
-                let t734 = -0.16666666666666666 * t733;
-                t734
+            let t754: f64 = if c31 {
+                let t755 = t349 * t747;
+                let t756 = -0.16666666666666666 * t755;
+                t756
             } else {
-                let t735: f64 = if c32 {
+                let t757: f64 = if c32 {
                     0.0
                 } else {
-                    let t736: f64 = if c33 {
-                        let t737 = t337 * t726;
-                        let t738 = 0.16666666666666666 * t737;
-                        t738
+                    let t758: f64 = if c33 {
+                        let t759 = t351 * t748;
+                        let t760 = 0.16666666666666666 * t759;
+                        t760
                     } else {
-                        let t739 = -36.0 * t718;
-                        let t740 = t723 + t739;
-                        let t741 = t724 + t740;
-                        let t742 = 0.041666666666666664 * t741;
-                        t742
-                    };
-                    t736
-                };
-                t735
-            };
-            t732
-        };
-        let t743 = t717 + t727;
-        let t744 = 24.0 * t718;
-        let t745: f64 = if c30 {
-            let t746 = 36.0 * t717;
-            let t747 = t744 + t746;
-            let t748 = 0.041666666666666664 * t747;
-            t748
-        } else {
-            let t749: f64 = if c31 {
-                let t750 = t335 * t717;
-                let t751 = t334 * t725;
-                let t752 = 2.0 * t751;
-                let t753 = t750 + t752;
-                let t754 = -0.16666666666666666 * t753;
-                t754
-            } else {
-                let t755: f64 = if c32 {
-                    0.0
-                } else {
-                    let t756: f64 = if c33 {
-                        let t757 = t337 * t717;
-                        let t758 = t336 * t726;
-                        let t759 = 2.0 * t758;
-                        let t760 = t757 + t759;
-                        let t761 = 0.16666666666666666 * t760;
-                        t761
-                    } else {
-                        let t762 = -36.0 * t717;
-                        let t763 = t744 + t762;
+                        let t761 = -36.0 * t740;
+                        let t762 = t745 + t761;
+                        let t763 = t746 + t762;
                         let t764 = 0.041666666666666664 * t763;
                         t764
                     };
-                    t756
+                    t758
                 };
-                t755
+                t757
             };
-            t749
+            t754
         };
-        let t765 = t688 + t743;
-        let t766 = t375 * t765;
-        let t767: f64 = if c34 {
+        let t765 = t739 + t749;
+        let t766 = 24.0 * t740;
+        let t767: f64 = if c30 {
+            let t768 = 36.0 * t739;
+            let t769 = t766 + t768;
+            let t770 = 0.041666666666666664 * t769;
+            t770
+        } else {
+            let t771: f64 = if c31 {
+                let t772 = t349 * t739;
+                let t773 = t348 * t747;
+                let t774 = 2.0 * t773;
+                let t775 = t772 + t774;
+                let t776 = -0.16666666666666666 * t775;
+                t776
+            } else {
+                let t777: f64 = if c32 {
+                    0.0
+                } else {
+                    let t778: f64 = if c33 {
+                        let t779 = t351 * t739;
+                        let t780 = t350 * t748;
+                        let t781 = 2.0 * t780;
+                        let t782 = t779 + t781;
+                        let t783 = 0.16666666666666666 * t782;
+                        t783
+                    } else {
+                        let t784 = -36.0 * t739;
+                        let t785 = t766 + t784;
+                        let t786 = 0.041666666666666664 * t785;
+                        t786
+                    };
+                    t778
+                };
+                t777
+            };
+            t771
+        };
+        let t787 = t712 + t765;
+        let t788: f64 = if c34 {
             0.0
         } else {
-            let t768 = t376 * t766;
-            let t769 = t376 * t765;
-            let t770 = t375 * t766;
-            let t771 = 2.0 * t770;
-            let t772 = t769 + t771;
-            let t773: f64 = if c35 {
-                let t774 = t768 + t772;
-                let t775 = -2.0 * t774;
-                let t776 = -4.5 * t766;
-                let t777 = t775 + t776;
-                t777
+            let t789: f64 = if c35 {
+                let t790 = t390 * t787;
+                let t791 = t391 * t787;
+                let t792 = t390 * t790;
+                let t793 = -2.0 * t792;
+                let t794 = t793 - t791;
+                let t795 = t391 * t790;
+                let t796 = -2.0 * t795;
+                let t797 = t794 + t796;
+                let t798 = -t797;
+                t798
             } else {
-                let t778: f64 = if c36 {
-                    t765
+                let t799: f64 = if c36 {
+                    t787
                 } else {
-                    let t779: f64 = if c37 {
-                        let t780 = 2.0 * t768;
-                        let t781 = -2.0 * t772;
-                        let t782 = 4.5 * t766;
-                        let t783 = t780 + t781;
-                        let t784 = t782 + t783;
-                        t784
+                    let t800: f64 = if c37 {
+                        let t801 = t392 * t787;
+                        let t802 = t393 * t787;
+                        let t803 = t392 * t801;
+                        let t804 = 2.0 * t803;
+                        let t805 = t802 + t804;
+                        let t806 = t393 * t801;
+                        let t807 = 2.0 * t806;
+                        let t808 = t805 + t807;
+                        t808
                     } else {
                         0.0
                     };
-                    t779
+                    t800
                 };
-                t778
+                t799
             };
-            t773
+            t789
         };
-        let t785: f64 = if c38 {
+        let t809: f64 = if c38 {
             0.0
         } else {
-            let t786 = t395 * t395;
-            let t787 = t398 * t398;
-            let t788 = t688 + t717;
-            let t789 = t786 * t788;
-            let t790 = t395 * t727;
-            let t791 = t338 * t789;
-            let t792 = t790 - t791;
-            let t793 = t787 * t792;
-            let t794 = -t793;
-            t794
+            let t810 = t410 * t410;
+            let t811 = t413 * t413;
+            let t812 = t712 + t739;
+            let t813 = t810 * t812;
+            let t814 = t410 * t749;
+            let t815 = t352 * t813;
+            let t816 = t814 - t815;
+            let t817 = t811 * t816;
+            let t818 = -t817;
+            t818
         };
-        let t795 = params.k * t785;
-        let t796 = t68 * t795;
-        let t797 = t712 + t796;
-        let t798 = t713 * t745;
-        let t799 = t402 * t797;
-        let t800 = t401 * t798;
-        let t801 = t799 - t800;
-        let t802 = t767 + t801;
-        let t803 = t81 * t717;
-        let t804 = t714 + t803;
-        let t805 = t405 * t798;
-        let t806 = t402 * t804;
-        let t807 = t806 - t805;
-        let t808 = t802 + t807;
-        let t809 = p_star[3][2] - t808;
-        let t810 = t421 * t421;
-        let t811 = t248 * t552;
-        let t812 = t328 * t680;
-        let t813 = t811 + t812;
-        let t814 = t409 * t809;
-        let t815 = t813 + t814;
-        let t816 = t421 * t815;
-        let t817 = t810 * t816;
-        let t818 = t421 * t552;
-        let t819 = t248 * t817;
-        let t820 = t818 - t819;
-        let t821 = t421 * t680;
-        let t822 = t328 * t817;
-        let t823 = t821 - t822;
-        let t824 = t421 * t809;
-        let t825 = t409 * t817;
-        let t826 = t824 - t825;
-        let t827 = state.rot[5] * t424;
-        let t828 = state.rot[8] * t423;
-        let t829 = t827 - t828;
-        let t830 = state.rot[8] * t422;
-        let t831 = state.rot[2] * t424;
-        let t832 = t830 - t831;
-        let t833 = state.rot[2] * t423;
-        let t834 = state.rot[5] * t422;
-        let t835 = t833 - t834;
-        let t836 = params.k_r * t829;
-        let t837 = params.k_r * t832;
-        let t838 = params.k_r * t835;
-        let t839 = t423 * t826;
-        let t840 = t424 * t823;
-        let t841 = t839 - t840;
-        let t842 = t424 * t820;
-        let t843 = t422 * t826;
+        let t819 = params.k * t809;
+        let t820 = t69 * t819;
+        let t821 = t734 + t820;
+        let t822 = t735 * t767;
+        let t823 = t417 * t821;
+        let t824 = t416 * t822;
+        let t825 = t823 - t824;
+        let t826 = t788 + t825;
+        let t827 = t82 * t739;
+        let t828 = t736 + t827;
+        let t829 = t420 * t822;
+        let t830 = t417 * t828;
+        let t831 = t830 - t829;
+        let t832 = t826 + t831;
+        let t833 = p_star[3][2] - t832;
+        let t834 = t436 * t436;
+        let t835 = t261 * t570;
+        let t836 = t342 * t701;
+        let t837 = t835 + t836;
+        let t838 = t424 * t833;
+        let t839 = t837 + t838;
+        let t840 = t436 * t839;
+        let t841 = t834 * t840;
+        let t842 = t436 * t570;
+        let t843 = t261 * t841;
         let t844 = t842 - t843;
-        let t845 = t422 * t823;
-        let t846 = t423 * t820;
+        let t845 = t436 * t701;
+        let t846 = t342 * t841;
         let t847 = t845 - t846;
-        let t848 = t836 + t841;
-        let t849 = t837 + t844;
-        let t850 = t838 + t847;
-        let t851 = t420 / params.w;
-        let t852 = t214 * t215;
-        let t853 = t294 * t295;
-        let t854 = t374 * t375;
-        let t855 = state.rot[5] * t854;
-        let t856 = state.rot[8] * t853;
-        let t857 = t855 - t856;
-        let t858 = state.rot[8] * t852;
-        let t859 = state.rot[2] * t854;
-        let t860 = t858 - t859;
-        let t861 = state.rot[2] * t853;
-        let t862 = state.rot[5] * t852;
-        let t863 = t861 - t862;
-        let t864 = t851 * t857;
-        let t865 = t851 * t860;
-        let t866 = t851 * t863;
-        let t867 = t848 - t864;
-        let t868 = t849 - t865;
-        let t869 = t850 - t866;
-        let t870 = state.rot[0] * t867;
-        let t871 = state.rot[3] * t868;
-        let t872 = t870 + t871;
-        let t873 = state.rot[6] * t869;
-        let t874 = t872 + t873;
-        let t875 = state.rot[1] * t867;
-        let t876 = state.rot[4] * t868;
-        let t877 = t875 + t876;
-        let t878 = state.rot[7] * t869;
-        let t879 = t877 + t878;
-        let t880 = state.rot[2] * t867;
-        let t881 = state.rot[5] * t868;
-        let t882 = t880 + t881;
-        let t883 = state.rot[8] * t869;
-        let t884 = t882 + t883;
-        let t885 = params.yaw_rate + t884;
-        let t886 = 0.5 * t216;
-        let t887 = t115 + t886;
-        let t888 = 0.5 * t296;
-        let t889 = t138 + t888;
-        let t890 = t887 + t889;
-        let t891 = 0.5 * t376;
-        let t892 = t161 + t891;
-        let t893 = t890 + t892;
-        let t894 = state.rot[2] * t422;
-        let t895 = state.rot[5] * t423;
+        let t848 = t436 * t833;
+        let t849 = t424 * t841;
+        let t850 = t848 - t849;
+        let t851 = state.rot[5] * t439;
+        let t852 = state.rot[8] * t438;
+        let t853 = t851 - t852;
+        let t854 = state.rot[8] * t437;
+        let t855 = state.rot[2] * t439;
+        let t856 = t854 - t855;
+        let t857 = state.rot[2] * t438;
+        let t858 = state.rot[5] * t437;
+        let t859 = t857 - t858;
+        let t860 = params.k_r * t853;
+        let t861 = params.k_r * t856;
+        let t862 = params.k_r * t859;
+        let t863 = t438 * t850;
+        let t864 = t439 * t847;
+        let t865 = t863 - t864;
+        let t866 = t439 * t844;
+        let t867 = t437 * t850;
+        let t868 = t866 - t867;
+        let t869 = t437 * t847;
+        let t870 = t438 * t844;
+        let t871 = t869 - t870;
+        let t872 = t860 + t865;
+        let t873 = t861 + t868;
+        let t874 = t862 + t871;
+        let t875 = t435 / params.w;
+        let t876 = t226 * t227;
+        let t877 = t307 * t308;
+        let t878 = t388 * t389;
+        let t879 = state.rot[5] * t878;
+        let t880 = state.rot[8] * t877;
+        let t881 = t879 - t880;
+        let t882 = state.rot[8] * t876;
+        let t883 = state.rot[2] * t878;
+        let t884 = t882 - t883;
+        let t885 = state.rot[2] * t877;
+        let t886 = state.rot[5] * t876;
+        let t887 = t885 - t886;
+        let t888 = t875 * t881;
+        let t889 = t875 * t884;
+        let t890 = t875 * t887;
+        let t891 = t872 - t888;
+        let t892 = t873 - t889;
+        let t893 = t874 - t890;
+        let t894 = state.rot[0] * t891;
+        let t895 = state.rot[3] * t892;
         let t896 = t894 + t895;
-        let t897 = state.rot[8] * t424;
+        let t897 = state.rot[6] * t893;
         let t898 = t896 + t897;
-        let t899 = 1.0 - t898;
-        let t900 = params.w * t899;
-        let t901 = t893 + t900;
-        let t902: f64 = if c0 {
-            let t903 = -t169;
-            t903
+        let t899 = state.rot[1] * t891;
+        let t900 = state.rot[4] * t892;
+        let t901 = t899 + t900;
+        let t902 = state.rot[7] * t893;
+        let t903 = t901 + t902;
+        let t904 = state.rot[2] * t891;
+        let t905 = state.rot[5] * t892;
+        let t906 = t904 + t905;
+        let t907 = state.rot[8] * t893;
+        let t908 = t906 + t907;
+        let t909 = params.yaw_rate + t908;
+        let t910 = t227 * t227;
+        let t911 = 0.5 * t910;
+        let t912 = t119 + t911;
+        let t913 = t308 * t308;
+        let t914 = 0.5 * t913;
+        let t915 = t146 + t914;
+        let t916 = t912 + t915;
+        let t917 = t389 * t389;
+        let t918 = 0.5 * t917;
+        let t919 = t173 + t918;
+        let t920 = t916 + t919;
+        let t921 = state.rot[2] * t437;
+        let t922 = state.rot[5] * t438;
+        let t923 = t921 + t922;
+        let t924 = state.rot[8] * t439;
+        let t925 = t923 + t924;
+        let t926 = 1.0 - t925;
+        let t927 = params.w * t926;
+        let t928 = t920 + t927;
+        let t929: f64 = if c0 {
+            let t930 = -t181;
+            t930
         } else {
-            let t904 = -2.0 * t426;
-            let t905 = t4 * t169;
-            let t906 = t0 * t426;
-            let t907 = 4.0 * t906;
-            let t908 = t905 + t907;
-            let t909: f64 = if c1 {
-                let t910 = -0.1 * t908;
-                let t911 = t904 + t910;
-                let t912 = -0.75 * t430;
-                let t913 = t911 + t912;
-                let t914 = -0.15625 * t169;
-                let t915 = t913 + t914;
-                t915
+            let t931 = t0 * t181;
+            let t932 = t93 * t931;
+            let t933 = t94 * t181;
+            let t934 = t0 * t932;
+            let t935 = 4.0 * t934;
+            let t936 = t933 + t935;
+            let t937 = -2.0 * t932;
+            let t938 = t93 * t181;
+            let t939 = t0 * t931;
+            let t940 = 2.0 * t939;
+            let t941 = t938 + t940;
+            let t942: f64 = if c1 {
+                let t943 = -0.1 * t936;
+                let t944 = t943 + t937;
+                let t945 = -0.75 * t941;
+                let t946 = t944 + t945;
+                let t947 = -0.15625 * t181;
+                let t948 = t946 + t947;
+                t948
             } else {
-                let t916: f64 = if c2 {
-                    t425
+                let t949: f64 = if c2 {
+                    t931
                 } else {
-                    let t917: f64 = if c3 {
-                        let t918 = 0.75 * t430;
-                        let t919 = 0.15625 * t169;
-                        let t920 = 0.1 * t908;
-                        let t921 = t904 + t920;
-                        let t922 = t918 + t921;
-                        let t923 = t919 + t922;
-                        t923
+                    let t950: f64 = if c3 {
+                        let t951 = 0.75 * t941;
+                        let t952 = 0.15625 * t181;
+                        let t953 = 0.1 * t936;
+                        let t954 = t937 + t953;
+                        let t955 = t951 + t954;
+                        let t956 = t952 + t955;
+                        t956
                     } else {
-                        t169
+                        t181
                     };
-                    t917
+                    t950
                 };
-                t916
+                t949
             };
-            t909
+            t942
         };
-        let t924 = params.k * t902;
-        let t925: f64 = if c4 {
-            let t926 = -t249;
-            t926
+        let t957 = params.k * t929;
+        let t958: f64 = if c4 {
+            let t959 = -t262;
+            t959
         } else {
-            let t927 = -2.0 * t554;
-            let t928 = t34 * t249;
-            let t929 = t1 * t554;
-            let t930 = 4.0 * t929;
-            let t931 = t928 + t930;
-            let t932: f64 = if c5 {
-                let t933 = -0.1 * t931;
-                let t934 = t927 + t933;
-                let t935 = -0.75 * t558;
-                let t936 = t934 + t935;
-                let t937 = -0.15625 * t249;
-                let t938 = t936 + t937;
-                t938
+            let t960 = t1 * t262;
+            let t961 = t120 * t960;
+            let t962 = t121 * t262;
+            let t963 = t1 * t961;
+            let t964 = 4.0 * t963;
+            let t965 = t962 + t964;
+            let t966 = -2.0 * t961;
+            let t967 = t120 * t262;
+            let t968 = t1 * t960;
+            let t969 = 2.0 * t968;
+            let t970 = t967 + t969;
+            let t971: f64 = if c5 {
+                let t972 = -0.1 * t965;
+                let t973 = t972 + t966;
+                let t974 = -0.75 * t970;
+                let t975 = t973 + t974;
+                let t976 = -0.15625 * t262;
+                let t977 = t975 + t976;
+                t977
             } else {
-                let t939: f64 = if c6 {
-                    t553
+                let t978: f64 = if c6 {
+                    t960
                 } else {
-                    let t940: f64 = if c7 {
-                        let t941 = 0.75 * t558;
-                        let t942 = 0.15625 * t249;
-                        let t943 = 0.1 * t931;
-                        let t944 = t927 + t943;
-                        let t945 = t941 + t944;
-                        let t946 = t942 + t945;
-                        t946
+                    let t979: f64 = if c7 {
+                        let t980 = 0.75 * t970;
+                        let t981 = 0.15625 * t262;
+                        let t982 = 0.1 * t965;
+                        let t983 = t966 + t982;
+                        let t984 = t980 + t983;
+                        let t985 = t981 + t984;
+                        t985
                     } else {
-                        t249
+                        t262
                     };
-                    t940
+                    t979
                 };
-                t939
+                t978
             };
-            t932
+            t971
         };
-        let t947 = params.k * t925;
-        let t948: f64 = if c8 {
-            let t949 = -t329;
-            t949
+        let t986 = params.k * t958;
+        let t987: f64 = if c8 {
+            let t988 = -t343;
+            t988
         } else {
-            let t950 = -2.0 * t682;
-            let t951 = t64 * t329;
-            let t952 = t2 * t682;
-            let t953 = 4.0 * t952;
-            let t954 = t951 + t953;
-            let t955: f64 = if c9 {
-                let t956 = -0.1 * t954;
-                let t957 = t950 + t956;
-                let t958 = -0.75 * t686;
-                let t959 = t957 + t958;
-                let t960 = -0.15625 * t329;
-                let t961 = t959 + t960;
-                t961
+            let t989 = t2 * t343;
+            let t990 = t147 * t989;
+            let t991 = t148 * t343;
+            let t992 = t2 * t990;
+            let t993 = 4.0 * t992;
+            let t994 = t991 + t993;
+            let t995 = -2.0 * t990;
+            let t996 = t147 * t343;
+            let t997 = t2 * t989;
+            let t998 = 2.0 * t997;
+            let t999 = t996 + t998;
+            let t1000: f64 = if c9 {
+                let t1001 = -0.1 * t994;
+                let t1002 = t1001 + t995;
+                let t1003 = -0.75 * t999;
+                let t1004 = t1002 + t1003;
+                let t1005 = -0.15625 * t343;
+                let t1006 = t1004 + t1005;
+                t1006
             } else {
-                let t962: f64 = if c10 {
-                    t681
+                let t1007: f64 = if c10 {
+                    t989
                 } else {
-                    let t963: f64 = if c11 {
-                        let t964 = 0.75 * t686;
-                        let t965 = 0.15625 * t329;
-                        let t966 = 0.1 * t954;
-                        let t967 = t950 + t966;
-                        let t968 = t964 + t967;
-                        let t969 = t965 + t968;
-                        t969
+                    let t1008: f64 = if c11 {
+                        let t1009 = 0.75 * t999;
+                        let t1010 = 0.15625 * t343;
+                        let t1011 = 0.1 * t994;
+                        let t1012 = t995 + t1011;
+                        let t1013 = t1009 + t1012;
+                        let t1014 = t1010 + t1013;
+                        t1014
                     } else {
-                        t329
+                        t343
                     };
-                    t963
+                    t1008
                 };
-                t962
+                t1007
             };
-            t955
+            t1000
         };
-        let t970 = params.k * t948;
-        let t971 = state.rot[0] * t879;
-        let t972 = state.rot[1] * t874;
-        let t973 = t971 - t972;
-        let t974 = state.rot[3] * t879;
-        let t975 = state.rot[4] * t874;
-        let t976 = t974 - t975;
-        let t977 = state.rot[6] * t879;
-        let t978 = state.rot[7] * t874;
-        let t979 = t977 - t978;
-        let t980 = t509 + t924;
-        let t981 = t637 + t947;
-        let t982 = t980 + t981;
-        let t983 = t766 + t970;
-        let t984 = t982 + t983;
-        let t985 = t422 * t973;
-        let t986 = state.rot[2] * t820;
-        let t987 = t985 + t986;
-        let t988 = t423 * t976;
-        let t989 = state.rot[5] * t823;
-        let t990 = t988 + t989;
-        let t991 = t987 + t990;
-        let t992 = t424 * t979;
-        let t993 = state.rot[8] * t826;
-        let t994 = t992 + t993;
-        let t995 = t991 + t994;
-        let t996 = params.w * t995;
-        let t997 = t984 - t996;
-        let t998 = t217 * t852;
-        let t999 = t163 + t998;
-        let t1000 = t297 * t853;
-        let t1001 = t165 + t1000;
-        let t1002 = t999 + t1001;
-        let t1003 = t377 * t854;
-        let t1004 = t167 + t1003;
-        let t1005 = t1002 + t1004;
-        let t1006 = t829 * t829;
-        let t1007 = t832 * t832;
-        let t1008 = t1006 + t1007;
-        let t1009 = t835 * t835;
-        let t1010 = t1008 + t1009;
-        let t1011 = t168 * t1010;
-        let t1012 = t1005 + t1011;
-        let t1013 = -t1012;
+        let t1015 = params.k * t987;
+        let t1016 = state.rot[0] * t903;
+        let t1017 = state.rot[1] * t898;
+        let t1018 = t1016 - t1017;
+        let t1019 = state.rot[3] * t903;
+        let t1020 = state.rot[4] * t898;
+        let t1021 = t1019 - t1020;
+        let t1022 = state.rot[6] * t903;
+        let t1023 = state.rot[7] * t898;
+        let t1024 = t1022 - t1023;
+        let t1025 = t227 * t524;
+        let t1026 = t957 + t1025;
+        let t1027 = t308 * t655;
+        let t1028 = t986 + t1027;
+        let t1029 = t1026 + t1028;
+        let t1030 = t389 * t787;
+        let t1031 = t1015 + t1030;
+        let t1032 = t1029 + t1031;
+        let t1033 = t437 * t1018;
+        let t1034 = state.rot[2] * t844;
+        let t1035 = t1033 + t1034;
+        let t1036 = t438 * t1021;
+        let t1037 = state.rot[5] * t847;
+        let t1038 = t1036 + t1037;
+        let t1039 = t1035 + t1038;
+        let t1040 = t439 * t1024;
+        let t1041 = state.rot[8] * t850;
+        let t1042 = t1040 + t1041;
+        let t1043 = t1039 + t1042;
+        let t1044 = params.w * t1043;
+        let t1045 = t1032 - t1044;
+        let t1046 = t232 * t876;
+        let t1047 = t175 + t1046;
+        let t1048 = t313 * t877;
+        let t1049 = t177 + t1048;
+        let t1050 = t1047 + t1049;
+        let t1051 = t394 * t878;
+        let t1052 = t179 + t1051;
+        let t1053 = t1050 + t1052;
+        let t1054 = t853 * t853;
+        let t1055 = t856 * t856;
+        let t1056 = t1054 + t1055;
+        let t1057 = t859 * t859;
+        let t1058 = t1056 + t1057;
+        let t1059 = t180 * t1058;
+        let t1060 = t1053 + t1059;
+        let t1061 = -t1060;
         Outputs {
-            force: [t248, t328, t409],
-            thrust: t414,
-            r_star: [t422, t423, t424],
-            force_dot: [t552, t680, t809],
-            r_star_dot: [t820, t823, t826],
-            omega: [t874, t879, t885],
-            lyapunov: t901,
-            lyapunov_dot: t997,
-            lyapunov_dot_formula: t1013,
+            force: [t261, t342, t424],
+            thrust: t429,
+            r_star: [t437, t438, t439],
+            force_dot: [t570, t701, t833],
+            r_star_dot: [t844, t847, t850],
+            omega: [t898, t903, t909],
+            lyapunov: t928,
+            lyapunov_dot: t1045,
+            lyapunov_dot_formula: t1061,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -2309,1652 +2357,1700 @@ pub mod bounded_thesis {
         let t2 = state.p[2] - p_star[0][2];
         let c0: bool = t0 < -1.5;
         let c1: bool = t0 < -0.5;
-        let t3 = t0 * t0;
+        let t3 = -1.5 - t0;
         let t4 = t3 * t3;
-        let t5 = -0.5 * t4;
-        let t6 = t0 * t3;
-        let t7 = -2.0 * t6;
+        let t5 = t3 * t4;
         let c2: bool = t0 <= 0.5;
         let c3: bool = t0 <= 1.5;
-        let t8: f32 = if c0 {
+        let t6 = t0 + -1.5;
+        let t7 = t6 * t6;
+        let t8 = t6 * t7;
+        let t9: f32 = if c0 {
             -1.0
         } else {
-            let t9: f32 = if c1 {
-                let t10 = t5 + t7;
-                let t11 = -2.25 * t3;
-                let t12 = t10 + t11;
-                let t13 = -0.15625 + t12;
-                t13
+            let t10: f32 = if c1 {
+                let t11 = 1.0 + t5;
+                let t12 = t4 * t4;
+                let t13 = 0.5 * t12;
+                let t14 = t11 + t13;
+                let t15 = -t14;
+                t15
             } else {
-                let t14: f32 = if c2 {
+                let t16: f32 = if c2 {
                     t0
                 } else {
-                    let t15: f32 = if c3 {
-                        let t16 = 2.25 * t3;
-                        let t17 = 0.5 * t4;
-                        let t18 = t7 + t17;
-                        let t19 = t16 + t18;
-                        let t20 = 0.15625 + t19;
-                        t20
+                    let t17: f32 = if c3 {
+                        let t18 = 1.0 + t8;
+                        let t19 = t7 * t7;
+                        let t20 = 0.5 * t19;
+                        let t21 = t18 + t20;
+                        t21
                     } else {
                         1.0
                     };
-                    t15
+                    t17
                 };
-                t14
+                t16
             };
-            t9
+            t10
         };
-        let t21: f32 = if c0 {
+        let t22: f32 = if c0 {
             0.0
         } else {
-            let t22 = -6.0 * t3;
             let t23: f32 = if c1 {
-                let t24 = t7 + t22;
-                let t25 = -4.5 * t0;
+                let t24 = -3.0 * t4;
+                let t25 = -2.0 * t5;
                 let t26 = t24 + t25;
-                t26
+                let t27 = -t26;
+                t27
             } else {
-                let t27: f32 = if c2 {
+                let t28: f32 = if c2 {
                     1.0
                 } else {
-                    let t28: f32 = if c3 {
-                        let t29 = 2.0 * t6;
-                        let t30 = 4.5 * t0;
-                        let t31 = t29 + t22;
+                    let t29: f32 = if c3 {
+                        let t30 = 3.0 * t7;
+                        let t31 = 2.0 * t8;
                         let t32 = t30 + t31;
                         t32
                     } else {
                         0.0
                     };
-                    t28
+                    t29
                 };
-                t27
+                t28
             };
             t23
         };
         let c4: bool = t1 < -1.5;
         let c5: bool = t1 < -0.5;
-        let t33 = t1 * t1;
+        let t33 = -1.5 - t1;
         let t34 = t33 * t33;
-        let t35 = -0.5 * t34;
-        let t36 = t1 * t33;
-        let t37 = -2.0 * t36;
+        let t35 = t33 * t34;
         let c6: bool = t1 <= 0.5;
         let c7: bool = t1 <= 1.5;
-        let t38: f32 = if c4 {
+        let t36 = t1 + -1.5;
+        let t37 = t36 * t36;
+        let t38 = t36 * t37;
+        let t39: f32 = if c4 {
             -1.0
         } else {
-            let t39: f32 = if c5 {
-                let t40 = t35 + t37;
-                let t41 = -2.25 * t33;
-                let t42 = t40 + t41;
-                let t43 = -0.15625 + t42;
-                t43
+            let t40: f32 = if c5 {
+                let t41 = 1.0 + t35;
+                let t42 = t34 * t34;
+                let t43 = 0.5 * t42;
+                let t44 = t41 + t43;
+                let t45 = -t44;
+                t45
             } else {
-                let t44: f32 = if c6 {
+                let t46: f32 = if c6 {
                     t1
                 } else {
-                    let t45: f32 = if c7 {
-                        let t46 = 2.25 * t33;
-                        let t47 = 0.5 * t34;
-                        let t48 = t37 + t47;
-                        let t49 = t46 + t48;
-                        let t50 = 0.15625 + t49;
-                        t50
+                    let t47: f32 = if c7 {
+                        let t48 = 1.0 + t38;
+                        let t49 = t37 * t37;
+                        let t50 = 0.5 * t49;
+                        let t51 = t48 + t50;
+                        t51
                     } else {
                         1.0
                     };
-                    t45
+                    t47
                 };
-                t44
+                t46
             };
-            t39
+            t40
         };
-        let t51: f32 = if c4 {
+        let t52: f32 = if c4 {
             0.0
         } else {
-            let t52 = -6.0 * t33;
             let t53: f32 = if c5 {
-                let t54 = t37 + t52;
-                let t55 = -4.5 * t1;
+                let t54 = -3.0 * t34;
+                let t55 = -2.0 * t35;
                 let t56 = t54 + t55;
-                t56
+                let t57 = -t56;
+                t57
             } else {
-                let t57: f32 = if c6 {
+                let t58: f32 = if c6 {
                     1.0
                 } else {
-                    let t58: f32 = if c7 {
-                        let t59 = 2.0 * t36;
-                        let t60 = 4.5 * t1;
-                        let t61 = t59 + t52;
+                    let t59: f32 = if c7 {
+                        let t60 = 3.0 * t37;
+                        let t61 = 2.0 * t38;
                         let t62 = t60 + t61;
                         t62
                     } else {
                         0.0
                     };
-                    t58
+                    t59
                 };
-                t57
+                t58
             };
             t53
         };
         let c8: bool = t2 < -1.5;
         let c9: bool = t2 < -0.5;
-        let t63 = t2 * t2;
+        let t63 = -1.5 - t2;
         let t64 = t63 * t63;
-        let t65 = -0.5 * t64;
-        let t66 = t2 * t63;
-        let t67 = -2.0 * t66;
+        let t65 = t63 * t64;
         let c10: bool = t2 <= 0.5;
         let c11: bool = t2 <= 1.5;
-        let t68: f32 = if c8 {
+        let t66 = t2 + -1.5;
+        let t67 = t66 * t66;
+        let t68 = t66 * t67;
+        let t69: f32 = if c8 {
             -1.0
         } else {
-            let t69: f32 = if c9 {
-                let t70 = t65 + t67;
-                let t71 = -2.25 * t63;
-                let t72 = t70 + t71;
-                let t73 = -0.15625 + t72;
-                t73
+            let t70: f32 = if c9 {
+                let t71 = 1.0 + t65;
+                let t72 = t64 * t64;
+                let t73 = 0.5 * t72;
+                let t74 = t71 + t73;
+                let t75 = -t74;
+                t75
             } else {
-                let t74: f32 = if c10 {
+                let t76: f32 = if c10 {
                     t2
                 } else {
-                    let t75: f32 = if c11 {
-                        let t76 = 2.25 * t63;
-                        let t77 = 0.5 * t64;
-                        let t78 = t67 + t77;
-                        let t79 = t76 + t78;
-                        let t80 = 0.15625 + t79;
-                        t80
+                    let t77: f32 = if c11 {
+                        let t78 = 1.0 + t68;
+                        let t79 = t67 * t67;
+                        let t80 = 0.5 * t79;
+                        let t81 = t78 + t80;
+                        t81
                     } else {
                         1.0
                     };
-                    t75
+                    t77
                 };
-                t74
+                t76
             };
-            t69
+            t70
         };
-        let t81: f32 = if c8 {
+        let t82: f32 = if c8 {
             0.0
         } else {
-            let t82 = -6.0 * t63;
             let t83: f32 = if c9 {
-                let t84 = t67 + t82;
-                let t85 = -4.5 * t2;
+                let t84 = -3.0 * t64;
+                let t85 = -2.0 * t65;
                 let t86 = t84 + t85;
-                t86
+                let t87 = -t86;
+                t87
             } else {
-                let t87: f32 = if c10 {
+                let t88: f32 = if c10 {
                     1.0
                 } else {
-                    let t88: f32 = if c11 {
-                        let t89 = 2.0 * t66;
-                        let t90 = 4.5 * t2;
-                        let t91 = t89 + t82;
+                    let t89: f32 = if c11 {
+                        let t90 = 3.0 * t67;
+                        let t91 = 2.0 * t68;
                         let t92 = t90 + t91;
                         t92
                     } else {
                         0.0
                     };
-                    t88
+                    t89
                 };
-                t87
+                t88
             };
             t83
         };
-        let t93: f32 = if c0 {
-            let t94 = -0.525 - t0;
-            t94
-        } else {
-            let t95 = t0 * t4;
-            let t96: f32 = if c1 {
-                let t97 = -0.1 * t95;
-                let t98 = t5 + t97;
-                let t99 = -0.75 * t6;
-                let t100 = t98 + t99;
-                let t101 = -0.15625 * t0;
-                let t102 = t100 + t101;
-                let t103 = -0.01875 + t102;
-                t103
-            } else {
-                let t104: f32 = if c2 {
-                    let t105 = 0.5 * t3;
-                    t105
-                } else {
-                    let t106: f32 = if c3 {
-                        let t107 = 0.75 * t6;
-                        let t108 = 0.15625 * t0;
-                        let t109 = 0.1 * t95;
-                        let t110 = t5 + t109;
-                        let t111 = t107 + t110;
-                        let t112 = t108 + t111;
-                        let t113 = -0.01875 + t112;
-                        t113
-                    } else {
-                        let t114 = t0 + -0.525;
-                        t114
-                    };
-                    t106
-                };
-                t104
-            };
+        let t93 = t0 * t0;
+        let t94 = t93 * t93;
+        let t95: f32 = if c0 {
+            let t96 = -0.525 - t0;
             t96
-        };
-        let t115 = params.k * t93;
-        let t116: f32 = if c4 {
-            let t117 = -0.525 - t1;
-            t117
         } else {
-            let t118 = t1 * t34;
-            let t119: f32 = if c5 {
-                let t120 = -0.1 * t118;
-                let t121 = t35 + t120;
-                let t122 = -0.75 * t36;
-                let t123 = t121 + t122;
-                let t124 = -0.15625 * t1;
-                let t125 = t123 + t124;
-                let t126 = -0.01875 + t125;
-                t126
+            let t97 = t0 * t94;
+            let t98 = -0.5 * t94;
+            let t99 = t0 * t93;
+            let t100: f32 = if c1 {
+                let t101 = -0.1 * t97;
+                let t102 = t101 + t98;
+                let t103 = -0.75 * t99;
+                let t104 = t102 + t103;
+                let t105 = -0.15625 * t0;
+                let t106 = t104 + t105;
+                let t107 = -0.01875 + t106;
+                t107
             } else {
-                let t127: f32 = if c6 {
-                    let t128 = 0.5 * t33;
-                    t128
+                let t108: f32 = if c2 {
+                    let t109 = 0.5 * t93;
+                    t109
                 } else {
-                    let t129: f32 = if c7 {
-                        let t130 = 0.75 * t36;
-                        let t131 = 0.15625 * t1;
-                        let t132 = 0.1 * t118;
-                        let t133 = t35 + t132;
-                        let t134 = t130 + t133;
-                        let t135 = t131 + t134;
-                        let t136 = -0.01875 + t135;
-                        t136
+                    let t110: f32 = if c3 {
+                        let t111 = 0.75 * t99;
+                        let t112 = 0.15625 * t0;
+                        let t113 = 0.1 * t97;
+                        let t114 = t98 + t113;
+                        let t115 = t111 + t114;
+                        let t116 = t112 + t115;
+                        let t117 = -0.01875 + t116;
+                        t117
                     } else {
-                        let t137 = t1 + -0.525;
-                        t137
+                        let t118 = t0 + -0.525;
+                        t118
                     };
-                    t129
+                    t110
                 };
-                t127
+                t108
             };
-            t119
+            t100
         };
-        let t138 = params.k * t116;
-        let t139: f32 = if c8 {
-            let t140 = -0.525 - t2;
-            t140
+        let t119 = params.k * t95;
+        let t120 = t1 * t1;
+        let t121 = t120 * t120;
+        let t122: f32 = if c4 {
+            let t123 = -0.525 - t1;
+            t123
         } else {
-            let t141 = t2 * t64;
-            let t142: f32 = if c9 {
-                let t143 = -0.1 * t141;
-                let t144 = t65 + t143;
-                let t145 = -0.75 * t66;
-                let t146 = t144 + t145;
-                let t147 = -0.15625 * t2;
-                let t148 = t146 + t147;
-                let t149 = -0.01875 + t148;
-                t149
+            let t124 = t1 * t121;
+            let t125 = -0.5 * t121;
+            let t126 = t1 * t120;
+            let t127: f32 = if c5 {
+                let t128 = -0.1 * t124;
+                let t129 = t128 + t125;
+                let t130 = -0.75 * t126;
+                let t131 = t129 + t130;
+                let t132 = -0.15625 * t1;
+                let t133 = t131 + t132;
+                let t134 = -0.01875 + t133;
+                t134
             } else {
-                let t150: f32 = if c10 {
-                    let t151 = 0.5 * t63;
-                    t151
+                let t135: f32 = if c6 {
+                    let t136 = 0.5 * t120;
+                    t136
                 } else {
-                    let t152: f32 = if c11 {
-                        let t153 = 0.75 * t66;
-                        let t154 = 0.15625 * t2;
-                        let t155 = 0.1 * t141;
-                        let t156 = t65 + t155;
-                        let t157 = t153 + t156;
-                        let t158 = t154 + t157;
-                        let t159 = -0.01875 + t158;
-                        t159
+                    let t137: f32 = if c7 {
+                        let t138 = 0.75 * t126;
+                        let t139 = 0.15625 * t1;
+                        let t140 = 0.1 * t124;
+                        let t141 = t125 + t140;
+                        let t142 = t138 + t141;
+                        let t143 = t139 + t142;
+                        let t144 = -0.01875 + t143;
+                        t144
                     } else {
-                        let t160 = t2 + -0.525;
-                        t160
+                        let t145 = t1 + -0.525;
+                        t145
                     };
-                    t152
+                    t137
                 };
-                t150
+                t135
             };
-            t142
+            t127
         };
-        let t161 = params.k * t139;
-        let t162 = params.k * t8;
-        let t163 = t8 * t162;
-        let t164 = params.k * t38;
-        let t165 = t38 * t164;
-        let t166 = params.k * t68;
-        let t167 = t68 * t166;
-        let t168 = params.k_r * params.w;
-        let t169 = state.v[0] - p_star[1][0];
-        let c12: bool = t169 < -2.0;
-        let t170 = t169 * t169;
-        let t171 = t169 * t170;
-        let t172 = 4.0 * t171;
-        let t173 = 28.0 * t169;
-        let c13: bool = t169 < -1.0;
-        let t174 = 1.0 + t169;
-        let t175 = t174 * t174;
-        let c14: bool = t169 <= 1.0;
-        let c15: bool = t169 <= 2.0;
-        let t176 = -1.0 + t169;
-        let t177 = t176 * t176;
-        let t178: f32 = if c12 {
-            let t179 = 18.0 * t170;
-            let t180 = t172 + t179;
-            let t181 = t180 + t173;
-            let t182 = 15.0 + t181;
-            let t183 = 0.041666668 * t182;
-            t183
+        let t146 = params.k * t122;
+        let t147 = t2 * t2;
+        let t148 = t147 * t147;
+        let t149: f32 = if c8 {
+            let t150 = -0.525 - t2;
+            t150
         } else {
-            let t184: f32 = if c13 {
-                let t185 = t175 * t175;
-                let t186 = -0.041666668 * t185;
-                t186
+            let t151 = t2 * t148;
+            let t152 = -0.5 * t148;
+            let t153 = t2 * t147;
+            let t154: f32 = if c9 {
+                let t155 = -0.1 * t151;
+                let t156 = t155 + t152;
+                let t157 = -0.75 * t153;
+                let t158 = t156 + t157;
+                let t159 = -0.15625 * t2;
+                let t160 = t158 + t159;
+                let t161 = -0.01875 + t160;
+                t161
             } else {
-                let t187: f32 = if c14 {
+                let t162: f32 = if c10 {
+                    let t163 = 0.5 * t147;
+                    t163
+                } else {
+                    let t164: f32 = if c11 {
+                        let t165 = 0.75 * t153;
+                        let t166 = 0.15625 * t2;
+                        let t167 = 0.1 * t151;
+                        let t168 = t152 + t167;
+                        let t169 = t165 + t168;
+                        let t170 = t166 + t169;
+                        let t171 = -0.01875 + t170;
+                        t171
+                    } else {
+                        let t172 = t2 + -0.525;
+                        t172
+                    };
+                    t164
+                };
+                t162
+            };
+            t154
+        };
+        let t173 = params.k * t149;
+        let t174 = params.k * t9;
+        let t175 = t9 * t174;
+        let t176 = params.k * t39;
+        let t177 = t39 * t176;
+        let t178 = params.k * t69;
+        let t179 = t69 * t178;
+        let t180 = params.k_r * params.w;
+        let t181 = state.v[0] - p_star[1][0];
+        let c12: bool = t181 < -2.0;
+        let t182 = t181 * t181;
+        let t183 = t181 * t182;
+        let t184 = 4.0 * t183;
+        let t185 = 28.0 * t181;
+        let c13: bool = t181 < -1.0;
+        let t186 = 1.0 + t181;
+        let t187 = t186 * t186;
+        let c14: bool = t181 <= 1.0;
+        let c15: bool = t181 <= 2.0;
+        let t188 = -1.0 + t181;
+        let t189 = t188 * t188;
+        let t190: f32 = if c12 {
+            let t191 = 18.0 * t182;
+            let t192 = t184 + t191;
+            let t193 = t192 + t185;
+            let t194 = 15.0 + t193;
+            let t195 = 0.041666668 * t194;
+            t195
+        } else {
+            let t196: f32 = if c13 {
+                let t197 = t187 * t187;
+                let t198 = -0.041666668 * t197;
+                t198
+            } else {
+                let t199: f32 = if c14 {
                     0.0
                 } else {
-                    let t188: f32 = if c15 {
-                        let t189 = t177 * t177;
-                        let t190 = 0.041666668 * t189;
-                        t190
+                    let t200: f32 = if c15 {
+                        let t201 = t189 * t189;
+                        let t202 = 0.041666668 * t201;
+                        t202
                     } else {
-                        let t191 = -18.0 * t170;
-                        let t192 = t172 + t191;
-                        let t193 = t173 + t192;
-                        let t194 = -15.0 + t193;
-                        let t195 = 0.041666668 * t194;
-                        t195
+                        let t203 = -18.0 * t182;
+                        let t204 = t184 + t203;
+                        let t205 = t185 + t204;
+                        let t206 = -15.0 + t205;
+                        let t207 = 0.041666668 * t206;
+                        t207
                     };
-                    t188
+                    t200
                 };
-                t187
+                t199
             };
-            t184
+            t196
         };
-        let t196 = t169 + t178;
-        let t197 = 12.0 * t170;
-        let t198: f32 = if c12 {
-            let t199 = 36.0 * t169;
-            let t200 = t197 + t199;
-            let t201 = 28.0 + t200;
-            let t202 = 0.041666668 * t201;
-            t202
+        let t208 = t181 + t190;
+        let t209 = 12.0 * t182;
+        let t210: f32 = if c12 {
+            let t211 = 36.0 * t181;
+            let t212 = t209 + t211;
+            let t213 = 28.0 + t212;
+            let t214 = 0.041666668 * t213;
+            t214
         } else {
-            let t203: f32 = if c13 {
-                let t204 = t174 * t175;
-                let t205 = -0.16666667 * t204;
-                t205
+            let t215: f32 = if c13 {
+                let t216 = t186 * t187;
+                let t217 = -0.16666667 * t216;
+                t217
             } else {
-                let t206: f32 = if c14 {
+                let t218: f32 = if c14 {
                     0.0
                 } else {
-                    let t207: f32 = if c15 {
-                        let t208 = t176 * t177;
-                        let t209 = 0.16666667 * t208;
-                        t209
+                    let t219: f32 = if c15 {
+                        let t220 = t188 * t189;
+                        let t221 = 0.16666667 * t220;
+                        t221
                     } else {
-                        let t210 = -36.0 * t169;
-                        let t211 = t197 + t210;
-                        let t212 = 28.0 + t211;
-                        let t213 = 0.041666668 * t212;
-                        t213
+                        let t222 = -36.0 * t181;
+                        let t223 = t209 + t222;
+                        let t224 = 28.0 + t223;
+                        let t225 = 0.041666668 * t224;
+                        t225
                     };
-                    t207
+                    t219
                 };
-                t206
+                t218
             };
-            t203
+            t215
         };
-        let t214 = 1.0 + t198;
-        let t215 = t8 + t196;
-        let c16: bool = t215 < -1.5;
-        let c17: bool = t215 < -0.5;
-        let t216 = t215 * t215;
-        let c18: bool = t215 <= 0.5;
-        let c19: bool = t215 <= 1.5;
-        let t217: f32 = if c16 {
+        let t226 = 1.0 + t210;
+        let t227 = t9 + t208;
+        let c16: bool = t227 < -1.5;
+        let c17: bool = t227 < -0.5;
+        let t228 = -1.5 - t227;
+        let t229 = t228 * t228;
+        let c18: bool = t227 <= 0.5;
+        let c19: bool = t227 <= 1.5;
+        let t230 = -1.5 + t227;
+        let t231 = t230 * t230;
+        let t232: f32 = if c16 {
             -1.0
         } else {
-            let t218 = t216 * t216;
-            let t219 = t215 * t216;
-            let t220 = -2.0 * t219;
-            let t221: f32 = if c17 {
-                let t222 = -0.5 * t218;
-                let t223 = t222 + t220;
-                let t224 = -2.25 * t216;
-                let t225 = t223 + t224;
-                let t226 = -0.15625 + t225;
-                t226
+            let t233: f32 = if c17 {
+                let t234 = t228 * t229;
+                let t235 = 1.0 + t234;
+                let t236 = t229 * t229;
+                let t237 = 0.5 * t236;
+                let t238 = t235 + t237;
+                let t239 = -t238;
+                t239
             } else {
-                let t227: f32 = if c18 {
-                    t215
+                let t240: f32 = if c18 {
+                    t227
                 } else {
-                    let t228: f32 = if c19 {
-                        let t229 = 2.25 * t216;
-                        let t230 = 0.5 * t218;
-                        let t231 = t220 + t230;
-                        let t232 = t229 + t231;
-                        let t233 = 0.15625 + t232;
-                        t233
+                    let t241: f32 = if c19 {
+                        let t242 = t230 * t231;
+                        let t243 = 1.0 + t242;
+                        let t244 = t231 * t231;
+                        let t245 = 0.5 * t244;
+                        let t246 = t243 + t245;
+                        t246
                     } else {
                         1.0
                     };
-                    t228
+                    t241
                 };
-                t227
+                t240
             };
-            t221
+            t233
         };
-        let c20: bool = (t169 >= -1.0) && (c14);
-        let t234 = t8 + t169;
-        let t235 = 1.0 / t234;
-        let t236 = t178 * t235;
-        let t237 = 1.0 + t236;
-        let t238 = 1.0 / t237;
-        let t239: f32 = if c20 { 1.0 } else { t238 };
-        let t240 = params.k * t239;
-        let t241 = t8 * t240;
-        let t242 = 1.0 / t214;
-        let t243 = t241 * t242;
-        let t244 = t217 + t243;
-        let t245 = t21 * t169;
-        let t246 = t242 * t245;
-        let t247 = t244 + t246;
-        let t248 = p_star[2][0] - t247;
-        let t249 = state.v[1] - p_star[1][1];
-        let c21: bool = t249 < -2.0;
-        let t250 = t249 * t249;
-        let t251 = t249 * t250;
-        let t252 = 4.0 * t251;
-        let t253 = 28.0 * t249;
-        let c22: bool = t249 < -1.0;
-        let t254 = 1.0 + t249;
-        let t255 = t254 * t254;
-        let c23: bool = t249 <= 1.0;
-        let c24: bool = t249 <= 2.0;
-        let t256 = -1.0 + t249;
-        let t257 = t256 * t256;
-        let t258: f32 = if c21 {
-            let t259 = 18.0 * t250;
-            let t260 = t252 + t259;
-            let t261 = t260 + t253;
-            let t262 = 15.0 + t261;
-            let t263 = 0.041666668 * t262;
-            t263
+        let c20: bool = (t181 >= -1.0) && (c14);
+        let t247 = t9 + t181;
+        let t248 = 1.0 / t247;
+        let t249 = t190 * t248;
+        let t250 = 1.0 + t249;
+        let t251 = 1.0 / t250;
+        let t252: f32 = if c20 { 1.0 } else { t251 };
+        let t253 = params.k * t252;
+        let t254 = t9 * t253;
+        let t255 = 1.0 / t226;
+        let t256 = t254 * t255;
+        let t257 = t232 + t256;
+        let t258 = t22 * t181;
+        let t259 = t255 * t258;
+        let t260 = t257 + t259;
+        let t261 = p_star[2][0] - t260;
+        let t262 = state.v[1] - p_star[1][1];
+        let c21: bool = t262 < -2.0;
+        let t263 = t262 * t262;
+        let t264 = t262 * t263;
+        let t265 = 4.0 * t264;
+        let t266 = 28.0 * t262;
+        let c22: bool = t262 < -1.0;
+        let t267 = 1.0 + t262;
+        let t268 = t267 * t267;
+        let c23: bool = t262 <= 1.0;
+        let c24: bool = t262 <= 2.0;
+        let t269 = -1.0 + t262;
+        let t270 = t269 * t269;
+        let t271: f32 = if c21 {
+            let t272 = 18.0 * t263;
+            let t273 = t265 + t272;
+            let t274 = t273 + t266;
+            let t275 = 15.0 + t274;
+            let t276 = 0.041666668 * t275;
+            t276
         } else {
-            let t264: f32 = if c22 {
-                let t265 = t255 * t255;
-                let t266 = -0.041666668 * t265;
-                t266
+            let t277: f32 = if c22 {
+                let t278 = t268 * t268;
+                let t279 = -0.041666668 * t278;
+                t279
             } else {
-                let t267: f32 = if c23 {
+                let t280: f32 = if c23 {
                     0.0
                 } else {
-                    let t268: f32 = if c24 {
-                        let t269 = t257 * t257;
-                        let t270 = 0.041666668 * t269;
-                        t270
+                    let t281: f32 = if c24 {
+                        let t282 = t270 * t270;
+                        let t283 = 0.041666668 * t282;
+                        t283
                     } else {
-                        let t271 = -18.0 * t250;
-                        let t272 = t252 + t271;
-                        let t273 = t253 + t272;
-                        let t274 = -15.0 + t273;
-                        let t275 = 0.041666668 * t274;
-                        t275
+                        let t284 = -18.0 * t263;
+                        let t285 = t265 + t284;
+                        let t286 = t266 + t285;
+                        let t287 = -15.0 + t286;
+                        let t288 = 0.041666668 * t287;
+                        t288
                     };
-                    t268
+                    t281
                 };
-                t267
+                t280
             };
-            t264
+            t277
         };
-        let t276 = t249 + t258;
-        let t277 = 12.0 * t250;
-        let t278: f32 = if c21 {
-            let t279 = 36.0 * t249;
-            let t280 = t277 + t279;
-            let t281 = 28.0 + t280;
-            let t282 = 0.041666668 * t281;
-            t282
+        let t289 = t262 + t271;
+        let t290 = 12.0 * t263;
+        let t291: f32 = if c21 {
+            let t292 = 36.0 * t262;
+            let t293 = t290 + t292;
+            let t294 = 28.0 + t293;
+            let t295 = 0.041666668 * t294;
+            t295
         } else {
-            let t283: f32 = if c22 {
-                let t284 = t254 * t255;
-                let t285 = -0.16666667 * t284;
-                t285
+            let t296: f32 = if c22 {
+                let t297 = t267 * t268;
+                let t298 = -0.16666667 * t297;
+                t298
             } else {
-                let t286: f32 = if c23 {
+                let t299: f32 = if c23 {
                     0.0
                 } else {
-                    let t287: f32 = if c24 {
-                        let t288 = t256 * t257;
-                        let t289 = 0.16666667 * t288;
-                        t289
+                    let t300: f32 = if c24 {
+                        let t301 = t269 * t270;
+                        let t302 = 0.16666667 * t301;
+                        t302
                     } else {
-                        let t290 = -36.0 * t249;
-                        let t291 = t277 + t290;
-                        let t292 = 28.0 + t291;
-                        let t293 = 0.041666668 * t292;
-                        t293
+                        let t303 = -36.0 * t262;
+                        let t304 = t290 + t303;
+                        let t305 = 28.0 + t304;
+                        let t306 = 0.041666668 * t305;
+                        t306
                     };
-                    t287
+                    t300
                 };
-                t286
+                t299
             };
-            t283
+            t296
         };
-        let t294 = 1.0 + t278;
-        let t295 = t38 + t276;
-        let c25: bool = t295 < -1.5;
-        let c26: bool = t295 < -0.5;
-        let t296 = t295 * t295;
-        let c27: bool = t295 <= 0.5;
-        let c28: bool = t295 <= 1.5;
-        let t297: f32 = if c25 {
+        let t307 = 1.0 + t291;
+        let t308 = t39 + t289;
+        let c25: bool = t308 < -1.5;
+        let c26: bool = t308 < -0.5;
+        let t309 = -1.5 - t308;
+        let t310 = t309 * t309;
+        let c27: bool = t308 <= 0.5;
+        let c28: bool = t308 <= 1.5;
+        let t311 = -1.5 + t308;
+        let t312 = t311 * t311;
+        let t313: f32 = if c25 {
             -1.0
         } else {
-            let t298 = t296 * t296;
-            let t299 = t295 * t296;
-            let t300 = -2.0 * t299;
-            let t301: f32 = if c26 {
-                let t302 = -0.5 * t298;
-                let t303 = t302 + t300;
-                let t304 = -2.25 * t296;
-                let t305 = t303 + t304;
-                let t306 = -0.15625 + t305;
-                t306
+            let t314: f32 = if c26 {
+                let t315 = t309 * t310;
+                let t316 = 1.0 + t315;
+                let t317 = t310 * t310;
+                let t318 = 0.5 * t317;
+                let t319 = t316 + t318;
+                let t320 = -t319;
+                t320
             } else {
-                let t307: f32 = if c27 {
-                    t295
-                } else {
-                    let t308: f32 = if c28 {
-                        let t309 = 2.25 * t296;
-                        let t310 = 0.5 * t298;
-                        let t311 = t300 + t310;
-                        let t312 = t309 + t311;
-                        let t313 = 0.15625 + t312;
-                        t313
-                    } else {
-                        1.0
-                    };
+                let t321: f32 = if c27 {
                     t308
-                };
-                t307
-            };
-            t301
-        };
-        let c29: bool = (t249 >= -1.0) && (c23);
-        let t314 = t38 + t249;
-        let t315 = 1.0 / t314;
-        let t316 = t258 * t315;
-        let t317 = 1.0 + t316;
-        let t318 = 1.0 / t317;
-        let t319: f32 = if c29 { 1.0 } else { t318 };
-        let t320 = params.k * t319;
-        let t321 = t38 * t320;
-        let t322 = 1.0 / t294;
-        let t323 = t321 * t322;
-        let t324 = t297 + t323;
-        let t325 = t51 * t249;
-        let t326 = t322 * t325;
-        let t327 = t324 + t326;
-        let t328 = p_star[2][1] - t327;
-        let t329 = state.v[2] - p_star[1][2];
-        let c30: bool = t329 < -2.0;
-        let t330 = t329 * t329;
-        let t331 = t329 * t330;
-        let t332 = 4.0 * t331;
-        let t333 = 28.0 * t329;
-        let c31: bool = t329 < -1.0;
-        let t334 = 1.0 + t329;
-        let t335 = t334 * t334;
-        let c32: bool = t329 <= 1.0;
-        let c33: bool = t329 <= 2.0;
-        let t336 = -1.0 + t329;
-        let t337 = t336 * t336;
-        let t338: f32 = if c30 {
-            let t339 = 18.0 * t330;
-            let t340 = t332 + t339;
-            let t341 = t340 + t333;
-            let t342 = 15.0 + t341;
-            let t343 = 0.041666668 * t342;
-            t343
-        } else {
-            let t344: f32 = if c31 {
-                let t345 = t335 * t335;
-                let t346 = -0.041666668 * t345;
-                t346
-            } else {
-                let t347: f32 = if c32 {
-                    0.0
                 } else {
-                    let t348: f32 = if c33 {
-                        let t349 = t337 * t337;
-                        let t350 = 0.041666668 * t349;
-                        t350
-                    } else {
-                        let t351 = -18.0 * t330;
-                        let t352 = t332 + t351;
-                        let t353 = t333 + t352;
-                        let t354 = -15.0 + t353;
-                        let t355 = 0.041666668 * t354;
-                        t355
-                    };
-                    t348
-                };
-                t347
-            };
-            t344
-        };
-        let t356 = t329 + t338;
-        let t357 = 12.0 * t330;
-        let t358: f32 = if c30 {
-            let t359 = 36.0 * t329;
-            let t360 = t357 + t359;
-            let t361 = 28.0 + t360;
-            let t362 = 0.041666668 * t361;
-            t362
-        } else {
-            let t363: f32 = if c31 {
-                let t364 = t334 * t335;
-                let t365 = -0.16666667 * t364;
-                t365
-            } else {
-                let t366: f32 = if c32 {
-                    0.0
-                } else {
-                    let t367: f32 = if c33 {
-                        let t368 = t336 * t337;
-                        let t369 = 0.16666667 * t368;
-                        t369
-                    } else {
-                        let t370 = -36.0 * t329;
-                        let t371 = t357 + t370;
-                        let t372 = 28.0 + t371;
-                        let t373 = 0.041666668 * t372;
-                        t373
-                    };
-                    t367
-                };
-                t366
-            };
-            t363
-        };
-        let t374 = 1.0 + t358;
-        let t375 = t68 + t356;
-        let c34: bool = t375 < -1.5;
-        let c35: bool = t375 < -0.5;
-        let t376 = t375 * t375;
-        let c36: bool = t375 <= 0.5;
-        let c37: bool = t375 <= 1.5;
-        let t377: f32 = if c34 {
-            -1.0
-        } else {
-            let t378 = t376 * t376;
-            let t379 = t375 * t376;
-            let t380 = -2.0 * t379;
-            let t381: f32 = if c35 {
-                let t382 = -0.5 * t378;
-                let t383 = t382 + t380;
-                let t384 = -2.25 * t376;
-                let t385 = t383 + t384;
-                let t386 = -0.15625 + t385;
-                t386
-            } else {
-                let t387: f32 = if c36 {
-                    t375
-                } else {
-                    let t388: f32 = if c37 {
-                        let t389 = 2.25 * t376;
-                        let t390 = 0.5 * t378;
-                        let t391 = t380 + t390;
-                        let t392 = t389 + t391;
-                        let t393 = 0.15625 + t392;
-                        t393
+                    let t322: f32 = if c28 {
+                        let t323 = t311 * t312;
+                        let t324 = 1.0 + t323;
+                        let t325 = t312 * t312;
+                        let t326 = 0.5 * t325;
+                        let t327 = t324 + t326;
+                        t327
                     } else {
                         1.0
                     };
-                    t388
+                    t322
                 };
-                t387
+                t321
             };
-            t381
+            t314
         };
-        let c38: bool = (t329 >= -1.0) && (c32);
-        let t394 = t68 + t329;
-        let t395 = 1.0 / t394;
-        let t396 = t338 * t395;
-        let t397 = 1.0 + t396;
-        let t398 = 1.0 / t397;
-        let t399: f32 = if c38 { 1.0 } else { t398 };
-        let t400 = params.k * t399;
-        let t401 = t68 * t400;
-        let t402 = 1.0 / t374;
-        let t403 = t401 * t402;
-        let t404 = t377 + t403;
-        let t405 = t81 * t329;
-        let t406 = t402 * t405;
-        let t407 = t404 + t406;
-        let t408 = params.g - t407;
-        let t409 = p_star[2][2] + t408;
-        let t410 = state.rot[2] * t248;
-        let t411 = state.rot[5] * t328;
-        let t412 = t410 + t411;
-        let t413 = state.rot[8] * t409;
-        let t414 = t412 + t413;
-        let t415 = t248 * t248;
-        let t416 = t328 * t328;
-        let t417 = t415 + t416;
-        let t418 = t409 * t409;
-        let t419 = t417 + t418;
-        let t420 = libm::sqrtf(t419);
-        let t421 = 1.0 / t420;
-        let t422 = t248 * t421;
-        let t423 = t328 * t421;
-        let t424 = t409 * t421;
-        let t425 = t0 * t169;
-        let t426 = t3 * t425;
-        let t427 = t3 * t169;
-        let t428 = t0 * t425;
-        let t429 = 2.0 * t428;
-        let t430 = t427 + t429;
-        let t431 = -2.0 * t430;
-        let t432: f32 = if c0 {
+        let c29: bool = (t262 >= -1.0) && (c23);
+        let t328 = t39 + t262;
+        let t329 = 1.0 / t328;
+        let t330 = t271 * t329;
+        let t331 = 1.0 + t330;
+        let t332 = 1.0 / t331;
+        let t333: f32 = if c29 { 1.0 } else { t332 };
+        let t334 = params.k * t333;
+        let t335 = t39 * t334;
+        let t336 = 1.0 / t307;
+        let t337 = t335 * t336;
+        let t338 = t313 + t337;
+        let t339 = t52 * t262;
+        let t340 = t336 * t339;
+        let t341 = t338 + t340;
+        let t342 = p_star[2][1] - t341;
+        let t343 = state.v[2] - p_star[1][2];
+        let c30: bool = t343 < -2.0;
+        let t344 = t343 * t343;
+        let t345 = t343 * t344;
+        let t346 = 4.0 * t345;
+        let t347 = 28.0 * t343;
+        let c31: bool = t343 < -1.0;
+        let t348 = 1.0 + t343;
+        let t349 = t348 * t348;
+        let c32: bool = t343 <= 1.0;
+        let c33: bool = t343 <= 2.0;
+        let t350 = -1.0 + t343;
+        let t351 = t350 * t350;
+        let t352: f32 = if c30 {
+            let t353 = 18.0 * t344;
+            let t354 = t346 + t353;
+            let t355 = t354 + t347;
+            let t356 = 15.0 + t355;
+            let t357 = 0.041666668 * t356;
+            t357
+        } else {
+            let t358: f32 = if c31 {
+                let t359 = t349 * t349;
+                let t360 = -0.041666668 * t359;
+                t360
+            } else {
+                let t361: f32 = if c32 {
+                    0.0
+                } else {
+                    let t362: f32 = if c33 {
+                        let t363 = t351 * t351;
+                        let t364 = 0.041666668 * t363;
+                        t364
+                    } else {
+                        let t365 = -18.0 * t344;
+                        let t366 = t346 + t365;
+                        let t367 = t347 + t366;
+                        let t368 = -15.0 + t367;
+                        let t369 = 0.041666668 * t368;
+                        t369
+                    };
+                    t362
+                };
+                t361
+            };
+            t358
+        };
+        let t370 = t343 + t352;
+        let t371 = 12.0 * t344;
+        let t372: f32 = if c30 {
+            let t373 = 36.0 * t343;
+            let t374 = t371 + t373;
+            let t375 = 28.0 + t374;
+            let t376 = 0.041666668 * t375;
+            t376
+        } else {
+            let t377: f32 = if c31 {
+                let t378 = t348 * t349;
+                let t379 = -0.16666667 * t378;
+                t379
+            } else {
+                let t380: f32 = if c32 {
+                    0.0
+                } else {
+                    let t381: f32 = if c33 {
+                        let t382 = t350 * t351;
+                        let t383 = 0.16666667 * t382;
+                        t383
+                    } else {
+                        let t384 = -36.0 * t343;
+                        let t385 = t371 + t384;
+                        let t386 = 28.0 + t385;
+                        let t387 = 0.041666668 * t386;
+                        t387
+                    };
+                    t381
+                };
+                t380
+            };
+            t377
+        };
+        let t388 = 1.0 + t372;
+        let t389 = t69 + t370;
+        let c34: bool = t389 < -1.5;
+        let c35: bool = t389 < -0.5;
+        let t390 = -1.5 - t389;
+        let t391 = t390 * t390;
+        let c36: bool = t389 <= 0.5;
+        let c37: bool = t389 <= 1.5;
+        let t392 = -1.5 + t389;
+        let t393 = t392 * t392;
+        let t394: f32 = if c34 {
+            -1.0
+        } else {
+            let t395: f32 = if c35 {
+                let t396 = t390 * t391;
+                let t397 = 1.0 + t396;
+                let t398 = t391 * t391;
+                let t399 = 0.5 * t398;
+                let t400 = t397 + t399;
+                let t401 = -t400;
+                t401
+            } else {
+                let t402: f32 = if c36 {
+                    t389
+                } else {
+                    let t403: f32 = if c37 {
+                        let t404 = t392 * t393;
+                        let t405 = 1.0 + t404;
+                        let t406 = t393 * t393;
+                        let t407 = 0.5 * t406;
+                        let t408 = t405 + t407;
+                        t408
+                    } else {
+                        1.0
+                    };
+                    t403
+                };
+                t402
+            };
+            t395
+        };
+        let c38: bool = (t343 >= -1.0) && (c32);
+        let t409 = t69 + t343;
+        let t410 = 1.0 / t409;
+        let t411 = t352 * t410;
+        let t412 = 1.0 + t411;
+        let t413 = 1.0 / t412;
+        let t414: f32 = if c38 { 1.0 } else { t413 };
+        let t415 = params.k * t414;
+        let t416 = t69 * t415;
+        let t417 = 1.0 / t388;
+        let t418 = t416 * t417;
+        let t419 = t394 + t418;
+        let t420 = t82 * t343;
+        let t421 = t417 * t420;
+        let t422 = t419 + t421;
+        let t423 = params.g - t422;
+        let t424 = p_star[2][2] + t423;
+        let t425 = state.rot[2] * t261;
+        let t426 = state.rot[5] * t342;
+        let t427 = t425 + t426;
+        let t428 = state.rot[8] * t424;
+        let t429 = t427 + t428;
+        let t430 = t261 * t261;
+        let t431 = t342 * t342;
+        let t432 = t430 + t431;
+        let t433 = t424 * t424;
+        let t434 = t432 + t433;
+        let t435 = libm::sqrtf(t434);
+        let t436 = 1.0 / t435;
+        let t437 = t261 * t436;
+        let t438 = t342 * t436;
+        let t439 = t424 * t436;
+        let t440 = t3 * t181;
+        let t441 = t4 * t181;
+        let t442 = t3 * t440;
+        let t443 = -2.0 * t442;
+        let t444 = t443 - t441;
+        let t445 = t6 * t181;
+        let t446 = t7 * t181;
+        let t447 = t6 * t445;
+        let t448 = 2.0 * t447;
+        let t449 = t446 + t448;
+        let t450: f32 = if c0 {
             0.0
         } else {
-            let t433: f32 = if c1 {
-                let t434 = t426 + t430;
-                let t435 = -2.0 * t434;
-                let t436 = -4.5 * t425;
-                let t437 = t435 + t436;
-                t437
+            let t451: f32 = if c1 {
+                let t452 = t4 * t440;
+                let t453 = -2.0 * t452;
+                let t454 = t444 + t453;
+                let t455 = -t454;
+                t455
             } else {
-                let t438: f32 = if c2 {
-                    t169
+                let t456: f32 = if c2 {
+                    t181
                 } else {
-                    let t439: f32 = if c3 {
-                        let t440 = 2.0 * t426;
-                        let t441 = 4.5 * t425;
-                        let t442 = t440 + t431;
-                        let t443 = t441 + t442;
-                        t443
+                    let t457: f32 = if c3 {
+                        let t458 = t7 * t445;
+                        let t459 = 2.0 * t458;
+                        let t460 = t449 + t459;
+                        t460
                     } else {
                         0.0
                     };
-                    t439
+                    t457
                 };
-                t438
+                t456
             };
-            t433
+            t451
         };
-        let t444: f32 = if c0 {
+        let t461: f32 = if c0 {
             0.0
         } else {
-            let t445 = -12.0 * t425;
-            let t446: f32 = if c1 {
-                let t447 = t431 + t445;
-                let t448 = -4.5 * t169;
-                let t449 = t447 + t448;
-                t449
+            let t462: f32 = if c1 {
+                let t463 = 6.0 * t440;
+                let t464 = -2.0 * t444;
+                let t465 = t463 + t464;
+                let t466 = -t465;
+                t466
             } else {
-                let t450: f32 = if c2 {
+                let t467: f32 = if c2 {
                     0.0
                 } else {
-                    let t451: f32 = if c3 {
-                        let t452 = 2.0 * t430;
-                        let t453 = 4.5 * t169;
-                        let t454 = t452 + t445;
-                        let t455 = t453 + t454;
-                        t455
+                    let t468: f32 = if c3 {
+                        let t469 = 6.0 * t445;
+                        let t470 = 2.0 * t449;
+                        let t471 = t469 + t470;
+                        t471
                     } else {
                         0.0
                     };
-                    t451
+                    t468
                 };
-                t450
+                t467
             };
-            t446
+            t462
         };
-        let t456 = t240 * t432;
-        let t457 = t242 * t242;
-        let t458 = t169 * t444;
-        let t459 = state.rot[2] * t414;
-        let t460 = t459 - p_star[2][0];
-        let t461 = t169 * t460;
-        let t462 = t170 * t460;
-        let t463 = t169 * t461;
-        let t464 = 2.0 * t463;
-        let t465 = t462 + t464;
-        let t466 = 4.0 * t465;
-        let t467 = 28.0 * t460;
-        let t468 = t174 * t460;
-        let t469 = t176 * t460;
-        let t470: f32 = if c12 {
-            let t471 = 36.0 * t461;
-            let t472 = t466 + t471;
-            let t473 = t472 + t467;
-            let t474 = 0.041666668 * t473;
-            t474
+        let t472 = t253 * t450;
+        let t473 = t255 * t255;
+        let t474 = t181 * t461;
+        let t475 = state.rot[2] * t429;
+        let t476 = t475 - p_star[2][0];
+        let t477 = t181 * t476;
+        let t478 = t182 * t476;
+        let t479 = t181 * t477;
+        let t480 = 2.0 * t479;
+        let t481 = t478 + t480;
+        let t482 = 4.0 * t481;
+        let t483 = 28.0 * t476;
+        let t484 = t186 * t476;
+        let t485 = t188 * t476;
+        let t486: f32 = if c12 {
+            let t487 = 36.0 * t477;
+            let t488 = t482 + t487;
+            let t489 = t488 + t483;
+            let t490 = 0.041666668 * t489;
+            t490
         } else {
-            let t475: f32 = if c13 {
-                let t476 = t175 * t468;
-                let t477 = -0.16666667 * t476;
-                t477
+            let t491: f32 = if c13 {
+                let t492 = t187 * t484;
+                let t493 = -0.16666667 * t492;
+                t493
             } else {
-                let t478: f32 = if c14 {
+                let t494: f32 = if c14 {
                     0.0
                 } else {
-                    let t479: f32 = if c15 {
-                        let t480 = t177 * t469;
-                        let t481 = 0.16666667 * t480;
-                        t481
+                    let t495: f32 = if c15 {
+                        let t496 = t189 * t485;
+                        let t497 = 0.16666667 * t496;
+                        t497
                     } else {
-                        let t482 = -36.0 * t461;
-                        let t483 = t466 + t482;
-                        let t484 = t467 + t483;
-                        let t485 = 0.041666668 * t484;
-                        t485
+                        let t498 = -36.0 * t477;
+                        let t499 = t482 + t498;
+                        let t500 = t483 + t499;
+                        let t501 = 0.041666668 * t500;
+                        t501
                     };
-                    t479
+                    t495
                 };
-                t478
+                t494
             };
-            t475
-        };
-        let t486 = t460 + t470;
-        let t487 = 24.0 * t461;
-        let t488: f32 = if c12 {
-            let t489 = 36.0 * t460;
-            let t490 = t487 + t489;
-            let t491 = 0.041666668 * t490;
             t491
+        };
+        let t502 = t476 + t486;
+        let t503 = 24.0 * t477;
+        let t504: f32 = if c12 {
+            let t505 = 36.0 * t476;
+            let t506 = t503 + t505;
+            let t507 = 0.041666668 * t506;
+            t507
         } else {
-            let t492: f32 = if c13 {
-                let t493 = t175 * t460;
-                let t494 = t174 * t468;
-                let t495 = 2.0 * t494;
-                let t496 = t493 + t495;
-                let t497 = -0.16666667 * t496;
-                t497
+            let t508: f32 = if c13 {
+                let t509 = t187 * t476;
+                let t510 = t186 * t484;
+                let t511 = 2.0 * t510;
+                let t512 = t509 + t511;
+                let t513 = -0.16666667 * t512;
+                t513
             } else {
-                let t498: f32 = if c14 {
+                let t514: f32 = if c14 {
                     0.0
                 } else {
-                    let t499: f32 = if c15 {
-                        let t500 = t177 * t460;
-                        let t501 = t176 * t469;
-                        let t502 = 2.0 * t501;
-                        let t503 = t500 + t502;
-                        let t504 = 0.16666667 * t503;
-                        t504
+                    let t515: f32 = if c15 {
+                        let t516 = t189 * t476;
+                        let t517 = t188 * t485;
+                        let t518 = 2.0 * t517;
+                        let t519 = t516 + t518;
+                        let t520 = 0.16666667 * t519;
+                        t520
                     } else {
-                        let t505 = -36.0 * t460;
-                        let t506 = t487 + t505;
-                        let t507 = 0.041666668 * t506;
-                        t507
+                        let t521 = -36.0 * t476;
+                        let t522 = t503 + t521;
+                        let t523 = 0.041666668 * t522;
+                        t523
                     };
-                    t499
+                    t515
                 };
-                t498
+                t514
             };
-            t492
+            t508
         };
-        let t508 = t432 + t486;
-        let t509 = t215 * t508;
-        let t510: f32 = if c16 {
+        let t524 = t450 + t502;
+        let t525: f32 = if c16 {
             0.0
         } else {
-            let t511 = t216 * t509;
-            let t512 = t216 * t508;
-            let t513 = t215 * t509;
-            let t514 = 2.0 * t513;
-            let t515 = t512 + t514;
-            let t516: f32 = if c17 {
-                let t517 = t511 + t515;
-                let t518 = -2.0 * t517;
-                let t519 = -4.5 * t509;
-                let t520 = t518 + t519;
-                t520
+            let t526: f32 = if c17 {
+                let t527 = t228 * t524;
+                let t528 = t229 * t524;
+                let t529 = t228 * t527;
+                let t530 = -2.0 * t529;
+                let t531 = t530 - t528;
+                let t532 = t229 * t527;
+                let t533 = -2.0 * t532;
+                let t534 = t531 + t533;
+                let t535 = -t534;
+                t535
             } else {
-                let t521: f32 = if c18 {
-                    t508
+                let t536: f32 = if c18 {
+                    t524
                 } else {
-                    let t522: f32 = if c19 {
-                        let t523 = 2.0 * t511;
-                        let t524 = -2.0 * t515;
-                        let t525 = 4.5 * t509;
-                        let t526 = t523 + t524;
-                        let t527 = t525 + t526;
-                        t527
+                    let t537: f32 = if c19 {
+                        let t538 = t230 * t524;
+                        let t539 = t231 * t524;
+                        let t540 = t230 * t538;
+                        let t541 = 2.0 * t540;
+                        let t542 = t539 + t541;
+                        let t543 = t231 * t538;
+                        let t544 = 2.0 * t543;
+                        let t545 = t542 + t544;
+                        t545
                     } else {
                         0.0
                     };
-                    t522
+                    t537
                 };
-                t521
+                t536
             };
-            t516
+            t526
         };
-        let t528: f32 = if c20 {
+        let t546: f32 = if c20 {
             0.0
         } else {
-            let t529 = t235 * t235;
-            let t530 = t238 * t238;
-            let t531 = t432 + t460;
-            let t532 = t529 * t531;
-            let t533 = t235 * t470;
-            let t534 = t178 * t532;
-            let t535 = t533 - t534;
-            let t536 = t530 * t535;
-            let t537 = -t536;
-            t537
+            let t547 = t248 * t248;
+            let t548 = t251 * t251;
+            let t549 = t450 + t476;
+            let t550 = t547 * t549;
+            let t551 = t248 * t486;
+            let t552 = t190 * t550;
+            let t553 = t551 - t552;
+            let t554 = t548 * t553;
+            let t555 = -t554;
+            t555
         };
-        let t538 = params.k * t528;
-        let t539 = t8 * t538;
-        let t540 = t456 + t539;
-        let t541 = t457 * t488;
-        let t542 = t242 * t540;
-        let t543 = t241 * t541;
-        let t544 = t542 - t543;
-        let t545 = t510 + t544;
-        let t546 = t21 * t460;
-        let t547 = t458 + t546;
-        let t548 = t245 * t541;
-        let t549 = t242 * t547;
-        let t550 = t549 - t548;
-        let t551 = t545 + t550;
-        let t552 = p_star[3][0] - t551;
-        let t553 = t1 * t249;
-        let t554 = t33 * t553;
-        let t555 = t33 * t249;
-        let t556 = t1 * t553;
-        let t557 = 2.0 * t556;
-        let t558 = t555 + t557;
-        let t559 = -2.0 * t558;
-        let t560: f32 = if c4 {
+        let t556 = params.k * t546;
+        let t557 = t9 * t556;
+        let t558 = t472 + t557;
+        let t559 = t473 * t504;
+        let t560 = t255 * t558;
+        let t561 = t254 * t559;
+        let t562 = t560 - t561;
+        let t563 = t525 + t562;
+        let t564 = t22 * t476;
+        let t565 = t474 + t564;
+        let t566 = t258 * t559;
+        let t567 = t255 * t565;
+        let t568 = t567 - t566;
+        let t569 = t563 + t568;
+        let t570 = p_star[3][0] - t569;
+        let t571 = t33 * t262;
+        let t572 = t34 * t262;
+        let t573 = t33 * t571;
+        let t574 = -2.0 * t573;
+        let t575 = t574 - t572;
+        let t576 = t36 * t262;
+        let t577 = t37 * t262;
+        let t578 = t36 * t576;
+        let t579 = 2.0 * t578;
+        let t580 = t577 + t579;
+        let t581: f32 = if c4 {
             0.0
         } else {
-            let t561: f32 = if c5 {
-                let t562 = t554 + t558;
-                let t563 = -2.0 * t562;
-                let t564 = -4.5 * t553;
-                let t565 = t563 + t564;
-                t565
+            let t582: f32 = if c5 {
+                let t583 = t34 * t571;
+                let t584 = -2.0 * t583;
+                let t585 = t575 + t584;
+                let t586 = -t585;
+                t586
             } else {
-                let t566: f32 = if c6 {
-                    t249
+                let t587: f32 = if c6 {
+                    t262
                 } else {
-                    let t567: f32 = if c7 {
-                        let t568 = 2.0 * t554;
-                        let t569 = 4.5 * t553;
-                        let t570 = t568 + t559;
-                        let t571 = t569 + t570;
-                        t571
+                    let t588: f32 = if c7 {
+                        let t589 = t37 * t576;
+                        let t590 = 2.0 * t589;
+                        let t591 = t580 + t590;
+                        t591
                     } else {
                         0.0
                     };
-                    t567
+                    t588
                 };
-                t566
+                t587
             };
-            t561
+            t582
         };
-        let t572: f32 = if c4 {
+        let t592: f32 = if c4 {
             0.0
         } else {
-            let t573 = -12.0 * t553;
-            let t574: f32 = if c5 {
-                let t575 = t559 + t573;
-                let t576 = -4.5 * t249;
-                let t577 = t575 + t576;
-                t577
+            let t593: f32 = if c5 {
+                let t594 = 6.0 * t571;
+                let t595 = -2.0 * t575;
+                let t596 = t594 + t595;
+                let t597 = -t596;
+                t597
             } else {
-                let t578: f32 = if c6 {
+                let t598: f32 = if c6 {
                     0.0
                 } else {
-                    let t579: f32 = if c7 {
-                        let t580 = 2.0 * t558;
-                        let t581 = 4.5 * t249;
-                        let t582 = t580 + t573;
-                        let t583 = t581 + t582;
-                        t583
+                    let t599: f32 = if c7 {
+                        let t600 = 6.0 * t576;
+                        let t601 = 2.0 * t580;
+                        let t602 = t600 + t601;
+                        t602
                     } else {
                         0.0
                     };
-                    t579
+                    t599
                 };
-                t578
+                t598
             };
-            t574
+            t593
         };
-        let t584 = t320 * t560;
-        let t585 = t322 * t322;
-        let t586 = t249 * t572;
-        let t587 = state.rot[5] * t414;
-        let t588 = t587 - p_star[2][1];
-        let t589 = t249 * t588;
-        let t590 = t250 * t588;
-        let t591 = t249 * t589;
-        let t592 = 2.0 * t591;
-        let t593 = t590 + t592;
-        let t594 = 4.0 * t593;
-        let t595 = 28.0 * t588;
-        let t596 = t254 * t588;
-        let t597 = t256 * t588;
-        let t598: f32 = if c21 {
-            let t599 = 36.0 * t589;
-            let t600 = t594 + t599;
-            let t601 = t600 + t595;
-            let t602 = 0.041666668 * t601;
-            t602
+        let t603 = t334 * t581;
+        let t604 = t336 * t336;
+        let t605 = t262 * t592;
+        let t606 = state.rot[5] * t429;
+        let t607 = t606 - p_star[2][1];
+        let t608 = t262 * t607;
+        let t609 = t263 * t607;
+        let t610 = t262 * t608;
+        let t611 = 2.0 * t610;
+        let t612 = t609 + t611;
+        let t613 = 4.0 * t612;
+        let t614 = 28.0 * t607;
+        let t615 = t267 * t607;
+        let t616 = t269 * t607;
+        let t617: f32 = if c21 {
+            let t618 = 36.0 * t608;
+            let t619 = t613 + t618;
+            let t620 = t619 + t614;
+            let t621 = 0.041666668 * t620;
+            t621
         } else {
-            let t603: f32 = if c22 {
-                let t604 = t255 * t596;
-                let t605 = -0.16666667 * t604;
-                t605
+            let t622: f32 = if c22 {
+                let t623 = t268 * t615;
+                let t624 = -0.16666667 * t623;
+                t624
             } else {
-                let t606: f32 = if c23 {
+                let t625: f32 = if c23 {
                     0.0
                 } else {
-                    let t607: f32 = if c24 {
-                        let t608 = t257 * t597;
-                        let t609 = 0.16666667 * t608;
-                        t609
+                    let t626: f32 = if c24 {
+                        let t627 = t270 * t616;
+                        let t628 = 0.16666667 * t627;
+                        t628
                     } else {
-                        let t610 = -36.0 * t589;
-                        let t611 = t594 + t610;
-                        let t612 = t595 + t611;
-                        let t613 = 0.041666668 * t612;
-                        t613
-                    };
-                    t607
-                };
-                t606
-            };
-            t603
-        };
-        let t614 = t588 + t598;
-        let t615 = 24.0 * t589;
-        let t616: f32 = if c21 {
-            let t617 = 36.0 * t588;
-            let t618 = t615 + t617;
-            let t619 = 0.041666668 * t618;
-            t619
-        } else {
-            let t620: f32 = if c22 {
-                let t621 = t255 * t588;
-                let t622 = t254 * t596;
-                let t623 = 2.0 * t622;
-                let t624 = t621 + t623;
-                let t625 = -0.16666667 * t624;
-                t625
-            } else {
-                let t626: f32 = if c23 {
-                    0.0
-                } else {
-                    let t627: f32 = if c24 {
-                        let t628 = t257 * t588;
-                        let t629 = t256 * t597;
-                        let t630 = 2.0 * t629;
-                        let t631 = t628 + t630;
-                        let t632 = 0.16666667 * t631;
+                        let t629 = -36.0 * t608;
+                        let t630 = t613 + t629;
+                        let t631 = t614 + t630;
+                        let t632 = 0.041666668 * t631;
                         t632
-                    } else {
-                        let t633 = -36.0 * t588;
-                        let t634 = t615 + t633;
-                        let t635 = 0.041666668 * t634;
-                        t635
                     };
-                    t627
+                    t626
                 };
-                t626
+                t625
             };
-            t620
+            t622
         };
-        let t636 = t560 + t614;
-        let t637 = t295 * t636;
-        let t638: f32 = if c25 {
+        let t633 = t607 + t617;
+        let t634 = 24.0 * t608;
+        let t635: f32 = if c21 {
+            let t636 = 36.0 * t607;
+            let t637 = t634 + t636;
+            let t638 = 0.041666668 * t637;
+            t638
+        } else {
+            let t639: f32 = if c22 {
+                let t640 = t268 * t607;
+                let t641 = t267 * t615;
+                let t642 = 2.0 * t641;
+                let t643 = t640 + t642;
+                let t644 = -0.16666667 * t643;
+                t644
+            } else {
+                let t645: f32 = if c23 {
+                    0.0
+                } else {
+                    let t646: f32 = if c24 {
+                        let t647 = t270 * t607;
+                        let t648 = t269 * t616;
+                        let t649 = 2.0 * t648;
+                        let t650 = t647 + t649;
+                        let t651 = 0.16666667 * t650;
+                        t651
+                    } else {
+                        let t652 = -36.0 * t607;
+                        let t653 = t634 + t652;
+                        let t654 = 0.041666668 * t653;
+                        t654
+                    };
+                    t646
+                };
+                t645
+            };
+            t639
+        };
+        let t655 = t581 + t633;
+        let t656: f32 = if c25 {
             0.0
         } else {
-            let t639 = t296 * t637;
-            let t640 = t296 * t636;
-            let t641 = t295 * t637;
-            let t642 = 2.0 * t641;
-            let t643 = t640 + t642;
-            let t644: f32 = if c26 {
-                let t645 = t639 + t643;
-                let t646 = -2.0 * t645;
-                let t647 = -4.5 * t637;
-                let t648 = t646 + t647;
-                t648
+            let t657: f32 = if c26 {
+                let t658 = t309 * t655;
+                let t659 = t310 * t655;
+                let t660 = t309 * t658;
+                let t661 = -2.0 * t660;
+                let t662 = t661 - t659;
+                let t663 = t310 * t658;
+                let t664 = -2.0 * t663;
+                let t665 = t662 + t664;
+                let t666 = -t665;
+                t666
             } else {
-                let t649: f32 = if c27 {
-                    t636
+                let t667: f32 = if c27 {
+                    t655
                 } else {
-                    let t650: f32 = if c28 {
-                        let t651 = 2.0 * t639;
-                        let t652 = -2.0 * t643;
-                        let t653 = 4.5 * t637;
-                        let t654 = t651 + t652;
-                        let t655 = t653 + t654;
-                        t655
+                    let t668: f32 = if c28 {
+                        let t669 = t311 * t655;
+                        let t670 = t312 * t655;
+                        let t671 = t311 * t669;
+                        let t672 = 2.0 * t671;
+                        let t673 = t670 + t672;
+                        let t674 = t312 * t669;
+                        let t675 = 2.0 * t674;
+                        let t676 = t673 + t675;
+                        t676
                     } else {
                         0.0
                     };
-                    t650
+                    t668
                 };
-                t649
+                t667
             };
-            t644
+            t657
         };
-        let t656: f32 = if c29 {
+        let t677: f32 = if c29 {
             0.0
         } else {
-            let t657 = t315 * t315;
-            let t658 = t318 * t318;
-            let t659 = t560 + t588;
-            let t660 = t657 * t659;
-            let t661 = t315 * t598;
-            let t662 = t258 * t660;
-            let t663 = t661 - t662;
-            let t664 = t658 * t663;
-            let t665 = -t664;
-            t665
+            let t678 = t329 * t329;
+            let t679 = t332 * t332;
+            let t680 = t581 + t607;
+            let t681 = t678 * t680;
+            let t682 = t329 * t617;
+            let t683 = t271 * t681;
+            let t684 = t682 - t683;
+            let t685 = t679 * t684;
+            let t686 = -t685;
+            t686
         };
-        let t666 = params.k * t656;
-        let t667 = t38 * t666;
-        let t668 = t584 + t667;
-        let t669 = t585 * t616;
-        let t670 = t322 * t668;
-        let t671 = t321 * t669;
-        let t672 = t670 - t671;
-        let t673 = t638 + t672;
-        let t674 = t51 * t588;
-        let t675 = t586 + t674;
-        let t676 = t325 * t669;
-        let t677 = t322 * t675;
-        let t678 = t677 - t676;
-        let t679 = t673 + t678;
-        let t680 = p_star[3][1] - t679;
-        let t681 = t2 * t329;
-        let t682 = t63 * t681;
-        let t683 = t63 * t329;
-        let t684 = t2 * t681;
-        let t685 = 2.0 * t684;
-        let t686 = t683 + t685;
-        let t687 = -2.0 * t686;
-        let t688: f32 = if c8 {
+        let t687 = params.k * t677;
+        let t688 = t39 * t687;
+        let t689 = t603 + t688;
+        let t690 = t604 * t635;
+        let t691 = t336 * t689;
+        let t692 = t335 * t690;
+        let t693 = t691 - t692;
+        let t694 = t656 + t693;
+        let t695 = t52 * t607;
+        let t696 = t605 + t695;
+        let t697 = t339 * t690;
+        let t698 = t336 * t696;
+        let t699 = t698 - t697;
+        let t700 = t694 + t699;
+        let t701 = p_star[3][1] - t700;
+        let t702 = t63 * t343;
+        let t703 = t64 * t343;
+        let t704 = t63 * t702;
+        let t705 = -2.0 * t704;
+        let t706 = t705 - t703;
+        let t707 = t66 * t343;
+        let t708 = t67 * t343;
+        let t709 = t66 * t707;
+        let t710 = 2.0 * t709;
+        let t711 = t708 + t710;
+        let t712: f32 = if c8 {
             0.0
         } else {
-            let t689: f32 = if c9 {
-                let t690 = t682 + t686;
-                let t691 = -2.0 * t690;
-                let t692 = -4.5 * t681;
-                let t693 = t691 + t692;
-                t693
+            let t713: f32 = if c9 {
+                let t714 = t64 * t702;
+                let t715 = -2.0 * t714;
+                let t716 = t706 + t715;
+                let t717 = -t716;
+                t717
             } else {
-                let t694: f32 = if c10 {
-                    t329
+                let t718: f32 = if c10 {
+                    t343
                 } else {
-                    let t695: f32 = if c11 {
-                        let t696 = 2.0 * t682;
-                        let t697 = 4.5 * t681;
-                        let t698 = t696 + t687;
-                        let t699 = t697 + t698;
-                        t699
+                    let t719: f32 = if c11 {
+                        let t720 = t67 * t707;
+                        let t721 = 2.0 * t720;
+                        let t722 = t711 + t721;
+                        t722
                     } else {
                         0.0
                     };
-                    t695
+                    t719
                 };
-                t694
+                t718
             };
-            t689
+            t713
         };
-        let t700: f32 = if c8 {
+        let t723: f32 = if c8 {
             0.0
         } else {
-            let t701 = -12.0 * t681;
-            let t702: f32 = if c9 {
-                let t703 = t687 + t701;
-                let t704 = -4.5 * t329;
-                let t705 = t703 + t704;
-                t705
+            let t724: f32 = if c9 {
+                let t725 = 6.0 * t702;
+                let t726 = -2.0 * t706;
+                let t727 = t725 + t726;
+                let t728 = -t727;
+                t728
             } else {
-                let t706: f32 = if c10 {
+                let t729: f32 = if c10 {
                     0.0
                 } else {
-                    let t707: f32 = if c11 {
-                        let t708 = 2.0 * t686;
-                        let t709 = 4.5 * t329;
-                        let t710 = t708 + t701;
-                        let t711 = t709 + t710;
-                        t711
+                    let t730: f32 = if c11 {
+                        let t731 = 6.0 * t707;
+                        let t732 = 2.0 * t711;
+                        let t733 = t731 + t732;
+                        t733
                     } else {
                         0.0
                     };
-                    t707
+                    t730
                 };
-                t706
+                t729
             };
-            t702
+            t724
         };
-        let t712 = t400 * t688;
-        let t713 = t402 * t402;
-        let t714 = t329 * t700;
-        let t715 = state.rot[8] * t414;
-        let t716 = t715 - params.g;
-        let t717 = t716 - p_star[2][2];
-        let t718 = t329 * t717;
-        let t719 = t330 * t717;
-        let t720 = t329 * t718;
-        let t721 = 2.0 * t720;
-        let t722 = t719 + t721;
-        let t723 = 4.0 * t722;
-        let t724 = 28.0 * t717;
-        let t725 = t334 * t717;
-        let t726 = t336 * t717;
-        let t727: f32 = if c30 {
-            let t728 = 36.0 * t718;
-            let t729 = t723 + t728;
-            let t730 = t729 + t724;
-            let t731 = 0.041666668 * t730;
-            t731
+        let t734 = t415 * t712;
+        let t735 = t417 * t417;
+        let t736 = t343 * t723;
+        let t737 = state.rot[8] * t429;
+        let t738 = t737 - params.g;
+        let t739 = t738 - p_star[2][2];
+        let t740 = t343 * t739;
+        let t741 = t344 * t739;
+        let t742 = t343 * t740;
+        let t743 = 2.0 * t742;
+        let t744 = t741 + t743;
+        let t745 = 4.0 * t744;
+        let t746 = 28.0 * t739;
+        let t747 = t348 * t739;
+        let t748 = t350 * t739;
+        let t749: f32 = if c30 {
+            let t750 = 36.0 * t740;
+            let t751 = t745 + t750;
+            let t752 = t751 + t746;
+            let t753 = 0.041666668 * t752;
+            t753
         } else {
-            let t732: f32 = if c31 {
-                let t733 = t335 * t725;
-                let t734 = -0.16666667 * t733;
-                t734
+            let t754: f32 = if c31 {
+                let t755 = t349 * t747;
+                let t756 = -0.16666667 * t755;
+                t756
             } else {
-                let t735: f32 = if c32 {
+                let t757: f32 = if c32 {
                     0.0
                 } else {
-                    let t736: f32 = if c33 {
-                        let t737 = t337 * t726;
-                        let t738 = 0.16666667 * t737;
-                        t738
+                    let t758: f32 = if c33 {
+                        let t759 = t351 * t748;
+                        let t760 = 0.16666667 * t759;
+                        t760
                     } else {
-                        let t739 = -36.0 * t718;
-                        let t740 = t723 + t739;
-                        let t741 = t724 + t740;
-                        let t742 = 0.041666668 * t741;
-                        t742
-                    };
-                    t736
-                };
-                t735
-            };
-            t732
-        };
-        let t743 = t717 + t727;
-        let t744 = 24.0 * t718;
-        let t745: f32 = if c30 {
-            let t746 = 36.0 * t717;
-            let t747 = t744 + t746;
-            let t748 = 0.041666668 * t747;
-            t748
-        } else {
-            let t749: f32 = if c31 {
-                let t750 = t335 * t717;
-                let t751 = t334 * t725;
-                let t752 = 2.0 * t751;
-                let t753 = t750 + t752;
-                let t754 = -0.16666667 * t753;
-                t754
-            } else {
-                let t755: f32 = if c32 {
-                    0.0
-                } else {
-                    let t756: f32 = if c33 {
-                        let t757 = t337 * t717;
-                        let t758 = t336 * t726;
-                        let t759 = 2.0 * t758;
-                        let t760 = t757 + t759;
-                        let t761 = 0.16666667 * t760;
-                        t761
-                    } else {
-                        let t762 = -36.0 * t717;
-                        let t763 = t744 + t762;
+                        let t761 = -36.0 * t740;
+                        let t762 = t745 + t761;
+                        let t763 = t746 + t762;
                         let t764 = 0.041666668 * t763;
                         t764
                     };
-                    t756
+                    t758
                 };
-                t755
+                t757
             };
-            t749
+            t754
         };
-        let t765 = t688 + t743;
-        let t766 = t375 * t765;
-        let t767: f32 = if c34 {
+        let t765 = t739 + t749;
+        let t766 = 24.0 * t740;
+        let t767: f32 = if c30 {
+            let t768 = 36.0 * t739;
+            let t769 = t766 + t768;
+            let t770 = 0.041666668 * t769;
+            t770
+        } else {
+            let t771: f32 = if c31 {
+                let t772 = t349 * t739;
+                let t773 = t348 * t747;
+                let t774 = 2.0 * t773;
+                let t775 = t772 + t774;
+                let t776 = -0.16666667 * t775;
+                t776
+            } else {
+                let t777: f32 = if c32 {
+                    0.0
+                } else {
+                    let t778: f32 = if c33 {
+                        let t779 = t351 * t739;
+                        let t780 = t350 * t748;
+                        let t781 = 2.0 * t780;
+                        let t782 = t779 + t781;
+                        let t783 = 0.16666667 * t782;
+                        t783
+                    } else {
+                        let t784 = -36.0 * t739;
+                        let t785 = t766 + t784;
+                        let t786 = 0.041666668 * t785;
+                        t786
+                    };
+                    t778
+                };
+                t777
+            };
+            t771
+        };
+        let t787 = t712 + t765;
+        let t788: f32 = if c34 {
             0.0
         } else {
-            let t768 = t376 * t766;
-            let t769 = t376 * t765;
-            let t770 = t375 * t766;
-            let t771 = 2.0 * t770;
-            let t772 = t769 + t771;
-            let t773: f32 = if c35 {
-                let t774 = t768 + t772;
-                let t775 = -2.0 * t774;
-                let t776 = -4.5 * t766;
-                let t777 = t775 + t776;
-                t777
+            let t789: f32 = if c35 {
+                let t790 = t390 * t787;
+                let t791 = t391 * t787;
+                let t792 = t390 * t790;
+                let t793 = -2.0 * t792;
+                let t794 = t793 - t791;
+                let t795 = t391 * t790;
+                let t796 = -2.0 * t795;
+                let t797 = t794 + t796;
+                let t798 = -t797;
+                t798
             } else {
-                let t778: f32 = if c36 {
-                    t765
+                let t799: f32 = if c36 {
+                    t787
                 } else {
-                    let t779: f32 = if c37 {
-                        let t780 = 2.0 * t768;
-                        let t781 = -2.0 * t772;
-                        let t782 = 4.5 * t766;
-                        let t783 = t780 + t781;
-                        let t784 = t782 + t783;
-                        t784
+                    let t800: f32 = if c37 {
+                        let t801 = t392 * t787;
+                        let t802 = t393 * t787;
+                        let t803 = t392 * t801;
+                        let t804 = 2.0 * t803;
+                        let t805 = t802 + t804;
+                        let t806 = t393 * t801;
+                        let t807 = 2.0 * t806;
+                        let t808 = t805 + t807;
+                        t808
                     } else {
                         0.0
                     };
-                    t779
+                    t800
                 };
-                t778
+                t799
             };
-            t773
+            t789
         };
-        let t785: f32 = if c38 {
+        let t809: f32 = if c38 {
             0.0
         } else {
-            let t786 = t395 * t395;
-            let t787 = t398 * t398;
-            let t788 = t688 + t717;
-            let t789 = t786 * t788;
-            let t790 = t395 * t727;
-            let t791 = t338 * t789;
-            let t792 = t790 - t791;
-            let t793 = t787 * t792;
-            let t794 = -t793;
-            t794
+            let t810 = t410 * t410;
+            let t811 = t413 * t413;
+            let t812 = t712 + t739;
+            let t813 = t810 * t812;
+            let t814 = t410 * t749;
+            let t815 = t352 * t813;
+            let t816 = t814 - t815;
+            let t817 = t811 * t816;
+            let t818 = -t817;
+            t818
         };
-        let t795 = params.k * t785;
-        let t796 = t68 * t795;
-        let t797 = t712 + t796;
-        let t798 = t713 * t745;
-        let t799 = t402 * t797;
-        let t800 = t401 * t798;
-        let t801 = t799 - t800;
-        let t802 = t767 + t801;
-        let t803 = t81 * t717;
-        let t804 = t714 + t803;
-        let t805 = t405 * t798;
-        let t806 = t402 * t804;
-        let t807 = t806 - t805;
-        let t808 = t802 + t807;
-        let t809 = p_star[3][2] - t808;
-        let t810 = t421 * t421;
-        let t811 = t248 * t552;
-        let t812 = t328 * t680;
-        let t813 = t811 + t812;
-        let t814 = t409 * t809;
-        let t815 = t813 + t814;
-        let t816 = t421 * t815;
-        let t817 = t810 * t816;
-        let t818 = t421 * t552;
-        let t819 = t248 * t817;
-        let t820 = t818 - t819;
-        let t821 = t421 * t680;
-        let t822 = t328 * t817;
-        let t823 = t821 - t822;
-        let t824 = t421 * t809;
-        let t825 = t409 * t817;
-        let t826 = t824 - t825;
-        let t827 = state.rot[5] * t424;
-        let t828 = state.rot[8] * t423;
-        let t829 = t827 - t828;
-        let t830 = state.rot[8] * t422;
-        let t831 = state.rot[2] * t424;
-        let t832 = t830 - t831;
-        let t833 = state.rot[2] * t423;
-        let t834 = state.rot[5] * t422;
-        let t835 = t833 - t834;
-        let t836 = params.k_r * t829;
-        let t837 = params.k_r * t832;
-        let t838 = params.k_r * t835;
-        let t839 = t423 * t826;
-        let t840 = t424 * t823;
-        let t841 = t839 - t840;
-        let t842 = t424 * t820;
-        let t843 = t422 * t826;
+        let t819 = params.k * t809;
+        let t820 = t69 * t819;
+        let t821 = t734 + t820;
+        let t822 = t735 * t767;
+        let t823 = t417 * t821;
+        let t824 = t416 * t822;
+        let t825 = t823 - t824;
+        let t826 = t788 + t825;
+        let t827 = t82 * t739;
+        let t828 = t736 + t827;
+        let t829 = t420 * t822;
+        let t830 = t417 * t828;
+        let t831 = t830 - t829;
+        let t832 = t826 + t831;
+        let t833 = p_star[3][2] - t832;
+        let t834 = t436 * t436;
+        let t835 = t261 * t570;
+        let t836 = t342 * t701;
+        let t837 = t835 + t836;
+        let t838 = t424 * t833;
+        let t839 = t837 + t838;
+        let t840 = t436 * t839;
+        let t841 = t834 * t840;
+        let t842 = t436 * t570;
+        let t843 = t261 * t841;
         let t844 = t842 - t843;
-        let t845 = t422 * t823;
-        let t846 = t423 * t820;
+        let t845 = t436 * t701;
+        let t846 = t342 * t841;
         let t847 = t845 - t846;
-        let t848 = t836 + t841;
-        let t849 = t837 + t844;
-        let t850 = t838 + t847;
-        let t851 = t420 / params.w;
-        let t852 = t214 * t215;
-        let t853 = t294 * t295;
-        let t854 = t374 * t375;
-        let t855 = state.rot[5] * t854;
-        let t856 = state.rot[8] * t853;
-        let t857 = t855 - t856;
-        let t858 = state.rot[8] * t852;
-        let t859 = state.rot[2] * t854;
-        let t860 = t858 - t859;
-        let t861 = state.rot[2] * t853;
-        let t862 = state.rot[5] * t852;
-        let t863 = t861 - t862;
-        let t864 = t851 * t857;
-        let t865 = t851 * t860;
-        let t866 = t851 * t863;
-        let t867 = t848 - t864;
-        let t868 = t849 - t865;
-        let t869 = t850 - t866;
-        let t870 = state.rot[0] * t867;
-        let t871 = state.rot[3] * t868;
-        let t872 = t870 + t871;
-        let t873 = state.rot[6] * t869;
-        let t874 = t872 + t873;
-        let t875 = state.rot[1] * t867;
-        let t876 = state.rot[4] * t868;
-        let t877 = t875 + t876;
-        let t878 = state.rot[7] * t869;
-        let t879 = t877 + t878;
-        let t880 = state.rot[2] * t867;
-        let t881 = state.rot[5] * t868;
-        let t882 = t880 + t881;
-        let t883 = state.rot[8] * t869;
-        let t884 = t882 + t883;
-        let t885 = params.yaw_rate + t884;
-        let t886 = 0.5 * t216;
-        let t887 = t115 + t886;
-        let t888 = 0.5 * t296;
-        let t889 = t138 + t888;
-        let t890 = t887 + t889;
-        let t891 = 0.5 * t376;
-        let t892 = t161 + t891;
-        let t893 = t890 + t892;
-        let t894 = state.rot[2] * t422;
-        let t895 = state.rot[5] * t423;
+        let t848 = t436 * t833;
+        let t849 = t424 * t841;
+        let t850 = t848 - t849;
+        let t851 = state.rot[5] * t439;
+        let t852 = state.rot[8] * t438;
+        let t853 = t851 - t852;
+        let t854 = state.rot[8] * t437;
+        let t855 = state.rot[2] * t439;
+        let t856 = t854 - t855;
+        let t857 = state.rot[2] * t438;
+        let t858 = state.rot[5] * t437;
+        let t859 = t857 - t858;
+        let t860 = params.k_r * t853;
+        let t861 = params.k_r * t856;
+        let t862 = params.k_r * t859;
+        let t863 = t438 * t850;
+        let t864 = t439 * t847;
+        let t865 = t863 - t864;
+        let t866 = t439 * t844;
+        let t867 = t437 * t850;
+        let t868 = t866 - t867;
+        let t869 = t437 * t847;
+        let t870 = t438 * t844;
+        let t871 = t869 - t870;
+        let t872 = t860 + t865;
+        let t873 = t861 + t868;
+        let t874 = t862 + t871;
+        let t875 = t435 / params.w;
+        let t876 = t226 * t227;
+        let t877 = t307 * t308;
+        let t878 = t388 * t389;
+        let t879 = state.rot[5] * t878;
+        let t880 = state.rot[8] * t877;
+        let t881 = t879 - t880;
+        let t882 = state.rot[8] * t876;
+        let t883 = state.rot[2] * t878;
+        let t884 = t882 - t883;
+        let t885 = state.rot[2] * t877;
+        let t886 = state.rot[5] * t876;
+        let t887 = t885 - t886;
+        let t888 = t875 * t881;
+        let t889 = t875 * t884;
+        let t890 = t875 * t887;
+        let t891 = t872 - t888;
+        let t892 = t873 - t889;
+        let t893 = t874 - t890;
+        let t894 = state.rot[0] * t891;
+        let t895 = state.rot[3] * t892;
         let t896 = t894 + t895;
-        let t897 = state.rot[8] * t424;
+        let t897 = state.rot[6] * t893;
         let t898 = t896 + t897;
-        let t899 = 1.0 - t898;
-        let t900 = params.w * t899;
-        let t901 = t893 + t900;
-        let t902: f32 = if c0 {
-            let t903 = -t169;
-            t903
+        let t899 = state.rot[1] * t891;
+        let t900 = state.rot[4] * t892;
+        let t901 = t899 + t900;
+        let t902 = state.rot[7] * t893;
+        let t903 = t901 + t902;
+        let t904 = state.rot[2] * t891;
+        let t905 = state.rot[5] * t892;
+        let t906 = t904 + t905;
+        let t907 = state.rot[8] * t893;
+        let t908 = t906 + t907;
+        let t909 = params.yaw_rate + t908;
+        let t910 = t227 * t227;
+        let t911 = 0.5 * t910;
+        let t912 = t119 + t911;
+        let t913 = t308 * t308;
+        let t914 = 0.5 * t913;
+        let t915 = t146 + t914;
+        let t916 = t912 + t915;
+        let t917 = t389 * t389;
+        let t918 = 0.5 * t917;
+        let t919 = t173 + t918;
+        let t920 = t916 + t919;
+        let t921 = state.rot[2] * t437;
+        let t922 = state.rot[5] * t438;
+        let t923 = t921 + t922;
+        let t924 = state.rot[8] * t439;
+        let t925 = t923 + t924;
+        let t926 = 1.0 - t925;
+        let t927 = params.w * t926;
+        let t928 = t920 + t927;
+        let t929: f32 = if c0 {
+            let t930 = -t181;
+            t930
         } else {
-            let t904 = -2.0 * t426;
-            let t905 = t4 * t169;
-            let t906 = t0 * t426;
-            let t907 = 4.0 * t906;
-            let t908 = t905 + t907;
-            let t909: f32 = if c1 {
-                let t910 = -0.1 * t908;
-                let t911 = t904 + t910;
-                let t912 = -0.75 * t430;
-                let t913 = t911 + t912;
-                let t914 = -0.15625 * t169;
-                let t915 = t913 + t914;
-                t915
+            let t931 = t0 * t181;
+            let t932 = t93 * t931;
+            let t933 = t94 * t181;
+            let t934 = t0 * t932;
+            let t935 = 4.0 * t934;
+            let t936 = t933 + t935;
+            let t937 = -2.0 * t932;
+            let t938 = t93 * t181;
+            let t939 = t0 * t931;
+            let t940 = 2.0 * t939;
+            let t941 = t938 + t940;
+            let t942: f32 = if c1 {
+                let t943 = -0.1 * t936;
+                let t944 = t943 + t937;
+                let t945 = -0.75 * t941;
+                let t946 = t944 + t945;
+                let t947 = -0.15625 * t181;
+                let t948 = t946 + t947;
+                t948
             } else {
-                let t916: f32 = if c2 {
-                    t425
+                let t949: f32 = if c2 {
+                    t931
                 } else {
-                    let t917: f32 = if c3 {
-                        let t918 = 0.75 * t430;
-                        let t919 = 0.15625 * t169;
-                        let t920 = 0.1 * t908;
-                        let t921 = t904 + t920;
-                        let t922 = t918 + t921;
-                        let t923 = t919 + t922;
-                        t923
+                    let t950: f32 = if c3 {
+                        let t951 = 0.75 * t941;
+                        let t952 = 0.15625 * t181;
+                        let t953 = 0.1 * t936;
+                        let t954 = t937 + t953;
+                        let t955 = t951 + t954;
+                        let t956 = t952 + t955;
+                        t956
                     } else {
-                        t169
+                        t181
                     };
-                    t917
+                    t950
                 };
-                t916
+                t949
             };
-            t909
+            t942
         };
-        let t924 = params.k * t902;
-        let t925: f32 = if c4 {
-            let t926 = -t249;
-            t926
+        let t957 = params.k * t929;
+        let t958: f32 = if c4 {
+            let t959 = -t262;
+            t959
         } else {
-            let t927 = -2.0 * t554;
-            let t928 = t34 * t249;
-            let t929 = t1 * t554;
-            let t930 = 4.0 * t929;
-            let t931 = t928 + t930;
-            let t932: f32 = if c5 {
-                let t933 = -0.1 * t931;
-                let t934 = t927 + t933;
-                let t935 = -0.75 * t558;
-                let t936 = t934 + t935;
-                let t937 = -0.15625 * t249;
-                let t938 = t936 + t937;
-                t938
+            let t960 = t1 * t262;
+            let t961 = t120 * t960;
+            let t962 = t121 * t262;
+            let t963 = t1 * t961;
+            let t964 = 4.0 * t963;
+            let t965 = t962 + t964;
+            let t966 = -2.0 * t961;
+            let t967 = t120 * t262;
+            let t968 = t1 * t960;
+            let t969 = 2.0 * t968;
+            let t970 = t967 + t969;
+            let t971: f32 = if c5 {
+                let t972 = -0.1 * t965;
+                let t973 = t972 + t966;
+                let t974 = -0.75 * t970;
+                let t975 = t973 + t974;
+                let t976 = -0.15625 * t262;
+                let t977 = t975 + t976;
+                t977
             } else {
-                let t939: f32 = if c6 {
-                    t553
+                let t978: f32 = if c6 {
+                    t960
                 } else {
-                    let t940: f32 = if c7 {
-                        let t941 = 0.75 * t558;
-                        let t942 = 0.15625 * t249;
-                        let t943 = 0.1 * t931;
-                        let t944 = t927 + t943;
-                        let t945 = t941 + t944;
-                        let t946 = t942 + t945;
-                        t946
+                    let t979: f32 = if c7 {
+                        let t980 = 0.75 * t970;
+                        let t981 = 0.15625 * t262;
+                        let t982 = 0.1 * t965;
+                        let t983 = t966 + t982;
+                        let t984 = t980 + t983;
+                        let t985 = t981 + t984;
+                        t985
                     } else {
-                        t249
+                        t262
                     };
-                    t940
+                    t979
                 };
-                t939
+                t978
             };
-            t932
+            t971
         };
-        let t947 = params.k * t925;
-        let t948: f32 = if c8 {
-            let t949 = -t329;
-            t949
+        let t986 = params.k * t958;
+        let t987: f32 = if c8 {
+            let t988 = -t343;
+            t988
         } else {
-            let t950 = -2.0 * t682;
-            let t951 = t64 * t329;
-            let t952 = t2 * t682;
-            let t953 = 4.0 * t952;
-            let t954 = t951 + t953;
-            let t955: f32 = if c9 {
-                let t956 = -0.1 * t954;
-                let t957 = t950 + t956;
-                let t958 = -0.75 * t686;
-                let t959 = t957 + t958;
-                let t960 = -0.15625 * t329;
-                let t961 = t959 + t960;
-                t961
+            let t989 = t2 * t343;
+            let t990 = t147 * t989;
+            let t991 = t148 * t343;
+            let t992 = t2 * t990;
+            let t993 = 4.0 * t992;
+            let t994 = t991 + t993;
+            let t995 = -2.0 * t990;
+            let t996 = t147 * t343;
+            let t997 = t2 * t989;
+            let t998 = 2.0 * t997;
+            let t999 = t996 + t998;
+            let t1000: f32 = if c9 {
+                let t1001 = -0.1 * t994;
+                let t1002 = t1001 + t995;
+                let t1003 = -0.75 * t999;
+                let t1004 = t1002 + t1003;
+                let t1005 = -0.15625 * t343;
+                let t1006 = t1004 + t1005;
+                t1006
             } else {
-                let t962: f32 = if c10 {
-                    t681
+                let t1007: f32 = if c10 {
+                    t989
                 } else {
-                    let t963: f32 = if c11 {
-                        let t964 = 0.75 * t686;
-                        let t965 = 0.15625 * t329;
-                        let t966 = 0.1 * t954;
-                        let t967 = t950 + t966;
-                        let t968 = t964 + t967;
-                        let t969 = t965 + t968;
-                        t969
+                    let t1008: f32 = if c11 {
+                        let t1009 = 0.75 * t999;
+                        let t1010 = 0.15625 * t343;
+                        let t1011 = 0.1 * t994;
+                        let t1012 = t995 + t1011;
+                        let t1013 = t1009 + t1012;
+                        let t1014 = t1010 + t1013;
+                        t1014
                     } else {
-                        t329
+                        t343
                     };
-                    t963
+                    t1008
                 };
-                t962
+                t1007
             };
-            t955
+            t1000
         };
-        let t970 = params.k * t948;
-        let t971 = state.rot[0] * t879;
-        let t972 = state.rot[1] * t874;
-        let t973 = t971 - t972;
-        let t974 = state.rot[3] * t879;
-        let t975 = state.rot[4] * t874;
-        let t976 = t974 - t975;
-        let t977 = state.rot[6] * t879;
-        let t978 = state.rot[7] * t874;
-        let t979 = t977 - t978;
-        let t980 = t509 + t924;
-        let t981 = t637 + t947;
-        let t982 = t980 + t981;
-        let t983 = t766 + t970;
-        let t984 = t982 + t983;
-        let t985 = t422 * t973;
-        let t986 = state.rot[2] * t820;
-        let t987 = t985 + t986;
-        let t988 = t423 * t976;
-        let t989 = state.rot[5] * t823;
-        let t990 = t988 + t989;
-        let t991 = t987 + t990;
-        let t992 = t424 * t979;
-        let t993 = state.rot[8] * t826;
-        let t994 = t992 + t993;
-        let t995 = t991 + t994;
-        let t996 = params.w * t995;
-        let t997 = t984 - t996;
-        let t998 = t217 * t852;
-        let t999 = t163 + t998;
-        let t1000 = t297 * t853;
-        let t1001 = t165 + t1000;
-        let t1002 = t999 + t1001;
-        let t1003 = t377 * t854;
-        let t1004 = t167 + t1003;
-        let t1005 = t1002 + t1004;
-        let t1006 = t829 * t829;
-        let t1007 = t832 * t832;
-        let t1008 = t1006 + t1007;
-        let t1009 = t835 * t835;
-        let t1010 = t1008 + t1009;
-        let t1011 = t168 * t1010;
-        let t1012 = t1005 + t1011;
-        let t1013 = -t1012;
+        let t1015 = params.k * t987;
+        let t1016 = state.rot[0] * t903;
+        let t1017 = state.rot[1] * t898;
+        let t1018 = t1016 - t1017;
+        let t1019 = state.rot[3] * t903;
+        let t1020 = state.rot[4] * t898;
+        let t1021 = t1019 - t1020;
+        let t1022 = state.rot[6] * t903;
+        let t1023 = state.rot[7] * t898;
+        let t1024 = t1022 - t1023;
+        let t1025 = t227 * t524;
+        let t1026 = t957 + t1025;
+        let t1027 = t308 * t655;
+        let t1028 = t986 + t1027;
+        let t1029 = t1026 + t1028;
+        let t1030 = t389 * t787;
+        let t1031 = t1015 + t1030;
+        let t1032 = t1029 + t1031;
+        let t1033 = t437 * t1018;
+        let t1034 = state.rot[2] * t844;
+        let t1035 = t1033 + t1034;
+        let t1036 = t438 * t1021;
+        let t1037 = state.rot[5] * t847;
+        let t1038 = t1036 + t1037;
+        let t1039 = t1035 + t1038;
+        let t1040 = t439 * t1024;
+        let t1041 = state.rot[8] * t850;
+        let t1042 = t1040 + t1041;
+        let t1043 = t1039 + t1042;
+        let t1044 = params.w * t1043;
+        let t1045 = t1032 - t1044;
+        let t1046 = t232 * t876;
+        let t1047 = t175 + t1046;
+        let t1048 = t313 * t877;
+        let t1049 = t177 + t1048;
+        let t1050 = t1047 + t1049;
+        let t1051 = t394 * t878;
+        let t1052 = t179 + t1051;
+        let t1053 = t1050 + t1052;
+        let t1054 = t853 * t853;
+        let t1055 = t856 * t856;
+        let t1056 = t1054 + t1055;
+        let t1057 = t859 * t859;
+        let t1058 = t1056 + t1057;
+        let t1059 = t180 * t1058;
+        let t1060 = t1053 + t1059;
+        let t1061 = -t1060;
         Outputs {
-            force: [t248, t328, t409],
-            thrust: t414,
-            r_star: [t422, t423, t424],
-            force_dot: [t552, t680, t809],
-            r_star_dot: [t820, t823, t826],
-            omega: [t874, t879, t885],
-            lyapunov: t901,
-            lyapunov_dot: t997,
-            lyapunov_dot_formula: t1013,
+            force: [t261, t342, t424],
+            thrust: t429,
+            r_star: [t437, t438, t439],
+            force_dot: [t570, t701, t833],
+            r_star_dot: [t844, t847, t850],
+            omega: [t898, t903, t909],
+            lyapunov: t928,
+            lyapunov_dot: t1045,
+            lyapunov_dot_formula: t1061,
         }
     }
 }
@@ -5858,7 +5954,7 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 1374;
+    pub const OPERATIONS: usize = 1314;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -5871,2011 +5967,1951 @@ pub mod bounded_c3 {
         let c0: bool = t0 < -1.5;
         let c1: bool = t0 < -0.5;
         let t3 = -0.5 - t0;
-        let t4 = t3 * t3;
+        let t4 = 1.0 - t3;
         let t5 = t4 * t4;
-        let t6 = t3 * t5;
-        let t7 = t4 * t5;
+        let t6 = t5 * t5;
+        let t7 = t3 * t3;
+        let t8 = t3 + t7;
+        let t9 = 0.5 + t8;
         let c2: bool = t0 <= 0.5;
         let c3: bool = t0 <= 1.5;
-        let t8 = t0 + -0.5;
-        let t9 = t8 * t8;
-        let t10 = t9 * t9;
-        let t11 = t8 * t10;
-        let t12 = t9 * t10;
-        let t13: f64 = if c0 {
+        let t10 = t0 + -0.5;
+        let t11 = 1.0 - t10;
+        let t12 = t11 * t11;
+        let t13 = t12 * t12;
+        let t14 = t10 * t10;
+        let t15 = t10 + t14;
+        let t16 = 0.5 + t15;
+        let t17: f64 = if c0 {
             -1.0
         } else {
-            let t14: f64 = if c1 {
-                let t15 = -2.5 * t5;
-                let t16 = t15 - t0;
-                let t17 = 3.0 * t6;
-                let t18 = t16 + t17;
-                let t19 = t18 - t7;
-                let t20 = -t19;
-                t20
+            let t18: f64 = if c1 {
+                let t19 = t6 * t9;
+                let t20 = 1.0 - t19;
+                let t21 = -t20;
+                t21
             } else {
-                let t21: f64 = if c2 {
+                let t22: f64 = if c2 {
                     t0
                 } else {
-                    let t22: f64 = if c3 {
-                        let t23 = -2.5 * t10;
-                        let t24 = t0 + t23;
-                        let t25 = 3.0 * t11;
-                        let t26 = t24 + t25;
-                        let t27 = t26 - t12;
-                        t27
+                    let t23: f64 = if c3 {
+                        let t24 = t13 * t16;
+                        let t25 = 1.0 - t24;
+                        t25
                     } else {
                         1.0
                     };
-                    t22
+                    t23
                 };
-                t21
+                t22
             };
-            t14
+            t18
         };
-        let t28 = t3 * t4;
-        let t29 = t8 * t9;
-        let t30: f64 = if c0 {
+        let t26 = t4 * t5;
+        let t27 = -2.0 * t3;
+        let t28 = -1.0 + t27;
+        let t29 = t11 * t12;
+        let t30 = 2.0 * t10;
+        let t31 = 1.0 + t30;
+        let t32: f64 = if c0 {
             0.0
         } else {
-            let t31: f64 = if c1 {
-                let t32 = 10.0 * t28;
-                let t33 = -1.0 + t32;
-                let t34 = t3 * t28;
-                let t35 = -4.0 * t34;
-                let t36 = t35 - t5;
-                let t37 = 3.0 * t36;
-                let t38 = t33 + t37;
-                let t39 = -2.0 * t6;
-                let t40 = t4 * t28;
-                let t41 = -4.0 * t40;
-                let t42 = t39 + t41;
-                let t43 = t38 - t42;
-                let t44 = -t43;
-                t44
+            let t33: f64 = if c1 {
+                let t34 = t9 * t26;
+                let t35 = 4.0 * t34;
+                let t36 = t6 * t28;
+                let t37 = t35 + t36;
+                t37
             } else {
-                let t45: f64 = if c2 {
+                let t38: f64 = if c2 {
                     1.0
                 } else {
-                    let t46: f64 = if c3 {
-                        let t47 = -10.0 * t29;
-                        let t48 = 1.0 + t47;
-                        let t49 = t8 * t29;
-                        let t50 = 4.0 * t49;
-                        let t51 = t10 + t50;
-                        let t52 = 3.0 * t51;
-                        let t53 = t48 + t52;
-                        let t54 = 2.0 * t11;
-                        let t55 = t9 * t29;
-                        let t56 = 4.0 * t55;
-                        let t57 = t54 + t56;
-                        let t58 = t53 - t57;
-                        t58
+                    let t39: f64 = if c3 {
+                        let t40 = t16 * t29;
+                        let t41 = -4.0 * t40;
+                        let t42 = t13 * t31;
+                        let t43 = t41 + t42;
+                        let t44 = -t43;
+                        t44
                     } else {
                         0.0
                     };
-                    t46
+                    t39
                 };
-                t45
+                t38
             };
-            t31
+            t33
         };
         let c4: bool = t1 < -1.5;
         let c5: bool = t1 < -0.5;
-        let t59 = -0.5 - t1;
-        let t60 = t59 * t59;
-        let t61 = t60 * t60;
-        let t62 = t59 * t61;
-        let t63 = t60 * t61;
+        let t45 = -0.5 - t1;
+        let t46 = 1.0 - t45;
+        let t47 = t46 * t46;
+        let t48 = t47 * t47;
+        let t49 = t45 * t45;
+        let t50 = t45 + t49;
+        let t51 = 0.5 + t50;
         let c6: bool = t1 <= 0.5;
         let c7: bool = t1 <= 1.5;
-        let t64 = t1 + -0.5;
-        let t65 = t64 * t64;
-        let t66 = t65 * t65;
-        let t67 = t64 * t66;
-        let t68 = t65 * t66;
-        let t69: f64 = if c4 {
+        let t52 = t1 + -0.5;
+        let t53 = 1.0 - t52;
+        let t54 = t53 * t53;
+        let t55 = t54 * t54;
+        let t56 = t52 * t52;
+        let t57 = t52 + t56;
+        let t58 = 0.5 + t57;
+        let t59: f64 = if c4 {
             -1.0
         } else {
-            let t70: f64 = if c5 {
-                let t71 = -2.5 * t61;
-                let t72 = t71 - t1;
-                let t73 = 3.0 * t62;
-                let t74 = t72 + t73;
-                let t75 = t74 - t63;
-                let t76 = -t75;
-                t76
+            let t60: f64 = if c5 {
+                let t61 = t48 * t51;
+                let t62 = 1.0 - t61;
+                let t63 = -t62;
+                t63
             } else {
-                let t77: f64 = if c6 {
+                let t64: f64 = if c6 {
                     t1
                 } else {
-                    let t78: f64 = if c7 {
-                        let t79 = -2.5 * t66;
-                        let t80 = t1 + t79;
-                        let t81 = 3.0 * t67;
-                        let t82 = t80 + t81;
-                        let t83 = t82 - t68;
-                        t83
+                    let t65: f64 = if c7 {
+                        let t66 = t55 * t58;
+                        let t67 = 1.0 - t66;
+                        t67
                     } else {
                         1.0
                     };
-                    t78
+                    t65
                 };
-                t77
+                t64
             };
-            t70
+            t60
         };
-        let t84 = t59 * t60;
-        let t85 = t64 * t65;
-        let t86: f64 = if c4 {
+        let t68 = t46 * t47;
+        let t69 = -2.0 * t45;
+        let t70 = -1.0 + t69;
+        let t71 = t53 * t54;
+        let t72 = 2.0 * t52;
+        let t73 = 1.0 + t72;
+        let t74: f64 = if c4 {
             0.0
         } else {
-            let t87: f64 = if c5 {
-                let t88 = 10.0 * t84;
-                let t89 = -1.0 + t88;
-                let t90 = t59 * t84;
-                let t91 = -4.0 * t90;
-                let t92 = t91 - t61;
-                let t93 = 3.0 * t92;
-                let t94 = t89 + t93;
-                let t95 = -2.0 * t62;
-                let t96 = t60 * t84;
-                let t97 = -4.0 * t96;
-                let t98 = t95 + t97;
-                let t99 = t94 - t98;
-                let t100 = -t99;
-                t100
+            let t75: f64 = if c5 {
+                let t76 = t51 * t68;
+                let t77 = 4.0 * t76;
+                let t78 = t48 * t70;
+                let t79 = t77 + t78;
+                t79
             } else {
-                let t101: f64 = if c6 {
+                let t80: f64 = if c6 {
                     1.0
                 } else {
-                    let t102: f64 = if c7 {
-                        let t103 = -10.0 * t85;
-                        let t104 = 1.0 + t103;
-                        let t105 = t64 * t85;
-                        let t106 = 4.0 * t105;
-                        let t107 = t66 + t106;
-                        let t108 = 3.0 * t107;
-                        let t109 = t104 + t108;
-                        let t110 = 2.0 * t67;
-                        let t111 = t65 * t85;
-                        let t112 = 4.0 * t111;
-                        let t113 = t110 + t112;
-                        let t114 = t109 - t113;
-                        t114
+                    let t81: f64 = if c7 {
+                        let t82 = t58 * t71;
+                        let t83 = -4.0 * t82;
+                        let t84 = t55 * t73;
+                        let t85 = t83 + t84;
+                        let t86 = -t85;
+                        t86
                     } else {
                         0.0
                     };
-                    t102
+                    t81
                 };
-                t101
+                t80
             };
-            t87
+            t75
         };
         let c8: bool = t2 < -1.5;
         let c9: bool = t2 < -0.5;
-        let t115 = -0.5 - t2;
-        let t116 = t115 * t115;
-        let t117 = t116 * t116;
-        let t118 = t115 * t117;
-        let t119 = t116 * t117;
+        let t87 = -0.5 - t2;
+        let t88 = 1.0 - t87;
+        let t89 = t88 * t88;
+        let t90 = t89 * t89;
+        let t91 = t87 * t87;
+        let t92 = t87 + t91;
+        let t93 = 0.5 + t92;
         let c10: bool = t2 <= 0.5;
         let c11: bool = t2 <= 1.5;
-        let t120 = t2 + -0.5;
-        let t121 = t120 * t120;
-        let t122 = t121 * t121;
-        let t123 = t120 * t122;
-        let t124 = t121 * t122;
-        let t125: f64 = if c8 {
+        let t94 = t2 + -0.5;
+        let t95 = 1.0 - t94;
+        let t96 = t95 * t95;
+        let t97 = t96 * t96;
+        let t98 = t94 * t94;
+        let t99 = t94 + t98;
+        let t100 = 0.5 + t99;
+        let t101: f64 = if c8 {
             -1.0
         } else {
-            let t126: f64 = if c9 {
-                let t127 = -2.5 * t117;
-                let t128 = t127 - t2;
-                let t129 = 3.0 * t118;
-                let t130 = t128 + t129;
-                let t131 = t130 - t119;
-                let t132 = -t131;
-                t132
+            let t102: f64 = if c9 {
+                let t103 = t90 * t93;
+                let t104 = 1.0 - t103;
+                let t105 = -t104;
+                t105
             } else {
-                let t133: f64 = if c10 {
+                let t106: f64 = if c10 {
                     t2
                 } else {
-                    let t134: f64 = if c11 {
-                        let t135 = -2.5 * t122;
-                        let t136 = t2 + t135;
-                        let t137 = 3.0 * t123;
-                        let t138 = t136 + t137;
-                        let t139 = t138 - t124;
-                        t139
+                    let t107: f64 = if c11 {
+                        let t108 = t97 * t100;
+                        let t109 = 1.0 - t108;
+                        t109
                     } else {
                         1.0
                     };
-                    t134
+                    t107
                 };
-                t133
+                t106
             };
-            t126
+            t102
         };
-        let t140 = t115 * t116;
-        let t141 = t120 * t121;
-        let t142: f64 = if c8 {
+        let t110 = t88 * t89;
+        let t111 = -2.0 * t87;
+        let t112 = -1.0 + t111;
+        let t113 = t95 * t96;
+        let t114 = 2.0 * t94;
+        let t115 = 1.0 + t114;
+        let t116: f64 = if c8 {
             0.0
         } else {
-            let t143: f64 = if c9 {
-                let t144 = 10.0 * t140;
-                let t145 = -1.0 + t144;
-                let t146 = t115 * t140;
-                let t147 = -4.0 * t146;
-                let t148 = t147 - t117;
-                let t149 = 3.0 * t148;
-                let t150 = t145 + t149;
-                let t151 = -2.0 * t118;
-                let t152 = t116 * t140;
-                let t153 = -4.0 * t152;
-                let t154 = t151 + t153;
-                let t155 = t150 - t154;
-                let t156 = -t155;
-                t156
+            let t117: f64 = if c9 {
+                let t118 = t93 * t110;
+                let t119 = 4.0 * t118;
+                let t120 = t90 * t112;
+                let t121 = t119 + t120;
+                t121
             } else {
-                let t157: f64 = if c10 {
+                let t122: f64 = if c10 {
                     1.0
                 } else {
-                    let t158: f64 = if c11 {
-                        let t159 = -10.0 * t141;
-                        let t160 = 1.0 + t159;
-                        let t161 = t120 * t141;
-                        let t162 = 4.0 * t161;
-                        let t163 = t122 + t162;
-                        let t164 = 3.0 * t163;
-                        let t165 = t160 + t164;
-                        let t166 = 2.0 * t123;
-                        let t167 = t121 * t141;
-                        let t168 = 4.0 * t167;
-                        let t169 = t166 + t168;
-                        let t170 = t165 - t169;
-                        t170
+                    let t123: f64 = if c11 {
+                        let t124 = t100 * t113;
+                        let t125 = -4.0 * t124;
+                        let t126 = t97 * t115;
+                        let t127 = t125 + t126;
+                        let t128 = -t127;
+                        t128
                     } else {
                         0.0
                     };
-                    t158
+                    t123
                 };
-                t157
+                t122
             };
-            t143
+            t117
         };
-        let t171: f64 = if c0 {
-            let t172 = -0.5178571428571429 - t0;
-            t172
+        let t129 = t7 * t7;
+        let t130 = t3 * t7;
+        let t131 = t14 * t14;
+        let t132 = t10 * t14;
+        let t133: f64 = if c0 {
+            let t134 = -0.5178571428571429 - t0;
+            t134
         } else {
-            let t173: f64 = if c1 {
-                let t174 = 0.5 * t3;
-                let t175 = 0.125 + t174;
-                let t176 = 0.5 * t4;
-                let t177 = t175 + t176;
-                let t178 = -0.5 * t6;
-                let t179 = t177 + t178;
-                let t180 = 0.5 * t7;
-                let t181 = t179 + t180;
-                let t182 = t5 * t28;
-                let t183 = -0.14285714285714285 * t182;
-                let t184 = t181 + t183;
-                t184
+            let t135: f64 = if c1 {
+                let t136 = 0.5 * t3;
+                let t137 = 0.125 + t136;
+                let t138 = 0.5 * t7;
+                let t139 = t137 + t138;
+                let t140 = t3 * t129;
+                let t141 = -0.5 * t140;
+                let t142 = t139 + t141;
+                let t143 = t7 * t129;
+                let t144 = 0.5 * t143;
+                let t145 = t142 + t144;
+                let t146 = t129 * t130;
+                let t147 = -0.14285714285714285 * t146;
+                let t148 = t145 + t147;
+                t148
             } else {
-                let t185: f64 = if c2 {
-                    let t186 = t0 * t0;
-                    let t187 = 0.5 * t186;
-                    t187
+                let t149: f64 = if c2 {
+                    let t150 = t0 * t0;
+                    let t151 = 0.5 * t150;
+                    t151
                 } else {
-                    let t188: f64 = if c3 {
-                        let t189 = 0.5 * t8;
-                        let t190 = 0.125 + t189;
-                        let t191 = 0.5 * t9;
-                        let t192 = t190 + t191;
-                        let t193 = -0.5 * t11;
-                        let t194 = t192 + t193;
-                        let t195 = 0.5 * t12;
-                        let t196 = t194 + t195;
-                        let t197 = t10 * t29;
-                        let t198 = -0.14285714285714285 * t197;
-                        let t199 = t196 + t198;
-                        t199
+                    let t152: f64 = if c3 {
+                        let t153 = 0.5 * t10;
+                        let t154 = 0.125 + t153;
+                        let t155 = 0.5 * t14;
+                        let t156 = t154 + t155;
+                        let t157 = t10 * t131;
+                        let t158 = -0.5 * t157;
+                        let t159 = t156 + t158;
+                        let t160 = t14 * t131;
+                        let t161 = 0.5 * t160;
+                        let t162 = t159 + t161;
+                        let t163 = t131 * t132;
+                        let t164 = -0.14285714285714285 * t163;
+                        let t165 = t162 + t164;
+                        t165
                     } else {
-                        let t200 = t0 + -0.5178571428571429;
-                        t200
+                        let t166 = t0 + -0.5178571428571429;
+                        t166
                     };
-                    t188
+                    t152
                 };
-                t185
+                t149
             };
+            t135
+        };
+        let t167 = params.k * t133;
+        let t168 = t49 * t49;
+        let t169 = t45 * t49;
+        let t170 = t56 * t56;
+        let t171 = t52 * t56;
+        let t172: f64 = if c4 {
+            let t173 = -0.5178571428571429 - t1;
             t173
-        };
-        let t201 = params.k * t171;
-        let t202: f64 = if c4 {
-            let t203 = -0.5178571428571429 - t1;
-            t203
         } else {
-            let t204: f64 = if c5 {
-                let t205 = 0.5 * t59;
-                let t206 = 0.125 + t205;
-                let t207 = 0.5 * t60;
-                let t208 = t206 + t207;
-                let t209 = -0.5 * t62;
-                let t210 = t208 + t209;
-                let t211 = 0.5 * t63;
-                let t212 = t210 + t211;
-                let t213 = t61 * t84;
-                let t214 = -0.14285714285714285 * t213;
-                let t215 = t212 + t214;
-                t215
+            let t174: f64 = if c5 {
+                let t175 = 0.5 * t45;
+                let t176 = 0.125 + t175;
+                let t177 = 0.5 * t49;
+                let t178 = t176 + t177;
+                let t179 = t45 * t168;
+                let t180 = -0.5 * t179;
+                let t181 = t178 + t180;
+                let t182 = t49 * t168;
+                let t183 = 0.5 * t182;
+                let t184 = t181 + t183;
+                let t185 = t168 * t169;
+                let t186 = -0.14285714285714285 * t185;
+                let t187 = t184 + t186;
+                t187
             } else {
-                let t216: f64 = if c6 {
-                    let t217 = t1 * t1;
-                    let t218 = 0.5 * t217;
-                    t218
+                let t188: f64 = if c6 {
+                    let t189 = t1 * t1;
+                    let t190 = 0.5 * t189;
+                    t190
                 } else {
-                    let t219: f64 = if c7 {
-                        let t220 = 0.5 * t64;
-                        let t221 = 0.125 + t220;
-                        let t222 = 0.5 * t65;
-                        let t223 = t221 + t222;
-                        let t224 = -0.5 * t67;
-                        let t225 = t223 + t224;
-                        let t226 = 0.5 * t68;
-                        let t227 = t225 + t226;
-                        let t228 = t66 * t85;
-                        let t229 = -0.14285714285714285 * t228;
-                        let t230 = t227 + t229;
-                        t230
+                    let t191: f64 = if c7 {
+                        let t192 = 0.5 * t52;
+                        let t193 = 0.125 + t192;
+                        let t194 = 0.5 * t56;
+                        let t195 = t193 + t194;
+                        let t196 = t52 * t170;
+                        let t197 = -0.5 * t196;
+                        let t198 = t195 + t197;
+                        let t199 = t56 * t170;
+                        let t200 = 0.5 * t199;
+                        let t201 = t198 + t200;
+                        let t202 = t170 * t171;
+                        let t203 = -0.14285714285714285 * t202;
+                        let t204 = t201 + t203;
+                        t204
                     } else {
-                        let t231 = t1 + -0.5178571428571429;
-                        t231
+                        let t205 = t1 + -0.5178571428571429;
+                        t205
                     };
-                    t219
+                    t191
                 };
-                t216
+                t188
             };
-            t204
+            t174
         };
-        let t232 = params.k * t202;
-        let t233: f64 = if c8 {
-            let t234 = -0.5178571428571429 - t2;
-            t234
+        let t206 = params.k * t172;
+        let t207 = t91 * t91;
+        let t208 = t87 * t91;
+        let t209 = t98 * t98;
+        let t210 = t94 * t98;
+        let t211: f64 = if c8 {
+            let t212 = -0.5178571428571429 - t2;
+            t212
         } else {
-            let t235: f64 = if c9 {
-                let t236 = 0.5 * t115;
-                let t237 = 0.125 + t236;
-                let t238 = 0.5 * t116;
-                let t239 = t237 + t238;
-                let t240 = -0.5 * t118;
-                let t241 = t239 + t240;
-                let t242 = 0.5 * t119;
-                let t243 = t241 + t242;
-                let t244 = t117 * t140;
-                let t245 = -0.14285714285714285 * t244;
-                let t246 = t243 + t245;
-                t246
+            let t213: f64 = if c9 {
+                let t214 = 0.5 * t87;
+                let t215 = 0.125 + t214;
+                let t216 = 0.5 * t91;
+                let t217 = t215 + t216;
+                let t218 = t87 * t207;
+                let t219 = -0.5 * t218;
+                let t220 = t217 + t219;
+                let t221 = t91 * t207;
+                let t222 = 0.5 * t221;
+                let t223 = t220 + t222;
+                let t224 = t207 * t208;
+                let t225 = -0.14285714285714285 * t224;
+                let t226 = t223 + t225;
+                t226
             } else {
-                let t247: f64 = if c10 {
-                    let t248 = t2 * t2;
-                    let t249 = 0.5 * t248;
-                    t249
+                let t227: f64 = if c10 {
+                    let t228 = t2 * t2;
+                    let t229 = 0.5 * t228;
+                    t229
                 } else {
-                    let t250: f64 = if c11 {
-                        let t251 = 0.5 * t120;
-                        let t252 = 0.125 + t251;
-                        let t253 = 0.5 * t121;
-                        let t254 = t252 + t253;
-                        let t255 = -0.5 * t123;
-                        let t256 = t254 + t255;
-                        let t257 = 0.5 * t124;
-                        let t258 = t256 + t257;
-                        let t259 = t122 * t141;
-                        let t260 = -0.14285714285714285 * t259;
-                        let t261 = t258 + t260;
-                        t261
+                    let t230: f64 = if c11 {
+                        let t231 = 0.5 * t94;
+                        let t232 = 0.125 + t231;
+                        let t233 = 0.5 * t98;
+                        let t234 = t232 + t233;
+                        let t235 = t94 * t209;
+                        let t236 = -0.5 * t235;
+                        let t237 = t234 + t236;
+                        let t238 = t98 * t209;
+                        let t239 = 0.5 * t238;
+                        let t240 = t237 + t239;
+                        let t241 = t209 * t210;
+                        let t242 = -0.14285714285714285 * t241;
+                        let t243 = t240 + t242;
+                        t243
                     } else {
-                        let t262 = t2 + -0.5178571428571429;
-                        t262
+                        let t244 = t2 + -0.5178571428571429;
+                        t244
                     };
-                    t250
+                    t230
                 };
-                t247
+                t227
             };
-            t235
+            t213
         };
-        let t263 = params.k * t233;
-        let t264 = params.k * t13;
-        let t265 = t13 * t264;
-        let t266 = params.k * t69;
-        let t267 = t69 * t266;
-        let t268 = params.k * t125;
-        let t269 = t125 * t268;
-        let t270 = params.k_r * params.w;
-        let t271 = state.v[0] - p_star[1][0];
-        let c12: bool = t271 < -2.0;
-        let t272 = t271 * t271;
-        let t273 = t271 * t272;
-        let t274 = 4.0 * t273;
-        let t275 = 28.0 * t271;
-        let c13: bool = t271 < -1.0;
-        let t276 = 1.0 + t271;
-        let t277 = t276 * t276;
-        let c14: bool = t271 <= 1.0;
-        let c15: bool = t271 <= 2.0;
-        let t278 = -1.0 + t271;
-        let t279 = t278 * t278;
-        let t280: f64 = if c12 {
-            let t281 = 18.0 * t272;
-            let t282 = t274 + t281;
-            let t283 = t282 + t275;
-            let t284 = 15.0 + t283;
-            let t285 = 0.041666666666666664 * t284;
-            t285
+        let t245 = params.k * t211;
+        let t246 = params.k * t17;
+        let t247 = t17 * t246;
+        let t248 = params.k * t59;
+        let t249 = t59 * t248;
+        let t250 = params.k * t101;
+        let t251 = t101 * t250;
+        let t252 = params.k_r * params.w;
+        let t253 = state.v[0] - p_star[1][0];
+        let c12: bool = t253 < -2.0;
+        let t254 = t253 * t253;
+        let t255 = t253 * t254;
+        let t256 = 4.0 * t255;
+        let t257 = 28.0 * t253;
+        let c13: bool = t253 < -1.0;
+        let t258 = 1.0 + t253;
+        let t259 = t258 * t258;
+        let c14: bool = t253 <= 1.0;
+        let c15: bool = t253 <= 2.0;
+        let t260 = -1.0 + t253;
+        let t261 = t260 * t260;
+        let t262: f64 = if c12 {
+            let t263 = 18.0 * t254;
+            let t264 = t256 + t263;
+            let t265 = t264 + t257;
+            let t266 = 15.0 + t265;
+            let t267 = 0.041666666666666664 * t266;
+            t267
         } else {
-            let t286: f64 = if c13 {
-                let t287 = t277 * t277;
-                let t288 = -0.041666666666666664 * t287;
-                t288
+            let t268: f64 = if c13 {
+                let t269 = t259 * t259;
+                let t270 = -0.041666666666666664 * t269;
+                t270
             } else {
-                let t289: f64 = if c14 {
+                let t271: f64 = if c14 {
                     0.0
                 } else {
-                    let t290: f64 = if c15 {
-                        let t291 = t279 * t279;
-                        let t292 = 0.041666666666666664 * t291;
-                        t292
+                    let t272: f64 = if c15 {
+                        let t273 = t261 * t261;
+                        let t274 = 0.041666666666666664 * t273;
+                        t274
                     } else {
-                        let t293 = -18.0 * t272;
-                        let t294 = t274 + t293;
-                        let t295 = t275 + t294;
-                        let t296 = -15.0 + t295;
+                        let t275 = -18.0 * t254;
+                        let t276 = t256 + t275;
+                        let t277 = t257 + t276;
+                        let t278 = -15.0 + t277;
+                        let t279 = 0.041666666666666664 * t278;
+                        t279
+                    };
+                    t272
+                };
+                t271
+            };
+            t268
+        };
+        let t280 = t253 + t262;
+        let t281 = 12.0 * t254;
+        let t282: f64 = if c12 {
+            let t283 = 36.0 * t253;
+            let t284 = t281 + t283;
+            let t285 = 28.0 + t284;
+            let t286 = 0.041666666666666664 * t285;
+            t286
+        } else {
+            let t287: f64 = if c13 {
+                let t288 = t258 * t259;
+                let t289 = -0.16666666666666666 * t288;
+                t289
+            } else {
+                let t290: f64 = if c14 {
+                    0.0
+                } else {
+                    let t291: f64 = if c15 {
+                        let t292 = t260 * t261;
+                        let t293 = 0.16666666666666666 * t292;
+                        t293
+                    } else {
+                        let t294 = -36.0 * t253;
+                        let t295 = t281 + t294;
+                        let t296 = 28.0 + t295;
                         let t297 = 0.041666666666666664 * t296;
                         t297
                     };
-                    t290
+                    t291
                 };
-                t289
+                t290
             };
-            t286
+            t287
         };
-        let t298 = t271 + t280;
-        let t299 = 12.0 * t272;
-        let t300: f64 = if c12 {
-            let t301 = 36.0 * t271;
-            let t302 = t299 + t301;
-            let t303 = 28.0 + t302;
-            let t304 = 0.041666666666666664 * t303;
-            t304
-        } else {
-            let t305: f64 = if c13 {
-                let t306 = t276 * t277;
-                let t307 = -0.16666666666666666 * t306;
-                t307
-            } else {
-                let t308: f64 = if c14 {
-                    0.0
-                } else {
-                    let t309: f64 = if c15 {
-                        let t310 = t278 * t279;
-                        let t311 = 0.16666666666666666 * t310;
-                        t311
-                    } else {
-                        let t312 = -36.0 * t271;
-                        let t313 = t299 + t312;
-                        let t314 = 28.0 + t313;
-                        let t315 = 0.041666666666666664 * t314;
-                        t315
-                    };
-                    t309
-                };
-                t308
-            };
-            t305
-        };
-        let t316 = 1.0 + t300;
-        let t317 = t13 + t298;
-        let c16: bool = t317 < -1.5;
-        let c17: bool = t317 < -0.5;
-        let t318 = -0.5 - t317;
-        let t319 = t318 * t318;
-        let t320 = t319 * t319;
-        let c18: bool = t317 <= 0.5;
-        let c19: bool = t317 <= 1.5;
-        let t321 = -0.5 + t317;
-        let t322 = t321 * t321;
-        let t323 = t322 * t322;
-        let t324: f64 = if c16 {
+        let t298 = 1.0 + t282;
+        let t299 = t17 + t280;
+        let c16: bool = t299 < -1.5;
+        let c17: bool = t299 < -0.5;
+        let t300 = -0.5 - t299;
+        let t301 = 1.0 - t300;
+        let t302 = t301 * t301;
+        let t303 = t302 * t302;
+        let t304 = t300 * t300;
+        let t305 = t300 + t304;
+        let t306 = 0.5 + t305;
+        let c18: bool = t299 <= 0.5;
+        let c19: bool = t299 <= 1.5;
+        let t307 = -0.5 + t299;
+        let t308 = 1.0 - t307;
+        let t309 = t308 * t308;
+        let t310 = t309 * t309;
+        let t311 = t307 * t307;
+        let t312 = t307 + t311;
+        let t313 = 0.5 + t312;
+        let t314: f64 = if c16 {
             -1.0
         } else {
-            let t325: f64 = if c17 {
-                let t326 = -2.5 * t320;
-                let t327 = t326 - t317;
-                let t328 = t318 * t320;
-                let t329 = 3.0 * t328;
-                let t330 = t327 + t329;
-                let t331 = t319 * t320;
-                let t332 = t330 - t331;
-                let t333 = -t332;
-                t333
+            let t315: f64 = if c17 {
+                let t316 = t303 * t306;
+                let t317 = 1.0 - t316;
+                let t318 = -t317;
+                t318
             } else {
-                let t334: f64 = if c18 {
-                    t317
+                let t319: f64 = if c18 {
+                    t299
                 } else {
-                    let t335: f64 = if c19 {
-                        let t336 = -2.5 * t323;
-                        let t337 = t317 + t336;
-                        let t338 = t321 * t323;
-                        let t339 = 3.0 * t338;
-                        let t340 = t337 + t339;
-                        let t341 = t322 * t323;
-                        let t342 = t340 - t341;
-                        t342
+                    let t320: f64 = if c19 {
+                        let t321 = t310 * t313;
+                        let t322 = 1.0 - t321;
+                        t322
                     } else {
                         1.0
                     };
-                    t335
+                    t320
                 };
-                t334
+                t319
             };
-            t325
+            t315
         };
-        let c20: bool = (t271 >= -1.0) && (c14);
-        let t343 = t13 + t271;
-        let t344 = 1.0 / t343;
-        let t345 = t280 * t344;
-        let t346 = 1.0 + t345;
-        let t347 = 1.0 / t346;
-        let t348: f64 = if c20 { 1.0 } else { t347 };
-        let t349 = params.k * t348;
-        let t350 = t13 * t349;
-        let t351 = 1.0 / t316;
-        let t352 = t350 * t351;
-        let t353 = t324 + t352;
-        let t354 = t30 * t271;
-        let t355 = t351 * t354;
-        let t356 = t353 + t355;
-        let t357 = p_star[2][0] - t356;
-        let t358 = state.v[1] - p_star[1][1];
-        let c21: bool = t358 < -2.0;
-        let t359 = t358 * t358;
-        let t360 = t358 * t359;
-        let t361 = 4.0 * t360;
-        let t362 = 28.0 * t358;
-        let c22: bool = t358 < -1.0;
-        let t363 = 1.0 + t358;
-        let t364 = t363 * t363;
-        let c23: bool = t358 <= 1.0;
-        let c24: bool = t358 <= 2.0;
-        let t365 = -1.0 + t358;
-        let t366 = t365 * t365;
+        let c20: bool = (t253 >= -1.0) && (c14);
+        let t323 = t17 + t253;
+        let t324 = 1.0 / t323;
+        let t325 = t262 * t324;
+        let t326 = 1.0 + t325;
+        let t327 = 1.0 / t326;
+        let t328: f64 = if c20 { 1.0 } else { t327 };
+        let t329 = params.k * t328;
+        let t330 = t17 * t329;
+        let t331 = 1.0 / t298;
+        let t332 = t330 * t331;
+        let t333 = t314 + t332;
+        let t334 = t32 * t253;
+        let t335 = t331 * t334;
+        let t336 = t333 + t335;
+        let t337 = p_star[2][0] - t336;
+        let t338 = state.v[1] - p_star[1][1];
+        let c21: bool = t338 < -2.0;
+        let t339 = t338 * t338;
+        let t340 = t338 * t339;
+        let t341 = 4.0 * t340;
+        let t342 = 28.0 * t338;
+        let c22: bool = t338 < -1.0;
+        let t343 = 1.0 + t338;
+        let t344 = t343 * t343;
+        let c23: bool = t338 <= 1.0;
+        let c24: bool = t338 <= 2.0;
+        let t345 = -1.0 + t338;
+        let t346 = t345 * t345;
+        let t347: f64 = if c21 {
+            let t348 = 18.0 * t339;
+            let t349 = t341 + t348;
+            let t350 = t349 + t342;
+            let t351 = 15.0 + t350;
+            let t352 = 0.041666666666666664 * t351;
+            t352
+        } else {
+            let t353: f64 = if c22 {
+                let t354 = t344 * t344;
+                let t355 = -0.041666666666666664 * t354;
+                t355
+            } else {
+                let t356: f64 = if c23 {
+                    0.0
+                } else {
+                    let t357: f64 = if c24 {
+                        let t358 = t346 * t346;
+                        let t359 = 0.041666666666666664 * t358;
+                        t359
+                    } else {
+                        let t360 = -18.0 * t339;
+                        let t361 = t341 + t360;
+                        let t362 = t342 + t361;
+                        let t363 = -15.0 + t362;
+                        let t364 = 0.041666666666666664 * t363;
+                        t364
+                    };
+                    t357
+                };
+                t356
+            };
+            t353
+        };
+        let t365 = t338 + t347;
+        let t366 = 12.0 * t339;
         let t367: f64 = if c21 {
-            let t368 = 18.0 * t359;
-            let t369 = t361 + t368;
-            let t370 = t369 + t362;
-            let t371 = 15.0 + t370;
-            let t372 = 0.041666666666666664 * t371;
-            t372
+            let t368 = 36.0 * t338;
+            let t369 = t366 + t368;
+            let t370 = 28.0 + t369;
+            let t371 = 0.041666666666666664 * t370;
+            t371
         } else {
-            let t373: f64 = if c22 {
-                let t374 = t364 * t364;
-                let t375 = -0.041666666666666664 * t374;
+            let t372: f64 = if c22 {
+                let t373 = t343 * t344;
+                let t374 = -0.16666666666666666 * t373;
+                t374
+            } else {
+                let t375: f64 = if c23 {
+                    0.0
+                } else {
+                    let t376: f64 = if c24 {
+                        let t377 = t345 * t346;
+                        let t378 = 0.16666666666666666 * t377;
+                        t378
+                    } else {
+                        let t379 = -36.0 * t338;
+                        let t380 = t366 + t379;
+                        let t381 = 28.0 + t380;
+                        let t382 = 0.041666666666666664 * t381;
+                        t382
+                    };
+                    t376
+                };
                 t375
-            } else {
-                let t376: f64 = if c23 {
-                    0.0
-                } else {
-                    let t377: f64 = if c24 {
-                        let t378 = t366 * t366;
-                        let t379 = 0.041666666666666664 * t378;
-                        t379
-                    } else {
-                        let t380 = -18.0 * t359;
-                        let t381 = t361 + t380;
-                        let t382 = t362 + t381;
-                        let t383 = -15.0 + t382;
-                        let t384 = 0.041666666666666664 * t383;
-                        t384
-                    };
-                    t377
-                };
-                t376
             };
-            t373
+            t372
         };
-        let t385 = t358 + t367;
-        let t386 = 12.0 * t359;
-        let t387: f64 = if c21 {
-            let t388 = 36.0 * t358;
-            let t389 = t386 + t388;
-            let t390 = 28.0 + t389;
-            let t391 = 0.041666666666666664 * t390;
-            t391
-        } else {
-            let t392: f64 = if c22 {
-                let t393 = t363 * t364;
-                let t394 = -0.16666666666666666 * t393;
-                t394
-            } else {
-                let t395: f64 = if c23 {
-                    0.0
-                } else {
-                    let t396: f64 = if c24 {
-                        let t397 = t365 * t366;
-                        let t398 = 0.16666666666666666 * t397;
-                        t398
-                    } else {
-                        let t399 = -36.0 * t358;
-                        let t400 = t386 + t399;
-                        let t401 = 28.0 + t400;
-                        let t402 = 0.041666666666666664 * t401;
-                        t402
-                    };
-                    t396
-                };
-                t395
-            };
-            t392
-        };
-        let t403 = 1.0 + t387;
-        let t404 = t69 + t385;
-        let c25: bool = t404 < -1.5;
-        let c26: bool = t404 < -0.5;
-        let t405 = -0.5 - t404;
-        let t406 = t405 * t405;
-        let t407 = t406 * t406;
-        let c27: bool = t404 <= 0.5;
-        let c28: bool = t404 <= 1.5;
-        let t408 = -0.5 + t404;
-        let t409 = t408 * t408;
-        let t410 = t409 * t409;
-        let t411: f64 = if c25 {
+        let t383 = 1.0 + t367;
+        let t384 = t59 + t365;
+        let c25: bool = t384 < -1.5;
+        let c26: bool = t384 < -0.5;
+        let t385 = -0.5 - t384;
+        let t386 = 1.0 - t385;
+        let t387 = t386 * t386;
+        let t388 = t387 * t387;
+        let t389 = t385 * t385;
+        let t390 = t385 + t389;
+        let t391 = 0.5 + t390;
+        let c27: bool = t384 <= 0.5;
+        let c28: bool = t384 <= 1.5;
+        let t392 = -0.5 + t384;
+        let t393 = 1.0 - t392;
+        let t394 = t393 * t393;
+        let t395 = t394 * t394;
+        let t396 = t392 * t392;
+        let t397 = t392 + t396;
+        let t398 = 0.5 + t397;
+        let t399: f64 = if c25 {
             -1.0
         } else {
-            let t412: f64 = if c26 {
-                let t413 = -2.5 * t407;
-                let t414 = t413 - t404;
-                let t415 = t405 * t407;
-                let t416 = 3.0 * t415;
-                let t417 = t414 + t416;
-                let t418 = t406 * t407;
-                let t419 = t417 - t418;
-                let t420 = -t419;
-                t420
+            let t400: f64 = if c26 {
+                let t401 = t388 * t391;
+                let t402 = 1.0 - t401;
+                let t403 = -t402;
+                t403
             } else {
-                let t421: f64 = if c27 {
-                    t404
+                let t404: f64 = if c27 {
+                    t384
                 } else {
-                    let t422: f64 = if c28 {
-                        let t423 = -2.5 * t410;
-                        let t424 = t404 + t423;
-                        let t425 = t408 * t410;
-                        let t426 = 3.0 * t425;
-                        let t427 = t424 + t426;
-                        let t428 = t409 * t410;
-                        let t429 = t427 - t428;
-                        t429
+                    let t405: f64 = if c28 {
+                        let t406 = t395 * t398;
+                        let t407 = 1.0 - t406;
+                        t407
                     } else {
                         1.0
                     };
-                    t422
+                    t405
                 };
-                t421
+                t404
             };
-            t412
+            t400
         };
-        let c29: bool = (t358 >= -1.0) && (c23);
-        let t430 = t69 + t358;
-        let t431 = 1.0 / t430;
-        let t432 = t367 * t431;
-        let t433 = 1.0 + t432;
-        let t434 = 1.0 / t433;
-        let t435: f64 = if c29 { 1.0 } else { t434 };
-        let t436 = params.k * t435;
-        let t437 = t69 * t436;
-        let t438 = 1.0 / t403;
-        let t439 = t437 * t438;
-        let t440 = t411 + t439;
-        let t441 = t86 * t358;
-        let t442 = t438 * t441;
-        let t443 = t440 + t442;
-        let t444 = p_star[2][1] - t443;
-        let t445 = state.v[2] - p_star[1][2];
-        let c30: bool = t445 < -2.0;
-        let t446 = t445 * t445;
-        let t447 = t445 * t446;
-        let t448 = 4.0 * t447;
-        let t449 = 28.0 * t445;
-        let c31: bool = t445 < -1.0;
-        let t450 = 1.0 + t445;
-        let t451 = t450 * t450;
-        let c32: bool = t445 <= 1.0;
-        let c33: bool = t445 <= 2.0;
-        let t452 = -1.0 + t445;
-        let t453 = t452 * t452;
-        let t454: f64 = if c30 {
-            let t455 = 18.0 * t446;
-            let t456 = t448 + t455;
-            let t457 = t456 + t449;
-            let t458 = 15.0 + t457;
-            let t459 = 0.041666666666666664 * t458;
-            t459
+        let c29: bool = (t338 >= -1.0) && (c23);
+        let t408 = t59 + t338;
+        let t409 = 1.0 / t408;
+        let t410 = t347 * t409;
+        let t411 = 1.0 + t410;
+        let t412 = 1.0 / t411;
+        let t413: f64 = if c29 { 1.0 } else { t412 };
+        let t414 = params.k * t413;
+        let t415 = t59 * t414;
+        let t416 = 1.0 / t383;
+        let t417 = t415 * t416;
+        let t418 = t399 + t417;
+        let t419 = t74 * t338;
+        let t420 = t416 * t419;
+        let t421 = t418 + t420;
+        let t422 = p_star[2][1] - t421;
+        let t423 = state.v[2] - p_star[1][2];
+        let c30: bool = t423 < -2.0;
+        let t424 = t423 * t423;
+        let t425 = t423 * t424;
+        let t426 = 4.0 * t425;
+        let t427 = 28.0 * t423;
+        let c31: bool = t423 < -1.0;
+        let t428 = 1.0 + t423;
+        let t429 = t428 * t428;
+        let c32: bool = t423 <= 1.0;
+        let c33: bool = t423 <= 2.0;
+        let t430 = -1.0 + t423;
+        let t431 = t430 * t430;
+        let t432: f64 = if c30 {
+            let t433 = 18.0 * t424;
+            let t434 = t426 + t433;
+            let t435 = t434 + t427;
+            let t436 = 15.0 + t435;
+            let t437 = 0.041666666666666664 * t436;
+            t437
         } else {
-            let t460: f64 = if c31 {
-                let t461 = t451 * t451;
-                let t462 = -0.041666666666666664 * t461;
-                t462
+            let t438: f64 = if c31 {
+                let t439 = t429 * t429;
+                let t440 = -0.041666666666666664 * t439;
+                t440
             } else {
-                let t463: f64 = if c32 {
+                let t441: f64 = if c32 {
                     0.0
                 } else {
-                    let t464: f64 = if c33 {
-                        let t465 = t453 * t453;
-                        let t466 = 0.041666666666666664 * t465;
-                        t466
+                    let t442: f64 = if c33 {
+                        let t443 = t431 * t431;
+                        let t444 = 0.041666666666666664 * t443;
+                        t444
                     } else {
-                        let t467 = -18.0 * t446;
-                        let t468 = t448 + t467;
-                        let t469 = t449 + t468;
-                        let t470 = -15.0 + t469;
-                        let t471 = 0.041666666666666664 * t470;
-                        t471
+                        let t445 = -18.0 * t424;
+                        let t446 = t426 + t445;
+                        let t447 = t427 + t446;
+                        let t448 = -15.0 + t447;
+                        let t449 = 0.041666666666666664 * t448;
+                        t449
                     };
-                    t464
+                    t442
                 };
-                t463
+                t441
             };
-            t460
+            t438
         };
-        let t472 = t445 + t454;
-        let t473 = 12.0 * t446;
-        let t474: f64 = if c30 {
-            let t475 = 36.0 * t445;
-            let t476 = t473 + t475;
-            let t477 = 28.0 + t476;
-            let t478 = 0.041666666666666664 * t477;
-            t478
+        let t450 = t423 + t432;
+        let t451 = 12.0 * t424;
+        let t452: f64 = if c30 {
+            let t453 = 36.0 * t423;
+            let t454 = t451 + t453;
+            let t455 = 28.0 + t454;
+            let t456 = 0.041666666666666664 * t455;
+            t456
         } else {
-            let t479: f64 = if c31 {
-                let t480 = t450 * t451;
-                let t481 = -0.16666666666666666 * t480;
-                t481
+            let t457: f64 = if c31 {
+                let t458 = t428 * t429;
+                let t459 = -0.16666666666666666 * t458;
+                t459
             } else {
-                let t482: f64 = if c32 {
+                let t460: f64 = if c32 {
                     0.0
                 } else {
-                    let t483: f64 = if c33 {
-                        let t484 = t452 * t453;
-                        let t485 = 0.16666666666666666 * t484;
-                        t485
+                    let t461: f64 = if c33 {
+                        let t462 = t430 * t431;
+                        let t463 = 0.16666666666666666 * t462;
+                        t463
                     } else {
-                        let t486 = -36.0 * t445;
-                        let t487 = t473 + t486;
-                        let t488 = 28.0 + t487;
-                        let t489 = 0.041666666666666664 * t488;
-                        t489
+                        let t464 = -36.0 * t423;
+                        let t465 = t451 + t464;
+                        let t466 = 28.0 + t465;
+                        let t467 = 0.041666666666666664 * t466;
+                        t467
                     };
-                    t483
+                    t461
                 };
-                t482
+                t460
             };
-            t479
+            t457
         };
-        let t490 = 1.0 + t474;
-        let t491 = t125 + t472;
-        let c34: bool = t491 < -1.5;
-        let c35: bool = t491 < -0.5;
-        let t492 = -0.5 - t491;
-        let t493 = t492 * t492;
-        let t494 = t493 * t493;
-        let c36: bool = t491 <= 0.5;
-        let c37: bool = t491 <= 1.5;
-        let t495 = -0.5 + t491;
-        let t496 = t495 * t495;
-        let t497 = t496 * t496;
-        let t498: f64 = if c34 {
+        let t468 = 1.0 + t452;
+        let t469 = t101 + t450;
+        let c34: bool = t469 < -1.5;
+        let c35: bool = t469 < -0.5;
+        let t470 = -0.5 - t469;
+        let t471 = 1.0 - t470;
+        let t472 = t471 * t471;
+        let t473 = t472 * t472;
+        let t474 = t470 * t470;
+        let t475 = t470 + t474;
+        let t476 = 0.5 + t475;
+        let c36: bool = t469 <= 0.5;
+        let c37: bool = t469 <= 1.5;
+        let t477 = -0.5 + t469;
+        let t478 = 1.0 - t477;
+        let t479 = t478 * t478;
+        let t480 = t479 * t479;
+        let t481 = t477 * t477;
+        let t482 = t477 + t481;
+        let t483 = 0.5 + t482;
+        let t484: f64 = if c34 {
             -1.0
         } else {
-            let t499: f64 = if c35 {
-                let t500 = -2.5 * t494;
-                let t501 = t500 - t491;
-                let t502 = t492 * t494;
-                let t503 = 3.0 * t502;
-                let t504 = t501 + t503;
-                let t505 = t493 * t494;
-                let t506 = t504 - t505;
-                let t507 = -t506;
-                t507
+            let t485: f64 = if c35 {
+                let t486 = t473 * t476;
+                let t487 = 1.0 - t486;
+                let t488 = -t487;
+                t488
             } else {
-                let t508: f64 = if c36 {
-                    t491
+                let t489: f64 = if c36 {
+                    t469
                 } else {
-                    let t509: f64 = if c37 {
-                        let t510 = -2.5 * t497;
-                        let t511 = t491 + t510;
-                        let t512 = t495 * t497;
-                        let t513 = 3.0 * t512;
-                        let t514 = t511 + t513;
-                        let t515 = t496 * t497;
-                        let t516 = t514 - t515;
-                        t516
+                    let t490: f64 = if c37 {
+                        let t491 = t480 * t483;
+                        let t492 = 1.0 - t491;
+                        t492
                     } else {
                         1.0
                     };
-                    t509
+                    t490
                 };
-                t508
+                t489
             };
-            t499
+            t485
         };
-        let c38: bool = (t445 >= -1.0) && (c32);
-        let t517 = t125 + t445;
-        let t518 = 1.0 / t517;
-        let t519 = t454 * t518;
-        let t520 = 1.0 + t519;
-        let t521 = 1.0 / t520;
-        let t522: f64 = if c38 { 1.0 } else { t521 };
-        let t523 = params.k * t522;
-        let t524 = t125 * t523;
-        let t525 = 1.0 / t490;
-        let t526 = t524 * t525;
-        let t527 = t498 + t526;
-        let t528 = t142 * t445;
-        let t529 = t525 * t528;
-        let t530 = t527 + t529;
-        let t531 = params.g - t530;
-        let t532 = p_star[2][2] + t531;
-        let t533 = state.rot[2] * t357;
-        let t534 = state.rot[5] * t444;
-        let t535 = t533 + t534;
-        let t536 = state.rot[8] * t532;
-        let t537 = t535 + t536;
-        let t538 = t357 * t357;
-        let t539 = t444 * t444;
-        let t540 = t538 + t539;
-        let t541 = t532 * t532;
-        let t542 = t540 + t541;
-        let t543 = libm::sqrt(t542);
-        let t544 = 1.0 / t543;
-        let t545 = t357 * t544;
-        let t546 = t444 * t544;
-        let t547 = t532 * t544;
-        let t548 = t3 * t271;
-        let t549 = t4 * t548;
-        let t550 = t5 * t271;
-        let t551 = t3 * t549;
-        let t552 = -4.0 * t551;
-        let t553 = t552 - t550;
-        let t554 = t5 * t548;
-        let t555 = -2.0 * t554;
-        let t556 = t4 * t549;
-        let t557 = -4.0 * t556;
-        let t558 = t555 + t557;
-        let t559 = t8 * t271;
-        let t560 = t9 * t559;
-        let t561 = t10 * t271;
-        let t562 = t8 * t560;
-        let t563 = 4.0 * t562;
-        let t564 = t561 + t563;
-        let t565 = t10 * t559;
-        let t566 = 2.0 * t565;
-        let t567 = t9 * t560;
-        let t568 = 4.0 * t567;
-        let t569 = t566 + t568;
-        let t570: f64 = if c0 {
+        let c38: bool = (t423 >= -1.0) && (c32);
+        let t493 = t101 + t423;
+        let t494 = 1.0 / t493;
+        let t495 = t432 * t494;
+        let t496 = 1.0 + t495;
+        let t497 = 1.0 / t496;
+        let t498: f64 = if c38 { 1.0 } else { t497 };
+        let t499 = params.k * t498;
+        let t500 = t101 * t499;
+        let t501 = 1.0 / t468;
+        let t502 = t500 * t501;
+        let t503 = t484 + t502;
+        let t504 = t116 * t423;
+        let t505 = t501 * t504;
+        let t506 = t503 + t505;
+        let t507 = params.g - t506;
+        let t508 = p_star[2][2] + t507;
+        let t509 = state.rot[2] * t337;
+        let t510 = state.rot[5] * t422;
+        let t511 = t509 + t510;
+        let t512 = state.rot[8] * t508;
+        let t513 = t511 + t512;
+        let t514 = t337 * t337;
+        let t515 = t422 * t422;
+        let t516 = t514 + t515;
+        let t517 = t508 * t508;
+        let t518 = t516 + t517;
+        let t519 = libm::sqrt(t518);
+        let t520 = 1.0 / t519;
+        let t521 = t337 * t520;
+        let t522 = t422 * t520;
+        let t523 = t508 * t520;
+        let t524 = t4 * t253;
+        let t525 = t5 * t524;
+        let t526 = t3 * t253;
+        let t527 = -2.0 * t526;
+        let t528 = t527 - t253;
+        let t529 = t11 * t253;
+        let t530 = t12 * t529;
+        let t531 = t10 * t253;
+        let t532 = 2.0 * t531;
+        let t533 = t253 + t532;
+        let t534: f64 = if c0 {
             0.0
         } else {
-            let t571: f64 = if c1 {
-                let t572 = 10.0 * t549;
-                let t573 = t572 - t271;
-                let t574 = 3.0 * t553;
-                let t575 = t573 + t574;
-                let t576 = t575 - t558;
-                let t577 = -t576;
-                t577
+            let t535: f64 = if c1 {
+                let t536 = t9 * t525;
+                let t537 = 4.0 * t536;
+                let t538 = t6 * t528;
+                let t539 = t537 + t538;
+                t539
             } else {
-                let t578: f64 = if c2 {
-                    t271
+                let t540: f64 = if c2 {
+                    t253
                 } else {
-                    let t579: f64 = if c3 {
-                        let t580 = -10.0 * t560;
-                        let t581 = t271 + t580;
-                        let t582 = 3.0 * t564;
-                        let t583 = t581 + t582;
-                        let t584 = t583 - t569;
-                        t584
+                    let t541: f64 = if c3 {
+                        let t542 = t16 * t530;
+                        let t543 = -4.0 * t542;
+                        let t544 = t13 * t533;
+                        let t545 = t543 + t544;
+                        let t546 = -t545;
+                        t546
                     } else {
                         0.0
                     };
-                    t579
+                    t541
                 };
-                t578
+                t540
             };
-            t571
+            t535
         };
-        let t585 = t4 * t271;
-        let t586 = t3 * t548;
-        let t587 = -2.0 * t586;
-        let t588 = t587 - t585;
-        let t589 = t9 * t271;
-        let t590 = t8 * t559;
-        let t591 = 2.0 * t590;
-        let t592 = t589 + t591;
-        let t593: f64 = if c0 {
+        let t547: f64 = if c0 {
             0.0
         } else {
-            let t594: f64 = if c1 {
-                let t595 = 10.0 * t588;
-                let t596 = 4.0 * t549;
-                let t597 = t28 * t271;
-                let t598 = t3 * t588;
-                let t599 = t598 - t597;
-                let t600 = -4.0 * t599;
-                let t601 = t596 + t600;
-                let t602 = 3.0 * t601;
-                let t603 = t595 + t602;
-                let t604 = -2.0 * t553;
-                let t605 = t28 * t548;
-                let t606 = -2.0 * t605;
-                let t607 = t4 * t588;
-                let t608 = t606 + t607;
-                let t609 = -4.0 * t608;
-                let t610 = t604 + t609;
-                let t611 = t603 - t610;
-                let t612 = -t611;
-                t612
+            let t548: f64 = if c1 {
+                let t549 = t5 * t253;
+                let t550 = t4 * t524;
+                let t551 = 2.0 * t550;
+                let t552 = t549 + t551;
+                let t553 = t26 * t528;
+                let t554 = t9 * t552;
+                let t555 = t553 + t554;
+                let t556 = 4.0 * t555;
+                let t557 = t28 * t525;
+                let t558 = 4.0 * t557;
+                let t559 = t6 * t253;
+                let t560 = 2.0 * t559;
+                let t561 = t558 + t560;
+                let t562 = t556 + t561;
+                t562
             } else {
-                let t613: f64 = if c2 {
+                let t563: f64 = if c2 {
                     0.0
                 } else {
-                    let t614: f64 = if c3 {
-                        let t615 = -10.0 * t592;
-                        let t616 = t29 * t271;
-                        let t617 = t8 * t592;
-                        let t618 = t616 + t617;
-                        let t619 = t560 + t618;
-                        let t620 = 12.0 * t619;
-                        let t621 = t615 + t620;
-                        let t622 = 2.0 * t564;
-                        let t623 = t29 * t559;
-                        let t624 = 2.0 * t623;
-                        let t625 = t9 * t592;
-                        let t626 = t624 + t625;
-                        let t627 = 4.0 * t626;
-                        let t628 = t622 + t627;
-                        let t629 = t621 - t628;
-                        t629
+                    let t564: f64 = if c3 {
+                        let t565 = t12 * t253;
+                        let t566 = t11 * t529;
+                        let t567 = -2.0 * t566;
+                        let t568 = t567 - t565;
+                        let t569 = t29 * t533;
+                        let t570 = t16 * t568;
+                        let t571 = t569 + t570;
+                        let t572 = -4.0 * t571;
+                        let t573 = t31 * t530;
+                        let t574 = -4.0 * t573;
+                        let t575 = t13 * t253;
+                        let t576 = 2.0 * t575;
+                        let t577 = t574 + t576;
+                        let t578 = t572 + t577;
+                        let t579 = -t578;
+                        t579
                     } else {
                         0.0
                     };
-                    t614
+                    t564
                 };
-                t613
+                t563
             };
-            t594
+            t548
         };
-        let t630 = t349 * t570;
-        let t631 = t351 * t351;
-        let t632 = t271 * t593;
-        let t633 = state.rot[2] * t537;
-        let t634 = t633 - p_star[2][0];
-        let t635 = t271 * t634;
-        let t636 = t272 * t634;
-        let t637 = t271 * t635;
-        let t638 = 2.0 * t637;
-        let t639 = t636 + t638;
-        let t640 = 4.0 * t639;
-        let t641 = 28.0 * t634;
-        let t642 = t276 * t634;
-        let t643 = t278 * t634;
-        let t644: f64 = if c12 {
-            let t645 = 36.0 * t635;
-            let t646 = t640 + t645;
-            let t647 = t646 + t641;
-            let t648 = 0.041666666666666664 * t647;
-            t648
+        let t580 = t329 * t534;
+        let t581 = t331 * t331;
+        let t582 = t253 * t547;
+        let t583 = state.rot[2] * t513;
+        let t584 = t583 - p_star[2][0];
+        let t585 = t253 * t584;
+        let t586 = t254 * t584;
+        let t587 = t253 * t585;
+        let t588 = 2.0 * t587;
+        let t589 = t586 + t588;
+        let t590 = 4.0 * t589;
+        let t591 = 28.0 * t584;
+        let t592 = t258 * t584;
+        let t593 = t260 * t584;
+        let t594: f64 = if c12 {
+            let t595 = 36.0 * t585;
+            let t596 = t590 + t595;
+            let t597 = t596 + t591;
+            let t598 = 0.041666666666666664 * t597;
+            t598
         } else {
-            let t649: f64 = if c13 {
-                let t650 = t277 * t642;
-                let t651 = -0.16666666666666666 * t650;
-                t651
+            let t599: f64 = if c13 {
+                let t600 = t259 * t592;
+                let t601 = -0.16666666666666666 * t600;
+                t601
             } else {
-                let t652: f64 = if c14 {
+                let t602: f64 = if c14 {
                     0.0
                 } else {
-                    let t653: f64 = if c15 {
-                        let t654 = t279 * t643;
-                        let t655 = 0.16666666666666666 * t654;
+                    let t603: f64 = if c15 {
+                        let t604 = t261 * t593;
+                        let t605 = 0.16666666666666666 * t604;
+                        t605
+                    } else {
+                        let t606 = -36.0 * t585;
+                        let t607 = t590 + t606;
+                        let t608 = t591 + t607;
+                        let t609 = 0.041666666666666664 * t608;
+                        t609
+                    };
+                    t603
+                };
+                t602
+            };
+            t599
+        };
+        let t610 = t584 + t594;
+        let t611 = 24.0 * t585;
+        let t612: f64 = if c12 {
+            let t613 = 36.0 * t584;
+            let t614 = t611 + t613;
+            let t615 = 0.041666666666666664 * t614;
+            t615
+        } else {
+            let t616: f64 = if c13 {
+                let t617 = t259 * t584;
+                let t618 = t258 * t592;
+                let t619 = 2.0 * t618;
+                let t620 = t617 + t619;
+                let t621 = -0.16666666666666666 * t620;
+                t621
+            } else {
+                let t622: f64 = if c14 {
+                    0.0
+                } else {
+                    let t623: f64 = if c15 {
+                        let t624 = t261 * t584;
+                        let t625 = t260 * t593;
+                        let t626 = 2.0 * t625;
+                        let t627 = t624 + t626;
+                        let t628 = 0.16666666666666666 * t627;
+                        t628
+                    } else {
+                        let t629 = -36.0 * t584;
+                        let t630 = t611 + t629;
+                        let t631 = 0.041666666666666664 * t630;
+                        t631
+                    };
+                    t623
+                };
+                t622
+            };
+            t616
+        };
+        let t632 = t534 + t610;
+        let t633: f64 = if c16 {
+            0.0
+        } else {
+            let t634: f64 = if c17 {
+                let t635 = t301 * t632;
+                let t636 = t302 * t635;
+                let t637 = t300 * t632;
+                let t638 = -2.0 * t637;
+                let t639 = t638 - t632;
+                let t640 = t306 * t636;
+                let t641 = 4.0 * t640;
+                let t642 = t303 * t639;
+                let t643 = t641 + t642;
+                t643
+            } else {
+                let t644: f64 = if c18 {
+                    t632
+                } else {
+                    let t645: f64 = if c19 {
+                        let t646 = t308 * t632;
+                        let t647 = t309 * t646;
+                        let t648 = t307 * t632;
+                        let t649 = 2.0 * t648;
+                        let t650 = t632 + t649;
+                        let t651 = t313 * t647;
+                        let t652 = -4.0 * t651;
+                        let t653 = t310 * t650;
+                        let t654 = t652 + t653;
+                        let t655 = -t654;
                         t655
                     } else {
-                        let t656 = -36.0 * t635;
-                        let t657 = t640 + t656;
-                        let t658 = t641 + t657;
-                        let t659 = 0.041666666666666664 * t658;
-                        t659
+                        0.0
                     };
-                    t653
+                    t645
                 };
-                t652
+                t644
             };
-            t649
+            t634
         };
-        let t660 = t634 + t644;
-        let t661 = 24.0 * t635;
-        let t662: f64 = if c12 {
-            let t663 = 36.0 * t634;
-            let t664 = t661 + t663;
-            let t665 = 0.041666666666666664 * t664;
+        let t656: f64 = if c20 {
+            0.0
+        } else {
+            let t657 = t324 * t324;
+            let t658 = t327 * t327;
+            let t659 = t534 + t584;
+            let t660 = t657 * t659;
+            let t661 = t324 * t594;
+            let t662 = t262 * t660;
+            let t663 = t661 - t662;
+            let t664 = t658 * t663;
+            let t665 = -t664;
             t665
+        };
+        let t666 = params.k * t656;
+        let t667 = t17 * t666;
+        let t668 = t580 + t667;
+        let t669 = t581 * t612;
+        let t670 = t331 * t668;
+        let t671 = t330 * t669;
+        let t672 = t670 - t671;
+        let t673 = t633 + t672;
+        let t674 = t32 * t584;
+        let t675 = t582 + t674;
+        let t676 = t334 * t669;
+        let t677 = t331 * t675;
+        let t678 = t677 - t676;
+        let t679 = t673 + t678;
+        let t680 = p_star[3][0] - t679;
+        let t681 = t46 * t338;
+        let t682 = t47 * t681;
+        let t683 = t45 * t338;
+        let t684 = -2.0 * t683;
+        let t685 = t684 - t338;
+        let t686 = t53 * t338;
+        let t687 = t54 * t686;
+        let t688 = t52 * t338;
+        let t689 = 2.0 * t688;
+        let t690 = t338 + t689;
+        let t691: f64 = if c4 {
+            0.0
         } else {
-            let t666: f64 = if c13 {
-                let t667 = t277 * t634;
-                let t668 = t276 * t642;
-                let t669 = 2.0 * t668;
-                let t670 = t667 + t669;
-                let t671 = -0.16666666666666666 * t670;
-                t671
+            let t692: f64 = if c5 {
+                let t693 = t51 * t682;
+                let t694 = 4.0 * t693;
+                let t695 = t48 * t685;
+                let t696 = t694 + t695;
+                t696
             } else {
-                let t672: f64 = if c14 {
+                let t697: f64 = if c6 {
+                    t338
+                } else {
+                    let t698: f64 = if c7 {
+                        let t699 = t58 * t687;
+                        let t700 = -4.0 * t699;
+                        let t701 = t55 * t690;
+                        let t702 = t700 + t701;
+                        let t703 = -t702;
+                        t703
+                    } else {
+                        0.0
+                    };
+                    t698
+                };
+                t697
+            };
+            t692
+        };
+        let t704: f64 = if c4 {
+            0.0
+        } else {
+            let t705: f64 = if c5 {
+                let t706 = t47 * t338;
+                let t707 = t46 * t681;
+                let t708 = 2.0 * t707;
+                let t709 = t706 + t708;
+                let t710 = t68 * t685;
+                let t711 = t51 * t709;
+                let t712 = t710 + t711;
+                let t713 = 4.0 * t712;
+                let t714 = t70 * t682;
+                let t715 = 4.0 * t714;
+                let t716 = t48 * t338;
+                let t717 = 2.0 * t716;
+                let t718 = t715 + t717;
+                let t719 = t713 + t718;
+                t719
+            } else {
+                let t720: f64 = if c6 {
                     0.0
                 } else {
-                    let t673: f64 = if c15 {
-                        let t674 = t279 * t634;
-                        let t675 = t278 * t643;
-                        let t676 = 2.0 * t675;
-                        let t677 = t674 + t676;
-                        let t678 = 0.16666666666666666 * t677;
-                        t678
-                    } else {
-                        let t679 = -36.0 * t634;
-                        let t680 = t661 + t679;
-                        let t681 = 0.041666666666666664 * t680;
-                        t681
-                    };
-                    t673
-                };
-                t672
-            };
-            t666
-        };
-        let t682 = t570 + t660;
-        let t683: f64 = if c16 {
-            0.0
-        } else {
-            let t684: f64 = if c17 {
-                let t685 = t318 * t682;
-                let t686 = t319 * t685;
-                let t687 = 10.0 * t686;
-                let t688 = t687 - t682;
-                let t689 = t320 * t682;
-                let t690 = t318 * t686;
-                let t691 = -4.0 * t690;
-                let t692 = t691 - t689;
-                let t693 = 3.0 * t692;
-                let t694 = t688 + t693;
-                let t695 = t320 * t685;
-                let t696 = -2.0 * t695;
-                let t697 = t319 * t686;
-                let t698 = -4.0 * t697;
-                let t699 = t696 + t698;
-                let t700 = t694 - t699;
-                let t701 = -t700;
-                t701
-            } else {
-                let t702: f64 = if c18 {
-                    t682
-                } else {
-                    let t703: f64 = if c19 {
-                        let t704 = t321 * t682;
-                        let t705 = t322 * t704;
-                        let t706 = -10.0 * t705;
-                        let t707 = t682 + t706;
-                        let t708 = t323 * t682;
-                        let t709 = t321 * t705;
-                        let t710 = 4.0 * t709;
-                        let t711 = t708 + t710;
-                        let t712 = 3.0 * t711;
-                        let t713 = t707 + t712;
-                        let t714 = t323 * t704;
-                        let t715 = 2.0 * t714;
-                        let t716 = t322 * t705;
-                        let t717 = 4.0 * t716;
-                        let t718 = t715 + t717;
-                        let t719 = t713 - t718;
-                        t719
+                    let t721: f64 = if c7 {
+                        let t722 = t54 * t338;
+                        let t723 = t53 * t686;
+                        let t724 = -2.0 * t723;
+                        let t725 = t724 - t722;
+                        let t726 = t71 * t690;
+                        let t727 = t58 * t725;
+                        let t728 = t726 + t727;
+                        let t729 = -4.0 * t728;
+                        let t730 = t73 * t687;
+                        let t731 = -4.0 * t730;
+                        let t732 = t55 * t338;
+                        let t733 = 2.0 * t732;
+                        let t734 = t731 + t733;
+                        let t735 = t729 + t734;
+                        let t736 = -t735;
+                        t736
                     } else {
                         0.0
                     };
-                    t703
+                    t721
                 };
-                t702
+                t720
             };
-            t684
+            t705
         };
-        let t720: f64 = if c20 {
-            0.0
+        let t737 = t414 * t691;
+        let t738 = t416 * t416;
+        let t739 = t338 * t704;
+        let t740 = state.rot[5] * t513;
+        let t741 = t740 - p_star[2][1];
+        let t742 = t338 * t741;
+        let t743 = t339 * t741;
+        let t744 = t338 * t742;
+        let t745 = 2.0 * t744;
+        let t746 = t743 + t745;
+        let t747 = 4.0 * t746;
+        let t748 = 28.0 * t741;
+        let t749 = t343 * t741;
+        let t750 = t345 * t741;
+        let t751: f64 = if c21 {
+            let t752 = 36.0 * t742;
+            let t753 = t747 + t752;
+            let t754 = t753 + t748;
+            let t755 = 0.041666666666666664 * t754;
+            t755
         } else {
-            let t721 = t344 * t344;
-            let t722 = t347 * t347;
-            let t723 = t570 + t634;
-            let t724 = t721 * t723;
-            let t725 = t344 * t644;
-            let t726 = t280 * t724;
-            let t727 = t725 - t726;
-            let t728 = t722 * t727;
-            let t729 = -t728;
-            t729
-        };
-        let t730 = params.k * t720;
-        let t731 = t13 * t730;
-        let t732 = t630 + t731;
-        let t733 = t631 * t662;
-        let t734 = t351 * t732;
-        let t735 = t350 * t733;
-        let t736 = t734 - t735;
-        let t737 = t683 + t736;
-        let t738 = t30 * t634;
-        let t739 = t632 + t738;
-        let t740 = t354 * t733;
-        let t741 = t351 * t739;
-        let t742 = t741 - t740;
-        let t743 = t737 + t742;
-        let t744 = p_star[3][0] - t743;
-        let t745 = t59 * t358;
-        let t746 = t60 * t745;
-        let t747 = t61 * t358;
-        let t748 = t59 * t746;
-        let t749 = -4.0 * t748;
-        let t750 = t749 - t747;
-        let t751 = t61 * t745;
-        let t752 = -2.0 * t751;
-        let t753 = t60 * t746;
-        let t754 = -4.0 * t753;
-        let t755 = t752 + t754;
-        let t756 = t64 * t358;
-        let t757 = t65 * t756;
-        let t758 = t66 * t358;
-        let t759 = t64 * t757;
-        let t760 = 4.0 * t759;
-        let t761 = t758 + t760;
-        let t762 = t66 * t756;
-        let t763 = 2.0 * t762;
-        let t764 = t65 * t757;
-        let t765 = 4.0 * t764;
-        let t766 = t763 + t765;
-        let t767: f64 = if c4 {
-            0.0
-        } else {
-            let t768: f64 = if c5 {
-                let t769 = 10.0 * t746;
-                let t770 = t769 - t358;
-                let t771 = 3.0 * t750;
-                let t772 = t770 + t771;
-                let t773 = t772 - t755;
-                let t774 = -t773;
-                t774
+            let t756: f64 = if c22 {
+                let t757 = t344 * t749;
+                let t758 = -0.16666666666666666 * t757;
+                t758
             } else {
-                let t775: f64 = if c6 {
-                    t358
-                } else {
-                    let t776: f64 = if c7 {
-                        let t777 = -10.0 * t757;
-                        let t778 = t358 + t777;
-                        let t779 = 3.0 * t761;
-                        let t780 = t778 + t779;
-                        let t781 = t780 - t766;
-                        t781
-                    } else {
-                        0.0
-                    };
-                    t776
-                };
-                t775
-            };
-            t768
-        };
-        let t782 = t60 * t358;
-        let t783 = t59 * t745;
-        let t784 = -2.0 * t783;
-        let t785 = t784 - t782;
-        let t786 = t65 * t358;
-        let t787 = t64 * t756;
-        let t788 = 2.0 * t787;
-        let t789 = t786 + t788;
-        let t790: f64 = if c4 {
-            0.0
-        } else {
-            let t791: f64 = if c5 {
-                let t792 = 10.0 * t785;
-                let t793 = 4.0 * t746;
-                let t794 = t84 * t358;
-                let t795 = t59 * t785;
-                let t796 = t795 - t794;
-                let t797 = -4.0 * t796;
-                let t798 = t793 + t797;
-                let t799 = 3.0 * t798;
-                let t800 = t792 + t799;
-                let t801 = -2.0 * t750;
-                let t802 = t84 * t745;
-                let t803 = -2.0 * t802;
-                let t804 = t60 * t785;
-                let t805 = t803 + t804;
-                let t806 = -4.0 * t805;
-                let t807 = t801 + t806;
-                let t808 = t800 - t807;
-                let t809 = -t808;
-                t809
-            } else {
-                let t810: f64 = if c6 {
+                let t759: f64 = if c23 {
                     0.0
                 } else {
-                    let t811: f64 = if c7 {
-                        let t812 = -10.0 * t789;
-                        let t813 = t85 * t358;
-                        let t814 = t64 * t789;
-                        let t815 = t813 + t814;
-                        let t816 = t757 + t815;
-                        let t817 = 12.0 * t816;
-                        let t818 = t812 + t817;
-                        let t819 = 2.0 * t761;
-                        let t820 = t85 * t756;
-                        let t821 = 2.0 * t820;
-                        let t822 = t65 * t789;
-                        let t823 = t821 + t822;
-                        let t824 = 4.0 * t823;
-                        let t825 = t819 + t824;
-                        let t826 = t818 - t825;
-                        t826
+                    let t760: f64 = if c24 {
+                        let t761 = t346 * t750;
+                        let t762 = 0.16666666666666666 * t761;
+                        t762
+                    } else {
+                        let t763 = -36.0 * t742;
+                        let t764 = t747 + t763;
+                        let t765 = t748 + t764;
+                        let t766 = 0.041666666666666664 * t765;
+                        t766
+                    };
+                    t760
+                };
+                t759
+            };
+            t756
+        };
+        let t767 = t741 + t751;
+        let t768 = 24.0 * t742;
+        let t769: f64 = if c21 {
+            let t770 = 36.0 * t741;
+            let t771 = t768 + t770;
+            let t772 = 0.041666666666666664 * t771;
+            t772
+        } else {
+            let t773: f64 = if c22 {
+                let t774 = t344 * t741;
+                let t775 = t343 * t749;
+                let t776 = 2.0 * t775;
+                let t777 = t774 + t776;
+                let t778 = -0.16666666666666666 * t777;
+                t778
+            } else {
+                let t779: f64 = if c23 {
+                    0.0
+                } else {
+                    let t780: f64 = if c24 {
+                        let t781 = t346 * t741;
+                        let t782 = t345 * t750;
+                        let t783 = 2.0 * t782;
+                        let t784 = t781 + t783;
+                        let t785 = 0.16666666666666666 * t784;
+                        t785
+                    } else {
+                        let t786 = -36.0 * t741;
+                        let t787 = t768 + t786;
+                        let t788 = 0.041666666666666664 * t787;
+                        t788
+                    };
+                    t780
+                };
+                t779
+            };
+            t773
+        };
+        let t789 = t691 + t767;
+        let t790: f64 = if c25 {
+            0.0
+        } else {
+            let t791: f64 = if c26 {
+                let t792 = t386 * t789;
+                let t793 = t387 * t792;
+                let t794 = t385 * t789;
+                let t795 = -2.0 * t794;
+                let t796 = t795 - t789;
+                let t797 = t391 * t793;
+                let t798 = 4.0 * t797;
+                let t799 = t388 * t796;
+                let t800 = t798 + t799;
+                t800
+            } else {
+                let t801: f64 = if c27 {
+                    t789
+                } else {
+                    let t802: f64 = if c28 {
+                        let t803 = t393 * t789;
+                        let t804 = t394 * t803;
+                        let t805 = t392 * t789;
+                        let t806 = 2.0 * t805;
+                        let t807 = t789 + t806;
+                        let t808 = t398 * t804;
+                        let t809 = -4.0 * t808;
+                        let t810 = t395 * t807;
+                        let t811 = t809 + t810;
+                        let t812 = -t811;
+                        t812
                     } else {
                         0.0
                     };
-                    t811
+                    t802
                 };
-                t810
+                t801
             };
             t791
         };
-        let t827 = t436 * t767;
-        let t828 = t438 * t438;
-        let t829 = t358 * t790;
-        let t830 = state.rot[5] * t537;
-        let t831 = t830 - p_star[2][1];
-        let t832 = t358 * t831;
-        let t833 = t359 * t831;
-        let t834 = t358 * t832;
-        let t835 = 2.0 * t834;
-        let t836 = t833 + t835;
-        let t837 = 4.0 * t836;
-        let t838 = 28.0 * t831;
-        let t839 = t363 * t831;
-        let t840 = t365 * t831;
-        let t841: f64 = if c21 {
-            let t842 = 36.0 * t832;
-            let t843 = t837 + t842;
-            let t844 = t843 + t838;
-            let t845 = 0.041666666666666664 * t844;
-            t845
+        let t813: f64 = if c29 {
+            0.0
         } else {
-            let t846: f64 = if c22 {
-                let t847 = t364 * t839;
-                let t848 = -0.16666666666666666 * t847;
-                t848
+            let t814 = t409 * t409;
+            let t815 = t412 * t412;
+            let t816 = t691 + t741;
+            let t817 = t814 * t816;
+            let t818 = t409 * t751;
+            let t819 = t347 * t817;
+            let t820 = t818 - t819;
+            let t821 = t815 * t820;
+            let t822 = -t821;
+            t822
+        };
+        let t823 = params.k * t813;
+        let t824 = t59 * t823;
+        let t825 = t737 + t824;
+        let t826 = t738 * t769;
+        let t827 = t416 * t825;
+        let t828 = t415 * t826;
+        let t829 = t827 - t828;
+        let t830 = t790 + t829;
+        let t831 = t74 * t741;
+        let t832 = t739 + t831;
+        let t833 = t419 * t826;
+        let t834 = t416 * t832;
+        let t835 = t834 - t833;
+        let t836 = t830 + t835;
+        let t837 = p_star[3][1] - t836;
+        let t838 = t88 * t423;
+        let t839 = t89 * t838;
+        let t840 = t87 * t423;
+        let t841 = -2.0 * t840;
+        let t842 = t841 - t423;
+        let t843 = t95 * t423;
+        let t844 = t96 * t843;
+        let t845 = t94 * t423;
+        let t846 = 2.0 * t845;
+        let t847 = t423 + t846;
+        let t848: f64 = if c8 {
+            0.0
+        } else {
+            let t849: f64 = if c9 {
+                let t850 = t93 * t839;
+                let t851 = 4.0 * t850;
+                let t852 = t90 * t842;
+                let t853 = t851 + t852;
+                t853
             } else {
-                let t849: f64 = if c23 {
+                let t854: f64 = if c10 {
+                    t423
+                } else {
+                    let t855: f64 = if c11 {
+                        let t856 = t100 * t844;
+                        let t857 = -4.0 * t856;
+                        let t858 = t97 * t847;
+                        let t859 = t857 + t858;
+                        let t860 = -t859;
+                        t860
+                    } else {
+                        0.0
+                    };
+                    t855
+                };
+                t854
+            };
+            t849
+        };
+        let t861: f64 = if c8 {
+            0.0
+        } else {
+            let t862: f64 = if c9 {
+                let t863 = t89 * t423;
+                let t864 = t88 * t838;
+                let t865 = 2.0 * t864;
+                let t866 = t863 + t865;
+                let t867 = t110 * t842;
+                let t868 = t93 * t866;
+                let t869 = t867 + t868;
+                let t870 = 4.0 * t869;
+                let t871 = t112 * t839;
+                let t872 = 4.0 * t871;
+                let t873 = t90 * t423;
+                let t874 = 2.0 * t873;
+                let t875 = t872 + t874;
+                let t876 = t870 + t875;
+                t876
+            } else {
+                let t877: f64 = if c10 {
                     0.0
                 } else {
-                    let t850: f64 = if c24 {
-                        let t851 = t366 * t840;
-                        let t852 = 0.16666666666666666 * t851;
-                        t852
+                    let t878: f64 = if c11 {
+                        let t879 = t96 * t423;
+                        let t880 = t95 * t843;
+                        let t881 = -2.0 * t880;
+                        let t882 = t881 - t879;
+                        let t883 = t113 * t847;
+                        let t884 = t100 * t882;
+                        let t885 = t883 + t884;
+                        let t886 = -4.0 * t885;
+                        let t887 = t115 * t844;
+                        let t888 = -4.0 * t887;
+                        let t889 = t97 * t423;
+                        let t890 = 2.0 * t889;
+                        let t891 = t888 + t890;
+                        let t892 = t886 + t891;
+                        let t893 = -t892;
+                        t893
                     } else {
-                        let t853 = -36.0 * t832;
-                        let t854 = t837 + t853;
-                        let t855 = t838 + t854;
-                        let t856 = 0.041666666666666664 * t855;
-                        t856
+                        0.0
                     };
-                    t850
+                    t878
                 };
-                t849
+                t877
             };
-            t846
-        };
-        let t857 = t831 + t841;
-        let t858 = 24.0 * t832;
-        let t859: f64 = if c21 {
-            let t860 = 36.0 * t831;
-            let t861 = t858 + t860;
-            let t862 = 0.041666666666666664 * t861;
             t862
+        };
+        let t894 = t499 * t848;
+        let t895 = t501 * t501;
+        let t896 = t423 * t861;
+        let t897 = state.rot[8] * t513;
+        let t898 = t897 - params.g;
+        let t899 = t898 - p_star[2][2];
+        let t900 = t423 * t899;
+        let t901 = t424 * t899;
+        let t902 = t423 * t900;
+        let t903 = 2.0 * t902;
+        let t904 = t901 + t903;
+        let t905 = 4.0 * t904;
+        let t906 = 28.0 * t899;
+        let t907 = t428 * t899;
+        let t908 = t430 * t899;
+        let t909: f64 = if c30 {
+            let t910 = 36.0 * t900;
+            let t911 = t905 + t910;
+            let t912 = t911 + t906;
+            let t913 = 0.041666666666666664 * t912;
+            t913
         } else {
-            let t863: f64 = if c22 {
-                let t864 = t364 * t831;
-                let t865 = t363 * t839;
-                let t866 = 2.0 * t865;
-                let t867 = t864 + t866;
-                let t868 = -0.16666666666666666 * t867;
-                t868
+            let t914: f64 = if c31 {
+                let t915 = t429 * t907;
+                let t916 = -0.16666666666666666 * t915;
+                t916
             } else {
-                let t869: f64 = if c23 {
+                let t917: f64 = if c32 {
                     0.0
                 } else {
-                    let t870: f64 = if c24 {
-                        let t871 = t366 * t831;
-                        let t872 = t365 * t840;
-                        let t873 = 2.0 * t872;
-                        let t874 = t871 + t873;
-                        let t875 = 0.16666666666666666 * t874;
-                        t875
+                    let t918: f64 = if c33 {
+                        let t919 = t431 * t908;
+                        let t920 = 0.16666666666666666 * t919;
+                        t920
                     } else {
-                        let t876 = -36.0 * t831;
-                        let t877 = t858 + t876;
-                        let t878 = 0.041666666666666664 * t877;
-                        t878
+                        let t921 = -36.0 * t900;
+                        let t922 = t905 + t921;
+                        let t923 = t906 + t922;
+                        let t924 = 0.041666666666666664 * t923;
+                        t924
                     };
-                    t870
+                    t918
                 };
-                t869
+                t917
             };
-            t863
+            t914
         };
-        let t879 = t767 + t857;
-        let t880: f64 = if c25 {
+        let t925 = t899 + t909;
+        let t926 = 24.0 * t900;
+        let t927: f64 = if c30 {
+            let t928 = 36.0 * t899;
+            let t929 = t926 + t928;
+            let t930 = 0.041666666666666664 * t929;
+            t930
+        } else {
+            let t931: f64 = if c31 {
+                let t932 = t429 * t899;
+                let t933 = t428 * t907;
+                let t934 = 2.0 * t933;
+                let t935 = t932 + t934;
+                let t936 = -0.16666666666666666 * t935;
+                t936
+            } else {
+                let t937: f64 = if c32 {
+                    0.0
+                } else {
+                    let t938: f64 = if c33 {
+                        let t939 = t431 * t899;
+                        let t940 = t430 * t908;
+                        let t941 = 2.0 * t940;
+                        let t942 = t939 + t941;
+                        let t943 = 0.16666666666666666 * t942;
+                        t943
+                    } else {
+                        let t944 = -36.0 * t899;
+                        let t945 = t926 + t944;
+                        let t946 = 0.041666666666666664 * t945;
+                        t946
+                    };
+                    t938
+                };
+                t937
+            };
+            t931
+        };
+        let t947 = t848 + t925;
+        let t948: f64 = if c34 {
             0.0
         } else {
-            let t881: f64 = if c26 {
-                let t882 = t405 * t879;
-                let t883 = t406 * t882;
-                let t884 = 10.0 * t883;
-                let t885 = t884 - t879;
-                let t886 = t407 * t879;
-                let t887 = t405 * t883;
-                let t888 = -4.0 * t887;
-                let t889 = t888 - t886;
-                let t890 = 3.0 * t889;
-                let t891 = t885 + t890;
-                let t892 = t407 * t882;
-                let t893 = -2.0 * t892;
-                let t894 = t406 * t883;
-                let t895 = -4.0 * t894;
-                let t896 = t893 + t895;
-                let t897 = t891 - t896;
-                let t898 = -t897;
-                t898
+            let t949: f64 = if c35 {
+                let t950 = t471 * t947;
+                let t951 = t472 * t950;
+                let t952 = t470 * t947;
+                let t953 = -2.0 * t952;
+                let t954 = t953 - t947;
+                let t955 = t476 * t951;
+                let t956 = 4.0 * t955;
+                let t957 = t473 * t954;
+                let t958 = t956 + t957;
+                t958
             } else {
-                let t899: f64 = if c27 {
-                    t879
+                let t959: f64 = if c36 {
+                    t947
                 } else {
-                    let t900: f64 = if c28 {
-                        let t901 = t408 * t879;
-                        let t902 = t409 * t901;
-                        let t903 = -10.0 * t902;
-                        let t904 = t879 + t903;
-                        let t905 = t410 * t879;
-                        let t906 = t408 * t902;
-                        let t907 = 4.0 * t906;
-                        let t908 = t905 + t907;
-                        let t909 = 3.0 * t908;
-                        let t910 = t904 + t909;
-                        let t911 = t410 * t901;
-                        let t912 = 2.0 * t911;
-                        let t913 = t409 * t902;
-                        let t914 = 4.0 * t913;
-                        let t915 = t912 + t914;
-                        let t916 = t910 - t915;
-                        t916
+                    let t960: f64 = if c37 {
+                        let t961 = t478 * t947;
+                        let t962 = t479 * t961;
+                        let t963 = t477 * t947;
+                        let t964 = 2.0 * t963;
+                        let t965 = t947 + t964;
+                        let t966 = t483 * t962;
+                        let t967 = -4.0 * t966;
+                        let t968 = t480 * t965;
+                        let t969 = t967 + t968;
+                        let t970 = -t969;
+                        t970
                     } else {
                         0.0
                     };
-                    t900
+                    t960
                 };
-                t899
+                t959
             };
-            t881
+            t949
         };
-        let t917: f64 = if c29 {
+        let t971: f64 = if c38 {
             0.0
         } else {
-            let t918 = t431 * t431;
-            let t919 = t434 * t434;
-            let t920 = t767 + t831;
-            let t921 = t918 * t920;
-            let t922 = t431 * t841;
-            let t923 = t367 * t921;
-            let t924 = t922 - t923;
-            let t925 = t919 * t924;
-            let t926 = -t925;
-            t926
+            let t972 = t494 * t494;
+            let t973 = t497 * t497;
+            let t974 = t848 + t899;
+            let t975 = t972 * t974;
+            let t976 = t494 * t909;
+            let t977 = t432 * t975;
+            let t978 = t976 - t977;
+            let t979 = t973 * t978;
+            let t980 = -t979;
+            t980
         };
-        let t927 = params.k * t917;
-        let t928 = t69 * t927;
-        let t929 = t827 + t928;
-        let t930 = t828 * t859;
-        let t931 = t438 * t929;
-        let t932 = t437 * t930;
-        let t933 = t931 - t932;
-        let t934 = t880 + t933;
-        let t935 = t86 * t831;
-        let t936 = t829 + t935;
-        let t937 = t441 * t930;
-        let t938 = t438 * t936;
-        let t939 = t938 - t937;
-        let t940 = t934 + t939;
-        let t941 = p_star[3][1] - t940;
-        let t942 = t115 * t445;
-        let t943 = t116 * t942;
-        let t944 = t117 * t445;
-        let t945 = t115 * t943;
-        let t946 = -4.0 * t945;
-        let t947 = t946 - t944;
-        let t948 = t117 * t942;
-        let t949 = -2.0 * t948;
-        let t950 = t116 * t943;
-        let t951 = -4.0 * t950;
-        let t952 = t949 + t951;
-        let t953 = t120 * t445;
-        let t954 = t121 * t953;
-        let t955 = t122 * t445;
-        let t956 = t120 * t954;
-        let t957 = 4.0 * t956;
-        let t958 = t955 + t957;
-        let t959 = t122 * t953;
-        let t960 = 2.0 * t959;
-        let t961 = t121 * t954;
-        let t962 = 4.0 * t961;
-        let t963 = t960 + t962;
-        let t964: f64 = if c8 {
-            0.0
+        let t981 = params.k * t971;
+        let t982 = t101 * t981;
+        let t983 = t894 + t982;
+        let t984 = t895 * t927;
+        let t985 = t501 * t983;
+        let t986 = t500 * t984;
+        let t987 = t985 - t986;
+        let t988 = t948 + t987;
+        let t989 = t116 * t899;
+        let t990 = t896 + t989;
+        let t991 = t504 * t984;
+        let t992 = t501 * t990;
+        let t993 = t992 - t991;
+        let t994 = t988 + t993;
+        let t995 = p_star[3][2] - t994;
+        let t996 = t520 * t520;
+        let t997 = t337 * t680;
+        let t998 = t422 * t837;
+        let t999 = t997 + t998;
+        let t1000 = t508 * t995;
+        let t1001 = t999 + t1000;
+        let t1002 = t520 * t1001;
+        let t1003 = t996 * t1002;
+        let t1004 = t520 * t680;
+        let t1005 = t337 * t1003;
+        let t1006 = t1004 - t1005;
+        let t1007 = t520 * t837;
+        let t1008 = t422 * t1003;
+        let t1009 = t1007 - t1008;
+        let t1010 = t520 * t995;
+        let t1011 = t508 * t1003;
+        let t1012 = t1010 - t1011;
+        let t1013 = state.rot[5] * t523;
+        let t1014 = state.rot[8] * t522;
+        let t1015 = t1013 - t1014;
+        let t1016 = state.rot[8] * t521;
+        let t1017 = state.rot[2] * t523;
+        let t1018 = t1016 - t1017;
+        let t1019 = state.rot[2] * t522;
+        let t1020 = state.rot[5] * t521;
+        let t1021 = t1019 - t1020;
+        let t1022 = params.k_r * t1015;
+        let t1023 = params.k_r * t1018;
+        let t1024 = params.k_r * t1021;
+        let t1025 = t522 * t1012;
+        let t1026 = t523 * t1009;
+        let t1027 = t1025 - t1026;
+        let t1028 = t523 * t1006;
+        let t1029 = t521 * t1012;
+        let t1030 = t1028 - t1029;
+        let t1031 = t521 * t1009;
+        let t1032 = t522 * t1006;
+        let t1033 = t1031 - t1032;
+        let t1034 = t1022 + t1027;
+        let t1035 = t1023 + t1030;
+        let t1036 = t1024 + t1033;
+        let t1037 = t519 / params.w;
+        let t1038 = t298 * t299;
+        let t1039 = t383 * t384;
+        let t1040 = t468 * t469;
+        let t1041 = state.rot[5] * t1040;
+        let t1042 = state.rot[8] * t1039;
+        let t1043 = t1041 - t1042;
+        let t1044 = state.rot[8] * t1038;
+        let t1045 = state.rot[2] * t1040;
+        let t1046 = t1044 - t1045;
+        let t1047 = state.rot[2] * t1039;
+        let t1048 = state.rot[5] * t1038;
+        let t1049 = t1047 - t1048;
+        let t1050 = t1037 * t1043;
+        let t1051 = t1037 * t1046;
+        let t1052 = t1037 * t1049;
+        let t1053 = t1034 - t1050;
+        let t1054 = t1035 - t1051;
+        let t1055 = t1036 - t1052;
+        let t1056 = state.rot[0] * t1053;
+        let t1057 = state.rot[3] * t1054;
+        let t1058 = t1056 + t1057;
+        let t1059 = state.rot[6] * t1055;
+        let t1060 = t1058 + t1059;
+        let t1061 = state.rot[1] * t1053;
+        let t1062 = state.rot[4] * t1054;
+        let t1063 = t1061 + t1062;
+        let t1064 = state.rot[7] * t1055;
+        let t1065 = t1063 + t1064;
+        let t1066 = state.rot[2] * t1053;
+        let t1067 = state.rot[5] * t1054;
+        let t1068 = t1066 + t1067;
+        let t1069 = state.rot[8] * t1055;
+        let t1070 = t1068 + t1069;
+        let t1071 = params.yaw_rate + t1070;
+        let t1072 = t299 * t299;
+        let t1073 = 0.5 * t1072;
+        let t1074 = t167 + t1073;
+        let t1075 = t384 * t384;
+        let t1076 = 0.5 * t1075;
+        let t1077 = t206 + t1076;
+        let t1078 = t1074 + t1077;
+        let t1079 = t469 * t469;
+        let t1080 = 0.5 * t1079;
+        let t1081 = t245 + t1080;
+        let t1082 = t1078 + t1081;
+        let t1083 = state.rot[2] * t521;
+        let t1084 = state.rot[5] * t522;
+        let t1085 = t1083 + t1084;
+        let t1086 = state.rot[8] * t523;
+        let t1087 = t1085 + t1086;
+        let t1088 = 1.0 - t1087;
+        let t1089 = params.w * t1088;
+        let t1090 = t1082 + t1089;
+        let t1091: f64 = if c0 {
+            let t1092 = -t253;
+            t1092
         } else {
-            let t965: f64 = if c9 {
-                let t966 = 10.0 * t943;
-                let t967 = t966 - t445;
-                let t968 = 3.0 * t947;
-                let t969 = t967 + t968;
-                let t970 = t969 - t952;
-                let t971 = -t970;
-                t971
+            let t1093: f64 = if c1 {
+                let t1094 = -0.5 * t253;
+                let t1095 = t1094 - t526;
+                let t1096 = t7 * t526;
+                let t1097 = t129 * t253;
+                let t1098 = t3 * t1096;
+                let t1099 = -4.0 * t1098;
+                let t1100 = t1099 - t1097;
+                let t1101 = -0.5 * t1100;
+                let t1102 = t1095 + t1101;
+                let t1103 = t129 * t526;
+                let t1104 = -2.0 * t1103;
+                let t1105 = t7 * t1096;
+                let t1106 = -4.0 * t1105;
+                let t1107 = t1104 + t1106;
+                let t1108 = 0.5 * t1107;
+                let t1109 = t1102 + t1108;
+                let t1110 = t7 * t253;
+                let t1111 = t3 * t526;
+                let t1112 = -2.0 * t1111;
+                let t1113 = t1112 - t1110;
+                let t1114 = t130 * t1096;
+                let t1115 = -4.0 * t1114;
+                let t1116 = t129 * t1113;
+                let t1117 = t1115 + t1116;
+                let t1118 = -0.14285714285714285 * t1117;
+                let t1119 = t1109 + t1118;
+                t1119
             } else {
-                let t972: f64 = if c10 {
-                    t445
+                let t1120: f64 = if c2 {
+                    let t1121 = t0 * t253;
+                    t1121
                 } else {
-                    let t973: f64 = if c11 {
-                        let t974 = -10.0 * t954;
-                        let t975 = t445 + t974;
-                        let t976 = 3.0 * t958;
-                        let t977 = t975 + t976;
-                        let t978 = t977 - t963;
-                        t978
+                    let t1122: f64 = if c3 {
+                        let t1123 = 0.5 * t253;
+                        let t1124 = t531 + t1123;
+                        let t1125 = t14 * t531;
+                        let t1126 = t131 * t253;
+                        let t1127 = t10 * t1125;
+                        let t1128 = 4.0 * t1127;
+                        let t1129 = t1126 + t1128;
+                        let t1130 = -0.5 * t1129;
+                        let t1131 = t1124 + t1130;
+                        let t1132 = t131 * t531;
+                        let t1133 = 2.0 * t1132;
+                        let t1134 = t14 * t1125;
+                        let t1135 = 4.0 * t1134;
+                        let t1136 = t1133 + t1135;
+                        let t1137 = 0.5 * t1136;
+                        let t1138 = t1131 + t1137;
+                        let t1139 = t14 * t253;
+                        let t1140 = t10 * t531;
+                        let t1141 = 2.0 * t1140;
+                        let t1142 = t1139 + t1141;
+                        let t1143 = t132 * t1125;
+                        let t1144 = 4.0 * t1143;
+                        let t1145 = t131 * t1142;
+                        let t1146 = t1144 + t1145;
+                        let t1147 = -0.14285714285714285 * t1146;
+                        let t1148 = t1138 + t1147;
+                        t1148
                     } else {
-                        0.0
+                        t253
                     };
-                    t973
+                    t1122
                 };
-                t972
+                t1120
             };
-            t965
+            t1093
         };
-        let t979 = t116 * t445;
-        let t980 = t115 * t942;
-        let t981 = -2.0 * t980;
-        let t982 = t981 - t979;
-        let t983 = t121 * t445;
-        let t984 = t120 * t953;
-        let t985 = 2.0 * t984;
-        let t986 = t983 + t985;
-        let t987: f64 = if c8 {
-            0.0
+        let t1149 = params.k * t1091;
+        let t1150: f64 = if c4 {
+            let t1151 = -t338;
+            t1151
         } else {
-            let t988: f64 = if c9 {
-                let t989 = 10.0 * t982;
-                let t990 = 4.0 * t943;
-                let t991 = t140 * t445;
-                let t992 = t115 * t982;
-                let t993 = t992 - t991;
-                let t994 = -4.0 * t993;
-                let t995 = t990 + t994;
-                let t996 = 3.0 * t995;
-                let t997 = t989 + t996;
-                let t998 = -2.0 * t947;
-                let t999 = t140 * t942;
-                let t1000 = -2.0 * t999;
-                let t1001 = t116 * t982;
-                let t1002 = t1000 + t1001;
-                let t1003 = -4.0 * t1002;
-                let t1004 = t998 + t1003;
-                let t1005 = t997 - t1004;
-                let t1006 = -t1005;
-                t1006
+            let t1152: f64 = if c5 {
+                let t1153 = -0.5 * t338;
+                let t1154 = t1153 - t683;
+                let t1155 = t49 * t683;
+                let t1156 = t168 * t338;
+                let t1157 = t45 * t1155;
+                let t1158 = -4.0 * t1157;
+                let t1159 = t1158 - t1156;
+                let t1160 = -0.5 * t1159;
+                let t1161 = t1154 + t1160;
+                let t1162 = t168 * t683;
+                let t1163 = -2.0 * t1162;
+                let t1164 = t49 * t1155;
+                let t1165 = -4.0 * t1164;
+                let t1166 = t1163 + t1165;
+                let t1167 = 0.5 * t1166;
+                let t1168 = t1161 + t1167;
+                let t1169 = t49 * t338;
+                let t1170 = t45 * t683;
+                let t1171 = -2.0 * t1170;
+                let t1172 = t1171 - t1169;
+                let t1173 = t169 * t1155;
+                let t1174 = -4.0 * t1173;
+                let t1175 = t168 * t1172;
+                let t1176 = t1174 + t1175;
+                let t1177 = -0.14285714285714285 * t1176;
+                let t1178 = t1168 + t1177;
+                t1178
             } else {
-                let t1007: f64 = if c10 {
-                    0.0
+                let t1179: f64 = if c6 {
+                    let t1180 = t1 * t338;
+                    t1180
                 } else {
-                    let t1008: f64 = if c11 {
-                        let t1009 = -10.0 * t986;
-                        let t1010 = t141 * t445;
-                        let t1011 = t120 * t986;
-                        let t1012 = t1010 + t1011;
-                        let t1013 = t954 + t1012;
-                        let t1014 = 12.0 * t1013;
-                        let t1015 = t1009 + t1014;
-                        let t1016 = 2.0 * t958;
-                        let t1017 = t141 * t953;
-                        let t1018 = 2.0 * t1017;
-                        let t1019 = t121 * t986;
-                        let t1020 = t1018 + t1019;
-                        let t1021 = 4.0 * t1020;
-                        let t1022 = t1016 + t1021;
-                        let t1023 = t1015 - t1022;
-                        t1023
+                    let t1181: f64 = if c7 {
+                        let t1182 = 0.5 * t338;
+                        let t1183 = t688 + t1182;
+                        let t1184 = t56 * t688;
+                        let t1185 = t170 * t338;
+                        let t1186 = t52 * t1184;
+                        let t1187 = 4.0 * t1186;
+                        let t1188 = t1185 + t1187;
+                        let t1189 = -0.5 * t1188;
+                        let t1190 = t1183 + t1189;
+                        let t1191 = t170 * t688;
+                        let t1192 = 2.0 * t1191;
+                        let t1193 = t56 * t1184;
+                        let t1194 = 4.0 * t1193;
+                        let t1195 = t1192 + t1194;
+                        let t1196 = 0.5 * t1195;
+                        let t1197 = t1190 + t1196;
+                        let t1198 = t56 * t338;
+                        let t1199 = t52 * t688;
+                        let t1200 = 2.0 * t1199;
+                        let t1201 = t1198 + t1200;
+                        let t1202 = t171 * t1184;
+                        let t1203 = 4.0 * t1202;
+                        let t1204 = t170 * t1201;
+                        let t1205 = t1203 + t1204;
+                        let t1206 = -0.14285714285714285 * t1205;
+                        let t1207 = t1197 + t1206;
+                        t1207
                     } else {
-                        0.0
+                        t338
                     };
-                    t1008
+                    t1181
                 };
-                t1007
+                t1179
             };
-            t988
+            t1152
         };
-        let t1024 = t523 * t964;
-        let t1025 = t525 * t525;
-        let t1026 = t445 * t987;
-        let t1027 = state.rot[8] * t537;
-        let t1028 = t1027 - params.g;
-        let t1029 = t1028 - p_star[2][2];
-        let t1030 = t445 * t1029;
-        let t1031 = t446 * t1029;
-        let t1032 = t445 * t1030;
-        let t1033 = 2.0 * t1032;
-        let t1034 = t1031 + t1033;
-        let t1035 = 4.0 * t1034;
-        let t1036 = 28.0 * t1029;
-        let t1037 = t450 * t1029;
-        let t1038 = t452 * t1029;
-        let t1039: f64 = if c30 {
-            let t1040 = 36.0 * t1030;
-            let t1041 = t1035 + t1040;
-            let t1042 = t1041 + t1036;
-            let t1043 = 0.041666666666666664 * t1042;
-            t1043
+        let t1208 = params.k * t1150;
+        let t1209: f64 = if c8 {
+            let t1210 = -t423;
+            t1210
         } else {
-            let t1044: f64 = if c31 {
-                let t1045 = t451 * t1037;
-                let t1046 = -0.16666666666666666 * t1045;
-                t1046
+            let t1211: f64 = if c9 {
+                let t1212 = -0.5 * t423;
+                let t1213 = t1212 - t840;
+                let t1214 = t91 * t840;
+                let t1215 = t207 * t423;
+                let t1216 = t87 * t1214;
+                let t1217 = -4.0 * t1216;
+                let t1218 = t1217 - t1215;
+                let t1219 = -0.5 * t1218;
+                let t1220 = t1213 + t1219;
+                let t1221 = t207 * t840;
+                let t1222 = -2.0 * t1221;
+                let t1223 = t91 * t1214;
+                let t1224 = -4.0 * t1223;
+                let t1225 = t1222 + t1224;
+                let t1226 = 0.5 * t1225;
+                let t1227 = t1220 + t1226;
+                let t1228 = t91 * t423;
+                let t1229 = t87 * t840;
+                let t1230 = -2.0 * t1229;
+                let t1231 = t1230 - t1228;
+                let t1232 = t208 * t1214;
+                let t1233 = -4.0 * t1232;
+                let t1234 = t207 * t1231;
+                let t1235 = t1233 + t1234;
+                let t1236 = -0.14285714285714285 * t1235;
+                let t1237 = t1227 + t1236;
+                t1237
             } else {
-                let t1047: f64 = if c32 {
-                    0.0
+                let t1238: f64 = if c10 {
+                    let t1239 = t2 * t423;
+                    t1239
                 } else {
-                    let t1048: f64 = if c33 {
-                        let t1049 = t453 * t1038;
-                        let t1050 = 0.16666666666666666 * t1049;
-                        t1050
+                    let t1240: f64 = if c11 {
+                        let t1241 = 0.5 * t423;
+                        let t1242 = t845 + t1241;
+                        let t1243 = t98 * t845;
+                        let t1244 = t209 * t423;
+                        let t1245 = t94 * t1243;
+                        let t1246 = 4.0 * t1245;
+                        let t1247 = t1244 + t1246;
+                        let t1248 = -0.5 * t1247;
+                        let t1249 = t1242 + t1248;
+                        let t1250 = t209 * t845;
+                        let t1251 = 2.0 * t1250;
+                        let t1252 = t98 * t1243;
+                        let t1253 = 4.0 * t1252;
+                        let t1254 = t1251 + t1253;
+                        let t1255 = 0.5 * t1254;
+                        let t1256 = t1249 + t1255;
+                        let t1257 = t98 * t423;
+                        let t1258 = t94 * t845;
+                        let t1259 = 2.0 * t1258;
+                        let t1260 = t1257 + t1259;
+                        let t1261 = t210 * t1243;
+                        let t1262 = 4.0 * t1261;
+                        let t1263 = t209 * t1260;
+                        let t1264 = t1262 + t1263;
+                        let t1265 = -0.14285714285714285 * t1264;
+                        let t1266 = t1256 + t1265;
+                        t1266
                     } else {
-                        let t1051 = -36.0 * t1030;
-                        let t1052 = t1035 + t1051;
-                        let t1053 = t1036 + t1052;
-                        let t1054 = 0.041666666666666664 * t1053;
-                        t1054
+                        t423
                     };
-                    t1048
+                    t1240
                 };
-                t1047
+                t1238
             };
-            t1044
+            t1211
         };
-        let t1055 = t1029 + t1039;
-        let t1056 = 24.0 * t1030;
-        let t1057: f64 = if c30 {
-            let t1058 = 36.0 * t1029;
-            let t1059 = t1056 + t1058;
-            let t1060 = 0.041666666666666664 * t1059;
-            t1060
-        } else {
-            let t1061: f64 = if c31 {
-                let t1062 = t451 * t1029;
-                let t1063 = t450 * t1037;
-                let t1064 = 2.0 * t1063;
-                let t1065 = t1062 + t1064;
-                let t1066 = -0.16666666666666666 * t1065;
-                t1066
-            } else {
-                let t1067: f64 = if c32 {
-                    0.0
-                } else {
-                    let t1068: f64 = if c33 {
-                        let t1069 = t453 * t1029;
-                        let t1070 = t452 * t1038;
-                        let t1071 = 2.0 * t1070;
-                        let t1072 = t1069 + t1071;
-                        let t1073 = 0.16666666666666666 * t1072;
-                        t1073
-                    } else {
-                        let t1074 = -36.0 * t1029;
-                        let t1075 = t1056 + t1074;
-                        let t1076 = 0.041666666666666664 * t1075;
-                        t1076
-                    };
-                    t1068
-                };
-                t1067
-            };
-            t1061
-        };
-        let t1077 = t964 + t1055;
-        let t1078: f64 = if c34 {
-            0.0
-        } else {
-            let t1079: f64 = if c35 {
-                let t1080 = t492 * t1077;
-                let t1081 = t493 * t1080;
-                let t1082 = 10.0 * t1081;
-                let t1083 = t1082 - t1077;
-                let t1084 = t494 * t1077;
-                let t1085 = t492 * t1081;
-                let t1086 = -4.0 * t1085;
-                let t1087 = t1086 - t1084;
-                let t1088 = 3.0 * t1087;
-                let t1089 = t1083 + t1088;
-                let t1090 = t494 * t1080;
-                let t1091 = -2.0 * t1090;
-                let t1092 = t493 * t1081;
-                let t1093 = -4.0 * t1092;
-                let t1094 = t1091 + t1093;
-                let t1095 = t1089 - t1094;
-                let t1096 = -t1095;
-                t1096
-            } else {
-                let t1097: f64 = if c36 {
-                    t1077
-                } else {
-                    let t1098: f64 = if c37 {
-                        let t1099 = t495 * t1077;
-                        let t1100 = t496 * t1099;
-                        let t1101 = -10.0 * t1100;
-                        let t1102 = t1077 + t1101;
-                        let t1103 = t497 * t1077;
-                        let t1104 = t495 * t1100;
-                        let t1105 = 4.0 * t1104;
-                        let t1106 = t1103 + t1105;
-                        let t1107 = 3.0 * t1106;
-                        let t1108 = t1102 + t1107;
-                        let t1109 = t497 * t1099;
-                        let t1110 = 2.0 * t1109;
-                        let t1111 = t496 * t1100;
-                        let t1112 = 4.0 * t1111;
-                        let t1113 = t1110 + t1112;
-                        let t1114 = t1108 - t1113;
-                        t1114
-                    } else {
-                        0.0
-                    };
-                    t1098
-                };
-                t1097
-            };
-            t1079
-        };
-        let t1115: f64 = if c38 {
-            0.0
-        } else {
-            let t1116 = t518 * t518;
-            let t1117 = t521 * t521;
-            let t1118 = t964 + t1029;
-            let t1119 = t1116 * t1118;
-            let t1120 = t518 * t1039;
-            let t1121 = t454 * t1119;
-            let t1122 = t1120 - t1121;
-            let t1123 = t1117 * t1122;
-            let t1124 = -t1123;
-            t1124
-        };
-        let t1125 = params.k * t1115;
-        let t1126 = t125 * t1125;
-        let t1127 = t1024 + t1126;
-        let t1128 = t1025 * t1057;
-        let t1129 = t525 * t1127;
-        let t1130 = t524 * t1128;
-        let t1131 = t1129 - t1130;
-        let t1132 = t1078 + t1131;
-        let t1133 = t142 * t1029;
-        let t1134 = t1026 + t1133;
-        let t1135 = t528 * t1128;
-        let t1136 = t525 * t1134;
-        let t1137 = t1136 - t1135;
-        let t1138 = t1132 + t1137;
-        let t1139 = p_star[3][2] - t1138;
-        let t1140 = t544 * t544;
-        let t1141 = t357 * t744;
-        let t1142 = t444 * t941;
-        let t1143 = t1141 + t1142;
-        let t1144 = t532 * t1139;
-        let t1145 = t1143 + t1144;
-        let t1146 = t544 * t1145;
-        let t1147 = t1140 * t1146;
-        let t1148 = t544 * t744;
-        let t1149 = t357 * t1147;
-        let t1150 = t1148 - t1149;
-        let t1151 = t544 * t941;
-        let t1152 = t444 * t1147;
-        let t1153 = t1151 - t1152;
-        let t1154 = t544 * t1139;
-        let t1155 = t532 * t1147;
-        let t1156 = t1154 - t1155;
-        let t1157 = state.rot[5] * t547;
-        let t1158 = state.rot[8] * t546;
-        let t1159 = t1157 - t1158;
-        let t1160 = state.rot[8] * t545;
-        let t1161 = state.rot[2] * t547;
-        let t1162 = t1160 - t1161;
-        let t1163 = state.rot[2] * t546;
-        let t1164 = state.rot[5] * t545;
-        let t1165 = t1163 - t1164;
-        let t1166 = params.k_r * t1159;
-        let t1167 = params.k_r * t1162;
-        let t1168 = params.k_r * t1165;
-        let t1169 = t546 * t1156;
-        let t1170 = t547 * t1153;
-        let t1171 = t1169 - t1170;
-        let t1172 = t547 * t1150;
-        let t1173 = t545 * t1156;
-        let t1174 = t1172 - t1173;
-        let t1175 = t545 * t1153;
-        let t1176 = t546 * t1150;
-        let t1177 = t1175 - t1176;
-        let t1178 = t1166 + t1171;
-        let t1179 = t1167 + t1174;
-        let t1180 = t1168 + t1177;
-        let t1181 = t543 / params.w;
-        let t1182 = t316 * t317;
-        let t1183 = t403 * t404;
-        let t1184 = t490 * t491;
-        let t1185 = state.rot[5] * t1184;
-        let t1186 = state.rot[8] * t1183;
-        let t1187 = t1185 - t1186;
-        let t1188 = state.rot[8] * t1182;
-        let t1189 = state.rot[2] * t1184;
-        let t1190 = t1188 - t1189;
-        let t1191 = state.rot[2] * t1183;
-        let t1192 = state.rot[5] * t1182;
-        let t1193 = t1191 - t1192;
-        let t1194 = t1181 * t1187;
-        let t1195 = t1181 * t1190;
-        let t1196 = t1181 * t1193;
-        let t1197 = t1178 - t1194;
-        let t1198 = t1179 - t1195;
-        let t1199 = t1180 - t1196;
-        let t1200 = state.rot[0] * t1197;
-        let t1201 = state.rot[3] * t1198;
-        let t1202 = t1200 + t1201;
-        let t1203 = state.rot[6] * t1199;
-        let t1204 = t1202 + t1203;
-        let t1205 = state.rot[1] * t1197;
-        let t1206 = state.rot[4] * t1198;
-        let t1207 = t1205 + t1206;
-        let t1208 = state.rot[7] * t1199;
-        let t1209 = t1207 + t1208;
-        let t1210 = state.rot[2] * t1197;
-        let t1211 = state.rot[5] * t1198;
-        let t1212 = t1210 + t1211;
-        let t1213 = state.rot[8] * t1199;
-        let t1214 = t1212 + t1213;
-        let t1215 = params.yaw_rate + t1214;
-        let t1216 = t317 * t317;
-        let t1217 = 0.5 * t1216;
-        let t1218 = t201 + t1217;
-        let t1219 = t404 * t404;
-        let t1220 = 0.5 * t1219;
-        let t1221 = t232 + t1220;
-        let t1222 = t1218 + t1221;
-        let t1223 = t491 * t491;
-        let t1224 = 0.5 * t1223;
-        let t1225 = t263 + t1224;
-        let t1226 = t1222 + t1225;
-        let t1227 = state.rot[2] * t545;
-        let t1228 = state.rot[5] * t546;
-        let t1229 = t1227 + t1228;
-        let t1230 = state.rot[8] * t547;
-        let t1231 = t1229 + t1230;
-        let t1232 = 1.0 - t1231;
-        let t1233 = params.w * t1232;
-        let t1234 = t1226 + t1233;
-        let t1235: f64 = if c0 {
-            let t1236 = -t271;
-            t1236
-        } else {
-            let t1237: f64 = if c1 {
-                let t1238 = -0.5 * t271;
-                let t1239 = t1238 - t548;
-                let t1240 = -0.5 * t553;
-                let t1241 = t1239 + t1240;
-                let t1242 = 0.5 * t558;
-                let t1243 = t1241 + t1242;
-                let t1244 = t28 * t549;
-                let t1245 = -4.0 * t1244;
-                let t1246 = t5 * t588;
-                let t1247 = t1245 + t1246;
-                let t1248 = -0.14285714285714285 * t1247;
-                let t1249 = t1243 + t1248;
-                t1249
-            } else {
-                let t1250: f64 = if c2 {
-                    let t1251 = t0 * t271;
-                    t1251
-                } else {
-                    let t1252: f64 = if c3 {
-                        let t1253 = 0.5 * t271;
-                        let t1254 = t559 + t1253;
-                        let t1255 = -0.5 * t564;
-                        let t1256 = t1254 + t1255;
-                        let t1257 = 0.5 * t569;
-                        let t1258 = t1256 + t1257;
-                        let t1259 = t29 * t560;
-                        let t1260 = 4.0 * t1259;
-                        let t1261 = t10 * t592;
-                        let t1262 = t1260 + t1261;
-                        let t1263 = -0.14285714285714285 * t1262;
-                        let t1264 = t1258 + t1263;
-                        t1264
-                    } else {
-                        t271
-                    };
-                    t1252
-                };
-                t1250
-            };
-            t1237
-        };
-        let t1265 = params.k * t1235;
-        let t1266: f64 = if c4 {
-            let t1267 = -t358;
-            t1267
-        } else {
-            let t1268: f64 = if c5 {
-                let t1269 = -0.5 * t358;
-                let t1270 = t1269 - t745;
-                let t1271 = -0.5 * t750;
-                let t1272 = t1270 + t1271;
-                let t1273 = 0.5 * t755;
-                let t1274 = t1272 + t1273;
-                let t1275 = t84 * t746;
-                let t1276 = -4.0 * t1275;
-                let t1277 = t61 * t785;
-                let t1278 = t1276 + t1277;
-                let t1279 = -0.14285714285714285 * t1278;
-                let t1280 = t1274 + t1279;
-                t1280
-            } else {
-                let t1281: f64 = if c6 {
-                    let t1282 = t1 * t358;
-                    t1282
-                } else {
-                    let t1283: f64 = if c7 {
-                        let t1284 = 0.5 * t358;
-                        let t1285 = t756 + t1284;
-                        let t1286 = -0.5 * t761;
-                        let t1287 = t1285 + t1286;
-                        let t1288 = 0.5 * t766;
-                        let t1289 = t1287 + t1288;
-                        let t1290 = t85 * t757;
-                        let t1291 = 4.0 * t1290;
-                        let t1292 = t66 * t789;
-                        let t1293 = t1291 + t1292;
-                        let t1294 = -0.14285714285714285 * t1293;
-                        let t1295 = t1289 + t1294;
-                        t1295
-                    } else {
-                        t358
-                    };
-                    t1283
-                };
-                t1281
-            };
-            t1268
-        };
-        let t1296 = params.k * t1266;
-        let t1297: f64 = if c8 {
-            let t1298 = -t445;
-            t1298
-        } else {
-            let t1299: f64 = if c9 {
-                let t1300 = -0.5 * t445;
-                let t1301 = t1300 - t942;
-                let t1302 = -0.5 * t947;
-                let t1303 = t1301 + t1302;
-                let t1304 = 0.5 * t952;
-                let t1305 = t1303 + t1304;
-                let t1306 = t140 * t943;
-                let t1307 = -4.0 * t1306;
-                let t1308 = t117 * t982;
-                let t1309 = t1307 + t1308;
-                let t1310 = -0.14285714285714285 * t1309;
-                let t1311 = t1305 + t1310;
-                t1311
-            } else {
-                let t1312: f64 = if c10 {
-                    let t1313 = t2 * t445;
-                    t1313
-                } else {
-                    let t1314: f64 = if c11 {
-                        let t1315 = 0.5 * t445;
-                        let t1316 = t953 + t1315;
-                        let t1317 = -0.5 * t958;
-                        let t1318 = t1316 + t1317;
-                        let t1319 = 0.5 * t963;
-                        let t1320 = t1318 + t1319;
-                        let t1321 = t141 * t954;
-                        let t1322 = 4.0 * t1321;
-                        let t1323 = t122 * t986;
-                        let t1324 = t1322 + t1323;
-                        let t1325 = -0.14285714285714285 * t1324;
-                        let t1326 = t1320 + t1325;
-                        t1326
-                    } else {
-                        t445
-                    };
-                    t1314
-                };
-                t1312
-            };
-            t1299
-        };
-        let t1327 = params.k * t1297;
-        let t1328 = state.rot[0] * t1209;
-        let t1329 = state.rot[1] * t1204;
-        let t1330 = t1328 - t1329;
-        let t1331 = state.rot[3] * t1209;
-        let t1332 = state.rot[4] * t1204;
-        let t1333 = t1331 - t1332;
-        let t1334 = state.rot[6] * t1209;
-        let t1335 = state.rot[7] * t1204;
-        let t1336 = t1334 - t1335;
-        let t1337 = t317 * t682;
-        let t1338 = t1265 + t1337;
-        let t1339 = t404 * t879;
-        let t1340 = t1296 + t1339;
-        let t1341 = t1338 + t1340;
-        let t1342 = t491 * t1077;
-        let t1343 = t1327 + t1342;
-        let t1344 = t1341 + t1343;
-        let t1345 = t545 * t1330;
-        let t1346 = state.rot[2] * t1150;
-        let t1347 = t1345 + t1346;
-        let t1348 = t546 * t1333;
-        let t1349 = state.rot[5] * t1153;
-        let t1350 = t1348 + t1349;
-        let t1351 = t1347 + t1350;
-        let t1352 = t547 * t1336;
-        let t1353 = state.rot[8] * t1156;
-        let t1354 = t1352 + t1353;
-        let t1355 = t1351 + t1354;
-        let t1356 = params.w * t1355;
-        let t1357 = t1344 - t1356;
-        let t1358 = t324 * t1182;
-        let t1359 = t265 + t1358;
-        let t1360 = t411 * t1183;
-        let t1361 = t267 + t1360;
-        let t1362 = t1359 + t1361;
-        let t1363 = t498 * t1184;
-        let t1364 = t269 + t1363;
-        let t1365 = t1362 + t1364;
-        let t1366 = t1159 * t1159;
-        let t1367 = t1162 * t1162;
-        let t1368 = t1366 + t1367;
-        let t1369 = t1165 * t1165;
-        let t1370 = t1368 + t1369;
-        let t1371 = t270 * t1370;
-        let t1372 = t1365 + t1371;
-        let t1373 = -t1372;
+        let t1267 = params.k * t1209;
+        let t1268 = state.rot[0] * t1065;
+        let t1269 = state.rot[1] * t1060;
+        let t1270 = t1268 - t1269;
+        let t1271 = state.rot[3] * t1065;
+        let t1272 = state.rot[4] * t1060;
+        let t1273 = t1271 - t1272;
+        let t1274 = state.rot[6] * t1065;
+        let t1275 = state.rot[7] * t1060;
+        let t1276 = t1274 - t1275;
+        let t1277 = t299 * t632;
+        let t1278 = t1149 + t1277;
+        let t1279 = t384 * t789;
+        let t1280 = t1208 + t1279;
+        let t1281 = t1278 + t1280;
+        let t1282 = t469 * t947;
+        let t1283 = t1267 + t1282;
+        let t1284 = t1281 + t1283;
+        let t1285 = t521 * t1270;
+        let t1286 = state.rot[2] * t1006;
+        let t1287 = t1285 + t1286;
+        let t1288 = t522 * t1273;
+        let t1289 = state.rot[5] * t1009;
+        let t1290 = t1288 + t1289;
+        let t1291 = t1287 + t1290;
+        let t1292 = t523 * t1276;
+        let t1293 = state.rot[8] * t1012;
+        let t1294 = t1292 + t1293;
+        let t1295 = t1291 + t1294;
+        let t1296 = params.w * t1295;
+        let t1297 = t1284 - t1296;
+        let t1298 = t314 * t1038;
+        let t1299 = t247 + t1298;
+        let t1300 = t399 * t1039;
+        let t1301 = t249 + t1300;
+        let t1302 = t1299 + t1301;
+        let t1303 = t484 * t1040;
+        let t1304 = t251 + t1303;
+        let t1305 = t1302 + t1304;
+        let t1306 = t1015 * t1015;
+        let t1307 = t1018 * t1018;
+        let t1308 = t1306 + t1307;
+        let t1309 = t1021 * t1021;
+        let t1310 = t1308 + t1309;
+        let t1311 = t252 * t1310;
+        let t1312 = t1305 + t1311;
+        let t1313 = -t1312;
         Outputs {
-            force: [t357, t444, t532],
-            thrust: t537,
-            r_star: [t545, t546, t547],
-            force_dot: [t744, t941, t1139],
-            r_star_dot: [t1150, t1153, t1156],
-            omega: [t1204, t1209, t1215],
-            lyapunov: t1234,
-            lyapunov_dot: t1357,
-            lyapunov_dot_formula: t1373,
+            force: [t337, t422, t508],
+            thrust: t513,
+            r_star: [t521, t522, t523],
+            force_dot: [t680, t837, t995],
+            r_star_dot: [t1006, t1009, t1012],
+            omega: [t1060, t1065, t1071],
+            lyapunov: t1090,
+            lyapunov_dot: t1297,
+            lyapunov_dot_formula: t1313,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -7890,2011 +7926,1951 @@ pub mod bounded_c3 {
         let c0: bool = t0 < -1.5;
         let c1: bool = t0 < -0.5;
         let t3 = -0.5 - t0;
-        let t4 = t3 * t3;
+        let t4 = 1.0 - t3;
         let t5 = t4 * t4;
-        let t6 = t3 * t5;
-        let t7 = t4 * t5;
+        let t6 = t5 * t5;
+        let t7 = t3 * t3;
+        let t8 = t3 + t7;
+        let t9 = 0.5 + t8;
         let c2: bool = t0 <= 0.5;
         let c3: bool = t0 <= 1.5;
-        let t8 = t0 + -0.5;
-        let t9 = t8 * t8;
-        let t10 = t9 * t9;
-        let t11 = t8 * t10;
-        let t12 = t9 * t10;
-        let t13: f32 = if c0 {
+        let t10 = t0 + -0.5;
+        let t11 = 1.0 - t10;
+        let t12 = t11 * t11;
+        let t13 = t12 * t12;
+        let t14 = t10 * t10;
+        let t15 = t10 + t14;
+        let t16 = 0.5 + t15;
+        let t17: f32 = if c0 {
             -1.0
         } else {
-            let t14: f32 = if c1 {
-                let t15 = -2.5 * t5;
-                let t16 = t15 - t0;
-                let t17 = 3.0 * t6;
-                let t18 = t16 + t17;
-                let t19 = t18 - t7;
-                let t20 = -t19;
-                t20
+            let t18: f32 = if c1 {
+                let t19 = t6 * t9;
+                let t20 = 1.0 - t19;
+                let t21 = -t20;
+                t21
             } else {
-                let t21: f32 = if c2 {
+                let t22: f32 = if c2 {
                     t0
                 } else {
-                    let t22: f32 = if c3 {
-                        let t23 = -2.5 * t10;
-                        let t24 = t0 + t23;
-                        let t25 = 3.0 * t11;
-                        let t26 = t24 + t25;
-                        let t27 = t26 - t12;
-                        t27
+                    let t23: f32 = if c3 {
+                        let t24 = t13 * t16;
+                        let t25 = 1.0 - t24;
+                        t25
                     } else {
                         1.0
                     };
-                    t22
+                    t23
                 };
-                t21
+                t22
             };
-            t14
+            t18
         };
-        let t28 = t3 * t4;
-        let t29 = t8 * t9;
-        let t30: f32 = if c0 {
+        let t26 = t4 * t5;
+        let t27 = -2.0 * t3;
+        let t28 = -1.0 + t27;
+        let t29 = t11 * t12;
+        let t30 = 2.0 * t10;
+        let t31 = 1.0 + t30;
+        let t32: f32 = if c0 {
             0.0
         } else {
-            let t31: f32 = if c1 {
-                let t32 = 10.0 * t28;
-                let t33 = -1.0 + t32;
-                let t34 = t3 * t28;
-                let t35 = -4.0 * t34;
-                let t36 = t35 - t5;
-                let t37 = 3.0 * t36;
-                let t38 = t33 + t37;
-                let t39 = -2.0 * t6;
-                let t40 = t4 * t28;
-                let t41 = -4.0 * t40;
-                let t42 = t39 + t41;
-                let t43 = t38 - t42;
-                let t44 = -t43;
-                t44
+            let t33: f32 = if c1 {
+                let t34 = t9 * t26;
+                let t35 = 4.0 * t34;
+                let t36 = t6 * t28;
+                let t37 = t35 + t36;
+                t37
             } else {
-                let t45: f32 = if c2 {
+                let t38: f32 = if c2 {
                     1.0
                 } else {
-                    let t46: f32 = if c3 {
-                        let t47 = -10.0 * t29;
-                        let t48 = 1.0 + t47;
-                        let t49 = t8 * t29;
-                        let t50 = 4.0 * t49;
-                        let t51 = t10 + t50;
-                        let t52 = 3.0 * t51;
-                        let t53 = t48 + t52;
-                        let t54 = 2.0 * t11;
-                        let t55 = t9 * t29;
-                        let t56 = 4.0 * t55;
-                        let t57 = t54 + t56;
-                        let t58 = t53 - t57;
-                        t58
+                    let t39: f32 = if c3 {
+                        let t40 = t16 * t29;
+                        let t41 = -4.0 * t40;
+                        let t42 = t13 * t31;
+                        let t43 = t41 + t42;
+                        let t44 = -t43;
+                        t44
                     } else {
                         0.0
                     };
-                    t46
+                    t39
                 };
-                t45
+                t38
             };
-            t31
+            t33
         };
         let c4: bool = t1 < -1.5;
         let c5: bool = t1 < -0.5;
-        let t59 = -0.5 - t1;
-        let t60 = t59 * t59;
-        let t61 = t60 * t60;
-        let t62 = t59 * t61;
-        let t63 = t60 * t61;
+        let t45 = -0.5 - t1;
+        let t46 = 1.0 - t45;
+        let t47 = t46 * t46;
+        let t48 = t47 * t47;
+        let t49 = t45 * t45;
+        let t50 = t45 + t49;
+        let t51 = 0.5 + t50;
         let c6: bool = t1 <= 0.5;
         let c7: bool = t1 <= 1.5;
-        let t64 = t1 + -0.5;
-        let t65 = t64 * t64;
-        let t66 = t65 * t65;
-        let t67 = t64 * t66;
-        let t68 = t65 * t66;
-        let t69: f32 = if c4 {
+        let t52 = t1 + -0.5;
+        let t53 = 1.0 - t52;
+        let t54 = t53 * t53;
+        let t55 = t54 * t54;
+        let t56 = t52 * t52;
+        let t57 = t52 + t56;
+        let t58 = 0.5 + t57;
+        let t59: f32 = if c4 {
             -1.0
         } else {
-            let t70: f32 = if c5 {
-                let t71 = -2.5 * t61;
-                let t72 = t71 - t1;
-                let t73 = 3.0 * t62;
-                let t74 = t72 + t73;
-                let t75 = t74 - t63;
-                let t76 = -t75;
-                t76
+            let t60: f32 = if c5 {
+                let t61 = t48 * t51;
+                let t62 = 1.0 - t61;
+                let t63 = -t62;
+                t63
             } else {
-                let t77: f32 = if c6 {
+                let t64: f32 = if c6 {
                     t1
                 } else {
-                    let t78: f32 = if c7 {
-                        let t79 = -2.5 * t66;
-                        let t80 = t1 + t79;
-                        let t81 = 3.0 * t67;
-                        let t82 = t80 + t81;
-                        let t83 = t82 - t68;
-                        t83
+                    let t65: f32 = if c7 {
+                        let t66 = t55 * t58;
+                        let t67 = 1.0 - t66;
+                        t67
                     } else {
                         1.0
                     };
-                    t78
+                    t65
                 };
-                t77
+                t64
             };
-            t70
+            t60
         };
-        let t84 = t59 * t60;
-        let t85 = t64 * t65;
-        let t86: f32 = if c4 {
+        let t68 = t46 * t47;
+        let t69 = -2.0 * t45;
+        let t70 = -1.0 + t69;
+        let t71 = t53 * t54;
+        let t72 = 2.0 * t52;
+        let t73 = 1.0 + t72;
+        let t74: f32 = if c4 {
             0.0
         } else {
-            let t87: f32 = if c5 {
-                let t88 = 10.0 * t84;
-                let t89 = -1.0 + t88;
-                let t90 = t59 * t84;
-                let t91 = -4.0 * t90;
-                let t92 = t91 - t61;
-                let t93 = 3.0 * t92;
-                let t94 = t89 + t93;
-                let t95 = -2.0 * t62;
-                let t96 = t60 * t84;
-                let t97 = -4.0 * t96;
-                let t98 = t95 + t97;
-                let t99 = t94 - t98;
-                let t100 = -t99;
-                t100
+            let t75: f32 = if c5 {
+                let t76 = t51 * t68;
+                let t77 = 4.0 * t76;
+                let t78 = t48 * t70;
+                let t79 = t77 + t78;
+                t79
             } else {
-                let t101: f32 = if c6 {
+                let t80: f32 = if c6 {
                     1.0
                 } else {
-                    let t102: f32 = if c7 {
-                        let t103 = -10.0 * t85;
-                        let t104 = 1.0 + t103;
-                        let t105 = t64 * t85;
-                        let t106 = 4.0 * t105;
-                        let t107 = t66 + t106;
-                        let t108 = 3.0 * t107;
-                        let t109 = t104 + t108;
-                        let t110 = 2.0 * t67;
-                        let t111 = t65 * t85;
-                        let t112 = 4.0 * t111;
-                        let t113 = t110 + t112;
-                        let t114 = t109 - t113;
-                        t114
+                    let t81: f32 = if c7 {
+                        let t82 = t58 * t71;
+                        let t83 = -4.0 * t82;
+                        let t84 = t55 * t73;
+                        let t85 = t83 + t84;
+                        let t86 = -t85;
+                        t86
                     } else {
                         0.0
                     };
-                    t102
+                    t81
                 };
-                t101
+                t80
             };
-            t87
+            t75
         };
         let c8: bool = t2 < -1.5;
         let c9: bool = t2 < -0.5;
-        let t115 = -0.5 - t2;
-        let t116 = t115 * t115;
-        let t117 = t116 * t116;
-        let t118 = t115 * t117;
-        let t119 = t116 * t117;
+        let t87 = -0.5 - t2;
+        let t88 = 1.0 - t87;
+        let t89 = t88 * t88;
+        let t90 = t89 * t89;
+        let t91 = t87 * t87;
+        let t92 = t87 + t91;
+        let t93 = 0.5 + t92;
         let c10: bool = t2 <= 0.5;
         let c11: bool = t2 <= 1.5;
-        let t120 = t2 + -0.5;
-        let t121 = t120 * t120;
-        let t122 = t121 * t121;
-        let t123 = t120 * t122;
-        let t124 = t121 * t122;
-        let t125: f32 = if c8 {
+        let t94 = t2 + -0.5;
+        let t95 = 1.0 - t94;
+        let t96 = t95 * t95;
+        let t97 = t96 * t96;
+        let t98 = t94 * t94;
+        let t99 = t94 + t98;
+        let t100 = 0.5 + t99;
+        let t101: f32 = if c8 {
             -1.0
         } else {
-            let t126: f32 = if c9 {
-                let t127 = -2.5 * t117;
-                let t128 = t127 - t2;
-                let t129 = 3.0 * t118;
-                let t130 = t128 + t129;
-                let t131 = t130 - t119;
-                let t132 = -t131;
-                t132
+            let t102: f32 = if c9 {
+                let t103 = t90 * t93;
+                let t104 = 1.0 - t103;
+                let t105 = -t104;
+                t105
             } else {
-                let t133: f32 = if c10 {
+                let t106: f32 = if c10 {
                     t2
                 } else {
-                    let t134: f32 = if c11 {
-                        let t135 = -2.5 * t122;
-                        let t136 = t2 + t135;
-                        let t137 = 3.0 * t123;
-                        let t138 = t136 + t137;
-                        let t139 = t138 - t124;
-                        t139
+                    let t107: f32 = if c11 {
+                        let t108 = t97 * t100;
+                        let t109 = 1.0 - t108;
+                        t109
                     } else {
                         1.0
                     };
-                    t134
+                    t107
                 };
-                t133
+                t106
             };
-            t126
+            t102
         };
-        let t140 = t115 * t116;
-        let t141 = t120 * t121;
-        let t142: f32 = if c8 {
+        let t110 = t88 * t89;
+        let t111 = -2.0 * t87;
+        let t112 = -1.0 + t111;
+        let t113 = t95 * t96;
+        let t114 = 2.0 * t94;
+        let t115 = 1.0 + t114;
+        let t116: f32 = if c8 {
             0.0
         } else {
-            let t143: f32 = if c9 {
-                let t144 = 10.0 * t140;
-                let t145 = -1.0 + t144;
-                let t146 = t115 * t140;
-                let t147 = -4.0 * t146;
-                let t148 = t147 - t117;
-                let t149 = 3.0 * t148;
-                let t150 = t145 + t149;
-                let t151 = -2.0 * t118;
-                let t152 = t116 * t140;
-                let t153 = -4.0 * t152;
-                let t154 = t151 + t153;
-                let t155 = t150 - t154;
-                let t156 = -t155;
-                t156
+            let t117: f32 = if c9 {
+                let t118 = t93 * t110;
+                let t119 = 4.0 * t118;
+                let t120 = t90 * t112;
+                let t121 = t119 + t120;
+                t121
             } else {
-                let t157: f32 = if c10 {
+                let t122: f32 = if c10 {
                     1.0
                 } else {
-                    let t158: f32 = if c11 {
-                        let t159 = -10.0 * t141;
-                        let t160 = 1.0 + t159;
-                        let t161 = t120 * t141;
-                        let t162 = 4.0 * t161;
-                        let t163 = t122 + t162;
-                        let t164 = 3.0 * t163;
-                        let t165 = t160 + t164;
-                        let t166 = 2.0 * t123;
-                        let t167 = t121 * t141;
-                        let t168 = 4.0 * t167;
-                        let t169 = t166 + t168;
-                        let t170 = t165 - t169;
-                        t170
+                    let t123: f32 = if c11 {
+                        let t124 = t100 * t113;
+                        let t125 = -4.0 * t124;
+                        let t126 = t97 * t115;
+                        let t127 = t125 + t126;
+                        let t128 = -t127;
+                        t128
                     } else {
                         0.0
                     };
-                    t158
+                    t123
                 };
-                t157
+                t122
             };
-            t143
+            t117
         };
-        let t171: f32 = if c0 {
-            let t172 = -0.51785713 - t0;
-            t172
+        let t129 = t7 * t7;
+        let t130 = t3 * t7;
+        let t131 = t14 * t14;
+        let t132 = t10 * t14;
+        let t133: f32 = if c0 {
+            let t134 = -0.51785713 - t0;
+            t134
         } else {
-            let t173: f32 = if c1 {
-                let t174 = 0.5 * t3;
-                let t175 = 0.125 + t174;
-                let t176 = 0.5 * t4;
-                let t177 = t175 + t176;
-                let t178 = -0.5 * t6;
-                let t179 = t177 + t178;
-                let t180 = 0.5 * t7;
-                let t181 = t179 + t180;
-                let t182 = t5 * t28;
-                let t183 = -0.14285715 * t182;
-                let t184 = t181 + t183;
-                t184
+            let t135: f32 = if c1 {
+                let t136 = 0.5 * t3;
+                let t137 = 0.125 + t136;
+                let t138 = 0.5 * t7;
+                let t139 = t137 + t138;
+                let t140 = t3 * t129;
+                let t141 = -0.5 * t140;
+                let t142 = t139 + t141;
+                let t143 = t7 * t129;
+                let t144 = 0.5 * t143;
+                let t145 = t142 + t144;
+                let t146 = t129 * t130;
+                let t147 = -0.14285715 * t146;
+                let t148 = t145 + t147;
+                t148
             } else {
-                let t185: f32 = if c2 {
-                    let t186 = t0 * t0;
-                    let t187 = 0.5 * t186;
-                    t187
+                let t149: f32 = if c2 {
+                    let t150 = t0 * t0;
+                    let t151 = 0.5 * t150;
+                    t151
                 } else {
-                    let t188: f32 = if c3 {
-                        let t189 = 0.5 * t8;
-                        let t190 = 0.125 + t189;
-                        let t191 = 0.5 * t9;
-                        let t192 = t190 + t191;
-                        let t193 = -0.5 * t11;
-                        let t194 = t192 + t193;
-                        let t195 = 0.5 * t12;
-                        let t196 = t194 + t195;
-                        let t197 = t10 * t29;
-                        let t198 = -0.14285715 * t197;
-                        let t199 = t196 + t198;
-                        t199
+                    let t152: f32 = if c3 {
+                        let t153 = 0.5 * t10;
+                        let t154 = 0.125 + t153;
+                        let t155 = 0.5 * t14;
+                        let t156 = t154 + t155;
+                        let t157 = t10 * t131;
+                        let t158 = -0.5 * t157;
+                        let t159 = t156 + t158;
+                        let t160 = t14 * t131;
+                        let t161 = 0.5 * t160;
+                        let t162 = t159 + t161;
+                        let t163 = t131 * t132;
+                        let t164 = -0.14285715 * t163;
+                        let t165 = t162 + t164;
+                        t165
                     } else {
-                        let t200 = t0 + -0.51785713;
-                        t200
+                        let t166 = t0 + -0.51785713;
+                        t166
                     };
-                    t188
+                    t152
                 };
-                t185
+                t149
             };
+            t135
+        };
+        let t167 = params.k * t133;
+        let t168 = t49 * t49;
+        let t169 = t45 * t49;
+        let t170 = t56 * t56;
+        let t171 = t52 * t56;
+        let t172: f32 = if c4 {
+            let t173 = -0.51785713 - t1;
             t173
-        };
-        let t201 = params.k * t171;
-        let t202: f32 = if c4 {
-            let t203 = -0.51785713 - t1;
-            t203
         } else {
-            let t204: f32 = if c5 {
-                let t205 = 0.5 * t59;
-                let t206 = 0.125 + t205;
-                let t207 = 0.5 * t60;
-                let t208 = t206 + t207;
-                let t209 = -0.5 * t62;
-                let t210 = t208 + t209;
-                let t211 = 0.5 * t63;
-                let t212 = t210 + t211;
-                let t213 = t61 * t84;
-                let t214 = -0.14285715 * t213;
-                let t215 = t212 + t214;
-                t215
+            let t174: f32 = if c5 {
+                let t175 = 0.5 * t45;
+                let t176 = 0.125 + t175;
+                let t177 = 0.5 * t49;
+                let t178 = t176 + t177;
+                let t179 = t45 * t168;
+                let t180 = -0.5 * t179;
+                let t181 = t178 + t180;
+                let t182 = t49 * t168;
+                let t183 = 0.5 * t182;
+                let t184 = t181 + t183;
+                let t185 = t168 * t169;
+                let t186 = -0.14285715 * t185;
+                let t187 = t184 + t186;
+                t187
             } else {
-                let t216: f32 = if c6 {
-                    let t217 = t1 * t1;
-                    let t218 = 0.5 * t217;
-                    t218
+                let t188: f32 = if c6 {
+                    let t189 = t1 * t1;
+                    let t190 = 0.5 * t189;
+                    t190
                 } else {
-                    let t219: f32 = if c7 {
-                        let t220 = 0.5 * t64;
-                        let t221 = 0.125 + t220;
-                        let t222 = 0.5 * t65;
-                        let t223 = t221 + t222;
-                        let t224 = -0.5 * t67;
-                        let t225 = t223 + t224;
-                        let t226 = 0.5 * t68;
-                        let t227 = t225 + t226;
-                        let t228 = t66 * t85;
-                        let t229 = -0.14285715 * t228;
-                        let t230 = t227 + t229;
-                        t230
+                    let t191: f32 = if c7 {
+                        let t192 = 0.5 * t52;
+                        let t193 = 0.125 + t192;
+                        let t194 = 0.5 * t56;
+                        let t195 = t193 + t194;
+                        let t196 = t52 * t170;
+                        let t197 = -0.5 * t196;
+                        let t198 = t195 + t197;
+                        let t199 = t56 * t170;
+                        let t200 = 0.5 * t199;
+                        let t201 = t198 + t200;
+                        let t202 = t170 * t171;
+                        let t203 = -0.14285715 * t202;
+                        let t204 = t201 + t203;
+                        t204
                     } else {
-                        let t231 = t1 + -0.51785713;
-                        t231
+                        let t205 = t1 + -0.51785713;
+                        t205
                     };
-                    t219
+                    t191
                 };
-                t216
+                t188
             };
-            t204
+            t174
         };
-        let t232 = params.k * t202;
-        let t233: f32 = if c8 {
-            let t234 = -0.51785713 - t2;
-            t234
+        let t206 = params.k * t172;
+        let t207 = t91 * t91;
+        let t208 = t87 * t91;
+        let t209 = t98 * t98;
+        let t210 = t94 * t98;
+        let t211: f32 = if c8 {
+            let t212 = -0.51785713 - t2;
+            t212
         } else {
-            let t235: f32 = if c9 {
-                let t236 = 0.5 * t115;
-                let t237 = 0.125 + t236;
-                let t238 = 0.5 * t116;
-                let t239 = t237 + t238;
-                let t240 = -0.5 * t118;
-                let t241 = t239 + t240;
-                let t242 = 0.5 * t119;
-                let t243 = t241 + t242;
-                let t244 = t117 * t140;
-                let t245 = -0.14285715 * t244;
-                let t246 = t243 + t245;
-                t246
+            let t213: f32 = if c9 {
+                let t214 = 0.5 * t87;
+                let t215 = 0.125 + t214;
+                let t216 = 0.5 * t91;
+                let t217 = t215 + t216;
+                let t218 = t87 * t207;
+                let t219 = -0.5 * t218;
+                let t220 = t217 + t219;
+                let t221 = t91 * t207;
+                let t222 = 0.5 * t221;
+                let t223 = t220 + t222;
+                let t224 = t207 * t208;
+                let t225 = -0.14285715 * t224;
+                let t226 = t223 + t225;
+                t226
             } else {
-                let t247: f32 = if c10 {
-                    let t248 = t2 * t2;
-                    let t249 = 0.5 * t248;
-                    t249
+                let t227: f32 = if c10 {
+                    let t228 = t2 * t2;
+                    let t229 = 0.5 * t228;
+                    t229
                 } else {
-                    let t250: f32 = if c11 {
-                        let t251 = 0.5 * t120;
-                        let t252 = 0.125 + t251;
-                        let t253 = 0.5 * t121;
-                        let t254 = t252 + t253;
-                        let t255 = -0.5 * t123;
-                        let t256 = t254 + t255;
-                        let t257 = 0.5 * t124;
-                        let t258 = t256 + t257;
-                        let t259 = t122 * t141;
-                        let t260 = -0.14285715 * t259;
-                        let t261 = t258 + t260;
-                        t261
+                    let t230: f32 = if c11 {
+                        let t231 = 0.5 * t94;
+                        let t232 = 0.125 + t231;
+                        let t233 = 0.5 * t98;
+                        let t234 = t232 + t233;
+                        let t235 = t94 * t209;
+                        let t236 = -0.5 * t235;
+                        let t237 = t234 + t236;
+                        let t238 = t98 * t209;
+                        let t239 = 0.5 * t238;
+                        let t240 = t237 + t239;
+                        let t241 = t209 * t210;
+                        let t242 = -0.14285715 * t241;
+                        let t243 = t240 + t242;
+                        t243
                     } else {
-                        let t262 = t2 + -0.51785713;
-                        t262
+                        let t244 = t2 + -0.51785713;
+                        t244
                     };
-                    t250
+                    t230
                 };
-                t247
+                t227
             };
-            t235
+            t213
         };
-        let t263 = params.k * t233;
-        let t264 = params.k * t13;
-        let t265 = t13 * t264;
-        let t266 = params.k * t69;
-        let t267 = t69 * t266;
-        let t268 = params.k * t125;
-        let t269 = t125 * t268;
-        let t270 = params.k_r * params.w;
-        let t271 = state.v[0] - p_star[1][0];
-        let c12: bool = t271 < -2.0;
-        let t272 = t271 * t271;
-        let t273 = t271 * t272;
-        let t274 = 4.0 * t273;
-        let t275 = 28.0 * t271;
-        let c13: bool = t271 < -1.0;
-        let t276 = 1.0 + t271;
-        let t277 = t276 * t276;
-        let c14: bool = t271 <= 1.0;
-        let c15: bool = t271 <= 2.0;
-        let t278 = -1.0 + t271;
-        let t279 = t278 * t278;
-        let t280: f32 = if c12 {
-            let t281 = 18.0 * t272;
-            let t282 = t274 + t281;
-            let t283 = t282 + t275;
-            let t284 = 15.0 + t283;
-            let t285 = 0.041666668 * t284;
-            t285
+        let t245 = params.k * t211;
+        let t246 = params.k * t17;
+        let t247 = t17 * t246;
+        let t248 = params.k * t59;
+        let t249 = t59 * t248;
+        let t250 = params.k * t101;
+        let t251 = t101 * t250;
+        let t252 = params.k_r * params.w;
+        let t253 = state.v[0] - p_star[1][0];
+        let c12: bool = t253 < -2.0;
+        let t254 = t253 * t253;
+        let t255 = t253 * t254;
+        let t256 = 4.0 * t255;
+        let t257 = 28.0 * t253;
+        let c13: bool = t253 < -1.0;
+        let t258 = 1.0 + t253;
+        let t259 = t258 * t258;
+        let c14: bool = t253 <= 1.0;
+        let c15: bool = t253 <= 2.0;
+        let t260 = -1.0 + t253;
+        let t261 = t260 * t260;
+        let t262: f32 = if c12 {
+            let t263 = 18.0 * t254;
+            let t264 = t256 + t263;
+            let t265 = t264 + t257;
+            let t266 = 15.0 + t265;
+            let t267 = 0.041666668 * t266;
+            t267
         } else {
-            let t286: f32 = if c13 {
-                let t287 = t277 * t277;
-                let t288 = -0.041666668 * t287;
-                t288
+            let t268: f32 = if c13 {
+                let t269 = t259 * t259;
+                let t270 = -0.041666668 * t269;
+                t270
             } else {
-                let t289: f32 = if c14 {
+                let t271: f32 = if c14 {
                     0.0
                 } else {
-                    let t290: f32 = if c15 {
-                        let t291 = t279 * t279;
-                        let t292 = 0.041666668 * t291;
-                        t292
+                    let t272: f32 = if c15 {
+                        let t273 = t261 * t261;
+                        let t274 = 0.041666668 * t273;
+                        t274
                     } else {
-                        let t293 = -18.0 * t272;
-                        let t294 = t274 + t293;
-                        let t295 = t275 + t294;
-                        let t296 = -15.0 + t295;
+                        let t275 = -18.0 * t254;
+                        let t276 = t256 + t275;
+                        let t277 = t257 + t276;
+                        let t278 = -15.0 + t277;
+                        let t279 = 0.041666668 * t278;
+                        t279
+                    };
+                    t272
+                };
+                t271
+            };
+            t268
+        };
+        let t280 = t253 + t262;
+        let t281 = 12.0 * t254;
+        let t282: f32 = if c12 {
+            let t283 = 36.0 * t253;
+            let t284 = t281 + t283;
+            let t285 = 28.0 + t284;
+            let t286 = 0.041666668 * t285;
+            t286
+        } else {
+            let t287: f32 = if c13 {
+                let t288 = t258 * t259;
+                let t289 = -0.16666667 * t288;
+                t289
+            } else {
+                let t290: f32 = if c14 {
+                    0.0
+                } else {
+                    let t291: f32 = if c15 {
+                        let t292 = t260 * t261;
+                        let t293 = 0.16666667 * t292;
+                        t293
+                    } else {
+                        let t294 = -36.0 * t253;
+                        let t295 = t281 + t294;
+                        let t296 = 28.0 + t295;
                         let t297 = 0.041666668 * t296;
                         t297
                     };
-                    t290
+                    t291
                 };
-                t289
+                t290
             };
-            t286
+            t287
         };
-        let t298 = t271 + t280;
-        let t299 = 12.0 * t272;
-        let t300: f32 = if c12 {
-            let t301 = 36.0 * t271;
-            let t302 = t299 + t301;
-            let t303 = 28.0 + t302;
-            let t304 = 0.041666668 * t303;
-            t304
-        } else {
-            let t305: f32 = if c13 {
-                let t306 = t276 * t277;
-                let t307 = -0.16666667 * t306;
-                t307
-            } else {
-                let t308: f32 = if c14 {
-                    0.0
-                } else {
-                    let t309: f32 = if c15 {
-                        let t310 = t278 * t279;
-                        let t311 = 0.16666667 * t310;
-                        t311
-                    } else {
-                        let t312 = -36.0 * t271;
-                        let t313 = t299 + t312;
-                        let t314 = 28.0 + t313;
-                        let t315 = 0.041666668 * t314;
-                        t315
-                    };
-                    t309
-                };
-                t308
-            };
-            t305
-        };
-        let t316 = 1.0 + t300;
-        let t317 = t13 + t298;
-        let c16: bool = t317 < -1.5;
-        let c17: bool = t317 < -0.5;
-        let t318 = -0.5 - t317;
-        let t319 = t318 * t318;
-        let t320 = t319 * t319;
-        let c18: bool = t317 <= 0.5;
-        let c19: bool = t317 <= 1.5;
-        let t321 = -0.5 + t317;
-        let t322 = t321 * t321;
-        let t323 = t322 * t322;
-        let t324: f32 = if c16 {
+        let t298 = 1.0 + t282;
+        let t299 = t17 + t280;
+        let c16: bool = t299 < -1.5;
+        let c17: bool = t299 < -0.5;
+        let t300 = -0.5 - t299;
+        let t301 = 1.0 - t300;
+        let t302 = t301 * t301;
+        let t303 = t302 * t302;
+        let t304 = t300 * t300;
+        let t305 = t300 + t304;
+        let t306 = 0.5 + t305;
+        let c18: bool = t299 <= 0.5;
+        let c19: bool = t299 <= 1.5;
+        let t307 = -0.5 + t299;
+        let t308 = 1.0 - t307;
+        let t309 = t308 * t308;
+        let t310 = t309 * t309;
+        let t311 = t307 * t307;
+        let t312 = t307 + t311;
+        let t313 = 0.5 + t312;
+        let t314: f32 = if c16 {
             -1.0
         } else {
-            let t325: f32 = if c17 {
-                let t326 = -2.5 * t320;
-                let t327 = t326 - t317;
-                let t328 = t318 * t320;
-                let t329 = 3.0 * t328;
-                let t330 = t327 + t329;
-                let t331 = t319 * t320;
-                let t332 = t330 - t331;
-                let t333 = -t332;
-                t333
+            let t315: f32 = if c17 {
+                let t316 = t303 * t306;
+                let t317 = 1.0 - t316;
+                let t318 = -t317;
+                t318
             } else {
-                let t334: f32 = if c18 {
-                    t317
+                let t319: f32 = if c18 {
+                    t299
                 } else {
-                    let t335: f32 = if c19 {
-                        let t336 = -2.5 * t323;
-                        let t337 = t317 + t336;
-                        let t338 = t321 * t323;
-                        let t339 = 3.0 * t338;
-                        let t340 = t337 + t339;
-                        let t341 = t322 * t323;
-                        let t342 = t340 - t341;
-                        t342
+                    let t320: f32 = if c19 {
+                        let t321 = t310 * t313;
+                        let t322 = 1.0 - t321;
+                        t322
                     } else {
                         1.0
                     };
-                    t335
+                    t320
                 };
-                t334
+                t319
             };
-            t325
+            t315
         };
-        let c20: bool = (t271 >= -1.0) && (c14);
-        let t343 = t13 + t271;
-        let t344 = 1.0 / t343;
-        let t345 = t280 * t344;
-        let t346 = 1.0 + t345;
-        let t347 = 1.0 / t346;
-        let t348: f32 = if c20 { 1.0 } else { t347 };
-        let t349 = params.k * t348;
-        let t350 = t13 * t349;
-        let t351 = 1.0 / t316;
-        let t352 = t350 * t351;
-        let t353 = t324 + t352;
-        let t354 = t30 * t271;
-        let t355 = t351 * t354;
-        let t356 = t353 + t355;
-        let t357 = p_star[2][0] - t356;
-        let t358 = state.v[1] - p_star[1][1];
-        let c21: bool = t358 < -2.0;
-        let t359 = t358 * t358;
-        let t360 = t358 * t359;
-        let t361 = 4.0 * t360;
-        let t362 = 28.0 * t358;
-        let c22: bool = t358 < -1.0;
-        let t363 = 1.0 + t358;
-        let t364 = t363 * t363;
-        let c23: bool = t358 <= 1.0;
-        let c24: bool = t358 <= 2.0;
-        let t365 = -1.0 + t358;
-        let t366 = t365 * t365;
+        let c20: bool = (t253 >= -1.0) && (c14);
+        let t323 = t17 + t253;
+        let t324 = 1.0 / t323;
+        let t325 = t262 * t324;
+        let t326 = 1.0 + t325;
+        let t327 = 1.0 / t326;
+        let t328: f32 = if c20 { 1.0 } else { t327 };
+        let t329 = params.k * t328;
+        let t330 = t17 * t329;
+        let t331 = 1.0 / t298;
+        let t332 = t330 * t331;
+        let t333 = t314 + t332;
+        let t334 = t32 * t253;
+        let t335 = t331 * t334;
+        let t336 = t333 + t335;
+        let t337 = p_star[2][0] - t336;
+        let t338 = state.v[1] - p_star[1][1];
+        let c21: bool = t338 < -2.0;
+        let t339 = t338 * t338;
+        let t340 = t338 * t339;
+        let t341 = 4.0 * t340;
+        let t342 = 28.0 * t338;
+        let c22: bool = t338 < -1.0;
+        let t343 = 1.0 + t338;
+        let t344 = t343 * t343;
+        let c23: bool = t338 <= 1.0;
+        let c24: bool = t338 <= 2.0;
+        let t345 = -1.0 + t338;
+        let t346 = t345 * t345;
+        let t347: f32 = if c21 {
+            let t348 = 18.0 * t339;
+            let t349 = t341 + t348;
+            let t350 = t349 + t342;
+            let t351 = 15.0 + t350;
+            let t352 = 0.041666668 * t351;
+            t352
+        } else {
+            let t353: f32 = if c22 {
+                let t354 = t344 * t344;
+                let t355 = -0.041666668 * t354;
+                t355
+            } else {
+                let t356: f32 = if c23 {
+                    0.0
+                } else {
+                    let t357: f32 = if c24 {
+                        let t358 = t346 * t346;
+                        let t359 = 0.041666668 * t358;
+                        t359
+                    } else {
+                        let t360 = -18.0 * t339;
+                        let t361 = t341 + t360;
+                        let t362 = t342 + t361;
+                        let t363 = -15.0 + t362;
+                        let t364 = 0.041666668 * t363;
+                        t364
+                    };
+                    t357
+                };
+                t356
+            };
+            t353
+        };
+        let t365 = t338 + t347;
+        let t366 = 12.0 * t339;
         let t367: f32 = if c21 {
-            let t368 = 18.0 * t359;
-            let t369 = t361 + t368;
-            let t370 = t369 + t362;
-            let t371 = 15.0 + t370;
-            let t372 = 0.041666668 * t371;
-            t372
+            let t368 = 36.0 * t338;
+            let t369 = t366 + t368;
+            let t370 = 28.0 + t369;
+            let t371 = 0.041666668 * t370;
+            t371
         } else {
-            let t373: f32 = if c22 {
-                let t374 = t364 * t364;
-                let t375 = -0.041666668 * t374;
+            let t372: f32 = if c22 {
+                let t373 = t343 * t344;
+                let t374 = -0.16666667 * t373;
+                t374
+            } else {
+                let t375: f32 = if c23 {
+                    0.0
+                } else {
+                    let t376: f32 = if c24 {
+                        let t377 = t345 * t346;
+                        let t378 = 0.16666667 * t377;
+                        t378
+                    } else {
+                        let t379 = -36.0 * t338;
+                        let t380 = t366 + t379;
+                        let t381 = 28.0 + t380;
+                        let t382 = 0.041666668 * t381;
+                        t382
+                    };
+                    t376
+                };
                 t375
-            } else {
-                let t376: f32 = if c23 {
-                    0.0
-                } else {
-                    let t377: f32 = if c24 {
-                        let t378 = t366 * t366;
-                        let t379 = 0.041666668 * t378;
-                        t379
-                    } else {
-                        let t380 = -18.0 * t359;
-                        let t381 = t361 + t380;
-                        let t382 = t362 + t381;
-                        let t383 = -15.0 + t382;
-                        let t384 = 0.041666668 * t383;
-                        t384
-                    };
-                    t377
-                };
-                t376
             };
-            t373
+            t372
         };
-        let t385 = t358 + t367;
-        let t386 = 12.0 * t359;
-        let t387: f32 = if c21 {
-            let t388 = 36.0 * t358;
-            let t389 = t386 + t388;
-            let t390 = 28.0 + t389;
-            let t391 = 0.041666668 * t390;
-            t391
-        } else {
-            let t392: f32 = if c22 {
-                let t393 = t363 * t364;
-                let t394 = -0.16666667 * t393;
-                t394
-            } else {
-                let t395: f32 = if c23 {
-                    0.0
-                } else {
-                    let t396: f32 = if c24 {
-                        let t397 = t365 * t366;
-                        let t398 = 0.16666667 * t397;
-                        t398
-                    } else {
-                        let t399 = -36.0 * t358;
-                        let t400 = t386 + t399;
-                        let t401 = 28.0 + t400;
-                        let t402 = 0.041666668 * t401;
-                        t402
-                    };
-                    t396
-                };
-                t395
-            };
-            t392
-        };
-        let t403 = 1.0 + t387;
-        let t404 = t69 + t385;
-        let c25: bool = t404 < -1.5;
-        let c26: bool = t404 < -0.5;
-        let t405 = -0.5 - t404;
-        let t406 = t405 * t405;
-        let t407 = t406 * t406;
-        let c27: bool = t404 <= 0.5;
-        let c28: bool = t404 <= 1.5;
-        let t408 = -0.5 + t404;
-        let t409 = t408 * t408;
-        let t410 = t409 * t409;
-        let t411: f32 = if c25 {
+        let t383 = 1.0 + t367;
+        let t384 = t59 + t365;
+        let c25: bool = t384 < -1.5;
+        let c26: bool = t384 < -0.5;
+        let t385 = -0.5 - t384;
+        let t386 = 1.0 - t385;
+        let t387 = t386 * t386;
+        let t388 = t387 * t387;
+        let t389 = t385 * t385;
+        let t390 = t385 + t389;
+        let t391 = 0.5 + t390;
+        let c27: bool = t384 <= 0.5;
+        let c28: bool = t384 <= 1.5;
+        let t392 = -0.5 + t384;
+        let t393 = 1.0 - t392;
+        let t394 = t393 * t393;
+        let t395 = t394 * t394;
+        let t396 = t392 * t392;
+        let t397 = t392 + t396;
+        let t398 = 0.5 + t397;
+        let t399: f32 = if c25 {
             -1.0
         } else {
-            let t412: f32 = if c26 {
-                let t413 = -2.5 * t407;
-                let t414 = t413 - t404;
-                let t415 = t405 * t407;
-                let t416 = 3.0 * t415;
-                let t417 = t414 + t416;
-                let t418 = t406 * t407;
-                let t419 = t417 - t418;
-                let t420 = -t419;
-                t420
+            let t400: f32 = if c26 {
+                let t401 = t388 * t391;
+                let t402 = 1.0 - t401;
+                let t403 = -t402;
+                t403
             } else {
-                let t421: f32 = if c27 {
-                    t404
+                let t404: f32 = if c27 {
+                    t384
                 } else {
-                    let t422: f32 = if c28 {
-                        let t423 = -2.5 * t410;
-                        let t424 = t404 + t423;
-                        let t425 = t408 * t410;
-                        let t426 = 3.0 * t425;
-                        let t427 = t424 + t426;
-                        let t428 = t409 * t410;
-                        let t429 = t427 - t428;
-                        t429
+                    let t405: f32 = if c28 {
+                        let t406 = t395 * t398;
+                        let t407 = 1.0 - t406;
+                        t407
                     } else {
                         1.0
                     };
-                    t422
+                    t405
                 };
-                t421
+                t404
             };
-            t412
+            t400
         };
-        let c29: bool = (t358 >= -1.0) && (c23);
-        let t430 = t69 + t358;
-        let t431 = 1.0 / t430;
-        let t432 = t367 * t431;
-        let t433 = 1.0 + t432;
-        let t434 = 1.0 / t433;
-        let t435: f32 = if c29 { 1.0 } else { t434 };
-        let t436 = params.k * t435;
-        let t437 = t69 * t436;
-        let t438 = 1.0 / t403;
-        let t439 = t437 * t438;
-        let t440 = t411 + t439;
-        let t441 = t86 * t358;
-        let t442 = t438 * t441;
-        let t443 = t440 + t442;
-        let t444 = p_star[2][1] - t443;
-        let t445 = state.v[2] - p_star[1][2];
-        let c30: bool = t445 < -2.0;
-        let t446 = t445 * t445;
-        let t447 = t445 * t446;
-        let t448 = 4.0 * t447;
-        let t449 = 28.0 * t445;
-        let c31: bool = t445 < -1.0;
-        let t450 = 1.0 + t445;
-        let t451 = t450 * t450;
-        let c32: bool = t445 <= 1.0;
-        let c33: bool = t445 <= 2.0;
-        let t452 = -1.0 + t445;
-        let t453 = t452 * t452;
-        let t454: f32 = if c30 {
-            let t455 = 18.0 * t446;
-            let t456 = t448 + t455;
-            let t457 = t456 + t449;
-            let t458 = 15.0 + t457;
-            let t459 = 0.041666668 * t458;
-            t459
+        let c29: bool = (t338 >= -1.0) && (c23);
+        let t408 = t59 + t338;
+        let t409 = 1.0 / t408;
+        let t410 = t347 * t409;
+        let t411 = 1.0 + t410;
+        let t412 = 1.0 / t411;
+        let t413: f32 = if c29 { 1.0 } else { t412 };
+        let t414 = params.k * t413;
+        let t415 = t59 * t414;
+        let t416 = 1.0 / t383;
+        let t417 = t415 * t416;
+        let t418 = t399 + t417;
+        let t419 = t74 * t338;
+        let t420 = t416 * t419;
+        let t421 = t418 + t420;
+        let t422 = p_star[2][1] - t421;
+        let t423 = state.v[2] - p_star[1][2];
+        let c30: bool = t423 < -2.0;
+        let t424 = t423 * t423;
+        let t425 = t423 * t424;
+        let t426 = 4.0 * t425;
+        let t427 = 28.0 * t423;
+        let c31: bool = t423 < -1.0;
+        let t428 = 1.0 + t423;
+        let t429 = t428 * t428;
+        let c32: bool = t423 <= 1.0;
+        let c33: bool = t423 <= 2.0;
+        let t430 = -1.0 + t423;
+        let t431 = t430 * t430;
+        let t432: f32 = if c30 {
+            let t433 = 18.0 * t424;
+            let t434 = t426 + t433;
+            let t435 = t434 + t427;
+            let t436 = 15.0 + t435;
+            let t437 = 0.041666668 * t436;
+            t437
         } else {
-            let t460: f32 = if c31 {
-                let t461 = t451 * t451;
-                let t462 = -0.041666668 * t461;
-                t462
+            let t438: f32 = if c31 {
+                let t439 = t429 * t429;
+                let t440 = -0.041666668 * t439;
+                t440
             } else {
-                let t463: f32 = if c32 {
+                let t441: f32 = if c32 {
                     0.0
                 } else {
-                    let t464: f32 = if c33 {
-                        let t465 = t453 * t453;
-                        let t466 = 0.041666668 * t465;
-                        t466
+                    let t442: f32 = if c33 {
+                        let t443 = t431 * t431;
+                        let t444 = 0.041666668 * t443;
+                        t444
                     } else {
-                        let t467 = -18.0 * t446;
-                        let t468 = t448 + t467;
-                        let t469 = t449 + t468;
-                        let t470 = -15.0 + t469;
-                        let t471 = 0.041666668 * t470;
-                        t471
+                        let t445 = -18.0 * t424;
+                        let t446 = t426 + t445;
+                        let t447 = t427 + t446;
+                        let t448 = -15.0 + t447;
+                        let t449 = 0.041666668 * t448;
+                        t449
                     };
-                    t464
+                    t442
                 };
-                t463
+                t441
             };
-            t460
+            t438
         };
-        let t472 = t445 + t454;
-        let t473 = 12.0 * t446;
-        let t474: f32 = if c30 {
-            let t475 = 36.0 * t445;
-            let t476 = t473 + t475;
-            let t477 = 28.0 + t476;
-            let t478 = 0.041666668 * t477;
-            t478
+        let t450 = t423 + t432;
+        let t451 = 12.0 * t424;
+        let t452: f32 = if c30 {
+            let t453 = 36.0 * t423;
+            let t454 = t451 + t453;
+            let t455 = 28.0 + t454;
+            let t456 = 0.041666668 * t455;
+            t456
         } else {
-            let t479: f32 = if c31 {
-                let t480 = t450 * t451;
-                let t481 = -0.16666667 * t480;
-                t481
+            let t457: f32 = if c31 {
+                let t458 = t428 * t429;
+                let t459 = -0.16666667 * t458;
+                t459
             } else {
-                let t482: f32 = if c32 {
+                let t460: f32 = if c32 {
                     0.0
                 } else {
-                    let t483: f32 = if c33 {
-                        let t484 = t452 * t453;
-                        let t485 = 0.16666667 * t484;
-                        t485
+                    let t461: f32 = if c33 {
+                        let t462 = t430 * t431;
+                        let t463 = 0.16666667 * t462;
+                        t463
                     } else {
-                        let t486 = -36.0 * t445;
-                        let t487 = t473 + t486;
-                        let t488 = 28.0 + t487;
-                        let t489 = 0.041666668 * t488;
-                        t489
+                        let t464 = -36.0 * t423;
+                        let t465 = t451 + t464;
+                        let t466 = 28.0 + t465;
+                        let t467 = 0.041666668 * t466;
+                        t467
                     };
-                    t483
+                    t461
                 };
-                t482
+                t460
             };
-            t479
+            t457
         };
-        let t490 = 1.0 + t474;
-        let t491 = t125 + t472;
-        let c34: bool = t491 < -1.5;
-        let c35: bool = t491 < -0.5;
-        let t492 = -0.5 - t491;
-        let t493 = t492 * t492;
-        let t494 = t493 * t493;
-        let c36: bool = t491 <= 0.5;
-        let c37: bool = t491 <= 1.5;
-        let t495 = -0.5 + t491;
-        let t496 = t495 * t495;
-        let t497 = t496 * t496;
-        let t498: f32 = if c34 {
+        let t468 = 1.0 + t452;
+        let t469 = t101 + t450;
+        let c34: bool = t469 < -1.5;
+        let c35: bool = t469 < -0.5;
+        let t470 = -0.5 - t469;
+        let t471 = 1.0 - t470;
+        let t472 = t471 * t471;
+        let t473 = t472 * t472;
+        let t474 = t470 * t470;
+        let t475 = t470 + t474;
+        let t476 = 0.5 + t475;
+        let c36: bool = t469 <= 0.5;
+        let c37: bool = t469 <= 1.5;
+        let t477 = -0.5 + t469;
+        let t478 = 1.0 - t477;
+        let t479 = t478 * t478;
+        let t480 = t479 * t479;
+        let t481 = t477 * t477;
+        let t482 = t477 + t481;
+        let t483 = 0.5 + t482;
+        let t484: f32 = if c34 {
             -1.0
         } else {
-            let t499: f32 = if c35 {
-                let t500 = -2.5 * t494;
-                let t501 = t500 - t491;
-                let t502 = t492 * t494;
-                let t503 = 3.0 * t502;
-                let t504 = t501 + t503;
-                let t505 = t493 * t494;
-                let t506 = t504 - t505;
-                let t507 = -t506;
-                t507
+            let t485: f32 = if c35 {
+                let t486 = t473 * t476;
+                let t487 = 1.0 - t486;
+                let t488 = -t487;
+                t488
             } else {
-                let t508: f32 = if c36 {
-                    t491
+                let t489: f32 = if c36 {
+                    t469
                 } else {
-                    let t509: f32 = if c37 {
-                        let t510 = -2.5 * t497;
-                        let t511 = t491 + t510;
-                        let t512 = t495 * t497;
-                        let t513 = 3.0 * t512;
-                        let t514 = t511 + t513;
-                        let t515 = t496 * t497;
-                        let t516 = t514 - t515;
-                        t516
+                    let t490: f32 = if c37 {
+                        let t491 = t480 * t483;
+                        let t492 = 1.0 - t491;
+                        t492
                     } else {
                         1.0
                     };
-                    t509
+                    t490
                 };
-                t508
+                t489
             };
-            t499
+            t485
         };
-        let c38: bool = (t445 >= -1.0) && (c32);
-        let t517 = t125 + t445;
-        let t518 = 1.0 / t517;
-        let t519 = t454 * t518;
-        let t520 = 1.0 + t519;
-        let t521 = 1.0 / t520;
-        let t522: f32 = if c38 { 1.0 } else { t521 };
-        let t523 = params.k * t522;
-        let t524 = t125 * t523;
-        let t525 = 1.0 / t490;
-        let t526 = t524 * t525;
-        let t527 = t498 + t526;
-        let t528 = t142 * t445;
-        let t529 = t525 * t528;
-        let t530 = t527 + t529;
-        let t531 = params.g - t530;
-        let t532 = p_star[2][2] + t531;
-        let t533 = state.rot[2] * t357;
-        let t534 = state.rot[5] * t444;
-        let t535 = t533 + t534;
-        let t536 = state.rot[8] * t532;
-        let t537 = t535 + t536;
-        let t538 = t357 * t357;
-        let t539 = t444 * t444;
-        let t540 = t538 + t539;
-        let t541 = t532 * t532;
-        let t542 = t540 + t541;
-        let t543 = libm::sqrtf(t542);
-        let t544 = 1.0 / t543;
-        let t545 = t357 * t544;
-        let t546 = t444 * t544;
-        let t547 = t532 * t544;
-        let t548 = t3 * t271;
-        let t549 = t4 * t548;
-        let t550 = t5 * t271;
-        let t551 = t3 * t549;
-        let t552 = -4.0 * t551;
-        let t553 = t552 - t550;
-        let t554 = t5 * t548;
-        let t555 = -2.0 * t554;
-        let t556 = t4 * t549;
-        let t557 = -4.0 * t556;
-        let t558 = t555 + t557;
-        let t559 = t8 * t271;
-        let t560 = t9 * t559;
-        let t561 = t10 * t271;
-        let t562 = t8 * t560;
-        let t563 = 4.0 * t562;
-        let t564 = t561 + t563;
-        let t565 = t10 * t559;
-        let t566 = 2.0 * t565;
-        let t567 = t9 * t560;
-        let t568 = 4.0 * t567;
-        let t569 = t566 + t568;
-        let t570: f32 = if c0 {
+        let c38: bool = (t423 >= -1.0) && (c32);
+        let t493 = t101 + t423;
+        let t494 = 1.0 / t493;
+        let t495 = t432 * t494;
+        let t496 = 1.0 + t495;
+        let t497 = 1.0 / t496;
+        let t498: f32 = if c38 { 1.0 } else { t497 };
+        let t499 = params.k * t498;
+        let t500 = t101 * t499;
+        let t501 = 1.0 / t468;
+        let t502 = t500 * t501;
+        let t503 = t484 + t502;
+        let t504 = t116 * t423;
+        let t505 = t501 * t504;
+        let t506 = t503 + t505;
+        let t507 = params.g - t506;
+        let t508 = p_star[2][2] + t507;
+        let t509 = state.rot[2] * t337;
+        let t510 = state.rot[5] * t422;
+        let t511 = t509 + t510;
+        let t512 = state.rot[8] * t508;
+        let t513 = t511 + t512;
+        let t514 = t337 * t337;
+        let t515 = t422 * t422;
+        let t516 = t514 + t515;
+        let t517 = t508 * t508;
+        let t518 = t516 + t517;
+        let t519 = libm::sqrtf(t518);
+        let t520 = 1.0 / t519;
+        let t521 = t337 * t520;
+        let t522 = t422 * t520;
+        let t523 = t508 * t520;
+        let t524 = t4 * t253;
+        let t525 = t5 * t524;
+        let t526 = t3 * t253;
+        let t527 = -2.0 * t526;
+        let t528 = t527 - t253;
+        let t529 = t11 * t253;
+        let t530 = t12 * t529;
+        let t531 = t10 * t253;
+        let t532 = 2.0 * t531;
+        let t533 = t253 + t532;
+        let t534: f32 = if c0 {
             0.0
         } else {
-            let t571: f32 = if c1 {
-                let t572 = 10.0 * t549;
-                let t573 = t572 - t271;
-                let t574 = 3.0 * t553;
-                let t575 = t573 + t574;
-                let t576 = t575 - t558;
-                let t577 = -t576;
-                t577
+            let t535: f32 = if c1 {
+                let t536 = t9 * t525;
+                let t537 = 4.0 * t536;
+                let t538 = t6 * t528;
+                let t539 = t537 + t538;
+                t539
             } else {
-                let t578: f32 = if c2 {
-                    t271
+                let t540: f32 = if c2 {
+                    t253
                 } else {
-                    let t579: f32 = if c3 {
-                        let t580 = -10.0 * t560;
-                        let t581 = t271 + t580;
-                        let t582 = 3.0 * t564;
-                        let t583 = t581 + t582;
-                        let t584 = t583 - t569;
-                        t584
+                    let t541: f32 = if c3 {
+                        let t542 = t16 * t530;
+                        let t543 = -4.0 * t542;
+                        let t544 = t13 * t533;
+                        let t545 = t543 + t544;
+                        let t546 = -t545;
+                        t546
                     } else {
                         0.0
                     };
-                    t579
+                    t541
                 };
-                t578
+                t540
             };
-            t571
+            t535
         };
-        let t585 = t4 * t271;
-        let t586 = t3 * t548;
-        let t587 = -2.0 * t586;
-        let t588 = t587 - t585;
-        let t589 = t9 * t271;
-        let t590 = t8 * t559;
-        let t591 = 2.0 * t590;
-        let t592 = t589 + t591;
-        let t593: f32 = if c0 {
+        let t547: f32 = if c0 {
             0.0
         } else {
-            let t594: f32 = if c1 {
-                let t595 = 10.0 * t588;
-                let t596 = 4.0 * t549;
-                let t597 = t28 * t271;
-                let t598 = t3 * t588;
-                let t599 = t598 - t597;
-                let t600 = -4.0 * t599;
-                let t601 = t596 + t600;
-                let t602 = 3.0 * t601;
-                let t603 = t595 + t602;
-                let t604 = -2.0 * t553;
-                let t605 = t28 * t548;
-                let t606 = -2.0 * t605;
-                let t607 = t4 * t588;
-                let t608 = t606 + t607;
-                let t609 = -4.0 * t608;
-                let t610 = t604 + t609;
-                let t611 = t603 - t610;
-                let t612 = -t611;
-                t612
+            let t548: f32 = if c1 {
+                let t549 = t5 * t253;
+                let t550 = t4 * t524;
+                let t551 = 2.0 * t550;
+                let t552 = t549 + t551;
+                let t553 = t26 * t528;
+                let t554 = t9 * t552;
+                let t555 = t553 + t554;
+                let t556 = 4.0 * t555;
+                let t557 = t28 * t525;
+                let t558 = 4.0 * t557;
+                let t559 = t6 * t253;
+                let t560 = 2.0 * t559;
+                let t561 = t558 + t560;
+                let t562 = t556 + t561;
+                t562
             } else {
-                let t613: f32 = if c2 {
+                let t563: f32 = if c2 {
                     0.0
                 } else {
-                    let t614: f32 = if c3 {
-                        let t615 = -10.0 * t592;
-                        let t616 = t29 * t271;
-                        let t617 = t8 * t592;
-                        let t618 = t616 + t617;
-                        let t619 = t560 + t618;
-                        let t620 = 12.0 * t619;
-                        let t621 = t615 + t620;
-                        let t622 = 2.0 * t564;
-                        let t623 = t29 * t559;
-                        let t624 = 2.0 * t623;
-                        let t625 = t9 * t592;
-                        let t626 = t624 + t625;
-                        let t627 = 4.0 * t626;
-                        let t628 = t622 + t627;
-                        let t629 = t621 - t628;
-                        t629
+                    let t564: f32 = if c3 {
+                        let t565 = t12 * t253;
+                        let t566 = t11 * t529;
+                        let t567 = -2.0 * t566;
+                        let t568 = t567 - t565;
+                        let t569 = t29 * t533;
+                        let t570 = t16 * t568;
+                        let t571 = t569 + t570;
+                        let t572 = -4.0 * t571;
+                        let t573 = t31 * t530;
+                        let t574 = -4.0 * t573;
+                        let t575 = t13 * t253;
+                        let t576 = 2.0 * t575;
+                        let t577 = t574 + t576;
+                        let t578 = t572 + t577;
+                        let t579 = -t578;
+                        t579
                     } else {
                         0.0
                     };
-                    t614
+                    t564
                 };
-                t613
+                t563
             };
-            t594
+            t548
         };
-        let t630 = t349 * t570;
-        let t631 = t351 * t351;
-        let t632 = t271 * t593;
-        let t633 = state.rot[2] * t537;
-        let t634 = t633 - p_star[2][0];
-        let t635 = t271 * t634;
-        let t636 = t272 * t634;
-        let t637 = t271 * t635;
-        let t638 = 2.0 * t637;
-        let t639 = t636 + t638;
-        let t640 = 4.0 * t639;
-        let t641 = 28.0 * t634;
-        let t642 = t276 * t634;
-        let t643 = t278 * t634;
-        let t644: f32 = if c12 {
-            let t645 = 36.0 * t635;
-            let t646 = t640 + t645;
-            let t647 = t646 + t641;
-            let t648 = 0.041666668 * t647;
-            t648
+        let t580 = t329 * t534;
+        let t581 = t331 * t331;
+        let t582 = t253 * t547;
+        let t583 = state.rot[2] * t513;
+        let t584 = t583 - p_star[2][0];
+        let t585 = t253 * t584;
+        let t586 = t254 * t584;
+        let t587 = t253 * t585;
+        let t588 = 2.0 * t587;
+        let t589 = t586 + t588;
+        let t590 = 4.0 * t589;
+        let t591 = 28.0 * t584;
+        let t592 = t258 * t584;
+        let t593 = t260 * t584;
+        let t594: f32 = if c12 {
+            let t595 = 36.0 * t585;
+            let t596 = t590 + t595;
+            let t597 = t596 + t591;
+            let t598 = 0.041666668 * t597;
+            t598
         } else {
-            let t649: f32 = if c13 {
-                let t650 = t277 * t642;
-                let t651 = -0.16666667 * t650;
-                t651
+            let t599: f32 = if c13 {
+                let t600 = t259 * t592;
+                let t601 = -0.16666667 * t600;
+                t601
             } else {
-                let t652: f32 = if c14 {
+                let t602: f32 = if c14 {
                     0.0
                 } else {
-                    let t653: f32 = if c15 {
-                        let t654 = t279 * t643;
-                        let t655 = 0.16666667 * t654;
+                    let t603: f32 = if c15 {
+                        let t604 = t261 * t593;
+                        let t605 = 0.16666667 * t604;
+                        t605
+                    } else {
+                        let t606 = -36.0 * t585;
+                        let t607 = t590 + t606;
+                        let t608 = t591 + t607;
+                        let t609 = 0.041666668 * t608;
+                        t609
+                    };
+                    t603
+                };
+                t602
+            };
+            t599
+        };
+        let t610 = t584 + t594;
+        let t611 = 24.0 * t585;
+        let t612: f32 = if c12 {
+            let t613 = 36.0 * t584;
+            let t614 = t611 + t613;
+            let t615 = 0.041666668 * t614;
+            t615
+        } else {
+            let t616: f32 = if c13 {
+                let t617 = t259 * t584;
+                let t618 = t258 * t592;
+                let t619 = 2.0 * t618;
+                let t620 = t617 + t619;
+                let t621 = -0.16666667 * t620;
+                t621
+            } else {
+                let t622: f32 = if c14 {
+                    0.0
+                } else {
+                    let t623: f32 = if c15 {
+                        let t624 = t261 * t584;
+                        let t625 = t260 * t593;
+                        let t626 = 2.0 * t625;
+                        let t627 = t624 + t626;
+                        let t628 = 0.16666667 * t627;
+                        t628
+                    } else {
+                        let t629 = -36.0 * t584;
+                        let t630 = t611 + t629;
+                        let t631 = 0.041666668 * t630;
+                        t631
+                    };
+                    t623
+                };
+                t622
+            };
+            t616
+        };
+        let t632 = t534 + t610;
+        let t633: f32 = if c16 {
+            0.0
+        } else {
+            let t634: f32 = if c17 {
+                let t635 = t301 * t632;
+                let t636 = t302 * t635;
+                let t637 = t300 * t632;
+                let t638 = -2.0 * t637;
+                let t639 = t638 - t632;
+                let t640 = t306 * t636;
+                let t641 = 4.0 * t640;
+                let t642 = t303 * t639;
+                let t643 = t641 + t642;
+                t643
+            } else {
+                let t644: f32 = if c18 {
+                    t632
+                } else {
+                    let t645: f32 = if c19 {
+                        let t646 = t308 * t632;
+                        let t647 = t309 * t646;
+                        let t648 = t307 * t632;
+                        let t649 = 2.0 * t648;
+                        let t650 = t632 + t649;
+                        let t651 = t313 * t647;
+                        let t652 = -4.0 * t651;
+                        let t653 = t310 * t650;
+                        let t654 = t652 + t653;
+                        let t655 = -t654;
                         t655
                     } else {
-                        let t656 = -36.0 * t635;
-                        let t657 = t640 + t656;
-                        let t658 = t641 + t657;
-                        let t659 = 0.041666668 * t658;
-                        t659
+                        0.0
                     };
-                    t653
+                    t645
                 };
-                t652
+                t644
             };
-            t649
+            t634
         };
-        let t660 = t634 + t644;
-        let t661 = 24.0 * t635;
-        let t662: f32 = if c12 {
-            let t663 = 36.0 * t634;
-            let t664 = t661 + t663;
-            let t665 = 0.041666668 * t664;
+        let t656: f32 = if c20 {
+            0.0
+        } else {
+            let t657 = t324 * t324;
+            let t658 = t327 * t327;
+            let t659 = t534 + t584;
+            let t660 = t657 * t659;
+            let t661 = t324 * t594;
+            let t662 = t262 * t660;
+            let t663 = t661 - t662;
+            let t664 = t658 * t663;
+            let t665 = -t664;
             t665
+        };
+        let t666 = params.k * t656;
+        let t667 = t17 * t666;
+        let t668 = t580 + t667;
+        let t669 = t581 * t612;
+        let t670 = t331 * t668;
+        let t671 = t330 * t669;
+        let t672 = t670 - t671;
+        let t673 = t633 + t672;
+        let t674 = t32 * t584;
+        let t675 = t582 + t674;
+        let t676 = t334 * t669;
+        let t677 = t331 * t675;
+        let t678 = t677 - t676;
+        let t679 = t673 + t678;
+        let t680 = p_star[3][0] - t679;
+        let t681 = t46 * t338;
+        let t682 = t47 * t681;
+        let t683 = t45 * t338;
+        let t684 = -2.0 * t683;
+        let t685 = t684 - t338;
+        let t686 = t53 * t338;
+        let t687 = t54 * t686;
+        let t688 = t52 * t338;
+        let t689 = 2.0 * t688;
+        let t690 = t338 + t689;
+        let t691: f32 = if c4 {
+            0.0
         } else {
-            let t666: f32 = if c13 {
-                let t667 = t277 * t634;
-                let t668 = t276 * t642;
-                let t669 = 2.0 * t668;
-                let t670 = t667 + t669;
-                let t671 = -0.16666667 * t670;
-                t671
+            let t692: f32 = if c5 {
+                let t693 = t51 * t682;
+                let t694 = 4.0 * t693;
+                let t695 = t48 * t685;
+                let t696 = t694 + t695;
+                t696
             } else {
-                let t672: f32 = if c14 {
+                let t697: f32 = if c6 {
+                    t338
+                } else {
+                    let t698: f32 = if c7 {
+                        let t699 = t58 * t687;
+                        let t700 = -4.0 * t699;
+                        let t701 = t55 * t690;
+                        let t702 = t700 + t701;
+                        let t703 = -t702;
+                        t703
+                    } else {
+                        0.0
+                    };
+                    t698
+                };
+                t697
+            };
+            t692
+        };
+        let t704: f32 = if c4 {
+            0.0
+        } else {
+            let t705: f32 = if c5 {
+                let t706 = t47 * t338;
+                let t707 = t46 * t681;
+                let t708 = 2.0 * t707;
+                let t709 = t706 + t708;
+                let t710 = t68 * t685;
+                let t711 = t51 * t709;
+                let t712 = t710 + t711;
+                let t713 = 4.0 * t712;
+                let t714 = t70 * t682;
+                let t715 = 4.0 * t714;
+                let t716 = t48 * t338;
+                let t717 = 2.0 * t716;
+                let t718 = t715 + t717;
+                let t719 = t713 + t718;
+                t719
+            } else {
+                let t720: f32 = if c6 {
                     0.0
                 } else {
-                    let t673: f32 = if c15 {
-                        let t674 = t279 * t634;
-                        let t675 = t278 * t643;
-                        let t676 = 2.0 * t675;
-                        let t677 = t674 + t676;
-                        let t678 = 0.16666667 * t677;
-                        t678
-                    } else {
-                        let t679 = -36.0 * t634;
-                        let t680 = t661 + t679;
-                        let t681 = 0.041666668 * t680;
-                        t681
-                    };
-                    t673
-                };
-                t672
-            };
-            t666
-        };
-        let t682 = t570 + t660;
-        let t683: f32 = if c16 {
-            0.0
-        } else {
-            let t684: f32 = if c17 {
-                let t685 = t318 * t682;
-                let t686 = t319 * t685;
-                let t687 = 10.0 * t686;
-                let t688 = t687 - t682;
-                let t689 = t320 * t682;
-                let t690 = t318 * t686;
-                let t691 = -4.0 * t690;
-                let t692 = t691 - t689;
-                let t693 = 3.0 * t692;
-                let t694 = t688 + t693;
-                let t695 = t320 * t685;
-                let t696 = -2.0 * t695;
-                let t697 = t319 * t686;
-                let t698 = -4.0 * t697;
-                let t699 = t696 + t698;
-                let t700 = t694 - t699;
-                let t701 = -t700;
-                t701
-            } else {
-                let t702: f32 = if c18 {
-                    t682
-                } else {
-                    let t703: f32 = if c19 {
-                        let t704 = t321 * t682;
-                        let t705 = t322 * t704;
-                        let t706 = -10.0 * t705;
-                        let t707 = t682 + t706;
-                        let t708 = t323 * t682;
-                        let t709 = t321 * t705;
-                        let t710 = 4.0 * t709;
-                        let t711 = t708 + t710;
-                        let t712 = 3.0 * t711;
-                        let t713 = t707 + t712;
-                        let t714 = t323 * t704;
-                        let t715 = 2.0 * t714;
-                        let t716 = t322 * t705;
-                        let t717 = 4.0 * t716;
-                        let t718 = t715 + t717;
-                        let t719 = t713 - t718;
-                        t719
+                    let t721: f32 = if c7 {
+                        let t722 = t54 * t338;
+                        let t723 = t53 * t686;
+                        let t724 = -2.0 * t723;
+                        let t725 = t724 - t722;
+                        let t726 = t71 * t690;
+                        let t727 = t58 * t725;
+                        let t728 = t726 + t727;
+                        let t729 = -4.0 * t728;
+                        let t730 = t73 * t687;
+                        let t731 = -4.0 * t730;
+                        let t732 = t55 * t338;
+                        let t733 = 2.0 * t732;
+                        let t734 = t731 + t733;
+                        let t735 = t729 + t734;
+                        let t736 = -t735;
+                        t736
                     } else {
                         0.0
                     };
-                    t703
+                    t721
                 };
-                t702
+                t720
             };
-            t684
+            t705
         };
-        let t720: f32 = if c20 {
-            0.0
+        let t737 = t414 * t691;
+        let t738 = t416 * t416;
+        let t739 = t338 * t704;
+        let t740 = state.rot[5] * t513;
+        let t741 = t740 - p_star[2][1];
+        let t742 = t338 * t741;
+        let t743 = t339 * t741;
+        let t744 = t338 * t742;
+        let t745 = 2.0 * t744;
+        let t746 = t743 + t745;
+        let t747 = 4.0 * t746;
+        let t748 = 28.0 * t741;
+        let t749 = t343 * t741;
+        let t750 = t345 * t741;
+        let t751: f32 = if c21 {
+            let t752 = 36.0 * t742;
+            let t753 = t747 + t752;
+            let t754 = t753 + t748;
+            let t755 = 0.041666668 * t754;
+            t755
         } else {
-            let t721 = t344 * t344;
-            let t722 = t347 * t347;
-            let t723 = t570 + t634;
-            let t724 = t721 * t723;
-            let t725 = t344 * t644;
-            let t726 = t280 * t724;
-            let t727 = t725 - t726;
-            let t728 = t722 * t727;
-            let t729 = -t728;
-            t729
-        };
-        let t730 = params.k * t720;
-        let t731 = t13 * t730;
-        let t732 = t630 + t731;
-        let t733 = t631 * t662;
-        let t734 = t351 * t732;
-        let t735 = t350 * t733;
-        let t736 = t734 - t735;
-        let t737 = t683 + t736;
-        let t738 = t30 * t634;
-        let t739 = t632 + t738;
-        let t740 = t354 * t733;
-        let t741 = t351 * t739;
-        let t742 = t741 - t740;
-        let t743 = t737 + t742;
-        let t744 = p_star[3][0] - t743;
-        let t745 = t59 * t358;
-        let t746 = t60 * t745;
-        let t747 = t61 * t358;
-        let t748 = t59 * t746;
-        let t749 = -4.0 * t748;
-        let t750 = t749 - t747;
-        let t751 = t61 * t745;
-        let t752 = -2.0 * t751;
-        let t753 = t60 * t746;
-        let t754 = -4.0 * t753;
-        let t755 = t752 + t754;
-        let t756 = t64 * t358;
-        let t757 = t65 * t756;
-        let t758 = t66 * t358;
-        let t759 = t64 * t757;
-        let t760 = 4.0 * t759;
-        let t761 = t758 + t760;
-        let t762 = t66 * t756;
-        let t763 = 2.0 * t762;
-        let t764 = t65 * t757;
-        let t765 = 4.0 * t764;
-        let t766 = t763 + t765;
-        let t767: f32 = if c4 {
-            0.0
-        } else {
-            let t768: f32 = if c5 {
-                let t769 = 10.0 * t746;
-                let t770 = t769 - t358;
-                let t771 = 3.0 * t750;
-                let t772 = t770 + t771;
-                let t773 = t772 - t755;
-                let t774 = -t773;
-                t774
+            let t756: f32 = if c22 {
+                let t757 = t344 * t749;
+                let t758 = -0.16666667 * t757;
+                t758
             } else {
-                let t775: f32 = if c6 {
-                    t358
-                } else {
-                    let t776: f32 = if c7 {
-                        let t777 = -10.0 * t757;
-                        let t778 = t358 + t777;
-                        let t779 = 3.0 * t761;
-                        let t780 = t778 + t779;
-                        let t781 = t780 - t766;
-                        t781
-                    } else {
-                        0.0
-                    };
-                    t776
-                };
-                t775
-            };
-            t768
-        };
-        let t782 = t60 * t358;
-        let t783 = t59 * t745;
-        let t784 = -2.0 * t783;
-        let t785 = t784 - t782;
-        let t786 = t65 * t358;
-        let t787 = t64 * t756;
-        let t788 = 2.0 * t787;
-        let t789 = t786 + t788;
-        let t790: f32 = if c4 {
-            0.0
-        } else {
-            let t791: f32 = if c5 {
-                let t792 = 10.0 * t785;
-                let t793 = 4.0 * t746;
-                let t794 = t84 * t358;
-                let t795 = t59 * t785;
-                let t796 = t795 - t794;
-                let t797 = -4.0 * t796;
-                let t798 = t793 + t797;
-                let t799 = 3.0 * t798;
-                let t800 = t792 + t799;
-                let t801 = -2.0 * t750;
-                let t802 = t84 * t745;
-                let t803 = -2.0 * t802;
-                let t804 = t60 * t785;
-                let t805 = t803 + t804;
-                let t806 = -4.0 * t805;
-                let t807 = t801 + t806;
-                let t808 = t800 - t807;
-                let t809 = -t808;
-                t809
-            } else {
-                let t810: f32 = if c6 {
+                let t759: f32 = if c23 {
                     0.0
                 } else {
-                    let t811: f32 = if c7 {
-                        let t812 = -10.0 * t789;
-                        let t813 = t85 * t358;
-                        let t814 = t64 * t789;
-                        let t815 = t813 + t814;
-                        let t816 = t757 + t815;
-                        let t817 = 12.0 * t816;
-                        let t818 = t812 + t817;
-                        let t819 = 2.0 * t761;
-                        let t820 = t85 * t756;
-                        let t821 = 2.0 * t820;
-                        let t822 = t65 * t789;
-                        let t823 = t821 + t822;
-                        let t824 = 4.0 * t823;
-                        let t825 = t819 + t824;
-                        let t826 = t818 - t825;
-                        t826
+                    let t760: f32 = if c24 {
+                        let t761 = t346 * t750;
+                        let t762 = 0.16666667 * t761;
+                        t762
+                    } else {
+                        let t763 = -36.0 * t742;
+                        let t764 = t747 + t763;
+                        let t765 = t748 + t764;
+                        let t766 = 0.041666668 * t765;
+                        t766
+                    };
+                    t760
+                };
+                t759
+            };
+            t756
+        };
+        let t767 = t741 + t751;
+        let t768 = 24.0 * t742;
+        let t769: f32 = if c21 {
+            let t770 = 36.0 * t741;
+            let t771 = t768 + t770;
+            let t772 = 0.041666668 * t771;
+            t772
+        } else {
+            let t773: f32 = if c22 {
+                let t774 = t344 * t741;
+                let t775 = t343 * t749;
+                let t776 = 2.0 * t775;
+                let t777 = t774 + t776;
+                let t778 = -0.16666667 * t777;
+                t778
+            } else {
+                let t779: f32 = if c23 {
+                    0.0
+                } else {
+                    let t780: f32 = if c24 {
+                        let t781 = t346 * t741;
+                        let t782 = t345 * t750;
+                        let t783 = 2.0 * t782;
+                        let t784 = t781 + t783;
+                        let t785 = 0.16666667 * t784;
+                        t785
+                    } else {
+                        let t786 = -36.0 * t741;
+                        let t787 = t768 + t786;
+                        let t788 = 0.041666668 * t787;
+                        t788
+                    };
+                    t780
+                };
+                t779
+            };
+            t773
+        };
+        let t789 = t691 + t767;
+        let t790: f32 = if c25 {
+            0.0
+        } else {
+            let t791: f32 = if c26 {
+                let t792 = t386 * t789;
+                let t793 = t387 * t792;
+                let t794 = t385 * t789;
+                let t795 = -2.0 * t794;
+                let t796 = t795 - t789;
+                let t797 = t391 * t793;
+                let t798 = 4.0 * t797;
+                let t799 = t388 * t796;
+                let t800 = t798 + t799;
+                t800
+            } else {
+                let t801: f32 = if c27 {
+                    t789
+                } else {
+                    let t802: f32 = if c28 {
+                        let t803 = t393 * t789;
+                        let t804 = t394 * t803;
+                        let t805 = t392 * t789;
+                        let t806 = 2.0 * t805;
+                        let t807 = t789 + t806;
+                        let t808 = t398 * t804;
+                        let t809 = -4.0 * t808;
+                        let t810 = t395 * t807;
+                        let t811 = t809 + t810;
+                        let t812 = -t811;
+                        t812
                     } else {
                         0.0
                     };
-                    t811
+                    t802
                 };
-                t810
+                t801
             };
             t791
         };
-        let t827 = t436 * t767;
-        let t828 = t438 * t438;
-        let t829 = t358 * t790;
-        let t830 = state.rot[5] * t537;
-        let t831 = t830 - p_star[2][1];
-        let t832 = t358 * t831;
-        let t833 = t359 * t831;
-        let t834 = t358 * t832;
-        let t835 = 2.0 * t834;
-        let t836 = t833 + t835;
-        let t837 = 4.0 * t836;
-        let t838 = 28.0 * t831;
-        let t839 = t363 * t831;
-        let t840 = t365 * t831;
-        let t841: f32 = if c21 {
-            let t842 = 36.0 * t832;
-            let t843 = t837 + t842;
-            let t844 = t843 + t838;
-            let t845 = 0.041666668 * t844;
-            t845
+        let t813: f32 = if c29 {
+            0.0
         } else {
-            let t846: f32 = if c22 {
-                let t847 = t364 * t839;
-                let t848 = -0.16666667 * t847;
-                t848
+            let t814 = t409 * t409;
+            let t815 = t412 * t412;
+            let t816 = t691 + t741;
+            let t817 = t814 * t816;
+            let t818 = t409 * t751;
+            let t819 = t347 * t817;
+            let t820 = t818 - t819;
+            let t821 = t815 * t820;
+            let t822 = -t821;
+            t822
+        };
+        let t823 = params.k * t813;
+        let t824 = t59 * t823;
+        let t825 = t737 + t824;
+        let t826 = t738 * t769;
+        let t827 = t416 * t825;
+        let t828 = t415 * t826;
+        let t829 = t827 - t828;
+        let t830 = t790 + t829;
+        let t831 = t74 * t741;
+        let t832 = t739 + t831;
+        let t833 = t419 * t826;
+        let t834 = t416 * t832;
+        let t835 = t834 - t833;
+        let t836 = t830 + t835;
+        let t837 = p_star[3][1] - t836;
+        let t838 = t88 * t423;
+        let t839 = t89 * t838;
+        let t840 = t87 * t423;
+        let t841 = -2.0 * t840;
+        let t842 = t841 - t423;
+        let t843 = t95 * t423;
+        let t844 = t96 * t843;
+        let t845 = t94 * t423;
+        let t846 = 2.0 * t845;
+        let t847 = t423 + t846;
+        let t848: f32 = if c8 {
+            0.0
+        } else {
+            let t849: f32 = if c9 {
+                let t850 = t93 * t839;
+                let t851 = 4.0 * t850;
+                let t852 = t90 * t842;
+                let t853 = t851 + t852;
+                t853
             } else {
-                let t849: f32 = if c23 {
+                let t854: f32 = if c10 {
+                    t423
+                } else {
+                    let t855: f32 = if c11 {
+                        let t856 = t100 * t844;
+                        let t857 = -4.0 * t856;
+                        let t858 = t97 * t847;
+                        let t859 = t857 + t858;
+                        let t860 = -t859;
+                        t860
+                    } else {
+                        0.0
+                    };
+                    t855
+                };
+                t854
+            };
+            t849
+        };
+        let t861: f32 = if c8 {
+            0.0
+        } else {
+            let t862: f32 = if c9 {
+                let t863 = t89 * t423;
+                let t864 = t88 * t838;
+                let t865 = 2.0 * t864;
+                let t866 = t863 + t865;
+                let t867 = t110 * t842;
+                let t868 = t93 * t866;
+                let t869 = t867 + t868;
+                let t870 = 4.0 * t869;
+                let t871 = t112 * t839;
+                let t872 = 4.0 * t871;
+                let t873 = t90 * t423;
+                let t874 = 2.0 * t873;
+                let t875 = t872 + t874;
+                let t876 = t870 + t875;
+                t876
+            } else {
+                let t877: f32 = if c10 {
                     0.0
                 } else {
-                    let t850: f32 = if c24 {
-                        let t851 = t366 * t840;
-                        let t852 = 0.16666667 * t851;
-                        t852
+                    let t878: f32 = if c11 {
+                        let t879 = t96 * t423;
+                        let t880 = t95 * t843;
+                        let t881 = -2.0 * t880;
+                        let t882 = t881 - t879;
+                        let t883 = t113 * t847;
+                        let t884 = t100 * t882;
+                        let t885 = t883 + t884;
+                        let t886 = -4.0 * t885;
+                        let t887 = t115 * t844;
+                        let t888 = -4.0 * t887;
+                        let t889 = t97 * t423;
+                        let t890 = 2.0 * t889;
+                        let t891 = t888 + t890;
+                        let t892 = t886 + t891;
+                        let t893 = -t892;
+                        t893
                     } else {
-                        let t853 = -36.0 * t832;
-                        let t854 = t837 + t853;
-                        let t855 = t838 + t854;
-                        let t856 = 0.041666668 * t855;
-                        t856
+                        0.0
                     };
-                    t850
+                    t878
                 };
-                t849
+                t877
             };
-            t846
-        };
-        let t857 = t831 + t841;
-        let t858 = 24.0 * t832;
-        let t859: f32 = if c21 {
-            let t860 = 36.0 * t831;
-            let t861 = t858 + t860;
-            let t862 = 0.041666668 * t861;
             t862
+        };
+        let t894 = t499 * t848;
+        let t895 = t501 * t501;
+        let t896 = t423 * t861;
+        let t897 = state.rot[8] * t513;
+        let t898 = t897 - params.g;
+        let t899 = t898 - p_star[2][2];
+        let t900 = t423 * t899;
+        let t901 = t424 * t899;
+        let t902 = t423 * t900;
+        let t903 = 2.0 * t902;
+        let t904 = t901 + t903;
+        let t905 = 4.0 * t904;
+        let t906 = 28.0 * t899;
+        let t907 = t428 * t899;
+        let t908 = t430 * t899;
+        let t909: f32 = if c30 {
+            let t910 = 36.0 * t900;
+            let t911 = t905 + t910;
+            let t912 = t911 + t906;
+            let t913 = 0.041666668 * t912;
+            t913
         } else {
-            let t863: f32 = if c22 {
-                let t864 = t364 * t831;
-                let t865 = t363 * t839;
-                let t866 = 2.0 * t865;
-                let t867 = t864 + t866;
-                let t868 = -0.16666667 * t867;
-                t868
+            let t914: f32 = if c31 {
+                let t915 = t429 * t907;
+                let t916 = -0.16666667 * t915;
+                t916
             } else {
-                let t869: f32 = if c23 {
+                let t917: f32 = if c32 {
                     0.0
                 } else {
-                    let t870: f32 = if c24 {
-                        let t871 = t366 * t831;
-                        let t872 = t365 * t840;
-                        let t873 = 2.0 * t872;
-                        let t874 = t871 + t873;
-                        let t875 = 0.16666667 * t874;
-                        t875
+                    let t918: f32 = if c33 {
+                        let t919 = t431 * t908;
+                        let t920 = 0.16666667 * t919;
+                        t920
                     } else {
-                        let t876 = -36.0 * t831;
-                        let t877 = t858 + t876;
-                        let t878 = 0.041666668 * t877;
-                        t878
+                        let t921 = -36.0 * t900;
+                        let t922 = t905 + t921;
+                        let t923 = t906 + t922;
+                        let t924 = 0.041666668 * t923;
+                        t924
                     };
-                    t870
+                    t918
                 };
-                t869
+                t917
             };
-            t863
+            t914
         };
-        let t879 = t767 + t857;
-        let t880: f32 = if c25 {
+        let t925 = t899 + t909;
+        let t926 = 24.0 * t900;
+        let t927: f32 = if c30 {
+            let t928 = 36.0 * t899;
+            let t929 = t926 + t928;
+            let t930 = 0.041666668 * t929;
+            t930
+        } else {
+            let t931: f32 = if c31 {
+                let t932 = t429 * t899;
+                let t933 = t428 * t907;
+                let t934 = 2.0 * t933;
+                let t935 = t932 + t934;
+                let t936 = -0.16666667 * t935;
+                t936
+            } else {
+                let t937: f32 = if c32 {
+                    0.0
+                } else {
+                    let t938: f32 = if c33 {
+                        let t939 = t431 * t899;
+                        let t940 = t430 * t908;
+                        let t941 = 2.0 * t940;
+                        let t942 = t939 + t941;
+                        let t943 = 0.16666667 * t942;
+                        t943
+                    } else {
+                        let t944 = -36.0 * t899;
+                        let t945 = t926 + t944;
+                        let t946 = 0.041666668 * t945;
+                        t946
+                    };
+                    t938
+                };
+                t937
+            };
+            t931
+        };
+        let t947 = t848 + t925;
+        let t948: f32 = if c34 {
             0.0
         } else {
-            let t881: f32 = if c26 {
-                let t882 = t405 * t879;
-                let t883 = t406 * t882;
-                let t884 = 10.0 * t883;
-                let t885 = t884 - t879;
-                let t886 = t407 * t879;
-                let t887 = t405 * t883;
-                let t888 = -4.0 * t887;
-                let t889 = t888 - t886;
-                let t890 = 3.0 * t889;
-                let t891 = t885 + t890;
-                let t892 = t407 * t882;
-                let t893 = -2.0 * t892;
-                let t894 = t406 * t883;
-                let t895 = -4.0 * t894;
-                let t896 = t893 + t895;
-                let t897 = t891 - t896;
-                let t898 = -t897;
-                t898
+            let t949: f32 = if c35 {
+                let t950 = t471 * t947;
+                let t951 = t472 * t950;
+                let t952 = t470 * t947;
+                let t953 = -2.0 * t952;
+                let t954 = t953 - t947;
+                let t955 = t476 * t951;
+                let t956 = 4.0 * t955;
+                let t957 = t473 * t954;
+                let t958 = t956 + t957;
+                t958
             } else {
-                let t899: f32 = if c27 {
-                    t879
+                let t959: f32 = if c36 {
+                    t947
                 } else {
-                    let t900: f32 = if c28 {
-                        let t901 = t408 * t879;
-                        let t902 = t409 * t901;
-                        let t903 = -10.0 * t902;
-                        let t904 = t879 + t903;
-                        let t905 = t410 * t879;
-                        let t906 = t408 * t902;
-                        let t907 = 4.0 * t906;
-                        let t908 = t905 + t907;
-                        let t909 = 3.0 * t908;
-                        let t910 = t904 + t909;
-                        let t911 = t410 * t901;
-                        let t912 = 2.0 * t911;
-                        let t913 = t409 * t902;
-                        let t914 = 4.0 * t913;
-                        let t915 = t912 + t914;
-                        let t916 = t910 - t915;
-                        t916
+                    let t960: f32 = if c37 {
+                        let t961 = t478 * t947;
+                        let t962 = t479 * t961;
+                        let t963 = t477 * t947;
+                        let t964 = 2.0 * t963;
+                        let t965 = t947 + t964;
+                        let t966 = t483 * t962;
+                        let t967 = -4.0 * t966;
+                        let t968 = t480 * t965;
+                        let t969 = t967 + t968;
+                        let t970 = -t969;
+                        t970
                     } else {
                         0.0
                     };
-                    t900
+                    t960
                 };
-                t899
+                t959
             };
-            t881
+            t949
         };
-        let t917: f32 = if c29 {
+        let t971: f32 = if c38 {
             0.0
         } else {
-            let t918 = t431 * t431;
-            let t919 = t434 * t434;
-            let t920 = t767 + t831;
-            let t921 = t918 * t920;
-            let t922 = t431 * t841;
-            let t923 = t367 * t921;
-            let t924 = t922 - t923;
-            let t925 = t919 * t924;
-            let t926 = -t925;
-            t926
+            let t972 = t494 * t494;
+            let t973 = t497 * t497;
+            let t974 = t848 + t899;
+            let t975 = t972 * t974;
+            let t976 = t494 * t909;
+            let t977 = t432 * t975;
+            let t978 = t976 - t977;
+            let t979 = t973 * t978;
+            let t980 = -t979;
+            t980
         };
-        let t927 = params.k * t917;
-        let t928 = t69 * t927;
-        let t929 = t827 + t928;
-        let t930 = t828 * t859;
-        let t931 = t438 * t929;
-        let t932 = t437 * t930;
-        let t933 = t931 - t932;
-        let t934 = t880 + t933;
-        let t935 = t86 * t831;
-        let t936 = t829 + t935;
-        let t937 = t441 * t930;
-        let t938 = t438 * t936;
-        let t939 = t938 - t937;
-        let t940 = t934 + t939;
-        let t941 = p_star[3][1] - t940;
-        let t942 = t115 * t445;
-        let t943 = t116 * t942;
-        let t944 = t117 * t445;
-        let t945 = t115 * t943;
-        let t946 = -4.0 * t945;
-        let t947 = t946 - t944;
-        let t948 = t117 * t942;
-        let t949 = -2.0 * t948;
-        let t950 = t116 * t943;
-        let t951 = -4.0 * t950;
-        let t952 = t949 + t951;
-        let t953 = t120 * t445;
-        let t954 = t121 * t953;
-        let t955 = t122 * t445;
-        let t956 = t120 * t954;
-        let t957 = 4.0 * t956;
-        let t958 = t955 + t957;
-        let t959 = t122 * t953;
-        let t960 = 2.0 * t959;
-        let t961 = t121 * t954;
-        let t962 = 4.0 * t961;
-        let t963 = t960 + t962;
-        let t964: f32 = if c8 {
-            0.0
+        let t981 = params.k * t971;
+        let t982 = t101 * t981;
+        let t983 = t894 + t982;
+        let t984 = t895 * t927;
+        let t985 = t501 * t983;
+        let t986 = t500 * t984;
+        let t987 = t985 - t986;
+        let t988 = t948 + t987;
+        let t989 = t116 * t899;
+        let t990 = t896 + t989;
+        let t991 = t504 * t984;
+        let t992 = t501 * t990;
+        let t993 = t992 - t991;
+        let t994 = t988 + t993;
+        let t995 = p_star[3][2] - t994;
+        let t996 = t520 * t520;
+        let t997 = t337 * t680;
+        let t998 = t422 * t837;
+        let t999 = t997 + t998;
+        let t1000 = t508 * t995;
+        let t1001 = t999 + t1000;
+        let t1002 = t520 * t1001;
+        let t1003 = t996 * t1002;
+        let t1004 = t520 * t680;
+        let t1005 = t337 * t1003;
+        let t1006 = t1004 - t1005;
+        let t1007 = t520 * t837;
+        let t1008 = t422 * t1003;
+        let t1009 = t1007 - t1008;
+        let t1010 = t520 * t995;
+        let t1011 = t508 * t1003;
+        let t1012 = t1010 - t1011;
+        let t1013 = state.rot[5] * t523;
+        let t1014 = state.rot[8] * t522;
+        let t1015 = t1013 - t1014;
+        let t1016 = state.rot[8] * t521;
+        let t1017 = state.rot[2] * t523;
+        let t1018 = t1016 - t1017;
+        let t1019 = state.rot[2] * t522;
+        let t1020 = state.rot[5] * t521;
+        let t1021 = t1019 - t1020;
+        let t1022 = params.k_r * t1015;
+        let t1023 = params.k_r * t1018;
+        let t1024 = params.k_r * t1021;
+        let t1025 = t522 * t1012;
+        let t1026 = t523 * t1009;
+        let t1027 = t1025 - t1026;
+        let t1028 = t523 * t1006;
+        let t1029 = t521 * t1012;
+        let t1030 = t1028 - t1029;
+        let t1031 = t521 * t1009;
+        let t1032 = t522 * t1006;
+        let t1033 = t1031 - t1032;
+        let t1034 = t1022 + t1027;
+        let t1035 = t1023 + t1030;
+        let t1036 = t1024 + t1033;
+        let t1037 = t519 / params.w;
+        let t1038 = t298 * t299;
+        let t1039 = t383 * t384;
+        let t1040 = t468 * t469;
+        let t1041 = state.rot[5] * t1040;
+        let t1042 = state.rot[8] * t1039;
+        let t1043 = t1041 - t1042;
+        let t1044 = state.rot[8] * t1038;
+        let t1045 = state.rot[2] * t1040;
+        let t1046 = t1044 - t1045;
+        let t1047 = state.rot[2] * t1039;
+        let t1048 = state.rot[5] * t1038;
+        let t1049 = t1047 - t1048;
+        let t1050 = t1037 * t1043;
+        let t1051 = t1037 * t1046;
+        let t1052 = t1037 * t1049;
+        let t1053 = t1034 - t1050;
+        let t1054 = t1035 - t1051;
+        let t1055 = t1036 - t1052;
+        let t1056 = state.rot[0] * t1053;
+        let t1057 = state.rot[3] * t1054;
+        let t1058 = t1056 + t1057;
+        let t1059 = state.rot[6] * t1055;
+        let t1060 = t1058 + t1059;
+        let t1061 = state.rot[1] * t1053;
+        let t1062 = state.rot[4] * t1054;
+        let t1063 = t1061 + t1062;
+        let t1064 = state.rot[7] * t1055;
+        let t1065 = t1063 + t1064;
+        let t1066 = state.rot[2] * t1053;
+        let t1067 = state.rot[5] * t1054;
+        let t1068 = t1066 + t1067;
+        let t1069 = state.rot[8] * t1055;
+        let t1070 = t1068 + t1069;
+        let t1071 = params.yaw_rate + t1070;
+        let t1072 = t299 * t299;
+        let t1073 = 0.5 * t1072;
+        let t1074 = t167 + t1073;
+        let t1075 = t384 * t384;
+        let t1076 = 0.5 * t1075;
+        let t1077 = t206 + t1076;
+        let t1078 = t1074 + t1077;
+        let t1079 = t469 * t469;
+        let t1080 = 0.5 * t1079;
+        let t1081 = t245 + t1080;
+        let t1082 = t1078 + t1081;
+        let t1083 = state.rot[2] * t521;
+        let t1084 = state.rot[5] * t522;
+        let t1085 = t1083 + t1084;
+        let t1086 = state.rot[8] * t523;
+        let t1087 = t1085 + t1086;
+        let t1088 = 1.0 - t1087;
+        let t1089 = params.w * t1088;
+        let t1090 = t1082 + t1089;
+        let t1091: f32 = if c0 {
+            let t1092 = -t253;
+            t1092
         } else {
-            let t965: f32 = if c9 {
-                let t966 = 10.0 * t943;
-                let t967 = t966 - t445;
-                let t968 = 3.0 * t947;
-                let t969 = t967 + t968;
-                let t970 = t969 - t952;
-                let t971 = -t970;
-                t971
+            let t1093: f32 = if c1 {
+                let t1094 = -0.5 * t253;
+                let t1095 = t1094 - t526;
+                let t1096 = t7 * t526;
+                let t1097 = t129 * t253;
+                let t1098 = t3 * t1096;
+                let t1099 = -4.0 * t1098;
+                let t1100 = t1099 - t1097;
+                let t1101 = -0.5 * t1100;
+                let t1102 = t1095 + t1101;
+                let t1103 = t129 * t526;
+                let t1104 = -2.0 * t1103;
+                let t1105 = t7 * t1096;
+                let t1106 = -4.0 * t1105;
+                let t1107 = t1104 + t1106;
+                let t1108 = 0.5 * t1107;
+                let t1109 = t1102 + t1108;
+                let t1110 = t7 * t253;
+                let t1111 = t3 * t526;
+                let t1112 = -2.0 * t1111;
+                let t1113 = t1112 - t1110;
+                let t1114 = t130 * t1096;
+                let t1115 = -4.0 * t1114;
+                let t1116 = t129 * t1113;
+                let t1117 = t1115 + t1116;
+                let t1118 = -0.14285715 * t1117;
+                let t1119 = t1109 + t1118;
+                t1119
             } else {
-                let t972: f32 = if c10 {
-                    t445
+                let t1120: f32 = if c2 {
+                    let t1121 = t0 * t253;
+                    t1121
                 } else {
-                    let t973: f32 = if c11 {
-                        let t974 = -10.0 * t954;
-                        let t975 = t445 + t974;
-                        let t976 = 3.0 * t958;
-                        let t977 = t975 + t976;
-                        let t978 = t977 - t963;
-                        t978
+                    let t1122: f32 = if c3 {
+                        let t1123 = 0.5 * t253;
+                        let t1124 = t531 + t1123;
+                        let t1125 = t14 * t531;
+                        let t1126 = t131 * t253;
+                        let t1127 = t10 * t1125;
+                        let t1128 = 4.0 * t1127;
+                        let t1129 = t1126 + t1128;
+                        let t1130 = -0.5 * t1129;
+                        let t1131 = t1124 + t1130;
+                        let t1132 = t131 * t531;
+                        let t1133 = 2.0 * t1132;
+                        let t1134 = t14 * t1125;
+                        let t1135 = 4.0 * t1134;
+                        let t1136 = t1133 + t1135;
+                        let t1137 = 0.5 * t1136;
+                        let t1138 = t1131 + t1137;
+                        let t1139 = t14 * t253;
+                        let t1140 = t10 * t531;
+                        let t1141 = 2.0 * t1140;
+                        let t1142 = t1139 + t1141;
+                        let t1143 = t132 * t1125;
+                        let t1144 = 4.0 * t1143;
+                        let t1145 = t131 * t1142;
+                        let t1146 = t1144 + t1145;
+                        let t1147 = -0.14285715 * t1146;
+                        let t1148 = t1138 + t1147;
+                        t1148
                     } else {
-                        0.0
+                        t253
                     };
-                    t973
+                    t1122
                 };
-                t972
+                t1120
             };
-            t965
+            t1093
         };
-        let t979 = t116 * t445;
-        let t980 = t115 * t942;
-        let t981 = -2.0 * t980;
-        let t982 = t981 - t979;
-        let t983 = t121 * t445;
-        let t984 = t120 * t953;
-        let t985 = 2.0 * t984;
-        let t986 = t983 + t985;
-        let t987: f32 = if c8 {
-            0.0
+        let t1149 = params.k * t1091;
+        let t1150: f32 = if c4 {
+            let t1151 = -t338;
+            t1151
         } else {
-            let t988: f32 = if c9 {
-                let t989 = 10.0 * t982;
-                let t990 = 4.0 * t943;
-                let t991 = t140 * t445;
-                let t992 = t115 * t982;
-                let t993 = t992 - t991;
-                let t994 = -4.0 * t993;
-                let t995 = t990 + t994;
-                let t996 = 3.0 * t995;
-                let t997 = t989 + t996;
-                let t998 = -2.0 * t947;
-                let t999 = t140 * t942;
-                let t1000 = -2.0 * t999;
-                let t1001 = t116 * t982;
-                let t1002 = t1000 + t1001;
-                let t1003 = -4.0 * t1002;
-                let t1004 = t998 + t1003;
-                let t1005 = t997 - t1004;
-                let t1006 = -t1005;
-                t1006
+            let t1152: f32 = if c5 {
+                let t1153 = -0.5 * t338;
+                let t1154 = t1153 - t683;
+                let t1155 = t49 * t683;
+                let t1156 = t168 * t338;
+                let t1157 = t45 * t1155;
+                let t1158 = -4.0 * t1157;
+                let t1159 = t1158 - t1156;
+                let t1160 = -0.5 * t1159;
+                let t1161 = t1154 + t1160;
+                let t1162 = t168 * t683;
+                let t1163 = -2.0 * t1162;
+                let t1164 = t49 * t1155;
+                let t1165 = -4.0 * t1164;
+                let t1166 = t1163 + t1165;
+                let t1167 = 0.5 * t1166;
+                let t1168 = t1161 + t1167;
+                let t1169 = t49 * t338;
+                let t1170 = t45 * t683;
+                let t1171 = -2.0 * t1170;
+                let t1172 = t1171 - t1169;
+                let t1173 = t169 * t1155;
+                let t1174 = -4.0 * t1173;
+                let t1175 = t168 * t1172;
+                let t1176 = t1174 + t1175;
+                let t1177 = -0.14285715 * t1176;
+                let t1178 = t1168 + t1177;
+                t1178
             } else {
-                let t1007: f32 = if c10 {
-                    0.0
+                let t1179: f32 = if c6 {
+                    let t1180 = t1 * t338;
+                    t1180
                 } else {
-                    let t1008: f32 = if c11 {
-                        let t1009 = -10.0 * t986;
-                        let t1010 = t141 * t445;
-                        let t1011 = t120 * t986;
-                        let t1012 = t1010 + t1011;
-                        let t1013 = t954 + t1012;
-                        let t1014 = 12.0 * t1013;
-                        let t1015 = t1009 + t1014;
-                        let t1016 = 2.0 * t958;
-                        let t1017 = t141 * t953;
-                        let t1018 = 2.0 * t1017;
-                        let t1019 = t121 * t986;
-                        let t1020 = t1018 + t1019;
-                        let t1021 = 4.0 * t1020;
-                        let t1022 = t1016 + t1021;
-                        let t1023 = t1015 - t1022;
-                        t1023
+                    let t1181: f32 = if c7 {
+                        let t1182 = 0.5 * t338;
+                        let t1183 = t688 + t1182;
+                        let t1184 = t56 * t688;
+                        let t1185 = t170 * t338;
+                        let t1186 = t52 * t1184;
+                        let t1187 = 4.0 * t1186;
+                        let t1188 = t1185 + t1187;
+                        let t1189 = -0.5 * t1188;
+                        let t1190 = t1183 + t1189;
+                        let t1191 = t170 * t688;
+                        let t1192 = 2.0 * t1191;
+                        let t1193 = t56 * t1184;
+                        let t1194 = 4.0 * t1193;
+                        let t1195 = t1192 + t1194;
+                        let t1196 = 0.5 * t1195;
+                        let t1197 = t1190 + t1196;
+                        let t1198 = t56 * t338;
+                        let t1199 = t52 * t688;
+                        let t1200 = 2.0 * t1199;
+                        let t1201 = t1198 + t1200;
+                        let t1202 = t171 * t1184;
+                        let t1203 = 4.0 * t1202;
+                        let t1204 = t170 * t1201;
+                        let t1205 = t1203 + t1204;
+                        let t1206 = -0.14285715 * t1205;
+                        let t1207 = t1197 + t1206;
+                        t1207
                     } else {
-                        0.0
+                        t338
                     };
-                    t1008
+                    t1181
                 };
-                t1007
+                t1179
             };
-            t988
+            t1152
         };
-        let t1024 = t523 * t964;
-        let t1025 = t525 * t525;
-        let t1026 = t445 * t987;
-        let t1027 = state.rot[8] * t537;
-        let t1028 = t1027 - params.g;
-        let t1029 = t1028 - p_star[2][2];
-        let t1030 = t445 * t1029;
-        let t1031 = t446 * t1029;
-        let t1032 = t445 * t1030;
-        let t1033 = 2.0 * t1032;
-        let t1034 = t1031 + t1033;
-        let t1035 = 4.0 * t1034;
-        let t1036 = 28.0 * t1029;
-        let t1037 = t450 * t1029;
-        let t1038 = t452 * t1029;
-        let t1039: f32 = if c30 {
-            let t1040 = 36.0 * t1030;
-            let t1041 = t1035 + t1040;
-            let t1042 = t1041 + t1036;
-            let t1043 = 0.041666668 * t1042;
-            t1043
+        let t1208 = params.k * t1150;
+        let t1209: f32 = if c8 {
+            let t1210 = -t423;
+            t1210
         } else {
-            let t1044: f32 = if c31 {
-                let t1045 = t451 * t1037;
-                let t1046 = -0.16666667 * t1045;
-                t1046
+            let t1211: f32 = if c9 {
+                let t1212 = -0.5 * t423;
+                let t1213 = t1212 - t840;
+                let t1214 = t91 * t840;
+                let t1215 = t207 * t423;
+                let t1216 = t87 * t1214;
+                let t1217 = -4.0 * t1216;
+                let t1218 = t1217 - t1215;
+                let t1219 = -0.5 * t1218;
+                let t1220 = t1213 + t1219;
+                let t1221 = t207 * t840;
+                let t1222 = -2.0 * t1221;
+                let t1223 = t91 * t1214;
+                let t1224 = -4.0 * t1223;
+                let t1225 = t1222 + t1224;
+                let t1226 = 0.5 * t1225;
+                let t1227 = t1220 + t1226;
+                let t1228 = t91 * t423;
+                let t1229 = t87 * t840;
+                let t1230 = -2.0 * t1229;
+                let t1231 = t1230 - t1228;
+                let t1232 = t208 * t1214;
+                let t1233 = -4.0 * t1232;
+                let t1234 = t207 * t1231;
+                let t1235 = t1233 + t1234;
+                let t1236 = -0.14285715 * t1235;
+                let t1237 = t1227 + t1236;
+                t1237
             } else {
-                let t1047: f32 = if c32 {
-                    0.0
+                let t1238: f32 = if c10 {
+                    let t1239 = t2 * t423;
+                    t1239
                 } else {
-                    let t1048: f32 = if c33 {
-                        let t1049 = t453 * t1038;
-                        let t1050 = 0.16666667 * t1049;
-                        t1050
+                    let t1240: f32 = if c11 {
+                        let t1241 = 0.5 * t423;
+                        let t1242 = t845 + t1241;
+                        let t1243 = t98 * t845;
+                        let t1244 = t209 * t423;
+                        let t1245 = t94 * t1243;
+                        let t1246 = 4.0 * t1245;
+                        let t1247 = t1244 + t1246;
+                        let t1248 = -0.5 * t1247;
+                        let t1249 = t1242 + t1248;
+                        let t1250 = t209 * t845;
+                        let t1251 = 2.0 * t1250;
+                        let t1252 = t98 * t1243;
+                        let t1253 = 4.0 * t1252;
+                        let t1254 = t1251 + t1253;
+                        let t1255 = 0.5 * t1254;
+                        let t1256 = t1249 + t1255;
+                        let t1257 = t98 * t423;
+                        let t1258 = t94 * t845;
+                        let t1259 = 2.0 * t1258;
+                        let t1260 = t1257 + t1259;
+                        let t1261 = t210 * t1243;
+                        let t1262 = 4.0 * t1261;
+                        let t1263 = t209 * t1260;
+                        let t1264 = t1262 + t1263;
+                        let t1265 = -0.14285715 * t1264;
+                        let t1266 = t1256 + t1265;
+                        t1266
                     } else {
-                        let t1051 = -36.0 * t1030;
-                        let t1052 = t1035 + t1051;
-                        let t1053 = t1036 + t1052;
-                        let t1054 = 0.041666668 * t1053;
-                        t1054
+                        t423
                     };
-                    t1048
+                    t1240
                 };
-                t1047
+                t1238
             };
-            t1044
+            t1211
         };
-        let t1055 = t1029 + t1039;
-        let t1056 = 24.0 * t1030;
-        let t1057: f32 = if c30 {
-            let t1058 = 36.0 * t1029;
-            let t1059 = t1056 + t1058;
-            let t1060 = 0.041666668 * t1059;
-            t1060
-        } else {
-            let t1061: f32 = if c31 {
-                let t1062 = t451 * t1029;
-                let t1063 = t450 * t1037;
-                let t1064 = 2.0 * t1063;
-                let t1065 = t1062 + t1064;
-                let t1066 = -0.16666667 * t1065;
-                t1066
-            } else {
-                let t1067: f32 = if c32 {
-                    0.0
-                } else {
-                    let t1068: f32 = if c33 {
-                        let t1069 = t453 * t1029;
-                        let t1070 = t452 * t1038;
-                        let t1071 = 2.0 * t1070;
-                        let t1072 = t1069 + t1071;
-                        let t1073 = 0.16666667 * t1072;
-                        t1073
-                    } else {
-                        let t1074 = -36.0 * t1029;
-                        let t1075 = t1056 + t1074;
-                        let t1076 = 0.041666668 * t1075;
-                        t1076
-                    };
-                    t1068
-                };
-                t1067
-            };
-            t1061
-        };
-        let t1077 = t964 + t1055;
-        let t1078: f32 = if c34 {
-            0.0
-        } else {
-            let t1079: f32 = if c35 {
-                let t1080 = t492 * t1077;
-                let t1081 = t493 * t1080;
-                let t1082 = 10.0 * t1081;
-                let t1083 = t1082 - t1077;
-                let t1084 = t494 * t1077;
-                let t1085 = t492 * t1081;
-                let t1086 = -4.0 * t1085;
-                let t1087 = t1086 - t1084;
-                let t1088 = 3.0 * t1087;
-                let t1089 = t1083 + t1088;
-                let t1090 = t494 * t1080;
-                let t1091 = -2.0 * t1090;
-                let t1092 = t493 * t1081;
-                let t1093 = -4.0 * t1092;
-                let t1094 = t1091 + t1093;
-                let t1095 = t1089 - t1094;
-                let t1096 = -t1095;
-                t1096
-            } else {
-                let t1097: f32 = if c36 {
-                    t1077
-                } else {
-                    let t1098: f32 = if c37 {
-                        let t1099 = t495 * t1077;
-                        let t1100 = t496 * t1099;
-                        let t1101 = -10.0 * t1100;
-                        let t1102 = t1077 + t1101;
-                        let t1103 = t497 * t1077;
-                        let t1104 = t495 * t1100;
-                        let t1105 = 4.0 * t1104;
-                        let t1106 = t1103 + t1105;
-                        let t1107 = 3.0 * t1106;
-                        let t1108 = t1102 + t1107;
-                        let t1109 = t497 * t1099;
-                        let t1110 = 2.0 * t1109;
-                        let t1111 = t496 * t1100;
-                        let t1112 = 4.0 * t1111;
-                        let t1113 = t1110 + t1112;
-                        let t1114 = t1108 - t1113;
-                        t1114
-                    } else {
-                        0.0
-                    };
-                    t1098
-                };
-                t1097
-            };
-            t1079
-        };
-        let t1115: f32 = if c38 {
-            0.0
-        } else {
-            let t1116 = t518 * t518;
-            let t1117 = t521 * t521;
-            let t1118 = t964 + t1029;
-            let t1119 = t1116 * t1118;
-            let t1120 = t518 * t1039;
-            let t1121 = t454 * t1119;
-            let t1122 = t1120 - t1121;
-            let t1123 = t1117 * t1122;
-            let t1124 = -t1123;
-            t1124
-        };
-        let t1125 = params.k * t1115;
-        let t1126 = t125 * t1125;
-        let t1127 = t1024 + t1126;
-        let t1128 = t1025 * t1057;
-        let t1129 = t525 * t1127;
-        let t1130 = t524 * t1128;
-        let t1131 = t1129 - t1130;
-        let t1132 = t1078 + t1131;
-        let t1133 = t142 * t1029;
-        let t1134 = t1026 + t1133;
-        let t1135 = t528 * t1128;
-        let t1136 = t525 * t1134;
-        let t1137 = t1136 - t1135;
-        let t1138 = t1132 + t1137;
-        let t1139 = p_star[3][2] - t1138;
-        let t1140 = t544 * t544;
-        let t1141 = t357 * t744;
-        let t1142 = t444 * t941;
-        let t1143 = t1141 + t1142;
-        let t1144 = t532 * t1139;
-        let t1145 = t1143 + t1144;
-        let t1146 = t544 * t1145;
-        let t1147 = t1140 * t1146;
-        let t1148 = t544 * t744;
-        let t1149 = t357 * t1147;
-        let t1150 = t1148 - t1149;
-        let t1151 = t544 * t941;
-        let t1152 = t444 * t1147;
-        let t1153 = t1151 - t1152;
-        let t1154 = t544 * t1139;
-        let t1155 = t532 * t1147;
-        let t1156 = t1154 - t1155;
-        let t1157 = state.rot[5] * t547;
-        let t1158 = state.rot[8] * t546;
-        let t1159 = t1157 - t1158;
-        let t1160 = state.rot[8] * t545;
-        let t1161 = state.rot[2] * t547;
-        let t1162 = t1160 - t1161;
-        let t1163 = state.rot[2] * t546;
-        let t1164 = state.rot[5] * t545;
-        let t1165 = t1163 - t1164;
-        let t1166 = params.k_r * t1159;
-        let t1167 = params.k_r * t1162;
-        let t1168 = params.k_r * t1165;
-        let t1169 = t546 * t1156;
-        let t1170 = t547 * t1153;
-        let t1171 = t1169 - t1170;
-        let t1172 = t547 * t1150;
-        let t1173 = t545 * t1156;
-        let t1174 = t1172 - t1173;
-        let t1175 = t545 * t1153;
-        let t1176 = t546 * t1150;
-        let t1177 = t1175 - t1176;
-        let t1178 = t1166 + t1171;
-        let t1179 = t1167 + t1174;
-        let t1180 = t1168 + t1177;
-        let t1181 = t543 / params.w;
-        let t1182 = t316 * t317;
-        let t1183 = t403 * t404;
-        let t1184 = t490 * t491;
-        let t1185 = state.rot[5] * t1184;
-        let t1186 = state.rot[8] * t1183;
-        let t1187 = t1185 - t1186;
-        let t1188 = state.rot[8] * t1182;
-        let t1189 = state.rot[2] * t1184;
-        let t1190 = t1188 - t1189;
-        let t1191 = state.rot[2] * t1183;
-        let t1192 = state.rot[5] * t1182;
-        let t1193 = t1191 - t1192;
-        let t1194 = t1181 * t1187;
-        let t1195 = t1181 * t1190;
-        let t1196 = t1181 * t1193;
-        let t1197 = t1178 - t1194;
-        let t1198 = t1179 - t1195;
-        let t1199 = t1180 - t1196;
-        let t1200 = state.rot[0] * t1197;
-        let t1201 = state.rot[3] * t1198;
-        let t1202 = t1200 + t1201;
-        let t1203 = state.rot[6] * t1199;
-        let t1204 = t1202 + t1203;
-        let t1205 = state.rot[1] * t1197;
-        let t1206 = state.rot[4] * t1198;
-        let t1207 = t1205 + t1206;
-        let t1208 = state.rot[7] * t1199;
-        let t1209 = t1207 + t1208;
-        let t1210 = state.rot[2] * t1197;
-        let t1211 = state.rot[5] * t1198;
-        let t1212 = t1210 + t1211;
-        let t1213 = state.rot[8] * t1199;
-        let t1214 = t1212 + t1213;
-        let t1215 = params.yaw_rate + t1214;
-        let t1216 = t317 * t317;
-        let t1217 = 0.5 * t1216;
-        let t1218 = t201 + t1217;
-        let t1219 = t404 * t404;
-        let t1220 = 0.5 * t1219;
-        let t1221 = t232 + t1220;
-        let t1222 = t1218 + t1221;
-        let t1223 = t491 * t491;
-        let t1224 = 0.5 * t1223;
-        let t1225 = t263 + t1224;
-        let t1226 = t1222 + t1225;
-        let t1227 = state.rot[2] * t545;
-        let t1228 = state.rot[5] * t546;
-        let t1229 = t1227 + t1228;
-        let t1230 = state.rot[8] * t547;
-        let t1231 = t1229 + t1230;
-        let t1232 = 1.0 - t1231;
-        let t1233 = params.w * t1232;
-        let t1234 = t1226 + t1233;
-        let t1235: f32 = if c0 {
-            let t1236 = -t271;
-            t1236
-        } else {
-            let t1237: f32 = if c1 {
-                let t1238 = -0.5 * t271;
-                let t1239 = t1238 - t548;
-                let t1240 = -0.5 * t553;
-                let t1241 = t1239 + t1240;
-                let t1242 = 0.5 * t558;
-                let t1243 = t1241 + t1242;
-                let t1244 = t28 * t549;
-                let t1245 = -4.0 * t1244;
-                let t1246 = t5 * t588;
-                let t1247 = t1245 + t1246;
-                let t1248 = -0.14285715 * t1247;
-                let t1249 = t1243 + t1248;
-                t1249
-            } else {
-                let t1250: f32 = if c2 {
-                    let t1251 = t0 * t271;
-                    t1251
-                } else {
-                    let t1252: f32 = if c3 {
-                        let t1253 = 0.5 * t271;
-                        let t1254 = t559 + t1253;
-                        let t1255 = -0.5 * t564;
-                        let t1256 = t1254 + t1255;
-                        let t1257 = 0.5 * t569;
-                        let t1258 = t1256 + t1257;
-                        let t1259 = t29 * t560;
-                        let t1260 = 4.0 * t1259;
-                        let t1261 = t10 * t592;
-                        let t1262 = t1260 + t1261;
-                        let t1263 = -0.14285715 * t1262;
-                        let t1264 = t1258 + t1263;
-                        t1264
-                    } else {
-                        t271
-                    };
-                    t1252
-                };
-                t1250
-            };
-            t1237
-        };
-        let t1265 = params.k * t1235;
-        let t1266: f32 = if c4 {
-            let t1267 = -t358;
-            t1267
-        } else {
-            let t1268: f32 = if c5 {
-                let t1269 = -0.5 * t358;
-                let t1270 = t1269 - t745;
-                let t1271 = -0.5 * t750;
-                let t1272 = t1270 + t1271;
-                let t1273 = 0.5 * t755;
-                let t1274 = t1272 + t1273;
-                let t1275 = t84 * t746;
-                let t1276 = -4.0 * t1275;
-                let t1277 = t61 * t785;
-                let t1278 = t1276 + t1277;
-                let t1279 = -0.14285715 * t1278;
-                let t1280 = t1274 + t1279;
-                t1280
-            } else {
-                let t1281: f32 = if c6 {
-                    let t1282 = t1 * t358;
-                    t1282
-                } else {
-                    let t1283: f32 = if c7 {
-                        let t1284 = 0.5 * t358;
-                        let t1285 = t756 + t1284;
-                        let t1286 = -0.5 * t761;
-                        let t1287 = t1285 + t1286;
-                        let t1288 = 0.5 * t766;
-                        let t1289 = t1287 + t1288;
-                        let t1290 = t85 * t757;
-                        let t1291 = 4.0 * t1290;
-                        let t1292 = t66 * t789;
-                        let t1293 = t1291 + t1292;
-                        let t1294 = -0.14285715 * t1293;
-                        let t1295 = t1289 + t1294;
-                        t1295
-                    } else {
-                        t358
-                    };
-                    t1283
-                };
-                t1281
-            };
-            t1268
-        };
-        let t1296 = params.k * t1266;
-        let t1297: f32 = if c8 {
-            let t1298 = -t445;
-            t1298
-        } else {
-            let t1299: f32 = if c9 {
-                let t1300 = -0.5 * t445;
-                let t1301 = t1300 - t942;
-                let t1302 = -0.5 * t947;
-                let t1303 = t1301 + t1302;
-                let t1304 = 0.5 * t952;
-                let t1305 = t1303 + t1304;
-                let t1306 = t140 * t943;
-                let t1307 = -4.0 * t1306;
-                let t1308 = t117 * t982;
-                let t1309 = t1307 + t1308;
-                let t1310 = -0.14285715 * t1309;
-                let t1311 = t1305 + t1310;
-                t1311
-            } else {
-                let t1312: f32 = if c10 {
-                    let t1313 = t2 * t445;
-                    t1313
-                } else {
-                    let t1314: f32 = if c11 {
-                        let t1315 = 0.5 * t445;
-                        let t1316 = t953 + t1315;
-                        let t1317 = -0.5 * t958;
-                        let t1318 = t1316 + t1317;
-                        let t1319 = 0.5 * t963;
-                        let t1320 = t1318 + t1319;
-                        let t1321 = t141 * t954;
-                        let t1322 = 4.0 * t1321;
-                        let t1323 = t122 * t986;
-                        let t1324 = t1322 + t1323;
-                        let t1325 = -0.14285715 * t1324;
-                        let t1326 = t1320 + t1325;
-                        t1326
-                    } else {
-                        t445
-                    };
-                    t1314
-                };
-                t1312
-            };
-            t1299
-        };
-        let t1327 = params.k * t1297;
-        let t1328 = state.rot[0] * t1209;
-        let t1329 = state.rot[1] * t1204;
-        let t1330 = t1328 - t1329;
-        let t1331 = state.rot[3] * t1209;
-        let t1332 = state.rot[4] * t1204;
-        let t1333 = t1331 - t1332;
-        let t1334 = state.rot[6] * t1209;
-        let t1335 = state.rot[7] * t1204;
-        let t1336 = t1334 - t1335;
-        let t1337 = t317 * t682;
-        let t1338 = t1265 + t1337;
-        let t1339 = t404 * t879;
-        let t1340 = t1296 + t1339;
-        let t1341 = t1338 + t1340;
-        let t1342 = t491 * t1077;
-        let t1343 = t1327 + t1342;
-        let t1344 = t1341 + t1343;
-        let t1345 = t545 * t1330;
-        let t1346 = state.rot[2] * t1150;
-        let t1347 = t1345 + t1346;
-        let t1348 = t546 * t1333;
-        let t1349 = state.rot[5] * t1153;
-        let t1350 = t1348 + t1349;
-        let t1351 = t1347 + t1350;
-        let t1352 = t547 * t1336;
-        let t1353 = state.rot[8] * t1156;
-        let t1354 = t1352 + t1353;
-        let t1355 = t1351 + t1354;
-        let t1356 = params.w * t1355;
-        let t1357 = t1344 - t1356;
-        let t1358 = t324 * t1182;
-        let t1359 = t265 + t1358;
-        let t1360 = t411 * t1183;
-        let t1361 = t267 + t1360;
-        let t1362 = t1359 + t1361;
-        let t1363 = t498 * t1184;
-        let t1364 = t269 + t1363;
-        let t1365 = t1362 + t1364;
-        let t1366 = t1159 * t1159;
-        let t1367 = t1162 * t1162;
-        let t1368 = t1366 + t1367;
-        let t1369 = t1165 * t1165;
-        let t1370 = t1368 + t1369;
-        let t1371 = t270 * t1370;
-        let t1372 = t1365 + t1371;
-        let t1373 = -t1372;
+        let t1267 = params.k * t1209;
+        let t1268 = state.rot[0] * t1065;
+        let t1269 = state.rot[1] * t1060;
+        let t1270 = t1268 - t1269;
+        let t1271 = state.rot[3] * t1065;
+        let t1272 = state.rot[4] * t1060;
+        let t1273 = t1271 - t1272;
+        let t1274 = state.rot[6] * t1065;
+        let t1275 = state.rot[7] * t1060;
+        let t1276 = t1274 - t1275;
+        let t1277 = t299 * t632;
+        let t1278 = t1149 + t1277;
+        let t1279 = t384 * t789;
+        let t1280 = t1208 + t1279;
+        let t1281 = t1278 + t1280;
+        let t1282 = t469 * t947;
+        let t1283 = t1267 + t1282;
+        let t1284 = t1281 + t1283;
+        let t1285 = t521 * t1270;
+        let t1286 = state.rot[2] * t1006;
+        let t1287 = t1285 + t1286;
+        let t1288 = t522 * t1273;
+        let t1289 = state.rot[5] * t1009;
+        let t1290 = t1288 + t1289;
+        let t1291 = t1287 + t1290;
+        let t1292 = t523 * t1276;
+        let t1293 = state.rot[8] * t1012;
+        let t1294 = t1292 + t1293;
+        let t1295 = t1291 + t1294;
+        let t1296 = params.w * t1295;
+        let t1297 = t1284 - t1296;
+        let t1298 = t314 * t1038;
+        let t1299 = t247 + t1298;
+        let t1300 = t399 * t1039;
+        let t1301 = t249 + t1300;
+        let t1302 = t1299 + t1301;
+        let t1303 = t484 * t1040;
+        let t1304 = t251 + t1303;
+        let t1305 = t1302 + t1304;
+        let t1306 = t1015 * t1015;
+        let t1307 = t1018 * t1018;
+        let t1308 = t1306 + t1307;
+        let t1309 = t1021 * t1021;
+        let t1310 = t1308 + t1309;
+        let t1311 = t252 * t1310;
+        let t1312 = t1305 + t1311;
+        let t1313 = -t1312;
         Outputs {
-            force: [t357, t444, t532],
-            thrust: t537,
-            r_star: [t545, t546, t547],
-            force_dot: [t744, t941, t1139],
-            r_star_dot: [t1150, t1153, t1156],
-            omega: [t1204, t1209, t1215],
-            lyapunov: t1234,
-            lyapunov_dot: t1357,
-            lyapunov_dot_formula: t1373,
+            force: [t337, t422, t508],
+            thrust: t513,
+            r_star: [t521, t522, t523],
+            force_dot: [t680, t837, t995],
+            r_star_dot: [t1006, t1009, t1012],
+            omega: [t1060, t1065, t1071],
+            lyapunov: t1090,
+            lyapunov_dot: t1297,
+            lyapunov_dot_formula: t1313,
         }
     }
 }

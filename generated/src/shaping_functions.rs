@@ -4,16 +4,16 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/shaping.rs` (sha256 `1b7a2e311db9ab499246510eb16df0413d3fa1d1ce230fb493358bf05c05e844`)
+//! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`), and what the same outputs would cost written as trees without sharing:
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `shaping_functions::thesis` | 42 | 49 | 0 | 1 | 0 | 0 | 36 | 128 | 318 |
+//! | `shaping_functions::thesis` | 38 | 56 | 0 | 3 | 0 | 0 | 36 | 133 | 385 |
 //! | `shaping_functions::smooth` | 29 | 45 | 1 | 3 | 1 | 0 | 16 | 95 | 841 |
-//! | `shaping_functions::c3` | 58 | 87 | 0 | 5 | 0 | 0 | 36 | 186 | 976 |
+//! | `shaping_functions::c3` | 58 | 97 | 0 | 5 | 0 | 0 | 36 | 196 | 1092 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -90,67 +90,66 @@ pub struct Outputs<F> {
 pub mod thesis {
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 128;
+    pub const OPERATIONS: usize = 133;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
         let c0: bool = state.s < -1.5;
         let c1: bool = state.s < -0.5;
-        let t0 = state.s * state.s;
+        let t0 = -1.5 - state.s;
         let t1 = t0 * t0;
-        let t2 = -0.5 * t1;
-        let t3 = state.s * t0;
-        let t4 = -2.0 * t3;
+        let t2 = t0 * t1;
         let c2: bool = state.s <= 0.5;
         let c3: bool = state.s <= 1.5;
-        let t5: f64 = if c0 {
+        let t3 = state.s + -1.5;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let t6: f64 = if c0 {
             -1.0
         } else {
-            let t6: f64 = if c1 {
-                let t7 = t2 + t4;
-                let t8 = -2.25 * t0;
-                let t9 = t7 + t8;
-                let t10 = -0.15625 + t9;
-                t10
+            let t7: f64 = if c1 {
+                let t8 = 1.0 + t2;
+                let t9 = t1 * t1;
+                let t10 = 0.5 * t9;
+                let t11 = t8 + t10;
+                let t12 = -t11;
+                t12
             } else {
-                let t11: f64 = if c2 {
+                let t13: f64 = if c2 {
                     state.s
                 } else {
-                    let t12: f64 = if c3 {
-                        let t13 = 2.25 * t0;
-                        let t14 = 0.5 * t1;
-                        let t15 = t4 + t14;
-                        let t16 = t13 + t15;
-                        let t17 = 0.15625 + t16;
-                        t17
+                    let t14: f64 = if c3 {
+                        let t15 = 1.0 + t5;
+                        let t16 = t4 * t4;
+                        let t17 = 0.5 * t16;
+                        let t18 = t15 + t17;
+                        t18
                     } else {
                         1.0
                     };
-                    t12
+                    t14
                 };
-                t11
+                t13
             };
-            t6
+            t7
         };
-        let t18 = 4.0 * t3;
-        let t19 = -6.0 * t0;
-        let t20: f64 = if c0 {
+        let t19: f64 = if c0 {
             0.0
         } else {
-            let t21: f64 = if c1 {
-                let t22 = t4 + t19;
-                let t23 = -4.5 * state.s;
-                let t24 = t22 + t23;
+            let t20: f64 = if c1 {
+                let t21 = -3.0 * t1;
+                let t22 = -2.0 * t2;
+                let t23 = t21 + t22;
+                let t24 = -t23;
                 t24
             } else {
                 let t25: f64 = if c2 {
                     1.0
                 } else {
                     let t26: f64 = if c3 {
-                        let t27 = 2.0 * t3;
-                        let t28 = 4.5 * state.s;
-                        let t29 = t27 + t19;
-                        let t30 = t28 + t29;
-                        t30
+                        let t27 = 3.0 * t4;
+                        let t28 = 2.0 * t5;
+                        let t29 = t27 + t28;
+                        t29
                     } else {
                         0.0
                     };
@@ -158,292 +157,297 @@ pub mod thesis {
                 };
                 t25
             };
-            t21
+            t20
         };
-        let t31 = -12.0 * state.s;
-        let t32: f64 = if c0 {
+        let t30: f64 = if c0 {
             0.0
         } else {
-            let t33: f64 = if c1 {
-                let t34 = t19 + t31;
-                let t35 = -4.5 + t34;
-                t35
+            let t31: f64 = if c1 {
+                let t32 = t0 + t1;
+                let t33 = -6.0 * t32;
+                t33
             } else {
-                let t36: f64 = if c2 {
+                let t34: f64 = if c2 {
                     0.0
                 } else {
-                    let t37: f64 = if c3 {
-                        let t38 = 6.0 * t0;
-                        let t39 = t38 + t31;
-                        let t40 = 4.5 + t39;
-                        t40
+                    let t35: f64 = if c3 {
+                        let t36 = t3 + t4;
+                        let t37 = 6.0 * t36;
+                        t37
                     } else {
                         0.0
                     };
-                    t37
+                    t35
                 };
-                t36
+                t34
             };
-            t33
+            t31
         };
-        let t41: f64 = if c0 {
+        let t38: f64 = if c0 {
             0.0
         } else {
-            let t42: f64 = if c1 {
-                let t43 = -12.0 + t31;
-                t43
+            let t39: f64 = if c1 {
+                let t40 = -2.0 * t0;
+                let t41 = -1.0 + t40;
+                let t42 = -6.0 * t41;
+                t42
             } else {
-                let t44: f64 = if c2 {
+                let t43: f64 = if c2 {
                     0.0
                 } else {
-                    let t45: f64 = if c3 {
-                        let t46 = 12.0 * state.s;
-                        let t47 = -12.0 + t46;
+                    let t44: f64 = if c3 {
+                        let t45 = 2.0 * t3;
+                        let t46 = 1.0 + t45;
+                        let t47 = 6.0 * t46;
                         t47
                     } else {
                         0.0
                     };
-                    t45
+                    t44
                 };
-                t44
+                t43
             };
-            t42
+            t39
         };
-        let t48: f64 = if c0 {
-            let t49 = -0.525 - state.s;
-            t49
-        } else {
-            let t50 = state.s * t1;
-            let t51: f64 = if c1 {
-                let t52 = -0.1 * t50;
-                let t53 = t2 + t52;
-                let t54 = -0.75 * t3;
-                let t55 = t53 + t54;
-                let t56 = -0.15625 * state.s;
-                let t57 = t55 + t56;
-                let t58 = -0.018750000000000003 + t57;
-                t58
-            } else {
-                let t59: f64 = if c2 {
-                    let t60 = 0.5 * t0;
-                    t60
-                } else {
-                    let t61: f64 = if c3 {
-                        let t62 = 0.75 * t3;
-                        let t63 = 0.15625 * state.s;
-                        let t64 = 0.1 * t50;
-                        let t65 = t2 + t64;
-                        let t66 = t62 + t65;
-                        let t67 = t63 + t66;
-                        let t68 = -0.018750000000000003 + t67;
-                        t68
-                    } else {
-                        let t69 = state.s + -0.525;
-                        t69
-                    };
-                    t61
-                };
-                t59
-            };
+        let t48 = state.s * state.s;
+        let t49 = state.s * t48;
+        let t50: f64 = if c0 {
+            let t51 = -0.525 - state.s;
             t51
+        } else {
+            let t52 = t48 * t48;
+            let t53 = state.s * t52;
+            let t54 = -0.5 * t52;
+            let t55: f64 = if c1 {
+                let t56 = -0.1 * t53;
+                let t57 = t56 + t54;
+                let t58 = -0.75 * t49;
+                let t59 = t57 + t58;
+                let t60 = -0.15625 * state.s;
+                let t61 = t59 + t60;
+                let t62 = -0.018750000000000003 + t61;
+                t62
+            } else {
+                let t63: f64 = if c2 {
+                    let t64 = 0.5 * t48;
+                    t64
+                } else {
+                    let t65: f64 = if c3 {
+                        let t66 = 0.75 * t49;
+                        let t67 = 0.15625 * state.s;
+                        let t68 = 0.1 * t53;
+                        let t69 = t54 + t68;
+                        let t70 = t66 + t69;
+                        let t71 = t67 + t70;
+                        let t72 = -0.018750000000000003 + t71;
+                        t72
+                    } else {
+                        let t73 = state.s + -0.525;
+                        t73
+                    };
+                    t65
+                };
+                t63
+            };
+            t55
         };
         let c4: bool = state.s < -2.0;
-        let t70 = 28.0 * state.s;
+        let t74 = 4.0 * t49;
+        let t75 = 28.0 * state.s;
         let c5: bool = state.s < -1.0;
-        let t71 = state.s + 1.0;
-        let t72 = t71 * t71;
+        let t76 = state.s + 1.0;
+        let t77 = t76 * t76;
         let c6: bool = state.s <= 1.0;
         let c7: bool = state.s <= 2.0;
-        let t73 = state.s + -1.0;
-        let t74 = t73 * t73;
-        let t75: f64 = if c4 {
-            let t76 = 18.0 * t0;
-            let t77 = t18 + t76;
-            let t78 = t77 + t70;
-            let t79 = 15.0 + t78;
-            let t80 = 0.041666666666666664 * t79;
-            t80
+        let t78 = state.s + -1.0;
+        let t79 = t78 * t78;
+        let t80: f64 = if c4 {
+            let t81 = 18.0 * t48;
+            let t82 = t74 + t81;
+            let t83 = t82 + t75;
+            let t84 = 15.0 + t83;
+            let t85 = 0.041666666666666664 * t84;
+            t85
         } else {
-            let t81: f64 = if c5 {
-                let t82 = t72 * t72;
-                let t83 = -0.041666666666666664 * t82;
-                t83
+            let t86: f64 = if c5 {
+                let t87 = t77 * t77;
+                let t88 = -0.041666666666666664 * t87;
+                t88
             } else {
-                let t84: f64 = if c6 {
+                let t89: f64 = if c6 {
                     0.0
                 } else {
-                    let t85: f64 = if c7 {
-                        let t86 = t74 * t74;
-                        let t87 = 0.041666666666666664 * t86;
-                        t87
-                    } else {
-                        let t88 = -18.0 * t0;
-                        let t89 = t18 + t88;
-                        let t90 = t70 + t89;
-                        let t91 = -15.0 + t90;
+                    let t90: f64 = if c7 {
+                        let t91 = t79 * t79;
                         let t92 = 0.041666666666666664 * t91;
                         t92
+                    } else {
+                        let t93 = -18.0 * t48;
+                        let t94 = t74 + t93;
+                        let t95 = t75 + t94;
+                        let t96 = -15.0 + t95;
+                        let t97 = 0.041666666666666664 * t96;
+                        t97
                     };
-                    t85
+                    t90
                 };
-                t84
+                t89
             };
-            t81
+            t86
         };
-        let t93 = state.s + t75;
-        let t94 = 12.0 * t0;
-        let t95: f64 = if c4 {
-            let t96 = 36.0 * state.s;
-            let t97 = t94 + t96;
-            let t98 = 28.0 + t97;
-            let t99 = 0.041666666666666664 * t98;
-            t99
+        let t98 = state.s + t80;
+        let t99 = 12.0 * t48;
+        let t100: f64 = if c4 {
+            let t101 = 36.0 * state.s;
+            let t102 = t99 + t101;
+            let t103 = 28.0 + t102;
+            let t104 = 0.041666666666666664 * t103;
+            t104
         } else {
-            let t100: f64 = if c5 {
-                let t101 = t71 * t72;
-                let t102 = -0.16666666666666666 * t101;
-                t102
+            let t105: f64 = if c5 {
+                let t106 = t76 * t77;
+                let t107 = -0.16666666666666666 * t106;
+                t107
             } else {
-                let t103: f64 = if c6 {
+                let t108: f64 = if c6 {
                     0.0
                 } else {
-                    let t104: f64 = if c7 {
-                        let t105 = t73 * t74;
-                        let t106 = 0.16666666666666666 * t105;
-                        t106
+                    let t109: f64 = if c7 {
+                        let t110 = t78 * t79;
+                        let t111 = 0.16666666666666666 * t110;
+                        t111
                     } else {
-                        let t107 = -36.0 * state.s;
-                        let t108 = t94 + t107;
-                        let t109 = 28.0 + t108;
-                        let t110 = 0.041666666666666664 * t109;
-                        t110
+                        let t112 = -36.0 * state.s;
+                        let t113 = t99 + t112;
+                        let t114 = 28.0 + t113;
+                        let t115 = 0.041666666666666664 * t114;
+                        t115
                     };
-                    t104
+                    t109
                 };
-                t103
+                t108
             };
-            t100
+            t105
         };
-        let t111 = 1.0 + t95;
-        let t112 = 24.0 * state.s;
-        let t113: f64 = if c4 {
-            let t114 = 36.0 + t112;
-            let t115 = 0.041666666666666664 * t114;
-            t115
+        let t116 = 1.0 + t100;
+        let t117 = 24.0 * state.s;
+        let t118: f64 = if c4 {
+            let t119 = 36.0 + t117;
+            let t120 = 0.041666666666666664 * t119;
+            t120
         } else {
-            let t116: f64 = if c5 {
-                let t117 = -0.5 * t72;
-                t117
+            let t121: f64 = if c5 {
+                let t122 = -0.5 * t77;
+                t122
             } else {
-                let t118: f64 = if c6 {
+                let t123: f64 = if c6 {
                     0.0
                 } else {
-                    let t119: f64 = if c7 {
-                        let t120 = 0.5 * t74;
-                        t120
+                    let t124: f64 = if c7 {
+                        let t125 = 0.5 * t79;
+                        t125
                     } else {
-                        let t121 = -36.0 + t112;
-                        let t122 = 0.041666666666666664 * t121;
-                        t122
+                        let t126 = -36.0 + t117;
+                        let t127 = 0.041666666666666664 * t126;
+                        t127
                     };
-                    t119
+                    t124
                 };
-                t118
+                t123
             };
-            t116
+            t121
         };
-        let t123: f64 = if c4 {
+        let t128: f64 = if c4 {
             1.0
         } else {
-            let t124: f64 = if c5 {
-                let t125 = -t71;
-                t125
+            let t129: f64 = if c5 {
+                let t130 = -t76;
+                t130
             } else {
-                let t126: f64 = if c6 {
+                let t131: f64 = if c6 {
                     0.0
                 } else {
-                    let t127: f64 = if c7 { t73 } else { 1.0 };
-                    t127
+                    let t132: f64 = if c7 { t78 } else { 1.0 };
+                    t132
                 };
-                t126
+                t131
             };
-            t124
+            t129
         };
         Outputs {
-            sigma: t5,
-            d_sigma: t20,
-            d2_sigma: t32,
-            d3_sigma: t41,
-            sigma_int: t48,
-            rho: t5,
-            d_rho: t20,
-            d2_rho: t32,
-            omega: t93,
-            d_omega: t111,
-            d2_omega: t113,
-            d3_omega: t123,
+            sigma: t6,
+            d_sigma: t19,
+            d2_sigma: t30,
+            d3_sigma: t38,
+            sigma_int: t50,
+            rho: t6,
+            d_rho: t19,
+            d2_rho: t30,
+            omega: t98,
+            d_omega: t116,
+            d2_omega: t118,
+            d3_omega: t128,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
         let c0: bool = state.s < -1.5;
         let c1: bool = state.s < -0.5;
-        let t0 = state.s * state.s;
+        let t0 = -1.5 - state.s;
         let t1 = t0 * t0;
-        let t2 = -0.5 * t1;
-        let t3 = state.s * t0;
-        let t4 = -2.0 * t3;
+        let t2 = t0 * t1;
         let c2: bool = state.s <= 0.5;
         let c3: bool = state.s <= 1.5;
-        let t5: f32 = if c0 {
+        let t3 = state.s + -1.5;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let t6: f32 = if c0 {
             -1.0
         } else {
-            let t6: f32 = if c1 {
-                let t7 = t2 + t4;
-                let t8 = -2.25 * t0;
-                let t9 = t7 + t8;
-                let t10 = -0.15625 + t9;
-                t10
+            let t7: f32 = if c1 {
+                let t8 = 1.0 + t2;
+                let t9 = t1 * t1;
+                let t10 = 0.5 * t9;
+                let t11 = t8 + t10;
+                let t12 = -t11;
+                t12
             } else {
-                let t11: f32 = if c2 {
+                let t13: f32 = if c2 {
                     state.s
                 } else {
-                    let t12: f32 = if c3 {
-                        let t13 = 2.25 * t0;
-                        let t14 = 0.5 * t1;
-                        let t15 = t4 + t14;
-                        let t16 = t13 + t15;
-                        let t17 = 0.15625 + t16;
-                        t17
+                    let t14: f32 = if c3 {
+                        let t15 = 1.0 + t5;
+                        let t16 = t4 * t4;
+                        let t17 = 0.5 * t16;
+                        let t18 = t15 + t17;
+                        t18
                     } else {
                         1.0
                     };
-                    t12
+                    t14
                 };
-                t11
+                t13
             };
-            t6
+            t7
         };
-        let t18 = 4.0 * t3;
-        let t19 = -6.0 * t0;
-        let t20: f32 = if c0 {
+        let t19: f32 = if c0 {
             0.0
         } else {
-            let t21: f32 = if c1 {
-                let t22 = t4 + t19;
-                let t23 = -4.5 * state.s;
-                let t24 = t22 + t23;
+            let t20: f32 = if c1 {
+                let t21 = -3.0 * t1;
+                let t22 = -2.0 * t2;
+                let t23 = t21 + t22;
+                let t24 = -t23;
                 t24
             } else {
                 let t25: f32 = if c2 {
                     1.0
                 } else {
                     let t26: f32 = if c3 {
-                        let t27 = 2.0 * t3;
-                        let t28 = 4.5 * state.s;
-                        let t29 = t27 + t19;
-                        let t30 = t28 + t29;
-                        t30
+                        let t27 = 3.0 * t4;
+                        let t28 = 2.0 * t5;
+                        let t29 = t27 + t28;
+                        t29
                     } else {
                         0.0
                     };
@@ -451,230 +455,236 @@ pub mod thesis {
                 };
                 t25
             };
-            t21
+            t20
         };
-        let t31 = -12.0 * state.s;
-        let t32: f32 = if c0 {
+        let t30: f32 = if c0 {
             0.0
         } else {
-            let t33: f32 = if c1 {
-                let t34 = t19 + t31;
-                let t35 = -4.5 + t34;
-                t35
+            let t31: f32 = if c1 {
+                let t32 = t0 + t1;
+                let t33 = -6.0 * t32;
+                t33
             } else {
-                let t36: f32 = if c2 {
+                let t34: f32 = if c2 {
                     0.0
                 } else {
-                    let t37: f32 = if c3 {
-                        let t38 = 6.0 * t0;
-                        let t39 = t38 + t31;
-                        let t40 = 4.5 + t39;
-                        t40
+                    let t35: f32 = if c3 {
+                        let t36 = t3 + t4;
+                        let t37 = 6.0 * t36;
+                        t37
                     } else {
                         0.0
                     };
-                    t37
+                    t35
                 };
-                t36
+                t34
             };
-            t33
+            t31
         };
-        let t41: f32 = if c0 {
+        let t38: f32 = if c0 {
             0.0
         } else {
-            let t42: f32 = if c1 {
-                let t43 = -12.0 + t31;
-                t43
+            let t39: f32 = if c1 {
+                let t40 = -2.0 * t0;
+                let t41 = -1.0 + t40;
+                let t42 = -6.0 * t41;
+                t42
             } else {
-                let t44: f32 = if c2 {
+                let t43: f32 = if c2 {
                     0.0
                 } else {
-                    let t45: f32 = if c3 {
-                        let t46 = 12.0 * state.s;
-                        let t47 = -12.0 + t46;
+                    let t44: f32 = if c3 {
+                        let t45 = 2.0 * t3;
+                        let t46 = 1.0 + t45;
+                        let t47 = 6.0 * t46;
                         t47
                     } else {
                         0.0
                     };
-                    t45
+                    t44
                 };
-                t44
+                t43
             };
-            t42
+            t39
         };
-        let t48: f32 = if c0 {
-            let t49 = -0.525 - state.s;
-            t49
-        } else {
-            let t50 = state.s * t1;
-            let t51: f32 = if c1 {
-                let t52 = -0.1 * t50;
-                let t53 = t2 + t52;
-                let t54 = -0.75 * t3;
-                let t55 = t53 + t54;
-                let t56 = -0.15625 * state.s;
-                let t57 = t55 + t56;
-                let t58 = -0.01875 + t57;
-                t58
-            } else {
-                let t59: f32 = if c2 {
-                    let t60 = 0.5 * t0;
-                    t60
-                } else {
-                    let t61: f32 = if c3 {
-                        let t62 = 0.75 * t3;
-                        let t63 = 0.15625 * state.s;
-                        let t64 = 0.1 * t50;
-                        let t65 = t2 + t64;
-                        let t66 = t62 + t65;
-                        let t67 = t63 + t66;
-                        let t68 = -0.01875 + t67;
-                        t68
-                    } else {
-                        let t69 = state.s + -0.525;
-                        t69
-                    };
-                    t61
-                };
-                t59
-            };
+        let t48 = state.s * state.s;
+        let t49 = state.s * t48;
+        let t50: f32 = if c0 {
+            let t51 = -0.525 - state.s;
             t51
+        } else {
+            let t52 = t48 * t48;
+            let t53 = state.s * t52;
+            let t54 = -0.5 * t52;
+            let t55: f32 = if c1 {
+                let t56 = -0.1 * t53;
+                let t57 = t56 + t54;
+                let t58 = -0.75 * t49;
+                let t59 = t57 + t58;
+                let t60 = -0.15625 * state.s;
+                let t61 = t59 + t60;
+                let t62 = -0.01875 + t61;
+                t62
+            } else {
+                let t63: f32 = if c2 {
+                    let t64 = 0.5 * t48;
+                    t64
+                } else {
+                    let t65: f32 = if c3 {
+                        let t66 = 0.75 * t49;
+                        let t67 = 0.15625 * state.s;
+                        let t68 = 0.1 * t53;
+                        let t69 = t54 + t68;
+                        let t70 = t66 + t69;
+                        let t71 = t67 + t70;
+                        let t72 = -0.01875 + t71;
+                        t72
+                    } else {
+                        let t73 = state.s + -0.525;
+                        t73
+                    };
+                    t65
+                };
+                t63
+            };
+            t55
         };
         let c4: bool = state.s < -2.0;
-        let t70 = 28.0 * state.s;
+        let t74 = 4.0 * t49;
+        let t75 = 28.0 * state.s;
         let c5: bool = state.s < -1.0;
-        let t71 = state.s + 1.0;
-        let t72 = t71 * t71;
+        let t76 = state.s + 1.0;
+        let t77 = t76 * t76;
         let c6: bool = state.s <= 1.0;
         let c7: bool = state.s <= 2.0;
-        let t73 = state.s + -1.0;
-        let t74 = t73 * t73;
-        let t75: f32 = if c4 {
-            let t76 = 18.0 * t0;
-            let t77 = t18 + t76;
-            let t78 = t77 + t70;
-            let t79 = 15.0 + t78;
-            let t80 = 0.041666668 * t79;
-            t80
+        let t78 = state.s + -1.0;
+        let t79 = t78 * t78;
+        let t80: f32 = if c4 {
+            let t81 = 18.0 * t48;
+            let t82 = t74 + t81;
+            let t83 = t82 + t75;
+            let t84 = 15.0 + t83;
+            let t85 = 0.041666668 * t84;
+            t85
         } else {
-            let t81: f32 = if c5 {
-                let t82 = t72 * t72;
-                let t83 = -0.041666668 * t82;
-                t83
+            let t86: f32 = if c5 {
+                let t87 = t77 * t77;
+                let t88 = -0.041666668 * t87;
+                t88
             } else {
-                let t84: f32 = if c6 {
+                let t89: f32 = if c6 {
                     0.0
                 } else {
-                    let t85: f32 = if c7 {
-                        let t86 = t74 * t74;
-                        let t87 = 0.041666668 * t86;
-                        t87
-                    } else {
-                        let t88 = -18.0 * t0;
-                        let t89 = t18 + t88;
-                        let t90 = t70 + t89;
-                        let t91 = -15.0 + t90;
+                    let t90: f32 = if c7 {
+                        let t91 = t79 * t79;
                         let t92 = 0.041666668 * t91;
                         t92
+                    } else {
+                        let t93 = -18.0 * t48;
+                        let t94 = t74 + t93;
+                        let t95 = t75 + t94;
+                        let t96 = -15.0 + t95;
+                        let t97 = 0.041666668 * t96;
+                        t97
                     };
-                    t85
+                    t90
                 };
-                t84
+                t89
             };
-            t81
+            t86
         };
-        let t93 = state.s + t75;
-        let t94 = 12.0 * t0;
-        let t95: f32 = if c4 {
-            let t96 = 36.0 * state.s;
-            let t97 = t94 + t96;
-            let t98 = 28.0 + t97;
-            let t99 = 0.041666668 * t98;
-            t99
+        let t98 = state.s + t80;
+        let t99 = 12.0 * t48;
+        let t100: f32 = if c4 {
+            let t101 = 36.0 * state.s;
+            let t102 = t99 + t101;
+            let t103 = 28.0 + t102;
+            let t104 = 0.041666668 * t103;
+            t104
         } else {
-            let t100: f32 = if c5 {
-                let t101 = t71 * t72;
-                let t102 = -0.16666667 * t101;
-                t102
+            let t105: f32 = if c5 {
+                let t106 = t76 * t77;
+                let t107 = -0.16666667 * t106;
+                t107
             } else {
-                let t103: f32 = if c6 {
+                let t108: f32 = if c6 {
                     0.0
                 } else {
-                    let t104: f32 = if c7 {
-                        let t105 = t73 * t74;
-                        let t106 = 0.16666667 * t105;
-                        t106
+                    let t109: f32 = if c7 {
+                        let t110 = t78 * t79;
+                        let t111 = 0.16666667 * t110;
+                        t111
                     } else {
-                        let t107 = -36.0 * state.s;
-                        let t108 = t94 + t107;
-                        let t109 = 28.0 + t108;
-                        let t110 = 0.041666668 * t109;
-                        t110
+                        let t112 = -36.0 * state.s;
+                        let t113 = t99 + t112;
+                        let t114 = 28.0 + t113;
+                        let t115 = 0.041666668 * t114;
+                        t115
                     };
-                    t104
+                    t109
                 };
-                t103
+                t108
             };
-            t100
+            t105
         };
-        let t111 = 1.0 + t95;
-        let t112 = 24.0 * state.s;
-        let t113: f32 = if c4 {
-            let t114 = 36.0 + t112;
-            let t115 = 0.041666668 * t114;
-            t115
+        let t116 = 1.0 + t100;
+        let t117 = 24.0 * state.s;
+        let t118: f32 = if c4 {
+            let t119 = 36.0 + t117;
+            let t120 = 0.041666668 * t119;
+            t120
         } else {
-            let t116: f32 = if c5 {
-                let t117 = -0.5 * t72;
-                t117
+            let t121: f32 = if c5 {
+                let t122 = -0.5 * t77;
+                t122
             } else {
-                let t118: f32 = if c6 {
+                let t123: f32 = if c6 {
                     0.0
                 } else {
-                    let t119: f32 = if c7 {
-                        let t120 = 0.5 * t74;
-                        t120
+                    let t124: f32 = if c7 {
+                        let t125 = 0.5 * t79;
+                        t125
                     } else {
-                        let t121 = -36.0 + t112;
-                        let t122 = 0.041666668 * t121;
-                        t122
+                        let t126 = -36.0 + t117;
+                        let t127 = 0.041666668 * t126;
+                        t127
                     };
-                    t119
+                    t124
                 };
-                t118
+                t123
             };
-            t116
+            t121
         };
-        let t123: f32 = if c4 {
+        let t128: f32 = if c4 {
             1.0
         } else {
-            let t124: f32 = if c5 {
-                let t125 = -t71;
-                t125
+            let t129: f32 = if c5 {
+                let t130 = -t76;
+                t130
             } else {
-                let t126: f32 = if c6 {
+                let t131: f32 = if c6 {
                     0.0
                 } else {
-                    let t127: f32 = if c7 { t73 } else { 1.0 };
-                    t127
+                    let t132: f32 = if c7 { t78 } else { 1.0 };
+                    t132
                 };
-                t126
+                t131
             };
-            t124
+            t129
         };
         Outputs {
-            sigma: t5,
-            d_sigma: t20,
-            d2_sigma: t32,
-            d3_sigma: t41,
-            sigma_int: t48,
-            rho: t5,
-            d_rho: t20,
-            d2_rho: t32,
-            omega: t93,
-            d_omega: t111,
-            d2_omega: t113,
-            d3_omega: t123,
+            sigma: t6,
+            d_sigma: t19,
+            d2_sigma: t30,
+            d3_sigma: t38,
+            sigma_int: t50,
+            rho: t6,
+            d_rho: t19,
+            d2_rho: t30,
+            omega: t98,
+            d_omega: t116,
+            d2_omega: t118,
+            d3_omega: t128,
         }
     }
 }
@@ -1040,356 +1050,366 @@ pub mod smooth {
 pub mod c3 {
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 186;
+    pub const OPERATIONS: usize = 196;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
         let c0: bool = state.s < -1.5;
         let c1: bool = state.s < -0.5;
         let t0 = -0.5 - state.s;
-        let t1 = t0 * t0;
+        let t1 = 1.0 - t0;
         let t2 = t1 * t1;
-        let t3 = t0 * t2;
-        let t4 = t1 * t2;
+        let t3 = t2 * t2;
+        let t4 = t0 * t0;
+        let t5 = t0 + t4;
+        let t6 = 0.5 + t5;
         let c2: bool = state.s <= 0.5;
         let c3: bool = state.s <= 1.5;
-        let t5 = state.s + -0.5;
-        let t6 = t5 * t5;
-        let t7 = t6 * t6;
-        let t8 = t5 * t7;
-        let t9 = t6 * t7;
-        let t10: f64 = if c0 {
+        let t7 = state.s + -0.5;
+        let t8 = 1.0 - t7;
+        let t9 = t8 * t8;
+        let t10 = t9 * t9;
+        let t11 = t7 * t7;
+        let t12 = t7 + t11;
+        let t13 = 0.5 + t12;
+        let t14: f64 = if c0 {
             -1.0
         } else {
-            let t11: f64 = if c1 {
-                let t12 = -2.5 * t2;
-                let t13 = t12 - state.s;
-                let t14 = 3.0 * t3;
-                let t15 = t13 + t14;
-                let t16 = t15 - t4;
-                let t17 = -t16;
-                t17
+            let t15: f64 = if c1 {
+                let t16 = t3 * t6;
+                let t17 = 1.0 - t16;
+                let t18 = -t17;
+                t18
             } else {
-                let t18: f64 = if c2 {
+                let t19: f64 = if c2 {
                     state.s
                 } else {
-                    let t19: f64 = if c3 {
-                        let t20 = -2.5 * t7;
-                        let t21 = state.s + t20;
-                        let t22 = 3.0 * t8;
-                        let t23 = t21 + t22;
-                        let t24 = t23 - t9;
-                        t24
+                    let t20: f64 = if c3 {
+                        let t21 = t10 * t13;
+                        let t22 = 1.0 - t21;
+                        t22
                     } else {
                         1.0
                     };
-                    t19
+                    t20
                 };
-                t18
+                t19
             };
-            t11
+            t15
         };
-        let t25 = t0 * t1;
-        let t26 = t0 * t25;
-        let t27 = -4.0 * t26;
-        let t28 = t27 - t2;
-        let t29 = t5 * t6;
-        let t30 = t5 * t29;
-        let t31 = 4.0 * t30;
-        let t32 = t7 + t31;
-        let t33: f64 = if c0 {
+        let t23 = t1 * t2;
+        let t24 = -2.0 * t0;
+        let t25 = -1.0 + t24;
+        let t26 = t8 * t9;
+        let t27 = 2.0 * t7;
+        let t28 = 1.0 + t27;
+        let t29: f64 = if c0 {
             0.0
         } else {
-            let t34: f64 = if c1 {
-                let t35 = 10.0 * t25;
-                let t36 = -1.0 + t35;
-                let t37 = 3.0 * t28;
-                let t38 = t36 + t37;
-                let t39 = -2.0 * t3;
-                let t40 = t1 * t25;
-                let t41 = -4.0 * t40;
-                let t42 = t39 + t41;
-                let t43 = t38 - t42;
-                let t44 = -t43;
-                t44
+            let t30: f64 = if c1 {
+                let t31 = t6 * t23;
+                let t32 = 4.0 * t31;
+                let t33 = t3 * t25;
+                let t34 = t32 + t33;
+                t34
             } else {
-                let t45: f64 = if c2 {
+                let t35: f64 = if c2 {
                     1.0
                 } else {
-                    let t46: f64 = if c3 {
-                        let t47 = -10.0 * t29;
-                        let t48 = 1.0 + t47;
-                        let t49 = 3.0 * t32;
-                        let t50 = t48 + t49;
-                        let t51 = 2.0 * t8;
-                        let t52 = t6 * t29;
-                        let t53 = 4.0 * t52;
-                        let t54 = t51 + t53;
-                        let t55 = t50 - t54;
-                        t55
+                    let t36: f64 = if c3 {
+                        let t37 = t13 * t26;
+                        let t38 = -4.0 * t37;
+                        let t39 = t10 * t28;
+                        let t40 = t38 + t39;
+                        let t41 = -t40;
+                        t41
                     } else {
                         0.0
                     };
-                    t46
+                    t36
                 };
-                t45
+                t35
             };
-            t34
+            t30
         };
-        let t56: f64 = if c0 {
+        let t42: f64 = if c0 {
             0.0
         } else {
-            let t57: f64 = if c1 {
-                let t58 = -30.0 * t1;
-                let t59 = 60.0 * t25;
-                let t60 = t58 + t59;
-                let t61 = -2.0 * t28;
-                let t62 = -2.0 * t26;
-                let t63 = -3.0 * t2;
-                let t64 = t62 + t63;
-                let t65 = -4.0 * t64;
-                let t66 = t61 + t65;
-                let t67 = t60 - t66;
-                let t68 = -t67;
-                t68
+            let t43: f64 = if c1 {
+                let t44 = t23 * t25;
+                let t45 = t2 * t6;
+                let t46 = 3.0 * t45;
+                let t47 = t44 + t46;
+                let t48 = 4.0 * t47;
+                let t49 = 4.0 * t44;
+                let t50 = 2.0 * t3;
+                let t51 = t49 + t50;
+                let t52 = t48 + t51;
+                t52
             } else {
-                let t69: f64 = if c2 {
+                let t53: f64 = if c2 {
                     0.0
                 } else {
-                    let t70: f64 = if c3 {
-                        let t71 = -30.0 * t6;
-                        let t72 = 60.0 * t29;
-                        let t73 = t71 + t72;
-                        let t74 = 2.0 * t32;
-                        let t75 = 2.0 * t30;
-                        let t76 = 3.0 * t7;
-                        let t77 = t75 + t76;
-                        let t78 = 4.0 * t77;
-                        let t79 = t74 + t78;
-                        let t80 = t73 - t79;
-                        t80
+                    let t54: f64 = if c3 {
+                        let t55 = t26 * t28;
+                        let t56 = t9 * t13;
+                        let t57 = -3.0 * t56;
+                        let t58 = t55 + t57;
+                        let t59 = -4.0 * t58;
+                        let t60 = -4.0 * t55;
+                        let t61 = 2.0 * t10;
+                        let t62 = t60 + t61;
+                        let t63 = t59 + t62;
+                        let t64 = -t63;
+                        t64
                     } else {
                         0.0
                     };
-                    t70
+                    t54
                 };
-                t69
+                t53
             };
-            t57
+            t43
         };
-        let t81: f64 = if c0 {
+        let t65: f64 = if c0 {
             0.0
         } else {
-            let t82: f64 = if c1 {
-                let t83 = 60.0 * t0;
-                let t84 = -180.0 * t1;
-                let t85 = t83 + t84;
-                let t86 = 120.0 * t25;
-                let t87 = t85 + t86;
-                let t88 = -t87;
-                t88
+            let t66: f64 = if c1 {
+                let t67 = 2.0 * t23;
+                let t68 = t2 * t25;
+                let t69 = 3.0 * t68;
+                let t70 = t67 + t69;
+                let t71 = t1 * t6;
+                let t72 = 2.0 * t71;
+                let t73 = t68 + t72;
+                let t74 = 3.0 * t73;
+                let t75 = t70 + t74;
+                let t76 = 4.0 * t75;
+                let t77 = 4.0 * t70;
+                let t78 = 8.0 * t23;
+                let t79 = t77 + t78;
+                let t80 = t76 + t79;
+                t80
             } else {
-                let t89: f64 = if c2 {
+                let t81: f64 = if c2 {
                     0.0
                 } else {
-                    let t90: f64 = if c3 {
-                        let t91 = -60.0 * t5;
-                        let t92 = 180.0 * t6;
-                        let t93 = t91 + t92;
-                        let t94 = -120.0 * t29;
+                    let t82: f64 = if c3 {
+                        let t83 = t9 * t28;
+                        let t84 = -3.0 * t83;
+                        let t85 = 2.0 * t26;
+                        let t86 = t84 + t85;
+                        let t87 = t8 * t13;
+                        let t88 = -2.0 * t87;
+                        let t89 = t83 + t88;
+                        let t90 = -3.0 * t89;
+                        let t91 = t86 + t90;
+                        let t92 = -4.0 * t91;
+                        let t93 = -4.0 * t86;
+                        let t94 = -8.0 * t26;
                         let t95 = t93 + t94;
-                        t95
+                        let t96 = t92 + t95;
+                        let t97 = -t96;
+                        t97
                     } else {
                         0.0
                     };
-                    t90
+                    t82
                 };
-                t89
+                t81
             };
-            t82
+            t66
         };
-        let t96 = state.s * state.s;
-        let t97: f64 = if c0 {
-            let t98 = -0.5178571428571429 - state.s;
-            t98
+        let t98 = state.s * state.s;
+        let t99: f64 = if c0 {
+            let t100 = -0.5178571428571429 - state.s;
+            t100
         } else {
-            let t99: f64 = if c1 {
-                let t100 = 0.5 * t0;
-                let t101 = 0.125 + t100;
-                let t102 = 0.5 * t1;
-                let t103 = t101 + t102;
-                let t104 = -0.5 * t3;
+            let t101: f64 = if c1 {
+                let t102 = 0.5 * t0;
+                let t103 = 0.125 + t102;
+                let t104 = 0.5 * t4;
                 let t105 = t103 + t104;
-                let t106 = 0.5 * t4;
-                let t107 = t105 + t106;
-                let t108 = t2 * t25;
-                let t109 = -0.14285714285714285 * t108;
-                let t110 = t107 + t109;
-                t110
+                let t106 = t4 * t4;
+                let t107 = t0 * t106;
+                let t108 = -0.5 * t107;
+                let t109 = t105 + t108;
+                let t110 = t4 * t106;
+                let t111 = 0.5 * t110;
+                let t112 = t109 + t111;
+                let t113 = t0 * t4;
+                let t114 = t106 * t113;
+                let t115 = -0.14285714285714285 * t114;
+                let t116 = t112 + t115;
+                t116
             } else {
-                let t111: f64 = if c2 {
-                    let t112 = 0.5 * t96;
-                    t112
+                let t117: f64 = if c2 {
+                    let t118 = 0.5 * t98;
+                    t118
                 } else {
-                    let t113: f64 = if c3 {
-                        let t114 = 0.5 * t5;
-                        let t115 = 0.125 + t114;
-                        let t116 = 0.5 * t6;
-                        let t117 = t115 + t116;
-                        let t118 = -0.5 * t8;
-                        let t119 = t117 + t118;
-                        let t120 = 0.5 * t9;
-                        let t121 = t119 + t120;
-                        let t122 = t7 * t29;
-                        let t123 = -0.14285714285714285 * t122;
-                        let t124 = t121 + t123;
-                        t124
+                    let t119: f64 = if c3 {
+                        let t120 = 0.5 * t7;
+                        let t121 = 0.125 + t120;
+                        let t122 = 0.5 * t11;
+                        let t123 = t121 + t122;
+                        let t124 = t11 * t11;
+                        let t125 = t7 * t124;
+                        let t126 = -0.5 * t125;
+                        let t127 = t123 + t126;
+                        let t128 = t11 * t124;
+                        let t129 = 0.5 * t128;
+                        let t130 = t127 + t129;
+                        let t131 = t7 * t11;
+                        let t132 = t124 * t131;
+                        let t133 = -0.14285714285714285 * t132;
+                        let t134 = t130 + t133;
+                        t134
                     } else {
-                        let t125 = state.s + -0.5178571428571429;
-                        t125
+                        let t135 = state.s + -0.5178571428571429;
+                        t135
                     };
-                    t113
+                    t119
                 };
-                t111
+                t117
             };
-            t99
+            t101
         };
         let c4: bool = state.s < -2.0;
-        let t126 = state.s * t96;
-        let t127 = 4.0 * t126;
-        let t128 = 28.0 * state.s;
+        let t136 = state.s * t98;
+        let t137 = 4.0 * t136;
+        let t138 = 28.0 * state.s;
         let c5: bool = state.s < -1.0;
-        let t129 = state.s + 1.0;
-        let t130 = t129 * t129;
+        let t139 = state.s + 1.0;
+        let t140 = t139 * t139;
         let c6: bool = state.s <= 1.0;
         let c7: bool = state.s <= 2.0;
-        let t131 = state.s + -1.0;
-        let t132 = t131 * t131;
-        let t133: f64 = if c4 {
-            let t134 = 18.0 * t96;
-            let t135 = t127 + t134;
-            let t136 = t135 + t128;
-            let t137 = 15.0 + t136;
-            let t138 = 0.041666666666666664 * t137;
-            t138
+        let t141 = state.s + -1.0;
+        let t142 = t141 * t141;
+        let t143: f64 = if c4 {
+            let t144 = 18.0 * t98;
+            let t145 = t137 + t144;
+            let t146 = t145 + t138;
+            let t147 = 15.0 + t146;
+            let t148 = 0.041666666666666664 * t147;
+            t148
         } else {
-            let t139: f64 = if c5 {
-                let t140 = t130 * t130;
-                let t141 = -0.041666666666666664 * t140;
-                t141
+            let t149: f64 = if c5 {
+                let t150 = t140 * t140;
+                let t151 = -0.041666666666666664 * t150;
+                t151
             } else {
-                let t142: f64 = if c6 {
+                let t152: f64 = if c6 {
                     0.0
                 } else {
-                    let t143: f64 = if c7 {
-                        let t144 = t132 * t132;
-                        let t145 = 0.041666666666666664 * t144;
-                        t145
+                    let t153: f64 = if c7 {
+                        let t154 = t142 * t142;
+                        let t155 = 0.041666666666666664 * t154;
+                        t155
                     } else {
-                        let t146 = -18.0 * t96;
-                        let t147 = t127 + t146;
-                        let t148 = t128 + t147;
-                        let t149 = -15.0 + t148;
-                        let t150 = 0.041666666666666664 * t149;
-                        t150
+                        let t156 = -18.0 * t98;
+                        let t157 = t137 + t156;
+                        let t158 = t138 + t157;
+                        let t159 = -15.0 + t158;
+                        let t160 = 0.041666666666666664 * t159;
+                        t160
                     };
-                    t143
+                    t153
                 };
-                t142
+                t152
             };
-            t139
+            t149
         };
-        let t151 = state.s + t133;
-        let t152 = 12.0 * t96;
-        let t153: f64 = if c4 {
-            let t154 = 36.0 * state.s;
-            let t155 = t152 + t154;
-            let t156 = 28.0 + t155;
-            let t157 = 0.041666666666666664 * t156;
-            t157
+        let t161 = state.s + t143;
+        let t162 = 12.0 * t98;
+        let t163: f64 = if c4 {
+            let t164 = 36.0 * state.s;
+            let t165 = t162 + t164;
+            let t166 = 28.0 + t165;
+            let t167 = 0.041666666666666664 * t166;
+            t167
         } else {
-            let t158: f64 = if c5 {
-                let t159 = t129 * t130;
-                let t160 = -0.16666666666666666 * t159;
-                t160
+            let t168: f64 = if c5 {
+                let t169 = t139 * t140;
+                let t170 = -0.16666666666666666 * t169;
+                t170
             } else {
-                let t161: f64 = if c6 {
+                let t171: f64 = if c6 {
                     0.0
                 } else {
-                    let t162: f64 = if c7 {
-                        let t163 = t131 * t132;
-                        let t164 = 0.16666666666666666 * t163;
-                        t164
+                    let t172: f64 = if c7 {
+                        let t173 = t141 * t142;
+                        let t174 = 0.16666666666666666 * t173;
+                        t174
                     } else {
-                        let t165 = -36.0 * state.s;
-                        let t166 = t152 + t165;
-                        let t167 = 28.0 + t166;
-                        let t168 = 0.041666666666666664 * t167;
-                        t168
-                    };
-                    t162
-                };
-                t161
-            };
-            t158
-        };
-        let t169 = 1.0 + t153;
-        let t170 = 24.0 * state.s;
-        let t171: f64 = if c4 {
-            let t172 = 36.0 + t170;
-            let t173 = 0.041666666666666664 * t172;
-            t173
-        } else {
-            let t174: f64 = if c5 {
-                let t175 = -0.5 * t130;
-                t175
-            } else {
-                let t176: f64 = if c6 {
-                    0.0
-                } else {
-                    let t177: f64 = if c7 {
-                        let t178 = 0.5 * t132;
+                        let t175 = -36.0 * state.s;
+                        let t176 = t162 + t175;
+                        let t177 = 28.0 + t176;
+                        let t178 = 0.041666666666666664 * t177;
                         t178
-                    } else {
-                        let t179 = -36.0 + t170;
-                        let t180 = 0.041666666666666664 * t179;
-                        t180
                     };
-                    t177
+                    t172
                 };
-                t176
+                t171
             };
-            t174
+            t168
         };
+        let t179 = 1.0 + t163;
+        let t180 = 24.0 * state.s;
         let t181: f64 = if c4 {
+            let t182 = 36.0 + t180;
+            let t183 = 0.041666666666666664 * t182;
+            t183
+        } else {
+            let t184: f64 = if c5 {
+                let t185 = -0.5 * t140;
+                t185
+            } else {
+                let t186: f64 = if c6 {
+                    0.0
+                } else {
+                    let t187: f64 = if c7 {
+                        let t188 = 0.5 * t142;
+                        t188
+                    } else {
+                        let t189 = -36.0 + t180;
+                        let t190 = 0.041666666666666664 * t189;
+                        t190
+                    };
+                    t187
+                };
+                t186
+            };
+            t184
+        };
+        let t191: f64 = if c4 {
             1.0
         } else {
-            let t182: f64 = if c5 {
-                let t183 = -t129;
-                t183
+            let t192: f64 = if c5 {
+                let t193 = -t139;
+                t193
             } else {
-                let t184: f64 = if c6 {
+                let t194: f64 = if c6 {
                     0.0
                 } else {
-                    let t185: f64 = if c7 { t131 } else { 1.0 };
-                    t185
+                    let t195: f64 = if c7 { t141 } else { 1.0 };
+                    t195
                 };
-                t184
+                t194
             };
-            t182
+            t192
         };
         Outputs {
-            sigma: t10,
-            d_sigma: t33,
-            d2_sigma: t56,
-            d3_sigma: t81,
-            sigma_int: t97,
-            rho: t10,
-            d_rho: t33,
-            d2_rho: t56,
-            omega: t151,
-            d_omega: t169,
-            d2_omega: t171,
-            d3_omega: t181,
+            sigma: t14,
+            d_sigma: t29,
+            d2_sigma: t42,
+            d3_sigma: t65,
+            sigma_int: t99,
+            rho: t14,
+            d_rho: t29,
+            d2_rho: t42,
+            omega: t161,
+            d_omega: t179,
+            d2_omega: t181,
+            d3_omega: t191,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -1397,350 +1417,360 @@ pub mod c3 {
         let c0: bool = state.s < -1.5;
         let c1: bool = state.s < -0.5;
         let t0 = -0.5 - state.s;
-        let t1 = t0 * t0;
+        let t1 = 1.0 - t0;
         let t2 = t1 * t1;
-        let t3 = t0 * t2;
-        let t4 = t1 * t2;
+        let t3 = t2 * t2;
+        let t4 = t0 * t0;
+        let t5 = t0 + t4;
+        let t6 = 0.5 + t5;
         let c2: bool = state.s <= 0.5;
         let c3: bool = state.s <= 1.5;
-        let t5 = state.s + -0.5;
-        let t6 = t5 * t5;
-        let t7 = t6 * t6;
-        let t8 = t5 * t7;
-        let t9 = t6 * t7;
-        let t10: f32 = if c0 {
+        let t7 = state.s + -0.5;
+        let t8 = 1.0 - t7;
+        let t9 = t8 * t8;
+        let t10 = t9 * t9;
+        let t11 = t7 * t7;
+        let t12 = t7 + t11;
+        let t13 = 0.5 + t12;
+        let t14: f32 = if c0 {
             -1.0
         } else {
-            let t11: f32 = if c1 {
-                let t12 = -2.5 * t2;
-                let t13 = t12 - state.s;
-                let t14 = 3.0 * t3;
-                let t15 = t13 + t14;
-                let t16 = t15 - t4;
-                let t17 = -t16;
-                t17
+            let t15: f32 = if c1 {
+                let t16 = t3 * t6;
+                let t17 = 1.0 - t16;
+                let t18 = -t17;
+                t18
             } else {
-                let t18: f32 = if c2 {
+                let t19: f32 = if c2 {
                     state.s
                 } else {
-                    let t19: f32 = if c3 {
-                        let t20 = -2.5 * t7;
-                        let t21 = state.s + t20;
-                        let t22 = 3.0 * t8;
-                        let t23 = t21 + t22;
-                        let t24 = t23 - t9;
-                        t24
+                    let t20: f32 = if c3 {
+                        let t21 = t10 * t13;
+                        let t22 = 1.0 - t21;
+                        t22
                     } else {
                         1.0
                     };
-                    t19
+                    t20
                 };
-                t18
+                t19
             };
-            t11
+            t15
         };
-        let t25 = t0 * t1;
-        let t26 = t0 * t25;
-        let t27 = -4.0 * t26;
-        let t28 = t27 - t2;
-        let t29 = t5 * t6;
-        let t30 = t5 * t29;
-        let t31 = 4.0 * t30;
-        let t32 = t7 + t31;
-        let t33: f32 = if c0 {
+        let t23 = t1 * t2;
+        let t24 = -2.0 * t0;
+        let t25 = -1.0 + t24;
+        let t26 = t8 * t9;
+        let t27 = 2.0 * t7;
+        let t28 = 1.0 + t27;
+        let t29: f32 = if c0 {
             0.0
         } else {
-            let t34: f32 = if c1 {
-                let t35 = 10.0 * t25;
-                let t36 = -1.0 + t35;
-                let t37 = 3.0 * t28;
-                let t38 = t36 + t37;
-                let t39 = -2.0 * t3;
-                let t40 = t1 * t25;
-                let t41 = -4.0 * t40;
-                let t42 = t39 + t41;
-                let t43 = t38 - t42;
-                let t44 = -t43;
-                t44
+            let t30: f32 = if c1 {
+                let t31 = t6 * t23;
+                let t32 = 4.0 * t31;
+                let t33 = t3 * t25;
+                let t34 = t32 + t33;
+                t34
             } else {
-                let t45: f32 = if c2 {
+                let t35: f32 = if c2 {
                     1.0
                 } else {
-                    let t46: f32 = if c3 {
-                        let t47 = -10.0 * t29;
-                        let t48 = 1.0 + t47;
-                        let t49 = 3.0 * t32;
-                        let t50 = t48 + t49;
-                        let t51 = 2.0 * t8;
-                        let t52 = t6 * t29;
-                        let t53 = 4.0 * t52;
-                        let t54 = t51 + t53;
-                        let t55 = t50 - t54;
-                        t55
+                    let t36: f32 = if c3 {
+                        let t37 = t13 * t26;
+                        let t38 = -4.0 * t37;
+                        let t39 = t10 * t28;
+                        let t40 = t38 + t39;
+                        let t41 = -t40;
+                        t41
                     } else {
                         0.0
                     };
-                    t46
+                    t36
                 };
-                t45
+                t35
             };
-            t34
+            t30
         };
-        let t56: f32 = if c0 {
+        let t42: f32 = if c0 {
             0.0
         } else {
-            let t57: f32 = if c1 {
-                let t58 = -30.0 * t1;
-                let t59 = 60.0 * t25;
-                let t60 = t58 + t59;
-                let t61 = -2.0 * t28;
-                let t62 = -2.0 * t26;
-                let t63 = -3.0 * t2;
-                let t64 = t62 + t63;
-                let t65 = -4.0 * t64;
-                let t66 = t61 + t65;
-                let t67 = t60 - t66;
-                let t68 = -t67;
-                t68
+            let t43: f32 = if c1 {
+                let t44 = t23 * t25;
+                let t45 = t2 * t6;
+                let t46 = 3.0 * t45;
+                let t47 = t44 + t46;
+                let t48 = 4.0 * t47;
+                let t49 = 4.0 * t44;
+                let t50 = 2.0 * t3;
+                let t51 = t49 + t50;
+                let t52 = t48 + t51;
+                t52
             } else {
-                let t69: f32 = if c2 {
+                let t53: f32 = if c2 {
                     0.0
                 } else {
-                    let t70: f32 = if c3 {
-                        let t71 = -30.0 * t6;
-                        let t72 = 60.0 * t29;
-                        let t73 = t71 + t72;
-                        let t74 = 2.0 * t32;
-                        let t75 = 2.0 * t30;
-                        let t76 = 3.0 * t7;
-                        let t77 = t75 + t76;
-                        let t78 = 4.0 * t77;
-                        let t79 = t74 + t78;
-                        let t80 = t73 - t79;
-                        t80
+                    let t54: f32 = if c3 {
+                        let t55 = t26 * t28;
+                        let t56 = t9 * t13;
+                        let t57 = -3.0 * t56;
+                        let t58 = t55 + t57;
+                        let t59 = -4.0 * t58;
+                        let t60 = -4.0 * t55;
+                        let t61 = 2.0 * t10;
+                        let t62 = t60 + t61;
+                        let t63 = t59 + t62;
+                        let t64 = -t63;
+                        t64
                     } else {
                         0.0
                     };
-                    t70
+                    t54
                 };
-                t69
+                t53
             };
-            t57
+            t43
         };
-        let t81: f32 = if c0 {
+        let t65: f32 = if c0 {
             0.0
         } else {
-            let t82: f32 = if c1 {
-                let t83 = 60.0 * t0;
-                let t84 = -180.0 * t1;
-                let t85 = t83 + t84;
-                let t86 = 120.0 * t25;
-                let t87 = t85 + t86;
-                let t88 = -t87;
-                t88
+            let t66: f32 = if c1 {
+                let t67 = 2.0 * t23;
+                let t68 = t2 * t25;
+                let t69 = 3.0 * t68;
+                let t70 = t67 + t69;
+                let t71 = t1 * t6;
+                let t72 = 2.0 * t71;
+                let t73 = t68 + t72;
+                let t74 = 3.0 * t73;
+                let t75 = t70 + t74;
+                let t76 = 4.0 * t75;
+                let t77 = 4.0 * t70;
+                let t78 = 8.0 * t23;
+                let t79 = t77 + t78;
+                let t80 = t76 + t79;
+                t80
             } else {
-                let t89: f32 = if c2 {
+                let t81: f32 = if c2 {
                     0.0
                 } else {
-                    let t90: f32 = if c3 {
-                        let t91 = -60.0 * t5;
-                        let t92 = 180.0 * t6;
-                        let t93 = t91 + t92;
-                        let t94 = -120.0 * t29;
+                    let t82: f32 = if c3 {
+                        let t83 = t9 * t28;
+                        let t84 = -3.0 * t83;
+                        let t85 = 2.0 * t26;
+                        let t86 = t84 + t85;
+                        let t87 = t8 * t13;
+                        let t88 = -2.0 * t87;
+                        let t89 = t83 + t88;
+                        let t90 = -3.0 * t89;
+                        let t91 = t86 + t90;
+                        let t92 = -4.0 * t91;
+                        let t93 = -4.0 * t86;
+                        let t94 = -8.0 * t26;
                         let t95 = t93 + t94;
-                        t95
+                        let t96 = t92 + t95;
+                        let t97 = -t96;
+                        t97
                     } else {
                         0.0
                     };
-                    t90
+                    t82
                 };
-                t89
+                t81
             };
-            t82
+            t66
         };
-        let t96 = state.s * state.s;
-        let t97: f32 = if c0 {
-            let t98 = -0.51785713 - state.s;
-            t98
+        let t98 = state.s * state.s;
+        let t99: f32 = if c0 {
+            let t100 = -0.51785713 - state.s;
+            t100
         } else {
-            let t99: f32 = if c1 {
-                let t100 = 0.5 * t0;
-                let t101 = 0.125 + t100;
-                let t102 = 0.5 * t1;
-                let t103 = t101 + t102;
-                let t104 = -0.5 * t3;
+            let t101: f32 = if c1 {
+                let t102 = 0.5 * t0;
+                let t103 = 0.125 + t102;
+                let t104 = 0.5 * t4;
                 let t105 = t103 + t104;
-                let t106 = 0.5 * t4;
-                let t107 = t105 + t106;
-                let t108 = t2 * t25;
-                let t109 = -0.14285715 * t108;
-                let t110 = t107 + t109;
-                t110
+                let t106 = t4 * t4;
+                let t107 = t0 * t106;
+                let t108 = -0.5 * t107;
+                let t109 = t105 + t108;
+                let t110 = t4 * t106;
+                let t111 = 0.5 * t110;
+                let t112 = t109 + t111;
+                let t113 = t0 * t4;
+                let t114 = t106 * t113;
+                let t115 = -0.14285715 * t114;
+                let t116 = t112 + t115;
+                t116
             } else {
-                let t111: f32 = if c2 {
-                    let t112 = 0.5 * t96;
-                    t112
+                let t117: f32 = if c2 {
+                    let t118 = 0.5 * t98;
+                    t118
                 } else {
-                    let t113: f32 = if c3 {
-                        let t114 = 0.5 * t5;
-                        let t115 = 0.125 + t114;
-                        let t116 = 0.5 * t6;
-                        let t117 = t115 + t116;
-                        let t118 = -0.5 * t8;
-                        let t119 = t117 + t118;
-                        let t120 = 0.5 * t9;
-                        let t121 = t119 + t120;
-                        let t122 = t7 * t29;
-                        let t123 = -0.14285715 * t122;
-                        let t124 = t121 + t123;
-                        t124
+                    let t119: f32 = if c3 {
+                        let t120 = 0.5 * t7;
+                        let t121 = 0.125 + t120;
+                        let t122 = 0.5 * t11;
+                        let t123 = t121 + t122;
+                        let t124 = t11 * t11;
+                        let t125 = t7 * t124;
+                        let t126 = -0.5 * t125;
+                        let t127 = t123 + t126;
+                        let t128 = t11 * t124;
+                        let t129 = 0.5 * t128;
+                        let t130 = t127 + t129;
+                        let t131 = t7 * t11;
+                        let t132 = t124 * t131;
+                        let t133 = -0.14285715 * t132;
+                        let t134 = t130 + t133;
+                        t134
                     } else {
-                        let t125 = state.s + -0.51785713;
-                        t125
+                        let t135 = state.s + -0.51785713;
+                        t135
                     };
-                    t113
+                    t119
                 };
-                t111
+                t117
             };
-            t99
+            t101
         };
         let c4: bool = state.s < -2.0;
-        let t126 = state.s * t96;
-        let t127 = 4.0 * t126;
-        let t128 = 28.0 * state.s;
+        let t136 = state.s * t98;
+        let t137 = 4.0 * t136;
+        let t138 = 28.0 * state.s;
         let c5: bool = state.s < -1.0;
-        let t129 = state.s + 1.0;
-        let t130 = t129 * t129;
+        let t139 = state.s + 1.0;
+        let t140 = t139 * t139;
         let c6: bool = state.s <= 1.0;
         let c7: bool = state.s <= 2.0;
-        let t131 = state.s + -1.0;
-        let t132 = t131 * t131;
-        let t133: f32 = if c4 {
-            let t134 = 18.0 * t96;
-            let t135 = t127 + t134;
-            let t136 = t135 + t128;
-            let t137 = 15.0 + t136;
-            let t138 = 0.041666668 * t137;
-            t138
+        let t141 = state.s + -1.0;
+        let t142 = t141 * t141;
+        let t143: f32 = if c4 {
+            let t144 = 18.0 * t98;
+            let t145 = t137 + t144;
+            let t146 = t145 + t138;
+            let t147 = 15.0 + t146;
+            let t148 = 0.041666668 * t147;
+            t148
         } else {
-            let t139: f32 = if c5 {
-                let t140 = t130 * t130;
-                let t141 = -0.041666668 * t140;
-                t141
+            let t149: f32 = if c5 {
+                let t150 = t140 * t140;
+                let t151 = -0.041666668 * t150;
+                t151
             } else {
-                let t142: f32 = if c6 {
+                let t152: f32 = if c6 {
                     0.0
                 } else {
-                    let t143: f32 = if c7 {
-                        let t144 = t132 * t132;
-                        let t145 = 0.041666668 * t144;
-                        t145
+                    let t153: f32 = if c7 {
+                        let t154 = t142 * t142;
+                        let t155 = 0.041666668 * t154;
+                        t155
                     } else {
-                        let t146 = -18.0 * t96;
-                        let t147 = t127 + t146;
-                        let t148 = t128 + t147;
-                        let t149 = -15.0 + t148;
-                        let t150 = 0.041666668 * t149;
-                        t150
+                        let t156 = -18.0 * t98;
+                        let t157 = t137 + t156;
+                        let t158 = t138 + t157;
+                        let t159 = -15.0 + t158;
+                        let t160 = 0.041666668 * t159;
+                        t160
                     };
-                    t143
+                    t153
                 };
-                t142
+                t152
             };
-            t139
+            t149
         };
-        let t151 = state.s + t133;
-        let t152 = 12.0 * t96;
-        let t153: f32 = if c4 {
-            let t154 = 36.0 * state.s;
-            let t155 = t152 + t154;
-            let t156 = 28.0 + t155;
-            let t157 = 0.041666668 * t156;
-            t157
+        let t161 = state.s + t143;
+        let t162 = 12.0 * t98;
+        let t163: f32 = if c4 {
+            let t164 = 36.0 * state.s;
+            let t165 = t162 + t164;
+            let t166 = 28.0 + t165;
+            let t167 = 0.041666668 * t166;
+            t167
         } else {
-            let t158: f32 = if c5 {
-                let t159 = t129 * t130;
-                let t160 = -0.16666667 * t159;
-                t160
+            let t168: f32 = if c5 {
+                let t169 = t139 * t140;
+                let t170 = -0.16666667 * t169;
+                t170
             } else {
-                let t161: f32 = if c6 {
+                let t171: f32 = if c6 {
                     0.0
                 } else {
-                    let t162: f32 = if c7 {
-                        let t163 = t131 * t132;
-                        let t164 = 0.16666667 * t163;
-                        t164
+                    let t172: f32 = if c7 {
+                        let t173 = t141 * t142;
+                        let t174 = 0.16666667 * t173;
+                        t174
                     } else {
-                        let t165 = -36.0 * state.s;
-                        let t166 = t152 + t165;
-                        let t167 = 28.0 + t166;
-                        let t168 = 0.041666668 * t167;
-                        t168
-                    };
-                    t162
-                };
-                t161
-            };
-            t158
-        };
-        let t169 = 1.0 + t153;
-        let t170 = 24.0 * state.s;
-        let t171: f32 = if c4 {
-            let t172 = 36.0 + t170;
-            let t173 = 0.041666668 * t172;
-            t173
-        } else {
-            let t174: f32 = if c5 {
-                let t175 = -0.5 * t130;
-                t175
-            } else {
-                let t176: f32 = if c6 {
-                    0.0
-                } else {
-                    let t177: f32 = if c7 {
-                        let t178 = 0.5 * t132;
+                        let t175 = -36.0 * state.s;
+                        let t176 = t162 + t175;
+                        let t177 = 28.0 + t176;
+                        let t178 = 0.041666668 * t177;
                         t178
-                    } else {
-                        let t179 = -36.0 + t170;
-                        let t180 = 0.041666668 * t179;
-                        t180
                     };
-                    t177
+                    t172
                 };
-                t176
+                t171
             };
-            t174
+            t168
         };
+        let t179 = 1.0 + t163;
+        let t180 = 24.0 * state.s;
         let t181: f32 = if c4 {
+            let t182 = 36.0 + t180;
+            let t183 = 0.041666668 * t182;
+            t183
+        } else {
+            let t184: f32 = if c5 {
+                let t185 = -0.5 * t140;
+                t185
+            } else {
+                let t186: f32 = if c6 {
+                    0.0
+                } else {
+                    let t187: f32 = if c7 {
+                        let t188 = 0.5 * t142;
+                        t188
+                    } else {
+                        let t189 = -36.0 + t180;
+                        let t190 = 0.041666668 * t189;
+                        t190
+                    };
+                    t187
+                };
+                t186
+            };
+            t184
+        };
+        let t191: f32 = if c4 {
             1.0
         } else {
-            let t182: f32 = if c5 {
-                let t183 = -t129;
-                t183
+            let t192: f32 = if c5 {
+                let t193 = -t139;
+                t193
             } else {
-                let t184: f32 = if c6 {
+                let t194: f32 = if c6 {
                     0.0
                 } else {
-                    let t185: f32 = if c7 { t131 } else { 1.0 };
-                    t185
+                    let t195: f32 = if c7 { t141 } else { 1.0 };
+                    t195
                 };
-                t184
+                t194
             };
-            t182
+            t192
         };
         Outputs {
-            sigma: t10,
-            d_sigma: t33,
-            d2_sigma: t56,
-            d3_sigma: t81,
-            sigma_int: t97,
-            rho: t10,
-            d_rho: t33,
-            d2_rho: t56,
-            omega: t151,
-            d_omega: t169,
-            d2_omega: t171,
-            d3_omega: t181,
+            sigma: t14,
+            d_sigma: t29,
+            d2_sigma: t42,
+            d3_sigma: t65,
+            sigma_int: t99,
+            rho: t14,
+            d_rho: t29,
+            d2_rho: t42,
+            omega: t161,
+            d_omega: t179,
+            d2_omega: t181,
+            d3_omega: t191,
         }
     }
 }

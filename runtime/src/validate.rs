@@ -134,16 +134,27 @@ pub fn perpendicular(
     r: &Vector3<f64>,
     tol: &Tolerances,
 ) -> Result<(), ControlError> {
-    let dot = omega.dot(r);
-    let tolerance = tol.perpendicular * omega.norm().max(1.0);
-    if dot.abs() <= tolerance {
+    // Compared with ω_l scaled to max |ω_l,i| ≤ 1: unscaled, ‖ω_l‖ overflows to inf for
+    // components above ~1e154 and the tolerance with it, so that any ω_l (even one along r_l)
+    // passed. Below the scale 1 the computation is the unscaled one.
+    let scale = omega.amax().max(1.0);
+    let scaled = omega / scale;
+    let dot_scaled = scaled.dot(r);
+    let tolerance_scaled = tol.perpendicular * scaled.norm().max(1.0 / scale);
+    if dot_scaled.abs() <= tolerance_scaled {
         Ok(())
     } else {
-        Err(ControlError::NotPerpendicular { dot, tolerance })
+        Err(ControlError::NotPerpendicular {
+            dot: dot_scaled * scale,
+            tolerance: tolerance_scaled * scale,
+        })
     }
 }
 
+/// ‖force‖ ≥ the threshold. A non-finite component is an overflow of the chain
+/// (`NonFiniteOutput`), not free fall: its NaN norm failed `norm >= threshold`.
 pub fn min_force(field: &'static str, force: &[f64], tol: &Tolerances) -> Result<(), ControlError> {
+    finite_output(field, force)?;
     let norm = force.iter().map(|x| x * x).sum::<f64>().sqrt();
     if norm >= tol.min_force {
         Ok(())
