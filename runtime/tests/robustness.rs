@@ -486,7 +486,6 @@ trait System {
     type Params: Clone + Copy + Debug + 'static;
     fn params(moderate: bool) -> BoxedStrategy<Self::Params>;
     fn gravity(p: &Self::Params) -> f64;
-    fn law(p: &Self::Params) -> PositionLaw;
     /// A valid attitude.
     fn attitude() -> BoxedStrategy<Vec<f64>>;
     fn mutate_attitude(att: &mut [f64], kind: usize, index: usize, value: f64);
@@ -597,10 +596,6 @@ impl System for Load {
 
     fn gravity(p: &load::Params) -> f64 {
         p.g
-    }
-
-    fn law(p: &load::Params) -> PositionLaw {
-        p.law
     }
 
     fn attitude() -> BoxedStrategy<Vec<f64>> {
@@ -816,10 +811,6 @@ impl System for Quad3d {
         p.g
     }
 
-    fn law(p: &quad3d::Params) -> PositionLaw {
-        p.law
-    }
-
     fn attitude() -> BoxedStrategy<Vec<f64>> {
         prop::array::uniform3(-3.2..3.2f64)
             .prop_map(|a| {
@@ -989,10 +980,6 @@ impl System for Quad2d {
 
     fn gravity(p: &quad2d::Params) -> f64 {
         p.g
-    }
-
-    fn law(p: &quad2d::Params) -> PositionLaw {
-        p.law
     }
 
     fn attitude() -> BoxedStrategy<Vec<f64>> {
