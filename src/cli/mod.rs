@@ -4,6 +4,8 @@ mod bench;
 mod eval;
 mod json;
 mod regen;
+mod sim;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -26,6 +28,12 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Time generated, hand-written and num-dual controllers on the same inputs (~10 s).
     Bench(bench::BenchArgs),
+    /// Simulate a closed loop (Fig. 6.1, 6.2 of the thesis): CSV, PNG/SVG plots, summary.json.
+    /// The default command.
+    Sim(sim::SimArgs),
+    /// A Monte Carlo robustness study (mismatch, noise, delay, wind, offsets): CSV, Markdown,
+    /// PNG/SVG plots.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Runs a command; returns the process exit status.
@@ -34,6 +42,8 @@ pub fn run(cli: Cli) -> i32 {
         Some(Command::Regen(a)) => regen::run(&a),
         Some(Command::Eval(a)) => eval::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
-        None => regen::run(&regen::RegenArgs::default()),
+        Some(Command::Sim(a)) => sim::run(&a),
+        Some(Command::Sweep(a)) => sweep::run(&a),
+        None => sim::run(&sim::SimArgs::default()),
     }
 }

@@ -65,6 +65,7 @@ pub mod plant;
 pub mod quadrotor;
 pub mod rope;
 pub mod so3;
+pub mod sweep;
 pub mod switching;
 pub mod trajectory;
 

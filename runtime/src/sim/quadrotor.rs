@@ -10,6 +10,10 @@
 //!
 //! The inner loops run continuously inside the plant (an autopilot much faster than the outer
 //! controller), the outer controller at the driver's control rate.
+//!
+//! For robustness studies the [`Quadrotor`]'s actual inertia can differ from the attitude
+//! loop's model of it ([`Quadrotor::with_vehicle_inertia`]), and an external force can act on
+//! the load (the `*_with_load_force` methods, e.g. wind).
 
 use super::ode::OdeState;
 use super::plant::{Drift, Event, Plant};
@@ -83,17 +87,7 @@ impl AttitudeLoop {
                 requirement: "must be > 0",
             });
         }
-        let j = self.inertia;
-        let symmetric = (j - j.transpose()).amax() <= 1e-12 * j.amax();
-        let positive = j.cholesky().is_some();
-        if !(symmetric && positive && j.iter().all(|x| x.is_finite())) {
-            return Err(ParamError {
-                name: "inertia",
-                value: j.determinant(),
-                requirement: "must be symmetric positive definite",
-            });
-        }
-        Ok(())
+        check_inertia(&self.inertia)
     }
 
     /// The desired body rate that turns R e₃ towards b₃* and yaws towards ψ*.
@@ -129,8 +123,31 @@ impl AttitudeLoop {
         omega: &Vector3<f64>,
         tau: &Vector3<f64>,
     ) -> Vector3<f64> {
-        inertia_inv * (tau - omega.cross(&(self.inertia * omega)))
+        rigid_body(&self.inertia, inertia_inv, omega, tau)
     }
+}
+
+/// ω̇ = J⁻¹(τ_b − ω × Jω).
+fn rigid_body(
+    inertia: &Matrix3<f64>,
+    inertia_inv: &Matrix3<f64>,
+    omega: &Vector3<f64>,
+    tau: &Vector3<f64>,
+) -> Vector3<f64> {
+    inertia_inv * (tau - omega.cross(&(inertia * omega)))
+}
+
+fn check_inertia(j: &Matrix3<f64>) -> Result<(), ParamError> {
+    let symmetric = (j - j.transpose()).amax() <= 1e-12 * j.amax();
+    let positive = j.cholesky().is_some();
+    if !(symmetric && positive && j.iter().all(|x| x.is_finite())) {
+        return Err(ParamError {
+            name: "inertia",
+            value: j.determinant(),
+            requirement: "must be symmetric positive definite",
+        });
+    }
+    Ok(())
 }
 
 fn inverse(j: &Matrix3<f64>) -> Matrix3<f64> {
@@ -236,6 +253,8 @@ impl OdeState for QuadrotorState {
 pub struct Quadrotor {
     pub rope: RopeModel,
     pub attitude: AttitudeLoop,
+    /// The vehicle's actual inertia (`attitude.inertia` unless set otherwise).
+    inertia: Matrix3<f64>,
     inertia_inv: Matrix3<f64>,
 }
 
@@ -246,8 +265,128 @@ impl Quadrotor {
         Ok(Quadrotor {
             rope,
             attitude,
+            inertia: attitude.inertia,
             inertia_inv: inverse(&attitude.inertia),
         })
+    }
+
+    /// The same quadrotor whose actual inertia is `inertia` while the rate loop's torque still
+    /// uses its model `attitude.inertia` (a mismatched inertia): J ω̇ = τ_b − ω × Jω with the
+    /// true J, τ_b from the model.
+    pub fn with_vehicle_inertia(mut self, inertia: Matrix3<f64>) -> Result<Self, ParamError> {
+        check_inertia(&inertia)?;
+        self.inertia = inertia;
+        self.inertia_inv = inverse(&inertia);
+        Ok(self)
+    }
+
+    /// The vehicle's actual inertia.
+    pub fn vehicle_inertia(&self) -> Matrix3<f64> {
+        self.inertia
+    }
+
+    /// ẋ under the commanded force u and an external force f_e on the load (N, e.g. wind);
+    /// [`Plant::derivative`] is this with f_e = 0.
+    pub fn derivative_with_load_force(
+        &self,
+        x: &QuadrotorState,
+        u: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+    ) -> QuadrotorTangent {
+        self.field(x, u, Some(load_force))
+    }
+
+    /// [`Plant::event_value`] with an external force f_e on the load.
+    pub fn event_value_with_load_force(
+        &self,
+        x: &QuadrotorState,
+        u: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+    ) -> Option<f64> {
+        let force = self
+            .rope
+            .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
+        Some(self.rope.event_value(&x.bodies(), &force, x.taut))
+    }
+
+    /// [`Plant::apply_event`] with an external force f_e on the load.
+    pub fn apply_event_with_load_force(
+        &self,
+        t: f64,
+        x: &mut QuadrotorState,
+        u: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+        log: &mut Vec<Event>,
+    ) {
+        let force = self
+            .rope
+            .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
+        self.rope_event(t, x, &force, log);
+    }
+
+    /// [`Plant::tension`] with an external force f_e on the load.
+    pub fn tension_with_load_force(
+        &self,
+        x: &QuadrotorState,
+        u: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+    ) -> Option<f64> {
+        Some(if x.taut {
+            let force = self
+                .rope
+                .equivalent_vehicle_force(&self.thrust_force(x, u), load_force);
+            self.rope.tension(&x.bodies(), &force)
+        } else {
+            0.0
+        })
+    }
+
+    /// ẋ, with the load force f_e if any.
+    fn field(
+        &self,
+        x: &QuadrotorState,
+        u: &Vector3<f64>,
+        load_force: Option<&Vector3<f64>>,
+    ) -> QuadrotorTangent {
+        let force = self.thrust_force(x, u);
+        let (a, a_l) = match load_force {
+            None => self.rope.accelerations(&x.bodies(), &force, x.taut),
+            Some(f) => self
+                .rope
+                .accelerations_with_load_force(&x.bodies(), &force, f, x.taut),
+        };
+        let n = u.norm();
+        let b3_star = if n > 0.0 {
+            u / n
+        } else {
+            x.rot.column(2).into_owned()
+        };
+        let w_star = self.attitude.desired_rate(&x.rot, &b3_star);
+        let tau = self.attitude.torque(&x.omega, &w_star);
+        let dw = rigid_body(&self.inertia, &self.inertia_inv, &x.omega, &tau);
+        let mut d = QuadrotorTangent::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&x.v);
+        d.fixed_rows_mut::<3>(3).copy_from(&a);
+        d.fixed_rows_mut::<3>(6).copy_from(&x.omega);
+        d.fixed_rows_mut::<3>(9).copy_from(&dw);
+        d.fixed_rows_mut::<3>(12).copy_from(&x.v_l);
+        d.fixed_rows_mut::<3>(15).copy_from(&a_l);
+        d
+    }
+
+    /// A rope event under the (equivalent) vehicle force `force`.
+    fn rope_event(
+        &self,
+        t: f64,
+        x: &mut QuadrotorState,
+        force: &Vector3<f64>,
+        log: &mut Vec<Event>,
+    ) {
+        let mut b = x.bodies();
+        let mut taut = x.taut;
+        self.rope.apply_event(t, &mut b, &mut taut, force, log);
+        x.set_bodies(&b);
+        x.taut = taut;
     }
 
     /// The force the rotors actually apply: T R e₃ with T = Uᵀ(R e₃) clipped.
@@ -267,27 +406,7 @@ impl Plant for Quadrotor {
     const HAS_EVENTS: bool = true;
 
     fn derivative(&self, _t: f64, x: &QuadrotorState, u: &Vector3<f64>) -> QuadrotorTangent {
-        let force = self.thrust_force(x, u);
-        let (a, a_l) = self.rope.accelerations(&x.bodies(), &force, x.taut);
-        let n = u.norm();
-        let b3_star = if n > 0.0 {
-            u / n
-        } else {
-            x.rot.column(2).into_owned()
-        };
-        let w_star = self.attitude.desired_rate(&x.rot, &b3_star);
-        let tau = self.attitude.torque(&x.omega, &w_star);
-        let dw = self
-            .attitude
-            .angular_acceleration(&self.inertia_inv, &x.omega, &tau);
-        let mut d = QuadrotorTangent::zeros();
-        d.fixed_rows_mut::<3>(0).copy_from(&x.v);
-        d.fixed_rows_mut::<3>(3).copy_from(&a);
-        d.fixed_rows_mut::<3>(6).copy_from(&x.omega);
-        d.fixed_rows_mut::<3>(9).copy_from(&dw);
-        d.fixed_rows_mut::<3>(12).copy_from(&x.v_l);
-        d.fixed_rows_mut::<3>(15).copy_from(&a_l);
-        d
+        self.field(x, u, None)
     }
 
     fn project(&self, x: &mut QuadrotorState) -> Drift {
@@ -314,11 +433,7 @@ impl Plant for Quadrotor {
 
     fn apply_event(&self, t: f64, x: &mut QuadrotorState, u: &Vector3<f64>, log: &mut Vec<Event>) {
         let force = self.thrust_force(x, u);
-        let mut b = x.bodies();
-        let mut taut = x.taut;
-        self.rope.apply_event(t, &mut b, &mut taut, &force, log);
-        x.set_bodies(&b);
-        x.taut = taut;
+        self.rope_event(t, x, &force, log);
     }
 
     fn tension(&self, x: &QuadrotorState, u: &Vector3<f64>) -> Option<f64> {

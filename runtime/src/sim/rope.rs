@@ -11,6 +11,9 @@
 //! When λ would turn negative the rope goes slack (event [`EventKind::Slack`]): both bodies fly
 //! free until ‖z‖ reaches L again, where an inelastic, momentum-conserving impulse removes the
 //! separating relative velocity along the rope ([`EventKind::Retension`]).
+//!
+//! An external force on the load (wind) enters through the `*_with_load_force` methods of
+//! [`RopePlant`] ([`RopeModel::equivalent_vehicle_force`]).
 
 use super::ode::OdeState;
 use super::plant::{Drift, Event, EventKind, Plant};
@@ -94,6 +97,34 @@ impl RopeModel {
         let a = (force - ft) / self.m - e3() * self.g;
         let a_l = ft / self.m_l - e3() * self.g;
         (a, a_l)
+    }
+
+    /// An external force f_e on the load besides gravity and the rope (wind), as a force on the
+    /// vehicle: the multiplier (5.9) sees the forces only through F/m − f_e/m_l, so for
+    /// F' = F − (m/m_l) f_e the tension, the event function and the re-tensioning under F' are
+    /// those under (F, f_e), and both bodies accelerate as under F' plus the common f_e/m_l
+    /// ([`RopeModel::accelerations_with_load_force`]).
+    pub fn equivalent_vehicle_force(
+        &self,
+        force: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        force - load_force * (self.m / self.m_l)
+    }
+
+    /// The accelerations (p̈, p̈_l) under the vehicle force F and an external force f_e on the
+    /// load (N): m p̈ = F − m g e₃ − f_t, m_l p̈_l = f_t + f_e − m_l g e₃.
+    pub fn accelerations_with_load_force(
+        &self,
+        b: &Bodies,
+        force: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+        taut: bool,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let (a, a_l) =
+            self.accelerations(b, &self.equivalent_vehicle_force(force, load_force), taut);
+        let common = load_force / self.m_l;
+        (a + common, a_l + common)
     }
 
     /// Project onto ‖z‖ = L (if `positions`) and zᵀż = 0, keeping the centre of mass and the
@@ -270,6 +301,63 @@ impl RopePlant {
         model.validate()?;
         Ok(RopePlant { model })
     }
+
+    /// ẋ under the vehicle force u and an external force f_e on the load (N, e.g. wind);
+    /// [`Plant::derivative`] is this with f_e = 0.
+    pub fn derivative_with_load_force(
+        &self,
+        x: &RopeState,
+        u: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+    ) -> RopeTangent {
+        let b = &x.bodies;
+        let (a, a_l) = self
+            .model
+            .accelerations_with_load_force(b, u, load_force, x.taut);
+        tangent(b, &a, &a_l)
+    }
+
+    /// [`Plant::event_value`] with an external force f_e on the load.
+    pub fn event_value_with_load_force(
+        &self,
+        x: &RopeState,
+        u: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+    ) -> Option<f64> {
+        self.event_value(x, &self.model.equivalent_vehicle_force(u, load_force))
+    }
+
+    /// [`Plant::apply_event`] with an external force f_e on the load.
+    pub fn apply_event_with_load_force(
+        &self,
+        t: f64,
+        x: &mut RopeState,
+        u: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+        log: &mut Vec<Event>,
+    ) {
+        let f = self.model.equivalent_vehicle_force(u, load_force);
+        self.apply_event(t, x, &f, log);
+    }
+
+    /// [`Plant::tension`] with an external force f_e on the load.
+    pub fn tension_with_load_force(
+        &self,
+        x: &RopeState,
+        u: &Vector3<f64>,
+        load_force: &Vector3<f64>,
+    ) -> Option<f64> {
+        self.tension(x, &self.model.equivalent_vehicle_force(u, load_force))
+    }
+}
+
+fn tangent(b: &Bodies, a: &Vector3<f64>, a_l: &Vector3<f64>) -> RopeTangent {
+    let mut d = RopeTangent::zeros();
+    d.fixed_rows_mut::<3>(0).copy_from(&b.v);
+    d.fixed_rows_mut::<3>(3).copy_from(a);
+    d.fixed_rows_mut::<3>(6).copy_from(&b.v_l);
+    d.fixed_rows_mut::<3>(9).copy_from(a_l);
+    d
 }
 
 impl Plant for RopePlant {

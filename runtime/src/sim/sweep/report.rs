@@ -1,0 +1,507 @@
+//! Tables and curves of a study: per setting (CSV and Markdown), per run (CSV), and the error
+//! against each factor (for plots).
+
+use super::{Factor, PlantKind, Setting, SettingSummary, SweepResult};
+use std::fmt::Write as _;
+
+/// A table of strings: a header and rows of the same length.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    /// GitHub-flavoured Markdown (cells with `|` escaped).
+    pub fn to_markdown(&self) -> String {
+        let cell = |s: &String| s.replace('|', "\\|");
+        let line = |cells: &[String]| {
+            let mut l = String::from("|");
+            for c in cells {
+                let _ = write!(l, " {} |", cell(c));
+            }
+            l.push('\n');
+            l
+        };
+        let mut out = line(&self.header);
+        out.push('|');
+        for _ in &self.header {
+            out.push_str("---|");
+        }
+        out.push('\n');
+        for r in &self.rows {
+            out.push_str(&line(r));
+        }
+        out
+    }
+}
+
+/// A number for CSV: shortest round-trip form, `NaN` for not available.
+fn num(x: f64) -> String {
+    format!("{x}")
+}
+
+/// A length in millimetres with about three significant digits, `–` for not available.
+fn mm(x: f64) -> String {
+    if x.is_nan() {
+        return "–".into();
+    }
+    let v = x * 1e3;
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if a >= 1e5 {
+        format!("{v:.2e}")
+    } else if a >= 100.0 {
+        format!("{v:.0}")
+    } else if a >= 10.0 {
+        format!("{v:.1}")
+    } else if a >= 1.0 {
+        format!("{v:.2}")
+    } else if a >= 1e-3 {
+        format!("{v:.3}")
+    } else {
+        format!("{v:.1e}")
+    }
+}
+
+/// A factor level as written in the Markdown table.
+fn level(f: Factor, v: f64) -> String {
+    match f {
+        Factor::MismatchLoadMass
+        | Factor::MismatchVehicleMass
+        | Factor::MismatchRopeLength
+        | Factor::MismatchInertia => {
+            let p = v * 100.0;
+            if p == 0.0 {
+                "0".into()
+            } else {
+                format!("{p:+} %")
+            }
+        }
+        Factor::Delay | Factor::Rate => format!("{v}"),
+        _ => format!("{v}"),
+    }
+}
+
+fn failures(s: &SettingSummary) -> String {
+    s.failures
+        .iter()
+        .map(|(label, n)| format!("{n} {label}"))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// The mean error, the max error and the success rate at one level of a factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurvePoint {
+    pub level: f64,
+    /// Mean over the completed runs of the mean final-window error (m).
+    pub mean_error: f64,
+    /// Max over the completed runs of the max final-window error (m).
+    pub max_error: f64,
+    pub success_rate: f64,
+    pub runs: usize,
+}
+
+/// The error against one factor on one plant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    pub factor: Factor,
+    pub plant: PlantKind,
+    /// True: the settings with every other factor at its baseline (a slice through the
+    /// baseline); false: no such slice has two levels (a grid without the baseline, a list), and
+    /// the points average over the other factors (marginal means, runs weighted equally).
+    pub slice: bool,
+    /// By increasing level.
+    pub points: Vec<CurvePoint>,
+}
+
+impl SweepResult {
+    fn factor_cells(s: &Setting) -> Vec<String> {
+        Factor::ALL.iter().map(|&f| num(s.levels.get(f))).collect()
+    }
+
+    /// One row per setting: its plant and factor levels (SI units, relative mismatches), the
+    /// runs, successes, success rate, the mean and max final-window error (m), the minimum
+    /// taut-rope tension (m/s²), the runs with slack, and the failures by reason.
+    pub fn settings_table(&self) -> Table {
+        let mut header: Vec<String> = vec!["setting".into(), "plant".into()];
+        header.extend(Factor::ALL.iter().map(|f| f.key().to_string()));
+        header.extend(
+            [
+                "runs",
+                "successes",
+                "success_rate",
+                "mean_error_m",
+                "max_error_m",
+                "min_tension_m_s2",
+                "slack_runs",
+                "failures",
+            ]
+            .map(String::from),
+        );
+        let rows = self
+            .summaries
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let mut r = vec![i.to_string(), s.setting.plant.name().to_string()];
+                r.extend(Self::factor_cells(&s.setting));
+                r.extend([
+                    s.runs.to_string(),
+                    s.successes.to_string(),
+                    num(s.success_rate()),
+                    num(s.mean_error),
+                    num(s.max_error),
+                    num(s.min_tension),
+                    s.slack_runs.to_string(),
+                    failures(s),
+                ]);
+                r
+            })
+            .collect();
+        Table { header, rows }
+    }
+
+    /// One row per run: setting, sample, plant, factor levels, success, the failure's label
+    /// and message, the final-window errors (m), the final error (m), the minimum tension
+    /// (m/s²), the slack events and the time reached (s).
+    pub fn runs_table(&self) -> Table {
+        let mut header: Vec<String> = vec!["setting".into(), "sample".into(), "plant".into()];
+        header.extend(Factor::ALL.iter().map(|f| f.key().to_string()));
+        header.extend(
+            [
+                "success",
+                "reason",
+                "detail",
+                "mean_error_m",
+                "max_error_m",
+                "final_error_m",
+                "min_tension_m_s2",
+                "slack_events",
+                "t_reached_s",
+            ]
+            .map(String::from),
+        );
+        let rows = self
+            .runs
+            .iter()
+            .map(|r| {
+                let s = &self.settings[r.setting];
+                let mut row = vec![
+                    r.setting.to_string(),
+                    r.sample.to_string(),
+                    s.plant.name().to_string(),
+                ];
+                row.extend(Self::factor_cells(s));
+                row.extend([
+                    r.success().to_string(),
+                    r.failure
+                        .as_ref()
+                        .map_or(String::new(), |f| f.label().to_string()),
+                    r.failure.as_ref().map_or(String::new(), |f| f.to_string()),
+                    num(r.mean_error),
+                    num(r.max_error),
+                    num(r.final_error),
+                    num(r.min_tension),
+                    r.slack_events.to_string(),
+                    num(r.t_reached),
+                ]);
+                row
+            })
+            .collect();
+        Table { header, rows }
+    }
+
+    /// The per-setting table for reading: the varied factors only, errors in mm.
+    pub fn markdown_table(&self) -> Table {
+        let varied = self.config.varied_factors();
+        let mut header: Vec<String> = vec!["#".into(), "plant".into()];
+        header.extend(varied.iter().map(|f| f.key().to_string()));
+        header.extend(
+            [
+                "success",
+                "mean e (mm)",
+                "max e (mm)",
+                "min T_l (m/s²)",
+                "slack runs",
+                "failures",
+            ]
+            .map(String::from),
+        );
+        let rows = self
+            .summaries
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let mut r = vec![i.to_string(), s.setting.plant.name().to_string()];
+                r.extend(varied.iter().map(|&f| level(f, s.setting.levels.get(f))));
+                r.extend([
+                    format!(
+                        "{}/{} ({:.0} %)",
+                        s.successes,
+                        s.runs,
+                        100.0 * s.success_rate()
+                    ),
+                    mm(s.mean_error),
+                    mm(s.max_error),
+                    if s.min_tension.is_nan() {
+                        "–".into()
+                    } else {
+                        format!("{:.2}", s.min_tension)
+                    },
+                    s.slack_runs.to_string(),
+                    failures(s),
+                ]);
+                r
+            })
+            .collect();
+        Table { header, rows }
+    }
+
+    /// The robustness margins, one row per varied factor: for each plant, the range of levels
+    /// around the baseline over which every run succeeded (on the factor's curve, contiguous
+    /// from the level nearest the baseline), the largest mean final-window error within it,
+    /// and the first level beyond it on either side with its success rate.
+    pub fn margins_table(&self) -> Table {
+        let curves = self.curves();
+        let mut header: Vec<String> = vec!["factor".into(), "baseline".into()];
+        for p in &self.config.plants {
+            header.push(format!("{}: all runs succeed", p.name()));
+            header.push(format!("{}: beyond (success)", p.name()));
+        }
+        let mut rows = Vec::new();
+        for f in self.config.varied_factors() {
+            let name = match f.unit() {
+                "relative" => f.key().to_string(),
+                unit => format!("{} ({unit})", f.key()),
+            };
+            let mut row = vec![name, level(f, self.config.baseline.get(f))];
+            for &p in &self.config.plants {
+                match curves.iter().find(|c| c.factor == f && c.plant == p) {
+                    None => row.extend(["n/a".to_string(), String::new()]),
+                    Some(c) => {
+                        let (inside, beyond) = margin(c, self.config.baseline.get(f));
+                        row.push(inside);
+                        row.push(beyond);
+                    }
+                }
+            }
+            rows.push(row);
+        }
+        Table { header, rows }
+    }
+
+    /// The Markdown summary: what was run, the success criteria, the baseline, the table.
+    pub fn markdown(&self) -> String {
+        let c = &self.config;
+        let mut out = String::from("# Robustness sweep\n\n");
+        let runs = self.runs.len();
+        let ok = self.runs.iter().filter(|r| r.success()).count();
+        let _ = writeln!(
+            out,
+            "{} settings × {} Monte Carlo samples = {runs} runs, seed {}; {ok} succeeded \
+             ({:.1} %).\n",
+            self.settings.len(),
+            c.samples,
+            c.seed,
+            100.0 * ok as f64 / runs.max(1) as f64
+        );
+        let _ = writeln!(
+            out,
+            "Each run: {} s, zero-order hold at the setting's rate, RK4 ×{} per period. \
+             **Success**: the run completes, no slack interval reaches into the final {:.0} % \
+             of the run (t ≥ {:.2} s), and ‖p_l − p*‖ ≤ {} m over that whole window. \
+             *mean e* / *max e*: mean over the completed runs of the mean final-window error / \
+             max over them of the max final-window error; *min T_l*: the smallest taut-rope \
+             tension per unit load mass over all runs.\n",
+            c.duration,
+            c.substeps,
+            100.0 * c.window,
+            c.duration * (1.0 - c.window),
+            c.tolerance
+        );
+        let varied = c.varied_factors();
+        let fixed: Vec<String> = Factor::ALL
+            .iter()
+            .filter(|f| !varied.contains(f))
+            .map(|&f| format!("{} = {}", f.key(), level(f, c.baseline.get(f))))
+            .collect();
+        let base: Vec<String> = varied
+            .iter()
+            .map(|&f| format!("{} = {}", f.key(), level(f, c.baseline.get(f))))
+            .collect();
+        if !base.is_empty() {
+            let _ = writeln!(out, "Baseline: {}.\n", base.join(", "));
+        }
+        if !fixed.is_empty() {
+            let _ = writeln!(out, "Fixed: {}.\n", fixed.join(", "));
+        }
+        let margins = self.margins_table();
+        if !margins.rows.is_empty() {
+            out.push_str(
+                "## Margins\n\nPer factor (the others at the baseline), the levels around the \
+                 baseline at which every run succeeded, with the largest mean final-window error \
+                 among them, and the first levels beyond with their success rate.\n\n",
+            );
+            out.push_str(&margins.to_markdown());
+            out.push('\n');
+        }
+        out.push_str("## Settings\n\n");
+        out.push_str(&self.markdown_table().to_markdown());
+        out
+    }
+
+    /// The error against each varied factor, per plant (curves with fewer than two levels are
+    /// left out).
+    pub fn curves(&self) -> Vec<Curve> {
+        let base = self.config.baseline;
+        let mut out = Vec::new();
+        for factor in self.config.varied_factors() {
+            for &plant in &self.config.plants {
+                if !factor.applies_to(plant) {
+                    continue;
+                }
+                let on_plant: Vec<(usize, &SettingSummary)> = self
+                    .summaries
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, s)| s.setting.plant == plant)
+                    .collect();
+                let in_slice = |s: &SettingSummary| {
+                    Factor::ALL
+                        .iter()
+                        .filter(|&&f| f != factor)
+                        .all(|&f| s.setting.levels.get(f) == base.get(f))
+                };
+                let slice: Vec<(usize, &SettingSummary)> = on_plant
+                    .iter()
+                    .copied()
+                    .filter(|(_, s)| in_slice(s))
+                    .collect();
+                let (chosen, is_slice) = if distinct_levels(&slice, factor) >= 2 {
+                    (slice, true)
+                } else {
+                    (on_plant, false)
+                };
+                let points = self.points(&chosen, factor);
+                if points.len() >= 2 {
+                    out.push(Curve {
+                        factor,
+                        plant,
+                        slice: is_slice,
+                        points,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// Points by level, pooling the runs of the chosen settings at each level.
+    fn points(&self, chosen: &[(usize, &SettingSummary)], factor: Factor) -> Vec<CurvePoint> {
+        let mut levels: Vec<f64> = chosen
+            .iter()
+            .map(|(_, s)| s.setting.levels.get(factor))
+            .collect();
+        levels.sort_by(f64::total_cmp);
+        levels.dedup();
+        let n = self.config.samples;
+        levels
+            .into_iter()
+            .map(|lv| {
+                let runs: Vec<_> = chosen
+                    .iter()
+                    .filter(|(_, s)| s.setting.levels.get(factor) == lv)
+                    .flat_map(|(i, _)| &self.runs[i * n..(i + 1) * n])
+                    .collect();
+                let done: Vec<_> = runs.iter().filter(|r| r.completed()).collect();
+                let mean_error = if done.is_empty() {
+                    f64::NAN
+                } else {
+                    done.iter().map(|r| r.mean_error).sum::<f64>() / done.len() as f64
+                };
+                let max_error = if done.is_empty() {
+                    f64::NAN
+                } else {
+                    done.iter().map(|r| r.max_error).fold(0.0, f64::max)
+                };
+                CurvePoint {
+                    level: lv,
+                    mean_error,
+                    max_error,
+                    success_rate: runs.iter().filter(|r| r.success()).count() as f64
+                        / runs.len() as f64,
+                    runs: runs.len(),
+                }
+            })
+            .collect()
+    }
+}
+
+/// The success range of a curve around `baseline` ("lo … hi (mean e ≤ x mm)") and the first
+/// failing levels on either side ("level: rate").
+fn margin(c: &Curve, baseline: f64) -> (String, String) {
+    let f = c.factor;
+    let pts = &c.points;
+    let start = (0..pts.len())
+        .min_by(|&i, &j| {
+            (pts[i].level - baseline)
+                .abs()
+                .total_cmp(&(pts[j].level - baseline).abs())
+        })
+        .unwrap_or(0);
+    let ok = |i: usize| pts[i].success_rate == 1.0;
+    let beyond = |i: usize| {
+        format!(
+            "{}: {:.0} %",
+            level(f, pts[i].level),
+            100.0 * pts[i].success_rate
+        )
+    };
+    if pts.is_empty() || !ok(start) {
+        let first = pts.get(start).map(|_| beyond(start)).unwrap_or_default();
+        return ("none".into(), first);
+    }
+    let (mut lo, mut hi) = (start, start);
+    while lo > 0 && ok(lo - 1) {
+        lo -= 1;
+    }
+    while hi + 1 < pts.len() && ok(hi + 1) {
+        hi += 1;
+    }
+    let worst = pts[lo..=hi]
+        .iter()
+        .map(|p| p.mean_error)
+        .fold(0.0, f64::max);
+    let range = if lo == hi {
+        level(f, pts[lo].level)
+    } else {
+        format!("{} … {}", level(f, pts[lo].level), level(f, pts[hi].level))
+    };
+    let inside = format!("{range} (mean e ≤ {} mm)", mm(worst));
+    let mut out = Vec::new();
+    if lo > 0 {
+        out.push(beyond(lo - 1));
+    }
+    if hi + 1 < pts.len() {
+        out.push(beyond(hi + 1));
+    }
+    let beyond = if out.is_empty() {
+        "all levels succeed".to_string()
+    } else {
+        out.join(", ")
+    };
+    (inside, beyond)
+}
+
+fn distinct_levels(settings: &[(usize, &SettingSummary)], f: Factor) -> usize {
+    let mut v: Vec<f64> = settings
+        .iter()
+        .map(|(_, s)| s.setting.levels.get(f))
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v.len()
+}

@@ -1,0 +1,340 @@
+//! `slung sim`: the closed-loop experiments of the thesis's Chapter 6 on the simulator of
+//! `slung_runtime::sim` — the circle of Fig. 6.1, the offsets of Fig. 6.2, a setpoint and a
+//! figure eight — for the load, quad3d and quad2d controllers on their nominal models, the rope
+//! plant and the underactuated quadrotor.
+//!
+//! Writes to `--out` (default `out/`): `timeseries.csv` (one `timeseries_<run>.csv` per run when
+//! there are several), the plots as PNG and SVG ([`figures`]) and `summary.json` ([`summary`]):
+//! errors, the Lyapunov-consistency figure of §6.1 (from a continuous-loop run of the nominal
+//! model beside a zero-order-hold or non-nominal run), tension, force and the guarantees of
+//! §3.3/§4.1/§5.4 ([`guarantees`]). Parameters come from defaults, then the TOML file
+//! (`--config`, [`config`]), then the flags.
+//!
+//! Exit status: 0, 1 when a run ended early (its samples up to then are written) or a file
+//! could not be written, 2 for a bad configuration.
+
+mod config;
+mod figures;
+mod guarantees;
+#[path = "../plot.rs"]
+pub mod plot;
+mod progress;
+mod runner;
+mod summary;
+
+use clap::Args;
+use config::{
+    Config, IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind, ShapingKind, SystemKind,
+};
+use progress::Progress;
+use runner::{Settings, Trace};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Args, Debug, Default, Clone)]
+pub struct SimArgs {
+    /// The experiment [default: circle].
+    #[arg(long, value_enum)]
+    pub scenario: Option<ScenarioKind>,
+    /// The controlled system [default: load].
+    #[arg(long, value_enum)]
+    pub system: Option<SystemKind>,
+    /// The position law [default: bounded].
+    #[arg(long, value_enum)]
+    pub law: Option<LawKind>,
+    /// The shaping functions of the bounded law [default: c3].
+    #[arg(long, value_enum)]
+    pub shaping: Option<ShapingKind>,
+    /// The simulated plant [default: rope for the load, quadrotor for the offsets scenario,
+    /// nominal for quad3d and quad2d].
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantKind>,
+    /// Simulated seconds [default: 60; setpoint 30; offsets 150].
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// A TOML file of parameters (configs/sim_default.toml lists every key); flags override it.
+    #[arg(long, value_name = "FILE.toml")]
+    pub config: Option<PathBuf>,
+    /// Where the files go [default: out].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// How the controller is connected to the plant [default: zoh].
+    #[arg(long, value_enum)]
+    pub mode: Option<ModeKind>,
+    /// The integrator of the main run [default: rk4].
+    #[arg(long, value_enum)]
+    pub integrator: Option<IntegratorKind>,
+    /// Controller rate under zero-order hold, sampling rate in continuous mode [default: 1000].
+    #[arg(long, value_name = "HZ")]
+    pub control_rate: Option<f64>,
+    /// Skip the PNG and SVG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Print nothing but errors (and no progress bar).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl SimArgs {
+    /// The flags on top of the file's settings.
+    fn apply(&self, mut c: Config) -> Config {
+        if let Some(v) = self.scenario {
+            c.scenario = v;
+        }
+        if let Some(v) = self.system {
+            c.system = v;
+        }
+        if let Some(v) = self.law {
+            c.controller.law = v;
+        }
+        if let Some(v) = self.shaping {
+            c.controller.shaping = v;
+        }
+        if let Some(v) = self.plant {
+            c.plant = Some(v);
+        }
+        if let Some(v) = self.duration {
+            c.duration = Some(v);
+        }
+        if let Some(v) = &self.out {
+            c.out = v.clone();
+        }
+        if let Some(v) = self.mode {
+            c.sim.mode = v;
+        }
+        if let Some(v) = self.integrator {
+            c.sim.integrator = v;
+        }
+        if let Some(v) = self.control_rate {
+            c.sim.control_rate = v;
+        }
+        if self.no_plots {
+            c.output.plots = false;
+        }
+        c
+    }
+}
+
+/// What was simulated: scenario, system on plant, law (the plots' subtitle).
+fn subtitle(st: &Settings) -> String {
+    let c = &st.cfg;
+    let t = &c.trajectory;
+    let scenario = match c.scenario {
+        ScenarioKind::Circle => format!(
+            "circle (r = {} m, Ω = {} rad/s, {} m up)",
+            t.radius, t.rate, t.height
+        ),
+        ScenarioKind::Figure8 => format!(
+            "figure eight ({} × {} m, Ω = {} rad/s)",
+            2.0 * t.eight_a,
+            t.eight_b,
+            t.rate
+        ),
+        ScenarioKind::Setpoint => "setpoint".to_string(),
+        ScenarioKind::Offsets => {
+            format!("setpoint from {} offsets along b1", c.initial.offsets.len())
+        }
+    };
+    let system = match c.system {
+        SystemKind::Load => "load",
+        SystemKind::Quad3d => "quad3d",
+        SystemKind::Quad2d => "quad2d",
+    };
+    let plant = match (c.system, st.plant) {
+        (SystemKind::Load, PlantKind::Nominal) => "nominal model (5.3)",
+        (_, PlantKind::Nominal) => "nominal model",
+        (_, PlantKind::Rope) => "rope plant",
+        (SystemKind::Load, PlantKind::Quadrotor) => "quadrotor with rope",
+        (_, PlantKind::Quadrotor) => "rate-controlled quadrotor",
+    };
+    let law = match st.law {
+        slung_runtime::PositionLaw::Bounded { k, .. } => {
+            format!("bounded law ({}, k = {k})", c.controller.shaping.name())
+        }
+        slung_runtime::PositionLaw::Linear { k1, k2 } => {
+            format!("linear law (k1 = {k1}, k2 = {k2})")
+        }
+    };
+    format!("{scenario}, {system} on the {plant}, {law}")
+}
+
+/// One line naming what was simulated and how.
+fn headline(st: &Settings) -> String {
+    let c = &st.cfg;
+    let mode = match c.sim.mode {
+        ModeKind::Zoh => "zero-order hold",
+        ModeKind::Continuous => "continuous loop",
+    };
+    format!(
+        "{}, {} s at {} Hz ({mode}, {})",
+        subtitle(st),
+        st.duration,
+        c.sim.control_rate,
+        c.sim.integrator.name()
+    )
+}
+
+/// Numbers in the CSV: shortest round-trip form, exponent notation for the very small and large.
+fn csv_number(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-4..1e15).contains(&a) || !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn write_csv(path: &Path, tr: &Trace) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
+    let mut w = csv::Writer::from_path(path).map_err(|e| fail(&e))?;
+    w.write_record(&tr.columns).map_err(|e| fail(&e))?;
+    for row in &tr.rows {
+        w.write_record(row.iter().map(|&v| csv_number(v)))
+            .map_err(|e| fail(&e))?;
+    }
+    w.flush().map_err(|e| fail(&e))
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+pub fn run(a: &SimArgs) -> i32 {
+    let start = Instant::now();
+    let cfg = match &a.config {
+        Some(p) => match config::load(p) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("slung sim: {e}");
+                return 2;
+            }
+        },
+        None => Config::default(),
+    };
+    let st = match Settings::resolve(a.apply(cfg)) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("slung sim: {e}");
+            return 2;
+        }
+    };
+    let out = st.cfg.out.clone();
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        eprintln!("slung sim: cannot create {}: {e}", out.display());
+        return 1;
+    }
+    let traj = st.trajectory();
+    let specs = st.runs();
+    let companion = st.cfg.consistency.enabled && !st.continuous_nominal();
+    let total = st.duration * specs.len() as f64 * if companion { 2.0 } else { 1.0 };
+    let progress = Progress::new(total, a.quiet);
+
+    let mut traces = Vec::new();
+    let mut checks = Vec::new();
+    let (mut sim_wall, mut cons_wall) = (0.0, 0.0);
+    for spec in &specs {
+        progress.begin(&format!("{}: {}", spec.label, st.plant.name()));
+        let tr = match runner::run(&st, &*traj, spec, &progress) {
+            Ok(t) => t,
+            Err(e) => {
+                progress.finish();
+                eprintln!("slung sim: {e}");
+                return 2;
+            }
+        };
+        sim_wall += tr.wall_s;
+        let check = if companion {
+            progress.begin(&format!("{}: consistency (nominal)", spec.label));
+            match runner::consistency(&st, &*traj, spec, &progress) {
+                Ok(c) => {
+                    cons_wall += c.wall_s;
+                    Some(c)
+                }
+                Err(e) => {
+                    progress.finish();
+                    eprintln!("slung sim: {e}");
+                    return 2;
+                }
+            }
+        } else {
+            None
+        };
+        traces.push(tr);
+        checks.push(check);
+    }
+    progress.finish();
+
+    let write_start = Instant::now();
+    let mut files: Vec<PathBuf> = Vec::new();
+    let mut failed_io = false;
+    if st.cfg.output.csv {
+        for tr in &traces {
+            let name = if tr.slug.is_empty() {
+                "timeseries.csv".to_string()
+            } else {
+                format!("timeseries_{}.csv", tr.slug)
+            };
+            let path = out.join(name);
+            match write_csv(&path, tr) {
+                Ok(()) => files.push(path),
+                Err(e) => {
+                    eprintln!("slung sim: {e}");
+                    failed_io = true;
+                }
+            }
+        }
+    }
+    let head = headline(&st);
+    if st.cfg.output.plots {
+        match figures::write(&st, &traces, &out, &subtitle(&st)) {
+            Ok(f) => files.extend(f),
+            Err(e) => {
+                eprintln!("slung sim: plots: {e}");
+                failed_io = true;
+            }
+        }
+    }
+    let runs: Vec<serde_json::Value> = traces
+        .iter()
+        .zip(&checks)
+        .map(|(tr, c)| {
+            let m = summary::metrics(&st, tr, &*traj);
+            summary::run_json(tr, &m, summary::consistency_json(&st, tr, c))
+        })
+        .collect();
+    let summary_path = out.join("summary.json");
+    files.push(summary_path.clone());
+    let names: Vec<String> = files.iter().map(|p| file_name(p)).collect();
+    let outputs = write_start.elapsed().as_secs_f64();
+    let wall = json!({"simulation": sim_wall, "consistency": cons_wall, "outputs": outputs});
+    let doc = summary::document(&st, runs, &names, wall, start.elapsed().as_secs_f64());
+    let text = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    if let Err(e) = std::fs::write(&summary_path, text + "\n") {
+        eprintln!("slung sim: cannot write {}: {e}", summary_path.display());
+        failed_io = true;
+    }
+    if !a.quiet {
+        print!(
+            "{}",
+            summary::human(&doc, &head, &out.display().to_string())
+        );
+    }
+    let ended_early = traces.iter().any(|t| t.error.is_some());
+    for t in traces.iter().filter(|t| t.error.is_some()) {
+        eprintln!(
+            "slung sim: {}: {}",
+            t.label,
+            t.error.as_ref().map(|e| e.to_string()).unwrap_or_default()
+        );
+    }
+    if ended_early || failed_io {
+        1
+    } else {
+        0
+    }
+}

@@ -1,0 +1,591 @@
+//! The configuration of `slung sim`: a TOML file (every key optional, unknown keys refused with
+//! their dotted names), defaults for what it leaves out, and the command-line flags on top.
+//!
+//! ```toml
+//! scenario = "circle"     # circle | offsets | setpoint | figure8
+//! system = "load"         # load | quad3d | quad2d
+//! plant = "rope"          # nominal | rope | quadrotor (default: rope; quadrotor for offsets)
+//! duration = 60.0         # s (default: 60; 30 for setpoint; 150 for offsets)
+//! out = "out"
+//!
+//! [physical]
+//! g = 9.81
+//! m = 1.0                 # vehicle (kg)
+//! m_l = 0.3               # load (kg)
+//! L = 1.0                 # rope (m)
+//!
+//! [controller]
+//! law = "bounded"         # bounded | linear
+//! shaping = "c3"          # c3 | thesis | smooth
+//! k = 1.0                 # bounded law
+//! k1 = 1.0                # linear law (4 k1 > k2²)
+//! k2 = 1.5
+//! k_r = 2.0               # attitude gain (all systems)
+//! w_r = 1.5               # load
+//! k_w = 3.0
+//! w_w = 0.8
+//! w = 1.5                 # quad3d, quad2d
+//! yaw_rate = 0.0          # quad3d
+//! ```
+//!
+//! and `[trajectory]`, `[initial]`, `[sim]`, `[consistency]`, `[attitude]`, `[tolerances]`,
+//! `[output]` as in [`Config`] (`configs/sim_default.toml` lists every key with its default).
+
+use clap::ValueEnum;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ScenarioKind {
+    /// The horizontal circle of Fig. 6.1.
+    Circle,
+    /// Fig. 6.2: a setpoint approached from 1, 5, 20 and 100 m along b₁.
+    Offsets,
+    /// Hold a setpoint from the initial position.
+    Setpoint,
+    /// A horizontal figure eight (lemniscate of Gerono).
+    #[serde(rename = "figure8")]
+    #[value(name = "figure8")]
+    Figure8,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SystemKind {
+    /// The load on a rope below the vehicle (Chapter 5).
+    Load,
+    /// The 3-D quadcopter without a load (Proposition 2.2).
+    Quad3d,
+    /// The planar quadcopter (Proposition 2.1).
+    Quad2d,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum LawKind {
+    Bounded,
+    Linear,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ShapingKind {
+    C3,
+    Thesis,
+    Smooth,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum PlantKind {
+    /// The model the controller was designed for.
+    Nominal,
+    /// Vehicle and load as two point masses on a rope that can go slack (load only).
+    Rope,
+    /// Underactuated quadrotor with rigid-body attitude and an inner loop (load: with the rope;
+    /// quad3d: rate-controlled).
+    Quadrotor,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ModeKind {
+    /// The controller at the control rate, its command held in between.
+    Zoh,
+    /// The controller inside every integrator stage.
+    Continuous,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    Rk4,
+    Dopri5,
+}
+
+macro_rules! names {
+    ($t:ty { $($v:ident => $n:literal),* $(,)? }) => {
+        impl $t {
+            /// The name used on the command line and in the TOML file.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Self::$v => $n),*
+                }
+            }
+        }
+    };
+}
+
+names!(ScenarioKind { Circle => "circle", Offsets => "offsets", Setpoint => "setpoint", Figure8 => "figure8" });
+names!(SystemKind { Load => "load", Quad3d => "quad3d", Quad2d => "quad2d" });
+names!(LawKind { Bounded => "bounded", Linear => "linear" });
+names!(ShapingKind { C3 => "c3", Thesis => "thesis", Smooth => "smooth" });
+names!(PlantKind { Nominal => "nominal", Rope => "rope", Quadrotor => "quadrotor" });
+names!(ModeKind { Zoh => "zoh", Continuous => "continuous" });
+names!(IntegratorKind { Rk4 => "rk4", Dopri5 => "dopri5" });
+
+/// The whole file. Every section and key may be left out.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    pub scenario: ScenarioKind,
+    pub system: SystemKind,
+    /// Default: rope (load), nominal (quad3d, quad2d); quadrotor for the offsets scenario.
+    pub plant: Option<PlantKind>,
+    /// Simulated time (s). Default: 60; 30 for setpoint; 150 for offsets.
+    pub duration: Option<f64>,
+    pub out: PathBuf,
+    pub physical: Physical,
+    pub controller: ControllerCfg,
+    pub trajectory: TrajectoryCfg,
+    pub initial: InitialCfg,
+    pub sim: SimCfg,
+    pub consistency: ConsistencyCfg,
+    pub attitude: AttitudeCfg,
+    pub tolerances: TolerancesCfg,
+    pub output: OutputCfg,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            scenario: ScenarioKind::Circle,
+            system: SystemKind::Load,
+            plant: None,
+            duration: None,
+            out: PathBuf::from("out"),
+            physical: Physical::default(),
+            controller: ControllerCfg::default(),
+            trajectory: TrajectoryCfg::default(),
+            initial: InitialCfg::default(),
+            sim: SimCfg::default(),
+            consistency: ConsistencyCfg::default(),
+            attitude: AttitudeCfg::default(),
+            tolerances: TolerancesCfg::default(),
+            output: OutputCfg::default(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Physical {
+    /// Gravity (m/s²).
+    pub g: f64,
+    /// Vehicle mass (kg).
+    pub m: f64,
+    /// Load mass (kg).
+    pub m_l: f64,
+    /// Rope length (m).
+    #[serde(rename = "L")]
+    pub rope_length: f64,
+}
+
+impl Default for Physical {
+    fn default() -> Self {
+        Physical {
+            g: 9.81,
+            m: 1.0,
+            m_l: 0.3,
+            rope_length: 1.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerCfg {
+    pub law: LawKind,
+    pub shaping: ShapingKind,
+    /// Bounded law gain k.
+    pub k: f64,
+    /// Linear law u = −k1 e_p − k2 e_v.
+    pub k1: f64,
+    pub k2: f64,
+    /// Attitude gain (k_r of the load, k of (2.8)/(2.16) for the quadcopters).
+    pub k_r: f64,
+    pub w_r: f64,
+    pub k_w: f64,
+    pub w_w: f64,
+    /// Weight w of the quadcopter controllers.
+    pub w: f64,
+    /// The free rate about the thrust axis of (2.16) (quad3d).
+    pub yaw_rate: f64,
+}
+
+impl Default for ControllerCfg {
+    fn default() -> Self {
+        ControllerCfg {
+            law: LawKind::Bounded,
+            shaping: ShapingKind::C3,
+            k: 1.0,
+            k1: 1.0,
+            k2: 1.5,
+            k_r: 2.0,
+            w_r: 1.5,
+            k_w: 3.0,
+            w_w: 0.8,
+            w: 1.5,
+            yaw_rate: 0.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrajectoryCfg {
+    /// Horizontal centre (b₁, b₂) of the circle and the figure eight (m).
+    pub center: [f64; 2],
+    /// Height of the circle and the figure eight (m).
+    pub height: f64,
+    /// Circle radius (m).
+    pub radius: f64,
+    /// Angular rate Ω of the circle and the figure eight (rad/s).
+    pub rate: f64,
+    /// Phase φ at t = 0 (rad).
+    pub phase: f64,
+    /// Figure eight: half-length along b₁ (m).
+    pub eight_a: f64,
+    /// Figure eight: b, the half-width along b₂ is b/2 (m).
+    pub eight_b: f64,
+    /// The setpoint of the setpoint and offsets scenarios (default: centre at the height).
+    pub setpoint: Option<[f64; 3]>,
+}
+
+impl Default for TrajectoryCfg {
+    fn default() -> Self {
+        TrajectoryCfg {
+            center: [0.0, 0.0],
+            height: 2.0,
+            radius: 1.0,
+            rate: 0.5,
+            phase: 0.0,
+            eight_a: 1.0,
+            eight_b: 1.0,
+            setpoint: None,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InitialCfg {
+    /// Position of the load (load) or of the vehicle (quad3d; quad2d uses b₁ and b₃) (m).
+    pub position: [f64; 3],
+    /// Its velocity (m/s).
+    pub velocity: [f64; 3],
+    /// Load: unit rope direction r_l, load → vehicle (normalised).
+    pub rope_direction: [f64; 3],
+    /// Load: rope angular velocity ω_l (its component along r_l is removed) (rad/s).
+    pub rope_rate: [f64; 3],
+    /// Vehicle attitude (rad): roll and pitch for quad3d, yaw for quad3d and the quadrotor.
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+    /// quad2d: the angle θ from b₂ to the thrust direction (rad).
+    pub theta: f64,
+    /// Offsets scenario: distances along b₁ from the setpoint (m), one run each.
+    pub offsets: Vec<f64>,
+}
+
+impl Default for InitialCfg {
+    fn default() -> Self {
+        InitialCfg {
+            position: [0.5, -0.5, 1.5],
+            velocity: [0.0; 3],
+            rope_direction: [0.0, 0.0, 1.0],
+            rope_rate: [0.0; 3],
+            roll: 0.0,
+            pitch: 0.0,
+            yaw: 0.0,
+            theta: 0.0,
+            offsets: vec![1.0, 5.0, 20.0, 100.0],
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimCfg {
+    /// Controller rate under zero-order hold, sampling rate in continuous mode (Hz).
+    pub control_rate: f64,
+    /// Rate of the CSV rows and the plots (Hz; rounded to a divisor of the control rate).
+    pub record_rate: f64,
+    pub mode: ModeKind,
+    pub integrator: IntegratorKind,
+    /// RK4 steps per control period.
+    pub substeps: usize,
+    /// Dormand–Prince tolerances.
+    pub rtol: f64,
+    pub atol: f64,
+    /// Dormand–Prince largest step (s; default: none).
+    pub h_max: Option<f64>,
+    /// Width of the time bracket a rope event is located to (s).
+    pub event_tolerance: f64,
+    /// More rope events than this end the run.
+    pub max_events: usize,
+}
+
+impl Default for SimCfg {
+    fn default() -> Self {
+        SimCfg {
+            control_rate: 1000.0,
+            record_rate: 100.0,
+            mode: ModeKind::Zoh,
+            integrator: IntegratorKind::Rk4,
+            substeps: 1,
+            rtol: 1e-8,
+            atol: 1e-10,
+            h_max: None,
+            event_tolerance: 1e-10,
+            max_events: 10_000,
+        }
+    }
+}
+
+/// The companion run of the Lyapunov-consistency check (§6.1): the nominal model in the
+/// continuous loop, same reference and initial state, Dormand–Prince.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ConsistencyCfg {
+    pub enabled: bool,
+    pub rtol: f64,
+    pub atol: f64,
+    /// Where max |V − V(0) − ∫V̇| is taken (Hz).
+    pub sample_rate: f64,
+}
+
+impl Default for ConsistencyCfg {
+    fn default() -> Self {
+        ConsistencyCfg {
+            enabled: true,
+            rtol: 1e-13,
+            atol: 1e-13,
+            sample_rate: 100.0,
+        }
+    }
+}
+
+/// The quadrotor plant's inner loops.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AttitudeCfg {
+    /// Diagonal of the inertia J (kg m²).
+    pub inertia: [f64; 3],
+    pub k_att: f64,
+    pub k_rate: f64,
+    pub k_yaw: f64,
+    pub yaw_ref: f64,
+    /// Thrust limit (N; default: none).
+    pub max_thrust: Option<f64>,
+}
+
+impl Default for AttitudeCfg {
+    fn default() -> Self {
+        AttitudeCfg {
+            inertia: [0.01, 0.01, 0.02],
+            k_att: 40.0,
+            k_rate: 200.0,
+            k_yaw: 1.0,
+            yaw_ref: 0.0,
+            max_thrust: None,
+        }
+    }
+}
+
+/// The controllers' input checks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TolerancesCfg {
+    pub unit: f64,
+    pub orthonormal: f64,
+    pub perpendicular: f64,
+    pub min_force: f64,
+}
+
+impl Default for TolerancesCfg {
+    fn default() -> Self {
+        let t = slung_runtime::Tolerances::default();
+        TolerancesCfg {
+            unit: t.unit,
+            orthonormal: t.orthonormal,
+            perpendicular: t.perpendicular,
+            min_force: t.min_force,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputCfg {
+    /// Write the PNG and SVG plots.
+    pub plots: bool,
+    /// Write the CSV time series.
+    pub csv: bool,
+    /// Plot size in pixels.
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Default for OutputCfg {
+    fn default() -> Self {
+        OutputCfg {
+            plots: true,
+            csv: true,
+            width: 1200,
+            height: 800,
+        }
+    }
+}
+
+/// Every dotted key of `table` that the configuration does not know, in file order.
+fn unknown_keys(
+    table: &toml::Table,
+    known: &serde_json::Map<String, serde_json::Value>,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    for (k, v) in table {
+        match (known.get(k), v) {
+            (None, _) => out.push(k.clone()),
+            (Some(serde_json::Value::Object(inner)), toml::Value::Table(t)) => {
+                out.extend(
+                    unknown_keys(t, inner)
+                        .into_iter()
+                        .map(|s| format!("{k}.{s}")),
+                );
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The keys (dotted) the configuration knows: those of the default, serialised (options
+/// included, as null).
+fn known_keys() -> serde_json::Map<String, serde_json::Value> {
+    match serde_json::to_value(Config::default()) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => unreachable!("Config serialises to an object"),
+    }
+}
+
+/// Parses a configuration file's text (`origin` names it in messages).
+pub fn parse(text: &str, origin: &str) -> Result<Config, String> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| format!("{origin}: {}", e.to_string().trim_end()))?;
+    let unknown = unknown_keys(&table, &known_keys());
+    if !unknown.is_empty() {
+        let list = unknown
+            .iter()
+            .map(|k| format!("`{k}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let s = if unknown.len() == 1 { "" } else { "s" };
+        return Err(format!(
+            "{origin}: unknown key{s} {list} (the keys and their defaults: configs/sim_default.toml)"
+        ));
+    }
+    toml::from_str(text).map_err(|e| format!("{origin}: {}", e.to_string().trim_end()))
+}
+
+/// Reads and parses a configuration file.
+pub fn load(path: &Path) -> Result<Config, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse(&text, &path.display().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_file_is_the_default() {
+        assert_eq!(parse("", "x").unwrap(), Config::default());
+    }
+
+    #[test]
+    fn keys_override_defaults() {
+        let c = parse(
+            "scenario = \"figure8\"\nplant = \"nominal\"\n[physical]\nL = 2.5\n\
+             [controller]\nlaw = \"linear\"\nk1 = 2.0\n[attitude]\nmax_thrust = 30.0\n",
+            "x",
+        )
+        .unwrap();
+        assert_eq!(c.scenario, ScenarioKind::Figure8);
+        assert_eq!(c.plant, Some(PlantKind::Nominal));
+        assert_eq!(c.physical.rope_length, 2.5);
+        assert_eq!(c.physical.m_l, 0.3);
+        assert_eq!(c.controller.law, LawKind::Linear);
+        assert_eq!(c.controller.k1, 2.0);
+        assert_eq!(c.attitude.max_thrust, Some(30.0));
+    }
+
+    #[test]
+    fn every_unknown_key_is_named() {
+        let e = parse(
+            "speed = 3\n[physical]\nmass = 2.0\ng = 9.8\n[sim.inner]\nx = 1\n[bogus]\ny = 1\n",
+            "f.toml",
+        )
+        .unwrap_err();
+        for k in ["`speed`", "`physical.mass`", "`sim.inner`", "`bogus`"] {
+            assert!(e.contains(k), "{k} not in {e}");
+        }
+        assert!(!e.contains("`physical.g`"));
+    }
+
+    #[test]
+    fn wrong_types_and_values_are_refused() {
+        let e = parse("[physical]\ng = \"high\"\n", "f.toml").unwrap_err();
+        assert!(e.contains("f.toml") && e.contains("g"), "{e}");
+        let e = parse("system = \"plane\"\n", "f.toml").unwrap_err();
+        assert!(e.contains("plane"), "{e}");
+    }
+
+    fn configs_dir() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs")
+    }
+
+    /// configs/sim_default.toml documents exactly the built-in defaults.
+    #[test]
+    fn default_toml_is_the_default() {
+        let c = load(&configs_dir().join("sim_default.toml")).unwrap();
+        assert_eq!(c, Config::default());
+    }
+
+    /// Every example configuration of `slung sim` (configs/sim_*.toml) parses.
+    #[test]
+    fn example_configs_parse() {
+        let mut n = 0;
+        for e in std::fs::read_dir(configs_dir()).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            if name.starts_with("sim_") && name.ends_with(".toml") {
+                load(&p).unwrap_or_else(|e| panic!("{e}"));
+                n += 1;
+            }
+        }
+        assert!(n >= 4, "{n} files");
+    }
+
+    /// `name()` agrees with the TOML (serde) and command-line (clap) spellings.
+    #[test]
+    fn names_agree_with_serde_and_clap() {
+        fn check<T: ValueEnum + Serialize + Copy>(name: impl Fn(T) -> &'static str) {
+            for v in T::value_variants() {
+                let clap = v.to_possible_value().unwrap();
+                assert_eq!(clap.get_name(), name(*v));
+                assert_eq!(serde_json::to_value(v).unwrap(), name(*v));
+            }
+        }
+        check(ScenarioKind::name);
+        check(SystemKind::name);
+        check(LawKind::name);
+        check(ShapingKind::name);
+        check(PlantKind::name);
+        check(ModeKind::name);
+        check(IntegratorKind::name);
+    }
+}

@@ -1,0 +1,168 @@
+//! The plots of `slung sim`, built on [`super::plot`]:
+//!
+//! - `fig6_1_tracking`: Fig. 6.1 — upper, each coordinate of the tracked position against the
+//!   desired one (dotted); lower, V and V̇.
+//! - `fig6_2_offsets` (offsets scenario): Fig. 6.2 — the first coordinate from each initial
+//!   offset along b₁, and below it |x − x*| on a log scale.
+//! - `tension`, `vehicle_force`, `position_error` (log scale), one series per run where there
+//!   are several.
+
+use super::plot::{Dash, Figure, Legend, Panel, PlotError, Series, PALETTE};
+use super::runner::{Settings, Trace};
+use plotters::style::RGBColor;
+use std::path::{Path, PathBuf};
+
+const AXIS: [&str; 3] = ["x", "y", "z"];
+const BLACK: RGBColor = RGBColor(20, 20, 20);
+
+fn body(st: &Settings) -> &'static str {
+    match st.cfg.system {
+        super::config::SystemKind::Load => "load",
+        _ => "vehicle",
+    }
+}
+
+/// Writes every plot of the runs into `dir`; returns the files written.
+pub fn write(
+    st: &Settings,
+    traces: &[Trace],
+    dir: &Path,
+    subtitle: &str,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let (w, h) = (st.cfg.output.width, st.cfg.output.height);
+    let many = traces.len() > 1;
+    let mut files = Vec::new();
+    let mut save = |fig: Figure, stem: &str| -> Result<(), PlotError> {
+        files.extend(fig.size(w, h).save(dir, stem)?);
+        Ok(())
+    };
+    let time = "time (s)";
+    let body = body(st);
+
+    if many {
+        let mut upper = Panel::new(time, format!("{body} position x (m)")).caption(format!(
+            "first coordinate of the {body} position, from offsets along b1"
+        ));
+        let mut lower = Panel::new(time, "|x − x*| (m)")
+            .caption("distance to the setpoint along b1")
+            .log_y()
+            .legend(Legend::LowerLeft);
+        for (k, tr) in traces.iter().enumerate() {
+            let c = PALETTE[k % PALETTE.len()];
+            let x: Vec<f64> = tr.pos.iter().map(|p| p.x).collect();
+            let e: Vec<f64> = tr
+                .pos
+                .iter()
+                .zip(&tr.pos_ref)
+                .map(|(p, r)| (p.x - r.x).abs())
+                .collect();
+            upper = upper.series(Series::new(&tr.label, &tr.t, &x).color(c));
+            lower = lower.series(Series::new(&tr.label, &tr.t, &e).color(c));
+        }
+        if let Some(tr) = traces.first() {
+            let xr: Vec<f64> = tr.pos_ref.iter().map(|p| p.x).collect();
+            upper = upper.series(
+                Series::new("desired x*", &tr.t, &xr)
+                    .color(BLACK)
+                    .dash(Dash::Dotted),
+            );
+        }
+        save(
+            Figure::new(format!("Fig. 6.2 — {subtitle}"))
+                .panel(upper)
+                .panel(lower),
+            "fig6_2_offsets",
+        )?;
+    } else if let Some(tr) = traces.first() {
+        let mut upper = Panel::new(time, format!("{body} position (m)"))
+            .caption(format!("{body} position per axis (dotted: desired)"));
+        for &a in tr.axes {
+            let c = PALETTE[a];
+            let p: Vec<f64> = tr.pos.iter().map(|p| p[a]).collect();
+            let r: Vec<f64> = tr.pos_ref.iter().map(|p| p[a]).collect();
+            upper = upper
+                .series(Series::new(AXIS[a], &tr.t, &p).color(c))
+                .series(
+                    Series::new(format!("{}*", AXIS[a]), &tr.t, &r)
+                        .color(c)
+                        .dash(Dash::Dotted),
+                );
+        }
+        let lower = Panel::new(time, "V, dV/dt")
+            .caption("Lyapunov function V and its derivative along the closed loop")
+            .series(Series::new("V", &tr.t, &tr.lyap).color(PALETTE[0]))
+            .series(Series::new("dV/dt", &tr.t, &tr.lyap_dot).color(PALETTE[3]));
+        save(
+            Figure::new(format!("Fig. 6.1 — {subtitle}"))
+                .panel(upper)
+                .panel(lower),
+            "fig6_1_tracking",
+        )?;
+    }
+
+    if traces.iter().any(|t| t.tension_n.is_some()) {
+        let nominal = st.plant == super::config::PlantKind::Nominal;
+        let y = if nominal {
+            "commanded tension T_l·m_l (N)"
+        } else {
+            "rope tension (N)"
+        };
+        let mut p = Panel::new(time, y).caption(if nominal {
+            "rope tension the nominal model asks for (≤ 0: a real rope would go slack)"
+        } else {
+            "rope tension (0 while slack)"
+        });
+        for (k, tr) in traces.iter().enumerate() {
+            if let Some(tn) = &tr.tension_n {
+                let label = if many { tr.label.as_str() } else { "tension" };
+                p = p.series(Series::new(label, &tr.t, tn).color(PALETTE[k % PALETTE.len()]));
+            }
+        }
+        save(
+            Figure::new(format!("Rope tension — {subtitle}")).panel(p),
+            "tension",
+        )?;
+    }
+
+    let force_label = match st.cfg.system {
+        super::config::SystemKind::Load => "force on the vehicle U (N)",
+        _ => "vehicle force m·U (N)",
+    };
+    let mut p = Panel::new(time, force_label).caption("commanded vehicle force");
+    if many {
+        for (k, tr) in traces.iter().enumerate() {
+            let n: Vec<f64> = tr.force_n.iter().map(|f| f.norm()).collect();
+            p = p.series(Series::new(&tr.label, &tr.t, &n).color(PALETTE[k % PALETTE.len()]));
+        }
+    } else if let Some(tr) = traces.first() {
+        for &a in tr.axes {
+            let f: Vec<f64> = tr.force_n.iter().map(|f| f[a]).collect();
+            p = p.series(Series::new(format!("U_{}", AXIS[a]), &tr.t, &f).color(PALETTE[a]));
+        }
+        let n: Vec<f64> = tr.force_n.iter().map(|f| f.norm()).collect();
+        p = p.series(
+            Series::new("‖U‖", &tr.t, &n)
+                .color(BLACK)
+                .dash(Dash::Dashed),
+        );
+    }
+    save(
+        Figure::new(format!("Vehicle force — {subtitle}")).panel(p),
+        "vehicle_force",
+    )?;
+
+    let mut p = Panel::new(time, "‖p − p*‖ (m)")
+        .caption(format!("{body} position error"))
+        .log_y()
+        .legend(Legend::LowerLeft);
+    for (k, tr) in traces.iter().enumerate() {
+        let e: Vec<f64> = (0..tr.t.len()).map(|i| tr.error_norm(i)).collect();
+        let label = if many { tr.label.as_str() } else { "‖e_p‖" };
+        p = p.series(Series::new(label, &tr.t, &e).color(PALETTE[k % PALETTE.len()]));
+    }
+    save(
+        Figure::new(format!("Position error — {subtitle}")).panel(p),
+        "position_error",
+    )?;
+    Ok(files)
+}

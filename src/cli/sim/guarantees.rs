@@ -1,0 +1,287 @@
+//! What the thesis guarantees for a run, before it is flown (§3.3, §4.1, §5.4).
+//!
+//! The controllers need U = g e₃ + p̈*(t) + U_pv(e_p, e_v) ≠ 0 (U_l for the load; g e₂ in the
+//! plane), with b(t) := g e₃ + p̈*(t):
+//!
+//! - **Linear law** U_pv = −k1 e_p − k2 e_v: U = 0 needs A x = b with A = [k1 I, k2 I],
+//!   x = (e_p, e_v). The least V_pv = ½ xᵀ P x on that plane (P = [[I, w1 I], [w1 I, w2 I]],
+//!   w1 = k2/(2k1), w2 = 1/k1, so per axis V = ½p² + w1 p v + ½w2 v²) is
+//!   c(t) = ½ bᵀ (A P⁻¹ Aᵀ)⁻¹ b. V ≥ V_pv and V does not increase, so V(0) < inf_t c(t) keeps
+//!   U ≠ 0 for all time (the thesis writes sup; only the infimum is safe).
+//! - **Bounded law** (4.2): per axis |u| ≤ ρ̄ + kδ + M σ̄′ with ρ̄ = δ = σ̄′ = 1 for the shaping
+//!   sets here and M = max |s/Ω₁′(s)| = 2√39/(26 − 3√39) (ERRATA 2), so ‖U_pv‖ ≤ √n (1 + k + M);
+//!   if that is below inf_t ‖b(t)‖, U ≠ 0 from every initial state.
+//! - **Load, positive tension** (§5.4): the summand w_r(1 − r_lᵀ r*_l) of V stays below V, so
+//!   V(0) < w_r keeps r_lᵀ r*_l > 0, hence T_l > 0.
+//!
+//! All three are sufficient conditions: a run can keep U ≠ 0 and a taut rope without them.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use serde_json::{json, Value};
+use slung_runtime::hand::shaping::omega_1_ratio_bound;
+use slung_runtime::sim::Trajectory;
+use slung_runtime::PositionLaw;
+
+/// b(t) = g e_up + p̈*(t) over the run, sampled every `dt` (n = 3, or the b₁–b₃ plane for n = 2).
+pub fn b_samples(
+    traj: &dyn Trajectory,
+    g: f64,
+    t_end: f64,
+    dt: f64,
+    n: usize,
+) -> Vec<(f64, DVector<f64>)> {
+    let steps = (t_end / dt).ceil().max(0.0) as usize;
+    (0..=steps)
+        .map(|k| {
+            let t = (k as f64 * dt).min(t_end);
+            let a: Vector3<f64> = traj.jet(t)[2];
+            let b = if n == 2 {
+                DVector::from_vec(vec![a.x, g + a.z])
+            } else {
+                DVector::from_vec(vec![a.x, a.y, g + a.z])
+            };
+            (t, b)
+        })
+        .collect()
+}
+
+/// (A P⁻¹ Aᵀ)⁻¹ of the linear law in n dimensions.
+pub fn linear_weight(k1: f64, k2: f64, n: usize) -> DMatrix<f64> {
+    let w1 = k2 / (2.0 * k1);
+    let w2 = 1.0 / k1;
+    let i = DMatrix::<f64>::identity(n, n);
+    let mut a = DMatrix::<f64>::zeros(n, 2 * n);
+    a.view_mut((0, 0), (n, n)).copy_from(&(&i * k1));
+    a.view_mut((0, n), (n, n)).copy_from(&(&i * k2));
+    let mut p = DMatrix::<f64>::zeros(2 * n, 2 * n);
+    p.view_mut((0, 0), (n, n)).copy_from(&i);
+    p.view_mut((0, n), (n, n)).copy_from(&(&i * w1));
+    p.view_mut((n, 0), (n, n)).copy_from(&(&i * w1));
+    p.view_mut((n, n), (n, n)).copy_from(&(&i * w2));
+    let p_inv = p
+        .try_inverse()
+        .expect("P is positive definite when 4 k1 > k2²");
+    (&a * p_inv * a.transpose())
+        .try_inverse()
+        .expect("A P⁻¹ Aᵀ is positive definite")
+}
+
+/// The per-axis bound ρ̄ + kδ + M σ̄′ of the bounded law and its constants.
+pub fn bounded_axis_bound(k: f64) -> (f64, [(&'static str, f64); 4]) {
+    let (rho, delta, sigma_p, m) = (1.0, 1.0, 1.0, omega_1_ratio_bound());
+    (
+        rho + k * delta + m * sigma_p,
+        [
+            ("rho_bar", rho),
+            ("delta", delta),
+            ("sigma_prime_bar", sigma_p),
+            ("M", m),
+        ],
+    )
+}
+
+/// What was observed along the run, to set beside the guarantees.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Observed {
+    /// V at t = 0.
+    pub v0: f64,
+    /// max ‖U_pv‖ and min ‖U‖ (U_l for the load) over the samples (m/s²).
+    pub max_upv: f64,
+    pub min_force: f64,
+    /// Smallest tension (N), for the load.
+    pub min_tension_n: Option<f64>,
+}
+
+/// The guarantees object of summary.json.
+pub fn evaluate(
+    law: &PositionLaw,
+    b: &[(f64, DVector<f64>)],
+    w_r: Option<f64>,
+    observed: &Observed,
+) -> Value {
+    let n = b.first().map_or(3, |s| s.1.len());
+    let (b_inf, b_inf_at) = b
+        .iter()
+        .map(|(t, b)| (b.norm(), *t))
+        .fold((f64::INFINITY, 0.0), |m, x| if x.0 < m.0 { x } else { m });
+    let v0 = observed.v0;
+    let mut out = serde_json::Map::new();
+    out.insert("law".into(), json!(law_name(law)));
+    out.insert("dimension".into(), json!(n));
+    out.insert("inf_b_norm".into(), json!(b_inf));
+    out.insert("inf_b_norm_at_s".into(), json!(b_inf_at));
+    out.insert("v0".into(), json!(v0));
+    out.insert("observed_max_upv_norm".into(), json!(observed.max_upv));
+    out.insert("observed_min_force_norm".into(), json!(observed.min_force));
+    let nonzero = match *law {
+        PositionLaw::Linear { k1, k2 } => {
+            let w = linear_weight(k1, k2, n);
+            let (c_inf, c_at) = b
+                .iter()
+                .map(|(t, b)| (0.5 * b.dot(&(&w * b)), *t))
+                .fold((f64::INFINITY, 0.0), |m, x| if x.0 < m.0 { x } else { m });
+            let holds = v0 < c_inf;
+            out.insert(
+                "linear".into(),
+                json!({
+                    "k1": k1, "k2": k2, "w1": k2 / (2.0 * k1), "w2": 1.0 / k1,
+                    "c_inf": c_inf, "c_inf_at_s": c_at,
+                    "v0_below_c_inf": holds,
+                }),
+            );
+            out.insert("bounded".into(), Value::Null);
+            holds
+        }
+        PositionLaw::Bounded { k, .. } => {
+            let (axis, constants) = bounded_axis_bound(k);
+            let norm = (n as f64).sqrt() * axis;
+            let holds = norm < b_inf;
+            let mut m = serde_json::Map::new();
+            m.insert("k".into(), json!(k));
+            for (name, v) in constants {
+                m.insert(name.into(), json!(v));
+            }
+            m.insert("per_axis_bound".into(), json!(axis));
+            m.insert("upv_norm_bound".into(), json!(norm));
+            m.insert("bound_below_inf_b".into(), json!(holds));
+            out.insert("linear".into(), Value::Null);
+            out.insert("bounded".into(), Value::Object(m));
+            holds
+        }
+    };
+    out.insert("force_nonzero_guaranteed".into(), json!(nonzero));
+    out.insert(
+        "tension".into(),
+        match w_r {
+            Some(w_r) => json!({
+                "w_r": w_r,
+                "v0_below_w_r": v0 < w_r,
+                "observed_min_tension_n": observed.min_tension_n,
+            }),
+            None => Value::Null,
+        },
+    );
+    out.insert(
+        "tension_positive_guaranteed".into(),
+        match w_r {
+            Some(w_r) => json!(v0 < w_r),
+            None => Value::Null,
+        },
+    );
+    Value::Object(out)
+}
+
+pub fn law_name(law: &PositionLaw) -> &'static str {
+    match law {
+        PositionLaw::Linear { .. } => "linear",
+        PositionLaw::Bounded { .. } => "bounded",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use slung_runtime::sim::{Circle, Setpoint};
+    use slung_runtime::Shaping;
+
+    /// The matrix form against the closed form c = ‖b‖² (4k1 − k2²)/(8k1³).
+    #[test]
+    fn linear_c_matches_the_closed_form() {
+        for (k1, k2) in [(1.0, 1.5), (2.0, 0.5), (0.3, 1.0)] {
+            for n in [2, 3] {
+                let w = linear_weight(k1, k2, n);
+                let b = DVector::from_fn(n, |i, _| 0.7 + i as f64);
+                let c = 0.5 * b.dot(&(&w * &b));
+                let closed = b.norm_squared() * (4.0 * k1 - k2 * k2) / (8.0 * k1.powi(3));
+                assert!((c - closed).abs() < 1e-12 * closed, "{c} {closed}");
+            }
+        }
+    }
+
+    /// c(t) is the least V_pv with U = 0: the minimiser x* lies on A x = b and has V_pv = c.
+    #[test]
+    fn linear_c_is_attained() {
+        let (k1, k2) = (1.0, 1.5);
+        let b = Vector3::new(0.3, -0.2, 9.81);
+        let w = linear_weight(k1, k2, 3);
+        let c = 0.5 * (b.transpose() * nalgebra::Matrix3::from_iterator(w.iter().copied()) * b)[0];
+        // Per axis: minimise ½p² + w1 p v + ½w2 v² on k1 p + k2 v = b_i.
+        let (w1, w2) = (k2 / (2.0 * k1), 1.0 / k1);
+        let mut best = 0.0;
+        for bi in b.iter() {
+            let mut m = f64::INFINITY;
+            for j in -200_000..=200_000 {
+                let p = j as f64 * 1e-4;
+                let v = (bi - k1 * p) / k2;
+                m = f64::min(m, 0.5 * p * p + w1 * p * v + 0.5 * w2 * v * v);
+            }
+            best += m;
+        }
+        assert!((best - c).abs() < 1e-6 * c, "{best} {c}");
+    }
+
+    /// The constants of the bounded law's bound hold for every shaping set, and the law stays
+    /// below it.
+    #[test]
+    fn bounded_constants_and_bound() {
+        let (_, c) = bounded_axis_bound(1.0);
+        let m = c[3].1;
+        assert!((m - 1.719_200).abs() < 1e-6);
+        let mut ratio: f64 = 0.0;
+        for i in -40_000..=40_000 {
+            let s = i as f64 * 1e-3;
+            ratio = ratio.max((s / Shaping::C3.omega(s).d1).abs());
+            for sh in [Shaping::C3, Shaping::Thesis, Shaping::Smooth] {
+                assert!(sh.sigma(s).value.abs() <= 1.0 + 1e-15);
+                assert!(sh.sigma(s).d1.abs() <= 1.0 + 1e-12, "{sh:?} {s}");
+                assert!(sh.rho(s).value.abs() <= 1.0 + 1e-15);
+            }
+        }
+        assert!(ratio <= m && ratio > m - 1e-6, "{ratio} {m}");
+        for k in [0.5, 1.0, 3.0] {
+            let (bound, _) = bounded_axis_bound(k);
+            for sh in [Shaping::C3, Shaping::Thesis, Shaping::Smooth] {
+                let law = PositionLaw::Bounded { k, shaping: sh };
+                let mut worst: f64 = 0.0;
+                for i in -300..=300 {
+                    for j in -300..=300 {
+                        let u = law.control(i as f64 * 0.05, j as f64 * 0.05).value;
+                        worst = worst.max(u.abs());
+                    }
+                }
+                assert!(worst <= bound, "{sh:?} k={k}: {worst} > {bound}");
+            }
+        }
+    }
+
+    #[test]
+    fn evaluate_reports_the_checks() {
+        let circle = Circle::new(Vector3::new(0.0, 0.0, 2.0), 1.0, 0.5);
+        let b = b_samples(&circle, 9.81, 10.0, 1e-2, 3);
+        let obs = Observed {
+            v0: 0.8,
+            ..Observed::default()
+        };
+        let law = PositionLaw::Bounded {
+            k: 1.0,
+            shaping: Shaping::C3,
+        };
+        let g = evaluate(&law, &b, Some(1.5), &obs);
+        // ‖b‖ = √(9.81² + (rΩ²)²) on a horizontal circle.
+        let expect = (9.81f64.powi(2) + 0.25f64.powi(2)).sqrt();
+        assert!((g["inf_b_norm"].as_f64().unwrap() - expect).abs() < 1e-12);
+        assert_eq!(g["bounded"]["bound_below_inf_b"], true);
+        assert_eq!(g["force_nonzero_guaranteed"], true);
+        assert_eq!(g["tension_positive_guaranteed"], true);
+        assert!(g["linear"].is_null());
+
+        let law = PositionLaw::Linear { k1: 1.0, k2: 1.5 };
+        let b = b_samples(&Setpoint::new(Vector3::z()), 9.81, 1.0, 0.1, 2);
+        let g = evaluate(&law, &b, None, &Observed { v0: 30.0, ..obs });
+        let c = g["linear"]["c_inf"].as_f64().unwrap();
+        assert!((c - 9.81f64.powi(2) * 1.75 / 8.0).abs() < 1e-9);
+        assert_eq!(g["force_nonzero_guaranteed"], false);
+        assert!(g["tension"].is_null() && g["tension_positive_guaranteed"].is_null());
+        assert_eq!(g["dimension"], 2);
+    }
+}

@@ -1,0 +1,827 @@
+//! Building the controller, plant, reference and initial state of a run from the settings, running
+//! it with the driver of `slung_runtime::sim`, and turning the recorded samples into a [`Trace`]
+//! (CSV columns and the series the plots and the summary need).
+
+use super::config::{Config, SystemKind};
+use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind, ShapingKind};
+use super::progress::{Progress, Watched};
+use nalgebra::{Matrix3, Vector2, Vector3};
+use slung_runtime::sim::driver::{simulate_partial, Law, Sample, SimError, SimOptions, Summary};
+use slung_runtime::sim::Trajectory;
+use slung_runtime::sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
+use slung_runtime::sim::{NominalLoad, Plant, Quad2dPlant, Quad3dPlant, Quadrotor, QuadrotorState};
+use slung_runtime::sim::{RateQuad, RateQuadState, RopeModel, RopePlant, RopeState, Setpoint};
+use slung_runtime::{load, quad2d, quad3d, PositionLaw, Shaping, Tolerances};
+use std::time::Instant;
+
+/// The configuration resolved: defaults that depend on the scenario filled in, checked.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    pub cfg: Config,
+    pub plant: PlantKind,
+    pub duration: f64,
+    pub law: PositionLaw,
+    pub opts: SimOptions,
+}
+
+pub fn law_of(cfg: &Config) -> PositionLaw {
+    let c = &cfg.controller;
+    match c.law {
+        LawKind::Linear => PositionLaw::Linear { k1: c.k1, k2: c.k2 },
+        LawKind::Bounded => PositionLaw::Bounded {
+            k: c.k,
+            shaping: match c.shaping {
+                ShapingKind::C3 => Shaping::C3,
+                ShapingKind::Thesis => Shaping::Thesis,
+                ShapingKind::Smooth => Shaping::Smooth,
+            },
+        },
+    }
+}
+
+fn positive(name: &str, v: f64) -> Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("`{name}` = {v}: must be finite and > 0"))
+    }
+}
+
+impl Settings {
+    pub fn resolve(cfg: Config) -> Result<Settings, String> {
+        let plant = cfg.plant.unwrap_or(match (cfg.scenario, cfg.system) {
+            (ScenarioKind::Offsets, SystemKind::Quad2d) => PlantKind::Nominal,
+            (ScenarioKind::Offsets, _) => PlantKind::Quadrotor,
+            (_, SystemKind::Load) => PlantKind::Rope,
+            _ => PlantKind::Nominal,
+        });
+        match (cfg.system, plant) {
+            (SystemKind::Load, _) => {}
+            (SystemKind::Quad3d, PlantKind::Nominal | PlantKind::Quadrotor) => {}
+            (SystemKind::Quad2d, PlantKind::Nominal) => {}
+            (s, p) => {
+                let has = match s {
+                    SystemKind::Quad3d => "nominal, quadrotor",
+                    _ => "nominal",
+                };
+                return Err(format!(
+                    "plant `{}` is not available for system `{}` (it has: {has})",
+                    p.name(),
+                    s.name()
+                ));
+            }
+        }
+        let duration = cfg.duration.unwrap_or(match cfg.scenario {
+            ScenarioKind::Setpoint => 30.0,
+            ScenarioKind::Offsets => 150.0,
+            _ => 60.0,
+        });
+        positive("duration", duration)?;
+        let s = &cfg.sim;
+        positive("sim.control_rate", s.control_rate)?;
+        positive("sim.record_rate", s.record_rate)?;
+        positive("sim.event_tolerance", s.event_tolerance)?;
+        positive("consistency.sample_rate", cfg.consistency.sample_rate)?;
+        if s.substeps == 0 {
+            return Err("`sim.substeps` = 0: must be ≥ 1".into());
+        }
+        if let Some(h) = s.h_max {
+            positive("sim.h_max", h)?;
+        }
+        if cfg.scenario == ScenarioKind::Offsets && cfg.initial.offsets.is_empty() {
+            return Err(
+                "`initial.offsets` is empty: the offsets scenario needs at least one".into(),
+            );
+        }
+        for (name, v) in [
+            ("output.width", cfg.output.width),
+            ("output.height", cfg.output.height),
+        ] {
+            if !(200..=8000).contains(&v) {
+                return Err(format!("`{name}` = {v}: must be between 200 and 8000"));
+            }
+        }
+        let record_every = (s.control_rate / s.record_rate).round().max(1.0) as usize;
+        let method = match s.integrator {
+            IntegratorKind::Rk4 => Method::Rk4 {
+                substeps: s.substeps,
+            },
+            IntegratorKind::Dopri5 => Method::Dopri5(Adaptive {
+                h_max: s.h_max.unwrap_or(f64::INFINITY),
+                ..Adaptive::with_tolerances(s.rtol, s.atol)
+            }),
+        };
+        let opts = SimOptions {
+            t_end: duration,
+            dt: 1.0 / s.control_rate,
+            mode: match s.mode {
+                ModeKind::Zoh => ControlMode::ZeroOrderHold,
+                ModeKind::Continuous => ControlMode::Continuous,
+            },
+            method,
+            record_every,
+            event_tolerance: s.event_tolerance,
+            max_events: s.max_events,
+        };
+        opts.validate().map_err(|e| e.to_string())?;
+        let law = law_of(&cfg);
+        Ok(Settings {
+            cfg,
+            plant,
+            duration,
+            law,
+            opts,
+        })
+    }
+
+    pub fn continuous_nominal(&self) -> bool {
+        self.plant == PlantKind::Nominal && self.opts.mode == ControlMode::Continuous
+    }
+
+    /// The reference of the scenario.
+    pub fn trajectory(&self) -> Box<dyn Trajectory> {
+        let t = &self.cfg.trajectory;
+        let center = Vector3::new(t.center[0], t.center[1], t.height);
+        match self.cfg.scenario {
+            ScenarioKind::Circle => Box::new(Circle {
+                phase: t.phase,
+                ..Circle::new(center, t.radius, t.rate)
+            }),
+            ScenarioKind::Figure8 => Box::new(FigureEight {
+                phase: t.phase,
+                ..FigureEight::new(center, t.eight_a, t.eight_b, t.rate)
+            }),
+            ScenarioKind::Setpoint | ScenarioKind::Offsets => {
+                Box::new(Setpoint::new(self.setpoint()))
+            }
+        }
+    }
+
+    pub fn setpoint(&self) -> Vector3<f64> {
+        let t = &self.cfg.trajectory;
+        t.setpoint
+            .map(Vector3::from)
+            .unwrap_or(Vector3::new(t.center[0], t.center[1], t.height))
+    }
+
+    /// The runs of the scenario: (label, initial position, offset along b₁).
+    pub fn runs(&self) -> Vec<RunSpec> {
+        match self.cfg.scenario {
+            ScenarioKind::Offsets => self
+                .cfg
+                .initial
+                .offsets
+                .iter()
+                .map(|&d| RunSpec {
+                    label: format!("start {} m along b1", fmt_num(d)),
+                    slug: format!("b1_{}m", fmt_num(d).replace('.', "p").replace('-', "minus")),
+                    position: self.setpoint() + Vector3::x() * d,
+                    offset: Some(d),
+                })
+                .collect(),
+            _ => vec![RunSpec {
+                label: self.cfg.scenario.name().into(),
+                slug: String::new(),
+                position: Vector3::from(self.cfg.initial.position),
+                offset: None,
+            }],
+        }
+    }
+
+    fn tolerances(&self) -> Tolerances {
+        let t = &self.cfg.tolerances;
+        Tolerances {
+            unit: t.unit,
+            orthonormal: t.orthonormal,
+            perpendicular: t.perpendicular,
+            min_force: t.min_force,
+        }
+    }
+
+    fn load_params(&self) -> load::Params {
+        let (p, c) = (&self.cfg.physical, &self.cfg.controller);
+        load::Params {
+            g: p.g,
+            m: p.m,
+            m_l: p.m_l,
+            rope_length: p.rope_length,
+            k_r: c.k_r,
+            w_r: c.w_r,
+            k_w: c.k_w,
+            w_w: c.w_w,
+            law: self.law,
+        }
+    }
+
+    fn attitude(&self) -> AttitudeLoop {
+        let a = &self.cfg.attitude;
+        AttitudeLoop {
+            inertia: Matrix3::from_diagonal(&Vector3::from(a.inertia)),
+            k_att: a.k_att,
+            k_rate: a.k_rate,
+            k_yaw: a.k_yaw,
+            yaw_ref: a.yaw_ref,
+            max_thrust: a.max_thrust.unwrap_or(f64::INFINITY),
+        }
+    }
+
+    fn load_state(&self, position: Vector3<f64>) -> load::State {
+        let i = &self.cfg.initial;
+        let r = Vector3::from(i.rope_direction);
+        let r = if r.norm() > 0.0 {
+            r / r.norm()
+        } else {
+            Vector3::z()
+        };
+        let w = Vector3::from(i.rope_rate);
+        load::State {
+            p_l: position,
+            v_l: Vector3::from(i.velocity),
+            r_l: r,
+            omega_l: w - r * w.dot(&r),
+        }
+    }
+
+    fn quad3d_state(&self, position: Vector3<f64>) -> quad3d::State {
+        let i = &self.cfg.initial;
+        quad3d::State {
+            p: position,
+            v: Vector3::from(i.velocity),
+            rot: so3::from_euler(i.roll, i.pitch, i.yaw),
+        }
+    }
+
+    fn quad2d_state(&self, position: Vector3<f64>) -> quad2d::State {
+        let i = &self.cfg.initial;
+        quad2d::State {
+            p: Vector2::new(position.x, position.z),
+            v: Vector2::new(i.velocity[0], i.velocity[2]),
+            theta: i.theta,
+        }
+    }
+
+    /// The tracked body's mass (for forces in N).
+    fn vehicle_mass(&self) -> f64 {
+        self.cfg.physical.m
+    }
+}
+
+fn fmt_num(v: f64) -> String {
+    let s = format!("{v}");
+    s.strip_suffix(".0").map(str::to_owned).unwrap_or(s)
+}
+
+/// One run of a scenario.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub label: String,
+    /// File-name suffix ("" for a single run).
+    pub slug: String,
+    pub position: Vector3<f64>,
+    pub offset: Option<f64>,
+}
+
+/// A recorded run, ready for the CSV, the plots and the summary.
+#[derive(Debug)]
+pub struct Trace {
+    pub label: String,
+    pub slug: String,
+    pub offset: Option<f64>,
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+    /// Which components of the positions are meaningful (b₁, b₃ only in the plane).
+    pub axes: &'static [usize],
+    pub t: Vec<f64>,
+    pub pos: Vec<Vector3<f64>>,
+    pub pos_ref: Vec<Vector3<f64>>,
+    pub lyap: Vec<f64>,
+    pub lyap_dot: Vec<f64>,
+    /// Rope tension (N); commanded T_l m_l on the nominal load model.
+    pub tension_n: Option<Vec<f64>>,
+    /// The commanded vehicle force (N).
+    pub force_n: Vec<Vector3<f64>>,
+    /// ‖U_pv‖ and ‖U‖ (U_l for the load), m/s².
+    pub upv_norm: Vec<f64>,
+    pub guard_norm: Vec<f64>,
+    pub summary: Summary,
+    pub error: Option<SimError>,
+    pub wall_s: f64,
+    /// The smallest tension over every control step (N), from the driver.
+    pub min_tension_n: Option<f64>,
+}
+
+impl Trace {
+    /// ‖p − p*‖ at sample i, over the meaningful axes.
+    pub fn error_norm(&self, i: usize) -> f64 {
+        let e = self.pos[i] - self.pos_ref[i];
+        self.axes.iter().map(|&a| e[a] * e[a]).sum::<f64>().sqrt()
+    }
+}
+
+/// How the samples of a plant × controller pair become rows and series.
+type RowFn<'a, X, C> = Box<dyn Fn(&Sample<X, C>, &mut Vec<f64>) + 'a>;
+type VecFn<'a, T> = Box<dyn Fn(&T) -> Vector3<f64> + 'a>;
+type GuardFn<'a, X, C> = Box<dyn Fn(&Sample<X, C>) -> (f64, f64) + 'a>;
+
+struct View<'a, X, C> {
+    columns: Vec<String>,
+    row: RowFn<'a, X, C>,
+    tracked: VecFn<'a, X>,
+    force_n: VecFn<'a, C>,
+    /// (‖U_pv‖, ‖U‖) at a sample.
+    guard: GuardFn<'a, X, C>,
+    /// m_l for plants with a rope (tension per unit load mass → N).
+    tension_mass: Option<f64>,
+    axes: &'static [usize],
+    planar: bool,
+}
+
+fn v3(prefix: &str) -> [String; 3] {
+    ["x", "y", "z"].map(|a| format!("{prefix}_{a}"))
+}
+
+fn cols(parts: &[&[String]]) -> Vec<String> {
+    parts.iter().flat_map(|p| p.iter().cloned()).collect()
+}
+
+fn strings(names: &[&str]) -> Vec<String> {
+    names.iter().map(|s| s.to_string()).collect()
+}
+
+fn push3(out: &mut Vec<f64>, v: &Vector3<f64>) {
+    out.extend_from_slice(v.as_slice());
+}
+
+fn reference_columns(planar: bool) -> Vec<String> {
+    if planar {
+        strings(&["ref_x", "ref_z", "ref_vx", "ref_vz", "ref_ax", "ref_az"])
+    } else {
+        cols(&[&v3("ref"), &v3("ref_v"), &v3("ref_a")])
+    }
+}
+
+fn push_reference(out: &mut Vec<f64>, jet: &[Vector3<f64>; 5], planar: bool) {
+    for d in &jet[..3] {
+        if planar {
+            out.extend_from_slice(&[d.x, d.z]);
+        } else {
+            push3(out, d);
+        }
+    }
+}
+
+fn load_columns(vehicle: bool, quadrotor: bool) -> Vec<String> {
+    let mut c = strings(&["t"]);
+    if vehicle {
+        c.extend(cols(&[&v3("p"), &v3("v")]));
+    }
+    if quadrotor {
+        c.extend(strings(&["tilt_deg", "yaw_rad"]));
+        c.extend(v3("omega_b"));
+        c.push("thrust_n".into());
+    }
+    c.extend(cols(&[&v3("p_l"), &v3("v_l"), &v3("r_l"), &v3("omega_l")]));
+    if vehicle {
+        c.push("taut".into());
+    }
+    c.extend(reference_columns(false));
+    c.extend(cols(&[&v3("U"), &v3("tau")]));
+    c.extend(strings(&[
+        "T_l_cmd",
+        "V",
+        "V_dot",
+        "V_integral",
+        "tension",
+        "tension_n",
+    ]));
+    c
+}
+
+fn push_load_common(
+    out: &mut Vec<f64>,
+    s: &load::State,
+    sample: &Sample<impl Sized, load::Command>,
+    taut: Option<bool>,
+    m_l: f64,
+) {
+    push3(out, &s.p_l);
+    push3(out, &s.v_l);
+    push3(out, &s.r_l);
+    push3(out, &s.omega_l);
+    if let Some(t) = taut {
+        out.push(if t { 1.0 } else { 0.0 });
+    }
+    push_reference(out, &sample.reference, false);
+    let c = &sample.command;
+    push3(out, &c.vehicle_force);
+    push3(out, &c.tau);
+    out.push(c.tension);
+    out.push(sample.lyapunov);
+    out.push(sample.lyapunov_dot);
+    out.push(sample.lyapunov_integral);
+    let tn = sample.tension.unwrap_or(f64::NAN);
+    out.push(tn);
+    out.push(tn * m_l);
+}
+
+fn load_guard<X>(g: f64) -> impl Fn(&Sample<X, load::Command>) -> (f64, f64) {
+    move |s| {
+        let c = &s.command;
+        let upv = c.force_l - Vector3::z() * g - s.reference[2];
+        (upv.norm(), c.force_l.norm())
+    }
+}
+
+fn quad3d_common<X>(out: &mut Vec<f64>, s: &Sample<X, quad3d::Command>) {
+    push_reference(out, &s.reference, false);
+    let c = &s.command;
+    out.push(c.thrust);
+    push3(out, &c.omega);
+    push3(out, &c.force);
+    out.extend_from_slice(&[s.lyapunov, s.lyapunov_dot, s.lyapunov_integral]);
+}
+
+fn quad3d_guard<X>(g: f64) -> impl Fn(&Sample<X, quad3d::Command>) -> (f64, f64) {
+    move |s| {
+        let c = &s.command;
+        let upv = c.force - Vector3::z() * g - s.reference[2];
+        (upv.norm(), c.force.norm())
+    }
+}
+
+fn push_rot(out: &mut Vec<f64>, r: &Matrix3<f64>) {
+    for i in 0..3 {
+        for j in 0..3 {
+            out.push(r[(i, j)]);
+        }
+    }
+}
+
+/// What every run of a command shares.
+struct Ctx<'a> {
+    traj: &'a dyn Trajectory,
+    spec: &'a RunSpec,
+    progress: &'a Progress,
+    opts: &'a SimOptions,
+}
+
+fn run_view<P, L>(
+    plant: &P,
+    law: &L,
+    x0: P::State,
+    view: View<'_, P::State, L::Command>,
+    ctx: &Ctx<'_>,
+) -> Trace
+where
+    P: Plant,
+    L: Law<P>,
+{
+    let (traj, spec, progress, opts) = (ctx.traj, ctx.spec, ctx.progress, ctx.opts);
+    let watched = Watched::new(traj, progress);
+    let start = Instant::now();
+    let (run, error) = simulate_partial(plant, law, &watched, x0, opts);
+    let wall_s = start.elapsed().as_secs_f64();
+    progress.complete(opts.t_end);
+    let n = run.samples.len();
+    let mut trace = Trace {
+        label: spec.label.clone(),
+        slug: spec.slug.clone(),
+        offset: spec.offset,
+        columns: view.columns.clone(),
+        rows: Vec::with_capacity(n),
+        axes: view.axes,
+        t: Vec::with_capacity(n),
+        pos: Vec::with_capacity(n),
+        pos_ref: Vec::with_capacity(n),
+        lyap: Vec::with_capacity(n),
+        lyap_dot: Vec::with_capacity(n),
+        tension_n: view.tension_mass.map(|_| Vec::with_capacity(n)),
+        force_n: Vec::with_capacity(n),
+        upv_norm: Vec::with_capacity(n),
+        guard_norm: Vec::with_capacity(n),
+        min_tension_n: None,
+        summary: run.summary.clone(),
+        error,
+        wall_s,
+    };
+    trace.min_tension_n = view
+        .tension_mass
+        .and_then(|m| run.summary.min_taut_tension.map(|t| t * m));
+    for s in &run.samples {
+        let mut row = Vec::with_capacity(view.columns.len());
+        (view.row)(s, &mut row);
+        debug_assert_eq!(row.len(), view.columns.len());
+        trace.rows.push(row);
+        trace.t.push(s.t);
+        trace.pos.push((view.tracked)(&s.state));
+        let r = s.reference[0];
+        trace.pos_ref.push(if view.planar {
+            Vector3::new(r.x, 0.0, r.z)
+        } else {
+            r
+        });
+        trace.lyap.push(s.lyapunov);
+        trace.lyap_dot.push(s.lyapunov_dot);
+        if let (Some(v), Some(m)) = (trace.tension_n.as_mut(), view.tension_mass) {
+            v.push(s.tension.unwrap_or(f64::NAN) * m);
+        }
+        trace.force_n.push((view.force_n)(&s.command));
+        let (upv, guard) = (view.guard)(s);
+        trace.upv_norm.push(upv);
+        trace.guard_norm.push(guard);
+    }
+    trace
+}
+
+/// Runs `spec` on the configured system and plant.
+pub fn run(
+    st: &Settings,
+    traj: &dyn Trajectory,
+    spec: &RunSpec,
+    progress: &Progress,
+) -> Result<Trace, String> {
+    let g = st.cfg.physical.g;
+    let m = st.vehicle_mass();
+    let ctx = Ctx {
+        traj,
+        spec,
+        progress,
+        opts: &st.opts,
+    };
+    let perr = |e: slung_runtime::ParamError| e.to_string();
+    Ok(match st.cfg.system {
+        SystemKind::Load => {
+            let params = st.load_params();
+            let ctrl = load::Controller::new(params)
+                .map_err(perr)?
+                .with_tolerances(st.tolerances());
+            let model = RopeModel::from_params(&params);
+            let s0 = st.load_state(spec.position);
+            let m_l = params.m_l;
+            let force = Box::new(|c: &load::Command| c.vehicle_force);
+            match st.plant {
+                PlantKind::Nominal => {
+                    let view = View {
+                        columns: load_columns(false, false),
+                        row: Box::new(move |s: &Sample<load::State, load::Command>, out| {
+                            out.push(s.t);
+                            push_load_common(out, &s.state, s, None, m_l);
+                        }),
+                        tracked: Box::new(|x: &load::State| x.p_l),
+                        force_n: force,
+                        guard: Box::new(load_guard(g)),
+                        tension_mass: Some(m_l),
+                        axes: &[0, 1, 2],
+                        planar: false,
+                    };
+                    run_view(&NominalLoad { g }, &ctrl, s0, view, &ctx)
+                }
+                PlantKind::Rope => {
+                    let plant = RopePlant::new(model).map_err(perr)?;
+                    let view = View {
+                        columns: load_columns(true, false),
+                        row: Box::new(move |s: &Sample<RopeState, load::Command>, out| {
+                            let b = &s.state.bodies;
+                            out.push(s.t);
+                            push3(out, &b.p);
+                            push3(out, &b.v);
+                            let ls = model.load_state(b);
+                            push_load_common(out, &ls, s, Some(s.state.taut), m_l);
+                        }),
+                        tracked: Box::new(|x: &RopeState| x.bodies.p_l),
+                        force_n: force,
+                        guard: Box::new(load_guard(g)),
+                        tension_mass: Some(m_l),
+                        axes: &[0, 1, 2],
+                        planar: false,
+                    };
+                    let x0 = RopeState::from_load(&model, &s0);
+                    run_view(&plant, &ctrl, x0, view, &ctx)
+                }
+                PlantKind::Quadrotor => {
+                    let plant = Quadrotor::new(model, st.attitude()).map_err(perr)?;
+                    let att = plant.attitude;
+                    let view = View {
+                        columns: load_columns(true, true),
+                        row: Box::new(move |s: &Sample<QuadrotorState, load::Command>, out| {
+                            let x = &s.state;
+                            out.push(s.t);
+                            push3(out, &x.p);
+                            push3(out, &x.v);
+                            out.push(x.rot[(2, 2)].clamp(-1.0, 1.0).acos().to_degrees());
+                            out.push(so3::yaw(&x.rot));
+                            push3(out, &x.omega);
+                            out.push(att.thrust(&x.rot, &s.command.vehicle_force));
+                            let ls = plant.load_state(x);
+                            push_load_common(out, &ls, s, Some(x.taut), m_l);
+                        }),
+                        tracked: Box::new(|x: &QuadrotorState| x.p_l),
+                        force_n: force,
+                        guard: Box::new(load_guard(g)),
+                        tension_mass: Some(m_l),
+                        axes: &[0, 1, 2],
+                        planar: false,
+                    };
+                    let x0 = QuadrotorState::from_load(&model, &s0, st.cfg.initial.yaw);
+                    run_view(&plant, &ctrl, x0, view, &ctx)
+                }
+            }
+        }
+        SystemKind::Quad3d => {
+            let c = &st.cfg.controller;
+            let ctrl = quad3d::Controller::new(quad3d::Params {
+                g,
+                k_r: c.k_r,
+                w: c.w,
+                yaw_rate: c.yaw_rate,
+                law: st.law,
+            })
+            .map_err(perr)?
+            .with_tolerances(st.tolerances());
+            let x0 = st.quad3d_state(spec.position);
+            let rate = st.plant == PlantKind::Quadrotor;
+            let mut columns = cols(&[&strings(&["t"]), &v3("p"), &v3("v")]);
+            columns.extend((1..=3).flat_map(|i| (1..=3).map(move |j| format!("R{i}{j}"))));
+            if rate {
+                columns.extend(v3("omega_b"));
+            }
+            columns.extend(reference_columns(false));
+            columns.extend(strings(&["thrust"]));
+            columns.extend(cols(&[&v3("omega_cmd"), &v3("U")]));
+            columns.extend(strings(&["V", "V_dot", "V_integral"]));
+            if rate {
+                let plant = RateQuad::new(g, st.attitude()).map_err(perr)?;
+                let view = View {
+                    columns,
+                    row: Box::new(move |s: &Sample<RateQuadState, quad3d::Command>, out| {
+                        let x = &s.state;
+                        out.push(s.t);
+                        push3(out, &x.p);
+                        push3(out, &x.v);
+                        push_rot(out, &x.rot);
+                        push3(out, &x.omega);
+                        quad3d_common(out, s);
+                    }),
+                    tracked: Box::new(|x: &RateQuadState| x.p),
+                    force_n: Box::new(move |c: &quad3d::Command| c.force * m),
+                    guard: Box::new(quad3d_guard(g)),
+                    tension_mass: None,
+                    axes: &[0, 1, 2],
+                    planar: false,
+                };
+                let x0 = RateQuadState {
+                    p: x0.p,
+                    v: x0.v,
+                    rot: x0.rot,
+                    omega: Vector3::zeros(),
+                };
+                run_view(&plant, &ctrl, x0, view, &ctx)
+            } else {
+                let view = View {
+                    columns,
+                    row: Box::new(move |s: &Sample<quad3d::State, quad3d::Command>, out| {
+                        let x = &s.state;
+                        out.push(s.t);
+                        push3(out, &x.p);
+                        push3(out, &x.v);
+                        push_rot(out, &x.rot);
+                        quad3d_common(out, s);
+                    }),
+                    tracked: Box::new(|x: &quad3d::State| x.p),
+                    force_n: Box::new(move |c: &quad3d::Command| c.force * m),
+                    guard: Box::new(quad3d_guard(g)),
+                    tension_mass: None,
+                    axes: &[0, 1, 2],
+                    planar: false,
+                };
+                run_view(&Quad3dPlant { g }, &ctrl, x0, view, &ctx)
+            }
+        }
+        SystemKind::Quad2d => {
+            let c = &st.cfg.controller;
+            let ctrl = quad2d::Controller::new(quad2d::Params {
+                g,
+                k_r: c.k_r,
+                w: c.w,
+                law: st.law,
+            })
+            .map_err(perr)?
+            .with_tolerances(st.tolerances());
+            let x0 = st.quad2d_state(spec.position);
+            let mut columns = strings(&["t", "p_x", "p_z", "v_x", "v_z", "theta"]);
+            columns.extend(reference_columns(true));
+            columns.extend(strings(&[
+                "thrust",
+                "omega_cmd",
+                "U_x",
+                "U_z",
+                "V",
+                "V_dot",
+                "V_integral",
+            ]));
+            let view = View {
+                columns,
+                row: Box::new(|s: &Sample<quad2d::State, quad2d::Command>, out| {
+                    let x = &s.state;
+                    out.extend_from_slice(&[s.t, x.p.x, x.p.y, x.v.x, x.v.y, x.theta]);
+                    push_reference(out, &s.reference, true);
+                    let c = &s.command;
+                    out.extend_from_slice(&[c.thrust, c.omega, c.force.x, c.force.y]);
+                    out.extend_from_slice(&[s.lyapunov, s.lyapunov_dot, s.lyapunov_integral]);
+                }),
+                tracked: Box::new(|x: &quad2d::State| Vector3::new(x.p.x, 0.0, x.p.y)),
+                force_n: Box::new(move |c: &quad2d::Command| {
+                    Vector3::new(c.force.x, 0.0, c.force.y) * m
+                }),
+                guard: Box::new(move |s: &Sample<quad2d::State, quad2d::Command>| {
+                    let a = s.reference[2];
+                    let upv = s.command.force - Vector2::new(a.x, g + a.z);
+                    (upv.norm(), s.command.force.norm())
+                }),
+                tension_mass: None,
+                axes: &[0, 2],
+                planar: true,
+            };
+            run_view(&Quad2dPlant { g }, &ctrl, x0, view, &ctx)
+        }
+    })
+}
+
+/// The Lyapunov-consistency check of §6.1 for `spec`: the nominal model of the system in the
+/// continuous loop (the controller inside every Dormand–Prince stage, ∫V̇ integrated with the
+/// state), max over the samples of |V(t) − V(0) − ∫₀ᵗ V̇|.
+pub struct Consistency {
+    pub max_abs: f64,
+    pub steps: usize,
+    pub controller_evals: usize,
+    pub wall_s: f64,
+    pub error: Option<SimError>,
+}
+
+pub fn consistency(
+    st: &Settings,
+    traj: &dyn Trajectory,
+    spec: &RunSpec,
+    progress: &Progress,
+) -> Result<Consistency, String> {
+    let c = &st.cfg.consistency;
+    let opts = SimOptions {
+        t_end: st.duration,
+        dt: 1.0 / c.sample_rate,
+        mode: ControlMode::Continuous,
+        method: Method::Dopri5(Adaptive::with_tolerances(c.rtol, c.atol)),
+        record_every: usize::MAX,
+        ..st.opts
+    };
+    let g = st.cfg.physical.g;
+    let perr = |e: slung_runtime::ParamError| e.to_string();
+    let watched = Watched::new(traj, progress);
+    let start = Instant::now();
+    let (summary, error) = match st.cfg.system {
+        SystemKind::Load => {
+            let ctrl = load::Controller::new(st.load_params())
+                .map_err(perr)?
+                .with_tolerances(st.tolerances());
+            let x0 = st.load_state(spec.position);
+            let (run, e) = simulate_partial(&NominalLoad { g }, &ctrl, &watched, x0, &opts);
+            (run.summary, e)
+        }
+        SystemKind::Quad3d => {
+            let cc = &st.cfg.controller;
+            let ctrl = quad3d::Controller::new(quad3d::Params {
+                g,
+                k_r: cc.k_r,
+                w: cc.w,
+                yaw_rate: cc.yaw_rate,
+                law: st.law,
+            })
+            .map_err(perr)?
+            .with_tolerances(st.tolerances());
+            let x0 = st.quad3d_state(spec.position);
+            let (run, e) = simulate_partial(&Quad3dPlant { g }, &ctrl, &watched, x0, &opts);
+            (run.summary, e)
+        }
+        SystemKind::Quad2d => {
+            let cc = &st.cfg.controller;
+            let ctrl = quad2d::Controller::new(quad2d::Params {
+                g,
+                k_r: cc.k_r,
+                w: cc.w,
+                law: st.law,
+            })
+            .map_err(perr)?
+            .with_tolerances(st.tolerances());
+            let x0 = st.quad2d_state(spec.position);
+            let (run, e) = simulate_partial(&Quad2dPlant { g }, &ctrl, &watched, x0, &opts);
+            (run.summary, e)
+        }
+    };
+    progress.complete(st.duration);
+    Ok(Consistency {
+        max_abs: summary.max_lyapunov_error,
+        steps: summary.steps,
+        controller_evals: summary.controller_evaluations,
+        wall_s: start.elapsed().as_secs_f64(),
+        error,
+    })
+}

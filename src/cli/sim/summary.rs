@@ -1,0 +1,401 @@
+//! The figures of a run: summary.json and the lines printed at the end.
+
+use super::guarantees::{self, Observed};
+use super::runner::{Consistency, Settings, Trace};
+use serde_json::{json, Map, Value};
+use slung_runtime::sim::Trajectory;
+
+/// The window of `max_position_error_last_10s_m` (s).
+pub const LAST_WINDOW: f64 = 10.0;
+
+/// The figures of one run.
+pub struct Metrics {
+    pub final_error: f64,
+    pub max_error_last: f64,
+    /// The window actually used (the run may be shorter than 10 s).
+    pub window: f64,
+    pub min_tension_n: Option<f64>,
+    pub slack_events: usize,
+    pub max_force_n: f64,
+    pub v0: f64,
+    pub guarantees: Value,
+}
+
+pub fn metrics(st: &Settings, tr: &Trace, traj: &dyn Trajectory) -> Metrics {
+    let n = tr.t.len();
+    let t_last = tr.t.last().copied().unwrap_or(0.0);
+    let from = t_last - LAST_WINDOW;
+    let max_error_last = (0..n)
+        .filter(|&i| tr.t[i] >= from - 1e-9)
+        .map(|i| tr.error_norm(i))
+        .fold(0.0, f64::max);
+    let window = t_last.min(LAST_WINDOW);
+    let v0 = tr.lyap.first().copied().unwrap_or(f64::NAN);
+    let observed = Observed {
+        v0,
+        max_upv: tr.upv_norm.iter().copied().fold(0.0, f64::max),
+        min_force: tr.guard_norm.iter().copied().fold(f64::INFINITY, f64::min),
+        min_tension_n: tr.min_tension_n,
+    };
+    let dims = tr.axes.len();
+    let b = guarantees::b_samples(traj, st.cfg.physical.g, st.duration, st.opts.dt, dims);
+    let w_r =
+        matches!(st.cfg.system, super::config::SystemKind::Load).then_some(st.cfg.controller.w_r);
+    Metrics {
+        final_error: if n > 0 {
+            tr.error_norm(n - 1)
+        } else {
+            f64::NAN
+        },
+        max_error_last,
+        window,
+        min_tension_n: tr.min_tension_n,
+        slack_events: tr.summary.slack_count(),
+        max_force_n: tr.force_n.iter().map(|f| f.norm()).fold(0.0, f64::max),
+        v0,
+        guarantees: guarantees::evaluate(&st.law, &b, w_r, &observed),
+    }
+}
+
+/// The consistency figure of a run and the object that says where it comes from.
+pub fn consistency_json(st: &Settings, tr: &Trace, c: &Option<Consistency>) -> (Value, Value) {
+    let held = json!({
+        "mode": st.cfg.sim.mode.name(),
+        "max_abs": tr.summary.max_lyapunov_error,
+    });
+    if st.continuous_nominal() {
+        let v = tr.summary.max_lyapunov_error;
+        return (
+            json!(v),
+            json!({
+                "max_abs": v,
+                "source": "the run itself: nominal model, continuous loop",
+                "integrator": st.cfg.sim.integrator.name(),
+            }),
+        );
+    }
+    match c {
+        Some(c) if c.error.is_none() => (
+            json!(c.max_abs),
+            json!({
+                "max_abs": c.max_abs,
+                "source": "companion run: the nominal model of the system in the continuous loop \
+                           (controller inside every Dormand–Prince stage, ∫V̇ integrated with the \
+                           state), same reference, initial state and duration",
+                "rtol": st.cfg.consistency.rtol,
+                "atol": st.cfg.consistency.atol,
+                "sample_period_s": 1.0 / st.cfg.consistency.sample_rate,
+                "steps": c.steps,
+                "controller_evals": c.controller_evals,
+                "wall_time_s": c.wall_s,
+                "main_run": held,
+                "main_run_note": main_run_note(st),
+            }),
+        ),
+        Some(c) => (
+            Value::Null,
+            json!({
+                "max_abs": null,
+                "reason": format!("the companion nominal run failed: {}", c.error.as_ref().map(|e| e.to_string()).unwrap_or_default()),
+                "main_run": held,
+            }),
+        ),
+        None => (
+            Value::Null,
+            json!({
+                "max_abs": null,
+                "reason": "disabled (consistency.enabled = false); under zero-order hold ∫V̇ \
+                           integrates the held V̇, not the derivative of V between samples, so \
+                           the main run cannot give the figure",
+                "main_run": held,
+                "main_run_note": main_run_note(st),
+            }),
+        ),
+    }
+}
+
+fn main_run_note(st: &Settings) -> &'static str {
+    if st.opts.mode == slung_runtime::sim::ControlMode::ZeroOrderHold {
+        "zero-order hold: ∫V̇ of the held V̇, not a consistency check"
+    } else {
+        "continuous loop on a plant other than the nominal model"
+    }
+}
+
+fn finite_or_null(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+/// The per-run object.
+pub fn run_json(tr: &Trace, m: &Metrics, consistency: (Value, Value)) -> Value {
+    let s = &tr.summary;
+    let slack: Vec<Value> = s
+        .slack_intervals()
+        .iter()
+        .map(|i| json!({"start_s": i.start, "end_s": i.end}))
+        .collect();
+    json!({
+        "label": tr.label,
+        "offset_m": tr.offset,
+        "final_position_error_m": finite_or_null(m.final_error),
+        "max_position_error_last_10s_m": finite_or_null(m.max_error_last),
+        "error_window_s": m.window,
+        "lyapunov_consistency_max_abs": consistency.0,
+        "lyapunov_consistency": consistency.1,
+        "min_tension_n": m.min_tension_n,
+        "slack_events": m.slack_events,
+        "slack_intervals": slack,
+        "max_vehicle_force_n": finite_or_null(m.max_force_n),
+        "v0": finite_or_null(m.v0),
+        "guarantees": m.guarantees,
+        "controller_evals": s.controller_evaluations,
+        "steps": s.steps,
+        "rejected_steps": s.rejected,
+        "breakpoints": s.breakpoints,
+        "drift": {
+            "constraint": s.drift.constraint,
+            "rate": s.drift.rate,
+            "so3": s.drift.so3,
+            "projection": s.drift.projection,
+        },
+        "simulated_s": s.t,
+        "simulation_wall_time_s": tr.wall_s,
+        "samples": tr.t.len(),
+        "error": tr.error.as_ref().map(|e| e.to_string()),
+    })
+}
+
+fn max_of(runs: &[Value], key: &str) -> Value {
+    let v: Vec<f64> = runs.iter().filter_map(|r| r[key].as_f64()).collect();
+    if v.len() < runs.len() {
+        return Value::Null;
+    }
+    json!(v.into_iter().fold(f64::NEG_INFINITY, f64::max))
+}
+
+fn min_of(runs: &[Value], key: &str) -> Value {
+    let v: Vec<f64> = runs.iter().filter_map(|r| r[key].as_f64()).collect();
+    if v.is_empty() {
+        return Value::Null;
+    }
+    json!(v.into_iter().fold(f64::INFINITY, f64::min))
+}
+
+fn sum_of(runs: &[Value], key: &str) -> Value {
+    json!(runs.iter().filter_map(|r| r[key].as_u64()).sum::<u64>())
+}
+
+/// The whole summary: the settings, the aggregate figures (worst over the runs), the guarantees
+/// of the most demanding run (the largest V(0)), and every run.
+pub fn document(
+    st: &Settings,
+    runs: Vec<Value>,
+    files: &[String],
+    wall: Value,
+    total: f64,
+) -> Value {
+    let mut d = Map::new();
+    let c = &st.cfg;
+    d.insert("scenario".into(), json!(c.scenario.name()));
+    d.insert("system".into(), json!(c.system.name()));
+    d.insert("plant".into(), json!(st.plant.name()));
+    d.insert("law".into(), json!(c.controller.law.name()));
+    d.insert(
+        "shaping".into(),
+        match c.controller.law {
+            super::config::LawKind::Bounded => json!(c.controller.shaping.name()),
+            super::config::LawKind::Linear => Value::Null,
+        },
+    );
+    d.insert("duration_s".into(), json!(st.duration));
+    d.insert("control_rate_hz".into(), json!(c.sim.control_rate));
+    d.insert("mode".into(), json!(c.sim.mode.name()));
+    d.insert("integrator".into(), json!(c.sim.integrator.name()));
+    for key in [
+        "final_position_error_m",
+        "max_position_error_last_10s_m",
+        "lyapunov_consistency_max_abs",
+        "max_vehicle_force_n",
+    ] {
+        d.insert(key.into(), max_of(&runs, key));
+    }
+    d.insert("min_tension_n".into(), min_of(&runs, "min_tension_n"));
+    d.insert("slack_events".into(), sum_of(&runs, "slack_events"));
+    let worst = runs
+        .iter()
+        .max_by(|a, b| {
+            let v = |r: &Value| r["v0"].as_f64().unwrap_or(f64::INFINITY);
+            v(a).total_cmp(&v(b))
+        })
+        .cloned()
+        .unwrap_or(Value::Null);
+    let mut g = worst["guarantees"].clone();
+    if let Value::Object(m) = &mut g {
+        m.insert("run".into(), worst["label"].clone());
+    }
+    d.insert("guarantees".into(), g);
+    d.insert(
+        "lyapunov_consistency".into(),
+        runs.first()
+            .map(|r| r["lyapunov_consistency"].clone())
+            .unwrap_or(Value::Null),
+    );
+    d.insert("controller_evals".into(), sum_of(&runs, "controller_evals"));
+    d.insert("wall_time_s".into(), json!(total));
+    d.insert("wall_time_breakdown_s".into(), wall);
+    let errors: Vec<Value> = runs
+        .iter()
+        .filter(|r| !r["error"].is_null())
+        .map(|r| json!({"run": r["label"], "error": r["error"]}))
+        .collect();
+    d.insert("errors".into(), Value::Array(errors));
+    d.insert("runs".into(), Value::Array(runs));
+    d.insert("files".into(), json!(files));
+    d.insert(
+        "config".into(),
+        serde_json::to_value(&st.cfg).unwrap_or(Value::Null),
+    );
+    Value::Object(d)
+}
+
+fn sci(v: &Value) -> String {
+    match v.as_f64() {
+        Some(x) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e5) => format!("{x:.2e}"),
+        Some(x) => format!("{x:.4}"),
+        None => "—".into(),
+    }
+}
+
+fn yes(v: &Value) -> &'static str {
+    match v.as_bool() {
+        Some(true) => "yes",
+        Some(false) => "no",
+        None => "n/a",
+    }
+}
+
+/// The lines printed at the end of the command.
+pub fn human(doc: &Value, headline: &str, out_dir: &str) -> String {
+    let mut s = String::new();
+    let line = |s: &mut String, k: &str, v: String| s.push_str(&format!("  {k:<28} {v}\n"));
+    s.push_str(&format!("slung sim: {headline}\n"));
+    let runs = doc["runs"].as_array().cloned().unwrap_or_default();
+    for r in &runs {
+        let pre = if runs.len() > 1 {
+            format!("[{}] ", r["label"].as_str().unwrap_or(""))
+        } else {
+            String::new()
+        };
+        line(
+            &mut s,
+            &format!("{pre}position error"),
+            format!(
+                "{} m at the end, ≤ {} m over the last {} s",
+                sci(&r["final_position_error_m"]),
+                sci(&r["max_position_error_last_10s_m"]),
+                r["error_window_s"]
+                    .as_f64()
+                    .map_or("?".into(), |w| format!("{w:.0}"))
+            ),
+        );
+        if let Some(e) = r["error"].as_str() {
+            line(&mut s, &format!("{pre}run ended early"), e.to_string());
+        }
+    }
+    let c = &doc["lyapunov_consistency"];
+    line(
+        &mut s,
+        "Lyapunov consistency",
+        match doc["lyapunov_consistency_max_abs"].as_f64() {
+            Some(v) => format!(
+                "max |V − V(0) − ∫V̇| = {v:.2e} ({})",
+                c["source"]
+                    .as_str()
+                    .map_or("", |x| x.split(':').next().unwrap_or(""))
+            ),
+            None => format!("n/a: {}", c["reason"].as_str().unwrap_or("")),
+        },
+    );
+    if !doc["min_tension_n"].is_null() {
+        line(
+            &mut s,
+            "rope tension",
+            format!(
+                "min {} N, {} slack event(s)",
+                sci(&doc["min_tension_n"]),
+                doc["slack_events"]
+            ),
+        );
+    }
+    line(
+        &mut s,
+        "vehicle force",
+        format!("max {} N", sci(&doc["max_vehicle_force_n"])),
+    );
+    let g = &doc["guarantees"];
+    let force = if !g["bounded"].is_null() {
+        format!(
+            "bounded law: ‖U_pv‖ ≤ {} vs inf ‖g {} + p̈*‖ = {}: U ≠ 0 guaranteed: {}",
+            sci(&g["bounded"]["upv_norm_bound"]),
+            if g["dimension"] == 2 { "e2" } else { "e3" },
+            sci(&g["inf_b_norm"]),
+            yes(&g["force_nonzero_guaranteed"])
+        )
+    } else {
+        format!(
+            "linear law: V(0) = {} vs inf c(t) = {}: U ≠ 0 guaranteed: {}",
+            sci(&g["v0"]),
+            sci(&g["linear"]["c_inf"]),
+            yes(&g["force_nonzero_guaranteed"])
+        )
+    };
+    line(&mut s, "guarantee (§3.3, §4.1)", force);
+    if !g["tension"].is_null() {
+        line(
+            &mut s,
+            "guarantee (§5.4)",
+            format!(
+                "V(0) = {} vs w_r = {}: positive tension guaranteed: {}{}",
+                sci(&g["v0"]),
+                sci(&g["tension"]["w_r"]),
+                yes(&g["tension_positive_guaranteed"]),
+                if runs.len() > 1 {
+                    format!(" (run: {})", g["run"].as_str().unwrap_or(""))
+                } else {
+                    String::new()
+                }
+            ),
+        );
+    }
+    let w = &doc["wall_time_breakdown_s"];
+    line(
+        &mut s,
+        "controller evaluations",
+        format!(
+            "{} ({} s simulating, {} s consistency, {} s writing; {} s in all)",
+            doc["controller_evals"],
+            sci(&w["simulation"]),
+            sci(&w["consistency"]),
+            sci(&w["outputs"]),
+            sci(&doc["wall_time_s"])
+        ),
+    );
+    let files: Vec<String> = doc["files"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|f| f.as_str().map(str::to_owned))
+                .collect()
+        })
+        .unwrap_or_default();
+    s.push_str(&format!(
+        "wrote {} files to {out_dir}/: {}\n",
+        files.len(),
+        files.join(", ")
+    ));
+    s
+}

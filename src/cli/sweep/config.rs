@@ -1,0 +1,509 @@
+//! The TOML file of `slung sweep` and its translation into a
+//! [`slung_runtime::sim::sweep::SweepConfig`]. Every key is optional (the defaults are those of
+//! `SweepConfig::default()`, the thesis's parameters); unknown keys are refused with their
+//! position. `configs/sweep.toml` lists every key.
+//!
+//! ```toml
+//! seed = 2024
+//! samples = 16                 # Monte Carlo samples per setting
+//! duration = 30.0              # s per run
+//! design = "one-at-a-time"     # one-at-a-time | grid | list ([[settings]])
+//! plants = ["rope", "quadrotor"]
+//! jitter = 0.0                 # per-sample uniform relative error on m_l, m, L, J
+//! output = "sweep-out"         # folder (--out overrides)
+//!
+//! [criteria]
+//! window = 0.2                 # the final fraction of a run judged as steady state
+//! tolerance = 0.1              # m: converged if ‖p_l − p*‖ ≤ tolerance over the window
+//!
+//! [baseline]                   # each factor's value when it is not varied
+//! offset = 1.0
+//! rate = 1000.0
+//!
+//! [factors]                    # the levels studied
+//! mismatch_m_l = [-0.3, -0.1, 0.1, 0.3]
+//! delay = [5, 10, 20]
+//! ```
+//!
+//! and `[simulation]`, `[model]`, `[controller]`, `[attitude]`, `[trajectory]`, `[noise]`,
+//! `[wind]`, `[[settings]]` as below.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::Deserialize;
+use slung_runtime::sim::sweep::{
+    Design, Factor, Gust, Levels, NoiseKind, PlantKind, Reference, SweepConfig,
+};
+use slung_runtime::{PositionLaw, Shaping};
+use std::path::{Path, PathBuf};
+
+/// A number written as a TOML integer or float.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+enum Number {
+    Int(i64),
+    Float(f64),
+}
+
+impl Number {
+    fn get(self) -> f64 {
+        match self {
+            Number::Int(i) => i as f64,
+            Number::Float(x) => x,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+enum DesignKind {
+    OneAtATime,
+    Grid,
+    List,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+enum PlantName {
+    Rope,
+    Quadrotor,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Criteria {
+    window: Option<f64>,
+    tolerance: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Simulation {
+    /// RK4 steps per control period.
+    substeps: Option<usize>,
+    /// Hz at which the error is sampled.
+    record_rate: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Model {
+    g: Option<f64>,
+    m: Option<f64>,
+    m_l: Option<f64>,
+    rope_length: Option<f64>,
+    /// Diagonal of J (kg m²).
+    inertia: Option<[f64; 3]>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Controller {
+    k_r: Option<f64>,
+    w_r: Option<f64>,
+    k_w: Option<f64>,
+    w_w: Option<f64>,
+    /// Gain of the bounded law (c3 shaping).
+    k: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Attitude {
+    k_att: Option<f64>,
+    k_rate: Option<f64>,
+    k_yaw: Option<f64>,
+    max_thrust: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+enum TrajectoryKind {
+    Setpoint,
+    Circle,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrajectoryTable {
+    kind: Option<TrajectoryKind>,
+    /// Setpoint.
+    position: Option<[f64; 3]>,
+    /// Circle.
+    center: Option<[f64; 3]>,
+    radius: Option<f64>,
+    rate: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+enum NoiseName {
+    Gaussian,
+    Uniform,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NoiseTable {
+    kind: Option<NoiseName>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+enum GustName {
+    Sine,
+    Random,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WindTable {
+    direction: Option<[f64; 3]>,
+    gust: Option<GustName>,
+    /// Sine gust (Hz).
+    frequency: Option<f64>,
+    /// Random gust: frequency band (Hz) and number of sine components.
+    band: Option<[f64; 2]>,
+    components: Option<usize>,
+}
+
+/// One value per factor (the baseline, a `[[settings]]` entry).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Values {
+    mismatch_m_l: Option<Number>,
+    mismatch_m: Option<Number>,
+    mismatch_rope_length: Option<Number>,
+    mismatch_inertia: Option<Number>,
+    noise_position: Option<Number>,
+    noise_velocity: Option<Number>,
+    delay: Option<Number>,
+    wind: Option<Number>,
+    gust: Option<Number>,
+    offset: Option<Number>,
+    rate: Option<Number>,
+}
+
+/// The levels of each factor studied.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LevelLists {
+    mismatch_m_l: Option<Vec<Number>>,
+    mismatch_m: Option<Vec<Number>>,
+    mismatch_rope_length: Option<Vec<Number>>,
+    mismatch_inertia: Option<Vec<Number>>,
+    noise_position: Option<Vec<Number>>,
+    noise_velocity: Option<Vec<Number>>,
+    delay: Option<Vec<Number>>,
+    wind: Option<Vec<Number>>,
+    gust: Option<Vec<Number>>,
+    offset: Option<Vec<Number>>,
+    rate: Option<Vec<Number>>,
+}
+
+impl Values {
+    fn get(&self, f: Factor) -> Option<f64> {
+        let v = match f {
+            Factor::MismatchLoadMass => self.mismatch_m_l,
+            Factor::MismatchVehicleMass => self.mismatch_m,
+            Factor::MismatchRopeLength => self.mismatch_rope_length,
+            Factor::MismatchInertia => self.mismatch_inertia,
+            Factor::NoisePosition => self.noise_position,
+            Factor::NoiseVelocity => self.noise_velocity,
+            Factor::Delay => self.delay,
+            Factor::Wind => self.wind,
+            Factor::Gust => self.gust,
+            Factor::Offset => self.offset,
+            Factor::Rate => self.rate,
+        };
+        v.map(Number::get)
+    }
+
+    fn over(&self, mut base: Levels) -> Levels {
+        for f in Factor::ALL {
+            if let Some(v) = self.get(f) {
+                base.set(f, v);
+            }
+        }
+        base
+    }
+}
+
+impl LevelLists {
+    fn get(&self, f: Factor) -> Option<&Vec<Number>> {
+        match f {
+            Factor::MismatchLoadMass => self.mismatch_m_l.as_ref(),
+            Factor::MismatchVehicleMass => self.mismatch_m.as_ref(),
+            Factor::MismatchRopeLength => self.mismatch_rope_length.as_ref(),
+            Factor::MismatchInertia => self.mismatch_inertia.as_ref(),
+            Factor::NoisePosition => self.noise_position.as_ref(),
+            Factor::NoiseVelocity => self.noise_velocity.as_ref(),
+            Factor::Delay => self.delay.as_ref(),
+            Factor::Wind => self.wind.as_ref(),
+            Factor::Gust => self.gust.as_ref(),
+            Factor::Offset => self.offset.as_ref(),
+            Factor::Rate => self.rate.as_ref(),
+        }
+    }
+}
+
+/// The file.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    seed: Option<u64>,
+    samples: Option<usize>,
+    duration: Option<f64>,
+    design: Option<DesignKind>,
+    plants: Option<Vec<PlantName>>,
+    jitter: Option<f64>,
+    output: Option<PathBuf>,
+    #[serde(default)]
+    criteria: Criteria,
+    #[serde(default)]
+    simulation: Simulation,
+    #[serde(default)]
+    model: Model,
+    #[serde(default)]
+    controller: Controller,
+    #[serde(default)]
+    attitude: Attitude,
+    #[serde(default)]
+    trajectory: TrajectoryTable,
+    #[serde(default)]
+    noise: NoiseTable,
+    #[serde(default)]
+    wind: WindTable,
+    #[serde(default)]
+    baseline: Values,
+    #[serde(default)]
+    factors: LevelLists,
+    settings: Option<Vec<Values>>,
+}
+
+/// A study and where its files go by default.
+#[derive(Clone, Debug)]
+pub struct Study {
+    pub config: SweepConfig,
+    pub output: Option<PathBuf>,
+}
+
+fn set<T>(target: &mut T, value: Option<T>) {
+    if let Some(v) = value {
+        *target = v;
+    }
+}
+
+fn vector(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::from(a)
+}
+
+/// Parses a study from the text of a file (`origin` names it in messages); the result is
+/// validated.
+pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
+    let file: File =
+        toml::from_str(text).map_err(|e| format!("{origin}: {}", e.to_string().trim_end()))?;
+    let mut c = SweepConfig::default();
+    set(&mut c.seed, file.seed);
+    set(&mut c.samples, file.samples);
+    set(&mut c.duration, file.duration);
+    set(&mut c.jitter, file.jitter);
+    set(&mut c.window, file.criteria.window);
+    set(&mut c.tolerance, file.criteria.tolerance);
+    set(&mut c.substeps, file.simulation.substeps);
+    set(&mut c.record_rate, file.simulation.record_rate);
+    if let Some(p) = file.plants {
+        c.plants = p
+            .into_iter()
+            .map(|p| match p {
+                PlantName::Rope => PlantKind::Rope,
+                PlantName::Quadrotor => PlantKind::Quadrotor,
+            })
+            .collect();
+    }
+
+    let m = &file.model;
+    set(&mut c.params.g, m.g);
+    set(&mut c.params.m, m.m);
+    set(&mut c.params.m_l, m.m_l);
+    set(&mut c.params.rope_length, m.rope_length);
+    if let Some(j) = m.inertia {
+        c.attitude.inertia = Matrix3::from_diagonal(&vector(j));
+    }
+    let k = &file.controller;
+    set(&mut c.params.k_r, k.k_r);
+    set(&mut c.params.w_r, k.w_r);
+    set(&mut c.params.k_w, k.k_w);
+    set(&mut c.params.w_w, k.w_w);
+    if let Some(k) = k.k {
+        c.params.law = PositionLaw::Bounded {
+            k,
+            shaping: Shaping::C3,
+        };
+    }
+    let a = &file.attitude;
+    set(&mut c.attitude.k_att, a.k_att);
+    set(&mut c.attitude.k_rate, a.k_rate);
+    set(&mut c.attitude.k_yaw, a.k_yaw);
+    set(&mut c.attitude.max_thrust, a.max_thrust);
+
+    let t = &file.trajectory;
+    c.reference = match t.kind.unwrap_or(TrajectoryKind::Setpoint) {
+        TrajectoryKind::Setpoint => {
+            if t.center.is_some() || t.radius.is_some() || t.rate.is_some() {
+                return Err(format!(
+                    "{origin}: `trajectory`: center, radius and rate are for kind = \"circle\""
+                ));
+            }
+            Reference::Setpoint(vector(t.position.unwrap_or([0.0, 0.0, 2.0])))
+        }
+        TrajectoryKind::Circle => {
+            if t.position.is_some() {
+                return Err(format!(
+                    "{origin}: `trajectory.position` is for kind = \"setpoint\" (a circle has a \
+                     center)"
+                ));
+            }
+            Reference::Circle {
+                center: vector(t.center.unwrap_or([0.0, 0.0, 2.0])),
+                radius: t.radius.unwrap_or(1.0),
+                rate: t.rate.unwrap_or(0.5),
+            }
+        }
+    };
+    if let Some(n) = file.noise.kind {
+        c.noise = match n {
+            NoiseName::Gaussian => NoiseKind::Gaussian,
+            NoiseName::Uniform => NoiseKind::Uniform,
+        };
+    }
+    let w = &file.wind;
+    if let Some(d) = w.direction {
+        c.wind_direction = vector(d);
+    }
+    c.gust = match w.gust.unwrap_or(GustName::Sine) {
+        GustName::Sine => {
+            if w.band.is_some() || w.components.is_some() {
+                return Err(format!(
+                    "{origin}: `wind`: band and components are for gust = \"random\""
+                ));
+            }
+            Gust::Sine {
+                frequency: w.frequency.unwrap_or(0.5),
+            }
+        }
+        GustName::Random => {
+            if w.frequency.is_some() {
+                return Err(format!(
+                    "{origin}: `wind.frequency` is for gust = \"sine\" (a random gust has a band)"
+                ));
+            }
+            let band = w.band.unwrap_or([0.1, 2.0]);
+            Gust::Random {
+                band: (band[0], band[1]),
+                components: w.components.unwrap_or(8),
+            }
+        }
+    };
+
+    c.baseline = file.baseline.over(Levels::default());
+    c.factors = Factor::ALL
+        .iter()
+        .filter_map(|&f| {
+            file.factors
+                .get(f)
+                .map(|v| (f, v.iter().map(|n| n.get()).collect()))
+        })
+        .collect();
+    c.design = match (file.design.unwrap_or(DesignKind::OneAtATime), file.settings) {
+        (DesignKind::List, Some(list)) => {
+            Design::List(list.iter().map(|v| v.over(c.baseline)).collect())
+        }
+        (DesignKind::List, None) => {
+            return Err(format!(
+                "{origin}: design = \"list\" needs [[settings]] tables"
+            ))
+        }
+        (_, Some(_)) => {
+            return Err(format!(
+                "{origin}: [[settings]] is for design = \"list\" (here the settings come from \
+                 [factors])"
+            ))
+        }
+        (DesignKind::OneAtATime, None) => Design::OneAtATime,
+        (DesignKind::Grid, None) => Design::Grid,
+    };
+    c.validate().map_err(|e| format!("{origin}: {e}"))?;
+    Ok(Study {
+        config: c,
+        output: file.output,
+    })
+}
+
+/// Reads and parses a study.
+pub fn load(path: &Path) -> Result<Study, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    parse(&text, &path.display().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_file_is_the_default() {
+        let s = parse("", "x").unwrap();
+        assert_eq!(s.config, SweepConfig::default());
+        assert!(s.output.is_none());
+    }
+
+    #[test]
+    fn keys_map_onto_the_config() {
+        let s = parse(
+            r#"
+            seed = 3
+            samples = 5
+            design = "grid"
+            plants = ["quadrotor"]
+            [model]
+            inertia = [0.02, 0.02, 0.04]
+            [trajectory]
+            kind = "circle"
+            radius = 2
+            [wind]
+            gust = "random"
+            band = [0.2, 1.0]
+            [baseline]
+            delay = 2
+            [factors]
+            delay = [0, 4]
+            mismatch_m_l = [-0.1, 0.1]
+            "#,
+            "x",
+        )
+        .unwrap();
+        let c = s.config;
+        assert_eq!((c.seed, c.samples), (3, 5));
+        assert_eq!(c.design, Design::Grid);
+        assert_eq!(c.plants, vec![PlantKind::Quadrotor]);
+        assert_eq!(c.attitude.inertia[(2, 2)], 0.04);
+        assert!(matches!(c.reference, Reference::Circle { radius, .. } if radius == 2.0));
+        assert!(matches!(c.gust, Gust::Random { components: 8, .. }));
+        assert_eq!(c.baseline.get(Factor::Delay), 2.0);
+        // In the order of the factors, not of the file.
+        assert_eq!(c.factors[0], (Factor::MismatchLoadMass, vec![-0.1, 0.1]));
+        assert_eq!(c.factors[1], (Factor::Delay, vec![0.0, 4.0]));
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let e = parse("[factors]\ndelya = [1]", "f.toml").unwrap_err();
+        assert!(e.contains("f.toml") && e.contains("delya"), "{e}");
+        let e = parse("[factors]\ndelay = [1.5]", "f.toml").unwrap_err();
+        assert!(e.contains("factors.delay"), "{e}");
+        let e = parse("design = \"list\"", "f.toml").unwrap_err();
+        assert!(e.contains("[[settings]]"), "{e}");
+        let e = parse("samples = -1", "f.toml").unwrap_err();
+        assert!(e.contains("samples"), "{e}");
+    }
+}

@@ -1,0 +1,355 @@
+//! `slung sim`: the files of a short run (CSV, PNG with rendered text, SVG with the axis
+//! labels, summary.json with every required figure and the guarantees), the TOML configuration
+//! (honoured, overridden by flags, unknown keys refused with exit 2), the Lyapunov-consistency
+//! figure on the nominal model, and the offsets scenario of Fig. 6.2.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn slung(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn sim(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["sim", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = slung(&args);
+    assert!(
+        o.status.success(),
+        "slung {args:?} failed ({:?}):\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn summary(out: &Path) -> Value {
+    let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json");
+    serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("`{key}` is not a number: {}", v[key]))
+}
+
+/// (header, rows) of a CSV file, every cell parsed as a number.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut r = csv::Reader::from_path(path).expect("CSV");
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
+    let rows = r
+        .records()
+        .map(|rec| {
+            rec.unwrap()
+                .iter()
+                .map(|c| {
+                    c.parse::<f64>()
+                        .unwrap_or_else(|_| panic!("not a number: {c}"))
+                })
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn column(header: &[String], rows: &[Vec<f64>], name: &str) -> Vec<f64> {
+    let i = header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    rows.iter().map(|r| r[i]).collect()
+}
+
+/// Dark pixels (all channels < 100) in rows [y0, y1) of a PNG.
+fn dark_pixels(img: &image::RgbImage, y0: u32, y1: u32, x0: u32, x1: u32) -> usize {
+    let mut n = 0;
+    for y in y0..y1.min(img.height()) {
+        for x in x0..x1.min(img.width()) {
+            if img.get_pixel(x, y).0.iter().all(|&c| c < 100) {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn a_short_run_writes_csv_plots_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = sim(&out, &["--duration", "3"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("position error") && stdout.contains("wrote"),
+        "{stdout}"
+    );
+
+    // CSV: time, states, reference, command, V, V̇, tension; finite numbers.
+    let (header, rows) = read_csv(&out.join("timeseries.csv"));
+    for c in [
+        "t",
+        "p_x",
+        "p_l_x",
+        "v_l_z",
+        "r_l_z",
+        "omega_l_y",
+        "taut",
+        "ref_x",
+        "ref_a_y",
+        "U_x",
+        "tau_z",
+        "V",
+        "V_dot",
+        "tension",
+        "tension_n",
+    ] {
+        assert!(header.iter().any(|h| h == c), "no column {c}");
+    }
+    assert_eq!(rows.len(), 301, "3 s at the 100 Hz record rate");
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    assert!(rows.iter().flatten().all(|v| v.is_finite()));
+    let t = column(&header, &rows, "t");
+    assert_eq!((t[0], *t.last().unwrap()), (0.0, 3.0));
+    assert!(column(&header, &rows, "tension_n").iter().all(|&x| x > 0.0));
+    let v = column(&header, &rows, "V");
+    assert!(v.last().unwrap() < &(0.5 * v[0]), "V decreases");
+
+    // PNG: signature, size, and text: the title band and the y-axis label column hold glyphs.
+    for stem in [
+        "fig6_1_tracking",
+        "tension",
+        "vehicle_force",
+        "position_error",
+    ] {
+        let path = out.join(format!("{stem}.png"));
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{stem}");
+        assert!(bytes.len() > 10_000, "{stem}: {} bytes", bytes.len());
+        let img = image::load_from_memory(&bytes).unwrap().to_rgb8();
+        assert_eq!((img.width(), img.height()), (1200, 800));
+        let title = dark_pixels(&img, 0, 30, 0, 1200);
+        assert!(title > 200, "{stem}: {title} dark pixels in the title band");
+        let y_label = dark_pixels(&img, 60, 760, 0, 30);
+        assert!(
+            y_label > 50,
+            "{stem}: {y_label} dark pixels in the y-label column"
+        );
+    }
+
+    // SVG: the axis labels and the legend as text.
+    let svg = std::fs::read_to_string(out.join("fig6_1_tracking.svg")).unwrap();
+    for s in [
+        "<svg",
+        "time (s)",
+        "load position (m)",
+        "V, dV/dt",
+        "x*",
+        "Fig. 6.1",
+    ] {
+        assert!(svg.contains(s), "fig6_1_tracking.svg lacks {s}");
+    }
+    let svg = std::fs::read_to_string(out.join("tension.svg")).unwrap();
+    assert!(svg.contains("rope tension (N)"));
+
+    // summary.json
+    let s = summary(&out);
+    for k in [
+        "final_position_error_m",
+        "max_position_error_last_10s_m",
+        "lyapunov_consistency_max_abs",
+        "min_tension_n",
+        "max_vehicle_force_n",
+        "wall_time_s",
+    ] {
+        let x = num(&s, k);
+        assert!(x.is_finite() && x >= 0.0, "{k} = {x}");
+    }
+    assert_eq!(s["slack_events"], 0);
+    assert!(s["controller_evals"].as_u64().unwrap() >= 3001);
+    assert!(num(&s, "min_tension_n") > 1.0);
+    assert!(num(&s, "final_position_error_m") < num(&s, "max_position_error_last_10s_m") + 1e-12);
+    let g = &s["guarantees"];
+    assert_eq!(g["law"], "bounded");
+    assert_eq!(g["bounded"]["bound_below_inf_b"], true);
+    assert!((num(&g["bounded"], "M") - 1.7192).abs() < 1e-4);
+    assert!(num(&g["bounded"], "upv_norm_bound") < num(g, "inf_b_norm"));
+    assert!(num(g, "observed_max_upv_norm") <= num(&g["bounded"], "upv_norm_bound"));
+    assert!(g["force_nonzero_guaranteed"].is_boolean());
+    assert!(g["tension"]["v0_below_w_r"].is_boolean());
+    assert_eq!(
+        g["tension_positive_guaranteed"],
+        Value::Bool(num(g, "v0") < num(&g["tension"], "w_r"))
+    );
+    assert_eq!(s["runs"].as_array().unwrap().len(), 1);
+    let files: Vec<&str> = s["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    for f in &files {
+        assert!(out.join(f).is_file(), "{f} listed but missing");
+    }
+}
+
+#[test]
+fn the_toml_config_is_honoured_and_flags_override_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("c.toml");
+    std::fs::write(
+        &cfg,
+        "duration = 2.0\n[trajectory]\nheight = 3.0\nradius = 0.5\n\
+         [physical]\nm_l = 0.6\n[output]\nplots = false\n",
+    )
+    .unwrap();
+    let cfg = cfg.to_str().unwrap();
+    let out = dir.path().join("a");
+    sim(&out, &["--config", cfg]);
+    let (h, rows) = read_csv(&out.join("timeseries.csv"));
+    assert_eq!(*column(&h, &rows, "t").last().unwrap(), 2.0);
+    assert!(column(&h, &rows, "ref_z").iter().all(|&z| z == 3.0));
+    assert!((column(&h, &rows, "ref_x")[0] - 0.5).abs() < 1e-15);
+    // m_l enters the tension in N: T_l m_l.
+    let (tl, tn) = (column(&h, &rows, "tension"), column(&h, &rows, "tension_n"));
+    assert!(tl.iter().zip(&tn).all(|(a, b)| (a * 0.6 - b).abs() < 1e-12));
+    let s = summary(&out);
+    assert_eq!(s["config"]["trajectory"]["height"], 3.0);
+    assert!(!out.join("fig6_1_tracking.png").exists(), "plots = false");
+
+    // A flag beats the file.
+    let out = dir.path().join("b");
+    sim(
+        &out,
+        &["--config", cfg, "--duration", "1", "--plant", "nominal"],
+    );
+    let (h, rows) = read_csv(&out.join("timeseries.csv"));
+    assert_eq!(*column(&h, &rows, "t").last().unwrap(), 1.0);
+    assert!(
+        !h.iter().any(|c| c == "taut"),
+        "nominal model: no rope state"
+    );
+    assert_eq!(summary(&out)["plant"], "nominal");
+}
+
+#[test]
+fn unknown_keys_and_bad_settings_are_refused_with_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("bad.toml");
+    std::fs::write(
+        &cfg,
+        "duration = 1.0\nspeed = 2\n[physical]\nmass = 1.0\ng = 9.81\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = slung(&[
+        "sim",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("unknown keys"), "{err}");
+    assert!(
+        err.contains("`speed`") && err.contains("`physical.mass`"),
+        "{err}"
+    );
+    assert!(err.contains("bad.toml"), "{err}");
+    assert!(!out.join("summary.json").exists());
+
+    for (file, expect) in [
+        ("[physical]\ng = \"strong\"\n", "g"),
+        (
+            "[controller]\nlaw = \"linear\"\nk1 = 1.0\nk2 = 3.0\n",
+            "4·k1 > k2²",
+        ),
+        ("system = \"quad2d\"\nplant = \"rope\"\n", "not available"),
+        ("duration = -1.0\n", "duration"),
+    ] {
+        std::fs::write(&cfg, file).unwrap();
+        let o = slung(&[
+            "sim",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{file}: {err}");
+        assert!(err.contains(expect), "{file}: {err}");
+    }
+    let o = slung(&[
+        "sim",
+        "--config",
+        dir.path().join("missing.toml").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn lyapunov_consistency_on_the_nominal_model_is_below_1e_11() {
+    let dir = tempfile::tempdir().unwrap();
+    // A zero-order-hold run on the nominal model: the figure comes from the continuous-loop
+    // companion run.
+    let out = dir.path().join("zoh");
+    sim(
+        &out,
+        &["--plant", "nominal", "--duration", "3", "--no-plots"],
+    );
+    let s = summary(&out);
+    let e = num(&s, "lyapunov_consistency_max_abs");
+    assert!(e < 1e-11 && e > 0.0, "{e:e}");
+    let c = &s["lyapunov_consistency"];
+    assert!(c["source"].as_str().unwrap().starts_with("companion run"));
+    // The held-V̇ integral of the zero-order-hold run itself is far from it.
+    assert!(num(&c["main_run"], "max_abs") > 1e3 * e);
+
+    // The continuous loop as the main run: the run itself gives the figure.
+    let cfg = dir.path().join("c.toml");
+    std::fs::write(
+        &cfg,
+        "plant = \"nominal\"\nduration = 3.0\n[sim]\nmode = \"continuous\"\n\
+         integrator = \"dopri5\"\ncontrol_rate = 100.0\nrtol = 1e-13\natol = 1e-13\n",
+    )
+    .unwrap();
+    let out = dir.path().join("cont");
+    sim(&out, &["--config", cfg.to_str().unwrap(), "--no-plots"]);
+    let s = summary(&out);
+    let e = num(&s, "lyapunov_consistency_max_abs");
+    assert!(e < 1e-11 && e > 0.0, "{e:e}");
+    assert!(s["lyapunov_consistency"]["source"]
+        .as_str()
+        .unwrap()
+        .starts_with("the run itself"));
+}
+
+#[test]
+fn offsets_scenario_draws_fig_6_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    sim(&out, &["--scenario", "offsets", "--duration", "2"]);
+    let s = summary(&out);
+    assert_eq!(s["plant"], "quadrotor");
+    let runs = s["runs"].as_array().unwrap();
+    let offsets: Vec<f64> = runs.iter().map(|r| num(r, "offset_m")).collect();
+    assert_eq!(offsets, [1.0, 5.0, 20.0, 100.0]);
+    for r in runs {
+        assert!(r["error"].is_null());
+        assert!(r["guarantees"].is_object());
+    }
+    // The guarantees shown are those of the most demanding start (largest V(0)).
+    assert_eq!(s["guarantees"]["run"], "start 100 m along b1");
+    let bytes = std::fs::read(out.join("fig6_2_offsets.png")).unwrap();
+    assert_eq!(&bytes[..4], b"\x89PNG");
+    let svg = std::fs::read_to_string(out.join("fig6_2_offsets.svg")).unwrap();
+    assert!(svg.contains("start 100 m along b1") && svg.contains("load position x (m)"));
+    let (h, rows) = read_csv(&out.join("timeseries_b1_100m.csv"));
+    assert!((column(&h, &rows, "p_l_x")[0] - 100.0).abs() < 1e-12);
+    assert!(h.iter().any(|c| c == "tilt_deg"));
+}

@@ -1,0 +1,133 @@
+//! `slung sweep`: on `configs/sweep_tiny.toml` it exits 0 and writes the per-setting CSV, the
+//! per-run CSV, the Markdown summary and a PNG and an SVG of the error against each varied
+//! factor; a bad configuration is refused with a message that names the problem and exit 2.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn sweep(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_slung"))
+        .arg("sweep")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let header = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn tiny_sweep_writes_tables_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let config = workspace().join("configs/sweep_tiny.toml");
+    let o = sweep(&[
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stdout}\n{stderr}");
+    // Not a terminal: no progress bar on stderr.
+    assert!(stderr.trim().is_empty(), "{stderr}");
+    assert!(
+        stdout.contains("## Margins") && stdout.contains("runs in"),
+        "{stdout}"
+    );
+
+    // 1 baseline + 4 factors at one level each, on 2 plants; 2 samples each.
+    let (header, settings) = csv_rows(&out.join("settings.csv"));
+    assert_eq!(settings.len(), 10);
+    for key in [
+        "plant",
+        "mismatch_m_l",
+        "delay",
+        "success_rate",
+        "mean_error_m",
+        "failures",
+    ] {
+        assert!(header.iter().any(|h| h == key), "{key} missing: {header:?}");
+    }
+    let rate = header.iter().position(|h| h == "success_rate").unwrap();
+    // The baseline succeeds on both plants.
+    assert_eq!(settings[0][rate], "1");
+    assert_eq!(settings[1][rate], "1");
+    let (header, runs) = csv_rows(&out.join("runs.csv"));
+    assert_eq!(runs.len(), 20);
+    let success = header.iter().position(|h| h == "success").unwrap();
+    let reason = header.iter().position(|h| h == "reason").unwrap();
+    for r in &runs {
+        assert_eq!(r[success] == "true", r[reason].is_empty(), "{r:?}");
+    }
+
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(md.starts_with("# Robustness sweep"));
+    assert!(
+        md.contains("| mismatch_m_l |") && md.contains("| # | plant |"),
+        "{md}"
+    );
+    // The margins (a header and 4 factors) and the settings (a header and 10 rows).
+    assert_eq!(md.matches("\n| ").count(), (1 + 4) + (1 + 10), "{md}");
+
+    for f in ["mismatch_m_l", "noise_position", "delay", "wind"] {
+        let png = std::fs::read(out.join(format!("error_vs_{f}.png"))).unwrap();
+        assert!(
+            png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 5000,
+            "{f}"
+        );
+        let svg = std::fs::read_to_string(out.join(format!("error_vs_{f}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("quadrotor"), "{f}");
+    }
+}
+
+#[test]
+fn bad_configurations_exit_2_with_a_clear_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        ("[factors]\ndelya = [1]\n", "delya"),
+        ("[factors]\ndelay = [1.5]\n", "factors.delay"),
+        ("samples = 0\n", "samples"),
+        ("plants = [\"helicopter\"]\n", "helicopter"),
+        ("[criteria]\ntolerance = -1.0\n", "criteria.tolerance"),
+        ("design = \"list\"\n", "[[settings]]"),
+        ("seed = \n", "bad.toml"),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let path = dir.path().join("bad.toml");
+        std::fs::write(&path, text).unwrap();
+        let out = dir.path().join(format!("out{i}"));
+        let o = sweep(&[
+            "--config",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{text}: {stderr}");
+        assert!(stderr.contains(needle), "{text}: {stderr}");
+        assert!(stderr.starts_with("slung sweep: "), "{stderr}");
+        assert!(!out.exists(), "{text}: nothing is written");
+    }
+    // A missing file.
+    let o = sweep(&["--config", "/nonexistent/sweep.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read /nonexistent/sweep.toml"));
+    // --threads 0 and --samples 0 are refused the same way.
+    let tiny = workspace().join("configs/sweep_tiny.toml");
+    let o = sweep(&["--config", tiny.to_str().unwrap(), "--samples", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("samples"));
+}
