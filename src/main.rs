@@ -1,6 +1,7 @@
 //! `slung`: the command-line front end (regenerate the controllers, evaluate them, simulate).
 
 mod cli;
+mod plot;
 
 use clap::Parser;
 

@@ -449,6 +449,7 @@ where
     Y: AsRangedCoord<Value = f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
+    let log_axis = matches!(panel.y_scale, Scale::Log);
     let mut builder = ChartBuilder::on(area);
     builder
         .margin(14)
@@ -457,7 +458,19 @@ where
     if !panel.caption.is_empty() {
         builder.caption(&panel.caption, (FONT, 21));
     }
+    // Tick positions are computed in floating point; one that should be 0 on an axis through 0
+    // can come out as −3e-17. Snap ticks far below the axis span to 0.
+    let x_zero = 1e-9 * (x.end - x.start).abs();
+    let x_tick = move |v: &f64| tick(if v.abs() < x_zero { 0.0 } else { *v });
     let mut chart = builder.build_cartesian_2d(x, y).map_err(draw_err)?;
+    let y_zero = 1e-9 * chart.y_range().end.abs().max(chart.y_range().start.abs());
+    let y_tick = move |v: &f64| {
+        tick(if !log_axis && v.abs() < y_zero {
+            0.0
+        } else {
+            *v
+        })
+    };
     chart
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
@@ -466,8 +479,8 @@ where
         .label_style((FONT, 15))
         .light_line_style(RGBColor(246, 246, 246))
         .bold_line_style(RGBColor(215, 215, 215))
-        .y_label_formatter(&|v| tick(*v))
-        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&y_tick)
+        .x_label_formatter(&x_tick)
         .draw()
         .map_err(draw_err)?;
     let log = matches!(panel.y_scale, Scale::Log);

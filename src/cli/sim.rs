@@ -16,8 +16,6 @@
 mod config;
 mod figures;
 mod guarantees;
-#[path = "../plot.rs"]
-pub mod plot;
 mod progress;
 mod runner;
 mod summary;

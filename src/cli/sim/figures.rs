@@ -7,8 +7,8 @@
 //! - `tension`, `vehicle_force`, `position_error` (log scale), one series per run where there
 //!   are several.
 
-use super::plot::{Dash, Figure, Legend, Panel, PlotError, Series, PALETTE};
 use super::runner::{Settings, Trace};
+use crate::plot::{Dash, Figure, Legend, Panel, PlotError, Series, PALETTE};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 

@@ -17,7 +17,7 @@
 
 mod config;
 
-use super::sim::plot::{Dash, Figure, Legend, Panel, Series, PALETTE};
+use crate::plot::{Dash, Figure, Legend, Panel, Series, PALETTE};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use slung_runtime::sim::sweep::{
