@@ -3,6 +3,7 @@
 //! `hand` holds an independent hand-written implementation of the thesis's formulas.
 
 pub mod bench;
+pub mod controller;
 pub mod dual;
 pub mod error;
 pub mod hand;
@@ -12,6 +13,7 @@ pub mod quad3d;
 pub mod sim;
 pub mod validate;
 
+pub use controller::Validate;
 pub use error::{ControlError, ParamError};
 pub use hand::{PositionLaw, Shaping};
 pub use validate::Tolerances;

@@ -2,7 +2,7 @@
 
 use crate::error::{ControlError, ParamError};
 use crate::hand::{PositionLaw, Shaping};
-use crate::validate::{self, Tolerances};
+use crate::validate;
 use nalgebra::Vector3;
 use slung_generated::load as gen;
 
@@ -27,6 +27,7 @@ pub struct Params {
 }
 
 impl Params {
+    /// The first parameter that cannot give a working controller, by name.
     pub fn validate(&self) -> Result<(), ParamError> {
         validate::finite_param("g", self.g)?;
         validate::positive("m", self.m)?;
@@ -93,35 +94,20 @@ pub struct Command {
     pub lyapunov_dot_formula: f64,
 }
 
-/// The load controller.
-#[derive(Clone, Copy, Debug)]
-pub struct Controller {
-    params: Params,
-    tolerances: Tolerances,
+impl crate::controller::Validate for Params {
+    fn validate(&self) -> Result<(), ParamError> {
+        Params::validate(self)
+    }
 }
+
+/// The controller: `Controller::new(params)?.control(&state, &reference)`.
+pub type Controller = crate::controller::Controller<Params>;
 
 fn to_array(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
-impl Controller {
-    pub fn new(params: Params) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Controller {
-            params,
-            tolerances: Tolerances::default(),
-        })
-    }
-
-    pub fn with_tolerances(mut self, tolerances: Tolerances) -> Self {
-        self.tolerances = tolerances;
-        self
-    }
-
-    pub fn params(&self) -> &Params {
-        &self.params
-    }
-
+impl crate::controller::Controller<Params> {
     fn check(&self, s: &State, reference: &Reference) -> Result<(), ControlError> {
         validate::finite("p_l", &s.p_l)?;
         validate::finite("v_l", &s.v_l)?;

@@ -2,7 +2,7 @@
 
 use crate::error::{ControlError, ParamError};
 use crate::hand::{PositionLaw, Shaping};
-use crate::validate::{self, Tolerances};
+use crate::validate;
 use nalgebra::Vector2;
 use slung_generated::quad2d as gen;
 
@@ -19,6 +19,7 @@ pub struct Params {
 }
 
 impl Params {
+    /// The first parameter that cannot give a working controller, by name.
     pub fn validate(&self) -> Result<(), ParamError> {
         validate::finite_param("g", self.g)?;
         validate::positive("k_r", self.k_r)?;
@@ -64,30 +65,16 @@ pub struct Command {
     pub lyapunov_dot_formula: f64,
 }
 
-#[derive(Clone, Copy, Debug)]
-pub struct Controller {
-    params: Params,
-    tolerances: Tolerances,
+impl crate::controller::Validate for Params {
+    fn validate(&self) -> Result<(), ParamError> {
+        Params::validate(self)
+    }
 }
 
-impl Controller {
-    pub fn new(params: Params) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Controller {
-            params,
-            tolerances: Tolerances::default(),
-        })
-    }
+/// The controller: `Controller::new(params)?.control(&state, &reference)`.
+pub type Controller = crate::controller::Controller<Params>;
 
-    pub fn with_tolerances(mut self, tolerances: Tolerances) -> Self {
-        self.tolerances = tolerances;
-        self
-    }
-
-    pub fn params(&self) -> &Params {
-        &self.params
-    }
-
+impl crate::controller::Controller<Params> {
     pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
         let state = gen::State {
             p: [s.p.x, s.p.y],

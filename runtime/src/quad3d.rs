@@ -2,7 +2,7 @@
 
 use crate::error::{ControlError, ParamError};
 use crate::hand::{PositionLaw, Shaping};
-use crate::validate::{self, Tolerances};
+use crate::validate;
 use nalgebra::{Matrix3, Vector3};
 use slung_generated::quad3d as gen;
 
@@ -21,6 +21,7 @@ pub struct Params {
 }
 
 impl Params {
+    /// The first parameter that cannot give a working controller, by name.
     pub fn validate(&self) -> Result<(), ParamError> {
         validate::finite_param("g", self.g)?;
         validate::positive("k_r", self.k_r)?;
@@ -68,30 +69,16 @@ pub struct Command {
     pub lyapunov_dot_formula: f64,
 }
 
-#[derive(Clone, Copy, Debug)]
-pub struct Controller {
-    params: Params,
-    tolerances: Tolerances,
+impl crate::controller::Validate for Params {
+    fn validate(&self) -> Result<(), ParamError> {
+        Params::validate(self)
+    }
 }
 
-impl Controller {
-    pub fn new(params: Params) -> Result<Self, ParamError> {
-        params.validate()?;
-        Ok(Controller {
-            params,
-            tolerances: Tolerances::default(),
-        })
-    }
+/// The controller: `Controller::new(params)?.control(&state, &reference)`.
+pub type Controller = crate::controller::Controller<Params>;
 
-    pub fn with_tolerances(mut self, tolerances: Tolerances) -> Self {
-        self.tolerances = tolerances;
-        self
-    }
-
-    pub fn params(&self) -> &Params {
-        &self.params
-    }
-
+impl crate::controller::Controller<Params> {
     /// The generated chain, unchecked.
     pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
         let rot = s.rot;
