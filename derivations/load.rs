@@ -65,6 +65,7 @@ fn load() {
         - w_w * k_w * norm_squared(cross(r_l, omega_err));
 
     output(force_l);
+    #[command]
     output(tension);
     output(r_star);
     output(force_l_dot);
@@ -76,8 +77,10 @@ fn load() {
     #[continuous(linear, smooth, c3)]
     output(omega_star_dot);
     // The thesis's σ is only C², and τ uses σ‴ (ERRATA item 5): τ jumps with that set.
+    #[command]
     #[continuous(linear, smooth, c3)]
     output(tau);
+    #[command]
     #[continuous(linear, smooth, c3)]
     output(vehicle_force);
     output(lyapunov);

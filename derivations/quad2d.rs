@@ -40,12 +40,14 @@ fn quad2d() {
     let lyapunov_dot_formula = lie_v_pv2(e_p, e_v) - w * k_r * r_err * r_err; // (2.12)
 
     output(force);
+    #[command]
     output(thrust);
     output(r_star);
     #[continuous]
     output(force_dot);
     #[continuous]
     output(r_star_dot);
+    #[command]
     #[continuous]
     output(omega);
     output(lyapunov);

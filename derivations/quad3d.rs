@@ -42,12 +42,14 @@ fn quad3d() {
         lie_v_pv3(e_p, e_v) - w * k_r * norm_squared(cross(r, r_star)); // (2.20)
 
     output(force);
+    #[command]
     output(thrust);
     output(r_star);
     #[continuous]
     output(force_dot);
     #[continuous]
     output(r_star_dot);
+    #[command]
     #[continuous]
     output(omega);
     output(lyapunov);

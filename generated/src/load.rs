@@ -4,7 +4,7 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/load.rs` (sha256 `2784631f2772ce20c2d3c8bc0846f63af1106a485b5be457dec56bebb559c604`)
+//! - `derivations/load.rs` (sha256 `7079dc8c888c9e027c569e7db24df42e294e63e4fec96b0c299206f8bc89d3bf`)
 //! - `derivations/position_laws.rs` (sha256 `e92df51b2466c104ffd62045456914db0998bebcf9e91e6205bfc9776bfb6c9a`)
 //! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
@@ -116,6 +116,16 @@ pub struct Outputs<F> {
     /// `lyapunov_dot_formula`
     pub lyapunov_dot_formula: F,
 }
+/// The `#[command]` outputs alone: what `eval_command` computes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command<F> {
+    /// `tension`
+    pub tension: F,
+    /// `tau` (required to be continuous)
+    pub tau: [F; 3],
+    /// `vehicle_force` (required to be continuous)
+    pub vehicle_force: [F; 3],
+}
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 4;
 /// `load` with law = `linear`.
@@ -134,7 +144,7 @@ pub mod linear {
         pub k1: F,
         pub k2: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 503;
     /// Evaluates every output in `f64`.
@@ -1189,6 +1199,768 @@ pub mod linear {
             lyapunov_dot_formula: t502,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 368;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> Command<f64> {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let t3 = t0 * params.k1;
+        let t4 = t1 * params.k1;
+        let t5 = t2 * params.k1;
+        let t6 = 1.0 / params.w_r;
+        let t7 = 2.0 * params.k1;
+        let t8 = params.k2 / t7;
+        let t9 = 1.0 / params.k1;
+        let t10 = t0 * t8;
+        let t11 = t1 * t8;
+        let t12 = t2 * t8;
+        let t13 = state.r_l[2] * state.omega_l[1];
+        let t14 = state.r_l[1] * state.omega_l[2];
+        let t15 = t13 - t14;
+        let t16 = state.r_l[0] * state.omega_l[2];
+        let t17 = state.r_l[2] * state.omega_l[0];
+        let t18 = t16 - t17;
+        let t19 = state.r_l[1] * state.omega_l[0];
+        let t20 = state.r_l[0] * state.omega_l[1];
+        let t21 = t19 - t20;
+        let t22 = params.w_r / params.w_w;
+        let t23 = params.m * params.rope_length;
+        let t24 = params.m + params.m_l;
+        let t25 = t15 * t15;
+        let t26 = t18 * t18;
+        let t27 = t25 + t26;
+        let t28 = t21 * t21;
+        let t29 = t27 + t28;
+        let t30 = t23 * t29;
+        let t31 = state.v_l[0] - p_star[1][0];
+        let t32 = params.k2 * t31;
+        let t33 = t3 + t32;
+        let t34 = p_star[2][0] - t33;
+        let t35 = state.v_l[1] - p_star[1][1];
+        let t36 = params.k2 * t35;
+        let t37 = t4 + t36;
+        let t38 = p_star[2][1] - t37;
+        let t39 = state.v_l[2] - p_star[1][2];
+        let t40 = params.g + p_star[2][2];
+        let t41 = params.k2 * t39;
+        let t42 = t5 + t41;
+        let t43 = t40 - t42;
+        let t44 = state.r_l[0] * t34;
+        let t45 = state.r_l[1] * t38;
+        let t46 = t44 + t45;
+        let t47 = state.r_l[2] * t43;
+        let t48 = t46 + t47;
+        let t49 = t34 * t34;
+        let t50 = t38 * t38;
+        let t51 = t49 + t50;
+        let t52 = t43 * t43;
+        let t53 = t51 + t52;
+        let t54 = libm::sqrt(t53);
+        let t55 = 1.0 / t54;
+        let t56 = t34 * t55;
+        let t57 = t38 * t55;
+        let t58 = t43 * t55;
+        let t59 = params.k1 * t31;
+        let t60 = state.r_l[0] * t48;
+        let t61 = t60 - p_star[2][0];
+        let t62 = params.k2 * t61;
+        let t63 = t59 + t62;
+        let t64 = p_star[3][0] - t63;
+        let t65 = params.k1 * t35;
+        let t66 = state.r_l[1] * t48;
+        let t67 = t66 - p_star[2][1];
+        let t68 = params.k2 * t67;
+        let t69 = t65 + t68;
+        let t70 = p_star[3][1] - t69;
+        let t71 = params.k1 * t39;
+        let t72 = state.r_l[2] * t48;
+        let t73 = t72 - params.g;
+        let t74 = t73 - p_star[2][2];
+        let t75 = params.k2 * t74;
+        let t76 = t71 + t75;
+        let t77 = p_star[3][2] - t76;
+        let t78 = t15 * t34;
+        let t79 = t18 * t38;
+        let t80 = t21 * t43;
+        let t81 = t15 * t48;
+        let t82 = state.r_l[0] * t64;
+        let t83 = t78 + t82;
+        let t84 = state.r_l[1] * t70;
+        let t85 = t79 + t84;
+        let t86 = t83 + t85;
+        let t87 = state.r_l[2] * t77;
+        let t88 = t80 + t87;
+        let t89 = t86 + t88;
+        let t90 = params.k1 * t61;
+        let t91 = state.r_l[0] * t89;
+        let t92 = t81 + t91;
+        let t93 = t92 - p_star[3][0];
+        let t94 = params.k2 * t93;
+        let t95 = t90 + t94;
+        let t96 = p_star[4][0] - t95;
+        let t97 = t18 * t48;
+        let t98 = params.k1 * t67;
+        let t99 = state.r_l[1] * t89;
+        let t100 = t97 + t99;
+        let t101 = t100 - p_star[3][1];
+        let t102 = params.k2 * t101;
+        let t103 = t98 + t102;
+        let t104 = p_star[4][1] - t103;
+        let t105 = t21 * t48;
+        let t106 = params.k1 * t74;
+        let t107 = state.r_l[2] * t89;
+        let t108 = t105 + t107;
+        let t109 = t108 - p_star[3][2];
+        let t110 = params.k2 * t109;
+        let t111 = t106 + t110;
+        let t112 = p_star[4][2] - t111;
+        let t113 = t55 * t55;
+        let t114 = t34 * t64;
+        let t115 = t38 * t70;
+        let t116 = t114 + t115;
+        let t117 = t43 * t77;
+        let t118 = t116 + t117;
+        let t119 = t55 * t118;
+        let t120 = t113 * t119;
+        let t121 = t55 * t64;
+        let t122 = t34 * t120;
+        let t123 = t121 - t122;
+        let t124 = t55 * t70;
+        let t125 = t38 * t120;
+        let t126 = t124 - t125;
+        let t127 = t55 * t77;
+        let t128 = t43 * t120;
+        let t129 = t127 - t128;
+        let t130 = t55 * t120;
+        let t131 = t64 * t64;
+        let t132 = t34 * t96;
+        let t133 = t131 + t132;
+        let t134 = t70 * t70;
+        let t135 = t38 * t104;
+        let t136 = t134 + t135;
+        let t137 = t133 + t136;
+        let t138 = t77 * t77;
+        let t139 = t43 * t112;
+        let t140 = t138 + t139;
+        let t141 = t137 + t140;
+        let t142 = t118 * t120;
+        let t143 = t55 * t141;
+        let t144 = t143 - t142;
+        let t145 = t119 * t130;
+        let t146 = -2.0 * t145;
+        let t147 = t113 * t144;
+        let t148 = t146 + t147;
+        let t149 = t64 * t120;
+        let t150 = t55 * t96;
+        let t151 = t150 - t149;
+        let t152 = t34 * t148;
+        let t153 = t149 + t152;
+        let t154 = t151 - t153;
+        let t155 = t70 * t120;
+        let t156 = t55 * t104;
+        let t157 = t156 - t155;
+        let t158 = t38 * t148;
+        let t159 = t155 + t158;
+        let t160 = t157 - t159;
+        let t161 = t77 * t120;
+        let t162 = t55 * t112;
+        let t163 = t162 - t161;
+        let t164 = t43 * t148;
+        let t165 = t161 + t164;
+        let t166 = t163 - t165;
+        let t167 = state.r_l[1] * t58;
+        let t168 = state.r_l[2] * t57;
+        let t169 = t167 - t168;
+        let t170 = params.k_r * t169;
+        let t171 = t57 * t129;
+        let t172 = t58 * t126;
+        let t173 = t171 - t172;
+        let t174 = t170 + t173;
+        let t175 = t6 * t54;
+        let t176 = t9 * t35;
+        let t177 = t11 + t176;
+        let t178 = t9 * t39;
+        let t179 = t12 + t178;
+        let t180 = state.r_l[1] * t179;
+        let t181 = state.r_l[2] * t177;
+        let t182 = t180 - t181;
+        let t183 = t175 * t182;
+        let t184 = t174 - t183;
+        let t185 = state.r_l[2] * t56;
+        let t186 = state.r_l[0] * t58;
+        let t187 = t185 - t186;
+        let t188 = params.k_r * t187;
+        let t189 = t58 * t123;
+        let t190 = t56 * t129;
+        let t191 = t189 - t190;
+        let t192 = t188 + t191;
+        let t193 = t9 * t31;
+        let t194 = t10 + t193;
+        let t195 = state.r_l[2] * t194;
+        let t196 = state.r_l[0] * t179;
+        let t197 = t195 - t196;
+        let t198 = t175 * t197;
+        let t199 = t192 - t198;
+        let t200 = state.r_l[0] * t57;
+        let t201 = state.r_l[1] * t56;
+        let t202 = t200 - t201;
+        let t203 = params.k_r * t202;
+        let t204 = t56 * t126;
+        let t205 = t57 * t123;
+        let t206 = t204 - t205;
+        let t207 = t203 + t206;
+        let t208 = state.r_l[0] * t177;
+        let t209 = state.r_l[1] * t194;
+        let t210 = t208 - t209;
+        let t211 = t175 * t210;
+        let t212 = t207 - t211;
+        let t213 = t8 * t35;
+        let t214 = t8 * t39;
+        let t215 = t18 * t58;
+        let t216 = t21 * t57;
+        let t217 = t18 * t179;
+        let t218 = t21 * t177;
+        let t219 = state.r_l[1] * t129;
+        let t220 = t215 + t219;
+        let t221 = state.r_l[2] * t126;
+        let t222 = t216 + t221;
+        let t223 = t220 - t222;
+        let t224 = params.k_r * t223;
+        let t225 = t126 * t129;
+        let t226 = t57 * t166;
+        let t227 = t225 + t226;
+        let t228 = t58 * t160;
+        let t229 = t225 + t228;
+        let t230 = t227 - t229;
+        let t231 = t224 + t230;
+        let t232 = t6 * t119;
+        let t233 = t9 * t67;
+        let t234 = t213 + t233;
+        let t235 = t9 * t74;
+        let t236 = t214 + t235;
+        let t237 = state.r_l[1] * t236;
+        let t238 = t217 + t237;
+        let t239 = state.r_l[2] * t234;
+        let t240 = t218 + t239;
+        let t241 = t238 - t240;
+        let t242 = t182 * t232;
+        let t243 = t175 * t241;
+        let t244 = t242 + t243;
+        let t245 = t231 - t244;
+        let t246 = t8 * t31;
+        let t247 = t21 * t56;
+        let t248 = t15 * t58;
+        let t249 = t21 * t194;
+        let t250 = t15 * t179;
+        let t251 = state.r_l[2] * t123;
+        let t252 = t247 + t251;
+        let t253 = state.r_l[0] * t129;
+        let t254 = t248 + t253;
+        let t255 = t252 - t254;
+        let t256 = params.k_r * t255;
+        let t257 = t123 * t129;
+        let t258 = t58 * t154;
+        let t259 = t257 + t258;
+        let t260 = t56 * t166;
+        let t261 = t257 + t260;
+        let t262 = t259 - t261;
+        let t263 = t256 + t262;
+        let t264 = t9 * t61;
+        let t265 = t246 + t264;
+        let t266 = state.r_l[2] * t265;
+        let t267 = t249 + t266;
+        let t268 = state.r_l[0] * t236;
+        let t269 = t250 + t268;
+        let t270 = t267 - t269;
+        let t271 = t197 * t232;
+        let t272 = t175 * t270;
+        let t273 = t271 + t272;
+        let t274 = t263 - t273;
+        let t275 = t15 * t57;
+        let t276 = t18 * t56;
+        let t277 = t15 * t177;
+        let t278 = t18 * t194;
+        let t279 = state.r_l[0] * t126;
+        let t280 = t275 + t279;
+        let t281 = state.r_l[1] * t123;
+        let t282 = t276 + t281;
+        let t283 = t280 - t282;
+        let t284 = params.k_r * t283;
+        let t285 = t123 * t126;
+        let t286 = t56 * t160;
+        let t287 = t285 + t286;
+        let t288 = t57 * t154;
+        let t289 = t285 + t288;
+        let t290 = t287 - t289;
+        let t291 = t284 + t290;
+        let t292 = state.r_l[0] * t234;
+        let t293 = t277 + t292;
+        let t294 = state.r_l[1] * t265;
+        let t295 = t278 + t294;
+        let t296 = t293 - t295;
+        let t297 = t210 * t232;
+        let t298 = t175 * t296;
+        let t299 = t297 + t298;
+        let t300 = t291 - t299;
+        let t301 = state.omega_l[1] - t199;
+        let t302 = state.omega_l[2] - t212;
+        let t303 = t22 * t56;
+        let t304 = t18 * t302;
+        let t305 = t21 * t301;
+        let t306 = t304 - t305;
+        let t307 = t303 + t306;
+        let t308 = state.r_l[1] * t302;
+        let t309 = state.r_l[2] * t301;
+        let t310 = t308 - t309;
+        let t311 = params.k_w * t310;
+        let t312 = t307 + t311;
+        let t313 = state.r_l[1] * t300;
+        let t314 = state.r_l[2] * t274;
+        let t315 = t313 - t314;
+        let t316 = t312 - t315;
+        let t317 = state.omega_l[0] - t184;
+        let t318 = t22 * t57;
+        let t319 = t21 * t317;
+        let t320 = t15 * t302;
+        let t321 = t319 - t320;
+        let t322 = t318 + t321;
+        let t323 = state.r_l[2] * t317;
+        let t324 = state.r_l[0] * t302;
+        let t325 = t323 - t324;
+        let t326 = params.k_w * t325;
+        let t327 = t322 + t326;
+        let t328 = state.r_l[2] * t245;
+        let t329 = state.r_l[0] * t300;
+        let t330 = t328 - t329;
+        let t331 = t327 - t330;
+        let t332 = t22 * t58;
+        let t333 = t15 * t301;
+        let t334 = t18 * t317;
+        let t335 = t333 - t334;
+        let t336 = t332 + t335;
+        let t337 = state.r_l[0] * t301;
+        let t338 = state.r_l[1] * t317;
+        let t339 = t337 - t338;
+        let t340 = params.k_w * t339;
+        let t341 = t336 + t340;
+        let t342 = state.r_l[0] * t274;
+        let t343 = state.r_l[1] * t245;
+        let t344 = t342 - t343;
+        let t345 = t341 - t344;
+        let t346 = state.r_l[0] * t316;
+        let t347 = state.r_l[1] * t331;
+        let t348 = t346 + t347;
+        let t349 = state.r_l[2] * t345;
+        let t350 = t348 + t349;
+        let t351 = state.r_l[0] * t350;
+        let t352 = t316 - t351;
+        let t353 = t23 * t352;
+        let t354 = t24 * t48;
+        let t355 = t354 - t30;
+        let t356 = state.r_l[0] * t355;
+        let t357 = t353 + t356;
+        let t358 = state.r_l[1] * t350;
+        let t359 = t331 - t358;
+        let t360 = t23 * t359;
+        let t361 = state.r_l[1] * t355;
+        let t362 = t360 + t361;
+        let t363 = state.r_l[2] * t350;
+        let t364 = t345 - t363;
+        let t365 = t23 * t364;
+        let t366 = state.r_l[2] * t355;
+        let t367 = t365 + t366;
+        Command {
+            tension: t48,
+            tau: [t316, t331, t345],
+            vehicle_force: [t357, t362, t367],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 5],
+    ) -> Command<f32> {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let t3 = t0 * params.k1;
+        let t4 = t1 * params.k1;
+        let t5 = t2 * params.k1;
+        let t6 = 1.0 / params.w_r;
+        let t7 = 2.0 * params.k1;
+        let t8 = params.k2 / t7;
+        let t9 = 1.0 / params.k1;
+        let t10 = t0 * t8;
+        let t11 = t1 * t8;
+        let t12 = t2 * t8;
+        let t13 = state.r_l[2] * state.omega_l[1];
+        let t14 = state.r_l[1] * state.omega_l[2];
+        let t15 = t13 - t14;
+        let t16 = state.r_l[0] * state.omega_l[2];
+        let t17 = state.r_l[2] * state.omega_l[0];
+        let t18 = t16 - t17;
+        let t19 = state.r_l[1] * state.omega_l[0];
+        let t20 = state.r_l[0] * state.omega_l[1];
+        let t21 = t19 - t20;
+        let t22 = params.w_r / params.w_w;
+        let t23 = params.m * params.rope_length;
+        let t24 = params.m + params.m_l;
+        let t25 = t15 * t15;
+        let t26 = t18 * t18;
+        let t27 = t25 + t26;
+        let t28 = t21 * t21;
+        let t29 = t27 + t28;
+        let t30 = t23 * t29;
+        let t31 = state.v_l[0] - p_star[1][0];
+        let t32 = params.k2 * t31;
+        let t33 = t3 + t32;
+        let t34 = p_star[2][0] - t33;
+        let t35 = state.v_l[1] - p_star[1][1];
+        let t36 = params.k2 * t35;
+        let t37 = t4 + t36;
+        let t38 = p_star[2][1] - t37;
+        let t39 = state.v_l[2] - p_star[1][2];
+        let t40 = params.g + p_star[2][2];
+        let t41 = params.k2 * t39;
+        let t42 = t5 + t41;
+        let t43 = t40 - t42;
+        let t44 = state.r_l[0] * t34;
+        let t45 = state.r_l[1] * t38;
+        let t46 = t44 + t45;
+        let t47 = state.r_l[2] * t43;
+        let t48 = t46 + t47;
+        let t49 = t34 * t34;
+        let t50 = t38 * t38;
+        let t51 = t49 + t50;
+        let t52 = t43 * t43;
+        let t53 = t51 + t52;
+        let t54 = libm::sqrtf(t53);
+        let t55 = 1.0 / t54;
+        let t56 = t34 * t55;
+        let t57 = t38 * t55;
+        let t58 = t43 * t55;
+        let t59 = params.k1 * t31;
+        let t60 = state.r_l[0] * t48;
+        let t61 = t60 - p_star[2][0];
+        let t62 = params.k2 * t61;
+        let t63 = t59 + t62;
+        let t64 = p_star[3][0] - t63;
+        let t65 = params.k1 * t35;
+        let t66 = state.r_l[1] * t48;
+        let t67 = t66 - p_star[2][1];
+        let t68 = params.k2 * t67;
+        let t69 = t65 + t68;
+        let t70 = p_star[3][1] - t69;
+        let t71 = params.k1 * t39;
+        let t72 = state.r_l[2] * t48;
+        let t73 = t72 - params.g;
+        let t74 = t73 - p_star[2][2];
+        let t75 = params.k2 * t74;
+        let t76 = t71 + t75;
+        let t77 = p_star[3][2] - t76;
+        let t78 = t15 * t34;
+        let t79 = t18 * t38;
+        let t80 = t21 * t43;
+        let t81 = t15 * t48;
+        let t82 = state.r_l[0] * t64;
+        let t83 = t78 + t82;
+        let t84 = state.r_l[1] * t70;
+        let t85 = t79 + t84;
+        let t86 = t83 + t85;
+        let t87 = state.r_l[2] * t77;
+        let t88 = t80 + t87;
+        let t89 = t86 + t88;
+        let t90 = params.k1 * t61;
+        let t91 = state.r_l[0] * t89;
+        let t92 = t81 + t91;
+        let t93 = t92 - p_star[3][0];
+        let t94 = params.k2 * t93;
+        let t95 = t90 + t94;
+        let t96 = p_star[4][0] - t95;
+        let t97 = t18 * t48;
+        let t98 = params.k1 * t67;
+        let t99 = state.r_l[1] * t89;
+        let t100 = t97 + t99;
+        let t101 = t100 - p_star[3][1];
+        let t102 = params.k2 * t101;
+        let t103 = t98 + t102;
+        let t104 = p_star[4][1] - t103;
+        let t105 = t21 * t48;
+        let t106 = params.k1 * t74;
+        let t107 = state.r_l[2] * t89;
+        let t108 = t105 + t107;
+        let t109 = t108 - p_star[3][2];
+        let t110 = params.k2 * t109;
+        let t111 = t106 + t110;
+        let t112 = p_star[4][2] - t111;
+        let t113 = t55 * t55;
+        let t114 = t34 * t64;
+        let t115 = t38 * t70;
+        let t116 = t114 + t115;
+        let t117 = t43 * t77;
+        let t118 = t116 + t117;
+        let t119 = t55 * t118;
+        let t120 = t113 * t119;
+        let t121 = t55 * t64;
+        let t122 = t34 * t120;
+        let t123 = t121 - t122;
+        let t124 = t55 * t70;
+        let t125 = t38 * t120;
+        let t126 = t124 - t125;
+        let t127 = t55 * t77;
+        let t128 = t43 * t120;
+        let t129 = t127 - t128;
+        let t130 = t55 * t120;
+        let t131 = t64 * t64;
+        let t132 = t34 * t96;
+        let t133 = t131 + t132;
+        let t134 = t70 * t70;
+        let t135 = t38 * t104;
+        let t136 = t134 + t135;
+        let t137 = t133 + t136;
+        let t138 = t77 * t77;
+        let t139 = t43 * t112;
+        let t140 = t138 + t139;
+        let t141 = t137 + t140;
+        let t142 = t118 * t120;
+        let t143 = t55 * t141;
+        let t144 = t143 - t142;
+        let t145 = t119 * t130;
+        let t146 = -2.0 * t145;
+        let t147 = t113 * t144;
+        let t148 = t146 + t147;
+        let t149 = t64 * t120;
+        let t150 = t55 * t96;
+        let t151 = t150 - t149;
+        let t152 = t34 * t148;
+        let t153 = t149 + t152;
+        let t154 = t151 - t153;
+        let t155 = t70 * t120;
+        let t156 = t55 * t104;
+        let t157 = t156 - t155;
+        let t158 = t38 * t148;
+        let t159 = t155 + t158;
+        let t160 = t157 - t159;
+        let t161 = t77 * t120;
+        let t162 = t55 * t112;
+        let t163 = t162 - t161;
+        let t164 = t43 * t148;
+        let t165 = t161 + t164;
+        let t166 = t163 - t165;
+        let t167 = state.r_l[1] * t58;
+        let t168 = state.r_l[2] * t57;
+        let t169 = t167 - t168;
+        let t170 = params.k_r * t169;
+        let t171 = t57 * t129;
+        let t172 = t58 * t126;
+        let t173 = t171 - t172;
+        let t174 = t170 + t173;
+        let t175 = t6 * t54;
+        let t176 = t9 * t35;
+        let t177 = t11 + t176;
+        let t178 = t9 * t39;
+        let t179 = t12 + t178;
+        let t180 = state.r_l[1] * t179;
+        let t181 = state.r_l[2] * t177;
+        let t182 = t180 - t181;
+        let t183 = t175 * t182;
+        let t184 = t174 - t183;
+        let t185 = state.r_l[2] * t56;
+        let t186 = state.r_l[0] * t58;
+        let t187 = t185 - t186;
+        let t188 = params.k_r * t187;
+        let t189 = t58 * t123;
+        let t190 = t56 * t129;
+        let t191 = t189 - t190;
+        let t192 = t188 + t191;
+        let t193 = t9 * t31;
+        let t194 = t10 + t193;
+        let t195 = state.r_l[2] * t194;
+        let t196 = state.r_l[0] * t179;
+        let t197 = t195 - t196;
+        let t198 = t175 * t197;
+        let t199 = t192 - t198;
+        let t200 = state.r_l[0] * t57;
+        let t201 = state.r_l[1] * t56;
+        let t202 = t200 - t201;
+        let t203 = params.k_r * t202;
+        let t204 = t56 * t126;
+        let t205 = t57 * t123;
+        let t206 = t204 - t205;
+        let t207 = t203 + t206;
+        let t208 = state.r_l[0] * t177;
+        let t209 = state.r_l[1] * t194;
+        let t210 = t208 - t209;
+        let t211 = t175 * t210;
+        let t212 = t207 - t211;
+        let t213 = t8 * t35;
+        let t214 = t8 * t39;
+        let t215 = t18 * t58;
+        let t216 = t21 * t57;
+        let t217 = t18 * t179;
+        let t218 = t21 * t177;
+        let t219 = state.r_l[1] * t129;
+        let t220 = t215 + t219;
+        let t221 = state.r_l[2] * t126;
+        let t222 = t216 + t221;
+        let t223 = t220 - t222;
+        let t224 = params.k_r * t223;
+        let t225 = t126 * t129;
+        let t226 = t57 * t166;
+        let t227 = t225 + t226;
+        let t228 = t58 * t160;
+        let t229 = t225 + t228;
+        let t230 = t227 - t229;
+        let t231 = t224 + t230;
+        let t232 = t6 * t119;
+        let t233 = t9 * t67;
+        let t234 = t213 + t233;
+        let t235 = t9 * t74;
+        let t236 = t214 + t235;
+        let t237 = state.r_l[1] * t236;
+        let t238 = t217 + t237;
+        let t239 = state.r_l[2] * t234;
+        let t240 = t218 + t239;
+        let t241 = t238 - t240;
+        let t242 = t182 * t232;
+        let t243 = t175 * t241;
+        let t244 = t242 + t243;
+        let t245 = t231 - t244;
+        let t246 = t8 * t31;
+        let t247 = t21 * t56;
+        let t248 = t15 * t58;
+        let t249 = t21 * t194;
+        let t250 = t15 * t179;
+        let t251 = state.r_l[2] * t123;
+        let t252 = t247 + t251;
+        let t253 = state.r_l[0] * t129;
+        let t254 = t248 + t253;
+        let t255 = t252 - t254;
+        let t256 = params.k_r * t255;
+        let t257 = t123 * t129;
+        let t258 = t58 * t154;
+        let t259 = t257 + t258;
+        let t260 = t56 * t166;
+        let t261 = t257 + t260;
+        let t262 = t259 - t261;
+        let t263 = t256 + t262;
+        let t264 = t9 * t61;
+        let t265 = t246 + t264;
+        let t266 = state.r_l[2] * t265;
+        let t267 = t249 + t266;
+        let t268 = state.r_l[0] * t236;
+        let t269 = t250 + t268;
+        let t270 = t267 - t269;
+        let t271 = t197 * t232;
+        let t272 = t175 * t270;
+        let t273 = t271 + t272;
+        let t274 = t263 - t273;
+        let t275 = t15 * t57;
+        let t276 = t18 * t56;
+        let t277 = t15 * t177;
+        let t278 = t18 * t194;
+        let t279 = state.r_l[0] * t126;
+        let t280 = t275 + t279;
+        let t281 = state.r_l[1] * t123;
+        let t282 = t276 + t281;
+        let t283 = t280 - t282;
+        let t284 = params.k_r * t283;
+        let t285 = t123 * t126;
+        let t286 = t56 * t160;
+        let t287 = t285 + t286;
+        let t288 = t57 * t154;
+        let t289 = t285 + t288;
+        let t290 = t287 - t289;
+        let t291 = t284 + t290;
+        let t292 = state.r_l[0] * t234;
+        let t293 = t277 + t292;
+        let t294 = state.r_l[1] * t265;
+        let t295 = t278 + t294;
+        let t296 = t293 - t295;
+        let t297 = t210 * t232;
+        let t298 = t175 * t296;
+        let t299 = t297 + t298;
+        let t300 = t291 - t299;
+        let t301 = state.omega_l[1] - t199;
+        let t302 = state.omega_l[2] - t212;
+        let t303 = t22 * t56;
+        let t304 = t18 * t302;
+        let t305 = t21 * t301;
+        let t306 = t304 - t305;
+        let t307 = t303 + t306;
+        let t308 = state.r_l[1] * t302;
+        let t309 = state.r_l[2] * t301;
+        let t310 = t308 - t309;
+        let t311 = params.k_w * t310;
+        let t312 = t307 + t311;
+        let t313 = state.r_l[1] * t300;
+        let t314 = state.r_l[2] * t274;
+        let t315 = t313 - t314;
+        let t316 = t312 - t315;
+        let t317 = state.omega_l[0] - t184;
+        let t318 = t22 * t57;
+        let t319 = t21 * t317;
+        let t320 = t15 * t302;
+        let t321 = t319 - t320;
+        let t322 = t318 + t321;
+        let t323 = state.r_l[2] * t317;
+        let t324 = state.r_l[0] * t302;
+        let t325 = t323 - t324;
+        let t326 = params.k_w * t325;
+        let t327 = t322 + t326;
+        let t328 = state.r_l[2] * t245;
+        let t329 = state.r_l[0] * t300;
+        let t330 = t328 - t329;
+        let t331 = t327 - t330;
+        let t332 = t22 * t58;
+        let t333 = t15 * t301;
+        let t334 = t18 * t317;
+        let t335 = t333 - t334;
+        let t336 = t332 + t335;
+        let t337 = state.r_l[0] * t301;
+        let t338 = state.r_l[1] * t317;
+        let t339 = t337 - t338;
+        let t340 = params.k_w * t339;
+        let t341 = t336 + t340;
+        let t342 = state.r_l[0] * t274;
+        let t343 = state.r_l[1] * t245;
+        let t344 = t342 - t343;
+        let t345 = t341 - t344;
+        let t346 = state.r_l[0] * t316;
+        let t347 = state.r_l[1] * t331;
+        let t348 = t346 + t347;
+        let t349 = state.r_l[2] * t345;
+        let t350 = t348 + t349;
+        let t351 = state.r_l[0] * t350;
+        let t352 = t316 - t351;
+        let t353 = t23 * t352;
+        let t354 = t24 * t48;
+        let t355 = t354 - t30;
+        let t356 = state.r_l[0] * t355;
+        let t357 = t353 + t356;
+        let t358 = state.r_l[1] * t350;
+        let t359 = t331 - t358;
+        let t360 = t23 * t359;
+        let t361 = state.r_l[1] * t355;
+        let t362 = t360 + t361;
+        let t363 = state.r_l[2] * t350;
+        let t364 = t345 - t363;
+        let t365 = t23 * t364;
+        let t366 = state.r_l[2] * t355;
+        let t367 = t365 + t366;
+        Command {
+            tension: t48,
+            tau: [t316, t331, t345],
+            vehicle_force: [t357, t362, t367],
+        }
+    }
 }
 /// `load` with law = `bounded`, shaping = `thesis`.
 pub mod bounded_thesis {
@@ -1205,7 +1977,7 @@ pub mod bounded_thesis {
         pub w_w: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 1940;
     /// Evaluates every output in `f64`.
@@ -6892,6 +7664,4926 @@ pub mod bounded_thesis {
             lyapunov_dot_formula: t1939,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 1664;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> Command<f64> {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
+        let t3 = -1.5 - t0;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t6 = t0 + -1.5;
+        let t7 = t6 * t6;
+        let t8 = t6 * t7;
+        let t9: f64 = if c0 {
+            -1.0
+        } else {
+            let t10: f64 = if c1 {
+                let t11 = 1.0 + t5;
+                let t12 = t4 * t4;
+                let t13 = 0.5 * t12;
+                let t14 = t11 + t13;
+                let t15 = -t14;
+                t15
+            } else {
+                let t16: f64 = if c2 {
+                    t0
+                } else {
+                    let t17: f64 = if c3 {
+                        let t18 = 1.0 + t8;
+                        let t19 = t7 * t7;
+                        let t20 = 0.5 * t19;
+                        let t21 = t18 + t20;
+                        t21
+                    } else {
+                        1.0
+                    };
+                    t17
+                };
+                t16
+            };
+            t10
+        };
+        let t22: f64 = if c0 {
+            0.0
+        } else {
+            let t23: f64 = if c1 {
+                let t24 = -3.0 * t4;
+                let t25 = -2.0 * t5;
+                let t26 = t24 + t25;
+                let t27 = -t26;
+                t27
+            } else {
+                let t28: f64 = if c2 {
+                    1.0
+                } else {
+                    let t29: f64 = if c3 {
+                        let t30 = 3.0 * t7;
+                        let t31 = 2.0 * t8;
+                        let t32 = t30 + t31;
+                        t32
+                    } else {
+                        0.0
+                    };
+                    t29
+                };
+                t28
+            };
+            t23
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
+        let t33 = -1.5 - t1;
+        let t34 = t33 * t33;
+        let t35 = t33 * t34;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t36 = t1 + -1.5;
+        let t37 = t36 * t36;
+        let t38 = t36 * t37;
+        let t39: f64 = if c4 {
+            -1.0
+        } else {
+            let t40: f64 = if c5 {
+                let t41 = 1.0 + t35;
+                let t42 = t34 * t34;
+                let t43 = 0.5 * t42;
+                let t44 = t41 + t43;
+                let t45 = -t44;
+                t45
+            } else {
+                let t46: f64 = if c6 {
+                    t1
+                } else {
+                    let t47: f64 = if c7 {
+                        let t48 = 1.0 + t38;
+                        let t49 = t37 * t37;
+                        let t50 = 0.5 * t49;
+                        let t51 = t48 + t50;
+                        t51
+                    } else {
+                        1.0
+                    };
+                    t47
+                };
+                t46
+            };
+            t40
+        };
+        let t52: f64 = if c4 {
+            0.0
+        } else {
+            let t53: f64 = if c5 {
+                let t54 = -3.0 * t34;
+                let t55 = -2.0 * t35;
+                let t56 = t54 + t55;
+                let t57 = -t56;
+                t57
+            } else {
+                let t58: f64 = if c6 {
+                    1.0
+                } else {
+                    let t59: f64 = if c7 {
+                        let t60 = 3.0 * t37;
+                        let t61 = 2.0 * t38;
+                        let t62 = t60 + t61;
+                        t62
+                    } else {
+                        0.0
+                    };
+                    t59
+                };
+                t58
+            };
+            t53
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
+        let t63 = -1.5 - t2;
+        let t64 = t63 * t63;
+        let t65 = t63 * t64;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t66 = t2 + -1.5;
+        let t67 = t66 * t66;
+        let t68 = t66 * t67;
+        let t69: f64 = if c8 {
+            -1.0
+        } else {
+            let t70: f64 = if c9 {
+                let t71 = 1.0 + t65;
+                let t72 = t64 * t64;
+                let t73 = 0.5 * t72;
+                let t74 = t71 + t73;
+                let t75 = -t74;
+                t75
+            } else {
+                let t76: f64 = if c10 {
+                    t2
+                } else {
+                    let t77: f64 = if c11 {
+                        let t78 = 1.0 + t68;
+                        let t79 = t67 * t67;
+                        let t80 = 0.5 * t79;
+                        let t81 = t78 + t80;
+                        t81
+                    } else {
+                        1.0
+                    };
+                    t77
+                };
+                t76
+            };
+            t70
+        };
+        let t82: f64 = if c8 {
+            0.0
+        } else {
+            let t83: f64 = if c9 {
+                let t84 = -3.0 * t64;
+                let t85 = -2.0 * t65;
+                let t86 = t84 + t85;
+                let t87 = -t86;
+                t87
+            } else {
+                let t88: f64 = if c10 {
+                    1.0
+                } else {
+                    let t89: f64 = if c11 {
+                        let t90 = 3.0 * t67;
+                        let t91 = 2.0 * t68;
+                        let t92 = t90 + t91;
+                        t92
+                    } else {
+                        0.0
+                    };
+                    t89
+                };
+                t88
+            };
+            t83
+        };
+        let t93 = 1.0 / params.w_r;
+        let t94 = state.r_l[2] * state.omega_l[1];
+        let t95 = state.r_l[1] * state.omega_l[2];
+        let t96 = t94 - t95;
+        let t97 = state.r_l[0] * state.omega_l[2];
+        let t98 = state.r_l[2] * state.omega_l[0];
+        let t99 = t97 - t98;
+        let t100 = state.r_l[1] * state.omega_l[0];
+        let t101 = state.r_l[0] * state.omega_l[1];
+        let t102 = t100 - t101;
+        let t103 = params.w_r / params.w_w;
+        let t104 = params.m * params.rope_length;
+        let t105 = params.m + params.m_l;
+        let t106 = t96 * t96;
+        let t107 = t99 * t99;
+        let t108 = t106 + t107;
+        let t109 = t102 * t102;
+        let t110 = t108 + t109;
+        let t111 = t104 * t110;
+        let t112 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t112 < -2.0;
+        let t113 = t112 * t112;
+        let t114 = t112 * t113;
+        let t115 = 4.0 * t114;
+        let t116 = 28.0 * t112;
+        let c13: bool = t112 < -1.0;
+        let t117 = 1.0 + t112;
+        let t118 = t117 * t117;
+        let c14: bool = t112 <= 1.0;
+        let c15: bool = t112 <= 2.0;
+        let t119 = -1.0 + t112;
+        let t120 = t119 * t119;
+        let t121: f64 = if c12 {
+            let t122 = 18.0 * t113;
+            let t123 = t115 + t122;
+            let t124 = t123 + t116;
+            let t125 = 15.0 + t124;
+            let t126 = 0.041666666666666664 * t125;
+            t126
+        } else {
+            let t127: f64 = if c13 {
+                let t128 = t118 * t118;
+                let t129 = -0.041666666666666664 * t128;
+                t129
+            } else {
+                let t130: f64 = if c14 {
+                    0.0
+                } else {
+                    let t131: f64 = if c15 {
+                        let t132 = t120 * t120;
+                        let t133 = 0.041666666666666664 * t132;
+                        t133
+                    } else {
+                        let t134 = -18.0 * t113;
+                        let t135 = t115 + t134;
+                        let t136 = t116 + t135;
+                        let t137 = -15.0 + t136;
+                        let t138 = 0.041666666666666664 * t137;
+                        t138
+                    };
+                    t131
+                };
+                t130
+            };
+            t127
+        };
+        let t139 = t112 + t121;
+        let t140 = 12.0 * t113;
+        let t141: f64 = if c12 {
+            let t142 = 36.0 * t112;
+            let t143 = t140 + t142;
+            let t144 = 28.0 + t143;
+            let t145 = 0.041666666666666664 * t144;
+            t145
+        } else {
+            let t146: f64 = if c13 {
+                let t147 = t117 * t118;
+                let t148 = -0.16666666666666666 * t147;
+                t148
+            } else {
+                let t149: f64 = if c14 {
+                    0.0
+                } else {
+                    let t150: f64 = if c15 {
+                        let t151 = t119 * t120;
+                        let t152 = 0.16666666666666666 * t151;
+                        t152
+                    } else {
+                        let t153 = -36.0 * t112;
+                        let t154 = t140 + t153;
+                        let t155 = 28.0 + t154;
+                        let t156 = 0.041666666666666664 * t155;
+                        t156
+                    };
+                    t150
+                };
+                t149
+            };
+            t146
+        };
+        let t157 = 1.0 + t141;
+        let t158 = t9 + t139;
+        let c16: bool = t158 < -1.5;
+        let c17: bool = t158 < -0.5;
+        let t159 = -1.5 - t158;
+        let t160 = t159 * t159;
+        let c18: bool = t158 <= 0.5;
+        let c19: bool = t158 <= 1.5;
+        let t161 = -1.5 + t158;
+        let t162 = t161 * t161;
+        let t163: f64 = if c16 {
+            -1.0
+        } else {
+            let t164: f64 = if c17 {
+                let t165 = t159 * t160;
+                let t166 = 1.0 + t165;
+                let t167 = t160 * t160;
+                let t168 = 0.5 * t167;
+                let t169 = t166 + t168;
+                let t170 = -t169;
+                t170
+            } else {
+                let t171: f64 = if c18 {
+                    t158
+                } else {
+                    let t172: f64 = if c19 {
+                        let t173 = t161 * t162;
+                        let t174 = 1.0 + t173;
+                        let t175 = t162 * t162;
+                        let t176 = 0.5 * t175;
+                        let t177 = t174 + t176;
+                        t177
+                    } else {
+                        1.0
+                    };
+                    t172
+                };
+                t171
+            };
+            t164
+        };
+        let c20: bool = (t112 >= -1.0) && (c14);
+        let t178 = t9 + t112;
+        let t179 = 1.0 / t178;
+        let t180 = t121 * t179;
+        let t181 = 1.0 + t180;
+        let t182 = 1.0 / t181;
+        let t183: f64 = if c20 { 1.0 } else { t182 };
+        let t184 = params.k * t183;
+        let t185 = t9 * t184;
+        let t186 = 1.0 / t157;
+        let t187 = t185 * t186;
+        let t188 = t163 + t187;
+        let t189 = t22 * t112;
+        let t190 = t186 * t189;
+        let t191 = t188 + t190;
+        let t192 = p_star[2][0] - t191;
+        let t193 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t193 < -2.0;
+        let t194 = t193 * t193;
+        let t195 = t193 * t194;
+        let t196 = 4.0 * t195;
+        let t197 = 28.0 * t193;
+        let c22: bool = t193 < -1.0;
+        let t198 = 1.0 + t193;
+        let t199 = t198 * t198;
+        let c23: bool = t193 <= 1.0;
+        let c24: bool = t193 <= 2.0;
+        let t200 = -1.0 + t193;
+        let t201 = t200 * t200;
+        let t202: f64 = if c21 {
+            let t203 = 18.0 * t194;
+            let t204 = t196 + t203;
+            let t205 = t204 + t197;
+            let t206 = 15.0 + t205;
+            let t207 = 0.041666666666666664 * t206;
+            t207
+        } else {
+            let t208: f64 = if c22 {
+                let t209 = t199 * t199;
+                let t210 = -0.041666666666666664 * t209;
+                t210
+            } else {
+                let t211: f64 = if c23 {
+                    0.0
+                } else {
+                    let t212: f64 = if c24 {
+                        let t213 = t201 * t201;
+                        let t214 = 0.041666666666666664 * t213;
+                        t214
+                    } else {
+                        let t215 = -18.0 * t194;
+                        let t216 = t196 + t215;
+                        let t217 = t197 + t216;
+                        let t218 = -15.0 + t217;
+                        let t219 = 0.041666666666666664 * t218;
+                        t219
+                    };
+                    t212
+                };
+                t211
+            };
+            t208
+        };
+        let t220 = t193 + t202;
+        let t221 = 12.0 * t194;
+        let t222: f64 = if c21 {
+            let t223 = 36.0 * t193;
+            let t224 = t221 + t223;
+            let t225 = 28.0 + t224;
+            let t226 = 0.041666666666666664 * t225;
+            t226
+        } else {
+            let t227: f64 = if c22 {
+                let t228 = t198 * t199;
+                let t229 = -0.16666666666666666 * t228;
+                t229
+            } else {
+                let t230: f64 = if c23 {
+                    0.0
+                } else {
+                    let t231: f64 = if c24 {
+                        let t232 = t200 * t201;
+                        let t233 = 0.16666666666666666 * t232;
+                        t233
+                    } else {
+                        let t234 = -36.0 * t193;
+                        let t235 = t221 + t234;
+                        let t236 = 28.0 + t235;
+                        let t237 = 0.041666666666666664 * t236;
+                        t237
+                    };
+                    t231
+                };
+                t230
+            };
+            t227
+        };
+        let t238 = 1.0 + t222;
+        let t239 = t39 + t220;
+        let c25: bool = t239 < -1.5;
+        let c26: bool = t239 < -0.5;
+        let t240 = -1.5 - t239;
+        let t241 = t240 * t240;
+        let c27: bool = t239 <= 0.5;
+        let c28: bool = t239 <= 1.5;
+        let t242 = -1.5 + t239;
+        let t243 = t242 * t242;
+        let t244: f64 = if c25 {
+            -1.0
+        } else {
+            let t245: f64 = if c26 {
+                let t246 = t240 * t241;
+                let t247 = 1.0 + t246;
+                let t248 = t241 * t241;
+                let t249 = 0.5 * t248;
+                let t250 = t247 + t249;
+                let t251 = -t250;
+                t251
+            } else {
+                let t252: f64 = if c27 {
+                    t239
+                } else {
+                    let t253: f64 = if c28 {
+                        let t254 = t242 * t243;
+                        let t255 = 1.0 + t254;
+                        let t256 = t243 * t243;
+                        let t257 = 0.5 * t256;
+                        let t258 = t255 + t257;
+                        t258
+                    } else {
+                        1.0
+                    };
+                    t253
+                };
+                t252
+            };
+            t245
+        };
+        let c29: bool = (t193 >= -1.0) && (c23);
+        let t259 = t39 + t193;
+        let t260 = 1.0 / t259;
+        let t261 = t202 * t260;
+        let t262 = 1.0 + t261;
+        let t263 = 1.0 / t262;
+        let t264: f64 = if c29 { 1.0 } else { t263 };
+        let t265 = params.k * t264;
+        let t266 = t39 * t265;
+        let t267 = 1.0 / t238;
+        let t268 = t266 * t267;
+        let t269 = t244 + t268;
+        let t270 = t52 * t193;
+        let t271 = t267 * t270;
+        let t272 = t269 + t271;
+        let t273 = p_star[2][1] - t272;
+        let t274 = state.v_l[2] - p_star[1][2];
+        let t275 = params.g + p_star[2][2];
+        let c30: bool = t274 < -2.0;
+        let t276 = t274 * t274;
+        let t277 = t274 * t276;
+        let t278 = 4.0 * t277;
+        let t279 = 28.0 * t274;
+        let c31: bool = t274 < -1.0;
+        let t280 = 1.0 + t274;
+        let t281 = t280 * t280;
+        let c32: bool = t274 <= 1.0;
+        let c33: bool = t274 <= 2.0;
+        let t282 = -1.0 + t274;
+        let t283 = t282 * t282;
+        let t284: f64 = if c30 {
+            let t285 = 18.0 * t276;
+            let t286 = t278 + t285;
+            let t287 = t286 + t279;
+            let t288 = 15.0 + t287;
+            let t289 = 0.041666666666666664 * t288;
+            t289
+        } else {
+            let t290: f64 = if c31 {
+                let t291 = t281 * t281;
+                let t292 = -0.041666666666666664 * t291;
+                t292
+            } else {
+                let t293: f64 = if c32 {
+                    0.0
+                } else {
+                    let t294: f64 = if c33 {
+                        let t295 = t283 * t283;
+                        let t296 = 0.041666666666666664 * t295;
+                        t296
+                    } else {
+                        let t297 = -18.0 * t276;
+                        let t298 = t278 + t297;
+                        let t299 = t279 + t298;
+                        let t300 = -15.0 + t299;
+                        let t301 = 0.041666666666666664 * t300;
+                        t301
+                    };
+                    t294
+                };
+                t293
+            };
+            t290
+        };
+        let t302 = t274 + t284;
+        let t303 = 12.0 * t276;
+        let t304: f64 = if c30 {
+            let t305 = 36.0 * t274;
+            let t306 = t303 + t305;
+            let t307 = 28.0 + t306;
+            let t308 = 0.041666666666666664 * t307;
+            t308
+        } else {
+            let t309: f64 = if c31 {
+                let t310 = t280 * t281;
+                let t311 = -0.16666666666666666 * t310;
+                t311
+            } else {
+                let t312: f64 = if c32 {
+                    0.0
+                } else {
+                    let t313: f64 = if c33 {
+                        let t314 = t282 * t283;
+                        let t315 = 0.16666666666666666 * t314;
+                        t315
+                    } else {
+                        let t316 = -36.0 * t274;
+                        let t317 = t303 + t316;
+                        let t318 = 28.0 + t317;
+                        let t319 = 0.041666666666666664 * t318;
+                        t319
+                    };
+                    t313
+                };
+                t312
+            };
+            t309
+        };
+        let t320 = 1.0 + t304;
+        let t321 = t69 + t302;
+        let c34: bool = t321 < -1.5;
+        let c35: bool = t321 < -0.5;
+        let t322 = -1.5 - t321;
+        let t323 = t322 * t322;
+        let c36: bool = t321 <= 0.5;
+        let c37: bool = t321 <= 1.5;
+        let t324 = -1.5 + t321;
+        let t325 = t324 * t324;
+        let t326: f64 = if c34 {
+            -1.0
+        } else {
+            let t327: f64 = if c35 {
+                let t328 = t322 * t323;
+                let t329 = 1.0 + t328;
+                let t330 = t323 * t323;
+                let t331 = 0.5 * t330;
+                let t332 = t329 + t331;
+                let t333 = -t332;
+                t333
+            } else {
+                let t334: f64 = if c36 {
+                    t321
+                } else {
+                    let t335: f64 = if c37 {
+                        let t336 = t324 * t325;
+                        let t337 = 1.0 + t336;
+                        let t338 = t325 * t325;
+                        let t339 = 0.5 * t338;
+                        let t340 = t337 + t339;
+                        t340
+                    } else {
+                        1.0
+                    };
+                    t335
+                };
+                t334
+            };
+            t327
+        };
+        let c38: bool = (t274 >= -1.0) && (c32);
+        let t341 = t69 + t274;
+        let t342 = 1.0 / t341;
+        let t343 = t284 * t342;
+        let t344 = 1.0 + t343;
+        let t345 = 1.0 / t344;
+        let t346: f64 = if c38 { 1.0 } else { t345 };
+        let t347 = params.k * t346;
+        let t348 = t69 * t347;
+        let t349 = 1.0 / t320;
+        let t350 = t348 * t349;
+        let t351 = t326 + t350;
+        let t352 = t82 * t274;
+        let t353 = t349 * t352;
+        let t354 = t351 + t353;
+        let t355 = t275 - t354;
+        let t356 = state.r_l[0] * t192;
+        let t357 = state.r_l[1] * t273;
+        let t358 = t356 + t357;
+        let t359 = state.r_l[2] * t355;
+        let t360 = t358 + t359;
+        let t361 = t192 * t192;
+        let t362 = t273 * t273;
+        let t363 = t361 + t362;
+        let t364 = t355 * t355;
+        let t365 = t363 + t364;
+        let t366 = libm::sqrt(t365);
+        let t367 = 1.0 / t366;
+        let t368 = t192 * t367;
+        let t369 = t273 * t367;
+        let t370 = t355 * t367;
+        let t371 = t3 * t112;
+        let t372 = t4 * t112;
+        let t373 = t3 * t371;
+        let t374 = -2.0 * t373;
+        let t375 = t374 - t372;
+        let t376 = t6 * t112;
+        let t377 = t7 * t112;
+        let t378 = t6 * t376;
+        let t379 = 2.0 * t378;
+        let t380 = t377 + t379;
+        let t381: f64 = if c0 {
+            0.0
+        } else {
+            let t382: f64 = if c1 {
+                let t383 = t4 * t371;
+                let t384 = -2.0 * t383;
+                let t385 = t375 + t384;
+                let t386 = -t385;
+                t386
+            } else {
+                let t387: f64 = if c2 {
+                    t112
+                } else {
+                    let t388: f64 = if c3 {
+                        let t389 = t7 * t376;
+                        let t390 = 2.0 * t389;
+                        let t391 = t380 + t390;
+                        t391
+                    } else {
+                        0.0
+                    };
+                    t388
+                };
+                t387
+            };
+            t382
+        };
+        let t392: f64 = if c0 {
+            0.0
+        } else {
+            let t393: f64 = if c1 {
+                let t394 = 6.0 * t371;
+                let t395 = -2.0 * t375;
+                let t396 = t394 + t395;
+                let t397 = -t396;
+                t397
+            } else {
+                let t398: f64 = if c2 {
+                    0.0
+                } else {
+                    let t399: f64 = if c3 {
+                        let t400 = 6.0 * t376;
+                        let t401 = 2.0 * t380;
+                        let t402 = t400 + t401;
+                        t402
+                    } else {
+                        0.0
+                    };
+                    t399
+                };
+                t398
+            };
+            t393
+        };
+        let t403 = t179 * t179;
+        let t404 = t182 * t182;
+        let t405 = t184 * t381;
+        let t406 = t186 * t186;
+        let t407 = t112 * t392;
+        let t408 = state.r_l[0] * t360;
+        let t409 = t408 - p_star[2][0];
+        let t410 = t112 * t409;
+        let t411 = t113 * t409;
+        let t412 = t112 * t410;
+        let t413 = 2.0 * t412;
+        let t414 = t411 + t413;
+        let t415 = 4.0 * t414;
+        let t416 = 28.0 * t409;
+        let t417 = t117 * t409;
+        let t418 = t119 * t409;
+        let t419: f64 = if c12 {
+            let t420 = 36.0 * t410;
+            let t421 = t415 + t420;
+            let t422 = t421 + t416;
+            let t423 = 0.041666666666666664 * t422;
+            t423
+        } else {
+            let t424: f64 = if c13 {
+                let t425 = t118 * t417;
+                let t426 = -0.16666666666666666 * t425;
+                t426
+            } else {
+                let t427: f64 = if c14 {
+                    0.0
+                } else {
+                    let t428: f64 = if c15 {
+                        let t429 = t120 * t418;
+                        let t430 = 0.16666666666666666 * t429;
+                        t430
+                    } else {
+                        let t431 = -36.0 * t410;
+                        let t432 = t415 + t431;
+                        let t433 = t416 + t432;
+                        let t434 = 0.041666666666666664 * t433;
+                        t434
+                    };
+                    t428
+                };
+                t427
+            };
+            t424
+        };
+        let t435 = t409 + t419;
+        let t436 = 24.0 * t410;
+        let t437: f64 = if c12 {
+            let t438 = 36.0 * t409;
+            let t439 = t436 + t438;
+            let t440 = 0.041666666666666664 * t439;
+            t440
+        } else {
+            let t441: f64 = if c13 {
+                let t442 = t118 * t409;
+                let t443 = t117 * t417;
+                let t444 = 2.0 * t443;
+                let t445 = t442 + t444;
+                let t446 = -0.16666666666666666 * t445;
+                t446
+            } else {
+                let t447: f64 = if c14 {
+                    0.0
+                } else {
+                    let t448: f64 = if c15 {
+                        let t449 = t120 * t409;
+                        let t450 = t119 * t418;
+                        let t451 = 2.0 * t450;
+                        let t452 = t449 + t451;
+                        let t453 = 0.16666666666666666 * t452;
+                        t453
+                    } else {
+                        let t454 = -36.0 * t409;
+                        let t455 = t436 + t454;
+                        let t456 = 0.041666666666666664 * t455;
+                        t456
+                    };
+                    t448
+                };
+                t447
+            };
+            t441
+        };
+        let t457 = t381 + t435;
+        let t458 = t159 * t457;
+        let t459 = t161 * t457;
+        let t460: f64 = if c16 {
+            0.0
+        } else {
+            let t461: f64 = if c17 {
+                let t462 = t160 * t457;
+                let t463 = t159 * t458;
+                let t464 = -2.0 * t463;
+                let t465 = t464 - t462;
+                let t466 = t160 * t458;
+                let t467 = -2.0 * t466;
+                let t468 = t465 + t467;
+                let t469 = -t468;
+                t469
+            } else {
+                let t470: f64 = if c18 {
+                    t457
+                } else {
+                    let t471: f64 = if c19 {
+                        let t472 = t162 * t457;
+                        let t473 = t161 * t459;
+                        let t474 = 2.0 * t473;
+                        let t475 = t472 + t474;
+                        let t476 = t162 * t459;
+                        let t477 = 2.0 * t476;
+                        let t478 = t475 + t477;
+                        t478
+                    } else {
+                        0.0
+                    };
+                    t471
+                };
+                t470
+            };
+            t461
+        };
+        let t479 = t381 + t409;
+        let t480 = t403 * t479;
+        let t481 = t179 * t419;
+        let t482 = t121 * t480;
+        let t483 = t481 - t482;
+        let t484 = t404 * t483;
+        let t485: f64 = if c20 {
+            0.0
+        } else {
+            let t486 = -t484;
+            t486
+        };
+        let t487 = params.k * t485;
+        let t488 = t9 * t487;
+        let t489 = t405 + t488;
+        let t490 = t406 * t437;
+        let t491 = t186 * t489;
+        let t492 = t185 * t490;
+        let t493 = t491 - t492;
+        let t494 = t460 + t493;
+        let t495 = t22 * t409;
+        let t496 = t407 + t495;
+        let t497 = t189 * t490;
+        let t498 = t186 * t496;
+        let t499 = t498 - t497;
+        let t500 = t494 + t499;
+        let t501 = p_star[3][0] - t500;
+        let t502 = t33 * t193;
+        let t503 = t34 * t193;
+        let t504 = t33 * t502;
+        let t505 = -2.0 * t504;
+        let t506 = t505 - t503;
+        let t507 = t36 * t193;
+        let t508 = t37 * t193;
+        let t509 = t36 * t507;
+        let t510 = 2.0 * t509;
+        let t511 = t508 + t510;
+        let t512: f64 = if c4 {
+            0.0
+        } else {
+            let t513: f64 = if c5 {
+                let t514 = t34 * t502;
+                let t515 = -2.0 * t514;
+                let t516 = t506 + t515;
+                let t517 = -t516;
+                t517
+            } else {
+                let t518: f64 = if c6 {
+                    t193
+                } else {
+                    let t519: f64 = if c7 {
+                        let t520 = t37 * t507;
+                        let t521 = 2.0 * t520;
+                        let t522 = t511 + t521;
+                        t522
+                    } else {
+                        0.0
+                    };
+                    t519
+                };
+                t518
+            };
+            t513
+        };
+        let t523: f64 = if c4 {
+            0.0
+        } else {
+            let t524: f64 = if c5 {
+                let t525 = 6.0 * t502;
+                let t526 = -2.0 * t506;
+                let t527 = t525 + t526;
+                let t528 = -t527;
+                t528
+            } else {
+                let t529: f64 = if c6 {
+                    0.0
+                } else {
+                    let t530: f64 = if c7 {
+                        let t531 = 6.0 * t507;
+                        let t532 = 2.0 * t511;
+                        let t533 = t531 + t532;
+                        t533
+                    } else {
+                        0.0
+                    };
+                    t530
+                };
+                t529
+            };
+            t524
+        };
+        let t534 = t260 * t260;
+        let t535 = t263 * t263;
+        let t536 = t265 * t512;
+        let t537 = t267 * t267;
+        let t538 = t193 * t523;
+        let t539 = state.r_l[1] * t360;
+        let t540 = t539 - p_star[2][1];
+        let t541 = t193 * t540;
+        let t542 = t194 * t540;
+        let t543 = t193 * t541;
+        let t544 = 2.0 * t543;
+        let t545 = t542 + t544;
+        let t546 = 4.0 * t545;
+        let t547 = 28.0 * t540;
+        let t548 = t198 * t540;
+        let t549 = t200 * t540;
+        let t550: f64 = if c21 {
+            let t551 = 36.0 * t541;
+            let t552 = t546 + t551;
+            let t553 = t552 + t547;
+            let t554 = 0.041666666666666664 * t553;
+            t554
+        } else {
+            let t555: f64 = if c22 {
+                let t556 = t199 * t548;
+                let t557 = -0.16666666666666666 * t556;
+                t557
+            } else {
+                let t558: f64 = if c23 {
+                    0.0
+                } else {
+                    let t559: f64 = if c24 {
+                        let t560 = t201 * t549;
+                        let t561 = 0.16666666666666666 * t560;
+                        t561
+                    } else {
+                        let t562 = -36.0 * t541;
+                        let t563 = t546 + t562;
+                        let t564 = t547 + t563;
+                        let t565 = 0.041666666666666664 * t564;
+                        t565
+                    };
+                    t559
+                };
+                t558
+            };
+            t555
+        };
+        let t566 = t540 + t550;
+        let t567 = 24.0 * t541;
+        let t568: f64 = if c21 {
+            let t569 = 36.0 * t540;
+            let t570 = t567 + t569;
+            let t571 = 0.041666666666666664 * t570;
+            t571
+        } else {
+            let t572: f64 = if c22 {
+                let t573 = t199 * t540;
+                let t574 = t198 * t548;
+                let t575 = 2.0 * t574;
+                let t576 = t573 + t575;
+                let t577 = -0.16666666666666666 * t576;
+                t577
+            } else {
+                let t578: f64 = if c23 {
+                    0.0
+                } else {
+                    let t579: f64 = if c24 {
+                        let t580 = t201 * t540;
+                        let t581 = t200 * t549;
+                        let t582 = 2.0 * t581;
+                        let t583 = t580 + t582;
+                        let t584 = 0.16666666666666666 * t583;
+                        t584
+                    } else {
+                        let t585 = -36.0 * t540;
+                        let t586 = t567 + t585;
+                        let t587 = 0.041666666666666664 * t586;
+                        t587
+                    };
+                    t579
+                };
+                t578
+            };
+            t572
+        };
+        let t588 = t512 + t566;
+        let t589 = t240 * t588;
+        let t590 = t242 * t588;
+        let t591: f64 = if c25 {
+            0.0
+        } else {
+            let t592: f64 = if c26 {
+                let t593 = t241 * t588;
+                let t594 = t240 * t589;
+                let t595 = -2.0 * t594;
+                let t596 = t595 - t593;
+                let t597 = t241 * t589;
+                let t598 = -2.0 * t597;
+                let t599 = t596 + t598;
+                let t600 = -t599;
+                t600
+            } else {
+                let t601: f64 = if c27 {
+                    t588
+                } else {
+                    let t602: f64 = if c28 {
+                        let t603 = t243 * t588;
+                        let t604 = t242 * t590;
+                        let t605 = 2.0 * t604;
+                        let t606 = t603 + t605;
+                        let t607 = t243 * t590;
+                        let t608 = 2.0 * t607;
+                        let t609 = t606 + t608;
+                        t609
+                    } else {
+                        0.0
+                    };
+                    t602
+                };
+                t601
+            };
+            t592
+        };
+        let t610 = t512 + t540;
+        let t611 = t534 * t610;
+        let t612 = t260 * t550;
+        let t613 = t202 * t611;
+        let t614 = t612 - t613;
+        let t615 = t535 * t614;
+        let t616: f64 = if c29 {
+            0.0
+        } else {
+            let t617 = -t615;
+            t617
+        };
+        let t618 = params.k * t616;
+        let t619 = t39 * t618;
+        let t620 = t536 + t619;
+        let t621 = t537 * t568;
+        let t622 = t267 * t620;
+        let t623 = t266 * t621;
+        let t624 = t622 - t623;
+        let t625 = t591 + t624;
+        let t626 = t52 * t540;
+        let t627 = t538 + t626;
+        let t628 = t270 * t621;
+        let t629 = t267 * t627;
+        let t630 = t629 - t628;
+        let t631 = t625 + t630;
+        let t632 = p_star[3][1] - t631;
+        let t633 = t63 * t274;
+        let t634 = t64 * t274;
+        let t635 = t63 * t633;
+        let t636 = -2.0 * t635;
+        let t637 = t636 - t634;
+        let t638 = t66 * t274;
+        let t639 = t67 * t274;
+        let t640 = t66 * t638;
+        let t641 = 2.0 * t640;
+        let t642 = t639 + t641;
+        let t643: f64 = if c8 {
+            0.0
+        } else {
+            let t644: f64 = if c9 {
+                let t645 = t64 * t633;
+                let t646 = -2.0 * t645;
+                let t647 = t637 + t646;
+                let t648 = -t647;
+                t648
+            } else {
+                let t649: f64 = if c10 {
+                    t274
+                } else {
+                    let t650: f64 = if c11 {
+                        let t651 = t67 * t638;
+                        let t652 = 2.0 * t651;
+                        let t653 = t642 + t652;
+                        t653
+                    } else {
+                        0.0
+                    };
+                    t650
+                };
+                t649
+            };
+            t644
+        };
+        let t654: f64 = if c8 {
+            0.0
+        } else {
+            let t655: f64 = if c9 {
+                let t656 = 6.0 * t633;
+                let t657 = -2.0 * t637;
+                let t658 = t656 + t657;
+                let t659 = -t658;
+                t659
+            } else {
+                let t660: f64 = if c10 {
+                    0.0
+                } else {
+                    let t661: f64 = if c11 {
+                        let t662 = 6.0 * t638;
+                        let t663 = 2.0 * t642;
+                        let t664 = t662 + t663;
+                        t664
+                    } else {
+                        0.0
+                    };
+                    t661
+                };
+                t660
+            };
+            t655
+        };
+        let t665 = t342 * t342;
+        let t666 = t345 * t345;
+        let t667 = t347 * t643;
+        let t668 = t349 * t349;
+        let t669 = t274 * t654;
+        let t670 = state.r_l[2] * t360;
+        let t671 = t670 - params.g;
+        let t672 = t671 - p_star[2][2];
+        let t673 = t274 * t672;
+        let t674 = t276 * t672;
+        let t675 = t274 * t673;
+        let t676 = 2.0 * t675;
+        let t677 = t674 + t676;
+        let t678 = 4.0 * t677;
+        let t679 = 28.0 * t672;
+        let t680 = t280 * t672;
+        let t681 = t282 * t672;
+        let t682: f64 = if c30 {
+            let t683 = 36.0 * t673;
+            let t684 = t678 + t683;
+            let t685 = t684 + t679;
+            let t686 = 0.041666666666666664 * t685;
+            t686
+        } else {
+            let t687: f64 = if c31 {
+                let t688 = t281 * t680;
+                let t689 = -0.16666666666666666 * t688;
+                t689
+            } else {
+                let t690: f64 = if c32 {
+                    0.0
+                } else {
+                    let t691: f64 = if c33 {
+                        let t692 = t283 * t681;
+                        let t693 = 0.16666666666666666 * t692;
+                        t693
+                    } else {
+                        let t694 = -36.0 * t673;
+                        let t695 = t678 + t694;
+                        let t696 = t679 + t695;
+                        let t697 = 0.041666666666666664 * t696;
+                        t697
+                    };
+                    t691
+                };
+                t690
+            };
+            t687
+        };
+        let t698 = t672 + t682;
+        let t699 = 24.0 * t673;
+        let t700: f64 = if c30 {
+            let t701 = 36.0 * t672;
+            let t702 = t699 + t701;
+            let t703 = 0.041666666666666664 * t702;
+            t703
+        } else {
+            let t704: f64 = if c31 {
+                let t705 = t281 * t672;
+                let t706 = t280 * t680;
+                let t707 = 2.0 * t706;
+                let t708 = t705 + t707;
+                let t709 = -0.16666666666666666 * t708;
+                t709
+            } else {
+                let t710: f64 = if c32 {
+                    0.0
+                } else {
+                    let t711: f64 = if c33 {
+                        let t712 = t283 * t672;
+                        let t713 = t282 * t681;
+                        let t714 = 2.0 * t713;
+                        let t715 = t712 + t714;
+                        let t716 = 0.16666666666666666 * t715;
+                        t716
+                    } else {
+                        let t717 = -36.0 * t672;
+                        let t718 = t699 + t717;
+                        let t719 = 0.041666666666666664 * t718;
+                        t719
+                    };
+                    t711
+                };
+                t710
+            };
+            t704
+        };
+        let t720 = t643 + t698;
+        let t721 = t322 * t720;
+        let t722 = t324 * t720;
+        let t723: f64 = if c34 {
+            0.0
+        } else {
+            let t724: f64 = if c35 {
+                let t725 = t323 * t720;
+                let t726 = t322 * t721;
+                let t727 = -2.0 * t726;
+                let t728 = t727 - t725;
+                let t729 = t323 * t721;
+                let t730 = -2.0 * t729;
+                let t731 = t728 + t730;
+                let t732 = -t731;
+                t732
+            } else {
+                let t733: f64 = if c36 {
+                    t720
+                } else {
+                    let t734: f64 = if c37 {
+                        let t735 = t325 * t720;
+                        let t736 = t324 * t722;
+                        let t737 = 2.0 * t736;
+                        let t738 = t735 + t737;
+                        let t739 = t325 * t722;
+                        let t740 = 2.0 * t739;
+                        let t741 = t738 + t740;
+                        t741
+                    } else {
+                        0.0
+                    };
+                    t734
+                };
+                t733
+            };
+            t724
+        };
+        let t742 = t643 + t672;
+        let t743 = t665 * t742;
+        let t744 = t342 * t682;
+        let t745 = t284 * t743;
+        let t746 = t744 - t745;
+        let t747 = t666 * t746;
+        let t748: f64 = if c38 {
+            0.0
+        } else {
+            let t749 = -t747;
+            t749
+        };
+        let t750 = params.k * t748;
+        let t751 = t69 * t750;
+        let t752 = t667 + t751;
+        let t753 = t668 * t700;
+        let t754 = t349 * t752;
+        let t755 = t348 * t753;
+        let t756 = t754 - t755;
+        let t757 = t723 + t756;
+        let t758 = t82 * t672;
+        let t759 = t669 + t758;
+        let t760 = t352 * t753;
+        let t761 = t349 * t759;
+        let t762 = t761 - t760;
+        let t763 = t757 + t762;
+        let t764 = p_star[3][2] - t763;
+        let t765 = t96 * t192;
+        let t766 = t99 * t273;
+        let t767 = t102 * t355;
+        let t768 = t112 * t371;
+        let t769 = -2.0 * t768;
+        let t770 = t112 * t376;
+        let t771 = 2.0 * t770;
+        let t772 = t96 * t360;
+        let t773 = t381 * t487;
+        let t774 = t392 * t409;
+        let t775 = state.r_l[0] * t501;
+        let t776 = t765 + t775;
+        let t777 = state.r_l[1] * t632;
+        let t778 = t766 + t777;
+        let t779 = t776 + t778;
+        let t780 = state.r_l[2] * t764;
+        let t781 = t767 + t780;
+        let t782 = t779 + t781;
+        let t783 = t3 * t409;
+        let t784 = t783 - t113;
+        let t785 = t4 * t409;
+        let t786 = t769 + t785;
+        let t787 = t3 * t784;
+        let t788 = t787 - t768;
+        let t789 = -2.0 * t788;
+        let t790 = t789 - t786;
+        let t791 = t6 * t409;
+        let t792 = t113 + t791;
+        let t793 = t7 * t409;
+        let t794 = t771 + t793;
+        let t795 = t6 * t792;
+        let t796 = t770 + t795;
+        let t797 = 2.0 * t796;
+        let t798 = t794 + t797;
+        let t799: f64 = if c0 {
+            0.0
+        } else {
+            let t800: f64 = if c1 {
+                let t801 = t371 * t371;
+                let t802 = -2.0 * t801;
+                let t803 = t4 * t784;
+                let t804 = t802 + t803;
+                let t805 = -2.0 * t804;
+                let t806 = t790 + t805;
+                let t807 = -t806;
+                t807
+            } else {
+                let t808: f64 = if c2 {
+                    t409
+                } else {
+                    let t809: f64 = if c3 {
+                        let t810 = t376 * t376;
+                        let t811 = 2.0 * t810;
+                        let t812 = t7 * t792;
+                        let t813 = t811 + t812;
+                        let t814 = 2.0 * t813;
+                        let t815 = t798 + t814;
+                        t815
+                    } else {
+                        0.0
+                    };
+                    t809
+                };
+                t808
+            };
+            t800
+        };
+        let t816: f64 = if c0 {
+            0.0
+        } else {
+            let t817: f64 = if c1 {
+                let t818 = 6.0 * t784;
+                let t819 = -2.0 * t790;
+                let t820 = t818 + t819;
+                let t821 = -t820;
+                t821
+            } else {
+                let t822: f64 = if c2 {
+                    0.0
+                } else {
+                    let t823: f64 = if c3 {
+                        let t824 = 6.0 * t792;
+                        let t825 = 2.0 * t798;
+                        let t826 = t824 + t825;
+                        t826
+                    } else {
+                        0.0
+                    };
+                    t823
+                };
+                t822
+            };
+            t817
+        };
+        let t827 = t184 * t799;
+        let t828 = t773 + t827;
+        let t829 = t186 * t490;
+        let t830 = t112 * t816;
+        let t831 = t774 + t830;
+        let t832 = state.r_l[0] * t782;
+        let t833 = t772 + t832;
+        let t834 = t833 - p_star[3][0];
+        let t835 = t409 * t409;
+        let t836 = t112 * t834;
+        let t837 = t835 + t836;
+        let t838 = t409 * t410;
+        let t839 = 2.0 * t838;
+        let t840 = t113 * t834;
+        let t841 = t839 + t840;
+        let t842 = t112 * t837;
+        let t843 = t838 + t842;
+        let t844 = 2.0 * t843;
+        let t845 = t841 + t844;
+        let t846 = 4.0 * t845;
+        let t847 = 28.0 * t834;
+        let t848 = t117 * t834;
+        let t849 = t835 + t848;
+        let t850 = t119 * t834;
+        let t851 = t835 + t850;
+        let t852: f64 = if c12 {
+            let t853 = 36.0 * t837;
+            let t854 = t846 + t853;
+            let t855 = t854 + t847;
+            let t856 = 0.041666666666666664 * t855;
+            t856
+        } else {
+            let t857: f64 = if c13 {
+                let t858 = t417 * t417;
+                let t859 = 2.0 * t858;
+                let t860 = t118 * t849;
+                let t861 = t859 + t860;
+                let t862 = -0.16666666666666666 * t861;
+                t862
+            } else {
+                let t863: f64 = if c14 {
+                    0.0
+                } else {
+                    let t864: f64 = if c15 {
+                        let t865 = t418 * t418;
+                        let t866 = 2.0 * t865;
+                        let t867 = t120 * t851;
+                        let t868 = t866 + t867;
+                        let t869 = 0.16666666666666666 * t868;
+                        t869
+                    } else {
+                        let t870 = -36.0 * t837;
+                        let t871 = t846 + t870;
+                        let t872 = t847 + t871;
+                        let t873 = 0.041666666666666664 * t872;
+                        t873
+                    };
+                    t864
+                };
+                t863
+            };
+            t857
+        };
+        let t874 = 24.0 * t837;
+        let t875: f64 = if c12 {
+            let t876 = 36.0 * t834;
+            let t877 = t874 + t876;
+            let t878 = 0.041666666666666664 * t877;
+            t878
+        } else {
+            let t879: f64 = if c13 {
+                let t880 = t409 * t417;
+                let t881 = 2.0 * t880;
+                let t882 = t118 * t834;
+                let t883 = t881 + t882;
+                let t884 = t117 * t849;
+                let t885 = t880 + t884;
+                let t886 = 2.0 * t885;
+                let t887 = t883 + t886;
+                let t888 = -0.16666666666666666 * t887;
+                t888
+            } else {
+                let t889: f64 = if c14 {
+                    0.0
+                } else {
+                    let t890: f64 = if c15 {
+                        let t891 = t409 * t418;
+                        let t892 = 2.0 * t891;
+                        let t893 = t120 * t834;
+                        let t894 = t892 + t893;
+                        let t895 = t119 * t851;
+                        let t896 = t891 + t895;
+                        let t897 = 2.0 * t896;
+                        let t898 = t894 + t897;
+                        let t899 = 0.16666666666666666 * t898;
+                        t899
+                    } else {
+                        let t900 = -36.0 * t834;
+                        let t901 = t874 + t900;
+                        let t902 = 0.041666666666666664 * t901;
+                        t902
+                    };
+                    t890
+                };
+                t889
+            };
+            t879
+        };
+        let t903: f64 = if c16 {
+            0.0
+        } else {
+            let t904 = t834 + t852;
+            let t905 = t799 + t904;
+            let t906 = t457 * t457;
+            let t907: f64 = if c17 {
+                let t908 = t159 * t905;
+                let t909 = t908 - t906;
+                let t910 = t457 * t458;
+                let t911 = -2.0 * t910;
+                let t912 = t160 * t905;
+                let t913 = t911 + t912;
+                let t914 = t159 * t909;
+                let t915 = t914 - t910;
+                let t916 = -2.0 * t915;
+                let t917 = t916 - t913;
+                let t918 = t458 * t458;
+                let t919 = -2.0 * t918;
+                let t920 = t160 * t909;
+                let t921 = t919 + t920;
+                let t922 = -2.0 * t921;
+                let t923 = t917 + t922;
+                let t924 = -t923;
+                t924
+            } else {
+                let t925: f64 = if c18 {
+                    t905
+                } else {
+                    let t926: f64 = if c19 {
+                        let t927 = t161 * t905;
+                        let t928 = t906 + t927;
+                        let t929 = t457 * t459;
+                        let t930 = 2.0 * t929;
+                        let t931 = t162 * t905;
+                        let t932 = t930 + t931;
+                        let t933 = t161 * t928;
+                        let t934 = t929 + t933;
+                        let t935 = 2.0 * t934;
+                        let t936 = t932 + t935;
+                        let t937 = t459 * t459;
+                        let t938 = 2.0 * t937;
+                        let t939 = t162 * t928;
+                        let t940 = t938 + t939;
+                        let t941 = 2.0 * t940;
+                        let t942 = t936 + t941;
+                        t942
+                    } else {
+                        0.0
+                    };
+                    t926
+                };
+                t925
+            };
+            t907
+        };
+        let t943: f64 = if c20 {
+            0.0
+        } else {
+            let t944 = t179 * t480;
+            let t945 = t182 * t484;
+            let t946 = t799 + t834;
+            let t947 = t479 * t944;
+            let t948 = -2.0 * t947;
+            let t949 = t403 * t946;
+            let t950 = t948 + t949;
+            let t951 = t419 * t480;
+            let t952 = t179 * t852;
+            let t953 = t952 - t951;
+            let t954 = t121 * t950;
+            let t955 = t951 + t954;
+            let t956 = t953 - t955;
+            let t957 = t483 * t945;
+            let t958 = -2.0 * t957;
+            let t959 = t404 * t956;
+            let t960 = t958 + t959;
+            let t961 = -t960;
+            t961
+        };
+        let t962 = params.k * t943;
+        let t963 = t9 * t962;
+        let t964 = t773 + t963;
+        let t965 = t828 + t964;
+        let t966 = t437 * t829;
+        let t967 = -2.0 * t966;
+        let t968 = t406 * t875;
+        let t969 = t967 + t968;
+        let t970 = t489 * t490;
+        let t971 = t186 * t965;
+        let t972 = t971 - t970;
+        let t973 = t185 * t969;
+        let t974 = t970 + t973;
+        let t975 = t972 - t974;
+        let t976 = t903 + t975;
+        let t977 = t22 * t834;
+        let t978 = t774 + t977;
+        let t979 = t831 + t978;
+        let t980 = t490 * t496;
+        let t981 = t189 * t969;
+        let t982 = t980 + t981;
+        let t983 = t186 * t979;
+        let t984 = t983 - t980;
+        let t985 = t984 - t982;
+        let t986 = t976 + t985;
+        let t987 = p_star[4][0] - t986;
+        let t988 = t193 * t502;
+        let t989 = -2.0 * t988;
+        let t990 = t193 * t507;
+        let t991 = 2.0 * t990;
+        let t992 = t99 * t360;
+        let t993 = t512 * t618;
+        let t994 = t523 * t540;
+        let t995 = t33 * t540;
+        let t996 = t995 - t194;
+        let t997 = t34 * t540;
+        let t998 = t989 + t997;
+        let t999 = t33 * t996;
+        let t1000 = t999 - t988;
+        let t1001 = -2.0 * t1000;
+        let t1002 = t1001 - t998;
+        let t1003 = t36 * t540;
+        let t1004 = t194 + t1003;
+        let t1005 = t37 * t540;
+        let t1006 = t991 + t1005;
+        let t1007 = t36 * t1004;
+        let t1008 = t990 + t1007;
+        let t1009 = 2.0 * t1008;
+        let t1010 = t1006 + t1009;
+        let t1011: f64 = if c4 {
+            0.0
+        } else {
+            let t1012: f64 = if c5 {
+                let t1013 = t502 * t502;
+                let t1014 = -2.0 * t1013;
+                let t1015 = t34 * t996;
+                let t1016 = t1014 + t1015;
+                let t1017 = -2.0 * t1016;
+                let t1018 = t1002 + t1017;
+                let t1019 = -t1018;
+                t1019
+            } else {
+                let t1020: f64 = if c6 {
+                    t540
+                } else {
+                    let t1021: f64 = if c7 {
+                        let t1022 = t507 * t507;
+                        let t1023 = 2.0 * t1022;
+                        let t1024 = t37 * t1004;
+                        let t1025 = t1023 + t1024;
+                        let t1026 = 2.0 * t1025;
+                        let t1027 = t1010 + t1026;
+                        t1027
+                    } else {
+                        0.0
+                    };
+                    t1021
+                };
+                t1020
+            };
+            t1012
+        };
+        let t1028: f64 = if c4 {
+            0.0
+        } else {
+            let t1029: f64 = if c5 {
+                let t1030 = 6.0 * t996;
+                let t1031 = -2.0 * t1002;
+                let t1032 = t1030 + t1031;
+                let t1033 = -t1032;
+                t1033
+            } else {
+                let t1034: f64 = if c6 {
+                    0.0
+                } else {
+                    let t1035: f64 = if c7 {
+                        let t1036 = 6.0 * t1004;
+                        let t1037 = 2.0 * t1010;
+                        let t1038 = t1036 + t1037;
+                        t1038
+                    } else {
+                        0.0
+                    };
+                    t1035
+                };
+                t1034
+            };
+            t1029
+        };
+        let t1039 = t265 * t1011;
+        let t1040 = t993 + t1039;
+        let t1041 = t267 * t621;
+        let t1042 = t193 * t1028;
+        let t1043 = t994 + t1042;
+        let t1044 = state.r_l[1] * t782;
+        let t1045 = t992 + t1044;
+        let t1046 = t1045 - p_star[3][1];
+        let t1047 = t540 * t540;
+        let t1048 = t193 * t1046;
+        let t1049 = t1047 + t1048;
+        let t1050 = t540 * t541;
+        let t1051 = 2.0 * t1050;
+        let t1052 = t194 * t1046;
+        let t1053 = t1051 + t1052;
+        let t1054 = t193 * t1049;
+        let t1055 = t1050 + t1054;
+        let t1056 = 2.0 * t1055;
+        let t1057 = t1053 + t1056;
+        let t1058 = 4.0 * t1057;
+        let t1059 = 28.0 * t1046;
+        let t1060 = t198 * t1046;
+        let t1061 = t1047 + t1060;
+        let t1062 = t200 * t1046;
+        let t1063 = t1047 + t1062;
+        let t1064: f64 = if c21 {
+            let t1065 = 36.0 * t1049;
+            let t1066 = t1058 + t1065;
+            let t1067 = t1066 + t1059;
+            let t1068 = 0.041666666666666664 * t1067;
+            t1068
+        } else {
+            let t1069: f64 = if c22 {
+                let t1070 = t548 * t548;
+                let t1071 = 2.0 * t1070;
+                let t1072 = t199 * t1061;
+                let t1073 = t1071 + t1072;
+                let t1074 = -0.16666666666666666 * t1073;
+                t1074
+            } else {
+                let t1075: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1076: f64 = if c24 {
+                        let t1077 = t549 * t549;
+                        let t1078 = 2.0 * t1077;
+                        let t1079 = t201 * t1063;
+                        let t1080 = t1078 + t1079;
+                        let t1081 = 0.16666666666666666 * t1080;
+                        t1081
+                    } else {
+                        let t1082 = -36.0 * t1049;
+                        let t1083 = t1058 + t1082;
+                        let t1084 = t1059 + t1083;
+                        let t1085 = 0.041666666666666664 * t1084;
+                        t1085
+                    };
+                    t1076
+                };
+                t1075
+            };
+            t1069
+        };
+        let t1086 = 24.0 * t1049;
+        let t1087: f64 = if c21 {
+            let t1088 = 36.0 * t1046;
+            let t1089 = t1086 + t1088;
+            let t1090 = 0.041666666666666664 * t1089;
+            t1090
+        } else {
+            let t1091: f64 = if c22 {
+                let t1092 = t540 * t548;
+                let t1093 = 2.0 * t1092;
+                let t1094 = t199 * t1046;
+                let t1095 = t1093 + t1094;
+                let t1096 = t198 * t1061;
+                let t1097 = t1092 + t1096;
+                let t1098 = 2.0 * t1097;
+                let t1099 = t1095 + t1098;
+                let t1100 = -0.16666666666666666 * t1099;
+                t1100
+            } else {
+                let t1101: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1102: f64 = if c24 {
+                        let t1103 = t540 * t549;
+                        let t1104 = 2.0 * t1103;
+                        let t1105 = t201 * t1046;
+                        let t1106 = t1104 + t1105;
+                        let t1107 = t200 * t1063;
+                        let t1108 = t1103 + t1107;
+                        let t1109 = 2.0 * t1108;
+                        let t1110 = t1106 + t1109;
+                        let t1111 = 0.16666666666666666 * t1110;
+                        t1111
+                    } else {
+                        let t1112 = -36.0 * t1046;
+                        let t1113 = t1086 + t1112;
+                        let t1114 = 0.041666666666666664 * t1113;
+                        t1114
+                    };
+                    t1102
+                };
+                t1101
+            };
+            t1091
+        };
+        let t1115: f64 = if c25 {
+            0.0
+        } else {
+            let t1116 = t1046 + t1064;
+            let t1117 = t1011 + t1116;
+            let t1118 = t588 * t588;
+            let t1119: f64 = if c26 {
+                let t1120 = t240 * t1117;
+                let t1121 = t1120 - t1118;
+                let t1122 = t588 * t589;
+                let t1123 = -2.0 * t1122;
+                let t1124 = t241 * t1117;
+                let t1125 = t1123 + t1124;
+                let t1126 = t240 * t1121;
+                let t1127 = t1126 - t1122;
+                let t1128 = -2.0 * t1127;
+                let t1129 = t1128 - t1125;
+                let t1130 = t589 * t589;
+                let t1131 = -2.0 * t1130;
+                let t1132 = t241 * t1121;
+                let t1133 = t1131 + t1132;
+                let t1134 = -2.0 * t1133;
+                let t1135 = t1129 + t1134;
+                let t1136 = -t1135;
+                t1136
+            } else {
+                let t1137: f64 = if c27 {
+                    t1117
+                } else {
+                    let t1138: f64 = if c28 {
+                        let t1139 = t242 * t1117;
+                        let t1140 = t1118 + t1139;
+                        let t1141 = t588 * t590;
+                        let t1142 = 2.0 * t1141;
+                        let t1143 = t243 * t1117;
+                        let t1144 = t1142 + t1143;
+                        let t1145 = t242 * t1140;
+                        let t1146 = t1141 + t1145;
+                        let t1147 = 2.0 * t1146;
+                        let t1148 = t1144 + t1147;
+                        let t1149 = t590 * t590;
+                        let t1150 = 2.0 * t1149;
+                        let t1151 = t243 * t1140;
+                        let t1152 = t1150 + t1151;
+                        let t1153 = 2.0 * t1152;
+                        let t1154 = t1148 + t1153;
+                        t1154
+                    } else {
+                        0.0
+                    };
+                    t1138
+                };
+                t1137
+            };
+            t1119
+        };
+        let t1155: f64 = if c29 {
+            0.0
+        } else {
+            let t1156 = t260 * t611;
+            let t1157 = t263 * t615;
+            let t1158 = t1011 + t1046;
+            let t1159 = t610 * t1156;
+            let t1160 = -2.0 * t1159;
+            let t1161 = t534 * t1158;
+            let t1162 = t1160 + t1161;
+            let t1163 = t550 * t611;
+            let t1164 = t260 * t1064;
+            let t1165 = t1164 - t1163;
+            let t1166 = t202 * t1162;
+            let t1167 = t1163 + t1166;
+            let t1168 = t1165 - t1167;
+            let t1169 = t614 * t1157;
+            let t1170 = -2.0 * t1169;
+            let t1171 = t535 * t1168;
+            let t1172 = t1170 + t1171;
+            let t1173 = -t1172;
+            t1173
+        };
+        let t1174 = params.k * t1155;
+        let t1175 = t39 * t1174;
+        let t1176 = t993 + t1175;
+        let t1177 = t1040 + t1176;
+        let t1178 = t568 * t1041;
+        let t1179 = -2.0 * t1178;
+        let t1180 = t537 * t1087;
+        let t1181 = t1179 + t1180;
+        let t1182 = t620 * t621;
+        let t1183 = t267 * t1177;
+        let t1184 = t1183 - t1182;
+        let t1185 = t266 * t1181;
+        let t1186 = t1182 + t1185;
+        let t1187 = t1184 - t1186;
+        let t1188 = t1115 + t1187;
+        let t1189 = t52 * t1046;
+        let t1190 = t994 + t1189;
+        let t1191 = t1043 + t1190;
+        let t1192 = t621 * t627;
+        let t1193 = t270 * t1181;
+        let t1194 = t1192 + t1193;
+        let t1195 = t267 * t1191;
+        let t1196 = t1195 - t1192;
+        let t1197 = t1196 - t1194;
+        let t1198 = t1188 + t1197;
+        let t1199 = p_star[4][1] - t1198;
+        let t1200 = t274 * t633;
+        let t1201 = -2.0 * t1200;
+        let t1202 = t274 * t638;
+        let t1203 = 2.0 * t1202;
+        let t1204 = t102 * t360;
+        let t1205 = t643 * t750;
+        let t1206 = t654 * t672;
+        let t1207 = t63 * t672;
+        let t1208 = t1207 - t276;
+        let t1209 = t64 * t672;
+        let t1210 = t1201 + t1209;
+        let t1211 = t63 * t1208;
+        let t1212 = t1211 - t1200;
+        let t1213 = -2.0 * t1212;
+        let t1214 = t1213 - t1210;
+        let t1215 = t66 * t672;
+        let t1216 = t276 + t1215;
+        let t1217 = t67 * t672;
+        let t1218 = t1203 + t1217;
+        let t1219 = t66 * t1216;
+        let t1220 = t1202 + t1219;
+        let t1221 = 2.0 * t1220;
+        let t1222 = t1218 + t1221;
+        let t1223: f64 = if c8 {
+            0.0
+        } else {
+            let t1224: f64 = if c9 {
+                let t1225 = t633 * t633;
+                let t1226 = -2.0 * t1225;
+                let t1227 = t64 * t1208;
+                let t1228 = t1226 + t1227;
+                let t1229 = -2.0 * t1228;
+                let t1230 = t1214 + t1229;
+                let t1231 = -t1230;
+                t1231
+            } else {
+                let t1232: f64 = if c10 {
+                    t672
+                } else {
+                    let t1233: f64 = if c11 {
+                        let t1234 = t638 * t638;
+                        let t1235 = 2.0 * t1234;
+                        let t1236 = t67 * t1216;
+                        let t1237 = t1235 + t1236;
+                        let t1238 = 2.0 * t1237;
+                        let t1239 = t1222 + t1238;
+                        t1239
+                    } else {
+                        0.0
+                    };
+                    t1233
+                };
+                t1232
+            };
+            t1224
+        };
+        let t1240: f64 = if c8 {
+            0.0
+        } else {
+            let t1241: f64 = if c9 {
+                let t1242 = 6.0 * t1208;
+                let t1243 = -2.0 * t1214;
+                let t1244 = t1242 + t1243;
+                let t1245 = -t1244;
+                t1245
+            } else {
+                let t1246: f64 = if c10 {
+                    0.0
+                } else {
+                    let t1247: f64 = if c11 {
+                        let t1248 = 6.0 * t1216;
+                        let t1249 = 2.0 * t1222;
+                        let t1250 = t1248 + t1249;
+                        t1250
+                    } else {
+                        0.0
+                    };
+                    t1247
+                };
+                t1246
+            };
+            t1241
+        };
+        let t1251 = t347 * t1223;
+        let t1252 = t1205 + t1251;
+        let t1253 = t349 * t753;
+        let t1254 = t274 * t1240;
+        let t1255 = t1206 + t1254;
+        let t1256 = state.r_l[2] * t782;
+        let t1257 = t1204 + t1256;
+        let t1258 = t1257 - p_star[3][2];
+        let t1259 = t672 * t672;
+        let t1260 = t274 * t1258;
+        let t1261 = t1259 + t1260;
+        let t1262 = t672 * t673;
+        let t1263 = 2.0 * t1262;
+        let t1264 = t276 * t1258;
+        let t1265 = t1263 + t1264;
+        let t1266 = t274 * t1261;
+        let t1267 = t1262 + t1266;
+        let t1268 = 2.0 * t1267;
+        let t1269 = t1265 + t1268;
+        let t1270 = 4.0 * t1269;
+        let t1271 = 28.0 * t1258;
+        let t1272 = t280 * t1258;
+        let t1273 = t1259 + t1272;
+        let t1274 = t282 * t1258;
+        let t1275 = t1259 + t1274;
+        let t1276: f64 = if c30 {
+            let t1277 = 36.0 * t1261;
+            let t1278 = t1270 + t1277;
+            let t1279 = t1278 + t1271;
+            let t1280 = 0.041666666666666664 * t1279;
+            t1280
+        } else {
+            let t1281: f64 = if c31 {
+                let t1282 = t680 * t680;
+                let t1283 = 2.0 * t1282;
+                let t1284 = t281 * t1273;
+                let t1285 = t1283 + t1284;
+                let t1286 = -0.16666666666666666 * t1285;
+                t1286
+            } else {
+                let t1287: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1288: f64 = if c33 {
+                        let t1289 = t681 * t681;
+                        let t1290 = 2.0 * t1289;
+                        let t1291 = t283 * t1275;
+                        let t1292 = t1290 + t1291;
+                        let t1293 = 0.16666666666666666 * t1292;
+                        t1293
+                    } else {
+                        let t1294 = -36.0 * t1261;
+                        let t1295 = t1270 + t1294;
+                        let t1296 = t1271 + t1295;
+                        let t1297 = 0.041666666666666664 * t1296;
+                        t1297
+                    };
+                    t1288
+                };
+                t1287
+            };
+            t1281
+        };
+        let t1298 = 24.0 * t1261;
+        let t1299: f64 = if c30 {
+            let t1300 = 36.0 * t1258;
+            let t1301 = t1298 + t1300;
+            let t1302 = 0.041666666666666664 * t1301;
+            t1302
+        } else {
+            let t1303: f64 = if c31 {
+                let t1304 = t672 * t680;
+                let t1305 = 2.0 * t1304;
+                let t1306 = t281 * t1258;
+                let t1307 = t1305 + t1306;
+                let t1308 = t280 * t1273;
+                let t1309 = t1304 + t1308;
+                let t1310 = 2.0 * t1309;
+                let t1311 = t1307 + t1310;
+                let t1312 = -0.16666666666666666 * t1311;
+                t1312
+            } else {
+                let t1313: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1314: f64 = if c33 {
+                        let t1315 = t672 * t681;
+                        let t1316 = 2.0 * t1315;
+                        let t1317 = t283 * t1258;
+                        let t1318 = t1316 + t1317;
+                        let t1319 = t282 * t1275;
+                        let t1320 = t1315 + t1319;
+                        let t1321 = 2.0 * t1320;
+                        let t1322 = t1318 + t1321;
+                        let t1323 = 0.16666666666666666 * t1322;
+                        t1323
+                    } else {
+                        let t1324 = -36.0 * t1258;
+                        let t1325 = t1298 + t1324;
+                        let t1326 = 0.041666666666666664 * t1325;
+                        t1326
+                    };
+                    t1314
+                };
+                t1313
+            };
+            t1303
+        };
+        let t1327: f64 = if c34 {
+            0.0
+        } else {
+            let t1328 = t1258 + t1276;
+            let t1329 = t1223 + t1328;
+            let t1330 = t720 * t720;
+            let t1331: f64 = if c35 {
+                let t1332 = t322 * t1329;
+                let t1333 = t1332 - t1330;
+                let t1334 = t720 * t721;
+                let t1335 = -2.0 * t1334;
+                let t1336 = t323 * t1329;
+                let t1337 = t1335 + t1336;
+                let t1338 = t322 * t1333;
+                let t1339 = t1338 - t1334;
+                let t1340 = -2.0 * t1339;
+                let t1341 = t1340 - t1337;
+                let t1342 = t721 * t721;
+                let t1343 = -2.0 * t1342;
+                let t1344 = t323 * t1333;
+                let t1345 = t1343 + t1344;
+                let t1346 = -2.0 * t1345;
+                let t1347 = t1341 + t1346;
+                let t1348 = -t1347;
+                t1348
+            } else {
+                let t1349: f64 = if c36 {
+                    t1329
+                } else {
+                    let t1350: f64 = if c37 {
+                        let t1351 = t324 * t1329;
+                        let t1352 = t1330 + t1351;
+                        let t1353 = t720 * t722;
+                        let t1354 = 2.0 * t1353;
+                        let t1355 = t325 * t1329;
+                        let t1356 = t1354 + t1355;
+                        let t1357 = t324 * t1352;
+                        let t1358 = t1353 + t1357;
+                        let t1359 = 2.0 * t1358;
+                        let t1360 = t1356 + t1359;
+                        let t1361 = t722 * t722;
+                        let t1362 = 2.0 * t1361;
+                        let t1363 = t325 * t1352;
+                        let t1364 = t1362 + t1363;
+                        let t1365 = 2.0 * t1364;
+                        let t1366 = t1360 + t1365;
+                        t1366
+                    } else {
+                        0.0
+                    };
+                    t1350
+                };
+                t1349
+            };
+            t1331
+        };
+        let t1367: f64 = if c38 {
+            0.0
+        } else {
+            let t1368 = t342 * t743;
+            let t1369 = t345 * t747;
+            let t1370 = t1223 + t1258;
+            let t1371 = t742 * t1368;
+            let t1372 = -2.0 * t1371;
+            let t1373 = t665 * t1370;
+            let t1374 = t1372 + t1373;
+            let t1375 = t682 * t743;
+            let t1376 = t342 * t1276;
+            let t1377 = t1376 - t1375;
+            let t1378 = t284 * t1374;
+            let t1379 = t1375 + t1378;
+            let t1380 = t1377 - t1379;
+            let t1381 = t746 * t1369;
+            let t1382 = -2.0 * t1381;
+            let t1383 = t666 * t1380;
+            let t1384 = t1382 + t1383;
+            let t1385 = -t1384;
+            t1385
+        };
+        let t1386 = params.k * t1367;
+        let t1387 = t69 * t1386;
+        let t1388 = t1205 + t1387;
+        let t1389 = t1252 + t1388;
+        let t1390 = t700 * t1253;
+        let t1391 = -2.0 * t1390;
+        let t1392 = t668 * t1299;
+        let t1393 = t1391 + t1392;
+        let t1394 = t752 * t753;
+        let t1395 = t349 * t1389;
+        let t1396 = t1395 - t1394;
+        let t1397 = t348 * t1393;
+        let t1398 = t1394 + t1397;
+        let t1399 = t1396 - t1398;
+        let t1400 = t1327 + t1399;
+        let t1401 = t82 * t1258;
+        let t1402 = t1206 + t1401;
+        let t1403 = t1255 + t1402;
+        let t1404 = t753 * t759;
+        let t1405 = t352 * t1393;
+        let t1406 = t1404 + t1405;
+        let t1407 = t349 * t1403;
+        let t1408 = t1407 - t1404;
+        let t1409 = t1408 - t1406;
+        let t1410 = t1400 + t1409;
+        let t1411 = p_star[4][2] - t1410;
+        let t1412 = t367 * t367;
+        let t1413 = t192 * t501;
+        let t1414 = t273 * t632;
+        let t1415 = t1413 + t1414;
+        let t1416 = t355 * t764;
+        let t1417 = t1415 + t1416;
+        let t1418 = t367 * t1417;
+        let t1419 = t1412 * t1418;
+        let t1420 = t367 * t501;
+        let t1421 = t192 * t1419;
+        let t1422 = t1420 - t1421;
+        let t1423 = t367 * t632;
+        let t1424 = t273 * t1419;
+        let t1425 = t1423 - t1424;
+        let t1426 = t367 * t764;
+        let t1427 = t355 * t1419;
+        let t1428 = t1426 - t1427;
+        let t1429 = t367 * t1419;
+        let t1430 = t501 * t501;
+        let t1431 = t192 * t987;
+        let t1432 = t1430 + t1431;
+        let t1433 = t632 * t632;
+        let t1434 = t273 * t1199;
+        let t1435 = t1433 + t1434;
+        let t1436 = t1432 + t1435;
+        let t1437 = t764 * t764;
+        let t1438 = t355 * t1411;
+        let t1439 = t1437 + t1438;
+        let t1440 = t1436 + t1439;
+        let t1441 = t1417 * t1419;
+        let t1442 = t367 * t1440;
+        let t1443 = t1442 - t1441;
+        let t1444 = t1418 * t1429;
+        let t1445 = -2.0 * t1444;
+        let t1446 = t1412 * t1443;
+        let t1447 = t1445 + t1446;
+        let t1448 = t501 * t1419;
+        let t1449 = t367 * t987;
+        let t1450 = t1449 - t1448;
+        let t1451 = t192 * t1447;
+        let t1452 = t1448 + t1451;
+        let t1453 = t1450 - t1452;
+        let t1454 = t632 * t1419;
+        let t1455 = t367 * t1199;
+        let t1456 = t1455 - t1454;
+        let t1457 = t273 * t1447;
+        let t1458 = t1454 + t1457;
+        let t1459 = t1456 - t1458;
+        let t1460 = t764 * t1419;
+        let t1461 = t367 * t1411;
+        let t1462 = t1461 - t1460;
+        let t1463 = t355 * t1447;
+        let t1464 = t1460 + t1463;
+        let t1465 = t1462 - t1464;
+        let t1466 = state.r_l[1] * t370;
+        let t1467 = state.r_l[2] * t369;
+        let t1468 = t1466 - t1467;
+        let t1469 = params.k_r * t1468;
+        let t1470 = t369 * t1428;
+        let t1471 = t370 * t1425;
+        let t1472 = t1470 - t1471;
+        let t1473 = t1469 + t1472;
+        let t1474 = t93 * t366;
+        let t1475 = t238 * t239;
+        let t1476 = t320 * t321;
+        let t1477 = state.r_l[1] * t1476;
+        let t1478 = state.r_l[2] * t1475;
+        let t1479 = t1477 - t1478;
+        let t1480 = t1474 * t1479;
+        let t1481 = t1473 - t1480;
+        let t1482 = state.r_l[2] * t368;
+        let t1483 = state.r_l[0] * t370;
+        let t1484 = t1482 - t1483;
+        let t1485 = params.k_r * t1484;
+        let t1486 = t370 * t1422;
+        let t1487 = t368 * t1428;
+        let t1488 = t1486 - t1487;
+        let t1489 = t1485 + t1488;
+        let t1490 = t157 * t158;
+        let t1491 = state.r_l[2] * t1490;
+        let t1492 = state.r_l[0] * t1476;
+        let t1493 = t1491 - t1492;
+        let t1494 = t1474 * t1493;
+        let t1495 = t1489 - t1494;
+        let t1496 = state.r_l[0] * t369;
+        let t1497 = state.r_l[1] * t368;
+        let t1498 = t1496 - t1497;
+        let t1499 = params.k_r * t1498;
+        let t1500 = t368 * t1425;
+        let t1501 = t369 * t1422;
+        let t1502 = t1500 - t1501;
+        let t1503 = t1499 + t1502;
+        let t1504 = state.r_l[0] * t1475;
+        let t1505 = state.r_l[1] * t1490;
+        let t1506 = t1504 - t1505;
+        let t1507 = t1474 * t1506;
+        let t1508 = t1503 - t1507;
+        let t1509 = t99 * t370;
+        let t1510 = t102 * t369;
+        let t1511 = t99 * t1476;
+        let t1512 = t102 * t1475;
+        let t1513 = state.r_l[1] * t1428;
+        let t1514 = t1509 + t1513;
+        let t1515 = state.r_l[2] * t1425;
+        let t1516 = t1510 + t1515;
+        let t1517 = t1514 - t1516;
+        let t1518 = params.k_r * t1517;
+        let t1519 = t1425 * t1428;
+        let t1520 = t369 * t1465;
+        let t1521 = t1519 + t1520;
+        let t1522 = t370 * t1459;
+        let t1523 = t1519 + t1522;
+        let t1524 = t1521 - t1523;
+        let t1525 = t1518 + t1524;
+        let t1526 = t93 * t1418;
+        let t1527 = t239 * t568;
+        let t1528 = t238 * t588;
+        let t1529 = t1527 + t1528;
+        let t1530 = t321 * t700;
+        let t1531 = t320 * t720;
+        let t1532 = t1530 + t1531;
+        let t1533 = state.r_l[1] * t1532;
+        let t1534 = t1511 + t1533;
+        let t1535 = state.r_l[2] * t1529;
+        let t1536 = t1512 + t1535;
+        let t1537 = t1534 - t1536;
+        let t1538 = t1479 * t1526;
+        let t1539 = t1474 * t1537;
+        let t1540 = t1538 + t1539;
+        let t1541 = t1525 - t1540;
+        let t1542 = t102 * t368;
+        let t1543 = t96 * t370;
+        let t1544 = t102 * t1490;
+        let t1545 = t96 * t1476;
+        let t1546 = state.r_l[2] * t1422;
+        let t1547 = t1542 + t1546;
+        let t1548 = state.r_l[0] * t1428;
+        let t1549 = t1543 + t1548;
+        let t1550 = t1547 - t1549;
+        let t1551 = params.k_r * t1550;
+        let t1552 = t1422 * t1428;
+        let t1553 = t370 * t1453;
+        let t1554 = t1552 + t1553;
+        let t1555 = t368 * t1465;
+        let t1556 = t1552 + t1555;
+        let t1557 = t1554 - t1556;
+        let t1558 = t1551 + t1557;
+        let t1559 = t158 * t437;
+        let t1560 = t157 * t457;
+        let t1561 = t1559 + t1560;
+        let t1562 = state.r_l[2] * t1561;
+        let t1563 = t1544 + t1562;
+        let t1564 = state.r_l[0] * t1532;
+        let t1565 = t1545 + t1564;
+        let t1566 = t1563 - t1565;
+        let t1567 = t1493 * t1526;
+        let t1568 = t1474 * t1566;
+        let t1569 = t1567 + t1568;
+        let t1570 = t1558 - t1569;
+        let t1571 = t96 * t369;
+        let t1572 = t99 * t368;
+        let t1573 = t96 * t1475;
+        let t1574 = t99 * t1490;
+        let t1575 = state.r_l[0] * t1425;
+        let t1576 = t1571 + t1575;
+        let t1577 = state.r_l[1] * t1422;
+        let t1578 = t1572 + t1577;
+        let t1579 = t1576 - t1578;
+        let t1580 = params.k_r * t1579;
+        let t1581 = t1422 * t1425;
+        let t1582 = t368 * t1459;
+        let t1583 = t1581 + t1582;
+        let t1584 = t369 * t1453;
+        let t1585 = t1581 + t1584;
+        let t1586 = t1583 - t1585;
+        let t1587 = t1580 + t1586;
+        let t1588 = state.r_l[0] * t1529;
+        let t1589 = t1573 + t1588;
+        let t1590 = state.r_l[1] * t1561;
+        let t1591 = t1574 + t1590;
+        let t1592 = t1589 - t1591;
+        let t1593 = t1506 * t1526;
+        let t1594 = t1474 * t1592;
+        let t1595 = t1593 + t1594;
+        let t1596 = t1587 - t1595;
+        let t1597 = state.omega_l[1] - t1495;
+        let t1598 = state.omega_l[2] - t1508;
+        let t1599 = t103 * t368;
+        let t1600 = t99 * t1598;
+        let t1601 = t102 * t1597;
+        let t1602 = t1600 - t1601;
+        let t1603 = t1599 + t1602;
+        let t1604 = state.r_l[1] * t1598;
+        let t1605 = state.r_l[2] * t1597;
+        let t1606 = t1604 - t1605;
+        let t1607 = params.k_w * t1606;
+        let t1608 = t1603 + t1607;
+        let t1609 = state.r_l[1] * t1596;
+        let t1610 = state.r_l[2] * t1570;
+        let t1611 = t1609 - t1610;
+        let t1612 = t1608 - t1611;
+        let t1613 = state.omega_l[0] - t1481;
+        let t1614 = t103 * t369;
+        let t1615 = t102 * t1613;
+        let t1616 = t96 * t1598;
+        let t1617 = t1615 - t1616;
+        let t1618 = t1614 + t1617;
+        let t1619 = state.r_l[2] * t1613;
+        let t1620 = state.r_l[0] * t1598;
+        let t1621 = t1619 - t1620;
+        let t1622 = params.k_w * t1621;
+        let t1623 = t1618 + t1622;
+        let t1624 = state.r_l[2] * t1541;
+        let t1625 = state.r_l[0] * t1596;
+        let t1626 = t1624 - t1625;
+        let t1627 = t1623 - t1626;
+        let t1628 = t103 * t370;
+        let t1629 = t96 * t1597;
+        let t1630 = t99 * t1613;
+        let t1631 = t1629 - t1630;
+        let t1632 = t1628 + t1631;
+        let t1633 = state.r_l[0] * t1597;
+        let t1634 = state.r_l[1] * t1613;
+        let t1635 = t1633 - t1634;
+        let t1636 = params.k_w * t1635;
+        let t1637 = t1632 + t1636;
+        let t1638 = state.r_l[0] * t1570;
+        let t1639 = state.r_l[1] * t1541;
+        let t1640 = t1638 - t1639;
+        let t1641 = t1637 - t1640;
+        let t1642 = state.r_l[0] * t1612;
+        let t1643 = state.r_l[1] * t1627;
+        let t1644 = t1642 + t1643;
+        let t1645 = state.r_l[2] * t1641;
+        let t1646 = t1644 + t1645;
+        let t1647 = state.r_l[0] * t1646;
+        let t1648 = t1612 - t1647;
+        let t1649 = t104 * t1648;
+        let t1650 = t105 * t360;
+        let t1651 = t1650 - t111;
+        let t1652 = state.r_l[0] * t1651;
+        let t1653 = t1649 + t1652;
+        let t1654 = state.r_l[1] * t1646;
+        let t1655 = t1627 - t1654;
+        let t1656 = t104 * t1655;
+        let t1657 = state.r_l[1] * t1651;
+        let t1658 = t1656 + t1657;
+        let t1659 = state.r_l[2] * t1646;
+        let t1660 = t1641 - t1659;
+        let t1661 = t104 * t1660;
+        let t1662 = state.r_l[2] * t1651;
+        let t1663 = t1661 + t1662;
+        Command {
+            tension: t360,
+            tau: [t1612, t1627, t1641],
+            vehicle_force: [t1653, t1658, t1663],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 5],
+    ) -> Command<f32> {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
+        let t3 = -1.5 - t0;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t6 = t0 + -1.5;
+        let t7 = t6 * t6;
+        let t8 = t6 * t7;
+        let t9: f32 = if c0 {
+            -1.0
+        } else {
+            let t10: f32 = if c1 {
+                let t11 = 1.0 + t5;
+                let t12 = t4 * t4;
+                let t13 = 0.5 * t12;
+                let t14 = t11 + t13;
+                let t15 = -t14;
+                t15
+            } else {
+                let t16: f32 = if c2 {
+                    t0
+                } else {
+                    let t17: f32 = if c3 {
+                        let t18 = 1.0 + t8;
+                        let t19 = t7 * t7;
+                        let t20 = 0.5 * t19;
+                        let t21 = t18 + t20;
+                        t21
+                    } else {
+                        1.0
+                    };
+                    t17
+                };
+                t16
+            };
+            t10
+        };
+        let t22: f32 = if c0 {
+            0.0
+        } else {
+            let t23: f32 = if c1 {
+                let t24 = -3.0 * t4;
+                let t25 = -2.0 * t5;
+                let t26 = t24 + t25;
+                let t27 = -t26;
+                t27
+            } else {
+                let t28: f32 = if c2 {
+                    1.0
+                } else {
+                    let t29: f32 = if c3 {
+                        let t30 = 3.0 * t7;
+                        let t31 = 2.0 * t8;
+                        let t32 = t30 + t31;
+                        t32
+                    } else {
+                        0.0
+                    };
+                    t29
+                };
+                t28
+            };
+            t23
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
+        let t33 = -1.5 - t1;
+        let t34 = t33 * t33;
+        let t35 = t33 * t34;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t36 = t1 + -1.5;
+        let t37 = t36 * t36;
+        let t38 = t36 * t37;
+        let t39: f32 = if c4 {
+            -1.0
+        } else {
+            let t40: f32 = if c5 {
+                let t41 = 1.0 + t35;
+                let t42 = t34 * t34;
+                let t43 = 0.5 * t42;
+                let t44 = t41 + t43;
+                let t45 = -t44;
+                t45
+            } else {
+                let t46: f32 = if c6 {
+                    t1
+                } else {
+                    let t47: f32 = if c7 {
+                        let t48 = 1.0 + t38;
+                        let t49 = t37 * t37;
+                        let t50 = 0.5 * t49;
+                        let t51 = t48 + t50;
+                        t51
+                    } else {
+                        1.0
+                    };
+                    t47
+                };
+                t46
+            };
+            t40
+        };
+        let t52: f32 = if c4 {
+            0.0
+        } else {
+            let t53: f32 = if c5 {
+                let t54 = -3.0 * t34;
+                let t55 = -2.0 * t35;
+                let t56 = t54 + t55;
+                let t57 = -t56;
+                t57
+            } else {
+                let t58: f32 = if c6 {
+                    1.0
+                } else {
+                    let t59: f32 = if c7 {
+                        let t60 = 3.0 * t37;
+                        let t61 = 2.0 * t38;
+                        let t62 = t60 + t61;
+                        t62
+                    } else {
+                        0.0
+                    };
+                    t59
+                };
+                t58
+            };
+            t53
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
+        let t63 = -1.5 - t2;
+        let t64 = t63 * t63;
+        let t65 = t63 * t64;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t66 = t2 + -1.5;
+        let t67 = t66 * t66;
+        let t68 = t66 * t67;
+        let t69: f32 = if c8 {
+            -1.0
+        } else {
+            let t70: f32 = if c9 {
+                let t71 = 1.0 + t65;
+                let t72 = t64 * t64;
+                let t73 = 0.5 * t72;
+                let t74 = t71 + t73;
+                let t75 = -t74;
+                t75
+            } else {
+                let t76: f32 = if c10 {
+                    t2
+                } else {
+                    let t77: f32 = if c11 {
+                        let t78 = 1.0 + t68;
+                        let t79 = t67 * t67;
+                        let t80 = 0.5 * t79;
+                        let t81 = t78 + t80;
+                        t81
+                    } else {
+                        1.0
+                    };
+                    t77
+                };
+                t76
+            };
+            t70
+        };
+        let t82: f32 = if c8 {
+            0.0
+        } else {
+            let t83: f32 = if c9 {
+                let t84 = -3.0 * t64;
+                let t85 = -2.0 * t65;
+                let t86 = t84 + t85;
+                let t87 = -t86;
+                t87
+            } else {
+                let t88: f32 = if c10 {
+                    1.0
+                } else {
+                    let t89: f32 = if c11 {
+                        let t90 = 3.0 * t67;
+                        let t91 = 2.0 * t68;
+                        let t92 = t90 + t91;
+                        t92
+                    } else {
+                        0.0
+                    };
+                    t89
+                };
+                t88
+            };
+            t83
+        };
+        let t93 = 1.0 / params.w_r;
+        let t94 = state.r_l[2] * state.omega_l[1];
+        let t95 = state.r_l[1] * state.omega_l[2];
+        let t96 = t94 - t95;
+        let t97 = state.r_l[0] * state.omega_l[2];
+        let t98 = state.r_l[2] * state.omega_l[0];
+        let t99 = t97 - t98;
+        let t100 = state.r_l[1] * state.omega_l[0];
+        let t101 = state.r_l[0] * state.omega_l[1];
+        let t102 = t100 - t101;
+        let t103 = params.w_r / params.w_w;
+        let t104 = params.m * params.rope_length;
+        let t105 = params.m + params.m_l;
+        let t106 = t96 * t96;
+        let t107 = t99 * t99;
+        let t108 = t106 + t107;
+        let t109 = t102 * t102;
+        let t110 = t108 + t109;
+        let t111 = t104 * t110;
+        let t112 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t112 < -2.0;
+        let t113 = t112 * t112;
+        let t114 = t112 * t113;
+        let t115 = 4.0 * t114;
+        let t116 = 28.0 * t112;
+        let c13: bool = t112 < -1.0;
+        let t117 = 1.0 + t112;
+        let t118 = t117 * t117;
+        let c14: bool = t112 <= 1.0;
+        let c15: bool = t112 <= 2.0;
+        let t119 = -1.0 + t112;
+        let t120 = t119 * t119;
+        let t121: f32 = if c12 {
+            let t122 = 18.0 * t113;
+            let t123 = t115 + t122;
+            let t124 = t123 + t116;
+            let t125 = 15.0 + t124;
+            let t126 = 0.041666668 * t125;
+            t126
+        } else {
+            let t127: f32 = if c13 {
+                let t128 = t118 * t118;
+                let t129 = -0.041666668 * t128;
+                t129
+            } else {
+                let t130: f32 = if c14 {
+                    0.0
+                } else {
+                    let t131: f32 = if c15 {
+                        let t132 = t120 * t120;
+                        let t133 = 0.041666668 * t132;
+                        t133
+                    } else {
+                        let t134 = -18.0 * t113;
+                        let t135 = t115 + t134;
+                        let t136 = t116 + t135;
+                        let t137 = -15.0 + t136;
+                        let t138 = 0.041666668 * t137;
+                        t138
+                    };
+                    t131
+                };
+                t130
+            };
+            t127
+        };
+        let t139 = t112 + t121;
+        let t140 = 12.0 * t113;
+        let t141: f32 = if c12 {
+            let t142 = 36.0 * t112;
+            let t143 = t140 + t142;
+            let t144 = 28.0 + t143;
+            let t145 = 0.041666668 * t144;
+            t145
+        } else {
+            let t146: f32 = if c13 {
+                let t147 = t117 * t118;
+                let t148 = -0.16666667 * t147;
+                t148
+            } else {
+                let t149: f32 = if c14 {
+                    0.0
+                } else {
+                    let t150: f32 = if c15 {
+                        let t151 = t119 * t120;
+                        let t152 = 0.16666667 * t151;
+                        t152
+                    } else {
+                        let t153 = -36.0 * t112;
+                        let t154 = t140 + t153;
+                        let t155 = 28.0 + t154;
+                        let t156 = 0.041666668 * t155;
+                        t156
+                    };
+                    t150
+                };
+                t149
+            };
+            t146
+        };
+        let t157 = 1.0 + t141;
+        let t158 = t9 + t139;
+        let c16: bool = t158 < -1.5;
+        let c17: bool = t158 < -0.5;
+        let t159 = -1.5 - t158;
+        let t160 = t159 * t159;
+        let c18: bool = t158 <= 0.5;
+        let c19: bool = t158 <= 1.5;
+        let t161 = -1.5 + t158;
+        let t162 = t161 * t161;
+        let t163: f32 = if c16 {
+            -1.0
+        } else {
+            let t164: f32 = if c17 {
+                let t165 = t159 * t160;
+                let t166 = 1.0 + t165;
+                let t167 = t160 * t160;
+                let t168 = 0.5 * t167;
+                let t169 = t166 + t168;
+                let t170 = -t169;
+                t170
+            } else {
+                let t171: f32 = if c18 {
+                    t158
+                } else {
+                    let t172: f32 = if c19 {
+                        let t173 = t161 * t162;
+                        let t174 = 1.0 + t173;
+                        let t175 = t162 * t162;
+                        let t176 = 0.5 * t175;
+                        let t177 = t174 + t176;
+                        t177
+                    } else {
+                        1.0
+                    };
+                    t172
+                };
+                t171
+            };
+            t164
+        };
+        let c20: bool = (t112 >= -1.0) && (c14);
+        let t178 = t9 + t112;
+        let t179 = 1.0 / t178;
+        let t180 = t121 * t179;
+        let t181 = 1.0 + t180;
+        let t182 = 1.0 / t181;
+        let t183: f32 = if c20 { 1.0 } else { t182 };
+        let t184 = params.k * t183;
+        let t185 = t9 * t184;
+        let t186 = 1.0 / t157;
+        let t187 = t185 * t186;
+        let t188 = t163 + t187;
+        let t189 = t22 * t112;
+        let t190 = t186 * t189;
+        let t191 = t188 + t190;
+        let t192 = p_star[2][0] - t191;
+        let t193 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t193 < -2.0;
+        let t194 = t193 * t193;
+        let t195 = t193 * t194;
+        let t196 = 4.0 * t195;
+        let t197 = 28.0 * t193;
+        let c22: bool = t193 < -1.0;
+        let t198 = 1.0 + t193;
+        let t199 = t198 * t198;
+        let c23: bool = t193 <= 1.0;
+        let c24: bool = t193 <= 2.0;
+        let t200 = -1.0 + t193;
+        let t201 = t200 * t200;
+        let t202: f32 = if c21 {
+            let t203 = 18.0 * t194;
+            let t204 = t196 + t203;
+            let t205 = t204 + t197;
+            let t206 = 15.0 + t205;
+            let t207 = 0.041666668 * t206;
+            t207
+        } else {
+            let t208: f32 = if c22 {
+                let t209 = t199 * t199;
+                let t210 = -0.041666668 * t209;
+                t210
+            } else {
+                let t211: f32 = if c23 {
+                    0.0
+                } else {
+                    let t212: f32 = if c24 {
+                        let t213 = t201 * t201;
+                        let t214 = 0.041666668 * t213;
+                        t214
+                    } else {
+                        let t215 = -18.0 * t194;
+                        let t216 = t196 + t215;
+                        let t217 = t197 + t216;
+                        let t218 = -15.0 + t217;
+                        let t219 = 0.041666668 * t218;
+                        t219
+                    };
+                    t212
+                };
+                t211
+            };
+            t208
+        };
+        let t220 = t193 + t202;
+        let t221 = 12.0 * t194;
+        let t222: f32 = if c21 {
+            let t223 = 36.0 * t193;
+            let t224 = t221 + t223;
+            let t225 = 28.0 + t224;
+            let t226 = 0.041666668 * t225;
+            t226
+        } else {
+            let t227: f32 = if c22 {
+                let t228 = t198 * t199;
+                let t229 = -0.16666667 * t228;
+                t229
+            } else {
+                let t230: f32 = if c23 {
+                    0.0
+                } else {
+                    let t231: f32 = if c24 {
+                        let t232 = t200 * t201;
+                        let t233 = 0.16666667 * t232;
+                        t233
+                    } else {
+                        let t234 = -36.0 * t193;
+                        let t235 = t221 + t234;
+                        let t236 = 28.0 + t235;
+                        let t237 = 0.041666668 * t236;
+                        t237
+                    };
+                    t231
+                };
+                t230
+            };
+            t227
+        };
+        let t238 = 1.0 + t222;
+        let t239 = t39 + t220;
+        let c25: bool = t239 < -1.5;
+        let c26: bool = t239 < -0.5;
+        let t240 = -1.5 - t239;
+        let t241 = t240 * t240;
+        let c27: bool = t239 <= 0.5;
+        let c28: bool = t239 <= 1.5;
+        let t242 = -1.5 + t239;
+        let t243 = t242 * t242;
+        let t244: f32 = if c25 {
+            -1.0
+        } else {
+            let t245: f32 = if c26 {
+                let t246 = t240 * t241;
+                let t247 = 1.0 + t246;
+                let t248 = t241 * t241;
+                let t249 = 0.5 * t248;
+                let t250 = t247 + t249;
+                let t251 = -t250;
+                t251
+            } else {
+                let t252: f32 = if c27 {
+                    t239
+                } else {
+                    let t253: f32 = if c28 {
+                        let t254 = t242 * t243;
+                        let t255 = 1.0 + t254;
+                        let t256 = t243 * t243;
+                        let t257 = 0.5 * t256;
+                        let t258 = t255 + t257;
+                        t258
+                    } else {
+                        1.0
+                    };
+                    t253
+                };
+                t252
+            };
+            t245
+        };
+        let c29: bool = (t193 >= -1.0) && (c23);
+        let t259 = t39 + t193;
+        let t260 = 1.0 / t259;
+        let t261 = t202 * t260;
+        let t262 = 1.0 + t261;
+        let t263 = 1.0 / t262;
+        let t264: f32 = if c29 { 1.0 } else { t263 };
+        let t265 = params.k * t264;
+        let t266 = t39 * t265;
+        let t267 = 1.0 / t238;
+        let t268 = t266 * t267;
+        let t269 = t244 + t268;
+        let t270 = t52 * t193;
+        let t271 = t267 * t270;
+        let t272 = t269 + t271;
+        let t273 = p_star[2][1] - t272;
+        let t274 = state.v_l[2] - p_star[1][2];
+        let t275 = params.g + p_star[2][2];
+        let c30: bool = t274 < -2.0;
+        let t276 = t274 * t274;
+        let t277 = t274 * t276;
+        let t278 = 4.0 * t277;
+        let t279 = 28.0 * t274;
+        let c31: bool = t274 < -1.0;
+        let t280 = 1.0 + t274;
+        let t281 = t280 * t280;
+        let c32: bool = t274 <= 1.0;
+        let c33: bool = t274 <= 2.0;
+        let t282 = -1.0 + t274;
+        let t283 = t282 * t282;
+        let t284: f32 = if c30 {
+            let t285 = 18.0 * t276;
+            let t286 = t278 + t285;
+            let t287 = t286 + t279;
+            let t288 = 15.0 + t287;
+            let t289 = 0.041666668 * t288;
+            t289
+        } else {
+            let t290: f32 = if c31 {
+                let t291 = t281 * t281;
+                let t292 = -0.041666668 * t291;
+                t292
+            } else {
+                let t293: f32 = if c32 {
+                    0.0
+                } else {
+                    let t294: f32 = if c33 {
+                        let t295 = t283 * t283;
+                        let t296 = 0.041666668 * t295;
+                        t296
+                    } else {
+                        let t297 = -18.0 * t276;
+                        let t298 = t278 + t297;
+                        let t299 = t279 + t298;
+                        let t300 = -15.0 + t299;
+                        let t301 = 0.041666668 * t300;
+                        t301
+                    };
+                    t294
+                };
+                t293
+            };
+            t290
+        };
+        let t302 = t274 + t284;
+        let t303 = 12.0 * t276;
+        let t304: f32 = if c30 {
+            let t305 = 36.0 * t274;
+            let t306 = t303 + t305;
+            let t307 = 28.0 + t306;
+            let t308 = 0.041666668 * t307;
+            t308
+        } else {
+            let t309: f32 = if c31 {
+                let t310 = t280 * t281;
+                let t311 = -0.16666667 * t310;
+                t311
+            } else {
+                let t312: f32 = if c32 {
+                    0.0
+                } else {
+                    let t313: f32 = if c33 {
+                        let t314 = t282 * t283;
+                        let t315 = 0.16666667 * t314;
+                        t315
+                    } else {
+                        let t316 = -36.0 * t274;
+                        let t317 = t303 + t316;
+                        let t318 = 28.0 + t317;
+                        let t319 = 0.041666668 * t318;
+                        t319
+                    };
+                    t313
+                };
+                t312
+            };
+            t309
+        };
+        let t320 = 1.0 + t304;
+        let t321 = t69 + t302;
+        let c34: bool = t321 < -1.5;
+        let c35: bool = t321 < -0.5;
+        let t322 = -1.5 - t321;
+        let t323 = t322 * t322;
+        let c36: bool = t321 <= 0.5;
+        let c37: bool = t321 <= 1.5;
+        let t324 = -1.5 + t321;
+        let t325 = t324 * t324;
+        let t326: f32 = if c34 {
+            -1.0
+        } else {
+            let t327: f32 = if c35 {
+                let t328 = t322 * t323;
+                let t329 = 1.0 + t328;
+                let t330 = t323 * t323;
+                let t331 = 0.5 * t330;
+                let t332 = t329 + t331;
+                let t333 = -t332;
+                t333
+            } else {
+                let t334: f32 = if c36 {
+                    t321
+                } else {
+                    let t335: f32 = if c37 {
+                        let t336 = t324 * t325;
+                        let t337 = 1.0 + t336;
+                        let t338 = t325 * t325;
+                        let t339 = 0.5 * t338;
+                        let t340 = t337 + t339;
+                        t340
+                    } else {
+                        1.0
+                    };
+                    t335
+                };
+                t334
+            };
+            t327
+        };
+        let c38: bool = (t274 >= -1.0) && (c32);
+        let t341 = t69 + t274;
+        let t342 = 1.0 / t341;
+        let t343 = t284 * t342;
+        let t344 = 1.0 + t343;
+        let t345 = 1.0 / t344;
+        let t346: f32 = if c38 { 1.0 } else { t345 };
+        let t347 = params.k * t346;
+        let t348 = t69 * t347;
+        let t349 = 1.0 / t320;
+        let t350 = t348 * t349;
+        let t351 = t326 + t350;
+        let t352 = t82 * t274;
+        let t353 = t349 * t352;
+        let t354 = t351 + t353;
+        let t355 = t275 - t354;
+        let t356 = state.r_l[0] * t192;
+        let t357 = state.r_l[1] * t273;
+        let t358 = t356 + t357;
+        let t359 = state.r_l[2] * t355;
+        let t360 = t358 + t359;
+        let t361 = t192 * t192;
+        let t362 = t273 * t273;
+        let t363 = t361 + t362;
+        let t364 = t355 * t355;
+        let t365 = t363 + t364;
+        let t366 = libm::sqrtf(t365);
+        let t367 = 1.0 / t366;
+        let t368 = t192 * t367;
+        let t369 = t273 * t367;
+        let t370 = t355 * t367;
+        let t371 = t3 * t112;
+        let t372 = t4 * t112;
+        let t373 = t3 * t371;
+        let t374 = -2.0 * t373;
+        let t375 = t374 - t372;
+        let t376 = t6 * t112;
+        let t377 = t7 * t112;
+        let t378 = t6 * t376;
+        let t379 = 2.0 * t378;
+        let t380 = t377 + t379;
+        let t381: f32 = if c0 {
+            0.0
+        } else {
+            let t382: f32 = if c1 {
+                let t383 = t4 * t371;
+                let t384 = -2.0 * t383;
+                let t385 = t375 + t384;
+                let t386 = -t385;
+                t386
+            } else {
+                let t387: f32 = if c2 {
+                    t112
+                } else {
+                    let t388: f32 = if c3 {
+                        let t389 = t7 * t376;
+                        let t390 = 2.0 * t389;
+                        let t391 = t380 + t390;
+                        t391
+                    } else {
+                        0.0
+                    };
+                    t388
+                };
+                t387
+            };
+            t382
+        };
+        let t392: f32 = if c0 {
+            0.0
+        } else {
+            let t393: f32 = if c1 {
+                let t394 = 6.0 * t371;
+                let t395 = -2.0 * t375;
+                let t396 = t394 + t395;
+                let t397 = -t396;
+                t397
+            } else {
+                let t398: f32 = if c2 {
+                    0.0
+                } else {
+                    let t399: f32 = if c3 {
+                        let t400 = 6.0 * t376;
+                        let t401 = 2.0 * t380;
+                        let t402 = t400 + t401;
+                        t402
+                    } else {
+                        0.0
+                    };
+                    t399
+                };
+                t398
+            };
+            t393
+        };
+        let t403 = t179 * t179;
+        let t404 = t182 * t182;
+        let t405 = t184 * t381;
+        let t406 = t186 * t186;
+        let t407 = t112 * t392;
+        let t408 = state.r_l[0] * t360;
+        let t409 = t408 - p_star[2][0];
+        let t410 = t112 * t409;
+        let t411 = t113 * t409;
+        let t412 = t112 * t410;
+        let t413 = 2.0 * t412;
+        let t414 = t411 + t413;
+        let t415 = 4.0 * t414;
+        let t416 = 28.0 * t409;
+        let t417 = t117 * t409;
+        let t418 = t119 * t409;
+        let t419: f32 = if c12 {
+            let t420 = 36.0 * t410;
+            let t421 = t415 + t420;
+            let t422 = t421 + t416;
+            let t423 = 0.041666668 * t422;
+            t423
+        } else {
+            let t424: f32 = if c13 {
+                let t425 = t118 * t417;
+                let t426 = -0.16666667 * t425;
+                t426
+            } else {
+                let t427: f32 = if c14 {
+                    0.0
+                } else {
+                    let t428: f32 = if c15 {
+                        let t429 = t120 * t418;
+                        let t430 = 0.16666667 * t429;
+                        t430
+                    } else {
+                        let t431 = -36.0 * t410;
+                        let t432 = t415 + t431;
+                        let t433 = t416 + t432;
+                        let t434 = 0.041666668 * t433;
+                        t434
+                    };
+                    t428
+                };
+                t427
+            };
+            t424
+        };
+        let t435 = t409 + t419;
+        let t436 = 24.0 * t410;
+        let t437: f32 = if c12 {
+            let t438 = 36.0 * t409;
+            let t439 = t436 + t438;
+            let t440 = 0.041666668 * t439;
+            t440
+        } else {
+            let t441: f32 = if c13 {
+                let t442 = t118 * t409;
+                let t443 = t117 * t417;
+                let t444 = 2.0 * t443;
+                let t445 = t442 + t444;
+                let t446 = -0.16666667 * t445;
+                t446
+            } else {
+                let t447: f32 = if c14 {
+                    0.0
+                } else {
+                    let t448: f32 = if c15 {
+                        let t449 = t120 * t409;
+                        let t450 = t119 * t418;
+                        let t451 = 2.0 * t450;
+                        let t452 = t449 + t451;
+                        let t453 = 0.16666667 * t452;
+                        t453
+                    } else {
+                        let t454 = -36.0 * t409;
+                        let t455 = t436 + t454;
+                        let t456 = 0.041666668 * t455;
+                        t456
+                    };
+                    t448
+                };
+                t447
+            };
+            t441
+        };
+        let t457 = t381 + t435;
+        let t458 = t159 * t457;
+        let t459 = t161 * t457;
+        let t460: f32 = if c16 {
+            0.0
+        } else {
+            let t461: f32 = if c17 {
+                let t462 = t160 * t457;
+                let t463 = t159 * t458;
+                let t464 = -2.0 * t463;
+                let t465 = t464 - t462;
+                let t466 = t160 * t458;
+                let t467 = -2.0 * t466;
+                let t468 = t465 + t467;
+                let t469 = -t468;
+                t469
+            } else {
+                let t470: f32 = if c18 {
+                    t457
+                } else {
+                    let t471: f32 = if c19 {
+                        let t472 = t162 * t457;
+                        let t473 = t161 * t459;
+                        let t474 = 2.0 * t473;
+                        let t475 = t472 + t474;
+                        let t476 = t162 * t459;
+                        let t477 = 2.0 * t476;
+                        let t478 = t475 + t477;
+                        t478
+                    } else {
+                        0.0
+                    };
+                    t471
+                };
+                t470
+            };
+            t461
+        };
+        let t479 = t381 + t409;
+        let t480 = t403 * t479;
+        let t481 = t179 * t419;
+        let t482 = t121 * t480;
+        let t483 = t481 - t482;
+        let t484 = t404 * t483;
+        let t485: f32 = if c20 {
+            0.0
+        } else {
+            let t486 = -t484;
+            t486
+        };
+        let t487 = params.k * t485;
+        let t488 = t9 * t487;
+        let t489 = t405 + t488;
+        let t490 = t406 * t437;
+        let t491 = t186 * t489;
+        let t492 = t185 * t490;
+        let t493 = t491 - t492;
+        let t494 = t460 + t493;
+        let t495 = t22 * t409;
+        let t496 = t407 + t495;
+        let t497 = t189 * t490;
+        let t498 = t186 * t496;
+        let t499 = t498 - t497;
+        let t500 = t494 + t499;
+        let t501 = p_star[3][0] - t500;
+        let t502 = t33 * t193;
+        let t503 = t34 * t193;
+        let t504 = t33 * t502;
+        let t505 = -2.0 * t504;
+        let t506 = t505 - t503;
+        let t507 = t36 * t193;
+        let t508 = t37 * t193;
+        let t509 = t36 * t507;
+        let t510 = 2.0 * t509;
+        let t511 = t508 + t510;
+        let t512: f32 = if c4 {
+            0.0
+        } else {
+            let t513: f32 = if c5 {
+                let t514 = t34 * t502;
+                let t515 = -2.0 * t514;
+                let t516 = t506 + t515;
+                let t517 = -t516;
+                t517
+            } else {
+                let t518: f32 = if c6 {
+                    t193
+                } else {
+                    let t519: f32 = if c7 {
+                        let t520 = t37 * t507;
+                        let t521 = 2.0 * t520;
+                        let t522 = t511 + t521;
+                        t522
+                    } else {
+                        0.0
+                    };
+                    t519
+                };
+                t518
+            };
+            t513
+        };
+        let t523: f32 = if c4 {
+            0.0
+        } else {
+            let t524: f32 = if c5 {
+                let t525 = 6.0 * t502;
+                let t526 = -2.0 * t506;
+                let t527 = t525 + t526;
+                let t528 = -t527;
+                t528
+            } else {
+                let t529: f32 = if c6 {
+                    0.0
+                } else {
+                    let t530: f32 = if c7 {
+                        let t531 = 6.0 * t507;
+                        let t532 = 2.0 * t511;
+                        let t533 = t531 + t532;
+                        t533
+                    } else {
+                        0.0
+                    };
+                    t530
+                };
+                t529
+            };
+            t524
+        };
+        let t534 = t260 * t260;
+        let t535 = t263 * t263;
+        let t536 = t265 * t512;
+        let t537 = t267 * t267;
+        let t538 = t193 * t523;
+        let t539 = state.r_l[1] * t360;
+        let t540 = t539 - p_star[2][1];
+        let t541 = t193 * t540;
+        let t542 = t194 * t540;
+        let t543 = t193 * t541;
+        let t544 = 2.0 * t543;
+        let t545 = t542 + t544;
+        let t546 = 4.0 * t545;
+        let t547 = 28.0 * t540;
+        let t548 = t198 * t540;
+        let t549 = t200 * t540;
+        let t550: f32 = if c21 {
+            let t551 = 36.0 * t541;
+            let t552 = t546 + t551;
+            let t553 = t552 + t547;
+            let t554 = 0.041666668 * t553;
+            t554
+        } else {
+            let t555: f32 = if c22 {
+                let t556 = t199 * t548;
+                let t557 = -0.16666667 * t556;
+                t557
+            } else {
+                let t558: f32 = if c23 {
+                    0.0
+                } else {
+                    let t559: f32 = if c24 {
+                        let t560 = t201 * t549;
+                        let t561 = 0.16666667 * t560;
+                        t561
+                    } else {
+                        let t562 = -36.0 * t541;
+                        let t563 = t546 + t562;
+                        let t564 = t547 + t563;
+                        let t565 = 0.041666668 * t564;
+                        t565
+                    };
+                    t559
+                };
+                t558
+            };
+            t555
+        };
+        let t566 = t540 + t550;
+        let t567 = 24.0 * t541;
+        let t568: f32 = if c21 {
+            let t569 = 36.0 * t540;
+            let t570 = t567 + t569;
+            let t571 = 0.041666668 * t570;
+            t571
+        } else {
+            let t572: f32 = if c22 {
+                let t573 = t199 * t540;
+                let t574 = t198 * t548;
+                let t575 = 2.0 * t574;
+                let t576 = t573 + t575;
+                let t577 = -0.16666667 * t576;
+                t577
+            } else {
+                let t578: f32 = if c23 {
+                    0.0
+                } else {
+                    let t579: f32 = if c24 {
+                        let t580 = t201 * t540;
+                        let t581 = t200 * t549;
+                        let t582 = 2.0 * t581;
+                        let t583 = t580 + t582;
+                        let t584 = 0.16666667 * t583;
+                        t584
+                    } else {
+                        let t585 = -36.0 * t540;
+                        let t586 = t567 + t585;
+                        let t587 = 0.041666668 * t586;
+                        t587
+                    };
+                    t579
+                };
+                t578
+            };
+            t572
+        };
+        let t588 = t512 + t566;
+        let t589 = t240 * t588;
+        let t590 = t242 * t588;
+        let t591: f32 = if c25 {
+            0.0
+        } else {
+            let t592: f32 = if c26 {
+                let t593 = t241 * t588;
+                let t594 = t240 * t589;
+                let t595 = -2.0 * t594;
+                let t596 = t595 - t593;
+                let t597 = t241 * t589;
+                let t598 = -2.0 * t597;
+                let t599 = t596 + t598;
+                let t600 = -t599;
+                t600
+            } else {
+                let t601: f32 = if c27 {
+                    t588
+                } else {
+                    let t602: f32 = if c28 {
+                        let t603 = t243 * t588;
+                        let t604 = t242 * t590;
+                        let t605 = 2.0 * t604;
+                        let t606 = t603 + t605;
+                        let t607 = t243 * t590;
+                        let t608 = 2.0 * t607;
+                        let t609 = t606 + t608;
+                        t609
+                    } else {
+                        0.0
+                    };
+                    t602
+                };
+                t601
+            };
+            t592
+        };
+        let t610 = t512 + t540;
+        let t611 = t534 * t610;
+        let t612 = t260 * t550;
+        let t613 = t202 * t611;
+        let t614 = t612 - t613;
+        let t615 = t535 * t614;
+        let t616: f32 = if c29 {
+            0.0
+        } else {
+            let t617 = -t615;
+            t617
+        };
+        let t618 = params.k * t616;
+        let t619 = t39 * t618;
+        let t620 = t536 + t619;
+        let t621 = t537 * t568;
+        let t622 = t267 * t620;
+        let t623 = t266 * t621;
+        let t624 = t622 - t623;
+        let t625 = t591 + t624;
+        let t626 = t52 * t540;
+        let t627 = t538 + t626;
+        let t628 = t270 * t621;
+        let t629 = t267 * t627;
+        let t630 = t629 - t628;
+        let t631 = t625 + t630;
+        let t632 = p_star[3][1] - t631;
+        let t633 = t63 * t274;
+        let t634 = t64 * t274;
+        let t635 = t63 * t633;
+        let t636 = -2.0 * t635;
+        let t637 = t636 - t634;
+        let t638 = t66 * t274;
+        let t639 = t67 * t274;
+        let t640 = t66 * t638;
+        let t641 = 2.0 * t640;
+        let t642 = t639 + t641;
+        let t643: f32 = if c8 {
+            0.0
+        } else {
+            let t644: f32 = if c9 {
+                let t645 = t64 * t633;
+                let t646 = -2.0 * t645;
+                let t647 = t637 + t646;
+                let t648 = -t647;
+                t648
+            } else {
+                let t649: f32 = if c10 {
+                    t274
+                } else {
+                    let t650: f32 = if c11 {
+                        let t651 = t67 * t638;
+                        let t652 = 2.0 * t651;
+                        let t653 = t642 + t652;
+                        t653
+                    } else {
+                        0.0
+                    };
+                    t650
+                };
+                t649
+            };
+            t644
+        };
+        let t654: f32 = if c8 {
+            0.0
+        } else {
+            let t655: f32 = if c9 {
+                let t656 = 6.0 * t633;
+                let t657 = -2.0 * t637;
+                let t658 = t656 + t657;
+                let t659 = -t658;
+                t659
+            } else {
+                let t660: f32 = if c10 {
+                    0.0
+                } else {
+                    let t661: f32 = if c11 {
+                        let t662 = 6.0 * t638;
+                        let t663 = 2.0 * t642;
+                        let t664 = t662 + t663;
+                        t664
+                    } else {
+                        0.0
+                    };
+                    t661
+                };
+                t660
+            };
+            t655
+        };
+        let t665 = t342 * t342;
+        let t666 = t345 * t345;
+        let t667 = t347 * t643;
+        let t668 = t349 * t349;
+        let t669 = t274 * t654;
+        let t670 = state.r_l[2] * t360;
+        let t671 = t670 - params.g;
+        let t672 = t671 - p_star[2][2];
+        let t673 = t274 * t672;
+        let t674 = t276 * t672;
+        let t675 = t274 * t673;
+        let t676 = 2.0 * t675;
+        let t677 = t674 + t676;
+        let t678 = 4.0 * t677;
+        let t679 = 28.0 * t672;
+        let t680 = t280 * t672;
+        let t681 = t282 * t672;
+        let t682: f32 = if c30 {
+            let t683 = 36.0 * t673;
+            let t684 = t678 + t683;
+            let t685 = t684 + t679;
+            let t686 = 0.041666668 * t685;
+            t686
+        } else {
+            let t687: f32 = if c31 {
+                let t688 = t281 * t680;
+                let t689 = -0.16666667 * t688;
+                t689
+            } else {
+                let t690: f32 = if c32 {
+                    0.0
+                } else {
+                    let t691: f32 = if c33 {
+                        let t692 = t283 * t681;
+                        let t693 = 0.16666667 * t692;
+                        t693
+                    } else {
+                        let t694 = -36.0 * t673;
+                        let t695 = t678 + t694;
+                        let t696 = t679 + t695;
+                        let t697 = 0.041666668 * t696;
+                        t697
+                    };
+                    t691
+                };
+                t690
+            };
+            t687
+        };
+        let t698 = t672 + t682;
+        let t699 = 24.0 * t673;
+        let t700: f32 = if c30 {
+            let t701 = 36.0 * t672;
+            let t702 = t699 + t701;
+            let t703 = 0.041666668 * t702;
+            t703
+        } else {
+            let t704: f32 = if c31 {
+                let t705 = t281 * t672;
+                let t706 = t280 * t680;
+                let t707 = 2.0 * t706;
+                let t708 = t705 + t707;
+                let t709 = -0.16666667 * t708;
+                t709
+            } else {
+                let t710: f32 = if c32 {
+                    0.0
+                } else {
+                    let t711: f32 = if c33 {
+                        let t712 = t283 * t672;
+                        let t713 = t282 * t681;
+                        let t714 = 2.0 * t713;
+                        let t715 = t712 + t714;
+                        let t716 = 0.16666667 * t715;
+                        t716
+                    } else {
+                        let t717 = -36.0 * t672;
+                        let t718 = t699 + t717;
+                        let t719 = 0.041666668 * t718;
+                        t719
+                    };
+                    t711
+                };
+                t710
+            };
+            t704
+        };
+        let t720 = t643 + t698;
+        let t721 = t322 * t720;
+        let t722 = t324 * t720;
+        let t723: f32 = if c34 {
+            0.0
+        } else {
+            let t724: f32 = if c35 {
+                let t725 = t323 * t720;
+                let t726 = t322 * t721;
+                let t727 = -2.0 * t726;
+                let t728 = t727 - t725;
+                let t729 = t323 * t721;
+                let t730 = -2.0 * t729;
+                let t731 = t728 + t730;
+                let t732 = -t731;
+                t732
+            } else {
+                let t733: f32 = if c36 {
+                    t720
+                } else {
+                    let t734: f32 = if c37 {
+                        let t735 = t325 * t720;
+                        let t736 = t324 * t722;
+                        let t737 = 2.0 * t736;
+                        let t738 = t735 + t737;
+                        let t739 = t325 * t722;
+                        let t740 = 2.0 * t739;
+                        let t741 = t738 + t740;
+                        t741
+                    } else {
+                        0.0
+                    };
+                    t734
+                };
+                t733
+            };
+            t724
+        };
+        let t742 = t643 + t672;
+        let t743 = t665 * t742;
+        let t744 = t342 * t682;
+        let t745 = t284 * t743;
+        let t746 = t744 - t745;
+        let t747 = t666 * t746;
+        let t748: f32 = if c38 {
+            0.0
+        } else {
+            let t749 = -t747;
+            t749
+        };
+        let t750 = params.k * t748;
+        let t751 = t69 * t750;
+        let t752 = t667 + t751;
+        let t753 = t668 * t700;
+        let t754 = t349 * t752;
+        let t755 = t348 * t753;
+        let t756 = t754 - t755;
+        let t757 = t723 + t756;
+        let t758 = t82 * t672;
+        let t759 = t669 + t758;
+        let t760 = t352 * t753;
+        let t761 = t349 * t759;
+        let t762 = t761 - t760;
+        let t763 = t757 + t762;
+        let t764 = p_star[3][2] - t763;
+        let t765 = t96 * t192;
+        let t766 = t99 * t273;
+        let t767 = t102 * t355;
+        let t768 = t112 * t371;
+        let t769 = -2.0 * t768;
+        let t770 = t112 * t376;
+        let t771 = 2.0 * t770;
+        let t772 = t96 * t360;
+        let t773 = t381 * t487;
+        let t774 = t392 * t409;
+        let t775 = state.r_l[0] * t501;
+        let t776 = t765 + t775;
+        let t777 = state.r_l[1] * t632;
+        let t778 = t766 + t777;
+        let t779 = t776 + t778;
+        let t780 = state.r_l[2] * t764;
+        let t781 = t767 + t780;
+        let t782 = t779 + t781;
+        let t783 = t3 * t409;
+        let t784 = t783 - t113;
+        let t785 = t4 * t409;
+        let t786 = t769 + t785;
+        let t787 = t3 * t784;
+        let t788 = t787 - t768;
+        let t789 = -2.0 * t788;
+        let t790 = t789 - t786;
+        let t791 = t6 * t409;
+        let t792 = t113 + t791;
+        let t793 = t7 * t409;
+        let t794 = t771 + t793;
+        let t795 = t6 * t792;
+        let t796 = t770 + t795;
+        let t797 = 2.0 * t796;
+        let t798 = t794 + t797;
+        let t799: f32 = if c0 {
+            0.0
+        } else {
+            let t800: f32 = if c1 {
+                let t801 = t371 * t371;
+                let t802 = -2.0 * t801;
+                let t803 = t4 * t784;
+                let t804 = t802 + t803;
+                let t805 = -2.0 * t804;
+                let t806 = t790 + t805;
+                let t807 = -t806;
+                t807
+            } else {
+                let t808: f32 = if c2 {
+                    t409
+                } else {
+                    let t809: f32 = if c3 {
+                        let t810 = t376 * t376;
+                        let t811 = 2.0 * t810;
+                        let t812 = t7 * t792;
+                        let t813 = t811 + t812;
+                        let t814 = 2.0 * t813;
+                        let t815 = t798 + t814;
+                        t815
+                    } else {
+                        0.0
+                    };
+                    t809
+                };
+                t808
+            };
+            t800
+        };
+        let t816: f32 = if c0 {
+            0.0
+        } else {
+            let t817: f32 = if c1 {
+                let t818 = 6.0 * t784;
+                let t819 = -2.0 * t790;
+                let t820 = t818 + t819;
+                let t821 = -t820;
+                t821
+            } else {
+                let t822: f32 = if c2 {
+                    0.0
+                } else {
+                    let t823: f32 = if c3 {
+                        let t824 = 6.0 * t792;
+                        let t825 = 2.0 * t798;
+                        let t826 = t824 + t825;
+                        t826
+                    } else {
+                        0.0
+                    };
+                    t823
+                };
+                t822
+            };
+            t817
+        };
+        let t827 = t184 * t799;
+        let t828 = t773 + t827;
+        let t829 = t186 * t490;
+        let t830 = t112 * t816;
+        let t831 = t774 + t830;
+        let t832 = state.r_l[0] * t782;
+        let t833 = t772 + t832;
+        let t834 = t833 - p_star[3][0];
+        let t835 = t409 * t409;
+        let t836 = t112 * t834;
+        let t837 = t835 + t836;
+        let t838 = t409 * t410;
+        let t839 = 2.0 * t838;
+        let t840 = t113 * t834;
+        let t841 = t839 + t840;
+        let t842 = t112 * t837;
+        let t843 = t838 + t842;
+        let t844 = 2.0 * t843;
+        let t845 = t841 + t844;
+        let t846 = 4.0 * t845;
+        let t847 = 28.0 * t834;
+        let t848 = t117 * t834;
+        let t849 = t835 + t848;
+        let t850 = t119 * t834;
+        let t851 = t835 + t850;
+        let t852: f32 = if c12 {
+            let t853 = 36.0 * t837;
+            let t854 = t846 + t853;
+            let t855 = t854 + t847;
+            let t856 = 0.041666668 * t855;
+            t856
+        } else {
+            let t857: f32 = if c13 {
+                let t858 = t417 * t417;
+                let t859 = 2.0 * t858;
+                let t860 = t118 * t849;
+                let t861 = t859 + t860;
+                let t862 = -0.16666667 * t861;
+                t862
+            } else {
+                let t863: f32 = if c14 {
+                    0.0
+                } else {
+                    let t864: f32 = if c15 {
+                        let t865 = t418 * t418;
+                        let t866 = 2.0 * t865;
+                        let t867 = t120 * t851;
+                        let t868 = t866 + t867;
+                        let t869 = 0.16666667 * t868;
+                        t869
+                    } else {
+                        let t870 = -36.0 * t837;
+                        let t871 = t846 + t870;
+                        let t872 = t847 + t871;
+                        let t873 = 0.041666668 * t872;
+                        t873
+                    };
+                    t864
+                };
+                t863
+            };
+            t857
+        };
+        let t874 = 24.0 * t837;
+        let t875: f32 = if c12 {
+            let t876 = 36.0 * t834;
+            let t877 = t874 + t876;
+            let t878 = 0.041666668 * t877;
+            t878
+        } else {
+            let t879: f32 = if c13 {
+                let t880 = t409 * t417;
+                let t881 = 2.0 * t880;
+                let t882 = t118 * t834;
+                let t883 = t881 + t882;
+                let t884 = t117 * t849;
+                let t885 = t880 + t884;
+                let t886 = 2.0 * t885;
+                let t887 = t883 + t886;
+                let t888 = -0.16666667 * t887;
+                t888
+            } else {
+                let t889: f32 = if c14 {
+                    0.0
+                } else {
+                    let t890: f32 = if c15 {
+                        let t891 = t409 * t418;
+                        let t892 = 2.0 * t891;
+                        let t893 = t120 * t834;
+                        let t894 = t892 + t893;
+                        let t895 = t119 * t851;
+                        let t896 = t891 + t895;
+                        let t897 = 2.0 * t896;
+                        let t898 = t894 + t897;
+                        let t899 = 0.16666667 * t898;
+                        t899
+                    } else {
+                        let t900 = -36.0 * t834;
+                        let t901 = t874 + t900;
+                        let t902 = 0.041666668 * t901;
+                        t902
+                    };
+                    t890
+                };
+                t889
+            };
+            t879
+        };
+        let t903: f32 = if c16 {
+            0.0
+        } else {
+            let t904 = t834 + t852;
+            let t905 = t799 + t904;
+            let t906 = t457 * t457;
+            let t907: f32 = if c17 {
+                let t908 = t159 * t905;
+                let t909 = t908 - t906;
+                let t910 = t457 * t458;
+                let t911 = -2.0 * t910;
+                let t912 = t160 * t905;
+                let t913 = t911 + t912;
+                let t914 = t159 * t909;
+                let t915 = t914 - t910;
+                let t916 = -2.0 * t915;
+                let t917 = t916 - t913;
+                let t918 = t458 * t458;
+                let t919 = -2.0 * t918;
+                let t920 = t160 * t909;
+                let t921 = t919 + t920;
+                let t922 = -2.0 * t921;
+                let t923 = t917 + t922;
+                let t924 = -t923;
+                t924
+            } else {
+                let t925: f32 = if c18 {
+                    t905
+                } else {
+                    let t926: f32 = if c19 {
+                        let t927 = t161 * t905;
+                        let t928 = t906 + t927;
+                        let t929 = t457 * t459;
+                        let t930 = 2.0 * t929;
+                        let t931 = t162 * t905;
+                        let t932 = t930 + t931;
+                        let t933 = t161 * t928;
+                        let t934 = t929 + t933;
+                        let t935 = 2.0 * t934;
+                        let t936 = t932 + t935;
+                        let t937 = t459 * t459;
+                        let t938 = 2.0 * t937;
+                        let t939 = t162 * t928;
+                        let t940 = t938 + t939;
+                        let t941 = 2.0 * t940;
+                        let t942 = t936 + t941;
+                        t942
+                    } else {
+                        0.0
+                    };
+                    t926
+                };
+                t925
+            };
+            t907
+        };
+        let t943: f32 = if c20 {
+            0.0
+        } else {
+            let t944 = t179 * t480;
+            let t945 = t182 * t484;
+            let t946 = t799 + t834;
+            let t947 = t479 * t944;
+            let t948 = -2.0 * t947;
+            let t949 = t403 * t946;
+            let t950 = t948 + t949;
+            let t951 = t419 * t480;
+            let t952 = t179 * t852;
+            let t953 = t952 - t951;
+            let t954 = t121 * t950;
+            let t955 = t951 + t954;
+            let t956 = t953 - t955;
+            let t957 = t483 * t945;
+            let t958 = -2.0 * t957;
+            let t959 = t404 * t956;
+            let t960 = t958 + t959;
+            let t961 = -t960;
+            t961
+        };
+        let t962 = params.k * t943;
+        let t963 = t9 * t962;
+        let t964 = t773 + t963;
+        let t965 = t828 + t964;
+        let t966 = t437 * t829;
+        let t967 = -2.0 * t966;
+        let t968 = t406 * t875;
+        let t969 = t967 + t968;
+        let t970 = t489 * t490;
+        let t971 = t186 * t965;
+        let t972 = t971 - t970;
+        let t973 = t185 * t969;
+        let t974 = t970 + t973;
+        let t975 = t972 - t974;
+        let t976 = t903 + t975;
+        let t977 = t22 * t834;
+        let t978 = t774 + t977;
+        let t979 = t831 + t978;
+        let t980 = t490 * t496;
+        let t981 = t189 * t969;
+        let t982 = t980 + t981;
+        let t983 = t186 * t979;
+        let t984 = t983 - t980;
+        let t985 = t984 - t982;
+        let t986 = t976 + t985;
+        let t987 = p_star[4][0] - t986;
+        let t988 = t193 * t502;
+        let t989 = -2.0 * t988;
+        let t990 = t193 * t507;
+        let t991 = 2.0 * t990;
+        let t992 = t99 * t360;
+        let t993 = t512 * t618;
+        let t994 = t523 * t540;
+        let t995 = t33 * t540;
+        let t996 = t995 - t194;
+        let t997 = t34 * t540;
+        let t998 = t989 + t997;
+        let t999 = t33 * t996;
+        let t1000 = t999 - t988;
+        let t1001 = -2.0 * t1000;
+        let t1002 = t1001 - t998;
+        let t1003 = t36 * t540;
+        let t1004 = t194 + t1003;
+        let t1005 = t37 * t540;
+        let t1006 = t991 + t1005;
+        let t1007 = t36 * t1004;
+        let t1008 = t990 + t1007;
+        let t1009 = 2.0 * t1008;
+        let t1010 = t1006 + t1009;
+        let t1011: f32 = if c4 {
+            0.0
+        } else {
+            let t1012: f32 = if c5 {
+                let t1013 = t502 * t502;
+                let t1014 = -2.0 * t1013;
+                let t1015 = t34 * t996;
+                let t1016 = t1014 + t1015;
+                let t1017 = -2.0 * t1016;
+                let t1018 = t1002 + t1017;
+                let t1019 = -t1018;
+                t1019
+            } else {
+                let t1020: f32 = if c6 {
+                    t540
+                } else {
+                    let t1021: f32 = if c7 {
+                        let t1022 = t507 * t507;
+                        let t1023 = 2.0 * t1022;
+                        let t1024 = t37 * t1004;
+                        let t1025 = t1023 + t1024;
+                        let t1026 = 2.0 * t1025;
+                        let t1027 = t1010 + t1026;
+                        t1027
+                    } else {
+                        0.0
+                    };
+                    t1021
+                };
+                t1020
+            };
+            t1012
+        };
+        let t1028: f32 = if c4 {
+            0.0
+        } else {
+            let t1029: f32 = if c5 {
+                let t1030 = 6.0 * t996;
+                let t1031 = -2.0 * t1002;
+                let t1032 = t1030 + t1031;
+                let t1033 = -t1032;
+                t1033
+            } else {
+                let t1034: f32 = if c6 {
+                    0.0
+                } else {
+                    let t1035: f32 = if c7 {
+                        let t1036 = 6.0 * t1004;
+                        let t1037 = 2.0 * t1010;
+                        let t1038 = t1036 + t1037;
+                        t1038
+                    } else {
+                        0.0
+                    };
+                    t1035
+                };
+                t1034
+            };
+            t1029
+        };
+        let t1039 = t265 * t1011;
+        let t1040 = t993 + t1039;
+        let t1041 = t267 * t621;
+        let t1042 = t193 * t1028;
+        let t1043 = t994 + t1042;
+        let t1044 = state.r_l[1] * t782;
+        let t1045 = t992 + t1044;
+        let t1046 = t1045 - p_star[3][1];
+        let t1047 = t540 * t540;
+        let t1048 = t193 * t1046;
+        let t1049 = t1047 + t1048;
+        let t1050 = t540 * t541;
+        let t1051 = 2.0 * t1050;
+        let t1052 = t194 * t1046;
+        let t1053 = t1051 + t1052;
+        let t1054 = t193 * t1049;
+        let t1055 = t1050 + t1054;
+        let t1056 = 2.0 * t1055;
+        let t1057 = t1053 + t1056;
+        let t1058 = 4.0 * t1057;
+        let t1059 = 28.0 * t1046;
+        let t1060 = t198 * t1046;
+        let t1061 = t1047 + t1060;
+        let t1062 = t200 * t1046;
+        let t1063 = t1047 + t1062;
+        let t1064: f32 = if c21 {
+            let t1065 = 36.0 * t1049;
+            let t1066 = t1058 + t1065;
+            let t1067 = t1066 + t1059;
+            let t1068 = 0.041666668 * t1067;
+            t1068
+        } else {
+            let t1069: f32 = if c22 {
+                let t1070 = t548 * t548;
+                let t1071 = 2.0 * t1070;
+                let t1072 = t199 * t1061;
+                let t1073 = t1071 + t1072;
+                let t1074 = -0.16666667 * t1073;
+                t1074
+            } else {
+                let t1075: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1076: f32 = if c24 {
+                        let t1077 = t549 * t549;
+                        let t1078 = 2.0 * t1077;
+                        let t1079 = t201 * t1063;
+                        let t1080 = t1078 + t1079;
+                        let t1081 = 0.16666667 * t1080;
+                        t1081
+                    } else {
+                        let t1082 = -36.0 * t1049;
+                        let t1083 = t1058 + t1082;
+                        let t1084 = t1059 + t1083;
+                        let t1085 = 0.041666668 * t1084;
+                        t1085
+                    };
+                    t1076
+                };
+                t1075
+            };
+            t1069
+        };
+        let t1086 = 24.0 * t1049;
+        let t1087: f32 = if c21 {
+            let t1088 = 36.0 * t1046;
+            let t1089 = t1086 + t1088;
+            let t1090 = 0.041666668 * t1089;
+            t1090
+        } else {
+            let t1091: f32 = if c22 {
+                let t1092 = t540 * t548;
+                let t1093 = 2.0 * t1092;
+                let t1094 = t199 * t1046;
+                let t1095 = t1093 + t1094;
+                let t1096 = t198 * t1061;
+                let t1097 = t1092 + t1096;
+                let t1098 = 2.0 * t1097;
+                let t1099 = t1095 + t1098;
+                let t1100 = -0.16666667 * t1099;
+                t1100
+            } else {
+                let t1101: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1102: f32 = if c24 {
+                        let t1103 = t540 * t549;
+                        let t1104 = 2.0 * t1103;
+                        let t1105 = t201 * t1046;
+                        let t1106 = t1104 + t1105;
+                        let t1107 = t200 * t1063;
+                        let t1108 = t1103 + t1107;
+                        let t1109 = 2.0 * t1108;
+                        let t1110 = t1106 + t1109;
+                        let t1111 = 0.16666667 * t1110;
+                        t1111
+                    } else {
+                        let t1112 = -36.0 * t1046;
+                        let t1113 = t1086 + t1112;
+                        let t1114 = 0.041666668 * t1113;
+                        t1114
+                    };
+                    t1102
+                };
+                t1101
+            };
+            t1091
+        };
+        let t1115: f32 = if c25 {
+            0.0
+        } else {
+            let t1116 = t1046 + t1064;
+            let t1117 = t1011 + t1116;
+            let t1118 = t588 * t588;
+            let t1119: f32 = if c26 {
+                let t1120 = t240 * t1117;
+                let t1121 = t1120 - t1118;
+                let t1122 = t588 * t589;
+                let t1123 = -2.0 * t1122;
+                let t1124 = t241 * t1117;
+                let t1125 = t1123 + t1124;
+                let t1126 = t240 * t1121;
+                let t1127 = t1126 - t1122;
+                let t1128 = -2.0 * t1127;
+                let t1129 = t1128 - t1125;
+                let t1130 = t589 * t589;
+                let t1131 = -2.0 * t1130;
+                let t1132 = t241 * t1121;
+                let t1133 = t1131 + t1132;
+                let t1134 = -2.0 * t1133;
+                let t1135 = t1129 + t1134;
+                let t1136 = -t1135;
+                t1136
+            } else {
+                let t1137: f32 = if c27 {
+                    t1117
+                } else {
+                    let t1138: f32 = if c28 {
+                        let t1139 = t242 * t1117;
+                        let t1140 = t1118 + t1139;
+                        let t1141 = t588 * t590;
+                        let t1142 = 2.0 * t1141;
+                        let t1143 = t243 * t1117;
+                        let t1144 = t1142 + t1143;
+                        let t1145 = t242 * t1140;
+                        let t1146 = t1141 + t1145;
+                        let t1147 = 2.0 * t1146;
+                        let t1148 = t1144 + t1147;
+                        let t1149 = t590 * t590;
+                        let t1150 = 2.0 * t1149;
+                        let t1151 = t243 * t1140;
+                        let t1152 = t1150 + t1151;
+                        let t1153 = 2.0 * t1152;
+                        let t1154 = t1148 + t1153;
+                        t1154
+                    } else {
+                        0.0
+                    };
+                    t1138
+                };
+                t1137
+            };
+            t1119
+        };
+        let t1155: f32 = if c29 {
+            0.0
+        } else {
+            let t1156 = t260 * t611;
+            let t1157 = t263 * t615;
+            let t1158 = t1011 + t1046;
+            let t1159 = t610 * t1156;
+            let t1160 = -2.0 * t1159;
+            let t1161 = t534 * t1158;
+            let t1162 = t1160 + t1161;
+            let t1163 = t550 * t611;
+            let t1164 = t260 * t1064;
+            let t1165 = t1164 - t1163;
+            let t1166 = t202 * t1162;
+            let t1167 = t1163 + t1166;
+            let t1168 = t1165 - t1167;
+            let t1169 = t614 * t1157;
+            let t1170 = -2.0 * t1169;
+            let t1171 = t535 * t1168;
+            let t1172 = t1170 + t1171;
+            let t1173 = -t1172;
+            t1173
+        };
+        let t1174 = params.k * t1155;
+        let t1175 = t39 * t1174;
+        let t1176 = t993 + t1175;
+        let t1177 = t1040 + t1176;
+        let t1178 = t568 * t1041;
+        let t1179 = -2.0 * t1178;
+        let t1180 = t537 * t1087;
+        let t1181 = t1179 + t1180;
+        let t1182 = t620 * t621;
+        let t1183 = t267 * t1177;
+        let t1184 = t1183 - t1182;
+        let t1185 = t266 * t1181;
+        let t1186 = t1182 + t1185;
+        let t1187 = t1184 - t1186;
+        let t1188 = t1115 + t1187;
+        let t1189 = t52 * t1046;
+        let t1190 = t994 + t1189;
+        let t1191 = t1043 + t1190;
+        let t1192 = t621 * t627;
+        let t1193 = t270 * t1181;
+        let t1194 = t1192 + t1193;
+        let t1195 = t267 * t1191;
+        let t1196 = t1195 - t1192;
+        let t1197 = t1196 - t1194;
+        let t1198 = t1188 + t1197;
+        let t1199 = p_star[4][1] - t1198;
+        let t1200 = t274 * t633;
+        let t1201 = -2.0 * t1200;
+        let t1202 = t274 * t638;
+        let t1203 = 2.0 * t1202;
+        let t1204 = t102 * t360;
+        let t1205 = t643 * t750;
+        let t1206 = t654 * t672;
+        let t1207 = t63 * t672;
+        let t1208 = t1207 - t276;
+        let t1209 = t64 * t672;
+        let t1210 = t1201 + t1209;
+        let t1211 = t63 * t1208;
+        let t1212 = t1211 - t1200;
+        let t1213 = -2.0 * t1212;
+        let t1214 = t1213 - t1210;
+        let t1215 = t66 * t672;
+        let t1216 = t276 + t1215;
+        let t1217 = t67 * t672;
+        let t1218 = t1203 + t1217;
+        let t1219 = t66 * t1216;
+        let t1220 = t1202 + t1219;
+        let t1221 = 2.0 * t1220;
+        let t1222 = t1218 + t1221;
+        let t1223: f32 = if c8 {
+            0.0
+        } else {
+            let t1224: f32 = if c9 {
+                let t1225 = t633 * t633;
+                let t1226 = -2.0 * t1225;
+                let t1227 = t64 * t1208;
+                let t1228 = t1226 + t1227;
+                let t1229 = -2.0 * t1228;
+                let t1230 = t1214 + t1229;
+                let t1231 = -t1230;
+                t1231
+            } else {
+                let t1232: f32 = if c10 {
+                    t672
+                } else {
+                    let t1233: f32 = if c11 {
+                        let t1234 = t638 * t638;
+                        let t1235 = 2.0 * t1234;
+                        let t1236 = t67 * t1216;
+                        let t1237 = t1235 + t1236;
+                        let t1238 = 2.0 * t1237;
+                        let t1239 = t1222 + t1238;
+                        t1239
+                    } else {
+                        0.0
+                    };
+                    t1233
+                };
+                t1232
+            };
+            t1224
+        };
+        let t1240: f32 = if c8 {
+            0.0
+        } else {
+            let t1241: f32 = if c9 {
+                let t1242 = 6.0 * t1208;
+                let t1243 = -2.0 * t1214;
+                let t1244 = t1242 + t1243;
+                let t1245 = -t1244;
+                t1245
+            } else {
+                let t1246: f32 = if c10 {
+                    0.0
+                } else {
+                    let t1247: f32 = if c11 {
+                        let t1248 = 6.0 * t1216;
+                        let t1249 = 2.0 * t1222;
+                        let t1250 = t1248 + t1249;
+                        t1250
+                    } else {
+                        0.0
+                    };
+                    t1247
+                };
+                t1246
+            };
+            t1241
+        };
+        let t1251 = t347 * t1223;
+        let t1252 = t1205 + t1251;
+        let t1253 = t349 * t753;
+        let t1254 = t274 * t1240;
+        let t1255 = t1206 + t1254;
+        let t1256 = state.r_l[2] * t782;
+        let t1257 = t1204 + t1256;
+        let t1258 = t1257 - p_star[3][2];
+        let t1259 = t672 * t672;
+        let t1260 = t274 * t1258;
+        let t1261 = t1259 + t1260;
+        let t1262 = t672 * t673;
+        let t1263 = 2.0 * t1262;
+        let t1264 = t276 * t1258;
+        let t1265 = t1263 + t1264;
+        let t1266 = t274 * t1261;
+        let t1267 = t1262 + t1266;
+        let t1268 = 2.0 * t1267;
+        let t1269 = t1265 + t1268;
+        let t1270 = 4.0 * t1269;
+        let t1271 = 28.0 * t1258;
+        let t1272 = t280 * t1258;
+        let t1273 = t1259 + t1272;
+        let t1274 = t282 * t1258;
+        let t1275 = t1259 + t1274;
+        let t1276: f32 = if c30 {
+            let t1277 = 36.0 * t1261;
+            let t1278 = t1270 + t1277;
+            let t1279 = t1278 + t1271;
+            let t1280 = 0.041666668 * t1279;
+            t1280
+        } else {
+            let t1281: f32 = if c31 {
+                let t1282 = t680 * t680;
+                let t1283 = 2.0 * t1282;
+                let t1284 = t281 * t1273;
+                let t1285 = t1283 + t1284;
+                let t1286 = -0.16666667 * t1285;
+                t1286
+            } else {
+                let t1287: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1288: f32 = if c33 {
+                        let t1289 = t681 * t681;
+                        let t1290 = 2.0 * t1289;
+                        let t1291 = t283 * t1275;
+                        let t1292 = t1290 + t1291;
+                        let t1293 = 0.16666667 * t1292;
+                        t1293
+                    } else {
+                        let t1294 = -36.0 * t1261;
+                        let t1295 = t1270 + t1294;
+                        let t1296 = t1271 + t1295;
+                        let t1297 = 0.041666668 * t1296;
+                        t1297
+                    };
+                    t1288
+                };
+                t1287
+            };
+            t1281
+        };
+        let t1298 = 24.0 * t1261;
+        let t1299: f32 = if c30 {
+            let t1300 = 36.0 * t1258;
+            let t1301 = t1298 + t1300;
+            let t1302 = 0.041666668 * t1301;
+            t1302
+        } else {
+            let t1303: f32 = if c31 {
+                let t1304 = t672 * t680;
+                let t1305 = 2.0 * t1304;
+                let t1306 = t281 * t1258;
+                let t1307 = t1305 + t1306;
+                let t1308 = t280 * t1273;
+                let t1309 = t1304 + t1308;
+                let t1310 = 2.0 * t1309;
+                let t1311 = t1307 + t1310;
+                let t1312 = -0.16666667 * t1311;
+                t1312
+            } else {
+                let t1313: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1314: f32 = if c33 {
+                        let t1315 = t672 * t681;
+                        let t1316 = 2.0 * t1315;
+                        let t1317 = t283 * t1258;
+                        let t1318 = t1316 + t1317;
+                        let t1319 = t282 * t1275;
+                        let t1320 = t1315 + t1319;
+                        let t1321 = 2.0 * t1320;
+                        let t1322 = t1318 + t1321;
+                        let t1323 = 0.16666667 * t1322;
+                        t1323
+                    } else {
+                        let t1324 = -36.0 * t1258;
+                        let t1325 = t1298 + t1324;
+                        let t1326 = 0.041666668 * t1325;
+                        t1326
+                    };
+                    t1314
+                };
+                t1313
+            };
+            t1303
+        };
+        let t1327: f32 = if c34 {
+            0.0
+        } else {
+            let t1328 = t1258 + t1276;
+            let t1329 = t1223 + t1328;
+            let t1330 = t720 * t720;
+            let t1331: f32 = if c35 {
+                let t1332 = t322 * t1329;
+                let t1333 = t1332 - t1330;
+                let t1334 = t720 * t721;
+                let t1335 = -2.0 * t1334;
+                let t1336 = t323 * t1329;
+                let t1337 = t1335 + t1336;
+                let t1338 = t322 * t1333;
+                let t1339 = t1338 - t1334;
+                let t1340 = -2.0 * t1339;
+                let t1341 = t1340 - t1337;
+                let t1342 = t721 * t721;
+                let t1343 = -2.0 * t1342;
+                let t1344 = t323 * t1333;
+                let t1345 = t1343 + t1344;
+                let t1346 = -2.0 * t1345;
+                let t1347 = t1341 + t1346;
+                let t1348 = -t1347;
+                t1348
+            } else {
+                let t1349: f32 = if c36 {
+                    t1329
+                } else {
+                    let t1350: f32 = if c37 {
+                        let t1351 = t324 * t1329;
+                        let t1352 = t1330 + t1351;
+                        let t1353 = t720 * t722;
+                        let t1354 = 2.0 * t1353;
+                        let t1355 = t325 * t1329;
+                        let t1356 = t1354 + t1355;
+                        let t1357 = t324 * t1352;
+                        let t1358 = t1353 + t1357;
+                        let t1359 = 2.0 * t1358;
+                        let t1360 = t1356 + t1359;
+                        let t1361 = t722 * t722;
+                        let t1362 = 2.0 * t1361;
+                        let t1363 = t325 * t1352;
+                        let t1364 = t1362 + t1363;
+                        let t1365 = 2.0 * t1364;
+                        let t1366 = t1360 + t1365;
+                        t1366
+                    } else {
+                        0.0
+                    };
+                    t1350
+                };
+                t1349
+            };
+            t1331
+        };
+        let t1367: f32 = if c38 {
+            0.0
+        } else {
+            let t1368 = t342 * t743;
+            let t1369 = t345 * t747;
+            let t1370 = t1223 + t1258;
+            let t1371 = t742 * t1368;
+            let t1372 = -2.0 * t1371;
+            let t1373 = t665 * t1370;
+            let t1374 = t1372 + t1373;
+            let t1375 = t682 * t743;
+            let t1376 = t342 * t1276;
+            let t1377 = t1376 - t1375;
+            let t1378 = t284 * t1374;
+            let t1379 = t1375 + t1378;
+            let t1380 = t1377 - t1379;
+            let t1381 = t746 * t1369;
+            let t1382 = -2.0 * t1381;
+            let t1383 = t666 * t1380;
+            let t1384 = t1382 + t1383;
+            let t1385 = -t1384;
+            t1385
+        };
+        let t1386 = params.k * t1367;
+        let t1387 = t69 * t1386;
+        let t1388 = t1205 + t1387;
+        let t1389 = t1252 + t1388;
+        let t1390 = t700 * t1253;
+        let t1391 = -2.0 * t1390;
+        let t1392 = t668 * t1299;
+        let t1393 = t1391 + t1392;
+        let t1394 = t752 * t753;
+        let t1395 = t349 * t1389;
+        let t1396 = t1395 - t1394;
+        let t1397 = t348 * t1393;
+        let t1398 = t1394 + t1397;
+        let t1399 = t1396 - t1398;
+        let t1400 = t1327 + t1399;
+        let t1401 = t82 * t1258;
+        let t1402 = t1206 + t1401;
+        let t1403 = t1255 + t1402;
+        let t1404 = t753 * t759;
+        let t1405 = t352 * t1393;
+        let t1406 = t1404 + t1405;
+        let t1407 = t349 * t1403;
+        let t1408 = t1407 - t1404;
+        let t1409 = t1408 - t1406;
+        let t1410 = t1400 + t1409;
+        let t1411 = p_star[4][2] - t1410;
+        let t1412 = t367 * t367;
+        let t1413 = t192 * t501;
+        let t1414 = t273 * t632;
+        let t1415 = t1413 + t1414;
+        let t1416 = t355 * t764;
+        let t1417 = t1415 + t1416;
+        let t1418 = t367 * t1417;
+        let t1419 = t1412 * t1418;
+        let t1420 = t367 * t501;
+        let t1421 = t192 * t1419;
+        let t1422 = t1420 - t1421;
+        let t1423 = t367 * t632;
+        let t1424 = t273 * t1419;
+        let t1425 = t1423 - t1424;
+        let t1426 = t367 * t764;
+        let t1427 = t355 * t1419;
+        let t1428 = t1426 - t1427;
+        let t1429 = t367 * t1419;
+        let t1430 = t501 * t501;
+        let t1431 = t192 * t987;
+        let t1432 = t1430 + t1431;
+        let t1433 = t632 * t632;
+        let t1434 = t273 * t1199;
+        let t1435 = t1433 + t1434;
+        let t1436 = t1432 + t1435;
+        let t1437 = t764 * t764;
+        let t1438 = t355 * t1411;
+        let t1439 = t1437 + t1438;
+        let t1440 = t1436 + t1439;
+        let t1441 = t1417 * t1419;
+        let t1442 = t367 * t1440;
+        let t1443 = t1442 - t1441;
+        let t1444 = t1418 * t1429;
+        let t1445 = -2.0 * t1444;
+        let t1446 = t1412 * t1443;
+        let t1447 = t1445 + t1446;
+        let t1448 = t501 * t1419;
+        let t1449 = t367 * t987;
+        let t1450 = t1449 - t1448;
+        let t1451 = t192 * t1447;
+        let t1452 = t1448 + t1451;
+        let t1453 = t1450 - t1452;
+        let t1454 = t632 * t1419;
+        let t1455 = t367 * t1199;
+        let t1456 = t1455 - t1454;
+        let t1457 = t273 * t1447;
+        let t1458 = t1454 + t1457;
+        let t1459 = t1456 - t1458;
+        let t1460 = t764 * t1419;
+        let t1461 = t367 * t1411;
+        let t1462 = t1461 - t1460;
+        let t1463 = t355 * t1447;
+        let t1464 = t1460 + t1463;
+        let t1465 = t1462 - t1464;
+        let t1466 = state.r_l[1] * t370;
+        let t1467 = state.r_l[2] * t369;
+        let t1468 = t1466 - t1467;
+        let t1469 = params.k_r * t1468;
+        let t1470 = t369 * t1428;
+        let t1471 = t370 * t1425;
+        let t1472 = t1470 - t1471;
+        let t1473 = t1469 + t1472;
+        let t1474 = t93 * t366;
+        let t1475 = t238 * t239;
+        let t1476 = t320 * t321;
+        let t1477 = state.r_l[1] * t1476;
+        let t1478 = state.r_l[2] * t1475;
+        let t1479 = t1477 - t1478;
+        let t1480 = t1474 * t1479;
+        let t1481 = t1473 - t1480;
+        let t1482 = state.r_l[2] * t368;
+        let t1483 = state.r_l[0] * t370;
+        let t1484 = t1482 - t1483;
+        let t1485 = params.k_r * t1484;
+        let t1486 = t370 * t1422;
+        let t1487 = t368 * t1428;
+        let t1488 = t1486 - t1487;
+        let t1489 = t1485 + t1488;
+        let t1490 = t157 * t158;
+        let t1491 = state.r_l[2] * t1490;
+        let t1492 = state.r_l[0] * t1476;
+        let t1493 = t1491 - t1492;
+        let t1494 = t1474 * t1493;
+        let t1495 = t1489 - t1494;
+        let t1496 = state.r_l[0] * t369;
+        let t1497 = state.r_l[1] * t368;
+        let t1498 = t1496 - t1497;
+        let t1499 = params.k_r * t1498;
+        let t1500 = t368 * t1425;
+        let t1501 = t369 * t1422;
+        let t1502 = t1500 - t1501;
+        let t1503 = t1499 + t1502;
+        let t1504 = state.r_l[0] * t1475;
+        let t1505 = state.r_l[1] * t1490;
+        let t1506 = t1504 - t1505;
+        let t1507 = t1474 * t1506;
+        let t1508 = t1503 - t1507;
+        let t1509 = t99 * t370;
+        let t1510 = t102 * t369;
+        let t1511 = t99 * t1476;
+        let t1512 = t102 * t1475;
+        let t1513 = state.r_l[1] * t1428;
+        let t1514 = t1509 + t1513;
+        let t1515 = state.r_l[2] * t1425;
+        let t1516 = t1510 + t1515;
+        let t1517 = t1514 - t1516;
+        let t1518 = params.k_r * t1517;
+        let t1519 = t1425 * t1428;
+        let t1520 = t369 * t1465;
+        let t1521 = t1519 + t1520;
+        let t1522 = t370 * t1459;
+        let t1523 = t1519 + t1522;
+        let t1524 = t1521 - t1523;
+        let t1525 = t1518 + t1524;
+        let t1526 = t93 * t1418;
+        let t1527 = t239 * t568;
+        let t1528 = t238 * t588;
+        let t1529 = t1527 + t1528;
+        let t1530 = t321 * t700;
+        let t1531 = t320 * t720;
+        let t1532 = t1530 + t1531;
+        let t1533 = state.r_l[1] * t1532;
+        let t1534 = t1511 + t1533;
+        let t1535 = state.r_l[2] * t1529;
+        let t1536 = t1512 + t1535;
+        let t1537 = t1534 - t1536;
+        let t1538 = t1479 * t1526;
+        let t1539 = t1474 * t1537;
+        let t1540 = t1538 + t1539;
+        let t1541 = t1525 - t1540;
+        let t1542 = t102 * t368;
+        let t1543 = t96 * t370;
+        let t1544 = t102 * t1490;
+        let t1545 = t96 * t1476;
+        let t1546 = state.r_l[2] * t1422;
+        let t1547 = t1542 + t1546;
+        let t1548 = state.r_l[0] * t1428;
+        let t1549 = t1543 + t1548;
+        let t1550 = t1547 - t1549;
+        let t1551 = params.k_r * t1550;
+        let t1552 = t1422 * t1428;
+        let t1553 = t370 * t1453;
+        let t1554 = t1552 + t1553;
+        let t1555 = t368 * t1465;
+        let t1556 = t1552 + t1555;
+        let t1557 = t1554 - t1556;
+        let t1558 = t1551 + t1557;
+        let t1559 = t158 * t437;
+        let t1560 = t157 * t457;
+        let t1561 = t1559 + t1560;
+        let t1562 = state.r_l[2] * t1561;
+        let t1563 = t1544 + t1562;
+        let t1564 = state.r_l[0] * t1532;
+        let t1565 = t1545 + t1564;
+        let t1566 = t1563 - t1565;
+        let t1567 = t1493 * t1526;
+        let t1568 = t1474 * t1566;
+        let t1569 = t1567 + t1568;
+        let t1570 = t1558 - t1569;
+        let t1571 = t96 * t369;
+        let t1572 = t99 * t368;
+        let t1573 = t96 * t1475;
+        let t1574 = t99 * t1490;
+        let t1575 = state.r_l[0] * t1425;
+        let t1576 = t1571 + t1575;
+        let t1577 = state.r_l[1] * t1422;
+        let t1578 = t1572 + t1577;
+        let t1579 = t1576 - t1578;
+        let t1580 = params.k_r * t1579;
+        let t1581 = t1422 * t1425;
+        let t1582 = t368 * t1459;
+        let t1583 = t1581 + t1582;
+        let t1584 = t369 * t1453;
+        let t1585 = t1581 + t1584;
+        let t1586 = t1583 - t1585;
+        let t1587 = t1580 + t1586;
+        let t1588 = state.r_l[0] * t1529;
+        let t1589 = t1573 + t1588;
+        let t1590 = state.r_l[1] * t1561;
+        let t1591 = t1574 + t1590;
+        let t1592 = t1589 - t1591;
+        let t1593 = t1506 * t1526;
+        let t1594 = t1474 * t1592;
+        let t1595 = t1593 + t1594;
+        let t1596 = t1587 - t1595;
+        let t1597 = state.omega_l[1] - t1495;
+        let t1598 = state.omega_l[2] - t1508;
+        let t1599 = t103 * t368;
+        let t1600 = t99 * t1598;
+        let t1601 = t102 * t1597;
+        let t1602 = t1600 - t1601;
+        let t1603 = t1599 + t1602;
+        let t1604 = state.r_l[1] * t1598;
+        let t1605 = state.r_l[2] * t1597;
+        let t1606 = t1604 - t1605;
+        let t1607 = params.k_w * t1606;
+        let t1608 = t1603 + t1607;
+        let t1609 = state.r_l[1] * t1596;
+        let t1610 = state.r_l[2] * t1570;
+        let t1611 = t1609 - t1610;
+        let t1612 = t1608 - t1611;
+        let t1613 = state.omega_l[0] - t1481;
+        let t1614 = t103 * t369;
+        let t1615 = t102 * t1613;
+        let t1616 = t96 * t1598;
+        let t1617 = t1615 - t1616;
+        let t1618 = t1614 + t1617;
+        let t1619 = state.r_l[2] * t1613;
+        let t1620 = state.r_l[0] * t1598;
+        let t1621 = t1619 - t1620;
+        let t1622 = params.k_w * t1621;
+        let t1623 = t1618 + t1622;
+        let t1624 = state.r_l[2] * t1541;
+        let t1625 = state.r_l[0] * t1596;
+        let t1626 = t1624 - t1625;
+        let t1627 = t1623 - t1626;
+        let t1628 = t103 * t370;
+        let t1629 = t96 * t1597;
+        let t1630 = t99 * t1613;
+        let t1631 = t1629 - t1630;
+        let t1632 = t1628 + t1631;
+        let t1633 = state.r_l[0] * t1597;
+        let t1634 = state.r_l[1] * t1613;
+        let t1635 = t1633 - t1634;
+        let t1636 = params.k_w * t1635;
+        let t1637 = t1632 + t1636;
+        let t1638 = state.r_l[0] * t1570;
+        let t1639 = state.r_l[1] * t1541;
+        let t1640 = t1638 - t1639;
+        let t1641 = t1637 - t1640;
+        let t1642 = state.r_l[0] * t1612;
+        let t1643 = state.r_l[1] * t1627;
+        let t1644 = t1642 + t1643;
+        let t1645 = state.r_l[2] * t1641;
+        let t1646 = t1644 + t1645;
+        let t1647 = state.r_l[0] * t1646;
+        let t1648 = t1612 - t1647;
+        let t1649 = t104 * t1648;
+        let t1650 = t105 * t360;
+        let t1651 = t1650 - t111;
+        let t1652 = state.r_l[0] * t1651;
+        let t1653 = t1649 + t1652;
+        let t1654 = state.r_l[1] * t1646;
+        let t1655 = t1627 - t1654;
+        let t1656 = t104 * t1655;
+        let t1657 = state.r_l[1] * t1651;
+        let t1658 = t1656 + t1657;
+        let t1659 = state.r_l[2] * t1646;
+        let t1660 = t1641 - t1659;
+        let t1661 = t104 * t1660;
+        let t1662 = state.r_l[2] * t1651;
+        let t1663 = t1661 + t1662;
+        Command {
+            tension: t360,
+            tau: [t1612, t1627, t1641],
+            vehicle_force: [t1653, t1658, t1663],
+        }
+    }
 }
 /// `load` with law = `bounded`, shaping = `smooth`.
 pub mod bounded_smooth {
@@ -6908,7 +12600,7 @@ pub mod bounded_smooth {
         pub w_w: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 1469;
     /// Evaluates every output in `f64`.
@@ -10549,6 +16241,3402 @@ pub mod bounded_smooth {
             lyapunov_dot_formula: t1468,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 1358;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> Command<f64> {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let t3 = t0 * t0;
+        let t4 = 1.0 + t3;
+        let t5 = libm::sqrt(t4);
+        let t6 = 1.0 / t5;
+        let t7 = t0 * t6;
+        let t8 = t6 * t6;
+        let t9 = t7 * t8;
+        let t10 = t0 * t9;
+        let t11 = t6 - t10;
+        let t12 = t1 * t1;
+        let t13 = 1.0 + t12;
+        let t14 = libm::sqrt(t13);
+        let t15 = 1.0 / t14;
+        let t16 = t1 * t15;
+        let t17 = t15 * t15;
+        let t18 = t16 * t17;
+        let t19 = t1 * t18;
+        let t20 = t15 - t19;
+        let t21 = t2 * t2;
+        let t22 = 1.0 + t21;
+        let t23 = libm::sqrt(t22);
+        let t24 = 1.0 / t23;
+        let t25 = t2 * t24;
+        let t26 = t24 * t24;
+        let t27 = t25 * t26;
+        let t28 = t2 * t27;
+        let t29 = t24 - t28;
+        let t30 = 1.0 / params.w_r;
+        let t31 = state.r_l[2] * state.omega_l[1];
+        let t32 = state.r_l[1] * state.omega_l[2];
+        let t33 = t31 - t32;
+        let t34 = state.r_l[0] * state.omega_l[2];
+        let t35 = state.r_l[2] * state.omega_l[0];
+        let t36 = t34 - t35;
+        let t37 = state.r_l[1] * state.omega_l[0];
+        let t38 = state.r_l[0] * state.omega_l[1];
+        let t39 = t37 - t38;
+        let t40 = params.w_r / params.w_w;
+        let t41 = params.m * params.rope_length;
+        let t42 = params.m + params.m_l;
+        let t43 = t33 * t33;
+        let t44 = t36 * t36;
+        let t45 = t43 + t44;
+        let t46 = t39 * t39;
+        let t47 = t45 + t46;
+        let t48 = t41 * t47;
+        let t49 = state.v_l[0] - p_star[1][0];
+        let c0: bool = t49 < -2.0;
+        let t50 = t49 * t49;
+        let t51 = t49 * t50;
+        let t52 = 4.0 * t51;
+        let t53 = 28.0 * t49;
+        let c1: bool = t49 < -1.0;
+        let t54 = 1.0 + t49;
+        let t55 = t54 * t54;
+        let c2: bool = t49 <= 1.0;
+        let c3: bool = t49 <= 2.0;
+        let t56 = -1.0 + t49;
+        let t57 = t56 * t56;
+        let t58: f64 = if c0 {
+            let t59 = 18.0 * t50;
+            let t60 = t52 + t59;
+            let t61 = t60 + t53;
+            let t62 = 15.0 + t61;
+            let t63 = 0.041666666666666664 * t62;
+            t63
+        } else {
+            let t64: f64 = if c1 {
+                let t65 = t55 * t55;
+                let t66 = -0.041666666666666664 * t65;
+                t66
+            } else {
+                let t67: f64 = if c2 {
+                    0.0
+                } else {
+                    let t68: f64 = if c3 {
+                        let t69 = t57 * t57;
+                        let t70 = 0.041666666666666664 * t69;
+                        t70
+                    } else {
+                        let t71 = -18.0 * t50;
+                        let t72 = t52 + t71;
+                        let t73 = t53 + t72;
+                        let t74 = -15.0 + t73;
+                        let t75 = 0.041666666666666664 * t74;
+                        t75
+                    };
+                    t68
+                };
+                t67
+            };
+            t64
+        };
+        let t76 = t49 + t58;
+        let t77 = 12.0 * t50;
+        let t78: f64 = if c0 {
+            let t79 = 36.0 * t49;
+            let t80 = t77 + t79;
+            let t81 = 28.0 + t80;
+            let t82 = 0.041666666666666664 * t81;
+            t82
+        } else {
+            let t83: f64 = if c1 {
+                let t84 = t54 * t55;
+                let t85 = -0.16666666666666666 * t84;
+                t85
+            } else {
+                let t86: f64 = if c2 {
+                    0.0
+                } else {
+                    let t87: f64 = if c3 {
+                        let t88 = t56 * t57;
+                        let t89 = 0.16666666666666666 * t88;
+                        t89
+                    } else {
+                        let t90 = -36.0 * t49;
+                        let t91 = t77 + t90;
+                        let t92 = 28.0 + t91;
+                        let t93 = 0.041666666666666664 * t92;
+                        t93
+                    };
+                    t87
+                };
+                t86
+            };
+            t83
+        };
+        let t94 = 1.0 + t78;
+        let t95 = t7 + t76;
+        let t96 = t95 * t95;
+        let t97 = 1.0 + t96;
+        let t98 = libm::sqrt(t97);
+        let t99 = 1.0 / t98;
+        let t100 = t95 * t99;
+        let c4: bool = (t49 >= -1.0) && (c2);
+        let t101 = t7 + t49;
+        let t102 = 1.0 / t101;
+        let t103 = t58 * t102;
+        let t104 = 1.0 + t103;
+        let t105 = 1.0 / t104;
+        let t106: f64 = if c4 { 1.0 } else { t105 };
+        let t107 = params.k * t106;
+        let t108 = t7 * t107;
+        let t109 = 1.0 / t94;
+        let t110 = t108 * t109;
+        let t111 = t100 + t110;
+        let t112 = t11 * t49;
+        let t113 = t109 * t112;
+        let t114 = t111 + t113;
+        let t115 = p_star[2][0] - t114;
+        let t116 = state.v_l[1] - p_star[1][1];
+        let c5: bool = t116 < -2.0;
+        let t117 = t116 * t116;
+        let t118 = t116 * t117;
+        let t119 = 4.0 * t118;
+        let t120 = 28.0 * t116;
+        let c6: bool = t116 < -1.0;
+        let t121 = 1.0 + t116;
+        let t122 = t121 * t121;
+        let c7: bool = t116 <= 1.0;
+        let c8: bool = t116 <= 2.0;
+        let t123 = -1.0 + t116;
+        let t124 = t123 * t123;
+        let t125: f64 = if c5 {
+            let t126 = 18.0 * t117;
+            let t127 = t119 + t126;
+            let t128 = t127 + t120;
+            let t129 = 15.0 + t128;
+            let t130 = 0.041666666666666664 * t129;
+            t130
+        } else {
+            let t131: f64 = if c6 {
+                let t132 = t122 * t122;
+                let t133 = -0.041666666666666664 * t132;
+                t133
+            } else {
+                let t134: f64 = if c7 {
+                    0.0
+                } else {
+                    let t135: f64 = if c8 {
+                        let t136 = t124 * t124;
+                        let t137 = 0.041666666666666664 * t136;
+                        t137
+                    } else {
+                        let t138 = -18.0 * t117;
+                        let t139 = t119 + t138;
+                        let t140 = t120 + t139;
+                        let t141 = -15.0 + t140;
+                        let t142 = 0.041666666666666664 * t141;
+                        t142
+                    };
+                    t135
+                };
+                t134
+            };
+            t131
+        };
+        let t143 = t116 + t125;
+        let t144 = 12.0 * t117;
+        let t145: f64 = if c5 {
+            let t146 = 36.0 * t116;
+            let t147 = t144 + t146;
+            let t148 = 28.0 + t147;
+            let t149 = 0.041666666666666664 * t148;
+            t149
+        } else {
+            let t150: f64 = if c6 {
+                let t151 = t121 * t122;
+                let t152 = -0.16666666666666666 * t151;
+                t152
+            } else {
+                let t153: f64 = if c7 {
+                    0.0
+                } else {
+                    let t154: f64 = if c8 {
+                        let t155 = t123 * t124;
+                        let t156 = 0.16666666666666666 * t155;
+                        t156
+                    } else {
+                        let t157 = -36.0 * t116;
+                        let t158 = t144 + t157;
+                        let t159 = 28.0 + t158;
+                        let t160 = 0.041666666666666664 * t159;
+                        t160
+                    };
+                    t154
+                };
+                t153
+            };
+            t150
+        };
+        let t161 = 1.0 + t145;
+        let t162 = t16 + t143;
+        let t163 = t162 * t162;
+        let t164 = 1.0 + t163;
+        let t165 = libm::sqrt(t164);
+        let t166 = 1.0 / t165;
+        let t167 = t162 * t166;
+        let c9: bool = (t116 >= -1.0) && (c7);
+        let t168 = t16 + t116;
+        let t169 = 1.0 / t168;
+        let t170 = t125 * t169;
+        let t171 = 1.0 + t170;
+        let t172 = 1.0 / t171;
+        let t173: f64 = if c9 { 1.0 } else { t172 };
+        let t174 = params.k * t173;
+        let t175 = t16 * t174;
+        let t176 = 1.0 / t161;
+        let t177 = t175 * t176;
+        let t178 = t167 + t177;
+        let t179 = t20 * t116;
+        let t180 = t176 * t179;
+        let t181 = t178 + t180;
+        let t182 = p_star[2][1] - t181;
+        let t183 = state.v_l[2] - p_star[1][2];
+        let t184 = params.g + p_star[2][2];
+        let c10: bool = t183 < -2.0;
+        let t185 = t183 * t183;
+        let t186 = t183 * t185;
+        let t187 = 4.0 * t186;
+        let t188 = 28.0 * t183;
+        let c11: bool = t183 < -1.0;
+        let t189 = 1.0 + t183;
+        let t190 = t189 * t189;
+        let c12: bool = t183 <= 1.0;
+        let c13: bool = t183 <= 2.0;
+        let t191 = -1.0 + t183;
+        let t192 = t191 * t191;
+        let t193: f64 = if c10 {
+            let t194 = 18.0 * t185;
+            let t195 = t187 + t194;
+            let t196 = t195 + t188;
+            let t197 = 15.0 + t196;
+            let t198 = 0.041666666666666664 * t197;
+            t198
+        } else {
+            let t199: f64 = if c11 {
+                let t200 = t190 * t190;
+                let t201 = -0.041666666666666664 * t200;
+                t201
+            } else {
+                let t202: f64 = if c12 {
+                    0.0
+                } else {
+                    let t203: f64 = if c13 {
+                        let t204 = t192 * t192;
+                        let t205 = 0.041666666666666664 * t204;
+                        t205
+                    } else {
+                        let t206 = -18.0 * t185;
+                        let t207 = t187 + t206;
+                        let t208 = t188 + t207;
+                        let t209 = -15.0 + t208;
+                        let t210 = 0.041666666666666664 * t209;
+                        t210
+                    };
+                    t203
+                };
+                t202
+            };
+            t199
+        };
+        let t211 = t183 + t193;
+        let t212 = 12.0 * t185;
+        let t213: f64 = if c10 {
+            let t214 = 36.0 * t183;
+            let t215 = t212 + t214;
+            let t216 = 28.0 + t215;
+            let t217 = 0.041666666666666664 * t216;
+            t217
+        } else {
+            let t218: f64 = if c11 {
+                let t219 = t189 * t190;
+                let t220 = -0.16666666666666666 * t219;
+                t220
+            } else {
+                let t221: f64 = if c12 {
+                    0.0
+                } else {
+                    let t222: f64 = if c13 {
+                        let t223 = t191 * t192;
+                        let t224 = 0.16666666666666666 * t223;
+                        t224
+                    } else {
+                        let t225 = -36.0 * t183;
+                        let t226 = t212 + t225;
+                        let t227 = 28.0 + t226;
+                        let t228 = 0.041666666666666664 * t227;
+                        t228
+                    };
+                    t222
+                };
+                t221
+            };
+            t218
+        };
+        let t229 = 1.0 + t213;
+        let t230 = t25 + t211;
+        let t231 = t230 * t230;
+        let t232 = 1.0 + t231;
+        let t233 = libm::sqrt(t232);
+        let t234 = 1.0 / t233;
+        let t235 = t230 * t234;
+        let c14: bool = (t183 >= -1.0) && (c12);
+        let t236 = t25 + t183;
+        let t237 = 1.0 / t236;
+        let t238 = t193 * t237;
+        let t239 = 1.0 + t238;
+        let t240 = 1.0 / t239;
+        let t241: f64 = if c14 { 1.0 } else { t240 };
+        let t242 = params.k * t241;
+        let t243 = t25 * t242;
+        let t244 = 1.0 / t229;
+        let t245 = t243 * t244;
+        let t246 = t235 + t245;
+        let t247 = t29 * t183;
+        let t248 = t244 * t247;
+        let t249 = t246 + t248;
+        let t250 = t184 - t249;
+        let t251 = state.r_l[0] * t115;
+        let t252 = state.r_l[1] * t182;
+        let t253 = t251 + t252;
+        let t254 = state.r_l[2] * t250;
+        let t255 = t253 + t254;
+        let t256 = t115 * t115;
+        let t257 = t182 * t182;
+        let t258 = t256 + t257;
+        let t259 = t250 * t250;
+        let t260 = t258 + t259;
+        let t261 = libm::sqrt(t260);
+        let t262 = 1.0 / t261;
+        let t263 = t115 * t262;
+        let t264 = t182 * t262;
+        let t265 = t250 * t262;
+        let t266 = t0 * t49;
+        let t267 = t6 * t266;
+        let t268 = t8 * t267;
+        let t269 = t6 * t49;
+        let t270 = t0 * t268;
+        let t271 = t269 - t270;
+        let t272 = t6 * t268;
+        let t273 = t8 * t271;
+        let t274 = t7 * t272;
+        let t275 = -2.0 * t274;
+        let t276 = t273 + t275;
+        let t277 = t9 * t49;
+        let t278 = t0 * t276;
+        let t279 = t277 + t278;
+        let t280 = t268 + t279;
+        let t281 = t99 * t99;
+        let t282 = t102 * t102;
+        let t283 = t105 * t105;
+        let t284 = t107 * t271;
+        let t285 = t109 * t109;
+        let t286 = t49 * t280;
+        let t287 = state.r_l[0] * t255;
+        let t288 = t287 - p_star[2][0];
+        let t289 = t49 * t288;
+        let t290 = t50 * t288;
+        let t291 = t49 * t289;
+        let t292 = 2.0 * t291;
+        let t293 = t290 + t292;
+        let t294 = 4.0 * t293;
+        let t295 = 28.0 * t288;
+        let t296 = t54 * t288;
+        let t297 = t56 * t288;
+        let t298: f64 = if c0 {
+            let t299 = 36.0 * t289;
+            let t300 = t294 + t299;
+            let t301 = t300 + t295;
+            let t302 = 0.041666666666666664 * t301;
+            t302
+        } else {
+            let t303: f64 = if c1 {
+                let t304 = t55 * t296;
+                let t305 = -0.16666666666666666 * t304;
+                t305
+            } else {
+                let t306: f64 = if c2 {
+                    0.0
+                } else {
+                    let t307: f64 = if c3 {
+                        let t308 = t57 * t297;
+                        let t309 = 0.16666666666666666 * t308;
+                        t309
+                    } else {
+                        let t310 = -36.0 * t289;
+                        let t311 = t294 + t310;
+                        let t312 = t295 + t311;
+                        let t313 = 0.041666666666666664 * t312;
+                        t313
+                    };
+                    t307
+                };
+                t306
+            };
+            t303
+        };
+        let t314 = t288 + t298;
+        let t315 = 24.0 * t289;
+        let t316: f64 = if c0 {
+            let t317 = 36.0 * t288;
+            let t318 = t315 + t317;
+            let t319 = 0.041666666666666664 * t318;
+            t319
+        } else {
+            let t320: f64 = if c1 {
+                let t321 = t55 * t288;
+                let t322 = t54 * t296;
+                let t323 = 2.0 * t322;
+                let t324 = t321 + t323;
+                let t325 = -0.16666666666666666 * t324;
+                t325
+            } else {
+                let t326: f64 = if c2 {
+                    0.0
+                } else {
+                    let t327: f64 = if c3 {
+                        let t328 = t57 * t288;
+                        let t329 = t56 * t297;
+                        let t330 = 2.0 * t329;
+                        let t331 = t328 + t330;
+                        let t332 = 0.16666666666666666 * t331;
+                        t332
+                    } else {
+                        let t333 = -36.0 * t288;
+                        let t334 = t315 + t333;
+                        let t335 = 0.041666666666666664 * t334;
+                        t335
+                    };
+                    t327
+                };
+                t326
+            };
+            t320
+        };
+        let t336 = t271 + t314;
+        let t337 = t95 * t336;
+        let t338 = t99 * t337;
+        let t339 = t281 * t338;
+        let t340 = t99 * t336;
+        let t341 = t95 * t339;
+        let t342 = t340 - t341;
+        let t343 = t271 + t288;
+        let t344 = t282 * t343;
+        let t345 = t102 * t298;
+        let t346 = t58 * t344;
+        let t347 = t345 - t346;
+        let t348 = t283 * t347;
+        let t349: f64 = if c4 {
+            0.0
+        } else {
+            let t350 = -t348;
+            t350
+        };
+        let t351 = params.k * t349;
+        let t352 = t7 * t351;
+        let t353 = t284 + t352;
+        let t354 = t285 * t316;
+        let t355 = t109 * t353;
+        let t356 = t108 * t354;
+        let t357 = t355 - t356;
+        let t358 = t342 + t357;
+        let t359 = t11 * t288;
+        let t360 = t359 - t286;
+        let t361 = t112 * t354;
+        let t362 = t109 * t360;
+        let t363 = t362 - t361;
+        let t364 = t358 + t363;
+        let t365 = p_star[3][0] - t364;
+        let t366 = t1 * t116;
+        let t367 = t15 * t366;
+        let t368 = t17 * t367;
+        let t369 = t15 * t116;
+        let t370 = t1 * t368;
+        let t371 = t369 - t370;
+        let t372 = t15 * t368;
+        let t373 = t17 * t371;
+        let t374 = t16 * t372;
+        let t375 = -2.0 * t374;
+        let t376 = t373 + t375;
+        let t377 = t18 * t116;
+        let t378 = t1 * t376;
+        let t379 = t377 + t378;
+        let t380 = t368 + t379;
+        let t381 = t166 * t166;
+        let t382 = t169 * t169;
+        let t383 = t172 * t172;
+        let t384 = t174 * t371;
+        let t385 = t176 * t176;
+        let t386 = t116 * t380;
+        let t387 = state.r_l[1] * t255;
+        let t388 = t387 - p_star[2][1];
+        let t389 = t116 * t388;
+        let t390 = t117 * t388;
+        let t391 = t116 * t389;
+        let t392 = 2.0 * t391;
+        let t393 = t390 + t392;
+        let t394 = 4.0 * t393;
+        let t395 = 28.0 * t388;
+        let t396 = t121 * t388;
+        let t397 = t123 * t388;
+        let t398: f64 = if c5 {
+            let t399 = 36.0 * t389;
+            let t400 = t394 + t399;
+            let t401 = t400 + t395;
+            let t402 = 0.041666666666666664 * t401;
+            t402
+        } else {
+            let t403: f64 = if c6 {
+                let t404 = t122 * t396;
+                let t405 = -0.16666666666666666 * t404;
+                t405
+            } else {
+                let t406: f64 = if c7 {
+                    0.0
+                } else {
+                    let t407: f64 = if c8 {
+                        let t408 = t124 * t397;
+                        let t409 = 0.16666666666666666 * t408;
+                        t409
+                    } else {
+                        let t410 = -36.0 * t389;
+                        let t411 = t394 + t410;
+                        let t412 = t395 + t411;
+                        let t413 = 0.041666666666666664 * t412;
+                        t413
+                    };
+                    t407
+                };
+                t406
+            };
+            t403
+        };
+        let t414 = t388 + t398;
+        let t415 = 24.0 * t389;
+        let t416: f64 = if c5 {
+            let t417 = 36.0 * t388;
+            let t418 = t415 + t417;
+            let t419 = 0.041666666666666664 * t418;
+            t419
+        } else {
+            let t420: f64 = if c6 {
+                let t421 = t122 * t388;
+                let t422 = t121 * t396;
+                let t423 = 2.0 * t422;
+                let t424 = t421 + t423;
+                let t425 = -0.16666666666666666 * t424;
+                t425
+            } else {
+                let t426: f64 = if c7 {
+                    0.0
+                } else {
+                    let t427: f64 = if c8 {
+                        let t428 = t124 * t388;
+                        let t429 = t123 * t397;
+                        let t430 = 2.0 * t429;
+                        let t431 = t428 + t430;
+                        let t432 = 0.16666666666666666 * t431;
+                        t432
+                    } else {
+                        let t433 = -36.0 * t388;
+                        let t434 = t415 + t433;
+                        let t435 = 0.041666666666666664 * t434;
+                        t435
+                    };
+                    t427
+                };
+                t426
+            };
+            t420
+        };
+        let t436 = t371 + t414;
+        let t437 = t162 * t436;
+        let t438 = t166 * t437;
+        let t439 = t381 * t438;
+        let t440 = t166 * t436;
+        let t441 = t162 * t439;
+        let t442 = t440 - t441;
+        let t443 = t371 + t388;
+        let t444 = t382 * t443;
+        let t445 = t169 * t398;
+        let t446 = t125 * t444;
+        let t447 = t445 - t446;
+        let t448 = t383 * t447;
+        let t449: f64 = if c9 {
+            0.0
+        } else {
+            let t450 = -t448;
+            t450
+        };
+        let t451 = params.k * t449;
+        let t452 = t16 * t451;
+        let t453 = t384 + t452;
+        let t454 = t385 * t416;
+        let t455 = t176 * t453;
+        let t456 = t175 * t454;
+        let t457 = t455 - t456;
+        let t458 = t442 + t457;
+        let t459 = t20 * t388;
+        let t460 = t459 - t386;
+        let t461 = t179 * t454;
+        let t462 = t176 * t460;
+        let t463 = t462 - t461;
+        let t464 = t458 + t463;
+        let t465 = p_star[3][1] - t464;
+        let t466 = t2 * t183;
+        let t467 = t24 * t466;
+        let t468 = t26 * t467;
+        let t469 = t24 * t183;
+        let t470 = t2 * t468;
+        let t471 = t469 - t470;
+        let t472 = t24 * t468;
+        let t473 = t26 * t471;
+        let t474 = t25 * t472;
+        let t475 = -2.0 * t474;
+        let t476 = t473 + t475;
+        let t477 = t27 * t183;
+        let t478 = t2 * t476;
+        let t479 = t477 + t478;
+        let t480 = t468 + t479;
+        let t481 = t234 * t234;
+        let t482 = t237 * t237;
+        let t483 = t240 * t240;
+        let t484 = t242 * t471;
+        let t485 = t244 * t244;
+        let t486 = t183 * t480;
+        let t487 = state.r_l[2] * t255;
+        let t488 = t487 - params.g;
+        let t489 = t488 - p_star[2][2];
+        let t490 = t183 * t489;
+        let t491 = t185 * t489;
+        let t492 = t183 * t490;
+        let t493 = 2.0 * t492;
+        let t494 = t491 + t493;
+        let t495 = 4.0 * t494;
+        let t496 = 28.0 * t489;
+        let t497 = t189 * t489;
+        let t498 = t191 * t489;
+        let t499: f64 = if c10 {
+            let t500 = 36.0 * t490;
+            let t501 = t495 + t500;
+            let t502 = t501 + t496;
+            let t503 = 0.041666666666666664 * t502;
+            t503
+        } else {
+            let t504: f64 = if c11 {
+                let t505 = t190 * t497;
+                let t506 = -0.16666666666666666 * t505;
+                t506
+            } else {
+                let t507: f64 = if c12 {
+                    0.0
+                } else {
+                    let t508: f64 = if c13 {
+                        let t509 = t192 * t498;
+                        let t510 = 0.16666666666666666 * t509;
+                        t510
+                    } else {
+                        let t511 = -36.0 * t490;
+                        let t512 = t495 + t511;
+                        let t513 = t496 + t512;
+                        let t514 = 0.041666666666666664 * t513;
+                        t514
+                    };
+                    t508
+                };
+                t507
+            };
+            t504
+        };
+        let t515 = t489 + t499;
+        let t516 = 24.0 * t490;
+        let t517: f64 = if c10 {
+            let t518 = 36.0 * t489;
+            let t519 = t516 + t518;
+            let t520 = 0.041666666666666664 * t519;
+            t520
+        } else {
+            let t521: f64 = if c11 {
+                let t522 = t190 * t489;
+                let t523 = t189 * t497;
+                let t524 = 2.0 * t523;
+                let t525 = t522 + t524;
+                let t526 = -0.16666666666666666 * t525;
+                t526
+            } else {
+                let t527: f64 = if c12 {
+                    0.0
+                } else {
+                    let t528: f64 = if c13 {
+                        let t529 = t192 * t489;
+                        let t530 = t191 * t498;
+                        let t531 = 2.0 * t530;
+                        let t532 = t529 + t531;
+                        let t533 = 0.16666666666666666 * t532;
+                        t533
+                    } else {
+                        let t534 = -36.0 * t489;
+                        let t535 = t516 + t534;
+                        let t536 = 0.041666666666666664 * t535;
+                        t536
+                    };
+                    t528
+                };
+                t527
+            };
+            t521
+        };
+        let t537 = t471 + t515;
+        let t538 = t230 * t537;
+        let t539 = t234 * t538;
+        let t540 = t481 * t539;
+        let t541 = t234 * t537;
+        let t542 = t230 * t540;
+        let t543 = t541 - t542;
+        let t544 = t471 + t489;
+        let t545 = t482 * t544;
+        let t546 = t237 * t499;
+        let t547 = t193 * t545;
+        let t548 = t546 - t547;
+        let t549 = t483 * t548;
+        let t550: f64 = if c14 {
+            0.0
+        } else {
+            let t551 = -t549;
+            t551
+        };
+        let t552 = params.k * t550;
+        let t553 = t25 * t552;
+        let t554 = t484 + t553;
+        let t555 = t485 * t517;
+        let t556 = t244 * t554;
+        let t557 = t243 * t555;
+        let t558 = t556 - t557;
+        let t559 = t543 + t558;
+        let t560 = t29 * t489;
+        let t561 = t560 - t486;
+        let t562 = t247 * t555;
+        let t563 = t244 * t561;
+        let t564 = t563 - t562;
+        let t565 = t559 + t564;
+        let t566 = p_star[3][2] - t565;
+        let t567 = t33 * t115;
+        let t568 = t36 * t182;
+        let t569 = t39 * t250;
+        let t570 = t266 * t268;
+        let t571 = t267 * t272;
+        let t572 = -2.0 * t571;
+        let t573 = t49 * t268;
+        let t574 = t268 * t268;
+        let t575 = t271 * t272;
+        let t576 = -2.0 * t575;
+        let t577 = t49 * t276;
+        let t578 = t33 * t255;
+        let t579 = t271 * t351;
+        let t580 = t280 * t288;
+        let t581 = state.r_l[0] * t365;
+        let t582 = t567 + t581;
+        let t583 = state.r_l[1] * t465;
+        let t584 = t568 + t583;
+        let t585 = t582 + t584;
+        let t586 = state.r_l[2] * t566;
+        let t587 = t569 + t586;
+        let t588 = t585 + t587;
+        let t589 = t0 * t288;
+        let t590 = t50 + t589;
+        let t591 = t6 * t590;
+        let t592 = t591 - t570;
+        let t593 = t8 * t592;
+        let t594 = t572 + t593;
+        let t595 = t6 * t288;
+        let t596 = t595 - t573;
+        let t597 = t0 * t594;
+        let t598 = t573 + t597;
+        let t599 = t596 - t598;
+        let t600 = t6 * t594;
+        let t601 = t600 - t574;
+        let t602 = t8 * t599;
+        let t603 = t576 + t602;
+        let t604 = t7 * t601;
+        let t605 = t575 + t604;
+        let t606 = -2.0 * t605;
+        let t607 = t603 + t606;
+        let t608 = t9 * t288;
+        let t609 = t577 + t608;
+        let t610 = t0 * t607;
+        let t611 = t577 + t610;
+        let t612 = t609 + t611;
+        let t613 = t594 + t612;
+        let t614 = t99 * t339;
+        let t615 = t107 * t599;
+        let t616 = t579 + t615;
+        let t617 = t109 * t354;
+        let t618 = t49 * t613;
+        let t619 = t580 + t618;
+        let t620 = state.r_l[0] * t588;
+        let t621 = t578 + t620;
+        let t622 = t621 - p_star[3][0];
+        let t623 = t288 * t288;
+        let t624 = t49 * t622;
+        let t625 = t623 + t624;
+        let t626 = t288 * t289;
+        let t627 = 2.0 * t626;
+        let t628 = t50 * t622;
+        let t629 = t627 + t628;
+        let t630 = t49 * t625;
+        let t631 = t626 + t630;
+        let t632 = 2.0 * t631;
+        let t633 = t629 + t632;
+        let t634 = 4.0 * t633;
+        let t635 = 28.0 * t622;
+        let t636 = t54 * t622;
+        let t637 = t623 + t636;
+        let t638 = t56 * t622;
+        let t639 = t623 + t638;
+        let t640: f64 = if c0 {
+            let t641 = 36.0 * t625;
+            let t642 = t634 + t641;
+            let t643 = t642 + t635;
+            let t644 = 0.041666666666666664 * t643;
+            t644
+        } else {
+            let t645: f64 = if c1 {
+                let t646 = t296 * t296;
+                let t647 = 2.0 * t646;
+                let t648 = t55 * t637;
+                let t649 = t647 + t648;
+                let t650 = -0.16666666666666666 * t649;
+                t650
+            } else {
+                let t651: f64 = if c2 {
+                    0.0
+                } else {
+                    let t652: f64 = if c3 {
+                        let t653 = t297 * t297;
+                        let t654 = 2.0 * t653;
+                        let t655 = t57 * t639;
+                        let t656 = t654 + t655;
+                        let t657 = 0.16666666666666666 * t656;
+                        t657
+                    } else {
+                        let t658 = -36.0 * t625;
+                        let t659 = t634 + t658;
+                        let t660 = t635 + t659;
+                        let t661 = 0.041666666666666664 * t660;
+                        t661
+                    };
+                    t652
+                };
+                t651
+            };
+            t645
+        };
+        let t662 = t622 + t640;
+        let t663 = 24.0 * t625;
+        let t664: f64 = if c0 {
+            let t665 = 36.0 * t622;
+            let t666 = t663 + t665;
+            let t667 = 0.041666666666666664 * t666;
+            t667
+        } else {
+            let t668: f64 = if c1 {
+                let t669 = t288 * t296;
+                let t670 = 2.0 * t669;
+                let t671 = t55 * t622;
+                let t672 = t670 + t671;
+                let t673 = t54 * t637;
+                let t674 = t669 + t673;
+                let t675 = 2.0 * t674;
+                let t676 = t672 + t675;
+                let t677 = -0.16666666666666666 * t676;
+                t677
+            } else {
+                let t678: f64 = if c2 {
+                    0.0
+                } else {
+                    let t679: f64 = if c3 {
+                        let t680 = t288 * t297;
+                        let t681 = 2.0 * t680;
+                        let t682 = t57 * t622;
+                        let t683 = t681 + t682;
+                        let t684 = t56 * t639;
+                        let t685 = t680 + t684;
+                        let t686 = 2.0 * t685;
+                        let t687 = t683 + t686;
+                        let t688 = 0.16666666666666666 * t687;
+                        t688
+                    } else {
+                        let t689 = -36.0 * t622;
+                        let t690 = t663 + t689;
+                        let t691 = 0.041666666666666664 * t690;
+                        t691
+                    };
+                    t679
+                };
+                t678
+            };
+            t668
+        };
+        let t692 = t599 + t662;
+        let t693 = t336 * t336;
+        let t694 = t95 * t692;
+        let t695 = t693 + t694;
+        let t696 = t337 * t339;
+        let t697 = t99 * t695;
+        let t698 = t697 - t696;
+        let t699 = t338 * t614;
+        let t700 = -2.0 * t699;
+        let t701 = t281 * t698;
+        let t702 = t700 + t701;
+        let t703 = t336 * t339;
+        let t704 = t99 * t692;
+        let t705 = t704 - t703;
+        let t706 = t95 * t702;
+        let t707 = t703 + t706;
+        let t708 = t705 - t707;
+        let t709: f64 = if c4 {
+            0.0
+        } else {
+            let t710 = t102 * t344;
+            let t711 = t105 * t348;
+            let t712 = t599 + t622;
+            let t713 = t343 * t710;
+            let t714 = -2.0 * t713;
+            let t715 = t282 * t712;
+            let t716 = t714 + t715;
+            let t717 = t298 * t344;
+            let t718 = t102 * t640;
+            let t719 = t718 - t717;
+            let t720 = t58 * t716;
+            let t721 = t717 + t720;
+            let t722 = t719 - t721;
+            let t723 = t347 * t711;
+            let t724 = -2.0 * t723;
+            let t725 = t283 * t722;
+            let t726 = t724 + t725;
+            let t727 = -t726;
+            t727
+        };
+        let t728 = params.k * t709;
+        let t729 = t7 * t728;
+        let t730 = t579 + t729;
+        let t731 = t616 + t730;
+        let t732 = t316 * t617;
+        let t733 = -2.0 * t732;
+        let t734 = t285 * t664;
+        let t735 = t733 + t734;
+        let t736 = t353 * t354;
+        let t737 = t109 * t731;
+        let t738 = t737 - t736;
+        let t739 = t108 * t735;
+        let t740 = t736 + t739;
+        let t741 = t738 - t740;
+        let t742 = t708 + t741;
+        let t743 = t11 * t622;
+        let t744 = t743 - t580;
+        let t745 = t744 - t619;
+        let t746 = t354 * t360;
+        let t747 = t112 * t735;
+        let t748 = t746 + t747;
+        let t749 = t109 * t745;
+        let t750 = t749 - t746;
+        let t751 = t750 - t748;
+        let t752 = t742 + t751;
+        let t753 = p_star[4][0] - t752;
+        let t754 = t366 * t368;
+        let t755 = t367 * t372;
+        let t756 = -2.0 * t755;
+        let t757 = t116 * t368;
+        let t758 = t368 * t368;
+        let t759 = t371 * t372;
+        let t760 = -2.0 * t759;
+        let t761 = t116 * t376;
+        let t762 = t36 * t255;
+        let t763 = t371 * t451;
+        let t764 = t380 * t388;
+        let t765 = t1 * t388;
+        let t766 = t117 + t765;
+        let t767 = t15 * t766;
+        let t768 = t767 - t754;
+        let t769 = t17 * t768;
+        let t770 = t756 + t769;
+        let t771 = t15 * t388;
+        let t772 = t771 - t757;
+        let t773 = t1 * t770;
+        let t774 = t757 + t773;
+        let t775 = t772 - t774;
+        let t776 = t15 * t770;
+        let t777 = t776 - t758;
+        let t778 = t17 * t775;
+        let t779 = t760 + t778;
+        let t780 = t16 * t777;
+        let t781 = t759 + t780;
+        let t782 = -2.0 * t781;
+        let t783 = t779 + t782;
+        let t784 = t18 * t388;
+        let t785 = t761 + t784;
+        let t786 = t1 * t783;
+        let t787 = t761 + t786;
+        let t788 = t785 + t787;
+        let t789 = t770 + t788;
+        let t790 = t166 * t439;
+        let t791 = t174 * t775;
+        let t792 = t763 + t791;
+        let t793 = t176 * t454;
+        let t794 = t116 * t789;
+        let t795 = t764 + t794;
+        let t796 = state.r_l[1] * t588;
+        let t797 = t762 + t796;
+        let t798 = t797 - p_star[3][1];
+        let t799 = t388 * t388;
+        let t800 = t116 * t798;
+        let t801 = t799 + t800;
+        let t802 = t388 * t389;
+        let t803 = 2.0 * t802;
+        let t804 = t117 * t798;
+        let t805 = t803 + t804;
+        let t806 = t116 * t801;
+        let t807 = t802 + t806;
+        let t808 = 2.0 * t807;
+        let t809 = t805 + t808;
+        let t810 = 4.0 * t809;
+        let t811 = 28.0 * t798;
+        let t812 = t121 * t798;
+        let t813 = t799 + t812;
+        let t814 = t123 * t798;
+        let t815 = t799 + t814;
+        let t816: f64 = if c5 {
+            let t817 = 36.0 * t801;
+            let t818 = t810 + t817;
+            let t819 = t818 + t811;
+            let t820 = 0.041666666666666664 * t819;
+            t820
+        } else {
+            let t821: f64 = if c6 {
+                let t822 = t396 * t396;
+                let t823 = 2.0 * t822;
+                let t824 = t122 * t813;
+                let t825 = t823 + t824;
+                let t826 = -0.16666666666666666 * t825;
+                t826
+            } else {
+                let t827: f64 = if c7 {
+                    0.0
+                } else {
+                    let t828: f64 = if c8 {
+                        let t829 = t397 * t397;
+                        let t830 = 2.0 * t829;
+                        let t831 = t124 * t815;
+                        let t832 = t830 + t831;
+                        let t833 = 0.16666666666666666 * t832;
+                        t833
+                    } else {
+                        let t834 = -36.0 * t801;
+                        let t835 = t810 + t834;
+                        let t836 = t811 + t835;
+                        let t837 = 0.041666666666666664 * t836;
+                        t837
+                    };
+                    t828
+                };
+                t827
+            };
+            t821
+        };
+        let t838 = t798 + t816;
+        let t839 = 24.0 * t801;
+        let t840: f64 = if c5 {
+            let t841 = 36.0 * t798;
+            let t842 = t839 + t841;
+            let t843 = 0.041666666666666664 * t842;
+            t843
+        } else {
+            let t844: f64 = if c6 {
+                let t845 = t388 * t396;
+                let t846 = 2.0 * t845;
+                let t847 = t122 * t798;
+                let t848 = t846 + t847;
+                let t849 = t121 * t813;
+                let t850 = t845 + t849;
+                let t851 = 2.0 * t850;
+                let t852 = t848 + t851;
+                let t853 = -0.16666666666666666 * t852;
+                t853
+            } else {
+                let t854: f64 = if c7 {
+                    0.0
+                } else {
+                    let t855: f64 = if c8 {
+                        let t856 = t388 * t397;
+                        let t857 = 2.0 * t856;
+                        let t858 = t124 * t798;
+                        let t859 = t857 + t858;
+                        let t860 = t123 * t815;
+                        let t861 = t856 + t860;
+                        let t862 = 2.0 * t861;
+                        let t863 = t859 + t862;
+                        let t864 = 0.16666666666666666 * t863;
+                        t864
+                    } else {
+                        let t865 = -36.0 * t798;
+                        let t866 = t839 + t865;
+                        let t867 = 0.041666666666666664 * t866;
+                        t867
+                    };
+                    t855
+                };
+                t854
+            };
+            t844
+        };
+        let t868 = t775 + t838;
+        let t869 = t436 * t436;
+        let t870 = t162 * t868;
+        let t871 = t869 + t870;
+        let t872 = t437 * t439;
+        let t873 = t166 * t871;
+        let t874 = t873 - t872;
+        let t875 = t438 * t790;
+        let t876 = -2.0 * t875;
+        let t877 = t381 * t874;
+        let t878 = t876 + t877;
+        let t879 = t436 * t439;
+        let t880 = t166 * t868;
+        let t881 = t880 - t879;
+        let t882 = t162 * t878;
+        let t883 = t879 + t882;
+        let t884 = t881 - t883;
+        let t885: f64 = if c9 {
+            0.0
+        } else {
+            let t886 = t169 * t444;
+            let t887 = t172 * t448;
+            let t888 = t775 + t798;
+            let t889 = t443 * t886;
+            let t890 = -2.0 * t889;
+            let t891 = t382 * t888;
+            let t892 = t890 + t891;
+            let t893 = t398 * t444;
+            let t894 = t169 * t816;
+            let t895 = t894 - t893;
+            let t896 = t125 * t892;
+            let t897 = t893 + t896;
+            let t898 = t895 - t897;
+            let t899 = t447 * t887;
+            let t900 = -2.0 * t899;
+            let t901 = t383 * t898;
+            let t902 = t900 + t901;
+            let t903 = -t902;
+            t903
+        };
+        let t904 = params.k * t885;
+        let t905 = t16 * t904;
+        let t906 = t763 + t905;
+        let t907 = t792 + t906;
+        let t908 = t416 * t793;
+        let t909 = -2.0 * t908;
+        let t910 = t385 * t840;
+        let t911 = t909 + t910;
+        let t912 = t453 * t454;
+        let t913 = t176 * t907;
+        let t914 = t913 - t912;
+        let t915 = t175 * t911;
+        let t916 = t912 + t915;
+        let t917 = t914 - t916;
+        let t918 = t884 + t917;
+        let t919 = t20 * t798;
+        let t920 = t919 - t764;
+        let t921 = t920 - t795;
+        let t922 = t454 * t460;
+        let t923 = t179 * t911;
+        let t924 = t922 + t923;
+        let t925 = t176 * t921;
+        let t926 = t925 - t922;
+        let t927 = t926 - t924;
+        let t928 = t918 + t927;
+        let t929 = p_star[4][1] - t928;
+        let t930 = t466 * t468;
+        let t931 = t467 * t472;
+        let t932 = -2.0 * t931;
+        let t933 = t183 * t468;
+        let t934 = t468 * t468;
+        let t935 = t471 * t472;
+        let t936 = -2.0 * t935;
+        let t937 = t183 * t476;
+        let t938 = t39 * t255;
+        let t939 = t471 * t552;
+        let t940 = t480 * t489;
+        let t941 = t2 * t489;
+        let t942 = t185 + t941;
+        let t943 = t24 * t942;
+        let t944 = t943 - t930;
+        let t945 = t26 * t944;
+        let t946 = t932 + t945;
+        let t947 = t24 * t489;
+        let t948 = t947 - t933;
+        let t949 = t2 * t946;
+        let t950 = t933 + t949;
+        let t951 = t948 - t950;
+        let t952 = t24 * t946;
+        let t953 = t952 - t934;
+        let t954 = t26 * t951;
+        let t955 = t936 + t954;
+        let t956 = t25 * t953;
+        let t957 = t935 + t956;
+        let t958 = -2.0 * t957;
+        let t959 = t955 + t958;
+        let t960 = t27 * t489;
+        let t961 = t937 + t960;
+        let t962 = t2 * t959;
+        let t963 = t937 + t962;
+        let t964 = t961 + t963;
+        let t965 = t946 + t964;
+        let t966 = t234 * t540;
+        let t967 = t242 * t951;
+        let t968 = t939 + t967;
+        let t969 = t244 * t555;
+        let t970 = t183 * t965;
+        let t971 = t940 + t970;
+        let t972 = state.r_l[2] * t588;
+        let t973 = t938 + t972;
+        let t974 = t973 - p_star[3][2];
+        let t975 = t489 * t489;
+        let t976 = t183 * t974;
+        let t977 = t975 + t976;
+        let t978 = t489 * t490;
+        let t979 = 2.0 * t978;
+        let t980 = t185 * t974;
+        let t981 = t979 + t980;
+        let t982 = t183 * t977;
+        let t983 = t978 + t982;
+        let t984 = 2.0 * t983;
+        let t985 = t981 + t984;
+        let t986 = 4.0 * t985;
+        let t987 = 28.0 * t974;
+        let t988 = t189 * t974;
+        let t989 = t975 + t988;
+        let t990 = t191 * t974;
+        let t991 = t975 + t990;
+        let t992: f64 = if c10 {
+            let t993 = 36.0 * t977;
+            let t994 = t986 + t993;
+            let t995 = t994 + t987;
+            let t996 = 0.041666666666666664 * t995;
+            t996
+        } else {
+            let t997: f64 = if c11 {
+                let t998 = t497 * t497;
+                let t999 = 2.0 * t998;
+                let t1000 = t190 * t989;
+                let t1001 = t999 + t1000;
+                let t1002 = -0.16666666666666666 * t1001;
+                t1002
+            } else {
+                let t1003: f64 = if c12 {
+                    0.0
+                } else {
+                    let t1004: f64 = if c13 {
+                        let t1005 = t498 * t498;
+                        let t1006 = 2.0 * t1005;
+                        let t1007 = t192 * t991;
+                        let t1008 = t1006 + t1007;
+                        let t1009 = 0.16666666666666666 * t1008;
+                        t1009
+                    } else {
+                        let t1010 = -36.0 * t977;
+                        let t1011 = t986 + t1010;
+                        let t1012 = t987 + t1011;
+                        let t1013 = 0.041666666666666664 * t1012;
+                        t1013
+                    };
+                    t1004
+                };
+                t1003
+            };
+            t997
+        };
+        let t1014 = t974 + t992;
+        let t1015 = 24.0 * t977;
+        let t1016: f64 = if c10 {
+            let t1017 = 36.0 * t974;
+            let t1018 = t1015 + t1017;
+            let t1019 = 0.041666666666666664 * t1018;
+            t1019
+        } else {
+            let t1020: f64 = if c11 {
+                let t1021 = t489 * t497;
+                let t1022 = 2.0 * t1021;
+                let t1023 = t190 * t974;
+                let t1024 = t1022 + t1023;
+                let t1025 = t189 * t989;
+                let t1026 = t1021 + t1025;
+                let t1027 = 2.0 * t1026;
+                let t1028 = t1024 + t1027;
+                let t1029 = -0.16666666666666666 * t1028;
+                t1029
+            } else {
+                let t1030: f64 = if c12 {
+                    0.0
+                } else {
+                    let t1031: f64 = if c13 {
+                        let t1032 = t489 * t498;
+                        let t1033 = 2.0 * t1032;
+                        let t1034 = t192 * t974;
+                        let t1035 = t1033 + t1034;
+                        let t1036 = t191 * t991;
+                        let t1037 = t1032 + t1036;
+                        let t1038 = 2.0 * t1037;
+                        let t1039 = t1035 + t1038;
+                        let t1040 = 0.16666666666666666 * t1039;
+                        t1040
+                    } else {
+                        let t1041 = -36.0 * t974;
+                        let t1042 = t1015 + t1041;
+                        let t1043 = 0.041666666666666664 * t1042;
+                        t1043
+                    };
+                    t1031
+                };
+                t1030
+            };
+            t1020
+        };
+        let t1044 = t951 + t1014;
+        let t1045 = t537 * t537;
+        let t1046 = t230 * t1044;
+        let t1047 = t1045 + t1046;
+        let t1048 = t538 * t540;
+        let t1049 = t234 * t1047;
+        let t1050 = t1049 - t1048;
+        let t1051 = t539 * t966;
+        let t1052 = -2.0 * t1051;
+        let t1053 = t481 * t1050;
+        let t1054 = t1052 + t1053;
+        let t1055 = t537 * t540;
+        let t1056 = t234 * t1044;
+        let t1057 = t1056 - t1055;
+        let t1058 = t230 * t1054;
+        let t1059 = t1055 + t1058;
+        let t1060 = t1057 - t1059;
+        let t1061: f64 = if c14 {
+            0.0
+        } else {
+            let t1062 = t237 * t545;
+            let t1063 = t240 * t549;
+            let t1064 = t951 + t974;
+            let t1065 = t544 * t1062;
+            let t1066 = -2.0 * t1065;
+            let t1067 = t482 * t1064;
+            let t1068 = t1066 + t1067;
+            let t1069 = t499 * t545;
+            let t1070 = t237 * t992;
+            let t1071 = t1070 - t1069;
+            let t1072 = t193 * t1068;
+            let t1073 = t1069 + t1072;
+            let t1074 = t1071 - t1073;
+            let t1075 = t548 * t1063;
+            let t1076 = -2.0 * t1075;
+            let t1077 = t483 * t1074;
+            let t1078 = t1076 + t1077;
+            let t1079 = -t1078;
+            t1079
+        };
+        let t1080 = params.k * t1061;
+        let t1081 = t25 * t1080;
+        let t1082 = t939 + t1081;
+        let t1083 = t968 + t1082;
+        let t1084 = t517 * t969;
+        let t1085 = -2.0 * t1084;
+        let t1086 = t485 * t1016;
+        let t1087 = t1085 + t1086;
+        let t1088 = t554 * t555;
+        let t1089 = t244 * t1083;
+        let t1090 = t1089 - t1088;
+        let t1091 = t243 * t1087;
+        let t1092 = t1088 + t1091;
+        let t1093 = t1090 - t1092;
+        let t1094 = t1060 + t1093;
+        let t1095 = t29 * t974;
+        let t1096 = t1095 - t940;
+        let t1097 = t1096 - t971;
+        let t1098 = t555 * t561;
+        let t1099 = t247 * t1087;
+        let t1100 = t1098 + t1099;
+        let t1101 = t244 * t1097;
+        let t1102 = t1101 - t1098;
+        let t1103 = t1102 - t1100;
+        let t1104 = t1094 + t1103;
+        let t1105 = p_star[4][2] - t1104;
+        let t1106 = t262 * t262;
+        let t1107 = t115 * t365;
+        let t1108 = t182 * t465;
+        let t1109 = t1107 + t1108;
+        let t1110 = t250 * t566;
+        let t1111 = t1109 + t1110;
+        let t1112 = t262 * t1111;
+        let t1113 = t1106 * t1112;
+        let t1114 = t262 * t365;
+        let t1115 = t115 * t1113;
+        let t1116 = t1114 - t1115;
+        let t1117 = t262 * t465;
+        let t1118 = t182 * t1113;
+        let t1119 = t1117 - t1118;
+        let t1120 = t262 * t566;
+        let t1121 = t250 * t1113;
+        let t1122 = t1120 - t1121;
+        let t1123 = t262 * t1113;
+        let t1124 = t365 * t365;
+        let t1125 = t115 * t753;
+        let t1126 = t1124 + t1125;
+        let t1127 = t465 * t465;
+        let t1128 = t182 * t929;
+        let t1129 = t1127 + t1128;
+        let t1130 = t1126 + t1129;
+        let t1131 = t566 * t566;
+        let t1132 = t250 * t1105;
+        let t1133 = t1131 + t1132;
+        let t1134 = t1130 + t1133;
+        let t1135 = t1111 * t1113;
+        let t1136 = t262 * t1134;
+        let t1137 = t1136 - t1135;
+        let t1138 = t1112 * t1123;
+        let t1139 = -2.0 * t1138;
+        let t1140 = t1106 * t1137;
+        let t1141 = t1139 + t1140;
+        let t1142 = t365 * t1113;
+        let t1143 = t262 * t753;
+        let t1144 = t1143 - t1142;
+        let t1145 = t115 * t1141;
+        let t1146 = t1142 + t1145;
+        let t1147 = t1144 - t1146;
+        let t1148 = t465 * t1113;
+        let t1149 = t262 * t929;
+        let t1150 = t1149 - t1148;
+        let t1151 = t182 * t1141;
+        let t1152 = t1148 + t1151;
+        let t1153 = t1150 - t1152;
+        let t1154 = t566 * t1113;
+        let t1155 = t262 * t1105;
+        let t1156 = t1155 - t1154;
+        let t1157 = t250 * t1141;
+        let t1158 = t1154 + t1157;
+        let t1159 = t1156 - t1158;
+        let t1160 = state.r_l[1] * t265;
+        let t1161 = state.r_l[2] * t264;
+        let t1162 = t1160 - t1161;
+        let t1163 = params.k_r * t1162;
+        let t1164 = t264 * t1122;
+        let t1165 = t265 * t1119;
+        let t1166 = t1164 - t1165;
+        let t1167 = t1163 + t1166;
+        let t1168 = t30 * t261;
+        let t1169 = t161 * t162;
+        let t1170 = t229 * t230;
+        let t1171 = state.r_l[1] * t1170;
+        let t1172 = state.r_l[2] * t1169;
+        let t1173 = t1171 - t1172;
+        let t1174 = t1168 * t1173;
+        let t1175 = t1167 - t1174;
+        let t1176 = state.r_l[2] * t263;
+        let t1177 = state.r_l[0] * t265;
+        let t1178 = t1176 - t1177;
+        let t1179 = params.k_r * t1178;
+        let t1180 = t265 * t1116;
+        let t1181 = t263 * t1122;
+        let t1182 = t1180 - t1181;
+        let t1183 = t1179 + t1182;
+        let t1184 = t94 * t95;
+        let t1185 = state.r_l[2] * t1184;
+        let t1186 = state.r_l[0] * t1170;
+        let t1187 = t1185 - t1186;
+        let t1188 = t1168 * t1187;
+        let t1189 = t1183 - t1188;
+        let t1190 = state.r_l[0] * t264;
+        let t1191 = state.r_l[1] * t263;
+        let t1192 = t1190 - t1191;
+        let t1193 = params.k_r * t1192;
+        let t1194 = t263 * t1119;
+        let t1195 = t264 * t1116;
+        let t1196 = t1194 - t1195;
+        let t1197 = t1193 + t1196;
+        let t1198 = state.r_l[0] * t1169;
+        let t1199 = state.r_l[1] * t1184;
+        let t1200 = t1198 - t1199;
+        let t1201 = t1168 * t1200;
+        let t1202 = t1197 - t1201;
+        let t1203 = t36 * t265;
+        let t1204 = t39 * t264;
+        let t1205 = t36 * t1170;
+        let t1206 = t39 * t1169;
+        let t1207 = state.r_l[1] * t1122;
+        let t1208 = t1203 + t1207;
+        let t1209 = state.r_l[2] * t1119;
+        let t1210 = t1204 + t1209;
+        let t1211 = t1208 - t1210;
+        let t1212 = params.k_r * t1211;
+        let t1213 = t1119 * t1122;
+        let t1214 = t264 * t1159;
+        let t1215 = t1213 + t1214;
+        let t1216 = t265 * t1153;
+        let t1217 = t1213 + t1216;
+        let t1218 = t1215 - t1217;
+        let t1219 = t1212 + t1218;
+        let t1220 = t30 * t1112;
+        let t1221 = t162 * t416;
+        let t1222 = t161 * t436;
+        let t1223 = t1221 + t1222;
+        let t1224 = t230 * t517;
+        let t1225 = t229 * t537;
+        let t1226 = t1224 + t1225;
+        let t1227 = state.r_l[1] * t1226;
+        let t1228 = t1205 + t1227;
+        let t1229 = state.r_l[2] * t1223;
+        let t1230 = t1206 + t1229;
+        let t1231 = t1228 - t1230;
+        let t1232 = t1173 * t1220;
+        let t1233 = t1168 * t1231;
+        let t1234 = t1232 + t1233;
+        let t1235 = t1219 - t1234;
+        let t1236 = t39 * t263;
+        let t1237 = t33 * t265;
+        let t1238 = t39 * t1184;
+        let t1239 = t33 * t1170;
+        let t1240 = state.r_l[2] * t1116;
+        let t1241 = t1236 + t1240;
+        let t1242 = state.r_l[0] * t1122;
+        let t1243 = t1237 + t1242;
+        let t1244 = t1241 - t1243;
+        let t1245 = params.k_r * t1244;
+        let t1246 = t1116 * t1122;
+        let t1247 = t265 * t1147;
+        let t1248 = t1246 + t1247;
+        let t1249 = t263 * t1159;
+        let t1250 = t1246 + t1249;
+        let t1251 = t1248 - t1250;
+        let t1252 = t1245 + t1251;
+        let t1253 = t95 * t316;
+        let t1254 = t94 * t336;
+        let t1255 = t1253 + t1254;
+        let t1256 = state.r_l[2] * t1255;
+        let t1257 = t1238 + t1256;
+        let t1258 = state.r_l[0] * t1226;
+        let t1259 = t1239 + t1258;
+        let t1260 = t1257 - t1259;
+        let t1261 = t1187 * t1220;
+        let t1262 = t1168 * t1260;
+        let t1263 = t1261 + t1262;
+        let t1264 = t1252 - t1263;
+        let t1265 = t33 * t264;
+        let t1266 = t36 * t263;
+        let t1267 = t33 * t1169;
+        let t1268 = t36 * t1184;
+        let t1269 = state.r_l[0] * t1119;
+        let t1270 = t1265 + t1269;
+        let t1271 = state.r_l[1] * t1116;
+        let t1272 = t1266 + t1271;
+        let t1273 = t1270 - t1272;
+        let t1274 = params.k_r * t1273;
+        let t1275 = t1116 * t1119;
+        let t1276 = t263 * t1153;
+        let t1277 = t1275 + t1276;
+        let t1278 = t264 * t1147;
+        let t1279 = t1275 + t1278;
+        let t1280 = t1277 - t1279;
+        let t1281 = t1274 + t1280;
+        let t1282 = state.r_l[0] * t1223;
+        let t1283 = t1267 + t1282;
+        let t1284 = state.r_l[1] * t1255;
+        let t1285 = t1268 + t1284;
+        let t1286 = t1283 - t1285;
+        let t1287 = t1200 * t1220;
+        let t1288 = t1168 * t1286;
+        let t1289 = t1287 + t1288;
+        let t1290 = t1281 - t1289;
+        let t1291 = state.omega_l[1] - t1189;
+        let t1292 = state.omega_l[2] - t1202;
+        let t1293 = t40 * t263;
+        let t1294 = t36 * t1292;
+        let t1295 = t39 * t1291;
+        let t1296 = t1294 - t1295;
+        let t1297 = t1293 + t1296;
+        let t1298 = state.r_l[1] * t1292;
+        let t1299 = state.r_l[2] * t1291;
+        let t1300 = t1298 - t1299;
+        let t1301 = params.k_w * t1300;
+        let t1302 = t1297 + t1301;
+        let t1303 = state.r_l[1] * t1290;
+        let t1304 = state.r_l[2] * t1264;
+        let t1305 = t1303 - t1304;
+        let t1306 = t1302 - t1305;
+        let t1307 = state.omega_l[0] - t1175;
+        let t1308 = t40 * t264;
+        let t1309 = t39 * t1307;
+        let t1310 = t33 * t1292;
+        let t1311 = t1309 - t1310;
+        let t1312 = t1308 + t1311;
+        let t1313 = state.r_l[2] * t1307;
+        let t1314 = state.r_l[0] * t1292;
+        let t1315 = t1313 - t1314;
+        let t1316 = params.k_w * t1315;
+        let t1317 = t1312 + t1316;
+        let t1318 = state.r_l[2] * t1235;
+        let t1319 = state.r_l[0] * t1290;
+        let t1320 = t1318 - t1319;
+        let t1321 = t1317 - t1320;
+        let t1322 = t40 * t265;
+        let t1323 = t33 * t1291;
+        let t1324 = t36 * t1307;
+        let t1325 = t1323 - t1324;
+        let t1326 = t1322 + t1325;
+        let t1327 = state.r_l[0] * t1291;
+        let t1328 = state.r_l[1] * t1307;
+        let t1329 = t1327 - t1328;
+        let t1330 = params.k_w * t1329;
+        let t1331 = t1326 + t1330;
+        let t1332 = state.r_l[0] * t1264;
+        let t1333 = state.r_l[1] * t1235;
+        let t1334 = t1332 - t1333;
+        let t1335 = t1331 - t1334;
+        let t1336 = state.r_l[0] * t1306;
+        let t1337 = state.r_l[1] * t1321;
+        let t1338 = t1336 + t1337;
+        let t1339 = state.r_l[2] * t1335;
+        let t1340 = t1338 + t1339;
+        let t1341 = state.r_l[0] * t1340;
+        let t1342 = t1306 - t1341;
+        let t1343 = t41 * t1342;
+        let t1344 = t42 * t255;
+        let t1345 = t1344 - t48;
+        let t1346 = state.r_l[0] * t1345;
+        let t1347 = t1343 + t1346;
+        let t1348 = state.r_l[1] * t1340;
+        let t1349 = t1321 - t1348;
+        let t1350 = t41 * t1349;
+        let t1351 = state.r_l[1] * t1345;
+        let t1352 = t1350 + t1351;
+        let t1353 = state.r_l[2] * t1340;
+        let t1354 = t1335 - t1353;
+        let t1355 = t41 * t1354;
+        let t1356 = state.r_l[2] * t1345;
+        let t1357 = t1355 + t1356;
+        Command {
+            tension: t255,
+            tau: [t1306, t1321, t1335],
+            vehicle_force: [t1347, t1352, t1357],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 5],
+    ) -> Command<f32> {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let t3 = t0 * t0;
+        let t4 = 1.0 + t3;
+        let t5 = libm::sqrtf(t4);
+        let t6 = 1.0 / t5;
+        let t7 = t0 * t6;
+        let t8 = t6 * t6;
+        let t9 = t7 * t8;
+        let t10 = t0 * t9;
+        let t11 = t6 - t10;
+        let t12 = t1 * t1;
+        let t13 = 1.0 + t12;
+        let t14 = libm::sqrtf(t13);
+        let t15 = 1.0 / t14;
+        let t16 = t1 * t15;
+        let t17 = t15 * t15;
+        let t18 = t16 * t17;
+        let t19 = t1 * t18;
+        let t20 = t15 - t19;
+        let t21 = t2 * t2;
+        let t22 = 1.0 + t21;
+        let t23 = libm::sqrtf(t22);
+        let t24 = 1.0 / t23;
+        let t25 = t2 * t24;
+        let t26 = t24 * t24;
+        let t27 = t25 * t26;
+        let t28 = t2 * t27;
+        let t29 = t24 - t28;
+        let t30 = 1.0 / params.w_r;
+        let t31 = state.r_l[2] * state.omega_l[1];
+        let t32 = state.r_l[1] * state.omega_l[2];
+        let t33 = t31 - t32;
+        let t34 = state.r_l[0] * state.omega_l[2];
+        let t35 = state.r_l[2] * state.omega_l[0];
+        let t36 = t34 - t35;
+        let t37 = state.r_l[1] * state.omega_l[0];
+        let t38 = state.r_l[0] * state.omega_l[1];
+        let t39 = t37 - t38;
+        let t40 = params.w_r / params.w_w;
+        let t41 = params.m * params.rope_length;
+        let t42 = params.m + params.m_l;
+        let t43 = t33 * t33;
+        let t44 = t36 * t36;
+        let t45 = t43 + t44;
+        let t46 = t39 * t39;
+        let t47 = t45 + t46;
+        let t48 = t41 * t47;
+        let t49 = state.v_l[0] - p_star[1][0];
+        let c0: bool = t49 < -2.0;
+        let t50 = t49 * t49;
+        let t51 = t49 * t50;
+        let t52 = 4.0 * t51;
+        let t53 = 28.0 * t49;
+        let c1: bool = t49 < -1.0;
+        let t54 = 1.0 + t49;
+        let t55 = t54 * t54;
+        let c2: bool = t49 <= 1.0;
+        let c3: bool = t49 <= 2.0;
+        let t56 = -1.0 + t49;
+        let t57 = t56 * t56;
+        let t58: f32 = if c0 {
+            let t59 = 18.0 * t50;
+            let t60 = t52 + t59;
+            let t61 = t60 + t53;
+            let t62 = 15.0 + t61;
+            let t63 = 0.041666668 * t62;
+            t63
+        } else {
+            let t64: f32 = if c1 {
+                let t65 = t55 * t55;
+                let t66 = -0.041666668 * t65;
+                t66
+            } else {
+                let t67: f32 = if c2 {
+                    0.0
+                } else {
+                    let t68: f32 = if c3 {
+                        let t69 = t57 * t57;
+                        let t70 = 0.041666668 * t69;
+                        t70
+                    } else {
+                        let t71 = -18.0 * t50;
+                        let t72 = t52 + t71;
+                        let t73 = t53 + t72;
+                        let t74 = -15.0 + t73;
+                        let t75 = 0.041666668 * t74;
+                        t75
+                    };
+                    t68
+                };
+                t67
+            };
+            t64
+        };
+        let t76 = t49 + t58;
+        let t77 = 12.0 * t50;
+        let t78: f32 = if c0 {
+            let t79 = 36.0 * t49;
+            let t80 = t77 + t79;
+            let t81 = 28.0 + t80;
+            let t82 = 0.041666668 * t81;
+            t82
+        } else {
+            let t83: f32 = if c1 {
+                let t84 = t54 * t55;
+                let t85 = -0.16666667 * t84;
+                t85
+            } else {
+                let t86: f32 = if c2 {
+                    0.0
+                } else {
+                    let t87: f32 = if c3 {
+                        let t88 = t56 * t57;
+                        let t89 = 0.16666667 * t88;
+                        t89
+                    } else {
+                        let t90 = -36.0 * t49;
+                        let t91 = t77 + t90;
+                        let t92 = 28.0 + t91;
+                        let t93 = 0.041666668 * t92;
+                        t93
+                    };
+                    t87
+                };
+                t86
+            };
+            t83
+        };
+        let t94 = 1.0 + t78;
+        let t95 = t7 + t76;
+        let t96 = t95 * t95;
+        let t97 = 1.0 + t96;
+        let t98 = libm::sqrtf(t97);
+        let t99 = 1.0 / t98;
+        let t100 = t95 * t99;
+        let c4: bool = (t49 >= -1.0) && (c2);
+        let t101 = t7 + t49;
+        let t102 = 1.0 / t101;
+        let t103 = t58 * t102;
+        let t104 = 1.0 + t103;
+        let t105 = 1.0 / t104;
+        let t106: f32 = if c4 { 1.0 } else { t105 };
+        let t107 = params.k * t106;
+        let t108 = t7 * t107;
+        let t109 = 1.0 / t94;
+        let t110 = t108 * t109;
+        let t111 = t100 + t110;
+        let t112 = t11 * t49;
+        let t113 = t109 * t112;
+        let t114 = t111 + t113;
+        let t115 = p_star[2][0] - t114;
+        let t116 = state.v_l[1] - p_star[1][1];
+        let c5: bool = t116 < -2.0;
+        let t117 = t116 * t116;
+        let t118 = t116 * t117;
+        let t119 = 4.0 * t118;
+        let t120 = 28.0 * t116;
+        let c6: bool = t116 < -1.0;
+        let t121 = 1.0 + t116;
+        let t122 = t121 * t121;
+        let c7: bool = t116 <= 1.0;
+        let c8: bool = t116 <= 2.0;
+        let t123 = -1.0 + t116;
+        let t124 = t123 * t123;
+        let t125: f32 = if c5 {
+            let t126 = 18.0 * t117;
+            let t127 = t119 + t126;
+            let t128 = t127 + t120;
+            let t129 = 15.0 + t128;
+            let t130 = 0.041666668 * t129;
+            t130
+        } else {
+            let t131: f32 = if c6 {
+                let t132 = t122 * t122;
+                let t133 = -0.041666668 * t132;
+                t133
+            } else {
+                let t134: f32 = if c7 {
+                    0.0
+                } else {
+                    let t135: f32 = if c8 {
+                        let t136 = t124 * t124;
+                        let t137 = 0.041666668 * t136;
+                        t137
+                    } else {
+                        let t138 = -18.0 * t117;
+                        let t139 = t119 + t138;
+                        let t140 = t120 + t139;
+                        let t141 = -15.0 + t140;
+                        let t142 = 0.041666668 * t141;
+                        t142
+                    };
+                    t135
+                };
+                t134
+            };
+            t131
+        };
+        let t143 = t116 + t125;
+        let t144 = 12.0 * t117;
+        let t145: f32 = if c5 {
+            let t146 = 36.0 * t116;
+            let t147 = t144 + t146;
+            let t148 = 28.0 + t147;
+            let t149 = 0.041666668 * t148;
+            t149
+        } else {
+            let t150: f32 = if c6 {
+                let t151 = t121 * t122;
+                let t152 = -0.16666667 * t151;
+                t152
+            } else {
+                let t153: f32 = if c7 {
+                    0.0
+                } else {
+                    let t154: f32 = if c8 {
+                        let t155 = t123 * t124;
+                        let t156 = 0.16666667 * t155;
+                        t156
+                    } else {
+                        let t157 = -36.0 * t116;
+                        let t158 = t144 + t157;
+                        let t159 = 28.0 + t158;
+                        let t160 = 0.041666668 * t159;
+                        t160
+                    };
+                    t154
+                };
+                t153
+            };
+            t150
+        };
+        let t161 = 1.0 + t145;
+        let t162 = t16 + t143;
+        let t163 = t162 * t162;
+        let t164 = 1.0 + t163;
+        let t165 = libm::sqrtf(t164);
+        let t166 = 1.0 / t165;
+        let t167 = t162 * t166;
+        let c9: bool = (t116 >= -1.0) && (c7);
+        let t168 = t16 + t116;
+        let t169 = 1.0 / t168;
+        let t170 = t125 * t169;
+        let t171 = 1.0 + t170;
+        let t172 = 1.0 / t171;
+        let t173: f32 = if c9 { 1.0 } else { t172 };
+        let t174 = params.k * t173;
+        let t175 = t16 * t174;
+        let t176 = 1.0 / t161;
+        let t177 = t175 * t176;
+        let t178 = t167 + t177;
+        let t179 = t20 * t116;
+        let t180 = t176 * t179;
+        let t181 = t178 + t180;
+        let t182 = p_star[2][1] - t181;
+        let t183 = state.v_l[2] - p_star[1][2];
+        let t184 = params.g + p_star[2][2];
+        let c10: bool = t183 < -2.0;
+        let t185 = t183 * t183;
+        let t186 = t183 * t185;
+        let t187 = 4.0 * t186;
+        let t188 = 28.0 * t183;
+        let c11: bool = t183 < -1.0;
+        let t189 = 1.0 + t183;
+        let t190 = t189 * t189;
+        let c12: bool = t183 <= 1.0;
+        let c13: bool = t183 <= 2.0;
+        let t191 = -1.0 + t183;
+        let t192 = t191 * t191;
+        let t193: f32 = if c10 {
+            let t194 = 18.0 * t185;
+            let t195 = t187 + t194;
+            let t196 = t195 + t188;
+            let t197 = 15.0 + t196;
+            let t198 = 0.041666668 * t197;
+            t198
+        } else {
+            let t199: f32 = if c11 {
+                let t200 = t190 * t190;
+                let t201 = -0.041666668 * t200;
+                t201
+            } else {
+                let t202: f32 = if c12 {
+                    0.0
+                } else {
+                    let t203: f32 = if c13 {
+                        let t204 = t192 * t192;
+                        let t205 = 0.041666668 * t204;
+                        t205
+                    } else {
+                        let t206 = -18.0 * t185;
+                        let t207 = t187 + t206;
+                        let t208 = t188 + t207;
+                        let t209 = -15.0 + t208;
+                        let t210 = 0.041666668 * t209;
+                        t210
+                    };
+                    t203
+                };
+                t202
+            };
+            t199
+        };
+        let t211 = t183 + t193;
+        let t212 = 12.0 * t185;
+        let t213: f32 = if c10 {
+            let t214 = 36.0 * t183;
+            let t215 = t212 + t214;
+            let t216 = 28.0 + t215;
+            let t217 = 0.041666668 * t216;
+            t217
+        } else {
+            let t218: f32 = if c11 {
+                let t219 = t189 * t190;
+                let t220 = -0.16666667 * t219;
+                t220
+            } else {
+                let t221: f32 = if c12 {
+                    0.0
+                } else {
+                    let t222: f32 = if c13 {
+                        let t223 = t191 * t192;
+                        let t224 = 0.16666667 * t223;
+                        t224
+                    } else {
+                        let t225 = -36.0 * t183;
+                        let t226 = t212 + t225;
+                        let t227 = 28.0 + t226;
+                        let t228 = 0.041666668 * t227;
+                        t228
+                    };
+                    t222
+                };
+                t221
+            };
+            t218
+        };
+        let t229 = 1.0 + t213;
+        let t230 = t25 + t211;
+        let t231 = t230 * t230;
+        let t232 = 1.0 + t231;
+        let t233 = libm::sqrtf(t232);
+        let t234 = 1.0 / t233;
+        let t235 = t230 * t234;
+        let c14: bool = (t183 >= -1.0) && (c12);
+        let t236 = t25 + t183;
+        let t237 = 1.0 / t236;
+        let t238 = t193 * t237;
+        let t239 = 1.0 + t238;
+        let t240 = 1.0 / t239;
+        let t241: f32 = if c14 { 1.0 } else { t240 };
+        let t242 = params.k * t241;
+        let t243 = t25 * t242;
+        let t244 = 1.0 / t229;
+        let t245 = t243 * t244;
+        let t246 = t235 + t245;
+        let t247 = t29 * t183;
+        let t248 = t244 * t247;
+        let t249 = t246 + t248;
+        let t250 = t184 - t249;
+        let t251 = state.r_l[0] * t115;
+        let t252 = state.r_l[1] * t182;
+        let t253 = t251 + t252;
+        let t254 = state.r_l[2] * t250;
+        let t255 = t253 + t254;
+        let t256 = t115 * t115;
+        let t257 = t182 * t182;
+        let t258 = t256 + t257;
+        let t259 = t250 * t250;
+        let t260 = t258 + t259;
+        let t261 = libm::sqrtf(t260);
+        let t262 = 1.0 / t261;
+        let t263 = t115 * t262;
+        let t264 = t182 * t262;
+        let t265 = t250 * t262;
+        let t266 = t0 * t49;
+        let t267 = t6 * t266;
+        let t268 = t8 * t267;
+        let t269 = t6 * t49;
+        let t270 = t0 * t268;
+        let t271 = t269 - t270;
+        let t272 = t6 * t268;
+        let t273 = t8 * t271;
+        let t274 = t7 * t272;
+        let t275 = -2.0 * t274;
+        let t276 = t273 + t275;
+        let t277 = t9 * t49;
+        let t278 = t0 * t276;
+        let t279 = t277 + t278;
+        let t280 = t268 + t279;
+        let t281 = t99 * t99;
+        let t282 = t102 * t102;
+        let t283 = t105 * t105;
+        let t284 = t107 * t271;
+        let t285 = t109 * t109;
+        let t286 = t49 * t280;
+        let t287 = state.r_l[0] * t255;
+        let t288 = t287 - p_star[2][0];
+        let t289 = t49 * t288;
+        let t290 = t50 * t288;
+        let t291 = t49 * t289;
+        let t292 = 2.0 * t291;
+        let t293 = t290 + t292;
+        let t294 = 4.0 * t293;
+        let t295 = 28.0 * t288;
+        let t296 = t54 * t288;
+        let t297 = t56 * t288;
+        let t298: f32 = if c0 {
+            let t299 = 36.0 * t289;
+            let t300 = t294 + t299;
+            let t301 = t300 + t295;
+            let t302 = 0.041666668 * t301;
+            t302
+        } else {
+            let t303: f32 = if c1 {
+                let t304 = t55 * t296;
+                let t305 = -0.16666667 * t304;
+                t305
+            } else {
+                let t306: f32 = if c2 {
+                    0.0
+                } else {
+                    let t307: f32 = if c3 {
+                        let t308 = t57 * t297;
+                        let t309 = 0.16666667 * t308;
+                        t309
+                    } else {
+                        let t310 = -36.0 * t289;
+                        let t311 = t294 + t310;
+                        let t312 = t295 + t311;
+                        let t313 = 0.041666668 * t312;
+                        t313
+                    };
+                    t307
+                };
+                t306
+            };
+            t303
+        };
+        let t314 = t288 + t298;
+        let t315 = 24.0 * t289;
+        let t316: f32 = if c0 {
+            let t317 = 36.0 * t288;
+            let t318 = t315 + t317;
+            let t319 = 0.041666668 * t318;
+            t319
+        } else {
+            let t320: f32 = if c1 {
+                let t321 = t55 * t288;
+                let t322 = t54 * t296;
+                let t323 = 2.0 * t322;
+                let t324 = t321 + t323;
+                let t325 = -0.16666667 * t324;
+                t325
+            } else {
+                let t326: f32 = if c2 {
+                    0.0
+                } else {
+                    let t327: f32 = if c3 {
+                        let t328 = t57 * t288;
+                        let t329 = t56 * t297;
+                        let t330 = 2.0 * t329;
+                        let t331 = t328 + t330;
+                        let t332 = 0.16666667 * t331;
+                        t332
+                    } else {
+                        let t333 = -36.0 * t288;
+                        let t334 = t315 + t333;
+                        let t335 = 0.041666668 * t334;
+                        t335
+                    };
+                    t327
+                };
+                t326
+            };
+            t320
+        };
+        let t336 = t271 + t314;
+        let t337 = t95 * t336;
+        let t338 = t99 * t337;
+        let t339 = t281 * t338;
+        let t340 = t99 * t336;
+        let t341 = t95 * t339;
+        let t342 = t340 - t341;
+        let t343 = t271 + t288;
+        let t344 = t282 * t343;
+        let t345 = t102 * t298;
+        let t346 = t58 * t344;
+        let t347 = t345 - t346;
+        let t348 = t283 * t347;
+        let t349: f32 = if c4 {
+            0.0
+        } else {
+            let t350 = -t348;
+            t350
+        };
+        let t351 = params.k * t349;
+        let t352 = t7 * t351;
+        let t353 = t284 + t352;
+        let t354 = t285 * t316;
+        let t355 = t109 * t353;
+        let t356 = t108 * t354;
+        let t357 = t355 - t356;
+        let t358 = t342 + t357;
+        let t359 = t11 * t288;
+        let t360 = t359 - t286;
+        let t361 = t112 * t354;
+        let t362 = t109 * t360;
+        let t363 = t362 - t361;
+        let t364 = t358 + t363;
+        let t365 = p_star[3][0] - t364;
+        let t366 = t1 * t116;
+        let t367 = t15 * t366;
+        let t368 = t17 * t367;
+        let t369 = t15 * t116;
+        let t370 = t1 * t368;
+        let t371 = t369 - t370;
+        let t372 = t15 * t368;
+        let t373 = t17 * t371;
+        let t374 = t16 * t372;
+        let t375 = -2.0 * t374;
+        let t376 = t373 + t375;
+        let t377 = t18 * t116;
+        let t378 = t1 * t376;
+        let t379 = t377 + t378;
+        let t380 = t368 + t379;
+        let t381 = t166 * t166;
+        let t382 = t169 * t169;
+        let t383 = t172 * t172;
+        let t384 = t174 * t371;
+        let t385 = t176 * t176;
+        let t386 = t116 * t380;
+        let t387 = state.r_l[1] * t255;
+        let t388 = t387 - p_star[2][1];
+        let t389 = t116 * t388;
+        let t390 = t117 * t388;
+        let t391 = t116 * t389;
+        let t392 = 2.0 * t391;
+        let t393 = t390 + t392;
+        let t394 = 4.0 * t393;
+        let t395 = 28.0 * t388;
+        let t396 = t121 * t388;
+        let t397 = t123 * t388;
+        let t398: f32 = if c5 {
+            let t399 = 36.0 * t389;
+            let t400 = t394 + t399;
+            let t401 = t400 + t395;
+            let t402 = 0.041666668 * t401;
+            t402
+        } else {
+            let t403: f32 = if c6 {
+                let t404 = t122 * t396;
+                let t405 = -0.16666667 * t404;
+                t405
+            } else {
+                let t406: f32 = if c7 {
+                    0.0
+                } else {
+                    let t407: f32 = if c8 {
+                        let t408 = t124 * t397;
+                        let t409 = 0.16666667 * t408;
+                        t409
+                    } else {
+                        let t410 = -36.0 * t389;
+                        let t411 = t394 + t410;
+                        let t412 = t395 + t411;
+                        let t413 = 0.041666668 * t412;
+                        t413
+                    };
+                    t407
+                };
+                t406
+            };
+            t403
+        };
+        let t414 = t388 + t398;
+        let t415 = 24.0 * t389;
+        let t416: f32 = if c5 {
+            let t417 = 36.0 * t388;
+            let t418 = t415 + t417;
+            let t419 = 0.041666668 * t418;
+            t419
+        } else {
+            let t420: f32 = if c6 {
+                let t421 = t122 * t388;
+                let t422 = t121 * t396;
+                let t423 = 2.0 * t422;
+                let t424 = t421 + t423;
+                let t425 = -0.16666667 * t424;
+                t425
+            } else {
+                let t426: f32 = if c7 {
+                    0.0
+                } else {
+                    let t427: f32 = if c8 {
+                        let t428 = t124 * t388;
+                        let t429 = t123 * t397;
+                        let t430 = 2.0 * t429;
+                        let t431 = t428 + t430;
+                        let t432 = 0.16666667 * t431;
+                        t432
+                    } else {
+                        let t433 = -36.0 * t388;
+                        let t434 = t415 + t433;
+                        let t435 = 0.041666668 * t434;
+                        t435
+                    };
+                    t427
+                };
+                t426
+            };
+            t420
+        };
+        let t436 = t371 + t414;
+        let t437 = t162 * t436;
+        let t438 = t166 * t437;
+        let t439 = t381 * t438;
+        let t440 = t166 * t436;
+        let t441 = t162 * t439;
+        let t442 = t440 - t441;
+        let t443 = t371 + t388;
+        let t444 = t382 * t443;
+        let t445 = t169 * t398;
+        let t446 = t125 * t444;
+        let t447 = t445 - t446;
+        let t448 = t383 * t447;
+        let t449: f32 = if c9 {
+            0.0
+        } else {
+            let t450 = -t448;
+            t450
+        };
+        let t451 = params.k * t449;
+        let t452 = t16 * t451;
+        let t453 = t384 + t452;
+        let t454 = t385 * t416;
+        let t455 = t176 * t453;
+        let t456 = t175 * t454;
+        let t457 = t455 - t456;
+        let t458 = t442 + t457;
+        let t459 = t20 * t388;
+        let t460 = t459 - t386;
+        let t461 = t179 * t454;
+        let t462 = t176 * t460;
+        let t463 = t462 - t461;
+        let t464 = t458 + t463;
+        let t465 = p_star[3][1] - t464;
+        let t466 = t2 * t183;
+        let t467 = t24 * t466;
+        let t468 = t26 * t467;
+        let t469 = t24 * t183;
+        let t470 = t2 * t468;
+        let t471 = t469 - t470;
+        let t472 = t24 * t468;
+        let t473 = t26 * t471;
+        let t474 = t25 * t472;
+        let t475 = -2.0 * t474;
+        let t476 = t473 + t475;
+        let t477 = t27 * t183;
+        let t478 = t2 * t476;
+        let t479 = t477 + t478;
+        let t480 = t468 + t479;
+        let t481 = t234 * t234;
+        let t482 = t237 * t237;
+        let t483 = t240 * t240;
+        let t484 = t242 * t471;
+        let t485 = t244 * t244;
+        let t486 = t183 * t480;
+        let t487 = state.r_l[2] * t255;
+        let t488 = t487 - params.g;
+        let t489 = t488 - p_star[2][2];
+        let t490 = t183 * t489;
+        let t491 = t185 * t489;
+        let t492 = t183 * t490;
+        let t493 = 2.0 * t492;
+        let t494 = t491 + t493;
+        let t495 = 4.0 * t494;
+        let t496 = 28.0 * t489;
+        let t497 = t189 * t489;
+        let t498 = t191 * t489;
+        let t499: f32 = if c10 {
+            let t500 = 36.0 * t490;
+            let t501 = t495 + t500;
+            let t502 = t501 + t496;
+            let t503 = 0.041666668 * t502;
+            t503
+        } else {
+            let t504: f32 = if c11 {
+                let t505 = t190 * t497;
+                let t506 = -0.16666667 * t505;
+                t506
+            } else {
+                let t507: f32 = if c12 {
+                    0.0
+                } else {
+                    let t508: f32 = if c13 {
+                        let t509 = t192 * t498;
+                        let t510 = 0.16666667 * t509;
+                        t510
+                    } else {
+                        let t511 = -36.0 * t490;
+                        let t512 = t495 + t511;
+                        let t513 = t496 + t512;
+                        let t514 = 0.041666668 * t513;
+                        t514
+                    };
+                    t508
+                };
+                t507
+            };
+            t504
+        };
+        let t515 = t489 + t499;
+        let t516 = 24.0 * t490;
+        let t517: f32 = if c10 {
+            let t518 = 36.0 * t489;
+            let t519 = t516 + t518;
+            let t520 = 0.041666668 * t519;
+            t520
+        } else {
+            let t521: f32 = if c11 {
+                let t522 = t190 * t489;
+                let t523 = t189 * t497;
+                let t524 = 2.0 * t523;
+                let t525 = t522 + t524;
+                let t526 = -0.16666667 * t525;
+                t526
+            } else {
+                let t527: f32 = if c12 {
+                    0.0
+                } else {
+                    let t528: f32 = if c13 {
+                        let t529 = t192 * t489;
+                        let t530 = t191 * t498;
+                        let t531 = 2.0 * t530;
+                        let t532 = t529 + t531;
+                        let t533 = 0.16666667 * t532;
+                        t533
+                    } else {
+                        let t534 = -36.0 * t489;
+                        let t535 = t516 + t534;
+                        let t536 = 0.041666668 * t535;
+                        t536
+                    };
+                    t528
+                };
+                t527
+            };
+            t521
+        };
+        let t537 = t471 + t515;
+        let t538 = t230 * t537;
+        let t539 = t234 * t538;
+        let t540 = t481 * t539;
+        let t541 = t234 * t537;
+        let t542 = t230 * t540;
+        let t543 = t541 - t542;
+        let t544 = t471 + t489;
+        let t545 = t482 * t544;
+        let t546 = t237 * t499;
+        let t547 = t193 * t545;
+        let t548 = t546 - t547;
+        let t549 = t483 * t548;
+        let t550: f32 = if c14 {
+            0.0
+        } else {
+            let t551 = -t549;
+            t551
+        };
+        let t552 = params.k * t550;
+        let t553 = t25 * t552;
+        let t554 = t484 + t553;
+        let t555 = t485 * t517;
+        let t556 = t244 * t554;
+        let t557 = t243 * t555;
+        let t558 = t556 - t557;
+        let t559 = t543 + t558;
+        let t560 = t29 * t489;
+        let t561 = t560 - t486;
+        let t562 = t247 * t555;
+        let t563 = t244 * t561;
+        let t564 = t563 - t562;
+        let t565 = t559 + t564;
+        let t566 = p_star[3][2] - t565;
+        let t567 = t33 * t115;
+        let t568 = t36 * t182;
+        let t569 = t39 * t250;
+        let t570 = t266 * t268;
+        let t571 = t267 * t272;
+        let t572 = -2.0 * t571;
+        let t573 = t49 * t268;
+        let t574 = t268 * t268;
+        let t575 = t271 * t272;
+        let t576 = -2.0 * t575;
+        let t577 = t49 * t276;
+        let t578 = t33 * t255;
+        let t579 = t271 * t351;
+        let t580 = t280 * t288;
+        let t581 = state.r_l[0] * t365;
+        let t582 = t567 + t581;
+        let t583 = state.r_l[1] * t465;
+        let t584 = t568 + t583;
+        let t585 = t582 + t584;
+        let t586 = state.r_l[2] * t566;
+        let t587 = t569 + t586;
+        let t588 = t585 + t587;
+        let t589 = t0 * t288;
+        let t590 = t50 + t589;
+        let t591 = t6 * t590;
+        let t592 = t591 - t570;
+        let t593 = t8 * t592;
+        let t594 = t572 + t593;
+        let t595 = t6 * t288;
+        let t596 = t595 - t573;
+        let t597 = t0 * t594;
+        let t598 = t573 + t597;
+        let t599 = t596 - t598;
+        let t600 = t6 * t594;
+        let t601 = t600 - t574;
+        let t602 = t8 * t599;
+        let t603 = t576 + t602;
+        let t604 = t7 * t601;
+        let t605 = t575 + t604;
+        let t606 = -2.0 * t605;
+        let t607 = t603 + t606;
+        let t608 = t9 * t288;
+        let t609 = t577 + t608;
+        let t610 = t0 * t607;
+        let t611 = t577 + t610;
+        let t612 = t609 + t611;
+        let t613 = t594 + t612;
+        let t614 = t99 * t339;
+        let t615 = t107 * t599;
+        let t616 = t579 + t615;
+        let t617 = t109 * t354;
+        let t618 = t49 * t613;
+        let t619 = t580 + t618;
+        let t620 = state.r_l[0] * t588;
+        let t621 = t578 + t620;
+        let t622 = t621 - p_star[3][0];
+        let t623 = t288 * t288;
+        let t624 = t49 * t622;
+        let t625 = t623 + t624;
+        let t626 = t288 * t289;
+        let t627 = 2.0 * t626;
+        let t628 = t50 * t622;
+        let t629 = t627 + t628;
+        let t630 = t49 * t625;
+        let t631 = t626 + t630;
+        let t632 = 2.0 * t631;
+        let t633 = t629 + t632;
+        let t634 = 4.0 * t633;
+        let t635 = 28.0 * t622;
+        let t636 = t54 * t622;
+        let t637 = t623 + t636;
+        let t638 = t56 * t622;
+        let t639 = t623 + t638;
+        let t640: f32 = if c0 {
+            let t641 = 36.0 * t625;
+            let t642 = t634 + t641;
+            let t643 = t642 + t635;
+            let t644 = 0.041666668 * t643;
+            t644
+        } else {
+            let t645: f32 = if c1 {
+                let t646 = t296 * t296;
+                let t647 = 2.0 * t646;
+                let t648 = t55 * t637;
+                let t649 = t647 + t648;
+                let t650 = -0.16666667 * t649;
+                t650
+            } else {
+                let t651: f32 = if c2 {
+                    0.0
+                } else {
+                    let t652: f32 = if c3 {
+                        let t653 = t297 * t297;
+                        let t654 = 2.0 * t653;
+                        let t655 = t57 * t639;
+                        let t656 = t654 + t655;
+                        let t657 = 0.16666667 * t656;
+                        t657
+                    } else {
+                        let t658 = -36.0 * t625;
+                        let t659 = t634 + t658;
+                        let t660 = t635 + t659;
+                        let t661 = 0.041666668 * t660;
+                        t661
+                    };
+                    t652
+                };
+                t651
+            };
+            t645
+        };
+        let t662 = t622 + t640;
+        let t663 = 24.0 * t625;
+        let t664: f32 = if c0 {
+            let t665 = 36.0 * t622;
+            let t666 = t663 + t665;
+            let t667 = 0.041666668 * t666;
+            t667
+        } else {
+            let t668: f32 = if c1 {
+                let t669 = t288 * t296;
+                let t670 = 2.0 * t669;
+                let t671 = t55 * t622;
+                let t672 = t670 + t671;
+                let t673 = t54 * t637;
+                let t674 = t669 + t673;
+                let t675 = 2.0 * t674;
+                let t676 = t672 + t675;
+                let t677 = -0.16666667 * t676;
+                t677
+            } else {
+                let t678: f32 = if c2 {
+                    0.0
+                } else {
+                    let t679: f32 = if c3 {
+                        let t680 = t288 * t297;
+                        let t681 = 2.0 * t680;
+                        let t682 = t57 * t622;
+                        let t683 = t681 + t682;
+                        let t684 = t56 * t639;
+                        let t685 = t680 + t684;
+                        let t686 = 2.0 * t685;
+                        let t687 = t683 + t686;
+                        let t688 = 0.16666667 * t687;
+                        t688
+                    } else {
+                        let t689 = -36.0 * t622;
+                        let t690 = t663 + t689;
+                        let t691 = 0.041666668 * t690;
+                        t691
+                    };
+                    t679
+                };
+                t678
+            };
+            t668
+        };
+        let t692 = t599 + t662;
+        let t693 = t336 * t336;
+        let t694 = t95 * t692;
+        let t695 = t693 + t694;
+        let t696 = t337 * t339;
+        let t697 = t99 * t695;
+        let t698 = t697 - t696;
+        let t699 = t338 * t614;
+        let t700 = -2.0 * t699;
+        let t701 = t281 * t698;
+        let t702 = t700 + t701;
+        let t703 = t336 * t339;
+        let t704 = t99 * t692;
+        let t705 = t704 - t703;
+        let t706 = t95 * t702;
+        let t707 = t703 + t706;
+        let t708 = t705 - t707;
+        let t709: f32 = if c4 {
+            0.0
+        } else {
+            let t710 = t102 * t344;
+            let t711 = t105 * t348;
+            let t712 = t599 + t622;
+            let t713 = t343 * t710;
+            let t714 = -2.0 * t713;
+            let t715 = t282 * t712;
+            let t716 = t714 + t715;
+            let t717 = t298 * t344;
+            let t718 = t102 * t640;
+            let t719 = t718 - t717;
+            let t720 = t58 * t716;
+            let t721 = t717 + t720;
+            let t722 = t719 - t721;
+            let t723 = t347 * t711;
+            let t724 = -2.0 * t723;
+            let t725 = t283 * t722;
+            let t726 = t724 + t725;
+            let t727 = -t726;
+            t727
+        };
+        let t728 = params.k * t709;
+        let t729 = t7 * t728;
+        let t730 = t579 + t729;
+        let t731 = t616 + t730;
+        let t732 = t316 * t617;
+        let t733 = -2.0 * t732;
+        let t734 = t285 * t664;
+        let t735 = t733 + t734;
+        let t736 = t353 * t354;
+        let t737 = t109 * t731;
+        let t738 = t737 - t736;
+        let t739 = t108 * t735;
+        let t740 = t736 + t739;
+        let t741 = t738 - t740;
+        let t742 = t708 + t741;
+        let t743 = t11 * t622;
+        let t744 = t743 - t580;
+        let t745 = t744 - t619;
+        let t746 = t354 * t360;
+        let t747 = t112 * t735;
+        let t748 = t746 + t747;
+        let t749 = t109 * t745;
+        let t750 = t749 - t746;
+        let t751 = t750 - t748;
+        let t752 = t742 + t751;
+        let t753 = p_star[4][0] - t752;
+        let t754 = t366 * t368;
+        let t755 = t367 * t372;
+        let t756 = -2.0 * t755;
+        let t757 = t116 * t368;
+        let t758 = t368 * t368;
+        let t759 = t371 * t372;
+        let t760 = -2.0 * t759;
+        let t761 = t116 * t376;
+        let t762 = t36 * t255;
+        let t763 = t371 * t451;
+        let t764 = t380 * t388;
+        let t765 = t1 * t388;
+        let t766 = t117 + t765;
+        let t767 = t15 * t766;
+        let t768 = t767 - t754;
+        let t769 = t17 * t768;
+        let t770 = t756 + t769;
+        let t771 = t15 * t388;
+        let t772 = t771 - t757;
+        let t773 = t1 * t770;
+        let t774 = t757 + t773;
+        let t775 = t772 - t774;
+        let t776 = t15 * t770;
+        let t777 = t776 - t758;
+        let t778 = t17 * t775;
+        let t779 = t760 + t778;
+        let t780 = t16 * t777;
+        let t781 = t759 + t780;
+        let t782 = -2.0 * t781;
+        let t783 = t779 + t782;
+        let t784 = t18 * t388;
+        let t785 = t761 + t784;
+        let t786 = t1 * t783;
+        let t787 = t761 + t786;
+        let t788 = t785 + t787;
+        let t789 = t770 + t788;
+        let t790 = t166 * t439;
+        let t791 = t174 * t775;
+        let t792 = t763 + t791;
+        let t793 = t176 * t454;
+        let t794 = t116 * t789;
+        let t795 = t764 + t794;
+        let t796 = state.r_l[1] * t588;
+        let t797 = t762 + t796;
+        let t798 = t797 - p_star[3][1];
+        let t799 = t388 * t388;
+        let t800 = t116 * t798;
+        let t801 = t799 + t800;
+        let t802 = t388 * t389;
+        let t803 = 2.0 * t802;
+        let t804 = t117 * t798;
+        let t805 = t803 + t804;
+        let t806 = t116 * t801;
+        let t807 = t802 + t806;
+        let t808 = 2.0 * t807;
+        let t809 = t805 + t808;
+        let t810 = 4.0 * t809;
+        let t811 = 28.0 * t798;
+        let t812 = t121 * t798;
+        let t813 = t799 + t812;
+        let t814 = t123 * t798;
+        let t815 = t799 + t814;
+        let t816: f32 = if c5 {
+            let t817 = 36.0 * t801;
+            let t818 = t810 + t817;
+            let t819 = t818 + t811;
+            let t820 = 0.041666668 * t819;
+            t820
+        } else {
+            let t821: f32 = if c6 {
+                let t822 = t396 * t396;
+                let t823 = 2.0 * t822;
+                let t824 = t122 * t813;
+                let t825 = t823 + t824;
+                let t826 = -0.16666667 * t825;
+                t826
+            } else {
+                let t827: f32 = if c7 {
+                    0.0
+                } else {
+                    let t828: f32 = if c8 {
+                        let t829 = t397 * t397;
+                        let t830 = 2.0 * t829;
+                        let t831 = t124 * t815;
+                        let t832 = t830 + t831;
+                        let t833 = 0.16666667 * t832;
+                        t833
+                    } else {
+                        let t834 = -36.0 * t801;
+                        let t835 = t810 + t834;
+                        let t836 = t811 + t835;
+                        let t837 = 0.041666668 * t836;
+                        t837
+                    };
+                    t828
+                };
+                t827
+            };
+            t821
+        };
+        let t838 = t798 + t816;
+        let t839 = 24.0 * t801;
+        let t840: f32 = if c5 {
+            let t841 = 36.0 * t798;
+            let t842 = t839 + t841;
+            let t843 = 0.041666668 * t842;
+            t843
+        } else {
+            let t844: f32 = if c6 {
+                let t845 = t388 * t396;
+                let t846 = 2.0 * t845;
+                let t847 = t122 * t798;
+                let t848 = t846 + t847;
+                let t849 = t121 * t813;
+                let t850 = t845 + t849;
+                let t851 = 2.0 * t850;
+                let t852 = t848 + t851;
+                let t853 = -0.16666667 * t852;
+                t853
+            } else {
+                let t854: f32 = if c7 {
+                    0.0
+                } else {
+                    let t855: f32 = if c8 {
+                        let t856 = t388 * t397;
+                        let t857 = 2.0 * t856;
+                        let t858 = t124 * t798;
+                        let t859 = t857 + t858;
+                        let t860 = t123 * t815;
+                        let t861 = t856 + t860;
+                        let t862 = 2.0 * t861;
+                        let t863 = t859 + t862;
+                        let t864 = 0.16666667 * t863;
+                        t864
+                    } else {
+                        let t865 = -36.0 * t798;
+                        let t866 = t839 + t865;
+                        let t867 = 0.041666668 * t866;
+                        t867
+                    };
+                    t855
+                };
+                t854
+            };
+            t844
+        };
+        let t868 = t775 + t838;
+        let t869 = t436 * t436;
+        let t870 = t162 * t868;
+        let t871 = t869 + t870;
+        let t872 = t437 * t439;
+        let t873 = t166 * t871;
+        let t874 = t873 - t872;
+        let t875 = t438 * t790;
+        let t876 = -2.0 * t875;
+        let t877 = t381 * t874;
+        let t878 = t876 + t877;
+        let t879 = t436 * t439;
+        let t880 = t166 * t868;
+        let t881 = t880 - t879;
+        let t882 = t162 * t878;
+        let t883 = t879 + t882;
+        let t884 = t881 - t883;
+        let t885: f32 = if c9 {
+            0.0
+        } else {
+            let t886 = t169 * t444;
+            let t887 = t172 * t448;
+            let t888 = t775 + t798;
+            let t889 = t443 * t886;
+            let t890 = -2.0 * t889;
+            let t891 = t382 * t888;
+            let t892 = t890 + t891;
+            let t893 = t398 * t444;
+            let t894 = t169 * t816;
+            let t895 = t894 - t893;
+            let t896 = t125 * t892;
+            let t897 = t893 + t896;
+            let t898 = t895 - t897;
+            let t899 = t447 * t887;
+            let t900 = -2.0 * t899;
+            let t901 = t383 * t898;
+            let t902 = t900 + t901;
+            let t903 = -t902;
+            t903
+        };
+        let t904 = params.k * t885;
+        let t905 = t16 * t904;
+        let t906 = t763 + t905;
+        let t907 = t792 + t906;
+        let t908 = t416 * t793;
+        let t909 = -2.0 * t908;
+        let t910 = t385 * t840;
+        let t911 = t909 + t910;
+        let t912 = t453 * t454;
+        let t913 = t176 * t907;
+        let t914 = t913 - t912;
+        let t915 = t175 * t911;
+        let t916 = t912 + t915;
+        let t917 = t914 - t916;
+        let t918 = t884 + t917;
+        let t919 = t20 * t798;
+        let t920 = t919 - t764;
+        let t921 = t920 - t795;
+        let t922 = t454 * t460;
+        let t923 = t179 * t911;
+        let t924 = t922 + t923;
+        let t925 = t176 * t921;
+        let t926 = t925 - t922;
+        let t927 = t926 - t924;
+        let t928 = t918 + t927;
+        let t929 = p_star[4][1] - t928;
+        let t930 = t466 * t468;
+        let t931 = t467 * t472;
+        let t932 = -2.0 * t931;
+        let t933 = t183 * t468;
+        let t934 = t468 * t468;
+        let t935 = t471 * t472;
+        let t936 = -2.0 * t935;
+        let t937 = t183 * t476;
+        let t938 = t39 * t255;
+        let t939 = t471 * t552;
+        let t940 = t480 * t489;
+        let t941 = t2 * t489;
+        let t942 = t185 + t941;
+        let t943 = t24 * t942;
+        let t944 = t943 - t930;
+        let t945 = t26 * t944;
+        let t946 = t932 + t945;
+        let t947 = t24 * t489;
+        let t948 = t947 - t933;
+        let t949 = t2 * t946;
+        let t950 = t933 + t949;
+        let t951 = t948 - t950;
+        let t952 = t24 * t946;
+        let t953 = t952 - t934;
+        let t954 = t26 * t951;
+        let t955 = t936 + t954;
+        let t956 = t25 * t953;
+        let t957 = t935 + t956;
+        let t958 = -2.0 * t957;
+        let t959 = t955 + t958;
+        let t960 = t27 * t489;
+        let t961 = t937 + t960;
+        let t962 = t2 * t959;
+        let t963 = t937 + t962;
+        let t964 = t961 + t963;
+        let t965 = t946 + t964;
+        let t966 = t234 * t540;
+        let t967 = t242 * t951;
+        let t968 = t939 + t967;
+        let t969 = t244 * t555;
+        let t970 = t183 * t965;
+        let t971 = t940 + t970;
+        let t972 = state.r_l[2] * t588;
+        let t973 = t938 + t972;
+        let t974 = t973 - p_star[3][2];
+        let t975 = t489 * t489;
+        let t976 = t183 * t974;
+        let t977 = t975 + t976;
+        let t978 = t489 * t490;
+        let t979 = 2.0 * t978;
+        let t980 = t185 * t974;
+        let t981 = t979 + t980;
+        let t982 = t183 * t977;
+        let t983 = t978 + t982;
+        let t984 = 2.0 * t983;
+        let t985 = t981 + t984;
+        let t986 = 4.0 * t985;
+        let t987 = 28.0 * t974;
+        let t988 = t189 * t974;
+        let t989 = t975 + t988;
+        let t990 = t191 * t974;
+        let t991 = t975 + t990;
+        let t992: f32 = if c10 {
+            let t993 = 36.0 * t977;
+            let t994 = t986 + t993;
+            let t995 = t994 + t987;
+            let t996 = 0.041666668 * t995;
+            t996
+        } else {
+            let t997: f32 = if c11 {
+                let t998 = t497 * t497;
+                let t999 = 2.0 * t998;
+                let t1000 = t190 * t989;
+                let t1001 = t999 + t1000;
+                let t1002 = -0.16666667 * t1001;
+                t1002
+            } else {
+                let t1003: f32 = if c12 {
+                    0.0
+                } else {
+                    let t1004: f32 = if c13 {
+                        let t1005 = t498 * t498;
+                        let t1006 = 2.0 * t1005;
+                        let t1007 = t192 * t991;
+                        let t1008 = t1006 + t1007;
+                        let t1009 = 0.16666667 * t1008;
+                        t1009
+                    } else {
+                        let t1010 = -36.0 * t977;
+                        let t1011 = t986 + t1010;
+                        let t1012 = t987 + t1011;
+                        let t1013 = 0.041666668 * t1012;
+                        t1013
+                    };
+                    t1004
+                };
+                t1003
+            };
+            t997
+        };
+        let t1014 = t974 + t992;
+        let t1015 = 24.0 * t977;
+        let t1016: f32 = if c10 {
+            let t1017 = 36.0 * t974;
+            let t1018 = t1015 + t1017;
+            let t1019 = 0.041666668 * t1018;
+            t1019
+        } else {
+            let t1020: f32 = if c11 {
+                let t1021 = t489 * t497;
+                let t1022 = 2.0 * t1021;
+                let t1023 = t190 * t974;
+                let t1024 = t1022 + t1023;
+                let t1025 = t189 * t989;
+                let t1026 = t1021 + t1025;
+                let t1027 = 2.0 * t1026;
+                let t1028 = t1024 + t1027;
+                let t1029 = -0.16666667 * t1028;
+                t1029
+            } else {
+                let t1030: f32 = if c12 {
+                    0.0
+                } else {
+                    let t1031: f32 = if c13 {
+                        let t1032 = t489 * t498;
+                        let t1033 = 2.0 * t1032;
+                        let t1034 = t192 * t974;
+                        let t1035 = t1033 + t1034;
+                        let t1036 = t191 * t991;
+                        let t1037 = t1032 + t1036;
+                        let t1038 = 2.0 * t1037;
+                        let t1039 = t1035 + t1038;
+                        let t1040 = 0.16666667 * t1039;
+                        t1040
+                    } else {
+                        let t1041 = -36.0 * t974;
+                        let t1042 = t1015 + t1041;
+                        let t1043 = 0.041666668 * t1042;
+                        t1043
+                    };
+                    t1031
+                };
+                t1030
+            };
+            t1020
+        };
+        let t1044 = t951 + t1014;
+        let t1045 = t537 * t537;
+        let t1046 = t230 * t1044;
+        let t1047 = t1045 + t1046;
+        let t1048 = t538 * t540;
+        let t1049 = t234 * t1047;
+        let t1050 = t1049 - t1048;
+        let t1051 = t539 * t966;
+        let t1052 = -2.0 * t1051;
+        let t1053 = t481 * t1050;
+        let t1054 = t1052 + t1053;
+        let t1055 = t537 * t540;
+        let t1056 = t234 * t1044;
+        let t1057 = t1056 - t1055;
+        let t1058 = t230 * t1054;
+        let t1059 = t1055 + t1058;
+        let t1060 = t1057 - t1059;
+        let t1061: f32 = if c14 {
+            0.0
+        } else {
+            let t1062 = t237 * t545;
+            let t1063 = t240 * t549;
+            let t1064 = t951 + t974;
+            let t1065 = t544 * t1062;
+            let t1066 = -2.0 * t1065;
+            let t1067 = t482 * t1064;
+            let t1068 = t1066 + t1067;
+            let t1069 = t499 * t545;
+            let t1070 = t237 * t992;
+            let t1071 = t1070 - t1069;
+            let t1072 = t193 * t1068;
+            let t1073 = t1069 + t1072;
+            let t1074 = t1071 - t1073;
+            let t1075 = t548 * t1063;
+            let t1076 = -2.0 * t1075;
+            let t1077 = t483 * t1074;
+            let t1078 = t1076 + t1077;
+            let t1079 = -t1078;
+            t1079
+        };
+        let t1080 = params.k * t1061;
+        let t1081 = t25 * t1080;
+        let t1082 = t939 + t1081;
+        let t1083 = t968 + t1082;
+        let t1084 = t517 * t969;
+        let t1085 = -2.0 * t1084;
+        let t1086 = t485 * t1016;
+        let t1087 = t1085 + t1086;
+        let t1088 = t554 * t555;
+        let t1089 = t244 * t1083;
+        let t1090 = t1089 - t1088;
+        let t1091 = t243 * t1087;
+        let t1092 = t1088 + t1091;
+        let t1093 = t1090 - t1092;
+        let t1094 = t1060 + t1093;
+        let t1095 = t29 * t974;
+        let t1096 = t1095 - t940;
+        let t1097 = t1096 - t971;
+        let t1098 = t555 * t561;
+        let t1099 = t247 * t1087;
+        let t1100 = t1098 + t1099;
+        let t1101 = t244 * t1097;
+        let t1102 = t1101 - t1098;
+        let t1103 = t1102 - t1100;
+        let t1104 = t1094 + t1103;
+        let t1105 = p_star[4][2] - t1104;
+        let t1106 = t262 * t262;
+        let t1107 = t115 * t365;
+        let t1108 = t182 * t465;
+        let t1109 = t1107 + t1108;
+        let t1110 = t250 * t566;
+        let t1111 = t1109 + t1110;
+        let t1112 = t262 * t1111;
+        let t1113 = t1106 * t1112;
+        let t1114 = t262 * t365;
+        let t1115 = t115 * t1113;
+        let t1116 = t1114 - t1115;
+        let t1117 = t262 * t465;
+        let t1118 = t182 * t1113;
+        let t1119 = t1117 - t1118;
+        let t1120 = t262 * t566;
+        let t1121 = t250 * t1113;
+        let t1122 = t1120 - t1121;
+        let t1123 = t262 * t1113;
+        let t1124 = t365 * t365;
+        let t1125 = t115 * t753;
+        let t1126 = t1124 + t1125;
+        let t1127 = t465 * t465;
+        let t1128 = t182 * t929;
+        let t1129 = t1127 + t1128;
+        let t1130 = t1126 + t1129;
+        let t1131 = t566 * t566;
+        let t1132 = t250 * t1105;
+        let t1133 = t1131 + t1132;
+        let t1134 = t1130 + t1133;
+        let t1135 = t1111 * t1113;
+        let t1136 = t262 * t1134;
+        let t1137 = t1136 - t1135;
+        let t1138 = t1112 * t1123;
+        let t1139 = -2.0 * t1138;
+        let t1140 = t1106 * t1137;
+        let t1141 = t1139 + t1140;
+        let t1142 = t365 * t1113;
+        let t1143 = t262 * t753;
+        let t1144 = t1143 - t1142;
+        let t1145 = t115 * t1141;
+        let t1146 = t1142 + t1145;
+        let t1147 = t1144 - t1146;
+        let t1148 = t465 * t1113;
+        let t1149 = t262 * t929;
+        let t1150 = t1149 - t1148;
+        let t1151 = t182 * t1141;
+        let t1152 = t1148 + t1151;
+        let t1153 = t1150 - t1152;
+        let t1154 = t566 * t1113;
+        let t1155 = t262 * t1105;
+        let t1156 = t1155 - t1154;
+        let t1157 = t250 * t1141;
+        let t1158 = t1154 + t1157;
+        let t1159 = t1156 - t1158;
+        let t1160 = state.r_l[1] * t265;
+        let t1161 = state.r_l[2] * t264;
+        let t1162 = t1160 - t1161;
+        let t1163 = params.k_r * t1162;
+        let t1164 = t264 * t1122;
+        let t1165 = t265 * t1119;
+        let t1166 = t1164 - t1165;
+        let t1167 = t1163 + t1166;
+        let t1168 = t30 * t261;
+        let t1169 = t161 * t162;
+        let t1170 = t229 * t230;
+        let t1171 = state.r_l[1] * t1170;
+        let t1172 = state.r_l[2] * t1169;
+        let t1173 = t1171 - t1172;
+        let t1174 = t1168 * t1173;
+        let t1175 = t1167 - t1174;
+        let t1176 = state.r_l[2] * t263;
+        let t1177 = state.r_l[0] * t265;
+        let t1178 = t1176 - t1177;
+        let t1179 = params.k_r * t1178;
+        let t1180 = t265 * t1116;
+        let t1181 = t263 * t1122;
+        let t1182 = t1180 - t1181;
+        let t1183 = t1179 + t1182;
+        let t1184 = t94 * t95;
+        let t1185 = state.r_l[2] * t1184;
+        let t1186 = state.r_l[0] * t1170;
+        let t1187 = t1185 - t1186;
+        let t1188 = t1168 * t1187;
+        let t1189 = t1183 - t1188;
+        let t1190 = state.r_l[0] * t264;
+        let t1191 = state.r_l[1] * t263;
+        let t1192 = t1190 - t1191;
+        let t1193 = params.k_r * t1192;
+        let t1194 = t263 * t1119;
+        let t1195 = t264 * t1116;
+        let t1196 = t1194 - t1195;
+        let t1197 = t1193 + t1196;
+        let t1198 = state.r_l[0] * t1169;
+        let t1199 = state.r_l[1] * t1184;
+        let t1200 = t1198 - t1199;
+        let t1201 = t1168 * t1200;
+        let t1202 = t1197 - t1201;
+        let t1203 = t36 * t265;
+        let t1204 = t39 * t264;
+        let t1205 = t36 * t1170;
+        let t1206 = t39 * t1169;
+        let t1207 = state.r_l[1] * t1122;
+        let t1208 = t1203 + t1207;
+        let t1209 = state.r_l[2] * t1119;
+        let t1210 = t1204 + t1209;
+        let t1211 = t1208 - t1210;
+        let t1212 = params.k_r * t1211;
+        let t1213 = t1119 * t1122;
+        let t1214 = t264 * t1159;
+        let t1215 = t1213 + t1214;
+        let t1216 = t265 * t1153;
+        let t1217 = t1213 + t1216;
+        let t1218 = t1215 - t1217;
+        let t1219 = t1212 + t1218;
+        let t1220 = t30 * t1112;
+        let t1221 = t162 * t416;
+        let t1222 = t161 * t436;
+        let t1223 = t1221 + t1222;
+        let t1224 = t230 * t517;
+        let t1225 = t229 * t537;
+        let t1226 = t1224 + t1225;
+        let t1227 = state.r_l[1] * t1226;
+        let t1228 = t1205 + t1227;
+        let t1229 = state.r_l[2] * t1223;
+        let t1230 = t1206 + t1229;
+        let t1231 = t1228 - t1230;
+        let t1232 = t1173 * t1220;
+        let t1233 = t1168 * t1231;
+        let t1234 = t1232 + t1233;
+        let t1235 = t1219 - t1234;
+        let t1236 = t39 * t263;
+        let t1237 = t33 * t265;
+        let t1238 = t39 * t1184;
+        let t1239 = t33 * t1170;
+        let t1240 = state.r_l[2] * t1116;
+        let t1241 = t1236 + t1240;
+        let t1242 = state.r_l[0] * t1122;
+        let t1243 = t1237 + t1242;
+        let t1244 = t1241 - t1243;
+        let t1245 = params.k_r * t1244;
+        let t1246 = t1116 * t1122;
+        let t1247 = t265 * t1147;
+        let t1248 = t1246 + t1247;
+        let t1249 = t263 * t1159;
+        let t1250 = t1246 + t1249;
+        let t1251 = t1248 - t1250;
+        let t1252 = t1245 + t1251;
+        let t1253 = t95 * t316;
+        let t1254 = t94 * t336;
+        let t1255 = t1253 + t1254;
+        let t1256 = state.r_l[2] * t1255;
+        let t1257 = t1238 + t1256;
+        let t1258 = state.r_l[0] * t1226;
+        let t1259 = t1239 + t1258;
+        let t1260 = t1257 - t1259;
+        let t1261 = t1187 * t1220;
+        let t1262 = t1168 * t1260;
+        let t1263 = t1261 + t1262;
+        let t1264 = t1252 - t1263;
+        let t1265 = t33 * t264;
+        let t1266 = t36 * t263;
+        let t1267 = t33 * t1169;
+        let t1268 = t36 * t1184;
+        let t1269 = state.r_l[0] * t1119;
+        let t1270 = t1265 + t1269;
+        let t1271 = state.r_l[1] * t1116;
+        let t1272 = t1266 + t1271;
+        let t1273 = t1270 - t1272;
+        let t1274 = params.k_r * t1273;
+        let t1275 = t1116 * t1119;
+        let t1276 = t263 * t1153;
+        let t1277 = t1275 + t1276;
+        let t1278 = t264 * t1147;
+        let t1279 = t1275 + t1278;
+        let t1280 = t1277 - t1279;
+        let t1281 = t1274 + t1280;
+        let t1282 = state.r_l[0] * t1223;
+        let t1283 = t1267 + t1282;
+        let t1284 = state.r_l[1] * t1255;
+        let t1285 = t1268 + t1284;
+        let t1286 = t1283 - t1285;
+        let t1287 = t1200 * t1220;
+        let t1288 = t1168 * t1286;
+        let t1289 = t1287 + t1288;
+        let t1290 = t1281 - t1289;
+        let t1291 = state.omega_l[1] - t1189;
+        let t1292 = state.omega_l[2] - t1202;
+        let t1293 = t40 * t263;
+        let t1294 = t36 * t1292;
+        let t1295 = t39 * t1291;
+        let t1296 = t1294 - t1295;
+        let t1297 = t1293 + t1296;
+        let t1298 = state.r_l[1] * t1292;
+        let t1299 = state.r_l[2] * t1291;
+        let t1300 = t1298 - t1299;
+        let t1301 = params.k_w * t1300;
+        let t1302 = t1297 + t1301;
+        let t1303 = state.r_l[1] * t1290;
+        let t1304 = state.r_l[2] * t1264;
+        let t1305 = t1303 - t1304;
+        let t1306 = t1302 - t1305;
+        let t1307 = state.omega_l[0] - t1175;
+        let t1308 = t40 * t264;
+        let t1309 = t39 * t1307;
+        let t1310 = t33 * t1292;
+        let t1311 = t1309 - t1310;
+        let t1312 = t1308 + t1311;
+        let t1313 = state.r_l[2] * t1307;
+        let t1314 = state.r_l[0] * t1292;
+        let t1315 = t1313 - t1314;
+        let t1316 = params.k_w * t1315;
+        let t1317 = t1312 + t1316;
+        let t1318 = state.r_l[2] * t1235;
+        let t1319 = state.r_l[0] * t1290;
+        let t1320 = t1318 - t1319;
+        let t1321 = t1317 - t1320;
+        let t1322 = t40 * t265;
+        let t1323 = t33 * t1291;
+        let t1324 = t36 * t1307;
+        let t1325 = t1323 - t1324;
+        let t1326 = t1322 + t1325;
+        let t1327 = state.r_l[0] * t1291;
+        let t1328 = state.r_l[1] * t1307;
+        let t1329 = t1327 - t1328;
+        let t1330 = params.k_w * t1329;
+        let t1331 = t1326 + t1330;
+        let t1332 = state.r_l[0] * t1264;
+        let t1333 = state.r_l[1] * t1235;
+        let t1334 = t1332 - t1333;
+        let t1335 = t1331 - t1334;
+        let t1336 = state.r_l[0] * t1306;
+        let t1337 = state.r_l[1] * t1321;
+        let t1338 = t1336 + t1337;
+        let t1339 = state.r_l[2] * t1335;
+        let t1340 = t1338 + t1339;
+        let t1341 = state.r_l[0] * t1340;
+        let t1342 = t1306 - t1341;
+        let t1343 = t41 * t1342;
+        let t1344 = t42 * t255;
+        let t1345 = t1344 - t48;
+        let t1346 = state.r_l[0] * t1345;
+        let t1347 = t1343 + t1346;
+        let t1348 = state.r_l[1] * t1340;
+        let t1349 = t1321 - t1348;
+        let t1350 = t41 * t1349;
+        let t1351 = state.r_l[1] * t1345;
+        let t1352 = t1350 + t1351;
+        let t1353 = state.r_l[2] * t1340;
+        let t1354 = t1335 - t1353;
+        let t1355 = t41 * t1354;
+        let t1356 = state.r_l[2] * t1345;
+        let t1357 = t1355 + t1356;
+        Command {
+            tension: t255,
+            tau: [t1306, t1321, t1335],
+            vehicle_force: [t1347, t1352, t1357],
+        }
+    }
 }
 /// `load` with law = `bounded`, shaping = `c3`.
 pub mod bounded_c3 {
@@ -10565,7 +19653,7 @@ pub mod bounded_c3 {
         pub w_w: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 2354;
     /// Evaluates every output in `f64`.
@@ -17078,6 +26166,5502 @@ pub mod bounded_c3 {
             lyapunov: t2103,
             lyapunov_dot: t2335,
             lyapunov_dot_formula: t2353,
+        }
+    }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 1952;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> Command<f64> {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
+        let t3 = -0.5 - t0;
+        let t4 = 1.0 - t3;
+        let t5 = t4 * t4;
+        let t6 = t5 * t5;
+        let t7 = t3 * t3;
+        let t8 = t3 + t7;
+        let t9 = 0.5 + t8;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t10 = t0 + -0.5;
+        let t11 = 1.0 - t10;
+        let t12 = t11 * t11;
+        let t13 = t12 * t12;
+        let t14 = t10 * t10;
+        let t15 = t10 + t14;
+        let t16 = 0.5 + t15;
+        let t17: f64 = if c0 {
+            -1.0
+        } else {
+            let t18: f64 = if c1 {
+                let t19 = t6 * t9;
+                let t20 = 1.0 - t19;
+                let t21 = -t20;
+                t21
+            } else {
+                let t22: f64 = if c2 {
+                    t0
+                } else {
+                    let t23: f64 = if c3 {
+                        let t24 = t13 * t16;
+                        let t25 = 1.0 - t24;
+                        t25
+                    } else {
+                        1.0
+                    };
+                    t23
+                };
+                t22
+            };
+            t18
+        };
+        let t26 = t4 * t5;
+        let t27 = -2.0 * t3;
+        let t28 = -1.0 + t27;
+        let t29 = t11 * t12;
+        let t30 = 2.0 * t10;
+        let t31 = 1.0 + t30;
+        let t32: f64 = if c0 {
+            0.0
+        } else {
+            let t33: f64 = if c1 {
+                let t34 = t9 * t26;
+                let t35 = 4.0 * t34;
+                let t36 = t6 * t28;
+                let t37 = t35 + t36;
+                t37
+            } else {
+                let t38: f64 = if c2 {
+                    1.0
+                } else {
+                    let t39: f64 = if c3 {
+                        let t40 = t16 * t29;
+                        let t41 = -4.0 * t40;
+                        let t42 = t13 * t31;
+                        let t43 = t41 + t42;
+                        let t44 = -t43;
+                        t44
+                    } else {
+                        0.0
+                    };
+                    t39
+                };
+                t38
+            };
+            t33
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
+        let t45 = -0.5 - t1;
+        let t46 = 1.0 - t45;
+        let t47 = t46 * t46;
+        let t48 = t47 * t47;
+        let t49 = t45 * t45;
+        let t50 = t45 + t49;
+        let t51 = 0.5 + t50;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t52 = t1 + -0.5;
+        let t53 = 1.0 - t52;
+        let t54 = t53 * t53;
+        let t55 = t54 * t54;
+        let t56 = t52 * t52;
+        let t57 = t52 + t56;
+        let t58 = 0.5 + t57;
+        let t59: f64 = if c4 {
+            -1.0
+        } else {
+            let t60: f64 = if c5 {
+                let t61 = t48 * t51;
+                let t62 = 1.0 - t61;
+                let t63 = -t62;
+                t63
+            } else {
+                let t64: f64 = if c6 {
+                    t1
+                } else {
+                    let t65: f64 = if c7 {
+                        let t66 = t55 * t58;
+                        let t67 = 1.0 - t66;
+                        t67
+                    } else {
+                        1.0
+                    };
+                    t65
+                };
+                t64
+            };
+            t60
+        };
+        let t68 = t46 * t47;
+        let t69 = -2.0 * t45;
+        let t70 = -1.0 + t69;
+        let t71 = t53 * t54;
+        let t72 = 2.0 * t52;
+        let t73 = 1.0 + t72;
+        let t74: f64 = if c4 {
+            0.0
+        } else {
+            let t75: f64 = if c5 {
+                let t76 = t51 * t68;
+                let t77 = 4.0 * t76;
+                let t78 = t48 * t70;
+                let t79 = t77 + t78;
+                t79
+            } else {
+                let t80: f64 = if c6 {
+                    1.0
+                } else {
+                    let t81: f64 = if c7 {
+                        let t82 = t58 * t71;
+                        let t83 = -4.0 * t82;
+                        let t84 = t55 * t73;
+                        let t85 = t83 + t84;
+                        let t86 = -t85;
+                        t86
+                    } else {
+                        0.0
+                    };
+                    t81
+                };
+                t80
+            };
+            t75
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
+        let t87 = -0.5 - t2;
+        let t88 = 1.0 - t87;
+        let t89 = t88 * t88;
+        let t90 = t89 * t89;
+        let t91 = t87 * t87;
+        let t92 = t87 + t91;
+        let t93 = 0.5 + t92;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t94 = t2 + -0.5;
+        let t95 = 1.0 - t94;
+        let t96 = t95 * t95;
+        let t97 = t96 * t96;
+        let t98 = t94 * t94;
+        let t99 = t94 + t98;
+        let t100 = 0.5 + t99;
+        let t101: f64 = if c8 {
+            -1.0
+        } else {
+            let t102: f64 = if c9 {
+                let t103 = t90 * t93;
+                let t104 = 1.0 - t103;
+                let t105 = -t104;
+                t105
+            } else {
+                let t106: f64 = if c10 {
+                    t2
+                } else {
+                    let t107: f64 = if c11 {
+                        let t108 = t97 * t100;
+                        let t109 = 1.0 - t108;
+                        t109
+                    } else {
+                        1.0
+                    };
+                    t107
+                };
+                t106
+            };
+            t102
+        };
+        let t110 = t88 * t89;
+        let t111 = -2.0 * t87;
+        let t112 = -1.0 + t111;
+        let t113 = t95 * t96;
+        let t114 = 2.0 * t94;
+        let t115 = 1.0 + t114;
+        let t116: f64 = if c8 {
+            0.0
+        } else {
+            let t117: f64 = if c9 {
+                let t118 = t93 * t110;
+                let t119 = 4.0 * t118;
+                let t120 = t90 * t112;
+                let t121 = t119 + t120;
+                t121
+            } else {
+                let t122: f64 = if c10 {
+                    1.0
+                } else {
+                    let t123: f64 = if c11 {
+                        let t124 = t100 * t113;
+                        let t125 = -4.0 * t124;
+                        let t126 = t97 * t115;
+                        let t127 = t125 + t126;
+                        let t128 = -t127;
+                        t128
+                    } else {
+                        0.0
+                    };
+                    t123
+                };
+                t122
+            };
+            t117
+        };
+        let t129 = 1.0 / params.w_r;
+        let t130 = state.r_l[2] * state.omega_l[1];
+        let t131 = state.r_l[1] * state.omega_l[2];
+        let t132 = t130 - t131;
+        let t133 = state.r_l[0] * state.omega_l[2];
+        let t134 = state.r_l[2] * state.omega_l[0];
+        let t135 = t133 - t134;
+        let t136 = state.r_l[1] * state.omega_l[0];
+        let t137 = state.r_l[0] * state.omega_l[1];
+        let t138 = t136 - t137;
+        let t139 = params.w_r / params.w_w;
+        let t140 = params.m * params.rope_length;
+        let t141 = params.m + params.m_l;
+        let t142 = t132 * t132;
+        let t143 = t135 * t135;
+        let t144 = t142 + t143;
+        let t145 = t138 * t138;
+        let t146 = t144 + t145;
+        let t147 = t140 * t146;
+        let t148 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t148 < -2.0;
+        let t149 = t148 * t148;
+        let t150 = t148 * t149;
+        let t151 = 4.0 * t150;
+        let t152 = 28.0 * t148;
+        let c13: bool = t148 < -1.0;
+        let t153 = 1.0 + t148;
+        let t154 = t153 * t153;
+        let c14: bool = t148 <= 1.0;
+        let c15: bool = t148 <= 2.0;
+        let t155 = -1.0 + t148;
+        let t156 = t155 * t155;
+        let t157: f64 = if c12 {
+            let t158 = 18.0 * t149;
+            let t159 = t151 + t158;
+            let t160 = t159 + t152;
+            let t161 = 15.0 + t160;
+            let t162 = 0.041666666666666664 * t161;
+            t162
+        } else {
+            let t163: f64 = if c13 {
+                let t164 = t154 * t154;
+                let t165 = -0.041666666666666664 * t164;
+                t165
+            } else {
+                let t166: f64 = if c14 {
+                    0.0
+                } else {
+                    let t167: f64 = if c15 {
+                        let t168 = t156 * t156;
+                        let t169 = 0.041666666666666664 * t168;
+                        t169
+                    } else {
+                        let t170 = -18.0 * t149;
+                        let t171 = t151 + t170;
+                        let t172 = t152 + t171;
+                        let t173 = -15.0 + t172;
+                        let t174 = 0.041666666666666664 * t173;
+                        t174
+                    };
+                    t167
+                };
+                t166
+            };
+            t163
+        };
+        let t175 = t148 + t157;
+        let t176 = 12.0 * t149;
+        let t177: f64 = if c12 {
+            let t178 = 36.0 * t148;
+            let t179 = t176 + t178;
+            let t180 = 28.0 + t179;
+            let t181 = 0.041666666666666664 * t180;
+            t181
+        } else {
+            let t182: f64 = if c13 {
+                let t183 = t153 * t154;
+                let t184 = -0.16666666666666666 * t183;
+                t184
+            } else {
+                let t185: f64 = if c14 {
+                    0.0
+                } else {
+                    let t186: f64 = if c15 {
+                        let t187 = t155 * t156;
+                        let t188 = 0.16666666666666666 * t187;
+                        t188
+                    } else {
+                        let t189 = -36.0 * t148;
+                        let t190 = t176 + t189;
+                        let t191 = 28.0 + t190;
+                        let t192 = 0.041666666666666664 * t191;
+                        t192
+                    };
+                    t186
+                };
+                t185
+            };
+            t182
+        };
+        let t193 = 1.0 + t177;
+        let t194 = t17 + t175;
+        let c16: bool = t194 < -1.5;
+        let c17: bool = t194 < -0.5;
+        let t195 = -0.5 - t194;
+        let t196 = 1.0 - t195;
+        let t197 = t196 * t196;
+        let t198 = t197 * t197;
+        let t199 = t195 * t195;
+        let t200 = t195 + t199;
+        let t201 = 0.5 + t200;
+        let c18: bool = t194 <= 0.5;
+        let c19: bool = t194 <= 1.5;
+        let t202 = -0.5 + t194;
+        let t203 = 1.0 - t202;
+        let t204 = t203 * t203;
+        let t205 = t204 * t204;
+        let t206 = t202 * t202;
+        let t207 = t202 + t206;
+        let t208 = 0.5 + t207;
+        let t209: f64 = if c16 {
+            -1.0
+        } else {
+            let t210: f64 = if c17 {
+                let t211 = t198 * t201;
+                let t212 = 1.0 - t211;
+                let t213 = -t212;
+                t213
+            } else {
+                let t214: f64 = if c18 {
+                    t194
+                } else {
+                    let t215: f64 = if c19 {
+                        let t216 = t205 * t208;
+                        let t217 = 1.0 - t216;
+                        t217
+                    } else {
+                        1.0
+                    };
+                    t215
+                };
+                t214
+            };
+            t210
+        };
+        let c20: bool = (t148 >= -1.0) && (c14);
+        let t218 = t17 + t148;
+        let t219 = 1.0 / t218;
+        let t220 = t157 * t219;
+        let t221 = 1.0 + t220;
+        let t222 = 1.0 / t221;
+        let t223: f64 = if c20 { 1.0 } else { t222 };
+        let t224 = params.k * t223;
+        let t225 = t17 * t224;
+        let t226 = 1.0 / t193;
+        let t227 = t225 * t226;
+        let t228 = t209 + t227;
+        let t229 = t32 * t148;
+        let t230 = t226 * t229;
+        let t231 = t228 + t230;
+        let t232 = p_star[2][0] - t231;
+        let t233 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t233 < -2.0;
+        let t234 = t233 * t233;
+        let t235 = t233 * t234;
+        let t236 = 4.0 * t235;
+        let t237 = 28.0 * t233;
+        let c22: bool = t233 < -1.0;
+        let t238 = 1.0 + t233;
+        let t239 = t238 * t238;
+        let c23: bool = t233 <= 1.0;
+        let c24: bool = t233 <= 2.0;
+        let t240 = -1.0 + t233;
+        let t241 = t240 * t240;
+        let t242: f64 = if c21 {
+            let t243 = 18.0 * t234;
+            let t244 = t236 + t243;
+            let t245 = t244 + t237;
+            let t246 = 15.0 + t245;
+            let t247 = 0.041666666666666664 * t246;
+            t247
+        } else {
+            let t248: f64 = if c22 {
+                let t249 = t239 * t239;
+                let t250 = -0.041666666666666664 * t249;
+                t250
+            } else {
+                let t251: f64 = if c23 {
+                    0.0
+                } else {
+                    let t252: f64 = if c24 {
+                        let t253 = t241 * t241;
+                        let t254 = 0.041666666666666664 * t253;
+                        t254
+                    } else {
+                        let t255 = -18.0 * t234;
+                        let t256 = t236 + t255;
+                        let t257 = t237 + t256;
+                        let t258 = -15.0 + t257;
+                        let t259 = 0.041666666666666664 * t258;
+                        t259
+                    };
+                    t252
+                };
+                t251
+            };
+            t248
+        };
+        let t260 = t233 + t242;
+        let t261 = 12.0 * t234;
+        let t262: f64 = if c21 {
+            let t263 = 36.0 * t233;
+            let t264 = t261 + t263;
+            let t265 = 28.0 + t264;
+            let t266 = 0.041666666666666664 * t265;
+            t266
+        } else {
+            let t267: f64 = if c22 {
+                let t268 = t238 * t239;
+                let t269 = -0.16666666666666666 * t268;
+                t269
+            } else {
+                let t270: f64 = if c23 {
+                    0.0
+                } else {
+                    let t271: f64 = if c24 {
+                        let t272 = t240 * t241;
+                        let t273 = 0.16666666666666666 * t272;
+                        t273
+                    } else {
+                        let t274 = -36.0 * t233;
+                        let t275 = t261 + t274;
+                        let t276 = 28.0 + t275;
+                        let t277 = 0.041666666666666664 * t276;
+                        t277
+                    };
+                    t271
+                };
+                t270
+            };
+            t267
+        };
+        let t278 = 1.0 + t262;
+        let t279 = t59 + t260;
+        let c25: bool = t279 < -1.5;
+        let c26: bool = t279 < -0.5;
+        let t280 = -0.5 - t279;
+        let t281 = 1.0 - t280;
+        let t282 = t281 * t281;
+        let t283 = t282 * t282;
+        let t284 = t280 * t280;
+        let t285 = t280 + t284;
+        let t286 = 0.5 + t285;
+        let c27: bool = t279 <= 0.5;
+        let c28: bool = t279 <= 1.5;
+        let t287 = -0.5 + t279;
+        let t288 = 1.0 - t287;
+        let t289 = t288 * t288;
+        let t290 = t289 * t289;
+        let t291 = t287 * t287;
+        let t292 = t287 + t291;
+        let t293 = 0.5 + t292;
+        let t294: f64 = if c25 {
+            -1.0
+        } else {
+            let t295: f64 = if c26 {
+                let t296 = t283 * t286;
+                let t297 = 1.0 - t296;
+                let t298 = -t297;
+                t298
+            } else {
+                let t299: f64 = if c27 {
+                    t279
+                } else {
+                    let t300: f64 = if c28 {
+                        let t301 = t290 * t293;
+                        let t302 = 1.0 - t301;
+                        t302
+                    } else {
+                        1.0
+                    };
+                    t300
+                };
+                t299
+            };
+            t295
+        };
+        let c29: bool = (t233 >= -1.0) && (c23);
+        let t303 = t59 + t233;
+        let t304 = 1.0 / t303;
+        let t305 = t242 * t304;
+        let t306 = 1.0 + t305;
+        let t307 = 1.0 / t306;
+        let t308: f64 = if c29 { 1.0 } else { t307 };
+        let t309 = params.k * t308;
+        let t310 = t59 * t309;
+        let t311 = 1.0 / t278;
+        let t312 = t310 * t311;
+        let t313 = t294 + t312;
+        let t314 = t74 * t233;
+        let t315 = t311 * t314;
+        let t316 = t313 + t315;
+        let t317 = p_star[2][1] - t316;
+        let t318 = state.v_l[2] - p_star[1][2];
+        let t319 = params.g + p_star[2][2];
+        let c30: bool = t318 < -2.0;
+        let t320 = t318 * t318;
+        let t321 = t318 * t320;
+        let t322 = 4.0 * t321;
+        let t323 = 28.0 * t318;
+        let c31: bool = t318 < -1.0;
+        let t324 = 1.0 + t318;
+        let t325 = t324 * t324;
+        let c32: bool = t318 <= 1.0;
+        let c33: bool = t318 <= 2.0;
+        let t326 = -1.0 + t318;
+        let t327 = t326 * t326;
+        let t328: f64 = if c30 {
+            let t329 = 18.0 * t320;
+            let t330 = t322 + t329;
+            let t331 = t330 + t323;
+            let t332 = 15.0 + t331;
+            let t333 = 0.041666666666666664 * t332;
+            t333
+        } else {
+            let t334: f64 = if c31 {
+                let t335 = t325 * t325;
+                let t336 = -0.041666666666666664 * t335;
+                t336
+            } else {
+                let t337: f64 = if c32 {
+                    0.0
+                } else {
+                    let t338: f64 = if c33 {
+                        let t339 = t327 * t327;
+                        let t340 = 0.041666666666666664 * t339;
+                        t340
+                    } else {
+                        let t341 = -18.0 * t320;
+                        let t342 = t322 + t341;
+                        let t343 = t323 + t342;
+                        let t344 = -15.0 + t343;
+                        let t345 = 0.041666666666666664 * t344;
+                        t345
+                    };
+                    t338
+                };
+                t337
+            };
+            t334
+        };
+        let t346 = t318 + t328;
+        let t347 = 12.0 * t320;
+        let t348: f64 = if c30 {
+            let t349 = 36.0 * t318;
+            let t350 = t347 + t349;
+            let t351 = 28.0 + t350;
+            let t352 = 0.041666666666666664 * t351;
+            t352
+        } else {
+            let t353: f64 = if c31 {
+                let t354 = t324 * t325;
+                let t355 = -0.16666666666666666 * t354;
+                t355
+            } else {
+                let t356: f64 = if c32 {
+                    0.0
+                } else {
+                    let t357: f64 = if c33 {
+                        let t358 = t326 * t327;
+                        let t359 = 0.16666666666666666 * t358;
+                        t359
+                    } else {
+                        let t360 = -36.0 * t318;
+                        let t361 = t347 + t360;
+                        let t362 = 28.0 + t361;
+                        let t363 = 0.041666666666666664 * t362;
+                        t363
+                    };
+                    t357
+                };
+                t356
+            };
+            t353
+        };
+        let t364 = 1.0 + t348;
+        let t365 = t101 + t346;
+        let c34: bool = t365 < -1.5;
+        let c35: bool = t365 < -0.5;
+        let t366 = -0.5 - t365;
+        let t367 = 1.0 - t366;
+        let t368 = t367 * t367;
+        let t369 = t368 * t368;
+        let t370 = t366 * t366;
+        let t371 = t366 + t370;
+        let t372 = 0.5 + t371;
+        let c36: bool = t365 <= 0.5;
+        let c37: bool = t365 <= 1.5;
+        let t373 = -0.5 + t365;
+        let t374 = 1.0 - t373;
+        let t375 = t374 * t374;
+        let t376 = t375 * t375;
+        let t377 = t373 * t373;
+        let t378 = t373 + t377;
+        let t379 = 0.5 + t378;
+        let t380: f64 = if c34 {
+            -1.0
+        } else {
+            let t381: f64 = if c35 {
+                let t382 = t369 * t372;
+                let t383 = 1.0 - t382;
+                let t384 = -t383;
+                t384
+            } else {
+                let t385: f64 = if c36 {
+                    t365
+                } else {
+                    let t386: f64 = if c37 {
+                        let t387 = t376 * t379;
+                        let t388 = 1.0 - t387;
+                        t388
+                    } else {
+                        1.0
+                    };
+                    t386
+                };
+                t385
+            };
+            t381
+        };
+        let c38: bool = (t318 >= -1.0) && (c32);
+        let t389 = t101 + t318;
+        let t390 = 1.0 / t389;
+        let t391 = t328 * t390;
+        let t392 = 1.0 + t391;
+        let t393 = 1.0 / t392;
+        let t394: f64 = if c38 { 1.0 } else { t393 };
+        let t395 = params.k * t394;
+        let t396 = t101 * t395;
+        let t397 = 1.0 / t364;
+        let t398 = t396 * t397;
+        let t399 = t380 + t398;
+        let t400 = t116 * t318;
+        let t401 = t397 * t400;
+        let t402 = t399 + t401;
+        let t403 = t319 - t402;
+        let t404 = state.r_l[0] * t232;
+        let t405 = state.r_l[1] * t317;
+        let t406 = t404 + t405;
+        let t407 = state.r_l[2] * t403;
+        let t408 = t406 + t407;
+        let t409 = t232 * t232;
+        let t410 = t317 * t317;
+        let t411 = t409 + t410;
+        let t412 = t403 * t403;
+        let t413 = t411 + t412;
+        let t414 = libm::sqrt(t413);
+        let t415 = 1.0 / t414;
+        let t416 = t232 * t415;
+        let t417 = t317 * t415;
+        let t418 = t403 * t415;
+        let t419 = t4 * t148;
+        let t420 = t5 * t419;
+        let t421 = t3 * t148;
+        let t422 = -2.0 * t421;
+        let t423 = t422 - t148;
+        let t424 = t11 * t148;
+        let t425 = t12 * t424;
+        let t426 = t10 * t148;
+        let t427 = 2.0 * t426;
+        let t428 = t148 + t427;
+        let t429: f64 = if c0 {
+            0.0
+        } else {
+            let t430: f64 = if c1 {
+                let t431 = t9 * t420;
+                let t432 = 4.0 * t431;
+                let t433 = t6 * t423;
+                let t434 = t432 + t433;
+                t434
+            } else {
+                let t435: f64 = if c2 {
+                    t148
+                } else {
+                    let t436: f64 = if c3 {
+                        let t437 = t16 * t425;
+                        let t438 = -4.0 * t437;
+                        let t439 = t13 * t428;
+                        let t440 = t438 + t439;
+                        let t441 = -t440;
+                        t441
+                    } else {
+                        0.0
+                    };
+                    t436
+                };
+                t435
+            };
+            t430
+        };
+        let t442 = t5 * t148;
+        let t443 = t4 * t419;
+        let t444 = 2.0 * t443;
+        let t445 = t442 + t444;
+        let t446 = t12 * t148;
+        let t447 = t11 * t424;
+        let t448 = -2.0 * t447;
+        let t449 = t448 - t446;
+        let t450: f64 = if c0 {
+            0.0
+        } else {
+            let t451: f64 = if c1 {
+                let t452 = t26 * t423;
+                let t453 = t9 * t445;
+                let t454 = t452 + t453;
+                let t455 = 4.0 * t454;
+                let t456 = t28 * t420;
+                let t457 = 4.0 * t456;
+                let t458 = t6 * t148;
+                let t459 = 2.0 * t458;
+                let t460 = t457 + t459;
+                let t461 = t455 + t460;
+                t461
+            } else {
+                let t462: f64 = if c2 {
+                    0.0
+                } else {
+                    let t463: f64 = if c3 {
+                        let t464 = t29 * t428;
+                        let t465 = t16 * t449;
+                        let t466 = t464 + t465;
+                        let t467 = -4.0 * t466;
+                        let t468 = t31 * t425;
+                        let t469 = -4.0 * t468;
+                        let t470 = t13 * t148;
+                        let t471 = 2.0 * t470;
+                        let t472 = t469 + t471;
+                        let t473 = t467 + t472;
+                        let t474 = -t473;
+                        t474
+                    } else {
+                        0.0
+                    };
+                    t463
+                };
+                t462
+            };
+            t451
+        };
+        let t475 = t219 * t219;
+        let t476 = t222 * t222;
+        let t477 = t224 * t429;
+        let t478 = t226 * t226;
+        let t479 = t148 * t450;
+        let t480 = state.r_l[0] * t408;
+        let t481 = t480 - p_star[2][0];
+        let t482 = t148 * t481;
+        let t483 = t149 * t481;
+        let t484 = t148 * t482;
+        let t485 = 2.0 * t484;
+        let t486 = t483 + t485;
+        let t487 = 4.0 * t486;
+        let t488 = 28.0 * t481;
+        let t489 = t153 * t481;
+        let t490 = t155 * t481;
+        let t491: f64 = if c12 {
+            let t492 = 36.0 * t482;
+            let t493 = t487 + t492;
+            let t494 = t493 + t488;
+            let t495 = 0.041666666666666664 * t494;
+            t495
+        } else {
+            let t496: f64 = if c13 {
+                let t497 = t154 * t489;
+                let t498 = -0.16666666666666666 * t497;
+                t498
+            } else {
+                let t499: f64 = if c14 {
+                    0.0
+                } else {
+                    let t500: f64 = if c15 {
+                        let t501 = t156 * t490;
+                        let t502 = 0.16666666666666666 * t501;
+                        t502
+                    } else {
+                        let t503 = -36.0 * t482;
+                        let t504 = t487 + t503;
+                        let t505 = t488 + t504;
+                        let t506 = 0.041666666666666664 * t505;
+                        t506
+                    };
+                    t500
+                };
+                t499
+            };
+            t496
+        };
+        let t507 = t481 + t491;
+        let t508 = 24.0 * t482;
+        let t509: f64 = if c12 {
+            let t510 = 36.0 * t481;
+            let t511 = t508 + t510;
+            let t512 = 0.041666666666666664 * t511;
+            t512
+        } else {
+            let t513: f64 = if c13 {
+                let t514 = t154 * t481;
+                let t515 = t153 * t489;
+                let t516 = 2.0 * t515;
+                let t517 = t514 + t516;
+                let t518 = -0.16666666666666666 * t517;
+                t518
+            } else {
+                let t519: f64 = if c14 {
+                    0.0
+                } else {
+                    let t520: f64 = if c15 {
+                        let t521 = t156 * t481;
+                        let t522 = t155 * t490;
+                        let t523 = 2.0 * t522;
+                        let t524 = t521 + t523;
+                        let t525 = 0.16666666666666666 * t524;
+                        t525
+                    } else {
+                        let t526 = -36.0 * t481;
+                        let t527 = t508 + t526;
+                        let t528 = 0.041666666666666664 * t527;
+                        t528
+                    };
+                    t520
+                };
+                t519
+            };
+            t513
+        };
+        let t529 = t429 + t507;
+        let t530 = t196 * t529;
+        let t531 = t197 * t530;
+        let t532 = t195 * t529;
+        let t533 = -2.0 * t532;
+        let t534 = t533 - t529;
+        let t535 = t203 * t529;
+        let t536 = t204 * t535;
+        let t537 = t202 * t529;
+        let t538 = 2.0 * t537;
+        let t539 = t529 + t538;
+        let t540: f64 = if c16 {
+            0.0
+        } else {
+            let t541: f64 = if c17 {
+                let t542 = t201 * t531;
+                let t543 = 4.0 * t542;
+                let t544 = t198 * t534;
+                let t545 = t543 + t544;
+                t545
+            } else {
+                let t546: f64 = if c18 {
+                    t529
+                } else {
+                    let t547: f64 = if c19 {
+                        let t548 = t208 * t536;
+                        let t549 = -4.0 * t548;
+                        let t550 = t205 * t539;
+                        let t551 = t549 + t550;
+                        let t552 = -t551;
+                        t552
+                    } else {
+                        0.0
+                    };
+                    t547
+                };
+                t546
+            };
+            t541
+        };
+        let t553 = t429 + t481;
+        let t554 = t475 * t553;
+        let t555 = t219 * t491;
+        let t556 = t157 * t554;
+        let t557 = t555 - t556;
+        let t558 = t476 * t557;
+        let t559: f64 = if c20 {
+            0.0
+        } else {
+            let t560 = -t558;
+            t560
+        };
+        let t561 = params.k * t559;
+        let t562 = t17 * t561;
+        let t563 = t477 + t562;
+        let t564 = t478 * t509;
+        let t565 = t226 * t563;
+        let t566 = t225 * t564;
+        let t567 = t565 - t566;
+        let t568 = t540 + t567;
+        let t569 = t32 * t481;
+        let t570 = t479 + t569;
+        let t571 = t229 * t564;
+        let t572 = t226 * t570;
+        let t573 = t572 - t571;
+        let t574 = t568 + t573;
+        let t575 = p_star[3][0] - t574;
+        let t576 = t46 * t233;
+        let t577 = t47 * t576;
+        let t578 = t45 * t233;
+        let t579 = -2.0 * t578;
+        let t580 = t579 - t233;
+        let t581 = t53 * t233;
+        let t582 = t54 * t581;
+        let t583 = t52 * t233;
+        let t584 = 2.0 * t583;
+        let t585 = t233 + t584;
+        let t586: f64 = if c4 {
+            0.0
+        } else {
+            let t587: f64 = if c5 {
+                let t588 = t51 * t577;
+                let t589 = 4.0 * t588;
+                let t590 = t48 * t580;
+                let t591 = t589 + t590;
+                t591
+            } else {
+                let t592: f64 = if c6 {
+                    t233
+                } else {
+                    let t593: f64 = if c7 {
+                        let t594 = t58 * t582;
+                        let t595 = -4.0 * t594;
+                        let t596 = t55 * t585;
+                        let t597 = t595 + t596;
+                        let t598 = -t597;
+                        t598
+                    } else {
+                        0.0
+                    };
+                    t593
+                };
+                t592
+            };
+            t587
+        };
+        let t599 = t47 * t233;
+        let t600 = t46 * t576;
+        let t601 = 2.0 * t600;
+        let t602 = t599 + t601;
+        let t603 = t54 * t233;
+        let t604 = t53 * t581;
+        let t605 = -2.0 * t604;
+        let t606 = t605 - t603;
+        let t607: f64 = if c4 {
+            0.0
+        } else {
+            let t608: f64 = if c5 {
+                let t609 = t68 * t580;
+                let t610 = t51 * t602;
+                let t611 = t609 + t610;
+                let t612 = 4.0 * t611;
+                let t613 = t70 * t577;
+                let t614 = 4.0 * t613;
+                let t615 = t48 * t233;
+                let t616 = 2.0 * t615;
+                let t617 = t614 + t616;
+                let t618 = t612 + t617;
+                t618
+            } else {
+                let t619: f64 = if c6 {
+                    0.0
+                } else {
+                    let t620: f64 = if c7 {
+                        let t621 = t71 * t585;
+                        let t622 = t58 * t606;
+                        let t623 = t621 + t622;
+                        let t624 = -4.0 * t623;
+                        let t625 = t73 * t582;
+                        let t626 = -4.0 * t625;
+                        let t627 = t55 * t233;
+                        let t628 = 2.0 * t627;
+                        let t629 = t626 + t628;
+                        let t630 = t624 + t629;
+                        let t631 = -t630;
+                        t631
+                    } else {
+                        0.0
+                    };
+                    t620
+                };
+                t619
+            };
+            t608
+        };
+        let t632 = t304 * t304;
+        let t633 = t307 * t307;
+        let t634 = t309 * t586;
+        let t635 = t311 * t311;
+        let t636 = t233 * t607;
+        let t637 = state.r_l[1] * t408;
+        let t638 = t637 - p_star[2][1];
+        let t639 = t233 * t638;
+        let t640 = t234 * t638;
+        let t641 = t233 * t639;
+        let t642 = 2.0 * t641;
+        let t643 = t640 + t642;
+        let t644 = 4.0 * t643;
+        let t645 = 28.0 * t638;
+        let t646 = t238 * t638;
+        let t647 = t240 * t638;
+        let t648: f64 = if c21 {
+            let t649 = 36.0 * t639;
+            let t650 = t644 + t649;
+            let t651 = t650 + t645;
+            let t652 = 0.041666666666666664 * t651;
+            t652
+        } else {
+            let t653: f64 = if c22 {
+                let t654 = t239 * t646;
+                let t655 = -0.16666666666666666 * t654;
+                t655
+            } else {
+                let t656: f64 = if c23 {
+                    0.0
+                } else {
+                    let t657: f64 = if c24 {
+                        let t658 = t241 * t647;
+                        let t659 = 0.16666666666666666 * t658;
+                        t659
+                    } else {
+                        let t660 = -36.0 * t639;
+                        let t661 = t644 + t660;
+                        let t662 = t645 + t661;
+                        let t663 = 0.041666666666666664 * t662;
+                        t663
+                    };
+                    t657
+                };
+                t656
+            };
+            t653
+        };
+        let t664 = t638 + t648;
+        let t665 = 24.0 * t639;
+        let t666: f64 = if c21 {
+            let t667 = 36.0 * t638;
+            let t668 = t665 + t667;
+            let t669 = 0.041666666666666664 * t668;
+            t669
+        } else {
+            let t670: f64 = if c22 {
+                let t671 = t239 * t638;
+                let t672 = t238 * t646;
+                let t673 = 2.0 * t672;
+                let t674 = t671 + t673;
+                let t675 = -0.16666666666666666 * t674;
+                t675
+            } else {
+                let t676: f64 = if c23 {
+                    0.0
+                } else {
+                    let t677: f64 = if c24 {
+                        let t678 = t241 * t638;
+                        let t679 = t240 * t647;
+                        let t680 = 2.0 * t679;
+                        let t681 = t678 + t680;
+                        let t682 = 0.16666666666666666 * t681;
+                        t682
+                    } else {
+                        let t683 = -36.0 * t638;
+                        let t684 = t665 + t683;
+                        let t685 = 0.041666666666666664 * t684;
+                        t685
+                    };
+                    t677
+                };
+                t676
+            };
+            t670
+        };
+        let t686 = t586 + t664;
+        let t687 = t281 * t686;
+        let t688 = t282 * t687;
+        let t689 = t280 * t686;
+        let t690 = -2.0 * t689;
+        let t691 = t690 - t686;
+        let t692 = t288 * t686;
+        let t693 = t289 * t692;
+        let t694 = t287 * t686;
+        let t695 = 2.0 * t694;
+        let t696 = t686 + t695;
+        let t697: f64 = if c25 {
+            0.0
+        } else {
+            let t698: f64 = if c26 {
+                let t699 = t286 * t688;
+                let t700 = 4.0 * t699;
+                let t701 = t283 * t691;
+                let t702 = t700 + t701;
+                t702
+            } else {
+                let t703: f64 = if c27 {
+                    t686
+                } else {
+                    let t704: f64 = if c28 {
+                        let t705 = t293 * t693;
+                        let t706 = -4.0 * t705;
+                        let t707 = t290 * t696;
+                        let t708 = t706 + t707;
+                        let t709 = -t708;
+                        t709
+                    } else {
+                        0.0
+                    };
+                    t704
+                };
+                t703
+            };
+            t698
+        };
+        let t710 = t586 + t638;
+        let t711 = t632 * t710;
+        let t712 = t304 * t648;
+        let t713 = t242 * t711;
+        let t714 = t712 - t713;
+        let t715 = t633 * t714;
+        let t716: f64 = if c29 {
+            0.0
+        } else {
+            let t717 = -t715;
+            t717
+        };
+        let t718 = params.k * t716;
+        let t719 = t59 * t718;
+        let t720 = t634 + t719;
+        let t721 = t635 * t666;
+        let t722 = t311 * t720;
+        let t723 = t310 * t721;
+        let t724 = t722 - t723;
+        let t725 = t697 + t724;
+        let t726 = t74 * t638;
+        let t727 = t636 + t726;
+        let t728 = t314 * t721;
+        let t729 = t311 * t727;
+        let t730 = t729 - t728;
+        let t731 = t725 + t730;
+        let t732 = p_star[3][1] - t731;
+        let t733 = t88 * t318;
+        let t734 = t89 * t733;
+        let t735 = t87 * t318;
+        let t736 = -2.0 * t735;
+        let t737 = t736 - t318;
+        let t738 = t95 * t318;
+        let t739 = t96 * t738;
+        let t740 = t94 * t318;
+        let t741 = 2.0 * t740;
+        let t742 = t318 + t741;
+        let t743: f64 = if c8 {
+            0.0
+        } else {
+            let t744: f64 = if c9 {
+                let t745 = t93 * t734;
+                let t746 = 4.0 * t745;
+                let t747 = t90 * t737;
+                let t748 = t746 + t747;
+                t748
+            } else {
+                let t749: f64 = if c10 {
+                    t318
+                } else {
+                    let t750: f64 = if c11 {
+                        let t751 = t100 * t739;
+                        let t752 = -4.0 * t751;
+                        let t753 = t97 * t742;
+                        let t754 = t752 + t753;
+                        let t755 = -t754;
+                        t755
+                    } else {
+                        0.0
+                    };
+                    t750
+                };
+                t749
+            };
+            t744
+        };
+        let t756 = t89 * t318;
+        let t757 = t88 * t733;
+        let t758 = 2.0 * t757;
+        let t759 = t756 + t758;
+        let t760 = t96 * t318;
+        let t761 = t95 * t738;
+        let t762 = -2.0 * t761;
+        let t763 = t762 - t760;
+        let t764: f64 = if c8 {
+            0.0
+        } else {
+            let t765: f64 = if c9 {
+                let t766 = t110 * t737;
+                let t767 = t93 * t759;
+                let t768 = t766 + t767;
+                let t769 = 4.0 * t768;
+                let t770 = t112 * t734;
+                let t771 = 4.0 * t770;
+                let t772 = t90 * t318;
+                let t773 = 2.0 * t772;
+                let t774 = t771 + t773;
+                let t775 = t769 + t774;
+                t775
+            } else {
+                let t776: f64 = if c10 {
+                    0.0
+                } else {
+                    let t777: f64 = if c11 {
+                        let t778 = t113 * t742;
+                        let t779 = t100 * t763;
+                        let t780 = t778 + t779;
+                        let t781 = -4.0 * t780;
+                        let t782 = t115 * t739;
+                        let t783 = -4.0 * t782;
+                        let t784 = t97 * t318;
+                        let t785 = 2.0 * t784;
+                        let t786 = t783 + t785;
+                        let t787 = t781 + t786;
+                        let t788 = -t787;
+                        t788
+                    } else {
+                        0.0
+                    };
+                    t777
+                };
+                t776
+            };
+            t765
+        };
+        let t789 = t390 * t390;
+        let t790 = t393 * t393;
+        let t791 = t395 * t743;
+        let t792 = t397 * t397;
+        let t793 = t318 * t764;
+        let t794 = state.r_l[2] * t408;
+        let t795 = t794 - params.g;
+        let t796 = t795 - p_star[2][2];
+        let t797 = t318 * t796;
+        let t798 = t320 * t796;
+        let t799 = t318 * t797;
+        let t800 = 2.0 * t799;
+        let t801 = t798 + t800;
+        let t802 = 4.0 * t801;
+        let t803 = 28.0 * t796;
+        let t804 = t324 * t796;
+        let t805 = t326 * t796;
+        let t806: f64 = if c30 {
+            let t807 = 36.0 * t797;
+            let t808 = t802 + t807;
+            let t809 = t808 + t803;
+            let t810 = 0.041666666666666664 * t809;
+            t810
+        } else {
+            let t811: f64 = if c31 {
+                let t812 = t325 * t804;
+                let t813 = -0.16666666666666666 * t812;
+                t813
+            } else {
+                let t814: f64 = if c32 {
+                    0.0
+                } else {
+                    let t815: f64 = if c33 {
+                        let t816 = t327 * t805;
+                        let t817 = 0.16666666666666666 * t816;
+                        t817
+                    } else {
+                        let t818 = -36.0 * t797;
+                        let t819 = t802 + t818;
+                        let t820 = t803 + t819;
+                        let t821 = 0.041666666666666664 * t820;
+                        t821
+                    };
+                    t815
+                };
+                t814
+            };
+            t811
+        };
+        let t822 = t796 + t806;
+        let t823 = 24.0 * t797;
+        let t824: f64 = if c30 {
+            let t825 = 36.0 * t796;
+            let t826 = t823 + t825;
+            let t827 = 0.041666666666666664 * t826;
+            t827
+        } else {
+            let t828: f64 = if c31 {
+                let t829 = t325 * t796;
+                let t830 = t324 * t804;
+                let t831 = 2.0 * t830;
+                let t832 = t829 + t831;
+                let t833 = -0.16666666666666666 * t832;
+                t833
+            } else {
+                let t834: f64 = if c32 {
+                    0.0
+                } else {
+                    let t835: f64 = if c33 {
+                        let t836 = t327 * t796;
+                        let t837 = t326 * t805;
+                        let t838 = 2.0 * t837;
+                        let t839 = t836 + t838;
+                        let t840 = 0.16666666666666666 * t839;
+                        t840
+                    } else {
+                        let t841 = -36.0 * t796;
+                        let t842 = t823 + t841;
+                        let t843 = 0.041666666666666664 * t842;
+                        t843
+                    };
+                    t835
+                };
+                t834
+            };
+            t828
+        };
+        let t844 = t743 + t822;
+        let t845 = t367 * t844;
+        let t846 = t368 * t845;
+        let t847 = t366 * t844;
+        let t848 = -2.0 * t847;
+        let t849 = t848 - t844;
+        let t850 = t374 * t844;
+        let t851 = t375 * t850;
+        let t852 = t373 * t844;
+        let t853 = 2.0 * t852;
+        let t854 = t844 + t853;
+        let t855: f64 = if c34 {
+            0.0
+        } else {
+            let t856: f64 = if c35 {
+                let t857 = t372 * t846;
+                let t858 = 4.0 * t857;
+                let t859 = t369 * t849;
+                let t860 = t858 + t859;
+                t860
+            } else {
+                let t861: f64 = if c36 {
+                    t844
+                } else {
+                    let t862: f64 = if c37 {
+                        let t863 = t379 * t851;
+                        let t864 = -4.0 * t863;
+                        let t865 = t376 * t854;
+                        let t866 = t864 + t865;
+                        let t867 = -t866;
+                        t867
+                    } else {
+                        0.0
+                    };
+                    t862
+                };
+                t861
+            };
+            t856
+        };
+        let t868 = t743 + t796;
+        let t869 = t789 * t868;
+        let t870 = t390 * t806;
+        let t871 = t328 * t869;
+        let t872 = t870 - t871;
+        let t873 = t790 * t872;
+        let t874: f64 = if c38 {
+            0.0
+        } else {
+            let t875 = -t873;
+            t875
+        };
+        let t876 = params.k * t874;
+        let t877 = t101 * t876;
+        let t878 = t791 + t877;
+        let t879 = t792 * t824;
+        let t880 = t397 * t878;
+        let t881 = t396 * t879;
+        let t882 = t880 - t881;
+        let t883 = t855 + t882;
+        let t884 = t116 * t796;
+        let t885 = t793 + t884;
+        let t886 = t400 * t879;
+        let t887 = t397 * t885;
+        let t888 = t887 - t886;
+        let t889 = t883 + t888;
+        let t890 = p_star[3][2] - t889;
+        let t891 = t132 * t232;
+        let t892 = t135 * t317;
+        let t893 = t138 * t403;
+        let t894 = t419 * t419;
+        let t895 = 2.0 * t894;
+        let t896 = t424 * t424;
+        let t897 = -2.0 * t896;
+        let t898 = t132 * t408;
+        let t899 = t429 * t561;
+        let t900 = t450 * t481;
+        let t901 = state.r_l[0] * t575;
+        let t902 = t891 + t901;
+        let t903 = state.r_l[1] * t732;
+        let t904 = t892 + t903;
+        let t905 = t902 + t904;
+        let t906 = state.r_l[2] * t890;
+        let t907 = t893 + t906;
+        let t908 = t905 + t907;
+        let t909 = t4 * t481;
+        let t910 = t149 + t909;
+        let t911 = t5 * t910;
+        let t912 = t895 + t911;
+        let t913 = t3 * t481;
+        let t914 = t913 - t149;
+        let t915 = -2.0 * t914;
+        let t916 = t915 - t481;
+        let t917 = t11 * t481;
+        let t918 = t917 - t149;
+        let t919 = t12 * t918;
+        let t920 = t897 + t919;
+        let t921 = t10 * t481;
+        let t922 = t149 + t921;
+        let t923 = 2.0 * t922;
+        let t924 = t481 + t923;
+        let t925: f64 = if c0 {
+            0.0
+        } else {
+            let t926: f64 = if c1 {
+                let t927 = t420 * t423;
+                let t928 = 4.0 * t927;
+                let t929 = t9 * t912;
+                let t930 = t927 + t929;
+                let t931 = 4.0 * t930;
+                let t932 = t6 * t916;
+                let t933 = t928 + t932;
+                let t934 = t931 + t933;
+                t934
+            } else {
+                let t935: f64 = if c2 {
+                    t481
+                } else {
+                    let t936: f64 = if c3 {
+                        let t937 = t425 * t428;
+                        let t938 = -4.0 * t937;
+                        let t939 = t16 * t920;
+                        let t940 = t937 + t939;
+                        let t941 = -4.0 * t940;
+                        let t942 = t13 * t924;
+                        let t943 = t938 + t942;
+                        let t944 = t941 + t943;
+                        let t945 = -t944;
+                        t945
+                    } else {
+                        0.0
+                    };
+                    t936
+                };
+                t935
+            };
+            t926
+        };
+        let t946: f64 = if c0 {
+            0.0
+        } else {
+            let t947: f64 = if c1 {
+                let t948 = t148 * t419;
+                let t949 = 2.0 * t948;
+                let t950 = t423 * t445;
+                let t951 = t148 * t420;
+                let t952 = 2.0 * t951;
+                let t953 = 4.0 * t951;
+                let t954 = t5 * t481;
+                let t955 = t949 + t954;
+                let t956 = t4 * t910;
+                let t957 = t948 + t956;
+                let t958 = 2.0 * t957;
+                let t959 = t955 + t958;
+                let t960 = t26 * t916;
+                let t961 = t950 + t960;
+                let t962 = t9 * t959;
+                let t963 = t950 + t962;
+                let t964 = t961 + t963;
+                let t965 = 4.0 * t964;
+                let t966 = t28 * t912;
+                let t967 = t952 + t966;
+                let t968 = 4.0 * t967;
+                let t969 = t6 * t481;
+                let t970 = t953 + t969;
+                let t971 = 2.0 * t970;
+                let t972 = t968 + t971;
+                let t973 = t965 + t972;
+                t973
+            } else {
+                let t974: f64 = if c2 {
+                    0.0
+                } else {
+                    let t975: f64 = if c3 {
+                        let t976 = t148 * t424;
+                        let t977 = -2.0 * t976;
+                        let t978 = t428 * t449;
+                        let t979 = t148 * t425;
+                        let t980 = 2.0 * t979;
+                        let t981 = -4.0 * t979;
+                        let t982 = t12 * t481;
+                        let t983 = t977 + t982;
+                        let t984 = t11 * t918;
+                        let t985 = t984 - t976;
+                        let t986 = -2.0 * t985;
+                        let t987 = t986 - t983;
+                        let t988 = t29 * t924;
+                        let t989 = t978 + t988;
+                        let t990 = t16 * t987;
+                        let t991 = t978 + t990;
+                        let t992 = t989 + t991;
+                        let t993 = -4.0 * t992;
+                        let t994 = t31 * t920;
+                        let t995 = t980 + t994;
+                        let t996 = -4.0 * t995;
+                        let t997 = t13 * t481;
+                        let t998 = t981 + t997;
+                        let t999 = 2.0 * t998;
+                        let t1000 = t996 + t999;
+                        let t1001 = t993 + t1000;
+                        let t1002 = -t1001;
+                        t1002
+                    } else {
+                        0.0
+                    };
+                    t975
+                };
+                t974
+            };
+            t947
+        };
+        let t1003 = t224 * t925;
+        let t1004 = t899 + t1003;
+        let t1005 = t226 * t564;
+        let t1006 = t148 * t946;
+        let t1007 = t900 + t1006;
+        let t1008 = state.r_l[0] * t908;
+        let t1009 = t898 + t1008;
+        let t1010 = t1009 - p_star[3][0];
+        let t1011 = t481 * t481;
+        let t1012 = t148 * t1010;
+        let t1013 = t1011 + t1012;
+        let t1014 = t481 * t482;
+        let t1015 = 2.0 * t1014;
+        let t1016 = t149 * t1010;
+        let t1017 = t1015 + t1016;
+        let t1018 = t148 * t1013;
+        let t1019 = t1014 + t1018;
+        let t1020 = 2.0 * t1019;
+        let t1021 = t1017 + t1020;
+        let t1022 = 4.0 * t1021;
+        let t1023 = 28.0 * t1010;
+        let t1024 = t153 * t1010;
+        let t1025 = t1011 + t1024;
+        let t1026 = t155 * t1010;
+        let t1027 = t1011 + t1026;
+        let t1028: f64 = if c12 {
+            let t1029 = 36.0 * t1013;
+            let t1030 = t1022 + t1029;
+            let t1031 = t1030 + t1023;
+            let t1032 = 0.041666666666666664 * t1031;
+            t1032
+        } else {
+            let t1033: f64 = if c13 {
+                let t1034 = t489 * t489;
+                let t1035 = 2.0 * t1034;
+                let t1036 = t154 * t1025;
+                let t1037 = t1035 + t1036;
+                let t1038 = -0.16666666666666666 * t1037;
+                t1038
+            } else {
+                let t1039: f64 = if c14 {
+                    0.0
+                } else {
+                    let t1040: f64 = if c15 {
+                        let t1041 = t490 * t490;
+                        let t1042 = 2.0 * t1041;
+                        let t1043 = t156 * t1027;
+                        let t1044 = t1042 + t1043;
+                        let t1045 = 0.16666666666666666 * t1044;
+                        t1045
+                    } else {
+                        let t1046 = -36.0 * t1013;
+                        let t1047 = t1022 + t1046;
+                        let t1048 = t1023 + t1047;
+                        let t1049 = 0.041666666666666664 * t1048;
+                        t1049
+                    };
+                    t1040
+                };
+                t1039
+            };
+            t1033
+        };
+        let t1050 = 24.0 * t1013;
+        let t1051: f64 = if c12 {
+            let t1052 = 36.0 * t1010;
+            let t1053 = t1050 + t1052;
+            let t1054 = 0.041666666666666664 * t1053;
+            t1054
+        } else {
+            let t1055: f64 = if c13 {
+                let t1056 = t481 * t489;
+                let t1057 = 2.0 * t1056;
+                let t1058 = t154 * t1010;
+                let t1059 = t1057 + t1058;
+                let t1060 = t153 * t1025;
+                let t1061 = t1056 + t1060;
+                let t1062 = 2.0 * t1061;
+                let t1063 = t1059 + t1062;
+                let t1064 = -0.16666666666666666 * t1063;
+                t1064
+            } else {
+                let t1065: f64 = if c14 {
+                    0.0
+                } else {
+                    let t1066: f64 = if c15 {
+                        let t1067 = t481 * t490;
+                        let t1068 = 2.0 * t1067;
+                        let t1069 = t156 * t1010;
+                        let t1070 = t1068 + t1069;
+                        let t1071 = t155 * t1027;
+                        let t1072 = t1067 + t1071;
+                        let t1073 = 2.0 * t1072;
+                        let t1074 = t1070 + t1073;
+                        let t1075 = 0.16666666666666666 * t1074;
+                        t1075
+                    } else {
+                        let t1076 = -36.0 * t1010;
+                        let t1077 = t1050 + t1076;
+                        let t1078 = 0.041666666666666664 * t1077;
+                        t1078
+                    };
+                    t1066
+                };
+                t1065
+            };
+            t1055
+        };
+        let t1079: f64 = if c16 {
+            0.0
+        } else {
+            let t1080 = t1010 + t1028;
+            let t1081 = t925 + t1080;
+            let t1082 = t529 * t529;
+            let t1083: f64 = if c17 {
+                let t1084 = t196 * t1081;
+                let t1085 = t1082 + t1084;
+                let t1086 = t530 * t530;
+                let t1087 = 2.0 * t1086;
+                let t1088 = t197 * t1085;
+                let t1089 = t1087 + t1088;
+                let t1090 = t195 * t1081;
+                let t1091 = t1090 - t1082;
+                let t1092 = -2.0 * t1091;
+                let t1093 = t1092 - t1081;
+                let t1094 = t531 * t534;
+                let t1095 = t201 * t1089;
+                let t1096 = t1094 + t1095;
+                let t1097 = 4.0 * t1096;
+                let t1098 = 4.0 * t1094;
+                let t1099 = t198 * t1093;
+                let t1100 = t1098 + t1099;
+                let t1101 = t1097 + t1100;
+                t1101
+            } else {
+                let t1102: f64 = if c18 {
+                    t1081
+                } else {
+                    let t1103: f64 = if c19 {
+                        let t1104 = t203 * t1081;
+                        let t1105 = t1104 - t1082;
+                        let t1106 = t535 * t535;
+                        let t1107 = -2.0 * t1106;
+                        let t1108 = t204 * t1105;
+                        let t1109 = t1107 + t1108;
+                        let t1110 = t202 * t1081;
+                        let t1111 = t1082 + t1110;
+                        let t1112 = 2.0 * t1111;
+                        let t1113 = t1081 + t1112;
+                        let t1114 = t536 * t539;
+                        let t1115 = t208 * t1109;
+                        let t1116 = t1114 + t1115;
+                        let t1117 = -4.0 * t1116;
+                        let t1118 = -4.0 * t1114;
+                        let t1119 = t205 * t1113;
+                        let t1120 = t1118 + t1119;
+                        let t1121 = t1117 + t1120;
+                        let t1122 = -t1121;
+                        t1122
+                    } else {
+                        0.0
+                    };
+                    t1103
+                };
+                t1102
+            };
+            t1083
+        };
+        let t1123: f64 = if c20 {
+            0.0
+        } else {
+            let t1124 = t219 * t554;
+            let t1125 = t222 * t558;
+            let t1126 = t925 + t1010;
+            let t1127 = t553 * t1124;
+            let t1128 = -2.0 * t1127;
+            let t1129 = t475 * t1126;
+            let t1130 = t1128 + t1129;
+            let t1131 = t491 * t554;
+            let t1132 = t219 * t1028;
+            let t1133 = t1132 - t1131;
+            let t1134 = t157 * t1130;
+            let t1135 = t1131 + t1134;
+            let t1136 = t1133 - t1135;
+            let t1137 = t557 * t1125;
+            let t1138 = -2.0 * t1137;
+            let t1139 = t476 * t1136;
+            let t1140 = t1138 + t1139;
+            let t1141 = -t1140;
+            t1141
+        };
+        let t1142 = params.k * t1123;
+        let t1143 = t17 * t1142;
+        let t1144 = t899 + t1143;
+        let t1145 = t1004 + t1144;
+        let t1146 = t509 * t1005;
+        let t1147 = -2.0 * t1146;
+        let t1148 = t478 * t1051;
+        let t1149 = t1147 + t1148;
+        let t1150 = t563 * t564;
+        let t1151 = t226 * t1145;
+        let t1152 = t1151 - t1150;
+        let t1153 = t225 * t1149;
+        let t1154 = t1150 + t1153;
+        let t1155 = t1152 - t1154;
+        let t1156 = t1079 + t1155;
+        let t1157 = t32 * t1010;
+        let t1158 = t900 + t1157;
+        let t1159 = t1007 + t1158;
+        let t1160 = t564 * t570;
+        let t1161 = t229 * t1149;
+        let t1162 = t1160 + t1161;
+        let t1163 = t226 * t1159;
+        let t1164 = t1163 - t1160;
+        let t1165 = t1164 - t1162;
+        let t1166 = t1156 + t1165;
+        let t1167 = p_star[4][0] - t1166;
+        let t1168 = t576 * t576;
+        let t1169 = 2.0 * t1168;
+        let t1170 = t581 * t581;
+        let t1171 = -2.0 * t1170;
+        let t1172 = t135 * t408;
+        let t1173 = t586 * t718;
+        let t1174 = t607 * t638;
+        let t1175 = t46 * t638;
+        let t1176 = t234 + t1175;
+        let t1177 = t47 * t1176;
+        let t1178 = t1169 + t1177;
+        let t1179 = t45 * t638;
+        let t1180 = t1179 - t234;
+        let t1181 = -2.0 * t1180;
+        let t1182 = t1181 - t638;
+        let t1183 = t53 * t638;
+        let t1184 = t1183 - t234;
+        let t1185 = t54 * t1184;
+        let t1186 = t1171 + t1185;
+        let t1187 = t52 * t638;
+        let t1188 = t234 + t1187;
+        let t1189 = 2.0 * t1188;
+        let t1190 = t638 + t1189;
+        let t1191: f64 = if c4 {
+            0.0
+        } else {
+            let t1192: f64 = if c5 {
+                let t1193 = t577 * t580;
+                let t1194 = 4.0 * t1193;
+                let t1195 = t51 * t1178;
+                let t1196 = t1193 + t1195;
+                let t1197 = 4.0 * t1196;
+                let t1198 = t48 * t1182;
+                let t1199 = t1194 + t1198;
+                let t1200 = t1197 + t1199;
+                t1200
+            } else {
+                let t1201: f64 = if c6 {
+                    t638
+                } else {
+                    let t1202: f64 = if c7 {
+                        let t1203 = t582 * t585;
+                        let t1204 = -4.0 * t1203;
+                        let t1205 = t58 * t1186;
+                        let t1206 = t1203 + t1205;
+                        let t1207 = -4.0 * t1206;
+                        let t1208 = t55 * t1190;
+                        let t1209 = t1204 + t1208;
+                        let t1210 = t1207 + t1209;
+                        let t1211 = -t1210;
+                        t1211
+                    } else {
+                        0.0
+                    };
+                    t1202
+                };
+                t1201
+            };
+            t1192
+        };
+        let t1212: f64 = if c4 {
+            0.0
+        } else {
+            let t1213: f64 = if c5 {
+                let t1214 = t233 * t576;
+                let t1215 = 2.0 * t1214;
+                let t1216 = t580 * t602;
+                let t1217 = t233 * t577;
+                let t1218 = 2.0 * t1217;
+                let t1219 = 4.0 * t1217;
+                let t1220 = t47 * t638;
+                let t1221 = t1215 + t1220;
+                let t1222 = t46 * t1176;
+                let t1223 = t1214 + t1222;
+                let t1224 = 2.0 * t1223;
+                let t1225 = t1221 + t1224;
+                let t1226 = t68 * t1182;
+                let t1227 = t1216 + t1226;
+                let t1228 = t51 * t1225;
+                let t1229 = t1216 + t1228;
+                let t1230 = t1227 + t1229;
+                let t1231 = 4.0 * t1230;
+                let t1232 = t70 * t1178;
+                let t1233 = t1218 + t1232;
+                let t1234 = 4.0 * t1233;
+                let t1235 = t48 * t638;
+                let t1236 = t1219 + t1235;
+                let t1237 = 2.0 * t1236;
+                let t1238 = t1234 + t1237;
+                let t1239 = t1231 + t1238;
+                t1239
+            } else {
+                let t1240: f64 = if c6 {
+                    0.0
+                } else {
+                    let t1241: f64 = if c7 {
+                        let t1242 = t233 * t581;
+                        let t1243 = -2.0 * t1242;
+                        let t1244 = t585 * t606;
+                        let t1245 = t233 * t582;
+                        let t1246 = 2.0 * t1245;
+                        let t1247 = -4.0 * t1245;
+                        let t1248 = t54 * t638;
+                        let t1249 = t1243 + t1248;
+                        let t1250 = t53 * t1184;
+                        let t1251 = t1250 - t1242;
+                        let t1252 = -2.0 * t1251;
+                        let t1253 = t1252 - t1249;
+                        let t1254 = t71 * t1190;
+                        let t1255 = t1244 + t1254;
+                        let t1256 = t58 * t1253;
+                        let t1257 = t1244 + t1256;
+                        let t1258 = t1255 + t1257;
+                        let t1259 = -4.0 * t1258;
+                        let t1260 = t73 * t1186;
+                        let t1261 = t1246 + t1260;
+                        let t1262 = -4.0 * t1261;
+                        let t1263 = t55 * t638;
+                        let t1264 = t1247 + t1263;
+                        let t1265 = 2.0 * t1264;
+                        let t1266 = t1262 + t1265;
+                        let t1267 = t1259 + t1266;
+                        let t1268 = -t1267;
+                        t1268
+                    } else {
+                        0.0
+                    };
+                    t1241
+                };
+                t1240
+            };
+            t1213
+        };
+        let t1269 = t309 * t1191;
+        let t1270 = t1173 + t1269;
+        let t1271 = t311 * t721;
+        let t1272 = t233 * t1212;
+        let t1273 = t1174 + t1272;
+        let t1274 = state.r_l[1] * t908;
+        let t1275 = t1172 + t1274;
+        let t1276 = t1275 - p_star[3][1];
+        let t1277 = t638 * t638;
+        let t1278 = t233 * t1276;
+        let t1279 = t1277 + t1278;
+        let t1280 = t638 * t639;
+        let t1281 = 2.0 * t1280;
+        let t1282 = t234 * t1276;
+        let t1283 = t1281 + t1282;
+        let t1284 = t233 * t1279;
+        let t1285 = t1280 + t1284;
+        let t1286 = 2.0 * t1285;
+        let t1287 = t1283 + t1286;
+        let t1288 = 4.0 * t1287;
+        let t1289 = 28.0 * t1276;
+        let t1290 = t238 * t1276;
+        let t1291 = t1277 + t1290;
+        let t1292 = t240 * t1276;
+        let t1293 = t1277 + t1292;
+        let t1294: f64 = if c21 {
+            let t1295 = 36.0 * t1279;
+            let t1296 = t1288 + t1295;
+            let t1297 = t1296 + t1289;
+            let t1298 = 0.041666666666666664 * t1297;
+            t1298
+        } else {
+            let t1299: f64 = if c22 {
+                let t1300 = t646 * t646;
+                let t1301 = 2.0 * t1300;
+                let t1302 = t239 * t1291;
+                let t1303 = t1301 + t1302;
+                let t1304 = -0.16666666666666666 * t1303;
+                t1304
+            } else {
+                let t1305: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1306: f64 = if c24 {
+                        let t1307 = t647 * t647;
+                        let t1308 = 2.0 * t1307;
+                        let t1309 = t241 * t1293;
+                        let t1310 = t1308 + t1309;
+                        let t1311 = 0.16666666666666666 * t1310;
+                        t1311
+                    } else {
+                        let t1312 = -36.0 * t1279;
+                        let t1313 = t1288 + t1312;
+                        let t1314 = t1289 + t1313;
+                        let t1315 = 0.041666666666666664 * t1314;
+                        t1315
+                    };
+                    t1306
+                };
+                t1305
+            };
+            t1299
+        };
+        let t1316 = 24.0 * t1279;
+        let t1317: f64 = if c21 {
+            let t1318 = 36.0 * t1276;
+            let t1319 = t1316 + t1318;
+            let t1320 = 0.041666666666666664 * t1319;
+            t1320
+        } else {
+            let t1321: f64 = if c22 {
+                let t1322 = t638 * t646;
+                let t1323 = 2.0 * t1322;
+                let t1324 = t239 * t1276;
+                let t1325 = t1323 + t1324;
+                let t1326 = t238 * t1291;
+                let t1327 = t1322 + t1326;
+                let t1328 = 2.0 * t1327;
+                let t1329 = t1325 + t1328;
+                let t1330 = -0.16666666666666666 * t1329;
+                t1330
+            } else {
+                let t1331: f64 = if c23 {
+                    0.0
+                } else {
+                    let t1332: f64 = if c24 {
+                        let t1333 = t638 * t647;
+                        let t1334 = 2.0 * t1333;
+                        let t1335 = t241 * t1276;
+                        let t1336 = t1334 + t1335;
+                        let t1337 = t240 * t1293;
+                        let t1338 = t1333 + t1337;
+                        let t1339 = 2.0 * t1338;
+                        let t1340 = t1336 + t1339;
+                        let t1341 = 0.16666666666666666 * t1340;
+                        t1341
+                    } else {
+                        let t1342 = -36.0 * t1276;
+                        let t1343 = t1316 + t1342;
+                        let t1344 = 0.041666666666666664 * t1343;
+                        t1344
+                    };
+                    t1332
+                };
+                t1331
+            };
+            t1321
+        };
+        let t1345: f64 = if c25 {
+            0.0
+        } else {
+            let t1346 = t1276 + t1294;
+            let t1347 = t1191 + t1346;
+            let t1348 = t686 * t686;
+            let t1349: f64 = if c26 {
+                let t1350 = t281 * t1347;
+                let t1351 = t1348 + t1350;
+                let t1352 = t687 * t687;
+                let t1353 = 2.0 * t1352;
+                let t1354 = t282 * t1351;
+                let t1355 = t1353 + t1354;
+                let t1356 = t280 * t1347;
+                let t1357 = t1356 - t1348;
+                let t1358 = -2.0 * t1357;
+                let t1359 = t1358 - t1347;
+                let t1360 = t688 * t691;
+                let t1361 = t286 * t1355;
+                let t1362 = t1360 + t1361;
+                let t1363 = 4.0 * t1362;
+                let t1364 = 4.0 * t1360;
+                let t1365 = t283 * t1359;
+                let t1366 = t1364 + t1365;
+                let t1367 = t1363 + t1366;
+                t1367
+            } else {
+                let t1368: f64 = if c27 {
+                    t1347
+                } else {
+                    let t1369: f64 = if c28 {
+                        let t1370 = t288 * t1347;
+                        let t1371 = t1370 - t1348;
+                        let t1372 = t692 * t692;
+                        let t1373 = -2.0 * t1372;
+                        let t1374 = t289 * t1371;
+                        let t1375 = t1373 + t1374;
+                        let t1376 = t287 * t1347;
+                        let t1377 = t1348 + t1376;
+                        let t1378 = 2.0 * t1377;
+                        let t1379 = t1347 + t1378;
+                        let t1380 = t693 * t696;
+                        let t1381 = t293 * t1375;
+                        let t1382 = t1380 + t1381;
+                        let t1383 = -4.0 * t1382;
+                        let t1384 = -4.0 * t1380;
+                        let t1385 = t290 * t1379;
+                        let t1386 = t1384 + t1385;
+                        let t1387 = t1383 + t1386;
+                        let t1388 = -t1387;
+                        t1388
+                    } else {
+                        0.0
+                    };
+                    t1369
+                };
+                t1368
+            };
+            t1349
+        };
+        let t1389: f64 = if c29 {
+            0.0
+        } else {
+            let t1390 = t304 * t711;
+            let t1391 = t307 * t715;
+            let t1392 = t1191 + t1276;
+            let t1393 = t710 * t1390;
+            let t1394 = -2.0 * t1393;
+            let t1395 = t632 * t1392;
+            let t1396 = t1394 + t1395;
+            let t1397 = t648 * t711;
+            let t1398 = t304 * t1294;
+            let t1399 = t1398 - t1397;
+            let t1400 = t242 * t1396;
+            let t1401 = t1397 + t1400;
+            let t1402 = t1399 - t1401;
+            let t1403 = t714 * t1391;
+            let t1404 = -2.0 * t1403;
+            let t1405 = t633 * t1402;
+            let t1406 = t1404 + t1405;
+            let t1407 = -t1406;
+            t1407
+        };
+        let t1408 = params.k * t1389;
+        let t1409 = t59 * t1408;
+        let t1410 = t1173 + t1409;
+        let t1411 = t1270 + t1410;
+        let t1412 = t666 * t1271;
+        let t1413 = -2.0 * t1412;
+        let t1414 = t635 * t1317;
+        let t1415 = t1413 + t1414;
+        let t1416 = t720 * t721;
+        let t1417 = t311 * t1411;
+        let t1418 = t1417 - t1416;
+        let t1419 = t310 * t1415;
+        let t1420 = t1416 + t1419;
+        let t1421 = t1418 - t1420;
+        let t1422 = t1345 + t1421;
+        let t1423 = t74 * t1276;
+        let t1424 = t1174 + t1423;
+        let t1425 = t1273 + t1424;
+        let t1426 = t721 * t727;
+        let t1427 = t314 * t1415;
+        let t1428 = t1426 + t1427;
+        let t1429 = t311 * t1425;
+        let t1430 = t1429 - t1426;
+        let t1431 = t1430 - t1428;
+        let t1432 = t1422 + t1431;
+        let t1433 = p_star[4][1] - t1432;
+        let t1434 = t733 * t733;
+        let t1435 = 2.0 * t1434;
+        let t1436 = t738 * t738;
+        let t1437 = -2.0 * t1436;
+        let t1438 = t138 * t408;
+        let t1439 = t743 * t876;
+        let t1440 = t764 * t796;
+        let t1441 = t88 * t796;
+        let t1442 = t320 + t1441;
+        let t1443 = t89 * t1442;
+        let t1444 = t1435 + t1443;
+        let t1445 = t87 * t796;
+        let t1446 = t1445 - t320;
+        let t1447 = -2.0 * t1446;
+        let t1448 = t1447 - t796;
+        let t1449 = t95 * t796;
+        let t1450 = t1449 - t320;
+        let t1451 = t96 * t1450;
+        let t1452 = t1437 + t1451;
+        let t1453 = t94 * t796;
+        let t1454 = t320 + t1453;
+        let t1455 = 2.0 * t1454;
+        let t1456 = t796 + t1455;
+        let t1457: f64 = if c8 {
+            0.0
+        } else {
+            let t1458: f64 = if c9 {
+                let t1459 = t734 * t737;
+                let t1460 = 4.0 * t1459;
+                let t1461 = t93 * t1444;
+                let t1462 = t1459 + t1461;
+                let t1463 = 4.0 * t1462;
+                let t1464 = t90 * t1448;
+                let t1465 = t1460 + t1464;
+                let t1466 = t1463 + t1465;
+                t1466
+            } else {
+                let t1467: f64 = if c10 {
+                    t796
+                } else {
+                    let t1468: f64 = if c11 {
+                        let t1469 = t739 * t742;
+                        let t1470 = -4.0 * t1469;
+                        let t1471 = t100 * t1452;
+                        let t1472 = t1469 + t1471;
+                        let t1473 = -4.0 * t1472;
+                        let t1474 = t97 * t1456;
+                        let t1475 = t1470 + t1474;
+                        let t1476 = t1473 + t1475;
+                        let t1477 = -t1476;
+                        t1477
+                    } else {
+                        0.0
+                    };
+                    t1468
+                };
+                t1467
+            };
+            t1458
+        };
+        let t1478: f64 = if c8 {
+            0.0
+        } else {
+            let t1479: f64 = if c9 {
+                let t1480 = t318 * t733;
+                let t1481 = 2.0 * t1480;
+                let t1482 = t737 * t759;
+                let t1483 = t318 * t734;
+                let t1484 = 2.0 * t1483;
+                let t1485 = 4.0 * t1483;
+                let t1486 = t89 * t796;
+                let t1487 = t1481 + t1486;
+                let t1488 = t88 * t1442;
+                let t1489 = t1480 + t1488;
+                let t1490 = 2.0 * t1489;
+                let t1491 = t1487 + t1490;
+                let t1492 = t110 * t1448;
+                let t1493 = t1482 + t1492;
+                let t1494 = t93 * t1491;
+                let t1495 = t1482 + t1494;
+                let t1496 = t1493 + t1495;
+                let t1497 = 4.0 * t1496;
+                let t1498 = t112 * t1444;
+                let t1499 = t1484 + t1498;
+                let t1500 = 4.0 * t1499;
+                let t1501 = t90 * t796;
+                let t1502 = t1485 + t1501;
+                let t1503 = 2.0 * t1502;
+                let t1504 = t1500 + t1503;
+                let t1505 = t1497 + t1504;
+                t1505
+            } else {
+                let t1506: f64 = if c10 {
+                    0.0
+                } else {
+                    let t1507: f64 = if c11 {
+                        let t1508 = t318 * t738;
+                        let t1509 = -2.0 * t1508;
+                        let t1510 = t742 * t763;
+                        let t1511 = t318 * t739;
+                        let t1512 = 2.0 * t1511;
+                        let t1513 = -4.0 * t1511;
+                        let t1514 = t96 * t796;
+                        let t1515 = t1509 + t1514;
+                        let t1516 = t95 * t1450;
+                        let t1517 = t1516 - t1508;
+                        let t1518 = -2.0 * t1517;
+                        let t1519 = t1518 - t1515;
+                        let t1520 = t113 * t1456;
+                        let t1521 = t1510 + t1520;
+                        let t1522 = t100 * t1519;
+                        let t1523 = t1510 + t1522;
+                        let t1524 = t1521 + t1523;
+                        let t1525 = -4.0 * t1524;
+                        let t1526 = t115 * t1452;
+                        let t1527 = t1512 + t1526;
+                        let t1528 = -4.0 * t1527;
+                        let t1529 = t97 * t796;
+                        let t1530 = t1513 + t1529;
+                        let t1531 = 2.0 * t1530;
+                        let t1532 = t1528 + t1531;
+                        let t1533 = t1525 + t1532;
+                        let t1534 = -t1533;
+                        t1534
+                    } else {
+                        0.0
+                    };
+                    t1507
+                };
+                t1506
+            };
+            t1479
+        };
+        let t1535 = t395 * t1457;
+        let t1536 = t1439 + t1535;
+        let t1537 = t397 * t879;
+        let t1538 = t318 * t1478;
+        let t1539 = t1440 + t1538;
+        let t1540 = state.r_l[2] * t908;
+        let t1541 = t1438 + t1540;
+        let t1542 = t1541 - p_star[3][2];
+        let t1543 = t796 * t796;
+        let t1544 = t318 * t1542;
+        let t1545 = t1543 + t1544;
+        let t1546 = t796 * t797;
+        let t1547 = 2.0 * t1546;
+        let t1548 = t320 * t1542;
+        let t1549 = t1547 + t1548;
+        let t1550 = t318 * t1545;
+        let t1551 = t1546 + t1550;
+        let t1552 = 2.0 * t1551;
+        let t1553 = t1549 + t1552;
+        let t1554 = 4.0 * t1553;
+        let t1555 = 28.0 * t1542;
+        let t1556 = t324 * t1542;
+        let t1557 = t1543 + t1556;
+        let t1558 = t326 * t1542;
+        let t1559 = t1543 + t1558;
+        let t1560: f64 = if c30 {
+            let t1561 = 36.0 * t1545;
+            let t1562 = t1554 + t1561;
+            let t1563 = t1562 + t1555;
+            let t1564 = 0.041666666666666664 * t1563;
+            t1564
+        } else {
+            let t1565: f64 = if c31 {
+                let t1566 = t804 * t804;
+                let t1567 = 2.0 * t1566;
+                let t1568 = t325 * t1557;
+                let t1569 = t1567 + t1568;
+                let t1570 = -0.16666666666666666 * t1569;
+                t1570
+            } else {
+                let t1571: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1572: f64 = if c33 {
+                        let t1573 = t805 * t805;
+                        let t1574 = 2.0 * t1573;
+                        let t1575 = t327 * t1559;
+                        let t1576 = t1574 + t1575;
+                        let t1577 = 0.16666666666666666 * t1576;
+                        t1577
+                    } else {
+                        let t1578 = -36.0 * t1545;
+                        let t1579 = t1554 + t1578;
+                        let t1580 = t1555 + t1579;
+                        let t1581 = 0.041666666666666664 * t1580;
+                        t1581
+                    };
+                    t1572
+                };
+                t1571
+            };
+            t1565
+        };
+        let t1582 = 24.0 * t1545;
+        let t1583: f64 = if c30 {
+            let t1584 = 36.0 * t1542;
+            let t1585 = t1582 + t1584;
+            let t1586 = 0.041666666666666664 * t1585;
+            t1586
+        } else {
+            let t1587: f64 = if c31 {
+                let t1588 = t796 * t804;
+                let t1589 = 2.0 * t1588;
+                let t1590 = t325 * t1542;
+                let t1591 = t1589 + t1590;
+                let t1592 = t324 * t1557;
+                let t1593 = t1588 + t1592;
+                let t1594 = 2.0 * t1593;
+                let t1595 = t1591 + t1594;
+                let t1596 = -0.16666666666666666 * t1595;
+                t1596
+            } else {
+                let t1597: f64 = if c32 {
+                    0.0
+                } else {
+                    let t1598: f64 = if c33 {
+                        let t1599 = t796 * t805;
+                        let t1600 = 2.0 * t1599;
+                        let t1601 = t327 * t1542;
+                        let t1602 = t1600 + t1601;
+                        let t1603 = t326 * t1559;
+                        let t1604 = t1599 + t1603;
+                        let t1605 = 2.0 * t1604;
+                        let t1606 = t1602 + t1605;
+                        let t1607 = 0.16666666666666666 * t1606;
+                        t1607
+                    } else {
+                        let t1608 = -36.0 * t1542;
+                        let t1609 = t1582 + t1608;
+                        let t1610 = 0.041666666666666664 * t1609;
+                        t1610
+                    };
+                    t1598
+                };
+                t1597
+            };
+            t1587
+        };
+        let t1611: f64 = if c34 {
+            0.0
+        } else {
+            let t1612 = t1542 + t1560;
+            let t1613 = t1457 + t1612;
+            let t1614 = t844 * t844;
+            let t1615: f64 = if c35 {
+                let t1616 = t367 * t1613;
+                let t1617 = t1614 + t1616;
+                let t1618 = t845 * t845;
+                let t1619 = 2.0 * t1618;
+                let t1620 = t368 * t1617;
+                let t1621 = t1619 + t1620;
+                let t1622 = t366 * t1613;
+                let t1623 = t1622 - t1614;
+                let t1624 = -2.0 * t1623;
+                let t1625 = t1624 - t1613;
+                let t1626 = t846 * t849;
+                let t1627 = t372 * t1621;
+                let t1628 = t1626 + t1627;
+                let t1629 = 4.0 * t1628;
+                let t1630 = 4.0 * t1626;
+                let t1631 = t369 * t1625;
+                let t1632 = t1630 + t1631;
+                let t1633 = t1629 + t1632;
+                t1633
+            } else {
+                let t1634: f64 = if c36 {
+                    t1613
+                } else {
+                    let t1635: f64 = if c37 {
+                        let t1636 = t374 * t1613;
+                        let t1637 = t1636 - t1614;
+                        let t1638 = t850 * t850;
+                        let t1639 = -2.0 * t1638;
+                        let t1640 = t375 * t1637;
+                        let t1641 = t1639 + t1640;
+                        let t1642 = t373 * t1613;
+                        let t1643 = t1614 + t1642;
+                        let t1644 = 2.0 * t1643;
+                        let t1645 = t1613 + t1644;
+                        let t1646 = t851 * t854;
+                        let t1647 = t379 * t1641;
+                        let t1648 = t1646 + t1647;
+                        let t1649 = -4.0 * t1648;
+                        let t1650 = -4.0 * t1646;
+                        let t1651 = t376 * t1645;
+                        let t1652 = t1650 + t1651;
+                        let t1653 = t1649 + t1652;
+                        let t1654 = -t1653;
+                        t1654
+                    } else {
+                        0.0
+                    };
+                    t1635
+                };
+                t1634
+            };
+            t1615
+        };
+        let t1655: f64 = if c38 {
+            0.0
+        } else {
+            let t1656 = t390 * t869;
+            let t1657 = t393 * t873;
+            let t1658 = t1457 + t1542;
+            let t1659 = t868 * t1656;
+            let t1660 = -2.0 * t1659;
+            let t1661 = t789 * t1658;
+            let t1662 = t1660 + t1661;
+            let t1663 = t806 * t869;
+            let t1664 = t390 * t1560;
+            let t1665 = t1664 - t1663;
+            let t1666 = t328 * t1662;
+            let t1667 = t1663 + t1666;
+            let t1668 = t1665 - t1667;
+            let t1669 = t872 * t1657;
+            let t1670 = -2.0 * t1669;
+            let t1671 = t790 * t1668;
+            let t1672 = t1670 + t1671;
+            let t1673 = -t1672;
+            t1673
+        };
+        let t1674 = params.k * t1655;
+        let t1675 = t101 * t1674;
+        let t1676 = t1439 + t1675;
+        let t1677 = t1536 + t1676;
+        let t1678 = t824 * t1537;
+        let t1679 = -2.0 * t1678;
+        let t1680 = t792 * t1583;
+        let t1681 = t1679 + t1680;
+        let t1682 = t878 * t879;
+        let t1683 = t397 * t1677;
+        let t1684 = t1683 - t1682;
+        let t1685 = t396 * t1681;
+        let t1686 = t1682 + t1685;
+        let t1687 = t1684 - t1686;
+        let t1688 = t1611 + t1687;
+        let t1689 = t116 * t1542;
+        let t1690 = t1440 + t1689;
+        let t1691 = t1539 + t1690;
+        let t1692 = t879 * t885;
+        let t1693 = t400 * t1681;
+        let t1694 = t1692 + t1693;
+        let t1695 = t397 * t1691;
+        let t1696 = t1695 - t1692;
+        let t1697 = t1696 - t1694;
+        let t1698 = t1688 + t1697;
+        let t1699 = p_star[4][2] - t1698;
+        let t1700 = t415 * t415;
+        let t1701 = t232 * t575;
+        let t1702 = t317 * t732;
+        let t1703 = t1701 + t1702;
+        let t1704 = t403 * t890;
+        let t1705 = t1703 + t1704;
+        let t1706 = t415 * t1705;
+        let t1707 = t1700 * t1706;
+        let t1708 = t415 * t575;
+        let t1709 = t232 * t1707;
+        let t1710 = t1708 - t1709;
+        let t1711 = t415 * t732;
+        let t1712 = t317 * t1707;
+        let t1713 = t1711 - t1712;
+        let t1714 = t415 * t890;
+        let t1715 = t403 * t1707;
+        let t1716 = t1714 - t1715;
+        let t1717 = t415 * t1707;
+        let t1718 = t575 * t575;
+        let t1719 = t232 * t1167;
+        let t1720 = t1718 + t1719;
+        let t1721 = t732 * t732;
+        let t1722 = t317 * t1433;
+        let t1723 = t1721 + t1722;
+        let t1724 = t1720 + t1723;
+        let t1725 = t890 * t890;
+        let t1726 = t403 * t1699;
+        let t1727 = t1725 + t1726;
+        let t1728 = t1724 + t1727;
+        let t1729 = t1705 * t1707;
+        let t1730 = t415 * t1728;
+        let t1731 = t1730 - t1729;
+        let t1732 = t1706 * t1717;
+        let t1733 = -2.0 * t1732;
+        let t1734 = t1700 * t1731;
+        let t1735 = t1733 + t1734;
+        let t1736 = t575 * t1707;
+        let t1737 = t415 * t1167;
+        let t1738 = t1737 - t1736;
+        let t1739 = t232 * t1735;
+        let t1740 = t1736 + t1739;
+        let t1741 = t1738 - t1740;
+        let t1742 = t732 * t1707;
+        let t1743 = t415 * t1433;
+        let t1744 = t1743 - t1742;
+        let t1745 = t317 * t1735;
+        let t1746 = t1742 + t1745;
+        let t1747 = t1744 - t1746;
+        let t1748 = t890 * t1707;
+        let t1749 = t415 * t1699;
+        let t1750 = t1749 - t1748;
+        let t1751 = t403 * t1735;
+        let t1752 = t1748 + t1751;
+        let t1753 = t1750 - t1752;
+        let t1754 = state.r_l[1] * t418;
+        let t1755 = state.r_l[2] * t417;
+        let t1756 = t1754 - t1755;
+        let t1757 = params.k_r * t1756;
+        let t1758 = t417 * t1716;
+        let t1759 = t418 * t1713;
+        let t1760 = t1758 - t1759;
+        let t1761 = t1757 + t1760;
+        let t1762 = t129 * t414;
+        let t1763 = t278 * t279;
+        let t1764 = t364 * t365;
+        let t1765 = state.r_l[1] * t1764;
+        let t1766 = state.r_l[2] * t1763;
+        let t1767 = t1765 - t1766;
+        let t1768 = t1762 * t1767;
+        let t1769 = t1761 - t1768;
+        let t1770 = state.r_l[2] * t416;
+        let t1771 = state.r_l[0] * t418;
+        let t1772 = t1770 - t1771;
+        let t1773 = params.k_r * t1772;
+        let t1774 = t418 * t1710;
+        let t1775 = t416 * t1716;
+        let t1776 = t1774 - t1775;
+        let t1777 = t1773 + t1776;
+        let t1778 = t193 * t194;
+        let t1779 = state.r_l[2] * t1778;
+        let t1780 = state.r_l[0] * t1764;
+        let t1781 = t1779 - t1780;
+        let t1782 = t1762 * t1781;
+        let t1783 = t1777 - t1782;
+        let t1784 = state.r_l[0] * t417;
+        let t1785 = state.r_l[1] * t416;
+        let t1786 = t1784 - t1785;
+        let t1787 = params.k_r * t1786;
+        let t1788 = t416 * t1713;
+        let t1789 = t417 * t1710;
+        let t1790 = t1788 - t1789;
+        let t1791 = t1787 + t1790;
+        let t1792 = state.r_l[0] * t1763;
+        let t1793 = state.r_l[1] * t1778;
+        let t1794 = t1792 - t1793;
+        let t1795 = t1762 * t1794;
+        let t1796 = t1791 - t1795;
+        let t1797 = t135 * t418;
+        let t1798 = t138 * t417;
+        let t1799 = t135 * t1764;
+        let t1800 = t138 * t1763;
+        let t1801 = state.r_l[1] * t1716;
+        let t1802 = t1797 + t1801;
+        let t1803 = state.r_l[2] * t1713;
+        let t1804 = t1798 + t1803;
+        let t1805 = t1802 - t1804;
+        let t1806 = params.k_r * t1805;
+        let t1807 = t1713 * t1716;
+        let t1808 = t417 * t1753;
+        let t1809 = t1807 + t1808;
+        let t1810 = t418 * t1747;
+        let t1811 = t1807 + t1810;
+        let t1812 = t1809 - t1811;
+        let t1813 = t1806 + t1812;
+        let t1814 = t129 * t1706;
+        let t1815 = t279 * t666;
+        let t1816 = t278 * t686;
+        let t1817 = t1815 + t1816;
+        let t1818 = t365 * t824;
+        let t1819 = t364 * t844;
+        let t1820 = t1818 + t1819;
+        let t1821 = state.r_l[1] * t1820;
+        let t1822 = t1799 + t1821;
+        let t1823 = state.r_l[2] * t1817;
+        let t1824 = t1800 + t1823;
+        let t1825 = t1822 - t1824;
+        let t1826 = t1767 * t1814;
+        let t1827 = t1762 * t1825;
+        let t1828 = t1826 + t1827;
+        let t1829 = t1813 - t1828;
+        let t1830 = t138 * t416;
+        let t1831 = t132 * t418;
+        let t1832 = t138 * t1778;
+        let t1833 = t132 * t1764;
+        let t1834 = state.r_l[2] * t1710;
+        let t1835 = t1830 + t1834;
+        let t1836 = state.r_l[0] * t1716;
+        let t1837 = t1831 + t1836;
+        let t1838 = t1835 - t1837;
+        let t1839 = params.k_r * t1838;
+        let t1840 = t1710 * t1716;
+        let t1841 = t418 * t1741;
+        let t1842 = t1840 + t1841;
+        let t1843 = t416 * t1753;
+        let t1844 = t1840 + t1843;
+        let t1845 = t1842 - t1844;
+        let t1846 = t1839 + t1845;
+        let t1847 = t194 * t509;
+        let t1848 = t193 * t529;
+        let t1849 = t1847 + t1848;
+        let t1850 = state.r_l[2] * t1849;
+        let t1851 = t1832 + t1850;
+        let t1852 = state.r_l[0] * t1820;
+        let t1853 = t1833 + t1852;
+        let t1854 = t1851 - t1853;
+        let t1855 = t1781 * t1814;
+        let t1856 = t1762 * t1854;
+        let t1857 = t1855 + t1856;
+        let t1858 = t1846 - t1857;
+        let t1859 = t132 * t417;
+        let t1860 = t135 * t416;
+        let t1861 = t132 * t1763;
+        let t1862 = t135 * t1778;
+        let t1863 = state.r_l[0] * t1713;
+        let t1864 = t1859 + t1863;
+        let t1865 = state.r_l[1] * t1710;
+        let t1866 = t1860 + t1865;
+        let t1867 = t1864 - t1866;
+        let t1868 = params.k_r * t1867;
+        let t1869 = t1710 * t1713;
+        let t1870 = t416 * t1747;
+        let t1871 = t1869 + t1870;
+        let t1872 = t417 * t1741;
+        let t1873 = t1869 + t1872;
+        let t1874 = t1871 - t1873;
+        let t1875 = t1868 + t1874;
+        let t1876 = state.r_l[0] * t1817;
+        let t1877 = t1861 + t1876;
+        let t1878 = state.r_l[1] * t1849;
+        let t1879 = t1862 + t1878;
+        let t1880 = t1877 - t1879;
+        let t1881 = t1794 * t1814;
+        let t1882 = t1762 * t1880;
+        let t1883 = t1881 + t1882;
+        let t1884 = t1875 - t1883;
+        let t1885 = state.omega_l[1] - t1783;
+        let t1886 = state.omega_l[2] - t1796;
+        let t1887 = t139 * t416;
+        let t1888 = t135 * t1886;
+        let t1889 = t138 * t1885;
+        let t1890 = t1888 - t1889;
+        let t1891 = t1887 + t1890;
+        let t1892 = state.r_l[1] * t1886;
+        let t1893 = state.r_l[2] * t1885;
+        let t1894 = t1892 - t1893;
+        let t1895 = params.k_w * t1894;
+        let t1896 = t1891 + t1895;
+        let t1897 = state.r_l[1] * t1884;
+        let t1898 = state.r_l[2] * t1858;
+        let t1899 = t1897 - t1898;
+        let t1900 = t1896 - t1899;
+        let t1901 = state.omega_l[0] - t1769;
+        let t1902 = t139 * t417;
+        let t1903 = t138 * t1901;
+        let t1904 = t132 * t1886;
+        let t1905 = t1903 - t1904;
+        let t1906 = t1902 + t1905;
+        let t1907 = state.r_l[2] * t1901;
+        let t1908 = state.r_l[0] * t1886;
+        let t1909 = t1907 - t1908;
+        let t1910 = params.k_w * t1909;
+        let t1911 = t1906 + t1910;
+        let t1912 = state.r_l[2] * t1829;
+        let t1913 = state.r_l[0] * t1884;
+        let t1914 = t1912 - t1913;
+        let t1915 = t1911 - t1914;
+        let t1916 = t139 * t418;
+        let t1917 = t132 * t1885;
+        let t1918 = t135 * t1901;
+        let t1919 = t1917 - t1918;
+        let t1920 = t1916 + t1919;
+        let t1921 = state.r_l[0] * t1885;
+        let t1922 = state.r_l[1] * t1901;
+        let t1923 = t1921 - t1922;
+        let t1924 = params.k_w * t1923;
+        let t1925 = t1920 + t1924;
+        let t1926 = state.r_l[0] * t1858;
+        let t1927 = state.r_l[1] * t1829;
+        let t1928 = t1926 - t1927;
+        let t1929 = t1925 - t1928;
+        let t1930 = state.r_l[0] * t1900;
+        let t1931 = state.r_l[1] * t1915;
+        let t1932 = t1930 + t1931;
+        let t1933 = state.r_l[2] * t1929;
+        let t1934 = t1932 + t1933;
+        let t1935 = state.r_l[0] * t1934;
+        let t1936 = t1900 - t1935;
+        let t1937 = t140 * t1936;
+        let t1938 = t141 * t408;
+        let t1939 = t1938 - t147;
+        let t1940 = state.r_l[0] * t1939;
+        let t1941 = t1937 + t1940;
+        let t1942 = state.r_l[1] * t1934;
+        let t1943 = t1915 - t1942;
+        let t1944 = t140 * t1943;
+        let t1945 = state.r_l[1] * t1939;
+        let t1946 = t1944 + t1945;
+        let t1947 = state.r_l[2] * t1934;
+        let t1948 = t1929 - t1947;
+        let t1949 = t140 * t1948;
+        let t1950 = state.r_l[2] * t1939;
+        let t1951 = t1949 + t1950;
+        Command {
+            tension: t408,
+            tau: [t1900, t1915, t1929],
+            vehicle_force: [t1941, t1946, t1951],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 5],
+    ) -> Command<f32> {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
+        let t3 = -0.5 - t0;
+        let t4 = 1.0 - t3;
+        let t5 = t4 * t4;
+        let t6 = t5 * t5;
+        let t7 = t3 * t3;
+        let t8 = t3 + t7;
+        let t9 = 0.5 + t8;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t10 = t0 + -0.5;
+        let t11 = 1.0 - t10;
+        let t12 = t11 * t11;
+        let t13 = t12 * t12;
+        let t14 = t10 * t10;
+        let t15 = t10 + t14;
+        let t16 = 0.5 + t15;
+        let t17: f32 = if c0 {
+            -1.0
+        } else {
+            let t18: f32 = if c1 {
+                let t19 = t6 * t9;
+                let t20 = 1.0 - t19;
+                let t21 = -t20;
+                t21
+            } else {
+                let t22: f32 = if c2 {
+                    t0
+                } else {
+                    let t23: f32 = if c3 {
+                        let t24 = t13 * t16;
+                        let t25 = 1.0 - t24;
+                        t25
+                    } else {
+                        1.0
+                    };
+                    t23
+                };
+                t22
+            };
+            t18
+        };
+        let t26 = t4 * t5;
+        let t27 = -2.0 * t3;
+        let t28 = -1.0 + t27;
+        let t29 = t11 * t12;
+        let t30 = 2.0 * t10;
+        let t31 = 1.0 + t30;
+        let t32: f32 = if c0 {
+            0.0
+        } else {
+            let t33: f32 = if c1 {
+                let t34 = t9 * t26;
+                let t35 = 4.0 * t34;
+                let t36 = t6 * t28;
+                let t37 = t35 + t36;
+                t37
+            } else {
+                let t38: f32 = if c2 {
+                    1.0
+                } else {
+                    let t39: f32 = if c3 {
+                        let t40 = t16 * t29;
+                        let t41 = -4.0 * t40;
+                        let t42 = t13 * t31;
+                        let t43 = t41 + t42;
+                        let t44 = -t43;
+                        t44
+                    } else {
+                        0.0
+                    };
+                    t39
+                };
+                t38
+            };
+            t33
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
+        let t45 = -0.5 - t1;
+        let t46 = 1.0 - t45;
+        let t47 = t46 * t46;
+        let t48 = t47 * t47;
+        let t49 = t45 * t45;
+        let t50 = t45 + t49;
+        let t51 = 0.5 + t50;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t52 = t1 + -0.5;
+        let t53 = 1.0 - t52;
+        let t54 = t53 * t53;
+        let t55 = t54 * t54;
+        let t56 = t52 * t52;
+        let t57 = t52 + t56;
+        let t58 = 0.5 + t57;
+        let t59: f32 = if c4 {
+            -1.0
+        } else {
+            let t60: f32 = if c5 {
+                let t61 = t48 * t51;
+                let t62 = 1.0 - t61;
+                let t63 = -t62;
+                t63
+            } else {
+                let t64: f32 = if c6 {
+                    t1
+                } else {
+                    let t65: f32 = if c7 {
+                        let t66 = t55 * t58;
+                        let t67 = 1.0 - t66;
+                        t67
+                    } else {
+                        1.0
+                    };
+                    t65
+                };
+                t64
+            };
+            t60
+        };
+        let t68 = t46 * t47;
+        let t69 = -2.0 * t45;
+        let t70 = -1.0 + t69;
+        let t71 = t53 * t54;
+        let t72 = 2.0 * t52;
+        let t73 = 1.0 + t72;
+        let t74: f32 = if c4 {
+            0.0
+        } else {
+            let t75: f32 = if c5 {
+                let t76 = t51 * t68;
+                let t77 = 4.0 * t76;
+                let t78 = t48 * t70;
+                let t79 = t77 + t78;
+                t79
+            } else {
+                let t80: f32 = if c6 {
+                    1.0
+                } else {
+                    let t81: f32 = if c7 {
+                        let t82 = t58 * t71;
+                        let t83 = -4.0 * t82;
+                        let t84 = t55 * t73;
+                        let t85 = t83 + t84;
+                        let t86 = -t85;
+                        t86
+                    } else {
+                        0.0
+                    };
+                    t81
+                };
+                t80
+            };
+            t75
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
+        let t87 = -0.5 - t2;
+        let t88 = 1.0 - t87;
+        let t89 = t88 * t88;
+        let t90 = t89 * t89;
+        let t91 = t87 * t87;
+        let t92 = t87 + t91;
+        let t93 = 0.5 + t92;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t94 = t2 + -0.5;
+        let t95 = 1.0 - t94;
+        let t96 = t95 * t95;
+        let t97 = t96 * t96;
+        let t98 = t94 * t94;
+        let t99 = t94 + t98;
+        let t100 = 0.5 + t99;
+        let t101: f32 = if c8 {
+            -1.0
+        } else {
+            let t102: f32 = if c9 {
+                let t103 = t90 * t93;
+                let t104 = 1.0 - t103;
+                let t105 = -t104;
+                t105
+            } else {
+                let t106: f32 = if c10 {
+                    t2
+                } else {
+                    let t107: f32 = if c11 {
+                        let t108 = t97 * t100;
+                        let t109 = 1.0 - t108;
+                        t109
+                    } else {
+                        1.0
+                    };
+                    t107
+                };
+                t106
+            };
+            t102
+        };
+        let t110 = t88 * t89;
+        let t111 = -2.0 * t87;
+        let t112 = -1.0 + t111;
+        let t113 = t95 * t96;
+        let t114 = 2.0 * t94;
+        let t115 = 1.0 + t114;
+        let t116: f32 = if c8 {
+            0.0
+        } else {
+            let t117: f32 = if c9 {
+                let t118 = t93 * t110;
+                let t119 = 4.0 * t118;
+                let t120 = t90 * t112;
+                let t121 = t119 + t120;
+                t121
+            } else {
+                let t122: f32 = if c10 {
+                    1.0
+                } else {
+                    let t123: f32 = if c11 {
+                        let t124 = t100 * t113;
+                        let t125 = -4.0 * t124;
+                        let t126 = t97 * t115;
+                        let t127 = t125 + t126;
+                        let t128 = -t127;
+                        t128
+                    } else {
+                        0.0
+                    };
+                    t123
+                };
+                t122
+            };
+            t117
+        };
+        let t129 = 1.0 / params.w_r;
+        let t130 = state.r_l[2] * state.omega_l[1];
+        let t131 = state.r_l[1] * state.omega_l[2];
+        let t132 = t130 - t131;
+        let t133 = state.r_l[0] * state.omega_l[2];
+        let t134 = state.r_l[2] * state.omega_l[0];
+        let t135 = t133 - t134;
+        let t136 = state.r_l[1] * state.omega_l[0];
+        let t137 = state.r_l[0] * state.omega_l[1];
+        let t138 = t136 - t137;
+        let t139 = params.w_r / params.w_w;
+        let t140 = params.m * params.rope_length;
+        let t141 = params.m + params.m_l;
+        let t142 = t132 * t132;
+        let t143 = t135 * t135;
+        let t144 = t142 + t143;
+        let t145 = t138 * t138;
+        let t146 = t144 + t145;
+        let t147 = t140 * t146;
+        let t148 = state.v_l[0] - p_star[1][0];
+        let c12: bool = t148 < -2.0;
+        let t149 = t148 * t148;
+        let t150 = t148 * t149;
+        let t151 = 4.0 * t150;
+        let t152 = 28.0 * t148;
+        let c13: bool = t148 < -1.0;
+        let t153 = 1.0 + t148;
+        let t154 = t153 * t153;
+        let c14: bool = t148 <= 1.0;
+        let c15: bool = t148 <= 2.0;
+        let t155 = -1.0 + t148;
+        let t156 = t155 * t155;
+        let t157: f32 = if c12 {
+            let t158 = 18.0 * t149;
+            let t159 = t151 + t158;
+            let t160 = t159 + t152;
+            let t161 = 15.0 + t160;
+            let t162 = 0.041666668 * t161;
+            t162
+        } else {
+            let t163: f32 = if c13 {
+                let t164 = t154 * t154;
+                let t165 = -0.041666668 * t164;
+                t165
+            } else {
+                let t166: f32 = if c14 {
+                    0.0
+                } else {
+                    let t167: f32 = if c15 {
+                        let t168 = t156 * t156;
+                        let t169 = 0.041666668 * t168;
+                        t169
+                    } else {
+                        let t170 = -18.0 * t149;
+                        let t171 = t151 + t170;
+                        let t172 = t152 + t171;
+                        let t173 = -15.0 + t172;
+                        let t174 = 0.041666668 * t173;
+                        t174
+                    };
+                    t167
+                };
+                t166
+            };
+            t163
+        };
+        let t175 = t148 + t157;
+        let t176 = 12.0 * t149;
+        let t177: f32 = if c12 {
+            let t178 = 36.0 * t148;
+            let t179 = t176 + t178;
+            let t180 = 28.0 + t179;
+            let t181 = 0.041666668 * t180;
+            t181
+        } else {
+            let t182: f32 = if c13 {
+                let t183 = t153 * t154;
+                let t184 = -0.16666667 * t183;
+                t184
+            } else {
+                let t185: f32 = if c14 {
+                    0.0
+                } else {
+                    let t186: f32 = if c15 {
+                        let t187 = t155 * t156;
+                        let t188 = 0.16666667 * t187;
+                        t188
+                    } else {
+                        let t189 = -36.0 * t148;
+                        let t190 = t176 + t189;
+                        let t191 = 28.0 + t190;
+                        let t192 = 0.041666668 * t191;
+                        t192
+                    };
+                    t186
+                };
+                t185
+            };
+            t182
+        };
+        let t193 = 1.0 + t177;
+        let t194 = t17 + t175;
+        let c16: bool = t194 < -1.5;
+        let c17: bool = t194 < -0.5;
+        let t195 = -0.5 - t194;
+        let t196 = 1.0 - t195;
+        let t197 = t196 * t196;
+        let t198 = t197 * t197;
+        let t199 = t195 * t195;
+        let t200 = t195 + t199;
+        let t201 = 0.5 + t200;
+        let c18: bool = t194 <= 0.5;
+        let c19: bool = t194 <= 1.5;
+        let t202 = -0.5 + t194;
+        let t203 = 1.0 - t202;
+        let t204 = t203 * t203;
+        let t205 = t204 * t204;
+        let t206 = t202 * t202;
+        let t207 = t202 + t206;
+        let t208 = 0.5 + t207;
+        let t209: f32 = if c16 {
+            -1.0
+        } else {
+            let t210: f32 = if c17 {
+                let t211 = t198 * t201;
+                let t212 = 1.0 - t211;
+                let t213 = -t212;
+                t213
+            } else {
+                let t214: f32 = if c18 {
+                    t194
+                } else {
+                    let t215: f32 = if c19 {
+                        let t216 = t205 * t208;
+                        let t217 = 1.0 - t216;
+                        t217
+                    } else {
+                        1.0
+                    };
+                    t215
+                };
+                t214
+            };
+            t210
+        };
+        let c20: bool = (t148 >= -1.0) && (c14);
+        let t218 = t17 + t148;
+        let t219 = 1.0 / t218;
+        let t220 = t157 * t219;
+        let t221 = 1.0 + t220;
+        let t222 = 1.0 / t221;
+        let t223: f32 = if c20 { 1.0 } else { t222 };
+        let t224 = params.k * t223;
+        let t225 = t17 * t224;
+        let t226 = 1.0 / t193;
+        let t227 = t225 * t226;
+        let t228 = t209 + t227;
+        let t229 = t32 * t148;
+        let t230 = t226 * t229;
+        let t231 = t228 + t230;
+        let t232 = p_star[2][0] - t231;
+        let t233 = state.v_l[1] - p_star[1][1];
+        let c21: bool = t233 < -2.0;
+        let t234 = t233 * t233;
+        let t235 = t233 * t234;
+        let t236 = 4.0 * t235;
+        let t237 = 28.0 * t233;
+        let c22: bool = t233 < -1.0;
+        let t238 = 1.0 + t233;
+        let t239 = t238 * t238;
+        let c23: bool = t233 <= 1.0;
+        let c24: bool = t233 <= 2.0;
+        let t240 = -1.0 + t233;
+        let t241 = t240 * t240;
+        let t242: f32 = if c21 {
+            let t243 = 18.0 * t234;
+            let t244 = t236 + t243;
+            let t245 = t244 + t237;
+            let t246 = 15.0 + t245;
+            let t247 = 0.041666668 * t246;
+            t247
+        } else {
+            let t248: f32 = if c22 {
+                let t249 = t239 * t239;
+                let t250 = -0.041666668 * t249;
+                t250
+            } else {
+                let t251: f32 = if c23 {
+                    0.0
+                } else {
+                    let t252: f32 = if c24 {
+                        let t253 = t241 * t241;
+                        let t254 = 0.041666668 * t253;
+                        t254
+                    } else {
+                        let t255 = -18.0 * t234;
+                        let t256 = t236 + t255;
+                        let t257 = t237 + t256;
+                        let t258 = -15.0 + t257;
+                        let t259 = 0.041666668 * t258;
+                        t259
+                    };
+                    t252
+                };
+                t251
+            };
+            t248
+        };
+        let t260 = t233 + t242;
+        let t261 = 12.0 * t234;
+        let t262: f32 = if c21 {
+            let t263 = 36.0 * t233;
+            let t264 = t261 + t263;
+            let t265 = 28.0 + t264;
+            let t266 = 0.041666668 * t265;
+            t266
+        } else {
+            let t267: f32 = if c22 {
+                let t268 = t238 * t239;
+                let t269 = -0.16666667 * t268;
+                t269
+            } else {
+                let t270: f32 = if c23 {
+                    0.0
+                } else {
+                    let t271: f32 = if c24 {
+                        let t272 = t240 * t241;
+                        let t273 = 0.16666667 * t272;
+                        t273
+                    } else {
+                        let t274 = -36.0 * t233;
+                        let t275 = t261 + t274;
+                        let t276 = 28.0 + t275;
+                        let t277 = 0.041666668 * t276;
+                        t277
+                    };
+                    t271
+                };
+                t270
+            };
+            t267
+        };
+        let t278 = 1.0 + t262;
+        let t279 = t59 + t260;
+        let c25: bool = t279 < -1.5;
+        let c26: bool = t279 < -0.5;
+        let t280 = -0.5 - t279;
+        let t281 = 1.0 - t280;
+        let t282 = t281 * t281;
+        let t283 = t282 * t282;
+        let t284 = t280 * t280;
+        let t285 = t280 + t284;
+        let t286 = 0.5 + t285;
+        let c27: bool = t279 <= 0.5;
+        let c28: bool = t279 <= 1.5;
+        let t287 = -0.5 + t279;
+        let t288 = 1.0 - t287;
+        let t289 = t288 * t288;
+        let t290 = t289 * t289;
+        let t291 = t287 * t287;
+        let t292 = t287 + t291;
+        let t293 = 0.5 + t292;
+        let t294: f32 = if c25 {
+            -1.0
+        } else {
+            let t295: f32 = if c26 {
+                let t296 = t283 * t286;
+                let t297 = 1.0 - t296;
+                let t298 = -t297;
+                t298
+            } else {
+                let t299: f32 = if c27 {
+                    t279
+                } else {
+                    let t300: f32 = if c28 {
+                        let t301 = t290 * t293;
+                        let t302 = 1.0 - t301;
+                        t302
+                    } else {
+                        1.0
+                    };
+                    t300
+                };
+                t299
+            };
+            t295
+        };
+        let c29: bool = (t233 >= -1.0) && (c23);
+        let t303 = t59 + t233;
+        let t304 = 1.0 / t303;
+        let t305 = t242 * t304;
+        let t306 = 1.0 + t305;
+        let t307 = 1.0 / t306;
+        let t308: f32 = if c29 { 1.0 } else { t307 };
+        let t309 = params.k * t308;
+        let t310 = t59 * t309;
+        let t311 = 1.0 / t278;
+        let t312 = t310 * t311;
+        let t313 = t294 + t312;
+        let t314 = t74 * t233;
+        let t315 = t311 * t314;
+        let t316 = t313 + t315;
+        let t317 = p_star[2][1] - t316;
+        let t318 = state.v_l[2] - p_star[1][2];
+        let t319 = params.g + p_star[2][2];
+        let c30: bool = t318 < -2.0;
+        let t320 = t318 * t318;
+        let t321 = t318 * t320;
+        let t322 = 4.0 * t321;
+        let t323 = 28.0 * t318;
+        let c31: bool = t318 < -1.0;
+        let t324 = 1.0 + t318;
+        let t325 = t324 * t324;
+        let c32: bool = t318 <= 1.0;
+        let c33: bool = t318 <= 2.0;
+        let t326 = -1.0 + t318;
+        let t327 = t326 * t326;
+        let t328: f32 = if c30 {
+            let t329 = 18.0 * t320;
+            let t330 = t322 + t329;
+            let t331 = t330 + t323;
+            let t332 = 15.0 + t331;
+            let t333 = 0.041666668 * t332;
+            t333
+        } else {
+            let t334: f32 = if c31 {
+                let t335 = t325 * t325;
+                let t336 = -0.041666668 * t335;
+                t336
+            } else {
+                let t337: f32 = if c32 {
+                    0.0
+                } else {
+                    let t338: f32 = if c33 {
+                        let t339 = t327 * t327;
+                        let t340 = 0.041666668 * t339;
+                        t340
+                    } else {
+                        let t341 = -18.0 * t320;
+                        let t342 = t322 + t341;
+                        let t343 = t323 + t342;
+                        let t344 = -15.0 + t343;
+                        let t345 = 0.041666668 * t344;
+                        t345
+                    };
+                    t338
+                };
+                t337
+            };
+            t334
+        };
+        let t346 = t318 + t328;
+        let t347 = 12.0 * t320;
+        let t348: f32 = if c30 {
+            let t349 = 36.0 * t318;
+            let t350 = t347 + t349;
+            let t351 = 28.0 + t350;
+            let t352 = 0.041666668 * t351;
+            t352
+        } else {
+            let t353: f32 = if c31 {
+                let t354 = t324 * t325;
+                let t355 = -0.16666667 * t354;
+                t355
+            } else {
+                let t356: f32 = if c32 {
+                    0.0
+                } else {
+                    let t357: f32 = if c33 {
+                        let t358 = t326 * t327;
+                        let t359 = 0.16666667 * t358;
+                        t359
+                    } else {
+                        let t360 = -36.0 * t318;
+                        let t361 = t347 + t360;
+                        let t362 = 28.0 + t361;
+                        let t363 = 0.041666668 * t362;
+                        t363
+                    };
+                    t357
+                };
+                t356
+            };
+            t353
+        };
+        let t364 = 1.0 + t348;
+        let t365 = t101 + t346;
+        let c34: bool = t365 < -1.5;
+        let c35: bool = t365 < -0.5;
+        let t366 = -0.5 - t365;
+        let t367 = 1.0 - t366;
+        let t368 = t367 * t367;
+        let t369 = t368 * t368;
+        let t370 = t366 * t366;
+        let t371 = t366 + t370;
+        let t372 = 0.5 + t371;
+        let c36: bool = t365 <= 0.5;
+        let c37: bool = t365 <= 1.5;
+        let t373 = -0.5 + t365;
+        let t374 = 1.0 - t373;
+        let t375 = t374 * t374;
+        let t376 = t375 * t375;
+        let t377 = t373 * t373;
+        let t378 = t373 + t377;
+        let t379 = 0.5 + t378;
+        let t380: f32 = if c34 {
+            -1.0
+        } else {
+            let t381: f32 = if c35 {
+                let t382 = t369 * t372;
+                let t383 = 1.0 - t382;
+                let t384 = -t383;
+                t384
+            } else {
+                let t385: f32 = if c36 {
+                    t365
+                } else {
+                    let t386: f32 = if c37 {
+                        let t387 = t376 * t379;
+                        let t388 = 1.0 - t387;
+                        t388
+                    } else {
+                        1.0
+                    };
+                    t386
+                };
+                t385
+            };
+            t381
+        };
+        let c38: bool = (t318 >= -1.0) && (c32);
+        let t389 = t101 + t318;
+        let t390 = 1.0 / t389;
+        let t391 = t328 * t390;
+        let t392 = 1.0 + t391;
+        let t393 = 1.0 / t392;
+        let t394: f32 = if c38 { 1.0 } else { t393 };
+        let t395 = params.k * t394;
+        let t396 = t101 * t395;
+        let t397 = 1.0 / t364;
+        let t398 = t396 * t397;
+        let t399 = t380 + t398;
+        let t400 = t116 * t318;
+        let t401 = t397 * t400;
+        let t402 = t399 + t401;
+        let t403 = t319 - t402;
+        let t404 = state.r_l[0] * t232;
+        let t405 = state.r_l[1] * t317;
+        let t406 = t404 + t405;
+        let t407 = state.r_l[2] * t403;
+        let t408 = t406 + t407;
+        let t409 = t232 * t232;
+        let t410 = t317 * t317;
+        let t411 = t409 + t410;
+        let t412 = t403 * t403;
+        let t413 = t411 + t412;
+        let t414 = libm::sqrtf(t413);
+        let t415 = 1.0 / t414;
+        let t416 = t232 * t415;
+        let t417 = t317 * t415;
+        let t418 = t403 * t415;
+        let t419 = t4 * t148;
+        let t420 = t5 * t419;
+        let t421 = t3 * t148;
+        let t422 = -2.0 * t421;
+        let t423 = t422 - t148;
+        let t424 = t11 * t148;
+        let t425 = t12 * t424;
+        let t426 = t10 * t148;
+        let t427 = 2.0 * t426;
+        let t428 = t148 + t427;
+        let t429: f32 = if c0 {
+            0.0
+        } else {
+            let t430: f32 = if c1 {
+                let t431 = t9 * t420;
+                let t432 = 4.0 * t431;
+                let t433 = t6 * t423;
+                let t434 = t432 + t433;
+                t434
+            } else {
+                let t435: f32 = if c2 {
+                    t148
+                } else {
+                    let t436: f32 = if c3 {
+                        let t437 = t16 * t425;
+                        let t438 = -4.0 * t437;
+                        let t439 = t13 * t428;
+                        let t440 = t438 + t439;
+                        let t441 = -t440;
+                        t441
+                    } else {
+                        0.0
+                    };
+                    t436
+                };
+                t435
+            };
+            t430
+        };
+        let t442 = t5 * t148;
+        let t443 = t4 * t419;
+        let t444 = 2.0 * t443;
+        let t445 = t442 + t444;
+        let t446 = t12 * t148;
+        let t447 = t11 * t424;
+        let t448 = -2.0 * t447;
+        let t449 = t448 - t446;
+        let t450: f32 = if c0 {
+            0.0
+        } else {
+            let t451: f32 = if c1 {
+                let t452 = t26 * t423;
+                let t453 = t9 * t445;
+                let t454 = t452 + t453;
+                let t455 = 4.0 * t454;
+                let t456 = t28 * t420;
+                let t457 = 4.0 * t456;
+                let t458 = t6 * t148;
+                let t459 = 2.0 * t458;
+                let t460 = t457 + t459;
+                let t461 = t455 + t460;
+                t461
+            } else {
+                let t462: f32 = if c2 {
+                    0.0
+                } else {
+                    let t463: f32 = if c3 {
+                        let t464 = t29 * t428;
+                        let t465 = t16 * t449;
+                        let t466 = t464 + t465;
+                        let t467 = -4.0 * t466;
+                        let t468 = t31 * t425;
+                        let t469 = -4.0 * t468;
+                        let t470 = t13 * t148;
+                        let t471 = 2.0 * t470;
+                        let t472 = t469 + t471;
+                        let t473 = t467 + t472;
+                        let t474 = -t473;
+                        t474
+                    } else {
+                        0.0
+                    };
+                    t463
+                };
+                t462
+            };
+            t451
+        };
+        let t475 = t219 * t219;
+        let t476 = t222 * t222;
+        let t477 = t224 * t429;
+        let t478 = t226 * t226;
+        let t479 = t148 * t450;
+        let t480 = state.r_l[0] * t408;
+        let t481 = t480 - p_star[2][0];
+        let t482 = t148 * t481;
+        let t483 = t149 * t481;
+        let t484 = t148 * t482;
+        let t485 = 2.0 * t484;
+        let t486 = t483 + t485;
+        let t487 = 4.0 * t486;
+        let t488 = 28.0 * t481;
+        let t489 = t153 * t481;
+        let t490 = t155 * t481;
+        let t491: f32 = if c12 {
+            let t492 = 36.0 * t482;
+            let t493 = t487 + t492;
+            let t494 = t493 + t488;
+            let t495 = 0.041666668 * t494;
+            t495
+        } else {
+            let t496: f32 = if c13 {
+                let t497 = t154 * t489;
+                let t498 = -0.16666667 * t497;
+                t498
+            } else {
+                let t499: f32 = if c14 {
+                    0.0
+                } else {
+                    let t500: f32 = if c15 {
+                        let t501 = t156 * t490;
+                        let t502 = 0.16666667 * t501;
+                        t502
+                    } else {
+                        let t503 = -36.0 * t482;
+                        let t504 = t487 + t503;
+                        let t505 = t488 + t504;
+                        let t506 = 0.041666668 * t505;
+                        t506
+                    };
+                    t500
+                };
+                t499
+            };
+            t496
+        };
+        let t507 = t481 + t491;
+        let t508 = 24.0 * t482;
+        let t509: f32 = if c12 {
+            let t510 = 36.0 * t481;
+            let t511 = t508 + t510;
+            let t512 = 0.041666668 * t511;
+            t512
+        } else {
+            let t513: f32 = if c13 {
+                let t514 = t154 * t481;
+                let t515 = t153 * t489;
+                let t516 = 2.0 * t515;
+                let t517 = t514 + t516;
+                let t518 = -0.16666667 * t517;
+                t518
+            } else {
+                let t519: f32 = if c14 {
+                    0.0
+                } else {
+                    let t520: f32 = if c15 {
+                        let t521 = t156 * t481;
+                        let t522 = t155 * t490;
+                        let t523 = 2.0 * t522;
+                        let t524 = t521 + t523;
+                        let t525 = 0.16666667 * t524;
+                        t525
+                    } else {
+                        let t526 = -36.0 * t481;
+                        let t527 = t508 + t526;
+                        let t528 = 0.041666668 * t527;
+                        t528
+                    };
+                    t520
+                };
+                t519
+            };
+            t513
+        };
+        let t529 = t429 + t507;
+        let t530 = t196 * t529;
+        let t531 = t197 * t530;
+        let t532 = t195 * t529;
+        let t533 = -2.0 * t532;
+        let t534 = t533 - t529;
+        let t535 = t203 * t529;
+        let t536 = t204 * t535;
+        let t537 = t202 * t529;
+        let t538 = 2.0 * t537;
+        let t539 = t529 + t538;
+        let t540: f32 = if c16 {
+            0.0
+        } else {
+            let t541: f32 = if c17 {
+                let t542 = t201 * t531;
+                let t543 = 4.0 * t542;
+                let t544 = t198 * t534;
+                let t545 = t543 + t544;
+                t545
+            } else {
+                let t546: f32 = if c18 {
+                    t529
+                } else {
+                    let t547: f32 = if c19 {
+                        let t548 = t208 * t536;
+                        let t549 = -4.0 * t548;
+                        let t550 = t205 * t539;
+                        let t551 = t549 + t550;
+                        let t552 = -t551;
+                        t552
+                    } else {
+                        0.0
+                    };
+                    t547
+                };
+                t546
+            };
+            t541
+        };
+        let t553 = t429 + t481;
+        let t554 = t475 * t553;
+        let t555 = t219 * t491;
+        let t556 = t157 * t554;
+        let t557 = t555 - t556;
+        let t558 = t476 * t557;
+        let t559: f32 = if c20 {
+            0.0
+        } else {
+            let t560 = -t558;
+            t560
+        };
+        let t561 = params.k * t559;
+        let t562 = t17 * t561;
+        let t563 = t477 + t562;
+        let t564 = t478 * t509;
+        let t565 = t226 * t563;
+        let t566 = t225 * t564;
+        let t567 = t565 - t566;
+        let t568 = t540 + t567;
+        let t569 = t32 * t481;
+        let t570 = t479 + t569;
+        let t571 = t229 * t564;
+        let t572 = t226 * t570;
+        let t573 = t572 - t571;
+        let t574 = t568 + t573;
+        let t575 = p_star[3][0] - t574;
+        let t576 = t46 * t233;
+        let t577 = t47 * t576;
+        let t578 = t45 * t233;
+        let t579 = -2.0 * t578;
+        let t580 = t579 - t233;
+        let t581 = t53 * t233;
+        let t582 = t54 * t581;
+        let t583 = t52 * t233;
+        let t584 = 2.0 * t583;
+        let t585 = t233 + t584;
+        let t586: f32 = if c4 {
+            0.0
+        } else {
+            let t587: f32 = if c5 {
+                let t588 = t51 * t577;
+                let t589 = 4.0 * t588;
+                let t590 = t48 * t580;
+                let t591 = t589 + t590;
+                t591
+            } else {
+                let t592: f32 = if c6 {
+                    t233
+                } else {
+                    let t593: f32 = if c7 {
+                        let t594 = t58 * t582;
+                        let t595 = -4.0 * t594;
+                        let t596 = t55 * t585;
+                        let t597 = t595 + t596;
+                        let t598 = -t597;
+                        t598
+                    } else {
+                        0.0
+                    };
+                    t593
+                };
+                t592
+            };
+            t587
+        };
+        let t599 = t47 * t233;
+        let t600 = t46 * t576;
+        let t601 = 2.0 * t600;
+        let t602 = t599 + t601;
+        let t603 = t54 * t233;
+        let t604 = t53 * t581;
+        let t605 = -2.0 * t604;
+        let t606 = t605 - t603;
+        let t607: f32 = if c4 {
+            0.0
+        } else {
+            let t608: f32 = if c5 {
+                let t609 = t68 * t580;
+                let t610 = t51 * t602;
+                let t611 = t609 + t610;
+                let t612 = 4.0 * t611;
+                let t613 = t70 * t577;
+                let t614 = 4.0 * t613;
+                let t615 = t48 * t233;
+                let t616 = 2.0 * t615;
+                let t617 = t614 + t616;
+                let t618 = t612 + t617;
+                t618
+            } else {
+                let t619: f32 = if c6 {
+                    0.0
+                } else {
+                    let t620: f32 = if c7 {
+                        let t621 = t71 * t585;
+                        let t622 = t58 * t606;
+                        let t623 = t621 + t622;
+                        let t624 = -4.0 * t623;
+                        let t625 = t73 * t582;
+                        let t626 = -4.0 * t625;
+                        let t627 = t55 * t233;
+                        let t628 = 2.0 * t627;
+                        let t629 = t626 + t628;
+                        let t630 = t624 + t629;
+                        let t631 = -t630;
+                        t631
+                    } else {
+                        0.0
+                    };
+                    t620
+                };
+                t619
+            };
+            t608
+        };
+        let t632 = t304 * t304;
+        let t633 = t307 * t307;
+        let t634 = t309 * t586;
+        let t635 = t311 * t311;
+        let t636 = t233 * t607;
+        let t637 = state.r_l[1] * t408;
+        let t638 = t637 - p_star[2][1];
+        let t639 = t233 * t638;
+        let t640 = t234 * t638;
+        let t641 = t233 * t639;
+        let t642 = 2.0 * t641;
+        let t643 = t640 + t642;
+        let t644 = 4.0 * t643;
+        let t645 = 28.0 * t638;
+        let t646 = t238 * t638;
+        let t647 = t240 * t638;
+        let t648: f32 = if c21 {
+            let t649 = 36.0 * t639;
+            let t650 = t644 + t649;
+            let t651 = t650 + t645;
+            let t652 = 0.041666668 * t651;
+            t652
+        } else {
+            let t653: f32 = if c22 {
+                let t654 = t239 * t646;
+                let t655 = -0.16666667 * t654;
+                t655
+            } else {
+                let t656: f32 = if c23 {
+                    0.0
+                } else {
+                    let t657: f32 = if c24 {
+                        let t658 = t241 * t647;
+                        let t659 = 0.16666667 * t658;
+                        t659
+                    } else {
+                        let t660 = -36.0 * t639;
+                        let t661 = t644 + t660;
+                        let t662 = t645 + t661;
+                        let t663 = 0.041666668 * t662;
+                        t663
+                    };
+                    t657
+                };
+                t656
+            };
+            t653
+        };
+        let t664 = t638 + t648;
+        let t665 = 24.0 * t639;
+        let t666: f32 = if c21 {
+            let t667 = 36.0 * t638;
+            let t668 = t665 + t667;
+            let t669 = 0.041666668 * t668;
+            t669
+        } else {
+            let t670: f32 = if c22 {
+                let t671 = t239 * t638;
+                let t672 = t238 * t646;
+                let t673 = 2.0 * t672;
+                let t674 = t671 + t673;
+                let t675 = -0.16666667 * t674;
+                t675
+            } else {
+                let t676: f32 = if c23 {
+                    0.0
+                } else {
+                    let t677: f32 = if c24 {
+                        let t678 = t241 * t638;
+                        let t679 = t240 * t647;
+                        let t680 = 2.0 * t679;
+                        let t681 = t678 + t680;
+                        let t682 = 0.16666667 * t681;
+                        t682
+                    } else {
+                        let t683 = -36.0 * t638;
+                        let t684 = t665 + t683;
+                        let t685 = 0.041666668 * t684;
+                        t685
+                    };
+                    t677
+                };
+                t676
+            };
+            t670
+        };
+        let t686 = t586 + t664;
+        let t687 = t281 * t686;
+        let t688 = t282 * t687;
+        let t689 = t280 * t686;
+        let t690 = -2.0 * t689;
+        let t691 = t690 - t686;
+        let t692 = t288 * t686;
+        let t693 = t289 * t692;
+        let t694 = t287 * t686;
+        let t695 = 2.0 * t694;
+        let t696 = t686 + t695;
+        let t697: f32 = if c25 {
+            0.0
+        } else {
+            let t698: f32 = if c26 {
+                let t699 = t286 * t688;
+                let t700 = 4.0 * t699;
+                let t701 = t283 * t691;
+                let t702 = t700 + t701;
+                t702
+            } else {
+                let t703: f32 = if c27 {
+                    t686
+                } else {
+                    let t704: f32 = if c28 {
+                        let t705 = t293 * t693;
+                        let t706 = -4.0 * t705;
+                        let t707 = t290 * t696;
+                        let t708 = t706 + t707;
+                        let t709 = -t708;
+                        t709
+                    } else {
+                        0.0
+                    };
+                    t704
+                };
+                t703
+            };
+            t698
+        };
+        let t710 = t586 + t638;
+        let t711 = t632 * t710;
+        let t712 = t304 * t648;
+        let t713 = t242 * t711;
+        let t714 = t712 - t713;
+        let t715 = t633 * t714;
+        let t716: f32 = if c29 {
+            0.0
+        } else {
+            let t717 = -t715;
+            t717
+        };
+        let t718 = params.k * t716;
+        let t719 = t59 * t718;
+        let t720 = t634 + t719;
+        let t721 = t635 * t666;
+        let t722 = t311 * t720;
+        let t723 = t310 * t721;
+        let t724 = t722 - t723;
+        let t725 = t697 + t724;
+        let t726 = t74 * t638;
+        let t727 = t636 + t726;
+        let t728 = t314 * t721;
+        let t729 = t311 * t727;
+        let t730 = t729 - t728;
+        let t731 = t725 + t730;
+        let t732 = p_star[3][1] - t731;
+        let t733 = t88 * t318;
+        let t734 = t89 * t733;
+        let t735 = t87 * t318;
+        let t736 = -2.0 * t735;
+        let t737 = t736 - t318;
+        let t738 = t95 * t318;
+        let t739 = t96 * t738;
+        let t740 = t94 * t318;
+        let t741 = 2.0 * t740;
+        let t742 = t318 + t741;
+        let t743: f32 = if c8 {
+            0.0
+        } else {
+            let t744: f32 = if c9 {
+                let t745 = t93 * t734;
+                let t746 = 4.0 * t745;
+                let t747 = t90 * t737;
+                let t748 = t746 + t747;
+                t748
+            } else {
+                let t749: f32 = if c10 {
+                    t318
+                } else {
+                    let t750: f32 = if c11 {
+                        let t751 = t100 * t739;
+                        let t752 = -4.0 * t751;
+                        let t753 = t97 * t742;
+                        let t754 = t752 + t753;
+                        let t755 = -t754;
+                        t755
+                    } else {
+                        0.0
+                    };
+                    t750
+                };
+                t749
+            };
+            t744
+        };
+        let t756 = t89 * t318;
+        let t757 = t88 * t733;
+        let t758 = 2.0 * t757;
+        let t759 = t756 + t758;
+        let t760 = t96 * t318;
+        let t761 = t95 * t738;
+        let t762 = -2.0 * t761;
+        let t763 = t762 - t760;
+        let t764: f32 = if c8 {
+            0.0
+        } else {
+            let t765: f32 = if c9 {
+                let t766 = t110 * t737;
+                let t767 = t93 * t759;
+                let t768 = t766 + t767;
+                let t769 = 4.0 * t768;
+                let t770 = t112 * t734;
+                let t771 = 4.0 * t770;
+                let t772 = t90 * t318;
+                let t773 = 2.0 * t772;
+                let t774 = t771 + t773;
+                let t775 = t769 + t774;
+                t775
+            } else {
+                let t776: f32 = if c10 {
+                    0.0
+                } else {
+                    let t777: f32 = if c11 {
+                        let t778 = t113 * t742;
+                        let t779 = t100 * t763;
+                        let t780 = t778 + t779;
+                        let t781 = -4.0 * t780;
+                        let t782 = t115 * t739;
+                        let t783 = -4.0 * t782;
+                        let t784 = t97 * t318;
+                        let t785 = 2.0 * t784;
+                        let t786 = t783 + t785;
+                        let t787 = t781 + t786;
+                        let t788 = -t787;
+                        t788
+                    } else {
+                        0.0
+                    };
+                    t777
+                };
+                t776
+            };
+            t765
+        };
+        let t789 = t390 * t390;
+        let t790 = t393 * t393;
+        let t791 = t395 * t743;
+        let t792 = t397 * t397;
+        let t793 = t318 * t764;
+        let t794 = state.r_l[2] * t408;
+        let t795 = t794 - params.g;
+        let t796 = t795 - p_star[2][2];
+        let t797 = t318 * t796;
+        let t798 = t320 * t796;
+        let t799 = t318 * t797;
+        let t800 = 2.0 * t799;
+        let t801 = t798 + t800;
+        let t802 = 4.0 * t801;
+        let t803 = 28.0 * t796;
+        let t804 = t324 * t796;
+        let t805 = t326 * t796;
+        let t806: f32 = if c30 {
+            let t807 = 36.0 * t797;
+            let t808 = t802 + t807;
+            let t809 = t808 + t803;
+            let t810 = 0.041666668 * t809;
+            t810
+        } else {
+            let t811: f32 = if c31 {
+                let t812 = t325 * t804;
+                let t813 = -0.16666667 * t812;
+                t813
+            } else {
+                let t814: f32 = if c32 {
+                    0.0
+                } else {
+                    let t815: f32 = if c33 {
+                        let t816 = t327 * t805;
+                        let t817 = 0.16666667 * t816;
+                        t817
+                    } else {
+                        let t818 = -36.0 * t797;
+                        let t819 = t802 + t818;
+                        let t820 = t803 + t819;
+                        let t821 = 0.041666668 * t820;
+                        t821
+                    };
+                    t815
+                };
+                t814
+            };
+            t811
+        };
+        let t822 = t796 + t806;
+        let t823 = 24.0 * t797;
+        let t824: f32 = if c30 {
+            let t825 = 36.0 * t796;
+            let t826 = t823 + t825;
+            let t827 = 0.041666668 * t826;
+            t827
+        } else {
+            let t828: f32 = if c31 {
+                let t829 = t325 * t796;
+                let t830 = t324 * t804;
+                let t831 = 2.0 * t830;
+                let t832 = t829 + t831;
+                let t833 = -0.16666667 * t832;
+                t833
+            } else {
+                let t834: f32 = if c32 {
+                    0.0
+                } else {
+                    let t835: f32 = if c33 {
+                        let t836 = t327 * t796;
+                        let t837 = t326 * t805;
+                        let t838 = 2.0 * t837;
+                        let t839 = t836 + t838;
+                        let t840 = 0.16666667 * t839;
+                        t840
+                    } else {
+                        let t841 = -36.0 * t796;
+                        let t842 = t823 + t841;
+                        let t843 = 0.041666668 * t842;
+                        t843
+                    };
+                    t835
+                };
+                t834
+            };
+            t828
+        };
+        let t844 = t743 + t822;
+        let t845 = t367 * t844;
+        let t846 = t368 * t845;
+        let t847 = t366 * t844;
+        let t848 = -2.0 * t847;
+        let t849 = t848 - t844;
+        let t850 = t374 * t844;
+        let t851 = t375 * t850;
+        let t852 = t373 * t844;
+        let t853 = 2.0 * t852;
+        let t854 = t844 + t853;
+        let t855: f32 = if c34 {
+            0.0
+        } else {
+            let t856: f32 = if c35 {
+                let t857 = t372 * t846;
+                let t858 = 4.0 * t857;
+                let t859 = t369 * t849;
+                let t860 = t858 + t859;
+                t860
+            } else {
+                let t861: f32 = if c36 {
+                    t844
+                } else {
+                    let t862: f32 = if c37 {
+                        let t863 = t379 * t851;
+                        let t864 = -4.0 * t863;
+                        let t865 = t376 * t854;
+                        let t866 = t864 + t865;
+                        let t867 = -t866;
+                        t867
+                    } else {
+                        0.0
+                    };
+                    t862
+                };
+                t861
+            };
+            t856
+        };
+        let t868 = t743 + t796;
+        let t869 = t789 * t868;
+        let t870 = t390 * t806;
+        let t871 = t328 * t869;
+        let t872 = t870 - t871;
+        let t873 = t790 * t872;
+        let t874: f32 = if c38 {
+            0.0
+        } else {
+            let t875 = -t873;
+            t875
+        };
+        let t876 = params.k * t874;
+        let t877 = t101 * t876;
+        let t878 = t791 + t877;
+        let t879 = t792 * t824;
+        let t880 = t397 * t878;
+        let t881 = t396 * t879;
+        let t882 = t880 - t881;
+        let t883 = t855 + t882;
+        let t884 = t116 * t796;
+        let t885 = t793 + t884;
+        let t886 = t400 * t879;
+        let t887 = t397 * t885;
+        let t888 = t887 - t886;
+        let t889 = t883 + t888;
+        let t890 = p_star[3][2] - t889;
+        let t891 = t132 * t232;
+        let t892 = t135 * t317;
+        let t893 = t138 * t403;
+        let t894 = t419 * t419;
+        let t895 = 2.0 * t894;
+        let t896 = t424 * t424;
+        let t897 = -2.0 * t896;
+        let t898 = t132 * t408;
+        let t899 = t429 * t561;
+        let t900 = t450 * t481;
+        let t901 = state.r_l[0] * t575;
+        let t902 = t891 + t901;
+        let t903 = state.r_l[1] * t732;
+        let t904 = t892 + t903;
+        let t905 = t902 + t904;
+        let t906 = state.r_l[2] * t890;
+        let t907 = t893 + t906;
+        let t908 = t905 + t907;
+        let t909 = t4 * t481;
+        let t910 = t149 + t909;
+        let t911 = t5 * t910;
+        let t912 = t895 + t911;
+        let t913 = t3 * t481;
+        let t914 = t913 - t149;
+        let t915 = -2.0 * t914;
+        let t916 = t915 - t481;
+        let t917 = t11 * t481;
+        let t918 = t917 - t149;
+        let t919 = t12 * t918;
+        let t920 = t897 + t919;
+        let t921 = t10 * t481;
+        let t922 = t149 + t921;
+        let t923 = 2.0 * t922;
+        let t924 = t481 + t923;
+        let t925: f32 = if c0 {
+            0.0
+        } else {
+            let t926: f32 = if c1 {
+                let t927 = t420 * t423;
+                let t928 = 4.0 * t927;
+                let t929 = t9 * t912;
+                let t930 = t927 + t929;
+                let t931 = 4.0 * t930;
+                let t932 = t6 * t916;
+                let t933 = t928 + t932;
+                let t934 = t931 + t933;
+                t934
+            } else {
+                let t935: f32 = if c2 {
+                    t481
+                } else {
+                    let t936: f32 = if c3 {
+                        let t937 = t425 * t428;
+                        let t938 = -4.0 * t937;
+                        let t939 = t16 * t920;
+                        let t940 = t937 + t939;
+                        let t941 = -4.0 * t940;
+                        let t942 = t13 * t924;
+                        let t943 = t938 + t942;
+                        let t944 = t941 + t943;
+                        let t945 = -t944;
+                        t945
+                    } else {
+                        0.0
+                    };
+                    t936
+                };
+                t935
+            };
+            t926
+        };
+        let t946: f32 = if c0 {
+            0.0
+        } else {
+            let t947: f32 = if c1 {
+                let t948 = t148 * t419;
+                let t949 = 2.0 * t948;
+                let t950 = t423 * t445;
+                let t951 = t148 * t420;
+                let t952 = 2.0 * t951;
+                let t953 = 4.0 * t951;
+                let t954 = t5 * t481;
+                let t955 = t949 + t954;
+                let t956 = t4 * t910;
+                let t957 = t948 + t956;
+                let t958 = 2.0 * t957;
+                let t959 = t955 + t958;
+                let t960 = t26 * t916;
+                let t961 = t950 + t960;
+                let t962 = t9 * t959;
+                let t963 = t950 + t962;
+                let t964 = t961 + t963;
+                let t965 = 4.0 * t964;
+                let t966 = t28 * t912;
+                let t967 = t952 + t966;
+                let t968 = 4.0 * t967;
+                let t969 = t6 * t481;
+                let t970 = t953 + t969;
+                let t971 = 2.0 * t970;
+                let t972 = t968 + t971;
+                let t973 = t965 + t972;
+                t973
+            } else {
+                let t974: f32 = if c2 {
+                    0.0
+                } else {
+                    let t975: f32 = if c3 {
+                        let t976 = t148 * t424;
+                        let t977 = -2.0 * t976;
+                        let t978 = t428 * t449;
+                        let t979 = t148 * t425;
+                        let t980 = 2.0 * t979;
+                        let t981 = -4.0 * t979;
+                        let t982 = t12 * t481;
+                        let t983 = t977 + t982;
+                        let t984 = t11 * t918;
+                        let t985 = t984 - t976;
+                        let t986 = -2.0 * t985;
+                        let t987 = t986 - t983;
+                        let t988 = t29 * t924;
+                        let t989 = t978 + t988;
+                        let t990 = t16 * t987;
+                        let t991 = t978 + t990;
+                        let t992 = t989 + t991;
+                        let t993 = -4.0 * t992;
+                        let t994 = t31 * t920;
+                        let t995 = t980 + t994;
+                        let t996 = -4.0 * t995;
+                        let t997 = t13 * t481;
+                        let t998 = t981 + t997;
+                        let t999 = 2.0 * t998;
+                        let t1000 = t996 + t999;
+                        let t1001 = t993 + t1000;
+                        let t1002 = -t1001;
+                        t1002
+                    } else {
+                        0.0
+                    };
+                    t975
+                };
+                t974
+            };
+            t947
+        };
+        let t1003 = t224 * t925;
+        let t1004 = t899 + t1003;
+        let t1005 = t226 * t564;
+        let t1006 = t148 * t946;
+        let t1007 = t900 + t1006;
+        let t1008 = state.r_l[0] * t908;
+        let t1009 = t898 + t1008;
+        let t1010 = t1009 - p_star[3][0];
+        let t1011 = t481 * t481;
+        let t1012 = t148 * t1010;
+        let t1013 = t1011 + t1012;
+        let t1014 = t481 * t482;
+        let t1015 = 2.0 * t1014;
+        let t1016 = t149 * t1010;
+        let t1017 = t1015 + t1016;
+        let t1018 = t148 * t1013;
+        let t1019 = t1014 + t1018;
+        let t1020 = 2.0 * t1019;
+        let t1021 = t1017 + t1020;
+        let t1022 = 4.0 * t1021;
+        let t1023 = 28.0 * t1010;
+        let t1024 = t153 * t1010;
+        let t1025 = t1011 + t1024;
+        let t1026 = t155 * t1010;
+        let t1027 = t1011 + t1026;
+        let t1028: f32 = if c12 {
+            let t1029 = 36.0 * t1013;
+            let t1030 = t1022 + t1029;
+            let t1031 = t1030 + t1023;
+            let t1032 = 0.041666668 * t1031;
+            t1032
+        } else {
+            let t1033: f32 = if c13 {
+                let t1034 = t489 * t489;
+                let t1035 = 2.0 * t1034;
+                let t1036 = t154 * t1025;
+                let t1037 = t1035 + t1036;
+                let t1038 = -0.16666667 * t1037;
+                t1038
+            } else {
+                let t1039: f32 = if c14 {
+                    0.0
+                } else {
+                    let t1040: f32 = if c15 {
+                        let t1041 = t490 * t490;
+                        let t1042 = 2.0 * t1041;
+                        let t1043 = t156 * t1027;
+                        let t1044 = t1042 + t1043;
+                        let t1045 = 0.16666667 * t1044;
+                        t1045
+                    } else {
+                        let t1046 = -36.0 * t1013;
+                        let t1047 = t1022 + t1046;
+                        let t1048 = t1023 + t1047;
+                        let t1049 = 0.041666668 * t1048;
+                        t1049
+                    };
+                    t1040
+                };
+                t1039
+            };
+            t1033
+        };
+        let t1050 = 24.0 * t1013;
+        let t1051: f32 = if c12 {
+            let t1052 = 36.0 * t1010;
+            let t1053 = t1050 + t1052;
+            let t1054 = 0.041666668 * t1053;
+            t1054
+        } else {
+            let t1055: f32 = if c13 {
+                let t1056 = t481 * t489;
+                let t1057 = 2.0 * t1056;
+                let t1058 = t154 * t1010;
+                let t1059 = t1057 + t1058;
+                let t1060 = t153 * t1025;
+                let t1061 = t1056 + t1060;
+                let t1062 = 2.0 * t1061;
+                let t1063 = t1059 + t1062;
+                let t1064 = -0.16666667 * t1063;
+                t1064
+            } else {
+                let t1065: f32 = if c14 {
+                    0.0
+                } else {
+                    let t1066: f32 = if c15 {
+                        let t1067 = t481 * t490;
+                        let t1068 = 2.0 * t1067;
+                        let t1069 = t156 * t1010;
+                        let t1070 = t1068 + t1069;
+                        let t1071 = t155 * t1027;
+                        let t1072 = t1067 + t1071;
+                        let t1073 = 2.0 * t1072;
+                        let t1074 = t1070 + t1073;
+                        let t1075 = 0.16666667 * t1074;
+                        t1075
+                    } else {
+                        let t1076 = -36.0 * t1010;
+                        let t1077 = t1050 + t1076;
+                        let t1078 = 0.041666668 * t1077;
+                        t1078
+                    };
+                    t1066
+                };
+                t1065
+            };
+            t1055
+        };
+        let t1079: f32 = if c16 {
+            0.0
+        } else {
+            let t1080 = t1010 + t1028;
+            let t1081 = t925 + t1080;
+            let t1082 = t529 * t529;
+            let t1083: f32 = if c17 {
+                let t1084 = t196 * t1081;
+                let t1085 = t1082 + t1084;
+                let t1086 = t530 * t530;
+                let t1087 = 2.0 * t1086;
+                let t1088 = t197 * t1085;
+                let t1089 = t1087 + t1088;
+                let t1090 = t195 * t1081;
+                let t1091 = t1090 - t1082;
+                let t1092 = -2.0 * t1091;
+                let t1093 = t1092 - t1081;
+                let t1094 = t531 * t534;
+                let t1095 = t201 * t1089;
+                let t1096 = t1094 + t1095;
+                let t1097 = 4.0 * t1096;
+                let t1098 = 4.0 * t1094;
+                let t1099 = t198 * t1093;
+                let t1100 = t1098 + t1099;
+                let t1101 = t1097 + t1100;
+                t1101
+            } else {
+                let t1102: f32 = if c18 {
+                    t1081
+                } else {
+                    let t1103: f32 = if c19 {
+                        let t1104 = t203 * t1081;
+                        let t1105 = t1104 - t1082;
+                        let t1106 = t535 * t535;
+                        let t1107 = -2.0 * t1106;
+                        let t1108 = t204 * t1105;
+                        let t1109 = t1107 + t1108;
+                        let t1110 = t202 * t1081;
+                        let t1111 = t1082 + t1110;
+                        let t1112 = 2.0 * t1111;
+                        let t1113 = t1081 + t1112;
+                        let t1114 = t536 * t539;
+                        let t1115 = t208 * t1109;
+                        let t1116 = t1114 + t1115;
+                        let t1117 = -4.0 * t1116;
+                        let t1118 = -4.0 * t1114;
+                        let t1119 = t205 * t1113;
+                        let t1120 = t1118 + t1119;
+                        let t1121 = t1117 + t1120;
+                        let t1122 = -t1121;
+                        t1122
+                    } else {
+                        0.0
+                    };
+                    t1103
+                };
+                t1102
+            };
+            t1083
+        };
+        let t1123: f32 = if c20 {
+            0.0
+        } else {
+            let t1124 = t219 * t554;
+            let t1125 = t222 * t558;
+            let t1126 = t925 + t1010;
+            let t1127 = t553 * t1124;
+            let t1128 = -2.0 * t1127;
+            let t1129 = t475 * t1126;
+            let t1130 = t1128 + t1129;
+            let t1131 = t491 * t554;
+            let t1132 = t219 * t1028;
+            let t1133 = t1132 - t1131;
+            let t1134 = t157 * t1130;
+            let t1135 = t1131 + t1134;
+            let t1136 = t1133 - t1135;
+            let t1137 = t557 * t1125;
+            let t1138 = -2.0 * t1137;
+            let t1139 = t476 * t1136;
+            let t1140 = t1138 + t1139;
+            let t1141 = -t1140;
+            t1141
+        };
+        let t1142 = params.k * t1123;
+        let t1143 = t17 * t1142;
+        let t1144 = t899 + t1143;
+        let t1145 = t1004 + t1144;
+        let t1146 = t509 * t1005;
+        let t1147 = -2.0 * t1146;
+        let t1148 = t478 * t1051;
+        let t1149 = t1147 + t1148;
+        let t1150 = t563 * t564;
+        let t1151 = t226 * t1145;
+        let t1152 = t1151 - t1150;
+        let t1153 = t225 * t1149;
+        let t1154 = t1150 + t1153;
+        let t1155 = t1152 - t1154;
+        let t1156 = t1079 + t1155;
+        let t1157 = t32 * t1010;
+        let t1158 = t900 + t1157;
+        let t1159 = t1007 + t1158;
+        let t1160 = t564 * t570;
+        let t1161 = t229 * t1149;
+        let t1162 = t1160 + t1161;
+        let t1163 = t226 * t1159;
+        let t1164 = t1163 - t1160;
+        let t1165 = t1164 - t1162;
+        let t1166 = t1156 + t1165;
+        let t1167 = p_star[4][0] - t1166;
+        let t1168 = t576 * t576;
+        let t1169 = 2.0 * t1168;
+        let t1170 = t581 * t581;
+        let t1171 = -2.0 * t1170;
+        let t1172 = t135 * t408;
+        let t1173 = t586 * t718;
+        let t1174 = t607 * t638;
+        let t1175 = t46 * t638;
+        let t1176 = t234 + t1175;
+        let t1177 = t47 * t1176;
+        let t1178 = t1169 + t1177;
+        let t1179 = t45 * t638;
+        let t1180 = t1179 - t234;
+        let t1181 = -2.0 * t1180;
+        let t1182 = t1181 - t638;
+        let t1183 = t53 * t638;
+        let t1184 = t1183 - t234;
+        let t1185 = t54 * t1184;
+        let t1186 = t1171 + t1185;
+        let t1187 = t52 * t638;
+        let t1188 = t234 + t1187;
+        let t1189 = 2.0 * t1188;
+        let t1190 = t638 + t1189;
+        let t1191: f32 = if c4 {
+            0.0
+        } else {
+            let t1192: f32 = if c5 {
+                let t1193 = t577 * t580;
+                let t1194 = 4.0 * t1193;
+                let t1195 = t51 * t1178;
+                let t1196 = t1193 + t1195;
+                let t1197 = 4.0 * t1196;
+                let t1198 = t48 * t1182;
+                let t1199 = t1194 + t1198;
+                let t1200 = t1197 + t1199;
+                t1200
+            } else {
+                let t1201: f32 = if c6 {
+                    t638
+                } else {
+                    let t1202: f32 = if c7 {
+                        let t1203 = t582 * t585;
+                        let t1204 = -4.0 * t1203;
+                        let t1205 = t58 * t1186;
+                        let t1206 = t1203 + t1205;
+                        let t1207 = -4.0 * t1206;
+                        let t1208 = t55 * t1190;
+                        let t1209 = t1204 + t1208;
+                        let t1210 = t1207 + t1209;
+                        let t1211 = -t1210;
+                        t1211
+                    } else {
+                        0.0
+                    };
+                    t1202
+                };
+                t1201
+            };
+            t1192
+        };
+        let t1212: f32 = if c4 {
+            0.0
+        } else {
+            let t1213: f32 = if c5 {
+                let t1214 = t233 * t576;
+                let t1215 = 2.0 * t1214;
+                let t1216 = t580 * t602;
+                let t1217 = t233 * t577;
+                let t1218 = 2.0 * t1217;
+                let t1219 = 4.0 * t1217;
+                let t1220 = t47 * t638;
+                let t1221 = t1215 + t1220;
+                let t1222 = t46 * t1176;
+                let t1223 = t1214 + t1222;
+                let t1224 = 2.0 * t1223;
+                let t1225 = t1221 + t1224;
+                let t1226 = t68 * t1182;
+                let t1227 = t1216 + t1226;
+                let t1228 = t51 * t1225;
+                let t1229 = t1216 + t1228;
+                let t1230 = t1227 + t1229;
+                let t1231 = 4.0 * t1230;
+                let t1232 = t70 * t1178;
+                let t1233 = t1218 + t1232;
+                let t1234 = 4.0 * t1233;
+                let t1235 = t48 * t638;
+                let t1236 = t1219 + t1235;
+                let t1237 = 2.0 * t1236;
+                let t1238 = t1234 + t1237;
+                let t1239 = t1231 + t1238;
+                t1239
+            } else {
+                let t1240: f32 = if c6 {
+                    0.0
+                } else {
+                    let t1241: f32 = if c7 {
+                        let t1242 = t233 * t581;
+                        let t1243 = -2.0 * t1242;
+                        let t1244 = t585 * t606;
+                        let t1245 = t233 * t582;
+                        let t1246 = 2.0 * t1245;
+                        let t1247 = -4.0 * t1245;
+                        let t1248 = t54 * t638;
+                        let t1249 = t1243 + t1248;
+                        let t1250 = t53 * t1184;
+                        let t1251 = t1250 - t1242;
+                        let t1252 = -2.0 * t1251;
+                        let t1253 = t1252 - t1249;
+                        let t1254 = t71 * t1190;
+                        let t1255 = t1244 + t1254;
+                        let t1256 = t58 * t1253;
+                        let t1257 = t1244 + t1256;
+                        let t1258 = t1255 + t1257;
+                        let t1259 = -4.0 * t1258;
+                        let t1260 = t73 * t1186;
+                        let t1261 = t1246 + t1260;
+                        let t1262 = -4.0 * t1261;
+                        let t1263 = t55 * t638;
+                        let t1264 = t1247 + t1263;
+                        let t1265 = 2.0 * t1264;
+                        let t1266 = t1262 + t1265;
+                        let t1267 = t1259 + t1266;
+                        let t1268 = -t1267;
+                        t1268
+                    } else {
+                        0.0
+                    };
+                    t1241
+                };
+                t1240
+            };
+            t1213
+        };
+        let t1269 = t309 * t1191;
+        let t1270 = t1173 + t1269;
+        let t1271 = t311 * t721;
+        let t1272 = t233 * t1212;
+        let t1273 = t1174 + t1272;
+        let t1274 = state.r_l[1] * t908;
+        let t1275 = t1172 + t1274;
+        let t1276 = t1275 - p_star[3][1];
+        let t1277 = t638 * t638;
+        let t1278 = t233 * t1276;
+        let t1279 = t1277 + t1278;
+        let t1280 = t638 * t639;
+        let t1281 = 2.0 * t1280;
+        let t1282 = t234 * t1276;
+        let t1283 = t1281 + t1282;
+        let t1284 = t233 * t1279;
+        let t1285 = t1280 + t1284;
+        let t1286 = 2.0 * t1285;
+        let t1287 = t1283 + t1286;
+        let t1288 = 4.0 * t1287;
+        let t1289 = 28.0 * t1276;
+        let t1290 = t238 * t1276;
+        let t1291 = t1277 + t1290;
+        let t1292 = t240 * t1276;
+        let t1293 = t1277 + t1292;
+        let t1294: f32 = if c21 {
+            let t1295 = 36.0 * t1279;
+            let t1296 = t1288 + t1295;
+            let t1297 = t1296 + t1289;
+            let t1298 = 0.041666668 * t1297;
+            t1298
+        } else {
+            let t1299: f32 = if c22 {
+                let t1300 = t646 * t646;
+                let t1301 = 2.0 * t1300;
+                let t1302 = t239 * t1291;
+                let t1303 = t1301 + t1302;
+                let t1304 = -0.16666667 * t1303;
+                t1304
+            } else {
+                let t1305: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1306: f32 = if c24 {
+                        let t1307 = t647 * t647;
+                        let t1308 = 2.0 * t1307;
+                        let t1309 = t241 * t1293;
+                        let t1310 = t1308 + t1309;
+                        let t1311 = 0.16666667 * t1310;
+                        t1311
+                    } else {
+                        let t1312 = -36.0 * t1279;
+                        let t1313 = t1288 + t1312;
+                        let t1314 = t1289 + t1313;
+                        let t1315 = 0.041666668 * t1314;
+                        t1315
+                    };
+                    t1306
+                };
+                t1305
+            };
+            t1299
+        };
+        let t1316 = 24.0 * t1279;
+        let t1317: f32 = if c21 {
+            let t1318 = 36.0 * t1276;
+            let t1319 = t1316 + t1318;
+            let t1320 = 0.041666668 * t1319;
+            t1320
+        } else {
+            let t1321: f32 = if c22 {
+                let t1322 = t638 * t646;
+                let t1323 = 2.0 * t1322;
+                let t1324 = t239 * t1276;
+                let t1325 = t1323 + t1324;
+                let t1326 = t238 * t1291;
+                let t1327 = t1322 + t1326;
+                let t1328 = 2.0 * t1327;
+                let t1329 = t1325 + t1328;
+                let t1330 = -0.16666667 * t1329;
+                t1330
+            } else {
+                let t1331: f32 = if c23 {
+                    0.0
+                } else {
+                    let t1332: f32 = if c24 {
+                        let t1333 = t638 * t647;
+                        let t1334 = 2.0 * t1333;
+                        let t1335 = t241 * t1276;
+                        let t1336 = t1334 + t1335;
+                        let t1337 = t240 * t1293;
+                        let t1338 = t1333 + t1337;
+                        let t1339 = 2.0 * t1338;
+                        let t1340 = t1336 + t1339;
+                        let t1341 = 0.16666667 * t1340;
+                        t1341
+                    } else {
+                        let t1342 = -36.0 * t1276;
+                        let t1343 = t1316 + t1342;
+                        let t1344 = 0.041666668 * t1343;
+                        t1344
+                    };
+                    t1332
+                };
+                t1331
+            };
+            t1321
+        };
+        let t1345: f32 = if c25 {
+            0.0
+        } else {
+            let t1346 = t1276 + t1294;
+            let t1347 = t1191 + t1346;
+            let t1348 = t686 * t686;
+            let t1349: f32 = if c26 {
+                let t1350 = t281 * t1347;
+                let t1351 = t1348 + t1350;
+                let t1352 = t687 * t687;
+                let t1353 = 2.0 * t1352;
+                let t1354 = t282 * t1351;
+                let t1355 = t1353 + t1354;
+                let t1356 = t280 * t1347;
+                let t1357 = t1356 - t1348;
+                let t1358 = -2.0 * t1357;
+                let t1359 = t1358 - t1347;
+                let t1360 = t688 * t691;
+                let t1361 = t286 * t1355;
+                let t1362 = t1360 + t1361;
+                let t1363 = 4.0 * t1362;
+                let t1364 = 4.0 * t1360;
+                let t1365 = t283 * t1359;
+                let t1366 = t1364 + t1365;
+                let t1367 = t1363 + t1366;
+                t1367
+            } else {
+                let t1368: f32 = if c27 {
+                    t1347
+                } else {
+                    let t1369: f32 = if c28 {
+                        let t1370 = t288 * t1347;
+                        let t1371 = t1370 - t1348;
+                        let t1372 = t692 * t692;
+                        let t1373 = -2.0 * t1372;
+                        let t1374 = t289 * t1371;
+                        let t1375 = t1373 + t1374;
+                        let t1376 = t287 * t1347;
+                        let t1377 = t1348 + t1376;
+                        let t1378 = 2.0 * t1377;
+                        let t1379 = t1347 + t1378;
+                        let t1380 = t693 * t696;
+                        let t1381 = t293 * t1375;
+                        let t1382 = t1380 + t1381;
+                        let t1383 = -4.0 * t1382;
+                        let t1384 = -4.0 * t1380;
+                        let t1385 = t290 * t1379;
+                        let t1386 = t1384 + t1385;
+                        let t1387 = t1383 + t1386;
+                        let t1388 = -t1387;
+                        t1388
+                    } else {
+                        0.0
+                    };
+                    t1369
+                };
+                t1368
+            };
+            t1349
+        };
+        let t1389: f32 = if c29 {
+            0.0
+        } else {
+            let t1390 = t304 * t711;
+            let t1391 = t307 * t715;
+            let t1392 = t1191 + t1276;
+            let t1393 = t710 * t1390;
+            let t1394 = -2.0 * t1393;
+            let t1395 = t632 * t1392;
+            let t1396 = t1394 + t1395;
+            let t1397 = t648 * t711;
+            let t1398 = t304 * t1294;
+            let t1399 = t1398 - t1397;
+            let t1400 = t242 * t1396;
+            let t1401 = t1397 + t1400;
+            let t1402 = t1399 - t1401;
+            let t1403 = t714 * t1391;
+            let t1404 = -2.0 * t1403;
+            let t1405 = t633 * t1402;
+            let t1406 = t1404 + t1405;
+            let t1407 = -t1406;
+            t1407
+        };
+        let t1408 = params.k * t1389;
+        let t1409 = t59 * t1408;
+        let t1410 = t1173 + t1409;
+        let t1411 = t1270 + t1410;
+        let t1412 = t666 * t1271;
+        let t1413 = -2.0 * t1412;
+        let t1414 = t635 * t1317;
+        let t1415 = t1413 + t1414;
+        let t1416 = t720 * t721;
+        let t1417 = t311 * t1411;
+        let t1418 = t1417 - t1416;
+        let t1419 = t310 * t1415;
+        let t1420 = t1416 + t1419;
+        let t1421 = t1418 - t1420;
+        let t1422 = t1345 + t1421;
+        let t1423 = t74 * t1276;
+        let t1424 = t1174 + t1423;
+        let t1425 = t1273 + t1424;
+        let t1426 = t721 * t727;
+        let t1427 = t314 * t1415;
+        let t1428 = t1426 + t1427;
+        let t1429 = t311 * t1425;
+        let t1430 = t1429 - t1426;
+        let t1431 = t1430 - t1428;
+        let t1432 = t1422 + t1431;
+        let t1433 = p_star[4][1] - t1432;
+        let t1434 = t733 * t733;
+        let t1435 = 2.0 * t1434;
+        let t1436 = t738 * t738;
+        let t1437 = -2.0 * t1436;
+        let t1438 = t138 * t408;
+        let t1439 = t743 * t876;
+        let t1440 = t764 * t796;
+        let t1441 = t88 * t796;
+        let t1442 = t320 + t1441;
+        let t1443 = t89 * t1442;
+        let t1444 = t1435 + t1443;
+        let t1445 = t87 * t796;
+        let t1446 = t1445 - t320;
+        let t1447 = -2.0 * t1446;
+        let t1448 = t1447 - t796;
+        let t1449 = t95 * t796;
+        let t1450 = t1449 - t320;
+        let t1451 = t96 * t1450;
+        let t1452 = t1437 + t1451;
+        let t1453 = t94 * t796;
+        let t1454 = t320 + t1453;
+        let t1455 = 2.0 * t1454;
+        let t1456 = t796 + t1455;
+        let t1457: f32 = if c8 {
+            0.0
+        } else {
+            let t1458: f32 = if c9 {
+                let t1459 = t734 * t737;
+                let t1460 = 4.0 * t1459;
+                let t1461 = t93 * t1444;
+                let t1462 = t1459 + t1461;
+                let t1463 = 4.0 * t1462;
+                let t1464 = t90 * t1448;
+                let t1465 = t1460 + t1464;
+                let t1466 = t1463 + t1465;
+                t1466
+            } else {
+                let t1467: f32 = if c10 {
+                    t796
+                } else {
+                    let t1468: f32 = if c11 {
+                        let t1469 = t739 * t742;
+                        let t1470 = -4.0 * t1469;
+                        let t1471 = t100 * t1452;
+                        let t1472 = t1469 + t1471;
+                        let t1473 = -4.0 * t1472;
+                        let t1474 = t97 * t1456;
+                        let t1475 = t1470 + t1474;
+                        let t1476 = t1473 + t1475;
+                        let t1477 = -t1476;
+                        t1477
+                    } else {
+                        0.0
+                    };
+                    t1468
+                };
+                t1467
+            };
+            t1458
+        };
+        let t1478: f32 = if c8 {
+            0.0
+        } else {
+            let t1479: f32 = if c9 {
+                let t1480 = t318 * t733;
+                let t1481 = 2.0 * t1480;
+                let t1482 = t737 * t759;
+                let t1483 = t318 * t734;
+                let t1484 = 2.0 * t1483;
+                let t1485 = 4.0 * t1483;
+                let t1486 = t89 * t796;
+                let t1487 = t1481 + t1486;
+                let t1488 = t88 * t1442;
+                let t1489 = t1480 + t1488;
+                let t1490 = 2.0 * t1489;
+                let t1491 = t1487 + t1490;
+                let t1492 = t110 * t1448;
+                let t1493 = t1482 + t1492;
+                let t1494 = t93 * t1491;
+                let t1495 = t1482 + t1494;
+                let t1496 = t1493 + t1495;
+                let t1497 = 4.0 * t1496;
+                let t1498 = t112 * t1444;
+                let t1499 = t1484 + t1498;
+                let t1500 = 4.0 * t1499;
+                let t1501 = t90 * t796;
+                let t1502 = t1485 + t1501;
+                let t1503 = 2.0 * t1502;
+                let t1504 = t1500 + t1503;
+                let t1505 = t1497 + t1504;
+                t1505
+            } else {
+                let t1506: f32 = if c10 {
+                    0.0
+                } else {
+                    let t1507: f32 = if c11 {
+                        let t1508 = t318 * t738;
+                        let t1509 = -2.0 * t1508;
+                        let t1510 = t742 * t763;
+                        let t1511 = t318 * t739;
+                        let t1512 = 2.0 * t1511;
+                        let t1513 = -4.0 * t1511;
+                        let t1514 = t96 * t796;
+                        let t1515 = t1509 + t1514;
+                        let t1516 = t95 * t1450;
+                        let t1517 = t1516 - t1508;
+                        let t1518 = -2.0 * t1517;
+                        let t1519 = t1518 - t1515;
+                        let t1520 = t113 * t1456;
+                        let t1521 = t1510 + t1520;
+                        let t1522 = t100 * t1519;
+                        let t1523 = t1510 + t1522;
+                        let t1524 = t1521 + t1523;
+                        let t1525 = -4.0 * t1524;
+                        let t1526 = t115 * t1452;
+                        let t1527 = t1512 + t1526;
+                        let t1528 = -4.0 * t1527;
+                        let t1529 = t97 * t796;
+                        let t1530 = t1513 + t1529;
+                        let t1531 = 2.0 * t1530;
+                        let t1532 = t1528 + t1531;
+                        let t1533 = t1525 + t1532;
+                        let t1534 = -t1533;
+                        t1534
+                    } else {
+                        0.0
+                    };
+                    t1507
+                };
+                t1506
+            };
+            t1479
+        };
+        let t1535 = t395 * t1457;
+        let t1536 = t1439 + t1535;
+        let t1537 = t397 * t879;
+        let t1538 = t318 * t1478;
+        let t1539 = t1440 + t1538;
+        let t1540 = state.r_l[2] * t908;
+        let t1541 = t1438 + t1540;
+        let t1542 = t1541 - p_star[3][2];
+        let t1543 = t796 * t796;
+        let t1544 = t318 * t1542;
+        let t1545 = t1543 + t1544;
+        let t1546 = t796 * t797;
+        let t1547 = 2.0 * t1546;
+        let t1548 = t320 * t1542;
+        let t1549 = t1547 + t1548;
+        let t1550 = t318 * t1545;
+        let t1551 = t1546 + t1550;
+        let t1552 = 2.0 * t1551;
+        let t1553 = t1549 + t1552;
+        let t1554 = 4.0 * t1553;
+        let t1555 = 28.0 * t1542;
+        let t1556 = t324 * t1542;
+        let t1557 = t1543 + t1556;
+        let t1558 = t326 * t1542;
+        let t1559 = t1543 + t1558;
+        let t1560: f32 = if c30 {
+            let t1561 = 36.0 * t1545;
+            let t1562 = t1554 + t1561;
+            let t1563 = t1562 + t1555;
+            let t1564 = 0.041666668 * t1563;
+            t1564
+        } else {
+            let t1565: f32 = if c31 {
+                let t1566 = t804 * t804;
+                let t1567 = 2.0 * t1566;
+                let t1568 = t325 * t1557;
+                let t1569 = t1567 + t1568;
+                let t1570 = -0.16666667 * t1569;
+                t1570
+            } else {
+                let t1571: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1572: f32 = if c33 {
+                        let t1573 = t805 * t805;
+                        let t1574 = 2.0 * t1573;
+                        let t1575 = t327 * t1559;
+                        let t1576 = t1574 + t1575;
+                        let t1577 = 0.16666667 * t1576;
+                        t1577
+                    } else {
+                        let t1578 = -36.0 * t1545;
+                        let t1579 = t1554 + t1578;
+                        let t1580 = t1555 + t1579;
+                        let t1581 = 0.041666668 * t1580;
+                        t1581
+                    };
+                    t1572
+                };
+                t1571
+            };
+            t1565
+        };
+        let t1582 = 24.0 * t1545;
+        let t1583: f32 = if c30 {
+            let t1584 = 36.0 * t1542;
+            let t1585 = t1582 + t1584;
+            let t1586 = 0.041666668 * t1585;
+            t1586
+        } else {
+            let t1587: f32 = if c31 {
+                let t1588 = t796 * t804;
+                let t1589 = 2.0 * t1588;
+                let t1590 = t325 * t1542;
+                let t1591 = t1589 + t1590;
+                let t1592 = t324 * t1557;
+                let t1593 = t1588 + t1592;
+                let t1594 = 2.0 * t1593;
+                let t1595 = t1591 + t1594;
+                let t1596 = -0.16666667 * t1595;
+                t1596
+            } else {
+                let t1597: f32 = if c32 {
+                    0.0
+                } else {
+                    let t1598: f32 = if c33 {
+                        let t1599 = t796 * t805;
+                        let t1600 = 2.0 * t1599;
+                        let t1601 = t327 * t1542;
+                        let t1602 = t1600 + t1601;
+                        let t1603 = t326 * t1559;
+                        let t1604 = t1599 + t1603;
+                        let t1605 = 2.0 * t1604;
+                        let t1606 = t1602 + t1605;
+                        let t1607 = 0.16666667 * t1606;
+                        t1607
+                    } else {
+                        let t1608 = -36.0 * t1542;
+                        let t1609 = t1582 + t1608;
+                        let t1610 = 0.041666668 * t1609;
+                        t1610
+                    };
+                    t1598
+                };
+                t1597
+            };
+            t1587
+        };
+        let t1611: f32 = if c34 {
+            0.0
+        } else {
+            let t1612 = t1542 + t1560;
+            let t1613 = t1457 + t1612;
+            let t1614 = t844 * t844;
+            let t1615: f32 = if c35 {
+                let t1616 = t367 * t1613;
+                let t1617 = t1614 + t1616;
+                let t1618 = t845 * t845;
+                let t1619 = 2.0 * t1618;
+                let t1620 = t368 * t1617;
+                let t1621 = t1619 + t1620;
+                let t1622 = t366 * t1613;
+                let t1623 = t1622 - t1614;
+                let t1624 = -2.0 * t1623;
+                let t1625 = t1624 - t1613;
+                let t1626 = t846 * t849;
+                let t1627 = t372 * t1621;
+                let t1628 = t1626 + t1627;
+                let t1629 = 4.0 * t1628;
+                let t1630 = 4.0 * t1626;
+                let t1631 = t369 * t1625;
+                let t1632 = t1630 + t1631;
+                let t1633 = t1629 + t1632;
+                t1633
+            } else {
+                let t1634: f32 = if c36 {
+                    t1613
+                } else {
+                    let t1635: f32 = if c37 {
+                        let t1636 = t374 * t1613;
+                        let t1637 = t1636 - t1614;
+                        let t1638 = t850 * t850;
+                        let t1639 = -2.0 * t1638;
+                        let t1640 = t375 * t1637;
+                        let t1641 = t1639 + t1640;
+                        let t1642 = t373 * t1613;
+                        let t1643 = t1614 + t1642;
+                        let t1644 = 2.0 * t1643;
+                        let t1645 = t1613 + t1644;
+                        let t1646 = t851 * t854;
+                        let t1647 = t379 * t1641;
+                        let t1648 = t1646 + t1647;
+                        let t1649 = -4.0 * t1648;
+                        let t1650 = -4.0 * t1646;
+                        let t1651 = t376 * t1645;
+                        let t1652 = t1650 + t1651;
+                        let t1653 = t1649 + t1652;
+                        let t1654 = -t1653;
+                        t1654
+                    } else {
+                        0.0
+                    };
+                    t1635
+                };
+                t1634
+            };
+            t1615
+        };
+        let t1655: f32 = if c38 {
+            0.0
+        } else {
+            let t1656 = t390 * t869;
+            let t1657 = t393 * t873;
+            let t1658 = t1457 + t1542;
+            let t1659 = t868 * t1656;
+            let t1660 = -2.0 * t1659;
+            let t1661 = t789 * t1658;
+            let t1662 = t1660 + t1661;
+            let t1663 = t806 * t869;
+            let t1664 = t390 * t1560;
+            let t1665 = t1664 - t1663;
+            let t1666 = t328 * t1662;
+            let t1667 = t1663 + t1666;
+            let t1668 = t1665 - t1667;
+            let t1669 = t872 * t1657;
+            let t1670 = -2.0 * t1669;
+            let t1671 = t790 * t1668;
+            let t1672 = t1670 + t1671;
+            let t1673 = -t1672;
+            t1673
+        };
+        let t1674 = params.k * t1655;
+        let t1675 = t101 * t1674;
+        let t1676 = t1439 + t1675;
+        let t1677 = t1536 + t1676;
+        let t1678 = t824 * t1537;
+        let t1679 = -2.0 * t1678;
+        let t1680 = t792 * t1583;
+        let t1681 = t1679 + t1680;
+        let t1682 = t878 * t879;
+        let t1683 = t397 * t1677;
+        let t1684 = t1683 - t1682;
+        let t1685 = t396 * t1681;
+        let t1686 = t1682 + t1685;
+        let t1687 = t1684 - t1686;
+        let t1688 = t1611 + t1687;
+        let t1689 = t116 * t1542;
+        let t1690 = t1440 + t1689;
+        let t1691 = t1539 + t1690;
+        let t1692 = t879 * t885;
+        let t1693 = t400 * t1681;
+        let t1694 = t1692 + t1693;
+        let t1695 = t397 * t1691;
+        let t1696 = t1695 - t1692;
+        let t1697 = t1696 - t1694;
+        let t1698 = t1688 + t1697;
+        let t1699 = p_star[4][2] - t1698;
+        let t1700 = t415 * t415;
+        let t1701 = t232 * t575;
+        let t1702 = t317 * t732;
+        let t1703 = t1701 + t1702;
+        let t1704 = t403 * t890;
+        let t1705 = t1703 + t1704;
+        let t1706 = t415 * t1705;
+        let t1707 = t1700 * t1706;
+        let t1708 = t415 * t575;
+        let t1709 = t232 * t1707;
+        let t1710 = t1708 - t1709;
+        let t1711 = t415 * t732;
+        let t1712 = t317 * t1707;
+        let t1713 = t1711 - t1712;
+        let t1714 = t415 * t890;
+        let t1715 = t403 * t1707;
+        let t1716 = t1714 - t1715;
+        let t1717 = t415 * t1707;
+        let t1718 = t575 * t575;
+        let t1719 = t232 * t1167;
+        let t1720 = t1718 + t1719;
+        let t1721 = t732 * t732;
+        let t1722 = t317 * t1433;
+        let t1723 = t1721 + t1722;
+        let t1724 = t1720 + t1723;
+        let t1725 = t890 * t890;
+        let t1726 = t403 * t1699;
+        let t1727 = t1725 + t1726;
+        let t1728 = t1724 + t1727;
+        let t1729 = t1705 * t1707;
+        let t1730 = t415 * t1728;
+        let t1731 = t1730 - t1729;
+        let t1732 = t1706 * t1717;
+        let t1733 = -2.0 * t1732;
+        let t1734 = t1700 * t1731;
+        let t1735 = t1733 + t1734;
+        let t1736 = t575 * t1707;
+        let t1737 = t415 * t1167;
+        let t1738 = t1737 - t1736;
+        let t1739 = t232 * t1735;
+        let t1740 = t1736 + t1739;
+        let t1741 = t1738 - t1740;
+        let t1742 = t732 * t1707;
+        let t1743 = t415 * t1433;
+        let t1744 = t1743 - t1742;
+        let t1745 = t317 * t1735;
+        let t1746 = t1742 + t1745;
+        let t1747 = t1744 - t1746;
+        let t1748 = t890 * t1707;
+        let t1749 = t415 * t1699;
+        let t1750 = t1749 - t1748;
+        let t1751 = t403 * t1735;
+        let t1752 = t1748 + t1751;
+        let t1753 = t1750 - t1752;
+        let t1754 = state.r_l[1] * t418;
+        let t1755 = state.r_l[2] * t417;
+        let t1756 = t1754 - t1755;
+        let t1757 = params.k_r * t1756;
+        let t1758 = t417 * t1716;
+        let t1759 = t418 * t1713;
+        let t1760 = t1758 - t1759;
+        let t1761 = t1757 + t1760;
+        let t1762 = t129 * t414;
+        let t1763 = t278 * t279;
+        let t1764 = t364 * t365;
+        let t1765 = state.r_l[1] * t1764;
+        let t1766 = state.r_l[2] * t1763;
+        let t1767 = t1765 - t1766;
+        let t1768 = t1762 * t1767;
+        let t1769 = t1761 - t1768;
+        let t1770 = state.r_l[2] * t416;
+        let t1771 = state.r_l[0] * t418;
+        let t1772 = t1770 - t1771;
+        let t1773 = params.k_r * t1772;
+        let t1774 = t418 * t1710;
+        let t1775 = t416 * t1716;
+        let t1776 = t1774 - t1775;
+        let t1777 = t1773 + t1776;
+        let t1778 = t193 * t194;
+        let t1779 = state.r_l[2] * t1778;
+        let t1780 = state.r_l[0] * t1764;
+        let t1781 = t1779 - t1780;
+        let t1782 = t1762 * t1781;
+        let t1783 = t1777 - t1782;
+        let t1784 = state.r_l[0] * t417;
+        let t1785 = state.r_l[1] * t416;
+        let t1786 = t1784 - t1785;
+        let t1787 = params.k_r * t1786;
+        let t1788 = t416 * t1713;
+        let t1789 = t417 * t1710;
+        let t1790 = t1788 - t1789;
+        let t1791 = t1787 + t1790;
+        let t1792 = state.r_l[0] * t1763;
+        let t1793 = state.r_l[1] * t1778;
+        let t1794 = t1792 - t1793;
+        let t1795 = t1762 * t1794;
+        let t1796 = t1791 - t1795;
+        let t1797 = t135 * t418;
+        let t1798 = t138 * t417;
+        let t1799 = t135 * t1764;
+        let t1800 = t138 * t1763;
+        let t1801 = state.r_l[1] * t1716;
+        let t1802 = t1797 + t1801;
+        let t1803 = state.r_l[2] * t1713;
+        let t1804 = t1798 + t1803;
+        let t1805 = t1802 - t1804;
+        let t1806 = params.k_r * t1805;
+        let t1807 = t1713 * t1716;
+        let t1808 = t417 * t1753;
+        let t1809 = t1807 + t1808;
+        let t1810 = t418 * t1747;
+        let t1811 = t1807 + t1810;
+        let t1812 = t1809 - t1811;
+        let t1813 = t1806 + t1812;
+        let t1814 = t129 * t1706;
+        let t1815 = t279 * t666;
+        let t1816 = t278 * t686;
+        let t1817 = t1815 + t1816;
+        let t1818 = t365 * t824;
+        let t1819 = t364 * t844;
+        let t1820 = t1818 + t1819;
+        let t1821 = state.r_l[1] * t1820;
+        let t1822 = t1799 + t1821;
+        let t1823 = state.r_l[2] * t1817;
+        let t1824 = t1800 + t1823;
+        let t1825 = t1822 - t1824;
+        let t1826 = t1767 * t1814;
+        let t1827 = t1762 * t1825;
+        let t1828 = t1826 + t1827;
+        let t1829 = t1813 - t1828;
+        let t1830 = t138 * t416;
+        let t1831 = t132 * t418;
+        let t1832 = t138 * t1778;
+        let t1833 = t132 * t1764;
+        let t1834 = state.r_l[2] * t1710;
+        let t1835 = t1830 + t1834;
+        let t1836 = state.r_l[0] * t1716;
+        let t1837 = t1831 + t1836;
+        let t1838 = t1835 - t1837;
+        let t1839 = params.k_r * t1838;
+        let t1840 = t1710 * t1716;
+        let t1841 = t418 * t1741;
+        let t1842 = t1840 + t1841;
+        let t1843 = t416 * t1753;
+        let t1844 = t1840 + t1843;
+        let t1845 = t1842 - t1844;
+        let t1846 = t1839 + t1845;
+        let t1847 = t194 * t509;
+        let t1848 = t193 * t529;
+        let t1849 = t1847 + t1848;
+        let t1850 = state.r_l[2] * t1849;
+        let t1851 = t1832 + t1850;
+        let t1852 = state.r_l[0] * t1820;
+        let t1853 = t1833 + t1852;
+        let t1854 = t1851 - t1853;
+        let t1855 = t1781 * t1814;
+        let t1856 = t1762 * t1854;
+        let t1857 = t1855 + t1856;
+        let t1858 = t1846 - t1857;
+        let t1859 = t132 * t417;
+        let t1860 = t135 * t416;
+        let t1861 = t132 * t1763;
+        let t1862 = t135 * t1778;
+        let t1863 = state.r_l[0] * t1713;
+        let t1864 = t1859 + t1863;
+        let t1865 = state.r_l[1] * t1710;
+        let t1866 = t1860 + t1865;
+        let t1867 = t1864 - t1866;
+        let t1868 = params.k_r * t1867;
+        let t1869 = t1710 * t1713;
+        let t1870 = t416 * t1747;
+        let t1871 = t1869 + t1870;
+        let t1872 = t417 * t1741;
+        let t1873 = t1869 + t1872;
+        let t1874 = t1871 - t1873;
+        let t1875 = t1868 + t1874;
+        let t1876 = state.r_l[0] * t1817;
+        let t1877 = t1861 + t1876;
+        let t1878 = state.r_l[1] * t1849;
+        let t1879 = t1862 + t1878;
+        let t1880 = t1877 - t1879;
+        let t1881 = t1794 * t1814;
+        let t1882 = t1762 * t1880;
+        let t1883 = t1881 + t1882;
+        let t1884 = t1875 - t1883;
+        let t1885 = state.omega_l[1] - t1783;
+        let t1886 = state.omega_l[2] - t1796;
+        let t1887 = t139 * t416;
+        let t1888 = t135 * t1886;
+        let t1889 = t138 * t1885;
+        let t1890 = t1888 - t1889;
+        let t1891 = t1887 + t1890;
+        let t1892 = state.r_l[1] * t1886;
+        let t1893 = state.r_l[2] * t1885;
+        let t1894 = t1892 - t1893;
+        let t1895 = params.k_w * t1894;
+        let t1896 = t1891 + t1895;
+        let t1897 = state.r_l[1] * t1884;
+        let t1898 = state.r_l[2] * t1858;
+        let t1899 = t1897 - t1898;
+        let t1900 = t1896 - t1899;
+        let t1901 = state.omega_l[0] - t1769;
+        let t1902 = t139 * t417;
+        let t1903 = t138 * t1901;
+        let t1904 = t132 * t1886;
+        let t1905 = t1903 - t1904;
+        let t1906 = t1902 + t1905;
+        let t1907 = state.r_l[2] * t1901;
+        let t1908 = state.r_l[0] * t1886;
+        let t1909 = t1907 - t1908;
+        let t1910 = params.k_w * t1909;
+        let t1911 = t1906 + t1910;
+        let t1912 = state.r_l[2] * t1829;
+        let t1913 = state.r_l[0] * t1884;
+        let t1914 = t1912 - t1913;
+        let t1915 = t1911 - t1914;
+        let t1916 = t139 * t418;
+        let t1917 = t132 * t1885;
+        let t1918 = t135 * t1901;
+        let t1919 = t1917 - t1918;
+        let t1920 = t1916 + t1919;
+        let t1921 = state.r_l[0] * t1885;
+        let t1922 = state.r_l[1] * t1901;
+        let t1923 = t1921 - t1922;
+        let t1924 = params.k_w * t1923;
+        let t1925 = t1920 + t1924;
+        let t1926 = state.r_l[0] * t1858;
+        let t1927 = state.r_l[1] * t1829;
+        let t1928 = t1926 - t1927;
+        let t1929 = t1925 - t1928;
+        let t1930 = state.r_l[0] * t1900;
+        let t1931 = state.r_l[1] * t1915;
+        let t1932 = t1930 + t1931;
+        let t1933 = state.r_l[2] * t1929;
+        let t1934 = t1932 + t1933;
+        let t1935 = state.r_l[0] * t1934;
+        let t1936 = t1900 - t1935;
+        let t1937 = t140 * t1936;
+        let t1938 = t141 * t408;
+        let t1939 = t1938 - t147;
+        let t1940 = state.r_l[0] * t1939;
+        let t1941 = t1937 + t1940;
+        let t1942 = state.r_l[1] * t1934;
+        let t1943 = t1915 - t1942;
+        let t1944 = t140 * t1943;
+        let t1945 = state.r_l[1] * t1939;
+        let t1946 = t1944 + t1945;
+        let t1947 = state.r_l[2] * t1934;
+        let t1948 = t1929 - t1947;
+        let t1949 = t140 * t1948;
+        let t1950 = state.r_l[2] * t1939;
+        let t1951 = t1949 + t1950;
+        Command {
+            tension: t408,
+            tau: [t1900, t1915, t1929],
+            vehicle_force: [t1941, t1946, t1951],
         }
     }
 }

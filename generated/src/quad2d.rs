@@ -5,7 +5,7 @@
 //!
 //! Sources:
 //! - `derivations/position_laws.rs` (sha256 `e92df51b2466c104ffd62045456914db0998bebcf9e91e6205bfc9776bfb6c9a`)
-//! - `derivations/quad2d.rs` (sha256 `90f856e481420e21da13f2b1bd262030f0e306f2fe746bfb7fb9940ff92a5418`)
+//! - `derivations/quad2d.rs` (sha256 `93881b5a419ee8768015f7803e591d838b4e0de14fbfd641fdc68d130210c220`)
 //! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
@@ -85,6 +85,14 @@ pub struct Outputs<F> {
     /// `lyapunov_dot_formula`
     pub lyapunov_dot_formula: F,
 }
+/// The `#[command]` outputs alone: what `eval_command` computes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command<F> {
+    /// `thrust`
+    pub thrust: F,
+    /// `omega` (required to be continuous)
+    pub omega: F,
+}
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
 /// `quad2d` with law = `linear`.
@@ -98,7 +106,7 @@ pub mod linear {
         pub k1: F,
         pub k2: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 138;
     /// Evaluates every output in `f64`.
@@ -413,6 +421,170 @@ pub mod linear {
             lyapunov_dot_formula: t137,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 73;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Command<f64> {
+        let t0 = libm::sin(state.theta);
+        let t1 = libm::cos(state.theta);
+        let t2 = state.p[0] - p_star[0][0];
+        let t3 = state.p[1] - p_star[0][1];
+        let t4 = t2 * params.k1;
+        let t5 = t3 * params.k1;
+        let t6 = 2.0 * params.k1;
+        let t7 = params.k2 / t6;
+        let t8 = 1.0 / params.k1;
+        let t9 = t2 * t7;
+        let t10 = t3 * t7;
+        let t11 = state.v[0] - p_star[1][0];
+        let t12 = params.k2 * t11;
+        let t13 = t4 + t12;
+        let t14 = p_star[2][0] - t13;
+        let t15 = state.v[1] - p_star[1][1];
+        let t16 = params.k2 * t15;
+        let t17 = t5 + t16;
+        let t18 = params.g - t17;
+        let t19 = p_star[2][1] + t18;
+        let t20 = t0 * t14;
+        let t21 = t1 * t19;
+        let t22 = t21 - t20;
+        let t23 = t14 * t14;
+        let t24 = t19 * t19;
+        let t25 = t23 + t24;
+        let t26 = libm::sqrt(t25);
+        let t27 = 1.0 / t26;
+        let t28 = t14 * t27;
+        let t29 = t19 * t27;
+        let t30 = params.k1 * t11;
+        let t31 = t0 * t22;
+        let t32 = p_star[2][0] + t31;
+        let t33 = params.k2 * t32;
+        let t34 = t30 - t33;
+        let t35 = p_star[3][0] - t34;
+        let t36 = params.k1 * t15;
+        let t37 = t1 * t22;
+        let t38 = t37 - params.g;
+        let t39 = t38 - p_star[2][1];
+        let t40 = params.k2 * t39;
+        let t41 = t36 + t40;
+        let t42 = p_star[3][1] - t41;
+        let t43 = t27 * t27;
+        let t44 = t14 * t35;
+        let t45 = t19 * t42;
+        let t46 = t44 + t45;
+        let t47 = t27 * t46;
+        let t48 = t43 * t47;
+        let t49 = t27 * t35;
+        let t50 = t14 * t48;
+        let t51 = t49 - t50;
+        let t52 = t27 * t42;
+        let t53 = t19 * t48;
+        let t54 = t52 - t53;
+        let t55 = t1 * t28;
+        let t56 = t0 * t29;
+        let t57 = t55 + t56;
+        let t58 = params.k_r * t57;
+        let t59 = t28 * t54;
+        let t60 = t29 * t51;
+        let t61 = t60 - t59;
+        let t62 = t58 + t61;
+        let t63 = t26 / params.w;
+        let t64 = t8 * t11;
+        let t65 = t9 + t64;
+        let t66 = t8 * t15;
+        let t67 = t10 + t66;
+        let t68 = t1 * t65;
+        let t69 = t0 * t67;
+        let t70 = t68 + t69;
+        let t71 = t63 * t70;
+        let t72 = t71 - t62;
+        Command { thrust: t22, omega: t72 }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 2]; 4],
+    ) -> Command<f32> {
+        let t0 = libm::sinf(state.theta);
+        let t1 = libm::cosf(state.theta);
+        let t2 = state.p[0] - p_star[0][0];
+        let t3 = state.p[1] - p_star[0][1];
+        let t4 = t2 * params.k1;
+        let t5 = t3 * params.k1;
+        let t6 = 2.0 * params.k1;
+        let t7 = params.k2 / t6;
+        let t8 = 1.0 / params.k1;
+        let t9 = t2 * t7;
+        let t10 = t3 * t7;
+        let t11 = state.v[0] - p_star[1][0];
+        let t12 = params.k2 * t11;
+        let t13 = t4 + t12;
+        let t14 = p_star[2][0] - t13;
+        let t15 = state.v[1] - p_star[1][1];
+        let t16 = params.k2 * t15;
+        let t17 = t5 + t16;
+        let t18 = params.g - t17;
+        let t19 = p_star[2][1] + t18;
+        let t20 = t0 * t14;
+        let t21 = t1 * t19;
+        let t22 = t21 - t20;
+        let t23 = t14 * t14;
+        let t24 = t19 * t19;
+        let t25 = t23 + t24;
+        let t26 = libm::sqrtf(t25);
+        let t27 = 1.0 / t26;
+        let t28 = t14 * t27;
+        let t29 = t19 * t27;
+        let t30 = params.k1 * t11;
+        let t31 = t0 * t22;
+        let t32 = p_star[2][0] + t31;
+        let t33 = params.k2 * t32;
+        let t34 = t30 - t33;
+        let t35 = p_star[3][0] - t34;
+        let t36 = params.k1 * t15;
+        let t37 = t1 * t22;
+        let t38 = t37 - params.g;
+        let t39 = t38 - p_star[2][1];
+        let t40 = params.k2 * t39;
+        let t41 = t36 + t40;
+        let t42 = p_star[3][1] - t41;
+        let t43 = t27 * t27;
+        let t44 = t14 * t35;
+        let t45 = t19 * t42;
+        let t46 = t44 + t45;
+        let t47 = t27 * t46;
+        let t48 = t43 * t47;
+        let t49 = t27 * t35;
+        let t50 = t14 * t48;
+        let t51 = t49 - t50;
+        let t52 = t27 * t42;
+        let t53 = t19 * t48;
+        let t54 = t52 - t53;
+        let t55 = t1 * t28;
+        let t56 = t0 * t29;
+        let t57 = t55 + t56;
+        let t58 = params.k_r * t57;
+        let t59 = t28 * t54;
+        let t60 = t29 * t51;
+        let t61 = t60 - t59;
+        let t62 = t58 + t61;
+        let t63 = t26 / params.w;
+        let t64 = t8 * t11;
+        let t65 = t9 + t64;
+        let t66 = t8 * t15;
+        let t67 = t10 + t66;
+        let t68 = t1 * t65;
+        let t69 = t0 * t67;
+        let t70 = t68 + t69;
+        let t71 = t63 * t70;
+        let t72 = t71 - t62;
+        Command { thrust: t22, omega: t72 }
+    }
 }
 /// `quad2d` with law = `bounded`, shaping = `thesis`.
 pub mod bounded_thesis {
@@ -424,7 +596,7 @@ pub mod bounded_thesis {
         pub w: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 683;
     /// Evaluates every output in `f64`.
@@ -2665,6 +2837,1794 @@ pub mod bounded_thesis {
             lyapunov_dot_formula: t682,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 528;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Command<f64> {
+        let t0 = libm::sin(state.theta);
+        let t1 = libm::cos(state.theta);
+        let t2 = state.p[0] - p_star[0][0];
+        let t3 = state.p[1] - p_star[0][1];
+        let c0: bool = t2 < -1.5;
+        let c1: bool = t2 < -0.5;
+        let t4 = -1.5 - t2;
+        let t5 = t4 * t4;
+        let t6 = t4 * t5;
+        let c2: bool = t2 <= 0.5;
+        let c3: bool = t2 <= 1.5;
+        let t7 = t2 + -1.5;
+        let t8 = t7 * t7;
+        let t9 = t7 * t8;
+        let t10: f64 = if c0 {
+            -1.0
+        } else {
+            let t11: f64 = if c1 {
+                let t12 = 1.0 + t6;
+                let t13 = t5 * t5;
+                let t14 = 0.5 * t13;
+                let t15 = t12 + t14;
+                let t16 = -t15;
+                t16
+            } else {
+                let t17: f64 = if c2 {
+                    t2
+                } else {
+                    let t18: f64 = if c3 {
+                        let t19 = 1.0 + t9;
+                        let t20 = t8 * t8;
+                        let t21 = 0.5 * t20;
+                        let t22 = t19 + t21;
+                        t22
+                    } else {
+                        1.0
+                    };
+                    t18
+                };
+                t17
+            };
+            t11
+        };
+        let t23: f64 = if c0 {
+            0.0
+        } else {
+            let t24: f64 = if c1 {
+                let t25 = -3.0 * t5;
+                let t26 = -2.0 * t6;
+                let t27 = t25 + t26;
+                let t28 = -t27;
+                t28
+            } else {
+                let t29: f64 = if c2 {
+                    1.0
+                } else {
+                    let t30: f64 = if c3 {
+                        let t31 = 3.0 * t8;
+                        let t32 = 2.0 * t9;
+                        let t33 = t31 + t32;
+                        t33
+                    } else {
+                        0.0
+                    };
+                    t30
+                };
+                t29
+            };
+            t24
+        };
+        let c4: bool = t3 < -1.5;
+        let c5: bool = t3 < -0.5;
+        let t34 = -1.5 - t3;
+        let t35 = t34 * t34;
+        let t36 = t34 * t35;
+        let c6: bool = t3 <= 0.5;
+        let c7: bool = t3 <= 1.5;
+        let t37 = t3 + -1.5;
+        let t38 = t37 * t37;
+        let t39 = t37 * t38;
+        let t40: f64 = if c4 {
+            -1.0
+        } else {
+            let t41: f64 = if c5 {
+                let t42 = 1.0 + t36;
+                let t43 = t35 * t35;
+                let t44 = 0.5 * t43;
+                let t45 = t42 + t44;
+                let t46 = -t45;
+                t46
+            } else {
+                let t47: f64 = if c6 {
+                    t3
+                } else {
+                    let t48: f64 = if c7 {
+                        let t49 = 1.0 + t39;
+                        let t50 = t38 * t38;
+                        let t51 = 0.5 * t50;
+                        let t52 = t49 + t51;
+                        t52
+                    } else {
+                        1.0
+                    };
+                    t48
+                };
+                t47
+            };
+            t41
+        };
+        let t53: f64 = if c4 {
+            0.0
+        } else {
+            let t54: f64 = if c5 {
+                let t55 = -3.0 * t35;
+                let t56 = -2.0 * t36;
+                let t57 = t55 + t56;
+                let t58 = -t57;
+                t58
+            } else {
+                let t59: f64 = if c6 {
+                    1.0
+                } else {
+                    let t60: f64 = if c7 {
+                        let t61 = 3.0 * t38;
+                        let t62 = 2.0 * t39;
+                        let t63 = t61 + t62;
+                        t63
+                    } else {
+                        0.0
+                    };
+                    t60
+                };
+                t59
+            };
+            t54
+        };
+        let t64 = state.v[0] - p_star[1][0];
+        let c8: bool = t64 < -2.0;
+        let t65 = t64 * t64;
+        let t66 = t64 * t65;
+        let t67 = 4.0 * t66;
+        let t68 = 28.0 * t64;
+        let c9: bool = t64 < -1.0;
+        let t69 = 1.0 + t64;
+        let t70 = t69 * t69;
+        let c10: bool = t64 <= 1.0;
+        let c11: bool = t64 <= 2.0;
+        let t71 = -1.0 + t64;
+        let t72 = t71 * t71;
+        let t73: f64 = if c8 {
+            let t74 = 18.0 * t65;
+            let t75 = t67 + t74;
+            let t76 = t75 + t68;
+            let t77 = 15.0 + t76;
+            let t78 = 0.041666666666666664 * t77;
+            t78
+        } else {
+            let t79: f64 = if c9 {
+                let t80 = t70 * t70;
+                let t81 = -0.041666666666666664 * t80;
+                t81
+            } else {
+                let t82: f64 = if c10 {
+                    0.0
+                } else {
+                    let t83: f64 = if c11 {
+                        let t84 = t72 * t72;
+                        let t85 = 0.041666666666666664 * t84;
+                        t85
+                    } else {
+                        let t86 = -18.0 * t65;
+                        let t87 = t67 + t86;
+                        let t88 = t68 + t87;
+                        let t89 = -15.0 + t88;
+                        let t90 = 0.041666666666666664 * t89;
+                        t90
+                    };
+                    t83
+                };
+                t82
+            };
+            t79
+        };
+        let t91 = t64 + t73;
+        let t92 = 12.0 * t65;
+        let t93: f64 = if c8 {
+            let t94 = 36.0 * t64;
+            let t95 = t92 + t94;
+            let t96 = 28.0 + t95;
+            let t97 = 0.041666666666666664 * t96;
+            t97
+        } else {
+            let t98: f64 = if c9 {
+                let t99 = t69 * t70;
+                let t100 = -0.16666666666666666 * t99;
+                t100
+            } else {
+                let t101: f64 = if c10 {
+                    0.0
+                } else {
+                    let t102: f64 = if c11 {
+                        let t103 = t71 * t72;
+                        let t104 = 0.16666666666666666 * t103;
+                        t104
+                    } else {
+                        let t105 = -36.0 * t64;
+                        let t106 = t92 + t105;
+                        let t107 = 28.0 + t106;
+                        let t108 = 0.041666666666666664 * t107;
+                        t108
+                    };
+                    t102
+                };
+                t101
+            };
+            t98
+        };
+        let t109 = 1.0 + t93;
+        let t110 = t10 + t91;
+        let c12: bool = t110 < -1.5;
+        let c13: bool = t110 < -0.5;
+        let t111 = -1.5 - t110;
+        let t112 = t111 * t111;
+        let c14: bool = t110 <= 0.5;
+        let c15: bool = t110 <= 1.5;
+        let t113 = -1.5 + t110;
+        let t114 = t113 * t113;
+        let t115: f64 = if c12 {
+            -1.0
+        } else {
+            let t116: f64 = if c13 {
+                let t117 = t111 * t112;
+                let t118 = 1.0 + t117;
+                let t119 = t112 * t112;
+                let t120 = 0.5 * t119;
+                let t121 = t118 + t120;
+                let t122 = -t121;
+                t122
+            } else {
+                let t123: f64 = if c14 {
+                    t110
+                } else {
+                    let t124: f64 = if c15 {
+                        let t125 = t113 * t114;
+                        let t126 = 1.0 + t125;
+                        let t127 = t114 * t114;
+                        let t128 = 0.5 * t127;
+                        let t129 = t126 + t128;
+                        t129
+                    } else {
+                        1.0
+                    };
+                    t124
+                };
+                t123
+            };
+            t116
+        };
+        let c16: bool = (t64 >= -1.0) && (c10);
+        let t130 = t10 + t64;
+        let t131 = 1.0 / t130;
+        let t132 = t73 * t131;
+        let t133 = 1.0 + t132;
+        let t134 = 1.0 / t133;
+        let t135: f64 = if c16 { 1.0 } else { t134 };
+        let t136 = params.k * t135;
+        let t137 = t10 * t136;
+        let t138 = 1.0 / t109;
+        let t139 = t137 * t138;
+        let t140 = t115 + t139;
+        let t141 = t23 * t64;
+        let t142 = t138 * t141;
+        let t143 = t140 + t142;
+        let t144 = p_star[2][0] - t143;
+        let t145 = state.v[1] - p_star[1][1];
+        let c17: bool = t145 < -2.0;
+        let t146 = t145 * t145;
+        let t147 = t145 * t146;
+        let t148 = 4.0 * t147;
+        let t149 = 28.0 * t145;
+        let c18: bool = t145 < -1.0;
+        let t150 = 1.0 + t145;
+        let t151 = t150 * t150;
+        let c19: bool = t145 <= 1.0;
+        let c20: bool = t145 <= 2.0;
+        let t152 = -1.0 + t145;
+        let t153 = t152 * t152;
+        let t154: f64 = if c17 {
+            let t155 = 18.0 * t146;
+            let t156 = t148 + t155;
+            let t157 = t156 + t149;
+            let t158 = 15.0 + t157;
+            let t159 = 0.041666666666666664 * t158;
+            t159
+        } else {
+            let t160: f64 = if c18 {
+                let t161 = t151 * t151;
+                let t162 = -0.041666666666666664 * t161;
+                t162
+            } else {
+                let t163: f64 = if c19 {
+                    0.0
+                } else {
+                    let t164: f64 = if c20 {
+                        let t165 = t153 * t153;
+                        let t166 = 0.041666666666666664 * t165;
+                        t166
+                    } else {
+                        let t167 = -18.0 * t146;
+                        let t168 = t148 + t167;
+                        let t169 = t149 + t168;
+                        let t170 = -15.0 + t169;
+                        let t171 = 0.041666666666666664 * t170;
+                        t171
+                    };
+                    t164
+                };
+                t163
+            };
+            t160
+        };
+        let t172 = t145 + t154;
+        let t173 = 12.0 * t146;
+        let t174: f64 = if c17 {
+            let t175 = 36.0 * t145;
+            let t176 = t173 + t175;
+            let t177 = 28.0 + t176;
+            let t178 = 0.041666666666666664 * t177;
+            t178
+        } else {
+            let t179: f64 = if c18 {
+                let t180 = t150 * t151;
+                let t181 = -0.16666666666666666 * t180;
+                t181
+            } else {
+                let t182: f64 = if c19 {
+                    0.0
+                } else {
+                    let t183: f64 = if c20 {
+                        let t184 = t152 * t153;
+                        let t185 = 0.16666666666666666 * t184;
+                        t185
+                    } else {
+                        let t186 = -36.0 * t145;
+                        let t187 = t173 + t186;
+                        let t188 = 28.0 + t187;
+                        let t189 = 0.041666666666666664 * t188;
+                        t189
+                    };
+                    t183
+                };
+                t182
+            };
+            t179
+        };
+        let t190 = 1.0 + t174;
+        let t191 = t40 + t172;
+        let c21: bool = t191 < -1.5;
+        let c22: bool = t191 < -0.5;
+        let t192 = -1.5 - t191;
+        let t193 = t192 * t192;
+        let c23: bool = t191 <= 0.5;
+        let c24: bool = t191 <= 1.5;
+        let t194 = -1.5 + t191;
+        let t195 = t194 * t194;
+        let t196: f64 = if c21 {
+            -1.0
+        } else {
+            let t197: f64 = if c22 {
+                let t198 = t192 * t193;
+                let t199 = 1.0 + t198;
+                let t200 = t193 * t193;
+                let t201 = 0.5 * t200;
+                let t202 = t199 + t201;
+                let t203 = -t202;
+                t203
+            } else {
+                let t204: f64 = if c23 {
+                    t191
+                } else {
+                    let t205: f64 = if c24 {
+                        let t206 = t194 * t195;
+                        let t207 = 1.0 + t206;
+                        let t208 = t195 * t195;
+                        let t209 = 0.5 * t208;
+                        let t210 = t207 + t209;
+                        t210
+                    } else {
+                        1.0
+                    };
+                    t205
+                };
+                t204
+            };
+            t197
+        };
+        let c25: bool = (t145 >= -1.0) && (c19);
+        let t211 = t40 + t145;
+        let t212 = 1.0 / t211;
+        let t213 = t154 * t212;
+        let t214 = 1.0 + t213;
+        let t215 = 1.0 / t214;
+        let t216: f64 = if c25 { 1.0 } else { t215 };
+        let t217 = params.k * t216;
+        let t218 = t40 * t217;
+        let t219 = 1.0 / t190;
+        let t220 = t218 * t219;
+        let t221 = t196 + t220;
+        let t222 = t53 * t145;
+        let t223 = t219 * t222;
+        let t224 = t221 + t223;
+        let t225 = params.g - t224;
+        let t226 = p_star[2][1] + t225;
+        let t227 = t0 * t144;
+        let t228 = t1 * t226;
+        let t229 = t228 - t227;
+        let t230 = t144 * t144;
+        let t231 = t226 * t226;
+        let t232 = t230 + t231;
+        let t233 = libm::sqrt(t232);
+        let t234 = 1.0 / t233;
+        let t235 = t144 * t234;
+        let t236 = t226 * t234;
+        let t237 = t4 * t64;
+        let t238 = t5 * t64;
+        let t239 = t4 * t237;
+        let t240 = -2.0 * t239;
+        let t241 = t240 - t238;
+        let t242 = t7 * t64;
+        let t243 = t8 * t64;
+        let t244 = t7 * t242;
+        let t245 = 2.0 * t244;
+        let t246 = t243 + t245;
+        let t247: f64 = if c0 {
+            0.0
+        } else {
+            let t248: f64 = if c1 {
+                let t249 = t5 * t237;
+                let t250 = -2.0 * t249;
+                let t251 = t241 + t250;
+                let t252 = -t251;
+                t252
+            } else {
+                let t253: f64 = if c2 {
+                    t64
+                } else {
+                    let t254: f64 = if c3 {
+                        let t255 = t8 * t242;
+                        let t256 = 2.0 * t255;
+                        let t257 = t246 + t256;
+                        t257
+                    } else {
+                        0.0
+                    };
+                    t254
+                };
+                t253
+            };
+            t248
+        };
+        let t258: f64 = if c0 {
+            0.0
+        } else {
+            let t259: f64 = if c1 {
+                let t260 = 6.0 * t237;
+                let t261 = -2.0 * t241;
+                let t262 = t260 + t261;
+                let t263 = -t262;
+                t263
+            } else {
+                let t264: f64 = if c2 {
+                    0.0
+                } else {
+                    let t265: f64 = if c3 {
+                        let t266 = 6.0 * t242;
+                        let t267 = 2.0 * t246;
+                        let t268 = t266 + t267;
+                        t268
+                    } else {
+                        0.0
+                    };
+                    t265
+                };
+                t264
+            };
+            t259
+        };
+        let t269 = t136 * t247;
+        let t270 = t138 * t138;
+        let t271 = t64 * t258;
+        let t272 = t0 * t229;
+        let t273 = p_star[2][0] + t272;
+        let t274 = t64 * t273;
+        let t275 = t65 * t273;
+        let t276 = t64 * t274;
+        let t277 = -2.0 * t276;
+        let t278 = t277 - t275;
+        let t279 = 4.0 * t278;
+        let t280 = -28.0 * t273;
+        let t281 = t69 * t273;
+        let t282 = t71 * t273;
+        let t283: f64 = if c8 {
+            let t284 = -36.0 * t274;
+            let t285 = t279 + t284;
+            let t286 = t285 + t280;
+            let t287 = 0.041666666666666664 * t286;
+            t287
+        } else {
+            let t288: f64 = if c9 {
+                let t289 = t70 * t281;
+                let t290 = 0.16666666666666666 * t289;
+                t290
+            } else {
+                let t291: f64 = if c10 {
+                    0.0
+                } else {
+                    let t292: f64 = if c11 {
+                        let t293 = t72 * t282;
+                        let t294 = -0.16666666666666666 * t293;
+                        t294
+                    } else {
+                        let t295 = 36.0 * t274;
+                        let t296 = t279 + t295;
+                        let t297 = t280 + t296;
+                        let t298 = 0.041666666666666664 * t297;
+                        t298
+                    };
+                    t292
+                };
+                t291
+            };
+            t288
+        };
+        let t299 = -24.0 * t274;
+        let t300: f64 = if c8 {
+            let t301 = -36.0 * t273;
+            let t302 = t299 + t301;
+            let t303 = 0.041666666666666664 * t302;
+            t303
+        } else {
+            let t304: f64 = if c9 {
+                let t305 = t70 * t273;
+                let t306 = t69 * t281;
+                let t307 = -2.0 * t306;
+                let t308 = t307 - t305;
+                let t309 = -0.16666666666666666 * t308;
+                t309
+            } else {
+                let t310: f64 = if c10 {
+                    0.0
+                } else {
+                    let t311: f64 = if c11 {
+                        let t312 = t72 * t273;
+                        let t313 = t71 * t282;
+                        let t314 = -2.0 * t313;
+                        let t315 = t314 - t312;
+                        let t316 = 0.16666666666666666 * t315;
+                        t316
+                    } else {
+                        let t317 = 36.0 * t273;
+                        let t318 = t299 + t317;
+                        let t319 = 0.041666666666666664 * t318;
+                        t319
+                    };
+                    t311
+                };
+                t310
+            };
+            t304
+        };
+        let t320: f64 = if c12 {
+            0.0
+        } else {
+            let t321 = t283 - t273;
+            let t322 = t247 + t321;
+            let t323: f64 = if c13 {
+                let t324 = t111 * t322;
+                let t325 = t112 * t322;
+                let t326 = t111 * t324;
+                let t327 = -2.0 * t326;
+                let t328 = t327 - t325;
+                let t329 = t112 * t324;
+                let t330 = -2.0 * t329;
+                let t331 = t328 + t330;
+                let t332 = -t331;
+                t332
+            } else {
+                let t333: f64 = if c14 {
+                    t322
+                } else {
+                    let t334: f64 = if c15 {
+                        let t335 = t113 * t322;
+                        let t336 = t114 * t322;
+                        let t337 = t113 * t335;
+                        let t338 = 2.0 * t337;
+                        let t339 = t336 + t338;
+                        let t340 = t114 * t335;
+                        let t341 = 2.0 * t340;
+                        let t342 = t339 + t341;
+                        t342
+                    } else {
+                        0.0
+                    };
+                    t334
+                };
+                t333
+            };
+            t323
+        };
+        let t343: f64 = if c16 {
+            0.0
+        } else {
+            let t344 = t131 * t131;
+            let t345 = t134 * t134;
+            let t346 = t247 - t273;
+            let t347 = t344 * t346;
+            let t348 = t131 * t283;
+            let t349 = t73 * t347;
+            let t350 = t348 - t349;
+            let t351 = t345 * t350;
+            let t352 = -t351;
+            t352
+        };
+        let t353 = params.k * t343;
+        let t354 = t10 * t353;
+        let t355 = t269 + t354;
+        let t356 = t270 * t300;
+        let t357 = t138 * t355;
+        let t358 = t137 * t356;
+        let t359 = t357 - t358;
+        let t360 = t320 + t359;
+        let t361 = t23 * t273;
+        let t362 = t271 - t361;
+        let t363 = t141 * t356;
+        let t364 = t138 * t362;
+        let t365 = t364 - t363;
+        let t366 = t360 + t365;
+        let t367 = p_star[3][0] - t366;
+        let t368 = t34 * t145;
+        let t369 = t35 * t145;
+        let t370 = t34 * t368;
+        let t371 = -2.0 * t370;
+        let t372 = t371 - t369;
+        let t373 = t37 * t145;
+        let t374 = t38 * t145;
+        let t375 = t37 * t373;
+        let t376 = 2.0 * t375;
+        let t377 = t374 + t376;
+        let t378: f64 = if c4 {
+            0.0
+        } else {
+            let t379: f64 = if c5 {
+                let t380 = t35 * t368;
+                let t381 = -2.0 * t380;
+                let t382 = t372 + t381;
+                let t383 = -t382;
+                t383
+            } else {
+                let t384: f64 = if c6 {
+                    t145
+                } else {
+                    let t385: f64 = if c7 {
+                        let t386 = t38 * t373;
+                        let t387 = 2.0 * t386;
+                        let t388 = t377 + t387;
+                        t388
+                    } else {
+                        0.0
+                    };
+                    t385
+                };
+                t384
+            };
+            t379
+        };
+        let t389: f64 = if c4 {
+            0.0
+        } else {
+            let t390: f64 = if c5 {
+                let t391 = 6.0 * t368;
+                let t392 = -2.0 * t372;
+                let t393 = t391 + t392;
+                let t394 = -t393;
+                t394
+            } else {
+                let t395: f64 = if c6 {
+                    0.0
+                } else {
+                    let t396: f64 = if c7 {
+                        let t397 = 6.0 * t373;
+                        let t398 = 2.0 * t377;
+                        let t399 = t397 + t398;
+                        t399
+                    } else {
+                        0.0
+                    };
+                    t396
+                };
+                t395
+            };
+            t390
+        };
+        let t400 = t217 * t378;
+        let t401 = t219 * t219;
+        let t402 = t145 * t389;
+        let t403 = t1 * t229;
+        let t404 = t403 - params.g;
+        let t405 = t404 - p_star[2][1];
+        let t406 = t145 * t405;
+        let t407 = t146 * t405;
+        let t408 = t145 * t406;
+        let t409 = 2.0 * t408;
+        let t410 = t407 + t409;
+        let t411 = 4.0 * t410;
+        let t412 = 28.0 * t405;
+        let t413 = t150 * t405;
+        let t414 = t152 * t405;
+        let t415: f64 = if c17 {
+            let t416 = 36.0 * t406;
+            let t417 = t411 + t416;
+            let t418 = t417 + t412;
+            let t419 = 0.041666666666666664 * t418;
+            t419
+        } else {
+            let t420: f64 = if c18 {
+                let t421 = t151 * t413;
+                let t422 = -0.16666666666666666 * t421;
+                t422
+            } else {
+                let t423: f64 = if c19 {
+                    0.0
+                } else {
+                    let t424: f64 = if c20 {
+                        let t425 = t153 * t414;
+                        let t426 = 0.16666666666666666 * t425;
+                        t426
+                    } else {
+                        let t427 = -36.0 * t406;
+                        let t428 = t411 + t427;
+                        let t429 = t412 + t428;
+                        let t430 = 0.041666666666666664 * t429;
+                        t430
+                    };
+                    t424
+                };
+                t423
+            };
+            t420
+        };
+        let t431 = 24.0 * t406;
+        let t432: f64 = if c17 {
+            let t433 = 36.0 * t405;
+            let t434 = t431 + t433;
+            let t435 = 0.041666666666666664 * t434;
+            t435
+        } else {
+            let t436: f64 = if c18 {
+                let t437 = t151 * t405;
+                let t438 = t150 * t413;
+                let t439 = 2.0 * t438;
+                let t440 = t437 + t439;
+                let t441 = -0.16666666666666666 * t440;
+                t441
+            } else {
+                let t442: f64 = if c19 {
+                    0.0
+                } else {
+                    let t443: f64 = if c20 {
+                        let t444 = t153 * t405;
+                        let t445 = t152 * t414;
+                        let t446 = 2.0 * t445;
+                        let t447 = t444 + t446;
+                        let t448 = 0.16666666666666666 * t447;
+                        t448
+                    } else {
+                        let t449 = -36.0 * t405;
+                        let t450 = t431 + t449;
+                        let t451 = 0.041666666666666664 * t450;
+                        t451
+                    };
+                    t443
+                };
+                t442
+            };
+            t436
+        };
+        let t452: f64 = if c21 {
+            0.0
+        } else {
+            let t453 = t405 + t415;
+            let t454 = t378 + t453;
+            let t455: f64 = if c22 {
+                let t456 = t192 * t454;
+                let t457 = t193 * t454;
+                let t458 = t192 * t456;
+                let t459 = -2.0 * t458;
+                let t460 = t459 - t457;
+                let t461 = t193 * t456;
+                let t462 = -2.0 * t461;
+                let t463 = t460 + t462;
+                let t464 = -t463;
+                t464
+            } else {
+                let t465: f64 = if c23 {
+                    t454
+                } else {
+                    let t466: f64 = if c24 {
+                        let t467 = t194 * t454;
+                        let t468 = t195 * t454;
+                        let t469 = t194 * t467;
+                        let t470 = 2.0 * t469;
+                        let t471 = t468 + t470;
+                        let t472 = t195 * t467;
+                        let t473 = 2.0 * t472;
+                        let t474 = t471 + t473;
+                        t474
+                    } else {
+                        0.0
+                    };
+                    t466
+                };
+                t465
+            };
+            t455
+        };
+        let t475: f64 = if c25 {
+            0.0
+        } else {
+            let t476 = t212 * t212;
+            let t477 = t215 * t215;
+            let t478 = t378 + t405;
+            let t479 = t476 * t478;
+            let t480 = t212 * t415;
+            let t481 = t154 * t479;
+            let t482 = t480 - t481;
+            let t483 = t477 * t482;
+            let t484 = -t483;
+            t484
+        };
+        let t485 = params.k * t475;
+        let t486 = t40 * t485;
+        let t487 = t400 + t486;
+        let t488 = t401 * t432;
+        let t489 = t219 * t487;
+        let t490 = t218 * t488;
+        let t491 = t489 - t490;
+        let t492 = t452 + t491;
+        let t493 = t53 * t405;
+        let t494 = t402 + t493;
+        let t495 = t222 * t488;
+        let t496 = t219 * t494;
+        let t497 = t496 - t495;
+        let t498 = t492 + t497;
+        let t499 = p_star[3][1] - t498;
+        let t500 = t234 * t234;
+        let t501 = t144 * t367;
+        let t502 = t226 * t499;
+        let t503 = t501 + t502;
+        let t504 = t234 * t503;
+        let t505 = t500 * t504;
+        let t506 = t234 * t367;
+        let t507 = t144 * t505;
+        let t508 = t506 - t507;
+        let t509 = t234 * t499;
+        let t510 = t226 * t505;
+        let t511 = t509 - t510;
+        let t512 = t1 * t235;
+        let t513 = t0 * t236;
+        let t514 = t512 + t513;
+        let t515 = params.k_r * t514;
+        let t516 = t235 * t511;
+        let t517 = t236 * t508;
+        let t518 = t517 - t516;
+        let t519 = t515 + t518;
+        let t520 = t233 / params.w;
+        let t521 = t109 * t110;
+        let t522 = t190 * t191;
+        let t523 = t1 * t521;
+        let t524 = t0 * t522;
+        let t525 = t523 + t524;
+        let t526 = t520 * t525;
+        let t527 = t526 - t519;
+        Command {
+            thrust: t229,
+            omega: t527,
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 2]; 4],
+    ) -> Command<f32> {
+        let t0 = libm::sinf(state.theta);
+        let t1 = libm::cosf(state.theta);
+        let t2 = state.p[0] - p_star[0][0];
+        let t3 = state.p[1] - p_star[0][1];
+        let c0: bool = t2 < -1.5;
+        let c1: bool = t2 < -0.5;
+        let t4 = -1.5 - t2;
+        let t5 = t4 * t4;
+        let t6 = t4 * t5;
+        let c2: bool = t2 <= 0.5;
+        let c3: bool = t2 <= 1.5;
+        let t7 = t2 + -1.5;
+        let t8 = t7 * t7;
+        let t9 = t7 * t8;
+        let t10: f32 = if c0 {
+            -1.0
+        } else {
+            let t11: f32 = if c1 {
+                let t12 = 1.0 + t6;
+                let t13 = t5 * t5;
+                let t14 = 0.5 * t13;
+                let t15 = t12 + t14;
+                let t16 = -t15;
+                t16
+            } else {
+                let t17: f32 = if c2 {
+                    t2
+                } else {
+                    let t18: f32 = if c3 {
+                        let t19 = 1.0 + t9;
+                        let t20 = t8 * t8;
+                        let t21 = 0.5 * t20;
+                        let t22 = t19 + t21;
+                        t22
+                    } else {
+                        1.0
+                    };
+                    t18
+                };
+                t17
+            };
+            t11
+        };
+        let t23: f32 = if c0 {
+            0.0
+        } else {
+            let t24: f32 = if c1 {
+                let t25 = -3.0 * t5;
+                let t26 = -2.0 * t6;
+                let t27 = t25 + t26;
+                let t28 = -t27;
+                t28
+            } else {
+                let t29: f32 = if c2 {
+                    1.0
+                } else {
+                    let t30: f32 = if c3 {
+                        let t31 = 3.0 * t8;
+                        let t32 = 2.0 * t9;
+                        let t33 = t31 + t32;
+                        t33
+                    } else {
+                        0.0
+                    };
+                    t30
+                };
+                t29
+            };
+            t24
+        };
+        let c4: bool = t3 < -1.5;
+        let c5: bool = t3 < -0.5;
+        let t34 = -1.5 - t3;
+        let t35 = t34 * t34;
+        let t36 = t34 * t35;
+        let c6: bool = t3 <= 0.5;
+        let c7: bool = t3 <= 1.5;
+        let t37 = t3 + -1.5;
+        let t38 = t37 * t37;
+        let t39 = t37 * t38;
+        let t40: f32 = if c4 {
+            -1.0
+        } else {
+            let t41: f32 = if c5 {
+                let t42 = 1.0 + t36;
+                let t43 = t35 * t35;
+                let t44 = 0.5 * t43;
+                let t45 = t42 + t44;
+                let t46 = -t45;
+                t46
+            } else {
+                let t47: f32 = if c6 {
+                    t3
+                } else {
+                    let t48: f32 = if c7 {
+                        let t49 = 1.0 + t39;
+                        let t50 = t38 * t38;
+                        let t51 = 0.5 * t50;
+                        let t52 = t49 + t51;
+                        t52
+                    } else {
+                        1.0
+                    };
+                    t48
+                };
+                t47
+            };
+            t41
+        };
+        let t53: f32 = if c4 {
+            0.0
+        } else {
+            let t54: f32 = if c5 {
+                let t55 = -3.0 * t35;
+                let t56 = -2.0 * t36;
+                let t57 = t55 + t56;
+                let t58 = -t57;
+                t58
+            } else {
+                let t59: f32 = if c6 {
+                    1.0
+                } else {
+                    let t60: f32 = if c7 {
+                        let t61 = 3.0 * t38;
+                        let t62 = 2.0 * t39;
+                        let t63 = t61 + t62;
+                        t63
+                    } else {
+                        0.0
+                    };
+                    t60
+                };
+                t59
+            };
+            t54
+        };
+        let t64 = state.v[0] - p_star[1][0];
+        let c8: bool = t64 < -2.0;
+        let t65 = t64 * t64;
+        let t66 = t64 * t65;
+        let t67 = 4.0 * t66;
+        let t68 = 28.0 * t64;
+        let c9: bool = t64 < -1.0;
+        let t69 = 1.0 + t64;
+        let t70 = t69 * t69;
+        let c10: bool = t64 <= 1.0;
+        let c11: bool = t64 <= 2.0;
+        let t71 = -1.0 + t64;
+        let t72 = t71 * t71;
+        let t73: f32 = if c8 {
+            let t74 = 18.0 * t65;
+            let t75 = t67 + t74;
+            let t76 = t75 + t68;
+            let t77 = 15.0 + t76;
+            let t78 = 0.041666668 * t77;
+            t78
+        } else {
+            let t79: f32 = if c9 {
+                let t80 = t70 * t70;
+                let t81 = -0.041666668 * t80;
+                t81
+            } else {
+                let t82: f32 = if c10 {
+                    0.0
+                } else {
+                    let t83: f32 = if c11 {
+                        let t84 = t72 * t72;
+                        let t85 = 0.041666668 * t84;
+                        t85
+                    } else {
+                        let t86 = -18.0 * t65;
+                        let t87 = t67 + t86;
+                        let t88 = t68 + t87;
+                        let t89 = -15.0 + t88;
+                        let t90 = 0.041666668 * t89;
+                        t90
+                    };
+                    t83
+                };
+                t82
+            };
+            t79
+        };
+        let t91 = t64 + t73;
+        let t92 = 12.0 * t65;
+        let t93: f32 = if c8 {
+            let t94 = 36.0 * t64;
+            let t95 = t92 + t94;
+            let t96 = 28.0 + t95;
+            let t97 = 0.041666668 * t96;
+            t97
+        } else {
+            let t98: f32 = if c9 {
+                let t99 = t69 * t70;
+                let t100 = -0.16666667 * t99;
+                t100
+            } else {
+                let t101: f32 = if c10 {
+                    0.0
+                } else {
+                    let t102: f32 = if c11 {
+                        let t103 = t71 * t72;
+                        let t104 = 0.16666667 * t103;
+                        t104
+                    } else {
+                        let t105 = -36.0 * t64;
+                        let t106 = t92 + t105;
+                        let t107 = 28.0 + t106;
+                        let t108 = 0.041666668 * t107;
+                        t108
+                    };
+                    t102
+                };
+                t101
+            };
+            t98
+        };
+        let t109 = 1.0 + t93;
+        let t110 = t10 + t91;
+        let c12: bool = t110 < -1.5;
+        let c13: bool = t110 < -0.5;
+        let t111 = -1.5 - t110;
+        let t112 = t111 * t111;
+        let c14: bool = t110 <= 0.5;
+        let c15: bool = t110 <= 1.5;
+        let t113 = -1.5 + t110;
+        let t114 = t113 * t113;
+        let t115: f32 = if c12 {
+            -1.0
+        } else {
+            let t116: f32 = if c13 {
+                let t117 = t111 * t112;
+                let t118 = 1.0 + t117;
+                let t119 = t112 * t112;
+                let t120 = 0.5 * t119;
+                let t121 = t118 + t120;
+                let t122 = -t121;
+                t122
+            } else {
+                let t123: f32 = if c14 {
+                    t110
+                } else {
+                    let t124: f32 = if c15 {
+                        let t125 = t113 * t114;
+                        let t126 = 1.0 + t125;
+                        let t127 = t114 * t114;
+                        let t128 = 0.5 * t127;
+                        let t129 = t126 + t128;
+                        t129
+                    } else {
+                        1.0
+                    };
+                    t124
+                };
+                t123
+            };
+            t116
+        };
+        let c16: bool = (t64 >= -1.0) && (c10);
+        let t130 = t10 + t64;
+        let t131 = 1.0 / t130;
+        let t132 = t73 * t131;
+        let t133 = 1.0 + t132;
+        let t134 = 1.0 / t133;
+        let t135: f32 = if c16 { 1.0 } else { t134 };
+        let t136 = params.k * t135;
+        let t137 = t10 * t136;
+        let t138 = 1.0 / t109;
+        let t139 = t137 * t138;
+        let t140 = t115 + t139;
+        let t141 = t23 * t64;
+        let t142 = t138 * t141;
+        let t143 = t140 + t142;
+        let t144 = p_star[2][0] - t143;
+        let t145 = state.v[1] - p_star[1][1];
+        let c17: bool = t145 < -2.0;
+        let t146 = t145 * t145;
+        let t147 = t145 * t146;
+        let t148 = 4.0 * t147;
+        let t149 = 28.0 * t145;
+        let c18: bool = t145 < -1.0;
+        let t150 = 1.0 + t145;
+        let t151 = t150 * t150;
+        let c19: bool = t145 <= 1.0;
+        let c20: bool = t145 <= 2.0;
+        let t152 = -1.0 + t145;
+        let t153 = t152 * t152;
+        let t154: f32 = if c17 {
+            let t155 = 18.0 * t146;
+            let t156 = t148 + t155;
+            let t157 = t156 + t149;
+            let t158 = 15.0 + t157;
+            let t159 = 0.041666668 * t158;
+            t159
+        } else {
+            let t160: f32 = if c18 {
+                let t161 = t151 * t151;
+                let t162 = -0.041666668 * t161;
+                t162
+            } else {
+                let t163: f32 = if c19 {
+                    0.0
+                } else {
+                    let t164: f32 = if c20 {
+                        let t165 = t153 * t153;
+                        let t166 = 0.041666668 * t165;
+                        t166
+                    } else {
+                        let t167 = -18.0 * t146;
+                        let t168 = t148 + t167;
+                        let t169 = t149 + t168;
+                        let t170 = -15.0 + t169;
+                        let t171 = 0.041666668 * t170;
+                        t171
+                    };
+                    t164
+                };
+                t163
+            };
+            t160
+        };
+        let t172 = t145 + t154;
+        let t173 = 12.0 * t146;
+        let t174: f32 = if c17 {
+            let t175 = 36.0 * t145;
+            let t176 = t173 + t175;
+            let t177 = 28.0 + t176;
+            let t178 = 0.041666668 * t177;
+            t178
+        } else {
+            let t179: f32 = if c18 {
+                let t180 = t150 * t151;
+                let t181 = -0.16666667 * t180;
+                t181
+            } else {
+                let t182: f32 = if c19 {
+                    0.0
+                } else {
+                    let t183: f32 = if c20 {
+                        let t184 = t152 * t153;
+                        let t185 = 0.16666667 * t184;
+                        t185
+                    } else {
+                        let t186 = -36.0 * t145;
+                        let t187 = t173 + t186;
+                        let t188 = 28.0 + t187;
+                        let t189 = 0.041666668 * t188;
+                        t189
+                    };
+                    t183
+                };
+                t182
+            };
+            t179
+        };
+        let t190 = 1.0 + t174;
+        let t191 = t40 + t172;
+        let c21: bool = t191 < -1.5;
+        let c22: bool = t191 < -0.5;
+        let t192 = -1.5 - t191;
+        let t193 = t192 * t192;
+        let c23: bool = t191 <= 0.5;
+        let c24: bool = t191 <= 1.5;
+        let t194 = -1.5 + t191;
+        let t195 = t194 * t194;
+        let t196: f32 = if c21 {
+            -1.0
+        } else {
+            let t197: f32 = if c22 {
+                let t198 = t192 * t193;
+                let t199 = 1.0 + t198;
+                let t200 = t193 * t193;
+                let t201 = 0.5 * t200;
+                let t202 = t199 + t201;
+                let t203 = -t202;
+                t203
+            } else {
+                let t204: f32 = if c23 {
+                    t191
+                } else {
+                    let t205: f32 = if c24 {
+                        let t206 = t194 * t195;
+                        let t207 = 1.0 + t206;
+                        let t208 = t195 * t195;
+                        let t209 = 0.5 * t208;
+                        let t210 = t207 + t209;
+                        t210
+                    } else {
+                        1.0
+                    };
+                    t205
+                };
+                t204
+            };
+            t197
+        };
+        let c25: bool = (t145 >= -1.0) && (c19);
+        let t211 = t40 + t145;
+        let t212 = 1.0 / t211;
+        let t213 = t154 * t212;
+        let t214 = 1.0 + t213;
+        let t215 = 1.0 / t214;
+        let t216: f32 = if c25 { 1.0 } else { t215 };
+        let t217 = params.k * t216;
+        let t218 = t40 * t217;
+        let t219 = 1.0 / t190;
+        let t220 = t218 * t219;
+        let t221 = t196 + t220;
+        let t222 = t53 * t145;
+        let t223 = t219 * t222;
+        let t224 = t221 + t223;
+        let t225 = params.g - t224;
+        let t226 = p_star[2][1] + t225;
+        let t227 = t0 * t144;
+        let t228 = t1 * t226;
+        let t229 = t228 - t227;
+        let t230 = t144 * t144;
+        let t231 = t226 * t226;
+        let t232 = t230 + t231;
+        let t233 = libm::sqrtf(t232);
+        let t234 = 1.0 / t233;
+        let t235 = t144 * t234;
+        let t236 = t226 * t234;
+        let t237 = t4 * t64;
+        let t238 = t5 * t64;
+        let t239 = t4 * t237;
+        let t240 = -2.0 * t239;
+        let t241 = t240 - t238;
+        let t242 = t7 * t64;
+        let t243 = t8 * t64;
+        let t244 = t7 * t242;
+        let t245 = 2.0 * t244;
+        let t246 = t243 + t245;
+        let t247: f32 = if c0 {
+            0.0
+        } else {
+            let t248: f32 = if c1 {
+                let t249 = t5 * t237;
+                let t250 = -2.0 * t249;
+                let t251 = t241 + t250;
+                let t252 = -t251;
+                t252
+            } else {
+                let t253: f32 = if c2 {
+                    t64
+                } else {
+                    let t254: f32 = if c3 {
+                        let t255 = t8 * t242;
+                        let t256 = 2.0 * t255;
+                        let t257 = t246 + t256;
+                        t257
+                    } else {
+                        0.0
+                    };
+                    t254
+                };
+                t253
+            };
+            t248
+        };
+        let t258: f32 = if c0 {
+            0.0
+        } else {
+            let t259: f32 = if c1 {
+                let t260 = 6.0 * t237;
+                let t261 = -2.0 * t241;
+                let t262 = t260 + t261;
+                let t263 = -t262;
+                t263
+            } else {
+                let t264: f32 = if c2 {
+                    0.0
+                } else {
+                    let t265: f32 = if c3 {
+                        let t266 = 6.0 * t242;
+                        let t267 = 2.0 * t246;
+                        let t268 = t266 + t267;
+                        t268
+                    } else {
+                        0.0
+                    };
+                    t265
+                };
+                t264
+            };
+            t259
+        };
+        let t269 = t136 * t247;
+        let t270 = t138 * t138;
+        let t271 = t64 * t258;
+        let t272 = t0 * t229;
+        let t273 = p_star[2][0] + t272;
+        let t274 = t64 * t273;
+        let t275 = t65 * t273;
+        let t276 = t64 * t274;
+        let t277 = -2.0 * t276;
+        let t278 = t277 - t275;
+        let t279 = 4.0 * t278;
+        let t280 = -28.0 * t273;
+        let t281 = t69 * t273;
+        let t282 = t71 * t273;
+        let t283: f32 = if c8 {
+            let t284 = -36.0 * t274;
+            let t285 = t279 + t284;
+            let t286 = t285 + t280;
+            let t287 = 0.041666668 * t286;
+            t287
+        } else {
+            let t288: f32 = if c9 {
+                let t289 = t70 * t281;
+                let t290 = 0.16666667 * t289;
+                t290
+            } else {
+                let t291: f32 = if c10 {
+                    0.0
+                } else {
+                    let t292: f32 = if c11 {
+                        let t293 = t72 * t282;
+                        let t294 = -0.16666667 * t293;
+                        t294
+                    } else {
+                        let t295 = 36.0 * t274;
+                        let t296 = t279 + t295;
+                        let t297 = t280 + t296;
+                        let t298 = 0.041666668 * t297;
+                        t298
+                    };
+                    t292
+                };
+                t291
+            };
+            t288
+        };
+        let t299 = -24.0 * t274;
+        let t300: f32 = if c8 {
+            let t301 = -36.0 * t273;
+            let t302 = t299 + t301;
+            let t303 = 0.041666668 * t302;
+            t303
+        } else {
+            let t304: f32 = if c9 {
+                let t305 = t70 * t273;
+                let t306 = t69 * t281;
+                let t307 = -2.0 * t306;
+                let t308 = t307 - t305;
+                let t309 = -0.16666667 * t308;
+                t309
+            } else {
+                let t310: f32 = if c10 {
+                    0.0
+                } else {
+                    let t311: f32 = if c11 {
+                        let t312 = t72 * t273;
+                        let t313 = t71 * t282;
+                        let t314 = -2.0 * t313;
+                        let t315 = t314 - t312;
+                        let t316 = 0.16666667 * t315;
+                        t316
+                    } else {
+                        let t317 = 36.0 * t273;
+                        let t318 = t299 + t317;
+                        let t319 = 0.041666668 * t318;
+                        t319
+                    };
+                    t311
+                };
+                t310
+            };
+            t304
+        };
+        let t320: f32 = if c12 {
+            0.0
+        } else {
+            let t321 = t283 - t273;
+            let t322 = t247 + t321;
+            let t323: f32 = if c13 {
+                let t324 = t111 * t322;
+                let t325 = t112 * t322;
+                let t326 = t111 * t324;
+                let t327 = -2.0 * t326;
+                let t328 = t327 - t325;
+                let t329 = t112 * t324;
+                let t330 = -2.0 * t329;
+                let t331 = t328 + t330;
+                let t332 = -t331;
+                t332
+            } else {
+                let t333: f32 = if c14 {
+                    t322
+                } else {
+                    let t334: f32 = if c15 {
+                        let t335 = t113 * t322;
+                        let t336 = t114 * t322;
+                        let t337 = t113 * t335;
+                        let t338 = 2.0 * t337;
+                        let t339 = t336 + t338;
+                        let t340 = t114 * t335;
+                        let t341 = 2.0 * t340;
+                        let t342 = t339 + t341;
+                        t342
+                    } else {
+                        0.0
+                    };
+                    t334
+                };
+                t333
+            };
+            t323
+        };
+        let t343: f32 = if c16 {
+            0.0
+        } else {
+            let t344 = t131 * t131;
+            let t345 = t134 * t134;
+            let t346 = t247 - t273;
+            let t347 = t344 * t346;
+            let t348 = t131 * t283;
+            let t349 = t73 * t347;
+            let t350 = t348 - t349;
+            let t351 = t345 * t350;
+            let t352 = -t351;
+            t352
+        };
+        let t353 = params.k * t343;
+        let t354 = t10 * t353;
+        let t355 = t269 + t354;
+        let t356 = t270 * t300;
+        let t357 = t138 * t355;
+        let t358 = t137 * t356;
+        let t359 = t357 - t358;
+        let t360 = t320 + t359;
+        let t361 = t23 * t273;
+        let t362 = t271 - t361;
+        let t363 = t141 * t356;
+        let t364 = t138 * t362;
+        let t365 = t364 - t363;
+        let t366 = t360 + t365;
+        let t367 = p_star[3][0] - t366;
+        let t368 = t34 * t145;
+        let t369 = t35 * t145;
+        let t370 = t34 * t368;
+        let t371 = -2.0 * t370;
+        let t372 = t371 - t369;
+        let t373 = t37 * t145;
+        let t374 = t38 * t145;
+        let t375 = t37 * t373;
+        let t376 = 2.0 * t375;
+        let t377 = t374 + t376;
+        let t378: f32 = if c4 {
+            0.0
+        } else {
+            let t379: f32 = if c5 {
+                let t380 = t35 * t368;
+                let t381 = -2.0 * t380;
+                let t382 = t372 + t381;
+                let t383 = -t382;
+                t383
+            } else {
+                let t384: f32 = if c6 {
+                    t145
+                } else {
+                    let t385: f32 = if c7 {
+                        let t386 = t38 * t373;
+                        let t387 = 2.0 * t386;
+                        let t388 = t377 + t387;
+                        t388
+                    } else {
+                        0.0
+                    };
+                    t385
+                };
+                t384
+            };
+            t379
+        };
+        let t389: f32 = if c4 {
+            0.0
+        } else {
+            let t390: f32 = if c5 {
+                let t391 = 6.0 * t368;
+                let t392 = -2.0 * t372;
+                let t393 = t391 + t392;
+                let t394 = -t393;
+                t394
+            } else {
+                let t395: f32 = if c6 {
+                    0.0
+                } else {
+                    let t396: f32 = if c7 {
+                        let t397 = 6.0 * t373;
+                        let t398 = 2.0 * t377;
+                        let t399 = t397 + t398;
+                        t399
+                    } else {
+                        0.0
+                    };
+                    t396
+                };
+                t395
+            };
+            t390
+        };
+        let t400 = t217 * t378;
+        let t401 = t219 * t219;
+        let t402 = t145 * t389;
+        let t403 = t1 * t229;
+        let t404 = t403 - params.g;
+        let t405 = t404 - p_star[2][1];
+        let t406 = t145 * t405;
+        let t407 = t146 * t405;
+        let t408 = t145 * t406;
+        let t409 = 2.0 * t408;
+        let t410 = t407 + t409;
+        let t411 = 4.0 * t410;
+        let t412 = 28.0 * t405;
+        let t413 = t150 * t405;
+        let t414 = t152 * t405;
+        let t415: f32 = if c17 {
+            let t416 = 36.0 * t406;
+            let t417 = t411 + t416;
+            let t418 = t417 + t412;
+            let t419 = 0.041666668 * t418;
+            t419
+        } else {
+            let t420: f32 = if c18 {
+                let t421 = t151 * t413;
+                let t422 = -0.16666667 * t421;
+                t422
+            } else {
+                let t423: f32 = if c19 {
+                    0.0
+                } else {
+                    let t424: f32 = if c20 {
+                        let t425 = t153 * t414;
+                        let t426 = 0.16666667 * t425;
+                        t426
+                    } else {
+                        let t427 = -36.0 * t406;
+                        let t428 = t411 + t427;
+                        let t429 = t412 + t428;
+                        let t430 = 0.041666668 * t429;
+                        t430
+                    };
+                    t424
+                };
+                t423
+            };
+            t420
+        };
+        let t431 = 24.0 * t406;
+        let t432: f32 = if c17 {
+            let t433 = 36.0 * t405;
+            let t434 = t431 + t433;
+            let t435 = 0.041666668 * t434;
+            t435
+        } else {
+            let t436: f32 = if c18 {
+                let t437 = t151 * t405;
+                let t438 = t150 * t413;
+                let t439 = 2.0 * t438;
+                let t440 = t437 + t439;
+                let t441 = -0.16666667 * t440;
+                t441
+            } else {
+                let t442: f32 = if c19 {
+                    0.0
+                } else {
+                    let t443: f32 = if c20 {
+                        let t444 = t153 * t405;
+                        let t445 = t152 * t414;
+                        let t446 = 2.0 * t445;
+                        let t447 = t444 + t446;
+                        let t448 = 0.16666667 * t447;
+                        t448
+                    } else {
+                        let t449 = -36.0 * t405;
+                        let t450 = t431 + t449;
+                        let t451 = 0.041666668 * t450;
+                        t451
+                    };
+                    t443
+                };
+                t442
+            };
+            t436
+        };
+        let t452: f32 = if c21 {
+            0.0
+        } else {
+            let t453 = t405 + t415;
+            let t454 = t378 + t453;
+            let t455: f32 = if c22 {
+                let t456 = t192 * t454;
+                let t457 = t193 * t454;
+                let t458 = t192 * t456;
+                let t459 = -2.0 * t458;
+                let t460 = t459 - t457;
+                let t461 = t193 * t456;
+                let t462 = -2.0 * t461;
+                let t463 = t460 + t462;
+                let t464 = -t463;
+                t464
+            } else {
+                let t465: f32 = if c23 {
+                    t454
+                } else {
+                    let t466: f32 = if c24 {
+                        let t467 = t194 * t454;
+                        let t468 = t195 * t454;
+                        let t469 = t194 * t467;
+                        let t470 = 2.0 * t469;
+                        let t471 = t468 + t470;
+                        let t472 = t195 * t467;
+                        let t473 = 2.0 * t472;
+                        let t474 = t471 + t473;
+                        t474
+                    } else {
+                        0.0
+                    };
+                    t466
+                };
+                t465
+            };
+            t455
+        };
+        let t475: f32 = if c25 {
+            0.0
+        } else {
+            let t476 = t212 * t212;
+            let t477 = t215 * t215;
+            let t478 = t378 + t405;
+            let t479 = t476 * t478;
+            let t480 = t212 * t415;
+            let t481 = t154 * t479;
+            let t482 = t480 - t481;
+            let t483 = t477 * t482;
+            let t484 = -t483;
+            t484
+        };
+        let t485 = params.k * t475;
+        let t486 = t40 * t485;
+        let t487 = t400 + t486;
+        let t488 = t401 * t432;
+        let t489 = t219 * t487;
+        let t490 = t218 * t488;
+        let t491 = t489 - t490;
+        let t492 = t452 + t491;
+        let t493 = t53 * t405;
+        let t494 = t402 + t493;
+        let t495 = t222 * t488;
+        let t496 = t219 * t494;
+        let t497 = t496 - t495;
+        let t498 = t492 + t497;
+        let t499 = p_star[3][1] - t498;
+        let t500 = t234 * t234;
+        let t501 = t144 * t367;
+        let t502 = t226 * t499;
+        let t503 = t501 + t502;
+        let t504 = t234 * t503;
+        let t505 = t500 * t504;
+        let t506 = t234 * t367;
+        let t507 = t144 * t505;
+        let t508 = t506 - t507;
+        let t509 = t234 * t499;
+        let t510 = t226 * t505;
+        let t511 = t509 - t510;
+        let t512 = t1 * t235;
+        let t513 = t0 * t236;
+        let t514 = t512 + t513;
+        let t515 = params.k_r * t514;
+        let t516 = t235 * t511;
+        let t517 = t236 * t508;
+        let t518 = t517 - t516;
+        let t519 = t515 + t518;
+        let t520 = t233 / params.w;
+        let t521 = t109 * t110;
+        let t522 = t190 * t191;
+        let t523 = t1 * t521;
+        let t524 = t0 * t522;
+        let t525 = t523 + t524;
+        let t526 = t520 * t525;
+        let t527 = t526 - t519;
+        Command {
+            thrust: t229,
+            omega: t527,
+        }
+    }
 }
 /// `quad2d` with law = `bounded`, shaping = `smooth`.
 pub mod bounded_smooth {
@@ -2676,7 +4636,7 @@ pub mod bounded_smooth {
         pub w: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 441;
     /// Evaluates every output in `f64`.
@@ -3889,6 +5849,1114 @@ pub mod bounded_smooth {
             lyapunov_dot_formula: t440,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 396;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Command<f64> {
+        let t0 = libm::sin(state.theta);
+        let t1 = libm::cos(state.theta);
+        let t2 = state.p[0] - p_star[0][0];
+        let t3 = state.p[1] - p_star[0][1];
+        let t4 = t2 * t2;
+        let t5 = 1.0 + t4;
+        let t6 = libm::sqrt(t5);
+        let t7 = 1.0 / t6;
+        let t8 = t2 * t7;
+        let t9 = t7 * t7;
+        let t10 = t8 * t9;
+        let t11 = t2 * t10;
+        let t12 = t7 - t11;
+        let t13 = t3 * t3;
+        let t14 = 1.0 + t13;
+        let t15 = libm::sqrt(t14);
+        let t16 = 1.0 / t15;
+        let t17 = t3 * t16;
+        let t18 = t16 * t16;
+        let t19 = t17 * t18;
+        let t20 = t3 * t19;
+        let t21 = t16 - t20;
+        let t22 = state.v[0] - p_star[1][0];
+        let c0: bool = t22 < -2.0;
+        let t23 = t22 * t22;
+        let t24 = t22 * t23;
+        let t25 = 4.0 * t24;
+        let t26 = 28.0 * t22;
+        let c1: bool = t22 < -1.0;
+        let t27 = 1.0 + t22;
+        let t28 = t27 * t27;
+        let c2: bool = t22 <= 1.0;
+        let c3: bool = t22 <= 2.0;
+        let t29 = -1.0 + t22;
+        let t30 = t29 * t29;
+        let t31: f64 = if c0 {
+            let t32 = 18.0 * t23;
+            let t33 = t25 + t32;
+            let t34 = t33 + t26;
+            let t35 = 15.0 + t34;
+            let t36 = 0.041666666666666664 * t35;
+            t36
+        } else {
+            let t37: f64 = if c1 {
+                let t38 = t28 * t28;
+                let t39 = -0.041666666666666664 * t38;
+                t39
+            } else {
+                let t40: f64 = if c2 {
+                    0.0
+                } else {
+                    let t41: f64 = if c3 {
+                        let t42 = t30 * t30;
+                        let t43 = 0.041666666666666664 * t42;
+                        t43
+                    } else {
+                        let t44 = -18.0 * t23;
+                        let t45 = t25 + t44;
+                        let t46 = t26 + t45;
+                        let t47 = -15.0 + t46;
+                        let t48 = 0.041666666666666664 * t47;
+                        t48
+                    };
+                    t41
+                };
+                t40
+            };
+            t37
+        };
+        let t49 = t22 + t31;
+        let t50 = 12.0 * t23;
+        let t51: f64 = if c0 {
+            let t52 = 36.0 * t22;
+            let t53 = t50 + t52;
+            let t54 = 28.0 + t53;
+            let t55 = 0.041666666666666664 * t54;
+            t55
+        } else {
+            let t56: f64 = if c1 {
+                let t57 = t27 * t28;
+                let t58 = -0.16666666666666666 * t57;
+                t58
+            } else {
+                let t59: f64 = if c2 {
+                    0.0
+                } else {
+                    let t60: f64 = if c3 {
+                        let t61 = t29 * t30;
+                        let t62 = 0.16666666666666666 * t61;
+                        t62
+                    } else {
+                        let t63 = -36.0 * t22;
+                        let t64 = t50 + t63;
+                        let t65 = 28.0 + t64;
+                        let t66 = 0.041666666666666664 * t65;
+                        t66
+                    };
+                    t60
+                };
+                t59
+            };
+            t56
+        };
+        let t67 = 1.0 + t51;
+        let t68 = t8 + t49;
+        let t69 = t68 * t68;
+        let t70 = 1.0 + t69;
+        let t71 = libm::sqrt(t70);
+        let t72 = 1.0 / t71;
+        let t73 = t68 * t72;
+        let c4: bool = (t22 >= -1.0) && (c2);
+        let t74 = t8 + t22;
+        let t75 = 1.0 / t74;
+        let t76 = t31 * t75;
+        let t77 = 1.0 + t76;
+        let t78 = 1.0 / t77;
+        let t79: f64 = if c4 { 1.0 } else { t78 };
+        let t80 = params.k * t79;
+        let t81 = t8 * t80;
+        let t82 = 1.0 / t67;
+        let t83 = t81 * t82;
+        let t84 = t73 + t83;
+        let t85 = t12 * t22;
+        let t86 = t82 * t85;
+        let t87 = t84 + t86;
+        let t88 = p_star[2][0] - t87;
+        let t89 = state.v[1] - p_star[1][1];
+        let c5: bool = t89 < -2.0;
+        let t90 = t89 * t89;
+        let t91 = t89 * t90;
+        let t92 = 4.0 * t91;
+        let t93 = 28.0 * t89;
+        let c6: bool = t89 < -1.0;
+        let t94 = 1.0 + t89;
+        let t95 = t94 * t94;
+        let c7: bool = t89 <= 1.0;
+        let c8: bool = t89 <= 2.0;
+        let t96 = -1.0 + t89;
+        let t97 = t96 * t96;
+        let t98: f64 = if c5 {
+            let t99 = 18.0 * t90;
+            let t100 = t92 + t99;
+            let t101 = t100 + t93;
+            let t102 = 15.0 + t101;
+            let t103 = 0.041666666666666664 * t102;
+            t103
+        } else {
+            let t104: f64 = if c6 {
+                let t105 = t95 * t95;
+                let t106 = -0.041666666666666664 * t105;
+                t106
+            } else {
+                let t107: f64 = if c7 {
+                    0.0
+                } else {
+                    let t108: f64 = if c8 {
+                        let t109 = t97 * t97;
+                        let t110 = 0.041666666666666664 * t109;
+                        t110
+                    } else {
+                        let t111 = -18.0 * t90;
+                        let t112 = t92 + t111;
+                        let t113 = t93 + t112;
+                        let t114 = -15.0 + t113;
+                        let t115 = 0.041666666666666664 * t114;
+                        t115
+                    };
+                    t108
+                };
+                t107
+            };
+            t104
+        };
+        let t116 = t89 + t98;
+        let t117 = 12.0 * t90;
+        let t118: f64 = if c5 {
+            let t119 = 36.0 * t89;
+            let t120 = t117 + t119;
+            let t121 = 28.0 + t120;
+            let t122 = 0.041666666666666664 * t121;
+            t122
+        } else {
+            let t123: f64 = if c6 {
+                let t124 = t94 * t95;
+                let t125 = -0.16666666666666666 * t124;
+                t125
+            } else {
+                let t126: f64 = if c7 {
+                    0.0
+                } else {
+                    let t127: f64 = if c8 {
+                        let t128 = t96 * t97;
+                        let t129 = 0.16666666666666666 * t128;
+                        t129
+                    } else {
+                        let t130 = -36.0 * t89;
+                        let t131 = t117 + t130;
+                        let t132 = 28.0 + t131;
+                        let t133 = 0.041666666666666664 * t132;
+                        t133
+                    };
+                    t127
+                };
+                t126
+            };
+            t123
+        };
+        let t134 = 1.0 + t118;
+        let t135 = t17 + t116;
+        let t136 = t135 * t135;
+        let t137 = 1.0 + t136;
+        let t138 = libm::sqrt(t137);
+        let t139 = 1.0 / t138;
+        let t140 = t135 * t139;
+        let c9: bool = (t89 >= -1.0) && (c7);
+        let t141 = t17 + t89;
+        let t142 = 1.0 / t141;
+        let t143 = t98 * t142;
+        let t144 = 1.0 + t143;
+        let t145 = 1.0 / t144;
+        let t146: f64 = if c9 { 1.0 } else { t145 };
+        let t147 = params.k * t146;
+        let t148 = t17 * t147;
+        let t149 = 1.0 / t134;
+        let t150 = t148 * t149;
+        let t151 = t140 + t150;
+        let t152 = t21 * t89;
+        let t153 = t149 * t152;
+        let t154 = t151 + t153;
+        let t155 = params.g - t154;
+        let t156 = p_star[2][1] + t155;
+        let t157 = t0 * t88;
+        let t158 = t1 * t156;
+        let t159 = t158 - t157;
+        let t160 = t88 * t88;
+        let t161 = t156 * t156;
+        let t162 = t160 + t161;
+        let t163 = libm::sqrt(t162);
+        let t164 = 1.0 / t163;
+        let t165 = t88 * t164;
+        let t166 = t156 * t164;
+        let t167 = t2 * t22;
+        let t168 = t7 * t167;
+        let t169 = t9 * t168;
+        let t170 = t7 * t22;
+        let t171 = t2 * t169;
+        let t172 = t170 - t171;
+        let t173 = t7 * t169;
+        let t174 = t9 * t172;
+        let t175 = t8 * t173;
+        let t176 = -2.0 * t175;
+        let t177 = t174 + t176;
+        let t178 = t10 * t22;
+        let t179 = t2 * t177;
+        let t180 = t178 + t179;
+        let t181 = t169 + t180;
+        let t182 = t72 * t72;
+        let t183 = t80 * t172;
+        let t184 = t82 * t82;
+        let t185 = t22 * t181;
+        let t186 = t0 * t159;
+        let t187 = p_star[2][0] + t186;
+        let t188 = t22 * t187;
+        let t189 = t23 * t187;
+        let t190 = t22 * t188;
+        let t191 = -2.0 * t190;
+        let t192 = t191 - t189;
+        let t193 = 4.0 * t192;
+        let t194 = -28.0 * t187;
+        let t195 = t27 * t187;
+        let t196 = t29 * t187;
+        let t197: f64 = if c0 {
+            let t198 = -36.0 * t188;
+            let t199 = t193 + t198;
+            let t200 = t199 + t194;
+            let t201 = 0.041666666666666664 * t200;
+            t201
+        } else {
+            let t202: f64 = if c1 {
+                let t203 = t28 * t195;
+                let t204 = 0.16666666666666666 * t203;
+                t204
+            } else {
+                let t205: f64 = if c2 {
+                    0.0
+                } else {
+                    let t206: f64 = if c3 {
+                        let t207 = t30 * t196;
+                        let t208 = -0.16666666666666666 * t207;
+                        t208
+                    } else {
+                        let t209 = 36.0 * t188;
+                        let t210 = t193 + t209;
+                        let t211 = t194 + t210;
+                        let t212 = 0.041666666666666664 * t211;
+                        t212
+                    };
+                    t206
+                };
+                t205
+            };
+            t202
+        };
+        let t213 = t197 - t187;
+        let t214 = -24.0 * t188;
+        let t215: f64 = if c0 {
+            let t216 = -36.0 * t187;
+            let t217 = t214 + t216;
+            let t218 = 0.041666666666666664 * t217;
+            t218
+        } else {
+            let t219: f64 = if c1 {
+                let t220 = t28 * t187;
+                let t221 = t27 * t195;
+                let t222 = -2.0 * t221;
+                let t223 = t222 - t220;
+                let t224 = -0.16666666666666666 * t223;
+                t224
+            } else {
+                let t225: f64 = if c2 {
+                    0.0
+                } else {
+                    let t226: f64 = if c3 {
+                        let t227 = t30 * t187;
+                        let t228 = t29 * t196;
+                        let t229 = -2.0 * t228;
+                        let t230 = t229 - t227;
+                        let t231 = 0.16666666666666666 * t230;
+                        t231
+                    } else {
+                        let t232 = 36.0 * t187;
+                        let t233 = t214 + t232;
+                        let t234 = 0.041666666666666664 * t233;
+                        t234
+                    };
+                    t226
+                };
+                t225
+            };
+            t219
+        };
+        let t235 = t172 + t213;
+        let t236 = t68 * t235;
+        let t237 = t72 * t236;
+        let t238 = t182 * t237;
+        let t239 = t72 * t235;
+        let t240 = t68 * t238;
+        let t241 = t239 - t240;
+        let t242: f64 = if c4 {
+            0.0
+        } else {
+            let t243 = t75 * t75;
+            let t244 = t78 * t78;
+            let t245 = t172 - t187;
+            let t246 = t243 * t245;
+            let t247 = t75 * t197;
+            let t248 = t31 * t246;
+            let t249 = t247 - t248;
+            let t250 = t244 * t249;
+            let t251 = -t250;
+            t251
+        };
+        let t252 = params.k * t242;
+        let t253 = t8 * t252;
+        let t254 = t183 + t253;
+        let t255 = t184 * t215;
+        let t256 = t82 * t254;
+        let t257 = t81 * t255;
+        let t258 = t256 - t257;
+        let t259 = t241 + t258;
+        let t260 = t12 * t187;
+        let t261 = t185 + t260;
+        let t262 = t85 * t255;
+        let t263 = t82 * t261;
+        let t264 = t262 + t263;
+        let t265 = t259 - t264;
+        let t266 = p_star[3][0] - t265;
+        let t267 = t3 * t89;
+        let t268 = t16 * t267;
+        let t269 = t18 * t268;
+        let t270 = t16 * t89;
+        let t271 = t3 * t269;
+        let t272 = t270 - t271;
+        let t273 = t16 * t269;
+        let t274 = t18 * t272;
+        let t275 = t17 * t273;
+        let t276 = -2.0 * t275;
+        let t277 = t274 + t276;
+        let t278 = t19 * t89;
+        let t279 = t3 * t277;
+        let t280 = t278 + t279;
+        let t281 = t269 + t280;
+        let t282 = t139 * t139;
+        let t283 = t147 * t272;
+        let t284 = t149 * t149;
+        let t285 = t89 * t281;
+        let t286 = t1 * t159;
+        let t287 = t286 - params.g;
+        let t288 = t287 - p_star[2][1];
+        let t289 = t89 * t288;
+        let t290 = t90 * t288;
+        let t291 = t89 * t289;
+        let t292 = 2.0 * t291;
+        let t293 = t290 + t292;
+        let t294 = 4.0 * t293;
+        let t295 = 28.0 * t288;
+        let t296 = t94 * t288;
+        let t297 = t96 * t288;
+        let t298: f64 = if c5 {
+            let t299 = 36.0 * t289;
+            let t300 = t294 + t299;
+            let t301 = t300 + t295;
+            let t302 = 0.041666666666666664 * t301;
+            t302
+        } else {
+            let t303: f64 = if c6 {
+                let t304 = t95 * t296;
+                let t305 = -0.16666666666666666 * t304;
+                t305
+            } else {
+                let t306: f64 = if c7 {
+                    0.0
+                } else {
+                    let t307: f64 = if c8 {
+                        let t308 = t97 * t297;
+                        let t309 = 0.16666666666666666 * t308;
+                        t309
+                    } else {
+                        let t310 = -36.0 * t289;
+                        let t311 = t294 + t310;
+                        let t312 = t295 + t311;
+                        let t313 = 0.041666666666666664 * t312;
+                        t313
+                    };
+                    t307
+                };
+                t306
+            };
+            t303
+        };
+        let t314 = t288 + t298;
+        let t315 = 24.0 * t289;
+        let t316: f64 = if c5 {
+            let t317 = 36.0 * t288;
+            let t318 = t315 + t317;
+            let t319 = 0.041666666666666664 * t318;
+            t319
+        } else {
+            let t320: f64 = if c6 {
+                let t321 = t95 * t288;
+                let t322 = t94 * t296;
+                let t323 = 2.0 * t322;
+                let t324 = t321 + t323;
+                let t325 = -0.16666666666666666 * t324;
+                t325
+            } else {
+                let t326: f64 = if c7 {
+                    0.0
+                } else {
+                    let t327: f64 = if c8 {
+                        let t328 = t97 * t288;
+                        let t329 = t96 * t297;
+                        let t330 = 2.0 * t329;
+                        let t331 = t328 + t330;
+                        let t332 = 0.16666666666666666 * t331;
+                        t332
+                    } else {
+                        let t333 = -36.0 * t288;
+                        let t334 = t315 + t333;
+                        let t335 = 0.041666666666666664 * t334;
+                        t335
+                    };
+                    t327
+                };
+                t326
+            };
+            t320
+        };
+        let t336 = t272 + t314;
+        let t337 = t135 * t336;
+        let t338 = t139 * t337;
+        let t339 = t282 * t338;
+        let t340 = t139 * t336;
+        let t341 = t135 * t339;
+        let t342 = t340 - t341;
+        let t343: f64 = if c9 {
+            0.0
+        } else {
+            let t344 = t142 * t142;
+            let t345 = t145 * t145;
+            let t346 = t272 + t288;
+            let t347 = t344 * t346;
+            let t348 = t142 * t298;
+            let t349 = t98 * t347;
+            let t350 = t348 - t349;
+            let t351 = t345 * t350;
+            let t352 = -t351;
+            t352
+        };
+        let t353 = params.k * t343;
+        let t354 = t17 * t353;
+        let t355 = t283 + t354;
+        let t356 = t284 * t316;
+        let t357 = t149 * t355;
+        let t358 = t148 * t356;
+        let t359 = t357 - t358;
+        let t360 = t342 + t359;
+        let t361 = t21 * t288;
+        let t362 = t361 - t285;
+        let t363 = t152 * t356;
+        let t364 = t149 * t362;
+        let t365 = t364 - t363;
+        let t366 = t360 + t365;
+        let t367 = p_star[3][1] - t366;
+        let t368 = t164 * t164;
+        let t369 = t88 * t266;
+        let t370 = t156 * t367;
+        let t371 = t369 + t370;
+        let t372 = t164 * t371;
+        let t373 = t368 * t372;
+        let t374 = t164 * t266;
+        let t375 = t88 * t373;
+        let t376 = t374 - t375;
+        let t377 = t164 * t367;
+        let t378 = t156 * t373;
+        let t379 = t377 - t378;
+        let t380 = t1 * t165;
+        let t381 = t0 * t166;
+        let t382 = t380 + t381;
+        let t383 = params.k_r * t382;
+        let t384 = t165 * t379;
+        let t385 = t166 * t376;
+        let t386 = t385 - t384;
+        let t387 = t383 + t386;
+        let t388 = t163 / params.w;
+        let t389 = t67 * t68;
+        let t390 = t134 * t135;
+        let t391 = t1 * t389;
+        let t392 = t0 * t390;
+        let t393 = t391 + t392;
+        let t394 = t388 * t393;
+        let t395 = t394 - t387;
+        Command {
+            thrust: t159,
+            omega: t395,
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 2]; 4],
+    ) -> Command<f32> {
+        let t0 = libm::sinf(state.theta);
+        let t1 = libm::cosf(state.theta);
+        let t2 = state.p[0] - p_star[0][0];
+        let t3 = state.p[1] - p_star[0][1];
+        let t4 = t2 * t2;
+        let t5 = 1.0 + t4;
+        let t6 = libm::sqrtf(t5);
+        let t7 = 1.0 / t6;
+        let t8 = t2 * t7;
+        let t9 = t7 * t7;
+        let t10 = t8 * t9;
+        let t11 = t2 * t10;
+        let t12 = t7 - t11;
+        let t13 = t3 * t3;
+        let t14 = 1.0 + t13;
+        let t15 = libm::sqrtf(t14);
+        let t16 = 1.0 / t15;
+        let t17 = t3 * t16;
+        let t18 = t16 * t16;
+        let t19 = t17 * t18;
+        let t20 = t3 * t19;
+        let t21 = t16 - t20;
+        let t22 = state.v[0] - p_star[1][0];
+        let c0: bool = t22 < -2.0;
+        let t23 = t22 * t22;
+        let t24 = t22 * t23;
+        let t25 = 4.0 * t24;
+        let t26 = 28.0 * t22;
+        let c1: bool = t22 < -1.0;
+        let t27 = 1.0 + t22;
+        let t28 = t27 * t27;
+        let c2: bool = t22 <= 1.0;
+        let c3: bool = t22 <= 2.0;
+        let t29 = -1.0 + t22;
+        let t30 = t29 * t29;
+        let t31: f32 = if c0 {
+            let t32 = 18.0 * t23;
+            let t33 = t25 + t32;
+            let t34 = t33 + t26;
+            let t35 = 15.0 + t34;
+            let t36 = 0.041666668 * t35;
+            t36
+        } else {
+            let t37: f32 = if c1 {
+                let t38 = t28 * t28;
+                let t39 = -0.041666668 * t38;
+                t39
+            } else {
+                let t40: f32 = if c2 {
+                    0.0
+                } else {
+                    let t41: f32 = if c3 {
+                        let t42 = t30 * t30;
+                        let t43 = 0.041666668 * t42;
+                        t43
+                    } else {
+                        let t44 = -18.0 * t23;
+                        let t45 = t25 + t44;
+                        let t46 = t26 + t45;
+                        let t47 = -15.0 + t46;
+                        let t48 = 0.041666668 * t47;
+                        t48
+                    };
+                    t41
+                };
+                t40
+            };
+            t37
+        };
+        let t49 = t22 + t31;
+        let t50 = 12.0 * t23;
+        let t51: f32 = if c0 {
+            let t52 = 36.0 * t22;
+            let t53 = t50 + t52;
+            let t54 = 28.0 + t53;
+            let t55 = 0.041666668 * t54;
+            t55
+        } else {
+            let t56: f32 = if c1 {
+                let t57 = t27 * t28;
+                let t58 = -0.16666667 * t57;
+                t58
+            } else {
+                let t59: f32 = if c2 {
+                    0.0
+                } else {
+                    let t60: f32 = if c3 {
+                        let t61 = t29 * t30;
+                        let t62 = 0.16666667 * t61;
+                        t62
+                    } else {
+                        let t63 = -36.0 * t22;
+                        let t64 = t50 + t63;
+                        let t65 = 28.0 + t64;
+                        let t66 = 0.041666668 * t65;
+                        t66
+                    };
+                    t60
+                };
+                t59
+            };
+            t56
+        };
+        let t67 = 1.0 + t51;
+        let t68 = t8 + t49;
+        let t69 = t68 * t68;
+        let t70 = 1.0 + t69;
+        let t71 = libm::sqrtf(t70);
+        let t72 = 1.0 / t71;
+        let t73 = t68 * t72;
+        let c4: bool = (t22 >= -1.0) && (c2);
+        let t74 = t8 + t22;
+        let t75 = 1.0 / t74;
+        let t76 = t31 * t75;
+        let t77 = 1.0 + t76;
+        let t78 = 1.0 / t77;
+        let t79: f32 = if c4 { 1.0 } else { t78 };
+        let t80 = params.k * t79;
+        let t81 = t8 * t80;
+        let t82 = 1.0 / t67;
+        let t83 = t81 * t82;
+        let t84 = t73 + t83;
+        let t85 = t12 * t22;
+        let t86 = t82 * t85;
+        let t87 = t84 + t86;
+        let t88 = p_star[2][0] - t87;
+        let t89 = state.v[1] - p_star[1][1];
+        let c5: bool = t89 < -2.0;
+        let t90 = t89 * t89;
+        let t91 = t89 * t90;
+        let t92 = 4.0 * t91;
+        let t93 = 28.0 * t89;
+        let c6: bool = t89 < -1.0;
+        let t94 = 1.0 + t89;
+        let t95 = t94 * t94;
+        let c7: bool = t89 <= 1.0;
+        let c8: bool = t89 <= 2.0;
+        let t96 = -1.0 + t89;
+        let t97 = t96 * t96;
+        let t98: f32 = if c5 {
+            let t99 = 18.0 * t90;
+            let t100 = t92 + t99;
+            let t101 = t100 + t93;
+            let t102 = 15.0 + t101;
+            let t103 = 0.041666668 * t102;
+            t103
+        } else {
+            let t104: f32 = if c6 {
+                let t105 = t95 * t95;
+                let t106 = -0.041666668 * t105;
+                t106
+            } else {
+                let t107: f32 = if c7 {
+                    0.0
+                } else {
+                    let t108: f32 = if c8 {
+                        let t109 = t97 * t97;
+                        let t110 = 0.041666668 * t109;
+                        t110
+                    } else {
+                        let t111 = -18.0 * t90;
+                        let t112 = t92 + t111;
+                        let t113 = t93 + t112;
+                        let t114 = -15.0 + t113;
+                        let t115 = 0.041666668 * t114;
+                        t115
+                    };
+                    t108
+                };
+                t107
+            };
+            t104
+        };
+        let t116 = t89 + t98;
+        let t117 = 12.0 * t90;
+        let t118: f32 = if c5 {
+            let t119 = 36.0 * t89;
+            let t120 = t117 + t119;
+            let t121 = 28.0 + t120;
+            let t122 = 0.041666668 * t121;
+            t122
+        } else {
+            let t123: f32 = if c6 {
+                let t124 = t94 * t95;
+                let t125 = -0.16666667 * t124;
+                t125
+            } else {
+                let t126: f32 = if c7 {
+                    0.0
+                } else {
+                    let t127: f32 = if c8 {
+                        let t128 = t96 * t97;
+                        let t129 = 0.16666667 * t128;
+                        t129
+                    } else {
+                        let t130 = -36.0 * t89;
+                        let t131 = t117 + t130;
+                        let t132 = 28.0 + t131;
+                        let t133 = 0.041666668 * t132;
+                        t133
+                    };
+                    t127
+                };
+                t126
+            };
+            t123
+        };
+        let t134 = 1.0 + t118;
+        let t135 = t17 + t116;
+        let t136 = t135 * t135;
+        let t137 = 1.0 + t136;
+        let t138 = libm::sqrtf(t137);
+        let t139 = 1.0 / t138;
+        let t140 = t135 * t139;
+        let c9: bool = (t89 >= -1.0) && (c7);
+        let t141 = t17 + t89;
+        let t142 = 1.0 / t141;
+        let t143 = t98 * t142;
+        let t144 = 1.0 + t143;
+        let t145 = 1.0 / t144;
+        let t146: f32 = if c9 { 1.0 } else { t145 };
+        let t147 = params.k * t146;
+        let t148 = t17 * t147;
+        let t149 = 1.0 / t134;
+        let t150 = t148 * t149;
+        let t151 = t140 + t150;
+        let t152 = t21 * t89;
+        let t153 = t149 * t152;
+        let t154 = t151 + t153;
+        let t155 = params.g - t154;
+        let t156 = p_star[2][1] + t155;
+        let t157 = t0 * t88;
+        let t158 = t1 * t156;
+        let t159 = t158 - t157;
+        let t160 = t88 * t88;
+        let t161 = t156 * t156;
+        let t162 = t160 + t161;
+        let t163 = libm::sqrtf(t162);
+        let t164 = 1.0 / t163;
+        let t165 = t88 * t164;
+        let t166 = t156 * t164;
+        let t167 = t2 * t22;
+        let t168 = t7 * t167;
+        let t169 = t9 * t168;
+        let t170 = t7 * t22;
+        let t171 = t2 * t169;
+        let t172 = t170 - t171;
+        let t173 = t7 * t169;
+        let t174 = t9 * t172;
+        let t175 = t8 * t173;
+        let t176 = -2.0 * t175;
+        let t177 = t174 + t176;
+        let t178 = t10 * t22;
+        let t179 = t2 * t177;
+        let t180 = t178 + t179;
+        let t181 = t169 + t180;
+        let t182 = t72 * t72;
+        let t183 = t80 * t172;
+        let t184 = t82 * t82;
+        let t185 = t22 * t181;
+        let t186 = t0 * t159;
+        let t187 = p_star[2][0] + t186;
+        let t188 = t22 * t187;
+        let t189 = t23 * t187;
+        let t190 = t22 * t188;
+        let t191 = -2.0 * t190;
+        let t192 = t191 - t189;
+        let t193 = 4.0 * t192;
+        let t194 = -28.0 * t187;
+        let t195 = t27 * t187;
+        let t196 = t29 * t187;
+        let t197: f32 = if c0 {
+            let t198 = -36.0 * t188;
+            let t199 = t193 + t198;
+            let t200 = t199 + t194;
+            let t201 = 0.041666668 * t200;
+            t201
+        } else {
+            let t202: f32 = if c1 {
+                let t203 = t28 * t195;
+                let t204 = 0.16666667 * t203;
+                t204
+            } else {
+                let t205: f32 = if c2 {
+                    0.0
+                } else {
+                    let t206: f32 = if c3 {
+                        let t207 = t30 * t196;
+                        let t208 = -0.16666667 * t207;
+                        t208
+                    } else {
+                        let t209 = 36.0 * t188;
+                        let t210 = t193 + t209;
+                        let t211 = t194 + t210;
+                        let t212 = 0.041666668 * t211;
+                        t212
+                    };
+                    t206
+                };
+                t205
+            };
+            t202
+        };
+        let t213 = t197 - t187;
+        let t214 = -24.0 * t188;
+        let t215: f32 = if c0 {
+            let t216 = -36.0 * t187;
+            let t217 = t214 + t216;
+            let t218 = 0.041666668 * t217;
+            t218
+        } else {
+            let t219: f32 = if c1 {
+                let t220 = t28 * t187;
+                let t221 = t27 * t195;
+                let t222 = -2.0 * t221;
+                let t223 = t222 - t220;
+                let t224 = -0.16666667 * t223;
+                t224
+            } else {
+                let t225: f32 = if c2 {
+                    0.0
+                } else {
+                    let t226: f32 = if c3 {
+                        let t227 = t30 * t187;
+                        let t228 = t29 * t196;
+                        let t229 = -2.0 * t228;
+                        let t230 = t229 - t227;
+                        let t231 = 0.16666667 * t230;
+                        t231
+                    } else {
+                        let t232 = 36.0 * t187;
+                        let t233 = t214 + t232;
+                        let t234 = 0.041666668 * t233;
+                        t234
+                    };
+                    t226
+                };
+                t225
+            };
+            t219
+        };
+        let t235 = t172 + t213;
+        let t236 = t68 * t235;
+        let t237 = t72 * t236;
+        let t238 = t182 * t237;
+        let t239 = t72 * t235;
+        let t240 = t68 * t238;
+        let t241 = t239 - t240;
+        let t242: f32 = if c4 {
+            0.0
+        } else {
+            let t243 = t75 * t75;
+            let t244 = t78 * t78;
+            let t245 = t172 - t187;
+            let t246 = t243 * t245;
+            let t247 = t75 * t197;
+            let t248 = t31 * t246;
+            let t249 = t247 - t248;
+            let t250 = t244 * t249;
+            let t251 = -t250;
+            t251
+        };
+        let t252 = params.k * t242;
+        let t253 = t8 * t252;
+        let t254 = t183 + t253;
+        let t255 = t184 * t215;
+        let t256 = t82 * t254;
+        let t257 = t81 * t255;
+        let t258 = t256 - t257;
+        let t259 = t241 + t258;
+        let t260 = t12 * t187;
+        let t261 = t185 + t260;
+        let t262 = t85 * t255;
+        let t263 = t82 * t261;
+        let t264 = t262 + t263;
+        let t265 = t259 - t264;
+        let t266 = p_star[3][0] - t265;
+        let t267 = t3 * t89;
+        let t268 = t16 * t267;
+        let t269 = t18 * t268;
+        let t270 = t16 * t89;
+        let t271 = t3 * t269;
+        let t272 = t270 - t271;
+        let t273 = t16 * t269;
+        let t274 = t18 * t272;
+        let t275 = t17 * t273;
+        let t276 = -2.0 * t275;
+        let t277 = t274 + t276;
+        let t278 = t19 * t89;
+        let t279 = t3 * t277;
+        let t280 = t278 + t279;
+        let t281 = t269 + t280;
+        let t282 = t139 * t139;
+        let t283 = t147 * t272;
+        let t284 = t149 * t149;
+        let t285 = t89 * t281;
+        let t286 = t1 * t159;
+        let t287 = t286 - params.g;
+        let t288 = t287 - p_star[2][1];
+        let t289 = t89 * t288;
+        let t290 = t90 * t288;
+        let t291 = t89 * t289;
+        let t292 = 2.0 * t291;
+        let t293 = t290 + t292;
+        let t294 = 4.0 * t293;
+        let t295 = 28.0 * t288;
+        let t296 = t94 * t288;
+        let t297 = t96 * t288;
+        let t298: f32 = if c5 {
+            let t299 = 36.0 * t289;
+            let t300 = t294 + t299;
+            let t301 = t300 + t295;
+            let t302 = 0.041666668 * t301;
+            t302
+        } else {
+            let t303: f32 = if c6 {
+                let t304 = t95 * t296;
+                let t305 = -0.16666667 * t304;
+                t305
+            } else {
+                let t306: f32 = if c7 {
+                    0.0
+                } else {
+                    let t307: f32 = if c8 {
+                        let t308 = t97 * t297;
+                        let t309 = 0.16666667 * t308;
+                        t309
+                    } else {
+                        let t310 = -36.0 * t289;
+                        let t311 = t294 + t310;
+                        let t312 = t295 + t311;
+                        let t313 = 0.041666668 * t312;
+                        t313
+                    };
+                    t307
+                };
+                t306
+            };
+            t303
+        };
+        let t314 = t288 + t298;
+        let t315 = 24.0 * t289;
+        let t316: f32 = if c5 {
+            let t317 = 36.0 * t288;
+            let t318 = t315 + t317;
+            let t319 = 0.041666668 * t318;
+            t319
+        } else {
+            let t320: f32 = if c6 {
+                let t321 = t95 * t288;
+                let t322 = t94 * t296;
+                let t323 = 2.0 * t322;
+                let t324 = t321 + t323;
+                let t325 = -0.16666667 * t324;
+                t325
+            } else {
+                let t326: f32 = if c7 {
+                    0.0
+                } else {
+                    let t327: f32 = if c8 {
+                        let t328 = t97 * t288;
+                        let t329 = t96 * t297;
+                        let t330 = 2.0 * t329;
+                        let t331 = t328 + t330;
+                        let t332 = 0.16666667 * t331;
+                        t332
+                    } else {
+                        let t333 = -36.0 * t288;
+                        let t334 = t315 + t333;
+                        let t335 = 0.041666668 * t334;
+                        t335
+                    };
+                    t327
+                };
+                t326
+            };
+            t320
+        };
+        let t336 = t272 + t314;
+        let t337 = t135 * t336;
+        let t338 = t139 * t337;
+        let t339 = t282 * t338;
+        let t340 = t139 * t336;
+        let t341 = t135 * t339;
+        let t342 = t340 - t341;
+        let t343: f32 = if c9 {
+            0.0
+        } else {
+            let t344 = t142 * t142;
+            let t345 = t145 * t145;
+            let t346 = t272 + t288;
+            let t347 = t344 * t346;
+            let t348 = t142 * t298;
+            let t349 = t98 * t347;
+            let t350 = t348 - t349;
+            let t351 = t345 * t350;
+            let t352 = -t351;
+            t352
+        };
+        let t353 = params.k * t343;
+        let t354 = t17 * t353;
+        let t355 = t283 + t354;
+        let t356 = t284 * t316;
+        let t357 = t149 * t355;
+        let t358 = t148 * t356;
+        let t359 = t357 - t358;
+        let t360 = t342 + t359;
+        let t361 = t21 * t288;
+        let t362 = t361 - t285;
+        let t363 = t152 * t356;
+        let t364 = t149 * t362;
+        let t365 = t364 - t363;
+        let t366 = t360 + t365;
+        let t367 = p_star[3][1] - t366;
+        let t368 = t164 * t164;
+        let t369 = t88 * t266;
+        let t370 = t156 * t367;
+        let t371 = t369 + t370;
+        let t372 = t164 * t371;
+        let t373 = t368 * t372;
+        let t374 = t164 * t266;
+        let t375 = t88 * t373;
+        let t376 = t374 - t375;
+        let t377 = t164 * t367;
+        let t378 = t156 * t373;
+        let t379 = t377 - t378;
+        let t380 = t1 * t165;
+        let t381 = t0 * t166;
+        let t382 = t380 + t381;
+        let t383 = params.k_r * t382;
+        let t384 = t165 * t379;
+        let t385 = t166 * t376;
+        let t386 = t385 - t384;
+        let t387 = t383 + t386;
+        let t388 = t163 / params.w;
+        let t389 = t67 * t68;
+        let t390 = t134 * t135;
+        let t391 = t1 * t389;
+        let t392 = t0 * t390;
+        let t393 = t391 + t392;
+        let t394 = t388 * t393;
+        let t395 = t394 - t387;
+        Command {
+            thrust: t159,
+            omega: t395,
+        }
+    }
 }
 /// `quad2d` with law = `bounded`, shaping = `c3`.
 pub mod bounded_c3 {
@@ -3900,7 +6968,7 @@ pub mod bounded_c3 {
         pub w: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 851;
     /// Evaluates every output in `f64`.
@@ -6475,6 +9543,1962 @@ pub mod bounded_c3 {
             lyapunov: t707,
             lyapunov_dot: t841,
             lyapunov_dot_formula: t850,
+        }
+    }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 612;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> Command<f64> {
+        let t0 = libm::sin(state.theta);
+        let t1 = libm::cos(state.theta);
+        let t2 = state.p[0] - p_star[0][0];
+        let t3 = state.p[1] - p_star[0][1];
+        let c0: bool = t2 < -1.5;
+        let c1: bool = t2 < -0.5;
+        let t4 = -0.5 - t2;
+        let t5 = 1.0 - t4;
+        let t6 = t5 * t5;
+        let t7 = t6 * t6;
+        let t8 = t4 * t4;
+        let t9 = t4 + t8;
+        let t10 = 0.5 + t9;
+        let c2: bool = t2 <= 0.5;
+        let c3: bool = t2 <= 1.5;
+        let t11 = t2 + -0.5;
+        let t12 = 1.0 - t11;
+        let t13 = t12 * t12;
+        let t14 = t13 * t13;
+        let t15 = t11 * t11;
+        let t16 = t11 + t15;
+        let t17 = 0.5 + t16;
+        let t18: f64 = if c0 {
+            -1.0
+        } else {
+            let t19: f64 = if c1 {
+                let t20 = t7 * t10;
+                let t21 = 1.0 - t20;
+                let t22 = -t21;
+                t22
+            } else {
+                let t23: f64 = if c2 {
+                    t2
+                } else {
+                    let t24: f64 = if c3 {
+                        let t25 = t14 * t17;
+                        let t26 = 1.0 - t25;
+                        t26
+                    } else {
+                        1.0
+                    };
+                    t24
+                };
+                t23
+            };
+            t19
+        };
+        let t27 = t5 * t6;
+        let t28 = -2.0 * t4;
+        let t29 = -1.0 + t28;
+        let t30 = t12 * t13;
+        let t31 = 2.0 * t11;
+        let t32 = 1.0 + t31;
+        let t33: f64 = if c0 {
+            0.0
+        } else {
+            let t34: f64 = if c1 {
+                let t35 = t10 * t27;
+                let t36 = 4.0 * t35;
+                let t37 = t7 * t29;
+                let t38 = t36 + t37;
+                t38
+            } else {
+                let t39: f64 = if c2 {
+                    1.0
+                } else {
+                    let t40: f64 = if c3 {
+                        let t41 = t17 * t30;
+                        let t42 = -4.0 * t41;
+                        let t43 = t14 * t32;
+                        let t44 = t42 + t43;
+                        let t45 = -t44;
+                        t45
+                    } else {
+                        0.0
+                    };
+                    t40
+                };
+                t39
+            };
+            t34
+        };
+        let c4: bool = t3 < -1.5;
+        let c5: bool = t3 < -0.5;
+        let t46 = -0.5 - t3;
+        let t47 = 1.0 - t46;
+        let t48 = t47 * t47;
+        let t49 = t48 * t48;
+        let t50 = t46 * t46;
+        let t51 = t46 + t50;
+        let t52 = 0.5 + t51;
+        let c6: bool = t3 <= 0.5;
+        let c7: bool = t3 <= 1.5;
+        let t53 = t3 + -0.5;
+        let t54 = 1.0 - t53;
+        let t55 = t54 * t54;
+        let t56 = t55 * t55;
+        let t57 = t53 * t53;
+        let t58 = t53 + t57;
+        let t59 = 0.5 + t58;
+        let t60: f64 = if c4 {
+            -1.0
+        } else {
+            let t61: f64 = if c5 {
+                let t62 = t49 * t52;
+                let t63 = 1.0 - t62;
+                let t64 = -t63;
+                t64
+            } else {
+                let t65: f64 = if c6 {
+                    t3
+                } else {
+                    let t66: f64 = if c7 {
+                        let t67 = t56 * t59;
+                        let t68 = 1.0 - t67;
+                        t68
+                    } else {
+                        1.0
+                    };
+                    t66
+                };
+                t65
+            };
+            t61
+        };
+        let t69 = t47 * t48;
+        let t70 = -2.0 * t46;
+        let t71 = -1.0 + t70;
+        let t72 = t54 * t55;
+        let t73 = 2.0 * t53;
+        let t74 = 1.0 + t73;
+        let t75: f64 = if c4 {
+            0.0
+        } else {
+            let t76: f64 = if c5 {
+                let t77 = t52 * t69;
+                let t78 = 4.0 * t77;
+                let t79 = t49 * t71;
+                let t80 = t78 + t79;
+                t80
+            } else {
+                let t81: f64 = if c6 {
+                    1.0
+                } else {
+                    let t82: f64 = if c7 {
+                        let t83 = t59 * t72;
+                        let t84 = -4.0 * t83;
+                        let t85 = t56 * t74;
+                        let t86 = t84 + t85;
+                        let t87 = -t86;
+                        t87
+                    } else {
+                        0.0
+                    };
+                    t82
+                };
+                t81
+            };
+            t76
+        };
+        let t88 = state.v[0] - p_star[1][0];
+        let c8: bool = t88 < -2.0;
+        let t89 = t88 * t88;
+        let t90 = t88 * t89;
+        let t91 = 4.0 * t90;
+        let t92 = 28.0 * t88;
+        let c9: bool = t88 < -1.0;
+        let t93 = 1.0 + t88;
+        let t94 = t93 * t93;
+        let c10: bool = t88 <= 1.0;
+        let c11: bool = t88 <= 2.0;
+        let t95 = -1.0 + t88;
+        let t96 = t95 * t95;
+        let t97: f64 = if c8 {
+            let t98 = 18.0 * t89;
+            let t99 = t91 + t98;
+            let t100 = t99 + t92;
+            let t101 = 15.0 + t100;
+            let t102 = 0.041666666666666664 * t101;
+            t102
+        } else {
+            let t103: f64 = if c9 {
+                let t104 = t94 * t94;
+                let t105 = -0.041666666666666664 * t104;
+                t105
+            } else {
+                let t106: f64 = if c10 {
+                    0.0
+                } else {
+                    let t107: f64 = if c11 {
+                        let t108 = t96 * t96;
+                        let t109 = 0.041666666666666664 * t108;
+                        t109
+                    } else {
+                        let t110 = -18.0 * t89;
+                        let t111 = t91 + t110;
+                        let t112 = t92 + t111;
+                        let t113 = -15.0 + t112;
+                        let t114 = 0.041666666666666664 * t113;
+                        t114
+                    };
+                    t107
+                };
+                t106
+            };
+            t103
+        };
+        let t115 = t88 + t97;
+        let t116 = 12.0 * t89;
+        let t117: f64 = if c8 {
+            let t118 = 36.0 * t88;
+            let t119 = t116 + t118;
+            let t120 = 28.0 + t119;
+            let t121 = 0.041666666666666664 * t120;
+            t121
+        } else {
+            let t122: f64 = if c9 {
+                let t123 = t93 * t94;
+                let t124 = -0.16666666666666666 * t123;
+                t124
+            } else {
+                let t125: f64 = if c10 {
+                    0.0
+                } else {
+                    let t126: f64 = if c11 {
+                        let t127 = t95 * t96;
+                        let t128 = 0.16666666666666666 * t127;
+                        t128
+                    } else {
+                        let t129 = -36.0 * t88;
+                        let t130 = t116 + t129;
+                        let t131 = 28.0 + t130;
+                        let t132 = 0.041666666666666664 * t131;
+                        t132
+                    };
+                    t126
+                };
+                t125
+            };
+            t122
+        };
+        let t133 = 1.0 + t117;
+        let t134 = t18 + t115;
+        let c12: bool = t134 < -1.5;
+        let c13: bool = t134 < -0.5;
+        let t135 = -0.5 - t134;
+        let t136 = 1.0 - t135;
+        let t137 = t136 * t136;
+        let t138 = t137 * t137;
+        let t139 = t135 * t135;
+        let t140 = t135 + t139;
+        let t141 = 0.5 + t140;
+        let c14: bool = t134 <= 0.5;
+        let c15: bool = t134 <= 1.5;
+        let t142 = -0.5 + t134;
+        let t143 = 1.0 - t142;
+        let t144 = t143 * t143;
+        let t145 = t144 * t144;
+        let t146 = t142 * t142;
+        let t147 = t142 + t146;
+        let t148 = 0.5 + t147;
+        let t149: f64 = if c12 {
+            -1.0
+        } else {
+            let t150: f64 = if c13 {
+                let t151 = t138 * t141;
+                let t152 = 1.0 - t151;
+                let t153 = -t152;
+                t153
+            } else {
+                let t154: f64 = if c14 {
+                    t134
+                } else {
+                    let t155: f64 = if c15 {
+                        let t156 = t145 * t148;
+                        let t157 = 1.0 - t156;
+                        t157
+                    } else {
+                        1.0
+                    };
+                    t155
+                };
+                t154
+            };
+            t150
+        };
+        let c16: bool = (t88 >= -1.0) && (c10);
+        let t158 = t18 + t88;
+        let t159 = 1.0 / t158;
+        let t160 = t97 * t159;
+        let t161 = 1.0 + t160;
+        let t162 = 1.0 / t161;
+        let t163: f64 = if c16 { 1.0 } else { t162 };
+        let t164 = params.k * t163;
+        let t165 = t18 * t164;
+        let t166 = 1.0 / t133;
+        let t167 = t165 * t166;
+        let t168 = t149 + t167;
+        let t169 = t33 * t88;
+        let t170 = t166 * t169;
+        let t171 = t168 + t170;
+        let t172 = p_star[2][0] - t171;
+        let t173 = state.v[1] - p_star[1][1];
+        let c17: bool = t173 < -2.0;
+        let t174 = t173 * t173;
+        let t175 = t173 * t174;
+        let t176 = 4.0 * t175;
+        let t177 = 28.0 * t173;
+        let c18: bool = t173 < -1.0;
+        let t178 = 1.0 + t173;
+        let t179 = t178 * t178;
+        let c19: bool = t173 <= 1.0;
+        let c20: bool = t173 <= 2.0;
+        let t180 = -1.0 + t173;
+        let t181 = t180 * t180;
+        let t182: f64 = if c17 {
+            let t183 = 18.0 * t174;
+            let t184 = t176 + t183;
+            let t185 = t184 + t177;
+            let t186 = 15.0 + t185;
+            let t187 = 0.041666666666666664 * t186;
+            t187
+        } else {
+            let t188: f64 = if c18 {
+                let t189 = t179 * t179;
+                let t190 = -0.041666666666666664 * t189;
+                t190
+            } else {
+                let t191: f64 = if c19 {
+                    0.0
+                } else {
+                    let t192: f64 = if c20 {
+                        let t193 = t181 * t181;
+                        let t194 = 0.041666666666666664 * t193;
+                        t194
+                    } else {
+                        let t195 = -18.0 * t174;
+                        let t196 = t176 + t195;
+                        let t197 = t177 + t196;
+                        let t198 = -15.0 + t197;
+                        let t199 = 0.041666666666666664 * t198;
+                        t199
+                    };
+                    t192
+                };
+                t191
+            };
+            t188
+        };
+        let t200 = t173 + t182;
+        let t201 = 12.0 * t174;
+        let t202: f64 = if c17 {
+            let t203 = 36.0 * t173;
+            let t204 = t201 + t203;
+            let t205 = 28.0 + t204;
+            let t206 = 0.041666666666666664 * t205;
+            t206
+        } else {
+            let t207: f64 = if c18 {
+                let t208 = t178 * t179;
+                let t209 = -0.16666666666666666 * t208;
+                t209
+            } else {
+                let t210: f64 = if c19 {
+                    0.0
+                } else {
+                    let t211: f64 = if c20 {
+                        let t212 = t180 * t181;
+                        let t213 = 0.16666666666666666 * t212;
+                        t213
+                    } else {
+                        let t214 = -36.0 * t173;
+                        let t215 = t201 + t214;
+                        let t216 = 28.0 + t215;
+                        let t217 = 0.041666666666666664 * t216;
+                        t217
+                    };
+                    t211
+                };
+                t210
+            };
+            t207
+        };
+        let t218 = 1.0 + t202;
+        let t219 = t60 + t200;
+        let c21: bool = t219 < -1.5;
+        let c22: bool = t219 < -0.5;
+        let t220 = -0.5 - t219;
+        let t221 = 1.0 - t220;
+        let t222 = t221 * t221;
+        let t223 = t222 * t222;
+        let t224 = t220 * t220;
+        let t225 = t220 + t224;
+        let t226 = 0.5 + t225;
+        let c23: bool = t219 <= 0.5;
+        let c24: bool = t219 <= 1.5;
+        let t227 = -0.5 + t219;
+        let t228 = 1.0 - t227;
+        let t229 = t228 * t228;
+        let t230 = t229 * t229;
+        let t231 = t227 * t227;
+        let t232 = t227 + t231;
+        let t233 = 0.5 + t232;
+        let t234: f64 = if c21 {
+            -1.0
+        } else {
+            let t235: f64 = if c22 {
+                let t236 = t223 * t226;
+                let t237 = 1.0 - t236;
+                let t238 = -t237;
+                t238
+            } else {
+                let t239: f64 = if c23 {
+                    t219
+                } else {
+                    let t240: f64 = if c24 {
+                        let t241 = t230 * t233;
+                        let t242 = 1.0 - t241;
+                        t242
+                    } else {
+                        1.0
+                    };
+                    t240
+                };
+                t239
+            };
+            t235
+        };
+        let c25: bool = (t173 >= -1.0) && (c19);
+        let t243 = t60 + t173;
+        let t244 = 1.0 / t243;
+        let t245 = t182 * t244;
+        let t246 = 1.0 + t245;
+        let t247 = 1.0 / t246;
+        let t248: f64 = if c25 { 1.0 } else { t247 };
+        let t249 = params.k * t248;
+        let t250 = t60 * t249;
+        let t251 = 1.0 / t218;
+        let t252 = t250 * t251;
+        let t253 = t234 + t252;
+        let t254 = t75 * t173;
+        let t255 = t251 * t254;
+        let t256 = t253 + t255;
+        let t257 = params.g - t256;
+        let t258 = p_star[2][1] + t257;
+        let t259 = t0 * t172;
+        let t260 = t1 * t258;
+        let t261 = t260 - t259;
+        let t262 = t172 * t172;
+        let t263 = t258 * t258;
+        let t264 = t262 + t263;
+        let t265 = libm::sqrt(t264);
+        let t266 = 1.0 / t265;
+        let t267 = t172 * t266;
+        let t268 = t258 * t266;
+        let t269 = t5 * t88;
+        let t270 = t6 * t269;
+        let t271 = t4 * t88;
+        let t272 = -2.0 * t271;
+        let t273 = t272 - t88;
+        let t274 = t12 * t88;
+        let t275 = t13 * t274;
+        let t276 = t11 * t88;
+        let t277 = 2.0 * t276;
+        let t278 = t88 + t277;
+        let t279: f64 = if c0 {
+            0.0
+        } else {
+            let t280: f64 = if c1 {
+                let t281 = t10 * t270;
+                let t282 = 4.0 * t281;
+                let t283 = t7 * t273;
+                let t284 = t282 + t283;
+                t284
+            } else {
+                let t285: f64 = if c2 {
+                    t88
+                } else {
+                    let t286: f64 = if c3 {
+                        let t287 = t17 * t275;
+                        let t288 = -4.0 * t287;
+                        let t289 = t14 * t278;
+                        let t290 = t288 + t289;
+                        let t291 = -t290;
+                        t291
+                    } else {
+                        0.0
+                    };
+                    t286
+                };
+                t285
+            };
+            t280
+        };
+        let t292: f64 = if c0 {
+            0.0
+        } else {
+            let t293: f64 = if c1 {
+                let t294 = t6 * t88;
+                let t295 = t5 * t269;
+                let t296 = 2.0 * t295;
+                let t297 = t294 + t296;
+                let t298 = t27 * t273;
+                let t299 = t10 * t297;
+                let t300 = t298 + t299;
+                let t301 = 4.0 * t300;
+                let t302 = t29 * t270;
+                let t303 = 4.0 * t302;
+                let t304 = t7 * t88;
+                let t305 = 2.0 * t304;
+                let t306 = t303 + t305;
+                let t307 = t301 + t306;
+                t307
+            } else {
+                let t308: f64 = if c2 {
+                    0.0
+                } else {
+                    let t309: f64 = if c3 {
+                        let t310 = t13 * t88;
+                        let t311 = t12 * t274;
+                        let t312 = -2.0 * t311;
+                        let t313 = t312 - t310;
+                        let t314 = t30 * t278;
+                        let t315 = t17 * t313;
+                        let t316 = t314 + t315;
+                        let t317 = -4.0 * t316;
+                        let t318 = t32 * t275;
+                        let t319 = -4.0 * t318;
+                        let t320 = t14 * t88;
+                        let t321 = 2.0 * t320;
+                        let t322 = t319 + t321;
+                        let t323 = t317 + t322;
+                        let t324 = -t323;
+                        t324
+                    } else {
+                        0.0
+                    };
+                    t309
+                };
+                t308
+            };
+            t293
+        };
+        let t325 = t164 * t279;
+        let t326 = t166 * t166;
+        let t327 = t88 * t292;
+        let t328 = t0 * t261;
+        let t329 = p_star[2][0] + t328;
+        let t330 = t88 * t329;
+        let t331 = t89 * t329;
+        let t332 = t88 * t330;
+        let t333 = -2.0 * t332;
+        let t334 = t333 - t331;
+        let t335 = 4.0 * t334;
+        let t336 = -28.0 * t329;
+        let t337 = t93 * t329;
+        let t338 = t95 * t329;
+        let t339: f64 = if c8 {
+            let t340 = -36.0 * t330;
+            let t341 = t335 + t340;
+            let t342 = t341 + t336;
+            let t343 = 0.041666666666666664 * t342;
+            t343
+        } else {
+            let t344: f64 = if c9 {
+                let t345 = t94 * t337;
+                let t346 = 0.16666666666666666 * t345;
+                t346
+            } else {
+                let t347: f64 = if c10 {
+                    0.0
+                } else {
+                    let t348: f64 = if c11 {
+                        let t349 = t96 * t338;
+                        let t350 = -0.16666666666666666 * t349;
+                        t350
+                    } else {
+                        let t351 = 36.0 * t330;
+                        let t352 = t335 + t351;
+                        let t353 = t336 + t352;
+                        let t354 = 0.041666666666666664 * t353;
+                        t354
+                    };
+                    t348
+                };
+                t347
+            };
+            t344
+        };
+        let t355 = -24.0 * t330;
+        let t356: f64 = if c8 {
+            let t357 = -36.0 * t329;
+            let t358 = t355 + t357;
+            let t359 = 0.041666666666666664 * t358;
+            t359
+        } else {
+            let t360: f64 = if c9 {
+                let t361 = t94 * t329;
+                let t362 = t93 * t337;
+                let t363 = -2.0 * t362;
+                let t364 = t363 - t361;
+                let t365 = -0.16666666666666666 * t364;
+                t365
+            } else {
+                let t366: f64 = if c10 {
+                    0.0
+                } else {
+                    let t367: f64 = if c11 {
+                        let t368 = t96 * t329;
+                        let t369 = t95 * t338;
+                        let t370 = -2.0 * t369;
+                        let t371 = t370 - t368;
+                        let t372 = 0.16666666666666666 * t371;
+                        t372
+                    } else {
+                        let t373 = 36.0 * t329;
+                        let t374 = t355 + t373;
+                        let t375 = 0.041666666666666664 * t374;
+                        t375
+                    };
+                    t367
+                };
+                t366
+            };
+            t360
+        };
+        let t376: f64 = if c12 {
+            0.0
+        } else {
+            let t377 = t339 - t329;
+            let t378 = t279 + t377;
+            let t379: f64 = if c13 {
+                let t380 = t136 * t378;
+                let t381 = t137 * t380;
+                let t382 = t135 * t378;
+                let t383 = -2.0 * t382;
+                let t384 = t383 - t378;
+                let t385 = t141 * t381;
+                let t386 = 4.0 * t385;
+                let t387 = t138 * t384;
+                let t388 = t386 + t387;
+                t388
+            } else {
+                let t389: f64 = if c14 {
+                    t378
+                } else {
+                    let t390: f64 = if c15 {
+                        let t391 = t143 * t378;
+                        let t392 = t144 * t391;
+                        let t393 = t142 * t378;
+                        let t394 = 2.0 * t393;
+                        let t395 = t378 + t394;
+                        let t396 = t148 * t392;
+                        let t397 = -4.0 * t396;
+                        let t398 = t145 * t395;
+                        let t399 = t397 + t398;
+                        let t400 = -t399;
+                        t400
+                    } else {
+                        0.0
+                    };
+                    t390
+                };
+                t389
+            };
+            t379
+        };
+        let t401: f64 = if c16 {
+            0.0
+        } else {
+            let t402 = t159 * t159;
+            let t403 = t162 * t162;
+            let t404 = t279 - t329;
+            let t405 = t402 * t404;
+            let t406 = t159 * t339;
+            let t407 = t97 * t405;
+            let t408 = t406 - t407;
+            let t409 = t403 * t408;
+            let t410 = -t409;
+            t410
+        };
+        let t411 = params.k * t401;
+        let t412 = t18 * t411;
+        let t413 = t325 + t412;
+        let t414 = t326 * t356;
+        let t415 = t166 * t413;
+        let t416 = t165 * t414;
+        let t417 = t415 - t416;
+        let t418 = t376 + t417;
+        let t419 = t33 * t329;
+        let t420 = t327 - t419;
+        let t421 = t169 * t414;
+        let t422 = t166 * t420;
+        let t423 = t422 - t421;
+        let t424 = t418 + t423;
+        let t425 = p_star[3][0] - t424;
+        let t426 = t47 * t173;
+        let t427 = t48 * t426;
+        let t428 = t46 * t173;
+        let t429 = -2.0 * t428;
+        let t430 = t429 - t173;
+        let t431 = t54 * t173;
+        let t432 = t55 * t431;
+        let t433 = t53 * t173;
+        let t434 = 2.0 * t433;
+        let t435 = t173 + t434;
+        let t436: f64 = if c4 {
+            0.0
+        } else {
+            let t437: f64 = if c5 {
+                let t438 = t52 * t427;
+                let t439 = 4.0 * t438;
+                let t440 = t49 * t430;
+                let t441 = t439 + t440;
+                t441
+            } else {
+                let t442: f64 = if c6 {
+                    t173
+                } else {
+                    let t443: f64 = if c7 {
+                        let t444 = t59 * t432;
+                        let t445 = -4.0 * t444;
+                        let t446 = t56 * t435;
+                        let t447 = t445 + t446;
+                        let t448 = -t447;
+                        t448
+                    } else {
+                        0.0
+                    };
+                    t443
+                };
+                t442
+            };
+            t437
+        };
+        let t449: f64 = if c4 {
+            0.0
+        } else {
+            let t450: f64 = if c5 {
+                let t451 = t48 * t173;
+                let t452 = t47 * t426;
+                let t453 = 2.0 * t452;
+                let t454 = t451 + t453;
+                let t455 = t69 * t430;
+                let t456 = t52 * t454;
+                let t457 = t455 + t456;
+                let t458 = 4.0 * t457;
+                let t459 = t71 * t427;
+                let t460 = 4.0 * t459;
+                let t461 = t49 * t173;
+                let t462 = 2.0 * t461;
+                let t463 = t460 + t462;
+                let t464 = t458 + t463;
+                t464
+            } else {
+                let t465: f64 = if c6 {
+                    0.0
+                } else {
+                    let t466: f64 = if c7 {
+                        let t467 = t55 * t173;
+                        let t468 = t54 * t431;
+                        let t469 = -2.0 * t468;
+                        let t470 = t469 - t467;
+                        let t471 = t72 * t435;
+                        let t472 = t59 * t470;
+                        let t473 = t471 + t472;
+                        let t474 = -4.0 * t473;
+                        let t475 = t74 * t432;
+                        let t476 = -4.0 * t475;
+                        let t477 = t56 * t173;
+                        let t478 = 2.0 * t477;
+                        let t479 = t476 + t478;
+                        let t480 = t474 + t479;
+                        let t481 = -t480;
+                        t481
+                    } else {
+                        0.0
+                    };
+                    t466
+                };
+                t465
+            };
+            t450
+        };
+        let t482 = t249 * t436;
+        let t483 = t251 * t251;
+        let t484 = t173 * t449;
+        let t485 = t1 * t261;
+        let t486 = t485 - params.g;
+        let t487 = t486 - p_star[2][1];
+        let t488 = t173 * t487;
+        let t489 = t174 * t487;
+        let t490 = t173 * t488;
+        let t491 = 2.0 * t490;
+        let t492 = t489 + t491;
+        let t493 = 4.0 * t492;
+        let t494 = 28.0 * t487;
+        let t495 = t178 * t487;
+        let t496 = t180 * t487;
+        let t497: f64 = if c17 {
+            let t498 = 36.0 * t488;
+            let t499 = t493 + t498;
+            let t500 = t499 + t494;
+            let t501 = 0.041666666666666664 * t500;
+            t501
+        } else {
+            let t502: f64 = if c18 {
+                let t503 = t179 * t495;
+                let t504 = -0.16666666666666666 * t503;
+                t504
+            } else {
+                let t505: f64 = if c19 {
+                    0.0
+                } else {
+                    let t506: f64 = if c20 {
+                        let t507 = t181 * t496;
+                        let t508 = 0.16666666666666666 * t507;
+                        t508
+                    } else {
+                        let t509 = -36.0 * t488;
+                        let t510 = t493 + t509;
+                        let t511 = t494 + t510;
+                        let t512 = 0.041666666666666664 * t511;
+                        t512
+                    };
+                    t506
+                };
+                t505
+            };
+            t502
+        };
+        let t513 = 24.0 * t488;
+        let t514: f64 = if c17 {
+            let t515 = 36.0 * t487;
+            let t516 = t513 + t515;
+            let t517 = 0.041666666666666664 * t516;
+            t517
+        } else {
+            let t518: f64 = if c18 {
+                let t519 = t179 * t487;
+                let t520 = t178 * t495;
+                let t521 = 2.0 * t520;
+                let t522 = t519 + t521;
+                let t523 = -0.16666666666666666 * t522;
+                t523
+            } else {
+                let t524: f64 = if c19 {
+                    0.0
+                } else {
+                    let t525: f64 = if c20 {
+                        let t526 = t181 * t487;
+                        let t527 = t180 * t496;
+                        let t528 = 2.0 * t527;
+                        let t529 = t526 + t528;
+                        let t530 = 0.16666666666666666 * t529;
+                        t530
+                    } else {
+                        let t531 = -36.0 * t487;
+                        let t532 = t513 + t531;
+                        let t533 = 0.041666666666666664 * t532;
+                        t533
+                    };
+                    t525
+                };
+                t524
+            };
+            t518
+        };
+        let t534: f64 = if c21 {
+            0.0
+        } else {
+            let t535 = t487 + t497;
+            let t536 = t436 + t535;
+            let t537: f64 = if c22 {
+                let t538 = t221 * t536;
+                let t539 = t222 * t538;
+                let t540 = t220 * t536;
+                let t541 = -2.0 * t540;
+                let t542 = t541 - t536;
+                let t543 = t226 * t539;
+                let t544 = 4.0 * t543;
+                let t545 = t223 * t542;
+                let t546 = t544 + t545;
+                t546
+            } else {
+                let t547: f64 = if c23 {
+                    t536
+                } else {
+                    let t548: f64 = if c24 {
+                        let t549 = t228 * t536;
+                        let t550 = t229 * t549;
+                        let t551 = t227 * t536;
+                        let t552 = 2.0 * t551;
+                        let t553 = t536 + t552;
+                        let t554 = t233 * t550;
+                        let t555 = -4.0 * t554;
+                        let t556 = t230 * t553;
+                        let t557 = t555 + t556;
+                        let t558 = -t557;
+                        t558
+                    } else {
+                        0.0
+                    };
+                    t548
+                };
+                t547
+            };
+            t537
+        };
+        let t559: f64 = if c25 {
+            0.0
+        } else {
+            let t560 = t244 * t244;
+            let t561 = t247 * t247;
+            let t562 = t436 + t487;
+            let t563 = t560 * t562;
+            let t564 = t244 * t497;
+            let t565 = t182 * t563;
+            let t566 = t564 - t565;
+            let t567 = t561 * t566;
+            let t568 = -t567;
+            t568
+        };
+        let t569 = params.k * t559;
+        let t570 = t60 * t569;
+        let t571 = t482 + t570;
+        let t572 = t483 * t514;
+        let t573 = t251 * t571;
+        let t574 = t250 * t572;
+        let t575 = t573 - t574;
+        let t576 = t534 + t575;
+        let t577 = t75 * t487;
+        let t578 = t484 + t577;
+        let t579 = t254 * t572;
+        let t580 = t251 * t578;
+        let t581 = t580 - t579;
+        let t582 = t576 + t581;
+        let t583 = p_star[3][1] - t582;
+        let t584 = t266 * t266;
+        let t585 = t172 * t425;
+        let t586 = t258 * t583;
+        let t587 = t585 + t586;
+        let t588 = t266 * t587;
+        let t589 = t584 * t588;
+        let t590 = t266 * t425;
+        let t591 = t172 * t589;
+        let t592 = t590 - t591;
+        let t593 = t266 * t583;
+        let t594 = t258 * t589;
+        let t595 = t593 - t594;
+        let t596 = t1 * t267;
+        let t597 = t0 * t268;
+        let t598 = t596 + t597;
+        let t599 = params.k_r * t598;
+        let t600 = t267 * t595;
+        let t601 = t268 * t592;
+        let t602 = t601 - t600;
+        let t603 = t599 + t602;
+        let t604 = t265 / params.w;
+        let t605 = t133 * t134;
+        let t606 = t218 * t219;
+        let t607 = t1 * t605;
+        let t608 = t0 * t606;
+        let t609 = t607 + t608;
+        let t610 = t604 * t609;
+        let t611 = t610 - t603;
+        Command {
+            thrust: t261,
+            omega: t611,
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 2]; 4],
+    ) -> Command<f32> {
+        let t0 = libm::sinf(state.theta);
+        let t1 = libm::cosf(state.theta);
+        let t2 = state.p[0] - p_star[0][0];
+        let t3 = state.p[1] - p_star[0][1];
+        let c0: bool = t2 < -1.5;
+        let c1: bool = t2 < -0.5;
+        let t4 = -0.5 - t2;
+        let t5 = 1.0 - t4;
+        let t6 = t5 * t5;
+        let t7 = t6 * t6;
+        let t8 = t4 * t4;
+        let t9 = t4 + t8;
+        let t10 = 0.5 + t9;
+        let c2: bool = t2 <= 0.5;
+        let c3: bool = t2 <= 1.5;
+        let t11 = t2 + -0.5;
+        let t12 = 1.0 - t11;
+        let t13 = t12 * t12;
+        let t14 = t13 * t13;
+        let t15 = t11 * t11;
+        let t16 = t11 + t15;
+        let t17 = 0.5 + t16;
+        let t18: f32 = if c0 {
+            -1.0
+        } else {
+            let t19: f32 = if c1 {
+                let t20 = t7 * t10;
+                let t21 = 1.0 - t20;
+                let t22 = -t21;
+                t22
+            } else {
+                let t23: f32 = if c2 {
+                    t2
+                } else {
+                    let t24: f32 = if c3 {
+                        let t25 = t14 * t17;
+                        let t26 = 1.0 - t25;
+                        t26
+                    } else {
+                        1.0
+                    };
+                    t24
+                };
+                t23
+            };
+            t19
+        };
+        let t27 = t5 * t6;
+        let t28 = -2.0 * t4;
+        let t29 = -1.0 + t28;
+        let t30 = t12 * t13;
+        let t31 = 2.0 * t11;
+        let t32 = 1.0 + t31;
+        let t33: f32 = if c0 {
+            0.0
+        } else {
+            let t34: f32 = if c1 {
+                let t35 = t10 * t27;
+                let t36 = 4.0 * t35;
+                let t37 = t7 * t29;
+                let t38 = t36 + t37;
+                t38
+            } else {
+                let t39: f32 = if c2 {
+                    1.0
+                } else {
+                    let t40: f32 = if c3 {
+                        let t41 = t17 * t30;
+                        let t42 = -4.0 * t41;
+                        let t43 = t14 * t32;
+                        let t44 = t42 + t43;
+                        let t45 = -t44;
+                        t45
+                    } else {
+                        0.0
+                    };
+                    t40
+                };
+                t39
+            };
+            t34
+        };
+        let c4: bool = t3 < -1.5;
+        let c5: bool = t3 < -0.5;
+        let t46 = -0.5 - t3;
+        let t47 = 1.0 - t46;
+        let t48 = t47 * t47;
+        let t49 = t48 * t48;
+        let t50 = t46 * t46;
+        let t51 = t46 + t50;
+        let t52 = 0.5 + t51;
+        let c6: bool = t3 <= 0.5;
+        let c7: bool = t3 <= 1.5;
+        let t53 = t3 + -0.5;
+        let t54 = 1.0 - t53;
+        let t55 = t54 * t54;
+        let t56 = t55 * t55;
+        let t57 = t53 * t53;
+        let t58 = t53 + t57;
+        let t59 = 0.5 + t58;
+        let t60: f32 = if c4 {
+            -1.0
+        } else {
+            let t61: f32 = if c5 {
+                let t62 = t49 * t52;
+                let t63 = 1.0 - t62;
+                let t64 = -t63;
+                t64
+            } else {
+                let t65: f32 = if c6 {
+                    t3
+                } else {
+                    let t66: f32 = if c7 {
+                        let t67 = t56 * t59;
+                        let t68 = 1.0 - t67;
+                        t68
+                    } else {
+                        1.0
+                    };
+                    t66
+                };
+                t65
+            };
+            t61
+        };
+        let t69 = t47 * t48;
+        let t70 = -2.0 * t46;
+        let t71 = -1.0 + t70;
+        let t72 = t54 * t55;
+        let t73 = 2.0 * t53;
+        let t74 = 1.0 + t73;
+        let t75: f32 = if c4 {
+            0.0
+        } else {
+            let t76: f32 = if c5 {
+                let t77 = t52 * t69;
+                let t78 = 4.0 * t77;
+                let t79 = t49 * t71;
+                let t80 = t78 + t79;
+                t80
+            } else {
+                let t81: f32 = if c6 {
+                    1.0
+                } else {
+                    let t82: f32 = if c7 {
+                        let t83 = t59 * t72;
+                        let t84 = -4.0 * t83;
+                        let t85 = t56 * t74;
+                        let t86 = t84 + t85;
+                        let t87 = -t86;
+                        t87
+                    } else {
+                        0.0
+                    };
+                    t82
+                };
+                t81
+            };
+            t76
+        };
+        let t88 = state.v[0] - p_star[1][0];
+        let c8: bool = t88 < -2.0;
+        let t89 = t88 * t88;
+        let t90 = t88 * t89;
+        let t91 = 4.0 * t90;
+        let t92 = 28.0 * t88;
+        let c9: bool = t88 < -1.0;
+        let t93 = 1.0 + t88;
+        let t94 = t93 * t93;
+        let c10: bool = t88 <= 1.0;
+        let c11: bool = t88 <= 2.0;
+        let t95 = -1.0 + t88;
+        let t96 = t95 * t95;
+        let t97: f32 = if c8 {
+            let t98 = 18.0 * t89;
+            let t99 = t91 + t98;
+            let t100 = t99 + t92;
+            let t101 = 15.0 + t100;
+            let t102 = 0.041666668 * t101;
+            t102
+        } else {
+            let t103: f32 = if c9 {
+                let t104 = t94 * t94;
+                let t105 = -0.041666668 * t104;
+                t105
+            } else {
+                let t106: f32 = if c10 {
+                    0.0
+                } else {
+                    let t107: f32 = if c11 {
+                        let t108 = t96 * t96;
+                        let t109 = 0.041666668 * t108;
+                        t109
+                    } else {
+                        let t110 = -18.0 * t89;
+                        let t111 = t91 + t110;
+                        let t112 = t92 + t111;
+                        let t113 = -15.0 + t112;
+                        let t114 = 0.041666668 * t113;
+                        t114
+                    };
+                    t107
+                };
+                t106
+            };
+            t103
+        };
+        let t115 = t88 + t97;
+        let t116 = 12.0 * t89;
+        let t117: f32 = if c8 {
+            let t118 = 36.0 * t88;
+            let t119 = t116 + t118;
+            let t120 = 28.0 + t119;
+            let t121 = 0.041666668 * t120;
+            t121
+        } else {
+            let t122: f32 = if c9 {
+                let t123 = t93 * t94;
+                let t124 = -0.16666667 * t123;
+                t124
+            } else {
+                let t125: f32 = if c10 {
+                    0.0
+                } else {
+                    let t126: f32 = if c11 {
+                        let t127 = t95 * t96;
+                        let t128 = 0.16666667 * t127;
+                        t128
+                    } else {
+                        let t129 = -36.0 * t88;
+                        let t130 = t116 + t129;
+                        let t131 = 28.0 + t130;
+                        let t132 = 0.041666668 * t131;
+                        t132
+                    };
+                    t126
+                };
+                t125
+            };
+            t122
+        };
+        let t133 = 1.0 + t117;
+        let t134 = t18 + t115;
+        let c12: bool = t134 < -1.5;
+        let c13: bool = t134 < -0.5;
+        let t135 = -0.5 - t134;
+        let t136 = 1.0 - t135;
+        let t137 = t136 * t136;
+        let t138 = t137 * t137;
+        let t139 = t135 * t135;
+        let t140 = t135 + t139;
+        let t141 = 0.5 + t140;
+        let c14: bool = t134 <= 0.5;
+        let c15: bool = t134 <= 1.5;
+        let t142 = -0.5 + t134;
+        let t143 = 1.0 - t142;
+        let t144 = t143 * t143;
+        let t145 = t144 * t144;
+        let t146 = t142 * t142;
+        let t147 = t142 + t146;
+        let t148 = 0.5 + t147;
+        let t149: f32 = if c12 {
+            -1.0
+        } else {
+            let t150: f32 = if c13 {
+                let t151 = t138 * t141;
+                let t152 = 1.0 - t151;
+                let t153 = -t152;
+                t153
+            } else {
+                let t154: f32 = if c14 {
+                    t134
+                } else {
+                    let t155: f32 = if c15 {
+                        let t156 = t145 * t148;
+                        let t157 = 1.0 - t156;
+                        t157
+                    } else {
+                        1.0
+                    };
+                    t155
+                };
+                t154
+            };
+            t150
+        };
+        let c16: bool = (t88 >= -1.0) && (c10);
+        let t158 = t18 + t88;
+        let t159 = 1.0 / t158;
+        let t160 = t97 * t159;
+        let t161 = 1.0 + t160;
+        let t162 = 1.0 / t161;
+        let t163: f32 = if c16 { 1.0 } else { t162 };
+        let t164 = params.k * t163;
+        let t165 = t18 * t164;
+        let t166 = 1.0 / t133;
+        let t167 = t165 * t166;
+        let t168 = t149 + t167;
+        let t169 = t33 * t88;
+        let t170 = t166 * t169;
+        let t171 = t168 + t170;
+        let t172 = p_star[2][0] - t171;
+        let t173 = state.v[1] - p_star[1][1];
+        let c17: bool = t173 < -2.0;
+        let t174 = t173 * t173;
+        let t175 = t173 * t174;
+        let t176 = 4.0 * t175;
+        let t177 = 28.0 * t173;
+        let c18: bool = t173 < -1.0;
+        let t178 = 1.0 + t173;
+        let t179 = t178 * t178;
+        let c19: bool = t173 <= 1.0;
+        let c20: bool = t173 <= 2.0;
+        let t180 = -1.0 + t173;
+        let t181 = t180 * t180;
+        let t182: f32 = if c17 {
+            let t183 = 18.0 * t174;
+            let t184 = t176 + t183;
+            let t185 = t184 + t177;
+            let t186 = 15.0 + t185;
+            let t187 = 0.041666668 * t186;
+            t187
+        } else {
+            let t188: f32 = if c18 {
+                let t189 = t179 * t179;
+                let t190 = -0.041666668 * t189;
+                t190
+            } else {
+                let t191: f32 = if c19 {
+                    0.0
+                } else {
+                    let t192: f32 = if c20 {
+                        let t193 = t181 * t181;
+                        let t194 = 0.041666668 * t193;
+                        t194
+                    } else {
+                        let t195 = -18.0 * t174;
+                        let t196 = t176 + t195;
+                        let t197 = t177 + t196;
+                        let t198 = -15.0 + t197;
+                        let t199 = 0.041666668 * t198;
+                        t199
+                    };
+                    t192
+                };
+                t191
+            };
+            t188
+        };
+        let t200 = t173 + t182;
+        let t201 = 12.0 * t174;
+        let t202: f32 = if c17 {
+            let t203 = 36.0 * t173;
+            let t204 = t201 + t203;
+            let t205 = 28.0 + t204;
+            let t206 = 0.041666668 * t205;
+            t206
+        } else {
+            let t207: f32 = if c18 {
+                let t208 = t178 * t179;
+                let t209 = -0.16666667 * t208;
+                t209
+            } else {
+                let t210: f32 = if c19 {
+                    0.0
+                } else {
+                    let t211: f32 = if c20 {
+                        let t212 = t180 * t181;
+                        let t213 = 0.16666667 * t212;
+                        t213
+                    } else {
+                        let t214 = -36.0 * t173;
+                        let t215 = t201 + t214;
+                        let t216 = 28.0 + t215;
+                        let t217 = 0.041666668 * t216;
+                        t217
+                    };
+                    t211
+                };
+                t210
+            };
+            t207
+        };
+        let t218 = 1.0 + t202;
+        let t219 = t60 + t200;
+        let c21: bool = t219 < -1.5;
+        let c22: bool = t219 < -0.5;
+        let t220 = -0.5 - t219;
+        let t221 = 1.0 - t220;
+        let t222 = t221 * t221;
+        let t223 = t222 * t222;
+        let t224 = t220 * t220;
+        let t225 = t220 + t224;
+        let t226 = 0.5 + t225;
+        let c23: bool = t219 <= 0.5;
+        let c24: bool = t219 <= 1.5;
+        let t227 = -0.5 + t219;
+        let t228 = 1.0 - t227;
+        let t229 = t228 * t228;
+        let t230 = t229 * t229;
+        let t231 = t227 * t227;
+        let t232 = t227 + t231;
+        let t233 = 0.5 + t232;
+        let t234: f32 = if c21 {
+            -1.0
+        } else {
+            let t235: f32 = if c22 {
+                let t236 = t223 * t226;
+                let t237 = 1.0 - t236;
+                let t238 = -t237;
+                t238
+            } else {
+                let t239: f32 = if c23 {
+                    t219
+                } else {
+                    let t240: f32 = if c24 {
+                        let t241 = t230 * t233;
+                        let t242 = 1.0 - t241;
+                        t242
+                    } else {
+                        1.0
+                    };
+                    t240
+                };
+                t239
+            };
+            t235
+        };
+        let c25: bool = (t173 >= -1.0) && (c19);
+        let t243 = t60 + t173;
+        let t244 = 1.0 / t243;
+        let t245 = t182 * t244;
+        let t246 = 1.0 + t245;
+        let t247 = 1.0 / t246;
+        let t248: f32 = if c25 { 1.0 } else { t247 };
+        let t249 = params.k * t248;
+        let t250 = t60 * t249;
+        let t251 = 1.0 / t218;
+        let t252 = t250 * t251;
+        let t253 = t234 + t252;
+        let t254 = t75 * t173;
+        let t255 = t251 * t254;
+        let t256 = t253 + t255;
+        let t257 = params.g - t256;
+        let t258 = p_star[2][1] + t257;
+        let t259 = t0 * t172;
+        let t260 = t1 * t258;
+        let t261 = t260 - t259;
+        let t262 = t172 * t172;
+        let t263 = t258 * t258;
+        let t264 = t262 + t263;
+        let t265 = libm::sqrtf(t264);
+        let t266 = 1.0 / t265;
+        let t267 = t172 * t266;
+        let t268 = t258 * t266;
+        let t269 = t5 * t88;
+        let t270 = t6 * t269;
+        let t271 = t4 * t88;
+        let t272 = -2.0 * t271;
+        let t273 = t272 - t88;
+        let t274 = t12 * t88;
+        let t275 = t13 * t274;
+        let t276 = t11 * t88;
+        let t277 = 2.0 * t276;
+        let t278 = t88 + t277;
+        let t279: f32 = if c0 {
+            0.0
+        } else {
+            let t280: f32 = if c1 {
+                let t281 = t10 * t270;
+                let t282 = 4.0 * t281;
+                let t283 = t7 * t273;
+                let t284 = t282 + t283;
+                t284
+            } else {
+                let t285: f32 = if c2 {
+                    t88
+                } else {
+                    let t286: f32 = if c3 {
+                        let t287 = t17 * t275;
+                        let t288 = -4.0 * t287;
+                        let t289 = t14 * t278;
+                        let t290 = t288 + t289;
+                        let t291 = -t290;
+                        t291
+                    } else {
+                        0.0
+                    };
+                    t286
+                };
+                t285
+            };
+            t280
+        };
+        let t292: f32 = if c0 {
+            0.0
+        } else {
+            let t293: f32 = if c1 {
+                let t294 = t6 * t88;
+                let t295 = t5 * t269;
+                let t296 = 2.0 * t295;
+                let t297 = t294 + t296;
+                let t298 = t27 * t273;
+                let t299 = t10 * t297;
+                let t300 = t298 + t299;
+                let t301 = 4.0 * t300;
+                let t302 = t29 * t270;
+                let t303 = 4.0 * t302;
+                let t304 = t7 * t88;
+                let t305 = 2.0 * t304;
+                let t306 = t303 + t305;
+                let t307 = t301 + t306;
+                t307
+            } else {
+                let t308: f32 = if c2 {
+                    0.0
+                } else {
+                    let t309: f32 = if c3 {
+                        let t310 = t13 * t88;
+                        let t311 = t12 * t274;
+                        let t312 = -2.0 * t311;
+                        let t313 = t312 - t310;
+                        let t314 = t30 * t278;
+                        let t315 = t17 * t313;
+                        let t316 = t314 + t315;
+                        let t317 = -4.0 * t316;
+                        let t318 = t32 * t275;
+                        let t319 = -4.0 * t318;
+                        let t320 = t14 * t88;
+                        let t321 = 2.0 * t320;
+                        let t322 = t319 + t321;
+                        let t323 = t317 + t322;
+                        let t324 = -t323;
+                        t324
+                    } else {
+                        0.0
+                    };
+                    t309
+                };
+                t308
+            };
+            t293
+        };
+        let t325 = t164 * t279;
+        let t326 = t166 * t166;
+        let t327 = t88 * t292;
+        let t328 = t0 * t261;
+        let t329 = p_star[2][0] + t328;
+        let t330 = t88 * t329;
+        let t331 = t89 * t329;
+        let t332 = t88 * t330;
+        let t333 = -2.0 * t332;
+        let t334 = t333 - t331;
+        let t335 = 4.0 * t334;
+        let t336 = -28.0 * t329;
+        let t337 = t93 * t329;
+        let t338 = t95 * t329;
+        let t339: f32 = if c8 {
+            let t340 = -36.0 * t330;
+            let t341 = t335 + t340;
+            let t342 = t341 + t336;
+            let t343 = 0.041666668 * t342;
+            t343
+        } else {
+            let t344: f32 = if c9 {
+                let t345 = t94 * t337;
+                let t346 = 0.16666667 * t345;
+                t346
+            } else {
+                let t347: f32 = if c10 {
+                    0.0
+                } else {
+                    let t348: f32 = if c11 {
+                        let t349 = t96 * t338;
+                        let t350 = -0.16666667 * t349;
+                        t350
+                    } else {
+                        let t351 = 36.0 * t330;
+                        let t352 = t335 + t351;
+                        let t353 = t336 + t352;
+                        let t354 = 0.041666668 * t353;
+                        t354
+                    };
+                    t348
+                };
+                t347
+            };
+            t344
+        };
+        let t355 = -24.0 * t330;
+        let t356: f32 = if c8 {
+            let t357 = -36.0 * t329;
+            let t358 = t355 + t357;
+            let t359 = 0.041666668 * t358;
+            t359
+        } else {
+            let t360: f32 = if c9 {
+                let t361 = t94 * t329;
+                let t362 = t93 * t337;
+                let t363 = -2.0 * t362;
+                let t364 = t363 - t361;
+                let t365 = -0.16666667 * t364;
+                t365
+            } else {
+                let t366: f32 = if c10 {
+                    0.0
+                } else {
+                    let t367: f32 = if c11 {
+                        let t368 = t96 * t329;
+                        let t369 = t95 * t338;
+                        let t370 = -2.0 * t369;
+                        let t371 = t370 - t368;
+                        let t372 = 0.16666667 * t371;
+                        t372
+                    } else {
+                        let t373 = 36.0 * t329;
+                        let t374 = t355 + t373;
+                        let t375 = 0.041666668 * t374;
+                        t375
+                    };
+                    t367
+                };
+                t366
+            };
+            t360
+        };
+        let t376: f32 = if c12 {
+            0.0
+        } else {
+            let t377 = t339 - t329;
+            let t378 = t279 + t377;
+            let t379: f32 = if c13 {
+                let t380 = t136 * t378;
+                let t381 = t137 * t380;
+                let t382 = t135 * t378;
+                let t383 = -2.0 * t382;
+                let t384 = t383 - t378;
+                let t385 = t141 * t381;
+                let t386 = 4.0 * t385;
+                let t387 = t138 * t384;
+                let t388 = t386 + t387;
+                t388
+            } else {
+                let t389: f32 = if c14 {
+                    t378
+                } else {
+                    let t390: f32 = if c15 {
+                        let t391 = t143 * t378;
+                        let t392 = t144 * t391;
+                        let t393 = t142 * t378;
+                        let t394 = 2.0 * t393;
+                        let t395 = t378 + t394;
+                        let t396 = t148 * t392;
+                        let t397 = -4.0 * t396;
+                        let t398 = t145 * t395;
+                        let t399 = t397 + t398;
+                        let t400 = -t399;
+                        t400
+                    } else {
+                        0.0
+                    };
+                    t390
+                };
+                t389
+            };
+            t379
+        };
+        let t401: f32 = if c16 {
+            0.0
+        } else {
+            let t402 = t159 * t159;
+            let t403 = t162 * t162;
+            let t404 = t279 - t329;
+            let t405 = t402 * t404;
+            let t406 = t159 * t339;
+            let t407 = t97 * t405;
+            let t408 = t406 - t407;
+            let t409 = t403 * t408;
+            let t410 = -t409;
+            t410
+        };
+        let t411 = params.k * t401;
+        let t412 = t18 * t411;
+        let t413 = t325 + t412;
+        let t414 = t326 * t356;
+        let t415 = t166 * t413;
+        let t416 = t165 * t414;
+        let t417 = t415 - t416;
+        let t418 = t376 + t417;
+        let t419 = t33 * t329;
+        let t420 = t327 - t419;
+        let t421 = t169 * t414;
+        let t422 = t166 * t420;
+        let t423 = t422 - t421;
+        let t424 = t418 + t423;
+        let t425 = p_star[3][0] - t424;
+        let t426 = t47 * t173;
+        let t427 = t48 * t426;
+        let t428 = t46 * t173;
+        let t429 = -2.0 * t428;
+        let t430 = t429 - t173;
+        let t431 = t54 * t173;
+        let t432 = t55 * t431;
+        let t433 = t53 * t173;
+        let t434 = 2.0 * t433;
+        let t435 = t173 + t434;
+        let t436: f32 = if c4 {
+            0.0
+        } else {
+            let t437: f32 = if c5 {
+                let t438 = t52 * t427;
+                let t439 = 4.0 * t438;
+                let t440 = t49 * t430;
+                let t441 = t439 + t440;
+                t441
+            } else {
+                let t442: f32 = if c6 {
+                    t173
+                } else {
+                    let t443: f32 = if c7 {
+                        let t444 = t59 * t432;
+                        let t445 = -4.0 * t444;
+                        let t446 = t56 * t435;
+                        let t447 = t445 + t446;
+                        let t448 = -t447;
+                        t448
+                    } else {
+                        0.0
+                    };
+                    t443
+                };
+                t442
+            };
+            t437
+        };
+        let t449: f32 = if c4 {
+            0.0
+        } else {
+            let t450: f32 = if c5 {
+                let t451 = t48 * t173;
+                let t452 = t47 * t426;
+                let t453 = 2.0 * t452;
+                let t454 = t451 + t453;
+                let t455 = t69 * t430;
+                let t456 = t52 * t454;
+                let t457 = t455 + t456;
+                let t458 = 4.0 * t457;
+                let t459 = t71 * t427;
+                let t460 = 4.0 * t459;
+                let t461 = t49 * t173;
+                let t462 = 2.0 * t461;
+                let t463 = t460 + t462;
+                let t464 = t458 + t463;
+                t464
+            } else {
+                let t465: f32 = if c6 {
+                    0.0
+                } else {
+                    let t466: f32 = if c7 {
+                        let t467 = t55 * t173;
+                        let t468 = t54 * t431;
+                        let t469 = -2.0 * t468;
+                        let t470 = t469 - t467;
+                        let t471 = t72 * t435;
+                        let t472 = t59 * t470;
+                        let t473 = t471 + t472;
+                        let t474 = -4.0 * t473;
+                        let t475 = t74 * t432;
+                        let t476 = -4.0 * t475;
+                        let t477 = t56 * t173;
+                        let t478 = 2.0 * t477;
+                        let t479 = t476 + t478;
+                        let t480 = t474 + t479;
+                        let t481 = -t480;
+                        t481
+                    } else {
+                        0.0
+                    };
+                    t466
+                };
+                t465
+            };
+            t450
+        };
+        let t482 = t249 * t436;
+        let t483 = t251 * t251;
+        let t484 = t173 * t449;
+        let t485 = t1 * t261;
+        let t486 = t485 - params.g;
+        let t487 = t486 - p_star[2][1];
+        let t488 = t173 * t487;
+        let t489 = t174 * t487;
+        let t490 = t173 * t488;
+        let t491 = 2.0 * t490;
+        let t492 = t489 + t491;
+        let t493 = 4.0 * t492;
+        let t494 = 28.0 * t487;
+        let t495 = t178 * t487;
+        let t496 = t180 * t487;
+        let t497: f32 = if c17 {
+            let t498 = 36.0 * t488;
+            let t499 = t493 + t498;
+            let t500 = t499 + t494;
+            let t501 = 0.041666668 * t500;
+            t501
+        } else {
+            let t502: f32 = if c18 {
+                let t503 = t179 * t495;
+                let t504 = -0.16666667 * t503;
+                t504
+            } else {
+                let t505: f32 = if c19 {
+                    0.0
+                } else {
+                    let t506: f32 = if c20 {
+                        let t507 = t181 * t496;
+                        let t508 = 0.16666667 * t507;
+                        t508
+                    } else {
+                        let t509 = -36.0 * t488;
+                        let t510 = t493 + t509;
+                        let t511 = t494 + t510;
+                        let t512 = 0.041666668 * t511;
+                        t512
+                    };
+                    t506
+                };
+                t505
+            };
+            t502
+        };
+        let t513 = 24.0 * t488;
+        let t514: f32 = if c17 {
+            let t515 = 36.0 * t487;
+            let t516 = t513 + t515;
+            let t517 = 0.041666668 * t516;
+            t517
+        } else {
+            let t518: f32 = if c18 {
+                let t519 = t179 * t487;
+                let t520 = t178 * t495;
+                let t521 = 2.0 * t520;
+                let t522 = t519 + t521;
+                let t523 = -0.16666667 * t522;
+                t523
+            } else {
+                let t524: f32 = if c19 {
+                    0.0
+                } else {
+                    let t525: f32 = if c20 {
+                        let t526 = t181 * t487;
+                        let t527 = t180 * t496;
+                        let t528 = 2.0 * t527;
+                        let t529 = t526 + t528;
+                        let t530 = 0.16666667 * t529;
+                        t530
+                    } else {
+                        let t531 = -36.0 * t487;
+                        let t532 = t513 + t531;
+                        let t533 = 0.041666668 * t532;
+                        t533
+                    };
+                    t525
+                };
+                t524
+            };
+            t518
+        };
+        let t534: f32 = if c21 {
+            0.0
+        } else {
+            let t535 = t487 + t497;
+            let t536 = t436 + t535;
+            let t537: f32 = if c22 {
+                let t538 = t221 * t536;
+                let t539 = t222 * t538;
+                let t540 = t220 * t536;
+                let t541 = -2.0 * t540;
+                let t542 = t541 - t536;
+                let t543 = t226 * t539;
+                let t544 = 4.0 * t543;
+                let t545 = t223 * t542;
+                let t546 = t544 + t545;
+                t546
+            } else {
+                let t547: f32 = if c23 {
+                    t536
+                } else {
+                    let t548: f32 = if c24 {
+                        let t549 = t228 * t536;
+                        let t550 = t229 * t549;
+                        let t551 = t227 * t536;
+                        let t552 = 2.0 * t551;
+                        let t553 = t536 + t552;
+                        let t554 = t233 * t550;
+                        let t555 = -4.0 * t554;
+                        let t556 = t230 * t553;
+                        let t557 = t555 + t556;
+                        let t558 = -t557;
+                        t558
+                    } else {
+                        0.0
+                    };
+                    t548
+                };
+                t547
+            };
+            t537
+        };
+        let t559: f32 = if c25 {
+            0.0
+        } else {
+            let t560 = t244 * t244;
+            let t561 = t247 * t247;
+            let t562 = t436 + t487;
+            let t563 = t560 * t562;
+            let t564 = t244 * t497;
+            let t565 = t182 * t563;
+            let t566 = t564 - t565;
+            let t567 = t561 * t566;
+            let t568 = -t567;
+            t568
+        };
+        let t569 = params.k * t559;
+        let t570 = t60 * t569;
+        let t571 = t482 + t570;
+        let t572 = t483 * t514;
+        let t573 = t251 * t571;
+        let t574 = t250 * t572;
+        let t575 = t573 - t574;
+        let t576 = t534 + t575;
+        let t577 = t75 * t487;
+        let t578 = t484 + t577;
+        let t579 = t254 * t572;
+        let t580 = t251 * t578;
+        let t581 = t580 - t579;
+        let t582 = t576 + t581;
+        let t583 = p_star[3][1] - t582;
+        let t584 = t266 * t266;
+        let t585 = t172 * t425;
+        let t586 = t258 * t583;
+        let t587 = t585 + t586;
+        let t588 = t266 * t587;
+        let t589 = t584 * t588;
+        let t590 = t266 * t425;
+        let t591 = t172 * t589;
+        let t592 = t590 - t591;
+        let t593 = t266 * t583;
+        let t594 = t258 * t589;
+        let t595 = t593 - t594;
+        let t596 = t1 * t267;
+        let t597 = t0 * t268;
+        let t598 = t596 + t597;
+        let t599 = params.k_r * t598;
+        let t600 = t267 * t595;
+        let t601 = t268 * t592;
+        let t602 = t601 - t600;
+        let t603 = t599 + t602;
+        let t604 = t265 / params.w;
+        let t605 = t133 * t134;
+        let t606 = t218 * t219;
+        let t607 = t1 * t605;
+        let t608 = t0 * t606;
+        let t609 = t607 + t608;
+        let t610 = t604 * t609;
+        let t611 = t610 - t603;
+        Command {
+            thrust: t261,
+            omega: t611,
         }
     }
 }

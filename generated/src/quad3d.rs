@@ -5,7 +5,7 @@
 //!
 //! Sources:
 //! - `derivations/position_laws.rs` (sha256 `e92df51b2466c104ffd62045456914db0998bebcf9e91e6205bfc9776bfb6c9a`)
-//! - `derivations/quad3d.rs` (sha256 `38ea745d822005ff8d3b7cde87359d27b2ded30c1556d2e122879cbca159d239`)
+//! - `derivations/quad3d.rs` (sha256 `0a6e6f89b4266a1adbe7509438170638a97dbd718e5c8b6956b3f0923142d07e`)
 //! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
@@ -85,6 +85,14 @@ pub struct Outputs<F> {
     /// `lyapunov_dot_formula`
     pub lyapunov_dot_formula: F,
 }
+/// The `#[command]` outputs alone: what `eval_command` computes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command<F> {
+    /// `thrust`
+    pub thrust: F,
+    /// `omega` (required to be continuous)
+    pub omega: [F; 3],
+}
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
 /// `quad3d` with law = `linear`.
@@ -99,7 +107,7 @@ pub mod linear {
         pub k1: F,
         pub k2: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 243;
     /// Evaluates every output in `f64`.
@@ -624,6 +632,306 @@ pub mod linear {
             lyapunov_dot_formula: t242,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 138;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 4],
+    ) -> Command<f64> {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = state.p[2] - p_star[0][2];
+        let t3 = t0 * params.k1;
+        let t4 = t1 * params.k1;
+        let t5 = t2 * params.k1;
+        let t6 = 2.0 * params.k1;
+        let t7 = params.k2 / t6;
+        let t8 = 1.0 / params.k1;
+        let t9 = t0 * t7;
+        let t10 = t1 * t7;
+        let t11 = t2 * t7;
+        let t12 = state.v[0] - p_star[1][0];
+        let t13 = params.k2 * t12;
+        let t14 = t3 + t13;
+        let t15 = p_star[2][0] - t14;
+        let t16 = state.v[1] - p_star[1][1];
+        let t17 = params.k2 * t16;
+        let t18 = t4 + t17;
+        let t19 = p_star[2][1] - t18;
+        let t20 = state.v[2] - p_star[1][2];
+        let t21 = params.k2 * t20;
+        let t22 = t5 + t21;
+        let t23 = params.g - t22;
+        let t24 = p_star[2][2] + t23;
+        let t25 = state.rot[2] * t15;
+        let t26 = state.rot[5] * t19;
+        let t27 = t25 + t26;
+        let t28 = state.rot[8] * t24;
+        let t29 = t27 + t28;
+        let t30 = t15 * t15;
+        let t31 = t19 * t19;
+        let t32 = t30 + t31;
+        let t33 = t24 * t24;
+        let t34 = t32 + t33;
+        let t35 = libm::sqrt(t34);
+        let t36 = 1.0 / t35;
+        let t37 = t15 * t36;
+        let t38 = t19 * t36;
+        let t39 = t24 * t36;
+        let t40 = params.k1 * t12;
+        let t41 = state.rot[2] * t29;
+        let t42 = t41 - p_star[2][0];
+        let t43 = params.k2 * t42;
+        let t44 = t40 + t43;
+        let t45 = p_star[3][0] - t44;
+        let t46 = params.k1 * t16;
+        let t47 = state.rot[5] * t29;
+        let t48 = t47 - p_star[2][1];
+        let t49 = params.k2 * t48;
+        let t50 = t46 + t49;
+        let t51 = p_star[3][1] - t50;
+        let t52 = params.k1 * t20;
+        let t53 = state.rot[8] * t29;
+        let t54 = t53 - params.g;
+        let t55 = t54 - p_star[2][2];
+        let t56 = params.k2 * t55;
+        let t57 = t52 + t56;
+        let t58 = p_star[3][2] - t57;
+        let t59 = t36 * t36;
+        let t60 = t15 * t45;
+        let t61 = t19 * t51;
+        let t62 = t60 + t61;
+        let t63 = t24 * t58;
+        let t64 = t62 + t63;
+        let t65 = t36 * t64;
+        let t66 = t59 * t65;
+        let t67 = t36 * t45;
+        let t68 = t15 * t66;
+        let t69 = t67 - t68;
+        let t70 = t36 * t51;
+        let t71 = t19 * t66;
+        let t72 = t70 - t71;
+        let t73 = t36 * t58;
+        let t74 = t24 * t66;
+        let t75 = t73 - t74;
+        let t76 = state.rot[5] * t39;
+        let t77 = state.rot[8] * t38;
+        let t78 = t76 - t77;
+        let t79 = state.rot[8] * t37;
+        let t80 = state.rot[2] * t39;
+        let t81 = t79 - t80;
+        let t82 = state.rot[2] * t38;
+        let t83 = state.rot[5] * t37;
+        let t84 = t82 - t83;
+        let t85 = params.k_r * t78;
+        let t86 = params.k_r * t81;
+        let t87 = params.k_r * t84;
+        let t88 = t38 * t75;
+        let t89 = t39 * t72;
+        let t90 = t88 - t89;
+        let t91 = t39 * t69;
+        let t92 = t37 * t75;
+        let t93 = t91 - t92;
+        let t94 = t37 * t72;
+        let t95 = t38 * t69;
+        let t96 = t94 - t95;
+        let t97 = t85 + t90;
+        let t98 = t86 + t93;
+        let t99 = t87 + t96;
+        let t100 = t35 / params.w;
+        let t101 = t8 * t12;
+        let t102 = t9 + t101;
+        let t103 = t8 * t16;
+        let t104 = t10 + t103;
+        let t105 = t8 * t20;
+        let t106 = t11 + t105;
+        let t107 = state.rot[5] * t106;
+        let t108 = state.rot[8] * t104;
+        let t109 = t107 - t108;
+        let t110 = state.rot[8] * t102;
+        let t111 = state.rot[2] * t106;
+        let t112 = t110 - t111;
+        let t113 = state.rot[2] * t104;
+        let t114 = state.rot[5] * t102;
+        let t115 = t113 - t114;
+        let t116 = t100 * t109;
+        let t117 = t100 * t112;
+        let t118 = t100 * t115;
+        let t119 = t97 - t116;
+        let t120 = t98 - t117;
+        let t121 = t99 - t118;
+        let t122 = state.rot[0] * t119;
+        let t123 = state.rot[3] * t120;
+        let t124 = t122 + t123;
+        let t125 = state.rot[6] * t121;
+        let t126 = t124 + t125;
+        let t127 = state.rot[1] * t119;
+        let t128 = state.rot[4] * t120;
+        let t129 = t127 + t128;
+        let t130 = state.rot[7] * t121;
+        let t131 = t129 + t130;
+        let t132 = state.rot[2] * t119;
+        let t133 = state.rot[5] * t120;
+        let t134 = t132 + t133;
+        let t135 = state.rot[8] * t121;
+        let t136 = t134 + t135;
+        let t137 = params.yaw_rate + t136;
+        Command {
+            thrust: t29,
+            omega: [t126, t131, t137],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 4],
+    ) -> Command<f32> {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = state.p[2] - p_star[0][2];
+        let t3 = t0 * params.k1;
+        let t4 = t1 * params.k1;
+        let t5 = t2 * params.k1;
+        let t6 = 2.0 * params.k1;
+        let t7 = params.k2 / t6;
+        let t8 = 1.0 / params.k1;
+        let t9 = t0 * t7;
+        let t10 = t1 * t7;
+        let t11 = t2 * t7;
+        let t12 = state.v[0] - p_star[1][0];
+        let t13 = params.k2 * t12;
+        let t14 = t3 + t13;
+        let t15 = p_star[2][0] - t14;
+        let t16 = state.v[1] - p_star[1][1];
+        let t17 = params.k2 * t16;
+        let t18 = t4 + t17;
+        let t19 = p_star[2][1] - t18;
+        let t20 = state.v[2] - p_star[1][2];
+        let t21 = params.k2 * t20;
+        let t22 = t5 + t21;
+        let t23 = params.g - t22;
+        let t24 = p_star[2][2] + t23;
+        let t25 = state.rot[2] * t15;
+        let t26 = state.rot[5] * t19;
+        let t27 = t25 + t26;
+        let t28 = state.rot[8] * t24;
+        let t29 = t27 + t28;
+        let t30 = t15 * t15;
+        let t31 = t19 * t19;
+        let t32 = t30 + t31;
+        let t33 = t24 * t24;
+        let t34 = t32 + t33;
+        let t35 = libm::sqrtf(t34);
+        let t36 = 1.0 / t35;
+        let t37 = t15 * t36;
+        let t38 = t19 * t36;
+        let t39 = t24 * t36;
+        let t40 = params.k1 * t12;
+        let t41 = state.rot[2] * t29;
+        let t42 = t41 - p_star[2][0];
+        let t43 = params.k2 * t42;
+        let t44 = t40 + t43;
+        let t45 = p_star[3][0] - t44;
+        let t46 = params.k1 * t16;
+        let t47 = state.rot[5] * t29;
+        let t48 = t47 - p_star[2][1];
+        let t49 = params.k2 * t48;
+        let t50 = t46 + t49;
+        let t51 = p_star[3][1] - t50;
+        let t52 = params.k1 * t20;
+        let t53 = state.rot[8] * t29;
+        let t54 = t53 - params.g;
+        let t55 = t54 - p_star[2][2];
+        let t56 = params.k2 * t55;
+        let t57 = t52 + t56;
+        let t58 = p_star[3][2] - t57;
+        let t59 = t36 * t36;
+        let t60 = t15 * t45;
+        let t61 = t19 * t51;
+        let t62 = t60 + t61;
+        let t63 = t24 * t58;
+        let t64 = t62 + t63;
+        let t65 = t36 * t64;
+        let t66 = t59 * t65;
+        let t67 = t36 * t45;
+        let t68 = t15 * t66;
+        let t69 = t67 - t68;
+        let t70 = t36 * t51;
+        let t71 = t19 * t66;
+        let t72 = t70 - t71;
+        let t73 = t36 * t58;
+        let t74 = t24 * t66;
+        let t75 = t73 - t74;
+        let t76 = state.rot[5] * t39;
+        let t77 = state.rot[8] * t38;
+        let t78 = t76 - t77;
+        let t79 = state.rot[8] * t37;
+        let t80 = state.rot[2] * t39;
+        let t81 = t79 - t80;
+        let t82 = state.rot[2] * t38;
+        let t83 = state.rot[5] * t37;
+        let t84 = t82 - t83;
+        let t85 = params.k_r * t78;
+        let t86 = params.k_r * t81;
+        let t87 = params.k_r * t84;
+        let t88 = t38 * t75;
+        let t89 = t39 * t72;
+        let t90 = t88 - t89;
+        let t91 = t39 * t69;
+        let t92 = t37 * t75;
+        let t93 = t91 - t92;
+        let t94 = t37 * t72;
+        let t95 = t38 * t69;
+        let t96 = t94 - t95;
+        let t97 = t85 + t90;
+        let t98 = t86 + t93;
+        let t99 = t87 + t96;
+        let t100 = t35 / params.w;
+        let t101 = t8 * t12;
+        let t102 = t9 + t101;
+        let t103 = t8 * t16;
+        let t104 = t10 + t103;
+        let t105 = t8 * t20;
+        let t106 = t11 + t105;
+        let t107 = state.rot[5] * t106;
+        let t108 = state.rot[8] * t104;
+        let t109 = t107 - t108;
+        let t110 = state.rot[8] * t102;
+        let t111 = state.rot[2] * t106;
+        let t112 = t110 - t111;
+        let t113 = state.rot[2] * t104;
+        let t114 = state.rot[5] * t102;
+        let t115 = t113 - t114;
+        let t116 = t100 * t109;
+        let t117 = t100 * t112;
+        let t118 = t100 * t115;
+        let t119 = t97 - t116;
+        let t120 = t98 - t117;
+        let t121 = t99 - t118;
+        let t122 = state.rot[0] * t119;
+        let t123 = state.rot[3] * t120;
+        let t124 = t122 + t123;
+        let t125 = state.rot[6] * t121;
+        let t126 = t124 + t125;
+        let t127 = state.rot[1] * t119;
+        let t128 = state.rot[4] * t120;
+        let t129 = t127 + t128;
+        let t130 = state.rot[7] * t121;
+        let t131 = t129 + t130;
+        let t132 = state.rot[2] * t119;
+        let t133 = state.rot[5] * t120;
+        let t134 = t132 + t133;
+        let t135 = state.rot[8] * t121;
+        let t136 = t134 + t135;
+        let t137 = params.yaw_rate + t136;
+        Command {
+            thrust: t29,
+            omega: [t126, t131, t137],
+        }
+    }
 }
 /// `quad3d` with law = `bounded`, shaping = `thesis`.
 pub mod bounded_thesis {
@@ -636,7 +944,7 @@ pub mod bounded_thesis {
         pub yaw_rate: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 1062;
     /// Evaluates every output in `f64`.
@@ -4053,6 +4361,2736 @@ pub mod bounded_thesis {
             lyapunov_dot_formula: t1061,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 822;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 4],
+    ) -> Command<f64> {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = state.p[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
+        let t3 = -1.5 - t0;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t6 = t0 + -1.5;
+        let t7 = t6 * t6;
+        let t8 = t6 * t7;
+        let t9: f64 = if c0 {
+            -1.0
+        } else {
+            let t10: f64 = if c1 {
+                let t11 = 1.0 + t5;
+                let t12 = t4 * t4;
+                let t13 = 0.5 * t12;
+                let t14 = t11 + t13;
+                let t15 = -t14;
+                t15
+            } else {
+                let t16: f64 = if c2 {
+                    t0
+                } else {
+                    let t17: f64 = if c3 {
+                        let t18 = 1.0 + t8;
+                        let t19 = t7 * t7;
+                        let t20 = 0.5 * t19;
+                        let t21 = t18 + t20;
+                        t21
+                    } else {
+                        1.0
+                    };
+                    t17
+                };
+                t16
+            };
+            t10
+        };
+        let t22: f64 = if c0 {
+            0.0
+        } else {
+            let t23: f64 = if c1 {
+                let t24 = -3.0 * t4;
+                let t25 = -2.0 * t5;
+                let t26 = t24 + t25;
+                let t27 = -t26;
+                t27
+            } else {
+                let t28: f64 = if c2 {
+                    1.0
+                } else {
+                    let t29: f64 = if c3 {
+                        let t30 = 3.0 * t7;
+                        let t31 = 2.0 * t8;
+                        let t32 = t30 + t31;
+                        t32
+                    } else {
+                        0.0
+                    };
+                    t29
+                };
+                t28
+            };
+            t23
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
+        let t33 = -1.5 - t1;
+        let t34 = t33 * t33;
+        let t35 = t33 * t34;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t36 = t1 + -1.5;
+        let t37 = t36 * t36;
+        let t38 = t36 * t37;
+        let t39: f64 = if c4 {
+            -1.0
+        } else {
+            let t40: f64 = if c5 {
+                let t41 = 1.0 + t35;
+                let t42 = t34 * t34;
+                let t43 = 0.5 * t42;
+                let t44 = t41 + t43;
+                let t45 = -t44;
+                t45
+            } else {
+                let t46: f64 = if c6 {
+                    t1
+                } else {
+                    let t47: f64 = if c7 {
+                        let t48 = 1.0 + t38;
+                        let t49 = t37 * t37;
+                        let t50 = 0.5 * t49;
+                        let t51 = t48 + t50;
+                        t51
+                    } else {
+                        1.0
+                    };
+                    t47
+                };
+                t46
+            };
+            t40
+        };
+        let t52: f64 = if c4 {
+            0.0
+        } else {
+            let t53: f64 = if c5 {
+                let t54 = -3.0 * t34;
+                let t55 = -2.0 * t35;
+                let t56 = t54 + t55;
+                let t57 = -t56;
+                t57
+            } else {
+                let t58: f64 = if c6 {
+                    1.0
+                } else {
+                    let t59: f64 = if c7 {
+                        let t60 = 3.0 * t37;
+                        let t61 = 2.0 * t38;
+                        let t62 = t60 + t61;
+                        t62
+                    } else {
+                        0.0
+                    };
+                    t59
+                };
+                t58
+            };
+            t53
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
+        let t63 = -1.5 - t2;
+        let t64 = t63 * t63;
+        let t65 = t63 * t64;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t66 = t2 + -1.5;
+        let t67 = t66 * t66;
+        let t68 = t66 * t67;
+        let t69: f64 = if c8 {
+            -1.0
+        } else {
+            let t70: f64 = if c9 {
+                let t71 = 1.0 + t65;
+                let t72 = t64 * t64;
+                let t73 = 0.5 * t72;
+                let t74 = t71 + t73;
+                let t75 = -t74;
+                t75
+            } else {
+                let t76: f64 = if c10 {
+                    t2
+                } else {
+                    let t77: f64 = if c11 {
+                        let t78 = 1.0 + t68;
+                        let t79 = t67 * t67;
+                        let t80 = 0.5 * t79;
+                        let t81 = t78 + t80;
+                        t81
+                    } else {
+                        1.0
+                    };
+                    t77
+                };
+                t76
+            };
+            t70
+        };
+        let t82: f64 = if c8 {
+            0.0
+        } else {
+            let t83: f64 = if c9 {
+                let t84 = -3.0 * t64;
+                let t85 = -2.0 * t65;
+                let t86 = t84 + t85;
+                let t87 = -t86;
+                t87
+            } else {
+                let t88: f64 = if c10 {
+                    1.0
+                } else {
+                    let t89: f64 = if c11 {
+                        let t90 = 3.0 * t67;
+                        let t91 = 2.0 * t68;
+                        let t92 = t90 + t91;
+                        t92
+                    } else {
+                        0.0
+                    };
+                    t89
+                };
+                t88
+            };
+            t83
+        };
+        let t93 = state.v[0] - p_star[1][0];
+        let c12: bool = t93 < -2.0;
+        let t94 = t93 * t93;
+        let t95 = t93 * t94;
+        let t96 = 4.0 * t95;
+        let t97 = 28.0 * t93;
+        let c13: bool = t93 < -1.0;
+        let t98 = 1.0 + t93;
+        let t99 = t98 * t98;
+        let c14: bool = t93 <= 1.0;
+        let c15: bool = t93 <= 2.0;
+        let t100 = -1.0 + t93;
+        let t101 = t100 * t100;
+        let t102: f64 = if c12 {
+            let t103 = 18.0 * t94;
+            let t104 = t96 + t103;
+            let t105 = t104 + t97;
+            let t106 = 15.0 + t105;
+            let t107 = 0.041666666666666664 * t106;
+            t107
+        } else {
+            let t108: f64 = if c13 {
+                let t109 = t99 * t99;
+                let t110 = -0.041666666666666664 * t109;
+                t110
+            } else {
+                let t111: f64 = if c14 {
+                    0.0
+                } else {
+                    let t112: f64 = if c15 {
+                        let t113 = t101 * t101;
+                        let t114 = 0.041666666666666664 * t113;
+                        t114
+                    } else {
+                        let t115 = -18.0 * t94;
+                        let t116 = t96 + t115;
+                        let t117 = t97 + t116;
+                        let t118 = -15.0 + t117;
+                        let t119 = 0.041666666666666664 * t118;
+                        t119
+                    };
+                    t112
+                };
+                t111
+            };
+            t108
+        };
+        let t120 = t93 + t102;
+        let t121 = 12.0 * t94;
+        let t122: f64 = if c12 {
+            let t123 = 36.0 * t93;
+            let t124 = t121 + t123;
+            let t125 = 28.0 + t124;
+            let t126 = 0.041666666666666664 * t125;
+            t126
+        } else {
+            let t127: f64 = if c13 {
+                let t128 = t98 * t99;
+                let t129 = -0.16666666666666666 * t128;
+                t129
+            } else {
+                let t130: f64 = if c14 {
+                    0.0
+                } else {
+                    let t131: f64 = if c15 {
+                        let t132 = t100 * t101;
+                        let t133 = 0.16666666666666666 * t132;
+                        t133
+                    } else {
+                        let t134 = -36.0 * t93;
+                        let t135 = t121 + t134;
+                        let t136 = 28.0 + t135;
+                        let t137 = 0.041666666666666664 * t136;
+                        t137
+                    };
+                    t131
+                };
+                t130
+            };
+            t127
+        };
+        let t138 = 1.0 + t122;
+        let t139 = t9 + t120;
+        let c16: bool = t139 < -1.5;
+        let c17: bool = t139 < -0.5;
+        let t140 = -1.5 - t139;
+        let t141 = t140 * t140;
+        let c18: bool = t139 <= 0.5;
+        let c19: bool = t139 <= 1.5;
+        let t142 = -1.5 + t139;
+        let t143 = t142 * t142;
+        let t144: f64 = if c16 {
+            -1.0
+        } else {
+            let t145: f64 = if c17 {
+                let t146 = t140 * t141;
+                let t147 = 1.0 + t146;
+                let t148 = t141 * t141;
+                let t149 = 0.5 * t148;
+                let t150 = t147 + t149;
+                let t151 = -t150;
+                t151
+            } else {
+                let t152: f64 = if c18 {
+                    t139
+                } else {
+                    let t153: f64 = if c19 {
+                        let t154 = t142 * t143;
+                        let t155 = 1.0 + t154;
+                        let t156 = t143 * t143;
+                        let t157 = 0.5 * t156;
+                        let t158 = t155 + t157;
+                        t158
+                    } else {
+                        1.0
+                    };
+                    t153
+                };
+                t152
+            };
+            t145
+        };
+        let c20: bool = (t93 >= -1.0) && (c14);
+        let t159 = t9 + t93;
+        let t160 = 1.0 / t159;
+        let t161 = t102 * t160;
+        let t162 = 1.0 + t161;
+        let t163 = 1.0 / t162;
+        let t164: f64 = if c20 { 1.0 } else { t163 };
+        let t165 = params.k * t164;
+        let t166 = t9 * t165;
+        let t167 = 1.0 / t138;
+        let t168 = t166 * t167;
+        let t169 = t144 + t168;
+        let t170 = t22 * t93;
+        let t171 = t167 * t170;
+        let t172 = t169 + t171;
+        let t173 = p_star[2][0] - t172;
+        let t174 = state.v[1] - p_star[1][1];
+        let c21: bool = t174 < -2.0;
+        let t175 = t174 * t174;
+        let t176 = t174 * t175;
+        let t177 = 4.0 * t176;
+        let t178 = 28.0 * t174;
+        let c22: bool = t174 < -1.0;
+        let t179 = 1.0 + t174;
+        let t180 = t179 * t179;
+        let c23: bool = t174 <= 1.0;
+        let c24: bool = t174 <= 2.0;
+        let t181 = -1.0 + t174;
+        let t182 = t181 * t181;
+        let t183: f64 = if c21 {
+            let t184 = 18.0 * t175;
+            let t185 = t177 + t184;
+            let t186 = t185 + t178;
+            let t187 = 15.0 + t186;
+            let t188 = 0.041666666666666664 * t187;
+            t188
+        } else {
+            let t189: f64 = if c22 {
+                let t190 = t180 * t180;
+                let t191 = -0.041666666666666664 * t190;
+                t191
+            } else {
+                let t192: f64 = if c23 {
+                    0.0
+                } else {
+                    let t193: f64 = if c24 {
+                        let t194 = t182 * t182;
+                        let t195 = 0.041666666666666664 * t194;
+                        t195
+                    } else {
+                        let t196 = -18.0 * t175;
+                        let t197 = t177 + t196;
+                        let t198 = t178 + t197;
+                        let t199 = -15.0 + t198;
+                        let t200 = 0.041666666666666664 * t199;
+                        t200
+                    };
+                    t193
+                };
+                t192
+            };
+            t189
+        };
+        let t201 = t174 + t183;
+        let t202 = 12.0 * t175;
+        let t203: f64 = if c21 {
+            let t204 = 36.0 * t174;
+            let t205 = t202 + t204;
+            let t206 = 28.0 + t205;
+            let t207 = 0.041666666666666664 * t206;
+            t207
+        } else {
+            let t208: f64 = if c22 {
+                let t209 = t179 * t180;
+                let t210 = -0.16666666666666666 * t209;
+                t210
+            } else {
+                let t211: f64 = if c23 {
+                    0.0
+                } else {
+                    let t212: f64 = if c24 {
+                        let t213 = t181 * t182;
+                        let t214 = 0.16666666666666666 * t213;
+                        t214
+                    } else {
+                        let t215 = -36.0 * t174;
+                        let t216 = t202 + t215;
+                        let t217 = 28.0 + t216;
+                        let t218 = 0.041666666666666664 * t217;
+                        t218
+                    };
+                    t212
+                };
+                t211
+            };
+            t208
+        };
+        let t219 = 1.0 + t203;
+        let t220 = t39 + t201;
+        let c25: bool = t220 < -1.5;
+        let c26: bool = t220 < -0.5;
+        let t221 = -1.5 - t220;
+        let t222 = t221 * t221;
+        let c27: bool = t220 <= 0.5;
+        let c28: bool = t220 <= 1.5;
+        let t223 = -1.5 + t220;
+        let t224 = t223 * t223;
+        let t225: f64 = if c25 {
+            -1.0
+        } else {
+            let t226: f64 = if c26 {
+                let t227 = t221 * t222;
+                let t228 = 1.0 + t227;
+                let t229 = t222 * t222;
+                let t230 = 0.5 * t229;
+                let t231 = t228 + t230;
+                let t232 = -t231;
+                t232
+            } else {
+                let t233: f64 = if c27 {
+                    t220
+                } else {
+                    let t234: f64 = if c28 {
+                        let t235 = t223 * t224;
+                        let t236 = 1.0 + t235;
+                        let t237 = t224 * t224;
+                        let t238 = 0.5 * t237;
+                        let t239 = t236 + t238;
+                        t239
+                    } else {
+                        1.0
+                    };
+                    t234
+                };
+                t233
+            };
+            t226
+        };
+        let c29: bool = (t174 >= -1.0) && (c23);
+        let t240 = t39 + t174;
+        let t241 = 1.0 / t240;
+        let t242 = t183 * t241;
+        let t243 = 1.0 + t242;
+        let t244 = 1.0 / t243;
+        let t245: f64 = if c29 { 1.0 } else { t244 };
+        let t246 = params.k * t245;
+        let t247 = t39 * t246;
+        let t248 = 1.0 / t219;
+        let t249 = t247 * t248;
+        let t250 = t225 + t249;
+        let t251 = t52 * t174;
+        let t252 = t248 * t251;
+        let t253 = t250 + t252;
+        let t254 = p_star[2][1] - t253;
+        let t255 = state.v[2] - p_star[1][2];
+        let c30: bool = t255 < -2.0;
+        let t256 = t255 * t255;
+        let t257 = t255 * t256;
+        let t258 = 4.0 * t257;
+        let t259 = 28.0 * t255;
+        let c31: bool = t255 < -1.0;
+        let t260 = 1.0 + t255;
+        let t261 = t260 * t260;
+        let c32: bool = t255 <= 1.0;
+        let c33: bool = t255 <= 2.0;
+        let t262 = -1.0 + t255;
+        let t263 = t262 * t262;
+        let t264: f64 = if c30 {
+            let t265 = 18.0 * t256;
+            let t266 = t258 + t265;
+            let t267 = t266 + t259;
+            let t268 = 15.0 + t267;
+            let t269 = 0.041666666666666664 * t268;
+            t269
+        } else {
+            let t270: f64 = if c31 {
+                let t271 = t261 * t261;
+                let t272 = -0.041666666666666664 * t271;
+                t272
+            } else {
+                let t273: f64 = if c32 {
+                    0.0
+                } else {
+                    let t274: f64 = if c33 {
+                        let t275 = t263 * t263;
+                        let t276 = 0.041666666666666664 * t275;
+                        t276
+                    } else {
+                        let t277 = -18.0 * t256;
+                        let t278 = t258 + t277;
+                        let t279 = t259 + t278;
+                        let t280 = -15.0 + t279;
+                        let t281 = 0.041666666666666664 * t280;
+                        t281
+                    };
+                    t274
+                };
+                t273
+            };
+            t270
+        };
+        let t282 = t255 + t264;
+        let t283 = 12.0 * t256;
+        let t284: f64 = if c30 {
+            let t285 = 36.0 * t255;
+            let t286 = t283 + t285;
+            let t287 = 28.0 + t286;
+            let t288 = 0.041666666666666664 * t287;
+            t288
+        } else {
+            let t289: f64 = if c31 {
+                let t290 = t260 * t261;
+                let t291 = -0.16666666666666666 * t290;
+                t291
+            } else {
+                let t292: f64 = if c32 {
+                    0.0
+                } else {
+                    let t293: f64 = if c33 {
+                        let t294 = t262 * t263;
+                        let t295 = 0.16666666666666666 * t294;
+                        t295
+                    } else {
+                        let t296 = -36.0 * t255;
+                        let t297 = t283 + t296;
+                        let t298 = 28.0 + t297;
+                        let t299 = 0.041666666666666664 * t298;
+                        t299
+                    };
+                    t293
+                };
+                t292
+            };
+            t289
+        };
+        let t300 = 1.0 + t284;
+        let t301 = t69 + t282;
+        let c34: bool = t301 < -1.5;
+        let c35: bool = t301 < -0.5;
+        let t302 = -1.5 - t301;
+        let t303 = t302 * t302;
+        let c36: bool = t301 <= 0.5;
+        let c37: bool = t301 <= 1.5;
+        let t304 = -1.5 + t301;
+        let t305 = t304 * t304;
+        let t306: f64 = if c34 {
+            -1.0
+        } else {
+            let t307: f64 = if c35 {
+                let t308 = t302 * t303;
+                let t309 = 1.0 + t308;
+                let t310 = t303 * t303;
+                let t311 = 0.5 * t310;
+                let t312 = t309 + t311;
+                let t313 = -t312;
+                t313
+            } else {
+                let t314: f64 = if c36 {
+                    t301
+                } else {
+                    let t315: f64 = if c37 {
+                        let t316 = t304 * t305;
+                        let t317 = 1.0 + t316;
+                        let t318 = t305 * t305;
+                        let t319 = 0.5 * t318;
+                        let t320 = t317 + t319;
+                        t320
+                    } else {
+                        1.0
+                    };
+                    t315
+                };
+                t314
+            };
+            t307
+        };
+        let c38: bool = (t255 >= -1.0) && (c32);
+        let t321 = t69 + t255;
+        let t322 = 1.0 / t321;
+        let t323 = t264 * t322;
+        let t324 = 1.0 + t323;
+        let t325 = 1.0 / t324;
+        let t326: f64 = if c38 { 1.0 } else { t325 };
+        let t327 = params.k * t326;
+        let t328 = t69 * t327;
+        let t329 = 1.0 / t300;
+        let t330 = t328 * t329;
+        let t331 = t306 + t330;
+        let t332 = t82 * t255;
+        let t333 = t329 * t332;
+        let t334 = t331 + t333;
+        let t335 = params.g - t334;
+        let t336 = p_star[2][2] + t335;
+        let t337 = state.rot[2] * t173;
+        let t338 = state.rot[5] * t254;
+        let t339 = t337 + t338;
+        let t340 = state.rot[8] * t336;
+        let t341 = t339 + t340;
+        let t342 = t173 * t173;
+        let t343 = t254 * t254;
+        let t344 = t342 + t343;
+        let t345 = t336 * t336;
+        let t346 = t344 + t345;
+        let t347 = libm::sqrt(t346);
+        let t348 = 1.0 / t347;
+        let t349 = t173 * t348;
+        let t350 = t254 * t348;
+        let t351 = t336 * t348;
+        let t352 = t3 * t93;
+        let t353 = t4 * t93;
+        let t354 = t3 * t352;
+        let t355 = -2.0 * t354;
+        let t356 = t355 - t353;
+        let t357 = t6 * t93;
+        let t358 = t7 * t93;
+        let t359 = t6 * t357;
+        let t360 = 2.0 * t359;
+        let t361 = t358 + t360;
+        let t362: f64 = if c0 {
+            0.0
+        } else {
+            let t363: f64 = if c1 {
+                let t364 = t4 * t352;
+                let t365 = -2.0 * t364;
+                let t366 = t356 + t365;
+                let t367 = -t366;
+                t367
+            } else {
+                let t368: f64 = if c2 {
+                    t93
+                } else {
+                    let t369: f64 = if c3 {
+                        let t370 = t7 * t357;
+                        let t371 = 2.0 * t370;
+                        let t372 = t361 + t371;
+                        t372
+                    } else {
+                        0.0
+                    };
+                    t369
+                };
+                t368
+            };
+            t363
+        };
+        let t373: f64 = if c0 {
+            0.0
+        } else {
+            let t374: f64 = if c1 {
+                let t375 = 6.0 * t352;
+                let t376 = -2.0 * t356;
+                let t377 = t375 + t376;
+                let t378 = -t377;
+                t378
+            } else {
+                let t379: f64 = if c2 {
+                    0.0
+                } else {
+                    let t380: f64 = if c3 {
+                        let t381 = 6.0 * t357;
+                        let t382 = 2.0 * t361;
+                        let t383 = t381 + t382;
+                        t383
+                    } else {
+                        0.0
+                    };
+                    t380
+                };
+                t379
+            };
+            t374
+        };
+        let t384 = t165 * t362;
+        let t385 = t167 * t167;
+        let t386 = t93 * t373;
+        let t387 = state.rot[2] * t341;
+        let t388 = t387 - p_star[2][0];
+        let t389 = t93 * t388;
+        let t390 = t94 * t388;
+        let t391 = t93 * t389;
+        let t392 = 2.0 * t391;
+        let t393 = t390 + t392;
+        let t394 = 4.0 * t393;
+        let t395 = 28.0 * t388;
+        let t396 = t98 * t388;
+        let t397 = t100 * t388;
+        let t398: f64 = if c12 {
+            let t399 = 36.0 * t389;
+            let t400 = t394 + t399;
+            let t401 = t400 + t395;
+            let t402 = 0.041666666666666664 * t401;
+            t402
+        } else {
+            let t403: f64 = if c13 {
+                let t404 = t99 * t396;
+                let t405 = -0.16666666666666666 * t404;
+                t405
+            } else {
+                let t406: f64 = if c14 {
+                    0.0
+                } else {
+                    let t407: f64 = if c15 {
+                        let t408 = t101 * t397;
+                        let t409 = 0.16666666666666666 * t408;
+                        t409
+                    } else {
+                        let t410 = -36.0 * t389;
+                        let t411 = t394 + t410;
+                        let t412 = t395 + t411;
+                        let t413 = 0.041666666666666664 * t412;
+                        t413
+                    };
+                    t407
+                };
+                t406
+            };
+            t403
+        };
+        let t414 = 24.0 * t389;
+        let t415: f64 = if c12 {
+            let t416 = 36.0 * t388;
+            let t417 = t414 + t416;
+            let t418 = 0.041666666666666664 * t417;
+            t418
+        } else {
+            let t419: f64 = if c13 {
+                let t420 = t99 * t388;
+                let t421 = t98 * t396;
+                let t422 = 2.0 * t421;
+                let t423 = t420 + t422;
+                let t424 = -0.16666666666666666 * t423;
+                t424
+            } else {
+                let t425: f64 = if c14 {
+                    0.0
+                } else {
+                    let t426: f64 = if c15 {
+                        let t427 = t101 * t388;
+                        let t428 = t100 * t397;
+                        let t429 = 2.0 * t428;
+                        let t430 = t427 + t429;
+                        let t431 = 0.16666666666666666 * t430;
+                        t431
+                    } else {
+                        let t432 = -36.0 * t388;
+                        let t433 = t414 + t432;
+                        let t434 = 0.041666666666666664 * t433;
+                        t434
+                    };
+                    t426
+                };
+                t425
+            };
+            t419
+        };
+        let t435: f64 = if c16 {
+            0.0
+        } else {
+            let t436 = t388 + t398;
+            let t437 = t362 + t436;
+            let t438: f64 = if c17 {
+                let t439 = t140 * t437;
+                let t440 = t141 * t437;
+                let t441 = t140 * t439;
+                let t442 = -2.0 * t441;
+                let t443 = t442 - t440;
+                let t444 = t141 * t439;
+                let t445 = -2.0 * t444;
+                let t446 = t443 + t445;
+                let t447 = -t446;
+                t447
+            } else {
+                let t448: f64 = if c18 {
+                    t437
+                } else {
+                    let t449: f64 = if c19 {
+                        let t450 = t142 * t437;
+                        let t451 = t143 * t437;
+                        let t452 = t142 * t450;
+                        let t453 = 2.0 * t452;
+                        let t454 = t451 + t453;
+                        let t455 = t143 * t450;
+                        let t456 = 2.0 * t455;
+                        let t457 = t454 + t456;
+                        t457
+                    } else {
+                        0.0
+                    };
+                    t449
+                };
+                t448
+            };
+            t438
+        };
+        let t458: f64 = if c20 {
+            0.0
+        } else {
+            let t459 = t160 * t160;
+            let t460 = t163 * t163;
+            let t461 = t362 + t388;
+            let t462 = t459 * t461;
+            let t463 = t160 * t398;
+            let t464 = t102 * t462;
+            let t465 = t463 - t464;
+            let t466 = t460 * t465;
+            let t467 = -t466;
+            t467
+        };
+        let t468 = params.k * t458;
+        let t469 = t9 * t468;
+        let t470 = t384 + t469;
+        let t471 = t385 * t415;
+        let t472 = t167 * t470;
+        let t473 = t166 * t471;
+        let t474 = t472 - t473;
+        let t475 = t435 + t474;
+        let t476 = t22 * t388;
+        let t477 = t386 + t476;
+        let t478 = t170 * t471;
+        let t479 = t167 * t477;
+        let t480 = t479 - t478;
+        let t481 = t475 + t480;
+        let t482 = p_star[3][0] - t481;
+        let t483 = t33 * t174;
+        let t484 = t34 * t174;
+        let t485 = t33 * t483;
+        let t486 = -2.0 * t485;
+        let t487 = t486 - t484;
+        let t488 = t36 * t174;
+        let t489 = t37 * t174;
+        let t490 = t36 * t488;
+        let t491 = 2.0 * t490;
+        let t492 = t489 + t491;
+        let t493: f64 = if c4 {
+            0.0
+        } else {
+            let t494: f64 = if c5 {
+                let t495 = t34 * t483;
+                let t496 = -2.0 * t495;
+                let t497 = t487 + t496;
+                let t498 = -t497;
+                t498
+            } else {
+                let t499: f64 = if c6 {
+                    t174
+                } else {
+                    let t500: f64 = if c7 {
+                        let t501 = t37 * t488;
+                        let t502 = 2.0 * t501;
+                        let t503 = t492 + t502;
+                        t503
+                    } else {
+                        0.0
+                    };
+                    t500
+                };
+                t499
+            };
+            t494
+        };
+        let t504: f64 = if c4 {
+            0.0
+        } else {
+            let t505: f64 = if c5 {
+                let t506 = 6.0 * t483;
+                let t507 = -2.0 * t487;
+                let t508 = t506 + t507;
+                let t509 = -t508;
+                t509
+            } else {
+                let t510: f64 = if c6 {
+                    0.0
+                } else {
+                    let t511: f64 = if c7 {
+                        let t512 = 6.0 * t488;
+                        let t513 = 2.0 * t492;
+                        let t514 = t512 + t513;
+                        t514
+                    } else {
+                        0.0
+                    };
+                    t511
+                };
+                t510
+            };
+            t505
+        };
+        let t515 = t246 * t493;
+        let t516 = t248 * t248;
+        let t517 = t174 * t504;
+        let t518 = state.rot[5] * t341;
+        let t519 = t518 - p_star[2][1];
+        let t520 = t174 * t519;
+        let t521 = t175 * t519;
+        let t522 = t174 * t520;
+        let t523 = 2.0 * t522;
+        let t524 = t521 + t523;
+        let t525 = 4.0 * t524;
+        let t526 = 28.0 * t519;
+        let t527 = t179 * t519;
+        let t528 = t181 * t519;
+        let t529: f64 = if c21 {
+            let t530 = 36.0 * t520;
+            let t531 = t525 + t530;
+            let t532 = t531 + t526;
+            let t533 = 0.041666666666666664 * t532;
+            t533
+        } else {
+            let t534: f64 = if c22 {
+                let t535 = t180 * t527;
+                let t536 = -0.16666666666666666 * t535;
+                t536
+            } else {
+                let t537: f64 = if c23 {
+                    0.0
+                } else {
+                    let t538: f64 = if c24 {
+                        let t539 = t182 * t528;
+                        let t540 = 0.16666666666666666 * t539;
+                        t540
+                    } else {
+                        let t541 = -36.0 * t520;
+                        let t542 = t525 + t541;
+                        let t543 = t526 + t542;
+                        let t544 = 0.041666666666666664 * t543;
+                        t544
+                    };
+                    t538
+                };
+                t537
+            };
+            t534
+        };
+        let t545 = 24.0 * t520;
+        let t546: f64 = if c21 {
+            let t547 = 36.0 * t519;
+            let t548 = t545 + t547;
+            let t549 = 0.041666666666666664 * t548;
+            t549
+        } else {
+            let t550: f64 = if c22 {
+                let t551 = t180 * t519;
+                let t552 = t179 * t527;
+                let t553 = 2.0 * t552;
+                let t554 = t551 + t553;
+                let t555 = -0.16666666666666666 * t554;
+                t555
+            } else {
+                let t556: f64 = if c23 {
+                    0.0
+                } else {
+                    let t557: f64 = if c24 {
+                        let t558 = t182 * t519;
+                        let t559 = t181 * t528;
+                        let t560 = 2.0 * t559;
+                        let t561 = t558 + t560;
+                        let t562 = 0.16666666666666666 * t561;
+                        t562
+                    } else {
+                        let t563 = -36.0 * t519;
+                        let t564 = t545 + t563;
+                        let t565 = 0.041666666666666664 * t564;
+                        t565
+                    };
+                    t557
+                };
+                t556
+            };
+            t550
+        };
+        let t566: f64 = if c25 {
+            0.0
+        } else {
+            let t567 = t519 + t529;
+            let t568 = t493 + t567;
+            let t569: f64 = if c26 {
+                let t570 = t221 * t568;
+                let t571 = t222 * t568;
+                let t572 = t221 * t570;
+                let t573 = -2.0 * t572;
+                let t574 = t573 - t571;
+                let t575 = t222 * t570;
+                let t576 = -2.0 * t575;
+                let t577 = t574 + t576;
+                let t578 = -t577;
+                t578
+            } else {
+                let t579: f64 = if c27 {
+                    t568
+                } else {
+                    let t580: f64 = if c28 {
+                        let t581 = t223 * t568;
+                        let t582 = t224 * t568;
+                        let t583 = t223 * t581;
+                        let t584 = 2.0 * t583;
+                        let t585 = t582 + t584;
+                        let t586 = t224 * t581;
+                        let t587 = 2.0 * t586;
+                        let t588 = t585 + t587;
+                        t588
+                    } else {
+                        0.0
+                    };
+                    t580
+                };
+                t579
+            };
+            t569
+        };
+        let t589: f64 = if c29 {
+            0.0
+        } else {
+            let t590 = t241 * t241;
+            let t591 = t244 * t244;
+            let t592 = t493 + t519;
+            let t593 = t590 * t592;
+            let t594 = t241 * t529;
+            let t595 = t183 * t593;
+            let t596 = t594 - t595;
+            let t597 = t591 * t596;
+            let t598 = -t597;
+            t598
+        };
+        let t599 = params.k * t589;
+        let t600 = t39 * t599;
+        let t601 = t515 + t600;
+        let t602 = t516 * t546;
+        let t603 = t248 * t601;
+        let t604 = t247 * t602;
+        let t605 = t603 - t604;
+        let t606 = t566 + t605;
+        let t607 = t52 * t519;
+        let t608 = t517 + t607;
+        let t609 = t251 * t602;
+        let t610 = t248 * t608;
+        let t611 = t610 - t609;
+        let t612 = t606 + t611;
+        let t613 = p_star[3][1] - t612;
+        let t614 = t63 * t255;
+        let t615 = t64 * t255;
+        let t616 = t63 * t614;
+        let t617 = -2.0 * t616;
+        let t618 = t617 - t615;
+        let t619 = t66 * t255;
+        let t620 = t67 * t255;
+        let t621 = t66 * t619;
+        let t622 = 2.0 * t621;
+        let t623 = t620 + t622;
+        let t624: f64 = if c8 {
+            0.0
+        } else {
+            let t625: f64 = if c9 {
+                let t626 = t64 * t614;
+                let t627 = -2.0 * t626;
+                let t628 = t618 + t627;
+                let t629 = -t628;
+                t629
+            } else {
+                let t630: f64 = if c10 {
+                    t255
+                } else {
+                    let t631: f64 = if c11 {
+                        let t632 = t67 * t619;
+                        let t633 = 2.0 * t632;
+                        let t634 = t623 + t633;
+                        t634
+                    } else {
+                        0.0
+                    };
+                    t631
+                };
+                t630
+            };
+            t625
+        };
+        let t635: f64 = if c8 {
+            0.0
+        } else {
+            let t636: f64 = if c9 {
+                let t637 = 6.0 * t614;
+                let t638 = -2.0 * t618;
+                let t639 = t637 + t638;
+                let t640 = -t639;
+                t640
+            } else {
+                let t641: f64 = if c10 {
+                    0.0
+                } else {
+                    let t642: f64 = if c11 {
+                        let t643 = 6.0 * t619;
+                        let t644 = 2.0 * t623;
+                        let t645 = t643 + t644;
+                        t645
+                    } else {
+                        0.0
+                    };
+                    t642
+                };
+                t641
+            };
+            t636
+        };
+        let t646 = t327 * t624;
+        let t647 = t329 * t329;
+        let t648 = t255 * t635;
+        let t649 = state.rot[8] * t341;
+        let t650 = t649 - params.g;
+        let t651 = t650 - p_star[2][2];
+        let t652 = t255 * t651;
+        let t653 = t256 * t651;
+        let t654 = t255 * t652;
+        let t655 = 2.0 * t654;
+        let t656 = t653 + t655;
+        let t657 = 4.0 * t656;
+        let t658 = 28.0 * t651;
+        let t659 = t260 * t651;
+        let t660 = t262 * t651;
+        let t661: f64 = if c30 {
+            let t662 = 36.0 * t652;
+            let t663 = t657 + t662;
+            let t664 = t663 + t658;
+            let t665 = 0.041666666666666664 * t664;
+            t665
+        } else {
+            let t666: f64 = if c31 {
+                let t667 = t261 * t659;
+                let t668 = -0.16666666666666666 * t667;
+                t668
+            } else {
+                let t669: f64 = if c32 {
+                    0.0
+                } else {
+                    let t670: f64 = if c33 {
+                        let t671 = t263 * t660;
+                        let t672 = 0.16666666666666666 * t671;
+                        t672
+                    } else {
+                        let t673 = -36.0 * t652;
+                        let t674 = t657 + t673;
+                        let t675 = t658 + t674;
+                        let t676 = 0.041666666666666664 * t675;
+                        t676
+                    };
+                    t670
+                };
+                t669
+            };
+            t666
+        };
+        let t677 = 24.0 * t652;
+        let t678: f64 = if c30 {
+            let t679 = 36.0 * t651;
+            let t680 = t677 + t679;
+            let t681 = 0.041666666666666664 * t680;
+            t681
+        } else {
+            let t682: f64 = if c31 {
+                let t683 = t261 * t651;
+                let t684 = t260 * t659;
+                let t685 = 2.0 * t684;
+                let t686 = t683 + t685;
+                let t687 = -0.16666666666666666 * t686;
+                t687
+            } else {
+                let t688: f64 = if c32 {
+                    0.0
+                } else {
+                    let t689: f64 = if c33 {
+                        let t690 = t263 * t651;
+                        let t691 = t262 * t660;
+                        let t692 = 2.0 * t691;
+                        let t693 = t690 + t692;
+                        let t694 = 0.16666666666666666 * t693;
+                        t694
+                    } else {
+                        let t695 = -36.0 * t651;
+                        let t696 = t677 + t695;
+                        let t697 = 0.041666666666666664 * t696;
+                        t697
+                    };
+                    t689
+                };
+                t688
+            };
+            t682
+        };
+        let t698: f64 = if c34 {
+            0.0
+        } else {
+            let t699 = t651 + t661;
+            let t700 = t624 + t699;
+            let t701: f64 = if c35 {
+                let t702 = t302 * t700;
+                let t703 = t303 * t700;
+                let t704 = t302 * t702;
+                let t705 = -2.0 * t704;
+                let t706 = t705 - t703;
+                let t707 = t303 * t702;
+                let t708 = -2.0 * t707;
+                let t709 = t706 + t708;
+                let t710 = -t709;
+                t710
+            } else {
+                let t711: f64 = if c36 {
+                    t700
+                } else {
+                    let t712: f64 = if c37 {
+                        let t713 = t304 * t700;
+                        let t714 = t305 * t700;
+                        let t715 = t304 * t713;
+                        let t716 = 2.0 * t715;
+                        let t717 = t714 + t716;
+                        let t718 = t305 * t713;
+                        let t719 = 2.0 * t718;
+                        let t720 = t717 + t719;
+                        t720
+                    } else {
+                        0.0
+                    };
+                    t712
+                };
+                t711
+            };
+            t701
+        };
+        let t721: f64 = if c38 {
+            0.0
+        } else {
+            let t722 = t322 * t322;
+            let t723 = t325 * t325;
+            let t724 = t624 + t651;
+            let t725 = t722 * t724;
+            let t726 = t322 * t661;
+            let t727 = t264 * t725;
+            let t728 = t726 - t727;
+            let t729 = t723 * t728;
+            let t730 = -t729;
+            t730
+        };
+        let t731 = params.k * t721;
+        let t732 = t69 * t731;
+        let t733 = t646 + t732;
+        let t734 = t647 * t678;
+        let t735 = t329 * t733;
+        let t736 = t328 * t734;
+        let t737 = t735 - t736;
+        let t738 = t698 + t737;
+        let t739 = t82 * t651;
+        let t740 = t648 + t739;
+        let t741 = t332 * t734;
+        let t742 = t329 * t740;
+        let t743 = t742 - t741;
+        let t744 = t738 + t743;
+        let t745 = p_star[3][2] - t744;
+        let t746 = t348 * t348;
+        let t747 = t173 * t482;
+        let t748 = t254 * t613;
+        let t749 = t747 + t748;
+        let t750 = t336 * t745;
+        let t751 = t749 + t750;
+        let t752 = t348 * t751;
+        let t753 = t746 * t752;
+        let t754 = t348 * t482;
+        let t755 = t173 * t753;
+        let t756 = t754 - t755;
+        let t757 = t348 * t613;
+        let t758 = t254 * t753;
+        let t759 = t757 - t758;
+        let t760 = t348 * t745;
+        let t761 = t336 * t753;
+        let t762 = t760 - t761;
+        let t763 = state.rot[5] * t351;
+        let t764 = state.rot[8] * t350;
+        let t765 = t763 - t764;
+        let t766 = state.rot[8] * t349;
+        let t767 = state.rot[2] * t351;
+        let t768 = t766 - t767;
+        let t769 = state.rot[2] * t350;
+        let t770 = state.rot[5] * t349;
+        let t771 = t769 - t770;
+        let t772 = params.k_r * t765;
+        let t773 = params.k_r * t768;
+        let t774 = params.k_r * t771;
+        let t775 = t350 * t762;
+        let t776 = t351 * t759;
+        let t777 = t775 - t776;
+        let t778 = t351 * t756;
+        let t779 = t349 * t762;
+        let t780 = t778 - t779;
+        let t781 = t349 * t759;
+        let t782 = t350 * t756;
+        let t783 = t781 - t782;
+        let t784 = t772 + t777;
+        let t785 = t773 + t780;
+        let t786 = t774 + t783;
+        let t787 = t347 / params.w;
+        let t788 = t138 * t139;
+        let t789 = t219 * t220;
+        let t790 = t300 * t301;
+        let t791 = state.rot[5] * t790;
+        let t792 = state.rot[8] * t789;
+        let t793 = t791 - t792;
+        let t794 = state.rot[8] * t788;
+        let t795 = state.rot[2] * t790;
+        let t796 = t794 - t795;
+        let t797 = state.rot[2] * t789;
+        let t798 = state.rot[5] * t788;
+        let t799 = t797 - t798;
+        let t800 = t787 * t793;
+        let t801 = t787 * t796;
+        let t802 = t787 * t799;
+        let t803 = t784 - t800;
+        let t804 = t785 - t801;
+        let t805 = t786 - t802;
+        let t806 = state.rot[0] * t803;
+        let t807 = state.rot[3] * t804;
+        let t808 = t806 + t807;
+        let t809 = state.rot[6] * t805;
+        let t810 = t808 + t809;
+        let t811 = state.rot[1] * t803;
+        let t812 = state.rot[4] * t804;
+        let t813 = t811 + t812;
+        let t814 = state.rot[7] * t805;
+        let t815 = t813 + t814;
+        let t816 = state.rot[2] * t803;
+        let t817 = state.rot[5] * t804;
+        let t818 = t816 + t817;
+        let t819 = state.rot[8] * t805;
+        let t820 = t818 + t819;
+        let t821 = params.yaw_rate + t820;
+        Command {
+            thrust: t341,
+            omega: [t810, t815, t821],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 4],
+    ) -> Command<f32> {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = state.p[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
+        let t3 = -1.5 - t0;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t6 = t0 + -1.5;
+        let t7 = t6 * t6;
+        let t8 = t6 * t7;
+        let t9: f32 = if c0 {
+            -1.0
+        } else {
+            let t10: f32 = if c1 {
+                let t11 = 1.0 + t5;
+                let t12 = t4 * t4;
+                let t13 = 0.5 * t12;
+                let t14 = t11 + t13;
+                let t15 = -t14;
+                t15
+            } else {
+                let t16: f32 = if c2 {
+                    t0
+                } else {
+                    let t17: f32 = if c3 {
+                        let t18 = 1.0 + t8;
+                        let t19 = t7 * t7;
+                        let t20 = 0.5 * t19;
+                        let t21 = t18 + t20;
+                        t21
+                    } else {
+                        1.0
+                    };
+                    t17
+                };
+                t16
+            };
+            t10
+        };
+        let t22: f32 = if c0 {
+            0.0
+        } else {
+            let t23: f32 = if c1 {
+                let t24 = -3.0 * t4;
+                let t25 = -2.0 * t5;
+                let t26 = t24 + t25;
+                let t27 = -t26;
+                t27
+            } else {
+                let t28: f32 = if c2 {
+                    1.0
+                } else {
+                    let t29: f32 = if c3 {
+                        let t30 = 3.0 * t7;
+                        let t31 = 2.0 * t8;
+                        let t32 = t30 + t31;
+                        t32
+                    } else {
+                        0.0
+                    };
+                    t29
+                };
+                t28
+            };
+            t23
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
+        let t33 = -1.5 - t1;
+        let t34 = t33 * t33;
+        let t35 = t33 * t34;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t36 = t1 + -1.5;
+        let t37 = t36 * t36;
+        let t38 = t36 * t37;
+        let t39: f32 = if c4 {
+            -1.0
+        } else {
+            let t40: f32 = if c5 {
+                let t41 = 1.0 + t35;
+                let t42 = t34 * t34;
+                let t43 = 0.5 * t42;
+                let t44 = t41 + t43;
+                let t45 = -t44;
+                t45
+            } else {
+                let t46: f32 = if c6 {
+                    t1
+                } else {
+                    let t47: f32 = if c7 {
+                        let t48 = 1.0 + t38;
+                        let t49 = t37 * t37;
+                        let t50 = 0.5 * t49;
+                        let t51 = t48 + t50;
+                        t51
+                    } else {
+                        1.0
+                    };
+                    t47
+                };
+                t46
+            };
+            t40
+        };
+        let t52: f32 = if c4 {
+            0.0
+        } else {
+            let t53: f32 = if c5 {
+                let t54 = -3.0 * t34;
+                let t55 = -2.0 * t35;
+                let t56 = t54 + t55;
+                let t57 = -t56;
+                t57
+            } else {
+                let t58: f32 = if c6 {
+                    1.0
+                } else {
+                    let t59: f32 = if c7 {
+                        let t60 = 3.0 * t37;
+                        let t61 = 2.0 * t38;
+                        let t62 = t60 + t61;
+                        t62
+                    } else {
+                        0.0
+                    };
+                    t59
+                };
+                t58
+            };
+            t53
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
+        let t63 = -1.5 - t2;
+        let t64 = t63 * t63;
+        let t65 = t63 * t64;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t66 = t2 + -1.5;
+        let t67 = t66 * t66;
+        let t68 = t66 * t67;
+        let t69: f32 = if c8 {
+            -1.0
+        } else {
+            let t70: f32 = if c9 {
+                let t71 = 1.0 + t65;
+                let t72 = t64 * t64;
+                let t73 = 0.5 * t72;
+                let t74 = t71 + t73;
+                let t75 = -t74;
+                t75
+            } else {
+                let t76: f32 = if c10 {
+                    t2
+                } else {
+                    let t77: f32 = if c11 {
+                        let t78 = 1.0 + t68;
+                        let t79 = t67 * t67;
+                        let t80 = 0.5 * t79;
+                        let t81 = t78 + t80;
+                        t81
+                    } else {
+                        1.0
+                    };
+                    t77
+                };
+                t76
+            };
+            t70
+        };
+        let t82: f32 = if c8 {
+            0.0
+        } else {
+            let t83: f32 = if c9 {
+                let t84 = -3.0 * t64;
+                let t85 = -2.0 * t65;
+                let t86 = t84 + t85;
+                let t87 = -t86;
+                t87
+            } else {
+                let t88: f32 = if c10 {
+                    1.0
+                } else {
+                    let t89: f32 = if c11 {
+                        let t90 = 3.0 * t67;
+                        let t91 = 2.0 * t68;
+                        let t92 = t90 + t91;
+                        t92
+                    } else {
+                        0.0
+                    };
+                    t89
+                };
+                t88
+            };
+            t83
+        };
+        let t93 = state.v[0] - p_star[1][0];
+        let c12: bool = t93 < -2.0;
+        let t94 = t93 * t93;
+        let t95 = t93 * t94;
+        let t96 = 4.0 * t95;
+        let t97 = 28.0 * t93;
+        let c13: bool = t93 < -1.0;
+        let t98 = 1.0 + t93;
+        let t99 = t98 * t98;
+        let c14: bool = t93 <= 1.0;
+        let c15: bool = t93 <= 2.0;
+        let t100 = -1.0 + t93;
+        let t101 = t100 * t100;
+        let t102: f32 = if c12 {
+            let t103 = 18.0 * t94;
+            let t104 = t96 + t103;
+            let t105 = t104 + t97;
+            let t106 = 15.0 + t105;
+            let t107 = 0.041666668 * t106;
+            t107
+        } else {
+            let t108: f32 = if c13 {
+                let t109 = t99 * t99;
+                let t110 = -0.041666668 * t109;
+                t110
+            } else {
+                let t111: f32 = if c14 {
+                    0.0
+                } else {
+                    let t112: f32 = if c15 {
+                        let t113 = t101 * t101;
+                        let t114 = 0.041666668 * t113;
+                        t114
+                    } else {
+                        let t115 = -18.0 * t94;
+                        let t116 = t96 + t115;
+                        let t117 = t97 + t116;
+                        let t118 = -15.0 + t117;
+                        let t119 = 0.041666668 * t118;
+                        t119
+                    };
+                    t112
+                };
+                t111
+            };
+            t108
+        };
+        let t120 = t93 + t102;
+        let t121 = 12.0 * t94;
+        let t122: f32 = if c12 {
+            let t123 = 36.0 * t93;
+            let t124 = t121 + t123;
+            let t125 = 28.0 + t124;
+            let t126 = 0.041666668 * t125;
+            t126
+        } else {
+            let t127: f32 = if c13 {
+                let t128 = t98 * t99;
+                let t129 = -0.16666667 * t128;
+                t129
+            } else {
+                let t130: f32 = if c14 {
+                    0.0
+                } else {
+                    let t131: f32 = if c15 {
+                        let t132 = t100 * t101;
+                        let t133 = 0.16666667 * t132;
+                        t133
+                    } else {
+                        let t134 = -36.0 * t93;
+                        let t135 = t121 + t134;
+                        let t136 = 28.0 + t135;
+                        let t137 = 0.041666668 * t136;
+                        t137
+                    };
+                    t131
+                };
+                t130
+            };
+            t127
+        };
+        let t138 = 1.0 + t122;
+        let t139 = t9 + t120;
+        let c16: bool = t139 < -1.5;
+        let c17: bool = t139 < -0.5;
+        let t140 = -1.5 - t139;
+        let t141 = t140 * t140;
+        let c18: bool = t139 <= 0.5;
+        let c19: bool = t139 <= 1.5;
+        let t142 = -1.5 + t139;
+        let t143 = t142 * t142;
+        let t144: f32 = if c16 {
+            -1.0
+        } else {
+            let t145: f32 = if c17 {
+                let t146 = t140 * t141;
+                let t147 = 1.0 + t146;
+                let t148 = t141 * t141;
+                let t149 = 0.5 * t148;
+                let t150 = t147 + t149;
+                let t151 = -t150;
+                t151
+            } else {
+                let t152: f32 = if c18 {
+                    t139
+                } else {
+                    let t153: f32 = if c19 {
+                        let t154 = t142 * t143;
+                        let t155 = 1.0 + t154;
+                        let t156 = t143 * t143;
+                        let t157 = 0.5 * t156;
+                        let t158 = t155 + t157;
+                        t158
+                    } else {
+                        1.0
+                    };
+                    t153
+                };
+                t152
+            };
+            t145
+        };
+        let c20: bool = (t93 >= -1.0) && (c14);
+        let t159 = t9 + t93;
+        let t160 = 1.0 / t159;
+        let t161 = t102 * t160;
+        let t162 = 1.0 + t161;
+        let t163 = 1.0 / t162;
+        let t164: f32 = if c20 { 1.0 } else { t163 };
+        let t165 = params.k * t164;
+        let t166 = t9 * t165;
+        let t167 = 1.0 / t138;
+        let t168 = t166 * t167;
+        let t169 = t144 + t168;
+        let t170 = t22 * t93;
+        let t171 = t167 * t170;
+        let t172 = t169 + t171;
+        let t173 = p_star[2][0] - t172;
+        let t174 = state.v[1] - p_star[1][1];
+        let c21: bool = t174 < -2.0;
+        let t175 = t174 * t174;
+        let t176 = t174 * t175;
+        let t177 = 4.0 * t176;
+        let t178 = 28.0 * t174;
+        let c22: bool = t174 < -1.0;
+        let t179 = 1.0 + t174;
+        let t180 = t179 * t179;
+        let c23: bool = t174 <= 1.0;
+        let c24: bool = t174 <= 2.0;
+        let t181 = -1.0 + t174;
+        let t182 = t181 * t181;
+        let t183: f32 = if c21 {
+            let t184 = 18.0 * t175;
+            let t185 = t177 + t184;
+            let t186 = t185 + t178;
+            let t187 = 15.0 + t186;
+            let t188 = 0.041666668 * t187;
+            t188
+        } else {
+            let t189: f32 = if c22 {
+                let t190 = t180 * t180;
+                let t191 = -0.041666668 * t190;
+                t191
+            } else {
+                let t192: f32 = if c23 {
+                    0.0
+                } else {
+                    let t193: f32 = if c24 {
+                        let t194 = t182 * t182;
+                        let t195 = 0.041666668 * t194;
+                        t195
+                    } else {
+                        let t196 = -18.0 * t175;
+                        let t197 = t177 + t196;
+                        let t198 = t178 + t197;
+                        let t199 = -15.0 + t198;
+                        let t200 = 0.041666668 * t199;
+                        t200
+                    };
+                    t193
+                };
+                t192
+            };
+            t189
+        };
+        let t201 = t174 + t183;
+        let t202 = 12.0 * t175;
+        let t203: f32 = if c21 {
+            let t204 = 36.0 * t174;
+            let t205 = t202 + t204;
+            let t206 = 28.0 + t205;
+            let t207 = 0.041666668 * t206;
+            t207
+        } else {
+            let t208: f32 = if c22 {
+                let t209 = t179 * t180;
+                let t210 = -0.16666667 * t209;
+                t210
+            } else {
+                let t211: f32 = if c23 {
+                    0.0
+                } else {
+                    let t212: f32 = if c24 {
+                        let t213 = t181 * t182;
+                        let t214 = 0.16666667 * t213;
+                        t214
+                    } else {
+                        let t215 = -36.0 * t174;
+                        let t216 = t202 + t215;
+                        let t217 = 28.0 + t216;
+                        let t218 = 0.041666668 * t217;
+                        t218
+                    };
+                    t212
+                };
+                t211
+            };
+            t208
+        };
+        let t219 = 1.0 + t203;
+        let t220 = t39 + t201;
+        let c25: bool = t220 < -1.5;
+        let c26: bool = t220 < -0.5;
+        let t221 = -1.5 - t220;
+        let t222 = t221 * t221;
+        let c27: bool = t220 <= 0.5;
+        let c28: bool = t220 <= 1.5;
+        let t223 = -1.5 + t220;
+        let t224 = t223 * t223;
+        let t225: f32 = if c25 {
+            -1.0
+        } else {
+            let t226: f32 = if c26 {
+                let t227 = t221 * t222;
+                let t228 = 1.0 + t227;
+                let t229 = t222 * t222;
+                let t230 = 0.5 * t229;
+                let t231 = t228 + t230;
+                let t232 = -t231;
+                t232
+            } else {
+                let t233: f32 = if c27 {
+                    t220
+                } else {
+                    let t234: f32 = if c28 {
+                        let t235 = t223 * t224;
+                        let t236 = 1.0 + t235;
+                        let t237 = t224 * t224;
+                        let t238 = 0.5 * t237;
+                        let t239 = t236 + t238;
+                        t239
+                    } else {
+                        1.0
+                    };
+                    t234
+                };
+                t233
+            };
+            t226
+        };
+        let c29: bool = (t174 >= -1.0) && (c23);
+        let t240 = t39 + t174;
+        let t241 = 1.0 / t240;
+        let t242 = t183 * t241;
+        let t243 = 1.0 + t242;
+        let t244 = 1.0 / t243;
+        let t245: f32 = if c29 { 1.0 } else { t244 };
+        let t246 = params.k * t245;
+        let t247 = t39 * t246;
+        let t248 = 1.0 / t219;
+        let t249 = t247 * t248;
+        let t250 = t225 + t249;
+        let t251 = t52 * t174;
+        let t252 = t248 * t251;
+        let t253 = t250 + t252;
+        let t254 = p_star[2][1] - t253;
+        let t255 = state.v[2] - p_star[1][2];
+        let c30: bool = t255 < -2.0;
+        let t256 = t255 * t255;
+        let t257 = t255 * t256;
+        let t258 = 4.0 * t257;
+        let t259 = 28.0 * t255;
+        let c31: bool = t255 < -1.0;
+        let t260 = 1.0 + t255;
+        let t261 = t260 * t260;
+        let c32: bool = t255 <= 1.0;
+        let c33: bool = t255 <= 2.0;
+        let t262 = -1.0 + t255;
+        let t263 = t262 * t262;
+        let t264: f32 = if c30 {
+            let t265 = 18.0 * t256;
+            let t266 = t258 + t265;
+            let t267 = t266 + t259;
+            let t268 = 15.0 + t267;
+            let t269 = 0.041666668 * t268;
+            t269
+        } else {
+            let t270: f32 = if c31 {
+                let t271 = t261 * t261;
+                let t272 = -0.041666668 * t271;
+                t272
+            } else {
+                let t273: f32 = if c32 {
+                    0.0
+                } else {
+                    let t274: f32 = if c33 {
+                        let t275 = t263 * t263;
+                        let t276 = 0.041666668 * t275;
+                        t276
+                    } else {
+                        let t277 = -18.0 * t256;
+                        let t278 = t258 + t277;
+                        let t279 = t259 + t278;
+                        let t280 = -15.0 + t279;
+                        let t281 = 0.041666668 * t280;
+                        t281
+                    };
+                    t274
+                };
+                t273
+            };
+            t270
+        };
+        let t282 = t255 + t264;
+        let t283 = 12.0 * t256;
+        let t284: f32 = if c30 {
+            let t285 = 36.0 * t255;
+            let t286 = t283 + t285;
+            let t287 = 28.0 + t286;
+            let t288 = 0.041666668 * t287;
+            t288
+        } else {
+            let t289: f32 = if c31 {
+                let t290 = t260 * t261;
+                let t291 = -0.16666667 * t290;
+                t291
+            } else {
+                let t292: f32 = if c32 {
+                    0.0
+                } else {
+                    let t293: f32 = if c33 {
+                        let t294 = t262 * t263;
+                        let t295 = 0.16666667 * t294;
+                        t295
+                    } else {
+                        let t296 = -36.0 * t255;
+                        let t297 = t283 + t296;
+                        let t298 = 28.0 + t297;
+                        let t299 = 0.041666668 * t298;
+                        t299
+                    };
+                    t293
+                };
+                t292
+            };
+            t289
+        };
+        let t300 = 1.0 + t284;
+        let t301 = t69 + t282;
+        let c34: bool = t301 < -1.5;
+        let c35: bool = t301 < -0.5;
+        let t302 = -1.5 - t301;
+        let t303 = t302 * t302;
+        let c36: bool = t301 <= 0.5;
+        let c37: bool = t301 <= 1.5;
+        let t304 = -1.5 + t301;
+        let t305 = t304 * t304;
+        let t306: f32 = if c34 {
+            -1.0
+        } else {
+            let t307: f32 = if c35 {
+                let t308 = t302 * t303;
+                let t309 = 1.0 + t308;
+                let t310 = t303 * t303;
+                let t311 = 0.5 * t310;
+                let t312 = t309 + t311;
+                let t313 = -t312;
+                t313
+            } else {
+                let t314: f32 = if c36 {
+                    t301
+                } else {
+                    let t315: f32 = if c37 {
+                        let t316 = t304 * t305;
+                        let t317 = 1.0 + t316;
+                        let t318 = t305 * t305;
+                        let t319 = 0.5 * t318;
+                        let t320 = t317 + t319;
+                        t320
+                    } else {
+                        1.0
+                    };
+                    t315
+                };
+                t314
+            };
+            t307
+        };
+        let c38: bool = (t255 >= -1.0) && (c32);
+        let t321 = t69 + t255;
+        let t322 = 1.0 / t321;
+        let t323 = t264 * t322;
+        let t324 = 1.0 + t323;
+        let t325 = 1.0 / t324;
+        let t326: f32 = if c38 { 1.0 } else { t325 };
+        let t327 = params.k * t326;
+        let t328 = t69 * t327;
+        let t329 = 1.0 / t300;
+        let t330 = t328 * t329;
+        let t331 = t306 + t330;
+        let t332 = t82 * t255;
+        let t333 = t329 * t332;
+        let t334 = t331 + t333;
+        let t335 = params.g - t334;
+        let t336 = p_star[2][2] + t335;
+        let t337 = state.rot[2] * t173;
+        let t338 = state.rot[5] * t254;
+        let t339 = t337 + t338;
+        let t340 = state.rot[8] * t336;
+        let t341 = t339 + t340;
+        let t342 = t173 * t173;
+        let t343 = t254 * t254;
+        let t344 = t342 + t343;
+        let t345 = t336 * t336;
+        let t346 = t344 + t345;
+        let t347 = libm::sqrtf(t346);
+        let t348 = 1.0 / t347;
+        let t349 = t173 * t348;
+        let t350 = t254 * t348;
+        let t351 = t336 * t348;
+        let t352 = t3 * t93;
+        let t353 = t4 * t93;
+        let t354 = t3 * t352;
+        let t355 = -2.0 * t354;
+        let t356 = t355 - t353;
+        let t357 = t6 * t93;
+        let t358 = t7 * t93;
+        let t359 = t6 * t357;
+        let t360 = 2.0 * t359;
+        let t361 = t358 + t360;
+        let t362: f32 = if c0 {
+            0.0
+        } else {
+            let t363: f32 = if c1 {
+                let t364 = t4 * t352;
+                let t365 = -2.0 * t364;
+                let t366 = t356 + t365;
+                let t367 = -t366;
+                t367
+            } else {
+                let t368: f32 = if c2 {
+                    t93
+                } else {
+                    let t369: f32 = if c3 {
+                        let t370 = t7 * t357;
+                        let t371 = 2.0 * t370;
+                        let t372 = t361 + t371;
+                        t372
+                    } else {
+                        0.0
+                    };
+                    t369
+                };
+                t368
+            };
+            t363
+        };
+        let t373: f32 = if c0 {
+            0.0
+        } else {
+            let t374: f32 = if c1 {
+                let t375 = 6.0 * t352;
+                let t376 = -2.0 * t356;
+                let t377 = t375 + t376;
+                let t378 = -t377;
+                t378
+            } else {
+                let t379: f32 = if c2 {
+                    0.0
+                } else {
+                    let t380: f32 = if c3 {
+                        let t381 = 6.0 * t357;
+                        let t382 = 2.0 * t361;
+                        let t383 = t381 + t382;
+                        t383
+                    } else {
+                        0.0
+                    };
+                    t380
+                };
+                t379
+            };
+            t374
+        };
+        let t384 = t165 * t362;
+        let t385 = t167 * t167;
+        let t386 = t93 * t373;
+        let t387 = state.rot[2] * t341;
+        let t388 = t387 - p_star[2][0];
+        let t389 = t93 * t388;
+        let t390 = t94 * t388;
+        let t391 = t93 * t389;
+        let t392 = 2.0 * t391;
+        let t393 = t390 + t392;
+        let t394 = 4.0 * t393;
+        let t395 = 28.0 * t388;
+        let t396 = t98 * t388;
+        let t397 = t100 * t388;
+        let t398: f32 = if c12 {
+            let t399 = 36.0 * t389;
+            let t400 = t394 + t399;
+            let t401 = t400 + t395;
+            let t402 = 0.041666668 * t401;
+            t402
+        } else {
+            let t403: f32 = if c13 {
+                let t404 = t99 * t396;
+                let t405 = -0.16666667 * t404;
+                t405
+            } else {
+                let t406: f32 = if c14 {
+                    0.0
+                } else {
+                    let t407: f32 = if c15 {
+                        let t408 = t101 * t397;
+                        let t409 = 0.16666667 * t408;
+                        t409
+                    } else {
+                        let t410 = -36.0 * t389;
+                        let t411 = t394 + t410;
+                        let t412 = t395 + t411;
+                        let t413 = 0.041666668 * t412;
+                        t413
+                    };
+                    t407
+                };
+                t406
+            };
+            t403
+        };
+        let t414 = 24.0 * t389;
+        let t415: f32 = if c12 {
+            let t416 = 36.0 * t388;
+            let t417 = t414 + t416;
+            let t418 = 0.041666668 * t417;
+            t418
+        } else {
+            let t419: f32 = if c13 {
+                let t420 = t99 * t388;
+                let t421 = t98 * t396;
+                let t422 = 2.0 * t421;
+                let t423 = t420 + t422;
+                let t424 = -0.16666667 * t423;
+                t424
+            } else {
+                let t425: f32 = if c14 {
+                    0.0
+                } else {
+                    let t426: f32 = if c15 {
+                        let t427 = t101 * t388;
+                        let t428 = t100 * t397;
+                        let t429 = 2.0 * t428;
+                        let t430 = t427 + t429;
+                        let t431 = 0.16666667 * t430;
+                        t431
+                    } else {
+                        let t432 = -36.0 * t388;
+                        let t433 = t414 + t432;
+                        let t434 = 0.041666668 * t433;
+                        t434
+                    };
+                    t426
+                };
+                t425
+            };
+            t419
+        };
+        let t435: f32 = if c16 {
+            0.0
+        } else {
+            let t436 = t388 + t398;
+            let t437 = t362 + t436;
+            let t438: f32 = if c17 {
+                let t439 = t140 * t437;
+                let t440 = t141 * t437;
+                let t441 = t140 * t439;
+                let t442 = -2.0 * t441;
+                let t443 = t442 - t440;
+                let t444 = t141 * t439;
+                let t445 = -2.0 * t444;
+                let t446 = t443 + t445;
+                let t447 = -t446;
+                t447
+            } else {
+                let t448: f32 = if c18 {
+                    t437
+                } else {
+                    let t449: f32 = if c19 {
+                        let t450 = t142 * t437;
+                        let t451 = t143 * t437;
+                        let t452 = t142 * t450;
+                        let t453 = 2.0 * t452;
+                        let t454 = t451 + t453;
+                        let t455 = t143 * t450;
+                        let t456 = 2.0 * t455;
+                        let t457 = t454 + t456;
+                        t457
+                    } else {
+                        0.0
+                    };
+                    t449
+                };
+                t448
+            };
+            t438
+        };
+        let t458: f32 = if c20 {
+            0.0
+        } else {
+            let t459 = t160 * t160;
+            let t460 = t163 * t163;
+            let t461 = t362 + t388;
+            let t462 = t459 * t461;
+            let t463 = t160 * t398;
+            let t464 = t102 * t462;
+            let t465 = t463 - t464;
+            let t466 = t460 * t465;
+            let t467 = -t466;
+            t467
+        };
+        let t468 = params.k * t458;
+        let t469 = t9 * t468;
+        let t470 = t384 + t469;
+        let t471 = t385 * t415;
+        let t472 = t167 * t470;
+        let t473 = t166 * t471;
+        let t474 = t472 - t473;
+        let t475 = t435 + t474;
+        let t476 = t22 * t388;
+        let t477 = t386 + t476;
+        let t478 = t170 * t471;
+        let t479 = t167 * t477;
+        let t480 = t479 - t478;
+        let t481 = t475 + t480;
+        let t482 = p_star[3][0] - t481;
+        let t483 = t33 * t174;
+        let t484 = t34 * t174;
+        let t485 = t33 * t483;
+        let t486 = -2.0 * t485;
+        let t487 = t486 - t484;
+        let t488 = t36 * t174;
+        let t489 = t37 * t174;
+        let t490 = t36 * t488;
+        let t491 = 2.0 * t490;
+        let t492 = t489 + t491;
+        let t493: f32 = if c4 {
+            0.0
+        } else {
+            let t494: f32 = if c5 {
+                let t495 = t34 * t483;
+                let t496 = -2.0 * t495;
+                let t497 = t487 + t496;
+                let t498 = -t497;
+                t498
+            } else {
+                let t499: f32 = if c6 {
+                    t174
+                } else {
+                    let t500: f32 = if c7 {
+                        let t501 = t37 * t488;
+                        let t502 = 2.0 * t501;
+                        let t503 = t492 + t502;
+                        t503
+                    } else {
+                        0.0
+                    };
+                    t500
+                };
+                t499
+            };
+            t494
+        };
+        let t504: f32 = if c4 {
+            0.0
+        } else {
+            let t505: f32 = if c5 {
+                let t506 = 6.0 * t483;
+                let t507 = -2.0 * t487;
+                let t508 = t506 + t507;
+                let t509 = -t508;
+                t509
+            } else {
+                let t510: f32 = if c6 {
+                    0.0
+                } else {
+                    let t511: f32 = if c7 {
+                        let t512 = 6.0 * t488;
+                        let t513 = 2.0 * t492;
+                        let t514 = t512 + t513;
+                        t514
+                    } else {
+                        0.0
+                    };
+                    t511
+                };
+                t510
+            };
+            t505
+        };
+        let t515 = t246 * t493;
+        let t516 = t248 * t248;
+        let t517 = t174 * t504;
+        let t518 = state.rot[5] * t341;
+        let t519 = t518 - p_star[2][1];
+        let t520 = t174 * t519;
+        let t521 = t175 * t519;
+        let t522 = t174 * t520;
+        let t523 = 2.0 * t522;
+        let t524 = t521 + t523;
+        let t525 = 4.0 * t524;
+        let t526 = 28.0 * t519;
+        let t527 = t179 * t519;
+        let t528 = t181 * t519;
+        let t529: f32 = if c21 {
+            let t530 = 36.0 * t520;
+            let t531 = t525 + t530;
+            let t532 = t531 + t526;
+            let t533 = 0.041666668 * t532;
+            t533
+        } else {
+            let t534: f32 = if c22 {
+                let t535 = t180 * t527;
+                let t536 = -0.16666667 * t535;
+                t536
+            } else {
+                let t537: f32 = if c23 {
+                    0.0
+                } else {
+                    let t538: f32 = if c24 {
+                        let t539 = t182 * t528;
+                        let t540 = 0.16666667 * t539;
+                        t540
+                    } else {
+                        let t541 = -36.0 * t520;
+                        let t542 = t525 + t541;
+                        let t543 = t526 + t542;
+                        let t544 = 0.041666668 * t543;
+                        t544
+                    };
+                    t538
+                };
+                t537
+            };
+            t534
+        };
+        let t545 = 24.0 * t520;
+        let t546: f32 = if c21 {
+            let t547 = 36.0 * t519;
+            let t548 = t545 + t547;
+            let t549 = 0.041666668 * t548;
+            t549
+        } else {
+            let t550: f32 = if c22 {
+                let t551 = t180 * t519;
+                let t552 = t179 * t527;
+                let t553 = 2.0 * t552;
+                let t554 = t551 + t553;
+                let t555 = -0.16666667 * t554;
+                t555
+            } else {
+                let t556: f32 = if c23 {
+                    0.0
+                } else {
+                    let t557: f32 = if c24 {
+                        let t558 = t182 * t519;
+                        let t559 = t181 * t528;
+                        let t560 = 2.0 * t559;
+                        let t561 = t558 + t560;
+                        let t562 = 0.16666667 * t561;
+                        t562
+                    } else {
+                        let t563 = -36.0 * t519;
+                        let t564 = t545 + t563;
+                        let t565 = 0.041666668 * t564;
+                        t565
+                    };
+                    t557
+                };
+                t556
+            };
+            t550
+        };
+        let t566: f32 = if c25 {
+            0.0
+        } else {
+            let t567 = t519 + t529;
+            let t568 = t493 + t567;
+            let t569: f32 = if c26 {
+                let t570 = t221 * t568;
+                let t571 = t222 * t568;
+                let t572 = t221 * t570;
+                let t573 = -2.0 * t572;
+                let t574 = t573 - t571;
+                let t575 = t222 * t570;
+                let t576 = -2.0 * t575;
+                let t577 = t574 + t576;
+                let t578 = -t577;
+                t578
+            } else {
+                let t579: f32 = if c27 {
+                    t568
+                } else {
+                    let t580: f32 = if c28 {
+                        let t581 = t223 * t568;
+                        let t582 = t224 * t568;
+                        let t583 = t223 * t581;
+                        let t584 = 2.0 * t583;
+                        let t585 = t582 + t584;
+                        let t586 = t224 * t581;
+                        let t587 = 2.0 * t586;
+                        let t588 = t585 + t587;
+                        t588
+                    } else {
+                        0.0
+                    };
+                    t580
+                };
+                t579
+            };
+            t569
+        };
+        let t589: f32 = if c29 {
+            0.0
+        } else {
+            let t590 = t241 * t241;
+            let t591 = t244 * t244;
+            let t592 = t493 + t519;
+            let t593 = t590 * t592;
+            let t594 = t241 * t529;
+            let t595 = t183 * t593;
+            let t596 = t594 - t595;
+            let t597 = t591 * t596;
+            let t598 = -t597;
+            t598
+        };
+        let t599 = params.k * t589;
+        let t600 = t39 * t599;
+        let t601 = t515 + t600;
+        let t602 = t516 * t546;
+        let t603 = t248 * t601;
+        let t604 = t247 * t602;
+        let t605 = t603 - t604;
+        let t606 = t566 + t605;
+        let t607 = t52 * t519;
+        let t608 = t517 + t607;
+        let t609 = t251 * t602;
+        let t610 = t248 * t608;
+        let t611 = t610 - t609;
+        let t612 = t606 + t611;
+        let t613 = p_star[3][1] - t612;
+        let t614 = t63 * t255;
+        let t615 = t64 * t255;
+        let t616 = t63 * t614;
+        let t617 = -2.0 * t616;
+        let t618 = t617 - t615;
+        let t619 = t66 * t255;
+        let t620 = t67 * t255;
+        let t621 = t66 * t619;
+        let t622 = 2.0 * t621;
+        let t623 = t620 + t622;
+        let t624: f32 = if c8 {
+            0.0
+        } else {
+            let t625: f32 = if c9 {
+                let t626 = t64 * t614;
+                let t627 = -2.0 * t626;
+                let t628 = t618 + t627;
+                let t629 = -t628;
+                t629
+            } else {
+                let t630: f32 = if c10 {
+                    t255
+                } else {
+                    let t631: f32 = if c11 {
+                        let t632 = t67 * t619;
+                        let t633 = 2.0 * t632;
+                        let t634 = t623 + t633;
+                        t634
+                    } else {
+                        0.0
+                    };
+                    t631
+                };
+                t630
+            };
+            t625
+        };
+        let t635: f32 = if c8 {
+            0.0
+        } else {
+            let t636: f32 = if c9 {
+                let t637 = 6.0 * t614;
+                let t638 = -2.0 * t618;
+                let t639 = t637 + t638;
+                let t640 = -t639;
+                t640
+            } else {
+                let t641: f32 = if c10 {
+                    0.0
+                } else {
+                    let t642: f32 = if c11 {
+                        let t643 = 6.0 * t619;
+                        let t644 = 2.0 * t623;
+                        let t645 = t643 + t644;
+                        t645
+                    } else {
+                        0.0
+                    };
+                    t642
+                };
+                t641
+            };
+            t636
+        };
+        let t646 = t327 * t624;
+        let t647 = t329 * t329;
+        let t648 = t255 * t635;
+        let t649 = state.rot[8] * t341;
+        let t650 = t649 - params.g;
+        let t651 = t650 - p_star[2][2];
+        let t652 = t255 * t651;
+        let t653 = t256 * t651;
+        let t654 = t255 * t652;
+        let t655 = 2.0 * t654;
+        let t656 = t653 + t655;
+        let t657 = 4.0 * t656;
+        let t658 = 28.0 * t651;
+        let t659 = t260 * t651;
+        let t660 = t262 * t651;
+        let t661: f32 = if c30 {
+            let t662 = 36.0 * t652;
+            let t663 = t657 + t662;
+            let t664 = t663 + t658;
+            let t665 = 0.041666668 * t664;
+            t665
+        } else {
+            let t666: f32 = if c31 {
+                let t667 = t261 * t659;
+                let t668 = -0.16666667 * t667;
+                t668
+            } else {
+                let t669: f32 = if c32 {
+                    0.0
+                } else {
+                    let t670: f32 = if c33 {
+                        let t671 = t263 * t660;
+                        let t672 = 0.16666667 * t671;
+                        t672
+                    } else {
+                        let t673 = -36.0 * t652;
+                        let t674 = t657 + t673;
+                        let t675 = t658 + t674;
+                        let t676 = 0.041666668 * t675;
+                        t676
+                    };
+                    t670
+                };
+                t669
+            };
+            t666
+        };
+        let t677 = 24.0 * t652;
+        let t678: f32 = if c30 {
+            let t679 = 36.0 * t651;
+            let t680 = t677 + t679;
+            let t681 = 0.041666668 * t680;
+            t681
+        } else {
+            let t682: f32 = if c31 {
+                let t683 = t261 * t651;
+                let t684 = t260 * t659;
+                let t685 = 2.0 * t684;
+                let t686 = t683 + t685;
+                let t687 = -0.16666667 * t686;
+                t687
+            } else {
+                let t688: f32 = if c32 {
+                    0.0
+                } else {
+                    let t689: f32 = if c33 {
+                        let t690 = t263 * t651;
+                        let t691 = t262 * t660;
+                        let t692 = 2.0 * t691;
+                        let t693 = t690 + t692;
+                        let t694 = 0.16666667 * t693;
+                        t694
+                    } else {
+                        let t695 = -36.0 * t651;
+                        let t696 = t677 + t695;
+                        let t697 = 0.041666668 * t696;
+                        t697
+                    };
+                    t689
+                };
+                t688
+            };
+            t682
+        };
+        let t698: f32 = if c34 {
+            0.0
+        } else {
+            let t699 = t651 + t661;
+            let t700 = t624 + t699;
+            let t701: f32 = if c35 {
+                let t702 = t302 * t700;
+                let t703 = t303 * t700;
+                let t704 = t302 * t702;
+                let t705 = -2.0 * t704;
+                let t706 = t705 - t703;
+                let t707 = t303 * t702;
+                let t708 = -2.0 * t707;
+                let t709 = t706 + t708;
+                let t710 = -t709;
+                t710
+            } else {
+                let t711: f32 = if c36 {
+                    t700
+                } else {
+                    let t712: f32 = if c37 {
+                        let t713 = t304 * t700;
+                        let t714 = t305 * t700;
+                        let t715 = t304 * t713;
+                        let t716 = 2.0 * t715;
+                        let t717 = t714 + t716;
+                        let t718 = t305 * t713;
+                        let t719 = 2.0 * t718;
+                        let t720 = t717 + t719;
+                        t720
+                    } else {
+                        0.0
+                    };
+                    t712
+                };
+                t711
+            };
+            t701
+        };
+        let t721: f32 = if c38 {
+            0.0
+        } else {
+            let t722 = t322 * t322;
+            let t723 = t325 * t325;
+            let t724 = t624 + t651;
+            let t725 = t722 * t724;
+            let t726 = t322 * t661;
+            let t727 = t264 * t725;
+            let t728 = t726 - t727;
+            let t729 = t723 * t728;
+            let t730 = -t729;
+            t730
+        };
+        let t731 = params.k * t721;
+        let t732 = t69 * t731;
+        let t733 = t646 + t732;
+        let t734 = t647 * t678;
+        let t735 = t329 * t733;
+        let t736 = t328 * t734;
+        let t737 = t735 - t736;
+        let t738 = t698 + t737;
+        let t739 = t82 * t651;
+        let t740 = t648 + t739;
+        let t741 = t332 * t734;
+        let t742 = t329 * t740;
+        let t743 = t742 - t741;
+        let t744 = t738 + t743;
+        let t745 = p_star[3][2] - t744;
+        let t746 = t348 * t348;
+        let t747 = t173 * t482;
+        let t748 = t254 * t613;
+        let t749 = t747 + t748;
+        let t750 = t336 * t745;
+        let t751 = t749 + t750;
+        let t752 = t348 * t751;
+        let t753 = t746 * t752;
+        let t754 = t348 * t482;
+        let t755 = t173 * t753;
+        let t756 = t754 - t755;
+        let t757 = t348 * t613;
+        let t758 = t254 * t753;
+        let t759 = t757 - t758;
+        let t760 = t348 * t745;
+        let t761 = t336 * t753;
+        let t762 = t760 - t761;
+        let t763 = state.rot[5] * t351;
+        let t764 = state.rot[8] * t350;
+        let t765 = t763 - t764;
+        let t766 = state.rot[8] * t349;
+        let t767 = state.rot[2] * t351;
+        let t768 = t766 - t767;
+        let t769 = state.rot[2] * t350;
+        let t770 = state.rot[5] * t349;
+        let t771 = t769 - t770;
+        let t772 = params.k_r * t765;
+        let t773 = params.k_r * t768;
+        let t774 = params.k_r * t771;
+        let t775 = t350 * t762;
+        let t776 = t351 * t759;
+        let t777 = t775 - t776;
+        let t778 = t351 * t756;
+        let t779 = t349 * t762;
+        let t780 = t778 - t779;
+        let t781 = t349 * t759;
+        let t782 = t350 * t756;
+        let t783 = t781 - t782;
+        let t784 = t772 + t777;
+        let t785 = t773 + t780;
+        let t786 = t774 + t783;
+        let t787 = t347 / params.w;
+        let t788 = t138 * t139;
+        let t789 = t219 * t220;
+        let t790 = t300 * t301;
+        let t791 = state.rot[5] * t790;
+        let t792 = state.rot[8] * t789;
+        let t793 = t791 - t792;
+        let t794 = state.rot[8] * t788;
+        let t795 = state.rot[2] * t790;
+        let t796 = t794 - t795;
+        let t797 = state.rot[2] * t789;
+        let t798 = state.rot[5] * t788;
+        let t799 = t797 - t798;
+        let t800 = t787 * t793;
+        let t801 = t787 * t796;
+        let t802 = t787 * t799;
+        let t803 = t784 - t800;
+        let t804 = t785 - t801;
+        let t805 = t786 - t802;
+        let t806 = state.rot[0] * t803;
+        let t807 = state.rot[3] * t804;
+        let t808 = t806 + t807;
+        let t809 = state.rot[6] * t805;
+        let t810 = t808 + t809;
+        let t811 = state.rot[1] * t803;
+        let t812 = state.rot[4] * t804;
+        let t813 = t811 + t812;
+        let t814 = state.rot[7] * t805;
+        let t815 = t813 + t814;
+        let t816 = state.rot[2] * t803;
+        let t817 = state.rot[5] * t804;
+        let t818 = t816 + t817;
+        let t819 = state.rot[8] * t805;
+        let t820 = t818 + t819;
+        let t821 = params.yaw_rate + t820;
+        Command {
+            thrust: t341,
+            omega: [t810, t815, t821],
+        }
+    }
 }
 /// `quad3d` with law = `bounded`, shaping = `smooth`.
 pub mod bounded_smooth {
@@ -4065,7 +7103,7 @@ pub mod bounded_smooth {
         pub yaw_rate: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 699;
     /// Evaluates every output in `f64`.
@@ -5940,6 +8978,1716 @@ pub mod bounded_smooth {
             lyapunov_dot_formula: t698,
         }
     }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 624;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 4],
+    ) -> Command<f64> {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = state.p[2] - p_star[0][2];
+        let t3 = t0 * t0;
+        let t4 = 1.0 + t3;
+        let t5 = libm::sqrt(t4);
+        let t6 = 1.0 / t5;
+        let t7 = t0 * t6;
+        let t8 = t6 * t6;
+        let t9 = t7 * t8;
+        let t10 = t0 * t9;
+        let t11 = t6 - t10;
+        let t12 = t1 * t1;
+        let t13 = 1.0 + t12;
+        let t14 = libm::sqrt(t13);
+        let t15 = 1.0 / t14;
+        let t16 = t1 * t15;
+        let t17 = t15 * t15;
+        let t18 = t16 * t17;
+        let t19 = t1 * t18;
+        let t20 = t15 - t19;
+        let t21 = t2 * t2;
+        let t22 = 1.0 + t21;
+        let t23 = libm::sqrt(t22);
+        let t24 = 1.0 / t23;
+        let t25 = t2 * t24;
+        let t26 = t24 * t24;
+        let t27 = t25 * t26;
+        let t28 = t2 * t27;
+        let t29 = t24 - t28;
+        let t30 = state.v[0] - p_star[1][0];
+        let c0: bool = t30 < -2.0;
+        let t31 = t30 * t30;
+        let t32 = t30 * t31;
+        let t33 = 4.0 * t32;
+        let t34 = 28.0 * t30;
+        let c1: bool = t30 < -1.0;
+        let t35 = 1.0 + t30;
+        let t36 = t35 * t35;
+        let c2: bool = t30 <= 1.0;
+        let c3: bool = t30 <= 2.0;
+        let t37 = -1.0 + t30;
+        let t38 = t37 * t37;
+        let t39: f64 = if c0 {
+            let t40 = 18.0 * t31;
+            let t41 = t33 + t40;
+            let t42 = t41 + t34;
+            let t43 = 15.0 + t42;
+            let t44 = 0.041666666666666664 * t43;
+            t44
+        } else {
+            let t45: f64 = if c1 {
+                let t46 = t36 * t36;
+                let t47 = -0.041666666666666664 * t46;
+                t47
+            } else {
+                let t48: f64 = if c2 {
+                    0.0
+                } else {
+                    let t49: f64 = if c3 {
+                        let t50 = t38 * t38;
+                        let t51 = 0.041666666666666664 * t50;
+                        t51
+                    } else {
+                        let t52 = -18.0 * t31;
+                        let t53 = t33 + t52;
+                        let t54 = t34 + t53;
+                        let t55 = -15.0 + t54;
+                        let t56 = 0.041666666666666664 * t55;
+                        t56
+                    };
+                    t49
+                };
+                t48
+            };
+            t45
+        };
+        let t57 = t30 + t39;
+        let t58 = 12.0 * t31;
+        let t59: f64 = if c0 {
+            let t60 = 36.0 * t30;
+            let t61 = t58 + t60;
+            let t62 = 28.0 + t61;
+            let t63 = 0.041666666666666664 * t62;
+            t63
+        } else {
+            let t64: f64 = if c1 {
+                let t65 = t35 * t36;
+                let t66 = -0.16666666666666666 * t65;
+                t66
+            } else {
+                let t67: f64 = if c2 {
+                    0.0
+                } else {
+                    let t68: f64 = if c3 {
+                        let t69 = t37 * t38;
+                        let t70 = 0.16666666666666666 * t69;
+                        t70
+                    } else {
+                        let t71 = -36.0 * t30;
+                        let t72 = t58 + t71;
+                        let t73 = 28.0 + t72;
+                        let t74 = 0.041666666666666664 * t73;
+                        t74
+                    };
+                    t68
+                };
+                t67
+            };
+            t64
+        };
+        let t75 = 1.0 + t59;
+        let t76 = t7 + t57;
+        let t77 = t76 * t76;
+        let t78 = 1.0 + t77;
+        let t79 = libm::sqrt(t78);
+        let t80 = 1.0 / t79;
+        let t81 = t76 * t80;
+        let c4: bool = (t30 >= -1.0) && (c2);
+        let t82 = t7 + t30;
+        let t83 = 1.0 / t82;
+        let t84 = t39 * t83;
+        let t85 = 1.0 + t84;
+        let t86 = 1.0 / t85;
+        let t87: f64 = if c4 { 1.0 } else { t86 };
+        let t88 = params.k * t87;
+        let t89 = t7 * t88;
+        let t90 = 1.0 / t75;
+        let t91 = t89 * t90;
+        let t92 = t81 + t91;
+        let t93 = t11 * t30;
+        let t94 = t90 * t93;
+        let t95 = t92 + t94;
+        let t96 = p_star[2][0] - t95;
+        let t97 = state.v[1] - p_star[1][1];
+        let c5: bool = t97 < -2.0;
+        let t98 = t97 * t97;
+        let t99 = t97 * t98;
+        let t100 = 4.0 * t99;
+        let t101 = 28.0 * t97;
+        let c6: bool = t97 < -1.0;
+        let t102 = 1.0 + t97;
+        let t103 = t102 * t102;
+        let c7: bool = t97 <= 1.0;
+        let c8: bool = t97 <= 2.0;
+        let t104 = -1.0 + t97;
+        let t105 = t104 * t104;
+        let t106: f64 = if c5 {
+            let t107 = 18.0 * t98;
+            let t108 = t100 + t107;
+            let t109 = t108 + t101;
+            let t110 = 15.0 + t109;
+            let t111 = 0.041666666666666664 * t110;
+            t111
+        } else {
+            let t112: f64 = if c6 {
+                let t113 = t103 * t103;
+                let t114 = -0.041666666666666664 * t113;
+                t114
+            } else {
+                let t115: f64 = if c7 {
+                    0.0
+                } else {
+                    let t116: f64 = if c8 {
+                        let t117 = t105 * t105;
+                        let t118 = 0.041666666666666664 * t117;
+                        t118
+                    } else {
+                        let t119 = -18.0 * t98;
+                        let t120 = t100 + t119;
+                        let t121 = t101 + t120;
+                        let t122 = -15.0 + t121;
+                        let t123 = 0.041666666666666664 * t122;
+                        t123
+                    };
+                    t116
+                };
+                t115
+            };
+            t112
+        };
+        let t124 = t97 + t106;
+        let t125 = 12.0 * t98;
+        let t126: f64 = if c5 {
+            let t127 = 36.0 * t97;
+            let t128 = t125 + t127;
+            let t129 = 28.0 + t128;
+            let t130 = 0.041666666666666664 * t129;
+            t130
+        } else {
+            let t131: f64 = if c6 {
+                let t132 = t102 * t103;
+                let t133 = -0.16666666666666666 * t132;
+                t133
+            } else {
+                let t134: f64 = if c7 {
+                    0.0
+                } else {
+                    let t135: f64 = if c8 {
+                        let t136 = t104 * t105;
+                        let t137 = 0.16666666666666666 * t136;
+                        t137
+                    } else {
+                        let t138 = -36.0 * t97;
+                        let t139 = t125 + t138;
+                        let t140 = 28.0 + t139;
+                        let t141 = 0.041666666666666664 * t140;
+                        t141
+                    };
+                    t135
+                };
+                t134
+            };
+            t131
+        };
+        let t142 = 1.0 + t126;
+        let t143 = t16 + t124;
+        let t144 = t143 * t143;
+        let t145 = 1.0 + t144;
+        let t146 = libm::sqrt(t145);
+        let t147 = 1.0 / t146;
+        let t148 = t143 * t147;
+        let c9: bool = (t97 >= -1.0) && (c7);
+        let t149 = t16 + t97;
+        let t150 = 1.0 / t149;
+        let t151 = t106 * t150;
+        let t152 = 1.0 + t151;
+        let t153 = 1.0 / t152;
+        let t154: f64 = if c9 { 1.0 } else { t153 };
+        let t155 = params.k * t154;
+        let t156 = t16 * t155;
+        let t157 = 1.0 / t142;
+        let t158 = t156 * t157;
+        let t159 = t148 + t158;
+        let t160 = t20 * t97;
+        let t161 = t157 * t160;
+        let t162 = t159 + t161;
+        let t163 = p_star[2][1] - t162;
+        let t164 = state.v[2] - p_star[1][2];
+        let c10: bool = t164 < -2.0;
+        let t165 = t164 * t164;
+        let t166 = t164 * t165;
+        let t167 = 4.0 * t166;
+        let t168 = 28.0 * t164;
+        let c11: bool = t164 < -1.0;
+        let t169 = 1.0 + t164;
+        let t170 = t169 * t169;
+        let c12: bool = t164 <= 1.0;
+        let c13: bool = t164 <= 2.0;
+        let t171 = -1.0 + t164;
+        let t172 = t171 * t171;
+        let t173: f64 = if c10 {
+            let t174 = 18.0 * t165;
+            let t175 = t167 + t174;
+            let t176 = t175 + t168;
+            let t177 = 15.0 + t176;
+            let t178 = 0.041666666666666664 * t177;
+            t178
+        } else {
+            let t179: f64 = if c11 {
+                let t180 = t170 * t170;
+                let t181 = -0.041666666666666664 * t180;
+                t181
+            } else {
+                let t182: f64 = if c12 {
+                    0.0
+                } else {
+                    let t183: f64 = if c13 {
+                        let t184 = t172 * t172;
+                        let t185 = 0.041666666666666664 * t184;
+                        t185
+                    } else {
+                        let t186 = -18.0 * t165;
+                        let t187 = t167 + t186;
+                        let t188 = t168 + t187;
+                        let t189 = -15.0 + t188;
+                        let t190 = 0.041666666666666664 * t189;
+                        t190
+                    };
+                    t183
+                };
+                t182
+            };
+            t179
+        };
+        let t191 = t164 + t173;
+        let t192 = 12.0 * t165;
+        let t193: f64 = if c10 {
+            let t194 = 36.0 * t164;
+            let t195 = t192 + t194;
+            let t196 = 28.0 + t195;
+            let t197 = 0.041666666666666664 * t196;
+            t197
+        } else {
+            let t198: f64 = if c11 {
+                let t199 = t169 * t170;
+                let t200 = -0.16666666666666666 * t199;
+                t200
+            } else {
+                let t201: f64 = if c12 {
+                    0.0
+                } else {
+                    let t202: f64 = if c13 {
+                        let t203 = t171 * t172;
+                        let t204 = 0.16666666666666666 * t203;
+                        t204
+                    } else {
+                        let t205 = -36.0 * t164;
+                        let t206 = t192 + t205;
+                        let t207 = 28.0 + t206;
+                        let t208 = 0.041666666666666664 * t207;
+                        t208
+                    };
+                    t202
+                };
+                t201
+            };
+            t198
+        };
+        let t209 = 1.0 + t193;
+        let t210 = t25 + t191;
+        let t211 = t210 * t210;
+        let t212 = 1.0 + t211;
+        let t213 = libm::sqrt(t212);
+        let t214 = 1.0 / t213;
+        let t215 = t210 * t214;
+        let c14: bool = (t164 >= -1.0) && (c12);
+        let t216 = t25 + t164;
+        let t217 = 1.0 / t216;
+        let t218 = t173 * t217;
+        let t219 = 1.0 + t218;
+        let t220 = 1.0 / t219;
+        let t221: f64 = if c14 { 1.0 } else { t220 };
+        let t222 = params.k * t221;
+        let t223 = t25 * t222;
+        let t224 = 1.0 / t209;
+        let t225 = t223 * t224;
+        let t226 = t215 + t225;
+        let t227 = t29 * t164;
+        let t228 = t224 * t227;
+        let t229 = t226 + t228;
+        let t230 = params.g - t229;
+        let t231 = p_star[2][2] + t230;
+        let t232 = state.rot[2] * t96;
+        let t233 = state.rot[5] * t163;
+        let t234 = t232 + t233;
+        let t235 = state.rot[8] * t231;
+        let t236 = t234 + t235;
+        let t237 = t96 * t96;
+        let t238 = t163 * t163;
+        let t239 = t237 + t238;
+        let t240 = t231 * t231;
+        let t241 = t239 + t240;
+        let t242 = libm::sqrt(t241);
+        let t243 = 1.0 / t242;
+        let t244 = t96 * t243;
+        let t245 = t163 * t243;
+        let t246 = t231 * t243;
+        let t247 = t0 * t30;
+        let t248 = t6 * t247;
+        let t249 = t8 * t248;
+        let t250 = t6 * t30;
+        let t251 = t0 * t249;
+        let t252 = t250 - t251;
+        let t253 = t6 * t249;
+        let t254 = t8 * t252;
+        let t255 = t7 * t253;
+        let t256 = -2.0 * t255;
+        let t257 = t254 + t256;
+        let t258 = t9 * t30;
+        let t259 = t0 * t257;
+        let t260 = t258 + t259;
+        let t261 = t249 + t260;
+        let t262 = t80 * t80;
+        let t263 = t88 * t252;
+        let t264 = t90 * t90;
+        let t265 = t30 * t261;
+        let t266 = state.rot[2] * t236;
+        let t267 = t266 - p_star[2][0];
+        let t268 = t30 * t267;
+        let t269 = t31 * t267;
+        let t270 = t30 * t268;
+        let t271 = 2.0 * t270;
+        let t272 = t269 + t271;
+        let t273 = 4.0 * t272;
+        let t274 = 28.0 * t267;
+        let t275 = t35 * t267;
+        let t276 = t37 * t267;
+        let t277: f64 = if c0 {
+            let t278 = 36.0 * t268;
+            let t279 = t273 + t278;
+            let t280 = t279 + t274;
+            let t281 = 0.041666666666666664 * t280;
+            t281
+        } else {
+            let t282: f64 = if c1 {
+                let t283 = t36 * t275;
+                let t284 = -0.16666666666666666 * t283;
+                t284
+            } else {
+                let t285: f64 = if c2 {
+                    0.0
+                } else {
+                    let t286: f64 = if c3 {
+                        let t287 = t38 * t276;
+                        let t288 = 0.16666666666666666 * t287;
+                        t288
+                    } else {
+                        let t289 = -36.0 * t268;
+                        let t290 = t273 + t289;
+                        let t291 = t274 + t290;
+                        let t292 = 0.041666666666666664 * t291;
+                        t292
+                    };
+                    t286
+                };
+                t285
+            };
+            t282
+        };
+        let t293 = t267 + t277;
+        let t294 = 24.0 * t268;
+        let t295: f64 = if c0 {
+            let t296 = 36.0 * t267;
+            let t297 = t294 + t296;
+            let t298 = 0.041666666666666664 * t297;
+            t298
+        } else {
+            let t299: f64 = if c1 {
+                let t300 = t36 * t267;
+                let t301 = t35 * t275;
+                let t302 = 2.0 * t301;
+                let t303 = t300 + t302;
+                let t304 = -0.16666666666666666 * t303;
+                t304
+            } else {
+                let t305: f64 = if c2 {
+                    0.0
+                } else {
+                    let t306: f64 = if c3 {
+                        let t307 = t38 * t267;
+                        let t308 = t37 * t276;
+                        let t309 = 2.0 * t308;
+                        let t310 = t307 + t309;
+                        let t311 = 0.16666666666666666 * t310;
+                        t311
+                    } else {
+                        let t312 = -36.0 * t267;
+                        let t313 = t294 + t312;
+                        let t314 = 0.041666666666666664 * t313;
+                        t314
+                    };
+                    t306
+                };
+                t305
+            };
+            t299
+        };
+        let t315 = t252 + t293;
+        let t316 = t76 * t315;
+        let t317 = t80 * t316;
+        let t318 = t262 * t317;
+        let t319 = t80 * t315;
+        let t320 = t76 * t318;
+        let t321 = t319 - t320;
+        let t322: f64 = if c4 {
+            0.0
+        } else {
+            let t323 = t83 * t83;
+            let t324 = t86 * t86;
+            let t325 = t252 + t267;
+            let t326 = t323 * t325;
+            let t327 = t83 * t277;
+            let t328 = t39 * t326;
+            let t329 = t327 - t328;
+            let t330 = t324 * t329;
+            let t331 = -t330;
+            t331
+        };
+        let t332 = params.k * t322;
+        let t333 = t7 * t332;
+        let t334 = t263 + t333;
+        let t335 = t264 * t295;
+        let t336 = t90 * t334;
+        let t337 = t89 * t335;
+        let t338 = t336 - t337;
+        let t339 = t321 + t338;
+        let t340 = t11 * t267;
+        let t341 = t340 - t265;
+        let t342 = t93 * t335;
+        let t343 = t90 * t341;
+        let t344 = t343 - t342;
+        let t345 = t339 + t344;
+        let t346 = p_star[3][0] - t345;
+        let t347 = t1 * t97;
+        let t348 = t15 * t347;
+        let t349 = t17 * t348;
+        let t350 = t15 * t97;
+        let t351 = t1 * t349;
+        let t352 = t350 - t351;
+        let t353 = t15 * t349;
+        let t354 = t17 * t352;
+        let t355 = t16 * t353;
+        let t356 = -2.0 * t355;
+        let t357 = t354 + t356;
+        let t358 = t18 * t97;
+        let t359 = t1 * t357;
+        let t360 = t358 + t359;
+        let t361 = t349 + t360;
+        let t362 = t147 * t147;
+        let t363 = t155 * t352;
+        let t364 = t157 * t157;
+        let t365 = t97 * t361;
+        let t366 = state.rot[5] * t236;
+        let t367 = t366 - p_star[2][1];
+        let t368 = t97 * t367;
+        let t369 = t98 * t367;
+        let t370 = t97 * t368;
+        let t371 = 2.0 * t370;
+        let t372 = t369 + t371;
+        let t373 = 4.0 * t372;
+        let t374 = 28.0 * t367;
+        let t375 = t102 * t367;
+        let t376 = t104 * t367;
+        let t377: f64 = if c5 {
+            let t378 = 36.0 * t368;
+            let t379 = t373 + t378;
+            let t380 = t379 + t374;
+            let t381 = 0.041666666666666664 * t380;
+            t381
+        } else {
+            let t382: f64 = if c6 {
+                let t383 = t103 * t375;
+                let t384 = -0.16666666666666666 * t383;
+                t384
+            } else {
+                let t385: f64 = if c7 {
+                    0.0
+                } else {
+                    let t386: f64 = if c8 {
+                        let t387 = t105 * t376;
+                        let t388 = 0.16666666666666666 * t387;
+                        t388
+                    } else {
+                        let t389 = -36.0 * t368;
+                        let t390 = t373 + t389;
+                        let t391 = t374 + t390;
+                        let t392 = 0.041666666666666664 * t391;
+                        t392
+                    };
+                    t386
+                };
+                t385
+            };
+            t382
+        };
+        let t393 = t367 + t377;
+        let t394 = 24.0 * t368;
+        let t395: f64 = if c5 {
+            let t396 = 36.0 * t367;
+            let t397 = t394 + t396;
+            let t398 = 0.041666666666666664 * t397;
+            t398
+        } else {
+            let t399: f64 = if c6 {
+                let t400 = t103 * t367;
+                let t401 = t102 * t375;
+                let t402 = 2.0 * t401;
+                let t403 = t400 + t402;
+                let t404 = -0.16666666666666666 * t403;
+                t404
+            } else {
+                let t405: f64 = if c7 {
+                    0.0
+                } else {
+                    let t406: f64 = if c8 {
+                        let t407 = t105 * t367;
+                        let t408 = t104 * t376;
+                        let t409 = 2.0 * t408;
+                        let t410 = t407 + t409;
+                        let t411 = 0.16666666666666666 * t410;
+                        t411
+                    } else {
+                        let t412 = -36.0 * t367;
+                        let t413 = t394 + t412;
+                        let t414 = 0.041666666666666664 * t413;
+                        t414
+                    };
+                    t406
+                };
+                t405
+            };
+            t399
+        };
+        let t415 = t352 + t393;
+        let t416 = t143 * t415;
+        let t417 = t147 * t416;
+        let t418 = t362 * t417;
+        let t419 = t147 * t415;
+        let t420 = t143 * t418;
+        let t421 = t419 - t420;
+        let t422: f64 = if c9 {
+            0.0
+        } else {
+            let t423 = t150 * t150;
+            let t424 = t153 * t153;
+            let t425 = t352 + t367;
+            let t426 = t423 * t425;
+            let t427 = t150 * t377;
+            let t428 = t106 * t426;
+            let t429 = t427 - t428;
+            let t430 = t424 * t429;
+            let t431 = -t430;
+            t431
+        };
+        let t432 = params.k * t422;
+        let t433 = t16 * t432;
+        let t434 = t363 + t433;
+        let t435 = t364 * t395;
+        let t436 = t157 * t434;
+        let t437 = t156 * t435;
+        let t438 = t436 - t437;
+        let t439 = t421 + t438;
+        let t440 = t20 * t367;
+        let t441 = t440 - t365;
+        let t442 = t160 * t435;
+        let t443 = t157 * t441;
+        let t444 = t443 - t442;
+        let t445 = t439 + t444;
+        let t446 = p_star[3][1] - t445;
+        let t447 = t2 * t164;
+        let t448 = t24 * t447;
+        let t449 = t26 * t448;
+        let t450 = t24 * t164;
+        let t451 = t2 * t449;
+        let t452 = t450 - t451;
+        let t453 = t24 * t449;
+        let t454 = t26 * t452;
+        let t455 = t25 * t453;
+        let t456 = -2.0 * t455;
+        let t457 = t454 + t456;
+        let t458 = t27 * t164;
+        let t459 = t2 * t457;
+        let t460 = t458 + t459;
+        let t461 = t449 + t460;
+        let t462 = t214 * t214;
+        let t463 = t222 * t452;
+        let t464 = t224 * t224;
+        let t465 = t164 * t461;
+        let t466 = state.rot[8] * t236;
+        let t467 = t466 - params.g;
+        let t468 = t467 - p_star[2][2];
+        let t469 = t164 * t468;
+        let t470 = t165 * t468;
+        let t471 = t164 * t469;
+        let t472 = 2.0 * t471;
+        let t473 = t470 + t472;
+        let t474 = 4.0 * t473;
+        let t475 = 28.0 * t468;
+        let t476 = t169 * t468;
+        let t477 = t171 * t468;
+        let t478: f64 = if c10 {
+            let t479 = 36.0 * t469;
+            let t480 = t474 + t479;
+            let t481 = t480 + t475;
+            let t482 = 0.041666666666666664 * t481;
+            t482
+        } else {
+            let t483: f64 = if c11 {
+                let t484 = t170 * t476;
+                let t485 = -0.16666666666666666 * t484;
+                t485
+            } else {
+                let t486: f64 = if c12 {
+                    0.0
+                } else {
+                    let t487: f64 = if c13 {
+                        let t488 = t172 * t477;
+                        let t489 = 0.16666666666666666 * t488;
+                        t489
+                    } else {
+                        let t490 = -36.0 * t469;
+                        let t491 = t474 + t490;
+                        let t492 = t475 + t491;
+                        let t493 = 0.041666666666666664 * t492;
+                        t493
+                    };
+                    t487
+                };
+                t486
+            };
+            t483
+        };
+        let t494 = t468 + t478;
+        let t495 = 24.0 * t469;
+        let t496: f64 = if c10 {
+            let t497 = 36.0 * t468;
+            let t498 = t495 + t497;
+            let t499 = 0.041666666666666664 * t498;
+            t499
+        } else {
+            let t500: f64 = if c11 {
+                let t501 = t170 * t468;
+                let t502 = t169 * t476;
+                let t503 = 2.0 * t502;
+                let t504 = t501 + t503;
+                let t505 = -0.16666666666666666 * t504;
+                t505
+            } else {
+                let t506: f64 = if c12 {
+                    0.0
+                } else {
+                    let t507: f64 = if c13 {
+                        let t508 = t172 * t468;
+                        let t509 = t171 * t477;
+                        let t510 = 2.0 * t509;
+                        let t511 = t508 + t510;
+                        let t512 = 0.16666666666666666 * t511;
+                        t512
+                    } else {
+                        let t513 = -36.0 * t468;
+                        let t514 = t495 + t513;
+                        let t515 = 0.041666666666666664 * t514;
+                        t515
+                    };
+                    t507
+                };
+                t506
+            };
+            t500
+        };
+        let t516 = t452 + t494;
+        let t517 = t210 * t516;
+        let t518 = t214 * t517;
+        let t519 = t462 * t518;
+        let t520 = t214 * t516;
+        let t521 = t210 * t519;
+        let t522 = t520 - t521;
+        let t523: f64 = if c14 {
+            0.0
+        } else {
+            let t524 = t217 * t217;
+            let t525 = t220 * t220;
+            let t526 = t452 + t468;
+            let t527 = t524 * t526;
+            let t528 = t217 * t478;
+            let t529 = t173 * t527;
+            let t530 = t528 - t529;
+            let t531 = t525 * t530;
+            let t532 = -t531;
+            t532
+        };
+        let t533 = params.k * t523;
+        let t534 = t25 * t533;
+        let t535 = t463 + t534;
+        let t536 = t464 * t496;
+        let t537 = t224 * t535;
+        let t538 = t223 * t536;
+        let t539 = t537 - t538;
+        let t540 = t522 + t539;
+        let t541 = t29 * t468;
+        let t542 = t541 - t465;
+        let t543 = t227 * t536;
+        let t544 = t224 * t542;
+        let t545 = t544 - t543;
+        let t546 = t540 + t545;
+        let t547 = p_star[3][2] - t546;
+        let t548 = t243 * t243;
+        let t549 = t96 * t346;
+        let t550 = t163 * t446;
+        let t551 = t549 + t550;
+        let t552 = t231 * t547;
+        let t553 = t551 + t552;
+        let t554 = t243 * t553;
+        let t555 = t548 * t554;
+        let t556 = t243 * t346;
+        let t557 = t96 * t555;
+        let t558 = t556 - t557;
+        let t559 = t243 * t446;
+        let t560 = t163 * t555;
+        let t561 = t559 - t560;
+        let t562 = t243 * t547;
+        let t563 = t231 * t555;
+        let t564 = t562 - t563;
+        let t565 = state.rot[5] * t246;
+        let t566 = state.rot[8] * t245;
+        let t567 = t565 - t566;
+        let t568 = state.rot[8] * t244;
+        let t569 = state.rot[2] * t246;
+        let t570 = t568 - t569;
+        let t571 = state.rot[2] * t245;
+        let t572 = state.rot[5] * t244;
+        let t573 = t571 - t572;
+        let t574 = params.k_r * t567;
+        let t575 = params.k_r * t570;
+        let t576 = params.k_r * t573;
+        let t577 = t245 * t564;
+        let t578 = t246 * t561;
+        let t579 = t577 - t578;
+        let t580 = t246 * t558;
+        let t581 = t244 * t564;
+        let t582 = t580 - t581;
+        let t583 = t244 * t561;
+        let t584 = t245 * t558;
+        let t585 = t583 - t584;
+        let t586 = t574 + t579;
+        let t587 = t575 + t582;
+        let t588 = t576 + t585;
+        let t589 = t242 / params.w;
+        let t590 = t75 * t76;
+        let t591 = t142 * t143;
+        let t592 = t209 * t210;
+        let t593 = state.rot[5] * t592;
+        let t594 = state.rot[8] * t591;
+        let t595 = t593 - t594;
+        let t596 = state.rot[8] * t590;
+        let t597 = state.rot[2] * t592;
+        let t598 = t596 - t597;
+        let t599 = state.rot[2] * t591;
+        let t600 = state.rot[5] * t590;
+        let t601 = t599 - t600;
+        let t602 = t589 * t595;
+        let t603 = t589 * t598;
+        let t604 = t589 * t601;
+        let t605 = t586 - t602;
+        let t606 = t587 - t603;
+        let t607 = t588 - t604;
+        let t608 = state.rot[0] * t605;
+        let t609 = state.rot[3] * t606;
+        let t610 = t608 + t609;
+        let t611 = state.rot[6] * t607;
+        let t612 = t610 + t611;
+        let t613 = state.rot[1] * t605;
+        let t614 = state.rot[4] * t606;
+        let t615 = t613 + t614;
+        let t616 = state.rot[7] * t607;
+        let t617 = t615 + t616;
+        let t618 = state.rot[2] * t605;
+        let t619 = state.rot[5] * t606;
+        let t620 = t618 + t619;
+        let t621 = state.rot[8] * t607;
+        let t622 = t620 + t621;
+        let t623 = params.yaw_rate + t622;
+        Command {
+            thrust: t236,
+            omega: [t612, t617, t623],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 4],
+    ) -> Command<f32> {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = state.p[2] - p_star[0][2];
+        let t3 = t0 * t0;
+        let t4 = 1.0 + t3;
+        let t5 = libm::sqrtf(t4);
+        let t6 = 1.0 / t5;
+        let t7 = t0 * t6;
+        let t8 = t6 * t6;
+        let t9 = t7 * t8;
+        let t10 = t0 * t9;
+        let t11 = t6 - t10;
+        let t12 = t1 * t1;
+        let t13 = 1.0 + t12;
+        let t14 = libm::sqrtf(t13);
+        let t15 = 1.0 / t14;
+        let t16 = t1 * t15;
+        let t17 = t15 * t15;
+        let t18 = t16 * t17;
+        let t19 = t1 * t18;
+        let t20 = t15 - t19;
+        let t21 = t2 * t2;
+        let t22 = 1.0 + t21;
+        let t23 = libm::sqrtf(t22);
+        let t24 = 1.0 / t23;
+        let t25 = t2 * t24;
+        let t26 = t24 * t24;
+        let t27 = t25 * t26;
+        let t28 = t2 * t27;
+        let t29 = t24 - t28;
+        let t30 = state.v[0] - p_star[1][0];
+        let c0: bool = t30 < -2.0;
+        let t31 = t30 * t30;
+        let t32 = t30 * t31;
+        let t33 = 4.0 * t32;
+        let t34 = 28.0 * t30;
+        let c1: bool = t30 < -1.0;
+        let t35 = 1.0 + t30;
+        let t36 = t35 * t35;
+        let c2: bool = t30 <= 1.0;
+        let c3: bool = t30 <= 2.0;
+        let t37 = -1.0 + t30;
+        let t38 = t37 * t37;
+        let t39: f32 = if c0 {
+            let t40 = 18.0 * t31;
+            let t41 = t33 + t40;
+            let t42 = t41 + t34;
+            let t43 = 15.0 + t42;
+            let t44 = 0.041666668 * t43;
+            t44
+        } else {
+            let t45: f32 = if c1 {
+                let t46 = t36 * t36;
+                let t47 = -0.041666668 * t46;
+                t47
+            } else {
+                let t48: f32 = if c2 {
+                    0.0
+                } else {
+                    let t49: f32 = if c3 {
+                        let t50 = t38 * t38;
+                        let t51 = 0.041666668 * t50;
+                        t51
+                    } else {
+                        let t52 = -18.0 * t31;
+                        let t53 = t33 + t52;
+                        let t54 = t34 + t53;
+                        let t55 = -15.0 + t54;
+                        let t56 = 0.041666668 * t55;
+                        t56
+                    };
+                    t49
+                };
+                t48
+            };
+            t45
+        };
+        let t57 = t30 + t39;
+        let t58 = 12.0 * t31;
+        let t59: f32 = if c0 {
+            let t60 = 36.0 * t30;
+            let t61 = t58 + t60;
+            let t62 = 28.0 + t61;
+            let t63 = 0.041666668 * t62;
+            t63
+        } else {
+            let t64: f32 = if c1 {
+                let t65 = t35 * t36;
+                let t66 = -0.16666667 * t65;
+                t66
+            } else {
+                let t67: f32 = if c2 {
+                    0.0
+                } else {
+                    let t68: f32 = if c3 {
+                        let t69 = t37 * t38;
+                        let t70 = 0.16666667 * t69;
+                        t70
+                    } else {
+                        let t71 = -36.0 * t30;
+                        let t72 = t58 + t71;
+                        let t73 = 28.0 + t72;
+                        let t74 = 0.041666668 * t73;
+                        t74
+                    };
+                    t68
+                };
+                t67
+            };
+            t64
+        };
+        let t75 = 1.0 + t59;
+        let t76 = t7 + t57;
+        let t77 = t76 * t76;
+        let t78 = 1.0 + t77;
+        let t79 = libm::sqrtf(t78);
+        let t80 = 1.0 / t79;
+        let t81 = t76 * t80;
+        let c4: bool = (t30 >= -1.0) && (c2);
+        let t82 = t7 + t30;
+        let t83 = 1.0 / t82;
+        let t84 = t39 * t83;
+        let t85 = 1.0 + t84;
+        let t86 = 1.0 / t85;
+        let t87: f32 = if c4 { 1.0 } else { t86 };
+        let t88 = params.k * t87;
+        let t89 = t7 * t88;
+        let t90 = 1.0 / t75;
+        let t91 = t89 * t90;
+        let t92 = t81 + t91;
+        let t93 = t11 * t30;
+        let t94 = t90 * t93;
+        let t95 = t92 + t94;
+        let t96 = p_star[2][0] - t95;
+        let t97 = state.v[1] - p_star[1][1];
+        let c5: bool = t97 < -2.0;
+        let t98 = t97 * t97;
+        let t99 = t97 * t98;
+        let t100 = 4.0 * t99;
+        let t101 = 28.0 * t97;
+        let c6: bool = t97 < -1.0;
+        let t102 = 1.0 + t97;
+        let t103 = t102 * t102;
+        let c7: bool = t97 <= 1.0;
+        let c8: bool = t97 <= 2.0;
+        let t104 = -1.0 + t97;
+        let t105 = t104 * t104;
+        let t106: f32 = if c5 {
+            let t107 = 18.0 * t98;
+            let t108 = t100 + t107;
+            let t109 = t108 + t101;
+            let t110 = 15.0 + t109;
+            let t111 = 0.041666668 * t110;
+            t111
+        } else {
+            let t112: f32 = if c6 {
+                let t113 = t103 * t103;
+                let t114 = -0.041666668 * t113;
+                t114
+            } else {
+                let t115: f32 = if c7 {
+                    0.0
+                } else {
+                    let t116: f32 = if c8 {
+                        let t117 = t105 * t105;
+                        let t118 = 0.041666668 * t117;
+                        t118
+                    } else {
+                        let t119 = -18.0 * t98;
+                        let t120 = t100 + t119;
+                        let t121 = t101 + t120;
+                        let t122 = -15.0 + t121;
+                        let t123 = 0.041666668 * t122;
+                        t123
+                    };
+                    t116
+                };
+                t115
+            };
+            t112
+        };
+        let t124 = t97 + t106;
+        let t125 = 12.0 * t98;
+        let t126: f32 = if c5 {
+            let t127 = 36.0 * t97;
+            let t128 = t125 + t127;
+            let t129 = 28.0 + t128;
+            let t130 = 0.041666668 * t129;
+            t130
+        } else {
+            let t131: f32 = if c6 {
+                let t132 = t102 * t103;
+                let t133 = -0.16666667 * t132;
+                t133
+            } else {
+                let t134: f32 = if c7 {
+                    0.0
+                } else {
+                    let t135: f32 = if c8 {
+                        let t136 = t104 * t105;
+                        let t137 = 0.16666667 * t136;
+                        t137
+                    } else {
+                        let t138 = -36.0 * t97;
+                        let t139 = t125 + t138;
+                        let t140 = 28.0 + t139;
+                        let t141 = 0.041666668 * t140;
+                        t141
+                    };
+                    t135
+                };
+                t134
+            };
+            t131
+        };
+        let t142 = 1.0 + t126;
+        let t143 = t16 + t124;
+        let t144 = t143 * t143;
+        let t145 = 1.0 + t144;
+        let t146 = libm::sqrtf(t145);
+        let t147 = 1.0 / t146;
+        let t148 = t143 * t147;
+        let c9: bool = (t97 >= -1.0) && (c7);
+        let t149 = t16 + t97;
+        let t150 = 1.0 / t149;
+        let t151 = t106 * t150;
+        let t152 = 1.0 + t151;
+        let t153 = 1.0 / t152;
+        let t154: f32 = if c9 { 1.0 } else { t153 };
+        let t155 = params.k * t154;
+        let t156 = t16 * t155;
+        let t157 = 1.0 / t142;
+        let t158 = t156 * t157;
+        let t159 = t148 + t158;
+        let t160 = t20 * t97;
+        let t161 = t157 * t160;
+        let t162 = t159 + t161;
+        let t163 = p_star[2][1] - t162;
+        let t164 = state.v[2] - p_star[1][2];
+        let c10: bool = t164 < -2.0;
+        let t165 = t164 * t164;
+        let t166 = t164 * t165;
+        let t167 = 4.0 * t166;
+        let t168 = 28.0 * t164;
+        let c11: bool = t164 < -1.0;
+        let t169 = 1.0 + t164;
+        let t170 = t169 * t169;
+        let c12: bool = t164 <= 1.0;
+        let c13: bool = t164 <= 2.0;
+        let t171 = -1.0 + t164;
+        let t172 = t171 * t171;
+        let t173: f32 = if c10 {
+            let t174 = 18.0 * t165;
+            let t175 = t167 + t174;
+            let t176 = t175 + t168;
+            let t177 = 15.0 + t176;
+            let t178 = 0.041666668 * t177;
+            t178
+        } else {
+            let t179: f32 = if c11 {
+                let t180 = t170 * t170;
+                let t181 = -0.041666668 * t180;
+                t181
+            } else {
+                let t182: f32 = if c12 {
+                    0.0
+                } else {
+                    let t183: f32 = if c13 {
+                        let t184 = t172 * t172;
+                        let t185 = 0.041666668 * t184;
+                        t185
+                    } else {
+                        let t186 = -18.0 * t165;
+                        let t187 = t167 + t186;
+                        let t188 = t168 + t187;
+                        let t189 = -15.0 + t188;
+                        let t190 = 0.041666668 * t189;
+                        t190
+                    };
+                    t183
+                };
+                t182
+            };
+            t179
+        };
+        let t191 = t164 + t173;
+        let t192 = 12.0 * t165;
+        let t193: f32 = if c10 {
+            let t194 = 36.0 * t164;
+            let t195 = t192 + t194;
+            let t196 = 28.0 + t195;
+            let t197 = 0.041666668 * t196;
+            t197
+        } else {
+            let t198: f32 = if c11 {
+                let t199 = t169 * t170;
+                let t200 = -0.16666667 * t199;
+                t200
+            } else {
+                let t201: f32 = if c12 {
+                    0.0
+                } else {
+                    let t202: f32 = if c13 {
+                        let t203 = t171 * t172;
+                        let t204 = 0.16666667 * t203;
+                        t204
+                    } else {
+                        let t205 = -36.0 * t164;
+                        let t206 = t192 + t205;
+                        let t207 = 28.0 + t206;
+                        let t208 = 0.041666668 * t207;
+                        t208
+                    };
+                    t202
+                };
+                t201
+            };
+            t198
+        };
+        let t209 = 1.0 + t193;
+        let t210 = t25 + t191;
+        let t211 = t210 * t210;
+        let t212 = 1.0 + t211;
+        let t213 = libm::sqrtf(t212);
+        let t214 = 1.0 / t213;
+        let t215 = t210 * t214;
+        let c14: bool = (t164 >= -1.0) && (c12);
+        let t216 = t25 + t164;
+        let t217 = 1.0 / t216;
+        let t218 = t173 * t217;
+        let t219 = 1.0 + t218;
+        let t220 = 1.0 / t219;
+        let t221: f32 = if c14 { 1.0 } else { t220 };
+        let t222 = params.k * t221;
+        let t223 = t25 * t222;
+        let t224 = 1.0 / t209;
+        let t225 = t223 * t224;
+        let t226 = t215 + t225;
+        let t227 = t29 * t164;
+        let t228 = t224 * t227;
+        let t229 = t226 + t228;
+        let t230 = params.g - t229;
+        let t231 = p_star[2][2] + t230;
+        let t232 = state.rot[2] * t96;
+        let t233 = state.rot[5] * t163;
+        let t234 = t232 + t233;
+        let t235 = state.rot[8] * t231;
+        let t236 = t234 + t235;
+        let t237 = t96 * t96;
+        let t238 = t163 * t163;
+        let t239 = t237 + t238;
+        let t240 = t231 * t231;
+        let t241 = t239 + t240;
+        let t242 = libm::sqrtf(t241);
+        let t243 = 1.0 / t242;
+        let t244 = t96 * t243;
+        let t245 = t163 * t243;
+        let t246 = t231 * t243;
+        let t247 = t0 * t30;
+        let t248 = t6 * t247;
+        let t249 = t8 * t248;
+        let t250 = t6 * t30;
+        let t251 = t0 * t249;
+        let t252 = t250 - t251;
+        let t253 = t6 * t249;
+        let t254 = t8 * t252;
+        let t255 = t7 * t253;
+        let t256 = -2.0 * t255;
+        let t257 = t254 + t256;
+        let t258 = t9 * t30;
+        let t259 = t0 * t257;
+        let t260 = t258 + t259;
+        let t261 = t249 + t260;
+        let t262 = t80 * t80;
+        let t263 = t88 * t252;
+        let t264 = t90 * t90;
+        let t265 = t30 * t261;
+        let t266 = state.rot[2] * t236;
+        let t267 = t266 - p_star[2][0];
+        let t268 = t30 * t267;
+        let t269 = t31 * t267;
+        let t270 = t30 * t268;
+        let t271 = 2.0 * t270;
+        let t272 = t269 + t271;
+        let t273 = 4.0 * t272;
+        let t274 = 28.0 * t267;
+        let t275 = t35 * t267;
+        let t276 = t37 * t267;
+        let t277: f32 = if c0 {
+            let t278 = 36.0 * t268;
+            let t279 = t273 + t278;
+            let t280 = t279 + t274;
+            let t281 = 0.041666668 * t280;
+            t281
+        } else {
+            let t282: f32 = if c1 {
+                let t283 = t36 * t275;
+                let t284 = -0.16666667 * t283;
+                t284
+            } else {
+                let t285: f32 = if c2 {
+                    0.0
+                } else {
+                    let t286: f32 = if c3 {
+                        let t287 = t38 * t276;
+                        let t288 = 0.16666667 * t287;
+                        t288
+                    } else {
+                        let t289 = -36.0 * t268;
+                        let t290 = t273 + t289;
+                        let t291 = t274 + t290;
+                        let t292 = 0.041666668 * t291;
+                        t292
+                    };
+                    t286
+                };
+                t285
+            };
+            t282
+        };
+        let t293 = t267 + t277;
+        let t294 = 24.0 * t268;
+        let t295: f32 = if c0 {
+            let t296 = 36.0 * t267;
+            let t297 = t294 + t296;
+            let t298 = 0.041666668 * t297;
+            t298
+        } else {
+            let t299: f32 = if c1 {
+                let t300 = t36 * t267;
+                let t301 = t35 * t275;
+                let t302 = 2.0 * t301;
+                let t303 = t300 + t302;
+                let t304 = -0.16666667 * t303;
+                t304
+            } else {
+                let t305: f32 = if c2 {
+                    0.0
+                } else {
+                    let t306: f32 = if c3 {
+                        let t307 = t38 * t267;
+                        let t308 = t37 * t276;
+                        let t309 = 2.0 * t308;
+                        let t310 = t307 + t309;
+                        let t311 = 0.16666667 * t310;
+                        t311
+                    } else {
+                        let t312 = -36.0 * t267;
+                        let t313 = t294 + t312;
+                        let t314 = 0.041666668 * t313;
+                        t314
+                    };
+                    t306
+                };
+                t305
+            };
+            t299
+        };
+        let t315 = t252 + t293;
+        let t316 = t76 * t315;
+        let t317 = t80 * t316;
+        let t318 = t262 * t317;
+        let t319 = t80 * t315;
+        let t320 = t76 * t318;
+        let t321 = t319 - t320;
+        let t322: f32 = if c4 {
+            0.0
+        } else {
+            let t323 = t83 * t83;
+            let t324 = t86 * t86;
+            let t325 = t252 + t267;
+            let t326 = t323 * t325;
+            let t327 = t83 * t277;
+            let t328 = t39 * t326;
+            let t329 = t327 - t328;
+            let t330 = t324 * t329;
+            let t331 = -t330;
+            t331
+        };
+        let t332 = params.k * t322;
+        let t333 = t7 * t332;
+        let t334 = t263 + t333;
+        let t335 = t264 * t295;
+        let t336 = t90 * t334;
+        let t337 = t89 * t335;
+        let t338 = t336 - t337;
+        let t339 = t321 + t338;
+        let t340 = t11 * t267;
+        let t341 = t340 - t265;
+        let t342 = t93 * t335;
+        let t343 = t90 * t341;
+        let t344 = t343 - t342;
+        let t345 = t339 + t344;
+        let t346 = p_star[3][0] - t345;
+        let t347 = t1 * t97;
+        let t348 = t15 * t347;
+        let t349 = t17 * t348;
+        let t350 = t15 * t97;
+        let t351 = t1 * t349;
+        let t352 = t350 - t351;
+        let t353 = t15 * t349;
+        let t354 = t17 * t352;
+        let t355 = t16 * t353;
+        let t356 = -2.0 * t355;
+        let t357 = t354 + t356;
+        let t358 = t18 * t97;
+        let t359 = t1 * t357;
+        let t360 = t358 + t359;
+        let t361 = t349 + t360;
+        let t362 = t147 * t147;
+        let t363 = t155 * t352;
+        let t364 = t157 * t157;
+        let t365 = t97 * t361;
+        let t366 = state.rot[5] * t236;
+        let t367 = t366 - p_star[2][1];
+        let t368 = t97 * t367;
+        let t369 = t98 * t367;
+        let t370 = t97 * t368;
+        let t371 = 2.0 * t370;
+        let t372 = t369 + t371;
+        let t373 = 4.0 * t372;
+        let t374 = 28.0 * t367;
+        let t375 = t102 * t367;
+        let t376 = t104 * t367;
+        let t377: f32 = if c5 {
+            let t378 = 36.0 * t368;
+            let t379 = t373 + t378;
+            let t380 = t379 + t374;
+            let t381 = 0.041666668 * t380;
+            t381
+        } else {
+            let t382: f32 = if c6 {
+                let t383 = t103 * t375;
+                let t384 = -0.16666667 * t383;
+                t384
+            } else {
+                let t385: f32 = if c7 {
+                    0.0
+                } else {
+                    let t386: f32 = if c8 {
+                        let t387 = t105 * t376;
+                        let t388 = 0.16666667 * t387;
+                        t388
+                    } else {
+                        let t389 = -36.0 * t368;
+                        let t390 = t373 + t389;
+                        let t391 = t374 + t390;
+                        let t392 = 0.041666668 * t391;
+                        t392
+                    };
+                    t386
+                };
+                t385
+            };
+            t382
+        };
+        let t393 = t367 + t377;
+        let t394 = 24.0 * t368;
+        let t395: f32 = if c5 {
+            let t396 = 36.0 * t367;
+            let t397 = t394 + t396;
+            let t398 = 0.041666668 * t397;
+            t398
+        } else {
+            let t399: f32 = if c6 {
+                let t400 = t103 * t367;
+                let t401 = t102 * t375;
+                let t402 = 2.0 * t401;
+                let t403 = t400 + t402;
+                let t404 = -0.16666667 * t403;
+                t404
+            } else {
+                let t405: f32 = if c7 {
+                    0.0
+                } else {
+                    let t406: f32 = if c8 {
+                        let t407 = t105 * t367;
+                        let t408 = t104 * t376;
+                        let t409 = 2.0 * t408;
+                        let t410 = t407 + t409;
+                        let t411 = 0.16666667 * t410;
+                        t411
+                    } else {
+                        let t412 = -36.0 * t367;
+                        let t413 = t394 + t412;
+                        let t414 = 0.041666668 * t413;
+                        t414
+                    };
+                    t406
+                };
+                t405
+            };
+            t399
+        };
+        let t415 = t352 + t393;
+        let t416 = t143 * t415;
+        let t417 = t147 * t416;
+        let t418 = t362 * t417;
+        let t419 = t147 * t415;
+        let t420 = t143 * t418;
+        let t421 = t419 - t420;
+        let t422: f32 = if c9 {
+            0.0
+        } else {
+            let t423 = t150 * t150;
+            let t424 = t153 * t153;
+            let t425 = t352 + t367;
+            let t426 = t423 * t425;
+            let t427 = t150 * t377;
+            let t428 = t106 * t426;
+            let t429 = t427 - t428;
+            let t430 = t424 * t429;
+            let t431 = -t430;
+            t431
+        };
+        let t432 = params.k * t422;
+        let t433 = t16 * t432;
+        let t434 = t363 + t433;
+        let t435 = t364 * t395;
+        let t436 = t157 * t434;
+        let t437 = t156 * t435;
+        let t438 = t436 - t437;
+        let t439 = t421 + t438;
+        let t440 = t20 * t367;
+        let t441 = t440 - t365;
+        let t442 = t160 * t435;
+        let t443 = t157 * t441;
+        let t444 = t443 - t442;
+        let t445 = t439 + t444;
+        let t446 = p_star[3][1] - t445;
+        let t447 = t2 * t164;
+        let t448 = t24 * t447;
+        let t449 = t26 * t448;
+        let t450 = t24 * t164;
+        let t451 = t2 * t449;
+        let t452 = t450 - t451;
+        let t453 = t24 * t449;
+        let t454 = t26 * t452;
+        let t455 = t25 * t453;
+        let t456 = -2.0 * t455;
+        let t457 = t454 + t456;
+        let t458 = t27 * t164;
+        let t459 = t2 * t457;
+        let t460 = t458 + t459;
+        let t461 = t449 + t460;
+        let t462 = t214 * t214;
+        let t463 = t222 * t452;
+        let t464 = t224 * t224;
+        let t465 = t164 * t461;
+        let t466 = state.rot[8] * t236;
+        let t467 = t466 - params.g;
+        let t468 = t467 - p_star[2][2];
+        let t469 = t164 * t468;
+        let t470 = t165 * t468;
+        let t471 = t164 * t469;
+        let t472 = 2.0 * t471;
+        let t473 = t470 + t472;
+        let t474 = 4.0 * t473;
+        let t475 = 28.0 * t468;
+        let t476 = t169 * t468;
+        let t477 = t171 * t468;
+        let t478: f32 = if c10 {
+            let t479 = 36.0 * t469;
+            let t480 = t474 + t479;
+            let t481 = t480 + t475;
+            let t482 = 0.041666668 * t481;
+            t482
+        } else {
+            let t483: f32 = if c11 {
+                let t484 = t170 * t476;
+                let t485 = -0.16666667 * t484;
+                t485
+            } else {
+                let t486: f32 = if c12 {
+                    0.0
+                } else {
+                    let t487: f32 = if c13 {
+                        let t488 = t172 * t477;
+                        let t489 = 0.16666667 * t488;
+                        t489
+                    } else {
+                        let t490 = -36.0 * t469;
+                        let t491 = t474 + t490;
+                        let t492 = t475 + t491;
+                        let t493 = 0.041666668 * t492;
+                        t493
+                    };
+                    t487
+                };
+                t486
+            };
+            t483
+        };
+        let t494 = t468 + t478;
+        let t495 = 24.0 * t469;
+        let t496: f32 = if c10 {
+            let t497 = 36.0 * t468;
+            let t498 = t495 + t497;
+            let t499 = 0.041666668 * t498;
+            t499
+        } else {
+            let t500: f32 = if c11 {
+                let t501 = t170 * t468;
+                let t502 = t169 * t476;
+                let t503 = 2.0 * t502;
+                let t504 = t501 + t503;
+                let t505 = -0.16666667 * t504;
+                t505
+            } else {
+                let t506: f32 = if c12 {
+                    0.0
+                } else {
+                    let t507: f32 = if c13 {
+                        let t508 = t172 * t468;
+                        let t509 = t171 * t477;
+                        let t510 = 2.0 * t509;
+                        let t511 = t508 + t510;
+                        let t512 = 0.16666667 * t511;
+                        t512
+                    } else {
+                        let t513 = -36.0 * t468;
+                        let t514 = t495 + t513;
+                        let t515 = 0.041666668 * t514;
+                        t515
+                    };
+                    t507
+                };
+                t506
+            };
+            t500
+        };
+        let t516 = t452 + t494;
+        let t517 = t210 * t516;
+        let t518 = t214 * t517;
+        let t519 = t462 * t518;
+        let t520 = t214 * t516;
+        let t521 = t210 * t519;
+        let t522 = t520 - t521;
+        let t523: f32 = if c14 {
+            0.0
+        } else {
+            let t524 = t217 * t217;
+            let t525 = t220 * t220;
+            let t526 = t452 + t468;
+            let t527 = t524 * t526;
+            let t528 = t217 * t478;
+            let t529 = t173 * t527;
+            let t530 = t528 - t529;
+            let t531 = t525 * t530;
+            let t532 = -t531;
+            t532
+        };
+        let t533 = params.k * t523;
+        let t534 = t25 * t533;
+        let t535 = t463 + t534;
+        let t536 = t464 * t496;
+        let t537 = t224 * t535;
+        let t538 = t223 * t536;
+        let t539 = t537 - t538;
+        let t540 = t522 + t539;
+        let t541 = t29 * t468;
+        let t542 = t541 - t465;
+        let t543 = t227 * t536;
+        let t544 = t224 * t542;
+        let t545 = t544 - t543;
+        let t546 = t540 + t545;
+        let t547 = p_star[3][2] - t546;
+        let t548 = t243 * t243;
+        let t549 = t96 * t346;
+        let t550 = t163 * t446;
+        let t551 = t549 + t550;
+        let t552 = t231 * t547;
+        let t553 = t551 + t552;
+        let t554 = t243 * t553;
+        let t555 = t548 * t554;
+        let t556 = t243 * t346;
+        let t557 = t96 * t555;
+        let t558 = t556 - t557;
+        let t559 = t243 * t446;
+        let t560 = t163 * t555;
+        let t561 = t559 - t560;
+        let t562 = t243 * t547;
+        let t563 = t231 * t555;
+        let t564 = t562 - t563;
+        let t565 = state.rot[5] * t246;
+        let t566 = state.rot[8] * t245;
+        let t567 = t565 - t566;
+        let t568 = state.rot[8] * t244;
+        let t569 = state.rot[2] * t246;
+        let t570 = t568 - t569;
+        let t571 = state.rot[2] * t245;
+        let t572 = state.rot[5] * t244;
+        let t573 = t571 - t572;
+        let t574 = params.k_r * t567;
+        let t575 = params.k_r * t570;
+        let t576 = params.k_r * t573;
+        let t577 = t245 * t564;
+        let t578 = t246 * t561;
+        let t579 = t577 - t578;
+        let t580 = t246 * t558;
+        let t581 = t244 * t564;
+        let t582 = t580 - t581;
+        let t583 = t244 * t561;
+        let t584 = t245 * t558;
+        let t585 = t583 - t584;
+        let t586 = t574 + t579;
+        let t587 = t575 + t582;
+        let t588 = t576 + t585;
+        let t589 = t242 / params.w;
+        let t590 = t75 * t76;
+        let t591 = t142 * t143;
+        let t592 = t209 * t210;
+        let t593 = state.rot[5] * t592;
+        let t594 = state.rot[8] * t591;
+        let t595 = t593 - t594;
+        let t596 = state.rot[8] * t590;
+        let t597 = state.rot[2] * t592;
+        let t598 = t596 - t597;
+        let t599 = state.rot[2] * t591;
+        let t600 = state.rot[5] * t590;
+        let t601 = t599 - t600;
+        let t602 = t589 * t595;
+        let t603 = t589 * t598;
+        let t604 = t589 * t601;
+        let t605 = t586 - t602;
+        let t606 = t587 - t603;
+        let t607 = t588 - t604;
+        let t608 = state.rot[0] * t605;
+        let t609 = state.rot[3] * t606;
+        let t610 = t608 + t609;
+        let t611 = state.rot[6] * t607;
+        let t612 = t610 + t611;
+        let t613 = state.rot[1] * t605;
+        let t614 = state.rot[4] * t606;
+        let t615 = t613 + t614;
+        let t616 = state.rot[7] * t607;
+        let t617 = t615 + t616;
+        let t618 = state.rot[2] * t605;
+        let t619 = state.rot[5] * t606;
+        let t620 = t618 + t619;
+        let t621 = state.rot[8] * t607;
+        let t622 = t620 + t621;
+        let t623 = params.yaw_rate + t622;
+        Command {
+            thrust: t236,
+            omega: [t612, t617, t623],
+        }
+    }
 }
 /// `quad3d` with law = `bounded`, shaping = `c3`.
 pub mod bounded_c3 {
@@ -5952,7 +10700,7 @@ pub mod bounded_c3 {
         pub yaw_rate: F,
         pub k: F,
     }
-    pub use super::{State, Outputs, P_STAR_ORDER};
+    pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
     pub const OPERATIONS: usize = 1314;
     /// Evaluates every output in `f64`.
@@ -9871,6 +14619,2988 @@ pub mod bounded_c3 {
             lyapunov: t1090,
             lyapunov_dot: t1297,
             lyapunov_dot_formula: t1313,
+        }
+    }
+    /// Operations per call of `eval_command`.
+    pub const COMMAND_OPERATIONS: usize = 948;
+    /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+    pub fn eval_command(
+        params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 4],
+    ) -> Command<f64> {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = state.p[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
+        let t3 = -0.5 - t0;
+        let t4 = 1.0 - t3;
+        let t5 = t4 * t4;
+        let t6 = t5 * t5;
+        let t7 = t3 * t3;
+        let t8 = t3 + t7;
+        let t9 = 0.5 + t8;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t10 = t0 + -0.5;
+        let t11 = 1.0 - t10;
+        let t12 = t11 * t11;
+        let t13 = t12 * t12;
+        let t14 = t10 * t10;
+        let t15 = t10 + t14;
+        let t16 = 0.5 + t15;
+        let t17: f64 = if c0 {
+            -1.0
+        } else {
+            let t18: f64 = if c1 {
+                let t19 = t6 * t9;
+                let t20 = 1.0 - t19;
+                let t21 = -t20;
+                t21
+            } else {
+                let t22: f64 = if c2 {
+                    t0
+                } else {
+                    let t23: f64 = if c3 {
+                        let t24 = t13 * t16;
+                        let t25 = 1.0 - t24;
+                        t25
+                    } else {
+                        1.0
+                    };
+                    t23
+                };
+                t22
+            };
+            t18
+        };
+        let t26 = t4 * t5;
+        let t27 = -2.0 * t3;
+        let t28 = -1.0 + t27;
+        let t29 = t11 * t12;
+        let t30 = 2.0 * t10;
+        let t31 = 1.0 + t30;
+        let t32: f64 = if c0 {
+            0.0
+        } else {
+            let t33: f64 = if c1 {
+                let t34 = t9 * t26;
+                let t35 = 4.0 * t34;
+                let t36 = t6 * t28;
+                let t37 = t35 + t36;
+                t37
+            } else {
+                let t38: f64 = if c2 {
+                    1.0
+                } else {
+                    let t39: f64 = if c3 {
+                        let t40 = t16 * t29;
+                        let t41 = -4.0 * t40;
+                        let t42 = t13 * t31;
+                        let t43 = t41 + t42;
+                        let t44 = -t43;
+                        t44
+                    } else {
+                        0.0
+                    };
+                    t39
+                };
+                t38
+            };
+            t33
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
+        let t45 = -0.5 - t1;
+        let t46 = 1.0 - t45;
+        let t47 = t46 * t46;
+        let t48 = t47 * t47;
+        let t49 = t45 * t45;
+        let t50 = t45 + t49;
+        let t51 = 0.5 + t50;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t52 = t1 + -0.5;
+        let t53 = 1.0 - t52;
+        let t54 = t53 * t53;
+        let t55 = t54 * t54;
+        let t56 = t52 * t52;
+        let t57 = t52 + t56;
+        let t58 = 0.5 + t57;
+        let t59: f64 = if c4 {
+            -1.0
+        } else {
+            let t60: f64 = if c5 {
+                let t61 = t48 * t51;
+                let t62 = 1.0 - t61;
+                let t63 = -t62;
+                t63
+            } else {
+                let t64: f64 = if c6 {
+                    t1
+                } else {
+                    let t65: f64 = if c7 {
+                        let t66 = t55 * t58;
+                        let t67 = 1.0 - t66;
+                        t67
+                    } else {
+                        1.0
+                    };
+                    t65
+                };
+                t64
+            };
+            t60
+        };
+        let t68 = t46 * t47;
+        let t69 = -2.0 * t45;
+        let t70 = -1.0 + t69;
+        let t71 = t53 * t54;
+        let t72 = 2.0 * t52;
+        let t73 = 1.0 + t72;
+        let t74: f64 = if c4 {
+            0.0
+        } else {
+            let t75: f64 = if c5 {
+                let t76 = t51 * t68;
+                let t77 = 4.0 * t76;
+                let t78 = t48 * t70;
+                let t79 = t77 + t78;
+                t79
+            } else {
+                let t80: f64 = if c6 {
+                    1.0
+                } else {
+                    let t81: f64 = if c7 {
+                        let t82 = t58 * t71;
+                        let t83 = -4.0 * t82;
+                        let t84 = t55 * t73;
+                        let t85 = t83 + t84;
+                        let t86 = -t85;
+                        t86
+                    } else {
+                        0.0
+                    };
+                    t81
+                };
+                t80
+            };
+            t75
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
+        let t87 = -0.5 - t2;
+        let t88 = 1.0 - t87;
+        let t89 = t88 * t88;
+        let t90 = t89 * t89;
+        let t91 = t87 * t87;
+        let t92 = t87 + t91;
+        let t93 = 0.5 + t92;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t94 = t2 + -0.5;
+        let t95 = 1.0 - t94;
+        let t96 = t95 * t95;
+        let t97 = t96 * t96;
+        let t98 = t94 * t94;
+        let t99 = t94 + t98;
+        let t100 = 0.5 + t99;
+        let t101: f64 = if c8 {
+            -1.0
+        } else {
+            let t102: f64 = if c9 {
+                let t103 = t90 * t93;
+                let t104 = 1.0 - t103;
+                let t105 = -t104;
+                t105
+            } else {
+                let t106: f64 = if c10 {
+                    t2
+                } else {
+                    let t107: f64 = if c11 {
+                        let t108 = t97 * t100;
+                        let t109 = 1.0 - t108;
+                        t109
+                    } else {
+                        1.0
+                    };
+                    t107
+                };
+                t106
+            };
+            t102
+        };
+        let t110 = t88 * t89;
+        let t111 = -2.0 * t87;
+        let t112 = -1.0 + t111;
+        let t113 = t95 * t96;
+        let t114 = 2.0 * t94;
+        let t115 = 1.0 + t114;
+        let t116: f64 = if c8 {
+            0.0
+        } else {
+            let t117: f64 = if c9 {
+                let t118 = t93 * t110;
+                let t119 = 4.0 * t118;
+                let t120 = t90 * t112;
+                let t121 = t119 + t120;
+                t121
+            } else {
+                let t122: f64 = if c10 {
+                    1.0
+                } else {
+                    let t123: f64 = if c11 {
+                        let t124 = t100 * t113;
+                        let t125 = -4.0 * t124;
+                        let t126 = t97 * t115;
+                        let t127 = t125 + t126;
+                        let t128 = -t127;
+                        t128
+                    } else {
+                        0.0
+                    };
+                    t123
+                };
+                t122
+            };
+            t117
+        };
+        let t129 = state.v[0] - p_star[1][0];
+        let c12: bool = t129 < -2.0;
+        let t130 = t129 * t129;
+        let t131 = t129 * t130;
+        let t132 = 4.0 * t131;
+        let t133 = 28.0 * t129;
+        let c13: bool = t129 < -1.0;
+        let t134 = 1.0 + t129;
+        let t135 = t134 * t134;
+        let c14: bool = t129 <= 1.0;
+        let c15: bool = t129 <= 2.0;
+        let t136 = -1.0 + t129;
+        let t137 = t136 * t136;
+        let t138: f64 = if c12 {
+            let t139 = 18.0 * t130;
+            let t140 = t132 + t139;
+            let t141 = t140 + t133;
+            let t142 = 15.0 + t141;
+            let t143 = 0.041666666666666664 * t142;
+            t143
+        } else {
+            let t144: f64 = if c13 {
+                let t145 = t135 * t135;
+                let t146 = -0.041666666666666664 * t145;
+                t146
+            } else {
+                let t147: f64 = if c14 {
+                    0.0
+                } else {
+                    let t148: f64 = if c15 {
+                        let t149 = t137 * t137;
+                        let t150 = 0.041666666666666664 * t149;
+                        t150
+                    } else {
+                        let t151 = -18.0 * t130;
+                        let t152 = t132 + t151;
+                        let t153 = t133 + t152;
+                        let t154 = -15.0 + t153;
+                        let t155 = 0.041666666666666664 * t154;
+                        t155
+                    };
+                    t148
+                };
+                t147
+            };
+            t144
+        };
+        let t156 = t129 + t138;
+        let t157 = 12.0 * t130;
+        let t158: f64 = if c12 {
+            let t159 = 36.0 * t129;
+            let t160 = t157 + t159;
+            let t161 = 28.0 + t160;
+            let t162 = 0.041666666666666664 * t161;
+            t162
+        } else {
+            let t163: f64 = if c13 {
+                let t164 = t134 * t135;
+                let t165 = -0.16666666666666666 * t164;
+                t165
+            } else {
+                let t166: f64 = if c14 {
+                    0.0
+                } else {
+                    let t167: f64 = if c15 {
+                        let t168 = t136 * t137;
+                        let t169 = 0.16666666666666666 * t168;
+                        t169
+                    } else {
+                        let t170 = -36.0 * t129;
+                        let t171 = t157 + t170;
+                        let t172 = 28.0 + t171;
+                        let t173 = 0.041666666666666664 * t172;
+                        t173
+                    };
+                    t167
+                };
+                t166
+            };
+            t163
+        };
+        let t174 = 1.0 + t158;
+        let t175 = t17 + t156;
+        let c16: bool = t175 < -1.5;
+        let c17: bool = t175 < -0.5;
+        let t176 = -0.5 - t175;
+        let t177 = 1.0 - t176;
+        let t178 = t177 * t177;
+        let t179 = t178 * t178;
+        let t180 = t176 * t176;
+        let t181 = t176 + t180;
+        let t182 = 0.5 + t181;
+        let c18: bool = t175 <= 0.5;
+        let c19: bool = t175 <= 1.5;
+        let t183 = -0.5 + t175;
+        let t184 = 1.0 - t183;
+        let t185 = t184 * t184;
+        let t186 = t185 * t185;
+        let t187 = t183 * t183;
+        let t188 = t183 + t187;
+        let t189 = 0.5 + t188;
+        let t190: f64 = if c16 {
+            -1.0
+        } else {
+            let t191: f64 = if c17 {
+                let t192 = t179 * t182;
+                let t193 = 1.0 - t192;
+                let t194 = -t193;
+                t194
+            } else {
+                let t195: f64 = if c18 {
+                    t175
+                } else {
+                    let t196: f64 = if c19 {
+                        let t197 = t186 * t189;
+                        let t198 = 1.0 - t197;
+                        t198
+                    } else {
+                        1.0
+                    };
+                    t196
+                };
+                t195
+            };
+            t191
+        };
+        let c20: bool = (t129 >= -1.0) && (c14);
+        let t199 = t17 + t129;
+        let t200 = 1.0 / t199;
+        let t201 = t138 * t200;
+        let t202 = 1.0 + t201;
+        let t203 = 1.0 / t202;
+        let t204: f64 = if c20 { 1.0 } else { t203 };
+        let t205 = params.k * t204;
+        let t206 = t17 * t205;
+        let t207 = 1.0 / t174;
+        let t208 = t206 * t207;
+        let t209 = t190 + t208;
+        let t210 = t32 * t129;
+        let t211 = t207 * t210;
+        let t212 = t209 + t211;
+        let t213 = p_star[2][0] - t212;
+        let t214 = state.v[1] - p_star[1][1];
+        let c21: bool = t214 < -2.0;
+        let t215 = t214 * t214;
+        let t216 = t214 * t215;
+        let t217 = 4.0 * t216;
+        let t218 = 28.0 * t214;
+        let c22: bool = t214 < -1.0;
+        let t219 = 1.0 + t214;
+        let t220 = t219 * t219;
+        let c23: bool = t214 <= 1.0;
+        let c24: bool = t214 <= 2.0;
+        let t221 = -1.0 + t214;
+        let t222 = t221 * t221;
+        let t223: f64 = if c21 {
+            let t224 = 18.0 * t215;
+            let t225 = t217 + t224;
+            let t226 = t225 + t218;
+            let t227 = 15.0 + t226;
+            let t228 = 0.041666666666666664 * t227;
+            t228
+        } else {
+            let t229: f64 = if c22 {
+                let t230 = t220 * t220;
+                let t231 = -0.041666666666666664 * t230;
+                t231
+            } else {
+                let t232: f64 = if c23 {
+                    0.0
+                } else {
+                    let t233: f64 = if c24 {
+                        let t234 = t222 * t222;
+                        let t235 = 0.041666666666666664 * t234;
+                        t235
+                    } else {
+                        let t236 = -18.0 * t215;
+                        let t237 = t217 + t236;
+                        let t238 = t218 + t237;
+                        let t239 = -15.0 + t238;
+                        let t240 = 0.041666666666666664 * t239;
+                        t240
+                    };
+                    t233
+                };
+                t232
+            };
+            t229
+        };
+        let t241 = t214 + t223;
+        let t242 = 12.0 * t215;
+        let t243: f64 = if c21 {
+            let t244 = 36.0 * t214;
+            let t245 = t242 + t244;
+            let t246 = 28.0 + t245;
+            let t247 = 0.041666666666666664 * t246;
+            t247
+        } else {
+            let t248: f64 = if c22 {
+                let t249 = t219 * t220;
+                let t250 = -0.16666666666666666 * t249;
+                t250
+            } else {
+                let t251: f64 = if c23 {
+                    0.0
+                } else {
+                    let t252: f64 = if c24 {
+                        let t253 = t221 * t222;
+                        let t254 = 0.16666666666666666 * t253;
+                        t254
+                    } else {
+                        let t255 = -36.0 * t214;
+                        let t256 = t242 + t255;
+                        let t257 = 28.0 + t256;
+                        let t258 = 0.041666666666666664 * t257;
+                        t258
+                    };
+                    t252
+                };
+                t251
+            };
+            t248
+        };
+        let t259 = 1.0 + t243;
+        let t260 = t59 + t241;
+        let c25: bool = t260 < -1.5;
+        let c26: bool = t260 < -0.5;
+        let t261 = -0.5 - t260;
+        let t262 = 1.0 - t261;
+        let t263 = t262 * t262;
+        let t264 = t263 * t263;
+        let t265 = t261 * t261;
+        let t266 = t261 + t265;
+        let t267 = 0.5 + t266;
+        let c27: bool = t260 <= 0.5;
+        let c28: bool = t260 <= 1.5;
+        let t268 = -0.5 + t260;
+        let t269 = 1.0 - t268;
+        let t270 = t269 * t269;
+        let t271 = t270 * t270;
+        let t272 = t268 * t268;
+        let t273 = t268 + t272;
+        let t274 = 0.5 + t273;
+        let t275: f64 = if c25 {
+            -1.0
+        } else {
+            let t276: f64 = if c26 {
+                let t277 = t264 * t267;
+                let t278 = 1.0 - t277;
+                let t279 = -t278;
+                t279
+            } else {
+                let t280: f64 = if c27 {
+                    t260
+                } else {
+                    let t281: f64 = if c28 {
+                        let t282 = t271 * t274;
+                        let t283 = 1.0 - t282;
+                        t283
+                    } else {
+                        1.0
+                    };
+                    t281
+                };
+                t280
+            };
+            t276
+        };
+        let c29: bool = (t214 >= -1.0) && (c23);
+        let t284 = t59 + t214;
+        let t285 = 1.0 / t284;
+        let t286 = t223 * t285;
+        let t287 = 1.0 + t286;
+        let t288 = 1.0 / t287;
+        let t289: f64 = if c29 { 1.0 } else { t288 };
+        let t290 = params.k * t289;
+        let t291 = t59 * t290;
+        let t292 = 1.0 / t259;
+        let t293 = t291 * t292;
+        let t294 = t275 + t293;
+        let t295 = t74 * t214;
+        let t296 = t292 * t295;
+        let t297 = t294 + t296;
+        let t298 = p_star[2][1] - t297;
+        let t299 = state.v[2] - p_star[1][2];
+        let c30: bool = t299 < -2.0;
+        let t300 = t299 * t299;
+        let t301 = t299 * t300;
+        let t302 = 4.0 * t301;
+        let t303 = 28.0 * t299;
+        let c31: bool = t299 < -1.0;
+        let t304 = 1.0 + t299;
+        let t305 = t304 * t304;
+        let c32: bool = t299 <= 1.0;
+        let c33: bool = t299 <= 2.0;
+        let t306 = -1.0 + t299;
+        let t307 = t306 * t306;
+        let t308: f64 = if c30 {
+            let t309 = 18.0 * t300;
+            let t310 = t302 + t309;
+            let t311 = t310 + t303;
+            let t312 = 15.0 + t311;
+            let t313 = 0.041666666666666664 * t312;
+            t313
+        } else {
+            let t314: f64 = if c31 {
+                let t315 = t305 * t305;
+                let t316 = -0.041666666666666664 * t315;
+                t316
+            } else {
+                let t317: f64 = if c32 {
+                    0.0
+                } else {
+                    let t318: f64 = if c33 {
+                        let t319 = t307 * t307;
+                        let t320 = 0.041666666666666664 * t319;
+                        t320
+                    } else {
+                        let t321 = -18.0 * t300;
+                        let t322 = t302 + t321;
+                        let t323 = t303 + t322;
+                        let t324 = -15.0 + t323;
+                        let t325 = 0.041666666666666664 * t324;
+                        t325
+                    };
+                    t318
+                };
+                t317
+            };
+            t314
+        };
+        let t326 = t299 + t308;
+        let t327 = 12.0 * t300;
+        let t328: f64 = if c30 {
+            let t329 = 36.0 * t299;
+            let t330 = t327 + t329;
+            let t331 = 28.0 + t330;
+            let t332 = 0.041666666666666664 * t331;
+            t332
+        } else {
+            let t333: f64 = if c31 {
+                let t334 = t304 * t305;
+                let t335 = -0.16666666666666666 * t334;
+                t335
+            } else {
+                let t336: f64 = if c32 {
+                    0.0
+                } else {
+                    let t337: f64 = if c33 {
+                        let t338 = t306 * t307;
+                        let t339 = 0.16666666666666666 * t338;
+                        t339
+                    } else {
+                        let t340 = -36.0 * t299;
+                        let t341 = t327 + t340;
+                        let t342 = 28.0 + t341;
+                        let t343 = 0.041666666666666664 * t342;
+                        t343
+                    };
+                    t337
+                };
+                t336
+            };
+            t333
+        };
+        let t344 = 1.0 + t328;
+        let t345 = t101 + t326;
+        let c34: bool = t345 < -1.5;
+        let c35: bool = t345 < -0.5;
+        let t346 = -0.5 - t345;
+        let t347 = 1.0 - t346;
+        let t348 = t347 * t347;
+        let t349 = t348 * t348;
+        let t350 = t346 * t346;
+        let t351 = t346 + t350;
+        let t352 = 0.5 + t351;
+        let c36: bool = t345 <= 0.5;
+        let c37: bool = t345 <= 1.5;
+        let t353 = -0.5 + t345;
+        let t354 = 1.0 - t353;
+        let t355 = t354 * t354;
+        let t356 = t355 * t355;
+        let t357 = t353 * t353;
+        let t358 = t353 + t357;
+        let t359 = 0.5 + t358;
+        let t360: f64 = if c34 {
+            -1.0
+        } else {
+            let t361: f64 = if c35 {
+                let t362 = t349 * t352;
+                let t363 = 1.0 - t362;
+                let t364 = -t363;
+                t364
+            } else {
+                let t365: f64 = if c36 {
+                    t345
+                } else {
+                    let t366: f64 = if c37 {
+                        let t367 = t356 * t359;
+                        let t368 = 1.0 - t367;
+                        t368
+                    } else {
+                        1.0
+                    };
+                    t366
+                };
+                t365
+            };
+            t361
+        };
+        let c38: bool = (t299 >= -1.0) && (c32);
+        let t369 = t101 + t299;
+        let t370 = 1.0 / t369;
+        let t371 = t308 * t370;
+        let t372 = 1.0 + t371;
+        let t373 = 1.0 / t372;
+        let t374: f64 = if c38 { 1.0 } else { t373 };
+        let t375 = params.k * t374;
+        let t376 = t101 * t375;
+        let t377 = 1.0 / t344;
+        let t378 = t376 * t377;
+        let t379 = t360 + t378;
+        let t380 = t116 * t299;
+        let t381 = t377 * t380;
+        let t382 = t379 + t381;
+        let t383 = params.g - t382;
+        let t384 = p_star[2][2] + t383;
+        let t385 = state.rot[2] * t213;
+        let t386 = state.rot[5] * t298;
+        let t387 = t385 + t386;
+        let t388 = state.rot[8] * t384;
+        let t389 = t387 + t388;
+        let t390 = t213 * t213;
+        let t391 = t298 * t298;
+        let t392 = t390 + t391;
+        let t393 = t384 * t384;
+        let t394 = t392 + t393;
+        let t395 = libm::sqrt(t394);
+        let t396 = 1.0 / t395;
+        let t397 = t213 * t396;
+        let t398 = t298 * t396;
+        let t399 = t384 * t396;
+        let t400 = t4 * t129;
+        let t401 = t5 * t400;
+        let t402 = t3 * t129;
+        let t403 = -2.0 * t402;
+        let t404 = t403 - t129;
+        let t405 = t11 * t129;
+        let t406 = t12 * t405;
+        let t407 = t10 * t129;
+        let t408 = 2.0 * t407;
+        let t409 = t129 + t408;
+        let t410: f64 = if c0 {
+            0.0
+        } else {
+            let t411: f64 = if c1 {
+                let t412 = t9 * t401;
+                let t413 = 4.0 * t412;
+                let t414 = t6 * t404;
+                let t415 = t413 + t414;
+                t415
+            } else {
+                let t416: f64 = if c2 {
+                    t129
+                } else {
+                    let t417: f64 = if c3 {
+                        let t418 = t16 * t406;
+                        let t419 = -4.0 * t418;
+                        let t420 = t13 * t409;
+                        let t421 = t419 + t420;
+                        let t422 = -t421;
+                        t422
+                    } else {
+                        0.0
+                    };
+                    t417
+                };
+                t416
+            };
+            t411
+        };
+        let t423: f64 = if c0 {
+            0.0
+        } else {
+            let t424: f64 = if c1 {
+                let t425 = t5 * t129;
+                let t426 = t4 * t400;
+                let t427 = 2.0 * t426;
+                let t428 = t425 + t427;
+                let t429 = t26 * t404;
+                let t430 = t9 * t428;
+                let t431 = t429 + t430;
+                let t432 = 4.0 * t431;
+                let t433 = t28 * t401;
+                let t434 = 4.0 * t433;
+                let t435 = t6 * t129;
+                let t436 = 2.0 * t435;
+                let t437 = t434 + t436;
+                let t438 = t432 + t437;
+                t438
+            } else {
+                let t439: f64 = if c2 {
+                    0.0
+                } else {
+                    let t440: f64 = if c3 {
+                        let t441 = t12 * t129;
+                        let t442 = t11 * t405;
+                        let t443 = -2.0 * t442;
+                        let t444 = t443 - t441;
+                        let t445 = t29 * t409;
+                        let t446 = t16 * t444;
+                        let t447 = t445 + t446;
+                        let t448 = -4.0 * t447;
+                        let t449 = t31 * t406;
+                        let t450 = -4.0 * t449;
+                        let t451 = t13 * t129;
+                        let t452 = 2.0 * t451;
+                        let t453 = t450 + t452;
+                        let t454 = t448 + t453;
+                        let t455 = -t454;
+                        t455
+                    } else {
+                        0.0
+                    };
+                    t440
+                };
+                t439
+            };
+            t424
+        };
+        let t456 = t205 * t410;
+        let t457 = t207 * t207;
+        let t458 = t129 * t423;
+        let t459 = state.rot[2] * t389;
+        let t460 = t459 - p_star[2][0];
+        let t461 = t129 * t460;
+        let t462 = t130 * t460;
+        let t463 = t129 * t461;
+        let t464 = 2.0 * t463;
+        let t465 = t462 + t464;
+        let t466 = 4.0 * t465;
+        let t467 = 28.0 * t460;
+        let t468 = t134 * t460;
+        let t469 = t136 * t460;
+        let t470: f64 = if c12 {
+            let t471 = 36.0 * t461;
+            let t472 = t466 + t471;
+            let t473 = t472 + t467;
+            let t474 = 0.041666666666666664 * t473;
+            t474
+        } else {
+            let t475: f64 = if c13 {
+                let t476 = t135 * t468;
+                let t477 = -0.16666666666666666 * t476;
+                t477
+            } else {
+                let t478: f64 = if c14 {
+                    0.0
+                } else {
+                    let t479: f64 = if c15 {
+                        let t480 = t137 * t469;
+                        let t481 = 0.16666666666666666 * t480;
+                        t481
+                    } else {
+                        let t482 = -36.0 * t461;
+                        let t483 = t466 + t482;
+                        let t484 = t467 + t483;
+                        let t485 = 0.041666666666666664 * t484;
+                        t485
+                    };
+                    t479
+                };
+                t478
+            };
+            t475
+        };
+        let t486 = 24.0 * t461;
+        let t487: f64 = if c12 {
+            let t488 = 36.0 * t460;
+            let t489 = t486 + t488;
+            let t490 = 0.041666666666666664 * t489;
+            t490
+        } else {
+            let t491: f64 = if c13 {
+                let t492 = t135 * t460;
+                let t493 = t134 * t468;
+                let t494 = 2.0 * t493;
+                let t495 = t492 + t494;
+                let t496 = -0.16666666666666666 * t495;
+                t496
+            } else {
+                let t497: f64 = if c14 {
+                    0.0
+                } else {
+                    let t498: f64 = if c15 {
+                        let t499 = t137 * t460;
+                        let t500 = t136 * t469;
+                        let t501 = 2.0 * t500;
+                        let t502 = t499 + t501;
+                        let t503 = 0.16666666666666666 * t502;
+                        t503
+                    } else {
+                        let t504 = -36.0 * t460;
+                        let t505 = t486 + t504;
+                        let t506 = 0.041666666666666664 * t505;
+                        t506
+                    };
+                    t498
+                };
+                t497
+            };
+            t491
+        };
+        let t507: f64 = if c16 {
+            0.0
+        } else {
+            let t508 = t460 + t470;
+            let t509 = t410 + t508;
+            let t510: f64 = if c17 {
+                let t511 = t177 * t509;
+                let t512 = t178 * t511;
+                let t513 = t176 * t509;
+                let t514 = -2.0 * t513;
+                let t515 = t514 - t509;
+                let t516 = t182 * t512;
+                let t517 = 4.0 * t516;
+                let t518 = t179 * t515;
+                let t519 = t517 + t518;
+                t519
+            } else {
+                let t520: f64 = if c18 {
+                    t509
+                } else {
+                    let t521: f64 = if c19 {
+                        let t522 = t184 * t509;
+                        let t523 = t185 * t522;
+                        let t524 = t183 * t509;
+                        let t525 = 2.0 * t524;
+                        let t526 = t509 + t525;
+                        let t527 = t189 * t523;
+                        let t528 = -4.0 * t527;
+                        let t529 = t186 * t526;
+                        let t530 = t528 + t529;
+                        let t531 = -t530;
+                        t531
+                    } else {
+                        0.0
+                    };
+                    t521
+                };
+                t520
+            };
+            t510
+        };
+        let t532: f64 = if c20 {
+            0.0
+        } else {
+            let t533 = t200 * t200;
+            let t534 = t203 * t203;
+            let t535 = t410 + t460;
+            let t536 = t533 * t535;
+            let t537 = t200 * t470;
+            let t538 = t138 * t536;
+            let t539 = t537 - t538;
+            let t540 = t534 * t539;
+            let t541 = -t540;
+            t541
+        };
+        let t542 = params.k * t532;
+        let t543 = t17 * t542;
+        let t544 = t456 + t543;
+        let t545 = t457 * t487;
+        let t546 = t207 * t544;
+        let t547 = t206 * t545;
+        let t548 = t546 - t547;
+        let t549 = t507 + t548;
+        let t550 = t32 * t460;
+        let t551 = t458 + t550;
+        let t552 = t210 * t545;
+        let t553 = t207 * t551;
+        let t554 = t553 - t552;
+        let t555 = t549 + t554;
+        let t556 = p_star[3][0] - t555;
+        let t557 = t46 * t214;
+        let t558 = t47 * t557;
+        let t559 = t45 * t214;
+        let t560 = -2.0 * t559;
+        let t561 = t560 - t214;
+        let t562 = t53 * t214;
+        let t563 = t54 * t562;
+        let t564 = t52 * t214;
+        let t565 = 2.0 * t564;
+        let t566 = t214 + t565;
+        let t567: f64 = if c4 {
+            0.0
+        } else {
+            let t568: f64 = if c5 {
+                let t569 = t51 * t558;
+                let t570 = 4.0 * t569;
+                let t571 = t48 * t561;
+                let t572 = t570 + t571;
+                t572
+            } else {
+                let t573: f64 = if c6 {
+                    t214
+                } else {
+                    let t574: f64 = if c7 {
+                        let t575 = t58 * t563;
+                        let t576 = -4.0 * t575;
+                        let t577 = t55 * t566;
+                        let t578 = t576 + t577;
+                        let t579 = -t578;
+                        t579
+                    } else {
+                        0.0
+                    };
+                    t574
+                };
+                t573
+            };
+            t568
+        };
+        let t580: f64 = if c4 {
+            0.0
+        } else {
+            let t581: f64 = if c5 {
+                let t582 = t47 * t214;
+                let t583 = t46 * t557;
+                let t584 = 2.0 * t583;
+                let t585 = t582 + t584;
+                let t586 = t68 * t561;
+                let t587 = t51 * t585;
+                let t588 = t586 + t587;
+                let t589 = 4.0 * t588;
+                let t590 = t70 * t558;
+                let t591 = 4.0 * t590;
+                let t592 = t48 * t214;
+                let t593 = 2.0 * t592;
+                let t594 = t591 + t593;
+                let t595 = t589 + t594;
+                t595
+            } else {
+                let t596: f64 = if c6 {
+                    0.0
+                } else {
+                    let t597: f64 = if c7 {
+                        let t598 = t54 * t214;
+                        let t599 = t53 * t562;
+                        let t600 = -2.0 * t599;
+                        let t601 = t600 - t598;
+                        let t602 = t71 * t566;
+                        let t603 = t58 * t601;
+                        let t604 = t602 + t603;
+                        let t605 = -4.0 * t604;
+                        let t606 = t73 * t563;
+                        let t607 = -4.0 * t606;
+                        let t608 = t55 * t214;
+                        let t609 = 2.0 * t608;
+                        let t610 = t607 + t609;
+                        let t611 = t605 + t610;
+                        let t612 = -t611;
+                        t612
+                    } else {
+                        0.0
+                    };
+                    t597
+                };
+                t596
+            };
+            t581
+        };
+        let t613 = t290 * t567;
+        let t614 = t292 * t292;
+        let t615 = t214 * t580;
+        let t616 = state.rot[5] * t389;
+        let t617 = t616 - p_star[2][1];
+        let t618 = t214 * t617;
+        let t619 = t215 * t617;
+        let t620 = t214 * t618;
+        let t621 = 2.0 * t620;
+        let t622 = t619 + t621;
+        let t623 = 4.0 * t622;
+        let t624 = 28.0 * t617;
+        let t625 = t219 * t617;
+        let t626 = t221 * t617;
+        let t627: f64 = if c21 {
+            let t628 = 36.0 * t618;
+            let t629 = t623 + t628;
+            let t630 = t629 + t624;
+            let t631 = 0.041666666666666664 * t630;
+            t631
+        } else {
+            let t632: f64 = if c22 {
+                let t633 = t220 * t625;
+                let t634 = -0.16666666666666666 * t633;
+                t634
+            } else {
+                let t635: f64 = if c23 {
+                    0.0
+                } else {
+                    let t636: f64 = if c24 {
+                        let t637 = t222 * t626;
+                        let t638 = 0.16666666666666666 * t637;
+                        t638
+                    } else {
+                        let t639 = -36.0 * t618;
+                        let t640 = t623 + t639;
+                        let t641 = t624 + t640;
+                        let t642 = 0.041666666666666664 * t641;
+                        t642
+                    };
+                    t636
+                };
+                t635
+            };
+            t632
+        };
+        let t643 = 24.0 * t618;
+        let t644: f64 = if c21 {
+            let t645 = 36.0 * t617;
+            let t646 = t643 + t645;
+            let t647 = 0.041666666666666664 * t646;
+            t647
+        } else {
+            let t648: f64 = if c22 {
+                let t649 = t220 * t617;
+                let t650 = t219 * t625;
+                let t651 = 2.0 * t650;
+                let t652 = t649 + t651;
+                let t653 = -0.16666666666666666 * t652;
+                t653
+            } else {
+                let t654: f64 = if c23 {
+                    0.0
+                } else {
+                    let t655: f64 = if c24 {
+                        let t656 = t222 * t617;
+                        let t657 = t221 * t626;
+                        let t658 = 2.0 * t657;
+                        let t659 = t656 + t658;
+                        let t660 = 0.16666666666666666 * t659;
+                        t660
+                    } else {
+                        let t661 = -36.0 * t617;
+                        let t662 = t643 + t661;
+                        let t663 = 0.041666666666666664 * t662;
+                        t663
+                    };
+                    t655
+                };
+                t654
+            };
+            t648
+        };
+        let t664: f64 = if c25 {
+            0.0
+        } else {
+            let t665 = t617 + t627;
+            let t666 = t567 + t665;
+            let t667: f64 = if c26 {
+                let t668 = t262 * t666;
+                let t669 = t263 * t668;
+                let t670 = t261 * t666;
+                let t671 = -2.0 * t670;
+                let t672 = t671 - t666;
+                let t673 = t267 * t669;
+                let t674 = 4.0 * t673;
+                let t675 = t264 * t672;
+                let t676 = t674 + t675;
+                t676
+            } else {
+                let t677: f64 = if c27 {
+                    t666
+                } else {
+                    let t678: f64 = if c28 {
+                        let t679 = t269 * t666;
+                        let t680 = t270 * t679;
+                        let t681 = t268 * t666;
+                        let t682 = 2.0 * t681;
+                        let t683 = t666 + t682;
+                        let t684 = t274 * t680;
+                        let t685 = -4.0 * t684;
+                        let t686 = t271 * t683;
+                        let t687 = t685 + t686;
+                        let t688 = -t687;
+                        t688
+                    } else {
+                        0.0
+                    };
+                    t678
+                };
+                t677
+            };
+            t667
+        };
+        let t689: f64 = if c29 {
+            0.0
+        } else {
+            let t690 = t285 * t285;
+            let t691 = t288 * t288;
+            let t692 = t567 + t617;
+            let t693 = t690 * t692;
+            let t694 = t285 * t627;
+            let t695 = t223 * t693;
+            let t696 = t694 - t695;
+            let t697 = t691 * t696;
+            let t698 = -t697;
+            t698
+        };
+        let t699 = params.k * t689;
+        let t700 = t59 * t699;
+        let t701 = t613 + t700;
+        let t702 = t614 * t644;
+        let t703 = t292 * t701;
+        let t704 = t291 * t702;
+        let t705 = t703 - t704;
+        let t706 = t664 + t705;
+        let t707 = t74 * t617;
+        let t708 = t615 + t707;
+        let t709 = t295 * t702;
+        let t710 = t292 * t708;
+        let t711 = t710 - t709;
+        let t712 = t706 + t711;
+        let t713 = p_star[3][1] - t712;
+        let t714 = t88 * t299;
+        let t715 = t89 * t714;
+        let t716 = t87 * t299;
+        let t717 = -2.0 * t716;
+        let t718 = t717 - t299;
+        let t719 = t95 * t299;
+        let t720 = t96 * t719;
+        let t721 = t94 * t299;
+        let t722 = 2.0 * t721;
+        let t723 = t299 + t722;
+        let t724: f64 = if c8 {
+            0.0
+        } else {
+            let t725: f64 = if c9 {
+                let t726 = t93 * t715;
+                let t727 = 4.0 * t726;
+                let t728 = t90 * t718;
+                let t729 = t727 + t728;
+                t729
+            } else {
+                let t730: f64 = if c10 {
+                    t299
+                } else {
+                    let t731: f64 = if c11 {
+                        let t732 = t100 * t720;
+                        let t733 = -4.0 * t732;
+                        let t734 = t97 * t723;
+                        let t735 = t733 + t734;
+                        let t736 = -t735;
+                        t736
+                    } else {
+                        0.0
+                    };
+                    t731
+                };
+                t730
+            };
+            t725
+        };
+        let t737: f64 = if c8 {
+            0.0
+        } else {
+            let t738: f64 = if c9 {
+                let t739 = t89 * t299;
+                let t740 = t88 * t714;
+                let t741 = 2.0 * t740;
+                let t742 = t739 + t741;
+                let t743 = t110 * t718;
+                let t744 = t93 * t742;
+                let t745 = t743 + t744;
+                let t746 = 4.0 * t745;
+                let t747 = t112 * t715;
+                let t748 = 4.0 * t747;
+                let t749 = t90 * t299;
+                let t750 = 2.0 * t749;
+                let t751 = t748 + t750;
+                let t752 = t746 + t751;
+                t752
+            } else {
+                let t753: f64 = if c10 {
+                    0.0
+                } else {
+                    let t754: f64 = if c11 {
+                        let t755 = t96 * t299;
+                        let t756 = t95 * t719;
+                        let t757 = -2.0 * t756;
+                        let t758 = t757 - t755;
+                        let t759 = t113 * t723;
+                        let t760 = t100 * t758;
+                        let t761 = t759 + t760;
+                        let t762 = -4.0 * t761;
+                        let t763 = t115 * t720;
+                        let t764 = -4.0 * t763;
+                        let t765 = t97 * t299;
+                        let t766 = 2.0 * t765;
+                        let t767 = t764 + t766;
+                        let t768 = t762 + t767;
+                        let t769 = -t768;
+                        t769
+                    } else {
+                        0.0
+                    };
+                    t754
+                };
+                t753
+            };
+            t738
+        };
+        let t770 = t375 * t724;
+        let t771 = t377 * t377;
+        let t772 = t299 * t737;
+        let t773 = state.rot[8] * t389;
+        let t774 = t773 - params.g;
+        let t775 = t774 - p_star[2][2];
+        let t776 = t299 * t775;
+        let t777 = t300 * t775;
+        let t778 = t299 * t776;
+        let t779 = 2.0 * t778;
+        let t780 = t777 + t779;
+        let t781 = 4.0 * t780;
+        let t782 = 28.0 * t775;
+        let t783 = t304 * t775;
+        let t784 = t306 * t775;
+        let t785: f64 = if c30 {
+            let t786 = 36.0 * t776;
+            let t787 = t781 + t786;
+            let t788 = t787 + t782;
+            let t789 = 0.041666666666666664 * t788;
+            t789
+        } else {
+            let t790: f64 = if c31 {
+                let t791 = t305 * t783;
+                let t792 = -0.16666666666666666 * t791;
+                t792
+            } else {
+                let t793: f64 = if c32 {
+                    0.0
+                } else {
+                    let t794: f64 = if c33 {
+                        let t795 = t307 * t784;
+                        let t796 = 0.16666666666666666 * t795;
+                        t796
+                    } else {
+                        let t797 = -36.0 * t776;
+                        let t798 = t781 + t797;
+                        let t799 = t782 + t798;
+                        let t800 = 0.041666666666666664 * t799;
+                        t800
+                    };
+                    t794
+                };
+                t793
+            };
+            t790
+        };
+        let t801 = 24.0 * t776;
+        let t802: f64 = if c30 {
+            let t803 = 36.0 * t775;
+            let t804 = t801 + t803;
+            let t805 = 0.041666666666666664 * t804;
+            t805
+        } else {
+            let t806: f64 = if c31 {
+                let t807 = t305 * t775;
+                let t808 = t304 * t783;
+                let t809 = 2.0 * t808;
+                let t810 = t807 + t809;
+                let t811 = -0.16666666666666666 * t810;
+                t811
+            } else {
+                let t812: f64 = if c32 {
+                    0.0
+                } else {
+                    let t813: f64 = if c33 {
+                        let t814 = t307 * t775;
+                        let t815 = t306 * t784;
+                        let t816 = 2.0 * t815;
+                        let t817 = t814 + t816;
+                        let t818 = 0.16666666666666666 * t817;
+                        t818
+                    } else {
+                        let t819 = -36.0 * t775;
+                        let t820 = t801 + t819;
+                        let t821 = 0.041666666666666664 * t820;
+                        t821
+                    };
+                    t813
+                };
+                t812
+            };
+            t806
+        };
+        let t822: f64 = if c34 {
+            0.0
+        } else {
+            let t823 = t775 + t785;
+            let t824 = t724 + t823;
+            let t825: f64 = if c35 {
+                let t826 = t347 * t824;
+                let t827 = t348 * t826;
+                let t828 = t346 * t824;
+                let t829 = -2.0 * t828;
+                let t830 = t829 - t824;
+                let t831 = t352 * t827;
+                let t832 = 4.0 * t831;
+                let t833 = t349 * t830;
+                let t834 = t832 + t833;
+                t834
+            } else {
+                let t835: f64 = if c36 {
+                    t824
+                } else {
+                    let t836: f64 = if c37 {
+                        let t837 = t354 * t824;
+                        let t838 = t355 * t837;
+                        let t839 = t353 * t824;
+                        let t840 = 2.0 * t839;
+                        let t841 = t824 + t840;
+                        let t842 = t359 * t838;
+                        let t843 = -4.0 * t842;
+                        let t844 = t356 * t841;
+                        let t845 = t843 + t844;
+                        let t846 = -t845;
+                        t846
+                    } else {
+                        0.0
+                    };
+                    t836
+                };
+                t835
+            };
+            t825
+        };
+        let t847: f64 = if c38 {
+            0.0
+        } else {
+            let t848 = t370 * t370;
+            let t849 = t373 * t373;
+            let t850 = t724 + t775;
+            let t851 = t848 * t850;
+            let t852 = t370 * t785;
+            let t853 = t308 * t851;
+            let t854 = t852 - t853;
+            let t855 = t849 * t854;
+            let t856 = -t855;
+            t856
+        };
+        let t857 = params.k * t847;
+        let t858 = t101 * t857;
+        let t859 = t770 + t858;
+        let t860 = t771 * t802;
+        let t861 = t377 * t859;
+        let t862 = t376 * t860;
+        let t863 = t861 - t862;
+        let t864 = t822 + t863;
+        let t865 = t116 * t775;
+        let t866 = t772 + t865;
+        let t867 = t380 * t860;
+        let t868 = t377 * t866;
+        let t869 = t868 - t867;
+        let t870 = t864 + t869;
+        let t871 = p_star[3][2] - t870;
+        let t872 = t396 * t396;
+        let t873 = t213 * t556;
+        let t874 = t298 * t713;
+        let t875 = t873 + t874;
+        let t876 = t384 * t871;
+        let t877 = t875 + t876;
+        let t878 = t396 * t877;
+        let t879 = t872 * t878;
+        let t880 = t396 * t556;
+        let t881 = t213 * t879;
+        let t882 = t880 - t881;
+        let t883 = t396 * t713;
+        let t884 = t298 * t879;
+        let t885 = t883 - t884;
+        let t886 = t396 * t871;
+        let t887 = t384 * t879;
+        let t888 = t886 - t887;
+        let t889 = state.rot[5] * t399;
+        let t890 = state.rot[8] * t398;
+        let t891 = t889 - t890;
+        let t892 = state.rot[8] * t397;
+        let t893 = state.rot[2] * t399;
+        let t894 = t892 - t893;
+        let t895 = state.rot[2] * t398;
+        let t896 = state.rot[5] * t397;
+        let t897 = t895 - t896;
+        let t898 = params.k_r * t891;
+        let t899 = params.k_r * t894;
+        let t900 = params.k_r * t897;
+        let t901 = t398 * t888;
+        let t902 = t399 * t885;
+        let t903 = t901 - t902;
+        let t904 = t399 * t882;
+        let t905 = t397 * t888;
+        let t906 = t904 - t905;
+        let t907 = t397 * t885;
+        let t908 = t398 * t882;
+        let t909 = t907 - t908;
+        let t910 = t898 + t903;
+        let t911 = t899 + t906;
+        let t912 = t900 + t909;
+        let t913 = t395 / params.w;
+        let t914 = t174 * t175;
+        let t915 = t259 * t260;
+        let t916 = t344 * t345;
+        let t917 = state.rot[5] * t916;
+        let t918 = state.rot[8] * t915;
+        let t919 = t917 - t918;
+        let t920 = state.rot[8] * t914;
+        let t921 = state.rot[2] * t916;
+        let t922 = t920 - t921;
+        let t923 = state.rot[2] * t915;
+        let t924 = state.rot[5] * t914;
+        let t925 = t923 - t924;
+        let t926 = t913 * t919;
+        let t927 = t913 * t922;
+        let t928 = t913 * t925;
+        let t929 = t910 - t926;
+        let t930 = t911 - t927;
+        let t931 = t912 - t928;
+        let t932 = state.rot[0] * t929;
+        let t933 = state.rot[3] * t930;
+        let t934 = t932 + t933;
+        let t935 = state.rot[6] * t931;
+        let t936 = t934 + t935;
+        let t937 = state.rot[1] * t929;
+        let t938 = state.rot[4] * t930;
+        let t939 = t937 + t938;
+        let t940 = state.rot[7] * t931;
+        let t941 = t939 + t940;
+        let t942 = state.rot[2] * t929;
+        let t943 = state.rot[5] * t930;
+        let t944 = t942 + t943;
+        let t945 = state.rot[8] * t931;
+        let t946 = t944 + t945;
+        let t947 = params.yaw_rate + t946;
+        Command {
+            thrust: t389,
+            omega: [t936, t941, t947],
+        }
+    }
+    /// Evaluates only the `#[command]` outputs in `f32`.
+    pub fn eval_command_f32(
+        params: &Params<f32>,
+        state: &State<f32>,
+        p_star: &[[f32; 3]; 4],
+    ) -> Command<f32> {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = state.p[2] - p_star[0][2];
+        let c0: bool = t0 < -1.5;
+        let c1: bool = t0 < -0.5;
+        let t3 = -0.5 - t0;
+        let t4 = 1.0 - t3;
+        let t5 = t4 * t4;
+        let t6 = t5 * t5;
+        let t7 = t3 * t3;
+        let t8 = t3 + t7;
+        let t9 = 0.5 + t8;
+        let c2: bool = t0 <= 0.5;
+        let c3: bool = t0 <= 1.5;
+        let t10 = t0 + -0.5;
+        let t11 = 1.0 - t10;
+        let t12 = t11 * t11;
+        let t13 = t12 * t12;
+        let t14 = t10 * t10;
+        let t15 = t10 + t14;
+        let t16 = 0.5 + t15;
+        let t17: f32 = if c0 {
+            -1.0
+        } else {
+            let t18: f32 = if c1 {
+                let t19 = t6 * t9;
+                let t20 = 1.0 - t19;
+                let t21 = -t20;
+                t21
+            } else {
+                let t22: f32 = if c2 {
+                    t0
+                } else {
+                    let t23: f32 = if c3 {
+                        let t24 = t13 * t16;
+                        let t25 = 1.0 - t24;
+                        t25
+                    } else {
+                        1.0
+                    };
+                    t23
+                };
+                t22
+            };
+            t18
+        };
+        let t26 = t4 * t5;
+        let t27 = -2.0 * t3;
+        let t28 = -1.0 + t27;
+        let t29 = t11 * t12;
+        let t30 = 2.0 * t10;
+        let t31 = 1.0 + t30;
+        let t32: f32 = if c0 {
+            0.0
+        } else {
+            let t33: f32 = if c1 {
+                let t34 = t9 * t26;
+                let t35 = 4.0 * t34;
+                let t36 = t6 * t28;
+                let t37 = t35 + t36;
+                t37
+            } else {
+                let t38: f32 = if c2 {
+                    1.0
+                } else {
+                    let t39: f32 = if c3 {
+                        let t40 = t16 * t29;
+                        let t41 = -4.0 * t40;
+                        let t42 = t13 * t31;
+                        let t43 = t41 + t42;
+                        let t44 = -t43;
+                        t44
+                    } else {
+                        0.0
+                    };
+                    t39
+                };
+                t38
+            };
+            t33
+        };
+        let c4: bool = t1 < -1.5;
+        let c5: bool = t1 < -0.5;
+        let t45 = -0.5 - t1;
+        let t46 = 1.0 - t45;
+        let t47 = t46 * t46;
+        let t48 = t47 * t47;
+        let t49 = t45 * t45;
+        let t50 = t45 + t49;
+        let t51 = 0.5 + t50;
+        let c6: bool = t1 <= 0.5;
+        let c7: bool = t1 <= 1.5;
+        let t52 = t1 + -0.5;
+        let t53 = 1.0 - t52;
+        let t54 = t53 * t53;
+        let t55 = t54 * t54;
+        let t56 = t52 * t52;
+        let t57 = t52 + t56;
+        let t58 = 0.5 + t57;
+        let t59: f32 = if c4 {
+            -1.0
+        } else {
+            let t60: f32 = if c5 {
+                let t61 = t48 * t51;
+                let t62 = 1.0 - t61;
+                let t63 = -t62;
+                t63
+            } else {
+                let t64: f32 = if c6 {
+                    t1
+                } else {
+                    let t65: f32 = if c7 {
+                        let t66 = t55 * t58;
+                        let t67 = 1.0 - t66;
+                        t67
+                    } else {
+                        1.0
+                    };
+                    t65
+                };
+                t64
+            };
+            t60
+        };
+        let t68 = t46 * t47;
+        let t69 = -2.0 * t45;
+        let t70 = -1.0 + t69;
+        let t71 = t53 * t54;
+        let t72 = 2.0 * t52;
+        let t73 = 1.0 + t72;
+        let t74: f32 = if c4 {
+            0.0
+        } else {
+            let t75: f32 = if c5 {
+                let t76 = t51 * t68;
+                let t77 = 4.0 * t76;
+                let t78 = t48 * t70;
+                let t79 = t77 + t78;
+                t79
+            } else {
+                let t80: f32 = if c6 {
+                    1.0
+                } else {
+                    let t81: f32 = if c7 {
+                        let t82 = t58 * t71;
+                        let t83 = -4.0 * t82;
+                        let t84 = t55 * t73;
+                        let t85 = t83 + t84;
+                        let t86 = -t85;
+                        t86
+                    } else {
+                        0.0
+                    };
+                    t81
+                };
+                t80
+            };
+            t75
+        };
+        let c8: bool = t2 < -1.5;
+        let c9: bool = t2 < -0.5;
+        let t87 = -0.5 - t2;
+        let t88 = 1.0 - t87;
+        let t89 = t88 * t88;
+        let t90 = t89 * t89;
+        let t91 = t87 * t87;
+        let t92 = t87 + t91;
+        let t93 = 0.5 + t92;
+        let c10: bool = t2 <= 0.5;
+        let c11: bool = t2 <= 1.5;
+        let t94 = t2 + -0.5;
+        let t95 = 1.0 - t94;
+        let t96 = t95 * t95;
+        let t97 = t96 * t96;
+        let t98 = t94 * t94;
+        let t99 = t94 + t98;
+        let t100 = 0.5 + t99;
+        let t101: f32 = if c8 {
+            -1.0
+        } else {
+            let t102: f32 = if c9 {
+                let t103 = t90 * t93;
+                let t104 = 1.0 - t103;
+                let t105 = -t104;
+                t105
+            } else {
+                let t106: f32 = if c10 {
+                    t2
+                } else {
+                    let t107: f32 = if c11 {
+                        let t108 = t97 * t100;
+                        let t109 = 1.0 - t108;
+                        t109
+                    } else {
+                        1.0
+                    };
+                    t107
+                };
+                t106
+            };
+            t102
+        };
+        let t110 = t88 * t89;
+        let t111 = -2.0 * t87;
+        let t112 = -1.0 + t111;
+        let t113 = t95 * t96;
+        let t114 = 2.0 * t94;
+        let t115 = 1.0 + t114;
+        let t116: f32 = if c8 {
+            0.0
+        } else {
+            let t117: f32 = if c9 {
+                let t118 = t93 * t110;
+                let t119 = 4.0 * t118;
+                let t120 = t90 * t112;
+                let t121 = t119 + t120;
+                t121
+            } else {
+                let t122: f32 = if c10 {
+                    1.0
+                } else {
+                    let t123: f32 = if c11 {
+                        let t124 = t100 * t113;
+                        let t125 = -4.0 * t124;
+                        let t126 = t97 * t115;
+                        let t127 = t125 + t126;
+                        let t128 = -t127;
+                        t128
+                    } else {
+                        0.0
+                    };
+                    t123
+                };
+                t122
+            };
+            t117
+        };
+        let t129 = state.v[0] - p_star[1][0];
+        let c12: bool = t129 < -2.0;
+        let t130 = t129 * t129;
+        let t131 = t129 * t130;
+        let t132 = 4.0 * t131;
+        let t133 = 28.0 * t129;
+        let c13: bool = t129 < -1.0;
+        let t134 = 1.0 + t129;
+        let t135 = t134 * t134;
+        let c14: bool = t129 <= 1.0;
+        let c15: bool = t129 <= 2.0;
+        let t136 = -1.0 + t129;
+        let t137 = t136 * t136;
+        let t138: f32 = if c12 {
+            let t139 = 18.0 * t130;
+            let t140 = t132 + t139;
+            let t141 = t140 + t133;
+            let t142 = 15.0 + t141;
+            let t143 = 0.041666668 * t142;
+            t143
+        } else {
+            let t144: f32 = if c13 {
+                let t145 = t135 * t135;
+                let t146 = -0.041666668 * t145;
+                t146
+            } else {
+                let t147: f32 = if c14 {
+                    0.0
+                } else {
+                    let t148: f32 = if c15 {
+                        let t149 = t137 * t137;
+                        let t150 = 0.041666668 * t149;
+                        t150
+                    } else {
+                        let t151 = -18.0 * t130;
+                        let t152 = t132 + t151;
+                        let t153 = t133 + t152;
+                        let t154 = -15.0 + t153;
+                        let t155 = 0.041666668 * t154;
+                        t155
+                    };
+                    t148
+                };
+                t147
+            };
+            t144
+        };
+        let t156 = t129 + t138;
+        let t157 = 12.0 * t130;
+        let t158: f32 = if c12 {
+            let t159 = 36.0 * t129;
+            let t160 = t157 + t159;
+            let t161 = 28.0 + t160;
+            let t162 = 0.041666668 * t161;
+            t162
+        } else {
+            let t163: f32 = if c13 {
+                let t164 = t134 * t135;
+                let t165 = -0.16666667 * t164;
+                t165
+            } else {
+                let t166: f32 = if c14 {
+                    0.0
+                } else {
+                    let t167: f32 = if c15 {
+                        let t168 = t136 * t137;
+                        let t169 = 0.16666667 * t168;
+                        t169
+                    } else {
+                        let t170 = -36.0 * t129;
+                        let t171 = t157 + t170;
+                        let t172 = 28.0 + t171;
+                        let t173 = 0.041666668 * t172;
+                        t173
+                    };
+                    t167
+                };
+                t166
+            };
+            t163
+        };
+        let t174 = 1.0 + t158;
+        let t175 = t17 + t156;
+        let c16: bool = t175 < -1.5;
+        let c17: bool = t175 < -0.5;
+        let t176 = -0.5 - t175;
+        let t177 = 1.0 - t176;
+        let t178 = t177 * t177;
+        let t179 = t178 * t178;
+        let t180 = t176 * t176;
+        let t181 = t176 + t180;
+        let t182 = 0.5 + t181;
+        let c18: bool = t175 <= 0.5;
+        let c19: bool = t175 <= 1.5;
+        let t183 = -0.5 + t175;
+        let t184 = 1.0 - t183;
+        let t185 = t184 * t184;
+        let t186 = t185 * t185;
+        let t187 = t183 * t183;
+        let t188 = t183 + t187;
+        let t189 = 0.5 + t188;
+        let t190: f32 = if c16 {
+            -1.0
+        } else {
+            let t191: f32 = if c17 {
+                let t192 = t179 * t182;
+                let t193 = 1.0 - t192;
+                let t194 = -t193;
+                t194
+            } else {
+                let t195: f32 = if c18 {
+                    t175
+                } else {
+                    let t196: f32 = if c19 {
+                        let t197 = t186 * t189;
+                        let t198 = 1.0 - t197;
+                        t198
+                    } else {
+                        1.0
+                    };
+                    t196
+                };
+                t195
+            };
+            t191
+        };
+        let c20: bool = (t129 >= -1.0) && (c14);
+        let t199 = t17 + t129;
+        let t200 = 1.0 / t199;
+        let t201 = t138 * t200;
+        let t202 = 1.0 + t201;
+        let t203 = 1.0 / t202;
+        let t204: f32 = if c20 { 1.0 } else { t203 };
+        let t205 = params.k * t204;
+        let t206 = t17 * t205;
+        let t207 = 1.0 / t174;
+        let t208 = t206 * t207;
+        let t209 = t190 + t208;
+        let t210 = t32 * t129;
+        let t211 = t207 * t210;
+        let t212 = t209 + t211;
+        let t213 = p_star[2][0] - t212;
+        let t214 = state.v[1] - p_star[1][1];
+        let c21: bool = t214 < -2.0;
+        let t215 = t214 * t214;
+        let t216 = t214 * t215;
+        let t217 = 4.0 * t216;
+        let t218 = 28.0 * t214;
+        let c22: bool = t214 < -1.0;
+        let t219 = 1.0 + t214;
+        let t220 = t219 * t219;
+        let c23: bool = t214 <= 1.0;
+        let c24: bool = t214 <= 2.0;
+        let t221 = -1.0 + t214;
+        let t222 = t221 * t221;
+        let t223: f32 = if c21 {
+            let t224 = 18.0 * t215;
+            let t225 = t217 + t224;
+            let t226 = t225 + t218;
+            let t227 = 15.0 + t226;
+            let t228 = 0.041666668 * t227;
+            t228
+        } else {
+            let t229: f32 = if c22 {
+                let t230 = t220 * t220;
+                let t231 = -0.041666668 * t230;
+                t231
+            } else {
+                let t232: f32 = if c23 {
+                    0.0
+                } else {
+                    let t233: f32 = if c24 {
+                        let t234 = t222 * t222;
+                        let t235 = 0.041666668 * t234;
+                        t235
+                    } else {
+                        let t236 = -18.0 * t215;
+                        let t237 = t217 + t236;
+                        let t238 = t218 + t237;
+                        let t239 = -15.0 + t238;
+                        let t240 = 0.041666668 * t239;
+                        t240
+                    };
+                    t233
+                };
+                t232
+            };
+            t229
+        };
+        let t241 = t214 + t223;
+        let t242 = 12.0 * t215;
+        let t243: f32 = if c21 {
+            let t244 = 36.0 * t214;
+            let t245 = t242 + t244;
+            let t246 = 28.0 + t245;
+            let t247 = 0.041666668 * t246;
+            t247
+        } else {
+            let t248: f32 = if c22 {
+                let t249 = t219 * t220;
+                let t250 = -0.16666667 * t249;
+                t250
+            } else {
+                let t251: f32 = if c23 {
+                    0.0
+                } else {
+                    let t252: f32 = if c24 {
+                        let t253 = t221 * t222;
+                        let t254 = 0.16666667 * t253;
+                        t254
+                    } else {
+                        let t255 = -36.0 * t214;
+                        let t256 = t242 + t255;
+                        let t257 = 28.0 + t256;
+                        let t258 = 0.041666668 * t257;
+                        t258
+                    };
+                    t252
+                };
+                t251
+            };
+            t248
+        };
+        let t259 = 1.0 + t243;
+        let t260 = t59 + t241;
+        let c25: bool = t260 < -1.5;
+        let c26: bool = t260 < -0.5;
+        let t261 = -0.5 - t260;
+        let t262 = 1.0 - t261;
+        let t263 = t262 * t262;
+        let t264 = t263 * t263;
+        let t265 = t261 * t261;
+        let t266 = t261 + t265;
+        let t267 = 0.5 + t266;
+        let c27: bool = t260 <= 0.5;
+        let c28: bool = t260 <= 1.5;
+        let t268 = -0.5 + t260;
+        let t269 = 1.0 - t268;
+        let t270 = t269 * t269;
+        let t271 = t270 * t270;
+        let t272 = t268 * t268;
+        let t273 = t268 + t272;
+        let t274 = 0.5 + t273;
+        let t275: f32 = if c25 {
+            -1.0
+        } else {
+            let t276: f32 = if c26 {
+                let t277 = t264 * t267;
+                let t278 = 1.0 - t277;
+                let t279 = -t278;
+                t279
+            } else {
+                let t280: f32 = if c27 {
+                    t260
+                } else {
+                    let t281: f32 = if c28 {
+                        let t282 = t271 * t274;
+                        let t283 = 1.0 - t282;
+                        t283
+                    } else {
+                        1.0
+                    };
+                    t281
+                };
+                t280
+            };
+            t276
+        };
+        let c29: bool = (t214 >= -1.0) && (c23);
+        let t284 = t59 + t214;
+        let t285 = 1.0 / t284;
+        let t286 = t223 * t285;
+        let t287 = 1.0 + t286;
+        let t288 = 1.0 / t287;
+        let t289: f32 = if c29 { 1.0 } else { t288 };
+        let t290 = params.k * t289;
+        let t291 = t59 * t290;
+        let t292 = 1.0 / t259;
+        let t293 = t291 * t292;
+        let t294 = t275 + t293;
+        let t295 = t74 * t214;
+        let t296 = t292 * t295;
+        let t297 = t294 + t296;
+        let t298 = p_star[2][1] - t297;
+        let t299 = state.v[2] - p_star[1][2];
+        let c30: bool = t299 < -2.0;
+        let t300 = t299 * t299;
+        let t301 = t299 * t300;
+        let t302 = 4.0 * t301;
+        let t303 = 28.0 * t299;
+        let c31: bool = t299 < -1.0;
+        let t304 = 1.0 + t299;
+        let t305 = t304 * t304;
+        let c32: bool = t299 <= 1.0;
+        let c33: bool = t299 <= 2.0;
+        let t306 = -1.0 + t299;
+        let t307 = t306 * t306;
+        let t308: f32 = if c30 {
+            let t309 = 18.0 * t300;
+            let t310 = t302 + t309;
+            let t311 = t310 + t303;
+            let t312 = 15.0 + t311;
+            let t313 = 0.041666668 * t312;
+            t313
+        } else {
+            let t314: f32 = if c31 {
+                let t315 = t305 * t305;
+                let t316 = -0.041666668 * t315;
+                t316
+            } else {
+                let t317: f32 = if c32 {
+                    0.0
+                } else {
+                    let t318: f32 = if c33 {
+                        let t319 = t307 * t307;
+                        let t320 = 0.041666668 * t319;
+                        t320
+                    } else {
+                        let t321 = -18.0 * t300;
+                        let t322 = t302 + t321;
+                        let t323 = t303 + t322;
+                        let t324 = -15.0 + t323;
+                        let t325 = 0.041666668 * t324;
+                        t325
+                    };
+                    t318
+                };
+                t317
+            };
+            t314
+        };
+        let t326 = t299 + t308;
+        let t327 = 12.0 * t300;
+        let t328: f32 = if c30 {
+            let t329 = 36.0 * t299;
+            let t330 = t327 + t329;
+            let t331 = 28.0 + t330;
+            let t332 = 0.041666668 * t331;
+            t332
+        } else {
+            let t333: f32 = if c31 {
+                let t334 = t304 * t305;
+                let t335 = -0.16666667 * t334;
+                t335
+            } else {
+                let t336: f32 = if c32 {
+                    0.0
+                } else {
+                    let t337: f32 = if c33 {
+                        let t338 = t306 * t307;
+                        let t339 = 0.16666667 * t338;
+                        t339
+                    } else {
+                        let t340 = -36.0 * t299;
+                        let t341 = t327 + t340;
+                        let t342 = 28.0 + t341;
+                        let t343 = 0.041666668 * t342;
+                        t343
+                    };
+                    t337
+                };
+                t336
+            };
+            t333
+        };
+        let t344 = 1.0 + t328;
+        let t345 = t101 + t326;
+        let c34: bool = t345 < -1.5;
+        let c35: bool = t345 < -0.5;
+        let t346 = -0.5 - t345;
+        let t347 = 1.0 - t346;
+        let t348 = t347 * t347;
+        let t349 = t348 * t348;
+        let t350 = t346 * t346;
+        let t351 = t346 + t350;
+        let t352 = 0.5 + t351;
+        let c36: bool = t345 <= 0.5;
+        let c37: bool = t345 <= 1.5;
+        let t353 = -0.5 + t345;
+        let t354 = 1.0 - t353;
+        let t355 = t354 * t354;
+        let t356 = t355 * t355;
+        let t357 = t353 * t353;
+        let t358 = t353 + t357;
+        let t359 = 0.5 + t358;
+        let t360: f32 = if c34 {
+            -1.0
+        } else {
+            let t361: f32 = if c35 {
+                let t362 = t349 * t352;
+                let t363 = 1.0 - t362;
+                let t364 = -t363;
+                t364
+            } else {
+                let t365: f32 = if c36 {
+                    t345
+                } else {
+                    let t366: f32 = if c37 {
+                        let t367 = t356 * t359;
+                        let t368 = 1.0 - t367;
+                        t368
+                    } else {
+                        1.0
+                    };
+                    t366
+                };
+                t365
+            };
+            t361
+        };
+        let c38: bool = (t299 >= -1.0) && (c32);
+        let t369 = t101 + t299;
+        let t370 = 1.0 / t369;
+        let t371 = t308 * t370;
+        let t372 = 1.0 + t371;
+        let t373 = 1.0 / t372;
+        let t374: f32 = if c38 { 1.0 } else { t373 };
+        let t375 = params.k * t374;
+        let t376 = t101 * t375;
+        let t377 = 1.0 / t344;
+        let t378 = t376 * t377;
+        let t379 = t360 + t378;
+        let t380 = t116 * t299;
+        let t381 = t377 * t380;
+        let t382 = t379 + t381;
+        let t383 = params.g - t382;
+        let t384 = p_star[2][2] + t383;
+        let t385 = state.rot[2] * t213;
+        let t386 = state.rot[5] * t298;
+        let t387 = t385 + t386;
+        let t388 = state.rot[8] * t384;
+        let t389 = t387 + t388;
+        let t390 = t213 * t213;
+        let t391 = t298 * t298;
+        let t392 = t390 + t391;
+        let t393 = t384 * t384;
+        let t394 = t392 + t393;
+        let t395 = libm::sqrtf(t394);
+        let t396 = 1.0 / t395;
+        let t397 = t213 * t396;
+        let t398 = t298 * t396;
+        let t399 = t384 * t396;
+        let t400 = t4 * t129;
+        let t401 = t5 * t400;
+        let t402 = t3 * t129;
+        let t403 = -2.0 * t402;
+        let t404 = t403 - t129;
+        let t405 = t11 * t129;
+        let t406 = t12 * t405;
+        let t407 = t10 * t129;
+        let t408 = 2.0 * t407;
+        let t409 = t129 + t408;
+        let t410: f32 = if c0 {
+            0.0
+        } else {
+            let t411: f32 = if c1 {
+                let t412 = t9 * t401;
+                let t413 = 4.0 * t412;
+                let t414 = t6 * t404;
+                let t415 = t413 + t414;
+                t415
+            } else {
+                let t416: f32 = if c2 {
+                    t129
+                } else {
+                    let t417: f32 = if c3 {
+                        let t418 = t16 * t406;
+                        let t419 = -4.0 * t418;
+                        let t420 = t13 * t409;
+                        let t421 = t419 + t420;
+                        let t422 = -t421;
+                        t422
+                    } else {
+                        0.0
+                    };
+                    t417
+                };
+                t416
+            };
+            t411
+        };
+        let t423: f32 = if c0 {
+            0.0
+        } else {
+            let t424: f32 = if c1 {
+                let t425 = t5 * t129;
+                let t426 = t4 * t400;
+                let t427 = 2.0 * t426;
+                let t428 = t425 + t427;
+                let t429 = t26 * t404;
+                let t430 = t9 * t428;
+                let t431 = t429 + t430;
+                let t432 = 4.0 * t431;
+                let t433 = t28 * t401;
+                let t434 = 4.0 * t433;
+                let t435 = t6 * t129;
+                let t436 = 2.0 * t435;
+                let t437 = t434 + t436;
+                let t438 = t432 + t437;
+                t438
+            } else {
+                let t439: f32 = if c2 {
+                    0.0
+                } else {
+                    let t440: f32 = if c3 {
+                        let t441 = t12 * t129;
+                        let t442 = t11 * t405;
+                        let t443 = -2.0 * t442;
+                        let t444 = t443 - t441;
+                        let t445 = t29 * t409;
+                        let t446 = t16 * t444;
+                        let t447 = t445 + t446;
+                        let t448 = -4.0 * t447;
+                        let t449 = t31 * t406;
+                        let t450 = -4.0 * t449;
+                        let t451 = t13 * t129;
+                        let t452 = 2.0 * t451;
+                        let t453 = t450 + t452;
+                        let t454 = t448 + t453;
+                        let t455 = -t454;
+                        t455
+                    } else {
+                        0.0
+                    };
+                    t440
+                };
+                t439
+            };
+            t424
+        };
+        let t456 = t205 * t410;
+        let t457 = t207 * t207;
+        let t458 = t129 * t423;
+        let t459 = state.rot[2] * t389;
+        let t460 = t459 - p_star[2][0];
+        let t461 = t129 * t460;
+        let t462 = t130 * t460;
+        let t463 = t129 * t461;
+        let t464 = 2.0 * t463;
+        let t465 = t462 + t464;
+        let t466 = 4.0 * t465;
+        let t467 = 28.0 * t460;
+        let t468 = t134 * t460;
+        let t469 = t136 * t460;
+        let t470: f32 = if c12 {
+            let t471 = 36.0 * t461;
+            let t472 = t466 + t471;
+            let t473 = t472 + t467;
+            let t474 = 0.041666668 * t473;
+            t474
+        } else {
+            let t475: f32 = if c13 {
+                let t476 = t135 * t468;
+                let t477 = -0.16666667 * t476;
+                t477
+            } else {
+                let t478: f32 = if c14 {
+                    0.0
+                } else {
+                    let t479: f32 = if c15 {
+                        let t480 = t137 * t469;
+                        let t481 = 0.16666667 * t480;
+                        t481
+                    } else {
+                        let t482 = -36.0 * t461;
+                        let t483 = t466 + t482;
+                        let t484 = t467 + t483;
+                        let t485 = 0.041666668 * t484;
+                        t485
+                    };
+                    t479
+                };
+                t478
+            };
+            t475
+        };
+        let t486 = 24.0 * t461;
+        let t487: f32 = if c12 {
+            let t488 = 36.0 * t460;
+            let t489 = t486 + t488;
+            let t490 = 0.041666668 * t489;
+            t490
+        } else {
+            let t491: f32 = if c13 {
+                let t492 = t135 * t460;
+                let t493 = t134 * t468;
+                let t494 = 2.0 * t493;
+                let t495 = t492 + t494;
+                let t496 = -0.16666667 * t495;
+                t496
+            } else {
+                let t497: f32 = if c14 {
+                    0.0
+                } else {
+                    let t498: f32 = if c15 {
+                        let t499 = t137 * t460;
+                        let t500 = t136 * t469;
+                        let t501 = 2.0 * t500;
+                        let t502 = t499 + t501;
+                        let t503 = 0.16666667 * t502;
+                        t503
+                    } else {
+                        let t504 = -36.0 * t460;
+                        let t505 = t486 + t504;
+                        let t506 = 0.041666668 * t505;
+                        t506
+                    };
+                    t498
+                };
+                t497
+            };
+            t491
+        };
+        let t507: f32 = if c16 {
+            0.0
+        } else {
+            let t508 = t460 + t470;
+            let t509 = t410 + t508;
+            let t510: f32 = if c17 {
+                let t511 = t177 * t509;
+                let t512 = t178 * t511;
+                let t513 = t176 * t509;
+                let t514 = -2.0 * t513;
+                let t515 = t514 - t509;
+                let t516 = t182 * t512;
+                let t517 = 4.0 * t516;
+                let t518 = t179 * t515;
+                let t519 = t517 + t518;
+                t519
+            } else {
+                let t520: f32 = if c18 {
+                    t509
+                } else {
+                    let t521: f32 = if c19 {
+                        let t522 = t184 * t509;
+                        let t523 = t185 * t522;
+                        let t524 = t183 * t509;
+                        let t525 = 2.0 * t524;
+                        let t526 = t509 + t525;
+                        let t527 = t189 * t523;
+                        let t528 = -4.0 * t527;
+                        let t529 = t186 * t526;
+                        let t530 = t528 + t529;
+                        let t531 = -t530;
+                        t531
+                    } else {
+                        0.0
+                    };
+                    t521
+                };
+                t520
+            };
+            t510
+        };
+        let t532: f32 = if c20 {
+            0.0
+        } else {
+            let t533 = t200 * t200;
+            let t534 = t203 * t203;
+            let t535 = t410 + t460;
+            let t536 = t533 * t535;
+            let t537 = t200 * t470;
+            let t538 = t138 * t536;
+            let t539 = t537 - t538;
+            let t540 = t534 * t539;
+            let t541 = -t540;
+            t541
+        };
+        let t542 = params.k * t532;
+        let t543 = t17 * t542;
+        let t544 = t456 + t543;
+        let t545 = t457 * t487;
+        let t546 = t207 * t544;
+        let t547 = t206 * t545;
+        let t548 = t546 - t547;
+        let t549 = t507 + t548;
+        let t550 = t32 * t460;
+        let t551 = t458 + t550;
+        let t552 = t210 * t545;
+        let t553 = t207 * t551;
+        let t554 = t553 - t552;
+        let t555 = t549 + t554;
+        let t556 = p_star[3][0] - t555;
+        let t557 = t46 * t214;
+        let t558 = t47 * t557;
+        let t559 = t45 * t214;
+        let t560 = -2.0 * t559;
+        let t561 = t560 - t214;
+        let t562 = t53 * t214;
+        let t563 = t54 * t562;
+        let t564 = t52 * t214;
+        let t565 = 2.0 * t564;
+        let t566 = t214 + t565;
+        let t567: f32 = if c4 {
+            0.0
+        } else {
+            let t568: f32 = if c5 {
+                let t569 = t51 * t558;
+                let t570 = 4.0 * t569;
+                let t571 = t48 * t561;
+                let t572 = t570 + t571;
+                t572
+            } else {
+                let t573: f32 = if c6 {
+                    t214
+                } else {
+                    let t574: f32 = if c7 {
+                        let t575 = t58 * t563;
+                        let t576 = -4.0 * t575;
+                        let t577 = t55 * t566;
+                        let t578 = t576 + t577;
+                        let t579 = -t578;
+                        t579
+                    } else {
+                        0.0
+                    };
+                    t574
+                };
+                t573
+            };
+            t568
+        };
+        let t580: f32 = if c4 {
+            0.0
+        } else {
+            let t581: f32 = if c5 {
+                let t582 = t47 * t214;
+                let t583 = t46 * t557;
+                let t584 = 2.0 * t583;
+                let t585 = t582 + t584;
+                let t586 = t68 * t561;
+                let t587 = t51 * t585;
+                let t588 = t586 + t587;
+                let t589 = 4.0 * t588;
+                let t590 = t70 * t558;
+                let t591 = 4.0 * t590;
+                let t592 = t48 * t214;
+                let t593 = 2.0 * t592;
+                let t594 = t591 + t593;
+                let t595 = t589 + t594;
+                t595
+            } else {
+                let t596: f32 = if c6 {
+                    0.0
+                } else {
+                    let t597: f32 = if c7 {
+                        let t598 = t54 * t214;
+                        let t599 = t53 * t562;
+                        let t600 = -2.0 * t599;
+                        let t601 = t600 - t598;
+                        let t602 = t71 * t566;
+                        let t603 = t58 * t601;
+                        let t604 = t602 + t603;
+                        let t605 = -4.0 * t604;
+                        let t606 = t73 * t563;
+                        let t607 = -4.0 * t606;
+                        let t608 = t55 * t214;
+                        let t609 = 2.0 * t608;
+                        let t610 = t607 + t609;
+                        let t611 = t605 + t610;
+                        let t612 = -t611;
+                        t612
+                    } else {
+                        0.0
+                    };
+                    t597
+                };
+                t596
+            };
+            t581
+        };
+        let t613 = t290 * t567;
+        let t614 = t292 * t292;
+        let t615 = t214 * t580;
+        let t616 = state.rot[5] * t389;
+        let t617 = t616 - p_star[2][1];
+        let t618 = t214 * t617;
+        let t619 = t215 * t617;
+        let t620 = t214 * t618;
+        let t621 = 2.0 * t620;
+        let t622 = t619 + t621;
+        let t623 = 4.0 * t622;
+        let t624 = 28.0 * t617;
+        let t625 = t219 * t617;
+        let t626 = t221 * t617;
+        let t627: f32 = if c21 {
+            let t628 = 36.0 * t618;
+            let t629 = t623 + t628;
+            let t630 = t629 + t624;
+            let t631 = 0.041666668 * t630;
+            t631
+        } else {
+            let t632: f32 = if c22 {
+                let t633 = t220 * t625;
+                let t634 = -0.16666667 * t633;
+                t634
+            } else {
+                let t635: f32 = if c23 {
+                    0.0
+                } else {
+                    let t636: f32 = if c24 {
+                        let t637 = t222 * t626;
+                        let t638 = 0.16666667 * t637;
+                        t638
+                    } else {
+                        let t639 = -36.0 * t618;
+                        let t640 = t623 + t639;
+                        let t641 = t624 + t640;
+                        let t642 = 0.041666668 * t641;
+                        t642
+                    };
+                    t636
+                };
+                t635
+            };
+            t632
+        };
+        let t643 = 24.0 * t618;
+        let t644: f32 = if c21 {
+            let t645 = 36.0 * t617;
+            let t646 = t643 + t645;
+            let t647 = 0.041666668 * t646;
+            t647
+        } else {
+            let t648: f32 = if c22 {
+                let t649 = t220 * t617;
+                let t650 = t219 * t625;
+                let t651 = 2.0 * t650;
+                let t652 = t649 + t651;
+                let t653 = -0.16666667 * t652;
+                t653
+            } else {
+                let t654: f32 = if c23 {
+                    0.0
+                } else {
+                    let t655: f32 = if c24 {
+                        let t656 = t222 * t617;
+                        let t657 = t221 * t626;
+                        let t658 = 2.0 * t657;
+                        let t659 = t656 + t658;
+                        let t660 = 0.16666667 * t659;
+                        t660
+                    } else {
+                        let t661 = -36.0 * t617;
+                        let t662 = t643 + t661;
+                        let t663 = 0.041666668 * t662;
+                        t663
+                    };
+                    t655
+                };
+                t654
+            };
+            t648
+        };
+        let t664: f32 = if c25 {
+            0.0
+        } else {
+            let t665 = t617 + t627;
+            let t666 = t567 + t665;
+            let t667: f32 = if c26 {
+                let t668 = t262 * t666;
+                let t669 = t263 * t668;
+                let t670 = t261 * t666;
+                let t671 = -2.0 * t670;
+                let t672 = t671 - t666;
+                let t673 = t267 * t669;
+                let t674 = 4.0 * t673;
+                let t675 = t264 * t672;
+                let t676 = t674 + t675;
+                t676
+            } else {
+                let t677: f32 = if c27 {
+                    t666
+                } else {
+                    let t678: f32 = if c28 {
+                        let t679 = t269 * t666;
+                        let t680 = t270 * t679;
+                        let t681 = t268 * t666;
+                        let t682 = 2.0 * t681;
+                        let t683 = t666 + t682;
+                        let t684 = t274 * t680;
+                        let t685 = -4.0 * t684;
+                        let t686 = t271 * t683;
+                        let t687 = t685 + t686;
+                        let t688 = -t687;
+                        t688
+                    } else {
+                        0.0
+                    };
+                    t678
+                };
+                t677
+            };
+            t667
+        };
+        let t689: f32 = if c29 {
+            0.0
+        } else {
+            let t690 = t285 * t285;
+            let t691 = t288 * t288;
+            let t692 = t567 + t617;
+            let t693 = t690 * t692;
+            let t694 = t285 * t627;
+            let t695 = t223 * t693;
+            let t696 = t694 - t695;
+            let t697 = t691 * t696;
+            let t698 = -t697;
+            t698
+        };
+        let t699 = params.k * t689;
+        let t700 = t59 * t699;
+        let t701 = t613 + t700;
+        let t702 = t614 * t644;
+        let t703 = t292 * t701;
+        let t704 = t291 * t702;
+        let t705 = t703 - t704;
+        let t706 = t664 + t705;
+        let t707 = t74 * t617;
+        let t708 = t615 + t707;
+        let t709 = t295 * t702;
+        let t710 = t292 * t708;
+        let t711 = t710 - t709;
+        let t712 = t706 + t711;
+        let t713 = p_star[3][1] - t712;
+        let t714 = t88 * t299;
+        let t715 = t89 * t714;
+        let t716 = t87 * t299;
+        let t717 = -2.0 * t716;
+        let t718 = t717 - t299;
+        let t719 = t95 * t299;
+        let t720 = t96 * t719;
+        let t721 = t94 * t299;
+        let t722 = 2.0 * t721;
+        let t723 = t299 + t722;
+        let t724: f32 = if c8 {
+            0.0
+        } else {
+            let t725: f32 = if c9 {
+                let t726 = t93 * t715;
+                let t727 = 4.0 * t726;
+                let t728 = t90 * t718;
+                let t729 = t727 + t728;
+                t729
+            } else {
+                let t730: f32 = if c10 {
+                    t299
+                } else {
+                    let t731: f32 = if c11 {
+                        let t732 = t100 * t720;
+                        let t733 = -4.0 * t732;
+                        let t734 = t97 * t723;
+                        let t735 = t733 + t734;
+                        let t736 = -t735;
+                        t736
+                    } else {
+                        0.0
+                    };
+                    t731
+                };
+                t730
+            };
+            t725
+        };
+        let t737: f32 = if c8 {
+            0.0
+        } else {
+            let t738: f32 = if c9 {
+                let t739 = t89 * t299;
+                let t740 = t88 * t714;
+                let t741 = 2.0 * t740;
+                let t742 = t739 + t741;
+                let t743 = t110 * t718;
+                let t744 = t93 * t742;
+                let t745 = t743 + t744;
+                let t746 = 4.0 * t745;
+                let t747 = t112 * t715;
+                let t748 = 4.0 * t747;
+                let t749 = t90 * t299;
+                let t750 = 2.0 * t749;
+                let t751 = t748 + t750;
+                let t752 = t746 + t751;
+                t752
+            } else {
+                let t753: f32 = if c10 {
+                    0.0
+                } else {
+                    let t754: f32 = if c11 {
+                        let t755 = t96 * t299;
+                        let t756 = t95 * t719;
+                        let t757 = -2.0 * t756;
+                        let t758 = t757 - t755;
+                        let t759 = t113 * t723;
+                        let t760 = t100 * t758;
+                        let t761 = t759 + t760;
+                        let t762 = -4.0 * t761;
+                        let t763 = t115 * t720;
+                        let t764 = -4.0 * t763;
+                        let t765 = t97 * t299;
+                        let t766 = 2.0 * t765;
+                        let t767 = t764 + t766;
+                        let t768 = t762 + t767;
+                        let t769 = -t768;
+                        t769
+                    } else {
+                        0.0
+                    };
+                    t754
+                };
+                t753
+            };
+            t738
+        };
+        let t770 = t375 * t724;
+        let t771 = t377 * t377;
+        let t772 = t299 * t737;
+        let t773 = state.rot[8] * t389;
+        let t774 = t773 - params.g;
+        let t775 = t774 - p_star[2][2];
+        let t776 = t299 * t775;
+        let t777 = t300 * t775;
+        let t778 = t299 * t776;
+        let t779 = 2.0 * t778;
+        let t780 = t777 + t779;
+        let t781 = 4.0 * t780;
+        let t782 = 28.0 * t775;
+        let t783 = t304 * t775;
+        let t784 = t306 * t775;
+        let t785: f32 = if c30 {
+            let t786 = 36.0 * t776;
+            let t787 = t781 + t786;
+            let t788 = t787 + t782;
+            let t789 = 0.041666668 * t788;
+            t789
+        } else {
+            let t790: f32 = if c31 {
+                let t791 = t305 * t783;
+                let t792 = -0.16666667 * t791;
+                t792
+            } else {
+                let t793: f32 = if c32 {
+                    0.0
+                } else {
+                    let t794: f32 = if c33 {
+                        let t795 = t307 * t784;
+                        let t796 = 0.16666667 * t795;
+                        t796
+                    } else {
+                        let t797 = -36.0 * t776;
+                        let t798 = t781 + t797;
+                        let t799 = t782 + t798;
+                        let t800 = 0.041666668 * t799;
+                        t800
+                    };
+                    t794
+                };
+                t793
+            };
+            t790
+        };
+        let t801 = 24.0 * t776;
+        let t802: f32 = if c30 {
+            let t803 = 36.0 * t775;
+            let t804 = t801 + t803;
+            let t805 = 0.041666668 * t804;
+            t805
+        } else {
+            let t806: f32 = if c31 {
+                let t807 = t305 * t775;
+                let t808 = t304 * t783;
+                let t809 = 2.0 * t808;
+                let t810 = t807 + t809;
+                let t811 = -0.16666667 * t810;
+                t811
+            } else {
+                let t812: f32 = if c32 {
+                    0.0
+                } else {
+                    let t813: f32 = if c33 {
+                        let t814 = t307 * t775;
+                        let t815 = t306 * t784;
+                        let t816 = 2.0 * t815;
+                        let t817 = t814 + t816;
+                        let t818 = 0.16666667 * t817;
+                        t818
+                    } else {
+                        let t819 = -36.0 * t775;
+                        let t820 = t801 + t819;
+                        let t821 = 0.041666668 * t820;
+                        t821
+                    };
+                    t813
+                };
+                t812
+            };
+            t806
+        };
+        let t822: f32 = if c34 {
+            0.0
+        } else {
+            let t823 = t775 + t785;
+            let t824 = t724 + t823;
+            let t825: f32 = if c35 {
+                let t826 = t347 * t824;
+                let t827 = t348 * t826;
+                let t828 = t346 * t824;
+                let t829 = -2.0 * t828;
+                let t830 = t829 - t824;
+                let t831 = t352 * t827;
+                let t832 = 4.0 * t831;
+                let t833 = t349 * t830;
+                let t834 = t832 + t833;
+                t834
+            } else {
+                let t835: f32 = if c36 {
+                    t824
+                } else {
+                    let t836: f32 = if c37 {
+                        let t837 = t354 * t824;
+                        let t838 = t355 * t837;
+                        let t839 = t353 * t824;
+                        let t840 = 2.0 * t839;
+                        let t841 = t824 + t840;
+                        let t842 = t359 * t838;
+                        let t843 = -4.0 * t842;
+                        let t844 = t356 * t841;
+                        let t845 = t843 + t844;
+                        let t846 = -t845;
+                        t846
+                    } else {
+                        0.0
+                    };
+                    t836
+                };
+                t835
+            };
+            t825
+        };
+        let t847: f32 = if c38 {
+            0.0
+        } else {
+            let t848 = t370 * t370;
+            let t849 = t373 * t373;
+            let t850 = t724 + t775;
+            let t851 = t848 * t850;
+            let t852 = t370 * t785;
+            let t853 = t308 * t851;
+            let t854 = t852 - t853;
+            let t855 = t849 * t854;
+            let t856 = -t855;
+            t856
+        };
+        let t857 = params.k * t847;
+        let t858 = t101 * t857;
+        let t859 = t770 + t858;
+        let t860 = t771 * t802;
+        let t861 = t377 * t859;
+        let t862 = t376 * t860;
+        let t863 = t861 - t862;
+        let t864 = t822 + t863;
+        let t865 = t116 * t775;
+        let t866 = t772 + t865;
+        let t867 = t380 * t860;
+        let t868 = t377 * t866;
+        let t869 = t868 - t867;
+        let t870 = t864 + t869;
+        let t871 = p_star[3][2] - t870;
+        let t872 = t396 * t396;
+        let t873 = t213 * t556;
+        let t874 = t298 * t713;
+        let t875 = t873 + t874;
+        let t876 = t384 * t871;
+        let t877 = t875 + t876;
+        let t878 = t396 * t877;
+        let t879 = t872 * t878;
+        let t880 = t396 * t556;
+        let t881 = t213 * t879;
+        let t882 = t880 - t881;
+        let t883 = t396 * t713;
+        let t884 = t298 * t879;
+        let t885 = t883 - t884;
+        let t886 = t396 * t871;
+        let t887 = t384 * t879;
+        let t888 = t886 - t887;
+        let t889 = state.rot[5] * t399;
+        let t890 = state.rot[8] * t398;
+        let t891 = t889 - t890;
+        let t892 = state.rot[8] * t397;
+        let t893 = state.rot[2] * t399;
+        let t894 = t892 - t893;
+        let t895 = state.rot[2] * t398;
+        let t896 = state.rot[5] * t397;
+        let t897 = t895 - t896;
+        let t898 = params.k_r * t891;
+        let t899 = params.k_r * t894;
+        let t900 = params.k_r * t897;
+        let t901 = t398 * t888;
+        let t902 = t399 * t885;
+        let t903 = t901 - t902;
+        let t904 = t399 * t882;
+        let t905 = t397 * t888;
+        let t906 = t904 - t905;
+        let t907 = t397 * t885;
+        let t908 = t398 * t882;
+        let t909 = t907 - t908;
+        let t910 = t898 + t903;
+        let t911 = t899 + t906;
+        let t912 = t900 + t909;
+        let t913 = t395 / params.w;
+        let t914 = t174 * t175;
+        let t915 = t259 * t260;
+        let t916 = t344 * t345;
+        let t917 = state.rot[5] * t916;
+        let t918 = state.rot[8] * t915;
+        let t919 = t917 - t918;
+        let t920 = state.rot[8] * t914;
+        let t921 = state.rot[2] * t916;
+        let t922 = t920 - t921;
+        let t923 = state.rot[2] * t915;
+        let t924 = state.rot[5] * t914;
+        let t925 = t923 - t924;
+        let t926 = t913 * t919;
+        let t927 = t913 * t922;
+        let t928 = t913 * t925;
+        let t929 = t910 - t926;
+        let t930 = t911 - t927;
+        let t931 = t912 - t928;
+        let t932 = state.rot[0] * t929;
+        let t933 = state.rot[3] * t930;
+        let t934 = t932 + t933;
+        let t935 = state.rot[6] * t931;
+        let t936 = t934 + t935;
+        let t937 = state.rot[1] * t929;
+        let t938 = state.rot[4] * t930;
+        let t939 = t937 + t938;
+        let t940 = state.rot[7] * t931;
+        let t941 = t939 + t940;
+        let t942 = state.rot[2] * t929;
+        let t943 = state.rot[5] * t930;
+        let t944 = t942 + t943;
+        let t945 = state.rot[8] * t931;
+        let t946 = t944 + t945;
+        let t947 = params.yaw_rate + t946;
+        Command {
+            thrust: t389,
+            omega: [t936, t941, t947],
         }
     }
 }

@@ -283,10 +283,27 @@ fn shared_reciprocals(g: &Graph, roots: &[Id]) -> Vec<bool> {
         .collect()
 }
 
+/// Which outputs a function returns, and the struct it returns them in.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Returns {
+    /// Every output, in `Outputs`.
+    All,
+    /// The `#[command]` outputs, in `Command`.
+    Command,
+}
+
 pub fn emit(inst: &Instance, float: Float) -> Body {
+    emit_returning(inst, float, Returns::All)
+}
+
+pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
     let g = &inst.graph;
-    let roots: Vec<Id> = inst
+    let outputs: Vec<&crate::lang::Output> = inst
         .outputs
+        .iter()
+        .filter(|o| returns == Returns::All || o.command)
+        .collect();
+    let roots: Vec<Id> = outputs
         .iter()
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
@@ -327,7 +344,7 @@ pub fn emit(inst: &Instance, float: Float) -> Body {
     };
     let lets = e.scope(super::scope::ROOT);
     let counts = e.counts;
-    let fields = inst.outputs.iter().map(|o| {
+    let fields = outputs.iter().map(|o| {
         let f = ident(&o.name);
         let vals: Vec<TokenStream> = o.value.c.iter().map(|&c| w.value(c)).collect();
         if o.value.shape == Shape::Scalar {
@@ -338,9 +355,13 @@ pub fn emit(inst: &Instance, float: Float) -> Body {
         }
     });
     let reads_params = roots_read_params(inst, &roots);
+    let ret = match returns {
+        Returns::All => quote!(Outputs),
+        Returns::Command => quote!(Command),
+    };
     let tokens = quote! {
         #(#lets)*
-        Outputs { #(#fields),* }
+        #ret { #(#fields),* }
     };
     Body {
         tokens,

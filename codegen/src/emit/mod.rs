@@ -69,7 +69,7 @@ fn layout_types(inst: &Instance) -> TokenStream {
         let t = rust_type(s.shape, &f);
         quote!(pub #n: #t)
     });
-    let outputs = inst.outputs.iter().map(|o| {
+    let field = |o: &crate::lang::Output| {
         let n = ident(&o.name);
         let t = rust_type(o.value.shape, &f);
         let text = format!(
@@ -83,6 +83,20 @@ fn layout_types(inst: &Instance) -> TokenStream {
         );
         let doc = doc_attr(&text);
         quote!(#doc pub #n: #t)
+    };
+    let outputs = inst.outputs.iter().map(field);
+    let commands: Vec<TokenStream> = inst
+        .outputs
+        .iter()
+        .filter(|o| o.command)
+        .map(field)
+        .collect();
+    let command_struct = (!commands.is_empty()).then(|| {
+        quote! {
+            /// The `#[command]` outputs alone: what `eval_command` computes.
+            #[derive(Clone, Copy, Debug, Default, PartialEq)]
+            pub struct Command<F> { #(#commands),* }
+        }
     });
     let order_consts = inst.refs.iter().map(|r| {
         let n = ident(&format!("{}_ORDER", r.name.to_uppercase()));
@@ -105,6 +119,7 @@ fn layout_types(inst: &Instance) -> TokenStream {
         /// Everything the derivation outputs.
         #[derive(Clone, Copy, Debug, Default, PartialEq)]
         pub struct Outputs<F> { #(#outputs),* }
+        #command_struct
         #(#order_consts)*
     }
 }
@@ -119,10 +134,13 @@ fn layout_key(inst: &Instance) -> Vec<(String, Shape, usize)> {
         .refs
         .iter()
         .map(|r| (format!("r:{}", r.name), r.shape, r.order));
-    let o = inst
-        .outputs
-        .iter()
-        .map(|o| (format!("o:{}", o.name), o.value.shape, 0));
+    let o = inst.outputs.iter().map(|o| {
+        (
+            format!("o:{}", o.name),
+            o.value.shape,
+            usize::from(o.command),
+        )
+    });
     s.chain(r).chain(o).collect()
 }
 
@@ -144,19 +162,21 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
         let n = ident(&p.name);
         quote!(pub #n: F)
     });
+    let has_command = inst.outputs.iter().any(|o| o.command);
     let layout = if shared {
         let consts = inst
             .refs
             .iter()
             .map(|r| ident(&format!("{}_ORDER", r.name.to_uppercase())));
         let state = (!inst.states.is_empty()).then(|| quote!(State,));
-        quote!(pub use super::{#state Outputs, #(#consts),*};)
+        let command = has_command.then(|| quote!(Command,));
+        quote!(pub use super::{#state Outputs, #command #(#consts),*};)
     } else {
         layout_types(inst)
     };
     let b64 = body::emit(inst, Float::F64);
     let b32 = body::emit(inst, Float::F32);
-    let signature = |fl: Float, reads_params: bool| {
+    let signature = |fl: Float, reads_params: bool, ret: TokenStream| {
         let ty = fl.ty();
         let mut args = Vec::new();
         if !inst.params.is_empty() {
@@ -176,7 +196,7 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
             let elem = rust_type(r.shape, &ty);
             args.push(quote!(#n: &[#elem; #len]));
         }
-        quote!((#(#args),*) -> Outputs<#ty>)
+        quote!((#(#args),*) -> #ret<#ty>)
     };
     let params_struct = (!inst.params.is_empty()).then(|| {
         quote! {
@@ -186,9 +206,25 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
         }
     });
     let (s64, s32) = (
-        signature(Float::F64, b64.reads_params),
-        signature(Float::F32, b32.reads_params),
+        signature(Float::F64, b64.reads_params, quote!(Outputs)),
+        signature(Float::F32, b32.reads_params, quote!(Outputs)),
     );
+    let command_fns = has_command.then(|| {
+        let c64 = body::emit_returning(inst, Float::F64, body::Returns::Command);
+        let c32 = body::emit_returning(inst, Float::F32, body::Returns::Command);
+        let sig64 = signature(Float::F64, c64.reads_params, quote!(Command));
+        let sig32 = signature(Float::F32, c32.reads_params, quote!(Command));
+        let (t64, t32) = (&c64.tokens, &c32.tokens);
+        let ops = Literal::usize_unsuffixed(c64.counts.total());
+        quote! {
+            /// Operations per call of `eval_command`.
+            pub const COMMAND_OPERATIONS: usize = #ops;
+            /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
+            pub fn eval_command #sig64 { #t64 }
+            /// Evaluates only the `#[command]` outputs in `f32`.
+            pub fn eval_command_f32 #sig32 { #t32 }
+        }
+    });
     let (t64, t32) = (&b64.tokens, &b32.tokens);
     let name = format!("{}::{}", inst.system, inst.variant);
     let bind_doc = if inst.bindings.is_empty() {
@@ -213,6 +249,7 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
             pub fn eval #s64 { #t64 }
             /// Evaluates every output in `f32`, computing in `f32` throughout.
             pub fn eval_f32 #s32 { #t32 }
+            #command_fns
         }
     };
     let roots: Vec<_> = inst

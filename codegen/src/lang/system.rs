@@ -41,6 +41,8 @@ pub struct Output {
     /// bind one of the modules m).
     pub continuous: Option<Vec<String>>,
     pub loc: Loc,
+    /// `#[command]`: part of what the vehicle needs, emitted again alone in `eval_command`.
+    pub command: bool,
     /// Filled in after resolution.
     pub continuity: Continuity,
 }
@@ -540,11 +542,13 @@ fn output(
     }
     let value = b.value.clone();
     let continuous = continuity_requirement(e, c, cx)?;
+    let command = c.attrs.iter().any(|a| a.path().is_ident("command"));
     outputs.push(Output {
         name,
         value,
         continuous,
         loc: aloc,
+        command,
         continuity: Continuity::default(),
     });
     Ok(())
