@@ -1,6 +1,27 @@
 //! slung-runtime: typed controllers over nalgebra that call the generated chains of
 //! `slung-generated`, validate their inputs and parameters, and never return a NaN command.
 //! `hand` holds an independent hand-written implementation of the thesis's formulas.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use slung_runtime::{load, PositionLaw, Shaping};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let ctrl = load::Controller::new(load::Params {
+//!     g: 9.81, m: 1.0, m_l: 0.3, rope_length: 1.2,
+//!     k_r: 2.0, w_r: 1.5, k_w: 3.0, w_w: 0.8,
+//!     law: PositionLaw::Bounded { k: 1.0, shaping: Shaping::C3 },
+//! })?;
+//! let state = load::State {
+//!     p_l: Vector3::new(0.1, -0.2, 0.3), v_l: Vector3::zeros(),
+//!     r_l: Vector3::z(), omega_l: Vector3::zeros(),
+//! };
+//! let cmd = ctrl.control(&state, &load::Reference::setpoint(Vector3::zeros()))?;
+//! assert!(cmd.tension > 0.0 && !cmd.slack);
+//! assert!(cmd.tau.iter().all(|x| x.is_finite()));
+//! # Ok(())
+//! # }
+//! ```
 
 pub mod bench;
 pub mod controller;
