@@ -1,7 +1,8 @@
 //! Benchmark inputs and a quick timer shared by `runtime/benches/` (criterion) and `slung bench`:
 //! the generated (f64, f32), hand-written and automatic-differentiation implementations of the
 //! same controller, each fed the same varied states, converted to its own types beforehand so
-//! that only the controller is timed.
+//! that only the controller is timed. Each side computes either the command (state → τ, U, T_l;
+//! thrust and ω for the quadcopter) or every output, the Lyapunov diagnostics V, V̇ included.
 
 use crate::hand::{self, PositionLaw, Shaping};
 use crate::{load, quad3d};
@@ -89,14 +90,29 @@ impl Case {
         }
     }
 
-    /// Operations per call of the generated function.
-    pub fn operations(self) -> usize {
-        match self {
-            Case::LoadBounded => gen::load::bounded_thesis::OPERATIONS,
-            Case::LoadLinear => gen::load::linear::OPERATIONS,
-            Case::Quad3dBounded => gen::quad3d::bounded_thesis::OPERATIONS,
+    /// Operations per call of the generated function that computes `timed`.
+    pub fn operations(self, timed: Timed) -> usize {
+        use gen::load::{bounded_thesis as lb, linear as ll};
+        use gen::quad3d::bounded_thesis as qb;
+        match (self, timed) {
+            (Case::LoadBounded, Timed::Command) => lb::COMMAND_OPERATIONS,
+            (Case::LoadBounded, Timed::AllOutputs) => lb::OPERATIONS,
+            (Case::LoadLinear, Timed::Command) => ll::COMMAND_OPERATIONS,
+            (Case::LoadLinear, Timed::AllOutputs) => ll::OPERATIONS,
+            (Case::Quad3dBounded, Timed::Command) => qb::COMMAND_OPERATIONS,
+            (Case::Quad3dBounded, Timed::AllOutputs) => qb::OPERATIONS,
         }
     }
+}
+
+/// What each implementation computes per call.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Timed {
+    /// The controller from state to command: what a flight computer runs.
+    #[default]
+    Command,
+    /// Every output, with V, V̇ and the closed form of V̇.
+    AllOutputs,
 }
 
 /// Load states with errors up to a few metres (so the bounded law's branches vary).
@@ -159,13 +175,56 @@ pub fn quad3d_inputs(
         .collect()
 }
 
-fn hand_reference(jet: &[Vector3<f64>]) -> hand::Reference<3> {
-    hand::Reference::from_derivatives(jet)
+/// A load input in the hand-written implementation's types.
+pub fn hand_load(
+    p: &load::Params,
+    s: &load::State,
+    r: &load::Reference,
+) -> (hand::LoadParams, hand::LoadState, hand::Reference<3>) {
+    let params = hand::LoadParams {
+        g: p.g,
+        m: p.m,
+        m_l: p.m_l,
+        rope_len: p.rope_length,
+        k_r: p.k_r,
+        w_r: p.w_r,
+        k_w: p.k_w,
+        w_w: p.w_w,
+        law: p.law,
+    };
+    let state = hand::LoadState {
+        p_l: s.p_l,
+        v_l: s.v_l,
+        r_l: s.r_l,
+        omega_l: s.omega_l,
+    };
+    (params, state, hand::Reference::from_derivatives(&r.jet))
+}
+
+/// A quadcopter input in the hand-written implementation's types (which has no yaw input).
+pub fn hand_quad3d(
+    p: &quad3d::Params,
+    s: &quad3d::State,
+    r: &quad3d::Reference,
+) -> (hand::Quad3dParams, hand::Quad3dState, hand::Reference<3>) {
+    let params = hand::Quad3dParams {
+        g: p.g,
+        k_r: p.k_r,
+        w: p.w,
+        law: p.law,
+    };
+    let state = hand::Quad3dState {
+        p: s.p,
+        v: s.v,
+        rot: s.rot,
+    };
+    (params, state, hand::Reference::from_derivatives(&r.jet))
 }
 
 /// Every implementation's inputs for one case, converted beforehand.
 pub struct Prepared {
     pub case: Case,
+    pub timed: Timed,
     generated: Vec<Generated>,
     hand: Vec<Hand>,
     dual: Vec<Dual>,
@@ -299,7 +358,7 @@ fn quad_generated(p: &quad3d::Params, s: &quad3d::State, r: &quad3d::Reference) 
 }
 
 impl Prepared {
-    pub fn new(case: Case, n: usize) -> Self {
+    pub fn new(case: Case, timed: Timed, n: usize) -> Self {
         let mut generated = Vec::new();
         let mut hands = Vec::new();
         let mut dual = Vec::new();
@@ -307,48 +366,23 @@ impl Prepared {
             Case::Quad3dBounded => {
                 for (p, s, r) in quad3d_inputs(n, 7) {
                     generated.push(quad_generated(&p, &s, &r));
-                    let hp = hand::Quad3dParams {
-                        g: p.g,
-                        k_r: p.k_r,
-                        w: p.w,
-                        law: p.law,
-                    };
-                    let hs = hand::Quad3dState {
-                        p: s.p,
-                        v: s.v,
-                        rot: s.rot,
-                    };
-                    hands.push(Hand::Quad(hp, hs, hand_reference(&r.jet)));
+                    let (hp, hs, hr) = hand_quad3d(&p, &s, &r);
+                    hands.push(Hand::Quad(hp, hs, hr));
                     dual.push(Dual::Quad(p, s, r));
                 }
             }
             _ => {
                 for (p, s, r) in load_inputs(case, n, 11) {
                     generated.push(load_generated(&p, &s, &r));
-                    let hp = hand::LoadParams {
-                        g: p.g,
-                        m: p.m,
-                        m_l: p.m_l,
-                        rope_len: p.rope_length,
-                        k_r: p.k_r,
-                        w_r: p.w_r,
-                        k_w: p.k_w,
-                        w_w: p.w_w,
-                        law: p.law,
-                    };
-                    let hs = hand::LoadState {
-                        p_l: s.p_l,
-                        v_l: s.v_l,
-                        r_l: s.r_l,
-                        omega_l: s.omega_l,
-                    };
-                    hands.push(Hand::Load(hp, hs, hand_reference(&r.jet)));
+                    let (hp, hs, hr) = hand_load(&p, &s, &r);
+                    hands.push(Hand::Load(hp, hs, hr));
                     dual.push(Dual::Load(p, s, r));
                 }
             }
         }
         Prepared {
             case,
+            timed,
             generated,
             hand: hands,
             dual,
@@ -363,73 +397,146 @@ impl Prepared {
         self.generated.is_empty()
     }
 
-    /// The generated f64 function on input `i`; returns one output so the call cannot be elided.
+    /// The generated f64 function on input `i`. Every implementation's whole result goes through
+    /// `black_box`, so no part of it can be optimised away even where the call is inlined.
     #[inline]
     pub fn generated_f64(&self, i: usize) -> f64 {
+        use gen::load::{bounded_thesis as lb, linear as ll};
+        use gen::quad3d::bounded_thesis as qb;
+        let all = self.timed == Timed::AllOutputs;
         match &self.generated[i] {
-            Generated::Load(s, _, j, _, LoadParamsGen::Bounded(p, _)) => {
-                let o = gen::load::bounded_thesis::eval(black_box(p), black_box(s), black_box(j));
-                o.tau[0] + o.vehicle_force[2] + o.lyapunov_dot
-            }
-            Generated::Load(s, _, j, _, LoadParamsGen::Linear(p, _)) => {
-                let o = gen::load::linear::eval(black_box(p), black_box(s), black_box(j));
-                o.tau[0] + o.vehicle_force[2] + o.lyapunov_dot
+            Generated::Load(s, _, j, _, params) => {
+                let (s, j) = (black_box(s), black_box(j));
+                let (tau, force, dv) = match (params, all) {
+                    (LoadParamsGen::Bounded(p, _), true) => {
+                        load_all(black_box(lb::eval(black_box(p), s, j)))
+                    }
+                    (LoadParamsGen::Linear(p, _), true) => {
+                        load_all(black_box(ll::eval(black_box(p), s, j)))
+                    }
+                    (LoadParamsGen::Bounded(p, _), false) => {
+                        load_command(black_box(lb::eval_command(black_box(p), s, j)))
+                    }
+                    (LoadParamsGen::Linear(p, _), false) => {
+                        load_command(black_box(ll::eval_command(black_box(p), s, j)))
+                    }
+                };
+                tau + force + dv
             }
             Generated::Quad(s, _, j, _, (p, _)) => {
-                let o = gen::quad3d::bounded_thesis::eval(black_box(p), black_box(s), black_box(j));
-                o.omega[0] + o.thrust + o.lyapunov_dot
+                let (p, s, j) = (black_box(p), black_box(s), black_box(j));
+                if all {
+                    let o = black_box(qb::eval(p, s, j));
+                    o.omega[0] + o.thrust + o.lyapunov_dot
+                } else {
+                    let o = black_box(qb::eval_command(p, s, j));
+                    o.omega[0] + o.thrust
+                }
             }
         }
     }
 
     #[inline]
     pub fn generated_f32(&self, i: usize) -> f64 {
+        use gen::load::{bounded_thesis as lb, linear as ll};
+        use gen::quad3d::bounded_thesis as qb;
+        let all = self.timed == Timed::AllOutputs;
         match &self.generated[i] {
-            Generated::Load(_, s, _, j, LoadParamsGen::Bounded(_, p)) => {
-                let o =
-                    gen::load::bounded_thesis::eval_f32(black_box(p), black_box(s), black_box(j));
-                f64::from(o.tau[0] + o.vehicle_force[2] + o.lyapunov_dot)
-            }
-            Generated::Load(_, s, _, j, LoadParamsGen::Linear(_, p)) => {
-                let o = gen::load::linear::eval_f32(black_box(p), black_box(s), black_box(j));
-                f64::from(o.tau[0] + o.vehicle_force[2] + o.lyapunov_dot)
+            Generated::Load(_, s, _, j, params) => {
+                let (s, j) = (black_box(s), black_box(j));
+                let (tau, force, dv) = match (params, all) {
+                    (LoadParamsGen::Bounded(_, p), true) => {
+                        load_all(black_box(lb::eval_f32(black_box(p), s, j)))
+                    }
+                    (LoadParamsGen::Linear(_, p), true) => {
+                        load_all(black_box(ll::eval_f32(black_box(p), s, j)))
+                    }
+                    (LoadParamsGen::Bounded(_, p), false) => {
+                        load_command(black_box(lb::eval_command_f32(black_box(p), s, j)))
+                    }
+                    (LoadParamsGen::Linear(_, p), false) => {
+                        load_command(black_box(ll::eval_command_f32(black_box(p), s, j)))
+                    }
+                };
+                f64::from(tau + force + dv)
             }
             Generated::Quad(_, s, _, j, (_, p)) => {
-                let o =
-                    gen::quad3d::bounded_thesis::eval_f32(black_box(p), black_box(s), black_box(j));
-                f64::from(o.omega[0] + o.thrust + o.lyapunov_dot)
+                let (p, s, j) = (black_box(p), black_box(s), black_box(j));
+                if all {
+                    let o = black_box(qb::eval_f32(p, s, j));
+                    f64::from(o.omega[0] + o.thrust + o.lyapunov_dot)
+                } else {
+                    let o = black_box(qb::eval_command_f32(p, s, j));
+                    f64::from(o.omega[0] + o.thrust)
+                }
             }
         }
     }
 
     #[inline]
     pub fn hand(&self, i: usize) -> f64 {
+        let all = self.timed == Timed::AllOutputs;
         match &self.hand[i] {
             Hand::Load(p, s, r) => {
-                let o = hand::load::evaluate(black_box(p), black_box(s), black_box(r));
-                o.tau[0] + o.u[2] + o.dv
+                let (p, s, r) = (black_box(p), black_box(s), black_box(r));
+                if all {
+                    let o = black_box(hand::load::evaluate(p, s, r));
+                    o.tau[0] + o.u[2] + o.dv
+                } else {
+                    let o = black_box(hand::load::command(p, s, r));
+                    o.tau[0] + o.vehicle_force[2] + o.tension
+                }
             }
             Hand::Quad(p, s, r) => {
-                let o = hand::quad3d::evaluate(black_box(p), black_box(s), black_box(r));
-                o.omega[0] + o.t + o.dv
+                let (p, s, r) = (black_box(p), black_box(s), black_box(r));
+                if all {
+                    let o = black_box(hand::quad3d::evaluate(p, s, r));
+                    o.omega[0] + o.t + o.dv
+                } else {
+                    let o = black_box(hand::quad3d::command(p, s, r));
+                    o.omega[0] + o.thrust
+                }
             }
         }
     }
 
-    /// The num-dual implementation, where there is one.
+    /// The num-dual implementation.
     #[inline]
     pub fn num_dual(&self, i: usize) -> f64 {
+        let all = self.timed == Timed::AllOutputs;
         match &self.dual[i] {
             Dual::Load(p, s, r) => {
-                let o = crate::dual::load_outputs(black_box(p), black_box(s), black_box(r));
-                o.tau[0] + o.vehicle_force[2] + o.lyapunov_dot
+                let (p, s, r) = (black_box(p), black_box(s), black_box(r));
+                if all {
+                    let o = black_box(crate::dual::load_outputs(p, s, r));
+                    o.tau[0] + o.vehicle_force[2] + o.lyapunov_dot
+                } else {
+                    let o = black_box(crate::dual::load_command(p, s, r));
+                    o.tau[0] + o.vehicle_force[2] + o.tension
+                }
             }
             Dual::Quad(p, s, r) => {
-                let o = crate::dual::quad3d_outputs(black_box(p), black_box(s), black_box(r));
-                o.omega[0] + o.thrust + o.lyapunov_dot
+                let (p, s, r) = (black_box(p), black_box(s), black_box(r));
+                if all {
+                    let o = black_box(crate::dual::quad3d_outputs(p, s, r));
+                    o.omega[0] + o.thrust + o.lyapunov_dot
+                } else {
+                    let o = black_box(crate::dual::quad3d_command(p, s, r));
+                    o.omega[0] + o.thrust
+                }
             }
         }
     }
+}
+
+/// (τ₁, U₃, V̇) of the load's outputs: one value per part of the chain, so none is elided.
+fn load_all<F: Copy>(o: gen::load::Outputs<F>) -> (F, F, F) {
+    (o.tau[0], o.vehicle_force[2], o.lyapunov_dot)
+}
+
+/// (τ₁, U₃, T_l) of the load's command.
+fn load_command<F: Copy>(o: gen::load::Command<F>) -> (F, F, F) {
+    (o.tau[0], o.vehicle_force[2], o.tension)
 }
 
 /// Nanoseconds per call of `f` cycling through `n` inputs: the median of `trials` runs, each at
@@ -464,8 +571,8 @@ pub struct Timing {
 
 /// Measures every implementation, interleaving them trial by trial so that machine noise hits
 /// all sides alike.
-pub fn measure(case: Case, per_trial: Duration, trials: usize) -> Timing {
-    let p = Prepared::new(case, 64);
+pub fn measure(case: Case, timed: Timed, per_trial: Duration, trials: usize) -> Timing {
+    let p = Prepared::new(case, timed, 64);
     let n = p.len();
     let mut t = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
     for _ in 0..trials {

@@ -1,9 +1,9 @@
 //! `slung bench`: generated (f64, f32) against hand-written against num-dual, in one process, on
 //! the same inputs, interleaved trial by trial; ns per call and ratios.
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 use serde_json::{json, Map, Value};
-use slung_runtime::bench::{measure, Case, Timing};
+use slung_runtime::bench::{measure, Case, Timed, Timing};
 use std::time::Duration;
 
 #[derive(Args, Debug)]
@@ -17,6 +17,26 @@ pub struct BenchArgs {
     /// Trials per implementation (the median is reported).
     #[arg(long, default_value_t = 9)]
     pub trials: usize,
+    /// What every implementation computes per call.
+    #[arg(long, value_enum, default_value_t = Outputs::Command)]
+    pub outputs: Outputs,
+}
+
+/// `--outputs`: the command only (state → τ, U, T_l; thrust, ω), or every output with the
+/// Lyapunov diagnostics V, V̇.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Outputs {
+    Command,
+    All,
+}
+
+impl Outputs {
+    fn timed(self) -> Timed {
+        match self {
+            Outputs::Command => Timed::Command,
+            Outputs::All => Timed::AllOutputs,
+        }
+    }
 }
 
 pub fn run(a: &BenchArgs) -> i32 {
@@ -26,7 +46,7 @@ pub fn run(a: &BenchArgs) -> i32 {
     let per_trial = Duration::from_millis(a.trial_ms.max(1));
     let results: Vec<(Case, Timing)> = Case::ALL
         .iter()
-        .map(|&c| (c, measure(c, per_trial, a.trials.max(1))))
+        .map(|&c| (c, measure(c, a.outputs.timed(), per_trial, a.trials.max(1))))
         .collect();
     if a.json {
         let mut m = Map::new();
@@ -41,15 +61,22 @@ pub fn run(a: &BenchArgs) -> i32 {
                 }),
             );
         }
-        println!("{}", Value::Object(m));
+        out!("{}", Value::Object(m));
         return 0;
     }
-    println!(
+    out!(
         "{:<16} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12} {:>8}",
-        "controller", "gen f64", "gen f32", "hand", "num-dual", "gen/hand", "gen/num-dual", "ops"
+        "controller",
+        "gen f64",
+        "gen f32",
+        "hand",
+        "num-dual",
+        "gen/hand",
+        "gen/num-dual",
+        "ops"
     );
     for (c, t) in &results {
-        println!(
+        out!(
             "{:<16} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.3} {:>12.4} {:>8}",
             c.name(),
             t.generated_f64,
@@ -58,12 +85,17 @@ pub fn run(a: &BenchArgs) -> i32 {
             t.num_dual,
             t.generated_f64 / t.hand,
             t.generated_f64 / t.num_dual,
-            c.operations()
+            c.operations(a.outputs.timed())
         );
     }
-    println!(
-        "(ns per call, median of {} trials of {} ms each)",
-        a.trials, a.trial_ms
+    let what = match a.outputs {
+        Outputs::Command => "state to command",
+        Outputs::All => "every output, V and V̇ included",
+    };
+    out!(
+        "(ns per call, {what}; median of {} trials of {} ms each)",
+        a.trials,
+        a.trial_ms
     );
     0
 }

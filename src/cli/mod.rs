@@ -1,5 +1,13 @@
 //! Subcommands of the `slung` binary.
 
+/// `println!` that survives a reader closing the pipe early (`slung bench | head`): the rest of
+/// the output is dropped instead of panicking; other write errors are reported on stderr.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_line(format_args!($($arg)*))
+    };
+}
+
 mod bench;
 mod eval;
 mod json;
@@ -34,6 +42,19 @@ pub enum Command {
     /// A Monte Carlo robustness study (mismatch, noise, delay, wind, offsets): CSV, Markdown,
     /// PNG/SVG plots.
     Sweep(sweep::SweepArgs),
+}
+
+pub fn write_line(args: std::fmt::Arguments) {
+    use std::io::Write;
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout
+        .write_fmt(args)
+        .and_then(|()| stdout.write_all(b"\n"))
+    {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("slung: cannot write to stdout: {e}");
+        }
+    }
 }
 
 /// Runs a command; returns the process exit status.

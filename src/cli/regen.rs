@@ -46,7 +46,7 @@ pub fn run(a: &RegenArgs) -> i32 {
     let elapsed = started.elapsed();
     if !a.quiet {
         print_report(&gen);
-        println!(
+        out!(
             "generated {} files in {:.3} s",
             gen.files.len(),
             elapsed.as_secs_f64()
@@ -55,7 +55,7 @@ pub fn run(a: &RegenArgs) -> i32 {
     if a.check {
         let stale = stale_files(&out, &gen);
         if stale.is_empty() {
-            println!("{} is up to date", out.display());
+            out!("{} is up to date", out.display());
             return 0;
         }
         eprintln!("generated code is stale: run cargo regen");
@@ -67,7 +67,7 @@ pub fn run(a: &RegenArgs) -> i32 {
     match write_atomically(&out, &gen, None) {
         Ok(()) => {
             if !a.quiet {
-                println!("wrote {}", out.display());
+                out!("wrote {}", out.display());
             }
             0
         }
@@ -79,9 +79,18 @@ pub fn run(a: &RegenArgs) -> i32 {
 }
 
 fn print_report(gen: &Generated) {
-    println!(
+    out!(
         "{:<44} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>6} {:>7} {:>12}  nodes per dt level",
-        "function", "add", "mul", "div", "neg", "sqrt", "trig", "branch", "total", "unshared"
+        "function",
+        "add",
+        "mul",
+        "div",
+        "neg",
+        "sqrt",
+        "trig",
+        "branch",
+        "total",
+        "unshared"
     );
     for r in &gen.reports {
         let c = r.counts;
@@ -90,7 +99,7 @@ fn print_report(gen: &Generated) {
             .iter()
             .map(|(l, n)| format!("{l}:{n}"))
             .collect();
-        println!(
+        out!(
             "{:<44} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>6} {:>7} {:>12}  {}",
             r.function,
             c.add,
@@ -105,7 +114,7 @@ fn print_report(gen: &Generated) {
             levels.join(" ")
         );
         for s in &r.smoothness {
-            println!("    {s}");
+            out!("    {s}");
         }
     }
 }

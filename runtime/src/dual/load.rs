@@ -11,7 +11,7 @@
 
 use nalgebra::Vector3;
 use num_dual::{Dual2_64, Dual64};
-use slung_generated::load::Outputs;
+use slung_generated::load::{Command, Outputs};
 
 use super::jet::{self, norm};
 use super::law;
@@ -70,9 +70,20 @@ pub fn lyapunov<D: Scalar>(
     law::v_pv(&p.law, e_p, e_v) - (r_l.dot(r_star) - 1.0) * p.w_r + s.dot(&s) * (0.5 * p.w_w)
 }
 
-/// The outputs of the load chain (names of `derivations/load.rs`), by automatic
-/// differentiation.
-pub fn load_outputs(params: &Params, state: &State, reference: &Reference) -> Outputs<f64> {
+/// The chain from the state to τ (5.6), with what the Lyapunov function needs on the way.
+struct Chain {
+    x1: Errors<Dual64>,
+    r_l1: Vector3<Dual64>,
+    r_l_dot: Vector3<f64>,
+    force_l2: Vector3<Dual2_64>,
+    r_star2: Vector3<Dual2_64>,
+    tension: f64,
+    omega_star1: Vector3<Dual64>,
+    omega_err: Vector3<f64>,
+    tau: Vector3<f64>,
+}
+
+fn chain(params: &Params, state: &State, reference: &Reference) -> Chain {
     let law = &params.law;
     let [p_star, p_star_dot, p_star_ddot, p_star_dddot, p_star_ddddot] = reference.jet;
     let e_p = state.p_l - p_star;
@@ -103,62 +114,94 @@ pub fn load_outputs(params: &Params, state: &State, reference: &Reference) -> Ou
     let force_l2 = force_l(law, &x2.e_p, &x2.e_v, &x2.g_star);
     let force_l_norm2 = norm(&force_l2);
     let r_star2 = force_l2 / force_l_norm2;
-    let [force_l, force_l_dot, force_l_ddot] = jet::derivatives(&force_l2);
-    let [r_star, r_star_dot, r_star_ddot] = jet::derivatives(&r_star2);
-    let tension = force_l.dot(&r_l);
+    let tension = jet::value(&force_l2).dot(&r_l);
 
     // ω*_l and ω̇*_l from the first-order jets of its ingredients.
-    let r_star1 = jet::truncate_vec(&r_star2);
     let omega_star1 = omega_star(
         params,
         &r_l1,
-        &r_star1,
+        &jet::truncate_vec(&r_star2),
         &jet::differentiate_vec(&r_star2),
         jet::truncate(force_l_norm2),
         &law::dv_pv_de_v(law, &x1.e_p, &x1.e_v),
     );
-    let omega_star = jet::value(&omega_star1);
     let omega_star_dot = jet::rate(&omega_star1);
 
     // τ (5.6).
-    let omega_err = omega_l - omega_star;
-    let tau = r_star * (params.w_r / params.w_w)
+    let omega_err = omega_l - jet::value(&omega_star1);
+    let tau = jet::value(&r_star2) * (params.w_r / params.w_w)
         + r_l_dot.cross(&omega_err)
         + r_l.cross(&omega_err) * params.k_w
         - r_l.cross(&omega_star_dot);
+    Chain {
+        x1,
+        r_l1,
+        r_l_dot,
+        force_l2,
+        r_star2,
+        tension,
+        omega_star1,
+        omega_err,
+        tau,
+    }
+}
 
-    // The force on the vehicle (§5.3): U = U⊥ + U∥.
+/// The force on the vehicle (§5.3): U = U⊥ + U∥.
+fn vehicle_force(params: &Params, state: &State, c: &Chain) -> Vector3<f64> {
+    let r_l = state.r_l;
     let m_rope = params.m * params.rope_length;
-    let u_perp = (tau - r_l * r_l.dot(&tau)) * m_rope;
-    let u_par = r_l * (tension * (params.m + params.m_l) - m_rope * r_l_dot.norm_squared());
+    let u_perp = (c.tau - r_l * r_l.dot(&c.tau)) * m_rope;
+    let u_par = r_l * (c.tension * (params.m + params.m_l) - m_rope * c.r_l_dot.norm_squared());
+    u_perp + u_par
+}
+
+/// The controller from state to command, without the Lyapunov diagnostics.
+pub fn load_command(params: &Params, state: &State, reference: &Reference) -> Command<f64> {
+    let c = chain(params, state, reference);
+    Command {
+        tension: c.tension,
+        tau: c.tau.into(),
+        vehicle_force: vehicle_force(params, state, &c).into(),
+    }
+}
+
+/// The outputs of the load chain (names of `derivations/load.rs`), by automatic
+/// differentiation.
+pub fn load_outputs(params: &Params, state: &State, reference: &Reference) -> Outputs<f64> {
+    let law = &params.law;
+    let c = chain(params, state, reference);
+    let (e_p, e_v) = (jet::value(&c.x1.e_p), jet::value(&c.x1.e_v));
+    let (r_l, omega_l) = (state.r_l, state.omega_l);
+    let [force_l, force_l_dot, force_l_ddot] = jet::derivatives(&c.force_l2);
+    let [r_star, r_star_dot, r_star_ddot] = jet::derivatives(&c.r_star2);
 
     // V (5.5) along the closed loop, ω̇_l = r_l × τ, and V̇ from the closed form (5.7).
     let lyapunov1 = lyapunov(
         params,
-        &x1.e_p,
-        &x1.e_v,
-        &r_l1,
-        &r_star1,
-        &jet::first_order(&omega_l, &r_l.cross(&tau)),
-        &omega_star1,
+        &c.x1.e_p,
+        &c.x1.e_v,
+        &c.r_l1,
+        &jet::truncate_vec(&c.r_star2),
+        &jet::first_order(&omega_l, &r_l.cross(&c.tau)),
+        &c.omega_star1,
     );
     let lyapunov_dot_formula = law::lie_v_pv(law, &e_p, &e_v)
         - params.w_r * params.k_r * r_l.cross(&r_star).norm_squared()
-        - params.w_w * params.k_w * r_l.cross(&omega_err).norm_squared();
+        - params.w_w * params.k_w * r_l.cross(&c.omega_err).norm_squared();
 
     let a = |v: Vector3<f64>| -> [f64; 3] { v.into() };
     Outputs {
         force_l: a(force_l),
-        tension,
+        tension: c.tension,
         r_star: a(r_star),
         force_l_dot: a(force_l_dot),
         force_l_ddot: a(force_l_ddot),
         r_star_dot: a(r_star_dot),
         r_star_ddot: a(r_star_ddot),
-        omega_star: a(omega_star),
-        omega_star_dot: a(omega_star_dot),
-        tau: a(tau),
-        vehicle_force: a(u_perp + u_par),
+        omega_star: a(jet::value(&c.omega_star1)),
+        omega_star_dot: a(jet::rate(&c.omega_star1)),
+        tau: a(c.tau),
+        vehicle_force: a(vehicle_force(params, state, &c)),
         lyapunov: lyapunov1.re,
         lyapunov_dot: lyapunov1.eps,
         lyapunov_dot_formula,

@@ -19,7 +19,8 @@
 //! follows the piece the value lies in.
 //!
 //! Entry points: [`load_outputs`] (Chapter 5) and [`quad3d_outputs`] (Proposition 2.2), which
-//! return the generated `Outputs` structs so that the implementations compare field by field.
+//! return the generated `Outputs` structs so that the implementations compare field by field,
+//! and [`load_command`], [`quad3d_command`]: state to command only, returning `Command`.
 
 pub mod jet;
 pub mod law;
@@ -29,8 +30,8 @@ pub mod shaping;
 
 use num_dual::DualNum;
 
-pub use load::load_outputs;
-pub use quad3d::quad3d_outputs;
+pub use load::{load_command, load_outputs};
+pub use quad3d::{quad3d_command, quad3d_outputs};
 
 /// The scalars the generic functions take: f64 itself or any `num-dual` number over f64
 /// (`Dual64`, `Dual2_64`, `Dual<Dual2_64>`, …), by value.

@@ -6,7 +6,8 @@
 //! time derivative of V (2.14) at the same jet, with ṙ = R S(ω) e₃ from the ω of (2.16).
 
 use nalgebra::Vector3;
-use slung_generated::quad3d::Outputs;
+use num_dual::Dual64;
+use slung_generated::quad3d::{Command, Outputs};
 
 use super::jet::{self, norm};
 use super::law;
@@ -35,9 +36,17 @@ pub fn lyapunov<D: Scalar>(
     law::v_pv(&p.law, e_p, e_v) - (r.dot(r_star) - 1.0) * p.w
 }
 
-/// The outputs of the quadcopter chain (names of `derivations/quad3d.rs`), by automatic
-/// differentiation.
-pub fn quad3d_outputs(params: &Params, state: &State, reference: &Reference) -> Outputs<f64> {
+/// The chain from the state to ω (2.16), with what the Lyapunov function needs on the way.
+struct Chain {
+    e_p1: Vector3<Dual64>,
+    e_v1: Vector3<Dual64>,
+    r: Vector3<f64>,
+    force1: Vector3<Dual64>,
+    r_star1: Vector3<Dual64>,
+    omega: Vector3<f64>,
+}
+
+fn chain(params: &Params, state: &State, reference: &Reference) -> Chain {
     let law = &params.law;
     let [p_star, p_star_dot, p_star_ddot, p_star_dddot] = reference.jet;
     let rot = state.rot;
@@ -55,7 +64,6 @@ pub fn quad3d_outputs(params: &Params, state: &State, reference: &Reference) -> 
     let force1 = force(law, &e_p1, &e_v1, &jet::first_order(&g_star, &p_star_dddot));
     let force_norm1 = norm(&force1);
     let r_star1 = force1 / force_norm1;
-    let (force, force_dot) = (jet::value(&force1), jet::rate(&force1));
     let (r_star, r_star_dot) = (jet::value(&r_star1), jet::rate(&r_star1));
 
     // Body-frame angular velocity (2.16), with the free rate s about the thrust axis.
@@ -64,15 +72,42 @@ pub fn quad3d_outputs(params: &Params, state: &State, reference: &Reference) -> 
         * (r.cross(&r_star) * params.k_r + r_star.cross(&r_star_dot)
             - r.cross(&dv_pv_de_v) * (force_norm1.re / params.w))
         + Vector3::z() * params.yaw_rate;
+    Chain {
+        e_p1,
+        e_v1,
+        r,
+        force1,
+        r_star1,
+        omega,
+    }
+}
+
+/// The controller from state to command, without the Lyapunov diagnostics.
+pub fn quad3d_command(params: &Params, state: &State, reference: &Reference) -> Command<f64> {
+    let c = chain(params, state, reference);
+    Command {
+        thrust: c.r.dot(&jet::value(&c.force1)),
+        omega: c.omega.into(),
+    }
+}
+
+/// The outputs of the quadcopter chain (names of `derivations/quad3d.rs`), by automatic
+/// differentiation.
+pub fn quad3d_outputs(params: &Params, state: &State, reference: &Reference) -> Outputs<f64> {
+    let law = &params.law;
+    let c = chain(params, state, reference);
+    let (e_p, e_v, r) = (jet::value(&c.e_p1), jet::value(&c.e_v1), c.r);
+    let (force, force_dot) = (jet::value(&c.force1), jet::rate(&c.force1));
+    let (r_star, r_star_dot) = (jet::value(&c.r_star1), jet::rate(&c.r_star1));
 
     // V (2.14) along the closed loop, ṙ = R S(ω) e₃, and V̇ from the closed form (2.20).
-    let r_dot = rot * omega.cross(&Vector3::z());
+    let r_dot = state.rot * c.omega.cross(&Vector3::z());
     let lyapunov1 = lyapunov(
         params,
-        &e_p1,
-        &e_v1,
+        &c.e_p1,
+        &c.e_v1,
         &jet::first_order(&r, &r_dot),
-        &r_star1,
+        &c.r_star1,
     );
     let lyapunov_dot_formula =
         law::lie_v_pv(law, &e_p, &e_v) - params.w * params.k_r * r.cross(&r_star).norm_squared();
@@ -84,7 +119,7 @@ pub fn quad3d_outputs(params: &Params, state: &State, reference: &Reference) -> 
         r_star: a(r_star),
         force_dot: a(force_dot),
         r_star_dot: a(r_star_dot),
-        omega: a(omega),
+        omega: a(c.omega),
         lyapunov: lyapunov1.re,
         lyapunov_dot: lyapunov1.eps,
         lyapunov_dot_formula,

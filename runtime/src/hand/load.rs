@@ -209,15 +209,60 @@ fn rope_torque(
         - r.cross(domega_star)
 }
 
-/// Everything the load chain computes at one state and reference.
-pub fn evaluate(params: &LoadParams, x: &LoadState, reference: &Reference<3>) -> LoadOutputs {
-    let (w_r, w_w) = (params.w_r, params.w_w);
+/// What the vehicle needs (§5.3, (5.6)): the rope tension T_l, the input τ and the force U.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoadCommand {
+    pub tension: f64,
+    pub tau: Vector3<f64>,
+    pub vehicle_force: Vector3<f64>,
+}
+
+/// The chain from the state to τ (5.6), with what the Lyapunov function needs on the way.
+struct Chain {
+    jet: ForceJet,
+    omega_star: Vector3<f64>,
+    domega_star: Vector3<f64>,
+    omega_err: Vector3<f64>,
+    tau: Vector3<f64>,
+}
+
+fn chain(params: &LoadParams, x: &LoadState, reference: &Reference<3>) -> Chain {
     let r = x.r_l;
     let jet = force_jet(params, x, reference);
     let omega_star = omega_star(params, &r, &jet);
     let domega_star = omega_star_dot(params, &r, &jet);
     let omega_err = x.omega_l - omega_star;
     let tau = rope_torque(params, &r, &omega_err, &domega_star, &jet);
+    Chain {
+        jet,
+        omega_star,
+        domega_star,
+        omega_err,
+        tau,
+    }
+}
+
+/// The controller from state to command, without the Lyapunov diagnostics.
+pub fn command(params: &LoadParams, x: &LoadState, reference: &Reference<3>) -> LoadCommand {
+    let c = chain(params, x, reference);
+    LoadCommand {
+        tension: c.jet.t_l,
+        tau: c.tau,
+        vehicle_force: vehicle_force(params, &x.r_l, &x.omega_l, c.jet.t_l, &c.tau),
+    }
+}
+
+/// Everything the load chain computes at one state and reference.
+pub fn evaluate(params: &LoadParams, x: &LoadState, reference: &Reference<3>) -> LoadOutputs {
+    let (w_r, w_w) = (params.w_r, params.w_w);
+    let r = x.r_l;
+    let Chain {
+        jet,
+        omega_star,
+        domega_star,
+        omega_err,
+        tau,
+    } = chain(params, x, reference);
 
     // (5.5) and its derivative by the chain rule, with ω̇_l = S(r_l) τ.
     let rate_err = r.cross(&omega_err);

@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::law::PositionLaw;
+use super::law::{PositionLaw, VectorSecond};
 use super::{skew, OutputValue, Reference};
 
 /// Parameters: gravity g, the rotation gain k_r (the k of (2.16)), the weight w of (2.14), the law.
@@ -80,8 +80,29 @@ pub(crate) fn lift(g: f64) -> Vector3<f64> {
     Vector3::new(0.0, 0.0, g)
 }
 
-/// Evaluate every output of Proposition 2.2 at one state and reference (yaw input s = 0).
-pub fn evaluate(params: &Quad3dParams, x: &Quad3dState, reference: &Reference<3>) -> Quad3dOutputs {
+/// What the vehicle needs: the thrust T and the body rates ω (Proposition 2.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quad3dCommand {
+    pub thrust: f64,
+    pub omega: Vector3<f64>,
+}
+
+/// The chain from the state to ω, with what the Lyapunov function needs on the way.
+struct Chain {
+    e_p: Vector3<f64>,
+    e_v: Vector3<f64>,
+    de_v: Vector3<f64>,
+    r: Vector3<f64>,
+    vpv: VectorSecond<3>,
+    u: Vector3<f64>,
+    thrust: f64,
+    r_star: Vector3<f64>,
+    du: Vector3<f64>,
+    dr_star: Vector3<f64>,
+    omega: Vector3<f64>,
+}
+
+fn chain(params: &Quad3dParams, x: &Quad3dState, reference: &Reference<3>) -> Chain {
     let law = &params.law;
     let e_p = x.p - reference.pos;
     let e_v = x.v - reference.vel;
@@ -102,22 +123,50 @@ pub fn evaluate(params: &Quad3dParams, x: &Quad3dState, reference: &Reference<3>
     let omega_inertial = params.k_r * r.cross(&r_star) + r_star.cross(&dr_star)
         - u_norm / params.w * r.cross(&vpv.d_v);
     let omega = x.rot.transpose() * omega_inertial;
+    Chain {
+        e_p,
+        e_v,
+        de_v,
+        r,
+        vpv,
+        u,
+        thrust,
+        r_star,
+        du,
+        dr_star,
+        omega,
+    }
+}
+
+/// The controller from state to command, without the Lyapunov diagnostics.
+pub fn command(params: &Quad3dParams, x: &Quad3dState, reference: &Reference<3>) -> Quad3dCommand {
+    let c = chain(params, x, reference);
+    Quad3dCommand {
+        thrust: c.thrust,
+        omega: c.omega,
+    }
+}
+
+/// Evaluate every output of Proposition 2.2 at one state and reference (yaw input s = 0).
+pub fn evaluate(params: &Quad3dParams, x: &Quad3dState, reference: &Reference<3>) -> Quad3dOutputs {
+    let c = chain(params, x, reference);
+    let (r, vpv, r_star, omega) = (c.r, &c.vpv, c.r_star, c.omega);
 
     // (2.14) and its derivative by the chain rule, with ṙ = R S(ω) e₃.
     let v = vpv.total() + params.w * (1.0 - r.dot(&r_star));
     let dr = x.rot * skew(&omega) * Vector3::z();
-    let dv =
-        vpv.d_p.dot(&e_v) + vpv.d_v.dot(&de_v) - params.w * (dr.dot(&r_star) + r.dot(&dr_star));
+    let dv = vpv.d_p.dot(&c.e_v) + vpv.d_v.dot(&c.de_v)
+        - params.w * (dr.dot(&r_star) + r.dot(&c.dr_star));
     // (2.20).
-    let dv_formula = law.vector_lie_derivative(&e_p, &e_v)
+    let dv_formula = params.law.vector_lie_derivative(&c.e_p, &c.e_v)
         - params.w * params.k_r * r.cross(&r_star).norm_squared();
 
     Quad3dOutputs {
-        u,
-        t: thrust,
+        u: c.u,
+        t: c.thrust,
         r_star,
-        du,
-        dr_star,
+        du: c.du,
+        dr_star: c.dr_star,
         omega,
         v,
         dv,

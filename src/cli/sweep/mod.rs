@@ -145,8 +145,8 @@ pub fn run(a: &SweepArgs) -> i32 {
         }
     }
     if !a.quiet {
-        println!("{markdown}");
-        println!(
+        out!("{markdown}");
+        out!(
             "{total} runs in {elapsed:.1} s on {} threads; wrote {} files and {} plots to {}",
             workers,
             written.len(),
