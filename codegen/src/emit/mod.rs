@@ -348,14 +348,52 @@ pub fn system_file(
         .flat_map(|(_, r)| r.smoothness.iter().cloned())
         .collect();
     ctx.insert("smoothness", &smooth);
-    let body: TokenStream = shared
-        .cloned()
+    ctx.insert("body", "");
+    let header = render(SYSTEM_TEMPLATE, "system.rs", &ctx)?;
+    // As text: token streams cannot cross threads.
+    let parts: Vec<String> = shared
         .into_iter()
-        .chain(modules.iter().map(|(t, _)| t.clone()))
+        .chain(modules.iter().map(|(t, _)| t))
+        .map(|t| t.to_string())
         .collect();
-    ctx.insert("body", &body.to_string());
-    let src = render(SYSTEM_TEMPLATE, "system.rs", &ctx)?;
-    pretty(&src, system)
+    let body = pretty_parts(&parts, system)?;
+    Ok(format!("{}\n{body}", header.trim_end()))
+}
+
+/// Stack of each formatting thread: syn parses and drops the emitted code recursively, as
+/// deep as its select nesting.
+const FORMAT_STACK_BYTES: usize = 256 << 20;
+
+/// Formats token streams of whole items, each on a thread of its own, and joins them in
+/// order. Parsing the emitted code into a syntax tree for prettyplease is most of the cost of
+/// regeneration, and the modules are independent.
+fn pretty_parts(parts: &[String], name: &str) -> Result<String, GenError> {
+    let format = |src: &str| -> Result<String, GenError> {
+        let file = syn::parse_file(src)
+            .map_err(|e| GenError::Template(format!("generated {name} does not parse: {e}")))?;
+        Ok(prettyplease::unparse(&file))
+    };
+    let texts: Vec<Result<String, GenError>> = std::thread::scope(|scope| {
+        let workers: Vec<_> = parts
+            .iter()
+            .map(|src| {
+                std::thread::Builder::new()
+                    .name("slung-format".into())
+                    .stack_size(FORMAT_STACK_BYTES)
+                    .spawn_scoped(scope, move || format(src))
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| match w {
+                Ok(handle) => handle.join().unwrap_or_else(|_| {
+                    Err(GenError::Internal(format!("formatting {name} panicked")))
+                }),
+                Err(e) => Err(GenError::io("starting a formatting thread", e)),
+            })
+            .collect()
+    });
+    texts.into_iter().collect()
 }
 
 /// `lib.rs` of the generated crate.
