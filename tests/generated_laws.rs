@@ -1382,7 +1382,9 @@ fn shaping_matches_hand_reference() {
 
 /// u, its first and second partials, V and L_fV against `slung_runtime::hand::law` (rule 2 is
 /// the hand-written rule 1 with k₁ = (1 − w₁k₂)/w₂ for u, and its V written out here) at random
-/// points and, for the bounded laws, next to the breakpoints (outside the ERRATA-4 corner).
+/// points and, for the bounded laws, next to the breakpoints, the ERRATA-4 corner included (both
+/// sides write Ψ without cancellation; [`psi_corner_accuracy`] checks them there against exact
+/// values).
 #[test]
 fn laws_match_hand_reference() {
     let mut results = Vec::new();
@@ -1396,9 +1398,6 @@ fn laws_match_hand_reference() {
             }
         }
         for (law, p, v) in cases {
-            if law.in_corner(p, v) {
-                continue;
-            }
             let g = law.eval(p, v);
             let h = law.hand().control(p, v);
             let pairs = [
@@ -1457,7 +1456,8 @@ fn corner_reference(k: f64, x: f64) -> (f64, f64, f64) {
 /// load 1.5 m away, approaching at just over 1 m/s), so the generated u and its v-partials must
 /// be as accurate there as elsewhere. Compared with the cancellation-free [`corner_reference`]
 /// at distances x = 0.3 … 1e-9 (and mirrored, u(−p, −v) = −u(p, v)): f64 to 1e-6, f32 to 1e-3,
-/// both relative to max(1, |x|) like the rest of the file. The table of errors is printed.
+/// both relative to max(1, |x|) like the rest of the file; the hand-written reference to 1e-10
+/// too. The table of errors is printed.
 #[test]
 fn psi_corner_accuracy() {
     let mut results = Vec::new();
@@ -1470,6 +1470,7 @@ fn psi_corner_accuracy() {
             let title = |prec: &str| format!("corner {prec} bounded_{} k={k}", set.name());
             let mut in_f64 = Check::new(title("f64"), FD_TOL);
             let mut in_f32 = Check::new(title("f32"), F32_TOL);
+            let mut by_hand = Check::new(title("hand"), HAND_TOL);
             for p in [1.6, 4.0, 50.0] {
                 for x in distances {
                     // mirror = −1: the point (−p, 1 + x), where u and d²u/dv² change sign and
@@ -1483,6 +1484,14 @@ fn psi_corner_accuracy() {
                         let g32 = law.rounded_to_f32().eval_f32(mirror * p, v32);
                         let k32 = f64::from(k as f32);
                         check_corner_point(&mut in_f32, k32, -1.0 - mirror * v32, mirror, &g32, p);
+                        let h = law.hand().control(mirror * p, v);
+                        let h = LawOut {
+                            u: h.value,
+                            du_dv: h.d_v,
+                            d2u_dv2: h.d_vv,
+                            ..g
+                        };
+                        check_corner_point(&mut by_hand, k, x, mirror, &h, p);
                     }
                 }
             }
@@ -1491,6 +1500,7 @@ fn psi_corner_accuracy() {
             }
             results.push(in_f64.report());
             results.push(in_f32.report());
+            results.push(by_hand.report());
         }
     }
     assert_all(results);

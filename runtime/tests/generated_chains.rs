@@ -22,9 +22,9 @@
 //!    equals the thesis's closed form (`lyapunov_dot_formula`, (2.12), (2.20), (5.7)) to 1e-9
 //!    relative to max(1, |closed form|): the test that the backstepping chain is right.
 //! 3. **The hand-written reference** `slung_runtime::hand`: every output equal to 1e-10 relative
-//!    to max(1, |hand value|) (componentwise max over a vector output), except in the corner of
-//!    ERRATA item 4 where the hand reference itself loses digits ([`HAND_CORNER`]). The hand
-//!    quad3d has no yaw input: its ω is compared with the generated ω − s e₃.
+//!    to max(1, |hand value|) (componentwise max over a vector output), the corner of ERRATA
+//!    item 4 included and also reported apart ([`HAND_CORNER`]). The hand quad3d has no yaw
+//!    input: its ω is compared with the generated ω − s e₃.
 //!
 //! Also: the typed wrappers `slung_runtime::{quad2d, quad3d, load}::Controller::evaluate` return
 //! exactly the outputs of the direct call.
@@ -63,24 +63,13 @@ const FD_MAX_HALVINGS: usize = 30;
 /// Rounding allowance of a central difference, in units of ε·max|F±|/h (see [`fd_error`]).
 const FD_ROUNDING_ULPS: f64 = 10.0;
 
-/// The hand comparison leaves out the states in the corner of ERRATA item 4: some |e_v,i| > 1
-/// with |Ω(e_v,i) + σ(e_p,i)| < HAND_CORNER (e_v,i → ±1 from outside while σ(e_p,i) → ∓1, i.e.
-/// |e_p,i| near or beyond 3/2). There `hand::psi` computes Ψ = (e_v + σ)/(Ω + σ) as a ratio of two
-/// small numbers, Ω(e_v) from the polynomial of §4.2, so its Ψ carries an absolute error of
-/// ~ε/|Ω + σ| and its k-th derivatives ~ε/|Ω + σ|^(k+1). Measured (20000 states per
-/// combination), the worst hand-vs-generated error of U̇ (quadcopters) and Ü_l (load) by
-/// d = |Ω + σ|:
-///
-/// | d        | < 1e-4 | < 1e-3 | < 1e-2 | < 3e-2 | < 5e-2  | < 0.1   | ≥ 0.1   |
-/// |----------|--------|--------|--------|--------|---------|---------|---------|
-/// | quad U̇   |        | 4e-8   | 4e-10  | 2e-12  | 6e-13   | 2e-13   | 8e-14   |
-/// | load Ü_l | 1      | 3e-4   | 2e-6   | 3e-9   | 3e-10   | 9e-11   | 1e-11   |
-///
-/// (at d = 7e-6 the hand Ü_l,x is −74.1, the generated −0.665). The generated chain writes
-/// Ψ = 1/(1 + (Ω(e_v) − e_v)/(e_v + σ)) with Ω(e_v) − e_v = ±(|e_v| − 1)⁴/24 formed without
-/// cancellation, and the finite differences, which do run in the corner, agree with it (the
-/// "FD, corner states" line). So the hand reference is what is wrong there: its worst
-/// disagreement in the corner is printed, not asserted.
+/// States in the corner of ERRATA item 4 — some |e_v,i| > 1 with |Ω(e_v,i) + σ(e_p,i)| <
+/// HAND_CORNER (e_v,i → ±1 from outside while σ(e_p,i) → ∓1) — are checked like the others and
+/// also reported on lines of their own. There the printed Ψ = (e_v + σ)/(Ω + σ) is a ratio of
+/// two small numbers whose derivatives cancel catastrophically (an earlier hand reference that
+/// used it was off by up to 100 % in Ü_l at |Ω + σ| = 7e-6); the generated chain and
+/// `hand::psi` both write Ψ = 1/(1 + (Ω(e_v) − e_v)/(e_v + σ)) with Ω(e_v) − e_v formed without
+/// cancellation, and agree there to ~1e-13.
 const HAND_CORNER: f64 = 0.1;
 
 /// Breakpoint neighbourhood of the near-breakpoint states.
@@ -1276,9 +1265,9 @@ fn run<C: Chain>(law_index: usize, seed: u64) {
     let mut lyap = Stat::new("dV = dV formula", LYAPUNOV_TOL);
     let mut hand_stats: Vec<Stat> = Vec::new();
     let mut wrapper = Stat::new("wrapper = generated", 0.0);
-    // Report only: the ERRATA-4 corner (see HAND_CORNER).
-    let mut fd_corner = Stat::new("FD, corner states", f64::INFINITY);
-    let mut hand_corner = Stat::new("hand, corner states", f64::INFINITY);
+    // The ERRATA-4 corner on lines of its own (see HAND_CORNER).
+    let mut fd_corner = Stat::new("FD, corner states", FD_TOL);
+    let mut hand_corner = Stat::new("hand, corner states", HAND_TOL);
     let mut kinds = [0usize; 4];
     let mut samples = 0;
     while fd.iter().map(|s| s.count).min().unwrap() < SAMPLES || samples < SAMPLES {
@@ -1387,11 +1376,10 @@ fn run<C: Chain>(law_index: usize, seed: u64) {
                     at()
                 )
             };
-            if corner >= HAND_CORNER {
-                stat.add(e, e, describe);
-            } else if worse(e, hand_worst_here.0) {
+            if corner < HAND_CORNER && worse(e, hand_worst_here.0) {
                 hand_worst_here = (e, describe());
             }
+            stat.add(e, e, describe);
         }
         if corner < HAND_CORNER {
             let (e, where_) = hand_worst_here;

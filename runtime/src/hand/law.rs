@@ -172,6 +172,10 @@ fn bounded_lyapunov(k: f64, shaping: Shaping, p: f64, v: f64) -> Second {
 
 /// Ψ(p, v) = 1 for |v| ≤ 1, (v + σ(p))/(Ω(v) + σ(p)) otherwise (§4.1 with ERRATA item 1:
 /// the printed cases are swapped), with its partials.
+///
+/// Written as Ψ = 1/(1 + r), r = E/N with N = v + σ(p) and E = Ω(v) − v formed directly: near
+/// the corner of ERRATA item 4 (σ = ∓1, v → ±1) N and Ω + σ both vanish and the printed
+/// ratio's derivatives cancel catastrophically, while r and its derivatives do not.
 pub fn psi(shaping: Shaping, p: f64, v: f64) -> Second {
     if v.abs() <= 1.0 {
         return Second {
@@ -180,22 +184,28 @@ pub fn psi(shaping: Shaping, p: f64, v: f64) -> Second {
         };
     }
     let sigma = shaping.sigma(p);
-    let omega = shaping.omega(v);
-    // Ψ = N/D with N = v + σ(p), D = Ω(v) + σ(p); from DΨ = N:
-    // Ψ_x = (N_x − ΨD_x)/D, Ψ_xy = (N_xy − Ψ_y D_x − Ψ_x D_y − ΨD_xy)/D.
-    let den = omega.value + sigma.value;
-    let value = (v + sigma.value) / den;
-    let (n_p, n_v, n_pp) = (sigma.d1, 1.0, sigma.d2);
-    let (d_p, d_v, d_pp, d_vv) = (sigma.d1, omega.d1, sigma.d2, omega.d2);
-    let psi_p = (n_p - value * d_p) / den;
-    let psi_v = (n_v - value * d_v) / den;
+    let excess = shaping.omega_excess(v);
+    // N_v = 1, N_pv = N_vv = 0; E depends on v alone.
+    let n = v + sigma.value;
+    let (n_p, n_pp) = (sigma.d1, sigma.d2);
+    let (e_v, e_vv) = (excess.d1, excess.d2);
+    // From N r = E: r_x = (E_x − r N_x)/N, r_xy = (E_xy − r_x N_y − r_y N_x − r N_xy)/N.
+    let r = excess.value / n;
+    let r_p = -r * n_p / n;
+    let r_v = (e_v - r) / n;
+    let r_pp = (-2.0 * r_p * n_p - r * n_pp) / n;
+    let r_pv = (-r_p - r_v * n_p) / n;
+    let r_vv = (e_vv - 2.0 * r_v) / n;
+    // Ψ = 1/(1 + r): Ψ_x = −Ψ² r_x, Ψ_xy = 2Ψ³ r_x r_y − Ψ² r_xy.
+    let value = 1.0 / (1.0 + r);
+    let (sq, cube) = (value * value, value * value * value);
     Second {
         value,
-        d_p: psi_p,
-        d_v: psi_v,
-        d_pp: (n_pp - 2.0 * psi_p * d_p - value * d_pp) / den,
-        d_pv: (-psi_v * d_p - psi_p * d_v) / den,
-        d_vv: (-2.0 * psi_v * d_v - value * d_vv) / den,
+        d_p: -sq * r_p,
+        d_v: -sq * r_v,
+        d_pp: 2.0 * cube * r_p * r_p - sq * r_pp,
+        d_pv: 2.0 * cube * r_p * r_v - sq * r_pv,
+        d_vv: 2.0 * cube * r_v * r_v - sq * r_vv,
     }
 }
 

@@ -95,6 +95,11 @@ impl Shaping {
     pub fn omega(self, s: f64) -> Derivs3 {
         omega_1(s)
     }
+
+    /// Ω(s) − s and its derivatives, formed without cancellation (Ω = Ω₁ in every set).
+    pub fn omega_excess(self, s: f64) -> Derivs3 {
+        omega_1_excess(s)
+    }
 }
 
 /// σ of §4.2: s on [−½, ½], ½s⁴ − 2s³ + (9/4)s² + 5/32 on (½, 3/2], 1 beyond; odd.
@@ -220,6 +225,37 @@ pub fn omega_1(s: f64) -> Derivs3 {
         Derivs3 {
             value: (4.0 * a.powi(3) - 18.0 * a * a + 52.0 * a - 15.0) / 24.0,
             d1: (13.0 - 9.0 * a + 3.0 * a * a) / 6.0,
+            d2: a - 1.5,
+            d3: 1.0,
+        }
+    };
+    d.odd_at(s)
+}
+
+/// Ω₁(s) − s and its derivatives: 0 on [−1, 1], (|s| − 1)⁴/24 on (1, 2] (the quartic of
+/// [`omega_1`] is s + (s − 1)⁴/24 there), (4|s|³ − 18s² + 28|s| − 15)/24 beyond; odd. Near
+/// |s| = 1 this is tiny, and subtracting s from Ω₁ would leave only rounding (ERRATA item 4).
+pub fn omega_1_excess(s: f64) -> Derivs3 {
+    let a = s.abs();
+    let d = if a <= 1.0 {
+        Derivs3 {
+            value: 0.0,
+            d1: 0.0,
+            d2: 0.0,
+            d3: 0.0,
+        }
+    } else if a <= 2.0 {
+        let b = a - 1.0;
+        Derivs3 {
+            value: b.powi(4) / 24.0,
+            d1: b.powi(3) / 6.0,
+            d2: 0.5 * b * b,
+            d3: b,
+        }
+    } else {
+        Derivs3 {
+            value: (4.0 * a.powi(3) - 18.0 * a * a + 28.0 * a - 15.0) / 24.0,
+            d1: (3.0 * a * a - 9.0 * a + 7.0) / 6.0,
             d2: a - 1.5,
             d3: 1.0,
         }
