@@ -17,9 +17,12 @@
 //! (`cargo test -p slung-runtime --test dual_chains -- --nocapture`). The ignored test
 //! `time_per_call` prints a rough time per call (`--release -- --ignored --nocapture`).
 
-use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+mod common;
+
+use common::{random_law, Rng, LAW_NAMES};
+use nalgebra::Vector3;
 use slung_runtime::dual;
-use slung_runtime::{load, quad3d, PositionLaw, Shaping};
+use slung_runtime::{load, quad3d, PositionLaw};
 
 const SAMPLES: usize = 2000;
 const GENERATED_TOL: f64 = 1e-10;
@@ -33,83 +36,6 @@ const NEAR: f64 = 1e-3;
 // ---------------------------------------------------------------------------------------------
 // Random states
 // ---------------------------------------------------------------------------------------------
-
-/// xorshift64*.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.unit()
-    }
-    fn pick(&mut self, xs: &[f64]) -> f64 {
-        xs[(self.next_u64() % xs.len() as u64) as usize]
-    }
-    fn gauss(&mut self) -> f64 {
-        let u1 = 1.0 - self.unit();
-        let u2 = self.unit();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-    fn unit_vec(&mut self) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(self.gauss(), self.gauss(), self.gauss());
-            if v.norm() > 1e-3 {
-                return v.normalize();
-            }
-        }
-    }
-    fn box_vec(&mut self, a: f64) -> Vector3<f64> {
-        Vector3::new(
-            self.uniform(-a, a),
-            self.uniform(-a, a),
-            self.uniform(-a, a),
-        )
-    }
-    fn rotation(&mut self) -> Matrix3<f64> {
-        let q = Quaternion::new(self.gauss(), self.gauss(), self.gauss(), self.gauss());
-        UnitQuaternion::from_quaternion(q)
-            .to_rotation_matrix()
-            .into_inner()
-    }
-}
-
-const LAW_NAMES: [&str; 4] = ["linear", "bounded_thesis", "bounded_smooth", "bounded_c3"];
-
-/// Law number `i` of [`LAW_NAMES`] with random gains (4k₁ > k₂², rule 1 of §3.2).
-fn random_law(rng: &mut Rng, i: usize) -> PositionLaw {
-    let k1 = rng.uniform(0.3, 5.0);
-    let k2 = rng.uniform(0.2, 0.98) * 2.0 * k1.sqrt();
-    let k = rng.uniform(0.3, 3.0);
-    match i {
-        0 => PositionLaw::Linear { k1, k2 },
-        1 => PositionLaw::Bounded {
-            k,
-            shaping: Shaping::Thesis,
-        },
-        2 => PositionLaw::Bounded {
-            k,
-            shaping: Shaping::Smooth,
-        },
-        _ => PositionLaw::Bounded {
-            k,
-            shaping: Shaping::C3,
-        },
-    }
-}
 
 const SIGMA_BREAKS: [f64; 4] = [-1.5, -0.5, 0.5, 1.5];
 const OMEGA_BREAKS: [f64; 4] = [-2.0, -1.0, 1.0, 2.0];

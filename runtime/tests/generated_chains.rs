@@ -34,7 +34,10 @@
 //! --nocapture`). `SAMPLES` states per combination: 5000 in debug builds (a few seconds), 20000
 //! with `--release`.
 
-use nalgebra::{Quaternion, Rotation3, SVector, UnitQuaternion, Vector2, Vector3};
+mod common;
+
+use common::{random_law, Rng, LAW_NAMES};
+use nalgebra::{Rotation3, SVector, Vector2, Vector3};
 use slung_generated::{load as gl, quad2d as g2, quad3d as g3};
 use slung_runtime::hand::{
     self, LoadParams, LoadState, PositionLaw, Quad2dParams, Quad2dState, Quad3dParams, Quad3dState,
@@ -82,79 +85,18 @@ const MIN_FORCE: f64 = 1.0;
 const MAX_EP: f64 = 50.0;
 const MAX_EV: f64 = 20.0;
 
-const LAW_NAMES: [&str; 4] = ["linear", "bounded_thesis", "bounded_smooth", "bounded_c3"];
-
 // ---------------------------------------------------------------------------------------------
 // Random numbers
 // ---------------------------------------------------------------------------------------------
 
-/// xorshift64* with a few distributions.
-struct Rng(u64);
-
+/// Arrays for the generated code's row-major state.
 impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.unit()
-    }
-    fn sign(&mut self) -> f64 {
-        if self.unit() < 0.5 {
-            -1.0
-        } else {
-            1.0
-        }
-    }
-    fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
-        xs[(self.next_u64() % xs.len() as u64) as usize]
-    }
-    fn gauss(&mut self) -> f64 {
-        let u1 = 1.0 - self.unit();
-        let u2 = self.unit();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-    fn unit_vec<const N: usize>(&mut self) -> SVector<f64, N> {
-        loop {
-            let v = SVector::<f64, N>::from_fn(|_, _| self.gauss());
-            let n = v.norm();
-            if n > 1e-3 {
-                return v / n;
-            }
-        }
-    }
     fn box_arr<const N: usize>(&mut self, a: f64) -> [f64; N] {
         std::array::from_fn(|_| self.uniform(-a, a))
     }
-    fn rotation(&mut self) -> [f64; 9] {
-        let q = Quaternion::new(self.gauss(), self.gauss(), self.gauss(), self.gauss());
-        let m = UnitQuaternion::from_quaternion(q).to_rotation_matrix();
+    fn rotation_rows(&mut self) -> [f64; 9] {
+        let m = self.rotation();
         std::array::from_fn(|k| m[(k / 3, k % 3)])
-    }
-}
-
-/// A law of kind `i` of [`LAW_NAMES`] with random gains (4k1 > k2² for rule 1 of §3.2).
-fn random_law(rng: &mut Rng, i: usize) -> PositionLaw {
-    let k1 = rng.uniform(0.3, 5.0);
-    let k2 = rng.uniform(0.2, 0.98) * 2.0 * k1.sqrt();
-    let k = rng.uniform(0.3, 3.0);
-    let bounded = |shaping| PositionLaw::Bounded { k, shaping };
-    match i {
-        0 => PositionLaw::Linear { k1, k2 },
-        1 => bounded(Shaping::Thesis),
-        2 => bounded(Shaping::Smooth),
-        _ => bounded(Shaping::C3),
     }
 }
 
@@ -574,7 +516,7 @@ impl Chain for Quad3d {
         let x = g3::State {
             p: add(&jet[0], &e_p),
             v: add(&jet[1], &e_v),
-            rot: rng.rotation(),
+            rot: rng.rotation_rows(),
         };
         (c, x, jet, kind)
     }

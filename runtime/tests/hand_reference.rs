@@ -2,9 +2,12 @@
 //! reference cases, the Lyapunov identities, finite differences along the closed loop, and the
 //! shaping functions.
 
+mod common;
+
+use common::{random_law, Rng, LAW_NAMES};
 use std::path::Path;
 
-use nalgebra::{Matrix3, Rotation3, SVector, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{Matrix3, Rotation3, SVector, Vector2, Vector3};
 use serde_json::Value;
 use slung_runtime::hand::{
     law, load, quad2d, quad3d, shaping, LoadOutputs, LoadParams, LoadState, OutputValue,
@@ -16,42 +19,7 @@ use slung_runtime::hand::{
 // Helpers
 // ---------------------------------------------------------------------------------------------
 
-/// xorshift64* with a few distributions.
-struct Rng(u64);
-
 impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn next_u64(&mut self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 12;
-        x ^= x << 25;
-        x ^= x >> 27;
-        self.0 = x;
-        x.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.unit()
-    }
-    fn gauss(&mut self) -> f64 {
-        let u1 = 1.0 - self.unit();
-        let u2 = self.unit();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-    }
-    fn unit_vec<const N: usize>(&mut self) -> SVector<f64, N> {
-        loop {
-            let v = SVector::<f64, N>::from_fn(|_, _| self.gauss());
-            let n = v.norm();
-            if n > 1e-3 {
-                return v / n;
-            }
-        }
-    }
     /// A vector with norm up to `max`, spread so that small and large errors both occur.
     fn error_vec<const N: usize>(&mut self, max: f64) -> SVector<f64, N> {
         if self.unit() < 0.4 {
@@ -60,15 +28,6 @@ impl Rng {
         } else {
             self.unit_vec::<N>() * (max * self.unit())
         }
-    }
-    fn box_vec<const N: usize>(&mut self, a: f64) -> SVector<f64, N> {
-        SVector::<f64, N>::from_fn(|_, _| self.uniform(-a, a))
-    }
-    fn rotation(&mut self) -> Matrix3<f64> {
-        let q = nalgebra::Quaternion::new(self.gauss(), self.gauss(), self.gauss(), self.gauss());
-        UnitQuaternion::from_quaternion(q)
-            .to_rotation_matrix()
-            .into_inner()
     }
 }
 
@@ -128,23 +87,6 @@ impl Worst {
             tol,
             self.at
         );
-    }
-}
-
-/// The laws under test, in this order.
-const LAW_NAMES: [&str; 4] = ["linear", "bounded_thesis", "bounded_smooth", "bounded_c3"];
-
-/// Law number `i` of [`LAW_NAMES`] with random gains (4k1 > k2² for rule 1 of §3.2).
-fn law_by_index(rng: &mut Rng, i: usize) -> PositionLaw {
-    let k1 = rng.uniform(0.3, 5.0);
-    let k2 = rng.uniform(0.2, 0.98) * 2.0 * k1.sqrt();
-    let k = rng.uniform(0.3, 3.0);
-    let bounded = |shaping| PositionLaw::Bounded { k, shaping };
-    match i {
-        0 => PositionLaw::Linear { k1, k2 },
-        1 => bounded(Shaping::Thesis),
-        2 => bounded(Shaping::Smooth),
-        _ => bounded(Shaping::C3),
     }
 }
 
@@ -410,7 +352,7 @@ fn quad2d_lyapunov_identity() {
     for (li, name) in LAW_NAMES.iter().enumerate() {
         let mut worst = Worst::new(format!("quad2d {name} dV = dV_formula"));
         for _ in 0..IDENTITY_SAMPLES {
-            let law = law_by_index(&mut rng, li);
+            let law = random_law(&mut rng, li);
             let (params, x, reference) = random_quad2d(&mut rng, law);
             let out = quad2d::evaluate(&params, &x, &reference);
             worst.add(scalar_err(out.dv, out.dv_formula), || {
@@ -427,7 +369,7 @@ fn quad3d_lyapunov_identity() {
     for (li, name) in LAW_NAMES.iter().enumerate() {
         let mut worst = Worst::new(format!("quad3d {name} dV = dV_formula"));
         for _ in 0..IDENTITY_SAMPLES {
-            let law = law_by_index(&mut rng, li);
+            let law = random_law(&mut rng, li);
             let (params, x, reference) = random_quad3d(&mut rng, law);
             let out = quad3d::evaluate(&params, &x, &reference);
             worst.add(scalar_err(out.dv, out.dv_formula), || {
@@ -444,7 +386,7 @@ fn load_lyapunov_identity() {
     for (li, name) in LAW_NAMES.iter().enumerate() {
         let mut worst = Worst::new(format!("load {name} dV = dV_formula"));
         for _ in 0..IDENTITY_SAMPLES {
-            let law = law_by_index(&mut rng, li);
+            let law = random_law(&mut rng, li);
             let (params, x, reference) = random_load(&mut rng, law);
             let out = load::evaluate(&params, &x, &reference);
             worst.add(scalar_err(out.dv, out.dv_formula), || {
@@ -516,7 +458,7 @@ fn quad2d_finite_differences() {
         let mut dr = Worst::new(format!("quad2d {name} FD dr_star"));
         let mut dv = Worst::new(format!("quad2d {name} FD dV"));
         for _ in 0..FD_SAMPLES {
-            let law = law_by_index(&mut rng, li);
+            let law = random_law(&mut rng, li);
             let (params, x, reference) = random_quad2d(&mut rng, law);
             let out = quad2d::evaluate(&params, &x, &reference);
             let h = fd_step(out.omega);
@@ -559,7 +501,7 @@ fn quad3d_finite_differences() {
         let mut dr = Worst::new(format!("quad3d {name} FD dr_star"));
         let mut dv = Worst::new(format!("quad3d {name} FD dV"));
         for _ in 0..FD_SAMPLES {
-            let law = law_by_index(&mut rng, li);
+            let law = random_law(&mut rng, li);
             let (params, x, reference) = random_quad3d(&mut rng, law);
             let out = quad3d::evaluate(&params, &x, &reference);
             let h = fd_step(out.omega.norm());
@@ -600,7 +542,7 @@ fn load_finite_differences() {
             .map(|q| Worst::new(format!("load {name} FD {q}")))
             .collect();
         for _ in 0..FD_SAMPLES {
-            let law = law_by_index(&mut rng, li);
+            let law = random_law(&mut rng, li);
             let (params, x, reference) = random_load(&mut rng, law);
             let out = load::evaluate(&params, &x, &reference);
             let h = fd_step(x.omega_l.norm());
@@ -635,7 +577,7 @@ fn load_vehicle_force_matches_two_body_model() {
     let mut worst_len = Worst::new("load vehicle force: rope length kept");
     let mut worst_rate = Worst::new("load vehicle force: S(r)(p̈ − p̈_l)/L = S(r)τ");
     for i in 0..IDENTITY_SAMPLES {
-        let law = law_by_index(&mut rng, i % 4);
+        let law = random_law(&mut rng, i % 4);
         let (params, x, reference) = random_load(&mut rng, law);
         let out = load::evaluate(&params, &x, &reference);
         let (m, len) = (params.m, params.rope_len);
@@ -677,7 +619,7 @@ fn law_partials_match_finite_differences() {
     for (li, name) in LAW_NAMES.iter().enumerate() {
         let mut worst = Worst::new(format!("{name} partials of u and V (FD)"));
         for _ in 0..3000 {
-            let law = law_by_index(&mut rng, li);
+            let law = random_law(&mut rng, li);
             let (p, v) = if rng.unit() < 0.7 {
                 (rng.uniform(-3.0, 3.0), rng.uniform(-4.0, 4.0))
             } else {
@@ -717,7 +659,7 @@ fn law_lie_derivative_identity() {
     for (li, name) in LAW_NAMES.iter().enumerate() {
         let mut worst = Worst::new(format!("{name} L_fV closed form"));
         for _ in 0..5000 {
-            let law = law_by_index(&mut rng, li);
+            let law = random_law(&mut rng, li);
             let p = rng.uniform(-50.0, 50.0) * rng.unit().powi(2);
             let v = rng.uniform(-20.0, 20.0) * rng.unit().powi(2);
             worst.add(
