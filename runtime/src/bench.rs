@@ -556,39 +556,49 @@ pub fn time_ns(n: usize, per_trial: Duration, trials: usize, f: impl Fn(usize) -
         results.push(start.elapsed().as_nanos() as f64 / calls as f64);
     }
     black_box(sink);
-    results.sort_by(f64::total_cmp);
-    results[results.len() / 2]
+    median(results)
 }
 
-/// ns/call of each implementation on one case, measured in one run on the same inputs.
+/// ns/call of each implementation on one case, measured in one run on the same inputs, and the
+/// ratios of generated f64 to the others.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Timing {
     pub generated_f64: f64,
     pub generated_f32: f64,
     pub hand: f64,
     pub num_dual: f64,
+    /// Median over rounds of generated f64 / hand within the round.
+    pub generated_over_hand: f64,
+    /// Median over rounds of generated f64 / num-dual within the round.
+    pub generated_over_num_dual: f64,
 }
 
-/// Measures every implementation, interleaving them trial by trial so that machine noise hits
-/// all sides alike.
+/// Measures every implementation in rounds: each round times each side once, back to back, so
+/// that machine noise hits all sides alike. Times are medians over rounds; each ratio is the
+/// median of the ratios within a round, which a slow stretch of the machine shared by the two
+/// sides of a round does not move.
 pub fn measure(case: Case, timed: Timed, per_trial: Duration, trials: usize) -> Timing {
     let p = Prepared::new(case, timed, 64);
     let n = p.len();
     let mut t = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
-    for _ in 0..trials {
+    for _ in 0..trials.max(1) {
         t[0].push(time_ns(n, per_trial, 1, |i| p.generated_f64(i)));
         t[1].push(time_ns(n, per_trial, 1, |i| p.generated_f32(i)));
         t[2].push(time_ns(n, per_trial, 1, |i| p.hand(i)));
         t[3].push(time_ns(n, per_trial, 1, |i| p.num_dual(i)));
     }
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
+    let ratios = |k: usize| -> Vec<f64> { t[0].iter().zip(&t[k]).map(|(g, o)| g / o).collect() };
     Timing {
-        generated_f64: median(&mut t[0]),
-        generated_f32: median(&mut t[1]),
-        hand: median(&mut t[2]),
-        num_dual: median(&mut t[3]),
+        generated_over_hand: median(ratios(2)),
+        generated_over_num_dual: median(ratios(3)),
+        generated_f64: median(t[0].clone()),
+        generated_f32: median(t[1].clone()),
+        hand: median(t[2].clone()),
+        num_dual: median(t[3].clone()),
     }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }

@@ -12,10 +12,10 @@ pub struct BenchArgs {
     #[arg(long)]
     pub json: bool,
     /// Milliseconds per trial of each implementation.
-    #[arg(long, default_value_t = 60)]
+    #[arg(long, default_value_t = 20)]
     pub trial_ms: u64,
-    /// Trials per implementation (the median is reported).
-    #[arg(long, default_value_t = 9)]
+    /// Rounds, each timing every implementation once (medians are reported).
+    #[arg(long, default_value_t = 25)]
     pub trials: usize,
     /// What every implementation computes per call.
     #[arg(long, value_enum, default_value_t = Outputs::Command)]
@@ -83,8 +83,8 @@ pub fn run(a: &BenchArgs) -> i32 {
             t.generated_f32,
             t.hand,
             t.num_dual,
-            t.generated_f64 / t.hand,
-            t.generated_f64 / t.num_dual,
+            t.generated_over_hand,
+            t.generated_over_num_dual,
             c.operations(a.outputs.timed())
         );
     }
@@ -93,7 +93,7 @@ pub fn run(a: &BenchArgs) -> i32 {
         Outputs::All => "every output, V and V̇ included",
     };
     out!(
-        "(ns per call, {what}; median of {} trials of {} ms each)",
+        "(ns per call, {what}; medians of {} rounds of {} ms per implementation, ratios within a round)",
         a.trials,
         a.trial_ms
     );

@@ -173,9 +173,10 @@ fn bounded_lyapunov(k: f64, shaping: Shaping, p: f64, v: f64) -> Second {
 /// Ψ(p, v) = 1 for |v| ≤ 1, (v + σ(p))/(Ω(v) + σ(p)) otherwise (§4.1 with ERRATA item 1:
 /// the printed cases are swapped), with its partials.
 ///
-/// Written as Ψ = 1/(1 + r), r = E/N with N = v + σ(p) and E = Ω(v) − v formed directly: near
-/// the corner of ERRATA item 4 (σ = ∓1, v → ±1) N and Ω + σ both vanish and the printed
-/// ratio's derivatives cancel catastrophically, while r and its derivatives do not.
+/// Near the corner of ERRATA item 4 (σ = ∓1, v → ±1) numerator and denominator both vanish and
+/// the printed quotient rule cancels catastrophically (1 − ΨΩ′ with Ψ, Ω′ → 1). Written in
+/// N = v + σ, E = Ω(v) − v formed directly and D = N + E (N and E have the sign of v there), with
+/// 1 − Ψ = E/D, nothing cancels.
 pub fn psi(shaping: Shaping, p: f64, v: f64) -> Second {
     if v.abs() <= 1.0 {
         return Second {
@@ -185,27 +186,23 @@ pub fn psi(shaping: Shaping, p: f64, v: f64) -> Second {
     }
     let sigma = shaping.sigma(p);
     let excess = shaping.omega_excess(v);
-    // N_v = 1, N_pv = N_vv = 0; E depends on v alone.
     let n = v + sigma.value;
-    let (n_p, n_pp) = (sigma.d1, sigma.d2);
-    let (e_v, e_vv) = (excess.d1, excess.d2);
-    // From N r = E: r_x = (E_x − r N_x)/N, r_xy = (E_xy − r_x N_y − r_y N_x − r N_xy)/N.
-    let r = excess.value / n;
-    let r_p = -r * n_p / n;
-    let r_v = (e_v - r) / n;
-    let r_pp = (-2.0 * r_p * n_p - r * n_pp) / n;
-    let r_pv = (-r_p - r_v * n_p) / n;
-    let r_vv = (e_vv - 2.0 * r_v) / n;
-    // Ψ = 1/(1 + r): Ψ_x = −Ψ² r_x, Ψ_xy = 2Ψ³ r_x r_y − Ψ² r_xy.
-    let value = 1.0 / (1.0 + r);
-    let (sq, cube) = (value * value, value * value * value);
+    let inv_d = 1.0 / (n + excess.value);
+    let value = n * inv_d;
+    let one_minus = excess.value * inv_d;
+    // D_p = N_p = σ′, D_pp = N_pp = σ″, N_v = 1, D_v = 1 + E′, D_vv = E″, N_pv = D_pv = 0;
+    // Ψ_x = (N_x − ΨD_x)/D, Ψ_xy = (N_xy − Ψ_y D_x − Ψ_x D_y − ΨD_xy)/D.
+    let (s1, s2) = (sigma.d1, sigma.d2);
+    let d_v = 1.0 + excess.d1;
+    let psi_p = s1 * one_minus * inv_d;
+    let psi_v = (one_minus - value * excess.d1) * inv_d;
     Second {
         value,
-        d_p: -sq * r_p,
-        d_v: -sq * r_v,
-        d_pp: 2.0 * cube * r_p * r_p - sq * r_pp,
-        d_pv: 2.0 * cube * r_p * r_v - sq * r_pv,
-        d_vv: 2.0 * cube * r_v * r_v - sq * r_vv,
+        d_p: psi_p,
+        d_v: psi_v,
+        d_pp: (s2 * one_minus - 2.0 * psi_p * s1) * inv_d,
+        d_pv: (-psi_v * s1 - psi_p * d_v) * inv_d,
+        d_vv: (-2.0 * psi_v * d_v - value * excess.d2) * inv_d,
     }
 }
 
