@@ -14,9 +14,9 @@
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `double_integrator::linear` | 7 | 19 | 2 | 4 | 0 | 0 | 0 | 32 | 66 |
 //! | `double_integrator::linear_rule2` | 10 | 24 | 1 | 4 | 0 | 0 | 0 | 39 | 79 |
-//! | `double_integrator::bounded_thesis` | 145 | 278 | 3 | 20 | 0 | 0 | 78 | 524 | 50310 |
-//! | `double_integrator::bounded_smooth` | 98 | 196 | 5 | 10 | 2 | 0 | 26 | 337 | 20132 |
-//! | `double_integrator::bounded_c3` | 181 | 355 | 3 | 22 | 0 | 0 | 78 | 639 | 75716 |
+//! | `double_integrator::bounded_thesis` | 145 | 278 | 3 | 20 | 0 | 0 | 50 | 496 | 50310 |
+//! | `double_integrator::bounded_smooth` | 98 | 196 | 5 | 10 | 2 | 0 | 22 | 333 | 20132 |
+//! | `double_integrator::bounded_c3` | 181 | 355 | 3 | 22 | 0 | 0 | 50 | 611 | 75716 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -325,1707 +325,1483 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 524;
+    pub const OPERATIONS: usize = 496;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let c0: bool = state.p < -1.5;
-        let c1: bool = state.p < -0.5;
-        let t0 = -1.5 - state.p;
-        let t1 = t0 * t0;
-        let t2 = t0 * t1;
-        let c2: bool = state.p <= 0.5;
-        let c3: bool = state.p <= 1.5;
-        let t3 = state.p + -1.5;
-        let t4 = t3 * t3;
-        let t5 = t3 * t4;
-        let t6: f64 = if c0 {
-            -1.0
+        let c0: bool = state.v < -2.0;
+        let t0 = state.v * state.v;
+        let t1 = state.v * t0;
+        let t2 = 4.0 * t1;
+        let t3 = 28.0 * state.v;
+        let c1: bool = state.v < -1.0;
+        let t4 = state.v + 1.0;
+        let t5 = t4 * t4;
+        let c2: bool = state.v <= 1.0;
+        let c3: bool = state.v <= 2.0;
+        let t6 = state.v + -1.0;
+        let t7 = t6 * t6;
+        let t8 = 12.0 * t0;
+        let (t41, t42): (f64, f64) = if c0 {
+            let t9 = 18.0 * t0;
+            let t10 = t2 + t9;
+            let t11 = t10 + t3;
+            let t12 = 15.0 + t11;
+            let t13 = 0.041666666666666664 * t12;
+            let t14 = 36.0 * state.v;
+            let t15 = t8 + t14;
+            let t16 = 28.0 + t15;
+            let t17 = 0.041666666666666664 * t16;
+            (t13, t17)
         } else {
-            let t7: f64 = if c1 {
-                let t8 = 1.0 + t2;
-                let t9 = t1 * t1;
-                let t10 = 0.5 * t9;
-                let t11 = t8 + t10;
-                let t12 = -t11;
-                t12
+            let (t39, t40): (f64, f64) = if c1 {
+                let t18 = t5 * t5;
+                let t19 = -0.041666666666666664 * t18;
+                let t20 = t4 * t5;
+                let t21 = -0.16666666666666666 * t20;
+                (t19, t21)
             } else {
-                let t13: f64 = if c2 {
-                    state.p
+                let (t37, t38): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t14: f64 = if c3 {
-                        let t15 = 1.0 + t5;
-                        let t16 = t4 * t4;
-                        let t17 = 0.5 * t16;
-                        let t18 = t15 + t17;
-                        t18
+                    let (t35, t36): (f64, f64) = if c3 {
+                        let t22 = t7 * t7;
+                        let t23 = 0.041666666666666664 * t22;
+                        let t24 = t6 * t7;
+                        let t25 = 0.16666666666666666 * t24;
+                        (t23, t25)
                     } else {
-                        1.0
+                        let t26 = -18.0 * t0;
+                        let t27 = t2 + t26;
+                        let t28 = t3 + t27;
+                        let t29 = -15.0 + t28;
+                        let t30 = 0.041666666666666664 * t29;
+                        let t31 = -36.0 * state.v;
+                        let t32 = t8 + t31;
+                        let t33 = 28.0 + t32;
+                        let t34 = 0.041666666666666664 * t33;
+                        (t30, t34)
                     };
-                    t14
+                    (t35, t36)
                 };
-                t13
+                (t37, t38)
             };
-            t7
+            (t39, t40)
         };
-        let t19: f64 = if c0 {
-            0.0
+        let t43 = state.v + t41;
+        let t44 = 1.0 + t42;
+        let c4: bool = (state.v >= -1.0) && (c2);
+        let t45 = 1.0 / t44;
+        let t46 = t45 * t45;
+        let t47 = 24.0 * state.v;
+        let t57: f64 = if c0 {
+            let t48 = 36.0 + t47;
+            let t49 = 0.041666666666666664 * t48;
+            t49
         } else {
-            let t20: f64 = if c1 {
-                let t21 = -3.0 * t1;
-                let t22 = -2.0 * t2;
-                let t23 = t21 + t22;
-                let t24 = -t23;
-                t24
+            let t56: f64 = if c1 {
+                let t50 = -0.5 * t5;
+                t50
             } else {
-                let t25: f64 = if c2 {
-                    1.0
-                } else {
-                    let t26: f64 = if c3 {
-                        let t27 = 3.0 * t4;
-                        let t28 = 2.0 * t5;
-                        let t29 = t27 + t28;
-                        t29
-                    } else {
-                        0.0
-                    };
-                    t26
-                };
-                t25
-            };
-            t20
-        };
-        let c4: bool = state.v < -2.0;
-        let t30 = state.v * state.v;
-        let t31 = state.v * t30;
-        let t32 = 4.0 * t31;
-        let t33 = 28.0 * state.v;
-        let c5: bool = state.v < -1.0;
-        let t34 = state.v + 1.0;
-        let t35 = t34 * t34;
-        let c6: bool = state.v <= 1.0;
-        let c7: bool = state.v <= 2.0;
-        let t36 = state.v + -1.0;
-        let t37 = t36 * t36;
-        let t38: f64 = if c4 {
-            let t39 = 18.0 * t30;
-            let t40 = t32 + t39;
-            let t41 = t40 + t33;
-            let t42 = 15.0 + t41;
-            let t43 = 0.041666666666666664 * t42;
-            t43
-        } else {
-            let t44: f64 = if c5 {
-                let t45 = t35 * t35;
-                let t46 = -0.041666666666666664 * t45;
-                t46
-            } else {
-                let t47: f64 = if c6 {
+                let t55: f64 = if c2 {
                     0.0
                 } else {
-                    let t48: f64 = if c7 {
-                        let t49 = t37 * t37;
-                        let t50 = 0.041666666666666664 * t49;
-                        t50
+                    let t54: f64 = if c3 {
+                        let t51 = 0.5 * t7;
+                        t51
                     } else {
-                        let t51 = -18.0 * t30;
-                        let t52 = t32 + t51;
-                        let t53 = t33 + t52;
-                        let t54 = -15.0 + t53;
-                        let t55 = 0.041666666666666664 * t54;
-                        t55
+                        let t52 = -36.0 + t47;
+                        let t53 = 0.041666666666666664 * t52;
+                        t53
                     };
-                    t48
+                    t54
                 };
-                t47
+                t55
             };
-            t44
+            t56
         };
-        let t56 = state.v + t38;
-        let t57 = 12.0 * t30;
-        let t58: f64 = if c4 {
-            let t59 = 36.0 * state.v;
-            let t60 = t57 + t59;
-            let t61 = 28.0 + t60;
-            let t62 = 0.041666666666666664 * t61;
-            t62
+        let t58 = t46 * t57;
+        let t59 = t45 * t58;
+        let t64: f64 = if c0 {
+            1.0
         } else {
-            let t63: f64 = if c5 {
-                let t64 = t34 * t35;
-                let t65 = -0.16666666666666666 * t64;
-                t65
+            let t63: f64 = if c1 {
+                let t60 = -t4;
+                t60
             } else {
-                let t66: f64 = if c6 {
+                let t62: f64 = if c2 {
                     0.0
                 } else {
-                    let t67: f64 = if c7 {
-                        let t68 = t36 * t37;
-                        let t69 = 0.16666666666666666 * t68;
-                        t69
-                    } else {
-                        let t70 = -36.0 * state.v;
-                        let t71 = t57 + t70;
-                        let t72 = 28.0 + t71;
-                        let t73 = 0.041666666666666664 * t72;
-                        t73
-                    };
-                    t67
+                    let t61: f64 = if c3 { t6 } else { 1.0 };
+                    t61
                 };
-                t66
+                t62
             };
             t63
         };
-        let t74 = 1.0 + t58;
-        let t75 = t6 + t56;
-        let c8: bool = t75 < -1.5;
-        let c9: bool = t75 < -0.5;
-        let t76 = -1.5 - t75;
-        let t77 = t76 * t76;
-        let c10: bool = t75 <= 0.5;
-        let c11: bool = t75 <= 1.5;
-        let t78 = -1.5 + t75;
-        let t79 = t78 * t78;
-        let t80: f64 = if c8 {
+        let t65 = t57 * t59;
+        let t66 = -2.0 * t65;
+        let t67 = t46 * t64;
+        let t68 = t66 + t67;
+        let (
+            t185,
+            t186,
+            t187,
+            t188,
+            t189,
+            t190,
+            t191,
+        ): (f64, f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+            let t69 = -0.525 - state.p;
+            let t70 = -state.v;
+            (-1.0, 0.0, 0.0, 0.0, t69, 0.0, t70)
+        } else {
+            let t71 = state.p * state.p;
+            let t72 = t71 * t71;
+            let t73 = state.p * t72;
+            let t74 = -0.5 * t72;
+            let t75 = state.p * t71;
+            let t76 = state.p * state.v;
+            let t77 = t71 * t76;
+            let t78 = state.v * t72;
+            let t79 = state.p * t77;
+            let t80 = 4.0 * t79;
+            let t81 = t78 + t80;
+            let t82 = -2.0 * t77;
+            let t83 = state.v * t71;
+            let t84 = state.p * t76;
+            let t85 = 2.0 * t84;
+            let t86 = t83 + t85;
+            let (
+                t178,
+                t179,
+                t180,
+                t181,
+                t182,
+                t183,
+                t184,
+            ): (f64, f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
+                let t87 = -1.5 - state.p;
+                let t88 = t87 * t87;
+                let t89 = t87 * t88;
+                let t90 = 1.0 + t89;
+                let t91 = t88 * t88;
+                let t92 = 0.5 * t91;
+                let t93 = t90 + t92;
+                let t94 = -t93;
+                let t95 = -3.0 * t88;
+                let t96 = -2.0 * t89;
+                let t97 = t95 + t96;
+                let t98 = -t97;
+                let t99 = -2.0 * t87;
+                let t100 = t87 + t88;
+                let t101 = -6.0 * t100;
+                let t102 = -1.0 + t99;
+                let t103 = -6.0 * t102;
+                let t104 = -0.1 * t73;
+                let t105 = t104 + t74;
+                let t106 = -0.75 * t75;
+                let t107 = t105 + t106;
+                let t108 = -0.15625 * state.p;
+                let t109 = t107 + t108;
+                let t110 = -0.018750000000000003 + t109;
+                let t111 = state.v * t87;
+                let t112 = state.v * t88;
+                let t113 = t87 * t111;
+                let t114 = -2.0 * t113;
+                let t115 = t114 - t112;
+                let t116 = t88 * t111;
+                let t117 = -2.0 * t116;
+                let t118 = t115 + t117;
+                let t119 = -t118;
+                let t120 = -0.1 * t81;
+                let t121 = t120 + t82;
+                let t122 = -0.75 * t86;
+                let t123 = t121 + t122;
+                let t124 = -0.15625 * state.v;
+                let t125 = t123 + t124;
+                (t94, t98, t101, t103, t110, t119, t125)
+            } else {
+                let (
+                    t171,
+                    t172,
+                    t173,
+                    t174,
+                    t175,
+                    t176,
+                    t177,
+                ): (f64, f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
+                    let t126 = 0.5 * t71;
+                    (state.p, 1.0, 0.0, 0.0, t126, state.v, t76)
+                } else {
+                    let (
+                        t164,
+                        t165,
+                        t166,
+                        t167,
+                        t168,
+                        t169,
+                        t170,
+                    ): (f64, f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
+                        let t127 = state.p + -1.5;
+                        let t128 = t127 * t127;
+                        let t129 = t127 * t128;
+                        let t130 = 1.0 + t129;
+                        let t131 = t128 * t128;
+                        let t132 = 0.5 * t131;
+                        let t133 = t130 + t132;
+                        let t134 = 3.0 * t128;
+                        let t135 = 2.0 * t129;
+                        let t136 = t134 + t135;
+                        let t137 = 2.0 * t127;
+                        let t138 = t127 + t128;
+                        let t139 = 6.0 * t138;
+                        let t140 = 1.0 + t137;
+                        let t141 = 6.0 * t140;
+                        let t142 = 0.75 * t75;
+                        let t143 = 0.15625 * state.p;
+                        let t144 = 0.1 * t73;
+                        let t145 = t74 + t144;
+                        let t146 = t142 + t145;
+                        let t147 = t143 + t146;
+                        let t148 = -0.018750000000000003 + t147;
+                        let t149 = state.v * t127;
+                        let t150 = state.v * t128;
+                        let t151 = t127 * t149;
+                        let t152 = 2.0 * t151;
+                        let t153 = t150 + t152;
+                        let t154 = t128 * t149;
+                        let t155 = 2.0 * t154;
+                        let t156 = t153 + t155;
+                        let t157 = 0.75 * t86;
+                        let t158 = 0.15625 * state.v;
+                        let t159 = 0.1 * t81;
+                        let t160 = t82 + t159;
+                        let t161 = t157 + t160;
+                        let t162 = t158 + t161;
+                        (t133, t136, t139, t141, t148, t156, t162)
+                    } else {
+                        let t163 = state.p + -0.525;
+                        (1.0, 0.0, 0.0, 0.0, t163, 0.0, state.v)
+                    };
+                    (t164, t165, t166, t167, t168, t169, t170)
+                };
+                (t171, t172, t173, t174, t175, t176, t177)
+            };
+            (t178, t179, t180, t181, t182, t183, t184)
+        };
+        let t192 = t185 + t43;
+        let c5: bool = t192 < -1.5;
+        let c6: bool = t192 < -0.5;
+        let t193 = -1.5 - t192;
+        let t194 = t193 * t193;
+        let c7: bool = t192 <= 0.5;
+        let c8: bool = t192 <= 1.5;
+        let t195 = -1.5 + t192;
+        let t196 = t195 * t195;
+        let t211: f64 = if c5 {
             -1.0
         } else {
-            let t81: f64 = if c9 {
-                let t82 = t76 * t77;
-                let t83 = 1.0 + t82;
-                let t84 = t77 * t77;
-                let t85 = 0.5 * t84;
-                let t86 = t83 + t85;
-                let t87 = -t86;
-                t87
+            let t210: f64 = if c6 {
+                let t197 = t193 * t194;
+                let t198 = 1.0 + t197;
+                let t199 = t194 * t194;
+                let t200 = 0.5 * t199;
+                let t201 = t198 + t200;
+                let t202 = -t201;
+                t202
             } else {
-                let t88: f64 = if c10 {
-                    t75
+                let t209: f64 = if c7 {
+                    t192
                 } else {
-                    let t89: f64 = if c11 {
-                        let t90 = t78 * t79;
-                        let t91 = 1.0 + t90;
-                        let t92 = t79 * t79;
-                        let t93 = 0.5 * t92;
-                        let t94 = t91 + t93;
-                        t94
+                    let t208: f64 = if c8 {
+                        let t203 = t195 * t196;
+                        let t204 = 1.0 + t203;
+                        let t205 = t196 * t196;
+                        let t206 = 0.5 * t205;
+                        let t207 = t204 + t206;
+                        t207
                     } else {
                         1.0
                     };
-                    t89
+                    t208
                 };
-                t88
+                t209
             };
-            t81
+            t210
         };
-        let c12: bool = (state.v >= -1.0) && (c6);
-        let t95 = state.v + t6;
-        let t96 = 1.0 / t95;
-        let t97 = t38 * t96;
-        let t98 = 1.0 + t97;
-        let t99 = 1.0 / t98;
-        let t100: f64 = if c12 { 1.0 } else { t99 };
-        let t101 = params.k * t100;
-        let t102 = t6 * t101;
-        let t103 = 1.0 / t74;
-        let t104 = t102 * t103;
-        let t105 = t80 + t104;
-        let t106 = state.v * t19;
-        let t107 = t103 * t106;
-        let t108 = t105 + t107;
-        let t109 = -t108;
-        let t110: f64 = if c0 {
+        let t212 = state.v + t185;
+        let t213 = 1.0 / t212;
+        let t214 = t41 * t213;
+        let t215 = 1.0 + t214;
+        let t216 = 1.0 / t215;
+        let t217: f64 = if c4 { 1.0 } else { t216 };
+        let t218 = params.k * t217;
+        let t219 = t185 * t218;
+        let t220 = t219 * t45;
+        let t221 = t211 + t220;
+        let t222 = state.v * t186;
+        let t223 = t45 * t222;
+        let t224 = t221 + t223;
+        let t225 = -t224;
+        let t226 = t186 * t193;
+        let t227 = t186 * t195;
+        let t246: f64 = if c5 {
             0.0
         } else {
-            let t111: f64 = if c1 {
-                let t112 = t0 + t1;
-                let t113 = -6.0 * t112;
-                t113
-            } else {
-                let t114: f64 = if c2 {
-                    0.0
-                } else {
-                    let t115: f64 = if c3 {
-                        let t116 = t3 + t4;
-                        let t117 = 6.0 * t116;
-                        t117
-                    } else {
-                        0.0
-                    };
-                    t115
-                };
-                t114
-            };
-            t111
-        };
-        let t118 = t19 * t76;
-        let t119 = t19 * t78;
-        let t120: f64 = if c8 {
-            0.0
-        } else {
-            let t121: f64 = if c9 {
-                let t122 = t19 * t77;
-                let t123 = t76 * t118;
-                let t124 = -2.0 * t123;
-                let t125 = t124 - t122;
-                let t126 = t77 * t118;
-                let t127 = -2.0 * t126;
-                let t128 = t125 + t127;
-                let t129 = -t128;
-                t129
-            } else {
-                let t130: f64 = if c10 {
-                    t19
-                } else {
-                    let t131: f64 = if c11 {
-                        let t132 = t19 * t79;
-                        let t133 = t78 * t119;
-                        let t134 = 2.0 * t133;
-                        let t135 = t132 + t134;
-                        let t136 = t79 * t119;
-                        let t137 = 2.0 * t136;
-                        let t138 = t135 + t137;
-                        t138
-                    } else {
-                        0.0
-                    };
-                    t131
-                };
-                t130
-            };
-            t121
-        };
-        let t139 = t96 * t96;
-        let t140 = t19 * t139;
-        let t141 = t38 * t140;
-        let t142 = t99 * t99;
-        let t143 = t141 * t142;
-        let t144: f64 = if c12 { 0.0 } else { t143 };
-        let t145 = params.k * t144;
-        let t146 = t19 * t101;
-        let t147 = t6 * t145;
-        let t148 = t146 + t147;
-        let t149 = t103 * t103;
-        let t150 = t103 * t148;
-        let t151 = t120 + t150;
-        let t152 = state.v * t110;
-        let t153 = t103 * t152;
-        let t154 = t151 + t153;
-        let t155 = -t154;
-        let t156 = 24.0 * state.v;
-        let t157: f64 = if c4 {
-            let t158 = 36.0 + t156;
-            let t159 = 0.041666666666666664 * t158;
-            t159
-        } else {
-            let t160: f64 = if c5 {
-                let t161 = -0.5 * t35;
-                t161
-            } else {
-                let t162: f64 = if c6 {
-                    0.0
-                } else {
-                    let t163: f64 = if c7 {
-                        let t164 = 0.5 * t37;
-                        t164
-                    } else {
-                        let t165 = -36.0 + t156;
-                        let t166 = 0.041666666666666664 * t165;
-                        t166
-                    };
-                    t163
-                };
-                t162
-            };
-            t160
-        };
-        let t167 = t74 * t76;
-        let t168 = t74 * t78;
-        let t169: f64 = if c8 {
-            0.0
-        } else {
-            let t170: f64 = if c9 {
-                let t171 = t74 * t77;
-                let t172 = t76 * t167;
-                let t173 = -2.0 * t172;
-                let t174 = t173 - t171;
-                let t175 = t77 * t167;
-                let t176 = -2.0 * t175;
-                let t177 = t174 + t176;
-                let t178 = -t177;
-                t178
-            } else {
-                let t179: f64 = if c10 {
-                    t74
-                } else {
-                    let t180: f64 = if c11 {
-                        let t181 = t74 * t79;
-                        let t182 = t78 * t168;
-                        let t183 = 2.0 * t182;
-                        let t184 = t181 + t183;
-                        let t185 = t79 * t168;
-                        let t186 = 2.0 * t185;
-                        let t187 = t184 + t186;
-                        t187
-                    } else {
-                        0.0
-                    };
-                    t180
-                };
-                t179
-            };
-            t170
-        };
-        let t188 = t58 * t96;
-        let t189 = t38 * t139;
-        let t190 = t188 - t189;
-        let t191 = t142 * t190;
-        let t192: f64 = if c12 {
-            0.0
-        } else {
-            let t193 = -t191;
-            t193
-        };
-        let t194 = params.k * t192;
-        let t195 = t6 * t194;
-        let t196 = t149 * t157;
-        let t197 = t103 * t195;
-        let t198 = t102 * t196;
-        let t199 = t197 - t198;
-        let t200 = t169 + t199;
-        let t201 = t106 * t196;
-        let t202 = t19 * t103;
-        let t203 = t202 - t201;
-        let t204 = t200 + t203;
-        let t205 = -t204;
-        let t206: f64 = if c0 {
-            0.0
-        } else {
-            let t207: f64 = if c1 {
-                let t208 = -2.0 * t0;
-                let t209 = -1.0 + t208;
-                let t210 = -6.0 * t209;
-                t210
-            } else {
-                let t211: f64 = if c2 {
-                    0.0
-                } else {
-                    let t212: f64 = if c3 {
-                        let t213 = 2.0 * t3;
-                        let t214 = 1.0 + t213;
-                        let t215 = 6.0 * t214;
-                        t215
-                    } else {
-                        0.0
-                    };
-                    t212
-                };
-                t211
-            };
-            t207
-        };
-        let t216: f64 = if c8 {
-            0.0
-        } else {
-            let t217 = t19 * t19;
-            let t218: f64 = if c9 {
-                let t219 = t76 * t110;
-                let t220 = t219 - t217;
-                let t221 = t77 * t110;
-                let t222 = t19 * t118;
-                let t223 = -2.0 * t222;
-                let t224 = t221 + t223;
-                let t225 = t76 * t220;
-                let t226 = t225 - t222;
-                let t227 = -2.0 * t226;
-                let t228 = t227 - t224;
-                let t229 = t118 * t118;
+            let t245: f64 = if c6 {
+                let t228 = t186 * t194;
+                let t229 = t193 * t226;
                 let t230 = -2.0 * t229;
-                let t231 = t77 * t220;
-                let t232 = t230 + t231;
+                let t231 = t230 - t228;
+                let t232 = t194 * t226;
                 let t233 = -2.0 * t232;
-                let t234 = t228 + t233;
+                let t234 = t231 + t233;
                 let t235 = -t234;
                 t235
             } else {
-                let t236: f64 = if c10 {
-                    t110
+                let t244: f64 = if c7 {
+                    t186
                 } else {
-                    let t237: f64 = if c11 {
-                        let t238 = t78 * t110;
-                        let t239 = t217 + t238;
-                        let t240 = t79 * t110;
-                        let t241 = t19 * t119;
-                        let t242 = 2.0 * t241;
-                        let t243 = t240 + t242;
-                        let t244 = t78 * t239;
-                        let t245 = t241 + t244;
-                        let t246 = 2.0 * t245;
-                        let t247 = t243 + t246;
-                        let t248 = t119 * t119;
-                        let t249 = 2.0 * t248;
-                        let t250 = t79 * t239;
-                        let t251 = t249 + t250;
-                        let t252 = 2.0 * t251;
-                        let t253 = t247 + t252;
-                        t253
+                    let t243: f64 = if c8 {
+                        let t236 = t186 * t196;
+                        let t237 = t195 * t227;
+                        let t238 = 2.0 * t237;
+                        let t239 = t236 + t238;
+                        let t240 = t196 * t227;
+                        let t241 = 2.0 * t240;
+                        let t242 = t239 + t241;
+                        t242
                     } else {
                         0.0
                     };
-                    t237
+                    t243
                 };
-                t236
+                t244
             };
-            t218
+            t245
         };
-        let t254: f64 = if c12 {
+        let t247 = t213 * t213;
+        let t248 = t186 * t247;
+        let t249 = t41 * t248;
+        let t250 = t216 * t216;
+        let t251 = t249 * t250;
+        let t252: f64 = if c4 { 0.0 } else { t251 };
+        let t253 = params.k * t252;
+        let t254 = t186 * t218;
+        let t255 = t185 * t253;
+        let t256 = t254 + t255;
+        let t257 = t45 * t256;
+        let t258 = t246 + t257;
+        let t259 = state.v * t187;
+        let t260 = t45 * t259;
+        let t261 = t258 + t260;
+        let t262 = -t261;
+        let t263 = t44 * t193;
+        let t264 = t44 * t195;
+        let t283: f64 = if c5 {
             0.0
         } else {
-            let t255 = t96 * t140;
-            let t256 = t110 * t139;
-            let t257 = t19 * t255;
-            let t258 = -2.0 * t257;
-            let t259 = t256 + t258;
-            let t260 = t38 * t259;
-            let t261 = t99 * t143;
-            let t262 = t142 * t260;
-            let t263 = t141 * t261;
-            let t264 = 2.0 * t263;
-            let t265 = t262 + t264;
-            t265
-        };
-        let t266 = params.k * t254;
-        let t267 = t101 * t110;
-        let t268 = t19 * t145;
-        let t269 = t267 + t268;
-        let t270 = t6 * t266;
-        let t271 = t268 + t270;
-        let t272 = t269 + t271;
-        let t273 = t103 * t272;
-        let t274 = t216 + t273;
-        let t275 = state.v * t206;
-        let t276 = t103 * t275;
-        let t277 = t274 + t276;
-        let t278 = -t277;
-        let t279: f64 = if c8 {
-            0.0
-        } else {
-            let t280 = t19 * t74;
-            let t281: f64 = if c9 {
-                let t282 = t19 * t167;
-                let t283 = t74 * t118;
-                let t284 = t76 * t280;
-                let t285 = t283 + t284;
-                let t286 = t282 + t285;
-                let t287 = 2.0 * t286;
-                let t288 = t118 * t167;
-                let t289 = -2.0 * t288;
-                let t290 = t77 * t280;
-                let t291 = t289 - t290;
-                let t292 = -2.0 * t291;
-                let t293 = t287 + t292;
-                let t294 = -t293;
-                t294
+            let t282: f64 = if c6 {
+                let t265 = t44 * t194;
+                let t266 = t193 * t263;
+                let t267 = -2.0 * t266;
+                let t268 = t267 - t265;
+                let t269 = t194 * t263;
+                let t270 = -2.0 * t269;
+                let t271 = t268 + t270;
+                let t272 = -t271;
+                t272
             } else {
-                let t295: f64 = if c10 {
-                    0.0
+                let t281: f64 = if c7 {
+                    t44
                 } else {
-                    let t296: f64 = if c11 {
-                        let t297 = t19 * t168;
-                        let t298 = t74 * t119;
-                        let t299 = t78 * t280;
-                        let t300 = t298 + t299;
-                        let t301 = t297 + t300;
-                        let t302 = t119 * t168;
-                        let t303 = 2.0 * t302;
-                        let t304 = t79 * t280;
-                        let t305 = t303 + t304;
-                        let t306 = t301 + t305;
-                        let t307 = 2.0 * t306;
-                        t307
+                    let t280: f64 = if c8 {
+                        let t273 = t44 * t196;
+                        let t274 = t195 * t264;
+                        let t275 = 2.0 * t274;
+                        let t276 = t273 + t275;
+                        let t277 = t196 * t264;
+                        let t278 = 2.0 * t277;
+                        let t279 = t276 + t278;
+                        t279
                     } else {
                         0.0
                     };
-                    t296
+                    t280
                 };
-                t295
+                t281
             };
-            t281
+            t282
         };
-        let t308 = t96 * t139;
-        let t309 = t99 * t191;
-        let t310: f64 = if c12 {
+        let t284 = t42 * t213;
+        let t285 = t41 * t247;
+        let t286 = t284 - t285;
+        let t287 = t250 * t286;
+        let t289: f64 = if c4 {
             0.0
         } else {
-            let t311 = t19 * t308;
-            let t312 = t58 * t140;
-            let t313 = t38 * t311;
-            let t314 = -2.0 * t313;
-            let t315 = t312 + t314;
-            let t316 = t142 * t315;
-            let t317 = t141 * t309;
-            let t318 = -2.0 * t317;
-            let t319 = t316 + t318;
-            t319
+            let t288 = -t287;
+            t288
         };
-        let t320 = params.k * t310;
-        let t321 = t19 * t194;
-        let t322 = t6 * t320;
-        let t323 = t321 + t322;
-        let t324 = t148 * t196;
-        let t325 = t103 * t323;
-        let t326 = t325 - t324;
-        let t327 = t279 + t326;
-        let t328 = t152 * t196;
-        let t329 = t103 * t110;
-        let t330 = t329 - t328;
-        let t331 = t327 + t330;
-        let t332 = -t331;
-        let t333 = t103 * t196;
-        let t334: f64 = if c4 {
-            1.0
+        let t290 = params.k * t289;
+        let t291 = t185 * t290;
+        let t292 = t45 * t291;
+        let t293 = t219 * t58;
+        let t294 = t292 - t293;
+        let t295 = t283 + t294;
+        let t296 = t222 * t58;
+        let t297 = t186 * t45;
+        let t298 = t297 - t296;
+        let t299 = t295 + t298;
+        let t300 = -t299;
+        let t338: f64 = if c5 {
+            0.0
         } else {
-            let t335: f64 = if c5 {
-                let t336 = -t34;
+            let t301 = t186 * t186;
+            let t337: f64 = if c6 {
+                let t302 = t193 * t187;
+                let t303 = t302 - t301;
+                let t304 = t194 * t187;
+                let t305 = t186 * t226;
+                let t306 = -2.0 * t305;
+                let t307 = t304 + t306;
+                let t308 = t193 * t303;
+                let t309 = t308 - t305;
+                let t310 = -2.0 * t309;
+                let t311 = t310 - t307;
+                let t312 = t226 * t226;
+                let t313 = -2.0 * t312;
+                let t314 = t194 * t303;
+                let t315 = t313 + t314;
+                let t316 = -2.0 * t315;
+                let t317 = t311 + t316;
+                let t318 = -t317;
+                t318
+            } else {
+                let t336: f64 = if c7 {
+                    t187
+                } else {
+                    let t335: f64 = if c8 {
+                        let t319 = t195 * t187;
+                        let t320 = t301 + t319;
+                        let t321 = t196 * t187;
+                        let t322 = t186 * t227;
+                        let t323 = 2.0 * t322;
+                        let t324 = t321 + t323;
+                        let t325 = t195 * t320;
+                        let t326 = t322 + t325;
+                        let t327 = 2.0 * t326;
+                        let t328 = t324 + t327;
+                        let t329 = t227 * t227;
+                        let t330 = 2.0 * t329;
+                        let t331 = t196 * t320;
+                        let t332 = t330 + t331;
+                        let t333 = 2.0 * t332;
+                        let t334 = t328 + t333;
+                        t334
+                    } else {
+                        0.0
+                    };
+                    t335
+                };
                 t336
-            } else {
-                let t337: f64 = if c6 {
-                    0.0
-                } else {
-                    let t338: f64 = if c7 { t36 } else { 1.0 };
-                    t338
-                };
-                t337
             };
-            t335
+            t337
         };
-        let t339: f64 = if c8 {
+        let t350: f64 = if c4 {
             0.0
         } else {
-            let t340 = t74 * t74;
-            let t341: f64 = if c9 {
-                let t342 = t76 * t157;
-                let t343 = t342 - t340;
-                let t344 = t77 * t157;
-                let t345 = t74 * t167;
-                let t346 = -2.0 * t345;
-                let t347 = t344 + t346;
-                let t348 = t76 * t343;
-                let t349 = t348 - t345;
-                let t350 = -2.0 * t349;
-                let t351 = t350 - t347;
-                let t352 = t167 * t167;
-                let t353 = -2.0 * t352;
-                let t354 = t77 * t343;
-                let t355 = t353 + t354;
-                let t356 = -2.0 * t355;
-                let t357 = t351 + t356;
-                let t358 = -t357;
-                t358
+            let t339 = t213 * t248;
+            let t340 = t187 * t247;
+            let t341 = t186 * t339;
+            let t342 = -2.0 * t341;
+            let t343 = t340 + t342;
+            let t344 = t41 * t343;
+            let t345 = t216 * t251;
+            let t346 = t250 * t344;
+            let t347 = t249 * t345;
+            let t348 = 2.0 * t347;
+            let t349 = t346 + t348;
+            t349
+        };
+        let t351 = params.k * t350;
+        let t352 = t218 * t187;
+        let t353 = t186 * t253;
+        let t354 = t352 + t353;
+        let t355 = t185 * t351;
+        let t356 = t353 + t355;
+        let t357 = t354 + t356;
+        let t358 = t45 * t357;
+        let t359 = t338 + t358;
+        let t360 = state.v * t188;
+        let t361 = t45 * t360;
+        let t362 = t359 + t361;
+        let t363 = -t362;
+        let t392: f64 = if c5 {
+            0.0
+        } else {
+            let t364 = t186 * t44;
+            let t391: f64 = if c6 {
+                let t365 = t186 * t263;
+                let t366 = t44 * t226;
+                let t367 = t193 * t364;
+                let t368 = t366 + t367;
+                let t369 = t365 + t368;
+                let t370 = 2.0 * t369;
+                let t371 = t226 * t263;
+                let t372 = -2.0 * t371;
+                let t373 = t194 * t364;
+                let t374 = t372 - t373;
+                let t375 = -2.0 * t374;
+                let t376 = t370 + t375;
+                let t377 = -t376;
+                t377
             } else {
-                let t359: f64 = if c10 {
-                    t157
+                let t390: f64 = if c7 {
+                    0.0
                 } else {
-                    let t360: f64 = if c11 {
-                        let t361 = t78 * t157;
-                        let t362 = t340 + t361;
-                        let t363 = t79 * t157;
-                        let t364 = t74 * t168;
-                        let t365 = 2.0 * t364;
-                        let t366 = t363 + t365;
-                        let t367 = t78 * t362;
-                        let t368 = t364 + t367;
-                        let t369 = 2.0 * t368;
-                        let t370 = t366 + t369;
-                        let t371 = t168 * t168;
-                        let t372 = 2.0 * t371;
-                        let t373 = t79 * t362;
-                        let t374 = t372 + t373;
-                        let t375 = 2.0 * t374;
-                        let t376 = t370 + t375;
-                        t376
+                    let t389: f64 = if c8 {
+                        let t378 = t186 * t264;
+                        let t379 = t44 * t227;
+                        let t380 = t195 * t364;
+                        let t381 = t379 + t380;
+                        let t382 = t378 + t381;
+                        let t383 = t227 * t264;
+                        let t384 = 2.0 * t383;
+                        let t385 = t196 * t364;
+                        let t386 = t384 + t385;
+                        let t387 = t382 + t386;
+                        let t388 = 2.0 * t387;
+                        t388
                     } else {
                         0.0
                     };
-                    t360
+                    t389
                 };
-                t359
+                t390
             };
-            t341
+            t391
         };
-        let t377: f64 = if c12 {
+        let t393 = t213 * t247;
+        let t394 = t216 * t287;
+        let t404: f64 = if c4 {
             0.0
         } else {
-            let t378 = t96 * t157;
-            let t379 = t58 * t139;
-            let t380 = t378 - t379;
-            let t381 = t38 * t308;
-            let t382 = -2.0 * t381;
-            let t383 = t379 + t382;
-            let t384 = t380 - t383;
-            let t385 = t190 * t309;
-            let t386 = -2.0 * t385;
-            let t387 = t142 * t384;
-            let t388 = t386 + t387;
-            let t389 = -t388;
-            t389
+            let t395 = t186 * t393;
+            let t396 = t42 * t248;
+            let t397 = t41 * t395;
+            let t398 = -2.0 * t397;
+            let t399 = t396 + t398;
+            let t400 = t250 * t399;
+            let t401 = t249 * t394;
+            let t402 = -2.0 * t401;
+            let t403 = t400 + t402;
+            t403
         };
-        let t390 = params.k * t377;
-        let t391 = t6 * t390;
-        let t392 = t157 * t333;
-        let t393 = -2.0 * t392;
-        let t394 = t149 * t334;
-        let t395 = t393 + t394;
-        let t396 = t195 * t196;
-        let t397 = t103 * t391;
-        let t398 = t397 - t396;
-        let t399 = t102 * t395;
-        let t400 = t396 + t399;
-        let t401 = t398 - t400;
-        let t402 = t339 + t401;
-        let t403 = t19 * t196;
-        let t404 = t106 * t395;
-        let t405 = t403 + t404;
-        let t406 = t403 + t405;
-        let t407 = t402 - t406;
-        let t408 = -t407;
-        let t409 = state.p * state.p;
-        let t410 = t409 * t409;
-        let t411: f64 = if c0 {
-            let t412 = -0.525 - state.p;
-            t412
-        } else {
-            let t413 = state.p * t410;
-            let t414 = -0.5 * t410;
-            let t415 = state.p * t409;
-            let t416: f64 = if c1 {
-                let t417 = -0.1 * t413;
-                let t418 = t417 + t414;
-                let t419 = -0.75 * t415;
-                let t420 = t418 + t419;
-                let t421 = -0.15625 * state.p;
-                let t422 = t420 + t421;
-                let t423 = -0.018750000000000003 + t422;
-                t423
-            } else {
-                let t424: f64 = if c2 {
-                    let t425 = 0.5 * t409;
-                    t425
-                } else {
-                    let t426: f64 = if c3 {
-                        let t427 = 0.75 * t415;
-                        let t428 = 0.15625 * state.p;
-                        let t429 = 0.1 * t413;
-                        let t430 = t414 + t429;
-                        let t431 = t427 + t430;
-                        let t432 = t428 + t431;
-                        let t433 = -0.018750000000000003 + t432;
-                        t433
-                    } else {
-                        let t434 = state.p + -0.525;
-                        t434
-                    };
-                    t426
-                };
-                t424
-            };
-            t416
-        };
-        let t435 = params.k * t411;
-        let t436 = t75 * t75;
-        let t437 = 0.5 * t436;
-        let t438 = t435 + t437;
-        let t439 = params.k * t6;
-        let t440 = t6 * t439;
-        let t441 = t74 * t75;
-        let t442 = t80 * t441;
-        let t443 = t440 + t442;
-        let t444 = -t443;
-        let t445: f64 = if c0 {
+        let t405 = params.k * t404;
+        let t406 = t186 * t290;
+        let t407 = t185 * t405;
+        let t408 = t406 + t407;
+        let t409 = t256 * t58;
+        let t410 = t45 * t408;
+        let t411 = t410 - t409;
+        let t412 = t392 + t411;
+        let t413 = t259 * t58;
+        let t414 = t45 * t187;
+        let t415 = t414 - t413;
+        let t416 = t412 + t415;
+        let t417 = -t416;
+        let t455: f64 = if c5 {
             0.0
         } else {
-            let t446: f64 = if c1 {
-                let t447 = state.v * t0;
-                let t448 = state.v * t1;
-                let t449 = t0 * t447;
-                let t450 = -2.0 * t449;
-                let t451 = t450 - t448;
-                let t452 = t1 * t447;
-                let t453 = -2.0 * t452;
-                let t454 = t451 + t453;
-                let t455 = -t454;
-                t455
+            let t418 = t44 * t44;
+            let t454: f64 = if c6 {
+                let t419 = t193 * t57;
+                let t420 = t419 - t418;
+                let t421 = t194 * t57;
+                let t422 = t44 * t263;
+                let t423 = -2.0 * t422;
+                let t424 = t421 + t423;
+                let t425 = t193 * t420;
+                let t426 = t425 - t422;
+                let t427 = -2.0 * t426;
+                let t428 = t427 - t424;
+                let t429 = t263 * t263;
+                let t430 = -2.0 * t429;
+                let t431 = t194 * t420;
+                let t432 = t430 + t431;
+                let t433 = -2.0 * t432;
+                let t434 = t428 + t433;
+                let t435 = -t434;
+                t435
             } else {
-                let t456: f64 = if c2 {
-                    state.v
+                let t453: f64 = if c7 {
+                    t57
                 } else {
-                    let t457: f64 = if c3 {
-                        let t458 = state.v * t3;
-                        let t459 = state.v * t4;
-                        let t460 = t3 * t458;
-                        let t461 = 2.0 * t460;
-                        let t462 = t459 + t461;
-                        let t463 = t4 * t458;
-                        let t464 = 2.0 * t463;
-                        let t465 = t462 + t464;
-                        t465
+                    let t452: f64 = if c8 {
+                        let t436 = t195 * t57;
+                        let t437 = t418 + t436;
+                        let t438 = t196 * t57;
+                        let t439 = t44 * t264;
+                        let t440 = 2.0 * t439;
+                        let t441 = t438 + t440;
+                        let t442 = t195 * t437;
+                        let t443 = t439 + t442;
+                        let t444 = 2.0 * t443;
+                        let t445 = t441 + t444;
+                        let t446 = t264 * t264;
+                        let t447 = 2.0 * t446;
+                        let t448 = t196 * t437;
+                        let t449 = t447 + t448;
+                        let t450 = 2.0 * t449;
+                        let t451 = t445 + t450;
+                        t451
                     } else {
                         0.0
                     };
-                    t457
+                    t452
                 };
-                t456
+                t453
             };
-            t446
+            t454
         };
-        let t466 = state.v * t108;
-        let t467 = t30 * t108;
-        let t468 = state.v * t466;
-        let t469 = -2.0 * t468;
-        let t470 = t469 - t467;
-        let t471 = 4.0 * t470;
-        let t472 = -28.0 * t108;
-        let t473: f64 = if c4 {
-            let t474 = -36.0 * t466;
-            let t475 = t471 + t474;
-            let t476 = t475 + t472;
-            let t477 = 0.041666666666666664 * t476;
-            t477
+        let t468: f64 = if c4 {
+            0.0
         } else {
-            let t478: f64 = if c5 {
-                let t479 = t34 * t108;
-                let t480 = t35 * t479;
-                let t481 = 0.16666666666666666 * t480;
-                t481
+            let t456 = t213 * t57;
+            let t457 = t42 * t247;
+            let t458 = t456 - t457;
+            let t459 = t41 * t393;
+            let t460 = -2.0 * t459;
+            let t461 = t457 + t460;
+            let t462 = t458 - t461;
+            let t463 = t286 * t394;
+            let t464 = -2.0 * t463;
+            let t465 = t250 * t462;
+            let t466 = t464 + t465;
+            let t467 = -t466;
+            t467
+        };
+        let t469 = params.k * t468;
+        let t470 = t185 * t469;
+        let t471 = t291 * t58;
+        let t472 = t45 * t470;
+        let t473 = t472 - t471;
+        let t474 = t219 * t68;
+        let t475 = t471 + t474;
+        let t476 = t473 - t475;
+        let t477 = t455 + t476;
+        let t478 = t186 * t58;
+        let t479 = t222 * t68;
+        let t480 = t478 + t479;
+        let t481 = t478 + t480;
+        let t482 = t477 - t481;
+        let t483 = -t482;
+        let t484 = params.k * t189;
+        let t485 = t192 * t192;
+        let t486 = 0.5 * t485;
+        let t487 = t484 + t486;
+        let t488 = params.k * t185;
+        let t489 = t185 * t488;
+        let t490 = t44 * t192;
+        let t491 = t211 * t490;
+        let t492 = t489 + t491;
+        let t493 = -t492;
+        let t494 = state.v * t224;
+        let t495 = t0 * t224;
+        let t496 = state.v * t494;
+        let t497 = -2.0 * t496;
+        let t498 = t497 - t495;
+        let t499 = 4.0 * t498;
+        let t500 = -28.0 * t224;
+        let t518: f64 = if c0 {
+            let t501 = -36.0 * t494;
+            let t502 = t499 + t501;
+            let t503 = t502 + t500;
+            let t504 = 0.041666666666666664 * t503;
+            t504
+        } else {
+            let t517: f64 = if c1 {
+                let t505 = t4 * t224;
+                let t506 = t5 * t505;
+                let t507 = 0.16666666666666666 * t506;
+                t507
             } else {
-                let t482: f64 = if c6 {
+                let t516: f64 = if c2 {
                     0.0
                 } else {
-                    let t483: f64 = if c7 {
-                        let t484 = t36 * t108;
-                        let t485 = t37 * t484;
-                        let t486 = -0.16666666666666666 * t485;
-                        t486
+                    let t515: f64 = if c3 {
+                        let t508 = t6 * t224;
+                        let t509 = t7 * t508;
+                        let t510 = -0.16666666666666666 * t509;
+                        t510
                     } else {
-                        let t487 = 36.0 * t466;
-                        let t488 = t471 + t487;
-                        let t489 = t472 + t488;
-                        let t490 = 0.041666666666666664 * t489;
-                        t490
+                        let t511 = 36.0 * t494;
+                        let t512 = t499 + t511;
+                        let t513 = t500 + t512;
+                        let t514 = 0.041666666666666664 * t513;
+                        t514
                     };
-                    t483
+                    t515
                 };
-                t482
+                t516
             };
-            t478
+            t517
         };
-        let t491 = t473 - t108;
-        let t492 = t445 + t491;
-        let t493: f64 = if c0 {
-            let t494 = -state.v;
-            t494
-        } else {
-            let t495 = state.p * state.v;
-            let t496 = t409 * t495;
-            let t497 = state.v * t410;
-            let t498 = state.p * t496;
-            let t499 = 4.0 * t498;
-            let t500 = t497 + t499;
-            let t501 = -2.0 * t496;
-            let t502 = state.v * t409;
-            let t503 = state.p * t495;
-            let t504 = 2.0 * t503;
-            let t505 = t502 + t504;
-            let t506: f64 = if c1 {
-                let t507 = -0.1 * t500;
-                let t508 = t507 + t501;
-                let t509 = -0.75 * t505;
-                let t510 = t508 + t509;
-                let t511 = -0.15625 * state.v;
-                let t512 = t510 + t511;
-                t512
-            } else {
-                let t513: f64 = if c2 {
-                    t495
-                } else {
-                    let t514: f64 = if c3 {
-                        let t515 = 0.75 * t505;
-                        let t516 = 0.15625 * state.v;
-                        let t517 = 0.1 * t500;
-                        let t518 = t501 + t517;
-                        let t519 = t515 + t518;
-                        let t520 = t516 + t519;
-                        t520
-                    } else {
-                        state.v
-                    };
-                    t514
-                };
-                t513
-            };
-            t506
-        };
-        let t521 = params.k * t493;
-        let t522 = t75 * t492;
+        let t519 = t518 - t224;
+        let t520 = t190 + t519;
+        let t521 = params.k * t191;
+        let t522 = t192 * t520;
         let t523 = t521 + t522;
         Outputs {
-            u: t109,
-            du_dp: t155,
-            du_dv: t205,
-            d2u_dp2: t278,
-            d2u_dpdv: t332,
-            d2u_dv2: t408,
-            lyapunov: t438,
+            u: t225,
+            du_dp: t262,
+            du_dv: t300,
+            d2u_dp2: t363,
+            d2u_dpdv: t417,
+            d2u_dv2: t483,
+            lyapunov: t487,
             lie_derivative: t523,
-            lie_derivative_formula: t444,
+            lie_derivative_formula: t493,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let c0: bool = state.p < -1.5;
-        let c1: bool = state.p < -0.5;
-        let t0 = -1.5 - state.p;
-        let t1 = t0 * t0;
-        let t2 = t0 * t1;
-        let c2: bool = state.p <= 0.5;
-        let c3: bool = state.p <= 1.5;
-        let t3 = state.p + -1.5;
-        let t4 = t3 * t3;
-        let t5 = t3 * t4;
-        let t6: f32 = if c0 {
-            -1.0
+        let c0: bool = state.v < -2.0;
+        let t0 = state.v * state.v;
+        let t1 = state.v * t0;
+        let t2 = 4.0 * t1;
+        let t3 = 28.0 * state.v;
+        let c1: bool = state.v < -1.0;
+        let t4 = state.v + 1.0;
+        let t5 = t4 * t4;
+        let c2: bool = state.v <= 1.0;
+        let c3: bool = state.v <= 2.0;
+        let t6 = state.v + -1.0;
+        let t7 = t6 * t6;
+        let t8 = 12.0 * t0;
+        let (t41, t42): (f32, f32) = if c0 {
+            let t9 = 18.0 * t0;
+            let t10 = t2 + t9;
+            let t11 = t10 + t3;
+            let t12 = 15.0 + t11;
+            let t13 = 0.041666668 * t12;
+            let t14 = 36.0 * state.v;
+            let t15 = t8 + t14;
+            let t16 = 28.0 + t15;
+            let t17 = 0.041666668 * t16;
+            (t13, t17)
         } else {
-            let t7: f32 = if c1 {
-                let t8 = 1.0 + t2;
-                let t9 = t1 * t1;
-                let t10 = 0.5 * t9;
-                let t11 = t8 + t10;
-                let t12 = -t11;
-                t12
+            let (t39, t40): (f32, f32) = if c1 {
+                let t18 = t5 * t5;
+                let t19 = -0.041666668 * t18;
+                let t20 = t4 * t5;
+                let t21 = -0.16666667 * t20;
+                (t19, t21)
             } else {
-                let t13: f32 = if c2 {
-                    state.p
+                let (t37, t38): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t14: f32 = if c3 {
-                        let t15 = 1.0 + t5;
-                        let t16 = t4 * t4;
-                        let t17 = 0.5 * t16;
-                        let t18 = t15 + t17;
-                        t18
+                    let (t35, t36): (f32, f32) = if c3 {
+                        let t22 = t7 * t7;
+                        let t23 = 0.041666668 * t22;
+                        let t24 = t6 * t7;
+                        let t25 = 0.16666667 * t24;
+                        (t23, t25)
                     } else {
-                        1.0
+                        let t26 = -18.0 * t0;
+                        let t27 = t2 + t26;
+                        let t28 = t3 + t27;
+                        let t29 = -15.0 + t28;
+                        let t30 = 0.041666668 * t29;
+                        let t31 = -36.0 * state.v;
+                        let t32 = t8 + t31;
+                        let t33 = 28.0 + t32;
+                        let t34 = 0.041666668 * t33;
+                        (t30, t34)
                     };
-                    t14
+                    (t35, t36)
                 };
-                t13
+                (t37, t38)
             };
-            t7
+            (t39, t40)
         };
-        let t19: f32 = if c0 {
-            0.0
+        let t43 = state.v + t41;
+        let t44 = 1.0 + t42;
+        let c4: bool = (state.v >= -1.0) && (c2);
+        let t45 = 1.0 / t44;
+        let t46 = t45 * t45;
+        let t47 = 24.0 * state.v;
+        let t57: f32 = if c0 {
+            let t48 = 36.0 + t47;
+            let t49 = 0.041666668 * t48;
+            t49
         } else {
-            let t20: f32 = if c1 {
-                let t21 = -3.0 * t1;
-                let t22 = -2.0 * t2;
-                let t23 = t21 + t22;
-                let t24 = -t23;
-                t24
+            let t56: f32 = if c1 {
+                let t50 = -0.5 * t5;
+                t50
             } else {
-                let t25: f32 = if c2 {
-                    1.0
-                } else {
-                    let t26: f32 = if c3 {
-                        let t27 = 3.0 * t4;
-                        let t28 = 2.0 * t5;
-                        let t29 = t27 + t28;
-                        t29
-                    } else {
-                        0.0
-                    };
-                    t26
-                };
-                t25
-            };
-            t20
-        };
-        let c4: bool = state.v < -2.0;
-        let t30 = state.v * state.v;
-        let t31 = state.v * t30;
-        let t32 = 4.0 * t31;
-        let t33 = 28.0 * state.v;
-        let c5: bool = state.v < -1.0;
-        let t34 = state.v + 1.0;
-        let t35 = t34 * t34;
-        let c6: bool = state.v <= 1.0;
-        let c7: bool = state.v <= 2.0;
-        let t36 = state.v + -1.0;
-        let t37 = t36 * t36;
-        let t38: f32 = if c4 {
-            let t39 = 18.0 * t30;
-            let t40 = t32 + t39;
-            let t41 = t40 + t33;
-            let t42 = 15.0 + t41;
-            let t43 = 0.041666668 * t42;
-            t43
-        } else {
-            let t44: f32 = if c5 {
-                let t45 = t35 * t35;
-                let t46 = -0.041666668 * t45;
-                t46
-            } else {
-                let t47: f32 = if c6 {
+                let t55: f32 = if c2 {
                     0.0
                 } else {
-                    let t48: f32 = if c7 {
-                        let t49 = t37 * t37;
-                        let t50 = 0.041666668 * t49;
-                        t50
+                    let t54: f32 = if c3 {
+                        let t51 = 0.5 * t7;
+                        t51
                     } else {
-                        let t51 = -18.0 * t30;
-                        let t52 = t32 + t51;
-                        let t53 = t33 + t52;
-                        let t54 = -15.0 + t53;
-                        let t55 = 0.041666668 * t54;
-                        t55
+                        let t52 = -36.0 + t47;
+                        let t53 = 0.041666668 * t52;
+                        t53
                     };
-                    t48
+                    t54
                 };
-                t47
+                t55
             };
-            t44
+            t56
         };
-        let t56 = state.v + t38;
-        let t57 = 12.0 * t30;
-        let t58: f32 = if c4 {
-            let t59 = 36.0 * state.v;
-            let t60 = t57 + t59;
-            let t61 = 28.0 + t60;
-            let t62 = 0.041666668 * t61;
-            t62
+        let t58 = t46 * t57;
+        let t59 = t45 * t58;
+        let t64: f32 = if c0 {
+            1.0
         } else {
-            let t63: f32 = if c5 {
-                let t64 = t34 * t35;
-                let t65 = -0.16666667 * t64;
-                t65
+            let t63: f32 = if c1 {
+                let t60 = -t4;
+                t60
             } else {
-                let t66: f32 = if c6 {
+                let t62: f32 = if c2 {
                     0.0
                 } else {
-                    let t67: f32 = if c7 {
-                        let t68 = t36 * t37;
-                        let t69 = 0.16666667 * t68;
-                        t69
-                    } else {
-                        let t70 = -36.0 * state.v;
-                        let t71 = t57 + t70;
-                        let t72 = 28.0 + t71;
-                        let t73 = 0.041666668 * t72;
-                        t73
-                    };
-                    t67
+                    let t61: f32 = if c3 { t6 } else { 1.0 };
+                    t61
                 };
-                t66
+                t62
             };
             t63
         };
-        let t74 = 1.0 + t58;
-        let t75 = t6 + t56;
-        let c8: bool = t75 < -1.5;
-        let c9: bool = t75 < -0.5;
-        let t76 = -1.5 - t75;
-        let t77 = t76 * t76;
-        let c10: bool = t75 <= 0.5;
-        let c11: bool = t75 <= 1.5;
-        let t78 = -1.5 + t75;
-        let t79 = t78 * t78;
-        let t80: f32 = if c8 {
+        let t65 = t57 * t59;
+        let t66 = -2.0 * t65;
+        let t67 = t46 * t64;
+        let t68 = t66 + t67;
+        let (
+            t185,
+            t186,
+            t187,
+            t188,
+            t189,
+            t190,
+            t191,
+        ): (f32, f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+            let t69 = -0.525 - state.p;
+            let t70 = -state.v;
+            (-1.0, 0.0, 0.0, 0.0, t69, 0.0, t70)
+        } else {
+            let t71 = state.p * state.p;
+            let t72 = t71 * t71;
+            let t73 = state.p * t72;
+            let t74 = -0.5 * t72;
+            let t75 = state.p * t71;
+            let t76 = state.p * state.v;
+            let t77 = t71 * t76;
+            let t78 = state.v * t72;
+            let t79 = state.p * t77;
+            let t80 = 4.0 * t79;
+            let t81 = t78 + t80;
+            let t82 = -2.0 * t77;
+            let t83 = state.v * t71;
+            let t84 = state.p * t76;
+            let t85 = 2.0 * t84;
+            let t86 = t83 + t85;
+            let (
+                t178,
+                t179,
+                t180,
+                t181,
+                t182,
+                t183,
+                t184,
+            ): (f32, f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
+                let t87 = -1.5 - state.p;
+                let t88 = t87 * t87;
+                let t89 = t87 * t88;
+                let t90 = 1.0 + t89;
+                let t91 = t88 * t88;
+                let t92 = 0.5 * t91;
+                let t93 = t90 + t92;
+                let t94 = -t93;
+                let t95 = -3.0 * t88;
+                let t96 = -2.0 * t89;
+                let t97 = t95 + t96;
+                let t98 = -t97;
+                let t99 = -2.0 * t87;
+                let t100 = t87 + t88;
+                let t101 = -6.0 * t100;
+                let t102 = -1.0 + t99;
+                let t103 = -6.0 * t102;
+                let t104 = -0.1 * t73;
+                let t105 = t104 + t74;
+                let t106 = -0.75 * t75;
+                let t107 = t105 + t106;
+                let t108 = -0.15625 * state.p;
+                let t109 = t107 + t108;
+                let t110 = -0.01875 + t109;
+                let t111 = state.v * t87;
+                let t112 = state.v * t88;
+                let t113 = t87 * t111;
+                let t114 = -2.0 * t113;
+                let t115 = t114 - t112;
+                let t116 = t88 * t111;
+                let t117 = -2.0 * t116;
+                let t118 = t115 + t117;
+                let t119 = -t118;
+                let t120 = -0.1 * t81;
+                let t121 = t120 + t82;
+                let t122 = -0.75 * t86;
+                let t123 = t121 + t122;
+                let t124 = -0.15625 * state.v;
+                let t125 = t123 + t124;
+                (t94, t98, t101, t103, t110, t119, t125)
+            } else {
+                let (
+                    t171,
+                    t172,
+                    t173,
+                    t174,
+                    t175,
+                    t176,
+                    t177,
+                ): (f32, f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
+                    let t126 = 0.5 * t71;
+                    (state.p, 1.0, 0.0, 0.0, t126, state.v, t76)
+                } else {
+                    let (
+                        t164,
+                        t165,
+                        t166,
+                        t167,
+                        t168,
+                        t169,
+                        t170,
+                    ): (f32, f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
+                        let t127 = state.p + -1.5;
+                        let t128 = t127 * t127;
+                        let t129 = t127 * t128;
+                        let t130 = 1.0 + t129;
+                        let t131 = t128 * t128;
+                        let t132 = 0.5 * t131;
+                        let t133 = t130 + t132;
+                        let t134 = 3.0 * t128;
+                        let t135 = 2.0 * t129;
+                        let t136 = t134 + t135;
+                        let t137 = 2.0 * t127;
+                        let t138 = t127 + t128;
+                        let t139 = 6.0 * t138;
+                        let t140 = 1.0 + t137;
+                        let t141 = 6.0 * t140;
+                        let t142 = 0.75 * t75;
+                        let t143 = 0.15625 * state.p;
+                        let t144 = 0.1 * t73;
+                        let t145 = t74 + t144;
+                        let t146 = t142 + t145;
+                        let t147 = t143 + t146;
+                        let t148 = -0.01875 + t147;
+                        let t149 = state.v * t127;
+                        let t150 = state.v * t128;
+                        let t151 = t127 * t149;
+                        let t152 = 2.0 * t151;
+                        let t153 = t150 + t152;
+                        let t154 = t128 * t149;
+                        let t155 = 2.0 * t154;
+                        let t156 = t153 + t155;
+                        let t157 = 0.75 * t86;
+                        let t158 = 0.15625 * state.v;
+                        let t159 = 0.1 * t81;
+                        let t160 = t82 + t159;
+                        let t161 = t157 + t160;
+                        let t162 = t158 + t161;
+                        (t133, t136, t139, t141, t148, t156, t162)
+                    } else {
+                        let t163 = state.p + -0.525;
+                        (1.0, 0.0, 0.0, 0.0, t163, 0.0, state.v)
+                    };
+                    (t164, t165, t166, t167, t168, t169, t170)
+                };
+                (t171, t172, t173, t174, t175, t176, t177)
+            };
+            (t178, t179, t180, t181, t182, t183, t184)
+        };
+        let t192 = t185 + t43;
+        let c5: bool = t192 < -1.5;
+        let c6: bool = t192 < -0.5;
+        let t193 = -1.5 - t192;
+        let t194 = t193 * t193;
+        let c7: bool = t192 <= 0.5;
+        let c8: bool = t192 <= 1.5;
+        let t195 = -1.5 + t192;
+        let t196 = t195 * t195;
+        let t211: f32 = if c5 {
             -1.0
         } else {
-            let t81: f32 = if c9 {
-                let t82 = t76 * t77;
-                let t83 = 1.0 + t82;
-                let t84 = t77 * t77;
-                let t85 = 0.5 * t84;
-                let t86 = t83 + t85;
-                let t87 = -t86;
-                t87
+            let t210: f32 = if c6 {
+                let t197 = t193 * t194;
+                let t198 = 1.0 + t197;
+                let t199 = t194 * t194;
+                let t200 = 0.5 * t199;
+                let t201 = t198 + t200;
+                let t202 = -t201;
+                t202
             } else {
-                let t88: f32 = if c10 {
-                    t75
+                let t209: f32 = if c7 {
+                    t192
                 } else {
-                    let t89: f32 = if c11 {
-                        let t90 = t78 * t79;
-                        let t91 = 1.0 + t90;
-                        let t92 = t79 * t79;
-                        let t93 = 0.5 * t92;
-                        let t94 = t91 + t93;
-                        t94
+                    let t208: f32 = if c8 {
+                        let t203 = t195 * t196;
+                        let t204 = 1.0 + t203;
+                        let t205 = t196 * t196;
+                        let t206 = 0.5 * t205;
+                        let t207 = t204 + t206;
+                        t207
                     } else {
                         1.0
                     };
-                    t89
+                    t208
                 };
-                t88
+                t209
             };
-            t81
+            t210
         };
-        let c12: bool = (state.v >= -1.0) && (c6);
-        let t95 = state.v + t6;
-        let t96 = 1.0 / t95;
-        let t97 = t38 * t96;
-        let t98 = 1.0 + t97;
-        let t99 = 1.0 / t98;
-        let t100: f32 = if c12 { 1.0 } else { t99 };
-        let t101 = params.k * t100;
-        let t102 = t6 * t101;
-        let t103 = 1.0 / t74;
-        let t104 = t102 * t103;
-        let t105 = t80 + t104;
-        let t106 = state.v * t19;
-        let t107 = t103 * t106;
-        let t108 = t105 + t107;
-        let t109 = -t108;
-        let t110: f32 = if c0 {
+        let t212 = state.v + t185;
+        let t213 = 1.0 / t212;
+        let t214 = t41 * t213;
+        let t215 = 1.0 + t214;
+        let t216 = 1.0 / t215;
+        let t217: f32 = if c4 { 1.0 } else { t216 };
+        let t218 = params.k * t217;
+        let t219 = t185 * t218;
+        let t220 = t219 * t45;
+        let t221 = t211 + t220;
+        let t222 = state.v * t186;
+        let t223 = t45 * t222;
+        let t224 = t221 + t223;
+        let t225 = -t224;
+        let t226 = t186 * t193;
+        let t227 = t186 * t195;
+        let t246: f32 = if c5 {
             0.0
         } else {
-            let t111: f32 = if c1 {
-                let t112 = t0 + t1;
-                let t113 = -6.0 * t112;
-                t113
-            } else {
-                let t114: f32 = if c2 {
-                    0.0
-                } else {
-                    let t115: f32 = if c3 {
-                        let t116 = t3 + t4;
-                        let t117 = 6.0 * t116;
-                        t117
-                    } else {
-                        0.0
-                    };
-                    t115
-                };
-                t114
-            };
-            t111
-        };
-        let t118 = t19 * t76;
-        let t119 = t19 * t78;
-        let t120: f32 = if c8 {
-            0.0
-        } else {
-            let t121: f32 = if c9 {
-                let t122 = t19 * t77;
-                let t123 = t76 * t118;
-                let t124 = -2.0 * t123;
-                let t125 = t124 - t122;
-                let t126 = t77 * t118;
-                let t127 = -2.0 * t126;
-                let t128 = t125 + t127;
-                let t129 = -t128;
-                t129
-            } else {
-                let t130: f32 = if c10 {
-                    t19
-                } else {
-                    let t131: f32 = if c11 {
-                        let t132 = t19 * t79;
-                        let t133 = t78 * t119;
-                        let t134 = 2.0 * t133;
-                        let t135 = t132 + t134;
-                        let t136 = t79 * t119;
-                        let t137 = 2.0 * t136;
-                        let t138 = t135 + t137;
-                        t138
-                    } else {
-                        0.0
-                    };
-                    t131
-                };
-                t130
-            };
-            t121
-        };
-        let t139 = t96 * t96;
-        let t140 = t19 * t139;
-        let t141 = t38 * t140;
-        let t142 = t99 * t99;
-        let t143 = t141 * t142;
-        let t144: f32 = if c12 { 0.0 } else { t143 };
-        let t145 = params.k * t144;
-        let t146 = t19 * t101;
-        let t147 = t6 * t145;
-        let t148 = t146 + t147;
-        let t149 = t103 * t103;
-        let t150 = t103 * t148;
-        let t151 = t120 + t150;
-        let t152 = state.v * t110;
-        let t153 = t103 * t152;
-        let t154 = t151 + t153;
-        let t155 = -t154;
-        let t156 = 24.0 * state.v;
-        let t157: f32 = if c4 {
-            let t158 = 36.0 + t156;
-            let t159 = 0.041666668 * t158;
-            t159
-        } else {
-            let t160: f32 = if c5 {
-                let t161 = -0.5 * t35;
-                t161
-            } else {
-                let t162: f32 = if c6 {
-                    0.0
-                } else {
-                    let t163: f32 = if c7 {
-                        let t164 = 0.5 * t37;
-                        t164
-                    } else {
-                        let t165 = -36.0 + t156;
-                        let t166 = 0.041666668 * t165;
-                        t166
-                    };
-                    t163
-                };
-                t162
-            };
-            t160
-        };
-        let t167 = t74 * t76;
-        let t168 = t74 * t78;
-        let t169: f32 = if c8 {
-            0.0
-        } else {
-            let t170: f32 = if c9 {
-                let t171 = t74 * t77;
-                let t172 = t76 * t167;
-                let t173 = -2.0 * t172;
-                let t174 = t173 - t171;
-                let t175 = t77 * t167;
-                let t176 = -2.0 * t175;
-                let t177 = t174 + t176;
-                let t178 = -t177;
-                t178
-            } else {
-                let t179: f32 = if c10 {
-                    t74
-                } else {
-                    let t180: f32 = if c11 {
-                        let t181 = t74 * t79;
-                        let t182 = t78 * t168;
-                        let t183 = 2.0 * t182;
-                        let t184 = t181 + t183;
-                        let t185 = t79 * t168;
-                        let t186 = 2.0 * t185;
-                        let t187 = t184 + t186;
-                        t187
-                    } else {
-                        0.0
-                    };
-                    t180
-                };
-                t179
-            };
-            t170
-        };
-        let t188 = t58 * t96;
-        let t189 = t38 * t139;
-        let t190 = t188 - t189;
-        let t191 = t142 * t190;
-        let t192: f32 = if c12 {
-            0.0
-        } else {
-            let t193 = -t191;
-            t193
-        };
-        let t194 = params.k * t192;
-        let t195 = t6 * t194;
-        let t196 = t149 * t157;
-        let t197 = t103 * t195;
-        let t198 = t102 * t196;
-        let t199 = t197 - t198;
-        let t200 = t169 + t199;
-        let t201 = t106 * t196;
-        let t202 = t19 * t103;
-        let t203 = t202 - t201;
-        let t204 = t200 + t203;
-        let t205 = -t204;
-        let t206: f32 = if c0 {
-            0.0
-        } else {
-            let t207: f32 = if c1 {
-                let t208 = -2.0 * t0;
-                let t209 = -1.0 + t208;
-                let t210 = -6.0 * t209;
-                t210
-            } else {
-                let t211: f32 = if c2 {
-                    0.0
-                } else {
-                    let t212: f32 = if c3 {
-                        let t213 = 2.0 * t3;
-                        let t214 = 1.0 + t213;
-                        let t215 = 6.0 * t214;
-                        t215
-                    } else {
-                        0.0
-                    };
-                    t212
-                };
-                t211
-            };
-            t207
-        };
-        let t216: f32 = if c8 {
-            0.0
-        } else {
-            let t217 = t19 * t19;
-            let t218: f32 = if c9 {
-                let t219 = t76 * t110;
-                let t220 = t219 - t217;
-                let t221 = t77 * t110;
-                let t222 = t19 * t118;
-                let t223 = -2.0 * t222;
-                let t224 = t221 + t223;
-                let t225 = t76 * t220;
-                let t226 = t225 - t222;
-                let t227 = -2.0 * t226;
-                let t228 = t227 - t224;
-                let t229 = t118 * t118;
+            let t245: f32 = if c6 {
+                let t228 = t186 * t194;
+                let t229 = t193 * t226;
                 let t230 = -2.0 * t229;
-                let t231 = t77 * t220;
-                let t232 = t230 + t231;
+                let t231 = t230 - t228;
+                let t232 = t194 * t226;
                 let t233 = -2.0 * t232;
-                let t234 = t228 + t233;
+                let t234 = t231 + t233;
                 let t235 = -t234;
                 t235
             } else {
-                let t236: f32 = if c10 {
-                    t110
+                let t244: f32 = if c7 {
+                    t186
                 } else {
-                    let t237: f32 = if c11 {
-                        let t238 = t78 * t110;
-                        let t239 = t217 + t238;
-                        let t240 = t79 * t110;
-                        let t241 = t19 * t119;
-                        let t242 = 2.0 * t241;
-                        let t243 = t240 + t242;
-                        let t244 = t78 * t239;
-                        let t245 = t241 + t244;
-                        let t246 = 2.0 * t245;
-                        let t247 = t243 + t246;
-                        let t248 = t119 * t119;
-                        let t249 = 2.0 * t248;
-                        let t250 = t79 * t239;
-                        let t251 = t249 + t250;
-                        let t252 = 2.0 * t251;
-                        let t253 = t247 + t252;
-                        t253
+                    let t243: f32 = if c8 {
+                        let t236 = t186 * t196;
+                        let t237 = t195 * t227;
+                        let t238 = 2.0 * t237;
+                        let t239 = t236 + t238;
+                        let t240 = t196 * t227;
+                        let t241 = 2.0 * t240;
+                        let t242 = t239 + t241;
+                        t242
                     } else {
                         0.0
                     };
-                    t237
+                    t243
                 };
-                t236
+                t244
             };
-            t218
+            t245
         };
-        let t254: f32 = if c12 {
+        let t247 = t213 * t213;
+        let t248 = t186 * t247;
+        let t249 = t41 * t248;
+        let t250 = t216 * t216;
+        let t251 = t249 * t250;
+        let t252: f32 = if c4 { 0.0 } else { t251 };
+        let t253 = params.k * t252;
+        let t254 = t186 * t218;
+        let t255 = t185 * t253;
+        let t256 = t254 + t255;
+        let t257 = t45 * t256;
+        let t258 = t246 + t257;
+        let t259 = state.v * t187;
+        let t260 = t45 * t259;
+        let t261 = t258 + t260;
+        let t262 = -t261;
+        let t263 = t44 * t193;
+        let t264 = t44 * t195;
+        let t283: f32 = if c5 {
             0.0
         } else {
-            let t255 = t96 * t140;
-            let t256 = t110 * t139;
-            let t257 = t19 * t255;
-            let t258 = -2.0 * t257;
-            let t259 = t256 + t258;
-            let t260 = t38 * t259;
-            let t261 = t99 * t143;
-            let t262 = t142 * t260;
-            let t263 = t141 * t261;
-            let t264 = 2.0 * t263;
-            let t265 = t262 + t264;
-            t265
-        };
-        let t266 = params.k * t254;
-        let t267 = t101 * t110;
-        let t268 = t19 * t145;
-        let t269 = t267 + t268;
-        let t270 = t6 * t266;
-        let t271 = t268 + t270;
-        let t272 = t269 + t271;
-        let t273 = t103 * t272;
-        let t274 = t216 + t273;
-        let t275 = state.v * t206;
-        let t276 = t103 * t275;
-        let t277 = t274 + t276;
-        let t278 = -t277;
-        let t279: f32 = if c8 {
-            0.0
-        } else {
-            let t280 = t19 * t74;
-            let t281: f32 = if c9 {
-                let t282 = t19 * t167;
-                let t283 = t74 * t118;
-                let t284 = t76 * t280;
-                let t285 = t283 + t284;
-                let t286 = t282 + t285;
-                let t287 = 2.0 * t286;
-                let t288 = t118 * t167;
-                let t289 = -2.0 * t288;
-                let t290 = t77 * t280;
-                let t291 = t289 - t290;
-                let t292 = -2.0 * t291;
-                let t293 = t287 + t292;
-                let t294 = -t293;
-                t294
+            let t282: f32 = if c6 {
+                let t265 = t44 * t194;
+                let t266 = t193 * t263;
+                let t267 = -2.0 * t266;
+                let t268 = t267 - t265;
+                let t269 = t194 * t263;
+                let t270 = -2.0 * t269;
+                let t271 = t268 + t270;
+                let t272 = -t271;
+                t272
             } else {
-                let t295: f32 = if c10 {
-                    0.0
+                let t281: f32 = if c7 {
+                    t44
                 } else {
-                    let t296: f32 = if c11 {
-                        let t297 = t19 * t168;
-                        let t298 = t74 * t119;
-                        let t299 = t78 * t280;
-                        let t300 = t298 + t299;
-                        let t301 = t297 + t300;
-                        let t302 = t119 * t168;
-                        let t303 = 2.0 * t302;
-                        let t304 = t79 * t280;
-                        let t305 = t303 + t304;
-                        let t306 = t301 + t305;
-                        let t307 = 2.0 * t306;
-                        t307
+                    let t280: f32 = if c8 {
+                        let t273 = t44 * t196;
+                        let t274 = t195 * t264;
+                        let t275 = 2.0 * t274;
+                        let t276 = t273 + t275;
+                        let t277 = t196 * t264;
+                        let t278 = 2.0 * t277;
+                        let t279 = t276 + t278;
+                        t279
                     } else {
                         0.0
                     };
-                    t296
+                    t280
                 };
-                t295
+                t281
             };
-            t281
+            t282
         };
-        let t308 = t96 * t139;
-        let t309 = t99 * t191;
-        let t310: f32 = if c12 {
+        let t284 = t42 * t213;
+        let t285 = t41 * t247;
+        let t286 = t284 - t285;
+        let t287 = t250 * t286;
+        let t289: f32 = if c4 {
             0.0
         } else {
-            let t311 = t19 * t308;
-            let t312 = t58 * t140;
-            let t313 = t38 * t311;
-            let t314 = -2.0 * t313;
-            let t315 = t312 + t314;
-            let t316 = t142 * t315;
-            let t317 = t141 * t309;
-            let t318 = -2.0 * t317;
-            let t319 = t316 + t318;
-            t319
+            let t288 = -t287;
+            t288
         };
-        let t320 = params.k * t310;
-        let t321 = t19 * t194;
-        let t322 = t6 * t320;
-        let t323 = t321 + t322;
-        let t324 = t148 * t196;
-        let t325 = t103 * t323;
-        let t326 = t325 - t324;
-        let t327 = t279 + t326;
-        let t328 = t152 * t196;
-        let t329 = t103 * t110;
-        let t330 = t329 - t328;
-        let t331 = t327 + t330;
-        let t332 = -t331;
-        let t333 = t103 * t196;
-        let t334: f32 = if c4 {
-            1.0
+        let t290 = params.k * t289;
+        let t291 = t185 * t290;
+        let t292 = t45 * t291;
+        let t293 = t219 * t58;
+        let t294 = t292 - t293;
+        let t295 = t283 + t294;
+        let t296 = t222 * t58;
+        let t297 = t186 * t45;
+        let t298 = t297 - t296;
+        let t299 = t295 + t298;
+        let t300 = -t299;
+        let t338: f32 = if c5 {
+            0.0
         } else {
-            let t335: f32 = if c5 {
-                let t336 = -t34;
+            let t301 = t186 * t186;
+            let t337: f32 = if c6 {
+                let t302 = t193 * t187;
+                let t303 = t302 - t301;
+                let t304 = t194 * t187;
+                let t305 = t186 * t226;
+                let t306 = -2.0 * t305;
+                let t307 = t304 + t306;
+                let t308 = t193 * t303;
+                let t309 = t308 - t305;
+                let t310 = -2.0 * t309;
+                let t311 = t310 - t307;
+                let t312 = t226 * t226;
+                let t313 = -2.0 * t312;
+                let t314 = t194 * t303;
+                let t315 = t313 + t314;
+                let t316 = -2.0 * t315;
+                let t317 = t311 + t316;
+                let t318 = -t317;
+                t318
+            } else {
+                let t336: f32 = if c7 {
+                    t187
+                } else {
+                    let t335: f32 = if c8 {
+                        let t319 = t195 * t187;
+                        let t320 = t301 + t319;
+                        let t321 = t196 * t187;
+                        let t322 = t186 * t227;
+                        let t323 = 2.0 * t322;
+                        let t324 = t321 + t323;
+                        let t325 = t195 * t320;
+                        let t326 = t322 + t325;
+                        let t327 = 2.0 * t326;
+                        let t328 = t324 + t327;
+                        let t329 = t227 * t227;
+                        let t330 = 2.0 * t329;
+                        let t331 = t196 * t320;
+                        let t332 = t330 + t331;
+                        let t333 = 2.0 * t332;
+                        let t334 = t328 + t333;
+                        t334
+                    } else {
+                        0.0
+                    };
+                    t335
+                };
                 t336
-            } else {
-                let t337: f32 = if c6 {
-                    0.0
-                } else {
-                    let t338: f32 = if c7 { t36 } else { 1.0 };
-                    t338
-                };
-                t337
             };
-            t335
+            t337
         };
-        let t339: f32 = if c8 {
+        let t350: f32 = if c4 {
             0.0
         } else {
-            let t340 = t74 * t74;
-            let t341: f32 = if c9 {
-                let t342 = t76 * t157;
-                let t343 = t342 - t340;
-                let t344 = t77 * t157;
-                let t345 = t74 * t167;
-                let t346 = -2.0 * t345;
-                let t347 = t344 + t346;
-                let t348 = t76 * t343;
-                let t349 = t348 - t345;
-                let t350 = -2.0 * t349;
-                let t351 = t350 - t347;
-                let t352 = t167 * t167;
-                let t353 = -2.0 * t352;
-                let t354 = t77 * t343;
-                let t355 = t353 + t354;
-                let t356 = -2.0 * t355;
-                let t357 = t351 + t356;
-                let t358 = -t357;
-                t358
+            let t339 = t213 * t248;
+            let t340 = t187 * t247;
+            let t341 = t186 * t339;
+            let t342 = -2.0 * t341;
+            let t343 = t340 + t342;
+            let t344 = t41 * t343;
+            let t345 = t216 * t251;
+            let t346 = t250 * t344;
+            let t347 = t249 * t345;
+            let t348 = 2.0 * t347;
+            let t349 = t346 + t348;
+            t349
+        };
+        let t351 = params.k * t350;
+        let t352 = t218 * t187;
+        let t353 = t186 * t253;
+        let t354 = t352 + t353;
+        let t355 = t185 * t351;
+        let t356 = t353 + t355;
+        let t357 = t354 + t356;
+        let t358 = t45 * t357;
+        let t359 = t338 + t358;
+        let t360 = state.v * t188;
+        let t361 = t45 * t360;
+        let t362 = t359 + t361;
+        let t363 = -t362;
+        let t392: f32 = if c5 {
+            0.0
+        } else {
+            let t364 = t186 * t44;
+            let t391: f32 = if c6 {
+                let t365 = t186 * t263;
+                let t366 = t44 * t226;
+                let t367 = t193 * t364;
+                let t368 = t366 + t367;
+                let t369 = t365 + t368;
+                let t370 = 2.0 * t369;
+                let t371 = t226 * t263;
+                let t372 = -2.0 * t371;
+                let t373 = t194 * t364;
+                let t374 = t372 - t373;
+                let t375 = -2.0 * t374;
+                let t376 = t370 + t375;
+                let t377 = -t376;
+                t377
             } else {
-                let t359: f32 = if c10 {
-                    t157
+                let t390: f32 = if c7 {
+                    0.0
                 } else {
-                    let t360: f32 = if c11 {
-                        let t361 = t78 * t157;
-                        let t362 = t340 + t361;
-                        let t363 = t79 * t157;
-                        let t364 = t74 * t168;
-                        let t365 = 2.0 * t364;
-                        let t366 = t363 + t365;
-                        let t367 = t78 * t362;
-                        let t368 = t364 + t367;
-                        let t369 = 2.0 * t368;
-                        let t370 = t366 + t369;
-                        let t371 = t168 * t168;
-                        let t372 = 2.0 * t371;
-                        let t373 = t79 * t362;
-                        let t374 = t372 + t373;
-                        let t375 = 2.0 * t374;
-                        let t376 = t370 + t375;
-                        t376
+                    let t389: f32 = if c8 {
+                        let t378 = t186 * t264;
+                        let t379 = t44 * t227;
+                        let t380 = t195 * t364;
+                        let t381 = t379 + t380;
+                        let t382 = t378 + t381;
+                        let t383 = t227 * t264;
+                        let t384 = 2.0 * t383;
+                        let t385 = t196 * t364;
+                        let t386 = t384 + t385;
+                        let t387 = t382 + t386;
+                        let t388 = 2.0 * t387;
+                        t388
                     } else {
                         0.0
                     };
-                    t360
+                    t389
                 };
-                t359
+                t390
             };
-            t341
+            t391
         };
-        let t377: f32 = if c12 {
+        let t393 = t213 * t247;
+        let t394 = t216 * t287;
+        let t404: f32 = if c4 {
             0.0
         } else {
-            let t378 = t96 * t157;
-            let t379 = t58 * t139;
-            let t380 = t378 - t379;
-            let t381 = t38 * t308;
-            let t382 = -2.0 * t381;
-            let t383 = t379 + t382;
-            let t384 = t380 - t383;
-            let t385 = t190 * t309;
-            let t386 = -2.0 * t385;
-            let t387 = t142 * t384;
-            let t388 = t386 + t387;
-            let t389 = -t388;
-            t389
+            let t395 = t186 * t393;
+            let t396 = t42 * t248;
+            let t397 = t41 * t395;
+            let t398 = -2.0 * t397;
+            let t399 = t396 + t398;
+            let t400 = t250 * t399;
+            let t401 = t249 * t394;
+            let t402 = -2.0 * t401;
+            let t403 = t400 + t402;
+            t403
         };
-        let t390 = params.k * t377;
-        let t391 = t6 * t390;
-        let t392 = t157 * t333;
-        let t393 = -2.0 * t392;
-        let t394 = t149 * t334;
-        let t395 = t393 + t394;
-        let t396 = t195 * t196;
-        let t397 = t103 * t391;
-        let t398 = t397 - t396;
-        let t399 = t102 * t395;
-        let t400 = t396 + t399;
-        let t401 = t398 - t400;
-        let t402 = t339 + t401;
-        let t403 = t19 * t196;
-        let t404 = t106 * t395;
-        let t405 = t403 + t404;
-        let t406 = t403 + t405;
-        let t407 = t402 - t406;
-        let t408 = -t407;
-        let t409 = state.p * state.p;
-        let t410 = t409 * t409;
-        let t411: f32 = if c0 {
-            let t412 = -0.525 - state.p;
-            t412
-        } else {
-            let t413 = state.p * t410;
-            let t414 = -0.5 * t410;
-            let t415 = state.p * t409;
-            let t416: f32 = if c1 {
-                let t417 = -0.1 * t413;
-                let t418 = t417 + t414;
-                let t419 = -0.75 * t415;
-                let t420 = t418 + t419;
-                let t421 = -0.15625 * state.p;
-                let t422 = t420 + t421;
-                let t423 = -0.01875 + t422;
-                t423
-            } else {
-                let t424: f32 = if c2 {
-                    let t425 = 0.5 * t409;
-                    t425
-                } else {
-                    let t426: f32 = if c3 {
-                        let t427 = 0.75 * t415;
-                        let t428 = 0.15625 * state.p;
-                        let t429 = 0.1 * t413;
-                        let t430 = t414 + t429;
-                        let t431 = t427 + t430;
-                        let t432 = t428 + t431;
-                        let t433 = -0.01875 + t432;
-                        t433
-                    } else {
-                        let t434 = state.p + -0.525;
-                        t434
-                    };
-                    t426
-                };
-                t424
-            };
-            t416
-        };
-        let t435 = params.k * t411;
-        let t436 = t75 * t75;
-        let t437 = 0.5 * t436;
-        let t438 = t435 + t437;
-        let t439 = params.k * t6;
-        let t440 = t6 * t439;
-        let t441 = t74 * t75;
-        let t442 = t80 * t441;
-        let t443 = t440 + t442;
-        let t444 = -t443;
-        let t445: f32 = if c0 {
+        let t405 = params.k * t404;
+        let t406 = t186 * t290;
+        let t407 = t185 * t405;
+        let t408 = t406 + t407;
+        let t409 = t256 * t58;
+        let t410 = t45 * t408;
+        let t411 = t410 - t409;
+        let t412 = t392 + t411;
+        let t413 = t259 * t58;
+        let t414 = t45 * t187;
+        let t415 = t414 - t413;
+        let t416 = t412 + t415;
+        let t417 = -t416;
+        let t455: f32 = if c5 {
             0.0
         } else {
-            let t446: f32 = if c1 {
-                let t447 = state.v * t0;
-                let t448 = state.v * t1;
-                let t449 = t0 * t447;
-                let t450 = -2.0 * t449;
-                let t451 = t450 - t448;
-                let t452 = t1 * t447;
-                let t453 = -2.0 * t452;
-                let t454 = t451 + t453;
-                let t455 = -t454;
-                t455
+            let t418 = t44 * t44;
+            let t454: f32 = if c6 {
+                let t419 = t193 * t57;
+                let t420 = t419 - t418;
+                let t421 = t194 * t57;
+                let t422 = t44 * t263;
+                let t423 = -2.0 * t422;
+                let t424 = t421 + t423;
+                let t425 = t193 * t420;
+                let t426 = t425 - t422;
+                let t427 = -2.0 * t426;
+                let t428 = t427 - t424;
+                let t429 = t263 * t263;
+                let t430 = -2.0 * t429;
+                let t431 = t194 * t420;
+                let t432 = t430 + t431;
+                let t433 = -2.0 * t432;
+                let t434 = t428 + t433;
+                let t435 = -t434;
+                t435
             } else {
-                let t456: f32 = if c2 {
-                    state.v
+                let t453: f32 = if c7 {
+                    t57
                 } else {
-                    let t457: f32 = if c3 {
-                        let t458 = state.v * t3;
-                        let t459 = state.v * t4;
-                        let t460 = t3 * t458;
-                        let t461 = 2.0 * t460;
-                        let t462 = t459 + t461;
-                        let t463 = t4 * t458;
-                        let t464 = 2.0 * t463;
-                        let t465 = t462 + t464;
-                        t465
+                    let t452: f32 = if c8 {
+                        let t436 = t195 * t57;
+                        let t437 = t418 + t436;
+                        let t438 = t196 * t57;
+                        let t439 = t44 * t264;
+                        let t440 = 2.0 * t439;
+                        let t441 = t438 + t440;
+                        let t442 = t195 * t437;
+                        let t443 = t439 + t442;
+                        let t444 = 2.0 * t443;
+                        let t445 = t441 + t444;
+                        let t446 = t264 * t264;
+                        let t447 = 2.0 * t446;
+                        let t448 = t196 * t437;
+                        let t449 = t447 + t448;
+                        let t450 = 2.0 * t449;
+                        let t451 = t445 + t450;
+                        t451
                     } else {
                         0.0
                     };
-                    t457
+                    t452
                 };
-                t456
+                t453
             };
-            t446
+            t454
         };
-        let t466 = state.v * t108;
-        let t467 = t30 * t108;
-        let t468 = state.v * t466;
-        let t469 = -2.0 * t468;
-        let t470 = t469 - t467;
-        let t471 = 4.0 * t470;
-        let t472 = -28.0 * t108;
-        let t473: f32 = if c4 {
-            let t474 = -36.0 * t466;
-            let t475 = t471 + t474;
-            let t476 = t475 + t472;
-            let t477 = 0.041666668 * t476;
-            t477
+        let t468: f32 = if c4 {
+            0.0
         } else {
-            let t478: f32 = if c5 {
-                let t479 = t34 * t108;
-                let t480 = t35 * t479;
-                let t481 = 0.16666667 * t480;
-                t481
+            let t456 = t213 * t57;
+            let t457 = t42 * t247;
+            let t458 = t456 - t457;
+            let t459 = t41 * t393;
+            let t460 = -2.0 * t459;
+            let t461 = t457 + t460;
+            let t462 = t458 - t461;
+            let t463 = t286 * t394;
+            let t464 = -2.0 * t463;
+            let t465 = t250 * t462;
+            let t466 = t464 + t465;
+            let t467 = -t466;
+            t467
+        };
+        let t469 = params.k * t468;
+        let t470 = t185 * t469;
+        let t471 = t291 * t58;
+        let t472 = t45 * t470;
+        let t473 = t472 - t471;
+        let t474 = t219 * t68;
+        let t475 = t471 + t474;
+        let t476 = t473 - t475;
+        let t477 = t455 + t476;
+        let t478 = t186 * t58;
+        let t479 = t222 * t68;
+        let t480 = t478 + t479;
+        let t481 = t478 + t480;
+        let t482 = t477 - t481;
+        let t483 = -t482;
+        let t484 = params.k * t189;
+        let t485 = t192 * t192;
+        let t486 = 0.5 * t485;
+        let t487 = t484 + t486;
+        let t488 = params.k * t185;
+        let t489 = t185 * t488;
+        let t490 = t44 * t192;
+        let t491 = t211 * t490;
+        let t492 = t489 + t491;
+        let t493 = -t492;
+        let t494 = state.v * t224;
+        let t495 = t0 * t224;
+        let t496 = state.v * t494;
+        let t497 = -2.0 * t496;
+        let t498 = t497 - t495;
+        let t499 = 4.0 * t498;
+        let t500 = -28.0 * t224;
+        let t518: f32 = if c0 {
+            let t501 = -36.0 * t494;
+            let t502 = t499 + t501;
+            let t503 = t502 + t500;
+            let t504 = 0.041666668 * t503;
+            t504
+        } else {
+            let t517: f32 = if c1 {
+                let t505 = t4 * t224;
+                let t506 = t5 * t505;
+                let t507 = 0.16666667 * t506;
+                t507
             } else {
-                let t482: f32 = if c6 {
+                let t516: f32 = if c2 {
                     0.0
                 } else {
-                    let t483: f32 = if c7 {
-                        let t484 = t36 * t108;
-                        let t485 = t37 * t484;
-                        let t486 = -0.16666667 * t485;
-                        t486
+                    let t515: f32 = if c3 {
+                        let t508 = t6 * t224;
+                        let t509 = t7 * t508;
+                        let t510 = -0.16666667 * t509;
+                        t510
                     } else {
-                        let t487 = 36.0 * t466;
-                        let t488 = t471 + t487;
-                        let t489 = t472 + t488;
-                        let t490 = 0.041666668 * t489;
-                        t490
+                        let t511 = 36.0 * t494;
+                        let t512 = t499 + t511;
+                        let t513 = t500 + t512;
+                        let t514 = 0.041666668 * t513;
+                        t514
                     };
-                    t483
+                    t515
                 };
-                t482
+                t516
             };
-            t478
+            t517
         };
-        let t491 = t473 - t108;
-        let t492 = t445 + t491;
-        let t493: f32 = if c0 {
-            let t494 = -state.v;
-            t494
-        } else {
-            let t495 = state.p * state.v;
-            let t496 = t409 * t495;
-            let t497 = state.v * t410;
-            let t498 = state.p * t496;
-            let t499 = 4.0 * t498;
-            let t500 = t497 + t499;
-            let t501 = -2.0 * t496;
-            let t502 = state.v * t409;
-            let t503 = state.p * t495;
-            let t504 = 2.0 * t503;
-            let t505 = t502 + t504;
-            let t506: f32 = if c1 {
-                let t507 = -0.1 * t500;
-                let t508 = t507 + t501;
-                let t509 = -0.75 * t505;
-                let t510 = t508 + t509;
-                let t511 = -0.15625 * state.v;
-                let t512 = t510 + t511;
-                t512
-            } else {
-                let t513: f32 = if c2 {
-                    t495
-                } else {
-                    let t514: f32 = if c3 {
-                        let t515 = 0.75 * t505;
-                        let t516 = 0.15625 * state.v;
-                        let t517 = 0.1 * t500;
-                        let t518 = t501 + t517;
-                        let t519 = t515 + t518;
-                        let t520 = t516 + t519;
-                        t520
-                    } else {
-                        state.v
-                    };
-                    t514
-                };
-                t513
-            };
-            t506
-        };
-        let t521 = params.k * t493;
-        let t522 = t75 * t492;
+        let t519 = t518 - t224;
+        let t520 = t190 + t519;
+        let t521 = params.k * t191;
+        let t522 = t192 * t520;
         let t523 = t521 + t522;
         Outputs {
-            u: t109,
-            du_dp: t155,
-            du_dv: t205,
-            d2u_dp2: t278,
-            d2u_dpdv: t332,
-            d2u_dv2: t408,
-            lyapunov: t438,
+            u: t225,
+            du_dp: t262,
+            du_dv: t300,
+            d2u_dp2: t363,
+            d2u_dpdv: t417,
+            d2u_dv2: t483,
+            lyapunov: t487,
             lie_derivative: t523,
-            lie_derivative_formula: t444,
+            lie_derivative_formula: t493,
         }
     }
 }
@@ -2038,7 +1814,7 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 337;
+    pub const OPERATIONS: usize = 333;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let t0 = state.p * state.p;
@@ -2062,76 +1838,56 @@ pub mod bounded_smooth {
         let c3: bool = state.v <= 2.0;
         let t15 = state.v + -1.0;
         let t16 = t15 * t15;
-        let t17: f64 = if c0 {
+        let t17 = 12.0 * t9;
+        let (t50, t51): (f64, f64) = if c0 {
             let t18 = 18.0 * t9;
             let t19 = t11 + t18;
             let t20 = t19 + t12;
             let t21 = 15.0 + t20;
             let t22 = 0.041666666666666664 * t21;
-            t22
+            let t23 = 36.0 * state.v;
+            let t24 = t17 + t23;
+            let t25 = 28.0 + t24;
+            let t26 = 0.041666666666666664 * t25;
+            (t22, t26)
         } else {
-            let t23: f64 = if c1 {
-                let t24 = t14 * t14;
-                let t25 = -0.041666666666666664 * t24;
-                t25
+            let (t48, t49): (f64, f64) = if c1 {
+                let t27 = t14 * t14;
+                let t28 = -0.041666666666666664 * t27;
+                let t29 = t13 * t14;
+                let t30 = -0.16666666666666666 * t29;
+                (t28, t30)
             } else {
-                let t26: f64 = if c2 {
-                    0.0
+                let (t46, t47): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t27: f64 = if c3 {
-                        let t28 = t16 * t16;
-                        let t29 = 0.041666666666666664 * t28;
-                        t29
+                    let (t44, t45): (f64, f64) = if c3 {
+                        let t31 = t16 * t16;
+                        let t32 = 0.041666666666666664 * t31;
+                        let t33 = t15 * t16;
+                        let t34 = 0.16666666666666666 * t33;
+                        (t32, t34)
                     } else {
-                        let t30 = -18.0 * t9;
-                        let t31 = t11 + t30;
-                        let t32 = t12 + t31;
-                        let t33 = -15.0 + t32;
-                        let t34 = 0.041666666666666664 * t33;
-                        t34
+                        let t35 = -18.0 * t9;
+                        let t36 = t11 + t35;
+                        let t37 = t12 + t36;
+                        let t38 = -15.0 + t37;
+                        let t39 = 0.041666666666666664 * t38;
+                        let t40 = -36.0 * state.v;
+                        let t41 = t17 + t40;
+                        let t42 = 28.0 + t41;
+                        let t43 = 0.041666666666666664 * t42;
+                        (t39, t43)
                     };
-                    t27
+                    (t44, t45)
                 };
-                t26
+                (t46, t47)
             };
-            t23
+            (t48, t49)
         };
-        let t35 = state.v + t17;
-        let t36 = 12.0 * t9;
-        let t37: f64 = if c0 {
-            let t38 = 36.0 * state.v;
-            let t39 = t36 + t38;
-            let t40 = 28.0 + t39;
-            let t41 = 0.041666666666666664 * t40;
-            t41
-        } else {
-            let t42: f64 = if c1 {
-                let t43 = t13 * t14;
-                let t44 = -0.16666666666666666 * t43;
-                t44
-            } else {
-                let t45: f64 = if c2 {
-                    0.0
-                } else {
-                    let t46: f64 = if c3 {
-                        let t47 = t15 * t16;
-                        let t48 = 0.16666666666666666 * t47;
-                        t48
-                    } else {
-                        let t49 = -36.0 * state.v;
-                        let t50 = t36 + t49;
-                        let t51 = 28.0 + t50;
-                        let t52 = 0.041666666666666664 * t51;
-                        t52
-                    };
-                    t46
-                };
-                t45
-            };
-            t42
-        };
-        let t53 = 1.0 + t37;
-        let t54 = t4 + t35;
+        let t52 = state.v + t50;
+        let t53 = 1.0 + t51;
+        let t54 = t4 + t52;
         let t55 = t54 * t54;
         let t56 = 1.0 + t55;
         let t57 = libm::sqrt(t56);
@@ -2140,7 +1896,7 @@ pub mod bounded_smooth {
         let c4: bool = (state.v >= -1.0) && (c2);
         let t60 = state.v + t4;
         let t61 = 1.0 / t60;
-        let t62 = t17 * t61;
+        let t62 = t50 * t61;
         let t63 = 1.0 + t62;
         let t64 = 1.0 / t63;
         let t65: f64 = if c4 { 1.0 } else { t64 };
@@ -2170,7 +1926,7 @@ pub mod bounded_smooth {
         let t89 = t87 - t88;
         let t90 = t61 * t61;
         let t91 = t8 * t90;
-        let t92 = t17 * t91;
+        let t92 = t50 * t91;
         let t93 = t64 * t64;
         let t94 = t92 * t93;
         let t95: f64 = if c4 { 0.0 } else { t94 };
@@ -2186,31 +1942,31 @@ pub mod bounded_smooth {
         let t105 = t102 - t104;
         let t106 = -t105;
         let t107 = 24.0 * state.v;
-        let t108: f64 = if c0 {
-            let t109 = 36.0 + t107;
-            let t110 = 0.041666666666666664 * t109;
-            t110
+        let t117: f64 = if c0 {
+            let t108 = 36.0 + t107;
+            let t109 = 0.041666666666666664 * t108;
+            t109
         } else {
-            let t111: f64 = if c1 {
-                let t112 = -0.5 * t14;
-                t112
+            let t116: f64 = if c1 {
+                let t110 = -0.5 * t14;
+                t110
             } else {
-                let t113: f64 = if c2 {
+                let t115: f64 = if c2 {
                     0.0
                 } else {
                     let t114: f64 = if c3 {
-                        let t115 = 0.5 * t16;
-                        t115
+                        let t111 = 0.5 * t16;
+                        t111
                     } else {
-                        let t116 = -36.0 + t107;
-                        let t117 = 0.041666666666666664 * t116;
-                        t117
+                        let t112 = -36.0 + t107;
+                        let t113 = 0.041666666666666664 * t112;
+                        t113
                     };
                     t114
                 };
-                t113
+                t115
             };
-            t111
+            t116
         };
         let t118 = t53 * t54;
         let t119 = t58 * t118;
@@ -2218,19 +1974,19 @@ pub mod bounded_smooth {
         let t121 = t53 * t58;
         let t122 = t54 * t120;
         let t123 = t121 - t122;
-        let t124 = t37 * t61;
-        let t125 = t17 * t90;
+        let t124 = t51 * t61;
+        let t125 = t50 * t90;
         let t126 = t124 - t125;
         let t127 = t93 * t126;
-        let t128: f64 = if c4 {
+        let t129: f64 = if c4 {
             0.0
         } else {
-            let t129 = -t127;
-            t129
+            let t128 = -t127;
+            t128
         };
-        let t130 = params.k * t128;
+        let t130 = params.k * t129;
         let t131 = t4 * t130;
-        let t132 = t100 * t108;
+        let t132 = t100 * t117;
         let t133 = t68 * t131;
         let t134 = t67 * t132;
         let t135 = t133 - t134;
@@ -2272,23 +2028,23 @@ pub mod bounded_smooth {
         let t171 = t54 * t167;
         let t172 = t169 + t171;
         let t173 = t170 + t172;
-        let t174: f64 = if c4 {
+        let t185: f64 = if c4 {
             0.0
         } else {
-            let t175 = t61 * t91;
-            let t176 = t82 * t90;
-            let t177 = t8 * t175;
-            let t178 = -2.0 * t177;
-            let t179 = t178 - t176;
-            let t180 = t17 * t179;
-            let t181 = t64 * t94;
-            let t182 = t93 * t180;
-            let t183 = t92 * t181;
-            let t184 = 2.0 * t183;
-            let t185 = t182 + t184;
-            t185
+            let t174 = t61 * t91;
+            let t175 = t82 * t90;
+            let t176 = t8 * t174;
+            let t177 = -2.0 * t176;
+            let t178 = t177 - t175;
+            let t179 = t50 * t178;
+            let t180 = t64 * t94;
+            let t181 = t93 * t179;
+            let t182 = t92 * t180;
+            let t183 = 2.0 * t182;
+            let t184 = t181 + t183;
+            t184
         };
-        let t186 = params.k * t174;
+        let t186 = params.k * t185;
         let t187 = t66 * t82;
         let t188 = t8 * t96;
         let t189 = t188 - t187;
@@ -2317,21 +2073,21 @@ pub mod bounded_smooth {
         let t212 = t208 + t211;
         let t213 = t61 * t90;
         let t214 = t64 * t127;
-        let t215: f64 = if c4 {
+        let t224: f64 = if c4 {
             0.0
         } else {
-            let t216 = t8 * t213;
-            let t217 = t37 * t91;
-            let t218 = t17 * t216;
-            let t219 = -2.0 * t218;
-            let t220 = t217 + t219;
-            let t221 = t93 * t220;
-            let t222 = t92 * t214;
-            let t223 = -2.0 * t222;
-            let t224 = t221 + t223;
-            t224
+            let t215 = t8 * t213;
+            let t216 = t51 * t91;
+            let t217 = t50 * t215;
+            let t218 = -2.0 * t217;
+            let t219 = t216 + t218;
+            let t220 = t93 * t219;
+            let t221 = t92 * t214;
+            let t222 = -2.0 * t221;
+            let t223 = t220 + t222;
+            t223
         };
-        let t225 = params.k * t215;
+        let t225 = params.k * t224;
         let t226 = t8 * t130;
         let t227 = t4 * t225;
         let t228 = t226 + t227;
@@ -2345,24 +2101,24 @@ pub mod bounded_smooth {
         let t236 = t232 - t235;
         let t237 = -t236;
         let t238 = t68 * t132;
-        let t239: f64 = if c0 {
+        let t243: f64 = if c0 {
             1.0
         } else {
-            let t240: f64 = if c1 {
-                let t241 = -t13;
-                t241
+            let t242: f64 = if c1 {
+                let t239 = -t13;
+                t239
             } else {
-                let t242: f64 = if c2 {
+                let t241: f64 = if c2 {
                     0.0
                 } else {
-                    let t243: f64 = if c3 { t15 } else { 1.0 };
-                    t243
+                    let t240: f64 = if c3 { t15 } else { 1.0 };
+                    t240
                 };
-                t242
+                t241
             };
-            t240
+            t242
         };
-        let t244 = t54 * t108;
+        let t244 = t54 * t117;
         let t245 = t53 * t53;
         let t246 = t244 + t245;
         let t247 = t118 * t120;
@@ -2372,34 +2128,34 @@ pub mod bounded_smooth {
         let t251 = -2.0 * t250;
         let t252 = t85 * t249;
         let t253 = t251 + t252;
-        let t254 = t58 * t108;
+        let t254 = t58 * t117;
         let t255 = t53 * t120;
         let t256 = t254 - t255;
         let t257 = t54 * t253;
         let t258 = t255 + t257;
         let t259 = t256 - t258;
-        let t260: f64 = if c4 {
+        let t272: f64 = if c4 {
             0.0
         } else {
-            let t261 = t61 * t108;
-            let t262 = t37 * t90;
-            let t263 = t261 - t262;
-            let t264 = t17 * t213;
-            let t265 = -2.0 * t264;
-            let t266 = t262 + t265;
-            let t267 = t263 - t266;
-            let t268 = t126 * t214;
-            let t269 = -2.0 * t268;
-            let t270 = t93 * t267;
-            let t271 = t269 + t270;
-            let t272 = -t271;
-            t272
+            let t260 = t61 * t117;
+            let t261 = t51 * t90;
+            let t262 = t260 - t261;
+            let t263 = t50 * t213;
+            let t264 = -2.0 * t263;
+            let t265 = t261 + t264;
+            let t266 = t262 - t265;
+            let t267 = t126 * t214;
+            let t268 = -2.0 * t267;
+            let t269 = t93 * t266;
+            let t270 = t268 + t269;
+            let t271 = -t270;
+            t271
         };
-        let t273 = params.k * t260;
+        let t273 = params.k * t272;
         let t274 = t4 * t273;
-        let t275 = t108 * t238;
+        let t275 = t117 * t238;
         let t276 = -2.0 * t275;
-        let t277 = t100 * t239;
+        let t277 = t100 * t243;
         let t278 = t276 + t277;
         let t279 = t131 * t132;
         let t280 = t68 * t274;
@@ -2436,41 +2192,41 @@ pub mod bounded_smooth {
         let t311 = t310 - t308;
         let t312 = 4.0 * t311;
         let t313 = -28.0 * t73;
-        let t314: f64 = if c0 {
-            let t315 = -36.0 * t307;
-            let t316 = t312 + t315;
-            let t317 = t316 + t313;
-            let t318 = 0.041666666666666664 * t317;
-            t318
+        let t331: f64 = if c0 {
+            let t314 = -36.0 * t307;
+            let t315 = t312 + t314;
+            let t316 = t315 + t313;
+            let t317 = 0.041666666666666664 * t316;
+            t317
         } else {
-            let t319: f64 = if c1 {
-                let t320 = t13 * t73;
-                let t321 = t14 * t320;
-                let t322 = 0.16666666666666666 * t321;
-                t322
+            let t330: f64 = if c1 {
+                let t318 = t13 * t73;
+                let t319 = t14 * t318;
+                let t320 = 0.16666666666666666 * t319;
+                t320
             } else {
-                let t323: f64 = if c2 {
+                let t329: f64 = if c2 {
                     0.0
                 } else {
-                    let t324: f64 = if c3 {
-                        let t325 = t15 * t73;
-                        let t326 = t16 * t325;
-                        let t327 = -0.16666666666666666 * t326;
-                        t327
+                    let t328: f64 = if c3 {
+                        let t321 = t15 * t73;
+                        let t322 = t16 * t321;
+                        let t323 = -0.16666666666666666 * t322;
+                        t323
                     } else {
-                        let t328 = 36.0 * t307;
-                        let t329 = t312 + t328;
-                        let t330 = t313 + t329;
-                        let t331 = 0.041666666666666664 * t330;
-                        t331
+                        let t324 = 36.0 * t307;
+                        let t325 = t312 + t324;
+                        let t326 = t313 + t325;
+                        let t327 = 0.041666666666666664 * t326;
+                        t327
                     };
-                    t324
+                    t328
                 };
-                t323
+                t329
             };
-            t319
+            t330
         };
-        let t332 = t314 - t73;
+        let t332 = t331 - t73;
         let t333 = t306 + t332;
         let t334 = t54 * t333;
         let t335 = params.k * t302;
@@ -2510,76 +2266,56 @@ pub mod bounded_smooth {
         let c3: bool = state.v <= 2.0;
         let t15 = state.v + -1.0;
         let t16 = t15 * t15;
-        let t17: f32 = if c0 {
+        let t17 = 12.0 * t9;
+        let (t50, t51): (f32, f32) = if c0 {
             let t18 = 18.0 * t9;
             let t19 = t11 + t18;
             let t20 = t19 + t12;
             let t21 = 15.0 + t20;
             let t22 = 0.041666668 * t21;
-            t22
+            let t23 = 36.0 * state.v;
+            let t24 = t17 + t23;
+            let t25 = 28.0 + t24;
+            let t26 = 0.041666668 * t25;
+            (t22, t26)
         } else {
-            let t23: f32 = if c1 {
-                let t24 = t14 * t14;
-                let t25 = -0.041666668 * t24;
-                t25
+            let (t48, t49): (f32, f32) = if c1 {
+                let t27 = t14 * t14;
+                let t28 = -0.041666668 * t27;
+                let t29 = t13 * t14;
+                let t30 = -0.16666667 * t29;
+                (t28, t30)
             } else {
-                let t26: f32 = if c2 {
-                    0.0
+                let (t46, t47): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t27: f32 = if c3 {
-                        let t28 = t16 * t16;
-                        let t29 = 0.041666668 * t28;
-                        t29
+                    let (t44, t45): (f32, f32) = if c3 {
+                        let t31 = t16 * t16;
+                        let t32 = 0.041666668 * t31;
+                        let t33 = t15 * t16;
+                        let t34 = 0.16666667 * t33;
+                        (t32, t34)
                     } else {
-                        let t30 = -18.0 * t9;
-                        let t31 = t11 + t30;
-                        let t32 = t12 + t31;
-                        let t33 = -15.0 + t32;
-                        let t34 = 0.041666668 * t33;
-                        t34
+                        let t35 = -18.0 * t9;
+                        let t36 = t11 + t35;
+                        let t37 = t12 + t36;
+                        let t38 = -15.0 + t37;
+                        let t39 = 0.041666668 * t38;
+                        let t40 = -36.0 * state.v;
+                        let t41 = t17 + t40;
+                        let t42 = 28.0 + t41;
+                        let t43 = 0.041666668 * t42;
+                        (t39, t43)
                     };
-                    t27
+                    (t44, t45)
                 };
-                t26
+                (t46, t47)
             };
-            t23
+            (t48, t49)
         };
-        let t35 = state.v + t17;
-        let t36 = 12.0 * t9;
-        let t37: f32 = if c0 {
-            let t38 = 36.0 * state.v;
-            let t39 = t36 + t38;
-            let t40 = 28.0 + t39;
-            let t41 = 0.041666668 * t40;
-            t41
-        } else {
-            let t42: f32 = if c1 {
-                let t43 = t13 * t14;
-                let t44 = -0.16666667 * t43;
-                t44
-            } else {
-                let t45: f32 = if c2 {
-                    0.0
-                } else {
-                    let t46: f32 = if c3 {
-                        let t47 = t15 * t16;
-                        let t48 = 0.16666667 * t47;
-                        t48
-                    } else {
-                        let t49 = -36.0 * state.v;
-                        let t50 = t36 + t49;
-                        let t51 = 28.0 + t50;
-                        let t52 = 0.041666668 * t51;
-                        t52
-                    };
-                    t46
-                };
-                t45
-            };
-            t42
-        };
-        let t53 = 1.0 + t37;
-        let t54 = t4 + t35;
+        let t52 = state.v + t50;
+        let t53 = 1.0 + t51;
+        let t54 = t4 + t52;
         let t55 = t54 * t54;
         let t56 = 1.0 + t55;
         let t57 = libm::sqrtf(t56);
@@ -2588,7 +2324,7 @@ pub mod bounded_smooth {
         let c4: bool = (state.v >= -1.0) && (c2);
         let t60 = state.v + t4;
         let t61 = 1.0 / t60;
-        let t62 = t17 * t61;
+        let t62 = t50 * t61;
         let t63 = 1.0 + t62;
         let t64 = 1.0 / t63;
         let t65: f32 = if c4 { 1.0 } else { t64 };
@@ -2618,7 +2354,7 @@ pub mod bounded_smooth {
         let t89 = t87 - t88;
         let t90 = t61 * t61;
         let t91 = t8 * t90;
-        let t92 = t17 * t91;
+        let t92 = t50 * t91;
         let t93 = t64 * t64;
         let t94 = t92 * t93;
         let t95: f32 = if c4 { 0.0 } else { t94 };
@@ -2634,31 +2370,31 @@ pub mod bounded_smooth {
         let t105 = t102 - t104;
         let t106 = -t105;
         let t107 = 24.0 * state.v;
-        let t108: f32 = if c0 {
-            let t109 = 36.0 + t107;
-            let t110 = 0.041666668 * t109;
-            t110
+        let t117: f32 = if c0 {
+            let t108 = 36.0 + t107;
+            let t109 = 0.041666668 * t108;
+            t109
         } else {
-            let t111: f32 = if c1 {
-                let t112 = -0.5 * t14;
-                t112
+            let t116: f32 = if c1 {
+                let t110 = -0.5 * t14;
+                t110
             } else {
-                let t113: f32 = if c2 {
+                let t115: f32 = if c2 {
                     0.0
                 } else {
                     let t114: f32 = if c3 {
-                        let t115 = 0.5 * t16;
-                        t115
+                        let t111 = 0.5 * t16;
+                        t111
                     } else {
-                        let t116 = -36.0 + t107;
-                        let t117 = 0.041666668 * t116;
-                        t117
+                        let t112 = -36.0 + t107;
+                        let t113 = 0.041666668 * t112;
+                        t113
                     };
                     t114
                 };
-                t113
+                t115
             };
-            t111
+            t116
         };
         let t118 = t53 * t54;
         let t119 = t58 * t118;
@@ -2666,19 +2402,19 @@ pub mod bounded_smooth {
         let t121 = t53 * t58;
         let t122 = t54 * t120;
         let t123 = t121 - t122;
-        let t124 = t37 * t61;
-        let t125 = t17 * t90;
+        let t124 = t51 * t61;
+        let t125 = t50 * t90;
         let t126 = t124 - t125;
         let t127 = t93 * t126;
-        let t128: f32 = if c4 {
+        let t129: f32 = if c4 {
             0.0
         } else {
-            let t129 = -t127;
-            t129
+            let t128 = -t127;
+            t128
         };
-        let t130 = params.k * t128;
+        let t130 = params.k * t129;
         let t131 = t4 * t130;
-        let t132 = t100 * t108;
+        let t132 = t100 * t117;
         let t133 = t68 * t131;
         let t134 = t67 * t132;
         let t135 = t133 - t134;
@@ -2720,23 +2456,23 @@ pub mod bounded_smooth {
         let t171 = t54 * t167;
         let t172 = t169 + t171;
         let t173 = t170 + t172;
-        let t174: f32 = if c4 {
+        let t185: f32 = if c4 {
             0.0
         } else {
-            let t175 = t61 * t91;
-            let t176 = t82 * t90;
-            let t177 = t8 * t175;
-            let t178 = -2.0 * t177;
-            let t179 = t178 - t176;
-            let t180 = t17 * t179;
-            let t181 = t64 * t94;
-            let t182 = t93 * t180;
-            let t183 = t92 * t181;
-            let t184 = 2.0 * t183;
-            let t185 = t182 + t184;
-            t185
+            let t174 = t61 * t91;
+            let t175 = t82 * t90;
+            let t176 = t8 * t174;
+            let t177 = -2.0 * t176;
+            let t178 = t177 - t175;
+            let t179 = t50 * t178;
+            let t180 = t64 * t94;
+            let t181 = t93 * t179;
+            let t182 = t92 * t180;
+            let t183 = 2.0 * t182;
+            let t184 = t181 + t183;
+            t184
         };
-        let t186 = params.k * t174;
+        let t186 = params.k * t185;
         let t187 = t66 * t82;
         let t188 = t8 * t96;
         let t189 = t188 - t187;
@@ -2765,21 +2501,21 @@ pub mod bounded_smooth {
         let t212 = t208 + t211;
         let t213 = t61 * t90;
         let t214 = t64 * t127;
-        let t215: f32 = if c4 {
+        let t224: f32 = if c4 {
             0.0
         } else {
-            let t216 = t8 * t213;
-            let t217 = t37 * t91;
-            let t218 = t17 * t216;
-            let t219 = -2.0 * t218;
-            let t220 = t217 + t219;
-            let t221 = t93 * t220;
-            let t222 = t92 * t214;
-            let t223 = -2.0 * t222;
-            let t224 = t221 + t223;
-            t224
+            let t215 = t8 * t213;
+            let t216 = t51 * t91;
+            let t217 = t50 * t215;
+            let t218 = -2.0 * t217;
+            let t219 = t216 + t218;
+            let t220 = t93 * t219;
+            let t221 = t92 * t214;
+            let t222 = -2.0 * t221;
+            let t223 = t220 + t222;
+            t223
         };
-        let t225 = params.k * t215;
+        let t225 = params.k * t224;
         let t226 = t8 * t130;
         let t227 = t4 * t225;
         let t228 = t226 + t227;
@@ -2793,24 +2529,24 @@ pub mod bounded_smooth {
         let t236 = t232 - t235;
         let t237 = -t236;
         let t238 = t68 * t132;
-        let t239: f32 = if c0 {
+        let t243: f32 = if c0 {
             1.0
         } else {
-            let t240: f32 = if c1 {
-                let t241 = -t13;
-                t241
+            let t242: f32 = if c1 {
+                let t239 = -t13;
+                t239
             } else {
-                let t242: f32 = if c2 {
+                let t241: f32 = if c2 {
                     0.0
                 } else {
-                    let t243: f32 = if c3 { t15 } else { 1.0 };
-                    t243
+                    let t240: f32 = if c3 { t15 } else { 1.0 };
+                    t240
                 };
-                t242
+                t241
             };
-            t240
+            t242
         };
-        let t244 = t54 * t108;
+        let t244 = t54 * t117;
         let t245 = t53 * t53;
         let t246 = t244 + t245;
         let t247 = t118 * t120;
@@ -2820,34 +2556,34 @@ pub mod bounded_smooth {
         let t251 = -2.0 * t250;
         let t252 = t85 * t249;
         let t253 = t251 + t252;
-        let t254 = t58 * t108;
+        let t254 = t58 * t117;
         let t255 = t53 * t120;
         let t256 = t254 - t255;
         let t257 = t54 * t253;
         let t258 = t255 + t257;
         let t259 = t256 - t258;
-        let t260: f32 = if c4 {
+        let t272: f32 = if c4 {
             0.0
         } else {
-            let t261 = t61 * t108;
-            let t262 = t37 * t90;
-            let t263 = t261 - t262;
-            let t264 = t17 * t213;
-            let t265 = -2.0 * t264;
-            let t266 = t262 + t265;
-            let t267 = t263 - t266;
-            let t268 = t126 * t214;
-            let t269 = -2.0 * t268;
-            let t270 = t93 * t267;
-            let t271 = t269 + t270;
-            let t272 = -t271;
-            t272
+            let t260 = t61 * t117;
+            let t261 = t51 * t90;
+            let t262 = t260 - t261;
+            let t263 = t50 * t213;
+            let t264 = -2.0 * t263;
+            let t265 = t261 + t264;
+            let t266 = t262 - t265;
+            let t267 = t126 * t214;
+            let t268 = -2.0 * t267;
+            let t269 = t93 * t266;
+            let t270 = t268 + t269;
+            let t271 = -t270;
+            t271
         };
-        let t273 = params.k * t260;
+        let t273 = params.k * t272;
         let t274 = t4 * t273;
-        let t275 = t108 * t238;
+        let t275 = t117 * t238;
         let t276 = -2.0 * t275;
-        let t277 = t100 * t239;
+        let t277 = t100 * t243;
         let t278 = t276 + t277;
         let t279 = t131 * t132;
         let t280 = t68 * t274;
@@ -2884,41 +2620,41 @@ pub mod bounded_smooth {
         let t311 = t310 - t308;
         let t312 = 4.0 * t311;
         let t313 = -28.0 * t73;
-        let t314: f32 = if c0 {
-            let t315 = -36.0 * t307;
-            let t316 = t312 + t315;
-            let t317 = t316 + t313;
-            let t318 = 0.041666668 * t317;
-            t318
+        let t331: f32 = if c0 {
+            let t314 = -36.0 * t307;
+            let t315 = t312 + t314;
+            let t316 = t315 + t313;
+            let t317 = 0.041666668 * t316;
+            t317
         } else {
-            let t319: f32 = if c1 {
-                let t320 = t13 * t73;
-                let t321 = t14 * t320;
-                let t322 = 0.16666667 * t321;
-                t322
+            let t330: f32 = if c1 {
+                let t318 = t13 * t73;
+                let t319 = t14 * t318;
+                let t320 = 0.16666667 * t319;
+                t320
             } else {
-                let t323: f32 = if c2 {
+                let t329: f32 = if c2 {
                     0.0
                 } else {
-                    let t324: f32 = if c3 {
-                        let t325 = t15 * t73;
-                        let t326 = t16 * t325;
-                        let t327 = -0.16666667 * t326;
-                        t327
+                    let t328: f32 = if c3 {
+                        let t321 = t15 * t73;
+                        let t322 = t16 * t321;
+                        let t323 = -0.16666667 * t322;
+                        t323
                     } else {
-                        let t328 = 36.0 * t307;
-                        let t329 = t312 + t328;
-                        let t330 = t313 + t329;
-                        let t331 = 0.041666668 * t330;
-                        t331
+                        let t324 = 36.0 * t307;
+                        let t325 = t312 + t324;
+                        let t326 = t313 + t325;
+                        let t327 = 0.041666668 * t326;
+                        t327
                     };
-                    t324
+                    t328
                 };
-                t323
+                t329
             };
-            t319
+            t330
         };
-        let t332 = t314 - t73;
+        let t332 = t331 - t73;
         let t333 = t306 + t332;
         let t334 = t54 * t333;
         let t335 = params.k * t302;
@@ -2945,1937 +2681,1713 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 639;
+    pub const OPERATIONS: usize = 611;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let c0: bool = state.p < -1.5;
-        let c1: bool = state.p < -0.5;
-        let t0 = -0.5 - state.p;
-        let t1 = 1.0 - t0;
-        let t2 = t1 * t1;
-        let t3 = t2 * t2;
-        let t4 = t0 * t0;
-        let t5 = t0 + t4;
-        let t6 = 0.5 + t5;
-        let c2: bool = state.p <= 0.5;
-        let c3: bool = state.p <= 1.5;
-        let t7 = state.p + -0.5;
-        let t8 = 1.0 - t7;
-        let t9 = t8 * t8;
-        let t10 = t9 * t9;
-        let t11 = t7 * t7;
-        let t12 = t7 + t11;
-        let t13 = 0.5 + t12;
-        let t14: f64 = if c0 {
-            -1.0
+        let c0: bool = state.v < -2.0;
+        let t0 = state.v * state.v;
+        let t1 = state.v * t0;
+        let t2 = 4.0 * t1;
+        let t3 = 28.0 * state.v;
+        let c1: bool = state.v < -1.0;
+        let t4 = state.v + 1.0;
+        let t5 = t4 * t4;
+        let c2: bool = state.v <= 1.0;
+        let c3: bool = state.v <= 2.0;
+        let t6 = state.v + -1.0;
+        let t7 = t6 * t6;
+        let t8 = 12.0 * t0;
+        let (t41, t42): (f64, f64) = if c0 {
+            let t9 = 18.0 * t0;
+            let t10 = t2 + t9;
+            let t11 = t10 + t3;
+            let t12 = 15.0 + t11;
+            let t13 = 0.041666666666666664 * t12;
+            let t14 = 36.0 * state.v;
+            let t15 = t8 + t14;
+            let t16 = 28.0 + t15;
+            let t17 = 0.041666666666666664 * t16;
+            (t13, t17)
         } else {
-            let t15: f64 = if c1 {
-                let t16 = t3 * t6;
-                let t17 = 1.0 - t16;
-                let t18 = -t17;
-                t18
+            let (t39, t40): (f64, f64) = if c1 {
+                let t18 = t5 * t5;
+                let t19 = -0.041666666666666664 * t18;
+                let t20 = t4 * t5;
+                let t21 = -0.16666666666666666 * t20;
+                (t19, t21)
             } else {
-                let t19: f64 = if c2 {
-                    state.p
+                let (t37, t38): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t20: f64 = if c3 {
-                        let t21 = t10 * t13;
-                        let t22 = 1.0 - t21;
-                        t22
+                    let (t35, t36): (f64, f64) = if c3 {
+                        let t22 = t7 * t7;
+                        let t23 = 0.041666666666666664 * t22;
+                        let t24 = t6 * t7;
+                        let t25 = 0.16666666666666666 * t24;
+                        (t23, t25)
                     } else {
-                        1.0
+                        let t26 = -18.0 * t0;
+                        let t27 = t2 + t26;
+                        let t28 = t3 + t27;
+                        let t29 = -15.0 + t28;
+                        let t30 = 0.041666666666666664 * t29;
+                        let t31 = -36.0 * state.v;
+                        let t32 = t8 + t31;
+                        let t33 = 28.0 + t32;
+                        let t34 = 0.041666666666666664 * t33;
+                        (t30, t34)
                     };
-                    t20
+                    (t35, t36)
                 };
-                t19
+                (t37, t38)
             };
-            t15
+            (t39, t40)
         };
-        let t23 = t1 * t2;
-        let t24 = -2.0 * t0;
-        let t25 = -1.0 + t24;
-        let t26 = t8 * t9;
-        let t27 = 2.0 * t7;
-        let t28 = 1.0 + t27;
-        let t29: f64 = if c0 {
-            0.0
+        let t43 = state.v + t41;
+        let t44 = 1.0 + t42;
+        let c4: bool = (state.v >= -1.0) && (c2);
+        let t45 = 1.0 / t44;
+        let t46 = t45 * t45;
+        let t47 = 24.0 * state.v;
+        let t57: f64 = if c0 {
+            let t48 = 36.0 + t47;
+            let t49 = 0.041666666666666664 * t48;
+            t49
         } else {
-            let t30: f64 = if c1 {
-                let t31 = t6 * t23;
-                let t32 = 4.0 * t31;
-                let t33 = t3 * t25;
-                let t34 = t32 + t33;
-                t34
+            let t56: f64 = if c1 {
+                let t50 = -0.5 * t5;
+                t50
             } else {
-                let t35: f64 = if c2 {
-                    1.0
-                } else {
-                    let t36: f64 = if c3 {
-                        let t37 = t13 * t26;
-                        let t38 = -4.0 * t37;
-                        let t39 = t10 * t28;
-                        let t40 = t38 + t39;
-                        let t41 = -t40;
-                        t41
-                    } else {
-                        0.0
-                    };
-                    t36
-                };
-                t35
-            };
-            t30
-        };
-        let c4: bool = state.v < -2.0;
-        let t42 = state.v * state.v;
-        let t43 = state.v * t42;
-        let t44 = 4.0 * t43;
-        let t45 = 28.0 * state.v;
-        let c5: bool = state.v < -1.0;
-        let t46 = state.v + 1.0;
-        let t47 = t46 * t46;
-        let c6: bool = state.v <= 1.0;
-        let c7: bool = state.v <= 2.0;
-        let t48 = state.v + -1.0;
-        let t49 = t48 * t48;
-        let t50: f64 = if c4 {
-            let t51 = 18.0 * t42;
-            let t52 = t44 + t51;
-            let t53 = t52 + t45;
-            let t54 = 15.0 + t53;
-            let t55 = 0.041666666666666664 * t54;
-            t55
-        } else {
-            let t56: f64 = if c5 {
-                let t57 = t47 * t47;
-                let t58 = -0.041666666666666664 * t57;
-                t58
-            } else {
-                let t59: f64 = if c6 {
+                let t55: f64 = if c2 {
                     0.0
                 } else {
-                    let t60: f64 = if c7 {
-                        let t61 = t49 * t49;
-                        let t62 = 0.041666666666666664 * t61;
-                        t62
+                    let t54: f64 = if c3 {
+                        let t51 = 0.5 * t7;
+                        t51
                     } else {
-                        let t63 = -18.0 * t42;
-                        let t64 = t44 + t63;
-                        let t65 = t45 + t64;
-                        let t66 = -15.0 + t65;
-                        let t67 = 0.041666666666666664 * t66;
-                        t67
+                        let t52 = -36.0 + t47;
+                        let t53 = 0.041666666666666664 * t52;
+                        t53
                     };
-                    t60
+                    t54
                 };
-                t59
+                t55
             };
             t56
         };
-        let t68 = state.v + t50;
-        let t69 = 12.0 * t42;
-        let t70: f64 = if c4 {
-            let t71 = 36.0 * state.v;
-            let t72 = t69 + t71;
-            let t73 = 28.0 + t72;
-            let t74 = 0.041666666666666664 * t73;
-            t74
+        let t58 = t46 * t57;
+        let t59 = t45 * t58;
+        let t64: f64 = if c0 {
+            1.0
         } else {
-            let t75: f64 = if c5 {
-                let t76 = t46 * t47;
-                let t77 = -0.16666666666666666 * t76;
-                t77
+            let t63: f64 = if c1 {
+                let t60 = -t4;
+                t60
             } else {
-                let t78: f64 = if c6 {
+                let t62: f64 = if c2 {
                     0.0
                 } else {
-                    let t79: f64 = if c7 {
-                        let t80 = t48 * t49;
-                        let t81 = 0.16666666666666666 * t80;
-                        t81
-                    } else {
-                        let t82 = -36.0 * state.v;
-                        let t83 = t69 + t82;
-                        let t84 = 28.0 + t83;
-                        let t85 = 0.041666666666666664 * t84;
-                        t85
-                    };
-                    t79
+                    let t61: f64 = if c3 { t6 } else { 1.0 };
+                    t61
                 };
-                t78
+                t62
             };
-            t75
+            t63
         };
-        let t86 = 1.0 + t70;
-        let t87 = t14 + t68;
-        let c8: bool = t87 < -1.5;
-        let c9: bool = t87 < -0.5;
-        let t88 = -0.5 - t87;
-        let t89 = 1.0 - t88;
-        let t90 = t89 * t89;
-        let t91 = t90 * t90;
-        let t92 = t88 * t88;
-        let t93 = t88 + t92;
-        let t94 = 0.5 + t93;
-        let c10: bool = t87 <= 0.5;
-        let c11: bool = t87 <= 1.5;
-        let t95 = -0.5 + t87;
-        let t96 = 1.0 - t95;
-        let t97 = t96 * t96;
-        let t98 = t97 * t97;
-        let t99 = t95 * t95;
-        let t100 = t95 + t99;
-        let t101 = 0.5 + t100;
-        let t102: f64 = if c8 {
+        let t65 = t57 * t59;
+        let t66 = -2.0 * t65;
+        let t67 = t46 * t64;
+        let t68 = t66 + t67;
+        let (
+            t279,
+            t280,
+            t281,
+            t282,
+            t283,
+            t284,
+            t285,
+        ): (f64, f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+            let t69 = -0.5178571428571429 - state.p;
+            let t70 = -state.v;
+            (-1.0, 0.0, 0.0, 0.0, t69, 0.0, t70)
+        } else {
+            let (
+                t272,
+                t273,
+                t274,
+                t275,
+                t276,
+                t277,
+                t278,
+            ): (f64, f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
+                let t71 = -0.5 - state.p;
+                let t72 = 1.0 - t71;
+                let t73 = t72 * t72;
+                let t74 = t73 * t73;
+                let t75 = t71 * t71;
+                let t76 = t71 + t75;
+                let t77 = 0.5 + t76;
+                let t78 = t74 * t77;
+                let t79 = 1.0 - t78;
+                let t80 = -t79;
+                let t81 = t72 * t73;
+                let t82 = -2.0 * t71;
+                let t83 = -1.0 + t82;
+                let t84 = t77 * t81;
+                let t85 = 4.0 * t84;
+                let t86 = t74 * t83;
+                let t87 = t85 + t86;
+                let t88 = 2.0 * t81;
+                let t89 = t81 * t83;
+                let t90 = t73 * t77;
+                let t91 = 3.0 * t90;
+                let t92 = t89 + t91;
+                let t93 = 4.0 * t92;
+                let t94 = 4.0 * t89;
+                let t95 = 2.0 * t74;
+                let t96 = t94 + t95;
+                let t97 = t93 + t96;
+                let t98 = t73 * t83;
+                let t99 = 3.0 * t98;
+                let t100 = t88 + t99;
+                let t101 = t72 * t77;
+                let t102 = 2.0 * t101;
+                let t103 = t98 + t102;
+                let t104 = 3.0 * t103;
+                let t105 = t100 + t104;
+                let t106 = 4.0 * t105;
+                let t107 = 4.0 * t100;
+                let t108 = 8.0 * t81;
+                let t109 = t107 + t108;
+                let t110 = t106 + t109;
+                let t111 = 0.5 * t71;
+                let t112 = 0.125 + t111;
+                let t113 = 0.5 * t75;
+                let t114 = t112 + t113;
+                let t115 = t75 * t75;
+                let t116 = t71 * t115;
+                let t117 = -0.5 * t116;
+                let t118 = t114 + t117;
+                let t119 = t75 * t115;
+                let t120 = 0.5 * t119;
+                let t121 = t118 + t120;
+                let t122 = t71 * t75;
+                let t123 = t115 * t122;
+                let t124 = -0.14285714285714285 * t123;
+                let t125 = t121 + t124;
+                let t126 = state.v * t72;
+                let t127 = t73 * t126;
+                let t128 = state.v * t71;
+                let t129 = -2.0 * t128;
+                let t130 = t129 - state.v;
+                let t131 = t77 * t127;
+                let t132 = 4.0 * t131;
+                let t133 = t74 * t130;
+                let t134 = t132 + t133;
+                let t135 = -0.5 * state.v;
+                let t136 = t135 - t128;
+                let t137 = t75 * t128;
+                let t138 = state.v * t115;
+                let t139 = t71 * t137;
+                let t140 = -4.0 * t139;
+                let t141 = t140 - t138;
+                let t142 = -0.5 * t141;
+                let t143 = t136 + t142;
+                let t144 = t115 * t128;
+                let t145 = -2.0 * t144;
+                let t146 = t75 * t137;
+                let t147 = -4.0 * t146;
+                let t148 = t145 + t147;
+                let t149 = 0.5 * t148;
+                let t150 = t143 + t149;
+                let t151 = state.v * t75;
+                let t152 = t71 * t128;
+                let t153 = -2.0 * t152;
+                let t154 = t153 - t151;
+                let t155 = t122 * t137;
+                let t156 = -4.0 * t155;
+                let t157 = t115 * t154;
+                let t158 = t156 + t157;
+                let t159 = -0.14285714285714285 * t158;
+                let t160 = t150 + t159;
+                (t80, t87, t97, t110, t125, t134, t160)
+            } else {
+                let (
+                    t265,
+                    t266,
+                    t267,
+                    t268,
+                    t269,
+                    t270,
+                    t271,
+                ): (f64, f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
+                    let t161 = state.p * state.p;
+                    let t162 = 0.5 * t161;
+                    let t163 = state.p * state.v;
+                    (state.p, 1.0, 0.0, 0.0, t162, state.v, t163)
+                } else {
+                    let (
+                        t258,
+                        t259,
+                        t260,
+                        t261,
+                        t262,
+                        t263,
+                        t264,
+                    ): (f64, f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
+                        let t164 = state.p + -0.5;
+                        let t165 = 1.0 - t164;
+                        let t166 = t165 * t165;
+                        let t167 = t166 * t166;
+                        let t168 = t164 * t164;
+                        let t169 = t164 + t168;
+                        let t170 = 0.5 + t169;
+                        let t171 = t167 * t170;
+                        let t172 = 1.0 - t171;
+                        let t173 = t165 * t166;
+                        let t174 = 2.0 * t164;
+                        let t175 = 1.0 + t174;
+                        let t176 = t170 * t173;
+                        let t177 = -4.0 * t176;
+                        let t178 = t167 * t175;
+                        let t179 = t177 + t178;
+                        let t180 = -t179;
+                        let t181 = t173 * t175;
+                        let t182 = t166 * t170;
+                        let t183 = -3.0 * t182;
+                        let t184 = t181 + t183;
+                        let t185 = -4.0 * t184;
+                        let t186 = -4.0 * t181;
+                        let t187 = 2.0 * t167;
+                        let t188 = t186 + t187;
+                        let t189 = t185 + t188;
+                        let t190 = -t189;
+                        let t191 = t166 * t175;
+                        let t192 = -3.0 * t191;
+                        let t193 = 2.0 * t173;
+                        let t194 = t192 + t193;
+                        let t195 = t165 * t170;
+                        let t196 = -2.0 * t195;
+                        let t197 = t191 + t196;
+                        let t198 = -3.0 * t197;
+                        let t199 = t194 + t198;
+                        let t200 = -4.0 * t199;
+                        let t201 = -4.0 * t194;
+                        let t202 = -8.0 * t173;
+                        let t203 = t201 + t202;
+                        let t204 = t200 + t203;
+                        let t205 = -t204;
+                        let t206 = 0.5 * t164;
+                        let t207 = 0.125 + t206;
+                        let t208 = 0.5 * t168;
+                        let t209 = t207 + t208;
+                        let t210 = t168 * t168;
+                        let t211 = t164 * t210;
+                        let t212 = -0.5 * t211;
+                        let t213 = t209 + t212;
+                        let t214 = t168 * t210;
+                        let t215 = 0.5 * t214;
+                        let t216 = t213 + t215;
+                        let t217 = t164 * t168;
+                        let t218 = t210 * t217;
+                        let t219 = -0.14285714285714285 * t218;
+                        let t220 = t216 + t219;
+                        let t221 = state.v * t165;
+                        let t222 = t166 * t221;
+                        let t223 = state.v * t164;
+                        let t224 = 2.0 * t223;
+                        let t225 = state.v + t224;
+                        let t226 = t170 * t222;
+                        let t227 = -4.0 * t226;
+                        let t228 = t167 * t225;
+                        let t229 = t227 + t228;
+                        let t230 = -t229;
+                        let t231 = 0.5 * state.v;
+                        let t232 = t223 + t231;
+                        let t233 = t168 * t223;
+                        let t234 = state.v * t210;
+                        let t235 = t164 * t233;
+                        let t236 = 4.0 * t235;
+                        let t237 = t234 + t236;
+                        let t238 = -0.5 * t237;
+                        let t239 = t232 + t238;
+                        let t240 = t210 * t223;
+                        let t241 = 2.0 * t240;
+                        let t242 = t168 * t233;
+                        let t243 = 4.0 * t242;
+                        let t244 = t241 + t243;
+                        let t245 = 0.5 * t244;
+                        let t246 = t239 + t245;
+                        let t247 = state.v * t168;
+                        let t248 = t164 * t223;
+                        let t249 = 2.0 * t248;
+                        let t250 = t247 + t249;
+                        let t251 = t217 * t233;
+                        let t252 = 4.0 * t251;
+                        let t253 = t210 * t250;
+                        let t254 = t252 + t253;
+                        let t255 = -0.14285714285714285 * t254;
+                        let t256 = t246 + t255;
+                        (t172, t180, t190, t205, t220, t230, t256)
+                    } else {
+                        let t257 = state.p + -0.5178571428571429;
+                        (1.0, 0.0, 0.0, 0.0, t257, 0.0, state.v)
+                    };
+                    (t258, t259, t260, t261, t262, t263, t264)
+                };
+                (t265, t266, t267, t268, t269, t270, t271)
+            };
+            (t272, t273, t274, t275, t276, t277, t278)
+        };
+        let t286 = t279 + t43;
+        let c5: bool = t286 < -1.5;
+        let c6: bool = t286 < -0.5;
+        let t287 = -0.5 - t286;
+        let t288 = 1.0 - t287;
+        let t289 = t288 * t288;
+        let t290 = t289 * t289;
+        let t291 = t287 * t287;
+        let t292 = t287 + t291;
+        let t293 = 0.5 + t292;
+        let c7: bool = t286 <= 0.5;
+        let c8: bool = t286 <= 1.5;
+        let t294 = -0.5 + t286;
+        let t295 = 1.0 - t294;
+        let t296 = t295 * t295;
+        let t297 = t296 * t296;
+        let t298 = t294 * t294;
+        let t299 = t294 + t298;
+        let t300 = 0.5 + t299;
+        let t309: f64 = if c5 {
             -1.0
         } else {
-            let t103: f64 = if c9 {
-                let t104 = t91 * t94;
-                let t105 = 1.0 - t104;
-                let t106 = -t105;
-                t106
+            let t308: f64 = if c6 {
+                let t301 = t290 * t293;
+                let t302 = 1.0 - t301;
+                let t303 = -t302;
+                t303
             } else {
-                let t107: f64 = if c10 {
-                    t87
+                let t307: f64 = if c7 {
+                    t286
                 } else {
-                    let t108: f64 = if c11 {
-                        let t109 = t98 * t101;
-                        let t110 = 1.0 - t109;
-                        t110
+                    let t306: f64 = if c8 {
+                        let t304 = t297 * t300;
+                        let t305 = 1.0 - t304;
+                        t305
                     } else {
                         1.0
                     };
-                    t108
+                    t306
                 };
-                t107
+                t307
             };
-            t103
+            t308
         };
-        let c12: bool = (state.v >= -1.0) && (c6);
-        let t111 = state.v + t14;
-        let t112 = 1.0 / t111;
-        let t113 = t50 * t112;
-        let t114 = 1.0 + t113;
-        let t115 = 1.0 / t114;
-        let t116: f64 = if c12 { 1.0 } else { t115 };
-        let t117 = params.k * t116;
-        let t118 = t14 * t117;
-        let t119 = 1.0 / t86;
-        let t120 = t118 * t119;
-        let t121 = t102 + t120;
-        let t122 = state.v * t29;
-        let t123 = t119 * t122;
-        let t124 = t121 + t123;
-        let t125 = -t124;
-        let t126: f64 = if c0 {
+        let t310 = state.v + t279;
+        let t311 = 1.0 / t310;
+        let t312 = t41 * t311;
+        let t313 = 1.0 + t312;
+        let t314 = 1.0 / t313;
+        let t315: f64 = if c4 { 1.0 } else { t314 };
+        let t316 = params.k * t315;
+        let t317 = t279 * t316;
+        let t318 = t317 * t45;
+        let t319 = t309 + t318;
+        let t320 = state.v * t280;
+        let t321 = t45 * t320;
+        let t322 = t319 + t321;
+        let t323 = -t322;
+        let t324 = t280 * t288;
+        let t325 = t289 * t324;
+        let t326 = t280 * t287;
+        let t327 = -2.0 * t326;
+        let t328 = t327 - t280;
+        let t329 = t280 * t295;
+        let t330 = t296 * t329;
+        let t331 = t280 * t294;
+        let t332 = 2.0 * t331;
+        let t333 = t280 + t332;
+        let t346: f64 = if c5 {
             0.0
         } else {
-            let t127: f64 = if c1 {
-                let t128 = t23 * t25;
-                let t129 = t2 * t6;
-                let t130 = 3.0 * t129;
-                let t131 = t128 + t130;
-                let t132 = 4.0 * t131;
-                let t133 = 4.0 * t128;
-                let t134 = 2.0 * t3;
-                let t135 = t133 + t134;
-                let t136 = t132 + t135;
-                t136
+            let t345: f64 = if c6 {
+                let t334 = t293 * t325;
+                let t335 = 4.0 * t334;
+                let t336 = t290 * t328;
+                let t337 = t335 + t336;
+                t337
             } else {
-                let t137: f64 = if c2 {
-                    0.0
+                let t344: f64 = if c7 {
+                    t280
                 } else {
-                    let t138: f64 = if c3 {
-                        let t139 = t26 * t28;
-                        let t140 = t9 * t13;
-                        let t141 = -3.0 * t140;
-                        let t142 = t139 + t141;
-                        let t143 = -4.0 * t142;
-                        let t144 = -4.0 * t139;
-                        let t145 = 2.0 * t10;
-                        let t146 = t144 + t145;
-                        let t147 = t143 + t146;
-                        let t148 = -t147;
-                        t148
+                    let t343: f64 = if c8 {
+                        let t338 = t300 * t330;
+                        let t339 = -4.0 * t338;
+                        let t340 = t297 * t333;
+                        let t341 = t339 + t340;
+                        let t342 = -t341;
+                        t342
                     } else {
                         0.0
                     };
-                    t138
+                    t343
                 };
-                t137
+                t344
             };
-            t127
+            t345
         };
-        let t149 = t29 * t89;
-        let t150 = t90 * t149;
-        let t151 = t29 * t88;
-        let t152 = -2.0 * t151;
-        let t153 = t152 - t29;
-        let t154 = t29 * t96;
-        let t155 = t97 * t154;
-        let t156 = t29 * t95;
-        let t157 = 2.0 * t156;
-        let t158 = t29 + t157;
-        let t159: f64 = if c8 {
+        let t347 = t311 * t311;
+        let t348 = t280 * t347;
+        let t349 = t41 * t348;
+        let t350 = t314 * t314;
+        let t351 = t349 * t350;
+        let t352: f64 = if c4 { 0.0 } else { t351 };
+        let t353 = params.k * t352;
+        let t354 = t280 * t316;
+        let t355 = t279 * t353;
+        let t356 = t354 + t355;
+        let t357 = t45 * t356;
+        let t358 = t346 + t357;
+        let t359 = state.v * t281;
+        let t360 = t45 * t359;
+        let t361 = t358 + t360;
+        let t362 = -t361;
+        let t363 = t44 * t288;
+        let t364 = t289 * t363;
+        let t365 = t44 * t287;
+        let t366 = -2.0 * t365;
+        let t367 = t366 - t44;
+        let t368 = t44 * t295;
+        let t369 = t296 * t368;
+        let t370 = t44 * t294;
+        let t371 = 2.0 * t370;
+        let t372 = t44 + t371;
+        let t385: f64 = if c5 {
             0.0
         } else {
-            let t160: f64 = if c9 {
-                let t161 = t94 * t150;
-                let t162 = 4.0 * t161;
-                let t163 = t91 * t153;
-                let t164 = t162 + t163;
-                t164
+            let t384: f64 = if c6 {
+                let t373 = t293 * t364;
+                let t374 = 4.0 * t373;
+                let t375 = t290 * t367;
+                let t376 = t374 + t375;
+                t376
             } else {
-                let t165: f64 = if c10 {
-                    t29
+                let t383: f64 = if c7 {
+                    t44
                 } else {
-                    let t166: f64 = if c11 {
-                        let t167 = t101 * t155;
-                        let t168 = -4.0 * t167;
-                        let t169 = t98 * t158;
-                        let t170 = t168 + t169;
-                        let t171 = -t170;
-                        t171
+                    let t382: f64 = if c8 {
+                        let t377 = t300 * t369;
+                        let t378 = -4.0 * t377;
+                        let t379 = t297 * t372;
+                        let t380 = t378 + t379;
+                        let t381 = -t380;
+                        t381
                     } else {
                         0.0
                     };
-                    t166
+                    t382
                 };
-                t165
+                t383
             };
-            t160
+            t384
         };
-        let t172 = t112 * t112;
-        let t173 = t29 * t172;
-        let t174 = t50 * t173;
-        let t175 = t115 * t115;
-        let t176 = t174 * t175;
-        let t177: f64 = if c12 { 0.0 } else { t176 };
-        let t178 = params.k * t177;
-        let t179 = t29 * t117;
-        let t180 = t14 * t178;
-        let t181 = t179 + t180;
-        let t182 = t119 * t119;
-        let t183 = t119 * t181;
-        let t184 = t159 + t183;
-        let t185 = state.v * t126;
-        let t186 = t119 * t185;
-        let t187 = t184 + t186;
-        let t188 = -t187;
-        let t189 = 24.0 * state.v;
-        let t190: f64 = if c4 {
-            let t191 = 36.0 + t189;
-            let t192 = 0.041666666666666664 * t191;
-            t192
+        let t386 = t42 * t311;
+        let t387 = t41 * t347;
+        let t388 = t386 - t387;
+        let t389 = t350 * t388;
+        let t391: f64 = if c4 {
+            0.0
         } else {
-            let t193: f64 = if c5 {
-                let t194 = -0.5 * t47;
-                t194
+            let t390 = -t389;
+            t390
+        };
+        let t392 = params.k * t391;
+        let t393 = t279 * t392;
+        let t394 = t45 * t393;
+        let t395 = t317 * t58;
+        let t396 = t394 - t395;
+        let t397 = t385 + t396;
+        let t398 = t320 * t58;
+        let t399 = t280 * t45;
+        let t400 = t399 - t398;
+        let t401 = t397 + t400;
+        let t402 = -t401;
+        let t444: f64 = if c5 {
+            0.0
+        } else {
+            let t403 = t280 * t280;
+            let t443: f64 = if c6 {
+                let t404 = t288 * t281;
+                let t405 = t404 + t403;
+                let t406 = t324 * t324;
+                let t407 = 2.0 * t406;
+                let t408 = t289 * t405;
+                let t409 = t407 + t408;
+                let t410 = t287 * t281;
+                let t411 = t410 - t403;
+                let t412 = -2.0 * t411;
+                let t413 = t412 - t281;
+                let t414 = t325 * t328;
+                let t415 = t293 * t409;
+                let t416 = t414 + t415;
+                let t417 = 4.0 * t416;
+                let t418 = 4.0 * t414;
+                let t419 = t290 * t413;
+                let t420 = t418 + t419;
+                let t421 = t417 + t420;
+                t421
             } else {
-                let t195: f64 = if c6 {
-                    0.0
+                let t442: f64 = if c7 {
+                    t281
                 } else {
-                    let t196: f64 = if c7 {
-                        let t197 = 0.5 * t49;
-                        t197
-                    } else {
-                        let t198 = -36.0 + t189;
-                        let t199 = 0.041666666666666664 * t198;
-                        t199
-                    };
-                    t196
-                };
-                t195
-            };
-            t193
-        };
-        let t200 = t86 * t89;
-        let t201 = t90 * t200;
-        let t202 = t86 * t88;
-        let t203 = -2.0 * t202;
-        let t204 = t203 - t86;
-        let t205 = t86 * t96;
-        let t206 = t97 * t205;
-        let t207 = t86 * t95;
-        let t208 = 2.0 * t207;
-        let t209 = t86 + t208;
-        let t210: f64 = if c8 {
-            0.0
-        } else {
-            let t211: f64 = if c9 {
-                let t212 = t94 * t201;
-                let t213 = 4.0 * t212;
-                let t214 = t91 * t204;
-                let t215 = t213 + t214;
-                t215
-            } else {
-                let t216: f64 = if c10 {
-                    t86
-                } else {
-                    let t217: f64 = if c11 {
-                        let t218 = t101 * t206;
-                        let t219 = -4.0 * t218;
-                        let t220 = t98 * t209;
-                        let t221 = t219 + t220;
-                        let t222 = -t221;
-                        t222
-                    } else {
-                        0.0
-                    };
-                    t217
-                };
-                t216
-            };
-            t211
-        };
-        let t223 = t70 * t112;
-        let t224 = t50 * t172;
-        let t225 = t223 - t224;
-        let t226 = t175 * t225;
-        let t227: f64 = if c12 {
-            0.0
-        } else {
-            let t228 = -t226;
-            t228
-        };
-        let t229 = params.k * t227;
-        let t230 = t14 * t229;
-        let t231 = t182 * t190;
-        let t232 = t119 * t230;
-        let t233 = t118 * t231;
-        let t234 = t232 - t233;
-        let t235 = t210 + t234;
-        let t236 = t122 * t231;
-        let t237 = t29 * t119;
-        let t238 = t237 - t236;
-        let t239 = t235 + t238;
-        let t240 = -t239;
-        let t241: f64 = if c0 {
-            0.0
-        } else {
-            let t242: f64 = if c1 {
-                let t243 = 2.0 * t23;
-                let t244 = t2 * t25;
-                let t245 = 3.0 * t244;
-                let t246 = t243 + t245;
-                let t247 = t1 * t6;
-                let t248 = 2.0 * t247;
-                let t249 = t244 + t248;
-                let t250 = 3.0 * t249;
-                let t251 = t246 + t250;
-                let t252 = 4.0 * t251;
-                let t253 = 4.0 * t246;
-                let t254 = 8.0 * t23;
-                let t255 = t253 + t254;
-                let t256 = t252 + t255;
-                t256
-            } else {
-                let t257: f64 = if c2 {
-                    0.0
-                } else {
-                    let t258: f64 = if c3 {
-                        let t259 = t9 * t28;
-                        let t260 = -3.0 * t259;
-                        let t261 = 2.0 * t26;
-                        let t262 = t260 + t261;
-                        let t263 = t8 * t13;
-                        let t264 = -2.0 * t263;
-                        let t265 = t259 + t264;
-                        let t266 = -3.0 * t265;
-                        let t267 = t262 + t266;
-                        let t268 = -4.0 * t267;
-                        let t269 = -4.0 * t262;
-                        let t270 = -8.0 * t26;
-                        let t271 = t269 + t270;
-                        let t272 = t268 + t271;
-                        let t273 = -t272;
-                        t273
-                    } else {
-                        0.0
-                    };
-                    t258
-                };
-                t257
-            };
-            t242
-        };
-        let t274: f64 = if c8 {
-            0.0
-        } else {
-            let t275 = t29 * t29;
-            let t276: f64 = if c9 {
-                let t277 = t89 * t126;
-                let t278 = t277 + t275;
-                let t279 = t149 * t149;
-                let t280 = 2.0 * t279;
-                let t281 = t90 * t278;
-                let t282 = t280 + t281;
-                let t283 = t88 * t126;
-                let t284 = t283 - t275;
-                let t285 = -2.0 * t284;
-                let t286 = t285 - t126;
-                let t287 = t150 * t153;
-                let t288 = t94 * t282;
-                let t289 = t287 + t288;
-                let t290 = 4.0 * t289;
-                let t291 = 4.0 * t287;
-                let t292 = t91 * t286;
-                let t293 = t291 + t292;
-                let t294 = t290 + t293;
-                t294
-            } else {
-                let t295: f64 = if c10 {
-                    t126
-                } else {
-                    let t296: f64 = if c11 {
-                        let t297 = t96 * t126;
-                        let t298 = t297 - t275;
-                        let t299 = t154 * t154;
-                        let t300 = -2.0 * t299;
-                        let t301 = t97 * t298;
-                        let t302 = t300 + t301;
-                        let t303 = t95 * t126;
-                        let t304 = t275 + t303;
-                        let t305 = 2.0 * t304;
-                        let t306 = t126 + t305;
-                        let t307 = t155 * t158;
-                        let t308 = t101 * t302;
-                        let t309 = t307 + t308;
-                        let t310 = -4.0 * t309;
-                        let t311 = -4.0 * t307;
-                        let t312 = t98 * t306;
-                        let t313 = t311 + t312;
-                        let t314 = t310 + t313;
-                        let t315 = -t314;
-                        t315
-                    } else {
-                        0.0
-                    };
-                    t296
-                };
-                t295
-            };
-            t276
-        };
-        let t316: f64 = if c12 {
-            0.0
-        } else {
-            let t317 = t112 * t173;
-            let t318 = t126 * t172;
-            let t319 = t29 * t317;
-            let t320 = -2.0 * t319;
-            let t321 = t318 + t320;
-            let t322 = t50 * t321;
-            let t323 = t115 * t176;
-            let t324 = t175 * t322;
-            let t325 = t174 * t323;
-            let t326 = 2.0 * t325;
-            let t327 = t324 + t326;
-            t327
-        };
-        let t328 = params.k * t316;
-        let t329 = t117 * t126;
-        let t330 = t29 * t178;
-        let t331 = t329 + t330;
-        let t332 = t14 * t328;
-        let t333 = t330 + t332;
-        let t334 = t331 + t333;
-        let t335 = t119 * t334;
-        let t336 = t274 + t335;
-        let t337 = state.v * t241;
-        let t338 = t119 * t337;
-        let t339 = t336 + t338;
-        let t340 = -t339;
-        let t341: f64 = if c8 {
-            0.0
-        } else {
-            let t342 = t29 * t86;
-            let t343: f64 = if c9 {
-                let t344 = t149 * t200;
-                let t345 = 2.0 * t344;
-                let t346 = t90 * t342;
-                let t347 = t345 + t346;
-                let t348 = t150 * t204;
-                let t349 = t94 * t347;
-                let t350 = t348 + t349;
-                let t351 = 4.0 * t350;
-                let t352 = t153 * t201;
-                let t353 = 4.0 * t352;
-                let t354 = t91 * t342;
-                let t355 = 2.0 * t354;
-                let t356 = t353 + t355;
-                let t357 = t351 + t356;
-                t357
-            } else {
-                let t358: f64 = if c10 {
-                    0.0
-                } else {
-                    let t359: f64 = if c11 {
-                        let t360 = t154 * t205;
-                        let t361 = -2.0 * t360;
-                        let t362 = t97 * t342;
-                        let t363 = t361 - t362;
-                        let t364 = t155 * t209;
-                        let t365 = t101 * t363;
-                        let t366 = t364 + t365;
-                        let t367 = -4.0 * t366;
-                        let t368 = t158 * t206;
-                        let t369 = -4.0 * t368;
-                        let t370 = t98 * t342;
-                        let t371 = 2.0 * t370;
-                        let t372 = t369 + t371;
-                        let t373 = t367 + t372;
-                        let t374 = -t373;
-                        t374
-                    } else {
-                        0.0
-                    };
-                    t359
-                };
-                t358
-            };
-            t343
-        };
-        let t375 = t112 * t172;
-        let t376 = t115 * t226;
-        let t377: f64 = if c12 {
-            0.0
-        } else {
-            let t378 = t29 * t375;
-            let t379 = t70 * t173;
-            let t380 = t50 * t378;
-            let t381 = -2.0 * t380;
-            let t382 = t379 + t381;
-            let t383 = t175 * t382;
-            let t384 = t174 * t376;
-            let t385 = -2.0 * t384;
-            let t386 = t383 + t385;
-            t386
-        };
-        let t387 = params.k * t377;
-        let t388 = t29 * t229;
-        let t389 = t14 * t387;
-        let t390 = t388 + t389;
-        let t391 = t181 * t231;
-        let t392 = t119 * t390;
-        let t393 = t392 - t391;
-        let t394 = t341 + t393;
-        let t395 = t185 * t231;
-        let t396 = t119 * t126;
-        let t397 = t396 - t395;
-        let t398 = t394 + t397;
-        let t399 = -t398;
-        let t400 = t119 * t231;
-        let t401: f64 = if c4 {
-            1.0
-        } else {
-            let t402: f64 = if c5 {
-                let t403 = -t46;
-                t403
-            } else {
-                let t404: f64 = if c6 {
-                    0.0
-                } else {
-                    let t405: f64 = if c7 { t48 } else { 1.0 };
-                    t405
-                };
-                t404
-            };
-            t402
-        };
-        let t406: f64 = if c8 {
-            0.0
-        } else {
-            let t407 = t86 * t86;
-            let t408: f64 = if c9 {
-                let t409 = t89 * t190;
-                let t410 = t409 + t407;
-                let t411 = t200 * t200;
-                let t412 = 2.0 * t411;
-                let t413 = t90 * t410;
-                let t414 = t412 + t413;
-                let t415 = t88 * t190;
-                let t416 = t415 - t407;
-                let t417 = -2.0 * t416;
-                let t418 = t417 - t190;
-                let t419 = t201 * t204;
-                let t420 = t94 * t414;
-                let t421 = t419 + t420;
-                let t422 = 4.0 * t421;
-                let t423 = 4.0 * t419;
-                let t424 = t91 * t418;
-                let t425 = t423 + t424;
-                let t426 = t422 + t425;
-                t426
-            } else {
-                let t427: f64 = if c10 {
-                    t190
-                } else {
-                    let t428: f64 = if c11 {
-                        let t429 = t96 * t190;
-                        let t430 = t429 - t407;
-                        let t431 = t205 * t205;
-                        let t432 = -2.0 * t431;
-                        let t433 = t97 * t430;
+                    let t441: f64 = if c8 {
+                        let t422 = t295 * t281;
+                        let t423 = t422 - t403;
+                        let t424 = t329 * t329;
+                        let t425 = -2.0 * t424;
+                        let t426 = t296 * t423;
+                        let t427 = t425 + t426;
+                        let t428 = t294 * t281;
+                        let t429 = t403 + t428;
+                        let t430 = 2.0 * t429;
+                        let t431 = t281 + t430;
+                        let t432 = t330 * t333;
+                        let t433 = t300 * t427;
                         let t434 = t432 + t433;
-                        let t435 = t95 * t190;
-                        let t436 = t407 + t435;
-                        let t437 = 2.0 * t436;
-                        let t438 = t190 + t437;
-                        let t439 = t206 * t209;
-                        let t440 = t101 * t434;
-                        let t441 = t439 + t440;
-                        let t442 = -4.0 * t441;
-                        let t443 = -4.0 * t439;
-                        let t444 = t98 * t438;
-                        let t445 = t443 + t444;
-                        let t446 = t442 + t445;
-                        let t447 = -t446;
-                        t447
+                        let t435 = -4.0 * t434;
+                        let t436 = -4.0 * t432;
+                        let t437 = t297 * t431;
+                        let t438 = t436 + t437;
+                        let t439 = t435 + t438;
+                        let t440 = -t439;
+                        t440
                     } else {
                         0.0
                     };
-                    t428
+                    t441
                 };
-                t427
+                t442
             };
-            t408
+            t443
         };
-        let t448: f64 = if c12 {
+        let t456: f64 = if c4 {
             0.0
         } else {
-            let t449 = t112 * t190;
-            let t450 = t70 * t172;
-            let t451 = t449 - t450;
-            let t452 = t50 * t375;
-            let t453 = -2.0 * t452;
-            let t454 = t450 + t453;
-            let t455 = t451 - t454;
-            let t456 = t225 * t376;
-            let t457 = -2.0 * t456;
-            let t458 = t175 * t455;
-            let t459 = t457 + t458;
-            let t460 = -t459;
-            t460
+            let t445 = t311 * t348;
+            let t446 = t281 * t347;
+            let t447 = t280 * t445;
+            let t448 = -2.0 * t447;
+            let t449 = t446 + t448;
+            let t450 = t41 * t449;
+            let t451 = t314 * t351;
+            let t452 = t350 * t450;
+            let t453 = t349 * t451;
+            let t454 = 2.0 * t453;
+            let t455 = t452 + t454;
+            t455
         };
-        let t461 = params.k * t448;
-        let t462 = t14 * t461;
-        let t463 = t190 * t400;
-        let t464 = -2.0 * t463;
-        let t465 = t182 * t401;
-        let t466 = t464 + t465;
-        let t467 = t230 * t231;
-        let t468 = t119 * t462;
-        let t469 = t468 - t467;
-        let t470 = t118 * t466;
-        let t471 = t467 + t470;
-        let t472 = t469 - t471;
-        let t473 = t406 + t472;
-        let t474 = t29 * t231;
-        let t475 = t122 * t466;
-        let t476 = t474 + t475;
-        let t477 = t474 + t476;
-        let t478 = t473 - t477;
-        let t479 = -t478;
-        let t480 = t4 * t4;
-        let t481 = t0 * t4;
-        let t482 = t11 * t11;
-        let t483 = t7 * t11;
-        let t484: f64 = if c0 {
-            let t485 = -0.5178571428571429 - state.p;
-            t485
-        } else {
-            let t486: f64 = if c1 {
-                let t487 = 0.5 * t0;
-                let t488 = 0.125 + t487;
-                let t489 = 0.5 * t4;
-                let t490 = t488 + t489;
-                let t491 = t0 * t480;
-                let t492 = -0.5 * t491;
-                let t493 = t490 + t492;
-                let t494 = t4 * t480;
-                let t495 = 0.5 * t494;
-                let t496 = t493 + t495;
-                let t497 = t480 * t481;
-                let t498 = -0.14285714285714285 * t497;
-                let t499 = t496 + t498;
-                t499
-            } else {
-                let t500: f64 = if c2 {
-                    let t501 = state.p * state.p;
-                    let t502 = 0.5 * t501;
-                    t502
-                } else {
-                    let t503: f64 = if c3 {
-                        let t504 = 0.5 * t7;
-                        let t505 = 0.125 + t504;
-                        let t506 = 0.5 * t11;
-                        let t507 = t505 + t506;
-                        let t508 = t7 * t482;
-                        let t509 = -0.5 * t508;
-                        let t510 = t507 + t509;
-                        let t511 = t11 * t482;
-                        let t512 = 0.5 * t511;
-                        let t513 = t510 + t512;
-                        let t514 = t482 * t483;
-                        let t515 = -0.14285714285714285 * t514;
-                        let t516 = t513 + t515;
-                        t516
-                    } else {
-                        let t517 = state.p + -0.5178571428571429;
-                        t517
-                    };
-                    t503
-                };
-                t500
-            };
-            t486
-        };
-        let t518 = params.k * t484;
-        let t519 = t87 * t87;
-        let t520 = 0.5 * t519;
-        let t521 = t518 + t520;
-        let t522 = params.k * t14;
-        let t523 = t14 * t522;
-        let t524 = t86 * t87;
-        let t525 = t102 * t524;
-        let t526 = t523 + t525;
-        let t527 = -t526;
-        let t528 = state.v * t0;
-        let t529 = state.v * t7;
-        let t530: f64 = if c0 {
+        let t457 = params.k * t456;
+        let t458 = t316 * t281;
+        let t459 = t280 * t353;
+        let t460 = t458 + t459;
+        let t461 = t279 * t457;
+        let t462 = t459 + t461;
+        let t463 = t460 + t462;
+        let t464 = t45 * t463;
+        let t465 = t444 + t464;
+        let t466 = state.v * t282;
+        let t467 = t45 * t466;
+        let t468 = t465 + t467;
+        let t469 = -t468;
+        let t503: f64 = if c5 {
             0.0
         } else {
-            let t531: f64 = if c1 {
-                let t532 = state.v * t1;
-                let t533 = t2 * t532;
-                let t534 = -2.0 * t528;
-                let t535 = t534 - state.v;
-                let t536 = t6 * t533;
-                let t537 = 4.0 * t536;
-                let t538 = t3 * t535;
-                let t539 = t537 + t538;
-                t539
+            let t470 = t280 * t44;
+            let t502: f64 = if c6 {
+                let t471 = t324 * t363;
+                let t472 = 2.0 * t471;
+                let t473 = t289 * t470;
+                let t474 = t472 + t473;
+                let t475 = t325 * t367;
+                let t476 = t293 * t474;
+                let t477 = t475 + t476;
+                let t478 = 4.0 * t477;
+                let t479 = t328 * t364;
+                let t480 = 4.0 * t479;
+                let t481 = t290 * t470;
+                let t482 = 2.0 * t481;
+                let t483 = t480 + t482;
+                let t484 = t478 + t483;
+                t484
             } else {
-                let t540: f64 = if c2 {
-                    state.v
-                } else {
-                    let t541: f64 = if c3 {
-                        let t542 = state.v * t8;
-                        let t543 = t9 * t542;
-                        let t544 = 2.0 * t529;
-                        let t545 = state.v + t544;
-                        let t546 = t13 * t543;
-                        let t547 = -4.0 * t546;
-                        let t548 = t10 * t545;
-                        let t549 = t547 + t548;
-                        let t550 = -t549;
-                        t550
-                    } else {
-                        0.0
-                    };
-                    t541
-                };
-                t540
-            };
-            t531
-        };
-        let t551 = state.v * t124;
-        let t552 = t42 * t124;
-        let t553 = state.v * t551;
-        let t554 = -2.0 * t553;
-        let t555 = t554 - t552;
-        let t556 = 4.0 * t555;
-        let t557 = -28.0 * t124;
-        let t558: f64 = if c4 {
-            let t559 = -36.0 * t551;
-            let t560 = t556 + t559;
-            let t561 = t560 + t557;
-            let t562 = 0.041666666666666664 * t561;
-            t562
-        } else {
-            let t563: f64 = if c5 {
-                let t564 = t46 * t124;
-                let t565 = t47 * t564;
-                let t566 = 0.16666666666666666 * t565;
-                t566
-            } else {
-                let t567: f64 = if c6 {
+                let t501: f64 = if c7 {
                     0.0
                 } else {
-                    let t568: f64 = if c7 {
-                        let t569 = t48 * t124;
-                        let t570 = t49 * t569;
-                        let t571 = -0.16666666666666666 * t570;
-                        t571
+                    let t500: f64 = if c8 {
+                        let t485 = t329 * t368;
+                        let t486 = -2.0 * t485;
+                        let t487 = t296 * t470;
+                        let t488 = t486 - t487;
+                        let t489 = t330 * t372;
+                        let t490 = t300 * t488;
+                        let t491 = t489 + t490;
+                        let t492 = -4.0 * t491;
+                        let t493 = t333 * t369;
+                        let t494 = -4.0 * t493;
+                        let t495 = t297 * t470;
+                        let t496 = 2.0 * t495;
+                        let t497 = t494 + t496;
+                        let t498 = t492 + t497;
+                        let t499 = -t498;
+                        t499
                     } else {
-                        let t572 = 36.0 * t551;
-                        let t573 = t556 + t572;
-                        let t574 = t557 + t573;
-                        let t575 = 0.041666666666666664 * t574;
-                        t575
+                        0.0
                     };
-                    t568
+                    t500
                 };
-                t567
+                t501
             };
-            t563
+            t502
         };
-        let t576 = t558 - t124;
-        let t577 = t530 + t576;
-        let t578: f64 = if c0 {
-            let t579 = -state.v;
-            t579
+        let t504 = t311 * t347;
+        let t505 = t314 * t389;
+        let t515: f64 = if c4 {
+            0.0
         } else {
-            let t580: f64 = if c1 {
-                let t581 = -0.5 * state.v;
-                let t582 = t581 - t528;
-                let t583 = t4 * t528;
-                let t584 = state.v * t480;
-                let t585 = t0 * t583;
-                let t586 = -4.0 * t585;
-                let t587 = t586 - t584;
-                let t588 = -0.5 * t587;
-                let t589 = t582 + t588;
-                let t590 = t480 * t528;
-                let t591 = -2.0 * t590;
-                let t592 = t4 * t583;
-                let t593 = -4.0 * t592;
-                let t594 = t591 + t593;
-                let t595 = 0.5 * t594;
-                let t596 = t589 + t595;
-                let t597 = state.v * t4;
-                let t598 = t0 * t528;
-                let t599 = -2.0 * t598;
-                let t600 = t599 - t597;
-                let t601 = t481 * t583;
-                let t602 = -4.0 * t601;
-                let t603 = t480 * t600;
-                let t604 = t602 + t603;
-                let t605 = -0.14285714285714285 * t604;
-                let t606 = t596 + t605;
-                t606
-            } else {
-                let t607: f64 = if c2 {
-                    let t608 = state.p * state.v;
-                    t608
-                } else {
-                    let t609: f64 = if c3 {
-                        let t610 = 0.5 * state.v;
-                        let t611 = t529 + t610;
-                        let t612 = t11 * t529;
-                        let t613 = state.v * t482;
-                        let t614 = t7 * t612;
-                        let t615 = 4.0 * t614;
-                        let t616 = t613 + t615;
-                        let t617 = -0.5 * t616;
-                        let t618 = t611 + t617;
-                        let t619 = t482 * t529;
-                        let t620 = 2.0 * t619;
-                        let t621 = t11 * t612;
-                        let t622 = 4.0 * t621;
-                        let t623 = t620 + t622;
-                        let t624 = 0.5 * t623;
-                        let t625 = t618 + t624;
-                        let t626 = state.v * t11;
-                        let t627 = t7 * t529;
-                        let t628 = 2.0 * t627;
-                        let t629 = t626 + t628;
-                        let t630 = t483 * t612;
-                        let t631 = 4.0 * t630;
-                        let t632 = t482 * t629;
-                        let t633 = t631 + t632;
-                        let t634 = -0.14285714285714285 * t633;
-                        let t635 = t625 + t634;
-                        t635
-                    } else {
-                        state.v
-                    };
-                    t609
-                };
-                t607
-            };
-            t580
+            let t506 = t280 * t504;
+            let t507 = t42 * t348;
+            let t508 = t41 * t506;
+            let t509 = -2.0 * t508;
+            let t510 = t507 + t509;
+            let t511 = t350 * t510;
+            let t512 = t349 * t505;
+            let t513 = -2.0 * t512;
+            let t514 = t511 + t513;
+            t514
         };
-        let t636 = params.k * t578;
-        let t637 = t87 * t577;
+        let t516 = params.k * t515;
+        let t517 = t280 * t392;
+        let t518 = t279 * t516;
+        let t519 = t517 + t518;
+        let t520 = t356 * t58;
+        let t521 = t45 * t519;
+        let t522 = t521 - t520;
+        let t523 = t503 + t522;
+        let t524 = t359 * t58;
+        let t525 = t45 * t281;
+        let t526 = t525 - t524;
+        let t527 = t523 + t526;
+        let t528 = -t527;
+        let t570: f64 = if c5 {
+            0.0
+        } else {
+            let t529 = t44 * t44;
+            let t569: f64 = if c6 {
+                let t530 = t288 * t57;
+                let t531 = t530 + t529;
+                let t532 = t363 * t363;
+                let t533 = 2.0 * t532;
+                let t534 = t289 * t531;
+                let t535 = t533 + t534;
+                let t536 = t287 * t57;
+                let t537 = t536 - t529;
+                let t538 = -2.0 * t537;
+                let t539 = t538 - t57;
+                let t540 = t364 * t367;
+                let t541 = t293 * t535;
+                let t542 = t540 + t541;
+                let t543 = 4.0 * t542;
+                let t544 = 4.0 * t540;
+                let t545 = t290 * t539;
+                let t546 = t544 + t545;
+                let t547 = t543 + t546;
+                t547
+            } else {
+                let t568: f64 = if c7 {
+                    t57
+                } else {
+                    let t567: f64 = if c8 {
+                        let t548 = t295 * t57;
+                        let t549 = t548 - t529;
+                        let t550 = t368 * t368;
+                        let t551 = -2.0 * t550;
+                        let t552 = t296 * t549;
+                        let t553 = t551 + t552;
+                        let t554 = t294 * t57;
+                        let t555 = t529 + t554;
+                        let t556 = 2.0 * t555;
+                        let t557 = t57 + t556;
+                        let t558 = t369 * t372;
+                        let t559 = t300 * t553;
+                        let t560 = t558 + t559;
+                        let t561 = -4.0 * t560;
+                        let t562 = -4.0 * t558;
+                        let t563 = t297 * t557;
+                        let t564 = t562 + t563;
+                        let t565 = t561 + t564;
+                        let t566 = -t565;
+                        t566
+                    } else {
+                        0.0
+                    };
+                    t567
+                };
+                t568
+            };
+            t569
+        };
+        let t583: f64 = if c4 {
+            0.0
+        } else {
+            let t571 = t311 * t57;
+            let t572 = t42 * t347;
+            let t573 = t571 - t572;
+            let t574 = t41 * t504;
+            let t575 = -2.0 * t574;
+            let t576 = t572 + t575;
+            let t577 = t573 - t576;
+            let t578 = t388 * t505;
+            let t579 = -2.0 * t578;
+            let t580 = t350 * t577;
+            let t581 = t579 + t580;
+            let t582 = -t581;
+            t582
+        };
+        let t584 = params.k * t583;
+        let t585 = t279 * t584;
+        let t586 = t393 * t58;
+        let t587 = t45 * t585;
+        let t588 = t587 - t586;
+        let t589 = t317 * t68;
+        let t590 = t586 + t589;
+        let t591 = t588 - t590;
+        let t592 = t570 + t591;
+        let t593 = t280 * t58;
+        let t594 = t320 * t68;
+        let t595 = t593 + t594;
+        let t596 = t593 + t595;
+        let t597 = t592 - t596;
+        let t598 = -t597;
+        let t599 = params.k * t283;
+        let t600 = t286 * t286;
+        let t601 = 0.5 * t600;
+        let t602 = t599 + t601;
+        let t603 = params.k * t279;
+        let t604 = t279 * t603;
+        let t605 = t44 * t286;
+        let t606 = t309 * t605;
+        let t607 = t604 + t606;
+        let t608 = -t607;
+        let t609 = state.v * t322;
+        let t610 = t0 * t322;
+        let t611 = state.v * t609;
+        let t612 = -2.0 * t611;
+        let t613 = t612 - t610;
+        let t614 = 4.0 * t613;
+        let t615 = -28.0 * t322;
+        let t633: f64 = if c0 {
+            let t616 = -36.0 * t609;
+            let t617 = t614 + t616;
+            let t618 = t617 + t615;
+            let t619 = 0.041666666666666664 * t618;
+            t619
+        } else {
+            let t632: f64 = if c1 {
+                let t620 = t4 * t322;
+                let t621 = t5 * t620;
+                let t622 = 0.16666666666666666 * t621;
+                t622
+            } else {
+                let t631: f64 = if c2 {
+                    0.0
+                } else {
+                    let t630: f64 = if c3 {
+                        let t623 = t6 * t322;
+                        let t624 = t7 * t623;
+                        let t625 = -0.16666666666666666 * t624;
+                        t625
+                    } else {
+                        let t626 = 36.0 * t609;
+                        let t627 = t614 + t626;
+                        let t628 = t615 + t627;
+                        let t629 = 0.041666666666666664 * t628;
+                        t629
+                    };
+                    t630
+                };
+                t631
+            };
+            t632
+        };
+        let t634 = t633 - t322;
+        let t635 = t284 + t634;
+        let t636 = params.k * t285;
+        let t637 = t286 * t635;
         let t638 = t636 + t637;
         Outputs {
-            u: t125,
-            du_dp: t188,
-            du_dv: t240,
-            d2u_dp2: t340,
-            d2u_dpdv: t399,
-            d2u_dv2: t479,
-            lyapunov: t521,
+            u: t323,
+            du_dp: t362,
+            du_dv: t402,
+            d2u_dp2: t469,
+            d2u_dpdv: t528,
+            d2u_dv2: t598,
+            lyapunov: t602,
             lie_derivative: t638,
-            lie_derivative_formula: t527,
+            lie_derivative_formula: t608,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let c0: bool = state.p < -1.5;
-        let c1: bool = state.p < -0.5;
-        let t0 = -0.5 - state.p;
-        let t1 = 1.0 - t0;
-        let t2 = t1 * t1;
-        let t3 = t2 * t2;
-        let t4 = t0 * t0;
-        let t5 = t0 + t4;
-        let t6 = 0.5 + t5;
-        let c2: bool = state.p <= 0.5;
-        let c3: bool = state.p <= 1.5;
-        let t7 = state.p + -0.5;
-        let t8 = 1.0 - t7;
-        let t9 = t8 * t8;
-        let t10 = t9 * t9;
-        let t11 = t7 * t7;
-        let t12 = t7 + t11;
-        let t13 = 0.5 + t12;
-        let t14: f32 = if c0 {
-            -1.0
+        let c0: bool = state.v < -2.0;
+        let t0 = state.v * state.v;
+        let t1 = state.v * t0;
+        let t2 = 4.0 * t1;
+        let t3 = 28.0 * state.v;
+        let c1: bool = state.v < -1.0;
+        let t4 = state.v + 1.0;
+        let t5 = t4 * t4;
+        let c2: bool = state.v <= 1.0;
+        let c3: bool = state.v <= 2.0;
+        let t6 = state.v + -1.0;
+        let t7 = t6 * t6;
+        let t8 = 12.0 * t0;
+        let (t41, t42): (f32, f32) = if c0 {
+            let t9 = 18.0 * t0;
+            let t10 = t2 + t9;
+            let t11 = t10 + t3;
+            let t12 = 15.0 + t11;
+            let t13 = 0.041666668 * t12;
+            let t14 = 36.0 * state.v;
+            let t15 = t8 + t14;
+            let t16 = 28.0 + t15;
+            let t17 = 0.041666668 * t16;
+            (t13, t17)
         } else {
-            let t15: f32 = if c1 {
-                let t16 = t3 * t6;
-                let t17 = 1.0 - t16;
-                let t18 = -t17;
-                t18
+            let (t39, t40): (f32, f32) = if c1 {
+                let t18 = t5 * t5;
+                let t19 = -0.041666668 * t18;
+                let t20 = t4 * t5;
+                let t21 = -0.16666667 * t20;
+                (t19, t21)
             } else {
-                let t19: f32 = if c2 {
-                    state.p
+                let (t37, t38): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t20: f32 = if c3 {
-                        let t21 = t10 * t13;
-                        let t22 = 1.0 - t21;
-                        t22
+                    let (t35, t36): (f32, f32) = if c3 {
+                        let t22 = t7 * t7;
+                        let t23 = 0.041666668 * t22;
+                        let t24 = t6 * t7;
+                        let t25 = 0.16666667 * t24;
+                        (t23, t25)
                     } else {
-                        1.0
+                        let t26 = -18.0 * t0;
+                        let t27 = t2 + t26;
+                        let t28 = t3 + t27;
+                        let t29 = -15.0 + t28;
+                        let t30 = 0.041666668 * t29;
+                        let t31 = -36.0 * state.v;
+                        let t32 = t8 + t31;
+                        let t33 = 28.0 + t32;
+                        let t34 = 0.041666668 * t33;
+                        (t30, t34)
                     };
-                    t20
+                    (t35, t36)
                 };
-                t19
+                (t37, t38)
             };
-            t15
+            (t39, t40)
         };
-        let t23 = t1 * t2;
-        let t24 = -2.0 * t0;
-        let t25 = -1.0 + t24;
-        let t26 = t8 * t9;
-        let t27 = 2.0 * t7;
-        let t28 = 1.0 + t27;
-        let t29: f32 = if c0 {
-            0.0
+        let t43 = state.v + t41;
+        let t44 = 1.0 + t42;
+        let c4: bool = (state.v >= -1.0) && (c2);
+        let t45 = 1.0 / t44;
+        let t46 = t45 * t45;
+        let t47 = 24.0 * state.v;
+        let t57: f32 = if c0 {
+            let t48 = 36.0 + t47;
+            let t49 = 0.041666668 * t48;
+            t49
         } else {
-            let t30: f32 = if c1 {
-                let t31 = t6 * t23;
-                let t32 = 4.0 * t31;
-                let t33 = t3 * t25;
-                let t34 = t32 + t33;
-                t34
+            let t56: f32 = if c1 {
+                let t50 = -0.5 * t5;
+                t50
             } else {
-                let t35: f32 = if c2 {
-                    1.0
-                } else {
-                    let t36: f32 = if c3 {
-                        let t37 = t13 * t26;
-                        let t38 = -4.0 * t37;
-                        let t39 = t10 * t28;
-                        let t40 = t38 + t39;
-                        let t41 = -t40;
-                        t41
-                    } else {
-                        0.0
-                    };
-                    t36
-                };
-                t35
-            };
-            t30
-        };
-        let c4: bool = state.v < -2.0;
-        let t42 = state.v * state.v;
-        let t43 = state.v * t42;
-        let t44 = 4.0 * t43;
-        let t45 = 28.0 * state.v;
-        let c5: bool = state.v < -1.0;
-        let t46 = state.v + 1.0;
-        let t47 = t46 * t46;
-        let c6: bool = state.v <= 1.0;
-        let c7: bool = state.v <= 2.0;
-        let t48 = state.v + -1.0;
-        let t49 = t48 * t48;
-        let t50: f32 = if c4 {
-            let t51 = 18.0 * t42;
-            let t52 = t44 + t51;
-            let t53 = t52 + t45;
-            let t54 = 15.0 + t53;
-            let t55 = 0.041666668 * t54;
-            t55
-        } else {
-            let t56: f32 = if c5 {
-                let t57 = t47 * t47;
-                let t58 = -0.041666668 * t57;
-                t58
-            } else {
-                let t59: f32 = if c6 {
+                let t55: f32 = if c2 {
                     0.0
                 } else {
-                    let t60: f32 = if c7 {
-                        let t61 = t49 * t49;
-                        let t62 = 0.041666668 * t61;
-                        t62
+                    let t54: f32 = if c3 {
+                        let t51 = 0.5 * t7;
+                        t51
                     } else {
-                        let t63 = -18.0 * t42;
-                        let t64 = t44 + t63;
-                        let t65 = t45 + t64;
-                        let t66 = -15.0 + t65;
-                        let t67 = 0.041666668 * t66;
-                        t67
+                        let t52 = -36.0 + t47;
+                        let t53 = 0.041666668 * t52;
+                        t53
                     };
-                    t60
+                    t54
                 };
-                t59
+                t55
             };
             t56
         };
-        let t68 = state.v + t50;
-        let t69 = 12.0 * t42;
-        let t70: f32 = if c4 {
-            let t71 = 36.0 * state.v;
-            let t72 = t69 + t71;
-            let t73 = 28.0 + t72;
-            let t74 = 0.041666668 * t73;
-            t74
+        let t58 = t46 * t57;
+        let t59 = t45 * t58;
+        let t64: f32 = if c0 {
+            1.0
         } else {
-            let t75: f32 = if c5 {
-                let t76 = t46 * t47;
-                let t77 = -0.16666667 * t76;
-                t77
+            let t63: f32 = if c1 {
+                let t60 = -t4;
+                t60
             } else {
-                let t78: f32 = if c6 {
+                let t62: f32 = if c2 {
                     0.0
                 } else {
-                    let t79: f32 = if c7 {
-                        let t80 = t48 * t49;
-                        let t81 = 0.16666667 * t80;
-                        t81
-                    } else {
-                        let t82 = -36.0 * state.v;
-                        let t83 = t69 + t82;
-                        let t84 = 28.0 + t83;
-                        let t85 = 0.041666668 * t84;
-                        t85
-                    };
-                    t79
+                    let t61: f32 = if c3 { t6 } else { 1.0 };
+                    t61
                 };
-                t78
+                t62
             };
-            t75
+            t63
         };
-        let t86 = 1.0 + t70;
-        let t87 = t14 + t68;
-        let c8: bool = t87 < -1.5;
-        let c9: bool = t87 < -0.5;
-        let t88 = -0.5 - t87;
-        let t89 = 1.0 - t88;
-        let t90 = t89 * t89;
-        let t91 = t90 * t90;
-        let t92 = t88 * t88;
-        let t93 = t88 + t92;
-        let t94 = 0.5 + t93;
-        let c10: bool = t87 <= 0.5;
-        let c11: bool = t87 <= 1.5;
-        let t95 = -0.5 + t87;
-        let t96 = 1.0 - t95;
-        let t97 = t96 * t96;
-        let t98 = t97 * t97;
-        let t99 = t95 * t95;
-        let t100 = t95 + t99;
-        let t101 = 0.5 + t100;
-        let t102: f32 = if c8 {
+        let t65 = t57 * t59;
+        let t66 = -2.0 * t65;
+        let t67 = t46 * t64;
+        let t68 = t66 + t67;
+        let (
+            t279,
+            t280,
+            t281,
+            t282,
+            t283,
+            t284,
+            t285,
+        ): (f32, f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+            let t69 = -0.51785713 - state.p;
+            let t70 = -state.v;
+            (-1.0, 0.0, 0.0, 0.0, t69, 0.0, t70)
+        } else {
+            let (
+                t272,
+                t273,
+                t274,
+                t275,
+                t276,
+                t277,
+                t278,
+            ): (f32, f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
+                let t71 = -0.5 - state.p;
+                let t72 = 1.0 - t71;
+                let t73 = t72 * t72;
+                let t74 = t73 * t73;
+                let t75 = t71 * t71;
+                let t76 = t71 + t75;
+                let t77 = 0.5 + t76;
+                let t78 = t74 * t77;
+                let t79 = 1.0 - t78;
+                let t80 = -t79;
+                let t81 = t72 * t73;
+                let t82 = -2.0 * t71;
+                let t83 = -1.0 + t82;
+                let t84 = t77 * t81;
+                let t85 = 4.0 * t84;
+                let t86 = t74 * t83;
+                let t87 = t85 + t86;
+                let t88 = 2.0 * t81;
+                let t89 = t81 * t83;
+                let t90 = t73 * t77;
+                let t91 = 3.0 * t90;
+                let t92 = t89 + t91;
+                let t93 = 4.0 * t92;
+                let t94 = 4.0 * t89;
+                let t95 = 2.0 * t74;
+                let t96 = t94 + t95;
+                let t97 = t93 + t96;
+                let t98 = t73 * t83;
+                let t99 = 3.0 * t98;
+                let t100 = t88 + t99;
+                let t101 = t72 * t77;
+                let t102 = 2.0 * t101;
+                let t103 = t98 + t102;
+                let t104 = 3.0 * t103;
+                let t105 = t100 + t104;
+                let t106 = 4.0 * t105;
+                let t107 = 4.0 * t100;
+                let t108 = 8.0 * t81;
+                let t109 = t107 + t108;
+                let t110 = t106 + t109;
+                let t111 = 0.5 * t71;
+                let t112 = 0.125 + t111;
+                let t113 = 0.5 * t75;
+                let t114 = t112 + t113;
+                let t115 = t75 * t75;
+                let t116 = t71 * t115;
+                let t117 = -0.5 * t116;
+                let t118 = t114 + t117;
+                let t119 = t75 * t115;
+                let t120 = 0.5 * t119;
+                let t121 = t118 + t120;
+                let t122 = t71 * t75;
+                let t123 = t115 * t122;
+                let t124 = -0.14285715 * t123;
+                let t125 = t121 + t124;
+                let t126 = state.v * t72;
+                let t127 = t73 * t126;
+                let t128 = state.v * t71;
+                let t129 = -2.0 * t128;
+                let t130 = t129 - state.v;
+                let t131 = t77 * t127;
+                let t132 = 4.0 * t131;
+                let t133 = t74 * t130;
+                let t134 = t132 + t133;
+                let t135 = -0.5 * state.v;
+                let t136 = t135 - t128;
+                let t137 = t75 * t128;
+                let t138 = state.v * t115;
+                let t139 = t71 * t137;
+                let t140 = -4.0 * t139;
+                let t141 = t140 - t138;
+                let t142 = -0.5 * t141;
+                let t143 = t136 + t142;
+                let t144 = t115 * t128;
+                let t145 = -2.0 * t144;
+                let t146 = t75 * t137;
+                let t147 = -4.0 * t146;
+                let t148 = t145 + t147;
+                let t149 = 0.5 * t148;
+                let t150 = t143 + t149;
+                let t151 = state.v * t75;
+                let t152 = t71 * t128;
+                let t153 = -2.0 * t152;
+                let t154 = t153 - t151;
+                let t155 = t122 * t137;
+                let t156 = -4.0 * t155;
+                let t157 = t115 * t154;
+                let t158 = t156 + t157;
+                let t159 = -0.14285715 * t158;
+                let t160 = t150 + t159;
+                (t80, t87, t97, t110, t125, t134, t160)
+            } else {
+                let (
+                    t265,
+                    t266,
+                    t267,
+                    t268,
+                    t269,
+                    t270,
+                    t271,
+                ): (f32, f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
+                    let t161 = state.p * state.p;
+                    let t162 = 0.5 * t161;
+                    let t163 = state.p * state.v;
+                    (state.p, 1.0, 0.0, 0.0, t162, state.v, t163)
+                } else {
+                    let (
+                        t258,
+                        t259,
+                        t260,
+                        t261,
+                        t262,
+                        t263,
+                        t264,
+                    ): (f32, f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
+                        let t164 = state.p + -0.5;
+                        let t165 = 1.0 - t164;
+                        let t166 = t165 * t165;
+                        let t167 = t166 * t166;
+                        let t168 = t164 * t164;
+                        let t169 = t164 + t168;
+                        let t170 = 0.5 + t169;
+                        let t171 = t167 * t170;
+                        let t172 = 1.0 - t171;
+                        let t173 = t165 * t166;
+                        let t174 = 2.0 * t164;
+                        let t175 = 1.0 + t174;
+                        let t176 = t170 * t173;
+                        let t177 = -4.0 * t176;
+                        let t178 = t167 * t175;
+                        let t179 = t177 + t178;
+                        let t180 = -t179;
+                        let t181 = t173 * t175;
+                        let t182 = t166 * t170;
+                        let t183 = -3.0 * t182;
+                        let t184 = t181 + t183;
+                        let t185 = -4.0 * t184;
+                        let t186 = -4.0 * t181;
+                        let t187 = 2.0 * t167;
+                        let t188 = t186 + t187;
+                        let t189 = t185 + t188;
+                        let t190 = -t189;
+                        let t191 = t166 * t175;
+                        let t192 = -3.0 * t191;
+                        let t193 = 2.0 * t173;
+                        let t194 = t192 + t193;
+                        let t195 = t165 * t170;
+                        let t196 = -2.0 * t195;
+                        let t197 = t191 + t196;
+                        let t198 = -3.0 * t197;
+                        let t199 = t194 + t198;
+                        let t200 = -4.0 * t199;
+                        let t201 = -4.0 * t194;
+                        let t202 = -8.0 * t173;
+                        let t203 = t201 + t202;
+                        let t204 = t200 + t203;
+                        let t205 = -t204;
+                        let t206 = 0.5 * t164;
+                        let t207 = 0.125 + t206;
+                        let t208 = 0.5 * t168;
+                        let t209 = t207 + t208;
+                        let t210 = t168 * t168;
+                        let t211 = t164 * t210;
+                        let t212 = -0.5 * t211;
+                        let t213 = t209 + t212;
+                        let t214 = t168 * t210;
+                        let t215 = 0.5 * t214;
+                        let t216 = t213 + t215;
+                        let t217 = t164 * t168;
+                        let t218 = t210 * t217;
+                        let t219 = -0.14285715 * t218;
+                        let t220 = t216 + t219;
+                        let t221 = state.v * t165;
+                        let t222 = t166 * t221;
+                        let t223 = state.v * t164;
+                        let t224 = 2.0 * t223;
+                        let t225 = state.v + t224;
+                        let t226 = t170 * t222;
+                        let t227 = -4.0 * t226;
+                        let t228 = t167 * t225;
+                        let t229 = t227 + t228;
+                        let t230 = -t229;
+                        let t231 = 0.5 * state.v;
+                        let t232 = t223 + t231;
+                        let t233 = t168 * t223;
+                        let t234 = state.v * t210;
+                        let t235 = t164 * t233;
+                        let t236 = 4.0 * t235;
+                        let t237 = t234 + t236;
+                        let t238 = -0.5 * t237;
+                        let t239 = t232 + t238;
+                        let t240 = t210 * t223;
+                        let t241 = 2.0 * t240;
+                        let t242 = t168 * t233;
+                        let t243 = 4.0 * t242;
+                        let t244 = t241 + t243;
+                        let t245 = 0.5 * t244;
+                        let t246 = t239 + t245;
+                        let t247 = state.v * t168;
+                        let t248 = t164 * t223;
+                        let t249 = 2.0 * t248;
+                        let t250 = t247 + t249;
+                        let t251 = t217 * t233;
+                        let t252 = 4.0 * t251;
+                        let t253 = t210 * t250;
+                        let t254 = t252 + t253;
+                        let t255 = -0.14285715 * t254;
+                        let t256 = t246 + t255;
+                        (t172, t180, t190, t205, t220, t230, t256)
+                    } else {
+                        let t257 = state.p + -0.51785713;
+                        (1.0, 0.0, 0.0, 0.0, t257, 0.0, state.v)
+                    };
+                    (t258, t259, t260, t261, t262, t263, t264)
+                };
+                (t265, t266, t267, t268, t269, t270, t271)
+            };
+            (t272, t273, t274, t275, t276, t277, t278)
+        };
+        let t286 = t279 + t43;
+        let c5: bool = t286 < -1.5;
+        let c6: bool = t286 < -0.5;
+        let t287 = -0.5 - t286;
+        let t288 = 1.0 - t287;
+        let t289 = t288 * t288;
+        let t290 = t289 * t289;
+        let t291 = t287 * t287;
+        let t292 = t287 + t291;
+        let t293 = 0.5 + t292;
+        let c7: bool = t286 <= 0.5;
+        let c8: bool = t286 <= 1.5;
+        let t294 = -0.5 + t286;
+        let t295 = 1.0 - t294;
+        let t296 = t295 * t295;
+        let t297 = t296 * t296;
+        let t298 = t294 * t294;
+        let t299 = t294 + t298;
+        let t300 = 0.5 + t299;
+        let t309: f32 = if c5 {
             -1.0
         } else {
-            let t103: f32 = if c9 {
-                let t104 = t91 * t94;
-                let t105 = 1.0 - t104;
-                let t106 = -t105;
-                t106
+            let t308: f32 = if c6 {
+                let t301 = t290 * t293;
+                let t302 = 1.0 - t301;
+                let t303 = -t302;
+                t303
             } else {
-                let t107: f32 = if c10 {
-                    t87
+                let t307: f32 = if c7 {
+                    t286
                 } else {
-                    let t108: f32 = if c11 {
-                        let t109 = t98 * t101;
-                        let t110 = 1.0 - t109;
-                        t110
+                    let t306: f32 = if c8 {
+                        let t304 = t297 * t300;
+                        let t305 = 1.0 - t304;
+                        t305
                     } else {
                         1.0
                     };
-                    t108
+                    t306
                 };
-                t107
+                t307
             };
-            t103
+            t308
         };
-        let c12: bool = (state.v >= -1.0) && (c6);
-        let t111 = state.v + t14;
-        let t112 = 1.0 / t111;
-        let t113 = t50 * t112;
-        let t114 = 1.0 + t113;
-        let t115 = 1.0 / t114;
-        let t116: f32 = if c12 { 1.0 } else { t115 };
-        let t117 = params.k * t116;
-        let t118 = t14 * t117;
-        let t119 = 1.0 / t86;
-        let t120 = t118 * t119;
-        let t121 = t102 + t120;
-        let t122 = state.v * t29;
-        let t123 = t119 * t122;
-        let t124 = t121 + t123;
-        let t125 = -t124;
-        let t126: f32 = if c0 {
+        let t310 = state.v + t279;
+        let t311 = 1.0 / t310;
+        let t312 = t41 * t311;
+        let t313 = 1.0 + t312;
+        let t314 = 1.0 / t313;
+        let t315: f32 = if c4 { 1.0 } else { t314 };
+        let t316 = params.k * t315;
+        let t317 = t279 * t316;
+        let t318 = t317 * t45;
+        let t319 = t309 + t318;
+        let t320 = state.v * t280;
+        let t321 = t45 * t320;
+        let t322 = t319 + t321;
+        let t323 = -t322;
+        let t324 = t280 * t288;
+        let t325 = t289 * t324;
+        let t326 = t280 * t287;
+        let t327 = -2.0 * t326;
+        let t328 = t327 - t280;
+        let t329 = t280 * t295;
+        let t330 = t296 * t329;
+        let t331 = t280 * t294;
+        let t332 = 2.0 * t331;
+        let t333 = t280 + t332;
+        let t346: f32 = if c5 {
             0.0
         } else {
-            let t127: f32 = if c1 {
-                let t128 = t23 * t25;
-                let t129 = t2 * t6;
-                let t130 = 3.0 * t129;
-                let t131 = t128 + t130;
-                let t132 = 4.0 * t131;
-                let t133 = 4.0 * t128;
-                let t134 = 2.0 * t3;
-                let t135 = t133 + t134;
-                let t136 = t132 + t135;
-                t136
+            let t345: f32 = if c6 {
+                let t334 = t293 * t325;
+                let t335 = 4.0 * t334;
+                let t336 = t290 * t328;
+                let t337 = t335 + t336;
+                t337
             } else {
-                let t137: f32 = if c2 {
-                    0.0
+                let t344: f32 = if c7 {
+                    t280
                 } else {
-                    let t138: f32 = if c3 {
-                        let t139 = t26 * t28;
-                        let t140 = t9 * t13;
-                        let t141 = -3.0 * t140;
-                        let t142 = t139 + t141;
-                        let t143 = -4.0 * t142;
-                        let t144 = -4.0 * t139;
-                        let t145 = 2.0 * t10;
-                        let t146 = t144 + t145;
-                        let t147 = t143 + t146;
-                        let t148 = -t147;
-                        t148
+                    let t343: f32 = if c8 {
+                        let t338 = t300 * t330;
+                        let t339 = -4.0 * t338;
+                        let t340 = t297 * t333;
+                        let t341 = t339 + t340;
+                        let t342 = -t341;
+                        t342
                     } else {
                         0.0
                     };
-                    t138
+                    t343
                 };
-                t137
+                t344
             };
-            t127
+            t345
         };
-        let t149 = t29 * t89;
-        let t150 = t90 * t149;
-        let t151 = t29 * t88;
-        let t152 = -2.0 * t151;
-        let t153 = t152 - t29;
-        let t154 = t29 * t96;
-        let t155 = t97 * t154;
-        let t156 = t29 * t95;
-        let t157 = 2.0 * t156;
-        let t158 = t29 + t157;
-        let t159: f32 = if c8 {
+        let t347 = t311 * t311;
+        let t348 = t280 * t347;
+        let t349 = t41 * t348;
+        let t350 = t314 * t314;
+        let t351 = t349 * t350;
+        let t352: f32 = if c4 { 0.0 } else { t351 };
+        let t353 = params.k * t352;
+        let t354 = t280 * t316;
+        let t355 = t279 * t353;
+        let t356 = t354 + t355;
+        let t357 = t45 * t356;
+        let t358 = t346 + t357;
+        let t359 = state.v * t281;
+        let t360 = t45 * t359;
+        let t361 = t358 + t360;
+        let t362 = -t361;
+        let t363 = t44 * t288;
+        let t364 = t289 * t363;
+        let t365 = t44 * t287;
+        let t366 = -2.0 * t365;
+        let t367 = t366 - t44;
+        let t368 = t44 * t295;
+        let t369 = t296 * t368;
+        let t370 = t44 * t294;
+        let t371 = 2.0 * t370;
+        let t372 = t44 + t371;
+        let t385: f32 = if c5 {
             0.0
         } else {
-            let t160: f32 = if c9 {
-                let t161 = t94 * t150;
-                let t162 = 4.0 * t161;
-                let t163 = t91 * t153;
-                let t164 = t162 + t163;
-                t164
+            let t384: f32 = if c6 {
+                let t373 = t293 * t364;
+                let t374 = 4.0 * t373;
+                let t375 = t290 * t367;
+                let t376 = t374 + t375;
+                t376
             } else {
-                let t165: f32 = if c10 {
-                    t29
+                let t383: f32 = if c7 {
+                    t44
                 } else {
-                    let t166: f32 = if c11 {
-                        let t167 = t101 * t155;
-                        let t168 = -4.0 * t167;
-                        let t169 = t98 * t158;
-                        let t170 = t168 + t169;
-                        let t171 = -t170;
-                        t171
+                    let t382: f32 = if c8 {
+                        let t377 = t300 * t369;
+                        let t378 = -4.0 * t377;
+                        let t379 = t297 * t372;
+                        let t380 = t378 + t379;
+                        let t381 = -t380;
+                        t381
                     } else {
                         0.0
                     };
-                    t166
+                    t382
                 };
-                t165
+                t383
             };
-            t160
+            t384
         };
-        let t172 = t112 * t112;
-        let t173 = t29 * t172;
-        let t174 = t50 * t173;
-        let t175 = t115 * t115;
-        let t176 = t174 * t175;
-        let t177: f32 = if c12 { 0.0 } else { t176 };
-        let t178 = params.k * t177;
-        let t179 = t29 * t117;
-        let t180 = t14 * t178;
-        let t181 = t179 + t180;
-        let t182 = t119 * t119;
-        let t183 = t119 * t181;
-        let t184 = t159 + t183;
-        let t185 = state.v * t126;
-        let t186 = t119 * t185;
-        let t187 = t184 + t186;
-        let t188 = -t187;
-        let t189 = 24.0 * state.v;
-        let t190: f32 = if c4 {
-            let t191 = 36.0 + t189;
-            let t192 = 0.041666668 * t191;
-            t192
+        let t386 = t42 * t311;
+        let t387 = t41 * t347;
+        let t388 = t386 - t387;
+        let t389 = t350 * t388;
+        let t391: f32 = if c4 {
+            0.0
         } else {
-            let t193: f32 = if c5 {
-                let t194 = -0.5 * t47;
-                t194
+            let t390 = -t389;
+            t390
+        };
+        let t392 = params.k * t391;
+        let t393 = t279 * t392;
+        let t394 = t45 * t393;
+        let t395 = t317 * t58;
+        let t396 = t394 - t395;
+        let t397 = t385 + t396;
+        let t398 = t320 * t58;
+        let t399 = t280 * t45;
+        let t400 = t399 - t398;
+        let t401 = t397 + t400;
+        let t402 = -t401;
+        let t444: f32 = if c5 {
+            0.0
+        } else {
+            let t403 = t280 * t280;
+            let t443: f32 = if c6 {
+                let t404 = t288 * t281;
+                let t405 = t404 + t403;
+                let t406 = t324 * t324;
+                let t407 = 2.0 * t406;
+                let t408 = t289 * t405;
+                let t409 = t407 + t408;
+                let t410 = t287 * t281;
+                let t411 = t410 - t403;
+                let t412 = -2.0 * t411;
+                let t413 = t412 - t281;
+                let t414 = t325 * t328;
+                let t415 = t293 * t409;
+                let t416 = t414 + t415;
+                let t417 = 4.0 * t416;
+                let t418 = 4.0 * t414;
+                let t419 = t290 * t413;
+                let t420 = t418 + t419;
+                let t421 = t417 + t420;
+                t421
             } else {
-                let t195: f32 = if c6 {
-                    0.0
+                let t442: f32 = if c7 {
+                    t281
                 } else {
-                    let t196: f32 = if c7 {
-                        let t197 = 0.5 * t49;
-                        t197
-                    } else {
-                        let t198 = -36.0 + t189;
-                        let t199 = 0.041666668 * t198;
-                        t199
-                    };
-                    t196
-                };
-                t195
-            };
-            t193
-        };
-        let t200 = t86 * t89;
-        let t201 = t90 * t200;
-        let t202 = t86 * t88;
-        let t203 = -2.0 * t202;
-        let t204 = t203 - t86;
-        let t205 = t86 * t96;
-        let t206 = t97 * t205;
-        let t207 = t86 * t95;
-        let t208 = 2.0 * t207;
-        let t209 = t86 + t208;
-        let t210: f32 = if c8 {
-            0.0
-        } else {
-            let t211: f32 = if c9 {
-                let t212 = t94 * t201;
-                let t213 = 4.0 * t212;
-                let t214 = t91 * t204;
-                let t215 = t213 + t214;
-                t215
-            } else {
-                let t216: f32 = if c10 {
-                    t86
-                } else {
-                    let t217: f32 = if c11 {
-                        let t218 = t101 * t206;
-                        let t219 = -4.0 * t218;
-                        let t220 = t98 * t209;
-                        let t221 = t219 + t220;
-                        let t222 = -t221;
-                        t222
-                    } else {
-                        0.0
-                    };
-                    t217
-                };
-                t216
-            };
-            t211
-        };
-        let t223 = t70 * t112;
-        let t224 = t50 * t172;
-        let t225 = t223 - t224;
-        let t226 = t175 * t225;
-        let t227: f32 = if c12 {
-            0.0
-        } else {
-            let t228 = -t226;
-            t228
-        };
-        let t229 = params.k * t227;
-        let t230 = t14 * t229;
-        let t231 = t182 * t190;
-        let t232 = t119 * t230;
-        let t233 = t118 * t231;
-        let t234 = t232 - t233;
-        let t235 = t210 + t234;
-        let t236 = t122 * t231;
-        let t237 = t29 * t119;
-        let t238 = t237 - t236;
-        let t239 = t235 + t238;
-        let t240 = -t239;
-        let t241: f32 = if c0 {
-            0.0
-        } else {
-            let t242: f32 = if c1 {
-                let t243 = 2.0 * t23;
-                let t244 = t2 * t25;
-                let t245 = 3.0 * t244;
-                let t246 = t243 + t245;
-                let t247 = t1 * t6;
-                let t248 = 2.0 * t247;
-                let t249 = t244 + t248;
-                let t250 = 3.0 * t249;
-                let t251 = t246 + t250;
-                let t252 = 4.0 * t251;
-                let t253 = 4.0 * t246;
-                let t254 = 8.0 * t23;
-                let t255 = t253 + t254;
-                let t256 = t252 + t255;
-                t256
-            } else {
-                let t257: f32 = if c2 {
-                    0.0
-                } else {
-                    let t258: f32 = if c3 {
-                        let t259 = t9 * t28;
-                        let t260 = -3.0 * t259;
-                        let t261 = 2.0 * t26;
-                        let t262 = t260 + t261;
-                        let t263 = t8 * t13;
-                        let t264 = -2.0 * t263;
-                        let t265 = t259 + t264;
-                        let t266 = -3.0 * t265;
-                        let t267 = t262 + t266;
-                        let t268 = -4.0 * t267;
-                        let t269 = -4.0 * t262;
-                        let t270 = -8.0 * t26;
-                        let t271 = t269 + t270;
-                        let t272 = t268 + t271;
-                        let t273 = -t272;
-                        t273
-                    } else {
-                        0.0
-                    };
-                    t258
-                };
-                t257
-            };
-            t242
-        };
-        let t274: f32 = if c8 {
-            0.0
-        } else {
-            let t275 = t29 * t29;
-            let t276: f32 = if c9 {
-                let t277 = t89 * t126;
-                let t278 = t277 + t275;
-                let t279 = t149 * t149;
-                let t280 = 2.0 * t279;
-                let t281 = t90 * t278;
-                let t282 = t280 + t281;
-                let t283 = t88 * t126;
-                let t284 = t283 - t275;
-                let t285 = -2.0 * t284;
-                let t286 = t285 - t126;
-                let t287 = t150 * t153;
-                let t288 = t94 * t282;
-                let t289 = t287 + t288;
-                let t290 = 4.0 * t289;
-                let t291 = 4.0 * t287;
-                let t292 = t91 * t286;
-                let t293 = t291 + t292;
-                let t294 = t290 + t293;
-                t294
-            } else {
-                let t295: f32 = if c10 {
-                    t126
-                } else {
-                    let t296: f32 = if c11 {
-                        let t297 = t96 * t126;
-                        let t298 = t297 - t275;
-                        let t299 = t154 * t154;
-                        let t300 = -2.0 * t299;
-                        let t301 = t97 * t298;
-                        let t302 = t300 + t301;
-                        let t303 = t95 * t126;
-                        let t304 = t275 + t303;
-                        let t305 = 2.0 * t304;
-                        let t306 = t126 + t305;
-                        let t307 = t155 * t158;
-                        let t308 = t101 * t302;
-                        let t309 = t307 + t308;
-                        let t310 = -4.0 * t309;
-                        let t311 = -4.0 * t307;
-                        let t312 = t98 * t306;
-                        let t313 = t311 + t312;
-                        let t314 = t310 + t313;
-                        let t315 = -t314;
-                        t315
-                    } else {
-                        0.0
-                    };
-                    t296
-                };
-                t295
-            };
-            t276
-        };
-        let t316: f32 = if c12 {
-            0.0
-        } else {
-            let t317 = t112 * t173;
-            let t318 = t126 * t172;
-            let t319 = t29 * t317;
-            let t320 = -2.0 * t319;
-            let t321 = t318 + t320;
-            let t322 = t50 * t321;
-            let t323 = t115 * t176;
-            let t324 = t175 * t322;
-            let t325 = t174 * t323;
-            let t326 = 2.0 * t325;
-            let t327 = t324 + t326;
-            t327
-        };
-        let t328 = params.k * t316;
-        let t329 = t117 * t126;
-        let t330 = t29 * t178;
-        let t331 = t329 + t330;
-        let t332 = t14 * t328;
-        let t333 = t330 + t332;
-        let t334 = t331 + t333;
-        let t335 = t119 * t334;
-        let t336 = t274 + t335;
-        let t337 = state.v * t241;
-        let t338 = t119 * t337;
-        let t339 = t336 + t338;
-        let t340 = -t339;
-        let t341: f32 = if c8 {
-            0.0
-        } else {
-            let t342 = t29 * t86;
-            let t343: f32 = if c9 {
-                let t344 = t149 * t200;
-                let t345 = 2.0 * t344;
-                let t346 = t90 * t342;
-                let t347 = t345 + t346;
-                let t348 = t150 * t204;
-                let t349 = t94 * t347;
-                let t350 = t348 + t349;
-                let t351 = 4.0 * t350;
-                let t352 = t153 * t201;
-                let t353 = 4.0 * t352;
-                let t354 = t91 * t342;
-                let t355 = 2.0 * t354;
-                let t356 = t353 + t355;
-                let t357 = t351 + t356;
-                t357
-            } else {
-                let t358: f32 = if c10 {
-                    0.0
-                } else {
-                    let t359: f32 = if c11 {
-                        let t360 = t154 * t205;
-                        let t361 = -2.0 * t360;
-                        let t362 = t97 * t342;
-                        let t363 = t361 - t362;
-                        let t364 = t155 * t209;
-                        let t365 = t101 * t363;
-                        let t366 = t364 + t365;
-                        let t367 = -4.0 * t366;
-                        let t368 = t158 * t206;
-                        let t369 = -4.0 * t368;
-                        let t370 = t98 * t342;
-                        let t371 = 2.0 * t370;
-                        let t372 = t369 + t371;
-                        let t373 = t367 + t372;
-                        let t374 = -t373;
-                        t374
-                    } else {
-                        0.0
-                    };
-                    t359
-                };
-                t358
-            };
-            t343
-        };
-        let t375 = t112 * t172;
-        let t376 = t115 * t226;
-        let t377: f32 = if c12 {
-            0.0
-        } else {
-            let t378 = t29 * t375;
-            let t379 = t70 * t173;
-            let t380 = t50 * t378;
-            let t381 = -2.0 * t380;
-            let t382 = t379 + t381;
-            let t383 = t175 * t382;
-            let t384 = t174 * t376;
-            let t385 = -2.0 * t384;
-            let t386 = t383 + t385;
-            t386
-        };
-        let t387 = params.k * t377;
-        let t388 = t29 * t229;
-        let t389 = t14 * t387;
-        let t390 = t388 + t389;
-        let t391 = t181 * t231;
-        let t392 = t119 * t390;
-        let t393 = t392 - t391;
-        let t394 = t341 + t393;
-        let t395 = t185 * t231;
-        let t396 = t119 * t126;
-        let t397 = t396 - t395;
-        let t398 = t394 + t397;
-        let t399 = -t398;
-        let t400 = t119 * t231;
-        let t401: f32 = if c4 {
-            1.0
-        } else {
-            let t402: f32 = if c5 {
-                let t403 = -t46;
-                t403
-            } else {
-                let t404: f32 = if c6 {
-                    0.0
-                } else {
-                    let t405: f32 = if c7 { t48 } else { 1.0 };
-                    t405
-                };
-                t404
-            };
-            t402
-        };
-        let t406: f32 = if c8 {
-            0.0
-        } else {
-            let t407 = t86 * t86;
-            let t408: f32 = if c9 {
-                let t409 = t89 * t190;
-                let t410 = t409 + t407;
-                let t411 = t200 * t200;
-                let t412 = 2.0 * t411;
-                let t413 = t90 * t410;
-                let t414 = t412 + t413;
-                let t415 = t88 * t190;
-                let t416 = t415 - t407;
-                let t417 = -2.0 * t416;
-                let t418 = t417 - t190;
-                let t419 = t201 * t204;
-                let t420 = t94 * t414;
-                let t421 = t419 + t420;
-                let t422 = 4.0 * t421;
-                let t423 = 4.0 * t419;
-                let t424 = t91 * t418;
-                let t425 = t423 + t424;
-                let t426 = t422 + t425;
-                t426
-            } else {
-                let t427: f32 = if c10 {
-                    t190
-                } else {
-                    let t428: f32 = if c11 {
-                        let t429 = t96 * t190;
-                        let t430 = t429 - t407;
-                        let t431 = t205 * t205;
-                        let t432 = -2.0 * t431;
-                        let t433 = t97 * t430;
+                    let t441: f32 = if c8 {
+                        let t422 = t295 * t281;
+                        let t423 = t422 - t403;
+                        let t424 = t329 * t329;
+                        let t425 = -2.0 * t424;
+                        let t426 = t296 * t423;
+                        let t427 = t425 + t426;
+                        let t428 = t294 * t281;
+                        let t429 = t403 + t428;
+                        let t430 = 2.0 * t429;
+                        let t431 = t281 + t430;
+                        let t432 = t330 * t333;
+                        let t433 = t300 * t427;
                         let t434 = t432 + t433;
-                        let t435 = t95 * t190;
-                        let t436 = t407 + t435;
-                        let t437 = 2.0 * t436;
-                        let t438 = t190 + t437;
-                        let t439 = t206 * t209;
-                        let t440 = t101 * t434;
-                        let t441 = t439 + t440;
-                        let t442 = -4.0 * t441;
-                        let t443 = -4.0 * t439;
-                        let t444 = t98 * t438;
-                        let t445 = t443 + t444;
-                        let t446 = t442 + t445;
-                        let t447 = -t446;
-                        t447
+                        let t435 = -4.0 * t434;
+                        let t436 = -4.0 * t432;
+                        let t437 = t297 * t431;
+                        let t438 = t436 + t437;
+                        let t439 = t435 + t438;
+                        let t440 = -t439;
+                        t440
                     } else {
                         0.0
                     };
-                    t428
+                    t441
                 };
-                t427
+                t442
             };
-            t408
+            t443
         };
-        let t448: f32 = if c12 {
+        let t456: f32 = if c4 {
             0.0
         } else {
-            let t449 = t112 * t190;
-            let t450 = t70 * t172;
-            let t451 = t449 - t450;
-            let t452 = t50 * t375;
-            let t453 = -2.0 * t452;
-            let t454 = t450 + t453;
-            let t455 = t451 - t454;
-            let t456 = t225 * t376;
-            let t457 = -2.0 * t456;
-            let t458 = t175 * t455;
-            let t459 = t457 + t458;
-            let t460 = -t459;
-            t460
+            let t445 = t311 * t348;
+            let t446 = t281 * t347;
+            let t447 = t280 * t445;
+            let t448 = -2.0 * t447;
+            let t449 = t446 + t448;
+            let t450 = t41 * t449;
+            let t451 = t314 * t351;
+            let t452 = t350 * t450;
+            let t453 = t349 * t451;
+            let t454 = 2.0 * t453;
+            let t455 = t452 + t454;
+            t455
         };
-        let t461 = params.k * t448;
-        let t462 = t14 * t461;
-        let t463 = t190 * t400;
-        let t464 = -2.0 * t463;
-        let t465 = t182 * t401;
-        let t466 = t464 + t465;
-        let t467 = t230 * t231;
-        let t468 = t119 * t462;
-        let t469 = t468 - t467;
-        let t470 = t118 * t466;
-        let t471 = t467 + t470;
-        let t472 = t469 - t471;
-        let t473 = t406 + t472;
-        let t474 = t29 * t231;
-        let t475 = t122 * t466;
-        let t476 = t474 + t475;
-        let t477 = t474 + t476;
-        let t478 = t473 - t477;
-        let t479 = -t478;
-        let t480 = t4 * t4;
-        let t481 = t0 * t4;
-        let t482 = t11 * t11;
-        let t483 = t7 * t11;
-        let t484: f32 = if c0 {
-            let t485 = -0.51785713 - state.p;
-            t485
-        } else {
-            let t486: f32 = if c1 {
-                let t487 = 0.5 * t0;
-                let t488 = 0.125 + t487;
-                let t489 = 0.5 * t4;
-                let t490 = t488 + t489;
-                let t491 = t0 * t480;
-                let t492 = -0.5 * t491;
-                let t493 = t490 + t492;
-                let t494 = t4 * t480;
-                let t495 = 0.5 * t494;
-                let t496 = t493 + t495;
-                let t497 = t480 * t481;
-                let t498 = -0.14285715 * t497;
-                let t499 = t496 + t498;
-                t499
-            } else {
-                let t500: f32 = if c2 {
-                    let t501 = state.p * state.p;
-                    let t502 = 0.5 * t501;
-                    t502
-                } else {
-                    let t503: f32 = if c3 {
-                        let t504 = 0.5 * t7;
-                        let t505 = 0.125 + t504;
-                        let t506 = 0.5 * t11;
-                        let t507 = t505 + t506;
-                        let t508 = t7 * t482;
-                        let t509 = -0.5 * t508;
-                        let t510 = t507 + t509;
-                        let t511 = t11 * t482;
-                        let t512 = 0.5 * t511;
-                        let t513 = t510 + t512;
-                        let t514 = t482 * t483;
-                        let t515 = -0.14285715 * t514;
-                        let t516 = t513 + t515;
-                        t516
-                    } else {
-                        let t517 = state.p + -0.51785713;
-                        t517
-                    };
-                    t503
-                };
-                t500
-            };
-            t486
-        };
-        let t518 = params.k * t484;
-        let t519 = t87 * t87;
-        let t520 = 0.5 * t519;
-        let t521 = t518 + t520;
-        let t522 = params.k * t14;
-        let t523 = t14 * t522;
-        let t524 = t86 * t87;
-        let t525 = t102 * t524;
-        let t526 = t523 + t525;
-        let t527 = -t526;
-        let t528 = state.v * t0;
-        let t529 = state.v * t7;
-        let t530: f32 = if c0 {
+        let t457 = params.k * t456;
+        let t458 = t316 * t281;
+        let t459 = t280 * t353;
+        let t460 = t458 + t459;
+        let t461 = t279 * t457;
+        let t462 = t459 + t461;
+        let t463 = t460 + t462;
+        let t464 = t45 * t463;
+        let t465 = t444 + t464;
+        let t466 = state.v * t282;
+        let t467 = t45 * t466;
+        let t468 = t465 + t467;
+        let t469 = -t468;
+        let t503: f32 = if c5 {
             0.0
         } else {
-            let t531: f32 = if c1 {
-                let t532 = state.v * t1;
-                let t533 = t2 * t532;
-                let t534 = -2.0 * t528;
-                let t535 = t534 - state.v;
-                let t536 = t6 * t533;
-                let t537 = 4.0 * t536;
-                let t538 = t3 * t535;
-                let t539 = t537 + t538;
-                t539
+            let t470 = t280 * t44;
+            let t502: f32 = if c6 {
+                let t471 = t324 * t363;
+                let t472 = 2.0 * t471;
+                let t473 = t289 * t470;
+                let t474 = t472 + t473;
+                let t475 = t325 * t367;
+                let t476 = t293 * t474;
+                let t477 = t475 + t476;
+                let t478 = 4.0 * t477;
+                let t479 = t328 * t364;
+                let t480 = 4.0 * t479;
+                let t481 = t290 * t470;
+                let t482 = 2.0 * t481;
+                let t483 = t480 + t482;
+                let t484 = t478 + t483;
+                t484
             } else {
-                let t540: f32 = if c2 {
-                    state.v
-                } else {
-                    let t541: f32 = if c3 {
-                        let t542 = state.v * t8;
-                        let t543 = t9 * t542;
-                        let t544 = 2.0 * t529;
-                        let t545 = state.v + t544;
-                        let t546 = t13 * t543;
-                        let t547 = -4.0 * t546;
-                        let t548 = t10 * t545;
-                        let t549 = t547 + t548;
-                        let t550 = -t549;
-                        t550
-                    } else {
-                        0.0
-                    };
-                    t541
-                };
-                t540
-            };
-            t531
-        };
-        let t551 = state.v * t124;
-        let t552 = t42 * t124;
-        let t553 = state.v * t551;
-        let t554 = -2.0 * t553;
-        let t555 = t554 - t552;
-        let t556 = 4.0 * t555;
-        let t557 = -28.0 * t124;
-        let t558: f32 = if c4 {
-            let t559 = -36.0 * t551;
-            let t560 = t556 + t559;
-            let t561 = t560 + t557;
-            let t562 = 0.041666668 * t561;
-            t562
-        } else {
-            let t563: f32 = if c5 {
-                let t564 = t46 * t124;
-                let t565 = t47 * t564;
-                let t566 = 0.16666667 * t565;
-                t566
-            } else {
-                let t567: f32 = if c6 {
+                let t501: f32 = if c7 {
                     0.0
                 } else {
-                    let t568: f32 = if c7 {
-                        let t569 = t48 * t124;
-                        let t570 = t49 * t569;
-                        let t571 = -0.16666667 * t570;
-                        t571
+                    let t500: f32 = if c8 {
+                        let t485 = t329 * t368;
+                        let t486 = -2.0 * t485;
+                        let t487 = t296 * t470;
+                        let t488 = t486 - t487;
+                        let t489 = t330 * t372;
+                        let t490 = t300 * t488;
+                        let t491 = t489 + t490;
+                        let t492 = -4.0 * t491;
+                        let t493 = t333 * t369;
+                        let t494 = -4.0 * t493;
+                        let t495 = t297 * t470;
+                        let t496 = 2.0 * t495;
+                        let t497 = t494 + t496;
+                        let t498 = t492 + t497;
+                        let t499 = -t498;
+                        t499
                     } else {
-                        let t572 = 36.0 * t551;
-                        let t573 = t556 + t572;
-                        let t574 = t557 + t573;
-                        let t575 = 0.041666668 * t574;
-                        t575
+                        0.0
                     };
-                    t568
+                    t500
                 };
-                t567
+                t501
             };
-            t563
+            t502
         };
-        let t576 = t558 - t124;
-        let t577 = t530 + t576;
-        let t578: f32 = if c0 {
-            let t579 = -state.v;
-            t579
+        let t504 = t311 * t347;
+        let t505 = t314 * t389;
+        let t515: f32 = if c4 {
+            0.0
         } else {
-            let t580: f32 = if c1 {
-                let t581 = -0.5 * state.v;
-                let t582 = t581 - t528;
-                let t583 = t4 * t528;
-                let t584 = state.v * t480;
-                let t585 = t0 * t583;
-                let t586 = -4.0 * t585;
-                let t587 = t586 - t584;
-                let t588 = -0.5 * t587;
-                let t589 = t582 + t588;
-                let t590 = t480 * t528;
-                let t591 = -2.0 * t590;
-                let t592 = t4 * t583;
-                let t593 = -4.0 * t592;
-                let t594 = t591 + t593;
-                let t595 = 0.5 * t594;
-                let t596 = t589 + t595;
-                let t597 = state.v * t4;
-                let t598 = t0 * t528;
-                let t599 = -2.0 * t598;
-                let t600 = t599 - t597;
-                let t601 = t481 * t583;
-                let t602 = -4.0 * t601;
-                let t603 = t480 * t600;
-                let t604 = t602 + t603;
-                let t605 = -0.14285715 * t604;
-                let t606 = t596 + t605;
-                t606
-            } else {
-                let t607: f32 = if c2 {
-                    let t608 = state.p * state.v;
-                    t608
-                } else {
-                    let t609: f32 = if c3 {
-                        let t610 = 0.5 * state.v;
-                        let t611 = t529 + t610;
-                        let t612 = t11 * t529;
-                        let t613 = state.v * t482;
-                        let t614 = t7 * t612;
-                        let t615 = 4.0 * t614;
-                        let t616 = t613 + t615;
-                        let t617 = -0.5 * t616;
-                        let t618 = t611 + t617;
-                        let t619 = t482 * t529;
-                        let t620 = 2.0 * t619;
-                        let t621 = t11 * t612;
-                        let t622 = 4.0 * t621;
-                        let t623 = t620 + t622;
-                        let t624 = 0.5 * t623;
-                        let t625 = t618 + t624;
-                        let t626 = state.v * t11;
-                        let t627 = t7 * t529;
-                        let t628 = 2.0 * t627;
-                        let t629 = t626 + t628;
-                        let t630 = t483 * t612;
-                        let t631 = 4.0 * t630;
-                        let t632 = t482 * t629;
-                        let t633 = t631 + t632;
-                        let t634 = -0.14285715 * t633;
-                        let t635 = t625 + t634;
-                        t635
-                    } else {
-                        state.v
-                    };
-                    t609
-                };
-                t607
-            };
-            t580
+            let t506 = t280 * t504;
+            let t507 = t42 * t348;
+            let t508 = t41 * t506;
+            let t509 = -2.0 * t508;
+            let t510 = t507 + t509;
+            let t511 = t350 * t510;
+            let t512 = t349 * t505;
+            let t513 = -2.0 * t512;
+            let t514 = t511 + t513;
+            t514
         };
-        let t636 = params.k * t578;
-        let t637 = t87 * t577;
+        let t516 = params.k * t515;
+        let t517 = t280 * t392;
+        let t518 = t279 * t516;
+        let t519 = t517 + t518;
+        let t520 = t356 * t58;
+        let t521 = t45 * t519;
+        let t522 = t521 - t520;
+        let t523 = t503 + t522;
+        let t524 = t359 * t58;
+        let t525 = t45 * t281;
+        let t526 = t525 - t524;
+        let t527 = t523 + t526;
+        let t528 = -t527;
+        let t570: f32 = if c5 {
+            0.0
+        } else {
+            let t529 = t44 * t44;
+            let t569: f32 = if c6 {
+                let t530 = t288 * t57;
+                let t531 = t530 + t529;
+                let t532 = t363 * t363;
+                let t533 = 2.0 * t532;
+                let t534 = t289 * t531;
+                let t535 = t533 + t534;
+                let t536 = t287 * t57;
+                let t537 = t536 - t529;
+                let t538 = -2.0 * t537;
+                let t539 = t538 - t57;
+                let t540 = t364 * t367;
+                let t541 = t293 * t535;
+                let t542 = t540 + t541;
+                let t543 = 4.0 * t542;
+                let t544 = 4.0 * t540;
+                let t545 = t290 * t539;
+                let t546 = t544 + t545;
+                let t547 = t543 + t546;
+                t547
+            } else {
+                let t568: f32 = if c7 {
+                    t57
+                } else {
+                    let t567: f32 = if c8 {
+                        let t548 = t295 * t57;
+                        let t549 = t548 - t529;
+                        let t550 = t368 * t368;
+                        let t551 = -2.0 * t550;
+                        let t552 = t296 * t549;
+                        let t553 = t551 + t552;
+                        let t554 = t294 * t57;
+                        let t555 = t529 + t554;
+                        let t556 = 2.0 * t555;
+                        let t557 = t57 + t556;
+                        let t558 = t369 * t372;
+                        let t559 = t300 * t553;
+                        let t560 = t558 + t559;
+                        let t561 = -4.0 * t560;
+                        let t562 = -4.0 * t558;
+                        let t563 = t297 * t557;
+                        let t564 = t562 + t563;
+                        let t565 = t561 + t564;
+                        let t566 = -t565;
+                        t566
+                    } else {
+                        0.0
+                    };
+                    t567
+                };
+                t568
+            };
+            t569
+        };
+        let t583: f32 = if c4 {
+            0.0
+        } else {
+            let t571 = t311 * t57;
+            let t572 = t42 * t347;
+            let t573 = t571 - t572;
+            let t574 = t41 * t504;
+            let t575 = -2.0 * t574;
+            let t576 = t572 + t575;
+            let t577 = t573 - t576;
+            let t578 = t388 * t505;
+            let t579 = -2.0 * t578;
+            let t580 = t350 * t577;
+            let t581 = t579 + t580;
+            let t582 = -t581;
+            t582
+        };
+        let t584 = params.k * t583;
+        let t585 = t279 * t584;
+        let t586 = t393 * t58;
+        let t587 = t45 * t585;
+        let t588 = t587 - t586;
+        let t589 = t317 * t68;
+        let t590 = t586 + t589;
+        let t591 = t588 - t590;
+        let t592 = t570 + t591;
+        let t593 = t280 * t58;
+        let t594 = t320 * t68;
+        let t595 = t593 + t594;
+        let t596 = t593 + t595;
+        let t597 = t592 - t596;
+        let t598 = -t597;
+        let t599 = params.k * t283;
+        let t600 = t286 * t286;
+        let t601 = 0.5 * t600;
+        let t602 = t599 + t601;
+        let t603 = params.k * t279;
+        let t604 = t279 * t603;
+        let t605 = t44 * t286;
+        let t606 = t309 * t605;
+        let t607 = t604 + t606;
+        let t608 = -t607;
+        let t609 = state.v * t322;
+        let t610 = t0 * t322;
+        let t611 = state.v * t609;
+        let t612 = -2.0 * t611;
+        let t613 = t612 - t610;
+        let t614 = 4.0 * t613;
+        let t615 = -28.0 * t322;
+        let t633: f32 = if c0 {
+            let t616 = -36.0 * t609;
+            let t617 = t614 + t616;
+            let t618 = t617 + t615;
+            let t619 = 0.041666668 * t618;
+            t619
+        } else {
+            let t632: f32 = if c1 {
+                let t620 = t4 * t322;
+                let t621 = t5 * t620;
+                let t622 = 0.16666667 * t621;
+                t622
+            } else {
+                let t631: f32 = if c2 {
+                    0.0
+                } else {
+                    let t630: f32 = if c3 {
+                        let t623 = t6 * t322;
+                        let t624 = t7 * t623;
+                        let t625 = -0.16666667 * t624;
+                        t625
+                    } else {
+                        let t626 = 36.0 * t609;
+                        let t627 = t614 + t626;
+                        let t628 = t615 + t627;
+                        let t629 = 0.041666668 * t628;
+                        t629
+                    };
+                    t630
+                };
+                t631
+            };
+            t632
+        };
+        let t634 = t633 - t322;
+        let t635 = t284 + t634;
+        let t636 = params.k * t285;
+        let t637 = t286 * t635;
         let t638 = t636 + t637;
         Outputs {
-            u: t125,
-            du_dp: t188,
-            du_dv: t240,
-            d2u_dp2: t340,
-            d2u_dpdv: t399,
-            d2u_dv2: t479,
-            lyapunov: t521,
+            u: t323,
+            du_dp: t362,
+            du_dv: t402,
+            d2u_dp2: t469,
+            d2u_dpdv: t528,
+            d2u_dv2: t598,
+            lyapunov: t602,
             lie_derivative: t638,
-            lie_derivative_formula: t527,
+            lie_derivative_formula: t608,
         }
     }
 }

@@ -14,9 +14,9 @@
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `quad2d::linear` | 51 | 79 | 4 | 1 | 1 | 2 | 0 | 138 | 5163 |
-//! | `quad2d::bounded_thesis` | 199 | 356 | 8 | 17 | 1 | 2 | 100 | 683 | 28227323 |
-//! | `quad2d::bounded_smooth` | 133 | 250 | 12 | 3 | 5 | 2 | 36 | 441 | 2397829 |
-//! | `quad2d::bounded_c3` | 251 | 472 | 8 | 17 | 1 | 2 | 100 | 851 | 31740857 |
+//! | `quad2d::bounded_thesis` | 199 | 356 | 8 | 17 | 1 | 2 | 44 | 627 | 28227323 |
+//! | `quad2d::bounded_smooth` | 133 | 250 | 12 | 3 | 5 | 2 | 20 | 425 | 2397829 |
+//! | `quad2d::bounded_c3` | 251 | 472 | 8 | 17 | 1 | 2 | 44 | 795 | 31740857 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -598,7 +598,7 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 683;
+    pub const OPERATIONS: usize = 627;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -609,1111 +609,859 @@ pub mod bounded_thesis {
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
-        let c0: bool = t2 < -1.5;
-        let c1: bool = t2 < -0.5;
-        let t4 = -1.5 - t2;
-        let t5 = t4 * t4;
-        let t6 = t4 * t5;
-        let c2: bool = t2 <= 0.5;
-        let c3: bool = t2 <= 1.5;
-        let t7 = t2 + -1.5;
-        let t8 = t7 * t7;
-        let t9 = t7 * t8;
-        let t10: f64 = if c0 {
+        let t4 = params.k_r * params.w;
+        let t5 = state.v[0] - p_star[1][0];
+        let c0: bool = t5 < -2.0;
+        let t6 = t5 * t5;
+        let t7 = t5 * t6;
+        let t8 = 4.0 * t7;
+        let t9 = 28.0 * t5;
+        let c1: bool = t5 < -1.0;
+        let t10 = 1.0 + t5;
+        let t11 = t10 * t10;
+        let c2: bool = t5 <= 1.0;
+        let c3: bool = t5 <= 2.0;
+        let t12 = -1.0 + t5;
+        let t13 = t12 * t12;
+        let t14 = 12.0 * t6;
+        let (t47, t48): (f64, f64) = if c0 {
+            let t15 = 18.0 * t6;
+            let t16 = t8 + t15;
+            let t17 = t16 + t9;
+            let t18 = 15.0 + t17;
+            let t19 = 0.041666666666666664 * t18;
+            let t20 = 36.0 * t5;
+            let t21 = t14 + t20;
+            let t22 = 28.0 + t21;
+            let t23 = 0.041666666666666664 * t22;
+            (t19, t23)
+        } else {
+            let (t45, t46): (f64, f64) = if c1 {
+                let t24 = t11 * t11;
+                let t25 = -0.041666666666666664 * t24;
+                let t26 = t10 * t11;
+                let t27 = -0.16666666666666666 * t26;
+                (t25, t27)
+            } else {
+                let (t43, t44): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t41, t42): (f64, f64) = if c3 {
+                        let t28 = t13 * t13;
+                        let t29 = 0.041666666666666664 * t28;
+                        let t30 = t12 * t13;
+                        let t31 = 0.16666666666666666 * t30;
+                        (t29, t31)
+                    } else {
+                        let t32 = -18.0 * t6;
+                        let t33 = t8 + t32;
+                        let t34 = t9 + t33;
+                        let t35 = -15.0 + t34;
+                        let t36 = 0.041666666666666664 * t35;
+                        let t37 = -36.0 * t5;
+                        let t38 = t14 + t37;
+                        let t39 = 28.0 + t38;
+                        let t40 = 0.041666666666666664 * t39;
+                        (t36, t40)
+                    };
+                    (t41, t42)
+                };
+                (t43, t44)
+            };
+            (t45, t46)
+        };
+        let t49 = t5 + t47;
+        let t50 = 1.0 + t48;
+        let c4: bool = (t5 >= -1.0) && (c2);
+        let t51 = 1.0 / t50;
+        let t52 = state.v[1] - p_star[1][1];
+        let c5: bool = t52 < -2.0;
+        let t53 = t52 * t52;
+        let t54 = t52 * t53;
+        let t55 = 4.0 * t54;
+        let t56 = 28.0 * t52;
+        let c6: bool = t52 < -1.0;
+        let t57 = 1.0 + t52;
+        let t58 = t57 * t57;
+        let c7: bool = t52 <= 1.0;
+        let c8: bool = t52 <= 2.0;
+        let t59 = -1.0 + t52;
+        let t60 = t59 * t59;
+        let t61 = 12.0 * t53;
+        let (t94, t95): (f64, f64) = if c5 {
+            let t62 = 18.0 * t53;
+            let t63 = t55 + t62;
+            let t64 = t63 + t56;
+            let t65 = 15.0 + t64;
+            let t66 = 0.041666666666666664 * t65;
+            let t67 = 36.0 * t52;
+            let t68 = t61 + t67;
+            let t69 = 28.0 + t68;
+            let t70 = 0.041666666666666664 * t69;
+            (t66, t70)
+        } else {
+            let (t92, t93): (f64, f64) = if c6 {
+                let t71 = t58 * t58;
+                let t72 = -0.041666666666666664 * t71;
+                let t73 = t57 * t58;
+                let t74 = -0.16666666666666666 * t73;
+                (t72, t74)
+            } else {
+                let (t90, t91): (f64, f64) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t88, t89): (f64, f64) = if c8 {
+                        let t75 = t60 * t60;
+                        let t76 = 0.041666666666666664 * t75;
+                        let t77 = t59 * t60;
+                        let t78 = 0.16666666666666666 * t77;
+                        (t76, t78)
+                    } else {
+                        let t79 = -18.0 * t53;
+                        let t80 = t55 + t79;
+                        let t81 = t56 + t80;
+                        let t82 = -15.0 + t81;
+                        let t83 = 0.041666666666666664 * t82;
+                        let t84 = -36.0 * t52;
+                        let t85 = t61 + t84;
+                        let t86 = 28.0 + t85;
+                        let t87 = 0.041666666666666664 * t86;
+                        (t83, t87)
+                    };
+                    (t88, t89)
+                };
+                (t90, t91)
+            };
+            (t92, t93)
+        };
+        let t96 = t52 + t94;
+        let t97 = 1.0 + t95;
+        let c9: bool = (t52 >= -1.0) && (c7);
+        let t98 = 1.0 / t97;
+        let t99 = t51 * t51;
+        let t100 = t98 * t98;
+        let (t211, t212, t213, t214, t215, t216): (f64, f64, f64, f64, f64, f64) = if t2
+            < -1.5
+        {
+            let t101 = -0.525 - t2;
+            let t102 = -t5;
+            (-1.0, 0.0, t101, 0.0, 0.0, t102)
+        } else {
+            let t103 = t2 * t2;
+            let t104 = t103 * t103;
+            let t105 = t2 * t104;
+            let t106 = -0.5 * t104;
+            let t107 = t2 * t103;
+            let t108 = t2 * t5;
+            let t109 = t103 * t108;
+            let t110 = t104 * t5;
+            let t111 = t2 * t109;
+            let t112 = 4.0 * t111;
+            let t113 = t110 + t112;
+            let t114 = -2.0 * t109;
+            let t115 = t103 * t5;
+            let t116 = t2 * t108;
+            let t117 = 2.0 * t116;
+            let t118 = t115 + t117;
+            let (t205, t206, t207, t208, t209, t210): (f64, f64, f64, f64, f64, f64) = if t2
+                < -0.5
+            {
+                let t119 = -1.5 - t2;
+                let t120 = t119 * t119;
+                let t121 = t119 * t120;
+                let t122 = 1.0 + t121;
+                let t123 = t120 * t120;
+                let t124 = 0.5 * t123;
+                let t125 = t122 + t124;
+                let t126 = -t125;
+                let t127 = -3.0 * t120;
+                let t128 = -2.0 * t121;
+                let t129 = t127 + t128;
+                let t130 = -t129;
+                let t131 = -0.1 * t105;
+                let t132 = t131 + t106;
+                let t133 = -0.75 * t107;
+                let t134 = t132 + t133;
+                let t135 = -0.15625 * t2;
+                let t136 = t134 + t135;
+                let t137 = -0.018750000000000003 + t136;
+                let t138 = t119 * t5;
+                let t139 = t120 * t5;
+                let t140 = t119 * t138;
+                let t141 = -2.0 * t140;
+                let t142 = t141 - t139;
+                let t143 = t120 * t138;
+                let t144 = -2.0 * t143;
+                let t145 = t142 + t144;
+                let t146 = -t145;
+                let t147 = 6.0 * t138;
+                let t148 = -2.0 * t142;
+                let t149 = t147 + t148;
+                let t150 = -t149;
+                let t151 = -0.1 * t113;
+                let t152 = t151 + t114;
+                let t153 = -0.75 * t118;
+                let t154 = t152 + t153;
+                let t155 = -0.15625 * t5;
+                let t156 = t154 + t155;
+                (t126, t130, t137, t146, t150, t156)
+            } else {
+                let (
+                    t199,
+                    t200,
+                    t201,
+                    t202,
+                    t203,
+                    t204,
+                ): (f64, f64, f64, f64, f64, f64) = if t2 <= 0.5 {
+                    let t157 = 0.5 * t103;
+                    (t2, 1.0, t157, t5, 0.0, t108)
+                } else {
+                    let (
+                        t193,
+                        t194,
+                        t195,
+                        t196,
+                        t197,
+                        t198,
+                    ): (f64, f64, f64, f64, f64, f64) = if t2 <= 1.5 {
+                        let t158 = t2 + -1.5;
+                        let t159 = t158 * t158;
+                        let t160 = t158 * t159;
+                        let t161 = 1.0 + t160;
+                        let t162 = t159 * t159;
+                        let t163 = 0.5 * t162;
+                        let t164 = t161 + t163;
+                        let t165 = 3.0 * t159;
+                        let t166 = 2.0 * t160;
+                        let t167 = t165 + t166;
+                        let t168 = 0.75 * t107;
+                        let t169 = 0.15625 * t2;
+                        let t170 = 0.1 * t105;
+                        let t171 = t106 + t170;
+                        let t172 = t168 + t171;
+                        let t173 = t169 + t172;
+                        let t174 = -0.018750000000000003 + t173;
+                        let t175 = t158 * t5;
+                        let t176 = t159 * t5;
+                        let t177 = t158 * t175;
+                        let t178 = 2.0 * t177;
+                        let t179 = t176 + t178;
+                        let t180 = t159 * t175;
+                        let t181 = 2.0 * t180;
+                        let t182 = t179 + t181;
+                        let t183 = 6.0 * t175;
+                        let t184 = 2.0 * t179;
+                        let t185 = t183 + t184;
+                        let t186 = 0.75 * t118;
+                        let t187 = 0.15625 * t5;
+                        let t188 = 0.1 * t113;
+                        let t189 = t114 + t188;
+                        let t190 = t186 + t189;
+                        let t191 = t187 + t190;
+                        (t164, t167, t174, t182, t185, t191)
+                    } else {
+                        let t192 = t2 + -0.525;
+                        (1.0, 0.0, t192, 0.0, 0.0, t5)
+                    };
+                    (t193, t194, t195, t196, t197, t198)
+                };
+                (t199, t200, t201, t202, t203, t204)
+            };
+            (t205, t206, t207, t208, t209, t210)
+        };
+        let t217 = params.k * t213;
+        let t218 = params.k * t211;
+        let t219 = t211 * t218;
+        let t220 = t211 + t49;
+        let c10: bool = t220 < -1.5;
+        let c11: bool = t220 < -0.5;
+        let t221 = -1.5 - t220;
+        let t222 = t221 * t221;
+        let c12: bool = t220 <= 0.5;
+        let c13: bool = t220 <= 1.5;
+        let t223 = -1.5 + t220;
+        let t224 = t223 * t223;
+        let t239: f64 = if c10 {
             -1.0
         } else {
-            let t11: f64 = if c1 {
-                let t12 = 1.0 + t6;
-                let t13 = t5 * t5;
-                let t14 = 0.5 * t13;
-                let t15 = t12 + t14;
-                let t16 = -t15;
-                t16
+            let t238: f64 = if c11 {
+                let t225 = t221 * t222;
+                let t226 = 1.0 + t225;
+                let t227 = t222 * t222;
+                let t228 = 0.5 * t227;
+                let t229 = t226 + t228;
+                let t230 = -t229;
+                t230
             } else {
-                let t17: f64 = if c2 {
-                    t2
+                let t237: f64 = if c12 {
+                    t220
                 } else {
-                    let t18: f64 = if c3 {
-                        let t19 = 1.0 + t9;
-                        let t20 = t8 * t8;
-                        let t21 = 0.5 * t20;
-                        let t22 = t19 + t21;
-                        t22
+                    let t236: f64 = if c13 {
+                        let t231 = t223 * t224;
+                        let t232 = 1.0 + t231;
+                        let t233 = t224 * t224;
+                        let t234 = 0.5 * t233;
+                        let t235 = t232 + t234;
+                        t235
                     } else {
                         1.0
                     };
-                    t18
+                    t236
                 };
-                t17
-            };
-            t11
-        };
-        let t23: f64 = if c0 {
-            0.0
-        } else {
-            let t24: f64 = if c1 {
-                let t25 = -3.0 * t5;
-                let t26 = -2.0 * t6;
-                let t27 = t25 + t26;
-                let t28 = -t27;
-                t28
-            } else {
-                let t29: f64 = if c2 {
-                    1.0
-                } else {
-                    let t30: f64 = if c3 {
-                        let t31 = 3.0 * t8;
-                        let t32 = 2.0 * t9;
-                        let t33 = t31 + t32;
-                        t33
-                    } else {
-                        0.0
-                    };
-                    t30
-                };
-                t29
-            };
-            t24
-        };
-        let c4: bool = t3 < -1.5;
-        let c5: bool = t3 < -0.5;
-        let t34 = -1.5 - t3;
-        let t35 = t34 * t34;
-        let t36 = t34 * t35;
-        let c6: bool = t3 <= 0.5;
-        let c7: bool = t3 <= 1.5;
-        let t37 = t3 + -1.5;
-        let t38 = t37 * t37;
-        let t39 = t37 * t38;
-        let t40: f64 = if c4 {
-            -1.0
-        } else {
-            let t41: f64 = if c5 {
-                let t42 = 1.0 + t36;
-                let t43 = t35 * t35;
-                let t44 = 0.5 * t43;
-                let t45 = t42 + t44;
-                let t46 = -t45;
-                t46
-            } else {
-                let t47: f64 = if c6 {
-                    t3
-                } else {
-                    let t48: f64 = if c7 {
-                        let t49 = 1.0 + t39;
-                        let t50 = t38 * t38;
-                        let t51 = 0.5 * t50;
-                        let t52 = t49 + t51;
-                        t52
-                    } else {
-                        1.0
-                    };
-                    t48
-                };
-                t47
-            };
-            t41
-        };
-        let t53: f64 = if c4 {
-            0.0
-        } else {
-            let t54: f64 = if c5 {
-                let t55 = -3.0 * t35;
-                let t56 = -2.0 * t36;
-                let t57 = t55 + t56;
-                let t58 = -t57;
-                t58
-            } else {
-                let t59: f64 = if c6 {
-                    1.0
-                } else {
-                    let t60: f64 = if c7 {
-                        let t61 = 3.0 * t38;
-                        let t62 = 2.0 * t39;
-                        let t63 = t61 + t62;
-                        t63
-                    } else {
-                        0.0
-                    };
-                    t60
-                };
-                t59
-            };
-            t54
-        };
-        let t64 = t2 * t2;
-        let t65 = t64 * t64;
-        let t66: f64 = if c0 {
-            let t67 = -0.525 - t2;
-            t67
-        } else {
-            let t68 = t2 * t65;
-            let t69 = -0.5 * t65;
-            let t70 = t2 * t64;
-            let t71: f64 = if c1 {
-                let t72 = -0.1 * t68;
-                let t73 = t72 + t69;
-                let t74 = -0.75 * t70;
-                let t75 = t73 + t74;
-                let t76 = -0.15625 * t2;
-                let t77 = t75 + t76;
-                let t78 = -0.018750000000000003 + t77;
-                t78
-            } else {
-                let t79: f64 = if c2 {
-                    let t80 = 0.5 * t64;
-                    t80
-                } else {
-                    let t81: f64 = if c3 {
-                        let t82 = 0.75 * t70;
-                        let t83 = 0.15625 * t2;
-                        let t84 = 0.1 * t68;
-                        let t85 = t69 + t84;
-                        let t86 = t82 + t85;
-                        let t87 = t83 + t86;
-                        let t88 = -0.018750000000000003 + t87;
-                        t88
-                    } else {
-                        let t89 = t2 + -0.525;
-                        t89
-                    };
-                    t81
-                };
-                t79
-            };
-            t71
-        };
-        let t90 = params.k * t66;
-        let t91 = t3 * t3;
-        let t92 = t91 * t91;
-        let t93: f64 = if c4 {
-            let t94 = -0.525 - t3;
-            t94
-        } else {
-            let t95 = t3 * t92;
-            let t96 = -0.5 * t92;
-            let t97 = t3 * t91;
-            let t98: f64 = if c5 {
-                let t99 = -0.1 * t95;
-                let t100 = t99 + t96;
-                let t101 = -0.75 * t97;
-                let t102 = t100 + t101;
-                let t103 = -0.15625 * t3;
-                let t104 = t102 + t103;
-                let t105 = -0.018750000000000003 + t104;
-                t105
-            } else {
-                let t106: f64 = if c6 {
-                    let t107 = 0.5 * t91;
-                    t107
-                } else {
-                    let t108: f64 = if c7 {
-                        let t109 = 0.75 * t97;
-                        let t110 = 0.15625 * t3;
-                        let t111 = 0.1 * t95;
-                        let t112 = t96 + t111;
-                        let t113 = t109 + t112;
-                        let t114 = t110 + t113;
-                        let t115 = -0.018750000000000003 + t114;
-                        t115
-                    } else {
-                        let t116 = t3 + -0.525;
-                        t116
-                    };
-                    t108
-                };
-                t106
-            };
-            t98
-        };
-        let t117 = params.k * t93;
-        let t118 = params.k * t10;
-        let t119 = t10 * t118;
-        let t120 = params.k * t40;
-        let t121 = t40 * t120;
-        let t122 = params.k_r * params.w;
-        let t123 = state.v[0] - p_star[1][0];
-        let c8: bool = t123 < -2.0;
-        let t124 = t123 * t123;
-        let t125 = t123 * t124;
-        let t126 = 4.0 * t125;
-        let t127 = 28.0 * t123;
-        let c9: bool = t123 < -1.0;
-        let t128 = 1.0 + t123;
-        let t129 = t128 * t128;
-        let c10: bool = t123 <= 1.0;
-        let c11: bool = t123 <= 2.0;
-        let t130 = -1.0 + t123;
-        let t131 = t130 * t130;
-        let t132: f64 = if c8 {
-            let t133 = 18.0 * t124;
-            let t134 = t126 + t133;
-            let t135 = t134 + t127;
-            let t136 = 15.0 + t135;
-            let t137 = 0.041666666666666664 * t136;
-            t137
-        } else {
-            let t138: f64 = if c9 {
-                let t139 = t129 * t129;
-                let t140 = -0.041666666666666664 * t139;
-                t140
-            } else {
-                let t141: f64 = if c10 {
-                    0.0
-                } else {
-                    let t142: f64 = if c11 {
-                        let t143 = t131 * t131;
-                        let t144 = 0.041666666666666664 * t143;
-                        t144
-                    } else {
-                        let t145 = -18.0 * t124;
-                        let t146 = t126 + t145;
-                        let t147 = t127 + t146;
-                        let t148 = -15.0 + t147;
-                        let t149 = 0.041666666666666664 * t148;
-                        t149
-                    };
-                    t142
-                };
-                t141
-            };
-            t138
-        };
-        let t150 = t123 + t132;
-        let t151 = 12.0 * t124;
-        let t152: f64 = if c8 {
-            let t153 = 36.0 * t123;
-            let t154 = t151 + t153;
-            let t155 = 28.0 + t154;
-            let t156 = 0.041666666666666664 * t155;
-            t156
-        } else {
-            let t157: f64 = if c9 {
-                let t158 = t128 * t129;
-                let t159 = -0.16666666666666666 * t158;
-                t159
-            } else {
-                let t160: f64 = if c10 {
-                    0.0
-                } else {
-                    let t161: f64 = if c11 {
-                        let t162 = t130 * t131;
-                        let t163 = 0.16666666666666666 * t162;
-                        t163
-                    } else {
-                        let t164 = -36.0 * t123;
-                        let t165 = t151 + t164;
-                        let t166 = 28.0 + t165;
-                        let t167 = 0.041666666666666664 * t166;
-                        t167
-                    };
-                    t161
-                };
-                t160
-            };
-            t157
-        };
-        let t168 = 1.0 + t152;
-        let t169 = t10 + t150;
-        let c12: bool = t169 < -1.5;
-        let c13: bool = t169 < -0.5;
-        let t170 = -1.5 - t169;
-        let t171 = t170 * t170;
-        let c14: bool = t169 <= 0.5;
-        let c15: bool = t169 <= 1.5;
-        let t172 = -1.5 + t169;
-        let t173 = t172 * t172;
-        let t174: f64 = if c12 {
-            -1.0
-        } else {
-            let t175: f64 = if c13 {
-                let t176 = t170 * t171;
-                let t177 = 1.0 + t176;
-                let t178 = t171 * t171;
-                let t179 = 0.5 * t178;
-                let t180 = t177 + t179;
-                let t181 = -t180;
-                t181
-            } else {
-                let t182: f64 = if c14 {
-                    t169
-                } else {
-                    let t183: f64 = if c15 {
-                        let t184 = t172 * t173;
-                        let t185 = 1.0 + t184;
-                        let t186 = t173 * t173;
-                        let t187 = 0.5 * t186;
-                        let t188 = t185 + t187;
-                        t188
-                    } else {
-                        1.0
-                    };
-                    t183
-                };
-                t182
-            };
-            t175
-        };
-        let c16: bool = (t123 >= -1.0) && (c10);
-        let t189 = t10 + t123;
-        let t190 = 1.0 / t189;
-        let t191 = t132 * t190;
-        let t192 = 1.0 + t191;
-        let t193 = 1.0 / t192;
-        let t194: f64 = if c16 { 1.0 } else { t193 };
-        let t195 = params.k * t194;
-        let t196 = t10 * t195;
-        let t197 = 1.0 / t168;
-        let t198 = t196 * t197;
-        let t199 = t174 + t198;
-        let t200 = t23 * t123;
-        let t201 = t197 * t200;
-        let t202 = t199 + t201;
-        let t203 = p_star[2][0] - t202;
-        let t204 = state.v[1] - p_star[1][1];
-        let c17: bool = t204 < -2.0;
-        let t205 = t204 * t204;
-        let t206 = t204 * t205;
-        let t207 = 4.0 * t206;
-        let t208 = 28.0 * t204;
-        let c18: bool = t204 < -1.0;
-        let t209 = 1.0 + t204;
-        let t210 = t209 * t209;
-        let c19: bool = t204 <= 1.0;
-        let c20: bool = t204 <= 2.0;
-        let t211 = -1.0 + t204;
-        let t212 = t211 * t211;
-        let t213: f64 = if c17 {
-            let t214 = 18.0 * t205;
-            let t215 = t207 + t214;
-            let t216 = t215 + t208;
-            let t217 = 15.0 + t216;
-            let t218 = 0.041666666666666664 * t217;
-            t218
-        } else {
-            let t219: f64 = if c18 {
-                let t220 = t210 * t210;
-                let t221 = -0.041666666666666664 * t220;
-                t221
-            } else {
-                let t222: f64 = if c19 {
-                    0.0
-                } else {
-                    let t223: f64 = if c20 {
-                        let t224 = t212 * t212;
-                        let t225 = 0.041666666666666664 * t224;
-                        t225
-                    } else {
-                        let t226 = -18.0 * t205;
-                        let t227 = t207 + t226;
-                        let t228 = t208 + t227;
-                        let t229 = -15.0 + t228;
-                        let t230 = 0.041666666666666664 * t229;
-                        t230
-                    };
-                    t223
-                };
-                t222
-            };
-            t219
-        };
-        let t231 = t204 + t213;
-        let t232 = 12.0 * t205;
-        let t233: f64 = if c17 {
-            let t234 = 36.0 * t204;
-            let t235 = t232 + t234;
-            let t236 = 28.0 + t235;
-            let t237 = 0.041666666666666664 * t236;
-            t237
-        } else {
-            let t238: f64 = if c18 {
-                let t239 = t209 * t210;
-                let t240 = -0.16666666666666666 * t239;
-                t240
-            } else {
-                let t241: f64 = if c19 {
-                    0.0
-                } else {
-                    let t242: f64 = if c20 {
-                        let t243 = t211 * t212;
-                        let t244 = 0.16666666666666666 * t243;
-                        t244
-                    } else {
-                        let t245 = -36.0 * t204;
-                        let t246 = t232 + t245;
-                        let t247 = 28.0 + t246;
-                        let t248 = 0.041666666666666664 * t247;
-                        t248
-                    };
-                    t242
-                };
-                t241
+                t237
             };
             t238
         };
-        let t249 = 1.0 + t233;
-        let t250 = t40 + t231;
-        let c21: bool = t250 < -1.5;
-        let c22: bool = t250 < -0.5;
-        let t251 = -1.5 - t250;
-        let t252 = t251 * t251;
-        let c23: bool = t250 <= 0.5;
-        let c24: bool = t250 <= 1.5;
-        let t253 = -1.5 + t250;
-        let t254 = t253 * t253;
-        let t255: f64 = if c21 {
+        let t240 = t211 + t5;
+        let t241 = 1.0 / t240;
+        let t242 = t47 * t241;
+        let t243 = 1.0 + t242;
+        let t244 = 1.0 / t243;
+        let t245: f64 = if c4 { 1.0 } else { t244 };
+        let t246 = params.k * t245;
+        let t247 = t211 * t246;
+        let t248 = t247 * t51;
+        let t249 = t239 + t248;
+        let t250 = t212 * t5;
+        let t251 = t51 * t250;
+        let t252 = t249 + t251;
+        let t253 = p_star[2][0] - t252;
+        let t254 = t0 * t253;
+        let t255 = t253 * t253;
+        let t256 = t246 * t214;
+        let t257 = t5 * t215;
+        let t258 = t50 * t220;
+        let t259 = t1 * t258;
+        let t260 = t220 * t220;
+        let t261 = 0.5 * t260;
+        let t262 = t217 + t261;
+        let t263 = params.k * t216;
+        let (t374, t375, t376, t377, t378, t379): (f64, f64, f64, f64, f64, f64) = if t3
+            < -1.5
+        {
+            let t264 = -0.525 - t3;
+            let t265 = -t52;
+            (-1.0, 0.0, t264, 0.0, 0.0, t265)
+        } else {
+            let t266 = t3 * t3;
+            let t267 = t266 * t266;
+            let t268 = t3 * t267;
+            let t269 = -0.5 * t267;
+            let t270 = t3 * t266;
+            let t271 = t3 * t52;
+            let t272 = t266 * t271;
+            let t273 = t267 * t52;
+            let t274 = t3 * t272;
+            let t275 = 4.0 * t274;
+            let t276 = t273 + t275;
+            let t277 = -2.0 * t272;
+            let t278 = t266 * t52;
+            let t279 = t3 * t271;
+            let t280 = 2.0 * t279;
+            let t281 = t278 + t280;
+            let (t368, t369, t370, t371, t372, t373): (f64, f64, f64, f64, f64, f64) = if t3
+                < -0.5
+            {
+                let t282 = -1.5 - t3;
+                let t283 = t282 * t282;
+                let t284 = t282 * t283;
+                let t285 = 1.0 + t284;
+                let t286 = t283 * t283;
+                let t287 = 0.5 * t286;
+                let t288 = t285 + t287;
+                let t289 = -t288;
+                let t290 = -3.0 * t283;
+                let t291 = -2.0 * t284;
+                let t292 = t290 + t291;
+                let t293 = -t292;
+                let t294 = -0.1 * t268;
+                let t295 = t294 + t269;
+                let t296 = -0.75 * t270;
+                let t297 = t295 + t296;
+                let t298 = -0.15625 * t3;
+                let t299 = t297 + t298;
+                let t300 = -0.018750000000000003 + t299;
+                let t301 = t282 * t52;
+                let t302 = t283 * t52;
+                let t303 = t282 * t301;
+                let t304 = -2.0 * t303;
+                let t305 = t304 - t302;
+                let t306 = t283 * t301;
+                let t307 = -2.0 * t306;
+                let t308 = t305 + t307;
+                let t309 = -t308;
+                let t310 = 6.0 * t301;
+                let t311 = -2.0 * t305;
+                let t312 = t310 + t311;
+                let t313 = -t312;
+                let t314 = -0.1 * t276;
+                let t315 = t314 + t277;
+                let t316 = -0.75 * t281;
+                let t317 = t315 + t316;
+                let t318 = -0.15625 * t52;
+                let t319 = t317 + t318;
+                (t289, t293, t300, t309, t313, t319)
+            } else {
+                let (
+                    t362,
+                    t363,
+                    t364,
+                    t365,
+                    t366,
+                    t367,
+                ): (f64, f64, f64, f64, f64, f64) = if t3 <= 0.5 {
+                    let t320 = 0.5 * t266;
+                    (t3, 1.0, t320, t52, 0.0, t271)
+                } else {
+                    let (
+                        t356,
+                        t357,
+                        t358,
+                        t359,
+                        t360,
+                        t361,
+                    ): (f64, f64, f64, f64, f64, f64) = if t3 <= 1.5 {
+                        let t321 = t3 + -1.5;
+                        let t322 = t321 * t321;
+                        let t323 = t321 * t322;
+                        let t324 = 1.0 + t323;
+                        let t325 = t322 * t322;
+                        let t326 = 0.5 * t325;
+                        let t327 = t324 + t326;
+                        let t328 = 3.0 * t322;
+                        let t329 = 2.0 * t323;
+                        let t330 = t328 + t329;
+                        let t331 = 0.75 * t270;
+                        let t332 = 0.15625 * t3;
+                        let t333 = 0.1 * t268;
+                        let t334 = t269 + t333;
+                        let t335 = t331 + t334;
+                        let t336 = t332 + t335;
+                        let t337 = -0.018750000000000003 + t336;
+                        let t338 = t321 * t52;
+                        let t339 = t322 * t52;
+                        let t340 = t321 * t338;
+                        let t341 = 2.0 * t340;
+                        let t342 = t339 + t341;
+                        let t343 = t322 * t338;
+                        let t344 = 2.0 * t343;
+                        let t345 = t342 + t344;
+                        let t346 = 6.0 * t338;
+                        let t347 = 2.0 * t342;
+                        let t348 = t346 + t347;
+                        let t349 = 0.75 * t281;
+                        let t350 = 0.15625 * t52;
+                        let t351 = 0.1 * t276;
+                        let t352 = t277 + t351;
+                        let t353 = t349 + t352;
+                        let t354 = t350 + t353;
+                        (t327, t330, t337, t345, t348, t354)
+                    } else {
+                        let t355 = t3 + -0.525;
+                        (1.0, 0.0, t355, 0.0, 0.0, t52)
+                    };
+                    (t356, t357, t358, t359, t360, t361)
+                };
+                (t362, t363, t364, t365, t366, t367)
+            };
+            (t368, t369, t370, t371, t372, t373)
+        };
+        let t380 = params.k * t376;
+        let t381 = params.k * t374;
+        let t382 = t374 * t381;
+        let t383 = t374 + t96;
+        let c14: bool = t383 < -1.5;
+        let c15: bool = t383 < -0.5;
+        let t384 = -1.5 - t383;
+        let t385 = t384 * t384;
+        let c16: bool = t383 <= 0.5;
+        let c17: bool = t383 <= 1.5;
+        let t386 = -1.5 + t383;
+        let t387 = t386 * t386;
+        let t402: f64 = if c14 {
             -1.0
         } else {
-            let t256: f64 = if c22 {
-                let t257 = t251 * t252;
-                let t258 = 1.0 + t257;
-                let t259 = t252 * t252;
-                let t260 = 0.5 * t259;
-                let t261 = t258 + t260;
-                let t262 = -t261;
-                t262
+            let t401: f64 = if c15 {
+                let t388 = t384 * t385;
+                let t389 = 1.0 + t388;
+                let t390 = t385 * t385;
+                let t391 = 0.5 * t390;
+                let t392 = t389 + t391;
+                let t393 = -t392;
+                t393
             } else {
-                let t263: f64 = if c23 {
-                    t250
+                let t400: f64 = if c16 {
+                    t383
                 } else {
-                    let t264: f64 = if c24 {
-                        let t265 = t253 * t254;
-                        let t266 = 1.0 + t265;
-                        let t267 = t254 * t254;
-                        let t268 = 0.5 * t267;
-                        let t269 = t266 + t268;
-                        t269
+                    let t399: f64 = if c17 {
+                        let t394 = t386 * t387;
+                        let t395 = 1.0 + t394;
+                        let t396 = t387 * t387;
+                        let t397 = 0.5 * t396;
+                        let t398 = t395 + t397;
+                        t398
                     } else {
                         1.0
                     };
-                    t264
+                    t399
                 };
-                t263
+                t400
             };
-            t256
+            t401
         };
-        let c25: bool = (t204 >= -1.0) && (c19);
-        let t270 = t40 + t204;
-        let t271 = 1.0 / t270;
-        let t272 = t213 * t271;
-        let t273 = 1.0 + t272;
-        let t274 = 1.0 / t273;
-        let t275: f64 = if c25 { 1.0 } else { t274 };
-        let t276 = params.k * t275;
-        let t277 = t40 * t276;
-        let t278 = 1.0 / t249;
-        let t279 = t277 * t278;
-        let t280 = t255 + t279;
-        let t281 = t53 * t204;
-        let t282 = t278 * t281;
-        let t283 = t280 + t282;
-        let t284 = params.g - t283;
-        let t285 = p_star[2][1] + t284;
-        let t286 = t0 * t203;
-        let t287 = t1 * t285;
-        let t288 = t287 - t286;
-        let t289 = t203 * t203;
-        let t290 = t285 * t285;
-        let t291 = t289 + t290;
-        let t292 = libm::sqrt(t291);
-        let t293 = 1.0 / t292;
-        let t294 = t203 * t293;
-        let t295 = t285 * t293;
-        let t296 = t4 * t123;
-        let t297 = t5 * t123;
-        let t298 = t4 * t296;
-        let t299 = -2.0 * t298;
-        let t300 = t299 - t297;
-        let t301 = t7 * t123;
-        let t302 = t8 * t123;
-        let t303 = t7 * t301;
-        let t304 = 2.0 * t303;
-        let t305 = t302 + t304;
-        let t306: f64 = if c0 {
+        let t403 = t374 + t52;
+        let t404 = 1.0 / t403;
+        let t405 = t94 * t404;
+        let t406 = 1.0 + t405;
+        let t407 = 1.0 / t406;
+        let t408: f64 = if c9 { 1.0 } else { t407 };
+        let t409 = params.k * t408;
+        let t410 = t374 * t409;
+        let t411 = t410 * t98;
+        let t412 = t402 + t411;
+        let t413 = t375 * t52;
+        let t414 = t98 * t413;
+        let t415 = t412 + t414;
+        let t416 = params.g - t415;
+        let t417 = p_star[2][1] + t416;
+        let t418 = t1 * t417;
+        let t419 = t418 - t254;
+        let t420 = t417 * t417;
+        let t421 = t255 + t420;
+        let t422 = libm::sqrt(t421);
+        let t423 = 1.0 / t422;
+        let t424 = t253 * t423;
+        let t425 = t417 * t423;
+        let t426 = t0 * t419;
+        let t427 = p_star[2][0] + t426;
+        let t428 = t5 * t427;
+        let t429 = t6 * t427;
+        let t430 = t5 * t428;
+        let t431 = -2.0 * t430;
+        let t432 = t431 - t429;
+        let t433 = 4.0 * t432;
+        let t434 = -28.0 * t427;
+        let t435 = -24.0 * t428;
+        let (t472, t473): (f64, f64) = if c0 {
+            let t436 = -36.0 * t428;
+            let t437 = t433 + t436;
+            let t438 = t437 + t434;
+            let t439 = 0.041666666666666664 * t438;
+            let t440 = -36.0 * t427;
+            let t441 = t435 + t440;
+            let t442 = 0.041666666666666664 * t441;
+            (t439, t442)
+        } else {
+            let (t470, t471): (f64, f64) = if c1 {
+                let t443 = t10 * t427;
+                let t444 = t11 * t443;
+                let t445 = 0.16666666666666666 * t444;
+                let t446 = t11 * t427;
+                let t447 = t10 * t443;
+                let t448 = -2.0 * t447;
+                let t449 = t448 - t446;
+                let t450 = -0.16666666666666666 * t449;
+                (t445, t450)
+            } else {
+                let (t468, t469): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t466, t467): (f64, f64) = if c3 {
+                        let t451 = t12 * t427;
+                        let t452 = t13 * t451;
+                        let t453 = -0.16666666666666666 * t452;
+                        let t454 = t13 * t427;
+                        let t455 = t12 * t451;
+                        let t456 = -2.0 * t455;
+                        let t457 = t456 - t454;
+                        let t458 = 0.16666666666666666 * t457;
+                        (t453, t458)
+                    } else {
+                        let t459 = 36.0 * t428;
+                        let t460 = t433 + t459;
+                        let t461 = t434 + t460;
+                        let t462 = 0.041666666666666664 * t461;
+                        let t463 = 36.0 * t427;
+                        let t464 = t435 + t463;
+                        let t465 = 0.041666666666666664 * t464;
+                        (t462, t465)
+                    };
+                    (t466, t467)
+                };
+                (t468, t469)
+            };
+            (t470, t471)
+        };
+        let t474 = t472 - t427;
+        let t475 = t214 + t474;
+        let t496: f64 = if c10 {
             0.0
         } else {
-            let t307: f64 = if c1 {
-                let t308 = t5 * t296;
-                let t309 = -2.0 * t308;
-                let t310 = t300 + t309;
-                let t311 = -t310;
-                t311
+            let t495: f64 = if c11 {
+                let t476 = t221 * t475;
+                let t477 = t222 * t475;
+                let t478 = t221 * t476;
+                let t479 = -2.0 * t478;
+                let t480 = t479 - t477;
+                let t481 = t222 * t476;
+                let t482 = -2.0 * t481;
+                let t483 = t480 + t482;
+                let t484 = -t483;
+                t484
             } else {
-                let t312: f64 = if c2 {
-                    t123
+                let t494: f64 = if c12 {
+                    t475
                 } else {
-                    let t313: f64 = if c3 {
-                        let t314 = t8 * t301;
-                        let t315 = 2.0 * t314;
-                        let t316 = t305 + t315;
-                        t316
+                    let t493: f64 = if c13 {
+                        let t485 = t223 * t475;
+                        let t486 = t224 * t475;
+                        let t487 = t223 * t485;
+                        let t488 = 2.0 * t487;
+                        let t489 = t486 + t488;
+                        let t490 = t224 * t485;
+                        let t491 = 2.0 * t490;
+                        let t492 = t489 + t491;
+                        t492
                     } else {
                         0.0
                     };
-                    t313
+                    t493
                 };
-                t312
+                t494
             };
-            t307
-        };
-        let t317: f64 = if c0 {
-            0.0
-        } else {
-            let t318: f64 = if c1 {
-                let t319 = 6.0 * t296;
-                let t320 = -2.0 * t300;
-                let t321 = t319 + t320;
-                let t322 = -t321;
-                t322
-            } else {
-                let t323: f64 = if c2 {
-                    0.0
-                } else {
-                    let t324: f64 = if c3 {
-                        let t325 = 6.0 * t301;
-                        let t326 = 2.0 * t305;
-                        let t327 = t325 + t326;
-                        t327
-                    } else {
-                        0.0
-                    };
-                    t324
-                };
-                t323
-            };
-            t318
-        };
-        let t328 = t195 * t306;
-        let t329 = t197 * t197;
-        let t330 = t123 * t317;
-        let t331 = t0 * t288;
-        let t332 = p_star[2][0] + t331;
-        let t333 = t123 * t332;
-        let t334 = t124 * t332;
-        let t335 = t123 * t333;
-        let t336 = -2.0 * t335;
-        let t337 = t336 - t334;
-        let t338 = 4.0 * t337;
-        let t339 = -28.0 * t332;
-        let t340 = t128 * t332;
-        let t341 = t130 * t332;
-        let t342: f64 = if c8 {
-            let t343 = -36.0 * t333;
-            let t344 = t338 + t343;
-            let t345 = t344 + t339;
-            let t346 = 0.041666666666666664 * t345;
-            t346
-        } else {
-            let t347: f64 = if c9 {
-                let t348 = t129 * t340;
-                let t349 = 0.16666666666666666 * t348;
-                t349
-            } else {
-                let t350: f64 = if c10 {
-                    0.0
-                } else {
-                    let t351: f64 = if c11 {
-                        let t352 = t131 * t341;
-                        let t353 = -0.16666666666666666 * t352;
-                        t353
-                    } else {
-                        let t354 = 36.0 * t333;
-                        let t355 = t338 + t354;
-                        let t356 = t339 + t355;
-                        let t357 = 0.041666666666666664 * t356;
-                        t357
-                    };
-                    t351
-                };
-                t350
-            };
-            t347
-        };
-        let t358 = t342 - t332;
-        let t359 = -24.0 * t333;
-        let t360: f64 = if c8 {
-            let t361 = -36.0 * t332;
-            let t362 = t359 + t361;
-            let t363 = 0.041666666666666664 * t362;
-            t363
-        } else {
-            let t364: f64 = if c9 {
-                let t365 = t129 * t332;
-                let t366 = t128 * t340;
-                let t367 = -2.0 * t366;
-                let t368 = t367 - t365;
-                let t369 = -0.16666666666666666 * t368;
-                t369
-            } else {
-                let t370: f64 = if c10 {
-                    0.0
-                } else {
-                    let t371: f64 = if c11 {
-                        let t372 = t131 * t332;
-                        let t373 = t130 * t341;
-                        let t374 = -2.0 * t373;
-                        let t375 = t374 - t372;
-                        let t376 = 0.16666666666666666 * t375;
-                        t376
-                    } else {
-                        let t377 = 36.0 * t332;
-                        let t378 = t359 + t377;
-                        let t379 = 0.041666666666666664 * t378;
-                        t379
-                    };
-                    t371
-                };
-                t370
-            };
-            t364
-        };
-        let t380 = t306 + t358;
-        let t381: f64 = if c12 {
-            0.0
-        } else {
-            let t382: f64 = if c13 {
-                let t383 = t170 * t380;
-                let t384 = t171 * t380;
-                let t385 = t170 * t383;
-                let t386 = -2.0 * t385;
-                let t387 = t386 - t384;
-                let t388 = t171 * t383;
-                let t389 = -2.0 * t388;
-                let t390 = t387 + t389;
-                let t391 = -t390;
-                t391
-            } else {
-                let t392: f64 = if c14 {
-                    t380
-                } else {
-                    let t393: f64 = if c15 {
-                        let t394 = t172 * t380;
-                        let t395 = t173 * t380;
-                        let t396 = t172 * t394;
-                        let t397 = 2.0 * t396;
-                        let t398 = t395 + t397;
-                        let t399 = t173 * t394;
-                        let t400 = 2.0 * t399;
-                        let t401 = t398 + t400;
-                        t401
-                    } else {
-                        0.0
-                    };
-                    t393
-                };
-                t392
-            };
-            t382
-        };
-        let t402: f64 = if c16 {
-            0.0
-        } else {
-            let t403 = t190 * t190;
-            let t404 = t193 * t193;
-            let t405 = t306 - t332;
-            let t406 = t403 * t405;
-            let t407 = t190 * t342;
-            let t408 = t132 * t406;
-            let t409 = t407 - t408;
-            let t410 = t404 * t409;
-            let t411 = -t410;
-            t411
-        };
-        let t412 = params.k * t402;
-        let t413 = t10 * t412;
-        let t414 = t328 + t413;
-        let t415 = t329 * t360;
-        let t416 = t197 * t414;
-        let t417 = t196 * t415;
-        let t418 = t416 - t417;
-        let t419 = t381 + t418;
-        let t420 = t23 * t332;
-        let t421 = t330 - t420;
-        let t422 = t200 * t415;
-        let t423 = t197 * t421;
-        let t424 = t423 - t422;
-        let t425 = t419 + t424;
-        let t426 = p_star[3][0] - t425;
-        let t427 = t34 * t204;
-        let t428 = t35 * t204;
-        let t429 = t34 * t427;
-        let t430 = -2.0 * t429;
-        let t431 = t430 - t428;
-        let t432 = t37 * t204;
-        let t433 = t38 * t204;
-        let t434 = t37 * t432;
-        let t435 = 2.0 * t434;
-        let t436 = t433 + t435;
-        let t437: f64 = if c4 {
-            0.0
-        } else {
-            let t438: f64 = if c5 {
-                let t439 = t35 * t427;
-                let t440 = -2.0 * t439;
-                let t441 = t431 + t440;
-                let t442 = -t441;
-                t442
-            } else {
-                let t443: f64 = if c6 {
-                    t204
-                } else {
-                    let t444: f64 = if c7 {
-                        let t445 = t38 * t432;
-                        let t446 = 2.0 * t445;
-                        let t447 = t436 + t446;
-                        t447
-                    } else {
-                        0.0
-                    };
-                    t444
-                };
-                t443
-            };
-            t438
-        };
-        let t448: f64 = if c4 {
-            0.0
-        } else {
-            let t449: f64 = if c5 {
-                let t450 = 6.0 * t427;
-                let t451 = -2.0 * t431;
-                let t452 = t450 + t451;
-                let t453 = -t452;
-                t453
-            } else {
-                let t454: f64 = if c6 {
-                    0.0
-                } else {
-                    let t455: f64 = if c7 {
-                        let t456 = 6.0 * t432;
-                        let t457 = 2.0 * t436;
-                        let t458 = t456 + t457;
-                        t458
-                    } else {
-                        0.0
-                    };
-                    t455
-                };
-                t454
-            };
-            t449
-        };
-        let t459 = t276 * t437;
-        let t460 = t278 * t278;
-        let t461 = t204 * t448;
-        let t462 = t1 * t288;
-        let t463 = t462 - params.g;
-        let t464 = t463 - p_star[2][1];
-        let t465 = t204 * t464;
-        let t466 = t205 * t464;
-        let t467 = t204 * t465;
-        let t468 = 2.0 * t467;
-        let t469 = t466 + t468;
-        let t470 = 4.0 * t469;
-        let t471 = 28.0 * t464;
-        let t472 = t209 * t464;
-        let t473 = t211 * t464;
-        let t474: f64 = if c17 {
-            let t475 = 36.0 * t465;
-            let t476 = t470 + t475;
-            let t477 = t476 + t471;
-            let t478 = 0.041666666666666664 * t477;
-            t478
-        } else {
-            let t479: f64 = if c18 {
-                let t480 = t210 * t472;
-                let t481 = -0.16666666666666666 * t480;
-                t481
-            } else {
-                let t482: f64 = if c19 {
-                    0.0
-                } else {
-                    let t483: f64 = if c20 {
-                        let t484 = t212 * t473;
-                        let t485 = 0.16666666666666666 * t484;
-                        t485
-                    } else {
-                        let t486 = -36.0 * t465;
-                        let t487 = t470 + t486;
-                        let t488 = t471 + t487;
-                        let t489 = 0.041666666666666664 * t488;
-                        t489
-                    };
-                    t483
-                };
-                t482
-            };
-            t479
-        };
-        let t490 = t464 + t474;
-        let t491 = 24.0 * t465;
-        let t492: f64 = if c17 {
-            let t493 = 36.0 * t464;
-            let t494 = t491 + t493;
-            let t495 = 0.041666666666666664 * t494;
             t495
-        } else {
-            let t496: f64 = if c18 {
-                let t497 = t210 * t464;
-                let t498 = t209 * t472;
-                let t499 = 2.0 * t498;
-                let t500 = t497 + t499;
-                let t501 = -0.16666666666666666 * t500;
-                t501
-            } else {
-                let t502: f64 = if c19 {
-                    0.0
-                } else {
-                    let t503: f64 = if c20 {
-                        let t504 = t212 * t464;
-                        let t505 = t211 * t473;
-                        let t506 = 2.0 * t505;
-                        let t507 = t504 + t506;
-                        let t508 = 0.16666666666666666 * t507;
-                        t508
-                    } else {
-                        let t509 = -36.0 * t464;
-                        let t510 = t491 + t509;
-                        let t511 = 0.041666666666666664 * t510;
-                        t511
-                    };
-                    t503
-                };
-                t502
-            };
-            t496
         };
-        let t512 = t437 + t490;
-        let t513: f64 = if c21 {
+        let t506: f64 = if c4 {
             0.0
         } else {
-            let t514: f64 = if c22 {
-                let t515 = t251 * t512;
-                let t516 = t252 * t512;
-                let t517 = t251 * t515;
-                let t518 = -2.0 * t517;
-                let t519 = t518 - t516;
-                let t520 = t252 * t515;
-                let t521 = -2.0 * t520;
-                let t522 = t519 + t521;
-                let t523 = -t522;
-                t523
+            let t497 = t241 * t241;
+            let t498 = t244 * t244;
+            let t499 = t214 - t427;
+            let t500 = t497 * t499;
+            let t501 = t241 * t472;
+            let t502 = t47 * t500;
+            let t503 = t501 - t502;
+            let t504 = t498 * t503;
+            let t505 = -t504;
+            t505
+        };
+        let t507 = params.k * t506;
+        let t508 = t211 * t507;
+        let t509 = t256 + t508;
+        let t510 = t99 * t473;
+        let t511 = t51 * t509;
+        let t512 = t247 * t510;
+        let t513 = t511 - t512;
+        let t514 = t496 + t513;
+        let t515 = t212 * t427;
+        let t516 = t257 - t515;
+        let t517 = t250 * t510;
+        let t518 = t51 * t516;
+        let t519 = t518 - t517;
+        let t520 = t514 + t519;
+        let t521 = p_star[3][0] - t520;
+        let t522 = t409 * t377;
+        let t523 = t52 * t378;
+        let t524 = t1 * t419;
+        let t525 = t524 - params.g;
+        let t526 = t525 - p_star[2][1];
+        let t527 = t52 * t526;
+        let t528 = t53 * t526;
+        let t529 = t52 * t527;
+        let t530 = 2.0 * t529;
+        let t531 = t528 + t530;
+        let t532 = 4.0 * t531;
+        let t533 = 28.0 * t526;
+        let t534 = 24.0 * t527;
+        let (t571, t572): (f64, f64) = if c5 {
+            let t535 = 36.0 * t527;
+            let t536 = t532 + t535;
+            let t537 = t536 + t533;
+            let t538 = 0.041666666666666664 * t537;
+            let t539 = 36.0 * t526;
+            let t540 = t534 + t539;
+            let t541 = 0.041666666666666664 * t540;
+            (t538, t541)
+        } else {
+            let (t569, t570): (f64, f64) = if c6 {
+                let t542 = t57 * t526;
+                let t543 = t58 * t542;
+                let t544 = -0.16666666666666666 * t543;
+                let t545 = t58 * t526;
+                let t546 = t57 * t542;
+                let t547 = 2.0 * t546;
+                let t548 = t545 + t547;
+                let t549 = -0.16666666666666666 * t548;
+                (t544, t549)
             } else {
-                let t524: f64 = if c23 {
-                    t512
+                let (t567, t568): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t525: f64 = if c24 {
-                        let t526 = t253 * t512;
-                        let t527 = t254 * t512;
-                        let t528 = t253 * t526;
-                        let t529 = 2.0 * t528;
-                        let t530 = t527 + t529;
-                        let t531 = t254 * t526;
-                        let t532 = 2.0 * t531;
-                        let t533 = t530 + t532;
-                        t533
+                    let (t565, t566): (f64, f64) = if c8 {
+                        let t550 = t59 * t526;
+                        let t551 = t60 * t550;
+                        let t552 = 0.16666666666666666 * t551;
+                        let t553 = t60 * t526;
+                        let t554 = t59 * t550;
+                        let t555 = 2.0 * t554;
+                        let t556 = t553 + t555;
+                        let t557 = 0.16666666666666666 * t556;
+                        (t552, t557)
+                    } else {
+                        let t558 = -36.0 * t527;
+                        let t559 = t532 + t558;
+                        let t560 = t533 + t559;
+                        let t561 = 0.041666666666666664 * t560;
+                        let t562 = -36.0 * t526;
+                        let t563 = t534 + t562;
+                        let t564 = 0.041666666666666664 * t563;
+                        (t561, t564)
+                    };
+                    (t565, t566)
+                };
+                (t567, t568)
+            };
+            (t569, t570)
+        };
+        let t573 = t526 + t571;
+        let t574 = t377 + t573;
+        let t595: f64 = if c14 {
+            0.0
+        } else {
+            let t594: f64 = if c15 {
+                let t575 = t384 * t574;
+                let t576 = t385 * t574;
+                let t577 = t384 * t575;
+                let t578 = -2.0 * t577;
+                let t579 = t578 - t576;
+                let t580 = t385 * t575;
+                let t581 = -2.0 * t580;
+                let t582 = t579 + t581;
+                let t583 = -t582;
+                t583
+            } else {
+                let t593: f64 = if c16 {
+                    t574
+                } else {
+                    let t592: f64 = if c17 {
+                        let t584 = t386 * t574;
+                        let t585 = t387 * t574;
+                        let t586 = t386 * t584;
+                        let t587 = 2.0 * t586;
+                        let t588 = t585 + t587;
+                        let t589 = t387 * t584;
+                        let t590 = 2.0 * t589;
+                        let t591 = t588 + t590;
+                        t591
                     } else {
                         0.0
                     };
-                    t525
+                    t592
                 };
-                t524
+                t593
             };
-            t514
+            t594
         };
-        let t534: f64 = if c25 {
+        let t605: f64 = if c9 {
             0.0
         } else {
-            let t535 = t271 * t271;
-            let t536 = t274 * t274;
-            let t537 = t437 + t464;
-            let t538 = t535 * t537;
-            let t539 = t271 * t474;
-            let t540 = t213 * t538;
-            let t541 = t539 - t540;
-            let t542 = t536 * t541;
-            let t543 = -t542;
-            t543
+            let t596 = t404 * t404;
+            let t597 = t407 * t407;
+            let t598 = t377 + t526;
+            let t599 = t596 * t598;
+            let t600 = t404 * t571;
+            let t601 = t94 * t599;
+            let t602 = t600 - t601;
+            let t603 = t597 * t602;
+            let t604 = -t603;
+            t604
         };
-        let t544 = params.k * t534;
-        let t545 = t40 * t544;
-        let t546 = t459 + t545;
-        let t547 = t460 * t492;
-        let t548 = t278 * t546;
-        let t549 = t277 * t547;
-        let t550 = t548 - t549;
-        let t551 = t513 + t550;
-        let t552 = t53 * t464;
-        let t553 = t461 + t552;
-        let t554 = t281 * t547;
-        let t555 = t278 * t553;
-        let t556 = t555 - t554;
-        let t557 = t551 + t556;
-        let t558 = p_star[3][1] - t557;
-        let t559 = t293 * t293;
-        let t560 = t203 * t426;
-        let t561 = t285 * t558;
-        let t562 = t560 + t561;
-        let t563 = t293 * t562;
-        let t564 = t559 * t563;
-        let t565 = t293 * t426;
-        let t566 = t203 * t564;
-        let t567 = t565 - t566;
-        let t568 = t293 * t558;
-        let t569 = t285 * t564;
-        let t570 = t568 - t569;
-        let t571 = t1 * t294;
-        let t572 = t0 * t295;
-        let t573 = t571 + t572;
-        let t574 = params.k_r * t573;
-        let t575 = t294 * t570;
-        let t576 = t295 * t567;
-        let t577 = t576 - t575;
-        let t578 = t574 + t577;
-        let t579 = t292 / params.w;
-        let t580 = t168 * t169;
-        let t581 = t249 * t250;
-        let t582 = t1 * t580;
-        let t583 = t0 * t581;
-        let t584 = t582 + t583;
-        let t585 = t579 * t584;
-        let t586 = t585 - t578;
-        let t587 = t169 * t169;
-        let t588 = 0.5 * t587;
-        let t589 = t90 + t588;
-        let t590 = t250 * t250;
-        let t591 = 0.5 * t590;
-        let t592 = t117 + t591;
-        let t593 = t589 + t592;
-        let t594 = t0 * t294;
-        let t595 = t1 * t295;
-        let t596 = t595 - t594;
-        let t597 = 1.0 - t596;
-        let t598 = params.w * t597;
-        let t599 = t593 + t598;
-        let t600: f64 = if c0 {
-            let t601 = -t123;
-            t601
-        } else {
-            let t602 = t2 * t123;
-            let t603 = t64 * t602;
-            let t604 = t65 * t123;
-            let t605 = t2 * t603;
-            let t606 = 4.0 * t605;
-            let t607 = t604 + t606;
-            let t608 = -2.0 * t603;
-            let t609 = t64 * t123;
-            let t610 = t2 * t602;
-            let t611 = 2.0 * t610;
-            let t612 = t609 + t611;
-            let t613: f64 = if c1 {
-                let t614 = -0.1 * t607;
-                let t615 = t614 + t608;
-                let t616 = -0.75 * t612;
-                let t617 = t615 + t616;
-                let t618 = -0.15625 * t123;
-                let t619 = t617 + t618;
-                t619
-            } else {
-                let t620: f64 = if c2 {
-                    t602
-                } else {
-                    let t621: f64 = if c3 {
-                        let t622 = 0.75 * t612;
-                        let t623 = 0.15625 * t123;
-                        let t624 = 0.1 * t607;
-                        let t625 = t608 + t624;
-                        let t626 = t622 + t625;
-                        let t627 = t623 + t626;
-                        t627
-                    } else {
-                        t123
-                    };
-                    t621
-                };
-                t620
-            };
-            t613
-        };
-        let t628 = params.k * t600;
-        let t629: f64 = if c4 {
-            let t630 = -t204;
-            t630
-        } else {
-            let t631 = t3 * t204;
-            let t632 = t91 * t631;
-            let t633 = t92 * t204;
-            let t634 = t3 * t632;
-            let t635 = 4.0 * t634;
-            let t636 = t633 + t635;
-            let t637 = -2.0 * t632;
-            let t638 = t91 * t204;
-            let t639 = t3 * t631;
-            let t640 = 2.0 * t639;
-            let t641 = t638 + t640;
-            let t642: f64 = if c5 {
-                let t643 = -0.1 * t636;
-                let t644 = t643 + t637;
-                let t645 = -0.75 * t641;
-                let t646 = t644 + t645;
-                let t647 = -0.15625 * t204;
-                let t648 = t646 + t647;
-                t648
-            } else {
-                let t649: f64 = if c6 {
-                    t631
-                } else {
-                    let t650: f64 = if c7 {
-                        let t651 = 0.75 * t641;
-                        let t652 = 0.15625 * t204;
-                        let t653 = 0.1 * t636;
-                        let t654 = t637 + t653;
-                        let t655 = t651 + t654;
-                        let t656 = t652 + t655;
-                        t656
-                    } else {
-                        t204
-                    };
-                    t650
-                };
-                t649
-            };
-            t642
-        };
-        let t657 = params.k * t629;
-        let t658 = t1 * t586;
-        let t659 = t0 * t586;
-        let t660 = t169 * t380;
-        let t661 = t628 + t660;
-        let t662 = t250 * t512;
+        let t606 = params.k * t605;
+        let t607 = t374 * t606;
+        let t608 = t522 + t607;
+        let t609 = t100 * t572;
+        let t610 = t98 * t608;
+        let t611 = t410 * t609;
+        let t612 = t610 - t611;
+        let t613 = t595 + t612;
+        let t614 = t375 * t526;
+        let t615 = t523 + t614;
+        let t616 = t413 * t609;
+        let t617 = t98 * t615;
+        let t618 = t617 - t616;
+        let t619 = t613 + t618;
+        let t620 = p_star[3][1] - t619;
+        let t621 = t423 * t423;
+        let t622 = t253 * t521;
+        let t623 = t417 * t620;
+        let t624 = t622 + t623;
+        let t625 = t423 * t624;
+        let t626 = t621 * t625;
+        let t627 = t423 * t521;
+        let t628 = t253 * t626;
+        let t629 = t627 - t628;
+        let t630 = t423 * t620;
+        let t631 = t417 * t626;
+        let t632 = t630 - t631;
+        let t633 = t1 * t424;
+        let t634 = t0 * t425;
+        let t635 = t633 + t634;
+        let t636 = params.k_r * t635;
+        let t637 = t424 * t632;
+        let t638 = t425 * t629;
+        let t639 = t638 - t637;
+        let t640 = t636 + t639;
+        let t641 = t422 / params.w;
+        let t642 = t97 * t383;
+        let t643 = t0 * t642;
+        let t644 = t259 + t643;
+        let t645 = t641 * t644;
+        let t646 = t645 - t640;
+        let t647 = t383 * t383;
+        let t648 = 0.5 * t647;
+        let t649 = t380 + t648;
+        let t650 = t262 + t649;
+        let t651 = t0 * t424;
+        let t652 = t1 * t425;
+        let t653 = t652 - t651;
+        let t654 = 1.0 - t653;
+        let t655 = params.w * t654;
+        let t656 = t650 + t655;
+        let t657 = params.k * t379;
+        let t658 = t1 * t646;
+        let t659 = t0 * t646;
+        let t660 = t220 * t475;
+        let t661 = t263 + t660;
+        let t662 = t383 * t574;
         let t663 = t657 + t662;
         let t664 = t661 + t663;
-        let t665 = t294 * t658;
-        let t666 = t0 * t567;
+        let t665 = t424 * t658;
+        let t666 = t0 * t629;
         let t667 = t665 + t666;
-        let t668 = t295 * t659;
-        let t669 = t1 * t570;
+        let t668 = t425 * t659;
+        let t669 = t1 * t632;
         let t670 = t669 - t668;
         let t671 = t670 - t667;
         let t672 = params.w * t671;
         let t673 = t664 - t672;
-        let t674 = t174 * t580;
-        let t675 = t119 + t674;
-        let t676 = t255 * t581;
-        let t677 = t121 + t676;
+        let t674 = t239 * t258;
+        let t675 = t219 + t674;
+        let t676 = t402 * t642;
+        let t677 = t382 + t676;
         let t678 = t675 + t677;
-        let t679 = t122 * t573;
-        let t680 = t573 * t679;
+        let t679 = t4 * t635;
+        let t680 = t635 * t679;
         let t681 = t678 + t680;
         let t682 = -t681;
         Outputs {
-            force: [t203, t285],
-            thrust: t288,
-            r_star: [t294, t295],
-            force_dot: [t426, t558],
-            r_star_dot: [t567, t570],
-            omega: t586,
-            lyapunov: t599,
+            force: [t253, t417],
+            thrust: t419,
+            r_star: [t424, t425],
+            force_dot: [t521, t620],
+            r_star_dot: [t629, t632],
+            omega: t646,
+            lyapunov: t656,
             lyapunov_dot: t673,
             lyapunov_dot_formula: t682,
         }
@@ -1728,1117 +1476,865 @@ pub mod bounded_thesis {
         let t1 = libm::cosf(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
-        let c0: bool = t2 < -1.5;
-        let c1: bool = t2 < -0.5;
-        let t4 = -1.5 - t2;
-        let t5 = t4 * t4;
-        let t6 = t4 * t5;
-        let c2: bool = t2 <= 0.5;
-        let c3: bool = t2 <= 1.5;
-        let t7 = t2 + -1.5;
-        let t8 = t7 * t7;
-        let t9 = t7 * t8;
-        let t10: f32 = if c0 {
+        let t4 = params.k_r * params.w;
+        let t5 = state.v[0] - p_star[1][0];
+        let c0: bool = t5 < -2.0;
+        let t6 = t5 * t5;
+        let t7 = t5 * t6;
+        let t8 = 4.0 * t7;
+        let t9 = 28.0 * t5;
+        let c1: bool = t5 < -1.0;
+        let t10 = 1.0 + t5;
+        let t11 = t10 * t10;
+        let c2: bool = t5 <= 1.0;
+        let c3: bool = t5 <= 2.0;
+        let t12 = -1.0 + t5;
+        let t13 = t12 * t12;
+        let t14 = 12.0 * t6;
+        let (t47, t48): (f32, f32) = if c0 {
+            let t15 = 18.0 * t6;
+            let t16 = t8 + t15;
+            let t17 = t16 + t9;
+            let t18 = 15.0 + t17;
+            let t19 = 0.041666668 * t18;
+            let t20 = 36.0 * t5;
+            let t21 = t14 + t20;
+            let t22 = 28.0 + t21;
+            let t23 = 0.041666668 * t22;
+            (t19, t23)
+        } else {
+            let (t45, t46): (f32, f32) = if c1 {
+                let t24 = t11 * t11;
+                let t25 = -0.041666668 * t24;
+                let t26 = t10 * t11;
+                let t27 = -0.16666667 * t26;
+                (t25, t27)
+            } else {
+                let (t43, t44): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t41, t42): (f32, f32) = if c3 {
+                        let t28 = t13 * t13;
+                        let t29 = 0.041666668 * t28;
+                        let t30 = t12 * t13;
+                        let t31 = 0.16666667 * t30;
+                        (t29, t31)
+                    } else {
+                        let t32 = -18.0 * t6;
+                        let t33 = t8 + t32;
+                        let t34 = t9 + t33;
+                        let t35 = -15.0 + t34;
+                        let t36 = 0.041666668 * t35;
+                        let t37 = -36.0 * t5;
+                        let t38 = t14 + t37;
+                        let t39 = 28.0 + t38;
+                        let t40 = 0.041666668 * t39;
+                        (t36, t40)
+                    };
+                    (t41, t42)
+                };
+                (t43, t44)
+            };
+            (t45, t46)
+        };
+        let t49 = t5 + t47;
+        let t50 = 1.0 + t48;
+        let c4: bool = (t5 >= -1.0) && (c2);
+        let t51 = 1.0 / t50;
+        let t52 = state.v[1] - p_star[1][1];
+        let c5: bool = t52 < -2.0;
+        let t53 = t52 * t52;
+        let t54 = t52 * t53;
+        let t55 = 4.0 * t54;
+        let t56 = 28.0 * t52;
+        let c6: bool = t52 < -1.0;
+        let t57 = 1.0 + t52;
+        let t58 = t57 * t57;
+        let c7: bool = t52 <= 1.0;
+        let c8: bool = t52 <= 2.0;
+        let t59 = -1.0 + t52;
+        let t60 = t59 * t59;
+        let t61 = 12.0 * t53;
+        let (t94, t95): (f32, f32) = if c5 {
+            let t62 = 18.0 * t53;
+            let t63 = t55 + t62;
+            let t64 = t63 + t56;
+            let t65 = 15.0 + t64;
+            let t66 = 0.041666668 * t65;
+            let t67 = 36.0 * t52;
+            let t68 = t61 + t67;
+            let t69 = 28.0 + t68;
+            let t70 = 0.041666668 * t69;
+            (t66, t70)
+        } else {
+            let (t92, t93): (f32, f32) = if c6 {
+                let t71 = t58 * t58;
+                let t72 = -0.041666668 * t71;
+                let t73 = t57 * t58;
+                let t74 = -0.16666667 * t73;
+                (t72, t74)
+            } else {
+                let (t90, t91): (f32, f32) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t88, t89): (f32, f32) = if c8 {
+                        let t75 = t60 * t60;
+                        let t76 = 0.041666668 * t75;
+                        let t77 = t59 * t60;
+                        let t78 = 0.16666667 * t77;
+                        (t76, t78)
+                    } else {
+                        let t79 = -18.0 * t53;
+                        let t80 = t55 + t79;
+                        let t81 = t56 + t80;
+                        let t82 = -15.0 + t81;
+                        let t83 = 0.041666668 * t82;
+                        let t84 = -36.0 * t52;
+                        let t85 = t61 + t84;
+                        let t86 = 28.0 + t85;
+                        let t87 = 0.041666668 * t86;
+                        (t83, t87)
+                    };
+                    (t88, t89)
+                };
+                (t90, t91)
+            };
+            (t92, t93)
+        };
+        let t96 = t52 + t94;
+        let t97 = 1.0 + t95;
+        let c9: bool = (t52 >= -1.0) && (c7);
+        let t98 = 1.0 / t97;
+        let t99 = t51 * t51;
+        let t100 = t98 * t98;
+        let (t211, t212, t213, t214, t215, t216): (f32, f32, f32, f32, f32, f32) = if t2
+            < -1.5
+        {
+            let t101 = -0.525 - t2;
+            let t102 = -t5;
+            (-1.0, 0.0, t101, 0.0, 0.0, t102)
+        } else {
+            let t103 = t2 * t2;
+            let t104 = t103 * t103;
+            let t105 = t2 * t104;
+            let t106 = -0.5 * t104;
+            let t107 = t2 * t103;
+            let t108 = t2 * t5;
+            let t109 = t103 * t108;
+            let t110 = t104 * t5;
+            let t111 = t2 * t109;
+            let t112 = 4.0 * t111;
+            let t113 = t110 + t112;
+            let t114 = -2.0 * t109;
+            let t115 = t103 * t5;
+            let t116 = t2 * t108;
+            let t117 = 2.0 * t116;
+            let t118 = t115 + t117;
+            let (t205, t206, t207, t208, t209, t210): (f32, f32, f32, f32, f32, f32) = if t2
+                < -0.5
+            {
+                let t119 = -1.5 - t2;
+                let t120 = t119 * t119;
+                let t121 = t119 * t120;
+                let t122 = 1.0 + t121;
+                let t123 = t120 * t120;
+                let t124 = 0.5 * t123;
+                let t125 = t122 + t124;
+                let t126 = -t125;
+                let t127 = -3.0 * t120;
+                let t128 = -2.0 * t121;
+                let t129 = t127 + t128;
+                let t130 = -t129;
+                let t131 = -0.1 * t105;
+                let t132 = t131 + t106;
+                let t133 = -0.75 * t107;
+                let t134 = t132 + t133;
+                let t135 = -0.15625 * t2;
+                let t136 = t134 + t135;
+                let t137 = -0.01875 + t136;
+                let t138 = t119 * t5;
+                let t139 = t120 * t5;
+                let t140 = t119 * t138;
+                let t141 = -2.0 * t140;
+                let t142 = t141 - t139;
+                let t143 = t120 * t138;
+                let t144 = -2.0 * t143;
+                let t145 = t142 + t144;
+                let t146 = -t145;
+                let t147 = 6.0 * t138;
+                let t148 = -2.0 * t142;
+                let t149 = t147 + t148;
+                let t150 = -t149;
+                let t151 = -0.1 * t113;
+                let t152 = t151 + t114;
+                let t153 = -0.75 * t118;
+                let t154 = t152 + t153;
+                let t155 = -0.15625 * t5;
+                let t156 = t154 + t155;
+                (t126, t130, t137, t146, t150, t156)
+            } else {
+                let (
+                    t199,
+                    t200,
+                    t201,
+                    t202,
+                    t203,
+                    t204,
+                ): (f32, f32, f32, f32, f32, f32) = if t2 <= 0.5 {
+                    let t157 = 0.5 * t103;
+                    (t2, 1.0, t157, t5, 0.0, t108)
+                } else {
+                    let (
+                        t193,
+                        t194,
+                        t195,
+                        t196,
+                        t197,
+                        t198,
+                    ): (f32, f32, f32, f32, f32, f32) = if t2 <= 1.5 {
+                        let t158 = t2 + -1.5;
+                        let t159 = t158 * t158;
+                        let t160 = t158 * t159;
+                        let t161 = 1.0 + t160;
+                        let t162 = t159 * t159;
+                        let t163 = 0.5 * t162;
+                        let t164 = t161 + t163;
+                        let t165 = 3.0 * t159;
+                        let t166 = 2.0 * t160;
+                        let t167 = t165 + t166;
+                        let t168 = 0.75 * t107;
+                        let t169 = 0.15625 * t2;
+                        let t170 = 0.1 * t105;
+                        let t171 = t106 + t170;
+                        let t172 = t168 + t171;
+                        let t173 = t169 + t172;
+                        let t174 = -0.01875 + t173;
+                        let t175 = t158 * t5;
+                        let t176 = t159 * t5;
+                        let t177 = t158 * t175;
+                        let t178 = 2.0 * t177;
+                        let t179 = t176 + t178;
+                        let t180 = t159 * t175;
+                        let t181 = 2.0 * t180;
+                        let t182 = t179 + t181;
+                        let t183 = 6.0 * t175;
+                        let t184 = 2.0 * t179;
+                        let t185 = t183 + t184;
+                        let t186 = 0.75 * t118;
+                        let t187 = 0.15625 * t5;
+                        let t188 = 0.1 * t113;
+                        let t189 = t114 + t188;
+                        let t190 = t186 + t189;
+                        let t191 = t187 + t190;
+                        (t164, t167, t174, t182, t185, t191)
+                    } else {
+                        let t192 = t2 + -0.525;
+                        (1.0, 0.0, t192, 0.0, 0.0, t5)
+                    };
+                    (t193, t194, t195, t196, t197, t198)
+                };
+                (t199, t200, t201, t202, t203, t204)
+            };
+            (t205, t206, t207, t208, t209, t210)
+        };
+        let t217 = params.k * t213;
+        let t218 = params.k * t211;
+        let t219 = t211 * t218;
+        let t220 = t211 + t49;
+        let c10: bool = t220 < -1.5;
+        let c11: bool = t220 < -0.5;
+        let t221 = -1.5 - t220;
+        let t222 = t221 * t221;
+        let c12: bool = t220 <= 0.5;
+        let c13: bool = t220 <= 1.5;
+        let t223 = -1.5 + t220;
+        let t224 = t223 * t223;
+        let t239: f32 = if c10 {
             -1.0
         } else {
-            let t11: f32 = if c1 {
-                let t12 = 1.0 + t6;
-                let t13 = t5 * t5;
-                let t14 = 0.5 * t13;
-                let t15 = t12 + t14;
-                let t16 = -t15;
-                t16
+            let t238: f32 = if c11 {
+                let t225 = t221 * t222;
+                let t226 = 1.0 + t225;
+                let t227 = t222 * t222;
+                let t228 = 0.5 * t227;
+                let t229 = t226 + t228;
+                let t230 = -t229;
+                t230
             } else {
-                let t17: f32 = if c2 {
-                    t2
+                let t237: f32 = if c12 {
+                    t220
                 } else {
-                    let t18: f32 = if c3 {
-                        let t19 = 1.0 + t9;
-                        let t20 = t8 * t8;
-                        let t21 = 0.5 * t20;
-                        let t22 = t19 + t21;
-                        t22
+                    let t236: f32 = if c13 {
+                        let t231 = t223 * t224;
+                        let t232 = 1.0 + t231;
+                        let t233 = t224 * t224;
+                        let t234 = 0.5 * t233;
+                        let t235 = t232 + t234;
+                        t235
                     } else {
                         1.0
                     };
-                    t18
+                    t236
                 };
-                t17
-            };
-            t11
-        };
-        let t23: f32 = if c0 {
-            0.0
-        } else {
-            let t24: f32 = if c1 {
-                let t25 = -3.0 * t5;
-                let t26 = -2.0 * t6;
-                let t27 = t25 + t26;
-                let t28 = -t27;
-                t28
-            } else {
-                let t29: f32 = if c2 {
-                    1.0
-                } else {
-                    let t30: f32 = if c3 {
-                        let t31 = 3.0 * t8;
-                        let t32 = 2.0 * t9;
-                        let t33 = t31 + t32;
-                        t33
-                    } else {
-                        0.0
-                    };
-                    t30
-                };
-                t29
-            };
-            t24
-        };
-        let c4: bool = t3 < -1.5;
-        let c5: bool = t3 < -0.5;
-        let t34 = -1.5 - t3;
-        let t35 = t34 * t34;
-        let t36 = t34 * t35;
-        let c6: bool = t3 <= 0.5;
-        let c7: bool = t3 <= 1.5;
-        let t37 = t3 + -1.5;
-        let t38 = t37 * t37;
-        let t39 = t37 * t38;
-        let t40: f32 = if c4 {
-            -1.0
-        } else {
-            let t41: f32 = if c5 {
-                let t42 = 1.0 + t36;
-                let t43 = t35 * t35;
-                let t44 = 0.5 * t43;
-                let t45 = t42 + t44;
-                let t46 = -t45;
-                t46
-            } else {
-                let t47: f32 = if c6 {
-                    t3
-                } else {
-                    let t48: f32 = if c7 {
-                        let t49 = 1.0 + t39;
-                        let t50 = t38 * t38;
-                        let t51 = 0.5 * t50;
-                        let t52 = t49 + t51;
-                        t52
-                    } else {
-                        1.0
-                    };
-                    t48
-                };
-                t47
-            };
-            t41
-        };
-        let t53: f32 = if c4 {
-            0.0
-        } else {
-            let t54: f32 = if c5 {
-                let t55 = -3.0 * t35;
-                let t56 = -2.0 * t36;
-                let t57 = t55 + t56;
-                let t58 = -t57;
-                t58
-            } else {
-                let t59: f32 = if c6 {
-                    1.0
-                } else {
-                    let t60: f32 = if c7 {
-                        let t61 = 3.0 * t38;
-                        let t62 = 2.0 * t39;
-                        let t63 = t61 + t62;
-                        t63
-                    } else {
-                        0.0
-                    };
-                    t60
-                };
-                t59
-            };
-            t54
-        };
-        let t64 = t2 * t2;
-        let t65 = t64 * t64;
-        let t66: f32 = if c0 {
-            let t67 = -0.525 - t2;
-            t67
-        } else {
-            let t68 = t2 * t65;
-            let t69 = -0.5 * t65;
-            let t70 = t2 * t64;
-            let t71: f32 = if c1 {
-                let t72 = -0.1 * t68;
-                let t73 = t72 + t69;
-                let t74 = -0.75 * t70;
-                let t75 = t73 + t74;
-                let t76 = -0.15625 * t2;
-                let t77 = t75 + t76;
-                let t78 = -0.01875 + t77;
-                t78
-            } else {
-                let t79: f32 = if c2 {
-                    let t80 = 0.5 * t64;
-                    t80
-                } else {
-                    let t81: f32 = if c3 {
-                        let t82 = 0.75 * t70;
-                        let t83 = 0.15625 * t2;
-                        let t84 = 0.1 * t68;
-                        let t85 = t69 + t84;
-                        let t86 = t82 + t85;
-                        let t87 = t83 + t86;
-                        let t88 = -0.01875 + t87;
-                        t88
-                    } else {
-                        let t89 = t2 + -0.525;
-                        t89
-                    };
-                    t81
-                };
-                t79
-            };
-            t71
-        };
-        let t90 = params.k * t66;
-        let t91 = t3 * t3;
-        let t92 = t91 * t91;
-        let t93: f32 = if c4 {
-            let t94 = -0.525 - t3;
-            t94
-        } else {
-            let t95 = t3 * t92;
-            let t96 = -0.5 * t92;
-            let t97 = t3 * t91;
-            let t98: f32 = if c5 {
-                let t99 = -0.1 * t95;
-                let t100 = t99 + t96;
-                let t101 = -0.75 * t97;
-                let t102 = t100 + t101;
-                let t103 = -0.15625 * t3;
-                let t104 = t102 + t103;
-                let t105 = -0.01875 + t104;
-                t105
-            } else {
-                let t106: f32 = if c6 {
-                    let t107 = 0.5 * t91;
-                    t107
-                } else {
-                    let t108: f32 = if c7 {
-                        let t109 = 0.75 * t97;
-                        let t110 = 0.15625 * t3;
-                        let t111 = 0.1 * t95;
-                        let t112 = t96 + t111;
-                        let t113 = t109 + t112;
-                        let t114 = t110 + t113;
-                        let t115 = -0.01875 + t114;
-                        t115
-                    } else {
-                        let t116 = t3 + -0.525;
-                        t116
-                    };
-                    t108
-                };
-                t106
-            };
-            t98
-        };
-        let t117 = params.k * t93;
-        let t118 = params.k * t10;
-        let t119 = t10 * t118;
-        let t120 = params.k * t40;
-        let t121 = t40 * t120;
-        let t122 = params.k_r * params.w;
-        let t123 = state.v[0] - p_star[1][0];
-        let c8: bool = t123 < -2.0;
-        let t124 = t123 * t123;
-        let t125 = t123 * t124;
-        let t126 = 4.0 * t125;
-        let t127 = 28.0 * t123;
-        let c9: bool = t123 < -1.0;
-        let t128 = 1.0 + t123;
-        let t129 = t128 * t128;
-        let c10: bool = t123 <= 1.0;
-        let c11: bool = t123 <= 2.0;
-        let t130 = -1.0 + t123;
-        let t131 = t130 * t130;
-        let t132: f32 = if c8 {
-            let t133 = 18.0 * t124;
-            let t134 = t126 + t133;
-            let t135 = t134 + t127;
-            let t136 = 15.0 + t135;
-            let t137 = 0.041666668 * t136;
-            t137
-        } else {
-            let t138: f32 = if c9 {
-                let t139 = t129 * t129;
-                let t140 = -0.041666668 * t139;
-                t140
-            } else {
-                let t141: f32 = if c10 {
-                    0.0
-                } else {
-                    let t142: f32 = if c11 {
-                        let t143 = t131 * t131;
-                        let t144 = 0.041666668 * t143;
-                        t144
-                    } else {
-                        let t145 = -18.0 * t124;
-                        let t146 = t126 + t145;
-                        let t147 = t127 + t146;
-                        let t148 = -15.0 + t147;
-                        let t149 = 0.041666668 * t148;
-                        t149
-                    };
-                    t142
-                };
-                t141
-            };
-            t138
-        };
-        let t150 = t123 + t132;
-        let t151 = 12.0 * t124;
-        let t152: f32 = if c8 {
-            let t153 = 36.0 * t123;
-            let t154 = t151 + t153;
-            let t155 = 28.0 + t154;
-            let t156 = 0.041666668 * t155;
-            t156
-        } else {
-            let t157: f32 = if c9 {
-                let t158 = t128 * t129;
-                let t159 = -0.16666667 * t158;
-                t159
-            } else {
-                let t160: f32 = if c10 {
-                    0.0
-                } else {
-                    let t161: f32 = if c11 {
-                        let t162 = t130 * t131;
-                        let t163 = 0.16666667 * t162;
-                        t163
-                    } else {
-                        let t164 = -36.0 * t123;
-                        let t165 = t151 + t164;
-                        let t166 = 28.0 + t165;
-                        let t167 = 0.041666668 * t166;
-                        t167
-                    };
-                    t161
-                };
-                t160
-            };
-            t157
-        };
-        let t168 = 1.0 + t152;
-        let t169 = t10 + t150;
-        let c12: bool = t169 < -1.5;
-        let c13: bool = t169 < -0.5;
-        let t170 = -1.5 - t169;
-        let t171 = t170 * t170;
-        let c14: bool = t169 <= 0.5;
-        let c15: bool = t169 <= 1.5;
-        let t172 = -1.5 + t169;
-        let t173 = t172 * t172;
-        let t174: f32 = if c12 {
-            -1.0
-        } else {
-            let t175: f32 = if c13 {
-                let t176 = t170 * t171;
-                let t177 = 1.0 + t176;
-                let t178 = t171 * t171;
-                let t179 = 0.5 * t178;
-                let t180 = t177 + t179;
-                let t181 = -t180;
-                t181
-            } else {
-                let t182: f32 = if c14 {
-                    t169
-                } else {
-                    let t183: f32 = if c15 {
-                        let t184 = t172 * t173;
-                        let t185 = 1.0 + t184;
-                        let t186 = t173 * t173;
-                        let t187 = 0.5 * t186;
-                        let t188 = t185 + t187;
-                        t188
-                    } else {
-                        1.0
-                    };
-                    t183
-                };
-                t182
-            };
-            t175
-        };
-        let c16: bool = (t123 >= -1.0) && (c10);
-        let t189 = t10 + t123;
-        let t190 = 1.0 / t189;
-        let t191 = t132 * t190;
-        let t192 = 1.0 + t191;
-        let t193 = 1.0 / t192;
-        let t194: f32 = if c16 { 1.0 } else { t193 };
-        let t195 = params.k * t194;
-        let t196 = t10 * t195;
-        let t197 = 1.0 / t168;
-        let t198 = t196 * t197;
-        let t199 = t174 + t198;
-        let t200 = t23 * t123;
-        let t201 = t197 * t200;
-        let t202 = t199 + t201;
-        let t203 = p_star[2][0] - t202;
-        let t204 = state.v[1] - p_star[1][1];
-        let c17: bool = t204 < -2.0;
-        let t205 = t204 * t204;
-        let t206 = t204 * t205;
-        let t207 = 4.0 * t206;
-        let t208 = 28.0 * t204;
-        let c18: bool = t204 < -1.0;
-        let t209 = 1.0 + t204;
-        let t210 = t209 * t209;
-        let c19: bool = t204 <= 1.0;
-        let c20: bool = t204 <= 2.0;
-        let t211 = -1.0 + t204;
-        let t212 = t211 * t211;
-        let t213: f32 = if c17 {
-            let t214 = 18.0 * t205;
-            let t215 = t207 + t214;
-            let t216 = t215 + t208;
-            let t217 = 15.0 + t216;
-            let t218 = 0.041666668 * t217;
-            t218
-        } else {
-            let t219: f32 = if c18 {
-                let t220 = t210 * t210;
-                let t221 = -0.041666668 * t220;
-                t221
-            } else {
-                let t222: f32 = if c19 {
-                    0.0
-                } else {
-                    let t223: f32 = if c20 {
-                        let t224 = t212 * t212;
-                        let t225 = 0.041666668 * t224;
-                        t225
-                    } else {
-                        let t226 = -18.0 * t205;
-                        let t227 = t207 + t226;
-                        let t228 = t208 + t227;
-                        let t229 = -15.0 + t228;
-                        let t230 = 0.041666668 * t229;
-                        t230
-                    };
-                    t223
-                };
-                t222
-            };
-            t219
-        };
-        let t231 = t204 + t213;
-        let t232 = 12.0 * t205;
-        let t233: f32 = if c17 {
-            let t234 = 36.0 * t204;
-            let t235 = t232 + t234;
-            let t236 = 28.0 + t235;
-            let t237 = 0.041666668 * t236;
-            t237
-        } else {
-            let t238: f32 = if c18 {
-                let t239 = t209 * t210;
-                let t240 = -0.16666667 * t239;
-                t240
-            } else {
-                let t241: f32 = if c19 {
-                    0.0
-                } else {
-                    let t242: f32 = if c20 {
-                        let t243 = t211 * t212;
-                        let t244 = 0.16666667 * t243;
-                        t244
-                    } else {
-                        let t245 = -36.0 * t204;
-                        let t246 = t232 + t245;
-                        let t247 = 28.0 + t246;
-                        let t248 = 0.041666668 * t247;
-                        t248
-                    };
-                    t242
-                };
-                t241
+                t237
             };
             t238
         };
-        let t249 = 1.0 + t233;
-        let t250 = t40 + t231;
-        let c21: bool = t250 < -1.5;
-        let c22: bool = t250 < -0.5;
-        let t251 = -1.5 - t250;
-        let t252 = t251 * t251;
-        let c23: bool = t250 <= 0.5;
-        let c24: bool = t250 <= 1.5;
-        let t253 = -1.5 + t250;
-        let t254 = t253 * t253;
-        let t255: f32 = if c21 {
+        let t240 = t211 + t5;
+        let t241 = 1.0 / t240;
+        let t242 = t47 * t241;
+        let t243 = 1.0 + t242;
+        let t244 = 1.0 / t243;
+        let t245: f32 = if c4 { 1.0 } else { t244 };
+        let t246 = params.k * t245;
+        let t247 = t211 * t246;
+        let t248 = t247 * t51;
+        let t249 = t239 + t248;
+        let t250 = t212 * t5;
+        let t251 = t51 * t250;
+        let t252 = t249 + t251;
+        let t253 = p_star[2][0] - t252;
+        let t254 = t0 * t253;
+        let t255 = t253 * t253;
+        let t256 = t246 * t214;
+        let t257 = t5 * t215;
+        let t258 = t50 * t220;
+        let t259 = t1 * t258;
+        let t260 = t220 * t220;
+        let t261 = 0.5 * t260;
+        let t262 = t217 + t261;
+        let t263 = params.k * t216;
+        let (t374, t375, t376, t377, t378, t379): (f32, f32, f32, f32, f32, f32) = if t3
+            < -1.5
+        {
+            let t264 = -0.525 - t3;
+            let t265 = -t52;
+            (-1.0, 0.0, t264, 0.0, 0.0, t265)
+        } else {
+            let t266 = t3 * t3;
+            let t267 = t266 * t266;
+            let t268 = t3 * t267;
+            let t269 = -0.5 * t267;
+            let t270 = t3 * t266;
+            let t271 = t3 * t52;
+            let t272 = t266 * t271;
+            let t273 = t267 * t52;
+            let t274 = t3 * t272;
+            let t275 = 4.0 * t274;
+            let t276 = t273 + t275;
+            let t277 = -2.0 * t272;
+            let t278 = t266 * t52;
+            let t279 = t3 * t271;
+            let t280 = 2.0 * t279;
+            let t281 = t278 + t280;
+            let (t368, t369, t370, t371, t372, t373): (f32, f32, f32, f32, f32, f32) = if t3
+                < -0.5
+            {
+                let t282 = -1.5 - t3;
+                let t283 = t282 * t282;
+                let t284 = t282 * t283;
+                let t285 = 1.0 + t284;
+                let t286 = t283 * t283;
+                let t287 = 0.5 * t286;
+                let t288 = t285 + t287;
+                let t289 = -t288;
+                let t290 = -3.0 * t283;
+                let t291 = -2.0 * t284;
+                let t292 = t290 + t291;
+                let t293 = -t292;
+                let t294 = -0.1 * t268;
+                let t295 = t294 + t269;
+                let t296 = -0.75 * t270;
+                let t297 = t295 + t296;
+                let t298 = -0.15625 * t3;
+                let t299 = t297 + t298;
+                let t300 = -0.01875 + t299;
+                let t301 = t282 * t52;
+                let t302 = t283 * t52;
+                let t303 = t282 * t301;
+                let t304 = -2.0 * t303;
+                let t305 = t304 - t302;
+                let t306 = t283 * t301;
+                let t307 = -2.0 * t306;
+                let t308 = t305 + t307;
+                let t309 = -t308;
+                let t310 = 6.0 * t301;
+                let t311 = -2.0 * t305;
+                let t312 = t310 + t311;
+                let t313 = -t312;
+                let t314 = -0.1 * t276;
+                let t315 = t314 + t277;
+                let t316 = -0.75 * t281;
+                let t317 = t315 + t316;
+                let t318 = -0.15625 * t52;
+                let t319 = t317 + t318;
+                (t289, t293, t300, t309, t313, t319)
+            } else {
+                let (
+                    t362,
+                    t363,
+                    t364,
+                    t365,
+                    t366,
+                    t367,
+                ): (f32, f32, f32, f32, f32, f32) = if t3 <= 0.5 {
+                    let t320 = 0.5 * t266;
+                    (t3, 1.0, t320, t52, 0.0, t271)
+                } else {
+                    let (
+                        t356,
+                        t357,
+                        t358,
+                        t359,
+                        t360,
+                        t361,
+                    ): (f32, f32, f32, f32, f32, f32) = if t3 <= 1.5 {
+                        let t321 = t3 + -1.5;
+                        let t322 = t321 * t321;
+                        let t323 = t321 * t322;
+                        let t324 = 1.0 + t323;
+                        let t325 = t322 * t322;
+                        let t326 = 0.5 * t325;
+                        let t327 = t324 + t326;
+                        let t328 = 3.0 * t322;
+                        let t329 = 2.0 * t323;
+                        let t330 = t328 + t329;
+                        let t331 = 0.75 * t270;
+                        let t332 = 0.15625 * t3;
+                        let t333 = 0.1 * t268;
+                        let t334 = t269 + t333;
+                        let t335 = t331 + t334;
+                        let t336 = t332 + t335;
+                        let t337 = -0.01875 + t336;
+                        let t338 = t321 * t52;
+                        let t339 = t322 * t52;
+                        let t340 = t321 * t338;
+                        let t341 = 2.0 * t340;
+                        let t342 = t339 + t341;
+                        let t343 = t322 * t338;
+                        let t344 = 2.0 * t343;
+                        let t345 = t342 + t344;
+                        let t346 = 6.0 * t338;
+                        let t347 = 2.0 * t342;
+                        let t348 = t346 + t347;
+                        let t349 = 0.75 * t281;
+                        let t350 = 0.15625 * t52;
+                        let t351 = 0.1 * t276;
+                        let t352 = t277 + t351;
+                        let t353 = t349 + t352;
+                        let t354 = t350 + t353;
+                        (t327, t330, t337, t345, t348, t354)
+                    } else {
+                        let t355 = t3 + -0.525;
+                        (1.0, 0.0, t355, 0.0, 0.0, t52)
+                    };
+                    (t356, t357, t358, t359, t360, t361)
+                };
+                (t362, t363, t364, t365, t366, t367)
+            };
+            (t368, t369, t370, t371, t372, t373)
+        };
+        let t380 = params.k * t376;
+        let t381 = params.k * t374;
+        let t382 = t374 * t381;
+        let t383 = t374 + t96;
+        let c14: bool = t383 < -1.5;
+        let c15: bool = t383 < -0.5;
+        let t384 = -1.5 - t383;
+        let t385 = t384 * t384;
+        let c16: bool = t383 <= 0.5;
+        let c17: bool = t383 <= 1.5;
+        let t386 = -1.5 + t383;
+        let t387 = t386 * t386;
+        let t402: f32 = if c14 {
             -1.0
         } else {
-            let t256: f32 = if c22 {
-                let t257 = t251 * t252;
-                let t258 = 1.0 + t257;
-                let t259 = t252 * t252;
-                let t260 = 0.5 * t259;
-                let t261 = t258 + t260;
-                let t262 = -t261;
-                t262
+            let t401: f32 = if c15 {
+                let t388 = t384 * t385;
+                let t389 = 1.0 + t388;
+                let t390 = t385 * t385;
+                let t391 = 0.5 * t390;
+                let t392 = t389 + t391;
+                let t393 = -t392;
+                t393
             } else {
-                let t263: f32 = if c23 {
-                    t250
+                let t400: f32 = if c16 {
+                    t383
                 } else {
-                    let t264: f32 = if c24 {
-                        let t265 = t253 * t254;
-                        let t266 = 1.0 + t265;
-                        let t267 = t254 * t254;
-                        let t268 = 0.5 * t267;
-                        let t269 = t266 + t268;
-                        t269
+                    let t399: f32 = if c17 {
+                        let t394 = t386 * t387;
+                        let t395 = 1.0 + t394;
+                        let t396 = t387 * t387;
+                        let t397 = 0.5 * t396;
+                        let t398 = t395 + t397;
+                        t398
                     } else {
                         1.0
                     };
-                    t264
+                    t399
                 };
-                t263
+                t400
             };
-            t256
+            t401
         };
-        let c25: bool = (t204 >= -1.0) && (c19);
-        let t270 = t40 + t204;
-        let t271 = 1.0 / t270;
-        let t272 = t213 * t271;
-        let t273 = 1.0 + t272;
-        let t274 = 1.0 / t273;
-        let t275: f32 = if c25 { 1.0 } else { t274 };
-        let t276 = params.k * t275;
-        let t277 = t40 * t276;
-        let t278 = 1.0 / t249;
-        let t279 = t277 * t278;
-        let t280 = t255 + t279;
-        let t281 = t53 * t204;
-        let t282 = t278 * t281;
-        let t283 = t280 + t282;
-        let t284 = params.g - t283;
-        let t285 = p_star[2][1] + t284;
-        let t286 = t0 * t203;
-        let t287 = t1 * t285;
-        let t288 = t287 - t286;
-        let t289 = t203 * t203;
-        let t290 = t285 * t285;
-        let t291 = t289 + t290;
-        let t292 = libm::sqrtf(t291);
-        let t293 = 1.0 / t292;
-        let t294 = t203 * t293;
-        let t295 = t285 * t293;
-        let t296 = t4 * t123;
-        let t297 = t5 * t123;
-        let t298 = t4 * t296;
-        let t299 = -2.0 * t298;
-        let t300 = t299 - t297;
-        let t301 = t7 * t123;
-        let t302 = t8 * t123;
-        let t303 = t7 * t301;
-        let t304 = 2.0 * t303;
-        let t305 = t302 + t304;
-        let t306: f32 = if c0 {
+        let t403 = t374 + t52;
+        let t404 = 1.0 / t403;
+        let t405 = t94 * t404;
+        let t406 = 1.0 + t405;
+        let t407 = 1.0 / t406;
+        let t408: f32 = if c9 { 1.0 } else { t407 };
+        let t409 = params.k * t408;
+        let t410 = t374 * t409;
+        let t411 = t410 * t98;
+        let t412 = t402 + t411;
+        let t413 = t375 * t52;
+        let t414 = t98 * t413;
+        let t415 = t412 + t414;
+        let t416 = params.g - t415;
+        let t417 = p_star[2][1] + t416;
+        let t418 = t1 * t417;
+        let t419 = t418 - t254;
+        let t420 = t417 * t417;
+        let t421 = t255 + t420;
+        let t422 = libm::sqrtf(t421);
+        let t423 = 1.0 / t422;
+        let t424 = t253 * t423;
+        let t425 = t417 * t423;
+        let t426 = t0 * t419;
+        let t427 = p_star[2][0] + t426;
+        let t428 = t5 * t427;
+        let t429 = t6 * t427;
+        let t430 = t5 * t428;
+        let t431 = -2.0 * t430;
+        let t432 = t431 - t429;
+        let t433 = 4.0 * t432;
+        let t434 = -28.0 * t427;
+        let t435 = -24.0 * t428;
+        let (t472, t473): (f32, f32) = if c0 {
+            let t436 = -36.0 * t428;
+            let t437 = t433 + t436;
+            let t438 = t437 + t434;
+            let t439 = 0.041666668 * t438;
+            let t440 = -36.0 * t427;
+            let t441 = t435 + t440;
+            let t442 = 0.041666668 * t441;
+            (t439, t442)
+        } else {
+            let (t470, t471): (f32, f32) = if c1 {
+                let t443 = t10 * t427;
+                let t444 = t11 * t443;
+                let t445 = 0.16666667 * t444;
+                let t446 = t11 * t427;
+                let t447 = t10 * t443;
+                let t448 = -2.0 * t447;
+                let t449 = t448 - t446;
+                let t450 = -0.16666667 * t449;
+                (t445, t450)
+            } else {
+                let (t468, t469): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t466, t467): (f32, f32) = if c3 {
+                        let t451 = t12 * t427;
+                        let t452 = t13 * t451;
+                        let t453 = -0.16666667 * t452;
+                        let t454 = t13 * t427;
+                        let t455 = t12 * t451;
+                        let t456 = -2.0 * t455;
+                        let t457 = t456 - t454;
+                        let t458 = 0.16666667 * t457;
+                        (t453, t458)
+                    } else {
+                        let t459 = 36.0 * t428;
+                        let t460 = t433 + t459;
+                        let t461 = t434 + t460;
+                        let t462 = 0.041666668 * t461;
+                        let t463 = 36.0 * t427;
+                        let t464 = t435 + t463;
+                        let t465 = 0.041666668 * t464;
+                        (t462, t465)
+                    };
+                    (t466, t467)
+                };
+                (t468, t469)
+            };
+            (t470, t471)
+        };
+        let t474 = t472 - t427;
+        let t475 = t214 + t474;
+        let t496: f32 = if c10 {
             0.0
         } else {
-            let t307: f32 = if c1 {
-                let t308 = t5 * t296;
-                let t309 = -2.0 * t308;
-                let t310 = t300 + t309;
-                let t311 = -t310;
-                t311
+            let t495: f32 = if c11 {
+                let t476 = t221 * t475;
+                let t477 = t222 * t475;
+                let t478 = t221 * t476;
+                let t479 = -2.0 * t478;
+                let t480 = t479 - t477;
+                let t481 = t222 * t476;
+                let t482 = -2.0 * t481;
+                let t483 = t480 + t482;
+                let t484 = -t483;
+                t484
             } else {
-                let t312: f32 = if c2 {
-                    t123
+                let t494: f32 = if c12 {
+                    t475
                 } else {
-                    let t313: f32 = if c3 {
-                        let t314 = t8 * t301;
-                        let t315 = 2.0 * t314;
-                        let t316 = t305 + t315;
-                        t316
+                    let t493: f32 = if c13 {
+                        let t485 = t223 * t475;
+                        let t486 = t224 * t475;
+                        let t487 = t223 * t485;
+                        let t488 = 2.0 * t487;
+                        let t489 = t486 + t488;
+                        let t490 = t224 * t485;
+                        let t491 = 2.0 * t490;
+                        let t492 = t489 + t491;
+                        t492
                     } else {
                         0.0
                     };
-                    t313
+                    t493
                 };
-                t312
+                t494
             };
-            t307
-        };
-        let t317: f32 = if c0 {
-            0.0
-        } else {
-            let t318: f32 = if c1 {
-                let t319 = 6.0 * t296;
-                let t320 = -2.0 * t300;
-                let t321 = t319 + t320;
-                let t322 = -t321;
-                t322
-            } else {
-                let t323: f32 = if c2 {
-                    0.0
-                } else {
-                    let t324: f32 = if c3 {
-                        let t325 = 6.0 * t301;
-                        let t326 = 2.0 * t305;
-                        let t327 = t325 + t326;
-                        t327
-                    } else {
-                        0.0
-                    };
-                    t324
-                };
-                t323
-            };
-            t318
-        };
-        let t328 = t195 * t306;
-        let t329 = t197 * t197;
-        let t330 = t123 * t317;
-        let t331 = t0 * t288;
-        let t332 = p_star[2][0] + t331;
-        let t333 = t123 * t332;
-        let t334 = t124 * t332;
-        let t335 = t123 * t333;
-        let t336 = -2.0 * t335;
-        let t337 = t336 - t334;
-        let t338 = 4.0 * t337;
-        let t339 = -28.0 * t332;
-        let t340 = t128 * t332;
-        let t341 = t130 * t332;
-        let t342: f32 = if c8 {
-            let t343 = -36.0 * t333;
-            let t344 = t338 + t343;
-            let t345 = t344 + t339;
-            let t346 = 0.041666668 * t345;
-            t346
-        } else {
-            let t347: f32 = if c9 {
-                let t348 = t129 * t340;
-                let t349 = 0.16666667 * t348;
-                t349
-            } else {
-                let t350: f32 = if c10 {
-                    0.0
-                } else {
-                    let t351: f32 = if c11 {
-                        let t352 = t131 * t341;
-                        let t353 = -0.16666667 * t352;
-                        t353
-                    } else {
-                        let t354 = 36.0 * t333;
-                        let t355 = t338 + t354;
-                        let t356 = t339 + t355;
-                        let t357 = 0.041666668 * t356;
-                        t357
-                    };
-                    t351
-                };
-                t350
-            };
-            t347
-        };
-        let t358 = t342 - t332;
-        let t359 = -24.0 * t333;
-        let t360: f32 = if c8 {
-            let t361 = -36.0 * t332;
-            let t362 = t359 + t361;
-            let t363 = 0.041666668 * t362;
-            t363
-        } else {
-            let t364: f32 = if c9 {
-                let t365 = t129 * t332;
-                let t366 = t128 * t340;
-                let t367 = -2.0 * t366;
-                let t368 = t367 - t365;
-                let t369 = -0.16666667 * t368;
-                t369
-            } else {
-                let t370: f32 = if c10 {
-                    0.0
-                } else {
-                    let t371: f32 = if c11 {
-                        let t372 = t131 * t332;
-                        let t373 = t130 * t341;
-                        let t374 = -2.0 * t373;
-                        let t375 = t374 - t372;
-                        let t376 = 0.16666667 * t375;
-                        t376
-                    } else {
-                        let t377 = 36.0 * t332;
-                        let t378 = t359 + t377;
-                        let t379 = 0.041666668 * t378;
-                        t379
-                    };
-                    t371
-                };
-                t370
-            };
-            t364
-        };
-        let t380 = t306 + t358;
-        let t381: f32 = if c12 {
-            0.0
-        } else {
-            let t382: f32 = if c13 {
-                let t383 = t170 * t380;
-                let t384 = t171 * t380;
-                let t385 = t170 * t383;
-                let t386 = -2.0 * t385;
-                let t387 = t386 - t384;
-                let t388 = t171 * t383;
-                let t389 = -2.0 * t388;
-                let t390 = t387 + t389;
-                let t391 = -t390;
-                t391
-            } else {
-                let t392: f32 = if c14 {
-                    t380
-                } else {
-                    let t393: f32 = if c15 {
-                        let t394 = t172 * t380;
-                        let t395 = t173 * t380;
-                        let t396 = t172 * t394;
-                        let t397 = 2.0 * t396;
-                        let t398 = t395 + t397;
-                        let t399 = t173 * t394;
-                        let t400 = 2.0 * t399;
-                        let t401 = t398 + t400;
-                        t401
-                    } else {
-                        0.0
-                    };
-                    t393
-                };
-                t392
-            };
-            t382
-        };
-        let t402: f32 = if c16 {
-            0.0
-        } else {
-            let t403 = t190 * t190;
-            let t404 = t193 * t193;
-            let t405 = t306 - t332;
-            let t406 = t403 * t405;
-            let t407 = t190 * t342;
-            let t408 = t132 * t406;
-            let t409 = t407 - t408;
-            let t410 = t404 * t409;
-            let t411 = -t410;
-            t411
-        };
-        let t412 = params.k * t402;
-        let t413 = t10 * t412;
-        let t414 = t328 + t413;
-        let t415 = t329 * t360;
-        let t416 = t197 * t414;
-        let t417 = t196 * t415;
-        let t418 = t416 - t417;
-        let t419 = t381 + t418;
-        let t420 = t23 * t332;
-        let t421 = t330 - t420;
-        let t422 = t200 * t415;
-        let t423 = t197 * t421;
-        let t424 = t423 - t422;
-        let t425 = t419 + t424;
-        let t426 = p_star[3][0] - t425;
-        let t427 = t34 * t204;
-        let t428 = t35 * t204;
-        let t429 = t34 * t427;
-        let t430 = -2.0 * t429;
-        let t431 = t430 - t428;
-        let t432 = t37 * t204;
-        let t433 = t38 * t204;
-        let t434 = t37 * t432;
-        let t435 = 2.0 * t434;
-        let t436 = t433 + t435;
-        let t437: f32 = if c4 {
-            0.0
-        } else {
-            let t438: f32 = if c5 {
-                let t439 = t35 * t427;
-                let t440 = -2.0 * t439;
-                let t441 = t431 + t440;
-                let t442 = -t441;
-                t442
-            } else {
-                let t443: f32 = if c6 {
-                    t204
-                } else {
-                    let t444: f32 = if c7 {
-                        let t445 = t38 * t432;
-                        let t446 = 2.0 * t445;
-                        let t447 = t436 + t446;
-                        t447
-                    } else {
-                        0.0
-                    };
-                    t444
-                };
-                t443
-            };
-            t438
-        };
-        let t448: f32 = if c4 {
-            0.0
-        } else {
-            let t449: f32 = if c5 {
-                let t450 = 6.0 * t427;
-                let t451 = -2.0 * t431;
-                let t452 = t450 + t451;
-                let t453 = -t452;
-                t453
-            } else {
-                let t454: f32 = if c6 {
-                    0.0
-                } else {
-                    let t455: f32 = if c7 {
-                        let t456 = 6.0 * t432;
-                        let t457 = 2.0 * t436;
-                        let t458 = t456 + t457;
-                        t458
-                    } else {
-                        0.0
-                    };
-                    t455
-                };
-                t454
-            };
-            t449
-        };
-        let t459 = t276 * t437;
-        let t460 = t278 * t278;
-        let t461 = t204 * t448;
-        let t462 = t1 * t288;
-        let t463 = t462 - params.g;
-        let t464 = t463 - p_star[2][1];
-        let t465 = t204 * t464;
-        let t466 = t205 * t464;
-        let t467 = t204 * t465;
-        let t468 = 2.0 * t467;
-        let t469 = t466 + t468;
-        let t470 = 4.0 * t469;
-        let t471 = 28.0 * t464;
-        let t472 = t209 * t464;
-        let t473 = t211 * t464;
-        let t474: f32 = if c17 {
-            let t475 = 36.0 * t465;
-            let t476 = t470 + t475;
-            let t477 = t476 + t471;
-            let t478 = 0.041666668 * t477;
-            t478
-        } else {
-            let t479: f32 = if c18 {
-                let t480 = t210 * t472;
-                let t481 = -0.16666667 * t480;
-                t481
-            } else {
-                let t482: f32 = if c19 {
-                    0.0
-                } else {
-                    let t483: f32 = if c20 {
-                        let t484 = t212 * t473;
-                        let t485 = 0.16666667 * t484;
-                        t485
-                    } else {
-                        let t486 = -36.0 * t465;
-                        let t487 = t470 + t486;
-                        let t488 = t471 + t487;
-                        let t489 = 0.041666668 * t488;
-                        t489
-                    };
-                    t483
-                };
-                t482
-            };
-            t479
-        };
-        let t490 = t464 + t474;
-        let t491 = 24.0 * t465;
-        let t492: f32 = if c17 {
-            let t493 = 36.0 * t464;
-            let t494 = t491 + t493;
-            let t495 = 0.041666668 * t494;
             t495
-        } else {
-            let t496: f32 = if c18 {
-                let t497 = t210 * t464;
-                let t498 = t209 * t472;
-                let t499 = 2.0 * t498;
-                let t500 = t497 + t499;
-                let t501 = -0.16666667 * t500;
-                t501
-            } else {
-                let t502: f32 = if c19 {
-                    0.0
-                } else {
-                    let t503: f32 = if c20 {
-                        let t504 = t212 * t464;
-                        let t505 = t211 * t473;
-                        let t506 = 2.0 * t505;
-                        let t507 = t504 + t506;
-                        let t508 = 0.16666667 * t507;
-                        t508
-                    } else {
-                        let t509 = -36.0 * t464;
-                        let t510 = t491 + t509;
-                        let t511 = 0.041666668 * t510;
-                        t511
-                    };
-                    t503
-                };
-                t502
-            };
-            t496
         };
-        let t512 = t437 + t490;
-        let t513: f32 = if c21 {
+        let t506: f32 = if c4 {
             0.0
         } else {
-            let t514: f32 = if c22 {
-                let t515 = t251 * t512;
-                let t516 = t252 * t512;
-                let t517 = t251 * t515;
-                let t518 = -2.0 * t517;
-                let t519 = t518 - t516;
-                let t520 = t252 * t515;
-                let t521 = -2.0 * t520;
-                let t522 = t519 + t521;
-                let t523 = -t522;
-                t523
+            let t497 = t241 * t241;
+            let t498 = t244 * t244;
+            let t499 = t214 - t427;
+            let t500 = t497 * t499;
+            let t501 = t241 * t472;
+            let t502 = t47 * t500;
+            let t503 = t501 - t502;
+            let t504 = t498 * t503;
+            let t505 = -t504;
+            t505
+        };
+        let t507 = params.k * t506;
+        let t508 = t211 * t507;
+        let t509 = t256 + t508;
+        let t510 = t99 * t473;
+        let t511 = t51 * t509;
+        let t512 = t247 * t510;
+        let t513 = t511 - t512;
+        let t514 = t496 + t513;
+        let t515 = t212 * t427;
+        let t516 = t257 - t515;
+        let t517 = t250 * t510;
+        let t518 = t51 * t516;
+        let t519 = t518 - t517;
+        let t520 = t514 + t519;
+        let t521 = p_star[3][0] - t520;
+        let t522 = t409 * t377;
+        let t523 = t52 * t378;
+        let t524 = t1 * t419;
+        let t525 = t524 - params.g;
+        let t526 = t525 - p_star[2][1];
+        let t527 = t52 * t526;
+        let t528 = t53 * t526;
+        let t529 = t52 * t527;
+        let t530 = 2.0 * t529;
+        let t531 = t528 + t530;
+        let t532 = 4.0 * t531;
+        let t533 = 28.0 * t526;
+        let t534 = 24.0 * t527;
+        let (t571, t572): (f32, f32) = if c5 {
+            let t535 = 36.0 * t527;
+            let t536 = t532 + t535;
+            let t537 = t536 + t533;
+            let t538 = 0.041666668 * t537;
+            let t539 = 36.0 * t526;
+            let t540 = t534 + t539;
+            let t541 = 0.041666668 * t540;
+            (t538, t541)
+        } else {
+            let (t569, t570): (f32, f32) = if c6 {
+                let t542 = t57 * t526;
+                let t543 = t58 * t542;
+                let t544 = -0.16666667 * t543;
+                let t545 = t58 * t526;
+                let t546 = t57 * t542;
+                let t547 = 2.0 * t546;
+                let t548 = t545 + t547;
+                let t549 = -0.16666667 * t548;
+                (t544, t549)
             } else {
-                let t524: f32 = if c23 {
-                    t512
+                let (t567, t568): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t525: f32 = if c24 {
-                        let t526 = t253 * t512;
-                        let t527 = t254 * t512;
-                        let t528 = t253 * t526;
-                        let t529 = 2.0 * t528;
-                        let t530 = t527 + t529;
-                        let t531 = t254 * t526;
-                        let t532 = 2.0 * t531;
-                        let t533 = t530 + t532;
-                        t533
+                    let (t565, t566): (f32, f32) = if c8 {
+                        let t550 = t59 * t526;
+                        let t551 = t60 * t550;
+                        let t552 = 0.16666667 * t551;
+                        let t553 = t60 * t526;
+                        let t554 = t59 * t550;
+                        let t555 = 2.0 * t554;
+                        let t556 = t553 + t555;
+                        let t557 = 0.16666667 * t556;
+                        (t552, t557)
+                    } else {
+                        let t558 = -36.0 * t527;
+                        let t559 = t532 + t558;
+                        let t560 = t533 + t559;
+                        let t561 = 0.041666668 * t560;
+                        let t562 = -36.0 * t526;
+                        let t563 = t534 + t562;
+                        let t564 = 0.041666668 * t563;
+                        (t561, t564)
+                    };
+                    (t565, t566)
+                };
+                (t567, t568)
+            };
+            (t569, t570)
+        };
+        let t573 = t526 + t571;
+        let t574 = t377 + t573;
+        let t595: f32 = if c14 {
+            0.0
+        } else {
+            let t594: f32 = if c15 {
+                let t575 = t384 * t574;
+                let t576 = t385 * t574;
+                let t577 = t384 * t575;
+                let t578 = -2.0 * t577;
+                let t579 = t578 - t576;
+                let t580 = t385 * t575;
+                let t581 = -2.0 * t580;
+                let t582 = t579 + t581;
+                let t583 = -t582;
+                t583
+            } else {
+                let t593: f32 = if c16 {
+                    t574
+                } else {
+                    let t592: f32 = if c17 {
+                        let t584 = t386 * t574;
+                        let t585 = t387 * t574;
+                        let t586 = t386 * t584;
+                        let t587 = 2.0 * t586;
+                        let t588 = t585 + t587;
+                        let t589 = t387 * t584;
+                        let t590 = 2.0 * t589;
+                        let t591 = t588 + t590;
+                        t591
                     } else {
                         0.0
                     };
-                    t525
+                    t592
                 };
-                t524
+                t593
             };
-            t514
+            t594
         };
-        let t534: f32 = if c25 {
+        let t605: f32 = if c9 {
             0.0
         } else {
-            let t535 = t271 * t271;
-            let t536 = t274 * t274;
-            let t537 = t437 + t464;
-            let t538 = t535 * t537;
-            let t539 = t271 * t474;
-            let t540 = t213 * t538;
-            let t541 = t539 - t540;
-            let t542 = t536 * t541;
-            let t543 = -t542;
-            t543
+            let t596 = t404 * t404;
+            let t597 = t407 * t407;
+            let t598 = t377 + t526;
+            let t599 = t596 * t598;
+            let t600 = t404 * t571;
+            let t601 = t94 * t599;
+            let t602 = t600 - t601;
+            let t603 = t597 * t602;
+            let t604 = -t603;
+            t604
         };
-        let t544 = params.k * t534;
-        let t545 = t40 * t544;
-        let t546 = t459 + t545;
-        let t547 = t460 * t492;
-        let t548 = t278 * t546;
-        let t549 = t277 * t547;
-        let t550 = t548 - t549;
-        let t551 = t513 + t550;
-        let t552 = t53 * t464;
-        let t553 = t461 + t552;
-        let t554 = t281 * t547;
-        let t555 = t278 * t553;
-        let t556 = t555 - t554;
-        let t557 = t551 + t556;
-        let t558 = p_star[3][1] - t557;
-        let t559 = t293 * t293;
-        let t560 = t203 * t426;
-        let t561 = t285 * t558;
-        let t562 = t560 + t561;
-        let t563 = t293 * t562;
-        let t564 = t559 * t563;
-        let t565 = t293 * t426;
-        let t566 = t203 * t564;
-        let t567 = t565 - t566;
-        let t568 = t293 * t558;
-        let t569 = t285 * t564;
-        let t570 = t568 - t569;
-        let t571 = t1 * t294;
-        let t572 = t0 * t295;
-        let t573 = t571 + t572;
-        let t574 = params.k_r * t573;
-        let t575 = t294 * t570;
-        let t576 = t295 * t567;
-        let t577 = t576 - t575;
-        let t578 = t574 + t577;
-        let t579 = t292 / params.w;
-        let t580 = t168 * t169;
-        let t581 = t249 * t250;
-        let t582 = t1 * t580;
-        let t583 = t0 * t581;
-        let t584 = t582 + t583;
-        let t585 = t579 * t584;
-        let t586 = t585 - t578;
-        let t587 = t169 * t169;
-        let t588 = 0.5 * t587;
-        let t589 = t90 + t588;
-        let t590 = t250 * t250;
-        let t591 = 0.5 * t590;
-        let t592 = t117 + t591;
-        let t593 = t589 + t592;
-        let t594 = t0 * t294;
-        let t595 = t1 * t295;
-        let t596 = t595 - t594;
-        let t597 = 1.0 - t596;
-        let t598 = params.w * t597;
-        let t599 = t593 + t598;
-        let t600: f32 = if c0 {
-            let t601 = -t123;
-            t601
-        } else {
-            let t602 = t2 * t123;
-            let t603 = t64 * t602;
-            let t604 = t65 * t123;
-            let t605 = t2 * t603;
-            let t606 = 4.0 * t605;
-            let t607 = t604 + t606;
-            let t608 = -2.0 * t603;
-            let t609 = t64 * t123;
-            let t610 = t2 * t602;
-            let t611 = 2.0 * t610;
-            let t612 = t609 + t611;
-            let t613: f32 = if c1 {
-                let t614 = -0.1 * t607;
-                let t615 = t614 + t608;
-                let t616 = -0.75 * t612;
-                let t617 = t615 + t616;
-                let t618 = -0.15625 * t123;
-                let t619 = t617 + t618;
-                t619
-            } else {
-                let t620: f32 = if c2 {
-                    t602
-                } else {
-                    let t621: f32 = if c3 {
-                        let t622 = 0.75 * t612;
-                        let t623 = 0.15625 * t123;
-                        let t624 = 0.1 * t607;
-                        let t625 = t608 + t624;
-                        let t626 = t622 + t625;
-                        let t627 = t623 + t626;
-                        t627
-                    } else {
-                        t123
-                    };
-                    t621
-                };
-                t620
-            };
-            t613
-        };
-        let t628 = params.k * t600;
-        let t629: f32 = if c4 {
-            let t630 = -t204;
-            t630
-        } else {
-            let t631 = t3 * t204;
-            let t632 = t91 * t631;
-            let t633 = t92 * t204;
-            let t634 = t3 * t632;
-            let t635 = 4.0 * t634;
-            let t636 = t633 + t635;
-            let t637 = -2.0 * t632;
-            let t638 = t91 * t204;
-            let t639 = t3 * t631;
-            let t640 = 2.0 * t639;
-            let t641 = t638 + t640;
-            let t642: f32 = if c5 {
-                let t643 = -0.1 * t636;
-                let t644 = t643 + t637;
-                let t645 = -0.75 * t641;
-                let t646 = t644 + t645;
-                let t647 = -0.15625 * t204;
-                let t648 = t646 + t647;
-                t648
-            } else {
-                let t649: f32 = if c6 {
-                    t631
-                } else {
-                    let t650: f32 = if c7 {
-                        let t651 = 0.75 * t641;
-                        let t652 = 0.15625 * t204;
-                        let t653 = 0.1 * t636;
-                        let t654 = t637 + t653;
-                        let t655 = t651 + t654;
-                        let t656 = t652 + t655;
-                        t656
-                    } else {
-                        t204
-                    };
-                    t650
-                };
-                t649
-            };
-            t642
-        };
-        let t657 = params.k * t629;
-        let t658 = t1 * t586;
-        let t659 = t0 * t586;
-        let t660 = t169 * t380;
-        let t661 = t628 + t660;
-        let t662 = t250 * t512;
+        let t606 = params.k * t605;
+        let t607 = t374 * t606;
+        let t608 = t522 + t607;
+        let t609 = t100 * t572;
+        let t610 = t98 * t608;
+        let t611 = t410 * t609;
+        let t612 = t610 - t611;
+        let t613 = t595 + t612;
+        let t614 = t375 * t526;
+        let t615 = t523 + t614;
+        let t616 = t413 * t609;
+        let t617 = t98 * t615;
+        let t618 = t617 - t616;
+        let t619 = t613 + t618;
+        let t620 = p_star[3][1] - t619;
+        let t621 = t423 * t423;
+        let t622 = t253 * t521;
+        let t623 = t417 * t620;
+        let t624 = t622 + t623;
+        let t625 = t423 * t624;
+        let t626 = t621 * t625;
+        let t627 = t423 * t521;
+        let t628 = t253 * t626;
+        let t629 = t627 - t628;
+        let t630 = t423 * t620;
+        let t631 = t417 * t626;
+        let t632 = t630 - t631;
+        let t633 = t1 * t424;
+        let t634 = t0 * t425;
+        let t635 = t633 + t634;
+        let t636 = params.k_r * t635;
+        let t637 = t424 * t632;
+        let t638 = t425 * t629;
+        let t639 = t638 - t637;
+        let t640 = t636 + t639;
+        let t641 = t422 / params.w;
+        let t642 = t97 * t383;
+        let t643 = t0 * t642;
+        let t644 = t259 + t643;
+        let t645 = t641 * t644;
+        let t646 = t645 - t640;
+        let t647 = t383 * t383;
+        let t648 = 0.5 * t647;
+        let t649 = t380 + t648;
+        let t650 = t262 + t649;
+        let t651 = t0 * t424;
+        let t652 = t1 * t425;
+        let t653 = t652 - t651;
+        let t654 = 1.0 - t653;
+        let t655 = params.w * t654;
+        let t656 = t650 + t655;
+        let t657 = params.k * t379;
+        let t658 = t1 * t646;
+        let t659 = t0 * t646;
+        let t660 = t220 * t475;
+        let t661 = t263 + t660;
+        let t662 = t383 * t574;
         let t663 = t657 + t662;
         let t664 = t661 + t663;
-        let t665 = t294 * t658;
-        let t666 = t0 * t567;
+        let t665 = t424 * t658;
+        let t666 = t0 * t629;
         let t667 = t665 + t666;
-        let t668 = t295 * t659;
-        let t669 = t1 * t570;
+        let t668 = t425 * t659;
+        let t669 = t1 * t632;
         let t670 = t669 - t668;
         let t671 = t670 - t667;
         let t672 = params.w * t671;
         let t673 = t664 - t672;
-        let t674 = t174 * t580;
-        let t675 = t119 + t674;
-        let t676 = t255 * t581;
-        let t677 = t121 + t676;
+        let t674 = t239 * t258;
+        let t675 = t219 + t674;
+        let t676 = t402 * t642;
+        let t677 = t382 + t676;
         let t678 = t675 + t677;
-        let t679 = t122 * t573;
-        let t680 = t573 * t679;
+        let t679 = t4 * t635;
+        let t680 = t635 * t679;
         let t681 = t678 + t680;
         let t682 = -t681;
         Outputs {
-            force: [t203, t285],
-            thrust: t288,
-            r_star: [t294, t295],
-            force_dot: [t426, t558],
-            r_star_dot: [t567, t570],
-            omega: t586,
-            lyapunov: t599,
+            force: [t253, t417],
+            thrust: t419,
+            r_star: [t424, t425],
+            force_dot: [t521, t620],
+            r_star_dot: [t629, t632],
+            omega: t646,
+            lyapunov: t656,
             lyapunov_dot: t673,
             lyapunov_dot_formula: t682,
         }
     }
     /// Operations per call of `eval_command`.
-    pub const COMMAND_OPERATIONS: usize = 528;
+    pub const COMMAND_OPERATIONS: usize = 488;
     /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
     pub fn eval_command(
         params: &Params<f64>,
@@ -2849,886 +2345,678 @@ pub mod bounded_thesis {
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
-        let c0: bool = t2 < -1.5;
-        let c1: bool = t2 < -0.5;
-        let t4 = -1.5 - t2;
+        let t4 = state.v[0] - p_star[1][0];
+        let c0: bool = t4 < -2.0;
         let t5 = t4 * t4;
         let t6 = t4 * t5;
-        let c2: bool = t2 <= 0.5;
-        let c3: bool = t2 <= 1.5;
-        let t7 = t2 + -1.5;
-        let t8 = t7 * t7;
-        let t9 = t7 * t8;
-        let t10: f64 = if c0 {
-            -1.0
+        let t7 = 4.0 * t6;
+        let t8 = 28.0 * t4;
+        let c1: bool = t4 < -1.0;
+        let t9 = 1.0 + t4;
+        let t10 = t9 * t9;
+        let c2: bool = t4 <= 1.0;
+        let c3: bool = t4 <= 2.0;
+        let t11 = -1.0 + t4;
+        let t12 = t11 * t11;
+        let t13 = 12.0 * t5;
+        let (t46, t47): (f64, f64) = if c0 {
+            let t14 = 18.0 * t5;
+            let t15 = t7 + t14;
+            let t16 = t15 + t8;
+            let t17 = 15.0 + t16;
+            let t18 = 0.041666666666666664 * t17;
+            let t19 = 36.0 * t4;
+            let t20 = t13 + t19;
+            let t21 = 28.0 + t20;
+            let t22 = 0.041666666666666664 * t21;
+            (t18, t22)
         } else {
-            let t11: f64 = if c1 {
-                let t12 = 1.0 + t6;
-                let t13 = t5 * t5;
-                let t14 = 0.5 * t13;
-                let t15 = t12 + t14;
-                let t16 = -t15;
-                t16
+            let (t44, t45): (f64, f64) = if c1 {
+                let t23 = t10 * t10;
+                let t24 = -0.041666666666666664 * t23;
+                let t25 = t9 * t10;
+                let t26 = -0.16666666666666666 * t25;
+                (t24, t26)
             } else {
-                let t17: f64 = if c2 {
-                    t2
+                let (t42, t43): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t18: f64 = if c3 {
-                        let t19 = 1.0 + t9;
-                        let t20 = t8 * t8;
-                        let t21 = 0.5 * t20;
-                        let t22 = t19 + t21;
-                        t22
+                    let (t40, t41): (f64, f64) = if c3 {
+                        let t27 = t12 * t12;
+                        let t28 = 0.041666666666666664 * t27;
+                        let t29 = t11 * t12;
+                        let t30 = 0.16666666666666666 * t29;
+                        (t28, t30)
                     } else {
-                        1.0
+                        let t31 = -18.0 * t5;
+                        let t32 = t7 + t31;
+                        let t33 = t8 + t32;
+                        let t34 = -15.0 + t33;
+                        let t35 = 0.041666666666666664 * t34;
+                        let t36 = -36.0 * t4;
+                        let t37 = t13 + t36;
+                        let t38 = 28.0 + t37;
+                        let t39 = 0.041666666666666664 * t38;
+                        (t35, t39)
                     };
-                    t18
+                    (t40, t41)
                 };
-                t17
+                (t42, t43)
             };
-            t11
+            (t44, t45)
         };
-        let t23: f64 = if c0 {
-            0.0
+        let t48 = t4 + t46;
+        let t49 = 1.0 + t47;
+        let c4: bool = (t4 >= -1.0) && (c2);
+        let t50 = 1.0 / t49;
+        let t51 = state.v[1] - p_star[1][1];
+        let c5: bool = t51 < -2.0;
+        let t52 = t51 * t51;
+        let t53 = t51 * t52;
+        let t54 = 4.0 * t53;
+        let t55 = 28.0 * t51;
+        let c6: bool = t51 < -1.0;
+        let t56 = 1.0 + t51;
+        let t57 = t56 * t56;
+        let c7: bool = t51 <= 1.0;
+        let c8: bool = t51 <= 2.0;
+        let t58 = -1.0 + t51;
+        let t59 = t58 * t58;
+        let t60 = 12.0 * t52;
+        let (t93, t94): (f64, f64) = if c5 {
+            let t61 = 18.0 * t52;
+            let t62 = t54 + t61;
+            let t63 = t62 + t55;
+            let t64 = 15.0 + t63;
+            let t65 = 0.041666666666666664 * t64;
+            let t66 = 36.0 * t51;
+            let t67 = t60 + t66;
+            let t68 = 28.0 + t67;
+            let t69 = 0.041666666666666664 * t68;
+            (t65, t69)
         } else {
-            let t24: f64 = if c1 {
-                let t25 = -3.0 * t5;
-                let t26 = -2.0 * t6;
-                let t27 = t25 + t26;
-                let t28 = -t27;
-                t28
+            let (t91, t92): (f64, f64) = if c6 {
+                let t70 = t57 * t57;
+                let t71 = -0.041666666666666664 * t70;
+                let t72 = t56 * t57;
+                let t73 = -0.16666666666666666 * t72;
+                (t71, t73)
             } else {
-                let t29: f64 = if c2 {
-                    1.0
+                let (t89, t90): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t30: f64 = if c3 {
-                        let t31 = 3.0 * t8;
-                        let t32 = 2.0 * t9;
-                        let t33 = t31 + t32;
-                        t33
+                    let (t87, t88): (f64, f64) = if c8 {
+                        let t74 = t59 * t59;
+                        let t75 = 0.041666666666666664 * t74;
+                        let t76 = t58 * t59;
+                        let t77 = 0.16666666666666666 * t76;
+                        (t75, t77)
                     } else {
-                        0.0
+                        let t78 = -18.0 * t52;
+                        let t79 = t54 + t78;
+                        let t80 = t55 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666666666666664 * t81;
+                        let t83 = -36.0 * t51;
+                        let t84 = t60 + t83;
+                        let t85 = 28.0 + t84;
+                        let t86 = 0.041666666666666664 * t85;
+                        (t82, t86)
                     };
-                    t30
+                    (t87, t88)
                 };
-                t29
+                (t89, t90)
             };
-            t24
+            (t91, t92)
         };
-        let c4: bool = t3 < -1.5;
-        let c5: bool = t3 < -0.5;
-        let t34 = -1.5 - t3;
-        let t35 = t34 * t34;
-        let t36 = t34 * t35;
-        let c6: bool = t3 <= 0.5;
-        let c7: bool = t3 <= 1.5;
-        let t37 = t3 + -1.5;
-        let t38 = t37 * t37;
-        let t39 = t37 * t38;
-        let t40: f64 = if c4 {
-            -1.0
+        let t95 = t51 + t93;
+        let t96 = 1.0 + t94;
+        let c9: bool = (t51 >= -1.0) && (c7);
+        let t97 = 1.0 / t96;
+        let (t156, t157, t158, t159): (f64, f64, f64, f64) = if t2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t41: f64 = if c5 {
-                let t42 = 1.0 + t36;
-                let t43 = t35 * t35;
-                let t44 = 0.5 * t43;
-                let t45 = t42 + t44;
-                let t46 = -t45;
-                t46
-            } else {
-                let t47: f64 = if c6 {
-                    t3
-                } else {
-                    let t48: f64 = if c7 {
-                        let t49 = 1.0 + t39;
-                        let t50 = t38 * t38;
-                        let t51 = 0.5 * t50;
-                        let t52 = t49 + t51;
-                        t52
-                    } else {
-                        1.0
-                    };
-                    t48
-                };
-                t47
-            };
-            t41
-        };
-        let t53: f64 = if c4 {
-            0.0
-        } else {
-            let t54: f64 = if c5 {
-                let t55 = -3.0 * t35;
-                let t56 = -2.0 * t36;
-                let t57 = t55 + t56;
-                let t58 = -t57;
-                t58
-            } else {
-                let t59: f64 = if c6 {
-                    1.0
-                } else {
-                    let t60: f64 = if c7 {
-                        let t61 = 3.0 * t38;
-                        let t62 = 2.0 * t39;
-                        let t63 = t61 + t62;
-                        t63
-                    } else {
-                        0.0
-                    };
-                    t60
-                };
-                t59
-            };
-            t54
-        };
-        let t64 = state.v[0] - p_star[1][0];
-        let c8: bool = t64 < -2.0;
-        let t65 = t64 * t64;
-        let t66 = t64 * t65;
-        let t67 = 4.0 * t66;
-        let t68 = 28.0 * t64;
-        let c9: bool = t64 < -1.0;
-        let t69 = 1.0 + t64;
-        let t70 = t69 * t69;
-        let c10: bool = t64 <= 1.0;
-        let c11: bool = t64 <= 2.0;
-        let t71 = -1.0 + t64;
-        let t72 = t71 * t71;
-        let t73: f64 = if c8 {
-            let t74 = 18.0 * t65;
-            let t75 = t67 + t74;
-            let t76 = t75 + t68;
-            let t77 = 15.0 + t76;
-            let t78 = 0.041666666666666664 * t77;
-            t78
-        } else {
-            let t79: f64 = if c9 {
-                let t80 = t70 * t70;
-                let t81 = -0.041666666666666664 * t80;
-                t81
-            } else {
-                let t82: f64 = if c10 {
-                    0.0
-                } else {
-                    let t83: f64 = if c11 {
-                        let t84 = t72 * t72;
-                        let t85 = 0.041666666666666664 * t84;
-                        t85
-                    } else {
-                        let t86 = -18.0 * t65;
-                        let t87 = t67 + t86;
-                        let t88 = t68 + t87;
-                        let t89 = -15.0 + t88;
-                        let t90 = 0.041666666666666664 * t89;
-                        t90
-                    };
-                    t83
-                };
-                t82
-            };
-            t79
-        };
-        let t91 = t64 + t73;
-        let t92 = 12.0 * t65;
-        let t93: f64 = if c8 {
-            let t94 = 36.0 * t64;
-            let t95 = t92 + t94;
-            let t96 = 28.0 + t95;
-            let t97 = 0.041666666666666664 * t96;
-            t97
-        } else {
-            let t98: f64 = if c9 {
-                let t99 = t69 * t70;
-                let t100 = -0.16666666666666666 * t99;
-                t100
-            } else {
-                let t101: f64 = if c10 {
-                    0.0
-                } else {
-                    let t102: f64 = if c11 {
-                        let t103 = t71 * t72;
-                        let t104 = 0.16666666666666666 * t103;
-                        t104
-                    } else {
-                        let t105 = -36.0 * t64;
-                        let t106 = t92 + t105;
-                        let t107 = 28.0 + t106;
-                        let t108 = 0.041666666666666664 * t107;
-                        t108
-                    };
-                    t102
-                };
-                t101
-            };
-            t98
-        };
-        let t109 = 1.0 + t93;
-        let t110 = t10 + t91;
-        let c12: bool = t110 < -1.5;
-        let c13: bool = t110 < -0.5;
-        let t111 = -1.5 - t110;
-        let t112 = t111 * t111;
-        let c14: bool = t110 <= 0.5;
-        let c15: bool = t110 <= 1.5;
-        let t113 = -1.5 + t110;
-        let t114 = t113 * t113;
-        let t115: f64 = if c12 {
-            -1.0
-        } else {
-            let t116: f64 = if c13 {
-                let t117 = t111 * t112;
-                let t118 = 1.0 + t117;
-                let t119 = t112 * t112;
-                let t120 = 0.5 * t119;
-                let t121 = t118 + t120;
+            let (t152, t153, t154, t155): (f64, f64, f64, f64) = if t2 < -0.5 {
+                let t98 = -1.5 - t2;
+                let t99 = t98 * t98;
+                let t100 = t98 * t99;
+                let t101 = 1.0 + t100;
+                let t102 = t99 * t99;
+                let t103 = 0.5 * t102;
+                let t104 = t101 + t103;
+                let t105 = -t104;
+                let t106 = -3.0 * t99;
+                let t107 = -2.0 * t100;
+                let t108 = t106 + t107;
+                let t109 = -t108;
+                let t110 = t98 * t4;
+                let t111 = t99 * t4;
+                let t112 = t98 * t110;
+                let t113 = -2.0 * t112;
+                let t114 = t113 - t111;
+                let t115 = t99 * t110;
+                let t116 = -2.0 * t115;
+                let t117 = t114 + t116;
+                let t118 = -t117;
+                let t119 = 6.0 * t110;
+                let t120 = -2.0 * t114;
+                let t121 = t119 + t120;
                 let t122 = -t121;
-                t122
+                (t105, t109, t118, t122)
             } else {
-                let t123: f64 = if c14 {
-                    t110
+                let (t148, t149, t150, t151): (f64, f64, f64, f64) = if t2 <= 0.5 {
+                    (t2, 1.0, t4, 0.0)
                 } else {
-                    let t124: f64 = if c15 {
-                        let t125 = t113 * t114;
+                    let (t144, t145, t146, t147): (f64, f64, f64, f64) = if t2 <= 1.5 {
+                        let t123 = t2 + -1.5;
+                        let t124 = t123 * t123;
+                        let t125 = t123 * t124;
                         let t126 = 1.0 + t125;
-                        let t127 = t114 * t114;
+                        let t127 = t124 * t124;
                         let t128 = 0.5 * t127;
                         let t129 = t126 + t128;
-                        t129
+                        let t130 = 3.0 * t124;
+                        let t131 = 2.0 * t125;
+                        let t132 = t130 + t131;
+                        let t133 = t123 * t4;
+                        let t134 = t124 * t4;
+                        let t135 = t123 * t133;
+                        let t136 = 2.0 * t135;
+                        let t137 = t134 + t136;
+                        let t138 = t124 * t133;
+                        let t139 = 2.0 * t138;
+                        let t140 = t137 + t139;
+                        let t141 = 6.0 * t133;
+                        let t142 = 2.0 * t137;
+                        let t143 = t141 + t142;
+                        (t129, t132, t140, t143)
                     } else {
-                        1.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t124
+                    (t144, t145, t146, t147)
                 };
-                t123
+                (t148, t149, t150, t151)
             };
-            t116
+            (t152, t153, t154, t155)
         };
-        let c16: bool = (t64 >= -1.0) && (c10);
-        let t130 = t10 + t64;
-        let t131 = 1.0 / t130;
-        let t132 = t73 * t131;
-        let t133 = 1.0 + t132;
-        let t134 = 1.0 / t133;
-        let t135: f64 = if c16 { 1.0 } else { t134 };
-        let t136 = params.k * t135;
-        let t137 = t10 * t136;
-        let t138 = 1.0 / t109;
-        let t139 = t137 * t138;
-        let t140 = t115 + t139;
-        let t141 = t23 * t64;
-        let t142 = t138 * t141;
-        let t143 = t140 + t142;
-        let t144 = p_star[2][0] - t143;
-        let t145 = state.v[1] - p_star[1][1];
-        let c17: bool = t145 < -2.0;
-        let t146 = t145 * t145;
-        let t147 = t145 * t146;
-        let t148 = 4.0 * t147;
-        let t149 = 28.0 * t145;
-        let c18: bool = t145 < -1.0;
-        let t150 = 1.0 + t145;
-        let t151 = t150 * t150;
-        let c19: bool = t145 <= 1.0;
-        let c20: bool = t145 <= 2.0;
-        let t152 = -1.0 + t145;
-        let t153 = t152 * t152;
-        let t154: f64 = if c17 {
-            let t155 = 18.0 * t146;
-            let t156 = t148 + t155;
-            let t157 = t156 + t149;
-            let t158 = 15.0 + t157;
-            let t159 = 0.041666666666666664 * t158;
-            t159
-        } else {
-            let t160: f64 = if c18 {
-                let t161 = t151 * t151;
-                let t162 = -0.041666666666666664 * t161;
-                t162
-            } else {
-                let t163: f64 = if c19 {
-                    0.0
-                } else {
-                    let t164: f64 = if c20 {
-                        let t165 = t153 * t153;
-                        let t166 = 0.041666666666666664 * t165;
-                        t166
-                    } else {
-                        let t167 = -18.0 * t146;
-                        let t168 = t148 + t167;
-                        let t169 = t149 + t168;
-                        let t170 = -15.0 + t169;
-                        let t171 = 0.041666666666666664 * t170;
-                        t171
-                    };
-                    t164
-                };
-                t163
-            };
-            t160
-        };
-        let t172 = t145 + t154;
-        let t173 = 12.0 * t146;
-        let t174: f64 = if c17 {
-            let t175 = 36.0 * t145;
-            let t176 = t173 + t175;
-            let t177 = 28.0 + t176;
-            let t178 = 0.041666666666666664 * t177;
-            t178
-        } else {
-            let t179: f64 = if c18 {
-                let t180 = t150 * t151;
-                let t181 = -0.16666666666666666 * t180;
-                t181
-            } else {
-                let t182: f64 = if c19 {
-                    0.0
-                } else {
-                    let t183: f64 = if c20 {
-                        let t184 = t152 * t153;
-                        let t185 = 0.16666666666666666 * t184;
-                        t185
-                    } else {
-                        let t186 = -36.0 * t145;
-                        let t187 = t173 + t186;
-                        let t188 = 28.0 + t187;
-                        let t189 = 0.041666666666666664 * t188;
-                        t189
-                    };
-                    t183
-                };
-                t182
-            };
-            t179
-        };
-        let t190 = 1.0 + t174;
-        let t191 = t40 + t172;
-        let c21: bool = t191 < -1.5;
-        let c22: bool = t191 < -0.5;
-        let t192 = -1.5 - t191;
-        let t193 = t192 * t192;
-        let c23: bool = t191 <= 0.5;
-        let c24: bool = t191 <= 1.5;
-        let t194 = -1.5 + t191;
-        let t195 = t194 * t194;
-        let t196: f64 = if c21 {
+        let t160 = t156 + t48;
+        let c10: bool = t160 < -1.5;
+        let c11: bool = t160 < -0.5;
+        let t161 = -1.5 - t160;
+        let t162 = t161 * t161;
+        let c12: bool = t160 <= 0.5;
+        let c13: bool = t160 <= 1.5;
+        let t163 = -1.5 + t160;
+        let t164 = t163 * t163;
+        let t179: f64 = if c10 {
             -1.0
         } else {
-            let t197: f64 = if c22 {
-                let t198 = t192 * t193;
-                let t199 = 1.0 + t198;
-                let t200 = t193 * t193;
-                let t201 = 0.5 * t200;
-                let t202 = t199 + t201;
-                let t203 = -t202;
-                t203
+            let t178: f64 = if c11 {
+                let t165 = t161 * t162;
+                let t166 = 1.0 + t165;
+                let t167 = t162 * t162;
+                let t168 = 0.5 * t167;
+                let t169 = t166 + t168;
+                let t170 = -t169;
+                t170
             } else {
-                let t204: f64 = if c23 {
-                    t191
+                let t177: f64 = if c12 {
+                    t160
                 } else {
-                    let t205: f64 = if c24 {
-                        let t206 = t194 * t195;
-                        let t207 = 1.0 + t206;
-                        let t208 = t195 * t195;
-                        let t209 = 0.5 * t208;
-                        let t210 = t207 + t209;
-                        t210
+                    let t176: f64 = if c13 {
+                        let t171 = t163 * t164;
+                        let t172 = 1.0 + t171;
+                        let t173 = t164 * t164;
+                        let t174 = 0.5 * t173;
+                        let t175 = t172 + t174;
+                        t175
                     } else {
                         1.0
                     };
-                    t205
+                    t176
                 };
-                t204
+                t177
             };
-            t197
+            t178
         };
-        let c25: bool = (t145 >= -1.0) && (c19);
-        let t211 = t40 + t145;
-        let t212 = 1.0 / t211;
-        let t213 = t154 * t212;
-        let t214 = 1.0 + t213;
-        let t215 = 1.0 / t214;
-        let t216: f64 = if c25 { 1.0 } else { t215 };
-        let t217 = params.k * t216;
-        let t218 = t40 * t217;
-        let t219 = 1.0 / t190;
-        let t220 = t218 * t219;
-        let t221 = t196 + t220;
-        let t222 = t53 * t145;
-        let t223 = t219 * t222;
-        let t224 = t221 + t223;
-        let t225 = params.g - t224;
-        let t226 = p_star[2][1] + t225;
-        let t227 = t0 * t144;
-        let t228 = t1 * t226;
-        let t229 = t228 - t227;
-        let t230 = t144 * t144;
-        let t231 = t226 * t226;
-        let t232 = t230 + t231;
-        let t233 = libm::sqrt(t232);
-        let t234 = 1.0 / t233;
-        let t235 = t144 * t234;
-        let t236 = t226 * t234;
-        let t237 = t4 * t64;
-        let t238 = t5 * t64;
-        let t239 = t4 * t237;
-        let t240 = -2.0 * t239;
-        let t241 = t240 - t238;
-        let t242 = t7 * t64;
-        let t243 = t8 * t64;
-        let t244 = t7 * t242;
-        let t245 = 2.0 * t244;
-        let t246 = t243 + t245;
-        let t247: f64 = if c0 {
+        let t180 = t156 + t4;
+        let t181 = 1.0 / t180;
+        let t182 = t46 * t181;
+        let t183 = 1.0 + t182;
+        let t184 = 1.0 / t183;
+        let t185: f64 = if c4 { 1.0 } else { t184 };
+        let t186 = params.k * t185;
+        let t187 = t156 * t186;
+        let t188 = t187 * t50;
+        let t189 = t179 + t188;
+        let t190 = t157 * t4;
+        let t191 = t50 * t190;
+        let t192 = t189 + t191;
+        let t193 = p_star[2][0] - t192;
+        let t194 = t0 * t193;
+        let t195 = t193 * t193;
+        let t196 = t186 * t158;
+        let t197 = t50 * t50;
+        let t198 = t4 * t159;
+        let (t257, t258, t259, t260): (f64, f64, f64, f64) = if t3 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (t253, t254, t255, t256): (f64, f64, f64, f64) = if t3 < -0.5 {
+                let t199 = -1.5 - t3;
+                let t200 = t199 * t199;
+                let t201 = t199 * t200;
+                let t202 = 1.0 + t201;
+                let t203 = t200 * t200;
+                let t204 = 0.5 * t203;
+                let t205 = t202 + t204;
+                let t206 = -t205;
+                let t207 = -3.0 * t200;
+                let t208 = -2.0 * t201;
+                let t209 = t207 + t208;
+                let t210 = -t209;
+                let t211 = t199 * t51;
+                let t212 = t200 * t51;
+                let t213 = t199 * t211;
+                let t214 = -2.0 * t213;
+                let t215 = t214 - t212;
+                let t216 = t200 * t211;
+                let t217 = -2.0 * t216;
+                let t218 = t215 + t217;
+                let t219 = -t218;
+                let t220 = 6.0 * t211;
+                let t221 = -2.0 * t215;
+                let t222 = t220 + t221;
+                let t223 = -t222;
+                (t206, t210, t219, t223)
+            } else {
+                let (t249, t250, t251, t252): (f64, f64, f64, f64) = if t3 <= 0.5 {
+                    (t3, 1.0, t51, 0.0)
+                } else {
+                    let (t245, t246, t247, t248): (f64, f64, f64, f64) = if t3 <= 1.5 {
+                        let t224 = t3 + -1.5;
+                        let t225 = t224 * t224;
+                        let t226 = t224 * t225;
+                        let t227 = 1.0 + t226;
+                        let t228 = t225 * t225;
+                        let t229 = 0.5 * t228;
+                        let t230 = t227 + t229;
+                        let t231 = 3.0 * t225;
+                        let t232 = 2.0 * t226;
+                        let t233 = t231 + t232;
+                        let t234 = t224 * t51;
+                        let t235 = t225 * t51;
+                        let t236 = t224 * t234;
+                        let t237 = 2.0 * t236;
+                        let t238 = t235 + t237;
+                        let t239 = t225 * t234;
+                        let t240 = 2.0 * t239;
+                        let t241 = t238 + t240;
+                        let t242 = 6.0 * t234;
+                        let t243 = 2.0 * t238;
+                        let t244 = t242 + t243;
+                        (t230, t233, t241, t244)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (t245, t246, t247, t248)
+                };
+                (t249, t250, t251, t252)
+            };
+            (t253, t254, t255, t256)
+        };
+        let t261 = t257 + t95;
+        let c14: bool = t261 < -1.5;
+        let c15: bool = t261 < -0.5;
+        let t262 = -1.5 - t261;
+        let t263 = t262 * t262;
+        let c16: bool = t261 <= 0.5;
+        let c17: bool = t261 <= 1.5;
+        let t264 = -1.5 + t261;
+        let t265 = t264 * t264;
+        let t280: f64 = if c14 {
+            -1.0
+        } else {
+            let t279: f64 = if c15 {
+                let t266 = t262 * t263;
+                let t267 = 1.0 + t266;
+                let t268 = t263 * t263;
+                let t269 = 0.5 * t268;
+                let t270 = t267 + t269;
+                let t271 = -t270;
+                t271
+            } else {
+                let t278: f64 = if c16 {
+                    t261
+                } else {
+                    let t277: f64 = if c17 {
+                        let t272 = t264 * t265;
+                        let t273 = 1.0 + t272;
+                        let t274 = t265 * t265;
+                        let t275 = 0.5 * t274;
+                        let t276 = t273 + t275;
+                        t276
+                    } else {
+                        1.0
+                    };
+                    t277
+                };
+                t278
+            };
+            t279
+        };
+        let t281 = t257 + t51;
+        let t282 = 1.0 / t281;
+        let t283 = t93 * t282;
+        let t284 = 1.0 + t283;
+        let t285 = 1.0 / t284;
+        let t286: f64 = if c9 { 1.0 } else { t285 };
+        let t287 = params.k * t286;
+        let t288 = t257 * t287;
+        let t289 = t288 * t97;
+        let t290 = t280 + t289;
+        let t291 = t258 * t51;
+        let t292 = t97 * t291;
+        let t293 = t290 + t292;
+        let t294 = params.g - t293;
+        let t295 = p_star[2][1] + t294;
+        let t296 = t1 * t295;
+        let t297 = t296 - t194;
+        let t298 = t295 * t295;
+        let t299 = t195 + t298;
+        let t300 = libm::sqrt(t299);
+        let t301 = 1.0 / t300;
+        let t302 = t193 * t301;
+        let t303 = t295 * t301;
+        let t304 = t0 * t297;
+        let t305 = p_star[2][0] + t304;
+        let t306 = t4 * t305;
+        let t307 = t5 * t305;
+        let t308 = t4 * t306;
+        let t309 = -2.0 * t308;
+        let t310 = t309 - t307;
+        let t311 = 4.0 * t310;
+        let t312 = -28.0 * t305;
+        let t313 = -24.0 * t306;
+        let (t350, t351): (f64, f64) = if c0 {
+            let t314 = -36.0 * t306;
+            let t315 = t311 + t314;
+            let t316 = t315 + t312;
+            let t317 = 0.041666666666666664 * t316;
+            let t318 = -36.0 * t305;
+            let t319 = t313 + t318;
+            let t320 = 0.041666666666666664 * t319;
+            (t317, t320)
+        } else {
+            let (t348, t349): (f64, f64) = if c1 {
+                let t321 = t9 * t305;
+                let t322 = t10 * t321;
+                let t323 = 0.16666666666666666 * t322;
+                let t324 = t10 * t305;
+                let t325 = t9 * t321;
+                let t326 = -2.0 * t325;
+                let t327 = t326 - t324;
+                let t328 = -0.16666666666666666 * t327;
+                (t323, t328)
+            } else {
+                let (t346, t347): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t344, t345): (f64, f64) = if c3 {
+                        let t329 = t11 * t305;
+                        let t330 = t12 * t329;
+                        let t331 = -0.16666666666666666 * t330;
+                        let t332 = t12 * t305;
+                        let t333 = t11 * t329;
+                        let t334 = -2.0 * t333;
+                        let t335 = t334 - t332;
+                        let t336 = 0.16666666666666666 * t335;
+                        (t331, t336)
+                    } else {
+                        let t337 = 36.0 * t306;
+                        let t338 = t311 + t337;
+                        let t339 = t312 + t338;
+                        let t340 = 0.041666666666666664 * t339;
+                        let t341 = 36.0 * t305;
+                        let t342 = t313 + t341;
+                        let t343 = 0.041666666666666664 * t342;
+                        (t340, t343)
+                    };
+                    (t344, t345)
+                };
+                (t346, t347)
+            };
+            (t348, t349)
+        };
+        let t374: f64 = if c10 {
             0.0
         } else {
-            let t248: f64 = if c1 {
-                let t249 = t5 * t237;
-                let t250 = -2.0 * t249;
-                let t251 = t241 + t250;
-                let t252 = -t251;
-                t252
+            let t352 = t350 - t305;
+            let t353 = t158 + t352;
+            let t373: f64 = if c11 {
+                let t354 = t161 * t353;
+                let t355 = t162 * t353;
+                let t356 = t161 * t354;
+                let t357 = -2.0 * t356;
+                let t358 = t357 - t355;
+                let t359 = t162 * t354;
+                let t360 = -2.0 * t359;
+                let t361 = t358 + t360;
+                let t362 = -t361;
+                t362
             } else {
-                let t253: f64 = if c2 {
-                    t64
+                let t372: f64 = if c12 {
+                    t353
                 } else {
-                    let t254: f64 = if c3 {
-                        let t255 = t8 * t242;
-                        let t256 = 2.0 * t255;
-                        let t257 = t246 + t256;
-                        t257
+                    let t371: f64 = if c13 {
+                        let t363 = t163 * t353;
+                        let t364 = t164 * t353;
+                        let t365 = t163 * t363;
+                        let t366 = 2.0 * t365;
+                        let t367 = t364 + t366;
+                        let t368 = t164 * t363;
+                        let t369 = 2.0 * t368;
+                        let t370 = t367 + t369;
+                        t370
                     } else {
                         0.0
                     };
-                    t254
+                    t371
                 };
-                t253
+                t372
             };
-            t248
+            t373
         };
-        let t258: f64 = if c0 {
+        let t384: f64 = if c4 {
             0.0
         } else {
-            let t259: f64 = if c1 {
-                let t260 = 6.0 * t237;
-                let t261 = -2.0 * t241;
-                let t262 = t260 + t261;
-                let t263 = -t262;
-                t263
-            } else {
-                let t264: f64 = if c2 {
-                    0.0
-                } else {
-                    let t265: f64 = if c3 {
-                        let t266 = 6.0 * t242;
-                        let t267 = 2.0 * t246;
-                        let t268 = t266 + t267;
-                        t268
-                    } else {
-                        0.0
-                    };
-                    t265
-                };
-                t264
-            };
-            t259
+            let t375 = t181 * t181;
+            let t376 = t184 * t184;
+            let t377 = t158 - t305;
+            let t378 = t375 * t377;
+            let t379 = t181 * t350;
+            let t380 = t46 * t378;
+            let t381 = t379 - t380;
+            let t382 = t376 * t381;
+            let t383 = -t382;
+            t383
         };
-        let t269 = t136 * t247;
-        let t270 = t138 * t138;
-        let t271 = t64 * t258;
-        let t272 = t0 * t229;
-        let t273 = p_star[2][0] + t272;
-        let t274 = t64 * t273;
-        let t275 = t65 * t273;
-        let t276 = t64 * t274;
-        let t277 = -2.0 * t276;
-        let t278 = t277 - t275;
-        let t279 = 4.0 * t278;
-        let t280 = -28.0 * t273;
-        let t281 = t69 * t273;
-        let t282 = t71 * t273;
-        let t283: f64 = if c8 {
-            let t284 = -36.0 * t274;
-            let t285 = t279 + t284;
-            let t286 = t285 + t280;
-            let t287 = 0.041666666666666664 * t286;
-            t287
-        } else {
-            let t288: f64 = if c9 {
-                let t289 = t70 * t281;
-                let t290 = 0.16666666666666666 * t289;
-                t290
-            } else {
-                let t291: f64 = if c10 {
-                    0.0
-                } else {
-                    let t292: f64 = if c11 {
-                        let t293 = t72 * t282;
-                        let t294 = -0.16666666666666666 * t293;
-                        t294
-                    } else {
-                        let t295 = 36.0 * t274;
-                        let t296 = t279 + t295;
-                        let t297 = t280 + t296;
-                        let t298 = 0.041666666666666664 * t297;
-                        t298
-                    };
-                    t292
-                };
-                t291
-            };
-            t288
-        };
-        let t299 = -24.0 * t274;
-        let t300: f64 = if c8 {
-            let t301 = -36.0 * t273;
-            let t302 = t299 + t301;
-            let t303 = 0.041666666666666664 * t302;
-            t303
-        } else {
-            let t304: f64 = if c9 {
-                let t305 = t70 * t273;
-                let t306 = t69 * t281;
-                let t307 = -2.0 * t306;
-                let t308 = t307 - t305;
-                let t309 = -0.16666666666666666 * t308;
-                t309
-            } else {
-                let t310: f64 = if c10 {
-                    0.0
-                } else {
-                    let t311: f64 = if c11 {
-                        let t312 = t72 * t273;
-                        let t313 = t71 * t282;
-                        let t314 = -2.0 * t313;
-                        let t315 = t314 - t312;
-                        let t316 = 0.16666666666666666 * t315;
-                        t316
-                    } else {
-                        let t317 = 36.0 * t273;
-                        let t318 = t299 + t317;
-                        let t319 = 0.041666666666666664 * t318;
-                        t319
-                    };
-                    t311
-                };
-                t310
-            };
-            t304
-        };
-        let t320: f64 = if c12 {
-            0.0
-        } else {
-            let t321 = t283 - t273;
-            let t322 = t247 + t321;
-            let t323: f64 = if c13 {
-                let t324 = t111 * t322;
-                let t325 = t112 * t322;
-                let t326 = t111 * t324;
-                let t327 = -2.0 * t326;
-                let t328 = t327 - t325;
-                let t329 = t112 * t324;
-                let t330 = -2.0 * t329;
-                let t331 = t328 + t330;
-                let t332 = -t331;
-                t332
-            } else {
-                let t333: f64 = if c14 {
-                    t322
-                } else {
-                    let t334: f64 = if c15 {
-                        let t335 = t113 * t322;
-                        let t336 = t114 * t322;
-                        let t337 = t113 * t335;
-                        let t338 = 2.0 * t337;
-                        let t339 = t336 + t338;
-                        let t340 = t114 * t335;
-                        let t341 = 2.0 * t340;
-                        let t342 = t339 + t341;
-                        t342
-                    } else {
-                        0.0
-                    };
-                    t334
-                };
-                t333
-            };
-            t323
-        };
-        let t343: f64 = if c16 {
-            0.0
-        } else {
-            let t344 = t131 * t131;
-            let t345 = t134 * t134;
-            let t346 = t247 - t273;
-            let t347 = t344 * t346;
-            let t348 = t131 * t283;
-            let t349 = t73 * t347;
-            let t350 = t348 - t349;
-            let t351 = t345 * t350;
-            let t352 = -t351;
-            t352
-        };
-        let t353 = params.k * t343;
-        let t354 = t10 * t353;
-        let t355 = t269 + t354;
-        let t356 = t270 * t300;
-        let t357 = t138 * t355;
-        let t358 = t137 * t356;
-        let t359 = t357 - t358;
-        let t360 = t320 + t359;
-        let t361 = t23 * t273;
-        let t362 = t271 - t361;
-        let t363 = t141 * t356;
-        let t364 = t138 * t362;
-        let t365 = t364 - t363;
-        let t366 = t360 + t365;
-        let t367 = p_star[3][0] - t366;
-        let t368 = t34 * t145;
-        let t369 = t35 * t145;
-        let t370 = t34 * t368;
-        let t371 = -2.0 * t370;
-        let t372 = t371 - t369;
-        let t373 = t37 * t145;
-        let t374 = t38 * t145;
-        let t375 = t37 * t373;
-        let t376 = 2.0 * t375;
-        let t377 = t374 + t376;
-        let t378: f64 = if c4 {
-            0.0
-        } else {
-            let t379: f64 = if c5 {
-                let t380 = t35 * t368;
-                let t381 = -2.0 * t380;
-                let t382 = t372 + t381;
-                let t383 = -t382;
-                t383
-            } else {
-                let t384: f64 = if c6 {
-                    t145
-                } else {
-                    let t385: f64 = if c7 {
-                        let t386 = t38 * t373;
-                        let t387 = 2.0 * t386;
-                        let t388 = t377 + t387;
-                        t388
-                    } else {
-                        0.0
-                    };
-                    t385
-                };
-                t384
-            };
-            t379
-        };
-        let t389: f64 = if c4 {
-            0.0
-        } else {
-            let t390: f64 = if c5 {
-                let t391 = 6.0 * t368;
-                let t392 = -2.0 * t372;
-                let t393 = t391 + t392;
-                let t394 = -t393;
-                t394
-            } else {
-                let t395: f64 = if c6 {
-                    0.0
-                } else {
-                    let t396: f64 = if c7 {
-                        let t397 = 6.0 * t373;
-                        let t398 = 2.0 * t377;
-                        let t399 = t397 + t398;
-                        t399
-                    } else {
-                        0.0
-                    };
-                    t396
-                };
-                t395
-            };
-            t390
-        };
-        let t400 = t217 * t378;
-        let t401 = t219 * t219;
-        let t402 = t145 * t389;
-        let t403 = t1 * t229;
+        let t385 = params.k * t384;
+        let t386 = t156 * t385;
+        let t387 = t196 + t386;
+        let t388 = t197 * t351;
+        let t389 = t50 * t387;
+        let t390 = t187 * t388;
+        let t391 = t389 - t390;
+        let t392 = t374 + t391;
+        let t393 = t157 * t305;
+        let t394 = t198 - t393;
+        let t395 = t190 * t388;
+        let t396 = t50 * t394;
+        let t397 = t396 - t395;
+        let t398 = t392 + t397;
+        let t399 = p_star[3][0] - t398;
+        let t400 = t287 * t259;
+        let t401 = t97 * t97;
+        let t402 = t51 * t260;
+        let t403 = t1 * t297;
         let t404 = t403 - params.g;
         let t405 = t404 - p_star[2][1];
-        let t406 = t145 * t405;
-        let t407 = t146 * t405;
-        let t408 = t145 * t406;
+        let t406 = t51 * t405;
+        let t407 = t52 * t405;
+        let t408 = t51 * t406;
         let t409 = 2.0 * t408;
         let t410 = t407 + t409;
         let t411 = 4.0 * t410;
         let t412 = 28.0 * t405;
-        let t413 = t150 * t405;
-        let t414 = t152 * t405;
-        let t415: f64 = if c17 {
-            let t416 = 36.0 * t406;
-            let t417 = t411 + t416;
-            let t418 = t417 + t412;
-            let t419 = 0.041666666666666664 * t418;
-            t419
+        let t413 = 24.0 * t406;
+        let (t450, t451): (f64, f64) = if c5 {
+            let t414 = 36.0 * t406;
+            let t415 = t411 + t414;
+            let t416 = t415 + t412;
+            let t417 = 0.041666666666666664 * t416;
+            let t418 = 36.0 * t405;
+            let t419 = t413 + t418;
+            let t420 = 0.041666666666666664 * t419;
+            (t417, t420)
         } else {
-            let t420: f64 = if c18 {
-                let t421 = t151 * t413;
-                let t422 = -0.16666666666666666 * t421;
-                t422
+            let (t448, t449): (f64, f64) = if c6 {
+                let t421 = t56 * t405;
+                let t422 = t57 * t421;
+                let t423 = -0.16666666666666666 * t422;
+                let t424 = t57 * t405;
+                let t425 = t56 * t421;
+                let t426 = 2.0 * t425;
+                let t427 = t424 + t426;
+                let t428 = -0.16666666666666666 * t427;
+                (t423, t428)
             } else {
-                let t423: f64 = if c19 {
-                    0.0
+                let (t446, t447): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t424: f64 = if c20 {
-                        let t425 = t153 * t414;
-                        let t426 = 0.16666666666666666 * t425;
-                        t426
+                    let (t444, t445): (f64, f64) = if c8 {
+                        let t429 = t58 * t405;
+                        let t430 = t59 * t429;
+                        let t431 = 0.16666666666666666 * t430;
+                        let t432 = t59 * t405;
+                        let t433 = t58 * t429;
+                        let t434 = 2.0 * t433;
+                        let t435 = t432 + t434;
+                        let t436 = 0.16666666666666666 * t435;
+                        (t431, t436)
                     } else {
-                        let t427 = -36.0 * t406;
-                        let t428 = t411 + t427;
-                        let t429 = t412 + t428;
-                        let t430 = 0.041666666666666664 * t429;
-                        t430
+                        let t437 = -36.0 * t406;
+                        let t438 = t411 + t437;
+                        let t439 = t412 + t438;
+                        let t440 = 0.041666666666666664 * t439;
+                        let t441 = -36.0 * t405;
+                        let t442 = t413 + t441;
+                        let t443 = 0.041666666666666664 * t442;
+                        (t440, t443)
                     };
-                    t424
+                    (t444, t445)
                 };
-                t423
+                (t446, t447)
             };
-            t420
+            (t448, t449)
         };
-        let t431 = 24.0 * t406;
-        let t432: f64 = if c17 {
-            let t433 = 36.0 * t405;
-            let t434 = t431 + t433;
-            let t435 = 0.041666666666666664 * t434;
-            t435
-        } else {
-            let t436: f64 = if c18 {
-                let t437 = t151 * t405;
-                let t438 = t150 * t413;
-                let t439 = 2.0 * t438;
-                let t440 = t437 + t439;
-                let t441 = -0.16666666666666666 * t440;
-                t441
-            } else {
-                let t442: f64 = if c19 {
-                    0.0
-                } else {
-                    let t443: f64 = if c20 {
-                        let t444 = t153 * t405;
-                        let t445 = t152 * t414;
-                        let t446 = 2.0 * t445;
-                        let t447 = t444 + t446;
-                        let t448 = 0.16666666666666666 * t447;
-                        t448
-                    } else {
-                        let t449 = -36.0 * t405;
-                        let t450 = t431 + t449;
-                        let t451 = 0.041666666666666664 * t450;
-                        t451
-                    };
-                    t443
-                };
-                t442
-            };
-            t436
-        };
-        let t452: f64 = if c21 {
+        let t474: f64 = if c14 {
             0.0
         } else {
-            let t453 = t405 + t415;
-            let t454 = t378 + t453;
-            let t455: f64 = if c22 {
-                let t456 = t192 * t454;
-                let t457 = t193 * t454;
-                let t458 = t192 * t456;
-                let t459 = -2.0 * t458;
-                let t460 = t459 - t457;
-                let t461 = t193 * t456;
-                let t462 = -2.0 * t461;
-                let t463 = t460 + t462;
-                let t464 = -t463;
-                t464
+            let t452 = t405 + t450;
+            let t453 = t259 + t452;
+            let t473: f64 = if c15 {
+                let t454 = t262 * t453;
+                let t455 = t263 * t453;
+                let t456 = t262 * t454;
+                let t457 = -2.0 * t456;
+                let t458 = t457 - t455;
+                let t459 = t263 * t454;
+                let t460 = -2.0 * t459;
+                let t461 = t458 + t460;
+                let t462 = -t461;
+                t462
             } else {
-                let t465: f64 = if c23 {
-                    t454
+                let t472: f64 = if c16 {
+                    t453
                 } else {
-                    let t466: f64 = if c24 {
-                        let t467 = t194 * t454;
-                        let t468 = t195 * t454;
-                        let t469 = t194 * t467;
-                        let t470 = 2.0 * t469;
-                        let t471 = t468 + t470;
-                        let t472 = t195 * t467;
-                        let t473 = 2.0 * t472;
-                        let t474 = t471 + t473;
-                        t474
+                    let t471: f64 = if c17 {
+                        let t463 = t264 * t453;
+                        let t464 = t265 * t453;
+                        let t465 = t264 * t463;
+                        let t466 = 2.0 * t465;
+                        let t467 = t464 + t466;
+                        let t468 = t265 * t463;
+                        let t469 = 2.0 * t468;
+                        let t470 = t467 + t469;
+                        t470
                     } else {
                         0.0
                     };
-                    t466
+                    t471
                 };
-                t465
+                t472
             };
-            t455
+            t473
         };
-        let t475: f64 = if c25 {
+        let t484: f64 = if c9 {
             0.0
         } else {
-            let t476 = t212 * t212;
-            let t477 = t215 * t215;
-            let t478 = t378 + t405;
-            let t479 = t476 * t478;
-            let t480 = t212 * t415;
-            let t481 = t154 * t479;
-            let t482 = t480 - t481;
-            let t483 = t477 * t482;
-            let t484 = -t483;
-            t484
+            let t475 = t282 * t282;
+            let t476 = t285 * t285;
+            let t477 = t259 + t405;
+            let t478 = t475 * t477;
+            let t479 = t282 * t450;
+            let t480 = t93 * t478;
+            let t481 = t479 - t480;
+            let t482 = t476 * t481;
+            let t483 = -t482;
+            t483
         };
-        let t485 = params.k * t475;
-        let t486 = t40 * t485;
+        let t485 = params.k * t484;
+        let t486 = t257 * t485;
         let t487 = t400 + t486;
-        let t488 = t401 * t432;
-        let t489 = t219 * t487;
-        let t490 = t218 * t488;
+        let t488 = t401 * t451;
+        let t489 = t97 * t487;
+        let t490 = t288 * t488;
         let t491 = t489 - t490;
-        let t492 = t452 + t491;
-        let t493 = t53 * t405;
+        let t492 = t474 + t491;
+        let t493 = t258 * t405;
         let t494 = t402 + t493;
-        let t495 = t222 * t488;
-        let t496 = t219 * t494;
+        let t495 = t291 * t488;
+        let t496 = t97 * t494;
         let t497 = t496 - t495;
         let t498 = t492 + t497;
         let t499 = p_star[3][1] - t498;
-        let t500 = t234 * t234;
-        let t501 = t144 * t367;
-        let t502 = t226 * t499;
+        let t500 = t301 * t301;
+        let t501 = t193 * t399;
+        let t502 = t295 * t499;
         let t503 = t501 + t502;
-        let t504 = t234 * t503;
+        let t504 = t301 * t503;
         let t505 = t500 * t504;
-        let t506 = t234 * t367;
-        let t507 = t144 * t505;
+        let t506 = t301 * t399;
+        let t507 = t193 * t505;
         let t508 = t506 - t507;
-        let t509 = t234 * t499;
-        let t510 = t226 * t505;
+        let t509 = t301 * t499;
+        let t510 = t295 * t505;
         let t511 = t509 - t510;
-        let t512 = t1 * t235;
-        let t513 = t0 * t236;
+        let t512 = t1 * t302;
+        let t513 = t0 * t303;
         let t514 = t512 + t513;
         let t515 = params.k_r * t514;
-        let t516 = t235 * t511;
-        let t517 = t236 * t508;
+        let t516 = t302 * t511;
+        let t517 = t303 * t508;
         let t518 = t517 - t516;
         let t519 = t515 + t518;
-        let t520 = t233 / params.w;
-        let t521 = t109 * t110;
-        let t522 = t190 * t191;
+        let t520 = t300 / params.w;
+        let t521 = t49 * t160;
+        let t522 = t96 * t261;
         let t523 = t1 * t521;
         let t524 = t0 * t522;
         let t525 = t523 + t524;
         let t526 = t520 * t525;
         let t527 = t526 - t519;
         Command {
-            thrust: t229,
+            thrust: t297,
             omega: t527,
         }
     }
@@ -3742,886 +3030,678 @@ pub mod bounded_thesis {
         let t1 = libm::cosf(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
-        let c0: bool = t2 < -1.5;
-        let c1: bool = t2 < -0.5;
-        let t4 = -1.5 - t2;
+        let t4 = state.v[0] - p_star[1][0];
+        let c0: bool = t4 < -2.0;
         let t5 = t4 * t4;
         let t6 = t4 * t5;
-        let c2: bool = t2 <= 0.5;
-        let c3: bool = t2 <= 1.5;
-        let t7 = t2 + -1.5;
-        let t8 = t7 * t7;
-        let t9 = t7 * t8;
-        let t10: f32 = if c0 {
-            -1.0
+        let t7 = 4.0 * t6;
+        let t8 = 28.0 * t4;
+        let c1: bool = t4 < -1.0;
+        let t9 = 1.0 + t4;
+        let t10 = t9 * t9;
+        let c2: bool = t4 <= 1.0;
+        let c3: bool = t4 <= 2.0;
+        let t11 = -1.0 + t4;
+        let t12 = t11 * t11;
+        let t13 = 12.0 * t5;
+        let (t46, t47): (f32, f32) = if c0 {
+            let t14 = 18.0 * t5;
+            let t15 = t7 + t14;
+            let t16 = t15 + t8;
+            let t17 = 15.0 + t16;
+            let t18 = 0.041666668 * t17;
+            let t19 = 36.0 * t4;
+            let t20 = t13 + t19;
+            let t21 = 28.0 + t20;
+            let t22 = 0.041666668 * t21;
+            (t18, t22)
         } else {
-            let t11: f32 = if c1 {
-                let t12 = 1.0 + t6;
-                let t13 = t5 * t5;
-                let t14 = 0.5 * t13;
-                let t15 = t12 + t14;
-                let t16 = -t15;
-                t16
+            let (t44, t45): (f32, f32) = if c1 {
+                let t23 = t10 * t10;
+                let t24 = -0.041666668 * t23;
+                let t25 = t9 * t10;
+                let t26 = -0.16666667 * t25;
+                (t24, t26)
             } else {
-                let t17: f32 = if c2 {
-                    t2
+                let (t42, t43): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t18: f32 = if c3 {
-                        let t19 = 1.0 + t9;
-                        let t20 = t8 * t8;
-                        let t21 = 0.5 * t20;
-                        let t22 = t19 + t21;
-                        t22
+                    let (t40, t41): (f32, f32) = if c3 {
+                        let t27 = t12 * t12;
+                        let t28 = 0.041666668 * t27;
+                        let t29 = t11 * t12;
+                        let t30 = 0.16666667 * t29;
+                        (t28, t30)
                     } else {
-                        1.0
+                        let t31 = -18.0 * t5;
+                        let t32 = t7 + t31;
+                        let t33 = t8 + t32;
+                        let t34 = -15.0 + t33;
+                        let t35 = 0.041666668 * t34;
+                        let t36 = -36.0 * t4;
+                        let t37 = t13 + t36;
+                        let t38 = 28.0 + t37;
+                        let t39 = 0.041666668 * t38;
+                        (t35, t39)
                     };
-                    t18
+                    (t40, t41)
                 };
-                t17
+                (t42, t43)
             };
-            t11
+            (t44, t45)
         };
-        let t23: f32 = if c0 {
-            0.0
+        let t48 = t4 + t46;
+        let t49 = 1.0 + t47;
+        let c4: bool = (t4 >= -1.0) && (c2);
+        let t50 = 1.0 / t49;
+        let t51 = state.v[1] - p_star[1][1];
+        let c5: bool = t51 < -2.0;
+        let t52 = t51 * t51;
+        let t53 = t51 * t52;
+        let t54 = 4.0 * t53;
+        let t55 = 28.0 * t51;
+        let c6: bool = t51 < -1.0;
+        let t56 = 1.0 + t51;
+        let t57 = t56 * t56;
+        let c7: bool = t51 <= 1.0;
+        let c8: bool = t51 <= 2.0;
+        let t58 = -1.0 + t51;
+        let t59 = t58 * t58;
+        let t60 = 12.0 * t52;
+        let (t93, t94): (f32, f32) = if c5 {
+            let t61 = 18.0 * t52;
+            let t62 = t54 + t61;
+            let t63 = t62 + t55;
+            let t64 = 15.0 + t63;
+            let t65 = 0.041666668 * t64;
+            let t66 = 36.0 * t51;
+            let t67 = t60 + t66;
+            let t68 = 28.0 + t67;
+            let t69 = 0.041666668 * t68;
+            (t65, t69)
         } else {
-            let t24: f32 = if c1 {
-                let t25 = -3.0 * t5;
-                let t26 = -2.0 * t6;
-                let t27 = t25 + t26;
-                let t28 = -t27;
-                t28
+            let (t91, t92): (f32, f32) = if c6 {
+                let t70 = t57 * t57;
+                let t71 = -0.041666668 * t70;
+                let t72 = t56 * t57;
+                let t73 = -0.16666667 * t72;
+                (t71, t73)
             } else {
-                let t29: f32 = if c2 {
-                    1.0
+                let (t89, t90): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t30: f32 = if c3 {
-                        let t31 = 3.0 * t8;
-                        let t32 = 2.0 * t9;
-                        let t33 = t31 + t32;
-                        t33
+                    let (t87, t88): (f32, f32) = if c8 {
+                        let t74 = t59 * t59;
+                        let t75 = 0.041666668 * t74;
+                        let t76 = t58 * t59;
+                        let t77 = 0.16666667 * t76;
+                        (t75, t77)
                     } else {
-                        0.0
+                        let t78 = -18.0 * t52;
+                        let t79 = t54 + t78;
+                        let t80 = t55 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666668 * t81;
+                        let t83 = -36.0 * t51;
+                        let t84 = t60 + t83;
+                        let t85 = 28.0 + t84;
+                        let t86 = 0.041666668 * t85;
+                        (t82, t86)
                     };
-                    t30
+                    (t87, t88)
                 };
-                t29
+                (t89, t90)
             };
-            t24
+            (t91, t92)
         };
-        let c4: bool = t3 < -1.5;
-        let c5: bool = t3 < -0.5;
-        let t34 = -1.5 - t3;
-        let t35 = t34 * t34;
-        let t36 = t34 * t35;
-        let c6: bool = t3 <= 0.5;
-        let c7: bool = t3 <= 1.5;
-        let t37 = t3 + -1.5;
-        let t38 = t37 * t37;
-        let t39 = t37 * t38;
-        let t40: f32 = if c4 {
-            -1.0
+        let t95 = t51 + t93;
+        let t96 = 1.0 + t94;
+        let c9: bool = (t51 >= -1.0) && (c7);
+        let t97 = 1.0 / t96;
+        let (t156, t157, t158, t159): (f32, f32, f32, f32) = if t2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t41: f32 = if c5 {
-                let t42 = 1.0 + t36;
-                let t43 = t35 * t35;
-                let t44 = 0.5 * t43;
-                let t45 = t42 + t44;
-                let t46 = -t45;
-                t46
-            } else {
-                let t47: f32 = if c6 {
-                    t3
-                } else {
-                    let t48: f32 = if c7 {
-                        let t49 = 1.0 + t39;
-                        let t50 = t38 * t38;
-                        let t51 = 0.5 * t50;
-                        let t52 = t49 + t51;
-                        t52
-                    } else {
-                        1.0
-                    };
-                    t48
-                };
-                t47
-            };
-            t41
-        };
-        let t53: f32 = if c4 {
-            0.0
-        } else {
-            let t54: f32 = if c5 {
-                let t55 = -3.0 * t35;
-                let t56 = -2.0 * t36;
-                let t57 = t55 + t56;
-                let t58 = -t57;
-                t58
-            } else {
-                let t59: f32 = if c6 {
-                    1.0
-                } else {
-                    let t60: f32 = if c7 {
-                        let t61 = 3.0 * t38;
-                        let t62 = 2.0 * t39;
-                        let t63 = t61 + t62;
-                        t63
-                    } else {
-                        0.0
-                    };
-                    t60
-                };
-                t59
-            };
-            t54
-        };
-        let t64 = state.v[0] - p_star[1][0];
-        let c8: bool = t64 < -2.0;
-        let t65 = t64 * t64;
-        let t66 = t64 * t65;
-        let t67 = 4.0 * t66;
-        let t68 = 28.0 * t64;
-        let c9: bool = t64 < -1.0;
-        let t69 = 1.0 + t64;
-        let t70 = t69 * t69;
-        let c10: bool = t64 <= 1.0;
-        let c11: bool = t64 <= 2.0;
-        let t71 = -1.0 + t64;
-        let t72 = t71 * t71;
-        let t73: f32 = if c8 {
-            let t74 = 18.0 * t65;
-            let t75 = t67 + t74;
-            let t76 = t75 + t68;
-            let t77 = 15.0 + t76;
-            let t78 = 0.041666668 * t77;
-            t78
-        } else {
-            let t79: f32 = if c9 {
-                let t80 = t70 * t70;
-                let t81 = -0.041666668 * t80;
-                t81
-            } else {
-                let t82: f32 = if c10 {
-                    0.0
-                } else {
-                    let t83: f32 = if c11 {
-                        let t84 = t72 * t72;
-                        let t85 = 0.041666668 * t84;
-                        t85
-                    } else {
-                        let t86 = -18.0 * t65;
-                        let t87 = t67 + t86;
-                        let t88 = t68 + t87;
-                        let t89 = -15.0 + t88;
-                        let t90 = 0.041666668 * t89;
-                        t90
-                    };
-                    t83
-                };
-                t82
-            };
-            t79
-        };
-        let t91 = t64 + t73;
-        let t92 = 12.0 * t65;
-        let t93: f32 = if c8 {
-            let t94 = 36.0 * t64;
-            let t95 = t92 + t94;
-            let t96 = 28.0 + t95;
-            let t97 = 0.041666668 * t96;
-            t97
-        } else {
-            let t98: f32 = if c9 {
-                let t99 = t69 * t70;
-                let t100 = -0.16666667 * t99;
-                t100
-            } else {
-                let t101: f32 = if c10 {
-                    0.0
-                } else {
-                    let t102: f32 = if c11 {
-                        let t103 = t71 * t72;
-                        let t104 = 0.16666667 * t103;
-                        t104
-                    } else {
-                        let t105 = -36.0 * t64;
-                        let t106 = t92 + t105;
-                        let t107 = 28.0 + t106;
-                        let t108 = 0.041666668 * t107;
-                        t108
-                    };
-                    t102
-                };
-                t101
-            };
-            t98
-        };
-        let t109 = 1.0 + t93;
-        let t110 = t10 + t91;
-        let c12: bool = t110 < -1.5;
-        let c13: bool = t110 < -0.5;
-        let t111 = -1.5 - t110;
-        let t112 = t111 * t111;
-        let c14: bool = t110 <= 0.5;
-        let c15: bool = t110 <= 1.5;
-        let t113 = -1.5 + t110;
-        let t114 = t113 * t113;
-        let t115: f32 = if c12 {
-            -1.0
-        } else {
-            let t116: f32 = if c13 {
-                let t117 = t111 * t112;
-                let t118 = 1.0 + t117;
-                let t119 = t112 * t112;
-                let t120 = 0.5 * t119;
-                let t121 = t118 + t120;
+            let (t152, t153, t154, t155): (f32, f32, f32, f32) = if t2 < -0.5 {
+                let t98 = -1.5 - t2;
+                let t99 = t98 * t98;
+                let t100 = t98 * t99;
+                let t101 = 1.0 + t100;
+                let t102 = t99 * t99;
+                let t103 = 0.5 * t102;
+                let t104 = t101 + t103;
+                let t105 = -t104;
+                let t106 = -3.0 * t99;
+                let t107 = -2.0 * t100;
+                let t108 = t106 + t107;
+                let t109 = -t108;
+                let t110 = t98 * t4;
+                let t111 = t99 * t4;
+                let t112 = t98 * t110;
+                let t113 = -2.0 * t112;
+                let t114 = t113 - t111;
+                let t115 = t99 * t110;
+                let t116 = -2.0 * t115;
+                let t117 = t114 + t116;
+                let t118 = -t117;
+                let t119 = 6.0 * t110;
+                let t120 = -2.0 * t114;
+                let t121 = t119 + t120;
                 let t122 = -t121;
-                t122
+                (t105, t109, t118, t122)
             } else {
-                let t123: f32 = if c14 {
-                    t110
+                let (t148, t149, t150, t151): (f32, f32, f32, f32) = if t2 <= 0.5 {
+                    (t2, 1.0, t4, 0.0)
                 } else {
-                    let t124: f32 = if c15 {
-                        let t125 = t113 * t114;
+                    let (t144, t145, t146, t147): (f32, f32, f32, f32) = if t2 <= 1.5 {
+                        let t123 = t2 + -1.5;
+                        let t124 = t123 * t123;
+                        let t125 = t123 * t124;
                         let t126 = 1.0 + t125;
-                        let t127 = t114 * t114;
+                        let t127 = t124 * t124;
                         let t128 = 0.5 * t127;
                         let t129 = t126 + t128;
-                        t129
+                        let t130 = 3.0 * t124;
+                        let t131 = 2.0 * t125;
+                        let t132 = t130 + t131;
+                        let t133 = t123 * t4;
+                        let t134 = t124 * t4;
+                        let t135 = t123 * t133;
+                        let t136 = 2.0 * t135;
+                        let t137 = t134 + t136;
+                        let t138 = t124 * t133;
+                        let t139 = 2.0 * t138;
+                        let t140 = t137 + t139;
+                        let t141 = 6.0 * t133;
+                        let t142 = 2.0 * t137;
+                        let t143 = t141 + t142;
+                        (t129, t132, t140, t143)
                     } else {
-                        1.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t124
+                    (t144, t145, t146, t147)
                 };
-                t123
+                (t148, t149, t150, t151)
             };
-            t116
+            (t152, t153, t154, t155)
         };
-        let c16: bool = (t64 >= -1.0) && (c10);
-        let t130 = t10 + t64;
-        let t131 = 1.0 / t130;
-        let t132 = t73 * t131;
-        let t133 = 1.0 + t132;
-        let t134 = 1.0 / t133;
-        let t135: f32 = if c16 { 1.0 } else { t134 };
-        let t136 = params.k * t135;
-        let t137 = t10 * t136;
-        let t138 = 1.0 / t109;
-        let t139 = t137 * t138;
-        let t140 = t115 + t139;
-        let t141 = t23 * t64;
-        let t142 = t138 * t141;
-        let t143 = t140 + t142;
-        let t144 = p_star[2][0] - t143;
-        let t145 = state.v[1] - p_star[1][1];
-        let c17: bool = t145 < -2.0;
-        let t146 = t145 * t145;
-        let t147 = t145 * t146;
-        let t148 = 4.0 * t147;
-        let t149 = 28.0 * t145;
-        let c18: bool = t145 < -1.0;
-        let t150 = 1.0 + t145;
-        let t151 = t150 * t150;
-        let c19: bool = t145 <= 1.0;
-        let c20: bool = t145 <= 2.0;
-        let t152 = -1.0 + t145;
-        let t153 = t152 * t152;
-        let t154: f32 = if c17 {
-            let t155 = 18.0 * t146;
-            let t156 = t148 + t155;
-            let t157 = t156 + t149;
-            let t158 = 15.0 + t157;
-            let t159 = 0.041666668 * t158;
-            t159
-        } else {
-            let t160: f32 = if c18 {
-                let t161 = t151 * t151;
-                let t162 = -0.041666668 * t161;
-                t162
-            } else {
-                let t163: f32 = if c19 {
-                    0.0
-                } else {
-                    let t164: f32 = if c20 {
-                        let t165 = t153 * t153;
-                        let t166 = 0.041666668 * t165;
-                        t166
-                    } else {
-                        let t167 = -18.0 * t146;
-                        let t168 = t148 + t167;
-                        let t169 = t149 + t168;
-                        let t170 = -15.0 + t169;
-                        let t171 = 0.041666668 * t170;
-                        t171
-                    };
-                    t164
-                };
-                t163
-            };
-            t160
-        };
-        let t172 = t145 + t154;
-        let t173 = 12.0 * t146;
-        let t174: f32 = if c17 {
-            let t175 = 36.0 * t145;
-            let t176 = t173 + t175;
-            let t177 = 28.0 + t176;
-            let t178 = 0.041666668 * t177;
-            t178
-        } else {
-            let t179: f32 = if c18 {
-                let t180 = t150 * t151;
-                let t181 = -0.16666667 * t180;
-                t181
-            } else {
-                let t182: f32 = if c19 {
-                    0.0
-                } else {
-                    let t183: f32 = if c20 {
-                        let t184 = t152 * t153;
-                        let t185 = 0.16666667 * t184;
-                        t185
-                    } else {
-                        let t186 = -36.0 * t145;
-                        let t187 = t173 + t186;
-                        let t188 = 28.0 + t187;
-                        let t189 = 0.041666668 * t188;
-                        t189
-                    };
-                    t183
-                };
-                t182
-            };
-            t179
-        };
-        let t190 = 1.0 + t174;
-        let t191 = t40 + t172;
-        let c21: bool = t191 < -1.5;
-        let c22: bool = t191 < -0.5;
-        let t192 = -1.5 - t191;
-        let t193 = t192 * t192;
-        let c23: bool = t191 <= 0.5;
-        let c24: bool = t191 <= 1.5;
-        let t194 = -1.5 + t191;
-        let t195 = t194 * t194;
-        let t196: f32 = if c21 {
+        let t160 = t156 + t48;
+        let c10: bool = t160 < -1.5;
+        let c11: bool = t160 < -0.5;
+        let t161 = -1.5 - t160;
+        let t162 = t161 * t161;
+        let c12: bool = t160 <= 0.5;
+        let c13: bool = t160 <= 1.5;
+        let t163 = -1.5 + t160;
+        let t164 = t163 * t163;
+        let t179: f32 = if c10 {
             -1.0
         } else {
-            let t197: f32 = if c22 {
-                let t198 = t192 * t193;
-                let t199 = 1.0 + t198;
-                let t200 = t193 * t193;
-                let t201 = 0.5 * t200;
-                let t202 = t199 + t201;
-                let t203 = -t202;
-                t203
+            let t178: f32 = if c11 {
+                let t165 = t161 * t162;
+                let t166 = 1.0 + t165;
+                let t167 = t162 * t162;
+                let t168 = 0.5 * t167;
+                let t169 = t166 + t168;
+                let t170 = -t169;
+                t170
             } else {
-                let t204: f32 = if c23 {
-                    t191
+                let t177: f32 = if c12 {
+                    t160
                 } else {
-                    let t205: f32 = if c24 {
-                        let t206 = t194 * t195;
-                        let t207 = 1.0 + t206;
-                        let t208 = t195 * t195;
-                        let t209 = 0.5 * t208;
-                        let t210 = t207 + t209;
-                        t210
+                    let t176: f32 = if c13 {
+                        let t171 = t163 * t164;
+                        let t172 = 1.0 + t171;
+                        let t173 = t164 * t164;
+                        let t174 = 0.5 * t173;
+                        let t175 = t172 + t174;
+                        t175
                     } else {
                         1.0
                     };
-                    t205
+                    t176
                 };
-                t204
+                t177
             };
-            t197
+            t178
         };
-        let c25: bool = (t145 >= -1.0) && (c19);
-        let t211 = t40 + t145;
-        let t212 = 1.0 / t211;
-        let t213 = t154 * t212;
-        let t214 = 1.0 + t213;
-        let t215 = 1.0 / t214;
-        let t216: f32 = if c25 { 1.0 } else { t215 };
-        let t217 = params.k * t216;
-        let t218 = t40 * t217;
-        let t219 = 1.0 / t190;
-        let t220 = t218 * t219;
-        let t221 = t196 + t220;
-        let t222 = t53 * t145;
-        let t223 = t219 * t222;
-        let t224 = t221 + t223;
-        let t225 = params.g - t224;
-        let t226 = p_star[2][1] + t225;
-        let t227 = t0 * t144;
-        let t228 = t1 * t226;
-        let t229 = t228 - t227;
-        let t230 = t144 * t144;
-        let t231 = t226 * t226;
-        let t232 = t230 + t231;
-        let t233 = libm::sqrtf(t232);
-        let t234 = 1.0 / t233;
-        let t235 = t144 * t234;
-        let t236 = t226 * t234;
-        let t237 = t4 * t64;
-        let t238 = t5 * t64;
-        let t239 = t4 * t237;
-        let t240 = -2.0 * t239;
-        let t241 = t240 - t238;
-        let t242 = t7 * t64;
-        let t243 = t8 * t64;
-        let t244 = t7 * t242;
-        let t245 = 2.0 * t244;
-        let t246 = t243 + t245;
-        let t247: f32 = if c0 {
+        let t180 = t156 + t4;
+        let t181 = 1.0 / t180;
+        let t182 = t46 * t181;
+        let t183 = 1.0 + t182;
+        let t184 = 1.0 / t183;
+        let t185: f32 = if c4 { 1.0 } else { t184 };
+        let t186 = params.k * t185;
+        let t187 = t156 * t186;
+        let t188 = t187 * t50;
+        let t189 = t179 + t188;
+        let t190 = t157 * t4;
+        let t191 = t50 * t190;
+        let t192 = t189 + t191;
+        let t193 = p_star[2][0] - t192;
+        let t194 = t0 * t193;
+        let t195 = t193 * t193;
+        let t196 = t186 * t158;
+        let t197 = t50 * t50;
+        let t198 = t4 * t159;
+        let (t257, t258, t259, t260): (f32, f32, f32, f32) = if t3 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (t253, t254, t255, t256): (f32, f32, f32, f32) = if t3 < -0.5 {
+                let t199 = -1.5 - t3;
+                let t200 = t199 * t199;
+                let t201 = t199 * t200;
+                let t202 = 1.0 + t201;
+                let t203 = t200 * t200;
+                let t204 = 0.5 * t203;
+                let t205 = t202 + t204;
+                let t206 = -t205;
+                let t207 = -3.0 * t200;
+                let t208 = -2.0 * t201;
+                let t209 = t207 + t208;
+                let t210 = -t209;
+                let t211 = t199 * t51;
+                let t212 = t200 * t51;
+                let t213 = t199 * t211;
+                let t214 = -2.0 * t213;
+                let t215 = t214 - t212;
+                let t216 = t200 * t211;
+                let t217 = -2.0 * t216;
+                let t218 = t215 + t217;
+                let t219 = -t218;
+                let t220 = 6.0 * t211;
+                let t221 = -2.0 * t215;
+                let t222 = t220 + t221;
+                let t223 = -t222;
+                (t206, t210, t219, t223)
+            } else {
+                let (t249, t250, t251, t252): (f32, f32, f32, f32) = if t3 <= 0.5 {
+                    (t3, 1.0, t51, 0.0)
+                } else {
+                    let (t245, t246, t247, t248): (f32, f32, f32, f32) = if t3 <= 1.5 {
+                        let t224 = t3 + -1.5;
+                        let t225 = t224 * t224;
+                        let t226 = t224 * t225;
+                        let t227 = 1.0 + t226;
+                        let t228 = t225 * t225;
+                        let t229 = 0.5 * t228;
+                        let t230 = t227 + t229;
+                        let t231 = 3.0 * t225;
+                        let t232 = 2.0 * t226;
+                        let t233 = t231 + t232;
+                        let t234 = t224 * t51;
+                        let t235 = t225 * t51;
+                        let t236 = t224 * t234;
+                        let t237 = 2.0 * t236;
+                        let t238 = t235 + t237;
+                        let t239 = t225 * t234;
+                        let t240 = 2.0 * t239;
+                        let t241 = t238 + t240;
+                        let t242 = 6.0 * t234;
+                        let t243 = 2.0 * t238;
+                        let t244 = t242 + t243;
+                        (t230, t233, t241, t244)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (t245, t246, t247, t248)
+                };
+                (t249, t250, t251, t252)
+            };
+            (t253, t254, t255, t256)
+        };
+        let t261 = t257 + t95;
+        let c14: bool = t261 < -1.5;
+        let c15: bool = t261 < -0.5;
+        let t262 = -1.5 - t261;
+        let t263 = t262 * t262;
+        let c16: bool = t261 <= 0.5;
+        let c17: bool = t261 <= 1.5;
+        let t264 = -1.5 + t261;
+        let t265 = t264 * t264;
+        let t280: f32 = if c14 {
+            -1.0
+        } else {
+            let t279: f32 = if c15 {
+                let t266 = t262 * t263;
+                let t267 = 1.0 + t266;
+                let t268 = t263 * t263;
+                let t269 = 0.5 * t268;
+                let t270 = t267 + t269;
+                let t271 = -t270;
+                t271
+            } else {
+                let t278: f32 = if c16 {
+                    t261
+                } else {
+                    let t277: f32 = if c17 {
+                        let t272 = t264 * t265;
+                        let t273 = 1.0 + t272;
+                        let t274 = t265 * t265;
+                        let t275 = 0.5 * t274;
+                        let t276 = t273 + t275;
+                        t276
+                    } else {
+                        1.0
+                    };
+                    t277
+                };
+                t278
+            };
+            t279
+        };
+        let t281 = t257 + t51;
+        let t282 = 1.0 / t281;
+        let t283 = t93 * t282;
+        let t284 = 1.0 + t283;
+        let t285 = 1.0 / t284;
+        let t286: f32 = if c9 { 1.0 } else { t285 };
+        let t287 = params.k * t286;
+        let t288 = t257 * t287;
+        let t289 = t288 * t97;
+        let t290 = t280 + t289;
+        let t291 = t258 * t51;
+        let t292 = t97 * t291;
+        let t293 = t290 + t292;
+        let t294 = params.g - t293;
+        let t295 = p_star[2][1] + t294;
+        let t296 = t1 * t295;
+        let t297 = t296 - t194;
+        let t298 = t295 * t295;
+        let t299 = t195 + t298;
+        let t300 = libm::sqrtf(t299);
+        let t301 = 1.0 / t300;
+        let t302 = t193 * t301;
+        let t303 = t295 * t301;
+        let t304 = t0 * t297;
+        let t305 = p_star[2][0] + t304;
+        let t306 = t4 * t305;
+        let t307 = t5 * t305;
+        let t308 = t4 * t306;
+        let t309 = -2.0 * t308;
+        let t310 = t309 - t307;
+        let t311 = 4.0 * t310;
+        let t312 = -28.0 * t305;
+        let t313 = -24.0 * t306;
+        let (t350, t351): (f32, f32) = if c0 {
+            let t314 = -36.0 * t306;
+            let t315 = t311 + t314;
+            let t316 = t315 + t312;
+            let t317 = 0.041666668 * t316;
+            let t318 = -36.0 * t305;
+            let t319 = t313 + t318;
+            let t320 = 0.041666668 * t319;
+            (t317, t320)
+        } else {
+            let (t348, t349): (f32, f32) = if c1 {
+                let t321 = t9 * t305;
+                let t322 = t10 * t321;
+                let t323 = 0.16666667 * t322;
+                let t324 = t10 * t305;
+                let t325 = t9 * t321;
+                let t326 = -2.0 * t325;
+                let t327 = t326 - t324;
+                let t328 = -0.16666667 * t327;
+                (t323, t328)
+            } else {
+                let (t346, t347): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t344, t345): (f32, f32) = if c3 {
+                        let t329 = t11 * t305;
+                        let t330 = t12 * t329;
+                        let t331 = -0.16666667 * t330;
+                        let t332 = t12 * t305;
+                        let t333 = t11 * t329;
+                        let t334 = -2.0 * t333;
+                        let t335 = t334 - t332;
+                        let t336 = 0.16666667 * t335;
+                        (t331, t336)
+                    } else {
+                        let t337 = 36.0 * t306;
+                        let t338 = t311 + t337;
+                        let t339 = t312 + t338;
+                        let t340 = 0.041666668 * t339;
+                        let t341 = 36.0 * t305;
+                        let t342 = t313 + t341;
+                        let t343 = 0.041666668 * t342;
+                        (t340, t343)
+                    };
+                    (t344, t345)
+                };
+                (t346, t347)
+            };
+            (t348, t349)
+        };
+        let t374: f32 = if c10 {
             0.0
         } else {
-            let t248: f32 = if c1 {
-                let t249 = t5 * t237;
-                let t250 = -2.0 * t249;
-                let t251 = t241 + t250;
-                let t252 = -t251;
-                t252
+            let t352 = t350 - t305;
+            let t353 = t158 + t352;
+            let t373: f32 = if c11 {
+                let t354 = t161 * t353;
+                let t355 = t162 * t353;
+                let t356 = t161 * t354;
+                let t357 = -2.0 * t356;
+                let t358 = t357 - t355;
+                let t359 = t162 * t354;
+                let t360 = -2.0 * t359;
+                let t361 = t358 + t360;
+                let t362 = -t361;
+                t362
             } else {
-                let t253: f32 = if c2 {
-                    t64
+                let t372: f32 = if c12 {
+                    t353
                 } else {
-                    let t254: f32 = if c3 {
-                        let t255 = t8 * t242;
-                        let t256 = 2.0 * t255;
-                        let t257 = t246 + t256;
-                        t257
+                    let t371: f32 = if c13 {
+                        let t363 = t163 * t353;
+                        let t364 = t164 * t353;
+                        let t365 = t163 * t363;
+                        let t366 = 2.0 * t365;
+                        let t367 = t364 + t366;
+                        let t368 = t164 * t363;
+                        let t369 = 2.0 * t368;
+                        let t370 = t367 + t369;
+                        t370
                     } else {
                         0.0
                     };
-                    t254
+                    t371
                 };
-                t253
+                t372
             };
-            t248
+            t373
         };
-        let t258: f32 = if c0 {
+        let t384: f32 = if c4 {
             0.0
         } else {
-            let t259: f32 = if c1 {
-                let t260 = 6.0 * t237;
-                let t261 = -2.0 * t241;
-                let t262 = t260 + t261;
-                let t263 = -t262;
-                t263
-            } else {
-                let t264: f32 = if c2 {
-                    0.0
-                } else {
-                    let t265: f32 = if c3 {
-                        let t266 = 6.0 * t242;
-                        let t267 = 2.0 * t246;
-                        let t268 = t266 + t267;
-                        t268
-                    } else {
-                        0.0
-                    };
-                    t265
-                };
-                t264
-            };
-            t259
+            let t375 = t181 * t181;
+            let t376 = t184 * t184;
+            let t377 = t158 - t305;
+            let t378 = t375 * t377;
+            let t379 = t181 * t350;
+            let t380 = t46 * t378;
+            let t381 = t379 - t380;
+            let t382 = t376 * t381;
+            let t383 = -t382;
+            t383
         };
-        let t269 = t136 * t247;
-        let t270 = t138 * t138;
-        let t271 = t64 * t258;
-        let t272 = t0 * t229;
-        let t273 = p_star[2][0] + t272;
-        let t274 = t64 * t273;
-        let t275 = t65 * t273;
-        let t276 = t64 * t274;
-        let t277 = -2.0 * t276;
-        let t278 = t277 - t275;
-        let t279 = 4.0 * t278;
-        let t280 = -28.0 * t273;
-        let t281 = t69 * t273;
-        let t282 = t71 * t273;
-        let t283: f32 = if c8 {
-            let t284 = -36.0 * t274;
-            let t285 = t279 + t284;
-            let t286 = t285 + t280;
-            let t287 = 0.041666668 * t286;
-            t287
-        } else {
-            let t288: f32 = if c9 {
-                let t289 = t70 * t281;
-                let t290 = 0.16666667 * t289;
-                t290
-            } else {
-                let t291: f32 = if c10 {
-                    0.0
-                } else {
-                    let t292: f32 = if c11 {
-                        let t293 = t72 * t282;
-                        let t294 = -0.16666667 * t293;
-                        t294
-                    } else {
-                        let t295 = 36.0 * t274;
-                        let t296 = t279 + t295;
-                        let t297 = t280 + t296;
-                        let t298 = 0.041666668 * t297;
-                        t298
-                    };
-                    t292
-                };
-                t291
-            };
-            t288
-        };
-        let t299 = -24.0 * t274;
-        let t300: f32 = if c8 {
-            let t301 = -36.0 * t273;
-            let t302 = t299 + t301;
-            let t303 = 0.041666668 * t302;
-            t303
-        } else {
-            let t304: f32 = if c9 {
-                let t305 = t70 * t273;
-                let t306 = t69 * t281;
-                let t307 = -2.0 * t306;
-                let t308 = t307 - t305;
-                let t309 = -0.16666667 * t308;
-                t309
-            } else {
-                let t310: f32 = if c10 {
-                    0.0
-                } else {
-                    let t311: f32 = if c11 {
-                        let t312 = t72 * t273;
-                        let t313 = t71 * t282;
-                        let t314 = -2.0 * t313;
-                        let t315 = t314 - t312;
-                        let t316 = 0.16666667 * t315;
-                        t316
-                    } else {
-                        let t317 = 36.0 * t273;
-                        let t318 = t299 + t317;
-                        let t319 = 0.041666668 * t318;
-                        t319
-                    };
-                    t311
-                };
-                t310
-            };
-            t304
-        };
-        let t320: f32 = if c12 {
-            0.0
-        } else {
-            let t321 = t283 - t273;
-            let t322 = t247 + t321;
-            let t323: f32 = if c13 {
-                let t324 = t111 * t322;
-                let t325 = t112 * t322;
-                let t326 = t111 * t324;
-                let t327 = -2.0 * t326;
-                let t328 = t327 - t325;
-                let t329 = t112 * t324;
-                let t330 = -2.0 * t329;
-                let t331 = t328 + t330;
-                let t332 = -t331;
-                t332
-            } else {
-                let t333: f32 = if c14 {
-                    t322
-                } else {
-                    let t334: f32 = if c15 {
-                        let t335 = t113 * t322;
-                        let t336 = t114 * t322;
-                        let t337 = t113 * t335;
-                        let t338 = 2.0 * t337;
-                        let t339 = t336 + t338;
-                        let t340 = t114 * t335;
-                        let t341 = 2.0 * t340;
-                        let t342 = t339 + t341;
-                        t342
-                    } else {
-                        0.0
-                    };
-                    t334
-                };
-                t333
-            };
-            t323
-        };
-        let t343: f32 = if c16 {
-            0.0
-        } else {
-            let t344 = t131 * t131;
-            let t345 = t134 * t134;
-            let t346 = t247 - t273;
-            let t347 = t344 * t346;
-            let t348 = t131 * t283;
-            let t349 = t73 * t347;
-            let t350 = t348 - t349;
-            let t351 = t345 * t350;
-            let t352 = -t351;
-            t352
-        };
-        let t353 = params.k * t343;
-        let t354 = t10 * t353;
-        let t355 = t269 + t354;
-        let t356 = t270 * t300;
-        let t357 = t138 * t355;
-        let t358 = t137 * t356;
-        let t359 = t357 - t358;
-        let t360 = t320 + t359;
-        let t361 = t23 * t273;
-        let t362 = t271 - t361;
-        let t363 = t141 * t356;
-        let t364 = t138 * t362;
-        let t365 = t364 - t363;
-        let t366 = t360 + t365;
-        let t367 = p_star[3][0] - t366;
-        let t368 = t34 * t145;
-        let t369 = t35 * t145;
-        let t370 = t34 * t368;
-        let t371 = -2.0 * t370;
-        let t372 = t371 - t369;
-        let t373 = t37 * t145;
-        let t374 = t38 * t145;
-        let t375 = t37 * t373;
-        let t376 = 2.0 * t375;
-        let t377 = t374 + t376;
-        let t378: f32 = if c4 {
-            0.0
-        } else {
-            let t379: f32 = if c5 {
-                let t380 = t35 * t368;
-                let t381 = -2.0 * t380;
-                let t382 = t372 + t381;
-                let t383 = -t382;
-                t383
-            } else {
-                let t384: f32 = if c6 {
-                    t145
-                } else {
-                    let t385: f32 = if c7 {
-                        let t386 = t38 * t373;
-                        let t387 = 2.0 * t386;
-                        let t388 = t377 + t387;
-                        t388
-                    } else {
-                        0.0
-                    };
-                    t385
-                };
-                t384
-            };
-            t379
-        };
-        let t389: f32 = if c4 {
-            0.0
-        } else {
-            let t390: f32 = if c5 {
-                let t391 = 6.0 * t368;
-                let t392 = -2.0 * t372;
-                let t393 = t391 + t392;
-                let t394 = -t393;
-                t394
-            } else {
-                let t395: f32 = if c6 {
-                    0.0
-                } else {
-                    let t396: f32 = if c7 {
-                        let t397 = 6.0 * t373;
-                        let t398 = 2.0 * t377;
-                        let t399 = t397 + t398;
-                        t399
-                    } else {
-                        0.0
-                    };
-                    t396
-                };
-                t395
-            };
-            t390
-        };
-        let t400 = t217 * t378;
-        let t401 = t219 * t219;
-        let t402 = t145 * t389;
-        let t403 = t1 * t229;
+        let t385 = params.k * t384;
+        let t386 = t156 * t385;
+        let t387 = t196 + t386;
+        let t388 = t197 * t351;
+        let t389 = t50 * t387;
+        let t390 = t187 * t388;
+        let t391 = t389 - t390;
+        let t392 = t374 + t391;
+        let t393 = t157 * t305;
+        let t394 = t198 - t393;
+        let t395 = t190 * t388;
+        let t396 = t50 * t394;
+        let t397 = t396 - t395;
+        let t398 = t392 + t397;
+        let t399 = p_star[3][0] - t398;
+        let t400 = t287 * t259;
+        let t401 = t97 * t97;
+        let t402 = t51 * t260;
+        let t403 = t1 * t297;
         let t404 = t403 - params.g;
         let t405 = t404 - p_star[2][1];
-        let t406 = t145 * t405;
-        let t407 = t146 * t405;
-        let t408 = t145 * t406;
+        let t406 = t51 * t405;
+        let t407 = t52 * t405;
+        let t408 = t51 * t406;
         let t409 = 2.0 * t408;
         let t410 = t407 + t409;
         let t411 = 4.0 * t410;
         let t412 = 28.0 * t405;
-        let t413 = t150 * t405;
-        let t414 = t152 * t405;
-        let t415: f32 = if c17 {
-            let t416 = 36.0 * t406;
-            let t417 = t411 + t416;
-            let t418 = t417 + t412;
-            let t419 = 0.041666668 * t418;
-            t419
+        let t413 = 24.0 * t406;
+        let (t450, t451): (f32, f32) = if c5 {
+            let t414 = 36.0 * t406;
+            let t415 = t411 + t414;
+            let t416 = t415 + t412;
+            let t417 = 0.041666668 * t416;
+            let t418 = 36.0 * t405;
+            let t419 = t413 + t418;
+            let t420 = 0.041666668 * t419;
+            (t417, t420)
         } else {
-            let t420: f32 = if c18 {
-                let t421 = t151 * t413;
-                let t422 = -0.16666667 * t421;
-                t422
+            let (t448, t449): (f32, f32) = if c6 {
+                let t421 = t56 * t405;
+                let t422 = t57 * t421;
+                let t423 = -0.16666667 * t422;
+                let t424 = t57 * t405;
+                let t425 = t56 * t421;
+                let t426 = 2.0 * t425;
+                let t427 = t424 + t426;
+                let t428 = -0.16666667 * t427;
+                (t423, t428)
             } else {
-                let t423: f32 = if c19 {
-                    0.0
+                let (t446, t447): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t424: f32 = if c20 {
-                        let t425 = t153 * t414;
-                        let t426 = 0.16666667 * t425;
-                        t426
+                    let (t444, t445): (f32, f32) = if c8 {
+                        let t429 = t58 * t405;
+                        let t430 = t59 * t429;
+                        let t431 = 0.16666667 * t430;
+                        let t432 = t59 * t405;
+                        let t433 = t58 * t429;
+                        let t434 = 2.0 * t433;
+                        let t435 = t432 + t434;
+                        let t436 = 0.16666667 * t435;
+                        (t431, t436)
                     } else {
-                        let t427 = -36.0 * t406;
-                        let t428 = t411 + t427;
-                        let t429 = t412 + t428;
-                        let t430 = 0.041666668 * t429;
-                        t430
+                        let t437 = -36.0 * t406;
+                        let t438 = t411 + t437;
+                        let t439 = t412 + t438;
+                        let t440 = 0.041666668 * t439;
+                        let t441 = -36.0 * t405;
+                        let t442 = t413 + t441;
+                        let t443 = 0.041666668 * t442;
+                        (t440, t443)
                     };
-                    t424
+                    (t444, t445)
                 };
-                t423
+                (t446, t447)
             };
-            t420
+            (t448, t449)
         };
-        let t431 = 24.0 * t406;
-        let t432: f32 = if c17 {
-            let t433 = 36.0 * t405;
-            let t434 = t431 + t433;
-            let t435 = 0.041666668 * t434;
-            t435
-        } else {
-            let t436: f32 = if c18 {
-                let t437 = t151 * t405;
-                let t438 = t150 * t413;
-                let t439 = 2.0 * t438;
-                let t440 = t437 + t439;
-                let t441 = -0.16666667 * t440;
-                t441
-            } else {
-                let t442: f32 = if c19 {
-                    0.0
-                } else {
-                    let t443: f32 = if c20 {
-                        let t444 = t153 * t405;
-                        let t445 = t152 * t414;
-                        let t446 = 2.0 * t445;
-                        let t447 = t444 + t446;
-                        let t448 = 0.16666667 * t447;
-                        t448
-                    } else {
-                        let t449 = -36.0 * t405;
-                        let t450 = t431 + t449;
-                        let t451 = 0.041666668 * t450;
-                        t451
-                    };
-                    t443
-                };
-                t442
-            };
-            t436
-        };
-        let t452: f32 = if c21 {
+        let t474: f32 = if c14 {
             0.0
         } else {
-            let t453 = t405 + t415;
-            let t454 = t378 + t453;
-            let t455: f32 = if c22 {
-                let t456 = t192 * t454;
-                let t457 = t193 * t454;
-                let t458 = t192 * t456;
-                let t459 = -2.0 * t458;
-                let t460 = t459 - t457;
-                let t461 = t193 * t456;
-                let t462 = -2.0 * t461;
-                let t463 = t460 + t462;
-                let t464 = -t463;
-                t464
+            let t452 = t405 + t450;
+            let t453 = t259 + t452;
+            let t473: f32 = if c15 {
+                let t454 = t262 * t453;
+                let t455 = t263 * t453;
+                let t456 = t262 * t454;
+                let t457 = -2.0 * t456;
+                let t458 = t457 - t455;
+                let t459 = t263 * t454;
+                let t460 = -2.0 * t459;
+                let t461 = t458 + t460;
+                let t462 = -t461;
+                t462
             } else {
-                let t465: f32 = if c23 {
-                    t454
+                let t472: f32 = if c16 {
+                    t453
                 } else {
-                    let t466: f32 = if c24 {
-                        let t467 = t194 * t454;
-                        let t468 = t195 * t454;
-                        let t469 = t194 * t467;
-                        let t470 = 2.0 * t469;
-                        let t471 = t468 + t470;
-                        let t472 = t195 * t467;
-                        let t473 = 2.0 * t472;
-                        let t474 = t471 + t473;
-                        t474
+                    let t471: f32 = if c17 {
+                        let t463 = t264 * t453;
+                        let t464 = t265 * t453;
+                        let t465 = t264 * t463;
+                        let t466 = 2.0 * t465;
+                        let t467 = t464 + t466;
+                        let t468 = t265 * t463;
+                        let t469 = 2.0 * t468;
+                        let t470 = t467 + t469;
+                        t470
                     } else {
                         0.0
                     };
-                    t466
+                    t471
                 };
-                t465
+                t472
             };
-            t455
+            t473
         };
-        let t475: f32 = if c25 {
+        let t484: f32 = if c9 {
             0.0
         } else {
-            let t476 = t212 * t212;
-            let t477 = t215 * t215;
-            let t478 = t378 + t405;
-            let t479 = t476 * t478;
-            let t480 = t212 * t415;
-            let t481 = t154 * t479;
-            let t482 = t480 - t481;
-            let t483 = t477 * t482;
-            let t484 = -t483;
-            t484
+            let t475 = t282 * t282;
+            let t476 = t285 * t285;
+            let t477 = t259 + t405;
+            let t478 = t475 * t477;
+            let t479 = t282 * t450;
+            let t480 = t93 * t478;
+            let t481 = t479 - t480;
+            let t482 = t476 * t481;
+            let t483 = -t482;
+            t483
         };
-        let t485 = params.k * t475;
-        let t486 = t40 * t485;
+        let t485 = params.k * t484;
+        let t486 = t257 * t485;
         let t487 = t400 + t486;
-        let t488 = t401 * t432;
-        let t489 = t219 * t487;
-        let t490 = t218 * t488;
+        let t488 = t401 * t451;
+        let t489 = t97 * t487;
+        let t490 = t288 * t488;
         let t491 = t489 - t490;
-        let t492 = t452 + t491;
-        let t493 = t53 * t405;
+        let t492 = t474 + t491;
+        let t493 = t258 * t405;
         let t494 = t402 + t493;
-        let t495 = t222 * t488;
-        let t496 = t219 * t494;
+        let t495 = t291 * t488;
+        let t496 = t97 * t494;
         let t497 = t496 - t495;
         let t498 = t492 + t497;
         let t499 = p_star[3][1] - t498;
-        let t500 = t234 * t234;
-        let t501 = t144 * t367;
-        let t502 = t226 * t499;
+        let t500 = t301 * t301;
+        let t501 = t193 * t399;
+        let t502 = t295 * t499;
         let t503 = t501 + t502;
-        let t504 = t234 * t503;
+        let t504 = t301 * t503;
         let t505 = t500 * t504;
-        let t506 = t234 * t367;
-        let t507 = t144 * t505;
+        let t506 = t301 * t399;
+        let t507 = t193 * t505;
         let t508 = t506 - t507;
-        let t509 = t234 * t499;
-        let t510 = t226 * t505;
+        let t509 = t301 * t499;
+        let t510 = t295 * t505;
         let t511 = t509 - t510;
-        let t512 = t1 * t235;
-        let t513 = t0 * t236;
+        let t512 = t1 * t302;
+        let t513 = t0 * t303;
         let t514 = t512 + t513;
         let t515 = params.k_r * t514;
-        let t516 = t235 * t511;
-        let t517 = t236 * t508;
+        let t516 = t302 * t511;
+        let t517 = t303 * t508;
         let t518 = t517 - t516;
         let t519 = t515 + t518;
-        let t520 = t233 / params.w;
-        let t521 = t109 * t110;
-        let t522 = t190 * t191;
+        let t520 = t300 / params.w;
+        let t521 = t49 * t160;
+        let t522 = t96 * t261;
         let t523 = t1 * t521;
         let t524 = t0 * t522;
         let t525 = t523 + t524;
         let t526 = t520 * t525;
         let t527 = t526 - t519;
         Command {
-            thrust: t229,
+            thrust: t297,
             omega: t527,
         }
     }
@@ -4638,7 +3718,7 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 441;
+    pub const OPERATIONS: usize = 425;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -4689,76 +3769,56 @@ pub mod bounded_smooth {
         let c3: bool = t31 <= 2.0;
         let t38 = -1.0 + t31;
         let t39 = t38 * t38;
-        let t40: f64 = if c0 {
+        let t40 = 12.0 * t32;
+        let (t73, t74): (f64, f64) = if c0 {
             let t41 = 18.0 * t32;
             let t42 = t34 + t41;
             let t43 = t42 + t35;
             let t44 = 15.0 + t43;
             let t45 = 0.041666666666666664 * t44;
-            t45
+            let t46 = 36.0 * t31;
+            let t47 = t40 + t46;
+            let t48 = 28.0 + t47;
+            let t49 = 0.041666666666666664 * t48;
+            (t45, t49)
         } else {
-            let t46: f64 = if c1 {
-                let t47 = t37 * t37;
-                let t48 = -0.041666666666666664 * t47;
-                t48
+            let (t71, t72): (f64, f64) = if c1 {
+                let t50 = t37 * t37;
+                let t51 = -0.041666666666666664 * t50;
+                let t52 = t36 * t37;
+                let t53 = -0.16666666666666666 * t52;
+                (t51, t53)
             } else {
-                let t49: f64 = if c2 {
-                    0.0
+                let (t69, t70): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t50: f64 = if c3 {
-                        let t51 = t39 * t39;
-                        let t52 = 0.041666666666666664 * t51;
-                        t52
+                    let (t67, t68): (f64, f64) = if c3 {
+                        let t54 = t39 * t39;
+                        let t55 = 0.041666666666666664 * t54;
+                        let t56 = t38 * t39;
+                        let t57 = 0.16666666666666666 * t56;
+                        (t55, t57)
                     } else {
-                        let t53 = -18.0 * t32;
-                        let t54 = t34 + t53;
-                        let t55 = t35 + t54;
-                        let t56 = -15.0 + t55;
-                        let t57 = 0.041666666666666664 * t56;
-                        t57
+                        let t58 = -18.0 * t32;
+                        let t59 = t34 + t58;
+                        let t60 = t35 + t59;
+                        let t61 = -15.0 + t60;
+                        let t62 = 0.041666666666666664 * t61;
+                        let t63 = -36.0 * t31;
+                        let t64 = t40 + t63;
+                        let t65 = 28.0 + t64;
+                        let t66 = 0.041666666666666664 * t65;
+                        (t62, t66)
                     };
-                    t50
+                    (t67, t68)
                 };
-                t49
+                (t69, t70)
             };
-            t46
+            (t71, t72)
         };
-        let t58 = t31 + t40;
-        let t59 = 12.0 * t32;
-        let t60: f64 = if c0 {
-            let t61 = 36.0 * t31;
-            let t62 = t59 + t61;
-            let t63 = 28.0 + t62;
-            let t64 = 0.041666666666666664 * t63;
-            t64
-        } else {
-            let t65: f64 = if c1 {
-                let t66 = t36 * t37;
-                let t67 = -0.16666666666666666 * t66;
-                t67
-            } else {
-                let t68: f64 = if c2 {
-                    0.0
-                } else {
-                    let t69: f64 = if c3 {
-                        let t70 = t38 * t39;
-                        let t71 = 0.16666666666666666 * t70;
-                        t71
-                    } else {
-                        let t72 = -36.0 * t31;
-                        let t73 = t59 + t72;
-                        let t74 = 28.0 + t73;
-                        let t75 = 0.041666666666666664 * t74;
-                        t75
-                    };
-                    t69
-                };
-                t68
-            };
-            t65
-        };
-        let t76 = 1.0 + t60;
-        let t77 = t8 + t58;
+        let t75 = t31 + t73;
+        let t76 = 1.0 + t74;
+        let t77 = t8 + t75;
         let t78 = t77 * t77;
         let t79 = 1.0 + t78;
         let t80 = libm::sqrt(t79);
@@ -4767,7 +3827,7 @@ pub mod bounded_smooth {
         let c4: bool = (t31 >= -1.0) && (c2);
         let t83 = t8 + t31;
         let t84 = 1.0 / t83;
-        let t85 = t40 * t84;
+        let t85 = t73 * t84;
         let t86 = 1.0 + t85;
         let t87 = 1.0 / t86;
         let t88: f64 = if c4 { 1.0 } else { t87 };
@@ -4793,76 +3853,56 @@ pub mod bounded_smooth {
         let c8: bool = t98 <= 2.0;
         let t105 = -1.0 + t98;
         let t106 = t105 * t105;
-        let t107: f64 = if c5 {
+        let t107 = 12.0 * t99;
+        let (t140, t141): (f64, f64) = if c5 {
             let t108 = 18.0 * t99;
             let t109 = t101 + t108;
             let t110 = t109 + t102;
             let t111 = 15.0 + t110;
             let t112 = 0.041666666666666664 * t111;
-            t112
+            let t113 = 36.0 * t98;
+            let t114 = t107 + t113;
+            let t115 = 28.0 + t114;
+            let t116 = 0.041666666666666664 * t115;
+            (t112, t116)
         } else {
-            let t113: f64 = if c6 {
-                let t114 = t104 * t104;
-                let t115 = -0.041666666666666664 * t114;
-                t115
+            let (t138, t139): (f64, f64) = if c6 {
+                let t117 = t104 * t104;
+                let t118 = -0.041666666666666664 * t117;
+                let t119 = t103 * t104;
+                let t120 = -0.16666666666666666 * t119;
+                (t118, t120)
             } else {
-                let t116: f64 = if c7 {
-                    0.0
+                let (t136, t137): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t117: f64 = if c8 {
-                        let t118 = t106 * t106;
-                        let t119 = 0.041666666666666664 * t118;
-                        t119
+                    let (t134, t135): (f64, f64) = if c8 {
+                        let t121 = t106 * t106;
+                        let t122 = 0.041666666666666664 * t121;
+                        let t123 = t105 * t106;
+                        let t124 = 0.16666666666666666 * t123;
+                        (t122, t124)
                     } else {
-                        let t120 = -18.0 * t99;
-                        let t121 = t101 + t120;
-                        let t122 = t102 + t121;
-                        let t123 = -15.0 + t122;
-                        let t124 = 0.041666666666666664 * t123;
-                        t124
+                        let t125 = -18.0 * t99;
+                        let t126 = t101 + t125;
+                        let t127 = t102 + t126;
+                        let t128 = -15.0 + t127;
+                        let t129 = 0.041666666666666664 * t128;
+                        let t130 = -36.0 * t98;
+                        let t131 = t107 + t130;
+                        let t132 = 28.0 + t131;
+                        let t133 = 0.041666666666666664 * t132;
+                        (t129, t133)
                     };
-                    t117
+                    (t134, t135)
                 };
-                t116
+                (t136, t137)
             };
-            t113
+            (t138, t139)
         };
-        let t125 = t98 + t107;
-        let t126 = 12.0 * t99;
-        let t127: f64 = if c5 {
-            let t128 = 36.0 * t98;
-            let t129 = t126 + t128;
-            let t130 = 28.0 + t129;
-            let t131 = 0.041666666666666664 * t130;
-            t131
-        } else {
-            let t132: f64 = if c6 {
-                let t133 = t103 * t104;
-                let t134 = -0.16666666666666666 * t133;
-                t134
-            } else {
-                let t135: f64 = if c7 {
-                    0.0
-                } else {
-                    let t136: f64 = if c8 {
-                        let t137 = t105 * t106;
-                        let t138 = 0.16666666666666666 * t137;
-                        t138
-                    } else {
-                        let t139 = -36.0 * t98;
-                        let t140 = t126 + t139;
-                        let t141 = 28.0 + t140;
-                        let t142 = 0.041666666666666664 * t141;
-                        t142
-                    };
-                    t136
-                };
-                t135
-            };
-            t132
-        };
-        let t143 = 1.0 + t127;
-        let t144 = t17 + t125;
+        let t142 = t98 + t140;
+        let t143 = 1.0 + t141;
+        let t144 = t17 + t142;
         let t145 = t144 * t144;
         let t146 = 1.0 + t145;
         let t147 = libm::sqrt(t146);
@@ -4871,7 +3911,7 @@ pub mod bounded_smooth {
         let c9: bool = (t98 >= -1.0) && (c7);
         let t150 = t17 + t98;
         let t151 = 1.0 / t150;
-        let t152 = t107 * t151;
+        let t152 = t140 * t151;
         let t153 = 1.0 + t152;
         let t154 = 1.0 / t153;
         let t155: f64 = if c9 { 1.0 } else { t154 };
@@ -4923,103 +3963,83 @@ pub mod bounded_smooth {
         let t201 = t200 - t198;
         let t202 = 4.0 * t201;
         let t203 = -28.0 * t196;
-        let t204 = t36 * t196;
-        let t205 = t38 * t196;
-        let t206: f64 = if c0 {
-            let t207 = -36.0 * t197;
-            let t208 = t202 + t207;
-            let t209 = t208 + t203;
-            let t210 = 0.041666666666666664 * t209;
-            t210
+        let t204 = -24.0 * t197;
+        let (t241, t242): (f64, f64) = if c0 {
+            let t205 = -36.0 * t197;
+            let t206 = t202 + t205;
+            let t207 = t206 + t203;
+            let t208 = 0.041666666666666664 * t207;
+            let t209 = -36.0 * t196;
+            let t210 = t204 + t209;
+            let t211 = 0.041666666666666664 * t210;
+            (t208, t211)
         } else {
-            let t211: f64 = if c1 {
-                let t212 = t37 * t204;
-                let t213 = 0.16666666666666666 * t212;
-                t213
+            let (t239, t240): (f64, f64) = if c1 {
+                let t212 = t36 * t196;
+                let t213 = t37 * t212;
+                let t214 = 0.16666666666666666 * t213;
+                let t215 = t37 * t196;
+                let t216 = t36 * t212;
+                let t217 = -2.0 * t216;
+                let t218 = t217 - t215;
+                let t219 = -0.16666666666666666 * t218;
+                (t214, t219)
             } else {
-                let t214: f64 = if c2 {
-                    0.0
+                let (t237, t238): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t215: f64 = if c3 {
-                        let t216 = t39 * t205;
-                        let t217 = -0.16666666666666666 * t216;
-                        t217
+                    let (t235, t236): (f64, f64) = if c3 {
+                        let t220 = t38 * t196;
+                        let t221 = t39 * t220;
+                        let t222 = -0.16666666666666666 * t221;
+                        let t223 = t39 * t196;
+                        let t224 = t38 * t220;
+                        let t225 = -2.0 * t224;
+                        let t226 = t225 - t223;
+                        let t227 = 0.16666666666666666 * t226;
+                        (t222, t227)
                     } else {
-                        let t218 = 36.0 * t197;
-                        let t219 = t202 + t218;
-                        let t220 = t203 + t219;
-                        let t221 = 0.041666666666666664 * t220;
-                        t221
+                        let t228 = 36.0 * t197;
+                        let t229 = t202 + t228;
+                        let t230 = t203 + t229;
+                        let t231 = 0.041666666666666664 * t230;
+                        let t232 = 36.0 * t196;
+                        let t233 = t204 + t232;
+                        let t234 = 0.041666666666666664 * t233;
+                        (t231, t234)
                     };
-                    t215
+                    (t235, t236)
                 };
-                t214
+                (t237, t238)
             };
-            t211
+            (t239, t240)
         };
-        let t222 = t206 - t196;
-        let t223 = -24.0 * t197;
-        let t224: f64 = if c0 {
-            let t225 = -36.0 * t196;
-            let t226 = t223 + t225;
-            let t227 = 0.041666666666666664 * t226;
-            t227
-        } else {
-            let t228: f64 = if c1 {
-                let t229 = t37 * t196;
-                let t230 = t36 * t204;
-                let t231 = -2.0 * t230;
-                let t232 = t231 - t229;
-                let t233 = -0.16666666666666666 * t232;
-                t233
-            } else {
-                let t234: f64 = if c2 {
-                    0.0
-                } else {
-                    let t235: f64 = if c3 {
-                        let t236 = t39 * t196;
-                        let t237 = t38 * t205;
-                        let t238 = -2.0 * t237;
-                        let t239 = t238 - t236;
-                        let t240 = 0.16666666666666666 * t239;
-                        t240
-                    } else {
-                        let t241 = 36.0 * t196;
-                        let t242 = t223 + t241;
-                        let t243 = 0.041666666666666664 * t242;
-                        t243
-                    };
-                    t235
-                };
-                t234
-            };
-            t228
-        };
-        let t244 = t181 + t222;
+        let t243 = t241 - t196;
+        let t244 = t181 + t243;
         let t245 = t77 * t244;
         let t246 = t81 * t245;
         let t247 = t191 * t246;
         let t248 = t81 * t244;
         let t249 = t77 * t247;
         let t250 = t248 - t249;
-        let t251: f64 = if c4 {
+        let t260: f64 = if c4 {
             0.0
         } else {
-            let t252 = t84 * t84;
-            let t253 = t87 * t87;
-            let t254 = t181 - t196;
-            let t255 = t252 * t254;
-            let t256 = t84 * t206;
-            let t257 = t40 * t255;
-            let t258 = t256 - t257;
-            let t259 = t253 * t258;
-            let t260 = -t259;
-            t260
+            let t251 = t84 * t84;
+            let t252 = t87 * t87;
+            let t253 = t181 - t196;
+            let t254 = t251 * t253;
+            let t255 = t84 * t241;
+            let t256 = t73 * t254;
+            let t257 = t255 - t256;
+            let t258 = t252 * t257;
+            let t259 = -t258;
+            t259
         };
-        let t261 = params.k * t251;
+        let t261 = params.k * t260;
         let t262 = t8 * t261;
         let t263 = t192 + t262;
-        let t264 = t193 * t224;
+        let t264 = t193 * t242;
         let t265 = t91 * t263;
         let t266 = t90 * t264;
         let t267 = t265 - t266;
@@ -5060,103 +4080,83 @@ pub mod bounded_smooth {
         let t302 = t299 + t301;
         let t303 = 4.0 * t302;
         let t304 = 28.0 * t297;
-        let t305 = t103 * t297;
-        let t306 = t105 * t297;
-        let t307: f64 = if c5 {
-            let t308 = 36.0 * t298;
-            let t309 = t303 + t308;
-            let t310 = t309 + t304;
-            let t311 = 0.041666666666666664 * t310;
-            t311
+        let t305 = 24.0 * t298;
+        let (t342, t343): (f64, f64) = if c5 {
+            let t306 = 36.0 * t298;
+            let t307 = t303 + t306;
+            let t308 = t307 + t304;
+            let t309 = 0.041666666666666664 * t308;
+            let t310 = 36.0 * t297;
+            let t311 = t305 + t310;
+            let t312 = 0.041666666666666664 * t311;
+            (t309, t312)
         } else {
-            let t312: f64 = if c6 {
-                let t313 = t104 * t305;
-                let t314 = -0.16666666666666666 * t313;
-                t314
+            let (t340, t341): (f64, f64) = if c6 {
+                let t313 = t103 * t297;
+                let t314 = t104 * t313;
+                let t315 = -0.16666666666666666 * t314;
+                let t316 = t104 * t297;
+                let t317 = t103 * t313;
+                let t318 = 2.0 * t317;
+                let t319 = t316 + t318;
+                let t320 = -0.16666666666666666 * t319;
+                (t315, t320)
             } else {
-                let t315: f64 = if c7 {
-                    0.0
+                let (t338, t339): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t316: f64 = if c8 {
-                        let t317 = t106 * t306;
-                        let t318 = 0.16666666666666666 * t317;
-                        t318
+                    let (t336, t337): (f64, f64) = if c8 {
+                        let t321 = t105 * t297;
+                        let t322 = t106 * t321;
+                        let t323 = 0.16666666666666666 * t322;
+                        let t324 = t106 * t297;
+                        let t325 = t105 * t321;
+                        let t326 = 2.0 * t325;
+                        let t327 = t324 + t326;
+                        let t328 = 0.16666666666666666 * t327;
+                        (t323, t328)
                     } else {
-                        let t319 = -36.0 * t298;
-                        let t320 = t303 + t319;
-                        let t321 = t304 + t320;
-                        let t322 = 0.041666666666666664 * t321;
-                        t322
+                        let t329 = -36.0 * t298;
+                        let t330 = t303 + t329;
+                        let t331 = t304 + t330;
+                        let t332 = 0.041666666666666664 * t331;
+                        let t333 = -36.0 * t297;
+                        let t334 = t305 + t333;
+                        let t335 = 0.041666666666666664 * t334;
+                        (t332, t335)
                     };
-                    t316
+                    (t336, t337)
                 };
-                t315
+                (t338, t339)
             };
-            t312
+            (t340, t341)
         };
-        let t323 = t297 + t307;
-        let t324 = 24.0 * t298;
-        let t325: f64 = if c5 {
-            let t326 = 36.0 * t297;
-            let t327 = t324 + t326;
-            let t328 = 0.041666666666666664 * t327;
-            t328
-        } else {
-            let t329: f64 = if c6 {
-                let t330 = t104 * t297;
-                let t331 = t103 * t305;
-                let t332 = 2.0 * t331;
-                let t333 = t330 + t332;
-                let t334 = -0.16666666666666666 * t333;
-                t334
-            } else {
-                let t335: f64 = if c7 {
-                    0.0
-                } else {
-                    let t336: f64 = if c8 {
-                        let t337 = t106 * t297;
-                        let t338 = t105 * t306;
-                        let t339 = 2.0 * t338;
-                        let t340 = t337 + t339;
-                        let t341 = 0.16666666666666666 * t340;
-                        t341
-                    } else {
-                        let t342 = -36.0 * t297;
-                        let t343 = t324 + t342;
-                        let t344 = 0.041666666666666664 * t343;
-                        t344
-                    };
-                    t336
-                };
-                t335
-            };
-            t329
-        };
-        let t345 = t281 + t323;
+        let t344 = t297 + t342;
+        let t345 = t281 + t344;
         let t346 = t144 * t345;
         let t347 = t148 * t346;
         let t348 = t291 * t347;
         let t349 = t148 * t345;
         let t350 = t144 * t348;
         let t351 = t349 - t350;
-        let t352: f64 = if c9 {
+        let t361: f64 = if c9 {
             0.0
         } else {
-            let t353 = t151 * t151;
-            let t354 = t154 * t154;
-            let t355 = t281 + t297;
-            let t356 = t353 * t355;
-            let t357 = t151 * t307;
-            let t358 = t107 * t356;
-            let t359 = t357 - t358;
-            let t360 = t354 * t359;
-            let t361 = -t360;
-            t361
+            let t352 = t151 * t151;
+            let t353 = t154 * t154;
+            let t354 = t281 + t297;
+            let t355 = t352 * t354;
+            let t356 = t151 * t342;
+            let t357 = t140 * t355;
+            let t358 = t356 - t357;
+            let t359 = t353 * t358;
+            let t360 = -t359;
+            t360
         };
-        let t362 = params.k * t352;
+        let t362 = params.k * t361;
         let t363 = t17 * t362;
         let t364 = t292 + t363;
-        let t365 = t293 * t325;
+        let t365 = t293 * t343;
         let t366 = t158 * t364;
         let t367 = t157 * t365;
         let t368 = t366 - t367;
@@ -5294,76 +4294,56 @@ pub mod bounded_smooth {
         let c3: bool = t31 <= 2.0;
         let t38 = -1.0 + t31;
         let t39 = t38 * t38;
-        let t40: f32 = if c0 {
+        let t40 = 12.0 * t32;
+        let (t73, t74): (f32, f32) = if c0 {
             let t41 = 18.0 * t32;
             let t42 = t34 + t41;
             let t43 = t42 + t35;
             let t44 = 15.0 + t43;
             let t45 = 0.041666668 * t44;
-            t45
+            let t46 = 36.0 * t31;
+            let t47 = t40 + t46;
+            let t48 = 28.0 + t47;
+            let t49 = 0.041666668 * t48;
+            (t45, t49)
         } else {
-            let t46: f32 = if c1 {
-                let t47 = t37 * t37;
-                let t48 = -0.041666668 * t47;
-                t48
+            let (t71, t72): (f32, f32) = if c1 {
+                let t50 = t37 * t37;
+                let t51 = -0.041666668 * t50;
+                let t52 = t36 * t37;
+                let t53 = -0.16666667 * t52;
+                (t51, t53)
             } else {
-                let t49: f32 = if c2 {
-                    0.0
+                let (t69, t70): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t50: f32 = if c3 {
-                        let t51 = t39 * t39;
-                        let t52 = 0.041666668 * t51;
-                        t52
+                    let (t67, t68): (f32, f32) = if c3 {
+                        let t54 = t39 * t39;
+                        let t55 = 0.041666668 * t54;
+                        let t56 = t38 * t39;
+                        let t57 = 0.16666667 * t56;
+                        (t55, t57)
                     } else {
-                        let t53 = -18.0 * t32;
-                        let t54 = t34 + t53;
-                        let t55 = t35 + t54;
-                        let t56 = -15.0 + t55;
-                        let t57 = 0.041666668 * t56;
-                        t57
+                        let t58 = -18.0 * t32;
+                        let t59 = t34 + t58;
+                        let t60 = t35 + t59;
+                        let t61 = -15.0 + t60;
+                        let t62 = 0.041666668 * t61;
+                        let t63 = -36.0 * t31;
+                        let t64 = t40 + t63;
+                        let t65 = 28.0 + t64;
+                        let t66 = 0.041666668 * t65;
+                        (t62, t66)
                     };
-                    t50
+                    (t67, t68)
                 };
-                t49
+                (t69, t70)
             };
-            t46
+            (t71, t72)
         };
-        let t58 = t31 + t40;
-        let t59 = 12.0 * t32;
-        let t60: f32 = if c0 {
-            let t61 = 36.0 * t31;
-            let t62 = t59 + t61;
-            let t63 = 28.0 + t62;
-            let t64 = 0.041666668 * t63;
-            t64
-        } else {
-            let t65: f32 = if c1 {
-                let t66 = t36 * t37;
-                let t67 = -0.16666667 * t66;
-                t67
-            } else {
-                let t68: f32 = if c2 {
-                    0.0
-                } else {
-                    let t69: f32 = if c3 {
-                        let t70 = t38 * t39;
-                        let t71 = 0.16666667 * t70;
-                        t71
-                    } else {
-                        let t72 = -36.0 * t31;
-                        let t73 = t59 + t72;
-                        let t74 = 28.0 + t73;
-                        let t75 = 0.041666668 * t74;
-                        t75
-                    };
-                    t69
-                };
-                t68
-            };
-            t65
-        };
-        let t76 = 1.0 + t60;
-        let t77 = t8 + t58;
+        let t75 = t31 + t73;
+        let t76 = 1.0 + t74;
+        let t77 = t8 + t75;
         let t78 = t77 * t77;
         let t79 = 1.0 + t78;
         let t80 = libm::sqrtf(t79);
@@ -5372,7 +4352,7 @@ pub mod bounded_smooth {
         let c4: bool = (t31 >= -1.0) && (c2);
         let t83 = t8 + t31;
         let t84 = 1.0 / t83;
-        let t85 = t40 * t84;
+        let t85 = t73 * t84;
         let t86 = 1.0 + t85;
         let t87 = 1.0 / t86;
         let t88: f32 = if c4 { 1.0 } else { t87 };
@@ -5398,76 +4378,56 @@ pub mod bounded_smooth {
         let c8: bool = t98 <= 2.0;
         let t105 = -1.0 + t98;
         let t106 = t105 * t105;
-        let t107: f32 = if c5 {
+        let t107 = 12.0 * t99;
+        let (t140, t141): (f32, f32) = if c5 {
             let t108 = 18.0 * t99;
             let t109 = t101 + t108;
             let t110 = t109 + t102;
             let t111 = 15.0 + t110;
             let t112 = 0.041666668 * t111;
-            t112
+            let t113 = 36.0 * t98;
+            let t114 = t107 + t113;
+            let t115 = 28.0 + t114;
+            let t116 = 0.041666668 * t115;
+            (t112, t116)
         } else {
-            let t113: f32 = if c6 {
-                let t114 = t104 * t104;
-                let t115 = -0.041666668 * t114;
-                t115
+            let (t138, t139): (f32, f32) = if c6 {
+                let t117 = t104 * t104;
+                let t118 = -0.041666668 * t117;
+                let t119 = t103 * t104;
+                let t120 = -0.16666667 * t119;
+                (t118, t120)
             } else {
-                let t116: f32 = if c7 {
-                    0.0
+                let (t136, t137): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t117: f32 = if c8 {
-                        let t118 = t106 * t106;
-                        let t119 = 0.041666668 * t118;
-                        t119
+                    let (t134, t135): (f32, f32) = if c8 {
+                        let t121 = t106 * t106;
+                        let t122 = 0.041666668 * t121;
+                        let t123 = t105 * t106;
+                        let t124 = 0.16666667 * t123;
+                        (t122, t124)
                     } else {
-                        let t120 = -18.0 * t99;
-                        let t121 = t101 + t120;
-                        let t122 = t102 + t121;
-                        let t123 = -15.0 + t122;
-                        let t124 = 0.041666668 * t123;
-                        t124
+                        let t125 = -18.0 * t99;
+                        let t126 = t101 + t125;
+                        let t127 = t102 + t126;
+                        let t128 = -15.0 + t127;
+                        let t129 = 0.041666668 * t128;
+                        let t130 = -36.0 * t98;
+                        let t131 = t107 + t130;
+                        let t132 = 28.0 + t131;
+                        let t133 = 0.041666668 * t132;
+                        (t129, t133)
                     };
-                    t117
+                    (t134, t135)
                 };
-                t116
+                (t136, t137)
             };
-            t113
+            (t138, t139)
         };
-        let t125 = t98 + t107;
-        let t126 = 12.0 * t99;
-        let t127: f32 = if c5 {
-            let t128 = 36.0 * t98;
-            let t129 = t126 + t128;
-            let t130 = 28.0 + t129;
-            let t131 = 0.041666668 * t130;
-            t131
-        } else {
-            let t132: f32 = if c6 {
-                let t133 = t103 * t104;
-                let t134 = -0.16666667 * t133;
-                t134
-            } else {
-                let t135: f32 = if c7 {
-                    0.0
-                } else {
-                    let t136: f32 = if c8 {
-                        let t137 = t105 * t106;
-                        let t138 = 0.16666667 * t137;
-                        t138
-                    } else {
-                        let t139 = -36.0 * t98;
-                        let t140 = t126 + t139;
-                        let t141 = 28.0 + t140;
-                        let t142 = 0.041666668 * t141;
-                        t142
-                    };
-                    t136
-                };
-                t135
-            };
-            t132
-        };
-        let t143 = 1.0 + t127;
-        let t144 = t17 + t125;
+        let t142 = t98 + t140;
+        let t143 = 1.0 + t141;
+        let t144 = t17 + t142;
         let t145 = t144 * t144;
         let t146 = 1.0 + t145;
         let t147 = libm::sqrtf(t146);
@@ -5476,7 +4436,7 @@ pub mod bounded_smooth {
         let c9: bool = (t98 >= -1.0) && (c7);
         let t150 = t17 + t98;
         let t151 = 1.0 / t150;
-        let t152 = t107 * t151;
+        let t152 = t140 * t151;
         let t153 = 1.0 + t152;
         let t154 = 1.0 / t153;
         let t155: f32 = if c9 { 1.0 } else { t154 };
@@ -5528,103 +4488,83 @@ pub mod bounded_smooth {
         let t201 = t200 - t198;
         let t202 = 4.0 * t201;
         let t203 = -28.0 * t196;
-        let t204 = t36 * t196;
-        let t205 = t38 * t196;
-        let t206: f32 = if c0 {
-            let t207 = -36.0 * t197;
-            let t208 = t202 + t207;
-            let t209 = t208 + t203;
-            let t210 = 0.041666668 * t209;
-            t210
+        let t204 = -24.0 * t197;
+        let (t241, t242): (f32, f32) = if c0 {
+            let t205 = -36.0 * t197;
+            let t206 = t202 + t205;
+            let t207 = t206 + t203;
+            let t208 = 0.041666668 * t207;
+            let t209 = -36.0 * t196;
+            let t210 = t204 + t209;
+            let t211 = 0.041666668 * t210;
+            (t208, t211)
         } else {
-            let t211: f32 = if c1 {
-                let t212 = t37 * t204;
-                let t213 = 0.16666667 * t212;
-                t213
+            let (t239, t240): (f32, f32) = if c1 {
+                let t212 = t36 * t196;
+                let t213 = t37 * t212;
+                let t214 = 0.16666667 * t213;
+                let t215 = t37 * t196;
+                let t216 = t36 * t212;
+                let t217 = -2.0 * t216;
+                let t218 = t217 - t215;
+                let t219 = -0.16666667 * t218;
+                (t214, t219)
             } else {
-                let t214: f32 = if c2 {
-                    0.0
+                let (t237, t238): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t215: f32 = if c3 {
-                        let t216 = t39 * t205;
-                        let t217 = -0.16666667 * t216;
-                        t217
+                    let (t235, t236): (f32, f32) = if c3 {
+                        let t220 = t38 * t196;
+                        let t221 = t39 * t220;
+                        let t222 = -0.16666667 * t221;
+                        let t223 = t39 * t196;
+                        let t224 = t38 * t220;
+                        let t225 = -2.0 * t224;
+                        let t226 = t225 - t223;
+                        let t227 = 0.16666667 * t226;
+                        (t222, t227)
                     } else {
-                        let t218 = 36.0 * t197;
-                        let t219 = t202 + t218;
-                        let t220 = t203 + t219;
-                        let t221 = 0.041666668 * t220;
-                        t221
+                        let t228 = 36.0 * t197;
+                        let t229 = t202 + t228;
+                        let t230 = t203 + t229;
+                        let t231 = 0.041666668 * t230;
+                        let t232 = 36.0 * t196;
+                        let t233 = t204 + t232;
+                        let t234 = 0.041666668 * t233;
+                        (t231, t234)
                     };
-                    t215
+                    (t235, t236)
                 };
-                t214
+                (t237, t238)
             };
-            t211
+            (t239, t240)
         };
-        let t222 = t206 - t196;
-        let t223 = -24.0 * t197;
-        let t224: f32 = if c0 {
-            let t225 = -36.0 * t196;
-            let t226 = t223 + t225;
-            let t227 = 0.041666668 * t226;
-            t227
-        } else {
-            let t228: f32 = if c1 {
-                let t229 = t37 * t196;
-                let t230 = t36 * t204;
-                let t231 = -2.0 * t230;
-                let t232 = t231 - t229;
-                let t233 = -0.16666667 * t232;
-                t233
-            } else {
-                let t234: f32 = if c2 {
-                    0.0
-                } else {
-                    let t235: f32 = if c3 {
-                        let t236 = t39 * t196;
-                        let t237 = t38 * t205;
-                        let t238 = -2.0 * t237;
-                        let t239 = t238 - t236;
-                        let t240 = 0.16666667 * t239;
-                        t240
-                    } else {
-                        let t241 = 36.0 * t196;
-                        let t242 = t223 + t241;
-                        let t243 = 0.041666668 * t242;
-                        t243
-                    };
-                    t235
-                };
-                t234
-            };
-            t228
-        };
-        let t244 = t181 + t222;
+        let t243 = t241 - t196;
+        let t244 = t181 + t243;
         let t245 = t77 * t244;
         let t246 = t81 * t245;
         let t247 = t191 * t246;
         let t248 = t81 * t244;
         let t249 = t77 * t247;
         let t250 = t248 - t249;
-        let t251: f32 = if c4 {
+        let t260: f32 = if c4 {
             0.0
         } else {
-            let t252 = t84 * t84;
-            let t253 = t87 * t87;
-            let t254 = t181 - t196;
-            let t255 = t252 * t254;
-            let t256 = t84 * t206;
-            let t257 = t40 * t255;
-            let t258 = t256 - t257;
-            let t259 = t253 * t258;
-            let t260 = -t259;
-            t260
+            let t251 = t84 * t84;
+            let t252 = t87 * t87;
+            let t253 = t181 - t196;
+            let t254 = t251 * t253;
+            let t255 = t84 * t241;
+            let t256 = t73 * t254;
+            let t257 = t255 - t256;
+            let t258 = t252 * t257;
+            let t259 = -t258;
+            t259
         };
-        let t261 = params.k * t251;
+        let t261 = params.k * t260;
         let t262 = t8 * t261;
         let t263 = t192 + t262;
-        let t264 = t193 * t224;
+        let t264 = t193 * t242;
         let t265 = t91 * t263;
         let t266 = t90 * t264;
         let t267 = t265 - t266;
@@ -5665,103 +4605,83 @@ pub mod bounded_smooth {
         let t302 = t299 + t301;
         let t303 = 4.0 * t302;
         let t304 = 28.0 * t297;
-        let t305 = t103 * t297;
-        let t306 = t105 * t297;
-        let t307: f32 = if c5 {
-            let t308 = 36.0 * t298;
-            let t309 = t303 + t308;
-            let t310 = t309 + t304;
-            let t311 = 0.041666668 * t310;
-            t311
+        let t305 = 24.0 * t298;
+        let (t342, t343): (f32, f32) = if c5 {
+            let t306 = 36.0 * t298;
+            let t307 = t303 + t306;
+            let t308 = t307 + t304;
+            let t309 = 0.041666668 * t308;
+            let t310 = 36.0 * t297;
+            let t311 = t305 + t310;
+            let t312 = 0.041666668 * t311;
+            (t309, t312)
         } else {
-            let t312: f32 = if c6 {
-                let t313 = t104 * t305;
-                let t314 = -0.16666667 * t313;
-                t314
+            let (t340, t341): (f32, f32) = if c6 {
+                let t313 = t103 * t297;
+                let t314 = t104 * t313;
+                let t315 = -0.16666667 * t314;
+                let t316 = t104 * t297;
+                let t317 = t103 * t313;
+                let t318 = 2.0 * t317;
+                let t319 = t316 + t318;
+                let t320 = -0.16666667 * t319;
+                (t315, t320)
             } else {
-                let t315: f32 = if c7 {
-                    0.0
+                let (t338, t339): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t316: f32 = if c8 {
-                        let t317 = t106 * t306;
-                        let t318 = 0.16666667 * t317;
-                        t318
+                    let (t336, t337): (f32, f32) = if c8 {
+                        let t321 = t105 * t297;
+                        let t322 = t106 * t321;
+                        let t323 = 0.16666667 * t322;
+                        let t324 = t106 * t297;
+                        let t325 = t105 * t321;
+                        let t326 = 2.0 * t325;
+                        let t327 = t324 + t326;
+                        let t328 = 0.16666667 * t327;
+                        (t323, t328)
                     } else {
-                        let t319 = -36.0 * t298;
-                        let t320 = t303 + t319;
-                        let t321 = t304 + t320;
-                        let t322 = 0.041666668 * t321;
-                        t322
+                        let t329 = -36.0 * t298;
+                        let t330 = t303 + t329;
+                        let t331 = t304 + t330;
+                        let t332 = 0.041666668 * t331;
+                        let t333 = -36.0 * t297;
+                        let t334 = t305 + t333;
+                        let t335 = 0.041666668 * t334;
+                        (t332, t335)
                     };
-                    t316
+                    (t336, t337)
                 };
-                t315
+                (t338, t339)
             };
-            t312
+            (t340, t341)
         };
-        let t323 = t297 + t307;
-        let t324 = 24.0 * t298;
-        let t325: f32 = if c5 {
-            let t326 = 36.0 * t297;
-            let t327 = t324 + t326;
-            let t328 = 0.041666668 * t327;
-            t328
-        } else {
-            let t329: f32 = if c6 {
-                let t330 = t104 * t297;
-                let t331 = t103 * t305;
-                let t332 = 2.0 * t331;
-                let t333 = t330 + t332;
-                let t334 = -0.16666667 * t333;
-                t334
-            } else {
-                let t335: f32 = if c7 {
-                    0.0
-                } else {
-                    let t336: f32 = if c8 {
-                        let t337 = t106 * t297;
-                        let t338 = t105 * t306;
-                        let t339 = 2.0 * t338;
-                        let t340 = t337 + t339;
-                        let t341 = 0.16666667 * t340;
-                        t341
-                    } else {
-                        let t342 = -36.0 * t297;
-                        let t343 = t324 + t342;
-                        let t344 = 0.041666668 * t343;
-                        t344
-                    };
-                    t336
-                };
-                t335
-            };
-            t329
-        };
-        let t345 = t281 + t323;
+        let t344 = t297 + t342;
+        let t345 = t281 + t344;
         let t346 = t144 * t345;
         let t347 = t148 * t346;
         let t348 = t291 * t347;
         let t349 = t148 * t345;
         let t350 = t144 * t348;
         let t351 = t349 - t350;
-        let t352: f32 = if c9 {
+        let t361: f32 = if c9 {
             0.0
         } else {
-            let t353 = t151 * t151;
-            let t354 = t154 * t154;
-            let t355 = t281 + t297;
-            let t356 = t353 * t355;
-            let t357 = t151 * t307;
-            let t358 = t107 * t356;
-            let t359 = t357 - t358;
-            let t360 = t354 * t359;
-            let t361 = -t360;
-            t361
+            let t352 = t151 * t151;
+            let t353 = t154 * t154;
+            let t354 = t281 + t297;
+            let t355 = t352 * t354;
+            let t356 = t151 * t342;
+            let t357 = t140 * t355;
+            let t358 = t356 - t357;
+            let t359 = t353 * t358;
+            let t360 = -t359;
+            t360
         };
-        let t362 = params.k * t352;
+        let t362 = params.k * t361;
         let t363 = t17 * t362;
         let t364 = t292 + t363;
-        let t365 = t293 * t325;
+        let t365 = t293 * t343;
         let t366 = t158 * t364;
         let t367 = t157 * t365;
         let t368 = t366 - t367;
@@ -5850,7 +4770,7 @@ pub mod bounded_smooth {
         }
     }
     /// Operations per call of `eval_command`.
-    pub const COMMAND_OPERATIONS: usize = 396;
+    pub const COMMAND_OPERATIONS: usize = 380;
     /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
     pub fn eval_command(
         params: &Params<f64>,
@@ -5892,76 +4812,56 @@ pub mod bounded_smooth {
         let c3: bool = t22 <= 2.0;
         let t29 = -1.0 + t22;
         let t30 = t29 * t29;
-        let t31: f64 = if c0 {
+        let t31 = 12.0 * t23;
+        let (t64, t65): (f64, f64) = if c0 {
             let t32 = 18.0 * t23;
             let t33 = t25 + t32;
             let t34 = t33 + t26;
             let t35 = 15.0 + t34;
             let t36 = 0.041666666666666664 * t35;
-            t36
+            let t37 = 36.0 * t22;
+            let t38 = t31 + t37;
+            let t39 = 28.0 + t38;
+            let t40 = 0.041666666666666664 * t39;
+            (t36, t40)
         } else {
-            let t37: f64 = if c1 {
-                let t38 = t28 * t28;
-                let t39 = -0.041666666666666664 * t38;
-                t39
+            let (t62, t63): (f64, f64) = if c1 {
+                let t41 = t28 * t28;
+                let t42 = -0.041666666666666664 * t41;
+                let t43 = t27 * t28;
+                let t44 = -0.16666666666666666 * t43;
+                (t42, t44)
             } else {
-                let t40: f64 = if c2 {
-                    0.0
+                let (t60, t61): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t41: f64 = if c3 {
-                        let t42 = t30 * t30;
-                        let t43 = 0.041666666666666664 * t42;
-                        t43
+                    let (t58, t59): (f64, f64) = if c3 {
+                        let t45 = t30 * t30;
+                        let t46 = 0.041666666666666664 * t45;
+                        let t47 = t29 * t30;
+                        let t48 = 0.16666666666666666 * t47;
+                        (t46, t48)
                     } else {
-                        let t44 = -18.0 * t23;
-                        let t45 = t25 + t44;
-                        let t46 = t26 + t45;
-                        let t47 = -15.0 + t46;
-                        let t48 = 0.041666666666666664 * t47;
-                        t48
+                        let t49 = -18.0 * t23;
+                        let t50 = t25 + t49;
+                        let t51 = t26 + t50;
+                        let t52 = -15.0 + t51;
+                        let t53 = 0.041666666666666664 * t52;
+                        let t54 = -36.0 * t22;
+                        let t55 = t31 + t54;
+                        let t56 = 28.0 + t55;
+                        let t57 = 0.041666666666666664 * t56;
+                        (t53, t57)
                     };
-                    t41
+                    (t58, t59)
                 };
-                t40
+                (t60, t61)
             };
-            t37
+            (t62, t63)
         };
-        let t49 = t22 + t31;
-        let t50 = 12.0 * t23;
-        let t51: f64 = if c0 {
-            let t52 = 36.0 * t22;
-            let t53 = t50 + t52;
-            let t54 = 28.0 + t53;
-            let t55 = 0.041666666666666664 * t54;
-            t55
-        } else {
-            let t56: f64 = if c1 {
-                let t57 = t27 * t28;
-                let t58 = -0.16666666666666666 * t57;
-                t58
-            } else {
-                let t59: f64 = if c2 {
-                    0.0
-                } else {
-                    let t60: f64 = if c3 {
-                        let t61 = t29 * t30;
-                        let t62 = 0.16666666666666666 * t61;
-                        t62
-                    } else {
-                        let t63 = -36.0 * t22;
-                        let t64 = t50 + t63;
-                        let t65 = 28.0 + t64;
-                        let t66 = 0.041666666666666664 * t65;
-                        t66
-                    };
-                    t60
-                };
-                t59
-            };
-            t56
-        };
-        let t67 = 1.0 + t51;
-        let t68 = t8 + t49;
+        let t66 = t22 + t64;
+        let t67 = 1.0 + t65;
+        let t68 = t8 + t66;
         let t69 = t68 * t68;
         let t70 = 1.0 + t69;
         let t71 = libm::sqrt(t70);
@@ -5970,7 +4870,7 @@ pub mod bounded_smooth {
         let c4: bool = (t22 >= -1.0) && (c2);
         let t74 = t8 + t22;
         let t75 = 1.0 / t74;
-        let t76 = t31 * t75;
+        let t76 = t64 * t75;
         let t77 = 1.0 + t76;
         let t78 = 1.0 / t77;
         let t79: f64 = if c4 { 1.0 } else { t78 };
@@ -5996,76 +4896,56 @@ pub mod bounded_smooth {
         let c8: bool = t89 <= 2.0;
         let t96 = -1.0 + t89;
         let t97 = t96 * t96;
-        let t98: f64 = if c5 {
+        let t98 = 12.0 * t90;
+        let (t131, t132): (f64, f64) = if c5 {
             let t99 = 18.0 * t90;
             let t100 = t92 + t99;
             let t101 = t100 + t93;
             let t102 = 15.0 + t101;
             let t103 = 0.041666666666666664 * t102;
-            t103
+            let t104 = 36.0 * t89;
+            let t105 = t98 + t104;
+            let t106 = 28.0 + t105;
+            let t107 = 0.041666666666666664 * t106;
+            (t103, t107)
         } else {
-            let t104: f64 = if c6 {
-                let t105 = t95 * t95;
-                let t106 = -0.041666666666666664 * t105;
-                t106
+            let (t129, t130): (f64, f64) = if c6 {
+                let t108 = t95 * t95;
+                let t109 = -0.041666666666666664 * t108;
+                let t110 = t94 * t95;
+                let t111 = -0.16666666666666666 * t110;
+                (t109, t111)
             } else {
-                let t107: f64 = if c7 {
-                    0.0
+                let (t127, t128): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t108: f64 = if c8 {
-                        let t109 = t97 * t97;
-                        let t110 = 0.041666666666666664 * t109;
-                        t110
+                    let (t125, t126): (f64, f64) = if c8 {
+                        let t112 = t97 * t97;
+                        let t113 = 0.041666666666666664 * t112;
+                        let t114 = t96 * t97;
+                        let t115 = 0.16666666666666666 * t114;
+                        (t113, t115)
                     } else {
-                        let t111 = -18.0 * t90;
-                        let t112 = t92 + t111;
-                        let t113 = t93 + t112;
-                        let t114 = -15.0 + t113;
-                        let t115 = 0.041666666666666664 * t114;
-                        t115
+                        let t116 = -18.0 * t90;
+                        let t117 = t92 + t116;
+                        let t118 = t93 + t117;
+                        let t119 = -15.0 + t118;
+                        let t120 = 0.041666666666666664 * t119;
+                        let t121 = -36.0 * t89;
+                        let t122 = t98 + t121;
+                        let t123 = 28.0 + t122;
+                        let t124 = 0.041666666666666664 * t123;
+                        (t120, t124)
                     };
-                    t108
+                    (t125, t126)
                 };
-                t107
+                (t127, t128)
             };
-            t104
+            (t129, t130)
         };
-        let t116 = t89 + t98;
-        let t117 = 12.0 * t90;
-        let t118: f64 = if c5 {
-            let t119 = 36.0 * t89;
-            let t120 = t117 + t119;
-            let t121 = 28.0 + t120;
-            let t122 = 0.041666666666666664 * t121;
-            t122
-        } else {
-            let t123: f64 = if c6 {
-                let t124 = t94 * t95;
-                let t125 = -0.16666666666666666 * t124;
-                t125
-            } else {
-                let t126: f64 = if c7 {
-                    0.0
-                } else {
-                    let t127: f64 = if c8 {
-                        let t128 = t96 * t97;
-                        let t129 = 0.16666666666666666 * t128;
-                        t129
-                    } else {
-                        let t130 = -36.0 * t89;
-                        let t131 = t117 + t130;
-                        let t132 = 28.0 + t131;
-                        let t133 = 0.041666666666666664 * t132;
-                        t133
-                    };
-                    t127
-                };
-                t126
-            };
-            t123
-        };
-        let t134 = 1.0 + t118;
-        let t135 = t17 + t116;
+        let t133 = t89 + t131;
+        let t134 = 1.0 + t132;
+        let t135 = t17 + t133;
         let t136 = t135 * t135;
         let t137 = 1.0 + t136;
         let t138 = libm::sqrt(t137);
@@ -6074,7 +4954,7 @@ pub mod bounded_smooth {
         let c9: bool = (t89 >= -1.0) && (c7);
         let t141 = t17 + t89;
         let t142 = 1.0 / t141;
-        let t143 = t98 * t142;
+        let t143 = t131 * t142;
         let t144 = 1.0 + t143;
         let t145 = 1.0 / t144;
         let t146: f64 = if c9 { 1.0 } else { t145 };
@@ -6126,103 +5006,83 @@ pub mod bounded_smooth {
         let t192 = t191 - t189;
         let t193 = 4.0 * t192;
         let t194 = -28.0 * t187;
-        let t195 = t27 * t187;
-        let t196 = t29 * t187;
-        let t197: f64 = if c0 {
-            let t198 = -36.0 * t188;
-            let t199 = t193 + t198;
-            let t200 = t199 + t194;
-            let t201 = 0.041666666666666664 * t200;
-            t201
+        let t195 = -24.0 * t188;
+        let (t232, t233): (f64, f64) = if c0 {
+            let t196 = -36.0 * t188;
+            let t197 = t193 + t196;
+            let t198 = t197 + t194;
+            let t199 = 0.041666666666666664 * t198;
+            let t200 = -36.0 * t187;
+            let t201 = t195 + t200;
+            let t202 = 0.041666666666666664 * t201;
+            (t199, t202)
         } else {
-            let t202: f64 = if c1 {
-                let t203 = t28 * t195;
-                let t204 = 0.16666666666666666 * t203;
-                t204
+            let (t230, t231): (f64, f64) = if c1 {
+                let t203 = t27 * t187;
+                let t204 = t28 * t203;
+                let t205 = 0.16666666666666666 * t204;
+                let t206 = t28 * t187;
+                let t207 = t27 * t203;
+                let t208 = -2.0 * t207;
+                let t209 = t208 - t206;
+                let t210 = -0.16666666666666666 * t209;
+                (t205, t210)
             } else {
-                let t205: f64 = if c2 {
-                    0.0
+                let (t228, t229): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t206: f64 = if c3 {
-                        let t207 = t30 * t196;
-                        let t208 = -0.16666666666666666 * t207;
-                        t208
+                    let (t226, t227): (f64, f64) = if c3 {
+                        let t211 = t29 * t187;
+                        let t212 = t30 * t211;
+                        let t213 = -0.16666666666666666 * t212;
+                        let t214 = t30 * t187;
+                        let t215 = t29 * t211;
+                        let t216 = -2.0 * t215;
+                        let t217 = t216 - t214;
+                        let t218 = 0.16666666666666666 * t217;
+                        (t213, t218)
                     } else {
-                        let t209 = 36.0 * t188;
-                        let t210 = t193 + t209;
-                        let t211 = t194 + t210;
-                        let t212 = 0.041666666666666664 * t211;
-                        t212
+                        let t219 = 36.0 * t188;
+                        let t220 = t193 + t219;
+                        let t221 = t194 + t220;
+                        let t222 = 0.041666666666666664 * t221;
+                        let t223 = 36.0 * t187;
+                        let t224 = t195 + t223;
+                        let t225 = 0.041666666666666664 * t224;
+                        (t222, t225)
                     };
-                    t206
+                    (t226, t227)
                 };
-                t205
+                (t228, t229)
             };
-            t202
+            (t230, t231)
         };
-        let t213 = t197 - t187;
-        let t214 = -24.0 * t188;
-        let t215: f64 = if c0 {
-            let t216 = -36.0 * t187;
-            let t217 = t214 + t216;
-            let t218 = 0.041666666666666664 * t217;
-            t218
-        } else {
-            let t219: f64 = if c1 {
-                let t220 = t28 * t187;
-                let t221 = t27 * t195;
-                let t222 = -2.0 * t221;
-                let t223 = t222 - t220;
-                let t224 = -0.16666666666666666 * t223;
-                t224
-            } else {
-                let t225: f64 = if c2 {
-                    0.0
-                } else {
-                    let t226: f64 = if c3 {
-                        let t227 = t30 * t187;
-                        let t228 = t29 * t196;
-                        let t229 = -2.0 * t228;
-                        let t230 = t229 - t227;
-                        let t231 = 0.16666666666666666 * t230;
-                        t231
-                    } else {
-                        let t232 = 36.0 * t187;
-                        let t233 = t214 + t232;
-                        let t234 = 0.041666666666666664 * t233;
-                        t234
-                    };
-                    t226
-                };
-                t225
-            };
-            t219
-        };
-        let t235 = t172 + t213;
+        let t234 = t232 - t187;
+        let t235 = t172 + t234;
         let t236 = t68 * t235;
         let t237 = t72 * t236;
         let t238 = t182 * t237;
         let t239 = t72 * t235;
         let t240 = t68 * t238;
         let t241 = t239 - t240;
-        let t242: f64 = if c4 {
+        let t251: f64 = if c4 {
             0.0
         } else {
-            let t243 = t75 * t75;
-            let t244 = t78 * t78;
-            let t245 = t172 - t187;
-            let t246 = t243 * t245;
-            let t247 = t75 * t197;
-            let t248 = t31 * t246;
-            let t249 = t247 - t248;
-            let t250 = t244 * t249;
-            let t251 = -t250;
-            t251
+            let t242 = t75 * t75;
+            let t243 = t78 * t78;
+            let t244 = t172 - t187;
+            let t245 = t242 * t244;
+            let t246 = t75 * t232;
+            let t247 = t64 * t245;
+            let t248 = t246 - t247;
+            let t249 = t243 * t248;
+            let t250 = -t249;
+            t250
         };
-        let t252 = params.k * t242;
+        let t252 = params.k * t251;
         let t253 = t8 * t252;
         let t254 = t183 + t253;
-        let t255 = t184 * t215;
+        let t255 = t184 * t233;
         let t256 = t82 * t254;
         let t257 = t81 * t255;
         let t258 = t256 - t257;
@@ -6263,103 +5123,83 @@ pub mod bounded_smooth {
         let t293 = t290 + t292;
         let t294 = 4.0 * t293;
         let t295 = 28.0 * t288;
-        let t296 = t94 * t288;
-        let t297 = t96 * t288;
-        let t298: f64 = if c5 {
-            let t299 = 36.0 * t289;
-            let t300 = t294 + t299;
-            let t301 = t300 + t295;
-            let t302 = 0.041666666666666664 * t301;
-            t302
+        let t296 = 24.0 * t289;
+        let (t333, t334): (f64, f64) = if c5 {
+            let t297 = 36.0 * t289;
+            let t298 = t294 + t297;
+            let t299 = t298 + t295;
+            let t300 = 0.041666666666666664 * t299;
+            let t301 = 36.0 * t288;
+            let t302 = t296 + t301;
+            let t303 = 0.041666666666666664 * t302;
+            (t300, t303)
         } else {
-            let t303: f64 = if c6 {
-                let t304 = t95 * t296;
-                let t305 = -0.16666666666666666 * t304;
-                t305
+            let (t331, t332): (f64, f64) = if c6 {
+                let t304 = t94 * t288;
+                let t305 = t95 * t304;
+                let t306 = -0.16666666666666666 * t305;
+                let t307 = t95 * t288;
+                let t308 = t94 * t304;
+                let t309 = 2.0 * t308;
+                let t310 = t307 + t309;
+                let t311 = -0.16666666666666666 * t310;
+                (t306, t311)
             } else {
-                let t306: f64 = if c7 {
-                    0.0
+                let (t329, t330): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t307: f64 = if c8 {
-                        let t308 = t97 * t297;
-                        let t309 = 0.16666666666666666 * t308;
-                        t309
+                    let (t327, t328): (f64, f64) = if c8 {
+                        let t312 = t96 * t288;
+                        let t313 = t97 * t312;
+                        let t314 = 0.16666666666666666 * t313;
+                        let t315 = t97 * t288;
+                        let t316 = t96 * t312;
+                        let t317 = 2.0 * t316;
+                        let t318 = t315 + t317;
+                        let t319 = 0.16666666666666666 * t318;
+                        (t314, t319)
                     } else {
-                        let t310 = -36.0 * t289;
-                        let t311 = t294 + t310;
-                        let t312 = t295 + t311;
-                        let t313 = 0.041666666666666664 * t312;
-                        t313
+                        let t320 = -36.0 * t289;
+                        let t321 = t294 + t320;
+                        let t322 = t295 + t321;
+                        let t323 = 0.041666666666666664 * t322;
+                        let t324 = -36.0 * t288;
+                        let t325 = t296 + t324;
+                        let t326 = 0.041666666666666664 * t325;
+                        (t323, t326)
                     };
-                    t307
+                    (t327, t328)
                 };
-                t306
+                (t329, t330)
             };
-            t303
+            (t331, t332)
         };
-        let t314 = t288 + t298;
-        let t315 = 24.0 * t289;
-        let t316: f64 = if c5 {
-            let t317 = 36.0 * t288;
-            let t318 = t315 + t317;
-            let t319 = 0.041666666666666664 * t318;
-            t319
-        } else {
-            let t320: f64 = if c6 {
-                let t321 = t95 * t288;
-                let t322 = t94 * t296;
-                let t323 = 2.0 * t322;
-                let t324 = t321 + t323;
-                let t325 = -0.16666666666666666 * t324;
-                t325
-            } else {
-                let t326: f64 = if c7 {
-                    0.0
-                } else {
-                    let t327: f64 = if c8 {
-                        let t328 = t97 * t288;
-                        let t329 = t96 * t297;
-                        let t330 = 2.0 * t329;
-                        let t331 = t328 + t330;
-                        let t332 = 0.16666666666666666 * t331;
-                        t332
-                    } else {
-                        let t333 = -36.0 * t288;
-                        let t334 = t315 + t333;
-                        let t335 = 0.041666666666666664 * t334;
-                        t335
-                    };
-                    t327
-                };
-                t326
-            };
-            t320
-        };
-        let t336 = t272 + t314;
+        let t335 = t288 + t333;
+        let t336 = t272 + t335;
         let t337 = t135 * t336;
         let t338 = t139 * t337;
         let t339 = t282 * t338;
         let t340 = t139 * t336;
         let t341 = t135 * t339;
         let t342 = t340 - t341;
-        let t343: f64 = if c9 {
+        let t352: f64 = if c9 {
             0.0
         } else {
-            let t344 = t142 * t142;
-            let t345 = t145 * t145;
-            let t346 = t272 + t288;
-            let t347 = t344 * t346;
-            let t348 = t142 * t298;
-            let t349 = t98 * t347;
-            let t350 = t348 - t349;
-            let t351 = t345 * t350;
-            let t352 = -t351;
-            t352
+            let t343 = t142 * t142;
+            let t344 = t145 * t145;
+            let t345 = t272 + t288;
+            let t346 = t343 * t345;
+            let t347 = t142 * t333;
+            let t348 = t131 * t346;
+            let t349 = t347 - t348;
+            let t350 = t344 * t349;
+            let t351 = -t350;
+            t351
         };
-        let t353 = params.k * t343;
+        let t353 = params.k * t352;
         let t354 = t17 * t353;
         let t355 = t283 + t354;
-        let t356 = t284 * t316;
+        let t356 = t284 * t334;
         let t357 = t149 * t355;
         let t358 = t148 * t356;
         let t359 = t357 - t358;
@@ -6445,76 +5285,56 @@ pub mod bounded_smooth {
         let c3: bool = t22 <= 2.0;
         let t29 = -1.0 + t22;
         let t30 = t29 * t29;
-        let t31: f32 = if c0 {
+        let t31 = 12.0 * t23;
+        let (t64, t65): (f32, f32) = if c0 {
             let t32 = 18.0 * t23;
             let t33 = t25 + t32;
             let t34 = t33 + t26;
             let t35 = 15.0 + t34;
             let t36 = 0.041666668 * t35;
-            t36
+            let t37 = 36.0 * t22;
+            let t38 = t31 + t37;
+            let t39 = 28.0 + t38;
+            let t40 = 0.041666668 * t39;
+            (t36, t40)
         } else {
-            let t37: f32 = if c1 {
-                let t38 = t28 * t28;
-                let t39 = -0.041666668 * t38;
-                t39
+            let (t62, t63): (f32, f32) = if c1 {
+                let t41 = t28 * t28;
+                let t42 = -0.041666668 * t41;
+                let t43 = t27 * t28;
+                let t44 = -0.16666667 * t43;
+                (t42, t44)
             } else {
-                let t40: f32 = if c2 {
-                    0.0
+                let (t60, t61): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t41: f32 = if c3 {
-                        let t42 = t30 * t30;
-                        let t43 = 0.041666668 * t42;
-                        t43
+                    let (t58, t59): (f32, f32) = if c3 {
+                        let t45 = t30 * t30;
+                        let t46 = 0.041666668 * t45;
+                        let t47 = t29 * t30;
+                        let t48 = 0.16666667 * t47;
+                        (t46, t48)
                     } else {
-                        let t44 = -18.0 * t23;
-                        let t45 = t25 + t44;
-                        let t46 = t26 + t45;
-                        let t47 = -15.0 + t46;
-                        let t48 = 0.041666668 * t47;
-                        t48
+                        let t49 = -18.0 * t23;
+                        let t50 = t25 + t49;
+                        let t51 = t26 + t50;
+                        let t52 = -15.0 + t51;
+                        let t53 = 0.041666668 * t52;
+                        let t54 = -36.0 * t22;
+                        let t55 = t31 + t54;
+                        let t56 = 28.0 + t55;
+                        let t57 = 0.041666668 * t56;
+                        (t53, t57)
                     };
-                    t41
+                    (t58, t59)
                 };
-                t40
+                (t60, t61)
             };
-            t37
+            (t62, t63)
         };
-        let t49 = t22 + t31;
-        let t50 = 12.0 * t23;
-        let t51: f32 = if c0 {
-            let t52 = 36.0 * t22;
-            let t53 = t50 + t52;
-            let t54 = 28.0 + t53;
-            let t55 = 0.041666668 * t54;
-            t55
-        } else {
-            let t56: f32 = if c1 {
-                let t57 = t27 * t28;
-                let t58 = -0.16666667 * t57;
-                t58
-            } else {
-                let t59: f32 = if c2 {
-                    0.0
-                } else {
-                    let t60: f32 = if c3 {
-                        let t61 = t29 * t30;
-                        let t62 = 0.16666667 * t61;
-                        t62
-                    } else {
-                        let t63 = -36.0 * t22;
-                        let t64 = t50 + t63;
-                        let t65 = 28.0 + t64;
-                        let t66 = 0.041666668 * t65;
-                        t66
-                    };
-                    t60
-                };
-                t59
-            };
-            t56
-        };
-        let t67 = 1.0 + t51;
-        let t68 = t8 + t49;
+        let t66 = t22 + t64;
+        let t67 = 1.0 + t65;
+        let t68 = t8 + t66;
         let t69 = t68 * t68;
         let t70 = 1.0 + t69;
         let t71 = libm::sqrtf(t70);
@@ -6523,7 +5343,7 @@ pub mod bounded_smooth {
         let c4: bool = (t22 >= -1.0) && (c2);
         let t74 = t8 + t22;
         let t75 = 1.0 / t74;
-        let t76 = t31 * t75;
+        let t76 = t64 * t75;
         let t77 = 1.0 + t76;
         let t78 = 1.0 / t77;
         let t79: f32 = if c4 { 1.0 } else { t78 };
@@ -6549,76 +5369,56 @@ pub mod bounded_smooth {
         let c8: bool = t89 <= 2.0;
         let t96 = -1.0 + t89;
         let t97 = t96 * t96;
-        let t98: f32 = if c5 {
+        let t98 = 12.0 * t90;
+        let (t131, t132): (f32, f32) = if c5 {
             let t99 = 18.0 * t90;
             let t100 = t92 + t99;
             let t101 = t100 + t93;
             let t102 = 15.0 + t101;
             let t103 = 0.041666668 * t102;
-            t103
+            let t104 = 36.0 * t89;
+            let t105 = t98 + t104;
+            let t106 = 28.0 + t105;
+            let t107 = 0.041666668 * t106;
+            (t103, t107)
         } else {
-            let t104: f32 = if c6 {
-                let t105 = t95 * t95;
-                let t106 = -0.041666668 * t105;
-                t106
+            let (t129, t130): (f32, f32) = if c6 {
+                let t108 = t95 * t95;
+                let t109 = -0.041666668 * t108;
+                let t110 = t94 * t95;
+                let t111 = -0.16666667 * t110;
+                (t109, t111)
             } else {
-                let t107: f32 = if c7 {
-                    0.0
+                let (t127, t128): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t108: f32 = if c8 {
-                        let t109 = t97 * t97;
-                        let t110 = 0.041666668 * t109;
-                        t110
+                    let (t125, t126): (f32, f32) = if c8 {
+                        let t112 = t97 * t97;
+                        let t113 = 0.041666668 * t112;
+                        let t114 = t96 * t97;
+                        let t115 = 0.16666667 * t114;
+                        (t113, t115)
                     } else {
-                        let t111 = -18.0 * t90;
-                        let t112 = t92 + t111;
-                        let t113 = t93 + t112;
-                        let t114 = -15.0 + t113;
-                        let t115 = 0.041666668 * t114;
-                        t115
+                        let t116 = -18.0 * t90;
+                        let t117 = t92 + t116;
+                        let t118 = t93 + t117;
+                        let t119 = -15.0 + t118;
+                        let t120 = 0.041666668 * t119;
+                        let t121 = -36.0 * t89;
+                        let t122 = t98 + t121;
+                        let t123 = 28.0 + t122;
+                        let t124 = 0.041666668 * t123;
+                        (t120, t124)
                     };
-                    t108
+                    (t125, t126)
                 };
-                t107
+                (t127, t128)
             };
-            t104
+            (t129, t130)
         };
-        let t116 = t89 + t98;
-        let t117 = 12.0 * t90;
-        let t118: f32 = if c5 {
-            let t119 = 36.0 * t89;
-            let t120 = t117 + t119;
-            let t121 = 28.0 + t120;
-            let t122 = 0.041666668 * t121;
-            t122
-        } else {
-            let t123: f32 = if c6 {
-                let t124 = t94 * t95;
-                let t125 = -0.16666667 * t124;
-                t125
-            } else {
-                let t126: f32 = if c7 {
-                    0.0
-                } else {
-                    let t127: f32 = if c8 {
-                        let t128 = t96 * t97;
-                        let t129 = 0.16666667 * t128;
-                        t129
-                    } else {
-                        let t130 = -36.0 * t89;
-                        let t131 = t117 + t130;
-                        let t132 = 28.0 + t131;
-                        let t133 = 0.041666668 * t132;
-                        t133
-                    };
-                    t127
-                };
-                t126
-            };
-            t123
-        };
-        let t134 = 1.0 + t118;
-        let t135 = t17 + t116;
+        let t133 = t89 + t131;
+        let t134 = 1.0 + t132;
+        let t135 = t17 + t133;
         let t136 = t135 * t135;
         let t137 = 1.0 + t136;
         let t138 = libm::sqrtf(t137);
@@ -6627,7 +5427,7 @@ pub mod bounded_smooth {
         let c9: bool = (t89 >= -1.0) && (c7);
         let t141 = t17 + t89;
         let t142 = 1.0 / t141;
-        let t143 = t98 * t142;
+        let t143 = t131 * t142;
         let t144 = 1.0 + t143;
         let t145 = 1.0 / t144;
         let t146: f32 = if c9 { 1.0 } else { t145 };
@@ -6679,103 +5479,83 @@ pub mod bounded_smooth {
         let t192 = t191 - t189;
         let t193 = 4.0 * t192;
         let t194 = -28.0 * t187;
-        let t195 = t27 * t187;
-        let t196 = t29 * t187;
-        let t197: f32 = if c0 {
-            let t198 = -36.0 * t188;
-            let t199 = t193 + t198;
-            let t200 = t199 + t194;
-            let t201 = 0.041666668 * t200;
-            t201
+        let t195 = -24.0 * t188;
+        let (t232, t233): (f32, f32) = if c0 {
+            let t196 = -36.0 * t188;
+            let t197 = t193 + t196;
+            let t198 = t197 + t194;
+            let t199 = 0.041666668 * t198;
+            let t200 = -36.0 * t187;
+            let t201 = t195 + t200;
+            let t202 = 0.041666668 * t201;
+            (t199, t202)
         } else {
-            let t202: f32 = if c1 {
-                let t203 = t28 * t195;
-                let t204 = 0.16666667 * t203;
-                t204
+            let (t230, t231): (f32, f32) = if c1 {
+                let t203 = t27 * t187;
+                let t204 = t28 * t203;
+                let t205 = 0.16666667 * t204;
+                let t206 = t28 * t187;
+                let t207 = t27 * t203;
+                let t208 = -2.0 * t207;
+                let t209 = t208 - t206;
+                let t210 = -0.16666667 * t209;
+                (t205, t210)
             } else {
-                let t205: f32 = if c2 {
-                    0.0
+                let (t228, t229): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t206: f32 = if c3 {
-                        let t207 = t30 * t196;
-                        let t208 = -0.16666667 * t207;
-                        t208
+                    let (t226, t227): (f32, f32) = if c3 {
+                        let t211 = t29 * t187;
+                        let t212 = t30 * t211;
+                        let t213 = -0.16666667 * t212;
+                        let t214 = t30 * t187;
+                        let t215 = t29 * t211;
+                        let t216 = -2.0 * t215;
+                        let t217 = t216 - t214;
+                        let t218 = 0.16666667 * t217;
+                        (t213, t218)
                     } else {
-                        let t209 = 36.0 * t188;
-                        let t210 = t193 + t209;
-                        let t211 = t194 + t210;
-                        let t212 = 0.041666668 * t211;
-                        t212
+                        let t219 = 36.0 * t188;
+                        let t220 = t193 + t219;
+                        let t221 = t194 + t220;
+                        let t222 = 0.041666668 * t221;
+                        let t223 = 36.0 * t187;
+                        let t224 = t195 + t223;
+                        let t225 = 0.041666668 * t224;
+                        (t222, t225)
                     };
-                    t206
+                    (t226, t227)
                 };
-                t205
+                (t228, t229)
             };
-            t202
+            (t230, t231)
         };
-        let t213 = t197 - t187;
-        let t214 = -24.0 * t188;
-        let t215: f32 = if c0 {
-            let t216 = -36.0 * t187;
-            let t217 = t214 + t216;
-            let t218 = 0.041666668 * t217;
-            t218
-        } else {
-            let t219: f32 = if c1 {
-                let t220 = t28 * t187;
-                let t221 = t27 * t195;
-                let t222 = -2.0 * t221;
-                let t223 = t222 - t220;
-                let t224 = -0.16666667 * t223;
-                t224
-            } else {
-                let t225: f32 = if c2 {
-                    0.0
-                } else {
-                    let t226: f32 = if c3 {
-                        let t227 = t30 * t187;
-                        let t228 = t29 * t196;
-                        let t229 = -2.0 * t228;
-                        let t230 = t229 - t227;
-                        let t231 = 0.16666667 * t230;
-                        t231
-                    } else {
-                        let t232 = 36.0 * t187;
-                        let t233 = t214 + t232;
-                        let t234 = 0.041666668 * t233;
-                        t234
-                    };
-                    t226
-                };
-                t225
-            };
-            t219
-        };
-        let t235 = t172 + t213;
+        let t234 = t232 - t187;
+        let t235 = t172 + t234;
         let t236 = t68 * t235;
         let t237 = t72 * t236;
         let t238 = t182 * t237;
         let t239 = t72 * t235;
         let t240 = t68 * t238;
         let t241 = t239 - t240;
-        let t242: f32 = if c4 {
+        let t251: f32 = if c4 {
             0.0
         } else {
-            let t243 = t75 * t75;
-            let t244 = t78 * t78;
-            let t245 = t172 - t187;
-            let t246 = t243 * t245;
-            let t247 = t75 * t197;
-            let t248 = t31 * t246;
-            let t249 = t247 - t248;
-            let t250 = t244 * t249;
-            let t251 = -t250;
-            t251
+            let t242 = t75 * t75;
+            let t243 = t78 * t78;
+            let t244 = t172 - t187;
+            let t245 = t242 * t244;
+            let t246 = t75 * t232;
+            let t247 = t64 * t245;
+            let t248 = t246 - t247;
+            let t249 = t243 * t248;
+            let t250 = -t249;
+            t250
         };
-        let t252 = params.k * t242;
+        let t252 = params.k * t251;
         let t253 = t8 * t252;
         let t254 = t183 + t253;
-        let t255 = t184 * t215;
+        let t255 = t184 * t233;
         let t256 = t82 * t254;
         let t257 = t81 * t255;
         let t258 = t256 - t257;
@@ -6816,103 +5596,83 @@ pub mod bounded_smooth {
         let t293 = t290 + t292;
         let t294 = 4.0 * t293;
         let t295 = 28.0 * t288;
-        let t296 = t94 * t288;
-        let t297 = t96 * t288;
-        let t298: f32 = if c5 {
-            let t299 = 36.0 * t289;
-            let t300 = t294 + t299;
-            let t301 = t300 + t295;
-            let t302 = 0.041666668 * t301;
-            t302
+        let t296 = 24.0 * t289;
+        let (t333, t334): (f32, f32) = if c5 {
+            let t297 = 36.0 * t289;
+            let t298 = t294 + t297;
+            let t299 = t298 + t295;
+            let t300 = 0.041666668 * t299;
+            let t301 = 36.0 * t288;
+            let t302 = t296 + t301;
+            let t303 = 0.041666668 * t302;
+            (t300, t303)
         } else {
-            let t303: f32 = if c6 {
-                let t304 = t95 * t296;
-                let t305 = -0.16666667 * t304;
-                t305
+            let (t331, t332): (f32, f32) = if c6 {
+                let t304 = t94 * t288;
+                let t305 = t95 * t304;
+                let t306 = -0.16666667 * t305;
+                let t307 = t95 * t288;
+                let t308 = t94 * t304;
+                let t309 = 2.0 * t308;
+                let t310 = t307 + t309;
+                let t311 = -0.16666667 * t310;
+                (t306, t311)
             } else {
-                let t306: f32 = if c7 {
-                    0.0
+                let (t329, t330): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t307: f32 = if c8 {
-                        let t308 = t97 * t297;
-                        let t309 = 0.16666667 * t308;
-                        t309
+                    let (t327, t328): (f32, f32) = if c8 {
+                        let t312 = t96 * t288;
+                        let t313 = t97 * t312;
+                        let t314 = 0.16666667 * t313;
+                        let t315 = t97 * t288;
+                        let t316 = t96 * t312;
+                        let t317 = 2.0 * t316;
+                        let t318 = t315 + t317;
+                        let t319 = 0.16666667 * t318;
+                        (t314, t319)
                     } else {
-                        let t310 = -36.0 * t289;
-                        let t311 = t294 + t310;
-                        let t312 = t295 + t311;
-                        let t313 = 0.041666668 * t312;
-                        t313
+                        let t320 = -36.0 * t289;
+                        let t321 = t294 + t320;
+                        let t322 = t295 + t321;
+                        let t323 = 0.041666668 * t322;
+                        let t324 = -36.0 * t288;
+                        let t325 = t296 + t324;
+                        let t326 = 0.041666668 * t325;
+                        (t323, t326)
                     };
-                    t307
+                    (t327, t328)
                 };
-                t306
+                (t329, t330)
             };
-            t303
+            (t331, t332)
         };
-        let t314 = t288 + t298;
-        let t315 = 24.0 * t289;
-        let t316: f32 = if c5 {
-            let t317 = 36.0 * t288;
-            let t318 = t315 + t317;
-            let t319 = 0.041666668 * t318;
-            t319
-        } else {
-            let t320: f32 = if c6 {
-                let t321 = t95 * t288;
-                let t322 = t94 * t296;
-                let t323 = 2.0 * t322;
-                let t324 = t321 + t323;
-                let t325 = -0.16666667 * t324;
-                t325
-            } else {
-                let t326: f32 = if c7 {
-                    0.0
-                } else {
-                    let t327: f32 = if c8 {
-                        let t328 = t97 * t288;
-                        let t329 = t96 * t297;
-                        let t330 = 2.0 * t329;
-                        let t331 = t328 + t330;
-                        let t332 = 0.16666667 * t331;
-                        t332
-                    } else {
-                        let t333 = -36.0 * t288;
-                        let t334 = t315 + t333;
-                        let t335 = 0.041666668 * t334;
-                        t335
-                    };
-                    t327
-                };
-                t326
-            };
-            t320
-        };
-        let t336 = t272 + t314;
+        let t335 = t288 + t333;
+        let t336 = t272 + t335;
         let t337 = t135 * t336;
         let t338 = t139 * t337;
         let t339 = t282 * t338;
         let t340 = t139 * t336;
         let t341 = t135 * t339;
         let t342 = t340 - t341;
-        let t343: f32 = if c9 {
+        let t352: f32 = if c9 {
             0.0
         } else {
-            let t344 = t142 * t142;
-            let t345 = t145 * t145;
-            let t346 = t272 + t288;
-            let t347 = t344 * t346;
-            let t348 = t142 * t298;
-            let t349 = t98 * t347;
-            let t350 = t348 - t349;
-            let t351 = t345 * t350;
-            let t352 = -t351;
-            t352
+            let t343 = t142 * t142;
+            let t344 = t145 * t145;
+            let t345 = t272 + t288;
+            let t346 = t343 * t345;
+            let t347 = t142 * t333;
+            let t348 = t131 * t346;
+            let t349 = t347 - t348;
+            let t350 = t344 * t349;
+            let t351 = -t350;
+            t351
         };
-        let t353 = params.k * t343;
+        let t353 = params.k * t352;
         let t354 = t17 * t353;
         let t355 = t283 + t354;
-        let t356 = t284 * t316;
+        let t356 = t284 * t334;
         let t357 = t149 * t355;
         let t358 = t148 * t356;
         let t359 = t357 - t358;
@@ -6970,7 +5730,7 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 851;
+    pub const OPERATIONS: usize = 795;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -6981,1279 +5741,1027 @@ pub mod bounded_c3 {
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
-        let c0: bool = t2 < -1.5;
-        let c1: bool = t2 < -0.5;
-        let t4 = -0.5 - t2;
-        let t5 = 1.0 - t4;
+        let t4 = params.k_r * params.w;
+        let t5 = state.v[0] - p_star[1][0];
+        let c0: bool = t5 < -2.0;
         let t6 = t5 * t5;
-        let t7 = t6 * t6;
-        let t8 = t4 * t4;
-        let t9 = t4 + t8;
-        let t10 = 0.5 + t9;
-        let c2: bool = t2 <= 0.5;
-        let c3: bool = t2 <= 1.5;
-        let t11 = t2 + -0.5;
-        let t12 = 1.0 - t11;
+        let t7 = t5 * t6;
+        let t8 = 4.0 * t7;
+        let t9 = 28.0 * t5;
+        let c1: bool = t5 < -1.0;
+        let t10 = 1.0 + t5;
+        let t11 = t10 * t10;
+        let c2: bool = t5 <= 1.0;
+        let c3: bool = t5 <= 2.0;
+        let t12 = -1.0 + t5;
         let t13 = t12 * t12;
-        let t14 = t13 * t13;
-        let t15 = t11 * t11;
-        let t16 = t11 + t15;
-        let t17 = 0.5 + t16;
-        let t18: f64 = if c0 {
+        let t14 = 12.0 * t6;
+        let (t47, t48): (f64, f64) = if c0 {
+            let t15 = 18.0 * t6;
+            let t16 = t8 + t15;
+            let t17 = t16 + t9;
+            let t18 = 15.0 + t17;
+            let t19 = 0.041666666666666664 * t18;
+            let t20 = 36.0 * t5;
+            let t21 = t14 + t20;
+            let t22 = 28.0 + t21;
+            let t23 = 0.041666666666666664 * t22;
+            (t19, t23)
+        } else {
+            let (t45, t46): (f64, f64) = if c1 {
+                let t24 = t11 * t11;
+                let t25 = -0.041666666666666664 * t24;
+                let t26 = t10 * t11;
+                let t27 = -0.16666666666666666 * t26;
+                (t25, t27)
+            } else {
+                let (t43, t44): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t41, t42): (f64, f64) = if c3 {
+                        let t28 = t13 * t13;
+                        let t29 = 0.041666666666666664 * t28;
+                        let t30 = t12 * t13;
+                        let t31 = 0.16666666666666666 * t30;
+                        (t29, t31)
+                    } else {
+                        let t32 = -18.0 * t6;
+                        let t33 = t8 + t32;
+                        let t34 = t9 + t33;
+                        let t35 = -15.0 + t34;
+                        let t36 = 0.041666666666666664 * t35;
+                        let t37 = -36.0 * t5;
+                        let t38 = t14 + t37;
+                        let t39 = 28.0 + t38;
+                        let t40 = 0.041666666666666664 * t39;
+                        (t36, t40)
+                    };
+                    (t41, t42)
+                };
+                (t43, t44)
+            };
+            (t45, t46)
+        };
+        let t49 = t5 + t47;
+        let t50 = 1.0 + t48;
+        let c4: bool = (t5 >= -1.0) && (c2);
+        let t51 = 1.0 / t50;
+        let t52 = state.v[1] - p_star[1][1];
+        let c5: bool = t52 < -2.0;
+        let t53 = t52 * t52;
+        let t54 = t52 * t53;
+        let t55 = 4.0 * t54;
+        let t56 = 28.0 * t52;
+        let c6: bool = t52 < -1.0;
+        let t57 = 1.0 + t52;
+        let t58 = t57 * t57;
+        let c7: bool = t52 <= 1.0;
+        let c8: bool = t52 <= 2.0;
+        let t59 = -1.0 + t52;
+        let t60 = t59 * t59;
+        let t61 = 12.0 * t53;
+        let (t94, t95): (f64, f64) = if c5 {
+            let t62 = 18.0 * t53;
+            let t63 = t55 + t62;
+            let t64 = t63 + t56;
+            let t65 = 15.0 + t64;
+            let t66 = 0.041666666666666664 * t65;
+            let t67 = 36.0 * t52;
+            let t68 = t61 + t67;
+            let t69 = 28.0 + t68;
+            let t70 = 0.041666666666666664 * t69;
+            (t66, t70)
+        } else {
+            let (t92, t93): (f64, f64) = if c6 {
+                let t71 = t58 * t58;
+                let t72 = -0.041666666666666664 * t71;
+                let t73 = t57 * t58;
+                let t74 = -0.16666666666666666 * t73;
+                (t72, t74)
+            } else {
+                let (t90, t91): (f64, f64) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t88, t89): (f64, f64) = if c8 {
+                        let t75 = t60 * t60;
+                        let t76 = 0.041666666666666664 * t75;
+                        let t77 = t59 * t60;
+                        let t78 = 0.16666666666666666 * t77;
+                        (t76, t78)
+                    } else {
+                        let t79 = -18.0 * t53;
+                        let t80 = t55 + t79;
+                        let t81 = t56 + t80;
+                        let t82 = -15.0 + t81;
+                        let t83 = 0.041666666666666664 * t82;
+                        let t84 = -36.0 * t52;
+                        let t85 = t61 + t84;
+                        let t86 = 28.0 + t85;
+                        let t87 = 0.041666666666666664 * t86;
+                        (t83, t87)
+                    };
+                    (t88, t89)
+                };
+                (t90, t91)
+            };
+            (t92, t93)
+        };
+        let t96 = t52 + t94;
+        let t97 = 1.0 + t95;
+        let c9: bool = (t52 >= -1.0) && (c7);
+        let t98 = 1.0 / t97;
+        let t99 = t51 * t51;
+        let t100 = t98 * t98;
+        let (t289, t290, t291, t292, t293, t294): (f64, f64, f64, f64, f64, f64) = if t2
+            < -1.5
+        {
+            let t101 = -0.5178571428571429 - t2;
+            let t102 = -t5;
+            (-1.0, 0.0, t101, 0.0, 0.0, t102)
+        } else {
+            let (t283, t284, t285, t286, t287, t288): (f64, f64, f64, f64, f64, f64) = if t2
+                < -0.5
+            {
+                let t103 = -0.5 - t2;
+                let t104 = 1.0 - t103;
+                let t105 = t104 * t104;
+                let t106 = t105 * t105;
+                let t107 = t103 * t103;
+                let t108 = t103 + t107;
+                let t109 = 0.5 + t108;
+                let t110 = t106 * t109;
+                let t111 = 1.0 - t110;
+                let t112 = -t111;
+                let t113 = t104 * t105;
+                let t114 = -2.0 * t103;
+                let t115 = -1.0 + t114;
+                let t116 = t109 * t113;
+                let t117 = 4.0 * t116;
+                let t118 = t106 * t115;
+                let t119 = t117 + t118;
+                let t120 = 0.5 * t103;
+                let t121 = 0.125 + t120;
+                let t122 = 0.5 * t107;
+                let t123 = t121 + t122;
+                let t124 = t107 * t107;
+                let t125 = t103 * t124;
+                let t126 = -0.5 * t125;
+                let t127 = t123 + t126;
+                let t128 = t107 * t124;
+                let t129 = 0.5 * t128;
+                let t130 = t127 + t129;
+                let t131 = t103 * t107;
+                let t132 = t124 * t131;
+                let t133 = -0.14285714285714285 * t132;
+                let t134 = t130 + t133;
+                let t135 = t104 * t5;
+                let t136 = t105 * t135;
+                let t137 = t103 * t5;
+                let t138 = -2.0 * t137;
+                let t139 = t138 - t5;
+                let t140 = t109 * t136;
+                let t141 = 4.0 * t140;
+                let t142 = t106 * t139;
+                let t143 = t141 + t142;
+                let t144 = t105 * t5;
+                let t145 = t104 * t135;
+                let t146 = 2.0 * t145;
+                let t147 = t144 + t146;
+                let t148 = t113 * t139;
+                let t149 = t109 * t147;
+                let t150 = t148 + t149;
+                let t151 = 4.0 * t150;
+                let t152 = t115 * t136;
+                let t153 = 4.0 * t152;
+                let t154 = t106 * t5;
+                let t155 = 2.0 * t154;
+                let t156 = t153 + t155;
+                let t157 = t151 + t156;
+                let t158 = -0.5 * t5;
+                let t159 = t158 - t137;
+                let t160 = t107 * t137;
+                let t161 = t124 * t5;
+                let t162 = t103 * t160;
+                let t163 = -4.0 * t162;
+                let t164 = t163 - t161;
+                let t165 = -0.5 * t164;
+                let t166 = t159 + t165;
+                let t167 = t124 * t137;
+                let t168 = -2.0 * t167;
+                let t169 = t107 * t160;
+                let t170 = -4.0 * t169;
+                let t171 = t168 + t170;
+                let t172 = 0.5 * t171;
+                let t173 = t166 + t172;
+                let t174 = t107 * t5;
+                let t175 = t103 * t137;
+                let t176 = -2.0 * t175;
+                let t177 = t176 - t174;
+                let t178 = t131 * t160;
+                let t179 = -4.0 * t178;
+                let t180 = t124 * t177;
+                let t181 = t179 + t180;
+                let t182 = -0.14285714285714285 * t181;
+                let t183 = t173 + t182;
+                (t112, t119, t134, t143, t157, t183)
+            } else {
+                let (
+                    t277,
+                    t278,
+                    t279,
+                    t280,
+                    t281,
+                    t282,
+                ): (f64, f64, f64, f64, f64, f64) = if t2 <= 0.5 {
+                    let t184 = t2 * t2;
+                    let t185 = 0.5 * t184;
+                    let t186 = t2 * t5;
+                    (t2, 1.0, t185, t5, 0.0, t186)
+                } else {
+                    let (
+                        t271,
+                        t272,
+                        t273,
+                        t274,
+                        t275,
+                        t276,
+                    ): (f64, f64, f64, f64, f64, f64) = if t2 <= 1.5 {
+                        let t187 = t2 + -0.5;
+                        let t188 = 1.0 - t187;
+                        let t189 = t188 * t188;
+                        let t190 = t189 * t189;
+                        let t191 = t187 * t187;
+                        let t192 = t187 + t191;
+                        let t193 = 0.5 + t192;
+                        let t194 = t190 * t193;
+                        let t195 = 1.0 - t194;
+                        let t196 = t188 * t189;
+                        let t197 = 2.0 * t187;
+                        let t198 = 1.0 + t197;
+                        let t199 = t193 * t196;
+                        let t200 = -4.0 * t199;
+                        let t201 = t190 * t198;
+                        let t202 = t200 + t201;
+                        let t203 = -t202;
+                        let t204 = 0.5 * t187;
+                        let t205 = 0.125 + t204;
+                        let t206 = 0.5 * t191;
+                        let t207 = t205 + t206;
+                        let t208 = t191 * t191;
+                        let t209 = t187 * t208;
+                        let t210 = -0.5 * t209;
+                        let t211 = t207 + t210;
+                        let t212 = t191 * t208;
+                        let t213 = 0.5 * t212;
+                        let t214 = t211 + t213;
+                        let t215 = t187 * t191;
+                        let t216 = t208 * t215;
+                        let t217 = -0.14285714285714285 * t216;
+                        let t218 = t214 + t217;
+                        let t219 = t188 * t5;
+                        let t220 = t189 * t219;
+                        let t221 = t187 * t5;
+                        let t222 = 2.0 * t221;
+                        let t223 = t5 + t222;
+                        let t224 = t193 * t220;
+                        let t225 = -4.0 * t224;
+                        let t226 = t190 * t223;
+                        let t227 = t225 + t226;
+                        let t228 = -t227;
+                        let t229 = t189 * t5;
+                        let t230 = t188 * t219;
+                        let t231 = -2.0 * t230;
+                        let t232 = t231 - t229;
+                        let t233 = t196 * t223;
+                        let t234 = t193 * t232;
+                        let t235 = t233 + t234;
+                        let t236 = -4.0 * t235;
+                        let t237 = t198 * t220;
+                        let t238 = -4.0 * t237;
+                        let t239 = t190 * t5;
+                        let t240 = 2.0 * t239;
+                        let t241 = t238 + t240;
+                        let t242 = t236 + t241;
+                        let t243 = -t242;
+                        let t244 = 0.5 * t5;
+                        let t245 = t221 + t244;
+                        let t246 = t191 * t221;
+                        let t247 = t208 * t5;
+                        let t248 = t187 * t246;
+                        let t249 = 4.0 * t248;
+                        let t250 = t247 + t249;
+                        let t251 = -0.5 * t250;
+                        let t252 = t245 + t251;
+                        let t253 = t208 * t221;
+                        let t254 = 2.0 * t253;
+                        let t255 = t191 * t246;
+                        let t256 = 4.0 * t255;
+                        let t257 = t254 + t256;
+                        let t258 = 0.5 * t257;
+                        let t259 = t252 + t258;
+                        let t260 = t191 * t5;
+                        let t261 = t187 * t221;
+                        let t262 = 2.0 * t261;
+                        let t263 = t260 + t262;
+                        let t264 = t215 * t246;
+                        let t265 = 4.0 * t264;
+                        let t266 = t208 * t263;
+                        let t267 = t265 + t266;
+                        let t268 = -0.14285714285714285 * t267;
+                        let t269 = t259 + t268;
+                        (t195, t203, t218, t228, t243, t269)
+                    } else {
+                        let t270 = t2 + -0.5178571428571429;
+                        (1.0, 0.0, t270, 0.0, 0.0, t5)
+                    };
+                    (t271, t272, t273, t274, t275, t276)
+                };
+                (t277, t278, t279, t280, t281, t282)
+            };
+            (t283, t284, t285, t286, t287, t288)
+        };
+        let t295 = params.k * t291;
+        let t296 = params.k * t289;
+        let t297 = t289 * t296;
+        let t298 = t289 + t49;
+        let c10: bool = t298 < -1.5;
+        let c11: bool = t298 < -0.5;
+        let t299 = -0.5 - t298;
+        let t300 = 1.0 - t299;
+        let t301 = t300 * t300;
+        let t302 = t301 * t301;
+        let t303 = t299 * t299;
+        let t304 = t299 + t303;
+        let t305 = 0.5 + t304;
+        let c12: bool = t298 <= 0.5;
+        let c13: bool = t298 <= 1.5;
+        let t306 = -0.5 + t298;
+        let t307 = 1.0 - t306;
+        let t308 = t307 * t307;
+        let t309 = t308 * t308;
+        let t310 = t306 * t306;
+        let t311 = t306 + t310;
+        let t312 = 0.5 + t311;
+        let t321: f64 = if c10 {
             -1.0
         } else {
-            let t19: f64 = if c1 {
-                let t20 = t7 * t10;
-                let t21 = 1.0 - t20;
-                let t22 = -t21;
-                t22
+            let t320: f64 = if c11 {
+                let t313 = t302 * t305;
+                let t314 = 1.0 - t313;
+                let t315 = -t314;
+                t315
             } else {
-                let t23: f64 = if c2 {
-                    t2
+                let t319: f64 = if c12 {
+                    t298
                 } else {
-                    let t24: f64 = if c3 {
-                        let t25 = t14 * t17;
-                        let t26 = 1.0 - t25;
-                        t26
+                    let t318: f64 = if c13 {
+                        let t316 = t309 * t312;
+                        let t317 = 1.0 - t316;
+                        t317
                     } else {
                         1.0
                     };
-                    t24
+                    t318
                 };
-                t23
+                t319
             };
-            t19
+            t320
         };
-        let t27 = t5 * t6;
-        let t28 = -2.0 * t4;
-        let t29 = -1.0 + t28;
-        let t30 = t12 * t13;
-        let t31 = 2.0 * t11;
-        let t32 = 1.0 + t31;
-        let t33: f64 = if c0 {
-            0.0
+        let t322 = t289 + t5;
+        let t323 = 1.0 / t322;
+        let t324 = t47 * t323;
+        let t325 = 1.0 + t324;
+        let t326 = 1.0 / t325;
+        let t327: f64 = if c4 { 1.0 } else { t326 };
+        let t328 = params.k * t327;
+        let t329 = t289 * t328;
+        let t330 = t329 * t51;
+        let t331 = t321 + t330;
+        let t332 = t290 * t5;
+        let t333 = t51 * t332;
+        let t334 = t331 + t333;
+        let t335 = p_star[2][0] - t334;
+        let t336 = t0 * t335;
+        let t337 = t335 * t335;
+        let t338 = t328 * t292;
+        let t339 = t5 * t293;
+        let t340 = t50 * t298;
+        let t341 = t1 * t340;
+        let t342 = t298 * t298;
+        let t343 = 0.5 * t342;
+        let t344 = t295 + t343;
+        let t345 = params.k * t294;
+        let (t534, t535, t536, t537, t538, t539): (f64, f64, f64, f64, f64, f64) = if t3
+            < -1.5
+        {
+            let t346 = -0.5178571428571429 - t3;
+            let t347 = -t52;
+            (-1.0, 0.0, t346, 0.0, 0.0, t347)
         } else {
-            let t34: f64 = if c1 {
-                let t35 = t10 * t27;
-                let t36 = 4.0 * t35;
-                let t37 = t7 * t29;
-                let t38 = t36 + t37;
-                t38
-            } else {
-                let t39: f64 = if c2 {
-                    1.0
-                } else {
-                    let t40: f64 = if c3 {
-                        let t41 = t17 * t30;
-                        let t42 = -4.0 * t41;
-                        let t43 = t14 * t32;
-                        let t44 = t42 + t43;
-                        let t45 = -t44;
-                        t45
-                    } else {
-                        0.0
-                    };
-                    t40
-                };
-                t39
-            };
-            t34
-        };
-        let c4: bool = t3 < -1.5;
-        let c5: bool = t3 < -0.5;
-        let t46 = -0.5 - t3;
-        let t47 = 1.0 - t46;
-        let t48 = t47 * t47;
-        let t49 = t48 * t48;
-        let t50 = t46 * t46;
-        let t51 = t46 + t50;
-        let t52 = 0.5 + t51;
-        let c6: bool = t3 <= 0.5;
-        let c7: bool = t3 <= 1.5;
-        let t53 = t3 + -0.5;
-        let t54 = 1.0 - t53;
-        let t55 = t54 * t54;
-        let t56 = t55 * t55;
-        let t57 = t53 * t53;
-        let t58 = t53 + t57;
-        let t59 = 0.5 + t58;
-        let t60: f64 = if c4 {
-            -1.0
-        } else {
-            let t61: f64 = if c5 {
-                let t62 = t49 * t52;
-                let t63 = 1.0 - t62;
-                let t64 = -t63;
-                t64
-            } else {
-                let t65: f64 = if c6 {
-                    t3
-                } else {
-                    let t66: f64 = if c7 {
-                        let t67 = t56 * t59;
-                        let t68 = 1.0 - t67;
-                        t68
-                    } else {
-                        1.0
-                    };
-                    t66
-                };
-                t65
-            };
-            t61
-        };
-        let t69 = t47 * t48;
-        let t70 = -2.0 * t46;
-        let t71 = -1.0 + t70;
-        let t72 = t54 * t55;
-        let t73 = 2.0 * t53;
-        let t74 = 1.0 + t73;
-        let t75: f64 = if c4 {
-            0.0
-        } else {
-            let t76: f64 = if c5 {
-                let t77 = t52 * t69;
-                let t78 = 4.0 * t77;
-                let t79 = t49 * t71;
-                let t80 = t78 + t79;
-                t80
-            } else {
-                let t81: f64 = if c6 {
-                    1.0
-                } else {
-                    let t82: f64 = if c7 {
-                        let t83 = t59 * t72;
-                        let t84 = -4.0 * t83;
-                        let t85 = t56 * t74;
-                        let t86 = t84 + t85;
-                        let t87 = -t86;
-                        t87
-                    } else {
-                        0.0
-                    };
-                    t82
-                };
-                t81
-            };
-            t76
-        };
-        let t88 = t8 * t8;
-        let t89 = t4 * t8;
-        let t90 = t15 * t15;
-        let t91 = t11 * t15;
-        let t92: f64 = if c0 {
-            let t93 = -0.5178571428571429 - t2;
-            t93
-        } else {
-            let t94: f64 = if c1 {
-                let t95 = 0.5 * t4;
-                let t96 = 0.125 + t95;
-                let t97 = 0.5 * t8;
-                let t98 = t96 + t97;
-                let t99 = t4 * t88;
-                let t100 = -0.5 * t99;
-                let t101 = t98 + t100;
-                let t102 = t8 * t88;
-                let t103 = 0.5 * t102;
-                let t104 = t101 + t103;
-                let t105 = t88 * t89;
-                let t106 = -0.14285714285714285 * t105;
-                let t107 = t104 + t106;
-                t107
-            } else {
-                let t108: f64 = if c2 {
-                    let t109 = t2 * t2;
-                    let t110 = 0.5 * t109;
-                    t110
-                } else {
-                    let t111: f64 = if c3 {
-                        let t112 = 0.5 * t11;
-                        let t113 = 0.125 + t112;
-                        let t114 = 0.5 * t15;
-                        let t115 = t113 + t114;
-                        let t116 = t11 * t90;
-                        let t117 = -0.5 * t116;
-                        let t118 = t115 + t117;
-                        let t119 = t15 * t90;
-                        let t120 = 0.5 * t119;
-                        let t121 = t118 + t120;
-                        let t122 = t90 * t91;
-                        let t123 = -0.14285714285714285 * t122;
-                        let t124 = t121 + t123;
-                        t124
-                    } else {
-                        let t125 = t2 + -0.5178571428571429;
-                        t125
-                    };
-                    t111
-                };
-                t108
-            };
-            t94
-        };
-        let t126 = params.k * t92;
-        let t127 = t50 * t50;
-        let t128 = t46 * t50;
-        let t129 = t57 * t57;
-        let t130 = t53 * t57;
-        let t131: f64 = if c4 {
-            let t132 = -0.5178571428571429 - t3;
-            t132
-        } else {
-            let t133: f64 = if c5 {
-                let t134 = 0.5 * t46;
-                let t135 = 0.125 + t134;
-                let t136 = 0.5 * t50;
-                let t137 = t135 + t136;
-                let t138 = t46 * t127;
-                let t139 = -0.5 * t138;
-                let t140 = t137 + t139;
-                let t141 = t50 * t127;
-                let t142 = 0.5 * t141;
-                let t143 = t140 + t142;
-                let t144 = t127 * t128;
-                let t145 = -0.14285714285714285 * t144;
-                let t146 = t143 + t145;
-                t146
-            } else {
-                let t147: f64 = if c6 {
-                    let t148 = t3 * t3;
-                    let t149 = 0.5 * t148;
-                    t149
-                } else {
-                    let t150: f64 = if c7 {
-                        let t151 = 0.5 * t53;
-                        let t152 = 0.125 + t151;
-                        let t153 = 0.5 * t57;
-                        let t154 = t152 + t153;
-                        let t155 = t53 * t129;
-                        let t156 = -0.5 * t155;
-                        let t157 = t154 + t156;
-                        let t158 = t57 * t129;
-                        let t159 = 0.5 * t158;
-                        let t160 = t157 + t159;
-                        let t161 = t129 * t130;
-                        let t162 = -0.14285714285714285 * t161;
-                        let t163 = t160 + t162;
-                        t163
-                    } else {
-                        let t164 = t3 + -0.5178571428571429;
-                        t164
-                    };
-                    t150
-                };
-                t147
-            };
-            t133
-        };
-        let t165 = params.k * t131;
-        let t166 = params.k * t18;
-        let t167 = t18 * t166;
-        let t168 = params.k * t60;
-        let t169 = t60 * t168;
-        let t170 = params.k_r * params.w;
-        let t171 = state.v[0] - p_star[1][0];
-        let c8: bool = t171 < -2.0;
-        let t172 = t171 * t171;
-        let t173 = t171 * t172;
-        let t174 = 4.0 * t173;
-        let t175 = 28.0 * t171;
-        let c9: bool = t171 < -1.0;
-        let t176 = 1.0 + t171;
-        let t177 = t176 * t176;
-        let c10: bool = t171 <= 1.0;
-        let c11: bool = t171 <= 2.0;
-        let t178 = -1.0 + t171;
-        let t179 = t178 * t178;
-        let t180: f64 = if c8 {
-            let t181 = 18.0 * t172;
-            let t182 = t174 + t181;
-            let t183 = t182 + t175;
-            let t184 = 15.0 + t183;
-            let t185 = 0.041666666666666664 * t184;
-            t185
-        } else {
-            let t186: f64 = if c9 {
-                let t187 = t177 * t177;
-                let t188 = -0.041666666666666664 * t187;
-                t188
-            } else {
-                let t189: f64 = if c10 {
-                    0.0
-                } else {
-                    let t190: f64 = if c11 {
-                        let t191 = t179 * t179;
-                        let t192 = 0.041666666666666664 * t191;
-                        t192
-                    } else {
-                        let t193 = -18.0 * t172;
-                        let t194 = t174 + t193;
-                        let t195 = t175 + t194;
-                        let t196 = -15.0 + t195;
-                        let t197 = 0.041666666666666664 * t196;
-                        t197
-                    };
-                    t190
-                };
-                t189
-            };
-            t186
-        };
-        let t198 = t171 + t180;
-        let t199 = 12.0 * t172;
-        let t200: f64 = if c8 {
-            let t201 = 36.0 * t171;
-            let t202 = t199 + t201;
-            let t203 = 28.0 + t202;
-            let t204 = 0.041666666666666664 * t203;
-            t204
-        } else {
-            let t205: f64 = if c9 {
-                let t206 = t176 * t177;
-                let t207 = -0.16666666666666666 * t206;
-                t207
-            } else {
-                let t208: f64 = if c10 {
-                    0.0
-                } else {
-                    let t209: f64 = if c11 {
-                        let t210 = t178 * t179;
-                        let t211 = 0.16666666666666666 * t210;
-                        t211
-                    } else {
-                        let t212 = -36.0 * t171;
-                        let t213 = t199 + t212;
-                        let t214 = 28.0 + t213;
-                        let t215 = 0.041666666666666664 * t214;
-                        t215
-                    };
-                    t209
-                };
-                t208
-            };
-            t205
-        };
-        let t216 = 1.0 + t200;
-        let t217 = t18 + t198;
-        let c12: bool = t217 < -1.5;
-        let c13: bool = t217 < -0.5;
-        let t218 = -0.5 - t217;
-        let t219 = 1.0 - t218;
-        let t220 = t219 * t219;
-        let t221 = t220 * t220;
-        let t222 = t218 * t218;
-        let t223 = t218 + t222;
-        let t224 = 0.5 + t223;
-        let c14: bool = t217 <= 0.5;
-        let c15: bool = t217 <= 1.5;
-        let t225 = -0.5 + t217;
-        let t226 = 1.0 - t225;
-        let t227 = t226 * t226;
-        let t228 = t227 * t227;
-        let t229 = t225 * t225;
-        let t230 = t225 + t229;
-        let t231 = 0.5 + t230;
-        let t232: f64 = if c12 {
-            -1.0
-        } else {
-            let t233: f64 = if c13 {
-                let t234 = t221 * t224;
-                let t235 = 1.0 - t234;
-                let t236 = -t235;
-                t236
-            } else {
-                let t237: f64 = if c14 {
-                    t217
-                } else {
-                    let t238: f64 = if c15 {
-                        let t239 = t228 * t231;
-                        let t240 = 1.0 - t239;
-                        t240
-                    } else {
-                        1.0
-                    };
-                    t238
-                };
-                t237
-            };
-            t233
-        };
-        let c16: bool = (t171 >= -1.0) && (c10);
-        let t241 = t18 + t171;
-        let t242 = 1.0 / t241;
-        let t243 = t180 * t242;
-        let t244 = 1.0 + t243;
-        let t245 = 1.0 / t244;
-        let t246: f64 = if c16 { 1.0 } else { t245 };
-        let t247 = params.k * t246;
-        let t248 = t18 * t247;
-        let t249 = 1.0 / t216;
-        let t250 = t248 * t249;
-        let t251 = t232 + t250;
-        let t252 = t33 * t171;
-        let t253 = t249 * t252;
-        let t254 = t251 + t253;
-        let t255 = p_star[2][0] - t254;
-        let t256 = state.v[1] - p_star[1][1];
-        let c17: bool = t256 < -2.0;
-        let t257 = t256 * t256;
-        let t258 = t256 * t257;
-        let t259 = 4.0 * t258;
-        let t260 = 28.0 * t256;
-        let c18: bool = t256 < -1.0;
-        let t261 = 1.0 + t256;
-        let t262 = t261 * t261;
-        let c19: bool = t256 <= 1.0;
-        let c20: bool = t256 <= 2.0;
-        let t263 = -1.0 + t256;
-        let t264 = t263 * t263;
-        let t265: f64 = if c17 {
-            let t266 = 18.0 * t257;
-            let t267 = t259 + t266;
-            let t268 = t267 + t260;
-            let t269 = 15.0 + t268;
-            let t270 = 0.041666666666666664 * t269;
-            t270
-        } else {
-            let t271: f64 = if c18 {
-                let t272 = t262 * t262;
-                let t273 = -0.041666666666666664 * t272;
-                t273
-            } else {
-                let t274: f64 = if c19 {
-                    0.0
-                } else {
-                    let t275: f64 = if c20 {
-                        let t276 = t264 * t264;
-                        let t277 = 0.041666666666666664 * t276;
-                        t277
-                    } else {
-                        let t278 = -18.0 * t257;
-                        let t279 = t259 + t278;
-                        let t280 = t260 + t279;
-                        let t281 = -15.0 + t280;
-                        let t282 = 0.041666666666666664 * t281;
-                        t282
-                    };
-                    t275
-                };
-                t274
-            };
-            t271
-        };
-        let t283 = t256 + t265;
-        let t284 = 12.0 * t257;
-        let t285: f64 = if c17 {
-            let t286 = 36.0 * t256;
-            let t287 = t284 + t286;
-            let t288 = 28.0 + t287;
-            let t289 = 0.041666666666666664 * t288;
-            t289
-        } else {
-            let t290: f64 = if c18 {
-                let t291 = t261 * t262;
-                let t292 = -0.16666666666666666 * t291;
-                t292
-            } else {
-                let t293: f64 = if c19 {
-                    0.0
-                } else {
-                    let t294: f64 = if c20 {
-                        let t295 = t263 * t264;
-                        let t296 = 0.16666666666666666 * t295;
-                        t296
-                    } else {
-                        let t297 = -36.0 * t256;
-                        let t298 = t284 + t297;
-                        let t299 = 28.0 + t298;
-                        let t300 = 0.041666666666666664 * t299;
-                        t300
-                    };
-                    t294
-                };
-                t293
-            };
-            t290
-        };
-        let t301 = 1.0 + t285;
-        let t302 = t60 + t283;
-        let c21: bool = t302 < -1.5;
-        let c22: bool = t302 < -0.5;
-        let t303 = -0.5 - t302;
-        let t304 = 1.0 - t303;
-        let t305 = t304 * t304;
-        let t306 = t305 * t305;
-        let t307 = t303 * t303;
-        let t308 = t303 + t307;
-        let t309 = 0.5 + t308;
-        let c23: bool = t302 <= 0.5;
-        let c24: bool = t302 <= 1.5;
-        let t310 = -0.5 + t302;
-        let t311 = 1.0 - t310;
-        let t312 = t311 * t311;
-        let t313 = t312 * t312;
-        let t314 = t310 * t310;
-        let t315 = t310 + t314;
-        let t316 = 0.5 + t315;
-        let t317: f64 = if c21 {
-            -1.0
-        } else {
-            let t318: f64 = if c22 {
-                let t319 = t306 * t309;
-                let t320 = 1.0 - t319;
-                let t321 = -t320;
-                t321
-            } else {
-                let t322: f64 = if c23 {
-                    t302
-                } else {
-                    let t323: f64 = if c24 {
-                        let t324 = t313 * t316;
-                        let t325 = 1.0 - t324;
-                        t325
-                    } else {
-                        1.0
-                    };
-                    t323
-                };
-                t322
-            };
-            t318
-        };
-        let c25: bool = (t256 >= -1.0) && (c19);
-        let t326 = t60 + t256;
-        let t327 = 1.0 / t326;
-        let t328 = t265 * t327;
-        let t329 = 1.0 + t328;
-        let t330 = 1.0 / t329;
-        let t331: f64 = if c25 { 1.0 } else { t330 };
-        let t332 = params.k * t331;
-        let t333 = t60 * t332;
-        let t334 = 1.0 / t301;
-        let t335 = t333 * t334;
-        let t336 = t317 + t335;
-        let t337 = t75 * t256;
-        let t338 = t334 * t337;
-        let t339 = t336 + t338;
-        let t340 = params.g - t339;
-        let t341 = p_star[2][1] + t340;
-        let t342 = t0 * t255;
-        let t343 = t1 * t341;
-        let t344 = t343 - t342;
-        let t345 = t255 * t255;
-        let t346 = t341 * t341;
-        let t347 = t345 + t346;
-        let t348 = libm::sqrt(t347);
-        let t349 = 1.0 / t348;
-        let t350 = t255 * t349;
-        let t351 = t341 * t349;
-        let t352 = t5 * t171;
-        let t353 = t6 * t352;
-        let t354 = t4 * t171;
-        let t355 = -2.0 * t354;
-        let t356 = t355 - t171;
-        let t357 = t12 * t171;
-        let t358 = t13 * t357;
-        let t359 = t11 * t171;
-        let t360 = 2.0 * t359;
-        let t361 = t171 + t360;
-        let t362: f64 = if c0 {
-            0.0
-        } else {
-            let t363: f64 = if c1 {
-                let t364 = t10 * t353;
-                let t365 = 4.0 * t364;
-                let t366 = t7 * t356;
-                let t367 = t365 + t366;
-                t367
-            } else {
-                let t368: f64 = if c2 {
-                    t171
-                } else {
-                    let t369: f64 = if c3 {
-                        let t370 = t17 * t358;
-                        let t371 = -4.0 * t370;
-                        let t372 = t14 * t361;
-                        let t373 = t371 + t372;
-                        let t374 = -t373;
-                        t374
-                    } else {
-                        0.0
-                    };
-                    t369
-                };
-                t368
-            };
-            t363
-        };
-        let t375: f64 = if c0 {
-            0.0
-        } else {
-            let t376: f64 = if c1 {
-                let t377 = t6 * t171;
-                let t378 = t5 * t352;
-                let t379 = 2.0 * t378;
-                let t380 = t377 + t379;
-                let t381 = t27 * t356;
-                let t382 = t10 * t380;
-                let t383 = t381 + t382;
-                let t384 = 4.0 * t383;
-                let t385 = t29 * t353;
+            let (t528, t529, t530, t531, t532, t533): (f64, f64, f64, f64, f64, f64) = if t3
+                < -0.5
+            {
+                let t348 = -0.5 - t3;
+                let t349 = 1.0 - t348;
+                let t350 = t349 * t349;
+                let t351 = t350 * t350;
+                let t352 = t348 * t348;
+                let t353 = t348 + t352;
+                let t354 = 0.5 + t353;
+                let t355 = t351 * t354;
+                let t356 = 1.0 - t355;
+                let t357 = -t356;
+                let t358 = t349 * t350;
+                let t359 = -2.0 * t348;
+                let t360 = -1.0 + t359;
+                let t361 = t354 * t358;
+                let t362 = 4.0 * t361;
+                let t363 = t351 * t360;
+                let t364 = t362 + t363;
+                let t365 = 0.5 * t348;
+                let t366 = 0.125 + t365;
+                let t367 = 0.5 * t352;
+                let t368 = t366 + t367;
+                let t369 = t352 * t352;
+                let t370 = t348 * t369;
+                let t371 = -0.5 * t370;
+                let t372 = t368 + t371;
+                let t373 = t352 * t369;
+                let t374 = 0.5 * t373;
+                let t375 = t372 + t374;
+                let t376 = t348 * t352;
+                let t377 = t369 * t376;
+                let t378 = -0.14285714285714285 * t377;
+                let t379 = t375 + t378;
+                let t380 = t349 * t52;
+                let t381 = t350 * t380;
+                let t382 = t348 * t52;
+                let t383 = -2.0 * t382;
+                let t384 = t383 - t52;
+                let t385 = t354 * t381;
                 let t386 = 4.0 * t385;
-                let t387 = t7 * t171;
-                let t388 = 2.0 * t387;
-                let t389 = t386 + t388;
-                let t390 = t384 + t389;
-                t390
+                let t387 = t351 * t384;
+                let t388 = t386 + t387;
+                let t389 = t350 * t52;
+                let t390 = t349 * t380;
+                let t391 = 2.0 * t390;
+                let t392 = t389 + t391;
+                let t393 = t358 * t384;
+                let t394 = t354 * t392;
+                let t395 = t393 + t394;
+                let t396 = 4.0 * t395;
+                let t397 = t360 * t381;
+                let t398 = 4.0 * t397;
+                let t399 = t351 * t52;
+                let t400 = 2.0 * t399;
+                let t401 = t398 + t400;
+                let t402 = t396 + t401;
+                let t403 = -0.5 * t52;
+                let t404 = t403 - t382;
+                let t405 = t352 * t382;
+                let t406 = t369 * t52;
+                let t407 = t348 * t405;
+                let t408 = -4.0 * t407;
+                let t409 = t408 - t406;
+                let t410 = -0.5 * t409;
+                let t411 = t404 + t410;
+                let t412 = t369 * t382;
+                let t413 = -2.0 * t412;
+                let t414 = t352 * t405;
+                let t415 = -4.0 * t414;
+                let t416 = t413 + t415;
+                let t417 = 0.5 * t416;
+                let t418 = t411 + t417;
+                let t419 = t352 * t52;
+                let t420 = t348 * t382;
+                let t421 = -2.0 * t420;
+                let t422 = t421 - t419;
+                let t423 = t376 * t405;
+                let t424 = -4.0 * t423;
+                let t425 = t369 * t422;
+                let t426 = t424 + t425;
+                let t427 = -0.14285714285714285 * t426;
+                let t428 = t418 + t427;
+                (t357, t364, t379, t388, t402, t428)
             } else {
-                let t391: f64 = if c2 {
-                    0.0
+                let (
+                    t522,
+                    t523,
+                    t524,
+                    t525,
+                    t526,
+                    t527,
+                ): (f64, f64, f64, f64, f64, f64) = if t3 <= 0.5 {
+                    let t429 = t3 * t3;
+                    let t430 = 0.5 * t429;
+                    let t431 = t3 * t52;
+                    (t3, 1.0, t430, t52, 0.0, t431)
                 } else {
-                    let t392: f64 = if c3 {
-                        let t393 = t13 * t171;
-                        let t394 = t12 * t357;
-                        let t395 = -2.0 * t394;
-                        let t396 = t395 - t393;
-                        let t397 = t30 * t361;
-                        let t398 = t17 * t396;
-                        let t399 = t397 + t398;
-                        let t400 = -4.0 * t399;
-                        let t401 = t32 * t358;
-                        let t402 = -4.0 * t401;
-                        let t403 = t14 * t171;
-                        let t404 = 2.0 * t403;
-                        let t405 = t402 + t404;
-                        let t406 = t400 + t405;
-                        let t407 = -t406;
-                        t407
+                    let (
+                        t516,
+                        t517,
+                        t518,
+                        t519,
+                        t520,
+                        t521,
+                    ): (f64, f64, f64, f64, f64, f64) = if t3 <= 1.5 {
+                        let t432 = t3 + -0.5;
+                        let t433 = 1.0 - t432;
+                        let t434 = t433 * t433;
+                        let t435 = t434 * t434;
+                        let t436 = t432 * t432;
+                        let t437 = t432 + t436;
+                        let t438 = 0.5 + t437;
+                        let t439 = t435 * t438;
+                        let t440 = 1.0 - t439;
+                        let t441 = t433 * t434;
+                        let t442 = 2.0 * t432;
+                        let t443 = 1.0 + t442;
+                        let t444 = t438 * t441;
+                        let t445 = -4.0 * t444;
+                        let t446 = t435 * t443;
+                        let t447 = t445 + t446;
+                        let t448 = -t447;
+                        let t449 = 0.5 * t432;
+                        let t450 = 0.125 + t449;
+                        let t451 = 0.5 * t436;
+                        let t452 = t450 + t451;
+                        let t453 = t436 * t436;
+                        let t454 = t432 * t453;
+                        let t455 = -0.5 * t454;
+                        let t456 = t452 + t455;
+                        let t457 = t436 * t453;
+                        let t458 = 0.5 * t457;
+                        let t459 = t456 + t458;
+                        let t460 = t432 * t436;
+                        let t461 = t453 * t460;
+                        let t462 = -0.14285714285714285 * t461;
+                        let t463 = t459 + t462;
+                        let t464 = t433 * t52;
+                        let t465 = t434 * t464;
+                        let t466 = t432 * t52;
+                        let t467 = 2.0 * t466;
+                        let t468 = t52 + t467;
+                        let t469 = t438 * t465;
+                        let t470 = -4.0 * t469;
+                        let t471 = t435 * t468;
+                        let t472 = t470 + t471;
+                        let t473 = -t472;
+                        let t474 = t434 * t52;
+                        let t475 = t433 * t464;
+                        let t476 = -2.0 * t475;
+                        let t477 = t476 - t474;
+                        let t478 = t441 * t468;
+                        let t479 = t438 * t477;
+                        let t480 = t478 + t479;
+                        let t481 = -4.0 * t480;
+                        let t482 = t443 * t465;
+                        let t483 = -4.0 * t482;
+                        let t484 = t435 * t52;
+                        let t485 = 2.0 * t484;
+                        let t486 = t483 + t485;
+                        let t487 = t481 + t486;
+                        let t488 = -t487;
+                        let t489 = 0.5 * t52;
+                        let t490 = t466 + t489;
+                        let t491 = t436 * t466;
+                        let t492 = t453 * t52;
+                        let t493 = t432 * t491;
+                        let t494 = 4.0 * t493;
+                        let t495 = t492 + t494;
+                        let t496 = -0.5 * t495;
+                        let t497 = t490 + t496;
+                        let t498 = t453 * t466;
+                        let t499 = 2.0 * t498;
+                        let t500 = t436 * t491;
+                        let t501 = 4.0 * t500;
+                        let t502 = t499 + t501;
+                        let t503 = 0.5 * t502;
+                        let t504 = t497 + t503;
+                        let t505 = t436 * t52;
+                        let t506 = t432 * t466;
+                        let t507 = 2.0 * t506;
+                        let t508 = t505 + t507;
+                        let t509 = t460 * t491;
+                        let t510 = 4.0 * t509;
+                        let t511 = t453 * t508;
+                        let t512 = t510 + t511;
+                        let t513 = -0.14285714285714285 * t512;
+                        let t514 = t504 + t513;
+                        (t440, t448, t463, t473, t488, t514)
+                    } else {
+                        let t515 = t3 + -0.5178571428571429;
+                        (1.0, 0.0, t515, 0.0, 0.0, t52)
+                    };
+                    (t516, t517, t518, t519, t520, t521)
+                };
+                (t522, t523, t524, t525, t526, t527)
+            };
+            (t528, t529, t530, t531, t532, t533)
+        };
+        let t540 = params.k * t536;
+        let t541 = params.k * t534;
+        let t542 = t534 * t541;
+        let t543 = t534 + t96;
+        let c14: bool = t543 < -1.5;
+        let c15: bool = t543 < -0.5;
+        let t544 = -0.5 - t543;
+        let t545 = 1.0 - t544;
+        let t546 = t545 * t545;
+        let t547 = t546 * t546;
+        let t548 = t544 * t544;
+        let t549 = t544 + t548;
+        let t550 = 0.5 + t549;
+        let c16: bool = t543 <= 0.5;
+        let c17: bool = t543 <= 1.5;
+        let t551 = -0.5 + t543;
+        let t552 = 1.0 - t551;
+        let t553 = t552 * t552;
+        let t554 = t553 * t553;
+        let t555 = t551 * t551;
+        let t556 = t551 + t555;
+        let t557 = 0.5 + t556;
+        let t566: f64 = if c14 {
+            -1.0
+        } else {
+            let t565: f64 = if c15 {
+                let t558 = t547 * t550;
+                let t559 = 1.0 - t558;
+                let t560 = -t559;
+                t560
+            } else {
+                let t564: f64 = if c16 {
+                    t543
+                } else {
+                    let t563: f64 = if c17 {
+                        let t561 = t554 * t557;
+                        let t562 = 1.0 - t561;
+                        t562
+                    } else {
+                        1.0
+                    };
+                    t563
+                };
+                t564
+            };
+            t565
+        };
+        let t567 = t534 + t52;
+        let t568 = 1.0 / t567;
+        let t569 = t94 * t568;
+        let t570 = 1.0 + t569;
+        let t571 = 1.0 / t570;
+        let t572: f64 = if c9 { 1.0 } else { t571 };
+        let t573 = params.k * t572;
+        let t574 = t534 * t573;
+        let t575 = t574 * t98;
+        let t576 = t566 + t575;
+        let t577 = t535 * t52;
+        let t578 = t98 * t577;
+        let t579 = t576 + t578;
+        let t580 = params.g - t579;
+        let t581 = p_star[2][1] + t580;
+        let t582 = t1 * t581;
+        let t583 = t582 - t336;
+        let t584 = t581 * t581;
+        let t585 = t337 + t584;
+        let t586 = libm::sqrt(t585);
+        let t587 = 1.0 / t586;
+        let t588 = t335 * t587;
+        let t589 = t581 * t587;
+        let t590 = t0 * t583;
+        let t591 = p_star[2][0] + t590;
+        let t592 = t5 * t591;
+        let t593 = t6 * t591;
+        let t594 = t5 * t592;
+        let t595 = -2.0 * t594;
+        let t596 = t595 - t593;
+        let t597 = 4.0 * t596;
+        let t598 = -28.0 * t591;
+        let t599 = -24.0 * t592;
+        let (t636, t637): (f64, f64) = if c0 {
+            let t600 = -36.0 * t592;
+            let t601 = t597 + t600;
+            let t602 = t601 + t598;
+            let t603 = 0.041666666666666664 * t602;
+            let t604 = -36.0 * t591;
+            let t605 = t599 + t604;
+            let t606 = 0.041666666666666664 * t605;
+            (t603, t606)
+        } else {
+            let (t634, t635): (f64, f64) = if c1 {
+                let t607 = t10 * t591;
+                let t608 = t11 * t607;
+                let t609 = 0.16666666666666666 * t608;
+                let t610 = t11 * t591;
+                let t611 = t10 * t607;
+                let t612 = -2.0 * t611;
+                let t613 = t612 - t610;
+                let t614 = -0.16666666666666666 * t613;
+                (t609, t614)
+            } else {
+                let (t632, t633): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t630, t631): (f64, f64) = if c3 {
+                        let t615 = t12 * t591;
+                        let t616 = t13 * t615;
+                        let t617 = -0.16666666666666666 * t616;
+                        let t618 = t13 * t591;
+                        let t619 = t12 * t615;
+                        let t620 = -2.0 * t619;
+                        let t621 = t620 - t618;
+                        let t622 = 0.16666666666666666 * t621;
+                        (t617, t622)
+                    } else {
+                        let t623 = 36.0 * t592;
+                        let t624 = t597 + t623;
+                        let t625 = t598 + t624;
+                        let t626 = 0.041666666666666664 * t625;
+                        let t627 = 36.0 * t591;
+                        let t628 = t599 + t627;
+                        let t629 = 0.041666666666666664 * t628;
+                        (t626, t629)
+                    };
+                    (t630, t631)
+                };
+                (t632, t633)
+            };
+            (t634, t635)
+        };
+        let t638 = t636 - t591;
+        let t639 = t292 + t638;
+        let t662: f64 = if c10 {
+            0.0
+        } else {
+            let t661: f64 = if c11 {
+                let t640 = t300 * t639;
+                let t641 = t301 * t640;
+                let t642 = t299 * t639;
+                let t643 = -2.0 * t642;
+                let t644 = t643 - t639;
+                let t645 = t305 * t641;
+                let t646 = 4.0 * t645;
+                let t647 = t302 * t644;
+                let t648 = t646 + t647;
+                t648
+            } else {
+                let t660: f64 = if c12 {
+                    t639
+                } else {
+                    let t659: f64 = if c13 {
+                        let t649 = t307 * t639;
+                        let t650 = t308 * t649;
+                        let t651 = t306 * t639;
+                        let t652 = 2.0 * t651;
+                        let t653 = t639 + t652;
+                        let t654 = t312 * t650;
+                        let t655 = -4.0 * t654;
+                        let t656 = t309 * t653;
+                        let t657 = t655 + t656;
+                        let t658 = -t657;
+                        t658
                     } else {
                         0.0
                     };
-                    t392
+                    t659
                 };
-                t391
+                t660
             };
-            t376
+            t661
         };
-        let t408 = t247 * t362;
-        let t409 = t249 * t249;
-        let t410 = t171 * t375;
-        let t411 = t0 * t344;
-        let t412 = p_star[2][0] + t411;
-        let t413 = t171 * t412;
-        let t414 = t172 * t412;
-        let t415 = t171 * t413;
-        let t416 = -2.0 * t415;
-        let t417 = t416 - t414;
-        let t418 = 4.0 * t417;
-        let t419 = -28.0 * t412;
-        let t420 = t176 * t412;
-        let t421 = t178 * t412;
-        let t422: f64 = if c8 {
-            let t423 = -36.0 * t413;
-            let t424 = t418 + t423;
-            let t425 = t424 + t419;
-            let t426 = 0.041666666666666664 * t425;
-            t426
-        } else {
-            let t427: f64 = if c9 {
-                let t428 = t177 * t420;
-                let t429 = 0.16666666666666666 * t428;
-                t429
-            } else {
-                let t430: f64 = if c10 {
-                    0.0
-                } else {
-                    let t431: f64 = if c11 {
-                        let t432 = t179 * t421;
-                        let t433 = -0.16666666666666666 * t432;
-                        t433
-                    } else {
-                        let t434 = 36.0 * t413;
-                        let t435 = t418 + t434;
-                        let t436 = t419 + t435;
-                        let t437 = 0.041666666666666664 * t436;
-                        t437
-                    };
-                    t431
-                };
-                t430
-            };
-            t427
-        };
-        let t438 = t422 - t412;
-        let t439 = -24.0 * t413;
-        let t440: f64 = if c8 {
-            let t441 = -36.0 * t412;
-            let t442 = t439 + t441;
-            let t443 = 0.041666666666666664 * t442;
-            t443
-        } else {
-            let t444: f64 = if c9 {
-                let t445 = t177 * t412;
-                let t446 = t176 * t420;
-                let t447 = -2.0 * t446;
-                let t448 = t447 - t445;
-                let t449 = -0.16666666666666666 * t448;
-                t449
-            } else {
-                let t450: f64 = if c10 {
-                    0.0
-                } else {
-                    let t451: f64 = if c11 {
-                        let t452 = t179 * t412;
-                        let t453 = t178 * t421;
-                        let t454 = -2.0 * t453;
-                        let t455 = t454 - t452;
-                        let t456 = 0.16666666666666666 * t455;
-                        t456
-                    } else {
-                        let t457 = 36.0 * t412;
-                        let t458 = t439 + t457;
-                        let t459 = 0.041666666666666664 * t458;
-                        t459
-                    };
-                    t451
-                };
-                t450
-            };
-            t444
-        };
-        let t460 = t362 + t438;
-        let t461: f64 = if c12 {
+        let t672: f64 = if c4 {
             0.0
         } else {
-            let t462: f64 = if c13 {
-                let t463 = t219 * t460;
-                let t464 = t220 * t463;
-                let t465 = t218 * t460;
-                let t466 = -2.0 * t465;
-                let t467 = t466 - t460;
-                let t468 = t224 * t464;
-                let t469 = 4.0 * t468;
-                let t470 = t221 * t467;
-                let t471 = t469 + t470;
-                t471
-            } else {
-                let t472: f64 = if c14 {
-                    t460
-                } else {
-                    let t473: f64 = if c15 {
-                        let t474 = t226 * t460;
-                        let t475 = t227 * t474;
-                        let t476 = t225 * t460;
-                        let t477 = 2.0 * t476;
-                        let t478 = t460 + t477;
-                        let t479 = t231 * t475;
-                        let t480 = -4.0 * t479;
-                        let t481 = t228 * t478;
-                        let t482 = t480 + t481;
-                        let t483 = -t482;
-                        t483
-                    } else {
-                        0.0
-                    };
-                    t473
-                };
-                t472
-            };
-            t462
+            let t663 = t323 * t323;
+            let t664 = t326 * t326;
+            let t665 = t292 - t591;
+            let t666 = t663 * t665;
+            let t667 = t323 * t636;
+            let t668 = t47 * t666;
+            let t669 = t667 - t668;
+            let t670 = t664 * t669;
+            let t671 = -t670;
+            t671
         };
-        let t484: f64 = if c16 {
-            0.0
-        } else {
-            let t485 = t242 * t242;
-            let t486 = t245 * t245;
-            let t487 = t362 - t412;
-            let t488 = t485 * t487;
-            let t489 = t242 * t422;
-            let t490 = t180 * t488;
-            let t491 = t489 - t490;
-            let t492 = t486 * t491;
-            let t493 = -t492;
-            t493
-        };
-        let t494 = params.k * t484;
-        let t495 = t18 * t494;
-        let t496 = t408 + t495;
-        let t497 = t409 * t440;
-        let t498 = t249 * t496;
-        let t499 = t248 * t497;
-        let t500 = t498 - t499;
-        let t501 = t461 + t500;
-        let t502 = t33 * t412;
-        let t503 = t410 - t502;
-        let t504 = t252 * t497;
-        let t505 = t249 * t503;
-        let t506 = t505 - t504;
-        let t507 = t501 + t506;
-        let t508 = p_star[3][0] - t507;
-        let t509 = t47 * t256;
-        let t510 = t48 * t509;
-        let t511 = t46 * t256;
-        let t512 = -2.0 * t511;
-        let t513 = t512 - t256;
-        let t514 = t54 * t256;
-        let t515 = t55 * t514;
-        let t516 = t53 * t256;
-        let t517 = 2.0 * t516;
-        let t518 = t256 + t517;
-        let t519: f64 = if c4 {
-            0.0
-        } else {
-            let t520: f64 = if c5 {
-                let t521 = t52 * t510;
-                let t522 = 4.0 * t521;
-                let t523 = t49 * t513;
-                let t524 = t522 + t523;
-                t524
-            } else {
-                let t525: f64 = if c6 {
-                    t256
-                } else {
-                    let t526: f64 = if c7 {
-                        let t527 = t59 * t515;
-                        let t528 = -4.0 * t527;
-                        let t529 = t56 * t518;
-                        let t530 = t528 + t529;
-                        let t531 = -t530;
-                        t531
-                    } else {
-                        0.0
-                    };
-                    t526
-                };
-                t525
-            };
-            t520
-        };
-        let t532: f64 = if c4 {
-            0.0
-        } else {
-            let t533: f64 = if c5 {
-                let t534 = t48 * t256;
-                let t535 = t47 * t509;
-                let t536 = 2.0 * t535;
-                let t537 = t534 + t536;
-                let t538 = t69 * t513;
-                let t539 = t52 * t537;
-                let t540 = t538 + t539;
-                let t541 = 4.0 * t540;
-                let t542 = t71 * t510;
-                let t543 = 4.0 * t542;
-                let t544 = t49 * t256;
-                let t545 = 2.0 * t544;
-                let t546 = t543 + t545;
-                let t547 = t541 + t546;
-                t547
-            } else {
-                let t548: f64 = if c6 {
-                    0.0
-                } else {
-                    let t549: f64 = if c7 {
-                        let t550 = t55 * t256;
-                        let t551 = t54 * t514;
-                        let t552 = -2.0 * t551;
-                        let t553 = t552 - t550;
-                        let t554 = t72 * t518;
-                        let t555 = t59 * t553;
-                        let t556 = t554 + t555;
-                        let t557 = -4.0 * t556;
-                        let t558 = t74 * t515;
-                        let t559 = -4.0 * t558;
-                        let t560 = t56 * t256;
-                        let t561 = 2.0 * t560;
-                        let t562 = t559 + t561;
-                        let t563 = t557 + t562;
-                        let t564 = -t563;
-                        t564
-                    } else {
-                        0.0
-                    };
-                    t549
-                };
-                t548
-            };
-            t533
-        };
-        let t565 = t332 * t519;
-        let t566 = t334 * t334;
-        let t567 = t256 * t532;
-        let t568 = t1 * t344;
-        let t569 = t568 - params.g;
-        let t570 = t569 - p_star[2][1];
-        let t571 = t256 * t570;
-        let t572 = t257 * t570;
-        let t573 = t256 * t571;
-        let t574 = 2.0 * t573;
-        let t575 = t572 + t574;
-        let t576 = 4.0 * t575;
-        let t577 = 28.0 * t570;
-        let t578 = t261 * t570;
-        let t579 = t263 * t570;
-        let t580: f64 = if c17 {
-            let t581 = 36.0 * t571;
-            let t582 = t576 + t581;
-            let t583 = t582 + t577;
-            let t584 = 0.041666666666666664 * t583;
-            t584
-        } else {
-            let t585: f64 = if c18 {
-                let t586 = t262 * t578;
-                let t587 = -0.16666666666666666 * t586;
-                t587
-            } else {
-                let t588: f64 = if c19 {
-                    0.0
-                } else {
-                    let t589: f64 = if c20 {
-                        let t590 = t264 * t579;
-                        let t591 = 0.16666666666666666 * t590;
-                        t591
-                    } else {
-                        let t592 = -36.0 * t571;
-                        let t593 = t576 + t592;
-                        let t594 = t577 + t593;
-                        let t595 = 0.041666666666666664 * t594;
-                        t595
-                    };
-                    t589
-                };
-                t588
-            };
-            t585
-        };
-        let t596 = t570 + t580;
-        let t597 = 24.0 * t571;
-        let t598: f64 = if c17 {
-            let t599 = 36.0 * t570;
-            let t600 = t597 + t599;
-            let t601 = 0.041666666666666664 * t600;
-            t601
-        } else {
-            let t602: f64 = if c18 {
-                let t603 = t262 * t570;
-                let t604 = t261 * t578;
-                let t605 = 2.0 * t604;
-                let t606 = t603 + t605;
-                let t607 = -0.16666666666666666 * t606;
-                t607
-            } else {
-                let t608: f64 = if c19 {
-                    0.0
-                } else {
-                    let t609: f64 = if c20 {
-                        let t610 = t264 * t570;
-                        let t611 = t263 * t579;
-                        let t612 = 2.0 * t611;
-                        let t613 = t610 + t612;
-                        let t614 = 0.16666666666666666 * t613;
-                        t614
-                    } else {
-                        let t615 = -36.0 * t570;
-                        let t616 = t597 + t615;
-                        let t617 = 0.041666666666666664 * t616;
-                        t617
-                    };
-                    t609
-                };
-                t608
-            };
-            t602
-        };
-        let t618 = t519 + t596;
-        let t619: f64 = if c21 {
-            0.0
-        } else {
-            let t620: f64 = if c22 {
-                let t621 = t304 * t618;
-                let t622 = t305 * t621;
-                let t623 = t303 * t618;
-                let t624 = -2.0 * t623;
-                let t625 = t624 - t618;
-                let t626 = t309 * t622;
-                let t627 = 4.0 * t626;
-                let t628 = t306 * t625;
-                let t629 = t627 + t628;
-                t629
-            } else {
-                let t630: f64 = if c23 {
-                    t618
-                } else {
-                    let t631: f64 = if c24 {
-                        let t632 = t311 * t618;
-                        let t633 = t312 * t632;
-                        let t634 = t310 * t618;
-                        let t635 = 2.0 * t634;
-                        let t636 = t618 + t635;
-                        let t637 = t316 * t633;
-                        let t638 = -4.0 * t637;
-                        let t639 = t313 * t636;
-                        let t640 = t638 + t639;
-                        let t641 = -t640;
-                        t641
-                    } else {
-                        0.0
-                    };
-                    t631
-                };
-                t630
-            };
-            t620
-        };
-        let t642: f64 = if c25 {
-            0.0
-        } else {
-            let t643 = t327 * t327;
-            let t644 = t330 * t330;
-            let t645 = t519 + t570;
-            let t646 = t643 * t645;
-            let t647 = t327 * t580;
-            let t648 = t265 * t646;
-            let t649 = t647 - t648;
-            let t650 = t644 * t649;
-            let t651 = -t650;
-            t651
-        };
-        let t652 = params.k * t642;
-        let t653 = t60 * t652;
-        let t654 = t565 + t653;
-        let t655 = t566 * t598;
-        let t656 = t334 * t654;
-        let t657 = t333 * t655;
-        let t658 = t656 - t657;
-        let t659 = t619 + t658;
-        let t660 = t75 * t570;
-        let t661 = t567 + t660;
-        let t662 = t337 * t655;
-        let t663 = t334 * t661;
-        let t664 = t663 - t662;
-        let t665 = t659 + t664;
-        let t666 = p_star[3][1] - t665;
-        let t667 = t349 * t349;
-        let t668 = t255 * t508;
-        let t669 = t341 * t666;
-        let t670 = t668 + t669;
-        let t671 = t349 * t670;
-        let t672 = t667 * t671;
-        let t673 = t349 * t508;
-        let t674 = t255 * t672;
-        let t675 = t673 - t674;
-        let t676 = t349 * t666;
-        let t677 = t341 * t672;
-        let t678 = t676 - t677;
-        let t679 = t1 * t350;
-        let t680 = t0 * t351;
-        let t681 = t679 + t680;
-        let t682 = params.k_r * t681;
-        let t683 = t350 * t678;
-        let t684 = t351 * t675;
+        let t673 = params.k * t672;
+        let t674 = t289 * t673;
+        let t675 = t338 + t674;
+        let t676 = t99 * t637;
+        let t677 = t51 * t675;
+        let t678 = t329 * t676;
+        let t679 = t677 - t678;
+        let t680 = t662 + t679;
+        let t681 = t290 * t591;
+        let t682 = t339 - t681;
+        let t683 = t332 * t676;
+        let t684 = t51 * t682;
         let t685 = t684 - t683;
-        let t686 = t682 + t685;
-        let t687 = t348 / params.w;
-        let t688 = t216 * t217;
-        let t689 = t301 * t302;
-        let t690 = t1 * t688;
-        let t691 = t0 * t689;
-        let t692 = t690 + t691;
-        let t693 = t687 * t692;
-        let t694 = t693 - t686;
-        let t695 = t217 * t217;
-        let t696 = 0.5 * t695;
-        let t697 = t126 + t696;
-        let t698 = t302 * t302;
-        let t699 = 0.5 * t698;
-        let t700 = t165 + t699;
-        let t701 = t697 + t700;
-        let t702 = t0 * t350;
-        let t703 = t1 * t351;
-        let t704 = t703 - t702;
-        let t705 = 1.0 - t704;
-        let t706 = params.w * t705;
-        let t707 = t701 + t706;
-        let t708: f64 = if c0 {
-            let t709 = -t171;
-            t709
+        let t686 = t680 + t685;
+        let t687 = p_star[3][0] - t686;
+        let t688 = t573 * t537;
+        let t689 = t52 * t538;
+        let t690 = t1 * t583;
+        let t691 = t690 - params.g;
+        let t692 = t691 - p_star[2][1];
+        let t693 = t52 * t692;
+        let t694 = t53 * t692;
+        let t695 = t52 * t693;
+        let t696 = 2.0 * t695;
+        let t697 = t694 + t696;
+        let t698 = 4.0 * t697;
+        let t699 = 28.0 * t692;
+        let t700 = 24.0 * t693;
+        let (t737, t738): (f64, f64) = if c5 {
+            let t701 = 36.0 * t693;
+            let t702 = t698 + t701;
+            let t703 = t702 + t699;
+            let t704 = 0.041666666666666664 * t703;
+            let t705 = 36.0 * t692;
+            let t706 = t700 + t705;
+            let t707 = 0.041666666666666664 * t706;
+            (t704, t707)
         } else {
-            let t710: f64 = if c1 {
-                let t711 = -0.5 * t171;
-                let t712 = t711 - t354;
-                let t713 = t8 * t354;
-                let t714 = t88 * t171;
-                let t715 = t4 * t713;
-                let t716 = -4.0 * t715;
-                let t717 = t716 - t714;
-                let t718 = -0.5 * t717;
-                let t719 = t712 + t718;
-                let t720 = t88 * t354;
-                let t721 = -2.0 * t720;
-                let t722 = t8 * t713;
-                let t723 = -4.0 * t722;
-                let t724 = t721 + t723;
-                let t725 = 0.5 * t724;
-                let t726 = t719 + t725;
-                let t727 = t8 * t171;
-                let t728 = t4 * t354;
-                let t729 = -2.0 * t728;
-                let t730 = t729 - t727;
-                let t731 = t89 * t713;
-                let t732 = -4.0 * t731;
-                let t733 = t88 * t730;
-                let t734 = t732 + t733;
-                let t735 = -0.14285714285714285 * t734;
-                let t736 = t726 + t735;
-                t736
+            let (t735, t736): (f64, f64) = if c6 {
+                let t708 = t57 * t692;
+                let t709 = t58 * t708;
+                let t710 = -0.16666666666666666 * t709;
+                let t711 = t58 * t692;
+                let t712 = t57 * t708;
+                let t713 = 2.0 * t712;
+                let t714 = t711 + t713;
+                let t715 = -0.16666666666666666 * t714;
+                (t710, t715)
             } else {
-                let t737: f64 = if c2 {
-                    let t738 = t2 * t171;
-                    t738
+                let (t733, t734): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t739: f64 = if c3 {
-                        let t740 = 0.5 * t171;
-                        let t741 = t359 + t740;
-                        let t742 = t15 * t359;
-                        let t743 = t90 * t171;
-                        let t744 = t11 * t742;
-                        let t745 = 4.0 * t744;
-                        let t746 = t743 + t745;
-                        let t747 = -0.5 * t746;
-                        let t748 = t741 + t747;
-                        let t749 = t90 * t359;
-                        let t750 = 2.0 * t749;
-                        let t751 = t15 * t742;
-                        let t752 = 4.0 * t751;
-                        let t753 = t750 + t752;
-                        let t754 = 0.5 * t753;
-                        let t755 = t748 + t754;
-                        let t756 = t15 * t171;
-                        let t757 = t11 * t359;
-                        let t758 = 2.0 * t757;
-                        let t759 = t756 + t758;
-                        let t760 = t91 * t742;
-                        let t761 = 4.0 * t760;
-                        let t762 = t90 * t759;
-                        let t763 = t761 + t762;
-                        let t764 = -0.14285714285714285 * t763;
-                        let t765 = t755 + t764;
-                        t765
+                    let (t731, t732): (f64, f64) = if c8 {
+                        let t716 = t59 * t692;
+                        let t717 = t60 * t716;
+                        let t718 = 0.16666666666666666 * t717;
+                        let t719 = t60 * t692;
+                        let t720 = t59 * t716;
+                        let t721 = 2.0 * t720;
+                        let t722 = t719 + t721;
+                        let t723 = 0.16666666666666666 * t722;
+                        (t718, t723)
                     } else {
-                        t171
+                        let t724 = -36.0 * t693;
+                        let t725 = t698 + t724;
+                        let t726 = t699 + t725;
+                        let t727 = 0.041666666666666664 * t726;
+                        let t728 = -36.0 * t692;
+                        let t729 = t700 + t728;
+                        let t730 = 0.041666666666666664 * t729;
+                        (t727, t730)
                     };
-                    t739
+                    (t731, t732)
                 };
-                t737
+                (t733, t734)
             };
-            t710
+            (t735, t736)
         };
-        let t766 = params.k * t708;
-        let t767: f64 = if c4 {
-            let t768 = -t256;
-            t768
+        let t739 = t692 + t737;
+        let t740 = t537 + t739;
+        let t763: f64 = if c14 {
+            0.0
         } else {
-            let t769: f64 = if c5 {
-                let t770 = -0.5 * t256;
-                let t771 = t770 - t511;
-                let t772 = t50 * t511;
-                let t773 = t127 * t256;
-                let t774 = t46 * t772;
-                let t775 = -4.0 * t774;
-                let t776 = t775 - t773;
-                let t777 = -0.5 * t776;
-                let t778 = t771 + t777;
-                let t779 = t127 * t511;
-                let t780 = -2.0 * t779;
-                let t781 = t50 * t772;
-                let t782 = -4.0 * t781;
-                let t783 = t780 + t782;
-                let t784 = 0.5 * t783;
-                let t785 = t778 + t784;
-                let t786 = t50 * t256;
-                let t787 = t46 * t511;
-                let t788 = -2.0 * t787;
-                let t789 = t788 - t786;
-                let t790 = t128 * t772;
-                let t791 = -4.0 * t790;
-                let t792 = t127 * t789;
-                let t793 = t791 + t792;
-                let t794 = -0.14285714285714285 * t793;
-                let t795 = t785 + t794;
-                t795
+            let t762: f64 = if c15 {
+                let t741 = t545 * t740;
+                let t742 = t546 * t741;
+                let t743 = t544 * t740;
+                let t744 = -2.0 * t743;
+                let t745 = t744 - t740;
+                let t746 = t550 * t742;
+                let t747 = 4.0 * t746;
+                let t748 = t547 * t745;
+                let t749 = t747 + t748;
+                t749
             } else {
-                let t796: f64 = if c6 {
-                    let t797 = t3 * t256;
-                    t797
+                let t761: f64 = if c16 {
+                    t740
                 } else {
-                    let t798: f64 = if c7 {
-                        let t799 = 0.5 * t256;
-                        let t800 = t516 + t799;
-                        let t801 = t57 * t516;
-                        let t802 = t129 * t256;
-                        let t803 = t53 * t801;
-                        let t804 = 4.0 * t803;
-                        let t805 = t802 + t804;
-                        let t806 = -0.5 * t805;
-                        let t807 = t800 + t806;
-                        let t808 = t129 * t516;
-                        let t809 = 2.0 * t808;
-                        let t810 = t57 * t801;
-                        let t811 = 4.0 * t810;
-                        let t812 = t809 + t811;
-                        let t813 = 0.5 * t812;
-                        let t814 = t807 + t813;
-                        let t815 = t57 * t256;
-                        let t816 = t53 * t516;
-                        let t817 = 2.0 * t816;
-                        let t818 = t815 + t817;
-                        let t819 = t130 * t801;
-                        let t820 = 4.0 * t819;
-                        let t821 = t129 * t818;
-                        let t822 = t820 + t821;
-                        let t823 = -0.14285714285714285 * t822;
-                        let t824 = t814 + t823;
-                        t824
+                    let t760: f64 = if c17 {
+                        let t750 = t552 * t740;
+                        let t751 = t553 * t750;
+                        let t752 = t551 * t740;
+                        let t753 = 2.0 * t752;
+                        let t754 = t740 + t753;
+                        let t755 = t557 * t751;
+                        let t756 = -4.0 * t755;
+                        let t757 = t554 * t754;
+                        let t758 = t756 + t757;
+                        let t759 = -t758;
+                        t759
                     } else {
-                        t256
+                        0.0
                     };
-                    t798
+                    t760
                 };
-                t796
+                t761
             };
-            t769
+            t762
         };
-        let t825 = params.k * t767;
-        let t826 = t1 * t694;
-        let t827 = t0 * t694;
-        let t828 = t217 * t460;
-        let t829 = t766 + t828;
-        let t830 = t302 * t618;
+        let t773: f64 = if c9 {
+            0.0
+        } else {
+            let t764 = t568 * t568;
+            let t765 = t571 * t571;
+            let t766 = t537 + t692;
+            let t767 = t764 * t766;
+            let t768 = t568 * t737;
+            let t769 = t94 * t767;
+            let t770 = t768 - t769;
+            let t771 = t765 * t770;
+            let t772 = -t771;
+            t772
+        };
+        let t774 = params.k * t773;
+        let t775 = t534 * t774;
+        let t776 = t688 + t775;
+        let t777 = t100 * t738;
+        let t778 = t98 * t776;
+        let t779 = t574 * t777;
+        let t780 = t778 - t779;
+        let t781 = t763 + t780;
+        let t782 = t535 * t692;
+        let t783 = t689 + t782;
+        let t784 = t577 * t777;
+        let t785 = t98 * t783;
+        let t786 = t785 - t784;
+        let t787 = t781 + t786;
+        let t788 = p_star[3][1] - t787;
+        let t789 = t587 * t587;
+        let t790 = t335 * t687;
+        let t791 = t581 * t788;
+        let t792 = t790 + t791;
+        let t793 = t587 * t792;
+        let t794 = t789 * t793;
+        let t795 = t587 * t687;
+        let t796 = t335 * t794;
+        let t797 = t795 - t796;
+        let t798 = t587 * t788;
+        let t799 = t581 * t794;
+        let t800 = t798 - t799;
+        let t801 = t1 * t588;
+        let t802 = t0 * t589;
+        let t803 = t801 + t802;
+        let t804 = params.k_r * t803;
+        let t805 = t588 * t800;
+        let t806 = t589 * t797;
+        let t807 = t806 - t805;
+        let t808 = t804 + t807;
+        let t809 = t586 / params.w;
+        let t810 = t97 * t543;
+        let t811 = t0 * t810;
+        let t812 = t341 + t811;
+        let t813 = t809 * t812;
+        let t814 = t813 - t808;
+        let t815 = t543 * t543;
+        let t816 = 0.5 * t815;
+        let t817 = t540 + t816;
+        let t818 = t344 + t817;
+        let t819 = t0 * t588;
+        let t820 = t1 * t589;
+        let t821 = t820 - t819;
+        let t822 = 1.0 - t821;
+        let t823 = params.w * t822;
+        let t824 = t818 + t823;
+        let t825 = params.k * t539;
+        let t826 = t1 * t814;
+        let t827 = t0 * t814;
+        let t828 = t298 * t639;
+        let t829 = t345 + t828;
+        let t830 = t543 * t740;
         let t831 = t825 + t830;
         let t832 = t829 + t831;
-        let t833 = t350 * t826;
-        let t834 = t0 * t675;
+        let t833 = t588 * t826;
+        let t834 = t0 * t797;
         let t835 = t833 + t834;
-        let t836 = t351 * t827;
-        let t837 = t1 * t678;
+        let t836 = t589 * t827;
+        let t837 = t1 * t800;
         let t838 = t837 - t836;
         let t839 = t838 - t835;
         let t840 = params.w * t839;
         let t841 = t832 - t840;
-        let t842 = t232 * t688;
-        let t843 = t167 + t842;
-        let t844 = t317 * t689;
-        let t845 = t169 + t844;
+        let t842 = t321 * t340;
+        let t843 = t297 + t842;
+        let t844 = t566 * t810;
+        let t845 = t542 + t844;
         let t846 = t843 + t845;
-        let t847 = t170 * t681;
-        let t848 = t681 * t847;
+        let t847 = t4 * t803;
+        let t848 = t803 * t847;
         let t849 = t846 + t848;
         let t850 = -t849;
         Outputs {
-            force: [t255, t341],
-            thrust: t344,
-            r_star: [t350, t351],
-            force_dot: [t508, t666],
-            r_star_dot: [t675, t678],
-            omega: t694,
-            lyapunov: t707,
+            force: [t335, t581],
+            thrust: t583,
+            r_star: [t588, t589],
+            force_dot: [t687, t788],
+            r_star_dot: [t797, t800],
+            omega: t814,
+            lyapunov: t824,
             lyapunov_dot: t841,
             lyapunov_dot_formula: t850,
         }
@@ -8268,1285 +6776,1033 @@ pub mod bounded_c3 {
         let t1 = libm::cosf(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
-        let c0: bool = t2 < -1.5;
-        let c1: bool = t2 < -0.5;
-        let t4 = -0.5 - t2;
-        let t5 = 1.0 - t4;
+        let t4 = params.k_r * params.w;
+        let t5 = state.v[0] - p_star[1][0];
+        let c0: bool = t5 < -2.0;
         let t6 = t5 * t5;
-        let t7 = t6 * t6;
-        let t8 = t4 * t4;
-        let t9 = t4 + t8;
-        let t10 = 0.5 + t9;
-        let c2: bool = t2 <= 0.5;
-        let c3: bool = t2 <= 1.5;
-        let t11 = t2 + -0.5;
-        let t12 = 1.0 - t11;
+        let t7 = t5 * t6;
+        let t8 = 4.0 * t7;
+        let t9 = 28.0 * t5;
+        let c1: bool = t5 < -1.0;
+        let t10 = 1.0 + t5;
+        let t11 = t10 * t10;
+        let c2: bool = t5 <= 1.0;
+        let c3: bool = t5 <= 2.0;
+        let t12 = -1.0 + t5;
         let t13 = t12 * t12;
-        let t14 = t13 * t13;
-        let t15 = t11 * t11;
-        let t16 = t11 + t15;
-        let t17 = 0.5 + t16;
-        let t18: f32 = if c0 {
+        let t14 = 12.0 * t6;
+        let (t47, t48): (f32, f32) = if c0 {
+            let t15 = 18.0 * t6;
+            let t16 = t8 + t15;
+            let t17 = t16 + t9;
+            let t18 = 15.0 + t17;
+            let t19 = 0.041666668 * t18;
+            let t20 = 36.0 * t5;
+            let t21 = t14 + t20;
+            let t22 = 28.0 + t21;
+            let t23 = 0.041666668 * t22;
+            (t19, t23)
+        } else {
+            let (t45, t46): (f32, f32) = if c1 {
+                let t24 = t11 * t11;
+                let t25 = -0.041666668 * t24;
+                let t26 = t10 * t11;
+                let t27 = -0.16666667 * t26;
+                (t25, t27)
+            } else {
+                let (t43, t44): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t41, t42): (f32, f32) = if c3 {
+                        let t28 = t13 * t13;
+                        let t29 = 0.041666668 * t28;
+                        let t30 = t12 * t13;
+                        let t31 = 0.16666667 * t30;
+                        (t29, t31)
+                    } else {
+                        let t32 = -18.0 * t6;
+                        let t33 = t8 + t32;
+                        let t34 = t9 + t33;
+                        let t35 = -15.0 + t34;
+                        let t36 = 0.041666668 * t35;
+                        let t37 = -36.0 * t5;
+                        let t38 = t14 + t37;
+                        let t39 = 28.0 + t38;
+                        let t40 = 0.041666668 * t39;
+                        (t36, t40)
+                    };
+                    (t41, t42)
+                };
+                (t43, t44)
+            };
+            (t45, t46)
+        };
+        let t49 = t5 + t47;
+        let t50 = 1.0 + t48;
+        let c4: bool = (t5 >= -1.0) && (c2);
+        let t51 = 1.0 / t50;
+        let t52 = state.v[1] - p_star[1][1];
+        let c5: bool = t52 < -2.0;
+        let t53 = t52 * t52;
+        let t54 = t52 * t53;
+        let t55 = 4.0 * t54;
+        let t56 = 28.0 * t52;
+        let c6: bool = t52 < -1.0;
+        let t57 = 1.0 + t52;
+        let t58 = t57 * t57;
+        let c7: bool = t52 <= 1.0;
+        let c8: bool = t52 <= 2.0;
+        let t59 = -1.0 + t52;
+        let t60 = t59 * t59;
+        let t61 = 12.0 * t53;
+        let (t94, t95): (f32, f32) = if c5 {
+            let t62 = 18.0 * t53;
+            let t63 = t55 + t62;
+            let t64 = t63 + t56;
+            let t65 = 15.0 + t64;
+            let t66 = 0.041666668 * t65;
+            let t67 = 36.0 * t52;
+            let t68 = t61 + t67;
+            let t69 = 28.0 + t68;
+            let t70 = 0.041666668 * t69;
+            (t66, t70)
+        } else {
+            let (t92, t93): (f32, f32) = if c6 {
+                let t71 = t58 * t58;
+                let t72 = -0.041666668 * t71;
+                let t73 = t57 * t58;
+                let t74 = -0.16666667 * t73;
+                (t72, t74)
+            } else {
+                let (t90, t91): (f32, f32) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t88, t89): (f32, f32) = if c8 {
+                        let t75 = t60 * t60;
+                        let t76 = 0.041666668 * t75;
+                        let t77 = t59 * t60;
+                        let t78 = 0.16666667 * t77;
+                        (t76, t78)
+                    } else {
+                        let t79 = -18.0 * t53;
+                        let t80 = t55 + t79;
+                        let t81 = t56 + t80;
+                        let t82 = -15.0 + t81;
+                        let t83 = 0.041666668 * t82;
+                        let t84 = -36.0 * t52;
+                        let t85 = t61 + t84;
+                        let t86 = 28.0 + t85;
+                        let t87 = 0.041666668 * t86;
+                        (t83, t87)
+                    };
+                    (t88, t89)
+                };
+                (t90, t91)
+            };
+            (t92, t93)
+        };
+        let t96 = t52 + t94;
+        let t97 = 1.0 + t95;
+        let c9: bool = (t52 >= -1.0) && (c7);
+        let t98 = 1.0 / t97;
+        let t99 = t51 * t51;
+        let t100 = t98 * t98;
+        let (t289, t290, t291, t292, t293, t294): (f32, f32, f32, f32, f32, f32) = if t2
+            < -1.5
+        {
+            let t101 = -0.51785713 - t2;
+            let t102 = -t5;
+            (-1.0, 0.0, t101, 0.0, 0.0, t102)
+        } else {
+            let (t283, t284, t285, t286, t287, t288): (f32, f32, f32, f32, f32, f32) = if t2
+                < -0.5
+            {
+                let t103 = -0.5 - t2;
+                let t104 = 1.0 - t103;
+                let t105 = t104 * t104;
+                let t106 = t105 * t105;
+                let t107 = t103 * t103;
+                let t108 = t103 + t107;
+                let t109 = 0.5 + t108;
+                let t110 = t106 * t109;
+                let t111 = 1.0 - t110;
+                let t112 = -t111;
+                let t113 = t104 * t105;
+                let t114 = -2.0 * t103;
+                let t115 = -1.0 + t114;
+                let t116 = t109 * t113;
+                let t117 = 4.0 * t116;
+                let t118 = t106 * t115;
+                let t119 = t117 + t118;
+                let t120 = 0.5 * t103;
+                let t121 = 0.125 + t120;
+                let t122 = 0.5 * t107;
+                let t123 = t121 + t122;
+                let t124 = t107 * t107;
+                let t125 = t103 * t124;
+                let t126 = -0.5 * t125;
+                let t127 = t123 + t126;
+                let t128 = t107 * t124;
+                let t129 = 0.5 * t128;
+                let t130 = t127 + t129;
+                let t131 = t103 * t107;
+                let t132 = t124 * t131;
+                let t133 = -0.14285715 * t132;
+                let t134 = t130 + t133;
+                let t135 = t104 * t5;
+                let t136 = t105 * t135;
+                let t137 = t103 * t5;
+                let t138 = -2.0 * t137;
+                let t139 = t138 - t5;
+                let t140 = t109 * t136;
+                let t141 = 4.0 * t140;
+                let t142 = t106 * t139;
+                let t143 = t141 + t142;
+                let t144 = t105 * t5;
+                let t145 = t104 * t135;
+                let t146 = 2.0 * t145;
+                let t147 = t144 + t146;
+                let t148 = t113 * t139;
+                let t149 = t109 * t147;
+                let t150 = t148 + t149;
+                let t151 = 4.0 * t150;
+                let t152 = t115 * t136;
+                let t153 = 4.0 * t152;
+                let t154 = t106 * t5;
+                let t155 = 2.0 * t154;
+                let t156 = t153 + t155;
+                let t157 = t151 + t156;
+                let t158 = -0.5 * t5;
+                let t159 = t158 - t137;
+                let t160 = t107 * t137;
+                let t161 = t124 * t5;
+                let t162 = t103 * t160;
+                let t163 = -4.0 * t162;
+                let t164 = t163 - t161;
+                let t165 = -0.5 * t164;
+                let t166 = t159 + t165;
+                let t167 = t124 * t137;
+                let t168 = -2.0 * t167;
+                let t169 = t107 * t160;
+                let t170 = -4.0 * t169;
+                let t171 = t168 + t170;
+                let t172 = 0.5 * t171;
+                let t173 = t166 + t172;
+                let t174 = t107 * t5;
+                let t175 = t103 * t137;
+                let t176 = -2.0 * t175;
+                let t177 = t176 - t174;
+                let t178 = t131 * t160;
+                let t179 = -4.0 * t178;
+                let t180 = t124 * t177;
+                let t181 = t179 + t180;
+                let t182 = -0.14285715 * t181;
+                let t183 = t173 + t182;
+                (t112, t119, t134, t143, t157, t183)
+            } else {
+                let (
+                    t277,
+                    t278,
+                    t279,
+                    t280,
+                    t281,
+                    t282,
+                ): (f32, f32, f32, f32, f32, f32) = if t2 <= 0.5 {
+                    let t184 = t2 * t2;
+                    let t185 = 0.5 * t184;
+                    let t186 = t2 * t5;
+                    (t2, 1.0, t185, t5, 0.0, t186)
+                } else {
+                    let (
+                        t271,
+                        t272,
+                        t273,
+                        t274,
+                        t275,
+                        t276,
+                    ): (f32, f32, f32, f32, f32, f32) = if t2 <= 1.5 {
+                        let t187 = t2 + -0.5;
+                        let t188 = 1.0 - t187;
+                        let t189 = t188 * t188;
+                        let t190 = t189 * t189;
+                        let t191 = t187 * t187;
+                        let t192 = t187 + t191;
+                        let t193 = 0.5 + t192;
+                        let t194 = t190 * t193;
+                        let t195 = 1.0 - t194;
+                        let t196 = t188 * t189;
+                        let t197 = 2.0 * t187;
+                        let t198 = 1.0 + t197;
+                        let t199 = t193 * t196;
+                        let t200 = -4.0 * t199;
+                        let t201 = t190 * t198;
+                        let t202 = t200 + t201;
+                        let t203 = -t202;
+                        let t204 = 0.5 * t187;
+                        let t205 = 0.125 + t204;
+                        let t206 = 0.5 * t191;
+                        let t207 = t205 + t206;
+                        let t208 = t191 * t191;
+                        let t209 = t187 * t208;
+                        let t210 = -0.5 * t209;
+                        let t211 = t207 + t210;
+                        let t212 = t191 * t208;
+                        let t213 = 0.5 * t212;
+                        let t214 = t211 + t213;
+                        let t215 = t187 * t191;
+                        let t216 = t208 * t215;
+                        let t217 = -0.14285715 * t216;
+                        let t218 = t214 + t217;
+                        let t219 = t188 * t5;
+                        let t220 = t189 * t219;
+                        let t221 = t187 * t5;
+                        let t222 = 2.0 * t221;
+                        let t223 = t5 + t222;
+                        let t224 = t193 * t220;
+                        let t225 = -4.0 * t224;
+                        let t226 = t190 * t223;
+                        let t227 = t225 + t226;
+                        let t228 = -t227;
+                        let t229 = t189 * t5;
+                        let t230 = t188 * t219;
+                        let t231 = -2.0 * t230;
+                        let t232 = t231 - t229;
+                        let t233 = t196 * t223;
+                        let t234 = t193 * t232;
+                        let t235 = t233 + t234;
+                        let t236 = -4.0 * t235;
+                        let t237 = t198 * t220;
+                        let t238 = -4.0 * t237;
+                        let t239 = t190 * t5;
+                        let t240 = 2.0 * t239;
+                        let t241 = t238 + t240;
+                        let t242 = t236 + t241;
+                        let t243 = -t242;
+                        let t244 = 0.5 * t5;
+                        let t245 = t221 + t244;
+                        let t246 = t191 * t221;
+                        let t247 = t208 * t5;
+                        let t248 = t187 * t246;
+                        let t249 = 4.0 * t248;
+                        let t250 = t247 + t249;
+                        let t251 = -0.5 * t250;
+                        let t252 = t245 + t251;
+                        let t253 = t208 * t221;
+                        let t254 = 2.0 * t253;
+                        let t255 = t191 * t246;
+                        let t256 = 4.0 * t255;
+                        let t257 = t254 + t256;
+                        let t258 = 0.5 * t257;
+                        let t259 = t252 + t258;
+                        let t260 = t191 * t5;
+                        let t261 = t187 * t221;
+                        let t262 = 2.0 * t261;
+                        let t263 = t260 + t262;
+                        let t264 = t215 * t246;
+                        let t265 = 4.0 * t264;
+                        let t266 = t208 * t263;
+                        let t267 = t265 + t266;
+                        let t268 = -0.14285715 * t267;
+                        let t269 = t259 + t268;
+                        (t195, t203, t218, t228, t243, t269)
+                    } else {
+                        let t270 = t2 + -0.51785713;
+                        (1.0, 0.0, t270, 0.0, 0.0, t5)
+                    };
+                    (t271, t272, t273, t274, t275, t276)
+                };
+                (t277, t278, t279, t280, t281, t282)
+            };
+            (t283, t284, t285, t286, t287, t288)
+        };
+        let t295 = params.k * t291;
+        let t296 = params.k * t289;
+        let t297 = t289 * t296;
+        let t298 = t289 + t49;
+        let c10: bool = t298 < -1.5;
+        let c11: bool = t298 < -0.5;
+        let t299 = -0.5 - t298;
+        let t300 = 1.0 - t299;
+        let t301 = t300 * t300;
+        let t302 = t301 * t301;
+        let t303 = t299 * t299;
+        let t304 = t299 + t303;
+        let t305 = 0.5 + t304;
+        let c12: bool = t298 <= 0.5;
+        let c13: bool = t298 <= 1.5;
+        let t306 = -0.5 + t298;
+        let t307 = 1.0 - t306;
+        let t308 = t307 * t307;
+        let t309 = t308 * t308;
+        let t310 = t306 * t306;
+        let t311 = t306 + t310;
+        let t312 = 0.5 + t311;
+        let t321: f32 = if c10 {
             -1.0
         } else {
-            let t19: f32 = if c1 {
-                let t20 = t7 * t10;
-                let t21 = 1.0 - t20;
-                let t22 = -t21;
-                t22
+            let t320: f32 = if c11 {
+                let t313 = t302 * t305;
+                let t314 = 1.0 - t313;
+                let t315 = -t314;
+                t315
             } else {
-                let t23: f32 = if c2 {
-                    t2
+                let t319: f32 = if c12 {
+                    t298
                 } else {
-                    let t24: f32 = if c3 {
-                        let t25 = t14 * t17;
-                        let t26 = 1.0 - t25;
-                        t26
+                    let t318: f32 = if c13 {
+                        let t316 = t309 * t312;
+                        let t317 = 1.0 - t316;
+                        t317
                     } else {
                         1.0
                     };
-                    t24
+                    t318
                 };
-                t23
+                t319
             };
-            t19
+            t320
         };
-        let t27 = t5 * t6;
-        let t28 = -2.0 * t4;
-        let t29 = -1.0 + t28;
-        let t30 = t12 * t13;
-        let t31 = 2.0 * t11;
-        let t32 = 1.0 + t31;
-        let t33: f32 = if c0 {
-            0.0
+        let t322 = t289 + t5;
+        let t323 = 1.0 / t322;
+        let t324 = t47 * t323;
+        let t325 = 1.0 + t324;
+        let t326 = 1.0 / t325;
+        let t327: f32 = if c4 { 1.0 } else { t326 };
+        let t328 = params.k * t327;
+        let t329 = t289 * t328;
+        let t330 = t329 * t51;
+        let t331 = t321 + t330;
+        let t332 = t290 * t5;
+        let t333 = t51 * t332;
+        let t334 = t331 + t333;
+        let t335 = p_star[2][0] - t334;
+        let t336 = t0 * t335;
+        let t337 = t335 * t335;
+        let t338 = t328 * t292;
+        let t339 = t5 * t293;
+        let t340 = t50 * t298;
+        let t341 = t1 * t340;
+        let t342 = t298 * t298;
+        let t343 = 0.5 * t342;
+        let t344 = t295 + t343;
+        let t345 = params.k * t294;
+        let (t534, t535, t536, t537, t538, t539): (f32, f32, f32, f32, f32, f32) = if t3
+            < -1.5
+        {
+            let t346 = -0.51785713 - t3;
+            let t347 = -t52;
+            (-1.0, 0.0, t346, 0.0, 0.0, t347)
         } else {
-            let t34: f32 = if c1 {
-                let t35 = t10 * t27;
-                let t36 = 4.0 * t35;
-                let t37 = t7 * t29;
-                let t38 = t36 + t37;
-                t38
-            } else {
-                let t39: f32 = if c2 {
-                    1.0
-                } else {
-                    let t40: f32 = if c3 {
-                        let t41 = t17 * t30;
-                        let t42 = -4.0 * t41;
-                        let t43 = t14 * t32;
-                        let t44 = t42 + t43;
-                        let t45 = -t44;
-                        t45
-                    } else {
-                        0.0
-                    };
-                    t40
-                };
-                t39
-            };
-            t34
-        };
-        let c4: bool = t3 < -1.5;
-        let c5: bool = t3 < -0.5;
-        let t46 = -0.5 - t3;
-        let t47 = 1.0 - t46;
-        let t48 = t47 * t47;
-        let t49 = t48 * t48;
-        let t50 = t46 * t46;
-        let t51 = t46 + t50;
-        let t52 = 0.5 + t51;
-        let c6: bool = t3 <= 0.5;
-        let c7: bool = t3 <= 1.5;
-        let t53 = t3 + -0.5;
-        let t54 = 1.0 - t53;
-        let t55 = t54 * t54;
-        let t56 = t55 * t55;
-        let t57 = t53 * t53;
-        let t58 = t53 + t57;
-        let t59 = 0.5 + t58;
-        let t60: f32 = if c4 {
-            -1.0
-        } else {
-            let t61: f32 = if c5 {
-                let t62 = t49 * t52;
-                let t63 = 1.0 - t62;
-                let t64 = -t63;
-                t64
-            } else {
-                let t65: f32 = if c6 {
-                    t3
-                } else {
-                    let t66: f32 = if c7 {
-                        let t67 = t56 * t59;
-                        let t68 = 1.0 - t67;
-                        t68
-                    } else {
-                        1.0
-                    };
-                    t66
-                };
-                t65
-            };
-            t61
-        };
-        let t69 = t47 * t48;
-        let t70 = -2.0 * t46;
-        let t71 = -1.0 + t70;
-        let t72 = t54 * t55;
-        let t73 = 2.0 * t53;
-        let t74 = 1.0 + t73;
-        let t75: f32 = if c4 {
-            0.0
-        } else {
-            let t76: f32 = if c5 {
-                let t77 = t52 * t69;
-                let t78 = 4.0 * t77;
-                let t79 = t49 * t71;
-                let t80 = t78 + t79;
-                t80
-            } else {
-                let t81: f32 = if c6 {
-                    1.0
-                } else {
-                    let t82: f32 = if c7 {
-                        let t83 = t59 * t72;
-                        let t84 = -4.0 * t83;
-                        let t85 = t56 * t74;
-                        let t86 = t84 + t85;
-                        let t87 = -t86;
-                        t87
-                    } else {
-                        0.0
-                    };
-                    t82
-                };
-                t81
-            };
-            t76
-        };
-        let t88 = t8 * t8;
-        let t89 = t4 * t8;
-        let t90 = t15 * t15;
-        let t91 = t11 * t15;
-        let t92: f32 = if c0 {
-            let t93 = -0.51785713 - t2;
-            t93
-        } else {
-            let t94: f32 = if c1 {
-                let t95 = 0.5 * t4;
-                let t96 = 0.125 + t95;
-                let t97 = 0.5 * t8;
-                let t98 = t96 + t97;
-                let t99 = t4 * t88;
-                let t100 = -0.5 * t99;
-                let t101 = t98 + t100;
-                let t102 = t8 * t88;
-                let t103 = 0.5 * t102;
-                let t104 = t101 + t103;
-                let t105 = t88 * t89;
-                let t106 = -0.14285715 * t105;
-                let t107 = t104 + t106;
-                t107
-            } else {
-                let t108: f32 = if c2 {
-                    let t109 = t2 * t2;
-                    let t110 = 0.5 * t109;
-                    t110
-                } else {
-                    let t111: f32 = if c3 {
-                        let t112 = 0.5 * t11;
-                        let t113 = 0.125 + t112;
-                        let t114 = 0.5 * t15;
-                        let t115 = t113 + t114;
-                        let t116 = t11 * t90;
-                        let t117 = -0.5 * t116;
-                        let t118 = t115 + t117;
-                        let t119 = t15 * t90;
-                        let t120 = 0.5 * t119;
-                        let t121 = t118 + t120;
-                        let t122 = t90 * t91;
-                        let t123 = -0.14285715 * t122;
-                        let t124 = t121 + t123;
-                        t124
-                    } else {
-                        let t125 = t2 + -0.51785713;
-                        t125
-                    };
-                    t111
-                };
-                t108
-            };
-            t94
-        };
-        let t126 = params.k * t92;
-        let t127 = t50 * t50;
-        let t128 = t46 * t50;
-        let t129 = t57 * t57;
-        let t130 = t53 * t57;
-        let t131: f32 = if c4 {
-            let t132 = -0.51785713 - t3;
-            t132
-        } else {
-            let t133: f32 = if c5 {
-                let t134 = 0.5 * t46;
-                let t135 = 0.125 + t134;
-                let t136 = 0.5 * t50;
-                let t137 = t135 + t136;
-                let t138 = t46 * t127;
-                let t139 = -0.5 * t138;
-                let t140 = t137 + t139;
-                let t141 = t50 * t127;
-                let t142 = 0.5 * t141;
-                let t143 = t140 + t142;
-                let t144 = t127 * t128;
-                let t145 = -0.14285715 * t144;
-                let t146 = t143 + t145;
-                t146
-            } else {
-                let t147: f32 = if c6 {
-                    let t148 = t3 * t3;
-                    let t149 = 0.5 * t148;
-                    t149
-                } else {
-                    let t150: f32 = if c7 {
-                        let t151 = 0.5 * t53;
-                        let t152 = 0.125 + t151;
-                        let t153 = 0.5 * t57;
-                        let t154 = t152 + t153;
-                        let t155 = t53 * t129;
-                        let t156 = -0.5 * t155;
-                        let t157 = t154 + t156;
-                        let t158 = t57 * t129;
-                        let t159 = 0.5 * t158;
-                        let t160 = t157 + t159;
-                        let t161 = t129 * t130;
-                        let t162 = -0.14285715 * t161;
-                        let t163 = t160 + t162;
-                        t163
-                    } else {
-                        let t164 = t3 + -0.51785713;
-                        t164
-                    };
-                    t150
-                };
-                t147
-            };
-            t133
-        };
-        let t165 = params.k * t131;
-        let t166 = params.k * t18;
-        let t167 = t18 * t166;
-        let t168 = params.k * t60;
-        let t169 = t60 * t168;
-        let t170 = params.k_r * params.w;
-        let t171 = state.v[0] - p_star[1][0];
-        let c8: bool = t171 < -2.0;
-        let t172 = t171 * t171;
-        let t173 = t171 * t172;
-        let t174 = 4.0 * t173;
-        let t175 = 28.0 * t171;
-        let c9: bool = t171 < -1.0;
-        let t176 = 1.0 + t171;
-        let t177 = t176 * t176;
-        let c10: bool = t171 <= 1.0;
-        let c11: bool = t171 <= 2.0;
-        let t178 = -1.0 + t171;
-        let t179 = t178 * t178;
-        let t180: f32 = if c8 {
-            let t181 = 18.0 * t172;
-            let t182 = t174 + t181;
-            let t183 = t182 + t175;
-            let t184 = 15.0 + t183;
-            let t185 = 0.041666668 * t184;
-            t185
-        } else {
-            let t186: f32 = if c9 {
-                let t187 = t177 * t177;
-                let t188 = -0.041666668 * t187;
-                t188
-            } else {
-                let t189: f32 = if c10 {
-                    0.0
-                } else {
-                    let t190: f32 = if c11 {
-                        let t191 = t179 * t179;
-                        let t192 = 0.041666668 * t191;
-                        t192
-                    } else {
-                        let t193 = -18.0 * t172;
-                        let t194 = t174 + t193;
-                        let t195 = t175 + t194;
-                        let t196 = -15.0 + t195;
-                        let t197 = 0.041666668 * t196;
-                        t197
-                    };
-                    t190
-                };
-                t189
-            };
-            t186
-        };
-        let t198 = t171 + t180;
-        let t199 = 12.0 * t172;
-        let t200: f32 = if c8 {
-            let t201 = 36.0 * t171;
-            let t202 = t199 + t201;
-            let t203 = 28.0 + t202;
-            let t204 = 0.041666668 * t203;
-            t204
-        } else {
-            let t205: f32 = if c9 {
-                let t206 = t176 * t177;
-                let t207 = -0.16666667 * t206;
-                t207
-            } else {
-                let t208: f32 = if c10 {
-                    0.0
-                } else {
-                    let t209: f32 = if c11 {
-                        let t210 = t178 * t179;
-                        let t211 = 0.16666667 * t210;
-                        t211
-                    } else {
-                        let t212 = -36.0 * t171;
-                        let t213 = t199 + t212;
-                        let t214 = 28.0 + t213;
-                        let t215 = 0.041666668 * t214;
-                        t215
-                    };
-                    t209
-                };
-                t208
-            };
-            t205
-        };
-        let t216 = 1.0 + t200;
-        let t217 = t18 + t198;
-        let c12: bool = t217 < -1.5;
-        let c13: bool = t217 < -0.5;
-        let t218 = -0.5 - t217;
-        let t219 = 1.0 - t218;
-        let t220 = t219 * t219;
-        let t221 = t220 * t220;
-        let t222 = t218 * t218;
-        let t223 = t218 + t222;
-        let t224 = 0.5 + t223;
-        let c14: bool = t217 <= 0.5;
-        let c15: bool = t217 <= 1.5;
-        let t225 = -0.5 + t217;
-        let t226 = 1.0 - t225;
-        let t227 = t226 * t226;
-        let t228 = t227 * t227;
-        let t229 = t225 * t225;
-        let t230 = t225 + t229;
-        let t231 = 0.5 + t230;
-        let t232: f32 = if c12 {
-            -1.0
-        } else {
-            let t233: f32 = if c13 {
-                let t234 = t221 * t224;
-                let t235 = 1.0 - t234;
-                let t236 = -t235;
-                t236
-            } else {
-                let t237: f32 = if c14 {
-                    t217
-                } else {
-                    let t238: f32 = if c15 {
-                        let t239 = t228 * t231;
-                        let t240 = 1.0 - t239;
-                        t240
-                    } else {
-                        1.0
-                    };
-                    t238
-                };
-                t237
-            };
-            t233
-        };
-        let c16: bool = (t171 >= -1.0) && (c10);
-        let t241 = t18 + t171;
-        let t242 = 1.0 / t241;
-        let t243 = t180 * t242;
-        let t244 = 1.0 + t243;
-        let t245 = 1.0 / t244;
-        let t246: f32 = if c16 { 1.0 } else { t245 };
-        let t247 = params.k * t246;
-        let t248 = t18 * t247;
-        let t249 = 1.0 / t216;
-        let t250 = t248 * t249;
-        let t251 = t232 + t250;
-        let t252 = t33 * t171;
-        let t253 = t249 * t252;
-        let t254 = t251 + t253;
-        let t255 = p_star[2][0] - t254;
-        let t256 = state.v[1] - p_star[1][1];
-        let c17: bool = t256 < -2.0;
-        let t257 = t256 * t256;
-        let t258 = t256 * t257;
-        let t259 = 4.0 * t258;
-        let t260 = 28.0 * t256;
-        let c18: bool = t256 < -1.0;
-        let t261 = 1.0 + t256;
-        let t262 = t261 * t261;
-        let c19: bool = t256 <= 1.0;
-        let c20: bool = t256 <= 2.0;
-        let t263 = -1.0 + t256;
-        let t264 = t263 * t263;
-        let t265: f32 = if c17 {
-            let t266 = 18.0 * t257;
-            let t267 = t259 + t266;
-            let t268 = t267 + t260;
-            let t269 = 15.0 + t268;
-            let t270 = 0.041666668 * t269;
-            t270
-        } else {
-            let t271: f32 = if c18 {
-                let t272 = t262 * t262;
-                let t273 = -0.041666668 * t272;
-                t273
-            } else {
-                let t274: f32 = if c19 {
-                    0.0
-                } else {
-                    let t275: f32 = if c20 {
-                        let t276 = t264 * t264;
-                        let t277 = 0.041666668 * t276;
-                        t277
-                    } else {
-                        let t278 = -18.0 * t257;
-                        let t279 = t259 + t278;
-                        let t280 = t260 + t279;
-                        let t281 = -15.0 + t280;
-                        let t282 = 0.041666668 * t281;
-                        t282
-                    };
-                    t275
-                };
-                t274
-            };
-            t271
-        };
-        let t283 = t256 + t265;
-        let t284 = 12.0 * t257;
-        let t285: f32 = if c17 {
-            let t286 = 36.0 * t256;
-            let t287 = t284 + t286;
-            let t288 = 28.0 + t287;
-            let t289 = 0.041666668 * t288;
-            t289
-        } else {
-            let t290: f32 = if c18 {
-                let t291 = t261 * t262;
-                let t292 = -0.16666667 * t291;
-                t292
-            } else {
-                let t293: f32 = if c19 {
-                    0.0
-                } else {
-                    let t294: f32 = if c20 {
-                        let t295 = t263 * t264;
-                        let t296 = 0.16666667 * t295;
-                        t296
-                    } else {
-                        let t297 = -36.0 * t256;
-                        let t298 = t284 + t297;
-                        let t299 = 28.0 + t298;
-                        let t300 = 0.041666668 * t299;
-                        t300
-                    };
-                    t294
-                };
-                t293
-            };
-            t290
-        };
-        let t301 = 1.0 + t285;
-        let t302 = t60 + t283;
-        let c21: bool = t302 < -1.5;
-        let c22: bool = t302 < -0.5;
-        let t303 = -0.5 - t302;
-        let t304 = 1.0 - t303;
-        let t305 = t304 * t304;
-        let t306 = t305 * t305;
-        let t307 = t303 * t303;
-        let t308 = t303 + t307;
-        let t309 = 0.5 + t308;
-        let c23: bool = t302 <= 0.5;
-        let c24: bool = t302 <= 1.5;
-        let t310 = -0.5 + t302;
-        let t311 = 1.0 - t310;
-        let t312 = t311 * t311;
-        let t313 = t312 * t312;
-        let t314 = t310 * t310;
-        let t315 = t310 + t314;
-        let t316 = 0.5 + t315;
-        let t317: f32 = if c21 {
-            -1.0
-        } else {
-            let t318: f32 = if c22 {
-                let t319 = t306 * t309;
-                let t320 = 1.0 - t319;
-                let t321 = -t320;
-                t321
-            } else {
-                let t322: f32 = if c23 {
-                    t302
-                } else {
-                    let t323: f32 = if c24 {
-                        let t324 = t313 * t316;
-                        let t325 = 1.0 - t324;
-                        t325
-                    } else {
-                        1.0
-                    };
-                    t323
-                };
-                t322
-            };
-            t318
-        };
-        let c25: bool = (t256 >= -1.0) && (c19);
-        let t326 = t60 + t256;
-        let t327 = 1.0 / t326;
-        let t328 = t265 * t327;
-        let t329 = 1.0 + t328;
-        let t330 = 1.0 / t329;
-        let t331: f32 = if c25 { 1.0 } else { t330 };
-        let t332 = params.k * t331;
-        let t333 = t60 * t332;
-        let t334 = 1.0 / t301;
-        let t335 = t333 * t334;
-        let t336 = t317 + t335;
-        let t337 = t75 * t256;
-        let t338 = t334 * t337;
-        let t339 = t336 + t338;
-        let t340 = params.g - t339;
-        let t341 = p_star[2][1] + t340;
-        let t342 = t0 * t255;
-        let t343 = t1 * t341;
-        let t344 = t343 - t342;
-        let t345 = t255 * t255;
-        let t346 = t341 * t341;
-        let t347 = t345 + t346;
-        let t348 = libm::sqrtf(t347);
-        let t349 = 1.0 / t348;
-        let t350 = t255 * t349;
-        let t351 = t341 * t349;
-        let t352 = t5 * t171;
-        let t353 = t6 * t352;
-        let t354 = t4 * t171;
-        let t355 = -2.0 * t354;
-        let t356 = t355 - t171;
-        let t357 = t12 * t171;
-        let t358 = t13 * t357;
-        let t359 = t11 * t171;
-        let t360 = 2.0 * t359;
-        let t361 = t171 + t360;
-        let t362: f32 = if c0 {
-            0.0
-        } else {
-            let t363: f32 = if c1 {
-                let t364 = t10 * t353;
-                let t365 = 4.0 * t364;
-                let t366 = t7 * t356;
-                let t367 = t365 + t366;
-                t367
-            } else {
-                let t368: f32 = if c2 {
-                    t171
-                } else {
-                    let t369: f32 = if c3 {
-                        let t370 = t17 * t358;
-                        let t371 = -4.0 * t370;
-                        let t372 = t14 * t361;
-                        let t373 = t371 + t372;
-                        let t374 = -t373;
-                        t374
-                    } else {
-                        0.0
-                    };
-                    t369
-                };
-                t368
-            };
-            t363
-        };
-        let t375: f32 = if c0 {
-            0.0
-        } else {
-            let t376: f32 = if c1 {
-                let t377 = t6 * t171;
-                let t378 = t5 * t352;
-                let t379 = 2.0 * t378;
-                let t380 = t377 + t379;
-                let t381 = t27 * t356;
-                let t382 = t10 * t380;
-                let t383 = t381 + t382;
-                let t384 = 4.0 * t383;
-                let t385 = t29 * t353;
+            let (t528, t529, t530, t531, t532, t533): (f32, f32, f32, f32, f32, f32) = if t3
+                < -0.5
+            {
+                let t348 = -0.5 - t3;
+                let t349 = 1.0 - t348;
+                let t350 = t349 * t349;
+                let t351 = t350 * t350;
+                let t352 = t348 * t348;
+                let t353 = t348 + t352;
+                let t354 = 0.5 + t353;
+                let t355 = t351 * t354;
+                let t356 = 1.0 - t355;
+                let t357 = -t356;
+                let t358 = t349 * t350;
+                let t359 = -2.0 * t348;
+                let t360 = -1.0 + t359;
+                let t361 = t354 * t358;
+                let t362 = 4.0 * t361;
+                let t363 = t351 * t360;
+                let t364 = t362 + t363;
+                let t365 = 0.5 * t348;
+                let t366 = 0.125 + t365;
+                let t367 = 0.5 * t352;
+                let t368 = t366 + t367;
+                let t369 = t352 * t352;
+                let t370 = t348 * t369;
+                let t371 = -0.5 * t370;
+                let t372 = t368 + t371;
+                let t373 = t352 * t369;
+                let t374 = 0.5 * t373;
+                let t375 = t372 + t374;
+                let t376 = t348 * t352;
+                let t377 = t369 * t376;
+                let t378 = -0.14285715 * t377;
+                let t379 = t375 + t378;
+                let t380 = t349 * t52;
+                let t381 = t350 * t380;
+                let t382 = t348 * t52;
+                let t383 = -2.0 * t382;
+                let t384 = t383 - t52;
+                let t385 = t354 * t381;
                 let t386 = 4.0 * t385;
-                let t387 = t7 * t171;
-                let t388 = 2.0 * t387;
-                let t389 = t386 + t388;
-                let t390 = t384 + t389;
-                t390
+                let t387 = t351 * t384;
+                let t388 = t386 + t387;
+                let t389 = t350 * t52;
+                let t390 = t349 * t380;
+                let t391 = 2.0 * t390;
+                let t392 = t389 + t391;
+                let t393 = t358 * t384;
+                let t394 = t354 * t392;
+                let t395 = t393 + t394;
+                let t396 = 4.0 * t395;
+                let t397 = t360 * t381;
+                let t398 = 4.0 * t397;
+                let t399 = t351 * t52;
+                let t400 = 2.0 * t399;
+                let t401 = t398 + t400;
+                let t402 = t396 + t401;
+                let t403 = -0.5 * t52;
+                let t404 = t403 - t382;
+                let t405 = t352 * t382;
+                let t406 = t369 * t52;
+                let t407 = t348 * t405;
+                let t408 = -4.0 * t407;
+                let t409 = t408 - t406;
+                let t410 = -0.5 * t409;
+                let t411 = t404 + t410;
+                let t412 = t369 * t382;
+                let t413 = -2.0 * t412;
+                let t414 = t352 * t405;
+                let t415 = -4.0 * t414;
+                let t416 = t413 + t415;
+                let t417 = 0.5 * t416;
+                let t418 = t411 + t417;
+                let t419 = t352 * t52;
+                let t420 = t348 * t382;
+                let t421 = -2.0 * t420;
+                let t422 = t421 - t419;
+                let t423 = t376 * t405;
+                let t424 = -4.0 * t423;
+                let t425 = t369 * t422;
+                let t426 = t424 + t425;
+                let t427 = -0.14285715 * t426;
+                let t428 = t418 + t427;
+                (t357, t364, t379, t388, t402, t428)
             } else {
-                let t391: f32 = if c2 {
-                    0.0
+                let (
+                    t522,
+                    t523,
+                    t524,
+                    t525,
+                    t526,
+                    t527,
+                ): (f32, f32, f32, f32, f32, f32) = if t3 <= 0.5 {
+                    let t429 = t3 * t3;
+                    let t430 = 0.5 * t429;
+                    let t431 = t3 * t52;
+                    (t3, 1.0, t430, t52, 0.0, t431)
                 } else {
-                    let t392: f32 = if c3 {
-                        let t393 = t13 * t171;
-                        let t394 = t12 * t357;
-                        let t395 = -2.0 * t394;
-                        let t396 = t395 - t393;
-                        let t397 = t30 * t361;
-                        let t398 = t17 * t396;
-                        let t399 = t397 + t398;
-                        let t400 = -4.0 * t399;
-                        let t401 = t32 * t358;
-                        let t402 = -4.0 * t401;
-                        let t403 = t14 * t171;
-                        let t404 = 2.0 * t403;
-                        let t405 = t402 + t404;
-                        let t406 = t400 + t405;
-                        let t407 = -t406;
-                        t407
+                    let (
+                        t516,
+                        t517,
+                        t518,
+                        t519,
+                        t520,
+                        t521,
+                    ): (f32, f32, f32, f32, f32, f32) = if t3 <= 1.5 {
+                        let t432 = t3 + -0.5;
+                        let t433 = 1.0 - t432;
+                        let t434 = t433 * t433;
+                        let t435 = t434 * t434;
+                        let t436 = t432 * t432;
+                        let t437 = t432 + t436;
+                        let t438 = 0.5 + t437;
+                        let t439 = t435 * t438;
+                        let t440 = 1.0 - t439;
+                        let t441 = t433 * t434;
+                        let t442 = 2.0 * t432;
+                        let t443 = 1.0 + t442;
+                        let t444 = t438 * t441;
+                        let t445 = -4.0 * t444;
+                        let t446 = t435 * t443;
+                        let t447 = t445 + t446;
+                        let t448 = -t447;
+                        let t449 = 0.5 * t432;
+                        let t450 = 0.125 + t449;
+                        let t451 = 0.5 * t436;
+                        let t452 = t450 + t451;
+                        let t453 = t436 * t436;
+                        let t454 = t432 * t453;
+                        let t455 = -0.5 * t454;
+                        let t456 = t452 + t455;
+                        let t457 = t436 * t453;
+                        let t458 = 0.5 * t457;
+                        let t459 = t456 + t458;
+                        let t460 = t432 * t436;
+                        let t461 = t453 * t460;
+                        let t462 = -0.14285715 * t461;
+                        let t463 = t459 + t462;
+                        let t464 = t433 * t52;
+                        let t465 = t434 * t464;
+                        let t466 = t432 * t52;
+                        let t467 = 2.0 * t466;
+                        let t468 = t52 + t467;
+                        let t469 = t438 * t465;
+                        let t470 = -4.0 * t469;
+                        let t471 = t435 * t468;
+                        let t472 = t470 + t471;
+                        let t473 = -t472;
+                        let t474 = t434 * t52;
+                        let t475 = t433 * t464;
+                        let t476 = -2.0 * t475;
+                        let t477 = t476 - t474;
+                        let t478 = t441 * t468;
+                        let t479 = t438 * t477;
+                        let t480 = t478 + t479;
+                        let t481 = -4.0 * t480;
+                        let t482 = t443 * t465;
+                        let t483 = -4.0 * t482;
+                        let t484 = t435 * t52;
+                        let t485 = 2.0 * t484;
+                        let t486 = t483 + t485;
+                        let t487 = t481 + t486;
+                        let t488 = -t487;
+                        let t489 = 0.5 * t52;
+                        let t490 = t466 + t489;
+                        let t491 = t436 * t466;
+                        let t492 = t453 * t52;
+                        let t493 = t432 * t491;
+                        let t494 = 4.0 * t493;
+                        let t495 = t492 + t494;
+                        let t496 = -0.5 * t495;
+                        let t497 = t490 + t496;
+                        let t498 = t453 * t466;
+                        let t499 = 2.0 * t498;
+                        let t500 = t436 * t491;
+                        let t501 = 4.0 * t500;
+                        let t502 = t499 + t501;
+                        let t503 = 0.5 * t502;
+                        let t504 = t497 + t503;
+                        let t505 = t436 * t52;
+                        let t506 = t432 * t466;
+                        let t507 = 2.0 * t506;
+                        let t508 = t505 + t507;
+                        let t509 = t460 * t491;
+                        let t510 = 4.0 * t509;
+                        let t511 = t453 * t508;
+                        let t512 = t510 + t511;
+                        let t513 = -0.14285715 * t512;
+                        let t514 = t504 + t513;
+                        (t440, t448, t463, t473, t488, t514)
+                    } else {
+                        let t515 = t3 + -0.51785713;
+                        (1.0, 0.0, t515, 0.0, 0.0, t52)
+                    };
+                    (t516, t517, t518, t519, t520, t521)
+                };
+                (t522, t523, t524, t525, t526, t527)
+            };
+            (t528, t529, t530, t531, t532, t533)
+        };
+        let t540 = params.k * t536;
+        let t541 = params.k * t534;
+        let t542 = t534 * t541;
+        let t543 = t534 + t96;
+        let c14: bool = t543 < -1.5;
+        let c15: bool = t543 < -0.5;
+        let t544 = -0.5 - t543;
+        let t545 = 1.0 - t544;
+        let t546 = t545 * t545;
+        let t547 = t546 * t546;
+        let t548 = t544 * t544;
+        let t549 = t544 + t548;
+        let t550 = 0.5 + t549;
+        let c16: bool = t543 <= 0.5;
+        let c17: bool = t543 <= 1.5;
+        let t551 = -0.5 + t543;
+        let t552 = 1.0 - t551;
+        let t553 = t552 * t552;
+        let t554 = t553 * t553;
+        let t555 = t551 * t551;
+        let t556 = t551 + t555;
+        let t557 = 0.5 + t556;
+        let t566: f32 = if c14 {
+            -1.0
+        } else {
+            let t565: f32 = if c15 {
+                let t558 = t547 * t550;
+                let t559 = 1.0 - t558;
+                let t560 = -t559;
+                t560
+            } else {
+                let t564: f32 = if c16 {
+                    t543
+                } else {
+                    let t563: f32 = if c17 {
+                        let t561 = t554 * t557;
+                        let t562 = 1.0 - t561;
+                        t562
+                    } else {
+                        1.0
+                    };
+                    t563
+                };
+                t564
+            };
+            t565
+        };
+        let t567 = t534 + t52;
+        let t568 = 1.0 / t567;
+        let t569 = t94 * t568;
+        let t570 = 1.0 + t569;
+        let t571 = 1.0 / t570;
+        let t572: f32 = if c9 { 1.0 } else { t571 };
+        let t573 = params.k * t572;
+        let t574 = t534 * t573;
+        let t575 = t574 * t98;
+        let t576 = t566 + t575;
+        let t577 = t535 * t52;
+        let t578 = t98 * t577;
+        let t579 = t576 + t578;
+        let t580 = params.g - t579;
+        let t581 = p_star[2][1] + t580;
+        let t582 = t1 * t581;
+        let t583 = t582 - t336;
+        let t584 = t581 * t581;
+        let t585 = t337 + t584;
+        let t586 = libm::sqrtf(t585);
+        let t587 = 1.0 / t586;
+        let t588 = t335 * t587;
+        let t589 = t581 * t587;
+        let t590 = t0 * t583;
+        let t591 = p_star[2][0] + t590;
+        let t592 = t5 * t591;
+        let t593 = t6 * t591;
+        let t594 = t5 * t592;
+        let t595 = -2.0 * t594;
+        let t596 = t595 - t593;
+        let t597 = 4.0 * t596;
+        let t598 = -28.0 * t591;
+        let t599 = -24.0 * t592;
+        let (t636, t637): (f32, f32) = if c0 {
+            let t600 = -36.0 * t592;
+            let t601 = t597 + t600;
+            let t602 = t601 + t598;
+            let t603 = 0.041666668 * t602;
+            let t604 = -36.0 * t591;
+            let t605 = t599 + t604;
+            let t606 = 0.041666668 * t605;
+            (t603, t606)
+        } else {
+            let (t634, t635): (f32, f32) = if c1 {
+                let t607 = t10 * t591;
+                let t608 = t11 * t607;
+                let t609 = 0.16666667 * t608;
+                let t610 = t11 * t591;
+                let t611 = t10 * t607;
+                let t612 = -2.0 * t611;
+                let t613 = t612 - t610;
+                let t614 = -0.16666667 * t613;
+                (t609, t614)
+            } else {
+                let (t632, t633): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t630, t631): (f32, f32) = if c3 {
+                        let t615 = t12 * t591;
+                        let t616 = t13 * t615;
+                        let t617 = -0.16666667 * t616;
+                        let t618 = t13 * t591;
+                        let t619 = t12 * t615;
+                        let t620 = -2.0 * t619;
+                        let t621 = t620 - t618;
+                        let t622 = 0.16666667 * t621;
+                        (t617, t622)
+                    } else {
+                        let t623 = 36.0 * t592;
+                        let t624 = t597 + t623;
+                        let t625 = t598 + t624;
+                        let t626 = 0.041666668 * t625;
+                        let t627 = 36.0 * t591;
+                        let t628 = t599 + t627;
+                        let t629 = 0.041666668 * t628;
+                        (t626, t629)
+                    };
+                    (t630, t631)
+                };
+                (t632, t633)
+            };
+            (t634, t635)
+        };
+        let t638 = t636 - t591;
+        let t639 = t292 + t638;
+        let t662: f32 = if c10 {
+            0.0
+        } else {
+            let t661: f32 = if c11 {
+                let t640 = t300 * t639;
+                let t641 = t301 * t640;
+                let t642 = t299 * t639;
+                let t643 = -2.0 * t642;
+                let t644 = t643 - t639;
+                let t645 = t305 * t641;
+                let t646 = 4.0 * t645;
+                let t647 = t302 * t644;
+                let t648 = t646 + t647;
+                t648
+            } else {
+                let t660: f32 = if c12 {
+                    t639
+                } else {
+                    let t659: f32 = if c13 {
+                        let t649 = t307 * t639;
+                        let t650 = t308 * t649;
+                        let t651 = t306 * t639;
+                        let t652 = 2.0 * t651;
+                        let t653 = t639 + t652;
+                        let t654 = t312 * t650;
+                        let t655 = -4.0 * t654;
+                        let t656 = t309 * t653;
+                        let t657 = t655 + t656;
+                        let t658 = -t657;
+                        t658
                     } else {
                         0.0
                     };
-                    t392
+                    t659
                 };
-                t391
+                t660
             };
-            t376
+            t661
         };
-        let t408 = t247 * t362;
-        let t409 = t249 * t249;
-        let t410 = t171 * t375;
-        let t411 = t0 * t344;
-        let t412 = p_star[2][0] + t411;
-        let t413 = t171 * t412;
-        let t414 = t172 * t412;
-        let t415 = t171 * t413;
-        let t416 = -2.0 * t415;
-        let t417 = t416 - t414;
-        let t418 = 4.0 * t417;
-        let t419 = -28.0 * t412;
-        let t420 = t176 * t412;
-        let t421 = t178 * t412;
-        let t422: f32 = if c8 {
-            let t423 = -36.0 * t413;
-            let t424 = t418 + t423;
-            let t425 = t424 + t419;
-            let t426 = 0.041666668 * t425;
-            t426
-        } else {
-            let t427: f32 = if c9 {
-                let t428 = t177 * t420;
-                let t429 = 0.16666667 * t428;
-                t429
-            } else {
-                let t430: f32 = if c10 {
-                    0.0
-                } else {
-                    let t431: f32 = if c11 {
-                        let t432 = t179 * t421;
-                        let t433 = -0.16666667 * t432;
-                        t433
-                    } else {
-                        let t434 = 36.0 * t413;
-                        let t435 = t418 + t434;
-                        let t436 = t419 + t435;
-                        let t437 = 0.041666668 * t436;
-                        t437
-                    };
-                    t431
-                };
-                t430
-            };
-            t427
-        };
-        let t438 = t422 - t412;
-        let t439 = -24.0 * t413;
-        let t440: f32 = if c8 {
-            let t441 = -36.0 * t412;
-            let t442 = t439 + t441;
-            let t443 = 0.041666668 * t442;
-            t443
-        } else {
-            let t444: f32 = if c9 {
-                let t445 = t177 * t412;
-                let t446 = t176 * t420;
-                let t447 = -2.0 * t446;
-                let t448 = t447 - t445;
-                let t449 = -0.16666667 * t448;
-                t449
-            } else {
-                let t450: f32 = if c10 {
-                    0.0
-                } else {
-                    let t451: f32 = if c11 {
-                        let t452 = t179 * t412;
-                        let t453 = t178 * t421;
-                        let t454 = -2.0 * t453;
-                        let t455 = t454 - t452;
-                        let t456 = 0.16666667 * t455;
-                        t456
-                    } else {
-                        let t457 = 36.0 * t412;
-                        let t458 = t439 + t457;
-                        let t459 = 0.041666668 * t458;
-                        t459
-                    };
-                    t451
-                };
-                t450
-            };
-            t444
-        };
-        let t460 = t362 + t438;
-        let t461: f32 = if c12 {
+        let t672: f32 = if c4 {
             0.0
         } else {
-            let t462: f32 = if c13 {
-                let t463 = t219 * t460;
-                let t464 = t220 * t463;
-                let t465 = t218 * t460;
-                let t466 = -2.0 * t465;
-                let t467 = t466 - t460;
-                let t468 = t224 * t464;
-                let t469 = 4.0 * t468;
-                let t470 = t221 * t467;
-                let t471 = t469 + t470;
-                t471
-            } else {
-                let t472: f32 = if c14 {
-                    t460
-                } else {
-                    let t473: f32 = if c15 {
-                        let t474 = t226 * t460;
-                        let t475 = t227 * t474;
-                        let t476 = t225 * t460;
-                        let t477 = 2.0 * t476;
-                        let t478 = t460 + t477;
-                        let t479 = t231 * t475;
-                        let t480 = -4.0 * t479;
-                        let t481 = t228 * t478;
-                        let t482 = t480 + t481;
-                        let t483 = -t482;
-                        t483
-                    } else {
-                        0.0
-                    };
-                    t473
-                };
-                t472
-            };
-            t462
+            let t663 = t323 * t323;
+            let t664 = t326 * t326;
+            let t665 = t292 - t591;
+            let t666 = t663 * t665;
+            let t667 = t323 * t636;
+            let t668 = t47 * t666;
+            let t669 = t667 - t668;
+            let t670 = t664 * t669;
+            let t671 = -t670;
+            t671
         };
-        let t484: f32 = if c16 {
-            0.0
-        } else {
-            let t485 = t242 * t242;
-            let t486 = t245 * t245;
-            let t487 = t362 - t412;
-            let t488 = t485 * t487;
-            let t489 = t242 * t422;
-            let t490 = t180 * t488;
-            let t491 = t489 - t490;
-            let t492 = t486 * t491;
-            let t493 = -t492;
-            t493
-        };
-        let t494 = params.k * t484;
-        let t495 = t18 * t494;
-        let t496 = t408 + t495;
-        let t497 = t409 * t440;
-        let t498 = t249 * t496;
-        let t499 = t248 * t497;
-        let t500 = t498 - t499;
-        let t501 = t461 + t500;
-        let t502 = t33 * t412;
-        let t503 = t410 - t502;
-        let t504 = t252 * t497;
-        let t505 = t249 * t503;
-        let t506 = t505 - t504;
-        let t507 = t501 + t506;
-        let t508 = p_star[3][0] - t507;
-        let t509 = t47 * t256;
-        let t510 = t48 * t509;
-        let t511 = t46 * t256;
-        let t512 = -2.0 * t511;
-        let t513 = t512 - t256;
-        let t514 = t54 * t256;
-        let t515 = t55 * t514;
-        let t516 = t53 * t256;
-        let t517 = 2.0 * t516;
-        let t518 = t256 + t517;
-        let t519: f32 = if c4 {
-            0.0
-        } else {
-            let t520: f32 = if c5 {
-                let t521 = t52 * t510;
-                let t522 = 4.0 * t521;
-                let t523 = t49 * t513;
-                let t524 = t522 + t523;
-                t524
-            } else {
-                let t525: f32 = if c6 {
-                    t256
-                } else {
-                    let t526: f32 = if c7 {
-                        let t527 = t59 * t515;
-                        let t528 = -4.0 * t527;
-                        let t529 = t56 * t518;
-                        let t530 = t528 + t529;
-                        let t531 = -t530;
-                        t531
-                    } else {
-                        0.0
-                    };
-                    t526
-                };
-                t525
-            };
-            t520
-        };
-        let t532: f32 = if c4 {
-            0.0
-        } else {
-            let t533: f32 = if c5 {
-                let t534 = t48 * t256;
-                let t535 = t47 * t509;
-                let t536 = 2.0 * t535;
-                let t537 = t534 + t536;
-                let t538 = t69 * t513;
-                let t539 = t52 * t537;
-                let t540 = t538 + t539;
-                let t541 = 4.0 * t540;
-                let t542 = t71 * t510;
-                let t543 = 4.0 * t542;
-                let t544 = t49 * t256;
-                let t545 = 2.0 * t544;
-                let t546 = t543 + t545;
-                let t547 = t541 + t546;
-                t547
-            } else {
-                let t548: f32 = if c6 {
-                    0.0
-                } else {
-                    let t549: f32 = if c7 {
-                        let t550 = t55 * t256;
-                        let t551 = t54 * t514;
-                        let t552 = -2.0 * t551;
-                        let t553 = t552 - t550;
-                        let t554 = t72 * t518;
-                        let t555 = t59 * t553;
-                        let t556 = t554 + t555;
-                        let t557 = -4.0 * t556;
-                        let t558 = t74 * t515;
-                        let t559 = -4.0 * t558;
-                        let t560 = t56 * t256;
-                        let t561 = 2.0 * t560;
-                        let t562 = t559 + t561;
-                        let t563 = t557 + t562;
-                        let t564 = -t563;
-                        t564
-                    } else {
-                        0.0
-                    };
-                    t549
-                };
-                t548
-            };
-            t533
-        };
-        let t565 = t332 * t519;
-        let t566 = t334 * t334;
-        let t567 = t256 * t532;
-        let t568 = t1 * t344;
-        let t569 = t568 - params.g;
-        let t570 = t569 - p_star[2][1];
-        let t571 = t256 * t570;
-        let t572 = t257 * t570;
-        let t573 = t256 * t571;
-        let t574 = 2.0 * t573;
-        let t575 = t572 + t574;
-        let t576 = 4.0 * t575;
-        let t577 = 28.0 * t570;
-        let t578 = t261 * t570;
-        let t579 = t263 * t570;
-        let t580: f32 = if c17 {
-            let t581 = 36.0 * t571;
-            let t582 = t576 + t581;
-            let t583 = t582 + t577;
-            let t584 = 0.041666668 * t583;
-            t584
-        } else {
-            let t585: f32 = if c18 {
-                let t586 = t262 * t578;
-                let t587 = -0.16666667 * t586;
-                t587
-            } else {
-                let t588: f32 = if c19 {
-                    0.0
-                } else {
-                    let t589: f32 = if c20 {
-                        let t590 = t264 * t579;
-                        let t591 = 0.16666667 * t590;
-                        t591
-                    } else {
-                        let t592 = -36.0 * t571;
-                        let t593 = t576 + t592;
-                        let t594 = t577 + t593;
-                        let t595 = 0.041666668 * t594;
-                        t595
-                    };
-                    t589
-                };
-                t588
-            };
-            t585
-        };
-        let t596 = t570 + t580;
-        let t597 = 24.0 * t571;
-        let t598: f32 = if c17 {
-            let t599 = 36.0 * t570;
-            let t600 = t597 + t599;
-            let t601 = 0.041666668 * t600;
-            t601
-        } else {
-            let t602: f32 = if c18 {
-                let t603 = t262 * t570;
-                let t604 = t261 * t578;
-                let t605 = 2.0 * t604;
-                let t606 = t603 + t605;
-                let t607 = -0.16666667 * t606;
-                t607
-            } else {
-                let t608: f32 = if c19 {
-                    0.0
-                } else {
-                    let t609: f32 = if c20 {
-                        let t610 = t264 * t570;
-                        let t611 = t263 * t579;
-                        let t612 = 2.0 * t611;
-                        let t613 = t610 + t612;
-                        let t614 = 0.16666667 * t613;
-                        t614
-                    } else {
-                        let t615 = -36.0 * t570;
-                        let t616 = t597 + t615;
-                        let t617 = 0.041666668 * t616;
-                        t617
-                    };
-                    t609
-                };
-                t608
-            };
-            t602
-        };
-        let t618 = t519 + t596;
-        let t619: f32 = if c21 {
-            0.0
-        } else {
-            let t620: f32 = if c22 {
-                let t621 = t304 * t618;
-                let t622 = t305 * t621;
-                let t623 = t303 * t618;
-                let t624 = -2.0 * t623;
-                let t625 = t624 - t618;
-                let t626 = t309 * t622;
-                let t627 = 4.0 * t626;
-                let t628 = t306 * t625;
-                let t629 = t627 + t628;
-                t629
-            } else {
-                let t630: f32 = if c23 {
-                    t618
-                } else {
-                    let t631: f32 = if c24 {
-                        let t632 = t311 * t618;
-                        let t633 = t312 * t632;
-                        let t634 = t310 * t618;
-                        let t635 = 2.0 * t634;
-                        let t636 = t618 + t635;
-                        let t637 = t316 * t633;
-                        let t638 = -4.0 * t637;
-                        let t639 = t313 * t636;
-                        let t640 = t638 + t639;
-                        let t641 = -t640;
-                        t641
-                    } else {
-                        0.0
-                    };
-                    t631
-                };
-                t630
-            };
-            t620
-        };
-        let t642: f32 = if c25 {
-            0.0
-        } else {
-            let t643 = t327 * t327;
-            let t644 = t330 * t330;
-            let t645 = t519 + t570;
-            let t646 = t643 * t645;
-            let t647 = t327 * t580;
-            let t648 = t265 * t646;
-            let t649 = t647 - t648;
-            let t650 = t644 * t649;
-            let t651 = -t650;
-            t651
-        };
-        let t652 = params.k * t642;
-        let t653 = t60 * t652;
-        let t654 = t565 + t653;
-        let t655 = t566 * t598;
-        let t656 = t334 * t654;
-        let t657 = t333 * t655;
-        let t658 = t656 - t657;
-        let t659 = t619 + t658;
-        let t660 = t75 * t570;
-        let t661 = t567 + t660;
-        let t662 = t337 * t655;
-        let t663 = t334 * t661;
-        let t664 = t663 - t662;
-        let t665 = t659 + t664;
-        let t666 = p_star[3][1] - t665;
-        let t667 = t349 * t349;
-        let t668 = t255 * t508;
-        let t669 = t341 * t666;
-        let t670 = t668 + t669;
-        let t671 = t349 * t670;
-        let t672 = t667 * t671;
-        let t673 = t349 * t508;
-        let t674 = t255 * t672;
-        let t675 = t673 - t674;
-        let t676 = t349 * t666;
-        let t677 = t341 * t672;
-        let t678 = t676 - t677;
-        let t679 = t1 * t350;
-        let t680 = t0 * t351;
-        let t681 = t679 + t680;
-        let t682 = params.k_r * t681;
-        let t683 = t350 * t678;
-        let t684 = t351 * t675;
+        let t673 = params.k * t672;
+        let t674 = t289 * t673;
+        let t675 = t338 + t674;
+        let t676 = t99 * t637;
+        let t677 = t51 * t675;
+        let t678 = t329 * t676;
+        let t679 = t677 - t678;
+        let t680 = t662 + t679;
+        let t681 = t290 * t591;
+        let t682 = t339 - t681;
+        let t683 = t332 * t676;
+        let t684 = t51 * t682;
         let t685 = t684 - t683;
-        let t686 = t682 + t685;
-        let t687 = t348 / params.w;
-        let t688 = t216 * t217;
-        let t689 = t301 * t302;
-        let t690 = t1 * t688;
-        let t691 = t0 * t689;
-        let t692 = t690 + t691;
-        let t693 = t687 * t692;
-        let t694 = t693 - t686;
-        let t695 = t217 * t217;
-        let t696 = 0.5 * t695;
-        let t697 = t126 + t696;
-        let t698 = t302 * t302;
-        let t699 = 0.5 * t698;
-        let t700 = t165 + t699;
-        let t701 = t697 + t700;
-        let t702 = t0 * t350;
-        let t703 = t1 * t351;
-        let t704 = t703 - t702;
-        let t705 = 1.0 - t704;
-        let t706 = params.w * t705;
-        let t707 = t701 + t706;
-        let t708: f32 = if c0 {
-            let t709 = -t171;
-            t709
+        let t686 = t680 + t685;
+        let t687 = p_star[3][0] - t686;
+        let t688 = t573 * t537;
+        let t689 = t52 * t538;
+        let t690 = t1 * t583;
+        let t691 = t690 - params.g;
+        let t692 = t691 - p_star[2][1];
+        let t693 = t52 * t692;
+        let t694 = t53 * t692;
+        let t695 = t52 * t693;
+        let t696 = 2.0 * t695;
+        let t697 = t694 + t696;
+        let t698 = 4.0 * t697;
+        let t699 = 28.0 * t692;
+        let t700 = 24.0 * t693;
+        let (t737, t738): (f32, f32) = if c5 {
+            let t701 = 36.0 * t693;
+            let t702 = t698 + t701;
+            let t703 = t702 + t699;
+            let t704 = 0.041666668 * t703;
+            let t705 = 36.0 * t692;
+            let t706 = t700 + t705;
+            let t707 = 0.041666668 * t706;
+            (t704, t707)
         } else {
-            let t710: f32 = if c1 {
-                let t711 = -0.5 * t171;
-                let t712 = t711 - t354;
-                let t713 = t8 * t354;
-                let t714 = t88 * t171;
-                let t715 = t4 * t713;
-                let t716 = -4.0 * t715;
-                let t717 = t716 - t714;
-                let t718 = -0.5 * t717;
-                let t719 = t712 + t718;
-                let t720 = t88 * t354;
-                let t721 = -2.0 * t720;
-                let t722 = t8 * t713;
-                let t723 = -4.0 * t722;
-                let t724 = t721 + t723;
-                let t725 = 0.5 * t724;
-                let t726 = t719 + t725;
-                let t727 = t8 * t171;
-                let t728 = t4 * t354;
-                let t729 = -2.0 * t728;
-                let t730 = t729 - t727;
-                let t731 = t89 * t713;
-                let t732 = -4.0 * t731;
-                let t733 = t88 * t730;
-                let t734 = t732 + t733;
-                let t735 = -0.14285715 * t734;
-                let t736 = t726 + t735;
-                t736
+            let (t735, t736): (f32, f32) = if c6 {
+                let t708 = t57 * t692;
+                let t709 = t58 * t708;
+                let t710 = -0.16666667 * t709;
+                let t711 = t58 * t692;
+                let t712 = t57 * t708;
+                let t713 = 2.0 * t712;
+                let t714 = t711 + t713;
+                let t715 = -0.16666667 * t714;
+                (t710, t715)
             } else {
-                let t737: f32 = if c2 {
-                    let t738 = t2 * t171;
-                    t738
+                let (t733, t734): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t739: f32 = if c3 {
-                        let t740 = 0.5 * t171;
-                        let t741 = t359 + t740;
-                        let t742 = t15 * t359;
-                        let t743 = t90 * t171;
-                        let t744 = t11 * t742;
-                        let t745 = 4.0 * t744;
-                        let t746 = t743 + t745;
-                        let t747 = -0.5 * t746;
-                        let t748 = t741 + t747;
-                        let t749 = t90 * t359;
-                        let t750 = 2.0 * t749;
-                        let t751 = t15 * t742;
-                        let t752 = 4.0 * t751;
-                        let t753 = t750 + t752;
-                        let t754 = 0.5 * t753;
-                        let t755 = t748 + t754;
-                        let t756 = t15 * t171;
-                        let t757 = t11 * t359;
-                        let t758 = 2.0 * t757;
-                        let t759 = t756 + t758;
-                        let t760 = t91 * t742;
-                        let t761 = 4.0 * t760;
-                        let t762 = t90 * t759;
-                        let t763 = t761 + t762;
-                        let t764 = -0.14285715 * t763;
-                        let t765 = t755 + t764;
-                        t765
+                    let (t731, t732): (f32, f32) = if c8 {
+                        let t716 = t59 * t692;
+                        let t717 = t60 * t716;
+                        let t718 = 0.16666667 * t717;
+                        let t719 = t60 * t692;
+                        let t720 = t59 * t716;
+                        let t721 = 2.0 * t720;
+                        let t722 = t719 + t721;
+                        let t723 = 0.16666667 * t722;
+                        (t718, t723)
                     } else {
-                        t171
+                        let t724 = -36.0 * t693;
+                        let t725 = t698 + t724;
+                        let t726 = t699 + t725;
+                        let t727 = 0.041666668 * t726;
+                        let t728 = -36.0 * t692;
+                        let t729 = t700 + t728;
+                        let t730 = 0.041666668 * t729;
+                        (t727, t730)
                     };
-                    t739
+                    (t731, t732)
                 };
-                t737
+                (t733, t734)
             };
-            t710
+            (t735, t736)
         };
-        let t766 = params.k * t708;
-        let t767: f32 = if c4 {
-            let t768 = -t256;
-            t768
+        let t739 = t692 + t737;
+        let t740 = t537 + t739;
+        let t763: f32 = if c14 {
+            0.0
         } else {
-            let t769: f32 = if c5 {
-                let t770 = -0.5 * t256;
-                let t771 = t770 - t511;
-                let t772 = t50 * t511;
-                let t773 = t127 * t256;
-                let t774 = t46 * t772;
-                let t775 = -4.0 * t774;
-                let t776 = t775 - t773;
-                let t777 = -0.5 * t776;
-                let t778 = t771 + t777;
-                let t779 = t127 * t511;
-                let t780 = -2.0 * t779;
-                let t781 = t50 * t772;
-                let t782 = -4.0 * t781;
-                let t783 = t780 + t782;
-                let t784 = 0.5 * t783;
-                let t785 = t778 + t784;
-                let t786 = t50 * t256;
-                let t787 = t46 * t511;
-                let t788 = -2.0 * t787;
-                let t789 = t788 - t786;
-                let t790 = t128 * t772;
-                let t791 = -4.0 * t790;
-                let t792 = t127 * t789;
-                let t793 = t791 + t792;
-                let t794 = -0.14285715 * t793;
-                let t795 = t785 + t794;
-                t795
+            let t762: f32 = if c15 {
+                let t741 = t545 * t740;
+                let t742 = t546 * t741;
+                let t743 = t544 * t740;
+                let t744 = -2.0 * t743;
+                let t745 = t744 - t740;
+                let t746 = t550 * t742;
+                let t747 = 4.0 * t746;
+                let t748 = t547 * t745;
+                let t749 = t747 + t748;
+                t749
             } else {
-                let t796: f32 = if c6 {
-                    let t797 = t3 * t256;
-                    t797
+                let t761: f32 = if c16 {
+                    t740
                 } else {
-                    let t798: f32 = if c7 {
-                        let t799 = 0.5 * t256;
-                        let t800 = t516 + t799;
-                        let t801 = t57 * t516;
-                        let t802 = t129 * t256;
-                        let t803 = t53 * t801;
-                        let t804 = 4.0 * t803;
-                        let t805 = t802 + t804;
-                        let t806 = -0.5 * t805;
-                        let t807 = t800 + t806;
-                        let t808 = t129 * t516;
-                        let t809 = 2.0 * t808;
-                        let t810 = t57 * t801;
-                        let t811 = 4.0 * t810;
-                        let t812 = t809 + t811;
-                        let t813 = 0.5 * t812;
-                        let t814 = t807 + t813;
-                        let t815 = t57 * t256;
-                        let t816 = t53 * t516;
-                        let t817 = 2.0 * t816;
-                        let t818 = t815 + t817;
-                        let t819 = t130 * t801;
-                        let t820 = 4.0 * t819;
-                        let t821 = t129 * t818;
-                        let t822 = t820 + t821;
-                        let t823 = -0.14285715 * t822;
-                        let t824 = t814 + t823;
-                        t824
+                    let t760: f32 = if c17 {
+                        let t750 = t552 * t740;
+                        let t751 = t553 * t750;
+                        let t752 = t551 * t740;
+                        let t753 = 2.0 * t752;
+                        let t754 = t740 + t753;
+                        let t755 = t557 * t751;
+                        let t756 = -4.0 * t755;
+                        let t757 = t554 * t754;
+                        let t758 = t756 + t757;
+                        let t759 = -t758;
+                        t759
                     } else {
-                        t256
+                        0.0
                     };
-                    t798
+                    t760
                 };
-                t796
+                t761
             };
-            t769
+            t762
         };
-        let t825 = params.k * t767;
-        let t826 = t1 * t694;
-        let t827 = t0 * t694;
-        let t828 = t217 * t460;
-        let t829 = t766 + t828;
-        let t830 = t302 * t618;
+        let t773: f32 = if c9 {
+            0.0
+        } else {
+            let t764 = t568 * t568;
+            let t765 = t571 * t571;
+            let t766 = t537 + t692;
+            let t767 = t764 * t766;
+            let t768 = t568 * t737;
+            let t769 = t94 * t767;
+            let t770 = t768 - t769;
+            let t771 = t765 * t770;
+            let t772 = -t771;
+            t772
+        };
+        let t774 = params.k * t773;
+        let t775 = t534 * t774;
+        let t776 = t688 + t775;
+        let t777 = t100 * t738;
+        let t778 = t98 * t776;
+        let t779 = t574 * t777;
+        let t780 = t778 - t779;
+        let t781 = t763 + t780;
+        let t782 = t535 * t692;
+        let t783 = t689 + t782;
+        let t784 = t577 * t777;
+        let t785 = t98 * t783;
+        let t786 = t785 - t784;
+        let t787 = t781 + t786;
+        let t788 = p_star[3][1] - t787;
+        let t789 = t587 * t587;
+        let t790 = t335 * t687;
+        let t791 = t581 * t788;
+        let t792 = t790 + t791;
+        let t793 = t587 * t792;
+        let t794 = t789 * t793;
+        let t795 = t587 * t687;
+        let t796 = t335 * t794;
+        let t797 = t795 - t796;
+        let t798 = t587 * t788;
+        let t799 = t581 * t794;
+        let t800 = t798 - t799;
+        let t801 = t1 * t588;
+        let t802 = t0 * t589;
+        let t803 = t801 + t802;
+        let t804 = params.k_r * t803;
+        let t805 = t588 * t800;
+        let t806 = t589 * t797;
+        let t807 = t806 - t805;
+        let t808 = t804 + t807;
+        let t809 = t586 / params.w;
+        let t810 = t97 * t543;
+        let t811 = t0 * t810;
+        let t812 = t341 + t811;
+        let t813 = t809 * t812;
+        let t814 = t813 - t808;
+        let t815 = t543 * t543;
+        let t816 = 0.5 * t815;
+        let t817 = t540 + t816;
+        let t818 = t344 + t817;
+        let t819 = t0 * t588;
+        let t820 = t1 * t589;
+        let t821 = t820 - t819;
+        let t822 = 1.0 - t821;
+        let t823 = params.w * t822;
+        let t824 = t818 + t823;
+        let t825 = params.k * t539;
+        let t826 = t1 * t814;
+        let t827 = t0 * t814;
+        let t828 = t298 * t639;
+        let t829 = t345 + t828;
+        let t830 = t543 * t740;
         let t831 = t825 + t830;
         let t832 = t829 + t831;
-        let t833 = t350 * t826;
-        let t834 = t0 * t675;
+        let t833 = t588 * t826;
+        let t834 = t0 * t797;
         let t835 = t833 + t834;
-        let t836 = t351 * t827;
-        let t837 = t1 * t678;
+        let t836 = t589 * t827;
+        let t837 = t1 * t800;
         let t838 = t837 - t836;
         let t839 = t838 - t835;
         let t840 = params.w * t839;
         let t841 = t832 - t840;
-        let t842 = t232 * t688;
-        let t843 = t167 + t842;
-        let t844 = t317 * t689;
-        let t845 = t169 + t844;
+        let t842 = t321 * t340;
+        let t843 = t297 + t842;
+        let t844 = t566 * t810;
+        let t845 = t542 + t844;
         let t846 = t843 + t845;
-        let t847 = t170 * t681;
-        let t848 = t681 * t847;
+        let t847 = t4 * t803;
+        let t848 = t803 * t847;
         let t849 = t846 + t848;
         let t850 = -t849;
         Outputs {
-            force: [t255, t341],
-            thrust: t344,
-            r_star: [t350, t351],
-            force_dot: [t508, t666],
-            r_star_dot: [t675, t678],
-            omega: t694,
-            lyapunov: t707,
+            force: [t335, t581],
+            thrust: t583,
+            r_star: [t588, t589],
+            force_dot: [t687, t788],
+            r_star_dot: [t797, t800],
+            omega: t814,
+            lyapunov: t824,
             lyapunov_dot: t841,
             lyapunov_dot_formula: t850,
         }
     }
     /// Operations per call of `eval_command`.
-    pub const COMMAND_OPERATIONS: usize = 612;
+    pub const COMMAND_OPERATIONS: usize = 572;
     /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
     pub fn eval_command(
         params: &Params<f64>,
@@ -9557,970 +7813,762 @@ pub mod bounded_c3 {
         let t1 = libm::cos(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
-        let c0: bool = t2 < -1.5;
-        let c1: bool = t2 < -0.5;
-        let t4 = -0.5 - t2;
-        let t5 = 1.0 - t4;
-        let t6 = t5 * t5;
-        let t7 = t6 * t6;
-        let t8 = t4 * t4;
-        let t9 = t4 + t8;
-        let t10 = 0.5 + t9;
-        let c2: bool = t2 <= 0.5;
-        let c3: bool = t2 <= 1.5;
-        let t11 = t2 + -0.5;
-        let t12 = 1.0 - t11;
-        let t13 = t12 * t12;
-        let t14 = t13 * t13;
-        let t15 = t11 * t11;
-        let t16 = t11 + t15;
-        let t17 = 0.5 + t16;
-        let t18: f64 = if c0 {
+        let t4 = state.v[0] - p_star[1][0];
+        let c0: bool = t4 < -2.0;
+        let t5 = t4 * t4;
+        let t6 = t4 * t5;
+        let t7 = 4.0 * t6;
+        let t8 = 28.0 * t4;
+        let c1: bool = t4 < -1.0;
+        let t9 = 1.0 + t4;
+        let t10 = t9 * t9;
+        let c2: bool = t4 <= 1.0;
+        let c3: bool = t4 <= 2.0;
+        let t11 = -1.0 + t4;
+        let t12 = t11 * t11;
+        let t13 = 12.0 * t5;
+        let (t46, t47): (f64, f64) = if c0 {
+            let t14 = 18.0 * t5;
+            let t15 = t7 + t14;
+            let t16 = t15 + t8;
+            let t17 = 15.0 + t16;
+            let t18 = 0.041666666666666664 * t17;
+            let t19 = 36.0 * t4;
+            let t20 = t13 + t19;
+            let t21 = 28.0 + t20;
+            let t22 = 0.041666666666666664 * t21;
+            (t18, t22)
+        } else {
+            let (t44, t45): (f64, f64) = if c1 {
+                let t23 = t10 * t10;
+                let t24 = -0.041666666666666664 * t23;
+                let t25 = t9 * t10;
+                let t26 = -0.16666666666666666 * t25;
+                (t24, t26)
+            } else {
+                let (t42, t43): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t40, t41): (f64, f64) = if c3 {
+                        let t27 = t12 * t12;
+                        let t28 = 0.041666666666666664 * t27;
+                        let t29 = t11 * t12;
+                        let t30 = 0.16666666666666666 * t29;
+                        (t28, t30)
+                    } else {
+                        let t31 = -18.0 * t5;
+                        let t32 = t7 + t31;
+                        let t33 = t8 + t32;
+                        let t34 = -15.0 + t33;
+                        let t35 = 0.041666666666666664 * t34;
+                        let t36 = -36.0 * t4;
+                        let t37 = t13 + t36;
+                        let t38 = 28.0 + t37;
+                        let t39 = 0.041666666666666664 * t38;
+                        (t35, t39)
+                    };
+                    (t40, t41)
+                };
+                (t42, t43)
+            };
+            (t44, t45)
+        };
+        let t48 = t4 + t46;
+        let t49 = 1.0 + t47;
+        let c4: bool = (t4 >= -1.0) && (c2);
+        let t50 = 1.0 / t49;
+        let t51 = state.v[1] - p_star[1][1];
+        let c5: bool = t51 < -2.0;
+        let t52 = t51 * t51;
+        let t53 = t51 * t52;
+        let t54 = 4.0 * t53;
+        let t55 = 28.0 * t51;
+        let c6: bool = t51 < -1.0;
+        let t56 = 1.0 + t51;
+        let t57 = t56 * t56;
+        let c7: bool = t51 <= 1.0;
+        let c8: bool = t51 <= 2.0;
+        let t58 = -1.0 + t51;
+        let t59 = t58 * t58;
+        let t60 = 12.0 * t52;
+        let (t93, t94): (f64, f64) = if c5 {
+            let t61 = 18.0 * t52;
+            let t62 = t54 + t61;
+            let t63 = t62 + t55;
+            let t64 = 15.0 + t63;
+            let t65 = 0.041666666666666664 * t64;
+            let t66 = 36.0 * t51;
+            let t67 = t60 + t66;
+            let t68 = 28.0 + t67;
+            let t69 = 0.041666666666666664 * t68;
+            (t65, t69)
+        } else {
+            let (t91, t92): (f64, f64) = if c6 {
+                let t70 = t57 * t57;
+                let t71 = -0.041666666666666664 * t70;
+                let t72 = t56 * t57;
+                let t73 = -0.16666666666666666 * t72;
+                (t71, t73)
+            } else {
+                let (t89, t90): (f64, f64) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t87, t88): (f64, f64) = if c8 {
+                        let t74 = t59 * t59;
+                        let t75 = 0.041666666666666664 * t74;
+                        let t76 = t58 * t59;
+                        let t77 = 0.16666666666666666 * t76;
+                        (t75, t77)
+                    } else {
+                        let t78 = -18.0 * t52;
+                        let t79 = t54 + t78;
+                        let t80 = t55 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666666666666664 * t81;
+                        let t83 = -36.0 * t51;
+                        let t84 = t60 + t83;
+                        let t85 = 28.0 + t84;
+                        let t86 = 0.041666666666666664 * t85;
+                        (t82, t86)
+                    };
+                    (t87, t88)
+                };
+                (t89, t90)
+            };
+            (t91, t92)
+        };
+        let t95 = t51 + t93;
+        let t96 = 1.0 + t94;
+        let c9: bool = (t51 >= -1.0) && (c7);
+        let t97 = 1.0 / t96;
+        let (t192, t193, t194, t195): (f64, f64, f64, f64) = if t2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (t188, t189, t190, t191): (f64, f64, f64, f64) = if t2 < -0.5 {
+                let t98 = -0.5 - t2;
+                let t99 = 1.0 - t98;
+                let t100 = t99 * t99;
+                let t101 = t100 * t100;
+                let t102 = t98 * t98;
+                let t103 = t98 + t102;
+                let t104 = 0.5 + t103;
+                let t105 = t101 * t104;
+                let t106 = 1.0 - t105;
+                let t107 = -t106;
+                let t108 = t99 * t100;
+                let t109 = -2.0 * t98;
+                let t110 = -1.0 + t109;
+                let t111 = t104 * t108;
+                let t112 = 4.0 * t111;
+                let t113 = t101 * t110;
+                let t114 = t112 + t113;
+                let t115 = t99 * t4;
+                let t116 = t100 * t115;
+                let t117 = t98 * t4;
+                let t118 = -2.0 * t117;
+                let t119 = t118 - t4;
+                let t120 = t104 * t116;
+                let t121 = 4.0 * t120;
+                let t122 = t101 * t119;
+                let t123 = t121 + t122;
+                let t124 = t100 * t4;
+                let t125 = t99 * t115;
+                let t126 = 2.0 * t125;
+                let t127 = t124 + t126;
+                let t128 = t108 * t119;
+                let t129 = t104 * t127;
+                let t130 = t128 + t129;
+                let t131 = 4.0 * t130;
+                let t132 = t110 * t116;
+                let t133 = 4.0 * t132;
+                let t134 = t101 * t4;
+                let t135 = 2.0 * t134;
+                let t136 = t133 + t135;
+                let t137 = t131 + t136;
+                (t107, t114, t123, t137)
+            } else {
+                let (t184, t185, t186, t187): (f64, f64, f64, f64) = if t2 <= 0.5 {
+                    (t2, 1.0, t4, 0.0)
+                } else {
+                    let (t180, t181, t182, t183): (f64, f64, f64, f64) = if t2 <= 1.5 {
+                        let t138 = t2 + -0.5;
+                        let t139 = 1.0 - t138;
+                        let t140 = t139 * t139;
+                        let t141 = t140 * t140;
+                        let t142 = t138 * t138;
+                        let t143 = t138 + t142;
+                        let t144 = 0.5 + t143;
+                        let t145 = t141 * t144;
+                        let t146 = 1.0 - t145;
+                        let t147 = t139 * t140;
+                        let t148 = 2.0 * t138;
+                        let t149 = 1.0 + t148;
+                        let t150 = t144 * t147;
+                        let t151 = -4.0 * t150;
+                        let t152 = t141 * t149;
+                        let t153 = t151 + t152;
+                        let t154 = -t153;
+                        let t155 = t139 * t4;
+                        let t156 = t140 * t155;
+                        let t157 = t138 * t4;
+                        let t158 = 2.0 * t157;
+                        let t159 = t4 + t158;
+                        let t160 = t144 * t156;
+                        let t161 = -4.0 * t160;
+                        let t162 = t141 * t159;
+                        let t163 = t161 + t162;
+                        let t164 = -t163;
+                        let t165 = t140 * t4;
+                        let t166 = t139 * t155;
+                        let t167 = -2.0 * t166;
+                        let t168 = t167 - t165;
+                        let t169 = t147 * t159;
+                        let t170 = t144 * t168;
+                        let t171 = t169 + t170;
+                        let t172 = -4.0 * t171;
+                        let t173 = t149 * t156;
+                        let t174 = -4.0 * t173;
+                        let t175 = t141 * t4;
+                        let t176 = 2.0 * t175;
+                        let t177 = t174 + t176;
+                        let t178 = t172 + t177;
+                        let t179 = -t178;
+                        (t146, t154, t164, t179)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (t180, t181, t182, t183)
+                };
+                (t184, t185, t186, t187)
+            };
+            (t188, t189, t190, t191)
+        };
+        let t196 = t192 + t48;
+        let c10: bool = t196 < -1.5;
+        let c11: bool = t196 < -0.5;
+        let t197 = -0.5 - t196;
+        let t198 = 1.0 - t197;
+        let t199 = t198 * t198;
+        let t200 = t199 * t199;
+        let t201 = t197 * t197;
+        let t202 = t197 + t201;
+        let t203 = 0.5 + t202;
+        let c12: bool = t196 <= 0.5;
+        let c13: bool = t196 <= 1.5;
+        let t204 = -0.5 + t196;
+        let t205 = 1.0 - t204;
+        let t206 = t205 * t205;
+        let t207 = t206 * t206;
+        let t208 = t204 * t204;
+        let t209 = t204 + t208;
+        let t210 = 0.5 + t209;
+        let t219: f64 = if c10 {
             -1.0
         } else {
-            let t19: f64 = if c1 {
-                let t20 = t7 * t10;
-                let t21 = 1.0 - t20;
-                let t22 = -t21;
-                t22
+            let t218: f64 = if c11 {
+                let t211 = t200 * t203;
+                let t212 = 1.0 - t211;
+                let t213 = -t212;
+                t213
             } else {
-                let t23: f64 = if c2 {
-                    t2
+                let t217: f64 = if c12 {
+                    t196
                 } else {
-                    let t24: f64 = if c3 {
-                        let t25 = t14 * t17;
-                        let t26 = 1.0 - t25;
-                        t26
+                    let t216: f64 = if c13 {
+                        let t214 = t207 * t210;
+                        let t215 = 1.0 - t214;
+                        t215
                     } else {
                         1.0
                     };
-                    t24
+                    t216
                 };
-                t23
+                t217
             };
-            t19
+            t218
         };
-        let t27 = t5 * t6;
-        let t28 = -2.0 * t4;
-        let t29 = -1.0 + t28;
-        let t30 = t12 * t13;
-        let t31 = 2.0 * t11;
-        let t32 = 1.0 + t31;
-        let t33: f64 = if c0 {
-            0.0
+        let t220 = t192 + t4;
+        let t221 = 1.0 / t220;
+        let t222 = t46 * t221;
+        let t223 = 1.0 + t222;
+        let t224 = 1.0 / t223;
+        let t225: f64 = if c4 { 1.0 } else { t224 };
+        let t226 = params.k * t225;
+        let t227 = t192 * t226;
+        let t228 = t227 * t50;
+        let t229 = t219 + t228;
+        let t230 = t193 * t4;
+        let t231 = t50 * t230;
+        let t232 = t229 + t231;
+        let t233 = p_star[2][0] - t232;
+        let t234 = t0 * t233;
+        let t235 = t233 * t233;
+        let t236 = t226 * t194;
+        let t237 = t50 * t50;
+        let t238 = t4 * t195;
+        let (t333, t334, t335, t336): (f64, f64, f64, f64) = if t3 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t34: f64 = if c1 {
-                let t35 = t10 * t27;
-                let t36 = 4.0 * t35;
-                let t37 = t7 * t29;
-                let t38 = t36 + t37;
-                t38
+            let (t329, t330, t331, t332): (f64, f64, f64, f64) = if t3 < -0.5 {
+                let t239 = -0.5 - t3;
+                let t240 = 1.0 - t239;
+                let t241 = t240 * t240;
+                let t242 = t241 * t241;
+                let t243 = t239 * t239;
+                let t244 = t239 + t243;
+                let t245 = 0.5 + t244;
+                let t246 = t242 * t245;
+                let t247 = 1.0 - t246;
+                let t248 = -t247;
+                let t249 = t240 * t241;
+                let t250 = -2.0 * t239;
+                let t251 = -1.0 + t250;
+                let t252 = t245 * t249;
+                let t253 = 4.0 * t252;
+                let t254 = t242 * t251;
+                let t255 = t253 + t254;
+                let t256 = t240 * t51;
+                let t257 = t241 * t256;
+                let t258 = t239 * t51;
+                let t259 = -2.0 * t258;
+                let t260 = t259 - t51;
+                let t261 = t245 * t257;
+                let t262 = 4.0 * t261;
+                let t263 = t242 * t260;
+                let t264 = t262 + t263;
+                let t265 = t241 * t51;
+                let t266 = t240 * t256;
+                let t267 = 2.0 * t266;
+                let t268 = t265 + t267;
+                let t269 = t249 * t260;
+                let t270 = t245 * t268;
+                let t271 = t269 + t270;
+                let t272 = 4.0 * t271;
+                let t273 = t251 * t257;
+                let t274 = 4.0 * t273;
+                let t275 = t242 * t51;
+                let t276 = 2.0 * t275;
+                let t277 = t274 + t276;
+                let t278 = t272 + t277;
+                (t248, t255, t264, t278)
             } else {
-                let t39: f64 = if c2 {
-                    1.0
+                let (t325, t326, t327, t328): (f64, f64, f64, f64) = if t3 <= 0.5 {
+                    (t3, 1.0, t51, 0.0)
                 } else {
-                    let t40: f64 = if c3 {
-                        let t41 = t17 * t30;
-                        let t42 = -4.0 * t41;
-                        let t43 = t14 * t32;
-                        let t44 = t42 + t43;
-                        let t45 = -t44;
-                        t45
+                    let (t321, t322, t323, t324): (f64, f64, f64, f64) = if t3 <= 1.5 {
+                        let t279 = t3 + -0.5;
+                        let t280 = 1.0 - t279;
+                        let t281 = t280 * t280;
+                        let t282 = t281 * t281;
+                        let t283 = t279 * t279;
+                        let t284 = t279 + t283;
+                        let t285 = 0.5 + t284;
+                        let t286 = t282 * t285;
+                        let t287 = 1.0 - t286;
+                        let t288 = t280 * t281;
+                        let t289 = 2.0 * t279;
+                        let t290 = 1.0 + t289;
+                        let t291 = t285 * t288;
+                        let t292 = -4.0 * t291;
+                        let t293 = t282 * t290;
+                        let t294 = t292 + t293;
+                        let t295 = -t294;
+                        let t296 = t280 * t51;
+                        let t297 = t281 * t296;
+                        let t298 = t279 * t51;
+                        let t299 = 2.0 * t298;
+                        let t300 = t51 + t299;
+                        let t301 = t285 * t297;
+                        let t302 = -4.0 * t301;
+                        let t303 = t282 * t300;
+                        let t304 = t302 + t303;
+                        let t305 = -t304;
+                        let t306 = t281 * t51;
+                        let t307 = t280 * t296;
+                        let t308 = -2.0 * t307;
+                        let t309 = t308 - t306;
+                        let t310 = t288 * t300;
+                        let t311 = t285 * t309;
+                        let t312 = t310 + t311;
+                        let t313 = -4.0 * t312;
+                        let t314 = t290 * t297;
+                        let t315 = -4.0 * t314;
+                        let t316 = t282 * t51;
+                        let t317 = 2.0 * t316;
+                        let t318 = t315 + t317;
+                        let t319 = t313 + t318;
+                        let t320 = -t319;
+                        (t287, t295, t305, t320)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t40
+                    (t321, t322, t323, t324)
                 };
-                t39
+                (t325, t326, t327, t328)
             };
-            t34
+            (t329, t330, t331, t332)
         };
-        let c4: bool = t3 < -1.5;
-        let c5: bool = t3 < -0.5;
-        let t46 = -0.5 - t3;
-        let t47 = 1.0 - t46;
-        let t48 = t47 * t47;
-        let t49 = t48 * t48;
-        let t50 = t46 * t46;
-        let t51 = t46 + t50;
-        let t52 = 0.5 + t51;
-        let c6: bool = t3 <= 0.5;
-        let c7: bool = t3 <= 1.5;
-        let t53 = t3 + -0.5;
-        let t54 = 1.0 - t53;
-        let t55 = t54 * t54;
-        let t56 = t55 * t55;
-        let t57 = t53 * t53;
-        let t58 = t53 + t57;
-        let t59 = 0.5 + t58;
-        let t60: f64 = if c4 {
+        let t337 = t333 + t95;
+        let c14: bool = t337 < -1.5;
+        let c15: bool = t337 < -0.5;
+        let t338 = -0.5 - t337;
+        let t339 = 1.0 - t338;
+        let t340 = t339 * t339;
+        let t341 = t340 * t340;
+        let t342 = t338 * t338;
+        let t343 = t338 + t342;
+        let t344 = 0.5 + t343;
+        let c16: bool = t337 <= 0.5;
+        let c17: bool = t337 <= 1.5;
+        let t345 = -0.5 + t337;
+        let t346 = 1.0 - t345;
+        let t347 = t346 * t346;
+        let t348 = t347 * t347;
+        let t349 = t345 * t345;
+        let t350 = t345 + t349;
+        let t351 = 0.5 + t350;
+        let t360: f64 = if c14 {
             -1.0
         } else {
-            let t61: f64 = if c5 {
-                let t62 = t49 * t52;
-                let t63 = 1.0 - t62;
-                let t64 = -t63;
-                t64
+            let t359: f64 = if c15 {
+                let t352 = t341 * t344;
+                let t353 = 1.0 - t352;
+                let t354 = -t353;
+                t354
             } else {
-                let t65: f64 = if c6 {
-                    t3
+                let t358: f64 = if c16 {
+                    t337
                 } else {
-                    let t66: f64 = if c7 {
-                        let t67 = t56 * t59;
-                        let t68 = 1.0 - t67;
-                        t68
+                    let t357: f64 = if c17 {
+                        let t355 = t348 * t351;
+                        let t356 = 1.0 - t355;
+                        t356
                     } else {
                         1.0
                     };
-                    t66
+                    t357
                 };
-                t65
+                t358
             };
-            t61
-        };
-        let t69 = t47 * t48;
-        let t70 = -2.0 * t46;
-        let t71 = -1.0 + t70;
-        let t72 = t54 * t55;
-        let t73 = 2.0 * t53;
-        let t74 = 1.0 + t73;
-        let t75: f64 = if c4 {
-            0.0
-        } else {
-            let t76: f64 = if c5 {
-                let t77 = t52 * t69;
-                let t78 = 4.0 * t77;
-                let t79 = t49 * t71;
-                let t80 = t78 + t79;
-                t80
-            } else {
-                let t81: f64 = if c6 {
-                    1.0
-                } else {
-                    let t82: f64 = if c7 {
-                        let t83 = t59 * t72;
-                        let t84 = -4.0 * t83;
-                        let t85 = t56 * t74;
-                        let t86 = t84 + t85;
-                        let t87 = -t86;
-                        t87
-                    } else {
-                        0.0
-                    };
-                    t82
-                };
-                t81
-            };
-            t76
-        };
-        let t88 = state.v[0] - p_star[1][0];
-        let c8: bool = t88 < -2.0;
-        let t89 = t88 * t88;
-        let t90 = t88 * t89;
-        let t91 = 4.0 * t90;
-        let t92 = 28.0 * t88;
-        let c9: bool = t88 < -1.0;
-        let t93 = 1.0 + t88;
-        let t94 = t93 * t93;
-        let c10: bool = t88 <= 1.0;
-        let c11: bool = t88 <= 2.0;
-        let t95 = -1.0 + t88;
-        let t96 = t95 * t95;
-        let t97: f64 = if c8 {
-            let t98 = 18.0 * t89;
-            let t99 = t91 + t98;
-            let t100 = t99 + t92;
-            let t101 = 15.0 + t100;
-            let t102 = 0.041666666666666664 * t101;
-            t102
-        } else {
-            let t103: f64 = if c9 {
-                let t104 = t94 * t94;
-                let t105 = -0.041666666666666664 * t104;
-                t105
-            } else {
-                let t106: f64 = if c10 {
-                    0.0
-                } else {
-                    let t107: f64 = if c11 {
-                        let t108 = t96 * t96;
-                        let t109 = 0.041666666666666664 * t108;
-                        t109
-                    } else {
-                        let t110 = -18.0 * t89;
-                        let t111 = t91 + t110;
-                        let t112 = t92 + t111;
-                        let t113 = -15.0 + t112;
-                        let t114 = 0.041666666666666664 * t113;
-                        t114
-                    };
-                    t107
-                };
-                t106
-            };
-            t103
-        };
-        let t115 = t88 + t97;
-        let t116 = 12.0 * t89;
-        let t117: f64 = if c8 {
-            let t118 = 36.0 * t88;
-            let t119 = t116 + t118;
-            let t120 = 28.0 + t119;
-            let t121 = 0.041666666666666664 * t120;
-            t121
-        } else {
-            let t122: f64 = if c9 {
-                let t123 = t93 * t94;
-                let t124 = -0.16666666666666666 * t123;
-                t124
-            } else {
-                let t125: f64 = if c10 {
-                    0.0
-                } else {
-                    let t126: f64 = if c11 {
-                        let t127 = t95 * t96;
-                        let t128 = 0.16666666666666666 * t127;
-                        t128
-                    } else {
-                        let t129 = -36.0 * t88;
-                        let t130 = t116 + t129;
-                        let t131 = 28.0 + t130;
-                        let t132 = 0.041666666666666664 * t131;
-                        t132
-                    };
-                    t126
-                };
-                t125
-            };
-            t122
-        };
-        let t133 = 1.0 + t117;
-        let t134 = t18 + t115;
-        let c12: bool = t134 < -1.5;
-        let c13: bool = t134 < -0.5;
-        let t135 = -0.5 - t134;
-        let t136 = 1.0 - t135;
-        let t137 = t136 * t136;
-        let t138 = t137 * t137;
-        let t139 = t135 * t135;
-        let t140 = t135 + t139;
-        let t141 = 0.5 + t140;
-        let c14: bool = t134 <= 0.5;
-        let c15: bool = t134 <= 1.5;
-        let t142 = -0.5 + t134;
-        let t143 = 1.0 - t142;
-        let t144 = t143 * t143;
-        let t145 = t144 * t144;
-        let t146 = t142 * t142;
-        let t147 = t142 + t146;
-        let t148 = 0.5 + t147;
-        let t149: f64 = if c12 {
-            -1.0
-        } else {
-            let t150: f64 = if c13 {
-                let t151 = t138 * t141;
-                let t152 = 1.0 - t151;
-                let t153 = -t152;
-                t153
-            } else {
-                let t154: f64 = if c14 {
-                    t134
-                } else {
-                    let t155: f64 = if c15 {
-                        let t156 = t145 * t148;
-                        let t157 = 1.0 - t156;
-                        t157
-                    } else {
-                        1.0
-                    };
-                    t155
-                };
-                t154
-            };
-            t150
-        };
-        let c16: bool = (t88 >= -1.0) && (c10);
-        let t158 = t18 + t88;
-        let t159 = 1.0 / t158;
-        let t160 = t97 * t159;
-        let t161 = 1.0 + t160;
-        let t162 = 1.0 / t161;
-        let t163: f64 = if c16 { 1.0 } else { t162 };
-        let t164 = params.k * t163;
-        let t165 = t18 * t164;
-        let t166 = 1.0 / t133;
-        let t167 = t165 * t166;
-        let t168 = t149 + t167;
-        let t169 = t33 * t88;
-        let t170 = t166 * t169;
-        let t171 = t168 + t170;
-        let t172 = p_star[2][0] - t171;
-        let t173 = state.v[1] - p_star[1][1];
-        let c17: bool = t173 < -2.0;
-        let t174 = t173 * t173;
-        let t175 = t173 * t174;
-        let t176 = 4.0 * t175;
-        let t177 = 28.0 * t173;
-        let c18: bool = t173 < -1.0;
-        let t178 = 1.0 + t173;
-        let t179 = t178 * t178;
-        let c19: bool = t173 <= 1.0;
-        let c20: bool = t173 <= 2.0;
-        let t180 = -1.0 + t173;
-        let t181 = t180 * t180;
-        let t182: f64 = if c17 {
-            let t183 = 18.0 * t174;
-            let t184 = t176 + t183;
-            let t185 = t184 + t177;
-            let t186 = 15.0 + t185;
-            let t187 = 0.041666666666666664 * t186;
-            t187
-        } else {
-            let t188: f64 = if c18 {
-                let t189 = t179 * t179;
-                let t190 = -0.041666666666666664 * t189;
-                t190
-            } else {
-                let t191: f64 = if c19 {
-                    0.0
-                } else {
-                    let t192: f64 = if c20 {
-                        let t193 = t181 * t181;
-                        let t194 = 0.041666666666666664 * t193;
-                        t194
-                    } else {
-                        let t195 = -18.0 * t174;
-                        let t196 = t176 + t195;
-                        let t197 = t177 + t196;
-                        let t198 = -15.0 + t197;
-                        let t199 = 0.041666666666666664 * t198;
-                        t199
-                    };
-                    t192
-                };
-                t191
-            };
-            t188
-        };
-        let t200 = t173 + t182;
-        let t201 = 12.0 * t174;
-        let t202: f64 = if c17 {
-            let t203 = 36.0 * t173;
-            let t204 = t201 + t203;
-            let t205 = 28.0 + t204;
-            let t206 = 0.041666666666666664 * t205;
-            t206
-        } else {
-            let t207: f64 = if c18 {
-                let t208 = t178 * t179;
-                let t209 = -0.16666666666666666 * t208;
-                t209
-            } else {
-                let t210: f64 = if c19 {
-                    0.0
-                } else {
-                    let t211: f64 = if c20 {
-                        let t212 = t180 * t181;
-                        let t213 = 0.16666666666666666 * t212;
-                        t213
-                    } else {
-                        let t214 = -36.0 * t173;
-                        let t215 = t201 + t214;
-                        let t216 = 28.0 + t215;
-                        let t217 = 0.041666666666666664 * t216;
-                        t217
-                    };
-                    t211
-                };
-                t210
-            };
-            t207
-        };
-        let t218 = 1.0 + t202;
-        let t219 = t60 + t200;
-        let c21: bool = t219 < -1.5;
-        let c22: bool = t219 < -0.5;
-        let t220 = -0.5 - t219;
-        let t221 = 1.0 - t220;
-        let t222 = t221 * t221;
-        let t223 = t222 * t222;
-        let t224 = t220 * t220;
-        let t225 = t220 + t224;
-        let t226 = 0.5 + t225;
-        let c23: bool = t219 <= 0.5;
-        let c24: bool = t219 <= 1.5;
-        let t227 = -0.5 + t219;
-        let t228 = 1.0 - t227;
-        let t229 = t228 * t228;
-        let t230 = t229 * t229;
-        let t231 = t227 * t227;
-        let t232 = t227 + t231;
-        let t233 = 0.5 + t232;
-        let t234: f64 = if c21 {
-            -1.0
-        } else {
-            let t235: f64 = if c22 {
-                let t236 = t223 * t226;
-                let t237 = 1.0 - t236;
-                let t238 = -t237;
-                t238
-            } else {
-                let t239: f64 = if c23 {
-                    t219
-                } else {
-                    let t240: f64 = if c24 {
-                        let t241 = t230 * t233;
-                        let t242 = 1.0 - t241;
-                        t242
-                    } else {
-                        1.0
-                    };
-                    t240
-                };
-                t239
-            };
-            t235
-        };
-        let c25: bool = (t173 >= -1.0) && (c19);
-        let t243 = t60 + t173;
-        let t244 = 1.0 / t243;
-        let t245 = t182 * t244;
-        let t246 = 1.0 + t245;
-        let t247 = 1.0 / t246;
-        let t248: f64 = if c25 { 1.0 } else { t247 };
-        let t249 = params.k * t248;
-        let t250 = t60 * t249;
-        let t251 = 1.0 / t218;
-        let t252 = t250 * t251;
-        let t253 = t234 + t252;
-        let t254 = t75 * t173;
-        let t255 = t251 * t254;
-        let t256 = t253 + t255;
-        let t257 = params.g - t256;
-        let t258 = p_star[2][1] + t257;
-        let t259 = t0 * t172;
-        let t260 = t1 * t258;
-        let t261 = t260 - t259;
-        let t262 = t172 * t172;
-        let t263 = t258 * t258;
-        let t264 = t262 + t263;
-        let t265 = libm::sqrt(t264);
-        let t266 = 1.0 / t265;
-        let t267 = t172 * t266;
-        let t268 = t258 * t266;
-        let t269 = t5 * t88;
-        let t270 = t6 * t269;
-        let t271 = t4 * t88;
-        let t272 = -2.0 * t271;
-        let t273 = t272 - t88;
-        let t274 = t12 * t88;
-        let t275 = t13 * t274;
-        let t276 = t11 * t88;
-        let t277 = 2.0 * t276;
-        let t278 = t88 + t277;
-        let t279: f64 = if c0 {
-            0.0
-        } else {
-            let t280: f64 = if c1 {
-                let t281 = t10 * t270;
-                let t282 = 4.0 * t281;
-                let t283 = t7 * t273;
-                let t284 = t282 + t283;
-                t284
-            } else {
-                let t285: f64 = if c2 {
-                    t88
-                } else {
-                    let t286: f64 = if c3 {
-                        let t287 = t17 * t275;
-                        let t288 = -4.0 * t287;
-                        let t289 = t14 * t278;
-                        let t290 = t288 + t289;
-                        let t291 = -t290;
-                        t291
-                    } else {
-                        0.0
-                    };
-                    t286
-                };
-                t285
-            };
-            t280
-        };
-        let t292: f64 = if c0 {
-            0.0
-        } else {
-            let t293: f64 = if c1 {
-                let t294 = t6 * t88;
-                let t295 = t5 * t269;
-                let t296 = 2.0 * t295;
-                let t297 = t294 + t296;
-                let t298 = t27 * t273;
-                let t299 = t10 * t297;
-                let t300 = t298 + t299;
-                let t301 = 4.0 * t300;
-                let t302 = t29 * t270;
-                let t303 = 4.0 * t302;
-                let t304 = t7 * t88;
-                let t305 = 2.0 * t304;
-                let t306 = t303 + t305;
-                let t307 = t301 + t306;
-                t307
-            } else {
-                let t308: f64 = if c2 {
-                    0.0
-                } else {
-                    let t309: f64 = if c3 {
-                        let t310 = t13 * t88;
-                        let t311 = t12 * t274;
-                        let t312 = -2.0 * t311;
-                        let t313 = t312 - t310;
-                        let t314 = t30 * t278;
-                        let t315 = t17 * t313;
-                        let t316 = t314 + t315;
-                        let t317 = -4.0 * t316;
-                        let t318 = t32 * t275;
-                        let t319 = -4.0 * t318;
-                        let t320 = t14 * t88;
-                        let t321 = 2.0 * t320;
-                        let t322 = t319 + t321;
-                        let t323 = t317 + t322;
-                        let t324 = -t323;
-                        t324
-                    } else {
-                        0.0
-                    };
-                    t309
-                };
-                t308
-            };
-            t293
-        };
-        let t325 = t164 * t279;
-        let t326 = t166 * t166;
-        let t327 = t88 * t292;
-        let t328 = t0 * t261;
-        let t329 = p_star[2][0] + t328;
-        let t330 = t88 * t329;
-        let t331 = t89 * t329;
-        let t332 = t88 * t330;
-        let t333 = -2.0 * t332;
-        let t334 = t333 - t331;
-        let t335 = 4.0 * t334;
-        let t336 = -28.0 * t329;
-        let t337 = t93 * t329;
-        let t338 = t95 * t329;
-        let t339: f64 = if c8 {
-            let t340 = -36.0 * t330;
-            let t341 = t335 + t340;
-            let t342 = t341 + t336;
-            let t343 = 0.041666666666666664 * t342;
-            t343
-        } else {
-            let t344: f64 = if c9 {
-                let t345 = t94 * t337;
-                let t346 = 0.16666666666666666 * t345;
-                t346
-            } else {
-                let t347: f64 = if c10 {
-                    0.0
-                } else {
-                    let t348: f64 = if c11 {
-                        let t349 = t96 * t338;
-                        let t350 = -0.16666666666666666 * t349;
-                        t350
-                    } else {
-                        let t351 = 36.0 * t330;
-                        let t352 = t335 + t351;
-                        let t353 = t336 + t352;
-                        let t354 = 0.041666666666666664 * t353;
-                        t354
-                    };
-                    t348
-                };
-                t347
-            };
-            t344
-        };
-        let t355 = -24.0 * t330;
-        let t356: f64 = if c8 {
-            let t357 = -36.0 * t329;
-            let t358 = t355 + t357;
-            let t359 = 0.041666666666666664 * t358;
             t359
+        };
+        let t361 = t333 + t51;
+        let t362 = 1.0 / t361;
+        let t363 = t93 * t362;
+        let t364 = 1.0 + t363;
+        let t365 = 1.0 / t364;
+        let t366: f64 = if c9 { 1.0 } else { t365 };
+        let t367 = params.k * t366;
+        let t368 = t333 * t367;
+        let t369 = t368 * t97;
+        let t370 = t360 + t369;
+        let t371 = t334 * t51;
+        let t372 = t97 * t371;
+        let t373 = t370 + t372;
+        let t374 = params.g - t373;
+        let t375 = p_star[2][1] + t374;
+        let t376 = t1 * t375;
+        let t377 = t376 - t234;
+        let t378 = t375 * t375;
+        let t379 = t235 + t378;
+        let t380 = libm::sqrt(t379);
+        let t381 = 1.0 / t380;
+        let t382 = t233 * t381;
+        let t383 = t375 * t381;
+        let t384 = t0 * t377;
+        let t385 = p_star[2][0] + t384;
+        let t386 = t4 * t385;
+        let t387 = t5 * t385;
+        let t388 = t4 * t386;
+        let t389 = -2.0 * t388;
+        let t390 = t389 - t387;
+        let t391 = 4.0 * t390;
+        let t392 = -28.0 * t385;
+        let t393 = -24.0 * t386;
+        let (t430, t431): (f64, f64) = if c0 {
+            let t394 = -36.0 * t386;
+            let t395 = t391 + t394;
+            let t396 = t395 + t392;
+            let t397 = 0.041666666666666664 * t396;
+            let t398 = -36.0 * t385;
+            let t399 = t393 + t398;
+            let t400 = 0.041666666666666664 * t399;
+            (t397, t400)
         } else {
-            let t360: f64 = if c9 {
-                let t361 = t94 * t329;
-                let t362 = t93 * t337;
-                let t363 = -2.0 * t362;
-                let t364 = t363 - t361;
-                let t365 = -0.16666666666666666 * t364;
-                t365
+            let (t428, t429): (f64, f64) = if c1 {
+                let t401 = t9 * t385;
+                let t402 = t10 * t401;
+                let t403 = 0.16666666666666666 * t402;
+                let t404 = t10 * t385;
+                let t405 = t9 * t401;
+                let t406 = -2.0 * t405;
+                let t407 = t406 - t404;
+                let t408 = -0.16666666666666666 * t407;
+                (t403, t408)
             } else {
-                let t366: f64 = if c10 {
-                    0.0
+                let (t426, t427): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t367: f64 = if c11 {
-                        let t368 = t96 * t329;
-                        let t369 = t95 * t338;
-                        let t370 = -2.0 * t369;
-                        let t371 = t370 - t368;
-                        let t372 = 0.16666666666666666 * t371;
-                        t372
+                    let (t424, t425): (f64, f64) = if c3 {
+                        let t409 = t11 * t385;
+                        let t410 = t12 * t409;
+                        let t411 = -0.16666666666666666 * t410;
+                        let t412 = t12 * t385;
+                        let t413 = t11 * t409;
+                        let t414 = -2.0 * t413;
+                        let t415 = t414 - t412;
+                        let t416 = 0.16666666666666666 * t415;
+                        (t411, t416)
                     } else {
-                        let t373 = 36.0 * t329;
-                        let t374 = t355 + t373;
-                        let t375 = 0.041666666666666664 * t374;
-                        t375
+                        let t417 = 36.0 * t386;
+                        let t418 = t391 + t417;
+                        let t419 = t392 + t418;
+                        let t420 = 0.041666666666666664 * t419;
+                        let t421 = 36.0 * t385;
+                        let t422 = t393 + t421;
+                        let t423 = 0.041666666666666664 * t422;
+                        (t420, t423)
                     };
-                    t367
+                    (t424, t425)
                 };
-                t366
+                (t426, t427)
             };
-            t360
+            (t428, t429)
         };
-        let t376: f64 = if c12 {
+        let t456: f64 = if c10 {
             0.0
         } else {
-            let t377 = t339 - t329;
-            let t378 = t279 + t377;
-            let t379: f64 = if c13 {
-                let t380 = t136 * t378;
-                let t381 = t137 * t380;
-                let t382 = t135 * t378;
-                let t383 = -2.0 * t382;
-                let t384 = t383 - t378;
-                let t385 = t141 * t381;
-                let t386 = 4.0 * t385;
-                let t387 = t138 * t384;
-                let t388 = t386 + t387;
-                t388
-            } else {
-                let t389: f64 = if c14 {
-                    t378
-                } else {
-                    let t390: f64 = if c15 {
-                        let t391 = t143 * t378;
-                        let t392 = t144 * t391;
-                        let t393 = t142 * t378;
-                        let t394 = 2.0 * t393;
-                        let t395 = t378 + t394;
-                        let t396 = t148 * t392;
-                        let t397 = -4.0 * t396;
-                        let t398 = t145 * t395;
-                        let t399 = t397 + t398;
-                        let t400 = -t399;
-                        t400
-                    } else {
-                        0.0
-                    };
-                    t390
-                };
-                t389
-            };
-            t379
-        };
-        let t401: f64 = if c16 {
-            0.0
-        } else {
-            let t402 = t159 * t159;
-            let t403 = t162 * t162;
-            let t404 = t279 - t329;
-            let t405 = t402 * t404;
-            let t406 = t159 * t339;
-            let t407 = t97 * t405;
-            let t408 = t406 - t407;
-            let t409 = t403 * t408;
-            let t410 = -t409;
-            t410
-        };
-        let t411 = params.k * t401;
-        let t412 = t18 * t411;
-        let t413 = t325 + t412;
-        let t414 = t326 * t356;
-        let t415 = t166 * t413;
-        let t416 = t165 * t414;
-        let t417 = t415 - t416;
-        let t418 = t376 + t417;
-        let t419 = t33 * t329;
-        let t420 = t327 - t419;
-        let t421 = t169 * t414;
-        let t422 = t166 * t420;
-        let t423 = t422 - t421;
-        let t424 = t418 + t423;
-        let t425 = p_star[3][0] - t424;
-        let t426 = t47 * t173;
-        let t427 = t48 * t426;
-        let t428 = t46 * t173;
-        let t429 = -2.0 * t428;
-        let t430 = t429 - t173;
-        let t431 = t54 * t173;
-        let t432 = t55 * t431;
-        let t433 = t53 * t173;
-        let t434 = 2.0 * t433;
-        let t435 = t173 + t434;
-        let t436: f64 = if c4 {
-            0.0
-        } else {
-            let t437: f64 = if c5 {
-                let t438 = t52 * t427;
-                let t439 = 4.0 * t438;
-                let t440 = t49 * t430;
-                let t441 = t439 + t440;
-                t441
-            } else {
-                let t442: f64 = if c6 {
-                    t173
-                } else {
-                    let t443: f64 = if c7 {
-                        let t444 = t59 * t432;
-                        let t445 = -4.0 * t444;
-                        let t446 = t56 * t435;
-                        let t447 = t445 + t446;
-                        let t448 = -t447;
-                        t448
-                    } else {
-                        0.0
-                    };
-                    t443
-                };
+            let t432 = t430 - t385;
+            let t433 = t194 + t432;
+            let t455: f64 = if c11 {
+                let t434 = t198 * t433;
+                let t435 = t199 * t434;
+                let t436 = t197 * t433;
+                let t437 = -2.0 * t436;
+                let t438 = t437 - t433;
+                let t439 = t203 * t435;
+                let t440 = 4.0 * t439;
+                let t441 = t200 * t438;
+                let t442 = t440 + t441;
                 t442
-            };
-            t437
-        };
-        let t449: f64 = if c4 {
-            0.0
-        } else {
-            let t450: f64 = if c5 {
-                let t451 = t48 * t173;
-                let t452 = t47 * t426;
-                let t453 = 2.0 * t452;
-                let t454 = t451 + t453;
-                let t455 = t69 * t430;
-                let t456 = t52 * t454;
-                let t457 = t455 + t456;
-                let t458 = 4.0 * t457;
-                let t459 = t71 * t427;
-                let t460 = 4.0 * t459;
-                let t461 = t49 * t173;
-                let t462 = 2.0 * t461;
-                let t463 = t460 + t462;
-                let t464 = t458 + t463;
-                t464
             } else {
-                let t465: f64 = if c6 {
-                    0.0
+                let t454: f64 = if c12 {
+                    t433
                 } else {
-                    let t466: f64 = if c7 {
-                        let t467 = t55 * t173;
-                        let t468 = t54 * t431;
-                        let t469 = -2.0 * t468;
-                        let t470 = t469 - t467;
-                        let t471 = t72 * t435;
-                        let t472 = t59 * t470;
-                        let t473 = t471 + t472;
-                        let t474 = -4.0 * t473;
-                        let t475 = t74 * t432;
-                        let t476 = -4.0 * t475;
-                        let t477 = t56 * t173;
-                        let t478 = 2.0 * t477;
-                        let t479 = t476 + t478;
-                        let t480 = t474 + t479;
-                        let t481 = -t480;
-                        t481
+                    let t453: f64 = if c13 {
+                        let t443 = t205 * t433;
+                        let t444 = t206 * t443;
+                        let t445 = t204 * t433;
+                        let t446 = 2.0 * t445;
+                        let t447 = t433 + t446;
+                        let t448 = t210 * t444;
+                        let t449 = -4.0 * t448;
+                        let t450 = t207 * t447;
+                        let t451 = t449 + t450;
+                        let t452 = -t451;
+                        t452
                     } else {
                         0.0
                     };
-                    t466
+                    t453
                 };
-                t465
+                t454
             };
-            t450
+            t455
         };
-        let t482 = t249 * t436;
-        let t483 = t251 * t251;
-        let t484 = t173 * t449;
-        let t485 = t1 * t261;
+        let t466: f64 = if c4 {
+            0.0
+        } else {
+            let t457 = t221 * t221;
+            let t458 = t224 * t224;
+            let t459 = t194 - t385;
+            let t460 = t457 * t459;
+            let t461 = t221 * t430;
+            let t462 = t46 * t460;
+            let t463 = t461 - t462;
+            let t464 = t458 * t463;
+            let t465 = -t464;
+            t465
+        };
+        let t467 = params.k * t466;
+        let t468 = t192 * t467;
+        let t469 = t236 + t468;
+        let t470 = t237 * t431;
+        let t471 = t50 * t469;
+        let t472 = t227 * t470;
+        let t473 = t471 - t472;
+        let t474 = t456 + t473;
+        let t475 = t193 * t385;
+        let t476 = t238 - t475;
+        let t477 = t230 * t470;
+        let t478 = t50 * t476;
+        let t479 = t478 - t477;
+        let t480 = t474 + t479;
+        let t481 = p_star[3][0] - t480;
+        let t482 = t367 * t335;
+        let t483 = t97 * t97;
+        let t484 = t51 * t336;
+        let t485 = t1 * t377;
         let t486 = t485 - params.g;
         let t487 = t486 - p_star[2][1];
-        let t488 = t173 * t487;
-        let t489 = t174 * t487;
-        let t490 = t173 * t488;
+        let t488 = t51 * t487;
+        let t489 = t52 * t487;
+        let t490 = t51 * t488;
         let t491 = 2.0 * t490;
         let t492 = t489 + t491;
         let t493 = 4.0 * t492;
         let t494 = 28.0 * t487;
-        let t495 = t178 * t487;
-        let t496 = t180 * t487;
-        let t497: f64 = if c17 {
-            let t498 = 36.0 * t488;
-            let t499 = t493 + t498;
-            let t500 = t499 + t494;
-            let t501 = 0.041666666666666664 * t500;
-            t501
+        let t495 = 24.0 * t488;
+        let (t532, t533): (f64, f64) = if c5 {
+            let t496 = 36.0 * t488;
+            let t497 = t493 + t496;
+            let t498 = t497 + t494;
+            let t499 = 0.041666666666666664 * t498;
+            let t500 = 36.0 * t487;
+            let t501 = t495 + t500;
+            let t502 = 0.041666666666666664 * t501;
+            (t499, t502)
         } else {
-            let t502: f64 = if c18 {
-                let t503 = t179 * t495;
-                let t504 = -0.16666666666666666 * t503;
-                t504
+            let (t530, t531): (f64, f64) = if c6 {
+                let t503 = t56 * t487;
+                let t504 = t57 * t503;
+                let t505 = -0.16666666666666666 * t504;
+                let t506 = t57 * t487;
+                let t507 = t56 * t503;
+                let t508 = 2.0 * t507;
+                let t509 = t506 + t508;
+                let t510 = -0.16666666666666666 * t509;
+                (t505, t510)
             } else {
-                let t505: f64 = if c19 {
-                    0.0
+                let (t528, t529): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t506: f64 = if c20 {
-                        let t507 = t181 * t496;
-                        let t508 = 0.16666666666666666 * t507;
-                        t508
+                    let (t526, t527): (f64, f64) = if c8 {
+                        let t511 = t58 * t487;
+                        let t512 = t59 * t511;
+                        let t513 = 0.16666666666666666 * t512;
+                        let t514 = t59 * t487;
+                        let t515 = t58 * t511;
+                        let t516 = 2.0 * t515;
+                        let t517 = t514 + t516;
+                        let t518 = 0.16666666666666666 * t517;
+                        (t513, t518)
                     } else {
-                        let t509 = -36.0 * t488;
-                        let t510 = t493 + t509;
-                        let t511 = t494 + t510;
-                        let t512 = 0.041666666666666664 * t511;
-                        t512
+                        let t519 = -36.0 * t488;
+                        let t520 = t493 + t519;
+                        let t521 = t494 + t520;
+                        let t522 = 0.041666666666666664 * t521;
+                        let t523 = -36.0 * t487;
+                        let t524 = t495 + t523;
+                        let t525 = 0.041666666666666664 * t524;
+                        (t522, t525)
                     };
-                    t506
+                    (t526, t527)
                 };
-                t505
+                (t528, t529)
             };
-            t502
+            (t530, t531)
         };
-        let t513 = 24.0 * t488;
-        let t514: f64 = if c17 {
-            let t515 = 36.0 * t487;
-            let t516 = t513 + t515;
-            let t517 = 0.041666666666666664 * t516;
-            t517
-        } else {
-            let t518: f64 = if c18 {
-                let t519 = t179 * t487;
-                let t520 = t178 * t495;
-                let t521 = 2.0 * t520;
-                let t522 = t519 + t521;
-                let t523 = -0.16666666666666666 * t522;
-                t523
-            } else {
-                let t524: f64 = if c19 {
-                    0.0
-                } else {
-                    let t525: f64 = if c20 {
-                        let t526 = t181 * t487;
-                        let t527 = t180 * t496;
-                        let t528 = 2.0 * t527;
-                        let t529 = t526 + t528;
-                        let t530 = 0.16666666666666666 * t529;
-                        t530
-                    } else {
-                        let t531 = -36.0 * t487;
-                        let t532 = t513 + t531;
-                        let t533 = 0.041666666666666664 * t532;
-                        t533
-                    };
-                    t525
-                };
-                t524
-            };
-            t518
-        };
-        let t534: f64 = if c21 {
+        let t558: f64 = if c14 {
             0.0
         } else {
-            let t535 = t487 + t497;
-            let t536 = t436 + t535;
-            let t537: f64 = if c22 {
-                let t538 = t221 * t536;
-                let t539 = t222 * t538;
-                let t540 = t220 * t536;
-                let t541 = -2.0 * t540;
-                let t542 = t541 - t536;
-                let t543 = t226 * t539;
-                let t544 = 4.0 * t543;
-                let t545 = t223 * t542;
-                let t546 = t544 + t545;
-                t546
+            let t534 = t487 + t532;
+            let t535 = t335 + t534;
+            let t557: f64 = if c15 {
+                let t536 = t339 * t535;
+                let t537 = t340 * t536;
+                let t538 = t338 * t535;
+                let t539 = -2.0 * t538;
+                let t540 = t539 - t535;
+                let t541 = t344 * t537;
+                let t542 = 4.0 * t541;
+                let t543 = t341 * t540;
+                let t544 = t542 + t543;
+                t544
             } else {
-                let t547: f64 = if c23 {
-                    t536
+                let t556: f64 = if c16 {
+                    t535
                 } else {
-                    let t548: f64 = if c24 {
-                        let t549 = t228 * t536;
-                        let t550 = t229 * t549;
-                        let t551 = t227 * t536;
-                        let t552 = 2.0 * t551;
-                        let t553 = t536 + t552;
-                        let t554 = t233 * t550;
-                        let t555 = -4.0 * t554;
-                        let t556 = t230 * t553;
-                        let t557 = t555 + t556;
-                        let t558 = -t557;
-                        t558
+                    let t555: f64 = if c17 {
+                        let t545 = t346 * t535;
+                        let t546 = t347 * t545;
+                        let t547 = t345 * t535;
+                        let t548 = 2.0 * t547;
+                        let t549 = t535 + t548;
+                        let t550 = t351 * t546;
+                        let t551 = -4.0 * t550;
+                        let t552 = t348 * t549;
+                        let t553 = t551 + t552;
+                        let t554 = -t553;
+                        t554
                     } else {
                         0.0
                     };
-                    t548
+                    t555
                 };
-                t547
+                t556
             };
-            t537
+            t557
         };
-        let t559: f64 = if c25 {
+        let t568: f64 = if c9 {
             0.0
         } else {
-            let t560 = t244 * t244;
-            let t561 = t247 * t247;
-            let t562 = t436 + t487;
-            let t563 = t560 * t562;
-            let t564 = t244 * t497;
-            let t565 = t182 * t563;
-            let t566 = t564 - t565;
-            let t567 = t561 * t566;
-            let t568 = -t567;
-            t568
+            let t559 = t362 * t362;
+            let t560 = t365 * t365;
+            let t561 = t335 + t487;
+            let t562 = t559 * t561;
+            let t563 = t362 * t532;
+            let t564 = t93 * t562;
+            let t565 = t563 - t564;
+            let t566 = t560 * t565;
+            let t567 = -t566;
+            t567
         };
-        let t569 = params.k * t559;
-        let t570 = t60 * t569;
+        let t569 = params.k * t568;
+        let t570 = t333 * t569;
         let t571 = t482 + t570;
-        let t572 = t483 * t514;
-        let t573 = t251 * t571;
-        let t574 = t250 * t572;
+        let t572 = t483 * t533;
+        let t573 = t97 * t571;
+        let t574 = t368 * t572;
         let t575 = t573 - t574;
-        let t576 = t534 + t575;
-        let t577 = t75 * t487;
+        let t576 = t558 + t575;
+        let t577 = t334 * t487;
         let t578 = t484 + t577;
-        let t579 = t254 * t572;
-        let t580 = t251 * t578;
+        let t579 = t371 * t572;
+        let t580 = t97 * t578;
         let t581 = t580 - t579;
         let t582 = t576 + t581;
         let t583 = p_star[3][1] - t582;
-        let t584 = t266 * t266;
-        let t585 = t172 * t425;
-        let t586 = t258 * t583;
+        let t584 = t381 * t381;
+        let t585 = t233 * t481;
+        let t586 = t375 * t583;
         let t587 = t585 + t586;
-        let t588 = t266 * t587;
+        let t588 = t381 * t587;
         let t589 = t584 * t588;
-        let t590 = t266 * t425;
-        let t591 = t172 * t589;
+        let t590 = t381 * t481;
+        let t591 = t233 * t589;
         let t592 = t590 - t591;
-        let t593 = t266 * t583;
-        let t594 = t258 * t589;
+        let t593 = t381 * t583;
+        let t594 = t375 * t589;
         let t595 = t593 - t594;
-        let t596 = t1 * t267;
-        let t597 = t0 * t268;
+        let t596 = t1 * t382;
+        let t597 = t0 * t383;
         let t598 = t596 + t597;
         let t599 = params.k_r * t598;
-        let t600 = t267 * t595;
-        let t601 = t268 * t592;
+        let t600 = t382 * t595;
+        let t601 = t383 * t592;
         let t602 = t601 - t600;
         let t603 = t599 + t602;
-        let t604 = t265 / params.w;
-        let t605 = t133 * t134;
-        let t606 = t218 * t219;
+        let t604 = t380 / params.w;
+        let t605 = t49 * t196;
+        let t606 = t96 * t337;
         let t607 = t1 * t605;
         let t608 = t0 * t606;
         let t609 = t607 + t608;
         let t610 = t604 * t609;
         let t611 = t610 - t603;
         Command {
-            thrust: t261,
+            thrust: t377,
             omega: t611,
         }
     }
@@ -10534,970 +8582,762 @@ pub mod bounded_c3 {
         let t1 = libm::cosf(state.theta);
         let t2 = state.p[0] - p_star[0][0];
         let t3 = state.p[1] - p_star[0][1];
-        let c0: bool = t2 < -1.5;
-        let c1: bool = t2 < -0.5;
-        let t4 = -0.5 - t2;
-        let t5 = 1.0 - t4;
-        let t6 = t5 * t5;
-        let t7 = t6 * t6;
-        let t8 = t4 * t4;
-        let t9 = t4 + t8;
-        let t10 = 0.5 + t9;
-        let c2: bool = t2 <= 0.5;
-        let c3: bool = t2 <= 1.5;
-        let t11 = t2 + -0.5;
-        let t12 = 1.0 - t11;
-        let t13 = t12 * t12;
-        let t14 = t13 * t13;
-        let t15 = t11 * t11;
-        let t16 = t11 + t15;
-        let t17 = 0.5 + t16;
-        let t18: f32 = if c0 {
+        let t4 = state.v[0] - p_star[1][0];
+        let c0: bool = t4 < -2.0;
+        let t5 = t4 * t4;
+        let t6 = t4 * t5;
+        let t7 = 4.0 * t6;
+        let t8 = 28.0 * t4;
+        let c1: bool = t4 < -1.0;
+        let t9 = 1.0 + t4;
+        let t10 = t9 * t9;
+        let c2: bool = t4 <= 1.0;
+        let c3: bool = t4 <= 2.0;
+        let t11 = -1.0 + t4;
+        let t12 = t11 * t11;
+        let t13 = 12.0 * t5;
+        let (t46, t47): (f32, f32) = if c0 {
+            let t14 = 18.0 * t5;
+            let t15 = t7 + t14;
+            let t16 = t15 + t8;
+            let t17 = 15.0 + t16;
+            let t18 = 0.041666668 * t17;
+            let t19 = 36.0 * t4;
+            let t20 = t13 + t19;
+            let t21 = 28.0 + t20;
+            let t22 = 0.041666668 * t21;
+            (t18, t22)
+        } else {
+            let (t44, t45): (f32, f32) = if c1 {
+                let t23 = t10 * t10;
+                let t24 = -0.041666668 * t23;
+                let t25 = t9 * t10;
+                let t26 = -0.16666667 * t25;
+                (t24, t26)
+            } else {
+                let (t42, t43): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t40, t41): (f32, f32) = if c3 {
+                        let t27 = t12 * t12;
+                        let t28 = 0.041666668 * t27;
+                        let t29 = t11 * t12;
+                        let t30 = 0.16666667 * t29;
+                        (t28, t30)
+                    } else {
+                        let t31 = -18.0 * t5;
+                        let t32 = t7 + t31;
+                        let t33 = t8 + t32;
+                        let t34 = -15.0 + t33;
+                        let t35 = 0.041666668 * t34;
+                        let t36 = -36.0 * t4;
+                        let t37 = t13 + t36;
+                        let t38 = 28.0 + t37;
+                        let t39 = 0.041666668 * t38;
+                        (t35, t39)
+                    };
+                    (t40, t41)
+                };
+                (t42, t43)
+            };
+            (t44, t45)
+        };
+        let t48 = t4 + t46;
+        let t49 = 1.0 + t47;
+        let c4: bool = (t4 >= -1.0) && (c2);
+        let t50 = 1.0 / t49;
+        let t51 = state.v[1] - p_star[1][1];
+        let c5: bool = t51 < -2.0;
+        let t52 = t51 * t51;
+        let t53 = t51 * t52;
+        let t54 = 4.0 * t53;
+        let t55 = 28.0 * t51;
+        let c6: bool = t51 < -1.0;
+        let t56 = 1.0 + t51;
+        let t57 = t56 * t56;
+        let c7: bool = t51 <= 1.0;
+        let c8: bool = t51 <= 2.0;
+        let t58 = -1.0 + t51;
+        let t59 = t58 * t58;
+        let t60 = 12.0 * t52;
+        let (t93, t94): (f32, f32) = if c5 {
+            let t61 = 18.0 * t52;
+            let t62 = t54 + t61;
+            let t63 = t62 + t55;
+            let t64 = 15.0 + t63;
+            let t65 = 0.041666668 * t64;
+            let t66 = 36.0 * t51;
+            let t67 = t60 + t66;
+            let t68 = 28.0 + t67;
+            let t69 = 0.041666668 * t68;
+            (t65, t69)
+        } else {
+            let (t91, t92): (f32, f32) = if c6 {
+                let t70 = t57 * t57;
+                let t71 = -0.041666668 * t70;
+                let t72 = t56 * t57;
+                let t73 = -0.16666667 * t72;
+                (t71, t73)
+            } else {
+                let (t89, t90): (f32, f32) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t87, t88): (f32, f32) = if c8 {
+                        let t74 = t59 * t59;
+                        let t75 = 0.041666668 * t74;
+                        let t76 = t58 * t59;
+                        let t77 = 0.16666667 * t76;
+                        (t75, t77)
+                    } else {
+                        let t78 = -18.0 * t52;
+                        let t79 = t54 + t78;
+                        let t80 = t55 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666668 * t81;
+                        let t83 = -36.0 * t51;
+                        let t84 = t60 + t83;
+                        let t85 = 28.0 + t84;
+                        let t86 = 0.041666668 * t85;
+                        (t82, t86)
+                    };
+                    (t87, t88)
+                };
+                (t89, t90)
+            };
+            (t91, t92)
+        };
+        let t95 = t51 + t93;
+        let t96 = 1.0 + t94;
+        let c9: bool = (t51 >= -1.0) && (c7);
+        let t97 = 1.0 / t96;
+        let (t192, t193, t194, t195): (f32, f32, f32, f32) = if t2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (t188, t189, t190, t191): (f32, f32, f32, f32) = if t2 < -0.5 {
+                let t98 = -0.5 - t2;
+                let t99 = 1.0 - t98;
+                let t100 = t99 * t99;
+                let t101 = t100 * t100;
+                let t102 = t98 * t98;
+                let t103 = t98 + t102;
+                let t104 = 0.5 + t103;
+                let t105 = t101 * t104;
+                let t106 = 1.0 - t105;
+                let t107 = -t106;
+                let t108 = t99 * t100;
+                let t109 = -2.0 * t98;
+                let t110 = -1.0 + t109;
+                let t111 = t104 * t108;
+                let t112 = 4.0 * t111;
+                let t113 = t101 * t110;
+                let t114 = t112 + t113;
+                let t115 = t99 * t4;
+                let t116 = t100 * t115;
+                let t117 = t98 * t4;
+                let t118 = -2.0 * t117;
+                let t119 = t118 - t4;
+                let t120 = t104 * t116;
+                let t121 = 4.0 * t120;
+                let t122 = t101 * t119;
+                let t123 = t121 + t122;
+                let t124 = t100 * t4;
+                let t125 = t99 * t115;
+                let t126 = 2.0 * t125;
+                let t127 = t124 + t126;
+                let t128 = t108 * t119;
+                let t129 = t104 * t127;
+                let t130 = t128 + t129;
+                let t131 = 4.0 * t130;
+                let t132 = t110 * t116;
+                let t133 = 4.0 * t132;
+                let t134 = t101 * t4;
+                let t135 = 2.0 * t134;
+                let t136 = t133 + t135;
+                let t137 = t131 + t136;
+                (t107, t114, t123, t137)
+            } else {
+                let (t184, t185, t186, t187): (f32, f32, f32, f32) = if t2 <= 0.5 {
+                    (t2, 1.0, t4, 0.0)
+                } else {
+                    let (t180, t181, t182, t183): (f32, f32, f32, f32) = if t2 <= 1.5 {
+                        let t138 = t2 + -0.5;
+                        let t139 = 1.0 - t138;
+                        let t140 = t139 * t139;
+                        let t141 = t140 * t140;
+                        let t142 = t138 * t138;
+                        let t143 = t138 + t142;
+                        let t144 = 0.5 + t143;
+                        let t145 = t141 * t144;
+                        let t146 = 1.0 - t145;
+                        let t147 = t139 * t140;
+                        let t148 = 2.0 * t138;
+                        let t149 = 1.0 + t148;
+                        let t150 = t144 * t147;
+                        let t151 = -4.0 * t150;
+                        let t152 = t141 * t149;
+                        let t153 = t151 + t152;
+                        let t154 = -t153;
+                        let t155 = t139 * t4;
+                        let t156 = t140 * t155;
+                        let t157 = t138 * t4;
+                        let t158 = 2.0 * t157;
+                        let t159 = t4 + t158;
+                        let t160 = t144 * t156;
+                        let t161 = -4.0 * t160;
+                        let t162 = t141 * t159;
+                        let t163 = t161 + t162;
+                        let t164 = -t163;
+                        let t165 = t140 * t4;
+                        let t166 = t139 * t155;
+                        let t167 = -2.0 * t166;
+                        let t168 = t167 - t165;
+                        let t169 = t147 * t159;
+                        let t170 = t144 * t168;
+                        let t171 = t169 + t170;
+                        let t172 = -4.0 * t171;
+                        let t173 = t149 * t156;
+                        let t174 = -4.0 * t173;
+                        let t175 = t141 * t4;
+                        let t176 = 2.0 * t175;
+                        let t177 = t174 + t176;
+                        let t178 = t172 + t177;
+                        let t179 = -t178;
+                        (t146, t154, t164, t179)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (t180, t181, t182, t183)
+                };
+                (t184, t185, t186, t187)
+            };
+            (t188, t189, t190, t191)
+        };
+        let t196 = t192 + t48;
+        let c10: bool = t196 < -1.5;
+        let c11: bool = t196 < -0.5;
+        let t197 = -0.5 - t196;
+        let t198 = 1.0 - t197;
+        let t199 = t198 * t198;
+        let t200 = t199 * t199;
+        let t201 = t197 * t197;
+        let t202 = t197 + t201;
+        let t203 = 0.5 + t202;
+        let c12: bool = t196 <= 0.5;
+        let c13: bool = t196 <= 1.5;
+        let t204 = -0.5 + t196;
+        let t205 = 1.0 - t204;
+        let t206 = t205 * t205;
+        let t207 = t206 * t206;
+        let t208 = t204 * t204;
+        let t209 = t204 + t208;
+        let t210 = 0.5 + t209;
+        let t219: f32 = if c10 {
             -1.0
         } else {
-            let t19: f32 = if c1 {
-                let t20 = t7 * t10;
-                let t21 = 1.0 - t20;
-                let t22 = -t21;
-                t22
+            let t218: f32 = if c11 {
+                let t211 = t200 * t203;
+                let t212 = 1.0 - t211;
+                let t213 = -t212;
+                t213
             } else {
-                let t23: f32 = if c2 {
-                    t2
+                let t217: f32 = if c12 {
+                    t196
                 } else {
-                    let t24: f32 = if c3 {
-                        let t25 = t14 * t17;
-                        let t26 = 1.0 - t25;
-                        t26
+                    let t216: f32 = if c13 {
+                        let t214 = t207 * t210;
+                        let t215 = 1.0 - t214;
+                        t215
                     } else {
                         1.0
                     };
-                    t24
+                    t216
                 };
-                t23
+                t217
             };
-            t19
+            t218
         };
-        let t27 = t5 * t6;
-        let t28 = -2.0 * t4;
-        let t29 = -1.0 + t28;
-        let t30 = t12 * t13;
-        let t31 = 2.0 * t11;
-        let t32 = 1.0 + t31;
-        let t33: f32 = if c0 {
-            0.0
+        let t220 = t192 + t4;
+        let t221 = 1.0 / t220;
+        let t222 = t46 * t221;
+        let t223 = 1.0 + t222;
+        let t224 = 1.0 / t223;
+        let t225: f32 = if c4 { 1.0 } else { t224 };
+        let t226 = params.k * t225;
+        let t227 = t192 * t226;
+        let t228 = t227 * t50;
+        let t229 = t219 + t228;
+        let t230 = t193 * t4;
+        let t231 = t50 * t230;
+        let t232 = t229 + t231;
+        let t233 = p_star[2][0] - t232;
+        let t234 = t0 * t233;
+        let t235 = t233 * t233;
+        let t236 = t226 * t194;
+        let t237 = t50 * t50;
+        let t238 = t4 * t195;
+        let (t333, t334, t335, t336): (f32, f32, f32, f32) = if t3 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t34: f32 = if c1 {
-                let t35 = t10 * t27;
-                let t36 = 4.0 * t35;
-                let t37 = t7 * t29;
-                let t38 = t36 + t37;
-                t38
+            let (t329, t330, t331, t332): (f32, f32, f32, f32) = if t3 < -0.5 {
+                let t239 = -0.5 - t3;
+                let t240 = 1.0 - t239;
+                let t241 = t240 * t240;
+                let t242 = t241 * t241;
+                let t243 = t239 * t239;
+                let t244 = t239 + t243;
+                let t245 = 0.5 + t244;
+                let t246 = t242 * t245;
+                let t247 = 1.0 - t246;
+                let t248 = -t247;
+                let t249 = t240 * t241;
+                let t250 = -2.0 * t239;
+                let t251 = -1.0 + t250;
+                let t252 = t245 * t249;
+                let t253 = 4.0 * t252;
+                let t254 = t242 * t251;
+                let t255 = t253 + t254;
+                let t256 = t240 * t51;
+                let t257 = t241 * t256;
+                let t258 = t239 * t51;
+                let t259 = -2.0 * t258;
+                let t260 = t259 - t51;
+                let t261 = t245 * t257;
+                let t262 = 4.0 * t261;
+                let t263 = t242 * t260;
+                let t264 = t262 + t263;
+                let t265 = t241 * t51;
+                let t266 = t240 * t256;
+                let t267 = 2.0 * t266;
+                let t268 = t265 + t267;
+                let t269 = t249 * t260;
+                let t270 = t245 * t268;
+                let t271 = t269 + t270;
+                let t272 = 4.0 * t271;
+                let t273 = t251 * t257;
+                let t274 = 4.0 * t273;
+                let t275 = t242 * t51;
+                let t276 = 2.0 * t275;
+                let t277 = t274 + t276;
+                let t278 = t272 + t277;
+                (t248, t255, t264, t278)
             } else {
-                let t39: f32 = if c2 {
-                    1.0
+                let (t325, t326, t327, t328): (f32, f32, f32, f32) = if t3 <= 0.5 {
+                    (t3, 1.0, t51, 0.0)
                 } else {
-                    let t40: f32 = if c3 {
-                        let t41 = t17 * t30;
-                        let t42 = -4.0 * t41;
-                        let t43 = t14 * t32;
-                        let t44 = t42 + t43;
-                        let t45 = -t44;
-                        t45
+                    let (t321, t322, t323, t324): (f32, f32, f32, f32) = if t3 <= 1.5 {
+                        let t279 = t3 + -0.5;
+                        let t280 = 1.0 - t279;
+                        let t281 = t280 * t280;
+                        let t282 = t281 * t281;
+                        let t283 = t279 * t279;
+                        let t284 = t279 + t283;
+                        let t285 = 0.5 + t284;
+                        let t286 = t282 * t285;
+                        let t287 = 1.0 - t286;
+                        let t288 = t280 * t281;
+                        let t289 = 2.0 * t279;
+                        let t290 = 1.0 + t289;
+                        let t291 = t285 * t288;
+                        let t292 = -4.0 * t291;
+                        let t293 = t282 * t290;
+                        let t294 = t292 + t293;
+                        let t295 = -t294;
+                        let t296 = t280 * t51;
+                        let t297 = t281 * t296;
+                        let t298 = t279 * t51;
+                        let t299 = 2.0 * t298;
+                        let t300 = t51 + t299;
+                        let t301 = t285 * t297;
+                        let t302 = -4.0 * t301;
+                        let t303 = t282 * t300;
+                        let t304 = t302 + t303;
+                        let t305 = -t304;
+                        let t306 = t281 * t51;
+                        let t307 = t280 * t296;
+                        let t308 = -2.0 * t307;
+                        let t309 = t308 - t306;
+                        let t310 = t288 * t300;
+                        let t311 = t285 * t309;
+                        let t312 = t310 + t311;
+                        let t313 = -4.0 * t312;
+                        let t314 = t290 * t297;
+                        let t315 = -4.0 * t314;
+                        let t316 = t282 * t51;
+                        let t317 = 2.0 * t316;
+                        let t318 = t315 + t317;
+                        let t319 = t313 + t318;
+                        let t320 = -t319;
+                        (t287, t295, t305, t320)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t40
+                    (t321, t322, t323, t324)
                 };
-                t39
+                (t325, t326, t327, t328)
             };
-            t34
+            (t329, t330, t331, t332)
         };
-        let c4: bool = t3 < -1.5;
-        let c5: bool = t3 < -0.5;
-        let t46 = -0.5 - t3;
-        let t47 = 1.0 - t46;
-        let t48 = t47 * t47;
-        let t49 = t48 * t48;
-        let t50 = t46 * t46;
-        let t51 = t46 + t50;
-        let t52 = 0.5 + t51;
-        let c6: bool = t3 <= 0.5;
-        let c7: bool = t3 <= 1.5;
-        let t53 = t3 + -0.5;
-        let t54 = 1.0 - t53;
-        let t55 = t54 * t54;
-        let t56 = t55 * t55;
-        let t57 = t53 * t53;
-        let t58 = t53 + t57;
-        let t59 = 0.5 + t58;
-        let t60: f32 = if c4 {
+        let t337 = t333 + t95;
+        let c14: bool = t337 < -1.5;
+        let c15: bool = t337 < -0.5;
+        let t338 = -0.5 - t337;
+        let t339 = 1.0 - t338;
+        let t340 = t339 * t339;
+        let t341 = t340 * t340;
+        let t342 = t338 * t338;
+        let t343 = t338 + t342;
+        let t344 = 0.5 + t343;
+        let c16: bool = t337 <= 0.5;
+        let c17: bool = t337 <= 1.5;
+        let t345 = -0.5 + t337;
+        let t346 = 1.0 - t345;
+        let t347 = t346 * t346;
+        let t348 = t347 * t347;
+        let t349 = t345 * t345;
+        let t350 = t345 + t349;
+        let t351 = 0.5 + t350;
+        let t360: f32 = if c14 {
             -1.0
         } else {
-            let t61: f32 = if c5 {
-                let t62 = t49 * t52;
-                let t63 = 1.0 - t62;
-                let t64 = -t63;
-                t64
+            let t359: f32 = if c15 {
+                let t352 = t341 * t344;
+                let t353 = 1.0 - t352;
+                let t354 = -t353;
+                t354
             } else {
-                let t65: f32 = if c6 {
-                    t3
+                let t358: f32 = if c16 {
+                    t337
                 } else {
-                    let t66: f32 = if c7 {
-                        let t67 = t56 * t59;
-                        let t68 = 1.0 - t67;
-                        t68
+                    let t357: f32 = if c17 {
+                        let t355 = t348 * t351;
+                        let t356 = 1.0 - t355;
+                        t356
                     } else {
                         1.0
                     };
-                    t66
+                    t357
                 };
-                t65
+                t358
             };
-            t61
-        };
-        let t69 = t47 * t48;
-        let t70 = -2.0 * t46;
-        let t71 = -1.0 + t70;
-        let t72 = t54 * t55;
-        let t73 = 2.0 * t53;
-        let t74 = 1.0 + t73;
-        let t75: f32 = if c4 {
-            0.0
-        } else {
-            let t76: f32 = if c5 {
-                let t77 = t52 * t69;
-                let t78 = 4.0 * t77;
-                let t79 = t49 * t71;
-                let t80 = t78 + t79;
-                t80
-            } else {
-                let t81: f32 = if c6 {
-                    1.0
-                } else {
-                    let t82: f32 = if c7 {
-                        let t83 = t59 * t72;
-                        let t84 = -4.0 * t83;
-                        let t85 = t56 * t74;
-                        let t86 = t84 + t85;
-                        let t87 = -t86;
-                        t87
-                    } else {
-                        0.0
-                    };
-                    t82
-                };
-                t81
-            };
-            t76
-        };
-        let t88 = state.v[0] - p_star[1][0];
-        let c8: bool = t88 < -2.0;
-        let t89 = t88 * t88;
-        let t90 = t88 * t89;
-        let t91 = 4.0 * t90;
-        let t92 = 28.0 * t88;
-        let c9: bool = t88 < -1.0;
-        let t93 = 1.0 + t88;
-        let t94 = t93 * t93;
-        let c10: bool = t88 <= 1.0;
-        let c11: bool = t88 <= 2.0;
-        let t95 = -1.0 + t88;
-        let t96 = t95 * t95;
-        let t97: f32 = if c8 {
-            let t98 = 18.0 * t89;
-            let t99 = t91 + t98;
-            let t100 = t99 + t92;
-            let t101 = 15.0 + t100;
-            let t102 = 0.041666668 * t101;
-            t102
-        } else {
-            let t103: f32 = if c9 {
-                let t104 = t94 * t94;
-                let t105 = -0.041666668 * t104;
-                t105
-            } else {
-                let t106: f32 = if c10 {
-                    0.0
-                } else {
-                    let t107: f32 = if c11 {
-                        let t108 = t96 * t96;
-                        let t109 = 0.041666668 * t108;
-                        t109
-                    } else {
-                        let t110 = -18.0 * t89;
-                        let t111 = t91 + t110;
-                        let t112 = t92 + t111;
-                        let t113 = -15.0 + t112;
-                        let t114 = 0.041666668 * t113;
-                        t114
-                    };
-                    t107
-                };
-                t106
-            };
-            t103
-        };
-        let t115 = t88 + t97;
-        let t116 = 12.0 * t89;
-        let t117: f32 = if c8 {
-            let t118 = 36.0 * t88;
-            let t119 = t116 + t118;
-            let t120 = 28.0 + t119;
-            let t121 = 0.041666668 * t120;
-            t121
-        } else {
-            let t122: f32 = if c9 {
-                let t123 = t93 * t94;
-                let t124 = -0.16666667 * t123;
-                t124
-            } else {
-                let t125: f32 = if c10 {
-                    0.0
-                } else {
-                    let t126: f32 = if c11 {
-                        let t127 = t95 * t96;
-                        let t128 = 0.16666667 * t127;
-                        t128
-                    } else {
-                        let t129 = -36.0 * t88;
-                        let t130 = t116 + t129;
-                        let t131 = 28.0 + t130;
-                        let t132 = 0.041666668 * t131;
-                        t132
-                    };
-                    t126
-                };
-                t125
-            };
-            t122
-        };
-        let t133 = 1.0 + t117;
-        let t134 = t18 + t115;
-        let c12: bool = t134 < -1.5;
-        let c13: bool = t134 < -0.5;
-        let t135 = -0.5 - t134;
-        let t136 = 1.0 - t135;
-        let t137 = t136 * t136;
-        let t138 = t137 * t137;
-        let t139 = t135 * t135;
-        let t140 = t135 + t139;
-        let t141 = 0.5 + t140;
-        let c14: bool = t134 <= 0.5;
-        let c15: bool = t134 <= 1.5;
-        let t142 = -0.5 + t134;
-        let t143 = 1.0 - t142;
-        let t144 = t143 * t143;
-        let t145 = t144 * t144;
-        let t146 = t142 * t142;
-        let t147 = t142 + t146;
-        let t148 = 0.5 + t147;
-        let t149: f32 = if c12 {
-            -1.0
-        } else {
-            let t150: f32 = if c13 {
-                let t151 = t138 * t141;
-                let t152 = 1.0 - t151;
-                let t153 = -t152;
-                t153
-            } else {
-                let t154: f32 = if c14 {
-                    t134
-                } else {
-                    let t155: f32 = if c15 {
-                        let t156 = t145 * t148;
-                        let t157 = 1.0 - t156;
-                        t157
-                    } else {
-                        1.0
-                    };
-                    t155
-                };
-                t154
-            };
-            t150
-        };
-        let c16: bool = (t88 >= -1.0) && (c10);
-        let t158 = t18 + t88;
-        let t159 = 1.0 / t158;
-        let t160 = t97 * t159;
-        let t161 = 1.0 + t160;
-        let t162 = 1.0 / t161;
-        let t163: f32 = if c16 { 1.0 } else { t162 };
-        let t164 = params.k * t163;
-        let t165 = t18 * t164;
-        let t166 = 1.0 / t133;
-        let t167 = t165 * t166;
-        let t168 = t149 + t167;
-        let t169 = t33 * t88;
-        let t170 = t166 * t169;
-        let t171 = t168 + t170;
-        let t172 = p_star[2][0] - t171;
-        let t173 = state.v[1] - p_star[1][1];
-        let c17: bool = t173 < -2.0;
-        let t174 = t173 * t173;
-        let t175 = t173 * t174;
-        let t176 = 4.0 * t175;
-        let t177 = 28.0 * t173;
-        let c18: bool = t173 < -1.0;
-        let t178 = 1.0 + t173;
-        let t179 = t178 * t178;
-        let c19: bool = t173 <= 1.0;
-        let c20: bool = t173 <= 2.0;
-        let t180 = -1.0 + t173;
-        let t181 = t180 * t180;
-        let t182: f32 = if c17 {
-            let t183 = 18.0 * t174;
-            let t184 = t176 + t183;
-            let t185 = t184 + t177;
-            let t186 = 15.0 + t185;
-            let t187 = 0.041666668 * t186;
-            t187
-        } else {
-            let t188: f32 = if c18 {
-                let t189 = t179 * t179;
-                let t190 = -0.041666668 * t189;
-                t190
-            } else {
-                let t191: f32 = if c19 {
-                    0.0
-                } else {
-                    let t192: f32 = if c20 {
-                        let t193 = t181 * t181;
-                        let t194 = 0.041666668 * t193;
-                        t194
-                    } else {
-                        let t195 = -18.0 * t174;
-                        let t196 = t176 + t195;
-                        let t197 = t177 + t196;
-                        let t198 = -15.0 + t197;
-                        let t199 = 0.041666668 * t198;
-                        t199
-                    };
-                    t192
-                };
-                t191
-            };
-            t188
-        };
-        let t200 = t173 + t182;
-        let t201 = 12.0 * t174;
-        let t202: f32 = if c17 {
-            let t203 = 36.0 * t173;
-            let t204 = t201 + t203;
-            let t205 = 28.0 + t204;
-            let t206 = 0.041666668 * t205;
-            t206
-        } else {
-            let t207: f32 = if c18 {
-                let t208 = t178 * t179;
-                let t209 = -0.16666667 * t208;
-                t209
-            } else {
-                let t210: f32 = if c19 {
-                    0.0
-                } else {
-                    let t211: f32 = if c20 {
-                        let t212 = t180 * t181;
-                        let t213 = 0.16666667 * t212;
-                        t213
-                    } else {
-                        let t214 = -36.0 * t173;
-                        let t215 = t201 + t214;
-                        let t216 = 28.0 + t215;
-                        let t217 = 0.041666668 * t216;
-                        t217
-                    };
-                    t211
-                };
-                t210
-            };
-            t207
-        };
-        let t218 = 1.0 + t202;
-        let t219 = t60 + t200;
-        let c21: bool = t219 < -1.5;
-        let c22: bool = t219 < -0.5;
-        let t220 = -0.5 - t219;
-        let t221 = 1.0 - t220;
-        let t222 = t221 * t221;
-        let t223 = t222 * t222;
-        let t224 = t220 * t220;
-        let t225 = t220 + t224;
-        let t226 = 0.5 + t225;
-        let c23: bool = t219 <= 0.5;
-        let c24: bool = t219 <= 1.5;
-        let t227 = -0.5 + t219;
-        let t228 = 1.0 - t227;
-        let t229 = t228 * t228;
-        let t230 = t229 * t229;
-        let t231 = t227 * t227;
-        let t232 = t227 + t231;
-        let t233 = 0.5 + t232;
-        let t234: f32 = if c21 {
-            -1.0
-        } else {
-            let t235: f32 = if c22 {
-                let t236 = t223 * t226;
-                let t237 = 1.0 - t236;
-                let t238 = -t237;
-                t238
-            } else {
-                let t239: f32 = if c23 {
-                    t219
-                } else {
-                    let t240: f32 = if c24 {
-                        let t241 = t230 * t233;
-                        let t242 = 1.0 - t241;
-                        t242
-                    } else {
-                        1.0
-                    };
-                    t240
-                };
-                t239
-            };
-            t235
-        };
-        let c25: bool = (t173 >= -1.0) && (c19);
-        let t243 = t60 + t173;
-        let t244 = 1.0 / t243;
-        let t245 = t182 * t244;
-        let t246 = 1.0 + t245;
-        let t247 = 1.0 / t246;
-        let t248: f32 = if c25 { 1.0 } else { t247 };
-        let t249 = params.k * t248;
-        let t250 = t60 * t249;
-        let t251 = 1.0 / t218;
-        let t252 = t250 * t251;
-        let t253 = t234 + t252;
-        let t254 = t75 * t173;
-        let t255 = t251 * t254;
-        let t256 = t253 + t255;
-        let t257 = params.g - t256;
-        let t258 = p_star[2][1] + t257;
-        let t259 = t0 * t172;
-        let t260 = t1 * t258;
-        let t261 = t260 - t259;
-        let t262 = t172 * t172;
-        let t263 = t258 * t258;
-        let t264 = t262 + t263;
-        let t265 = libm::sqrtf(t264);
-        let t266 = 1.0 / t265;
-        let t267 = t172 * t266;
-        let t268 = t258 * t266;
-        let t269 = t5 * t88;
-        let t270 = t6 * t269;
-        let t271 = t4 * t88;
-        let t272 = -2.0 * t271;
-        let t273 = t272 - t88;
-        let t274 = t12 * t88;
-        let t275 = t13 * t274;
-        let t276 = t11 * t88;
-        let t277 = 2.0 * t276;
-        let t278 = t88 + t277;
-        let t279: f32 = if c0 {
-            0.0
-        } else {
-            let t280: f32 = if c1 {
-                let t281 = t10 * t270;
-                let t282 = 4.0 * t281;
-                let t283 = t7 * t273;
-                let t284 = t282 + t283;
-                t284
-            } else {
-                let t285: f32 = if c2 {
-                    t88
-                } else {
-                    let t286: f32 = if c3 {
-                        let t287 = t17 * t275;
-                        let t288 = -4.0 * t287;
-                        let t289 = t14 * t278;
-                        let t290 = t288 + t289;
-                        let t291 = -t290;
-                        t291
-                    } else {
-                        0.0
-                    };
-                    t286
-                };
-                t285
-            };
-            t280
-        };
-        let t292: f32 = if c0 {
-            0.0
-        } else {
-            let t293: f32 = if c1 {
-                let t294 = t6 * t88;
-                let t295 = t5 * t269;
-                let t296 = 2.0 * t295;
-                let t297 = t294 + t296;
-                let t298 = t27 * t273;
-                let t299 = t10 * t297;
-                let t300 = t298 + t299;
-                let t301 = 4.0 * t300;
-                let t302 = t29 * t270;
-                let t303 = 4.0 * t302;
-                let t304 = t7 * t88;
-                let t305 = 2.0 * t304;
-                let t306 = t303 + t305;
-                let t307 = t301 + t306;
-                t307
-            } else {
-                let t308: f32 = if c2 {
-                    0.0
-                } else {
-                    let t309: f32 = if c3 {
-                        let t310 = t13 * t88;
-                        let t311 = t12 * t274;
-                        let t312 = -2.0 * t311;
-                        let t313 = t312 - t310;
-                        let t314 = t30 * t278;
-                        let t315 = t17 * t313;
-                        let t316 = t314 + t315;
-                        let t317 = -4.0 * t316;
-                        let t318 = t32 * t275;
-                        let t319 = -4.0 * t318;
-                        let t320 = t14 * t88;
-                        let t321 = 2.0 * t320;
-                        let t322 = t319 + t321;
-                        let t323 = t317 + t322;
-                        let t324 = -t323;
-                        t324
-                    } else {
-                        0.0
-                    };
-                    t309
-                };
-                t308
-            };
-            t293
-        };
-        let t325 = t164 * t279;
-        let t326 = t166 * t166;
-        let t327 = t88 * t292;
-        let t328 = t0 * t261;
-        let t329 = p_star[2][0] + t328;
-        let t330 = t88 * t329;
-        let t331 = t89 * t329;
-        let t332 = t88 * t330;
-        let t333 = -2.0 * t332;
-        let t334 = t333 - t331;
-        let t335 = 4.0 * t334;
-        let t336 = -28.0 * t329;
-        let t337 = t93 * t329;
-        let t338 = t95 * t329;
-        let t339: f32 = if c8 {
-            let t340 = -36.0 * t330;
-            let t341 = t335 + t340;
-            let t342 = t341 + t336;
-            let t343 = 0.041666668 * t342;
-            t343
-        } else {
-            let t344: f32 = if c9 {
-                let t345 = t94 * t337;
-                let t346 = 0.16666667 * t345;
-                t346
-            } else {
-                let t347: f32 = if c10 {
-                    0.0
-                } else {
-                    let t348: f32 = if c11 {
-                        let t349 = t96 * t338;
-                        let t350 = -0.16666667 * t349;
-                        t350
-                    } else {
-                        let t351 = 36.0 * t330;
-                        let t352 = t335 + t351;
-                        let t353 = t336 + t352;
-                        let t354 = 0.041666668 * t353;
-                        t354
-                    };
-                    t348
-                };
-                t347
-            };
-            t344
-        };
-        let t355 = -24.0 * t330;
-        let t356: f32 = if c8 {
-            let t357 = -36.0 * t329;
-            let t358 = t355 + t357;
-            let t359 = 0.041666668 * t358;
             t359
+        };
+        let t361 = t333 + t51;
+        let t362 = 1.0 / t361;
+        let t363 = t93 * t362;
+        let t364 = 1.0 + t363;
+        let t365 = 1.0 / t364;
+        let t366: f32 = if c9 { 1.0 } else { t365 };
+        let t367 = params.k * t366;
+        let t368 = t333 * t367;
+        let t369 = t368 * t97;
+        let t370 = t360 + t369;
+        let t371 = t334 * t51;
+        let t372 = t97 * t371;
+        let t373 = t370 + t372;
+        let t374 = params.g - t373;
+        let t375 = p_star[2][1] + t374;
+        let t376 = t1 * t375;
+        let t377 = t376 - t234;
+        let t378 = t375 * t375;
+        let t379 = t235 + t378;
+        let t380 = libm::sqrtf(t379);
+        let t381 = 1.0 / t380;
+        let t382 = t233 * t381;
+        let t383 = t375 * t381;
+        let t384 = t0 * t377;
+        let t385 = p_star[2][0] + t384;
+        let t386 = t4 * t385;
+        let t387 = t5 * t385;
+        let t388 = t4 * t386;
+        let t389 = -2.0 * t388;
+        let t390 = t389 - t387;
+        let t391 = 4.0 * t390;
+        let t392 = -28.0 * t385;
+        let t393 = -24.0 * t386;
+        let (t430, t431): (f32, f32) = if c0 {
+            let t394 = -36.0 * t386;
+            let t395 = t391 + t394;
+            let t396 = t395 + t392;
+            let t397 = 0.041666668 * t396;
+            let t398 = -36.0 * t385;
+            let t399 = t393 + t398;
+            let t400 = 0.041666668 * t399;
+            (t397, t400)
         } else {
-            let t360: f32 = if c9 {
-                let t361 = t94 * t329;
-                let t362 = t93 * t337;
-                let t363 = -2.0 * t362;
-                let t364 = t363 - t361;
-                let t365 = -0.16666667 * t364;
-                t365
+            let (t428, t429): (f32, f32) = if c1 {
+                let t401 = t9 * t385;
+                let t402 = t10 * t401;
+                let t403 = 0.16666667 * t402;
+                let t404 = t10 * t385;
+                let t405 = t9 * t401;
+                let t406 = -2.0 * t405;
+                let t407 = t406 - t404;
+                let t408 = -0.16666667 * t407;
+                (t403, t408)
             } else {
-                let t366: f32 = if c10 {
-                    0.0
+                let (t426, t427): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t367: f32 = if c11 {
-                        let t368 = t96 * t329;
-                        let t369 = t95 * t338;
-                        let t370 = -2.0 * t369;
-                        let t371 = t370 - t368;
-                        let t372 = 0.16666667 * t371;
-                        t372
+                    let (t424, t425): (f32, f32) = if c3 {
+                        let t409 = t11 * t385;
+                        let t410 = t12 * t409;
+                        let t411 = -0.16666667 * t410;
+                        let t412 = t12 * t385;
+                        let t413 = t11 * t409;
+                        let t414 = -2.0 * t413;
+                        let t415 = t414 - t412;
+                        let t416 = 0.16666667 * t415;
+                        (t411, t416)
                     } else {
-                        let t373 = 36.0 * t329;
-                        let t374 = t355 + t373;
-                        let t375 = 0.041666668 * t374;
-                        t375
+                        let t417 = 36.0 * t386;
+                        let t418 = t391 + t417;
+                        let t419 = t392 + t418;
+                        let t420 = 0.041666668 * t419;
+                        let t421 = 36.0 * t385;
+                        let t422 = t393 + t421;
+                        let t423 = 0.041666668 * t422;
+                        (t420, t423)
                     };
-                    t367
+                    (t424, t425)
                 };
-                t366
+                (t426, t427)
             };
-            t360
+            (t428, t429)
         };
-        let t376: f32 = if c12 {
+        let t456: f32 = if c10 {
             0.0
         } else {
-            let t377 = t339 - t329;
-            let t378 = t279 + t377;
-            let t379: f32 = if c13 {
-                let t380 = t136 * t378;
-                let t381 = t137 * t380;
-                let t382 = t135 * t378;
-                let t383 = -2.0 * t382;
-                let t384 = t383 - t378;
-                let t385 = t141 * t381;
-                let t386 = 4.0 * t385;
-                let t387 = t138 * t384;
-                let t388 = t386 + t387;
-                t388
-            } else {
-                let t389: f32 = if c14 {
-                    t378
-                } else {
-                    let t390: f32 = if c15 {
-                        let t391 = t143 * t378;
-                        let t392 = t144 * t391;
-                        let t393 = t142 * t378;
-                        let t394 = 2.0 * t393;
-                        let t395 = t378 + t394;
-                        let t396 = t148 * t392;
-                        let t397 = -4.0 * t396;
-                        let t398 = t145 * t395;
-                        let t399 = t397 + t398;
-                        let t400 = -t399;
-                        t400
-                    } else {
-                        0.0
-                    };
-                    t390
-                };
-                t389
-            };
-            t379
-        };
-        let t401: f32 = if c16 {
-            0.0
-        } else {
-            let t402 = t159 * t159;
-            let t403 = t162 * t162;
-            let t404 = t279 - t329;
-            let t405 = t402 * t404;
-            let t406 = t159 * t339;
-            let t407 = t97 * t405;
-            let t408 = t406 - t407;
-            let t409 = t403 * t408;
-            let t410 = -t409;
-            t410
-        };
-        let t411 = params.k * t401;
-        let t412 = t18 * t411;
-        let t413 = t325 + t412;
-        let t414 = t326 * t356;
-        let t415 = t166 * t413;
-        let t416 = t165 * t414;
-        let t417 = t415 - t416;
-        let t418 = t376 + t417;
-        let t419 = t33 * t329;
-        let t420 = t327 - t419;
-        let t421 = t169 * t414;
-        let t422 = t166 * t420;
-        let t423 = t422 - t421;
-        let t424 = t418 + t423;
-        let t425 = p_star[3][0] - t424;
-        let t426 = t47 * t173;
-        let t427 = t48 * t426;
-        let t428 = t46 * t173;
-        let t429 = -2.0 * t428;
-        let t430 = t429 - t173;
-        let t431 = t54 * t173;
-        let t432 = t55 * t431;
-        let t433 = t53 * t173;
-        let t434 = 2.0 * t433;
-        let t435 = t173 + t434;
-        let t436: f32 = if c4 {
-            0.0
-        } else {
-            let t437: f32 = if c5 {
-                let t438 = t52 * t427;
-                let t439 = 4.0 * t438;
-                let t440 = t49 * t430;
-                let t441 = t439 + t440;
-                t441
-            } else {
-                let t442: f32 = if c6 {
-                    t173
-                } else {
-                    let t443: f32 = if c7 {
-                        let t444 = t59 * t432;
-                        let t445 = -4.0 * t444;
-                        let t446 = t56 * t435;
-                        let t447 = t445 + t446;
-                        let t448 = -t447;
-                        t448
-                    } else {
-                        0.0
-                    };
-                    t443
-                };
+            let t432 = t430 - t385;
+            let t433 = t194 + t432;
+            let t455: f32 = if c11 {
+                let t434 = t198 * t433;
+                let t435 = t199 * t434;
+                let t436 = t197 * t433;
+                let t437 = -2.0 * t436;
+                let t438 = t437 - t433;
+                let t439 = t203 * t435;
+                let t440 = 4.0 * t439;
+                let t441 = t200 * t438;
+                let t442 = t440 + t441;
                 t442
-            };
-            t437
-        };
-        let t449: f32 = if c4 {
-            0.0
-        } else {
-            let t450: f32 = if c5 {
-                let t451 = t48 * t173;
-                let t452 = t47 * t426;
-                let t453 = 2.0 * t452;
-                let t454 = t451 + t453;
-                let t455 = t69 * t430;
-                let t456 = t52 * t454;
-                let t457 = t455 + t456;
-                let t458 = 4.0 * t457;
-                let t459 = t71 * t427;
-                let t460 = 4.0 * t459;
-                let t461 = t49 * t173;
-                let t462 = 2.0 * t461;
-                let t463 = t460 + t462;
-                let t464 = t458 + t463;
-                t464
             } else {
-                let t465: f32 = if c6 {
-                    0.0
+                let t454: f32 = if c12 {
+                    t433
                 } else {
-                    let t466: f32 = if c7 {
-                        let t467 = t55 * t173;
-                        let t468 = t54 * t431;
-                        let t469 = -2.0 * t468;
-                        let t470 = t469 - t467;
-                        let t471 = t72 * t435;
-                        let t472 = t59 * t470;
-                        let t473 = t471 + t472;
-                        let t474 = -4.0 * t473;
-                        let t475 = t74 * t432;
-                        let t476 = -4.0 * t475;
-                        let t477 = t56 * t173;
-                        let t478 = 2.0 * t477;
-                        let t479 = t476 + t478;
-                        let t480 = t474 + t479;
-                        let t481 = -t480;
-                        t481
+                    let t453: f32 = if c13 {
+                        let t443 = t205 * t433;
+                        let t444 = t206 * t443;
+                        let t445 = t204 * t433;
+                        let t446 = 2.0 * t445;
+                        let t447 = t433 + t446;
+                        let t448 = t210 * t444;
+                        let t449 = -4.0 * t448;
+                        let t450 = t207 * t447;
+                        let t451 = t449 + t450;
+                        let t452 = -t451;
+                        t452
                     } else {
                         0.0
                     };
-                    t466
+                    t453
                 };
-                t465
+                t454
             };
-            t450
+            t455
         };
-        let t482 = t249 * t436;
-        let t483 = t251 * t251;
-        let t484 = t173 * t449;
-        let t485 = t1 * t261;
+        let t466: f32 = if c4 {
+            0.0
+        } else {
+            let t457 = t221 * t221;
+            let t458 = t224 * t224;
+            let t459 = t194 - t385;
+            let t460 = t457 * t459;
+            let t461 = t221 * t430;
+            let t462 = t46 * t460;
+            let t463 = t461 - t462;
+            let t464 = t458 * t463;
+            let t465 = -t464;
+            t465
+        };
+        let t467 = params.k * t466;
+        let t468 = t192 * t467;
+        let t469 = t236 + t468;
+        let t470 = t237 * t431;
+        let t471 = t50 * t469;
+        let t472 = t227 * t470;
+        let t473 = t471 - t472;
+        let t474 = t456 + t473;
+        let t475 = t193 * t385;
+        let t476 = t238 - t475;
+        let t477 = t230 * t470;
+        let t478 = t50 * t476;
+        let t479 = t478 - t477;
+        let t480 = t474 + t479;
+        let t481 = p_star[3][0] - t480;
+        let t482 = t367 * t335;
+        let t483 = t97 * t97;
+        let t484 = t51 * t336;
+        let t485 = t1 * t377;
         let t486 = t485 - params.g;
         let t487 = t486 - p_star[2][1];
-        let t488 = t173 * t487;
-        let t489 = t174 * t487;
-        let t490 = t173 * t488;
+        let t488 = t51 * t487;
+        let t489 = t52 * t487;
+        let t490 = t51 * t488;
         let t491 = 2.0 * t490;
         let t492 = t489 + t491;
         let t493 = 4.0 * t492;
         let t494 = 28.0 * t487;
-        let t495 = t178 * t487;
-        let t496 = t180 * t487;
-        let t497: f32 = if c17 {
-            let t498 = 36.0 * t488;
-            let t499 = t493 + t498;
-            let t500 = t499 + t494;
-            let t501 = 0.041666668 * t500;
-            t501
+        let t495 = 24.0 * t488;
+        let (t532, t533): (f32, f32) = if c5 {
+            let t496 = 36.0 * t488;
+            let t497 = t493 + t496;
+            let t498 = t497 + t494;
+            let t499 = 0.041666668 * t498;
+            let t500 = 36.0 * t487;
+            let t501 = t495 + t500;
+            let t502 = 0.041666668 * t501;
+            (t499, t502)
         } else {
-            let t502: f32 = if c18 {
-                let t503 = t179 * t495;
-                let t504 = -0.16666667 * t503;
-                t504
+            let (t530, t531): (f32, f32) = if c6 {
+                let t503 = t56 * t487;
+                let t504 = t57 * t503;
+                let t505 = -0.16666667 * t504;
+                let t506 = t57 * t487;
+                let t507 = t56 * t503;
+                let t508 = 2.0 * t507;
+                let t509 = t506 + t508;
+                let t510 = -0.16666667 * t509;
+                (t505, t510)
             } else {
-                let t505: f32 = if c19 {
-                    0.0
+                let (t528, t529): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t506: f32 = if c20 {
-                        let t507 = t181 * t496;
-                        let t508 = 0.16666667 * t507;
-                        t508
+                    let (t526, t527): (f32, f32) = if c8 {
+                        let t511 = t58 * t487;
+                        let t512 = t59 * t511;
+                        let t513 = 0.16666667 * t512;
+                        let t514 = t59 * t487;
+                        let t515 = t58 * t511;
+                        let t516 = 2.0 * t515;
+                        let t517 = t514 + t516;
+                        let t518 = 0.16666667 * t517;
+                        (t513, t518)
                     } else {
-                        let t509 = -36.0 * t488;
-                        let t510 = t493 + t509;
-                        let t511 = t494 + t510;
-                        let t512 = 0.041666668 * t511;
-                        t512
+                        let t519 = -36.0 * t488;
+                        let t520 = t493 + t519;
+                        let t521 = t494 + t520;
+                        let t522 = 0.041666668 * t521;
+                        let t523 = -36.0 * t487;
+                        let t524 = t495 + t523;
+                        let t525 = 0.041666668 * t524;
+                        (t522, t525)
                     };
-                    t506
+                    (t526, t527)
                 };
-                t505
+                (t528, t529)
             };
-            t502
+            (t530, t531)
         };
-        let t513 = 24.0 * t488;
-        let t514: f32 = if c17 {
-            let t515 = 36.0 * t487;
-            let t516 = t513 + t515;
-            let t517 = 0.041666668 * t516;
-            t517
-        } else {
-            let t518: f32 = if c18 {
-                let t519 = t179 * t487;
-                let t520 = t178 * t495;
-                let t521 = 2.0 * t520;
-                let t522 = t519 + t521;
-                let t523 = -0.16666667 * t522;
-                t523
-            } else {
-                let t524: f32 = if c19 {
-                    0.0
-                } else {
-                    let t525: f32 = if c20 {
-                        let t526 = t181 * t487;
-                        let t527 = t180 * t496;
-                        let t528 = 2.0 * t527;
-                        let t529 = t526 + t528;
-                        let t530 = 0.16666667 * t529;
-                        t530
-                    } else {
-                        let t531 = -36.0 * t487;
-                        let t532 = t513 + t531;
-                        let t533 = 0.041666668 * t532;
-                        t533
-                    };
-                    t525
-                };
-                t524
-            };
-            t518
-        };
-        let t534: f32 = if c21 {
+        let t558: f32 = if c14 {
             0.0
         } else {
-            let t535 = t487 + t497;
-            let t536 = t436 + t535;
-            let t537: f32 = if c22 {
-                let t538 = t221 * t536;
-                let t539 = t222 * t538;
-                let t540 = t220 * t536;
-                let t541 = -2.0 * t540;
-                let t542 = t541 - t536;
-                let t543 = t226 * t539;
-                let t544 = 4.0 * t543;
-                let t545 = t223 * t542;
-                let t546 = t544 + t545;
-                t546
+            let t534 = t487 + t532;
+            let t535 = t335 + t534;
+            let t557: f32 = if c15 {
+                let t536 = t339 * t535;
+                let t537 = t340 * t536;
+                let t538 = t338 * t535;
+                let t539 = -2.0 * t538;
+                let t540 = t539 - t535;
+                let t541 = t344 * t537;
+                let t542 = 4.0 * t541;
+                let t543 = t341 * t540;
+                let t544 = t542 + t543;
+                t544
             } else {
-                let t547: f32 = if c23 {
-                    t536
+                let t556: f32 = if c16 {
+                    t535
                 } else {
-                    let t548: f32 = if c24 {
-                        let t549 = t228 * t536;
-                        let t550 = t229 * t549;
-                        let t551 = t227 * t536;
-                        let t552 = 2.0 * t551;
-                        let t553 = t536 + t552;
-                        let t554 = t233 * t550;
-                        let t555 = -4.0 * t554;
-                        let t556 = t230 * t553;
-                        let t557 = t555 + t556;
-                        let t558 = -t557;
-                        t558
+                    let t555: f32 = if c17 {
+                        let t545 = t346 * t535;
+                        let t546 = t347 * t545;
+                        let t547 = t345 * t535;
+                        let t548 = 2.0 * t547;
+                        let t549 = t535 + t548;
+                        let t550 = t351 * t546;
+                        let t551 = -4.0 * t550;
+                        let t552 = t348 * t549;
+                        let t553 = t551 + t552;
+                        let t554 = -t553;
+                        t554
                     } else {
                         0.0
                     };
-                    t548
+                    t555
                 };
-                t547
+                t556
             };
-            t537
+            t557
         };
-        let t559: f32 = if c25 {
+        let t568: f32 = if c9 {
             0.0
         } else {
-            let t560 = t244 * t244;
-            let t561 = t247 * t247;
-            let t562 = t436 + t487;
-            let t563 = t560 * t562;
-            let t564 = t244 * t497;
-            let t565 = t182 * t563;
-            let t566 = t564 - t565;
-            let t567 = t561 * t566;
-            let t568 = -t567;
-            t568
+            let t559 = t362 * t362;
+            let t560 = t365 * t365;
+            let t561 = t335 + t487;
+            let t562 = t559 * t561;
+            let t563 = t362 * t532;
+            let t564 = t93 * t562;
+            let t565 = t563 - t564;
+            let t566 = t560 * t565;
+            let t567 = -t566;
+            t567
         };
-        let t569 = params.k * t559;
-        let t570 = t60 * t569;
+        let t569 = params.k * t568;
+        let t570 = t333 * t569;
         let t571 = t482 + t570;
-        let t572 = t483 * t514;
-        let t573 = t251 * t571;
-        let t574 = t250 * t572;
+        let t572 = t483 * t533;
+        let t573 = t97 * t571;
+        let t574 = t368 * t572;
         let t575 = t573 - t574;
-        let t576 = t534 + t575;
-        let t577 = t75 * t487;
+        let t576 = t558 + t575;
+        let t577 = t334 * t487;
         let t578 = t484 + t577;
-        let t579 = t254 * t572;
-        let t580 = t251 * t578;
+        let t579 = t371 * t572;
+        let t580 = t97 * t578;
         let t581 = t580 - t579;
         let t582 = t576 + t581;
         let t583 = p_star[3][1] - t582;
-        let t584 = t266 * t266;
-        let t585 = t172 * t425;
-        let t586 = t258 * t583;
+        let t584 = t381 * t381;
+        let t585 = t233 * t481;
+        let t586 = t375 * t583;
         let t587 = t585 + t586;
-        let t588 = t266 * t587;
+        let t588 = t381 * t587;
         let t589 = t584 * t588;
-        let t590 = t266 * t425;
-        let t591 = t172 * t589;
+        let t590 = t381 * t481;
+        let t591 = t233 * t589;
         let t592 = t590 - t591;
-        let t593 = t266 * t583;
-        let t594 = t258 * t589;
+        let t593 = t381 * t583;
+        let t594 = t375 * t589;
         let t595 = t593 - t594;
-        let t596 = t1 * t267;
-        let t597 = t0 * t268;
+        let t596 = t1 * t382;
+        let t597 = t0 * t383;
         let t598 = t596 + t597;
         let t599 = params.k_r * t598;
-        let t600 = t267 * t595;
-        let t601 = t268 * t592;
+        let t600 = t382 * t595;
+        let t601 = t383 * t592;
         let t602 = t601 - t600;
         let t603 = t599 + t602;
-        let t604 = t265 / params.w;
-        let t605 = t133 * t134;
-        let t606 = t218 * t219;
+        let t604 = t380 / params.w;
+        let t605 = t49 * t196;
+        let t606 = t96 * t337;
         let t607 = t1 * t605;
         let t608 = t0 * t606;
         let t609 = t607 + t608;
         let t610 = t604 * t609;
         let t611 = t610 - t603;
         Command {
-            thrust: t261,
+            thrust: t377,
             omega: t611,
         }
     }

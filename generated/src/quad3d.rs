@@ -14,9 +14,9 @@
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `quad3d::linear` | 97 | 140 | 4 | 1 | 1 | 0 | 0 | 243 | 41704 |
-//! | `quad3d::bounded_thesis` | 319 | 556 | 11 | 25 | 1 | 0 | 150 | 1062 | 315433532 |
-//! | `quad3d::bounded_smooth` | 220 | 397 | 17 | 4 | 7 | 0 | 54 | 699 | 26022374 |
-//! | `quad3d::bounded_c3` | 397 | 730 | 11 | 25 | 1 | 0 | 150 | 1314 | 354458108 |
+//! | `quad3d::bounded_thesis` | 319 | 556 | 11 | 25 | 1 | 0 | 66 | 978 | 315433532 |
+//! | `quad3d::bounded_smooth` | 220 | 397 | 17 | 4 | 7 | 0 | 30 | 675 | 26022374 |
+//! | `quad3d::bounded_c3` | 397 | 730 | 11 | 25 | 1 | 0 | 66 | 1230 | 354458108 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -946,7 +946,7 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 1062;
+    pub const OPERATIONS: usize = 978;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -956,1700 +956,1322 @@ pub mod bounded_thesis {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
-        let c0: bool = t0 < -1.5;
-        let c1: bool = t0 < -0.5;
-        let t3 = -1.5 - t0;
-        let t4 = t3 * t3;
-        let t5 = t3 * t4;
-        let c2: bool = t0 <= 0.5;
-        let c3: bool = t0 <= 1.5;
-        let t6 = t0 + -1.5;
-        let t7 = t6 * t6;
-        let t8 = t6 * t7;
-        let t9: f64 = if c0 {
+        let t3 = params.k_r * params.w;
+        let t4 = state.v[0] - p_star[1][0];
+        let c0: bool = t4 < -2.0;
+        let t5 = t4 * t4;
+        let t6 = t4 * t5;
+        let t7 = 4.0 * t6;
+        let t8 = 28.0 * t4;
+        let c1: bool = t4 < -1.0;
+        let t9 = 1.0 + t4;
+        let t10 = t9 * t9;
+        let c2: bool = t4 <= 1.0;
+        let c3: bool = t4 <= 2.0;
+        let t11 = -1.0 + t4;
+        let t12 = t11 * t11;
+        let t13 = 12.0 * t5;
+        let (t46, t47): (f64, f64) = if c0 {
+            let t14 = 18.0 * t5;
+            let t15 = t7 + t14;
+            let t16 = t15 + t8;
+            let t17 = 15.0 + t16;
+            let t18 = 0.041666666666666664 * t17;
+            let t19 = 36.0 * t4;
+            let t20 = t13 + t19;
+            let t21 = 28.0 + t20;
+            let t22 = 0.041666666666666664 * t21;
+            (t18, t22)
+        } else {
+            let (t44, t45): (f64, f64) = if c1 {
+                let t23 = t10 * t10;
+                let t24 = -0.041666666666666664 * t23;
+                let t25 = t9 * t10;
+                let t26 = -0.16666666666666666 * t25;
+                (t24, t26)
+            } else {
+                let (t42, t43): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t40, t41): (f64, f64) = if c3 {
+                        let t27 = t12 * t12;
+                        let t28 = 0.041666666666666664 * t27;
+                        let t29 = t11 * t12;
+                        let t30 = 0.16666666666666666 * t29;
+                        (t28, t30)
+                    } else {
+                        let t31 = -18.0 * t5;
+                        let t32 = t7 + t31;
+                        let t33 = t8 + t32;
+                        let t34 = -15.0 + t33;
+                        let t35 = 0.041666666666666664 * t34;
+                        let t36 = -36.0 * t4;
+                        let t37 = t13 + t36;
+                        let t38 = 28.0 + t37;
+                        let t39 = 0.041666666666666664 * t38;
+                        (t35, t39)
+                    };
+                    (t40, t41)
+                };
+                (t42, t43)
+            };
+            (t44, t45)
+        };
+        let t48 = t4 + t46;
+        let t49 = 1.0 + t47;
+        let c4: bool = (t4 >= -1.0) && (c2);
+        let t50 = 1.0 / t49;
+        let t51 = state.v[1] - p_star[1][1];
+        let c5: bool = t51 < -2.0;
+        let t52 = t51 * t51;
+        let t53 = t51 * t52;
+        let t54 = 4.0 * t53;
+        let t55 = 28.0 * t51;
+        let c6: bool = t51 < -1.0;
+        let t56 = 1.0 + t51;
+        let t57 = t56 * t56;
+        let c7: bool = t51 <= 1.0;
+        let c8: bool = t51 <= 2.0;
+        let t58 = -1.0 + t51;
+        let t59 = t58 * t58;
+        let t60 = 12.0 * t52;
+        let (t93, t94): (f64, f64) = if c5 {
+            let t61 = 18.0 * t52;
+            let t62 = t54 + t61;
+            let t63 = t62 + t55;
+            let t64 = 15.0 + t63;
+            let t65 = 0.041666666666666664 * t64;
+            let t66 = 36.0 * t51;
+            let t67 = t60 + t66;
+            let t68 = 28.0 + t67;
+            let t69 = 0.041666666666666664 * t68;
+            (t65, t69)
+        } else {
+            let (t91, t92): (f64, f64) = if c6 {
+                let t70 = t57 * t57;
+                let t71 = -0.041666666666666664 * t70;
+                let t72 = t56 * t57;
+                let t73 = -0.16666666666666666 * t72;
+                (t71, t73)
+            } else {
+                let (t89, t90): (f64, f64) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t87, t88): (f64, f64) = if c8 {
+                        let t74 = t59 * t59;
+                        let t75 = 0.041666666666666664 * t74;
+                        let t76 = t58 * t59;
+                        let t77 = 0.16666666666666666 * t76;
+                        (t75, t77)
+                    } else {
+                        let t78 = -18.0 * t52;
+                        let t79 = t54 + t78;
+                        let t80 = t55 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666666666666664 * t81;
+                        let t83 = -36.0 * t51;
+                        let t84 = t60 + t83;
+                        let t85 = 28.0 + t84;
+                        let t86 = 0.041666666666666664 * t85;
+                        (t82, t86)
+                    };
+                    (t87, t88)
+                };
+                (t89, t90)
+            };
+            (t91, t92)
+        };
+        let t95 = t51 + t93;
+        let t96 = 1.0 + t94;
+        let c9: bool = (t51 >= -1.0) && (c7);
+        let t97 = 1.0 / t96;
+        let t98 = state.v[2] - p_star[1][2];
+        let c10: bool = t98 < -2.0;
+        let t99 = t98 * t98;
+        let t100 = t98 * t99;
+        let t101 = 4.0 * t100;
+        let t102 = 28.0 * t98;
+        let c11: bool = t98 < -1.0;
+        let t103 = 1.0 + t98;
+        let t104 = t103 * t103;
+        let c12: bool = t98 <= 1.0;
+        let c13: bool = t98 <= 2.0;
+        let t105 = -1.0 + t98;
+        let t106 = t105 * t105;
+        let t107 = 12.0 * t99;
+        let (t140, t141): (f64, f64) = if c10 {
+            let t108 = 18.0 * t99;
+            let t109 = t101 + t108;
+            let t110 = t109 + t102;
+            let t111 = 15.0 + t110;
+            let t112 = 0.041666666666666664 * t111;
+            let t113 = 36.0 * t98;
+            let t114 = t107 + t113;
+            let t115 = 28.0 + t114;
+            let t116 = 0.041666666666666664 * t115;
+            (t112, t116)
+        } else {
+            let (t138, t139): (f64, f64) = if c11 {
+                let t117 = t104 * t104;
+                let t118 = -0.041666666666666664 * t117;
+                let t119 = t103 * t104;
+                let t120 = -0.16666666666666666 * t119;
+                (t118, t120)
+            } else {
+                let (t136, t137): (f64, f64) = if c12 {
+                    (0.0, 0.0)
+                } else {
+                    let (t134, t135): (f64, f64) = if c13 {
+                        let t121 = t106 * t106;
+                        let t122 = 0.041666666666666664 * t121;
+                        let t123 = t105 * t106;
+                        let t124 = 0.16666666666666666 * t123;
+                        (t122, t124)
+                    } else {
+                        let t125 = -18.0 * t99;
+                        let t126 = t101 + t125;
+                        let t127 = t102 + t126;
+                        let t128 = -15.0 + t127;
+                        let t129 = 0.041666666666666664 * t128;
+                        let t130 = -36.0 * t98;
+                        let t131 = t107 + t130;
+                        let t132 = 28.0 + t131;
+                        let t133 = 0.041666666666666664 * t132;
+                        (t129, t133)
+                    };
+                    (t134, t135)
+                };
+                (t136, t137)
+            };
+            (t138, t139)
+        };
+        let t142 = t98 + t140;
+        let t143 = 1.0 + t141;
+        let c14: bool = (t98 >= -1.0) && (c12);
+        let t144 = 1.0 / t143;
+        let t145 = t50 * t50;
+        let t146 = t97 * t97;
+        let t147 = t144 * t144;
+        let (t258, t259, t260, t261, t262, t263): (f64, f64, f64, f64, f64, f64) = if t0
+            < -1.5
+        {
+            let t148 = -0.525 - t0;
+            let t149 = -t4;
+            (-1.0, 0.0, t148, 0.0, 0.0, t149)
+        } else {
+            let t150 = t0 * t0;
+            let t151 = t150 * t150;
+            let t152 = t0 * t151;
+            let t153 = -0.5 * t151;
+            let t154 = t0 * t150;
+            let t155 = t0 * t4;
+            let t156 = t150 * t155;
+            let t157 = t151 * t4;
+            let t158 = t0 * t156;
+            let t159 = 4.0 * t158;
+            let t160 = t157 + t159;
+            let t161 = -2.0 * t156;
+            let t162 = t150 * t4;
+            let t163 = t0 * t155;
+            let t164 = 2.0 * t163;
+            let t165 = t162 + t164;
+            let (t252, t253, t254, t255, t256, t257): (f64, f64, f64, f64, f64, f64) = if t0
+                < -0.5
+            {
+                let t166 = -1.5 - t0;
+                let t167 = t166 * t166;
+                let t168 = t166 * t167;
+                let t169 = 1.0 + t168;
+                let t170 = t167 * t167;
+                let t171 = 0.5 * t170;
+                let t172 = t169 + t171;
+                let t173 = -t172;
+                let t174 = -3.0 * t167;
+                let t175 = -2.0 * t168;
+                let t176 = t174 + t175;
+                let t177 = -t176;
+                let t178 = -0.1 * t152;
+                let t179 = t178 + t153;
+                let t180 = -0.75 * t154;
+                let t181 = t179 + t180;
+                let t182 = -0.15625 * t0;
+                let t183 = t181 + t182;
+                let t184 = -0.018750000000000003 + t183;
+                let t185 = t166 * t4;
+                let t186 = t167 * t4;
+                let t187 = t166 * t185;
+                let t188 = -2.0 * t187;
+                let t189 = t188 - t186;
+                let t190 = t167 * t185;
+                let t191 = -2.0 * t190;
+                let t192 = t189 + t191;
+                let t193 = -t192;
+                let t194 = 6.0 * t185;
+                let t195 = -2.0 * t189;
+                let t196 = t194 + t195;
+                let t197 = -t196;
+                let t198 = -0.1 * t160;
+                let t199 = t198 + t161;
+                let t200 = -0.75 * t165;
+                let t201 = t199 + t200;
+                let t202 = -0.15625 * t4;
+                let t203 = t201 + t202;
+                (t173, t177, t184, t193, t197, t203)
+            } else {
+                let (
+                    t246,
+                    t247,
+                    t248,
+                    t249,
+                    t250,
+                    t251,
+                ): (f64, f64, f64, f64, f64, f64) = if t0 <= 0.5 {
+                    let t204 = 0.5 * t150;
+                    (t0, 1.0, t204, t4, 0.0, t155)
+                } else {
+                    let (
+                        t240,
+                        t241,
+                        t242,
+                        t243,
+                        t244,
+                        t245,
+                    ): (f64, f64, f64, f64, f64, f64) = if t0 <= 1.5 {
+                        let t205 = t0 + -1.5;
+                        let t206 = t205 * t205;
+                        let t207 = t205 * t206;
+                        let t208 = 1.0 + t207;
+                        let t209 = t206 * t206;
+                        let t210 = 0.5 * t209;
+                        let t211 = t208 + t210;
+                        let t212 = 3.0 * t206;
+                        let t213 = 2.0 * t207;
+                        let t214 = t212 + t213;
+                        let t215 = 0.75 * t154;
+                        let t216 = 0.15625 * t0;
+                        let t217 = 0.1 * t152;
+                        let t218 = t153 + t217;
+                        let t219 = t215 + t218;
+                        let t220 = t216 + t219;
+                        let t221 = -0.018750000000000003 + t220;
+                        let t222 = t205 * t4;
+                        let t223 = t206 * t4;
+                        let t224 = t205 * t222;
+                        let t225 = 2.0 * t224;
+                        let t226 = t223 + t225;
+                        let t227 = t206 * t222;
+                        let t228 = 2.0 * t227;
+                        let t229 = t226 + t228;
+                        let t230 = 6.0 * t222;
+                        let t231 = 2.0 * t226;
+                        let t232 = t230 + t231;
+                        let t233 = 0.75 * t165;
+                        let t234 = 0.15625 * t4;
+                        let t235 = 0.1 * t160;
+                        let t236 = t161 + t235;
+                        let t237 = t233 + t236;
+                        let t238 = t234 + t237;
+                        (t211, t214, t221, t229, t232, t238)
+                    } else {
+                        let t239 = t0 + -0.525;
+                        (1.0, 0.0, t239, 0.0, 0.0, t4)
+                    };
+                    (t240, t241, t242, t243, t244, t245)
+                };
+                (t246, t247, t248, t249, t250, t251)
+            };
+            (t252, t253, t254, t255, t256, t257)
+        };
+        let t264 = params.k * t260;
+        let t265 = params.k * t258;
+        let t266 = t258 * t265;
+        let t267 = t258 + t48;
+        let c15: bool = t267 < -1.5;
+        let c16: bool = t267 < -0.5;
+        let t268 = -1.5 - t267;
+        let t269 = t268 * t268;
+        let c17: bool = t267 <= 0.5;
+        let c18: bool = t267 <= 1.5;
+        let t270 = -1.5 + t267;
+        let t271 = t270 * t270;
+        let t286: f64 = if c15 {
             -1.0
         } else {
-            let t10: f64 = if c1 {
-                let t11 = 1.0 + t5;
-                let t12 = t4 * t4;
-                let t13 = 0.5 * t12;
-                let t14 = t11 + t13;
-                let t15 = -t14;
-                t15
+            let t285: f64 = if c16 {
+                let t272 = t268 * t269;
+                let t273 = 1.0 + t272;
+                let t274 = t269 * t269;
+                let t275 = 0.5 * t274;
+                let t276 = t273 + t275;
+                let t277 = -t276;
+                t277
             } else {
-                let t16: f64 = if c2 {
-                    t0
+                let t284: f64 = if c17 {
+                    t267
                 } else {
-                    let t17: f64 = if c3 {
-                        let t18 = 1.0 + t8;
-                        let t19 = t7 * t7;
-                        let t20 = 0.5 * t19;
-                        let t21 = t18 + t20;
-                        t21
+                    let t283: f64 = if c18 {
+                        let t278 = t270 * t271;
+                        let t279 = 1.0 + t278;
+                        let t280 = t271 * t271;
+                        let t281 = 0.5 * t280;
+                        let t282 = t279 + t281;
+                        t282
                     } else {
                         1.0
                     };
-                    t17
+                    t283
                 };
-                t16
+                t284
             };
-            t10
+            t285
         };
-        let t22: f64 = if c0 {
-            0.0
+        let t287 = t258 + t4;
+        let t288 = 1.0 / t287;
+        let t289 = t46 * t288;
+        let t290 = 1.0 + t289;
+        let t291 = 1.0 / t290;
+        let t292: f64 = if c4 { 1.0 } else { t291 };
+        let t293 = params.k * t292;
+        let t294 = t258 * t293;
+        let t295 = t294 * t50;
+        let t296 = t286 + t295;
+        let t297 = t259 * t4;
+        let t298 = t50 * t297;
+        let t299 = t296 + t298;
+        let t300 = p_star[2][0] - t299;
+        let t301 = state.rot[2] * t300;
+        let t302 = t300 * t300;
+        let t303 = t293 * t261;
+        let t304 = t4 * t262;
+        let t305 = t49 * t267;
+        let t306 = state.rot[8] * t305;
+        let t307 = state.rot[5] * t305;
+        let t308 = t267 * t267;
+        let t309 = 0.5 * t308;
+        let t310 = t264 + t309;
+        let t311 = params.k * t263;
+        let (t422, t423, t424, t425, t426, t427): (f64, f64, f64, f64, f64, f64) = if t1
+            < -1.5
+        {
+            let t312 = -0.525 - t1;
+            let t313 = -t51;
+            (-1.0, 0.0, t312, 0.0, 0.0, t313)
         } else {
-            let t23: f64 = if c1 {
-                let t24 = -3.0 * t4;
-                let t25 = -2.0 * t5;
-                let t26 = t24 + t25;
-                let t27 = -t26;
-                t27
+            let t314 = t1 * t1;
+            let t315 = t314 * t314;
+            let t316 = t1 * t315;
+            let t317 = -0.5 * t315;
+            let t318 = t1 * t314;
+            let t319 = t1 * t51;
+            let t320 = t314 * t319;
+            let t321 = t315 * t51;
+            let t322 = t1 * t320;
+            let t323 = 4.0 * t322;
+            let t324 = t321 + t323;
+            let t325 = -2.0 * t320;
+            let t326 = t314 * t51;
+            let t327 = t1 * t319;
+            let t328 = 2.0 * t327;
+            let t329 = t326 + t328;
+            let (t416, t417, t418, t419, t420, t421): (f64, f64, f64, f64, f64, f64) = if t1
+                < -0.5
+            {
+                let t330 = -1.5 - t1;
+                let t331 = t330 * t330;
+                let t332 = t330 * t331;
+                let t333 = 1.0 + t332;
+                let t334 = t331 * t331;
+                let t335 = 0.5 * t334;
+                let t336 = t333 + t335;
+                let t337 = -t336;
+                let t338 = -3.0 * t331;
+                let t339 = -2.0 * t332;
+                let t340 = t338 + t339;
+                let t341 = -t340;
+                let t342 = -0.1 * t316;
+                let t343 = t342 + t317;
+                let t344 = -0.75 * t318;
+                let t345 = t343 + t344;
+                let t346 = -0.15625 * t1;
+                let t347 = t345 + t346;
+                let t348 = -0.018750000000000003 + t347;
+                let t349 = t330 * t51;
+                let t350 = t331 * t51;
+                let t351 = t330 * t349;
+                let t352 = -2.0 * t351;
+                let t353 = t352 - t350;
+                let t354 = t331 * t349;
+                let t355 = -2.0 * t354;
+                let t356 = t353 + t355;
+                let t357 = -t356;
+                let t358 = 6.0 * t349;
+                let t359 = -2.0 * t353;
+                let t360 = t358 + t359;
+                let t361 = -t360;
+                let t362 = -0.1 * t324;
+                let t363 = t362 + t325;
+                let t364 = -0.75 * t329;
+                let t365 = t363 + t364;
+                let t366 = -0.15625 * t51;
+                let t367 = t365 + t366;
+                (t337, t341, t348, t357, t361, t367)
             } else {
-                let t28: f64 = if c2 {
-                    1.0
+                let (
+                    t410,
+                    t411,
+                    t412,
+                    t413,
+                    t414,
+                    t415,
+                ): (f64, f64, f64, f64, f64, f64) = if t1 <= 0.5 {
+                    let t368 = 0.5 * t314;
+                    (t1, 1.0, t368, t51, 0.0, t319)
                 } else {
-                    let t29: f64 = if c3 {
-                        let t30 = 3.0 * t7;
-                        let t31 = 2.0 * t8;
-                        let t32 = t30 + t31;
-                        t32
+                    let (
+                        t404,
+                        t405,
+                        t406,
+                        t407,
+                        t408,
+                        t409,
+                    ): (f64, f64, f64, f64, f64, f64) = if t1 <= 1.5 {
+                        let t369 = t1 + -1.5;
+                        let t370 = t369 * t369;
+                        let t371 = t369 * t370;
+                        let t372 = 1.0 + t371;
+                        let t373 = t370 * t370;
+                        let t374 = 0.5 * t373;
+                        let t375 = t372 + t374;
+                        let t376 = 3.0 * t370;
+                        let t377 = 2.0 * t371;
+                        let t378 = t376 + t377;
+                        let t379 = 0.75 * t318;
+                        let t380 = 0.15625 * t1;
+                        let t381 = 0.1 * t316;
+                        let t382 = t317 + t381;
+                        let t383 = t379 + t382;
+                        let t384 = t380 + t383;
+                        let t385 = -0.018750000000000003 + t384;
+                        let t386 = t369 * t51;
+                        let t387 = t370 * t51;
+                        let t388 = t369 * t386;
+                        let t389 = 2.0 * t388;
+                        let t390 = t387 + t389;
+                        let t391 = t370 * t386;
+                        let t392 = 2.0 * t391;
+                        let t393 = t390 + t392;
+                        let t394 = 6.0 * t386;
+                        let t395 = 2.0 * t390;
+                        let t396 = t394 + t395;
+                        let t397 = 0.75 * t329;
+                        let t398 = 0.15625 * t51;
+                        let t399 = 0.1 * t324;
+                        let t400 = t325 + t399;
+                        let t401 = t397 + t400;
+                        let t402 = t398 + t401;
+                        (t375, t378, t385, t393, t396, t402)
                     } else {
-                        0.0
+                        let t403 = t1 + -0.525;
+                        (1.0, 0.0, t403, 0.0, 0.0, t51)
                     };
-                    t29
+                    (t404, t405, t406, t407, t408, t409)
                 };
-                t28
+                (t410, t411, t412, t413, t414, t415)
             };
-            t23
+            (t416, t417, t418, t419, t420, t421)
         };
-        let c4: bool = t1 < -1.5;
-        let c5: bool = t1 < -0.5;
-        let t33 = -1.5 - t1;
-        let t34 = t33 * t33;
-        let t35 = t33 * t34;
-        let c6: bool = t1 <= 0.5;
-        let c7: bool = t1 <= 1.5;
-        let t36 = t1 + -1.5;
-        let t37 = t36 * t36;
-        let t38 = t36 * t37;
-        let t39: f64 = if c4 {
+        let t428 = params.k * t424;
+        let t429 = params.k * t422;
+        let t430 = t422 * t429;
+        let t431 = t422 + t95;
+        let c19: bool = t431 < -1.5;
+        let c20: bool = t431 < -0.5;
+        let t432 = -1.5 - t431;
+        let t433 = t432 * t432;
+        let c21: bool = t431 <= 0.5;
+        let c22: bool = t431 <= 1.5;
+        let t434 = -1.5 + t431;
+        let t435 = t434 * t434;
+        let t450: f64 = if c19 {
             -1.0
         } else {
-            let t40: f64 = if c5 {
-                let t41 = 1.0 + t35;
-                let t42 = t34 * t34;
-                let t43 = 0.5 * t42;
-                let t44 = t41 + t43;
-                let t45 = -t44;
-                t45
+            let t449: f64 = if c20 {
+                let t436 = t432 * t433;
+                let t437 = 1.0 + t436;
+                let t438 = t433 * t433;
+                let t439 = 0.5 * t438;
+                let t440 = t437 + t439;
+                let t441 = -t440;
+                t441
             } else {
-                let t46: f64 = if c6 {
-                    t1
+                let t448: f64 = if c21 {
+                    t431
                 } else {
-                    let t47: f64 = if c7 {
-                        let t48 = 1.0 + t38;
-                        let t49 = t37 * t37;
-                        let t50 = 0.5 * t49;
-                        let t51 = t48 + t50;
-                        t51
+                    let t447: f64 = if c22 {
+                        let t442 = t434 * t435;
+                        let t443 = 1.0 + t442;
+                        let t444 = t435 * t435;
+                        let t445 = 0.5 * t444;
+                        let t446 = t443 + t445;
+                        t446
                     } else {
                         1.0
                     };
-                    t47
+                    t447
                 };
-                t46
+                t448
             };
-            t40
+            t449
         };
-        let t52: f64 = if c4 {
-            0.0
+        let t451 = t422 + t51;
+        let t452 = 1.0 / t451;
+        let t453 = t93 * t452;
+        let t454 = 1.0 + t453;
+        let t455 = 1.0 / t454;
+        let t456: f64 = if c9 { 1.0 } else { t455 };
+        let t457 = params.k * t456;
+        let t458 = t422 * t457;
+        let t459 = t458 * t97;
+        let t460 = t450 + t459;
+        let t461 = t423 * t51;
+        let t462 = t97 * t461;
+        let t463 = t460 + t462;
+        let t464 = p_star[2][1] - t463;
+        let t465 = state.rot[5] * t464;
+        let t466 = t301 + t465;
+        let t467 = t464 * t464;
+        let t468 = t302 + t467;
+        let t469 = t457 * t425;
+        let t470 = t51 * t426;
+        let t471 = t96 * t431;
+        let t472 = state.rot[8] * t471;
+        let t473 = state.rot[2] * t471;
+        let t474 = t473 - t307;
+        let t475 = t431 * t431;
+        let t476 = 0.5 * t475;
+        let t477 = t428 + t476;
+        let t478 = t310 + t477;
+        let t479 = params.k * t427;
+        let (t590, t591, t592, t593, t594, t595): (f64, f64, f64, f64, f64, f64) = if t2
+            < -1.5
+        {
+            let t480 = -0.525 - t2;
+            let t481 = -t98;
+            (-1.0, 0.0, t480, 0.0, 0.0, t481)
         } else {
-            let t53: f64 = if c5 {
-                let t54 = -3.0 * t34;
-                let t55 = -2.0 * t35;
-                let t56 = t54 + t55;
-                let t57 = -t56;
-                t57
+            let t482 = t2 * t2;
+            let t483 = t482 * t482;
+            let t484 = t2 * t483;
+            let t485 = -0.5 * t483;
+            let t486 = t2 * t482;
+            let t487 = t2 * t98;
+            let t488 = t482 * t487;
+            let t489 = t483 * t98;
+            let t490 = t2 * t488;
+            let t491 = 4.0 * t490;
+            let t492 = t489 + t491;
+            let t493 = -2.0 * t488;
+            let t494 = t482 * t98;
+            let t495 = t2 * t487;
+            let t496 = 2.0 * t495;
+            let t497 = t494 + t496;
+            let (t584, t585, t586, t587, t588, t589): (f64, f64, f64, f64, f64, f64) = if t2
+                < -0.5
+            {
+                let t498 = -1.5 - t2;
+                let t499 = t498 * t498;
+                let t500 = t498 * t499;
+                let t501 = 1.0 + t500;
+                let t502 = t499 * t499;
+                let t503 = 0.5 * t502;
+                let t504 = t501 + t503;
+                let t505 = -t504;
+                let t506 = -3.0 * t499;
+                let t507 = -2.0 * t500;
+                let t508 = t506 + t507;
+                let t509 = -t508;
+                let t510 = -0.1 * t484;
+                let t511 = t510 + t485;
+                let t512 = -0.75 * t486;
+                let t513 = t511 + t512;
+                let t514 = -0.15625 * t2;
+                let t515 = t513 + t514;
+                let t516 = -0.018750000000000003 + t515;
+                let t517 = t498 * t98;
+                let t518 = t499 * t98;
+                let t519 = t498 * t517;
+                let t520 = -2.0 * t519;
+                let t521 = t520 - t518;
+                let t522 = t499 * t517;
+                let t523 = -2.0 * t522;
+                let t524 = t521 + t523;
+                let t525 = -t524;
+                let t526 = 6.0 * t517;
+                let t527 = -2.0 * t521;
+                let t528 = t526 + t527;
+                let t529 = -t528;
+                let t530 = -0.1 * t492;
+                let t531 = t530 + t493;
+                let t532 = -0.75 * t497;
+                let t533 = t531 + t532;
+                let t534 = -0.15625 * t98;
+                let t535 = t533 + t534;
+                (t505, t509, t516, t525, t529, t535)
             } else {
-                let t58: f64 = if c6 {
-                    1.0
+                let (
+                    t578,
+                    t579,
+                    t580,
+                    t581,
+                    t582,
+                    t583,
+                ): (f64, f64, f64, f64, f64, f64) = if t2 <= 0.5 {
+                    let t536 = 0.5 * t482;
+                    (t2, 1.0, t536, t98, 0.0, t487)
                 } else {
-                    let t59: f64 = if c7 {
-                        let t60 = 3.0 * t37;
-                        let t61 = 2.0 * t38;
-                        let t62 = t60 + t61;
-                        t62
+                    let (
+                        t572,
+                        t573,
+                        t574,
+                        t575,
+                        t576,
+                        t577,
+                    ): (f64, f64, f64, f64, f64, f64) = if t2 <= 1.5 {
+                        let t537 = t2 + -1.5;
+                        let t538 = t537 * t537;
+                        let t539 = t537 * t538;
+                        let t540 = 1.0 + t539;
+                        let t541 = t538 * t538;
+                        let t542 = 0.5 * t541;
+                        let t543 = t540 + t542;
+                        let t544 = 3.0 * t538;
+                        let t545 = 2.0 * t539;
+                        let t546 = t544 + t545;
+                        let t547 = 0.75 * t486;
+                        let t548 = 0.15625 * t2;
+                        let t549 = 0.1 * t484;
+                        let t550 = t485 + t549;
+                        let t551 = t547 + t550;
+                        let t552 = t548 + t551;
+                        let t553 = -0.018750000000000003 + t552;
+                        let t554 = t537 * t98;
+                        let t555 = t538 * t98;
+                        let t556 = t537 * t554;
+                        let t557 = 2.0 * t556;
+                        let t558 = t555 + t557;
+                        let t559 = t538 * t554;
+                        let t560 = 2.0 * t559;
+                        let t561 = t558 + t560;
+                        let t562 = 6.0 * t554;
+                        let t563 = 2.0 * t558;
+                        let t564 = t562 + t563;
+                        let t565 = 0.75 * t497;
+                        let t566 = 0.15625 * t98;
+                        let t567 = 0.1 * t492;
+                        let t568 = t493 + t567;
+                        let t569 = t565 + t568;
+                        let t570 = t566 + t569;
+                        (t543, t546, t553, t561, t564, t570)
                     } else {
-                        0.0
+                        let t571 = t2 + -0.525;
+                        (1.0, 0.0, t571, 0.0, 0.0, t98)
                     };
-                    t59
+                    (t572, t573, t574, t575, t576, t577)
                 };
-                t58
+                (t578, t579, t580, t581, t582, t583)
             };
-            t53
+            (t584, t585, t586, t587, t588, t589)
         };
-        let c8: bool = t2 < -1.5;
-        let c9: bool = t2 < -0.5;
-        let t63 = -1.5 - t2;
-        let t64 = t63 * t63;
-        let t65 = t63 * t64;
-        let c10: bool = t2 <= 0.5;
-        let c11: bool = t2 <= 1.5;
-        let t66 = t2 + -1.5;
-        let t67 = t66 * t66;
-        let t68 = t66 * t67;
-        let t69: f64 = if c8 {
+        let t596 = params.k * t592;
+        let t597 = params.k * t590;
+        let t598 = t590 * t597;
+        let t599 = t590 + t142;
+        let c23: bool = t599 < -1.5;
+        let c24: bool = t599 < -0.5;
+        let t600 = -1.5 - t599;
+        let t601 = t600 * t600;
+        let c25: bool = t599 <= 0.5;
+        let c26: bool = t599 <= 1.5;
+        let t602 = -1.5 + t599;
+        let t603 = t602 * t602;
+        let t618: f64 = if c23 {
             -1.0
         } else {
-            let t70: f64 = if c9 {
-                let t71 = 1.0 + t65;
-                let t72 = t64 * t64;
-                let t73 = 0.5 * t72;
-                let t74 = t71 + t73;
-                let t75 = -t74;
-                t75
+            let t617: f64 = if c24 {
+                let t604 = t600 * t601;
+                let t605 = 1.0 + t604;
+                let t606 = t601 * t601;
+                let t607 = 0.5 * t606;
+                let t608 = t605 + t607;
+                let t609 = -t608;
+                t609
             } else {
-                let t76: f64 = if c10 {
-                    t2
-                } else {
-                    let t77: f64 = if c11 {
-                        let t78 = 1.0 + t68;
-                        let t79 = t67 * t67;
-                        let t80 = 0.5 * t79;
-                        let t81 = t78 + t80;
-                        t81
-                    } else {
-                        1.0
-                    };
-                    t77
-                };
-                t76
-            };
-            t70
-        };
-        let t82: f64 = if c8 {
-            0.0
-        } else {
-            let t83: f64 = if c9 {
-                let t84 = -3.0 * t64;
-                let t85 = -2.0 * t65;
-                let t86 = t84 + t85;
-                let t87 = -t86;
-                t87
-            } else {
-                let t88: f64 = if c10 {
-                    1.0
-                } else {
-                    let t89: f64 = if c11 {
-                        let t90 = 3.0 * t67;
-                        let t91 = 2.0 * t68;
-                        let t92 = t90 + t91;
-                        t92
-                    } else {
-                        0.0
-                    };
-                    t89
-                };
-                t88
-            };
-            t83
-        };
-        let t93 = t0 * t0;
-        let t94 = t93 * t93;
-        let t95: f64 = if c0 {
-            let t96 = -0.525 - t0;
-            t96
-        } else {
-            let t97 = t0 * t94;
-            let t98 = -0.5 * t94;
-            let t99 = t0 * t93;
-            let t100: f64 = if c1 {
-                let t101 = -0.1 * t97;
-                let t102 = t101 + t98;
-                let t103 = -0.75 * t99;
-                let t104 = t102 + t103;
-                let t105 = -0.15625 * t0;
-                let t106 = t104 + t105;
-                let t107 = -0.018750000000000003 + t106;
-                t107
-            } else {
-                let t108: f64 = if c2 {
-                    let t109 = 0.5 * t93;
-                    t109
-                } else {
-                    let t110: f64 = if c3 {
-                        let t111 = 0.75 * t99;
-                        let t112 = 0.15625 * t0;
-                        let t113 = 0.1 * t97;
-                        let t114 = t98 + t113;
-                        let t115 = t111 + t114;
-                        let t116 = t112 + t115;
-                        let t117 = -0.018750000000000003 + t116;
-                        t117
-                    } else {
-                        let t118 = t0 + -0.525;
-                        t118
-                    };
-                    t110
-                };
-                t108
-            };
-            t100
-        };
-        let t119 = params.k * t95;
-        let t120 = t1 * t1;
-        let t121 = t120 * t120;
-        let t122: f64 = if c4 {
-            let t123 = -0.525 - t1;
-            t123
-        } else {
-            let t124 = t1 * t121;
-            let t125 = -0.5 * t121;
-            let t126 = t1 * t120;
-            let t127: f64 = if c5 {
-                let t128 = -0.1 * t124;
-                let t129 = t128 + t125;
-                let t130 = -0.75 * t126;
-                let t131 = t129 + t130;
-                let t132 = -0.15625 * t1;
-                let t133 = t131 + t132;
-                let t134 = -0.018750000000000003 + t133;
-                t134
-            } else {
-                let t135: f64 = if c6 {
-                    let t136 = 0.5 * t120;
-                    t136
-                } else {
-                    let t137: f64 = if c7 {
-                        let t138 = 0.75 * t126;
-                        let t139 = 0.15625 * t1;
-                        let t140 = 0.1 * t124;
-                        let t141 = t125 + t140;
-                        let t142 = t138 + t141;
-                        let t143 = t139 + t142;
-                        let t144 = -0.018750000000000003 + t143;
-                        t144
-                    } else {
-                        let t145 = t1 + -0.525;
-                        t145
-                    };
-                    t137
-                };
-                t135
-            };
-            t127
-        };
-        let t146 = params.k * t122;
-        let t147 = t2 * t2;
-        let t148 = t147 * t147;
-        let t149: f64 = if c8 {
-            let t150 = -0.525 - t2;
-            t150
-        } else {
-            let t151 = t2 * t148;
-            let t152 = -0.5 * t148;
-            let t153 = t2 * t147;
-            let t154: f64 = if c9 {
-                let t155 = -0.1 * t151;
-                let t156 = t155 + t152;
-                let t157 = -0.75 * t153;
-                let t158 = t156 + t157;
-                let t159 = -0.15625 * t2;
-                let t160 = t158 + t159;
-                let t161 = -0.018750000000000003 + t160;
-                t161
-            } else {
-                let t162: f64 = if c10 {
-                    let t163 = 0.5 * t147;
-                    t163
-                } else {
-                    let t164: f64 = if c11 {
-                        let t165 = 0.75 * t153;
-                        let t166 = 0.15625 * t2;
-                        let t167 = 0.1 * t151;
-                        let t168 = t152 + t167;
-                        let t169 = t165 + t168;
-                        let t170 = t166 + t169;
-                        let t171 = -0.018750000000000003 + t170;
-                        t171
-                    } else {
-                        let t172 = t2 + -0.525;
-                        t172
-                    };
-                    t164
-                };
-                t162
-            };
-            t154
-        };
-        let t173 = params.k * t149;
-        let t174 = params.k * t9;
-        let t175 = t9 * t174;
-        let t176 = params.k * t39;
-        let t177 = t39 * t176;
-        let t178 = params.k * t69;
-        let t179 = t69 * t178;
-        let t180 = params.k_r * params.w;
-        let t181 = state.v[0] - p_star[1][0];
-        let c12: bool = t181 < -2.0;
-        let t182 = t181 * t181;
-        let t183 = t181 * t182;
-        let t184 = 4.0 * t183;
-        let t185 = 28.0 * t181;
-        let c13: bool = t181 < -1.0;
-        let t186 = 1.0 + t181;
-        let t187 = t186 * t186;
-        let c14: bool = t181 <= 1.0;
-        let c15: bool = t181 <= 2.0;
-        let t188 = -1.0 + t181;
-        let t189 = t188 * t188;
-        let t190: f64 = if c12 {
-            let t191 = 18.0 * t182;
-            let t192 = t184 + t191;
-            let t193 = t192 + t185;
-            let t194 = 15.0 + t193;
-            let t195 = 0.041666666666666664 * t194;
-            t195
-        } else {
-            let t196: f64 = if c13 {
-                let t197 = t187 * t187;
-                let t198 = -0.041666666666666664 * t197;
-                t198
-            } else {
-                let t199: f64 = if c14 {
-                    0.0
-                } else {
-                    let t200: f64 = if c15 {
-                        let t201 = t189 * t189;
-                        let t202 = 0.041666666666666664 * t201;
-                        t202
-                    } else {
-                        let t203 = -18.0 * t182;
-                        let t204 = t184 + t203;
-                        let t205 = t185 + t204;
-                        let t206 = -15.0 + t205;
-                        let t207 = 0.041666666666666664 * t206;
-                        t207
-                    };
-                    t200
-                };
-                t199
-            };
-            t196
-        };
-        let t208 = t181 + t190;
-        let t209 = 12.0 * t182;
-        let t210: f64 = if c12 {
-            let t211 = 36.0 * t181;
-            let t212 = t209 + t211;
-            let t213 = 28.0 + t212;
-            let t214 = 0.041666666666666664 * t213;
-            t214
-        } else {
-            let t215: f64 = if c13 {
-                let t216 = t186 * t187;
-                let t217 = -0.16666666666666666 * t216;
-                t217
-            } else {
-                let t218: f64 = if c14 {
-                    0.0
-                } else {
-                    let t219: f64 = if c15 {
-                        let t220 = t188 * t189;
-                        let t221 = 0.16666666666666666 * t220;
-                        t221
-                    } else {
-                        let t222 = -36.0 * t181;
-                        let t223 = t209 + t222;
-                        let t224 = 28.0 + t223;
-                        let t225 = 0.041666666666666664 * t224;
-                        t225
-                    };
-                    t219
-                };
-                t218
-            };
-            t215
-        };
-        let t226 = 1.0 + t210;
-        let t227 = t9 + t208;
-        let c16: bool = t227 < -1.5;
-        let c17: bool = t227 < -0.5;
-        let t228 = -1.5 - t227;
-        let t229 = t228 * t228;
-        let c18: bool = t227 <= 0.5;
-        let c19: bool = t227 <= 1.5;
-        let t230 = -1.5 + t227;
-        let t231 = t230 * t230;
-        let t232: f64 = if c16 {
-            -1.0
-        } else {
-            let t233: f64 = if c17 {
-                let t234 = t228 * t229;
-                let t235 = 1.0 + t234;
-                let t236 = t229 * t229;
-                let t237 = 0.5 * t236;
-                let t238 = t235 + t237;
-                let t239 = -t238;
-                t239
-            } else {
-                let t240: f64 = if c18 {
-                    t227
-                } else {
-                    let t241: f64 = if c19 {
-                        let t242 = t230 * t231;
-                        let t243 = 1.0 + t242;
-                        let t244 = t231 * t231;
-                        let t245 = 0.5 * t244;
-                        let t246 = t243 + t245;
-                        t246
-                    } else {
-                        1.0
-                    };
-                    t241
-                };
-                t240
-            };
-            t233
-        };
-        let c20: bool = (t181 >= -1.0) && (c14);
-        let t247 = t9 + t181;
-        let t248 = 1.0 / t247;
-        let t249 = t190 * t248;
-        let t250 = 1.0 + t249;
-        let t251 = 1.0 / t250;
-        let t252: f64 = if c20 { 1.0 } else { t251 };
-        let t253 = params.k * t252;
-        let t254 = t9 * t253;
-        let t255 = 1.0 / t226;
-        let t256 = t254 * t255;
-        let t257 = t232 + t256;
-        let t258 = t22 * t181;
-        let t259 = t255 * t258;
-        let t260 = t257 + t259;
-        let t261 = p_star[2][0] - t260;
-        let t262 = state.v[1] - p_star[1][1];
-        let c21: bool = t262 < -2.0;
-        let t263 = t262 * t262;
-        let t264 = t262 * t263;
-        let t265 = 4.0 * t264;
-        let t266 = 28.0 * t262;
-        let c22: bool = t262 < -1.0;
-        let t267 = 1.0 + t262;
-        let t268 = t267 * t267;
-        let c23: bool = t262 <= 1.0;
-        let c24: bool = t262 <= 2.0;
-        let t269 = -1.0 + t262;
-        let t270 = t269 * t269;
-        let t271: f64 = if c21 {
-            let t272 = 18.0 * t263;
-            let t273 = t265 + t272;
-            let t274 = t273 + t266;
-            let t275 = 15.0 + t274;
-            let t276 = 0.041666666666666664 * t275;
-            t276
-        } else {
-            let t277: f64 = if c22 {
-                let t278 = t268 * t268;
-                let t279 = -0.041666666666666664 * t278;
-                t279
-            } else {
-                let t280: f64 = if c23 {
-                    0.0
-                } else {
-                    let t281: f64 = if c24 {
-                        let t282 = t270 * t270;
-                        let t283 = 0.041666666666666664 * t282;
-                        t283
-                    } else {
-                        let t284 = -18.0 * t263;
-                        let t285 = t265 + t284;
-                        let t286 = t266 + t285;
-                        let t287 = -15.0 + t286;
-                        let t288 = 0.041666666666666664 * t287;
-                        t288
-                    };
-                    t281
-                };
-                t280
-            };
-            t277
-        };
-        let t289 = t262 + t271;
-        let t290 = 12.0 * t263;
-        let t291: f64 = if c21 {
-            let t292 = 36.0 * t262;
-            let t293 = t290 + t292;
-            let t294 = 28.0 + t293;
-            let t295 = 0.041666666666666664 * t294;
-            t295
-        } else {
-            let t296: f64 = if c22 {
-                let t297 = t267 * t268;
-                let t298 = -0.16666666666666666 * t297;
-                t298
-            } else {
-                let t299: f64 = if c23 {
-                    0.0
-                } else {
-                    let t300: f64 = if c24 {
-                        let t301 = t269 * t270;
-                        let t302 = 0.16666666666666666 * t301;
-                        t302
-                    } else {
-                        let t303 = -36.0 * t262;
-                        let t304 = t290 + t303;
-                        let t305 = 28.0 + t304;
-                        let t306 = 0.041666666666666664 * t305;
-                        t306
-                    };
-                    t300
-                };
-                t299
-            };
-            t296
-        };
-        let t307 = 1.0 + t291;
-        let t308 = t39 + t289;
-        let c25: bool = t308 < -1.5;
-        let c26: bool = t308 < -0.5;
-        let t309 = -1.5 - t308;
-        let t310 = t309 * t309;
-        let c27: bool = t308 <= 0.5;
-        let c28: bool = t308 <= 1.5;
-        let t311 = -1.5 + t308;
-        let t312 = t311 * t311;
-        let t313: f64 = if c25 {
-            -1.0
-        } else {
-            let t314: f64 = if c26 {
-                let t315 = t309 * t310;
-                let t316 = 1.0 + t315;
-                let t317 = t310 * t310;
-                let t318 = 0.5 * t317;
-                let t319 = t316 + t318;
-                let t320 = -t319;
-                t320
-            } else {
-                let t321: f64 = if c27 {
-                    t308
-                } else {
-                    let t322: f64 = if c28 {
-                        let t323 = t311 * t312;
-                        let t324 = 1.0 + t323;
-                        let t325 = t312 * t312;
-                        let t326 = 0.5 * t325;
-                        let t327 = t324 + t326;
-                        t327
-                    } else {
-                        1.0
-                    };
-                    t322
-                };
-                t321
-            };
-            t314
-        };
-        let c29: bool = (t262 >= -1.0) && (c23);
-        let t328 = t39 + t262;
-        let t329 = 1.0 / t328;
-        let t330 = t271 * t329;
-        let t331 = 1.0 + t330;
-        let t332 = 1.0 / t331;
-        let t333: f64 = if c29 { 1.0 } else { t332 };
-        let t334 = params.k * t333;
-        let t335 = t39 * t334;
-        let t336 = 1.0 / t307;
-        let t337 = t335 * t336;
-        let t338 = t313 + t337;
-        let t339 = t52 * t262;
-        let t340 = t336 * t339;
-        let t341 = t338 + t340;
-        let t342 = p_star[2][1] - t341;
-        let t343 = state.v[2] - p_star[1][2];
-        let c30: bool = t343 < -2.0;
-        let t344 = t343 * t343;
-        let t345 = t343 * t344;
-        let t346 = 4.0 * t345;
-        let t347 = 28.0 * t343;
-        let c31: bool = t343 < -1.0;
-        let t348 = 1.0 + t343;
-        let t349 = t348 * t348;
-        let c32: bool = t343 <= 1.0;
-        let c33: bool = t343 <= 2.0;
-        let t350 = -1.0 + t343;
-        let t351 = t350 * t350;
-        let t352: f64 = if c30 {
-            let t353 = 18.0 * t344;
-            let t354 = t346 + t353;
-            let t355 = t354 + t347;
-            let t356 = 15.0 + t355;
-            let t357 = 0.041666666666666664 * t356;
-            t357
-        } else {
-            let t358: f64 = if c31 {
-                let t359 = t349 * t349;
-                let t360 = -0.041666666666666664 * t359;
-                t360
-            } else {
-                let t361: f64 = if c32 {
-                    0.0
-                } else {
-                    let t362: f64 = if c33 {
-                        let t363 = t351 * t351;
-                        let t364 = 0.041666666666666664 * t363;
-                        t364
-                    } else {
-                        let t365 = -18.0 * t344;
-                        let t366 = t346 + t365;
-                        let t367 = t347 + t366;
-                        let t368 = -15.0 + t367;
-                        let t369 = 0.041666666666666664 * t368;
-                        t369
-                    };
-                    t362
-                };
-                t361
-            };
-            t358
-        };
-        let t370 = t343 + t352;
-        let t371 = 12.0 * t344;
-        let t372: f64 = if c30 {
-            let t373 = 36.0 * t343;
-            let t374 = t371 + t373;
-            let t375 = 28.0 + t374;
-            let t376 = 0.041666666666666664 * t375;
-            t376
-        } else {
-            let t377: f64 = if c31 {
-                let t378 = t348 * t349;
-                let t379 = -0.16666666666666666 * t378;
-                t379
-            } else {
-                let t380: f64 = if c32 {
-                    0.0
-                } else {
-                    let t381: f64 = if c33 {
-                        let t382 = t350 * t351;
-                        let t383 = 0.16666666666666666 * t382;
-                        t383
-                    } else {
-                        let t384 = -36.0 * t343;
-                        let t385 = t371 + t384;
-                        let t386 = 28.0 + t385;
-                        let t387 = 0.041666666666666664 * t386;
-                        t387
-                    };
-                    t381
-                };
-                t380
-            };
-            t377
-        };
-        let t388 = 1.0 + t372;
-        let t389 = t69 + t370;
-        let c34: bool = t389 < -1.5;
-        let c35: bool = t389 < -0.5;
-        let t390 = -1.5 - t389;
-        let t391 = t390 * t390;
-        let c36: bool = t389 <= 0.5;
-        let c37: bool = t389 <= 1.5;
-        let t392 = -1.5 + t389;
-        let t393 = t392 * t392;
-        let t394: f64 = if c34 {
-            -1.0
-        } else {
-            let t395: f64 = if c35 {
-                let t396 = t390 * t391;
-                let t397 = 1.0 + t396;
-                let t398 = t391 * t391;
-                let t399 = 0.5 * t398;
-                let t400 = t397 + t399;
-                let t401 = -t400;
-                t401
-            } else {
-                let t402: f64 = if c36 {
-                    t389
-                } else {
-                    let t403: f64 = if c37 {
-                        let t404 = t392 * t393;
-                        let t405 = 1.0 + t404;
-                        let t406 = t393 * t393;
-                        let t407 = 0.5 * t406;
-                        let t408 = t405 + t407;
-                        t408
-                    } else {
-                        1.0
-                    };
-                    t403
-                };
-                t402
-            };
-            t395
-        };
-        let c38: bool = (t343 >= -1.0) && (c32);
-        let t409 = t69 + t343;
-        let t410 = 1.0 / t409;
-        let t411 = t352 * t410;
-        let t412 = 1.0 + t411;
-        let t413 = 1.0 / t412;
-        let t414: f64 = if c38 { 1.0 } else { t413 };
-        let t415 = params.k * t414;
-        let t416 = t69 * t415;
-        let t417 = 1.0 / t388;
-        let t418 = t416 * t417;
-        let t419 = t394 + t418;
-        let t420 = t82 * t343;
-        let t421 = t417 * t420;
-        let t422 = t419 + t421;
-        let t423 = params.g - t422;
-        let t424 = p_star[2][2] + t423;
-        let t425 = state.rot[2] * t261;
-        let t426 = state.rot[5] * t342;
-        let t427 = t425 + t426;
-        let t428 = state.rot[8] * t424;
-        let t429 = t427 + t428;
-        let t430 = t261 * t261;
-        let t431 = t342 * t342;
-        let t432 = t430 + t431;
-        let t433 = t424 * t424;
-        let t434 = t432 + t433;
-        let t435 = libm::sqrt(t434);
-        let t436 = 1.0 / t435;
-        let t437 = t261 * t436;
-        let t438 = t342 * t436;
-        let t439 = t424 * t436;
-        let t440 = t3 * t181;
-        let t441 = t4 * t181;
-        let t442 = t3 * t440;
-        let t443 = -2.0 * t442;
-        let t444 = t443 - t441;
-        let t445 = t6 * t181;
-        let t446 = t7 * t181;
-        let t447 = t6 * t445;
-        let t448 = 2.0 * t447;
-        let t449 = t446 + t448;
-        let t450: f64 = if c0 {
-            0.0
-        } else {
-            let t451: f64 = if c1 {
-                let t452 = t4 * t440;
-                let t453 = -2.0 * t452;
-                let t454 = t444 + t453;
-                let t455 = -t454;
-                t455
-            } else {
-                let t456: f64 = if c2 {
-                    t181
-                } else {
-                    let t457: f64 = if c3 {
-                        let t458 = t7 * t445;
-                        let t459 = 2.0 * t458;
-                        let t460 = t449 + t459;
-                        t460
-                    } else {
-                        0.0
-                    };
-                    t457
-                };
-                t456
-            };
-            t451
-        };
-        let t461: f64 = if c0 {
-            0.0
-        } else {
-            let t462: f64 = if c1 {
-                let t463 = 6.0 * t440;
-                let t464 = -2.0 * t444;
-                let t465 = t463 + t464;
-                let t466 = -t465;
-                t466
-            } else {
-                let t467: f64 = if c2 {
-                    0.0
-                } else {
-                    let t468: f64 = if c3 {
-                        let t469 = 6.0 * t445;
-                        let t470 = 2.0 * t449;
-                        let t471 = t469 + t470;
-                        t471
-                    } else {
-                        0.0
-                    };
-                    t468
-                };
-                t467
-            };
-            t462
-        };
-        let t472 = t253 * t450;
-        let t473 = t255 * t255;
-        let t474 = t181 * t461;
-        let t475 = state.rot[2] * t429;
-        let t476 = t475 - p_star[2][0];
-        let t477 = t181 * t476;
-        let t478 = t182 * t476;
-        let t479 = t181 * t477;
-        let t480 = 2.0 * t479;
-        let t481 = t478 + t480;
-        let t482 = 4.0 * t481;
-        let t483 = 28.0 * t476;
-        let t484 = t186 * t476;
-        let t485 = t188 * t476;
-        let t486: f64 = if c12 {
-            let t487 = 36.0 * t477;
-            let t488 = t482 + t487;
-            let t489 = t488 + t483;
-            let t490 = 0.041666666666666664 * t489;
-            t490
-        } else {
-            let t491: f64 = if c13 {
-                let t492 = t187 * t484;
-                let t493 = -0.16666666666666666 * t492;
-                t493
-            } else {
-                let t494: f64 = if c14 {
-                    0.0
-                } else {
-                    let t495: f64 = if c15 {
-                        let t496 = t189 * t485;
-                        let t497 = 0.16666666666666666 * t496;
-                        t497
-                    } else {
-                        let t498 = -36.0 * t477;
-                        let t499 = t482 + t498;
-                        let t500 = t483 + t499;
-                        let t501 = 0.041666666666666664 * t500;
-                        t501
-                    };
-                    t495
-                };
-                t494
-            };
-            t491
-        };
-        let t502 = t476 + t486;
-        let t503 = 24.0 * t477;
-        let t504: f64 = if c12 {
-            let t505 = 36.0 * t476;
-            let t506 = t503 + t505;
-            let t507 = 0.041666666666666664 * t506;
-            t507
-        } else {
-            let t508: f64 = if c13 {
-                let t509 = t187 * t476;
-                let t510 = t186 * t484;
-                let t511 = 2.0 * t510;
-                let t512 = t509 + t511;
-                let t513 = -0.16666666666666666 * t512;
-                t513
-            } else {
-                let t514: f64 = if c14 {
-                    0.0
-                } else {
-                    let t515: f64 = if c15 {
-                        let t516 = t189 * t476;
-                        let t517 = t188 * t485;
-                        let t518 = 2.0 * t517;
-                        let t519 = t516 + t518;
-                        let t520 = 0.16666666666666666 * t519;
-                        t520
-                    } else {
-                        let t521 = -36.0 * t476;
-                        let t522 = t503 + t521;
-                        let t523 = 0.041666666666666664 * t522;
-                        t523
-                    };
-                    t515
-                };
-                t514
-            };
-            t508
-        };
-        let t524 = t450 + t502;
-        let t525: f64 = if c16 {
-            0.0
-        } else {
-            let t526: f64 = if c17 {
-                let t527 = t228 * t524;
-                let t528 = t229 * t524;
-                let t529 = t228 * t527;
-                let t530 = -2.0 * t529;
-                let t531 = t530 - t528;
-                let t532 = t229 * t527;
-                let t533 = -2.0 * t532;
-                let t534 = t531 + t533;
-                let t535 = -t534;
-                t535
-            } else {
-                let t536: f64 = if c18 {
-                    t524
-                } else {
-                    let t537: f64 = if c19 {
-                        let t538 = t230 * t524;
-                        let t539 = t231 * t524;
-                        let t540 = t230 * t538;
-                        let t541 = 2.0 * t540;
-                        let t542 = t539 + t541;
-                        let t543 = t231 * t538;
-                        let t544 = 2.0 * t543;
-                        let t545 = t542 + t544;
-                        t545
-                    } else {
-                        0.0
-                    };
-                    t537
-                };
-                t536
-            };
-            t526
-        };
-        let t546: f64 = if c20 {
-            0.0
-        } else {
-            let t547 = t248 * t248;
-            let t548 = t251 * t251;
-            let t549 = t450 + t476;
-            let t550 = t547 * t549;
-            let t551 = t248 * t486;
-            let t552 = t190 * t550;
-            let t553 = t551 - t552;
-            let t554 = t548 * t553;
-            let t555 = -t554;
-            t555
-        };
-        let t556 = params.k * t546;
-        let t557 = t9 * t556;
-        let t558 = t472 + t557;
-        let t559 = t473 * t504;
-        let t560 = t255 * t558;
-        let t561 = t254 * t559;
-        let t562 = t560 - t561;
-        let t563 = t525 + t562;
-        let t564 = t22 * t476;
-        let t565 = t474 + t564;
-        let t566 = t258 * t559;
-        let t567 = t255 * t565;
-        let t568 = t567 - t566;
-        let t569 = t563 + t568;
-        let t570 = p_star[3][0] - t569;
-        let t571 = t33 * t262;
-        let t572 = t34 * t262;
-        let t573 = t33 * t571;
-        let t574 = -2.0 * t573;
-        let t575 = t574 - t572;
-        let t576 = t36 * t262;
-        let t577 = t37 * t262;
-        let t578 = t36 * t576;
-        let t579 = 2.0 * t578;
-        let t580 = t577 + t579;
-        let t581: f64 = if c4 {
-            0.0
-        } else {
-            let t582: f64 = if c5 {
-                let t583 = t34 * t571;
-                let t584 = -2.0 * t583;
-                let t585 = t575 + t584;
-                let t586 = -t585;
-                t586
-            } else {
-                let t587: f64 = if c6 {
-                    t262
-                } else {
-                    let t588: f64 = if c7 {
-                        let t589 = t37 * t576;
-                        let t590 = 2.0 * t589;
-                        let t591 = t580 + t590;
-                        t591
-                    } else {
-                        0.0
-                    };
-                    t588
-                };
-                t587
-            };
-            t582
-        };
-        let t592: f64 = if c4 {
-            0.0
-        } else {
-            let t593: f64 = if c5 {
-                let t594 = 6.0 * t571;
-                let t595 = -2.0 * t575;
-                let t596 = t594 + t595;
-                let t597 = -t596;
-                t597
-            } else {
-                let t598: f64 = if c6 {
-                    0.0
-                } else {
-                    let t599: f64 = if c7 {
-                        let t600 = 6.0 * t576;
-                        let t601 = 2.0 * t580;
-                        let t602 = t600 + t601;
-                        t602
-                    } else {
-                        0.0
-                    };
+                let t616: f64 = if c25 {
                     t599
-                };
-                t598
-            };
-            t593
-        };
-        let t603 = t334 * t581;
-        let t604 = t336 * t336;
-        let t605 = t262 * t592;
-        let t606 = state.rot[5] * t429;
-        let t607 = t606 - p_star[2][1];
-        let t608 = t262 * t607;
-        let t609 = t263 * t607;
-        let t610 = t262 * t608;
-        let t611 = 2.0 * t610;
-        let t612 = t609 + t611;
-        let t613 = 4.0 * t612;
-        let t614 = 28.0 * t607;
-        let t615 = t267 * t607;
-        let t616 = t269 * t607;
-        let t617: f64 = if c21 {
-            let t618 = 36.0 * t608;
-            let t619 = t613 + t618;
-            let t620 = t619 + t614;
-            let t621 = 0.041666666666666664 * t620;
-            t621
-        } else {
-            let t622: f64 = if c22 {
-                let t623 = t268 * t615;
-                let t624 = -0.16666666666666666 * t623;
-                t624
-            } else {
-                let t625: f64 = if c23 {
-                    0.0
                 } else {
-                    let t626: f64 = if c24 {
-                        let t627 = t270 * t616;
-                        let t628 = 0.16666666666666666 * t627;
-                        t628
+                    let t615: f64 = if c26 {
+                        let t610 = t602 * t603;
+                        let t611 = 1.0 + t610;
+                        let t612 = t603 * t603;
+                        let t613 = 0.5 * t612;
+                        let t614 = t611 + t613;
+                        t614
                     } else {
-                        let t629 = -36.0 * t608;
-                        let t630 = t613 + t629;
-                        let t631 = t614 + t630;
-                        let t632 = 0.041666666666666664 * t631;
-                        t632
+                        1.0
                     };
-                    t626
+                    t615
                 };
-                t625
+                t616
             };
-            t622
+            t617
         };
-        let t633 = t607 + t617;
-        let t634 = 24.0 * t608;
-        let t635: f64 = if c21 {
-            let t636 = 36.0 * t607;
-            let t637 = t634 + t636;
-            let t638 = 0.041666666666666664 * t637;
-            t638
+        let t619 = t590 + t98;
+        let t620 = 1.0 / t619;
+        let t621 = t140 * t620;
+        let t622 = 1.0 + t621;
+        let t623 = 1.0 / t622;
+        let t624: f64 = if c14 { 1.0 } else { t623 };
+        let t625 = params.k * t624;
+        let t626 = t590 * t625;
+        let t627 = t626 * t144;
+        let t628 = t618 + t627;
+        let t629 = t591 * t98;
+        let t630 = t144 * t629;
+        let t631 = t628 + t630;
+        let t632 = params.g - t631;
+        let t633 = p_star[2][2] + t632;
+        let t634 = state.rot[8] * t633;
+        let t635 = t466 + t634;
+        let t636 = t633 * t633;
+        let t637 = t468 + t636;
+        let t638 = libm::sqrt(t637);
+        let t639 = 1.0 / t638;
+        let t640 = t300 * t639;
+        let t641 = t464 * t639;
+        let t642 = t633 * t639;
+        let t643 = state.rot[2] * t635;
+        let t644 = t643 - p_star[2][0];
+        let t645 = t4 * t644;
+        let t646 = t5 * t644;
+        let t647 = t4 * t645;
+        let t648 = 2.0 * t647;
+        let t649 = t646 + t648;
+        let t650 = 4.0 * t649;
+        let t651 = 28.0 * t644;
+        let t652 = 24.0 * t645;
+        let (t689, t690): (f64, f64) = if c0 {
+            let t653 = 36.0 * t645;
+            let t654 = t650 + t653;
+            let t655 = t654 + t651;
+            let t656 = 0.041666666666666664 * t655;
+            let t657 = 36.0 * t644;
+            let t658 = t652 + t657;
+            let t659 = 0.041666666666666664 * t658;
+            (t656, t659)
         } else {
-            let t639: f64 = if c22 {
-                let t640 = t268 * t607;
-                let t641 = t267 * t615;
-                let t642 = 2.0 * t641;
-                let t643 = t640 + t642;
-                let t644 = -0.16666666666666666 * t643;
-                t644
+            let (t687, t688): (f64, f64) = if c1 {
+                let t660 = t9 * t644;
+                let t661 = t10 * t660;
+                let t662 = -0.16666666666666666 * t661;
+                let t663 = t10 * t644;
+                let t664 = t9 * t660;
+                let t665 = 2.0 * t664;
+                let t666 = t663 + t665;
+                let t667 = -0.16666666666666666 * t666;
+                (t662, t667)
             } else {
-                let t645: f64 = if c23 {
-                    0.0
+                let (t685, t686): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t646: f64 = if c24 {
-                        let t647 = t270 * t607;
-                        let t648 = t269 * t616;
-                        let t649 = 2.0 * t648;
-                        let t650 = t647 + t649;
-                        let t651 = 0.16666666666666666 * t650;
-                        t651
+                    let (t683, t684): (f64, f64) = if c3 {
+                        let t668 = t11 * t644;
+                        let t669 = t12 * t668;
+                        let t670 = 0.16666666666666666 * t669;
+                        let t671 = t12 * t644;
+                        let t672 = t11 * t668;
+                        let t673 = 2.0 * t672;
+                        let t674 = t671 + t673;
+                        let t675 = 0.16666666666666666 * t674;
+                        (t670, t675)
                     } else {
-                        let t652 = -36.0 * t607;
-                        let t653 = t634 + t652;
-                        let t654 = 0.041666666666666664 * t653;
-                        t654
+                        let t676 = -36.0 * t645;
+                        let t677 = t650 + t676;
+                        let t678 = t651 + t677;
+                        let t679 = 0.041666666666666664 * t678;
+                        let t680 = -36.0 * t644;
+                        let t681 = t652 + t680;
+                        let t682 = 0.041666666666666664 * t681;
+                        (t679, t682)
                     };
-                    t646
+                    (t683, t684)
                 };
-                t645
+                (t685, t686)
             };
-            t639
+            (t687, t688)
         };
-        let t655 = t581 + t633;
-        let t656: f64 = if c25 {
+        let t691 = t644 + t689;
+        let t692 = t261 + t691;
+        let t713: f64 = if c15 {
             0.0
         } else {
-            let t657: f64 = if c26 {
-                let t658 = t309 * t655;
-                let t659 = t310 * t655;
-                let t660 = t309 * t658;
-                let t661 = -2.0 * t660;
-                let t662 = t661 - t659;
-                let t663 = t310 * t658;
-                let t664 = -2.0 * t663;
-                let t665 = t662 + t664;
-                let t666 = -t665;
-                t666
+            let t712: f64 = if c16 {
+                let t693 = t268 * t692;
+                let t694 = t269 * t692;
+                let t695 = t268 * t693;
+                let t696 = -2.0 * t695;
+                let t697 = t696 - t694;
+                let t698 = t269 * t693;
+                let t699 = -2.0 * t698;
+                let t700 = t697 + t699;
+                let t701 = -t700;
+                t701
             } else {
-                let t667: f64 = if c27 {
-                    t655
+                let t711: f64 = if c17 {
+                    t692
                 } else {
-                    let t668: f64 = if c28 {
-                        let t669 = t311 * t655;
-                        let t670 = t312 * t655;
-                        let t671 = t311 * t669;
-                        let t672 = 2.0 * t671;
-                        let t673 = t670 + t672;
-                        let t674 = t312 * t669;
-                        let t675 = 2.0 * t674;
-                        let t676 = t673 + t675;
-                        t676
+                    let t710: f64 = if c18 {
+                        let t702 = t270 * t692;
+                        let t703 = t271 * t692;
+                        let t704 = t270 * t702;
+                        let t705 = 2.0 * t704;
+                        let t706 = t703 + t705;
+                        let t707 = t271 * t702;
+                        let t708 = 2.0 * t707;
+                        let t709 = t706 + t708;
+                        t709
                     } else {
                         0.0
                     };
-                    t668
+                    t710
                 };
-                t667
+                t711
             };
-            t657
+            t712
         };
-        let t677: f64 = if c29 {
+        let t723: f64 = if c4 {
             0.0
         } else {
-            let t678 = t329 * t329;
-            let t679 = t332 * t332;
-            let t680 = t581 + t607;
-            let t681 = t678 * t680;
-            let t682 = t329 * t617;
-            let t683 = t271 * t681;
-            let t684 = t682 - t683;
-            let t685 = t679 * t684;
-            let t686 = -t685;
-            t686
+            let t714 = t288 * t288;
+            let t715 = t291 * t291;
+            let t716 = t261 + t644;
+            let t717 = t714 * t716;
+            let t718 = t288 * t689;
+            let t719 = t46 * t717;
+            let t720 = t718 - t719;
+            let t721 = t715 * t720;
+            let t722 = -t721;
+            t722
         };
-        let t687 = params.k * t677;
-        let t688 = t39 * t687;
-        let t689 = t603 + t688;
-        let t690 = t604 * t635;
-        let t691 = t336 * t689;
-        let t692 = t335 * t690;
-        let t693 = t691 - t692;
-        let t694 = t656 + t693;
-        let t695 = t52 * t607;
-        let t696 = t605 + t695;
-        let t697 = t339 * t690;
-        let t698 = t336 * t696;
-        let t699 = t698 - t697;
-        let t700 = t694 + t699;
-        let t701 = p_star[3][1] - t700;
-        let t702 = t63 * t343;
-        let t703 = t64 * t343;
-        let t704 = t63 * t702;
-        let t705 = -2.0 * t704;
-        let t706 = t705 - t703;
-        let t707 = t66 * t343;
-        let t708 = t67 * t343;
-        let t709 = t66 * t707;
-        let t710 = 2.0 * t709;
-        let t711 = t708 + t710;
-        let t712: f64 = if c8 {
+        let t724 = params.k * t723;
+        let t725 = t258 * t724;
+        let t726 = t303 + t725;
+        let t727 = t145 * t690;
+        let t728 = t50 * t726;
+        let t729 = t294 * t727;
+        let t730 = t728 - t729;
+        let t731 = t713 + t730;
+        let t732 = t259 * t644;
+        let t733 = t304 + t732;
+        let t734 = t297 * t727;
+        let t735 = t50 * t733;
+        let t736 = t735 - t734;
+        let t737 = t731 + t736;
+        let t738 = p_star[3][0] - t737;
+        let t739 = state.rot[5] * t635;
+        let t740 = t739 - p_star[2][1];
+        let t741 = t51 * t740;
+        let t742 = t52 * t740;
+        let t743 = t51 * t741;
+        let t744 = 2.0 * t743;
+        let t745 = t742 + t744;
+        let t746 = 4.0 * t745;
+        let t747 = 28.0 * t740;
+        let t748 = 24.0 * t741;
+        let (t785, t786): (f64, f64) = if c5 {
+            let t749 = 36.0 * t741;
+            let t750 = t746 + t749;
+            let t751 = t750 + t747;
+            let t752 = 0.041666666666666664 * t751;
+            let t753 = 36.0 * t740;
+            let t754 = t748 + t753;
+            let t755 = 0.041666666666666664 * t754;
+            (t752, t755)
+        } else {
+            let (t783, t784): (f64, f64) = if c6 {
+                let t756 = t56 * t740;
+                let t757 = t57 * t756;
+                let t758 = -0.16666666666666666 * t757;
+                let t759 = t57 * t740;
+                let t760 = t56 * t756;
+                let t761 = 2.0 * t760;
+                let t762 = t759 + t761;
+                let t763 = -0.16666666666666666 * t762;
+                (t758, t763)
+            } else {
+                let (t781, t782): (f64, f64) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t779, t780): (f64, f64) = if c8 {
+                        let t764 = t58 * t740;
+                        let t765 = t59 * t764;
+                        let t766 = 0.16666666666666666 * t765;
+                        let t767 = t59 * t740;
+                        let t768 = t58 * t764;
+                        let t769 = 2.0 * t768;
+                        let t770 = t767 + t769;
+                        let t771 = 0.16666666666666666 * t770;
+                        (t766, t771)
+                    } else {
+                        let t772 = -36.0 * t741;
+                        let t773 = t746 + t772;
+                        let t774 = t747 + t773;
+                        let t775 = 0.041666666666666664 * t774;
+                        let t776 = -36.0 * t740;
+                        let t777 = t748 + t776;
+                        let t778 = 0.041666666666666664 * t777;
+                        (t775, t778)
+                    };
+                    (t779, t780)
+                };
+                (t781, t782)
+            };
+            (t783, t784)
+        };
+        let t787 = t740 + t785;
+        let t788 = t425 + t787;
+        let t809: f64 = if c19 {
             0.0
         } else {
-            let t713: f64 = if c9 {
-                let t714 = t64 * t702;
-                let t715 = -2.0 * t714;
-                let t716 = t706 + t715;
-                let t717 = -t716;
-                t717
+            let t808: f64 = if c20 {
+                let t789 = t432 * t788;
+                let t790 = t433 * t788;
+                let t791 = t432 * t789;
+                let t792 = -2.0 * t791;
+                let t793 = t792 - t790;
+                let t794 = t433 * t789;
+                let t795 = -2.0 * t794;
+                let t796 = t793 + t795;
+                let t797 = -t796;
+                t797
             } else {
-                let t718: f64 = if c10 {
-                    t343
+                let t807: f64 = if c21 {
+                    t788
                 } else {
-                    let t719: f64 = if c11 {
-                        let t720 = t67 * t707;
-                        let t721 = 2.0 * t720;
-                        let t722 = t711 + t721;
-                        t722
-                    } else {
-                        0.0
-                    };
-                    t719
-                };
-                t718
-            };
-            t713
-        };
-        let t723: f64 = if c8 {
-            0.0
-        } else {
-            let t724: f64 = if c9 {
-                let t725 = 6.0 * t702;
-                let t726 = -2.0 * t706;
-                let t727 = t725 + t726;
-                let t728 = -t727;
-                t728
-            } else {
-                let t729: f64 = if c10 {
-                    0.0
-                } else {
-                    let t730: f64 = if c11 {
-                        let t731 = 6.0 * t707;
-                        let t732 = 2.0 * t711;
-                        let t733 = t731 + t732;
-                        t733
-                    } else {
-                        0.0
-                    };
-                    t730
-                };
-                t729
-            };
-            t724
-        };
-        let t734 = t415 * t712;
-        let t735 = t417 * t417;
-        let t736 = t343 * t723;
-        let t737 = state.rot[8] * t429;
-        let t738 = t737 - params.g;
-        let t739 = t738 - p_star[2][2];
-        let t740 = t343 * t739;
-        let t741 = t344 * t739;
-        let t742 = t343 * t740;
-        let t743 = 2.0 * t742;
-        let t744 = t741 + t743;
-        let t745 = 4.0 * t744;
-        let t746 = 28.0 * t739;
-        let t747 = t348 * t739;
-        let t748 = t350 * t739;
-        let t749: f64 = if c30 {
-            let t750 = 36.0 * t740;
-            let t751 = t745 + t750;
-            let t752 = t751 + t746;
-            let t753 = 0.041666666666666664 * t752;
-            t753
-        } else {
-            let t754: f64 = if c31 {
-                let t755 = t349 * t747;
-                let t756 = -0.16666666666666666 * t755;
-                t756
-            } else {
-                let t757: f64 = if c32 {
-                    0.0
-                } else {
-                    let t758: f64 = if c33 {
-                        let t759 = t351 * t748;
-                        let t760 = 0.16666666666666666 * t759;
-                        t760
-                    } else {
-                        let t761 = -36.0 * t740;
-                        let t762 = t745 + t761;
-                        let t763 = t746 + t762;
-                        let t764 = 0.041666666666666664 * t763;
-                        t764
-                    };
-                    t758
-                };
-                t757
-            };
-            t754
-        };
-        let t765 = t739 + t749;
-        let t766 = 24.0 * t740;
-        let t767: f64 = if c30 {
-            let t768 = 36.0 * t739;
-            let t769 = t766 + t768;
-            let t770 = 0.041666666666666664 * t769;
-            t770
-        } else {
-            let t771: f64 = if c31 {
-                let t772 = t349 * t739;
-                let t773 = t348 * t747;
-                let t774 = 2.0 * t773;
-                let t775 = t772 + t774;
-                let t776 = -0.16666666666666666 * t775;
-                t776
-            } else {
-                let t777: f64 = if c32 {
-                    0.0
-                } else {
-                    let t778: f64 = if c33 {
-                        let t779 = t351 * t739;
-                        let t780 = t350 * t748;
-                        let t781 = 2.0 * t780;
-                        let t782 = t779 + t781;
-                        let t783 = 0.16666666666666666 * t782;
-                        t783
-                    } else {
-                        let t784 = -36.0 * t739;
-                        let t785 = t766 + t784;
-                        let t786 = 0.041666666666666664 * t785;
-                        t786
-                    };
-                    t778
-                };
-                t777
-            };
-            t771
-        };
-        let t787 = t712 + t765;
-        let t788: f64 = if c34 {
-            0.0
-        } else {
-            let t789: f64 = if c35 {
-                let t790 = t390 * t787;
-                let t791 = t391 * t787;
-                let t792 = t390 * t790;
-                let t793 = -2.0 * t792;
-                let t794 = t793 - t791;
-                let t795 = t391 * t790;
-                let t796 = -2.0 * t795;
-                let t797 = t794 + t796;
-                let t798 = -t797;
-                t798
-            } else {
-                let t799: f64 = if c36 {
-                    t787
-                } else {
-                    let t800: f64 = if c37 {
-                        let t801 = t392 * t787;
-                        let t802 = t393 * t787;
-                        let t803 = t392 * t801;
+                    let t806: f64 = if c22 {
+                        let t798 = t434 * t788;
+                        let t799 = t435 * t788;
+                        let t800 = t434 * t798;
+                        let t801 = 2.0 * t800;
+                        let t802 = t799 + t801;
+                        let t803 = t435 * t798;
                         let t804 = 2.0 * t803;
                         let t805 = t802 + t804;
-                        let t806 = t393 * t801;
-                        let t807 = 2.0 * t806;
-                        let t808 = t805 + t807;
-                        t808
+                        t805
                     } else {
                         0.0
                     };
-                    t800
+                    t806
                 };
-                t799
+                t807
             };
-            t789
+            t808
         };
-        let t809: f64 = if c38 {
+        let t819: f64 = if c9 {
             0.0
         } else {
-            let t810 = t410 * t410;
-            let t811 = t413 * t413;
-            let t812 = t712 + t739;
+            let t810 = t452 * t452;
+            let t811 = t455 * t455;
+            let t812 = t425 + t740;
             let t813 = t810 * t812;
-            let t814 = t410 * t749;
-            let t815 = t352 * t813;
+            let t814 = t452 * t785;
+            let t815 = t93 * t813;
             let t816 = t814 - t815;
             let t817 = t811 * t816;
             let t818 = -t817;
             t818
         };
-        let t819 = params.k * t809;
-        let t820 = t69 * t819;
-        let t821 = t734 + t820;
-        let t822 = t735 * t767;
-        let t823 = t417 * t821;
-        let t824 = t416 * t822;
-        let t825 = t823 - t824;
-        let t826 = t788 + t825;
-        let t827 = t82 * t739;
-        let t828 = t736 + t827;
-        let t829 = t420 * t822;
-        let t830 = t417 * t828;
-        let t831 = t830 - t829;
-        let t832 = t826 + t831;
-        let t833 = p_star[3][2] - t832;
-        let t834 = t436 * t436;
-        let t835 = t261 * t570;
-        let t836 = t342 * t701;
-        let t837 = t835 + t836;
-        let t838 = t424 * t833;
-        let t839 = t837 + t838;
-        let t840 = t436 * t839;
-        let t841 = t834 * t840;
-        let t842 = t436 * t570;
-        let t843 = t261 * t841;
-        let t844 = t842 - t843;
-        let t845 = t436 * t701;
-        let t846 = t342 * t841;
-        let t847 = t845 - t846;
-        let t848 = t436 * t833;
-        let t849 = t424 * t841;
-        let t850 = t848 - t849;
-        let t851 = state.rot[5] * t439;
-        let t852 = state.rot[8] * t438;
-        let t853 = t851 - t852;
-        let t854 = state.rot[8] * t437;
-        let t855 = state.rot[2] * t439;
-        let t856 = t854 - t855;
-        let t857 = state.rot[2] * t438;
-        let t858 = state.rot[5] * t437;
-        let t859 = t857 - t858;
-        let t860 = params.k_r * t853;
-        let t861 = params.k_r * t856;
-        let t862 = params.k_r * t859;
-        let t863 = t438 * t850;
-        let t864 = t439 * t847;
-        let t865 = t863 - t864;
-        let t866 = t439 * t844;
-        let t867 = t437 * t850;
-        let t868 = t866 - t867;
-        let t869 = t437 * t847;
-        let t870 = t438 * t844;
-        let t871 = t869 - t870;
-        let t872 = t860 + t865;
-        let t873 = t861 + t868;
-        let t874 = t862 + t871;
-        let t875 = t435 / params.w;
-        let t876 = t226 * t227;
-        let t877 = t307 * t308;
-        let t878 = t388 * t389;
-        let t879 = state.rot[5] * t878;
-        let t880 = state.rot[8] * t877;
-        let t881 = t879 - t880;
-        let t882 = state.rot[8] * t876;
-        let t883 = state.rot[2] * t878;
-        let t884 = t882 - t883;
-        let t885 = state.rot[2] * t877;
-        let t886 = state.rot[5] * t876;
-        let t887 = t885 - t886;
-        let t888 = t875 * t881;
-        let t889 = t875 * t884;
-        let t890 = t875 * t887;
-        let t891 = t872 - t888;
-        let t892 = t873 - t889;
-        let t893 = t874 - t890;
-        let t894 = state.rot[0] * t891;
-        let t895 = state.rot[3] * t892;
-        let t896 = t894 + t895;
-        let t897 = state.rot[6] * t893;
-        let t898 = t896 + t897;
-        let t899 = state.rot[1] * t891;
-        let t900 = state.rot[4] * t892;
-        let t901 = t899 + t900;
-        let t902 = state.rot[7] * t893;
-        let t903 = t901 + t902;
-        let t904 = state.rot[2] * t891;
-        let t905 = state.rot[5] * t892;
-        let t906 = t904 + t905;
-        let t907 = state.rot[8] * t893;
-        let t908 = t906 + t907;
-        let t909 = params.yaw_rate + t908;
-        let t910 = t227 * t227;
-        let t911 = 0.5 * t910;
-        let t912 = t119 + t911;
-        let t913 = t308 * t308;
-        let t914 = 0.5 * t913;
-        let t915 = t146 + t914;
-        let t916 = t912 + t915;
-        let t917 = t389 * t389;
-        let t918 = 0.5 * t917;
-        let t919 = t173 + t918;
-        let t920 = t916 + t919;
-        let t921 = state.rot[2] * t437;
-        let t922 = state.rot[5] * t438;
-        let t923 = t921 + t922;
-        let t924 = state.rot[8] * t439;
-        let t925 = t923 + t924;
-        let t926 = 1.0 - t925;
-        let t927 = params.w * t926;
-        let t928 = t920 + t927;
-        let t929: f64 = if c0 {
-            let t930 = -t181;
-            t930
+        let t820 = params.k * t819;
+        let t821 = t422 * t820;
+        let t822 = t469 + t821;
+        let t823 = t146 * t786;
+        let t824 = t97 * t822;
+        let t825 = t458 * t823;
+        let t826 = t824 - t825;
+        let t827 = t809 + t826;
+        let t828 = t423 * t740;
+        let t829 = t470 + t828;
+        let t830 = t461 * t823;
+        let t831 = t97 * t829;
+        let t832 = t831 - t830;
+        let t833 = t827 + t832;
+        let t834 = p_star[3][1] - t833;
+        let t835 = t625 * t593;
+        let t836 = t98 * t594;
+        let t837 = state.rot[8] * t635;
+        let t838 = t837 - params.g;
+        let t839 = t838 - p_star[2][2];
+        let t840 = t98 * t839;
+        let t841 = t99 * t839;
+        let t842 = t98 * t840;
+        let t843 = 2.0 * t842;
+        let t844 = t841 + t843;
+        let t845 = 4.0 * t844;
+        let t846 = 28.0 * t839;
+        let t847 = 24.0 * t840;
+        let (t884, t885): (f64, f64) = if c10 {
+            let t848 = 36.0 * t840;
+            let t849 = t845 + t848;
+            let t850 = t849 + t846;
+            let t851 = 0.041666666666666664 * t850;
+            let t852 = 36.0 * t839;
+            let t853 = t847 + t852;
+            let t854 = 0.041666666666666664 * t853;
+            (t851, t854)
         } else {
-            let t931 = t0 * t181;
-            let t932 = t93 * t931;
-            let t933 = t94 * t181;
-            let t934 = t0 * t932;
-            let t935 = 4.0 * t934;
-            let t936 = t933 + t935;
-            let t937 = -2.0 * t932;
-            let t938 = t93 * t181;
-            let t939 = t0 * t931;
-            let t940 = 2.0 * t939;
-            let t941 = t938 + t940;
-            let t942: f64 = if c1 {
-                let t943 = -0.1 * t936;
-                let t944 = t943 + t937;
-                let t945 = -0.75 * t941;
-                let t946 = t944 + t945;
-                let t947 = -0.15625 * t181;
-                let t948 = t946 + t947;
-                t948
+            let (t882, t883): (f64, f64) = if c11 {
+                let t855 = t103 * t839;
+                let t856 = t104 * t855;
+                let t857 = -0.16666666666666666 * t856;
+                let t858 = t104 * t839;
+                let t859 = t103 * t855;
+                let t860 = 2.0 * t859;
+                let t861 = t858 + t860;
+                let t862 = -0.16666666666666666 * t861;
+                (t857, t862)
             } else {
-                let t949: f64 = if c2 {
-                    t931
+                let (t880, t881): (f64, f64) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t950: f64 = if c3 {
-                        let t951 = 0.75 * t941;
-                        let t952 = 0.15625 * t181;
-                        let t953 = 0.1 * t936;
-                        let t954 = t937 + t953;
-                        let t955 = t951 + t954;
-                        let t956 = t952 + t955;
-                        t956
+                    let (t878, t879): (f64, f64) = if c13 {
+                        let t863 = t105 * t839;
+                        let t864 = t106 * t863;
+                        let t865 = 0.16666666666666666 * t864;
+                        let t866 = t106 * t839;
+                        let t867 = t105 * t863;
+                        let t868 = 2.0 * t867;
+                        let t869 = t866 + t868;
+                        let t870 = 0.16666666666666666 * t869;
+                        (t865, t870)
                     } else {
-                        t181
+                        let t871 = -36.0 * t840;
+                        let t872 = t845 + t871;
+                        let t873 = t846 + t872;
+                        let t874 = 0.041666666666666664 * t873;
+                        let t875 = -36.0 * t839;
+                        let t876 = t847 + t875;
+                        let t877 = 0.041666666666666664 * t876;
+                        (t874, t877)
                     };
-                    t950
+                    (t878, t879)
                 };
-                t949
+                (t880, t881)
             };
-            t942
+            (t882, t883)
         };
-        let t957 = params.k * t929;
-        let t958: f64 = if c4 {
-            let t959 = -t262;
-            t959
+        let t886 = t839 + t884;
+        let t887 = t593 + t886;
+        let t908: f64 = if c23 {
+            0.0
         } else {
-            let t960 = t1 * t262;
-            let t961 = t120 * t960;
-            let t962 = t121 * t262;
-            let t963 = t1 * t961;
-            let t964 = 4.0 * t963;
-            let t965 = t962 + t964;
-            let t966 = -2.0 * t961;
-            let t967 = t120 * t262;
-            let t968 = t1 * t960;
-            let t969 = 2.0 * t968;
-            let t970 = t967 + t969;
-            let t971: f64 = if c5 {
-                let t972 = -0.1 * t965;
-                let t973 = t972 + t966;
-                let t974 = -0.75 * t970;
-                let t975 = t973 + t974;
-                let t976 = -0.15625 * t262;
-                let t977 = t975 + t976;
-                t977
+            let t907: f64 = if c24 {
+                let t888 = t600 * t887;
+                let t889 = t601 * t887;
+                let t890 = t600 * t888;
+                let t891 = -2.0 * t890;
+                let t892 = t891 - t889;
+                let t893 = t601 * t888;
+                let t894 = -2.0 * t893;
+                let t895 = t892 + t894;
+                let t896 = -t895;
+                t896
             } else {
-                let t978: f64 = if c6 {
-                    t960
+                let t906: f64 = if c25 {
+                    t887
                 } else {
-                    let t979: f64 = if c7 {
-                        let t980 = 0.75 * t970;
-                        let t981 = 0.15625 * t262;
-                        let t982 = 0.1 * t965;
-                        let t983 = t966 + t982;
-                        let t984 = t980 + t983;
-                        let t985 = t981 + t984;
-                        t985
+                    let t905: f64 = if c26 {
+                        let t897 = t602 * t887;
+                        let t898 = t603 * t887;
+                        let t899 = t602 * t897;
+                        let t900 = 2.0 * t899;
+                        let t901 = t898 + t900;
+                        let t902 = t603 * t897;
+                        let t903 = 2.0 * t902;
+                        let t904 = t901 + t903;
+                        t904
                     } else {
-                        t262
+                        0.0
                     };
-                    t979
+                    t905
                 };
-                t978
+                t906
             };
-            t971
+            t907
         };
-        let t986 = params.k * t958;
-        let t987: f64 = if c8 {
-            let t988 = -t343;
-            t988
+        let t918: f64 = if c14 {
+            0.0
         } else {
-            let t989 = t2 * t343;
-            let t990 = t147 * t989;
-            let t991 = t148 * t343;
-            let t992 = t2 * t990;
-            let t993 = 4.0 * t992;
-            let t994 = t991 + t993;
-            let t995 = -2.0 * t990;
-            let t996 = t147 * t343;
-            let t997 = t2 * t989;
-            let t998 = 2.0 * t997;
-            let t999 = t996 + t998;
-            let t1000: f64 = if c9 {
-                let t1001 = -0.1 * t994;
-                let t1002 = t1001 + t995;
-                let t1003 = -0.75 * t999;
-                let t1004 = t1002 + t1003;
-                let t1005 = -0.15625 * t343;
-                let t1006 = t1004 + t1005;
-                t1006
-            } else {
-                let t1007: f64 = if c10 {
-                    t989
-                } else {
-                    let t1008: f64 = if c11 {
-                        let t1009 = 0.75 * t999;
-                        let t1010 = 0.15625 * t343;
-                        let t1011 = 0.1 * t994;
-                        let t1012 = t995 + t1011;
-                        let t1013 = t1009 + t1012;
-                        let t1014 = t1010 + t1013;
-                        t1014
-                    } else {
-                        t343
-                    };
-                    t1008
-                };
-                t1007
-            };
-            t1000
+            let t909 = t620 * t620;
+            let t910 = t623 * t623;
+            let t911 = t593 + t839;
+            let t912 = t909 * t911;
+            let t913 = t620 * t884;
+            let t914 = t140 * t912;
+            let t915 = t913 - t914;
+            let t916 = t910 * t915;
+            let t917 = -t916;
+            t917
         };
-        let t1015 = params.k * t987;
-        let t1016 = state.rot[0] * t903;
-        let t1017 = state.rot[1] * t898;
+        let t919 = params.k * t918;
+        let t920 = t590 * t919;
+        let t921 = t835 + t920;
+        let t922 = t147 * t885;
+        let t923 = t144 * t921;
+        let t924 = t626 * t922;
+        let t925 = t923 - t924;
+        let t926 = t908 + t925;
+        let t927 = t591 * t839;
+        let t928 = t836 + t927;
+        let t929 = t629 * t922;
+        let t930 = t144 * t928;
+        let t931 = t930 - t929;
+        let t932 = t926 + t931;
+        let t933 = p_star[3][2] - t932;
+        let t934 = t639 * t639;
+        let t935 = t300 * t738;
+        let t936 = t464 * t834;
+        let t937 = t935 + t936;
+        let t938 = t633 * t933;
+        let t939 = t937 + t938;
+        let t940 = t639 * t939;
+        let t941 = t934 * t940;
+        let t942 = t639 * t738;
+        let t943 = t300 * t941;
+        let t944 = t942 - t943;
+        let t945 = t639 * t834;
+        let t946 = t464 * t941;
+        let t947 = t945 - t946;
+        let t948 = t639 * t933;
+        let t949 = t633 * t941;
+        let t950 = t948 - t949;
+        let t951 = state.rot[5] * t642;
+        let t952 = state.rot[8] * t641;
+        let t953 = t951 - t952;
+        let t954 = state.rot[8] * t640;
+        let t955 = state.rot[2] * t642;
+        let t956 = t954 - t955;
+        let t957 = state.rot[2] * t641;
+        let t958 = state.rot[5] * t640;
+        let t959 = t957 - t958;
+        let t960 = params.k_r * t953;
+        let t961 = params.k_r * t956;
+        let t962 = params.k_r * t959;
+        let t963 = t641 * t950;
+        let t964 = t642 * t947;
+        let t965 = t963 - t964;
+        let t966 = t642 * t944;
+        let t967 = t640 * t950;
+        let t968 = t966 - t967;
+        let t969 = t640 * t947;
+        let t970 = t641 * t944;
+        let t971 = t969 - t970;
+        let t972 = t960 + t965;
+        let t973 = t961 + t968;
+        let t974 = t962 + t971;
+        let t975 = t638 / params.w;
+        let t976 = t143 * t599;
+        let t977 = state.rot[5] * t976;
+        let t978 = t977 - t472;
+        let t979 = state.rot[2] * t976;
+        let t980 = t306 - t979;
+        let t981 = t975 * t978;
+        let t982 = t975 * t980;
+        let t983 = t975 * t474;
+        let t984 = t972 - t981;
+        let t985 = t973 - t982;
+        let t986 = t974 - t983;
+        let t987 = state.rot[0] * t984;
+        let t988 = state.rot[3] * t985;
+        let t989 = t987 + t988;
+        let t990 = state.rot[6] * t986;
+        let t991 = t989 + t990;
+        let t992 = state.rot[1] * t984;
+        let t993 = state.rot[4] * t985;
+        let t994 = t992 + t993;
+        let t995 = state.rot[7] * t986;
+        let t996 = t994 + t995;
+        let t997 = state.rot[2] * t984;
+        let t998 = state.rot[5] * t985;
+        let t999 = t997 + t998;
+        let t1000 = state.rot[8] * t986;
+        let t1001 = t999 + t1000;
+        let t1002 = params.yaw_rate + t1001;
+        let t1003 = t599 * t599;
+        let t1004 = 0.5 * t1003;
+        let t1005 = t596 + t1004;
+        let t1006 = t478 + t1005;
+        let t1007 = state.rot[2] * t640;
+        let t1008 = state.rot[5] * t641;
+        let t1009 = t1007 + t1008;
+        let t1010 = state.rot[8] * t642;
+        let t1011 = t1009 + t1010;
+        let t1012 = 1.0 - t1011;
+        let t1013 = params.w * t1012;
+        let t1014 = t1006 + t1013;
+        let t1015 = params.k * t595;
+        let t1016 = state.rot[0] * t996;
+        let t1017 = state.rot[1] * t991;
         let t1018 = t1016 - t1017;
-        let t1019 = state.rot[3] * t903;
-        let t1020 = state.rot[4] * t898;
+        let t1019 = state.rot[3] * t996;
+        let t1020 = state.rot[4] * t991;
         let t1021 = t1019 - t1020;
-        let t1022 = state.rot[6] * t903;
-        let t1023 = state.rot[7] * t898;
+        let t1022 = state.rot[6] * t996;
+        let t1023 = state.rot[7] * t991;
         let t1024 = t1022 - t1023;
-        let t1025 = t227 * t524;
-        let t1026 = t957 + t1025;
-        let t1027 = t308 * t655;
-        let t1028 = t986 + t1027;
+        let t1025 = t267 * t692;
+        let t1026 = t311 + t1025;
+        let t1027 = t431 * t788;
+        let t1028 = t479 + t1027;
         let t1029 = t1026 + t1028;
-        let t1030 = t389 * t787;
+        let t1030 = t599 * t887;
         let t1031 = t1015 + t1030;
         let t1032 = t1029 + t1031;
-        let t1033 = t437 * t1018;
-        let t1034 = state.rot[2] * t844;
+        let t1033 = t640 * t1018;
+        let t1034 = state.rot[2] * t944;
         let t1035 = t1033 + t1034;
-        let t1036 = t438 * t1021;
-        let t1037 = state.rot[5] * t847;
+        let t1036 = t641 * t1021;
+        let t1037 = state.rot[5] * t947;
         let t1038 = t1036 + t1037;
         let t1039 = t1035 + t1038;
-        let t1040 = t439 * t1024;
-        let t1041 = state.rot[8] * t850;
+        let t1040 = t642 * t1024;
+        let t1041 = state.rot[8] * t950;
         let t1042 = t1040 + t1041;
         let t1043 = t1039 + t1042;
         let t1044 = params.w * t1043;
         let t1045 = t1032 - t1044;
-        let t1046 = t232 * t876;
-        let t1047 = t175 + t1046;
-        let t1048 = t313 * t877;
-        let t1049 = t177 + t1048;
+        let t1046 = t286 * t305;
+        let t1047 = t266 + t1046;
+        let t1048 = t450 * t471;
+        let t1049 = t430 + t1048;
         let t1050 = t1047 + t1049;
-        let t1051 = t394 * t878;
-        let t1052 = t179 + t1051;
+        let t1051 = t618 * t976;
+        let t1052 = t598 + t1051;
         let t1053 = t1050 + t1052;
-        let t1054 = t853 * t853;
-        let t1055 = t856 * t856;
+        let t1054 = t953 * t953;
+        let t1055 = t956 * t956;
         let t1056 = t1054 + t1055;
-        let t1057 = t859 * t859;
+        let t1057 = t959 * t959;
         let t1058 = t1056 + t1057;
-        let t1059 = t180 * t1058;
+        let t1059 = t3 * t1058;
         let t1060 = t1053 + t1059;
         let t1061 = -t1060;
         Outputs {
-            force: [t261, t342, t424],
-            thrust: t429,
-            r_star: [t437, t438, t439],
-            force_dot: [t570, t701, t833],
-            r_star_dot: [t844, t847, t850],
-            omega: [t898, t903, t909],
-            lyapunov: t928,
+            force: [t300, t464, t633],
+            thrust: t635,
+            r_star: [t640, t641, t642],
+            force_dot: [t738, t834, t933],
+            r_star_dot: [t944, t947, t950],
+            omega: [t991, t996, t1002],
+            lyapunov: t1014,
             lyapunov_dot: t1045,
             lyapunov_dot_formula: t1061,
         }
@@ -2663,1706 +2285,1328 @@ pub mod bounded_thesis {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
-        let c0: bool = t0 < -1.5;
-        let c1: bool = t0 < -0.5;
-        let t3 = -1.5 - t0;
-        let t4 = t3 * t3;
-        let t5 = t3 * t4;
-        let c2: bool = t0 <= 0.5;
-        let c3: bool = t0 <= 1.5;
-        let t6 = t0 + -1.5;
-        let t7 = t6 * t6;
-        let t8 = t6 * t7;
-        let t9: f32 = if c0 {
+        let t3 = params.k_r * params.w;
+        let t4 = state.v[0] - p_star[1][0];
+        let c0: bool = t4 < -2.0;
+        let t5 = t4 * t4;
+        let t6 = t4 * t5;
+        let t7 = 4.0 * t6;
+        let t8 = 28.0 * t4;
+        let c1: bool = t4 < -1.0;
+        let t9 = 1.0 + t4;
+        let t10 = t9 * t9;
+        let c2: bool = t4 <= 1.0;
+        let c3: bool = t4 <= 2.0;
+        let t11 = -1.0 + t4;
+        let t12 = t11 * t11;
+        let t13 = 12.0 * t5;
+        let (t46, t47): (f32, f32) = if c0 {
+            let t14 = 18.0 * t5;
+            let t15 = t7 + t14;
+            let t16 = t15 + t8;
+            let t17 = 15.0 + t16;
+            let t18 = 0.041666668 * t17;
+            let t19 = 36.0 * t4;
+            let t20 = t13 + t19;
+            let t21 = 28.0 + t20;
+            let t22 = 0.041666668 * t21;
+            (t18, t22)
+        } else {
+            let (t44, t45): (f32, f32) = if c1 {
+                let t23 = t10 * t10;
+                let t24 = -0.041666668 * t23;
+                let t25 = t9 * t10;
+                let t26 = -0.16666667 * t25;
+                (t24, t26)
+            } else {
+                let (t42, t43): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t40, t41): (f32, f32) = if c3 {
+                        let t27 = t12 * t12;
+                        let t28 = 0.041666668 * t27;
+                        let t29 = t11 * t12;
+                        let t30 = 0.16666667 * t29;
+                        (t28, t30)
+                    } else {
+                        let t31 = -18.0 * t5;
+                        let t32 = t7 + t31;
+                        let t33 = t8 + t32;
+                        let t34 = -15.0 + t33;
+                        let t35 = 0.041666668 * t34;
+                        let t36 = -36.0 * t4;
+                        let t37 = t13 + t36;
+                        let t38 = 28.0 + t37;
+                        let t39 = 0.041666668 * t38;
+                        (t35, t39)
+                    };
+                    (t40, t41)
+                };
+                (t42, t43)
+            };
+            (t44, t45)
+        };
+        let t48 = t4 + t46;
+        let t49 = 1.0 + t47;
+        let c4: bool = (t4 >= -1.0) && (c2);
+        let t50 = 1.0 / t49;
+        let t51 = state.v[1] - p_star[1][1];
+        let c5: bool = t51 < -2.0;
+        let t52 = t51 * t51;
+        let t53 = t51 * t52;
+        let t54 = 4.0 * t53;
+        let t55 = 28.0 * t51;
+        let c6: bool = t51 < -1.0;
+        let t56 = 1.0 + t51;
+        let t57 = t56 * t56;
+        let c7: bool = t51 <= 1.0;
+        let c8: bool = t51 <= 2.0;
+        let t58 = -1.0 + t51;
+        let t59 = t58 * t58;
+        let t60 = 12.0 * t52;
+        let (t93, t94): (f32, f32) = if c5 {
+            let t61 = 18.0 * t52;
+            let t62 = t54 + t61;
+            let t63 = t62 + t55;
+            let t64 = 15.0 + t63;
+            let t65 = 0.041666668 * t64;
+            let t66 = 36.0 * t51;
+            let t67 = t60 + t66;
+            let t68 = 28.0 + t67;
+            let t69 = 0.041666668 * t68;
+            (t65, t69)
+        } else {
+            let (t91, t92): (f32, f32) = if c6 {
+                let t70 = t57 * t57;
+                let t71 = -0.041666668 * t70;
+                let t72 = t56 * t57;
+                let t73 = -0.16666667 * t72;
+                (t71, t73)
+            } else {
+                let (t89, t90): (f32, f32) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t87, t88): (f32, f32) = if c8 {
+                        let t74 = t59 * t59;
+                        let t75 = 0.041666668 * t74;
+                        let t76 = t58 * t59;
+                        let t77 = 0.16666667 * t76;
+                        (t75, t77)
+                    } else {
+                        let t78 = -18.0 * t52;
+                        let t79 = t54 + t78;
+                        let t80 = t55 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666668 * t81;
+                        let t83 = -36.0 * t51;
+                        let t84 = t60 + t83;
+                        let t85 = 28.0 + t84;
+                        let t86 = 0.041666668 * t85;
+                        (t82, t86)
+                    };
+                    (t87, t88)
+                };
+                (t89, t90)
+            };
+            (t91, t92)
+        };
+        let t95 = t51 + t93;
+        let t96 = 1.0 + t94;
+        let c9: bool = (t51 >= -1.0) && (c7);
+        let t97 = 1.0 / t96;
+        let t98 = state.v[2] - p_star[1][2];
+        let c10: bool = t98 < -2.0;
+        let t99 = t98 * t98;
+        let t100 = t98 * t99;
+        let t101 = 4.0 * t100;
+        let t102 = 28.0 * t98;
+        let c11: bool = t98 < -1.0;
+        let t103 = 1.0 + t98;
+        let t104 = t103 * t103;
+        let c12: bool = t98 <= 1.0;
+        let c13: bool = t98 <= 2.0;
+        let t105 = -1.0 + t98;
+        let t106 = t105 * t105;
+        let t107 = 12.0 * t99;
+        let (t140, t141): (f32, f32) = if c10 {
+            let t108 = 18.0 * t99;
+            let t109 = t101 + t108;
+            let t110 = t109 + t102;
+            let t111 = 15.0 + t110;
+            let t112 = 0.041666668 * t111;
+            let t113 = 36.0 * t98;
+            let t114 = t107 + t113;
+            let t115 = 28.0 + t114;
+            let t116 = 0.041666668 * t115;
+            (t112, t116)
+        } else {
+            let (t138, t139): (f32, f32) = if c11 {
+                let t117 = t104 * t104;
+                let t118 = -0.041666668 * t117;
+                let t119 = t103 * t104;
+                let t120 = -0.16666667 * t119;
+                (t118, t120)
+            } else {
+                let (t136, t137): (f32, f32) = if c12 {
+                    (0.0, 0.0)
+                } else {
+                    let (t134, t135): (f32, f32) = if c13 {
+                        let t121 = t106 * t106;
+                        let t122 = 0.041666668 * t121;
+                        let t123 = t105 * t106;
+                        let t124 = 0.16666667 * t123;
+                        (t122, t124)
+                    } else {
+                        let t125 = -18.0 * t99;
+                        let t126 = t101 + t125;
+                        let t127 = t102 + t126;
+                        let t128 = -15.0 + t127;
+                        let t129 = 0.041666668 * t128;
+                        let t130 = -36.0 * t98;
+                        let t131 = t107 + t130;
+                        let t132 = 28.0 + t131;
+                        let t133 = 0.041666668 * t132;
+                        (t129, t133)
+                    };
+                    (t134, t135)
+                };
+                (t136, t137)
+            };
+            (t138, t139)
+        };
+        let t142 = t98 + t140;
+        let t143 = 1.0 + t141;
+        let c14: bool = (t98 >= -1.0) && (c12);
+        let t144 = 1.0 / t143;
+        let t145 = t50 * t50;
+        let t146 = t97 * t97;
+        let t147 = t144 * t144;
+        let (t258, t259, t260, t261, t262, t263): (f32, f32, f32, f32, f32, f32) = if t0
+            < -1.5
+        {
+            let t148 = -0.525 - t0;
+            let t149 = -t4;
+            (-1.0, 0.0, t148, 0.0, 0.0, t149)
+        } else {
+            let t150 = t0 * t0;
+            let t151 = t150 * t150;
+            let t152 = t0 * t151;
+            let t153 = -0.5 * t151;
+            let t154 = t0 * t150;
+            let t155 = t0 * t4;
+            let t156 = t150 * t155;
+            let t157 = t151 * t4;
+            let t158 = t0 * t156;
+            let t159 = 4.0 * t158;
+            let t160 = t157 + t159;
+            let t161 = -2.0 * t156;
+            let t162 = t150 * t4;
+            let t163 = t0 * t155;
+            let t164 = 2.0 * t163;
+            let t165 = t162 + t164;
+            let (t252, t253, t254, t255, t256, t257): (f32, f32, f32, f32, f32, f32) = if t0
+                < -0.5
+            {
+                let t166 = -1.5 - t0;
+                let t167 = t166 * t166;
+                let t168 = t166 * t167;
+                let t169 = 1.0 + t168;
+                let t170 = t167 * t167;
+                let t171 = 0.5 * t170;
+                let t172 = t169 + t171;
+                let t173 = -t172;
+                let t174 = -3.0 * t167;
+                let t175 = -2.0 * t168;
+                let t176 = t174 + t175;
+                let t177 = -t176;
+                let t178 = -0.1 * t152;
+                let t179 = t178 + t153;
+                let t180 = -0.75 * t154;
+                let t181 = t179 + t180;
+                let t182 = -0.15625 * t0;
+                let t183 = t181 + t182;
+                let t184 = -0.01875 + t183;
+                let t185 = t166 * t4;
+                let t186 = t167 * t4;
+                let t187 = t166 * t185;
+                let t188 = -2.0 * t187;
+                let t189 = t188 - t186;
+                let t190 = t167 * t185;
+                let t191 = -2.0 * t190;
+                let t192 = t189 + t191;
+                let t193 = -t192;
+                let t194 = 6.0 * t185;
+                let t195 = -2.0 * t189;
+                let t196 = t194 + t195;
+                let t197 = -t196;
+                let t198 = -0.1 * t160;
+                let t199 = t198 + t161;
+                let t200 = -0.75 * t165;
+                let t201 = t199 + t200;
+                let t202 = -0.15625 * t4;
+                let t203 = t201 + t202;
+                (t173, t177, t184, t193, t197, t203)
+            } else {
+                let (
+                    t246,
+                    t247,
+                    t248,
+                    t249,
+                    t250,
+                    t251,
+                ): (f32, f32, f32, f32, f32, f32) = if t0 <= 0.5 {
+                    let t204 = 0.5 * t150;
+                    (t0, 1.0, t204, t4, 0.0, t155)
+                } else {
+                    let (
+                        t240,
+                        t241,
+                        t242,
+                        t243,
+                        t244,
+                        t245,
+                    ): (f32, f32, f32, f32, f32, f32) = if t0 <= 1.5 {
+                        let t205 = t0 + -1.5;
+                        let t206 = t205 * t205;
+                        let t207 = t205 * t206;
+                        let t208 = 1.0 + t207;
+                        let t209 = t206 * t206;
+                        let t210 = 0.5 * t209;
+                        let t211 = t208 + t210;
+                        let t212 = 3.0 * t206;
+                        let t213 = 2.0 * t207;
+                        let t214 = t212 + t213;
+                        let t215 = 0.75 * t154;
+                        let t216 = 0.15625 * t0;
+                        let t217 = 0.1 * t152;
+                        let t218 = t153 + t217;
+                        let t219 = t215 + t218;
+                        let t220 = t216 + t219;
+                        let t221 = -0.01875 + t220;
+                        let t222 = t205 * t4;
+                        let t223 = t206 * t4;
+                        let t224 = t205 * t222;
+                        let t225 = 2.0 * t224;
+                        let t226 = t223 + t225;
+                        let t227 = t206 * t222;
+                        let t228 = 2.0 * t227;
+                        let t229 = t226 + t228;
+                        let t230 = 6.0 * t222;
+                        let t231 = 2.0 * t226;
+                        let t232 = t230 + t231;
+                        let t233 = 0.75 * t165;
+                        let t234 = 0.15625 * t4;
+                        let t235 = 0.1 * t160;
+                        let t236 = t161 + t235;
+                        let t237 = t233 + t236;
+                        let t238 = t234 + t237;
+                        (t211, t214, t221, t229, t232, t238)
+                    } else {
+                        let t239 = t0 + -0.525;
+                        (1.0, 0.0, t239, 0.0, 0.0, t4)
+                    };
+                    (t240, t241, t242, t243, t244, t245)
+                };
+                (t246, t247, t248, t249, t250, t251)
+            };
+            (t252, t253, t254, t255, t256, t257)
+        };
+        let t264 = params.k * t260;
+        let t265 = params.k * t258;
+        let t266 = t258 * t265;
+        let t267 = t258 + t48;
+        let c15: bool = t267 < -1.5;
+        let c16: bool = t267 < -0.5;
+        let t268 = -1.5 - t267;
+        let t269 = t268 * t268;
+        let c17: bool = t267 <= 0.5;
+        let c18: bool = t267 <= 1.5;
+        let t270 = -1.5 + t267;
+        let t271 = t270 * t270;
+        let t286: f32 = if c15 {
             -1.0
         } else {
-            let t10: f32 = if c1 {
-                let t11 = 1.0 + t5;
-                let t12 = t4 * t4;
-                let t13 = 0.5 * t12;
-                let t14 = t11 + t13;
-                let t15 = -t14;
-                t15
+            let t285: f32 = if c16 {
+                let t272 = t268 * t269;
+                let t273 = 1.0 + t272;
+                let t274 = t269 * t269;
+                let t275 = 0.5 * t274;
+                let t276 = t273 + t275;
+                let t277 = -t276;
+                t277
             } else {
-                let t16: f32 = if c2 {
-                    t0
+                let t284: f32 = if c17 {
+                    t267
                 } else {
-                    let t17: f32 = if c3 {
-                        let t18 = 1.0 + t8;
-                        let t19 = t7 * t7;
-                        let t20 = 0.5 * t19;
-                        let t21 = t18 + t20;
-                        t21
+                    let t283: f32 = if c18 {
+                        let t278 = t270 * t271;
+                        let t279 = 1.0 + t278;
+                        let t280 = t271 * t271;
+                        let t281 = 0.5 * t280;
+                        let t282 = t279 + t281;
+                        t282
                     } else {
                         1.0
                     };
-                    t17
+                    t283
                 };
-                t16
+                t284
             };
-            t10
+            t285
         };
-        let t22: f32 = if c0 {
-            0.0
+        let t287 = t258 + t4;
+        let t288 = 1.0 / t287;
+        let t289 = t46 * t288;
+        let t290 = 1.0 + t289;
+        let t291 = 1.0 / t290;
+        let t292: f32 = if c4 { 1.0 } else { t291 };
+        let t293 = params.k * t292;
+        let t294 = t258 * t293;
+        let t295 = t294 * t50;
+        let t296 = t286 + t295;
+        let t297 = t259 * t4;
+        let t298 = t50 * t297;
+        let t299 = t296 + t298;
+        let t300 = p_star[2][0] - t299;
+        let t301 = state.rot[2] * t300;
+        let t302 = t300 * t300;
+        let t303 = t293 * t261;
+        let t304 = t4 * t262;
+        let t305 = t49 * t267;
+        let t306 = state.rot[8] * t305;
+        let t307 = state.rot[5] * t305;
+        let t308 = t267 * t267;
+        let t309 = 0.5 * t308;
+        let t310 = t264 + t309;
+        let t311 = params.k * t263;
+        let (t422, t423, t424, t425, t426, t427): (f32, f32, f32, f32, f32, f32) = if t1
+            < -1.5
+        {
+            let t312 = -0.525 - t1;
+            let t313 = -t51;
+            (-1.0, 0.0, t312, 0.0, 0.0, t313)
         } else {
-            let t23: f32 = if c1 {
-                let t24 = -3.0 * t4;
-                let t25 = -2.0 * t5;
-                let t26 = t24 + t25;
-                let t27 = -t26;
-                t27
+            let t314 = t1 * t1;
+            let t315 = t314 * t314;
+            let t316 = t1 * t315;
+            let t317 = -0.5 * t315;
+            let t318 = t1 * t314;
+            let t319 = t1 * t51;
+            let t320 = t314 * t319;
+            let t321 = t315 * t51;
+            let t322 = t1 * t320;
+            let t323 = 4.0 * t322;
+            let t324 = t321 + t323;
+            let t325 = -2.0 * t320;
+            let t326 = t314 * t51;
+            let t327 = t1 * t319;
+            let t328 = 2.0 * t327;
+            let t329 = t326 + t328;
+            let (t416, t417, t418, t419, t420, t421): (f32, f32, f32, f32, f32, f32) = if t1
+                < -0.5
+            {
+                let t330 = -1.5 - t1;
+                let t331 = t330 * t330;
+                let t332 = t330 * t331;
+                let t333 = 1.0 + t332;
+                let t334 = t331 * t331;
+                let t335 = 0.5 * t334;
+                let t336 = t333 + t335;
+                let t337 = -t336;
+                let t338 = -3.0 * t331;
+                let t339 = -2.0 * t332;
+                let t340 = t338 + t339;
+                let t341 = -t340;
+                let t342 = -0.1 * t316;
+                let t343 = t342 + t317;
+                let t344 = -0.75 * t318;
+                let t345 = t343 + t344;
+                let t346 = -0.15625 * t1;
+                let t347 = t345 + t346;
+                let t348 = -0.01875 + t347;
+                let t349 = t330 * t51;
+                let t350 = t331 * t51;
+                let t351 = t330 * t349;
+                let t352 = -2.0 * t351;
+                let t353 = t352 - t350;
+                let t354 = t331 * t349;
+                let t355 = -2.0 * t354;
+                let t356 = t353 + t355;
+                let t357 = -t356;
+                let t358 = 6.0 * t349;
+                let t359 = -2.0 * t353;
+                let t360 = t358 + t359;
+                let t361 = -t360;
+                let t362 = -0.1 * t324;
+                let t363 = t362 + t325;
+                let t364 = -0.75 * t329;
+                let t365 = t363 + t364;
+                let t366 = -0.15625 * t51;
+                let t367 = t365 + t366;
+                (t337, t341, t348, t357, t361, t367)
             } else {
-                let t28: f32 = if c2 {
-                    1.0
+                let (
+                    t410,
+                    t411,
+                    t412,
+                    t413,
+                    t414,
+                    t415,
+                ): (f32, f32, f32, f32, f32, f32) = if t1 <= 0.5 {
+                    let t368 = 0.5 * t314;
+                    (t1, 1.0, t368, t51, 0.0, t319)
                 } else {
-                    let t29: f32 = if c3 {
-                        let t30 = 3.0 * t7;
-                        let t31 = 2.0 * t8;
-                        let t32 = t30 + t31;
-                        t32
+                    let (
+                        t404,
+                        t405,
+                        t406,
+                        t407,
+                        t408,
+                        t409,
+                    ): (f32, f32, f32, f32, f32, f32) = if t1 <= 1.5 {
+                        let t369 = t1 + -1.5;
+                        let t370 = t369 * t369;
+                        let t371 = t369 * t370;
+                        let t372 = 1.0 + t371;
+                        let t373 = t370 * t370;
+                        let t374 = 0.5 * t373;
+                        let t375 = t372 + t374;
+                        let t376 = 3.0 * t370;
+                        let t377 = 2.0 * t371;
+                        let t378 = t376 + t377;
+                        let t379 = 0.75 * t318;
+                        let t380 = 0.15625 * t1;
+                        let t381 = 0.1 * t316;
+                        let t382 = t317 + t381;
+                        let t383 = t379 + t382;
+                        let t384 = t380 + t383;
+                        let t385 = -0.01875 + t384;
+                        let t386 = t369 * t51;
+                        let t387 = t370 * t51;
+                        let t388 = t369 * t386;
+                        let t389 = 2.0 * t388;
+                        let t390 = t387 + t389;
+                        let t391 = t370 * t386;
+                        let t392 = 2.0 * t391;
+                        let t393 = t390 + t392;
+                        let t394 = 6.0 * t386;
+                        let t395 = 2.0 * t390;
+                        let t396 = t394 + t395;
+                        let t397 = 0.75 * t329;
+                        let t398 = 0.15625 * t51;
+                        let t399 = 0.1 * t324;
+                        let t400 = t325 + t399;
+                        let t401 = t397 + t400;
+                        let t402 = t398 + t401;
+                        (t375, t378, t385, t393, t396, t402)
                     } else {
-                        0.0
+                        let t403 = t1 + -0.525;
+                        (1.0, 0.0, t403, 0.0, 0.0, t51)
                     };
-                    t29
+                    (t404, t405, t406, t407, t408, t409)
                 };
-                t28
+                (t410, t411, t412, t413, t414, t415)
             };
-            t23
+            (t416, t417, t418, t419, t420, t421)
         };
-        let c4: bool = t1 < -1.5;
-        let c5: bool = t1 < -0.5;
-        let t33 = -1.5 - t1;
-        let t34 = t33 * t33;
-        let t35 = t33 * t34;
-        let c6: bool = t1 <= 0.5;
-        let c7: bool = t1 <= 1.5;
-        let t36 = t1 + -1.5;
-        let t37 = t36 * t36;
-        let t38 = t36 * t37;
-        let t39: f32 = if c4 {
+        let t428 = params.k * t424;
+        let t429 = params.k * t422;
+        let t430 = t422 * t429;
+        let t431 = t422 + t95;
+        let c19: bool = t431 < -1.5;
+        let c20: bool = t431 < -0.5;
+        let t432 = -1.5 - t431;
+        let t433 = t432 * t432;
+        let c21: bool = t431 <= 0.5;
+        let c22: bool = t431 <= 1.5;
+        let t434 = -1.5 + t431;
+        let t435 = t434 * t434;
+        let t450: f32 = if c19 {
             -1.0
         } else {
-            let t40: f32 = if c5 {
-                let t41 = 1.0 + t35;
-                let t42 = t34 * t34;
-                let t43 = 0.5 * t42;
-                let t44 = t41 + t43;
-                let t45 = -t44;
-                t45
+            let t449: f32 = if c20 {
+                let t436 = t432 * t433;
+                let t437 = 1.0 + t436;
+                let t438 = t433 * t433;
+                let t439 = 0.5 * t438;
+                let t440 = t437 + t439;
+                let t441 = -t440;
+                t441
             } else {
-                let t46: f32 = if c6 {
-                    t1
+                let t448: f32 = if c21 {
+                    t431
                 } else {
-                    let t47: f32 = if c7 {
-                        let t48 = 1.0 + t38;
-                        let t49 = t37 * t37;
-                        let t50 = 0.5 * t49;
-                        let t51 = t48 + t50;
-                        t51
+                    let t447: f32 = if c22 {
+                        let t442 = t434 * t435;
+                        let t443 = 1.0 + t442;
+                        let t444 = t435 * t435;
+                        let t445 = 0.5 * t444;
+                        let t446 = t443 + t445;
+                        t446
                     } else {
                         1.0
                     };
-                    t47
+                    t447
                 };
-                t46
+                t448
             };
-            t40
+            t449
         };
-        let t52: f32 = if c4 {
-            0.0
+        let t451 = t422 + t51;
+        let t452 = 1.0 / t451;
+        let t453 = t93 * t452;
+        let t454 = 1.0 + t453;
+        let t455 = 1.0 / t454;
+        let t456: f32 = if c9 { 1.0 } else { t455 };
+        let t457 = params.k * t456;
+        let t458 = t422 * t457;
+        let t459 = t458 * t97;
+        let t460 = t450 + t459;
+        let t461 = t423 * t51;
+        let t462 = t97 * t461;
+        let t463 = t460 + t462;
+        let t464 = p_star[2][1] - t463;
+        let t465 = state.rot[5] * t464;
+        let t466 = t301 + t465;
+        let t467 = t464 * t464;
+        let t468 = t302 + t467;
+        let t469 = t457 * t425;
+        let t470 = t51 * t426;
+        let t471 = t96 * t431;
+        let t472 = state.rot[8] * t471;
+        let t473 = state.rot[2] * t471;
+        let t474 = t473 - t307;
+        let t475 = t431 * t431;
+        let t476 = 0.5 * t475;
+        let t477 = t428 + t476;
+        let t478 = t310 + t477;
+        let t479 = params.k * t427;
+        let (t590, t591, t592, t593, t594, t595): (f32, f32, f32, f32, f32, f32) = if t2
+            < -1.5
+        {
+            let t480 = -0.525 - t2;
+            let t481 = -t98;
+            (-1.0, 0.0, t480, 0.0, 0.0, t481)
         } else {
-            let t53: f32 = if c5 {
-                let t54 = -3.0 * t34;
-                let t55 = -2.0 * t35;
-                let t56 = t54 + t55;
-                let t57 = -t56;
-                t57
+            let t482 = t2 * t2;
+            let t483 = t482 * t482;
+            let t484 = t2 * t483;
+            let t485 = -0.5 * t483;
+            let t486 = t2 * t482;
+            let t487 = t2 * t98;
+            let t488 = t482 * t487;
+            let t489 = t483 * t98;
+            let t490 = t2 * t488;
+            let t491 = 4.0 * t490;
+            let t492 = t489 + t491;
+            let t493 = -2.0 * t488;
+            let t494 = t482 * t98;
+            let t495 = t2 * t487;
+            let t496 = 2.0 * t495;
+            let t497 = t494 + t496;
+            let (t584, t585, t586, t587, t588, t589): (f32, f32, f32, f32, f32, f32) = if t2
+                < -0.5
+            {
+                let t498 = -1.5 - t2;
+                let t499 = t498 * t498;
+                let t500 = t498 * t499;
+                let t501 = 1.0 + t500;
+                let t502 = t499 * t499;
+                let t503 = 0.5 * t502;
+                let t504 = t501 + t503;
+                let t505 = -t504;
+                let t506 = -3.0 * t499;
+                let t507 = -2.0 * t500;
+                let t508 = t506 + t507;
+                let t509 = -t508;
+                let t510 = -0.1 * t484;
+                let t511 = t510 + t485;
+                let t512 = -0.75 * t486;
+                let t513 = t511 + t512;
+                let t514 = -0.15625 * t2;
+                let t515 = t513 + t514;
+                let t516 = -0.01875 + t515;
+                let t517 = t498 * t98;
+                let t518 = t499 * t98;
+                let t519 = t498 * t517;
+                let t520 = -2.0 * t519;
+                let t521 = t520 - t518;
+                let t522 = t499 * t517;
+                let t523 = -2.0 * t522;
+                let t524 = t521 + t523;
+                let t525 = -t524;
+                let t526 = 6.0 * t517;
+                let t527 = -2.0 * t521;
+                let t528 = t526 + t527;
+                let t529 = -t528;
+                let t530 = -0.1 * t492;
+                let t531 = t530 + t493;
+                let t532 = -0.75 * t497;
+                let t533 = t531 + t532;
+                let t534 = -0.15625 * t98;
+                let t535 = t533 + t534;
+                (t505, t509, t516, t525, t529, t535)
             } else {
-                let t58: f32 = if c6 {
-                    1.0
+                let (
+                    t578,
+                    t579,
+                    t580,
+                    t581,
+                    t582,
+                    t583,
+                ): (f32, f32, f32, f32, f32, f32) = if t2 <= 0.5 {
+                    let t536 = 0.5 * t482;
+                    (t2, 1.0, t536, t98, 0.0, t487)
                 } else {
-                    let t59: f32 = if c7 {
-                        let t60 = 3.0 * t37;
-                        let t61 = 2.0 * t38;
-                        let t62 = t60 + t61;
-                        t62
+                    let (
+                        t572,
+                        t573,
+                        t574,
+                        t575,
+                        t576,
+                        t577,
+                    ): (f32, f32, f32, f32, f32, f32) = if t2 <= 1.5 {
+                        let t537 = t2 + -1.5;
+                        let t538 = t537 * t537;
+                        let t539 = t537 * t538;
+                        let t540 = 1.0 + t539;
+                        let t541 = t538 * t538;
+                        let t542 = 0.5 * t541;
+                        let t543 = t540 + t542;
+                        let t544 = 3.0 * t538;
+                        let t545 = 2.0 * t539;
+                        let t546 = t544 + t545;
+                        let t547 = 0.75 * t486;
+                        let t548 = 0.15625 * t2;
+                        let t549 = 0.1 * t484;
+                        let t550 = t485 + t549;
+                        let t551 = t547 + t550;
+                        let t552 = t548 + t551;
+                        let t553 = -0.01875 + t552;
+                        let t554 = t537 * t98;
+                        let t555 = t538 * t98;
+                        let t556 = t537 * t554;
+                        let t557 = 2.0 * t556;
+                        let t558 = t555 + t557;
+                        let t559 = t538 * t554;
+                        let t560 = 2.0 * t559;
+                        let t561 = t558 + t560;
+                        let t562 = 6.0 * t554;
+                        let t563 = 2.0 * t558;
+                        let t564 = t562 + t563;
+                        let t565 = 0.75 * t497;
+                        let t566 = 0.15625 * t98;
+                        let t567 = 0.1 * t492;
+                        let t568 = t493 + t567;
+                        let t569 = t565 + t568;
+                        let t570 = t566 + t569;
+                        (t543, t546, t553, t561, t564, t570)
                     } else {
-                        0.0
+                        let t571 = t2 + -0.525;
+                        (1.0, 0.0, t571, 0.0, 0.0, t98)
                     };
-                    t59
+                    (t572, t573, t574, t575, t576, t577)
                 };
-                t58
+                (t578, t579, t580, t581, t582, t583)
             };
-            t53
+            (t584, t585, t586, t587, t588, t589)
         };
-        let c8: bool = t2 < -1.5;
-        let c9: bool = t2 < -0.5;
-        let t63 = -1.5 - t2;
-        let t64 = t63 * t63;
-        let t65 = t63 * t64;
-        let c10: bool = t2 <= 0.5;
-        let c11: bool = t2 <= 1.5;
-        let t66 = t2 + -1.5;
-        let t67 = t66 * t66;
-        let t68 = t66 * t67;
-        let t69: f32 = if c8 {
+        let t596 = params.k * t592;
+        let t597 = params.k * t590;
+        let t598 = t590 * t597;
+        let t599 = t590 + t142;
+        let c23: bool = t599 < -1.5;
+        let c24: bool = t599 < -0.5;
+        let t600 = -1.5 - t599;
+        let t601 = t600 * t600;
+        let c25: bool = t599 <= 0.5;
+        let c26: bool = t599 <= 1.5;
+        let t602 = -1.5 + t599;
+        let t603 = t602 * t602;
+        let t618: f32 = if c23 {
             -1.0
         } else {
-            let t70: f32 = if c9 {
-                let t71 = 1.0 + t65;
-                let t72 = t64 * t64;
-                let t73 = 0.5 * t72;
-                let t74 = t71 + t73;
-                let t75 = -t74;
-                t75
+            let t617: f32 = if c24 {
+                let t604 = t600 * t601;
+                let t605 = 1.0 + t604;
+                let t606 = t601 * t601;
+                let t607 = 0.5 * t606;
+                let t608 = t605 + t607;
+                let t609 = -t608;
+                t609
             } else {
-                let t76: f32 = if c10 {
-                    t2
-                } else {
-                    let t77: f32 = if c11 {
-                        let t78 = 1.0 + t68;
-                        let t79 = t67 * t67;
-                        let t80 = 0.5 * t79;
-                        let t81 = t78 + t80;
-                        t81
-                    } else {
-                        1.0
-                    };
-                    t77
-                };
-                t76
-            };
-            t70
-        };
-        let t82: f32 = if c8 {
-            0.0
-        } else {
-            let t83: f32 = if c9 {
-                let t84 = -3.0 * t64;
-                let t85 = -2.0 * t65;
-                let t86 = t84 + t85;
-                let t87 = -t86;
-                t87
-            } else {
-                let t88: f32 = if c10 {
-                    1.0
-                } else {
-                    let t89: f32 = if c11 {
-                        let t90 = 3.0 * t67;
-                        let t91 = 2.0 * t68;
-                        let t92 = t90 + t91;
-                        t92
-                    } else {
-                        0.0
-                    };
-                    t89
-                };
-                t88
-            };
-            t83
-        };
-        let t93 = t0 * t0;
-        let t94 = t93 * t93;
-        let t95: f32 = if c0 {
-            let t96 = -0.525 - t0;
-            t96
-        } else {
-            let t97 = t0 * t94;
-            let t98 = -0.5 * t94;
-            let t99 = t0 * t93;
-            let t100: f32 = if c1 {
-                let t101 = -0.1 * t97;
-                let t102 = t101 + t98;
-                let t103 = -0.75 * t99;
-                let t104 = t102 + t103;
-                let t105 = -0.15625 * t0;
-                let t106 = t104 + t105;
-                let t107 = -0.01875 + t106;
-                t107
-            } else {
-                let t108: f32 = if c2 {
-                    let t109 = 0.5 * t93;
-                    t109
-                } else {
-                    let t110: f32 = if c3 {
-                        let t111 = 0.75 * t99;
-                        let t112 = 0.15625 * t0;
-                        let t113 = 0.1 * t97;
-                        let t114 = t98 + t113;
-                        let t115 = t111 + t114;
-                        let t116 = t112 + t115;
-                        let t117 = -0.01875 + t116;
-                        t117
-                    } else {
-                        let t118 = t0 + -0.525;
-                        t118
-                    };
-                    t110
-                };
-                t108
-            };
-            t100
-        };
-        let t119 = params.k * t95;
-        let t120 = t1 * t1;
-        let t121 = t120 * t120;
-        let t122: f32 = if c4 {
-            let t123 = -0.525 - t1;
-            t123
-        } else {
-            let t124 = t1 * t121;
-            let t125 = -0.5 * t121;
-            let t126 = t1 * t120;
-            let t127: f32 = if c5 {
-                let t128 = -0.1 * t124;
-                let t129 = t128 + t125;
-                let t130 = -0.75 * t126;
-                let t131 = t129 + t130;
-                let t132 = -0.15625 * t1;
-                let t133 = t131 + t132;
-                let t134 = -0.01875 + t133;
-                t134
-            } else {
-                let t135: f32 = if c6 {
-                    let t136 = 0.5 * t120;
-                    t136
-                } else {
-                    let t137: f32 = if c7 {
-                        let t138 = 0.75 * t126;
-                        let t139 = 0.15625 * t1;
-                        let t140 = 0.1 * t124;
-                        let t141 = t125 + t140;
-                        let t142 = t138 + t141;
-                        let t143 = t139 + t142;
-                        let t144 = -0.01875 + t143;
-                        t144
-                    } else {
-                        let t145 = t1 + -0.525;
-                        t145
-                    };
-                    t137
-                };
-                t135
-            };
-            t127
-        };
-        let t146 = params.k * t122;
-        let t147 = t2 * t2;
-        let t148 = t147 * t147;
-        let t149: f32 = if c8 {
-            let t150 = -0.525 - t2;
-            t150
-        } else {
-            let t151 = t2 * t148;
-            let t152 = -0.5 * t148;
-            let t153 = t2 * t147;
-            let t154: f32 = if c9 {
-                let t155 = -0.1 * t151;
-                let t156 = t155 + t152;
-                let t157 = -0.75 * t153;
-                let t158 = t156 + t157;
-                let t159 = -0.15625 * t2;
-                let t160 = t158 + t159;
-                let t161 = -0.01875 + t160;
-                t161
-            } else {
-                let t162: f32 = if c10 {
-                    let t163 = 0.5 * t147;
-                    t163
-                } else {
-                    let t164: f32 = if c11 {
-                        let t165 = 0.75 * t153;
-                        let t166 = 0.15625 * t2;
-                        let t167 = 0.1 * t151;
-                        let t168 = t152 + t167;
-                        let t169 = t165 + t168;
-                        let t170 = t166 + t169;
-                        let t171 = -0.01875 + t170;
-                        t171
-                    } else {
-                        let t172 = t2 + -0.525;
-                        t172
-                    };
-                    t164
-                };
-                t162
-            };
-            t154
-        };
-        let t173 = params.k * t149;
-        let t174 = params.k * t9;
-        let t175 = t9 * t174;
-        let t176 = params.k * t39;
-        let t177 = t39 * t176;
-        let t178 = params.k * t69;
-        let t179 = t69 * t178;
-        let t180 = params.k_r * params.w;
-        let t181 = state.v[0] - p_star[1][0];
-        let c12: bool = t181 < -2.0;
-        let t182 = t181 * t181;
-        let t183 = t181 * t182;
-        let t184 = 4.0 * t183;
-        let t185 = 28.0 * t181;
-        let c13: bool = t181 < -1.0;
-        let t186 = 1.0 + t181;
-        let t187 = t186 * t186;
-        let c14: bool = t181 <= 1.0;
-        let c15: bool = t181 <= 2.0;
-        let t188 = -1.0 + t181;
-        let t189 = t188 * t188;
-        let t190: f32 = if c12 {
-            let t191 = 18.0 * t182;
-            let t192 = t184 + t191;
-            let t193 = t192 + t185;
-            let t194 = 15.0 + t193;
-            let t195 = 0.041666668 * t194;
-            t195
-        } else {
-            let t196: f32 = if c13 {
-                let t197 = t187 * t187;
-                let t198 = -0.041666668 * t197;
-                t198
-            } else {
-                let t199: f32 = if c14 {
-                    0.0
-                } else {
-                    let t200: f32 = if c15 {
-                        let t201 = t189 * t189;
-                        let t202 = 0.041666668 * t201;
-                        t202
-                    } else {
-                        let t203 = -18.0 * t182;
-                        let t204 = t184 + t203;
-                        let t205 = t185 + t204;
-                        let t206 = -15.0 + t205;
-                        let t207 = 0.041666668 * t206;
-                        t207
-                    };
-                    t200
-                };
-                t199
-            };
-            t196
-        };
-        let t208 = t181 + t190;
-        let t209 = 12.0 * t182;
-        let t210: f32 = if c12 {
-            let t211 = 36.0 * t181;
-            let t212 = t209 + t211;
-            let t213 = 28.0 + t212;
-            let t214 = 0.041666668 * t213;
-            t214
-        } else {
-            let t215: f32 = if c13 {
-                let t216 = t186 * t187;
-                let t217 = -0.16666667 * t216;
-                t217
-            } else {
-                let t218: f32 = if c14 {
-                    0.0
-                } else {
-                    let t219: f32 = if c15 {
-                        let t220 = t188 * t189;
-                        let t221 = 0.16666667 * t220;
-                        t221
-                    } else {
-                        let t222 = -36.0 * t181;
-                        let t223 = t209 + t222;
-                        let t224 = 28.0 + t223;
-                        let t225 = 0.041666668 * t224;
-                        t225
-                    };
-                    t219
-                };
-                t218
-            };
-            t215
-        };
-        let t226 = 1.0 + t210;
-        let t227 = t9 + t208;
-        let c16: bool = t227 < -1.5;
-        let c17: bool = t227 < -0.5;
-        let t228 = -1.5 - t227;
-        let t229 = t228 * t228;
-        let c18: bool = t227 <= 0.5;
-        let c19: bool = t227 <= 1.5;
-        let t230 = -1.5 + t227;
-        let t231 = t230 * t230;
-        let t232: f32 = if c16 {
-            -1.0
-        } else {
-            let t233: f32 = if c17 {
-                let t234 = t228 * t229;
-                let t235 = 1.0 + t234;
-                let t236 = t229 * t229;
-                let t237 = 0.5 * t236;
-                let t238 = t235 + t237;
-                let t239 = -t238;
-                t239
-            } else {
-                let t240: f32 = if c18 {
-                    t227
-                } else {
-                    let t241: f32 = if c19 {
-                        let t242 = t230 * t231;
-                        let t243 = 1.0 + t242;
-                        let t244 = t231 * t231;
-                        let t245 = 0.5 * t244;
-                        let t246 = t243 + t245;
-                        t246
-                    } else {
-                        1.0
-                    };
-                    t241
-                };
-                t240
-            };
-            t233
-        };
-        let c20: bool = (t181 >= -1.0) && (c14);
-        let t247 = t9 + t181;
-        let t248 = 1.0 / t247;
-        let t249 = t190 * t248;
-        let t250 = 1.0 + t249;
-        let t251 = 1.0 / t250;
-        let t252: f32 = if c20 { 1.0 } else { t251 };
-        let t253 = params.k * t252;
-        let t254 = t9 * t253;
-        let t255 = 1.0 / t226;
-        let t256 = t254 * t255;
-        let t257 = t232 + t256;
-        let t258 = t22 * t181;
-        let t259 = t255 * t258;
-        let t260 = t257 + t259;
-        let t261 = p_star[2][0] - t260;
-        let t262 = state.v[1] - p_star[1][1];
-        let c21: bool = t262 < -2.0;
-        let t263 = t262 * t262;
-        let t264 = t262 * t263;
-        let t265 = 4.0 * t264;
-        let t266 = 28.0 * t262;
-        let c22: bool = t262 < -1.0;
-        let t267 = 1.0 + t262;
-        let t268 = t267 * t267;
-        let c23: bool = t262 <= 1.0;
-        let c24: bool = t262 <= 2.0;
-        let t269 = -1.0 + t262;
-        let t270 = t269 * t269;
-        let t271: f32 = if c21 {
-            let t272 = 18.0 * t263;
-            let t273 = t265 + t272;
-            let t274 = t273 + t266;
-            let t275 = 15.0 + t274;
-            let t276 = 0.041666668 * t275;
-            t276
-        } else {
-            let t277: f32 = if c22 {
-                let t278 = t268 * t268;
-                let t279 = -0.041666668 * t278;
-                t279
-            } else {
-                let t280: f32 = if c23 {
-                    0.0
-                } else {
-                    let t281: f32 = if c24 {
-                        let t282 = t270 * t270;
-                        let t283 = 0.041666668 * t282;
-                        t283
-                    } else {
-                        let t284 = -18.0 * t263;
-                        let t285 = t265 + t284;
-                        let t286 = t266 + t285;
-                        let t287 = -15.0 + t286;
-                        let t288 = 0.041666668 * t287;
-                        t288
-                    };
-                    t281
-                };
-                t280
-            };
-            t277
-        };
-        let t289 = t262 + t271;
-        let t290 = 12.0 * t263;
-        let t291: f32 = if c21 {
-            let t292 = 36.0 * t262;
-            let t293 = t290 + t292;
-            let t294 = 28.0 + t293;
-            let t295 = 0.041666668 * t294;
-            t295
-        } else {
-            let t296: f32 = if c22 {
-                let t297 = t267 * t268;
-                let t298 = -0.16666667 * t297;
-                t298
-            } else {
-                let t299: f32 = if c23 {
-                    0.0
-                } else {
-                    let t300: f32 = if c24 {
-                        let t301 = t269 * t270;
-                        let t302 = 0.16666667 * t301;
-                        t302
-                    } else {
-                        let t303 = -36.0 * t262;
-                        let t304 = t290 + t303;
-                        let t305 = 28.0 + t304;
-                        let t306 = 0.041666668 * t305;
-                        t306
-                    };
-                    t300
-                };
-                t299
-            };
-            t296
-        };
-        let t307 = 1.0 + t291;
-        let t308 = t39 + t289;
-        let c25: bool = t308 < -1.5;
-        let c26: bool = t308 < -0.5;
-        let t309 = -1.5 - t308;
-        let t310 = t309 * t309;
-        let c27: bool = t308 <= 0.5;
-        let c28: bool = t308 <= 1.5;
-        let t311 = -1.5 + t308;
-        let t312 = t311 * t311;
-        let t313: f32 = if c25 {
-            -1.0
-        } else {
-            let t314: f32 = if c26 {
-                let t315 = t309 * t310;
-                let t316 = 1.0 + t315;
-                let t317 = t310 * t310;
-                let t318 = 0.5 * t317;
-                let t319 = t316 + t318;
-                let t320 = -t319;
-                t320
-            } else {
-                let t321: f32 = if c27 {
-                    t308
-                } else {
-                    let t322: f32 = if c28 {
-                        let t323 = t311 * t312;
-                        let t324 = 1.0 + t323;
-                        let t325 = t312 * t312;
-                        let t326 = 0.5 * t325;
-                        let t327 = t324 + t326;
-                        t327
-                    } else {
-                        1.0
-                    };
-                    t322
-                };
-                t321
-            };
-            t314
-        };
-        let c29: bool = (t262 >= -1.0) && (c23);
-        let t328 = t39 + t262;
-        let t329 = 1.0 / t328;
-        let t330 = t271 * t329;
-        let t331 = 1.0 + t330;
-        let t332 = 1.0 / t331;
-        let t333: f32 = if c29 { 1.0 } else { t332 };
-        let t334 = params.k * t333;
-        let t335 = t39 * t334;
-        let t336 = 1.0 / t307;
-        let t337 = t335 * t336;
-        let t338 = t313 + t337;
-        let t339 = t52 * t262;
-        let t340 = t336 * t339;
-        let t341 = t338 + t340;
-        let t342 = p_star[2][1] - t341;
-        let t343 = state.v[2] - p_star[1][2];
-        let c30: bool = t343 < -2.0;
-        let t344 = t343 * t343;
-        let t345 = t343 * t344;
-        let t346 = 4.0 * t345;
-        let t347 = 28.0 * t343;
-        let c31: bool = t343 < -1.0;
-        let t348 = 1.0 + t343;
-        let t349 = t348 * t348;
-        let c32: bool = t343 <= 1.0;
-        let c33: bool = t343 <= 2.0;
-        let t350 = -1.0 + t343;
-        let t351 = t350 * t350;
-        let t352: f32 = if c30 {
-            let t353 = 18.0 * t344;
-            let t354 = t346 + t353;
-            let t355 = t354 + t347;
-            let t356 = 15.0 + t355;
-            let t357 = 0.041666668 * t356;
-            t357
-        } else {
-            let t358: f32 = if c31 {
-                let t359 = t349 * t349;
-                let t360 = -0.041666668 * t359;
-                t360
-            } else {
-                let t361: f32 = if c32 {
-                    0.0
-                } else {
-                    let t362: f32 = if c33 {
-                        let t363 = t351 * t351;
-                        let t364 = 0.041666668 * t363;
-                        t364
-                    } else {
-                        let t365 = -18.0 * t344;
-                        let t366 = t346 + t365;
-                        let t367 = t347 + t366;
-                        let t368 = -15.0 + t367;
-                        let t369 = 0.041666668 * t368;
-                        t369
-                    };
-                    t362
-                };
-                t361
-            };
-            t358
-        };
-        let t370 = t343 + t352;
-        let t371 = 12.0 * t344;
-        let t372: f32 = if c30 {
-            let t373 = 36.0 * t343;
-            let t374 = t371 + t373;
-            let t375 = 28.0 + t374;
-            let t376 = 0.041666668 * t375;
-            t376
-        } else {
-            let t377: f32 = if c31 {
-                let t378 = t348 * t349;
-                let t379 = -0.16666667 * t378;
-                t379
-            } else {
-                let t380: f32 = if c32 {
-                    0.0
-                } else {
-                    let t381: f32 = if c33 {
-                        let t382 = t350 * t351;
-                        let t383 = 0.16666667 * t382;
-                        t383
-                    } else {
-                        let t384 = -36.0 * t343;
-                        let t385 = t371 + t384;
-                        let t386 = 28.0 + t385;
-                        let t387 = 0.041666668 * t386;
-                        t387
-                    };
-                    t381
-                };
-                t380
-            };
-            t377
-        };
-        let t388 = 1.0 + t372;
-        let t389 = t69 + t370;
-        let c34: bool = t389 < -1.5;
-        let c35: bool = t389 < -0.5;
-        let t390 = -1.5 - t389;
-        let t391 = t390 * t390;
-        let c36: bool = t389 <= 0.5;
-        let c37: bool = t389 <= 1.5;
-        let t392 = -1.5 + t389;
-        let t393 = t392 * t392;
-        let t394: f32 = if c34 {
-            -1.0
-        } else {
-            let t395: f32 = if c35 {
-                let t396 = t390 * t391;
-                let t397 = 1.0 + t396;
-                let t398 = t391 * t391;
-                let t399 = 0.5 * t398;
-                let t400 = t397 + t399;
-                let t401 = -t400;
-                t401
-            } else {
-                let t402: f32 = if c36 {
-                    t389
-                } else {
-                    let t403: f32 = if c37 {
-                        let t404 = t392 * t393;
-                        let t405 = 1.0 + t404;
-                        let t406 = t393 * t393;
-                        let t407 = 0.5 * t406;
-                        let t408 = t405 + t407;
-                        t408
-                    } else {
-                        1.0
-                    };
-                    t403
-                };
-                t402
-            };
-            t395
-        };
-        let c38: bool = (t343 >= -1.0) && (c32);
-        let t409 = t69 + t343;
-        let t410 = 1.0 / t409;
-        let t411 = t352 * t410;
-        let t412 = 1.0 + t411;
-        let t413 = 1.0 / t412;
-        let t414: f32 = if c38 { 1.0 } else { t413 };
-        let t415 = params.k * t414;
-        let t416 = t69 * t415;
-        let t417 = 1.0 / t388;
-        let t418 = t416 * t417;
-        let t419 = t394 + t418;
-        let t420 = t82 * t343;
-        let t421 = t417 * t420;
-        let t422 = t419 + t421;
-        let t423 = params.g - t422;
-        let t424 = p_star[2][2] + t423;
-        let t425 = state.rot[2] * t261;
-        let t426 = state.rot[5] * t342;
-        let t427 = t425 + t426;
-        let t428 = state.rot[8] * t424;
-        let t429 = t427 + t428;
-        let t430 = t261 * t261;
-        let t431 = t342 * t342;
-        let t432 = t430 + t431;
-        let t433 = t424 * t424;
-        let t434 = t432 + t433;
-        let t435 = libm::sqrtf(t434);
-        let t436 = 1.0 / t435;
-        let t437 = t261 * t436;
-        let t438 = t342 * t436;
-        let t439 = t424 * t436;
-        let t440 = t3 * t181;
-        let t441 = t4 * t181;
-        let t442 = t3 * t440;
-        let t443 = -2.0 * t442;
-        let t444 = t443 - t441;
-        let t445 = t6 * t181;
-        let t446 = t7 * t181;
-        let t447 = t6 * t445;
-        let t448 = 2.0 * t447;
-        let t449 = t446 + t448;
-        let t450: f32 = if c0 {
-            0.0
-        } else {
-            let t451: f32 = if c1 {
-                let t452 = t4 * t440;
-                let t453 = -2.0 * t452;
-                let t454 = t444 + t453;
-                let t455 = -t454;
-                t455
-            } else {
-                let t456: f32 = if c2 {
-                    t181
-                } else {
-                    let t457: f32 = if c3 {
-                        let t458 = t7 * t445;
-                        let t459 = 2.0 * t458;
-                        let t460 = t449 + t459;
-                        t460
-                    } else {
-                        0.0
-                    };
-                    t457
-                };
-                t456
-            };
-            t451
-        };
-        let t461: f32 = if c0 {
-            0.0
-        } else {
-            let t462: f32 = if c1 {
-                let t463 = 6.0 * t440;
-                let t464 = -2.0 * t444;
-                let t465 = t463 + t464;
-                let t466 = -t465;
-                t466
-            } else {
-                let t467: f32 = if c2 {
-                    0.0
-                } else {
-                    let t468: f32 = if c3 {
-                        let t469 = 6.0 * t445;
-                        let t470 = 2.0 * t449;
-                        let t471 = t469 + t470;
-                        t471
-                    } else {
-                        0.0
-                    };
-                    t468
-                };
-                t467
-            };
-            t462
-        };
-        let t472 = t253 * t450;
-        let t473 = t255 * t255;
-        let t474 = t181 * t461;
-        let t475 = state.rot[2] * t429;
-        let t476 = t475 - p_star[2][0];
-        let t477 = t181 * t476;
-        let t478 = t182 * t476;
-        let t479 = t181 * t477;
-        let t480 = 2.0 * t479;
-        let t481 = t478 + t480;
-        let t482 = 4.0 * t481;
-        let t483 = 28.0 * t476;
-        let t484 = t186 * t476;
-        let t485 = t188 * t476;
-        let t486: f32 = if c12 {
-            let t487 = 36.0 * t477;
-            let t488 = t482 + t487;
-            let t489 = t488 + t483;
-            let t490 = 0.041666668 * t489;
-            t490
-        } else {
-            let t491: f32 = if c13 {
-                let t492 = t187 * t484;
-                let t493 = -0.16666667 * t492;
-                t493
-            } else {
-                let t494: f32 = if c14 {
-                    0.0
-                } else {
-                    let t495: f32 = if c15 {
-                        let t496 = t189 * t485;
-                        let t497 = 0.16666667 * t496;
-                        t497
-                    } else {
-                        let t498 = -36.0 * t477;
-                        let t499 = t482 + t498;
-                        let t500 = t483 + t499;
-                        let t501 = 0.041666668 * t500;
-                        t501
-                    };
-                    t495
-                };
-                t494
-            };
-            t491
-        };
-        let t502 = t476 + t486;
-        let t503 = 24.0 * t477;
-        let t504: f32 = if c12 {
-            let t505 = 36.0 * t476;
-            let t506 = t503 + t505;
-            let t507 = 0.041666668 * t506;
-            t507
-        } else {
-            let t508: f32 = if c13 {
-                let t509 = t187 * t476;
-                let t510 = t186 * t484;
-                let t511 = 2.0 * t510;
-                let t512 = t509 + t511;
-                let t513 = -0.16666667 * t512;
-                t513
-            } else {
-                let t514: f32 = if c14 {
-                    0.0
-                } else {
-                    let t515: f32 = if c15 {
-                        let t516 = t189 * t476;
-                        let t517 = t188 * t485;
-                        let t518 = 2.0 * t517;
-                        let t519 = t516 + t518;
-                        let t520 = 0.16666667 * t519;
-                        t520
-                    } else {
-                        let t521 = -36.0 * t476;
-                        let t522 = t503 + t521;
-                        let t523 = 0.041666668 * t522;
-                        t523
-                    };
-                    t515
-                };
-                t514
-            };
-            t508
-        };
-        let t524 = t450 + t502;
-        let t525: f32 = if c16 {
-            0.0
-        } else {
-            let t526: f32 = if c17 {
-                let t527 = t228 * t524;
-                let t528 = t229 * t524;
-                let t529 = t228 * t527;
-                let t530 = -2.0 * t529;
-                let t531 = t530 - t528;
-                let t532 = t229 * t527;
-                let t533 = -2.0 * t532;
-                let t534 = t531 + t533;
-                let t535 = -t534;
-                t535
-            } else {
-                let t536: f32 = if c18 {
-                    t524
-                } else {
-                    let t537: f32 = if c19 {
-                        let t538 = t230 * t524;
-                        let t539 = t231 * t524;
-                        let t540 = t230 * t538;
-                        let t541 = 2.0 * t540;
-                        let t542 = t539 + t541;
-                        let t543 = t231 * t538;
-                        let t544 = 2.0 * t543;
-                        let t545 = t542 + t544;
-                        t545
-                    } else {
-                        0.0
-                    };
-                    t537
-                };
-                t536
-            };
-            t526
-        };
-        let t546: f32 = if c20 {
-            0.0
-        } else {
-            let t547 = t248 * t248;
-            let t548 = t251 * t251;
-            let t549 = t450 + t476;
-            let t550 = t547 * t549;
-            let t551 = t248 * t486;
-            let t552 = t190 * t550;
-            let t553 = t551 - t552;
-            let t554 = t548 * t553;
-            let t555 = -t554;
-            t555
-        };
-        let t556 = params.k * t546;
-        let t557 = t9 * t556;
-        let t558 = t472 + t557;
-        let t559 = t473 * t504;
-        let t560 = t255 * t558;
-        let t561 = t254 * t559;
-        let t562 = t560 - t561;
-        let t563 = t525 + t562;
-        let t564 = t22 * t476;
-        let t565 = t474 + t564;
-        let t566 = t258 * t559;
-        let t567 = t255 * t565;
-        let t568 = t567 - t566;
-        let t569 = t563 + t568;
-        let t570 = p_star[3][0] - t569;
-        let t571 = t33 * t262;
-        let t572 = t34 * t262;
-        let t573 = t33 * t571;
-        let t574 = -2.0 * t573;
-        let t575 = t574 - t572;
-        let t576 = t36 * t262;
-        let t577 = t37 * t262;
-        let t578 = t36 * t576;
-        let t579 = 2.0 * t578;
-        let t580 = t577 + t579;
-        let t581: f32 = if c4 {
-            0.0
-        } else {
-            let t582: f32 = if c5 {
-                let t583 = t34 * t571;
-                let t584 = -2.0 * t583;
-                let t585 = t575 + t584;
-                let t586 = -t585;
-                t586
-            } else {
-                let t587: f32 = if c6 {
-                    t262
-                } else {
-                    let t588: f32 = if c7 {
-                        let t589 = t37 * t576;
-                        let t590 = 2.0 * t589;
-                        let t591 = t580 + t590;
-                        t591
-                    } else {
-                        0.0
-                    };
-                    t588
-                };
-                t587
-            };
-            t582
-        };
-        let t592: f32 = if c4 {
-            0.0
-        } else {
-            let t593: f32 = if c5 {
-                let t594 = 6.0 * t571;
-                let t595 = -2.0 * t575;
-                let t596 = t594 + t595;
-                let t597 = -t596;
-                t597
-            } else {
-                let t598: f32 = if c6 {
-                    0.0
-                } else {
-                    let t599: f32 = if c7 {
-                        let t600 = 6.0 * t576;
-                        let t601 = 2.0 * t580;
-                        let t602 = t600 + t601;
-                        t602
-                    } else {
-                        0.0
-                    };
+                let t616: f32 = if c25 {
                     t599
-                };
-                t598
-            };
-            t593
-        };
-        let t603 = t334 * t581;
-        let t604 = t336 * t336;
-        let t605 = t262 * t592;
-        let t606 = state.rot[5] * t429;
-        let t607 = t606 - p_star[2][1];
-        let t608 = t262 * t607;
-        let t609 = t263 * t607;
-        let t610 = t262 * t608;
-        let t611 = 2.0 * t610;
-        let t612 = t609 + t611;
-        let t613 = 4.0 * t612;
-        let t614 = 28.0 * t607;
-        let t615 = t267 * t607;
-        let t616 = t269 * t607;
-        let t617: f32 = if c21 {
-            let t618 = 36.0 * t608;
-            let t619 = t613 + t618;
-            let t620 = t619 + t614;
-            let t621 = 0.041666668 * t620;
-            t621
-        } else {
-            let t622: f32 = if c22 {
-                let t623 = t268 * t615;
-                let t624 = -0.16666667 * t623;
-                t624
-            } else {
-                let t625: f32 = if c23 {
-                    0.0
                 } else {
-                    let t626: f32 = if c24 {
-                        let t627 = t270 * t616;
-                        let t628 = 0.16666667 * t627;
-                        t628
+                    let t615: f32 = if c26 {
+                        let t610 = t602 * t603;
+                        let t611 = 1.0 + t610;
+                        let t612 = t603 * t603;
+                        let t613 = 0.5 * t612;
+                        let t614 = t611 + t613;
+                        t614
                     } else {
-                        let t629 = -36.0 * t608;
-                        let t630 = t613 + t629;
-                        let t631 = t614 + t630;
-                        let t632 = 0.041666668 * t631;
-                        t632
+                        1.0
                     };
-                    t626
+                    t615
                 };
-                t625
+                t616
             };
-            t622
+            t617
         };
-        let t633 = t607 + t617;
-        let t634 = 24.0 * t608;
-        let t635: f32 = if c21 {
-            let t636 = 36.0 * t607;
-            let t637 = t634 + t636;
-            let t638 = 0.041666668 * t637;
-            t638
+        let t619 = t590 + t98;
+        let t620 = 1.0 / t619;
+        let t621 = t140 * t620;
+        let t622 = 1.0 + t621;
+        let t623 = 1.0 / t622;
+        let t624: f32 = if c14 { 1.0 } else { t623 };
+        let t625 = params.k * t624;
+        let t626 = t590 * t625;
+        let t627 = t626 * t144;
+        let t628 = t618 + t627;
+        let t629 = t591 * t98;
+        let t630 = t144 * t629;
+        let t631 = t628 + t630;
+        let t632 = params.g - t631;
+        let t633 = p_star[2][2] + t632;
+        let t634 = state.rot[8] * t633;
+        let t635 = t466 + t634;
+        let t636 = t633 * t633;
+        let t637 = t468 + t636;
+        let t638 = libm::sqrtf(t637);
+        let t639 = 1.0 / t638;
+        let t640 = t300 * t639;
+        let t641 = t464 * t639;
+        let t642 = t633 * t639;
+        let t643 = state.rot[2] * t635;
+        let t644 = t643 - p_star[2][0];
+        let t645 = t4 * t644;
+        let t646 = t5 * t644;
+        let t647 = t4 * t645;
+        let t648 = 2.0 * t647;
+        let t649 = t646 + t648;
+        let t650 = 4.0 * t649;
+        let t651 = 28.0 * t644;
+        let t652 = 24.0 * t645;
+        let (t689, t690): (f32, f32) = if c0 {
+            let t653 = 36.0 * t645;
+            let t654 = t650 + t653;
+            let t655 = t654 + t651;
+            let t656 = 0.041666668 * t655;
+            let t657 = 36.0 * t644;
+            let t658 = t652 + t657;
+            let t659 = 0.041666668 * t658;
+            (t656, t659)
         } else {
-            let t639: f32 = if c22 {
-                let t640 = t268 * t607;
-                let t641 = t267 * t615;
-                let t642 = 2.0 * t641;
-                let t643 = t640 + t642;
-                let t644 = -0.16666667 * t643;
-                t644
+            let (t687, t688): (f32, f32) = if c1 {
+                let t660 = t9 * t644;
+                let t661 = t10 * t660;
+                let t662 = -0.16666667 * t661;
+                let t663 = t10 * t644;
+                let t664 = t9 * t660;
+                let t665 = 2.0 * t664;
+                let t666 = t663 + t665;
+                let t667 = -0.16666667 * t666;
+                (t662, t667)
             } else {
-                let t645: f32 = if c23 {
-                    0.0
+                let (t685, t686): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t646: f32 = if c24 {
-                        let t647 = t270 * t607;
-                        let t648 = t269 * t616;
-                        let t649 = 2.0 * t648;
-                        let t650 = t647 + t649;
-                        let t651 = 0.16666667 * t650;
-                        t651
+                    let (t683, t684): (f32, f32) = if c3 {
+                        let t668 = t11 * t644;
+                        let t669 = t12 * t668;
+                        let t670 = 0.16666667 * t669;
+                        let t671 = t12 * t644;
+                        let t672 = t11 * t668;
+                        let t673 = 2.0 * t672;
+                        let t674 = t671 + t673;
+                        let t675 = 0.16666667 * t674;
+                        (t670, t675)
                     } else {
-                        let t652 = -36.0 * t607;
-                        let t653 = t634 + t652;
-                        let t654 = 0.041666668 * t653;
-                        t654
+                        let t676 = -36.0 * t645;
+                        let t677 = t650 + t676;
+                        let t678 = t651 + t677;
+                        let t679 = 0.041666668 * t678;
+                        let t680 = -36.0 * t644;
+                        let t681 = t652 + t680;
+                        let t682 = 0.041666668 * t681;
+                        (t679, t682)
                     };
-                    t646
+                    (t683, t684)
                 };
-                t645
+                (t685, t686)
             };
-            t639
+            (t687, t688)
         };
-        let t655 = t581 + t633;
-        let t656: f32 = if c25 {
+        let t691 = t644 + t689;
+        let t692 = t261 + t691;
+        let t713: f32 = if c15 {
             0.0
         } else {
-            let t657: f32 = if c26 {
-                let t658 = t309 * t655;
-                let t659 = t310 * t655;
-                let t660 = t309 * t658;
-                let t661 = -2.0 * t660;
-                let t662 = t661 - t659;
-                let t663 = t310 * t658;
-                let t664 = -2.0 * t663;
-                let t665 = t662 + t664;
-                let t666 = -t665;
-                t666
+            let t712: f32 = if c16 {
+                let t693 = t268 * t692;
+                let t694 = t269 * t692;
+                let t695 = t268 * t693;
+                let t696 = -2.0 * t695;
+                let t697 = t696 - t694;
+                let t698 = t269 * t693;
+                let t699 = -2.0 * t698;
+                let t700 = t697 + t699;
+                let t701 = -t700;
+                t701
             } else {
-                let t667: f32 = if c27 {
-                    t655
+                let t711: f32 = if c17 {
+                    t692
                 } else {
-                    let t668: f32 = if c28 {
-                        let t669 = t311 * t655;
-                        let t670 = t312 * t655;
-                        let t671 = t311 * t669;
-                        let t672 = 2.0 * t671;
-                        let t673 = t670 + t672;
-                        let t674 = t312 * t669;
-                        let t675 = 2.0 * t674;
-                        let t676 = t673 + t675;
-                        t676
+                    let t710: f32 = if c18 {
+                        let t702 = t270 * t692;
+                        let t703 = t271 * t692;
+                        let t704 = t270 * t702;
+                        let t705 = 2.0 * t704;
+                        let t706 = t703 + t705;
+                        let t707 = t271 * t702;
+                        let t708 = 2.0 * t707;
+                        let t709 = t706 + t708;
+                        t709
                     } else {
                         0.0
                     };
-                    t668
+                    t710
                 };
-                t667
+                t711
             };
-            t657
+            t712
         };
-        let t677: f32 = if c29 {
+        let t723: f32 = if c4 {
             0.0
         } else {
-            let t678 = t329 * t329;
-            let t679 = t332 * t332;
-            let t680 = t581 + t607;
-            let t681 = t678 * t680;
-            let t682 = t329 * t617;
-            let t683 = t271 * t681;
-            let t684 = t682 - t683;
-            let t685 = t679 * t684;
-            let t686 = -t685;
-            t686
+            let t714 = t288 * t288;
+            let t715 = t291 * t291;
+            let t716 = t261 + t644;
+            let t717 = t714 * t716;
+            let t718 = t288 * t689;
+            let t719 = t46 * t717;
+            let t720 = t718 - t719;
+            let t721 = t715 * t720;
+            let t722 = -t721;
+            t722
         };
-        let t687 = params.k * t677;
-        let t688 = t39 * t687;
-        let t689 = t603 + t688;
-        let t690 = t604 * t635;
-        let t691 = t336 * t689;
-        let t692 = t335 * t690;
-        let t693 = t691 - t692;
-        let t694 = t656 + t693;
-        let t695 = t52 * t607;
-        let t696 = t605 + t695;
-        let t697 = t339 * t690;
-        let t698 = t336 * t696;
-        let t699 = t698 - t697;
-        let t700 = t694 + t699;
-        let t701 = p_star[3][1] - t700;
-        let t702 = t63 * t343;
-        let t703 = t64 * t343;
-        let t704 = t63 * t702;
-        let t705 = -2.0 * t704;
-        let t706 = t705 - t703;
-        let t707 = t66 * t343;
-        let t708 = t67 * t343;
-        let t709 = t66 * t707;
-        let t710 = 2.0 * t709;
-        let t711 = t708 + t710;
-        let t712: f32 = if c8 {
+        let t724 = params.k * t723;
+        let t725 = t258 * t724;
+        let t726 = t303 + t725;
+        let t727 = t145 * t690;
+        let t728 = t50 * t726;
+        let t729 = t294 * t727;
+        let t730 = t728 - t729;
+        let t731 = t713 + t730;
+        let t732 = t259 * t644;
+        let t733 = t304 + t732;
+        let t734 = t297 * t727;
+        let t735 = t50 * t733;
+        let t736 = t735 - t734;
+        let t737 = t731 + t736;
+        let t738 = p_star[3][0] - t737;
+        let t739 = state.rot[5] * t635;
+        let t740 = t739 - p_star[2][1];
+        let t741 = t51 * t740;
+        let t742 = t52 * t740;
+        let t743 = t51 * t741;
+        let t744 = 2.0 * t743;
+        let t745 = t742 + t744;
+        let t746 = 4.0 * t745;
+        let t747 = 28.0 * t740;
+        let t748 = 24.0 * t741;
+        let (t785, t786): (f32, f32) = if c5 {
+            let t749 = 36.0 * t741;
+            let t750 = t746 + t749;
+            let t751 = t750 + t747;
+            let t752 = 0.041666668 * t751;
+            let t753 = 36.0 * t740;
+            let t754 = t748 + t753;
+            let t755 = 0.041666668 * t754;
+            (t752, t755)
+        } else {
+            let (t783, t784): (f32, f32) = if c6 {
+                let t756 = t56 * t740;
+                let t757 = t57 * t756;
+                let t758 = -0.16666667 * t757;
+                let t759 = t57 * t740;
+                let t760 = t56 * t756;
+                let t761 = 2.0 * t760;
+                let t762 = t759 + t761;
+                let t763 = -0.16666667 * t762;
+                (t758, t763)
+            } else {
+                let (t781, t782): (f32, f32) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t779, t780): (f32, f32) = if c8 {
+                        let t764 = t58 * t740;
+                        let t765 = t59 * t764;
+                        let t766 = 0.16666667 * t765;
+                        let t767 = t59 * t740;
+                        let t768 = t58 * t764;
+                        let t769 = 2.0 * t768;
+                        let t770 = t767 + t769;
+                        let t771 = 0.16666667 * t770;
+                        (t766, t771)
+                    } else {
+                        let t772 = -36.0 * t741;
+                        let t773 = t746 + t772;
+                        let t774 = t747 + t773;
+                        let t775 = 0.041666668 * t774;
+                        let t776 = -36.0 * t740;
+                        let t777 = t748 + t776;
+                        let t778 = 0.041666668 * t777;
+                        (t775, t778)
+                    };
+                    (t779, t780)
+                };
+                (t781, t782)
+            };
+            (t783, t784)
+        };
+        let t787 = t740 + t785;
+        let t788 = t425 + t787;
+        let t809: f32 = if c19 {
             0.0
         } else {
-            let t713: f32 = if c9 {
-                let t714 = t64 * t702;
-                let t715 = -2.0 * t714;
-                let t716 = t706 + t715;
-                let t717 = -t716;
-                t717
+            let t808: f32 = if c20 {
+                let t789 = t432 * t788;
+                let t790 = t433 * t788;
+                let t791 = t432 * t789;
+                let t792 = -2.0 * t791;
+                let t793 = t792 - t790;
+                let t794 = t433 * t789;
+                let t795 = -2.0 * t794;
+                let t796 = t793 + t795;
+                let t797 = -t796;
+                t797
             } else {
-                let t718: f32 = if c10 {
-                    t343
+                let t807: f32 = if c21 {
+                    t788
                 } else {
-                    let t719: f32 = if c11 {
-                        let t720 = t67 * t707;
-                        let t721 = 2.0 * t720;
-                        let t722 = t711 + t721;
-                        t722
-                    } else {
-                        0.0
-                    };
-                    t719
-                };
-                t718
-            };
-            t713
-        };
-        let t723: f32 = if c8 {
-            0.0
-        } else {
-            let t724: f32 = if c9 {
-                let t725 = 6.0 * t702;
-                let t726 = -2.0 * t706;
-                let t727 = t725 + t726;
-                let t728 = -t727;
-                t728
-            } else {
-                let t729: f32 = if c10 {
-                    0.0
-                } else {
-                    let t730: f32 = if c11 {
-                        let t731 = 6.0 * t707;
-                        let t732 = 2.0 * t711;
-                        let t733 = t731 + t732;
-                        t733
-                    } else {
-                        0.0
-                    };
-                    t730
-                };
-                t729
-            };
-            t724
-        };
-        let t734 = t415 * t712;
-        let t735 = t417 * t417;
-        let t736 = t343 * t723;
-        let t737 = state.rot[8] * t429;
-        let t738 = t737 - params.g;
-        let t739 = t738 - p_star[2][2];
-        let t740 = t343 * t739;
-        let t741 = t344 * t739;
-        let t742 = t343 * t740;
-        let t743 = 2.0 * t742;
-        let t744 = t741 + t743;
-        let t745 = 4.0 * t744;
-        let t746 = 28.0 * t739;
-        let t747 = t348 * t739;
-        let t748 = t350 * t739;
-        let t749: f32 = if c30 {
-            let t750 = 36.0 * t740;
-            let t751 = t745 + t750;
-            let t752 = t751 + t746;
-            let t753 = 0.041666668 * t752;
-            t753
-        } else {
-            let t754: f32 = if c31 {
-                let t755 = t349 * t747;
-                let t756 = -0.16666667 * t755;
-                t756
-            } else {
-                let t757: f32 = if c32 {
-                    0.0
-                } else {
-                    let t758: f32 = if c33 {
-                        let t759 = t351 * t748;
-                        let t760 = 0.16666667 * t759;
-                        t760
-                    } else {
-                        let t761 = -36.0 * t740;
-                        let t762 = t745 + t761;
-                        let t763 = t746 + t762;
-                        let t764 = 0.041666668 * t763;
-                        t764
-                    };
-                    t758
-                };
-                t757
-            };
-            t754
-        };
-        let t765 = t739 + t749;
-        let t766 = 24.0 * t740;
-        let t767: f32 = if c30 {
-            let t768 = 36.0 * t739;
-            let t769 = t766 + t768;
-            let t770 = 0.041666668 * t769;
-            t770
-        } else {
-            let t771: f32 = if c31 {
-                let t772 = t349 * t739;
-                let t773 = t348 * t747;
-                let t774 = 2.0 * t773;
-                let t775 = t772 + t774;
-                let t776 = -0.16666667 * t775;
-                t776
-            } else {
-                let t777: f32 = if c32 {
-                    0.0
-                } else {
-                    let t778: f32 = if c33 {
-                        let t779 = t351 * t739;
-                        let t780 = t350 * t748;
-                        let t781 = 2.0 * t780;
-                        let t782 = t779 + t781;
-                        let t783 = 0.16666667 * t782;
-                        t783
-                    } else {
-                        let t784 = -36.0 * t739;
-                        let t785 = t766 + t784;
-                        let t786 = 0.041666668 * t785;
-                        t786
-                    };
-                    t778
-                };
-                t777
-            };
-            t771
-        };
-        let t787 = t712 + t765;
-        let t788: f32 = if c34 {
-            0.0
-        } else {
-            let t789: f32 = if c35 {
-                let t790 = t390 * t787;
-                let t791 = t391 * t787;
-                let t792 = t390 * t790;
-                let t793 = -2.0 * t792;
-                let t794 = t793 - t791;
-                let t795 = t391 * t790;
-                let t796 = -2.0 * t795;
-                let t797 = t794 + t796;
-                let t798 = -t797;
-                t798
-            } else {
-                let t799: f32 = if c36 {
-                    t787
-                } else {
-                    let t800: f32 = if c37 {
-                        let t801 = t392 * t787;
-                        let t802 = t393 * t787;
-                        let t803 = t392 * t801;
+                    let t806: f32 = if c22 {
+                        let t798 = t434 * t788;
+                        let t799 = t435 * t788;
+                        let t800 = t434 * t798;
+                        let t801 = 2.0 * t800;
+                        let t802 = t799 + t801;
+                        let t803 = t435 * t798;
                         let t804 = 2.0 * t803;
                         let t805 = t802 + t804;
-                        let t806 = t393 * t801;
-                        let t807 = 2.0 * t806;
-                        let t808 = t805 + t807;
-                        t808
+                        t805
                     } else {
                         0.0
                     };
-                    t800
+                    t806
                 };
-                t799
+                t807
             };
-            t789
+            t808
         };
-        let t809: f32 = if c38 {
+        let t819: f32 = if c9 {
             0.0
         } else {
-            let t810 = t410 * t410;
-            let t811 = t413 * t413;
-            let t812 = t712 + t739;
+            let t810 = t452 * t452;
+            let t811 = t455 * t455;
+            let t812 = t425 + t740;
             let t813 = t810 * t812;
-            let t814 = t410 * t749;
-            let t815 = t352 * t813;
+            let t814 = t452 * t785;
+            let t815 = t93 * t813;
             let t816 = t814 - t815;
             let t817 = t811 * t816;
             let t818 = -t817;
             t818
         };
-        let t819 = params.k * t809;
-        let t820 = t69 * t819;
-        let t821 = t734 + t820;
-        let t822 = t735 * t767;
-        let t823 = t417 * t821;
-        let t824 = t416 * t822;
-        let t825 = t823 - t824;
-        let t826 = t788 + t825;
-        let t827 = t82 * t739;
-        let t828 = t736 + t827;
-        let t829 = t420 * t822;
-        let t830 = t417 * t828;
-        let t831 = t830 - t829;
-        let t832 = t826 + t831;
-        let t833 = p_star[3][2] - t832;
-        let t834 = t436 * t436;
-        let t835 = t261 * t570;
-        let t836 = t342 * t701;
-        let t837 = t835 + t836;
-        let t838 = t424 * t833;
-        let t839 = t837 + t838;
-        let t840 = t436 * t839;
-        let t841 = t834 * t840;
-        let t842 = t436 * t570;
-        let t843 = t261 * t841;
-        let t844 = t842 - t843;
-        let t845 = t436 * t701;
-        let t846 = t342 * t841;
-        let t847 = t845 - t846;
-        let t848 = t436 * t833;
-        let t849 = t424 * t841;
-        let t850 = t848 - t849;
-        let t851 = state.rot[5] * t439;
-        let t852 = state.rot[8] * t438;
-        let t853 = t851 - t852;
-        let t854 = state.rot[8] * t437;
-        let t855 = state.rot[2] * t439;
-        let t856 = t854 - t855;
-        let t857 = state.rot[2] * t438;
-        let t858 = state.rot[5] * t437;
-        let t859 = t857 - t858;
-        let t860 = params.k_r * t853;
-        let t861 = params.k_r * t856;
-        let t862 = params.k_r * t859;
-        let t863 = t438 * t850;
-        let t864 = t439 * t847;
-        let t865 = t863 - t864;
-        let t866 = t439 * t844;
-        let t867 = t437 * t850;
-        let t868 = t866 - t867;
-        let t869 = t437 * t847;
-        let t870 = t438 * t844;
-        let t871 = t869 - t870;
-        let t872 = t860 + t865;
-        let t873 = t861 + t868;
-        let t874 = t862 + t871;
-        let t875 = t435 / params.w;
-        let t876 = t226 * t227;
-        let t877 = t307 * t308;
-        let t878 = t388 * t389;
-        let t879 = state.rot[5] * t878;
-        let t880 = state.rot[8] * t877;
-        let t881 = t879 - t880;
-        let t882 = state.rot[8] * t876;
-        let t883 = state.rot[2] * t878;
-        let t884 = t882 - t883;
-        let t885 = state.rot[2] * t877;
-        let t886 = state.rot[5] * t876;
-        let t887 = t885 - t886;
-        let t888 = t875 * t881;
-        let t889 = t875 * t884;
-        let t890 = t875 * t887;
-        let t891 = t872 - t888;
-        let t892 = t873 - t889;
-        let t893 = t874 - t890;
-        let t894 = state.rot[0] * t891;
-        let t895 = state.rot[3] * t892;
-        let t896 = t894 + t895;
-        let t897 = state.rot[6] * t893;
-        let t898 = t896 + t897;
-        let t899 = state.rot[1] * t891;
-        let t900 = state.rot[4] * t892;
-        let t901 = t899 + t900;
-        let t902 = state.rot[7] * t893;
-        let t903 = t901 + t902;
-        let t904 = state.rot[2] * t891;
-        let t905 = state.rot[5] * t892;
-        let t906 = t904 + t905;
-        let t907 = state.rot[8] * t893;
-        let t908 = t906 + t907;
-        let t909 = params.yaw_rate + t908;
-        let t910 = t227 * t227;
-        let t911 = 0.5 * t910;
-        let t912 = t119 + t911;
-        let t913 = t308 * t308;
-        let t914 = 0.5 * t913;
-        let t915 = t146 + t914;
-        let t916 = t912 + t915;
-        let t917 = t389 * t389;
-        let t918 = 0.5 * t917;
-        let t919 = t173 + t918;
-        let t920 = t916 + t919;
-        let t921 = state.rot[2] * t437;
-        let t922 = state.rot[5] * t438;
-        let t923 = t921 + t922;
-        let t924 = state.rot[8] * t439;
-        let t925 = t923 + t924;
-        let t926 = 1.0 - t925;
-        let t927 = params.w * t926;
-        let t928 = t920 + t927;
-        let t929: f32 = if c0 {
-            let t930 = -t181;
-            t930
+        let t820 = params.k * t819;
+        let t821 = t422 * t820;
+        let t822 = t469 + t821;
+        let t823 = t146 * t786;
+        let t824 = t97 * t822;
+        let t825 = t458 * t823;
+        let t826 = t824 - t825;
+        let t827 = t809 + t826;
+        let t828 = t423 * t740;
+        let t829 = t470 + t828;
+        let t830 = t461 * t823;
+        let t831 = t97 * t829;
+        let t832 = t831 - t830;
+        let t833 = t827 + t832;
+        let t834 = p_star[3][1] - t833;
+        let t835 = t625 * t593;
+        let t836 = t98 * t594;
+        let t837 = state.rot[8] * t635;
+        let t838 = t837 - params.g;
+        let t839 = t838 - p_star[2][2];
+        let t840 = t98 * t839;
+        let t841 = t99 * t839;
+        let t842 = t98 * t840;
+        let t843 = 2.0 * t842;
+        let t844 = t841 + t843;
+        let t845 = 4.0 * t844;
+        let t846 = 28.0 * t839;
+        let t847 = 24.0 * t840;
+        let (t884, t885): (f32, f32) = if c10 {
+            let t848 = 36.0 * t840;
+            let t849 = t845 + t848;
+            let t850 = t849 + t846;
+            let t851 = 0.041666668 * t850;
+            let t852 = 36.0 * t839;
+            let t853 = t847 + t852;
+            let t854 = 0.041666668 * t853;
+            (t851, t854)
         } else {
-            let t931 = t0 * t181;
-            let t932 = t93 * t931;
-            let t933 = t94 * t181;
-            let t934 = t0 * t932;
-            let t935 = 4.0 * t934;
-            let t936 = t933 + t935;
-            let t937 = -2.0 * t932;
-            let t938 = t93 * t181;
-            let t939 = t0 * t931;
-            let t940 = 2.0 * t939;
-            let t941 = t938 + t940;
-            let t942: f32 = if c1 {
-                let t943 = -0.1 * t936;
-                let t944 = t943 + t937;
-                let t945 = -0.75 * t941;
-                let t946 = t944 + t945;
-                let t947 = -0.15625 * t181;
-                let t948 = t946 + t947;
-                t948
+            let (t882, t883): (f32, f32) = if c11 {
+                let t855 = t103 * t839;
+                let t856 = t104 * t855;
+                let t857 = -0.16666667 * t856;
+                let t858 = t104 * t839;
+                let t859 = t103 * t855;
+                let t860 = 2.0 * t859;
+                let t861 = t858 + t860;
+                let t862 = -0.16666667 * t861;
+                (t857, t862)
             } else {
-                let t949: f32 = if c2 {
-                    t931
+                let (t880, t881): (f32, f32) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t950: f32 = if c3 {
-                        let t951 = 0.75 * t941;
-                        let t952 = 0.15625 * t181;
-                        let t953 = 0.1 * t936;
-                        let t954 = t937 + t953;
-                        let t955 = t951 + t954;
-                        let t956 = t952 + t955;
-                        t956
+                    let (t878, t879): (f32, f32) = if c13 {
+                        let t863 = t105 * t839;
+                        let t864 = t106 * t863;
+                        let t865 = 0.16666667 * t864;
+                        let t866 = t106 * t839;
+                        let t867 = t105 * t863;
+                        let t868 = 2.0 * t867;
+                        let t869 = t866 + t868;
+                        let t870 = 0.16666667 * t869;
+                        (t865, t870)
                     } else {
-                        t181
+                        let t871 = -36.0 * t840;
+                        let t872 = t845 + t871;
+                        let t873 = t846 + t872;
+                        let t874 = 0.041666668 * t873;
+                        let t875 = -36.0 * t839;
+                        let t876 = t847 + t875;
+                        let t877 = 0.041666668 * t876;
+                        (t874, t877)
                     };
-                    t950
+                    (t878, t879)
                 };
-                t949
+                (t880, t881)
             };
-            t942
+            (t882, t883)
         };
-        let t957 = params.k * t929;
-        let t958: f32 = if c4 {
-            let t959 = -t262;
-            t959
+        let t886 = t839 + t884;
+        let t887 = t593 + t886;
+        let t908: f32 = if c23 {
+            0.0
         } else {
-            let t960 = t1 * t262;
-            let t961 = t120 * t960;
-            let t962 = t121 * t262;
-            let t963 = t1 * t961;
-            let t964 = 4.0 * t963;
-            let t965 = t962 + t964;
-            let t966 = -2.0 * t961;
-            let t967 = t120 * t262;
-            let t968 = t1 * t960;
-            let t969 = 2.0 * t968;
-            let t970 = t967 + t969;
-            let t971: f32 = if c5 {
-                let t972 = -0.1 * t965;
-                let t973 = t972 + t966;
-                let t974 = -0.75 * t970;
-                let t975 = t973 + t974;
-                let t976 = -0.15625 * t262;
-                let t977 = t975 + t976;
-                t977
+            let t907: f32 = if c24 {
+                let t888 = t600 * t887;
+                let t889 = t601 * t887;
+                let t890 = t600 * t888;
+                let t891 = -2.0 * t890;
+                let t892 = t891 - t889;
+                let t893 = t601 * t888;
+                let t894 = -2.0 * t893;
+                let t895 = t892 + t894;
+                let t896 = -t895;
+                t896
             } else {
-                let t978: f32 = if c6 {
-                    t960
+                let t906: f32 = if c25 {
+                    t887
                 } else {
-                    let t979: f32 = if c7 {
-                        let t980 = 0.75 * t970;
-                        let t981 = 0.15625 * t262;
-                        let t982 = 0.1 * t965;
-                        let t983 = t966 + t982;
-                        let t984 = t980 + t983;
-                        let t985 = t981 + t984;
-                        t985
+                    let t905: f32 = if c26 {
+                        let t897 = t602 * t887;
+                        let t898 = t603 * t887;
+                        let t899 = t602 * t897;
+                        let t900 = 2.0 * t899;
+                        let t901 = t898 + t900;
+                        let t902 = t603 * t897;
+                        let t903 = 2.0 * t902;
+                        let t904 = t901 + t903;
+                        t904
                     } else {
-                        t262
+                        0.0
                     };
-                    t979
+                    t905
                 };
-                t978
+                t906
             };
-            t971
+            t907
         };
-        let t986 = params.k * t958;
-        let t987: f32 = if c8 {
-            let t988 = -t343;
-            t988
+        let t918: f32 = if c14 {
+            0.0
         } else {
-            let t989 = t2 * t343;
-            let t990 = t147 * t989;
-            let t991 = t148 * t343;
-            let t992 = t2 * t990;
-            let t993 = 4.0 * t992;
-            let t994 = t991 + t993;
-            let t995 = -2.0 * t990;
-            let t996 = t147 * t343;
-            let t997 = t2 * t989;
-            let t998 = 2.0 * t997;
-            let t999 = t996 + t998;
-            let t1000: f32 = if c9 {
-                let t1001 = -0.1 * t994;
-                let t1002 = t1001 + t995;
-                let t1003 = -0.75 * t999;
-                let t1004 = t1002 + t1003;
-                let t1005 = -0.15625 * t343;
-                let t1006 = t1004 + t1005;
-                t1006
-            } else {
-                let t1007: f32 = if c10 {
-                    t989
-                } else {
-                    let t1008: f32 = if c11 {
-                        let t1009 = 0.75 * t999;
-                        let t1010 = 0.15625 * t343;
-                        let t1011 = 0.1 * t994;
-                        let t1012 = t995 + t1011;
-                        let t1013 = t1009 + t1012;
-                        let t1014 = t1010 + t1013;
-                        t1014
-                    } else {
-                        t343
-                    };
-                    t1008
-                };
-                t1007
-            };
-            t1000
+            let t909 = t620 * t620;
+            let t910 = t623 * t623;
+            let t911 = t593 + t839;
+            let t912 = t909 * t911;
+            let t913 = t620 * t884;
+            let t914 = t140 * t912;
+            let t915 = t913 - t914;
+            let t916 = t910 * t915;
+            let t917 = -t916;
+            t917
         };
-        let t1015 = params.k * t987;
-        let t1016 = state.rot[0] * t903;
-        let t1017 = state.rot[1] * t898;
+        let t919 = params.k * t918;
+        let t920 = t590 * t919;
+        let t921 = t835 + t920;
+        let t922 = t147 * t885;
+        let t923 = t144 * t921;
+        let t924 = t626 * t922;
+        let t925 = t923 - t924;
+        let t926 = t908 + t925;
+        let t927 = t591 * t839;
+        let t928 = t836 + t927;
+        let t929 = t629 * t922;
+        let t930 = t144 * t928;
+        let t931 = t930 - t929;
+        let t932 = t926 + t931;
+        let t933 = p_star[3][2] - t932;
+        let t934 = t639 * t639;
+        let t935 = t300 * t738;
+        let t936 = t464 * t834;
+        let t937 = t935 + t936;
+        let t938 = t633 * t933;
+        let t939 = t937 + t938;
+        let t940 = t639 * t939;
+        let t941 = t934 * t940;
+        let t942 = t639 * t738;
+        let t943 = t300 * t941;
+        let t944 = t942 - t943;
+        let t945 = t639 * t834;
+        let t946 = t464 * t941;
+        let t947 = t945 - t946;
+        let t948 = t639 * t933;
+        let t949 = t633 * t941;
+        let t950 = t948 - t949;
+        let t951 = state.rot[5] * t642;
+        let t952 = state.rot[8] * t641;
+        let t953 = t951 - t952;
+        let t954 = state.rot[8] * t640;
+        let t955 = state.rot[2] * t642;
+        let t956 = t954 - t955;
+        let t957 = state.rot[2] * t641;
+        let t958 = state.rot[5] * t640;
+        let t959 = t957 - t958;
+        let t960 = params.k_r * t953;
+        let t961 = params.k_r * t956;
+        let t962 = params.k_r * t959;
+        let t963 = t641 * t950;
+        let t964 = t642 * t947;
+        let t965 = t963 - t964;
+        let t966 = t642 * t944;
+        let t967 = t640 * t950;
+        let t968 = t966 - t967;
+        let t969 = t640 * t947;
+        let t970 = t641 * t944;
+        let t971 = t969 - t970;
+        let t972 = t960 + t965;
+        let t973 = t961 + t968;
+        let t974 = t962 + t971;
+        let t975 = t638 / params.w;
+        let t976 = t143 * t599;
+        let t977 = state.rot[5] * t976;
+        let t978 = t977 - t472;
+        let t979 = state.rot[2] * t976;
+        let t980 = t306 - t979;
+        let t981 = t975 * t978;
+        let t982 = t975 * t980;
+        let t983 = t975 * t474;
+        let t984 = t972 - t981;
+        let t985 = t973 - t982;
+        let t986 = t974 - t983;
+        let t987 = state.rot[0] * t984;
+        let t988 = state.rot[3] * t985;
+        let t989 = t987 + t988;
+        let t990 = state.rot[6] * t986;
+        let t991 = t989 + t990;
+        let t992 = state.rot[1] * t984;
+        let t993 = state.rot[4] * t985;
+        let t994 = t992 + t993;
+        let t995 = state.rot[7] * t986;
+        let t996 = t994 + t995;
+        let t997 = state.rot[2] * t984;
+        let t998 = state.rot[5] * t985;
+        let t999 = t997 + t998;
+        let t1000 = state.rot[8] * t986;
+        let t1001 = t999 + t1000;
+        let t1002 = params.yaw_rate + t1001;
+        let t1003 = t599 * t599;
+        let t1004 = 0.5 * t1003;
+        let t1005 = t596 + t1004;
+        let t1006 = t478 + t1005;
+        let t1007 = state.rot[2] * t640;
+        let t1008 = state.rot[5] * t641;
+        let t1009 = t1007 + t1008;
+        let t1010 = state.rot[8] * t642;
+        let t1011 = t1009 + t1010;
+        let t1012 = 1.0 - t1011;
+        let t1013 = params.w * t1012;
+        let t1014 = t1006 + t1013;
+        let t1015 = params.k * t595;
+        let t1016 = state.rot[0] * t996;
+        let t1017 = state.rot[1] * t991;
         let t1018 = t1016 - t1017;
-        let t1019 = state.rot[3] * t903;
-        let t1020 = state.rot[4] * t898;
+        let t1019 = state.rot[3] * t996;
+        let t1020 = state.rot[4] * t991;
         let t1021 = t1019 - t1020;
-        let t1022 = state.rot[6] * t903;
-        let t1023 = state.rot[7] * t898;
+        let t1022 = state.rot[6] * t996;
+        let t1023 = state.rot[7] * t991;
         let t1024 = t1022 - t1023;
-        let t1025 = t227 * t524;
-        let t1026 = t957 + t1025;
-        let t1027 = t308 * t655;
-        let t1028 = t986 + t1027;
+        let t1025 = t267 * t692;
+        let t1026 = t311 + t1025;
+        let t1027 = t431 * t788;
+        let t1028 = t479 + t1027;
         let t1029 = t1026 + t1028;
-        let t1030 = t389 * t787;
+        let t1030 = t599 * t887;
         let t1031 = t1015 + t1030;
         let t1032 = t1029 + t1031;
-        let t1033 = t437 * t1018;
-        let t1034 = state.rot[2] * t844;
+        let t1033 = t640 * t1018;
+        let t1034 = state.rot[2] * t944;
         let t1035 = t1033 + t1034;
-        let t1036 = t438 * t1021;
-        let t1037 = state.rot[5] * t847;
+        let t1036 = t641 * t1021;
+        let t1037 = state.rot[5] * t947;
         let t1038 = t1036 + t1037;
         let t1039 = t1035 + t1038;
-        let t1040 = t439 * t1024;
-        let t1041 = state.rot[8] * t850;
+        let t1040 = t642 * t1024;
+        let t1041 = state.rot[8] * t950;
         let t1042 = t1040 + t1041;
         let t1043 = t1039 + t1042;
         let t1044 = params.w * t1043;
         let t1045 = t1032 - t1044;
-        let t1046 = t232 * t876;
-        let t1047 = t175 + t1046;
-        let t1048 = t313 * t877;
-        let t1049 = t177 + t1048;
+        let t1046 = t286 * t305;
+        let t1047 = t266 + t1046;
+        let t1048 = t450 * t471;
+        let t1049 = t430 + t1048;
         let t1050 = t1047 + t1049;
-        let t1051 = t394 * t878;
-        let t1052 = t179 + t1051;
+        let t1051 = t618 * t976;
+        let t1052 = t598 + t1051;
         let t1053 = t1050 + t1052;
-        let t1054 = t853 * t853;
-        let t1055 = t856 * t856;
+        let t1054 = t953 * t953;
+        let t1055 = t956 * t956;
         let t1056 = t1054 + t1055;
-        let t1057 = t859 * t859;
+        let t1057 = t959 * t959;
         let t1058 = t1056 + t1057;
-        let t1059 = t180 * t1058;
+        let t1059 = t3 * t1058;
         let t1060 = t1053 + t1059;
         let t1061 = -t1060;
         Outputs {
-            force: [t261, t342, t424],
-            thrust: t429,
-            r_star: [t437, t438, t439],
-            force_dot: [t570, t701, t833],
-            r_star_dot: [t844, t847, t850],
-            omega: [t898, t903, t909],
-            lyapunov: t928,
+            force: [t300, t464, t633],
+            thrust: t635,
+            r_star: [t640, t641, t642],
+            force_dot: [t738, t834, t933],
+            r_star_dot: [t944, t947, t950],
+            omega: [t991, t996, t1002],
+            lyapunov: t1014,
             lyapunov_dot: t1045,
             lyapunov_dot_formula: t1061,
         }
     }
     /// Operations per call of `eval_command`.
-    pub const COMMAND_OPERATIONS: usize = 822;
+    pub const COMMAND_OPERATIONS: usize = 762;
     /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
     pub fn eval_command(
         params: &Params<f64>,
@@ -4372,1325 +3616,1013 @@ pub mod bounded_thesis {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
-        let c0: bool = t0 < -1.5;
-        let c1: bool = t0 < -0.5;
-        let t3 = -1.5 - t0;
+        let t3 = state.v[0] - p_star[1][0];
+        let c0: bool = t3 < -2.0;
         let t4 = t3 * t3;
         let t5 = t3 * t4;
-        let c2: bool = t0 <= 0.5;
-        let c3: bool = t0 <= 1.5;
-        let t6 = t0 + -1.5;
-        let t7 = t6 * t6;
-        let t8 = t6 * t7;
-        let t9: f64 = if c0 {
-            -1.0
+        let t6 = 4.0 * t5;
+        let t7 = 28.0 * t3;
+        let c1: bool = t3 < -1.0;
+        let t8 = 1.0 + t3;
+        let t9 = t8 * t8;
+        let c2: bool = t3 <= 1.0;
+        let c3: bool = t3 <= 2.0;
+        let t10 = -1.0 + t3;
+        let t11 = t10 * t10;
+        let t12 = 12.0 * t4;
+        let (t45, t46): (f64, f64) = if c0 {
+            let t13 = 18.0 * t4;
+            let t14 = t6 + t13;
+            let t15 = t14 + t7;
+            let t16 = 15.0 + t15;
+            let t17 = 0.041666666666666664 * t16;
+            let t18 = 36.0 * t3;
+            let t19 = t12 + t18;
+            let t20 = 28.0 + t19;
+            let t21 = 0.041666666666666664 * t20;
+            (t17, t21)
         } else {
-            let t10: f64 = if c1 {
-                let t11 = 1.0 + t5;
-                let t12 = t4 * t4;
-                let t13 = 0.5 * t12;
-                let t14 = t11 + t13;
-                let t15 = -t14;
-                t15
+            let (t43, t44): (f64, f64) = if c1 {
+                let t22 = t9 * t9;
+                let t23 = -0.041666666666666664 * t22;
+                let t24 = t8 * t9;
+                let t25 = -0.16666666666666666 * t24;
+                (t23, t25)
             } else {
-                let t16: f64 = if c2 {
-                    t0
+                let (t41, t42): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t17: f64 = if c3 {
-                        let t18 = 1.0 + t8;
-                        let t19 = t7 * t7;
-                        let t20 = 0.5 * t19;
-                        let t21 = t18 + t20;
-                        t21
+                    let (t39, t40): (f64, f64) = if c3 {
+                        let t26 = t11 * t11;
+                        let t27 = 0.041666666666666664 * t26;
+                        let t28 = t10 * t11;
+                        let t29 = 0.16666666666666666 * t28;
+                        (t27, t29)
                     } else {
-                        1.0
+                        let t30 = -18.0 * t4;
+                        let t31 = t6 + t30;
+                        let t32 = t7 + t31;
+                        let t33 = -15.0 + t32;
+                        let t34 = 0.041666666666666664 * t33;
+                        let t35 = -36.0 * t3;
+                        let t36 = t12 + t35;
+                        let t37 = 28.0 + t36;
+                        let t38 = 0.041666666666666664 * t37;
+                        (t34, t38)
                     };
-                    t17
+                    (t39, t40)
                 };
-                t16
+                (t41, t42)
             };
-            t10
+            (t43, t44)
         };
-        let t22: f64 = if c0 {
-            0.0
+        let t47 = t3 + t45;
+        let t48 = 1.0 + t46;
+        let c4: bool = (t3 >= -1.0) && (c2);
+        let t49 = 1.0 / t48;
+        let t50 = state.v[1] - p_star[1][1];
+        let c5: bool = t50 < -2.0;
+        let t51 = t50 * t50;
+        let t52 = t50 * t51;
+        let t53 = 4.0 * t52;
+        let t54 = 28.0 * t50;
+        let c6: bool = t50 < -1.0;
+        let t55 = 1.0 + t50;
+        let t56 = t55 * t55;
+        let c7: bool = t50 <= 1.0;
+        let c8: bool = t50 <= 2.0;
+        let t57 = -1.0 + t50;
+        let t58 = t57 * t57;
+        let t59 = 12.0 * t51;
+        let (t92, t93): (f64, f64) = if c5 {
+            let t60 = 18.0 * t51;
+            let t61 = t53 + t60;
+            let t62 = t61 + t54;
+            let t63 = 15.0 + t62;
+            let t64 = 0.041666666666666664 * t63;
+            let t65 = 36.0 * t50;
+            let t66 = t59 + t65;
+            let t67 = 28.0 + t66;
+            let t68 = 0.041666666666666664 * t67;
+            (t64, t68)
         } else {
-            let t23: f64 = if c1 {
-                let t24 = -3.0 * t4;
-                let t25 = -2.0 * t5;
-                let t26 = t24 + t25;
-                let t27 = -t26;
-                t27
+            let (t90, t91): (f64, f64) = if c6 {
+                let t69 = t56 * t56;
+                let t70 = -0.041666666666666664 * t69;
+                let t71 = t55 * t56;
+                let t72 = -0.16666666666666666 * t71;
+                (t70, t72)
             } else {
-                let t28: f64 = if c2 {
-                    1.0
+                let (t88, t89): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t29: f64 = if c3 {
-                        let t30 = 3.0 * t7;
-                        let t31 = 2.0 * t8;
-                        let t32 = t30 + t31;
-                        t32
+                    let (t86, t87): (f64, f64) = if c8 {
+                        let t73 = t58 * t58;
+                        let t74 = 0.041666666666666664 * t73;
+                        let t75 = t57 * t58;
+                        let t76 = 0.16666666666666666 * t75;
+                        (t74, t76)
                     } else {
-                        0.0
+                        let t77 = -18.0 * t51;
+                        let t78 = t53 + t77;
+                        let t79 = t54 + t78;
+                        let t80 = -15.0 + t79;
+                        let t81 = 0.041666666666666664 * t80;
+                        let t82 = -36.0 * t50;
+                        let t83 = t59 + t82;
+                        let t84 = 28.0 + t83;
+                        let t85 = 0.041666666666666664 * t84;
+                        (t81, t85)
                     };
-                    t29
+                    (t86, t87)
                 };
-                t28
+                (t88, t89)
             };
-            t23
+            (t90, t91)
         };
-        let c4: bool = t1 < -1.5;
-        let c5: bool = t1 < -0.5;
-        let t33 = -1.5 - t1;
-        let t34 = t33 * t33;
-        let t35 = t33 * t34;
-        let c6: bool = t1 <= 0.5;
-        let c7: bool = t1 <= 1.5;
-        let t36 = t1 + -1.5;
-        let t37 = t36 * t36;
-        let t38 = t36 * t37;
-        let t39: f64 = if c4 {
-            -1.0
+        let t94 = t50 + t92;
+        let t95 = 1.0 + t93;
+        let c9: bool = (t50 >= -1.0) && (c7);
+        let t96 = 1.0 / t95;
+        let t97 = state.v[2] - p_star[1][2];
+        let c10: bool = t97 < -2.0;
+        let t98 = t97 * t97;
+        let t99 = t97 * t98;
+        let t100 = 4.0 * t99;
+        let t101 = 28.0 * t97;
+        let c11: bool = t97 < -1.0;
+        let t102 = 1.0 + t97;
+        let t103 = t102 * t102;
+        let c12: bool = t97 <= 1.0;
+        let c13: bool = t97 <= 2.0;
+        let t104 = -1.0 + t97;
+        let t105 = t104 * t104;
+        let t106 = 12.0 * t98;
+        let (t139, t140): (f64, f64) = if c10 {
+            let t107 = 18.0 * t98;
+            let t108 = t100 + t107;
+            let t109 = t108 + t101;
+            let t110 = 15.0 + t109;
+            let t111 = 0.041666666666666664 * t110;
+            let t112 = 36.0 * t97;
+            let t113 = t106 + t112;
+            let t114 = 28.0 + t113;
+            let t115 = 0.041666666666666664 * t114;
+            (t111, t115)
         } else {
-            let t40: f64 = if c5 {
-                let t41 = 1.0 + t35;
-                let t42 = t34 * t34;
-                let t43 = 0.5 * t42;
-                let t44 = t41 + t43;
-                let t45 = -t44;
-                t45
+            let (t137, t138): (f64, f64) = if c11 {
+                let t116 = t103 * t103;
+                let t117 = -0.041666666666666664 * t116;
+                let t118 = t102 * t103;
+                let t119 = -0.16666666666666666 * t118;
+                (t117, t119)
             } else {
-                let t46: f64 = if c6 {
-                    t1
+                let (t135, t136): (f64, f64) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t47: f64 = if c7 {
-                        let t48 = 1.0 + t38;
-                        let t49 = t37 * t37;
-                        let t50 = 0.5 * t49;
-                        let t51 = t48 + t50;
-                        t51
+                    let (t133, t134): (f64, f64) = if c13 {
+                        let t120 = t105 * t105;
+                        let t121 = 0.041666666666666664 * t120;
+                        let t122 = t104 * t105;
+                        let t123 = 0.16666666666666666 * t122;
+                        (t121, t123)
                     } else {
-                        1.0
+                        let t124 = -18.0 * t98;
+                        let t125 = t100 + t124;
+                        let t126 = t101 + t125;
+                        let t127 = -15.0 + t126;
+                        let t128 = 0.041666666666666664 * t127;
+                        let t129 = -36.0 * t97;
+                        let t130 = t106 + t129;
+                        let t131 = 28.0 + t130;
+                        let t132 = 0.041666666666666664 * t131;
+                        (t128, t132)
                     };
-                    t47
+                    (t133, t134)
                 };
-                t46
+                (t135, t136)
             };
-            t40
+            (t137, t138)
         };
-        let t52: f64 = if c4 {
-            0.0
+        let t141 = t97 + t139;
+        let t142 = 1.0 + t140;
+        let c14: bool = (t97 >= -1.0) && (c12);
+        let t143 = 1.0 / t142;
+        let (t202, t203, t204, t205): (f64, f64, f64, f64) = if t0 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t53: f64 = if c5 {
-                let t54 = -3.0 * t34;
-                let t55 = -2.0 * t35;
-                let t56 = t54 + t55;
-                let t57 = -t56;
-                t57
-            } else {
-                let t58: f64 = if c6 {
-                    1.0
-                } else {
-                    let t59: f64 = if c7 {
-                        let t60 = 3.0 * t37;
-                        let t61 = 2.0 * t38;
-                        let t62 = t60 + t61;
-                        t62
-                    } else {
-                        0.0
-                    };
-                    t59
-                };
-                t58
-            };
-            t53
-        };
-        let c8: bool = t2 < -1.5;
-        let c9: bool = t2 < -0.5;
-        let t63 = -1.5 - t2;
-        let t64 = t63 * t63;
-        let t65 = t63 * t64;
-        let c10: bool = t2 <= 0.5;
-        let c11: bool = t2 <= 1.5;
-        let t66 = t2 + -1.5;
-        let t67 = t66 * t66;
-        let t68 = t66 * t67;
-        let t69: f64 = if c8 {
-            -1.0
-        } else {
-            let t70: f64 = if c9 {
-                let t71 = 1.0 + t65;
-                let t72 = t64 * t64;
-                let t73 = 0.5 * t72;
-                let t74 = t71 + t73;
-                let t75 = -t74;
-                t75
-            } else {
-                let t76: f64 = if c10 {
-                    t2
-                } else {
-                    let t77: f64 = if c11 {
-                        let t78 = 1.0 + t68;
-                        let t79 = t67 * t67;
-                        let t80 = 0.5 * t79;
-                        let t81 = t78 + t80;
-                        t81
-                    } else {
-                        1.0
-                    };
-                    t77
-                };
-                t76
-            };
-            t70
-        };
-        let t82: f64 = if c8 {
-            0.0
-        } else {
-            let t83: f64 = if c9 {
-                let t84 = -3.0 * t64;
-                let t85 = -2.0 * t65;
-                let t86 = t84 + t85;
-                let t87 = -t86;
-                t87
-            } else {
-                let t88: f64 = if c10 {
-                    1.0
-                } else {
-                    let t89: f64 = if c11 {
-                        let t90 = 3.0 * t67;
-                        let t91 = 2.0 * t68;
-                        let t92 = t90 + t91;
-                        t92
-                    } else {
-                        0.0
-                    };
-                    t89
-                };
-                t88
-            };
-            t83
-        };
-        let t93 = state.v[0] - p_star[1][0];
-        let c12: bool = t93 < -2.0;
-        let t94 = t93 * t93;
-        let t95 = t93 * t94;
-        let t96 = 4.0 * t95;
-        let t97 = 28.0 * t93;
-        let c13: bool = t93 < -1.0;
-        let t98 = 1.0 + t93;
-        let t99 = t98 * t98;
-        let c14: bool = t93 <= 1.0;
-        let c15: bool = t93 <= 2.0;
-        let t100 = -1.0 + t93;
-        let t101 = t100 * t100;
-        let t102: f64 = if c12 {
-            let t103 = 18.0 * t94;
-            let t104 = t96 + t103;
-            let t105 = t104 + t97;
-            let t106 = 15.0 + t105;
-            let t107 = 0.041666666666666664 * t106;
-            t107
-        } else {
-            let t108: f64 = if c13 {
-                let t109 = t99 * t99;
-                let t110 = -0.041666666666666664 * t109;
-                t110
-            } else {
-                let t111: f64 = if c14 {
-                    0.0
-                } else {
-                    let t112: f64 = if c15 {
-                        let t113 = t101 * t101;
-                        let t114 = 0.041666666666666664 * t113;
-                        t114
-                    } else {
-                        let t115 = -18.0 * t94;
-                        let t116 = t96 + t115;
-                        let t117 = t97 + t116;
-                        let t118 = -15.0 + t117;
-                        let t119 = 0.041666666666666664 * t118;
-                        t119
-                    };
-                    t112
-                };
-                t111
-            };
-            t108
-        };
-        let t120 = t93 + t102;
-        let t121 = 12.0 * t94;
-        let t122: f64 = if c12 {
-            let t123 = 36.0 * t93;
-            let t124 = t121 + t123;
-            let t125 = 28.0 + t124;
-            let t126 = 0.041666666666666664 * t125;
-            t126
-        } else {
-            let t127: f64 = if c13 {
-                let t128 = t98 * t99;
-                let t129 = -0.16666666666666666 * t128;
-                t129
-            } else {
-                let t130: f64 = if c14 {
-                    0.0
-                } else {
-                    let t131: f64 = if c15 {
-                        let t132 = t100 * t101;
-                        let t133 = 0.16666666666666666 * t132;
-                        t133
-                    } else {
-                        let t134 = -36.0 * t93;
-                        let t135 = t121 + t134;
-                        let t136 = 28.0 + t135;
-                        let t137 = 0.041666666666666664 * t136;
-                        t137
-                    };
-                    t131
-                };
-                t130
-            };
-            t127
-        };
-        let t138 = 1.0 + t122;
-        let t139 = t9 + t120;
-        let c16: bool = t139 < -1.5;
-        let c17: bool = t139 < -0.5;
-        let t140 = -1.5 - t139;
-        let t141 = t140 * t140;
-        let c18: bool = t139 <= 0.5;
-        let c19: bool = t139 <= 1.5;
-        let t142 = -1.5 + t139;
-        let t143 = t142 * t142;
-        let t144: f64 = if c16 {
-            -1.0
-        } else {
-            let t145: f64 = if c17 {
-                let t146 = t140 * t141;
+            let (t198, t199, t200, t201): (f64, f64, f64, f64) = if t0 < -0.5 {
+                let t144 = -1.5 - t0;
+                let t145 = t144 * t144;
+                let t146 = t144 * t145;
                 let t147 = 1.0 + t146;
-                let t148 = t141 * t141;
+                let t148 = t145 * t145;
                 let t149 = 0.5 * t148;
                 let t150 = t147 + t149;
                 let t151 = -t150;
-                t151
+                let t152 = -3.0 * t145;
+                let t153 = -2.0 * t146;
+                let t154 = t152 + t153;
+                let t155 = -t154;
+                let t156 = t144 * t3;
+                let t157 = t145 * t3;
+                let t158 = t144 * t156;
+                let t159 = -2.0 * t158;
+                let t160 = t159 - t157;
+                let t161 = t145 * t156;
+                let t162 = -2.0 * t161;
+                let t163 = t160 + t162;
+                let t164 = -t163;
+                let t165 = 6.0 * t156;
+                let t166 = -2.0 * t160;
+                let t167 = t165 + t166;
+                let t168 = -t167;
+                (t151, t155, t164, t168)
             } else {
-                let t152: f64 = if c18 {
-                    t139
+                let (t194, t195, t196, t197): (f64, f64, f64, f64) = if t0 <= 0.5 {
+                    (t0, 1.0, t3, 0.0)
                 } else {
-                    let t153: f64 = if c19 {
-                        let t154 = t142 * t143;
-                        let t155 = 1.0 + t154;
-                        let t156 = t143 * t143;
-                        let t157 = 0.5 * t156;
-                        let t158 = t155 + t157;
-                        t158
+                    let (t190, t191, t192, t193): (f64, f64, f64, f64) = if t0 <= 1.5 {
+                        let t169 = t0 + -1.5;
+                        let t170 = t169 * t169;
+                        let t171 = t169 * t170;
+                        let t172 = 1.0 + t171;
+                        let t173 = t170 * t170;
+                        let t174 = 0.5 * t173;
+                        let t175 = t172 + t174;
+                        let t176 = 3.0 * t170;
+                        let t177 = 2.0 * t171;
+                        let t178 = t176 + t177;
+                        let t179 = t169 * t3;
+                        let t180 = t170 * t3;
+                        let t181 = t169 * t179;
+                        let t182 = 2.0 * t181;
+                        let t183 = t180 + t182;
+                        let t184 = t170 * t179;
+                        let t185 = 2.0 * t184;
+                        let t186 = t183 + t185;
+                        let t187 = 6.0 * t179;
+                        let t188 = 2.0 * t183;
+                        let t189 = t187 + t188;
+                        (t175, t178, t186, t189)
                     } else {
-                        1.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t153
+                    (t190, t191, t192, t193)
                 };
-                t152
+                (t194, t195, t196, t197)
             };
-            t145
+            (t198, t199, t200, t201)
         };
-        let c20: bool = (t93 >= -1.0) && (c14);
-        let t159 = t9 + t93;
-        let t160 = 1.0 / t159;
-        let t161 = t102 * t160;
-        let t162 = 1.0 + t161;
-        let t163 = 1.0 / t162;
-        let t164: f64 = if c20 { 1.0 } else { t163 };
-        let t165 = params.k * t164;
-        let t166 = t9 * t165;
-        let t167 = 1.0 / t138;
-        let t168 = t166 * t167;
-        let t169 = t144 + t168;
-        let t170 = t22 * t93;
-        let t171 = t167 * t170;
-        let t172 = t169 + t171;
-        let t173 = p_star[2][0] - t172;
-        let t174 = state.v[1] - p_star[1][1];
-        let c21: bool = t174 < -2.0;
-        let t175 = t174 * t174;
-        let t176 = t174 * t175;
-        let t177 = 4.0 * t176;
-        let t178 = 28.0 * t174;
-        let c22: bool = t174 < -1.0;
-        let t179 = 1.0 + t174;
-        let t180 = t179 * t179;
-        let c23: bool = t174 <= 1.0;
-        let c24: bool = t174 <= 2.0;
-        let t181 = -1.0 + t174;
-        let t182 = t181 * t181;
-        let t183: f64 = if c21 {
-            let t184 = 18.0 * t175;
-            let t185 = t177 + t184;
-            let t186 = t185 + t178;
-            let t187 = 15.0 + t186;
-            let t188 = 0.041666666666666664 * t187;
-            t188
-        } else {
-            let t189: f64 = if c22 {
-                let t190 = t180 * t180;
-                let t191 = -0.041666666666666664 * t190;
-                t191
-            } else {
-                let t192: f64 = if c23 {
-                    0.0
-                } else {
-                    let t193: f64 = if c24 {
-                        let t194 = t182 * t182;
-                        let t195 = 0.041666666666666664 * t194;
-                        t195
-                    } else {
-                        let t196 = -18.0 * t175;
-                        let t197 = t177 + t196;
-                        let t198 = t178 + t197;
-                        let t199 = -15.0 + t198;
-                        let t200 = 0.041666666666666664 * t199;
-                        t200
-                    };
-                    t193
-                };
-                t192
-            };
-            t189
-        };
-        let t201 = t174 + t183;
-        let t202 = 12.0 * t175;
-        let t203: f64 = if c21 {
-            let t204 = 36.0 * t174;
-            let t205 = t202 + t204;
-            let t206 = 28.0 + t205;
-            let t207 = 0.041666666666666664 * t206;
-            t207
-        } else {
-            let t208: f64 = if c22 {
-                let t209 = t179 * t180;
-                let t210 = -0.16666666666666666 * t209;
-                t210
-            } else {
-                let t211: f64 = if c23 {
-                    0.0
-                } else {
-                    let t212: f64 = if c24 {
-                        let t213 = t181 * t182;
-                        let t214 = 0.16666666666666666 * t213;
-                        t214
-                    } else {
-                        let t215 = -36.0 * t174;
-                        let t216 = t202 + t215;
-                        let t217 = 28.0 + t216;
-                        let t218 = 0.041666666666666664 * t217;
-                        t218
-                    };
-                    t212
-                };
-                t211
-            };
-            t208
-        };
-        let t219 = 1.0 + t203;
-        let t220 = t39 + t201;
-        let c25: bool = t220 < -1.5;
-        let c26: bool = t220 < -0.5;
-        let t221 = -1.5 - t220;
-        let t222 = t221 * t221;
-        let c27: bool = t220 <= 0.5;
-        let c28: bool = t220 <= 1.5;
-        let t223 = -1.5 + t220;
-        let t224 = t223 * t223;
-        let t225: f64 = if c25 {
+        let t206 = t202 + t47;
+        let c15: bool = t206 < -1.5;
+        let c16: bool = t206 < -0.5;
+        let t207 = -1.5 - t206;
+        let t208 = t207 * t207;
+        let c17: bool = t206 <= 0.5;
+        let c18: bool = t206 <= 1.5;
+        let t209 = -1.5 + t206;
+        let t210 = t209 * t209;
+        let t225: f64 = if c15 {
             -1.0
         } else {
-            let t226: f64 = if c26 {
-                let t227 = t221 * t222;
-                let t228 = 1.0 + t227;
-                let t229 = t222 * t222;
-                let t230 = 0.5 * t229;
-                let t231 = t228 + t230;
-                let t232 = -t231;
-                t232
+            let t224: f64 = if c16 {
+                let t211 = t207 * t208;
+                let t212 = 1.0 + t211;
+                let t213 = t208 * t208;
+                let t214 = 0.5 * t213;
+                let t215 = t212 + t214;
+                let t216 = -t215;
+                t216
             } else {
-                let t233: f64 = if c27 {
-                    t220
+                let t223: f64 = if c17 {
+                    t206
                 } else {
-                    let t234: f64 = if c28 {
-                        let t235 = t223 * t224;
-                        let t236 = 1.0 + t235;
-                        let t237 = t224 * t224;
-                        let t238 = 0.5 * t237;
-                        let t239 = t236 + t238;
-                        t239
+                    let t222: f64 = if c18 {
+                        let t217 = t209 * t210;
+                        let t218 = 1.0 + t217;
+                        let t219 = t210 * t210;
+                        let t220 = 0.5 * t219;
+                        let t221 = t218 + t220;
+                        t221
                     } else {
                         1.0
                     };
-                    t234
+                    t222
                 };
-                t233
+                t223
             };
-            t226
+            t224
         };
-        let c29: bool = (t174 >= -1.0) && (c23);
-        let t240 = t39 + t174;
-        let t241 = 1.0 / t240;
-        let t242 = t183 * t241;
-        let t243 = 1.0 + t242;
-        let t244 = 1.0 / t243;
-        let t245: f64 = if c29 { 1.0 } else { t244 };
-        let t246 = params.k * t245;
-        let t247 = t39 * t246;
-        let t248 = 1.0 / t219;
-        let t249 = t247 * t248;
-        let t250 = t225 + t249;
-        let t251 = t52 * t174;
-        let t252 = t248 * t251;
-        let t253 = t250 + t252;
-        let t254 = p_star[2][1] - t253;
-        let t255 = state.v[2] - p_star[1][2];
-        let c30: bool = t255 < -2.0;
-        let t256 = t255 * t255;
-        let t257 = t255 * t256;
-        let t258 = 4.0 * t257;
-        let t259 = 28.0 * t255;
-        let c31: bool = t255 < -1.0;
-        let t260 = 1.0 + t255;
-        let t261 = t260 * t260;
-        let c32: bool = t255 <= 1.0;
-        let c33: bool = t255 <= 2.0;
-        let t262 = -1.0 + t255;
-        let t263 = t262 * t262;
-        let t264: f64 = if c30 {
-            let t265 = 18.0 * t256;
-            let t266 = t258 + t265;
-            let t267 = t266 + t259;
-            let t268 = 15.0 + t267;
-            let t269 = 0.041666666666666664 * t268;
-            t269
+        let t226 = t202 + t3;
+        let t227 = 1.0 / t226;
+        let t228 = t45 * t227;
+        let t229 = 1.0 + t228;
+        let t230 = 1.0 / t229;
+        let t231: f64 = if c4 { 1.0 } else { t230 };
+        let t232 = params.k * t231;
+        let t233 = t202 * t232;
+        let t234 = t233 * t49;
+        let t235 = t225 + t234;
+        let t236 = t203 * t3;
+        let t237 = t49 * t236;
+        let t238 = t235 + t237;
+        let t239 = p_star[2][0] - t238;
+        let t240 = state.rot[2] * t239;
+        let t241 = t239 * t239;
+        let t242 = t232 * t204;
+        let t243 = t49 * t49;
+        let t244 = t3 * t205;
+        let (t303, t304, t305, t306): (f64, f64, f64, f64) = if t1 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t270: f64 = if c31 {
-                let t271 = t261 * t261;
-                let t272 = -0.041666666666666664 * t271;
-                t272
+            let (t299, t300, t301, t302): (f64, f64, f64, f64) = if t1 < -0.5 {
+                let t245 = -1.5 - t1;
+                let t246 = t245 * t245;
+                let t247 = t245 * t246;
+                let t248 = 1.0 + t247;
+                let t249 = t246 * t246;
+                let t250 = 0.5 * t249;
+                let t251 = t248 + t250;
+                let t252 = -t251;
+                let t253 = -3.0 * t246;
+                let t254 = -2.0 * t247;
+                let t255 = t253 + t254;
+                let t256 = -t255;
+                let t257 = t245 * t50;
+                let t258 = t246 * t50;
+                let t259 = t245 * t257;
+                let t260 = -2.0 * t259;
+                let t261 = t260 - t258;
+                let t262 = t246 * t257;
+                let t263 = -2.0 * t262;
+                let t264 = t261 + t263;
+                let t265 = -t264;
+                let t266 = 6.0 * t257;
+                let t267 = -2.0 * t261;
+                let t268 = t266 + t267;
+                let t269 = -t268;
+                (t252, t256, t265, t269)
             } else {
-                let t273: f64 = if c32 {
-                    0.0
+                let (t295, t296, t297, t298): (f64, f64, f64, f64) = if t1 <= 0.5 {
+                    (t1, 1.0, t50, 0.0)
                 } else {
-                    let t274: f64 = if c33 {
-                        let t275 = t263 * t263;
-                        let t276 = 0.041666666666666664 * t275;
-                        t276
+                    let (t291, t292, t293, t294): (f64, f64, f64, f64) = if t1 <= 1.5 {
+                        let t270 = t1 + -1.5;
+                        let t271 = t270 * t270;
+                        let t272 = t270 * t271;
+                        let t273 = 1.0 + t272;
+                        let t274 = t271 * t271;
+                        let t275 = 0.5 * t274;
+                        let t276 = t273 + t275;
+                        let t277 = 3.0 * t271;
+                        let t278 = 2.0 * t272;
+                        let t279 = t277 + t278;
+                        let t280 = t270 * t50;
+                        let t281 = t271 * t50;
+                        let t282 = t270 * t280;
+                        let t283 = 2.0 * t282;
+                        let t284 = t281 + t283;
+                        let t285 = t271 * t280;
+                        let t286 = 2.0 * t285;
+                        let t287 = t284 + t286;
+                        let t288 = 6.0 * t280;
+                        let t289 = 2.0 * t284;
+                        let t290 = t288 + t289;
+                        (t276, t279, t287, t290)
                     } else {
-                        let t277 = -18.0 * t256;
-                        let t278 = t258 + t277;
-                        let t279 = t259 + t278;
-                        let t280 = -15.0 + t279;
-                        let t281 = 0.041666666666666664 * t280;
-                        t281
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t274
+                    (t291, t292, t293, t294)
                 };
-                t273
+                (t295, t296, t297, t298)
             };
-            t270
+            (t299, t300, t301, t302)
         };
-        let t282 = t255 + t264;
-        let t283 = 12.0 * t256;
-        let t284: f64 = if c30 {
-            let t285 = 36.0 * t255;
-            let t286 = t283 + t285;
-            let t287 = 28.0 + t286;
-            let t288 = 0.041666666666666664 * t287;
-            t288
-        } else {
-            let t289: f64 = if c31 {
-                let t290 = t260 * t261;
-                let t291 = -0.16666666666666666 * t290;
-                t291
-            } else {
-                let t292: f64 = if c32 {
-                    0.0
-                } else {
-                    let t293: f64 = if c33 {
-                        let t294 = t262 * t263;
-                        let t295 = 0.16666666666666666 * t294;
-                        t295
-                    } else {
-                        let t296 = -36.0 * t255;
-                        let t297 = t283 + t296;
-                        let t298 = 28.0 + t297;
-                        let t299 = 0.041666666666666664 * t298;
-                        t299
-                    };
-                    t293
-                };
-                t292
-            };
-            t289
-        };
-        let t300 = 1.0 + t284;
-        let t301 = t69 + t282;
-        let c34: bool = t301 < -1.5;
-        let c35: bool = t301 < -0.5;
-        let t302 = -1.5 - t301;
-        let t303 = t302 * t302;
-        let c36: bool = t301 <= 0.5;
-        let c37: bool = t301 <= 1.5;
-        let t304 = -1.5 + t301;
-        let t305 = t304 * t304;
-        let t306: f64 = if c34 {
+        let t307 = t303 + t94;
+        let c19: bool = t307 < -1.5;
+        let c20: bool = t307 < -0.5;
+        let t308 = -1.5 - t307;
+        let t309 = t308 * t308;
+        let c21: bool = t307 <= 0.5;
+        let c22: bool = t307 <= 1.5;
+        let t310 = -1.5 + t307;
+        let t311 = t310 * t310;
+        let t326: f64 = if c19 {
             -1.0
         } else {
-            let t307: f64 = if c35 {
-                let t308 = t302 * t303;
-                let t309 = 1.0 + t308;
-                let t310 = t303 * t303;
-                let t311 = 0.5 * t310;
-                let t312 = t309 + t311;
-                let t313 = -t312;
-                t313
+            let t325: f64 = if c20 {
+                let t312 = t308 * t309;
+                let t313 = 1.0 + t312;
+                let t314 = t309 * t309;
+                let t315 = 0.5 * t314;
+                let t316 = t313 + t315;
+                let t317 = -t316;
+                t317
             } else {
-                let t314: f64 = if c36 {
-                    t301
+                let t324: f64 = if c21 {
+                    t307
                 } else {
-                    let t315: f64 = if c37 {
-                        let t316 = t304 * t305;
-                        let t317 = 1.0 + t316;
-                        let t318 = t305 * t305;
-                        let t319 = 0.5 * t318;
-                        let t320 = t317 + t319;
-                        t320
+                    let t323: f64 = if c22 {
+                        let t318 = t310 * t311;
+                        let t319 = 1.0 + t318;
+                        let t320 = t311 * t311;
+                        let t321 = 0.5 * t320;
+                        let t322 = t319 + t321;
+                        t322
                     } else {
                         1.0
                     };
-                    t315
+                    t323
                 };
-                t314
+                t324
             };
-            t307
+            t325
         };
-        let c38: bool = (t255 >= -1.0) && (c32);
-        let t321 = t69 + t255;
-        let t322 = 1.0 / t321;
-        let t323 = t264 * t322;
-        let t324 = 1.0 + t323;
-        let t325 = 1.0 / t324;
-        let t326: f64 = if c38 { 1.0 } else { t325 };
-        let t327 = params.k * t326;
-        let t328 = t69 * t327;
-        let t329 = 1.0 / t300;
-        let t330 = t328 * t329;
-        let t331 = t306 + t330;
-        let t332 = t82 * t255;
-        let t333 = t329 * t332;
-        let t334 = t331 + t333;
-        let t335 = params.g - t334;
-        let t336 = p_star[2][2] + t335;
-        let t337 = state.rot[2] * t173;
-        let t338 = state.rot[5] * t254;
-        let t339 = t337 + t338;
-        let t340 = state.rot[8] * t336;
-        let t341 = t339 + t340;
-        let t342 = t173 * t173;
-        let t343 = t254 * t254;
-        let t344 = t342 + t343;
-        let t345 = t336 * t336;
-        let t346 = t344 + t345;
-        let t347 = libm::sqrt(t346);
-        let t348 = 1.0 / t347;
-        let t349 = t173 * t348;
-        let t350 = t254 * t348;
-        let t351 = t336 * t348;
-        let t352 = t3 * t93;
-        let t353 = t4 * t93;
-        let t354 = t3 * t352;
-        let t355 = -2.0 * t354;
-        let t356 = t355 - t353;
-        let t357 = t6 * t93;
-        let t358 = t7 * t93;
-        let t359 = t6 * t357;
-        let t360 = 2.0 * t359;
-        let t361 = t358 + t360;
-        let t362: f64 = if c0 {
-            0.0
+        let t327 = t303 + t50;
+        let t328 = 1.0 / t327;
+        let t329 = t92 * t328;
+        let t330 = 1.0 + t329;
+        let t331 = 1.0 / t330;
+        let t332: f64 = if c9 { 1.0 } else { t331 };
+        let t333 = params.k * t332;
+        let t334 = t303 * t333;
+        let t335 = t334 * t96;
+        let t336 = t326 + t335;
+        let t337 = t304 * t50;
+        let t338 = t96 * t337;
+        let t339 = t336 + t338;
+        let t340 = p_star[2][1] - t339;
+        let t341 = state.rot[5] * t340;
+        let t342 = t240 + t341;
+        let t343 = t340 * t340;
+        let t344 = t241 + t343;
+        let t345 = t333 * t305;
+        let t346 = t96 * t96;
+        let t347 = t50 * t306;
+        let (t406, t407, t408, t409): (f64, f64, f64, f64) = if t2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t363: f64 = if c1 {
-                let t364 = t4 * t352;
-                let t365 = -2.0 * t364;
-                let t366 = t356 + t365;
-                let t367 = -t366;
-                t367
+            let (t402, t403, t404, t405): (f64, f64, f64, f64) = if t2 < -0.5 {
+                let t348 = -1.5 - t2;
+                let t349 = t348 * t348;
+                let t350 = t348 * t349;
+                let t351 = 1.0 + t350;
+                let t352 = t349 * t349;
+                let t353 = 0.5 * t352;
+                let t354 = t351 + t353;
+                let t355 = -t354;
+                let t356 = -3.0 * t349;
+                let t357 = -2.0 * t350;
+                let t358 = t356 + t357;
+                let t359 = -t358;
+                let t360 = t348 * t97;
+                let t361 = t349 * t97;
+                let t362 = t348 * t360;
+                let t363 = -2.0 * t362;
+                let t364 = t363 - t361;
+                let t365 = t349 * t360;
+                let t366 = -2.0 * t365;
+                let t367 = t364 + t366;
+                let t368 = -t367;
+                let t369 = 6.0 * t360;
+                let t370 = -2.0 * t364;
+                let t371 = t369 + t370;
+                let t372 = -t371;
+                (t355, t359, t368, t372)
             } else {
-                let t368: f64 = if c2 {
-                    t93
+                let (t398, t399, t400, t401): (f64, f64, f64, f64) = if t2 <= 0.5 {
+                    (t2, 1.0, t97, 0.0)
                 } else {
-                    let t369: f64 = if c3 {
-                        let t370 = t7 * t357;
-                        let t371 = 2.0 * t370;
-                        let t372 = t361 + t371;
-                        t372
+                    let (t394, t395, t396, t397): (f64, f64, f64, f64) = if t2 <= 1.5 {
+                        let t373 = t2 + -1.5;
+                        let t374 = t373 * t373;
+                        let t375 = t373 * t374;
+                        let t376 = 1.0 + t375;
+                        let t377 = t374 * t374;
+                        let t378 = 0.5 * t377;
+                        let t379 = t376 + t378;
+                        let t380 = 3.0 * t374;
+                        let t381 = 2.0 * t375;
+                        let t382 = t380 + t381;
+                        let t383 = t373 * t97;
+                        let t384 = t374 * t97;
+                        let t385 = t373 * t383;
+                        let t386 = 2.0 * t385;
+                        let t387 = t384 + t386;
+                        let t388 = t374 * t383;
+                        let t389 = 2.0 * t388;
+                        let t390 = t387 + t389;
+                        let t391 = 6.0 * t383;
+                        let t392 = 2.0 * t387;
+                        let t393 = t391 + t392;
+                        (t379, t382, t390, t393)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t369
+                    (t394, t395, t396, t397)
                 };
-                t368
+                (t398, t399, t400, t401)
             };
-            t363
+            (t402, t403, t404, t405)
         };
-        let t373: f64 = if c0 {
-            0.0
+        let t410 = t406 + t141;
+        let c23: bool = t410 < -1.5;
+        let c24: bool = t410 < -0.5;
+        let t411 = -1.5 - t410;
+        let t412 = t411 * t411;
+        let c25: bool = t410 <= 0.5;
+        let c26: bool = t410 <= 1.5;
+        let t413 = -1.5 + t410;
+        let t414 = t413 * t413;
+        let t429: f64 = if c23 {
+            -1.0
         } else {
-            let t374: f64 = if c1 {
-                let t375 = 6.0 * t352;
-                let t376 = -2.0 * t356;
-                let t377 = t375 + t376;
-                let t378 = -t377;
-                t378
+            let t428: f64 = if c24 {
+                let t415 = t411 * t412;
+                let t416 = 1.0 + t415;
+                let t417 = t412 * t412;
+                let t418 = 0.5 * t417;
+                let t419 = t416 + t418;
+                let t420 = -t419;
+                t420
             } else {
-                let t379: f64 = if c2 {
-                    0.0
+                let t427: f64 = if c25 {
+                    t410
                 } else {
-                    let t380: f64 = if c3 {
-                        let t381 = 6.0 * t357;
-                        let t382 = 2.0 * t361;
-                        let t383 = t381 + t382;
-                        t383
+                    let t426: f64 = if c26 {
+                        let t421 = t413 * t414;
+                        let t422 = 1.0 + t421;
+                        let t423 = t414 * t414;
+                        let t424 = 0.5 * t423;
+                        let t425 = t422 + t424;
+                        t425
                     } else {
-                        0.0
-                    };
-                    t380
-                };
-                t379
-            };
-            t374
-        };
-        let t384 = t165 * t362;
-        let t385 = t167 * t167;
-        let t386 = t93 * t373;
-        let t387 = state.rot[2] * t341;
-        let t388 = t387 - p_star[2][0];
-        let t389 = t93 * t388;
-        let t390 = t94 * t388;
-        let t391 = t93 * t389;
-        let t392 = 2.0 * t391;
-        let t393 = t390 + t392;
-        let t394 = 4.0 * t393;
-        let t395 = 28.0 * t388;
-        let t396 = t98 * t388;
-        let t397 = t100 * t388;
-        let t398: f64 = if c12 {
-            let t399 = 36.0 * t389;
-            let t400 = t394 + t399;
-            let t401 = t400 + t395;
-            let t402 = 0.041666666666666664 * t401;
-            t402
-        } else {
-            let t403: f64 = if c13 {
-                let t404 = t99 * t396;
-                let t405 = -0.16666666666666666 * t404;
-                t405
-            } else {
-                let t406: f64 = if c14 {
-                    0.0
-                } else {
-                    let t407: f64 = if c15 {
-                        let t408 = t101 * t397;
-                        let t409 = 0.16666666666666666 * t408;
-                        t409
-                    } else {
-                        let t410 = -36.0 * t389;
-                        let t411 = t394 + t410;
-                        let t412 = t395 + t411;
-                        let t413 = 0.041666666666666664 * t412;
-                        t413
-                    };
-                    t407
-                };
-                t406
-            };
-            t403
-        };
-        let t414 = 24.0 * t389;
-        let t415: f64 = if c12 {
-            let t416 = 36.0 * t388;
-            let t417 = t414 + t416;
-            let t418 = 0.041666666666666664 * t417;
-            t418
-        } else {
-            let t419: f64 = if c13 {
-                let t420 = t99 * t388;
-                let t421 = t98 * t396;
-                let t422 = 2.0 * t421;
-                let t423 = t420 + t422;
-                let t424 = -0.16666666666666666 * t423;
-                t424
-            } else {
-                let t425: f64 = if c14 {
-                    0.0
-                } else {
-                    let t426: f64 = if c15 {
-                        let t427 = t101 * t388;
-                        let t428 = t100 * t397;
-                        let t429 = 2.0 * t428;
-                        let t430 = t427 + t429;
-                        let t431 = 0.16666666666666666 * t430;
-                        t431
-                    } else {
-                        let t432 = -36.0 * t388;
-                        let t433 = t414 + t432;
-                        let t434 = 0.041666666666666664 * t433;
-                        t434
+                        1.0
                     };
                     t426
                 };
-                t425
+                t427
             };
-            t419
+            t428
         };
-        let t435: f64 = if c16 {
+        let t430 = t406 + t97;
+        let t431 = 1.0 / t430;
+        let t432 = t139 * t431;
+        let t433 = 1.0 + t432;
+        let t434 = 1.0 / t433;
+        let t435: f64 = if c14 { 1.0 } else { t434 };
+        let t436 = params.k * t435;
+        let t437 = t406 * t436;
+        let t438 = t437 * t143;
+        let t439 = t429 + t438;
+        let t440 = t407 * t97;
+        let t441 = t143 * t440;
+        let t442 = t439 + t441;
+        let t443 = params.g - t442;
+        let t444 = p_star[2][2] + t443;
+        let t445 = state.rot[8] * t444;
+        let t446 = t342 + t445;
+        let t447 = t444 * t444;
+        let t448 = t344 + t447;
+        let t449 = libm::sqrt(t448);
+        let t450 = 1.0 / t449;
+        let t451 = t239 * t450;
+        let t452 = t340 * t450;
+        let t453 = t444 * t450;
+        let t454 = state.rot[2] * t446;
+        let t455 = t454 - p_star[2][0];
+        let t456 = t3 * t455;
+        let t457 = t4 * t455;
+        let t458 = t3 * t456;
+        let t459 = 2.0 * t458;
+        let t460 = t457 + t459;
+        let t461 = 4.0 * t460;
+        let t462 = 28.0 * t455;
+        let t463 = 24.0 * t456;
+        let (t500, t501): (f64, f64) = if c0 {
+            let t464 = 36.0 * t456;
+            let t465 = t461 + t464;
+            let t466 = t465 + t462;
+            let t467 = 0.041666666666666664 * t466;
+            let t468 = 36.0 * t455;
+            let t469 = t463 + t468;
+            let t470 = 0.041666666666666664 * t469;
+            (t467, t470)
+        } else {
+            let (t498, t499): (f64, f64) = if c1 {
+                let t471 = t8 * t455;
+                let t472 = t9 * t471;
+                let t473 = -0.16666666666666666 * t472;
+                let t474 = t9 * t455;
+                let t475 = t8 * t471;
+                let t476 = 2.0 * t475;
+                let t477 = t474 + t476;
+                let t478 = -0.16666666666666666 * t477;
+                (t473, t478)
+            } else {
+                let (t496, t497): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t494, t495): (f64, f64) = if c3 {
+                        let t479 = t10 * t455;
+                        let t480 = t11 * t479;
+                        let t481 = 0.16666666666666666 * t480;
+                        let t482 = t11 * t455;
+                        let t483 = t10 * t479;
+                        let t484 = 2.0 * t483;
+                        let t485 = t482 + t484;
+                        let t486 = 0.16666666666666666 * t485;
+                        (t481, t486)
+                    } else {
+                        let t487 = -36.0 * t456;
+                        let t488 = t461 + t487;
+                        let t489 = t462 + t488;
+                        let t490 = 0.041666666666666664 * t489;
+                        let t491 = -36.0 * t455;
+                        let t492 = t463 + t491;
+                        let t493 = 0.041666666666666664 * t492;
+                        (t490, t493)
+                    };
+                    (t494, t495)
+                };
+                (t496, t497)
+            };
+            (t498, t499)
+        };
+        let t524: f64 = if c15 {
             0.0
         } else {
-            let t436 = t388 + t398;
-            let t437 = t362 + t436;
-            let t438: f64 = if c17 {
-                let t439 = t140 * t437;
-                let t440 = t141 * t437;
-                let t441 = t140 * t439;
-                let t442 = -2.0 * t441;
-                let t443 = t442 - t440;
-                let t444 = t141 * t439;
-                let t445 = -2.0 * t444;
-                let t446 = t443 + t445;
-                let t447 = -t446;
-                t447
+            let t502 = t455 + t500;
+            let t503 = t204 + t502;
+            let t523: f64 = if c16 {
+                let t504 = t207 * t503;
+                let t505 = t208 * t503;
+                let t506 = t207 * t504;
+                let t507 = -2.0 * t506;
+                let t508 = t507 - t505;
+                let t509 = t208 * t504;
+                let t510 = -2.0 * t509;
+                let t511 = t508 + t510;
+                let t512 = -t511;
+                t512
             } else {
-                let t448: f64 = if c18 {
-                    t437
+                let t522: f64 = if c17 {
+                    t503
                 } else {
-                    let t449: f64 = if c19 {
-                        let t450 = t142 * t437;
-                        let t451 = t143 * t437;
-                        let t452 = t142 * t450;
-                        let t453 = 2.0 * t452;
-                        let t454 = t451 + t453;
-                        let t455 = t143 * t450;
-                        let t456 = 2.0 * t455;
-                        let t457 = t454 + t456;
-                        t457
+                    let t521: f64 = if c18 {
+                        let t513 = t209 * t503;
+                        let t514 = t210 * t503;
+                        let t515 = t209 * t513;
+                        let t516 = 2.0 * t515;
+                        let t517 = t514 + t516;
+                        let t518 = t210 * t513;
+                        let t519 = 2.0 * t518;
+                        let t520 = t517 + t519;
+                        t520
                     } else {
                         0.0
                     };
-                    t449
+                    t521
                 };
-                t448
+                t522
             };
-            t438
+            t523
         };
-        let t458: f64 = if c20 {
+        let t534: f64 = if c4 {
             0.0
         } else {
-            let t459 = t160 * t160;
-            let t460 = t163 * t163;
-            let t461 = t362 + t388;
-            let t462 = t459 * t461;
-            let t463 = t160 * t398;
-            let t464 = t102 * t462;
-            let t465 = t463 - t464;
-            let t466 = t460 * t465;
-            let t467 = -t466;
-            t467
-        };
-        let t468 = params.k * t458;
-        let t469 = t9 * t468;
-        let t470 = t384 + t469;
-        let t471 = t385 * t415;
-        let t472 = t167 * t470;
-        let t473 = t166 * t471;
-        let t474 = t472 - t473;
-        let t475 = t435 + t474;
-        let t476 = t22 * t388;
-        let t477 = t386 + t476;
-        let t478 = t170 * t471;
-        let t479 = t167 * t477;
-        let t480 = t479 - t478;
-        let t481 = t475 + t480;
-        let t482 = p_star[3][0] - t481;
-        let t483 = t33 * t174;
-        let t484 = t34 * t174;
-        let t485 = t33 * t483;
-        let t486 = -2.0 * t485;
-        let t487 = t486 - t484;
-        let t488 = t36 * t174;
-        let t489 = t37 * t174;
-        let t490 = t36 * t488;
-        let t491 = 2.0 * t490;
-        let t492 = t489 + t491;
-        let t493: f64 = if c4 {
-            0.0
-        } else {
-            let t494: f64 = if c5 {
-                let t495 = t34 * t483;
-                let t496 = -2.0 * t495;
-                let t497 = t487 + t496;
-                let t498 = -t497;
-                t498
-            } else {
-                let t499: f64 = if c6 {
-                    t174
-                } else {
-                    let t500: f64 = if c7 {
-                        let t501 = t37 * t488;
-                        let t502 = 2.0 * t501;
-                        let t503 = t492 + t502;
-                        t503
-                    } else {
-                        0.0
-                    };
-                    t500
-                };
-                t499
-            };
-            t494
-        };
-        let t504: f64 = if c4 {
-            0.0
-        } else {
-            let t505: f64 = if c5 {
-                let t506 = 6.0 * t483;
-                let t507 = -2.0 * t487;
-                let t508 = t506 + t507;
-                let t509 = -t508;
-                t509
-            } else {
-                let t510: f64 = if c6 {
-                    0.0
-                } else {
-                    let t511: f64 = if c7 {
-                        let t512 = 6.0 * t488;
-                        let t513 = 2.0 * t492;
-                        let t514 = t512 + t513;
-                        t514
-                    } else {
-                        0.0
-                    };
-                    t511
-                };
-                t510
-            };
-            t505
-        };
-        let t515 = t246 * t493;
-        let t516 = t248 * t248;
-        let t517 = t174 * t504;
-        let t518 = state.rot[5] * t341;
-        let t519 = t518 - p_star[2][1];
-        let t520 = t174 * t519;
-        let t521 = t175 * t519;
-        let t522 = t174 * t520;
-        let t523 = 2.0 * t522;
-        let t524 = t521 + t523;
-        let t525 = 4.0 * t524;
-        let t526 = 28.0 * t519;
-        let t527 = t179 * t519;
-        let t528 = t181 * t519;
-        let t529: f64 = if c21 {
-            let t530 = 36.0 * t520;
-            let t531 = t525 + t530;
-            let t532 = t531 + t526;
-            let t533 = 0.041666666666666664 * t532;
+            let t525 = t227 * t227;
+            let t526 = t230 * t230;
+            let t527 = t204 + t455;
+            let t528 = t525 * t527;
+            let t529 = t227 * t500;
+            let t530 = t45 * t528;
+            let t531 = t529 - t530;
+            let t532 = t526 * t531;
+            let t533 = -t532;
             t533
-        } else {
-            let t534: f64 = if c22 {
-                let t535 = t180 * t527;
-                let t536 = -0.16666666666666666 * t535;
-                t536
-            } else {
-                let t537: f64 = if c23 {
-                    0.0
-                } else {
-                    let t538: f64 = if c24 {
-                        let t539 = t182 * t528;
-                        let t540 = 0.16666666666666666 * t539;
-                        t540
-                    } else {
-                        let t541 = -36.0 * t520;
-                        let t542 = t525 + t541;
-                        let t543 = t526 + t542;
-                        let t544 = 0.041666666666666664 * t543;
-                        t544
-                    };
-                    t538
-                };
-                t537
-            };
-            t534
         };
-        let t545 = 24.0 * t520;
-        let t546: f64 = if c21 {
-            let t547 = 36.0 * t519;
-            let t548 = t545 + t547;
-            let t549 = 0.041666666666666664 * t548;
-            t549
+        let t535 = params.k * t534;
+        let t536 = t202 * t535;
+        let t537 = t242 + t536;
+        let t538 = t243 * t501;
+        let t539 = t49 * t537;
+        let t540 = t233 * t538;
+        let t541 = t539 - t540;
+        let t542 = t524 + t541;
+        let t543 = t203 * t455;
+        let t544 = t244 + t543;
+        let t545 = t236 * t538;
+        let t546 = t49 * t544;
+        let t547 = t546 - t545;
+        let t548 = t542 + t547;
+        let t549 = p_star[3][0] - t548;
+        let t550 = state.rot[5] * t446;
+        let t551 = t550 - p_star[2][1];
+        let t552 = t50 * t551;
+        let t553 = t51 * t551;
+        let t554 = t50 * t552;
+        let t555 = 2.0 * t554;
+        let t556 = t553 + t555;
+        let t557 = 4.0 * t556;
+        let t558 = 28.0 * t551;
+        let t559 = 24.0 * t552;
+        let (t596, t597): (f64, f64) = if c5 {
+            let t560 = 36.0 * t552;
+            let t561 = t557 + t560;
+            let t562 = t561 + t558;
+            let t563 = 0.041666666666666664 * t562;
+            let t564 = 36.0 * t551;
+            let t565 = t559 + t564;
+            let t566 = 0.041666666666666664 * t565;
+            (t563, t566)
         } else {
-            let t550: f64 = if c22 {
-                let t551 = t180 * t519;
-                let t552 = t179 * t527;
-                let t553 = 2.0 * t552;
-                let t554 = t551 + t553;
-                let t555 = -0.16666666666666666 * t554;
-                t555
+            let (t594, t595): (f64, f64) = if c6 {
+                let t567 = t55 * t551;
+                let t568 = t56 * t567;
+                let t569 = -0.16666666666666666 * t568;
+                let t570 = t56 * t551;
+                let t571 = t55 * t567;
+                let t572 = 2.0 * t571;
+                let t573 = t570 + t572;
+                let t574 = -0.16666666666666666 * t573;
+                (t569, t574)
             } else {
-                let t556: f64 = if c23 {
-                    0.0
+                let (t592, t593): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t557: f64 = if c24 {
-                        let t558 = t182 * t519;
-                        let t559 = t181 * t528;
-                        let t560 = 2.0 * t559;
-                        let t561 = t558 + t560;
-                        let t562 = 0.16666666666666666 * t561;
-                        t562
+                    let (t590, t591): (f64, f64) = if c8 {
+                        let t575 = t57 * t551;
+                        let t576 = t58 * t575;
+                        let t577 = 0.16666666666666666 * t576;
+                        let t578 = t58 * t551;
+                        let t579 = t57 * t575;
+                        let t580 = 2.0 * t579;
+                        let t581 = t578 + t580;
+                        let t582 = 0.16666666666666666 * t581;
+                        (t577, t582)
                     } else {
-                        let t563 = -36.0 * t519;
-                        let t564 = t545 + t563;
-                        let t565 = 0.041666666666666664 * t564;
-                        t565
+                        let t583 = -36.0 * t552;
+                        let t584 = t557 + t583;
+                        let t585 = t558 + t584;
+                        let t586 = 0.041666666666666664 * t585;
+                        let t587 = -36.0 * t551;
+                        let t588 = t559 + t587;
+                        let t589 = 0.041666666666666664 * t588;
+                        (t586, t589)
                     };
-                    t557
+                    (t590, t591)
                 };
-                t556
+                (t592, t593)
             };
-            t550
+            (t594, t595)
         };
-        let t566: f64 = if c25 {
+        let t620: f64 = if c19 {
             0.0
         } else {
-            let t567 = t519 + t529;
-            let t568 = t493 + t567;
-            let t569: f64 = if c26 {
-                let t570 = t221 * t568;
-                let t571 = t222 * t568;
-                let t572 = t221 * t570;
-                let t573 = -2.0 * t572;
-                let t574 = t573 - t571;
-                let t575 = t222 * t570;
-                let t576 = -2.0 * t575;
-                let t577 = t574 + t576;
-                let t578 = -t577;
-                t578
+            let t598 = t551 + t596;
+            let t599 = t305 + t598;
+            let t619: f64 = if c20 {
+                let t600 = t308 * t599;
+                let t601 = t309 * t599;
+                let t602 = t308 * t600;
+                let t603 = -2.0 * t602;
+                let t604 = t603 - t601;
+                let t605 = t309 * t600;
+                let t606 = -2.0 * t605;
+                let t607 = t604 + t606;
+                let t608 = -t607;
+                t608
             } else {
-                let t579: f64 = if c27 {
-                    t568
+                let t618: f64 = if c21 {
+                    t599
                 } else {
-                    let t580: f64 = if c28 {
-                        let t581 = t223 * t568;
-                        let t582 = t224 * t568;
-                        let t583 = t223 * t581;
-                        let t584 = 2.0 * t583;
-                        let t585 = t582 + t584;
-                        let t586 = t224 * t581;
-                        let t587 = 2.0 * t586;
-                        let t588 = t585 + t587;
-                        t588
+                    let t617: f64 = if c22 {
+                        let t609 = t310 * t599;
+                        let t610 = t311 * t599;
+                        let t611 = t310 * t609;
+                        let t612 = 2.0 * t611;
+                        let t613 = t610 + t612;
+                        let t614 = t311 * t609;
+                        let t615 = 2.0 * t614;
+                        let t616 = t613 + t615;
+                        t616
                     } else {
                         0.0
                     };
-                    t580
+                    t617
                 };
-                t579
+                t618
             };
-            t569
+            t619
         };
-        let t589: f64 = if c29 {
+        let t630: f64 = if c9 {
             0.0
         } else {
-            let t590 = t241 * t241;
-            let t591 = t244 * t244;
-            let t592 = t493 + t519;
-            let t593 = t590 * t592;
-            let t594 = t241 * t529;
-            let t595 = t183 * t593;
-            let t596 = t594 - t595;
-            let t597 = t591 * t596;
-            let t598 = -t597;
-            t598
+            let t621 = t328 * t328;
+            let t622 = t331 * t331;
+            let t623 = t305 + t551;
+            let t624 = t621 * t623;
+            let t625 = t328 * t596;
+            let t626 = t92 * t624;
+            let t627 = t625 - t626;
+            let t628 = t622 * t627;
+            let t629 = -t628;
+            t629
         };
-        let t599 = params.k * t589;
-        let t600 = t39 * t599;
-        let t601 = t515 + t600;
-        let t602 = t516 * t546;
-        let t603 = t248 * t601;
-        let t604 = t247 * t602;
-        let t605 = t603 - t604;
-        let t606 = t566 + t605;
-        let t607 = t52 * t519;
-        let t608 = t517 + t607;
-        let t609 = t251 * t602;
-        let t610 = t248 * t608;
-        let t611 = t610 - t609;
-        let t612 = t606 + t611;
-        let t613 = p_star[3][1] - t612;
-        let t614 = t63 * t255;
-        let t615 = t64 * t255;
-        let t616 = t63 * t614;
-        let t617 = -2.0 * t616;
-        let t618 = t617 - t615;
-        let t619 = t66 * t255;
-        let t620 = t67 * t255;
-        let t621 = t66 * t619;
-        let t622 = 2.0 * t621;
-        let t623 = t620 + t622;
-        let t624: f64 = if c8 {
-            0.0
-        } else {
-            let t625: f64 = if c9 {
-                let t626 = t64 * t614;
-                let t627 = -2.0 * t626;
-                let t628 = t618 + t627;
-                let t629 = -t628;
-                t629
-            } else {
-                let t630: f64 = if c10 {
-                    t255
-                } else {
-                    let t631: f64 = if c11 {
-                        let t632 = t67 * t619;
-                        let t633 = 2.0 * t632;
-                        let t634 = t623 + t633;
-                        t634
-                    } else {
-                        0.0
-                    };
-                    t631
-                };
-                t630
-            };
-            t625
-        };
-        let t635: f64 = if c8 {
-            0.0
-        } else {
-            let t636: f64 = if c9 {
-                let t637 = 6.0 * t614;
-                let t638 = -2.0 * t618;
-                let t639 = t637 + t638;
-                let t640 = -t639;
-                t640
-            } else {
-                let t641: f64 = if c10 {
-                    0.0
-                } else {
-                    let t642: f64 = if c11 {
-                        let t643 = 6.0 * t619;
-                        let t644 = 2.0 * t623;
-                        let t645 = t643 + t644;
-                        t645
-                    } else {
-                        0.0
-                    };
-                    t642
-                };
-                t641
-            };
-            t636
-        };
-        let t646 = t327 * t624;
-        let t647 = t329 * t329;
-        let t648 = t255 * t635;
-        let t649 = state.rot[8] * t341;
+        let t631 = params.k * t630;
+        let t632 = t303 * t631;
+        let t633 = t345 + t632;
+        let t634 = t346 * t597;
+        let t635 = t96 * t633;
+        let t636 = t334 * t634;
+        let t637 = t635 - t636;
+        let t638 = t620 + t637;
+        let t639 = t304 * t551;
+        let t640 = t347 + t639;
+        let t641 = t337 * t634;
+        let t642 = t96 * t640;
+        let t643 = t642 - t641;
+        let t644 = t638 + t643;
+        let t645 = p_star[3][1] - t644;
+        let t646 = t436 * t408;
+        let t647 = t143 * t143;
+        let t648 = t97 * t409;
+        let t649 = state.rot[8] * t446;
         let t650 = t649 - params.g;
         let t651 = t650 - p_star[2][2];
-        let t652 = t255 * t651;
-        let t653 = t256 * t651;
-        let t654 = t255 * t652;
+        let t652 = t97 * t651;
+        let t653 = t98 * t651;
+        let t654 = t97 * t652;
         let t655 = 2.0 * t654;
         let t656 = t653 + t655;
         let t657 = 4.0 * t656;
         let t658 = 28.0 * t651;
-        let t659 = t260 * t651;
-        let t660 = t262 * t651;
-        let t661: f64 = if c30 {
-            let t662 = 36.0 * t652;
-            let t663 = t657 + t662;
-            let t664 = t663 + t658;
-            let t665 = 0.041666666666666664 * t664;
-            t665
+        let t659 = 24.0 * t652;
+        let (t696, t697): (f64, f64) = if c10 {
+            let t660 = 36.0 * t652;
+            let t661 = t657 + t660;
+            let t662 = t661 + t658;
+            let t663 = 0.041666666666666664 * t662;
+            let t664 = 36.0 * t651;
+            let t665 = t659 + t664;
+            let t666 = 0.041666666666666664 * t665;
+            (t663, t666)
         } else {
-            let t666: f64 = if c31 {
-                let t667 = t261 * t659;
-                let t668 = -0.16666666666666666 * t667;
-                t668
+            let (t694, t695): (f64, f64) = if c11 {
+                let t667 = t102 * t651;
+                let t668 = t103 * t667;
+                let t669 = -0.16666666666666666 * t668;
+                let t670 = t103 * t651;
+                let t671 = t102 * t667;
+                let t672 = 2.0 * t671;
+                let t673 = t670 + t672;
+                let t674 = -0.16666666666666666 * t673;
+                (t669, t674)
             } else {
-                let t669: f64 = if c32 {
-                    0.0
+                let (t692, t693): (f64, f64) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t670: f64 = if c33 {
-                        let t671 = t263 * t660;
-                        let t672 = 0.16666666666666666 * t671;
-                        t672
+                    let (t690, t691): (f64, f64) = if c13 {
+                        let t675 = t104 * t651;
+                        let t676 = t105 * t675;
+                        let t677 = 0.16666666666666666 * t676;
+                        let t678 = t105 * t651;
+                        let t679 = t104 * t675;
+                        let t680 = 2.0 * t679;
+                        let t681 = t678 + t680;
+                        let t682 = 0.16666666666666666 * t681;
+                        (t677, t682)
                     } else {
-                        let t673 = -36.0 * t652;
-                        let t674 = t657 + t673;
-                        let t675 = t658 + t674;
-                        let t676 = 0.041666666666666664 * t675;
-                        t676
+                        let t683 = -36.0 * t652;
+                        let t684 = t657 + t683;
+                        let t685 = t658 + t684;
+                        let t686 = 0.041666666666666664 * t685;
+                        let t687 = -36.0 * t651;
+                        let t688 = t659 + t687;
+                        let t689 = 0.041666666666666664 * t688;
+                        (t686, t689)
                     };
-                    t670
+                    (t690, t691)
                 };
-                t669
+                (t692, t693)
             };
-            t666
+            (t694, t695)
         };
-        let t677 = 24.0 * t652;
-        let t678: f64 = if c30 {
-            let t679 = 36.0 * t651;
-            let t680 = t677 + t679;
-            let t681 = 0.041666666666666664 * t680;
-            t681
-        } else {
-            let t682: f64 = if c31 {
-                let t683 = t261 * t651;
-                let t684 = t260 * t659;
-                let t685 = 2.0 * t684;
-                let t686 = t683 + t685;
-                let t687 = -0.16666666666666666 * t686;
-                t687
-            } else {
-                let t688: f64 = if c32 {
-                    0.0
-                } else {
-                    let t689: f64 = if c33 {
-                        let t690 = t263 * t651;
-                        let t691 = t262 * t660;
-                        let t692 = 2.0 * t691;
-                        let t693 = t690 + t692;
-                        let t694 = 0.16666666666666666 * t693;
-                        t694
-                    } else {
-                        let t695 = -36.0 * t651;
-                        let t696 = t677 + t695;
-                        let t697 = 0.041666666666666664 * t696;
-                        t697
-                    };
-                    t689
-                };
-                t688
-            };
-            t682
-        };
-        let t698: f64 = if c34 {
+        let t720: f64 = if c23 {
             0.0
         } else {
-            let t699 = t651 + t661;
-            let t700 = t624 + t699;
-            let t701: f64 = if c35 {
-                let t702 = t302 * t700;
-                let t703 = t303 * t700;
-                let t704 = t302 * t702;
-                let t705 = -2.0 * t704;
-                let t706 = t705 - t703;
-                let t707 = t303 * t702;
-                let t708 = -2.0 * t707;
-                let t709 = t706 + t708;
-                let t710 = -t709;
-                t710
+            let t698 = t651 + t696;
+            let t699 = t408 + t698;
+            let t719: f64 = if c24 {
+                let t700 = t411 * t699;
+                let t701 = t412 * t699;
+                let t702 = t411 * t700;
+                let t703 = -2.0 * t702;
+                let t704 = t703 - t701;
+                let t705 = t412 * t700;
+                let t706 = -2.0 * t705;
+                let t707 = t704 + t706;
+                let t708 = -t707;
+                t708
             } else {
-                let t711: f64 = if c36 {
-                    t700
+                let t718: f64 = if c25 {
+                    t699
                 } else {
-                    let t712: f64 = if c37 {
-                        let t713 = t304 * t700;
-                        let t714 = t305 * t700;
-                        let t715 = t304 * t713;
-                        let t716 = 2.0 * t715;
-                        let t717 = t714 + t716;
-                        let t718 = t305 * t713;
-                        let t719 = 2.0 * t718;
-                        let t720 = t717 + t719;
-                        t720
+                    let t717: f64 = if c26 {
+                        let t709 = t413 * t699;
+                        let t710 = t414 * t699;
+                        let t711 = t413 * t709;
+                        let t712 = 2.0 * t711;
+                        let t713 = t710 + t712;
+                        let t714 = t414 * t709;
+                        let t715 = 2.0 * t714;
+                        let t716 = t713 + t715;
+                        t716
                     } else {
                         0.0
                     };
-                    t712
+                    t717
                 };
-                t711
+                t718
             };
-            t701
+            t719
         };
-        let t721: f64 = if c38 {
+        let t730: f64 = if c14 {
             0.0
         } else {
-            let t722 = t322 * t322;
-            let t723 = t325 * t325;
-            let t724 = t624 + t651;
-            let t725 = t722 * t724;
-            let t726 = t322 * t661;
-            let t727 = t264 * t725;
-            let t728 = t726 - t727;
-            let t729 = t723 * t728;
-            let t730 = -t729;
-            t730
+            let t721 = t431 * t431;
+            let t722 = t434 * t434;
+            let t723 = t408 + t651;
+            let t724 = t721 * t723;
+            let t725 = t431 * t696;
+            let t726 = t139 * t724;
+            let t727 = t725 - t726;
+            let t728 = t722 * t727;
+            let t729 = -t728;
+            t729
         };
-        let t731 = params.k * t721;
-        let t732 = t69 * t731;
+        let t731 = params.k * t730;
+        let t732 = t406 * t731;
         let t733 = t646 + t732;
-        let t734 = t647 * t678;
-        let t735 = t329 * t733;
-        let t736 = t328 * t734;
+        let t734 = t647 * t697;
+        let t735 = t143 * t733;
+        let t736 = t437 * t734;
         let t737 = t735 - t736;
-        let t738 = t698 + t737;
-        let t739 = t82 * t651;
+        let t738 = t720 + t737;
+        let t739 = t407 * t651;
         let t740 = t648 + t739;
-        let t741 = t332 * t734;
-        let t742 = t329 * t740;
+        let t741 = t440 * t734;
+        let t742 = t143 * t740;
         let t743 = t742 - t741;
         let t744 = t738 + t743;
         let t745 = p_star[3][2] - t744;
-        let t746 = t348 * t348;
-        let t747 = t173 * t482;
-        let t748 = t254 * t613;
+        let t746 = t450 * t450;
+        let t747 = t239 * t549;
+        let t748 = t340 * t645;
         let t749 = t747 + t748;
-        let t750 = t336 * t745;
+        let t750 = t444 * t745;
         let t751 = t749 + t750;
-        let t752 = t348 * t751;
+        let t752 = t450 * t751;
         let t753 = t746 * t752;
-        let t754 = t348 * t482;
-        let t755 = t173 * t753;
+        let t754 = t450 * t549;
+        let t755 = t239 * t753;
         let t756 = t754 - t755;
-        let t757 = t348 * t613;
-        let t758 = t254 * t753;
+        let t757 = t450 * t645;
+        let t758 = t340 * t753;
         let t759 = t757 - t758;
-        let t760 = t348 * t745;
-        let t761 = t336 * t753;
+        let t760 = t450 * t745;
+        let t761 = t444 * t753;
         let t762 = t760 - t761;
-        let t763 = state.rot[5] * t351;
-        let t764 = state.rot[8] * t350;
+        let t763 = state.rot[5] * t453;
+        let t764 = state.rot[8] * t452;
         let t765 = t763 - t764;
-        let t766 = state.rot[8] * t349;
-        let t767 = state.rot[2] * t351;
+        let t766 = state.rot[8] * t451;
+        let t767 = state.rot[2] * t453;
         let t768 = t766 - t767;
-        let t769 = state.rot[2] * t350;
-        let t770 = state.rot[5] * t349;
+        let t769 = state.rot[2] * t452;
+        let t770 = state.rot[5] * t451;
         let t771 = t769 - t770;
         let t772 = params.k_r * t765;
         let t773 = params.k_r * t768;
         let t774 = params.k_r * t771;
-        let t775 = t350 * t762;
-        let t776 = t351 * t759;
+        let t775 = t452 * t762;
+        let t776 = t453 * t759;
         let t777 = t775 - t776;
-        let t778 = t351 * t756;
-        let t779 = t349 * t762;
+        let t778 = t453 * t756;
+        let t779 = t451 * t762;
         let t780 = t778 - t779;
-        let t781 = t349 * t759;
-        let t782 = t350 * t756;
+        let t781 = t451 * t759;
+        let t782 = t452 * t756;
         let t783 = t781 - t782;
         let t784 = t772 + t777;
         let t785 = t773 + t780;
         let t786 = t774 + t783;
-        let t787 = t347 / params.w;
-        let t788 = t138 * t139;
-        let t789 = t219 * t220;
-        let t790 = t300 * t301;
+        let t787 = t449 / params.w;
+        let t788 = t48 * t206;
+        let t789 = t95 * t307;
+        let t790 = t142 * t410;
         let t791 = state.rot[5] * t790;
         let t792 = state.rot[8] * t789;
         let t793 = t791 - t792;
@@ -5723,7 +4655,7 @@ pub mod bounded_thesis {
         let t820 = t818 + t819;
         let t821 = params.yaw_rate + t820;
         Command {
-            thrust: t341,
+            thrust: t446,
             omega: [t810, t815, t821],
         }
     }
@@ -5736,1325 +4668,1013 @@ pub mod bounded_thesis {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
-        let c0: bool = t0 < -1.5;
-        let c1: bool = t0 < -0.5;
-        let t3 = -1.5 - t0;
+        let t3 = state.v[0] - p_star[1][0];
+        let c0: bool = t3 < -2.0;
         let t4 = t3 * t3;
         let t5 = t3 * t4;
-        let c2: bool = t0 <= 0.5;
-        let c3: bool = t0 <= 1.5;
-        let t6 = t0 + -1.5;
-        let t7 = t6 * t6;
-        let t8 = t6 * t7;
-        let t9: f32 = if c0 {
-            -1.0
+        let t6 = 4.0 * t5;
+        let t7 = 28.0 * t3;
+        let c1: bool = t3 < -1.0;
+        let t8 = 1.0 + t3;
+        let t9 = t8 * t8;
+        let c2: bool = t3 <= 1.0;
+        let c3: bool = t3 <= 2.0;
+        let t10 = -1.0 + t3;
+        let t11 = t10 * t10;
+        let t12 = 12.0 * t4;
+        let (t45, t46): (f32, f32) = if c0 {
+            let t13 = 18.0 * t4;
+            let t14 = t6 + t13;
+            let t15 = t14 + t7;
+            let t16 = 15.0 + t15;
+            let t17 = 0.041666668 * t16;
+            let t18 = 36.0 * t3;
+            let t19 = t12 + t18;
+            let t20 = 28.0 + t19;
+            let t21 = 0.041666668 * t20;
+            (t17, t21)
         } else {
-            let t10: f32 = if c1 {
-                let t11 = 1.0 + t5;
-                let t12 = t4 * t4;
-                let t13 = 0.5 * t12;
-                let t14 = t11 + t13;
-                let t15 = -t14;
-                t15
+            let (t43, t44): (f32, f32) = if c1 {
+                let t22 = t9 * t9;
+                let t23 = -0.041666668 * t22;
+                let t24 = t8 * t9;
+                let t25 = -0.16666667 * t24;
+                (t23, t25)
             } else {
-                let t16: f32 = if c2 {
-                    t0
+                let (t41, t42): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t17: f32 = if c3 {
-                        let t18 = 1.0 + t8;
-                        let t19 = t7 * t7;
-                        let t20 = 0.5 * t19;
-                        let t21 = t18 + t20;
-                        t21
+                    let (t39, t40): (f32, f32) = if c3 {
+                        let t26 = t11 * t11;
+                        let t27 = 0.041666668 * t26;
+                        let t28 = t10 * t11;
+                        let t29 = 0.16666667 * t28;
+                        (t27, t29)
                     } else {
-                        1.0
+                        let t30 = -18.0 * t4;
+                        let t31 = t6 + t30;
+                        let t32 = t7 + t31;
+                        let t33 = -15.0 + t32;
+                        let t34 = 0.041666668 * t33;
+                        let t35 = -36.0 * t3;
+                        let t36 = t12 + t35;
+                        let t37 = 28.0 + t36;
+                        let t38 = 0.041666668 * t37;
+                        (t34, t38)
                     };
-                    t17
+                    (t39, t40)
                 };
-                t16
+                (t41, t42)
             };
-            t10
+            (t43, t44)
         };
-        let t22: f32 = if c0 {
-            0.0
+        let t47 = t3 + t45;
+        let t48 = 1.0 + t46;
+        let c4: bool = (t3 >= -1.0) && (c2);
+        let t49 = 1.0 / t48;
+        let t50 = state.v[1] - p_star[1][1];
+        let c5: bool = t50 < -2.0;
+        let t51 = t50 * t50;
+        let t52 = t50 * t51;
+        let t53 = 4.0 * t52;
+        let t54 = 28.0 * t50;
+        let c6: bool = t50 < -1.0;
+        let t55 = 1.0 + t50;
+        let t56 = t55 * t55;
+        let c7: bool = t50 <= 1.0;
+        let c8: bool = t50 <= 2.0;
+        let t57 = -1.0 + t50;
+        let t58 = t57 * t57;
+        let t59 = 12.0 * t51;
+        let (t92, t93): (f32, f32) = if c5 {
+            let t60 = 18.0 * t51;
+            let t61 = t53 + t60;
+            let t62 = t61 + t54;
+            let t63 = 15.0 + t62;
+            let t64 = 0.041666668 * t63;
+            let t65 = 36.0 * t50;
+            let t66 = t59 + t65;
+            let t67 = 28.0 + t66;
+            let t68 = 0.041666668 * t67;
+            (t64, t68)
         } else {
-            let t23: f32 = if c1 {
-                let t24 = -3.0 * t4;
-                let t25 = -2.0 * t5;
-                let t26 = t24 + t25;
-                let t27 = -t26;
-                t27
+            let (t90, t91): (f32, f32) = if c6 {
+                let t69 = t56 * t56;
+                let t70 = -0.041666668 * t69;
+                let t71 = t55 * t56;
+                let t72 = -0.16666667 * t71;
+                (t70, t72)
             } else {
-                let t28: f32 = if c2 {
-                    1.0
+                let (t88, t89): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t29: f32 = if c3 {
-                        let t30 = 3.0 * t7;
-                        let t31 = 2.0 * t8;
-                        let t32 = t30 + t31;
-                        t32
+                    let (t86, t87): (f32, f32) = if c8 {
+                        let t73 = t58 * t58;
+                        let t74 = 0.041666668 * t73;
+                        let t75 = t57 * t58;
+                        let t76 = 0.16666667 * t75;
+                        (t74, t76)
                     } else {
-                        0.0
+                        let t77 = -18.0 * t51;
+                        let t78 = t53 + t77;
+                        let t79 = t54 + t78;
+                        let t80 = -15.0 + t79;
+                        let t81 = 0.041666668 * t80;
+                        let t82 = -36.0 * t50;
+                        let t83 = t59 + t82;
+                        let t84 = 28.0 + t83;
+                        let t85 = 0.041666668 * t84;
+                        (t81, t85)
                     };
-                    t29
+                    (t86, t87)
                 };
-                t28
+                (t88, t89)
             };
-            t23
+            (t90, t91)
         };
-        let c4: bool = t1 < -1.5;
-        let c5: bool = t1 < -0.5;
-        let t33 = -1.5 - t1;
-        let t34 = t33 * t33;
-        let t35 = t33 * t34;
-        let c6: bool = t1 <= 0.5;
-        let c7: bool = t1 <= 1.5;
-        let t36 = t1 + -1.5;
-        let t37 = t36 * t36;
-        let t38 = t36 * t37;
-        let t39: f32 = if c4 {
-            -1.0
+        let t94 = t50 + t92;
+        let t95 = 1.0 + t93;
+        let c9: bool = (t50 >= -1.0) && (c7);
+        let t96 = 1.0 / t95;
+        let t97 = state.v[2] - p_star[1][2];
+        let c10: bool = t97 < -2.0;
+        let t98 = t97 * t97;
+        let t99 = t97 * t98;
+        let t100 = 4.0 * t99;
+        let t101 = 28.0 * t97;
+        let c11: bool = t97 < -1.0;
+        let t102 = 1.0 + t97;
+        let t103 = t102 * t102;
+        let c12: bool = t97 <= 1.0;
+        let c13: bool = t97 <= 2.0;
+        let t104 = -1.0 + t97;
+        let t105 = t104 * t104;
+        let t106 = 12.0 * t98;
+        let (t139, t140): (f32, f32) = if c10 {
+            let t107 = 18.0 * t98;
+            let t108 = t100 + t107;
+            let t109 = t108 + t101;
+            let t110 = 15.0 + t109;
+            let t111 = 0.041666668 * t110;
+            let t112 = 36.0 * t97;
+            let t113 = t106 + t112;
+            let t114 = 28.0 + t113;
+            let t115 = 0.041666668 * t114;
+            (t111, t115)
         } else {
-            let t40: f32 = if c5 {
-                let t41 = 1.0 + t35;
-                let t42 = t34 * t34;
-                let t43 = 0.5 * t42;
-                let t44 = t41 + t43;
-                let t45 = -t44;
-                t45
+            let (t137, t138): (f32, f32) = if c11 {
+                let t116 = t103 * t103;
+                let t117 = -0.041666668 * t116;
+                let t118 = t102 * t103;
+                let t119 = -0.16666667 * t118;
+                (t117, t119)
             } else {
-                let t46: f32 = if c6 {
-                    t1
+                let (t135, t136): (f32, f32) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t47: f32 = if c7 {
-                        let t48 = 1.0 + t38;
-                        let t49 = t37 * t37;
-                        let t50 = 0.5 * t49;
-                        let t51 = t48 + t50;
-                        t51
+                    let (t133, t134): (f32, f32) = if c13 {
+                        let t120 = t105 * t105;
+                        let t121 = 0.041666668 * t120;
+                        let t122 = t104 * t105;
+                        let t123 = 0.16666667 * t122;
+                        (t121, t123)
                     } else {
-                        1.0
+                        let t124 = -18.0 * t98;
+                        let t125 = t100 + t124;
+                        let t126 = t101 + t125;
+                        let t127 = -15.0 + t126;
+                        let t128 = 0.041666668 * t127;
+                        let t129 = -36.0 * t97;
+                        let t130 = t106 + t129;
+                        let t131 = 28.0 + t130;
+                        let t132 = 0.041666668 * t131;
+                        (t128, t132)
                     };
-                    t47
+                    (t133, t134)
                 };
-                t46
+                (t135, t136)
             };
-            t40
+            (t137, t138)
         };
-        let t52: f32 = if c4 {
-            0.0
+        let t141 = t97 + t139;
+        let t142 = 1.0 + t140;
+        let c14: bool = (t97 >= -1.0) && (c12);
+        let t143 = 1.0 / t142;
+        let (t202, t203, t204, t205): (f32, f32, f32, f32) = if t0 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t53: f32 = if c5 {
-                let t54 = -3.0 * t34;
-                let t55 = -2.0 * t35;
-                let t56 = t54 + t55;
-                let t57 = -t56;
-                t57
-            } else {
-                let t58: f32 = if c6 {
-                    1.0
-                } else {
-                    let t59: f32 = if c7 {
-                        let t60 = 3.0 * t37;
-                        let t61 = 2.0 * t38;
-                        let t62 = t60 + t61;
-                        t62
-                    } else {
-                        0.0
-                    };
-                    t59
-                };
-                t58
-            };
-            t53
-        };
-        let c8: bool = t2 < -1.5;
-        let c9: bool = t2 < -0.5;
-        let t63 = -1.5 - t2;
-        let t64 = t63 * t63;
-        let t65 = t63 * t64;
-        let c10: bool = t2 <= 0.5;
-        let c11: bool = t2 <= 1.5;
-        let t66 = t2 + -1.5;
-        let t67 = t66 * t66;
-        let t68 = t66 * t67;
-        let t69: f32 = if c8 {
-            -1.0
-        } else {
-            let t70: f32 = if c9 {
-                let t71 = 1.0 + t65;
-                let t72 = t64 * t64;
-                let t73 = 0.5 * t72;
-                let t74 = t71 + t73;
-                let t75 = -t74;
-                t75
-            } else {
-                let t76: f32 = if c10 {
-                    t2
-                } else {
-                    let t77: f32 = if c11 {
-                        let t78 = 1.0 + t68;
-                        let t79 = t67 * t67;
-                        let t80 = 0.5 * t79;
-                        let t81 = t78 + t80;
-                        t81
-                    } else {
-                        1.0
-                    };
-                    t77
-                };
-                t76
-            };
-            t70
-        };
-        let t82: f32 = if c8 {
-            0.0
-        } else {
-            let t83: f32 = if c9 {
-                let t84 = -3.0 * t64;
-                let t85 = -2.0 * t65;
-                let t86 = t84 + t85;
-                let t87 = -t86;
-                t87
-            } else {
-                let t88: f32 = if c10 {
-                    1.0
-                } else {
-                    let t89: f32 = if c11 {
-                        let t90 = 3.0 * t67;
-                        let t91 = 2.0 * t68;
-                        let t92 = t90 + t91;
-                        t92
-                    } else {
-                        0.0
-                    };
-                    t89
-                };
-                t88
-            };
-            t83
-        };
-        let t93 = state.v[0] - p_star[1][0];
-        let c12: bool = t93 < -2.0;
-        let t94 = t93 * t93;
-        let t95 = t93 * t94;
-        let t96 = 4.0 * t95;
-        let t97 = 28.0 * t93;
-        let c13: bool = t93 < -1.0;
-        let t98 = 1.0 + t93;
-        let t99 = t98 * t98;
-        let c14: bool = t93 <= 1.0;
-        let c15: bool = t93 <= 2.0;
-        let t100 = -1.0 + t93;
-        let t101 = t100 * t100;
-        let t102: f32 = if c12 {
-            let t103 = 18.0 * t94;
-            let t104 = t96 + t103;
-            let t105 = t104 + t97;
-            let t106 = 15.0 + t105;
-            let t107 = 0.041666668 * t106;
-            t107
-        } else {
-            let t108: f32 = if c13 {
-                let t109 = t99 * t99;
-                let t110 = -0.041666668 * t109;
-                t110
-            } else {
-                let t111: f32 = if c14 {
-                    0.0
-                } else {
-                    let t112: f32 = if c15 {
-                        let t113 = t101 * t101;
-                        let t114 = 0.041666668 * t113;
-                        t114
-                    } else {
-                        let t115 = -18.0 * t94;
-                        let t116 = t96 + t115;
-                        let t117 = t97 + t116;
-                        let t118 = -15.0 + t117;
-                        let t119 = 0.041666668 * t118;
-                        t119
-                    };
-                    t112
-                };
-                t111
-            };
-            t108
-        };
-        let t120 = t93 + t102;
-        let t121 = 12.0 * t94;
-        let t122: f32 = if c12 {
-            let t123 = 36.0 * t93;
-            let t124 = t121 + t123;
-            let t125 = 28.0 + t124;
-            let t126 = 0.041666668 * t125;
-            t126
-        } else {
-            let t127: f32 = if c13 {
-                let t128 = t98 * t99;
-                let t129 = -0.16666667 * t128;
-                t129
-            } else {
-                let t130: f32 = if c14 {
-                    0.0
-                } else {
-                    let t131: f32 = if c15 {
-                        let t132 = t100 * t101;
-                        let t133 = 0.16666667 * t132;
-                        t133
-                    } else {
-                        let t134 = -36.0 * t93;
-                        let t135 = t121 + t134;
-                        let t136 = 28.0 + t135;
-                        let t137 = 0.041666668 * t136;
-                        t137
-                    };
-                    t131
-                };
-                t130
-            };
-            t127
-        };
-        let t138 = 1.0 + t122;
-        let t139 = t9 + t120;
-        let c16: bool = t139 < -1.5;
-        let c17: bool = t139 < -0.5;
-        let t140 = -1.5 - t139;
-        let t141 = t140 * t140;
-        let c18: bool = t139 <= 0.5;
-        let c19: bool = t139 <= 1.5;
-        let t142 = -1.5 + t139;
-        let t143 = t142 * t142;
-        let t144: f32 = if c16 {
-            -1.0
-        } else {
-            let t145: f32 = if c17 {
-                let t146 = t140 * t141;
+            let (t198, t199, t200, t201): (f32, f32, f32, f32) = if t0 < -0.5 {
+                let t144 = -1.5 - t0;
+                let t145 = t144 * t144;
+                let t146 = t144 * t145;
                 let t147 = 1.0 + t146;
-                let t148 = t141 * t141;
+                let t148 = t145 * t145;
                 let t149 = 0.5 * t148;
                 let t150 = t147 + t149;
                 let t151 = -t150;
-                t151
+                let t152 = -3.0 * t145;
+                let t153 = -2.0 * t146;
+                let t154 = t152 + t153;
+                let t155 = -t154;
+                let t156 = t144 * t3;
+                let t157 = t145 * t3;
+                let t158 = t144 * t156;
+                let t159 = -2.0 * t158;
+                let t160 = t159 - t157;
+                let t161 = t145 * t156;
+                let t162 = -2.0 * t161;
+                let t163 = t160 + t162;
+                let t164 = -t163;
+                let t165 = 6.0 * t156;
+                let t166 = -2.0 * t160;
+                let t167 = t165 + t166;
+                let t168 = -t167;
+                (t151, t155, t164, t168)
             } else {
-                let t152: f32 = if c18 {
-                    t139
+                let (t194, t195, t196, t197): (f32, f32, f32, f32) = if t0 <= 0.5 {
+                    (t0, 1.0, t3, 0.0)
                 } else {
-                    let t153: f32 = if c19 {
-                        let t154 = t142 * t143;
-                        let t155 = 1.0 + t154;
-                        let t156 = t143 * t143;
-                        let t157 = 0.5 * t156;
-                        let t158 = t155 + t157;
-                        t158
+                    let (t190, t191, t192, t193): (f32, f32, f32, f32) = if t0 <= 1.5 {
+                        let t169 = t0 + -1.5;
+                        let t170 = t169 * t169;
+                        let t171 = t169 * t170;
+                        let t172 = 1.0 + t171;
+                        let t173 = t170 * t170;
+                        let t174 = 0.5 * t173;
+                        let t175 = t172 + t174;
+                        let t176 = 3.0 * t170;
+                        let t177 = 2.0 * t171;
+                        let t178 = t176 + t177;
+                        let t179 = t169 * t3;
+                        let t180 = t170 * t3;
+                        let t181 = t169 * t179;
+                        let t182 = 2.0 * t181;
+                        let t183 = t180 + t182;
+                        let t184 = t170 * t179;
+                        let t185 = 2.0 * t184;
+                        let t186 = t183 + t185;
+                        let t187 = 6.0 * t179;
+                        let t188 = 2.0 * t183;
+                        let t189 = t187 + t188;
+                        (t175, t178, t186, t189)
                     } else {
-                        1.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t153
+                    (t190, t191, t192, t193)
                 };
-                t152
+                (t194, t195, t196, t197)
             };
-            t145
+            (t198, t199, t200, t201)
         };
-        let c20: bool = (t93 >= -1.0) && (c14);
-        let t159 = t9 + t93;
-        let t160 = 1.0 / t159;
-        let t161 = t102 * t160;
-        let t162 = 1.0 + t161;
-        let t163 = 1.0 / t162;
-        let t164: f32 = if c20 { 1.0 } else { t163 };
-        let t165 = params.k * t164;
-        let t166 = t9 * t165;
-        let t167 = 1.0 / t138;
-        let t168 = t166 * t167;
-        let t169 = t144 + t168;
-        let t170 = t22 * t93;
-        let t171 = t167 * t170;
-        let t172 = t169 + t171;
-        let t173 = p_star[2][0] - t172;
-        let t174 = state.v[1] - p_star[1][1];
-        let c21: bool = t174 < -2.0;
-        let t175 = t174 * t174;
-        let t176 = t174 * t175;
-        let t177 = 4.0 * t176;
-        let t178 = 28.0 * t174;
-        let c22: bool = t174 < -1.0;
-        let t179 = 1.0 + t174;
-        let t180 = t179 * t179;
-        let c23: bool = t174 <= 1.0;
-        let c24: bool = t174 <= 2.0;
-        let t181 = -1.0 + t174;
-        let t182 = t181 * t181;
-        let t183: f32 = if c21 {
-            let t184 = 18.0 * t175;
-            let t185 = t177 + t184;
-            let t186 = t185 + t178;
-            let t187 = 15.0 + t186;
-            let t188 = 0.041666668 * t187;
-            t188
-        } else {
-            let t189: f32 = if c22 {
-                let t190 = t180 * t180;
-                let t191 = -0.041666668 * t190;
-                t191
-            } else {
-                let t192: f32 = if c23 {
-                    0.0
-                } else {
-                    let t193: f32 = if c24 {
-                        let t194 = t182 * t182;
-                        let t195 = 0.041666668 * t194;
-                        t195
-                    } else {
-                        let t196 = -18.0 * t175;
-                        let t197 = t177 + t196;
-                        let t198 = t178 + t197;
-                        let t199 = -15.0 + t198;
-                        let t200 = 0.041666668 * t199;
-                        t200
-                    };
-                    t193
-                };
-                t192
-            };
-            t189
-        };
-        let t201 = t174 + t183;
-        let t202 = 12.0 * t175;
-        let t203: f32 = if c21 {
-            let t204 = 36.0 * t174;
-            let t205 = t202 + t204;
-            let t206 = 28.0 + t205;
-            let t207 = 0.041666668 * t206;
-            t207
-        } else {
-            let t208: f32 = if c22 {
-                let t209 = t179 * t180;
-                let t210 = -0.16666667 * t209;
-                t210
-            } else {
-                let t211: f32 = if c23 {
-                    0.0
-                } else {
-                    let t212: f32 = if c24 {
-                        let t213 = t181 * t182;
-                        let t214 = 0.16666667 * t213;
-                        t214
-                    } else {
-                        let t215 = -36.0 * t174;
-                        let t216 = t202 + t215;
-                        let t217 = 28.0 + t216;
-                        let t218 = 0.041666668 * t217;
-                        t218
-                    };
-                    t212
-                };
-                t211
-            };
-            t208
-        };
-        let t219 = 1.0 + t203;
-        let t220 = t39 + t201;
-        let c25: bool = t220 < -1.5;
-        let c26: bool = t220 < -0.5;
-        let t221 = -1.5 - t220;
-        let t222 = t221 * t221;
-        let c27: bool = t220 <= 0.5;
-        let c28: bool = t220 <= 1.5;
-        let t223 = -1.5 + t220;
-        let t224 = t223 * t223;
-        let t225: f32 = if c25 {
+        let t206 = t202 + t47;
+        let c15: bool = t206 < -1.5;
+        let c16: bool = t206 < -0.5;
+        let t207 = -1.5 - t206;
+        let t208 = t207 * t207;
+        let c17: bool = t206 <= 0.5;
+        let c18: bool = t206 <= 1.5;
+        let t209 = -1.5 + t206;
+        let t210 = t209 * t209;
+        let t225: f32 = if c15 {
             -1.0
         } else {
-            let t226: f32 = if c26 {
-                let t227 = t221 * t222;
-                let t228 = 1.0 + t227;
-                let t229 = t222 * t222;
-                let t230 = 0.5 * t229;
-                let t231 = t228 + t230;
-                let t232 = -t231;
-                t232
+            let t224: f32 = if c16 {
+                let t211 = t207 * t208;
+                let t212 = 1.0 + t211;
+                let t213 = t208 * t208;
+                let t214 = 0.5 * t213;
+                let t215 = t212 + t214;
+                let t216 = -t215;
+                t216
             } else {
-                let t233: f32 = if c27 {
-                    t220
+                let t223: f32 = if c17 {
+                    t206
                 } else {
-                    let t234: f32 = if c28 {
-                        let t235 = t223 * t224;
-                        let t236 = 1.0 + t235;
-                        let t237 = t224 * t224;
-                        let t238 = 0.5 * t237;
-                        let t239 = t236 + t238;
-                        t239
+                    let t222: f32 = if c18 {
+                        let t217 = t209 * t210;
+                        let t218 = 1.0 + t217;
+                        let t219 = t210 * t210;
+                        let t220 = 0.5 * t219;
+                        let t221 = t218 + t220;
+                        t221
                     } else {
                         1.0
                     };
-                    t234
+                    t222
                 };
-                t233
+                t223
             };
-            t226
+            t224
         };
-        let c29: bool = (t174 >= -1.0) && (c23);
-        let t240 = t39 + t174;
-        let t241 = 1.0 / t240;
-        let t242 = t183 * t241;
-        let t243 = 1.0 + t242;
-        let t244 = 1.0 / t243;
-        let t245: f32 = if c29 { 1.0 } else { t244 };
-        let t246 = params.k * t245;
-        let t247 = t39 * t246;
-        let t248 = 1.0 / t219;
-        let t249 = t247 * t248;
-        let t250 = t225 + t249;
-        let t251 = t52 * t174;
-        let t252 = t248 * t251;
-        let t253 = t250 + t252;
-        let t254 = p_star[2][1] - t253;
-        let t255 = state.v[2] - p_star[1][2];
-        let c30: bool = t255 < -2.0;
-        let t256 = t255 * t255;
-        let t257 = t255 * t256;
-        let t258 = 4.0 * t257;
-        let t259 = 28.0 * t255;
-        let c31: bool = t255 < -1.0;
-        let t260 = 1.0 + t255;
-        let t261 = t260 * t260;
-        let c32: bool = t255 <= 1.0;
-        let c33: bool = t255 <= 2.0;
-        let t262 = -1.0 + t255;
-        let t263 = t262 * t262;
-        let t264: f32 = if c30 {
-            let t265 = 18.0 * t256;
-            let t266 = t258 + t265;
-            let t267 = t266 + t259;
-            let t268 = 15.0 + t267;
-            let t269 = 0.041666668 * t268;
-            t269
+        let t226 = t202 + t3;
+        let t227 = 1.0 / t226;
+        let t228 = t45 * t227;
+        let t229 = 1.0 + t228;
+        let t230 = 1.0 / t229;
+        let t231: f32 = if c4 { 1.0 } else { t230 };
+        let t232 = params.k * t231;
+        let t233 = t202 * t232;
+        let t234 = t233 * t49;
+        let t235 = t225 + t234;
+        let t236 = t203 * t3;
+        let t237 = t49 * t236;
+        let t238 = t235 + t237;
+        let t239 = p_star[2][0] - t238;
+        let t240 = state.rot[2] * t239;
+        let t241 = t239 * t239;
+        let t242 = t232 * t204;
+        let t243 = t49 * t49;
+        let t244 = t3 * t205;
+        let (t303, t304, t305, t306): (f32, f32, f32, f32) = if t1 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t270: f32 = if c31 {
-                let t271 = t261 * t261;
-                let t272 = -0.041666668 * t271;
-                t272
+            let (t299, t300, t301, t302): (f32, f32, f32, f32) = if t1 < -0.5 {
+                let t245 = -1.5 - t1;
+                let t246 = t245 * t245;
+                let t247 = t245 * t246;
+                let t248 = 1.0 + t247;
+                let t249 = t246 * t246;
+                let t250 = 0.5 * t249;
+                let t251 = t248 + t250;
+                let t252 = -t251;
+                let t253 = -3.0 * t246;
+                let t254 = -2.0 * t247;
+                let t255 = t253 + t254;
+                let t256 = -t255;
+                let t257 = t245 * t50;
+                let t258 = t246 * t50;
+                let t259 = t245 * t257;
+                let t260 = -2.0 * t259;
+                let t261 = t260 - t258;
+                let t262 = t246 * t257;
+                let t263 = -2.0 * t262;
+                let t264 = t261 + t263;
+                let t265 = -t264;
+                let t266 = 6.0 * t257;
+                let t267 = -2.0 * t261;
+                let t268 = t266 + t267;
+                let t269 = -t268;
+                (t252, t256, t265, t269)
             } else {
-                let t273: f32 = if c32 {
-                    0.0
+                let (t295, t296, t297, t298): (f32, f32, f32, f32) = if t1 <= 0.5 {
+                    (t1, 1.0, t50, 0.0)
                 } else {
-                    let t274: f32 = if c33 {
-                        let t275 = t263 * t263;
-                        let t276 = 0.041666668 * t275;
-                        t276
+                    let (t291, t292, t293, t294): (f32, f32, f32, f32) = if t1 <= 1.5 {
+                        let t270 = t1 + -1.5;
+                        let t271 = t270 * t270;
+                        let t272 = t270 * t271;
+                        let t273 = 1.0 + t272;
+                        let t274 = t271 * t271;
+                        let t275 = 0.5 * t274;
+                        let t276 = t273 + t275;
+                        let t277 = 3.0 * t271;
+                        let t278 = 2.0 * t272;
+                        let t279 = t277 + t278;
+                        let t280 = t270 * t50;
+                        let t281 = t271 * t50;
+                        let t282 = t270 * t280;
+                        let t283 = 2.0 * t282;
+                        let t284 = t281 + t283;
+                        let t285 = t271 * t280;
+                        let t286 = 2.0 * t285;
+                        let t287 = t284 + t286;
+                        let t288 = 6.0 * t280;
+                        let t289 = 2.0 * t284;
+                        let t290 = t288 + t289;
+                        (t276, t279, t287, t290)
                     } else {
-                        let t277 = -18.0 * t256;
-                        let t278 = t258 + t277;
-                        let t279 = t259 + t278;
-                        let t280 = -15.0 + t279;
-                        let t281 = 0.041666668 * t280;
-                        t281
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t274
+                    (t291, t292, t293, t294)
                 };
-                t273
+                (t295, t296, t297, t298)
             };
-            t270
+            (t299, t300, t301, t302)
         };
-        let t282 = t255 + t264;
-        let t283 = 12.0 * t256;
-        let t284: f32 = if c30 {
-            let t285 = 36.0 * t255;
-            let t286 = t283 + t285;
-            let t287 = 28.0 + t286;
-            let t288 = 0.041666668 * t287;
-            t288
-        } else {
-            let t289: f32 = if c31 {
-                let t290 = t260 * t261;
-                let t291 = -0.16666667 * t290;
-                t291
-            } else {
-                let t292: f32 = if c32 {
-                    0.0
-                } else {
-                    let t293: f32 = if c33 {
-                        let t294 = t262 * t263;
-                        let t295 = 0.16666667 * t294;
-                        t295
-                    } else {
-                        let t296 = -36.0 * t255;
-                        let t297 = t283 + t296;
-                        let t298 = 28.0 + t297;
-                        let t299 = 0.041666668 * t298;
-                        t299
-                    };
-                    t293
-                };
-                t292
-            };
-            t289
-        };
-        let t300 = 1.0 + t284;
-        let t301 = t69 + t282;
-        let c34: bool = t301 < -1.5;
-        let c35: bool = t301 < -0.5;
-        let t302 = -1.5 - t301;
-        let t303 = t302 * t302;
-        let c36: bool = t301 <= 0.5;
-        let c37: bool = t301 <= 1.5;
-        let t304 = -1.5 + t301;
-        let t305 = t304 * t304;
-        let t306: f32 = if c34 {
+        let t307 = t303 + t94;
+        let c19: bool = t307 < -1.5;
+        let c20: bool = t307 < -0.5;
+        let t308 = -1.5 - t307;
+        let t309 = t308 * t308;
+        let c21: bool = t307 <= 0.5;
+        let c22: bool = t307 <= 1.5;
+        let t310 = -1.5 + t307;
+        let t311 = t310 * t310;
+        let t326: f32 = if c19 {
             -1.0
         } else {
-            let t307: f32 = if c35 {
-                let t308 = t302 * t303;
-                let t309 = 1.0 + t308;
-                let t310 = t303 * t303;
-                let t311 = 0.5 * t310;
-                let t312 = t309 + t311;
-                let t313 = -t312;
-                t313
+            let t325: f32 = if c20 {
+                let t312 = t308 * t309;
+                let t313 = 1.0 + t312;
+                let t314 = t309 * t309;
+                let t315 = 0.5 * t314;
+                let t316 = t313 + t315;
+                let t317 = -t316;
+                t317
             } else {
-                let t314: f32 = if c36 {
-                    t301
+                let t324: f32 = if c21 {
+                    t307
                 } else {
-                    let t315: f32 = if c37 {
-                        let t316 = t304 * t305;
-                        let t317 = 1.0 + t316;
-                        let t318 = t305 * t305;
-                        let t319 = 0.5 * t318;
-                        let t320 = t317 + t319;
-                        t320
+                    let t323: f32 = if c22 {
+                        let t318 = t310 * t311;
+                        let t319 = 1.0 + t318;
+                        let t320 = t311 * t311;
+                        let t321 = 0.5 * t320;
+                        let t322 = t319 + t321;
+                        t322
                     } else {
                         1.0
                     };
-                    t315
+                    t323
                 };
-                t314
+                t324
             };
-            t307
+            t325
         };
-        let c38: bool = (t255 >= -1.0) && (c32);
-        let t321 = t69 + t255;
-        let t322 = 1.0 / t321;
-        let t323 = t264 * t322;
-        let t324 = 1.0 + t323;
-        let t325 = 1.0 / t324;
-        let t326: f32 = if c38 { 1.0 } else { t325 };
-        let t327 = params.k * t326;
-        let t328 = t69 * t327;
-        let t329 = 1.0 / t300;
-        let t330 = t328 * t329;
-        let t331 = t306 + t330;
-        let t332 = t82 * t255;
-        let t333 = t329 * t332;
-        let t334 = t331 + t333;
-        let t335 = params.g - t334;
-        let t336 = p_star[2][2] + t335;
-        let t337 = state.rot[2] * t173;
-        let t338 = state.rot[5] * t254;
-        let t339 = t337 + t338;
-        let t340 = state.rot[8] * t336;
-        let t341 = t339 + t340;
-        let t342 = t173 * t173;
-        let t343 = t254 * t254;
-        let t344 = t342 + t343;
-        let t345 = t336 * t336;
-        let t346 = t344 + t345;
-        let t347 = libm::sqrtf(t346);
-        let t348 = 1.0 / t347;
-        let t349 = t173 * t348;
-        let t350 = t254 * t348;
-        let t351 = t336 * t348;
-        let t352 = t3 * t93;
-        let t353 = t4 * t93;
-        let t354 = t3 * t352;
-        let t355 = -2.0 * t354;
-        let t356 = t355 - t353;
-        let t357 = t6 * t93;
-        let t358 = t7 * t93;
-        let t359 = t6 * t357;
-        let t360 = 2.0 * t359;
-        let t361 = t358 + t360;
-        let t362: f32 = if c0 {
-            0.0
+        let t327 = t303 + t50;
+        let t328 = 1.0 / t327;
+        let t329 = t92 * t328;
+        let t330 = 1.0 + t329;
+        let t331 = 1.0 / t330;
+        let t332: f32 = if c9 { 1.0 } else { t331 };
+        let t333 = params.k * t332;
+        let t334 = t303 * t333;
+        let t335 = t334 * t96;
+        let t336 = t326 + t335;
+        let t337 = t304 * t50;
+        let t338 = t96 * t337;
+        let t339 = t336 + t338;
+        let t340 = p_star[2][1] - t339;
+        let t341 = state.rot[5] * t340;
+        let t342 = t240 + t341;
+        let t343 = t340 * t340;
+        let t344 = t241 + t343;
+        let t345 = t333 * t305;
+        let t346 = t96 * t96;
+        let t347 = t50 * t306;
+        let (t406, t407, t408, t409): (f32, f32, f32, f32) = if t2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t363: f32 = if c1 {
-                let t364 = t4 * t352;
-                let t365 = -2.0 * t364;
-                let t366 = t356 + t365;
-                let t367 = -t366;
-                t367
+            let (t402, t403, t404, t405): (f32, f32, f32, f32) = if t2 < -0.5 {
+                let t348 = -1.5 - t2;
+                let t349 = t348 * t348;
+                let t350 = t348 * t349;
+                let t351 = 1.0 + t350;
+                let t352 = t349 * t349;
+                let t353 = 0.5 * t352;
+                let t354 = t351 + t353;
+                let t355 = -t354;
+                let t356 = -3.0 * t349;
+                let t357 = -2.0 * t350;
+                let t358 = t356 + t357;
+                let t359 = -t358;
+                let t360 = t348 * t97;
+                let t361 = t349 * t97;
+                let t362 = t348 * t360;
+                let t363 = -2.0 * t362;
+                let t364 = t363 - t361;
+                let t365 = t349 * t360;
+                let t366 = -2.0 * t365;
+                let t367 = t364 + t366;
+                let t368 = -t367;
+                let t369 = 6.0 * t360;
+                let t370 = -2.0 * t364;
+                let t371 = t369 + t370;
+                let t372 = -t371;
+                (t355, t359, t368, t372)
             } else {
-                let t368: f32 = if c2 {
-                    t93
+                let (t398, t399, t400, t401): (f32, f32, f32, f32) = if t2 <= 0.5 {
+                    (t2, 1.0, t97, 0.0)
                 } else {
-                    let t369: f32 = if c3 {
-                        let t370 = t7 * t357;
-                        let t371 = 2.0 * t370;
-                        let t372 = t361 + t371;
-                        t372
+                    let (t394, t395, t396, t397): (f32, f32, f32, f32) = if t2 <= 1.5 {
+                        let t373 = t2 + -1.5;
+                        let t374 = t373 * t373;
+                        let t375 = t373 * t374;
+                        let t376 = 1.0 + t375;
+                        let t377 = t374 * t374;
+                        let t378 = 0.5 * t377;
+                        let t379 = t376 + t378;
+                        let t380 = 3.0 * t374;
+                        let t381 = 2.0 * t375;
+                        let t382 = t380 + t381;
+                        let t383 = t373 * t97;
+                        let t384 = t374 * t97;
+                        let t385 = t373 * t383;
+                        let t386 = 2.0 * t385;
+                        let t387 = t384 + t386;
+                        let t388 = t374 * t383;
+                        let t389 = 2.0 * t388;
+                        let t390 = t387 + t389;
+                        let t391 = 6.0 * t383;
+                        let t392 = 2.0 * t387;
+                        let t393 = t391 + t392;
+                        (t379, t382, t390, t393)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t369
+                    (t394, t395, t396, t397)
                 };
-                t368
+                (t398, t399, t400, t401)
             };
-            t363
+            (t402, t403, t404, t405)
         };
-        let t373: f32 = if c0 {
-            0.0
+        let t410 = t406 + t141;
+        let c23: bool = t410 < -1.5;
+        let c24: bool = t410 < -0.5;
+        let t411 = -1.5 - t410;
+        let t412 = t411 * t411;
+        let c25: bool = t410 <= 0.5;
+        let c26: bool = t410 <= 1.5;
+        let t413 = -1.5 + t410;
+        let t414 = t413 * t413;
+        let t429: f32 = if c23 {
+            -1.0
         } else {
-            let t374: f32 = if c1 {
-                let t375 = 6.0 * t352;
-                let t376 = -2.0 * t356;
-                let t377 = t375 + t376;
-                let t378 = -t377;
-                t378
+            let t428: f32 = if c24 {
+                let t415 = t411 * t412;
+                let t416 = 1.0 + t415;
+                let t417 = t412 * t412;
+                let t418 = 0.5 * t417;
+                let t419 = t416 + t418;
+                let t420 = -t419;
+                t420
             } else {
-                let t379: f32 = if c2 {
-                    0.0
+                let t427: f32 = if c25 {
+                    t410
                 } else {
-                    let t380: f32 = if c3 {
-                        let t381 = 6.0 * t357;
-                        let t382 = 2.0 * t361;
-                        let t383 = t381 + t382;
-                        t383
+                    let t426: f32 = if c26 {
+                        let t421 = t413 * t414;
+                        let t422 = 1.0 + t421;
+                        let t423 = t414 * t414;
+                        let t424 = 0.5 * t423;
+                        let t425 = t422 + t424;
+                        t425
                     } else {
-                        0.0
-                    };
-                    t380
-                };
-                t379
-            };
-            t374
-        };
-        let t384 = t165 * t362;
-        let t385 = t167 * t167;
-        let t386 = t93 * t373;
-        let t387 = state.rot[2] * t341;
-        let t388 = t387 - p_star[2][0];
-        let t389 = t93 * t388;
-        let t390 = t94 * t388;
-        let t391 = t93 * t389;
-        let t392 = 2.0 * t391;
-        let t393 = t390 + t392;
-        let t394 = 4.0 * t393;
-        let t395 = 28.0 * t388;
-        let t396 = t98 * t388;
-        let t397 = t100 * t388;
-        let t398: f32 = if c12 {
-            let t399 = 36.0 * t389;
-            let t400 = t394 + t399;
-            let t401 = t400 + t395;
-            let t402 = 0.041666668 * t401;
-            t402
-        } else {
-            let t403: f32 = if c13 {
-                let t404 = t99 * t396;
-                let t405 = -0.16666667 * t404;
-                t405
-            } else {
-                let t406: f32 = if c14 {
-                    0.0
-                } else {
-                    let t407: f32 = if c15 {
-                        let t408 = t101 * t397;
-                        let t409 = 0.16666667 * t408;
-                        t409
-                    } else {
-                        let t410 = -36.0 * t389;
-                        let t411 = t394 + t410;
-                        let t412 = t395 + t411;
-                        let t413 = 0.041666668 * t412;
-                        t413
-                    };
-                    t407
-                };
-                t406
-            };
-            t403
-        };
-        let t414 = 24.0 * t389;
-        let t415: f32 = if c12 {
-            let t416 = 36.0 * t388;
-            let t417 = t414 + t416;
-            let t418 = 0.041666668 * t417;
-            t418
-        } else {
-            let t419: f32 = if c13 {
-                let t420 = t99 * t388;
-                let t421 = t98 * t396;
-                let t422 = 2.0 * t421;
-                let t423 = t420 + t422;
-                let t424 = -0.16666667 * t423;
-                t424
-            } else {
-                let t425: f32 = if c14 {
-                    0.0
-                } else {
-                    let t426: f32 = if c15 {
-                        let t427 = t101 * t388;
-                        let t428 = t100 * t397;
-                        let t429 = 2.0 * t428;
-                        let t430 = t427 + t429;
-                        let t431 = 0.16666667 * t430;
-                        t431
-                    } else {
-                        let t432 = -36.0 * t388;
-                        let t433 = t414 + t432;
-                        let t434 = 0.041666668 * t433;
-                        t434
+                        1.0
                     };
                     t426
                 };
-                t425
+                t427
             };
-            t419
+            t428
         };
-        let t435: f32 = if c16 {
+        let t430 = t406 + t97;
+        let t431 = 1.0 / t430;
+        let t432 = t139 * t431;
+        let t433 = 1.0 + t432;
+        let t434 = 1.0 / t433;
+        let t435: f32 = if c14 { 1.0 } else { t434 };
+        let t436 = params.k * t435;
+        let t437 = t406 * t436;
+        let t438 = t437 * t143;
+        let t439 = t429 + t438;
+        let t440 = t407 * t97;
+        let t441 = t143 * t440;
+        let t442 = t439 + t441;
+        let t443 = params.g - t442;
+        let t444 = p_star[2][2] + t443;
+        let t445 = state.rot[8] * t444;
+        let t446 = t342 + t445;
+        let t447 = t444 * t444;
+        let t448 = t344 + t447;
+        let t449 = libm::sqrtf(t448);
+        let t450 = 1.0 / t449;
+        let t451 = t239 * t450;
+        let t452 = t340 * t450;
+        let t453 = t444 * t450;
+        let t454 = state.rot[2] * t446;
+        let t455 = t454 - p_star[2][0];
+        let t456 = t3 * t455;
+        let t457 = t4 * t455;
+        let t458 = t3 * t456;
+        let t459 = 2.0 * t458;
+        let t460 = t457 + t459;
+        let t461 = 4.0 * t460;
+        let t462 = 28.0 * t455;
+        let t463 = 24.0 * t456;
+        let (t500, t501): (f32, f32) = if c0 {
+            let t464 = 36.0 * t456;
+            let t465 = t461 + t464;
+            let t466 = t465 + t462;
+            let t467 = 0.041666668 * t466;
+            let t468 = 36.0 * t455;
+            let t469 = t463 + t468;
+            let t470 = 0.041666668 * t469;
+            (t467, t470)
+        } else {
+            let (t498, t499): (f32, f32) = if c1 {
+                let t471 = t8 * t455;
+                let t472 = t9 * t471;
+                let t473 = -0.16666667 * t472;
+                let t474 = t9 * t455;
+                let t475 = t8 * t471;
+                let t476 = 2.0 * t475;
+                let t477 = t474 + t476;
+                let t478 = -0.16666667 * t477;
+                (t473, t478)
+            } else {
+                let (t496, t497): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t494, t495): (f32, f32) = if c3 {
+                        let t479 = t10 * t455;
+                        let t480 = t11 * t479;
+                        let t481 = 0.16666667 * t480;
+                        let t482 = t11 * t455;
+                        let t483 = t10 * t479;
+                        let t484 = 2.0 * t483;
+                        let t485 = t482 + t484;
+                        let t486 = 0.16666667 * t485;
+                        (t481, t486)
+                    } else {
+                        let t487 = -36.0 * t456;
+                        let t488 = t461 + t487;
+                        let t489 = t462 + t488;
+                        let t490 = 0.041666668 * t489;
+                        let t491 = -36.0 * t455;
+                        let t492 = t463 + t491;
+                        let t493 = 0.041666668 * t492;
+                        (t490, t493)
+                    };
+                    (t494, t495)
+                };
+                (t496, t497)
+            };
+            (t498, t499)
+        };
+        let t524: f32 = if c15 {
             0.0
         } else {
-            let t436 = t388 + t398;
-            let t437 = t362 + t436;
-            let t438: f32 = if c17 {
-                let t439 = t140 * t437;
-                let t440 = t141 * t437;
-                let t441 = t140 * t439;
-                let t442 = -2.0 * t441;
-                let t443 = t442 - t440;
-                let t444 = t141 * t439;
-                let t445 = -2.0 * t444;
-                let t446 = t443 + t445;
-                let t447 = -t446;
-                t447
+            let t502 = t455 + t500;
+            let t503 = t204 + t502;
+            let t523: f32 = if c16 {
+                let t504 = t207 * t503;
+                let t505 = t208 * t503;
+                let t506 = t207 * t504;
+                let t507 = -2.0 * t506;
+                let t508 = t507 - t505;
+                let t509 = t208 * t504;
+                let t510 = -2.0 * t509;
+                let t511 = t508 + t510;
+                let t512 = -t511;
+                t512
             } else {
-                let t448: f32 = if c18 {
-                    t437
+                let t522: f32 = if c17 {
+                    t503
                 } else {
-                    let t449: f32 = if c19 {
-                        let t450 = t142 * t437;
-                        let t451 = t143 * t437;
-                        let t452 = t142 * t450;
-                        let t453 = 2.0 * t452;
-                        let t454 = t451 + t453;
-                        let t455 = t143 * t450;
-                        let t456 = 2.0 * t455;
-                        let t457 = t454 + t456;
-                        t457
+                    let t521: f32 = if c18 {
+                        let t513 = t209 * t503;
+                        let t514 = t210 * t503;
+                        let t515 = t209 * t513;
+                        let t516 = 2.0 * t515;
+                        let t517 = t514 + t516;
+                        let t518 = t210 * t513;
+                        let t519 = 2.0 * t518;
+                        let t520 = t517 + t519;
+                        t520
                     } else {
                         0.0
                     };
-                    t449
+                    t521
                 };
-                t448
+                t522
             };
-            t438
+            t523
         };
-        let t458: f32 = if c20 {
+        let t534: f32 = if c4 {
             0.0
         } else {
-            let t459 = t160 * t160;
-            let t460 = t163 * t163;
-            let t461 = t362 + t388;
-            let t462 = t459 * t461;
-            let t463 = t160 * t398;
-            let t464 = t102 * t462;
-            let t465 = t463 - t464;
-            let t466 = t460 * t465;
-            let t467 = -t466;
-            t467
-        };
-        let t468 = params.k * t458;
-        let t469 = t9 * t468;
-        let t470 = t384 + t469;
-        let t471 = t385 * t415;
-        let t472 = t167 * t470;
-        let t473 = t166 * t471;
-        let t474 = t472 - t473;
-        let t475 = t435 + t474;
-        let t476 = t22 * t388;
-        let t477 = t386 + t476;
-        let t478 = t170 * t471;
-        let t479 = t167 * t477;
-        let t480 = t479 - t478;
-        let t481 = t475 + t480;
-        let t482 = p_star[3][0] - t481;
-        let t483 = t33 * t174;
-        let t484 = t34 * t174;
-        let t485 = t33 * t483;
-        let t486 = -2.0 * t485;
-        let t487 = t486 - t484;
-        let t488 = t36 * t174;
-        let t489 = t37 * t174;
-        let t490 = t36 * t488;
-        let t491 = 2.0 * t490;
-        let t492 = t489 + t491;
-        let t493: f32 = if c4 {
-            0.0
-        } else {
-            let t494: f32 = if c5 {
-                let t495 = t34 * t483;
-                let t496 = -2.0 * t495;
-                let t497 = t487 + t496;
-                let t498 = -t497;
-                t498
-            } else {
-                let t499: f32 = if c6 {
-                    t174
-                } else {
-                    let t500: f32 = if c7 {
-                        let t501 = t37 * t488;
-                        let t502 = 2.0 * t501;
-                        let t503 = t492 + t502;
-                        t503
-                    } else {
-                        0.0
-                    };
-                    t500
-                };
-                t499
-            };
-            t494
-        };
-        let t504: f32 = if c4 {
-            0.0
-        } else {
-            let t505: f32 = if c5 {
-                let t506 = 6.0 * t483;
-                let t507 = -2.0 * t487;
-                let t508 = t506 + t507;
-                let t509 = -t508;
-                t509
-            } else {
-                let t510: f32 = if c6 {
-                    0.0
-                } else {
-                    let t511: f32 = if c7 {
-                        let t512 = 6.0 * t488;
-                        let t513 = 2.0 * t492;
-                        let t514 = t512 + t513;
-                        t514
-                    } else {
-                        0.0
-                    };
-                    t511
-                };
-                t510
-            };
-            t505
-        };
-        let t515 = t246 * t493;
-        let t516 = t248 * t248;
-        let t517 = t174 * t504;
-        let t518 = state.rot[5] * t341;
-        let t519 = t518 - p_star[2][1];
-        let t520 = t174 * t519;
-        let t521 = t175 * t519;
-        let t522 = t174 * t520;
-        let t523 = 2.0 * t522;
-        let t524 = t521 + t523;
-        let t525 = 4.0 * t524;
-        let t526 = 28.0 * t519;
-        let t527 = t179 * t519;
-        let t528 = t181 * t519;
-        let t529: f32 = if c21 {
-            let t530 = 36.0 * t520;
-            let t531 = t525 + t530;
-            let t532 = t531 + t526;
-            let t533 = 0.041666668 * t532;
+            let t525 = t227 * t227;
+            let t526 = t230 * t230;
+            let t527 = t204 + t455;
+            let t528 = t525 * t527;
+            let t529 = t227 * t500;
+            let t530 = t45 * t528;
+            let t531 = t529 - t530;
+            let t532 = t526 * t531;
+            let t533 = -t532;
             t533
-        } else {
-            let t534: f32 = if c22 {
-                let t535 = t180 * t527;
-                let t536 = -0.16666667 * t535;
-                t536
-            } else {
-                let t537: f32 = if c23 {
-                    0.0
-                } else {
-                    let t538: f32 = if c24 {
-                        let t539 = t182 * t528;
-                        let t540 = 0.16666667 * t539;
-                        t540
-                    } else {
-                        let t541 = -36.0 * t520;
-                        let t542 = t525 + t541;
-                        let t543 = t526 + t542;
-                        let t544 = 0.041666668 * t543;
-                        t544
-                    };
-                    t538
-                };
-                t537
-            };
-            t534
         };
-        let t545 = 24.0 * t520;
-        let t546: f32 = if c21 {
-            let t547 = 36.0 * t519;
-            let t548 = t545 + t547;
-            let t549 = 0.041666668 * t548;
-            t549
+        let t535 = params.k * t534;
+        let t536 = t202 * t535;
+        let t537 = t242 + t536;
+        let t538 = t243 * t501;
+        let t539 = t49 * t537;
+        let t540 = t233 * t538;
+        let t541 = t539 - t540;
+        let t542 = t524 + t541;
+        let t543 = t203 * t455;
+        let t544 = t244 + t543;
+        let t545 = t236 * t538;
+        let t546 = t49 * t544;
+        let t547 = t546 - t545;
+        let t548 = t542 + t547;
+        let t549 = p_star[3][0] - t548;
+        let t550 = state.rot[5] * t446;
+        let t551 = t550 - p_star[2][1];
+        let t552 = t50 * t551;
+        let t553 = t51 * t551;
+        let t554 = t50 * t552;
+        let t555 = 2.0 * t554;
+        let t556 = t553 + t555;
+        let t557 = 4.0 * t556;
+        let t558 = 28.0 * t551;
+        let t559 = 24.0 * t552;
+        let (t596, t597): (f32, f32) = if c5 {
+            let t560 = 36.0 * t552;
+            let t561 = t557 + t560;
+            let t562 = t561 + t558;
+            let t563 = 0.041666668 * t562;
+            let t564 = 36.0 * t551;
+            let t565 = t559 + t564;
+            let t566 = 0.041666668 * t565;
+            (t563, t566)
         } else {
-            let t550: f32 = if c22 {
-                let t551 = t180 * t519;
-                let t552 = t179 * t527;
-                let t553 = 2.0 * t552;
-                let t554 = t551 + t553;
-                let t555 = -0.16666667 * t554;
-                t555
+            let (t594, t595): (f32, f32) = if c6 {
+                let t567 = t55 * t551;
+                let t568 = t56 * t567;
+                let t569 = -0.16666667 * t568;
+                let t570 = t56 * t551;
+                let t571 = t55 * t567;
+                let t572 = 2.0 * t571;
+                let t573 = t570 + t572;
+                let t574 = -0.16666667 * t573;
+                (t569, t574)
             } else {
-                let t556: f32 = if c23 {
-                    0.0
+                let (t592, t593): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t557: f32 = if c24 {
-                        let t558 = t182 * t519;
-                        let t559 = t181 * t528;
-                        let t560 = 2.0 * t559;
-                        let t561 = t558 + t560;
-                        let t562 = 0.16666667 * t561;
-                        t562
+                    let (t590, t591): (f32, f32) = if c8 {
+                        let t575 = t57 * t551;
+                        let t576 = t58 * t575;
+                        let t577 = 0.16666667 * t576;
+                        let t578 = t58 * t551;
+                        let t579 = t57 * t575;
+                        let t580 = 2.0 * t579;
+                        let t581 = t578 + t580;
+                        let t582 = 0.16666667 * t581;
+                        (t577, t582)
                     } else {
-                        let t563 = -36.0 * t519;
-                        let t564 = t545 + t563;
-                        let t565 = 0.041666668 * t564;
-                        t565
+                        let t583 = -36.0 * t552;
+                        let t584 = t557 + t583;
+                        let t585 = t558 + t584;
+                        let t586 = 0.041666668 * t585;
+                        let t587 = -36.0 * t551;
+                        let t588 = t559 + t587;
+                        let t589 = 0.041666668 * t588;
+                        (t586, t589)
                     };
-                    t557
+                    (t590, t591)
                 };
-                t556
+                (t592, t593)
             };
-            t550
+            (t594, t595)
         };
-        let t566: f32 = if c25 {
+        let t620: f32 = if c19 {
             0.0
         } else {
-            let t567 = t519 + t529;
-            let t568 = t493 + t567;
-            let t569: f32 = if c26 {
-                let t570 = t221 * t568;
-                let t571 = t222 * t568;
-                let t572 = t221 * t570;
-                let t573 = -2.0 * t572;
-                let t574 = t573 - t571;
-                let t575 = t222 * t570;
-                let t576 = -2.0 * t575;
-                let t577 = t574 + t576;
-                let t578 = -t577;
-                t578
+            let t598 = t551 + t596;
+            let t599 = t305 + t598;
+            let t619: f32 = if c20 {
+                let t600 = t308 * t599;
+                let t601 = t309 * t599;
+                let t602 = t308 * t600;
+                let t603 = -2.0 * t602;
+                let t604 = t603 - t601;
+                let t605 = t309 * t600;
+                let t606 = -2.0 * t605;
+                let t607 = t604 + t606;
+                let t608 = -t607;
+                t608
             } else {
-                let t579: f32 = if c27 {
-                    t568
+                let t618: f32 = if c21 {
+                    t599
                 } else {
-                    let t580: f32 = if c28 {
-                        let t581 = t223 * t568;
-                        let t582 = t224 * t568;
-                        let t583 = t223 * t581;
-                        let t584 = 2.0 * t583;
-                        let t585 = t582 + t584;
-                        let t586 = t224 * t581;
-                        let t587 = 2.0 * t586;
-                        let t588 = t585 + t587;
-                        t588
+                    let t617: f32 = if c22 {
+                        let t609 = t310 * t599;
+                        let t610 = t311 * t599;
+                        let t611 = t310 * t609;
+                        let t612 = 2.0 * t611;
+                        let t613 = t610 + t612;
+                        let t614 = t311 * t609;
+                        let t615 = 2.0 * t614;
+                        let t616 = t613 + t615;
+                        t616
                     } else {
                         0.0
                     };
-                    t580
+                    t617
                 };
-                t579
+                t618
             };
-            t569
+            t619
         };
-        let t589: f32 = if c29 {
+        let t630: f32 = if c9 {
             0.0
         } else {
-            let t590 = t241 * t241;
-            let t591 = t244 * t244;
-            let t592 = t493 + t519;
-            let t593 = t590 * t592;
-            let t594 = t241 * t529;
-            let t595 = t183 * t593;
-            let t596 = t594 - t595;
-            let t597 = t591 * t596;
-            let t598 = -t597;
-            t598
+            let t621 = t328 * t328;
+            let t622 = t331 * t331;
+            let t623 = t305 + t551;
+            let t624 = t621 * t623;
+            let t625 = t328 * t596;
+            let t626 = t92 * t624;
+            let t627 = t625 - t626;
+            let t628 = t622 * t627;
+            let t629 = -t628;
+            t629
         };
-        let t599 = params.k * t589;
-        let t600 = t39 * t599;
-        let t601 = t515 + t600;
-        let t602 = t516 * t546;
-        let t603 = t248 * t601;
-        let t604 = t247 * t602;
-        let t605 = t603 - t604;
-        let t606 = t566 + t605;
-        let t607 = t52 * t519;
-        let t608 = t517 + t607;
-        let t609 = t251 * t602;
-        let t610 = t248 * t608;
-        let t611 = t610 - t609;
-        let t612 = t606 + t611;
-        let t613 = p_star[3][1] - t612;
-        let t614 = t63 * t255;
-        let t615 = t64 * t255;
-        let t616 = t63 * t614;
-        let t617 = -2.0 * t616;
-        let t618 = t617 - t615;
-        let t619 = t66 * t255;
-        let t620 = t67 * t255;
-        let t621 = t66 * t619;
-        let t622 = 2.0 * t621;
-        let t623 = t620 + t622;
-        let t624: f32 = if c8 {
-            0.0
-        } else {
-            let t625: f32 = if c9 {
-                let t626 = t64 * t614;
-                let t627 = -2.0 * t626;
-                let t628 = t618 + t627;
-                let t629 = -t628;
-                t629
-            } else {
-                let t630: f32 = if c10 {
-                    t255
-                } else {
-                    let t631: f32 = if c11 {
-                        let t632 = t67 * t619;
-                        let t633 = 2.0 * t632;
-                        let t634 = t623 + t633;
-                        t634
-                    } else {
-                        0.0
-                    };
-                    t631
-                };
-                t630
-            };
-            t625
-        };
-        let t635: f32 = if c8 {
-            0.0
-        } else {
-            let t636: f32 = if c9 {
-                let t637 = 6.0 * t614;
-                let t638 = -2.0 * t618;
-                let t639 = t637 + t638;
-                let t640 = -t639;
-                t640
-            } else {
-                let t641: f32 = if c10 {
-                    0.0
-                } else {
-                    let t642: f32 = if c11 {
-                        let t643 = 6.0 * t619;
-                        let t644 = 2.0 * t623;
-                        let t645 = t643 + t644;
-                        t645
-                    } else {
-                        0.0
-                    };
-                    t642
-                };
-                t641
-            };
-            t636
-        };
-        let t646 = t327 * t624;
-        let t647 = t329 * t329;
-        let t648 = t255 * t635;
-        let t649 = state.rot[8] * t341;
+        let t631 = params.k * t630;
+        let t632 = t303 * t631;
+        let t633 = t345 + t632;
+        let t634 = t346 * t597;
+        let t635 = t96 * t633;
+        let t636 = t334 * t634;
+        let t637 = t635 - t636;
+        let t638 = t620 + t637;
+        let t639 = t304 * t551;
+        let t640 = t347 + t639;
+        let t641 = t337 * t634;
+        let t642 = t96 * t640;
+        let t643 = t642 - t641;
+        let t644 = t638 + t643;
+        let t645 = p_star[3][1] - t644;
+        let t646 = t436 * t408;
+        let t647 = t143 * t143;
+        let t648 = t97 * t409;
+        let t649 = state.rot[8] * t446;
         let t650 = t649 - params.g;
         let t651 = t650 - p_star[2][2];
-        let t652 = t255 * t651;
-        let t653 = t256 * t651;
-        let t654 = t255 * t652;
+        let t652 = t97 * t651;
+        let t653 = t98 * t651;
+        let t654 = t97 * t652;
         let t655 = 2.0 * t654;
         let t656 = t653 + t655;
         let t657 = 4.0 * t656;
         let t658 = 28.0 * t651;
-        let t659 = t260 * t651;
-        let t660 = t262 * t651;
-        let t661: f32 = if c30 {
-            let t662 = 36.0 * t652;
-            let t663 = t657 + t662;
-            let t664 = t663 + t658;
-            let t665 = 0.041666668 * t664;
-            t665
+        let t659 = 24.0 * t652;
+        let (t696, t697): (f32, f32) = if c10 {
+            let t660 = 36.0 * t652;
+            let t661 = t657 + t660;
+            let t662 = t661 + t658;
+            let t663 = 0.041666668 * t662;
+            let t664 = 36.0 * t651;
+            let t665 = t659 + t664;
+            let t666 = 0.041666668 * t665;
+            (t663, t666)
         } else {
-            let t666: f32 = if c31 {
-                let t667 = t261 * t659;
-                let t668 = -0.16666667 * t667;
-                t668
+            let (t694, t695): (f32, f32) = if c11 {
+                let t667 = t102 * t651;
+                let t668 = t103 * t667;
+                let t669 = -0.16666667 * t668;
+                let t670 = t103 * t651;
+                let t671 = t102 * t667;
+                let t672 = 2.0 * t671;
+                let t673 = t670 + t672;
+                let t674 = -0.16666667 * t673;
+                (t669, t674)
             } else {
-                let t669: f32 = if c32 {
-                    0.0
+                let (t692, t693): (f32, f32) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t670: f32 = if c33 {
-                        let t671 = t263 * t660;
-                        let t672 = 0.16666667 * t671;
-                        t672
+                    let (t690, t691): (f32, f32) = if c13 {
+                        let t675 = t104 * t651;
+                        let t676 = t105 * t675;
+                        let t677 = 0.16666667 * t676;
+                        let t678 = t105 * t651;
+                        let t679 = t104 * t675;
+                        let t680 = 2.0 * t679;
+                        let t681 = t678 + t680;
+                        let t682 = 0.16666667 * t681;
+                        (t677, t682)
                     } else {
-                        let t673 = -36.0 * t652;
-                        let t674 = t657 + t673;
-                        let t675 = t658 + t674;
-                        let t676 = 0.041666668 * t675;
-                        t676
+                        let t683 = -36.0 * t652;
+                        let t684 = t657 + t683;
+                        let t685 = t658 + t684;
+                        let t686 = 0.041666668 * t685;
+                        let t687 = -36.0 * t651;
+                        let t688 = t659 + t687;
+                        let t689 = 0.041666668 * t688;
+                        (t686, t689)
                     };
-                    t670
+                    (t690, t691)
                 };
-                t669
+                (t692, t693)
             };
-            t666
+            (t694, t695)
         };
-        let t677 = 24.0 * t652;
-        let t678: f32 = if c30 {
-            let t679 = 36.0 * t651;
-            let t680 = t677 + t679;
-            let t681 = 0.041666668 * t680;
-            t681
-        } else {
-            let t682: f32 = if c31 {
-                let t683 = t261 * t651;
-                let t684 = t260 * t659;
-                let t685 = 2.0 * t684;
-                let t686 = t683 + t685;
-                let t687 = -0.16666667 * t686;
-                t687
-            } else {
-                let t688: f32 = if c32 {
-                    0.0
-                } else {
-                    let t689: f32 = if c33 {
-                        let t690 = t263 * t651;
-                        let t691 = t262 * t660;
-                        let t692 = 2.0 * t691;
-                        let t693 = t690 + t692;
-                        let t694 = 0.16666667 * t693;
-                        t694
-                    } else {
-                        let t695 = -36.0 * t651;
-                        let t696 = t677 + t695;
-                        let t697 = 0.041666668 * t696;
-                        t697
-                    };
-                    t689
-                };
-                t688
-            };
-            t682
-        };
-        let t698: f32 = if c34 {
+        let t720: f32 = if c23 {
             0.0
         } else {
-            let t699 = t651 + t661;
-            let t700 = t624 + t699;
-            let t701: f32 = if c35 {
-                let t702 = t302 * t700;
-                let t703 = t303 * t700;
-                let t704 = t302 * t702;
-                let t705 = -2.0 * t704;
-                let t706 = t705 - t703;
-                let t707 = t303 * t702;
-                let t708 = -2.0 * t707;
-                let t709 = t706 + t708;
-                let t710 = -t709;
-                t710
+            let t698 = t651 + t696;
+            let t699 = t408 + t698;
+            let t719: f32 = if c24 {
+                let t700 = t411 * t699;
+                let t701 = t412 * t699;
+                let t702 = t411 * t700;
+                let t703 = -2.0 * t702;
+                let t704 = t703 - t701;
+                let t705 = t412 * t700;
+                let t706 = -2.0 * t705;
+                let t707 = t704 + t706;
+                let t708 = -t707;
+                t708
             } else {
-                let t711: f32 = if c36 {
-                    t700
+                let t718: f32 = if c25 {
+                    t699
                 } else {
-                    let t712: f32 = if c37 {
-                        let t713 = t304 * t700;
-                        let t714 = t305 * t700;
-                        let t715 = t304 * t713;
-                        let t716 = 2.0 * t715;
-                        let t717 = t714 + t716;
-                        let t718 = t305 * t713;
-                        let t719 = 2.0 * t718;
-                        let t720 = t717 + t719;
-                        t720
+                    let t717: f32 = if c26 {
+                        let t709 = t413 * t699;
+                        let t710 = t414 * t699;
+                        let t711 = t413 * t709;
+                        let t712 = 2.0 * t711;
+                        let t713 = t710 + t712;
+                        let t714 = t414 * t709;
+                        let t715 = 2.0 * t714;
+                        let t716 = t713 + t715;
+                        t716
                     } else {
                         0.0
                     };
-                    t712
+                    t717
                 };
-                t711
+                t718
             };
-            t701
+            t719
         };
-        let t721: f32 = if c38 {
+        let t730: f32 = if c14 {
             0.0
         } else {
-            let t722 = t322 * t322;
-            let t723 = t325 * t325;
-            let t724 = t624 + t651;
-            let t725 = t722 * t724;
-            let t726 = t322 * t661;
-            let t727 = t264 * t725;
-            let t728 = t726 - t727;
-            let t729 = t723 * t728;
-            let t730 = -t729;
-            t730
+            let t721 = t431 * t431;
+            let t722 = t434 * t434;
+            let t723 = t408 + t651;
+            let t724 = t721 * t723;
+            let t725 = t431 * t696;
+            let t726 = t139 * t724;
+            let t727 = t725 - t726;
+            let t728 = t722 * t727;
+            let t729 = -t728;
+            t729
         };
-        let t731 = params.k * t721;
-        let t732 = t69 * t731;
+        let t731 = params.k * t730;
+        let t732 = t406 * t731;
         let t733 = t646 + t732;
-        let t734 = t647 * t678;
-        let t735 = t329 * t733;
-        let t736 = t328 * t734;
+        let t734 = t647 * t697;
+        let t735 = t143 * t733;
+        let t736 = t437 * t734;
         let t737 = t735 - t736;
-        let t738 = t698 + t737;
-        let t739 = t82 * t651;
+        let t738 = t720 + t737;
+        let t739 = t407 * t651;
         let t740 = t648 + t739;
-        let t741 = t332 * t734;
-        let t742 = t329 * t740;
+        let t741 = t440 * t734;
+        let t742 = t143 * t740;
         let t743 = t742 - t741;
         let t744 = t738 + t743;
         let t745 = p_star[3][2] - t744;
-        let t746 = t348 * t348;
-        let t747 = t173 * t482;
-        let t748 = t254 * t613;
+        let t746 = t450 * t450;
+        let t747 = t239 * t549;
+        let t748 = t340 * t645;
         let t749 = t747 + t748;
-        let t750 = t336 * t745;
+        let t750 = t444 * t745;
         let t751 = t749 + t750;
-        let t752 = t348 * t751;
+        let t752 = t450 * t751;
         let t753 = t746 * t752;
-        let t754 = t348 * t482;
-        let t755 = t173 * t753;
+        let t754 = t450 * t549;
+        let t755 = t239 * t753;
         let t756 = t754 - t755;
-        let t757 = t348 * t613;
-        let t758 = t254 * t753;
+        let t757 = t450 * t645;
+        let t758 = t340 * t753;
         let t759 = t757 - t758;
-        let t760 = t348 * t745;
-        let t761 = t336 * t753;
+        let t760 = t450 * t745;
+        let t761 = t444 * t753;
         let t762 = t760 - t761;
-        let t763 = state.rot[5] * t351;
-        let t764 = state.rot[8] * t350;
+        let t763 = state.rot[5] * t453;
+        let t764 = state.rot[8] * t452;
         let t765 = t763 - t764;
-        let t766 = state.rot[8] * t349;
-        let t767 = state.rot[2] * t351;
+        let t766 = state.rot[8] * t451;
+        let t767 = state.rot[2] * t453;
         let t768 = t766 - t767;
-        let t769 = state.rot[2] * t350;
-        let t770 = state.rot[5] * t349;
+        let t769 = state.rot[2] * t452;
+        let t770 = state.rot[5] * t451;
         let t771 = t769 - t770;
         let t772 = params.k_r * t765;
         let t773 = params.k_r * t768;
         let t774 = params.k_r * t771;
-        let t775 = t350 * t762;
-        let t776 = t351 * t759;
+        let t775 = t452 * t762;
+        let t776 = t453 * t759;
         let t777 = t775 - t776;
-        let t778 = t351 * t756;
-        let t779 = t349 * t762;
+        let t778 = t453 * t756;
+        let t779 = t451 * t762;
         let t780 = t778 - t779;
-        let t781 = t349 * t759;
-        let t782 = t350 * t756;
+        let t781 = t451 * t759;
+        let t782 = t452 * t756;
         let t783 = t781 - t782;
         let t784 = t772 + t777;
         let t785 = t773 + t780;
         let t786 = t774 + t783;
-        let t787 = t347 / params.w;
-        let t788 = t138 * t139;
-        let t789 = t219 * t220;
-        let t790 = t300 * t301;
+        let t787 = t449 / params.w;
+        let t788 = t48 * t206;
+        let t789 = t95 * t307;
+        let t790 = t142 * t410;
         let t791 = state.rot[5] * t790;
         let t792 = state.rot[8] * t789;
         let t793 = t791 - t792;
@@ -7087,7 +5707,7 @@ pub mod bounded_thesis {
         let t820 = t818 + t819;
         let t821 = params.yaw_rate + t820;
         Command {
-            thrust: t341,
+            thrust: t446,
             omega: [t810, t815, t821],
         }
     }
@@ -7105,7 +5725,7 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 699;
+    pub const OPERATIONS: usize = 675;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -7168,76 +5788,56 @@ pub mod bounded_smooth {
         let c3: bool = t43 <= 2.0;
         let t50 = -1.0 + t43;
         let t51 = t50 * t50;
-        let t52: f64 = if c0 {
+        let t52 = 12.0 * t44;
+        let (t85, t86): (f64, f64) = if c0 {
             let t53 = 18.0 * t44;
             let t54 = t46 + t53;
             let t55 = t54 + t47;
             let t56 = 15.0 + t55;
             let t57 = 0.041666666666666664 * t56;
-            t57
+            let t58 = 36.0 * t43;
+            let t59 = t52 + t58;
+            let t60 = 28.0 + t59;
+            let t61 = 0.041666666666666664 * t60;
+            (t57, t61)
         } else {
-            let t58: f64 = if c1 {
-                let t59 = t49 * t49;
-                let t60 = -0.041666666666666664 * t59;
-                t60
+            let (t83, t84): (f64, f64) = if c1 {
+                let t62 = t49 * t49;
+                let t63 = -0.041666666666666664 * t62;
+                let t64 = t48 * t49;
+                let t65 = -0.16666666666666666 * t64;
+                (t63, t65)
             } else {
-                let t61: f64 = if c2 {
-                    0.0
+                let (t81, t82): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t62: f64 = if c3 {
-                        let t63 = t51 * t51;
-                        let t64 = 0.041666666666666664 * t63;
-                        t64
+                    let (t79, t80): (f64, f64) = if c3 {
+                        let t66 = t51 * t51;
+                        let t67 = 0.041666666666666664 * t66;
+                        let t68 = t50 * t51;
+                        let t69 = 0.16666666666666666 * t68;
+                        (t67, t69)
                     } else {
-                        let t65 = -18.0 * t44;
-                        let t66 = t46 + t65;
-                        let t67 = t47 + t66;
-                        let t68 = -15.0 + t67;
-                        let t69 = 0.041666666666666664 * t68;
-                        t69
+                        let t70 = -18.0 * t44;
+                        let t71 = t46 + t70;
+                        let t72 = t47 + t71;
+                        let t73 = -15.0 + t72;
+                        let t74 = 0.041666666666666664 * t73;
+                        let t75 = -36.0 * t43;
+                        let t76 = t52 + t75;
+                        let t77 = 28.0 + t76;
+                        let t78 = 0.041666666666666664 * t77;
+                        (t74, t78)
                     };
-                    t62
+                    (t79, t80)
                 };
-                t61
+                (t81, t82)
             };
-            t58
+            (t83, t84)
         };
-        let t70 = t43 + t52;
-        let t71 = 12.0 * t44;
-        let t72: f64 = if c0 {
-            let t73 = 36.0 * t43;
-            let t74 = t71 + t73;
-            let t75 = 28.0 + t74;
-            let t76 = 0.041666666666666664 * t75;
-            t76
-        } else {
-            let t77: f64 = if c1 {
-                let t78 = t48 * t49;
-                let t79 = -0.16666666666666666 * t78;
-                t79
-            } else {
-                let t80: f64 = if c2 {
-                    0.0
-                } else {
-                    let t81: f64 = if c3 {
-                        let t82 = t50 * t51;
-                        let t83 = 0.16666666666666666 * t82;
-                        t83
-                    } else {
-                        let t84 = -36.0 * t43;
-                        let t85 = t71 + t84;
-                        let t86 = 28.0 + t85;
-                        let t87 = 0.041666666666666664 * t86;
-                        t87
-                    };
-                    t81
-                };
-                t80
-            };
-            t77
-        };
-        let t88 = 1.0 + t72;
-        let t89 = t7 + t70;
+        let t87 = t43 + t85;
+        let t88 = 1.0 + t86;
+        let t89 = t7 + t87;
         let t90 = t89 * t89;
         let t91 = 1.0 + t90;
         let t92 = libm::sqrt(t91);
@@ -7246,7 +5846,7 @@ pub mod bounded_smooth {
         let c4: bool = (t43 >= -1.0) && (c2);
         let t95 = t7 + t43;
         let t96 = 1.0 / t95;
-        let t97 = t52 * t96;
+        let t97 = t85 * t96;
         let t98 = 1.0 + t97;
         let t99 = 1.0 / t98;
         let t100: f64 = if c4 { 1.0 } else { t99 };
@@ -7272,76 +5872,56 @@ pub mod bounded_smooth {
         let c8: bool = t110 <= 2.0;
         let t117 = -1.0 + t110;
         let t118 = t117 * t117;
-        let t119: f64 = if c5 {
+        let t119 = 12.0 * t111;
+        let (t152, t153): (f64, f64) = if c5 {
             let t120 = 18.0 * t111;
             let t121 = t113 + t120;
             let t122 = t121 + t114;
             let t123 = 15.0 + t122;
             let t124 = 0.041666666666666664 * t123;
-            t124
+            let t125 = 36.0 * t110;
+            let t126 = t119 + t125;
+            let t127 = 28.0 + t126;
+            let t128 = 0.041666666666666664 * t127;
+            (t124, t128)
         } else {
-            let t125: f64 = if c6 {
-                let t126 = t116 * t116;
-                let t127 = -0.041666666666666664 * t126;
-                t127
+            let (t150, t151): (f64, f64) = if c6 {
+                let t129 = t116 * t116;
+                let t130 = -0.041666666666666664 * t129;
+                let t131 = t115 * t116;
+                let t132 = -0.16666666666666666 * t131;
+                (t130, t132)
             } else {
-                let t128: f64 = if c7 {
-                    0.0
+                let (t148, t149): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t129: f64 = if c8 {
-                        let t130 = t118 * t118;
-                        let t131 = 0.041666666666666664 * t130;
-                        t131
+                    let (t146, t147): (f64, f64) = if c8 {
+                        let t133 = t118 * t118;
+                        let t134 = 0.041666666666666664 * t133;
+                        let t135 = t117 * t118;
+                        let t136 = 0.16666666666666666 * t135;
+                        (t134, t136)
                     } else {
-                        let t132 = -18.0 * t111;
-                        let t133 = t113 + t132;
-                        let t134 = t114 + t133;
-                        let t135 = -15.0 + t134;
-                        let t136 = 0.041666666666666664 * t135;
-                        t136
+                        let t137 = -18.0 * t111;
+                        let t138 = t113 + t137;
+                        let t139 = t114 + t138;
+                        let t140 = -15.0 + t139;
+                        let t141 = 0.041666666666666664 * t140;
+                        let t142 = -36.0 * t110;
+                        let t143 = t119 + t142;
+                        let t144 = 28.0 + t143;
+                        let t145 = 0.041666666666666664 * t144;
+                        (t141, t145)
                     };
-                    t129
+                    (t146, t147)
                 };
-                t128
+                (t148, t149)
             };
-            t125
+            (t150, t151)
         };
-        let t137 = t110 + t119;
-        let t138 = 12.0 * t111;
-        let t139: f64 = if c5 {
-            let t140 = 36.0 * t110;
-            let t141 = t138 + t140;
-            let t142 = 28.0 + t141;
-            let t143 = 0.041666666666666664 * t142;
-            t143
-        } else {
-            let t144: f64 = if c6 {
-                let t145 = t115 * t116;
-                let t146 = -0.16666666666666666 * t145;
-                t146
-            } else {
-                let t147: f64 = if c7 {
-                    0.0
-                } else {
-                    let t148: f64 = if c8 {
-                        let t149 = t117 * t118;
-                        let t150 = 0.16666666666666666 * t149;
-                        t150
-                    } else {
-                        let t151 = -36.0 * t110;
-                        let t152 = t138 + t151;
-                        let t153 = 28.0 + t152;
-                        let t154 = 0.041666666666666664 * t153;
-                        t154
-                    };
-                    t148
-                };
-                t147
-            };
-            t144
-        };
-        let t155 = 1.0 + t139;
-        let t156 = t16 + t137;
+        let t154 = t110 + t152;
+        let t155 = 1.0 + t153;
+        let t156 = t16 + t154;
         let t157 = t156 * t156;
         let t158 = 1.0 + t157;
         let t159 = libm::sqrt(t158);
@@ -7350,7 +5930,7 @@ pub mod bounded_smooth {
         let c9: bool = (t110 >= -1.0) && (c7);
         let t162 = t16 + t110;
         let t163 = 1.0 / t162;
-        let t164 = t119 * t163;
+        let t164 = t152 * t163;
         let t165 = 1.0 + t164;
         let t166 = 1.0 / t165;
         let t167: f64 = if c9 { 1.0 } else { t166 };
@@ -7376,76 +5956,56 @@ pub mod bounded_smooth {
         let c13: bool = t177 <= 2.0;
         let t184 = -1.0 + t177;
         let t185 = t184 * t184;
-        let t186: f64 = if c10 {
+        let t186 = 12.0 * t178;
+        let (t219, t220): (f64, f64) = if c10 {
             let t187 = 18.0 * t178;
             let t188 = t180 + t187;
             let t189 = t188 + t181;
             let t190 = 15.0 + t189;
             let t191 = 0.041666666666666664 * t190;
-            t191
+            let t192 = 36.0 * t177;
+            let t193 = t186 + t192;
+            let t194 = 28.0 + t193;
+            let t195 = 0.041666666666666664 * t194;
+            (t191, t195)
         } else {
-            let t192: f64 = if c11 {
-                let t193 = t183 * t183;
-                let t194 = -0.041666666666666664 * t193;
-                t194
+            let (t217, t218): (f64, f64) = if c11 {
+                let t196 = t183 * t183;
+                let t197 = -0.041666666666666664 * t196;
+                let t198 = t182 * t183;
+                let t199 = -0.16666666666666666 * t198;
+                (t197, t199)
             } else {
-                let t195: f64 = if c12 {
-                    0.0
+                let (t215, t216): (f64, f64) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t196: f64 = if c13 {
-                        let t197 = t185 * t185;
-                        let t198 = 0.041666666666666664 * t197;
-                        t198
+                    let (t213, t214): (f64, f64) = if c13 {
+                        let t200 = t185 * t185;
+                        let t201 = 0.041666666666666664 * t200;
+                        let t202 = t184 * t185;
+                        let t203 = 0.16666666666666666 * t202;
+                        (t201, t203)
                     } else {
-                        let t199 = -18.0 * t178;
-                        let t200 = t180 + t199;
-                        let t201 = t181 + t200;
-                        let t202 = -15.0 + t201;
-                        let t203 = 0.041666666666666664 * t202;
-                        t203
+                        let t204 = -18.0 * t178;
+                        let t205 = t180 + t204;
+                        let t206 = t181 + t205;
+                        let t207 = -15.0 + t206;
+                        let t208 = 0.041666666666666664 * t207;
+                        let t209 = -36.0 * t177;
+                        let t210 = t186 + t209;
+                        let t211 = 28.0 + t210;
+                        let t212 = 0.041666666666666664 * t211;
+                        (t208, t212)
                     };
-                    t196
+                    (t213, t214)
                 };
-                t195
+                (t215, t216)
             };
-            t192
+            (t217, t218)
         };
-        let t204 = t177 + t186;
-        let t205 = 12.0 * t178;
-        let t206: f64 = if c10 {
-            let t207 = 36.0 * t177;
-            let t208 = t205 + t207;
-            let t209 = 28.0 + t208;
-            let t210 = 0.041666666666666664 * t209;
-            t210
-        } else {
-            let t211: f64 = if c11 {
-                let t212 = t182 * t183;
-                let t213 = -0.16666666666666666 * t212;
-                t213
-            } else {
-                let t214: f64 = if c12 {
-                    0.0
-                } else {
-                    let t215: f64 = if c13 {
-                        let t216 = t184 * t185;
-                        let t217 = 0.16666666666666666 * t216;
-                        t217
-                    } else {
-                        let t218 = -36.0 * t177;
-                        let t219 = t205 + t218;
-                        let t220 = 28.0 + t219;
-                        let t221 = 0.041666666666666664 * t220;
-                        t221
-                    };
-                    t215
-                };
-                t214
-            };
-            t211
-        };
-        let t222 = 1.0 + t206;
-        let t223 = t25 + t204;
+        let t221 = t177 + t219;
+        let t222 = 1.0 + t220;
+        let t223 = t25 + t221;
         let t224 = t223 * t223;
         let t225 = 1.0 + t224;
         let t226 = libm::sqrt(t225);
@@ -7454,7 +6014,7 @@ pub mod bounded_smooth {
         let c14: bool = (t177 >= -1.0) && (c12);
         let t229 = t25 + t177;
         let t230 = 1.0 / t229;
-        let t231 = t186 * t230;
+        let t231 = t219 * t230;
         let t232 = 1.0 + t231;
         let t233 = 1.0 / t232;
         let t234: f64 = if c14 { 1.0 } else { t233 };
@@ -7511,103 +6071,83 @@ pub mod bounded_smooth {
         let t285 = t282 + t284;
         let t286 = 4.0 * t285;
         let t287 = 28.0 * t280;
-        let t288 = t48 * t280;
-        let t289 = t50 * t280;
-        let t290: f64 = if c0 {
-            let t291 = 36.0 * t281;
-            let t292 = t286 + t291;
-            let t293 = t292 + t287;
-            let t294 = 0.041666666666666664 * t293;
-            t294
+        let t288 = 24.0 * t281;
+        let (t325, t326): (f64, f64) = if c0 {
+            let t289 = 36.0 * t281;
+            let t290 = t286 + t289;
+            let t291 = t290 + t287;
+            let t292 = 0.041666666666666664 * t291;
+            let t293 = 36.0 * t280;
+            let t294 = t288 + t293;
+            let t295 = 0.041666666666666664 * t294;
+            (t292, t295)
         } else {
-            let t295: f64 = if c1 {
-                let t296 = t49 * t288;
-                let t297 = -0.16666666666666666 * t296;
-                t297
+            let (t323, t324): (f64, f64) = if c1 {
+                let t296 = t48 * t280;
+                let t297 = t49 * t296;
+                let t298 = -0.16666666666666666 * t297;
+                let t299 = t49 * t280;
+                let t300 = t48 * t296;
+                let t301 = 2.0 * t300;
+                let t302 = t299 + t301;
+                let t303 = -0.16666666666666666 * t302;
+                (t298, t303)
             } else {
-                let t298: f64 = if c2 {
-                    0.0
+                let (t321, t322): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t299: f64 = if c3 {
-                        let t300 = t51 * t289;
-                        let t301 = 0.16666666666666666 * t300;
-                        t301
+                    let (t319, t320): (f64, f64) = if c3 {
+                        let t304 = t50 * t280;
+                        let t305 = t51 * t304;
+                        let t306 = 0.16666666666666666 * t305;
+                        let t307 = t51 * t280;
+                        let t308 = t50 * t304;
+                        let t309 = 2.0 * t308;
+                        let t310 = t307 + t309;
+                        let t311 = 0.16666666666666666 * t310;
+                        (t306, t311)
                     } else {
-                        let t302 = -36.0 * t281;
-                        let t303 = t286 + t302;
-                        let t304 = t287 + t303;
-                        let t305 = 0.041666666666666664 * t304;
-                        t305
+                        let t312 = -36.0 * t281;
+                        let t313 = t286 + t312;
+                        let t314 = t287 + t313;
+                        let t315 = 0.041666666666666664 * t314;
+                        let t316 = -36.0 * t280;
+                        let t317 = t288 + t316;
+                        let t318 = 0.041666666666666664 * t317;
+                        (t315, t318)
                     };
-                    t299
+                    (t319, t320)
                 };
-                t298
+                (t321, t322)
             };
-            t295
+            (t323, t324)
         };
-        let t306 = t280 + t290;
-        let t307 = 24.0 * t281;
-        let t308: f64 = if c0 {
-            let t309 = 36.0 * t280;
-            let t310 = t307 + t309;
-            let t311 = 0.041666666666666664 * t310;
-            t311
-        } else {
-            let t312: f64 = if c1 {
-                let t313 = t49 * t280;
-                let t314 = t48 * t288;
-                let t315 = 2.0 * t314;
-                let t316 = t313 + t315;
-                let t317 = -0.16666666666666666 * t316;
-                t317
-            } else {
-                let t318: f64 = if c2 {
-                    0.0
-                } else {
-                    let t319: f64 = if c3 {
-                        let t320 = t51 * t280;
-                        let t321 = t50 * t289;
-                        let t322 = 2.0 * t321;
-                        let t323 = t320 + t322;
-                        let t324 = 0.16666666666666666 * t323;
-                        t324
-                    } else {
-                        let t325 = -36.0 * t280;
-                        let t326 = t307 + t325;
-                        let t327 = 0.041666666666666664 * t326;
-                        t327
-                    };
-                    t319
-                };
-                t318
-            };
-            t312
-        };
-        let t328 = t265 + t306;
+        let t327 = t280 + t325;
+        let t328 = t265 + t327;
         let t329 = t89 * t328;
         let t330 = t93 * t329;
         let t331 = t275 * t330;
         let t332 = t93 * t328;
         let t333 = t89 * t331;
         let t334 = t332 - t333;
-        let t335: f64 = if c4 {
+        let t344: f64 = if c4 {
             0.0
         } else {
-            let t336 = t96 * t96;
-            let t337 = t99 * t99;
-            let t338 = t265 + t280;
-            let t339 = t336 * t338;
-            let t340 = t96 * t290;
-            let t341 = t52 * t339;
-            let t342 = t340 - t341;
-            let t343 = t337 * t342;
-            let t344 = -t343;
-            t344
+            let t335 = t96 * t96;
+            let t336 = t99 * t99;
+            let t337 = t265 + t280;
+            let t338 = t335 * t337;
+            let t339 = t96 * t325;
+            let t340 = t85 * t338;
+            let t341 = t339 - t340;
+            let t342 = t336 * t341;
+            let t343 = -t342;
+            t343
         };
-        let t345 = params.k * t335;
+        let t345 = params.k * t344;
         let t346 = t7 * t345;
         let t347 = t276 + t346;
-        let t348 = t277 * t308;
+        let t348 = t277 * t326;
         let t349 = t103 * t347;
         let t350 = t102 * t348;
         let t351 = t349 - t350;
@@ -7647,103 +6187,83 @@ pub mod bounded_smooth {
         let t385 = t382 + t384;
         let t386 = 4.0 * t385;
         let t387 = 28.0 * t380;
-        let t388 = t115 * t380;
-        let t389 = t117 * t380;
-        let t390: f64 = if c5 {
-            let t391 = 36.0 * t381;
-            let t392 = t386 + t391;
-            let t393 = t392 + t387;
-            let t394 = 0.041666666666666664 * t393;
-            t394
+        let t388 = 24.0 * t381;
+        let (t425, t426): (f64, f64) = if c5 {
+            let t389 = 36.0 * t381;
+            let t390 = t386 + t389;
+            let t391 = t390 + t387;
+            let t392 = 0.041666666666666664 * t391;
+            let t393 = 36.0 * t380;
+            let t394 = t388 + t393;
+            let t395 = 0.041666666666666664 * t394;
+            (t392, t395)
         } else {
-            let t395: f64 = if c6 {
-                let t396 = t116 * t388;
-                let t397 = -0.16666666666666666 * t396;
-                t397
+            let (t423, t424): (f64, f64) = if c6 {
+                let t396 = t115 * t380;
+                let t397 = t116 * t396;
+                let t398 = -0.16666666666666666 * t397;
+                let t399 = t116 * t380;
+                let t400 = t115 * t396;
+                let t401 = 2.0 * t400;
+                let t402 = t399 + t401;
+                let t403 = -0.16666666666666666 * t402;
+                (t398, t403)
             } else {
-                let t398: f64 = if c7 {
-                    0.0
+                let (t421, t422): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t399: f64 = if c8 {
-                        let t400 = t118 * t389;
-                        let t401 = 0.16666666666666666 * t400;
-                        t401
+                    let (t419, t420): (f64, f64) = if c8 {
+                        let t404 = t117 * t380;
+                        let t405 = t118 * t404;
+                        let t406 = 0.16666666666666666 * t405;
+                        let t407 = t118 * t380;
+                        let t408 = t117 * t404;
+                        let t409 = 2.0 * t408;
+                        let t410 = t407 + t409;
+                        let t411 = 0.16666666666666666 * t410;
+                        (t406, t411)
                     } else {
-                        let t402 = -36.0 * t381;
-                        let t403 = t386 + t402;
-                        let t404 = t387 + t403;
-                        let t405 = 0.041666666666666664 * t404;
-                        t405
+                        let t412 = -36.0 * t381;
+                        let t413 = t386 + t412;
+                        let t414 = t387 + t413;
+                        let t415 = 0.041666666666666664 * t414;
+                        let t416 = -36.0 * t380;
+                        let t417 = t388 + t416;
+                        let t418 = 0.041666666666666664 * t417;
+                        (t415, t418)
                     };
-                    t399
+                    (t419, t420)
                 };
-                t398
+                (t421, t422)
             };
-            t395
+            (t423, t424)
         };
-        let t406 = t380 + t390;
-        let t407 = 24.0 * t381;
-        let t408: f64 = if c5 {
-            let t409 = 36.0 * t380;
-            let t410 = t407 + t409;
-            let t411 = 0.041666666666666664 * t410;
-            t411
-        } else {
-            let t412: f64 = if c6 {
-                let t413 = t116 * t380;
-                let t414 = t115 * t388;
-                let t415 = 2.0 * t414;
-                let t416 = t413 + t415;
-                let t417 = -0.16666666666666666 * t416;
-                t417
-            } else {
-                let t418: f64 = if c7 {
-                    0.0
-                } else {
-                    let t419: f64 = if c8 {
-                        let t420 = t118 * t380;
-                        let t421 = t117 * t389;
-                        let t422 = 2.0 * t421;
-                        let t423 = t420 + t422;
-                        let t424 = 0.16666666666666666 * t423;
-                        t424
-                    } else {
-                        let t425 = -36.0 * t380;
-                        let t426 = t407 + t425;
-                        let t427 = 0.041666666666666664 * t426;
-                        t427
-                    };
-                    t419
-                };
-                t418
-            };
-            t412
-        };
-        let t428 = t365 + t406;
+        let t427 = t380 + t425;
+        let t428 = t365 + t427;
         let t429 = t156 * t428;
         let t430 = t160 * t429;
         let t431 = t375 * t430;
         let t432 = t160 * t428;
         let t433 = t156 * t431;
         let t434 = t432 - t433;
-        let t435: f64 = if c9 {
+        let t444: f64 = if c9 {
             0.0
         } else {
-            let t436 = t163 * t163;
-            let t437 = t166 * t166;
-            let t438 = t365 + t380;
-            let t439 = t436 * t438;
-            let t440 = t163 * t390;
-            let t441 = t119 * t439;
-            let t442 = t440 - t441;
-            let t443 = t437 * t442;
-            let t444 = -t443;
-            t444
+            let t435 = t163 * t163;
+            let t436 = t166 * t166;
+            let t437 = t365 + t380;
+            let t438 = t435 * t437;
+            let t439 = t163 * t425;
+            let t440 = t152 * t438;
+            let t441 = t439 - t440;
+            let t442 = t436 * t441;
+            let t443 = -t442;
+            t443
         };
-        let t445 = params.k * t435;
+        let t445 = params.k * t444;
         let t446 = t16 * t445;
         let t447 = t376 + t446;
-        let t448 = t377 * t408;
+        let t448 = t377 * t426;
         let t449 = t170 * t447;
         let t450 = t169 * t448;
         let t451 = t449 - t450;
@@ -7784,103 +6304,83 @@ pub mod bounded_smooth {
         let t486 = t483 + t485;
         let t487 = 4.0 * t486;
         let t488 = 28.0 * t481;
-        let t489 = t182 * t481;
-        let t490 = t184 * t481;
-        let t491: f64 = if c10 {
-            let t492 = 36.0 * t482;
-            let t493 = t487 + t492;
-            let t494 = t493 + t488;
-            let t495 = 0.041666666666666664 * t494;
-            t495
+        let t489 = 24.0 * t482;
+        let (t526, t527): (f64, f64) = if c10 {
+            let t490 = 36.0 * t482;
+            let t491 = t487 + t490;
+            let t492 = t491 + t488;
+            let t493 = 0.041666666666666664 * t492;
+            let t494 = 36.0 * t481;
+            let t495 = t489 + t494;
+            let t496 = 0.041666666666666664 * t495;
+            (t493, t496)
         } else {
-            let t496: f64 = if c11 {
-                let t497 = t183 * t489;
-                let t498 = -0.16666666666666666 * t497;
-                t498
+            let (t524, t525): (f64, f64) = if c11 {
+                let t497 = t182 * t481;
+                let t498 = t183 * t497;
+                let t499 = -0.16666666666666666 * t498;
+                let t500 = t183 * t481;
+                let t501 = t182 * t497;
+                let t502 = 2.0 * t501;
+                let t503 = t500 + t502;
+                let t504 = -0.16666666666666666 * t503;
+                (t499, t504)
             } else {
-                let t499: f64 = if c12 {
-                    0.0
+                let (t522, t523): (f64, f64) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t500: f64 = if c13 {
-                        let t501 = t185 * t490;
-                        let t502 = 0.16666666666666666 * t501;
-                        t502
+                    let (t520, t521): (f64, f64) = if c13 {
+                        let t505 = t184 * t481;
+                        let t506 = t185 * t505;
+                        let t507 = 0.16666666666666666 * t506;
+                        let t508 = t185 * t481;
+                        let t509 = t184 * t505;
+                        let t510 = 2.0 * t509;
+                        let t511 = t508 + t510;
+                        let t512 = 0.16666666666666666 * t511;
+                        (t507, t512)
                     } else {
-                        let t503 = -36.0 * t482;
-                        let t504 = t487 + t503;
-                        let t505 = t488 + t504;
-                        let t506 = 0.041666666666666664 * t505;
-                        t506
+                        let t513 = -36.0 * t482;
+                        let t514 = t487 + t513;
+                        let t515 = t488 + t514;
+                        let t516 = 0.041666666666666664 * t515;
+                        let t517 = -36.0 * t481;
+                        let t518 = t489 + t517;
+                        let t519 = 0.041666666666666664 * t518;
+                        (t516, t519)
                     };
-                    t500
+                    (t520, t521)
                 };
-                t499
+                (t522, t523)
             };
-            t496
+            (t524, t525)
         };
-        let t507 = t481 + t491;
-        let t508 = 24.0 * t482;
-        let t509: f64 = if c10 {
-            let t510 = 36.0 * t481;
-            let t511 = t508 + t510;
-            let t512 = 0.041666666666666664 * t511;
-            t512
-        } else {
-            let t513: f64 = if c11 {
-                let t514 = t183 * t481;
-                let t515 = t182 * t489;
-                let t516 = 2.0 * t515;
-                let t517 = t514 + t516;
-                let t518 = -0.16666666666666666 * t517;
-                t518
-            } else {
-                let t519: f64 = if c12 {
-                    0.0
-                } else {
-                    let t520: f64 = if c13 {
-                        let t521 = t185 * t481;
-                        let t522 = t184 * t490;
-                        let t523 = 2.0 * t522;
-                        let t524 = t521 + t523;
-                        let t525 = 0.16666666666666666 * t524;
-                        t525
-                    } else {
-                        let t526 = -36.0 * t481;
-                        let t527 = t508 + t526;
-                        let t528 = 0.041666666666666664 * t527;
-                        t528
-                    };
-                    t520
-                };
-                t519
-            };
-            t513
-        };
-        let t529 = t465 + t507;
+        let t528 = t481 + t526;
+        let t529 = t465 + t528;
         let t530 = t223 * t529;
         let t531 = t227 * t530;
         let t532 = t475 * t531;
         let t533 = t227 * t529;
         let t534 = t223 * t532;
         let t535 = t533 - t534;
-        let t536: f64 = if c14 {
+        let t545: f64 = if c14 {
             0.0
         } else {
-            let t537 = t230 * t230;
-            let t538 = t233 * t233;
-            let t539 = t465 + t481;
-            let t540 = t537 * t539;
-            let t541 = t230 * t491;
-            let t542 = t186 * t540;
-            let t543 = t541 - t542;
-            let t544 = t538 * t543;
-            let t545 = -t544;
-            t545
+            let t536 = t230 * t230;
+            let t537 = t233 * t233;
+            let t538 = t465 + t481;
+            let t539 = t536 * t538;
+            let t540 = t230 * t526;
+            let t541 = t219 * t539;
+            let t542 = t540 - t541;
+            let t543 = t537 * t542;
+            let t544 = -t543;
+            t544
         };
-        let t546 = params.k * t536;
+        let t546 = params.k * t545;
         let t547 = t25 * t546;
         let t548 = t476 + t547;
-        let t549 = t477 * t509;
+        let t549 = t477 * t527;
         let t550 = t237 * t548;
         let t551 = t236 * t549;
         let t552 = t550 - t551;
@@ -8104,76 +6604,56 @@ pub mod bounded_smooth {
         let c3: bool = t43 <= 2.0;
         let t50 = -1.0 + t43;
         let t51 = t50 * t50;
-        let t52: f32 = if c0 {
+        let t52 = 12.0 * t44;
+        let (t85, t86): (f32, f32) = if c0 {
             let t53 = 18.0 * t44;
             let t54 = t46 + t53;
             let t55 = t54 + t47;
             let t56 = 15.0 + t55;
             let t57 = 0.041666668 * t56;
-            t57
+            let t58 = 36.0 * t43;
+            let t59 = t52 + t58;
+            let t60 = 28.0 + t59;
+            let t61 = 0.041666668 * t60;
+            (t57, t61)
         } else {
-            let t58: f32 = if c1 {
-                let t59 = t49 * t49;
-                let t60 = -0.041666668 * t59;
-                t60
+            let (t83, t84): (f32, f32) = if c1 {
+                let t62 = t49 * t49;
+                let t63 = -0.041666668 * t62;
+                let t64 = t48 * t49;
+                let t65 = -0.16666667 * t64;
+                (t63, t65)
             } else {
-                let t61: f32 = if c2 {
-                    0.0
+                let (t81, t82): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t62: f32 = if c3 {
-                        let t63 = t51 * t51;
-                        let t64 = 0.041666668 * t63;
-                        t64
+                    let (t79, t80): (f32, f32) = if c3 {
+                        let t66 = t51 * t51;
+                        let t67 = 0.041666668 * t66;
+                        let t68 = t50 * t51;
+                        let t69 = 0.16666667 * t68;
+                        (t67, t69)
                     } else {
-                        let t65 = -18.0 * t44;
-                        let t66 = t46 + t65;
-                        let t67 = t47 + t66;
-                        let t68 = -15.0 + t67;
-                        let t69 = 0.041666668 * t68;
-                        t69
+                        let t70 = -18.0 * t44;
+                        let t71 = t46 + t70;
+                        let t72 = t47 + t71;
+                        let t73 = -15.0 + t72;
+                        let t74 = 0.041666668 * t73;
+                        let t75 = -36.0 * t43;
+                        let t76 = t52 + t75;
+                        let t77 = 28.0 + t76;
+                        let t78 = 0.041666668 * t77;
+                        (t74, t78)
                     };
-                    t62
+                    (t79, t80)
                 };
-                t61
+                (t81, t82)
             };
-            t58
+            (t83, t84)
         };
-        let t70 = t43 + t52;
-        let t71 = 12.0 * t44;
-        let t72: f32 = if c0 {
-            let t73 = 36.0 * t43;
-            let t74 = t71 + t73;
-            let t75 = 28.0 + t74;
-            let t76 = 0.041666668 * t75;
-            t76
-        } else {
-            let t77: f32 = if c1 {
-                let t78 = t48 * t49;
-                let t79 = -0.16666667 * t78;
-                t79
-            } else {
-                let t80: f32 = if c2 {
-                    0.0
-                } else {
-                    let t81: f32 = if c3 {
-                        let t82 = t50 * t51;
-                        let t83 = 0.16666667 * t82;
-                        t83
-                    } else {
-                        let t84 = -36.0 * t43;
-                        let t85 = t71 + t84;
-                        let t86 = 28.0 + t85;
-                        let t87 = 0.041666668 * t86;
-                        t87
-                    };
-                    t81
-                };
-                t80
-            };
-            t77
-        };
-        let t88 = 1.0 + t72;
-        let t89 = t7 + t70;
+        let t87 = t43 + t85;
+        let t88 = 1.0 + t86;
+        let t89 = t7 + t87;
         let t90 = t89 * t89;
         let t91 = 1.0 + t90;
         let t92 = libm::sqrtf(t91);
@@ -8182,7 +6662,7 @@ pub mod bounded_smooth {
         let c4: bool = (t43 >= -1.0) && (c2);
         let t95 = t7 + t43;
         let t96 = 1.0 / t95;
-        let t97 = t52 * t96;
+        let t97 = t85 * t96;
         let t98 = 1.0 + t97;
         let t99 = 1.0 / t98;
         let t100: f32 = if c4 { 1.0 } else { t99 };
@@ -8208,76 +6688,56 @@ pub mod bounded_smooth {
         let c8: bool = t110 <= 2.0;
         let t117 = -1.0 + t110;
         let t118 = t117 * t117;
-        let t119: f32 = if c5 {
+        let t119 = 12.0 * t111;
+        let (t152, t153): (f32, f32) = if c5 {
             let t120 = 18.0 * t111;
             let t121 = t113 + t120;
             let t122 = t121 + t114;
             let t123 = 15.0 + t122;
             let t124 = 0.041666668 * t123;
-            t124
+            let t125 = 36.0 * t110;
+            let t126 = t119 + t125;
+            let t127 = 28.0 + t126;
+            let t128 = 0.041666668 * t127;
+            (t124, t128)
         } else {
-            let t125: f32 = if c6 {
-                let t126 = t116 * t116;
-                let t127 = -0.041666668 * t126;
-                t127
+            let (t150, t151): (f32, f32) = if c6 {
+                let t129 = t116 * t116;
+                let t130 = -0.041666668 * t129;
+                let t131 = t115 * t116;
+                let t132 = -0.16666667 * t131;
+                (t130, t132)
             } else {
-                let t128: f32 = if c7 {
-                    0.0
+                let (t148, t149): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t129: f32 = if c8 {
-                        let t130 = t118 * t118;
-                        let t131 = 0.041666668 * t130;
-                        t131
+                    let (t146, t147): (f32, f32) = if c8 {
+                        let t133 = t118 * t118;
+                        let t134 = 0.041666668 * t133;
+                        let t135 = t117 * t118;
+                        let t136 = 0.16666667 * t135;
+                        (t134, t136)
                     } else {
-                        let t132 = -18.0 * t111;
-                        let t133 = t113 + t132;
-                        let t134 = t114 + t133;
-                        let t135 = -15.0 + t134;
-                        let t136 = 0.041666668 * t135;
-                        t136
+                        let t137 = -18.0 * t111;
+                        let t138 = t113 + t137;
+                        let t139 = t114 + t138;
+                        let t140 = -15.0 + t139;
+                        let t141 = 0.041666668 * t140;
+                        let t142 = -36.0 * t110;
+                        let t143 = t119 + t142;
+                        let t144 = 28.0 + t143;
+                        let t145 = 0.041666668 * t144;
+                        (t141, t145)
                     };
-                    t129
+                    (t146, t147)
                 };
-                t128
+                (t148, t149)
             };
-            t125
+            (t150, t151)
         };
-        let t137 = t110 + t119;
-        let t138 = 12.0 * t111;
-        let t139: f32 = if c5 {
-            let t140 = 36.0 * t110;
-            let t141 = t138 + t140;
-            let t142 = 28.0 + t141;
-            let t143 = 0.041666668 * t142;
-            t143
-        } else {
-            let t144: f32 = if c6 {
-                let t145 = t115 * t116;
-                let t146 = -0.16666667 * t145;
-                t146
-            } else {
-                let t147: f32 = if c7 {
-                    0.0
-                } else {
-                    let t148: f32 = if c8 {
-                        let t149 = t117 * t118;
-                        let t150 = 0.16666667 * t149;
-                        t150
-                    } else {
-                        let t151 = -36.0 * t110;
-                        let t152 = t138 + t151;
-                        let t153 = 28.0 + t152;
-                        let t154 = 0.041666668 * t153;
-                        t154
-                    };
-                    t148
-                };
-                t147
-            };
-            t144
-        };
-        let t155 = 1.0 + t139;
-        let t156 = t16 + t137;
+        let t154 = t110 + t152;
+        let t155 = 1.0 + t153;
+        let t156 = t16 + t154;
         let t157 = t156 * t156;
         let t158 = 1.0 + t157;
         let t159 = libm::sqrtf(t158);
@@ -8286,7 +6746,7 @@ pub mod bounded_smooth {
         let c9: bool = (t110 >= -1.0) && (c7);
         let t162 = t16 + t110;
         let t163 = 1.0 / t162;
-        let t164 = t119 * t163;
+        let t164 = t152 * t163;
         let t165 = 1.0 + t164;
         let t166 = 1.0 / t165;
         let t167: f32 = if c9 { 1.0 } else { t166 };
@@ -8312,76 +6772,56 @@ pub mod bounded_smooth {
         let c13: bool = t177 <= 2.0;
         let t184 = -1.0 + t177;
         let t185 = t184 * t184;
-        let t186: f32 = if c10 {
+        let t186 = 12.0 * t178;
+        let (t219, t220): (f32, f32) = if c10 {
             let t187 = 18.0 * t178;
             let t188 = t180 + t187;
             let t189 = t188 + t181;
             let t190 = 15.0 + t189;
             let t191 = 0.041666668 * t190;
-            t191
+            let t192 = 36.0 * t177;
+            let t193 = t186 + t192;
+            let t194 = 28.0 + t193;
+            let t195 = 0.041666668 * t194;
+            (t191, t195)
         } else {
-            let t192: f32 = if c11 {
-                let t193 = t183 * t183;
-                let t194 = -0.041666668 * t193;
-                t194
+            let (t217, t218): (f32, f32) = if c11 {
+                let t196 = t183 * t183;
+                let t197 = -0.041666668 * t196;
+                let t198 = t182 * t183;
+                let t199 = -0.16666667 * t198;
+                (t197, t199)
             } else {
-                let t195: f32 = if c12 {
-                    0.0
+                let (t215, t216): (f32, f32) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t196: f32 = if c13 {
-                        let t197 = t185 * t185;
-                        let t198 = 0.041666668 * t197;
-                        t198
+                    let (t213, t214): (f32, f32) = if c13 {
+                        let t200 = t185 * t185;
+                        let t201 = 0.041666668 * t200;
+                        let t202 = t184 * t185;
+                        let t203 = 0.16666667 * t202;
+                        (t201, t203)
                     } else {
-                        let t199 = -18.0 * t178;
-                        let t200 = t180 + t199;
-                        let t201 = t181 + t200;
-                        let t202 = -15.0 + t201;
-                        let t203 = 0.041666668 * t202;
-                        t203
+                        let t204 = -18.0 * t178;
+                        let t205 = t180 + t204;
+                        let t206 = t181 + t205;
+                        let t207 = -15.0 + t206;
+                        let t208 = 0.041666668 * t207;
+                        let t209 = -36.0 * t177;
+                        let t210 = t186 + t209;
+                        let t211 = 28.0 + t210;
+                        let t212 = 0.041666668 * t211;
+                        (t208, t212)
                     };
-                    t196
+                    (t213, t214)
                 };
-                t195
+                (t215, t216)
             };
-            t192
+            (t217, t218)
         };
-        let t204 = t177 + t186;
-        let t205 = 12.0 * t178;
-        let t206: f32 = if c10 {
-            let t207 = 36.0 * t177;
-            let t208 = t205 + t207;
-            let t209 = 28.0 + t208;
-            let t210 = 0.041666668 * t209;
-            t210
-        } else {
-            let t211: f32 = if c11 {
-                let t212 = t182 * t183;
-                let t213 = -0.16666667 * t212;
-                t213
-            } else {
-                let t214: f32 = if c12 {
-                    0.0
-                } else {
-                    let t215: f32 = if c13 {
-                        let t216 = t184 * t185;
-                        let t217 = 0.16666667 * t216;
-                        t217
-                    } else {
-                        let t218 = -36.0 * t177;
-                        let t219 = t205 + t218;
-                        let t220 = 28.0 + t219;
-                        let t221 = 0.041666668 * t220;
-                        t221
-                    };
-                    t215
-                };
-                t214
-            };
-            t211
-        };
-        let t222 = 1.0 + t206;
-        let t223 = t25 + t204;
+        let t221 = t177 + t219;
+        let t222 = 1.0 + t220;
+        let t223 = t25 + t221;
         let t224 = t223 * t223;
         let t225 = 1.0 + t224;
         let t226 = libm::sqrtf(t225);
@@ -8390,7 +6830,7 @@ pub mod bounded_smooth {
         let c14: bool = (t177 >= -1.0) && (c12);
         let t229 = t25 + t177;
         let t230 = 1.0 / t229;
-        let t231 = t186 * t230;
+        let t231 = t219 * t230;
         let t232 = 1.0 + t231;
         let t233 = 1.0 / t232;
         let t234: f32 = if c14 { 1.0 } else { t233 };
@@ -8447,103 +6887,83 @@ pub mod bounded_smooth {
         let t285 = t282 + t284;
         let t286 = 4.0 * t285;
         let t287 = 28.0 * t280;
-        let t288 = t48 * t280;
-        let t289 = t50 * t280;
-        let t290: f32 = if c0 {
-            let t291 = 36.0 * t281;
-            let t292 = t286 + t291;
-            let t293 = t292 + t287;
-            let t294 = 0.041666668 * t293;
-            t294
+        let t288 = 24.0 * t281;
+        let (t325, t326): (f32, f32) = if c0 {
+            let t289 = 36.0 * t281;
+            let t290 = t286 + t289;
+            let t291 = t290 + t287;
+            let t292 = 0.041666668 * t291;
+            let t293 = 36.0 * t280;
+            let t294 = t288 + t293;
+            let t295 = 0.041666668 * t294;
+            (t292, t295)
         } else {
-            let t295: f32 = if c1 {
-                let t296 = t49 * t288;
-                let t297 = -0.16666667 * t296;
-                t297
+            let (t323, t324): (f32, f32) = if c1 {
+                let t296 = t48 * t280;
+                let t297 = t49 * t296;
+                let t298 = -0.16666667 * t297;
+                let t299 = t49 * t280;
+                let t300 = t48 * t296;
+                let t301 = 2.0 * t300;
+                let t302 = t299 + t301;
+                let t303 = -0.16666667 * t302;
+                (t298, t303)
             } else {
-                let t298: f32 = if c2 {
-                    0.0
+                let (t321, t322): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t299: f32 = if c3 {
-                        let t300 = t51 * t289;
-                        let t301 = 0.16666667 * t300;
-                        t301
+                    let (t319, t320): (f32, f32) = if c3 {
+                        let t304 = t50 * t280;
+                        let t305 = t51 * t304;
+                        let t306 = 0.16666667 * t305;
+                        let t307 = t51 * t280;
+                        let t308 = t50 * t304;
+                        let t309 = 2.0 * t308;
+                        let t310 = t307 + t309;
+                        let t311 = 0.16666667 * t310;
+                        (t306, t311)
                     } else {
-                        let t302 = -36.0 * t281;
-                        let t303 = t286 + t302;
-                        let t304 = t287 + t303;
-                        let t305 = 0.041666668 * t304;
-                        t305
+                        let t312 = -36.0 * t281;
+                        let t313 = t286 + t312;
+                        let t314 = t287 + t313;
+                        let t315 = 0.041666668 * t314;
+                        let t316 = -36.0 * t280;
+                        let t317 = t288 + t316;
+                        let t318 = 0.041666668 * t317;
+                        (t315, t318)
                     };
-                    t299
+                    (t319, t320)
                 };
-                t298
+                (t321, t322)
             };
-            t295
+            (t323, t324)
         };
-        let t306 = t280 + t290;
-        let t307 = 24.0 * t281;
-        let t308: f32 = if c0 {
-            let t309 = 36.0 * t280;
-            let t310 = t307 + t309;
-            let t311 = 0.041666668 * t310;
-            t311
-        } else {
-            let t312: f32 = if c1 {
-                let t313 = t49 * t280;
-                let t314 = t48 * t288;
-                let t315 = 2.0 * t314;
-                let t316 = t313 + t315;
-                let t317 = -0.16666667 * t316;
-                t317
-            } else {
-                let t318: f32 = if c2 {
-                    0.0
-                } else {
-                    let t319: f32 = if c3 {
-                        let t320 = t51 * t280;
-                        let t321 = t50 * t289;
-                        let t322 = 2.0 * t321;
-                        let t323 = t320 + t322;
-                        let t324 = 0.16666667 * t323;
-                        t324
-                    } else {
-                        let t325 = -36.0 * t280;
-                        let t326 = t307 + t325;
-                        let t327 = 0.041666668 * t326;
-                        t327
-                    };
-                    t319
-                };
-                t318
-            };
-            t312
-        };
-        let t328 = t265 + t306;
+        let t327 = t280 + t325;
+        let t328 = t265 + t327;
         let t329 = t89 * t328;
         let t330 = t93 * t329;
         let t331 = t275 * t330;
         let t332 = t93 * t328;
         let t333 = t89 * t331;
         let t334 = t332 - t333;
-        let t335: f32 = if c4 {
+        let t344: f32 = if c4 {
             0.0
         } else {
-            let t336 = t96 * t96;
-            let t337 = t99 * t99;
-            let t338 = t265 + t280;
-            let t339 = t336 * t338;
-            let t340 = t96 * t290;
-            let t341 = t52 * t339;
-            let t342 = t340 - t341;
-            let t343 = t337 * t342;
-            let t344 = -t343;
-            t344
+            let t335 = t96 * t96;
+            let t336 = t99 * t99;
+            let t337 = t265 + t280;
+            let t338 = t335 * t337;
+            let t339 = t96 * t325;
+            let t340 = t85 * t338;
+            let t341 = t339 - t340;
+            let t342 = t336 * t341;
+            let t343 = -t342;
+            t343
         };
-        let t345 = params.k * t335;
+        let t345 = params.k * t344;
         let t346 = t7 * t345;
         let t347 = t276 + t346;
-        let t348 = t277 * t308;
+        let t348 = t277 * t326;
         let t349 = t103 * t347;
         let t350 = t102 * t348;
         let t351 = t349 - t350;
@@ -8583,103 +7003,83 @@ pub mod bounded_smooth {
         let t385 = t382 + t384;
         let t386 = 4.0 * t385;
         let t387 = 28.0 * t380;
-        let t388 = t115 * t380;
-        let t389 = t117 * t380;
-        let t390: f32 = if c5 {
-            let t391 = 36.0 * t381;
-            let t392 = t386 + t391;
-            let t393 = t392 + t387;
-            let t394 = 0.041666668 * t393;
-            t394
+        let t388 = 24.0 * t381;
+        let (t425, t426): (f32, f32) = if c5 {
+            let t389 = 36.0 * t381;
+            let t390 = t386 + t389;
+            let t391 = t390 + t387;
+            let t392 = 0.041666668 * t391;
+            let t393 = 36.0 * t380;
+            let t394 = t388 + t393;
+            let t395 = 0.041666668 * t394;
+            (t392, t395)
         } else {
-            let t395: f32 = if c6 {
-                let t396 = t116 * t388;
-                let t397 = -0.16666667 * t396;
-                t397
+            let (t423, t424): (f32, f32) = if c6 {
+                let t396 = t115 * t380;
+                let t397 = t116 * t396;
+                let t398 = -0.16666667 * t397;
+                let t399 = t116 * t380;
+                let t400 = t115 * t396;
+                let t401 = 2.0 * t400;
+                let t402 = t399 + t401;
+                let t403 = -0.16666667 * t402;
+                (t398, t403)
             } else {
-                let t398: f32 = if c7 {
-                    0.0
+                let (t421, t422): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t399: f32 = if c8 {
-                        let t400 = t118 * t389;
-                        let t401 = 0.16666667 * t400;
-                        t401
+                    let (t419, t420): (f32, f32) = if c8 {
+                        let t404 = t117 * t380;
+                        let t405 = t118 * t404;
+                        let t406 = 0.16666667 * t405;
+                        let t407 = t118 * t380;
+                        let t408 = t117 * t404;
+                        let t409 = 2.0 * t408;
+                        let t410 = t407 + t409;
+                        let t411 = 0.16666667 * t410;
+                        (t406, t411)
                     } else {
-                        let t402 = -36.0 * t381;
-                        let t403 = t386 + t402;
-                        let t404 = t387 + t403;
-                        let t405 = 0.041666668 * t404;
-                        t405
+                        let t412 = -36.0 * t381;
+                        let t413 = t386 + t412;
+                        let t414 = t387 + t413;
+                        let t415 = 0.041666668 * t414;
+                        let t416 = -36.0 * t380;
+                        let t417 = t388 + t416;
+                        let t418 = 0.041666668 * t417;
+                        (t415, t418)
                     };
-                    t399
+                    (t419, t420)
                 };
-                t398
+                (t421, t422)
             };
-            t395
+            (t423, t424)
         };
-        let t406 = t380 + t390;
-        let t407 = 24.0 * t381;
-        let t408: f32 = if c5 {
-            let t409 = 36.0 * t380;
-            let t410 = t407 + t409;
-            let t411 = 0.041666668 * t410;
-            t411
-        } else {
-            let t412: f32 = if c6 {
-                let t413 = t116 * t380;
-                let t414 = t115 * t388;
-                let t415 = 2.0 * t414;
-                let t416 = t413 + t415;
-                let t417 = -0.16666667 * t416;
-                t417
-            } else {
-                let t418: f32 = if c7 {
-                    0.0
-                } else {
-                    let t419: f32 = if c8 {
-                        let t420 = t118 * t380;
-                        let t421 = t117 * t389;
-                        let t422 = 2.0 * t421;
-                        let t423 = t420 + t422;
-                        let t424 = 0.16666667 * t423;
-                        t424
-                    } else {
-                        let t425 = -36.0 * t380;
-                        let t426 = t407 + t425;
-                        let t427 = 0.041666668 * t426;
-                        t427
-                    };
-                    t419
-                };
-                t418
-            };
-            t412
-        };
-        let t428 = t365 + t406;
+        let t427 = t380 + t425;
+        let t428 = t365 + t427;
         let t429 = t156 * t428;
         let t430 = t160 * t429;
         let t431 = t375 * t430;
         let t432 = t160 * t428;
         let t433 = t156 * t431;
         let t434 = t432 - t433;
-        let t435: f32 = if c9 {
+        let t444: f32 = if c9 {
             0.0
         } else {
-            let t436 = t163 * t163;
-            let t437 = t166 * t166;
-            let t438 = t365 + t380;
-            let t439 = t436 * t438;
-            let t440 = t163 * t390;
-            let t441 = t119 * t439;
-            let t442 = t440 - t441;
-            let t443 = t437 * t442;
-            let t444 = -t443;
-            t444
+            let t435 = t163 * t163;
+            let t436 = t166 * t166;
+            let t437 = t365 + t380;
+            let t438 = t435 * t437;
+            let t439 = t163 * t425;
+            let t440 = t152 * t438;
+            let t441 = t439 - t440;
+            let t442 = t436 * t441;
+            let t443 = -t442;
+            t443
         };
-        let t445 = params.k * t435;
+        let t445 = params.k * t444;
         let t446 = t16 * t445;
         let t447 = t376 + t446;
-        let t448 = t377 * t408;
+        let t448 = t377 * t426;
         let t449 = t170 * t447;
         let t450 = t169 * t448;
         let t451 = t449 - t450;
@@ -8720,103 +7120,83 @@ pub mod bounded_smooth {
         let t486 = t483 + t485;
         let t487 = 4.0 * t486;
         let t488 = 28.0 * t481;
-        let t489 = t182 * t481;
-        let t490 = t184 * t481;
-        let t491: f32 = if c10 {
-            let t492 = 36.0 * t482;
-            let t493 = t487 + t492;
-            let t494 = t493 + t488;
-            let t495 = 0.041666668 * t494;
-            t495
+        let t489 = 24.0 * t482;
+        let (t526, t527): (f32, f32) = if c10 {
+            let t490 = 36.0 * t482;
+            let t491 = t487 + t490;
+            let t492 = t491 + t488;
+            let t493 = 0.041666668 * t492;
+            let t494 = 36.0 * t481;
+            let t495 = t489 + t494;
+            let t496 = 0.041666668 * t495;
+            (t493, t496)
         } else {
-            let t496: f32 = if c11 {
-                let t497 = t183 * t489;
-                let t498 = -0.16666667 * t497;
-                t498
+            let (t524, t525): (f32, f32) = if c11 {
+                let t497 = t182 * t481;
+                let t498 = t183 * t497;
+                let t499 = -0.16666667 * t498;
+                let t500 = t183 * t481;
+                let t501 = t182 * t497;
+                let t502 = 2.0 * t501;
+                let t503 = t500 + t502;
+                let t504 = -0.16666667 * t503;
+                (t499, t504)
             } else {
-                let t499: f32 = if c12 {
-                    0.0
+                let (t522, t523): (f32, f32) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t500: f32 = if c13 {
-                        let t501 = t185 * t490;
-                        let t502 = 0.16666667 * t501;
-                        t502
+                    let (t520, t521): (f32, f32) = if c13 {
+                        let t505 = t184 * t481;
+                        let t506 = t185 * t505;
+                        let t507 = 0.16666667 * t506;
+                        let t508 = t185 * t481;
+                        let t509 = t184 * t505;
+                        let t510 = 2.0 * t509;
+                        let t511 = t508 + t510;
+                        let t512 = 0.16666667 * t511;
+                        (t507, t512)
                     } else {
-                        let t503 = -36.0 * t482;
-                        let t504 = t487 + t503;
-                        let t505 = t488 + t504;
-                        let t506 = 0.041666668 * t505;
-                        t506
+                        let t513 = -36.0 * t482;
+                        let t514 = t487 + t513;
+                        let t515 = t488 + t514;
+                        let t516 = 0.041666668 * t515;
+                        let t517 = -36.0 * t481;
+                        let t518 = t489 + t517;
+                        let t519 = 0.041666668 * t518;
+                        (t516, t519)
                     };
-                    t500
+                    (t520, t521)
                 };
-                t499
+                (t522, t523)
             };
-            t496
+            (t524, t525)
         };
-        let t507 = t481 + t491;
-        let t508 = 24.0 * t482;
-        let t509: f32 = if c10 {
-            let t510 = 36.0 * t481;
-            let t511 = t508 + t510;
-            let t512 = 0.041666668 * t511;
-            t512
-        } else {
-            let t513: f32 = if c11 {
-                let t514 = t183 * t481;
-                let t515 = t182 * t489;
-                let t516 = 2.0 * t515;
-                let t517 = t514 + t516;
-                let t518 = -0.16666667 * t517;
-                t518
-            } else {
-                let t519: f32 = if c12 {
-                    0.0
-                } else {
-                    let t520: f32 = if c13 {
-                        let t521 = t185 * t481;
-                        let t522 = t184 * t490;
-                        let t523 = 2.0 * t522;
-                        let t524 = t521 + t523;
-                        let t525 = 0.16666667 * t524;
-                        t525
-                    } else {
-                        let t526 = -36.0 * t481;
-                        let t527 = t508 + t526;
-                        let t528 = 0.041666668 * t527;
-                        t528
-                    };
-                    t520
-                };
-                t519
-            };
-            t513
-        };
-        let t529 = t465 + t507;
+        let t528 = t481 + t526;
+        let t529 = t465 + t528;
         let t530 = t223 * t529;
         let t531 = t227 * t530;
         let t532 = t475 * t531;
         let t533 = t227 * t529;
         let t534 = t223 * t532;
         let t535 = t533 - t534;
-        let t536: f32 = if c14 {
+        let t545: f32 = if c14 {
             0.0
         } else {
-            let t537 = t230 * t230;
-            let t538 = t233 * t233;
-            let t539 = t465 + t481;
-            let t540 = t537 * t539;
-            let t541 = t230 * t491;
-            let t542 = t186 * t540;
-            let t543 = t541 - t542;
-            let t544 = t538 * t543;
-            let t545 = -t544;
-            t545
+            let t536 = t230 * t230;
+            let t537 = t233 * t233;
+            let t538 = t465 + t481;
+            let t539 = t536 * t538;
+            let t540 = t230 * t526;
+            let t541 = t219 * t539;
+            let t542 = t540 - t541;
+            let t543 = t537 * t542;
+            let t544 = -t543;
+            t544
         };
-        let t546 = params.k * t536;
+        let t546 = params.k * t545;
         let t547 = t25 * t546;
         let t548 = t476 + t547;
-        let t549 = t477 * t509;
+        let t549 = t477 * t527;
         let t550 = t237 * t548;
         let t551 = t236 * t549;
         let t552 = t550 - t551;
@@ -8979,7 +7359,7 @@ pub mod bounded_smooth {
         }
     }
     /// Operations per call of `eval_command`.
-    pub const COMMAND_OPERATIONS: usize = 624;
+    pub const COMMAND_OPERATIONS: usize = 600;
     /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
     pub fn eval_command(
         params: &Params<f64>,
@@ -9029,76 +7409,56 @@ pub mod bounded_smooth {
         let c3: bool = t30 <= 2.0;
         let t37 = -1.0 + t30;
         let t38 = t37 * t37;
-        let t39: f64 = if c0 {
+        let t39 = 12.0 * t31;
+        let (t72, t73): (f64, f64) = if c0 {
             let t40 = 18.0 * t31;
             let t41 = t33 + t40;
             let t42 = t41 + t34;
             let t43 = 15.0 + t42;
             let t44 = 0.041666666666666664 * t43;
-            t44
+            let t45 = 36.0 * t30;
+            let t46 = t39 + t45;
+            let t47 = 28.0 + t46;
+            let t48 = 0.041666666666666664 * t47;
+            (t44, t48)
         } else {
-            let t45: f64 = if c1 {
-                let t46 = t36 * t36;
-                let t47 = -0.041666666666666664 * t46;
-                t47
+            let (t70, t71): (f64, f64) = if c1 {
+                let t49 = t36 * t36;
+                let t50 = -0.041666666666666664 * t49;
+                let t51 = t35 * t36;
+                let t52 = -0.16666666666666666 * t51;
+                (t50, t52)
             } else {
-                let t48: f64 = if c2 {
-                    0.0
+                let (t68, t69): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t49: f64 = if c3 {
-                        let t50 = t38 * t38;
-                        let t51 = 0.041666666666666664 * t50;
-                        t51
+                    let (t66, t67): (f64, f64) = if c3 {
+                        let t53 = t38 * t38;
+                        let t54 = 0.041666666666666664 * t53;
+                        let t55 = t37 * t38;
+                        let t56 = 0.16666666666666666 * t55;
+                        (t54, t56)
                     } else {
-                        let t52 = -18.0 * t31;
-                        let t53 = t33 + t52;
-                        let t54 = t34 + t53;
-                        let t55 = -15.0 + t54;
-                        let t56 = 0.041666666666666664 * t55;
-                        t56
+                        let t57 = -18.0 * t31;
+                        let t58 = t33 + t57;
+                        let t59 = t34 + t58;
+                        let t60 = -15.0 + t59;
+                        let t61 = 0.041666666666666664 * t60;
+                        let t62 = -36.0 * t30;
+                        let t63 = t39 + t62;
+                        let t64 = 28.0 + t63;
+                        let t65 = 0.041666666666666664 * t64;
+                        (t61, t65)
                     };
-                    t49
+                    (t66, t67)
                 };
-                t48
+                (t68, t69)
             };
-            t45
+            (t70, t71)
         };
-        let t57 = t30 + t39;
-        let t58 = 12.0 * t31;
-        let t59: f64 = if c0 {
-            let t60 = 36.0 * t30;
-            let t61 = t58 + t60;
-            let t62 = 28.0 + t61;
-            let t63 = 0.041666666666666664 * t62;
-            t63
-        } else {
-            let t64: f64 = if c1 {
-                let t65 = t35 * t36;
-                let t66 = -0.16666666666666666 * t65;
-                t66
-            } else {
-                let t67: f64 = if c2 {
-                    0.0
-                } else {
-                    let t68: f64 = if c3 {
-                        let t69 = t37 * t38;
-                        let t70 = 0.16666666666666666 * t69;
-                        t70
-                    } else {
-                        let t71 = -36.0 * t30;
-                        let t72 = t58 + t71;
-                        let t73 = 28.0 + t72;
-                        let t74 = 0.041666666666666664 * t73;
-                        t74
-                    };
-                    t68
-                };
-                t67
-            };
-            t64
-        };
-        let t75 = 1.0 + t59;
-        let t76 = t7 + t57;
+        let t74 = t30 + t72;
+        let t75 = 1.0 + t73;
+        let t76 = t7 + t74;
         let t77 = t76 * t76;
         let t78 = 1.0 + t77;
         let t79 = libm::sqrt(t78);
@@ -9107,7 +7467,7 @@ pub mod bounded_smooth {
         let c4: bool = (t30 >= -1.0) && (c2);
         let t82 = t7 + t30;
         let t83 = 1.0 / t82;
-        let t84 = t39 * t83;
+        let t84 = t72 * t83;
         let t85 = 1.0 + t84;
         let t86 = 1.0 / t85;
         let t87: f64 = if c4 { 1.0 } else { t86 };
@@ -9133,76 +7493,56 @@ pub mod bounded_smooth {
         let c8: bool = t97 <= 2.0;
         let t104 = -1.0 + t97;
         let t105 = t104 * t104;
-        let t106: f64 = if c5 {
+        let t106 = 12.0 * t98;
+        let (t139, t140): (f64, f64) = if c5 {
             let t107 = 18.0 * t98;
             let t108 = t100 + t107;
             let t109 = t108 + t101;
             let t110 = 15.0 + t109;
             let t111 = 0.041666666666666664 * t110;
-            t111
+            let t112 = 36.0 * t97;
+            let t113 = t106 + t112;
+            let t114 = 28.0 + t113;
+            let t115 = 0.041666666666666664 * t114;
+            (t111, t115)
         } else {
-            let t112: f64 = if c6 {
-                let t113 = t103 * t103;
-                let t114 = -0.041666666666666664 * t113;
-                t114
+            let (t137, t138): (f64, f64) = if c6 {
+                let t116 = t103 * t103;
+                let t117 = -0.041666666666666664 * t116;
+                let t118 = t102 * t103;
+                let t119 = -0.16666666666666666 * t118;
+                (t117, t119)
             } else {
-                let t115: f64 = if c7 {
-                    0.0
+                let (t135, t136): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t116: f64 = if c8 {
-                        let t117 = t105 * t105;
-                        let t118 = 0.041666666666666664 * t117;
-                        t118
+                    let (t133, t134): (f64, f64) = if c8 {
+                        let t120 = t105 * t105;
+                        let t121 = 0.041666666666666664 * t120;
+                        let t122 = t104 * t105;
+                        let t123 = 0.16666666666666666 * t122;
+                        (t121, t123)
                     } else {
-                        let t119 = -18.0 * t98;
-                        let t120 = t100 + t119;
-                        let t121 = t101 + t120;
-                        let t122 = -15.0 + t121;
-                        let t123 = 0.041666666666666664 * t122;
-                        t123
+                        let t124 = -18.0 * t98;
+                        let t125 = t100 + t124;
+                        let t126 = t101 + t125;
+                        let t127 = -15.0 + t126;
+                        let t128 = 0.041666666666666664 * t127;
+                        let t129 = -36.0 * t97;
+                        let t130 = t106 + t129;
+                        let t131 = 28.0 + t130;
+                        let t132 = 0.041666666666666664 * t131;
+                        (t128, t132)
                     };
-                    t116
+                    (t133, t134)
                 };
-                t115
+                (t135, t136)
             };
-            t112
+            (t137, t138)
         };
-        let t124 = t97 + t106;
-        let t125 = 12.0 * t98;
-        let t126: f64 = if c5 {
-            let t127 = 36.0 * t97;
-            let t128 = t125 + t127;
-            let t129 = 28.0 + t128;
-            let t130 = 0.041666666666666664 * t129;
-            t130
-        } else {
-            let t131: f64 = if c6 {
-                let t132 = t102 * t103;
-                let t133 = -0.16666666666666666 * t132;
-                t133
-            } else {
-                let t134: f64 = if c7 {
-                    0.0
-                } else {
-                    let t135: f64 = if c8 {
-                        let t136 = t104 * t105;
-                        let t137 = 0.16666666666666666 * t136;
-                        t137
-                    } else {
-                        let t138 = -36.0 * t97;
-                        let t139 = t125 + t138;
-                        let t140 = 28.0 + t139;
-                        let t141 = 0.041666666666666664 * t140;
-                        t141
-                    };
-                    t135
-                };
-                t134
-            };
-            t131
-        };
-        let t142 = 1.0 + t126;
-        let t143 = t16 + t124;
+        let t141 = t97 + t139;
+        let t142 = 1.0 + t140;
+        let t143 = t16 + t141;
         let t144 = t143 * t143;
         let t145 = 1.0 + t144;
         let t146 = libm::sqrt(t145);
@@ -9211,7 +7551,7 @@ pub mod bounded_smooth {
         let c9: bool = (t97 >= -1.0) && (c7);
         let t149 = t16 + t97;
         let t150 = 1.0 / t149;
-        let t151 = t106 * t150;
+        let t151 = t139 * t150;
         let t152 = 1.0 + t151;
         let t153 = 1.0 / t152;
         let t154: f64 = if c9 { 1.0 } else { t153 };
@@ -9237,76 +7577,56 @@ pub mod bounded_smooth {
         let c13: bool = t164 <= 2.0;
         let t171 = -1.0 + t164;
         let t172 = t171 * t171;
-        let t173: f64 = if c10 {
+        let t173 = 12.0 * t165;
+        let (t206, t207): (f64, f64) = if c10 {
             let t174 = 18.0 * t165;
             let t175 = t167 + t174;
             let t176 = t175 + t168;
             let t177 = 15.0 + t176;
             let t178 = 0.041666666666666664 * t177;
-            t178
+            let t179 = 36.0 * t164;
+            let t180 = t173 + t179;
+            let t181 = 28.0 + t180;
+            let t182 = 0.041666666666666664 * t181;
+            (t178, t182)
         } else {
-            let t179: f64 = if c11 {
-                let t180 = t170 * t170;
-                let t181 = -0.041666666666666664 * t180;
-                t181
+            let (t204, t205): (f64, f64) = if c11 {
+                let t183 = t170 * t170;
+                let t184 = -0.041666666666666664 * t183;
+                let t185 = t169 * t170;
+                let t186 = -0.16666666666666666 * t185;
+                (t184, t186)
             } else {
-                let t182: f64 = if c12 {
-                    0.0
+                let (t202, t203): (f64, f64) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t183: f64 = if c13 {
-                        let t184 = t172 * t172;
-                        let t185 = 0.041666666666666664 * t184;
-                        t185
+                    let (t200, t201): (f64, f64) = if c13 {
+                        let t187 = t172 * t172;
+                        let t188 = 0.041666666666666664 * t187;
+                        let t189 = t171 * t172;
+                        let t190 = 0.16666666666666666 * t189;
+                        (t188, t190)
                     } else {
-                        let t186 = -18.0 * t165;
-                        let t187 = t167 + t186;
-                        let t188 = t168 + t187;
-                        let t189 = -15.0 + t188;
-                        let t190 = 0.041666666666666664 * t189;
-                        t190
+                        let t191 = -18.0 * t165;
+                        let t192 = t167 + t191;
+                        let t193 = t168 + t192;
+                        let t194 = -15.0 + t193;
+                        let t195 = 0.041666666666666664 * t194;
+                        let t196 = -36.0 * t164;
+                        let t197 = t173 + t196;
+                        let t198 = 28.0 + t197;
+                        let t199 = 0.041666666666666664 * t198;
+                        (t195, t199)
                     };
-                    t183
+                    (t200, t201)
                 };
-                t182
+                (t202, t203)
             };
-            t179
+            (t204, t205)
         };
-        let t191 = t164 + t173;
-        let t192 = 12.0 * t165;
-        let t193: f64 = if c10 {
-            let t194 = 36.0 * t164;
-            let t195 = t192 + t194;
-            let t196 = 28.0 + t195;
-            let t197 = 0.041666666666666664 * t196;
-            t197
-        } else {
-            let t198: f64 = if c11 {
-                let t199 = t169 * t170;
-                let t200 = -0.16666666666666666 * t199;
-                t200
-            } else {
-                let t201: f64 = if c12 {
-                    0.0
-                } else {
-                    let t202: f64 = if c13 {
-                        let t203 = t171 * t172;
-                        let t204 = 0.16666666666666666 * t203;
-                        t204
-                    } else {
-                        let t205 = -36.0 * t164;
-                        let t206 = t192 + t205;
-                        let t207 = 28.0 + t206;
-                        let t208 = 0.041666666666666664 * t207;
-                        t208
-                    };
-                    t202
-                };
-                t201
-            };
-            t198
-        };
-        let t209 = 1.0 + t193;
-        let t210 = t25 + t191;
+        let t208 = t164 + t206;
+        let t209 = 1.0 + t207;
+        let t210 = t25 + t208;
         let t211 = t210 * t210;
         let t212 = 1.0 + t211;
         let t213 = libm::sqrt(t212);
@@ -9315,7 +7635,7 @@ pub mod bounded_smooth {
         let c14: bool = (t164 >= -1.0) && (c12);
         let t216 = t25 + t164;
         let t217 = 1.0 / t216;
-        let t218 = t173 * t217;
+        let t218 = t206 * t217;
         let t219 = 1.0 + t218;
         let t220 = 1.0 / t219;
         let t221: f64 = if c14 { 1.0 } else { t220 };
@@ -9372,103 +7692,83 @@ pub mod bounded_smooth {
         let t272 = t269 + t271;
         let t273 = 4.0 * t272;
         let t274 = 28.0 * t267;
-        let t275 = t35 * t267;
-        let t276 = t37 * t267;
-        let t277: f64 = if c0 {
-            let t278 = 36.0 * t268;
-            let t279 = t273 + t278;
-            let t280 = t279 + t274;
-            let t281 = 0.041666666666666664 * t280;
-            t281
+        let t275 = 24.0 * t268;
+        let (t312, t313): (f64, f64) = if c0 {
+            let t276 = 36.0 * t268;
+            let t277 = t273 + t276;
+            let t278 = t277 + t274;
+            let t279 = 0.041666666666666664 * t278;
+            let t280 = 36.0 * t267;
+            let t281 = t275 + t280;
+            let t282 = 0.041666666666666664 * t281;
+            (t279, t282)
         } else {
-            let t282: f64 = if c1 {
-                let t283 = t36 * t275;
-                let t284 = -0.16666666666666666 * t283;
-                t284
+            let (t310, t311): (f64, f64) = if c1 {
+                let t283 = t35 * t267;
+                let t284 = t36 * t283;
+                let t285 = -0.16666666666666666 * t284;
+                let t286 = t36 * t267;
+                let t287 = t35 * t283;
+                let t288 = 2.0 * t287;
+                let t289 = t286 + t288;
+                let t290 = -0.16666666666666666 * t289;
+                (t285, t290)
             } else {
-                let t285: f64 = if c2 {
-                    0.0
+                let (t308, t309): (f64, f64) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t286: f64 = if c3 {
-                        let t287 = t38 * t276;
-                        let t288 = 0.16666666666666666 * t287;
-                        t288
+                    let (t306, t307): (f64, f64) = if c3 {
+                        let t291 = t37 * t267;
+                        let t292 = t38 * t291;
+                        let t293 = 0.16666666666666666 * t292;
+                        let t294 = t38 * t267;
+                        let t295 = t37 * t291;
+                        let t296 = 2.0 * t295;
+                        let t297 = t294 + t296;
+                        let t298 = 0.16666666666666666 * t297;
+                        (t293, t298)
                     } else {
-                        let t289 = -36.0 * t268;
-                        let t290 = t273 + t289;
-                        let t291 = t274 + t290;
-                        let t292 = 0.041666666666666664 * t291;
-                        t292
+                        let t299 = -36.0 * t268;
+                        let t300 = t273 + t299;
+                        let t301 = t274 + t300;
+                        let t302 = 0.041666666666666664 * t301;
+                        let t303 = -36.0 * t267;
+                        let t304 = t275 + t303;
+                        let t305 = 0.041666666666666664 * t304;
+                        (t302, t305)
                     };
-                    t286
+                    (t306, t307)
                 };
-                t285
+                (t308, t309)
             };
-            t282
+            (t310, t311)
         };
-        let t293 = t267 + t277;
-        let t294 = 24.0 * t268;
-        let t295: f64 = if c0 {
-            let t296 = 36.0 * t267;
-            let t297 = t294 + t296;
-            let t298 = 0.041666666666666664 * t297;
-            t298
-        } else {
-            let t299: f64 = if c1 {
-                let t300 = t36 * t267;
-                let t301 = t35 * t275;
-                let t302 = 2.0 * t301;
-                let t303 = t300 + t302;
-                let t304 = -0.16666666666666666 * t303;
-                t304
-            } else {
-                let t305: f64 = if c2 {
-                    0.0
-                } else {
-                    let t306: f64 = if c3 {
-                        let t307 = t38 * t267;
-                        let t308 = t37 * t276;
-                        let t309 = 2.0 * t308;
-                        let t310 = t307 + t309;
-                        let t311 = 0.16666666666666666 * t310;
-                        t311
-                    } else {
-                        let t312 = -36.0 * t267;
-                        let t313 = t294 + t312;
-                        let t314 = 0.041666666666666664 * t313;
-                        t314
-                    };
-                    t306
-                };
-                t305
-            };
-            t299
-        };
-        let t315 = t252 + t293;
+        let t314 = t267 + t312;
+        let t315 = t252 + t314;
         let t316 = t76 * t315;
         let t317 = t80 * t316;
         let t318 = t262 * t317;
         let t319 = t80 * t315;
         let t320 = t76 * t318;
         let t321 = t319 - t320;
-        let t322: f64 = if c4 {
+        let t331: f64 = if c4 {
             0.0
         } else {
-            let t323 = t83 * t83;
-            let t324 = t86 * t86;
-            let t325 = t252 + t267;
-            let t326 = t323 * t325;
-            let t327 = t83 * t277;
-            let t328 = t39 * t326;
-            let t329 = t327 - t328;
-            let t330 = t324 * t329;
-            let t331 = -t330;
-            t331
+            let t322 = t83 * t83;
+            let t323 = t86 * t86;
+            let t324 = t252 + t267;
+            let t325 = t322 * t324;
+            let t326 = t83 * t312;
+            let t327 = t72 * t325;
+            let t328 = t326 - t327;
+            let t329 = t323 * t328;
+            let t330 = -t329;
+            t330
         };
-        let t332 = params.k * t322;
+        let t332 = params.k * t331;
         let t333 = t7 * t332;
         let t334 = t263 + t333;
-        let t335 = t264 * t295;
+        let t335 = t264 * t313;
         let t336 = t90 * t334;
         let t337 = t89 * t335;
         let t338 = t336 - t337;
@@ -9508,103 +7808,83 @@ pub mod bounded_smooth {
         let t372 = t369 + t371;
         let t373 = 4.0 * t372;
         let t374 = 28.0 * t367;
-        let t375 = t102 * t367;
-        let t376 = t104 * t367;
-        let t377: f64 = if c5 {
-            let t378 = 36.0 * t368;
-            let t379 = t373 + t378;
-            let t380 = t379 + t374;
-            let t381 = 0.041666666666666664 * t380;
-            t381
+        let t375 = 24.0 * t368;
+        let (t412, t413): (f64, f64) = if c5 {
+            let t376 = 36.0 * t368;
+            let t377 = t373 + t376;
+            let t378 = t377 + t374;
+            let t379 = 0.041666666666666664 * t378;
+            let t380 = 36.0 * t367;
+            let t381 = t375 + t380;
+            let t382 = 0.041666666666666664 * t381;
+            (t379, t382)
         } else {
-            let t382: f64 = if c6 {
-                let t383 = t103 * t375;
-                let t384 = -0.16666666666666666 * t383;
-                t384
+            let (t410, t411): (f64, f64) = if c6 {
+                let t383 = t102 * t367;
+                let t384 = t103 * t383;
+                let t385 = -0.16666666666666666 * t384;
+                let t386 = t103 * t367;
+                let t387 = t102 * t383;
+                let t388 = 2.0 * t387;
+                let t389 = t386 + t388;
+                let t390 = -0.16666666666666666 * t389;
+                (t385, t390)
             } else {
-                let t385: f64 = if c7 {
-                    0.0
+                let (t408, t409): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t386: f64 = if c8 {
-                        let t387 = t105 * t376;
-                        let t388 = 0.16666666666666666 * t387;
-                        t388
+                    let (t406, t407): (f64, f64) = if c8 {
+                        let t391 = t104 * t367;
+                        let t392 = t105 * t391;
+                        let t393 = 0.16666666666666666 * t392;
+                        let t394 = t105 * t367;
+                        let t395 = t104 * t391;
+                        let t396 = 2.0 * t395;
+                        let t397 = t394 + t396;
+                        let t398 = 0.16666666666666666 * t397;
+                        (t393, t398)
                     } else {
-                        let t389 = -36.0 * t368;
-                        let t390 = t373 + t389;
-                        let t391 = t374 + t390;
-                        let t392 = 0.041666666666666664 * t391;
-                        t392
+                        let t399 = -36.0 * t368;
+                        let t400 = t373 + t399;
+                        let t401 = t374 + t400;
+                        let t402 = 0.041666666666666664 * t401;
+                        let t403 = -36.0 * t367;
+                        let t404 = t375 + t403;
+                        let t405 = 0.041666666666666664 * t404;
+                        (t402, t405)
                     };
-                    t386
+                    (t406, t407)
                 };
-                t385
+                (t408, t409)
             };
-            t382
+            (t410, t411)
         };
-        let t393 = t367 + t377;
-        let t394 = 24.0 * t368;
-        let t395: f64 = if c5 {
-            let t396 = 36.0 * t367;
-            let t397 = t394 + t396;
-            let t398 = 0.041666666666666664 * t397;
-            t398
-        } else {
-            let t399: f64 = if c6 {
-                let t400 = t103 * t367;
-                let t401 = t102 * t375;
-                let t402 = 2.0 * t401;
-                let t403 = t400 + t402;
-                let t404 = -0.16666666666666666 * t403;
-                t404
-            } else {
-                let t405: f64 = if c7 {
-                    0.0
-                } else {
-                    let t406: f64 = if c8 {
-                        let t407 = t105 * t367;
-                        let t408 = t104 * t376;
-                        let t409 = 2.0 * t408;
-                        let t410 = t407 + t409;
-                        let t411 = 0.16666666666666666 * t410;
-                        t411
-                    } else {
-                        let t412 = -36.0 * t367;
-                        let t413 = t394 + t412;
-                        let t414 = 0.041666666666666664 * t413;
-                        t414
-                    };
-                    t406
-                };
-                t405
-            };
-            t399
-        };
-        let t415 = t352 + t393;
+        let t414 = t367 + t412;
+        let t415 = t352 + t414;
         let t416 = t143 * t415;
         let t417 = t147 * t416;
         let t418 = t362 * t417;
         let t419 = t147 * t415;
         let t420 = t143 * t418;
         let t421 = t419 - t420;
-        let t422: f64 = if c9 {
+        let t431: f64 = if c9 {
             0.0
         } else {
-            let t423 = t150 * t150;
-            let t424 = t153 * t153;
-            let t425 = t352 + t367;
-            let t426 = t423 * t425;
-            let t427 = t150 * t377;
-            let t428 = t106 * t426;
-            let t429 = t427 - t428;
-            let t430 = t424 * t429;
-            let t431 = -t430;
-            t431
+            let t422 = t150 * t150;
+            let t423 = t153 * t153;
+            let t424 = t352 + t367;
+            let t425 = t422 * t424;
+            let t426 = t150 * t412;
+            let t427 = t139 * t425;
+            let t428 = t426 - t427;
+            let t429 = t423 * t428;
+            let t430 = -t429;
+            t430
         };
-        let t432 = params.k * t422;
+        let t432 = params.k * t431;
         let t433 = t16 * t432;
         let t434 = t363 + t433;
-        let t435 = t364 * t395;
+        let t435 = t364 * t413;
         let t436 = t157 * t434;
         let t437 = t156 * t435;
         let t438 = t436 - t437;
@@ -9645,103 +7925,83 @@ pub mod bounded_smooth {
         let t473 = t470 + t472;
         let t474 = 4.0 * t473;
         let t475 = 28.0 * t468;
-        let t476 = t169 * t468;
-        let t477 = t171 * t468;
-        let t478: f64 = if c10 {
-            let t479 = 36.0 * t469;
-            let t480 = t474 + t479;
-            let t481 = t480 + t475;
-            let t482 = 0.041666666666666664 * t481;
-            t482
+        let t476 = 24.0 * t469;
+        let (t513, t514): (f64, f64) = if c10 {
+            let t477 = 36.0 * t469;
+            let t478 = t474 + t477;
+            let t479 = t478 + t475;
+            let t480 = 0.041666666666666664 * t479;
+            let t481 = 36.0 * t468;
+            let t482 = t476 + t481;
+            let t483 = 0.041666666666666664 * t482;
+            (t480, t483)
         } else {
-            let t483: f64 = if c11 {
-                let t484 = t170 * t476;
-                let t485 = -0.16666666666666666 * t484;
-                t485
+            let (t511, t512): (f64, f64) = if c11 {
+                let t484 = t169 * t468;
+                let t485 = t170 * t484;
+                let t486 = -0.16666666666666666 * t485;
+                let t487 = t170 * t468;
+                let t488 = t169 * t484;
+                let t489 = 2.0 * t488;
+                let t490 = t487 + t489;
+                let t491 = -0.16666666666666666 * t490;
+                (t486, t491)
             } else {
-                let t486: f64 = if c12 {
-                    0.0
+                let (t509, t510): (f64, f64) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t487: f64 = if c13 {
-                        let t488 = t172 * t477;
-                        let t489 = 0.16666666666666666 * t488;
-                        t489
+                    let (t507, t508): (f64, f64) = if c13 {
+                        let t492 = t171 * t468;
+                        let t493 = t172 * t492;
+                        let t494 = 0.16666666666666666 * t493;
+                        let t495 = t172 * t468;
+                        let t496 = t171 * t492;
+                        let t497 = 2.0 * t496;
+                        let t498 = t495 + t497;
+                        let t499 = 0.16666666666666666 * t498;
+                        (t494, t499)
                     } else {
-                        let t490 = -36.0 * t469;
-                        let t491 = t474 + t490;
-                        let t492 = t475 + t491;
-                        let t493 = 0.041666666666666664 * t492;
-                        t493
+                        let t500 = -36.0 * t469;
+                        let t501 = t474 + t500;
+                        let t502 = t475 + t501;
+                        let t503 = 0.041666666666666664 * t502;
+                        let t504 = -36.0 * t468;
+                        let t505 = t476 + t504;
+                        let t506 = 0.041666666666666664 * t505;
+                        (t503, t506)
                     };
-                    t487
+                    (t507, t508)
                 };
-                t486
+                (t509, t510)
             };
-            t483
+            (t511, t512)
         };
-        let t494 = t468 + t478;
-        let t495 = 24.0 * t469;
-        let t496: f64 = if c10 {
-            let t497 = 36.0 * t468;
-            let t498 = t495 + t497;
-            let t499 = 0.041666666666666664 * t498;
-            t499
-        } else {
-            let t500: f64 = if c11 {
-                let t501 = t170 * t468;
-                let t502 = t169 * t476;
-                let t503 = 2.0 * t502;
-                let t504 = t501 + t503;
-                let t505 = -0.16666666666666666 * t504;
-                t505
-            } else {
-                let t506: f64 = if c12 {
-                    0.0
-                } else {
-                    let t507: f64 = if c13 {
-                        let t508 = t172 * t468;
-                        let t509 = t171 * t477;
-                        let t510 = 2.0 * t509;
-                        let t511 = t508 + t510;
-                        let t512 = 0.16666666666666666 * t511;
-                        t512
-                    } else {
-                        let t513 = -36.0 * t468;
-                        let t514 = t495 + t513;
-                        let t515 = 0.041666666666666664 * t514;
-                        t515
-                    };
-                    t507
-                };
-                t506
-            };
-            t500
-        };
-        let t516 = t452 + t494;
+        let t515 = t468 + t513;
+        let t516 = t452 + t515;
         let t517 = t210 * t516;
         let t518 = t214 * t517;
         let t519 = t462 * t518;
         let t520 = t214 * t516;
         let t521 = t210 * t519;
         let t522 = t520 - t521;
-        let t523: f64 = if c14 {
+        let t532: f64 = if c14 {
             0.0
         } else {
-            let t524 = t217 * t217;
-            let t525 = t220 * t220;
-            let t526 = t452 + t468;
-            let t527 = t524 * t526;
-            let t528 = t217 * t478;
-            let t529 = t173 * t527;
-            let t530 = t528 - t529;
-            let t531 = t525 * t530;
-            let t532 = -t531;
-            t532
+            let t523 = t217 * t217;
+            let t524 = t220 * t220;
+            let t525 = t452 + t468;
+            let t526 = t523 * t525;
+            let t527 = t217 * t513;
+            let t528 = t206 * t526;
+            let t529 = t527 - t528;
+            let t530 = t524 * t529;
+            let t531 = -t530;
+            t531
         };
-        let t533 = params.k * t523;
+        let t533 = params.k * t532;
         let t534 = t25 * t533;
         let t535 = t463 + t534;
-        let t536 = t464 * t496;
+        let t536 = t464 * t514;
         let t537 = t224 * t535;
         let t538 = t223 * t536;
         let t539 = t537 - t538;
@@ -9883,76 +8143,56 @@ pub mod bounded_smooth {
         let c3: bool = t30 <= 2.0;
         let t37 = -1.0 + t30;
         let t38 = t37 * t37;
-        let t39: f32 = if c0 {
+        let t39 = 12.0 * t31;
+        let (t72, t73): (f32, f32) = if c0 {
             let t40 = 18.0 * t31;
             let t41 = t33 + t40;
             let t42 = t41 + t34;
             let t43 = 15.0 + t42;
             let t44 = 0.041666668 * t43;
-            t44
+            let t45 = 36.0 * t30;
+            let t46 = t39 + t45;
+            let t47 = 28.0 + t46;
+            let t48 = 0.041666668 * t47;
+            (t44, t48)
         } else {
-            let t45: f32 = if c1 {
-                let t46 = t36 * t36;
-                let t47 = -0.041666668 * t46;
-                t47
+            let (t70, t71): (f32, f32) = if c1 {
+                let t49 = t36 * t36;
+                let t50 = -0.041666668 * t49;
+                let t51 = t35 * t36;
+                let t52 = -0.16666667 * t51;
+                (t50, t52)
             } else {
-                let t48: f32 = if c2 {
-                    0.0
+                let (t68, t69): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t49: f32 = if c3 {
-                        let t50 = t38 * t38;
-                        let t51 = 0.041666668 * t50;
-                        t51
+                    let (t66, t67): (f32, f32) = if c3 {
+                        let t53 = t38 * t38;
+                        let t54 = 0.041666668 * t53;
+                        let t55 = t37 * t38;
+                        let t56 = 0.16666667 * t55;
+                        (t54, t56)
                     } else {
-                        let t52 = -18.0 * t31;
-                        let t53 = t33 + t52;
-                        let t54 = t34 + t53;
-                        let t55 = -15.0 + t54;
-                        let t56 = 0.041666668 * t55;
-                        t56
+                        let t57 = -18.0 * t31;
+                        let t58 = t33 + t57;
+                        let t59 = t34 + t58;
+                        let t60 = -15.0 + t59;
+                        let t61 = 0.041666668 * t60;
+                        let t62 = -36.0 * t30;
+                        let t63 = t39 + t62;
+                        let t64 = 28.0 + t63;
+                        let t65 = 0.041666668 * t64;
+                        (t61, t65)
                     };
-                    t49
+                    (t66, t67)
                 };
-                t48
+                (t68, t69)
             };
-            t45
+            (t70, t71)
         };
-        let t57 = t30 + t39;
-        let t58 = 12.0 * t31;
-        let t59: f32 = if c0 {
-            let t60 = 36.0 * t30;
-            let t61 = t58 + t60;
-            let t62 = 28.0 + t61;
-            let t63 = 0.041666668 * t62;
-            t63
-        } else {
-            let t64: f32 = if c1 {
-                let t65 = t35 * t36;
-                let t66 = -0.16666667 * t65;
-                t66
-            } else {
-                let t67: f32 = if c2 {
-                    0.0
-                } else {
-                    let t68: f32 = if c3 {
-                        let t69 = t37 * t38;
-                        let t70 = 0.16666667 * t69;
-                        t70
-                    } else {
-                        let t71 = -36.0 * t30;
-                        let t72 = t58 + t71;
-                        let t73 = 28.0 + t72;
-                        let t74 = 0.041666668 * t73;
-                        t74
-                    };
-                    t68
-                };
-                t67
-            };
-            t64
-        };
-        let t75 = 1.0 + t59;
-        let t76 = t7 + t57;
+        let t74 = t30 + t72;
+        let t75 = 1.0 + t73;
+        let t76 = t7 + t74;
         let t77 = t76 * t76;
         let t78 = 1.0 + t77;
         let t79 = libm::sqrtf(t78);
@@ -9961,7 +8201,7 @@ pub mod bounded_smooth {
         let c4: bool = (t30 >= -1.0) && (c2);
         let t82 = t7 + t30;
         let t83 = 1.0 / t82;
-        let t84 = t39 * t83;
+        let t84 = t72 * t83;
         let t85 = 1.0 + t84;
         let t86 = 1.0 / t85;
         let t87: f32 = if c4 { 1.0 } else { t86 };
@@ -9987,76 +8227,56 @@ pub mod bounded_smooth {
         let c8: bool = t97 <= 2.0;
         let t104 = -1.0 + t97;
         let t105 = t104 * t104;
-        let t106: f32 = if c5 {
+        let t106 = 12.0 * t98;
+        let (t139, t140): (f32, f32) = if c5 {
             let t107 = 18.0 * t98;
             let t108 = t100 + t107;
             let t109 = t108 + t101;
             let t110 = 15.0 + t109;
             let t111 = 0.041666668 * t110;
-            t111
+            let t112 = 36.0 * t97;
+            let t113 = t106 + t112;
+            let t114 = 28.0 + t113;
+            let t115 = 0.041666668 * t114;
+            (t111, t115)
         } else {
-            let t112: f32 = if c6 {
-                let t113 = t103 * t103;
-                let t114 = -0.041666668 * t113;
-                t114
+            let (t137, t138): (f32, f32) = if c6 {
+                let t116 = t103 * t103;
+                let t117 = -0.041666668 * t116;
+                let t118 = t102 * t103;
+                let t119 = -0.16666667 * t118;
+                (t117, t119)
             } else {
-                let t115: f32 = if c7 {
-                    0.0
+                let (t135, t136): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t116: f32 = if c8 {
-                        let t117 = t105 * t105;
-                        let t118 = 0.041666668 * t117;
-                        t118
+                    let (t133, t134): (f32, f32) = if c8 {
+                        let t120 = t105 * t105;
+                        let t121 = 0.041666668 * t120;
+                        let t122 = t104 * t105;
+                        let t123 = 0.16666667 * t122;
+                        (t121, t123)
                     } else {
-                        let t119 = -18.0 * t98;
-                        let t120 = t100 + t119;
-                        let t121 = t101 + t120;
-                        let t122 = -15.0 + t121;
-                        let t123 = 0.041666668 * t122;
-                        t123
+                        let t124 = -18.0 * t98;
+                        let t125 = t100 + t124;
+                        let t126 = t101 + t125;
+                        let t127 = -15.0 + t126;
+                        let t128 = 0.041666668 * t127;
+                        let t129 = -36.0 * t97;
+                        let t130 = t106 + t129;
+                        let t131 = 28.0 + t130;
+                        let t132 = 0.041666668 * t131;
+                        (t128, t132)
                     };
-                    t116
+                    (t133, t134)
                 };
-                t115
+                (t135, t136)
             };
-            t112
+            (t137, t138)
         };
-        let t124 = t97 + t106;
-        let t125 = 12.0 * t98;
-        let t126: f32 = if c5 {
-            let t127 = 36.0 * t97;
-            let t128 = t125 + t127;
-            let t129 = 28.0 + t128;
-            let t130 = 0.041666668 * t129;
-            t130
-        } else {
-            let t131: f32 = if c6 {
-                let t132 = t102 * t103;
-                let t133 = -0.16666667 * t132;
-                t133
-            } else {
-                let t134: f32 = if c7 {
-                    0.0
-                } else {
-                    let t135: f32 = if c8 {
-                        let t136 = t104 * t105;
-                        let t137 = 0.16666667 * t136;
-                        t137
-                    } else {
-                        let t138 = -36.0 * t97;
-                        let t139 = t125 + t138;
-                        let t140 = 28.0 + t139;
-                        let t141 = 0.041666668 * t140;
-                        t141
-                    };
-                    t135
-                };
-                t134
-            };
-            t131
-        };
-        let t142 = 1.0 + t126;
-        let t143 = t16 + t124;
+        let t141 = t97 + t139;
+        let t142 = 1.0 + t140;
+        let t143 = t16 + t141;
         let t144 = t143 * t143;
         let t145 = 1.0 + t144;
         let t146 = libm::sqrtf(t145);
@@ -10065,7 +8285,7 @@ pub mod bounded_smooth {
         let c9: bool = (t97 >= -1.0) && (c7);
         let t149 = t16 + t97;
         let t150 = 1.0 / t149;
-        let t151 = t106 * t150;
+        let t151 = t139 * t150;
         let t152 = 1.0 + t151;
         let t153 = 1.0 / t152;
         let t154: f32 = if c9 { 1.0 } else { t153 };
@@ -10091,76 +8311,56 @@ pub mod bounded_smooth {
         let c13: bool = t164 <= 2.0;
         let t171 = -1.0 + t164;
         let t172 = t171 * t171;
-        let t173: f32 = if c10 {
+        let t173 = 12.0 * t165;
+        let (t206, t207): (f32, f32) = if c10 {
             let t174 = 18.0 * t165;
             let t175 = t167 + t174;
             let t176 = t175 + t168;
             let t177 = 15.0 + t176;
             let t178 = 0.041666668 * t177;
-            t178
+            let t179 = 36.0 * t164;
+            let t180 = t173 + t179;
+            let t181 = 28.0 + t180;
+            let t182 = 0.041666668 * t181;
+            (t178, t182)
         } else {
-            let t179: f32 = if c11 {
-                let t180 = t170 * t170;
-                let t181 = -0.041666668 * t180;
-                t181
+            let (t204, t205): (f32, f32) = if c11 {
+                let t183 = t170 * t170;
+                let t184 = -0.041666668 * t183;
+                let t185 = t169 * t170;
+                let t186 = -0.16666667 * t185;
+                (t184, t186)
             } else {
-                let t182: f32 = if c12 {
-                    0.0
+                let (t202, t203): (f32, f32) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t183: f32 = if c13 {
-                        let t184 = t172 * t172;
-                        let t185 = 0.041666668 * t184;
-                        t185
+                    let (t200, t201): (f32, f32) = if c13 {
+                        let t187 = t172 * t172;
+                        let t188 = 0.041666668 * t187;
+                        let t189 = t171 * t172;
+                        let t190 = 0.16666667 * t189;
+                        (t188, t190)
                     } else {
-                        let t186 = -18.0 * t165;
-                        let t187 = t167 + t186;
-                        let t188 = t168 + t187;
-                        let t189 = -15.0 + t188;
-                        let t190 = 0.041666668 * t189;
-                        t190
+                        let t191 = -18.0 * t165;
+                        let t192 = t167 + t191;
+                        let t193 = t168 + t192;
+                        let t194 = -15.0 + t193;
+                        let t195 = 0.041666668 * t194;
+                        let t196 = -36.0 * t164;
+                        let t197 = t173 + t196;
+                        let t198 = 28.0 + t197;
+                        let t199 = 0.041666668 * t198;
+                        (t195, t199)
                     };
-                    t183
+                    (t200, t201)
                 };
-                t182
+                (t202, t203)
             };
-            t179
+            (t204, t205)
         };
-        let t191 = t164 + t173;
-        let t192 = 12.0 * t165;
-        let t193: f32 = if c10 {
-            let t194 = 36.0 * t164;
-            let t195 = t192 + t194;
-            let t196 = 28.0 + t195;
-            let t197 = 0.041666668 * t196;
-            t197
-        } else {
-            let t198: f32 = if c11 {
-                let t199 = t169 * t170;
-                let t200 = -0.16666667 * t199;
-                t200
-            } else {
-                let t201: f32 = if c12 {
-                    0.0
-                } else {
-                    let t202: f32 = if c13 {
-                        let t203 = t171 * t172;
-                        let t204 = 0.16666667 * t203;
-                        t204
-                    } else {
-                        let t205 = -36.0 * t164;
-                        let t206 = t192 + t205;
-                        let t207 = 28.0 + t206;
-                        let t208 = 0.041666668 * t207;
-                        t208
-                    };
-                    t202
-                };
-                t201
-            };
-            t198
-        };
-        let t209 = 1.0 + t193;
-        let t210 = t25 + t191;
+        let t208 = t164 + t206;
+        let t209 = 1.0 + t207;
+        let t210 = t25 + t208;
         let t211 = t210 * t210;
         let t212 = 1.0 + t211;
         let t213 = libm::sqrtf(t212);
@@ -10169,7 +8369,7 @@ pub mod bounded_smooth {
         let c14: bool = (t164 >= -1.0) && (c12);
         let t216 = t25 + t164;
         let t217 = 1.0 / t216;
-        let t218 = t173 * t217;
+        let t218 = t206 * t217;
         let t219 = 1.0 + t218;
         let t220 = 1.0 / t219;
         let t221: f32 = if c14 { 1.0 } else { t220 };
@@ -10226,103 +8426,83 @@ pub mod bounded_smooth {
         let t272 = t269 + t271;
         let t273 = 4.0 * t272;
         let t274 = 28.0 * t267;
-        let t275 = t35 * t267;
-        let t276 = t37 * t267;
-        let t277: f32 = if c0 {
-            let t278 = 36.0 * t268;
-            let t279 = t273 + t278;
-            let t280 = t279 + t274;
-            let t281 = 0.041666668 * t280;
-            t281
+        let t275 = 24.0 * t268;
+        let (t312, t313): (f32, f32) = if c0 {
+            let t276 = 36.0 * t268;
+            let t277 = t273 + t276;
+            let t278 = t277 + t274;
+            let t279 = 0.041666668 * t278;
+            let t280 = 36.0 * t267;
+            let t281 = t275 + t280;
+            let t282 = 0.041666668 * t281;
+            (t279, t282)
         } else {
-            let t282: f32 = if c1 {
-                let t283 = t36 * t275;
-                let t284 = -0.16666667 * t283;
-                t284
+            let (t310, t311): (f32, f32) = if c1 {
+                let t283 = t35 * t267;
+                let t284 = t36 * t283;
+                let t285 = -0.16666667 * t284;
+                let t286 = t36 * t267;
+                let t287 = t35 * t283;
+                let t288 = 2.0 * t287;
+                let t289 = t286 + t288;
+                let t290 = -0.16666667 * t289;
+                (t285, t290)
             } else {
-                let t285: f32 = if c2 {
-                    0.0
+                let (t308, t309): (f32, f32) = if c2 {
+                    (0.0, 0.0)
                 } else {
-                    let t286: f32 = if c3 {
-                        let t287 = t38 * t276;
-                        let t288 = 0.16666667 * t287;
-                        t288
+                    let (t306, t307): (f32, f32) = if c3 {
+                        let t291 = t37 * t267;
+                        let t292 = t38 * t291;
+                        let t293 = 0.16666667 * t292;
+                        let t294 = t38 * t267;
+                        let t295 = t37 * t291;
+                        let t296 = 2.0 * t295;
+                        let t297 = t294 + t296;
+                        let t298 = 0.16666667 * t297;
+                        (t293, t298)
                     } else {
-                        let t289 = -36.0 * t268;
-                        let t290 = t273 + t289;
-                        let t291 = t274 + t290;
-                        let t292 = 0.041666668 * t291;
-                        t292
+                        let t299 = -36.0 * t268;
+                        let t300 = t273 + t299;
+                        let t301 = t274 + t300;
+                        let t302 = 0.041666668 * t301;
+                        let t303 = -36.0 * t267;
+                        let t304 = t275 + t303;
+                        let t305 = 0.041666668 * t304;
+                        (t302, t305)
                     };
-                    t286
+                    (t306, t307)
                 };
-                t285
+                (t308, t309)
             };
-            t282
+            (t310, t311)
         };
-        let t293 = t267 + t277;
-        let t294 = 24.0 * t268;
-        let t295: f32 = if c0 {
-            let t296 = 36.0 * t267;
-            let t297 = t294 + t296;
-            let t298 = 0.041666668 * t297;
-            t298
-        } else {
-            let t299: f32 = if c1 {
-                let t300 = t36 * t267;
-                let t301 = t35 * t275;
-                let t302 = 2.0 * t301;
-                let t303 = t300 + t302;
-                let t304 = -0.16666667 * t303;
-                t304
-            } else {
-                let t305: f32 = if c2 {
-                    0.0
-                } else {
-                    let t306: f32 = if c3 {
-                        let t307 = t38 * t267;
-                        let t308 = t37 * t276;
-                        let t309 = 2.0 * t308;
-                        let t310 = t307 + t309;
-                        let t311 = 0.16666667 * t310;
-                        t311
-                    } else {
-                        let t312 = -36.0 * t267;
-                        let t313 = t294 + t312;
-                        let t314 = 0.041666668 * t313;
-                        t314
-                    };
-                    t306
-                };
-                t305
-            };
-            t299
-        };
-        let t315 = t252 + t293;
+        let t314 = t267 + t312;
+        let t315 = t252 + t314;
         let t316 = t76 * t315;
         let t317 = t80 * t316;
         let t318 = t262 * t317;
         let t319 = t80 * t315;
         let t320 = t76 * t318;
         let t321 = t319 - t320;
-        let t322: f32 = if c4 {
+        let t331: f32 = if c4 {
             0.0
         } else {
-            let t323 = t83 * t83;
-            let t324 = t86 * t86;
-            let t325 = t252 + t267;
-            let t326 = t323 * t325;
-            let t327 = t83 * t277;
-            let t328 = t39 * t326;
-            let t329 = t327 - t328;
-            let t330 = t324 * t329;
-            let t331 = -t330;
-            t331
+            let t322 = t83 * t83;
+            let t323 = t86 * t86;
+            let t324 = t252 + t267;
+            let t325 = t322 * t324;
+            let t326 = t83 * t312;
+            let t327 = t72 * t325;
+            let t328 = t326 - t327;
+            let t329 = t323 * t328;
+            let t330 = -t329;
+            t330
         };
-        let t332 = params.k * t322;
+        let t332 = params.k * t331;
         let t333 = t7 * t332;
         let t334 = t263 + t333;
-        let t335 = t264 * t295;
+        let t335 = t264 * t313;
         let t336 = t90 * t334;
         let t337 = t89 * t335;
         let t338 = t336 - t337;
@@ -10362,103 +8542,83 @@ pub mod bounded_smooth {
         let t372 = t369 + t371;
         let t373 = 4.0 * t372;
         let t374 = 28.0 * t367;
-        let t375 = t102 * t367;
-        let t376 = t104 * t367;
-        let t377: f32 = if c5 {
-            let t378 = 36.0 * t368;
-            let t379 = t373 + t378;
-            let t380 = t379 + t374;
-            let t381 = 0.041666668 * t380;
-            t381
+        let t375 = 24.0 * t368;
+        let (t412, t413): (f32, f32) = if c5 {
+            let t376 = 36.0 * t368;
+            let t377 = t373 + t376;
+            let t378 = t377 + t374;
+            let t379 = 0.041666668 * t378;
+            let t380 = 36.0 * t367;
+            let t381 = t375 + t380;
+            let t382 = 0.041666668 * t381;
+            (t379, t382)
         } else {
-            let t382: f32 = if c6 {
-                let t383 = t103 * t375;
-                let t384 = -0.16666667 * t383;
-                t384
+            let (t410, t411): (f32, f32) = if c6 {
+                let t383 = t102 * t367;
+                let t384 = t103 * t383;
+                let t385 = -0.16666667 * t384;
+                let t386 = t103 * t367;
+                let t387 = t102 * t383;
+                let t388 = 2.0 * t387;
+                let t389 = t386 + t388;
+                let t390 = -0.16666667 * t389;
+                (t385, t390)
             } else {
-                let t385: f32 = if c7 {
-                    0.0
+                let (t408, t409): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t386: f32 = if c8 {
-                        let t387 = t105 * t376;
-                        let t388 = 0.16666667 * t387;
-                        t388
+                    let (t406, t407): (f32, f32) = if c8 {
+                        let t391 = t104 * t367;
+                        let t392 = t105 * t391;
+                        let t393 = 0.16666667 * t392;
+                        let t394 = t105 * t367;
+                        let t395 = t104 * t391;
+                        let t396 = 2.0 * t395;
+                        let t397 = t394 + t396;
+                        let t398 = 0.16666667 * t397;
+                        (t393, t398)
                     } else {
-                        let t389 = -36.0 * t368;
-                        let t390 = t373 + t389;
-                        let t391 = t374 + t390;
-                        let t392 = 0.041666668 * t391;
-                        t392
+                        let t399 = -36.0 * t368;
+                        let t400 = t373 + t399;
+                        let t401 = t374 + t400;
+                        let t402 = 0.041666668 * t401;
+                        let t403 = -36.0 * t367;
+                        let t404 = t375 + t403;
+                        let t405 = 0.041666668 * t404;
+                        (t402, t405)
                     };
-                    t386
+                    (t406, t407)
                 };
-                t385
+                (t408, t409)
             };
-            t382
+            (t410, t411)
         };
-        let t393 = t367 + t377;
-        let t394 = 24.0 * t368;
-        let t395: f32 = if c5 {
-            let t396 = 36.0 * t367;
-            let t397 = t394 + t396;
-            let t398 = 0.041666668 * t397;
-            t398
-        } else {
-            let t399: f32 = if c6 {
-                let t400 = t103 * t367;
-                let t401 = t102 * t375;
-                let t402 = 2.0 * t401;
-                let t403 = t400 + t402;
-                let t404 = -0.16666667 * t403;
-                t404
-            } else {
-                let t405: f32 = if c7 {
-                    0.0
-                } else {
-                    let t406: f32 = if c8 {
-                        let t407 = t105 * t367;
-                        let t408 = t104 * t376;
-                        let t409 = 2.0 * t408;
-                        let t410 = t407 + t409;
-                        let t411 = 0.16666667 * t410;
-                        t411
-                    } else {
-                        let t412 = -36.0 * t367;
-                        let t413 = t394 + t412;
-                        let t414 = 0.041666668 * t413;
-                        t414
-                    };
-                    t406
-                };
-                t405
-            };
-            t399
-        };
-        let t415 = t352 + t393;
+        let t414 = t367 + t412;
+        let t415 = t352 + t414;
         let t416 = t143 * t415;
         let t417 = t147 * t416;
         let t418 = t362 * t417;
         let t419 = t147 * t415;
         let t420 = t143 * t418;
         let t421 = t419 - t420;
-        let t422: f32 = if c9 {
+        let t431: f32 = if c9 {
             0.0
         } else {
-            let t423 = t150 * t150;
-            let t424 = t153 * t153;
-            let t425 = t352 + t367;
-            let t426 = t423 * t425;
-            let t427 = t150 * t377;
-            let t428 = t106 * t426;
-            let t429 = t427 - t428;
-            let t430 = t424 * t429;
-            let t431 = -t430;
-            t431
+            let t422 = t150 * t150;
+            let t423 = t153 * t153;
+            let t424 = t352 + t367;
+            let t425 = t422 * t424;
+            let t426 = t150 * t412;
+            let t427 = t139 * t425;
+            let t428 = t426 - t427;
+            let t429 = t423 * t428;
+            let t430 = -t429;
+            t430
         };
-        let t432 = params.k * t422;
+        let t432 = params.k * t431;
         let t433 = t16 * t432;
         let t434 = t363 + t433;
-        let t435 = t364 * t395;
+        let t435 = t364 * t413;
         let t436 = t157 * t434;
         let t437 = t156 * t435;
         let t438 = t436 - t437;
@@ -10499,103 +8659,83 @@ pub mod bounded_smooth {
         let t473 = t470 + t472;
         let t474 = 4.0 * t473;
         let t475 = 28.0 * t468;
-        let t476 = t169 * t468;
-        let t477 = t171 * t468;
-        let t478: f32 = if c10 {
-            let t479 = 36.0 * t469;
-            let t480 = t474 + t479;
-            let t481 = t480 + t475;
-            let t482 = 0.041666668 * t481;
-            t482
+        let t476 = 24.0 * t469;
+        let (t513, t514): (f32, f32) = if c10 {
+            let t477 = 36.0 * t469;
+            let t478 = t474 + t477;
+            let t479 = t478 + t475;
+            let t480 = 0.041666668 * t479;
+            let t481 = 36.0 * t468;
+            let t482 = t476 + t481;
+            let t483 = 0.041666668 * t482;
+            (t480, t483)
         } else {
-            let t483: f32 = if c11 {
-                let t484 = t170 * t476;
-                let t485 = -0.16666667 * t484;
-                t485
+            let (t511, t512): (f32, f32) = if c11 {
+                let t484 = t169 * t468;
+                let t485 = t170 * t484;
+                let t486 = -0.16666667 * t485;
+                let t487 = t170 * t468;
+                let t488 = t169 * t484;
+                let t489 = 2.0 * t488;
+                let t490 = t487 + t489;
+                let t491 = -0.16666667 * t490;
+                (t486, t491)
             } else {
-                let t486: f32 = if c12 {
-                    0.0
+                let (t509, t510): (f32, f32) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t487: f32 = if c13 {
-                        let t488 = t172 * t477;
-                        let t489 = 0.16666667 * t488;
-                        t489
+                    let (t507, t508): (f32, f32) = if c13 {
+                        let t492 = t171 * t468;
+                        let t493 = t172 * t492;
+                        let t494 = 0.16666667 * t493;
+                        let t495 = t172 * t468;
+                        let t496 = t171 * t492;
+                        let t497 = 2.0 * t496;
+                        let t498 = t495 + t497;
+                        let t499 = 0.16666667 * t498;
+                        (t494, t499)
                     } else {
-                        let t490 = -36.0 * t469;
-                        let t491 = t474 + t490;
-                        let t492 = t475 + t491;
-                        let t493 = 0.041666668 * t492;
-                        t493
+                        let t500 = -36.0 * t469;
+                        let t501 = t474 + t500;
+                        let t502 = t475 + t501;
+                        let t503 = 0.041666668 * t502;
+                        let t504 = -36.0 * t468;
+                        let t505 = t476 + t504;
+                        let t506 = 0.041666668 * t505;
+                        (t503, t506)
                     };
-                    t487
+                    (t507, t508)
                 };
-                t486
+                (t509, t510)
             };
-            t483
+            (t511, t512)
         };
-        let t494 = t468 + t478;
-        let t495 = 24.0 * t469;
-        let t496: f32 = if c10 {
-            let t497 = 36.0 * t468;
-            let t498 = t495 + t497;
-            let t499 = 0.041666668 * t498;
-            t499
-        } else {
-            let t500: f32 = if c11 {
-                let t501 = t170 * t468;
-                let t502 = t169 * t476;
-                let t503 = 2.0 * t502;
-                let t504 = t501 + t503;
-                let t505 = -0.16666667 * t504;
-                t505
-            } else {
-                let t506: f32 = if c12 {
-                    0.0
-                } else {
-                    let t507: f32 = if c13 {
-                        let t508 = t172 * t468;
-                        let t509 = t171 * t477;
-                        let t510 = 2.0 * t509;
-                        let t511 = t508 + t510;
-                        let t512 = 0.16666667 * t511;
-                        t512
-                    } else {
-                        let t513 = -36.0 * t468;
-                        let t514 = t495 + t513;
-                        let t515 = 0.041666668 * t514;
-                        t515
-                    };
-                    t507
-                };
-                t506
-            };
-            t500
-        };
-        let t516 = t452 + t494;
+        let t515 = t468 + t513;
+        let t516 = t452 + t515;
         let t517 = t210 * t516;
         let t518 = t214 * t517;
         let t519 = t462 * t518;
         let t520 = t214 * t516;
         let t521 = t210 * t519;
         let t522 = t520 - t521;
-        let t523: f32 = if c14 {
+        let t532: f32 = if c14 {
             0.0
         } else {
-            let t524 = t217 * t217;
-            let t525 = t220 * t220;
-            let t526 = t452 + t468;
-            let t527 = t524 * t526;
-            let t528 = t217 * t478;
-            let t529 = t173 * t527;
-            let t530 = t528 - t529;
-            let t531 = t525 * t530;
-            let t532 = -t531;
-            t532
+            let t523 = t217 * t217;
+            let t524 = t220 * t220;
+            let t525 = t452 + t468;
+            let t526 = t523 * t525;
+            let t527 = t217 * t513;
+            let t528 = t206 * t526;
+            let t529 = t527 - t528;
+            let t530 = t524 * t529;
+            let t531 = -t530;
+            t531
         };
-        let t533 = params.k * t523;
+        let t533 = params.k * t532;
         let t534 = t25 * t533;
         let t535 = t463 + t534;
-        let t536 = t464 * t496;
+        let t536 = t464 * t514;
         let t537 = t224 * t535;
         let t538 = t223 * t536;
         let t539 = t537 - t538;
@@ -10702,7 +8842,7 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs, Command, P_STAR_ORDER};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 1314;
+    pub const OPERATIONS: usize = 1230;
     /// Evaluates every output in `f64`.
     pub fn eval(
         params: &Params<f64>,
@@ -10712,1952 +8852,1574 @@ pub mod bounded_c3 {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
-        let c0: bool = t0 < -1.5;
-        let c1: bool = t0 < -0.5;
-        let t3 = -0.5 - t0;
-        let t4 = 1.0 - t3;
+        let t3 = params.k_r * params.w;
+        let t4 = state.v[0] - p_star[1][0];
+        let c0: bool = t4 < -2.0;
         let t5 = t4 * t4;
-        let t6 = t5 * t5;
-        let t7 = t3 * t3;
-        let t8 = t3 + t7;
-        let t9 = 0.5 + t8;
-        let c2: bool = t0 <= 0.5;
-        let c3: bool = t0 <= 1.5;
-        let t10 = t0 + -0.5;
-        let t11 = 1.0 - t10;
+        let t6 = t4 * t5;
+        let t7 = 4.0 * t6;
+        let t8 = 28.0 * t4;
+        let c1: bool = t4 < -1.0;
+        let t9 = 1.0 + t4;
+        let t10 = t9 * t9;
+        let c2: bool = t4 <= 1.0;
+        let c3: bool = t4 <= 2.0;
+        let t11 = -1.0 + t4;
         let t12 = t11 * t11;
-        let t13 = t12 * t12;
-        let t14 = t10 * t10;
-        let t15 = t10 + t14;
-        let t16 = 0.5 + t15;
-        let t17: f64 = if c0 {
+        let t13 = 12.0 * t5;
+        let (t46, t47): (f64, f64) = if c0 {
+            let t14 = 18.0 * t5;
+            let t15 = t7 + t14;
+            let t16 = t15 + t8;
+            let t17 = 15.0 + t16;
+            let t18 = 0.041666666666666664 * t17;
+            let t19 = 36.0 * t4;
+            let t20 = t13 + t19;
+            let t21 = 28.0 + t20;
+            let t22 = 0.041666666666666664 * t21;
+            (t18, t22)
+        } else {
+            let (t44, t45): (f64, f64) = if c1 {
+                let t23 = t10 * t10;
+                let t24 = -0.041666666666666664 * t23;
+                let t25 = t9 * t10;
+                let t26 = -0.16666666666666666 * t25;
+                (t24, t26)
+            } else {
+                let (t42, t43): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t40, t41): (f64, f64) = if c3 {
+                        let t27 = t12 * t12;
+                        let t28 = 0.041666666666666664 * t27;
+                        let t29 = t11 * t12;
+                        let t30 = 0.16666666666666666 * t29;
+                        (t28, t30)
+                    } else {
+                        let t31 = -18.0 * t5;
+                        let t32 = t7 + t31;
+                        let t33 = t8 + t32;
+                        let t34 = -15.0 + t33;
+                        let t35 = 0.041666666666666664 * t34;
+                        let t36 = -36.0 * t4;
+                        let t37 = t13 + t36;
+                        let t38 = 28.0 + t37;
+                        let t39 = 0.041666666666666664 * t38;
+                        (t35, t39)
+                    };
+                    (t40, t41)
+                };
+                (t42, t43)
+            };
+            (t44, t45)
+        };
+        let t48 = t4 + t46;
+        let t49 = 1.0 + t47;
+        let c4: bool = (t4 >= -1.0) && (c2);
+        let t50 = 1.0 / t49;
+        let t51 = state.v[1] - p_star[1][1];
+        let c5: bool = t51 < -2.0;
+        let t52 = t51 * t51;
+        let t53 = t51 * t52;
+        let t54 = 4.0 * t53;
+        let t55 = 28.0 * t51;
+        let c6: bool = t51 < -1.0;
+        let t56 = 1.0 + t51;
+        let t57 = t56 * t56;
+        let c7: bool = t51 <= 1.0;
+        let c8: bool = t51 <= 2.0;
+        let t58 = -1.0 + t51;
+        let t59 = t58 * t58;
+        let t60 = 12.0 * t52;
+        let (t93, t94): (f64, f64) = if c5 {
+            let t61 = 18.0 * t52;
+            let t62 = t54 + t61;
+            let t63 = t62 + t55;
+            let t64 = 15.0 + t63;
+            let t65 = 0.041666666666666664 * t64;
+            let t66 = 36.0 * t51;
+            let t67 = t60 + t66;
+            let t68 = 28.0 + t67;
+            let t69 = 0.041666666666666664 * t68;
+            (t65, t69)
+        } else {
+            let (t91, t92): (f64, f64) = if c6 {
+                let t70 = t57 * t57;
+                let t71 = -0.041666666666666664 * t70;
+                let t72 = t56 * t57;
+                let t73 = -0.16666666666666666 * t72;
+                (t71, t73)
+            } else {
+                let (t89, t90): (f64, f64) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t87, t88): (f64, f64) = if c8 {
+                        let t74 = t59 * t59;
+                        let t75 = 0.041666666666666664 * t74;
+                        let t76 = t58 * t59;
+                        let t77 = 0.16666666666666666 * t76;
+                        (t75, t77)
+                    } else {
+                        let t78 = -18.0 * t52;
+                        let t79 = t54 + t78;
+                        let t80 = t55 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666666666666664 * t81;
+                        let t83 = -36.0 * t51;
+                        let t84 = t60 + t83;
+                        let t85 = 28.0 + t84;
+                        let t86 = 0.041666666666666664 * t85;
+                        (t82, t86)
+                    };
+                    (t87, t88)
+                };
+                (t89, t90)
+            };
+            (t91, t92)
+        };
+        let t95 = t51 + t93;
+        let t96 = 1.0 + t94;
+        let c9: bool = (t51 >= -1.0) && (c7);
+        let t97 = 1.0 / t96;
+        let t98 = state.v[2] - p_star[1][2];
+        let c10: bool = t98 < -2.0;
+        let t99 = t98 * t98;
+        let t100 = t98 * t99;
+        let t101 = 4.0 * t100;
+        let t102 = 28.0 * t98;
+        let c11: bool = t98 < -1.0;
+        let t103 = 1.0 + t98;
+        let t104 = t103 * t103;
+        let c12: bool = t98 <= 1.0;
+        let c13: bool = t98 <= 2.0;
+        let t105 = -1.0 + t98;
+        let t106 = t105 * t105;
+        let t107 = 12.0 * t99;
+        let (t140, t141): (f64, f64) = if c10 {
+            let t108 = 18.0 * t99;
+            let t109 = t101 + t108;
+            let t110 = t109 + t102;
+            let t111 = 15.0 + t110;
+            let t112 = 0.041666666666666664 * t111;
+            let t113 = 36.0 * t98;
+            let t114 = t107 + t113;
+            let t115 = 28.0 + t114;
+            let t116 = 0.041666666666666664 * t115;
+            (t112, t116)
+        } else {
+            let (t138, t139): (f64, f64) = if c11 {
+                let t117 = t104 * t104;
+                let t118 = -0.041666666666666664 * t117;
+                let t119 = t103 * t104;
+                let t120 = -0.16666666666666666 * t119;
+                (t118, t120)
+            } else {
+                let (t136, t137): (f64, f64) = if c12 {
+                    (0.0, 0.0)
+                } else {
+                    let (t134, t135): (f64, f64) = if c13 {
+                        let t121 = t106 * t106;
+                        let t122 = 0.041666666666666664 * t121;
+                        let t123 = t105 * t106;
+                        let t124 = 0.16666666666666666 * t123;
+                        (t122, t124)
+                    } else {
+                        let t125 = -18.0 * t99;
+                        let t126 = t101 + t125;
+                        let t127 = t102 + t126;
+                        let t128 = -15.0 + t127;
+                        let t129 = 0.041666666666666664 * t128;
+                        let t130 = -36.0 * t98;
+                        let t131 = t107 + t130;
+                        let t132 = 28.0 + t131;
+                        let t133 = 0.041666666666666664 * t132;
+                        (t129, t133)
+                    };
+                    (t134, t135)
+                };
+                (t136, t137)
+            };
+            (t138, t139)
+        };
+        let t142 = t98 + t140;
+        let t143 = 1.0 + t141;
+        let c14: bool = (t98 >= -1.0) && (c12);
+        let t144 = 1.0 / t143;
+        let t145 = t50 * t50;
+        let t146 = t97 * t97;
+        let t147 = t144 * t144;
+        let (t336, t337, t338, t339, t340, t341): (f64, f64, f64, f64, f64, f64) = if t0
+            < -1.5
+        {
+            let t148 = -0.5178571428571429 - t0;
+            let t149 = -t4;
+            (-1.0, 0.0, t148, 0.0, 0.0, t149)
+        } else {
+            let (t330, t331, t332, t333, t334, t335): (f64, f64, f64, f64, f64, f64) = if t0
+                < -0.5
+            {
+                let t150 = -0.5 - t0;
+                let t151 = 1.0 - t150;
+                let t152 = t151 * t151;
+                let t153 = t152 * t152;
+                let t154 = t150 * t150;
+                let t155 = t150 + t154;
+                let t156 = 0.5 + t155;
+                let t157 = t153 * t156;
+                let t158 = 1.0 - t157;
+                let t159 = -t158;
+                let t160 = t151 * t152;
+                let t161 = -2.0 * t150;
+                let t162 = -1.0 + t161;
+                let t163 = t156 * t160;
+                let t164 = 4.0 * t163;
+                let t165 = t153 * t162;
+                let t166 = t164 + t165;
+                let t167 = 0.5 * t150;
+                let t168 = 0.125 + t167;
+                let t169 = 0.5 * t154;
+                let t170 = t168 + t169;
+                let t171 = t154 * t154;
+                let t172 = t150 * t171;
+                let t173 = -0.5 * t172;
+                let t174 = t170 + t173;
+                let t175 = t154 * t171;
+                let t176 = 0.5 * t175;
+                let t177 = t174 + t176;
+                let t178 = t150 * t154;
+                let t179 = t171 * t178;
+                let t180 = -0.14285714285714285 * t179;
+                let t181 = t177 + t180;
+                let t182 = t151 * t4;
+                let t183 = t152 * t182;
+                let t184 = t150 * t4;
+                let t185 = -2.0 * t184;
+                let t186 = t185 - t4;
+                let t187 = t156 * t183;
+                let t188 = 4.0 * t187;
+                let t189 = t153 * t186;
+                let t190 = t188 + t189;
+                let t191 = t152 * t4;
+                let t192 = t151 * t182;
+                let t193 = 2.0 * t192;
+                let t194 = t191 + t193;
+                let t195 = t160 * t186;
+                let t196 = t156 * t194;
+                let t197 = t195 + t196;
+                let t198 = 4.0 * t197;
+                let t199 = t162 * t183;
+                let t200 = 4.0 * t199;
+                let t201 = t153 * t4;
+                let t202 = 2.0 * t201;
+                let t203 = t200 + t202;
+                let t204 = t198 + t203;
+                let t205 = -0.5 * t4;
+                let t206 = t205 - t184;
+                let t207 = t154 * t184;
+                let t208 = t171 * t4;
+                let t209 = t150 * t207;
+                let t210 = -4.0 * t209;
+                let t211 = t210 - t208;
+                let t212 = -0.5 * t211;
+                let t213 = t206 + t212;
+                let t214 = t171 * t184;
+                let t215 = -2.0 * t214;
+                let t216 = t154 * t207;
+                let t217 = -4.0 * t216;
+                let t218 = t215 + t217;
+                let t219 = 0.5 * t218;
+                let t220 = t213 + t219;
+                let t221 = t154 * t4;
+                let t222 = t150 * t184;
+                let t223 = -2.0 * t222;
+                let t224 = t223 - t221;
+                let t225 = t178 * t207;
+                let t226 = -4.0 * t225;
+                let t227 = t171 * t224;
+                let t228 = t226 + t227;
+                let t229 = -0.14285714285714285 * t228;
+                let t230 = t220 + t229;
+                (t159, t166, t181, t190, t204, t230)
+            } else {
+                let (
+                    t324,
+                    t325,
+                    t326,
+                    t327,
+                    t328,
+                    t329,
+                ): (f64, f64, f64, f64, f64, f64) = if t0 <= 0.5 {
+                    let t231 = t0 * t0;
+                    let t232 = 0.5 * t231;
+                    let t233 = t0 * t4;
+                    (t0, 1.0, t232, t4, 0.0, t233)
+                } else {
+                    let (
+                        t318,
+                        t319,
+                        t320,
+                        t321,
+                        t322,
+                        t323,
+                    ): (f64, f64, f64, f64, f64, f64) = if t0 <= 1.5 {
+                        let t234 = t0 + -0.5;
+                        let t235 = 1.0 - t234;
+                        let t236 = t235 * t235;
+                        let t237 = t236 * t236;
+                        let t238 = t234 * t234;
+                        let t239 = t234 + t238;
+                        let t240 = 0.5 + t239;
+                        let t241 = t237 * t240;
+                        let t242 = 1.0 - t241;
+                        let t243 = t235 * t236;
+                        let t244 = 2.0 * t234;
+                        let t245 = 1.0 + t244;
+                        let t246 = t240 * t243;
+                        let t247 = -4.0 * t246;
+                        let t248 = t237 * t245;
+                        let t249 = t247 + t248;
+                        let t250 = -t249;
+                        let t251 = 0.5 * t234;
+                        let t252 = 0.125 + t251;
+                        let t253 = 0.5 * t238;
+                        let t254 = t252 + t253;
+                        let t255 = t238 * t238;
+                        let t256 = t234 * t255;
+                        let t257 = -0.5 * t256;
+                        let t258 = t254 + t257;
+                        let t259 = t238 * t255;
+                        let t260 = 0.5 * t259;
+                        let t261 = t258 + t260;
+                        let t262 = t234 * t238;
+                        let t263 = t255 * t262;
+                        let t264 = -0.14285714285714285 * t263;
+                        let t265 = t261 + t264;
+                        let t266 = t235 * t4;
+                        let t267 = t236 * t266;
+                        let t268 = t234 * t4;
+                        let t269 = 2.0 * t268;
+                        let t270 = t4 + t269;
+                        let t271 = t240 * t267;
+                        let t272 = -4.0 * t271;
+                        let t273 = t237 * t270;
+                        let t274 = t272 + t273;
+                        let t275 = -t274;
+                        let t276 = t236 * t4;
+                        let t277 = t235 * t266;
+                        let t278 = -2.0 * t277;
+                        let t279 = t278 - t276;
+                        let t280 = t243 * t270;
+                        let t281 = t240 * t279;
+                        let t282 = t280 + t281;
+                        let t283 = -4.0 * t282;
+                        let t284 = t245 * t267;
+                        let t285 = -4.0 * t284;
+                        let t286 = t237 * t4;
+                        let t287 = 2.0 * t286;
+                        let t288 = t285 + t287;
+                        let t289 = t283 + t288;
+                        let t290 = -t289;
+                        let t291 = 0.5 * t4;
+                        let t292 = t268 + t291;
+                        let t293 = t238 * t268;
+                        let t294 = t255 * t4;
+                        let t295 = t234 * t293;
+                        let t296 = 4.0 * t295;
+                        let t297 = t294 + t296;
+                        let t298 = -0.5 * t297;
+                        let t299 = t292 + t298;
+                        let t300 = t255 * t268;
+                        let t301 = 2.0 * t300;
+                        let t302 = t238 * t293;
+                        let t303 = 4.0 * t302;
+                        let t304 = t301 + t303;
+                        let t305 = 0.5 * t304;
+                        let t306 = t299 + t305;
+                        let t307 = t238 * t4;
+                        let t308 = t234 * t268;
+                        let t309 = 2.0 * t308;
+                        let t310 = t307 + t309;
+                        let t311 = t262 * t293;
+                        let t312 = 4.0 * t311;
+                        let t313 = t255 * t310;
+                        let t314 = t312 + t313;
+                        let t315 = -0.14285714285714285 * t314;
+                        let t316 = t306 + t315;
+                        (t242, t250, t265, t275, t290, t316)
+                    } else {
+                        let t317 = t0 + -0.5178571428571429;
+                        (1.0, 0.0, t317, 0.0, 0.0, t4)
+                    };
+                    (t318, t319, t320, t321, t322, t323)
+                };
+                (t324, t325, t326, t327, t328, t329)
+            };
+            (t330, t331, t332, t333, t334, t335)
+        };
+        let t342 = params.k * t338;
+        let t343 = params.k * t336;
+        let t344 = t336 * t343;
+        let t345 = t336 + t48;
+        let c15: bool = t345 < -1.5;
+        let c16: bool = t345 < -0.5;
+        let t346 = -0.5 - t345;
+        let t347 = 1.0 - t346;
+        let t348 = t347 * t347;
+        let t349 = t348 * t348;
+        let t350 = t346 * t346;
+        let t351 = t346 + t350;
+        let t352 = 0.5 + t351;
+        let c17: bool = t345 <= 0.5;
+        let c18: bool = t345 <= 1.5;
+        let t353 = -0.5 + t345;
+        let t354 = 1.0 - t353;
+        let t355 = t354 * t354;
+        let t356 = t355 * t355;
+        let t357 = t353 * t353;
+        let t358 = t353 + t357;
+        let t359 = 0.5 + t358;
+        let t368: f64 = if c15 {
             -1.0
         } else {
-            let t18: f64 = if c1 {
-                let t19 = t6 * t9;
-                let t20 = 1.0 - t19;
-                let t21 = -t20;
-                t21
+            let t367: f64 = if c16 {
+                let t360 = t349 * t352;
+                let t361 = 1.0 - t360;
+                let t362 = -t361;
+                t362
             } else {
-                let t22: f64 = if c2 {
-                    t0
+                let t366: f64 = if c17 {
+                    t345
                 } else {
-                    let t23: f64 = if c3 {
-                        let t24 = t13 * t16;
-                        let t25 = 1.0 - t24;
-                        t25
-                    } else {
-                        1.0
-                    };
-                    t23
-                };
-                t22
-            };
-            t18
-        };
-        let t26 = t4 * t5;
-        let t27 = -2.0 * t3;
-        let t28 = -1.0 + t27;
-        let t29 = t11 * t12;
-        let t30 = 2.0 * t10;
-        let t31 = 1.0 + t30;
-        let t32: f64 = if c0 {
-            0.0
-        } else {
-            let t33: f64 = if c1 {
-                let t34 = t9 * t26;
-                let t35 = 4.0 * t34;
-                let t36 = t6 * t28;
-                let t37 = t35 + t36;
-                t37
-            } else {
-                let t38: f64 = if c2 {
-                    1.0
-                } else {
-                    let t39: f64 = if c3 {
-                        let t40 = t16 * t29;
-                        let t41 = -4.0 * t40;
-                        let t42 = t13 * t31;
-                        let t43 = t41 + t42;
-                        let t44 = -t43;
-                        t44
-                    } else {
-                        0.0
-                    };
-                    t39
-                };
-                t38
-            };
-            t33
-        };
-        let c4: bool = t1 < -1.5;
-        let c5: bool = t1 < -0.5;
-        let t45 = -0.5 - t1;
-        let t46 = 1.0 - t45;
-        let t47 = t46 * t46;
-        let t48 = t47 * t47;
-        let t49 = t45 * t45;
-        let t50 = t45 + t49;
-        let t51 = 0.5 + t50;
-        let c6: bool = t1 <= 0.5;
-        let c7: bool = t1 <= 1.5;
-        let t52 = t1 + -0.5;
-        let t53 = 1.0 - t52;
-        let t54 = t53 * t53;
-        let t55 = t54 * t54;
-        let t56 = t52 * t52;
-        let t57 = t52 + t56;
-        let t58 = 0.5 + t57;
-        let t59: f64 = if c4 {
-            -1.0
-        } else {
-            let t60: f64 = if c5 {
-                let t61 = t48 * t51;
-                let t62 = 1.0 - t61;
-                let t63 = -t62;
-                t63
-            } else {
-                let t64: f64 = if c6 {
-                    t1
-                } else {
-                    let t65: f64 = if c7 {
-                        let t66 = t55 * t58;
-                        let t67 = 1.0 - t66;
-                        t67
-                    } else {
-                        1.0
-                    };
-                    t65
-                };
-                t64
-            };
-            t60
-        };
-        let t68 = t46 * t47;
-        let t69 = -2.0 * t45;
-        let t70 = -1.0 + t69;
-        let t71 = t53 * t54;
-        let t72 = 2.0 * t52;
-        let t73 = 1.0 + t72;
-        let t74: f64 = if c4 {
-            0.0
-        } else {
-            let t75: f64 = if c5 {
-                let t76 = t51 * t68;
-                let t77 = 4.0 * t76;
-                let t78 = t48 * t70;
-                let t79 = t77 + t78;
-                t79
-            } else {
-                let t80: f64 = if c6 {
-                    1.0
-                } else {
-                    let t81: f64 = if c7 {
-                        let t82 = t58 * t71;
-                        let t83 = -4.0 * t82;
-                        let t84 = t55 * t73;
-                        let t85 = t83 + t84;
-                        let t86 = -t85;
-                        t86
-                    } else {
-                        0.0
-                    };
-                    t81
-                };
-                t80
-            };
-            t75
-        };
-        let c8: bool = t2 < -1.5;
-        let c9: bool = t2 < -0.5;
-        let t87 = -0.5 - t2;
-        let t88 = 1.0 - t87;
-        let t89 = t88 * t88;
-        let t90 = t89 * t89;
-        let t91 = t87 * t87;
-        let t92 = t87 + t91;
-        let t93 = 0.5 + t92;
-        let c10: bool = t2 <= 0.5;
-        let c11: bool = t2 <= 1.5;
-        let t94 = t2 + -0.5;
-        let t95 = 1.0 - t94;
-        let t96 = t95 * t95;
-        let t97 = t96 * t96;
-        let t98 = t94 * t94;
-        let t99 = t94 + t98;
-        let t100 = 0.5 + t99;
-        let t101: f64 = if c8 {
-            -1.0
-        } else {
-            let t102: f64 = if c9 {
-                let t103 = t90 * t93;
-                let t104 = 1.0 - t103;
-                let t105 = -t104;
-                t105
-            } else {
-                let t106: f64 = if c10 {
-                    t2
-                } else {
-                    let t107: f64 = if c11 {
-                        let t108 = t97 * t100;
-                        let t109 = 1.0 - t108;
-                        t109
-                    } else {
-                        1.0
-                    };
-                    t107
-                };
-                t106
-            };
-            t102
-        };
-        let t110 = t88 * t89;
-        let t111 = -2.0 * t87;
-        let t112 = -1.0 + t111;
-        let t113 = t95 * t96;
-        let t114 = 2.0 * t94;
-        let t115 = 1.0 + t114;
-        let t116: f64 = if c8 {
-            0.0
-        } else {
-            let t117: f64 = if c9 {
-                let t118 = t93 * t110;
-                let t119 = 4.0 * t118;
-                let t120 = t90 * t112;
-                let t121 = t119 + t120;
-                t121
-            } else {
-                let t122: f64 = if c10 {
-                    1.0
-                } else {
-                    let t123: f64 = if c11 {
-                        let t124 = t100 * t113;
-                        let t125 = -4.0 * t124;
-                        let t126 = t97 * t115;
-                        let t127 = t125 + t126;
-                        let t128 = -t127;
-                        t128
-                    } else {
-                        0.0
-                    };
-                    t123
-                };
-                t122
-            };
-            t117
-        };
-        let t129 = t7 * t7;
-        let t130 = t3 * t7;
-        let t131 = t14 * t14;
-        let t132 = t10 * t14;
-        let t133: f64 = if c0 {
-            let t134 = -0.5178571428571429 - t0;
-            t134
-        } else {
-            let t135: f64 = if c1 {
-                let t136 = 0.5 * t3;
-                let t137 = 0.125 + t136;
-                let t138 = 0.5 * t7;
-                let t139 = t137 + t138;
-                let t140 = t3 * t129;
-                let t141 = -0.5 * t140;
-                let t142 = t139 + t141;
-                let t143 = t7 * t129;
-                let t144 = 0.5 * t143;
-                let t145 = t142 + t144;
-                let t146 = t129 * t130;
-                let t147 = -0.14285714285714285 * t146;
-                let t148 = t145 + t147;
-                t148
-            } else {
-                let t149: f64 = if c2 {
-                    let t150 = t0 * t0;
-                    let t151 = 0.5 * t150;
-                    t151
-                } else {
-                    let t152: f64 = if c3 {
-                        let t153 = 0.5 * t10;
-                        let t154 = 0.125 + t153;
-                        let t155 = 0.5 * t14;
-                        let t156 = t154 + t155;
-                        let t157 = t10 * t131;
-                        let t158 = -0.5 * t157;
-                        let t159 = t156 + t158;
-                        let t160 = t14 * t131;
-                        let t161 = 0.5 * t160;
-                        let t162 = t159 + t161;
-                        let t163 = t131 * t132;
-                        let t164 = -0.14285714285714285 * t163;
-                        let t165 = t162 + t164;
-                        t165
-                    } else {
-                        let t166 = t0 + -0.5178571428571429;
-                        t166
-                    };
-                    t152
-                };
-                t149
-            };
-            t135
-        };
-        let t167 = params.k * t133;
-        let t168 = t49 * t49;
-        let t169 = t45 * t49;
-        let t170 = t56 * t56;
-        let t171 = t52 * t56;
-        let t172: f64 = if c4 {
-            let t173 = -0.5178571428571429 - t1;
-            t173
-        } else {
-            let t174: f64 = if c5 {
-                let t175 = 0.5 * t45;
-                let t176 = 0.125 + t175;
-                let t177 = 0.5 * t49;
-                let t178 = t176 + t177;
-                let t179 = t45 * t168;
-                let t180 = -0.5 * t179;
-                let t181 = t178 + t180;
-                let t182 = t49 * t168;
-                let t183 = 0.5 * t182;
-                let t184 = t181 + t183;
-                let t185 = t168 * t169;
-                let t186 = -0.14285714285714285 * t185;
-                let t187 = t184 + t186;
-                t187
-            } else {
-                let t188: f64 = if c6 {
-                    let t189 = t1 * t1;
-                    let t190 = 0.5 * t189;
-                    t190
-                } else {
-                    let t191: f64 = if c7 {
-                        let t192 = 0.5 * t52;
-                        let t193 = 0.125 + t192;
-                        let t194 = 0.5 * t56;
-                        let t195 = t193 + t194;
-                        let t196 = t52 * t170;
-                        let t197 = -0.5 * t196;
-                        let t198 = t195 + t197;
-                        let t199 = t56 * t170;
-                        let t200 = 0.5 * t199;
-                        let t201 = t198 + t200;
-                        let t202 = t170 * t171;
-                        let t203 = -0.14285714285714285 * t202;
-                        let t204 = t201 + t203;
-                        t204
-                    } else {
-                        let t205 = t1 + -0.5178571428571429;
-                        t205
-                    };
-                    t191
-                };
-                t188
-            };
-            t174
-        };
-        let t206 = params.k * t172;
-        let t207 = t91 * t91;
-        let t208 = t87 * t91;
-        let t209 = t98 * t98;
-        let t210 = t94 * t98;
-        let t211: f64 = if c8 {
-            let t212 = -0.5178571428571429 - t2;
-            t212
-        } else {
-            let t213: f64 = if c9 {
-                let t214 = 0.5 * t87;
-                let t215 = 0.125 + t214;
-                let t216 = 0.5 * t91;
-                let t217 = t215 + t216;
-                let t218 = t87 * t207;
-                let t219 = -0.5 * t218;
-                let t220 = t217 + t219;
-                let t221 = t91 * t207;
-                let t222 = 0.5 * t221;
-                let t223 = t220 + t222;
-                let t224 = t207 * t208;
-                let t225 = -0.14285714285714285 * t224;
-                let t226 = t223 + t225;
-                t226
-            } else {
-                let t227: f64 = if c10 {
-                    let t228 = t2 * t2;
-                    let t229 = 0.5 * t228;
-                    t229
-                } else {
-                    let t230: f64 = if c11 {
-                        let t231 = 0.5 * t94;
-                        let t232 = 0.125 + t231;
-                        let t233 = 0.5 * t98;
-                        let t234 = t232 + t233;
-                        let t235 = t94 * t209;
-                        let t236 = -0.5 * t235;
-                        let t237 = t234 + t236;
-                        let t238 = t98 * t209;
-                        let t239 = 0.5 * t238;
-                        let t240 = t237 + t239;
-                        let t241 = t209 * t210;
-                        let t242 = -0.14285714285714285 * t241;
-                        let t243 = t240 + t242;
-                        t243
-                    } else {
-                        let t244 = t2 + -0.5178571428571429;
-                        t244
-                    };
-                    t230
-                };
-                t227
-            };
-            t213
-        };
-        let t245 = params.k * t211;
-        let t246 = params.k * t17;
-        let t247 = t17 * t246;
-        let t248 = params.k * t59;
-        let t249 = t59 * t248;
-        let t250 = params.k * t101;
-        let t251 = t101 * t250;
-        let t252 = params.k_r * params.w;
-        let t253 = state.v[0] - p_star[1][0];
-        let c12: bool = t253 < -2.0;
-        let t254 = t253 * t253;
-        let t255 = t253 * t254;
-        let t256 = 4.0 * t255;
-        let t257 = 28.0 * t253;
-        let c13: bool = t253 < -1.0;
-        let t258 = 1.0 + t253;
-        let t259 = t258 * t258;
-        let c14: bool = t253 <= 1.0;
-        let c15: bool = t253 <= 2.0;
-        let t260 = -1.0 + t253;
-        let t261 = t260 * t260;
-        let t262: f64 = if c12 {
-            let t263 = 18.0 * t254;
-            let t264 = t256 + t263;
-            let t265 = t264 + t257;
-            let t266 = 15.0 + t265;
-            let t267 = 0.041666666666666664 * t266;
-            t267
-        } else {
-            let t268: f64 = if c13 {
-                let t269 = t259 * t259;
-                let t270 = -0.041666666666666664 * t269;
-                t270
-            } else {
-                let t271: f64 = if c14 {
-                    0.0
-                } else {
-                    let t272: f64 = if c15 {
-                        let t273 = t261 * t261;
-                        let t274 = 0.041666666666666664 * t273;
-                        t274
-                    } else {
-                        let t275 = -18.0 * t254;
-                        let t276 = t256 + t275;
-                        let t277 = t257 + t276;
-                        let t278 = -15.0 + t277;
-                        let t279 = 0.041666666666666664 * t278;
-                        t279
-                    };
-                    t272
-                };
-                t271
-            };
-            t268
-        };
-        let t280 = t253 + t262;
-        let t281 = 12.0 * t254;
-        let t282: f64 = if c12 {
-            let t283 = 36.0 * t253;
-            let t284 = t281 + t283;
-            let t285 = 28.0 + t284;
-            let t286 = 0.041666666666666664 * t285;
-            t286
-        } else {
-            let t287: f64 = if c13 {
-                let t288 = t258 * t259;
-                let t289 = -0.16666666666666666 * t288;
-                t289
-            } else {
-                let t290: f64 = if c14 {
-                    0.0
-                } else {
-                    let t291: f64 = if c15 {
-                        let t292 = t260 * t261;
-                        let t293 = 0.16666666666666666 * t292;
-                        t293
-                    } else {
-                        let t294 = -36.0 * t253;
-                        let t295 = t281 + t294;
-                        let t296 = 28.0 + t295;
-                        let t297 = 0.041666666666666664 * t296;
-                        t297
-                    };
-                    t291
-                };
-                t290
-            };
-            t287
-        };
-        let t298 = 1.0 + t282;
-        let t299 = t17 + t280;
-        let c16: bool = t299 < -1.5;
-        let c17: bool = t299 < -0.5;
-        let t300 = -0.5 - t299;
-        let t301 = 1.0 - t300;
-        let t302 = t301 * t301;
-        let t303 = t302 * t302;
-        let t304 = t300 * t300;
-        let t305 = t300 + t304;
-        let t306 = 0.5 + t305;
-        let c18: bool = t299 <= 0.5;
-        let c19: bool = t299 <= 1.5;
-        let t307 = -0.5 + t299;
-        let t308 = 1.0 - t307;
-        let t309 = t308 * t308;
-        let t310 = t309 * t309;
-        let t311 = t307 * t307;
-        let t312 = t307 + t311;
-        let t313 = 0.5 + t312;
-        let t314: f64 = if c16 {
-            -1.0
-        } else {
-            let t315: f64 = if c17 {
-                let t316 = t303 * t306;
-                let t317 = 1.0 - t316;
-                let t318 = -t317;
-                t318
-            } else {
-                let t319: f64 = if c18 {
-                    t299
-                } else {
-                    let t320: f64 = if c19 {
-                        let t321 = t310 * t313;
-                        let t322 = 1.0 - t321;
-                        t322
-                    } else {
-                        1.0
-                    };
-                    t320
-                };
-                t319
-            };
-            t315
-        };
-        let c20: bool = (t253 >= -1.0) && (c14);
-        let t323 = t17 + t253;
-        let t324 = 1.0 / t323;
-        let t325 = t262 * t324;
-        let t326 = 1.0 + t325;
-        let t327 = 1.0 / t326;
-        let t328: f64 = if c20 { 1.0 } else { t327 };
-        let t329 = params.k * t328;
-        let t330 = t17 * t329;
-        let t331 = 1.0 / t298;
-        let t332 = t330 * t331;
-        let t333 = t314 + t332;
-        let t334 = t32 * t253;
-        let t335 = t331 * t334;
-        let t336 = t333 + t335;
-        let t337 = p_star[2][0] - t336;
-        let t338 = state.v[1] - p_star[1][1];
-        let c21: bool = t338 < -2.0;
-        let t339 = t338 * t338;
-        let t340 = t338 * t339;
-        let t341 = 4.0 * t340;
-        let t342 = 28.0 * t338;
-        let c22: bool = t338 < -1.0;
-        let t343 = 1.0 + t338;
-        let t344 = t343 * t343;
-        let c23: bool = t338 <= 1.0;
-        let c24: bool = t338 <= 2.0;
-        let t345 = -1.0 + t338;
-        let t346 = t345 * t345;
-        let t347: f64 = if c21 {
-            let t348 = 18.0 * t339;
-            let t349 = t341 + t348;
-            let t350 = t349 + t342;
-            let t351 = 15.0 + t350;
-            let t352 = 0.041666666666666664 * t351;
-            t352
-        } else {
-            let t353: f64 = if c22 {
-                let t354 = t344 * t344;
-                let t355 = -0.041666666666666664 * t354;
-                t355
-            } else {
-                let t356: f64 = if c23 {
-                    0.0
-                } else {
-                    let t357: f64 = if c24 {
-                        let t358 = t346 * t346;
-                        let t359 = 0.041666666666666664 * t358;
-                        t359
-                    } else {
-                        let t360 = -18.0 * t339;
-                        let t361 = t341 + t360;
-                        let t362 = t342 + t361;
-                        let t363 = -15.0 + t362;
-                        let t364 = 0.041666666666666664 * t363;
+                    let t365: f64 = if c18 {
+                        let t363 = t356 * t359;
+                        let t364 = 1.0 - t363;
                         t364
-                    };
-                    t357
-                };
-                t356
-            };
-            t353
-        };
-        let t365 = t338 + t347;
-        let t366 = 12.0 * t339;
-        let t367: f64 = if c21 {
-            let t368 = 36.0 * t338;
-            let t369 = t366 + t368;
-            let t370 = 28.0 + t369;
-            let t371 = 0.041666666666666664 * t370;
-            t371
-        } else {
-            let t372: f64 = if c22 {
-                let t373 = t343 * t344;
-                let t374 = -0.16666666666666666 * t373;
-                t374
-            } else {
-                let t375: f64 = if c23 {
-                    0.0
-                } else {
-                    let t376: f64 = if c24 {
-                        let t377 = t345 * t346;
-                        let t378 = 0.16666666666666666 * t377;
-                        t378
-                    } else {
-                        let t379 = -36.0 * t338;
-                        let t380 = t366 + t379;
-                        let t381 = 28.0 + t380;
-                        let t382 = 0.041666666666666664 * t381;
-                        t382
-                    };
-                    t376
-                };
-                t375
-            };
-            t372
-        };
-        let t383 = 1.0 + t367;
-        let t384 = t59 + t365;
-        let c25: bool = t384 < -1.5;
-        let c26: bool = t384 < -0.5;
-        let t385 = -0.5 - t384;
-        let t386 = 1.0 - t385;
-        let t387 = t386 * t386;
-        let t388 = t387 * t387;
-        let t389 = t385 * t385;
-        let t390 = t385 + t389;
-        let t391 = 0.5 + t390;
-        let c27: bool = t384 <= 0.5;
-        let c28: bool = t384 <= 1.5;
-        let t392 = -0.5 + t384;
-        let t393 = 1.0 - t392;
-        let t394 = t393 * t393;
-        let t395 = t394 * t394;
-        let t396 = t392 * t392;
-        let t397 = t392 + t396;
-        let t398 = 0.5 + t397;
-        let t399: f64 = if c25 {
-            -1.0
-        } else {
-            let t400: f64 = if c26 {
-                let t401 = t388 * t391;
-                let t402 = 1.0 - t401;
-                let t403 = -t402;
-                t403
-            } else {
-                let t404: f64 = if c27 {
-                    t384
-                } else {
-                    let t405: f64 = if c28 {
-                        let t406 = t395 * t398;
-                        let t407 = 1.0 - t406;
-                        t407
                     } else {
                         1.0
                     };
-                    t405
+                    t365
                 };
-                t404
+                t366
             };
-            t400
+            t367
         };
-        let c29: bool = (t338 >= -1.0) && (c23);
-        let t408 = t59 + t338;
-        let t409 = 1.0 / t408;
-        let t410 = t347 * t409;
-        let t411 = 1.0 + t410;
-        let t412 = 1.0 / t411;
-        let t413: f64 = if c29 { 1.0 } else { t412 };
-        let t414 = params.k * t413;
-        let t415 = t59 * t414;
-        let t416 = 1.0 / t383;
-        let t417 = t415 * t416;
-        let t418 = t399 + t417;
-        let t419 = t74 * t338;
-        let t420 = t416 * t419;
-        let t421 = t418 + t420;
-        let t422 = p_star[2][1] - t421;
-        let t423 = state.v[2] - p_star[1][2];
-        let c30: bool = t423 < -2.0;
-        let t424 = t423 * t423;
-        let t425 = t423 * t424;
-        let t426 = 4.0 * t425;
-        let t427 = 28.0 * t423;
-        let c31: bool = t423 < -1.0;
-        let t428 = 1.0 + t423;
-        let t429 = t428 * t428;
-        let c32: bool = t423 <= 1.0;
-        let c33: bool = t423 <= 2.0;
-        let t430 = -1.0 + t423;
-        let t431 = t430 * t430;
-        let t432: f64 = if c30 {
-            let t433 = 18.0 * t424;
-            let t434 = t426 + t433;
-            let t435 = t434 + t427;
-            let t436 = 15.0 + t435;
-            let t437 = 0.041666666666666664 * t436;
-            t437
+        let t369 = t336 + t4;
+        let t370 = 1.0 / t369;
+        let t371 = t46 * t370;
+        let t372 = 1.0 + t371;
+        let t373 = 1.0 / t372;
+        let t374: f64 = if c4 { 1.0 } else { t373 };
+        let t375 = params.k * t374;
+        let t376 = t336 * t375;
+        let t377 = t376 * t50;
+        let t378 = t368 + t377;
+        let t379 = t337 * t4;
+        let t380 = t50 * t379;
+        let t381 = t378 + t380;
+        let t382 = p_star[2][0] - t381;
+        let t383 = state.rot[2] * t382;
+        let t384 = t382 * t382;
+        let t385 = t375 * t339;
+        let t386 = t4 * t340;
+        let t387 = t49 * t345;
+        let t388 = state.rot[8] * t387;
+        let t389 = state.rot[5] * t387;
+        let t390 = t345 * t345;
+        let t391 = 0.5 * t390;
+        let t392 = t342 + t391;
+        let t393 = params.k * t341;
+        let (t582, t583, t584, t585, t586, t587): (f64, f64, f64, f64, f64, f64) = if t1
+            < -1.5
+        {
+            let t394 = -0.5178571428571429 - t1;
+            let t395 = -t51;
+            (-1.0, 0.0, t394, 0.0, 0.0, t395)
         } else {
-            let t438: f64 = if c31 {
-                let t439 = t429 * t429;
-                let t440 = -0.041666666666666664 * t439;
-                t440
+            let (t576, t577, t578, t579, t580, t581): (f64, f64, f64, f64, f64, f64) = if t1
+                < -0.5
+            {
+                let t396 = -0.5 - t1;
+                let t397 = 1.0 - t396;
+                let t398 = t397 * t397;
+                let t399 = t398 * t398;
+                let t400 = t396 * t396;
+                let t401 = t396 + t400;
+                let t402 = 0.5 + t401;
+                let t403 = t399 * t402;
+                let t404 = 1.0 - t403;
+                let t405 = -t404;
+                let t406 = t397 * t398;
+                let t407 = -2.0 * t396;
+                let t408 = -1.0 + t407;
+                let t409 = t402 * t406;
+                let t410 = 4.0 * t409;
+                let t411 = t399 * t408;
+                let t412 = t410 + t411;
+                let t413 = 0.5 * t396;
+                let t414 = 0.125 + t413;
+                let t415 = 0.5 * t400;
+                let t416 = t414 + t415;
+                let t417 = t400 * t400;
+                let t418 = t396 * t417;
+                let t419 = -0.5 * t418;
+                let t420 = t416 + t419;
+                let t421 = t400 * t417;
+                let t422 = 0.5 * t421;
+                let t423 = t420 + t422;
+                let t424 = t396 * t400;
+                let t425 = t417 * t424;
+                let t426 = -0.14285714285714285 * t425;
+                let t427 = t423 + t426;
+                let t428 = t397 * t51;
+                let t429 = t398 * t428;
+                let t430 = t396 * t51;
+                let t431 = -2.0 * t430;
+                let t432 = t431 - t51;
+                let t433 = t402 * t429;
+                let t434 = 4.0 * t433;
+                let t435 = t399 * t432;
+                let t436 = t434 + t435;
+                let t437 = t398 * t51;
+                let t438 = t397 * t428;
+                let t439 = 2.0 * t438;
+                let t440 = t437 + t439;
+                let t441 = t406 * t432;
+                let t442 = t402 * t440;
+                let t443 = t441 + t442;
+                let t444 = 4.0 * t443;
+                let t445 = t408 * t429;
+                let t446 = 4.0 * t445;
+                let t447 = t399 * t51;
+                let t448 = 2.0 * t447;
+                let t449 = t446 + t448;
+                let t450 = t444 + t449;
+                let t451 = -0.5 * t51;
+                let t452 = t451 - t430;
+                let t453 = t400 * t430;
+                let t454 = t417 * t51;
+                let t455 = t396 * t453;
+                let t456 = -4.0 * t455;
+                let t457 = t456 - t454;
+                let t458 = -0.5 * t457;
+                let t459 = t452 + t458;
+                let t460 = t417 * t430;
+                let t461 = -2.0 * t460;
+                let t462 = t400 * t453;
+                let t463 = -4.0 * t462;
+                let t464 = t461 + t463;
+                let t465 = 0.5 * t464;
+                let t466 = t459 + t465;
+                let t467 = t400 * t51;
+                let t468 = t396 * t430;
+                let t469 = -2.0 * t468;
+                let t470 = t469 - t467;
+                let t471 = t424 * t453;
+                let t472 = -4.0 * t471;
+                let t473 = t417 * t470;
+                let t474 = t472 + t473;
+                let t475 = -0.14285714285714285 * t474;
+                let t476 = t466 + t475;
+                (t405, t412, t427, t436, t450, t476)
             } else {
-                let t441: f64 = if c32 {
-                    0.0
+                let (
+                    t570,
+                    t571,
+                    t572,
+                    t573,
+                    t574,
+                    t575,
+                ): (f64, f64, f64, f64, f64, f64) = if t1 <= 0.5 {
+                    let t477 = t1 * t1;
+                    let t478 = 0.5 * t477;
+                    let t479 = t1 * t51;
+                    (t1, 1.0, t478, t51, 0.0, t479)
                 } else {
-                    let t442: f64 = if c33 {
-                        let t443 = t431 * t431;
-                        let t444 = 0.041666666666666664 * t443;
-                        t444
+                    let (
+                        t564,
+                        t565,
+                        t566,
+                        t567,
+                        t568,
+                        t569,
+                    ): (f64, f64, f64, f64, f64, f64) = if t1 <= 1.5 {
+                        let t480 = t1 + -0.5;
+                        let t481 = 1.0 - t480;
+                        let t482 = t481 * t481;
+                        let t483 = t482 * t482;
+                        let t484 = t480 * t480;
+                        let t485 = t480 + t484;
+                        let t486 = 0.5 + t485;
+                        let t487 = t483 * t486;
+                        let t488 = 1.0 - t487;
+                        let t489 = t481 * t482;
+                        let t490 = 2.0 * t480;
+                        let t491 = 1.0 + t490;
+                        let t492 = t486 * t489;
+                        let t493 = -4.0 * t492;
+                        let t494 = t483 * t491;
+                        let t495 = t493 + t494;
+                        let t496 = -t495;
+                        let t497 = 0.5 * t480;
+                        let t498 = 0.125 + t497;
+                        let t499 = 0.5 * t484;
+                        let t500 = t498 + t499;
+                        let t501 = t484 * t484;
+                        let t502 = t480 * t501;
+                        let t503 = -0.5 * t502;
+                        let t504 = t500 + t503;
+                        let t505 = t484 * t501;
+                        let t506 = 0.5 * t505;
+                        let t507 = t504 + t506;
+                        let t508 = t480 * t484;
+                        let t509 = t501 * t508;
+                        let t510 = -0.14285714285714285 * t509;
+                        let t511 = t507 + t510;
+                        let t512 = t481 * t51;
+                        let t513 = t482 * t512;
+                        let t514 = t480 * t51;
+                        let t515 = 2.0 * t514;
+                        let t516 = t51 + t515;
+                        let t517 = t486 * t513;
+                        let t518 = -4.0 * t517;
+                        let t519 = t483 * t516;
+                        let t520 = t518 + t519;
+                        let t521 = -t520;
+                        let t522 = t482 * t51;
+                        let t523 = t481 * t512;
+                        let t524 = -2.0 * t523;
+                        let t525 = t524 - t522;
+                        let t526 = t489 * t516;
+                        let t527 = t486 * t525;
+                        let t528 = t526 + t527;
+                        let t529 = -4.0 * t528;
+                        let t530 = t491 * t513;
+                        let t531 = -4.0 * t530;
+                        let t532 = t483 * t51;
+                        let t533 = 2.0 * t532;
+                        let t534 = t531 + t533;
+                        let t535 = t529 + t534;
+                        let t536 = -t535;
+                        let t537 = 0.5 * t51;
+                        let t538 = t514 + t537;
+                        let t539 = t484 * t514;
+                        let t540 = t501 * t51;
+                        let t541 = t480 * t539;
+                        let t542 = 4.0 * t541;
+                        let t543 = t540 + t542;
+                        let t544 = -0.5 * t543;
+                        let t545 = t538 + t544;
+                        let t546 = t501 * t514;
+                        let t547 = 2.0 * t546;
+                        let t548 = t484 * t539;
+                        let t549 = 4.0 * t548;
+                        let t550 = t547 + t549;
+                        let t551 = 0.5 * t550;
+                        let t552 = t545 + t551;
+                        let t553 = t484 * t51;
+                        let t554 = t480 * t514;
+                        let t555 = 2.0 * t554;
+                        let t556 = t553 + t555;
+                        let t557 = t508 * t539;
+                        let t558 = 4.0 * t557;
+                        let t559 = t501 * t556;
+                        let t560 = t558 + t559;
+                        let t561 = -0.14285714285714285 * t560;
+                        let t562 = t552 + t561;
+                        (t488, t496, t511, t521, t536, t562)
                     } else {
-                        let t445 = -18.0 * t424;
-                        let t446 = t426 + t445;
-                        let t447 = t427 + t446;
-                        let t448 = -15.0 + t447;
-                        let t449 = 0.041666666666666664 * t448;
-                        t449
+                        let t563 = t1 + -0.5178571428571429;
+                        (1.0, 0.0, t563, 0.0, 0.0, t51)
                     };
-                    t442
+                    (t564, t565, t566, t567, t568, t569)
                 };
-                t441
+                (t570, t571, t572, t573, t574, t575)
             };
-            t438
+            (t576, t577, t578, t579, t580, t581)
         };
-        let t450 = t423 + t432;
-        let t451 = 12.0 * t424;
-        let t452: f64 = if c30 {
-            let t453 = 36.0 * t423;
-            let t454 = t451 + t453;
-            let t455 = 28.0 + t454;
-            let t456 = 0.041666666666666664 * t455;
-            t456
-        } else {
-            let t457: f64 = if c31 {
-                let t458 = t428 * t429;
-                let t459 = -0.16666666666666666 * t458;
-                t459
-            } else {
-                let t460: f64 = if c32 {
-                    0.0
-                } else {
-                    let t461: f64 = if c33 {
-                        let t462 = t430 * t431;
-                        let t463 = 0.16666666666666666 * t462;
-                        t463
-                    } else {
-                        let t464 = -36.0 * t423;
-                        let t465 = t451 + t464;
-                        let t466 = 28.0 + t465;
-                        let t467 = 0.041666666666666664 * t466;
-                        t467
-                    };
-                    t461
-                };
-                t460
-            };
-            t457
-        };
-        let t468 = 1.0 + t452;
-        let t469 = t101 + t450;
-        let c34: bool = t469 < -1.5;
-        let c35: bool = t469 < -0.5;
-        let t470 = -0.5 - t469;
-        let t471 = 1.0 - t470;
-        let t472 = t471 * t471;
-        let t473 = t472 * t472;
-        let t474 = t470 * t470;
-        let t475 = t470 + t474;
-        let t476 = 0.5 + t475;
-        let c36: bool = t469 <= 0.5;
-        let c37: bool = t469 <= 1.5;
-        let t477 = -0.5 + t469;
-        let t478 = 1.0 - t477;
-        let t479 = t478 * t478;
-        let t480 = t479 * t479;
-        let t481 = t477 * t477;
-        let t482 = t477 + t481;
-        let t483 = 0.5 + t482;
-        let t484: f64 = if c34 {
+        let t588 = params.k * t584;
+        let t589 = params.k * t582;
+        let t590 = t582 * t589;
+        let t591 = t582 + t95;
+        let c19: bool = t591 < -1.5;
+        let c20: bool = t591 < -0.5;
+        let t592 = -0.5 - t591;
+        let t593 = 1.0 - t592;
+        let t594 = t593 * t593;
+        let t595 = t594 * t594;
+        let t596 = t592 * t592;
+        let t597 = t592 + t596;
+        let t598 = 0.5 + t597;
+        let c21: bool = t591 <= 0.5;
+        let c22: bool = t591 <= 1.5;
+        let t599 = -0.5 + t591;
+        let t600 = 1.0 - t599;
+        let t601 = t600 * t600;
+        let t602 = t601 * t601;
+        let t603 = t599 * t599;
+        let t604 = t599 + t603;
+        let t605 = 0.5 + t604;
+        let t614: f64 = if c19 {
             -1.0
         } else {
-            let t485: f64 = if c35 {
-                let t486 = t473 * t476;
-                let t487 = 1.0 - t486;
-                let t488 = -t487;
-                t488
+            let t613: f64 = if c20 {
+                let t606 = t595 * t598;
+                let t607 = 1.0 - t606;
+                let t608 = -t607;
+                t608
             } else {
-                let t489: f64 = if c36 {
-                    t469
+                let t612: f64 = if c21 {
+                    t591
                 } else {
-                    let t490: f64 = if c37 {
-                        let t491 = t480 * t483;
-                        let t492 = 1.0 - t491;
-                        t492
+                    let t611: f64 = if c22 {
+                        let t609 = t602 * t605;
+                        let t610 = 1.0 - t609;
+                        t610
                     } else {
                         1.0
                     };
-                    t490
+                    t611
                 };
-                t489
+                t612
             };
-            t485
+            t613
         };
-        let c38: bool = (t423 >= -1.0) && (c32);
-        let t493 = t101 + t423;
-        let t494 = 1.0 / t493;
-        let t495 = t432 * t494;
-        let t496 = 1.0 + t495;
-        let t497 = 1.0 / t496;
-        let t498: f64 = if c38 { 1.0 } else { t497 };
-        let t499 = params.k * t498;
-        let t500 = t101 * t499;
-        let t501 = 1.0 / t468;
-        let t502 = t500 * t501;
-        let t503 = t484 + t502;
-        let t504 = t116 * t423;
-        let t505 = t501 * t504;
-        let t506 = t503 + t505;
-        let t507 = params.g - t506;
-        let t508 = p_star[2][2] + t507;
-        let t509 = state.rot[2] * t337;
-        let t510 = state.rot[5] * t422;
-        let t511 = t509 + t510;
-        let t512 = state.rot[8] * t508;
-        let t513 = t511 + t512;
-        let t514 = t337 * t337;
-        let t515 = t422 * t422;
-        let t516 = t514 + t515;
-        let t517 = t508 * t508;
-        let t518 = t516 + t517;
-        let t519 = libm::sqrt(t518);
-        let t520 = 1.0 / t519;
-        let t521 = t337 * t520;
-        let t522 = t422 * t520;
-        let t523 = t508 * t520;
-        let t524 = t4 * t253;
-        let t525 = t5 * t524;
-        let t526 = t3 * t253;
-        let t527 = -2.0 * t526;
-        let t528 = t527 - t253;
-        let t529 = t11 * t253;
-        let t530 = t12 * t529;
-        let t531 = t10 * t253;
-        let t532 = 2.0 * t531;
-        let t533 = t253 + t532;
-        let t534: f64 = if c0 {
-            0.0
+        let t615 = t582 + t51;
+        let t616 = 1.0 / t615;
+        let t617 = t93 * t616;
+        let t618 = 1.0 + t617;
+        let t619 = 1.0 / t618;
+        let t620: f64 = if c9 { 1.0 } else { t619 };
+        let t621 = params.k * t620;
+        let t622 = t582 * t621;
+        let t623 = t622 * t97;
+        let t624 = t614 + t623;
+        let t625 = t583 * t51;
+        let t626 = t97 * t625;
+        let t627 = t624 + t626;
+        let t628 = p_star[2][1] - t627;
+        let t629 = state.rot[5] * t628;
+        let t630 = t383 + t629;
+        let t631 = t628 * t628;
+        let t632 = t384 + t631;
+        let t633 = t621 * t585;
+        let t634 = t51 * t586;
+        let t635 = t96 * t591;
+        let t636 = state.rot[8] * t635;
+        let t637 = state.rot[2] * t635;
+        let t638 = t637 - t389;
+        let t639 = t591 * t591;
+        let t640 = 0.5 * t639;
+        let t641 = t588 + t640;
+        let t642 = t392 + t641;
+        let t643 = params.k * t587;
+        let (t832, t833, t834, t835, t836, t837): (f64, f64, f64, f64, f64, f64) = if t2
+            < -1.5
+        {
+            let t644 = -0.5178571428571429 - t2;
+            let t645 = -t98;
+            (-1.0, 0.0, t644, 0.0, 0.0, t645)
         } else {
-            let t535: f64 = if c1 {
-                let t536 = t9 * t525;
-                let t537 = 4.0 * t536;
-                let t538 = t6 * t528;
-                let t539 = t537 + t538;
-                t539
-            } else {
-                let t540: f64 = if c2 {
-                    t253
-                } else {
-                    let t541: f64 = if c3 {
-                        let t542 = t16 * t530;
-                        let t543 = -4.0 * t542;
-                        let t544 = t13 * t533;
-                        let t545 = t543 + t544;
-                        let t546 = -t545;
-                        t546
-                    } else {
-                        0.0
-                    };
-                    t541
-                };
-                t540
-            };
-            t535
-        };
-        let t547: f64 = if c0 {
-            0.0
-        } else {
-            let t548: f64 = if c1 {
-                let t549 = t5 * t253;
-                let t550 = t4 * t524;
-                let t551 = 2.0 * t550;
-                let t552 = t549 + t551;
-                let t553 = t26 * t528;
-                let t554 = t9 * t552;
-                let t555 = t553 + t554;
-                let t556 = 4.0 * t555;
-                let t557 = t28 * t525;
-                let t558 = 4.0 * t557;
-                let t559 = t6 * t253;
-                let t560 = 2.0 * t559;
-                let t561 = t558 + t560;
-                let t562 = t556 + t561;
-                t562
-            } else {
-                let t563: f64 = if c2 {
-                    0.0
-                } else {
-                    let t564: f64 = if c3 {
-                        let t565 = t12 * t253;
-                        let t566 = t11 * t529;
-                        let t567 = -2.0 * t566;
-                        let t568 = t567 - t565;
-                        let t569 = t29 * t533;
-                        let t570 = t16 * t568;
-                        let t571 = t569 + t570;
-                        let t572 = -4.0 * t571;
-                        let t573 = t31 * t530;
-                        let t574 = -4.0 * t573;
-                        let t575 = t13 * t253;
-                        let t576 = 2.0 * t575;
-                        let t577 = t574 + t576;
-                        let t578 = t572 + t577;
-                        let t579 = -t578;
-                        t579
-                    } else {
-                        0.0
-                    };
-                    t564
-                };
-                t563
-            };
-            t548
-        };
-        let t580 = t329 * t534;
-        let t581 = t331 * t331;
-        let t582 = t253 * t547;
-        let t583 = state.rot[2] * t513;
-        let t584 = t583 - p_star[2][0];
-        let t585 = t253 * t584;
-        let t586 = t254 * t584;
-        let t587 = t253 * t585;
-        let t588 = 2.0 * t587;
-        let t589 = t586 + t588;
-        let t590 = 4.0 * t589;
-        let t591 = 28.0 * t584;
-        let t592 = t258 * t584;
-        let t593 = t260 * t584;
-        let t594: f64 = if c12 {
-            let t595 = 36.0 * t585;
-            let t596 = t590 + t595;
-            let t597 = t596 + t591;
-            let t598 = 0.041666666666666664 * t597;
-            t598
-        } else {
-            let t599: f64 = if c13 {
-                let t600 = t259 * t592;
-                let t601 = -0.16666666666666666 * t600;
-                t601
-            } else {
-                let t602: f64 = if c14 {
-                    0.0
-                } else {
-                    let t603: f64 = if c15 {
-                        let t604 = t261 * t593;
-                        let t605 = 0.16666666666666666 * t604;
-                        t605
-                    } else {
-                        let t606 = -36.0 * t585;
-                        let t607 = t590 + t606;
-                        let t608 = t591 + t607;
-                        let t609 = 0.041666666666666664 * t608;
-                        t609
-                    };
-                    t603
-                };
-                t602
-            };
-            t599
-        };
-        let t610 = t584 + t594;
-        let t611 = 24.0 * t585;
-        let t612: f64 = if c12 {
-            let t613 = 36.0 * t584;
-            let t614 = t611 + t613;
-            let t615 = 0.041666666666666664 * t614;
-            t615
-        } else {
-            let t616: f64 = if c13 {
-                let t617 = t259 * t584;
-                let t618 = t258 * t592;
-                let t619 = 2.0 * t618;
-                let t620 = t617 + t619;
-                let t621 = -0.16666666666666666 * t620;
-                t621
-            } else {
-                let t622: f64 = if c14 {
-                    0.0
-                } else {
-                    let t623: f64 = if c15 {
-                        let t624 = t261 * t584;
-                        let t625 = t260 * t593;
-                        let t626 = 2.0 * t625;
-                        let t627 = t624 + t626;
-                        let t628 = 0.16666666666666666 * t627;
-                        t628
-                    } else {
-                        let t629 = -36.0 * t584;
-                        let t630 = t611 + t629;
-                        let t631 = 0.041666666666666664 * t630;
-                        t631
-                    };
-                    t623
-                };
-                t622
-            };
-            t616
-        };
-        let t632 = t534 + t610;
-        let t633: f64 = if c16 {
-            0.0
-        } else {
-            let t634: f64 = if c17 {
-                let t635 = t301 * t632;
-                let t636 = t302 * t635;
-                let t637 = t300 * t632;
-                let t638 = -2.0 * t637;
-                let t639 = t638 - t632;
-                let t640 = t306 * t636;
-                let t641 = 4.0 * t640;
-                let t642 = t303 * t639;
-                let t643 = t641 + t642;
-                t643
-            } else {
-                let t644: f64 = if c18 {
-                    t632
-                } else {
-                    let t645: f64 = if c19 {
-                        let t646 = t308 * t632;
-                        let t647 = t309 * t646;
-                        let t648 = t307 * t632;
-                        let t649 = 2.0 * t648;
-                        let t650 = t632 + t649;
-                        let t651 = t313 * t647;
-                        let t652 = -4.0 * t651;
-                        let t653 = t310 * t650;
-                        let t654 = t652 + t653;
-                        let t655 = -t654;
-                        t655
-                    } else {
-                        0.0
-                    };
-                    t645
-                };
-                t644
-            };
-            t634
-        };
-        let t656: f64 = if c20 {
-            0.0
-        } else {
-            let t657 = t324 * t324;
-            let t658 = t327 * t327;
-            let t659 = t534 + t584;
-            let t660 = t657 * t659;
-            let t661 = t324 * t594;
-            let t662 = t262 * t660;
-            let t663 = t661 - t662;
-            let t664 = t658 * t663;
-            let t665 = -t664;
-            t665
-        };
-        let t666 = params.k * t656;
-        let t667 = t17 * t666;
-        let t668 = t580 + t667;
-        let t669 = t581 * t612;
-        let t670 = t331 * t668;
-        let t671 = t330 * t669;
-        let t672 = t670 - t671;
-        let t673 = t633 + t672;
-        let t674 = t32 * t584;
-        let t675 = t582 + t674;
-        let t676 = t334 * t669;
-        let t677 = t331 * t675;
-        let t678 = t677 - t676;
-        let t679 = t673 + t678;
-        let t680 = p_star[3][0] - t679;
-        let t681 = t46 * t338;
-        let t682 = t47 * t681;
-        let t683 = t45 * t338;
-        let t684 = -2.0 * t683;
-        let t685 = t684 - t338;
-        let t686 = t53 * t338;
-        let t687 = t54 * t686;
-        let t688 = t52 * t338;
-        let t689 = 2.0 * t688;
-        let t690 = t338 + t689;
-        let t691: f64 = if c4 {
-            0.0
-        } else {
-            let t692: f64 = if c5 {
-                let t693 = t51 * t682;
+            let (t826, t827, t828, t829, t830, t831): (f64, f64, f64, f64, f64, f64) = if t2
+                < -0.5
+            {
+                let t646 = -0.5 - t2;
+                let t647 = 1.0 - t646;
+                let t648 = t647 * t647;
+                let t649 = t648 * t648;
+                let t650 = t646 * t646;
+                let t651 = t646 + t650;
+                let t652 = 0.5 + t651;
+                let t653 = t649 * t652;
+                let t654 = 1.0 - t653;
+                let t655 = -t654;
+                let t656 = t647 * t648;
+                let t657 = -2.0 * t646;
+                let t658 = -1.0 + t657;
+                let t659 = t652 * t656;
+                let t660 = 4.0 * t659;
+                let t661 = t649 * t658;
+                let t662 = t660 + t661;
+                let t663 = 0.5 * t646;
+                let t664 = 0.125 + t663;
+                let t665 = 0.5 * t650;
+                let t666 = t664 + t665;
+                let t667 = t650 * t650;
+                let t668 = t646 * t667;
+                let t669 = -0.5 * t668;
+                let t670 = t666 + t669;
+                let t671 = t650 * t667;
+                let t672 = 0.5 * t671;
+                let t673 = t670 + t672;
+                let t674 = t646 * t650;
+                let t675 = t667 * t674;
+                let t676 = -0.14285714285714285 * t675;
+                let t677 = t673 + t676;
+                let t678 = t647 * t98;
+                let t679 = t648 * t678;
+                let t680 = t646 * t98;
+                let t681 = -2.0 * t680;
+                let t682 = t681 - t98;
+                let t683 = t652 * t679;
+                let t684 = 4.0 * t683;
+                let t685 = t649 * t682;
+                let t686 = t684 + t685;
+                let t687 = t648 * t98;
+                let t688 = t647 * t678;
+                let t689 = 2.0 * t688;
+                let t690 = t687 + t689;
+                let t691 = t656 * t682;
+                let t692 = t652 * t690;
+                let t693 = t691 + t692;
                 let t694 = 4.0 * t693;
-                let t695 = t48 * t685;
-                let t696 = t694 + t695;
-                t696
+                let t695 = t658 * t679;
+                let t696 = 4.0 * t695;
+                let t697 = t649 * t98;
+                let t698 = 2.0 * t697;
+                let t699 = t696 + t698;
+                let t700 = t694 + t699;
+                let t701 = -0.5 * t98;
+                let t702 = t701 - t680;
+                let t703 = t650 * t680;
+                let t704 = t667 * t98;
+                let t705 = t646 * t703;
+                let t706 = -4.0 * t705;
+                let t707 = t706 - t704;
+                let t708 = -0.5 * t707;
+                let t709 = t702 + t708;
+                let t710 = t667 * t680;
+                let t711 = -2.0 * t710;
+                let t712 = t650 * t703;
+                let t713 = -4.0 * t712;
+                let t714 = t711 + t713;
+                let t715 = 0.5 * t714;
+                let t716 = t709 + t715;
+                let t717 = t650 * t98;
+                let t718 = t646 * t680;
+                let t719 = -2.0 * t718;
+                let t720 = t719 - t717;
+                let t721 = t674 * t703;
+                let t722 = -4.0 * t721;
+                let t723 = t667 * t720;
+                let t724 = t722 + t723;
+                let t725 = -0.14285714285714285 * t724;
+                let t726 = t716 + t725;
+                (t655, t662, t677, t686, t700, t726)
             } else {
-                let t697: f64 = if c6 {
-                    t338
+                let (
+                    t820,
+                    t821,
+                    t822,
+                    t823,
+                    t824,
+                    t825,
+                ): (f64, f64, f64, f64, f64, f64) = if t2 <= 0.5 {
+                    let t727 = t2 * t2;
+                    let t728 = 0.5 * t727;
+                    let t729 = t2 * t98;
+                    (t2, 1.0, t728, t98, 0.0, t729)
                 } else {
-                    let t698: f64 = if c7 {
-                        let t699 = t58 * t687;
-                        let t700 = -4.0 * t699;
-                        let t701 = t55 * t690;
-                        let t702 = t700 + t701;
-                        let t703 = -t702;
-                        t703
-                    } else {
-                        0.0
-                    };
-                    t698
-                };
-                t697
-            };
-            t692
-        };
-        let t704: f64 = if c4 {
-            0.0
-        } else {
-            let t705: f64 = if c5 {
-                let t706 = t47 * t338;
-                let t707 = t46 * t681;
-                let t708 = 2.0 * t707;
-                let t709 = t706 + t708;
-                let t710 = t68 * t685;
-                let t711 = t51 * t709;
-                let t712 = t710 + t711;
-                let t713 = 4.0 * t712;
-                let t714 = t70 * t682;
-                let t715 = 4.0 * t714;
-                let t716 = t48 * t338;
-                let t717 = 2.0 * t716;
-                let t718 = t715 + t717;
-                let t719 = t713 + t718;
-                t719
-            } else {
-                let t720: f64 = if c6 {
-                    0.0
-                } else {
-                    let t721: f64 = if c7 {
-                        let t722 = t54 * t338;
-                        let t723 = t53 * t686;
-                        let t724 = -2.0 * t723;
-                        let t725 = t724 - t722;
-                        let t726 = t71 * t690;
-                        let t727 = t58 * t725;
-                        let t728 = t726 + t727;
-                        let t729 = -4.0 * t728;
-                        let t730 = t73 * t687;
-                        let t731 = -4.0 * t730;
-                        let t732 = t55 * t338;
-                        let t733 = 2.0 * t732;
-                        let t734 = t731 + t733;
-                        let t735 = t729 + t734;
-                        let t736 = -t735;
-                        t736
-                    } else {
-                        0.0
-                    };
-                    t721
-                };
-                t720
-            };
-            t705
-        };
-        let t737 = t414 * t691;
-        let t738 = t416 * t416;
-        let t739 = t338 * t704;
-        let t740 = state.rot[5] * t513;
-        let t741 = t740 - p_star[2][1];
-        let t742 = t338 * t741;
-        let t743 = t339 * t741;
-        let t744 = t338 * t742;
-        let t745 = 2.0 * t744;
-        let t746 = t743 + t745;
-        let t747 = 4.0 * t746;
-        let t748 = 28.0 * t741;
-        let t749 = t343 * t741;
-        let t750 = t345 * t741;
-        let t751: f64 = if c21 {
-            let t752 = 36.0 * t742;
-            let t753 = t747 + t752;
-            let t754 = t753 + t748;
-            let t755 = 0.041666666666666664 * t754;
-            t755
-        } else {
-            let t756: f64 = if c22 {
-                let t757 = t344 * t749;
-                let t758 = -0.16666666666666666 * t757;
-                t758
-            } else {
-                let t759: f64 = if c23 {
-                    0.0
-                } else {
-                    let t760: f64 = if c24 {
-                        let t761 = t346 * t750;
-                        let t762 = 0.16666666666666666 * t761;
-                        t762
-                    } else {
-                        let t763 = -36.0 * t742;
-                        let t764 = t747 + t763;
-                        let t765 = t748 + t764;
-                        let t766 = 0.041666666666666664 * t765;
-                        t766
-                    };
-                    t760
-                };
-                t759
-            };
-            t756
-        };
-        let t767 = t741 + t751;
-        let t768 = 24.0 * t742;
-        let t769: f64 = if c21 {
-            let t770 = 36.0 * t741;
-            let t771 = t768 + t770;
-            let t772 = 0.041666666666666664 * t771;
-            t772
-        } else {
-            let t773: f64 = if c22 {
-                let t774 = t344 * t741;
-                let t775 = t343 * t749;
-                let t776 = 2.0 * t775;
-                let t777 = t774 + t776;
-                let t778 = -0.16666666666666666 * t777;
-                t778
-            } else {
-                let t779: f64 = if c23 {
-                    0.0
-                } else {
-                    let t780: f64 = if c24 {
-                        let t781 = t346 * t741;
-                        let t782 = t345 * t750;
+                    let (
+                        t814,
+                        t815,
+                        t816,
+                        t817,
+                        t818,
+                        t819,
+                    ): (f64, f64, f64, f64, f64, f64) = if t2 <= 1.5 {
+                        let t730 = t2 + -0.5;
+                        let t731 = 1.0 - t730;
+                        let t732 = t731 * t731;
+                        let t733 = t732 * t732;
+                        let t734 = t730 * t730;
+                        let t735 = t730 + t734;
+                        let t736 = 0.5 + t735;
+                        let t737 = t733 * t736;
+                        let t738 = 1.0 - t737;
+                        let t739 = t731 * t732;
+                        let t740 = 2.0 * t730;
+                        let t741 = 1.0 + t740;
+                        let t742 = t736 * t739;
+                        let t743 = -4.0 * t742;
+                        let t744 = t733 * t741;
+                        let t745 = t743 + t744;
+                        let t746 = -t745;
+                        let t747 = 0.5 * t730;
+                        let t748 = 0.125 + t747;
+                        let t749 = 0.5 * t734;
+                        let t750 = t748 + t749;
+                        let t751 = t734 * t734;
+                        let t752 = t730 * t751;
+                        let t753 = -0.5 * t752;
+                        let t754 = t750 + t753;
+                        let t755 = t734 * t751;
+                        let t756 = 0.5 * t755;
+                        let t757 = t754 + t756;
+                        let t758 = t730 * t734;
+                        let t759 = t751 * t758;
+                        let t760 = -0.14285714285714285 * t759;
+                        let t761 = t757 + t760;
+                        let t762 = t731 * t98;
+                        let t763 = t732 * t762;
+                        let t764 = t730 * t98;
+                        let t765 = 2.0 * t764;
+                        let t766 = t98 + t765;
+                        let t767 = t736 * t763;
+                        let t768 = -4.0 * t767;
+                        let t769 = t733 * t766;
+                        let t770 = t768 + t769;
+                        let t771 = -t770;
+                        let t772 = t732 * t98;
+                        let t773 = t731 * t762;
+                        let t774 = -2.0 * t773;
+                        let t775 = t774 - t772;
+                        let t776 = t739 * t766;
+                        let t777 = t736 * t775;
+                        let t778 = t776 + t777;
+                        let t779 = -4.0 * t778;
+                        let t780 = t741 * t763;
+                        let t781 = -4.0 * t780;
+                        let t782 = t733 * t98;
                         let t783 = 2.0 * t782;
                         let t784 = t781 + t783;
-                        let t785 = 0.16666666666666666 * t784;
-                        t785
+                        let t785 = t779 + t784;
+                        let t786 = -t785;
+                        let t787 = 0.5 * t98;
+                        let t788 = t764 + t787;
+                        let t789 = t734 * t764;
+                        let t790 = t751 * t98;
+                        let t791 = t730 * t789;
+                        let t792 = 4.0 * t791;
+                        let t793 = t790 + t792;
+                        let t794 = -0.5 * t793;
+                        let t795 = t788 + t794;
+                        let t796 = t751 * t764;
+                        let t797 = 2.0 * t796;
+                        let t798 = t734 * t789;
+                        let t799 = 4.0 * t798;
+                        let t800 = t797 + t799;
+                        let t801 = 0.5 * t800;
+                        let t802 = t795 + t801;
+                        let t803 = t734 * t98;
+                        let t804 = t730 * t764;
+                        let t805 = 2.0 * t804;
+                        let t806 = t803 + t805;
+                        let t807 = t758 * t789;
+                        let t808 = 4.0 * t807;
+                        let t809 = t751 * t806;
+                        let t810 = t808 + t809;
+                        let t811 = -0.14285714285714285 * t810;
+                        let t812 = t802 + t811;
+                        (t738, t746, t761, t771, t786, t812)
                     } else {
-                        let t786 = -36.0 * t741;
-                        let t787 = t768 + t786;
-                        let t788 = 0.041666666666666664 * t787;
-                        t788
+                        let t813 = t2 + -0.5178571428571429;
+                        (1.0, 0.0, t813, 0.0, 0.0, t98)
                     };
-                    t780
+                    (t814, t815, t816, t817, t818, t819)
                 };
-                t779
+                (t820, t821, t822, t823, t824, t825)
             };
-            t773
+            (t826, t827, t828, t829, t830, t831)
         };
-        let t789 = t691 + t767;
-        let t790: f64 = if c25 {
-            0.0
+        let t838 = params.k * t834;
+        let t839 = params.k * t832;
+        let t840 = t832 * t839;
+        let t841 = t832 + t142;
+        let c23: bool = t841 < -1.5;
+        let c24: bool = t841 < -0.5;
+        let t842 = -0.5 - t841;
+        let t843 = 1.0 - t842;
+        let t844 = t843 * t843;
+        let t845 = t844 * t844;
+        let t846 = t842 * t842;
+        let t847 = t842 + t846;
+        let t848 = 0.5 + t847;
+        let c25: bool = t841 <= 0.5;
+        let c26: bool = t841 <= 1.5;
+        let t849 = -0.5 + t841;
+        let t850 = 1.0 - t849;
+        let t851 = t850 * t850;
+        let t852 = t851 * t851;
+        let t853 = t849 * t849;
+        let t854 = t849 + t853;
+        let t855 = 0.5 + t854;
+        let t864: f64 = if c23 {
+            -1.0
         } else {
-            let t791: f64 = if c26 {
-                let t792 = t386 * t789;
-                let t793 = t387 * t792;
-                let t794 = t385 * t789;
-                let t795 = -2.0 * t794;
-                let t796 = t795 - t789;
-                let t797 = t391 * t793;
-                let t798 = 4.0 * t797;
-                let t799 = t388 * t796;
-                let t800 = t798 + t799;
-                t800
+            let t863: f64 = if c24 {
+                let t856 = t845 * t848;
+                let t857 = 1.0 - t856;
+                let t858 = -t857;
+                t858
             } else {
-                let t801: f64 = if c27 {
-                    t789
+                let t862: f64 = if c25 {
+                    t841
                 } else {
-                    let t802: f64 = if c28 {
-                        let t803 = t393 * t789;
-                        let t804 = t394 * t803;
-                        let t805 = t392 * t789;
-                        let t806 = 2.0 * t805;
-                        let t807 = t789 + t806;
-                        let t808 = t398 * t804;
-                        let t809 = -4.0 * t808;
-                        let t810 = t395 * t807;
-                        let t811 = t809 + t810;
-                        let t812 = -t811;
-                        t812
-                    } else {
-                        0.0
-                    };
-                    t802
-                };
-                t801
-            };
-            t791
-        };
-        let t813: f64 = if c29 {
-            0.0
-        } else {
-            let t814 = t409 * t409;
-            let t815 = t412 * t412;
-            let t816 = t691 + t741;
-            let t817 = t814 * t816;
-            let t818 = t409 * t751;
-            let t819 = t347 * t817;
-            let t820 = t818 - t819;
-            let t821 = t815 * t820;
-            let t822 = -t821;
-            t822
-        };
-        let t823 = params.k * t813;
-        let t824 = t59 * t823;
-        let t825 = t737 + t824;
-        let t826 = t738 * t769;
-        let t827 = t416 * t825;
-        let t828 = t415 * t826;
-        let t829 = t827 - t828;
-        let t830 = t790 + t829;
-        let t831 = t74 * t741;
-        let t832 = t739 + t831;
-        let t833 = t419 * t826;
-        let t834 = t416 * t832;
-        let t835 = t834 - t833;
-        let t836 = t830 + t835;
-        let t837 = p_star[3][1] - t836;
-        let t838 = t88 * t423;
-        let t839 = t89 * t838;
-        let t840 = t87 * t423;
-        let t841 = -2.0 * t840;
-        let t842 = t841 - t423;
-        let t843 = t95 * t423;
-        let t844 = t96 * t843;
-        let t845 = t94 * t423;
-        let t846 = 2.0 * t845;
-        let t847 = t423 + t846;
-        let t848: f64 = if c8 {
-            0.0
-        } else {
-            let t849: f64 = if c9 {
-                let t850 = t93 * t839;
-                let t851 = 4.0 * t850;
-                let t852 = t90 * t842;
-                let t853 = t851 + t852;
-                t853
-            } else {
-                let t854: f64 = if c10 {
-                    t423
-                } else {
-                    let t855: f64 = if c11 {
-                        let t856 = t100 * t844;
-                        let t857 = -4.0 * t856;
-                        let t858 = t97 * t847;
-                        let t859 = t857 + t858;
-                        let t860 = -t859;
+                    let t861: f64 = if c26 {
+                        let t859 = t852 * t855;
+                        let t860 = 1.0 - t859;
                         t860
                     } else {
-                        0.0
+                        1.0
                     };
-                    t855
+                    t861
                 };
-                t854
+                t862
             };
-            t849
+            t863
         };
-        let t861: f64 = if c8 {
+        let t865 = t832 + t98;
+        let t866 = 1.0 / t865;
+        let t867 = t140 * t866;
+        let t868 = 1.0 + t867;
+        let t869 = 1.0 / t868;
+        let t870: f64 = if c14 { 1.0 } else { t869 };
+        let t871 = params.k * t870;
+        let t872 = t832 * t871;
+        let t873 = t872 * t144;
+        let t874 = t864 + t873;
+        let t875 = t833 * t98;
+        let t876 = t144 * t875;
+        let t877 = t874 + t876;
+        let t878 = params.g - t877;
+        let t879 = p_star[2][2] + t878;
+        let t880 = state.rot[8] * t879;
+        let t881 = t630 + t880;
+        let t882 = t879 * t879;
+        let t883 = t632 + t882;
+        let t884 = libm::sqrt(t883);
+        let t885 = 1.0 / t884;
+        let t886 = t382 * t885;
+        let t887 = t628 * t885;
+        let t888 = t879 * t885;
+        let t889 = state.rot[2] * t881;
+        let t890 = t889 - p_star[2][0];
+        let t891 = t4 * t890;
+        let t892 = t5 * t890;
+        let t893 = t4 * t891;
+        let t894 = 2.0 * t893;
+        let t895 = t892 + t894;
+        let t896 = 4.0 * t895;
+        let t897 = 28.0 * t890;
+        let t898 = 24.0 * t891;
+        let (t935, t936): (f64, f64) = if c0 {
+            let t899 = 36.0 * t891;
+            let t900 = t896 + t899;
+            let t901 = t900 + t897;
+            let t902 = 0.041666666666666664 * t901;
+            let t903 = 36.0 * t890;
+            let t904 = t898 + t903;
+            let t905 = 0.041666666666666664 * t904;
+            (t902, t905)
+        } else {
+            let (t933, t934): (f64, f64) = if c1 {
+                let t906 = t9 * t890;
+                let t907 = t10 * t906;
+                let t908 = -0.16666666666666666 * t907;
+                let t909 = t10 * t890;
+                let t910 = t9 * t906;
+                let t911 = 2.0 * t910;
+                let t912 = t909 + t911;
+                let t913 = -0.16666666666666666 * t912;
+                (t908, t913)
+            } else {
+                let (t931, t932): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t929, t930): (f64, f64) = if c3 {
+                        let t914 = t11 * t890;
+                        let t915 = t12 * t914;
+                        let t916 = 0.16666666666666666 * t915;
+                        let t917 = t12 * t890;
+                        let t918 = t11 * t914;
+                        let t919 = 2.0 * t918;
+                        let t920 = t917 + t919;
+                        let t921 = 0.16666666666666666 * t920;
+                        (t916, t921)
+                    } else {
+                        let t922 = -36.0 * t891;
+                        let t923 = t896 + t922;
+                        let t924 = t897 + t923;
+                        let t925 = 0.041666666666666664 * t924;
+                        let t926 = -36.0 * t890;
+                        let t927 = t898 + t926;
+                        let t928 = 0.041666666666666664 * t927;
+                        (t925, t928)
+                    };
+                    (t929, t930)
+                };
+                (t931, t932)
+            };
+            (t933, t934)
+        };
+        let t937 = t890 + t935;
+        let t938 = t339 + t937;
+        let t961: f64 = if c15 {
             0.0
         } else {
-            let t862: f64 = if c9 {
-                let t863 = t89 * t423;
-                let t864 = t88 * t838;
-                let t865 = 2.0 * t864;
-                let t866 = t863 + t865;
-                let t867 = t110 * t842;
-                let t868 = t93 * t866;
-                let t869 = t867 + t868;
-                let t870 = 4.0 * t869;
-                let t871 = t112 * t839;
-                let t872 = 4.0 * t871;
-                let t873 = t90 * t423;
-                let t874 = 2.0 * t873;
-                let t875 = t872 + t874;
-                let t876 = t870 + t875;
-                t876
+            let t960: f64 = if c16 {
+                let t939 = t347 * t938;
+                let t940 = t348 * t939;
+                let t941 = t346 * t938;
+                let t942 = -2.0 * t941;
+                let t943 = t942 - t938;
+                let t944 = t352 * t940;
+                let t945 = 4.0 * t944;
+                let t946 = t349 * t943;
+                let t947 = t945 + t946;
+                t947
             } else {
-                let t877: f64 = if c10 {
-                    0.0
-                } else {
-                    let t878: f64 = if c11 {
-                        let t879 = t96 * t423;
-                        let t880 = t95 * t843;
-                        let t881 = -2.0 * t880;
-                        let t882 = t881 - t879;
-                        let t883 = t113 * t847;
-                        let t884 = t100 * t882;
-                        let t885 = t883 + t884;
-                        let t886 = -4.0 * t885;
-                        let t887 = t115 * t844;
-                        let t888 = -4.0 * t887;
-                        let t889 = t97 * t423;
-                        let t890 = 2.0 * t889;
-                        let t891 = t888 + t890;
-                        let t892 = t886 + t891;
-                        let t893 = -t892;
-                        t893
-                    } else {
-                        0.0
-                    };
-                    t878
-                };
-                t877
-            };
-            t862
-        };
-        let t894 = t499 * t848;
-        let t895 = t501 * t501;
-        let t896 = t423 * t861;
-        let t897 = state.rot[8] * t513;
-        let t898 = t897 - params.g;
-        let t899 = t898 - p_star[2][2];
-        let t900 = t423 * t899;
-        let t901 = t424 * t899;
-        let t902 = t423 * t900;
-        let t903 = 2.0 * t902;
-        let t904 = t901 + t903;
-        let t905 = 4.0 * t904;
-        let t906 = 28.0 * t899;
-        let t907 = t428 * t899;
-        let t908 = t430 * t899;
-        let t909: f64 = if c30 {
-            let t910 = 36.0 * t900;
-            let t911 = t905 + t910;
-            let t912 = t911 + t906;
-            let t913 = 0.041666666666666664 * t912;
-            t913
-        } else {
-            let t914: f64 = if c31 {
-                let t915 = t429 * t907;
-                let t916 = -0.16666666666666666 * t915;
-                t916
-            } else {
-                let t917: f64 = if c32 {
-                    0.0
-                } else {
-                    let t918: f64 = if c33 {
-                        let t919 = t431 * t908;
-                        let t920 = 0.16666666666666666 * t919;
-                        t920
-                    } else {
-                        let t921 = -36.0 * t900;
-                        let t922 = t905 + t921;
-                        let t923 = t906 + t922;
-                        let t924 = 0.041666666666666664 * t923;
-                        t924
-                    };
-                    t918
-                };
-                t917
-            };
-            t914
-        };
-        let t925 = t899 + t909;
-        let t926 = 24.0 * t900;
-        let t927: f64 = if c30 {
-            let t928 = 36.0 * t899;
-            let t929 = t926 + t928;
-            let t930 = 0.041666666666666664 * t929;
-            t930
-        } else {
-            let t931: f64 = if c31 {
-                let t932 = t429 * t899;
-                let t933 = t428 * t907;
-                let t934 = 2.0 * t933;
-                let t935 = t932 + t934;
-                let t936 = -0.16666666666666666 * t935;
-                t936
-            } else {
-                let t937: f64 = if c32 {
-                    0.0
-                } else {
-                    let t938: f64 = if c33 {
-                        let t939 = t431 * t899;
-                        let t940 = t430 * t908;
-                        let t941 = 2.0 * t940;
-                        let t942 = t939 + t941;
-                        let t943 = 0.16666666666666666 * t942;
-                        t943
-                    } else {
-                        let t944 = -36.0 * t899;
-                        let t945 = t926 + t944;
-                        let t946 = 0.041666666666666664 * t945;
-                        t946
-                    };
+                let t959: f64 = if c17 {
                     t938
-                };
-                t937
-            };
-            t931
-        };
-        let t947 = t848 + t925;
-        let t948: f64 = if c34 {
-            0.0
-        } else {
-            let t949: f64 = if c35 {
-                let t950 = t471 * t947;
-                let t951 = t472 * t950;
-                let t952 = t470 * t947;
-                let t953 = -2.0 * t952;
-                let t954 = t953 - t947;
-                let t955 = t476 * t951;
-                let t956 = 4.0 * t955;
-                let t957 = t473 * t954;
-                let t958 = t956 + t957;
-                t958
-            } else {
-                let t959: f64 = if c36 {
-                    t947
                 } else {
-                    let t960: f64 = if c37 {
-                        let t961 = t478 * t947;
-                        let t962 = t479 * t961;
-                        let t963 = t477 * t947;
-                        let t964 = 2.0 * t963;
-                        let t965 = t947 + t964;
-                        let t966 = t483 * t962;
-                        let t967 = -4.0 * t966;
-                        let t968 = t480 * t965;
-                        let t969 = t967 + t968;
-                        let t970 = -t969;
-                        t970
+                    let t958: f64 = if c18 {
+                        let t948 = t354 * t938;
+                        let t949 = t355 * t948;
+                        let t950 = t353 * t938;
+                        let t951 = 2.0 * t950;
+                        let t952 = t938 + t951;
+                        let t953 = t359 * t949;
+                        let t954 = -4.0 * t953;
+                        let t955 = t356 * t952;
+                        let t956 = t954 + t955;
+                        let t957 = -t956;
+                        t957
                     } else {
                         0.0
                     };
-                    t960
+                    t958
                 };
                 t959
             };
-            t949
+            t960
         };
-        let t971: f64 = if c38 {
+        let t971: f64 = if c4 {
             0.0
         } else {
-            let t972 = t494 * t494;
-            let t973 = t497 * t497;
-            let t974 = t848 + t899;
-            let t975 = t972 * t974;
-            let t976 = t494 * t909;
-            let t977 = t432 * t975;
-            let t978 = t976 - t977;
-            let t979 = t973 * t978;
-            let t980 = -t979;
-            t980
+            let t962 = t370 * t370;
+            let t963 = t373 * t373;
+            let t964 = t339 + t890;
+            let t965 = t962 * t964;
+            let t966 = t370 * t935;
+            let t967 = t46 * t965;
+            let t968 = t966 - t967;
+            let t969 = t963 * t968;
+            let t970 = -t969;
+            t970
         };
-        let t981 = params.k * t971;
-        let t982 = t101 * t981;
-        let t983 = t894 + t982;
-        let t984 = t895 * t927;
-        let t985 = t501 * t983;
-        let t986 = t500 * t984;
-        let t987 = t985 - t986;
-        let t988 = t948 + t987;
-        let t989 = t116 * t899;
-        let t990 = t896 + t989;
-        let t991 = t504 * t984;
-        let t992 = t501 * t990;
-        let t993 = t992 - t991;
-        let t994 = t988 + t993;
-        let t995 = p_star[3][2] - t994;
-        let t996 = t520 * t520;
-        let t997 = t337 * t680;
-        let t998 = t422 * t837;
-        let t999 = t997 + t998;
-        let t1000 = t508 * t995;
-        let t1001 = t999 + t1000;
-        let t1002 = t520 * t1001;
-        let t1003 = t996 * t1002;
-        let t1004 = t520 * t680;
-        let t1005 = t337 * t1003;
-        let t1006 = t1004 - t1005;
-        let t1007 = t520 * t837;
-        let t1008 = t422 * t1003;
-        let t1009 = t1007 - t1008;
-        let t1010 = t520 * t995;
-        let t1011 = t508 * t1003;
-        let t1012 = t1010 - t1011;
-        let t1013 = state.rot[5] * t523;
-        let t1014 = state.rot[8] * t522;
-        let t1015 = t1013 - t1014;
-        let t1016 = state.rot[8] * t521;
-        let t1017 = state.rot[2] * t523;
-        let t1018 = t1016 - t1017;
-        let t1019 = state.rot[2] * t522;
-        let t1020 = state.rot[5] * t521;
-        let t1021 = t1019 - t1020;
-        let t1022 = params.k_r * t1015;
-        let t1023 = params.k_r * t1018;
-        let t1024 = params.k_r * t1021;
-        let t1025 = t522 * t1012;
-        let t1026 = t523 * t1009;
-        let t1027 = t1025 - t1026;
-        let t1028 = t523 * t1006;
-        let t1029 = t521 * t1012;
-        let t1030 = t1028 - t1029;
-        let t1031 = t521 * t1009;
-        let t1032 = t522 * t1006;
-        let t1033 = t1031 - t1032;
-        let t1034 = t1022 + t1027;
-        let t1035 = t1023 + t1030;
-        let t1036 = t1024 + t1033;
-        let t1037 = t519 / params.w;
-        let t1038 = t298 * t299;
-        let t1039 = t383 * t384;
-        let t1040 = t468 * t469;
-        let t1041 = state.rot[5] * t1040;
-        let t1042 = state.rot[8] * t1039;
-        let t1043 = t1041 - t1042;
-        let t1044 = state.rot[8] * t1038;
-        let t1045 = state.rot[2] * t1040;
-        let t1046 = t1044 - t1045;
-        let t1047 = state.rot[2] * t1039;
-        let t1048 = state.rot[5] * t1038;
-        let t1049 = t1047 - t1048;
-        let t1050 = t1037 * t1043;
-        let t1051 = t1037 * t1046;
-        let t1052 = t1037 * t1049;
-        let t1053 = t1034 - t1050;
-        let t1054 = t1035 - t1051;
-        let t1055 = t1036 - t1052;
-        let t1056 = state.rot[0] * t1053;
-        let t1057 = state.rot[3] * t1054;
-        let t1058 = t1056 + t1057;
-        let t1059 = state.rot[6] * t1055;
-        let t1060 = t1058 + t1059;
-        let t1061 = state.rot[1] * t1053;
-        let t1062 = state.rot[4] * t1054;
-        let t1063 = t1061 + t1062;
-        let t1064 = state.rot[7] * t1055;
-        let t1065 = t1063 + t1064;
-        let t1066 = state.rot[2] * t1053;
-        let t1067 = state.rot[5] * t1054;
-        let t1068 = t1066 + t1067;
-        let t1069 = state.rot[8] * t1055;
-        let t1070 = t1068 + t1069;
-        let t1071 = params.yaw_rate + t1070;
-        let t1072 = t299 * t299;
-        let t1073 = 0.5 * t1072;
-        let t1074 = t167 + t1073;
-        let t1075 = t384 * t384;
-        let t1076 = 0.5 * t1075;
-        let t1077 = t206 + t1076;
-        let t1078 = t1074 + t1077;
-        let t1079 = t469 * t469;
-        let t1080 = 0.5 * t1079;
-        let t1081 = t245 + t1080;
-        let t1082 = t1078 + t1081;
-        let t1083 = state.rot[2] * t521;
-        let t1084 = state.rot[5] * t522;
-        let t1085 = t1083 + t1084;
-        let t1086 = state.rot[8] * t523;
-        let t1087 = t1085 + t1086;
-        let t1088 = 1.0 - t1087;
-        let t1089 = params.w * t1088;
-        let t1090 = t1082 + t1089;
-        let t1091: f64 = if c0 {
-            let t1092 = -t253;
-            t1092
+        let t972 = params.k * t971;
+        let t973 = t336 * t972;
+        let t974 = t385 + t973;
+        let t975 = t145 * t936;
+        let t976 = t50 * t974;
+        let t977 = t376 * t975;
+        let t978 = t976 - t977;
+        let t979 = t961 + t978;
+        let t980 = t337 * t890;
+        let t981 = t386 + t980;
+        let t982 = t379 * t975;
+        let t983 = t50 * t981;
+        let t984 = t983 - t982;
+        let t985 = t979 + t984;
+        let t986 = p_star[3][0] - t985;
+        let t987 = state.rot[5] * t881;
+        let t988 = t987 - p_star[2][1];
+        let t989 = t51 * t988;
+        let t990 = t52 * t988;
+        let t991 = t51 * t989;
+        let t992 = 2.0 * t991;
+        let t993 = t990 + t992;
+        let t994 = 4.0 * t993;
+        let t995 = 28.0 * t988;
+        let t996 = 24.0 * t989;
+        let (t1033, t1034): (f64, f64) = if c5 {
+            let t997 = 36.0 * t989;
+            let t998 = t994 + t997;
+            let t999 = t998 + t995;
+            let t1000 = 0.041666666666666664 * t999;
+            let t1001 = 36.0 * t988;
+            let t1002 = t996 + t1001;
+            let t1003 = 0.041666666666666664 * t1002;
+            (t1000, t1003)
         } else {
-            let t1093: f64 = if c1 {
-                let t1094 = -0.5 * t253;
-                let t1095 = t1094 - t526;
-                let t1096 = t7 * t526;
-                let t1097 = t129 * t253;
-                let t1098 = t3 * t1096;
-                let t1099 = -4.0 * t1098;
-                let t1100 = t1099 - t1097;
-                let t1101 = -0.5 * t1100;
-                let t1102 = t1095 + t1101;
-                let t1103 = t129 * t526;
-                let t1104 = -2.0 * t1103;
-                let t1105 = t7 * t1096;
-                let t1106 = -4.0 * t1105;
-                let t1107 = t1104 + t1106;
-                let t1108 = 0.5 * t1107;
-                let t1109 = t1102 + t1108;
-                let t1110 = t7 * t253;
-                let t1111 = t3 * t526;
-                let t1112 = -2.0 * t1111;
-                let t1113 = t1112 - t1110;
-                let t1114 = t130 * t1096;
-                let t1115 = -4.0 * t1114;
-                let t1116 = t129 * t1113;
-                let t1117 = t1115 + t1116;
-                let t1118 = -0.14285714285714285 * t1117;
-                let t1119 = t1109 + t1118;
-                t1119
+            let (t1031, t1032): (f64, f64) = if c6 {
+                let t1004 = t56 * t988;
+                let t1005 = t57 * t1004;
+                let t1006 = -0.16666666666666666 * t1005;
+                let t1007 = t57 * t988;
+                let t1008 = t56 * t1004;
+                let t1009 = 2.0 * t1008;
+                let t1010 = t1007 + t1009;
+                let t1011 = -0.16666666666666666 * t1010;
+                (t1006, t1011)
             } else {
-                let t1120: f64 = if c2 {
-                    let t1121 = t0 * t253;
-                    t1121
+                let (t1029, t1030): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t1122: f64 = if c3 {
-                        let t1123 = 0.5 * t253;
-                        let t1124 = t531 + t1123;
-                        let t1125 = t14 * t531;
-                        let t1126 = t131 * t253;
-                        let t1127 = t10 * t1125;
-                        let t1128 = 4.0 * t1127;
-                        let t1129 = t1126 + t1128;
-                        let t1130 = -0.5 * t1129;
-                        let t1131 = t1124 + t1130;
-                        let t1132 = t131 * t531;
-                        let t1133 = 2.0 * t1132;
-                        let t1134 = t14 * t1125;
-                        let t1135 = 4.0 * t1134;
-                        let t1136 = t1133 + t1135;
-                        let t1137 = 0.5 * t1136;
-                        let t1138 = t1131 + t1137;
-                        let t1139 = t14 * t253;
-                        let t1140 = t10 * t531;
-                        let t1141 = 2.0 * t1140;
-                        let t1142 = t1139 + t1141;
-                        let t1143 = t132 * t1125;
-                        let t1144 = 4.0 * t1143;
-                        let t1145 = t131 * t1142;
-                        let t1146 = t1144 + t1145;
-                        let t1147 = -0.14285714285714285 * t1146;
-                        let t1148 = t1138 + t1147;
-                        t1148
+                    let (t1027, t1028): (f64, f64) = if c8 {
+                        let t1012 = t58 * t988;
+                        let t1013 = t59 * t1012;
+                        let t1014 = 0.16666666666666666 * t1013;
+                        let t1015 = t59 * t988;
+                        let t1016 = t58 * t1012;
+                        let t1017 = 2.0 * t1016;
+                        let t1018 = t1015 + t1017;
+                        let t1019 = 0.16666666666666666 * t1018;
+                        (t1014, t1019)
                     } else {
-                        t253
+                        let t1020 = -36.0 * t989;
+                        let t1021 = t994 + t1020;
+                        let t1022 = t995 + t1021;
+                        let t1023 = 0.041666666666666664 * t1022;
+                        let t1024 = -36.0 * t988;
+                        let t1025 = t996 + t1024;
+                        let t1026 = 0.041666666666666664 * t1025;
+                        (t1023, t1026)
                     };
-                    t1122
+                    (t1027, t1028)
                 };
-                t1120
+                (t1029, t1030)
             };
-            t1093
+            (t1031, t1032)
         };
-        let t1149 = params.k * t1091;
-        let t1150: f64 = if c4 {
-            let t1151 = -t338;
-            t1151
+        let t1035 = t988 + t1033;
+        let t1036 = t585 + t1035;
+        let t1059: f64 = if c19 {
+            0.0
         } else {
-            let t1152: f64 = if c5 {
-                let t1153 = -0.5 * t338;
-                let t1154 = t1153 - t683;
-                let t1155 = t49 * t683;
-                let t1156 = t168 * t338;
-                let t1157 = t45 * t1155;
-                let t1158 = -4.0 * t1157;
-                let t1159 = t1158 - t1156;
-                let t1160 = -0.5 * t1159;
-                let t1161 = t1154 + t1160;
-                let t1162 = t168 * t683;
-                let t1163 = -2.0 * t1162;
-                let t1164 = t49 * t1155;
-                let t1165 = -4.0 * t1164;
-                let t1166 = t1163 + t1165;
-                let t1167 = 0.5 * t1166;
-                let t1168 = t1161 + t1167;
-                let t1169 = t49 * t338;
-                let t1170 = t45 * t683;
-                let t1171 = -2.0 * t1170;
-                let t1172 = t1171 - t1169;
-                let t1173 = t169 * t1155;
-                let t1174 = -4.0 * t1173;
-                let t1175 = t168 * t1172;
-                let t1176 = t1174 + t1175;
-                let t1177 = -0.14285714285714285 * t1176;
-                let t1178 = t1168 + t1177;
-                t1178
+            let t1058: f64 = if c20 {
+                let t1037 = t593 * t1036;
+                let t1038 = t594 * t1037;
+                let t1039 = t592 * t1036;
+                let t1040 = -2.0 * t1039;
+                let t1041 = t1040 - t1036;
+                let t1042 = t598 * t1038;
+                let t1043 = 4.0 * t1042;
+                let t1044 = t595 * t1041;
+                let t1045 = t1043 + t1044;
+                t1045
             } else {
-                let t1179: f64 = if c6 {
-                    let t1180 = t1 * t338;
-                    t1180
+                let t1057: f64 = if c21 {
+                    t1036
                 } else {
-                    let t1181: f64 = if c7 {
-                        let t1182 = 0.5 * t338;
-                        let t1183 = t688 + t1182;
-                        let t1184 = t56 * t688;
-                        let t1185 = t170 * t338;
-                        let t1186 = t52 * t1184;
-                        let t1187 = 4.0 * t1186;
-                        let t1188 = t1185 + t1187;
-                        let t1189 = -0.5 * t1188;
-                        let t1190 = t1183 + t1189;
-                        let t1191 = t170 * t688;
-                        let t1192 = 2.0 * t1191;
-                        let t1193 = t56 * t1184;
-                        let t1194 = 4.0 * t1193;
-                        let t1195 = t1192 + t1194;
-                        let t1196 = 0.5 * t1195;
-                        let t1197 = t1190 + t1196;
-                        let t1198 = t56 * t338;
-                        let t1199 = t52 * t688;
-                        let t1200 = 2.0 * t1199;
-                        let t1201 = t1198 + t1200;
-                        let t1202 = t171 * t1184;
-                        let t1203 = 4.0 * t1202;
-                        let t1204 = t170 * t1201;
-                        let t1205 = t1203 + t1204;
-                        let t1206 = -0.14285714285714285 * t1205;
-                        let t1207 = t1197 + t1206;
-                        t1207
+                    let t1056: f64 = if c22 {
+                        let t1046 = t600 * t1036;
+                        let t1047 = t601 * t1046;
+                        let t1048 = t599 * t1036;
+                        let t1049 = 2.0 * t1048;
+                        let t1050 = t1036 + t1049;
+                        let t1051 = t605 * t1047;
+                        let t1052 = -4.0 * t1051;
+                        let t1053 = t602 * t1050;
+                        let t1054 = t1052 + t1053;
+                        let t1055 = -t1054;
+                        t1055
                     } else {
-                        t338
+                        0.0
                     };
-                    t1181
+                    t1056
                 };
-                t1179
+                t1057
             };
-            t1152
+            t1058
         };
-        let t1208 = params.k * t1150;
-        let t1209: f64 = if c8 {
-            let t1210 = -t423;
-            t1210
+        let t1069: f64 = if c9 {
+            0.0
         } else {
-            let t1211: f64 = if c9 {
-                let t1212 = -0.5 * t423;
-                let t1213 = t1212 - t840;
-                let t1214 = t91 * t840;
-                let t1215 = t207 * t423;
-                let t1216 = t87 * t1214;
-                let t1217 = -4.0 * t1216;
-                let t1218 = t1217 - t1215;
-                let t1219 = -0.5 * t1218;
-                let t1220 = t1213 + t1219;
-                let t1221 = t207 * t840;
-                let t1222 = -2.0 * t1221;
-                let t1223 = t91 * t1214;
-                let t1224 = -4.0 * t1223;
-                let t1225 = t1222 + t1224;
-                let t1226 = 0.5 * t1225;
-                let t1227 = t1220 + t1226;
-                let t1228 = t91 * t423;
-                let t1229 = t87 * t840;
-                let t1230 = -2.0 * t1229;
-                let t1231 = t1230 - t1228;
-                let t1232 = t208 * t1214;
-                let t1233 = -4.0 * t1232;
-                let t1234 = t207 * t1231;
-                let t1235 = t1233 + t1234;
-                let t1236 = -0.14285714285714285 * t1235;
-                let t1237 = t1227 + t1236;
-                t1237
-            } else {
-                let t1238: f64 = if c10 {
-                    let t1239 = t2 * t423;
-                    t1239
-                } else {
-                    let t1240: f64 = if c11 {
-                        let t1241 = 0.5 * t423;
-                        let t1242 = t845 + t1241;
-                        let t1243 = t98 * t845;
-                        let t1244 = t209 * t423;
-                        let t1245 = t94 * t1243;
-                        let t1246 = 4.0 * t1245;
-                        let t1247 = t1244 + t1246;
-                        let t1248 = -0.5 * t1247;
-                        let t1249 = t1242 + t1248;
-                        let t1250 = t209 * t845;
-                        let t1251 = 2.0 * t1250;
-                        let t1252 = t98 * t1243;
-                        let t1253 = 4.0 * t1252;
-                        let t1254 = t1251 + t1253;
-                        let t1255 = 0.5 * t1254;
-                        let t1256 = t1249 + t1255;
-                        let t1257 = t98 * t423;
-                        let t1258 = t94 * t845;
-                        let t1259 = 2.0 * t1258;
-                        let t1260 = t1257 + t1259;
-                        let t1261 = t210 * t1243;
-                        let t1262 = 4.0 * t1261;
-                        let t1263 = t209 * t1260;
-                        let t1264 = t1262 + t1263;
-                        let t1265 = -0.14285714285714285 * t1264;
-                        let t1266 = t1256 + t1265;
-                        t1266
-                    } else {
-                        t423
-                    };
-                    t1240
-                };
-                t1238
-            };
-            t1211
+            let t1060 = t616 * t616;
+            let t1061 = t619 * t619;
+            let t1062 = t585 + t988;
+            let t1063 = t1060 * t1062;
+            let t1064 = t616 * t1033;
+            let t1065 = t93 * t1063;
+            let t1066 = t1064 - t1065;
+            let t1067 = t1061 * t1066;
+            let t1068 = -t1067;
+            t1068
         };
-        let t1267 = params.k * t1209;
-        let t1268 = state.rot[0] * t1065;
-        let t1269 = state.rot[1] * t1060;
+        let t1070 = params.k * t1069;
+        let t1071 = t582 * t1070;
+        let t1072 = t633 + t1071;
+        let t1073 = t146 * t1034;
+        let t1074 = t97 * t1072;
+        let t1075 = t622 * t1073;
+        let t1076 = t1074 - t1075;
+        let t1077 = t1059 + t1076;
+        let t1078 = t583 * t988;
+        let t1079 = t634 + t1078;
+        let t1080 = t625 * t1073;
+        let t1081 = t97 * t1079;
+        let t1082 = t1081 - t1080;
+        let t1083 = t1077 + t1082;
+        let t1084 = p_star[3][1] - t1083;
+        let t1085 = t871 * t835;
+        let t1086 = t98 * t836;
+        let t1087 = state.rot[8] * t881;
+        let t1088 = t1087 - params.g;
+        let t1089 = t1088 - p_star[2][2];
+        let t1090 = t98 * t1089;
+        let t1091 = t99 * t1089;
+        let t1092 = t98 * t1090;
+        let t1093 = 2.0 * t1092;
+        let t1094 = t1091 + t1093;
+        let t1095 = 4.0 * t1094;
+        let t1096 = 28.0 * t1089;
+        let t1097 = 24.0 * t1090;
+        let (t1134, t1135): (f64, f64) = if c10 {
+            let t1098 = 36.0 * t1090;
+            let t1099 = t1095 + t1098;
+            let t1100 = t1099 + t1096;
+            let t1101 = 0.041666666666666664 * t1100;
+            let t1102 = 36.0 * t1089;
+            let t1103 = t1097 + t1102;
+            let t1104 = 0.041666666666666664 * t1103;
+            (t1101, t1104)
+        } else {
+            let (t1132, t1133): (f64, f64) = if c11 {
+                let t1105 = t103 * t1089;
+                let t1106 = t104 * t1105;
+                let t1107 = -0.16666666666666666 * t1106;
+                let t1108 = t104 * t1089;
+                let t1109 = t103 * t1105;
+                let t1110 = 2.0 * t1109;
+                let t1111 = t1108 + t1110;
+                let t1112 = -0.16666666666666666 * t1111;
+                (t1107, t1112)
+            } else {
+                let (t1130, t1131): (f64, f64) = if c12 {
+                    (0.0, 0.0)
+                } else {
+                    let (t1128, t1129): (f64, f64) = if c13 {
+                        let t1113 = t105 * t1089;
+                        let t1114 = t106 * t1113;
+                        let t1115 = 0.16666666666666666 * t1114;
+                        let t1116 = t106 * t1089;
+                        let t1117 = t105 * t1113;
+                        let t1118 = 2.0 * t1117;
+                        let t1119 = t1116 + t1118;
+                        let t1120 = 0.16666666666666666 * t1119;
+                        (t1115, t1120)
+                    } else {
+                        let t1121 = -36.0 * t1090;
+                        let t1122 = t1095 + t1121;
+                        let t1123 = t1096 + t1122;
+                        let t1124 = 0.041666666666666664 * t1123;
+                        let t1125 = -36.0 * t1089;
+                        let t1126 = t1097 + t1125;
+                        let t1127 = 0.041666666666666664 * t1126;
+                        (t1124, t1127)
+                    };
+                    (t1128, t1129)
+                };
+                (t1130, t1131)
+            };
+            (t1132, t1133)
+        };
+        let t1136 = t1089 + t1134;
+        let t1137 = t835 + t1136;
+        let t1160: f64 = if c23 {
+            0.0
+        } else {
+            let t1159: f64 = if c24 {
+                let t1138 = t843 * t1137;
+                let t1139 = t844 * t1138;
+                let t1140 = t842 * t1137;
+                let t1141 = -2.0 * t1140;
+                let t1142 = t1141 - t1137;
+                let t1143 = t848 * t1139;
+                let t1144 = 4.0 * t1143;
+                let t1145 = t845 * t1142;
+                let t1146 = t1144 + t1145;
+                t1146
+            } else {
+                let t1158: f64 = if c25 {
+                    t1137
+                } else {
+                    let t1157: f64 = if c26 {
+                        let t1147 = t850 * t1137;
+                        let t1148 = t851 * t1147;
+                        let t1149 = t849 * t1137;
+                        let t1150 = 2.0 * t1149;
+                        let t1151 = t1137 + t1150;
+                        let t1152 = t855 * t1148;
+                        let t1153 = -4.0 * t1152;
+                        let t1154 = t852 * t1151;
+                        let t1155 = t1153 + t1154;
+                        let t1156 = -t1155;
+                        t1156
+                    } else {
+                        0.0
+                    };
+                    t1157
+                };
+                t1158
+            };
+            t1159
+        };
+        let t1170: f64 = if c14 {
+            0.0
+        } else {
+            let t1161 = t866 * t866;
+            let t1162 = t869 * t869;
+            let t1163 = t835 + t1089;
+            let t1164 = t1161 * t1163;
+            let t1165 = t866 * t1134;
+            let t1166 = t140 * t1164;
+            let t1167 = t1165 - t1166;
+            let t1168 = t1162 * t1167;
+            let t1169 = -t1168;
+            t1169
+        };
+        let t1171 = params.k * t1170;
+        let t1172 = t832 * t1171;
+        let t1173 = t1085 + t1172;
+        let t1174 = t147 * t1135;
+        let t1175 = t144 * t1173;
+        let t1176 = t872 * t1174;
+        let t1177 = t1175 - t1176;
+        let t1178 = t1160 + t1177;
+        let t1179 = t833 * t1089;
+        let t1180 = t1086 + t1179;
+        let t1181 = t875 * t1174;
+        let t1182 = t144 * t1180;
+        let t1183 = t1182 - t1181;
+        let t1184 = t1178 + t1183;
+        let t1185 = p_star[3][2] - t1184;
+        let t1186 = t885 * t885;
+        let t1187 = t382 * t986;
+        let t1188 = t628 * t1084;
+        let t1189 = t1187 + t1188;
+        let t1190 = t879 * t1185;
+        let t1191 = t1189 + t1190;
+        let t1192 = t885 * t1191;
+        let t1193 = t1186 * t1192;
+        let t1194 = t885 * t986;
+        let t1195 = t382 * t1193;
+        let t1196 = t1194 - t1195;
+        let t1197 = t885 * t1084;
+        let t1198 = t628 * t1193;
+        let t1199 = t1197 - t1198;
+        let t1200 = t885 * t1185;
+        let t1201 = t879 * t1193;
+        let t1202 = t1200 - t1201;
+        let t1203 = state.rot[5] * t888;
+        let t1204 = state.rot[8] * t887;
+        let t1205 = t1203 - t1204;
+        let t1206 = state.rot[8] * t886;
+        let t1207 = state.rot[2] * t888;
+        let t1208 = t1206 - t1207;
+        let t1209 = state.rot[2] * t887;
+        let t1210 = state.rot[5] * t886;
+        let t1211 = t1209 - t1210;
+        let t1212 = params.k_r * t1205;
+        let t1213 = params.k_r * t1208;
+        let t1214 = params.k_r * t1211;
+        let t1215 = t887 * t1202;
+        let t1216 = t888 * t1199;
+        let t1217 = t1215 - t1216;
+        let t1218 = t888 * t1196;
+        let t1219 = t886 * t1202;
+        let t1220 = t1218 - t1219;
+        let t1221 = t886 * t1199;
+        let t1222 = t887 * t1196;
+        let t1223 = t1221 - t1222;
+        let t1224 = t1212 + t1217;
+        let t1225 = t1213 + t1220;
+        let t1226 = t1214 + t1223;
+        let t1227 = t884 / params.w;
+        let t1228 = t143 * t841;
+        let t1229 = state.rot[5] * t1228;
+        let t1230 = t1229 - t636;
+        let t1231 = state.rot[2] * t1228;
+        let t1232 = t388 - t1231;
+        let t1233 = t1227 * t1230;
+        let t1234 = t1227 * t1232;
+        let t1235 = t1227 * t638;
+        let t1236 = t1224 - t1233;
+        let t1237 = t1225 - t1234;
+        let t1238 = t1226 - t1235;
+        let t1239 = state.rot[0] * t1236;
+        let t1240 = state.rot[3] * t1237;
+        let t1241 = t1239 + t1240;
+        let t1242 = state.rot[6] * t1238;
+        let t1243 = t1241 + t1242;
+        let t1244 = state.rot[1] * t1236;
+        let t1245 = state.rot[4] * t1237;
+        let t1246 = t1244 + t1245;
+        let t1247 = state.rot[7] * t1238;
+        let t1248 = t1246 + t1247;
+        let t1249 = state.rot[2] * t1236;
+        let t1250 = state.rot[5] * t1237;
+        let t1251 = t1249 + t1250;
+        let t1252 = state.rot[8] * t1238;
+        let t1253 = t1251 + t1252;
+        let t1254 = params.yaw_rate + t1253;
+        let t1255 = t841 * t841;
+        let t1256 = 0.5 * t1255;
+        let t1257 = t838 + t1256;
+        let t1258 = t642 + t1257;
+        let t1259 = state.rot[2] * t886;
+        let t1260 = state.rot[5] * t887;
+        let t1261 = t1259 + t1260;
+        let t1262 = state.rot[8] * t888;
+        let t1263 = t1261 + t1262;
+        let t1264 = 1.0 - t1263;
+        let t1265 = params.w * t1264;
+        let t1266 = t1258 + t1265;
+        let t1267 = params.k * t837;
+        let t1268 = state.rot[0] * t1248;
+        let t1269 = state.rot[1] * t1243;
         let t1270 = t1268 - t1269;
-        let t1271 = state.rot[3] * t1065;
-        let t1272 = state.rot[4] * t1060;
+        let t1271 = state.rot[3] * t1248;
+        let t1272 = state.rot[4] * t1243;
         let t1273 = t1271 - t1272;
-        let t1274 = state.rot[6] * t1065;
-        let t1275 = state.rot[7] * t1060;
+        let t1274 = state.rot[6] * t1248;
+        let t1275 = state.rot[7] * t1243;
         let t1276 = t1274 - t1275;
-        let t1277 = t299 * t632;
-        let t1278 = t1149 + t1277;
-        let t1279 = t384 * t789;
-        let t1280 = t1208 + t1279;
+        let t1277 = t345 * t938;
+        let t1278 = t393 + t1277;
+        let t1279 = t591 * t1036;
+        let t1280 = t643 + t1279;
         let t1281 = t1278 + t1280;
-        let t1282 = t469 * t947;
+        let t1282 = t841 * t1137;
         let t1283 = t1267 + t1282;
         let t1284 = t1281 + t1283;
-        let t1285 = t521 * t1270;
-        let t1286 = state.rot[2] * t1006;
+        let t1285 = t886 * t1270;
+        let t1286 = state.rot[2] * t1196;
         let t1287 = t1285 + t1286;
-        let t1288 = t522 * t1273;
-        let t1289 = state.rot[5] * t1009;
+        let t1288 = t887 * t1273;
+        let t1289 = state.rot[5] * t1199;
         let t1290 = t1288 + t1289;
         let t1291 = t1287 + t1290;
-        let t1292 = t523 * t1276;
-        let t1293 = state.rot[8] * t1012;
+        let t1292 = t888 * t1276;
+        let t1293 = state.rot[8] * t1202;
         let t1294 = t1292 + t1293;
         let t1295 = t1291 + t1294;
         let t1296 = params.w * t1295;
         let t1297 = t1284 - t1296;
-        let t1298 = t314 * t1038;
-        let t1299 = t247 + t1298;
-        let t1300 = t399 * t1039;
-        let t1301 = t249 + t1300;
+        let t1298 = t368 * t387;
+        let t1299 = t344 + t1298;
+        let t1300 = t614 * t635;
+        let t1301 = t590 + t1300;
         let t1302 = t1299 + t1301;
-        let t1303 = t484 * t1040;
-        let t1304 = t251 + t1303;
+        let t1303 = t864 * t1228;
+        let t1304 = t840 + t1303;
         let t1305 = t1302 + t1304;
-        let t1306 = t1015 * t1015;
-        let t1307 = t1018 * t1018;
+        let t1306 = t1205 * t1205;
+        let t1307 = t1208 * t1208;
         let t1308 = t1306 + t1307;
-        let t1309 = t1021 * t1021;
+        let t1309 = t1211 * t1211;
         let t1310 = t1308 + t1309;
-        let t1311 = t252 * t1310;
+        let t1311 = t3 * t1310;
         let t1312 = t1305 + t1311;
         let t1313 = -t1312;
         Outputs {
-            force: [t337, t422, t508],
-            thrust: t513,
-            r_star: [t521, t522, t523],
-            force_dot: [t680, t837, t995],
-            r_star_dot: [t1006, t1009, t1012],
-            omega: [t1060, t1065, t1071],
-            lyapunov: t1090,
+            force: [t382, t628, t879],
+            thrust: t881,
+            r_star: [t886, t887, t888],
+            force_dot: [t986, t1084, t1185],
+            r_star_dot: [t1196, t1199, t1202],
+            omega: [t1243, t1248, t1254],
+            lyapunov: t1266,
             lyapunov_dot: t1297,
             lyapunov_dot_formula: t1313,
         }
@@ -12671,1958 +10433,1580 @@ pub mod bounded_c3 {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
-        let c0: bool = t0 < -1.5;
-        let c1: bool = t0 < -0.5;
-        let t3 = -0.5 - t0;
-        let t4 = 1.0 - t3;
+        let t3 = params.k_r * params.w;
+        let t4 = state.v[0] - p_star[1][0];
+        let c0: bool = t4 < -2.0;
         let t5 = t4 * t4;
-        let t6 = t5 * t5;
-        let t7 = t3 * t3;
-        let t8 = t3 + t7;
-        let t9 = 0.5 + t8;
-        let c2: bool = t0 <= 0.5;
-        let c3: bool = t0 <= 1.5;
-        let t10 = t0 + -0.5;
-        let t11 = 1.0 - t10;
+        let t6 = t4 * t5;
+        let t7 = 4.0 * t6;
+        let t8 = 28.0 * t4;
+        let c1: bool = t4 < -1.0;
+        let t9 = 1.0 + t4;
+        let t10 = t9 * t9;
+        let c2: bool = t4 <= 1.0;
+        let c3: bool = t4 <= 2.0;
+        let t11 = -1.0 + t4;
         let t12 = t11 * t11;
-        let t13 = t12 * t12;
-        let t14 = t10 * t10;
-        let t15 = t10 + t14;
-        let t16 = 0.5 + t15;
-        let t17: f32 = if c0 {
+        let t13 = 12.0 * t5;
+        let (t46, t47): (f32, f32) = if c0 {
+            let t14 = 18.0 * t5;
+            let t15 = t7 + t14;
+            let t16 = t15 + t8;
+            let t17 = 15.0 + t16;
+            let t18 = 0.041666668 * t17;
+            let t19 = 36.0 * t4;
+            let t20 = t13 + t19;
+            let t21 = 28.0 + t20;
+            let t22 = 0.041666668 * t21;
+            (t18, t22)
+        } else {
+            let (t44, t45): (f32, f32) = if c1 {
+                let t23 = t10 * t10;
+                let t24 = -0.041666668 * t23;
+                let t25 = t9 * t10;
+                let t26 = -0.16666667 * t25;
+                (t24, t26)
+            } else {
+                let (t42, t43): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t40, t41): (f32, f32) = if c3 {
+                        let t27 = t12 * t12;
+                        let t28 = 0.041666668 * t27;
+                        let t29 = t11 * t12;
+                        let t30 = 0.16666667 * t29;
+                        (t28, t30)
+                    } else {
+                        let t31 = -18.0 * t5;
+                        let t32 = t7 + t31;
+                        let t33 = t8 + t32;
+                        let t34 = -15.0 + t33;
+                        let t35 = 0.041666668 * t34;
+                        let t36 = -36.0 * t4;
+                        let t37 = t13 + t36;
+                        let t38 = 28.0 + t37;
+                        let t39 = 0.041666668 * t38;
+                        (t35, t39)
+                    };
+                    (t40, t41)
+                };
+                (t42, t43)
+            };
+            (t44, t45)
+        };
+        let t48 = t4 + t46;
+        let t49 = 1.0 + t47;
+        let c4: bool = (t4 >= -1.0) && (c2);
+        let t50 = 1.0 / t49;
+        let t51 = state.v[1] - p_star[1][1];
+        let c5: bool = t51 < -2.0;
+        let t52 = t51 * t51;
+        let t53 = t51 * t52;
+        let t54 = 4.0 * t53;
+        let t55 = 28.0 * t51;
+        let c6: bool = t51 < -1.0;
+        let t56 = 1.0 + t51;
+        let t57 = t56 * t56;
+        let c7: bool = t51 <= 1.0;
+        let c8: bool = t51 <= 2.0;
+        let t58 = -1.0 + t51;
+        let t59 = t58 * t58;
+        let t60 = 12.0 * t52;
+        let (t93, t94): (f32, f32) = if c5 {
+            let t61 = 18.0 * t52;
+            let t62 = t54 + t61;
+            let t63 = t62 + t55;
+            let t64 = 15.0 + t63;
+            let t65 = 0.041666668 * t64;
+            let t66 = 36.0 * t51;
+            let t67 = t60 + t66;
+            let t68 = 28.0 + t67;
+            let t69 = 0.041666668 * t68;
+            (t65, t69)
+        } else {
+            let (t91, t92): (f32, f32) = if c6 {
+                let t70 = t57 * t57;
+                let t71 = -0.041666668 * t70;
+                let t72 = t56 * t57;
+                let t73 = -0.16666667 * t72;
+                (t71, t73)
+            } else {
+                let (t89, t90): (f32, f32) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t87, t88): (f32, f32) = if c8 {
+                        let t74 = t59 * t59;
+                        let t75 = 0.041666668 * t74;
+                        let t76 = t58 * t59;
+                        let t77 = 0.16666667 * t76;
+                        (t75, t77)
+                    } else {
+                        let t78 = -18.0 * t52;
+                        let t79 = t54 + t78;
+                        let t80 = t55 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666668 * t81;
+                        let t83 = -36.0 * t51;
+                        let t84 = t60 + t83;
+                        let t85 = 28.0 + t84;
+                        let t86 = 0.041666668 * t85;
+                        (t82, t86)
+                    };
+                    (t87, t88)
+                };
+                (t89, t90)
+            };
+            (t91, t92)
+        };
+        let t95 = t51 + t93;
+        let t96 = 1.0 + t94;
+        let c9: bool = (t51 >= -1.0) && (c7);
+        let t97 = 1.0 / t96;
+        let t98 = state.v[2] - p_star[1][2];
+        let c10: bool = t98 < -2.0;
+        let t99 = t98 * t98;
+        let t100 = t98 * t99;
+        let t101 = 4.0 * t100;
+        let t102 = 28.0 * t98;
+        let c11: bool = t98 < -1.0;
+        let t103 = 1.0 + t98;
+        let t104 = t103 * t103;
+        let c12: bool = t98 <= 1.0;
+        let c13: bool = t98 <= 2.0;
+        let t105 = -1.0 + t98;
+        let t106 = t105 * t105;
+        let t107 = 12.0 * t99;
+        let (t140, t141): (f32, f32) = if c10 {
+            let t108 = 18.0 * t99;
+            let t109 = t101 + t108;
+            let t110 = t109 + t102;
+            let t111 = 15.0 + t110;
+            let t112 = 0.041666668 * t111;
+            let t113 = 36.0 * t98;
+            let t114 = t107 + t113;
+            let t115 = 28.0 + t114;
+            let t116 = 0.041666668 * t115;
+            (t112, t116)
+        } else {
+            let (t138, t139): (f32, f32) = if c11 {
+                let t117 = t104 * t104;
+                let t118 = -0.041666668 * t117;
+                let t119 = t103 * t104;
+                let t120 = -0.16666667 * t119;
+                (t118, t120)
+            } else {
+                let (t136, t137): (f32, f32) = if c12 {
+                    (0.0, 0.0)
+                } else {
+                    let (t134, t135): (f32, f32) = if c13 {
+                        let t121 = t106 * t106;
+                        let t122 = 0.041666668 * t121;
+                        let t123 = t105 * t106;
+                        let t124 = 0.16666667 * t123;
+                        (t122, t124)
+                    } else {
+                        let t125 = -18.0 * t99;
+                        let t126 = t101 + t125;
+                        let t127 = t102 + t126;
+                        let t128 = -15.0 + t127;
+                        let t129 = 0.041666668 * t128;
+                        let t130 = -36.0 * t98;
+                        let t131 = t107 + t130;
+                        let t132 = 28.0 + t131;
+                        let t133 = 0.041666668 * t132;
+                        (t129, t133)
+                    };
+                    (t134, t135)
+                };
+                (t136, t137)
+            };
+            (t138, t139)
+        };
+        let t142 = t98 + t140;
+        let t143 = 1.0 + t141;
+        let c14: bool = (t98 >= -1.0) && (c12);
+        let t144 = 1.0 / t143;
+        let t145 = t50 * t50;
+        let t146 = t97 * t97;
+        let t147 = t144 * t144;
+        let (t336, t337, t338, t339, t340, t341): (f32, f32, f32, f32, f32, f32) = if t0
+            < -1.5
+        {
+            let t148 = -0.51785713 - t0;
+            let t149 = -t4;
+            (-1.0, 0.0, t148, 0.0, 0.0, t149)
+        } else {
+            let (t330, t331, t332, t333, t334, t335): (f32, f32, f32, f32, f32, f32) = if t0
+                < -0.5
+            {
+                let t150 = -0.5 - t0;
+                let t151 = 1.0 - t150;
+                let t152 = t151 * t151;
+                let t153 = t152 * t152;
+                let t154 = t150 * t150;
+                let t155 = t150 + t154;
+                let t156 = 0.5 + t155;
+                let t157 = t153 * t156;
+                let t158 = 1.0 - t157;
+                let t159 = -t158;
+                let t160 = t151 * t152;
+                let t161 = -2.0 * t150;
+                let t162 = -1.0 + t161;
+                let t163 = t156 * t160;
+                let t164 = 4.0 * t163;
+                let t165 = t153 * t162;
+                let t166 = t164 + t165;
+                let t167 = 0.5 * t150;
+                let t168 = 0.125 + t167;
+                let t169 = 0.5 * t154;
+                let t170 = t168 + t169;
+                let t171 = t154 * t154;
+                let t172 = t150 * t171;
+                let t173 = -0.5 * t172;
+                let t174 = t170 + t173;
+                let t175 = t154 * t171;
+                let t176 = 0.5 * t175;
+                let t177 = t174 + t176;
+                let t178 = t150 * t154;
+                let t179 = t171 * t178;
+                let t180 = -0.14285715 * t179;
+                let t181 = t177 + t180;
+                let t182 = t151 * t4;
+                let t183 = t152 * t182;
+                let t184 = t150 * t4;
+                let t185 = -2.0 * t184;
+                let t186 = t185 - t4;
+                let t187 = t156 * t183;
+                let t188 = 4.0 * t187;
+                let t189 = t153 * t186;
+                let t190 = t188 + t189;
+                let t191 = t152 * t4;
+                let t192 = t151 * t182;
+                let t193 = 2.0 * t192;
+                let t194 = t191 + t193;
+                let t195 = t160 * t186;
+                let t196 = t156 * t194;
+                let t197 = t195 + t196;
+                let t198 = 4.0 * t197;
+                let t199 = t162 * t183;
+                let t200 = 4.0 * t199;
+                let t201 = t153 * t4;
+                let t202 = 2.0 * t201;
+                let t203 = t200 + t202;
+                let t204 = t198 + t203;
+                let t205 = -0.5 * t4;
+                let t206 = t205 - t184;
+                let t207 = t154 * t184;
+                let t208 = t171 * t4;
+                let t209 = t150 * t207;
+                let t210 = -4.0 * t209;
+                let t211 = t210 - t208;
+                let t212 = -0.5 * t211;
+                let t213 = t206 + t212;
+                let t214 = t171 * t184;
+                let t215 = -2.0 * t214;
+                let t216 = t154 * t207;
+                let t217 = -4.0 * t216;
+                let t218 = t215 + t217;
+                let t219 = 0.5 * t218;
+                let t220 = t213 + t219;
+                let t221 = t154 * t4;
+                let t222 = t150 * t184;
+                let t223 = -2.0 * t222;
+                let t224 = t223 - t221;
+                let t225 = t178 * t207;
+                let t226 = -4.0 * t225;
+                let t227 = t171 * t224;
+                let t228 = t226 + t227;
+                let t229 = -0.14285715 * t228;
+                let t230 = t220 + t229;
+                (t159, t166, t181, t190, t204, t230)
+            } else {
+                let (
+                    t324,
+                    t325,
+                    t326,
+                    t327,
+                    t328,
+                    t329,
+                ): (f32, f32, f32, f32, f32, f32) = if t0 <= 0.5 {
+                    let t231 = t0 * t0;
+                    let t232 = 0.5 * t231;
+                    let t233 = t0 * t4;
+                    (t0, 1.0, t232, t4, 0.0, t233)
+                } else {
+                    let (
+                        t318,
+                        t319,
+                        t320,
+                        t321,
+                        t322,
+                        t323,
+                    ): (f32, f32, f32, f32, f32, f32) = if t0 <= 1.5 {
+                        let t234 = t0 + -0.5;
+                        let t235 = 1.0 - t234;
+                        let t236 = t235 * t235;
+                        let t237 = t236 * t236;
+                        let t238 = t234 * t234;
+                        let t239 = t234 + t238;
+                        let t240 = 0.5 + t239;
+                        let t241 = t237 * t240;
+                        let t242 = 1.0 - t241;
+                        let t243 = t235 * t236;
+                        let t244 = 2.0 * t234;
+                        let t245 = 1.0 + t244;
+                        let t246 = t240 * t243;
+                        let t247 = -4.0 * t246;
+                        let t248 = t237 * t245;
+                        let t249 = t247 + t248;
+                        let t250 = -t249;
+                        let t251 = 0.5 * t234;
+                        let t252 = 0.125 + t251;
+                        let t253 = 0.5 * t238;
+                        let t254 = t252 + t253;
+                        let t255 = t238 * t238;
+                        let t256 = t234 * t255;
+                        let t257 = -0.5 * t256;
+                        let t258 = t254 + t257;
+                        let t259 = t238 * t255;
+                        let t260 = 0.5 * t259;
+                        let t261 = t258 + t260;
+                        let t262 = t234 * t238;
+                        let t263 = t255 * t262;
+                        let t264 = -0.14285715 * t263;
+                        let t265 = t261 + t264;
+                        let t266 = t235 * t4;
+                        let t267 = t236 * t266;
+                        let t268 = t234 * t4;
+                        let t269 = 2.0 * t268;
+                        let t270 = t4 + t269;
+                        let t271 = t240 * t267;
+                        let t272 = -4.0 * t271;
+                        let t273 = t237 * t270;
+                        let t274 = t272 + t273;
+                        let t275 = -t274;
+                        let t276 = t236 * t4;
+                        let t277 = t235 * t266;
+                        let t278 = -2.0 * t277;
+                        let t279 = t278 - t276;
+                        let t280 = t243 * t270;
+                        let t281 = t240 * t279;
+                        let t282 = t280 + t281;
+                        let t283 = -4.0 * t282;
+                        let t284 = t245 * t267;
+                        let t285 = -4.0 * t284;
+                        let t286 = t237 * t4;
+                        let t287 = 2.0 * t286;
+                        let t288 = t285 + t287;
+                        let t289 = t283 + t288;
+                        let t290 = -t289;
+                        let t291 = 0.5 * t4;
+                        let t292 = t268 + t291;
+                        let t293 = t238 * t268;
+                        let t294 = t255 * t4;
+                        let t295 = t234 * t293;
+                        let t296 = 4.0 * t295;
+                        let t297 = t294 + t296;
+                        let t298 = -0.5 * t297;
+                        let t299 = t292 + t298;
+                        let t300 = t255 * t268;
+                        let t301 = 2.0 * t300;
+                        let t302 = t238 * t293;
+                        let t303 = 4.0 * t302;
+                        let t304 = t301 + t303;
+                        let t305 = 0.5 * t304;
+                        let t306 = t299 + t305;
+                        let t307 = t238 * t4;
+                        let t308 = t234 * t268;
+                        let t309 = 2.0 * t308;
+                        let t310 = t307 + t309;
+                        let t311 = t262 * t293;
+                        let t312 = 4.0 * t311;
+                        let t313 = t255 * t310;
+                        let t314 = t312 + t313;
+                        let t315 = -0.14285715 * t314;
+                        let t316 = t306 + t315;
+                        (t242, t250, t265, t275, t290, t316)
+                    } else {
+                        let t317 = t0 + -0.51785713;
+                        (1.0, 0.0, t317, 0.0, 0.0, t4)
+                    };
+                    (t318, t319, t320, t321, t322, t323)
+                };
+                (t324, t325, t326, t327, t328, t329)
+            };
+            (t330, t331, t332, t333, t334, t335)
+        };
+        let t342 = params.k * t338;
+        let t343 = params.k * t336;
+        let t344 = t336 * t343;
+        let t345 = t336 + t48;
+        let c15: bool = t345 < -1.5;
+        let c16: bool = t345 < -0.5;
+        let t346 = -0.5 - t345;
+        let t347 = 1.0 - t346;
+        let t348 = t347 * t347;
+        let t349 = t348 * t348;
+        let t350 = t346 * t346;
+        let t351 = t346 + t350;
+        let t352 = 0.5 + t351;
+        let c17: bool = t345 <= 0.5;
+        let c18: bool = t345 <= 1.5;
+        let t353 = -0.5 + t345;
+        let t354 = 1.0 - t353;
+        let t355 = t354 * t354;
+        let t356 = t355 * t355;
+        let t357 = t353 * t353;
+        let t358 = t353 + t357;
+        let t359 = 0.5 + t358;
+        let t368: f32 = if c15 {
             -1.0
         } else {
-            let t18: f32 = if c1 {
-                let t19 = t6 * t9;
-                let t20 = 1.0 - t19;
-                let t21 = -t20;
-                t21
+            let t367: f32 = if c16 {
+                let t360 = t349 * t352;
+                let t361 = 1.0 - t360;
+                let t362 = -t361;
+                t362
             } else {
-                let t22: f32 = if c2 {
-                    t0
+                let t366: f32 = if c17 {
+                    t345
                 } else {
-                    let t23: f32 = if c3 {
-                        let t24 = t13 * t16;
-                        let t25 = 1.0 - t24;
-                        t25
-                    } else {
-                        1.0
-                    };
-                    t23
-                };
-                t22
-            };
-            t18
-        };
-        let t26 = t4 * t5;
-        let t27 = -2.0 * t3;
-        let t28 = -1.0 + t27;
-        let t29 = t11 * t12;
-        let t30 = 2.0 * t10;
-        let t31 = 1.0 + t30;
-        let t32: f32 = if c0 {
-            0.0
-        } else {
-            let t33: f32 = if c1 {
-                let t34 = t9 * t26;
-                let t35 = 4.0 * t34;
-                let t36 = t6 * t28;
-                let t37 = t35 + t36;
-                t37
-            } else {
-                let t38: f32 = if c2 {
-                    1.0
-                } else {
-                    let t39: f32 = if c3 {
-                        let t40 = t16 * t29;
-                        let t41 = -4.0 * t40;
-                        let t42 = t13 * t31;
-                        let t43 = t41 + t42;
-                        let t44 = -t43;
-                        t44
-                    } else {
-                        0.0
-                    };
-                    t39
-                };
-                t38
-            };
-            t33
-        };
-        let c4: bool = t1 < -1.5;
-        let c5: bool = t1 < -0.5;
-        let t45 = -0.5 - t1;
-        let t46 = 1.0 - t45;
-        let t47 = t46 * t46;
-        let t48 = t47 * t47;
-        let t49 = t45 * t45;
-        let t50 = t45 + t49;
-        let t51 = 0.5 + t50;
-        let c6: bool = t1 <= 0.5;
-        let c7: bool = t1 <= 1.5;
-        let t52 = t1 + -0.5;
-        let t53 = 1.0 - t52;
-        let t54 = t53 * t53;
-        let t55 = t54 * t54;
-        let t56 = t52 * t52;
-        let t57 = t52 + t56;
-        let t58 = 0.5 + t57;
-        let t59: f32 = if c4 {
-            -1.0
-        } else {
-            let t60: f32 = if c5 {
-                let t61 = t48 * t51;
-                let t62 = 1.0 - t61;
-                let t63 = -t62;
-                t63
-            } else {
-                let t64: f32 = if c6 {
-                    t1
-                } else {
-                    let t65: f32 = if c7 {
-                        let t66 = t55 * t58;
-                        let t67 = 1.0 - t66;
-                        t67
-                    } else {
-                        1.0
-                    };
-                    t65
-                };
-                t64
-            };
-            t60
-        };
-        let t68 = t46 * t47;
-        let t69 = -2.0 * t45;
-        let t70 = -1.0 + t69;
-        let t71 = t53 * t54;
-        let t72 = 2.0 * t52;
-        let t73 = 1.0 + t72;
-        let t74: f32 = if c4 {
-            0.0
-        } else {
-            let t75: f32 = if c5 {
-                let t76 = t51 * t68;
-                let t77 = 4.0 * t76;
-                let t78 = t48 * t70;
-                let t79 = t77 + t78;
-                t79
-            } else {
-                let t80: f32 = if c6 {
-                    1.0
-                } else {
-                    let t81: f32 = if c7 {
-                        let t82 = t58 * t71;
-                        let t83 = -4.0 * t82;
-                        let t84 = t55 * t73;
-                        let t85 = t83 + t84;
-                        let t86 = -t85;
-                        t86
-                    } else {
-                        0.0
-                    };
-                    t81
-                };
-                t80
-            };
-            t75
-        };
-        let c8: bool = t2 < -1.5;
-        let c9: bool = t2 < -0.5;
-        let t87 = -0.5 - t2;
-        let t88 = 1.0 - t87;
-        let t89 = t88 * t88;
-        let t90 = t89 * t89;
-        let t91 = t87 * t87;
-        let t92 = t87 + t91;
-        let t93 = 0.5 + t92;
-        let c10: bool = t2 <= 0.5;
-        let c11: bool = t2 <= 1.5;
-        let t94 = t2 + -0.5;
-        let t95 = 1.0 - t94;
-        let t96 = t95 * t95;
-        let t97 = t96 * t96;
-        let t98 = t94 * t94;
-        let t99 = t94 + t98;
-        let t100 = 0.5 + t99;
-        let t101: f32 = if c8 {
-            -1.0
-        } else {
-            let t102: f32 = if c9 {
-                let t103 = t90 * t93;
-                let t104 = 1.0 - t103;
-                let t105 = -t104;
-                t105
-            } else {
-                let t106: f32 = if c10 {
-                    t2
-                } else {
-                    let t107: f32 = if c11 {
-                        let t108 = t97 * t100;
-                        let t109 = 1.0 - t108;
-                        t109
-                    } else {
-                        1.0
-                    };
-                    t107
-                };
-                t106
-            };
-            t102
-        };
-        let t110 = t88 * t89;
-        let t111 = -2.0 * t87;
-        let t112 = -1.0 + t111;
-        let t113 = t95 * t96;
-        let t114 = 2.0 * t94;
-        let t115 = 1.0 + t114;
-        let t116: f32 = if c8 {
-            0.0
-        } else {
-            let t117: f32 = if c9 {
-                let t118 = t93 * t110;
-                let t119 = 4.0 * t118;
-                let t120 = t90 * t112;
-                let t121 = t119 + t120;
-                t121
-            } else {
-                let t122: f32 = if c10 {
-                    1.0
-                } else {
-                    let t123: f32 = if c11 {
-                        let t124 = t100 * t113;
-                        let t125 = -4.0 * t124;
-                        let t126 = t97 * t115;
-                        let t127 = t125 + t126;
-                        let t128 = -t127;
-                        t128
-                    } else {
-                        0.0
-                    };
-                    t123
-                };
-                t122
-            };
-            t117
-        };
-        let t129 = t7 * t7;
-        let t130 = t3 * t7;
-        let t131 = t14 * t14;
-        let t132 = t10 * t14;
-        let t133: f32 = if c0 {
-            let t134 = -0.51785713 - t0;
-            t134
-        } else {
-            let t135: f32 = if c1 {
-                let t136 = 0.5 * t3;
-                let t137 = 0.125 + t136;
-                let t138 = 0.5 * t7;
-                let t139 = t137 + t138;
-                let t140 = t3 * t129;
-                let t141 = -0.5 * t140;
-                let t142 = t139 + t141;
-                let t143 = t7 * t129;
-                let t144 = 0.5 * t143;
-                let t145 = t142 + t144;
-                let t146 = t129 * t130;
-                let t147 = -0.14285715 * t146;
-                let t148 = t145 + t147;
-                t148
-            } else {
-                let t149: f32 = if c2 {
-                    let t150 = t0 * t0;
-                    let t151 = 0.5 * t150;
-                    t151
-                } else {
-                    let t152: f32 = if c3 {
-                        let t153 = 0.5 * t10;
-                        let t154 = 0.125 + t153;
-                        let t155 = 0.5 * t14;
-                        let t156 = t154 + t155;
-                        let t157 = t10 * t131;
-                        let t158 = -0.5 * t157;
-                        let t159 = t156 + t158;
-                        let t160 = t14 * t131;
-                        let t161 = 0.5 * t160;
-                        let t162 = t159 + t161;
-                        let t163 = t131 * t132;
-                        let t164 = -0.14285715 * t163;
-                        let t165 = t162 + t164;
-                        t165
-                    } else {
-                        let t166 = t0 + -0.51785713;
-                        t166
-                    };
-                    t152
-                };
-                t149
-            };
-            t135
-        };
-        let t167 = params.k * t133;
-        let t168 = t49 * t49;
-        let t169 = t45 * t49;
-        let t170 = t56 * t56;
-        let t171 = t52 * t56;
-        let t172: f32 = if c4 {
-            let t173 = -0.51785713 - t1;
-            t173
-        } else {
-            let t174: f32 = if c5 {
-                let t175 = 0.5 * t45;
-                let t176 = 0.125 + t175;
-                let t177 = 0.5 * t49;
-                let t178 = t176 + t177;
-                let t179 = t45 * t168;
-                let t180 = -0.5 * t179;
-                let t181 = t178 + t180;
-                let t182 = t49 * t168;
-                let t183 = 0.5 * t182;
-                let t184 = t181 + t183;
-                let t185 = t168 * t169;
-                let t186 = -0.14285715 * t185;
-                let t187 = t184 + t186;
-                t187
-            } else {
-                let t188: f32 = if c6 {
-                    let t189 = t1 * t1;
-                    let t190 = 0.5 * t189;
-                    t190
-                } else {
-                    let t191: f32 = if c7 {
-                        let t192 = 0.5 * t52;
-                        let t193 = 0.125 + t192;
-                        let t194 = 0.5 * t56;
-                        let t195 = t193 + t194;
-                        let t196 = t52 * t170;
-                        let t197 = -0.5 * t196;
-                        let t198 = t195 + t197;
-                        let t199 = t56 * t170;
-                        let t200 = 0.5 * t199;
-                        let t201 = t198 + t200;
-                        let t202 = t170 * t171;
-                        let t203 = -0.14285715 * t202;
-                        let t204 = t201 + t203;
-                        t204
-                    } else {
-                        let t205 = t1 + -0.51785713;
-                        t205
-                    };
-                    t191
-                };
-                t188
-            };
-            t174
-        };
-        let t206 = params.k * t172;
-        let t207 = t91 * t91;
-        let t208 = t87 * t91;
-        let t209 = t98 * t98;
-        let t210 = t94 * t98;
-        let t211: f32 = if c8 {
-            let t212 = -0.51785713 - t2;
-            t212
-        } else {
-            let t213: f32 = if c9 {
-                let t214 = 0.5 * t87;
-                let t215 = 0.125 + t214;
-                let t216 = 0.5 * t91;
-                let t217 = t215 + t216;
-                let t218 = t87 * t207;
-                let t219 = -0.5 * t218;
-                let t220 = t217 + t219;
-                let t221 = t91 * t207;
-                let t222 = 0.5 * t221;
-                let t223 = t220 + t222;
-                let t224 = t207 * t208;
-                let t225 = -0.14285715 * t224;
-                let t226 = t223 + t225;
-                t226
-            } else {
-                let t227: f32 = if c10 {
-                    let t228 = t2 * t2;
-                    let t229 = 0.5 * t228;
-                    t229
-                } else {
-                    let t230: f32 = if c11 {
-                        let t231 = 0.5 * t94;
-                        let t232 = 0.125 + t231;
-                        let t233 = 0.5 * t98;
-                        let t234 = t232 + t233;
-                        let t235 = t94 * t209;
-                        let t236 = -0.5 * t235;
-                        let t237 = t234 + t236;
-                        let t238 = t98 * t209;
-                        let t239 = 0.5 * t238;
-                        let t240 = t237 + t239;
-                        let t241 = t209 * t210;
-                        let t242 = -0.14285715 * t241;
-                        let t243 = t240 + t242;
-                        t243
-                    } else {
-                        let t244 = t2 + -0.51785713;
-                        t244
-                    };
-                    t230
-                };
-                t227
-            };
-            t213
-        };
-        let t245 = params.k * t211;
-        let t246 = params.k * t17;
-        let t247 = t17 * t246;
-        let t248 = params.k * t59;
-        let t249 = t59 * t248;
-        let t250 = params.k * t101;
-        let t251 = t101 * t250;
-        let t252 = params.k_r * params.w;
-        let t253 = state.v[0] - p_star[1][0];
-        let c12: bool = t253 < -2.0;
-        let t254 = t253 * t253;
-        let t255 = t253 * t254;
-        let t256 = 4.0 * t255;
-        let t257 = 28.0 * t253;
-        let c13: bool = t253 < -1.0;
-        let t258 = 1.0 + t253;
-        let t259 = t258 * t258;
-        let c14: bool = t253 <= 1.0;
-        let c15: bool = t253 <= 2.0;
-        let t260 = -1.0 + t253;
-        let t261 = t260 * t260;
-        let t262: f32 = if c12 {
-            let t263 = 18.0 * t254;
-            let t264 = t256 + t263;
-            let t265 = t264 + t257;
-            let t266 = 15.0 + t265;
-            let t267 = 0.041666668 * t266;
-            t267
-        } else {
-            let t268: f32 = if c13 {
-                let t269 = t259 * t259;
-                let t270 = -0.041666668 * t269;
-                t270
-            } else {
-                let t271: f32 = if c14 {
-                    0.0
-                } else {
-                    let t272: f32 = if c15 {
-                        let t273 = t261 * t261;
-                        let t274 = 0.041666668 * t273;
-                        t274
-                    } else {
-                        let t275 = -18.0 * t254;
-                        let t276 = t256 + t275;
-                        let t277 = t257 + t276;
-                        let t278 = -15.0 + t277;
-                        let t279 = 0.041666668 * t278;
-                        t279
-                    };
-                    t272
-                };
-                t271
-            };
-            t268
-        };
-        let t280 = t253 + t262;
-        let t281 = 12.0 * t254;
-        let t282: f32 = if c12 {
-            let t283 = 36.0 * t253;
-            let t284 = t281 + t283;
-            let t285 = 28.0 + t284;
-            let t286 = 0.041666668 * t285;
-            t286
-        } else {
-            let t287: f32 = if c13 {
-                let t288 = t258 * t259;
-                let t289 = -0.16666667 * t288;
-                t289
-            } else {
-                let t290: f32 = if c14 {
-                    0.0
-                } else {
-                    let t291: f32 = if c15 {
-                        let t292 = t260 * t261;
-                        let t293 = 0.16666667 * t292;
-                        t293
-                    } else {
-                        let t294 = -36.0 * t253;
-                        let t295 = t281 + t294;
-                        let t296 = 28.0 + t295;
-                        let t297 = 0.041666668 * t296;
-                        t297
-                    };
-                    t291
-                };
-                t290
-            };
-            t287
-        };
-        let t298 = 1.0 + t282;
-        let t299 = t17 + t280;
-        let c16: bool = t299 < -1.5;
-        let c17: bool = t299 < -0.5;
-        let t300 = -0.5 - t299;
-        let t301 = 1.0 - t300;
-        let t302 = t301 * t301;
-        let t303 = t302 * t302;
-        let t304 = t300 * t300;
-        let t305 = t300 + t304;
-        let t306 = 0.5 + t305;
-        let c18: bool = t299 <= 0.5;
-        let c19: bool = t299 <= 1.5;
-        let t307 = -0.5 + t299;
-        let t308 = 1.0 - t307;
-        let t309 = t308 * t308;
-        let t310 = t309 * t309;
-        let t311 = t307 * t307;
-        let t312 = t307 + t311;
-        let t313 = 0.5 + t312;
-        let t314: f32 = if c16 {
-            -1.0
-        } else {
-            let t315: f32 = if c17 {
-                let t316 = t303 * t306;
-                let t317 = 1.0 - t316;
-                let t318 = -t317;
-                t318
-            } else {
-                let t319: f32 = if c18 {
-                    t299
-                } else {
-                    let t320: f32 = if c19 {
-                        let t321 = t310 * t313;
-                        let t322 = 1.0 - t321;
-                        t322
-                    } else {
-                        1.0
-                    };
-                    t320
-                };
-                t319
-            };
-            t315
-        };
-        let c20: bool = (t253 >= -1.0) && (c14);
-        let t323 = t17 + t253;
-        let t324 = 1.0 / t323;
-        let t325 = t262 * t324;
-        let t326 = 1.0 + t325;
-        let t327 = 1.0 / t326;
-        let t328: f32 = if c20 { 1.0 } else { t327 };
-        let t329 = params.k * t328;
-        let t330 = t17 * t329;
-        let t331 = 1.0 / t298;
-        let t332 = t330 * t331;
-        let t333 = t314 + t332;
-        let t334 = t32 * t253;
-        let t335 = t331 * t334;
-        let t336 = t333 + t335;
-        let t337 = p_star[2][0] - t336;
-        let t338 = state.v[1] - p_star[1][1];
-        let c21: bool = t338 < -2.0;
-        let t339 = t338 * t338;
-        let t340 = t338 * t339;
-        let t341 = 4.0 * t340;
-        let t342 = 28.0 * t338;
-        let c22: bool = t338 < -1.0;
-        let t343 = 1.0 + t338;
-        let t344 = t343 * t343;
-        let c23: bool = t338 <= 1.0;
-        let c24: bool = t338 <= 2.0;
-        let t345 = -1.0 + t338;
-        let t346 = t345 * t345;
-        let t347: f32 = if c21 {
-            let t348 = 18.0 * t339;
-            let t349 = t341 + t348;
-            let t350 = t349 + t342;
-            let t351 = 15.0 + t350;
-            let t352 = 0.041666668 * t351;
-            t352
-        } else {
-            let t353: f32 = if c22 {
-                let t354 = t344 * t344;
-                let t355 = -0.041666668 * t354;
-                t355
-            } else {
-                let t356: f32 = if c23 {
-                    0.0
-                } else {
-                    let t357: f32 = if c24 {
-                        let t358 = t346 * t346;
-                        let t359 = 0.041666668 * t358;
-                        t359
-                    } else {
-                        let t360 = -18.0 * t339;
-                        let t361 = t341 + t360;
-                        let t362 = t342 + t361;
-                        let t363 = -15.0 + t362;
-                        let t364 = 0.041666668 * t363;
+                    let t365: f32 = if c18 {
+                        let t363 = t356 * t359;
+                        let t364 = 1.0 - t363;
                         t364
-                    };
-                    t357
-                };
-                t356
-            };
-            t353
-        };
-        let t365 = t338 + t347;
-        let t366 = 12.0 * t339;
-        let t367: f32 = if c21 {
-            let t368 = 36.0 * t338;
-            let t369 = t366 + t368;
-            let t370 = 28.0 + t369;
-            let t371 = 0.041666668 * t370;
-            t371
-        } else {
-            let t372: f32 = if c22 {
-                let t373 = t343 * t344;
-                let t374 = -0.16666667 * t373;
-                t374
-            } else {
-                let t375: f32 = if c23 {
-                    0.0
-                } else {
-                    let t376: f32 = if c24 {
-                        let t377 = t345 * t346;
-                        let t378 = 0.16666667 * t377;
-                        t378
-                    } else {
-                        let t379 = -36.0 * t338;
-                        let t380 = t366 + t379;
-                        let t381 = 28.0 + t380;
-                        let t382 = 0.041666668 * t381;
-                        t382
-                    };
-                    t376
-                };
-                t375
-            };
-            t372
-        };
-        let t383 = 1.0 + t367;
-        let t384 = t59 + t365;
-        let c25: bool = t384 < -1.5;
-        let c26: bool = t384 < -0.5;
-        let t385 = -0.5 - t384;
-        let t386 = 1.0 - t385;
-        let t387 = t386 * t386;
-        let t388 = t387 * t387;
-        let t389 = t385 * t385;
-        let t390 = t385 + t389;
-        let t391 = 0.5 + t390;
-        let c27: bool = t384 <= 0.5;
-        let c28: bool = t384 <= 1.5;
-        let t392 = -0.5 + t384;
-        let t393 = 1.0 - t392;
-        let t394 = t393 * t393;
-        let t395 = t394 * t394;
-        let t396 = t392 * t392;
-        let t397 = t392 + t396;
-        let t398 = 0.5 + t397;
-        let t399: f32 = if c25 {
-            -1.0
-        } else {
-            let t400: f32 = if c26 {
-                let t401 = t388 * t391;
-                let t402 = 1.0 - t401;
-                let t403 = -t402;
-                t403
-            } else {
-                let t404: f32 = if c27 {
-                    t384
-                } else {
-                    let t405: f32 = if c28 {
-                        let t406 = t395 * t398;
-                        let t407 = 1.0 - t406;
-                        t407
                     } else {
                         1.0
                     };
-                    t405
+                    t365
                 };
-                t404
+                t366
             };
-            t400
+            t367
         };
-        let c29: bool = (t338 >= -1.0) && (c23);
-        let t408 = t59 + t338;
-        let t409 = 1.0 / t408;
-        let t410 = t347 * t409;
-        let t411 = 1.0 + t410;
-        let t412 = 1.0 / t411;
-        let t413: f32 = if c29 { 1.0 } else { t412 };
-        let t414 = params.k * t413;
-        let t415 = t59 * t414;
-        let t416 = 1.0 / t383;
-        let t417 = t415 * t416;
-        let t418 = t399 + t417;
-        let t419 = t74 * t338;
-        let t420 = t416 * t419;
-        let t421 = t418 + t420;
-        let t422 = p_star[2][1] - t421;
-        let t423 = state.v[2] - p_star[1][2];
-        let c30: bool = t423 < -2.0;
-        let t424 = t423 * t423;
-        let t425 = t423 * t424;
-        let t426 = 4.0 * t425;
-        let t427 = 28.0 * t423;
-        let c31: bool = t423 < -1.0;
-        let t428 = 1.0 + t423;
-        let t429 = t428 * t428;
-        let c32: bool = t423 <= 1.0;
-        let c33: bool = t423 <= 2.0;
-        let t430 = -1.0 + t423;
-        let t431 = t430 * t430;
-        let t432: f32 = if c30 {
-            let t433 = 18.0 * t424;
-            let t434 = t426 + t433;
-            let t435 = t434 + t427;
-            let t436 = 15.0 + t435;
-            let t437 = 0.041666668 * t436;
-            t437
+        let t369 = t336 + t4;
+        let t370 = 1.0 / t369;
+        let t371 = t46 * t370;
+        let t372 = 1.0 + t371;
+        let t373 = 1.0 / t372;
+        let t374: f32 = if c4 { 1.0 } else { t373 };
+        let t375 = params.k * t374;
+        let t376 = t336 * t375;
+        let t377 = t376 * t50;
+        let t378 = t368 + t377;
+        let t379 = t337 * t4;
+        let t380 = t50 * t379;
+        let t381 = t378 + t380;
+        let t382 = p_star[2][0] - t381;
+        let t383 = state.rot[2] * t382;
+        let t384 = t382 * t382;
+        let t385 = t375 * t339;
+        let t386 = t4 * t340;
+        let t387 = t49 * t345;
+        let t388 = state.rot[8] * t387;
+        let t389 = state.rot[5] * t387;
+        let t390 = t345 * t345;
+        let t391 = 0.5 * t390;
+        let t392 = t342 + t391;
+        let t393 = params.k * t341;
+        let (t582, t583, t584, t585, t586, t587): (f32, f32, f32, f32, f32, f32) = if t1
+            < -1.5
+        {
+            let t394 = -0.51785713 - t1;
+            let t395 = -t51;
+            (-1.0, 0.0, t394, 0.0, 0.0, t395)
         } else {
-            let t438: f32 = if c31 {
-                let t439 = t429 * t429;
-                let t440 = -0.041666668 * t439;
-                t440
+            let (t576, t577, t578, t579, t580, t581): (f32, f32, f32, f32, f32, f32) = if t1
+                < -0.5
+            {
+                let t396 = -0.5 - t1;
+                let t397 = 1.0 - t396;
+                let t398 = t397 * t397;
+                let t399 = t398 * t398;
+                let t400 = t396 * t396;
+                let t401 = t396 + t400;
+                let t402 = 0.5 + t401;
+                let t403 = t399 * t402;
+                let t404 = 1.0 - t403;
+                let t405 = -t404;
+                let t406 = t397 * t398;
+                let t407 = -2.0 * t396;
+                let t408 = -1.0 + t407;
+                let t409 = t402 * t406;
+                let t410 = 4.0 * t409;
+                let t411 = t399 * t408;
+                let t412 = t410 + t411;
+                let t413 = 0.5 * t396;
+                let t414 = 0.125 + t413;
+                let t415 = 0.5 * t400;
+                let t416 = t414 + t415;
+                let t417 = t400 * t400;
+                let t418 = t396 * t417;
+                let t419 = -0.5 * t418;
+                let t420 = t416 + t419;
+                let t421 = t400 * t417;
+                let t422 = 0.5 * t421;
+                let t423 = t420 + t422;
+                let t424 = t396 * t400;
+                let t425 = t417 * t424;
+                let t426 = -0.14285715 * t425;
+                let t427 = t423 + t426;
+                let t428 = t397 * t51;
+                let t429 = t398 * t428;
+                let t430 = t396 * t51;
+                let t431 = -2.0 * t430;
+                let t432 = t431 - t51;
+                let t433 = t402 * t429;
+                let t434 = 4.0 * t433;
+                let t435 = t399 * t432;
+                let t436 = t434 + t435;
+                let t437 = t398 * t51;
+                let t438 = t397 * t428;
+                let t439 = 2.0 * t438;
+                let t440 = t437 + t439;
+                let t441 = t406 * t432;
+                let t442 = t402 * t440;
+                let t443 = t441 + t442;
+                let t444 = 4.0 * t443;
+                let t445 = t408 * t429;
+                let t446 = 4.0 * t445;
+                let t447 = t399 * t51;
+                let t448 = 2.0 * t447;
+                let t449 = t446 + t448;
+                let t450 = t444 + t449;
+                let t451 = -0.5 * t51;
+                let t452 = t451 - t430;
+                let t453 = t400 * t430;
+                let t454 = t417 * t51;
+                let t455 = t396 * t453;
+                let t456 = -4.0 * t455;
+                let t457 = t456 - t454;
+                let t458 = -0.5 * t457;
+                let t459 = t452 + t458;
+                let t460 = t417 * t430;
+                let t461 = -2.0 * t460;
+                let t462 = t400 * t453;
+                let t463 = -4.0 * t462;
+                let t464 = t461 + t463;
+                let t465 = 0.5 * t464;
+                let t466 = t459 + t465;
+                let t467 = t400 * t51;
+                let t468 = t396 * t430;
+                let t469 = -2.0 * t468;
+                let t470 = t469 - t467;
+                let t471 = t424 * t453;
+                let t472 = -4.0 * t471;
+                let t473 = t417 * t470;
+                let t474 = t472 + t473;
+                let t475 = -0.14285715 * t474;
+                let t476 = t466 + t475;
+                (t405, t412, t427, t436, t450, t476)
             } else {
-                let t441: f32 = if c32 {
-                    0.0
+                let (
+                    t570,
+                    t571,
+                    t572,
+                    t573,
+                    t574,
+                    t575,
+                ): (f32, f32, f32, f32, f32, f32) = if t1 <= 0.5 {
+                    let t477 = t1 * t1;
+                    let t478 = 0.5 * t477;
+                    let t479 = t1 * t51;
+                    (t1, 1.0, t478, t51, 0.0, t479)
                 } else {
-                    let t442: f32 = if c33 {
-                        let t443 = t431 * t431;
-                        let t444 = 0.041666668 * t443;
-                        t444
+                    let (
+                        t564,
+                        t565,
+                        t566,
+                        t567,
+                        t568,
+                        t569,
+                    ): (f32, f32, f32, f32, f32, f32) = if t1 <= 1.5 {
+                        let t480 = t1 + -0.5;
+                        let t481 = 1.0 - t480;
+                        let t482 = t481 * t481;
+                        let t483 = t482 * t482;
+                        let t484 = t480 * t480;
+                        let t485 = t480 + t484;
+                        let t486 = 0.5 + t485;
+                        let t487 = t483 * t486;
+                        let t488 = 1.0 - t487;
+                        let t489 = t481 * t482;
+                        let t490 = 2.0 * t480;
+                        let t491 = 1.0 + t490;
+                        let t492 = t486 * t489;
+                        let t493 = -4.0 * t492;
+                        let t494 = t483 * t491;
+                        let t495 = t493 + t494;
+                        let t496 = -t495;
+                        let t497 = 0.5 * t480;
+                        let t498 = 0.125 + t497;
+                        let t499 = 0.5 * t484;
+                        let t500 = t498 + t499;
+                        let t501 = t484 * t484;
+                        let t502 = t480 * t501;
+                        let t503 = -0.5 * t502;
+                        let t504 = t500 + t503;
+                        let t505 = t484 * t501;
+                        let t506 = 0.5 * t505;
+                        let t507 = t504 + t506;
+                        let t508 = t480 * t484;
+                        let t509 = t501 * t508;
+                        let t510 = -0.14285715 * t509;
+                        let t511 = t507 + t510;
+                        let t512 = t481 * t51;
+                        let t513 = t482 * t512;
+                        let t514 = t480 * t51;
+                        let t515 = 2.0 * t514;
+                        let t516 = t51 + t515;
+                        let t517 = t486 * t513;
+                        let t518 = -4.0 * t517;
+                        let t519 = t483 * t516;
+                        let t520 = t518 + t519;
+                        let t521 = -t520;
+                        let t522 = t482 * t51;
+                        let t523 = t481 * t512;
+                        let t524 = -2.0 * t523;
+                        let t525 = t524 - t522;
+                        let t526 = t489 * t516;
+                        let t527 = t486 * t525;
+                        let t528 = t526 + t527;
+                        let t529 = -4.0 * t528;
+                        let t530 = t491 * t513;
+                        let t531 = -4.0 * t530;
+                        let t532 = t483 * t51;
+                        let t533 = 2.0 * t532;
+                        let t534 = t531 + t533;
+                        let t535 = t529 + t534;
+                        let t536 = -t535;
+                        let t537 = 0.5 * t51;
+                        let t538 = t514 + t537;
+                        let t539 = t484 * t514;
+                        let t540 = t501 * t51;
+                        let t541 = t480 * t539;
+                        let t542 = 4.0 * t541;
+                        let t543 = t540 + t542;
+                        let t544 = -0.5 * t543;
+                        let t545 = t538 + t544;
+                        let t546 = t501 * t514;
+                        let t547 = 2.0 * t546;
+                        let t548 = t484 * t539;
+                        let t549 = 4.0 * t548;
+                        let t550 = t547 + t549;
+                        let t551 = 0.5 * t550;
+                        let t552 = t545 + t551;
+                        let t553 = t484 * t51;
+                        let t554 = t480 * t514;
+                        let t555 = 2.0 * t554;
+                        let t556 = t553 + t555;
+                        let t557 = t508 * t539;
+                        let t558 = 4.0 * t557;
+                        let t559 = t501 * t556;
+                        let t560 = t558 + t559;
+                        let t561 = -0.14285715 * t560;
+                        let t562 = t552 + t561;
+                        (t488, t496, t511, t521, t536, t562)
                     } else {
-                        let t445 = -18.0 * t424;
-                        let t446 = t426 + t445;
-                        let t447 = t427 + t446;
-                        let t448 = -15.0 + t447;
-                        let t449 = 0.041666668 * t448;
-                        t449
+                        let t563 = t1 + -0.51785713;
+                        (1.0, 0.0, t563, 0.0, 0.0, t51)
                     };
-                    t442
+                    (t564, t565, t566, t567, t568, t569)
                 };
-                t441
+                (t570, t571, t572, t573, t574, t575)
             };
-            t438
+            (t576, t577, t578, t579, t580, t581)
         };
-        let t450 = t423 + t432;
-        let t451 = 12.0 * t424;
-        let t452: f32 = if c30 {
-            let t453 = 36.0 * t423;
-            let t454 = t451 + t453;
-            let t455 = 28.0 + t454;
-            let t456 = 0.041666668 * t455;
-            t456
-        } else {
-            let t457: f32 = if c31 {
-                let t458 = t428 * t429;
-                let t459 = -0.16666667 * t458;
-                t459
-            } else {
-                let t460: f32 = if c32 {
-                    0.0
-                } else {
-                    let t461: f32 = if c33 {
-                        let t462 = t430 * t431;
-                        let t463 = 0.16666667 * t462;
-                        t463
-                    } else {
-                        let t464 = -36.0 * t423;
-                        let t465 = t451 + t464;
-                        let t466 = 28.0 + t465;
-                        let t467 = 0.041666668 * t466;
-                        t467
-                    };
-                    t461
-                };
-                t460
-            };
-            t457
-        };
-        let t468 = 1.0 + t452;
-        let t469 = t101 + t450;
-        let c34: bool = t469 < -1.5;
-        let c35: bool = t469 < -0.5;
-        let t470 = -0.5 - t469;
-        let t471 = 1.0 - t470;
-        let t472 = t471 * t471;
-        let t473 = t472 * t472;
-        let t474 = t470 * t470;
-        let t475 = t470 + t474;
-        let t476 = 0.5 + t475;
-        let c36: bool = t469 <= 0.5;
-        let c37: bool = t469 <= 1.5;
-        let t477 = -0.5 + t469;
-        let t478 = 1.0 - t477;
-        let t479 = t478 * t478;
-        let t480 = t479 * t479;
-        let t481 = t477 * t477;
-        let t482 = t477 + t481;
-        let t483 = 0.5 + t482;
-        let t484: f32 = if c34 {
+        let t588 = params.k * t584;
+        let t589 = params.k * t582;
+        let t590 = t582 * t589;
+        let t591 = t582 + t95;
+        let c19: bool = t591 < -1.5;
+        let c20: bool = t591 < -0.5;
+        let t592 = -0.5 - t591;
+        let t593 = 1.0 - t592;
+        let t594 = t593 * t593;
+        let t595 = t594 * t594;
+        let t596 = t592 * t592;
+        let t597 = t592 + t596;
+        let t598 = 0.5 + t597;
+        let c21: bool = t591 <= 0.5;
+        let c22: bool = t591 <= 1.5;
+        let t599 = -0.5 + t591;
+        let t600 = 1.0 - t599;
+        let t601 = t600 * t600;
+        let t602 = t601 * t601;
+        let t603 = t599 * t599;
+        let t604 = t599 + t603;
+        let t605 = 0.5 + t604;
+        let t614: f32 = if c19 {
             -1.0
         } else {
-            let t485: f32 = if c35 {
-                let t486 = t473 * t476;
-                let t487 = 1.0 - t486;
-                let t488 = -t487;
-                t488
+            let t613: f32 = if c20 {
+                let t606 = t595 * t598;
+                let t607 = 1.0 - t606;
+                let t608 = -t607;
+                t608
             } else {
-                let t489: f32 = if c36 {
-                    t469
+                let t612: f32 = if c21 {
+                    t591
                 } else {
-                    let t490: f32 = if c37 {
-                        let t491 = t480 * t483;
-                        let t492 = 1.0 - t491;
-                        t492
+                    let t611: f32 = if c22 {
+                        let t609 = t602 * t605;
+                        let t610 = 1.0 - t609;
+                        t610
                     } else {
                         1.0
                     };
-                    t490
+                    t611
                 };
-                t489
+                t612
             };
-            t485
+            t613
         };
-        let c38: bool = (t423 >= -1.0) && (c32);
-        let t493 = t101 + t423;
-        let t494 = 1.0 / t493;
-        let t495 = t432 * t494;
-        let t496 = 1.0 + t495;
-        let t497 = 1.0 / t496;
-        let t498: f32 = if c38 { 1.0 } else { t497 };
-        let t499 = params.k * t498;
-        let t500 = t101 * t499;
-        let t501 = 1.0 / t468;
-        let t502 = t500 * t501;
-        let t503 = t484 + t502;
-        let t504 = t116 * t423;
-        let t505 = t501 * t504;
-        let t506 = t503 + t505;
-        let t507 = params.g - t506;
-        let t508 = p_star[2][2] + t507;
-        let t509 = state.rot[2] * t337;
-        let t510 = state.rot[5] * t422;
-        let t511 = t509 + t510;
-        let t512 = state.rot[8] * t508;
-        let t513 = t511 + t512;
-        let t514 = t337 * t337;
-        let t515 = t422 * t422;
-        let t516 = t514 + t515;
-        let t517 = t508 * t508;
-        let t518 = t516 + t517;
-        let t519 = libm::sqrtf(t518);
-        let t520 = 1.0 / t519;
-        let t521 = t337 * t520;
-        let t522 = t422 * t520;
-        let t523 = t508 * t520;
-        let t524 = t4 * t253;
-        let t525 = t5 * t524;
-        let t526 = t3 * t253;
-        let t527 = -2.0 * t526;
-        let t528 = t527 - t253;
-        let t529 = t11 * t253;
-        let t530 = t12 * t529;
-        let t531 = t10 * t253;
-        let t532 = 2.0 * t531;
-        let t533 = t253 + t532;
-        let t534: f32 = if c0 {
-            0.0
+        let t615 = t582 + t51;
+        let t616 = 1.0 / t615;
+        let t617 = t93 * t616;
+        let t618 = 1.0 + t617;
+        let t619 = 1.0 / t618;
+        let t620: f32 = if c9 { 1.0 } else { t619 };
+        let t621 = params.k * t620;
+        let t622 = t582 * t621;
+        let t623 = t622 * t97;
+        let t624 = t614 + t623;
+        let t625 = t583 * t51;
+        let t626 = t97 * t625;
+        let t627 = t624 + t626;
+        let t628 = p_star[2][1] - t627;
+        let t629 = state.rot[5] * t628;
+        let t630 = t383 + t629;
+        let t631 = t628 * t628;
+        let t632 = t384 + t631;
+        let t633 = t621 * t585;
+        let t634 = t51 * t586;
+        let t635 = t96 * t591;
+        let t636 = state.rot[8] * t635;
+        let t637 = state.rot[2] * t635;
+        let t638 = t637 - t389;
+        let t639 = t591 * t591;
+        let t640 = 0.5 * t639;
+        let t641 = t588 + t640;
+        let t642 = t392 + t641;
+        let t643 = params.k * t587;
+        let (t832, t833, t834, t835, t836, t837): (f32, f32, f32, f32, f32, f32) = if t2
+            < -1.5
+        {
+            let t644 = -0.51785713 - t2;
+            let t645 = -t98;
+            (-1.0, 0.0, t644, 0.0, 0.0, t645)
         } else {
-            let t535: f32 = if c1 {
-                let t536 = t9 * t525;
-                let t537 = 4.0 * t536;
-                let t538 = t6 * t528;
-                let t539 = t537 + t538;
-                t539
-            } else {
-                let t540: f32 = if c2 {
-                    t253
-                } else {
-                    let t541: f32 = if c3 {
-                        let t542 = t16 * t530;
-                        let t543 = -4.0 * t542;
-                        let t544 = t13 * t533;
-                        let t545 = t543 + t544;
-                        let t546 = -t545;
-                        t546
-                    } else {
-                        0.0
-                    };
-                    t541
-                };
-                t540
-            };
-            t535
-        };
-        let t547: f32 = if c0 {
-            0.0
-        } else {
-            let t548: f32 = if c1 {
-                let t549 = t5 * t253;
-                let t550 = t4 * t524;
-                let t551 = 2.0 * t550;
-                let t552 = t549 + t551;
-                let t553 = t26 * t528;
-                let t554 = t9 * t552;
-                let t555 = t553 + t554;
-                let t556 = 4.0 * t555;
-                let t557 = t28 * t525;
-                let t558 = 4.0 * t557;
-                let t559 = t6 * t253;
-                let t560 = 2.0 * t559;
-                let t561 = t558 + t560;
-                let t562 = t556 + t561;
-                t562
-            } else {
-                let t563: f32 = if c2 {
-                    0.0
-                } else {
-                    let t564: f32 = if c3 {
-                        let t565 = t12 * t253;
-                        let t566 = t11 * t529;
-                        let t567 = -2.0 * t566;
-                        let t568 = t567 - t565;
-                        let t569 = t29 * t533;
-                        let t570 = t16 * t568;
-                        let t571 = t569 + t570;
-                        let t572 = -4.0 * t571;
-                        let t573 = t31 * t530;
-                        let t574 = -4.0 * t573;
-                        let t575 = t13 * t253;
-                        let t576 = 2.0 * t575;
-                        let t577 = t574 + t576;
-                        let t578 = t572 + t577;
-                        let t579 = -t578;
-                        t579
-                    } else {
-                        0.0
-                    };
-                    t564
-                };
-                t563
-            };
-            t548
-        };
-        let t580 = t329 * t534;
-        let t581 = t331 * t331;
-        let t582 = t253 * t547;
-        let t583 = state.rot[2] * t513;
-        let t584 = t583 - p_star[2][0];
-        let t585 = t253 * t584;
-        let t586 = t254 * t584;
-        let t587 = t253 * t585;
-        let t588 = 2.0 * t587;
-        let t589 = t586 + t588;
-        let t590 = 4.0 * t589;
-        let t591 = 28.0 * t584;
-        let t592 = t258 * t584;
-        let t593 = t260 * t584;
-        let t594: f32 = if c12 {
-            let t595 = 36.0 * t585;
-            let t596 = t590 + t595;
-            let t597 = t596 + t591;
-            let t598 = 0.041666668 * t597;
-            t598
-        } else {
-            let t599: f32 = if c13 {
-                let t600 = t259 * t592;
-                let t601 = -0.16666667 * t600;
-                t601
-            } else {
-                let t602: f32 = if c14 {
-                    0.0
-                } else {
-                    let t603: f32 = if c15 {
-                        let t604 = t261 * t593;
-                        let t605 = 0.16666667 * t604;
-                        t605
-                    } else {
-                        let t606 = -36.0 * t585;
-                        let t607 = t590 + t606;
-                        let t608 = t591 + t607;
-                        let t609 = 0.041666668 * t608;
-                        t609
-                    };
-                    t603
-                };
-                t602
-            };
-            t599
-        };
-        let t610 = t584 + t594;
-        let t611 = 24.0 * t585;
-        let t612: f32 = if c12 {
-            let t613 = 36.0 * t584;
-            let t614 = t611 + t613;
-            let t615 = 0.041666668 * t614;
-            t615
-        } else {
-            let t616: f32 = if c13 {
-                let t617 = t259 * t584;
-                let t618 = t258 * t592;
-                let t619 = 2.0 * t618;
-                let t620 = t617 + t619;
-                let t621 = -0.16666667 * t620;
-                t621
-            } else {
-                let t622: f32 = if c14 {
-                    0.0
-                } else {
-                    let t623: f32 = if c15 {
-                        let t624 = t261 * t584;
-                        let t625 = t260 * t593;
-                        let t626 = 2.0 * t625;
-                        let t627 = t624 + t626;
-                        let t628 = 0.16666667 * t627;
-                        t628
-                    } else {
-                        let t629 = -36.0 * t584;
-                        let t630 = t611 + t629;
-                        let t631 = 0.041666668 * t630;
-                        t631
-                    };
-                    t623
-                };
-                t622
-            };
-            t616
-        };
-        let t632 = t534 + t610;
-        let t633: f32 = if c16 {
-            0.0
-        } else {
-            let t634: f32 = if c17 {
-                let t635 = t301 * t632;
-                let t636 = t302 * t635;
-                let t637 = t300 * t632;
-                let t638 = -2.0 * t637;
-                let t639 = t638 - t632;
-                let t640 = t306 * t636;
-                let t641 = 4.0 * t640;
-                let t642 = t303 * t639;
-                let t643 = t641 + t642;
-                t643
-            } else {
-                let t644: f32 = if c18 {
-                    t632
-                } else {
-                    let t645: f32 = if c19 {
-                        let t646 = t308 * t632;
-                        let t647 = t309 * t646;
-                        let t648 = t307 * t632;
-                        let t649 = 2.0 * t648;
-                        let t650 = t632 + t649;
-                        let t651 = t313 * t647;
-                        let t652 = -4.0 * t651;
-                        let t653 = t310 * t650;
-                        let t654 = t652 + t653;
-                        let t655 = -t654;
-                        t655
-                    } else {
-                        0.0
-                    };
-                    t645
-                };
-                t644
-            };
-            t634
-        };
-        let t656: f32 = if c20 {
-            0.0
-        } else {
-            let t657 = t324 * t324;
-            let t658 = t327 * t327;
-            let t659 = t534 + t584;
-            let t660 = t657 * t659;
-            let t661 = t324 * t594;
-            let t662 = t262 * t660;
-            let t663 = t661 - t662;
-            let t664 = t658 * t663;
-            let t665 = -t664;
-            t665
-        };
-        let t666 = params.k * t656;
-        let t667 = t17 * t666;
-        let t668 = t580 + t667;
-        let t669 = t581 * t612;
-        let t670 = t331 * t668;
-        let t671 = t330 * t669;
-        let t672 = t670 - t671;
-        let t673 = t633 + t672;
-        let t674 = t32 * t584;
-        let t675 = t582 + t674;
-        let t676 = t334 * t669;
-        let t677 = t331 * t675;
-        let t678 = t677 - t676;
-        let t679 = t673 + t678;
-        let t680 = p_star[3][0] - t679;
-        let t681 = t46 * t338;
-        let t682 = t47 * t681;
-        let t683 = t45 * t338;
-        let t684 = -2.0 * t683;
-        let t685 = t684 - t338;
-        let t686 = t53 * t338;
-        let t687 = t54 * t686;
-        let t688 = t52 * t338;
-        let t689 = 2.0 * t688;
-        let t690 = t338 + t689;
-        let t691: f32 = if c4 {
-            0.0
-        } else {
-            let t692: f32 = if c5 {
-                let t693 = t51 * t682;
+            let (t826, t827, t828, t829, t830, t831): (f32, f32, f32, f32, f32, f32) = if t2
+                < -0.5
+            {
+                let t646 = -0.5 - t2;
+                let t647 = 1.0 - t646;
+                let t648 = t647 * t647;
+                let t649 = t648 * t648;
+                let t650 = t646 * t646;
+                let t651 = t646 + t650;
+                let t652 = 0.5 + t651;
+                let t653 = t649 * t652;
+                let t654 = 1.0 - t653;
+                let t655 = -t654;
+                let t656 = t647 * t648;
+                let t657 = -2.0 * t646;
+                let t658 = -1.0 + t657;
+                let t659 = t652 * t656;
+                let t660 = 4.0 * t659;
+                let t661 = t649 * t658;
+                let t662 = t660 + t661;
+                let t663 = 0.5 * t646;
+                let t664 = 0.125 + t663;
+                let t665 = 0.5 * t650;
+                let t666 = t664 + t665;
+                let t667 = t650 * t650;
+                let t668 = t646 * t667;
+                let t669 = -0.5 * t668;
+                let t670 = t666 + t669;
+                let t671 = t650 * t667;
+                let t672 = 0.5 * t671;
+                let t673 = t670 + t672;
+                let t674 = t646 * t650;
+                let t675 = t667 * t674;
+                let t676 = -0.14285715 * t675;
+                let t677 = t673 + t676;
+                let t678 = t647 * t98;
+                let t679 = t648 * t678;
+                let t680 = t646 * t98;
+                let t681 = -2.0 * t680;
+                let t682 = t681 - t98;
+                let t683 = t652 * t679;
+                let t684 = 4.0 * t683;
+                let t685 = t649 * t682;
+                let t686 = t684 + t685;
+                let t687 = t648 * t98;
+                let t688 = t647 * t678;
+                let t689 = 2.0 * t688;
+                let t690 = t687 + t689;
+                let t691 = t656 * t682;
+                let t692 = t652 * t690;
+                let t693 = t691 + t692;
                 let t694 = 4.0 * t693;
-                let t695 = t48 * t685;
-                let t696 = t694 + t695;
-                t696
+                let t695 = t658 * t679;
+                let t696 = 4.0 * t695;
+                let t697 = t649 * t98;
+                let t698 = 2.0 * t697;
+                let t699 = t696 + t698;
+                let t700 = t694 + t699;
+                let t701 = -0.5 * t98;
+                let t702 = t701 - t680;
+                let t703 = t650 * t680;
+                let t704 = t667 * t98;
+                let t705 = t646 * t703;
+                let t706 = -4.0 * t705;
+                let t707 = t706 - t704;
+                let t708 = -0.5 * t707;
+                let t709 = t702 + t708;
+                let t710 = t667 * t680;
+                let t711 = -2.0 * t710;
+                let t712 = t650 * t703;
+                let t713 = -4.0 * t712;
+                let t714 = t711 + t713;
+                let t715 = 0.5 * t714;
+                let t716 = t709 + t715;
+                let t717 = t650 * t98;
+                let t718 = t646 * t680;
+                let t719 = -2.0 * t718;
+                let t720 = t719 - t717;
+                let t721 = t674 * t703;
+                let t722 = -4.0 * t721;
+                let t723 = t667 * t720;
+                let t724 = t722 + t723;
+                let t725 = -0.14285715 * t724;
+                let t726 = t716 + t725;
+                (t655, t662, t677, t686, t700, t726)
             } else {
-                let t697: f32 = if c6 {
-                    t338
+                let (
+                    t820,
+                    t821,
+                    t822,
+                    t823,
+                    t824,
+                    t825,
+                ): (f32, f32, f32, f32, f32, f32) = if t2 <= 0.5 {
+                    let t727 = t2 * t2;
+                    let t728 = 0.5 * t727;
+                    let t729 = t2 * t98;
+                    (t2, 1.0, t728, t98, 0.0, t729)
                 } else {
-                    let t698: f32 = if c7 {
-                        let t699 = t58 * t687;
-                        let t700 = -4.0 * t699;
-                        let t701 = t55 * t690;
-                        let t702 = t700 + t701;
-                        let t703 = -t702;
-                        t703
-                    } else {
-                        0.0
-                    };
-                    t698
-                };
-                t697
-            };
-            t692
-        };
-        let t704: f32 = if c4 {
-            0.0
-        } else {
-            let t705: f32 = if c5 {
-                let t706 = t47 * t338;
-                let t707 = t46 * t681;
-                let t708 = 2.0 * t707;
-                let t709 = t706 + t708;
-                let t710 = t68 * t685;
-                let t711 = t51 * t709;
-                let t712 = t710 + t711;
-                let t713 = 4.0 * t712;
-                let t714 = t70 * t682;
-                let t715 = 4.0 * t714;
-                let t716 = t48 * t338;
-                let t717 = 2.0 * t716;
-                let t718 = t715 + t717;
-                let t719 = t713 + t718;
-                t719
-            } else {
-                let t720: f32 = if c6 {
-                    0.0
-                } else {
-                    let t721: f32 = if c7 {
-                        let t722 = t54 * t338;
-                        let t723 = t53 * t686;
-                        let t724 = -2.0 * t723;
-                        let t725 = t724 - t722;
-                        let t726 = t71 * t690;
-                        let t727 = t58 * t725;
-                        let t728 = t726 + t727;
-                        let t729 = -4.0 * t728;
-                        let t730 = t73 * t687;
-                        let t731 = -4.0 * t730;
-                        let t732 = t55 * t338;
-                        let t733 = 2.0 * t732;
-                        let t734 = t731 + t733;
-                        let t735 = t729 + t734;
-                        let t736 = -t735;
-                        t736
-                    } else {
-                        0.0
-                    };
-                    t721
-                };
-                t720
-            };
-            t705
-        };
-        let t737 = t414 * t691;
-        let t738 = t416 * t416;
-        let t739 = t338 * t704;
-        let t740 = state.rot[5] * t513;
-        let t741 = t740 - p_star[2][1];
-        let t742 = t338 * t741;
-        let t743 = t339 * t741;
-        let t744 = t338 * t742;
-        let t745 = 2.0 * t744;
-        let t746 = t743 + t745;
-        let t747 = 4.0 * t746;
-        let t748 = 28.0 * t741;
-        let t749 = t343 * t741;
-        let t750 = t345 * t741;
-        let t751: f32 = if c21 {
-            let t752 = 36.0 * t742;
-            let t753 = t747 + t752;
-            let t754 = t753 + t748;
-            let t755 = 0.041666668 * t754;
-            t755
-        } else {
-            let t756: f32 = if c22 {
-                let t757 = t344 * t749;
-                let t758 = -0.16666667 * t757;
-                t758
-            } else {
-                let t759: f32 = if c23 {
-                    0.0
-                } else {
-                    let t760: f32 = if c24 {
-                        let t761 = t346 * t750;
-                        let t762 = 0.16666667 * t761;
-                        t762
-                    } else {
-                        let t763 = -36.0 * t742;
-                        let t764 = t747 + t763;
-                        let t765 = t748 + t764;
-                        let t766 = 0.041666668 * t765;
-                        t766
-                    };
-                    t760
-                };
-                t759
-            };
-            t756
-        };
-        let t767 = t741 + t751;
-        let t768 = 24.0 * t742;
-        let t769: f32 = if c21 {
-            let t770 = 36.0 * t741;
-            let t771 = t768 + t770;
-            let t772 = 0.041666668 * t771;
-            t772
-        } else {
-            let t773: f32 = if c22 {
-                let t774 = t344 * t741;
-                let t775 = t343 * t749;
-                let t776 = 2.0 * t775;
-                let t777 = t774 + t776;
-                let t778 = -0.16666667 * t777;
-                t778
-            } else {
-                let t779: f32 = if c23 {
-                    0.0
-                } else {
-                    let t780: f32 = if c24 {
-                        let t781 = t346 * t741;
-                        let t782 = t345 * t750;
+                    let (
+                        t814,
+                        t815,
+                        t816,
+                        t817,
+                        t818,
+                        t819,
+                    ): (f32, f32, f32, f32, f32, f32) = if t2 <= 1.5 {
+                        let t730 = t2 + -0.5;
+                        let t731 = 1.0 - t730;
+                        let t732 = t731 * t731;
+                        let t733 = t732 * t732;
+                        let t734 = t730 * t730;
+                        let t735 = t730 + t734;
+                        let t736 = 0.5 + t735;
+                        let t737 = t733 * t736;
+                        let t738 = 1.0 - t737;
+                        let t739 = t731 * t732;
+                        let t740 = 2.0 * t730;
+                        let t741 = 1.0 + t740;
+                        let t742 = t736 * t739;
+                        let t743 = -4.0 * t742;
+                        let t744 = t733 * t741;
+                        let t745 = t743 + t744;
+                        let t746 = -t745;
+                        let t747 = 0.5 * t730;
+                        let t748 = 0.125 + t747;
+                        let t749 = 0.5 * t734;
+                        let t750 = t748 + t749;
+                        let t751 = t734 * t734;
+                        let t752 = t730 * t751;
+                        let t753 = -0.5 * t752;
+                        let t754 = t750 + t753;
+                        let t755 = t734 * t751;
+                        let t756 = 0.5 * t755;
+                        let t757 = t754 + t756;
+                        let t758 = t730 * t734;
+                        let t759 = t751 * t758;
+                        let t760 = -0.14285715 * t759;
+                        let t761 = t757 + t760;
+                        let t762 = t731 * t98;
+                        let t763 = t732 * t762;
+                        let t764 = t730 * t98;
+                        let t765 = 2.0 * t764;
+                        let t766 = t98 + t765;
+                        let t767 = t736 * t763;
+                        let t768 = -4.0 * t767;
+                        let t769 = t733 * t766;
+                        let t770 = t768 + t769;
+                        let t771 = -t770;
+                        let t772 = t732 * t98;
+                        let t773 = t731 * t762;
+                        let t774 = -2.0 * t773;
+                        let t775 = t774 - t772;
+                        let t776 = t739 * t766;
+                        let t777 = t736 * t775;
+                        let t778 = t776 + t777;
+                        let t779 = -4.0 * t778;
+                        let t780 = t741 * t763;
+                        let t781 = -4.0 * t780;
+                        let t782 = t733 * t98;
                         let t783 = 2.0 * t782;
                         let t784 = t781 + t783;
-                        let t785 = 0.16666667 * t784;
-                        t785
+                        let t785 = t779 + t784;
+                        let t786 = -t785;
+                        let t787 = 0.5 * t98;
+                        let t788 = t764 + t787;
+                        let t789 = t734 * t764;
+                        let t790 = t751 * t98;
+                        let t791 = t730 * t789;
+                        let t792 = 4.0 * t791;
+                        let t793 = t790 + t792;
+                        let t794 = -0.5 * t793;
+                        let t795 = t788 + t794;
+                        let t796 = t751 * t764;
+                        let t797 = 2.0 * t796;
+                        let t798 = t734 * t789;
+                        let t799 = 4.0 * t798;
+                        let t800 = t797 + t799;
+                        let t801 = 0.5 * t800;
+                        let t802 = t795 + t801;
+                        let t803 = t734 * t98;
+                        let t804 = t730 * t764;
+                        let t805 = 2.0 * t804;
+                        let t806 = t803 + t805;
+                        let t807 = t758 * t789;
+                        let t808 = 4.0 * t807;
+                        let t809 = t751 * t806;
+                        let t810 = t808 + t809;
+                        let t811 = -0.14285715 * t810;
+                        let t812 = t802 + t811;
+                        (t738, t746, t761, t771, t786, t812)
                     } else {
-                        let t786 = -36.0 * t741;
-                        let t787 = t768 + t786;
-                        let t788 = 0.041666668 * t787;
-                        t788
+                        let t813 = t2 + -0.51785713;
+                        (1.0, 0.0, t813, 0.0, 0.0, t98)
                     };
-                    t780
+                    (t814, t815, t816, t817, t818, t819)
                 };
-                t779
+                (t820, t821, t822, t823, t824, t825)
             };
-            t773
+            (t826, t827, t828, t829, t830, t831)
         };
-        let t789 = t691 + t767;
-        let t790: f32 = if c25 {
-            0.0
+        let t838 = params.k * t834;
+        let t839 = params.k * t832;
+        let t840 = t832 * t839;
+        let t841 = t832 + t142;
+        let c23: bool = t841 < -1.5;
+        let c24: bool = t841 < -0.5;
+        let t842 = -0.5 - t841;
+        let t843 = 1.0 - t842;
+        let t844 = t843 * t843;
+        let t845 = t844 * t844;
+        let t846 = t842 * t842;
+        let t847 = t842 + t846;
+        let t848 = 0.5 + t847;
+        let c25: bool = t841 <= 0.5;
+        let c26: bool = t841 <= 1.5;
+        let t849 = -0.5 + t841;
+        let t850 = 1.0 - t849;
+        let t851 = t850 * t850;
+        let t852 = t851 * t851;
+        let t853 = t849 * t849;
+        let t854 = t849 + t853;
+        let t855 = 0.5 + t854;
+        let t864: f32 = if c23 {
+            -1.0
         } else {
-            let t791: f32 = if c26 {
-                let t792 = t386 * t789;
-                let t793 = t387 * t792;
-                let t794 = t385 * t789;
-                let t795 = -2.0 * t794;
-                let t796 = t795 - t789;
-                let t797 = t391 * t793;
-                let t798 = 4.0 * t797;
-                let t799 = t388 * t796;
-                let t800 = t798 + t799;
-                t800
+            let t863: f32 = if c24 {
+                let t856 = t845 * t848;
+                let t857 = 1.0 - t856;
+                let t858 = -t857;
+                t858
             } else {
-                let t801: f32 = if c27 {
-                    t789
+                let t862: f32 = if c25 {
+                    t841
                 } else {
-                    let t802: f32 = if c28 {
-                        let t803 = t393 * t789;
-                        let t804 = t394 * t803;
-                        let t805 = t392 * t789;
-                        let t806 = 2.0 * t805;
-                        let t807 = t789 + t806;
-                        let t808 = t398 * t804;
-                        let t809 = -4.0 * t808;
-                        let t810 = t395 * t807;
-                        let t811 = t809 + t810;
-                        let t812 = -t811;
-                        t812
-                    } else {
-                        0.0
-                    };
-                    t802
-                };
-                t801
-            };
-            t791
-        };
-        let t813: f32 = if c29 {
-            0.0
-        } else {
-            let t814 = t409 * t409;
-            let t815 = t412 * t412;
-            let t816 = t691 + t741;
-            let t817 = t814 * t816;
-            let t818 = t409 * t751;
-            let t819 = t347 * t817;
-            let t820 = t818 - t819;
-            let t821 = t815 * t820;
-            let t822 = -t821;
-            t822
-        };
-        let t823 = params.k * t813;
-        let t824 = t59 * t823;
-        let t825 = t737 + t824;
-        let t826 = t738 * t769;
-        let t827 = t416 * t825;
-        let t828 = t415 * t826;
-        let t829 = t827 - t828;
-        let t830 = t790 + t829;
-        let t831 = t74 * t741;
-        let t832 = t739 + t831;
-        let t833 = t419 * t826;
-        let t834 = t416 * t832;
-        let t835 = t834 - t833;
-        let t836 = t830 + t835;
-        let t837 = p_star[3][1] - t836;
-        let t838 = t88 * t423;
-        let t839 = t89 * t838;
-        let t840 = t87 * t423;
-        let t841 = -2.0 * t840;
-        let t842 = t841 - t423;
-        let t843 = t95 * t423;
-        let t844 = t96 * t843;
-        let t845 = t94 * t423;
-        let t846 = 2.0 * t845;
-        let t847 = t423 + t846;
-        let t848: f32 = if c8 {
-            0.0
-        } else {
-            let t849: f32 = if c9 {
-                let t850 = t93 * t839;
-                let t851 = 4.0 * t850;
-                let t852 = t90 * t842;
-                let t853 = t851 + t852;
-                t853
-            } else {
-                let t854: f32 = if c10 {
-                    t423
-                } else {
-                    let t855: f32 = if c11 {
-                        let t856 = t100 * t844;
-                        let t857 = -4.0 * t856;
-                        let t858 = t97 * t847;
-                        let t859 = t857 + t858;
-                        let t860 = -t859;
+                    let t861: f32 = if c26 {
+                        let t859 = t852 * t855;
+                        let t860 = 1.0 - t859;
                         t860
                     } else {
-                        0.0
+                        1.0
                     };
-                    t855
+                    t861
                 };
-                t854
+                t862
             };
-            t849
+            t863
         };
-        let t861: f32 = if c8 {
+        let t865 = t832 + t98;
+        let t866 = 1.0 / t865;
+        let t867 = t140 * t866;
+        let t868 = 1.0 + t867;
+        let t869 = 1.0 / t868;
+        let t870: f32 = if c14 { 1.0 } else { t869 };
+        let t871 = params.k * t870;
+        let t872 = t832 * t871;
+        let t873 = t872 * t144;
+        let t874 = t864 + t873;
+        let t875 = t833 * t98;
+        let t876 = t144 * t875;
+        let t877 = t874 + t876;
+        let t878 = params.g - t877;
+        let t879 = p_star[2][2] + t878;
+        let t880 = state.rot[8] * t879;
+        let t881 = t630 + t880;
+        let t882 = t879 * t879;
+        let t883 = t632 + t882;
+        let t884 = libm::sqrtf(t883);
+        let t885 = 1.0 / t884;
+        let t886 = t382 * t885;
+        let t887 = t628 * t885;
+        let t888 = t879 * t885;
+        let t889 = state.rot[2] * t881;
+        let t890 = t889 - p_star[2][0];
+        let t891 = t4 * t890;
+        let t892 = t5 * t890;
+        let t893 = t4 * t891;
+        let t894 = 2.0 * t893;
+        let t895 = t892 + t894;
+        let t896 = 4.0 * t895;
+        let t897 = 28.0 * t890;
+        let t898 = 24.0 * t891;
+        let (t935, t936): (f32, f32) = if c0 {
+            let t899 = 36.0 * t891;
+            let t900 = t896 + t899;
+            let t901 = t900 + t897;
+            let t902 = 0.041666668 * t901;
+            let t903 = 36.0 * t890;
+            let t904 = t898 + t903;
+            let t905 = 0.041666668 * t904;
+            (t902, t905)
+        } else {
+            let (t933, t934): (f32, f32) = if c1 {
+                let t906 = t9 * t890;
+                let t907 = t10 * t906;
+                let t908 = -0.16666667 * t907;
+                let t909 = t10 * t890;
+                let t910 = t9 * t906;
+                let t911 = 2.0 * t910;
+                let t912 = t909 + t911;
+                let t913 = -0.16666667 * t912;
+                (t908, t913)
+            } else {
+                let (t931, t932): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t929, t930): (f32, f32) = if c3 {
+                        let t914 = t11 * t890;
+                        let t915 = t12 * t914;
+                        let t916 = 0.16666667 * t915;
+                        let t917 = t12 * t890;
+                        let t918 = t11 * t914;
+                        let t919 = 2.0 * t918;
+                        let t920 = t917 + t919;
+                        let t921 = 0.16666667 * t920;
+                        (t916, t921)
+                    } else {
+                        let t922 = -36.0 * t891;
+                        let t923 = t896 + t922;
+                        let t924 = t897 + t923;
+                        let t925 = 0.041666668 * t924;
+                        let t926 = -36.0 * t890;
+                        let t927 = t898 + t926;
+                        let t928 = 0.041666668 * t927;
+                        (t925, t928)
+                    };
+                    (t929, t930)
+                };
+                (t931, t932)
+            };
+            (t933, t934)
+        };
+        let t937 = t890 + t935;
+        let t938 = t339 + t937;
+        let t961: f32 = if c15 {
             0.0
         } else {
-            let t862: f32 = if c9 {
-                let t863 = t89 * t423;
-                let t864 = t88 * t838;
-                let t865 = 2.0 * t864;
-                let t866 = t863 + t865;
-                let t867 = t110 * t842;
-                let t868 = t93 * t866;
-                let t869 = t867 + t868;
-                let t870 = 4.0 * t869;
-                let t871 = t112 * t839;
-                let t872 = 4.0 * t871;
-                let t873 = t90 * t423;
-                let t874 = 2.0 * t873;
-                let t875 = t872 + t874;
-                let t876 = t870 + t875;
-                t876
+            let t960: f32 = if c16 {
+                let t939 = t347 * t938;
+                let t940 = t348 * t939;
+                let t941 = t346 * t938;
+                let t942 = -2.0 * t941;
+                let t943 = t942 - t938;
+                let t944 = t352 * t940;
+                let t945 = 4.0 * t944;
+                let t946 = t349 * t943;
+                let t947 = t945 + t946;
+                t947
             } else {
-                let t877: f32 = if c10 {
-                    0.0
-                } else {
-                    let t878: f32 = if c11 {
-                        let t879 = t96 * t423;
-                        let t880 = t95 * t843;
-                        let t881 = -2.0 * t880;
-                        let t882 = t881 - t879;
-                        let t883 = t113 * t847;
-                        let t884 = t100 * t882;
-                        let t885 = t883 + t884;
-                        let t886 = -4.0 * t885;
-                        let t887 = t115 * t844;
-                        let t888 = -4.0 * t887;
-                        let t889 = t97 * t423;
-                        let t890 = 2.0 * t889;
-                        let t891 = t888 + t890;
-                        let t892 = t886 + t891;
-                        let t893 = -t892;
-                        t893
-                    } else {
-                        0.0
-                    };
-                    t878
-                };
-                t877
-            };
-            t862
-        };
-        let t894 = t499 * t848;
-        let t895 = t501 * t501;
-        let t896 = t423 * t861;
-        let t897 = state.rot[8] * t513;
-        let t898 = t897 - params.g;
-        let t899 = t898 - p_star[2][2];
-        let t900 = t423 * t899;
-        let t901 = t424 * t899;
-        let t902 = t423 * t900;
-        let t903 = 2.0 * t902;
-        let t904 = t901 + t903;
-        let t905 = 4.0 * t904;
-        let t906 = 28.0 * t899;
-        let t907 = t428 * t899;
-        let t908 = t430 * t899;
-        let t909: f32 = if c30 {
-            let t910 = 36.0 * t900;
-            let t911 = t905 + t910;
-            let t912 = t911 + t906;
-            let t913 = 0.041666668 * t912;
-            t913
-        } else {
-            let t914: f32 = if c31 {
-                let t915 = t429 * t907;
-                let t916 = -0.16666667 * t915;
-                t916
-            } else {
-                let t917: f32 = if c32 {
-                    0.0
-                } else {
-                    let t918: f32 = if c33 {
-                        let t919 = t431 * t908;
-                        let t920 = 0.16666667 * t919;
-                        t920
-                    } else {
-                        let t921 = -36.0 * t900;
-                        let t922 = t905 + t921;
-                        let t923 = t906 + t922;
-                        let t924 = 0.041666668 * t923;
-                        t924
-                    };
-                    t918
-                };
-                t917
-            };
-            t914
-        };
-        let t925 = t899 + t909;
-        let t926 = 24.0 * t900;
-        let t927: f32 = if c30 {
-            let t928 = 36.0 * t899;
-            let t929 = t926 + t928;
-            let t930 = 0.041666668 * t929;
-            t930
-        } else {
-            let t931: f32 = if c31 {
-                let t932 = t429 * t899;
-                let t933 = t428 * t907;
-                let t934 = 2.0 * t933;
-                let t935 = t932 + t934;
-                let t936 = -0.16666667 * t935;
-                t936
-            } else {
-                let t937: f32 = if c32 {
-                    0.0
-                } else {
-                    let t938: f32 = if c33 {
-                        let t939 = t431 * t899;
-                        let t940 = t430 * t908;
-                        let t941 = 2.0 * t940;
-                        let t942 = t939 + t941;
-                        let t943 = 0.16666667 * t942;
-                        t943
-                    } else {
-                        let t944 = -36.0 * t899;
-                        let t945 = t926 + t944;
-                        let t946 = 0.041666668 * t945;
-                        t946
-                    };
+                let t959: f32 = if c17 {
                     t938
-                };
-                t937
-            };
-            t931
-        };
-        let t947 = t848 + t925;
-        let t948: f32 = if c34 {
-            0.0
-        } else {
-            let t949: f32 = if c35 {
-                let t950 = t471 * t947;
-                let t951 = t472 * t950;
-                let t952 = t470 * t947;
-                let t953 = -2.0 * t952;
-                let t954 = t953 - t947;
-                let t955 = t476 * t951;
-                let t956 = 4.0 * t955;
-                let t957 = t473 * t954;
-                let t958 = t956 + t957;
-                t958
-            } else {
-                let t959: f32 = if c36 {
-                    t947
                 } else {
-                    let t960: f32 = if c37 {
-                        let t961 = t478 * t947;
-                        let t962 = t479 * t961;
-                        let t963 = t477 * t947;
-                        let t964 = 2.0 * t963;
-                        let t965 = t947 + t964;
-                        let t966 = t483 * t962;
-                        let t967 = -4.0 * t966;
-                        let t968 = t480 * t965;
-                        let t969 = t967 + t968;
-                        let t970 = -t969;
-                        t970
+                    let t958: f32 = if c18 {
+                        let t948 = t354 * t938;
+                        let t949 = t355 * t948;
+                        let t950 = t353 * t938;
+                        let t951 = 2.0 * t950;
+                        let t952 = t938 + t951;
+                        let t953 = t359 * t949;
+                        let t954 = -4.0 * t953;
+                        let t955 = t356 * t952;
+                        let t956 = t954 + t955;
+                        let t957 = -t956;
+                        t957
                     } else {
                         0.0
                     };
-                    t960
+                    t958
                 };
                 t959
             };
-            t949
+            t960
         };
-        let t971: f32 = if c38 {
+        let t971: f32 = if c4 {
             0.0
         } else {
-            let t972 = t494 * t494;
-            let t973 = t497 * t497;
-            let t974 = t848 + t899;
-            let t975 = t972 * t974;
-            let t976 = t494 * t909;
-            let t977 = t432 * t975;
-            let t978 = t976 - t977;
-            let t979 = t973 * t978;
-            let t980 = -t979;
-            t980
+            let t962 = t370 * t370;
+            let t963 = t373 * t373;
+            let t964 = t339 + t890;
+            let t965 = t962 * t964;
+            let t966 = t370 * t935;
+            let t967 = t46 * t965;
+            let t968 = t966 - t967;
+            let t969 = t963 * t968;
+            let t970 = -t969;
+            t970
         };
-        let t981 = params.k * t971;
-        let t982 = t101 * t981;
-        let t983 = t894 + t982;
-        let t984 = t895 * t927;
-        let t985 = t501 * t983;
-        let t986 = t500 * t984;
-        let t987 = t985 - t986;
-        let t988 = t948 + t987;
-        let t989 = t116 * t899;
-        let t990 = t896 + t989;
-        let t991 = t504 * t984;
-        let t992 = t501 * t990;
-        let t993 = t992 - t991;
-        let t994 = t988 + t993;
-        let t995 = p_star[3][2] - t994;
-        let t996 = t520 * t520;
-        let t997 = t337 * t680;
-        let t998 = t422 * t837;
-        let t999 = t997 + t998;
-        let t1000 = t508 * t995;
-        let t1001 = t999 + t1000;
-        let t1002 = t520 * t1001;
-        let t1003 = t996 * t1002;
-        let t1004 = t520 * t680;
-        let t1005 = t337 * t1003;
-        let t1006 = t1004 - t1005;
-        let t1007 = t520 * t837;
-        let t1008 = t422 * t1003;
-        let t1009 = t1007 - t1008;
-        let t1010 = t520 * t995;
-        let t1011 = t508 * t1003;
-        let t1012 = t1010 - t1011;
-        let t1013 = state.rot[5] * t523;
-        let t1014 = state.rot[8] * t522;
-        let t1015 = t1013 - t1014;
-        let t1016 = state.rot[8] * t521;
-        let t1017 = state.rot[2] * t523;
-        let t1018 = t1016 - t1017;
-        let t1019 = state.rot[2] * t522;
-        let t1020 = state.rot[5] * t521;
-        let t1021 = t1019 - t1020;
-        let t1022 = params.k_r * t1015;
-        let t1023 = params.k_r * t1018;
-        let t1024 = params.k_r * t1021;
-        let t1025 = t522 * t1012;
-        let t1026 = t523 * t1009;
-        let t1027 = t1025 - t1026;
-        let t1028 = t523 * t1006;
-        let t1029 = t521 * t1012;
-        let t1030 = t1028 - t1029;
-        let t1031 = t521 * t1009;
-        let t1032 = t522 * t1006;
-        let t1033 = t1031 - t1032;
-        let t1034 = t1022 + t1027;
-        let t1035 = t1023 + t1030;
-        let t1036 = t1024 + t1033;
-        let t1037 = t519 / params.w;
-        let t1038 = t298 * t299;
-        let t1039 = t383 * t384;
-        let t1040 = t468 * t469;
-        let t1041 = state.rot[5] * t1040;
-        let t1042 = state.rot[8] * t1039;
-        let t1043 = t1041 - t1042;
-        let t1044 = state.rot[8] * t1038;
-        let t1045 = state.rot[2] * t1040;
-        let t1046 = t1044 - t1045;
-        let t1047 = state.rot[2] * t1039;
-        let t1048 = state.rot[5] * t1038;
-        let t1049 = t1047 - t1048;
-        let t1050 = t1037 * t1043;
-        let t1051 = t1037 * t1046;
-        let t1052 = t1037 * t1049;
-        let t1053 = t1034 - t1050;
-        let t1054 = t1035 - t1051;
-        let t1055 = t1036 - t1052;
-        let t1056 = state.rot[0] * t1053;
-        let t1057 = state.rot[3] * t1054;
-        let t1058 = t1056 + t1057;
-        let t1059 = state.rot[6] * t1055;
-        let t1060 = t1058 + t1059;
-        let t1061 = state.rot[1] * t1053;
-        let t1062 = state.rot[4] * t1054;
-        let t1063 = t1061 + t1062;
-        let t1064 = state.rot[7] * t1055;
-        let t1065 = t1063 + t1064;
-        let t1066 = state.rot[2] * t1053;
-        let t1067 = state.rot[5] * t1054;
-        let t1068 = t1066 + t1067;
-        let t1069 = state.rot[8] * t1055;
-        let t1070 = t1068 + t1069;
-        let t1071 = params.yaw_rate + t1070;
-        let t1072 = t299 * t299;
-        let t1073 = 0.5 * t1072;
-        let t1074 = t167 + t1073;
-        let t1075 = t384 * t384;
-        let t1076 = 0.5 * t1075;
-        let t1077 = t206 + t1076;
-        let t1078 = t1074 + t1077;
-        let t1079 = t469 * t469;
-        let t1080 = 0.5 * t1079;
-        let t1081 = t245 + t1080;
-        let t1082 = t1078 + t1081;
-        let t1083 = state.rot[2] * t521;
-        let t1084 = state.rot[5] * t522;
-        let t1085 = t1083 + t1084;
-        let t1086 = state.rot[8] * t523;
-        let t1087 = t1085 + t1086;
-        let t1088 = 1.0 - t1087;
-        let t1089 = params.w * t1088;
-        let t1090 = t1082 + t1089;
-        let t1091: f32 = if c0 {
-            let t1092 = -t253;
-            t1092
+        let t972 = params.k * t971;
+        let t973 = t336 * t972;
+        let t974 = t385 + t973;
+        let t975 = t145 * t936;
+        let t976 = t50 * t974;
+        let t977 = t376 * t975;
+        let t978 = t976 - t977;
+        let t979 = t961 + t978;
+        let t980 = t337 * t890;
+        let t981 = t386 + t980;
+        let t982 = t379 * t975;
+        let t983 = t50 * t981;
+        let t984 = t983 - t982;
+        let t985 = t979 + t984;
+        let t986 = p_star[3][0] - t985;
+        let t987 = state.rot[5] * t881;
+        let t988 = t987 - p_star[2][1];
+        let t989 = t51 * t988;
+        let t990 = t52 * t988;
+        let t991 = t51 * t989;
+        let t992 = 2.0 * t991;
+        let t993 = t990 + t992;
+        let t994 = 4.0 * t993;
+        let t995 = 28.0 * t988;
+        let t996 = 24.0 * t989;
+        let (t1033, t1034): (f32, f32) = if c5 {
+            let t997 = 36.0 * t989;
+            let t998 = t994 + t997;
+            let t999 = t998 + t995;
+            let t1000 = 0.041666668 * t999;
+            let t1001 = 36.0 * t988;
+            let t1002 = t996 + t1001;
+            let t1003 = 0.041666668 * t1002;
+            (t1000, t1003)
         } else {
-            let t1093: f32 = if c1 {
-                let t1094 = -0.5 * t253;
-                let t1095 = t1094 - t526;
-                let t1096 = t7 * t526;
-                let t1097 = t129 * t253;
-                let t1098 = t3 * t1096;
-                let t1099 = -4.0 * t1098;
-                let t1100 = t1099 - t1097;
-                let t1101 = -0.5 * t1100;
-                let t1102 = t1095 + t1101;
-                let t1103 = t129 * t526;
-                let t1104 = -2.0 * t1103;
-                let t1105 = t7 * t1096;
-                let t1106 = -4.0 * t1105;
-                let t1107 = t1104 + t1106;
-                let t1108 = 0.5 * t1107;
-                let t1109 = t1102 + t1108;
-                let t1110 = t7 * t253;
-                let t1111 = t3 * t526;
-                let t1112 = -2.0 * t1111;
-                let t1113 = t1112 - t1110;
-                let t1114 = t130 * t1096;
-                let t1115 = -4.0 * t1114;
-                let t1116 = t129 * t1113;
-                let t1117 = t1115 + t1116;
-                let t1118 = -0.14285715 * t1117;
-                let t1119 = t1109 + t1118;
-                t1119
+            let (t1031, t1032): (f32, f32) = if c6 {
+                let t1004 = t56 * t988;
+                let t1005 = t57 * t1004;
+                let t1006 = -0.16666667 * t1005;
+                let t1007 = t57 * t988;
+                let t1008 = t56 * t1004;
+                let t1009 = 2.0 * t1008;
+                let t1010 = t1007 + t1009;
+                let t1011 = -0.16666667 * t1010;
+                (t1006, t1011)
             } else {
-                let t1120: f32 = if c2 {
-                    let t1121 = t0 * t253;
-                    t1121
+                let (t1029, t1030): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t1122: f32 = if c3 {
-                        let t1123 = 0.5 * t253;
-                        let t1124 = t531 + t1123;
-                        let t1125 = t14 * t531;
-                        let t1126 = t131 * t253;
-                        let t1127 = t10 * t1125;
-                        let t1128 = 4.0 * t1127;
-                        let t1129 = t1126 + t1128;
-                        let t1130 = -0.5 * t1129;
-                        let t1131 = t1124 + t1130;
-                        let t1132 = t131 * t531;
-                        let t1133 = 2.0 * t1132;
-                        let t1134 = t14 * t1125;
-                        let t1135 = 4.0 * t1134;
-                        let t1136 = t1133 + t1135;
-                        let t1137 = 0.5 * t1136;
-                        let t1138 = t1131 + t1137;
-                        let t1139 = t14 * t253;
-                        let t1140 = t10 * t531;
-                        let t1141 = 2.0 * t1140;
-                        let t1142 = t1139 + t1141;
-                        let t1143 = t132 * t1125;
-                        let t1144 = 4.0 * t1143;
-                        let t1145 = t131 * t1142;
-                        let t1146 = t1144 + t1145;
-                        let t1147 = -0.14285715 * t1146;
-                        let t1148 = t1138 + t1147;
-                        t1148
+                    let (t1027, t1028): (f32, f32) = if c8 {
+                        let t1012 = t58 * t988;
+                        let t1013 = t59 * t1012;
+                        let t1014 = 0.16666667 * t1013;
+                        let t1015 = t59 * t988;
+                        let t1016 = t58 * t1012;
+                        let t1017 = 2.0 * t1016;
+                        let t1018 = t1015 + t1017;
+                        let t1019 = 0.16666667 * t1018;
+                        (t1014, t1019)
                     } else {
-                        t253
+                        let t1020 = -36.0 * t989;
+                        let t1021 = t994 + t1020;
+                        let t1022 = t995 + t1021;
+                        let t1023 = 0.041666668 * t1022;
+                        let t1024 = -36.0 * t988;
+                        let t1025 = t996 + t1024;
+                        let t1026 = 0.041666668 * t1025;
+                        (t1023, t1026)
                     };
-                    t1122
+                    (t1027, t1028)
                 };
-                t1120
+                (t1029, t1030)
             };
-            t1093
+            (t1031, t1032)
         };
-        let t1149 = params.k * t1091;
-        let t1150: f32 = if c4 {
-            let t1151 = -t338;
-            t1151
+        let t1035 = t988 + t1033;
+        let t1036 = t585 + t1035;
+        let t1059: f32 = if c19 {
+            0.0
         } else {
-            let t1152: f32 = if c5 {
-                let t1153 = -0.5 * t338;
-                let t1154 = t1153 - t683;
-                let t1155 = t49 * t683;
-                let t1156 = t168 * t338;
-                let t1157 = t45 * t1155;
-                let t1158 = -4.0 * t1157;
-                let t1159 = t1158 - t1156;
-                let t1160 = -0.5 * t1159;
-                let t1161 = t1154 + t1160;
-                let t1162 = t168 * t683;
-                let t1163 = -2.0 * t1162;
-                let t1164 = t49 * t1155;
-                let t1165 = -4.0 * t1164;
-                let t1166 = t1163 + t1165;
-                let t1167 = 0.5 * t1166;
-                let t1168 = t1161 + t1167;
-                let t1169 = t49 * t338;
-                let t1170 = t45 * t683;
-                let t1171 = -2.0 * t1170;
-                let t1172 = t1171 - t1169;
-                let t1173 = t169 * t1155;
-                let t1174 = -4.0 * t1173;
-                let t1175 = t168 * t1172;
-                let t1176 = t1174 + t1175;
-                let t1177 = -0.14285715 * t1176;
-                let t1178 = t1168 + t1177;
-                t1178
+            let t1058: f32 = if c20 {
+                let t1037 = t593 * t1036;
+                let t1038 = t594 * t1037;
+                let t1039 = t592 * t1036;
+                let t1040 = -2.0 * t1039;
+                let t1041 = t1040 - t1036;
+                let t1042 = t598 * t1038;
+                let t1043 = 4.0 * t1042;
+                let t1044 = t595 * t1041;
+                let t1045 = t1043 + t1044;
+                t1045
             } else {
-                let t1179: f32 = if c6 {
-                    let t1180 = t1 * t338;
-                    t1180
+                let t1057: f32 = if c21 {
+                    t1036
                 } else {
-                    let t1181: f32 = if c7 {
-                        let t1182 = 0.5 * t338;
-                        let t1183 = t688 + t1182;
-                        let t1184 = t56 * t688;
-                        let t1185 = t170 * t338;
-                        let t1186 = t52 * t1184;
-                        let t1187 = 4.0 * t1186;
-                        let t1188 = t1185 + t1187;
-                        let t1189 = -0.5 * t1188;
-                        let t1190 = t1183 + t1189;
-                        let t1191 = t170 * t688;
-                        let t1192 = 2.0 * t1191;
-                        let t1193 = t56 * t1184;
-                        let t1194 = 4.0 * t1193;
-                        let t1195 = t1192 + t1194;
-                        let t1196 = 0.5 * t1195;
-                        let t1197 = t1190 + t1196;
-                        let t1198 = t56 * t338;
-                        let t1199 = t52 * t688;
-                        let t1200 = 2.0 * t1199;
-                        let t1201 = t1198 + t1200;
-                        let t1202 = t171 * t1184;
-                        let t1203 = 4.0 * t1202;
-                        let t1204 = t170 * t1201;
-                        let t1205 = t1203 + t1204;
-                        let t1206 = -0.14285715 * t1205;
-                        let t1207 = t1197 + t1206;
-                        t1207
+                    let t1056: f32 = if c22 {
+                        let t1046 = t600 * t1036;
+                        let t1047 = t601 * t1046;
+                        let t1048 = t599 * t1036;
+                        let t1049 = 2.0 * t1048;
+                        let t1050 = t1036 + t1049;
+                        let t1051 = t605 * t1047;
+                        let t1052 = -4.0 * t1051;
+                        let t1053 = t602 * t1050;
+                        let t1054 = t1052 + t1053;
+                        let t1055 = -t1054;
+                        t1055
                     } else {
-                        t338
+                        0.0
                     };
-                    t1181
+                    t1056
                 };
-                t1179
+                t1057
             };
-            t1152
+            t1058
         };
-        let t1208 = params.k * t1150;
-        let t1209: f32 = if c8 {
-            let t1210 = -t423;
-            t1210
+        let t1069: f32 = if c9 {
+            0.0
         } else {
-            let t1211: f32 = if c9 {
-                let t1212 = -0.5 * t423;
-                let t1213 = t1212 - t840;
-                let t1214 = t91 * t840;
-                let t1215 = t207 * t423;
-                let t1216 = t87 * t1214;
-                let t1217 = -4.0 * t1216;
-                let t1218 = t1217 - t1215;
-                let t1219 = -0.5 * t1218;
-                let t1220 = t1213 + t1219;
-                let t1221 = t207 * t840;
-                let t1222 = -2.0 * t1221;
-                let t1223 = t91 * t1214;
-                let t1224 = -4.0 * t1223;
-                let t1225 = t1222 + t1224;
-                let t1226 = 0.5 * t1225;
-                let t1227 = t1220 + t1226;
-                let t1228 = t91 * t423;
-                let t1229 = t87 * t840;
-                let t1230 = -2.0 * t1229;
-                let t1231 = t1230 - t1228;
-                let t1232 = t208 * t1214;
-                let t1233 = -4.0 * t1232;
-                let t1234 = t207 * t1231;
-                let t1235 = t1233 + t1234;
-                let t1236 = -0.14285715 * t1235;
-                let t1237 = t1227 + t1236;
-                t1237
-            } else {
-                let t1238: f32 = if c10 {
-                    let t1239 = t2 * t423;
-                    t1239
-                } else {
-                    let t1240: f32 = if c11 {
-                        let t1241 = 0.5 * t423;
-                        let t1242 = t845 + t1241;
-                        let t1243 = t98 * t845;
-                        let t1244 = t209 * t423;
-                        let t1245 = t94 * t1243;
-                        let t1246 = 4.0 * t1245;
-                        let t1247 = t1244 + t1246;
-                        let t1248 = -0.5 * t1247;
-                        let t1249 = t1242 + t1248;
-                        let t1250 = t209 * t845;
-                        let t1251 = 2.0 * t1250;
-                        let t1252 = t98 * t1243;
-                        let t1253 = 4.0 * t1252;
-                        let t1254 = t1251 + t1253;
-                        let t1255 = 0.5 * t1254;
-                        let t1256 = t1249 + t1255;
-                        let t1257 = t98 * t423;
-                        let t1258 = t94 * t845;
-                        let t1259 = 2.0 * t1258;
-                        let t1260 = t1257 + t1259;
-                        let t1261 = t210 * t1243;
-                        let t1262 = 4.0 * t1261;
-                        let t1263 = t209 * t1260;
-                        let t1264 = t1262 + t1263;
-                        let t1265 = -0.14285715 * t1264;
-                        let t1266 = t1256 + t1265;
-                        t1266
-                    } else {
-                        t423
-                    };
-                    t1240
-                };
-                t1238
-            };
-            t1211
+            let t1060 = t616 * t616;
+            let t1061 = t619 * t619;
+            let t1062 = t585 + t988;
+            let t1063 = t1060 * t1062;
+            let t1064 = t616 * t1033;
+            let t1065 = t93 * t1063;
+            let t1066 = t1064 - t1065;
+            let t1067 = t1061 * t1066;
+            let t1068 = -t1067;
+            t1068
         };
-        let t1267 = params.k * t1209;
-        let t1268 = state.rot[0] * t1065;
-        let t1269 = state.rot[1] * t1060;
+        let t1070 = params.k * t1069;
+        let t1071 = t582 * t1070;
+        let t1072 = t633 + t1071;
+        let t1073 = t146 * t1034;
+        let t1074 = t97 * t1072;
+        let t1075 = t622 * t1073;
+        let t1076 = t1074 - t1075;
+        let t1077 = t1059 + t1076;
+        let t1078 = t583 * t988;
+        let t1079 = t634 + t1078;
+        let t1080 = t625 * t1073;
+        let t1081 = t97 * t1079;
+        let t1082 = t1081 - t1080;
+        let t1083 = t1077 + t1082;
+        let t1084 = p_star[3][1] - t1083;
+        let t1085 = t871 * t835;
+        let t1086 = t98 * t836;
+        let t1087 = state.rot[8] * t881;
+        let t1088 = t1087 - params.g;
+        let t1089 = t1088 - p_star[2][2];
+        let t1090 = t98 * t1089;
+        let t1091 = t99 * t1089;
+        let t1092 = t98 * t1090;
+        let t1093 = 2.0 * t1092;
+        let t1094 = t1091 + t1093;
+        let t1095 = 4.0 * t1094;
+        let t1096 = 28.0 * t1089;
+        let t1097 = 24.0 * t1090;
+        let (t1134, t1135): (f32, f32) = if c10 {
+            let t1098 = 36.0 * t1090;
+            let t1099 = t1095 + t1098;
+            let t1100 = t1099 + t1096;
+            let t1101 = 0.041666668 * t1100;
+            let t1102 = 36.0 * t1089;
+            let t1103 = t1097 + t1102;
+            let t1104 = 0.041666668 * t1103;
+            (t1101, t1104)
+        } else {
+            let (t1132, t1133): (f32, f32) = if c11 {
+                let t1105 = t103 * t1089;
+                let t1106 = t104 * t1105;
+                let t1107 = -0.16666667 * t1106;
+                let t1108 = t104 * t1089;
+                let t1109 = t103 * t1105;
+                let t1110 = 2.0 * t1109;
+                let t1111 = t1108 + t1110;
+                let t1112 = -0.16666667 * t1111;
+                (t1107, t1112)
+            } else {
+                let (t1130, t1131): (f32, f32) = if c12 {
+                    (0.0, 0.0)
+                } else {
+                    let (t1128, t1129): (f32, f32) = if c13 {
+                        let t1113 = t105 * t1089;
+                        let t1114 = t106 * t1113;
+                        let t1115 = 0.16666667 * t1114;
+                        let t1116 = t106 * t1089;
+                        let t1117 = t105 * t1113;
+                        let t1118 = 2.0 * t1117;
+                        let t1119 = t1116 + t1118;
+                        let t1120 = 0.16666667 * t1119;
+                        (t1115, t1120)
+                    } else {
+                        let t1121 = -36.0 * t1090;
+                        let t1122 = t1095 + t1121;
+                        let t1123 = t1096 + t1122;
+                        let t1124 = 0.041666668 * t1123;
+                        let t1125 = -36.0 * t1089;
+                        let t1126 = t1097 + t1125;
+                        let t1127 = 0.041666668 * t1126;
+                        (t1124, t1127)
+                    };
+                    (t1128, t1129)
+                };
+                (t1130, t1131)
+            };
+            (t1132, t1133)
+        };
+        let t1136 = t1089 + t1134;
+        let t1137 = t835 + t1136;
+        let t1160: f32 = if c23 {
+            0.0
+        } else {
+            let t1159: f32 = if c24 {
+                let t1138 = t843 * t1137;
+                let t1139 = t844 * t1138;
+                let t1140 = t842 * t1137;
+                let t1141 = -2.0 * t1140;
+                let t1142 = t1141 - t1137;
+                let t1143 = t848 * t1139;
+                let t1144 = 4.0 * t1143;
+                let t1145 = t845 * t1142;
+                let t1146 = t1144 + t1145;
+                t1146
+            } else {
+                let t1158: f32 = if c25 {
+                    t1137
+                } else {
+                    let t1157: f32 = if c26 {
+                        let t1147 = t850 * t1137;
+                        let t1148 = t851 * t1147;
+                        let t1149 = t849 * t1137;
+                        let t1150 = 2.0 * t1149;
+                        let t1151 = t1137 + t1150;
+                        let t1152 = t855 * t1148;
+                        let t1153 = -4.0 * t1152;
+                        let t1154 = t852 * t1151;
+                        let t1155 = t1153 + t1154;
+                        let t1156 = -t1155;
+                        t1156
+                    } else {
+                        0.0
+                    };
+                    t1157
+                };
+                t1158
+            };
+            t1159
+        };
+        let t1170: f32 = if c14 {
+            0.0
+        } else {
+            let t1161 = t866 * t866;
+            let t1162 = t869 * t869;
+            let t1163 = t835 + t1089;
+            let t1164 = t1161 * t1163;
+            let t1165 = t866 * t1134;
+            let t1166 = t140 * t1164;
+            let t1167 = t1165 - t1166;
+            let t1168 = t1162 * t1167;
+            let t1169 = -t1168;
+            t1169
+        };
+        let t1171 = params.k * t1170;
+        let t1172 = t832 * t1171;
+        let t1173 = t1085 + t1172;
+        let t1174 = t147 * t1135;
+        let t1175 = t144 * t1173;
+        let t1176 = t872 * t1174;
+        let t1177 = t1175 - t1176;
+        let t1178 = t1160 + t1177;
+        let t1179 = t833 * t1089;
+        let t1180 = t1086 + t1179;
+        let t1181 = t875 * t1174;
+        let t1182 = t144 * t1180;
+        let t1183 = t1182 - t1181;
+        let t1184 = t1178 + t1183;
+        let t1185 = p_star[3][2] - t1184;
+        let t1186 = t885 * t885;
+        let t1187 = t382 * t986;
+        let t1188 = t628 * t1084;
+        let t1189 = t1187 + t1188;
+        let t1190 = t879 * t1185;
+        let t1191 = t1189 + t1190;
+        let t1192 = t885 * t1191;
+        let t1193 = t1186 * t1192;
+        let t1194 = t885 * t986;
+        let t1195 = t382 * t1193;
+        let t1196 = t1194 - t1195;
+        let t1197 = t885 * t1084;
+        let t1198 = t628 * t1193;
+        let t1199 = t1197 - t1198;
+        let t1200 = t885 * t1185;
+        let t1201 = t879 * t1193;
+        let t1202 = t1200 - t1201;
+        let t1203 = state.rot[5] * t888;
+        let t1204 = state.rot[8] * t887;
+        let t1205 = t1203 - t1204;
+        let t1206 = state.rot[8] * t886;
+        let t1207 = state.rot[2] * t888;
+        let t1208 = t1206 - t1207;
+        let t1209 = state.rot[2] * t887;
+        let t1210 = state.rot[5] * t886;
+        let t1211 = t1209 - t1210;
+        let t1212 = params.k_r * t1205;
+        let t1213 = params.k_r * t1208;
+        let t1214 = params.k_r * t1211;
+        let t1215 = t887 * t1202;
+        let t1216 = t888 * t1199;
+        let t1217 = t1215 - t1216;
+        let t1218 = t888 * t1196;
+        let t1219 = t886 * t1202;
+        let t1220 = t1218 - t1219;
+        let t1221 = t886 * t1199;
+        let t1222 = t887 * t1196;
+        let t1223 = t1221 - t1222;
+        let t1224 = t1212 + t1217;
+        let t1225 = t1213 + t1220;
+        let t1226 = t1214 + t1223;
+        let t1227 = t884 / params.w;
+        let t1228 = t143 * t841;
+        let t1229 = state.rot[5] * t1228;
+        let t1230 = t1229 - t636;
+        let t1231 = state.rot[2] * t1228;
+        let t1232 = t388 - t1231;
+        let t1233 = t1227 * t1230;
+        let t1234 = t1227 * t1232;
+        let t1235 = t1227 * t638;
+        let t1236 = t1224 - t1233;
+        let t1237 = t1225 - t1234;
+        let t1238 = t1226 - t1235;
+        let t1239 = state.rot[0] * t1236;
+        let t1240 = state.rot[3] * t1237;
+        let t1241 = t1239 + t1240;
+        let t1242 = state.rot[6] * t1238;
+        let t1243 = t1241 + t1242;
+        let t1244 = state.rot[1] * t1236;
+        let t1245 = state.rot[4] * t1237;
+        let t1246 = t1244 + t1245;
+        let t1247 = state.rot[7] * t1238;
+        let t1248 = t1246 + t1247;
+        let t1249 = state.rot[2] * t1236;
+        let t1250 = state.rot[5] * t1237;
+        let t1251 = t1249 + t1250;
+        let t1252 = state.rot[8] * t1238;
+        let t1253 = t1251 + t1252;
+        let t1254 = params.yaw_rate + t1253;
+        let t1255 = t841 * t841;
+        let t1256 = 0.5 * t1255;
+        let t1257 = t838 + t1256;
+        let t1258 = t642 + t1257;
+        let t1259 = state.rot[2] * t886;
+        let t1260 = state.rot[5] * t887;
+        let t1261 = t1259 + t1260;
+        let t1262 = state.rot[8] * t888;
+        let t1263 = t1261 + t1262;
+        let t1264 = 1.0 - t1263;
+        let t1265 = params.w * t1264;
+        let t1266 = t1258 + t1265;
+        let t1267 = params.k * t837;
+        let t1268 = state.rot[0] * t1248;
+        let t1269 = state.rot[1] * t1243;
         let t1270 = t1268 - t1269;
-        let t1271 = state.rot[3] * t1065;
-        let t1272 = state.rot[4] * t1060;
+        let t1271 = state.rot[3] * t1248;
+        let t1272 = state.rot[4] * t1243;
         let t1273 = t1271 - t1272;
-        let t1274 = state.rot[6] * t1065;
-        let t1275 = state.rot[7] * t1060;
+        let t1274 = state.rot[6] * t1248;
+        let t1275 = state.rot[7] * t1243;
         let t1276 = t1274 - t1275;
-        let t1277 = t299 * t632;
-        let t1278 = t1149 + t1277;
-        let t1279 = t384 * t789;
-        let t1280 = t1208 + t1279;
+        let t1277 = t345 * t938;
+        let t1278 = t393 + t1277;
+        let t1279 = t591 * t1036;
+        let t1280 = t643 + t1279;
         let t1281 = t1278 + t1280;
-        let t1282 = t469 * t947;
+        let t1282 = t841 * t1137;
         let t1283 = t1267 + t1282;
         let t1284 = t1281 + t1283;
-        let t1285 = t521 * t1270;
-        let t1286 = state.rot[2] * t1006;
+        let t1285 = t886 * t1270;
+        let t1286 = state.rot[2] * t1196;
         let t1287 = t1285 + t1286;
-        let t1288 = t522 * t1273;
-        let t1289 = state.rot[5] * t1009;
+        let t1288 = t887 * t1273;
+        let t1289 = state.rot[5] * t1199;
         let t1290 = t1288 + t1289;
         let t1291 = t1287 + t1290;
-        let t1292 = t523 * t1276;
-        let t1293 = state.rot[8] * t1012;
+        let t1292 = t888 * t1276;
+        let t1293 = state.rot[8] * t1202;
         let t1294 = t1292 + t1293;
         let t1295 = t1291 + t1294;
         let t1296 = params.w * t1295;
         let t1297 = t1284 - t1296;
-        let t1298 = t314 * t1038;
-        let t1299 = t247 + t1298;
-        let t1300 = t399 * t1039;
-        let t1301 = t249 + t1300;
+        let t1298 = t368 * t387;
+        let t1299 = t344 + t1298;
+        let t1300 = t614 * t635;
+        let t1301 = t590 + t1300;
         let t1302 = t1299 + t1301;
-        let t1303 = t484 * t1040;
-        let t1304 = t251 + t1303;
+        let t1303 = t864 * t1228;
+        let t1304 = t840 + t1303;
         let t1305 = t1302 + t1304;
-        let t1306 = t1015 * t1015;
-        let t1307 = t1018 * t1018;
+        let t1306 = t1205 * t1205;
+        let t1307 = t1208 * t1208;
         let t1308 = t1306 + t1307;
-        let t1309 = t1021 * t1021;
+        let t1309 = t1211 * t1211;
         let t1310 = t1308 + t1309;
-        let t1311 = t252 * t1310;
+        let t1311 = t3 * t1310;
         let t1312 = t1305 + t1311;
         let t1313 = -t1312;
         Outputs {
-            force: [t337, t422, t508],
-            thrust: t513,
-            r_star: [t521, t522, t523],
-            force_dot: [t680, t837, t995],
-            r_star_dot: [t1006, t1009, t1012],
-            omega: [t1060, t1065, t1071],
-            lyapunov: t1090,
+            force: [t382, t628, t879],
+            thrust: t881,
+            r_star: [t886, t887, t888],
+            force_dot: [t986, t1084, t1185],
+            r_star_dot: [t1196, t1199, t1202],
+            omega: [t1243, t1248, t1254],
+            lyapunov: t1266,
             lyapunov_dot: t1297,
             lyapunov_dot_formula: t1313,
         }
     }
     /// Operations per call of `eval_command`.
-    pub const COMMAND_OPERATIONS: usize = 948;
+    pub const COMMAND_OPERATIONS: usize = 888;
     /// Evaluates only the `#[command]` outputs in `f64` (the same values as `eval`).
     pub fn eval_command(
         params: &Params<f64>,
@@ -14632,1451 +12016,1139 @@ pub mod bounded_c3 {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
-        let c0: bool = t0 < -1.5;
-        let c1: bool = t0 < -0.5;
-        let t3 = -0.5 - t0;
-        let t4 = 1.0 - t3;
-        let t5 = t4 * t4;
-        let t6 = t5 * t5;
-        let t7 = t3 * t3;
-        let t8 = t3 + t7;
-        let t9 = 0.5 + t8;
-        let c2: bool = t0 <= 0.5;
-        let c3: bool = t0 <= 1.5;
-        let t10 = t0 + -0.5;
-        let t11 = 1.0 - t10;
-        let t12 = t11 * t11;
-        let t13 = t12 * t12;
-        let t14 = t10 * t10;
-        let t15 = t10 + t14;
-        let t16 = 0.5 + t15;
-        let t17: f64 = if c0 {
+        let t3 = state.v[0] - p_star[1][0];
+        let c0: bool = t3 < -2.0;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let t6 = 4.0 * t5;
+        let t7 = 28.0 * t3;
+        let c1: bool = t3 < -1.0;
+        let t8 = 1.0 + t3;
+        let t9 = t8 * t8;
+        let c2: bool = t3 <= 1.0;
+        let c3: bool = t3 <= 2.0;
+        let t10 = -1.0 + t3;
+        let t11 = t10 * t10;
+        let t12 = 12.0 * t4;
+        let (t45, t46): (f64, f64) = if c0 {
+            let t13 = 18.0 * t4;
+            let t14 = t6 + t13;
+            let t15 = t14 + t7;
+            let t16 = 15.0 + t15;
+            let t17 = 0.041666666666666664 * t16;
+            let t18 = 36.0 * t3;
+            let t19 = t12 + t18;
+            let t20 = 28.0 + t19;
+            let t21 = 0.041666666666666664 * t20;
+            (t17, t21)
+        } else {
+            let (t43, t44): (f64, f64) = if c1 {
+                let t22 = t9 * t9;
+                let t23 = -0.041666666666666664 * t22;
+                let t24 = t8 * t9;
+                let t25 = -0.16666666666666666 * t24;
+                (t23, t25)
+            } else {
+                let (t41, t42): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t39, t40): (f64, f64) = if c3 {
+                        let t26 = t11 * t11;
+                        let t27 = 0.041666666666666664 * t26;
+                        let t28 = t10 * t11;
+                        let t29 = 0.16666666666666666 * t28;
+                        (t27, t29)
+                    } else {
+                        let t30 = -18.0 * t4;
+                        let t31 = t6 + t30;
+                        let t32 = t7 + t31;
+                        let t33 = -15.0 + t32;
+                        let t34 = 0.041666666666666664 * t33;
+                        let t35 = -36.0 * t3;
+                        let t36 = t12 + t35;
+                        let t37 = 28.0 + t36;
+                        let t38 = 0.041666666666666664 * t37;
+                        (t34, t38)
+                    };
+                    (t39, t40)
+                };
+                (t41, t42)
+            };
+            (t43, t44)
+        };
+        let t47 = t3 + t45;
+        let t48 = 1.0 + t46;
+        let c4: bool = (t3 >= -1.0) && (c2);
+        let t49 = 1.0 / t48;
+        let t50 = state.v[1] - p_star[1][1];
+        let c5: bool = t50 < -2.0;
+        let t51 = t50 * t50;
+        let t52 = t50 * t51;
+        let t53 = 4.0 * t52;
+        let t54 = 28.0 * t50;
+        let c6: bool = t50 < -1.0;
+        let t55 = 1.0 + t50;
+        let t56 = t55 * t55;
+        let c7: bool = t50 <= 1.0;
+        let c8: bool = t50 <= 2.0;
+        let t57 = -1.0 + t50;
+        let t58 = t57 * t57;
+        let t59 = 12.0 * t51;
+        let (t92, t93): (f64, f64) = if c5 {
+            let t60 = 18.0 * t51;
+            let t61 = t53 + t60;
+            let t62 = t61 + t54;
+            let t63 = 15.0 + t62;
+            let t64 = 0.041666666666666664 * t63;
+            let t65 = 36.0 * t50;
+            let t66 = t59 + t65;
+            let t67 = 28.0 + t66;
+            let t68 = 0.041666666666666664 * t67;
+            (t64, t68)
+        } else {
+            let (t90, t91): (f64, f64) = if c6 {
+                let t69 = t56 * t56;
+                let t70 = -0.041666666666666664 * t69;
+                let t71 = t55 * t56;
+                let t72 = -0.16666666666666666 * t71;
+                (t70, t72)
+            } else {
+                let (t88, t89): (f64, f64) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t86, t87): (f64, f64) = if c8 {
+                        let t73 = t58 * t58;
+                        let t74 = 0.041666666666666664 * t73;
+                        let t75 = t57 * t58;
+                        let t76 = 0.16666666666666666 * t75;
+                        (t74, t76)
+                    } else {
+                        let t77 = -18.0 * t51;
+                        let t78 = t53 + t77;
+                        let t79 = t54 + t78;
+                        let t80 = -15.0 + t79;
+                        let t81 = 0.041666666666666664 * t80;
+                        let t82 = -36.0 * t50;
+                        let t83 = t59 + t82;
+                        let t84 = 28.0 + t83;
+                        let t85 = 0.041666666666666664 * t84;
+                        (t81, t85)
+                    };
+                    (t86, t87)
+                };
+                (t88, t89)
+            };
+            (t90, t91)
+        };
+        let t94 = t50 + t92;
+        let t95 = 1.0 + t93;
+        let c9: bool = (t50 >= -1.0) && (c7);
+        let t96 = 1.0 / t95;
+        let t97 = state.v[2] - p_star[1][2];
+        let c10: bool = t97 < -2.0;
+        let t98 = t97 * t97;
+        let t99 = t97 * t98;
+        let t100 = 4.0 * t99;
+        let t101 = 28.0 * t97;
+        let c11: bool = t97 < -1.0;
+        let t102 = 1.0 + t97;
+        let t103 = t102 * t102;
+        let c12: bool = t97 <= 1.0;
+        let c13: bool = t97 <= 2.0;
+        let t104 = -1.0 + t97;
+        let t105 = t104 * t104;
+        let t106 = 12.0 * t98;
+        let (t139, t140): (f64, f64) = if c10 {
+            let t107 = 18.0 * t98;
+            let t108 = t100 + t107;
+            let t109 = t108 + t101;
+            let t110 = 15.0 + t109;
+            let t111 = 0.041666666666666664 * t110;
+            let t112 = 36.0 * t97;
+            let t113 = t106 + t112;
+            let t114 = 28.0 + t113;
+            let t115 = 0.041666666666666664 * t114;
+            (t111, t115)
+        } else {
+            let (t137, t138): (f64, f64) = if c11 {
+                let t116 = t103 * t103;
+                let t117 = -0.041666666666666664 * t116;
+                let t118 = t102 * t103;
+                let t119 = -0.16666666666666666 * t118;
+                (t117, t119)
+            } else {
+                let (t135, t136): (f64, f64) = if c12 {
+                    (0.0, 0.0)
+                } else {
+                    let (t133, t134): (f64, f64) = if c13 {
+                        let t120 = t105 * t105;
+                        let t121 = 0.041666666666666664 * t120;
+                        let t122 = t104 * t105;
+                        let t123 = 0.16666666666666666 * t122;
+                        (t121, t123)
+                    } else {
+                        let t124 = -18.0 * t98;
+                        let t125 = t100 + t124;
+                        let t126 = t101 + t125;
+                        let t127 = -15.0 + t126;
+                        let t128 = 0.041666666666666664 * t127;
+                        let t129 = -36.0 * t97;
+                        let t130 = t106 + t129;
+                        let t131 = 28.0 + t130;
+                        let t132 = 0.041666666666666664 * t131;
+                        (t128, t132)
+                    };
+                    (t133, t134)
+                };
+                (t135, t136)
+            };
+            (t137, t138)
+        };
+        let t141 = t97 + t139;
+        let t142 = 1.0 + t140;
+        let c14: bool = (t97 >= -1.0) && (c12);
+        let t143 = 1.0 / t142;
+        let (t238, t239, t240, t241): (f64, f64, f64, f64) = if t0 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (t234, t235, t236, t237): (f64, f64, f64, f64) = if t0 < -0.5 {
+                let t144 = -0.5 - t0;
+                let t145 = 1.0 - t144;
+                let t146 = t145 * t145;
+                let t147 = t146 * t146;
+                let t148 = t144 * t144;
+                let t149 = t144 + t148;
+                let t150 = 0.5 + t149;
+                let t151 = t147 * t150;
+                let t152 = 1.0 - t151;
+                let t153 = -t152;
+                let t154 = t145 * t146;
+                let t155 = -2.0 * t144;
+                let t156 = -1.0 + t155;
+                let t157 = t150 * t154;
+                let t158 = 4.0 * t157;
+                let t159 = t147 * t156;
+                let t160 = t158 + t159;
+                let t161 = t145 * t3;
+                let t162 = t146 * t161;
+                let t163 = t144 * t3;
+                let t164 = -2.0 * t163;
+                let t165 = t164 - t3;
+                let t166 = t150 * t162;
+                let t167 = 4.0 * t166;
+                let t168 = t147 * t165;
+                let t169 = t167 + t168;
+                let t170 = t146 * t3;
+                let t171 = t145 * t161;
+                let t172 = 2.0 * t171;
+                let t173 = t170 + t172;
+                let t174 = t154 * t165;
+                let t175 = t150 * t173;
+                let t176 = t174 + t175;
+                let t177 = 4.0 * t176;
+                let t178 = t156 * t162;
+                let t179 = 4.0 * t178;
+                let t180 = t147 * t3;
+                let t181 = 2.0 * t180;
+                let t182 = t179 + t181;
+                let t183 = t177 + t182;
+                (t153, t160, t169, t183)
+            } else {
+                let (t230, t231, t232, t233): (f64, f64, f64, f64) = if t0 <= 0.5 {
+                    (t0, 1.0, t3, 0.0)
+                } else {
+                    let (t226, t227, t228, t229): (f64, f64, f64, f64) = if t0 <= 1.5 {
+                        let t184 = t0 + -0.5;
+                        let t185 = 1.0 - t184;
+                        let t186 = t185 * t185;
+                        let t187 = t186 * t186;
+                        let t188 = t184 * t184;
+                        let t189 = t184 + t188;
+                        let t190 = 0.5 + t189;
+                        let t191 = t187 * t190;
+                        let t192 = 1.0 - t191;
+                        let t193 = t185 * t186;
+                        let t194 = 2.0 * t184;
+                        let t195 = 1.0 + t194;
+                        let t196 = t190 * t193;
+                        let t197 = -4.0 * t196;
+                        let t198 = t187 * t195;
+                        let t199 = t197 + t198;
+                        let t200 = -t199;
+                        let t201 = t185 * t3;
+                        let t202 = t186 * t201;
+                        let t203 = t184 * t3;
+                        let t204 = 2.0 * t203;
+                        let t205 = t3 + t204;
+                        let t206 = t190 * t202;
+                        let t207 = -4.0 * t206;
+                        let t208 = t187 * t205;
+                        let t209 = t207 + t208;
+                        let t210 = -t209;
+                        let t211 = t186 * t3;
+                        let t212 = t185 * t201;
+                        let t213 = -2.0 * t212;
+                        let t214 = t213 - t211;
+                        let t215 = t193 * t205;
+                        let t216 = t190 * t214;
+                        let t217 = t215 + t216;
+                        let t218 = -4.0 * t217;
+                        let t219 = t195 * t202;
+                        let t220 = -4.0 * t219;
+                        let t221 = t187 * t3;
+                        let t222 = 2.0 * t221;
+                        let t223 = t220 + t222;
+                        let t224 = t218 + t223;
+                        let t225 = -t224;
+                        (t192, t200, t210, t225)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (t226, t227, t228, t229)
+                };
+                (t230, t231, t232, t233)
+            };
+            (t234, t235, t236, t237)
+        };
+        let t242 = t238 + t47;
+        let c15: bool = t242 < -1.5;
+        let c16: bool = t242 < -0.5;
+        let t243 = -0.5 - t242;
+        let t244 = 1.0 - t243;
+        let t245 = t244 * t244;
+        let t246 = t245 * t245;
+        let t247 = t243 * t243;
+        let t248 = t243 + t247;
+        let t249 = 0.5 + t248;
+        let c17: bool = t242 <= 0.5;
+        let c18: bool = t242 <= 1.5;
+        let t250 = -0.5 + t242;
+        let t251 = 1.0 - t250;
+        let t252 = t251 * t251;
+        let t253 = t252 * t252;
+        let t254 = t250 * t250;
+        let t255 = t250 + t254;
+        let t256 = 0.5 + t255;
+        let t265: f64 = if c15 {
             -1.0
         } else {
-            let t18: f64 = if c1 {
-                let t19 = t6 * t9;
-                let t20 = 1.0 - t19;
-                let t21 = -t20;
-                t21
+            let t264: f64 = if c16 {
+                let t257 = t246 * t249;
+                let t258 = 1.0 - t257;
+                let t259 = -t258;
+                t259
             } else {
-                let t22: f64 = if c2 {
-                    t0
+                let t263: f64 = if c17 {
+                    t242
                 } else {
-                    let t23: f64 = if c3 {
-                        let t24 = t13 * t16;
-                        let t25 = 1.0 - t24;
-                        t25
+                    let t262: f64 = if c18 {
+                        let t260 = t253 * t256;
+                        let t261 = 1.0 - t260;
+                        t261
                     } else {
                         1.0
                     };
-                    t23
+                    t262
                 };
-                t22
+                t263
             };
-            t18
+            t264
         };
-        let t26 = t4 * t5;
-        let t27 = -2.0 * t3;
-        let t28 = -1.0 + t27;
-        let t29 = t11 * t12;
-        let t30 = 2.0 * t10;
-        let t31 = 1.0 + t30;
-        let t32: f64 = if c0 {
-            0.0
+        let t266 = t238 + t3;
+        let t267 = 1.0 / t266;
+        let t268 = t45 * t267;
+        let t269 = 1.0 + t268;
+        let t270 = 1.0 / t269;
+        let t271: f64 = if c4 { 1.0 } else { t270 };
+        let t272 = params.k * t271;
+        let t273 = t238 * t272;
+        let t274 = t273 * t49;
+        let t275 = t265 + t274;
+        let t276 = t239 * t3;
+        let t277 = t49 * t276;
+        let t278 = t275 + t277;
+        let t279 = p_star[2][0] - t278;
+        let t280 = state.rot[2] * t279;
+        let t281 = t279 * t279;
+        let t282 = t272 * t240;
+        let t283 = t49 * t49;
+        let t284 = t3 * t241;
+        let (t379, t380, t381, t382): (f64, f64, f64, f64) = if t1 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t33: f64 = if c1 {
-                let t34 = t9 * t26;
-                let t35 = 4.0 * t34;
-                let t36 = t6 * t28;
-                let t37 = t35 + t36;
-                t37
+            let (t375, t376, t377, t378): (f64, f64, f64, f64) = if t1 < -0.5 {
+                let t285 = -0.5 - t1;
+                let t286 = 1.0 - t285;
+                let t287 = t286 * t286;
+                let t288 = t287 * t287;
+                let t289 = t285 * t285;
+                let t290 = t285 + t289;
+                let t291 = 0.5 + t290;
+                let t292 = t288 * t291;
+                let t293 = 1.0 - t292;
+                let t294 = -t293;
+                let t295 = t286 * t287;
+                let t296 = -2.0 * t285;
+                let t297 = -1.0 + t296;
+                let t298 = t291 * t295;
+                let t299 = 4.0 * t298;
+                let t300 = t288 * t297;
+                let t301 = t299 + t300;
+                let t302 = t286 * t50;
+                let t303 = t287 * t302;
+                let t304 = t285 * t50;
+                let t305 = -2.0 * t304;
+                let t306 = t305 - t50;
+                let t307 = t291 * t303;
+                let t308 = 4.0 * t307;
+                let t309 = t288 * t306;
+                let t310 = t308 + t309;
+                let t311 = t287 * t50;
+                let t312 = t286 * t302;
+                let t313 = 2.0 * t312;
+                let t314 = t311 + t313;
+                let t315 = t295 * t306;
+                let t316 = t291 * t314;
+                let t317 = t315 + t316;
+                let t318 = 4.0 * t317;
+                let t319 = t297 * t303;
+                let t320 = 4.0 * t319;
+                let t321 = t288 * t50;
+                let t322 = 2.0 * t321;
+                let t323 = t320 + t322;
+                let t324 = t318 + t323;
+                (t294, t301, t310, t324)
             } else {
-                let t38: f64 = if c2 {
-                    1.0
+                let (t371, t372, t373, t374): (f64, f64, f64, f64) = if t1 <= 0.5 {
+                    (t1, 1.0, t50, 0.0)
                 } else {
-                    let t39: f64 = if c3 {
-                        let t40 = t16 * t29;
-                        let t41 = -4.0 * t40;
-                        let t42 = t13 * t31;
-                        let t43 = t41 + t42;
-                        let t44 = -t43;
-                        t44
+                    let (t367, t368, t369, t370): (f64, f64, f64, f64) = if t1 <= 1.5 {
+                        let t325 = t1 + -0.5;
+                        let t326 = 1.0 - t325;
+                        let t327 = t326 * t326;
+                        let t328 = t327 * t327;
+                        let t329 = t325 * t325;
+                        let t330 = t325 + t329;
+                        let t331 = 0.5 + t330;
+                        let t332 = t328 * t331;
+                        let t333 = 1.0 - t332;
+                        let t334 = t326 * t327;
+                        let t335 = 2.0 * t325;
+                        let t336 = 1.0 + t335;
+                        let t337 = t331 * t334;
+                        let t338 = -4.0 * t337;
+                        let t339 = t328 * t336;
+                        let t340 = t338 + t339;
+                        let t341 = -t340;
+                        let t342 = t326 * t50;
+                        let t343 = t327 * t342;
+                        let t344 = t325 * t50;
+                        let t345 = 2.0 * t344;
+                        let t346 = t50 + t345;
+                        let t347 = t331 * t343;
+                        let t348 = -4.0 * t347;
+                        let t349 = t328 * t346;
+                        let t350 = t348 + t349;
+                        let t351 = -t350;
+                        let t352 = t327 * t50;
+                        let t353 = t326 * t342;
+                        let t354 = -2.0 * t353;
+                        let t355 = t354 - t352;
+                        let t356 = t334 * t346;
+                        let t357 = t331 * t355;
+                        let t358 = t356 + t357;
+                        let t359 = -4.0 * t358;
+                        let t360 = t336 * t343;
+                        let t361 = -4.0 * t360;
+                        let t362 = t328 * t50;
+                        let t363 = 2.0 * t362;
+                        let t364 = t361 + t363;
+                        let t365 = t359 + t364;
+                        let t366 = -t365;
+                        (t333, t341, t351, t366)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t39
+                    (t367, t368, t369, t370)
                 };
-                t38
+                (t371, t372, t373, t374)
             };
-            t33
+            (t375, t376, t377, t378)
         };
-        let c4: bool = t1 < -1.5;
-        let c5: bool = t1 < -0.5;
-        let t45 = -0.5 - t1;
-        let t46 = 1.0 - t45;
-        let t47 = t46 * t46;
-        let t48 = t47 * t47;
-        let t49 = t45 * t45;
-        let t50 = t45 + t49;
-        let t51 = 0.5 + t50;
-        let c6: bool = t1 <= 0.5;
-        let c7: bool = t1 <= 1.5;
-        let t52 = t1 + -0.5;
-        let t53 = 1.0 - t52;
-        let t54 = t53 * t53;
-        let t55 = t54 * t54;
-        let t56 = t52 * t52;
-        let t57 = t52 + t56;
-        let t58 = 0.5 + t57;
-        let t59: f64 = if c4 {
+        let t383 = t379 + t94;
+        let c19: bool = t383 < -1.5;
+        let c20: bool = t383 < -0.5;
+        let t384 = -0.5 - t383;
+        let t385 = 1.0 - t384;
+        let t386 = t385 * t385;
+        let t387 = t386 * t386;
+        let t388 = t384 * t384;
+        let t389 = t384 + t388;
+        let t390 = 0.5 + t389;
+        let c21: bool = t383 <= 0.5;
+        let c22: bool = t383 <= 1.5;
+        let t391 = -0.5 + t383;
+        let t392 = 1.0 - t391;
+        let t393 = t392 * t392;
+        let t394 = t393 * t393;
+        let t395 = t391 * t391;
+        let t396 = t391 + t395;
+        let t397 = 0.5 + t396;
+        let t406: f64 = if c19 {
             -1.0
         } else {
-            let t60: f64 = if c5 {
-                let t61 = t48 * t51;
-                let t62 = 1.0 - t61;
-                let t63 = -t62;
-                t63
+            let t405: f64 = if c20 {
+                let t398 = t387 * t390;
+                let t399 = 1.0 - t398;
+                let t400 = -t399;
+                t400
             } else {
-                let t64: f64 = if c6 {
-                    t1
+                let t404: f64 = if c21 {
+                    t383
                 } else {
-                    let t65: f64 = if c7 {
-                        let t66 = t55 * t58;
-                        let t67 = 1.0 - t66;
-                        t67
+                    let t403: f64 = if c22 {
+                        let t401 = t394 * t397;
+                        let t402 = 1.0 - t401;
+                        t402
                     } else {
                         1.0
                     };
-                    t65
+                    t403
                 };
-                t64
+                t404
             };
-            t60
+            t405
         };
-        let t68 = t46 * t47;
-        let t69 = -2.0 * t45;
-        let t70 = -1.0 + t69;
-        let t71 = t53 * t54;
-        let t72 = 2.0 * t52;
-        let t73 = 1.0 + t72;
-        let t74: f64 = if c4 {
-            0.0
+        let t407 = t379 + t50;
+        let t408 = 1.0 / t407;
+        let t409 = t92 * t408;
+        let t410 = 1.0 + t409;
+        let t411 = 1.0 / t410;
+        let t412: f64 = if c9 { 1.0 } else { t411 };
+        let t413 = params.k * t412;
+        let t414 = t379 * t413;
+        let t415 = t414 * t96;
+        let t416 = t406 + t415;
+        let t417 = t380 * t50;
+        let t418 = t96 * t417;
+        let t419 = t416 + t418;
+        let t420 = p_star[2][1] - t419;
+        let t421 = state.rot[5] * t420;
+        let t422 = t280 + t421;
+        let t423 = t420 * t420;
+        let t424 = t281 + t423;
+        let t425 = t413 * t381;
+        let t426 = t96 * t96;
+        let t427 = t50 * t382;
+        let (t522, t523, t524, t525): (f64, f64, f64, f64) = if t2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t75: f64 = if c5 {
-                let t76 = t51 * t68;
-                let t77 = 4.0 * t76;
-                let t78 = t48 * t70;
-                let t79 = t77 + t78;
-                t79
+            let (t518, t519, t520, t521): (f64, f64, f64, f64) = if t2 < -0.5 {
+                let t428 = -0.5 - t2;
+                let t429 = 1.0 - t428;
+                let t430 = t429 * t429;
+                let t431 = t430 * t430;
+                let t432 = t428 * t428;
+                let t433 = t428 + t432;
+                let t434 = 0.5 + t433;
+                let t435 = t431 * t434;
+                let t436 = 1.0 - t435;
+                let t437 = -t436;
+                let t438 = t429 * t430;
+                let t439 = -2.0 * t428;
+                let t440 = -1.0 + t439;
+                let t441 = t434 * t438;
+                let t442 = 4.0 * t441;
+                let t443 = t431 * t440;
+                let t444 = t442 + t443;
+                let t445 = t429 * t97;
+                let t446 = t430 * t445;
+                let t447 = t428 * t97;
+                let t448 = -2.0 * t447;
+                let t449 = t448 - t97;
+                let t450 = t434 * t446;
+                let t451 = 4.0 * t450;
+                let t452 = t431 * t449;
+                let t453 = t451 + t452;
+                let t454 = t430 * t97;
+                let t455 = t429 * t445;
+                let t456 = 2.0 * t455;
+                let t457 = t454 + t456;
+                let t458 = t438 * t449;
+                let t459 = t434 * t457;
+                let t460 = t458 + t459;
+                let t461 = 4.0 * t460;
+                let t462 = t440 * t446;
+                let t463 = 4.0 * t462;
+                let t464 = t431 * t97;
+                let t465 = 2.0 * t464;
+                let t466 = t463 + t465;
+                let t467 = t461 + t466;
+                (t437, t444, t453, t467)
             } else {
-                let t80: f64 = if c6 {
-                    1.0
+                let (t514, t515, t516, t517): (f64, f64, f64, f64) = if t2 <= 0.5 {
+                    (t2, 1.0, t97, 0.0)
                 } else {
-                    let t81: f64 = if c7 {
-                        let t82 = t58 * t71;
-                        let t83 = -4.0 * t82;
-                        let t84 = t55 * t73;
-                        let t85 = t83 + t84;
-                        let t86 = -t85;
-                        t86
+                    let (t510, t511, t512, t513): (f64, f64, f64, f64) = if t2 <= 1.5 {
+                        let t468 = t2 + -0.5;
+                        let t469 = 1.0 - t468;
+                        let t470 = t469 * t469;
+                        let t471 = t470 * t470;
+                        let t472 = t468 * t468;
+                        let t473 = t468 + t472;
+                        let t474 = 0.5 + t473;
+                        let t475 = t471 * t474;
+                        let t476 = 1.0 - t475;
+                        let t477 = t469 * t470;
+                        let t478 = 2.0 * t468;
+                        let t479 = 1.0 + t478;
+                        let t480 = t474 * t477;
+                        let t481 = -4.0 * t480;
+                        let t482 = t471 * t479;
+                        let t483 = t481 + t482;
+                        let t484 = -t483;
+                        let t485 = t469 * t97;
+                        let t486 = t470 * t485;
+                        let t487 = t468 * t97;
+                        let t488 = 2.0 * t487;
+                        let t489 = t97 + t488;
+                        let t490 = t474 * t486;
+                        let t491 = -4.0 * t490;
+                        let t492 = t471 * t489;
+                        let t493 = t491 + t492;
+                        let t494 = -t493;
+                        let t495 = t470 * t97;
+                        let t496 = t469 * t485;
+                        let t497 = -2.0 * t496;
+                        let t498 = t497 - t495;
+                        let t499 = t477 * t489;
+                        let t500 = t474 * t498;
+                        let t501 = t499 + t500;
+                        let t502 = -4.0 * t501;
+                        let t503 = t479 * t486;
+                        let t504 = -4.0 * t503;
+                        let t505 = t471 * t97;
+                        let t506 = 2.0 * t505;
+                        let t507 = t504 + t506;
+                        let t508 = t502 + t507;
+                        let t509 = -t508;
+                        (t476, t484, t494, t509)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t81
+                    (t510, t511, t512, t513)
                 };
-                t80
+                (t514, t515, t516, t517)
             };
-            t75
+            (t518, t519, t520, t521)
         };
-        let c8: bool = t2 < -1.5;
-        let c9: bool = t2 < -0.5;
-        let t87 = -0.5 - t2;
-        let t88 = 1.0 - t87;
-        let t89 = t88 * t88;
-        let t90 = t89 * t89;
-        let t91 = t87 * t87;
-        let t92 = t87 + t91;
-        let t93 = 0.5 + t92;
-        let c10: bool = t2 <= 0.5;
-        let c11: bool = t2 <= 1.5;
-        let t94 = t2 + -0.5;
-        let t95 = 1.0 - t94;
-        let t96 = t95 * t95;
-        let t97 = t96 * t96;
-        let t98 = t94 * t94;
-        let t99 = t94 + t98;
-        let t100 = 0.5 + t99;
-        let t101: f64 = if c8 {
+        let t526 = t522 + t141;
+        let c23: bool = t526 < -1.5;
+        let c24: bool = t526 < -0.5;
+        let t527 = -0.5 - t526;
+        let t528 = 1.0 - t527;
+        let t529 = t528 * t528;
+        let t530 = t529 * t529;
+        let t531 = t527 * t527;
+        let t532 = t527 + t531;
+        let t533 = 0.5 + t532;
+        let c25: bool = t526 <= 0.5;
+        let c26: bool = t526 <= 1.5;
+        let t534 = -0.5 + t526;
+        let t535 = 1.0 - t534;
+        let t536 = t535 * t535;
+        let t537 = t536 * t536;
+        let t538 = t534 * t534;
+        let t539 = t534 + t538;
+        let t540 = 0.5 + t539;
+        let t549: f64 = if c23 {
             -1.0
         } else {
-            let t102: f64 = if c9 {
-                let t103 = t90 * t93;
-                let t104 = 1.0 - t103;
-                let t105 = -t104;
-                t105
+            let t548: f64 = if c24 {
+                let t541 = t530 * t533;
+                let t542 = 1.0 - t541;
+                let t543 = -t542;
+                t543
             } else {
-                let t106: f64 = if c10 {
-                    t2
+                let t547: f64 = if c25 {
+                    t526
                 } else {
-                    let t107: f64 = if c11 {
-                        let t108 = t97 * t100;
-                        let t109 = 1.0 - t108;
-                        t109
+                    let t546: f64 = if c26 {
+                        let t544 = t537 * t540;
+                        let t545 = 1.0 - t544;
+                        t545
                     } else {
                         1.0
                     };
-                    t107
+                    t546
                 };
-                t106
+                t547
             };
-            t102
+            t548
         };
-        let t110 = t88 * t89;
-        let t111 = -2.0 * t87;
-        let t112 = -1.0 + t111;
-        let t113 = t95 * t96;
-        let t114 = 2.0 * t94;
-        let t115 = 1.0 + t114;
-        let t116: f64 = if c8 {
+        let t550 = t522 + t97;
+        let t551 = 1.0 / t550;
+        let t552 = t139 * t551;
+        let t553 = 1.0 + t552;
+        let t554 = 1.0 / t553;
+        let t555: f64 = if c14 { 1.0 } else { t554 };
+        let t556 = params.k * t555;
+        let t557 = t522 * t556;
+        let t558 = t557 * t143;
+        let t559 = t549 + t558;
+        let t560 = t523 * t97;
+        let t561 = t143 * t560;
+        let t562 = t559 + t561;
+        let t563 = params.g - t562;
+        let t564 = p_star[2][2] + t563;
+        let t565 = state.rot[8] * t564;
+        let t566 = t422 + t565;
+        let t567 = t564 * t564;
+        let t568 = t424 + t567;
+        let t569 = libm::sqrt(t568);
+        let t570 = 1.0 / t569;
+        let t571 = t279 * t570;
+        let t572 = t420 * t570;
+        let t573 = t564 * t570;
+        let t574 = state.rot[2] * t566;
+        let t575 = t574 - p_star[2][0];
+        let t576 = t3 * t575;
+        let t577 = t4 * t575;
+        let t578 = t3 * t576;
+        let t579 = 2.0 * t578;
+        let t580 = t577 + t579;
+        let t581 = 4.0 * t580;
+        let t582 = 28.0 * t575;
+        let t583 = 24.0 * t576;
+        let (t620, t621): (f64, f64) = if c0 {
+            let t584 = 36.0 * t576;
+            let t585 = t581 + t584;
+            let t586 = t585 + t582;
+            let t587 = 0.041666666666666664 * t586;
+            let t588 = 36.0 * t575;
+            let t589 = t583 + t588;
+            let t590 = 0.041666666666666664 * t589;
+            (t587, t590)
+        } else {
+            let (t618, t619): (f64, f64) = if c1 {
+                let t591 = t8 * t575;
+                let t592 = t9 * t591;
+                let t593 = -0.16666666666666666 * t592;
+                let t594 = t9 * t575;
+                let t595 = t8 * t591;
+                let t596 = 2.0 * t595;
+                let t597 = t594 + t596;
+                let t598 = -0.16666666666666666 * t597;
+                (t593, t598)
+            } else {
+                let (t616, t617): (f64, f64) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t614, t615): (f64, f64) = if c3 {
+                        let t599 = t10 * t575;
+                        let t600 = t11 * t599;
+                        let t601 = 0.16666666666666666 * t600;
+                        let t602 = t11 * t575;
+                        let t603 = t10 * t599;
+                        let t604 = 2.0 * t603;
+                        let t605 = t602 + t604;
+                        let t606 = 0.16666666666666666 * t605;
+                        (t601, t606)
+                    } else {
+                        let t607 = -36.0 * t576;
+                        let t608 = t581 + t607;
+                        let t609 = t582 + t608;
+                        let t610 = 0.041666666666666664 * t609;
+                        let t611 = -36.0 * t575;
+                        let t612 = t583 + t611;
+                        let t613 = 0.041666666666666664 * t612;
+                        (t610, t613)
+                    };
+                    (t614, t615)
+                };
+                (t616, t617)
+            };
+            (t618, t619)
+        };
+        let t646: f64 = if c15 {
             0.0
         } else {
-            let t117: f64 = if c9 {
-                let t118 = t93 * t110;
-                let t119 = 4.0 * t118;
-                let t120 = t90 * t112;
-                let t121 = t119 + t120;
-                t121
+            let t622 = t575 + t620;
+            let t623 = t240 + t622;
+            let t645: f64 = if c16 {
+                let t624 = t244 * t623;
+                let t625 = t245 * t624;
+                let t626 = t243 * t623;
+                let t627 = -2.0 * t626;
+                let t628 = t627 - t623;
+                let t629 = t249 * t625;
+                let t630 = 4.0 * t629;
+                let t631 = t246 * t628;
+                let t632 = t630 + t631;
+                t632
             } else {
-                let t122: f64 = if c10 {
-                    1.0
+                let t644: f64 = if c17 {
+                    t623
                 } else {
-                    let t123: f64 = if c11 {
-                        let t124 = t100 * t113;
-                        let t125 = -4.0 * t124;
-                        let t126 = t97 * t115;
-                        let t127 = t125 + t126;
-                        let t128 = -t127;
-                        t128
-                    } else {
-                        0.0
-                    };
-                    t123
-                };
-                t122
-            };
-            t117
-        };
-        let t129 = state.v[0] - p_star[1][0];
-        let c12: bool = t129 < -2.0;
-        let t130 = t129 * t129;
-        let t131 = t129 * t130;
-        let t132 = 4.0 * t131;
-        let t133 = 28.0 * t129;
-        let c13: bool = t129 < -1.0;
-        let t134 = 1.0 + t129;
-        let t135 = t134 * t134;
-        let c14: bool = t129 <= 1.0;
-        let c15: bool = t129 <= 2.0;
-        let t136 = -1.0 + t129;
-        let t137 = t136 * t136;
-        let t138: f64 = if c12 {
-            let t139 = 18.0 * t130;
-            let t140 = t132 + t139;
-            let t141 = t140 + t133;
-            let t142 = 15.0 + t141;
-            let t143 = 0.041666666666666664 * t142;
-            t143
-        } else {
-            let t144: f64 = if c13 {
-                let t145 = t135 * t135;
-                let t146 = -0.041666666666666664 * t145;
-                t146
-            } else {
-                let t147: f64 = if c14 {
-                    0.0
-                } else {
-                    let t148: f64 = if c15 {
-                        let t149 = t137 * t137;
-                        let t150 = 0.041666666666666664 * t149;
-                        t150
-                    } else {
-                        let t151 = -18.0 * t130;
-                        let t152 = t132 + t151;
-                        let t153 = t133 + t152;
-                        let t154 = -15.0 + t153;
-                        let t155 = 0.041666666666666664 * t154;
-                        t155
-                    };
-                    t148
-                };
-                t147
-            };
-            t144
-        };
-        let t156 = t129 + t138;
-        let t157 = 12.0 * t130;
-        let t158: f64 = if c12 {
-            let t159 = 36.0 * t129;
-            let t160 = t157 + t159;
-            let t161 = 28.0 + t160;
-            let t162 = 0.041666666666666664 * t161;
-            t162
-        } else {
-            let t163: f64 = if c13 {
-                let t164 = t134 * t135;
-                let t165 = -0.16666666666666666 * t164;
-                t165
-            } else {
-                let t166: f64 = if c14 {
-                    0.0
-                } else {
-                    let t167: f64 = if c15 {
-                        let t168 = t136 * t137;
-                        let t169 = 0.16666666666666666 * t168;
-                        t169
-                    } else {
-                        let t170 = -36.0 * t129;
-                        let t171 = t157 + t170;
-                        let t172 = 28.0 + t171;
-                        let t173 = 0.041666666666666664 * t172;
-                        t173
-                    };
-                    t167
-                };
-                t166
-            };
-            t163
-        };
-        let t174 = 1.0 + t158;
-        let t175 = t17 + t156;
-        let c16: bool = t175 < -1.5;
-        let c17: bool = t175 < -0.5;
-        let t176 = -0.5 - t175;
-        let t177 = 1.0 - t176;
-        let t178 = t177 * t177;
-        let t179 = t178 * t178;
-        let t180 = t176 * t176;
-        let t181 = t176 + t180;
-        let t182 = 0.5 + t181;
-        let c18: bool = t175 <= 0.5;
-        let c19: bool = t175 <= 1.5;
-        let t183 = -0.5 + t175;
-        let t184 = 1.0 - t183;
-        let t185 = t184 * t184;
-        let t186 = t185 * t185;
-        let t187 = t183 * t183;
-        let t188 = t183 + t187;
-        let t189 = 0.5 + t188;
-        let t190: f64 = if c16 {
-            -1.0
-        } else {
-            let t191: f64 = if c17 {
-                let t192 = t179 * t182;
-                let t193 = 1.0 - t192;
-                let t194 = -t193;
-                t194
-            } else {
-                let t195: f64 = if c18 {
-                    t175
-                } else {
-                    let t196: f64 = if c19 {
-                        let t197 = t186 * t189;
-                        let t198 = 1.0 - t197;
-                        t198
-                    } else {
-                        1.0
-                    };
-                    t196
-                };
-                t195
-            };
-            t191
-        };
-        let c20: bool = (t129 >= -1.0) && (c14);
-        let t199 = t17 + t129;
-        let t200 = 1.0 / t199;
-        let t201 = t138 * t200;
-        let t202 = 1.0 + t201;
-        let t203 = 1.0 / t202;
-        let t204: f64 = if c20 { 1.0 } else { t203 };
-        let t205 = params.k * t204;
-        let t206 = t17 * t205;
-        let t207 = 1.0 / t174;
-        let t208 = t206 * t207;
-        let t209 = t190 + t208;
-        let t210 = t32 * t129;
-        let t211 = t207 * t210;
-        let t212 = t209 + t211;
-        let t213 = p_star[2][0] - t212;
-        let t214 = state.v[1] - p_star[1][1];
-        let c21: bool = t214 < -2.0;
-        let t215 = t214 * t214;
-        let t216 = t214 * t215;
-        let t217 = 4.0 * t216;
-        let t218 = 28.0 * t214;
-        let c22: bool = t214 < -1.0;
-        let t219 = 1.0 + t214;
-        let t220 = t219 * t219;
-        let c23: bool = t214 <= 1.0;
-        let c24: bool = t214 <= 2.0;
-        let t221 = -1.0 + t214;
-        let t222 = t221 * t221;
-        let t223: f64 = if c21 {
-            let t224 = 18.0 * t215;
-            let t225 = t217 + t224;
-            let t226 = t225 + t218;
-            let t227 = 15.0 + t226;
-            let t228 = 0.041666666666666664 * t227;
-            t228
-        } else {
-            let t229: f64 = if c22 {
-                let t230 = t220 * t220;
-                let t231 = -0.041666666666666664 * t230;
-                t231
-            } else {
-                let t232: f64 = if c23 {
-                    0.0
-                } else {
-                    let t233: f64 = if c24 {
-                        let t234 = t222 * t222;
-                        let t235 = 0.041666666666666664 * t234;
-                        t235
-                    } else {
-                        let t236 = -18.0 * t215;
-                        let t237 = t217 + t236;
-                        let t238 = t218 + t237;
-                        let t239 = -15.0 + t238;
-                        let t240 = 0.041666666666666664 * t239;
-                        t240
-                    };
-                    t233
-                };
-                t232
-            };
-            t229
-        };
-        let t241 = t214 + t223;
-        let t242 = 12.0 * t215;
-        let t243: f64 = if c21 {
-            let t244 = 36.0 * t214;
-            let t245 = t242 + t244;
-            let t246 = 28.0 + t245;
-            let t247 = 0.041666666666666664 * t246;
-            t247
-        } else {
-            let t248: f64 = if c22 {
-                let t249 = t219 * t220;
-                let t250 = -0.16666666666666666 * t249;
-                t250
-            } else {
-                let t251: f64 = if c23 {
-                    0.0
-                } else {
-                    let t252: f64 = if c24 {
-                        let t253 = t221 * t222;
-                        let t254 = 0.16666666666666666 * t253;
-                        t254
-                    } else {
-                        let t255 = -36.0 * t214;
-                        let t256 = t242 + t255;
-                        let t257 = 28.0 + t256;
-                        let t258 = 0.041666666666666664 * t257;
-                        t258
-                    };
-                    t252
-                };
-                t251
-            };
-            t248
-        };
-        let t259 = 1.0 + t243;
-        let t260 = t59 + t241;
-        let c25: bool = t260 < -1.5;
-        let c26: bool = t260 < -0.5;
-        let t261 = -0.5 - t260;
-        let t262 = 1.0 - t261;
-        let t263 = t262 * t262;
-        let t264 = t263 * t263;
-        let t265 = t261 * t261;
-        let t266 = t261 + t265;
-        let t267 = 0.5 + t266;
-        let c27: bool = t260 <= 0.5;
-        let c28: bool = t260 <= 1.5;
-        let t268 = -0.5 + t260;
-        let t269 = 1.0 - t268;
-        let t270 = t269 * t269;
-        let t271 = t270 * t270;
-        let t272 = t268 * t268;
-        let t273 = t268 + t272;
-        let t274 = 0.5 + t273;
-        let t275: f64 = if c25 {
-            -1.0
-        } else {
-            let t276: f64 = if c26 {
-                let t277 = t264 * t267;
-                let t278 = 1.0 - t277;
-                let t279 = -t278;
-                t279
-            } else {
-                let t280: f64 = if c27 {
-                    t260
-                } else {
-                    let t281: f64 = if c28 {
-                        let t282 = t271 * t274;
-                        let t283 = 1.0 - t282;
-                        t283
-                    } else {
-                        1.0
-                    };
-                    t281
-                };
-                t280
-            };
-            t276
-        };
-        let c29: bool = (t214 >= -1.0) && (c23);
-        let t284 = t59 + t214;
-        let t285 = 1.0 / t284;
-        let t286 = t223 * t285;
-        let t287 = 1.0 + t286;
-        let t288 = 1.0 / t287;
-        let t289: f64 = if c29 { 1.0 } else { t288 };
-        let t290 = params.k * t289;
-        let t291 = t59 * t290;
-        let t292 = 1.0 / t259;
-        let t293 = t291 * t292;
-        let t294 = t275 + t293;
-        let t295 = t74 * t214;
-        let t296 = t292 * t295;
-        let t297 = t294 + t296;
-        let t298 = p_star[2][1] - t297;
-        let t299 = state.v[2] - p_star[1][2];
-        let c30: bool = t299 < -2.0;
-        let t300 = t299 * t299;
-        let t301 = t299 * t300;
-        let t302 = 4.0 * t301;
-        let t303 = 28.0 * t299;
-        let c31: bool = t299 < -1.0;
-        let t304 = 1.0 + t299;
-        let t305 = t304 * t304;
-        let c32: bool = t299 <= 1.0;
-        let c33: bool = t299 <= 2.0;
-        let t306 = -1.0 + t299;
-        let t307 = t306 * t306;
-        let t308: f64 = if c30 {
-            let t309 = 18.0 * t300;
-            let t310 = t302 + t309;
-            let t311 = t310 + t303;
-            let t312 = 15.0 + t311;
-            let t313 = 0.041666666666666664 * t312;
-            t313
-        } else {
-            let t314: f64 = if c31 {
-                let t315 = t305 * t305;
-                let t316 = -0.041666666666666664 * t315;
-                t316
-            } else {
-                let t317: f64 = if c32 {
-                    0.0
-                } else {
-                    let t318: f64 = if c33 {
-                        let t319 = t307 * t307;
-                        let t320 = 0.041666666666666664 * t319;
-                        t320
-                    } else {
-                        let t321 = -18.0 * t300;
-                        let t322 = t302 + t321;
-                        let t323 = t303 + t322;
-                        let t324 = -15.0 + t323;
-                        let t325 = 0.041666666666666664 * t324;
-                        t325
-                    };
-                    t318
-                };
-                t317
-            };
-            t314
-        };
-        let t326 = t299 + t308;
-        let t327 = 12.0 * t300;
-        let t328: f64 = if c30 {
-            let t329 = 36.0 * t299;
-            let t330 = t327 + t329;
-            let t331 = 28.0 + t330;
-            let t332 = 0.041666666666666664 * t331;
-            t332
-        } else {
-            let t333: f64 = if c31 {
-                let t334 = t304 * t305;
-                let t335 = -0.16666666666666666 * t334;
-                t335
-            } else {
-                let t336: f64 = if c32 {
-                    0.0
-                } else {
-                    let t337: f64 = if c33 {
-                        let t338 = t306 * t307;
-                        let t339 = 0.16666666666666666 * t338;
-                        t339
-                    } else {
-                        let t340 = -36.0 * t299;
-                        let t341 = t327 + t340;
-                        let t342 = 28.0 + t341;
-                        let t343 = 0.041666666666666664 * t342;
-                        t343
-                    };
-                    t337
-                };
-                t336
-            };
-            t333
-        };
-        let t344 = 1.0 + t328;
-        let t345 = t101 + t326;
-        let c34: bool = t345 < -1.5;
-        let c35: bool = t345 < -0.5;
-        let t346 = -0.5 - t345;
-        let t347 = 1.0 - t346;
-        let t348 = t347 * t347;
-        let t349 = t348 * t348;
-        let t350 = t346 * t346;
-        let t351 = t346 + t350;
-        let t352 = 0.5 + t351;
-        let c36: bool = t345 <= 0.5;
-        let c37: bool = t345 <= 1.5;
-        let t353 = -0.5 + t345;
-        let t354 = 1.0 - t353;
-        let t355 = t354 * t354;
-        let t356 = t355 * t355;
-        let t357 = t353 * t353;
-        let t358 = t353 + t357;
-        let t359 = 0.5 + t358;
-        let t360: f64 = if c34 {
-            -1.0
-        } else {
-            let t361: f64 = if c35 {
-                let t362 = t349 * t352;
-                let t363 = 1.0 - t362;
-                let t364 = -t363;
-                t364
-            } else {
-                let t365: f64 = if c36 {
-                    t345
-                } else {
-                    let t366: f64 = if c37 {
-                        let t367 = t356 * t359;
-                        let t368 = 1.0 - t367;
-                        t368
-                    } else {
-                        1.0
-                    };
-                    t366
-                };
-                t365
-            };
-            t361
-        };
-        let c38: bool = (t299 >= -1.0) && (c32);
-        let t369 = t101 + t299;
-        let t370 = 1.0 / t369;
-        let t371 = t308 * t370;
-        let t372 = 1.0 + t371;
-        let t373 = 1.0 / t372;
-        let t374: f64 = if c38 { 1.0 } else { t373 };
-        let t375 = params.k * t374;
-        let t376 = t101 * t375;
-        let t377 = 1.0 / t344;
-        let t378 = t376 * t377;
-        let t379 = t360 + t378;
-        let t380 = t116 * t299;
-        let t381 = t377 * t380;
-        let t382 = t379 + t381;
-        let t383 = params.g - t382;
-        let t384 = p_star[2][2] + t383;
-        let t385 = state.rot[2] * t213;
-        let t386 = state.rot[5] * t298;
-        let t387 = t385 + t386;
-        let t388 = state.rot[8] * t384;
-        let t389 = t387 + t388;
-        let t390 = t213 * t213;
-        let t391 = t298 * t298;
-        let t392 = t390 + t391;
-        let t393 = t384 * t384;
-        let t394 = t392 + t393;
-        let t395 = libm::sqrt(t394);
-        let t396 = 1.0 / t395;
-        let t397 = t213 * t396;
-        let t398 = t298 * t396;
-        let t399 = t384 * t396;
-        let t400 = t4 * t129;
-        let t401 = t5 * t400;
-        let t402 = t3 * t129;
-        let t403 = -2.0 * t402;
-        let t404 = t403 - t129;
-        let t405 = t11 * t129;
-        let t406 = t12 * t405;
-        let t407 = t10 * t129;
-        let t408 = 2.0 * t407;
-        let t409 = t129 + t408;
-        let t410: f64 = if c0 {
-            0.0
-        } else {
-            let t411: f64 = if c1 {
-                let t412 = t9 * t401;
-                let t413 = 4.0 * t412;
-                let t414 = t6 * t404;
-                let t415 = t413 + t414;
-                t415
-            } else {
-                let t416: f64 = if c2 {
-                    t129
-                } else {
-                    let t417: f64 = if c3 {
-                        let t418 = t16 * t406;
-                        let t419 = -4.0 * t418;
-                        let t420 = t13 * t409;
-                        let t421 = t419 + t420;
-                        let t422 = -t421;
-                        t422
-                    } else {
-                        0.0
-                    };
-                    t417
-                };
-                t416
-            };
-            t411
-        };
-        let t423: f64 = if c0 {
-            0.0
-        } else {
-            let t424: f64 = if c1 {
-                let t425 = t5 * t129;
-                let t426 = t4 * t400;
-                let t427 = 2.0 * t426;
-                let t428 = t425 + t427;
-                let t429 = t26 * t404;
-                let t430 = t9 * t428;
-                let t431 = t429 + t430;
-                let t432 = 4.0 * t431;
-                let t433 = t28 * t401;
-                let t434 = 4.0 * t433;
-                let t435 = t6 * t129;
-                let t436 = 2.0 * t435;
-                let t437 = t434 + t436;
-                let t438 = t432 + t437;
-                t438
-            } else {
-                let t439: f64 = if c2 {
-                    0.0
-                } else {
-                    let t440: f64 = if c3 {
-                        let t441 = t12 * t129;
-                        let t442 = t11 * t405;
-                        let t443 = -2.0 * t442;
-                        let t444 = t443 - t441;
-                        let t445 = t29 * t409;
-                        let t446 = t16 * t444;
-                        let t447 = t445 + t446;
-                        let t448 = -4.0 * t447;
-                        let t449 = t31 * t406;
-                        let t450 = -4.0 * t449;
-                        let t451 = t13 * t129;
-                        let t452 = 2.0 * t451;
-                        let t453 = t450 + t452;
-                        let t454 = t448 + t453;
-                        let t455 = -t454;
-                        t455
-                    } else {
-                        0.0
-                    };
-                    t440
-                };
-                t439
-            };
-            t424
-        };
-        let t456 = t205 * t410;
-        let t457 = t207 * t207;
-        let t458 = t129 * t423;
-        let t459 = state.rot[2] * t389;
-        let t460 = t459 - p_star[2][0];
-        let t461 = t129 * t460;
-        let t462 = t130 * t460;
-        let t463 = t129 * t461;
-        let t464 = 2.0 * t463;
-        let t465 = t462 + t464;
-        let t466 = 4.0 * t465;
-        let t467 = 28.0 * t460;
-        let t468 = t134 * t460;
-        let t469 = t136 * t460;
-        let t470: f64 = if c12 {
-            let t471 = 36.0 * t461;
-            let t472 = t466 + t471;
-            let t473 = t472 + t467;
-            let t474 = 0.041666666666666664 * t473;
-            t474
-        } else {
-            let t475: f64 = if c13 {
-                let t476 = t135 * t468;
-                let t477 = -0.16666666666666666 * t476;
-                t477
-            } else {
-                let t478: f64 = if c14 {
-                    0.0
-                } else {
-                    let t479: f64 = if c15 {
-                        let t480 = t137 * t469;
-                        let t481 = 0.16666666666666666 * t480;
-                        t481
-                    } else {
-                        let t482 = -36.0 * t461;
-                        let t483 = t466 + t482;
-                        let t484 = t467 + t483;
-                        let t485 = 0.041666666666666664 * t484;
-                        t485
-                    };
-                    t479
-                };
-                t478
-            };
-            t475
-        };
-        let t486 = 24.0 * t461;
-        let t487: f64 = if c12 {
-            let t488 = 36.0 * t460;
-            let t489 = t486 + t488;
-            let t490 = 0.041666666666666664 * t489;
-            t490
-        } else {
-            let t491: f64 = if c13 {
-                let t492 = t135 * t460;
-                let t493 = t134 * t468;
-                let t494 = 2.0 * t493;
-                let t495 = t492 + t494;
-                let t496 = -0.16666666666666666 * t495;
-                t496
-            } else {
-                let t497: f64 = if c14 {
-                    0.0
-                } else {
-                    let t498: f64 = if c15 {
-                        let t499 = t137 * t460;
-                        let t500 = t136 * t469;
-                        let t501 = 2.0 * t500;
-                        let t502 = t499 + t501;
-                        let t503 = 0.16666666666666666 * t502;
-                        t503
-                    } else {
-                        let t504 = -36.0 * t460;
-                        let t505 = t486 + t504;
-                        let t506 = 0.041666666666666664 * t505;
-                        t506
-                    };
-                    t498
-                };
-                t497
-            };
-            t491
-        };
-        let t507: f64 = if c16 {
-            0.0
-        } else {
-            let t508 = t460 + t470;
-            let t509 = t410 + t508;
-            let t510: f64 = if c17 {
-                let t511 = t177 * t509;
-                let t512 = t178 * t511;
-                let t513 = t176 * t509;
-                let t514 = -2.0 * t513;
-                let t515 = t514 - t509;
-                let t516 = t182 * t512;
-                let t517 = 4.0 * t516;
-                let t518 = t179 * t515;
-                let t519 = t517 + t518;
-                t519
-            } else {
-                let t520: f64 = if c18 {
-                    t509
-                } else {
-                    let t521: f64 = if c19 {
-                        let t522 = t184 * t509;
-                        let t523 = t185 * t522;
-                        let t524 = t183 * t509;
-                        let t525 = 2.0 * t524;
-                        let t526 = t509 + t525;
-                        let t527 = t189 * t523;
-                        let t528 = -4.0 * t527;
-                        let t529 = t186 * t526;
-                        let t530 = t528 + t529;
-                        let t531 = -t530;
-                        t531
-                    } else {
-                        0.0
-                    };
-                    t521
-                };
-                t520
-            };
-            t510
-        };
-        let t532: f64 = if c20 {
-            0.0
-        } else {
-            let t533 = t200 * t200;
-            let t534 = t203 * t203;
-            let t535 = t410 + t460;
-            let t536 = t533 * t535;
-            let t537 = t200 * t470;
-            let t538 = t138 * t536;
-            let t539 = t537 - t538;
-            let t540 = t534 * t539;
-            let t541 = -t540;
-            t541
-        };
-        let t542 = params.k * t532;
-        let t543 = t17 * t542;
-        let t544 = t456 + t543;
-        let t545 = t457 * t487;
-        let t546 = t207 * t544;
-        let t547 = t206 * t545;
-        let t548 = t546 - t547;
-        let t549 = t507 + t548;
-        let t550 = t32 * t460;
-        let t551 = t458 + t550;
-        let t552 = t210 * t545;
-        let t553 = t207 * t551;
-        let t554 = t553 - t552;
-        let t555 = t549 + t554;
-        let t556 = p_star[3][0] - t555;
-        let t557 = t46 * t214;
-        let t558 = t47 * t557;
-        let t559 = t45 * t214;
-        let t560 = -2.0 * t559;
-        let t561 = t560 - t214;
-        let t562 = t53 * t214;
-        let t563 = t54 * t562;
-        let t564 = t52 * t214;
-        let t565 = 2.0 * t564;
-        let t566 = t214 + t565;
-        let t567: f64 = if c4 {
-            0.0
-        } else {
-            let t568: f64 = if c5 {
-                let t569 = t51 * t558;
-                let t570 = 4.0 * t569;
-                let t571 = t48 * t561;
-                let t572 = t570 + t571;
-                t572
-            } else {
-                let t573: f64 = if c6 {
-                    t214
-                } else {
-                    let t574: f64 = if c7 {
-                        let t575 = t58 * t563;
-                        let t576 = -4.0 * t575;
-                        let t577 = t55 * t566;
-                        let t578 = t576 + t577;
-                        let t579 = -t578;
-                        t579
-                    } else {
-                        0.0
-                    };
-                    t574
-                };
-                t573
-            };
-            t568
-        };
-        let t580: f64 = if c4 {
-            0.0
-        } else {
-            let t581: f64 = if c5 {
-                let t582 = t47 * t214;
-                let t583 = t46 * t557;
-                let t584 = 2.0 * t583;
-                let t585 = t582 + t584;
-                let t586 = t68 * t561;
-                let t587 = t51 * t585;
-                let t588 = t586 + t587;
-                let t589 = 4.0 * t588;
-                let t590 = t70 * t558;
-                let t591 = 4.0 * t590;
-                let t592 = t48 * t214;
-                let t593 = 2.0 * t592;
-                let t594 = t591 + t593;
-                let t595 = t589 + t594;
-                t595
-            } else {
-                let t596: f64 = if c6 {
-                    0.0
-                } else {
-                    let t597: f64 = if c7 {
-                        let t598 = t54 * t214;
-                        let t599 = t53 * t562;
-                        let t600 = -2.0 * t599;
-                        let t601 = t600 - t598;
-                        let t602 = t71 * t566;
-                        let t603 = t58 * t601;
-                        let t604 = t602 + t603;
-                        let t605 = -4.0 * t604;
-                        let t606 = t73 * t563;
-                        let t607 = -4.0 * t606;
-                        let t608 = t55 * t214;
-                        let t609 = 2.0 * t608;
-                        let t610 = t607 + t609;
-                        let t611 = t605 + t610;
-                        let t612 = -t611;
-                        t612
-                    } else {
-                        0.0
-                    };
-                    t597
-                };
-                t596
-            };
-            t581
-        };
-        let t613 = t290 * t567;
-        let t614 = t292 * t292;
-        let t615 = t214 * t580;
-        let t616 = state.rot[5] * t389;
-        let t617 = t616 - p_star[2][1];
-        let t618 = t214 * t617;
-        let t619 = t215 * t617;
-        let t620 = t214 * t618;
-        let t621 = 2.0 * t620;
-        let t622 = t619 + t621;
-        let t623 = 4.0 * t622;
-        let t624 = 28.0 * t617;
-        let t625 = t219 * t617;
-        let t626 = t221 * t617;
-        let t627: f64 = if c21 {
-            let t628 = 36.0 * t618;
-            let t629 = t623 + t628;
-            let t630 = t629 + t624;
-            let t631 = 0.041666666666666664 * t630;
-            t631
-        } else {
-            let t632: f64 = if c22 {
-                let t633 = t220 * t625;
-                let t634 = -0.16666666666666666 * t633;
-                t634
-            } else {
-                let t635: f64 = if c23 {
-                    0.0
-                } else {
-                    let t636: f64 = if c24 {
-                        let t637 = t222 * t626;
-                        let t638 = 0.16666666666666666 * t637;
-                        t638
-                    } else {
-                        let t639 = -36.0 * t618;
-                        let t640 = t623 + t639;
-                        let t641 = t624 + t640;
-                        let t642 = 0.041666666666666664 * t641;
+                    let t643: f64 = if c18 {
+                        let t633 = t251 * t623;
+                        let t634 = t252 * t633;
+                        let t635 = t250 * t623;
+                        let t636 = 2.0 * t635;
+                        let t637 = t623 + t636;
+                        let t638 = t256 * t634;
+                        let t639 = -4.0 * t638;
+                        let t640 = t253 * t637;
+                        let t641 = t639 + t640;
+                        let t642 = -t641;
                         t642
-                    };
-                    t636
-                };
-                t635
-            };
-            t632
-        };
-        let t643 = 24.0 * t618;
-        let t644: f64 = if c21 {
-            let t645 = 36.0 * t617;
-            let t646 = t643 + t645;
-            let t647 = 0.041666666666666664 * t646;
-            t647
-        } else {
-            let t648: f64 = if c22 {
-                let t649 = t220 * t617;
-                let t650 = t219 * t625;
-                let t651 = 2.0 * t650;
-                let t652 = t649 + t651;
-                let t653 = -0.16666666666666666 * t652;
-                t653
-            } else {
-                let t654: f64 = if c23 {
-                    0.0
-                } else {
-                    let t655: f64 = if c24 {
-                        let t656 = t222 * t617;
-                        let t657 = t221 * t626;
-                        let t658 = 2.0 * t657;
-                        let t659 = t656 + t658;
-                        let t660 = 0.16666666666666666 * t659;
-                        t660
-                    } else {
-                        let t661 = -36.0 * t617;
-                        let t662 = t643 + t661;
-                        let t663 = 0.041666666666666664 * t662;
-                        t663
-                    };
-                    t655
-                };
-                t654
-            };
-            t648
-        };
-        let t664: f64 = if c25 {
-            0.0
-        } else {
-            let t665 = t617 + t627;
-            let t666 = t567 + t665;
-            let t667: f64 = if c26 {
-                let t668 = t262 * t666;
-                let t669 = t263 * t668;
-                let t670 = t261 * t666;
-                let t671 = -2.0 * t670;
-                let t672 = t671 - t666;
-                let t673 = t267 * t669;
-                let t674 = 4.0 * t673;
-                let t675 = t264 * t672;
-                let t676 = t674 + t675;
-                t676
-            } else {
-                let t677: f64 = if c27 {
-                    t666
-                } else {
-                    let t678: f64 = if c28 {
-                        let t679 = t269 * t666;
-                        let t680 = t270 * t679;
-                        let t681 = t268 * t666;
-                        let t682 = 2.0 * t681;
-                        let t683 = t666 + t682;
-                        let t684 = t274 * t680;
-                        let t685 = -4.0 * t684;
-                        let t686 = t271 * t683;
-                        let t687 = t685 + t686;
-                        let t688 = -t687;
-                        t688
                     } else {
                         0.0
                     };
-                    t678
+                    t643
                 };
-                t677
+                t644
             };
-            t667
+            t645
         };
-        let t689: f64 = if c29 {
+        let t656: f64 = if c4 {
             0.0
         } else {
-            let t690 = t285 * t285;
-            let t691 = t288 * t288;
-            let t692 = t567 + t617;
-            let t693 = t690 * t692;
-            let t694 = t285 * t627;
-            let t695 = t223 * t693;
-            let t696 = t694 - t695;
-            let t697 = t691 * t696;
-            let t698 = -t697;
-            t698
+            let t647 = t267 * t267;
+            let t648 = t270 * t270;
+            let t649 = t240 + t575;
+            let t650 = t647 * t649;
+            let t651 = t267 * t620;
+            let t652 = t45 * t650;
+            let t653 = t651 - t652;
+            let t654 = t648 * t653;
+            let t655 = -t654;
+            t655
         };
-        let t699 = params.k * t689;
-        let t700 = t59 * t699;
-        let t701 = t613 + t700;
-        let t702 = t614 * t644;
-        let t703 = t292 * t701;
-        let t704 = t291 * t702;
-        let t705 = t703 - t704;
-        let t706 = t664 + t705;
-        let t707 = t74 * t617;
-        let t708 = t615 + t707;
-        let t709 = t295 * t702;
-        let t710 = t292 * t708;
-        let t711 = t710 - t709;
-        let t712 = t706 + t711;
-        let t713 = p_star[3][1] - t712;
-        let t714 = t88 * t299;
-        let t715 = t89 * t714;
-        let t716 = t87 * t299;
-        let t717 = -2.0 * t716;
-        let t718 = t717 - t299;
-        let t719 = t95 * t299;
-        let t720 = t96 * t719;
-        let t721 = t94 * t299;
-        let t722 = 2.0 * t721;
-        let t723 = t299 + t722;
-        let t724: f64 = if c8 {
-            0.0
+        let t657 = params.k * t656;
+        let t658 = t238 * t657;
+        let t659 = t282 + t658;
+        let t660 = t283 * t621;
+        let t661 = t49 * t659;
+        let t662 = t273 * t660;
+        let t663 = t661 - t662;
+        let t664 = t646 + t663;
+        let t665 = t239 * t575;
+        let t666 = t284 + t665;
+        let t667 = t276 * t660;
+        let t668 = t49 * t666;
+        let t669 = t668 - t667;
+        let t670 = t664 + t669;
+        let t671 = p_star[3][0] - t670;
+        let t672 = state.rot[5] * t566;
+        let t673 = t672 - p_star[2][1];
+        let t674 = t50 * t673;
+        let t675 = t51 * t673;
+        let t676 = t50 * t674;
+        let t677 = 2.0 * t676;
+        let t678 = t675 + t677;
+        let t679 = 4.0 * t678;
+        let t680 = 28.0 * t673;
+        let t681 = 24.0 * t674;
+        let (t718, t719): (f64, f64) = if c5 {
+            let t682 = 36.0 * t674;
+            let t683 = t679 + t682;
+            let t684 = t683 + t680;
+            let t685 = 0.041666666666666664 * t684;
+            let t686 = 36.0 * t673;
+            let t687 = t681 + t686;
+            let t688 = 0.041666666666666664 * t687;
+            (t685, t688)
         } else {
-            let t725: f64 = if c9 {
-                let t726 = t93 * t715;
-                let t727 = 4.0 * t726;
-                let t728 = t90 * t718;
-                let t729 = t727 + t728;
-                t729
+            let (t716, t717): (f64, f64) = if c6 {
+                let t689 = t55 * t673;
+                let t690 = t56 * t689;
+                let t691 = -0.16666666666666666 * t690;
+                let t692 = t56 * t673;
+                let t693 = t55 * t689;
+                let t694 = 2.0 * t693;
+                let t695 = t692 + t694;
+                let t696 = -0.16666666666666666 * t695;
+                (t691, t696)
             } else {
-                let t730: f64 = if c10 {
-                    t299
+                let (t714, t715): (f64, f64) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t731: f64 = if c11 {
-                        let t732 = t100 * t720;
-                        let t733 = -4.0 * t732;
-                        let t734 = t97 * t723;
-                        let t735 = t733 + t734;
-                        let t736 = -t735;
-                        t736
+                    let (t712, t713): (f64, f64) = if c8 {
+                        let t697 = t57 * t673;
+                        let t698 = t58 * t697;
+                        let t699 = 0.16666666666666666 * t698;
+                        let t700 = t58 * t673;
+                        let t701 = t57 * t697;
+                        let t702 = 2.0 * t701;
+                        let t703 = t700 + t702;
+                        let t704 = 0.16666666666666666 * t703;
+                        (t699, t704)
                     } else {
-                        0.0
+                        let t705 = -36.0 * t674;
+                        let t706 = t679 + t705;
+                        let t707 = t680 + t706;
+                        let t708 = 0.041666666666666664 * t707;
+                        let t709 = -36.0 * t673;
+                        let t710 = t681 + t709;
+                        let t711 = 0.041666666666666664 * t710;
+                        (t708, t711)
                     };
-                    t731
+                    (t712, t713)
                 };
+                (t714, t715)
+            };
+            (t716, t717)
+        };
+        let t744: f64 = if c19 {
+            0.0
+        } else {
+            let t720 = t673 + t718;
+            let t721 = t381 + t720;
+            let t743: f64 = if c20 {
+                let t722 = t385 * t721;
+                let t723 = t386 * t722;
+                let t724 = t384 * t721;
+                let t725 = -2.0 * t724;
+                let t726 = t725 - t721;
+                let t727 = t390 * t723;
+                let t728 = 4.0 * t727;
+                let t729 = t387 * t726;
+                let t730 = t728 + t729;
                 t730
-            };
-            t725
-        };
-        let t737: f64 = if c8 {
-            0.0
-        } else {
-            let t738: f64 = if c9 {
-                let t739 = t89 * t299;
-                let t740 = t88 * t714;
-                let t741 = 2.0 * t740;
-                let t742 = t739 + t741;
-                let t743 = t110 * t718;
-                let t744 = t93 * t742;
-                let t745 = t743 + t744;
-                let t746 = 4.0 * t745;
-                let t747 = t112 * t715;
-                let t748 = 4.0 * t747;
-                let t749 = t90 * t299;
-                let t750 = 2.0 * t749;
-                let t751 = t748 + t750;
-                let t752 = t746 + t751;
-                t752
             } else {
-                let t753: f64 = if c10 {
-                    0.0
+                let t742: f64 = if c21 {
+                    t721
                 } else {
-                    let t754: f64 = if c11 {
-                        let t755 = t96 * t299;
-                        let t756 = t95 * t719;
-                        let t757 = -2.0 * t756;
-                        let t758 = t757 - t755;
-                        let t759 = t113 * t723;
-                        let t760 = t100 * t758;
-                        let t761 = t759 + t760;
-                        let t762 = -4.0 * t761;
-                        let t763 = t115 * t720;
-                        let t764 = -4.0 * t763;
-                        let t765 = t97 * t299;
-                        let t766 = 2.0 * t765;
-                        let t767 = t764 + t766;
-                        let t768 = t762 + t767;
-                        let t769 = -t768;
-                        t769
+                    let t741: f64 = if c22 {
+                        let t731 = t392 * t721;
+                        let t732 = t393 * t731;
+                        let t733 = t391 * t721;
+                        let t734 = 2.0 * t733;
+                        let t735 = t721 + t734;
+                        let t736 = t397 * t732;
+                        let t737 = -4.0 * t736;
+                        let t738 = t394 * t735;
+                        let t739 = t737 + t738;
+                        let t740 = -t739;
+                        t740
                     } else {
                         0.0
                     };
-                    t754
+                    t741
                 };
-                t753
+                t742
             };
-            t738
+            t743
         };
-        let t770 = t375 * t724;
-        let t771 = t377 * t377;
-        let t772 = t299 * t737;
-        let t773 = state.rot[8] * t389;
+        let t754: f64 = if c9 {
+            0.0
+        } else {
+            let t745 = t408 * t408;
+            let t746 = t411 * t411;
+            let t747 = t381 + t673;
+            let t748 = t745 * t747;
+            let t749 = t408 * t718;
+            let t750 = t92 * t748;
+            let t751 = t749 - t750;
+            let t752 = t746 * t751;
+            let t753 = -t752;
+            t753
+        };
+        let t755 = params.k * t754;
+        let t756 = t379 * t755;
+        let t757 = t425 + t756;
+        let t758 = t426 * t719;
+        let t759 = t96 * t757;
+        let t760 = t414 * t758;
+        let t761 = t759 - t760;
+        let t762 = t744 + t761;
+        let t763 = t380 * t673;
+        let t764 = t427 + t763;
+        let t765 = t417 * t758;
+        let t766 = t96 * t764;
+        let t767 = t766 - t765;
+        let t768 = t762 + t767;
+        let t769 = p_star[3][1] - t768;
+        let t770 = t556 * t524;
+        let t771 = t143 * t143;
+        let t772 = t97 * t525;
+        let t773 = state.rot[8] * t566;
         let t774 = t773 - params.g;
         let t775 = t774 - p_star[2][2];
-        let t776 = t299 * t775;
-        let t777 = t300 * t775;
-        let t778 = t299 * t776;
+        let t776 = t97 * t775;
+        let t777 = t98 * t775;
+        let t778 = t97 * t776;
         let t779 = 2.0 * t778;
         let t780 = t777 + t779;
         let t781 = 4.0 * t780;
         let t782 = 28.0 * t775;
-        let t783 = t304 * t775;
-        let t784 = t306 * t775;
-        let t785: f64 = if c30 {
-            let t786 = 36.0 * t776;
-            let t787 = t781 + t786;
-            let t788 = t787 + t782;
-            let t789 = 0.041666666666666664 * t788;
-            t789
+        let t783 = 24.0 * t776;
+        let (t820, t821): (f64, f64) = if c10 {
+            let t784 = 36.0 * t776;
+            let t785 = t781 + t784;
+            let t786 = t785 + t782;
+            let t787 = 0.041666666666666664 * t786;
+            let t788 = 36.0 * t775;
+            let t789 = t783 + t788;
+            let t790 = 0.041666666666666664 * t789;
+            (t787, t790)
         } else {
-            let t790: f64 = if c31 {
-                let t791 = t305 * t783;
-                let t792 = -0.16666666666666666 * t791;
-                t792
+            let (t818, t819): (f64, f64) = if c11 {
+                let t791 = t102 * t775;
+                let t792 = t103 * t791;
+                let t793 = -0.16666666666666666 * t792;
+                let t794 = t103 * t775;
+                let t795 = t102 * t791;
+                let t796 = 2.0 * t795;
+                let t797 = t794 + t796;
+                let t798 = -0.16666666666666666 * t797;
+                (t793, t798)
             } else {
-                let t793: f64 = if c32 {
-                    0.0
+                let (t816, t817): (f64, f64) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t794: f64 = if c33 {
-                        let t795 = t307 * t784;
-                        let t796 = 0.16666666666666666 * t795;
-                        t796
+                    let (t814, t815): (f64, f64) = if c13 {
+                        let t799 = t104 * t775;
+                        let t800 = t105 * t799;
+                        let t801 = 0.16666666666666666 * t800;
+                        let t802 = t105 * t775;
+                        let t803 = t104 * t799;
+                        let t804 = 2.0 * t803;
+                        let t805 = t802 + t804;
+                        let t806 = 0.16666666666666666 * t805;
+                        (t801, t806)
                     } else {
-                        let t797 = -36.0 * t776;
-                        let t798 = t781 + t797;
-                        let t799 = t782 + t798;
-                        let t800 = 0.041666666666666664 * t799;
-                        t800
+                        let t807 = -36.0 * t776;
+                        let t808 = t781 + t807;
+                        let t809 = t782 + t808;
+                        let t810 = 0.041666666666666664 * t809;
+                        let t811 = -36.0 * t775;
+                        let t812 = t783 + t811;
+                        let t813 = 0.041666666666666664 * t812;
+                        (t810, t813)
                     };
-                    t794
+                    (t814, t815)
                 };
-                t793
+                (t816, t817)
             };
-            t790
+            (t818, t819)
         };
-        let t801 = 24.0 * t776;
-        let t802: f64 = if c30 {
-            let t803 = 36.0 * t775;
-            let t804 = t801 + t803;
-            let t805 = 0.041666666666666664 * t804;
-            t805
-        } else {
-            let t806: f64 = if c31 {
-                let t807 = t305 * t775;
-                let t808 = t304 * t783;
-                let t809 = 2.0 * t808;
-                let t810 = t807 + t809;
-                let t811 = -0.16666666666666666 * t810;
-                t811
-            } else {
-                let t812: f64 = if c32 {
-                    0.0
-                } else {
-                    let t813: f64 = if c33 {
-                        let t814 = t307 * t775;
-                        let t815 = t306 * t784;
-                        let t816 = 2.0 * t815;
-                        let t817 = t814 + t816;
-                        let t818 = 0.16666666666666666 * t817;
-                        t818
-                    } else {
-                        let t819 = -36.0 * t775;
-                        let t820 = t801 + t819;
-                        let t821 = 0.041666666666666664 * t820;
-                        t821
-                    };
-                    t813
-                };
-                t812
-            };
-            t806
-        };
-        let t822: f64 = if c34 {
+        let t846: f64 = if c23 {
             0.0
         } else {
-            let t823 = t775 + t785;
-            let t824 = t724 + t823;
-            let t825: f64 = if c35 {
-                let t826 = t347 * t824;
-                let t827 = t348 * t826;
-                let t828 = t346 * t824;
-                let t829 = -2.0 * t828;
-                let t830 = t829 - t824;
-                let t831 = t352 * t827;
-                let t832 = 4.0 * t831;
-                let t833 = t349 * t830;
-                let t834 = t832 + t833;
-                t834
+            let t822 = t775 + t820;
+            let t823 = t524 + t822;
+            let t845: f64 = if c24 {
+                let t824 = t528 * t823;
+                let t825 = t529 * t824;
+                let t826 = t527 * t823;
+                let t827 = -2.0 * t826;
+                let t828 = t827 - t823;
+                let t829 = t533 * t825;
+                let t830 = 4.0 * t829;
+                let t831 = t530 * t828;
+                let t832 = t830 + t831;
+                t832
             } else {
-                let t835: f64 = if c36 {
-                    t824
+                let t844: f64 = if c25 {
+                    t823
                 } else {
-                    let t836: f64 = if c37 {
-                        let t837 = t354 * t824;
-                        let t838 = t355 * t837;
-                        let t839 = t353 * t824;
-                        let t840 = 2.0 * t839;
-                        let t841 = t824 + t840;
-                        let t842 = t359 * t838;
-                        let t843 = -4.0 * t842;
-                        let t844 = t356 * t841;
-                        let t845 = t843 + t844;
-                        let t846 = -t845;
-                        t846
+                    let t843: f64 = if c26 {
+                        let t833 = t535 * t823;
+                        let t834 = t536 * t833;
+                        let t835 = t534 * t823;
+                        let t836 = 2.0 * t835;
+                        let t837 = t823 + t836;
+                        let t838 = t540 * t834;
+                        let t839 = -4.0 * t838;
+                        let t840 = t537 * t837;
+                        let t841 = t839 + t840;
+                        let t842 = -t841;
+                        t842
                     } else {
                         0.0
                     };
-                    t836
+                    t843
                 };
-                t835
+                t844
             };
-            t825
+            t845
         };
-        let t847: f64 = if c38 {
+        let t856: f64 = if c14 {
             0.0
         } else {
-            let t848 = t370 * t370;
-            let t849 = t373 * t373;
-            let t850 = t724 + t775;
-            let t851 = t848 * t850;
-            let t852 = t370 * t785;
-            let t853 = t308 * t851;
-            let t854 = t852 - t853;
-            let t855 = t849 * t854;
-            let t856 = -t855;
-            t856
+            let t847 = t551 * t551;
+            let t848 = t554 * t554;
+            let t849 = t524 + t775;
+            let t850 = t847 * t849;
+            let t851 = t551 * t820;
+            let t852 = t139 * t850;
+            let t853 = t851 - t852;
+            let t854 = t848 * t853;
+            let t855 = -t854;
+            t855
         };
-        let t857 = params.k * t847;
-        let t858 = t101 * t857;
+        let t857 = params.k * t856;
+        let t858 = t522 * t857;
         let t859 = t770 + t858;
-        let t860 = t771 * t802;
-        let t861 = t377 * t859;
-        let t862 = t376 * t860;
+        let t860 = t771 * t821;
+        let t861 = t143 * t859;
+        let t862 = t557 * t860;
         let t863 = t861 - t862;
-        let t864 = t822 + t863;
-        let t865 = t116 * t775;
+        let t864 = t846 + t863;
+        let t865 = t523 * t775;
         let t866 = t772 + t865;
-        let t867 = t380 * t860;
-        let t868 = t377 * t866;
+        let t867 = t560 * t860;
+        let t868 = t143 * t866;
         let t869 = t868 - t867;
         let t870 = t864 + t869;
         let t871 = p_star[3][2] - t870;
-        let t872 = t396 * t396;
-        let t873 = t213 * t556;
-        let t874 = t298 * t713;
+        let t872 = t570 * t570;
+        let t873 = t279 * t671;
+        let t874 = t420 * t769;
         let t875 = t873 + t874;
-        let t876 = t384 * t871;
+        let t876 = t564 * t871;
         let t877 = t875 + t876;
-        let t878 = t396 * t877;
+        let t878 = t570 * t877;
         let t879 = t872 * t878;
-        let t880 = t396 * t556;
-        let t881 = t213 * t879;
+        let t880 = t570 * t671;
+        let t881 = t279 * t879;
         let t882 = t880 - t881;
-        let t883 = t396 * t713;
-        let t884 = t298 * t879;
+        let t883 = t570 * t769;
+        let t884 = t420 * t879;
         let t885 = t883 - t884;
-        let t886 = t396 * t871;
-        let t887 = t384 * t879;
+        let t886 = t570 * t871;
+        let t887 = t564 * t879;
         let t888 = t886 - t887;
-        let t889 = state.rot[5] * t399;
-        let t890 = state.rot[8] * t398;
+        let t889 = state.rot[5] * t573;
+        let t890 = state.rot[8] * t572;
         let t891 = t889 - t890;
-        let t892 = state.rot[8] * t397;
-        let t893 = state.rot[2] * t399;
+        let t892 = state.rot[8] * t571;
+        let t893 = state.rot[2] * t573;
         let t894 = t892 - t893;
-        let t895 = state.rot[2] * t398;
-        let t896 = state.rot[5] * t397;
+        let t895 = state.rot[2] * t572;
+        let t896 = state.rot[5] * t571;
         let t897 = t895 - t896;
         let t898 = params.k_r * t891;
         let t899 = params.k_r * t894;
         let t900 = params.k_r * t897;
-        let t901 = t398 * t888;
-        let t902 = t399 * t885;
+        let t901 = t572 * t888;
+        let t902 = t573 * t885;
         let t903 = t901 - t902;
-        let t904 = t399 * t882;
-        let t905 = t397 * t888;
+        let t904 = t573 * t882;
+        let t905 = t571 * t888;
         let t906 = t904 - t905;
-        let t907 = t397 * t885;
-        let t908 = t398 * t882;
+        let t907 = t571 * t885;
+        let t908 = t572 * t882;
         let t909 = t907 - t908;
         let t910 = t898 + t903;
         let t911 = t899 + t906;
         let t912 = t900 + t909;
-        let t913 = t395 / params.w;
-        let t914 = t174 * t175;
-        let t915 = t259 * t260;
-        let t916 = t344 * t345;
+        let t913 = t569 / params.w;
+        let t914 = t48 * t242;
+        let t915 = t95 * t383;
+        let t916 = t142 * t526;
         let t917 = state.rot[5] * t916;
         let t918 = state.rot[8] * t915;
         let t919 = t917 - t918;
@@ -16109,7 +13181,7 @@ pub mod bounded_c3 {
         let t946 = t944 + t945;
         let t947 = params.yaw_rate + t946;
         Command {
-            thrust: t389,
+            thrust: t566,
             omega: [t936, t941, t947],
         }
     }
@@ -16122,1451 +13194,1139 @@ pub mod bounded_c3 {
         let t0 = state.p[0] - p_star[0][0];
         let t1 = state.p[1] - p_star[0][1];
         let t2 = state.p[2] - p_star[0][2];
-        let c0: bool = t0 < -1.5;
-        let c1: bool = t0 < -0.5;
-        let t3 = -0.5 - t0;
-        let t4 = 1.0 - t3;
-        let t5 = t4 * t4;
-        let t6 = t5 * t5;
-        let t7 = t3 * t3;
-        let t8 = t3 + t7;
-        let t9 = 0.5 + t8;
-        let c2: bool = t0 <= 0.5;
-        let c3: bool = t0 <= 1.5;
-        let t10 = t0 + -0.5;
-        let t11 = 1.0 - t10;
-        let t12 = t11 * t11;
-        let t13 = t12 * t12;
-        let t14 = t10 * t10;
-        let t15 = t10 + t14;
-        let t16 = 0.5 + t15;
-        let t17: f32 = if c0 {
+        let t3 = state.v[0] - p_star[1][0];
+        let c0: bool = t3 < -2.0;
+        let t4 = t3 * t3;
+        let t5 = t3 * t4;
+        let t6 = 4.0 * t5;
+        let t7 = 28.0 * t3;
+        let c1: bool = t3 < -1.0;
+        let t8 = 1.0 + t3;
+        let t9 = t8 * t8;
+        let c2: bool = t3 <= 1.0;
+        let c3: bool = t3 <= 2.0;
+        let t10 = -1.0 + t3;
+        let t11 = t10 * t10;
+        let t12 = 12.0 * t4;
+        let (t45, t46): (f32, f32) = if c0 {
+            let t13 = 18.0 * t4;
+            let t14 = t6 + t13;
+            let t15 = t14 + t7;
+            let t16 = 15.0 + t15;
+            let t17 = 0.041666668 * t16;
+            let t18 = 36.0 * t3;
+            let t19 = t12 + t18;
+            let t20 = 28.0 + t19;
+            let t21 = 0.041666668 * t20;
+            (t17, t21)
+        } else {
+            let (t43, t44): (f32, f32) = if c1 {
+                let t22 = t9 * t9;
+                let t23 = -0.041666668 * t22;
+                let t24 = t8 * t9;
+                let t25 = -0.16666667 * t24;
+                (t23, t25)
+            } else {
+                let (t41, t42): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t39, t40): (f32, f32) = if c3 {
+                        let t26 = t11 * t11;
+                        let t27 = 0.041666668 * t26;
+                        let t28 = t10 * t11;
+                        let t29 = 0.16666667 * t28;
+                        (t27, t29)
+                    } else {
+                        let t30 = -18.0 * t4;
+                        let t31 = t6 + t30;
+                        let t32 = t7 + t31;
+                        let t33 = -15.0 + t32;
+                        let t34 = 0.041666668 * t33;
+                        let t35 = -36.0 * t3;
+                        let t36 = t12 + t35;
+                        let t37 = 28.0 + t36;
+                        let t38 = 0.041666668 * t37;
+                        (t34, t38)
+                    };
+                    (t39, t40)
+                };
+                (t41, t42)
+            };
+            (t43, t44)
+        };
+        let t47 = t3 + t45;
+        let t48 = 1.0 + t46;
+        let c4: bool = (t3 >= -1.0) && (c2);
+        let t49 = 1.0 / t48;
+        let t50 = state.v[1] - p_star[1][1];
+        let c5: bool = t50 < -2.0;
+        let t51 = t50 * t50;
+        let t52 = t50 * t51;
+        let t53 = 4.0 * t52;
+        let t54 = 28.0 * t50;
+        let c6: bool = t50 < -1.0;
+        let t55 = 1.0 + t50;
+        let t56 = t55 * t55;
+        let c7: bool = t50 <= 1.0;
+        let c8: bool = t50 <= 2.0;
+        let t57 = -1.0 + t50;
+        let t58 = t57 * t57;
+        let t59 = 12.0 * t51;
+        let (t92, t93): (f32, f32) = if c5 {
+            let t60 = 18.0 * t51;
+            let t61 = t53 + t60;
+            let t62 = t61 + t54;
+            let t63 = 15.0 + t62;
+            let t64 = 0.041666668 * t63;
+            let t65 = 36.0 * t50;
+            let t66 = t59 + t65;
+            let t67 = 28.0 + t66;
+            let t68 = 0.041666668 * t67;
+            (t64, t68)
+        } else {
+            let (t90, t91): (f32, f32) = if c6 {
+                let t69 = t56 * t56;
+                let t70 = -0.041666668 * t69;
+                let t71 = t55 * t56;
+                let t72 = -0.16666667 * t71;
+                (t70, t72)
+            } else {
+                let (t88, t89): (f32, f32) = if c7 {
+                    (0.0, 0.0)
+                } else {
+                    let (t86, t87): (f32, f32) = if c8 {
+                        let t73 = t58 * t58;
+                        let t74 = 0.041666668 * t73;
+                        let t75 = t57 * t58;
+                        let t76 = 0.16666667 * t75;
+                        (t74, t76)
+                    } else {
+                        let t77 = -18.0 * t51;
+                        let t78 = t53 + t77;
+                        let t79 = t54 + t78;
+                        let t80 = -15.0 + t79;
+                        let t81 = 0.041666668 * t80;
+                        let t82 = -36.0 * t50;
+                        let t83 = t59 + t82;
+                        let t84 = 28.0 + t83;
+                        let t85 = 0.041666668 * t84;
+                        (t81, t85)
+                    };
+                    (t86, t87)
+                };
+                (t88, t89)
+            };
+            (t90, t91)
+        };
+        let t94 = t50 + t92;
+        let t95 = 1.0 + t93;
+        let c9: bool = (t50 >= -1.0) && (c7);
+        let t96 = 1.0 / t95;
+        let t97 = state.v[2] - p_star[1][2];
+        let c10: bool = t97 < -2.0;
+        let t98 = t97 * t97;
+        let t99 = t97 * t98;
+        let t100 = 4.0 * t99;
+        let t101 = 28.0 * t97;
+        let c11: bool = t97 < -1.0;
+        let t102 = 1.0 + t97;
+        let t103 = t102 * t102;
+        let c12: bool = t97 <= 1.0;
+        let c13: bool = t97 <= 2.0;
+        let t104 = -1.0 + t97;
+        let t105 = t104 * t104;
+        let t106 = 12.0 * t98;
+        let (t139, t140): (f32, f32) = if c10 {
+            let t107 = 18.0 * t98;
+            let t108 = t100 + t107;
+            let t109 = t108 + t101;
+            let t110 = 15.0 + t109;
+            let t111 = 0.041666668 * t110;
+            let t112 = 36.0 * t97;
+            let t113 = t106 + t112;
+            let t114 = 28.0 + t113;
+            let t115 = 0.041666668 * t114;
+            (t111, t115)
+        } else {
+            let (t137, t138): (f32, f32) = if c11 {
+                let t116 = t103 * t103;
+                let t117 = -0.041666668 * t116;
+                let t118 = t102 * t103;
+                let t119 = -0.16666667 * t118;
+                (t117, t119)
+            } else {
+                let (t135, t136): (f32, f32) = if c12 {
+                    (0.0, 0.0)
+                } else {
+                    let (t133, t134): (f32, f32) = if c13 {
+                        let t120 = t105 * t105;
+                        let t121 = 0.041666668 * t120;
+                        let t122 = t104 * t105;
+                        let t123 = 0.16666667 * t122;
+                        (t121, t123)
+                    } else {
+                        let t124 = -18.0 * t98;
+                        let t125 = t100 + t124;
+                        let t126 = t101 + t125;
+                        let t127 = -15.0 + t126;
+                        let t128 = 0.041666668 * t127;
+                        let t129 = -36.0 * t97;
+                        let t130 = t106 + t129;
+                        let t131 = 28.0 + t130;
+                        let t132 = 0.041666668 * t131;
+                        (t128, t132)
+                    };
+                    (t133, t134)
+                };
+                (t135, t136)
+            };
+            (t137, t138)
+        };
+        let t141 = t97 + t139;
+        let t142 = 1.0 + t140;
+        let c14: bool = (t97 >= -1.0) && (c12);
+        let t143 = 1.0 / t142;
+        let (t238, t239, t240, t241): (f32, f32, f32, f32) = if t0 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
+        } else {
+            let (t234, t235, t236, t237): (f32, f32, f32, f32) = if t0 < -0.5 {
+                let t144 = -0.5 - t0;
+                let t145 = 1.0 - t144;
+                let t146 = t145 * t145;
+                let t147 = t146 * t146;
+                let t148 = t144 * t144;
+                let t149 = t144 + t148;
+                let t150 = 0.5 + t149;
+                let t151 = t147 * t150;
+                let t152 = 1.0 - t151;
+                let t153 = -t152;
+                let t154 = t145 * t146;
+                let t155 = -2.0 * t144;
+                let t156 = -1.0 + t155;
+                let t157 = t150 * t154;
+                let t158 = 4.0 * t157;
+                let t159 = t147 * t156;
+                let t160 = t158 + t159;
+                let t161 = t145 * t3;
+                let t162 = t146 * t161;
+                let t163 = t144 * t3;
+                let t164 = -2.0 * t163;
+                let t165 = t164 - t3;
+                let t166 = t150 * t162;
+                let t167 = 4.0 * t166;
+                let t168 = t147 * t165;
+                let t169 = t167 + t168;
+                let t170 = t146 * t3;
+                let t171 = t145 * t161;
+                let t172 = 2.0 * t171;
+                let t173 = t170 + t172;
+                let t174 = t154 * t165;
+                let t175 = t150 * t173;
+                let t176 = t174 + t175;
+                let t177 = 4.0 * t176;
+                let t178 = t156 * t162;
+                let t179 = 4.0 * t178;
+                let t180 = t147 * t3;
+                let t181 = 2.0 * t180;
+                let t182 = t179 + t181;
+                let t183 = t177 + t182;
+                (t153, t160, t169, t183)
+            } else {
+                let (t230, t231, t232, t233): (f32, f32, f32, f32) = if t0 <= 0.5 {
+                    (t0, 1.0, t3, 0.0)
+                } else {
+                    let (t226, t227, t228, t229): (f32, f32, f32, f32) = if t0 <= 1.5 {
+                        let t184 = t0 + -0.5;
+                        let t185 = 1.0 - t184;
+                        let t186 = t185 * t185;
+                        let t187 = t186 * t186;
+                        let t188 = t184 * t184;
+                        let t189 = t184 + t188;
+                        let t190 = 0.5 + t189;
+                        let t191 = t187 * t190;
+                        let t192 = 1.0 - t191;
+                        let t193 = t185 * t186;
+                        let t194 = 2.0 * t184;
+                        let t195 = 1.0 + t194;
+                        let t196 = t190 * t193;
+                        let t197 = -4.0 * t196;
+                        let t198 = t187 * t195;
+                        let t199 = t197 + t198;
+                        let t200 = -t199;
+                        let t201 = t185 * t3;
+                        let t202 = t186 * t201;
+                        let t203 = t184 * t3;
+                        let t204 = 2.0 * t203;
+                        let t205 = t3 + t204;
+                        let t206 = t190 * t202;
+                        let t207 = -4.0 * t206;
+                        let t208 = t187 * t205;
+                        let t209 = t207 + t208;
+                        let t210 = -t209;
+                        let t211 = t186 * t3;
+                        let t212 = t185 * t201;
+                        let t213 = -2.0 * t212;
+                        let t214 = t213 - t211;
+                        let t215 = t193 * t205;
+                        let t216 = t190 * t214;
+                        let t217 = t215 + t216;
+                        let t218 = -4.0 * t217;
+                        let t219 = t195 * t202;
+                        let t220 = -4.0 * t219;
+                        let t221 = t187 * t3;
+                        let t222 = 2.0 * t221;
+                        let t223 = t220 + t222;
+                        let t224 = t218 + t223;
+                        let t225 = -t224;
+                        (t192, t200, t210, t225)
+                    } else {
+                        (1.0, 0.0, 0.0, 0.0)
+                    };
+                    (t226, t227, t228, t229)
+                };
+                (t230, t231, t232, t233)
+            };
+            (t234, t235, t236, t237)
+        };
+        let t242 = t238 + t47;
+        let c15: bool = t242 < -1.5;
+        let c16: bool = t242 < -0.5;
+        let t243 = -0.5 - t242;
+        let t244 = 1.0 - t243;
+        let t245 = t244 * t244;
+        let t246 = t245 * t245;
+        let t247 = t243 * t243;
+        let t248 = t243 + t247;
+        let t249 = 0.5 + t248;
+        let c17: bool = t242 <= 0.5;
+        let c18: bool = t242 <= 1.5;
+        let t250 = -0.5 + t242;
+        let t251 = 1.0 - t250;
+        let t252 = t251 * t251;
+        let t253 = t252 * t252;
+        let t254 = t250 * t250;
+        let t255 = t250 + t254;
+        let t256 = 0.5 + t255;
+        let t265: f32 = if c15 {
             -1.0
         } else {
-            let t18: f32 = if c1 {
-                let t19 = t6 * t9;
-                let t20 = 1.0 - t19;
-                let t21 = -t20;
-                t21
+            let t264: f32 = if c16 {
+                let t257 = t246 * t249;
+                let t258 = 1.0 - t257;
+                let t259 = -t258;
+                t259
             } else {
-                let t22: f32 = if c2 {
-                    t0
+                let t263: f32 = if c17 {
+                    t242
                 } else {
-                    let t23: f32 = if c3 {
-                        let t24 = t13 * t16;
-                        let t25 = 1.0 - t24;
-                        t25
+                    let t262: f32 = if c18 {
+                        let t260 = t253 * t256;
+                        let t261 = 1.0 - t260;
+                        t261
                     } else {
                         1.0
                     };
-                    t23
+                    t262
                 };
-                t22
+                t263
             };
-            t18
+            t264
         };
-        let t26 = t4 * t5;
-        let t27 = -2.0 * t3;
-        let t28 = -1.0 + t27;
-        let t29 = t11 * t12;
-        let t30 = 2.0 * t10;
-        let t31 = 1.0 + t30;
-        let t32: f32 = if c0 {
-            0.0
+        let t266 = t238 + t3;
+        let t267 = 1.0 / t266;
+        let t268 = t45 * t267;
+        let t269 = 1.0 + t268;
+        let t270 = 1.0 / t269;
+        let t271: f32 = if c4 { 1.0 } else { t270 };
+        let t272 = params.k * t271;
+        let t273 = t238 * t272;
+        let t274 = t273 * t49;
+        let t275 = t265 + t274;
+        let t276 = t239 * t3;
+        let t277 = t49 * t276;
+        let t278 = t275 + t277;
+        let t279 = p_star[2][0] - t278;
+        let t280 = state.rot[2] * t279;
+        let t281 = t279 * t279;
+        let t282 = t272 * t240;
+        let t283 = t49 * t49;
+        let t284 = t3 * t241;
+        let (t379, t380, t381, t382): (f32, f32, f32, f32) = if t1 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t33: f32 = if c1 {
-                let t34 = t9 * t26;
-                let t35 = 4.0 * t34;
-                let t36 = t6 * t28;
-                let t37 = t35 + t36;
-                t37
+            let (t375, t376, t377, t378): (f32, f32, f32, f32) = if t1 < -0.5 {
+                let t285 = -0.5 - t1;
+                let t286 = 1.0 - t285;
+                let t287 = t286 * t286;
+                let t288 = t287 * t287;
+                let t289 = t285 * t285;
+                let t290 = t285 + t289;
+                let t291 = 0.5 + t290;
+                let t292 = t288 * t291;
+                let t293 = 1.0 - t292;
+                let t294 = -t293;
+                let t295 = t286 * t287;
+                let t296 = -2.0 * t285;
+                let t297 = -1.0 + t296;
+                let t298 = t291 * t295;
+                let t299 = 4.0 * t298;
+                let t300 = t288 * t297;
+                let t301 = t299 + t300;
+                let t302 = t286 * t50;
+                let t303 = t287 * t302;
+                let t304 = t285 * t50;
+                let t305 = -2.0 * t304;
+                let t306 = t305 - t50;
+                let t307 = t291 * t303;
+                let t308 = 4.0 * t307;
+                let t309 = t288 * t306;
+                let t310 = t308 + t309;
+                let t311 = t287 * t50;
+                let t312 = t286 * t302;
+                let t313 = 2.0 * t312;
+                let t314 = t311 + t313;
+                let t315 = t295 * t306;
+                let t316 = t291 * t314;
+                let t317 = t315 + t316;
+                let t318 = 4.0 * t317;
+                let t319 = t297 * t303;
+                let t320 = 4.0 * t319;
+                let t321 = t288 * t50;
+                let t322 = 2.0 * t321;
+                let t323 = t320 + t322;
+                let t324 = t318 + t323;
+                (t294, t301, t310, t324)
             } else {
-                let t38: f32 = if c2 {
-                    1.0
+                let (t371, t372, t373, t374): (f32, f32, f32, f32) = if t1 <= 0.5 {
+                    (t1, 1.0, t50, 0.0)
                 } else {
-                    let t39: f32 = if c3 {
-                        let t40 = t16 * t29;
-                        let t41 = -4.0 * t40;
-                        let t42 = t13 * t31;
-                        let t43 = t41 + t42;
-                        let t44 = -t43;
-                        t44
+                    let (t367, t368, t369, t370): (f32, f32, f32, f32) = if t1 <= 1.5 {
+                        let t325 = t1 + -0.5;
+                        let t326 = 1.0 - t325;
+                        let t327 = t326 * t326;
+                        let t328 = t327 * t327;
+                        let t329 = t325 * t325;
+                        let t330 = t325 + t329;
+                        let t331 = 0.5 + t330;
+                        let t332 = t328 * t331;
+                        let t333 = 1.0 - t332;
+                        let t334 = t326 * t327;
+                        let t335 = 2.0 * t325;
+                        let t336 = 1.0 + t335;
+                        let t337 = t331 * t334;
+                        let t338 = -4.0 * t337;
+                        let t339 = t328 * t336;
+                        let t340 = t338 + t339;
+                        let t341 = -t340;
+                        let t342 = t326 * t50;
+                        let t343 = t327 * t342;
+                        let t344 = t325 * t50;
+                        let t345 = 2.0 * t344;
+                        let t346 = t50 + t345;
+                        let t347 = t331 * t343;
+                        let t348 = -4.0 * t347;
+                        let t349 = t328 * t346;
+                        let t350 = t348 + t349;
+                        let t351 = -t350;
+                        let t352 = t327 * t50;
+                        let t353 = t326 * t342;
+                        let t354 = -2.0 * t353;
+                        let t355 = t354 - t352;
+                        let t356 = t334 * t346;
+                        let t357 = t331 * t355;
+                        let t358 = t356 + t357;
+                        let t359 = -4.0 * t358;
+                        let t360 = t336 * t343;
+                        let t361 = -4.0 * t360;
+                        let t362 = t328 * t50;
+                        let t363 = 2.0 * t362;
+                        let t364 = t361 + t363;
+                        let t365 = t359 + t364;
+                        let t366 = -t365;
+                        (t333, t341, t351, t366)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t39
+                    (t367, t368, t369, t370)
                 };
-                t38
+                (t371, t372, t373, t374)
             };
-            t33
+            (t375, t376, t377, t378)
         };
-        let c4: bool = t1 < -1.5;
-        let c5: bool = t1 < -0.5;
-        let t45 = -0.5 - t1;
-        let t46 = 1.0 - t45;
-        let t47 = t46 * t46;
-        let t48 = t47 * t47;
-        let t49 = t45 * t45;
-        let t50 = t45 + t49;
-        let t51 = 0.5 + t50;
-        let c6: bool = t1 <= 0.5;
-        let c7: bool = t1 <= 1.5;
-        let t52 = t1 + -0.5;
-        let t53 = 1.0 - t52;
-        let t54 = t53 * t53;
-        let t55 = t54 * t54;
-        let t56 = t52 * t52;
-        let t57 = t52 + t56;
-        let t58 = 0.5 + t57;
-        let t59: f32 = if c4 {
+        let t383 = t379 + t94;
+        let c19: bool = t383 < -1.5;
+        let c20: bool = t383 < -0.5;
+        let t384 = -0.5 - t383;
+        let t385 = 1.0 - t384;
+        let t386 = t385 * t385;
+        let t387 = t386 * t386;
+        let t388 = t384 * t384;
+        let t389 = t384 + t388;
+        let t390 = 0.5 + t389;
+        let c21: bool = t383 <= 0.5;
+        let c22: bool = t383 <= 1.5;
+        let t391 = -0.5 + t383;
+        let t392 = 1.0 - t391;
+        let t393 = t392 * t392;
+        let t394 = t393 * t393;
+        let t395 = t391 * t391;
+        let t396 = t391 + t395;
+        let t397 = 0.5 + t396;
+        let t406: f32 = if c19 {
             -1.0
         } else {
-            let t60: f32 = if c5 {
-                let t61 = t48 * t51;
-                let t62 = 1.0 - t61;
-                let t63 = -t62;
-                t63
+            let t405: f32 = if c20 {
+                let t398 = t387 * t390;
+                let t399 = 1.0 - t398;
+                let t400 = -t399;
+                t400
             } else {
-                let t64: f32 = if c6 {
-                    t1
+                let t404: f32 = if c21 {
+                    t383
                 } else {
-                    let t65: f32 = if c7 {
-                        let t66 = t55 * t58;
-                        let t67 = 1.0 - t66;
-                        t67
+                    let t403: f32 = if c22 {
+                        let t401 = t394 * t397;
+                        let t402 = 1.0 - t401;
+                        t402
                     } else {
                         1.0
                     };
-                    t65
+                    t403
                 };
-                t64
+                t404
             };
-            t60
+            t405
         };
-        let t68 = t46 * t47;
-        let t69 = -2.0 * t45;
-        let t70 = -1.0 + t69;
-        let t71 = t53 * t54;
-        let t72 = 2.0 * t52;
-        let t73 = 1.0 + t72;
-        let t74: f32 = if c4 {
-            0.0
+        let t407 = t379 + t50;
+        let t408 = 1.0 / t407;
+        let t409 = t92 * t408;
+        let t410 = 1.0 + t409;
+        let t411 = 1.0 / t410;
+        let t412: f32 = if c9 { 1.0 } else { t411 };
+        let t413 = params.k * t412;
+        let t414 = t379 * t413;
+        let t415 = t414 * t96;
+        let t416 = t406 + t415;
+        let t417 = t380 * t50;
+        let t418 = t96 * t417;
+        let t419 = t416 + t418;
+        let t420 = p_star[2][1] - t419;
+        let t421 = state.rot[5] * t420;
+        let t422 = t280 + t421;
+        let t423 = t420 * t420;
+        let t424 = t281 + t423;
+        let t425 = t413 * t381;
+        let t426 = t96 * t96;
+        let t427 = t50 * t382;
+        let (t522, t523, t524, t525): (f32, f32, f32, f32) = if t2 < -1.5 {
+            (-1.0, 0.0, 0.0, 0.0)
         } else {
-            let t75: f32 = if c5 {
-                let t76 = t51 * t68;
-                let t77 = 4.0 * t76;
-                let t78 = t48 * t70;
-                let t79 = t77 + t78;
-                t79
+            let (t518, t519, t520, t521): (f32, f32, f32, f32) = if t2 < -0.5 {
+                let t428 = -0.5 - t2;
+                let t429 = 1.0 - t428;
+                let t430 = t429 * t429;
+                let t431 = t430 * t430;
+                let t432 = t428 * t428;
+                let t433 = t428 + t432;
+                let t434 = 0.5 + t433;
+                let t435 = t431 * t434;
+                let t436 = 1.0 - t435;
+                let t437 = -t436;
+                let t438 = t429 * t430;
+                let t439 = -2.0 * t428;
+                let t440 = -1.0 + t439;
+                let t441 = t434 * t438;
+                let t442 = 4.0 * t441;
+                let t443 = t431 * t440;
+                let t444 = t442 + t443;
+                let t445 = t429 * t97;
+                let t446 = t430 * t445;
+                let t447 = t428 * t97;
+                let t448 = -2.0 * t447;
+                let t449 = t448 - t97;
+                let t450 = t434 * t446;
+                let t451 = 4.0 * t450;
+                let t452 = t431 * t449;
+                let t453 = t451 + t452;
+                let t454 = t430 * t97;
+                let t455 = t429 * t445;
+                let t456 = 2.0 * t455;
+                let t457 = t454 + t456;
+                let t458 = t438 * t449;
+                let t459 = t434 * t457;
+                let t460 = t458 + t459;
+                let t461 = 4.0 * t460;
+                let t462 = t440 * t446;
+                let t463 = 4.0 * t462;
+                let t464 = t431 * t97;
+                let t465 = 2.0 * t464;
+                let t466 = t463 + t465;
+                let t467 = t461 + t466;
+                (t437, t444, t453, t467)
             } else {
-                let t80: f32 = if c6 {
-                    1.0
+                let (t514, t515, t516, t517): (f32, f32, f32, f32) = if t2 <= 0.5 {
+                    (t2, 1.0, t97, 0.0)
                 } else {
-                    let t81: f32 = if c7 {
-                        let t82 = t58 * t71;
-                        let t83 = -4.0 * t82;
-                        let t84 = t55 * t73;
-                        let t85 = t83 + t84;
-                        let t86 = -t85;
-                        t86
+                    let (t510, t511, t512, t513): (f32, f32, f32, f32) = if t2 <= 1.5 {
+                        let t468 = t2 + -0.5;
+                        let t469 = 1.0 - t468;
+                        let t470 = t469 * t469;
+                        let t471 = t470 * t470;
+                        let t472 = t468 * t468;
+                        let t473 = t468 + t472;
+                        let t474 = 0.5 + t473;
+                        let t475 = t471 * t474;
+                        let t476 = 1.0 - t475;
+                        let t477 = t469 * t470;
+                        let t478 = 2.0 * t468;
+                        let t479 = 1.0 + t478;
+                        let t480 = t474 * t477;
+                        let t481 = -4.0 * t480;
+                        let t482 = t471 * t479;
+                        let t483 = t481 + t482;
+                        let t484 = -t483;
+                        let t485 = t469 * t97;
+                        let t486 = t470 * t485;
+                        let t487 = t468 * t97;
+                        let t488 = 2.0 * t487;
+                        let t489 = t97 + t488;
+                        let t490 = t474 * t486;
+                        let t491 = -4.0 * t490;
+                        let t492 = t471 * t489;
+                        let t493 = t491 + t492;
+                        let t494 = -t493;
+                        let t495 = t470 * t97;
+                        let t496 = t469 * t485;
+                        let t497 = -2.0 * t496;
+                        let t498 = t497 - t495;
+                        let t499 = t477 * t489;
+                        let t500 = t474 * t498;
+                        let t501 = t499 + t500;
+                        let t502 = -4.0 * t501;
+                        let t503 = t479 * t486;
+                        let t504 = -4.0 * t503;
+                        let t505 = t471 * t97;
+                        let t506 = 2.0 * t505;
+                        let t507 = t504 + t506;
+                        let t508 = t502 + t507;
+                        let t509 = -t508;
+                        (t476, t484, t494, t509)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0)
                     };
-                    t81
+                    (t510, t511, t512, t513)
                 };
-                t80
+                (t514, t515, t516, t517)
             };
-            t75
+            (t518, t519, t520, t521)
         };
-        let c8: bool = t2 < -1.5;
-        let c9: bool = t2 < -0.5;
-        let t87 = -0.5 - t2;
-        let t88 = 1.0 - t87;
-        let t89 = t88 * t88;
-        let t90 = t89 * t89;
-        let t91 = t87 * t87;
-        let t92 = t87 + t91;
-        let t93 = 0.5 + t92;
-        let c10: bool = t2 <= 0.5;
-        let c11: bool = t2 <= 1.5;
-        let t94 = t2 + -0.5;
-        let t95 = 1.0 - t94;
-        let t96 = t95 * t95;
-        let t97 = t96 * t96;
-        let t98 = t94 * t94;
-        let t99 = t94 + t98;
-        let t100 = 0.5 + t99;
-        let t101: f32 = if c8 {
+        let t526 = t522 + t141;
+        let c23: bool = t526 < -1.5;
+        let c24: bool = t526 < -0.5;
+        let t527 = -0.5 - t526;
+        let t528 = 1.0 - t527;
+        let t529 = t528 * t528;
+        let t530 = t529 * t529;
+        let t531 = t527 * t527;
+        let t532 = t527 + t531;
+        let t533 = 0.5 + t532;
+        let c25: bool = t526 <= 0.5;
+        let c26: bool = t526 <= 1.5;
+        let t534 = -0.5 + t526;
+        let t535 = 1.0 - t534;
+        let t536 = t535 * t535;
+        let t537 = t536 * t536;
+        let t538 = t534 * t534;
+        let t539 = t534 + t538;
+        let t540 = 0.5 + t539;
+        let t549: f32 = if c23 {
             -1.0
         } else {
-            let t102: f32 = if c9 {
-                let t103 = t90 * t93;
-                let t104 = 1.0 - t103;
-                let t105 = -t104;
-                t105
+            let t548: f32 = if c24 {
+                let t541 = t530 * t533;
+                let t542 = 1.0 - t541;
+                let t543 = -t542;
+                t543
             } else {
-                let t106: f32 = if c10 {
-                    t2
+                let t547: f32 = if c25 {
+                    t526
                 } else {
-                    let t107: f32 = if c11 {
-                        let t108 = t97 * t100;
-                        let t109 = 1.0 - t108;
-                        t109
+                    let t546: f32 = if c26 {
+                        let t544 = t537 * t540;
+                        let t545 = 1.0 - t544;
+                        t545
                     } else {
                         1.0
                     };
-                    t107
+                    t546
                 };
-                t106
+                t547
             };
-            t102
+            t548
         };
-        let t110 = t88 * t89;
-        let t111 = -2.0 * t87;
-        let t112 = -1.0 + t111;
-        let t113 = t95 * t96;
-        let t114 = 2.0 * t94;
-        let t115 = 1.0 + t114;
-        let t116: f32 = if c8 {
+        let t550 = t522 + t97;
+        let t551 = 1.0 / t550;
+        let t552 = t139 * t551;
+        let t553 = 1.0 + t552;
+        let t554 = 1.0 / t553;
+        let t555: f32 = if c14 { 1.0 } else { t554 };
+        let t556 = params.k * t555;
+        let t557 = t522 * t556;
+        let t558 = t557 * t143;
+        let t559 = t549 + t558;
+        let t560 = t523 * t97;
+        let t561 = t143 * t560;
+        let t562 = t559 + t561;
+        let t563 = params.g - t562;
+        let t564 = p_star[2][2] + t563;
+        let t565 = state.rot[8] * t564;
+        let t566 = t422 + t565;
+        let t567 = t564 * t564;
+        let t568 = t424 + t567;
+        let t569 = libm::sqrtf(t568);
+        let t570 = 1.0 / t569;
+        let t571 = t279 * t570;
+        let t572 = t420 * t570;
+        let t573 = t564 * t570;
+        let t574 = state.rot[2] * t566;
+        let t575 = t574 - p_star[2][0];
+        let t576 = t3 * t575;
+        let t577 = t4 * t575;
+        let t578 = t3 * t576;
+        let t579 = 2.0 * t578;
+        let t580 = t577 + t579;
+        let t581 = 4.0 * t580;
+        let t582 = 28.0 * t575;
+        let t583 = 24.0 * t576;
+        let (t620, t621): (f32, f32) = if c0 {
+            let t584 = 36.0 * t576;
+            let t585 = t581 + t584;
+            let t586 = t585 + t582;
+            let t587 = 0.041666668 * t586;
+            let t588 = 36.0 * t575;
+            let t589 = t583 + t588;
+            let t590 = 0.041666668 * t589;
+            (t587, t590)
+        } else {
+            let (t618, t619): (f32, f32) = if c1 {
+                let t591 = t8 * t575;
+                let t592 = t9 * t591;
+                let t593 = -0.16666667 * t592;
+                let t594 = t9 * t575;
+                let t595 = t8 * t591;
+                let t596 = 2.0 * t595;
+                let t597 = t594 + t596;
+                let t598 = -0.16666667 * t597;
+                (t593, t598)
+            } else {
+                let (t616, t617): (f32, f32) = if c2 {
+                    (0.0, 0.0)
+                } else {
+                    let (t614, t615): (f32, f32) = if c3 {
+                        let t599 = t10 * t575;
+                        let t600 = t11 * t599;
+                        let t601 = 0.16666667 * t600;
+                        let t602 = t11 * t575;
+                        let t603 = t10 * t599;
+                        let t604 = 2.0 * t603;
+                        let t605 = t602 + t604;
+                        let t606 = 0.16666667 * t605;
+                        (t601, t606)
+                    } else {
+                        let t607 = -36.0 * t576;
+                        let t608 = t581 + t607;
+                        let t609 = t582 + t608;
+                        let t610 = 0.041666668 * t609;
+                        let t611 = -36.0 * t575;
+                        let t612 = t583 + t611;
+                        let t613 = 0.041666668 * t612;
+                        (t610, t613)
+                    };
+                    (t614, t615)
+                };
+                (t616, t617)
+            };
+            (t618, t619)
+        };
+        let t646: f32 = if c15 {
             0.0
         } else {
-            let t117: f32 = if c9 {
-                let t118 = t93 * t110;
-                let t119 = 4.0 * t118;
-                let t120 = t90 * t112;
-                let t121 = t119 + t120;
-                t121
+            let t622 = t575 + t620;
+            let t623 = t240 + t622;
+            let t645: f32 = if c16 {
+                let t624 = t244 * t623;
+                let t625 = t245 * t624;
+                let t626 = t243 * t623;
+                let t627 = -2.0 * t626;
+                let t628 = t627 - t623;
+                let t629 = t249 * t625;
+                let t630 = 4.0 * t629;
+                let t631 = t246 * t628;
+                let t632 = t630 + t631;
+                t632
             } else {
-                let t122: f32 = if c10 {
-                    1.0
+                let t644: f32 = if c17 {
+                    t623
                 } else {
-                    let t123: f32 = if c11 {
-                        let t124 = t100 * t113;
-                        let t125 = -4.0 * t124;
-                        let t126 = t97 * t115;
-                        let t127 = t125 + t126;
-                        let t128 = -t127;
-                        t128
-                    } else {
-                        0.0
-                    };
-                    t123
-                };
-                t122
-            };
-            t117
-        };
-        let t129 = state.v[0] - p_star[1][0];
-        let c12: bool = t129 < -2.0;
-        let t130 = t129 * t129;
-        let t131 = t129 * t130;
-        let t132 = 4.0 * t131;
-        let t133 = 28.0 * t129;
-        let c13: bool = t129 < -1.0;
-        let t134 = 1.0 + t129;
-        let t135 = t134 * t134;
-        let c14: bool = t129 <= 1.0;
-        let c15: bool = t129 <= 2.0;
-        let t136 = -1.0 + t129;
-        let t137 = t136 * t136;
-        let t138: f32 = if c12 {
-            let t139 = 18.0 * t130;
-            let t140 = t132 + t139;
-            let t141 = t140 + t133;
-            let t142 = 15.0 + t141;
-            let t143 = 0.041666668 * t142;
-            t143
-        } else {
-            let t144: f32 = if c13 {
-                let t145 = t135 * t135;
-                let t146 = -0.041666668 * t145;
-                t146
-            } else {
-                let t147: f32 = if c14 {
-                    0.0
-                } else {
-                    let t148: f32 = if c15 {
-                        let t149 = t137 * t137;
-                        let t150 = 0.041666668 * t149;
-                        t150
-                    } else {
-                        let t151 = -18.0 * t130;
-                        let t152 = t132 + t151;
-                        let t153 = t133 + t152;
-                        let t154 = -15.0 + t153;
-                        let t155 = 0.041666668 * t154;
-                        t155
-                    };
-                    t148
-                };
-                t147
-            };
-            t144
-        };
-        let t156 = t129 + t138;
-        let t157 = 12.0 * t130;
-        let t158: f32 = if c12 {
-            let t159 = 36.0 * t129;
-            let t160 = t157 + t159;
-            let t161 = 28.0 + t160;
-            let t162 = 0.041666668 * t161;
-            t162
-        } else {
-            let t163: f32 = if c13 {
-                let t164 = t134 * t135;
-                let t165 = -0.16666667 * t164;
-                t165
-            } else {
-                let t166: f32 = if c14 {
-                    0.0
-                } else {
-                    let t167: f32 = if c15 {
-                        let t168 = t136 * t137;
-                        let t169 = 0.16666667 * t168;
-                        t169
-                    } else {
-                        let t170 = -36.0 * t129;
-                        let t171 = t157 + t170;
-                        let t172 = 28.0 + t171;
-                        let t173 = 0.041666668 * t172;
-                        t173
-                    };
-                    t167
-                };
-                t166
-            };
-            t163
-        };
-        let t174 = 1.0 + t158;
-        let t175 = t17 + t156;
-        let c16: bool = t175 < -1.5;
-        let c17: bool = t175 < -0.5;
-        let t176 = -0.5 - t175;
-        let t177 = 1.0 - t176;
-        let t178 = t177 * t177;
-        let t179 = t178 * t178;
-        let t180 = t176 * t176;
-        let t181 = t176 + t180;
-        let t182 = 0.5 + t181;
-        let c18: bool = t175 <= 0.5;
-        let c19: bool = t175 <= 1.5;
-        let t183 = -0.5 + t175;
-        let t184 = 1.0 - t183;
-        let t185 = t184 * t184;
-        let t186 = t185 * t185;
-        let t187 = t183 * t183;
-        let t188 = t183 + t187;
-        let t189 = 0.5 + t188;
-        let t190: f32 = if c16 {
-            -1.0
-        } else {
-            let t191: f32 = if c17 {
-                let t192 = t179 * t182;
-                let t193 = 1.0 - t192;
-                let t194 = -t193;
-                t194
-            } else {
-                let t195: f32 = if c18 {
-                    t175
-                } else {
-                    let t196: f32 = if c19 {
-                        let t197 = t186 * t189;
-                        let t198 = 1.0 - t197;
-                        t198
-                    } else {
-                        1.0
-                    };
-                    t196
-                };
-                t195
-            };
-            t191
-        };
-        let c20: bool = (t129 >= -1.0) && (c14);
-        let t199 = t17 + t129;
-        let t200 = 1.0 / t199;
-        let t201 = t138 * t200;
-        let t202 = 1.0 + t201;
-        let t203 = 1.0 / t202;
-        let t204: f32 = if c20 { 1.0 } else { t203 };
-        let t205 = params.k * t204;
-        let t206 = t17 * t205;
-        let t207 = 1.0 / t174;
-        let t208 = t206 * t207;
-        let t209 = t190 + t208;
-        let t210 = t32 * t129;
-        let t211 = t207 * t210;
-        let t212 = t209 + t211;
-        let t213 = p_star[2][0] - t212;
-        let t214 = state.v[1] - p_star[1][1];
-        let c21: bool = t214 < -2.0;
-        let t215 = t214 * t214;
-        let t216 = t214 * t215;
-        let t217 = 4.0 * t216;
-        let t218 = 28.0 * t214;
-        let c22: bool = t214 < -1.0;
-        let t219 = 1.0 + t214;
-        let t220 = t219 * t219;
-        let c23: bool = t214 <= 1.0;
-        let c24: bool = t214 <= 2.0;
-        let t221 = -1.0 + t214;
-        let t222 = t221 * t221;
-        let t223: f32 = if c21 {
-            let t224 = 18.0 * t215;
-            let t225 = t217 + t224;
-            let t226 = t225 + t218;
-            let t227 = 15.0 + t226;
-            let t228 = 0.041666668 * t227;
-            t228
-        } else {
-            let t229: f32 = if c22 {
-                let t230 = t220 * t220;
-                let t231 = -0.041666668 * t230;
-                t231
-            } else {
-                let t232: f32 = if c23 {
-                    0.0
-                } else {
-                    let t233: f32 = if c24 {
-                        let t234 = t222 * t222;
-                        let t235 = 0.041666668 * t234;
-                        t235
-                    } else {
-                        let t236 = -18.0 * t215;
-                        let t237 = t217 + t236;
-                        let t238 = t218 + t237;
-                        let t239 = -15.0 + t238;
-                        let t240 = 0.041666668 * t239;
-                        t240
-                    };
-                    t233
-                };
-                t232
-            };
-            t229
-        };
-        let t241 = t214 + t223;
-        let t242 = 12.0 * t215;
-        let t243: f32 = if c21 {
-            let t244 = 36.0 * t214;
-            let t245 = t242 + t244;
-            let t246 = 28.0 + t245;
-            let t247 = 0.041666668 * t246;
-            t247
-        } else {
-            let t248: f32 = if c22 {
-                let t249 = t219 * t220;
-                let t250 = -0.16666667 * t249;
-                t250
-            } else {
-                let t251: f32 = if c23 {
-                    0.0
-                } else {
-                    let t252: f32 = if c24 {
-                        let t253 = t221 * t222;
-                        let t254 = 0.16666667 * t253;
-                        t254
-                    } else {
-                        let t255 = -36.0 * t214;
-                        let t256 = t242 + t255;
-                        let t257 = 28.0 + t256;
-                        let t258 = 0.041666668 * t257;
-                        t258
-                    };
-                    t252
-                };
-                t251
-            };
-            t248
-        };
-        let t259 = 1.0 + t243;
-        let t260 = t59 + t241;
-        let c25: bool = t260 < -1.5;
-        let c26: bool = t260 < -0.5;
-        let t261 = -0.5 - t260;
-        let t262 = 1.0 - t261;
-        let t263 = t262 * t262;
-        let t264 = t263 * t263;
-        let t265 = t261 * t261;
-        let t266 = t261 + t265;
-        let t267 = 0.5 + t266;
-        let c27: bool = t260 <= 0.5;
-        let c28: bool = t260 <= 1.5;
-        let t268 = -0.5 + t260;
-        let t269 = 1.0 - t268;
-        let t270 = t269 * t269;
-        let t271 = t270 * t270;
-        let t272 = t268 * t268;
-        let t273 = t268 + t272;
-        let t274 = 0.5 + t273;
-        let t275: f32 = if c25 {
-            -1.0
-        } else {
-            let t276: f32 = if c26 {
-                let t277 = t264 * t267;
-                let t278 = 1.0 - t277;
-                let t279 = -t278;
-                t279
-            } else {
-                let t280: f32 = if c27 {
-                    t260
-                } else {
-                    let t281: f32 = if c28 {
-                        let t282 = t271 * t274;
-                        let t283 = 1.0 - t282;
-                        t283
-                    } else {
-                        1.0
-                    };
-                    t281
-                };
-                t280
-            };
-            t276
-        };
-        let c29: bool = (t214 >= -1.0) && (c23);
-        let t284 = t59 + t214;
-        let t285 = 1.0 / t284;
-        let t286 = t223 * t285;
-        let t287 = 1.0 + t286;
-        let t288 = 1.0 / t287;
-        let t289: f32 = if c29 { 1.0 } else { t288 };
-        let t290 = params.k * t289;
-        let t291 = t59 * t290;
-        let t292 = 1.0 / t259;
-        let t293 = t291 * t292;
-        let t294 = t275 + t293;
-        let t295 = t74 * t214;
-        let t296 = t292 * t295;
-        let t297 = t294 + t296;
-        let t298 = p_star[2][1] - t297;
-        let t299 = state.v[2] - p_star[1][2];
-        let c30: bool = t299 < -2.0;
-        let t300 = t299 * t299;
-        let t301 = t299 * t300;
-        let t302 = 4.0 * t301;
-        let t303 = 28.0 * t299;
-        let c31: bool = t299 < -1.0;
-        let t304 = 1.0 + t299;
-        let t305 = t304 * t304;
-        let c32: bool = t299 <= 1.0;
-        let c33: bool = t299 <= 2.0;
-        let t306 = -1.0 + t299;
-        let t307 = t306 * t306;
-        let t308: f32 = if c30 {
-            let t309 = 18.0 * t300;
-            let t310 = t302 + t309;
-            let t311 = t310 + t303;
-            let t312 = 15.0 + t311;
-            let t313 = 0.041666668 * t312;
-            t313
-        } else {
-            let t314: f32 = if c31 {
-                let t315 = t305 * t305;
-                let t316 = -0.041666668 * t315;
-                t316
-            } else {
-                let t317: f32 = if c32 {
-                    0.0
-                } else {
-                    let t318: f32 = if c33 {
-                        let t319 = t307 * t307;
-                        let t320 = 0.041666668 * t319;
-                        t320
-                    } else {
-                        let t321 = -18.0 * t300;
-                        let t322 = t302 + t321;
-                        let t323 = t303 + t322;
-                        let t324 = -15.0 + t323;
-                        let t325 = 0.041666668 * t324;
-                        t325
-                    };
-                    t318
-                };
-                t317
-            };
-            t314
-        };
-        let t326 = t299 + t308;
-        let t327 = 12.0 * t300;
-        let t328: f32 = if c30 {
-            let t329 = 36.0 * t299;
-            let t330 = t327 + t329;
-            let t331 = 28.0 + t330;
-            let t332 = 0.041666668 * t331;
-            t332
-        } else {
-            let t333: f32 = if c31 {
-                let t334 = t304 * t305;
-                let t335 = -0.16666667 * t334;
-                t335
-            } else {
-                let t336: f32 = if c32 {
-                    0.0
-                } else {
-                    let t337: f32 = if c33 {
-                        let t338 = t306 * t307;
-                        let t339 = 0.16666667 * t338;
-                        t339
-                    } else {
-                        let t340 = -36.0 * t299;
-                        let t341 = t327 + t340;
-                        let t342 = 28.0 + t341;
-                        let t343 = 0.041666668 * t342;
-                        t343
-                    };
-                    t337
-                };
-                t336
-            };
-            t333
-        };
-        let t344 = 1.0 + t328;
-        let t345 = t101 + t326;
-        let c34: bool = t345 < -1.5;
-        let c35: bool = t345 < -0.5;
-        let t346 = -0.5 - t345;
-        let t347 = 1.0 - t346;
-        let t348 = t347 * t347;
-        let t349 = t348 * t348;
-        let t350 = t346 * t346;
-        let t351 = t346 + t350;
-        let t352 = 0.5 + t351;
-        let c36: bool = t345 <= 0.5;
-        let c37: bool = t345 <= 1.5;
-        let t353 = -0.5 + t345;
-        let t354 = 1.0 - t353;
-        let t355 = t354 * t354;
-        let t356 = t355 * t355;
-        let t357 = t353 * t353;
-        let t358 = t353 + t357;
-        let t359 = 0.5 + t358;
-        let t360: f32 = if c34 {
-            -1.0
-        } else {
-            let t361: f32 = if c35 {
-                let t362 = t349 * t352;
-                let t363 = 1.0 - t362;
-                let t364 = -t363;
-                t364
-            } else {
-                let t365: f32 = if c36 {
-                    t345
-                } else {
-                    let t366: f32 = if c37 {
-                        let t367 = t356 * t359;
-                        let t368 = 1.0 - t367;
-                        t368
-                    } else {
-                        1.0
-                    };
-                    t366
-                };
-                t365
-            };
-            t361
-        };
-        let c38: bool = (t299 >= -1.0) && (c32);
-        let t369 = t101 + t299;
-        let t370 = 1.0 / t369;
-        let t371 = t308 * t370;
-        let t372 = 1.0 + t371;
-        let t373 = 1.0 / t372;
-        let t374: f32 = if c38 { 1.0 } else { t373 };
-        let t375 = params.k * t374;
-        let t376 = t101 * t375;
-        let t377 = 1.0 / t344;
-        let t378 = t376 * t377;
-        let t379 = t360 + t378;
-        let t380 = t116 * t299;
-        let t381 = t377 * t380;
-        let t382 = t379 + t381;
-        let t383 = params.g - t382;
-        let t384 = p_star[2][2] + t383;
-        let t385 = state.rot[2] * t213;
-        let t386 = state.rot[5] * t298;
-        let t387 = t385 + t386;
-        let t388 = state.rot[8] * t384;
-        let t389 = t387 + t388;
-        let t390 = t213 * t213;
-        let t391 = t298 * t298;
-        let t392 = t390 + t391;
-        let t393 = t384 * t384;
-        let t394 = t392 + t393;
-        let t395 = libm::sqrtf(t394);
-        let t396 = 1.0 / t395;
-        let t397 = t213 * t396;
-        let t398 = t298 * t396;
-        let t399 = t384 * t396;
-        let t400 = t4 * t129;
-        let t401 = t5 * t400;
-        let t402 = t3 * t129;
-        let t403 = -2.0 * t402;
-        let t404 = t403 - t129;
-        let t405 = t11 * t129;
-        let t406 = t12 * t405;
-        let t407 = t10 * t129;
-        let t408 = 2.0 * t407;
-        let t409 = t129 + t408;
-        let t410: f32 = if c0 {
-            0.0
-        } else {
-            let t411: f32 = if c1 {
-                let t412 = t9 * t401;
-                let t413 = 4.0 * t412;
-                let t414 = t6 * t404;
-                let t415 = t413 + t414;
-                t415
-            } else {
-                let t416: f32 = if c2 {
-                    t129
-                } else {
-                    let t417: f32 = if c3 {
-                        let t418 = t16 * t406;
-                        let t419 = -4.0 * t418;
-                        let t420 = t13 * t409;
-                        let t421 = t419 + t420;
-                        let t422 = -t421;
-                        t422
-                    } else {
-                        0.0
-                    };
-                    t417
-                };
-                t416
-            };
-            t411
-        };
-        let t423: f32 = if c0 {
-            0.0
-        } else {
-            let t424: f32 = if c1 {
-                let t425 = t5 * t129;
-                let t426 = t4 * t400;
-                let t427 = 2.0 * t426;
-                let t428 = t425 + t427;
-                let t429 = t26 * t404;
-                let t430 = t9 * t428;
-                let t431 = t429 + t430;
-                let t432 = 4.0 * t431;
-                let t433 = t28 * t401;
-                let t434 = 4.0 * t433;
-                let t435 = t6 * t129;
-                let t436 = 2.0 * t435;
-                let t437 = t434 + t436;
-                let t438 = t432 + t437;
-                t438
-            } else {
-                let t439: f32 = if c2 {
-                    0.0
-                } else {
-                    let t440: f32 = if c3 {
-                        let t441 = t12 * t129;
-                        let t442 = t11 * t405;
-                        let t443 = -2.0 * t442;
-                        let t444 = t443 - t441;
-                        let t445 = t29 * t409;
-                        let t446 = t16 * t444;
-                        let t447 = t445 + t446;
-                        let t448 = -4.0 * t447;
-                        let t449 = t31 * t406;
-                        let t450 = -4.0 * t449;
-                        let t451 = t13 * t129;
-                        let t452 = 2.0 * t451;
-                        let t453 = t450 + t452;
-                        let t454 = t448 + t453;
-                        let t455 = -t454;
-                        t455
-                    } else {
-                        0.0
-                    };
-                    t440
-                };
-                t439
-            };
-            t424
-        };
-        let t456 = t205 * t410;
-        let t457 = t207 * t207;
-        let t458 = t129 * t423;
-        let t459 = state.rot[2] * t389;
-        let t460 = t459 - p_star[2][0];
-        let t461 = t129 * t460;
-        let t462 = t130 * t460;
-        let t463 = t129 * t461;
-        let t464 = 2.0 * t463;
-        let t465 = t462 + t464;
-        let t466 = 4.0 * t465;
-        let t467 = 28.0 * t460;
-        let t468 = t134 * t460;
-        let t469 = t136 * t460;
-        let t470: f32 = if c12 {
-            let t471 = 36.0 * t461;
-            let t472 = t466 + t471;
-            let t473 = t472 + t467;
-            let t474 = 0.041666668 * t473;
-            t474
-        } else {
-            let t475: f32 = if c13 {
-                let t476 = t135 * t468;
-                let t477 = -0.16666667 * t476;
-                t477
-            } else {
-                let t478: f32 = if c14 {
-                    0.0
-                } else {
-                    let t479: f32 = if c15 {
-                        let t480 = t137 * t469;
-                        let t481 = 0.16666667 * t480;
-                        t481
-                    } else {
-                        let t482 = -36.0 * t461;
-                        let t483 = t466 + t482;
-                        let t484 = t467 + t483;
-                        let t485 = 0.041666668 * t484;
-                        t485
-                    };
-                    t479
-                };
-                t478
-            };
-            t475
-        };
-        let t486 = 24.0 * t461;
-        let t487: f32 = if c12 {
-            let t488 = 36.0 * t460;
-            let t489 = t486 + t488;
-            let t490 = 0.041666668 * t489;
-            t490
-        } else {
-            let t491: f32 = if c13 {
-                let t492 = t135 * t460;
-                let t493 = t134 * t468;
-                let t494 = 2.0 * t493;
-                let t495 = t492 + t494;
-                let t496 = -0.16666667 * t495;
-                t496
-            } else {
-                let t497: f32 = if c14 {
-                    0.0
-                } else {
-                    let t498: f32 = if c15 {
-                        let t499 = t137 * t460;
-                        let t500 = t136 * t469;
-                        let t501 = 2.0 * t500;
-                        let t502 = t499 + t501;
-                        let t503 = 0.16666667 * t502;
-                        t503
-                    } else {
-                        let t504 = -36.0 * t460;
-                        let t505 = t486 + t504;
-                        let t506 = 0.041666668 * t505;
-                        t506
-                    };
-                    t498
-                };
-                t497
-            };
-            t491
-        };
-        let t507: f32 = if c16 {
-            0.0
-        } else {
-            let t508 = t460 + t470;
-            let t509 = t410 + t508;
-            let t510: f32 = if c17 {
-                let t511 = t177 * t509;
-                let t512 = t178 * t511;
-                let t513 = t176 * t509;
-                let t514 = -2.0 * t513;
-                let t515 = t514 - t509;
-                let t516 = t182 * t512;
-                let t517 = 4.0 * t516;
-                let t518 = t179 * t515;
-                let t519 = t517 + t518;
-                t519
-            } else {
-                let t520: f32 = if c18 {
-                    t509
-                } else {
-                    let t521: f32 = if c19 {
-                        let t522 = t184 * t509;
-                        let t523 = t185 * t522;
-                        let t524 = t183 * t509;
-                        let t525 = 2.0 * t524;
-                        let t526 = t509 + t525;
-                        let t527 = t189 * t523;
-                        let t528 = -4.0 * t527;
-                        let t529 = t186 * t526;
-                        let t530 = t528 + t529;
-                        let t531 = -t530;
-                        t531
-                    } else {
-                        0.0
-                    };
-                    t521
-                };
-                t520
-            };
-            t510
-        };
-        let t532: f32 = if c20 {
-            0.0
-        } else {
-            let t533 = t200 * t200;
-            let t534 = t203 * t203;
-            let t535 = t410 + t460;
-            let t536 = t533 * t535;
-            let t537 = t200 * t470;
-            let t538 = t138 * t536;
-            let t539 = t537 - t538;
-            let t540 = t534 * t539;
-            let t541 = -t540;
-            t541
-        };
-        let t542 = params.k * t532;
-        let t543 = t17 * t542;
-        let t544 = t456 + t543;
-        let t545 = t457 * t487;
-        let t546 = t207 * t544;
-        let t547 = t206 * t545;
-        let t548 = t546 - t547;
-        let t549 = t507 + t548;
-        let t550 = t32 * t460;
-        let t551 = t458 + t550;
-        let t552 = t210 * t545;
-        let t553 = t207 * t551;
-        let t554 = t553 - t552;
-        let t555 = t549 + t554;
-        let t556 = p_star[3][0] - t555;
-        let t557 = t46 * t214;
-        let t558 = t47 * t557;
-        let t559 = t45 * t214;
-        let t560 = -2.0 * t559;
-        let t561 = t560 - t214;
-        let t562 = t53 * t214;
-        let t563 = t54 * t562;
-        let t564 = t52 * t214;
-        let t565 = 2.0 * t564;
-        let t566 = t214 + t565;
-        let t567: f32 = if c4 {
-            0.0
-        } else {
-            let t568: f32 = if c5 {
-                let t569 = t51 * t558;
-                let t570 = 4.0 * t569;
-                let t571 = t48 * t561;
-                let t572 = t570 + t571;
-                t572
-            } else {
-                let t573: f32 = if c6 {
-                    t214
-                } else {
-                    let t574: f32 = if c7 {
-                        let t575 = t58 * t563;
-                        let t576 = -4.0 * t575;
-                        let t577 = t55 * t566;
-                        let t578 = t576 + t577;
-                        let t579 = -t578;
-                        t579
-                    } else {
-                        0.0
-                    };
-                    t574
-                };
-                t573
-            };
-            t568
-        };
-        let t580: f32 = if c4 {
-            0.0
-        } else {
-            let t581: f32 = if c5 {
-                let t582 = t47 * t214;
-                let t583 = t46 * t557;
-                let t584 = 2.0 * t583;
-                let t585 = t582 + t584;
-                let t586 = t68 * t561;
-                let t587 = t51 * t585;
-                let t588 = t586 + t587;
-                let t589 = 4.0 * t588;
-                let t590 = t70 * t558;
-                let t591 = 4.0 * t590;
-                let t592 = t48 * t214;
-                let t593 = 2.0 * t592;
-                let t594 = t591 + t593;
-                let t595 = t589 + t594;
-                t595
-            } else {
-                let t596: f32 = if c6 {
-                    0.0
-                } else {
-                    let t597: f32 = if c7 {
-                        let t598 = t54 * t214;
-                        let t599 = t53 * t562;
-                        let t600 = -2.0 * t599;
-                        let t601 = t600 - t598;
-                        let t602 = t71 * t566;
-                        let t603 = t58 * t601;
-                        let t604 = t602 + t603;
-                        let t605 = -4.0 * t604;
-                        let t606 = t73 * t563;
-                        let t607 = -4.0 * t606;
-                        let t608 = t55 * t214;
-                        let t609 = 2.0 * t608;
-                        let t610 = t607 + t609;
-                        let t611 = t605 + t610;
-                        let t612 = -t611;
-                        t612
-                    } else {
-                        0.0
-                    };
-                    t597
-                };
-                t596
-            };
-            t581
-        };
-        let t613 = t290 * t567;
-        let t614 = t292 * t292;
-        let t615 = t214 * t580;
-        let t616 = state.rot[5] * t389;
-        let t617 = t616 - p_star[2][1];
-        let t618 = t214 * t617;
-        let t619 = t215 * t617;
-        let t620 = t214 * t618;
-        let t621 = 2.0 * t620;
-        let t622 = t619 + t621;
-        let t623 = 4.0 * t622;
-        let t624 = 28.0 * t617;
-        let t625 = t219 * t617;
-        let t626 = t221 * t617;
-        let t627: f32 = if c21 {
-            let t628 = 36.0 * t618;
-            let t629 = t623 + t628;
-            let t630 = t629 + t624;
-            let t631 = 0.041666668 * t630;
-            t631
-        } else {
-            let t632: f32 = if c22 {
-                let t633 = t220 * t625;
-                let t634 = -0.16666667 * t633;
-                t634
-            } else {
-                let t635: f32 = if c23 {
-                    0.0
-                } else {
-                    let t636: f32 = if c24 {
-                        let t637 = t222 * t626;
-                        let t638 = 0.16666667 * t637;
-                        t638
-                    } else {
-                        let t639 = -36.0 * t618;
-                        let t640 = t623 + t639;
-                        let t641 = t624 + t640;
-                        let t642 = 0.041666668 * t641;
+                    let t643: f32 = if c18 {
+                        let t633 = t251 * t623;
+                        let t634 = t252 * t633;
+                        let t635 = t250 * t623;
+                        let t636 = 2.0 * t635;
+                        let t637 = t623 + t636;
+                        let t638 = t256 * t634;
+                        let t639 = -4.0 * t638;
+                        let t640 = t253 * t637;
+                        let t641 = t639 + t640;
+                        let t642 = -t641;
                         t642
-                    };
-                    t636
-                };
-                t635
-            };
-            t632
-        };
-        let t643 = 24.0 * t618;
-        let t644: f32 = if c21 {
-            let t645 = 36.0 * t617;
-            let t646 = t643 + t645;
-            let t647 = 0.041666668 * t646;
-            t647
-        } else {
-            let t648: f32 = if c22 {
-                let t649 = t220 * t617;
-                let t650 = t219 * t625;
-                let t651 = 2.0 * t650;
-                let t652 = t649 + t651;
-                let t653 = -0.16666667 * t652;
-                t653
-            } else {
-                let t654: f32 = if c23 {
-                    0.0
-                } else {
-                    let t655: f32 = if c24 {
-                        let t656 = t222 * t617;
-                        let t657 = t221 * t626;
-                        let t658 = 2.0 * t657;
-                        let t659 = t656 + t658;
-                        let t660 = 0.16666667 * t659;
-                        t660
-                    } else {
-                        let t661 = -36.0 * t617;
-                        let t662 = t643 + t661;
-                        let t663 = 0.041666668 * t662;
-                        t663
-                    };
-                    t655
-                };
-                t654
-            };
-            t648
-        };
-        let t664: f32 = if c25 {
-            0.0
-        } else {
-            let t665 = t617 + t627;
-            let t666 = t567 + t665;
-            let t667: f32 = if c26 {
-                let t668 = t262 * t666;
-                let t669 = t263 * t668;
-                let t670 = t261 * t666;
-                let t671 = -2.0 * t670;
-                let t672 = t671 - t666;
-                let t673 = t267 * t669;
-                let t674 = 4.0 * t673;
-                let t675 = t264 * t672;
-                let t676 = t674 + t675;
-                t676
-            } else {
-                let t677: f32 = if c27 {
-                    t666
-                } else {
-                    let t678: f32 = if c28 {
-                        let t679 = t269 * t666;
-                        let t680 = t270 * t679;
-                        let t681 = t268 * t666;
-                        let t682 = 2.0 * t681;
-                        let t683 = t666 + t682;
-                        let t684 = t274 * t680;
-                        let t685 = -4.0 * t684;
-                        let t686 = t271 * t683;
-                        let t687 = t685 + t686;
-                        let t688 = -t687;
-                        t688
                     } else {
                         0.0
                     };
-                    t678
+                    t643
                 };
-                t677
+                t644
             };
-            t667
+            t645
         };
-        let t689: f32 = if c29 {
+        let t656: f32 = if c4 {
             0.0
         } else {
-            let t690 = t285 * t285;
-            let t691 = t288 * t288;
-            let t692 = t567 + t617;
-            let t693 = t690 * t692;
-            let t694 = t285 * t627;
-            let t695 = t223 * t693;
-            let t696 = t694 - t695;
-            let t697 = t691 * t696;
-            let t698 = -t697;
-            t698
+            let t647 = t267 * t267;
+            let t648 = t270 * t270;
+            let t649 = t240 + t575;
+            let t650 = t647 * t649;
+            let t651 = t267 * t620;
+            let t652 = t45 * t650;
+            let t653 = t651 - t652;
+            let t654 = t648 * t653;
+            let t655 = -t654;
+            t655
         };
-        let t699 = params.k * t689;
-        let t700 = t59 * t699;
-        let t701 = t613 + t700;
-        let t702 = t614 * t644;
-        let t703 = t292 * t701;
-        let t704 = t291 * t702;
-        let t705 = t703 - t704;
-        let t706 = t664 + t705;
-        let t707 = t74 * t617;
-        let t708 = t615 + t707;
-        let t709 = t295 * t702;
-        let t710 = t292 * t708;
-        let t711 = t710 - t709;
-        let t712 = t706 + t711;
-        let t713 = p_star[3][1] - t712;
-        let t714 = t88 * t299;
-        let t715 = t89 * t714;
-        let t716 = t87 * t299;
-        let t717 = -2.0 * t716;
-        let t718 = t717 - t299;
-        let t719 = t95 * t299;
-        let t720 = t96 * t719;
-        let t721 = t94 * t299;
-        let t722 = 2.0 * t721;
-        let t723 = t299 + t722;
-        let t724: f32 = if c8 {
-            0.0
+        let t657 = params.k * t656;
+        let t658 = t238 * t657;
+        let t659 = t282 + t658;
+        let t660 = t283 * t621;
+        let t661 = t49 * t659;
+        let t662 = t273 * t660;
+        let t663 = t661 - t662;
+        let t664 = t646 + t663;
+        let t665 = t239 * t575;
+        let t666 = t284 + t665;
+        let t667 = t276 * t660;
+        let t668 = t49 * t666;
+        let t669 = t668 - t667;
+        let t670 = t664 + t669;
+        let t671 = p_star[3][0] - t670;
+        let t672 = state.rot[5] * t566;
+        let t673 = t672 - p_star[2][1];
+        let t674 = t50 * t673;
+        let t675 = t51 * t673;
+        let t676 = t50 * t674;
+        let t677 = 2.0 * t676;
+        let t678 = t675 + t677;
+        let t679 = 4.0 * t678;
+        let t680 = 28.0 * t673;
+        let t681 = 24.0 * t674;
+        let (t718, t719): (f32, f32) = if c5 {
+            let t682 = 36.0 * t674;
+            let t683 = t679 + t682;
+            let t684 = t683 + t680;
+            let t685 = 0.041666668 * t684;
+            let t686 = 36.0 * t673;
+            let t687 = t681 + t686;
+            let t688 = 0.041666668 * t687;
+            (t685, t688)
         } else {
-            let t725: f32 = if c9 {
-                let t726 = t93 * t715;
-                let t727 = 4.0 * t726;
-                let t728 = t90 * t718;
-                let t729 = t727 + t728;
-                t729
+            let (t716, t717): (f32, f32) = if c6 {
+                let t689 = t55 * t673;
+                let t690 = t56 * t689;
+                let t691 = -0.16666667 * t690;
+                let t692 = t56 * t673;
+                let t693 = t55 * t689;
+                let t694 = 2.0 * t693;
+                let t695 = t692 + t694;
+                let t696 = -0.16666667 * t695;
+                (t691, t696)
             } else {
-                let t730: f32 = if c10 {
-                    t299
+                let (t714, t715): (f32, f32) = if c7 {
+                    (0.0, 0.0)
                 } else {
-                    let t731: f32 = if c11 {
-                        let t732 = t100 * t720;
-                        let t733 = -4.0 * t732;
-                        let t734 = t97 * t723;
-                        let t735 = t733 + t734;
-                        let t736 = -t735;
-                        t736
+                    let (t712, t713): (f32, f32) = if c8 {
+                        let t697 = t57 * t673;
+                        let t698 = t58 * t697;
+                        let t699 = 0.16666667 * t698;
+                        let t700 = t58 * t673;
+                        let t701 = t57 * t697;
+                        let t702 = 2.0 * t701;
+                        let t703 = t700 + t702;
+                        let t704 = 0.16666667 * t703;
+                        (t699, t704)
                     } else {
-                        0.0
+                        let t705 = -36.0 * t674;
+                        let t706 = t679 + t705;
+                        let t707 = t680 + t706;
+                        let t708 = 0.041666668 * t707;
+                        let t709 = -36.0 * t673;
+                        let t710 = t681 + t709;
+                        let t711 = 0.041666668 * t710;
+                        (t708, t711)
                     };
-                    t731
+                    (t712, t713)
                 };
+                (t714, t715)
+            };
+            (t716, t717)
+        };
+        let t744: f32 = if c19 {
+            0.0
+        } else {
+            let t720 = t673 + t718;
+            let t721 = t381 + t720;
+            let t743: f32 = if c20 {
+                let t722 = t385 * t721;
+                let t723 = t386 * t722;
+                let t724 = t384 * t721;
+                let t725 = -2.0 * t724;
+                let t726 = t725 - t721;
+                let t727 = t390 * t723;
+                let t728 = 4.0 * t727;
+                let t729 = t387 * t726;
+                let t730 = t728 + t729;
                 t730
-            };
-            t725
-        };
-        let t737: f32 = if c8 {
-            0.0
-        } else {
-            let t738: f32 = if c9 {
-                let t739 = t89 * t299;
-                let t740 = t88 * t714;
-                let t741 = 2.0 * t740;
-                let t742 = t739 + t741;
-                let t743 = t110 * t718;
-                let t744 = t93 * t742;
-                let t745 = t743 + t744;
-                let t746 = 4.0 * t745;
-                let t747 = t112 * t715;
-                let t748 = 4.0 * t747;
-                let t749 = t90 * t299;
-                let t750 = 2.0 * t749;
-                let t751 = t748 + t750;
-                let t752 = t746 + t751;
-                t752
             } else {
-                let t753: f32 = if c10 {
-                    0.0
+                let t742: f32 = if c21 {
+                    t721
                 } else {
-                    let t754: f32 = if c11 {
-                        let t755 = t96 * t299;
-                        let t756 = t95 * t719;
-                        let t757 = -2.0 * t756;
-                        let t758 = t757 - t755;
-                        let t759 = t113 * t723;
-                        let t760 = t100 * t758;
-                        let t761 = t759 + t760;
-                        let t762 = -4.0 * t761;
-                        let t763 = t115 * t720;
-                        let t764 = -4.0 * t763;
-                        let t765 = t97 * t299;
-                        let t766 = 2.0 * t765;
-                        let t767 = t764 + t766;
-                        let t768 = t762 + t767;
-                        let t769 = -t768;
-                        t769
+                    let t741: f32 = if c22 {
+                        let t731 = t392 * t721;
+                        let t732 = t393 * t731;
+                        let t733 = t391 * t721;
+                        let t734 = 2.0 * t733;
+                        let t735 = t721 + t734;
+                        let t736 = t397 * t732;
+                        let t737 = -4.0 * t736;
+                        let t738 = t394 * t735;
+                        let t739 = t737 + t738;
+                        let t740 = -t739;
+                        t740
                     } else {
                         0.0
                     };
-                    t754
+                    t741
                 };
-                t753
+                t742
             };
-            t738
+            t743
         };
-        let t770 = t375 * t724;
-        let t771 = t377 * t377;
-        let t772 = t299 * t737;
-        let t773 = state.rot[8] * t389;
+        let t754: f32 = if c9 {
+            0.0
+        } else {
+            let t745 = t408 * t408;
+            let t746 = t411 * t411;
+            let t747 = t381 + t673;
+            let t748 = t745 * t747;
+            let t749 = t408 * t718;
+            let t750 = t92 * t748;
+            let t751 = t749 - t750;
+            let t752 = t746 * t751;
+            let t753 = -t752;
+            t753
+        };
+        let t755 = params.k * t754;
+        let t756 = t379 * t755;
+        let t757 = t425 + t756;
+        let t758 = t426 * t719;
+        let t759 = t96 * t757;
+        let t760 = t414 * t758;
+        let t761 = t759 - t760;
+        let t762 = t744 + t761;
+        let t763 = t380 * t673;
+        let t764 = t427 + t763;
+        let t765 = t417 * t758;
+        let t766 = t96 * t764;
+        let t767 = t766 - t765;
+        let t768 = t762 + t767;
+        let t769 = p_star[3][1] - t768;
+        let t770 = t556 * t524;
+        let t771 = t143 * t143;
+        let t772 = t97 * t525;
+        let t773 = state.rot[8] * t566;
         let t774 = t773 - params.g;
         let t775 = t774 - p_star[2][2];
-        let t776 = t299 * t775;
-        let t777 = t300 * t775;
-        let t778 = t299 * t776;
+        let t776 = t97 * t775;
+        let t777 = t98 * t775;
+        let t778 = t97 * t776;
         let t779 = 2.0 * t778;
         let t780 = t777 + t779;
         let t781 = 4.0 * t780;
         let t782 = 28.0 * t775;
-        let t783 = t304 * t775;
-        let t784 = t306 * t775;
-        let t785: f32 = if c30 {
-            let t786 = 36.0 * t776;
-            let t787 = t781 + t786;
-            let t788 = t787 + t782;
-            let t789 = 0.041666668 * t788;
-            t789
+        let t783 = 24.0 * t776;
+        let (t820, t821): (f32, f32) = if c10 {
+            let t784 = 36.0 * t776;
+            let t785 = t781 + t784;
+            let t786 = t785 + t782;
+            let t787 = 0.041666668 * t786;
+            let t788 = 36.0 * t775;
+            let t789 = t783 + t788;
+            let t790 = 0.041666668 * t789;
+            (t787, t790)
         } else {
-            let t790: f32 = if c31 {
-                let t791 = t305 * t783;
-                let t792 = -0.16666667 * t791;
-                t792
+            let (t818, t819): (f32, f32) = if c11 {
+                let t791 = t102 * t775;
+                let t792 = t103 * t791;
+                let t793 = -0.16666667 * t792;
+                let t794 = t103 * t775;
+                let t795 = t102 * t791;
+                let t796 = 2.0 * t795;
+                let t797 = t794 + t796;
+                let t798 = -0.16666667 * t797;
+                (t793, t798)
             } else {
-                let t793: f32 = if c32 {
-                    0.0
+                let (t816, t817): (f32, f32) = if c12 {
+                    (0.0, 0.0)
                 } else {
-                    let t794: f32 = if c33 {
-                        let t795 = t307 * t784;
-                        let t796 = 0.16666667 * t795;
-                        t796
+                    let (t814, t815): (f32, f32) = if c13 {
+                        let t799 = t104 * t775;
+                        let t800 = t105 * t799;
+                        let t801 = 0.16666667 * t800;
+                        let t802 = t105 * t775;
+                        let t803 = t104 * t799;
+                        let t804 = 2.0 * t803;
+                        let t805 = t802 + t804;
+                        let t806 = 0.16666667 * t805;
+                        (t801, t806)
                     } else {
-                        let t797 = -36.0 * t776;
-                        let t798 = t781 + t797;
-                        let t799 = t782 + t798;
-                        let t800 = 0.041666668 * t799;
-                        t800
+                        let t807 = -36.0 * t776;
+                        let t808 = t781 + t807;
+                        let t809 = t782 + t808;
+                        let t810 = 0.041666668 * t809;
+                        let t811 = -36.0 * t775;
+                        let t812 = t783 + t811;
+                        let t813 = 0.041666668 * t812;
+                        (t810, t813)
                     };
-                    t794
+                    (t814, t815)
                 };
-                t793
+                (t816, t817)
             };
-            t790
+            (t818, t819)
         };
-        let t801 = 24.0 * t776;
-        let t802: f32 = if c30 {
-            let t803 = 36.0 * t775;
-            let t804 = t801 + t803;
-            let t805 = 0.041666668 * t804;
-            t805
-        } else {
-            let t806: f32 = if c31 {
-                let t807 = t305 * t775;
-                let t808 = t304 * t783;
-                let t809 = 2.0 * t808;
-                let t810 = t807 + t809;
-                let t811 = -0.16666667 * t810;
-                t811
-            } else {
-                let t812: f32 = if c32 {
-                    0.0
-                } else {
-                    let t813: f32 = if c33 {
-                        let t814 = t307 * t775;
-                        let t815 = t306 * t784;
-                        let t816 = 2.0 * t815;
-                        let t817 = t814 + t816;
-                        let t818 = 0.16666667 * t817;
-                        t818
-                    } else {
-                        let t819 = -36.0 * t775;
-                        let t820 = t801 + t819;
-                        let t821 = 0.041666668 * t820;
-                        t821
-                    };
-                    t813
-                };
-                t812
-            };
-            t806
-        };
-        let t822: f32 = if c34 {
+        let t846: f32 = if c23 {
             0.0
         } else {
-            let t823 = t775 + t785;
-            let t824 = t724 + t823;
-            let t825: f32 = if c35 {
-                let t826 = t347 * t824;
-                let t827 = t348 * t826;
-                let t828 = t346 * t824;
-                let t829 = -2.0 * t828;
-                let t830 = t829 - t824;
-                let t831 = t352 * t827;
-                let t832 = 4.0 * t831;
-                let t833 = t349 * t830;
-                let t834 = t832 + t833;
-                t834
+            let t822 = t775 + t820;
+            let t823 = t524 + t822;
+            let t845: f32 = if c24 {
+                let t824 = t528 * t823;
+                let t825 = t529 * t824;
+                let t826 = t527 * t823;
+                let t827 = -2.0 * t826;
+                let t828 = t827 - t823;
+                let t829 = t533 * t825;
+                let t830 = 4.0 * t829;
+                let t831 = t530 * t828;
+                let t832 = t830 + t831;
+                t832
             } else {
-                let t835: f32 = if c36 {
-                    t824
+                let t844: f32 = if c25 {
+                    t823
                 } else {
-                    let t836: f32 = if c37 {
-                        let t837 = t354 * t824;
-                        let t838 = t355 * t837;
-                        let t839 = t353 * t824;
-                        let t840 = 2.0 * t839;
-                        let t841 = t824 + t840;
-                        let t842 = t359 * t838;
-                        let t843 = -4.0 * t842;
-                        let t844 = t356 * t841;
-                        let t845 = t843 + t844;
-                        let t846 = -t845;
-                        t846
+                    let t843: f32 = if c26 {
+                        let t833 = t535 * t823;
+                        let t834 = t536 * t833;
+                        let t835 = t534 * t823;
+                        let t836 = 2.0 * t835;
+                        let t837 = t823 + t836;
+                        let t838 = t540 * t834;
+                        let t839 = -4.0 * t838;
+                        let t840 = t537 * t837;
+                        let t841 = t839 + t840;
+                        let t842 = -t841;
+                        t842
                     } else {
                         0.0
                     };
-                    t836
+                    t843
                 };
-                t835
+                t844
             };
-            t825
+            t845
         };
-        let t847: f32 = if c38 {
+        let t856: f32 = if c14 {
             0.0
         } else {
-            let t848 = t370 * t370;
-            let t849 = t373 * t373;
-            let t850 = t724 + t775;
-            let t851 = t848 * t850;
-            let t852 = t370 * t785;
-            let t853 = t308 * t851;
-            let t854 = t852 - t853;
-            let t855 = t849 * t854;
-            let t856 = -t855;
-            t856
+            let t847 = t551 * t551;
+            let t848 = t554 * t554;
+            let t849 = t524 + t775;
+            let t850 = t847 * t849;
+            let t851 = t551 * t820;
+            let t852 = t139 * t850;
+            let t853 = t851 - t852;
+            let t854 = t848 * t853;
+            let t855 = -t854;
+            t855
         };
-        let t857 = params.k * t847;
-        let t858 = t101 * t857;
+        let t857 = params.k * t856;
+        let t858 = t522 * t857;
         let t859 = t770 + t858;
-        let t860 = t771 * t802;
-        let t861 = t377 * t859;
-        let t862 = t376 * t860;
+        let t860 = t771 * t821;
+        let t861 = t143 * t859;
+        let t862 = t557 * t860;
         let t863 = t861 - t862;
-        let t864 = t822 + t863;
-        let t865 = t116 * t775;
+        let t864 = t846 + t863;
+        let t865 = t523 * t775;
         let t866 = t772 + t865;
-        let t867 = t380 * t860;
-        let t868 = t377 * t866;
+        let t867 = t560 * t860;
+        let t868 = t143 * t866;
         let t869 = t868 - t867;
         let t870 = t864 + t869;
         let t871 = p_star[3][2] - t870;
-        let t872 = t396 * t396;
-        let t873 = t213 * t556;
-        let t874 = t298 * t713;
+        let t872 = t570 * t570;
+        let t873 = t279 * t671;
+        let t874 = t420 * t769;
         let t875 = t873 + t874;
-        let t876 = t384 * t871;
+        let t876 = t564 * t871;
         let t877 = t875 + t876;
-        let t878 = t396 * t877;
+        let t878 = t570 * t877;
         let t879 = t872 * t878;
-        let t880 = t396 * t556;
-        let t881 = t213 * t879;
+        let t880 = t570 * t671;
+        let t881 = t279 * t879;
         let t882 = t880 - t881;
-        let t883 = t396 * t713;
-        let t884 = t298 * t879;
+        let t883 = t570 * t769;
+        let t884 = t420 * t879;
         let t885 = t883 - t884;
-        let t886 = t396 * t871;
-        let t887 = t384 * t879;
+        let t886 = t570 * t871;
+        let t887 = t564 * t879;
         let t888 = t886 - t887;
-        let t889 = state.rot[5] * t399;
-        let t890 = state.rot[8] * t398;
+        let t889 = state.rot[5] * t573;
+        let t890 = state.rot[8] * t572;
         let t891 = t889 - t890;
-        let t892 = state.rot[8] * t397;
-        let t893 = state.rot[2] * t399;
+        let t892 = state.rot[8] * t571;
+        let t893 = state.rot[2] * t573;
         let t894 = t892 - t893;
-        let t895 = state.rot[2] * t398;
-        let t896 = state.rot[5] * t397;
+        let t895 = state.rot[2] * t572;
+        let t896 = state.rot[5] * t571;
         let t897 = t895 - t896;
         let t898 = params.k_r * t891;
         let t899 = params.k_r * t894;
         let t900 = params.k_r * t897;
-        let t901 = t398 * t888;
-        let t902 = t399 * t885;
+        let t901 = t572 * t888;
+        let t902 = t573 * t885;
         let t903 = t901 - t902;
-        let t904 = t399 * t882;
-        let t905 = t397 * t888;
+        let t904 = t573 * t882;
+        let t905 = t571 * t888;
         let t906 = t904 - t905;
-        let t907 = t397 * t885;
-        let t908 = t398 * t882;
+        let t907 = t571 * t885;
+        let t908 = t572 * t882;
         let t909 = t907 - t908;
         let t910 = t898 + t903;
         let t911 = t899 + t906;
         let t912 = t900 + t909;
-        let t913 = t395 / params.w;
-        let t914 = t174 * t175;
-        let t915 = t259 * t260;
-        let t916 = t344 * t345;
+        let t913 = t569 / params.w;
+        let t914 = t48 * t242;
+        let t915 = t95 * t383;
+        let t916 = t142 * t526;
         let t917 = state.rot[5] * t916;
         let t918 = state.rot[8] * t915;
         let t919 = t917 - t918;
@@ -17599,7 +14359,7 @@ pub mod bounded_c3 {
         let t946 = t944 + t945;
         let t947 = params.yaw_rate + t946;
         Command {
-            thrust: t389,
+            thrust: t566,
             omega: [t936, t941, t947],
         }
     }

@@ -11,9 +11,9 @@
 //!
 //! | function | add | mul | div | neg | sqrt | trig | branches | total | unshared tree |
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
-//! | `shaping_functions::thesis` | 38 | 56 | 0 | 3 | 0 | 0 | 36 | 133 | 385 |
-//! | `shaping_functions::smooth` | 29 | 45 | 1 | 3 | 1 | 0 | 16 | 95 | 841 |
-//! | `shaping_functions::c3` | 58 | 97 | 0 | 5 | 0 | 0 | 36 | 196 | 1092 |
+//! | `shaping_functions::thesis` | 38 | 56 | 0 | 3 | 0 | 0 | 8 | 105 | 385 |
+//! | `shaping_functions::smooth` | 29 | 45 | 1 | 3 | 1 | 0 | 4 | 83 | 841 |
+//! | `shaping_functions::c3` | 58 | 97 | 0 | 5 | 0 | 0 | 8 | 168 | 1092 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -90,601 +90,327 @@ pub struct Outputs<F> {
 pub mod thesis {
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 133;
+    pub const OPERATIONS: usize = 105;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
-        let c0: bool = state.s < -1.5;
-        let c1: bool = state.s < -0.5;
-        let t0 = -1.5 - state.s;
-        let t1 = t0 * t0;
-        let t2 = t0 * t1;
-        let c2: bool = state.s <= 0.5;
-        let c3: bool = state.s <= 1.5;
-        let t3 = state.s + -1.5;
-        let t4 = t3 * t3;
-        let t5 = t3 * t4;
-        let t6: f64 = if c0 {
-            -1.0
+        let t0 = state.s * state.s;
+        let t1 = state.s * t0;
+        let (t69, t70, t71, t72, t73): (f64, f64, f64, f64, f64) = if state.s < -1.5 {
+            let t2 = -0.525 - state.s;
+            (-1.0, 0.0, 0.0, 0.0, t2)
         } else {
-            let t7: f64 = if c1 {
-                let t8 = 1.0 + t2;
-                let t9 = t1 * t1;
-                let t10 = 0.5 * t9;
-                let t11 = t8 + t10;
-                let t12 = -t11;
-                t12
+            let t3 = t0 * t0;
+            let t4 = state.s * t3;
+            let t5 = -0.5 * t3;
+            let (t64, t65, t66, t67, t68): (f64, f64, f64, f64, f64) = if state.s < -0.5
+            {
+                let t6 = -1.5 - state.s;
+                let t7 = t6 * t6;
+                let t8 = t6 * t7;
+                let t9 = 1.0 + t8;
+                let t10 = t7 * t7;
+                let t11 = 0.5 * t10;
+                let t12 = t9 + t11;
+                let t13 = -t12;
+                let t14 = -2.0 * t6;
+                let t15 = -3.0 * t7;
+                let t16 = -2.0 * t8;
+                let t17 = t15 + t16;
+                let t18 = -t17;
+                let t19 = t6 + t7;
+                let t20 = -6.0 * t19;
+                let t21 = -1.0 + t14;
+                let t22 = -6.0 * t21;
+                let t23 = -0.1 * t4;
+                let t24 = t23 + t5;
+                let t25 = -0.75 * t1;
+                let t26 = t24 + t25;
+                let t27 = -0.15625 * state.s;
+                let t28 = t26 + t27;
+                let t29 = -0.018750000000000003 + t28;
+                (t13, t18, t20, t22, t29)
             } else {
-                let t13: f64 = if c2 {
-                    state.s
+                let (t59, t60, t61, t62, t63): (f64, f64, f64, f64, f64) = if state.s
+                    <= 0.5
+                {
+                    let t30 = 0.5 * t0;
+                    (state.s, 1.0, 0.0, 0.0, t30)
                 } else {
-                    let t14: f64 = if c3 {
-                        let t15 = 1.0 + t5;
-                        let t16 = t4 * t4;
-                        let t17 = 0.5 * t16;
-                        let t18 = t15 + t17;
-                        t18
+                    let (t54, t55, t56, t57, t58): (f64, f64, f64, f64, f64) = if state.s
+                        <= 1.5
+                    {
+                        let t31 = state.s + -1.5;
+                        let t32 = t31 * t31;
+                        let t33 = t31 * t32;
+                        let t34 = 1.0 + t33;
+                        let t35 = t32 * t32;
+                        let t36 = 0.5 * t35;
+                        let t37 = t34 + t36;
+                        let t38 = 2.0 * t31;
+                        let t39 = 3.0 * t32;
+                        let t40 = 2.0 * t33;
+                        let t41 = t39 + t40;
+                        let t42 = t31 + t32;
+                        let t43 = 6.0 * t42;
+                        let t44 = 1.0 + t38;
+                        let t45 = 6.0 * t44;
+                        let t46 = 0.75 * t1;
+                        let t47 = 0.15625 * state.s;
+                        let t48 = 0.1 * t4;
+                        let t49 = t5 + t48;
+                        let t50 = t46 + t49;
+                        let t51 = t47 + t50;
+                        let t52 = -0.018750000000000003 + t51;
+                        (t37, t41, t43, t45, t52)
                     } else {
-                        1.0
+                        let t53 = state.s + -0.525;
+                        (1.0, 0.0, 0.0, 0.0, t53)
                     };
-                    t14
+                    (t54, t55, t56, t57, t58)
                 };
-                t13
+                (t59, t60, t61, t62, t63)
             };
-            t7
+            (t64, t65, t66, t67, t68)
         };
-        let t19: f64 = if c0 {
-            0.0
-        } else {
-            let t20: f64 = if c1 {
-                let t21 = -3.0 * t1;
-                let t22 = -2.0 * t2;
-                let t23 = t21 + t22;
-                let t24 = -t23;
-                t24
-            } else {
-                let t25: f64 = if c2 {
-                    1.0
-                } else {
-                    let t26: f64 = if c3 {
-                        let t27 = 3.0 * t4;
-                        let t28 = 2.0 * t5;
-                        let t29 = t27 + t28;
-                        t29
-                    } else {
-                        0.0
-                    };
-                    t26
-                };
-                t25
-            };
-            t20
-        };
-        let t30: f64 = if c0 {
-            0.0
-        } else {
-            let t31: f64 = if c1 {
-                let t32 = t0 + t1;
-                let t33 = -6.0 * t32;
-                t33
-            } else {
-                let t34: f64 = if c2 {
-                    0.0
-                } else {
-                    let t35: f64 = if c3 {
-                        let t36 = t3 + t4;
-                        let t37 = 6.0 * t36;
-                        t37
-                    } else {
-                        0.0
-                    };
-                    t35
-                };
-                t34
-            };
-            t31
-        };
-        let t38: f64 = if c0 {
-            0.0
-        } else {
-            let t39: f64 = if c1 {
-                let t40 = -2.0 * t0;
-                let t41 = -1.0 + t40;
-                let t42 = -6.0 * t41;
-                t42
-            } else {
-                let t43: f64 = if c2 {
-                    0.0
-                } else {
-                    let t44: f64 = if c3 {
-                        let t45 = 2.0 * t3;
-                        let t46 = 1.0 + t45;
-                        let t47 = 6.0 * t46;
-                        t47
-                    } else {
-                        0.0
-                    };
-                    t44
-                };
-                t43
-            };
-            t39
-        };
-        let t48 = state.s * state.s;
-        let t49 = state.s * t48;
-        let t50: f64 = if c0 {
-            let t51 = -0.525 - state.s;
-            t51
-        } else {
-            let t52 = t48 * t48;
-            let t53 = state.s * t52;
-            let t54 = -0.5 * t52;
-            let t55: f64 = if c1 {
-                let t56 = -0.1 * t53;
-                let t57 = t56 + t54;
-                let t58 = -0.75 * t49;
-                let t59 = t57 + t58;
-                let t60 = -0.15625 * state.s;
-                let t61 = t59 + t60;
-                let t62 = -0.018750000000000003 + t61;
-                t62
-            } else {
-                let t63: f64 = if c2 {
-                    let t64 = 0.5 * t48;
-                    t64
-                } else {
-                    let t65: f64 = if c3 {
-                        let t66 = 0.75 * t49;
-                        let t67 = 0.15625 * state.s;
-                        let t68 = 0.1 * t53;
-                        let t69 = t54 + t68;
-                        let t70 = t66 + t69;
-                        let t71 = t67 + t70;
-                        let t72 = -0.018750000000000003 + t71;
-                        t72
-                    } else {
-                        let t73 = state.s + -0.525;
-                        t73
-                    };
-                    t65
-                };
-                t63
-            };
-            t55
-        };
-        let c4: bool = state.s < -2.0;
-        let t74 = 4.0 * t49;
+        let t74 = 4.0 * t1;
         let t75 = 28.0 * state.s;
-        let c5: bool = state.s < -1.0;
-        let t76 = state.s + 1.0;
-        let t77 = t76 * t76;
-        let c6: bool = state.s <= 1.0;
-        let c7: bool = state.s <= 2.0;
-        let t78 = state.s + -1.0;
-        let t79 = t78 * t78;
-        let t80: f64 = if c4 {
-            let t81 = 18.0 * t48;
-            let t82 = t74 + t81;
-            let t83 = t82 + t75;
-            let t84 = 15.0 + t83;
-            let t85 = 0.041666666666666664 * t84;
-            t85
+        let t76 = 12.0 * t0;
+        let t77 = 24.0 * state.s;
+        let (t127, t128, t129, t130): (f64, f64, f64, f64) = if state.s < -2.0 {
+            let t78 = 18.0 * t0;
+            let t79 = t74 + t78;
+            let t80 = t79 + t75;
+            let t81 = 15.0 + t80;
+            let t82 = 0.041666666666666664 * t81;
+            let t83 = 36.0 * state.s;
+            let t84 = t76 + t83;
+            let t85 = 28.0 + t84;
+            let t86 = 0.041666666666666664 * t85;
+            let t87 = 36.0 + t77;
+            let t88 = 0.041666666666666664 * t87;
+            (t82, t86, t88, 1.0)
         } else {
-            let t86: f64 = if c5 {
-                let t87 = t77 * t77;
-                let t88 = -0.041666666666666664 * t87;
-                t88
+            let (t123, t124, t125, t126): (f64, f64, f64, f64) = if state.s < -1.0 {
+                let t89 = state.s + 1.0;
+                let t90 = t89 * t89;
+                let t91 = t90 * t90;
+                let t92 = -0.041666666666666664 * t91;
+                let t93 = t89 * t90;
+                let t94 = -0.16666666666666666 * t93;
+                let t95 = -0.5 * t90;
+                let t96 = -t89;
+                (t92, t94, t95, t96)
             } else {
-                let t89: f64 = if c6 {
-                    0.0
+                let (t119, t120, t121, t122): (f64, f64, f64, f64) = if state.s <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let t90: f64 = if c7 {
-                        let t91 = t79 * t79;
-                        let t92 = 0.041666666666666664 * t91;
-                        t92
+                    let (t115, t116, t117, t118): (f64, f64, f64, f64) = if state.s
+                        <= 2.0
+                    {
+                        let t97 = state.s + -1.0;
+                        let t98 = t97 * t97;
+                        let t99 = t98 * t98;
+                        let t100 = 0.041666666666666664 * t99;
+                        let t101 = t97 * t98;
+                        let t102 = 0.16666666666666666 * t101;
+                        let t103 = 0.5 * t98;
+                        (t100, t102, t103, t97)
                     } else {
-                        let t93 = -18.0 * t48;
-                        let t94 = t74 + t93;
-                        let t95 = t75 + t94;
-                        let t96 = -15.0 + t95;
-                        let t97 = 0.041666666666666664 * t96;
-                        t97
+                        let t104 = -18.0 * t0;
+                        let t105 = t74 + t104;
+                        let t106 = t75 + t105;
+                        let t107 = -15.0 + t106;
+                        let t108 = 0.041666666666666664 * t107;
+                        let t109 = -36.0 * state.s;
+                        let t110 = t76 + t109;
+                        let t111 = 28.0 + t110;
+                        let t112 = 0.041666666666666664 * t111;
+                        let t113 = -36.0 + t77;
+                        let t114 = 0.041666666666666664 * t113;
+                        (t108, t112, t114, 1.0)
                     };
-                    t90
+                    (t115, t116, t117, t118)
                 };
-                t89
+                (t119, t120, t121, t122)
             };
-            t86
+            (t123, t124, t125, t126)
         };
-        let t98 = state.s + t80;
-        let t99 = 12.0 * t48;
-        let t100: f64 = if c4 {
-            let t101 = 36.0 * state.s;
-            let t102 = t99 + t101;
-            let t103 = 28.0 + t102;
-            let t104 = 0.041666666666666664 * t103;
-            t104
-        } else {
-            let t105: f64 = if c5 {
-                let t106 = t76 * t77;
-                let t107 = -0.16666666666666666 * t106;
-                t107
-            } else {
-                let t108: f64 = if c6 {
-                    0.0
-                } else {
-                    let t109: f64 = if c7 {
-                        let t110 = t78 * t79;
-                        let t111 = 0.16666666666666666 * t110;
-                        t111
-                    } else {
-                        let t112 = -36.0 * state.s;
-                        let t113 = t99 + t112;
-                        let t114 = 28.0 + t113;
-                        let t115 = 0.041666666666666664 * t114;
-                        t115
-                    };
-                    t109
-                };
-                t108
-            };
-            t105
-        };
-        let t116 = 1.0 + t100;
-        let t117 = 24.0 * state.s;
-        let t118: f64 = if c4 {
-            let t119 = 36.0 + t117;
-            let t120 = 0.041666666666666664 * t119;
-            t120
-        } else {
-            let t121: f64 = if c5 {
-                let t122 = -0.5 * t77;
-                t122
-            } else {
-                let t123: f64 = if c6 {
-                    0.0
-                } else {
-                    let t124: f64 = if c7 {
-                        let t125 = 0.5 * t79;
-                        t125
-                    } else {
-                        let t126 = -36.0 + t117;
-                        let t127 = 0.041666666666666664 * t126;
-                        t127
-                    };
-                    t124
-                };
-                t123
-            };
-            t121
-        };
-        let t128: f64 = if c4 {
-            1.0
-        } else {
-            let t129: f64 = if c5 {
-                let t130 = -t76;
-                t130
-            } else {
-                let t131: f64 = if c6 {
-                    0.0
-                } else {
-                    let t132: f64 = if c7 { t78 } else { 1.0 };
-                    t132
-                };
-                t131
-            };
-            t129
-        };
+        let t131 = state.s + t127;
+        let t132 = 1.0 + t128;
         Outputs {
-            sigma: t6,
-            d_sigma: t19,
-            d2_sigma: t30,
-            d3_sigma: t38,
-            sigma_int: t50,
-            rho: t6,
-            d_rho: t19,
-            d2_rho: t30,
-            omega: t98,
-            d_omega: t116,
-            d2_omega: t118,
-            d3_omega: t128,
+            sigma: t69,
+            d_sigma: t70,
+            d2_sigma: t71,
+            d3_sigma: t72,
+            sigma_int: t73,
+            rho: t69,
+            d_rho: t70,
+            d2_rho: t71,
+            omega: t131,
+            d_omega: t132,
+            d2_omega: t129,
+            d3_omega: t130,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
-        let c0: bool = state.s < -1.5;
-        let c1: bool = state.s < -0.5;
-        let t0 = -1.5 - state.s;
-        let t1 = t0 * t0;
-        let t2 = t0 * t1;
-        let c2: bool = state.s <= 0.5;
-        let c3: bool = state.s <= 1.5;
-        let t3 = state.s + -1.5;
-        let t4 = t3 * t3;
-        let t5 = t3 * t4;
-        let t6: f32 = if c0 {
-            -1.0
+        let t0 = state.s * state.s;
+        let t1 = state.s * t0;
+        let (t69, t70, t71, t72, t73): (f32, f32, f32, f32, f32) = if state.s < -1.5 {
+            let t2 = -0.525 - state.s;
+            (-1.0, 0.0, 0.0, 0.0, t2)
         } else {
-            let t7: f32 = if c1 {
-                let t8 = 1.0 + t2;
-                let t9 = t1 * t1;
-                let t10 = 0.5 * t9;
-                let t11 = t8 + t10;
-                let t12 = -t11;
-                t12
+            let t3 = t0 * t0;
+            let t4 = state.s * t3;
+            let t5 = -0.5 * t3;
+            let (t64, t65, t66, t67, t68): (f32, f32, f32, f32, f32) = if state.s < -0.5
+            {
+                let t6 = -1.5 - state.s;
+                let t7 = t6 * t6;
+                let t8 = t6 * t7;
+                let t9 = 1.0 + t8;
+                let t10 = t7 * t7;
+                let t11 = 0.5 * t10;
+                let t12 = t9 + t11;
+                let t13 = -t12;
+                let t14 = -2.0 * t6;
+                let t15 = -3.0 * t7;
+                let t16 = -2.0 * t8;
+                let t17 = t15 + t16;
+                let t18 = -t17;
+                let t19 = t6 + t7;
+                let t20 = -6.0 * t19;
+                let t21 = -1.0 + t14;
+                let t22 = -6.0 * t21;
+                let t23 = -0.1 * t4;
+                let t24 = t23 + t5;
+                let t25 = -0.75 * t1;
+                let t26 = t24 + t25;
+                let t27 = -0.15625 * state.s;
+                let t28 = t26 + t27;
+                let t29 = -0.01875 + t28;
+                (t13, t18, t20, t22, t29)
             } else {
-                let t13: f32 = if c2 {
-                    state.s
+                let (t59, t60, t61, t62, t63): (f32, f32, f32, f32, f32) = if state.s
+                    <= 0.5
+                {
+                    let t30 = 0.5 * t0;
+                    (state.s, 1.0, 0.0, 0.0, t30)
                 } else {
-                    let t14: f32 = if c3 {
-                        let t15 = 1.0 + t5;
-                        let t16 = t4 * t4;
-                        let t17 = 0.5 * t16;
-                        let t18 = t15 + t17;
-                        t18
+                    let (t54, t55, t56, t57, t58): (f32, f32, f32, f32, f32) = if state.s
+                        <= 1.5
+                    {
+                        let t31 = state.s + -1.5;
+                        let t32 = t31 * t31;
+                        let t33 = t31 * t32;
+                        let t34 = 1.0 + t33;
+                        let t35 = t32 * t32;
+                        let t36 = 0.5 * t35;
+                        let t37 = t34 + t36;
+                        let t38 = 2.0 * t31;
+                        let t39 = 3.0 * t32;
+                        let t40 = 2.0 * t33;
+                        let t41 = t39 + t40;
+                        let t42 = t31 + t32;
+                        let t43 = 6.0 * t42;
+                        let t44 = 1.0 + t38;
+                        let t45 = 6.0 * t44;
+                        let t46 = 0.75 * t1;
+                        let t47 = 0.15625 * state.s;
+                        let t48 = 0.1 * t4;
+                        let t49 = t5 + t48;
+                        let t50 = t46 + t49;
+                        let t51 = t47 + t50;
+                        let t52 = -0.01875 + t51;
+                        (t37, t41, t43, t45, t52)
                     } else {
-                        1.0
+                        let t53 = state.s + -0.525;
+                        (1.0, 0.0, 0.0, 0.0, t53)
                     };
-                    t14
+                    (t54, t55, t56, t57, t58)
                 };
-                t13
+                (t59, t60, t61, t62, t63)
             };
-            t7
+            (t64, t65, t66, t67, t68)
         };
-        let t19: f32 = if c0 {
-            0.0
-        } else {
-            let t20: f32 = if c1 {
-                let t21 = -3.0 * t1;
-                let t22 = -2.0 * t2;
-                let t23 = t21 + t22;
-                let t24 = -t23;
-                t24
-            } else {
-                let t25: f32 = if c2 {
-                    1.0
-                } else {
-                    let t26: f32 = if c3 {
-                        let t27 = 3.0 * t4;
-                        let t28 = 2.0 * t5;
-                        let t29 = t27 + t28;
-                        t29
-                    } else {
-                        0.0
-                    };
-                    t26
-                };
-                t25
-            };
-            t20
-        };
-        let t30: f32 = if c0 {
-            0.0
-        } else {
-            let t31: f32 = if c1 {
-                let t32 = t0 + t1;
-                let t33 = -6.0 * t32;
-                t33
-            } else {
-                let t34: f32 = if c2 {
-                    0.0
-                } else {
-                    let t35: f32 = if c3 {
-                        let t36 = t3 + t4;
-                        let t37 = 6.0 * t36;
-                        t37
-                    } else {
-                        0.0
-                    };
-                    t35
-                };
-                t34
-            };
-            t31
-        };
-        let t38: f32 = if c0 {
-            0.0
-        } else {
-            let t39: f32 = if c1 {
-                let t40 = -2.0 * t0;
-                let t41 = -1.0 + t40;
-                let t42 = -6.0 * t41;
-                t42
-            } else {
-                let t43: f32 = if c2 {
-                    0.0
-                } else {
-                    let t44: f32 = if c3 {
-                        let t45 = 2.0 * t3;
-                        let t46 = 1.0 + t45;
-                        let t47 = 6.0 * t46;
-                        t47
-                    } else {
-                        0.0
-                    };
-                    t44
-                };
-                t43
-            };
-            t39
-        };
-        let t48 = state.s * state.s;
-        let t49 = state.s * t48;
-        let t50: f32 = if c0 {
-            let t51 = -0.525 - state.s;
-            t51
-        } else {
-            let t52 = t48 * t48;
-            let t53 = state.s * t52;
-            let t54 = -0.5 * t52;
-            let t55: f32 = if c1 {
-                let t56 = -0.1 * t53;
-                let t57 = t56 + t54;
-                let t58 = -0.75 * t49;
-                let t59 = t57 + t58;
-                let t60 = -0.15625 * state.s;
-                let t61 = t59 + t60;
-                let t62 = -0.01875 + t61;
-                t62
-            } else {
-                let t63: f32 = if c2 {
-                    let t64 = 0.5 * t48;
-                    t64
-                } else {
-                    let t65: f32 = if c3 {
-                        let t66 = 0.75 * t49;
-                        let t67 = 0.15625 * state.s;
-                        let t68 = 0.1 * t53;
-                        let t69 = t54 + t68;
-                        let t70 = t66 + t69;
-                        let t71 = t67 + t70;
-                        let t72 = -0.01875 + t71;
-                        t72
-                    } else {
-                        let t73 = state.s + -0.525;
-                        t73
-                    };
-                    t65
-                };
-                t63
-            };
-            t55
-        };
-        let c4: bool = state.s < -2.0;
-        let t74 = 4.0 * t49;
+        let t74 = 4.0 * t1;
         let t75 = 28.0 * state.s;
-        let c5: bool = state.s < -1.0;
-        let t76 = state.s + 1.0;
-        let t77 = t76 * t76;
-        let c6: bool = state.s <= 1.0;
-        let c7: bool = state.s <= 2.0;
-        let t78 = state.s + -1.0;
-        let t79 = t78 * t78;
-        let t80: f32 = if c4 {
-            let t81 = 18.0 * t48;
-            let t82 = t74 + t81;
-            let t83 = t82 + t75;
-            let t84 = 15.0 + t83;
-            let t85 = 0.041666668 * t84;
-            t85
+        let t76 = 12.0 * t0;
+        let t77 = 24.0 * state.s;
+        let (t127, t128, t129, t130): (f32, f32, f32, f32) = if state.s < -2.0 {
+            let t78 = 18.0 * t0;
+            let t79 = t74 + t78;
+            let t80 = t79 + t75;
+            let t81 = 15.0 + t80;
+            let t82 = 0.041666668 * t81;
+            let t83 = 36.0 * state.s;
+            let t84 = t76 + t83;
+            let t85 = 28.0 + t84;
+            let t86 = 0.041666668 * t85;
+            let t87 = 36.0 + t77;
+            let t88 = 0.041666668 * t87;
+            (t82, t86, t88, 1.0)
         } else {
-            let t86: f32 = if c5 {
-                let t87 = t77 * t77;
-                let t88 = -0.041666668 * t87;
-                t88
+            let (t123, t124, t125, t126): (f32, f32, f32, f32) = if state.s < -1.0 {
+                let t89 = state.s + 1.0;
+                let t90 = t89 * t89;
+                let t91 = t90 * t90;
+                let t92 = -0.041666668 * t91;
+                let t93 = t89 * t90;
+                let t94 = -0.16666667 * t93;
+                let t95 = -0.5 * t90;
+                let t96 = -t89;
+                (t92, t94, t95, t96)
             } else {
-                let t89: f32 = if c6 {
-                    0.0
+                let (t119, t120, t121, t122): (f32, f32, f32, f32) = if state.s <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let t90: f32 = if c7 {
-                        let t91 = t79 * t79;
-                        let t92 = 0.041666668 * t91;
-                        t92
+                    let (t115, t116, t117, t118): (f32, f32, f32, f32) = if state.s
+                        <= 2.0
+                    {
+                        let t97 = state.s + -1.0;
+                        let t98 = t97 * t97;
+                        let t99 = t98 * t98;
+                        let t100 = 0.041666668 * t99;
+                        let t101 = t97 * t98;
+                        let t102 = 0.16666667 * t101;
+                        let t103 = 0.5 * t98;
+                        (t100, t102, t103, t97)
                     } else {
-                        let t93 = -18.0 * t48;
-                        let t94 = t74 + t93;
-                        let t95 = t75 + t94;
-                        let t96 = -15.0 + t95;
-                        let t97 = 0.041666668 * t96;
-                        t97
+                        let t104 = -18.0 * t0;
+                        let t105 = t74 + t104;
+                        let t106 = t75 + t105;
+                        let t107 = -15.0 + t106;
+                        let t108 = 0.041666668 * t107;
+                        let t109 = -36.0 * state.s;
+                        let t110 = t76 + t109;
+                        let t111 = 28.0 + t110;
+                        let t112 = 0.041666668 * t111;
+                        let t113 = -36.0 + t77;
+                        let t114 = 0.041666668 * t113;
+                        (t108, t112, t114, 1.0)
                     };
-                    t90
+                    (t115, t116, t117, t118)
                 };
-                t89
+                (t119, t120, t121, t122)
             };
-            t86
+            (t123, t124, t125, t126)
         };
-        let t98 = state.s + t80;
-        let t99 = 12.0 * t48;
-        let t100: f32 = if c4 {
-            let t101 = 36.0 * state.s;
-            let t102 = t99 + t101;
-            let t103 = 28.0 + t102;
-            let t104 = 0.041666668 * t103;
-            t104
-        } else {
-            let t105: f32 = if c5 {
-                let t106 = t76 * t77;
-                let t107 = -0.16666667 * t106;
-                t107
-            } else {
-                let t108: f32 = if c6 {
-                    0.0
-                } else {
-                    let t109: f32 = if c7 {
-                        let t110 = t78 * t79;
-                        let t111 = 0.16666667 * t110;
-                        t111
-                    } else {
-                        let t112 = -36.0 * state.s;
-                        let t113 = t99 + t112;
-                        let t114 = 28.0 + t113;
-                        let t115 = 0.041666668 * t114;
-                        t115
-                    };
-                    t109
-                };
-                t108
-            };
-            t105
-        };
-        let t116 = 1.0 + t100;
-        let t117 = 24.0 * state.s;
-        let t118: f32 = if c4 {
-            let t119 = 36.0 + t117;
-            let t120 = 0.041666668 * t119;
-            t120
-        } else {
-            let t121: f32 = if c5 {
-                let t122 = -0.5 * t77;
-                t122
-            } else {
-                let t123: f32 = if c6 {
-                    0.0
-                } else {
-                    let t124: f32 = if c7 {
-                        let t125 = 0.5 * t79;
-                        t125
-                    } else {
-                        let t126 = -36.0 + t117;
-                        let t127 = 0.041666668 * t126;
-                        t127
-                    };
-                    t124
-                };
-                t123
-            };
-            t121
-        };
-        let t128: f32 = if c4 {
-            1.0
-        } else {
-            let t129: f32 = if c5 {
-                let t130 = -t76;
-                t130
-            } else {
-                let t131: f32 = if c6 {
-                    0.0
-                } else {
-                    let t132: f32 = if c7 { t78 } else { 1.0 };
-                    t132
-                };
-                t131
-            };
-            t129
-        };
+        let t131 = state.s + t127;
+        let t132 = 1.0 + t128;
         Outputs {
-            sigma: t6,
-            d_sigma: t19,
-            d2_sigma: t30,
-            d3_sigma: t38,
-            sigma_int: t50,
-            rho: t6,
-            d_rho: t19,
-            d2_rho: t30,
-            omega: t98,
-            d_omega: t116,
-            d2_omega: t118,
-            d3_omega: t128,
+            sigma: t69,
+            d_sigma: t70,
+            d2_sigma: t71,
+            d3_sigma: t72,
+            sigma_int: t73,
+            rho: t69,
+            d_rho: t70,
+            d2_rho: t71,
+            omega: t131,
+            d_omega: t132,
+            d2_omega: t129,
+            d3_omega: t130,
         }
     }
 }
@@ -692,7 +418,7 @@ pub mod thesis {
 pub mod smooth {
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 95;
+    pub const OPERATIONS: usize = 83;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
         let t0 = state.s * state.s;
@@ -730,130 +456,70 @@ pub mod smooth {
         let t32 = t13 + t31;
         let t33 = -t32;
         let t34 = t2 + -1.0;
-        let c0: bool = state.s < -2.0;
         let t35 = state.s * t0;
         let t36 = 4.0 * t35;
         let t37 = 28.0 * state.s;
-        let c1: bool = state.s < -1.0;
-        let t38 = state.s + 1.0;
-        let t39 = t38 * t38;
-        let c2: bool = state.s <= 1.0;
-        let c3: bool = state.s <= 2.0;
-        let t40 = state.s + -1.0;
-        let t41 = t40 * t40;
-        let t42: f64 = if c0 {
-            let t43 = 18.0 * t0;
-            let t44 = t36 + t43;
-            let t45 = t44 + t37;
-            let t46 = 15.0 + t45;
-            let t47 = 0.041666666666666664 * t46;
-            t47
+        let t38 = 12.0 * t0;
+        let t39 = 24.0 * state.s;
+        let (t89, t90, t91, t92): (f64, f64, f64, f64) = if state.s < -2.0 {
+            let t40 = 18.0 * t0;
+            let t41 = t36 + t40;
+            let t42 = t41 + t37;
+            let t43 = 15.0 + t42;
+            let t44 = 0.041666666666666664 * t43;
+            let t45 = 36.0 * state.s;
+            let t46 = t38 + t45;
+            let t47 = 28.0 + t46;
+            let t48 = 0.041666666666666664 * t47;
+            let t49 = 36.0 + t39;
+            let t50 = 0.041666666666666664 * t49;
+            (t44, t48, t50, 1.0)
         } else {
-            let t48: f64 = if c1 {
-                let t49 = t39 * t39;
-                let t50 = -0.041666666666666664 * t49;
-                t50
+            let (t85, t86, t87, t88): (f64, f64, f64, f64) = if state.s < -1.0 {
+                let t51 = state.s + 1.0;
+                let t52 = t51 * t51;
+                let t53 = t52 * t52;
+                let t54 = -0.041666666666666664 * t53;
+                let t55 = t51 * t52;
+                let t56 = -0.16666666666666666 * t55;
+                let t57 = -0.5 * t52;
+                let t58 = -t51;
+                (t54, t56, t57, t58)
             } else {
-                let t51: f64 = if c2 {
-                    0.0
+                let (t81, t82, t83, t84): (f64, f64, f64, f64) = if state.s <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let t52: f64 = if c3 {
-                        let t53 = t41 * t41;
-                        let t54 = 0.041666666666666664 * t53;
-                        t54
+                    let (t77, t78, t79, t80): (f64, f64, f64, f64) = if state.s <= 2.0 {
+                        let t59 = state.s + -1.0;
+                        let t60 = t59 * t59;
+                        let t61 = t60 * t60;
+                        let t62 = 0.041666666666666664 * t61;
+                        let t63 = t59 * t60;
+                        let t64 = 0.16666666666666666 * t63;
+                        let t65 = 0.5 * t60;
+                        (t62, t64, t65, t59)
                     } else {
-                        let t55 = -18.0 * t0;
-                        let t56 = t36 + t55;
-                        let t57 = t37 + t56;
-                        let t58 = -15.0 + t57;
-                        let t59 = 0.041666666666666664 * t58;
-                        t59
+                        let t66 = -18.0 * t0;
+                        let t67 = t36 + t66;
+                        let t68 = t37 + t67;
+                        let t69 = -15.0 + t68;
+                        let t70 = 0.041666666666666664 * t69;
+                        let t71 = -36.0 * state.s;
+                        let t72 = t38 + t71;
+                        let t73 = 28.0 + t72;
+                        let t74 = 0.041666666666666664 * t73;
+                        let t75 = -36.0 + t39;
+                        let t76 = 0.041666666666666664 * t75;
+                        (t70, t74, t76, 1.0)
                     };
-                    t52
+                    (t77, t78, t79, t80)
                 };
-                t51
+                (t81, t82, t83, t84)
             };
-            t48
+            (t85, t86, t87, t88)
         };
-        let t60 = state.s + t42;
-        let t61 = 12.0 * t0;
-        let t62: f64 = if c0 {
-            let t63 = 36.0 * state.s;
-            let t64 = t61 + t63;
-            let t65 = 28.0 + t64;
-            let t66 = 0.041666666666666664 * t65;
-            t66
-        } else {
-            let t67: f64 = if c1 {
-                let t68 = t38 * t39;
-                let t69 = -0.16666666666666666 * t68;
-                t69
-            } else {
-                let t70: f64 = if c2 {
-                    0.0
-                } else {
-                    let t71: f64 = if c3 {
-                        let t72 = t40 * t41;
-                        let t73 = 0.16666666666666666 * t72;
-                        t73
-                    } else {
-                        let t74 = -36.0 * state.s;
-                        let t75 = t61 + t74;
-                        let t76 = 28.0 + t75;
-                        let t77 = 0.041666666666666664 * t76;
-                        t77
-                    };
-                    t71
-                };
-                t70
-            };
-            t67
-        };
-        let t78 = 1.0 + t62;
-        let t79 = 24.0 * state.s;
-        let t80: f64 = if c0 {
-            let t81 = 36.0 + t79;
-            let t82 = 0.041666666666666664 * t81;
-            t82
-        } else {
-            let t83: f64 = if c1 {
-                let t84 = -0.5 * t39;
-                t84
-            } else {
-                let t85: f64 = if c2 {
-                    0.0
-                } else {
-                    let t86: f64 = if c3 {
-                        let t87 = 0.5 * t41;
-                        t87
-                    } else {
-                        let t88 = -36.0 + t79;
-                        let t89 = 0.041666666666666664 * t88;
-                        t89
-                    };
-                    t86
-                };
-                t85
-            };
-            t83
-        };
-        let t90: f64 = if c0 {
-            1.0
-        } else {
-            let t91: f64 = if c1 {
-                let t92 = -t38;
-                t92
-            } else {
-                let t93: f64 = if c2 {
-                    0.0
-                } else {
-                    let t94: f64 = if c3 { t40 } else { 1.0 };
-                    t94
-                };
-                t93
-            };
-            t91
-        };
+        let t93 = state.s + t89;
+        let t94 = 1.0 + t90;
         Outputs {
             sigma: t4,
             d_sigma: t8,
@@ -863,10 +529,10 @@ pub mod smooth {
             rho: t4,
             d_rho: t8,
             d2_rho: t17,
-            omega: t60,
-            d_omega: t78,
-            d2_omega: t80,
-            d3_omega: t90,
+            omega: t93,
+            d_omega: t94,
+            d2_omega: t91,
+            d3_omega: t92,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
@@ -906,130 +572,70 @@ pub mod smooth {
         let t32 = t13 + t31;
         let t33 = -t32;
         let t34 = t2 + -1.0;
-        let c0: bool = state.s < -2.0;
         let t35 = state.s * t0;
         let t36 = 4.0 * t35;
         let t37 = 28.0 * state.s;
-        let c1: bool = state.s < -1.0;
-        let t38 = state.s + 1.0;
-        let t39 = t38 * t38;
-        let c2: bool = state.s <= 1.0;
-        let c3: bool = state.s <= 2.0;
-        let t40 = state.s + -1.0;
-        let t41 = t40 * t40;
-        let t42: f32 = if c0 {
-            let t43 = 18.0 * t0;
-            let t44 = t36 + t43;
-            let t45 = t44 + t37;
-            let t46 = 15.0 + t45;
-            let t47 = 0.041666668 * t46;
-            t47
+        let t38 = 12.0 * t0;
+        let t39 = 24.0 * state.s;
+        let (t89, t90, t91, t92): (f32, f32, f32, f32) = if state.s < -2.0 {
+            let t40 = 18.0 * t0;
+            let t41 = t36 + t40;
+            let t42 = t41 + t37;
+            let t43 = 15.0 + t42;
+            let t44 = 0.041666668 * t43;
+            let t45 = 36.0 * state.s;
+            let t46 = t38 + t45;
+            let t47 = 28.0 + t46;
+            let t48 = 0.041666668 * t47;
+            let t49 = 36.0 + t39;
+            let t50 = 0.041666668 * t49;
+            (t44, t48, t50, 1.0)
         } else {
-            let t48: f32 = if c1 {
-                let t49 = t39 * t39;
-                let t50 = -0.041666668 * t49;
-                t50
+            let (t85, t86, t87, t88): (f32, f32, f32, f32) = if state.s < -1.0 {
+                let t51 = state.s + 1.0;
+                let t52 = t51 * t51;
+                let t53 = t52 * t52;
+                let t54 = -0.041666668 * t53;
+                let t55 = t51 * t52;
+                let t56 = -0.16666667 * t55;
+                let t57 = -0.5 * t52;
+                let t58 = -t51;
+                (t54, t56, t57, t58)
             } else {
-                let t51: f32 = if c2 {
-                    0.0
+                let (t81, t82, t83, t84): (f32, f32, f32, f32) = if state.s <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let t52: f32 = if c3 {
-                        let t53 = t41 * t41;
-                        let t54 = 0.041666668 * t53;
-                        t54
+                    let (t77, t78, t79, t80): (f32, f32, f32, f32) = if state.s <= 2.0 {
+                        let t59 = state.s + -1.0;
+                        let t60 = t59 * t59;
+                        let t61 = t60 * t60;
+                        let t62 = 0.041666668 * t61;
+                        let t63 = t59 * t60;
+                        let t64 = 0.16666667 * t63;
+                        let t65 = 0.5 * t60;
+                        (t62, t64, t65, t59)
                     } else {
-                        let t55 = -18.0 * t0;
-                        let t56 = t36 + t55;
-                        let t57 = t37 + t56;
-                        let t58 = -15.0 + t57;
-                        let t59 = 0.041666668 * t58;
-                        t59
+                        let t66 = -18.0 * t0;
+                        let t67 = t36 + t66;
+                        let t68 = t37 + t67;
+                        let t69 = -15.0 + t68;
+                        let t70 = 0.041666668 * t69;
+                        let t71 = -36.0 * state.s;
+                        let t72 = t38 + t71;
+                        let t73 = 28.0 + t72;
+                        let t74 = 0.041666668 * t73;
+                        let t75 = -36.0 + t39;
+                        let t76 = 0.041666668 * t75;
+                        (t70, t74, t76, 1.0)
                     };
-                    t52
+                    (t77, t78, t79, t80)
                 };
-                t51
+                (t81, t82, t83, t84)
             };
-            t48
+            (t85, t86, t87, t88)
         };
-        let t60 = state.s + t42;
-        let t61 = 12.0 * t0;
-        let t62: f32 = if c0 {
-            let t63 = 36.0 * state.s;
-            let t64 = t61 + t63;
-            let t65 = 28.0 + t64;
-            let t66 = 0.041666668 * t65;
-            t66
-        } else {
-            let t67: f32 = if c1 {
-                let t68 = t38 * t39;
-                let t69 = -0.16666667 * t68;
-                t69
-            } else {
-                let t70: f32 = if c2 {
-                    0.0
-                } else {
-                    let t71: f32 = if c3 {
-                        let t72 = t40 * t41;
-                        let t73 = 0.16666667 * t72;
-                        t73
-                    } else {
-                        let t74 = -36.0 * state.s;
-                        let t75 = t61 + t74;
-                        let t76 = 28.0 + t75;
-                        let t77 = 0.041666668 * t76;
-                        t77
-                    };
-                    t71
-                };
-                t70
-            };
-            t67
-        };
-        let t78 = 1.0 + t62;
-        let t79 = 24.0 * state.s;
-        let t80: f32 = if c0 {
-            let t81 = 36.0 + t79;
-            let t82 = 0.041666668 * t81;
-            t82
-        } else {
-            let t83: f32 = if c1 {
-                let t84 = -0.5 * t39;
-                t84
-            } else {
-                let t85: f32 = if c2 {
-                    0.0
-                } else {
-                    let t86: f32 = if c3 {
-                        let t87 = 0.5 * t41;
-                        t87
-                    } else {
-                        let t88 = -36.0 + t79;
-                        let t89 = 0.041666668 * t88;
-                        t89
-                    };
-                    t86
-                };
-                t85
-            };
-            t83
-        };
-        let t90: f32 = if c0 {
-            1.0
-        } else {
-            let t91: f32 = if c1 {
-                let t92 = -t38;
-                t92
-            } else {
-                let t93: f32 = if c2 {
-                    0.0
-                } else {
-                    let t94: f32 = if c3 { t40 } else { 1.0 };
-                    t94
-                };
-                t93
-            };
-            t91
-        };
+        let t93 = state.s + t89;
+        let t94 = 1.0 + t90;
         Outputs {
             sigma: t4,
             d_sigma: t8,
@@ -1039,10 +645,10 @@ pub mod smooth {
             rho: t4,
             d_rho: t8,
             d2_rho: t17,
-            omega: t60,
-            d_omega: t78,
-            d2_omega: t80,
-            d3_omega: t90,
+            omega: t93,
+            d_omega: t94,
+            d2_omega: t91,
+            d3_omega: t92,
         }
     }
 }
@@ -1050,727 +656,457 @@ pub mod smooth {
 pub mod c3 {
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 196;
+    pub const OPERATIONS: usize = 168;
     /// Evaluates every output in `f64`.
     pub fn eval(state: &State<f64>) -> Outputs<f64> {
-        let c0: bool = state.s < -1.5;
-        let c1: bool = state.s < -0.5;
-        let t0 = -0.5 - state.s;
-        let t1 = 1.0 - t0;
-        let t2 = t1 * t1;
-        let t3 = t2 * t2;
-        let t4 = t0 * t0;
-        let t5 = t0 + t4;
-        let t6 = 0.5 + t5;
-        let c2: bool = state.s <= 0.5;
-        let c3: bool = state.s <= 1.5;
-        let t7 = state.s + -0.5;
-        let t8 = 1.0 - t7;
-        let t9 = t8 * t8;
-        let t10 = t9 * t9;
-        let t11 = t7 * t7;
-        let t12 = t7 + t11;
-        let t13 = 0.5 + t12;
-        let t14: f64 = if c0 {
-            -1.0
+        let t0 = state.s * state.s;
+        let (t131, t132, t133, t134, t135): (f64, f64, f64, f64, f64) = if state.s < -1.5
+        {
+            let t1 = -0.5178571428571429 - state.s;
+            (-1.0, 0.0, 0.0, 0.0, t1)
         } else {
-            let t15: f64 = if c1 {
-                let t16 = t3 * t6;
-                let t17 = 1.0 - t16;
-                let t18 = -t17;
-                t18
+            let (t126, t127, t128, t129, t130): (f64, f64, f64, f64, f64) = if state.s
+                < -0.5
+            {
+                let t2 = -0.5 - state.s;
+                let t3 = 1.0 - t2;
+                let t4 = t3 * t3;
+                let t5 = t4 * t4;
+                let t6 = t2 * t2;
+                let t7 = t2 + t6;
+                let t8 = 0.5 + t7;
+                let t9 = t5 * t8;
+                let t10 = 1.0 - t9;
+                let t11 = -t10;
+                let t12 = t3 * t4;
+                let t13 = 2.0 * t12;
+                let t14 = -2.0 * t2;
+                let t15 = -1.0 + t14;
+                let t16 = t8 * t12;
+                let t17 = 4.0 * t16;
+                let t18 = t5 * t15;
+                let t19 = t17 + t18;
+                let t20 = t12 * t15;
+                let t21 = t4 * t8;
+                let t22 = 3.0 * t21;
+                let t23 = t20 + t22;
+                let t24 = 4.0 * t23;
+                let t25 = 4.0 * t20;
+                let t26 = 2.0 * t5;
+                let t27 = t25 + t26;
+                let t28 = t24 + t27;
+                let t29 = t4 * t15;
+                let t30 = 3.0 * t29;
+                let t31 = t13 + t30;
+                let t32 = t3 * t8;
+                let t33 = 2.0 * t32;
+                let t34 = t29 + t33;
+                let t35 = 3.0 * t34;
+                let t36 = t31 + t35;
+                let t37 = 4.0 * t36;
+                let t38 = 4.0 * t31;
+                let t39 = 8.0 * t12;
+                let t40 = t38 + t39;
+                let t41 = t37 + t40;
+                let t42 = 0.5 * t2;
+                let t43 = 0.125 + t42;
+                let t44 = 0.5 * t6;
+                let t45 = t43 + t44;
+                let t46 = t6 * t6;
+                let t47 = t2 * t46;
+                let t48 = -0.5 * t47;
+                let t49 = t45 + t48;
+                let t50 = t6 * t46;
+                let t51 = 0.5 * t50;
+                let t52 = t49 + t51;
+                let t53 = t2 * t6;
+                let t54 = t46 * t53;
+                let t55 = -0.14285714285714285 * t54;
+                let t56 = t52 + t55;
+                (t11, t19, t28, t41, t56)
             } else {
-                let t19: f64 = if c2 {
-                    state.s
+                let (t121, t122, t123, t124, t125): (f64, f64, f64, f64, f64) = if state
+                    .s <= 0.5
+                {
+                    let t57 = 0.5 * t0;
+                    (state.s, 1.0, 0.0, 0.0, t57)
                 } else {
-                    let t20: f64 = if c3 {
-                        let t21 = t10 * t13;
-                        let t22 = 1.0 - t21;
-                        t22
+                    let (t116, t117, t118, t119, t120): (f64, f64, f64, f64, f64) = if state
+                        .s <= 1.5
+                    {
+                        let t58 = state.s + -0.5;
+                        let t59 = 1.0 - t58;
+                        let t60 = t59 * t59;
+                        let t61 = t60 * t60;
+                        let t62 = t58 * t58;
+                        let t63 = t58 + t62;
+                        let t64 = 0.5 + t63;
+                        let t65 = t61 * t64;
+                        let t66 = 1.0 - t65;
+                        let t67 = t59 * t60;
+                        let t68 = 2.0 * t58;
+                        let t69 = 1.0 + t68;
+                        let t70 = t64 * t67;
+                        let t71 = -4.0 * t70;
+                        let t72 = t61 * t69;
+                        let t73 = t71 + t72;
+                        let t74 = -t73;
+                        let t75 = t67 * t69;
+                        let t76 = t60 * t64;
+                        let t77 = -3.0 * t76;
+                        let t78 = t75 + t77;
+                        let t79 = -4.0 * t78;
+                        let t80 = -4.0 * t75;
+                        let t81 = 2.0 * t61;
+                        let t82 = t80 + t81;
+                        let t83 = t79 + t82;
+                        let t84 = -t83;
+                        let t85 = t60 * t69;
+                        let t86 = -3.0 * t85;
+                        let t87 = 2.0 * t67;
+                        let t88 = t86 + t87;
+                        let t89 = t59 * t64;
+                        let t90 = -2.0 * t89;
+                        let t91 = t85 + t90;
+                        let t92 = -3.0 * t91;
+                        let t93 = t88 + t92;
+                        let t94 = -4.0 * t93;
+                        let t95 = -4.0 * t88;
+                        let t96 = -8.0 * t67;
+                        let t97 = t95 + t96;
+                        let t98 = t94 + t97;
+                        let t99 = -t98;
+                        let t100 = 0.5 * t58;
+                        let t101 = 0.125 + t100;
+                        let t102 = 0.5 * t62;
+                        let t103 = t101 + t102;
+                        let t104 = t62 * t62;
+                        let t105 = t58 * t104;
+                        let t106 = -0.5 * t105;
+                        let t107 = t103 + t106;
+                        let t108 = t62 * t104;
+                        let t109 = 0.5 * t108;
+                        let t110 = t107 + t109;
+                        let t111 = t58 * t62;
+                        let t112 = t104 * t111;
+                        let t113 = -0.14285714285714285 * t112;
+                        let t114 = t110 + t113;
+                        (t66, t74, t84, t99, t114)
                     } else {
-                        1.0
+                        let t115 = state.s + -0.5178571428571429;
+                        (1.0, 0.0, 0.0, 0.0, t115)
                     };
-                    t20
+                    (t116, t117, t118, t119, t120)
                 };
-                t19
+                (t121, t122, t123, t124, t125)
             };
-            t15
+            (t126, t127, t128, t129, t130)
         };
-        let t23 = t1 * t2;
-        let t24 = -2.0 * t0;
-        let t25 = -1.0 + t24;
-        let t26 = t8 * t9;
-        let t27 = 2.0 * t7;
-        let t28 = 1.0 + t27;
-        let t29: f64 = if c0 {
-            0.0
-        } else {
-            let t30: f64 = if c1 {
-                let t31 = t6 * t23;
-                let t32 = 4.0 * t31;
-                let t33 = t3 * t25;
-                let t34 = t32 + t33;
-                t34
-            } else {
-                let t35: f64 = if c2 {
-                    1.0
-                } else {
-                    let t36: f64 = if c3 {
-                        let t37 = t13 * t26;
-                        let t38 = -4.0 * t37;
-                        let t39 = t10 * t28;
-                        let t40 = t38 + t39;
-                        let t41 = -t40;
-                        t41
-                    } else {
-                        0.0
-                    };
-                    t36
-                };
-                t35
-            };
-            t30
-        };
-        let t42: f64 = if c0 {
-            0.0
-        } else {
-            let t43: f64 = if c1 {
-                let t44 = t23 * t25;
-                let t45 = t2 * t6;
-                let t46 = 3.0 * t45;
-                let t47 = t44 + t46;
-                let t48 = 4.0 * t47;
-                let t49 = 4.0 * t44;
-                let t50 = 2.0 * t3;
-                let t51 = t49 + t50;
-                let t52 = t48 + t51;
-                t52
-            } else {
-                let t53: f64 = if c2 {
-                    0.0
-                } else {
-                    let t54: f64 = if c3 {
-                        let t55 = t26 * t28;
-                        let t56 = t9 * t13;
-                        let t57 = -3.0 * t56;
-                        let t58 = t55 + t57;
-                        let t59 = -4.0 * t58;
-                        let t60 = -4.0 * t55;
-                        let t61 = 2.0 * t10;
-                        let t62 = t60 + t61;
-                        let t63 = t59 + t62;
-                        let t64 = -t63;
-                        t64
-                    } else {
-                        0.0
-                    };
-                    t54
-                };
-                t53
-            };
-            t43
-        };
-        let t65: f64 = if c0 {
-            0.0
-        } else {
-            let t66: f64 = if c1 {
-                let t67 = 2.0 * t23;
-                let t68 = t2 * t25;
-                let t69 = 3.0 * t68;
-                let t70 = t67 + t69;
-                let t71 = t1 * t6;
-                let t72 = 2.0 * t71;
-                let t73 = t68 + t72;
-                let t74 = 3.0 * t73;
-                let t75 = t70 + t74;
-                let t76 = 4.0 * t75;
-                let t77 = 4.0 * t70;
-                let t78 = 8.0 * t23;
-                let t79 = t77 + t78;
-                let t80 = t76 + t79;
-                t80
-            } else {
-                let t81: f64 = if c2 {
-                    0.0
-                } else {
-                    let t82: f64 = if c3 {
-                        let t83 = t9 * t28;
-                        let t84 = -3.0 * t83;
-                        let t85 = 2.0 * t26;
-                        let t86 = t84 + t85;
-                        let t87 = t8 * t13;
-                        let t88 = -2.0 * t87;
-                        let t89 = t83 + t88;
-                        let t90 = -3.0 * t89;
-                        let t91 = t86 + t90;
-                        let t92 = -4.0 * t91;
-                        let t93 = -4.0 * t86;
-                        let t94 = -8.0 * t26;
-                        let t95 = t93 + t94;
-                        let t96 = t92 + t95;
-                        let t97 = -t96;
-                        t97
-                    } else {
-                        0.0
-                    };
-                    t82
-                };
-                t81
-            };
-            t66
-        };
-        let t98 = state.s * state.s;
-        let t99: f64 = if c0 {
-            let t100 = -0.5178571428571429 - state.s;
-            t100
-        } else {
-            let t101: f64 = if c1 {
-                let t102 = 0.5 * t0;
-                let t103 = 0.125 + t102;
-                let t104 = 0.5 * t4;
-                let t105 = t103 + t104;
-                let t106 = t4 * t4;
-                let t107 = t0 * t106;
-                let t108 = -0.5 * t107;
-                let t109 = t105 + t108;
-                let t110 = t4 * t106;
-                let t111 = 0.5 * t110;
-                let t112 = t109 + t111;
-                let t113 = t0 * t4;
-                let t114 = t106 * t113;
-                let t115 = -0.14285714285714285 * t114;
-                let t116 = t112 + t115;
-                t116
-            } else {
-                let t117: f64 = if c2 {
-                    let t118 = 0.5 * t98;
-                    t118
-                } else {
-                    let t119: f64 = if c3 {
-                        let t120 = 0.5 * t7;
-                        let t121 = 0.125 + t120;
-                        let t122 = 0.5 * t11;
-                        let t123 = t121 + t122;
-                        let t124 = t11 * t11;
-                        let t125 = t7 * t124;
-                        let t126 = -0.5 * t125;
-                        let t127 = t123 + t126;
-                        let t128 = t11 * t124;
-                        let t129 = 0.5 * t128;
-                        let t130 = t127 + t129;
-                        let t131 = t7 * t11;
-                        let t132 = t124 * t131;
-                        let t133 = -0.14285714285714285 * t132;
-                        let t134 = t130 + t133;
-                        t134
-                    } else {
-                        let t135 = state.s + -0.5178571428571429;
-                        t135
-                    };
-                    t119
-                };
-                t117
-            };
-            t101
-        };
-        let c4: bool = state.s < -2.0;
-        let t136 = state.s * t98;
+        let t136 = state.s * t0;
         let t137 = 4.0 * t136;
         let t138 = 28.0 * state.s;
-        let c5: bool = state.s < -1.0;
-        let t139 = state.s + 1.0;
-        let t140 = t139 * t139;
-        let c6: bool = state.s <= 1.0;
-        let c7: bool = state.s <= 2.0;
-        let t141 = state.s + -1.0;
-        let t142 = t141 * t141;
-        let t143: f64 = if c4 {
-            let t144 = 18.0 * t98;
-            let t145 = t137 + t144;
-            let t146 = t145 + t138;
-            let t147 = 15.0 + t146;
-            let t148 = 0.041666666666666664 * t147;
-            t148
+        let t139 = 12.0 * t0;
+        let t140 = 24.0 * state.s;
+        let (t190, t191, t192, t193): (f64, f64, f64, f64) = if state.s < -2.0 {
+            let t141 = 18.0 * t0;
+            let t142 = t137 + t141;
+            let t143 = t142 + t138;
+            let t144 = 15.0 + t143;
+            let t145 = 0.041666666666666664 * t144;
+            let t146 = 36.0 * state.s;
+            let t147 = t139 + t146;
+            let t148 = 28.0 + t147;
+            let t149 = 0.041666666666666664 * t148;
+            let t150 = 36.0 + t140;
+            let t151 = 0.041666666666666664 * t150;
+            (t145, t149, t151, 1.0)
         } else {
-            let t149: f64 = if c5 {
-                let t150 = t140 * t140;
-                let t151 = -0.041666666666666664 * t150;
-                t151
+            let (t186, t187, t188, t189): (f64, f64, f64, f64) = if state.s < -1.0 {
+                let t152 = state.s + 1.0;
+                let t153 = t152 * t152;
+                let t154 = t153 * t153;
+                let t155 = -0.041666666666666664 * t154;
+                let t156 = t152 * t153;
+                let t157 = -0.16666666666666666 * t156;
+                let t158 = -0.5 * t153;
+                let t159 = -t152;
+                (t155, t157, t158, t159)
             } else {
-                let t152: f64 = if c6 {
-                    0.0
+                let (t182, t183, t184, t185): (f64, f64, f64, f64) = if state.s <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let t153: f64 = if c7 {
-                        let t154 = t142 * t142;
-                        let t155 = 0.041666666666666664 * t154;
-                        t155
+                    let (t178, t179, t180, t181): (f64, f64, f64, f64) = if state.s
+                        <= 2.0
+                    {
+                        let t160 = state.s + -1.0;
+                        let t161 = t160 * t160;
+                        let t162 = t161 * t161;
+                        let t163 = 0.041666666666666664 * t162;
+                        let t164 = t160 * t161;
+                        let t165 = 0.16666666666666666 * t164;
+                        let t166 = 0.5 * t161;
+                        (t163, t165, t166, t160)
                     } else {
-                        let t156 = -18.0 * t98;
-                        let t157 = t137 + t156;
-                        let t158 = t138 + t157;
-                        let t159 = -15.0 + t158;
-                        let t160 = 0.041666666666666664 * t159;
-                        t160
+                        let t167 = -18.0 * t0;
+                        let t168 = t137 + t167;
+                        let t169 = t138 + t168;
+                        let t170 = -15.0 + t169;
+                        let t171 = 0.041666666666666664 * t170;
+                        let t172 = -36.0 * state.s;
+                        let t173 = t139 + t172;
+                        let t174 = 28.0 + t173;
+                        let t175 = 0.041666666666666664 * t174;
+                        let t176 = -36.0 + t140;
+                        let t177 = 0.041666666666666664 * t176;
+                        (t171, t175, t177, 1.0)
                     };
-                    t153
+                    (t178, t179, t180, t181)
                 };
-                t152
+                (t182, t183, t184, t185)
             };
-            t149
+            (t186, t187, t188, t189)
         };
-        let t161 = state.s + t143;
-        let t162 = 12.0 * t98;
-        let t163: f64 = if c4 {
-            let t164 = 36.0 * state.s;
-            let t165 = t162 + t164;
-            let t166 = 28.0 + t165;
-            let t167 = 0.041666666666666664 * t166;
-            t167
-        } else {
-            let t168: f64 = if c5 {
-                let t169 = t139 * t140;
-                let t170 = -0.16666666666666666 * t169;
-                t170
-            } else {
-                let t171: f64 = if c6 {
-                    0.0
-                } else {
-                    let t172: f64 = if c7 {
-                        let t173 = t141 * t142;
-                        let t174 = 0.16666666666666666 * t173;
-                        t174
-                    } else {
-                        let t175 = -36.0 * state.s;
-                        let t176 = t162 + t175;
-                        let t177 = 28.0 + t176;
-                        let t178 = 0.041666666666666664 * t177;
-                        t178
-                    };
-                    t172
-                };
-                t171
-            };
-            t168
-        };
-        let t179 = 1.0 + t163;
-        let t180 = 24.0 * state.s;
-        let t181: f64 = if c4 {
-            let t182 = 36.0 + t180;
-            let t183 = 0.041666666666666664 * t182;
-            t183
-        } else {
-            let t184: f64 = if c5 {
-                let t185 = -0.5 * t140;
-                t185
-            } else {
-                let t186: f64 = if c6 {
-                    0.0
-                } else {
-                    let t187: f64 = if c7 {
-                        let t188 = 0.5 * t142;
-                        t188
-                    } else {
-                        let t189 = -36.0 + t180;
-                        let t190 = 0.041666666666666664 * t189;
-                        t190
-                    };
-                    t187
-                };
-                t186
-            };
-            t184
-        };
-        let t191: f64 = if c4 {
-            1.0
-        } else {
-            let t192: f64 = if c5 {
-                let t193 = -t139;
-                t193
-            } else {
-                let t194: f64 = if c6 {
-                    0.0
-                } else {
-                    let t195: f64 = if c7 { t141 } else { 1.0 };
-                    t195
-                };
-                t194
-            };
-            t192
-        };
+        let t194 = state.s + t190;
+        let t195 = 1.0 + t191;
         Outputs {
-            sigma: t14,
-            d_sigma: t29,
-            d2_sigma: t42,
-            d3_sigma: t65,
-            sigma_int: t99,
-            rho: t14,
-            d_rho: t29,
-            d2_rho: t42,
-            omega: t161,
-            d_omega: t179,
-            d2_omega: t181,
-            d3_omega: t191,
+            sigma: t131,
+            d_sigma: t132,
+            d2_sigma: t133,
+            d3_sigma: t134,
+            sigma_int: t135,
+            rho: t131,
+            d_rho: t132,
+            d2_rho: t133,
+            omega: t194,
+            d_omega: t195,
+            d2_omega: t192,
+            d3_omega: t193,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(state: &State<f32>) -> Outputs<f32> {
-        let c0: bool = state.s < -1.5;
-        let c1: bool = state.s < -0.5;
-        let t0 = -0.5 - state.s;
-        let t1 = 1.0 - t0;
-        let t2 = t1 * t1;
-        let t3 = t2 * t2;
-        let t4 = t0 * t0;
-        let t5 = t0 + t4;
-        let t6 = 0.5 + t5;
-        let c2: bool = state.s <= 0.5;
-        let c3: bool = state.s <= 1.5;
-        let t7 = state.s + -0.5;
-        let t8 = 1.0 - t7;
-        let t9 = t8 * t8;
-        let t10 = t9 * t9;
-        let t11 = t7 * t7;
-        let t12 = t7 + t11;
-        let t13 = 0.5 + t12;
-        let t14: f32 = if c0 {
-            -1.0
+        let t0 = state.s * state.s;
+        let (t131, t132, t133, t134, t135): (f32, f32, f32, f32, f32) = if state.s < -1.5
+        {
+            let t1 = -0.51785713 - state.s;
+            (-1.0, 0.0, 0.0, 0.0, t1)
         } else {
-            let t15: f32 = if c1 {
-                let t16 = t3 * t6;
-                let t17 = 1.0 - t16;
-                let t18 = -t17;
-                t18
+            let (t126, t127, t128, t129, t130): (f32, f32, f32, f32, f32) = if state.s
+                < -0.5
+            {
+                let t2 = -0.5 - state.s;
+                let t3 = 1.0 - t2;
+                let t4 = t3 * t3;
+                let t5 = t4 * t4;
+                let t6 = t2 * t2;
+                let t7 = t2 + t6;
+                let t8 = 0.5 + t7;
+                let t9 = t5 * t8;
+                let t10 = 1.0 - t9;
+                let t11 = -t10;
+                let t12 = t3 * t4;
+                let t13 = 2.0 * t12;
+                let t14 = -2.0 * t2;
+                let t15 = -1.0 + t14;
+                let t16 = t8 * t12;
+                let t17 = 4.0 * t16;
+                let t18 = t5 * t15;
+                let t19 = t17 + t18;
+                let t20 = t12 * t15;
+                let t21 = t4 * t8;
+                let t22 = 3.0 * t21;
+                let t23 = t20 + t22;
+                let t24 = 4.0 * t23;
+                let t25 = 4.0 * t20;
+                let t26 = 2.0 * t5;
+                let t27 = t25 + t26;
+                let t28 = t24 + t27;
+                let t29 = t4 * t15;
+                let t30 = 3.0 * t29;
+                let t31 = t13 + t30;
+                let t32 = t3 * t8;
+                let t33 = 2.0 * t32;
+                let t34 = t29 + t33;
+                let t35 = 3.0 * t34;
+                let t36 = t31 + t35;
+                let t37 = 4.0 * t36;
+                let t38 = 4.0 * t31;
+                let t39 = 8.0 * t12;
+                let t40 = t38 + t39;
+                let t41 = t37 + t40;
+                let t42 = 0.5 * t2;
+                let t43 = 0.125 + t42;
+                let t44 = 0.5 * t6;
+                let t45 = t43 + t44;
+                let t46 = t6 * t6;
+                let t47 = t2 * t46;
+                let t48 = -0.5 * t47;
+                let t49 = t45 + t48;
+                let t50 = t6 * t46;
+                let t51 = 0.5 * t50;
+                let t52 = t49 + t51;
+                let t53 = t2 * t6;
+                let t54 = t46 * t53;
+                let t55 = -0.14285715 * t54;
+                let t56 = t52 + t55;
+                (t11, t19, t28, t41, t56)
             } else {
-                let t19: f32 = if c2 {
-                    state.s
+                let (t121, t122, t123, t124, t125): (f32, f32, f32, f32, f32) = if state
+                    .s <= 0.5
+                {
+                    let t57 = 0.5 * t0;
+                    (state.s, 1.0, 0.0, 0.0, t57)
                 } else {
-                    let t20: f32 = if c3 {
-                        let t21 = t10 * t13;
-                        let t22 = 1.0 - t21;
-                        t22
+                    let (t116, t117, t118, t119, t120): (f32, f32, f32, f32, f32) = if state
+                        .s <= 1.5
+                    {
+                        let t58 = state.s + -0.5;
+                        let t59 = 1.0 - t58;
+                        let t60 = t59 * t59;
+                        let t61 = t60 * t60;
+                        let t62 = t58 * t58;
+                        let t63 = t58 + t62;
+                        let t64 = 0.5 + t63;
+                        let t65 = t61 * t64;
+                        let t66 = 1.0 - t65;
+                        let t67 = t59 * t60;
+                        let t68 = 2.0 * t58;
+                        let t69 = 1.0 + t68;
+                        let t70 = t64 * t67;
+                        let t71 = -4.0 * t70;
+                        let t72 = t61 * t69;
+                        let t73 = t71 + t72;
+                        let t74 = -t73;
+                        let t75 = t67 * t69;
+                        let t76 = t60 * t64;
+                        let t77 = -3.0 * t76;
+                        let t78 = t75 + t77;
+                        let t79 = -4.0 * t78;
+                        let t80 = -4.0 * t75;
+                        let t81 = 2.0 * t61;
+                        let t82 = t80 + t81;
+                        let t83 = t79 + t82;
+                        let t84 = -t83;
+                        let t85 = t60 * t69;
+                        let t86 = -3.0 * t85;
+                        let t87 = 2.0 * t67;
+                        let t88 = t86 + t87;
+                        let t89 = t59 * t64;
+                        let t90 = -2.0 * t89;
+                        let t91 = t85 + t90;
+                        let t92 = -3.0 * t91;
+                        let t93 = t88 + t92;
+                        let t94 = -4.0 * t93;
+                        let t95 = -4.0 * t88;
+                        let t96 = -8.0 * t67;
+                        let t97 = t95 + t96;
+                        let t98 = t94 + t97;
+                        let t99 = -t98;
+                        let t100 = 0.5 * t58;
+                        let t101 = 0.125 + t100;
+                        let t102 = 0.5 * t62;
+                        let t103 = t101 + t102;
+                        let t104 = t62 * t62;
+                        let t105 = t58 * t104;
+                        let t106 = -0.5 * t105;
+                        let t107 = t103 + t106;
+                        let t108 = t62 * t104;
+                        let t109 = 0.5 * t108;
+                        let t110 = t107 + t109;
+                        let t111 = t58 * t62;
+                        let t112 = t104 * t111;
+                        let t113 = -0.14285715 * t112;
+                        let t114 = t110 + t113;
+                        (t66, t74, t84, t99, t114)
                     } else {
-                        1.0
+                        let t115 = state.s + -0.51785713;
+                        (1.0, 0.0, 0.0, 0.0, t115)
                     };
-                    t20
+                    (t116, t117, t118, t119, t120)
                 };
-                t19
+                (t121, t122, t123, t124, t125)
             };
-            t15
+            (t126, t127, t128, t129, t130)
         };
-        let t23 = t1 * t2;
-        let t24 = -2.0 * t0;
-        let t25 = -1.0 + t24;
-        let t26 = t8 * t9;
-        let t27 = 2.0 * t7;
-        let t28 = 1.0 + t27;
-        let t29: f32 = if c0 {
-            0.0
-        } else {
-            let t30: f32 = if c1 {
-                let t31 = t6 * t23;
-                let t32 = 4.0 * t31;
-                let t33 = t3 * t25;
-                let t34 = t32 + t33;
-                t34
-            } else {
-                let t35: f32 = if c2 {
-                    1.0
-                } else {
-                    let t36: f32 = if c3 {
-                        let t37 = t13 * t26;
-                        let t38 = -4.0 * t37;
-                        let t39 = t10 * t28;
-                        let t40 = t38 + t39;
-                        let t41 = -t40;
-                        t41
-                    } else {
-                        0.0
-                    };
-                    t36
-                };
-                t35
-            };
-            t30
-        };
-        let t42: f32 = if c0 {
-            0.0
-        } else {
-            let t43: f32 = if c1 {
-                let t44 = t23 * t25;
-                let t45 = t2 * t6;
-                let t46 = 3.0 * t45;
-                let t47 = t44 + t46;
-                let t48 = 4.0 * t47;
-                let t49 = 4.0 * t44;
-                let t50 = 2.0 * t3;
-                let t51 = t49 + t50;
-                let t52 = t48 + t51;
-                t52
-            } else {
-                let t53: f32 = if c2 {
-                    0.0
-                } else {
-                    let t54: f32 = if c3 {
-                        let t55 = t26 * t28;
-                        let t56 = t9 * t13;
-                        let t57 = -3.0 * t56;
-                        let t58 = t55 + t57;
-                        let t59 = -4.0 * t58;
-                        let t60 = -4.0 * t55;
-                        let t61 = 2.0 * t10;
-                        let t62 = t60 + t61;
-                        let t63 = t59 + t62;
-                        let t64 = -t63;
-                        t64
-                    } else {
-                        0.0
-                    };
-                    t54
-                };
-                t53
-            };
-            t43
-        };
-        let t65: f32 = if c0 {
-            0.0
-        } else {
-            let t66: f32 = if c1 {
-                let t67 = 2.0 * t23;
-                let t68 = t2 * t25;
-                let t69 = 3.0 * t68;
-                let t70 = t67 + t69;
-                let t71 = t1 * t6;
-                let t72 = 2.0 * t71;
-                let t73 = t68 + t72;
-                let t74 = 3.0 * t73;
-                let t75 = t70 + t74;
-                let t76 = 4.0 * t75;
-                let t77 = 4.0 * t70;
-                let t78 = 8.0 * t23;
-                let t79 = t77 + t78;
-                let t80 = t76 + t79;
-                t80
-            } else {
-                let t81: f32 = if c2 {
-                    0.0
-                } else {
-                    let t82: f32 = if c3 {
-                        let t83 = t9 * t28;
-                        let t84 = -3.0 * t83;
-                        let t85 = 2.0 * t26;
-                        let t86 = t84 + t85;
-                        let t87 = t8 * t13;
-                        let t88 = -2.0 * t87;
-                        let t89 = t83 + t88;
-                        let t90 = -3.0 * t89;
-                        let t91 = t86 + t90;
-                        let t92 = -4.0 * t91;
-                        let t93 = -4.0 * t86;
-                        let t94 = -8.0 * t26;
-                        let t95 = t93 + t94;
-                        let t96 = t92 + t95;
-                        let t97 = -t96;
-                        t97
-                    } else {
-                        0.0
-                    };
-                    t82
-                };
-                t81
-            };
-            t66
-        };
-        let t98 = state.s * state.s;
-        let t99: f32 = if c0 {
-            let t100 = -0.51785713 - state.s;
-            t100
-        } else {
-            let t101: f32 = if c1 {
-                let t102 = 0.5 * t0;
-                let t103 = 0.125 + t102;
-                let t104 = 0.5 * t4;
-                let t105 = t103 + t104;
-                let t106 = t4 * t4;
-                let t107 = t0 * t106;
-                let t108 = -0.5 * t107;
-                let t109 = t105 + t108;
-                let t110 = t4 * t106;
-                let t111 = 0.5 * t110;
-                let t112 = t109 + t111;
-                let t113 = t0 * t4;
-                let t114 = t106 * t113;
-                let t115 = -0.14285715 * t114;
-                let t116 = t112 + t115;
-                t116
-            } else {
-                let t117: f32 = if c2 {
-                    let t118 = 0.5 * t98;
-                    t118
-                } else {
-                    let t119: f32 = if c3 {
-                        let t120 = 0.5 * t7;
-                        let t121 = 0.125 + t120;
-                        let t122 = 0.5 * t11;
-                        let t123 = t121 + t122;
-                        let t124 = t11 * t11;
-                        let t125 = t7 * t124;
-                        let t126 = -0.5 * t125;
-                        let t127 = t123 + t126;
-                        let t128 = t11 * t124;
-                        let t129 = 0.5 * t128;
-                        let t130 = t127 + t129;
-                        let t131 = t7 * t11;
-                        let t132 = t124 * t131;
-                        let t133 = -0.14285715 * t132;
-                        let t134 = t130 + t133;
-                        t134
-                    } else {
-                        let t135 = state.s + -0.51785713;
-                        t135
-                    };
-                    t119
-                };
-                t117
-            };
-            t101
-        };
-        let c4: bool = state.s < -2.0;
-        let t136 = state.s * t98;
+        let t136 = state.s * t0;
         let t137 = 4.0 * t136;
         let t138 = 28.0 * state.s;
-        let c5: bool = state.s < -1.0;
-        let t139 = state.s + 1.0;
-        let t140 = t139 * t139;
-        let c6: bool = state.s <= 1.0;
-        let c7: bool = state.s <= 2.0;
-        let t141 = state.s + -1.0;
-        let t142 = t141 * t141;
-        let t143: f32 = if c4 {
-            let t144 = 18.0 * t98;
-            let t145 = t137 + t144;
-            let t146 = t145 + t138;
-            let t147 = 15.0 + t146;
-            let t148 = 0.041666668 * t147;
-            t148
+        let t139 = 12.0 * t0;
+        let t140 = 24.0 * state.s;
+        let (t190, t191, t192, t193): (f32, f32, f32, f32) = if state.s < -2.0 {
+            let t141 = 18.0 * t0;
+            let t142 = t137 + t141;
+            let t143 = t142 + t138;
+            let t144 = 15.0 + t143;
+            let t145 = 0.041666668 * t144;
+            let t146 = 36.0 * state.s;
+            let t147 = t139 + t146;
+            let t148 = 28.0 + t147;
+            let t149 = 0.041666668 * t148;
+            let t150 = 36.0 + t140;
+            let t151 = 0.041666668 * t150;
+            (t145, t149, t151, 1.0)
         } else {
-            let t149: f32 = if c5 {
-                let t150 = t140 * t140;
-                let t151 = -0.041666668 * t150;
-                t151
+            let (t186, t187, t188, t189): (f32, f32, f32, f32) = if state.s < -1.0 {
+                let t152 = state.s + 1.0;
+                let t153 = t152 * t152;
+                let t154 = t153 * t153;
+                let t155 = -0.041666668 * t154;
+                let t156 = t152 * t153;
+                let t157 = -0.16666667 * t156;
+                let t158 = -0.5 * t153;
+                let t159 = -t152;
+                (t155, t157, t158, t159)
             } else {
-                let t152: f32 = if c6 {
-                    0.0
+                let (t182, t183, t184, t185): (f32, f32, f32, f32) = if state.s <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let t153: f32 = if c7 {
-                        let t154 = t142 * t142;
-                        let t155 = 0.041666668 * t154;
-                        t155
+                    let (t178, t179, t180, t181): (f32, f32, f32, f32) = if state.s
+                        <= 2.0
+                    {
+                        let t160 = state.s + -1.0;
+                        let t161 = t160 * t160;
+                        let t162 = t161 * t161;
+                        let t163 = 0.041666668 * t162;
+                        let t164 = t160 * t161;
+                        let t165 = 0.16666667 * t164;
+                        let t166 = 0.5 * t161;
+                        (t163, t165, t166, t160)
                     } else {
-                        let t156 = -18.0 * t98;
-                        let t157 = t137 + t156;
-                        let t158 = t138 + t157;
-                        let t159 = -15.0 + t158;
-                        let t160 = 0.041666668 * t159;
-                        t160
+                        let t167 = -18.0 * t0;
+                        let t168 = t137 + t167;
+                        let t169 = t138 + t168;
+                        let t170 = -15.0 + t169;
+                        let t171 = 0.041666668 * t170;
+                        let t172 = -36.0 * state.s;
+                        let t173 = t139 + t172;
+                        let t174 = 28.0 + t173;
+                        let t175 = 0.041666668 * t174;
+                        let t176 = -36.0 + t140;
+                        let t177 = 0.041666668 * t176;
+                        (t171, t175, t177, 1.0)
                     };
-                    t153
+                    (t178, t179, t180, t181)
                 };
-                t152
+                (t182, t183, t184, t185)
             };
-            t149
+            (t186, t187, t188, t189)
         };
-        let t161 = state.s + t143;
-        let t162 = 12.0 * t98;
-        let t163: f32 = if c4 {
-            let t164 = 36.0 * state.s;
-            let t165 = t162 + t164;
-            let t166 = 28.0 + t165;
-            let t167 = 0.041666668 * t166;
-            t167
-        } else {
-            let t168: f32 = if c5 {
-                let t169 = t139 * t140;
-                let t170 = -0.16666667 * t169;
-                t170
-            } else {
-                let t171: f32 = if c6 {
-                    0.0
-                } else {
-                    let t172: f32 = if c7 {
-                        let t173 = t141 * t142;
-                        let t174 = 0.16666667 * t173;
-                        t174
-                    } else {
-                        let t175 = -36.0 * state.s;
-                        let t176 = t162 + t175;
-                        let t177 = 28.0 + t176;
-                        let t178 = 0.041666668 * t177;
-                        t178
-                    };
-                    t172
-                };
-                t171
-            };
-            t168
-        };
-        let t179 = 1.0 + t163;
-        let t180 = 24.0 * state.s;
-        let t181: f32 = if c4 {
-            let t182 = 36.0 + t180;
-            let t183 = 0.041666668 * t182;
-            t183
-        } else {
-            let t184: f32 = if c5 {
-                let t185 = -0.5 * t140;
-                t185
-            } else {
-                let t186: f32 = if c6 {
-                    0.0
-                } else {
-                    let t187: f32 = if c7 {
-                        let t188 = 0.5 * t142;
-                        t188
-                    } else {
-                        let t189 = -36.0 + t180;
-                        let t190 = 0.041666668 * t189;
-                        t190
-                    };
-                    t187
-                };
-                t186
-            };
-            t184
-        };
-        let t191: f32 = if c4 {
-            1.0
-        } else {
-            let t192: f32 = if c5 {
-                let t193 = -t139;
-                t193
-            } else {
-                let t194: f32 = if c6 {
-                    0.0
-                } else {
-                    let t195: f32 = if c7 { t141 } else { 1.0 };
-                    t195
-                };
-                t194
-            };
-            t192
-        };
+        let t194 = state.s + t190;
+        let t195 = 1.0 + t191;
         Outputs {
-            sigma: t14,
-            d_sigma: t29,
-            d2_sigma: t42,
-            d3_sigma: t65,
-            sigma_int: t99,
-            rho: t14,
-            d_rho: t29,
-            d2_rho: t42,
-            omega: t161,
-            d_omega: t179,
-            d2_omega: t181,
-            d3_omega: t191,
+            sigma: t131,
+            d_sigma: t132,
+            d2_sigma: t133,
+            d3_sigma: t134,
+            sigma_int: t135,
+            rho: t131,
+            d_rho: t132,
+            d2_rho: t133,
+            omega: t194,
+            d_omega: t195,
+            d2_omega: t192,
+            d3_omega: t193,
         }
     }
 }

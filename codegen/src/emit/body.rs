@@ -236,12 +236,11 @@ impl Writer<'_> {
 }
 
 /// Nodes that the body must bind, in topological order, with their forms.
-fn schedule(g: &Graph, roots: &[Id]) -> (Vec<(Id, Form)>, HashMap<Id, usize>) {
+fn schedule(g: &Graph, roots: &[Id]) -> Vec<(Id, Form)> {
     let recip_shared = shared_reciprocals(g, roots);
     let form = |g: &Graph, id: Id| form(g, id, &recip_shared);
     let mut needed = vec![false; g.len()];
     let mut stack: Vec<Id> = roots.to_vec();
-    let mut cond_uses: HashMap<Id, usize> = HashMap::new();
     while let Some(id) = stack.pop() {
         let node = g.node(id);
         if node.is_condition() {
@@ -253,18 +252,14 @@ fn schedule(g: &Graph, roots: &[Id]) -> (Vec<(Id, Form)>, HashMap<Id, usize>) {
             continue;
         }
         if let Some(f) = form(g, id) {
-            if let Form::Select(c, _, _) = f {
-                *cond_uses.entry(c).or_default() += 1;
-            }
             stack.extend(f.operands());
         }
     }
-    let order = (0..g.len())
+    (0..g.len())
         .map(|i| Id(i as u32))
         .filter(|id| needed[id.index()])
         .filter_map(|id| form(g, id).map(|f| (id, f)))
-        .collect();
-    (order, cond_uses)
+        .collect()
 }
 
 /// Reciprocals used more than once among the nodes below `roots` (an output counts as a use).
@@ -307,27 +302,43 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         .iter()
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
-    let (order, cond_uses) = schedule(g, &roots);
+    let order = schedule(g, &roots);
     let mut needed = vec![false; g.len()];
     let mut forms: HashMap<Id, Form> = HashMap::with_capacity(order.len());
     for &(id, f) in &order {
         needed[id.index()] = true;
         forms.insert(id, f);
     }
-    let scopes = super::scope::assign(g, &roots, &needed, &|id| forms[&id].operands());
-    let mut by_scope: Vec<Vec<Id>> = Vec::new();
-    for (i, &is_needed) in needed.iter().enumerate() {
-        let id = Id(i as u32);
-        let Some(s) = scopes.of[i] else { continue };
-        let shared_cond = g.node(id).is_condition() && cond_uses.get(&id).copied().unwrap_or(0) > 1;
-        if !(is_needed || shared_cond) {
-            continue;
+    let operands = |id: Id| forms[&id].operands();
+    let mut apart = super::scope::BTreeSet::new();
+    let (scopes, by_scope) = loop {
+        let scopes = super::scope::assign(g, &roots, &needed, &operands, &apart);
+        // A condition is bound to a name when several `if`s test it.
+        let mut if_uses: HashMap<Id, usize> = HashMap::new();
+        for rep in scopes.members.keys() {
+            if let Some(Form::Select(c, _, _)) = forms.get(rep) {
+                *if_uses.entry(*c).or_default() += 1;
+            }
         }
-        if by_scope.len() <= s {
-            by_scope.resize(s + 1, Vec::new());
+        let shared =
+            |id: Id| g.node(id).is_condition() && if_uses.get(&id).copied().unwrap_or(0) > 1;
+        let emitted: Vec<bool> = (0..g.len())
+            .map(|i| needed[i] || shared(Id(i as u32)))
+            .collect();
+        match super::scope::order(&scopes, &emitted, &|id| {
+            statement_uses(g, &forms, &scopes, &shared, id)
+        }) {
+            Ok(by_scope) => break (scopes, by_scope),
+            Err(stuck) => {
+                let before = apart.len();
+                apart.extend(stuck);
+                assert!(
+                    apart.len() > before,
+                    "no emission order without grouped selects"
+                );
+            }
         }
-        by_scope[s].push(id);
-    }
+    };
     let mut w = Writer {
         inst,
         float,
@@ -370,6 +381,51 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
     }
 }
 
+/// What the statement of `id` reads, with the scope it reads it in: a select its condition's
+/// values where it stands and its arms at the ends of its branches; a condition written inline
+/// is read through.
+fn statement_uses(
+    g: &Graph,
+    forms: &HashMap<Id, Form>,
+    scopes: &super::scope::Scopes,
+    shared: &dyn Fn(Id) -> bool,
+    id: Id,
+) -> Vec<(Id, usize)> {
+    fn inline(g: &Graph, shared: &dyn Fn(Id) -> bool, c: Id, out: &mut Vec<Id>) {
+        if !g.node(c).is_condition() || shared(c) {
+            out.push(c);
+            return;
+        }
+        for x in g.node(c).children() {
+            inline(g, shared, x, out);
+        }
+    }
+    let here = scopes.of[id.index()].expect("an emitted node has a scope");
+    let mut read = Vec::new();
+    let at = |ids: Vec<Id>, scope: usize, read: &mut Vec<(Id, usize)>| {
+        read.extend(ids.into_iter().map(|x| (x, scope)));
+    };
+    match forms.get(&id) {
+        None => {
+            let mut v = Vec::new();
+            for x in g.node(id).children() {
+                inline(g, shared, x, &mut v);
+            }
+            at(v, here, &mut read);
+        }
+        Some(&Form::Select(c, a, b)) => {
+            let mut v = Vec::new();
+            inline(g, shared, c, &mut v);
+            at(v, here, &mut read);
+            let (then_s, else_s) = scopes.branches[id.index()].expect("a select has branches");
+            at(vec![a], then_s, &mut read);
+            at(vec![b], else_s, &mut read);
+        }
+        Some(f) => at(f.operands(), here, &mut read),
+    }
+    read
+}
+
 /// Writes the nodes of each scope in order, a select's branches as blocks of their own.
 struct Emitter<'a, 'w> {
     w: &'a mut Writer<'w>,
@@ -396,27 +452,69 @@ impl Emitter<'_, '_> {
                 continue;
             };
             self.counts.record(f_kind(f));
+            if let (Form::Select(c, _, _), Some((then_s, else_s))) =
+                (f, self.scopes.branches[id.index()])
+            {
+                lets.push(self.group(c, then_s, else_s, &self.scopes.members[&id]));
+                continue;
+            }
             let name = ident(&format!("t{}", self.values));
             self.values += 1;
-            let stmt = match (f, self.scopes.branches[id.index()]) {
-                (Form::Select(c, a, b), Some((then_s, else_s))) => {
-                    let cond = self.w.condition(c);
-                    let then_lets = self.scope(then_s);
-                    let a = self.w.value(a);
-                    let else_lets = self.scope(else_s);
-                    let b = self.w.value(b);
-                    let ty = self.w.float.ty();
-                    quote!(let #name: #ty = if #cond { #(#then_lets)* #a } else { #(#else_lets)* #b };)
-                }
-                _ => {
-                    let e = self.w.expr(f);
-                    quote!(let #name = #e;)
-                }
-            };
+            let e = self.w.expr(f);
+            let stmt = quote!(let #name = #e;);
             lets.push(stmt);
             self.w.names.insert(id, quote!(#name));
         }
         lets
+    }
+}
+
+impl Emitter<'_, '_> {
+    /// The selects of one group as one `if`: each branch's statements, then the members' arms,
+    /// a tuple when there are several.
+    fn group(&mut self, c: Id, then_s: usize, else_s: usize, members: &[Id]) -> TokenStream {
+        let arms = |e: &Self, pick: fn(Form) -> Id| -> Vec<TokenStream> {
+            members
+                .iter()
+                .map(|m| e.w.value(pick(e.forms[m])))
+                .collect()
+        };
+        let then_arm = |f: Form| match f {
+            Form::Select(_, a, _) => a,
+            _ => unreachable!("a group holds selects"),
+        };
+        let else_arm = |f: Form| match f {
+            Form::Select(_, _, b) => b,
+            _ => unreachable!("a group holds selects"),
+        };
+        let cond = self.w.condition(c);
+        let then_lets = self.scope(then_s);
+        let a = arms(self, then_arm);
+        let else_lets = self.scope(else_s);
+        let b = arms(self, else_arm);
+        let names: Vec<Ident> = members
+            .iter()
+            .map(|_| {
+                let name = ident(&format!("t{}", self.values));
+                self.values += 1;
+                name
+            })
+            .collect();
+        for (m, name) in members.iter().zip(&names) {
+            self.w.names.insert(*m, quote!(#name));
+        }
+        let ty = self.w.float.ty();
+        if let ([name], [a], [b]) = (&names[..], &a[..], &b[..]) {
+            return quote!(let #name: #ty = if #cond { #(#then_lets)* #a } else { #(#else_lets)* #b };);
+        }
+        let tys = names.iter().map(|_| ty.clone());
+        quote! {
+            let (#(#names),*): (#(#tys),*) = if #cond {
+                #(#then_lets)* (#(#a),*)
+            } else {
+                #(#else_lets)* (#(#b),*)
+            };
+        }
     }
 }
 

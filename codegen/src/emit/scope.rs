@@ -1,28 +1,46 @@
 //! Branch-local scheduling: a node that only one branch of a piecewise select needs is computed
-//! inside that branch's block, so a call evaluates only the pieces its state selects.
+//! inside that branch's block, so a call evaluates only the pieces its state selects; and
+//! selects of one scope on the same condition share one `if`, so a condition is branched on
+//! once (the derivatives of a piecewise function select on the conditions of the function).
 //!
-//! Scopes form a tree: the function body, and a `then` and an `else` scope per select. A node
-//! lives in the lowest common ancestor of the scopes of its uses. Operands have smaller ids than
-//! their users, so one pass in decreasing id order sees every use of a node before the node.
+//! Scopes form a tree: the function body, and a `then` and an `else` scope per group of selects.
+//! A node lives in the lowest common ancestor of the scopes of its uses. Operands have smaller
+//! ids than their users, so one pass in decreasing id order sees every use of a node before the
+//! node. [`order`] then sorts each scope so that every node, and every group with everything
+//! inside its branches, comes after what it uses.
 
 use crate::graph::{Graph, Id, Node};
+pub use std::collections::BTreeSet;
+use std::collections::HashMap;
 
 pub const ROOT: usize = 0;
 
-/// The scope tree and each node's scope.
+/// How many nodes the dependency check of a merge may visit before it gives up (and keeps the
+/// select in a group of its own).
+const MERGE_CHECK_BUDGET: usize = 4096;
+
+/// The scope tree, each node's scope and the groups of selects.
 pub struct Scopes {
     parent: Vec<usize>,
     depth: Vec<usize>,
+    /// The group (its representative select) whose branch a scope is, for every scope but the
+    /// root.
+    owner: Vec<Option<Id>>,
     /// Scope of each node (`None`: not emitted, or a leaf).
     pub of: Vec<Option<usize>>,
     /// (then, else) scopes of each select.
     pub branches: Vec<Option<(usize, usize)>>,
+    /// The representative of each select's group: the member with the highest id.
+    pub group_of: Vec<Option<Id>>,
+    /// The members of each group, by representative, in increasing id order.
+    pub members: HashMap<Id, Vec<Id>>,
 }
 
 impl Scopes {
-    fn new_scope(&mut self, parent: usize) -> usize {
+    fn new_scope(&mut self, parent: usize, owner: Id) -> usize {
         self.parent.push(parent);
         self.depth.push(self.depth[parent] + 1);
+        self.owner.push(Some(owner));
         self.parent.len() - 1
     }
 
@@ -39,22 +57,35 @@ impl Scopes {
         }
         a
     }
+
+    pub fn count(&self) -> usize {
+        self.parent.len()
+    }
+
+    /// The node that stands for `id` in its scope's order: its group's representative.
+    fn item(&self, id: Id) -> Id {
+        self.group_of[id.index()].unwrap_or(id)
+    }
 }
 
 /// Assigns scopes to the `needed` value nodes (with their operands given by `operands`) and to
-/// the conditions they use.
+/// the conditions they use, and groups the selects, except those in `apart`.
 pub fn assign(
     g: &Graph,
     roots: &[Id],
     needed: &[bool],
     operands: &dyn Fn(Id) -> Vec<Id>,
+    apart: &BTreeSet<Id>,
 ) -> Scopes {
     let n = g.len();
     let mut s = Scopes {
         parent: vec![ROOT],
         depth: vec![0],
+        owner: vec![None],
         of: vec![None; n],
         branches: vec![None; n],
+        group_of: vec![None; n],
+        members: HashMap::new(),
     };
     let mut uses: Vec<Option<usize>> = vec![None; n];
     let add = |uses: &mut Vec<Option<usize>>, s: &Scopes, id: Id, scope: usize| {
@@ -64,6 +95,8 @@ pub fn assign(
     for r in roots {
         add(&mut uses, &s, *r, ROOT);
     }
+    // (scope, condition) → representative of the open group.
+    let mut groups: HashMap<(usize, Id), Id> = HashMap::new();
     for i in (0..n).rev() {
         let id = Id(i as u32);
         let Some(scope) = uses[i] else { continue };
@@ -81,7 +114,27 @@ pub fn assign(
         s.of[i] = Some(scope);
         if let Node::Select(..) = node {
             let ops = operands(id);
-            let (then_s, else_s) = (s.new_scope(scope), s.new_scope(scope));
+            let joined = groups
+                .get(&(scope, ops[0]))
+                .copied()
+                .filter(|_| !apart.contains(&id))
+                .filter(|rep| !apart.contains(rep))
+                .filter(|rep| !group_depends_on(g, needed, &s.members[rep], id, operands));
+            let (then_s, else_s) = match joined {
+                Some(rep) => {
+                    s.group_of[i] = Some(rep);
+                    s.members.get_mut(&rep).expect("group").insert(0, id);
+                    s.branches[rep.index()].expect("group branches")
+                }
+                None => {
+                    if !apart.contains(&id) {
+                        groups.insert((scope, ops[0]), id);
+                    }
+                    s.group_of[i] = Some(id);
+                    s.members.insert(id, vec![id]);
+                    (s.new_scope(scope, id), s.new_scope(scope, id))
+                }
+            };
             s.branches[i] = Some((then_s, else_s));
             add(&mut uses, &s, ops[0], scope);
             add(&mut uses, &s, ops[1], then_s);
@@ -93,4 +146,131 @@ pub fn assign(
         }
     }
     s
+}
+
+/// Whether any of `members` uses `select`, directly or through other nodes: then the select
+/// cannot join their `if`, which must come after it. Only nodes above `select` in id order can
+/// use it; past a budget the answer is a cautious yes.
+fn group_depends_on(
+    g: &Graph,
+    needed: &[bool],
+    members: &[Id],
+    select: Id,
+    operands: &dyn Fn(Id) -> Vec<Id>,
+) -> bool {
+    let mut seen = BTreeSet::new();
+    let mut stack: Vec<Id> = members.to_vec();
+    while let Some(x) = stack.pop() {
+        if seen.len() > MERGE_CHECK_BUDGET {
+            return true;
+        }
+        for c in uses_of(g, needed, x, operands) {
+            if c == select {
+                return true;
+            }
+            if c.index() > select.index() && seen.insert(c) {
+                stack.push(c);
+            }
+        }
+    }
+    false
+}
+
+/// What `x` uses: a condition its operands, an emitted value the operands of its form, a leaf
+/// nothing.
+fn uses_of(g: &Graph, needed: &[bool], x: Id, operands: &dyn Fn(Id) -> Vec<Id>) -> Vec<Id> {
+    if g.node(x).is_condition() {
+        g.node(x).children().collect()
+    } else if needed[x.index()] {
+        operands(x)
+    } else {
+        Vec::new()
+    }
+}
+
+/// Each scope's nodes in emission order. `emitted(x)`: whether `x` is written as a statement of
+/// its own (values with a form, conditions bound because several `if`s test them);
+/// `uses(x)`: what the statement of `x` reads, each with the scope it is read in (a select reads
+/// its arms at the end of its branches).
+///
+/// Two groups can need each other (a member of each uses a member of the other); then there is
+/// no order, and the error lists the members of the groups that could not be placed, to be
+/// emitted apart (see [`assign`]'s `apart`).
+pub fn order(
+    s: &Scopes,
+    emitted: &[bool],
+    uses: &dyn Fn(Id) -> Vec<(Id, usize)>,
+) -> Result<Vec<Vec<Id>>, Vec<Id>> {
+    let n = emitted.len();
+    let mut items: Vec<Vec<Id>> = vec![Vec::new(); s.count()];
+    // Edges between items of one scope: before → after.
+    let mut after: HashMap<Id, Vec<Id>> = HashMap::new();
+    let mut waiting: HashMap<Id, usize> = HashMap::new();
+    for i in 0..n {
+        let id = Id(i as u32);
+        let (true, Some(scope)) = (emitted[i], s.of[i]) else {
+            continue;
+        };
+        let me = s.item(id);
+        if me == id {
+            items[scope].push(id);
+        }
+        for (o, at) in uses(id) {
+            let Some(home) = s.of[o.index()].filter(|_| emitted[o.index()]) else {
+                continue;
+            };
+            let user = if at == home {
+                if at != scope {
+                    continue; // inside the branch that reads it
+                }
+                me
+            } else {
+                // The group, in `home`, whose branch holds the use.
+                let mut c = at;
+                while s.parent[c] != home {
+                    c = s.parent[c];
+                }
+                s.owner[c].expect("a branch scope has an owner")
+            };
+            let before = s.item(o);
+            if before != user {
+                after.entry(before).or_default().push(user);
+                *waiting.entry(user).or_default() += 1;
+            }
+        }
+    }
+    items
+        .into_iter()
+        .map(|ids| {
+            let mut ready: BTreeSet<Id> = ids
+                .iter()
+                .copied()
+                .filter(|id| !waiting.contains_key(id))
+                .collect();
+            let mut sorted = Vec::with_capacity(ids.len());
+            while let Some(id) = ready.pop_first() {
+                sorted.push(id);
+                for next in after.get(&id).into_iter().flatten() {
+                    let w = waiting.get_mut(next).expect("counted");
+                    *w -= 1;
+                    if *w == 0 {
+                        ready.insert(*next);
+                    }
+                }
+            }
+            if sorted.len() == ids.len() {
+                Ok(sorted)
+            } else {
+                let placed: BTreeSet<Id> = sorted.into_iter().collect();
+                Err(ids.into_iter().filter(|i| !placed.contains(i)).collect())
+            }
+        })
+        .collect::<Result<Vec<_>, Vec<Id>>>()
+        .map_err(|stuck| {
+            stuck
+                .into_iter()
+                .filter(|rep| s.members.get(rep).is_some_and(|m| m.len() > 1))
+                .flat_map(|rep| s.members[&rep].clone())
+                .collect()
+        })
 }

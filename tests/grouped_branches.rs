@@ -1,0 +1,92 @@
+//! Selects on the same condition share one `if` (a piecewise function and its derivatives are
+//! branched on once), and selects that cannot share one — each group would need the other's
+//! value first — are written apart instead of failing.
+
+use slung_codegen::error::SourceFile;
+use slung_codegen::regen::generate;
+
+fn generated(name: &str, text: &str) -> String {
+    let files = vec![SourceFile::new(format!("t/{name}.rs"), text.into())];
+    let gen = generate(files).unwrap_or_else(|e| panic!("{e:?}"));
+    gen.files[&format!("{name}.rs")].clone()
+}
+
+/// The body of `eval`.
+fn eval_body(file: &str) -> &str {
+    let start = file.find("pub fn eval(").unwrap();
+    let end = file[start..].find("pub fn eval_f32(").unwrap();
+    &file[start..start + end]
+}
+
+fn ifs_on(body: &str, cond: &str) -> usize {
+    body.matches(&format!("if {cond}")).count()
+}
+
+#[test]
+fn a_piecewise_function_and_its_derivatives_branch_once() {
+    let file = generated(
+        "piecewise",
+        r#"
+/// A piecewise cubic and its first three derivatives.
+#[system]
+fn piecewise() {
+    let x: f64 = input();
+    let f = if x < -1.0 { -1.0 } else if x <= 1.0 { x * x * x } else { 1.0 };
+    let d1 = grad(f, x);
+    let d2 = grad(d1, x);
+    let d3 = grad(d2, x);
+    output(f);
+    output(d1);
+    output(d2);
+    output(d3);
+}
+"#,
+    );
+    let body = eval_body(&file);
+    assert_eq!(ifs_on(body, "state.x < -1.0"), 1, "{body}");
+    assert_eq!(ifs_on(body, "state.x <= 1.0"), 1, "{body}");
+    assert_eq!(body.matches("if ").count(), 2, "{body}");
+    assert!(
+        body.contains("(f64, f64, f64, f64) = if state.x < -1.0"),
+        "the four values come out of one if:\n{body}"
+    );
+    // The operation table counts the two `if`s.
+    let row = file
+        .lines()
+        .find(|l| l.starts_with("//! | `piecewise::"))
+        .unwrap();
+    assert_eq!(row.split('|').nth(8).map(str::trim), Some("2"), "{row}");
+}
+
+#[test]
+fn groups_that_need_each_other_are_written_apart() {
+    // a_hi needs b_lo and b_hi needs a_lo: grouping {a_lo, a_hi} and {b_lo, b_hi} would make
+    // each `if` wait for the other.
+    let file = generated(
+        "crossing",
+        r#"
+/// Two pairs of selects whose groups would need each other.
+#[system]
+fn crossing() {
+    let x: f64 = input();
+    let y: f64 = input();
+    let a_lo = if x < 0.0 { x } else { 2.0 * x };
+    let b_lo = if y < 0.0 { y } else { 3.0 * y };
+    let a_hi = if x < 0.0 { 5.0 * b_lo } else { b_lo + 1.0 };
+    let b_hi = if y < 0.0 { 7.0 * a_lo } else { a_lo + 2.0 };
+    output(a_hi);
+    output(b_hi);
+}
+"#,
+    );
+    let body = eval_body(&file);
+    // Four `if`s on two bound conditions, each value bound before it is read.
+    assert_eq!(body.matches("if c0").count(), 2, "{body}");
+    assert_eq!(body.matches("if c1").count(), 2, "{body}");
+    let at = |s: &str| {
+        body.find(s)
+            .unwrap_or_else(|| panic!("{s} missing:\n{body}"))
+    };
+    assert!(at("let t1: f64 = if c0") < at("7.0 * t1"), "{body}");
+    assert!(at("let t3: f64 = if c1") < at("5.0 * t3"), "{body}");
+}
