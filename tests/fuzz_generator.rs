@@ -220,7 +220,23 @@ fn pathological_derivations_are_bounded() {
             .collect::<String>()
         + ";\n    output(y);\n}\n";
     let dt6 = "#[system]\nfn s() {\n    let k = param();\n    let x: Vec3 = state();\n    let v: Vec3 = state();\n    let r: Vec3 = reference(8);\n    let u = -k * (x - r) / (1.0 + norm_squared(x - r)).sqrt() - v + dt(dt(r));\n    dynamics(x, v);\n    dynamics(v, u);\n    let d6 = dt(dt(dt(dt(dt(dt(u))))));\n    output(d6);\n}\n".to_string();
+    // Thousands of selects on one condition (one `if` each would be grouped) and a chain of
+    // selects each needing the one before (none can be grouped).
+    let many_selects = format!(
+        "#[system]\nfn s() {{\n    let x: f64 = state();\n    let y = 0.0{};\n    output(y);\n}}\n",
+        (0..5000)
+            .map(|i| format!(" + (if x < 0.0 {{ x * {i}.5 }} else {{ x + {i}.25 }})"))
+            .collect::<String>()
+    );
+    let select_chain = format!(
+        "#[system]\nfn s() {{\n    let x: f64 = state();\n    let a0 = x;\n{}    output(a5000);\n}}\n",
+        (1..=5000)
+            .map(|i| format!("    let a{i} = if x < 0.0 {{ a{} * 1.5 }} else {{ a{} + {i}.0 }};\n", i - 1, i - 1))
+            .collect::<String>()
+    );
     for (name, src, ok) in [
+        ("many_selects", many_selects, true),
+        ("select_chain", select_chain, true),
         ("deep_parens", deep_parens, false),
         ("long_chain", long_chain, true),
         ("many_params", many_params, true),

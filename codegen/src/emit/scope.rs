@@ -18,6 +18,9 @@ pub const ROOT: usize = 0;
 /// How many nodes the dependency check of a merge may visit before it gives up (and keeps the
 /// select in a group of its own).
 const MERGE_CHECK_BUDGET: usize = 4096;
+/// Members at most per group: a piecewise function and its derivatives on a few axes need far
+/// fewer, and the check of each new member walks from all of them.
+const MAX_MEMBERS: usize = 64;
 
 /// The scope tree, each node's scope and the groups of selects.
 pub struct Scopes {
@@ -118,7 +121,7 @@ pub fn assign(
                 .get(&(scope, ops[0]))
                 .copied()
                 .filter(|_| !apart.contains(&id))
-                .filter(|rep| !apart.contains(rep))
+                .filter(|rep| !apart.contains(rep) && s.members[rep].len() < MAX_MEMBERS)
                 .filter(|rep| !group_depends_on(g, needed, &s.members[rep], id, operands));
             let (then_s, else_s) = match joined {
                 Some(rep) => {
