@@ -231,6 +231,7 @@ pub fn order(
                 // The group, in `home`, whose branch holds the use.
                 let mut c = at;
                 while s.parent[c] != home {
+                    assert!(c != ROOT, "a node read outside the scopes below its own");
                     c = s.parent[c];
                 }
                 s.owner[c].expect("a branch scope has an owner")
