@@ -90,3 +90,32 @@ fn crossing() {
     assert!(at("let t1: f64 = if c0") < at("7.0 * t1"), "{body}");
     assert!(at("let t3: f64 = if c1") < at("5.0 * t3"), "{body}");
 }
+
+#[test]
+fn time_derivatives_of_a_piecewise_function_share_its_if() {
+    // d/dt f(x) = f′(x)·ẋ and d²/dt² f(x) = f″(x)·ẋ² + f′(x)·ẍ: the pieces of f, f′ and f″
+    // depend on x alone and come out of the same `if` as f; only the products need ẋ, ẍ.
+    let file = generated(
+        "oscillator",
+        r#"
+/// A piecewise function of the position of an oscillator, and its time derivatives.
+#[system]
+fn oscillator() {
+    let x: f64 = state();
+    let v: f64 = state();
+    dynamics(x, v);
+    dynamics(v, -x);
+    let f = if x < -1.0 { -1.0 } else if x <= 1.0 { x * x * x } else { 1.0 };
+    let f_dot = dt(f);
+    let f_ddot = dt(f_dot);
+    output(f);
+    output(f_dot);
+    output(f_ddot);
+}
+"#,
+    );
+    let body = eval_body(&file);
+    assert_eq!(ifs_on(body, "state.x < -1.0"), 1, "{body}");
+    assert_eq!(ifs_on(body, "state.x <= 1.0"), 1, "{body}");
+    assert_eq!(body.matches("if ").count(), 2, "{body}");
+}

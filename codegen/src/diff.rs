@@ -31,7 +31,90 @@ pub fn tangent<E>(
     memo: &mut HashMap<Id, Id>,
     leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Id, E>,
 ) -> Result<Id, E> {
+    tangent_with(g, root, memo, leaf, None)
+}
+
+/// [`tangent`], with the tangent of a piecewise function of one node x taken as (∂s/∂x)·ẋ: the
+/// partial is a select on the same conditions whose arms depend on x alone, so it shares its
+/// `if` with the function itself (and is often the very node a `grad` built), where the plain
+/// rule would give a select whose arms need ẋ. `derived` receives (select, its partial) for
+/// every select so differentiated, to carry piecewise tags.
+pub fn tangent_factored<E>(
+    g: &mut Graph,
+    root: Id,
+    memo: &mut HashMap<Id, Id>,
+    leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Id, E>,
+    derived: &mut Vec<(Id, Id)>,
+) -> Result<Id, E> {
+    tangent_with(g, root, memo, leaf, Some(derived))
+}
+
+/// How many nodes [`sole_variable`] looks at before it gives up.
+const SOLE_VARIABLE_BUDGET: usize = 512;
+
+/// The node x when select `s` is a function of x alone: every comparison in its condition
+/// compares x with a constant, and its arms reach no leaf but through x.
+fn sole_variable(g: &Graph, s: Id) -> Option<Id> {
+    let Node::Select(c, a, b) = g.node(s) else {
+        return None;
+    };
+    let mut x = None;
+    let mut conds = vec![c];
+    while let Some(c) = conds.pop() {
+        match g.node(c) {
+            Node::Cmp(_, l, r) => {
+                let v = match (g.node(l), g.node(r)) {
+                    (_, Node::Const(_)) => l,
+                    (Node::Const(_), _) => r,
+                    _ => return None,
+                };
+                if *x.get_or_insert(v) != v {
+                    return None;
+                }
+            }
+            Node::And(p, q) | Node::Or(p, q) => conds.extend([p, q]),
+            Node::Not(p) => conds.push(p),
+            _ => return None,
+        }
+    }
+    let x = x?;
+    if matches!(g.node(x), Node::Const(_)) {
+        return None;
+    }
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![a, b];
+    while let Some(n) = stack.pop() {
+        if n == x || !seen.insert(n) {
+            continue;
+        }
+        if seen.len() > SOLE_VARIABLE_BUDGET {
+            return None;
+        }
+        match g.node(n) {
+            Node::Input(_) | Node::Sym(_) | Node::Deferred(_) => return None,
+            node => stack.extend(node.children()),
+        }
+    }
+    Some(x)
+}
+
+fn tangent_with<E>(
+    g: &mut Graph,
+    root: Id,
+    memo: &mut HashMap<Id, Id>,
+    leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Id, E>,
+    mut derived: Option<&mut Vec<(Id, Id)>>,
+) -> Result<Id, E> {
     for id in pending(g, root, memo) {
+        if let Some(out) = derived.as_deref_mut() {
+            if let Some(x) = sole_variable(g, id) {
+                let d_dx = partial_by_node(g, id, x, out);
+                let tx = memo[&x];
+                let d = g.mul(d_dx, tx);
+                memo.insert(id, d);
+                continue;
+            }
+        }
         let node = g.node(id);
         let t = |memo: &HashMap<Id, Id>, k: Id| memo[&k];
         let d = match node {
@@ -90,6 +173,26 @@ pub fn tangent<E>(
         memo.insert(id, d);
     }
     Ok(memo[&root])
+}
+
+/// ∂root/∂x for a node x that `root` reaches leaves only through (see [`sole_variable`]); the
+/// selects differentiated on the way go to `derived` with their partials.
+fn partial_by_node(g: &mut Graph, root: Id, x: Id, derived: &mut Vec<(Id, Id)>) -> Id {
+    let one = g.constant(1.0);
+    let mut memo = HashMap::from([(x, one)]);
+    let mut zero =
+        |g: &mut Graph, _: Node| -> Result<Id, std::convert::Infallible> { Ok(g.constant(0.0)) };
+    let d = match tangent_with(g, root, &mut memo, &mut zero, None) {
+        Ok(d) => d,
+        Err(never) => match never {},
+    };
+    for (&old, &new) in &memo {
+        if matches!(g.node(old), Node::Select(..)) && matches!(g.node(new), Node::Select(..)) {
+            derived.push((old, new));
+        }
+    }
+    derived.sort_unstable();
+    d
 }
 
 /// The partial derivative of `root` with respect to the leaf `wrt`.
@@ -175,6 +278,46 @@ mod tests {
             let fd2 = (eval1(&g, df, x0 + h) - eval1(&g, df, x0 - h)) / (2.0 * h);
             assert!((eval1(&g, d2f, x0) - fd2).abs() < 1e-6, "d2f at {x0}");
         }
+    }
+
+    /// A piecewise function of u = x·y (arms in u alone) along x = t, y = 2: the factored tangent
+    /// f′(u)·u̇ equals the plain one; a select whose arm also reads y directly is left alone.
+    #[test]
+    fn piecewise_tangent_is_partial_times_rate() {
+        let mut g = Graph::new();
+        let (x, y) = (g.input(0), g.input(1));
+        let u = g.mul(x, y);
+        let one = g.constant(1.0);
+        let cube = g.powi(u, 3);
+        let cond = g.cmp(crate::graph::CmpOp::Lt, u, one);
+        let f = g.select(cond, cube, u);
+        let uy = g.mul(u, y);
+        let mixed = g.select(cond, cube, uy);
+        let rates = |g: &mut Graph, n: Node| -> Result<Id, ()> {
+            Ok(g.constant(if n == Node::Input(0) { 1.0 } else { 0.0 }))
+        };
+        for root in [f, mixed] {
+            let plain = tangent(&mut g, root, &mut HashMap::new(), &mut { rates }).unwrap();
+            let mut derived = Vec::new();
+            let factored = tangent_factored(
+                &mut g,
+                root,
+                &mut HashMap::new(),
+                &mut { rates },
+                &mut derived,
+            )
+            .unwrap();
+            assert_eq!(derived.is_empty(), root == mixed);
+            for x0 in [-0.3, 0.2, 0.45, 0.7, 1.9] {
+                let at = |id: Id| g.eval(&[id], &|n| if n == Node::Input(0) { x0 } else { 2.0 })[0];
+                assert!((at(plain) - at(factored)).abs() < 1e-12, "at x = {x0}");
+            }
+        }
+        // f: its tangent is a product, not a select whose arms need the rate.
+        let mut derived = Vec::new();
+        let t = tangent_factored(&mut g, f, &mut HashMap::new(), &mut { rates }, &mut derived);
+        assert!(matches!(g.node(t.unwrap()), Node::Mul(..)));
+        assert_eq!(derived.len(), 1);
     }
 
     #[test]

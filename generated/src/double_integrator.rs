@@ -14,9 +14,9 @@
 //! |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
 //! | `double_integrator::linear` | 7 | 19 | 2 | 4 | 0 | 0 | 0 | 32 | 66 |
 //! | `double_integrator::linear_rule2` | 10 | 24 | 1 | 4 | 0 | 0 | 0 | 39 | 79 |
-//! | `double_integrator::bounded_thesis` | 145 | 278 | 3 | 20 | 0 | 0 | 50 | 496 | 50310 |
-//! | `double_integrator::bounded_smooth` | 98 | 196 | 5 | 10 | 2 | 0 | 22 | 333 | 20132 |
-//! | `double_integrator::bounded_c3` | 181 | 355 | 3 | 22 | 0 | 0 | 50 | 611 | 75716 |
+//! | `double_integrator::bounded_thesis` | 135 | 244 | 3 | 18 | 0 | 0 | 13 | 413 | 31808 |
+//! | `double_integrator::bounded_smooth` | 93 | 181 | 5 | 10 | 2 | 0 | 5 | 296 | 17253 |
+//! | `double_integrator::bounded_c3` | 169 | 312 | 3 | 20 | 0 | 0 | 13 | 517 | 53091 |
 //!
 //! Continuity of each output across the breakpoints of the piecewise functions it uses:
 //!
@@ -325,1483 +325,1039 @@ pub mod bounded_thesis {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 496;
+    pub const OPERATIONS: usize = 413;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let c0: bool = state.v < -2.0;
         let t0 = state.v * state.v;
         let t1 = state.v * t0;
         let t2 = 4.0 * t1;
         let t3 = 28.0 * state.v;
-        let c1: bool = state.v < -1.0;
-        let t4 = state.v + 1.0;
-        let t5 = t4 * t4;
-        let c2: bool = state.v <= 1.0;
-        let c3: bool = state.v <= 2.0;
-        let t6 = state.v + -1.0;
-        let t7 = t6 * t6;
-        let t8 = 12.0 * t0;
-        let (t41, t42): (f64, f64) = if c0 {
-            let t9 = 18.0 * t0;
-            let t10 = t2 + t9;
-            let t11 = t10 + t3;
-            let t12 = 15.0 + t11;
-            let t13 = 0.041666666666666664 * t12;
-            let t14 = 36.0 * state.v;
-            let t15 = t8 + t14;
-            let t16 = 28.0 + t15;
-            let t17 = 0.041666666666666664 * t16;
-            (t13, t17)
+        let t4 = 12.0 * t0;
+        let t5 = 24.0 * state.v;
+        let (t55, t56, t57, t58): (f64, f64, f64, f64) = if state.v < -2.0 {
+            let t6 = 18.0 * t0;
+            let t7 = t2 + t6;
+            let t8 = t7 + t3;
+            let t9 = 15.0 + t8;
+            let t10 = 0.041666666666666664 * t9;
+            let t11 = 36.0 * state.v;
+            let t12 = t4 + t11;
+            let t13 = 28.0 + t12;
+            let t14 = 0.041666666666666664 * t13;
+            let t15 = 36.0 + t5;
+            let t16 = 0.041666666666666664 * t15;
+            (t10, t14, t16, 1.0)
         } else {
-            let (t39, t40): (f64, f64) = if c1 {
-                let t18 = t5 * t5;
-                let t19 = -0.041666666666666664 * t18;
-                let t20 = t4 * t5;
-                let t21 = -0.16666666666666666 * t20;
-                (t19, t21)
+            let (t51, t52, t53, t54): (f64, f64, f64, f64) = if state.v < -1.0 {
+                let t17 = state.v + 1.0;
+                let t18 = t17 * t17;
+                let t19 = t18 * t18;
+                let t20 = -0.041666666666666664 * t19;
+                let t21 = t17 * t18;
+                let t22 = -0.16666666666666666 * t21;
+                let t23 = -0.5 * t18;
+                let t24 = -t17;
+                (t20, t22, t23, t24)
             } else {
-                let (t37, t38): (f64, f64) = if c2 {
-                    (0.0, 0.0)
+                let (t47, t48, t49, t50): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t35, t36): (f64, f64) = if c3 {
-                        let t22 = t7 * t7;
-                        let t23 = 0.041666666666666664 * t22;
-                        let t24 = t6 * t7;
-                        let t25 = 0.16666666666666666 * t24;
-                        (t23, t25)
+                    let (t43, t44, t45, t46): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                        let t25 = state.v + -1.0;
+                        let t26 = t25 * t25;
+                        let t27 = t26 * t26;
+                        let t28 = 0.041666666666666664 * t27;
+                        let t29 = t25 * t26;
+                        let t30 = 0.16666666666666666 * t29;
+                        let t31 = 0.5 * t26;
+                        (t28, t30, t31, t25)
                     } else {
-                        let t26 = -18.0 * t0;
-                        let t27 = t2 + t26;
-                        let t28 = t3 + t27;
-                        let t29 = -15.0 + t28;
-                        let t30 = 0.041666666666666664 * t29;
-                        let t31 = -36.0 * state.v;
-                        let t32 = t8 + t31;
-                        let t33 = 28.0 + t32;
-                        let t34 = 0.041666666666666664 * t33;
-                        (t30, t34)
+                        let t32 = -18.0 * t0;
+                        let t33 = t2 + t32;
+                        let t34 = t3 + t33;
+                        let t35 = -15.0 + t34;
+                        let t36 = 0.041666666666666664 * t35;
+                        let t37 = -36.0 * state.v;
+                        let t38 = t4 + t37;
+                        let t39 = 28.0 + t38;
+                        let t40 = 0.041666666666666664 * t39;
+                        let t41 = -36.0 + t5;
+                        let t42 = 0.041666666666666664 * t41;
+                        (t36, t40, t42, 1.0)
                     };
-                    (t35, t36)
+                    (t43, t44, t45, t46)
                 };
-                (t37, t38)
+                (t47, t48, t49, t50)
             };
-            (t39, t40)
+            (t51, t52, t53, t54)
         };
-        let t43 = state.v + t41;
-        let t44 = 1.0 + t42;
-        let c4: bool = (state.v >= -1.0) && (c2);
-        let t45 = 1.0 / t44;
-        let t46 = t45 * t45;
-        let t47 = 24.0 * state.v;
-        let t57: f64 = if c0 {
-            let t48 = 36.0 + t47;
-            let t49 = 0.041666666666666664 * t48;
-            t49
-        } else {
-            let t56: f64 = if c1 {
-                let t50 = -0.5 * t5;
-                t50
-            } else {
-                let t55: f64 = if c2 {
-                    0.0
-                } else {
-                    let t54: f64 = if c3 {
-                        let t51 = 0.5 * t7;
-                        t51
-                    } else {
-                        let t52 = -36.0 + t47;
-                        let t53 = 0.041666666666666664 * t52;
-                        t53
-                    };
-                    t54
-                };
-                t55
-            };
-            t56
-        };
-        let t58 = t46 * t57;
-        let t59 = t45 * t58;
-        let t64: f64 = if c0 {
-            1.0
-        } else {
-            let t63: f64 = if c1 {
-                let t60 = -t4;
-                t60
-            } else {
-                let t62: f64 = if c2 {
-                    0.0
-                } else {
-                    let t61: f64 = if c3 { t6 } else { 1.0 };
-                    t61
-                };
-                t62
-            };
-            t63
-        };
-        let t65 = t57 * t59;
+        let t59 = state.v + t55;
+        let t60 = 1.0 + t56;
+        let t61 = 1.0 / t60;
+        let t62 = t61 * t61;
+        let t63 = t62 * t57;
+        let t64 = t61 * t63;
+        let t65 = t57 * t64;
         let t66 = -2.0 * t65;
-        let t67 = t46 * t64;
+        let t67 = t62 * t58;
         let t68 = t66 + t67;
-        let (
-            t185,
-            t186,
-            t187,
-            t188,
-            t189,
-            t190,
-            t191,
-        ): (f64, f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+        let (t155, t156, t157, t158, t159, t160): (f64, f64, f64, f64, f64, f64) = if state
+            .p < -1.5
+        {
             let t69 = -0.525 - state.p;
-            let t70 = -state.v;
-            (-1.0, 0.0, 0.0, 0.0, t69, 0.0, t70)
+            (-1.0, 0.0, 0.0, 0.0, t69, -1.0)
         } else {
-            let t71 = state.p * state.p;
-            let t72 = t71 * t71;
-            let t73 = state.p * t72;
-            let t74 = -0.5 * t72;
-            let t75 = state.p * t71;
-            let t76 = state.p * state.v;
-            let t77 = t71 * t76;
-            let t78 = state.v * t72;
-            let t79 = state.p * t77;
-            let t80 = 4.0 * t79;
-            let t81 = t78 + t80;
-            let t82 = -2.0 * t77;
-            let t83 = state.v * t71;
-            let t84 = state.p * t76;
-            let t85 = 2.0 * t84;
-            let t86 = t83 + t85;
-            let (
-                t178,
-                t179,
-                t180,
-                t181,
-                t182,
-                t183,
-                t184,
-            ): (f64, f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
-                let t87 = -1.5 - state.p;
-                let t88 = t87 * t87;
-                let t89 = t87 * t88;
-                let t90 = 1.0 + t89;
-                let t91 = t88 * t88;
-                let t92 = 0.5 * t91;
-                let t93 = t90 + t92;
-                let t94 = -t93;
-                let t95 = -3.0 * t88;
-                let t96 = -2.0 * t89;
-                let t97 = t95 + t96;
-                let t98 = -t97;
-                let t99 = -2.0 * t87;
-                let t100 = t87 + t88;
-                let t101 = -6.0 * t100;
-                let t102 = -1.0 + t99;
-                let t103 = -6.0 * t102;
-                let t104 = -0.1 * t73;
-                let t105 = t104 + t74;
-                let t106 = -0.75 * t75;
-                let t107 = t105 + t106;
-                let t108 = -0.15625 * state.p;
-                let t109 = t107 + t108;
-                let t110 = -0.018750000000000003 + t109;
-                let t111 = state.v * t87;
-                let t112 = state.v * t88;
-                let t113 = t87 * t111;
-                let t114 = -2.0 * t113;
-                let t115 = t114 - t112;
-                let t116 = t88 * t111;
-                let t117 = -2.0 * t116;
-                let t118 = t115 + t117;
-                let t119 = -t118;
-                let t120 = -0.1 * t81;
-                let t121 = t120 + t82;
-                let t122 = -0.75 * t86;
-                let t123 = t121 + t122;
-                let t124 = -0.15625 * state.v;
-                let t125 = t123 + t124;
-                (t94, t98, t101, t103, t110, t119, t125)
+            let t70 = state.p * state.p;
+            let t71 = t70 * t70;
+            let t72 = state.p * t71;
+            let t73 = -0.5 * t71;
+            let t74 = state.p * t70;
+            let t75 = state.p * t74;
+            let t76 = 4.0 * t75;
+            let t77 = t71 + t76;
+            let t78 = -2.0 * t74;
+            let (t149, t150, t151, t152, t153, t154): (f64, f64, f64, f64, f64, f64) = if state
+                .p < -0.5
+            {
+                let t79 = -1.5 - state.p;
+                let t80 = t79 * t79;
+                let t81 = t79 * t80;
+                let t82 = 1.0 + t81;
+                let t83 = t80 * t80;
+                let t84 = 0.5 * t83;
+                let t85 = t82 + t84;
+                let t86 = -t85;
+                let t87 = -3.0 * t80;
+                let t88 = -2.0 * t81;
+                let t89 = t87 + t88;
+                let t90 = -t89;
+                let t91 = -2.0 * t79;
+                let t92 = t79 + t80;
+                let t93 = -6.0 * t92;
+                let t94 = -1.0 + t91;
+                let t95 = -6.0 * t94;
+                let t96 = -0.1 * t72;
+                let t97 = t96 + t73;
+                let t98 = -0.75 * t74;
+                let t99 = t97 + t98;
+                let t100 = -0.15625 * state.p;
+                let t101 = t99 + t100;
+                let t102 = -0.018750000000000003 + t101;
+                let t103 = -0.1 * t77;
+                let t104 = t78 + t103;
+                let t105 = -2.25 * t70;
+                let t106 = t104 + t105;
+                let t107 = -0.15625 + t106;
+                (t86, t90, t93, t95, t102, t107)
             } else {
                 let (
-                    t171,
-                    t172,
-                    t173,
-                    t174,
-                    t175,
-                    t176,
-                    t177,
-                ): (f64, f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
-                    let t126 = 0.5 * t71;
-                    (state.p, 1.0, 0.0, 0.0, t126, state.v, t76)
+                    t143,
+                    t144,
+                    t145,
+                    t146,
+                    t147,
+                    t148,
+                ): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
+                    let t108 = 0.5 * t70;
+                    (state.p, 1.0, 0.0, 0.0, t108, state.p)
                 } else {
                     let (
-                        t164,
-                        t165,
-                        t166,
-                        t167,
-                        t168,
-                        t169,
-                        t170,
-                    ): (f64, f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
-                        let t127 = state.p + -1.5;
-                        let t128 = t127 * t127;
-                        let t129 = t127 * t128;
-                        let t130 = 1.0 + t129;
-                        let t131 = t128 * t128;
-                        let t132 = 0.5 * t131;
-                        let t133 = t130 + t132;
-                        let t134 = 3.0 * t128;
-                        let t135 = 2.0 * t129;
-                        let t136 = t134 + t135;
-                        let t137 = 2.0 * t127;
-                        let t138 = t127 + t128;
-                        let t139 = 6.0 * t138;
-                        let t140 = 1.0 + t137;
-                        let t141 = 6.0 * t140;
-                        let t142 = 0.75 * t75;
-                        let t143 = 0.15625 * state.p;
-                        let t144 = 0.1 * t73;
-                        let t145 = t74 + t144;
-                        let t146 = t142 + t145;
-                        let t147 = t143 + t146;
-                        let t148 = -0.018750000000000003 + t147;
-                        let t149 = state.v * t127;
-                        let t150 = state.v * t128;
-                        let t151 = t127 * t149;
-                        let t152 = 2.0 * t151;
-                        let t153 = t150 + t152;
-                        let t154 = t128 * t149;
-                        let t155 = 2.0 * t154;
-                        let t156 = t153 + t155;
-                        let t157 = 0.75 * t86;
-                        let t158 = 0.15625 * state.v;
-                        let t159 = 0.1 * t81;
-                        let t160 = t82 + t159;
-                        let t161 = t157 + t160;
-                        let t162 = t158 + t161;
-                        (t133, t136, t139, t141, t148, t156, t162)
+                        t137,
+                        t138,
+                        t139,
+                        t140,
+                        t141,
+                        t142,
+                    ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
+                        let t109 = state.p + -1.5;
+                        let t110 = t109 * t109;
+                        let t111 = t109 * t110;
+                        let t112 = 1.0 + t111;
+                        let t113 = t110 * t110;
+                        let t114 = 0.5 * t113;
+                        let t115 = t112 + t114;
+                        let t116 = 3.0 * t110;
+                        let t117 = 2.0 * t111;
+                        let t118 = t116 + t117;
+                        let t119 = 2.0 * t109;
+                        let t120 = t109 + t110;
+                        let t121 = 6.0 * t120;
+                        let t122 = 1.0 + t119;
+                        let t123 = 6.0 * t122;
+                        let t124 = 0.75 * t74;
+                        let t125 = 0.15625 * state.p;
+                        let t126 = 0.1 * t72;
+                        let t127 = t73 + t126;
+                        let t128 = t124 + t127;
+                        let t129 = t125 + t128;
+                        let t130 = -0.018750000000000003 + t129;
+                        let t131 = 2.25 * t70;
+                        let t132 = 0.1 * t77;
+                        let t133 = t78 + t132;
+                        let t134 = t131 + t133;
+                        let t135 = 0.15625 + t134;
+                        (t115, t118, t121, t123, t130, t135)
                     } else {
-                        let t163 = state.p + -0.525;
-                        (1.0, 0.0, 0.0, 0.0, t163, 0.0, state.v)
+                        let t136 = state.p + -0.525;
+                        (1.0, 0.0, 0.0, 0.0, t136, 1.0)
                     };
-                    (t164, t165, t166, t167, t168, t169, t170)
+                    (t137, t138, t139, t140, t141, t142)
                 };
-                (t171, t172, t173, t174, t175, t176, t177)
+                (t143, t144, t145, t146, t147, t148)
             };
-            (t178, t179, t180, t181, t182, t183, t184)
+            (t149, t150, t151, t152, t153, t154)
         };
-        let t192 = t185 + t43;
-        let c5: bool = t192 < -1.5;
-        let c6: bool = t192 < -0.5;
-        let t193 = -1.5 - t192;
-        let t194 = t193 * t193;
-        let c7: bool = t192 <= 0.5;
-        let c8: bool = t192 <= 1.5;
-        let t195 = -1.5 + t192;
-        let t196 = t195 * t195;
-        let t211: f64 = if c5 {
-            -1.0
+        let t161 = t155 + t59;
+        let t162 = state.v * t156;
+        let t163 = t61 * t162;
+        let t164 = state.v * t157;
+        let t165 = t61 * t164;
+        let t166 = t162 * t63;
+        let t167 = t156 * t61;
+        let t168 = t167 - t166;
+        let t169 = state.v * t158;
+        let t170 = t61 * t169;
+        let t171 = t164 * t63;
+        let t172 = t61 * t157;
+        let t173 = t172 - t171;
+        let (t334, t335, t336, t337, t338, t339): (f64, f64, f64, f64, f64, f64) = if t161
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t210: f64 = if c6 {
-                let t197 = t193 * t194;
-                let t198 = 1.0 + t197;
-                let t199 = t194 * t194;
-                let t200 = 0.5 * t199;
+            let t174 = t156 * t156;
+            let t175 = t156 * t60;
+            let t176 = t60 * t60;
+            let (t328, t329, t330, t331, t332, t333): (f64, f64, f64, f64, f64, f64) = if t161
+                < -0.5
+            {
+                let t177 = -1.5 - t161;
+                let t178 = t177 * t177;
+                let t179 = t177 * t178;
+                let t180 = 1.0 + t179;
+                let t181 = t178 * t178;
+                let t182 = 0.5 * t181;
+                let t183 = t180 + t182;
+                let t184 = -t183;
+                let t185 = t156 * t177;
+                let t186 = t156 * t178;
+                let t187 = t177 * t185;
+                let t188 = -2.0 * t187;
+                let t189 = t188 - t186;
+                let t190 = t178 * t185;
+                let t191 = -2.0 * t190;
+                let t192 = t189 + t191;
+                let t193 = -t192;
+                let t194 = t60 * t177;
+                let t195 = t60 * t178;
+                let t196 = t177 * t194;
+                let t197 = -2.0 * t196;
+                let t198 = t197 - t195;
+                let t199 = t178 * t194;
+                let t200 = -2.0 * t199;
                 let t201 = t198 + t200;
                 let t202 = -t201;
-                t202
-            } else {
-                let t209: f64 = if c7 {
-                    t192
-                } else {
-                    let t208: f64 = if c8 {
-                        let t203 = t195 * t196;
-                        let t204 = 1.0 + t203;
-                        let t205 = t196 * t196;
-                        let t206 = 0.5 * t205;
-                        let t207 = t204 + t206;
-                        t207
-                    } else {
-                        1.0
-                    };
-                    t208
-                };
-                t209
-            };
-            t210
-        };
-        let t212 = state.v + t185;
-        let t213 = 1.0 / t212;
-        let t214 = t41 * t213;
-        let t215 = 1.0 + t214;
-        let t216 = 1.0 / t215;
-        let t217: f64 = if c4 { 1.0 } else { t216 };
-        let t218 = params.k * t217;
-        let t219 = t185 * t218;
-        let t220 = t219 * t45;
-        let t221 = t211 + t220;
-        let t222 = state.v * t186;
-        let t223 = t45 * t222;
-        let t224 = t221 + t223;
-        let t225 = -t224;
-        let t226 = t186 * t193;
-        let t227 = t186 * t195;
-        let t246: f64 = if c5 {
-            0.0
-        } else {
-            let t245: f64 = if c6 {
-                let t228 = t186 * t194;
-                let t229 = t193 * t226;
+                let t203 = t177 * t157;
+                let t204 = t203 - t174;
+                let t205 = t178 * t157;
+                let t206 = t156 * t185;
+                let t207 = -2.0 * t206;
+                let t208 = t205 + t207;
+                let t209 = t177 * t204;
+                let t210 = t209 - t206;
+                let t211 = -2.0 * t210;
+                let t212 = t211 - t208;
+                let t213 = t185 * t185;
+                let t214 = -2.0 * t213;
+                let t215 = t178 * t204;
+                let t216 = t214 + t215;
+                let t217 = -2.0 * t216;
+                let t218 = t212 + t217;
+                let t219 = -t218;
+                let t220 = t156 * t194;
+                let t221 = t60 * t185;
+                let t222 = t177 * t175;
+                let t223 = t221 + t222;
+                let t224 = t220 + t223;
+                let t225 = 2.0 * t224;
+                let t226 = t185 * t194;
+                let t227 = -2.0 * t226;
+                let t228 = t178 * t175;
+                let t229 = t227 - t228;
                 let t230 = -2.0 * t229;
-                let t231 = t230 - t228;
-                let t232 = t194 * t226;
-                let t233 = -2.0 * t232;
-                let t234 = t231 + t233;
-                let t235 = -t234;
-                t235
+                let t231 = t225 + t230;
+                let t232 = -t231;
+                let t233 = t177 * t57;
+                let t234 = t233 - t176;
+                let t235 = t178 * t57;
+                let t236 = t60 * t194;
+                let t237 = -2.0 * t236;
+                let t238 = t235 + t237;
+                let t239 = t177 * t234;
+                let t240 = t239 - t236;
+                let t241 = -2.0 * t240;
+                let t242 = t241 - t238;
+                let t243 = t194 * t194;
+                let t244 = -2.0 * t243;
+                let t245 = t178 * t234;
+                let t246 = t244 + t245;
+                let t247 = -2.0 * t246;
+                let t248 = t242 + t247;
+                let t249 = -t248;
+                (t184, t193, t202, t219, t232, t249)
             } else {
-                let t244: f64 = if c7 {
-                    t186
+                let (
+                    t322,
+                    t323,
+                    t324,
+                    t325,
+                    t326,
+                    t327,
+                ): (f64, f64, f64, f64, f64, f64) = if t161 <= 0.5 {
+                    (t161, t156, t60, t157, 0.0, t57)
                 } else {
-                    let t243: f64 = if c8 {
-                        let t236 = t186 * t196;
-                        let t237 = t195 * t227;
-                        let t238 = 2.0 * t237;
-                        let t239 = t236 + t238;
-                        let t240 = t196 * t227;
-                        let t241 = 2.0 * t240;
-                        let t242 = t239 + t241;
-                        t242
+                    let (
+                        t316,
+                        t317,
+                        t318,
+                        t319,
+                        t320,
+                        t321,
+                    ): (f64, f64, f64, f64, f64, f64) = if t161 <= 1.5 {
+                        let t250 = -1.5 + t161;
+                        let t251 = t250 * t250;
+                        let t252 = t250 * t251;
+                        let t253 = 1.0 + t252;
+                        let t254 = t251 * t251;
+                        let t255 = 0.5 * t254;
+                        let t256 = t253 + t255;
+                        let t257 = t156 * t250;
+                        let t258 = t156 * t251;
+                        let t259 = t250 * t257;
+                        let t260 = 2.0 * t259;
+                        let t261 = t258 + t260;
+                        let t262 = t251 * t257;
+                        let t263 = 2.0 * t262;
+                        let t264 = t261 + t263;
+                        let t265 = t60 * t250;
+                        let t266 = t60 * t251;
+                        let t267 = t250 * t265;
+                        let t268 = 2.0 * t267;
+                        let t269 = t266 + t268;
+                        let t270 = t251 * t265;
+                        let t271 = 2.0 * t270;
+                        let t272 = t269 + t271;
+                        let t273 = t250 * t157;
+                        let t274 = t174 + t273;
+                        let t275 = t251 * t157;
+                        let t276 = t156 * t257;
+                        let t277 = 2.0 * t276;
+                        let t278 = t275 + t277;
+                        let t279 = t250 * t274;
+                        let t280 = t276 + t279;
+                        let t281 = 2.0 * t280;
+                        let t282 = t278 + t281;
+                        let t283 = t257 * t257;
+                        let t284 = 2.0 * t283;
+                        let t285 = t251 * t274;
+                        let t286 = t284 + t285;
+                        let t287 = 2.0 * t286;
+                        let t288 = t282 + t287;
+                        let t289 = t156 * t265;
+                        let t290 = t60 * t257;
+                        let t291 = t250 * t175;
+                        let t292 = t290 + t291;
+                        let t293 = t289 + t292;
+                        let t294 = t257 * t265;
+                        let t295 = 2.0 * t294;
+                        let t296 = t251 * t175;
+                        let t297 = t295 + t296;
+                        let t298 = t293 + t297;
+                        let t299 = 2.0 * t298;
+                        let t300 = t250 * t57;
+                        let t301 = t176 + t300;
+                        let t302 = t251 * t57;
+                        let t303 = t60 * t265;
+                        let t304 = 2.0 * t303;
+                        let t305 = t302 + t304;
+                        let t306 = t250 * t301;
+                        let t307 = t303 + t306;
+                        let t308 = 2.0 * t307;
+                        let t309 = t305 + t308;
+                        let t310 = t265 * t265;
+                        let t311 = 2.0 * t310;
+                        let t312 = t251 * t301;
+                        let t313 = t311 + t312;
+                        let t314 = 2.0 * t313;
+                        let t315 = t309 + t314;
+                        (t256, t264, t272, t288, t299, t315)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    t243
+                    (t316, t317, t318, t319, t320, t321)
                 };
-                t244
+                (t322, t323, t324, t325, t326, t327)
             };
-            t245
+            (t328, t329, t330, t331, t332, t333)
         };
-        let t247 = t213 * t213;
-        let t248 = t186 * t247;
-        let t249 = t41 * t248;
-        let t250 = t216 * t216;
-        let t251 = t249 * t250;
-        let t252: f64 = if c4 { 0.0 } else { t251 };
-        let t253 = params.k * t252;
-        let t254 = t186 * t218;
-        let t255 = t185 * t253;
-        let t256 = t254 + t255;
-        let t257 = t45 * t256;
-        let t258 = t246 + t257;
-        let t259 = state.v * t187;
-        let t260 = t45 * t259;
-        let t261 = t258 + t260;
-        let t262 = -t261;
-        let t263 = t44 * t193;
-        let t264 = t44 * t195;
-        let t283: f64 = if c5 {
-            0.0
+        let (t389, t390, t391, t392, t393, t394): (f64, f64, f64, f64, f64, f64) = if (state
+            .v >= -1.0) && (state.v <= 1.0)
+        {
+            (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t282: f64 = if c6 {
-                let t265 = t44 * t194;
-                let t266 = t193 * t263;
-                let t267 = -2.0 * t266;
-                let t268 = t267 - t265;
-                let t269 = t194 * t263;
-                let t270 = -2.0 * t269;
-                let t271 = t268 + t270;
-                let t272 = -t271;
-                t272
-            } else {
-                let t281: f64 = if c7 {
-                    t44
-                } else {
-                    let t280: f64 = if c8 {
-                        let t273 = t44 * t196;
-                        let t274 = t195 * t264;
-                        let t275 = 2.0 * t274;
-                        let t276 = t273 + t275;
-                        let t277 = t196 * t264;
-                        let t278 = 2.0 * t277;
-                        let t279 = t276 + t278;
-                        t279
-                    } else {
-                        0.0
-                    };
-                    t280
-                };
-                t281
-            };
-            t282
+            let t340 = state.v + t155;
+            let t341 = 1.0 / t340;
+            let t342 = t55 * t341;
+            let t343 = 1.0 + t342;
+            let t344 = 1.0 / t343;
+            let t345 = t341 * t341;
+            let t346 = t156 * t345;
+            let t347 = t55 * t346;
+            let t348 = t344 * t344;
+            let t349 = t347 * t348;
+            let t350 = t56 * t341;
+            let t351 = t55 * t345;
+            let t352 = t350 - t351;
+            let t353 = t348 * t352;
+            let t354 = -t353;
+            let t355 = t341 * t346;
+            let t356 = t157 * t345;
+            let t357 = t156 * t355;
+            let t358 = -2.0 * t357;
+            let t359 = t356 + t358;
+            let t360 = t55 * t359;
+            let t361 = t344 * t349;
+            let t362 = t348 * t360;
+            let t363 = t347 * t361;
+            let t364 = 2.0 * t363;
+            let t365 = t362 + t364;
+            let t366 = t341 * t345;
+            let t367 = t156 * t366;
+            let t368 = t56 * t346;
+            let t369 = t55 * t367;
+            let t370 = -2.0 * t369;
+            let t371 = t368 + t370;
+            let t372 = t344 * t353;
+            let t373 = t348 * t371;
+            let t374 = t347 * t372;
+            let t375 = -2.0 * t374;
+            let t376 = t373 + t375;
+            let t377 = t341 * t57;
+            let t378 = t56 * t345;
+            let t379 = t377 - t378;
+            let t380 = t55 * t366;
+            let t381 = -2.0 * t380;
+            let t382 = t378 + t381;
+            let t383 = t379 - t382;
+            let t384 = t352 * t372;
+            let t385 = -2.0 * t384;
+            let t386 = t348 * t383;
+            let t387 = t385 + t386;
+            let t388 = -t387;
+            (t344, t349, t354, t365, t376, t388)
         };
-        let t284 = t42 * t213;
-        let t285 = t41 * t247;
-        let t286 = t284 - t285;
-        let t287 = t250 * t286;
-        let t289: f64 = if c4 {
-            0.0
-        } else {
-            let t288 = -t287;
-            t288
-        };
-        let t290 = params.k * t289;
-        let t291 = t185 * t290;
-        let t292 = t45 * t291;
-        let t293 = t219 * t58;
-        let t294 = t292 - t293;
-        let t295 = t283 + t294;
-        let t296 = t222 * t58;
-        let t297 = t186 * t45;
-        let t298 = t297 - t296;
-        let t299 = t295 + t298;
-        let t300 = -t299;
-        let t338: f64 = if c5 {
-            0.0
-        } else {
-            let t301 = t186 * t186;
-            let t337: f64 = if c6 {
-                let t302 = t193 * t187;
-                let t303 = t302 - t301;
-                let t304 = t194 * t187;
-                let t305 = t186 * t226;
-                let t306 = -2.0 * t305;
-                let t307 = t304 + t306;
-                let t308 = t193 * t303;
-                let t309 = t308 - t305;
-                let t310 = -2.0 * t309;
-                let t311 = t310 - t307;
-                let t312 = t226 * t226;
-                let t313 = -2.0 * t312;
-                let t314 = t194 * t303;
-                let t315 = t313 + t314;
-                let t316 = -2.0 * t315;
-                let t317 = t311 + t316;
-                let t318 = -t317;
-                t318
-            } else {
-                let t336: f64 = if c7 {
-                    t187
-                } else {
-                    let t335: f64 = if c8 {
-                        let t319 = t195 * t187;
-                        let t320 = t301 + t319;
-                        let t321 = t196 * t187;
-                        let t322 = t186 * t227;
-                        let t323 = 2.0 * t322;
-                        let t324 = t321 + t323;
-                        let t325 = t195 * t320;
-                        let t326 = t322 + t325;
-                        let t327 = 2.0 * t326;
-                        let t328 = t324 + t327;
-                        let t329 = t227 * t227;
-                        let t330 = 2.0 * t329;
-                        let t331 = t196 * t320;
-                        let t332 = t330 + t331;
-                        let t333 = 2.0 * t332;
-                        let t334 = t328 + t333;
-                        t334
-                    } else {
-                        0.0
-                    };
-                    t335
-                };
-                t336
-            };
-            t337
-        };
-        let t350: f64 = if c4 {
-            0.0
-        } else {
-            let t339 = t213 * t248;
-            let t340 = t187 * t247;
-            let t341 = t186 * t339;
-            let t342 = -2.0 * t341;
-            let t343 = t340 + t342;
-            let t344 = t41 * t343;
-            let t345 = t216 * t251;
-            let t346 = t250 * t344;
-            let t347 = t249 * t345;
-            let t348 = 2.0 * t347;
-            let t349 = t346 + t348;
-            t349
-        };
-        let t351 = params.k * t350;
-        let t352 = t218 * t187;
-        let t353 = t186 * t253;
-        let t354 = t352 + t353;
-        let t355 = t185 * t351;
-        let t356 = t353 + t355;
-        let t357 = t354 + t356;
-        let t358 = t45 * t357;
-        let t359 = t338 + t358;
-        let t360 = state.v * t188;
-        let t361 = t45 * t360;
-        let t362 = t359 + t361;
-        let t363 = -t362;
-        let t392: f64 = if c5 {
-            0.0
-        } else {
-            let t364 = t186 * t44;
-            let t391: f64 = if c6 {
-                let t365 = t186 * t263;
-                let t366 = t44 * t226;
-                let t367 = t193 * t364;
-                let t368 = t366 + t367;
-                let t369 = t365 + t368;
-                let t370 = 2.0 * t369;
-                let t371 = t226 * t263;
-                let t372 = -2.0 * t371;
-                let t373 = t194 * t364;
-                let t374 = t372 - t373;
-                let t375 = -2.0 * t374;
-                let t376 = t370 + t375;
-                let t377 = -t376;
-                t377
-            } else {
-                let t390: f64 = if c7 {
-                    0.0
-                } else {
-                    let t389: f64 = if c8 {
-                        let t378 = t186 * t264;
-                        let t379 = t44 * t227;
-                        let t380 = t195 * t364;
-                        let t381 = t379 + t380;
-                        let t382 = t378 + t381;
-                        let t383 = t227 * t264;
-                        let t384 = 2.0 * t383;
-                        let t385 = t196 * t364;
-                        let t386 = t384 + t385;
-                        let t387 = t382 + t386;
-                        let t388 = 2.0 * t387;
-                        t388
-                    } else {
-                        0.0
-                    };
-                    t389
-                };
-                t390
-            };
-            t391
-        };
-        let t393 = t213 * t247;
-        let t394 = t216 * t287;
-        let t404: f64 = if c4 {
-            0.0
-        } else {
-            let t395 = t186 * t393;
-            let t396 = t42 * t248;
-            let t397 = t41 * t395;
-            let t398 = -2.0 * t397;
-            let t399 = t396 + t398;
-            let t400 = t250 * t399;
-            let t401 = t249 * t394;
-            let t402 = -2.0 * t401;
-            let t403 = t400 + t402;
-            t403
-        };
-        let t405 = params.k * t404;
-        let t406 = t186 * t290;
-        let t407 = t185 * t405;
-        let t408 = t406 + t407;
-        let t409 = t256 * t58;
-        let t410 = t45 * t408;
-        let t411 = t410 - t409;
-        let t412 = t392 + t411;
-        let t413 = t259 * t58;
-        let t414 = t45 * t187;
-        let t415 = t414 - t413;
-        let t416 = t412 + t415;
-        let t417 = -t416;
-        let t455: f64 = if c5 {
-            0.0
-        } else {
-            let t418 = t44 * t44;
-            let t454: f64 = if c6 {
-                let t419 = t193 * t57;
-                let t420 = t419 - t418;
-                let t421 = t194 * t57;
-                let t422 = t44 * t263;
-                let t423 = -2.0 * t422;
-                let t424 = t421 + t423;
-                let t425 = t193 * t420;
-                let t426 = t425 - t422;
-                let t427 = -2.0 * t426;
-                let t428 = t427 - t424;
-                let t429 = t263 * t263;
-                let t430 = -2.0 * t429;
-                let t431 = t194 * t420;
-                let t432 = t430 + t431;
-                let t433 = -2.0 * t432;
-                let t434 = t428 + t433;
-                let t435 = -t434;
-                t435
-            } else {
-                let t453: f64 = if c7 {
-                    t57
-                } else {
-                    let t452: f64 = if c8 {
-                        let t436 = t195 * t57;
-                        let t437 = t418 + t436;
-                        let t438 = t196 * t57;
-                        let t439 = t44 * t264;
-                        let t440 = 2.0 * t439;
-                        let t441 = t438 + t440;
-                        let t442 = t195 * t437;
-                        let t443 = t439 + t442;
-                        let t444 = 2.0 * t443;
-                        let t445 = t441 + t444;
-                        let t446 = t264 * t264;
-                        let t447 = 2.0 * t446;
-                        let t448 = t196 * t437;
-                        let t449 = t447 + t448;
-                        let t450 = 2.0 * t449;
-                        let t451 = t445 + t450;
-                        t451
-                    } else {
-                        0.0
-                    };
-                    t452
-                };
-                t453
-            };
-            t454
-        };
-        let t468: f64 = if c4 {
-            0.0
-        } else {
-            let t456 = t213 * t57;
-            let t457 = t42 * t247;
-            let t458 = t456 - t457;
-            let t459 = t41 * t393;
-            let t460 = -2.0 * t459;
-            let t461 = t457 + t460;
-            let t462 = t458 - t461;
-            let t463 = t286 * t394;
-            let t464 = -2.0 * t463;
-            let t465 = t250 * t462;
-            let t466 = t464 + t465;
-            let t467 = -t466;
-            t467
-        };
-        let t469 = params.k * t468;
-        let t470 = t185 * t469;
-        let t471 = t291 * t58;
-        let t472 = t45 * t470;
-        let t473 = t472 - t471;
-        let t474 = t219 * t68;
-        let t475 = t471 + t474;
-        let t476 = t473 - t475;
-        let t477 = t455 + t476;
-        let t478 = t186 * t58;
-        let t479 = t222 * t68;
-        let t480 = t478 + t479;
-        let t481 = t478 + t480;
-        let t482 = t477 - t481;
-        let t483 = -t482;
-        let t484 = params.k * t189;
-        let t485 = t192 * t192;
-        let t486 = 0.5 * t485;
-        let t487 = t484 + t486;
-        let t488 = params.k * t185;
-        let t489 = t185 * t488;
-        let t490 = t44 * t192;
-        let t491 = t211 * t490;
-        let t492 = t489 + t491;
-        let t493 = -t492;
-        let t494 = state.v * t224;
-        let t495 = t0 * t224;
-        let t496 = state.v * t494;
-        let t497 = -2.0 * t496;
-        let t498 = t497 - t495;
-        let t499 = 4.0 * t498;
-        let t500 = -28.0 * t224;
-        let t518: f64 = if c0 {
-            let t501 = -36.0 * t494;
-            let t502 = t499 + t501;
-            let t503 = t502 + t500;
-            let t504 = 0.041666666666666664 * t503;
-            t504
-        } else {
-            let t517: f64 = if c1 {
-                let t505 = t4 * t224;
-                let t506 = t5 * t505;
-                let t507 = 0.16666666666666666 * t506;
-                t507
-            } else {
-                let t516: f64 = if c2 {
-                    0.0
-                } else {
-                    let t515: f64 = if c3 {
-                        let t508 = t6 * t224;
-                        let t509 = t7 * t508;
-                        let t510 = -0.16666666666666666 * t509;
-                        t510
-                    } else {
-                        let t511 = 36.0 * t494;
-                        let t512 = t499 + t511;
-                        let t513 = t500 + t512;
-                        let t514 = 0.041666666666666664 * t513;
-                        t514
-                    };
-                    t515
-                };
-                t516
-            };
-            t517
-        };
-        let t519 = t518 - t224;
-        let t520 = t190 + t519;
-        let t521 = params.k * t191;
-        let t522 = t192 * t520;
-        let t523 = t521 + t522;
+        let t395 = params.k * t389;
+        let t396 = t155 * t395;
+        let t397 = t396 * t61;
+        let t398 = t334 + t397;
+        let t399 = t398 + t163;
+        let t400 = -t399;
+        let t401 = params.k * t390;
+        let t402 = t156 * t395;
+        let t403 = t155 * t401;
+        let t404 = t402 + t403;
+        let t405 = t61 * t404;
+        let t406 = t335 + t405;
+        let t407 = t406 + t165;
+        let t408 = -t407;
+        let t409 = params.k * t391;
+        let t410 = t155 * t409;
+        let t411 = t61 * t410;
+        let t412 = t396 * t63;
+        let t413 = t411 - t412;
+        let t414 = t336 + t413;
+        let t415 = t414 + t168;
+        let t416 = -t415;
+        let t417 = params.k * t392;
+        let t418 = t395 * t157;
+        let t419 = t156 * t401;
+        let t420 = t418 + t419;
+        let t421 = t155 * t417;
+        let t422 = t419 + t421;
+        let t423 = t420 + t422;
+        let t424 = t61 * t423;
+        let t425 = t337 + t424;
+        let t426 = t425 + t170;
+        let t427 = -t426;
+        let t428 = params.k * t393;
+        let t429 = t156 * t409;
+        let t430 = t155 * t428;
+        let t431 = t429 + t430;
+        let t432 = t404 * t63;
+        let t433 = t61 * t431;
+        let t434 = t433 - t432;
+        let t435 = t338 + t434;
+        let t436 = t435 + t173;
+        let t437 = -t436;
+        let t438 = params.k * t394;
+        let t439 = t155 * t438;
+        let t440 = t410 * t63;
+        let t441 = t61 * t439;
+        let t442 = t441 - t440;
+        let t443 = t396 * t68;
+        let t444 = t440 + t443;
+        let t445 = t442 - t444;
+        let t446 = t339 + t445;
+        let t447 = t156 * t63;
+        let t448 = t162 * t68;
+        let t449 = t447 + t448;
+        let t450 = t447 + t449;
+        let t451 = t446 - t450;
+        let t452 = -t451;
+        let t453 = params.k * t159;
+        let t454 = t161 * t161;
+        let t455 = 0.5 * t454;
+        let t456 = t453 + t455;
+        let t457 = params.k * t155;
+        let t458 = t155 * t457;
+        let t459 = t60 * t161;
+        let t460 = t334 * t459;
+        let t461 = t458 + t460;
+        let t462 = -t461;
+        let t463 = t56 * t399;
+        let t464 = t399 + t463;
+        let t465 = t162 - t464;
+        let t466 = state.v * t160;
+        let t467 = params.k * t466;
+        let t468 = t161 * t465;
+        let t469 = t467 + t468;
         Outputs {
-            u: t225,
-            du_dp: t262,
-            du_dv: t300,
-            d2u_dp2: t363,
-            d2u_dpdv: t417,
-            d2u_dv2: t483,
-            lyapunov: t487,
-            lie_derivative: t523,
-            lie_derivative_formula: t493,
+            u: t400,
+            du_dp: t408,
+            du_dv: t416,
+            d2u_dp2: t427,
+            d2u_dpdv: t437,
+            d2u_dv2: t452,
+            lyapunov: t456,
+            lie_derivative: t469,
+            lie_derivative_formula: t462,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let c0: bool = state.v < -2.0;
         let t0 = state.v * state.v;
         let t1 = state.v * t0;
         let t2 = 4.0 * t1;
         let t3 = 28.0 * state.v;
-        let c1: bool = state.v < -1.0;
-        let t4 = state.v + 1.0;
-        let t5 = t4 * t4;
-        let c2: bool = state.v <= 1.0;
-        let c3: bool = state.v <= 2.0;
-        let t6 = state.v + -1.0;
-        let t7 = t6 * t6;
-        let t8 = 12.0 * t0;
-        let (t41, t42): (f32, f32) = if c0 {
-            let t9 = 18.0 * t0;
-            let t10 = t2 + t9;
-            let t11 = t10 + t3;
-            let t12 = 15.0 + t11;
-            let t13 = 0.041666668 * t12;
-            let t14 = 36.0 * state.v;
-            let t15 = t8 + t14;
-            let t16 = 28.0 + t15;
-            let t17 = 0.041666668 * t16;
-            (t13, t17)
+        let t4 = 12.0 * t0;
+        let t5 = 24.0 * state.v;
+        let (t55, t56, t57, t58): (f32, f32, f32, f32) = if state.v < -2.0 {
+            let t6 = 18.0 * t0;
+            let t7 = t2 + t6;
+            let t8 = t7 + t3;
+            let t9 = 15.0 + t8;
+            let t10 = 0.041666668 * t9;
+            let t11 = 36.0 * state.v;
+            let t12 = t4 + t11;
+            let t13 = 28.0 + t12;
+            let t14 = 0.041666668 * t13;
+            let t15 = 36.0 + t5;
+            let t16 = 0.041666668 * t15;
+            (t10, t14, t16, 1.0)
         } else {
-            let (t39, t40): (f32, f32) = if c1 {
-                let t18 = t5 * t5;
-                let t19 = -0.041666668 * t18;
-                let t20 = t4 * t5;
-                let t21 = -0.16666667 * t20;
-                (t19, t21)
+            let (t51, t52, t53, t54): (f32, f32, f32, f32) = if state.v < -1.0 {
+                let t17 = state.v + 1.0;
+                let t18 = t17 * t17;
+                let t19 = t18 * t18;
+                let t20 = -0.041666668 * t19;
+                let t21 = t17 * t18;
+                let t22 = -0.16666667 * t21;
+                let t23 = -0.5 * t18;
+                let t24 = -t17;
+                (t20, t22, t23, t24)
             } else {
-                let (t37, t38): (f32, f32) = if c2 {
-                    (0.0, 0.0)
+                let (t47, t48, t49, t50): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t35, t36): (f32, f32) = if c3 {
-                        let t22 = t7 * t7;
-                        let t23 = 0.041666668 * t22;
-                        let t24 = t6 * t7;
-                        let t25 = 0.16666667 * t24;
-                        (t23, t25)
+                    let (t43, t44, t45, t46): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                        let t25 = state.v + -1.0;
+                        let t26 = t25 * t25;
+                        let t27 = t26 * t26;
+                        let t28 = 0.041666668 * t27;
+                        let t29 = t25 * t26;
+                        let t30 = 0.16666667 * t29;
+                        let t31 = 0.5 * t26;
+                        (t28, t30, t31, t25)
                     } else {
-                        let t26 = -18.0 * t0;
-                        let t27 = t2 + t26;
-                        let t28 = t3 + t27;
-                        let t29 = -15.0 + t28;
-                        let t30 = 0.041666668 * t29;
-                        let t31 = -36.0 * state.v;
-                        let t32 = t8 + t31;
-                        let t33 = 28.0 + t32;
-                        let t34 = 0.041666668 * t33;
-                        (t30, t34)
+                        let t32 = -18.0 * t0;
+                        let t33 = t2 + t32;
+                        let t34 = t3 + t33;
+                        let t35 = -15.0 + t34;
+                        let t36 = 0.041666668 * t35;
+                        let t37 = -36.0 * state.v;
+                        let t38 = t4 + t37;
+                        let t39 = 28.0 + t38;
+                        let t40 = 0.041666668 * t39;
+                        let t41 = -36.0 + t5;
+                        let t42 = 0.041666668 * t41;
+                        (t36, t40, t42, 1.0)
                     };
-                    (t35, t36)
+                    (t43, t44, t45, t46)
                 };
-                (t37, t38)
+                (t47, t48, t49, t50)
             };
-            (t39, t40)
+            (t51, t52, t53, t54)
         };
-        let t43 = state.v + t41;
-        let t44 = 1.0 + t42;
-        let c4: bool = (state.v >= -1.0) && (c2);
-        let t45 = 1.0 / t44;
-        let t46 = t45 * t45;
-        let t47 = 24.0 * state.v;
-        let t57: f32 = if c0 {
-            let t48 = 36.0 + t47;
-            let t49 = 0.041666668 * t48;
-            t49
-        } else {
-            let t56: f32 = if c1 {
-                let t50 = -0.5 * t5;
-                t50
-            } else {
-                let t55: f32 = if c2 {
-                    0.0
-                } else {
-                    let t54: f32 = if c3 {
-                        let t51 = 0.5 * t7;
-                        t51
-                    } else {
-                        let t52 = -36.0 + t47;
-                        let t53 = 0.041666668 * t52;
-                        t53
-                    };
-                    t54
-                };
-                t55
-            };
-            t56
-        };
-        let t58 = t46 * t57;
-        let t59 = t45 * t58;
-        let t64: f32 = if c0 {
-            1.0
-        } else {
-            let t63: f32 = if c1 {
-                let t60 = -t4;
-                t60
-            } else {
-                let t62: f32 = if c2 {
-                    0.0
-                } else {
-                    let t61: f32 = if c3 { t6 } else { 1.0 };
-                    t61
-                };
-                t62
-            };
-            t63
-        };
-        let t65 = t57 * t59;
+        let t59 = state.v + t55;
+        let t60 = 1.0 + t56;
+        let t61 = 1.0 / t60;
+        let t62 = t61 * t61;
+        let t63 = t62 * t57;
+        let t64 = t61 * t63;
+        let t65 = t57 * t64;
         let t66 = -2.0 * t65;
-        let t67 = t46 * t64;
+        let t67 = t62 * t58;
         let t68 = t66 + t67;
-        let (
-            t185,
-            t186,
-            t187,
-            t188,
-            t189,
-            t190,
-            t191,
-        ): (f32, f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+        let (t155, t156, t157, t158, t159, t160): (f32, f32, f32, f32, f32, f32) = if state
+            .p < -1.5
+        {
             let t69 = -0.525 - state.p;
-            let t70 = -state.v;
-            (-1.0, 0.0, 0.0, 0.0, t69, 0.0, t70)
+            (-1.0, 0.0, 0.0, 0.0, t69, -1.0)
         } else {
-            let t71 = state.p * state.p;
-            let t72 = t71 * t71;
-            let t73 = state.p * t72;
-            let t74 = -0.5 * t72;
-            let t75 = state.p * t71;
-            let t76 = state.p * state.v;
-            let t77 = t71 * t76;
-            let t78 = state.v * t72;
-            let t79 = state.p * t77;
-            let t80 = 4.0 * t79;
-            let t81 = t78 + t80;
-            let t82 = -2.0 * t77;
-            let t83 = state.v * t71;
-            let t84 = state.p * t76;
-            let t85 = 2.0 * t84;
-            let t86 = t83 + t85;
-            let (
-                t178,
-                t179,
-                t180,
-                t181,
-                t182,
-                t183,
-                t184,
-            ): (f32, f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
-                let t87 = -1.5 - state.p;
-                let t88 = t87 * t87;
-                let t89 = t87 * t88;
-                let t90 = 1.0 + t89;
-                let t91 = t88 * t88;
-                let t92 = 0.5 * t91;
-                let t93 = t90 + t92;
-                let t94 = -t93;
-                let t95 = -3.0 * t88;
-                let t96 = -2.0 * t89;
-                let t97 = t95 + t96;
-                let t98 = -t97;
-                let t99 = -2.0 * t87;
-                let t100 = t87 + t88;
-                let t101 = -6.0 * t100;
-                let t102 = -1.0 + t99;
-                let t103 = -6.0 * t102;
-                let t104 = -0.1 * t73;
-                let t105 = t104 + t74;
-                let t106 = -0.75 * t75;
-                let t107 = t105 + t106;
-                let t108 = -0.15625 * state.p;
-                let t109 = t107 + t108;
-                let t110 = -0.01875 + t109;
-                let t111 = state.v * t87;
-                let t112 = state.v * t88;
-                let t113 = t87 * t111;
-                let t114 = -2.0 * t113;
-                let t115 = t114 - t112;
-                let t116 = t88 * t111;
-                let t117 = -2.0 * t116;
-                let t118 = t115 + t117;
-                let t119 = -t118;
-                let t120 = -0.1 * t81;
-                let t121 = t120 + t82;
-                let t122 = -0.75 * t86;
-                let t123 = t121 + t122;
-                let t124 = -0.15625 * state.v;
-                let t125 = t123 + t124;
-                (t94, t98, t101, t103, t110, t119, t125)
+            let t70 = state.p * state.p;
+            let t71 = t70 * t70;
+            let t72 = state.p * t71;
+            let t73 = -0.5 * t71;
+            let t74 = state.p * t70;
+            let t75 = state.p * t74;
+            let t76 = 4.0 * t75;
+            let t77 = t71 + t76;
+            let t78 = -2.0 * t74;
+            let (t149, t150, t151, t152, t153, t154): (f32, f32, f32, f32, f32, f32) = if state
+                .p < -0.5
+            {
+                let t79 = -1.5 - state.p;
+                let t80 = t79 * t79;
+                let t81 = t79 * t80;
+                let t82 = 1.0 + t81;
+                let t83 = t80 * t80;
+                let t84 = 0.5 * t83;
+                let t85 = t82 + t84;
+                let t86 = -t85;
+                let t87 = -3.0 * t80;
+                let t88 = -2.0 * t81;
+                let t89 = t87 + t88;
+                let t90 = -t89;
+                let t91 = -2.0 * t79;
+                let t92 = t79 + t80;
+                let t93 = -6.0 * t92;
+                let t94 = -1.0 + t91;
+                let t95 = -6.0 * t94;
+                let t96 = -0.1 * t72;
+                let t97 = t96 + t73;
+                let t98 = -0.75 * t74;
+                let t99 = t97 + t98;
+                let t100 = -0.15625 * state.p;
+                let t101 = t99 + t100;
+                let t102 = -0.01875 + t101;
+                let t103 = -0.1 * t77;
+                let t104 = t78 + t103;
+                let t105 = -2.25 * t70;
+                let t106 = t104 + t105;
+                let t107 = -0.15625 + t106;
+                (t86, t90, t93, t95, t102, t107)
             } else {
                 let (
-                    t171,
-                    t172,
-                    t173,
-                    t174,
-                    t175,
-                    t176,
-                    t177,
-                ): (f32, f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
-                    let t126 = 0.5 * t71;
-                    (state.p, 1.0, 0.0, 0.0, t126, state.v, t76)
+                    t143,
+                    t144,
+                    t145,
+                    t146,
+                    t147,
+                    t148,
+                ): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
+                    let t108 = 0.5 * t70;
+                    (state.p, 1.0, 0.0, 0.0, t108, state.p)
                 } else {
                     let (
-                        t164,
-                        t165,
-                        t166,
-                        t167,
-                        t168,
-                        t169,
-                        t170,
-                    ): (f32, f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
-                        let t127 = state.p + -1.5;
-                        let t128 = t127 * t127;
-                        let t129 = t127 * t128;
-                        let t130 = 1.0 + t129;
-                        let t131 = t128 * t128;
-                        let t132 = 0.5 * t131;
-                        let t133 = t130 + t132;
-                        let t134 = 3.0 * t128;
-                        let t135 = 2.0 * t129;
-                        let t136 = t134 + t135;
-                        let t137 = 2.0 * t127;
-                        let t138 = t127 + t128;
-                        let t139 = 6.0 * t138;
-                        let t140 = 1.0 + t137;
-                        let t141 = 6.0 * t140;
-                        let t142 = 0.75 * t75;
-                        let t143 = 0.15625 * state.p;
-                        let t144 = 0.1 * t73;
-                        let t145 = t74 + t144;
-                        let t146 = t142 + t145;
-                        let t147 = t143 + t146;
-                        let t148 = -0.01875 + t147;
-                        let t149 = state.v * t127;
-                        let t150 = state.v * t128;
-                        let t151 = t127 * t149;
-                        let t152 = 2.0 * t151;
-                        let t153 = t150 + t152;
-                        let t154 = t128 * t149;
-                        let t155 = 2.0 * t154;
-                        let t156 = t153 + t155;
-                        let t157 = 0.75 * t86;
-                        let t158 = 0.15625 * state.v;
-                        let t159 = 0.1 * t81;
-                        let t160 = t82 + t159;
-                        let t161 = t157 + t160;
-                        let t162 = t158 + t161;
-                        (t133, t136, t139, t141, t148, t156, t162)
+                        t137,
+                        t138,
+                        t139,
+                        t140,
+                        t141,
+                        t142,
+                    ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
+                        let t109 = state.p + -1.5;
+                        let t110 = t109 * t109;
+                        let t111 = t109 * t110;
+                        let t112 = 1.0 + t111;
+                        let t113 = t110 * t110;
+                        let t114 = 0.5 * t113;
+                        let t115 = t112 + t114;
+                        let t116 = 3.0 * t110;
+                        let t117 = 2.0 * t111;
+                        let t118 = t116 + t117;
+                        let t119 = 2.0 * t109;
+                        let t120 = t109 + t110;
+                        let t121 = 6.0 * t120;
+                        let t122 = 1.0 + t119;
+                        let t123 = 6.0 * t122;
+                        let t124 = 0.75 * t74;
+                        let t125 = 0.15625 * state.p;
+                        let t126 = 0.1 * t72;
+                        let t127 = t73 + t126;
+                        let t128 = t124 + t127;
+                        let t129 = t125 + t128;
+                        let t130 = -0.01875 + t129;
+                        let t131 = 2.25 * t70;
+                        let t132 = 0.1 * t77;
+                        let t133 = t78 + t132;
+                        let t134 = t131 + t133;
+                        let t135 = 0.15625 + t134;
+                        (t115, t118, t121, t123, t130, t135)
                     } else {
-                        let t163 = state.p + -0.525;
-                        (1.0, 0.0, 0.0, 0.0, t163, 0.0, state.v)
+                        let t136 = state.p + -0.525;
+                        (1.0, 0.0, 0.0, 0.0, t136, 1.0)
                     };
-                    (t164, t165, t166, t167, t168, t169, t170)
+                    (t137, t138, t139, t140, t141, t142)
                 };
-                (t171, t172, t173, t174, t175, t176, t177)
+                (t143, t144, t145, t146, t147, t148)
             };
-            (t178, t179, t180, t181, t182, t183, t184)
+            (t149, t150, t151, t152, t153, t154)
         };
-        let t192 = t185 + t43;
-        let c5: bool = t192 < -1.5;
-        let c6: bool = t192 < -0.5;
-        let t193 = -1.5 - t192;
-        let t194 = t193 * t193;
-        let c7: bool = t192 <= 0.5;
-        let c8: bool = t192 <= 1.5;
-        let t195 = -1.5 + t192;
-        let t196 = t195 * t195;
-        let t211: f32 = if c5 {
-            -1.0
+        let t161 = t155 + t59;
+        let t162 = state.v * t156;
+        let t163 = t61 * t162;
+        let t164 = state.v * t157;
+        let t165 = t61 * t164;
+        let t166 = t162 * t63;
+        let t167 = t156 * t61;
+        let t168 = t167 - t166;
+        let t169 = state.v * t158;
+        let t170 = t61 * t169;
+        let t171 = t164 * t63;
+        let t172 = t61 * t157;
+        let t173 = t172 - t171;
+        let (t334, t335, t336, t337, t338, t339): (f32, f32, f32, f32, f32, f32) = if t161
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t210: f32 = if c6 {
-                let t197 = t193 * t194;
-                let t198 = 1.0 + t197;
-                let t199 = t194 * t194;
-                let t200 = 0.5 * t199;
+            let t174 = t156 * t156;
+            let t175 = t156 * t60;
+            let t176 = t60 * t60;
+            let (t328, t329, t330, t331, t332, t333): (f32, f32, f32, f32, f32, f32) = if t161
+                < -0.5
+            {
+                let t177 = -1.5 - t161;
+                let t178 = t177 * t177;
+                let t179 = t177 * t178;
+                let t180 = 1.0 + t179;
+                let t181 = t178 * t178;
+                let t182 = 0.5 * t181;
+                let t183 = t180 + t182;
+                let t184 = -t183;
+                let t185 = t156 * t177;
+                let t186 = t156 * t178;
+                let t187 = t177 * t185;
+                let t188 = -2.0 * t187;
+                let t189 = t188 - t186;
+                let t190 = t178 * t185;
+                let t191 = -2.0 * t190;
+                let t192 = t189 + t191;
+                let t193 = -t192;
+                let t194 = t60 * t177;
+                let t195 = t60 * t178;
+                let t196 = t177 * t194;
+                let t197 = -2.0 * t196;
+                let t198 = t197 - t195;
+                let t199 = t178 * t194;
+                let t200 = -2.0 * t199;
                 let t201 = t198 + t200;
                 let t202 = -t201;
-                t202
-            } else {
-                let t209: f32 = if c7 {
-                    t192
-                } else {
-                    let t208: f32 = if c8 {
-                        let t203 = t195 * t196;
-                        let t204 = 1.0 + t203;
-                        let t205 = t196 * t196;
-                        let t206 = 0.5 * t205;
-                        let t207 = t204 + t206;
-                        t207
-                    } else {
-                        1.0
-                    };
-                    t208
-                };
-                t209
-            };
-            t210
-        };
-        let t212 = state.v + t185;
-        let t213 = 1.0 / t212;
-        let t214 = t41 * t213;
-        let t215 = 1.0 + t214;
-        let t216 = 1.0 / t215;
-        let t217: f32 = if c4 { 1.0 } else { t216 };
-        let t218 = params.k * t217;
-        let t219 = t185 * t218;
-        let t220 = t219 * t45;
-        let t221 = t211 + t220;
-        let t222 = state.v * t186;
-        let t223 = t45 * t222;
-        let t224 = t221 + t223;
-        let t225 = -t224;
-        let t226 = t186 * t193;
-        let t227 = t186 * t195;
-        let t246: f32 = if c5 {
-            0.0
-        } else {
-            let t245: f32 = if c6 {
-                let t228 = t186 * t194;
-                let t229 = t193 * t226;
+                let t203 = t177 * t157;
+                let t204 = t203 - t174;
+                let t205 = t178 * t157;
+                let t206 = t156 * t185;
+                let t207 = -2.0 * t206;
+                let t208 = t205 + t207;
+                let t209 = t177 * t204;
+                let t210 = t209 - t206;
+                let t211 = -2.0 * t210;
+                let t212 = t211 - t208;
+                let t213 = t185 * t185;
+                let t214 = -2.0 * t213;
+                let t215 = t178 * t204;
+                let t216 = t214 + t215;
+                let t217 = -2.0 * t216;
+                let t218 = t212 + t217;
+                let t219 = -t218;
+                let t220 = t156 * t194;
+                let t221 = t60 * t185;
+                let t222 = t177 * t175;
+                let t223 = t221 + t222;
+                let t224 = t220 + t223;
+                let t225 = 2.0 * t224;
+                let t226 = t185 * t194;
+                let t227 = -2.0 * t226;
+                let t228 = t178 * t175;
+                let t229 = t227 - t228;
                 let t230 = -2.0 * t229;
-                let t231 = t230 - t228;
-                let t232 = t194 * t226;
-                let t233 = -2.0 * t232;
-                let t234 = t231 + t233;
-                let t235 = -t234;
-                t235
+                let t231 = t225 + t230;
+                let t232 = -t231;
+                let t233 = t177 * t57;
+                let t234 = t233 - t176;
+                let t235 = t178 * t57;
+                let t236 = t60 * t194;
+                let t237 = -2.0 * t236;
+                let t238 = t235 + t237;
+                let t239 = t177 * t234;
+                let t240 = t239 - t236;
+                let t241 = -2.0 * t240;
+                let t242 = t241 - t238;
+                let t243 = t194 * t194;
+                let t244 = -2.0 * t243;
+                let t245 = t178 * t234;
+                let t246 = t244 + t245;
+                let t247 = -2.0 * t246;
+                let t248 = t242 + t247;
+                let t249 = -t248;
+                (t184, t193, t202, t219, t232, t249)
             } else {
-                let t244: f32 = if c7 {
-                    t186
+                let (
+                    t322,
+                    t323,
+                    t324,
+                    t325,
+                    t326,
+                    t327,
+                ): (f32, f32, f32, f32, f32, f32) = if t161 <= 0.5 {
+                    (t161, t156, t60, t157, 0.0, t57)
                 } else {
-                    let t243: f32 = if c8 {
-                        let t236 = t186 * t196;
-                        let t237 = t195 * t227;
-                        let t238 = 2.0 * t237;
-                        let t239 = t236 + t238;
-                        let t240 = t196 * t227;
-                        let t241 = 2.0 * t240;
-                        let t242 = t239 + t241;
-                        t242
+                    let (
+                        t316,
+                        t317,
+                        t318,
+                        t319,
+                        t320,
+                        t321,
+                    ): (f32, f32, f32, f32, f32, f32) = if t161 <= 1.5 {
+                        let t250 = -1.5 + t161;
+                        let t251 = t250 * t250;
+                        let t252 = t250 * t251;
+                        let t253 = 1.0 + t252;
+                        let t254 = t251 * t251;
+                        let t255 = 0.5 * t254;
+                        let t256 = t253 + t255;
+                        let t257 = t156 * t250;
+                        let t258 = t156 * t251;
+                        let t259 = t250 * t257;
+                        let t260 = 2.0 * t259;
+                        let t261 = t258 + t260;
+                        let t262 = t251 * t257;
+                        let t263 = 2.0 * t262;
+                        let t264 = t261 + t263;
+                        let t265 = t60 * t250;
+                        let t266 = t60 * t251;
+                        let t267 = t250 * t265;
+                        let t268 = 2.0 * t267;
+                        let t269 = t266 + t268;
+                        let t270 = t251 * t265;
+                        let t271 = 2.0 * t270;
+                        let t272 = t269 + t271;
+                        let t273 = t250 * t157;
+                        let t274 = t174 + t273;
+                        let t275 = t251 * t157;
+                        let t276 = t156 * t257;
+                        let t277 = 2.0 * t276;
+                        let t278 = t275 + t277;
+                        let t279 = t250 * t274;
+                        let t280 = t276 + t279;
+                        let t281 = 2.0 * t280;
+                        let t282 = t278 + t281;
+                        let t283 = t257 * t257;
+                        let t284 = 2.0 * t283;
+                        let t285 = t251 * t274;
+                        let t286 = t284 + t285;
+                        let t287 = 2.0 * t286;
+                        let t288 = t282 + t287;
+                        let t289 = t156 * t265;
+                        let t290 = t60 * t257;
+                        let t291 = t250 * t175;
+                        let t292 = t290 + t291;
+                        let t293 = t289 + t292;
+                        let t294 = t257 * t265;
+                        let t295 = 2.0 * t294;
+                        let t296 = t251 * t175;
+                        let t297 = t295 + t296;
+                        let t298 = t293 + t297;
+                        let t299 = 2.0 * t298;
+                        let t300 = t250 * t57;
+                        let t301 = t176 + t300;
+                        let t302 = t251 * t57;
+                        let t303 = t60 * t265;
+                        let t304 = 2.0 * t303;
+                        let t305 = t302 + t304;
+                        let t306 = t250 * t301;
+                        let t307 = t303 + t306;
+                        let t308 = 2.0 * t307;
+                        let t309 = t305 + t308;
+                        let t310 = t265 * t265;
+                        let t311 = 2.0 * t310;
+                        let t312 = t251 * t301;
+                        let t313 = t311 + t312;
+                        let t314 = 2.0 * t313;
+                        let t315 = t309 + t314;
+                        (t256, t264, t272, t288, t299, t315)
                     } else {
-                        0.0
+                        (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    t243
+                    (t316, t317, t318, t319, t320, t321)
                 };
-                t244
+                (t322, t323, t324, t325, t326, t327)
             };
-            t245
+            (t328, t329, t330, t331, t332, t333)
         };
-        let t247 = t213 * t213;
-        let t248 = t186 * t247;
-        let t249 = t41 * t248;
-        let t250 = t216 * t216;
-        let t251 = t249 * t250;
-        let t252: f32 = if c4 { 0.0 } else { t251 };
-        let t253 = params.k * t252;
-        let t254 = t186 * t218;
-        let t255 = t185 * t253;
-        let t256 = t254 + t255;
-        let t257 = t45 * t256;
-        let t258 = t246 + t257;
-        let t259 = state.v * t187;
-        let t260 = t45 * t259;
-        let t261 = t258 + t260;
-        let t262 = -t261;
-        let t263 = t44 * t193;
-        let t264 = t44 * t195;
-        let t283: f32 = if c5 {
-            0.0
+        let (t389, t390, t391, t392, t393, t394): (f32, f32, f32, f32, f32, f32) = if (state
+            .v >= -1.0) && (state.v <= 1.0)
+        {
+            (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t282: f32 = if c6 {
-                let t265 = t44 * t194;
-                let t266 = t193 * t263;
-                let t267 = -2.0 * t266;
-                let t268 = t267 - t265;
-                let t269 = t194 * t263;
-                let t270 = -2.0 * t269;
-                let t271 = t268 + t270;
-                let t272 = -t271;
-                t272
-            } else {
-                let t281: f32 = if c7 {
-                    t44
-                } else {
-                    let t280: f32 = if c8 {
-                        let t273 = t44 * t196;
-                        let t274 = t195 * t264;
-                        let t275 = 2.0 * t274;
-                        let t276 = t273 + t275;
-                        let t277 = t196 * t264;
-                        let t278 = 2.0 * t277;
-                        let t279 = t276 + t278;
-                        t279
-                    } else {
-                        0.0
-                    };
-                    t280
-                };
-                t281
-            };
-            t282
+            let t340 = state.v + t155;
+            let t341 = 1.0 / t340;
+            let t342 = t55 * t341;
+            let t343 = 1.0 + t342;
+            let t344 = 1.0 / t343;
+            let t345 = t341 * t341;
+            let t346 = t156 * t345;
+            let t347 = t55 * t346;
+            let t348 = t344 * t344;
+            let t349 = t347 * t348;
+            let t350 = t56 * t341;
+            let t351 = t55 * t345;
+            let t352 = t350 - t351;
+            let t353 = t348 * t352;
+            let t354 = -t353;
+            let t355 = t341 * t346;
+            let t356 = t157 * t345;
+            let t357 = t156 * t355;
+            let t358 = -2.0 * t357;
+            let t359 = t356 + t358;
+            let t360 = t55 * t359;
+            let t361 = t344 * t349;
+            let t362 = t348 * t360;
+            let t363 = t347 * t361;
+            let t364 = 2.0 * t363;
+            let t365 = t362 + t364;
+            let t366 = t341 * t345;
+            let t367 = t156 * t366;
+            let t368 = t56 * t346;
+            let t369 = t55 * t367;
+            let t370 = -2.0 * t369;
+            let t371 = t368 + t370;
+            let t372 = t344 * t353;
+            let t373 = t348 * t371;
+            let t374 = t347 * t372;
+            let t375 = -2.0 * t374;
+            let t376 = t373 + t375;
+            let t377 = t341 * t57;
+            let t378 = t56 * t345;
+            let t379 = t377 - t378;
+            let t380 = t55 * t366;
+            let t381 = -2.0 * t380;
+            let t382 = t378 + t381;
+            let t383 = t379 - t382;
+            let t384 = t352 * t372;
+            let t385 = -2.0 * t384;
+            let t386 = t348 * t383;
+            let t387 = t385 + t386;
+            let t388 = -t387;
+            (t344, t349, t354, t365, t376, t388)
         };
-        let t284 = t42 * t213;
-        let t285 = t41 * t247;
-        let t286 = t284 - t285;
-        let t287 = t250 * t286;
-        let t289: f32 = if c4 {
-            0.0
-        } else {
-            let t288 = -t287;
-            t288
-        };
-        let t290 = params.k * t289;
-        let t291 = t185 * t290;
-        let t292 = t45 * t291;
-        let t293 = t219 * t58;
-        let t294 = t292 - t293;
-        let t295 = t283 + t294;
-        let t296 = t222 * t58;
-        let t297 = t186 * t45;
-        let t298 = t297 - t296;
-        let t299 = t295 + t298;
-        let t300 = -t299;
-        let t338: f32 = if c5 {
-            0.0
-        } else {
-            let t301 = t186 * t186;
-            let t337: f32 = if c6 {
-                let t302 = t193 * t187;
-                let t303 = t302 - t301;
-                let t304 = t194 * t187;
-                let t305 = t186 * t226;
-                let t306 = -2.0 * t305;
-                let t307 = t304 + t306;
-                let t308 = t193 * t303;
-                let t309 = t308 - t305;
-                let t310 = -2.0 * t309;
-                let t311 = t310 - t307;
-                let t312 = t226 * t226;
-                let t313 = -2.0 * t312;
-                let t314 = t194 * t303;
-                let t315 = t313 + t314;
-                let t316 = -2.0 * t315;
-                let t317 = t311 + t316;
-                let t318 = -t317;
-                t318
-            } else {
-                let t336: f32 = if c7 {
-                    t187
-                } else {
-                    let t335: f32 = if c8 {
-                        let t319 = t195 * t187;
-                        let t320 = t301 + t319;
-                        let t321 = t196 * t187;
-                        let t322 = t186 * t227;
-                        let t323 = 2.0 * t322;
-                        let t324 = t321 + t323;
-                        let t325 = t195 * t320;
-                        let t326 = t322 + t325;
-                        let t327 = 2.0 * t326;
-                        let t328 = t324 + t327;
-                        let t329 = t227 * t227;
-                        let t330 = 2.0 * t329;
-                        let t331 = t196 * t320;
-                        let t332 = t330 + t331;
-                        let t333 = 2.0 * t332;
-                        let t334 = t328 + t333;
-                        t334
-                    } else {
-                        0.0
-                    };
-                    t335
-                };
-                t336
-            };
-            t337
-        };
-        let t350: f32 = if c4 {
-            0.0
-        } else {
-            let t339 = t213 * t248;
-            let t340 = t187 * t247;
-            let t341 = t186 * t339;
-            let t342 = -2.0 * t341;
-            let t343 = t340 + t342;
-            let t344 = t41 * t343;
-            let t345 = t216 * t251;
-            let t346 = t250 * t344;
-            let t347 = t249 * t345;
-            let t348 = 2.0 * t347;
-            let t349 = t346 + t348;
-            t349
-        };
-        let t351 = params.k * t350;
-        let t352 = t218 * t187;
-        let t353 = t186 * t253;
-        let t354 = t352 + t353;
-        let t355 = t185 * t351;
-        let t356 = t353 + t355;
-        let t357 = t354 + t356;
-        let t358 = t45 * t357;
-        let t359 = t338 + t358;
-        let t360 = state.v * t188;
-        let t361 = t45 * t360;
-        let t362 = t359 + t361;
-        let t363 = -t362;
-        let t392: f32 = if c5 {
-            0.0
-        } else {
-            let t364 = t186 * t44;
-            let t391: f32 = if c6 {
-                let t365 = t186 * t263;
-                let t366 = t44 * t226;
-                let t367 = t193 * t364;
-                let t368 = t366 + t367;
-                let t369 = t365 + t368;
-                let t370 = 2.0 * t369;
-                let t371 = t226 * t263;
-                let t372 = -2.0 * t371;
-                let t373 = t194 * t364;
-                let t374 = t372 - t373;
-                let t375 = -2.0 * t374;
-                let t376 = t370 + t375;
-                let t377 = -t376;
-                t377
-            } else {
-                let t390: f32 = if c7 {
-                    0.0
-                } else {
-                    let t389: f32 = if c8 {
-                        let t378 = t186 * t264;
-                        let t379 = t44 * t227;
-                        let t380 = t195 * t364;
-                        let t381 = t379 + t380;
-                        let t382 = t378 + t381;
-                        let t383 = t227 * t264;
-                        let t384 = 2.0 * t383;
-                        let t385 = t196 * t364;
-                        let t386 = t384 + t385;
-                        let t387 = t382 + t386;
-                        let t388 = 2.0 * t387;
-                        t388
-                    } else {
-                        0.0
-                    };
-                    t389
-                };
-                t390
-            };
-            t391
-        };
-        let t393 = t213 * t247;
-        let t394 = t216 * t287;
-        let t404: f32 = if c4 {
-            0.0
-        } else {
-            let t395 = t186 * t393;
-            let t396 = t42 * t248;
-            let t397 = t41 * t395;
-            let t398 = -2.0 * t397;
-            let t399 = t396 + t398;
-            let t400 = t250 * t399;
-            let t401 = t249 * t394;
-            let t402 = -2.0 * t401;
-            let t403 = t400 + t402;
-            t403
-        };
-        let t405 = params.k * t404;
-        let t406 = t186 * t290;
-        let t407 = t185 * t405;
-        let t408 = t406 + t407;
-        let t409 = t256 * t58;
-        let t410 = t45 * t408;
-        let t411 = t410 - t409;
-        let t412 = t392 + t411;
-        let t413 = t259 * t58;
-        let t414 = t45 * t187;
-        let t415 = t414 - t413;
-        let t416 = t412 + t415;
-        let t417 = -t416;
-        let t455: f32 = if c5 {
-            0.0
-        } else {
-            let t418 = t44 * t44;
-            let t454: f32 = if c6 {
-                let t419 = t193 * t57;
-                let t420 = t419 - t418;
-                let t421 = t194 * t57;
-                let t422 = t44 * t263;
-                let t423 = -2.0 * t422;
-                let t424 = t421 + t423;
-                let t425 = t193 * t420;
-                let t426 = t425 - t422;
-                let t427 = -2.0 * t426;
-                let t428 = t427 - t424;
-                let t429 = t263 * t263;
-                let t430 = -2.0 * t429;
-                let t431 = t194 * t420;
-                let t432 = t430 + t431;
-                let t433 = -2.0 * t432;
-                let t434 = t428 + t433;
-                let t435 = -t434;
-                t435
-            } else {
-                let t453: f32 = if c7 {
-                    t57
-                } else {
-                    let t452: f32 = if c8 {
-                        let t436 = t195 * t57;
-                        let t437 = t418 + t436;
-                        let t438 = t196 * t57;
-                        let t439 = t44 * t264;
-                        let t440 = 2.0 * t439;
-                        let t441 = t438 + t440;
-                        let t442 = t195 * t437;
-                        let t443 = t439 + t442;
-                        let t444 = 2.0 * t443;
-                        let t445 = t441 + t444;
-                        let t446 = t264 * t264;
-                        let t447 = 2.0 * t446;
-                        let t448 = t196 * t437;
-                        let t449 = t447 + t448;
-                        let t450 = 2.0 * t449;
-                        let t451 = t445 + t450;
-                        t451
-                    } else {
-                        0.0
-                    };
-                    t452
-                };
-                t453
-            };
-            t454
-        };
-        let t468: f32 = if c4 {
-            0.0
-        } else {
-            let t456 = t213 * t57;
-            let t457 = t42 * t247;
-            let t458 = t456 - t457;
-            let t459 = t41 * t393;
-            let t460 = -2.0 * t459;
-            let t461 = t457 + t460;
-            let t462 = t458 - t461;
-            let t463 = t286 * t394;
-            let t464 = -2.0 * t463;
-            let t465 = t250 * t462;
-            let t466 = t464 + t465;
-            let t467 = -t466;
-            t467
-        };
-        let t469 = params.k * t468;
-        let t470 = t185 * t469;
-        let t471 = t291 * t58;
-        let t472 = t45 * t470;
-        let t473 = t472 - t471;
-        let t474 = t219 * t68;
-        let t475 = t471 + t474;
-        let t476 = t473 - t475;
-        let t477 = t455 + t476;
-        let t478 = t186 * t58;
-        let t479 = t222 * t68;
-        let t480 = t478 + t479;
-        let t481 = t478 + t480;
-        let t482 = t477 - t481;
-        let t483 = -t482;
-        let t484 = params.k * t189;
-        let t485 = t192 * t192;
-        let t486 = 0.5 * t485;
-        let t487 = t484 + t486;
-        let t488 = params.k * t185;
-        let t489 = t185 * t488;
-        let t490 = t44 * t192;
-        let t491 = t211 * t490;
-        let t492 = t489 + t491;
-        let t493 = -t492;
-        let t494 = state.v * t224;
-        let t495 = t0 * t224;
-        let t496 = state.v * t494;
-        let t497 = -2.0 * t496;
-        let t498 = t497 - t495;
-        let t499 = 4.0 * t498;
-        let t500 = -28.0 * t224;
-        let t518: f32 = if c0 {
-            let t501 = -36.0 * t494;
-            let t502 = t499 + t501;
-            let t503 = t502 + t500;
-            let t504 = 0.041666668 * t503;
-            t504
-        } else {
-            let t517: f32 = if c1 {
-                let t505 = t4 * t224;
-                let t506 = t5 * t505;
-                let t507 = 0.16666667 * t506;
-                t507
-            } else {
-                let t516: f32 = if c2 {
-                    0.0
-                } else {
-                    let t515: f32 = if c3 {
-                        let t508 = t6 * t224;
-                        let t509 = t7 * t508;
-                        let t510 = -0.16666667 * t509;
-                        t510
-                    } else {
-                        let t511 = 36.0 * t494;
-                        let t512 = t499 + t511;
-                        let t513 = t500 + t512;
-                        let t514 = 0.041666668 * t513;
-                        t514
-                    };
-                    t515
-                };
-                t516
-            };
-            t517
-        };
-        let t519 = t518 - t224;
-        let t520 = t190 + t519;
-        let t521 = params.k * t191;
-        let t522 = t192 * t520;
-        let t523 = t521 + t522;
+        let t395 = params.k * t389;
+        let t396 = t155 * t395;
+        let t397 = t396 * t61;
+        let t398 = t334 + t397;
+        let t399 = t398 + t163;
+        let t400 = -t399;
+        let t401 = params.k * t390;
+        let t402 = t156 * t395;
+        let t403 = t155 * t401;
+        let t404 = t402 + t403;
+        let t405 = t61 * t404;
+        let t406 = t335 + t405;
+        let t407 = t406 + t165;
+        let t408 = -t407;
+        let t409 = params.k * t391;
+        let t410 = t155 * t409;
+        let t411 = t61 * t410;
+        let t412 = t396 * t63;
+        let t413 = t411 - t412;
+        let t414 = t336 + t413;
+        let t415 = t414 + t168;
+        let t416 = -t415;
+        let t417 = params.k * t392;
+        let t418 = t395 * t157;
+        let t419 = t156 * t401;
+        let t420 = t418 + t419;
+        let t421 = t155 * t417;
+        let t422 = t419 + t421;
+        let t423 = t420 + t422;
+        let t424 = t61 * t423;
+        let t425 = t337 + t424;
+        let t426 = t425 + t170;
+        let t427 = -t426;
+        let t428 = params.k * t393;
+        let t429 = t156 * t409;
+        let t430 = t155 * t428;
+        let t431 = t429 + t430;
+        let t432 = t404 * t63;
+        let t433 = t61 * t431;
+        let t434 = t433 - t432;
+        let t435 = t338 + t434;
+        let t436 = t435 + t173;
+        let t437 = -t436;
+        let t438 = params.k * t394;
+        let t439 = t155 * t438;
+        let t440 = t410 * t63;
+        let t441 = t61 * t439;
+        let t442 = t441 - t440;
+        let t443 = t396 * t68;
+        let t444 = t440 + t443;
+        let t445 = t442 - t444;
+        let t446 = t339 + t445;
+        let t447 = t156 * t63;
+        let t448 = t162 * t68;
+        let t449 = t447 + t448;
+        let t450 = t447 + t449;
+        let t451 = t446 - t450;
+        let t452 = -t451;
+        let t453 = params.k * t159;
+        let t454 = t161 * t161;
+        let t455 = 0.5 * t454;
+        let t456 = t453 + t455;
+        let t457 = params.k * t155;
+        let t458 = t155 * t457;
+        let t459 = t60 * t161;
+        let t460 = t334 * t459;
+        let t461 = t458 + t460;
+        let t462 = -t461;
+        let t463 = t56 * t399;
+        let t464 = t399 + t463;
+        let t465 = t162 - t464;
+        let t466 = state.v * t160;
+        let t467 = params.k * t466;
+        let t468 = t161 * t465;
+        let t469 = t467 + t468;
         Outputs {
-            u: t225,
-            du_dp: t262,
-            du_dv: t300,
-            d2u_dp2: t363,
-            d2u_dpdv: t417,
-            d2u_dv2: t483,
-            lyapunov: t487,
-            lie_derivative: t523,
-            lie_derivative_formula: t493,
+            u: t400,
+            du_dp: t408,
+            du_dv: t416,
+            d2u_dp2: t427,
+            d2u_dpdv: t437,
+            d2u_dv2: t452,
+            lyapunov: t456,
+            lie_derivative: t469,
+            lie_derivative_formula: t462,
         }
     }
 }
@@ -1814,7 +1370,7 @@ pub mod bounded_smooth {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 333;
+    pub const OPERATIONS: usize = 296;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
         let t0 = state.p * state.p;
@@ -1826,357 +1382,301 @@ pub mod bounded_smooth {
         let t6 = t4 * t5;
         let t7 = state.p * t6;
         let t8 = t3 - t7;
-        let c0: bool = state.v < -2.0;
         let t9 = state.v * state.v;
         let t10 = state.v * t9;
         let t11 = 4.0 * t10;
         let t12 = 28.0 * state.v;
-        let c1: bool = state.v < -1.0;
-        let t13 = state.v + 1.0;
-        let t14 = t13 * t13;
-        let c2: bool = state.v <= 1.0;
-        let c3: bool = state.v <= 2.0;
-        let t15 = state.v + -1.0;
-        let t16 = t15 * t15;
-        let t17 = 12.0 * t9;
-        let (t50, t51): (f64, f64) = if c0 {
-            let t18 = 18.0 * t9;
-            let t19 = t11 + t18;
-            let t20 = t19 + t12;
-            let t21 = 15.0 + t20;
-            let t22 = 0.041666666666666664 * t21;
-            let t23 = 36.0 * state.v;
-            let t24 = t17 + t23;
-            let t25 = 28.0 + t24;
-            let t26 = 0.041666666666666664 * t25;
-            (t22, t26)
+        let t13 = 12.0 * t9;
+        let t14 = state.v * t8;
+        let t15 = t3 * t6;
+        let t16 = t5 * t8;
+        let t17 = t4 * t15;
+        let t18 = -2.0 * t17;
+        let t19 = t16 + t18;
+        let t20 = state.p * t19;
+        let t21 = t6 + t20;
+        let t22 = t6 + t21;
+        let t23 = state.v * t22;
+        let t24 = 24.0 * state.v;
+        let t25 = t6 * t6;
+        let t26 = t3 * t19;
+        let t27 = t26 - t25;
+        let t28 = t8 * t15;
+        let t29 = -2.0 * t28;
+        let t30 = t5 * t22;
+        let t31 = t29 - t30;
+        let t32 = t4 * t27;
+        let t33 = t28 + t32;
+        let t34 = -2.0 * t33;
+        let t35 = t31 + t34;
+        let t36 = state.p * t35;
+        let t37 = t19 + t36;
+        let t38 = t19 + t37;
+        let t39 = t19 + t38;
+        let t40 = t8 * t8;
+        let t41 = state.v * t39;
+        let (t91, t92, t93, t94): (f64, f64, f64, f64) = if state.v < -2.0 {
+            let t42 = 18.0 * t9;
+            let t43 = t11 + t42;
+            let t44 = t43 + t12;
+            let t45 = 15.0 + t44;
+            let t46 = 0.041666666666666664 * t45;
+            let t47 = 36.0 * state.v;
+            let t48 = t13 + t47;
+            let t49 = 28.0 + t48;
+            let t50 = 0.041666666666666664 * t49;
+            let t51 = 36.0 + t24;
+            let t52 = 0.041666666666666664 * t51;
+            (t46, t50, t52, 1.0)
         } else {
-            let (t48, t49): (f64, f64) = if c1 {
-                let t27 = t14 * t14;
-                let t28 = -0.041666666666666664 * t27;
-                let t29 = t13 * t14;
-                let t30 = -0.16666666666666666 * t29;
-                (t28, t30)
+            let (t87, t88, t89, t90): (f64, f64, f64, f64) = if state.v < -1.0 {
+                let t53 = state.v + 1.0;
+                let t54 = t53 * t53;
+                let t55 = t54 * t54;
+                let t56 = -0.041666666666666664 * t55;
+                let t57 = t53 * t54;
+                let t58 = -0.16666666666666666 * t57;
+                let t59 = -0.5 * t54;
+                let t60 = -t53;
+                (t56, t58, t59, t60)
             } else {
-                let (t46, t47): (f64, f64) = if c2 {
-                    (0.0, 0.0)
+                let (t83, t84, t85, t86): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t44, t45): (f64, f64) = if c3 {
-                        let t31 = t16 * t16;
-                        let t32 = 0.041666666666666664 * t31;
-                        let t33 = t15 * t16;
-                        let t34 = 0.16666666666666666 * t33;
-                        (t32, t34)
+                    let (t79, t80, t81, t82): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                        let t61 = state.v + -1.0;
+                        let t62 = t61 * t61;
+                        let t63 = t62 * t62;
+                        let t64 = 0.041666666666666664 * t63;
+                        let t65 = t61 * t62;
+                        let t66 = 0.16666666666666666 * t65;
+                        let t67 = 0.5 * t62;
+                        (t64, t66, t67, t61)
                     } else {
-                        let t35 = -18.0 * t9;
-                        let t36 = t11 + t35;
-                        let t37 = t12 + t36;
-                        let t38 = -15.0 + t37;
-                        let t39 = 0.041666666666666664 * t38;
-                        let t40 = -36.0 * state.v;
-                        let t41 = t17 + t40;
-                        let t42 = 28.0 + t41;
-                        let t43 = 0.041666666666666664 * t42;
-                        (t39, t43)
+                        let t68 = -18.0 * t9;
+                        let t69 = t11 + t68;
+                        let t70 = t12 + t69;
+                        let t71 = -15.0 + t70;
+                        let t72 = 0.041666666666666664 * t71;
+                        let t73 = -36.0 * state.v;
+                        let t74 = t13 + t73;
+                        let t75 = 28.0 + t74;
+                        let t76 = 0.041666666666666664 * t75;
+                        let t77 = -36.0 + t24;
+                        let t78 = 0.041666666666666664 * t77;
+                        (t72, t76, t78, 1.0)
                     };
-                    (t44, t45)
+                    (t79, t80, t81, t82)
                 };
-                (t46, t47)
+                (t83, t84, t85, t86)
             };
-            (t48, t49)
+            (t87, t88, t89, t90)
         };
-        let t52 = state.v + t50;
-        let t53 = 1.0 + t51;
-        let t54 = t4 + t52;
-        let t55 = t54 * t54;
-        let t56 = 1.0 + t55;
-        let t57 = libm::sqrt(t56);
-        let t58 = 1.0 / t57;
-        let t59 = t54 * t58;
-        let c4: bool = (state.v >= -1.0) && (c2);
-        let t60 = state.v + t4;
-        let t61 = 1.0 / t60;
-        let t62 = t50 * t61;
-        let t63 = 1.0 + t62;
-        let t64 = 1.0 / t63;
-        let t65: f64 = if c4 { 1.0 } else { t64 };
-        let t66 = params.k * t65;
-        let t67 = t4 * t66;
-        let t68 = 1.0 / t53;
-        let t69 = t67 * t68;
-        let t70 = t59 + t69;
-        let t71 = state.v * t8;
-        let t72 = t68 * t71;
-        let t73 = t70 + t72;
-        let t74 = -t73;
-        let t75 = t3 * t6;
-        let t76 = t5 * t8;
-        let t77 = t4 * t75;
-        let t78 = -2.0 * t77;
-        let t79 = t76 + t78;
-        let t80 = state.p * t79;
-        let t81 = t6 + t80;
-        let t82 = t6 + t81;
-        let t83 = t8 * t54;
-        let t84 = t58 * t83;
-        let t85 = t58 * t58;
-        let t86 = t84 * t85;
-        let t87 = t8 * t58;
-        let t88 = t54 * t86;
-        let t89 = t87 - t88;
-        let t90 = t61 * t61;
-        let t91 = t8 * t90;
-        let t92 = t50 * t91;
-        let t93 = t64 * t64;
-        let t94 = t92 * t93;
-        let t95: f64 = if c4 { 0.0 } else { t94 };
-        let t96 = params.k * t95;
-        let t97 = t8 * t66;
-        let t98 = t4 * t96;
-        let t99 = t97 + t98;
-        let t100 = t68 * t68;
-        let t101 = t68 * t99;
-        let t102 = t89 + t101;
-        let t103 = state.v * t82;
-        let t104 = t68 * t103;
-        let t105 = t102 - t104;
-        let t106 = -t105;
-        let t107 = 24.0 * state.v;
-        let t117: f64 = if c0 {
-            let t108 = 36.0 + t107;
-            let t109 = 0.041666666666666664 * t108;
-            t109
-        } else {
-            let t116: f64 = if c1 {
-                let t110 = -0.5 * t14;
-                t110
-            } else {
-                let t115: f64 = if c2 {
-                    0.0
-                } else {
-                    let t114: f64 = if c3 {
-                        let t111 = 0.5 * t16;
-                        t111
-                    } else {
-                        let t112 = -36.0 + t107;
-                        let t113 = 0.041666666666666664 * t112;
-                        t113
-                    };
-                    t114
-                };
-                t115
-            };
-            t116
-        };
-        let t118 = t53 * t54;
-        let t119 = t58 * t118;
-        let t120 = t85 * t119;
-        let t121 = t53 * t58;
-        let t122 = t54 * t120;
-        let t123 = t121 - t122;
-        let t124 = t51 * t61;
-        let t125 = t50 * t90;
-        let t126 = t124 - t125;
-        let t127 = t93 * t126;
-        let t129: f64 = if c4 {
-            0.0
-        } else {
-            let t128 = -t127;
-            t128
-        };
-        let t130 = params.k * t129;
-        let t131 = t4 * t130;
-        let t132 = t100 * t117;
-        let t133 = t68 * t131;
-        let t134 = t67 * t132;
-        let t135 = t133 - t134;
-        let t136 = t123 + t135;
-        let t137 = t71 * t132;
-        let t138 = t8 * t68;
-        let t139 = t138 - t137;
-        let t140 = t136 + t139;
-        let t141 = -t140;
-        let t142 = t6 * t6;
-        let t143 = t3 * t79;
+        let t95 = state.v + t91;
+        let t96 = 1.0 + t92;
+        let t97 = t4 + t95;
+        let t98 = t97 * t97;
+        let t99 = 1.0 + t98;
+        let t100 = libm::sqrt(t99);
+        let t101 = 1.0 / t100;
+        let t102 = t97 * t101;
+        let t103 = 1.0 / t96;
+        let t104 = t103 * t14;
+        let t105 = t8 * t97;
+        let t106 = t101 * t105;
+        let t107 = t101 * t101;
+        let t108 = t106 * t107;
+        let t109 = t8 * t101;
+        let t110 = t97 * t108;
+        let t111 = t109 - t110;
+        let t112 = t103 * t103;
+        let t113 = t103 * t23;
+        let t114 = t96 * t97;
+        let t115 = t101 * t114;
+        let t116 = t107 * t115;
+        let t117 = t96 * t101;
+        let t118 = t97 * t116;
+        let t119 = t117 - t118;
+        let t120 = t112 * t93;
+        let t121 = t14 * t120;
+        let t122 = t8 * t103;
+        let t123 = t122 - t121;
+        let t124 = t97 * t22;
+        let t125 = t40 - t124;
+        let t126 = t105 * t108;
+        let t127 = t101 * t125;
+        let t128 = t127 - t126;
+        let t129 = t101 * t108;
+        let t130 = t107 * t128;
+        let t131 = t106 * t129;
+        let t132 = -2.0 * t131;
+        let t133 = t130 + t132;
+        let t134 = t101 * t22;
+        let t135 = t8 * t108;
+        let t136 = t134 + t135;
+        let t137 = t97 * t133;
+        let t138 = t135 + t137;
+        let t139 = t136 + t138;
+        let t140 = t103 * t41;
+        let t141 = t8 * t96;
+        let t142 = t105 * t116;
+        let t143 = t101 * t141;
         let t144 = t143 - t142;
-        let t145 = t8 * t75;
-        let t146 = -2.0 * t145;
-        let t147 = t5 * t82;
-        let t148 = t146 - t147;
-        let t149 = t4 * t144;
-        let t150 = t145 + t149;
-        let t151 = -2.0 * t150;
-        let t152 = t148 + t151;
-        let t153 = state.p * t152;
-        let t154 = t79 + t153;
-        let t155 = t79 + t154;
-        let t156 = t79 + t155;
-        let t157 = t54 * t82;
-        let t158 = t8 * t8;
-        let t159 = t158 - t157;
-        let t160 = t83 * t86;
-        let t161 = t58 * t159;
-        let t162 = t161 - t160;
-        let t163 = t58 * t86;
-        let t164 = t85 * t162;
-        let t165 = t84 * t163;
+        let t145 = t101 * t116;
+        let t146 = t107 * t144;
+        let t147 = t106 * t145;
+        let t148 = -2.0 * t147;
+        let t149 = t146 + t148;
+        let t150 = t8 * t116;
+        let t151 = t96 * t108;
+        let t152 = t97 * t149;
+        let t153 = t151 + t152;
+        let t154 = t150 + t153;
+        let t155 = t23 * t120;
+        let t156 = t103 * t22;
+        let t157 = t156 - t155;
+        let t158 = t103 * t120;
+        let t159 = t97 * t93;
+        let t160 = t96 * t96;
+        let t161 = t159 + t160;
+        let t162 = t114 * t116;
+        let t163 = t101 * t161;
+        let t164 = t163 - t162;
+        let t165 = t115 * t145;
         let t166 = -2.0 * t165;
-        let t167 = t164 + t166;
-        let t168 = t58 * t82;
-        let t169 = t8 * t86;
-        let t170 = t168 + t169;
-        let t171 = t54 * t167;
-        let t172 = t169 + t171;
+        let t167 = t107 * t164;
+        let t168 = t166 + t167;
+        let t169 = t101 * t93;
+        let t170 = t96 * t116;
+        let t171 = t169 - t170;
+        let t172 = t97 * t168;
         let t173 = t170 + t172;
-        let t185: f64 = if c4 {
-            0.0
+        let t174 = t171 - t173;
+        let (t224, t225, t226, t227, t228, t229): (f64, f64, f64, f64, f64, f64) = if (state
+            .v >= -1.0) && (state.v <= 1.0)
+        {
+            (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t174 = t61 * t91;
-            let t175 = t82 * t90;
-            let t176 = t8 * t174;
-            let t177 = -2.0 * t176;
-            let t178 = t177 - t175;
-            let t179 = t50 * t178;
-            let t180 = t64 * t94;
-            let t181 = t93 * t179;
-            let t182 = t92 * t180;
-            let t183 = 2.0 * t182;
-            let t184 = t181 + t183;
-            t184
+            let t175 = state.v + t4;
+            let t176 = 1.0 / t175;
+            let t177 = t91 * t176;
+            let t178 = 1.0 + t177;
+            let t179 = 1.0 / t178;
+            let t180 = t176 * t176;
+            let t181 = t8 * t180;
+            let t182 = t91 * t181;
+            let t183 = t179 * t179;
+            let t184 = t182 * t183;
+            let t185 = t92 * t176;
+            let t186 = t91 * t180;
+            let t187 = t185 - t186;
+            let t188 = t183 * t187;
+            let t189 = -t188;
+            let t190 = t176 * t181;
+            let t191 = t22 * t180;
+            let t192 = t8 * t190;
+            let t193 = -2.0 * t192;
+            let t194 = t193 - t191;
+            let t195 = t91 * t194;
+            let t196 = t179 * t184;
+            let t197 = t183 * t195;
+            let t198 = t182 * t196;
+            let t199 = 2.0 * t198;
+            let t200 = t197 + t199;
+            let t201 = t176 * t180;
+            let t202 = t8 * t201;
+            let t203 = t92 * t181;
+            let t204 = t91 * t202;
+            let t205 = -2.0 * t204;
+            let t206 = t203 + t205;
+            let t207 = t179 * t188;
+            let t208 = t183 * t206;
+            let t209 = t182 * t207;
+            let t210 = -2.0 * t209;
+            let t211 = t208 + t210;
+            let t212 = t176 * t93;
+            let t213 = t92 * t180;
+            let t214 = t212 - t213;
+            let t215 = t91 * t201;
+            let t216 = -2.0 * t215;
+            let t217 = t213 + t216;
+            let t218 = t214 - t217;
+            let t219 = t187 * t207;
+            let t220 = -2.0 * t219;
+            let t221 = t183 * t218;
+            let t222 = t220 + t221;
+            let t223 = -t222;
+            (t179, t184, t189, t200, t211, t223)
         };
-        let t186 = params.k * t185;
-        let t187 = t66 * t82;
-        let t188 = t8 * t96;
-        let t189 = t188 - t187;
-        let t190 = t4 * t186;
-        let t191 = t188 + t190;
-        let t192 = t189 + t191;
-        let t193 = t68 * t192;
-        let t194 = t193 - t173;
-        let t195 = state.v * t156;
-        let t196 = t68 * t195;
-        let t197 = t194 - t196;
-        let t198 = -t197;
-        let t199 = t8 * t53;
-        let t200 = t83 * t120;
-        let t201 = t58 * t199;
-        let t202 = t201 - t200;
-        let t203 = t58 * t120;
-        let t204 = t85 * t202;
-        let t205 = t84 * t203;
-        let t206 = -2.0 * t205;
-        let t207 = t204 + t206;
-        let t208 = t8 * t120;
-        let t209 = t53 * t86;
-        let t210 = t54 * t207;
-        let t211 = t209 + t210;
-        let t212 = t208 + t211;
-        let t213 = t61 * t90;
-        let t214 = t64 * t127;
-        let t224: f64 = if c4 {
-            0.0
-        } else {
-            let t215 = t8 * t213;
-            let t216 = t51 * t91;
-            let t217 = t50 * t215;
-            let t218 = -2.0 * t217;
-            let t219 = t216 + t218;
-            let t220 = t93 * t219;
-            let t221 = t92 * t214;
-            let t222 = -2.0 * t221;
-            let t223 = t220 + t222;
-            t223
-        };
-        let t225 = params.k * t224;
-        let t226 = t8 * t130;
-        let t227 = t4 * t225;
-        let t228 = t226 + t227;
-        let t229 = t99 * t132;
-        let t230 = t68 * t228;
-        let t231 = t230 - t229;
-        let t232 = t231 - t212;
-        let t233 = t103 * t132;
-        let t234 = t68 * t82;
-        let t235 = t234 - t233;
-        let t236 = t232 - t235;
-        let t237 = -t236;
-        let t238 = t68 * t132;
-        let t243: f64 = if c0 {
-            1.0
-        } else {
-            let t242: f64 = if c1 {
-                let t239 = -t13;
-                t239
-            } else {
-                let t241: f64 = if c2 {
-                    0.0
-                } else {
-                    let t240: f64 = if c3 { t15 } else { 1.0 };
-                    t240
-                };
-                t241
-            };
-            t242
-        };
-        let t244 = t54 * t117;
-        let t245 = t53 * t53;
-        let t246 = t244 + t245;
-        let t247 = t118 * t120;
-        let t248 = t58 * t246;
-        let t249 = t248 - t247;
-        let t250 = t119 * t203;
-        let t251 = -2.0 * t250;
-        let t252 = t85 * t249;
-        let t253 = t251 + t252;
-        let t254 = t58 * t117;
-        let t255 = t53 * t120;
-        let t256 = t254 - t255;
-        let t257 = t54 * t253;
+        let t230 = params.k * t224;
+        let t231 = t4 * t230;
+        let t232 = t231 * t103;
+        let t233 = t102 + t232;
+        let t234 = t233 + t104;
+        let t235 = -t234;
+        let t236 = params.k * t225;
+        let t237 = t8 * t230;
+        let t238 = t4 * t236;
+        let t239 = t237 + t238;
+        let t240 = t103 * t239;
+        let t241 = t111 + t240;
+        let t242 = t241 - t113;
+        let t243 = -t242;
+        let t244 = params.k * t226;
+        let t245 = t4 * t244;
+        let t246 = t103 * t245;
+        let t247 = t231 * t120;
+        let t248 = t246 - t247;
+        let t249 = t119 + t248;
+        let t250 = t249 + t123;
+        let t251 = -t250;
+        let t252 = params.k * t227;
+        let t253 = t230 * t22;
+        let t254 = t8 * t236;
+        let t255 = t254 - t253;
+        let t256 = t4 * t252;
+        let t257 = t254 + t256;
         let t258 = t255 + t257;
-        let t259 = t256 - t258;
-        let t272: f64 = if c4 {
-            0.0
-        } else {
-            let t260 = t61 * t117;
-            let t261 = t51 * t90;
-            let t262 = t260 - t261;
-            let t263 = t50 * t213;
-            let t264 = -2.0 * t263;
-            let t265 = t261 + t264;
-            let t266 = t262 - t265;
-            let t267 = t126 * t214;
-            let t268 = -2.0 * t267;
-            let t269 = t93 * t266;
-            let t270 = t268 + t269;
-            let t271 = -t270;
-            t271
-        };
-        let t273 = params.k * t272;
+        let t259 = t103 * t258;
+        let t260 = t259 - t139;
+        let t261 = t260 - t140;
+        let t262 = -t261;
+        let t263 = params.k * t228;
+        let t264 = t8 * t244;
+        let t265 = t4 * t263;
+        let t266 = t264 + t265;
+        let t267 = t239 * t120;
+        let t268 = t103 * t266;
+        let t269 = t268 - t267;
+        let t270 = t269 - t154;
+        let t271 = t270 - t157;
+        let t272 = -t271;
+        let t273 = params.k * t229;
         let t274 = t4 * t273;
-        let t275 = t117 * t238;
+        let t275 = t93 * t158;
         let t276 = -2.0 * t275;
-        let t277 = t100 * t243;
+        let t277 = t112 * t94;
         let t278 = t276 + t277;
-        let t279 = t131 * t132;
-        let t280 = t68 * t274;
+        let t279 = t245 * t120;
+        let t280 = t103 * t274;
         let t281 = t280 - t279;
-        let t282 = t67 * t278;
+        let t282 = t231 * t278;
         let t283 = t279 + t282;
         let t284 = t281 - t283;
-        let t285 = t259 + t284;
-        let t286 = t8 * t132;
-        let t287 = t71 * t278;
+        let t285 = t174 + t284;
+        let t286 = t8 * t120;
+        let t287 = t14 * t278;
         let t288 = t286 + t287;
         let t289 = t286 + t288;
         let t290 = t285 - t289;
         let t291 = -t290;
         let t292 = -1.0 + t2;
         let t293 = params.k * t292;
-        let t294 = 0.5 * t55;
+        let t294 = 0.5 * t98;
         let t295 = t293 + t294;
         let t296 = params.k * t4;
         let t297 = t4 * t296;
-        let t298 = t59 * t118;
+        let t298 = t102 * t114;
         let t299 = t297 + t298;
         let t300 = -t299;
         let t301 = state.p * state.v;
@@ -2185,61 +1685,21 @@ pub mod bounded_smooth {
         let t304 = state.v * t3;
         let t305 = state.p * t303;
         let t306 = t304 - t305;
-        let t307 = state.v * t73;
-        let t308 = t9 * t73;
-        let t309 = state.v * t307;
-        let t310 = -2.0 * t309;
-        let t311 = t310 - t308;
-        let t312 = 4.0 * t311;
-        let t313 = -28.0 * t73;
-        let t331: f64 = if c0 {
-            let t314 = -36.0 * t307;
-            let t315 = t312 + t314;
-            let t316 = t315 + t313;
-            let t317 = 0.041666666666666664 * t316;
-            t317
-        } else {
-            let t330: f64 = if c1 {
-                let t318 = t13 * t73;
-                let t319 = t14 * t318;
-                let t320 = 0.16666666666666666 * t319;
-                t320
-            } else {
-                let t329: f64 = if c2 {
-                    0.0
-                } else {
-                    let t328: f64 = if c3 {
-                        let t321 = t15 * t73;
-                        let t322 = t16 * t321;
-                        let t323 = -0.16666666666666666 * t322;
-                        t323
-                    } else {
-                        let t324 = 36.0 * t307;
-                        let t325 = t312 + t324;
-                        let t326 = t313 + t325;
-                        let t327 = 0.041666666666666664 * t326;
-                        t327
-                    };
-                    t328
-                };
-                t329
-            };
-            t330
-        };
-        let t332 = t331 - t73;
-        let t333 = t306 + t332;
-        let t334 = t54 * t333;
-        let t335 = params.k * t302;
-        let t336 = t334 + t335;
+        let t307 = t92 * t234;
+        let t308 = t234 + t307;
+        let t309 = t306 - t308;
+        let t310 = t97 * t309;
+        let t311 = params.k * t302;
+        let t312 = t310 + t311;
         Outputs {
-            u: t74,
-            du_dp: t106,
-            du_dv: t141,
-            d2u_dp2: t198,
-            d2u_dpdv: t237,
+            u: t235,
+            du_dp: t243,
+            du_dv: t251,
+            d2u_dp2: t262,
+            d2u_dpdv: t272,
             d2u_dv2: t291,
             lyapunov: t295,
-            lie_derivative: t336,
+            lie_derivative: t312,
             lie_derivative_formula: t300,
         }
     }
@@ -2254,357 +1714,301 @@ pub mod bounded_smooth {
         let t6 = t4 * t5;
         let t7 = state.p * t6;
         let t8 = t3 - t7;
-        let c0: bool = state.v < -2.0;
         let t9 = state.v * state.v;
         let t10 = state.v * t9;
         let t11 = 4.0 * t10;
         let t12 = 28.0 * state.v;
-        let c1: bool = state.v < -1.0;
-        let t13 = state.v + 1.0;
-        let t14 = t13 * t13;
-        let c2: bool = state.v <= 1.0;
-        let c3: bool = state.v <= 2.0;
-        let t15 = state.v + -1.0;
-        let t16 = t15 * t15;
-        let t17 = 12.0 * t9;
-        let (t50, t51): (f32, f32) = if c0 {
-            let t18 = 18.0 * t9;
-            let t19 = t11 + t18;
-            let t20 = t19 + t12;
-            let t21 = 15.0 + t20;
-            let t22 = 0.041666668 * t21;
-            let t23 = 36.0 * state.v;
-            let t24 = t17 + t23;
-            let t25 = 28.0 + t24;
-            let t26 = 0.041666668 * t25;
-            (t22, t26)
+        let t13 = 12.0 * t9;
+        let t14 = state.v * t8;
+        let t15 = t3 * t6;
+        let t16 = t5 * t8;
+        let t17 = t4 * t15;
+        let t18 = -2.0 * t17;
+        let t19 = t16 + t18;
+        let t20 = state.p * t19;
+        let t21 = t6 + t20;
+        let t22 = t6 + t21;
+        let t23 = state.v * t22;
+        let t24 = 24.0 * state.v;
+        let t25 = t6 * t6;
+        let t26 = t3 * t19;
+        let t27 = t26 - t25;
+        let t28 = t8 * t15;
+        let t29 = -2.0 * t28;
+        let t30 = t5 * t22;
+        let t31 = t29 - t30;
+        let t32 = t4 * t27;
+        let t33 = t28 + t32;
+        let t34 = -2.0 * t33;
+        let t35 = t31 + t34;
+        let t36 = state.p * t35;
+        let t37 = t19 + t36;
+        let t38 = t19 + t37;
+        let t39 = t19 + t38;
+        let t40 = t8 * t8;
+        let t41 = state.v * t39;
+        let (t91, t92, t93, t94): (f32, f32, f32, f32) = if state.v < -2.0 {
+            let t42 = 18.0 * t9;
+            let t43 = t11 + t42;
+            let t44 = t43 + t12;
+            let t45 = 15.0 + t44;
+            let t46 = 0.041666668 * t45;
+            let t47 = 36.0 * state.v;
+            let t48 = t13 + t47;
+            let t49 = 28.0 + t48;
+            let t50 = 0.041666668 * t49;
+            let t51 = 36.0 + t24;
+            let t52 = 0.041666668 * t51;
+            (t46, t50, t52, 1.0)
         } else {
-            let (t48, t49): (f32, f32) = if c1 {
-                let t27 = t14 * t14;
-                let t28 = -0.041666668 * t27;
-                let t29 = t13 * t14;
-                let t30 = -0.16666667 * t29;
-                (t28, t30)
+            let (t87, t88, t89, t90): (f32, f32, f32, f32) = if state.v < -1.0 {
+                let t53 = state.v + 1.0;
+                let t54 = t53 * t53;
+                let t55 = t54 * t54;
+                let t56 = -0.041666668 * t55;
+                let t57 = t53 * t54;
+                let t58 = -0.16666667 * t57;
+                let t59 = -0.5 * t54;
+                let t60 = -t53;
+                (t56, t58, t59, t60)
             } else {
-                let (t46, t47): (f32, f32) = if c2 {
-                    (0.0, 0.0)
+                let (t83, t84, t85, t86): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t44, t45): (f32, f32) = if c3 {
-                        let t31 = t16 * t16;
-                        let t32 = 0.041666668 * t31;
-                        let t33 = t15 * t16;
-                        let t34 = 0.16666667 * t33;
-                        (t32, t34)
+                    let (t79, t80, t81, t82): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                        let t61 = state.v + -1.0;
+                        let t62 = t61 * t61;
+                        let t63 = t62 * t62;
+                        let t64 = 0.041666668 * t63;
+                        let t65 = t61 * t62;
+                        let t66 = 0.16666667 * t65;
+                        let t67 = 0.5 * t62;
+                        (t64, t66, t67, t61)
                     } else {
-                        let t35 = -18.0 * t9;
-                        let t36 = t11 + t35;
-                        let t37 = t12 + t36;
-                        let t38 = -15.0 + t37;
-                        let t39 = 0.041666668 * t38;
-                        let t40 = -36.0 * state.v;
-                        let t41 = t17 + t40;
-                        let t42 = 28.0 + t41;
-                        let t43 = 0.041666668 * t42;
-                        (t39, t43)
+                        let t68 = -18.0 * t9;
+                        let t69 = t11 + t68;
+                        let t70 = t12 + t69;
+                        let t71 = -15.0 + t70;
+                        let t72 = 0.041666668 * t71;
+                        let t73 = -36.0 * state.v;
+                        let t74 = t13 + t73;
+                        let t75 = 28.0 + t74;
+                        let t76 = 0.041666668 * t75;
+                        let t77 = -36.0 + t24;
+                        let t78 = 0.041666668 * t77;
+                        (t72, t76, t78, 1.0)
                     };
-                    (t44, t45)
+                    (t79, t80, t81, t82)
                 };
-                (t46, t47)
+                (t83, t84, t85, t86)
             };
-            (t48, t49)
+            (t87, t88, t89, t90)
         };
-        let t52 = state.v + t50;
-        let t53 = 1.0 + t51;
-        let t54 = t4 + t52;
-        let t55 = t54 * t54;
-        let t56 = 1.0 + t55;
-        let t57 = libm::sqrtf(t56);
-        let t58 = 1.0 / t57;
-        let t59 = t54 * t58;
-        let c4: bool = (state.v >= -1.0) && (c2);
-        let t60 = state.v + t4;
-        let t61 = 1.0 / t60;
-        let t62 = t50 * t61;
-        let t63 = 1.0 + t62;
-        let t64 = 1.0 / t63;
-        let t65: f32 = if c4 { 1.0 } else { t64 };
-        let t66 = params.k * t65;
-        let t67 = t4 * t66;
-        let t68 = 1.0 / t53;
-        let t69 = t67 * t68;
-        let t70 = t59 + t69;
-        let t71 = state.v * t8;
-        let t72 = t68 * t71;
-        let t73 = t70 + t72;
-        let t74 = -t73;
-        let t75 = t3 * t6;
-        let t76 = t5 * t8;
-        let t77 = t4 * t75;
-        let t78 = -2.0 * t77;
-        let t79 = t76 + t78;
-        let t80 = state.p * t79;
-        let t81 = t6 + t80;
-        let t82 = t6 + t81;
-        let t83 = t8 * t54;
-        let t84 = t58 * t83;
-        let t85 = t58 * t58;
-        let t86 = t84 * t85;
-        let t87 = t8 * t58;
-        let t88 = t54 * t86;
-        let t89 = t87 - t88;
-        let t90 = t61 * t61;
-        let t91 = t8 * t90;
-        let t92 = t50 * t91;
-        let t93 = t64 * t64;
-        let t94 = t92 * t93;
-        let t95: f32 = if c4 { 0.0 } else { t94 };
-        let t96 = params.k * t95;
-        let t97 = t8 * t66;
-        let t98 = t4 * t96;
-        let t99 = t97 + t98;
-        let t100 = t68 * t68;
-        let t101 = t68 * t99;
-        let t102 = t89 + t101;
-        let t103 = state.v * t82;
-        let t104 = t68 * t103;
-        let t105 = t102 - t104;
-        let t106 = -t105;
-        let t107 = 24.0 * state.v;
-        let t117: f32 = if c0 {
-            let t108 = 36.0 + t107;
-            let t109 = 0.041666668 * t108;
-            t109
-        } else {
-            let t116: f32 = if c1 {
-                let t110 = -0.5 * t14;
-                t110
-            } else {
-                let t115: f32 = if c2 {
-                    0.0
-                } else {
-                    let t114: f32 = if c3 {
-                        let t111 = 0.5 * t16;
-                        t111
-                    } else {
-                        let t112 = -36.0 + t107;
-                        let t113 = 0.041666668 * t112;
-                        t113
-                    };
-                    t114
-                };
-                t115
-            };
-            t116
-        };
-        let t118 = t53 * t54;
-        let t119 = t58 * t118;
-        let t120 = t85 * t119;
-        let t121 = t53 * t58;
-        let t122 = t54 * t120;
-        let t123 = t121 - t122;
-        let t124 = t51 * t61;
-        let t125 = t50 * t90;
-        let t126 = t124 - t125;
-        let t127 = t93 * t126;
-        let t129: f32 = if c4 {
-            0.0
-        } else {
-            let t128 = -t127;
-            t128
-        };
-        let t130 = params.k * t129;
-        let t131 = t4 * t130;
-        let t132 = t100 * t117;
-        let t133 = t68 * t131;
-        let t134 = t67 * t132;
-        let t135 = t133 - t134;
-        let t136 = t123 + t135;
-        let t137 = t71 * t132;
-        let t138 = t8 * t68;
-        let t139 = t138 - t137;
-        let t140 = t136 + t139;
-        let t141 = -t140;
-        let t142 = t6 * t6;
-        let t143 = t3 * t79;
+        let t95 = state.v + t91;
+        let t96 = 1.0 + t92;
+        let t97 = t4 + t95;
+        let t98 = t97 * t97;
+        let t99 = 1.0 + t98;
+        let t100 = libm::sqrtf(t99);
+        let t101 = 1.0 / t100;
+        let t102 = t97 * t101;
+        let t103 = 1.0 / t96;
+        let t104 = t103 * t14;
+        let t105 = t8 * t97;
+        let t106 = t101 * t105;
+        let t107 = t101 * t101;
+        let t108 = t106 * t107;
+        let t109 = t8 * t101;
+        let t110 = t97 * t108;
+        let t111 = t109 - t110;
+        let t112 = t103 * t103;
+        let t113 = t103 * t23;
+        let t114 = t96 * t97;
+        let t115 = t101 * t114;
+        let t116 = t107 * t115;
+        let t117 = t96 * t101;
+        let t118 = t97 * t116;
+        let t119 = t117 - t118;
+        let t120 = t112 * t93;
+        let t121 = t14 * t120;
+        let t122 = t8 * t103;
+        let t123 = t122 - t121;
+        let t124 = t97 * t22;
+        let t125 = t40 - t124;
+        let t126 = t105 * t108;
+        let t127 = t101 * t125;
+        let t128 = t127 - t126;
+        let t129 = t101 * t108;
+        let t130 = t107 * t128;
+        let t131 = t106 * t129;
+        let t132 = -2.0 * t131;
+        let t133 = t130 + t132;
+        let t134 = t101 * t22;
+        let t135 = t8 * t108;
+        let t136 = t134 + t135;
+        let t137 = t97 * t133;
+        let t138 = t135 + t137;
+        let t139 = t136 + t138;
+        let t140 = t103 * t41;
+        let t141 = t8 * t96;
+        let t142 = t105 * t116;
+        let t143 = t101 * t141;
         let t144 = t143 - t142;
-        let t145 = t8 * t75;
-        let t146 = -2.0 * t145;
-        let t147 = t5 * t82;
-        let t148 = t146 - t147;
-        let t149 = t4 * t144;
-        let t150 = t145 + t149;
-        let t151 = -2.0 * t150;
-        let t152 = t148 + t151;
-        let t153 = state.p * t152;
-        let t154 = t79 + t153;
-        let t155 = t79 + t154;
-        let t156 = t79 + t155;
-        let t157 = t54 * t82;
-        let t158 = t8 * t8;
-        let t159 = t158 - t157;
-        let t160 = t83 * t86;
-        let t161 = t58 * t159;
-        let t162 = t161 - t160;
-        let t163 = t58 * t86;
-        let t164 = t85 * t162;
-        let t165 = t84 * t163;
+        let t145 = t101 * t116;
+        let t146 = t107 * t144;
+        let t147 = t106 * t145;
+        let t148 = -2.0 * t147;
+        let t149 = t146 + t148;
+        let t150 = t8 * t116;
+        let t151 = t96 * t108;
+        let t152 = t97 * t149;
+        let t153 = t151 + t152;
+        let t154 = t150 + t153;
+        let t155 = t23 * t120;
+        let t156 = t103 * t22;
+        let t157 = t156 - t155;
+        let t158 = t103 * t120;
+        let t159 = t97 * t93;
+        let t160 = t96 * t96;
+        let t161 = t159 + t160;
+        let t162 = t114 * t116;
+        let t163 = t101 * t161;
+        let t164 = t163 - t162;
+        let t165 = t115 * t145;
         let t166 = -2.0 * t165;
-        let t167 = t164 + t166;
-        let t168 = t58 * t82;
-        let t169 = t8 * t86;
-        let t170 = t168 + t169;
-        let t171 = t54 * t167;
-        let t172 = t169 + t171;
+        let t167 = t107 * t164;
+        let t168 = t166 + t167;
+        let t169 = t101 * t93;
+        let t170 = t96 * t116;
+        let t171 = t169 - t170;
+        let t172 = t97 * t168;
         let t173 = t170 + t172;
-        let t185: f32 = if c4 {
-            0.0
+        let t174 = t171 - t173;
+        let (t224, t225, t226, t227, t228, t229): (f32, f32, f32, f32, f32, f32) = if (state
+            .v >= -1.0) && (state.v <= 1.0)
+        {
+            (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t174 = t61 * t91;
-            let t175 = t82 * t90;
-            let t176 = t8 * t174;
-            let t177 = -2.0 * t176;
-            let t178 = t177 - t175;
-            let t179 = t50 * t178;
-            let t180 = t64 * t94;
-            let t181 = t93 * t179;
-            let t182 = t92 * t180;
-            let t183 = 2.0 * t182;
-            let t184 = t181 + t183;
-            t184
+            let t175 = state.v + t4;
+            let t176 = 1.0 / t175;
+            let t177 = t91 * t176;
+            let t178 = 1.0 + t177;
+            let t179 = 1.0 / t178;
+            let t180 = t176 * t176;
+            let t181 = t8 * t180;
+            let t182 = t91 * t181;
+            let t183 = t179 * t179;
+            let t184 = t182 * t183;
+            let t185 = t92 * t176;
+            let t186 = t91 * t180;
+            let t187 = t185 - t186;
+            let t188 = t183 * t187;
+            let t189 = -t188;
+            let t190 = t176 * t181;
+            let t191 = t22 * t180;
+            let t192 = t8 * t190;
+            let t193 = -2.0 * t192;
+            let t194 = t193 - t191;
+            let t195 = t91 * t194;
+            let t196 = t179 * t184;
+            let t197 = t183 * t195;
+            let t198 = t182 * t196;
+            let t199 = 2.0 * t198;
+            let t200 = t197 + t199;
+            let t201 = t176 * t180;
+            let t202 = t8 * t201;
+            let t203 = t92 * t181;
+            let t204 = t91 * t202;
+            let t205 = -2.0 * t204;
+            let t206 = t203 + t205;
+            let t207 = t179 * t188;
+            let t208 = t183 * t206;
+            let t209 = t182 * t207;
+            let t210 = -2.0 * t209;
+            let t211 = t208 + t210;
+            let t212 = t176 * t93;
+            let t213 = t92 * t180;
+            let t214 = t212 - t213;
+            let t215 = t91 * t201;
+            let t216 = -2.0 * t215;
+            let t217 = t213 + t216;
+            let t218 = t214 - t217;
+            let t219 = t187 * t207;
+            let t220 = -2.0 * t219;
+            let t221 = t183 * t218;
+            let t222 = t220 + t221;
+            let t223 = -t222;
+            (t179, t184, t189, t200, t211, t223)
         };
-        let t186 = params.k * t185;
-        let t187 = t66 * t82;
-        let t188 = t8 * t96;
-        let t189 = t188 - t187;
-        let t190 = t4 * t186;
-        let t191 = t188 + t190;
-        let t192 = t189 + t191;
-        let t193 = t68 * t192;
-        let t194 = t193 - t173;
-        let t195 = state.v * t156;
-        let t196 = t68 * t195;
-        let t197 = t194 - t196;
-        let t198 = -t197;
-        let t199 = t8 * t53;
-        let t200 = t83 * t120;
-        let t201 = t58 * t199;
-        let t202 = t201 - t200;
-        let t203 = t58 * t120;
-        let t204 = t85 * t202;
-        let t205 = t84 * t203;
-        let t206 = -2.0 * t205;
-        let t207 = t204 + t206;
-        let t208 = t8 * t120;
-        let t209 = t53 * t86;
-        let t210 = t54 * t207;
-        let t211 = t209 + t210;
-        let t212 = t208 + t211;
-        let t213 = t61 * t90;
-        let t214 = t64 * t127;
-        let t224: f32 = if c4 {
-            0.0
-        } else {
-            let t215 = t8 * t213;
-            let t216 = t51 * t91;
-            let t217 = t50 * t215;
-            let t218 = -2.0 * t217;
-            let t219 = t216 + t218;
-            let t220 = t93 * t219;
-            let t221 = t92 * t214;
-            let t222 = -2.0 * t221;
-            let t223 = t220 + t222;
-            t223
-        };
-        let t225 = params.k * t224;
-        let t226 = t8 * t130;
-        let t227 = t4 * t225;
-        let t228 = t226 + t227;
-        let t229 = t99 * t132;
-        let t230 = t68 * t228;
-        let t231 = t230 - t229;
-        let t232 = t231 - t212;
-        let t233 = t103 * t132;
-        let t234 = t68 * t82;
-        let t235 = t234 - t233;
-        let t236 = t232 - t235;
-        let t237 = -t236;
-        let t238 = t68 * t132;
-        let t243: f32 = if c0 {
-            1.0
-        } else {
-            let t242: f32 = if c1 {
-                let t239 = -t13;
-                t239
-            } else {
-                let t241: f32 = if c2 {
-                    0.0
-                } else {
-                    let t240: f32 = if c3 { t15 } else { 1.0 };
-                    t240
-                };
-                t241
-            };
-            t242
-        };
-        let t244 = t54 * t117;
-        let t245 = t53 * t53;
-        let t246 = t244 + t245;
-        let t247 = t118 * t120;
-        let t248 = t58 * t246;
-        let t249 = t248 - t247;
-        let t250 = t119 * t203;
-        let t251 = -2.0 * t250;
-        let t252 = t85 * t249;
-        let t253 = t251 + t252;
-        let t254 = t58 * t117;
-        let t255 = t53 * t120;
-        let t256 = t254 - t255;
-        let t257 = t54 * t253;
+        let t230 = params.k * t224;
+        let t231 = t4 * t230;
+        let t232 = t231 * t103;
+        let t233 = t102 + t232;
+        let t234 = t233 + t104;
+        let t235 = -t234;
+        let t236 = params.k * t225;
+        let t237 = t8 * t230;
+        let t238 = t4 * t236;
+        let t239 = t237 + t238;
+        let t240 = t103 * t239;
+        let t241 = t111 + t240;
+        let t242 = t241 - t113;
+        let t243 = -t242;
+        let t244 = params.k * t226;
+        let t245 = t4 * t244;
+        let t246 = t103 * t245;
+        let t247 = t231 * t120;
+        let t248 = t246 - t247;
+        let t249 = t119 + t248;
+        let t250 = t249 + t123;
+        let t251 = -t250;
+        let t252 = params.k * t227;
+        let t253 = t230 * t22;
+        let t254 = t8 * t236;
+        let t255 = t254 - t253;
+        let t256 = t4 * t252;
+        let t257 = t254 + t256;
         let t258 = t255 + t257;
-        let t259 = t256 - t258;
-        let t272: f32 = if c4 {
-            0.0
-        } else {
-            let t260 = t61 * t117;
-            let t261 = t51 * t90;
-            let t262 = t260 - t261;
-            let t263 = t50 * t213;
-            let t264 = -2.0 * t263;
-            let t265 = t261 + t264;
-            let t266 = t262 - t265;
-            let t267 = t126 * t214;
-            let t268 = -2.0 * t267;
-            let t269 = t93 * t266;
-            let t270 = t268 + t269;
-            let t271 = -t270;
-            t271
-        };
-        let t273 = params.k * t272;
+        let t259 = t103 * t258;
+        let t260 = t259 - t139;
+        let t261 = t260 - t140;
+        let t262 = -t261;
+        let t263 = params.k * t228;
+        let t264 = t8 * t244;
+        let t265 = t4 * t263;
+        let t266 = t264 + t265;
+        let t267 = t239 * t120;
+        let t268 = t103 * t266;
+        let t269 = t268 - t267;
+        let t270 = t269 - t154;
+        let t271 = t270 - t157;
+        let t272 = -t271;
+        let t273 = params.k * t229;
         let t274 = t4 * t273;
-        let t275 = t117 * t238;
+        let t275 = t93 * t158;
         let t276 = -2.0 * t275;
-        let t277 = t100 * t243;
+        let t277 = t112 * t94;
         let t278 = t276 + t277;
-        let t279 = t131 * t132;
-        let t280 = t68 * t274;
+        let t279 = t245 * t120;
+        let t280 = t103 * t274;
         let t281 = t280 - t279;
-        let t282 = t67 * t278;
+        let t282 = t231 * t278;
         let t283 = t279 + t282;
         let t284 = t281 - t283;
-        let t285 = t259 + t284;
-        let t286 = t8 * t132;
-        let t287 = t71 * t278;
+        let t285 = t174 + t284;
+        let t286 = t8 * t120;
+        let t287 = t14 * t278;
         let t288 = t286 + t287;
         let t289 = t286 + t288;
         let t290 = t285 - t289;
         let t291 = -t290;
         let t292 = -1.0 + t2;
         let t293 = params.k * t292;
-        let t294 = 0.5 * t55;
+        let t294 = 0.5 * t98;
         let t295 = t293 + t294;
         let t296 = params.k * t4;
         let t297 = t4 * t296;
-        let t298 = t59 * t118;
+        let t298 = t102 * t114;
         let t299 = t297 + t298;
         let t300 = -t299;
         let t301 = state.p * state.v;
@@ -2613,61 +2017,21 @@ pub mod bounded_smooth {
         let t304 = state.v * t3;
         let t305 = state.p * t303;
         let t306 = t304 - t305;
-        let t307 = state.v * t73;
-        let t308 = t9 * t73;
-        let t309 = state.v * t307;
-        let t310 = -2.0 * t309;
-        let t311 = t310 - t308;
-        let t312 = 4.0 * t311;
-        let t313 = -28.0 * t73;
-        let t331: f32 = if c0 {
-            let t314 = -36.0 * t307;
-            let t315 = t312 + t314;
-            let t316 = t315 + t313;
-            let t317 = 0.041666668 * t316;
-            t317
-        } else {
-            let t330: f32 = if c1 {
-                let t318 = t13 * t73;
-                let t319 = t14 * t318;
-                let t320 = 0.16666667 * t319;
-                t320
-            } else {
-                let t329: f32 = if c2 {
-                    0.0
-                } else {
-                    let t328: f32 = if c3 {
-                        let t321 = t15 * t73;
-                        let t322 = t16 * t321;
-                        let t323 = -0.16666667 * t322;
-                        t323
-                    } else {
-                        let t324 = 36.0 * t307;
-                        let t325 = t312 + t324;
-                        let t326 = t313 + t325;
-                        let t327 = 0.041666668 * t326;
-                        t327
-                    };
-                    t328
-                };
-                t329
-            };
-            t330
-        };
-        let t332 = t331 - t73;
-        let t333 = t306 + t332;
-        let t334 = t54 * t333;
-        let t335 = params.k * t302;
-        let t336 = t334 + t335;
+        let t307 = t92 * t234;
+        let t308 = t234 + t307;
+        let t309 = t306 - t308;
+        let t310 = t97 * t309;
+        let t311 = params.k * t302;
+        let t312 = t310 + t311;
         Outputs {
-            u: t74,
-            du_dp: t106,
-            du_dv: t141,
-            d2u_dp2: t198,
-            d2u_dpdv: t237,
+            u: t235,
+            du_dp: t243,
+            du_dv: t251,
+            d2u_dp2: t262,
+            d2u_dpdv: t272,
             d2u_dv2: t291,
             lyapunov: t295,
-            lie_derivative: t336,
+            lie_derivative: t312,
             lie_derivative_formula: t300,
         }
     }
@@ -2681,1713 +2045,1247 @@ pub mod bounded_c3 {
     }
     pub use super::{State, Outputs};
     /// Arithmetic operations, square roots, trigonometric calls and branches per call.
-    pub const OPERATIONS: usize = 611;
+    pub const OPERATIONS: usize = 517;
     /// Evaluates every output in `f64`.
     pub fn eval(params: &Params<f64>, state: &State<f64>) -> Outputs<f64> {
-        let c0: bool = state.v < -2.0;
         let t0 = state.v * state.v;
         let t1 = state.v * t0;
         let t2 = 4.0 * t1;
         let t3 = 28.0 * state.v;
-        let c1: bool = state.v < -1.0;
-        let t4 = state.v + 1.0;
-        let t5 = t4 * t4;
-        let c2: bool = state.v <= 1.0;
-        let c3: bool = state.v <= 2.0;
-        let t6 = state.v + -1.0;
-        let t7 = t6 * t6;
-        let t8 = 12.0 * t0;
-        let (t41, t42): (f64, f64) = if c0 {
-            let t9 = 18.0 * t0;
-            let t10 = t2 + t9;
-            let t11 = t10 + t3;
-            let t12 = 15.0 + t11;
-            let t13 = 0.041666666666666664 * t12;
-            let t14 = 36.0 * state.v;
-            let t15 = t8 + t14;
-            let t16 = 28.0 + t15;
-            let t17 = 0.041666666666666664 * t16;
-            (t13, t17)
+        let t4 = 12.0 * t0;
+        let t5 = 24.0 * state.v;
+        let (t55, t56, t57, t58): (f64, f64, f64, f64) = if state.v < -2.0 {
+            let t6 = 18.0 * t0;
+            let t7 = t2 + t6;
+            let t8 = t7 + t3;
+            let t9 = 15.0 + t8;
+            let t10 = 0.041666666666666664 * t9;
+            let t11 = 36.0 * state.v;
+            let t12 = t4 + t11;
+            let t13 = 28.0 + t12;
+            let t14 = 0.041666666666666664 * t13;
+            let t15 = 36.0 + t5;
+            let t16 = 0.041666666666666664 * t15;
+            (t10, t14, t16, 1.0)
         } else {
-            let (t39, t40): (f64, f64) = if c1 {
-                let t18 = t5 * t5;
-                let t19 = -0.041666666666666664 * t18;
-                let t20 = t4 * t5;
-                let t21 = -0.16666666666666666 * t20;
-                (t19, t21)
+            let (t51, t52, t53, t54): (f64, f64, f64, f64) = if state.v < -1.0 {
+                let t17 = state.v + 1.0;
+                let t18 = t17 * t17;
+                let t19 = t18 * t18;
+                let t20 = -0.041666666666666664 * t19;
+                let t21 = t17 * t18;
+                let t22 = -0.16666666666666666 * t21;
+                let t23 = -0.5 * t18;
+                let t24 = -t17;
+                (t20, t22, t23, t24)
             } else {
-                let (t37, t38): (f64, f64) = if c2 {
-                    (0.0, 0.0)
+                let (t47, t48, t49, t50): (f64, f64, f64, f64) = if state.v <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t35, t36): (f64, f64) = if c3 {
-                        let t22 = t7 * t7;
-                        let t23 = 0.041666666666666664 * t22;
-                        let t24 = t6 * t7;
-                        let t25 = 0.16666666666666666 * t24;
-                        (t23, t25)
+                    let (t43, t44, t45, t46): (f64, f64, f64, f64) = if state.v <= 2.0 {
+                        let t25 = state.v + -1.0;
+                        let t26 = t25 * t25;
+                        let t27 = t26 * t26;
+                        let t28 = 0.041666666666666664 * t27;
+                        let t29 = t25 * t26;
+                        let t30 = 0.16666666666666666 * t29;
+                        let t31 = 0.5 * t26;
+                        (t28, t30, t31, t25)
                     } else {
-                        let t26 = -18.0 * t0;
-                        let t27 = t2 + t26;
-                        let t28 = t3 + t27;
-                        let t29 = -15.0 + t28;
-                        let t30 = 0.041666666666666664 * t29;
-                        let t31 = -36.0 * state.v;
-                        let t32 = t8 + t31;
-                        let t33 = 28.0 + t32;
-                        let t34 = 0.041666666666666664 * t33;
-                        (t30, t34)
+                        let t32 = -18.0 * t0;
+                        let t33 = t2 + t32;
+                        let t34 = t3 + t33;
+                        let t35 = -15.0 + t34;
+                        let t36 = 0.041666666666666664 * t35;
+                        let t37 = -36.0 * state.v;
+                        let t38 = t4 + t37;
+                        let t39 = 28.0 + t38;
+                        let t40 = 0.041666666666666664 * t39;
+                        let t41 = -36.0 + t5;
+                        let t42 = 0.041666666666666664 * t41;
+                        (t36, t40, t42, 1.0)
                     };
-                    (t35, t36)
+                    (t43, t44, t45, t46)
                 };
-                (t37, t38)
+                (t47, t48, t49, t50)
             };
-            (t39, t40)
+            (t51, t52, t53, t54)
         };
-        let t43 = state.v + t41;
-        let t44 = 1.0 + t42;
-        let c4: bool = (state.v >= -1.0) && (c2);
-        let t45 = 1.0 / t44;
-        let t46 = t45 * t45;
-        let t47 = 24.0 * state.v;
-        let t57: f64 = if c0 {
-            let t48 = 36.0 + t47;
-            let t49 = 0.041666666666666664 * t48;
-            t49
-        } else {
-            let t56: f64 = if c1 {
-                let t50 = -0.5 * t5;
-                t50
-            } else {
-                let t55: f64 = if c2 {
-                    0.0
-                } else {
-                    let t54: f64 = if c3 {
-                        let t51 = 0.5 * t7;
-                        t51
-                    } else {
-                        let t52 = -36.0 + t47;
-                        let t53 = 0.041666666666666664 * t52;
-                        t53
-                    };
-                    t54
-                };
-                t55
-            };
-            t56
-        };
-        let t58 = t46 * t57;
-        let t59 = t45 * t58;
-        let t64: f64 = if c0 {
-            1.0
-        } else {
-            let t63: f64 = if c1 {
-                let t60 = -t4;
-                t60
-            } else {
-                let t62: f64 = if c2 {
-                    0.0
-                } else {
-                    let t61: f64 = if c3 { t6 } else { 1.0 };
-                    t61
-                };
-                t62
-            };
-            t63
-        };
-        let t65 = t57 * t59;
+        let t59 = state.v + t55;
+        let t60 = 1.0 + t56;
+        let t61 = 1.0 / t60;
+        let t62 = t61 * t61;
+        let t63 = t62 * t57;
+        let t64 = t61 * t63;
+        let t65 = t57 * t64;
         let t66 = -2.0 * t65;
-        let t67 = t46 * t64;
+        let t67 = t62 * t58;
         let t68 = t66 + t67;
-        let (
-            t279,
-            t280,
-            t281,
-            t282,
-            t283,
-            t284,
-            t285,
-        ): (f64, f64, f64, f64, f64, f64, f64) = if state.p < -1.5 {
+        let (t238, t239, t240, t241, t242, t243): (f64, f64, f64, f64, f64, f64) = if state
+            .p < -1.5
+        {
             let t69 = -0.5178571428571429 - state.p;
-            let t70 = -state.v;
-            (-1.0, 0.0, 0.0, 0.0, t69, 0.0, t70)
+            (-1.0, 0.0, 0.0, 0.0, t69, -1.0)
         } else {
-            let (
-                t272,
-                t273,
-                t274,
-                t275,
-                t276,
-                t277,
-                t278,
-            ): (f64, f64, f64, f64, f64, f64, f64) = if state.p < -0.5 {
-                let t71 = -0.5 - state.p;
-                let t72 = 1.0 - t71;
+            let (t232, t233, t234, t235, t236, t237): (f64, f64, f64, f64, f64, f64) = if state
+                .p < -0.5
+            {
+                let t70 = -0.5 - state.p;
+                let t71 = 1.0 - t70;
+                let t72 = t71 * t71;
                 let t73 = t72 * t72;
-                let t74 = t73 * t73;
-                let t75 = t71 * t71;
-                let t76 = t71 + t75;
-                let t77 = 0.5 + t76;
-                let t78 = t74 * t77;
-                let t79 = 1.0 - t78;
-                let t80 = -t79;
-                let t81 = t72 * t73;
-                let t82 = -2.0 * t71;
-                let t83 = -1.0 + t82;
-                let t84 = t77 * t81;
-                let t85 = 4.0 * t84;
-                let t86 = t74 * t83;
-                let t87 = t85 + t86;
-                let t88 = 2.0 * t81;
-                let t89 = t81 * t83;
-                let t90 = t73 * t77;
-                let t91 = 3.0 * t90;
-                let t92 = t89 + t91;
-                let t93 = 4.0 * t92;
-                let t94 = 4.0 * t89;
-                let t95 = 2.0 * t74;
-                let t96 = t94 + t95;
-                let t97 = t93 + t96;
-                let t98 = t73 * t83;
-                let t99 = 3.0 * t98;
-                let t100 = t88 + t99;
-                let t101 = t72 * t77;
-                let t102 = 2.0 * t101;
-                let t103 = t98 + t102;
-                let t104 = 3.0 * t103;
-                let t105 = t100 + t104;
-                let t106 = 4.0 * t105;
-                let t107 = 4.0 * t100;
-                let t108 = 8.0 * t81;
-                let t109 = t107 + t108;
-                let t110 = t106 + t109;
-                let t111 = 0.5 * t71;
-                let t112 = 0.125 + t111;
-                let t113 = 0.5 * t75;
-                let t114 = t112 + t113;
-                let t115 = t75 * t75;
-                let t116 = t71 * t115;
-                let t117 = -0.5 * t116;
-                let t118 = t114 + t117;
-                let t119 = t75 * t115;
-                let t120 = 0.5 * t119;
-                let t121 = t118 + t120;
-                let t122 = t71 * t75;
-                let t123 = t115 * t122;
-                let t124 = -0.14285714285714285 * t123;
-                let t125 = t121 + t124;
-                let t126 = state.v * t72;
-                let t127 = t73 * t126;
-                let t128 = state.v * t71;
-                let t129 = -2.0 * t128;
-                let t130 = t129 - state.v;
-                let t131 = t77 * t127;
-                let t132 = 4.0 * t131;
-                let t133 = t74 * t130;
-                let t134 = t132 + t133;
-                let t135 = -0.5 * state.v;
-                let t136 = t135 - t128;
-                let t137 = t75 * t128;
-                let t138 = state.v * t115;
-                let t139 = t71 * t137;
-                let t140 = -4.0 * t139;
-                let t141 = t140 - t138;
-                let t142 = -0.5 * t141;
-                let t143 = t136 + t142;
-                let t144 = t115 * t128;
-                let t145 = -2.0 * t144;
-                let t146 = t75 * t137;
-                let t147 = -4.0 * t146;
-                let t148 = t145 + t147;
-                let t149 = 0.5 * t148;
-                let t150 = t143 + t149;
-                let t151 = state.v * t75;
-                let t152 = t71 * t128;
-                let t153 = -2.0 * t152;
-                let t154 = t153 - t151;
-                let t155 = t122 * t137;
-                let t156 = -4.0 * t155;
-                let t157 = t115 * t154;
-                let t158 = t156 + t157;
-                let t159 = -0.14285714285714285 * t158;
-                let t160 = t150 + t159;
-                (t80, t87, t97, t110, t125, t134, t160)
+                let t74 = t70 * t70;
+                let t75 = t70 + t74;
+                let t76 = 0.5 + t75;
+                let t77 = t73 * t76;
+                let t78 = 1.0 - t77;
+                let t79 = -t78;
+                let t80 = t71 * t72;
+                let t81 = -2.0 * t70;
+                let t82 = -1.0 + t81;
+                let t83 = t76 * t80;
+                let t84 = 4.0 * t83;
+                let t85 = t73 * t82;
+                let t86 = t84 + t85;
+                let t87 = 2.0 * t80;
+                let t88 = t80 * t82;
+                let t89 = t72 * t76;
+                let t90 = 3.0 * t89;
+                let t91 = t88 + t90;
+                let t92 = 4.0 * t91;
+                let t93 = 4.0 * t88;
+                let t94 = 2.0 * t73;
+                let t95 = t93 + t94;
+                let t96 = t92 + t95;
+                let t97 = t72 * t82;
+                let t98 = 3.0 * t97;
+                let t99 = t87 + t98;
+                let t100 = t71 * t76;
+                let t101 = 2.0 * t100;
+                let t102 = t97 + t101;
+                let t103 = 3.0 * t102;
+                let t104 = t99 + t103;
+                let t105 = 4.0 * t104;
+                let t106 = 4.0 * t99;
+                let t107 = 8.0 * t80;
+                let t108 = t106 + t107;
+                let t109 = t105 + t108;
+                let t110 = 0.5 * t70;
+                let t111 = 0.125 + t110;
+                let t112 = 0.5 * t74;
+                let t113 = t111 + t112;
+                let t114 = t74 * t74;
+                let t115 = t70 * t114;
+                let t116 = -0.5 * t115;
+                let t117 = t113 + t116;
+                let t118 = t74 * t114;
+                let t119 = 0.5 * t118;
+                let t120 = t117 + t119;
+                let t121 = t70 * t74;
+                let t122 = t114 * t121;
+                let t123 = -0.14285714285714285 * t122;
+                let t124 = t120 + t123;
+                let t125 = -0.5 - t70;
+                let t126 = t70 * t121;
+                let t127 = -4.0 * t126;
+                let t128 = t127 - t114;
+                let t129 = -0.5 * t128;
+                let t130 = t125 + t129;
+                let t131 = -2.0 * t115;
+                let t132 = t74 * t121;
+                let t133 = -4.0 * t132;
+                let t134 = t131 + t133;
+                let t135 = 0.5 * t134;
+                let t136 = t130 + t135;
+                let t137 = t121 * t121;
+                let t138 = -4.0 * t137;
+                let t139 = -3.0 * t118;
+                let t140 = t138 + t139;
+                let t141 = -0.14285714285714285 * t140;
+                let t142 = t136 + t141;
+                (t79, t86, t96, t109, t124, t142)
             } else {
                 let (
-                    t265,
-                    t266,
-                    t267,
-                    t268,
-                    t269,
-                    t270,
-                    t271,
-                ): (f64, f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
-                    let t161 = state.p * state.p;
-                    let t162 = 0.5 * t161;
-                    let t163 = state.p * state.v;
-                    (state.p, 1.0, 0.0, 0.0, t162, state.v, t163)
+                    t226,
+                    t227,
+                    t228,
+                    t229,
+                    t230,
+                    t231,
+                ): (f64, f64, f64, f64, f64, f64) = if state.p <= 0.5 {
+                    let t143 = state.p * state.p;
+                    let t144 = 0.5 * t143;
+                    (state.p, 1.0, 0.0, 0.0, t144, state.p)
                 } else {
                     let (
-                        t258,
-                        t259,
-                        t260,
-                        t261,
-                        t262,
-                        t263,
-                        t264,
-                    ): (f64, f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
-                        let t164 = state.p + -0.5;
-                        let t165 = 1.0 - t164;
-                        let t166 = t165 * t165;
-                        let t167 = t166 * t166;
-                        let t168 = t164 * t164;
-                        let t169 = t164 + t168;
-                        let t170 = 0.5 + t169;
-                        let t171 = t167 * t170;
-                        let t172 = 1.0 - t171;
-                        let t173 = t165 * t166;
-                        let t174 = 2.0 * t164;
-                        let t175 = 1.0 + t174;
-                        let t176 = t170 * t173;
-                        let t177 = -4.0 * t176;
-                        let t178 = t167 * t175;
-                        let t179 = t177 + t178;
-                        let t180 = -t179;
-                        let t181 = t173 * t175;
-                        let t182 = t166 * t170;
-                        let t183 = -3.0 * t182;
-                        let t184 = t181 + t183;
-                        let t185 = -4.0 * t184;
-                        let t186 = -4.0 * t181;
-                        let t187 = 2.0 * t167;
-                        let t188 = t186 + t187;
-                        let t189 = t185 + t188;
-                        let t190 = -t189;
-                        let t191 = t166 * t175;
-                        let t192 = -3.0 * t191;
-                        let t193 = 2.0 * t173;
-                        let t194 = t192 + t193;
-                        let t195 = t165 * t170;
-                        let t196 = -2.0 * t195;
-                        let t197 = t191 + t196;
-                        let t198 = -3.0 * t197;
-                        let t199 = t194 + t198;
-                        let t200 = -4.0 * t199;
-                        let t201 = -4.0 * t194;
-                        let t202 = -8.0 * t173;
-                        let t203 = t201 + t202;
-                        let t204 = t200 + t203;
-                        let t205 = -t204;
-                        let t206 = 0.5 * t164;
-                        let t207 = 0.125 + t206;
-                        let t208 = 0.5 * t168;
-                        let t209 = t207 + t208;
-                        let t210 = t168 * t168;
-                        let t211 = t164 * t210;
-                        let t212 = -0.5 * t211;
-                        let t213 = t209 + t212;
-                        let t214 = t168 * t210;
-                        let t215 = 0.5 * t214;
-                        let t216 = t213 + t215;
-                        let t217 = t164 * t168;
-                        let t218 = t210 * t217;
-                        let t219 = -0.14285714285714285 * t218;
-                        let t220 = t216 + t219;
-                        let t221 = state.v * t165;
-                        let t222 = t166 * t221;
-                        let t223 = state.v * t164;
-                        let t224 = 2.0 * t223;
-                        let t225 = state.v + t224;
-                        let t226 = t170 * t222;
-                        let t227 = -4.0 * t226;
-                        let t228 = t167 * t225;
-                        let t229 = t227 + t228;
-                        let t230 = -t229;
-                        let t231 = 0.5 * state.v;
-                        let t232 = t223 + t231;
-                        let t233 = t168 * t223;
-                        let t234 = state.v * t210;
-                        let t235 = t164 * t233;
-                        let t236 = 4.0 * t235;
-                        let t237 = t234 + t236;
-                        let t238 = -0.5 * t237;
-                        let t239 = t232 + t238;
-                        let t240 = t210 * t223;
-                        let t241 = 2.0 * t240;
-                        let t242 = t168 * t233;
-                        let t243 = 4.0 * t242;
-                        let t244 = t241 + t243;
-                        let t245 = 0.5 * t244;
-                        let t246 = t239 + t245;
-                        let t247 = state.v * t168;
-                        let t248 = t164 * t223;
-                        let t249 = 2.0 * t248;
-                        let t250 = t247 + t249;
-                        let t251 = t217 * t233;
-                        let t252 = 4.0 * t251;
-                        let t253 = t210 * t250;
-                        let t254 = t252 + t253;
-                        let t255 = -0.14285714285714285 * t254;
-                        let t256 = t246 + t255;
-                        (t172, t180, t190, t205, t220, t230, t256)
+                        t220,
+                        t221,
+                        t222,
+                        t223,
+                        t224,
+                        t225,
+                    ): (f64, f64, f64, f64, f64, f64) = if state.p <= 1.5 {
+                        let t145 = state.p + -0.5;
+                        let t146 = 1.0 - t145;
+                        let t147 = t146 * t146;
+                        let t148 = t147 * t147;
+                        let t149 = t145 * t145;
+                        let t150 = t145 + t149;
+                        let t151 = 0.5 + t150;
+                        let t152 = t148 * t151;
+                        let t153 = 1.0 - t152;
+                        let t154 = t146 * t147;
+                        let t155 = 2.0 * t145;
+                        let t156 = 1.0 + t155;
+                        let t157 = t151 * t154;
+                        let t158 = -4.0 * t157;
+                        let t159 = t148 * t156;
+                        let t160 = t158 + t159;
+                        let t161 = -t160;
+                        let t162 = t154 * t156;
+                        let t163 = t147 * t151;
+                        let t164 = -3.0 * t163;
+                        let t165 = t162 + t164;
+                        let t166 = -4.0 * t165;
+                        let t167 = -4.0 * t162;
+                        let t168 = 2.0 * t148;
+                        let t169 = t167 + t168;
+                        let t170 = t166 + t169;
+                        let t171 = -t170;
+                        let t172 = t147 * t156;
+                        let t173 = -3.0 * t172;
+                        let t174 = 2.0 * t154;
+                        let t175 = t173 + t174;
+                        let t176 = t146 * t151;
+                        let t177 = -2.0 * t176;
+                        let t178 = t172 + t177;
+                        let t179 = -3.0 * t178;
+                        let t180 = t175 + t179;
+                        let t181 = -4.0 * t180;
+                        let t182 = -4.0 * t175;
+                        let t183 = -8.0 * t154;
+                        let t184 = t182 + t183;
+                        let t185 = t181 + t184;
+                        let t186 = -t185;
+                        let t187 = 0.5 * t145;
+                        let t188 = 0.125 + t187;
+                        let t189 = 0.5 * t149;
+                        let t190 = t188 + t189;
+                        let t191 = t149 * t149;
+                        let t192 = t145 * t191;
+                        let t193 = -0.5 * t192;
+                        let t194 = t190 + t193;
+                        let t195 = t149 * t191;
+                        let t196 = 0.5 * t195;
+                        let t197 = t194 + t196;
+                        let t198 = t145 * t149;
+                        let t199 = t191 * t198;
+                        let t200 = -0.14285714285714285 * t199;
+                        let t201 = t197 + t200;
+                        let t202 = t145 * t198;
+                        let t203 = 4.0 * t202;
+                        let t204 = t191 + t203;
+                        let t205 = -0.5 * t204;
+                        let t206 = state.p + t205;
+                        let t207 = 2.0 * t192;
+                        let t208 = t149 * t198;
+                        let t209 = 4.0 * t208;
+                        let t210 = t207 + t209;
+                        let t211 = 0.5 * t210;
+                        let t212 = t206 + t211;
+                        let t213 = t198 * t198;
+                        let t214 = 4.0 * t213;
+                        let t215 = 3.0 * t195;
+                        let t216 = t214 + t215;
+                        let t217 = -0.14285714285714285 * t216;
+                        let t218 = t212 + t217;
+                        (t153, t161, t171, t186, t201, t218)
                     } else {
-                        let t257 = state.p + -0.5178571428571429;
-                        (1.0, 0.0, 0.0, 0.0, t257, 0.0, state.v)
+                        let t219 = state.p + -0.5178571428571429;
+                        (1.0, 0.0, 0.0, 0.0, t219, 1.0)
                     };
-                    (t258, t259, t260, t261, t262, t263, t264)
+                    (t220, t221, t222, t223, t224, t225)
                 };
-                (t265, t266, t267, t268, t269, t270, t271)
+                (t226, t227, t228, t229, t230, t231)
             };
-            (t272, t273, t274, t275, t276, t277, t278)
+            (t232, t233, t234, t235, t236, t237)
         };
-        let t286 = t279 + t43;
-        let c5: bool = t286 < -1.5;
-        let c6: bool = t286 < -0.5;
-        let t287 = -0.5 - t286;
-        let t288 = 1.0 - t287;
-        let t289 = t288 * t288;
-        let t290 = t289 * t289;
-        let t291 = t287 * t287;
-        let t292 = t287 + t291;
-        let t293 = 0.5 + t292;
-        let c7: bool = t286 <= 0.5;
-        let c8: bool = t286 <= 1.5;
-        let t294 = -0.5 + t286;
-        let t295 = 1.0 - t294;
-        let t296 = t295 * t295;
-        let t297 = t296 * t296;
-        let t298 = t294 * t294;
-        let t299 = t294 + t298;
-        let t300 = 0.5 + t299;
-        let t309: f64 = if c5 {
-            -1.0
+        let t244 = t238 + t59;
+        let t245 = state.v * t239;
+        let t246 = t61 * t245;
+        let t247 = state.v * t240;
+        let t248 = t61 * t247;
+        let t249 = t245 * t63;
+        let t250 = t239 * t61;
+        let t251 = t250 - t249;
+        let t252 = state.v * t241;
+        let t253 = t61 * t252;
+        let t254 = t247 * t63;
+        let t255 = t61 * t240;
+        let t256 = t255 - t254;
+        let (t438, t439, t440, t441, t442, t443): (f64, f64, f64, f64, f64, f64) = if t244
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t308: f64 = if c6 {
-                let t301 = t290 * t293;
-                let t302 = 1.0 - t301;
-                let t303 = -t302;
-                t303
+            let t257 = t239 * t239;
+            let t258 = t239 * t60;
+            let t259 = t60 * t60;
+            let (t432, t433, t434, t435, t436, t437): (f64, f64, f64, f64, f64, f64) = if t244
+                < -0.5
+            {
+                let t260 = -0.5 - t244;
+                let t261 = 1.0 - t260;
+                let t262 = t261 * t261;
+                let t263 = t262 * t262;
+                let t264 = t260 * t260;
+                let t265 = t260 + t264;
+                let t266 = 0.5 + t265;
+                let t267 = t263 * t266;
+                let t268 = 1.0 - t267;
+                let t269 = -t268;
+                let t270 = t239 * t261;
+                let t271 = t262 * t270;
+                let t272 = t239 * t260;
+                let t273 = -2.0 * t272;
+                let t274 = t273 - t239;
+                let t275 = t266 * t271;
+                let t276 = 4.0 * t275;
+                let t277 = t263 * t274;
+                let t278 = t276 + t277;
+                let t279 = t60 * t261;
+                let t280 = t262 * t279;
+                let t281 = t60 * t260;
+                let t282 = -2.0 * t281;
+                let t283 = t282 - t60;
+                let t284 = t266 * t280;
+                let t285 = 4.0 * t284;
+                let t286 = t263 * t283;
+                let t287 = t285 + t286;
+                let t288 = t261 * t240;
+                let t289 = t288 + t257;
+                let t290 = t270 * t270;
+                let t291 = 2.0 * t290;
+                let t292 = t262 * t289;
+                let t293 = t291 + t292;
+                let t294 = t260 * t240;
+                let t295 = t294 - t257;
+                let t296 = -2.0 * t295;
+                let t297 = t296 - t240;
+                let t298 = t271 * t274;
+                let t299 = t266 * t293;
+                let t300 = t298 + t299;
+                let t301 = 4.0 * t300;
+                let t302 = 4.0 * t298;
+                let t303 = t263 * t297;
+                let t304 = t302 + t303;
+                let t305 = t301 + t304;
+                let t306 = t270 * t279;
+                let t307 = 2.0 * t306;
+                let t308 = t262 * t258;
+                let t309 = t307 + t308;
+                let t310 = t271 * t283;
+                let t311 = t266 * t309;
+                let t312 = t310 + t311;
+                let t313 = 4.0 * t312;
+                let t314 = t274 * t280;
+                let t315 = 4.0 * t314;
+                let t316 = t263 * t258;
+                let t317 = 2.0 * t316;
+                let t318 = t315 + t317;
+                let t319 = t313 + t318;
+                let t320 = t261 * t57;
+                let t321 = t320 + t259;
+                let t322 = t279 * t279;
+                let t323 = 2.0 * t322;
+                let t324 = t262 * t321;
+                let t325 = t323 + t324;
+                let t326 = t260 * t57;
+                let t327 = t326 - t259;
+                let t328 = -2.0 * t327;
+                let t329 = t328 - t57;
+                let t330 = t280 * t283;
+                let t331 = t266 * t325;
+                let t332 = t330 + t331;
+                let t333 = 4.0 * t332;
+                let t334 = 4.0 * t330;
+                let t335 = t263 * t329;
+                let t336 = t334 + t335;
+                let t337 = t333 + t336;
+                (t269, t278, t287, t305, t319, t337)
             } else {
-                let t307: f64 = if c7 {
-                    t286
+                let (
+                    t426,
+                    t427,
+                    t428,
+                    t429,
+                    t430,
+                    t431,
+                ): (f64, f64, f64, f64, f64, f64) = if t244 <= 0.5 {
+                    (t244, t239, t60, t240, 0.0, t57)
                 } else {
-                    let t306: f64 = if c8 {
-                        let t304 = t297 * t300;
-                        let t305 = 1.0 - t304;
-                        t305
+                    let (
+                        t420,
+                        t421,
+                        t422,
+                        t423,
+                        t424,
+                        t425,
+                    ): (f64, f64, f64, f64, f64, f64) = if t244 <= 1.5 {
+                        let t338 = -0.5 + t244;
+                        let t339 = 1.0 - t338;
+                        let t340 = t339 * t339;
+                        let t341 = t340 * t340;
+                        let t342 = t338 * t338;
+                        let t343 = t338 + t342;
+                        let t344 = 0.5 + t343;
+                        let t345 = t341 * t344;
+                        let t346 = 1.0 - t345;
+                        let t347 = t239 * t339;
+                        let t348 = t340 * t347;
+                        let t349 = t239 * t338;
+                        let t350 = 2.0 * t349;
+                        let t351 = t239 + t350;
+                        let t352 = t344 * t348;
+                        let t353 = -4.0 * t352;
+                        let t354 = t341 * t351;
+                        let t355 = t353 + t354;
+                        let t356 = -t355;
+                        let t357 = t60 * t339;
+                        let t358 = t340 * t357;
+                        let t359 = t60 * t338;
+                        let t360 = 2.0 * t359;
+                        let t361 = t60 + t360;
+                        let t362 = t344 * t358;
+                        let t363 = -4.0 * t362;
+                        let t364 = t341 * t361;
+                        let t365 = t363 + t364;
+                        let t366 = -t365;
+                        let t367 = t339 * t240;
+                        let t368 = t367 - t257;
+                        let t369 = t347 * t347;
+                        let t370 = -2.0 * t369;
+                        let t371 = t340 * t368;
+                        let t372 = t370 + t371;
+                        let t373 = t338 * t240;
+                        let t374 = t257 + t373;
+                        let t375 = 2.0 * t374;
+                        let t376 = t240 + t375;
+                        let t377 = t348 * t351;
+                        let t378 = t344 * t372;
+                        let t379 = t377 + t378;
+                        let t380 = -4.0 * t379;
+                        let t381 = -4.0 * t377;
+                        let t382 = t341 * t376;
+                        let t383 = t381 + t382;
+                        let t384 = t380 + t383;
+                        let t385 = -t384;
+                        let t386 = t347 * t357;
+                        let t387 = -2.0 * t386;
+                        let t388 = t340 * t258;
+                        let t389 = t387 - t388;
+                        let t390 = t348 * t361;
+                        let t391 = t344 * t389;
+                        let t392 = t390 + t391;
+                        let t393 = -4.0 * t392;
+                        let t394 = t351 * t358;
+                        let t395 = -4.0 * t394;
+                        let t396 = t341 * t258;
+                        let t397 = 2.0 * t396;
+                        let t398 = t395 + t397;
+                        let t399 = t393 + t398;
+                        let t400 = -t399;
+                        let t401 = t339 * t57;
+                        let t402 = t401 - t259;
+                        let t403 = t357 * t357;
+                        let t404 = -2.0 * t403;
+                        let t405 = t340 * t402;
+                        let t406 = t404 + t405;
+                        let t407 = t338 * t57;
+                        let t408 = t259 + t407;
+                        let t409 = 2.0 * t408;
+                        let t410 = t57 + t409;
+                        let t411 = t358 * t361;
+                        let t412 = t344 * t406;
+                        let t413 = t411 + t412;
+                        let t414 = -4.0 * t413;
+                        let t415 = -4.0 * t411;
+                        let t416 = t341 * t410;
+                        let t417 = t415 + t416;
+                        let t418 = t414 + t417;
+                        let t419 = -t418;
+                        (t346, t356, t366, t385, t400, t419)
                     } else {
-                        1.0
+                        (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    t306
+                    (t420, t421, t422, t423, t424, t425)
                 };
-                t307
+                (t426, t427, t428, t429, t430, t431)
             };
-            t308
+            (t432, t433, t434, t435, t436, t437)
         };
-        let t310 = state.v + t279;
-        let t311 = 1.0 / t310;
-        let t312 = t41 * t311;
-        let t313 = 1.0 + t312;
-        let t314 = 1.0 / t313;
-        let t315: f64 = if c4 { 1.0 } else { t314 };
-        let t316 = params.k * t315;
-        let t317 = t279 * t316;
-        let t318 = t317 * t45;
-        let t319 = t309 + t318;
-        let t320 = state.v * t280;
-        let t321 = t45 * t320;
-        let t322 = t319 + t321;
-        let t323 = -t322;
-        let t324 = t280 * t288;
-        let t325 = t289 * t324;
-        let t326 = t280 * t287;
-        let t327 = -2.0 * t326;
-        let t328 = t327 - t280;
-        let t329 = t280 * t295;
-        let t330 = t296 * t329;
-        let t331 = t280 * t294;
-        let t332 = 2.0 * t331;
-        let t333 = t280 + t332;
-        let t346: f64 = if c5 {
-            0.0
+        let (t493, t494, t495, t496, t497, t498): (f64, f64, f64, f64, f64, f64) = if (state
+            .v >= -1.0) && (state.v <= 1.0)
+        {
+            (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t345: f64 = if c6 {
-                let t334 = t293 * t325;
-                let t335 = 4.0 * t334;
-                let t336 = t290 * t328;
-                let t337 = t335 + t336;
-                t337
-            } else {
-                let t344: f64 = if c7 {
-                    t280
-                } else {
-                    let t343: f64 = if c8 {
-                        let t338 = t300 * t330;
-                        let t339 = -4.0 * t338;
-                        let t340 = t297 * t333;
-                        let t341 = t339 + t340;
-                        let t342 = -t341;
-                        t342
-                    } else {
-                        0.0
-                    };
-                    t343
-                };
-                t344
-            };
-            t345
+            let t444 = state.v + t238;
+            let t445 = 1.0 / t444;
+            let t446 = t55 * t445;
+            let t447 = 1.0 + t446;
+            let t448 = 1.0 / t447;
+            let t449 = t445 * t445;
+            let t450 = t239 * t449;
+            let t451 = t55 * t450;
+            let t452 = t448 * t448;
+            let t453 = t451 * t452;
+            let t454 = t56 * t445;
+            let t455 = t55 * t449;
+            let t456 = t454 - t455;
+            let t457 = t452 * t456;
+            let t458 = -t457;
+            let t459 = t445 * t450;
+            let t460 = t240 * t449;
+            let t461 = t239 * t459;
+            let t462 = -2.0 * t461;
+            let t463 = t460 + t462;
+            let t464 = t55 * t463;
+            let t465 = t448 * t453;
+            let t466 = t452 * t464;
+            let t467 = t451 * t465;
+            let t468 = 2.0 * t467;
+            let t469 = t466 + t468;
+            let t470 = t445 * t449;
+            let t471 = t239 * t470;
+            let t472 = t56 * t450;
+            let t473 = t55 * t471;
+            let t474 = -2.0 * t473;
+            let t475 = t472 + t474;
+            let t476 = t448 * t457;
+            let t477 = t452 * t475;
+            let t478 = t451 * t476;
+            let t479 = -2.0 * t478;
+            let t480 = t477 + t479;
+            let t481 = t445 * t57;
+            let t482 = t56 * t449;
+            let t483 = t481 - t482;
+            let t484 = t55 * t470;
+            let t485 = -2.0 * t484;
+            let t486 = t482 + t485;
+            let t487 = t483 - t486;
+            let t488 = t456 * t476;
+            let t489 = -2.0 * t488;
+            let t490 = t452 * t487;
+            let t491 = t489 + t490;
+            let t492 = -t491;
+            (t448, t453, t458, t469, t480, t492)
         };
-        let t347 = t311 * t311;
-        let t348 = t280 * t347;
-        let t349 = t41 * t348;
-        let t350 = t314 * t314;
-        let t351 = t349 * t350;
-        let t352: f64 = if c4 { 0.0 } else { t351 };
-        let t353 = params.k * t352;
-        let t354 = t280 * t316;
-        let t355 = t279 * t353;
-        let t356 = t354 + t355;
-        let t357 = t45 * t356;
-        let t358 = t346 + t357;
-        let t359 = state.v * t281;
-        let t360 = t45 * t359;
-        let t361 = t358 + t360;
-        let t362 = -t361;
-        let t363 = t44 * t288;
-        let t364 = t289 * t363;
-        let t365 = t44 * t287;
-        let t366 = -2.0 * t365;
-        let t367 = t366 - t44;
-        let t368 = t44 * t295;
-        let t369 = t296 * t368;
-        let t370 = t44 * t294;
-        let t371 = 2.0 * t370;
-        let t372 = t44 + t371;
-        let t385: f64 = if c5 {
-            0.0
-        } else {
-            let t384: f64 = if c6 {
-                let t373 = t293 * t364;
-                let t374 = 4.0 * t373;
-                let t375 = t290 * t367;
-                let t376 = t374 + t375;
-                t376
-            } else {
-                let t383: f64 = if c7 {
-                    t44
-                } else {
-                    let t382: f64 = if c8 {
-                        let t377 = t300 * t369;
-                        let t378 = -4.0 * t377;
-                        let t379 = t297 * t372;
-                        let t380 = t378 + t379;
-                        let t381 = -t380;
-                        t381
-                    } else {
-                        0.0
-                    };
-                    t382
-                };
-                t383
-            };
-            t384
-        };
-        let t386 = t42 * t311;
-        let t387 = t41 * t347;
-        let t388 = t386 - t387;
-        let t389 = t350 * t388;
-        let t391: f64 = if c4 {
-            0.0
-        } else {
-            let t390 = -t389;
-            t390
-        };
-        let t392 = params.k * t391;
-        let t393 = t279 * t392;
-        let t394 = t45 * t393;
-        let t395 = t317 * t58;
-        let t396 = t394 - t395;
-        let t397 = t385 + t396;
-        let t398 = t320 * t58;
-        let t399 = t280 * t45;
-        let t400 = t399 - t398;
-        let t401 = t397 + t400;
-        let t402 = -t401;
-        let t444: f64 = if c5 {
-            0.0
-        } else {
-            let t403 = t280 * t280;
-            let t443: f64 = if c6 {
-                let t404 = t288 * t281;
-                let t405 = t404 + t403;
-                let t406 = t324 * t324;
-                let t407 = 2.0 * t406;
-                let t408 = t289 * t405;
-                let t409 = t407 + t408;
-                let t410 = t287 * t281;
-                let t411 = t410 - t403;
-                let t412 = -2.0 * t411;
-                let t413 = t412 - t281;
-                let t414 = t325 * t328;
-                let t415 = t293 * t409;
-                let t416 = t414 + t415;
-                let t417 = 4.0 * t416;
-                let t418 = 4.0 * t414;
-                let t419 = t290 * t413;
-                let t420 = t418 + t419;
-                let t421 = t417 + t420;
-                t421
-            } else {
-                let t442: f64 = if c7 {
-                    t281
-                } else {
-                    let t441: f64 = if c8 {
-                        let t422 = t295 * t281;
-                        let t423 = t422 - t403;
-                        let t424 = t329 * t329;
-                        let t425 = -2.0 * t424;
-                        let t426 = t296 * t423;
-                        let t427 = t425 + t426;
-                        let t428 = t294 * t281;
-                        let t429 = t403 + t428;
-                        let t430 = 2.0 * t429;
-                        let t431 = t281 + t430;
-                        let t432 = t330 * t333;
-                        let t433 = t300 * t427;
-                        let t434 = t432 + t433;
-                        let t435 = -4.0 * t434;
-                        let t436 = -4.0 * t432;
-                        let t437 = t297 * t431;
-                        let t438 = t436 + t437;
-                        let t439 = t435 + t438;
-                        let t440 = -t439;
-                        t440
-                    } else {
-                        0.0
-                    };
-                    t441
-                };
-                t442
-            };
-            t443
-        };
-        let t456: f64 = if c4 {
-            0.0
-        } else {
-            let t445 = t311 * t348;
-            let t446 = t281 * t347;
-            let t447 = t280 * t445;
-            let t448 = -2.0 * t447;
-            let t449 = t446 + t448;
-            let t450 = t41 * t449;
-            let t451 = t314 * t351;
-            let t452 = t350 * t450;
-            let t453 = t349 * t451;
-            let t454 = 2.0 * t453;
-            let t455 = t452 + t454;
-            t455
-        };
-        let t457 = params.k * t456;
-        let t458 = t316 * t281;
-        let t459 = t280 * t353;
-        let t460 = t458 + t459;
-        let t461 = t279 * t457;
-        let t462 = t459 + t461;
-        let t463 = t460 + t462;
-        let t464 = t45 * t463;
-        let t465 = t444 + t464;
-        let t466 = state.v * t282;
-        let t467 = t45 * t466;
-        let t468 = t465 + t467;
-        let t469 = -t468;
-        let t503: f64 = if c5 {
-            0.0
-        } else {
-            let t470 = t280 * t44;
-            let t502: f64 = if c6 {
-                let t471 = t324 * t363;
-                let t472 = 2.0 * t471;
-                let t473 = t289 * t470;
-                let t474 = t472 + t473;
-                let t475 = t325 * t367;
-                let t476 = t293 * t474;
-                let t477 = t475 + t476;
-                let t478 = 4.0 * t477;
-                let t479 = t328 * t364;
-                let t480 = 4.0 * t479;
-                let t481 = t290 * t470;
-                let t482 = 2.0 * t481;
-                let t483 = t480 + t482;
-                let t484 = t478 + t483;
-                t484
-            } else {
-                let t501: f64 = if c7 {
-                    0.0
-                } else {
-                    let t500: f64 = if c8 {
-                        let t485 = t329 * t368;
-                        let t486 = -2.0 * t485;
-                        let t487 = t296 * t470;
-                        let t488 = t486 - t487;
-                        let t489 = t330 * t372;
-                        let t490 = t300 * t488;
-                        let t491 = t489 + t490;
-                        let t492 = -4.0 * t491;
-                        let t493 = t333 * t369;
-                        let t494 = -4.0 * t493;
-                        let t495 = t297 * t470;
-                        let t496 = 2.0 * t495;
-                        let t497 = t494 + t496;
-                        let t498 = t492 + t497;
-                        let t499 = -t498;
-                        t499
-                    } else {
-                        0.0
-                    };
-                    t500
-                };
-                t501
-            };
-            t502
-        };
-        let t504 = t311 * t347;
-        let t505 = t314 * t389;
-        let t515: f64 = if c4 {
-            0.0
-        } else {
-            let t506 = t280 * t504;
-            let t507 = t42 * t348;
-            let t508 = t41 * t506;
-            let t509 = -2.0 * t508;
-            let t510 = t507 + t509;
-            let t511 = t350 * t510;
-            let t512 = t349 * t505;
-            let t513 = -2.0 * t512;
-            let t514 = t511 + t513;
-            t514
-        };
-        let t516 = params.k * t515;
-        let t517 = t280 * t392;
-        let t518 = t279 * t516;
-        let t519 = t517 + t518;
-        let t520 = t356 * t58;
-        let t521 = t45 * t519;
-        let t522 = t521 - t520;
-        let t523 = t503 + t522;
-        let t524 = t359 * t58;
-        let t525 = t45 * t281;
-        let t526 = t525 - t524;
-        let t527 = t523 + t526;
-        let t528 = -t527;
-        let t570: f64 = if c5 {
-            0.0
-        } else {
-            let t529 = t44 * t44;
-            let t569: f64 = if c6 {
-                let t530 = t288 * t57;
-                let t531 = t530 + t529;
-                let t532 = t363 * t363;
-                let t533 = 2.0 * t532;
-                let t534 = t289 * t531;
-                let t535 = t533 + t534;
-                let t536 = t287 * t57;
-                let t537 = t536 - t529;
-                let t538 = -2.0 * t537;
-                let t539 = t538 - t57;
-                let t540 = t364 * t367;
-                let t541 = t293 * t535;
-                let t542 = t540 + t541;
-                let t543 = 4.0 * t542;
-                let t544 = 4.0 * t540;
-                let t545 = t290 * t539;
-                let t546 = t544 + t545;
-                let t547 = t543 + t546;
-                t547
-            } else {
-                let t568: f64 = if c7 {
-                    t57
-                } else {
-                    let t567: f64 = if c8 {
-                        let t548 = t295 * t57;
-                        let t549 = t548 - t529;
-                        let t550 = t368 * t368;
-                        let t551 = -2.0 * t550;
-                        let t552 = t296 * t549;
-                        let t553 = t551 + t552;
-                        let t554 = t294 * t57;
-                        let t555 = t529 + t554;
-                        let t556 = 2.0 * t555;
-                        let t557 = t57 + t556;
-                        let t558 = t369 * t372;
-                        let t559 = t300 * t553;
-                        let t560 = t558 + t559;
-                        let t561 = -4.0 * t560;
-                        let t562 = -4.0 * t558;
-                        let t563 = t297 * t557;
-                        let t564 = t562 + t563;
-                        let t565 = t561 + t564;
-                        let t566 = -t565;
-                        t566
-                    } else {
-                        0.0
-                    };
-                    t567
-                };
-                t568
-            };
-            t569
-        };
-        let t583: f64 = if c4 {
-            0.0
-        } else {
-            let t571 = t311 * t57;
-            let t572 = t42 * t347;
-            let t573 = t571 - t572;
-            let t574 = t41 * t504;
-            let t575 = -2.0 * t574;
-            let t576 = t572 + t575;
-            let t577 = t573 - t576;
-            let t578 = t388 * t505;
-            let t579 = -2.0 * t578;
-            let t580 = t350 * t577;
-            let t581 = t579 + t580;
-            let t582 = -t581;
-            t582
-        };
-        let t584 = params.k * t583;
-        let t585 = t279 * t584;
-        let t586 = t393 * t58;
-        let t587 = t45 * t585;
-        let t588 = t587 - t586;
-        let t589 = t317 * t68;
-        let t590 = t586 + t589;
-        let t591 = t588 - t590;
-        let t592 = t570 + t591;
-        let t593 = t280 * t58;
-        let t594 = t320 * t68;
-        let t595 = t593 + t594;
-        let t596 = t593 + t595;
-        let t597 = t592 - t596;
-        let t598 = -t597;
-        let t599 = params.k * t283;
-        let t600 = t286 * t286;
-        let t601 = 0.5 * t600;
-        let t602 = t599 + t601;
-        let t603 = params.k * t279;
-        let t604 = t279 * t603;
-        let t605 = t44 * t286;
-        let t606 = t309 * t605;
-        let t607 = t604 + t606;
-        let t608 = -t607;
-        let t609 = state.v * t322;
-        let t610 = t0 * t322;
-        let t611 = state.v * t609;
-        let t612 = -2.0 * t611;
-        let t613 = t612 - t610;
-        let t614 = 4.0 * t613;
-        let t615 = -28.0 * t322;
-        let t633: f64 = if c0 {
-            let t616 = -36.0 * t609;
-            let t617 = t614 + t616;
-            let t618 = t617 + t615;
-            let t619 = 0.041666666666666664 * t618;
-            t619
-        } else {
-            let t632: f64 = if c1 {
-                let t620 = t4 * t322;
-                let t621 = t5 * t620;
-                let t622 = 0.16666666666666666 * t621;
-                t622
-            } else {
-                let t631: f64 = if c2 {
-                    0.0
-                } else {
-                    let t630: f64 = if c3 {
-                        let t623 = t6 * t322;
-                        let t624 = t7 * t623;
-                        let t625 = -0.16666666666666666 * t624;
-                        t625
-                    } else {
-                        let t626 = 36.0 * t609;
-                        let t627 = t614 + t626;
-                        let t628 = t615 + t627;
-                        let t629 = 0.041666666666666664 * t628;
-                        t629
-                    };
-                    t630
-                };
-                t631
-            };
-            t632
-        };
-        let t634 = t633 - t322;
-        let t635 = t284 + t634;
-        let t636 = params.k * t285;
-        let t637 = t286 * t635;
-        let t638 = t636 + t637;
+        let t499 = params.k * t493;
+        let t500 = t238 * t499;
+        let t501 = t500 * t61;
+        let t502 = t438 + t501;
+        let t503 = t502 + t246;
+        let t504 = -t503;
+        let t505 = params.k * t494;
+        let t506 = t239 * t499;
+        let t507 = t238 * t505;
+        let t508 = t506 + t507;
+        let t509 = t61 * t508;
+        let t510 = t439 + t509;
+        let t511 = t510 + t248;
+        let t512 = -t511;
+        let t513 = params.k * t495;
+        let t514 = t238 * t513;
+        let t515 = t61 * t514;
+        let t516 = t500 * t63;
+        let t517 = t515 - t516;
+        let t518 = t440 + t517;
+        let t519 = t518 + t251;
+        let t520 = -t519;
+        let t521 = params.k * t496;
+        let t522 = t499 * t240;
+        let t523 = t239 * t505;
+        let t524 = t522 + t523;
+        let t525 = t238 * t521;
+        let t526 = t523 + t525;
+        let t527 = t524 + t526;
+        let t528 = t61 * t527;
+        let t529 = t441 + t528;
+        let t530 = t529 + t253;
+        let t531 = -t530;
+        let t532 = params.k * t497;
+        let t533 = t239 * t513;
+        let t534 = t238 * t532;
+        let t535 = t533 + t534;
+        let t536 = t508 * t63;
+        let t537 = t61 * t535;
+        let t538 = t537 - t536;
+        let t539 = t442 + t538;
+        let t540 = t539 + t256;
+        let t541 = -t540;
+        let t542 = params.k * t498;
+        let t543 = t238 * t542;
+        let t544 = t514 * t63;
+        let t545 = t61 * t543;
+        let t546 = t545 - t544;
+        let t547 = t500 * t68;
+        let t548 = t544 + t547;
+        let t549 = t546 - t548;
+        let t550 = t443 + t549;
+        let t551 = t239 * t63;
+        let t552 = t245 * t68;
+        let t553 = t551 + t552;
+        let t554 = t551 + t553;
+        let t555 = t550 - t554;
+        let t556 = -t555;
+        let t557 = params.k * t242;
+        let t558 = t244 * t244;
+        let t559 = 0.5 * t558;
+        let t560 = t557 + t559;
+        let t561 = params.k * t238;
+        let t562 = t238 * t561;
+        let t563 = t60 * t244;
+        let t564 = t438 * t563;
+        let t565 = t562 + t564;
+        let t566 = -t565;
+        let t567 = t56 * t503;
+        let t568 = t503 + t567;
+        let t569 = t245 - t568;
+        let t570 = state.v * t243;
+        let t571 = params.k * t570;
+        let t572 = t244 * t569;
+        let t573 = t571 + t572;
         Outputs {
-            u: t323,
-            du_dp: t362,
-            du_dv: t402,
-            d2u_dp2: t469,
-            d2u_dpdv: t528,
-            d2u_dv2: t598,
-            lyapunov: t602,
-            lie_derivative: t638,
-            lie_derivative_formula: t608,
+            u: t504,
+            du_dp: t512,
+            du_dv: t520,
+            d2u_dp2: t531,
+            d2u_dpdv: t541,
+            d2u_dv2: t556,
+            lyapunov: t560,
+            lie_derivative: t573,
+            lie_derivative_formula: t566,
         }
     }
     /// Evaluates every output in `f32`, computing in `f32` throughout.
     pub fn eval_f32(params: &Params<f32>, state: &State<f32>) -> Outputs<f32> {
-        let c0: bool = state.v < -2.0;
         let t0 = state.v * state.v;
         let t1 = state.v * t0;
         let t2 = 4.0 * t1;
         let t3 = 28.0 * state.v;
-        let c1: bool = state.v < -1.0;
-        let t4 = state.v + 1.0;
-        let t5 = t4 * t4;
-        let c2: bool = state.v <= 1.0;
-        let c3: bool = state.v <= 2.0;
-        let t6 = state.v + -1.0;
-        let t7 = t6 * t6;
-        let t8 = 12.0 * t0;
-        let (t41, t42): (f32, f32) = if c0 {
-            let t9 = 18.0 * t0;
-            let t10 = t2 + t9;
-            let t11 = t10 + t3;
-            let t12 = 15.0 + t11;
-            let t13 = 0.041666668 * t12;
-            let t14 = 36.0 * state.v;
-            let t15 = t8 + t14;
-            let t16 = 28.0 + t15;
-            let t17 = 0.041666668 * t16;
-            (t13, t17)
+        let t4 = 12.0 * t0;
+        let t5 = 24.0 * state.v;
+        let (t55, t56, t57, t58): (f32, f32, f32, f32) = if state.v < -2.0 {
+            let t6 = 18.0 * t0;
+            let t7 = t2 + t6;
+            let t8 = t7 + t3;
+            let t9 = 15.0 + t8;
+            let t10 = 0.041666668 * t9;
+            let t11 = 36.0 * state.v;
+            let t12 = t4 + t11;
+            let t13 = 28.0 + t12;
+            let t14 = 0.041666668 * t13;
+            let t15 = 36.0 + t5;
+            let t16 = 0.041666668 * t15;
+            (t10, t14, t16, 1.0)
         } else {
-            let (t39, t40): (f32, f32) = if c1 {
-                let t18 = t5 * t5;
-                let t19 = -0.041666668 * t18;
-                let t20 = t4 * t5;
-                let t21 = -0.16666667 * t20;
-                (t19, t21)
+            let (t51, t52, t53, t54): (f32, f32, f32, f32) = if state.v < -1.0 {
+                let t17 = state.v + 1.0;
+                let t18 = t17 * t17;
+                let t19 = t18 * t18;
+                let t20 = -0.041666668 * t19;
+                let t21 = t17 * t18;
+                let t22 = -0.16666667 * t21;
+                let t23 = -0.5 * t18;
+                let t24 = -t17;
+                (t20, t22, t23, t24)
             } else {
-                let (t37, t38): (f32, f32) = if c2 {
-                    (0.0, 0.0)
+                let (t47, t48, t49, t50): (f32, f32, f32, f32) = if state.v <= 1.0 {
+                    (0.0, 0.0, 0.0, 0.0)
                 } else {
-                    let (t35, t36): (f32, f32) = if c3 {
-                        let t22 = t7 * t7;
-                        let t23 = 0.041666668 * t22;
-                        let t24 = t6 * t7;
-                        let t25 = 0.16666667 * t24;
-                        (t23, t25)
+                    let (t43, t44, t45, t46): (f32, f32, f32, f32) = if state.v <= 2.0 {
+                        let t25 = state.v + -1.0;
+                        let t26 = t25 * t25;
+                        let t27 = t26 * t26;
+                        let t28 = 0.041666668 * t27;
+                        let t29 = t25 * t26;
+                        let t30 = 0.16666667 * t29;
+                        let t31 = 0.5 * t26;
+                        (t28, t30, t31, t25)
                     } else {
-                        let t26 = -18.0 * t0;
-                        let t27 = t2 + t26;
-                        let t28 = t3 + t27;
-                        let t29 = -15.0 + t28;
-                        let t30 = 0.041666668 * t29;
-                        let t31 = -36.0 * state.v;
-                        let t32 = t8 + t31;
-                        let t33 = 28.0 + t32;
-                        let t34 = 0.041666668 * t33;
-                        (t30, t34)
+                        let t32 = -18.0 * t0;
+                        let t33 = t2 + t32;
+                        let t34 = t3 + t33;
+                        let t35 = -15.0 + t34;
+                        let t36 = 0.041666668 * t35;
+                        let t37 = -36.0 * state.v;
+                        let t38 = t4 + t37;
+                        let t39 = 28.0 + t38;
+                        let t40 = 0.041666668 * t39;
+                        let t41 = -36.0 + t5;
+                        let t42 = 0.041666668 * t41;
+                        (t36, t40, t42, 1.0)
                     };
-                    (t35, t36)
+                    (t43, t44, t45, t46)
                 };
-                (t37, t38)
+                (t47, t48, t49, t50)
             };
-            (t39, t40)
+            (t51, t52, t53, t54)
         };
-        let t43 = state.v + t41;
-        let t44 = 1.0 + t42;
-        let c4: bool = (state.v >= -1.0) && (c2);
-        let t45 = 1.0 / t44;
-        let t46 = t45 * t45;
-        let t47 = 24.0 * state.v;
-        let t57: f32 = if c0 {
-            let t48 = 36.0 + t47;
-            let t49 = 0.041666668 * t48;
-            t49
-        } else {
-            let t56: f32 = if c1 {
-                let t50 = -0.5 * t5;
-                t50
-            } else {
-                let t55: f32 = if c2 {
-                    0.0
-                } else {
-                    let t54: f32 = if c3 {
-                        let t51 = 0.5 * t7;
-                        t51
-                    } else {
-                        let t52 = -36.0 + t47;
-                        let t53 = 0.041666668 * t52;
-                        t53
-                    };
-                    t54
-                };
-                t55
-            };
-            t56
-        };
-        let t58 = t46 * t57;
-        let t59 = t45 * t58;
-        let t64: f32 = if c0 {
-            1.0
-        } else {
-            let t63: f32 = if c1 {
-                let t60 = -t4;
-                t60
-            } else {
-                let t62: f32 = if c2 {
-                    0.0
-                } else {
-                    let t61: f32 = if c3 { t6 } else { 1.0 };
-                    t61
-                };
-                t62
-            };
-            t63
-        };
-        let t65 = t57 * t59;
+        let t59 = state.v + t55;
+        let t60 = 1.0 + t56;
+        let t61 = 1.0 / t60;
+        let t62 = t61 * t61;
+        let t63 = t62 * t57;
+        let t64 = t61 * t63;
+        let t65 = t57 * t64;
         let t66 = -2.0 * t65;
-        let t67 = t46 * t64;
+        let t67 = t62 * t58;
         let t68 = t66 + t67;
-        let (
-            t279,
-            t280,
-            t281,
-            t282,
-            t283,
-            t284,
-            t285,
-        ): (f32, f32, f32, f32, f32, f32, f32) = if state.p < -1.5 {
+        let (t238, t239, t240, t241, t242, t243): (f32, f32, f32, f32, f32, f32) = if state
+            .p < -1.5
+        {
             let t69 = -0.51785713 - state.p;
-            let t70 = -state.v;
-            (-1.0, 0.0, 0.0, 0.0, t69, 0.0, t70)
+            (-1.0, 0.0, 0.0, 0.0, t69, -1.0)
         } else {
-            let (
-                t272,
-                t273,
-                t274,
-                t275,
-                t276,
-                t277,
-                t278,
-            ): (f32, f32, f32, f32, f32, f32, f32) = if state.p < -0.5 {
-                let t71 = -0.5 - state.p;
-                let t72 = 1.0 - t71;
+            let (t232, t233, t234, t235, t236, t237): (f32, f32, f32, f32, f32, f32) = if state
+                .p < -0.5
+            {
+                let t70 = -0.5 - state.p;
+                let t71 = 1.0 - t70;
+                let t72 = t71 * t71;
                 let t73 = t72 * t72;
-                let t74 = t73 * t73;
-                let t75 = t71 * t71;
-                let t76 = t71 + t75;
-                let t77 = 0.5 + t76;
-                let t78 = t74 * t77;
-                let t79 = 1.0 - t78;
-                let t80 = -t79;
-                let t81 = t72 * t73;
-                let t82 = -2.0 * t71;
-                let t83 = -1.0 + t82;
-                let t84 = t77 * t81;
-                let t85 = 4.0 * t84;
-                let t86 = t74 * t83;
-                let t87 = t85 + t86;
-                let t88 = 2.0 * t81;
-                let t89 = t81 * t83;
-                let t90 = t73 * t77;
-                let t91 = 3.0 * t90;
-                let t92 = t89 + t91;
-                let t93 = 4.0 * t92;
-                let t94 = 4.0 * t89;
-                let t95 = 2.0 * t74;
-                let t96 = t94 + t95;
-                let t97 = t93 + t96;
-                let t98 = t73 * t83;
-                let t99 = 3.0 * t98;
-                let t100 = t88 + t99;
-                let t101 = t72 * t77;
-                let t102 = 2.0 * t101;
-                let t103 = t98 + t102;
-                let t104 = 3.0 * t103;
-                let t105 = t100 + t104;
-                let t106 = 4.0 * t105;
-                let t107 = 4.0 * t100;
-                let t108 = 8.0 * t81;
-                let t109 = t107 + t108;
-                let t110 = t106 + t109;
-                let t111 = 0.5 * t71;
-                let t112 = 0.125 + t111;
-                let t113 = 0.5 * t75;
-                let t114 = t112 + t113;
-                let t115 = t75 * t75;
-                let t116 = t71 * t115;
-                let t117 = -0.5 * t116;
-                let t118 = t114 + t117;
-                let t119 = t75 * t115;
-                let t120 = 0.5 * t119;
-                let t121 = t118 + t120;
-                let t122 = t71 * t75;
-                let t123 = t115 * t122;
-                let t124 = -0.14285715 * t123;
-                let t125 = t121 + t124;
-                let t126 = state.v * t72;
-                let t127 = t73 * t126;
-                let t128 = state.v * t71;
-                let t129 = -2.0 * t128;
-                let t130 = t129 - state.v;
-                let t131 = t77 * t127;
-                let t132 = 4.0 * t131;
-                let t133 = t74 * t130;
-                let t134 = t132 + t133;
-                let t135 = -0.5 * state.v;
-                let t136 = t135 - t128;
-                let t137 = t75 * t128;
-                let t138 = state.v * t115;
-                let t139 = t71 * t137;
-                let t140 = -4.0 * t139;
-                let t141 = t140 - t138;
-                let t142 = -0.5 * t141;
-                let t143 = t136 + t142;
-                let t144 = t115 * t128;
-                let t145 = -2.0 * t144;
-                let t146 = t75 * t137;
-                let t147 = -4.0 * t146;
-                let t148 = t145 + t147;
-                let t149 = 0.5 * t148;
-                let t150 = t143 + t149;
-                let t151 = state.v * t75;
-                let t152 = t71 * t128;
-                let t153 = -2.0 * t152;
-                let t154 = t153 - t151;
-                let t155 = t122 * t137;
-                let t156 = -4.0 * t155;
-                let t157 = t115 * t154;
-                let t158 = t156 + t157;
-                let t159 = -0.14285715 * t158;
-                let t160 = t150 + t159;
-                (t80, t87, t97, t110, t125, t134, t160)
+                let t74 = t70 * t70;
+                let t75 = t70 + t74;
+                let t76 = 0.5 + t75;
+                let t77 = t73 * t76;
+                let t78 = 1.0 - t77;
+                let t79 = -t78;
+                let t80 = t71 * t72;
+                let t81 = -2.0 * t70;
+                let t82 = -1.0 + t81;
+                let t83 = t76 * t80;
+                let t84 = 4.0 * t83;
+                let t85 = t73 * t82;
+                let t86 = t84 + t85;
+                let t87 = 2.0 * t80;
+                let t88 = t80 * t82;
+                let t89 = t72 * t76;
+                let t90 = 3.0 * t89;
+                let t91 = t88 + t90;
+                let t92 = 4.0 * t91;
+                let t93 = 4.0 * t88;
+                let t94 = 2.0 * t73;
+                let t95 = t93 + t94;
+                let t96 = t92 + t95;
+                let t97 = t72 * t82;
+                let t98 = 3.0 * t97;
+                let t99 = t87 + t98;
+                let t100 = t71 * t76;
+                let t101 = 2.0 * t100;
+                let t102 = t97 + t101;
+                let t103 = 3.0 * t102;
+                let t104 = t99 + t103;
+                let t105 = 4.0 * t104;
+                let t106 = 4.0 * t99;
+                let t107 = 8.0 * t80;
+                let t108 = t106 + t107;
+                let t109 = t105 + t108;
+                let t110 = 0.5 * t70;
+                let t111 = 0.125 + t110;
+                let t112 = 0.5 * t74;
+                let t113 = t111 + t112;
+                let t114 = t74 * t74;
+                let t115 = t70 * t114;
+                let t116 = -0.5 * t115;
+                let t117 = t113 + t116;
+                let t118 = t74 * t114;
+                let t119 = 0.5 * t118;
+                let t120 = t117 + t119;
+                let t121 = t70 * t74;
+                let t122 = t114 * t121;
+                let t123 = -0.14285715 * t122;
+                let t124 = t120 + t123;
+                let t125 = -0.5 - t70;
+                let t126 = t70 * t121;
+                let t127 = -4.0 * t126;
+                let t128 = t127 - t114;
+                let t129 = -0.5 * t128;
+                let t130 = t125 + t129;
+                let t131 = -2.0 * t115;
+                let t132 = t74 * t121;
+                let t133 = -4.0 * t132;
+                let t134 = t131 + t133;
+                let t135 = 0.5 * t134;
+                let t136 = t130 + t135;
+                let t137 = t121 * t121;
+                let t138 = -4.0 * t137;
+                let t139 = -3.0 * t118;
+                let t140 = t138 + t139;
+                let t141 = -0.14285715 * t140;
+                let t142 = t136 + t141;
+                (t79, t86, t96, t109, t124, t142)
             } else {
                 let (
-                    t265,
-                    t266,
-                    t267,
-                    t268,
-                    t269,
-                    t270,
-                    t271,
-                ): (f32, f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
-                    let t161 = state.p * state.p;
-                    let t162 = 0.5 * t161;
-                    let t163 = state.p * state.v;
-                    (state.p, 1.0, 0.0, 0.0, t162, state.v, t163)
+                    t226,
+                    t227,
+                    t228,
+                    t229,
+                    t230,
+                    t231,
+                ): (f32, f32, f32, f32, f32, f32) = if state.p <= 0.5 {
+                    let t143 = state.p * state.p;
+                    let t144 = 0.5 * t143;
+                    (state.p, 1.0, 0.0, 0.0, t144, state.p)
                 } else {
                     let (
-                        t258,
-                        t259,
-                        t260,
-                        t261,
-                        t262,
-                        t263,
-                        t264,
-                    ): (f32, f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
-                        let t164 = state.p + -0.5;
-                        let t165 = 1.0 - t164;
-                        let t166 = t165 * t165;
-                        let t167 = t166 * t166;
-                        let t168 = t164 * t164;
-                        let t169 = t164 + t168;
-                        let t170 = 0.5 + t169;
-                        let t171 = t167 * t170;
-                        let t172 = 1.0 - t171;
-                        let t173 = t165 * t166;
-                        let t174 = 2.0 * t164;
-                        let t175 = 1.0 + t174;
-                        let t176 = t170 * t173;
-                        let t177 = -4.0 * t176;
-                        let t178 = t167 * t175;
-                        let t179 = t177 + t178;
-                        let t180 = -t179;
-                        let t181 = t173 * t175;
-                        let t182 = t166 * t170;
-                        let t183 = -3.0 * t182;
-                        let t184 = t181 + t183;
-                        let t185 = -4.0 * t184;
-                        let t186 = -4.0 * t181;
-                        let t187 = 2.0 * t167;
-                        let t188 = t186 + t187;
-                        let t189 = t185 + t188;
-                        let t190 = -t189;
-                        let t191 = t166 * t175;
-                        let t192 = -3.0 * t191;
-                        let t193 = 2.0 * t173;
-                        let t194 = t192 + t193;
-                        let t195 = t165 * t170;
-                        let t196 = -2.0 * t195;
-                        let t197 = t191 + t196;
-                        let t198 = -3.0 * t197;
-                        let t199 = t194 + t198;
-                        let t200 = -4.0 * t199;
-                        let t201 = -4.0 * t194;
-                        let t202 = -8.0 * t173;
-                        let t203 = t201 + t202;
-                        let t204 = t200 + t203;
-                        let t205 = -t204;
-                        let t206 = 0.5 * t164;
-                        let t207 = 0.125 + t206;
-                        let t208 = 0.5 * t168;
-                        let t209 = t207 + t208;
-                        let t210 = t168 * t168;
-                        let t211 = t164 * t210;
-                        let t212 = -0.5 * t211;
-                        let t213 = t209 + t212;
-                        let t214 = t168 * t210;
-                        let t215 = 0.5 * t214;
-                        let t216 = t213 + t215;
-                        let t217 = t164 * t168;
-                        let t218 = t210 * t217;
-                        let t219 = -0.14285715 * t218;
-                        let t220 = t216 + t219;
-                        let t221 = state.v * t165;
-                        let t222 = t166 * t221;
-                        let t223 = state.v * t164;
-                        let t224 = 2.0 * t223;
-                        let t225 = state.v + t224;
-                        let t226 = t170 * t222;
-                        let t227 = -4.0 * t226;
-                        let t228 = t167 * t225;
-                        let t229 = t227 + t228;
-                        let t230 = -t229;
-                        let t231 = 0.5 * state.v;
-                        let t232 = t223 + t231;
-                        let t233 = t168 * t223;
-                        let t234 = state.v * t210;
-                        let t235 = t164 * t233;
-                        let t236 = 4.0 * t235;
-                        let t237 = t234 + t236;
-                        let t238 = -0.5 * t237;
-                        let t239 = t232 + t238;
-                        let t240 = t210 * t223;
-                        let t241 = 2.0 * t240;
-                        let t242 = t168 * t233;
-                        let t243 = 4.0 * t242;
-                        let t244 = t241 + t243;
-                        let t245 = 0.5 * t244;
-                        let t246 = t239 + t245;
-                        let t247 = state.v * t168;
-                        let t248 = t164 * t223;
-                        let t249 = 2.0 * t248;
-                        let t250 = t247 + t249;
-                        let t251 = t217 * t233;
-                        let t252 = 4.0 * t251;
-                        let t253 = t210 * t250;
-                        let t254 = t252 + t253;
-                        let t255 = -0.14285715 * t254;
-                        let t256 = t246 + t255;
-                        (t172, t180, t190, t205, t220, t230, t256)
+                        t220,
+                        t221,
+                        t222,
+                        t223,
+                        t224,
+                        t225,
+                    ): (f32, f32, f32, f32, f32, f32) = if state.p <= 1.5 {
+                        let t145 = state.p + -0.5;
+                        let t146 = 1.0 - t145;
+                        let t147 = t146 * t146;
+                        let t148 = t147 * t147;
+                        let t149 = t145 * t145;
+                        let t150 = t145 + t149;
+                        let t151 = 0.5 + t150;
+                        let t152 = t148 * t151;
+                        let t153 = 1.0 - t152;
+                        let t154 = t146 * t147;
+                        let t155 = 2.0 * t145;
+                        let t156 = 1.0 + t155;
+                        let t157 = t151 * t154;
+                        let t158 = -4.0 * t157;
+                        let t159 = t148 * t156;
+                        let t160 = t158 + t159;
+                        let t161 = -t160;
+                        let t162 = t154 * t156;
+                        let t163 = t147 * t151;
+                        let t164 = -3.0 * t163;
+                        let t165 = t162 + t164;
+                        let t166 = -4.0 * t165;
+                        let t167 = -4.0 * t162;
+                        let t168 = 2.0 * t148;
+                        let t169 = t167 + t168;
+                        let t170 = t166 + t169;
+                        let t171 = -t170;
+                        let t172 = t147 * t156;
+                        let t173 = -3.0 * t172;
+                        let t174 = 2.0 * t154;
+                        let t175 = t173 + t174;
+                        let t176 = t146 * t151;
+                        let t177 = -2.0 * t176;
+                        let t178 = t172 + t177;
+                        let t179 = -3.0 * t178;
+                        let t180 = t175 + t179;
+                        let t181 = -4.0 * t180;
+                        let t182 = -4.0 * t175;
+                        let t183 = -8.0 * t154;
+                        let t184 = t182 + t183;
+                        let t185 = t181 + t184;
+                        let t186 = -t185;
+                        let t187 = 0.5 * t145;
+                        let t188 = 0.125 + t187;
+                        let t189 = 0.5 * t149;
+                        let t190 = t188 + t189;
+                        let t191 = t149 * t149;
+                        let t192 = t145 * t191;
+                        let t193 = -0.5 * t192;
+                        let t194 = t190 + t193;
+                        let t195 = t149 * t191;
+                        let t196 = 0.5 * t195;
+                        let t197 = t194 + t196;
+                        let t198 = t145 * t149;
+                        let t199 = t191 * t198;
+                        let t200 = -0.14285715 * t199;
+                        let t201 = t197 + t200;
+                        let t202 = t145 * t198;
+                        let t203 = 4.0 * t202;
+                        let t204 = t191 + t203;
+                        let t205 = -0.5 * t204;
+                        let t206 = state.p + t205;
+                        let t207 = 2.0 * t192;
+                        let t208 = t149 * t198;
+                        let t209 = 4.0 * t208;
+                        let t210 = t207 + t209;
+                        let t211 = 0.5 * t210;
+                        let t212 = t206 + t211;
+                        let t213 = t198 * t198;
+                        let t214 = 4.0 * t213;
+                        let t215 = 3.0 * t195;
+                        let t216 = t214 + t215;
+                        let t217 = -0.14285715 * t216;
+                        let t218 = t212 + t217;
+                        (t153, t161, t171, t186, t201, t218)
                     } else {
-                        let t257 = state.p + -0.51785713;
-                        (1.0, 0.0, 0.0, 0.0, t257, 0.0, state.v)
+                        let t219 = state.p + -0.51785713;
+                        (1.0, 0.0, 0.0, 0.0, t219, 1.0)
                     };
-                    (t258, t259, t260, t261, t262, t263, t264)
+                    (t220, t221, t222, t223, t224, t225)
                 };
-                (t265, t266, t267, t268, t269, t270, t271)
+                (t226, t227, t228, t229, t230, t231)
             };
-            (t272, t273, t274, t275, t276, t277, t278)
+            (t232, t233, t234, t235, t236, t237)
         };
-        let t286 = t279 + t43;
-        let c5: bool = t286 < -1.5;
-        let c6: bool = t286 < -0.5;
-        let t287 = -0.5 - t286;
-        let t288 = 1.0 - t287;
-        let t289 = t288 * t288;
-        let t290 = t289 * t289;
-        let t291 = t287 * t287;
-        let t292 = t287 + t291;
-        let t293 = 0.5 + t292;
-        let c7: bool = t286 <= 0.5;
-        let c8: bool = t286 <= 1.5;
-        let t294 = -0.5 + t286;
-        let t295 = 1.0 - t294;
-        let t296 = t295 * t295;
-        let t297 = t296 * t296;
-        let t298 = t294 * t294;
-        let t299 = t294 + t298;
-        let t300 = 0.5 + t299;
-        let t309: f32 = if c5 {
-            -1.0
+        let t244 = t238 + t59;
+        let t245 = state.v * t239;
+        let t246 = t61 * t245;
+        let t247 = state.v * t240;
+        let t248 = t61 * t247;
+        let t249 = t245 * t63;
+        let t250 = t239 * t61;
+        let t251 = t250 - t249;
+        let t252 = state.v * t241;
+        let t253 = t61 * t252;
+        let t254 = t247 * t63;
+        let t255 = t61 * t240;
+        let t256 = t255 - t254;
+        let (t438, t439, t440, t441, t442, t443): (f32, f32, f32, f32, f32, f32) = if t244
+            < -1.5
+        {
+            (-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t308: f32 = if c6 {
-                let t301 = t290 * t293;
-                let t302 = 1.0 - t301;
-                let t303 = -t302;
-                t303
+            let t257 = t239 * t239;
+            let t258 = t239 * t60;
+            let t259 = t60 * t60;
+            let (t432, t433, t434, t435, t436, t437): (f32, f32, f32, f32, f32, f32) = if t244
+                < -0.5
+            {
+                let t260 = -0.5 - t244;
+                let t261 = 1.0 - t260;
+                let t262 = t261 * t261;
+                let t263 = t262 * t262;
+                let t264 = t260 * t260;
+                let t265 = t260 + t264;
+                let t266 = 0.5 + t265;
+                let t267 = t263 * t266;
+                let t268 = 1.0 - t267;
+                let t269 = -t268;
+                let t270 = t239 * t261;
+                let t271 = t262 * t270;
+                let t272 = t239 * t260;
+                let t273 = -2.0 * t272;
+                let t274 = t273 - t239;
+                let t275 = t266 * t271;
+                let t276 = 4.0 * t275;
+                let t277 = t263 * t274;
+                let t278 = t276 + t277;
+                let t279 = t60 * t261;
+                let t280 = t262 * t279;
+                let t281 = t60 * t260;
+                let t282 = -2.0 * t281;
+                let t283 = t282 - t60;
+                let t284 = t266 * t280;
+                let t285 = 4.0 * t284;
+                let t286 = t263 * t283;
+                let t287 = t285 + t286;
+                let t288 = t261 * t240;
+                let t289 = t288 + t257;
+                let t290 = t270 * t270;
+                let t291 = 2.0 * t290;
+                let t292 = t262 * t289;
+                let t293 = t291 + t292;
+                let t294 = t260 * t240;
+                let t295 = t294 - t257;
+                let t296 = -2.0 * t295;
+                let t297 = t296 - t240;
+                let t298 = t271 * t274;
+                let t299 = t266 * t293;
+                let t300 = t298 + t299;
+                let t301 = 4.0 * t300;
+                let t302 = 4.0 * t298;
+                let t303 = t263 * t297;
+                let t304 = t302 + t303;
+                let t305 = t301 + t304;
+                let t306 = t270 * t279;
+                let t307 = 2.0 * t306;
+                let t308 = t262 * t258;
+                let t309 = t307 + t308;
+                let t310 = t271 * t283;
+                let t311 = t266 * t309;
+                let t312 = t310 + t311;
+                let t313 = 4.0 * t312;
+                let t314 = t274 * t280;
+                let t315 = 4.0 * t314;
+                let t316 = t263 * t258;
+                let t317 = 2.0 * t316;
+                let t318 = t315 + t317;
+                let t319 = t313 + t318;
+                let t320 = t261 * t57;
+                let t321 = t320 + t259;
+                let t322 = t279 * t279;
+                let t323 = 2.0 * t322;
+                let t324 = t262 * t321;
+                let t325 = t323 + t324;
+                let t326 = t260 * t57;
+                let t327 = t326 - t259;
+                let t328 = -2.0 * t327;
+                let t329 = t328 - t57;
+                let t330 = t280 * t283;
+                let t331 = t266 * t325;
+                let t332 = t330 + t331;
+                let t333 = 4.0 * t332;
+                let t334 = 4.0 * t330;
+                let t335 = t263 * t329;
+                let t336 = t334 + t335;
+                let t337 = t333 + t336;
+                (t269, t278, t287, t305, t319, t337)
             } else {
-                let t307: f32 = if c7 {
-                    t286
+                let (
+                    t426,
+                    t427,
+                    t428,
+                    t429,
+                    t430,
+                    t431,
+                ): (f32, f32, f32, f32, f32, f32) = if t244 <= 0.5 {
+                    (t244, t239, t60, t240, 0.0, t57)
                 } else {
-                    let t306: f32 = if c8 {
-                        let t304 = t297 * t300;
-                        let t305 = 1.0 - t304;
-                        t305
+                    let (
+                        t420,
+                        t421,
+                        t422,
+                        t423,
+                        t424,
+                        t425,
+                    ): (f32, f32, f32, f32, f32, f32) = if t244 <= 1.5 {
+                        let t338 = -0.5 + t244;
+                        let t339 = 1.0 - t338;
+                        let t340 = t339 * t339;
+                        let t341 = t340 * t340;
+                        let t342 = t338 * t338;
+                        let t343 = t338 + t342;
+                        let t344 = 0.5 + t343;
+                        let t345 = t341 * t344;
+                        let t346 = 1.0 - t345;
+                        let t347 = t239 * t339;
+                        let t348 = t340 * t347;
+                        let t349 = t239 * t338;
+                        let t350 = 2.0 * t349;
+                        let t351 = t239 + t350;
+                        let t352 = t344 * t348;
+                        let t353 = -4.0 * t352;
+                        let t354 = t341 * t351;
+                        let t355 = t353 + t354;
+                        let t356 = -t355;
+                        let t357 = t60 * t339;
+                        let t358 = t340 * t357;
+                        let t359 = t60 * t338;
+                        let t360 = 2.0 * t359;
+                        let t361 = t60 + t360;
+                        let t362 = t344 * t358;
+                        let t363 = -4.0 * t362;
+                        let t364 = t341 * t361;
+                        let t365 = t363 + t364;
+                        let t366 = -t365;
+                        let t367 = t339 * t240;
+                        let t368 = t367 - t257;
+                        let t369 = t347 * t347;
+                        let t370 = -2.0 * t369;
+                        let t371 = t340 * t368;
+                        let t372 = t370 + t371;
+                        let t373 = t338 * t240;
+                        let t374 = t257 + t373;
+                        let t375 = 2.0 * t374;
+                        let t376 = t240 + t375;
+                        let t377 = t348 * t351;
+                        let t378 = t344 * t372;
+                        let t379 = t377 + t378;
+                        let t380 = -4.0 * t379;
+                        let t381 = -4.0 * t377;
+                        let t382 = t341 * t376;
+                        let t383 = t381 + t382;
+                        let t384 = t380 + t383;
+                        let t385 = -t384;
+                        let t386 = t347 * t357;
+                        let t387 = -2.0 * t386;
+                        let t388 = t340 * t258;
+                        let t389 = t387 - t388;
+                        let t390 = t348 * t361;
+                        let t391 = t344 * t389;
+                        let t392 = t390 + t391;
+                        let t393 = -4.0 * t392;
+                        let t394 = t351 * t358;
+                        let t395 = -4.0 * t394;
+                        let t396 = t341 * t258;
+                        let t397 = 2.0 * t396;
+                        let t398 = t395 + t397;
+                        let t399 = t393 + t398;
+                        let t400 = -t399;
+                        let t401 = t339 * t57;
+                        let t402 = t401 - t259;
+                        let t403 = t357 * t357;
+                        let t404 = -2.0 * t403;
+                        let t405 = t340 * t402;
+                        let t406 = t404 + t405;
+                        let t407 = t338 * t57;
+                        let t408 = t259 + t407;
+                        let t409 = 2.0 * t408;
+                        let t410 = t57 + t409;
+                        let t411 = t358 * t361;
+                        let t412 = t344 * t406;
+                        let t413 = t411 + t412;
+                        let t414 = -4.0 * t413;
+                        let t415 = -4.0 * t411;
+                        let t416 = t341 * t410;
+                        let t417 = t415 + t416;
+                        let t418 = t414 + t417;
+                        let t419 = -t418;
+                        (t346, t356, t366, t385, t400, t419)
                     } else {
-                        1.0
+                        (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
                     };
-                    t306
+                    (t420, t421, t422, t423, t424, t425)
                 };
-                t307
+                (t426, t427, t428, t429, t430, t431)
             };
-            t308
+            (t432, t433, t434, t435, t436, t437)
         };
-        let t310 = state.v + t279;
-        let t311 = 1.0 / t310;
-        let t312 = t41 * t311;
-        let t313 = 1.0 + t312;
-        let t314 = 1.0 / t313;
-        let t315: f32 = if c4 { 1.0 } else { t314 };
-        let t316 = params.k * t315;
-        let t317 = t279 * t316;
-        let t318 = t317 * t45;
-        let t319 = t309 + t318;
-        let t320 = state.v * t280;
-        let t321 = t45 * t320;
-        let t322 = t319 + t321;
-        let t323 = -t322;
-        let t324 = t280 * t288;
-        let t325 = t289 * t324;
-        let t326 = t280 * t287;
-        let t327 = -2.0 * t326;
-        let t328 = t327 - t280;
-        let t329 = t280 * t295;
-        let t330 = t296 * t329;
-        let t331 = t280 * t294;
-        let t332 = 2.0 * t331;
-        let t333 = t280 + t332;
-        let t346: f32 = if c5 {
-            0.0
+        let (t493, t494, t495, t496, t497, t498): (f32, f32, f32, f32, f32, f32) = if (state
+            .v >= -1.0) && (state.v <= 1.0)
+        {
+            (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         } else {
-            let t345: f32 = if c6 {
-                let t334 = t293 * t325;
-                let t335 = 4.0 * t334;
-                let t336 = t290 * t328;
-                let t337 = t335 + t336;
-                t337
-            } else {
-                let t344: f32 = if c7 {
-                    t280
-                } else {
-                    let t343: f32 = if c8 {
-                        let t338 = t300 * t330;
-                        let t339 = -4.0 * t338;
-                        let t340 = t297 * t333;
-                        let t341 = t339 + t340;
-                        let t342 = -t341;
-                        t342
-                    } else {
-                        0.0
-                    };
-                    t343
-                };
-                t344
-            };
-            t345
+            let t444 = state.v + t238;
+            let t445 = 1.0 / t444;
+            let t446 = t55 * t445;
+            let t447 = 1.0 + t446;
+            let t448 = 1.0 / t447;
+            let t449 = t445 * t445;
+            let t450 = t239 * t449;
+            let t451 = t55 * t450;
+            let t452 = t448 * t448;
+            let t453 = t451 * t452;
+            let t454 = t56 * t445;
+            let t455 = t55 * t449;
+            let t456 = t454 - t455;
+            let t457 = t452 * t456;
+            let t458 = -t457;
+            let t459 = t445 * t450;
+            let t460 = t240 * t449;
+            let t461 = t239 * t459;
+            let t462 = -2.0 * t461;
+            let t463 = t460 + t462;
+            let t464 = t55 * t463;
+            let t465 = t448 * t453;
+            let t466 = t452 * t464;
+            let t467 = t451 * t465;
+            let t468 = 2.0 * t467;
+            let t469 = t466 + t468;
+            let t470 = t445 * t449;
+            let t471 = t239 * t470;
+            let t472 = t56 * t450;
+            let t473 = t55 * t471;
+            let t474 = -2.0 * t473;
+            let t475 = t472 + t474;
+            let t476 = t448 * t457;
+            let t477 = t452 * t475;
+            let t478 = t451 * t476;
+            let t479 = -2.0 * t478;
+            let t480 = t477 + t479;
+            let t481 = t445 * t57;
+            let t482 = t56 * t449;
+            let t483 = t481 - t482;
+            let t484 = t55 * t470;
+            let t485 = -2.0 * t484;
+            let t486 = t482 + t485;
+            let t487 = t483 - t486;
+            let t488 = t456 * t476;
+            let t489 = -2.0 * t488;
+            let t490 = t452 * t487;
+            let t491 = t489 + t490;
+            let t492 = -t491;
+            (t448, t453, t458, t469, t480, t492)
         };
-        let t347 = t311 * t311;
-        let t348 = t280 * t347;
-        let t349 = t41 * t348;
-        let t350 = t314 * t314;
-        let t351 = t349 * t350;
-        let t352: f32 = if c4 { 0.0 } else { t351 };
-        let t353 = params.k * t352;
-        let t354 = t280 * t316;
-        let t355 = t279 * t353;
-        let t356 = t354 + t355;
-        let t357 = t45 * t356;
-        let t358 = t346 + t357;
-        let t359 = state.v * t281;
-        let t360 = t45 * t359;
-        let t361 = t358 + t360;
-        let t362 = -t361;
-        let t363 = t44 * t288;
-        let t364 = t289 * t363;
-        let t365 = t44 * t287;
-        let t366 = -2.0 * t365;
-        let t367 = t366 - t44;
-        let t368 = t44 * t295;
-        let t369 = t296 * t368;
-        let t370 = t44 * t294;
-        let t371 = 2.0 * t370;
-        let t372 = t44 + t371;
-        let t385: f32 = if c5 {
-            0.0
-        } else {
-            let t384: f32 = if c6 {
-                let t373 = t293 * t364;
-                let t374 = 4.0 * t373;
-                let t375 = t290 * t367;
-                let t376 = t374 + t375;
-                t376
-            } else {
-                let t383: f32 = if c7 {
-                    t44
-                } else {
-                    let t382: f32 = if c8 {
-                        let t377 = t300 * t369;
-                        let t378 = -4.0 * t377;
-                        let t379 = t297 * t372;
-                        let t380 = t378 + t379;
-                        let t381 = -t380;
-                        t381
-                    } else {
-                        0.0
-                    };
-                    t382
-                };
-                t383
-            };
-            t384
-        };
-        let t386 = t42 * t311;
-        let t387 = t41 * t347;
-        let t388 = t386 - t387;
-        let t389 = t350 * t388;
-        let t391: f32 = if c4 {
-            0.0
-        } else {
-            let t390 = -t389;
-            t390
-        };
-        let t392 = params.k * t391;
-        let t393 = t279 * t392;
-        let t394 = t45 * t393;
-        let t395 = t317 * t58;
-        let t396 = t394 - t395;
-        let t397 = t385 + t396;
-        let t398 = t320 * t58;
-        let t399 = t280 * t45;
-        let t400 = t399 - t398;
-        let t401 = t397 + t400;
-        let t402 = -t401;
-        let t444: f32 = if c5 {
-            0.0
-        } else {
-            let t403 = t280 * t280;
-            let t443: f32 = if c6 {
-                let t404 = t288 * t281;
-                let t405 = t404 + t403;
-                let t406 = t324 * t324;
-                let t407 = 2.0 * t406;
-                let t408 = t289 * t405;
-                let t409 = t407 + t408;
-                let t410 = t287 * t281;
-                let t411 = t410 - t403;
-                let t412 = -2.0 * t411;
-                let t413 = t412 - t281;
-                let t414 = t325 * t328;
-                let t415 = t293 * t409;
-                let t416 = t414 + t415;
-                let t417 = 4.0 * t416;
-                let t418 = 4.0 * t414;
-                let t419 = t290 * t413;
-                let t420 = t418 + t419;
-                let t421 = t417 + t420;
-                t421
-            } else {
-                let t442: f32 = if c7 {
-                    t281
-                } else {
-                    let t441: f32 = if c8 {
-                        let t422 = t295 * t281;
-                        let t423 = t422 - t403;
-                        let t424 = t329 * t329;
-                        let t425 = -2.0 * t424;
-                        let t426 = t296 * t423;
-                        let t427 = t425 + t426;
-                        let t428 = t294 * t281;
-                        let t429 = t403 + t428;
-                        let t430 = 2.0 * t429;
-                        let t431 = t281 + t430;
-                        let t432 = t330 * t333;
-                        let t433 = t300 * t427;
-                        let t434 = t432 + t433;
-                        let t435 = -4.0 * t434;
-                        let t436 = -4.0 * t432;
-                        let t437 = t297 * t431;
-                        let t438 = t436 + t437;
-                        let t439 = t435 + t438;
-                        let t440 = -t439;
-                        t440
-                    } else {
-                        0.0
-                    };
-                    t441
-                };
-                t442
-            };
-            t443
-        };
-        let t456: f32 = if c4 {
-            0.0
-        } else {
-            let t445 = t311 * t348;
-            let t446 = t281 * t347;
-            let t447 = t280 * t445;
-            let t448 = -2.0 * t447;
-            let t449 = t446 + t448;
-            let t450 = t41 * t449;
-            let t451 = t314 * t351;
-            let t452 = t350 * t450;
-            let t453 = t349 * t451;
-            let t454 = 2.0 * t453;
-            let t455 = t452 + t454;
-            t455
-        };
-        let t457 = params.k * t456;
-        let t458 = t316 * t281;
-        let t459 = t280 * t353;
-        let t460 = t458 + t459;
-        let t461 = t279 * t457;
-        let t462 = t459 + t461;
-        let t463 = t460 + t462;
-        let t464 = t45 * t463;
-        let t465 = t444 + t464;
-        let t466 = state.v * t282;
-        let t467 = t45 * t466;
-        let t468 = t465 + t467;
-        let t469 = -t468;
-        let t503: f32 = if c5 {
-            0.0
-        } else {
-            let t470 = t280 * t44;
-            let t502: f32 = if c6 {
-                let t471 = t324 * t363;
-                let t472 = 2.0 * t471;
-                let t473 = t289 * t470;
-                let t474 = t472 + t473;
-                let t475 = t325 * t367;
-                let t476 = t293 * t474;
-                let t477 = t475 + t476;
-                let t478 = 4.0 * t477;
-                let t479 = t328 * t364;
-                let t480 = 4.0 * t479;
-                let t481 = t290 * t470;
-                let t482 = 2.0 * t481;
-                let t483 = t480 + t482;
-                let t484 = t478 + t483;
-                t484
-            } else {
-                let t501: f32 = if c7 {
-                    0.0
-                } else {
-                    let t500: f32 = if c8 {
-                        let t485 = t329 * t368;
-                        let t486 = -2.0 * t485;
-                        let t487 = t296 * t470;
-                        let t488 = t486 - t487;
-                        let t489 = t330 * t372;
-                        let t490 = t300 * t488;
-                        let t491 = t489 + t490;
-                        let t492 = -4.0 * t491;
-                        let t493 = t333 * t369;
-                        let t494 = -4.0 * t493;
-                        let t495 = t297 * t470;
-                        let t496 = 2.0 * t495;
-                        let t497 = t494 + t496;
-                        let t498 = t492 + t497;
-                        let t499 = -t498;
-                        t499
-                    } else {
-                        0.0
-                    };
-                    t500
-                };
-                t501
-            };
-            t502
-        };
-        let t504 = t311 * t347;
-        let t505 = t314 * t389;
-        let t515: f32 = if c4 {
-            0.0
-        } else {
-            let t506 = t280 * t504;
-            let t507 = t42 * t348;
-            let t508 = t41 * t506;
-            let t509 = -2.0 * t508;
-            let t510 = t507 + t509;
-            let t511 = t350 * t510;
-            let t512 = t349 * t505;
-            let t513 = -2.0 * t512;
-            let t514 = t511 + t513;
-            t514
-        };
-        let t516 = params.k * t515;
-        let t517 = t280 * t392;
-        let t518 = t279 * t516;
-        let t519 = t517 + t518;
-        let t520 = t356 * t58;
-        let t521 = t45 * t519;
-        let t522 = t521 - t520;
-        let t523 = t503 + t522;
-        let t524 = t359 * t58;
-        let t525 = t45 * t281;
-        let t526 = t525 - t524;
-        let t527 = t523 + t526;
-        let t528 = -t527;
-        let t570: f32 = if c5 {
-            0.0
-        } else {
-            let t529 = t44 * t44;
-            let t569: f32 = if c6 {
-                let t530 = t288 * t57;
-                let t531 = t530 + t529;
-                let t532 = t363 * t363;
-                let t533 = 2.0 * t532;
-                let t534 = t289 * t531;
-                let t535 = t533 + t534;
-                let t536 = t287 * t57;
-                let t537 = t536 - t529;
-                let t538 = -2.0 * t537;
-                let t539 = t538 - t57;
-                let t540 = t364 * t367;
-                let t541 = t293 * t535;
-                let t542 = t540 + t541;
-                let t543 = 4.0 * t542;
-                let t544 = 4.0 * t540;
-                let t545 = t290 * t539;
-                let t546 = t544 + t545;
-                let t547 = t543 + t546;
-                t547
-            } else {
-                let t568: f32 = if c7 {
-                    t57
-                } else {
-                    let t567: f32 = if c8 {
-                        let t548 = t295 * t57;
-                        let t549 = t548 - t529;
-                        let t550 = t368 * t368;
-                        let t551 = -2.0 * t550;
-                        let t552 = t296 * t549;
-                        let t553 = t551 + t552;
-                        let t554 = t294 * t57;
-                        let t555 = t529 + t554;
-                        let t556 = 2.0 * t555;
-                        let t557 = t57 + t556;
-                        let t558 = t369 * t372;
-                        let t559 = t300 * t553;
-                        let t560 = t558 + t559;
-                        let t561 = -4.0 * t560;
-                        let t562 = -4.0 * t558;
-                        let t563 = t297 * t557;
-                        let t564 = t562 + t563;
-                        let t565 = t561 + t564;
-                        let t566 = -t565;
-                        t566
-                    } else {
-                        0.0
-                    };
-                    t567
-                };
-                t568
-            };
-            t569
-        };
-        let t583: f32 = if c4 {
-            0.0
-        } else {
-            let t571 = t311 * t57;
-            let t572 = t42 * t347;
-            let t573 = t571 - t572;
-            let t574 = t41 * t504;
-            let t575 = -2.0 * t574;
-            let t576 = t572 + t575;
-            let t577 = t573 - t576;
-            let t578 = t388 * t505;
-            let t579 = -2.0 * t578;
-            let t580 = t350 * t577;
-            let t581 = t579 + t580;
-            let t582 = -t581;
-            t582
-        };
-        let t584 = params.k * t583;
-        let t585 = t279 * t584;
-        let t586 = t393 * t58;
-        let t587 = t45 * t585;
-        let t588 = t587 - t586;
-        let t589 = t317 * t68;
-        let t590 = t586 + t589;
-        let t591 = t588 - t590;
-        let t592 = t570 + t591;
-        let t593 = t280 * t58;
-        let t594 = t320 * t68;
-        let t595 = t593 + t594;
-        let t596 = t593 + t595;
-        let t597 = t592 - t596;
-        let t598 = -t597;
-        let t599 = params.k * t283;
-        let t600 = t286 * t286;
-        let t601 = 0.5 * t600;
-        let t602 = t599 + t601;
-        let t603 = params.k * t279;
-        let t604 = t279 * t603;
-        let t605 = t44 * t286;
-        let t606 = t309 * t605;
-        let t607 = t604 + t606;
-        let t608 = -t607;
-        let t609 = state.v * t322;
-        let t610 = t0 * t322;
-        let t611 = state.v * t609;
-        let t612 = -2.0 * t611;
-        let t613 = t612 - t610;
-        let t614 = 4.0 * t613;
-        let t615 = -28.0 * t322;
-        let t633: f32 = if c0 {
-            let t616 = -36.0 * t609;
-            let t617 = t614 + t616;
-            let t618 = t617 + t615;
-            let t619 = 0.041666668 * t618;
-            t619
-        } else {
-            let t632: f32 = if c1 {
-                let t620 = t4 * t322;
-                let t621 = t5 * t620;
-                let t622 = 0.16666667 * t621;
-                t622
-            } else {
-                let t631: f32 = if c2 {
-                    0.0
-                } else {
-                    let t630: f32 = if c3 {
-                        let t623 = t6 * t322;
-                        let t624 = t7 * t623;
-                        let t625 = -0.16666667 * t624;
-                        t625
-                    } else {
-                        let t626 = 36.0 * t609;
-                        let t627 = t614 + t626;
-                        let t628 = t615 + t627;
-                        let t629 = 0.041666668 * t628;
-                        t629
-                    };
-                    t630
-                };
-                t631
-            };
-            t632
-        };
-        let t634 = t633 - t322;
-        let t635 = t284 + t634;
-        let t636 = params.k * t285;
-        let t637 = t286 * t635;
-        let t638 = t636 + t637;
+        let t499 = params.k * t493;
+        let t500 = t238 * t499;
+        let t501 = t500 * t61;
+        let t502 = t438 + t501;
+        let t503 = t502 + t246;
+        let t504 = -t503;
+        let t505 = params.k * t494;
+        let t506 = t239 * t499;
+        let t507 = t238 * t505;
+        let t508 = t506 + t507;
+        let t509 = t61 * t508;
+        let t510 = t439 + t509;
+        let t511 = t510 + t248;
+        let t512 = -t511;
+        let t513 = params.k * t495;
+        let t514 = t238 * t513;
+        let t515 = t61 * t514;
+        let t516 = t500 * t63;
+        let t517 = t515 - t516;
+        let t518 = t440 + t517;
+        let t519 = t518 + t251;
+        let t520 = -t519;
+        let t521 = params.k * t496;
+        let t522 = t499 * t240;
+        let t523 = t239 * t505;
+        let t524 = t522 + t523;
+        let t525 = t238 * t521;
+        let t526 = t523 + t525;
+        let t527 = t524 + t526;
+        let t528 = t61 * t527;
+        let t529 = t441 + t528;
+        let t530 = t529 + t253;
+        let t531 = -t530;
+        let t532 = params.k * t497;
+        let t533 = t239 * t513;
+        let t534 = t238 * t532;
+        let t535 = t533 + t534;
+        let t536 = t508 * t63;
+        let t537 = t61 * t535;
+        let t538 = t537 - t536;
+        let t539 = t442 + t538;
+        let t540 = t539 + t256;
+        let t541 = -t540;
+        let t542 = params.k * t498;
+        let t543 = t238 * t542;
+        let t544 = t514 * t63;
+        let t545 = t61 * t543;
+        let t546 = t545 - t544;
+        let t547 = t500 * t68;
+        let t548 = t544 + t547;
+        let t549 = t546 - t548;
+        let t550 = t443 + t549;
+        let t551 = t239 * t63;
+        let t552 = t245 * t68;
+        let t553 = t551 + t552;
+        let t554 = t551 + t553;
+        let t555 = t550 - t554;
+        let t556 = -t555;
+        let t557 = params.k * t242;
+        let t558 = t244 * t244;
+        let t559 = 0.5 * t558;
+        let t560 = t557 + t559;
+        let t561 = params.k * t238;
+        let t562 = t238 * t561;
+        let t563 = t60 * t244;
+        let t564 = t438 * t563;
+        let t565 = t562 + t564;
+        let t566 = -t565;
+        let t567 = t56 * t503;
+        let t568 = t503 + t567;
+        let t569 = t245 - t568;
+        let t570 = state.v * t243;
+        let t571 = params.k * t570;
+        let t572 = t244 * t569;
+        let t573 = t571 + t572;
         Outputs {
-            u: t323,
-            du_dp: t362,
-            du_dv: t402,
-            d2u_dp2: t469,
-            d2u_dpdv: t528,
-            d2u_dv2: t598,
-            lyapunov: t602,
-            lie_derivative: t638,
-            lie_derivative_formula: t608,
+            u: t504,
+            du_dp: t512,
+            du_dv: t520,
+            d2u_dp2: t531,
+            d2u_dpdv: t541,
+            d2u_dv2: t556,
+            lyapunov: t560,
+            lie_derivative: t573,
+            lie_derivative_formula: t566,
         }
     }
 }

@@ -1447,8 +1447,10 @@ impl<'p> Elab<'p> {
                 }
             }
         };
-        let result = diff::tangent(&mut self.g, root, &mut memo, &mut leaf);
+        let mut derived = Vec::new();
+        let result = diff::tangent_factored(&mut self.g, root, &mut memo, &mut leaf, &mut derived);
         self.follow_tags(&memo, 1);
+        self.follow_tags(&derived.into_iter().collect(), 1);
         self.dt_memo = memo;
         self.inputs.extend(new_inputs.iter().copied());
         match result {
