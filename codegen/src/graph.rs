@@ -241,6 +241,9 @@ impl Graph {
                 return self.mul(c, x);
             }
         }
+        if let Some(r) = self.cancel_summand(a, b) {
+            return r;
+        }
         // Common factors: (−x) + (−y) = −(x + y) and c·x + c·y = c·(x + y), so negations turn
         // into subtractions and constant factors cancel (the ½ of d√s against the 2 of d(x²)).
         if let Some(x) = ra.filter(|_| ca == cb && ca != 1.0) {
@@ -252,6 +255,40 @@ impl Graph {
         }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Node::Add(a, b))
+    }
+
+    /// A summand that cancels: (p + q) + (−p) = q and (p + q) − (p + u) = q − u (also with the
+    /// sides and summands swapped). The time derivative of a × a, for one, is ȧ × a + a × ȧ,
+    /// whose components are such differences; cancelled here they are exactly 0, not two
+    /// products rounded apart.
+    fn cancel_summand(&mut self, a: Id, b: Id) -> Option<Id> {
+        for (s, t) in [(a, b), (b, a)] {
+            let Node::Add(p, q) = self.node(s) else {
+                continue;
+            };
+            let (ct, rt) = self.split_coefficient(t);
+            for (x, y) in [(p, q), (q, p)] {
+                let (cx, rx) = self.split_coefficient(x);
+                if rx.is_some() && rx == rt && cx + ct == 0.0 {
+                    return Some(y);
+                }
+            }
+            // t = −(r + u): look for p or q among r, u.
+            if ct != -1.0 {
+                continue;
+            }
+            let Some(Node::Add(r, u)) = rt.map(|t| self.node(t)) else {
+                continue;
+            };
+            for (x, y) in [(p, q), (q, p)] {
+                for (z, w) in [(r, u), (u, r)] {
+                    if x == z {
+                        return Some(self.sub(y, w));
+                    }
+                }
+            }
+        }
+        None
     }
 
     pub fn neg(&mut self, a: Id) -> Id {
@@ -529,6 +566,29 @@ impl Graph {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shared_summands_cancel() {
+        let mut g = Graph::new();
+        let (p, q, u) = (g.input(0), g.input(1), g.input(2));
+        let pq = g.add(p, q);
+        let pu = g.add(p, u);
+        let d = g.sub(pq, pu);
+        let want = g.sub(q, u);
+        assert_eq!(d, want);
+        let up = g.add(u, p);
+        assert_eq!(g.sub(pq, up), want, "summands in the other order");
+        let np = g.neg(p);
+        assert_eq!(g.add(pq, np), q);
+        assert_eq!(g.add(np, pq), q);
+        // No shared summand: an ordinary difference.
+        let qu = g.add(q, u);
+        let e = g.sub(pq, qu);
+        assert_eq!(e, g.sub(p, u));
+        let uu = g.add(u, u);
+        let f = g.sub(pq, uu);
+        assert!(matches!(g.node(f), Node::Add(..)));
+    }
 
     #[test]
     fn equal_subexpressions_are_one_node() {
