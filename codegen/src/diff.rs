@@ -6,6 +6,7 @@
 
 use crate::graph::{Graph, Id, Node};
 use std::collections::HashMap;
+use std::convert::Infallible;
 
 /// Nodes below `root` not yet in `memo`, in topological order; memoised nodes are not entered.
 fn pending(g: &Graph, root: Id, memo: &HashMap<Id, Id>) -> Vec<Id> {
@@ -180,19 +181,21 @@ fn tangent_with<E>(
 fn partial_by_node(g: &mut Graph, root: Id, x: Id, derived: &mut Vec<(Id, Id)>) -> Id {
     let one = g.constant(1.0);
     let mut memo = HashMap::from([(x, one)]);
-    let mut zero =
-        |g: &mut Graph, _: Node| -> Result<Id, std::convert::Infallible> { Ok(g.constant(0.0)) };
-    let d = match tangent_with(g, root, &mut memo, &mut zero, None) {
-        Ok(d) => d,
-        Err(never) => match never {},
-    };
+    let mut zero = |g: &mut Graph, _: Node| -> Result<Id, Infallible> { Ok(g.constant(0.0)) };
+    let d = infallible(tangent_with(g, root, &mut memo, &mut zero, None));
     for (&old, &new) in &memo {
         if matches!(g.node(old), Node::Select(..)) && matches!(g.node(new), Node::Select(..)) {
             derived.push((old, new));
         }
     }
-    derived.sort_unstable();
     d
+}
+
+fn infallible(r: Result<Id, Infallible>) -> Id {
+    match r {
+        Ok(id) => id,
+        Err(never) => match never {},
+    }
 }
 
 /// The partial derivative of `root` with respect to the leaf `wrt`.
@@ -202,14 +205,11 @@ pub fn partial(g: &mut Graph, root: Id, wrt: Id) -> Id {
 
 /// [`partial`] with the caller's memo (node → its partial), e.g. to follow nodes through it.
 pub fn partial_memo(g: &mut Graph, root: Id, wrt: Id, memo: &mut HashMap<Id, Id>) -> Id {
-    let mut seed = |g: &mut Graph, n: Node| -> Result<Id, std::convert::Infallible> {
+    let mut seed = |g: &mut Graph, n: Node| -> Result<Id, Infallible> {
         let id = g.intern(n);
         Ok(g.constant(if id == wrt { 1.0 } else { 0.0 }))
     };
-    match tangent(g, root, memo, &mut seed) {
-        Ok(id) => id,
-        Err(never) => match never {},
-    }
+    infallible(tangent(g, root, memo, &mut seed))
 }
 
 /// A leaf map for [`substitute`]: `Some(replacement)` or `None` to keep the leaf.

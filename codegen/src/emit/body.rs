@@ -5,7 +5,7 @@ use crate::graph::{CmpOp, Graph, Id, Node};
 use crate::lang::{InputKind, Instance, Shape};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 
 /// The float type a body computes in: every literal and every libm call follows it.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -310,7 +310,7 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         forms.insert(id, f);
     }
     let operands = |id: Id| forms[&id].operands();
-    let mut apart = super::scope::BTreeSet::new();
+    let mut apart = BTreeSet::new();
     let (scopes, by_scope) = loop {
         let scopes = super::scope::assign(g, &roots, &needed, &operands, &apart);
         // A condition is bound to a name when several `if`s test it.
@@ -467,31 +467,22 @@ impl Emitter<'_, '_> {
         }
         lets
     }
-}
 
-impl Emitter<'_, '_> {
     /// The selects of one group as one `if`: each branch's statements, then the members' arms,
     /// a tuple when there are several.
     fn group(&mut self, c: Id, then_s: usize, else_s: usize, members: &[Id]) -> TokenStream {
-        let arms = |e: &Self, pick: fn(Form) -> Id| -> Vec<TokenStream> {
-            members
-                .iter()
-                .map(|m| e.w.value(pick(e.forms[m])))
-                .collect()
-        };
-        let then_arm = |f: Form| match f {
-            Form::Select(_, a, _) => a,
-            _ => unreachable!("a group holds selects"),
-        };
-        let else_arm = |f: Form| match f {
-            Form::Select(_, _, b) => b,
-            _ => unreachable!("a group holds selects"),
-        };
+        let arms: Vec<(Id, Id)> = members
+            .iter()
+            .map(|m| match self.forms[m] {
+                Form::Select(_, a, b) => (a, b),
+                _ => unreachable!("a group holds selects"),
+            })
+            .collect();
         let cond = self.w.condition(c);
         let then_lets = self.scope(then_s);
-        let a = arms(self, then_arm);
+        let a: Vec<TokenStream> = arms.iter().map(|&(a, _)| self.w.value(a)).collect();
         let else_lets = self.scope(else_s);
-        let b = arms(self, else_arm);
+        let b: Vec<TokenStream> = arms.iter().map(|&(_, b)| self.w.value(b)).collect();
         let names: Vec<Ident> = members
             .iter()
             .map(|_| {

@@ -10,8 +10,7 @@
 //! inside its branches, comes after what it uses.
 
 use crate::graph::{Graph, Id, Node};
-pub use std::collections::BTreeSet;
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 
 pub const ROOT: usize = 0;
 
