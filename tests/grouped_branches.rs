@@ -11,9 +11,10 @@ fn generated(name: &str, text: &str) -> String {
     gen.files[&format!("{name}.rs")].clone()
 }
 
-/// The body of `eval`.
+/// The body of the instance's `eval` (not the system-level dispatch before the modules).
 fn eval_body(file: &str) -> &str {
-    let start = file.find("pub fn eval(").unwrap();
+    let module = file.find("\npub mod ").unwrap();
+    let start = module + file[module..].find("pub fn eval(").unwrap();
     let end = file[start..].find("pub fn eval_f32(").unwrap();
     &file[start..start + end]
 }

@@ -77,7 +77,18 @@ pub fn generate(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
 
 fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
     let prog = Program::parse(sources)?;
-    let instances = instantiate_all(&prog)?;
+    let mut instances = instantiate_all(&prog)?;
+    let switches: Vec<Vec<crate::graph::Id>> = instances
+        .iter_mut()
+        .map(|inst| {
+            let roots: Vec<_> = inst
+                .outputs
+                .iter()
+                .flat_map(|o| o.value.c.iter().copied())
+                .collect();
+            emit::switches::surfaces(&mut inst.graph, &roots)
+        })
+        .collect();
     let mut by_system: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for (i, inst) in instances.iter().enumerate() {
         by_system.entry(inst.system.clone()).or_default().push(i);
@@ -100,18 +111,63 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
             .collect();
         let group: Vec<&crate::lang::Instance> = idx.iter().map(|&i| &instances[i]).collect();
         let shared = emit::shared_layout(&group);
-        let modules: Vec<_> = group
+        let modules: Vec<_> = idx
             .iter()
-            .map(|inst| emit::instance_module(inst, shared.is_some()))
+            .map(|&i| emit::instance_module(&instances[i], shared.is_some(), &switches[i]))
             .collect();
+        let counts: Vec<usize> = idx.iter().map(|&i| switches[i].len()).collect();
+        let registry = emit::registry::system_registry(
+            system,
+            &system_aliases(&prog, system),
+            &group,
+            shared.is_some(),
+            &counts,
+        );
         let doc = &instances[idx[0]].doc;
-        let text = emit::system_file(system, doc, &infos, shared.as_ref(), &modules)?;
+        let text = emit::system_file(system, doc, &infos, shared.as_ref(), &registry, &modules)?;
         files.insert(format!("{system}.rs"), text);
         reports.extend(modules.into_iter().map(|(_, r)| r));
     }
+    let registry = emit::registry::alias_enums(&aliases(&prog));
+    files.insert("registry.rs".to_string(), emit::registry_file(&registry)?);
     let names: Vec<String> = by_system.keys().cloned().collect();
     files.insert("lib.rs".to_string(), emit::lib_file(&names)?);
     Ok(Generated { files, reports })
+}
+
+/// The aliases a system declares, in order.
+fn system_aliases(prog: &Program, system: &str) -> Vec<String> {
+    prog.systems
+        .iter()
+        .filter(|s| s.name == system)
+        .flat_map(|s| s.aliases.iter().map(|(a, _)| a.clone()))
+        .collect()
+}
+
+/// Every alias of every system with the union of its modules, in the order first declared.
+fn aliases(prog: &Program) -> Vec<emit::registry::Alias> {
+    let mut out: Vec<emit::registry::Alias> = Vec::new();
+    for sys in &prog.systems {
+        for (alias, modules) in &sys.aliases {
+            let pos = match out.iter().position(|a| &a.name == alias) {
+                Some(p) => p,
+                None => {
+                    out.push(emit::registry::Alias {
+                        name: alias.clone(),
+                        modules: Vec::new(),
+                    });
+                    out.len() - 1
+                }
+            };
+            for (m, _) in modules {
+                if !out[pos].modules.iter().any(|(n, _)| n == m) {
+                    let doc = prog.module_docs.get(m).cloned().unwrap_or_default();
+                    out[pos].modules.push((m.clone(), doc));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Generates from a derivations folder.

@@ -93,6 +93,265 @@ pub struct Outputs<F> {
     /// `lie_derivative_formula`
     pub lie_derivative_formula: F,
 }
+/// The instances of `double_integrator`: one emitted module each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Instance {
+    /// `double_integrator::linear`: law = `linear`.
+    Linear,
+    /// `double_integrator::linear_rule2`: law = `linear_rule2`.
+    LinearRule2,
+    /// `double_integrator::bounded_thesis`: law = `bounded`, shaping = `thesis`.
+    BoundedThesis,
+    /// `double_integrator::bounded_smooth`: law = `bounded`, shaping = `smooth`.
+    BoundedSmooth,
+    /// `double_integrator::bounded_c3`: law = `bounded`, shaping = `c3`.
+    BoundedC3,
+}
+/// The most switching functions of any instance (`Instance::switches`).
+pub const MAX_SWITCHES: usize = 12;
+impl Instance {
+    /// Every instance, in emission order.
+    pub const ALL: [Instance; 5] = [
+        Instance::Linear,
+        Instance::LinearRule2,
+        Instance::BoundedThesis,
+        Instance::BoundedSmooth,
+        Instance::BoundedC3,
+    ];
+    /// The name of the instance's module.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Instance::Linear => "linear",
+            Instance::LinearRule2 => "linear_rule2",
+            Instance::BoundedThesis => "bounded_thesis",
+            Instance::BoundedSmooth => "bounded_smooth",
+            Instance::BoundedC3 => "bounded_c3",
+        }
+    }
+    /// The instance whose module has that name.
+    pub fn from_name(name: &str) -> Option<Instance> {
+        match name {
+            "linear" => Some(Instance::Linear),
+            "linear_rule2" => Some(Instance::LinearRule2),
+            "bounded_thesis" => Some(Instance::BoundedThesis),
+            "bounded_smooth" => Some(Instance::BoundedSmooth),
+            "bounded_c3" => Some(Instance::BoundedC3),
+            _ => None,
+        }
+    }
+    /// Operations per call of its `eval`.
+    pub const fn operations(self) -> usize {
+        match self {
+            Instance::Linear => linear::OPERATIONS,
+            Instance::LinearRule2 => linear_rule2::OPERATIONS,
+            Instance::BoundedThesis => bounded_thesis::OPERATIONS,
+            Instance::BoundedSmooth => bounded_smooth::OPERATIONS,
+            Instance::BoundedC3 => bounded_c3::OPERATIONS,
+        }
+    }
+    /// Number of switching functions its `eval_switches` returns.
+    pub const fn switches(self) -> usize {
+        match self {
+            Instance::Linear => 0,
+            Instance::LinearRule2 => 0,
+            Instance::BoundedThesis => 12,
+            Instance::BoundedSmooth => 4,
+            Instance::BoundedC3 => 12,
+        }
+    }
+    /// The module bound to `law`.
+    pub const fn law(self) -> crate::registry::Law {
+        match self {
+            Instance::Linear => crate::registry::Law::Linear,
+            Instance::LinearRule2 => crate::registry::Law::LinearRule2,
+            Instance::BoundedThesis => crate::registry::Law::Bounded,
+            Instance::BoundedSmooth => crate::registry::Law::Bounded,
+            Instance::BoundedC3 => crate::registry::Law::Bounded,
+        }
+    }
+    /// The module bound to `shaping`.
+    pub const fn shaping(self) -> Option<crate::registry::Shaping> {
+        match self {
+            Instance::Linear => None,
+            Instance::LinearRule2 => None,
+            Instance::BoundedThesis => Some(crate::registry::Shaping::Thesis),
+            Instance::BoundedSmooth => Some(crate::registry::Shaping::Smooth),
+            Instance::BoundedC3 => Some(crate::registry::Shaping::C3),
+        }
+    }
+    /// The instance that binds these modules (an alias it does not use is ignored), if
+    /// the system has one.
+    #[allow(unused_variables)]
+    pub fn find(
+        law: crate::registry::Law,
+        shaping: Option<crate::registry::Shaping>,
+    ) -> Option<Instance> {
+        if true && matches!(law, crate ::registry::Law::Linear) {
+            return Some(Instance::Linear);
+        }
+        if true && matches!(law, crate ::registry::Law::LinearRule2) {
+            return Some(Instance::LinearRule2);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::Thesis))
+        {
+            return Some(Instance::BoundedThesis);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::Smooth))
+        {
+            return Some(Instance::BoundedSmooth);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::C3))
+        {
+            return Some(Instance::BoundedC3);
+        }
+        None
+    }
+}
+/// Every parameter of every instance, by name: an instance reads those its own
+/// `Params` declares and ignores the rest.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AnyParams<F> {
+    pub k1: F,
+    pub k2: F,
+    pub w1: F,
+    pub w2: F,
+    pub k: F,
+}
+/// Every output of the instance in `f64`.
+pub fn eval(
+    instance: Instance,
+    params: &AnyParams<f64>,
+    state: &State<f64>,
+) -> Outputs<f64> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval(&p, state)
+        }
+        Instance::LinearRule2 => {
+            let p = linear_rule2::Params {
+                w1: params.w1,
+                k2: params.k2,
+                w2: params.w2,
+            };
+            linear_rule2::eval(&p, state)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                k: params.k,
+            };
+            bounded_thesis::eval(&p, state)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                k: params.k,
+            };
+            bounded_smooth::eval(&p, state)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params { k: params.k };
+            bounded_c3::eval(&p, state)
+        }
+    }
+}
+/// Every output of the instance in `f32`.
+pub fn eval_f32(
+    instance: Instance,
+    params: &AnyParams<f32>,
+    state: &State<f32>,
+) -> Outputs<f32> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval_f32(&p, state)
+        }
+        Instance::LinearRule2 => {
+            let p = linear_rule2::Params {
+                w1: params.w1,
+                k2: params.k2,
+                w2: params.w2,
+            };
+            linear_rule2::eval_f32(&p, state)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                k: params.k,
+            };
+            bounded_thesis::eval_f32(&p, state)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                k: params.k,
+            };
+            bounded_smooth::eval_f32(&p, state)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params { k: params.k };
+            bounded_c3::eval_f32(&p, state)
+        }
+    }
+}
+/// The instance's switching functions into `out` (the first `instance.switches()`
+/// entries; the rest are left as they were), and how many there are.
+pub fn eval_switches(
+    instance: Instance,
+    params: &AnyParams<f64>,
+    state: &State<f64>,
+    out: &mut [f64; MAX_SWITCHES],
+) -> usize {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                k1: params.k1,
+                k2: params.k2,
+            };
+            let s = linear::eval_switches(&p, state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::LinearRule2 => {
+            let p = linear_rule2::Params {
+                w1: params.w1,
+                k2: params.k2,
+                w2: params.w2,
+            };
+            let s = linear_rule2::eval_switches(&p, state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                k: params.k,
+            };
+            let s = bounded_thesis::eval_switches(&p, state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                k: params.k,
+            };
+            let s = bounded_smooth::eval_switches(&p, state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params { k: params.k };
+            let s = bounded_c3::eval_switches(&p, state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+    }
+}
 /// `double_integrator` with law = `linear`.
 pub mod linear {
     /// Runtime parameters.
@@ -195,6 +454,14 @@ pub mod linear {
             lie_derivative: t31,
             lie_derivative_formula: t19,
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 0;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(_params: &Params<f64>, state: &State<f64>) -> [f64; 0] {
+        []
     }
 }
 /// `double_integrator` with law = `linear_rule2`.
@@ -314,6 +581,14 @@ pub mod linear_rule2 {
             lie_derivative: t38,
             lie_derivative_formula: t26,
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 0;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(_params: &Params<f64>, state: &State<f64>) -> [f64; 0] {
+        []
     }
 }
 /// `double_integrator` with law = `bounded`, shaping = `thesis`.
@@ -1360,6 +1635,102 @@ pub mod bounded_thesis {
             lie_derivative_formula: t462,
         }
     }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 12;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(_params: &Params<f64>, state: &State<f64>) -> [f64; 12] {
+        let t0 = state.p + -1.5;
+        let t18: f64 = if state.p < -1.5 {
+            -1.0
+        } else {
+            let t17: f64 = if state.p < -0.5 {
+                let t1 = -1.5 - state.p;
+                let t2 = t1 * t1;
+                let t3 = t1 * t2;
+                let t4 = 1.0 + t3;
+                let t5 = t2 * t2;
+                let t6 = 0.5 * t5;
+                let t7 = t4 + t6;
+                let t8 = -t7;
+                t8
+            } else {
+                let t16: f64 = if state.p <= 0.5 {
+                    state.p
+                } else {
+                    let t15: f64 = if state.p <= 1.5 {
+                        let t9 = t0 * t0;
+                        let t10 = t0 * t9;
+                        let t11 = 1.0 + t10;
+                        let t12 = t9 * t9;
+                        let t13 = 0.5 * t12;
+                        let t14 = t11 + t13;
+                        t14
+                    } else {
+                        1.0
+                    };
+                    t15
+                };
+                t16
+            };
+            t17
+        };
+        let t19 = state.v * state.v;
+        let t20 = state.v * t19;
+        let t21 = 4.0 * t20;
+        let t22 = 28.0 * state.v;
+        let t23 = state.v + 1.0;
+        let t24 = state.v + -1.0;
+        let t44: f64 = if state.v < -2.0 {
+            let t25 = 18.0 * t19;
+            let t26 = t21 + t25;
+            let t27 = t26 + t22;
+            let t28 = 15.0 + t27;
+            let t29 = 0.041666666666666664 * t28;
+            t29
+        } else {
+            let t43: f64 = if state.v < -1.0 {
+                let t30 = t23 * t23;
+                let t31 = t30 * t30;
+                let t32 = -0.041666666666666664 * t31;
+                t32
+            } else {
+                let t42: f64 = if state.v <= 1.0 {
+                    0.0
+                } else {
+                    let t41: f64 = if state.v <= 2.0 {
+                        let t33 = t24 * t24;
+                        let t34 = t33 * t33;
+                        let t35 = 0.041666666666666664 * t34;
+                        t35
+                    } else {
+                        let t36 = -18.0 * t19;
+                        let t37 = t21 + t36;
+                        let t38 = t22 + t37;
+                        let t39 = -15.0 + t38;
+                        let t40 = 0.041666666666666664 * t39;
+                        t40
+                    };
+                    t41
+                };
+                t42
+            };
+            t43
+        };
+        let t45 = state.v + t44;
+        let t46 = t18 + t45;
+        let t47 = -1.5 + t46;
+        let t48 = state.p + 1.5;
+        let t49 = state.p + 0.5;
+        let t50 = state.p + -0.5;
+        let t51 = state.v + 2.0;
+        let t52 = state.v + -2.0;
+        let t53 = 1.5 + t46;
+        let t54 = 0.5 + t46;
+        let t55 = -0.5 + t46;
+        [t48, t49, t50, t0, t51, t23, t24, t52, t53, t54, t55, t47]
+    }
 }
 /// `double_integrator` with law = `bounded`, shaping = `smooth`.
 pub mod bounded_smooth {
@@ -2034,6 +2405,18 @@ pub mod bounded_smooth {
             lie_derivative: t312,
             lie_derivative_formula: t300,
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 4;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(_params: &Params<f64>, state: &State<f64>) -> [f64; 4] {
+        let t0 = state.v + 1.0;
+        let t1 = state.v + -1.0;
+        let t2 = state.v + 2.0;
+        let t3 = state.v + -2.0;
+        [t2, t0, t1, t3]
     }
 }
 /// `double_integrator` with law = `bounded`, shaping = `c3`.
@@ -3287,5 +3670,105 @@ pub mod bounded_c3 {
             lie_derivative: t573,
             lie_derivative_formula: t566,
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 12;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(_params: &Params<f64>, state: &State<f64>) -> [f64; 12] {
+        let t0 = state.p + -0.5;
+        let t22: f64 = if state.p < -1.5 {
+            -1.0
+        } else {
+            let t21: f64 = if state.p < -0.5 {
+                let t1 = -0.5 - state.p;
+                let t2 = 1.0 - t1;
+                let t3 = t2 * t2;
+                let t4 = t3 * t3;
+                let t5 = t1 * t1;
+                let t6 = t1 + t5;
+                let t7 = 0.5 + t6;
+                let t8 = t4 * t7;
+                let t9 = 1.0 - t8;
+                let t10 = -t9;
+                t10
+            } else {
+                let t20: f64 = if state.p <= 0.5 {
+                    state.p
+                } else {
+                    let t19: f64 = if state.p <= 1.5 {
+                        let t11 = 1.0 - t0;
+                        let t12 = t11 * t11;
+                        let t13 = t12 * t12;
+                        let t14 = t0 * t0;
+                        let t15 = t0 + t14;
+                        let t16 = 0.5 + t15;
+                        let t17 = t13 * t16;
+                        let t18 = 1.0 - t17;
+                        t18
+                    } else {
+                        1.0
+                    };
+                    t19
+                };
+                t20
+            };
+            t21
+        };
+        let t23 = state.v * state.v;
+        let t24 = state.v * t23;
+        let t25 = 4.0 * t24;
+        let t26 = 28.0 * state.v;
+        let t27 = state.v + 1.0;
+        let t28 = state.v + -1.0;
+        let t48: f64 = if state.v < -2.0 {
+            let t29 = 18.0 * t23;
+            let t30 = t25 + t29;
+            let t31 = t30 + t26;
+            let t32 = 15.0 + t31;
+            let t33 = 0.041666666666666664 * t32;
+            t33
+        } else {
+            let t47: f64 = if state.v < -1.0 {
+                let t34 = t27 * t27;
+                let t35 = t34 * t34;
+                let t36 = -0.041666666666666664 * t35;
+                t36
+            } else {
+                let t46: f64 = if state.v <= 1.0 {
+                    0.0
+                } else {
+                    let t45: f64 = if state.v <= 2.0 {
+                        let t37 = t28 * t28;
+                        let t38 = t37 * t37;
+                        let t39 = 0.041666666666666664 * t38;
+                        t39
+                    } else {
+                        let t40 = -18.0 * t23;
+                        let t41 = t25 + t40;
+                        let t42 = t26 + t41;
+                        let t43 = -15.0 + t42;
+                        let t44 = 0.041666666666666664 * t43;
+                        t44
+                    };
+                    t45
+                };
+                t46
+            };
+            t47
+        };
+        let t49 = state.v + t48;
+        let t50 = t22 + t49;
+        let t51 = -0.5 + t50;
+        let t52 = state.p + 1.5;
+        let t53 = state.p + 0.5;
+        let t54 = state.p + -1.5;
+        let t55 = state.v + 2.0;
+        let t56 = state.v + -2.0;
+        let t57 = 1.5 + t50;
+        let t58 = 0.5 + t50;
+        let t59 = -1.5 + t50;
+        [t52, t53, t0, t54, t55, t27, t28, t56, t57, t58, t51, t59]
     }
 }

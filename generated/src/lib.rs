@@ -13,6 +13,9 @@
     clippy::let_and_return
 )]
 #[rustfmt::skip]
+pub mod registry;
+pub use registry::all::*;
+#[rustfmt::skip]
 pub mod double_integrator;
 #[rustfmt::skip]
 pub mod load;

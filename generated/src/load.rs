@@ -128,6 +128,472 @@ pub struct Command<F> {
 }
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 4;
+/// The instances of `load`: one emitted module each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Instance {
+    /// `load::linear`: law = `linear`.
+    Linear,
+    /// `load::bounded_thesis`: law = `bounded`, shaping = `thesis`.
+    BoundedThesis,
+    /// `load::bounded_smooth`: law = `bounded`, shaping = `smooth`.
+    BoundedSmooth,
+    /// `load::bounded_c3`: law = `bounded`, shaping = `c3`.
+    BoundedC3,
+}
+/// The most switching functions of any instance (`Instance::switches`).
+pub const MAX_SWITCHES: usize = 36;
+impl Instance {
+    /// Every instance, in emission order.
+    pub const ALL: [Instance; 4] = [
+        Instance::Linear,
+        Instance::BoundedThesis,
+        Instance::BoundedSmooth,
+        Instance::BoundedC3,
+    ];
+    /// The name of the instance's module.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Instance::Linear => "linear",
+            Instance::BoundedThesis => "bounded_thesis",
+            Instance::BoundedSmooth => "bounded_smooth",
+            Instance::BoundedC3 => "bounded_c3",
+        }
+    }
+    /// The instance whose module has that name.
+    pub fn from_name(name: &str) -> Option<Instance> {
+        match name {
+            "linear" => Some(Instance::Linear),
+            "bounded_thesis" => Some(Instance::BoundedThesis),
+            "bounded_smooth" => Some(Instance::BoundedSmooth),
+            "bounded_c3" => Some(Instance::BoundedC3),
+            _ => None,
+        }
+    }
+    /// Operations per call of its `eval`.
+    pub const fn operations(self) -> usize {
+        match self {
+            Instance::Linear => linear::OPERATIONS,
+            Instance::BoundedThesis => bounded_thesis::OPERATIONS,
+            Instance::BoundedSmooth => bounded_smooth::OPERATIONS,
+            Instance::BoundedC3 => bounded_c3::OPERATIONS,
+        }
+    }
+    /// Number of switching functions its `eval_switches` returns.
+    pub const fn switches(self) -> usize {
+        match self {
+            Instance::Linear => 0,
+            Instance::BoundedThesis => 36,
+            Instance::BoundedSmooth => 12,
+            Instance::BoundedC3 => 36,
+        }
+    }
+    /// The module bound to `law`.
+    pub const fn law(self) -> crate::registry::Law {
+        match self {
+            Instance::Linear => crate::registry::Law::Linear,
+            Instance::BoundedThesis => crate::registry::Law::Bounded,
+            Instance::BoundedSmooth => crate::registry::Law::Bounded,
+            Instance::BoundedC3 => crate::registry::Law::Bounded,
+        }
+    }
+    /// The module bound to `shaping`.
+    pub const fn shaping(self) -> Option<crate::registry::Shaping> {
+        match self {
+            Instance::Linear => None,
+            Instance::BoundedThesis => Some(crate::registry::Shaping::Thesis),
+            Instance::BoundedSmooth => Some(crate::registry::Shaping::Smooth),
+            Instance::BoundedC3 => Some(crate::registry::Shaping::C3),
+        }
+    }
+    /// The instance that binds these modules (an alias it does not use is ignored), if
+    /// the system has one.
+    #[allow(unused_variables)]
+    pub fn find(
+        law: crate::registry::Law,
+        shaping: Option<crate::registry::Shaping>,
+    ) -> Option<Instance> {
+        if true && matches!(law, crate ::registry::Law::Linear) {
+            return Some(Instance::Linear);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::Thesis))
+        {
+            return Some(Instance::BoundedThesis);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::Smooth))
+        {
+            return Some(Instance::BoundedSmooth);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::C3))
+        {
+            return Some(Instance::BoundedC3);
+        }
+        None
+    }
+}
+/// Every parameter of every instance, by name: an instance reads those its own
+/// `Params` declares and ignores the rest.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AnyParams<F> {
+    pub g: F,
+    pub m: F,
+    pub m_l: F,
+    pub rope_length: F,
+    pub k_r: F,
+    pub w_r: F,
+    pub k_w: F,
+    pub w_w: F,
+    pub k1: F,
+    pub k2: F,
+    pub k: F,
+}
+/// Every output of the instance in `f64`.
+pub fn eval(
+    instance: Instance,
+    params: &AnyParams<f64>,
+    state: &State<f64>,
+    p_star: &[[f64; 3]; 5],
+) -> Outputs<f64> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval(&p, state, p_star)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_thesis::eval(&p, state, p_star)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_smooth::eval(&p, state, p_star)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_c3::eval(&p, state, p_star)
+        }
+    }
+}
+/// Every output of the instance in `f32`.
+pub fn eval_f32(
+    instance: Instance,
+    params: &AnyParams<f32>,
+    state: &State<f32>,
+    p_star: &[[f32; 3]; 5],
+) -> Outputs<f32> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval_f32(&p, state, p_star)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_thesis::eval_f32(&p, state, p_star)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_smooth::eval_f32(&p, state, p_star)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_c3::eval_f32(&p, state, p_star)
+        }
+    }
+}
+/// The `#[command]` outputs of the instance in `f64`.
+pub fn eval_command(
+    instance: Instance,
+    params: &AnyParams<f64>,
+    state: &State<f64>,
+    p_star: &[[f64; 3]; 5],
+) -> Command<f64> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval_command(&p, state, p_star)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_thesis::eval_command(&p, state, p_star)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_smooth::eval_command(&p, state, p_star)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_c3::eval_command(&p, state, p_star)
+        }
+    }
+}
+/// The `#[command]` outputs of the instance in `f32`.
+pub fn eval_command_f32(
+    instance: Instance,
+    params: &AnyParams<f32>,
+    state: &State<f32>,
+    p_star: &[[f32; 3]; 5],
+) -> Command<f32> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval_command_f32(&p, state, p_star)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_thesis::eval_command_f32(&p, state, p_star)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_smooth::eval_command_f32(&p, state, p_star)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            bounded_c3::eval_command_f32(&p, state, p_star)
+        }
+    }
+}
+/// The instance's switching functions into `out` (the first `instance.switches()`
+/// entries; the rest are left as they were), and how many there are.
+pub fn eval_switches(
+    instance: Instance,
+    params: &AnyParams<f64>,
+    state: &State<f64>,
+    p_star: &[[f64; 3]; 5],
+    out: &mut [f64; MAX_SWITCHES],
+) -> usize {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            let s = linear::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            let s = bounded_thesis::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            let s = bounded_smooth::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                m: params.m,
+                m_l: params.m_l,
+                rope_length: params.rope_length,
+                k_r: params.k_r,
+                w_r: params.w_r,
+                k_w: params.k_w,
+                w_w: params.w_w,
+                k: params.k,
+            };
+            let s = bounded_c3::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+    }
+}
 /// `load` with law = `linear`.
 pub mod linear {
     /// Runtime parameters.
@@ -1924,6 +2390,18 @@ pub mod linear {
             tau: [t307, t322, t336],
             vehicle_force: [t348, t353, t358],
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 0;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> [f64; 0] {
+        []
     }
 }
 /// `load` with law = `bounded`, shaping = `thesis`.
@@ -7322,6 +7800,325 @@ pub mod bounded_thesis {
             vehicle_force: [t1101, t1106, t1111],
         }
     }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 36;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> [f64; 36] {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let t3 = t0 + -1.5;
+        let t21: f64 = if t0 < -1.5 {
+            -1.0
+        } else {
+            let t20: f64 = if t0 < -0.5 {
+                let t4 = -1.5 - t0;
+                let t5 = t4 * t4;
+                let t6 = t4 * t5;
+                let t7 = 1.0 + t6;
+                let t8 = t5 * t5;
+                let t9 = 0.5 * t8;
+                let t10 = t7 + t9;
+                let t11 = -t10;
+                t11
+            } else {
+                let t19: f64 = if t0 <= 0.5 {
+                    t0
+                } else {
+                    let t18: f64 = if t0 <= 1.5 {
+                        let t12 = t3 * t3;
+                        let t13 = t3 * t12;
+                        let t14 = 1.0 + t13;
+                        let t15 = t12 * t12;
+                        let t16 = 0.5 * t15;
+                        let t17 = t14 + t16;
+                        t17
+                    } else {
+                        1.0
+                    };
+                    t18
+                };
+                t19
+            };
+            t20
+        };
+        let t22 = t1 + -1.5;
+        let t40: f64 = if t1 < -1.5 {
+            -1.0
+        } else {
+            let t39: f64 = if t1 < -0.5 {
+                let t23 = -1.5 - t1;
+                let t24 = t23 * t23;
+                let t25 = t23 * t24;
+                let t26 = 1.0 + t25;
+                let t27 = t24 * t24;
+                let t28 = 0.5 * t27;
+                let t29 = t26 + t28;
+                let t30 = -t29;
+                t30
+            } else {
+                let t38: f64 = if t1 <= 0.5 {
+                    t1
+                } else {
+                    let t37: f64 = if t1 <= 1.5 {
+                        let t31 = t22 * t22;
+                        let t32 = t22 * t31;
+                        let t33 = 1.0 + t32;
+                        let t34 = t31 * t31;
+                        let t35 = 0.5 * t34;
+                        let t36 = t33 + t35;
+                        t36
+                    } else {
+                        1.0
+                    };
+                    t37
+                };
+                t38
+            };
+            t39
+        };
+        let t41 = t2 + -1.5;
+        let t59: f64 = if t2 < -1.5 {
+            -1.0
+        } else {
+            let t58: f64 = if t2 < -0.5 {
+                let t42 = -1.5 - t2;
+                let t43 = t42 * t42;
+                let t44 = t42 * t43;
+                let t45 = 1.0 + t44;
+                let t46 = t43 * t43;
+                let t47 = 0.5 * t46;
+                let t48 = t45 + t47;
+                let t49 = -t48;
+                t49
+            } else {
+                let t57: f64 = if t2 <= 0.5 {
+                    t2
+                } else {
+                    let t56: f64 = if t2 <= 1.5 {
+                        let t50 = t41 * t41;
+                        let t51 = t41 * t50;
+                        let t52 = 1.0 + t51;
+                        let t53 = t50 * t50;
+                        let t54 = 0.5 * t53;
+                        let t55 = t52 + t54;
+                        t55
+                    } else {
+                        1.0
+                    };
+                    t56
+                };
+                t57
+            };
+            t58
+        };
+        let t60 = state.v_l[0] - p_star[1][0];
+        let t61 = t60 * t60;
+        let t62 = t60 * t61;
+        let t63 = 4.0 * t62;
+        let t64 = 28.0 * t60;
+        let t65 = 1.0 + t60;
+        let t66 = -1.0 + t60;
+        let t86: f64 = if t60 < -2.0 {
+            let t67 = 18.0 * t61;
+            let t68 = t63 + t67;
+            let t69 = t68 + t64;
+            let t70 = 15.0 + t69;
+            let t71 = 0.041666666666666664 * t70;
+            t71
+        } else {
+            let t85: f64 = if t60 < -1.0 {
+                let t72 = t65 * t65;
+                let t73 = t72 * t72;
+                let t74 = -0.041666666666666664 * t73;
+                t74
+            } else {
+                let t84: f64 = if t60 <= 1.0 {
+                    0.0
+                } else {
+                    let t83: f64 = if t60 <= 2.0 {
+                        let t75 = t66 * t66;
+                        let t76 = t75 * t75;
+                        let t77 = 0.041666666666666664 * t76;
+                        t77
+                    } else {
+                        let t78 = -18.0 * t61;
+                        let t79 = t63 + t78;
+                        let t80 = t64 + t79;
+                        let t81 = -15.0 + t80;
+                        let t82 = 0.041666666666666664 * t81;
+                        t82
+                    };
+                    t83
+                };
+                t84
+            };
+            t85
+        };
+        let t87 = t60 + t86;
+        let t88 = t21 + t87;
+        let t89 = -1.5 + t88;
+        let t90 = state.v_l[1] - p_star[1][1];
+        let t91 = t90 * t90;
+        let t92 = t90 * t91;
+        let t93 = 4.0 * t92;
+        let t94 = 28.0 * t90;
+        let t95 = 1.0 + t90;
+        let t96 = -1.0 + t90;
+        let t116: f64 = if t90 < -2.0 {
+            let t97 = 18.0 * t91;
+            let t98 = t93 + t97;
+            let t99 = t98 + t94;
+            let t100 = 15.0 + t99;
+            let t101 = 0.041666666666666664 * t100;
+            t101
+        } else {
+            let t115: f64 = if t90 < -1.0 {
+                let t102 = t95 * t95;
+                let t103 = t102 * t102;
+                let t104 = -0.041666666666666664 * t103;
+                t104
+            } else {
+                let t114: f64 = if t90 <= 1.0 {
+                    0.0
+                } else {
+                    let t113: f64 = if t90 <= 2.0 {
+                        let t105 = t96 * t96;
+                        let t106 = t105 * t105;
+                        let t107 = 0.041666666666666664 * t106;
+                        t107
+                    } else {
+                        let t108 = -18.0 * t91;
+                        let t109 = t93 + t108;
+                        let t110 = t94 + t109;
+                        let t111 = -15.0 + t110;
+                        let t112 = 0.041666666666666664 * t111;
+                        t112
+                    };
+                    t113
+                };
+                t114
+            };
+            t115
+        };
+        let t117 = t90 + t116;
+        let t118 = t40 + t117;
+        let t119 = -1.5 + t118;
+        let t120 = state.v_l[2] - p_star[1][2];
+        let t121 = t120 * t120;
+        let t122 = t120 * t121;
+        let t123 = 4.0 * t122;
+        let t124 = 28.0 * t120;
+        let t125 = 1.0 + t120;
+        let t126 = -1.0 + t120;
+        let t146: f64 = if t120 < -2.0 {
+            let t127 = 18.0 * t121;
+            let t128 = t123 + t127;
+            let t129 = t128 + t124;
+            let t130 = 15.0 + t129;
+            let t131 = 0.041666666666666664 * t130;
+            t131
+        } else {
+            let t145: f64 = if t120 < -1.0 {
+                let t132 = t125 * t125;
+                let t133 = t132 * t132;
+                let t134 = -0.041666666666666664 * t133;
+                t134
+            } else {
+                let t144: f64 = if t120 <= 1.0 {
+                    0.0
+                } else {
+                    let t143: f64 = if t120 <= 2.0 {
+                        let t135 = t126 * t126;
+                        let t136 = t135 * t135;
+                        let t137 = 0.041666666666666664 * t136;
+                        t137
+                    } else {
+                        let t138 = -18.0 * t121;
+                        let t139 = t123 + t138;
+                        let t140 = t124 + t139;
+                        let t141 = -15.0 + t140;
+                        let t142 = 0.041666666666666664 * t141;
+                        t142
+                    };
+                    t143
+                };
+                t144
+            };
+            t145
+        };
+        let t147 = t120 + t146;
+        let t148 = t59 + t147;
+        let t149 = -1.5 + t148;
+        let t150 = t0 + 1.5;
+        let t151 = t0 + 0.5;
+        let t152 = t0 + -0.5;
+        let t153 = t1 + 1.5;
+        let t154 = t1 + 0.5;
+        let t155 = t1 + -0.5;
+        let t156 = t2 + 1.5;
+        let t157 = t2 + 0.5;
+        let t158 = t2 + -0.5;
+        let t159 = 2.0 + t60;
+        let t160 = -2.0 + t60;
+        let t161 = 1.5 + t88;
+        let t162 = 0.5 + t88;
+        let t163 = -0.5 + t88;
+        let t164 = 2.0 + t90;
+        let t165 = -2.0 + t90;
+        let t166 = 1.5 + t118;
+        let t167 = 0.5 + t118;
+        let t168 = -0.5 + t118;
+        let t169 = 2.0 + t120;
+        let t170 = -2.0 + t120;
+        let t171 = 1.5 + t148;
+        let t172 = 0.5 + t148;
+        let t173 = -0.5 + t148;
+        [
+            t150,
+            t151,
+            t152,
+            t3,
+            t153,
+            t154,
+            t155,
+            t22,
+            t156,
+            t157,
+            t158,
+            t41,
+            t159,
+            t65,
+            t66,
+            t160,
+            t161,
+            t162,
+            t163,
+            t89,
+            t164,
+            t95,
+            t96,
+            t165,
+            t166,
+            t167,
+            t168,
+            t119,
+            t169,
+            t125,
+            t126,
+            t170,
+            t171,
+            t172,
+            t173,
+            t149,
+        ]
+    }
 }
 /// `load` with law = `bounded`, shaping = `smooth`.
 pub mod bounded_smooth {
@@ -12118,6 +12915,33 @@ pub mod bounded_smooth {
             tau: [t1030, t1045, t1059],
             vehicle_force: [t1071, t1076, t1081],
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 12;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> [f64; 12] {
+        let t0 = state.v_l[0] - p_star[1][0];
+        let t1 = 1.0 + t0;
+        let t2 = -1.0 + t0;
+        let t3 = state.v_l[1] - p_star[1][1];
+        let t4 = 1.0 + t3;
+        let t5 = -1.0 + t3;
+        let t6 = state.v_l[2] - p_star[1][2];
+        let t7 = 1.0 + t6;
+        let t8 = -1.0 + t6;
+        let t9 = 2.0 + t0;
+        let t10 = -2.0 + t0;
+        let t11 = 2.0 + t3;
+        let t12 = -2.0 + t3;
+        let t13 = 2.0 + t6;
+        let t14 = -2.0 + t6;
+        [t9, t1, t2, t10, t11, t4, t5, t12, t13, t7, t8, t14]
     }
 }
 /// `load` with law = `bounded`, shaping = `c3`.
@@ -18637,5 +19461,336 @@ pub mod bounded_c3 {
             tau: [t1291, t1306, t1320],
             vehicle_force: [t1332, t1337, t1342],
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 36;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 3]; 5],
+    ) -> [f64; 36] {
+        let t0 = state.p_l[0] - p_star[0][0];
+        let t1 = state.p_l[1] - p_star[0][1];
+        let t2 = state.p_l[2] - p_star[0][2];
+        let t3 = t0 + -0.5;
+        let t25: f64 = if t0 < -1.5 {
+            -1.0
+        } else {
+            let t24: f64 = if t0 < -0.5 {
+                let t4 = -0.5 - t0;
+                let t5 = 1.0 - t4;
+                let t6 = t5 * t5;
+                let t7 = t6 * t6;
+                let t8 = t4 * t4;
+                let t9 = t4 + t8;
+                let t10 = 0.5 + t9;
+                let t11 = t7 * t10;
+                let t12 = 1.0 - t11;
+                let t13 = -t12;
+                t13
+            } else {
+                let t23: f64 = if t0 <= 0.5 {
+                    t0
+                } else {
+                    let t22: f64 = if t0 <= 1.5 {
+                        let t14 = 1.0 - t3;
+                        let t15 = t14 * t14;
+                        let t16 = t15 * t15;
+                        let t17 = t3 * t3;
+                        let t18 = t3 + t17;
+                        let t19 = 0.5 + t18;
+                        let t20 = t16 * t19;
+                        let t21 = 1.0 - t20;
+                        t21
+                    } else {
+                        1.0
+                    };
+                    t22
+                };
+                t23
+            };
+            t24
+        };
+        let t26 = t1 + -0.5;
+        let t48: f64 = if t1 < -1.5 {
+            -1.0
+        } else {
+            let t47: f64 = if t1 < -0.5 {
+                let t27 = -0.5 - t1;
+                let t28 = 1.0 - t27;
+                let t29 = t28 * t28;
+                let t30 = t29 * t29;
+                let t31 = t27 * t27;
+                let t32 = t27 + t31;
+                let t33 = 0.5 + t32;
+                let t34 = t30 * t33;
+                let t35 = 1.0 - t34;
+                let t36 = -t35;
+                t36
+            } else {
+                let t46: f64 = if t1 <= 0.5 {
+                    t1
+                } else {
+                    let t45: f64 = if t1 <= 1.5 {
+                        let t37 = 1.0 - t26;
+                        let t38 = t37 * t37;
+                        let t39 = t38 * t38;
+                        let t40 = t26 * t26;
+                        let t41 = t26 + t40;
+                        let t42 = 0.5 + t41;
+                        let t43 = t39 * t42;
+                        let t44 = 1.0 - t43;
+                        t44
+                    } else {
+                        1.0
+                    };
+                    t45
+                };
+                t46
+            };
+            t47
+        };
+        let t49 = t2 + -0.5;
+        let t71: f64 = if t2 < -1.5 {
+            -1.0
+        } else {
+            let t70: f64 = if t2 < -0.5 {
+                let t50 = -0.5 - t2;
+                let t51 = 1.0 - t50;
+                let t52 = t51 * t51;
+                let t53 = t52 * t52;
+                let t54 = t50 * t50;
+                let t55 = t50 + t54;
+                let t56 = 0.5 + t55;
+                let t57 = t53 * t56;
+                let t58 = 1.0 - t57;
+                let t59 = -t58;
+                t59
+            } else {
+                let t69: f64 = if t2 <= 0.5 {
+                    t2
+                } else {
+                    let t68: f64 = if t2 <= 1.5 {
+                        let t60 = 1.0 - t49;
+                        let t61 = t60 * t60;
+                        let t62 = t61 * t61;
+                        let t63 = t49 * t49;
+                        let t64 = t49 + t63;
+                        let t65 = 0.5 + t64;
+                        let t66 = t62 * t65;
+                        let t67 = 1.0 - t66;
+                        t67
+                    } else {
+                        1.0
+                    };
+                    t68
+                };
+                t69
+            };
+            t70
+        };
+        let t72 = state.v_l[0] - p_star[1][0];
+        let t73 = t72 * t72;
+        let t74 = t72 * t73;
+        let t75 = 4.0 * t74;
+        let t76 = 28.0 * t72;
+        let t77 = 1.0 + t72;
+        let t78 = -1.0 + t72;
+        let t98: f64 = if t72 < -2.0 {
+            let t79 = 18.0 * t73;
+            let t80 = t75 + t79;
+            let t81 = t80 + t76;
+            let t82 = 15.0 + t81;
+            let t83 = 0.041666666666666664 * t82;
+            t83
+        } else {
+            let t97: f64 = if t72 < -1.0 {
+                let t84 = t77 * t77;
+                let t85 = t84 * t84;
+                let t86 = -0.041666666666666664 * t85;
+                t86
+            } else {
+                let t96: f64 = if t72 <= 1.0 {
+                    0.0
+                } else {
+                    let t95: f64 = if t72 <= 2.0 {
+                        let t87 = t78 * t78;
+                        let t88 = t87 * t87;
+                        let t89 = 0.041666666666666664 * t88;
+                        t89
+                    } else {
+                        let t90 = -18.0 * t73;
+                        let t91 = t75 + t90;
+                        let t92 = t76 + t91;
+                        let t93 = -15.0 + t92;
+                        let t94 = 0.041666666666666664 * t93;
+                        t94
+                    };
+                    t95
+                };
+                t96
+            };
+            t97
+        };
+        let t99 = t72 + t98;
+        let t100 = t25 + t99;
+        let t101 = -0.5 + t100;
+        let t102 = state.v_l[1] - p_star[1][1];
+        let t103 = t102 * t102;
+        let t104 = t102 * t103;
+        let t105 = 4.0 * t104;
+        let t106 = 28.0 * t102;
+        let t107 = 1.0 + t102;
+        let t108 = -1.0 + t102;
+        let t128: f64 = if t102 < -2.0 {
+            let t109 = 18.0 * t103;
+            let t110 = t105 + t109;
+            let t111 = t110 + t106;
+            let t112 = 15.0 + t111;
+            let t113 = 0.041666666666666664 * t112;
+            t113
+        } else {
+            let t127: f64 = if t102 < -1.0 {
+                let t114 = t107 * t107;
+                let t115 = t114 * t114;
+                let t116 = -0.041666666666666664 * t115;
+                t116
+            } else {
+                let t126: f64 = if t102 <= 1.0 {
+                    0.0
+                } else {
+                    let t125: f64 = if t102 <= 2.0 {
+                        let t117 = t108 * t108;
+                        let t118 = t117 * t117;
+                        let t119 = 0.041666666666666664 * t118;
+                        t119
+                    } else {
+                        let t120 = -18.0 * t103;
+                        let t121 = t105 + t120;
+                        let t122 = t106 + t121;
+                        let t123 = -15.0 + t122;
+                        let t124 = 0.041666666666666664 * t123;
+                        t124
+                    };
+                    t125
+                };
+                t126
+            };
+            t127
+        };
+        let t129 = t102 + t128;
+        let t130 = t48 + t129;
+        let t131 = -0.5 + t130;
+        let t132 = state.v_l[2] - p_star[1][2];
+        let t133 = t132 * t132;
+        let t134 = t132 * t133;
+        let t135 = 4.0 * t134;
+        let t136 = 28.0 * t132;
+        let t137 = 1.0 + t132;
+        let t138 = -1.0 + t132;
+        let t158: f64 = if t132 < -2.0 {
+            let t139 = 18.0 * t133;
+            let t140 = t135 + t139;
+            let t141 = t140 + t136;
+            let t142 = 15.0 + t141;
+            let t143 = 0.041666666666666664 * t142;
+            t143
+        } else {
+            let t157: f64 = if t132 < -1.0 {
+                let t144 = t137 * t137;
+                let t145 = t144 * t144;
+                let t146 = -0.041666666666666664 * t145;
+                t146
+            } else {
+                let t156: f64 = if t132 <= 1.0 {
+                    0.0
+                } else {
+                    let t155: f64 = if t132 <= 2.0 {
+                        let t147 = t138 * t138;
+                        let t148 = t147 * t147;
+                        let t149 = 0.041666666666666664 * t148;
+                        t149
+                    } else {
+                        let t150 = -18.0 * t133;
+                        let t151 = t135 + t150;
+                        let t152 = t136 + t151;
+                        let t153 = -15.0 + t152;
+                        let t154 = 0.041666666666666664 * t153;
+                        t154
+                    };
+                    t155
+                };
+                t156
+            };
+            t157
+        };
+        let t159 = t132 + t158;
+        let t160 = t71 + t159;
+        let t161 = -0.5 + t160;
+        let t162 = t0 + 1.5;
+        let t163 = t0 + 0.5;
+        let t164 = t0 + -1.5;
+        let t165 = t1 + 1.5;
+        let t166 = t1 + 0.5;
+        let t167 = t1 + -1.5;
+        let t168 = t2 + 1.5;
+        let t169 = t2 + 0.5;
+        let t170 = t2 + -1.5;
+        let t171 = 2.0 + t72;
+        let t172 = -2.0 + t72;
+        let t173 = 1.5 + t100;
+        let t174 = 0.5 + t100;
+        let t175 = -1.5 + t100;
+        let t176 = 2.0 + t102;
+        let t177 = -2.0 + t102;
+        let t178 = 1.5 + t130;
+        let t179 = 0.5 + t130;
+        let t180 = -1.5 + t130;
+        let t181 = 2.0 + t132;
+        let t182 = -2.0 + t132;
+        let t183 = 1.5 + t160;
+        let t184 = 0.5 + t160;
+        let t185 = -1.5 + t160;
+        [
+            t162,
+            t163,
+            t3,
+            t164,
+            t165,
+            t166,
+            t26,
+            t167,
+            t168,
+            t169,
+            t49,
+            t170,
+            t171,
+            t77,
+            t78,
+            t172,
+            t173,
+            t174,
+            t101,
+            t175,
+            t176,
+            t107,
+            t108,
+            t177,
+            t178,
+            t179,
+            t131,
+            t180,
+            t181,
+            t137,
+            t138,
+            t182,
+            t183,
+            t184,
+            t161,
+            t185,
+        ]
     }
 }

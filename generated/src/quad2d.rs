@@ -95,6 +95,367 @@ pub struct Command<F> {
 }
 /// Highest derivative of `p_star` that the outputs need (the jet has this many + 1 entries).
 pub const P_STAR_ORDER: usize = 3;
+/// The instances of `quad2d`: one emitted module each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Instance {
+    /// `quad2d::linear`: law = `linear`.
+    Linear,
+    /// `quad2d::bounded_thesis`: law = `bounded`, shaping = `thesis`.
+    BoundedThesis,
+    /// `quad2d::bounded_smooth`: law = `bounded`, shaping = `smooth`.
+    BoundedSmooth,
+    /// `quad2d::bounded_c3`: law = `bounded`, shaping = `c3`.
+    BoundedC3,
+}
+/// The most switching functions of any instance (`Instance::switches`).
+pub const MAX_SWITCHES: usize = 24;
+impl Instance {
+    /// Every instance, in emission order.
+    pub const ALL: [Instance; 4] = [
+        Instance::Linear,
+        Instance::BoundedThesis,
+        Instance::BoundedSmooth,
+        Instance::BoundedC3,
+    ];
+    /// The name of the instance's module.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Instance::Linear => "linear",
+            Instance::BoundedThesis => "bounded_thesis",
+            Instance::BoundedSmooth => "bounded_smooth",
+            Instance::BoundedC3 => "bounded_c3",
+        }
+    }
+    /// The instance whose module has that name.
+    pub fn from_name(name: &str) -> Option<Instance> {
+        match name {
+            "linear" => Some(Instance::Linear),
+            "bounded_thesis" => Some(Instance::BoundedThesis),
+            "bounded_smooth" => Some(Instance::BoundedSmooth),
+            "bounded_c3" => Some(Instance::BoundedC3),
+            _ => None,
+        }
+    }
+    /// Operations per call of its `eval`.
+    pub const fn operations(self) -> usize {
+        match self {
+            Instance::Linear => linear::OPERATIONS,
+            Instance::BoundedThesis => bounded_thesis::OPERATIONS,
+            Instance::BoundedSmooth => bounded_smooth::OPERATIONS,
+            Instance::BoundedC3 => bounded_c3::OPERATIONS,
+        }
+    }
+    /// Number of switching functions its `eval_switches` returns.
+    pub const fn switches(self) -> usize {
+        match self {
+            Instance::Linear => 0,
+            Instance::BoundedThesis => 24,
+            Instance::BoundedSmooth => 8,
+            Instance::BoundedC3 => 24,
+        }
+    }
+    /// The module bound to `law`.
+    pub const fn law(self) -> crate::registry::Law {
+        match self {
+            Instance::Linear => crate::registry::Law::Linear,
+            Instance::BoundedThesis => crate::registry::Law::Bounded,
+            Instance::BoundedSmooth => crate::registry::Law::Bounded,
+            Instance::BoundedC3 => crate::registry::Law::Bounded,
+        }
+    }
+    /// The module bound to `shaping`.
+    pub const fn shaping(self) -> Option<crate::registry::Shaping> {
+        match self {
+            Instance::Linear => None,
+            Instance::BoundedThesis => Some(crate::registry::Shaping::Thesis),
+            Instance::BoundedSmooth => Some(crate::registry::Shaping::Smooth),
+            Instance::BoundedC3 => Some(crate::registry::Shaping::C3),
+        }
+    }
+    /// The instance that binds these modules (an alias it does not use is ignored), if
+    /// the system has one.
+    #[allow(unused_variables)]
+    pub fn find(
+        law: crate::registry::Law,
+        shaping: Option<crate::registry::Shaping>,
+    ) -> Option<Instance> {
+        if true && matches!(law, crate ::registry::Law::Linear) {
+            return Some(Instance::Linear);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::Thesis))
+        {
+            return Some(Instance::BoundedThesis);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::Smooth))
+        {
+            return Some(Instance::BoundedSmooth);
+        }
+        if true && matches!(law, crate ::registry::Law::Bounded)
+            && matches!(shaping, Some(crate ::registry::Shaping::C3))
+        {
+            return Some(Instance::BoundedC3);
+        }
+        None
+    }
+}
+/// Every parameter of every instance, by name: an instance reads those its own
+/// `Params` declares and ignores the rest.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AnyParams<F> {
+    pub g: F,
+    pub k_r: F,
+    pub w: F,
+    pub k1: F,
+    pub k2: F,
+    pub k: F,
+}
+/// Every output of the instance in `f64`.
+pub fn eval(
+    instance: Instance,
+    params: &AnyParams<f64>,
+    state: &State<f64>,
+    p_star: &[[f64; 2]; 4],
+) -> Outputs<f64> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval(&p, state, p_star)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_thesis::eval(&p, state, p_star)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_smooth::eval(&p, state, p_star)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_c3::eval(&p, state, p_star)
+        }
+    }
+}
+/// Every output of the instance in `f32`.
+pub fn eval_f32(
+    instance: Instance,
+    params: &AnyParams<f32>,
+    state: &State<f32>,
+    p_star: &[[f32; 2]; 4],
+) -> Outputs<f32> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval_f32(&p, state, p_star)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_thesis::eval_f32(&p, state, p_star)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_smooth::eval_f32(&p, state, p_star)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_c3::eval_f32(&p, state, p_star)
+        }
+    }
+}
+/// The `#[command]` outputs of the instance in `f64`.
+pub fn eval_command(
+    instance: Instance,
+    params: &AnyParams<f64>,
+    state: &State<f64>,
+    p_star: &[[f64; 2]; 4],
+) -> Command<f64> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval_command(&p, state, p_star)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_thesis::eval_command(&p, state, p_star)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_smooth::eval_command(&p, state, p_star)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_c3::eval_command(&p, state, p_star)
+        }
+    }
+}
+/// The `#[command]` outputs of the instance in `f32`.
+pub fn eval_command_f32(
+    instance: Instance,
+    params: &AnyParams<f32>,
+    state: &State<f32>,
+    p_star: &[[f32; 2]; 4],
+) -> Command<f32> {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            linear::eval_command_f32(&p, state, p_star)
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_thesis::eval_command_f32(&p, state, p_star)
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_smooth::eval_command_f32(&p, state, p_star)
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            bounded_c3::eval_command_f32(&p, state, p_star)
+        }
+    }
+}
+/// The instance's switching functions into `out` (the first `instance.switches()`
+/// entries; the rest are left as they were), and how many there are.
+pub fn eval_switches(
+    instance: Instance,
+    params: &AnyParams<f64>,
+    state: &State<f64>,
+    p_star: &[[f64; 2]; 4],
+    out: &mut [f64; MAX_SWITCHES],
+) -> usize {
+    match instance {
+        Instance::Linear => {
+            let p = linear::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k1: params.k1,
+                k2: params.k2,
+            };
+            let s = linear::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedThesis => {
+            let p = bounded_thesis::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            let s = bounded_thesis::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedSmooth => {
+            let p = bounded_smooth::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            let s = bounded_smooth::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::BoundedC3 => {
+            let p = bounded_c3::Params {
+                g: params.g,
+                k_r: params.k_r,
+                w: params.w,
+                k: params.k,
+            };
+            let s = bounded_c3::eval_switches(&p, state, p_star);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+    }
+}
 /// `quad2d` with law = `linear`.
 pub mod linear {
     /// Runtime parameters.
@@ -584,6 +945,18 @@ pub mod linear {
         let t71 = t63 * t70;
         let t72 = t71 - t62;
         Command { thrust: t22, omega: t72 }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 0;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> [f64; 0] {
+        []
     }
 }
 /// `quad2d` with law = `bounded`, shaping = `thesis`.
@@ -2773,6 +3146,223 @@ pub mod bounded_thesis {
             omega: t396,
         }
     }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 24;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> [f64; 24] {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = t0 + -1.5;
+        let t20: f64 = if t0 < -1.5 {
+            -1.0
+        } else {
+            let t19: f64 = if t0 < -0.5 {
+                let t3 = -1.5 - t0;
+                let t4 = t3 * t3;
+                let t5 = t3 * t4;
+                let t6 = 1.0 + t5;
+                let t7 = t4 * t4;
+                let t8 = 0.5 * t7;
+                let t9 = t6 + t8;
+                let t10 = -t9;
+                t10
+            } else {
+                let t18: f64 = if t0 <= 0.5 {
+                    t0
+                } else {
+                    let t17: f64 = if t0 <= 1.5 {
+                        let t11 = t2 * t2;
+                        let t12 = t2 * t11;
+                        let t13 = 1.0 + t12;
+                        let t14 = t11 * t11;
+                        let t15 = 0.5 * t14;
+                        let t16 = t13 + t15;
+                        t16
+                    } else {
+                        1.0
+                    };
+                    t17
+                };
+                t18
+            };
+            t19
+        };
+        let t21 = t1 + -1.5;
+        let t39: f64 = if t1 < -1.5 {
+            -1.0
+        } else {
+            let t38: f64 = if t1 < -0.5 {
+                let t22 = -1.5 - t1;
+                let t23 = t22 * t22;
+                let t24 = t22 * t23;
+                let t25 = 1.0 + t24;
+                let t26 = t23 * t23;
+                let t27 = 0.5 * t26;
+                let t28 = t25 + t27;
+                let t29 = -t28;
+                t29
+            } else {
+                let t37: f64 = if t1 <= 0.5 {
+                    t1
+                } else {
+                    let t36: f64 = if t1 <= 1.5 {
+                        let t30 = t21 * t21;
+                        let t31 = t21 * t30;
+                        let t32 = 1.0 + t31;
+                        let t33 = t30 * t30;
+                        let t34 = 0.5 * t33;
+                        let t35 = t32 + t34;
+                        t35
+                    } else {
+                        1.0
+                    };
+                    t36
+                };
+                t37
+            };
+            t38
+        };
+        let t40 = state.v[0] - p_star[1][0];
+        let t41 = t40 * t40;
+        let t42 = t40 * t41;
+        let t43 = 4.0 * t42;
+        let t44 = 28.0 * t40;
+        let t45 = 1.0 + t40;
+        let t46 = -1.0 + t40;
+        let t66: f64 = if t40 < -2.0 {
+            let t47 = 18.0 * t41;
+            let t48 = t43 + t47;
+            let t49 = t48 + t44;
+            let t50 = 15.0 + t49;
+            let t51 = 0.041666666666666664 * t50;
+            t51
+        } else {
+            let t65: f64 = if t40 < -1.0 {
+                let t52 = t45 * t45;
+                let t53 = t52 * t52;
+                let t54 = -0.041666666666666664 * t53;
+                t54
+            } else {
+                let t64: f64 = if t40 <= 1.0 {
+                    0.0
+                } else {
+                    let t63: f64 = if t40 <= 2.0 {
+                        let t55 = t46 * t46;
+                        let t56 = t55 * t55;
+                        let t57 = 0.041666666666666664 * t56;
+                        t57
+                    } else {
+                        let t58 = -18.0 * t41;
+                        let t59 = t43 + t58;
+                        let t60 = t44 + t59;
+                        let t61 = -15.0 + t60;
+                        let t62 = 0.041666666666666664 * t61;
+                        t62
+                    };
+                    t63
+                };
+                t64
+            };
+            t65
+        };
+        let t67 = t40 + t66;
+        let t68 = t20 + t67;
+        let t69 = -1.5 + t68;
+        let t70 = state.v[1] - p_star[1][1];
+        let t71 = t70 * t70;
+        let t72 = t70 * t71;
+        let t73 = 4.0 * t72;
+        let t74 = 28.0 * t70;
+        let t75 = 1.0 + t70;
+        let t76 = -1.0 + t70;
+        let t96: f64 = if t70 < -2.0 {
+            let t77 = 18.0 * t71;
+            let t78 = t73 + t77;
+            let t79 = t78 + t74;
+            let t80 = 15.0 + t79;
+            let t81 = 0.041666666666666664 * t80;
+            t81
+        } else {
+            let t95: f64 = if t70 < -1.0 {
+                let t82 = t75 * t75;
+                let t83 = t82 * t82;
+                let t84 = -0.041666666666666664 * t83;
+                t84
+            } else {
+                let t94: f64 = if t70 <= 1.0 {
+                    0.0
+                } else {
+                    let t93: f64 = if t70 <= 2.0 {
+                        let t85 = t76 * t76;
+                        let t86 = t85 * t85;
+                        let t87 = 0.041666666666666664 * t86;
+                        t87
+                    } else {
+                        let t88 = -18.0 * t71;
+                        let t89 = t73 + t88;
+                        let t90 = t74 + t89;
+                        let t91 = -15.0 + t90;
+                        let t92 = 0.041666666666666664 * t91;
+                        t92
+                    };
+                    t93
+                };
+                t94
+            };
+            t95
+        };
+        let t97 = t70 + t96;
+        let t98 = t39 + t97;
+        let t99 = -1.5 + t98;
+        let t100 = t0 + 1.5;
+        let t101 = t0 + 0.5;
+        let t102 = t0 + -0.5;
+        let t103 = t1 + 1.5;
+        let t104 = t1 + 0.5;
+        let t105 = t1 + -0.5;
+        let t106 = 2.0 + t40;
+        let t107 = -2.0 + t40;
+        let t108 = 1.5 + t68;
+        let t109 = 0.5 + t68;
+        let t110 = -0.5 + t68;
+        let t111 = 2.0 + t70;
+        let t112 = -2.0 + t70;
+        let t113 = 1.5 + t98;
+        let t114 = 0.5 + t98;
+        let t115 = -0.5 + t98;
+        [
+            t100,
+            t101,
+            t102,
+            t2,
+            t103,
+            t104,
+            t105,
+            t21,
+            t106,
+            t45,
+            t46,
+            t107,
+            t108,
+            t109,
+            t110,
+            t69,
+            t111,
+            t75,
+            t76,
+            t112,
+            t113,
+            t114,
+            t115,
+            t99,
+        ]
+    }
 }
 /// `quad2d` with law = `bounded`, shaping = `smooth`.
 pub mod bounded_smooth {
@@ -4356,6 +4946,28 @@ pub mod bounded_smooth {
             thrust: t216,
             omega: t328,
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 8;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> [f64; 8] {
+        let t0 = state.v[0] - p_star[1][0];
+        let t1 = 1.0 + t0;
+        let t2 = -1.0 + t0;
+        let t3 = state.v[1] - p_star[1][1];
+        let t4 = 1.0 + t3;
+        let t5 = -1.0 + t3;
+        let t6 = 2.0 + t0;
+        let t7 = -2.0 + t0;
+        let t8 = 2.0 + t3;
+        let t9 = -2.0 + t3;
+        [t6, t1, t2, t7, t8, t4, t5, t9]
     }
 }
 /// `quad2d` with law = `bounded`, shaping = `c3`.
@@ -6988,5 +7600,230 @@ pub mod bounded_c3 {
             thrust: t373,
             omega: t474,
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 24;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(
+        _params: &Params<f64>,
+        state: &State<f64>,
+        p_star: &[[f64; 2]; 4],
+    ) -> [f64; 24] {
+        let t0 = state.p[0] - p_star[0][0];
+        let t1 = state.p[1] - p_star[0][1];
+        let t2 = t0 + -0.5;
+        let t24: f64 = if t0 < -1.5 {
+            -1.0
+        } else {
+            let t23: f64 = if t0 < -0.5 {
+                let t3 = -0.5 - t0;
+                let t4 = 1.0 - t3;
+                let t5 = t4 * t4;
+                let t6 = t5 * t5;
+                let t7 = t3 * t3;
+                let t8 = t3 + t7;
+                let t9 = 0.5 + t8;
+                let t10 = t6 * t9;
+                let t11 = 1.0 - t10;
+                let t12 = -t11;
+                t12
+            } else {
+                let t22: f64 = if t0 <= 0.5 {
+                    t0
+                } else {
+                    let t21: f64 = if t0 <= 1.5 {
+                        let t13 = 1.0 - t2;
+                        let t14 = t13 * t13;
+                        let t15 = t14 * t14;
+                        let t16 = t2 * t2;
+                        let t17 = t2 + t16;
+                        let t18 = 0.5 + t17;
+                        let t19 = t15 * t18;
+                        let t20 = 1.0 - t19;
+                        t20
+                    } else {
+                        1.0
+                    };
+                    t21
+                };
+                t22
+            };
+            t23
+        };
+        let t25 = t1 + -0.5;
+        let t47: f64 = if t1 < -1.5 {
+            -1.0
+        } else {
+            let t46: f64 = if t1 < -0.5 {
+                let t26 = -0.5 - t1;
+                let t27 = 1.0 - t26;
+                let t28 = t27 * t27;
+                let t29 = t28 * t28;
+                let t30 = t26 * t26;
+                let t31 = t26 + t30;
+                let t32 = 0.5 + t31;
+                let t33 = t29 * t32;
+                let t34 = 1.0 - t33;
+                let t35 = -t34;
+                t35
+            } else {
+                let t45: f64 = if t1 <= 0.5 {
+                    t1
+                } else {
+                    let t44: f64 = if t1 <= 1.5 {
+                        let t36 = 1.0 - t25;
+                        let t37 = t36 * t36;
+                        let t38 = t37 * t37;
+                        let t39 = t25 * t25;
+                        let t40 = t25 + t39;
+                        let t41 = 0.5 + t40;
+                        let t42 = t38 * t41;
+                        let t43 = 1.0 - t42;
+                        t43
+                    } else {
+                        1.0
+                    };
+                    t44
+                };
+                t45
+            };
+            t46
+        };
+        let t48 = state.v[0] - p_star[1][0];
+        let t49 = t48 * t48;
+        let t50 = t48 * t49;
+        let t51 = 4.0 * t50;
+        let t52 = 28.0 * t48;
+        let t53 = 1.0 + t48;
+        let t54 = -1.0 + t48;
+        let t74: f64 = if t48 < -2.0 {
+            let t55 = 18.0 * t49;
+            let t56 = t51 + t55;
+            let t57 = t56 + t52;
+            let t58 = 15.0 + t57;
+            let t59 = 0.041666666666666664 * t58;
+            t59
+        } else {
+            let t73: f64 = if t48 < -1.0 {
+                let t60 = t53 * t53;
+                let t61 = t60 * t60;
+                let t62 = -0.041666666666666664 * t61;
+                t62
+            } else {
+                let t72: f64 = if t48 <= 1.0 {
+                    0.0
+                } else {
+                    let t71: f64 = if t48 <= 2.0 {
+                        let t63 = t54 * t54;
+                        let t64 = t63 * t63;
+                        let t65 = 0.041666666666666664 * t64;
+                        t65
+                    } else {
+                        let t66 = -18.0 * t49;
+                        let t67 = t51 + t66;
+                        let t68 = t52 + t67;
+                        let t69 = -15.0 + t68;
+                        let t70 = 0.041666666666666664 * t69;
+                        t70
+                    };
+                    t71
+                };
+                t72
+            };
+            t73
+        };
+        let t75 = t48 + t74;
+        let t76 = t24 + t75;
+        let t77 = -0.5 + t76;
+        let t78 = state.v[1] - p_star[1][1];
+        let t79 = t78 * t78;
+        let t80 = t78 * t79;
+        let t81 = 4.0 * t80;
+        let t82 = 28.0 * t78;
+        let t83 = 1.0 + t78;
+        let t84 = -1.0 + t78;
+        let t104: f64 = if t78 < -2.0 {
+            let t85 = 18.0 * t79;
+            let t86 = t81 + t85;
+            let t87 = t86 + t82;
+            let t88 = 15.0 + t87;
+            let t89 = 0.041666666666666664 * t88;
+            t89
+        } else {
+            let t103: f64 = if t78 < -1.0 {
+                let t90 = t83 * t83;
+                let t91 = t90 * t90;
+                let t92 = -0.041666666666666664 * t91;
+                t92
+            } else {
+                let t102: f64 = if t78 <= 1.0 {
+                    0.0
+                } else {
+                    let t101: f64 = if t78 <= 2.0 {
+                        let t93 = t84 * t84;
+                        let t94 = t93 * t93;
+                        let t95 = 0.041666666666666664 * t94;
+                        t95
+                    } else {
+                        let t96 = -18.0 * t79;
+                        let t97 = t81 + t96;
+                        let t98 = t82 + t97;
+                        let t99 = -15.0 + t98;
+                        let t100 = 0.041666666666666664 * t99;
+                        t100
+                    };
+                    t101
+                };
+                t102
+            };
+            t103
+        };
+        let t105 = t78 + t104;
+        let t106 = t47 + t105;
+        let t107 = -0.5 + t106;
+        let t108 = t0 + 1.5;
+        let t109 = t0 + 0.5;
+        let t110 = t0 + -1.5;
+        let t111 = t1 + 1.5;
+        let t112 = t1 + 0.5;
+        let t113 = t1 + -1.5;
+        let t114 = 2.0 + t48;
+        let t115 = -2.0 + t48;
+        let t116 = 1.5 + t76;
+        let t117 = 0.5 + t76;
+        let t118 = -1.5 + t76;
+        let t119 = 2.0 + t78;
+        let t120 = -2.0 + t78;
+        let t121 = 1.5 + t106;
+        let t122 = 0.5 + t106;
+        let t123 = -1.5 + t106;
+        [
+            t108,
+            t109,
+            t2,
+            t110,
+            t111,
+            t112,
+            t25,
+            t113,
+            t114,
+            t53,
+            t54,
+            t115,
+            t116,
+            t117,
+            t77,
+            t118,
+            t119,
+            t83,
+            t84,
+            t120,
+            t121,
+            t122,
+            t107,
+            t123,
+        ]
     }
 }

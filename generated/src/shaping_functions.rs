@@ -86,6 +86,119 @@ pub struct Outputs<F> {
     /// `d3_omega`
     pub d3_omega: F,
 }
+/// The instances of `shaping_functions`: one emitted module each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Instance {
+    /// `shaping_functions::thesis`: shaping = `thesis`.
+    Thesis,
+    /// `shaping_functions::smooth`: shaping = `smooth`.
+    Smooth,
+    /// `shaping_functions::c3`: shaping = `c3`.
+    C3,
+}
+/// The most switching functions of any instance (`Instance::switches`).
+pub const MAX_SWITCHES: usize = 8;
+impl Instance {
+    /// Every instance, in emission order.
+    pub const ALL: [Instance; 3] = [Instance::Thesis, Instance::Smooth, Instance::C3];
+    /// The name of the instance's module.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Instance::Thesis => "thesis",
+            Instance::Smooth => "smooth",
+            Instance::C3 => "c3",
+        }
+    }
+    /// The instance whose module has that name.
+    pub fn from_name(name: &str) -> Option<Instance> {
+        match name {
+            "thesis" => Some(Instance::Thesis),
+            "smooth" => Some(Instance::Smooth),
+            "c3" => Some(Instance::C3),
+            _ => None,
+        }
+    }
+    /// Operations per call of its `eval`.
+    pub const fn operations(self) -> usize {
+        match self {
+            Instance::Thesis => thesis::OPERATIONS,
+            Instance::Smooth => smooth::OPERATIONS,
+            Instance::C3 => c3::OPERATIONS,
+        }
+    }
+    /// Number of switching functions its `eval_switches` returns.
+    pub const fn switches(self) -> usize {
+        match self {
+            Instance::Thesis => 8,
+            Instance::Smooth => 4,
+            Instance::C3 => 8,
+        }
+    }
+    /// The module bound to `shaping`.
+    pub const fn shaping(self) -> crate::registry::Shaping {
+        match self {
+            Instance::Thesis => crate::registry::Shaping::Thesis,
+            Instance::Smooth => crate::registry::Shaping::Smooth,
+            Instance::C3 => crate::registry::Shaping::C3,
+        }
+    }
+    /// The instance that binds these modules (an alias it does not use is ignored), if
+    /// the system has one.
+    #[allow(unused_variables)]
+    pub fn find(shaping: crate::registry::Shaping) -> Option<Instance> {
+        if true && matches!(shaping, crate ::registry::Shaping::Thesis) {
+            return Some(Instance::Thesis);
+        }
+        if true && matches!(shaping, crate ::registry::Shaping::Smooth) {
+            return Some(Instance::Smooth);
+        }
+        if true && matches!(shaping, crate ::registry::Shaping::C3) {
+            return Some(Instance::C3);
+        }
+        None
+    }
+}
+/// Every output of the instance in `f64`.
+pub fn eval(instance: Instance, state: &State<f64>) -> Outputs<f64> {
+    match instance {
+        Instance::Thesis => thesis::eval(state),
+        Instance::Smooth => smooth::eval(state),
+        Instance::C3 => c3::eval(state),
+    }
+}
+/// Every output of the instance in `f32`.
+pub fn eval_f32(instance: Instance, state: &State<f32>) -> Outputs<f32> {
+    match instance {
+        Instance::Thesis => thesis::eval_f32(state),
+        Instance::Smooth => smooth::eval_f32(state),
+        Instance::C3 => c3::eval_f32(state),
+    }
+}
+/// The instance's switching functions into `out` (the first `instance.switches()`
+/// entries; the rest are left as they were), and how many there are.
+pub fn eval_switches(
+    instance: Instance,
+    state: &State<f64>,
+    out: &mut [f64; MAX_SWITCHES],
+) -> usize {
+    match instance {
+        Instance::Thesis => {
+            let s = thesis::eval_switches(state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::Smooth => {
+            let s = smooth::eval_switches(state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+        Instance::C3 => {
+            let s = c3::eval_switches(state);
+            out[..s.len()].copy_from_slice(&s);
+            s.len()
+        }
+    }
+}
 /// `shaping_functions` with shaping = `thesis`.
 pub mod thesis {
     pub use super::{State, Outputs};
@@ -413,6 +526,22 @@ pub mod thesis {
             d3_omega: t130,
         }
     }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 8;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(state: &State<f64>) -> [f64; 8] {
+        let t0 = state.s + -1.5;
+        let t1 = state.s + 1.0;
+        let t2 = state.s + -1.0;
+        let t3 = state.s + 1.5;
+        let t4 = state.s + 0.5;
+        let t5 = state.s + -0.5;
+        let t6 = state.s + 2.0;
+        let t7 = state.s + -2.0;
+        [t3, t4, t5, t0, t6, t1, t2, t7]
+    }
 }
 /// `shaping_functions` with shaping = `smooth`.
 pub mod smooth {
@@ -650,6 +779,18 @@ pub mod smooth {
             d2_omega: t91,
             d3_omega: t92,
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 4;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(state: &State<f64>) -> [f64; 4] {
+        let t0 = state.s + 1.0;
+        let t1 = state.s + -1.0;
+        let t2 = state.s + 2.0;
+        let t3 = state.s + -2.0;
+        [t2, t0, t1, t3]
     }
 }
 /// `shaping_functions` with shaping = `c3`.
@@ -1108,5 +1249,21 @@ pub mod c3 {
             d2_omega: t192,
             d3_omega: t193,
         }
+    }
+    /// Number of switching functions: the comparisons the outputs branch on.
+    pub const SWITCHES: usize = 8;
+    /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+    /// on: where one changes sign, the outputs are only piecewise smooth.
+    #[allow(unused_variables)]
+    pub fn eval_switches(state: &State<f64>) -> [f64; 8] {
+        let t0 = state.s + -0.5;
+        let t1 = state.s + 1.0;
+        let t2 = state.s + -1.0;
+        let t3 = state.s + 1.5;
+        let t4 = state.s + 0.5;
+        let t5 = state.s + -1.5;
+        let t6 = state.s + 2.0;
+        let t7 = state.s + -2.0;
+        [t3, t4, t0, t5, t6, t1, t2, t7]
     }
 }

@@ -9,7 +9,7 @@ use std::hint::black_box;
 fn controllers(c: &mut Criterion) {
     for timed in [Timed::Command, Timed::AllOutputs] {
         for case in Case::ALL {
-            let p = Prepared::new(case, timed, 64);
+            let p = Prepared::new(case, timed, 64).expect("the benchmark cases use the thesis's sets");
             let name = match timed {
                 Timed::Command => case.name().to_string(),
                 Timed::AllOutputs => format!("{}_all", case.name()),

@@ -31,7 +31,13 @@ fn main() -> ExitCode {
         Some("all") => Timed::AllOutputs,
         _ => Timed::Command,
     };
-    let p = Prepared::new(case, timed, 64);
+    let p = match Prepared::new(case, timed, 64) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
     let call: fn(&Prepared, usize) -> f64 = match side.as_str() {
         "generated" => Prepared::generated_f64,
         "hand" => Prepared::hand,

@@ -4,7 +4,8 @@
 //! that only the controller is timed. Each side computes either the command (state → τ, U, T_l;
 //! thrust and ω for the quadcopter) or every output, the Lyapunov diagnostics V, V̇ included.
 
-use crate::hand::{self, PositionLaw, Shaping};
+use crate::hand;
+use crate::law::{PositionLaw, Shaping};
 use crate::{load, quad3d};
 use nalgebra::{Matrix3, Vector3};
 use slung_generated as gen;
@@ -180,7 +181,7 @@ pub fn hand_load(
     p: &load::Params,
     s: &load::State,
     r: &load::Reference,
-) -> (hand::LoadParams, hand::LoadState, hand::Reference<3>) {
+) -> Result<(hand::LoadParams, hand::LoadState, hand::Reference<3>), hand::Unsupported> {
     let params = hand::LoadParams {
         g: p.g,
         m: p.m,
@@ -190,7 +191,7 @@ pub fn hand_load(
         w_r: p.w_r,
         k_w: p.k_w,
         w_w: p.w_w,
-        law: p.law,
+        law: p.law.try_into()?,
     };
     let state = hand::LoadState {
         p_l: s.p_l,
@@ -198,7 +199,7 @@ pub fn hand_load(
         r_l: s.r_l,
         omega_l: s.omega_l,
     };
-    (params, state, hand::Reference::from_derivatives(&r.jet))
+    Ok((params, state, hand::Reference::from_derivatives(&r.jet)))
 }
 
 /// A quadcopter input in the hand-written implementation's types (which has no yaw input).
@@ -206,19 +207,19 @@ pub fn hand_quad3d(
     p: &quad3d::Params,
     s: &quad3d::State,
     r: &quad3d::Reference,
-) -> (hand::Quad3dParams, hand::Quad3dState, hand::Reference<3>) {
+) -> Result<(hand::Quad3dParams, hand::Quad3dState, hand::Reference<3>), hand::Unsupported> {
     let params = hand::Quad3dParams {
         g: p.g,
         k_r: p.k_r,
         w: p.w,
-        law: p.law,
+        law: p.law.try_into()?,
     };
     let state = hand::Quad3dState {
         p: s.p,
         v: s.v,
         rot: s.rot,
     };
-    (params, state, hand::Reference::from_derivatives(&r.jet))
+    Ok((params, state, hand::Reference::from_derivatives(&r.jet)))
 }
 
 /// Every implementation's inputs for one case, converted beforehand.
@@ -270,9 +271,12 @@ enum Hand {
 }
 
 enum Dual {
-    Load(load::Params, load::State, load::Reference),
-    Quad(quad3d::Params, quad3d::State, quad3d::Reference),
+    Load(DualLoad, load::State, load::Reference),
+    Quad(DualQuad, quad3d::State, quad3d::Reference),
 }
+
+type DualLoad = crate::dual::WithLaw<load::Params>;
+type DualQuad = crate::dual::WithLaw<quad3d::Params>;
 
 fn f32s<const N: usize>(a: [f64; N]) -> [f32; N] {
     a.map(|x| x as f32)
@@ -358,7 +362,9 @@ fn quad_generated(p: &quad3d::Params, s: &quad3d::State, r: &quad3d::Reference) 
 }
 
 impl Prepared {
-    pub fn new(case: Case, timed: Timed, n: usize) -> Self {
+    /// `n` inputs of the case for every side; the references refuse a shaping set they do
+    /// not implement.
+    pub fn new(case: Case, timed: Timed, n: usize) -> Result<Self, hand::Unsupported> {
         let mut generated = Vec::new();
         let mut hands = Vec::new();
         let mut dual = Vec::new();
@@ -366,27 +372,27 @@ impl Prepared {
             Case::Quad3dBounded => {
                 for (p, s, r) in quad3d_inputs(n, 7) {
                     generated.push(quad_generated(&p, &s, &r));
-                    let (hp, hs, hr) = hand_quad3d(&p, &s, &r);
+                    let (hp, hs, hr) = hand_quad3d(&p, &s, &r)?;
                     hands.push(Hand::Quad(hp, hs, hr));
-                    dual.push(Dual::Quad(p, s, r));
+                    dual.push(Dual::Quad(DualQuad::quad3d(p)?, s, r));
                 }
             }
             _ => {
                 for (p, s, r) in load_inputs(case, n, 11) {
                     generated.push(load_generated(&p, &s, &r));
-                    let (hp, hs, hr) = hand_load(&p, &s, &r);
+                    let (hp, hs, hr) = hand_load(&p, &s, &r)?;
                     hands.push(Hand::Load(hp, hs, hr));
-                    dual.push(Dual::Load(p, s, r));
+                    dual.push(Dual::Load(DualLoad::load(p)?, s, r));
                 }
             }
         }
-        Prepared {
+        Ok(Prepared {
             case,
             timed,
             generated,
             hand: hands,
             dual,
-        }
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -577,8 +583,13 @@ pub struct Timing {
 /// that machine noise hits all sides alike. Times are medians over rounds; each ratio is the
 /// median of the ratios within a round, which a slow stretch of the machine shared by the two
 /// sides of a round does not move.
-pub fn measure(case: Case, timed: Timed, per_trial: Duration, trials: usize) -> Timing {
-    let p = Prepared::new(case, timed, 64);
+pub fn measure(
+    case: Case,
+    timed: Timed,
+    per_trial: Duration,
+    trials: usize,
+) -> Result<Timing, hand::Unsupported> {
+    let p = Prepared::new(case, timed, 64)?;
     let n = p.len();
     let mut t = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
     for _ in 0..trials.max(1) {
@@ -588,14 +599,14 @@ pub fn measure(case: Case, timed: Timed, per_trial: Duration, trials: usize) -> 
         t[3].push(time_ns(n, per_trial, 1, |i| p.num_dual(i)));
     }
     let ratios = |k: usize| -> Vec<f64> { t[0].iter().zip(&t[k]).map(|(g, o)| g / o).collect() };
-    Timing {
+    Ok(Timing {
         generated_over_hand: median(ratios(2)),
         generated_over_num_dual: median(ratios(3)),
         generated_f64: median(t[0].clone()),
         generated_f32: median(t[1].clone()),
         hand: median(t[2].clone()),
         num_dual: median(t[3].clone()),
-    }
+    })
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -2,13 +2,40 @@
 
 use thiserror::Error;
 
+use slung_generated::{Law, Shaping};
+
 /// A parameter that cannot give a working controller.
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
-#[error("invalid parameter `{name}` = {value}: {requirement}")]
-pub struct ParamError {
-    pub name: &'static str,
-    pub value: f64,
-    pub requirement: &'static str,
+pub enum ParamError {
+    #[error("invalid parameter `{name}` = {value}: {requirement}")]
+    Invalid {
+        name: &'static str,
+        value: f64,
+        requirement: &'static str,
+    },
+    /// The derivations define the law and the shaping set, but this system's `#[system(…)]`
+    /// does not instantiate them together.
+    #[error(
+        "`{system}` has no instance for law `{law}`{}: add it to the system's lists in derivations/ and run `cargo regen`",
+        shaping.map(|s| format!(" with shaping set `{s}`")).unwrap_or_default()
+    )]
+    NoInstance {
+        system: &'static str,
+        law: Law,
+        shaping: Option<Shaping>,
+    },
+}
+
+impl ParamError {
+    /// The parameter at fault (`shaping`, or `law` for the linear law, when the system has
+    /// no instance).
+    pub fn name(&self) -> &'static str {
+        match self {
+            ParamError::Invalid { name, .. } => name,
+            ParamError::NoInstance { shaping: Some(_), .. } => "shaping",
+            ParamError::NoInstance { shaping: None, .. } => "law",
+        }
+    }
 }
 
 /// Why a control command could not be computed for a state.

@@ -28,13 +28,16 @@ pub mod controller;
 pub mod dual;
 pub mod error;
 pub mod hand;
+pub mod law;
 pub mod load;
 pub mod quad2d;
 pub mod quad3d;
 pub mod sim;
+pub mod switches;
 pub mod validate;
 
 pub use controller::Validate;
 pub use error::{ControlError, ParamError};
-pub use hand::{PositionLaw, Shaping};
+pub use law::{Law, PositionLaw, Shaping};
+pub use switches::Switches;
 pub use validate::Tolerances;

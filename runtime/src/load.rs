@@ -1,7 +1,8 @@
 //! The load controller of thesis Chapter 5 over nalgebra types, calling the generated chain.
 
 use crate::error::{ControlError, ParamError};
-use crate::hand::{PositionLaw, Shaping};
+use crate::law::PositionLaw;
+use crate::switches::Switches;
 use crate::validate;
 use nalgebra::Vector3;
 use slung_generated::load as gen;
@@ -27,8 +28,9 @@ pub struct Params {
 }
 
 impl Params {
-    /// The first parameter that cannot give a working controller, by name.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    /// The generated instance of the law, or the first parameter that cannot give a working
+    /// controller, by name.
+    pub fn validate(&self) -> Result<gen::Instance, ParamError> {
         validate::finite_param("g", self.g)?;
         validate::positive("m", self.m)?;
         validate::positive("m_l", self.m_l)?;
@@ -37,7 +39,9 @@ impl Params {
         validate::positive("w_r", self.w_r)?;
         validate::positive("k_w", self.k_w)?;
         validate::positive("w_w", self.w_w)?;
-        validate::law(&self.law)
+        validate::law(&self.law)?;
+        let found = gen::Instance::find(self.law.law(), self.law.shaping());
+        validate::instance("load", &self.law, found)
     }
 }
 
@@ -95,7 +99,8 @@ pub struct Command {
 }
 
 impl crate::controller::Validate for Params {
-    fn validate(&self) -> Result<(), ParamError> {
+    type Instance = gen::Instance;
+    fn validate(&self) -> Result<gen::Instance, ParamError> {
         Params::validate(self)
     }
 }
@@ -122,14 +127,16 @@ impl crate::controller::Controller<Params> {
 
     /// The generated chain, unchecked.
     pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
-        let state = gen::State {
-            p_l: to_array(&s.p_l),
-            v_l: to_array(&s.v_l),
-            r_l: to_array(&s.r_l),
-            omega_l: to_array(&s.omega_l),
-        };
-        let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
-        eval_variant(&self.params, &state, &jet)
+        let (state, jet) = generated_inputs(s, reference);
+        gen::eval(self.instance, &any_params(&self.params), &state, &jet)
+    }
+
+    /// The switching functions of the generated chain at this state ([`Switches`]).
+    pub fn switches(&self, s: &State, reference: &Reference) -> Switches {
+        let (state, jet) = generated_inputs(s, reference);
+        let mut out = [0.0; gen::MAX_SWITCHES];
+        let n = gen::eval_switches(self.instance, &any_params(&self.params), &state, &jet, &mut out);
+        Switches::from_generated(&out, n)
     }
 
     /// The command for a state, or why there is none.
@@ -184,32 +191,32 @@ fn check_outputs(o: &gen::Outputs<f64>) -> Result<(), ControlError> {
 }
 
 /// Calls the generated function of the params' position law × shaping set.
-fn eval_variant(p: &Params, s: &gen::State<f64>, jet: &[[f64; 3]; JET_LEN]) -> gen::Outputs<f64> {
-    macro_rules! call {
-        ($m:ident { $($f:ident),* }) => {
-            gen::$m::eval(
-                &gen::$m::Params {
-                    g: p.g,
-                    m: p.m,
-                    m_l: p.m_l,
-                    rope_length: p.rope_length,
-                    k_r: p.k_r,
-                    w_r: p.w_r,
-                    k_w: p.k_w,
-                    w_w: p.w_w,
-                    $($f),*
-                },
-                s,
-                jet,
-            )
+/// The parameters of every instance, with the law's gains.
+fn any_params(p: &Params) -> gen::AnyParams<f64> {
+    let k = p.law.gains();
+    gen::AnyParams {
+        g: p.g,
+        m: p.m,
+        m_l: p.m_l,
+        rope_length: p.rope_length,
+        k_r: p.k_r,
+        w_r: p.w_r,
+        k_w: p.k_w,
+        w_w: p.w_w,
+        k1: k.k1,
+        k2: k.k2,
+        k: k.k,
+    }
+}
+
+/// The state and reference jet in the generated code's types.
+fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64; 3]; JET_LEN]) {
+        let state = gen::State {
+            p_l: to_array(&s.p_l),
+            v_l: to_array(&s.v_l),
+            r_l: to_array(&s.r_l),
+            omega_l: to_array(&s.omega_l),
         };
-    }
-    match p.law {
-        PositionLaw::Linear { k1, k2 } => call!(linear { k1, k2 }),
-        PositionLaw::Bounded { k, shaping } => match shaping {
-            Shaping::Thesis => call!(bounded_thesis { k }),
-            Shaping::Smooth => call!(bounded_smooth { k }),
-            Shaping::C3 => call!(bounded_c3 { k }),
-        },
-    }
+        let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
+    (state, jet)
 }

@@ -1,7 +1,8 @@
 //! The planar quadcopter controller of thesis Proposition 2.1 over nalgebra types.
 
 use crate::error::{ControlError, ParamError};
-use crate::hand::{PositionLaw, Shaping};
+use crate::law::PositionLaw;
+use crate::switches::Switches;
 use crate::validate;
 use nalgebra::Vector2;
 use slung_generated::quad2d as gen;
@@ -19,12 +20,15 @@ pub struct Params {
 }
 
 impl Params {
-    /// The first parameter that cannot give a working controller, by name.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    /// The generated instance of the law, or the first parameter that cannot give a working
+    /// controller, by name.
+    pub fn validate(&self) -> Result<gen::Instance, ParamError> {
         validate::finite_param("g", self.g)?;
         validate::positive("k_r", self.k_r)?;
         validate::positive("w", self.w)?;
-        validate::law(&self.law)
+        validate::law(&self.law)?;
+        let found = gen::Instance::find(self.law.law(), self.law.shaping());
+        validate::instance("quad2d", &self.law, found)
     }
 }
 
@@ -66,7 +70,8 @@ pub struct Command {
 }
 
 impl crate::controller::Validate for Params {
-    fn validate(&self) -> Result<(), ParamError> {
+    type Instance = gen::Instance;
+    fn validate(&self) -> Result<gen::Instance, ParamError> {
         Params::validate(self)
     }
 }
@@ -76,16 +81,16 @@ pub type Controller = crate::controller::Controller<Params>;
 
 impl crate::controller::Controller<Params> {
     pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
-        let state = gen::State {
-            p: [s.p.x, s.p.y],
-            v: [s.v.x, s.v.y],
-            theta: s.theta,
-        };
-        let jet: [[f64; 2]; JET_LEN] = core::array::from_fn(|k| {
-            let d = reference.jet[k];
-            [d.x, d.y]
-        });
-        eval_variant(&self.params, &state, &jet)
+        let (state, jet) = generated_inputs(s, reference);
+        gen::eval(self.instance, &any_params(&self.params), &state, &jet)
+    }
+
+    /// The switching functions of the generated chain at this state ([`Switches`]).
+    pub fn switches(&self, s: &State, reference: &Reference) -> Switches {
+        let (state, jet) = generated_inputs(s, reference);
+        let mut out = [0.0; gen::MAX_SWITCHES];
+        let n = gen::eval_switches(self.instance, &any_params(&self.params), &state, &jet, &mut out);
+        Switches::from_generated(&out, n)
     }
 
     pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
@@ -122,18 +127,29 @@ impl crate::controller::Controller<Params> {
     }
 }
 
-fn eval_variant(p: &Params, s: &gen::State<f64>, jet: &[[f64; 2]; JET_LEN]) -> gen::Outputs<f64> {
-    macro_rules! call {
-        ($m:ident { $($f:ident),* }) => {
-            gen::$m::eval(&gen::$m::Params { g: p.g, k_r: p.k_r, w: p.w, $($f),* }, s, jet)
+/// The parameters of every instance, with the law's gains.
+fn any_params(p: &Params) -> gen::AnyParams<f64> {
+    let k = p.law.gains();
+    gen::AnyParams {
+        g: p.g,
+        k_r: p.k_r,
+        w: p.w,
+        k1: k.k1,
+        k2: k.k2,
+        k: k.k,
+    }
+}
+
+/// The state and reference jet in the generated code's types.
+fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64; 2]; JET_LEN]) {
+        let state = gen::State {
+            p: [s.p.x, s.p.y],
+            v: [s.v.x, s.v.y],
+            theta: s.theta,
         };
-    }
-    match p.law {
-        PositionLaw::Linear { k1, k2 } => call!(linear { k1, k2 }),
-        PositionLaw::Bounded { k, shaping } => match shaping {
-            Shaping::Thesis => call!(bounded_thesis { k }),
-            Shaping::Smooth => call!(bounded_smooth { k }),
-            Shaping::C3 => call!(bounded_c3 { k }),
-        },
-    }
+        let jet: [[f64; 2]; JET_LEN] = core::array::from_fn(|k| {
+            let d = reference.jet[k];
+            [d.x, d.y]
+        });
+    (state, jet)
 }

@@ -1,7 +1,8 @@
 //! The quadcopter controller of thesis Proposition 2.2 over nalgebra types.
 
 use crate::error::{ControlError, ParamError};
-use crate::hand::{PositionLaw, Shaping};
+use crate::law::PositionLaw;
+use crate::switches::Switches;
 use crate::validate;
 use nalgebra::{Matrix3, Vector3};
 use slung_generated::quad3d as gen;
@@ -21,13 +22,16 @@ pub struct Params {
 }
 
 impl Params {
-    /// The first parameter that cannot give a working controller, by name.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    /// The generated instance of the law, or the first parameter that cannot give a working
+    /// controller, by name.
+    pub fn validate(&self) -> Result<gen::Instance, ParamError> {
         validate::finite_param("g", self.g)?;
         validate::positive("k_r", self.k_r)?;
         validate::positive("w", self.w)?;
         validate::finite_param("yaw_rate", self.yaw_rate)?;
-        validate::law(&self.law)
+        validate::law(&self.law)?;
+        let found = gen::Instance::find(self.law.law(), self.law.shaping());
+        validate::instance("quad3d", &self.law, found)
     }
 }
 
@@ -70,7 +74,8 @@ pub struct Command {
 }
 
 impl crate::controller::Validate for Params {
-    fn validate(&self) -> Result<(), ParamError> {
+    type Instance = gen::Instance;
+    fn validate(&self) -> Result<gen::Instance, ParamError> {
         Params::validate(self)
     }
 }
@@ -81,17 +86,16 @@ pub type Controller = crate::controller::Controller<Params>;
 impl crate::controller::Controller<Params> {
     /// The generated chain, unchecked.
     pub fn evaluate(&self, s: &State, reference: &Reference) -> gen::Outputs<f64> {
-        let rot = s.rot;
-        let state = gen::State {
-            p: [s.p.x, s.p.y, s.p.z],
-            v: [s.v.x, s.v.y, s.v.z],
-            rot: core::array::from_fn(|k| rot[(k / 3, k % 3)]),
-        };
-        let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| {
-            let d = reference.jet[k];
-            [d.x, d.y, d.z]
-        });
-        eval_variant(&self.params, &state, &jet)
+        let (state, jet) = generated_inputs(s, reference);
+        gen::eval(self.instance, &any_params(&self.params), &state, &jet)
+    }
+
+    /// The switching functions of the generated chain at this state ([`Switches`]).
+    pub fn switches(&self, s: &State, reference: &Reference) -> Switches {
+        let (state, jet) = generated_inputs(s, reference);
+        let mut out = [0.0; gen::MAX_SWITCHES];
+        let n = gen::eval_switches(self.instance, &any_params(&self.params), &state, &jet, &mut out);
+        Switches::from_generated(&out, n)
     }
 
     pub fn control(&self, s: &State, reference: &Reference) -> Result<Command, ControlError> {
@@ -129,22 +133,31 @@ impl crate::controller::Controller<Params> {
     }
 }
 
-fn eval_variant(p: &Params, s: &gen::State<f64>, jet: &[[f64; 3]; JET_LEN]) -> gen::Outputs<f64> {
-    macro_rules! call {
-        ($m:ident { $($f:ident),* }) => {
-            gen::$m::eval(
-                &gen::$m::Params { g: p.g, k_r: p.k_r, w: p.w, yaw_rate: p.yaw_rate, $($f),* },
-                s,
-                jet,
-            )
+/// The parameters of every instance, with the law's gains.
+fn any_params(p: &Params) -> gen::AnyParams<f64> {
+    let k = p.law.gains();
+    gen::AnyParams {
+        g: p.g,
+        k_r: p.k_r,
+        w: p.w,
+        yaw_rate: p.yaw_rate,
+        k1: k.k1,
+        k2: k.k2,
+        k: k.k,
+    }
+}
+
+/// The state and reference jet in the generated code's types.
+fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64; 3]; JET_LEN]) {
+        let rot = s.rot;
+        let state = gen::State {
+            p: [s.p.x, s.p.y, s.p.z],
+            v: [s.v.x, s.v.y, s.v.z],
+            rot: core::array::from_fn(|k| rot[(k / 3, k % 3)]),
         };
-    }
-    match p.law {
-        PositionLaw::Linear { k1, k2 } => call!(linear { k1, k2 }),
-        PositionLaw::Bounded { k, shaping } => match shaping {
-            Shaping::Thesis => call!(bounded_thesis { k }),
-            Shaping::Smooth => call!(bounded_smooth { k }),
-            Shaping::C3 => call!(bounded_c3 { k }),
-        },
-    }
+        let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| {
+            let d = reference.jet[k];
+            [d.x, d.y, d.z]
+        });
+    (state, jet)
 }

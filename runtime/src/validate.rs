@@ -1,7 +1,7 @@
 //! Checks shared by the controllers: finite inputs, parameters, unit vectors, rotations.
 
 use crate::error::{ControlError, ParamError};
-use crate::hand::{PositionLaw, Shaping};
+use crate::law::{Law, PositionLaw, Shaping};
 use nalgebra::{Matrix3, SVector, Vector3};
 
 /// Tolerances and thresholds of the input checks.
@@ -32,7 +32,7 @@ pub fn positive(name: &'static str, value: f64) -> Result<(), ParamError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ParamError {
+        Err(ParamError::Invalid {
             name,
             value,
             requirement: "must be finite and > 0",
@@ -44,7 +44,7 @@ pub fn finite_param(name: &'static str, value: f64) -> Result<(), ParamError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(ParamError {
+        Err(ParamError::Invalid {
             name,
             value,
             requirement: "must be finite",
@@ -61,7 +61,7 @@ pub fn law(law: &PositionLaw) -> Result<(), ParamError> {
             if 4.0 * k1 > k2 * k2 {
                 Ok(())
             } else {
-                Err(ParamError {
+                Err(ParamError::Invalid {
                     name: "k2",
                     value: k2,
                     requirement: "needs 4·k1 > k2² (rule 1 of §3.2: V positive definite)",
@@ -72,14 +72,17 @@ pub fn law(law: &PositionLaw) -> Result<(), ParamError> {
     }
 }
 
-/// The name of a shaping set, as used in files and on the command line.
-pub fn shaping_name(s: Shaping) -> &'static str {
-    match s {
-        Shaping::Thesis => "thesis",
-        Shaping::Smooth => "smooth",
-        Shaping::C3 => "c3",
-    }
+/// The generated instance that `find` gave for the law, or why there is none.
+pub fn instance<I>(system: &'static str, law: &PositionLaw, found: Option<I>) -> Result<I, ParamError> {
+    found.ok_or(ParamError::NoInstance {
+        system,
+        law: law.law(),
+        shaping: law.shaping(),
+    })
 }
+
+/// The generated instance of a law: `find(law, shaping)` of a system's `Instance`.
+pub type Find<I> = fn(Law, Option<Shaping>) -> Option<I>;
 
 pub fn finite<const N: usize>(
     field: &'static str,

@@ -15,7 +15,7 @@ fn rel(a: f64, b: f64) -> f64 {
 fn every_side_computes_the_same_result() {
     for case in Case::ALL {
         for timed in [Timed::Command, Timed::AllOutputs] {
-            let p = Prepared::new(case, timed, 256);
+            let p = Prepared::new(case, timed, 256).unwrap();
             let mut worst = [0.0f64; 3];
             for i in 0..p.len() {
                 let g = p.generated_f64(i);
@@ -50,8 +50,8 @@ fn every_side_computes_the_same_result() {
 #[test]
 fn the_modes_time_different_work() {
     // The command sums (τ₁, U₃, T_l), the full mode (τ₁, U₃, V̇): a mode mix-up would show.
-    let command = Prepared::new(Case::LoadBounded, Timed::Command, 8);
-    let all = Prepared::new(Case::LoadBounded, Timed::AllOutputs, 8);
+    let command = Prepared::new(Case::LoadBounded, Timed::Command, 8).unwrap();
+    let all = Prepared::new(Case::LoadBounded, Timed::AllOutputs, 8).unwrap();
     assert!((0..8).any(|i| rel(command.generated_f64(i), all.generated_f64(i)) > 1e-6));
     assert!((0..8).any(|i| rel(command.hand(i), all.hand(i)) > 1e-6));
 }
@@ -60,13 +60,14 @@ fn the_modes_time_different_work() {
 fn load_command_entry_points_equal_the_full_evaluations() {
     for case in [Case::LoadBounded, Case::LoadLinear] {
         for (p, s, r) in load_inputs(case, 200, 3) {
-            let full = dual::load_outputs(&p, &s, &r);
-            let cmd = dual::load_command(&p, &s, &r);
+            let dp = dual::WithLaw::load(p).unwrap();
+            let full = dual::load_outputs(&dp, &s, &r);
+            let cmd = dual::load_command(&dp, &s, &r);
             assert_eq!(cmd.tau, full.tau);
             assert_eq!(cmd.vehicle_force, full.vehicle_force);
             assert_eq!(cmd.tension, full.tension);
 
-            let (hp, hs, hr) = hand_load(&p, &s, &r);
+            let (hp, hs, hr) = hand_load(&p, &s, &r).unwrap();
             let full = hand::load::evaluate(&hp, &hs, &hr);
             let cmd = hand::load::command(&hp, &hs, &hr);
             assert_eq!(cmd.tau, full.tau);
@@ -79,12 +80,13 @@ fn load_command_entry_points_equal_the_full_evaluations() {
 #[test]
 fn quad3d_command_entry_points_equal_the_full_evaluations() {
     for (p, s, r) in quad3d_inputs(200, 3) {
-        let full = dual::quad3d_outputs(&p, &s, &r);
-        let cmd = dual::quad3d_command(&p, &s, &r);
+        let dp = dual::WithLaw::quad3d(p).unwrap();
+        let full = dual::quad3d_outputs(&dp, &s, &r);
+        let cmd = dual::quad3d_command(&dp, &s, &r);
         assert_eq!(cmd.omega, full.omega);
         assert_eq!(cmd.thrust, full.thrust);
 
-        let (hp, hs, hr) = hand_quad3d(&p, &s, &r);
+        let (hp, hs, hr) = hand_quad3d(&p, &s, &r).unwrap();
         let full = hand::quad3d::evaluate(&hp, &hs, &hr);
         let cmd = hand::quad3d::command(&hp, &hs, &hr);
         assert_eq!(cmd.omega, full.omega);

@@ -22,7 +22,10 @@ mod common;
 use common::{random_law, Rng, LAW_NAMES};
 use nalgebra::Vector3;
 use slung_runtime::dual;
-use slung_runtime::{load, quad3d, PositionLaw};
+use slung_runtime::{hand, load, quad3d, PositionLaw};
+
+type DualLoad = dual::WithLaw<load::Params>;
+type DualQuad = dual::WithLaw<quad3d::Params>;
 
 const SAMPLES: usize = 2000;
 const GENERATED_TOL: f64 = 1e-10;
@@ -86,8 +89,9 @@ fn random_reference<const L: usize>(rng: &mut Rng) -> [Vector3<f64>; L] {
 
 fn random_load(
     rng: &mut Rng,
-    law: PositionLaw,
-) -> (load::Controller, load::Params, load::State, load::Reference) {
+    law: hand::PositionLaw,
+) -> (load::Controller, DualLoad, load::State, load::Reference) {
+    let law: PositionLaw = law.try_into().expect("a set the derivations define");
     loop {
         let params = load::Params {
             g: rng.uniform(5.0, 15.0),
@@ -115,6 +119,7 @@ fn random_load(
         let controller = load::Controller::new(params).expect("valid parameters");
         let force_l = controller.evaluate(&state, &reference).force_l;
         if Vector3::from(force_l).norm() >= MIN_FORCE {
+            let params = dual::WithLaw::load(params).expect("the thesis's sets");
             return (controller, params, state, reference);
         }
     }
@@ -122,13 +127,14 @@ fn random_load(
 
 fn random_quad3d(
     rng: &mut Rng,
-    law: PositionLaw,
+    law: hand::PositionLaw,
 ) -> (
     quad3d::Controller,
-    quad3d::Params,
+    DualQuad,
     quad3d::State,
     quad3d::Reference,
 ) {
+    let law: PositionLaw = law.try_into().expect("a set the derivations define");
     loop {
         let params = quad3d::Params {
             g: rng.uniform(5.0, 15.0),
@@ -149,6 +155,7 @@ fn random_quad3d(
         let controller = quad3d::Controller::new(params).expect("valid parameters");
         let force = controller.evaluate(&state, &reference).force;
         if Vector3::from(force).norm() >= MIN_FORCE {
+            let params = dual::WithLaw::quad3d(params).expect("the thesis's sets");
             return (controller, params, state, reference);
         }
     }

@@ -401,7 +401,7 @@ impl Chain for Quad2d {
             g: self.g,
             k_r: self.k_r,
             w: self.w,
-            law: self.law,
+            law: self.law.try_into().expect("a set the derivations define"),
         })
         .expect("valid params");
         let state = w::State {
@@ -420,7 +420,7 @@ impl Chain for Quad2d {
             g: self.g,
             k_r: self.k_r,
             w: self.w,
-            law: self.law,
+            law: self.law.try_into().expect("a set the derivations define"),
         };
         let hx = Quad2dState {
             p: Vector2::from(x.p),
@@ -647,7 +647,7 @@ impl Chain for Quad3d {
             k_r: self.k_r,
             w: self.w,
             yaw_rate: self.yaw_rate,
-            law: self.law,
+            law: self.law.try_into().expect("a set the derivations define"),
         })
         .expect("valid params");
         let state = w::State {
@@ -666,7 +666,7 @@ impl Chain for Quad3d {
             g: self.g,
             k_r: self.k_r,
             w: self.w,
-            law: self.law,
+            law: self.law.try_into().expect("a set the derivations define"),
         };
         let hx = Quad3dState {
             p: Vector3::from(x.p),
@@ -897,7 +897,7 @@ impl Chain for Load {
             w_r: self.w_r,
             k_w: self.k_w,
             w_w: self.w_w,
-            law: self.law,
+            law: self.law.try_into().expect("a set the derivations define"),
         })
         .expect("valid params");
         let state = w::State {
@@ -922,7 +922,7 @@ impl Chain for Load {
             w_r: self.w_r,
             k_w: self.k_w,
             w_w: self.w_w,
-            law: self.law,
+            law: self.law.try_into().expect("a set the derivations define"),
         };
         let hx = LoadState {
             p_l: Vector3::from(x.p_l),

@@ -98,7 +98,7 @@ fn parameters_are_validated_by_name() {
     ];
     for (p, name) in cases {
         let e = load::Controller::new(p).unwrap_err();
-        assert_eq!(e.name, name, "{e}");
+        assert_eq!(e.name(), name, "{e}");
         assert!(e.to_string().contains(name));
     }
     assert!(load::Controller::new(load_params(PositionLaw::Linear { k1: 1.0, k2: 1.9 })).is_ok());
@@ -109,14 +109,14 @@ fn parameters_are_validated_by_name() {
         yaw_rate: 0.0,
         law: BOUNDED,
     };
-    assert_eq!(quad3d::Controller::new(q).unwrap_err().name, "w");
+    assert_eq!(quad3d::Controller::new(q).unwrap_err().name(), "w");
     let q = quad2d::Params {
         g: 9.81,
         k_r: -2.0,
         w: 1.0,
         law: BOUNDED,
     };
-    assert_eq!(quad2d::Controller::new(q).unwrap_err().name, "k_r");
+    assert_eq!(quad2d::Controller::new(q).unwrap_err().name(), "k_r");
 }
 
 #[test]

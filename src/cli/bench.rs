@@ -44,10 +44,17 @@ pub fn run(a: &BenchArgs) -> i32 {
         eprintln!("note: a debug build; run `cargo run --release -- bench` for meaningful figures");
     }
     let per_trial = Duration::from_millis(a.trial_ms.max(1));
-    let results: Vec<(Case, Timing)> = Case::ALL
+    let results: Result<Vec<(Case, Timing)>, _> = Case::ALL
         .iter()
-        .map(|&c| (c, measure(c, a.outputs.timed(), per_trial, a.trials.max(1))))
+        .map(|&c| measure(c, a.outputs.timed(), per_trial, a.trials.max(1)).map(|t| (c, t)))
         .collect();
+    let results = match results {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("slung bench: {e}");
+            return 1;
+        }
+    };
     if a.json {
         let mut m = Map::new();
         for (c, t) in &results {

@@ -101,9 +101,9 @@ fn law(obj: &Map<String, Value>, params: &Map<String, Value>) -> R<PositionLaw> 
         }
         "bounded" => {
             let s = shaping
-                .ok_or("missing field `shaping` (thesis, smooth or c3) for the bounded law")?;
+                .ok_or_else(|| format!("missing field `shaping` ({}) for the bounded law", shaping_names()))?;
             let shaping = Shaping::from_name(s)
-                .ok_or_else(|| format!("unknown shaping `{s}` (thesis, smooth or c3)"))?;
+                .ok_or_else(|| format!("unknown shaping `{s}` ({})", shaping_names()))?;
             Ok(PositionLaw::Bounded {
                 k: param(params, "k")?,
                 shaping,
@@ -275,5 +275,14 @@ impl Outputs {
         self.num("V", v);
         self.num("dV", dv);
         self.num("dV_formula", formula);
+    }
+}
+
+/// The shaping sets of the derivations, for messages: `thesis, smooth or c3`.
+fn shaping_names() -> String {
+    let names = Shaping::ALL.map(|s| s.name());
+    match names.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => names.join(""),
     }
 }

@@ -13,7 +13,7 @@
 //! Exit status: 0, 1 when a run ended early (its samples up to then are written) or a file
 //! could not be written, 2 for a bad configuration.
 
-mod config;
+pub mod config;
 mod figures;
 mod guarantees;
 mod progress;

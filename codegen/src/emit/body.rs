@@ -292,7 +292,6 @@ pub fn emit(inst: &Instance, float: Float) -> Body {
 }
 
 pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
-    let g = &inst.graph;
     let outputs: Vec<&crate::lang::Output> = inst
         .outputs
         .iter()
@@ -302,6 +301,42 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         .iter()
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
+    let ret = match returns {
+        Returns::All => quote!(Outputs),
+        Returns::Command => quote!(Command),
+    };
+    emit_roots(inst, float, &roots, |value| {
+        let fields = outputs.iter().map(|o| {
+            let f = ident(&o.name);
+            let vals: Vec<TokenStream> = o.value.c.iter().map(|&c| value(c)).collect();
+            if o.value.shape == Shape::Scalar {
+                let v = &vals[0];
+                quote!(#f: #v)
+            } else {
+                quote!(#f: [#(#vals),*])
+            }
+        });
+        quote!(#ret { #(#fields),* })
+    })
+}
+
+/// A body that returns the values of `roots` as one array (the switching functions).
+pub fn emit_array(inst: &Instance, float: Float, roots: &[Id]) -> Body {
+    emit_roots(inst, float, roots, |value| {
+        let vals = roots.iter().map(|&r| value(r));
+        quote!([#(#vals),*])
+    })
+}
+
+/// The `let`s that compute `roots`, followed by the expression `ret` makes of their values.
+fn emit_roots(
+    inst: &Instance,
+    float: Float,
+    roots: &[Id],
+    ret: impl FnOnce(&dyn Fn(Id) -> TokenStream) -> TokenStream,
+) -> Body {
+    let g = &inst.graph;
+    let roots = roots.to_vec();
     let order = schedule(g, &roots);
     let mut needed = vec![false; g.len()];
     let mut forms: HashMap<Id, Form> = HashMap::with_capacity(order.len());
@@ -355,24 +390,11 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
     };
     let lets = e.scope(super::scope::ROOT);
     let counts = e.counts;
-    let fields = outputs.iter().map(|o| {
-        let f = ident(&o.name);
-        let vals: Vec<TokenStream> = o.value.c.iter().map(|&c| w.value(c)).collect();
-        if o.value.shape == Shape::Scalar {
-            let v = &vals[0];
-            quote!(#f: #v)
-        } else {
-            quote!(#f: [#(#vals),*])
-        }
-    });
+    let result = ret(&|id| w.value(id));
     let reads_params = roots_read_params(inst, &roots);
-    let ret = match returns {
-        Returns::All => quote!(Outputs),
-        Returns::Command => quote!(Command),
-    };
     let tokens = quote! {
         #(#lets)*
-        #ret { #(#fields),* }
+        #result
     };
     Body {
         tokens,

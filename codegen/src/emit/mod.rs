@@ -4,7 +4,9 @@
 
 pub mod body;
 pub mod counts;
+pub mod registry;
 mod scope;
+pub mod switches;
 
 use crate::error::GenError;
 use crate::lang::{Instance, Shape};
@@ -154,9 +156,14 @@ pub fn shared_layout(instances: &[&Instance]) -> Option<TokenStream> {
         .then(|| layout_types(first))
 }
 
-/// The module of one instance: its types and its `eval` / `eval_f32` functions. With `shared`,
-/// the state and output types come from the system's module.
-pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceReport) {
+/// The module of one instance: its types and its `eval` / `eval_f32` functions, and
+/// `eval_switches` over the switching functions `switches` (see [`switches::surfaces`]). With
+/// `shared`, the state and output types come from the system's module.
+pub fn instance_module(
+    inst: &Instance,
+    shared: bool,
+    switches: &[crate::graph::Id],
+) -> (TokenStream, InstanceReport) {
     let module = ident(&inst.variant);
     let params = inst.params.iter().map(|p| {
         let n = ident(&p.name);
@@ -196,7 +203,7 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
             let elem = rust_type(r.shape, &ty);
             args.push(quote!(#n: &[#elem; #len]));
         }
-        quote!((#(#args),*) -> #ret<#ty>)
+        quote!((#(#args),*) -> #ret)
     };
     let params_struct = (!inst.params.is_empty()).then(|| {
         quote! {
@@ -206,14 +213,14 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
         }
     });
     let (s64, s32) = (
-        signature(Float::F64, b64.reads_params, quote!(Outputs)),
-        signature(Float::F32, b32.reads_params, quote!(Outputs)),
+        signature(Float::F64, b64.reads_params, quote!(Outputs<f64>)),
+        signature(Float::F32, b32.reads_params, quote!(Outputs<f32>)),
     );
     let command_fns = has_command.then(|| {
         let c64 = body::emit_returning(inst, Float::F64, body::Returns::Command);
         let c32 = body::emit_returning(inst, Float::F32, body::Returns::Command);
-        let sig64 = signature(Float::F64, c64.reads_params, quote!(Command));
-        let sig32 = signature(Float::F32, c32.reads_params, quote!(Command));
+        let sig64 = signature(Float::F64, c64.reads_params, quote!(Command<f64>));
+        let sig32 = signature(Float::F32, c32.reads_params, quote!(Command<f32>));
         let (t64, t32) = (&c64.tokens, &c32.tokens);
         let ops = Literal::usize_unsuffixed(c64.counts.total());
         quote! {
@@ -225,6 +232,10 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
             pub fn eval_command_f32 #sig32 { #t32 }
         }
     });
+    let sw = body::emit_array(inst, Float::F64, switches);
+    let n_sw = Literal::usize_unsuffixed(switches.len());
+    let sig_sw = signature(Float::F64, sw.reads_params, quote!([f64; #n_sw]));
+    let t_sw = &sw.tokens;
     let (t64, t32) = (&b64.tokens, &b32.tokens);
     let name = format!("{}::{}", inst.system, inst.variant);
     let bind_doc = if inst.bindings.is_empty() {
@@ -250,6 +261,12 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
             /// Evaluates every output in `f32`, computing in `f32` throughout.
             pub fn eval_f32 #s32 { #t32 }
             #command_fns
+            /// Number of switching functions: the comparisons the outputs branch on.
+            pub const SWITCHES: usize = #n_sw;
+            /// The switching functions x − c of every comparison x ⋚ c that the outputs branch
+            /// on: where one changes sign, the outputs are only piecewise smooth.
+            #[allow(unused_variables)] // an instance without branches reads nothing
+            pub fn eval_switches #sig_sw { #t_sw }
         }
     };
     let roots: Vec<_> = inst
@@ -301,6 +318,7 @@ pub fn system_file(
     doc: &str,
     files: &[SourceInfo],
     shared: Option<&TokenStream>,
+    registry: &TokenStream,
     modules: &[(TokenStream, InstanceReport)],
 ) -> Result<String, GenError> {
     let rows: Vec<rows::Row> = modules
@@ -353,6 +371,7 @@ pub fn system_file(
     // As text: token streams cannot cross threads.
     let parts: Vec<String> = shared
         .into_iter()
+        .chain(std::iter::once(registry))
         .chain(modules.iter().map(|(t, _)| t))
         .map(|t| t.to_string())
         .collect();
@@ -394,6 +413,11 @@ fn pretty_parts(parts: &[String], name: &str) -> Result<String, GenError> {
             .collect()
     });
     texts.into_iter().collect()
+}
+
+/// `registry.rs` of the generated crate: the alias enums ([`registry::alias_enums`]).
+pub fn registry_file(tokens: &TokenStream) -> Result<String, GenError> {
+    pretty(&tokens.to_string(), "registry.rs")
 }
 
 /// `lib.rs` of the generated crate.

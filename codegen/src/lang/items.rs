@@ -48,6 +48,8 @@ pub struct Program {
     pub fns: BTreeMap<(String, String), FnDef>,
     pub params: BTreeMap<(String, String), ParamDecl>,
     pub modules: BTreeMap<String, Loc>,
+    /// The doc comment of each module (`""` where it has none).
+    pub module_docs: BTreeMap<String, String>,
     pub systems: Vec<SystemDef>,
 }
 
@@ -80,6 +82,7 @@ impl Program {
             fns: BTreeMap::new(),
             params: BTreeMap::new(),
             modules: BTreeMap::new(),
+            module_docs: BTreeMap::new(),
             systems: Vec::new(),
         };
         for index in 0..prog.files.len() {
@@ -164,6 +167,7 @@ impl Program {
                     ));
                 }
                 self.modules.insert(name.clone(), mloc);
+                self.module_docs.insert(name.clone(), doc_of(&m.attrs));
                 let Some((_, items)) = &m.content else {
                     return Err(self.err(loc, "write the module's items inline: `mod name { … }`", "no body"));
                 };
@@ -361,22 +365,7 @@ impl Program {
                 return Err(self.err(b, "malformed #[system(…)]", "expected a plain name"));
             }
         }
-        let doc = f
-            .attrs
-            .iter()
-            .filter(|a| a.path().is_ident("doc"))
-            .filter_map(|a| match &a.meta {
-                syn::Meta::NameValue(nv) => match &nv.value {
-                    syn::Expr::Lit(syn::ExprLit {
-                        lit: syn::Lit::Str(s),
-                        ..
-                    }) => Some(s.value().trim().to_string()),
-                    _ => None,
-                },
-                _ => None,
-            })
-            .collect::<Vec<_>>()
-            .join(" ");
+        let doc = doc_of(&f.attrs);
         self.systems.push(SystemDef {
             name,
             aliases,
@@ -386,4 +375,23 @@ impl Program {
         });
         Ok(())
     }
+}
+
+/// The `///` lines of an item, joined into one line.
+fn doc_of(attrs: &[syn::Attribute]) -> String {
+    attrs
+        .iter()
+        .filter(|a| a.path().is_ident("doc"))
+        .filter_map(|a| match &a.meta {
+            syn::Meta::NameValue(nv) => match &nv.value {
+                syn::Expr::Lit(syn::ExprLit {
+                    lit: syn::Lit::Str(s),
+                    ..
+                }) => Some(s.value().trim().to_string()),
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }

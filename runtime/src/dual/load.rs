@@ -17,7 +17,10 @@ use super::jet::{self, norm};
 use super::law;
 use super::Scalar;
 use crate::hand::PositionLaw;
-use crate::load::{Params, Reference, State};
+use crate::load::{Reference, State};
+
+/// The parameters with the law in this implementation's terms.
+type Params = super::WithLaw<crate::load::Params>;
 
 /// The load's tracking errors e_p = p_l − p*, e_v = v_l − ṗ* and g* = g e₃ + p̈* (§5.1).
 #[derive(Clone, Copy, Debug)]

@@ -33,6 +33,41 @@ use num_dual::DualNum;
 pub use load::{load_command, load_outputs};
 pub use quad3d::{quad3d_command, quad3d_outputs};
 
+/// A controller's parameters with the law in this implementation's terms: like the
+/// hand-written reference, it implements the thesis's shaping sets only, so a set the
+/// derivations add is refused here ([`crate::hand::Unsupported`]), once, before any call.
+/// The fields of `P` read through (`p.k_r`); `p.law` is the reference's own law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WithLaw<P> {
+    pub params: P,
+    pub law: crate::hand::PositionLaw,
+}
+
+impl<P> core::ops::Deref for WithLaw<P> {
+    type Target = P;
+    fn deref(&self) -> &P {
+        &self.params
+    }
+}
+
+impl WithLaw<crate::load::Params> {
+    pub fn load(params: crate::load::Params) -> Result<Self, crate::hand::Unsupported> {
+        Ok(WithLaw {
+            law: params.law.try_into()?,
+            params,
+        })
+    }
+}
+
+impl WithLaw<crate::quad3d::Params> {
+    pub fn quad3d(params: crate::quad3d::Params) -> Result<Self, crate::hand::Unsupported> {
+        Ok(WithLaw {
+            law: params.law.try_into()?,
+            params,
+        })
+    }
+}
+
 /// The scalars the generic functions take: f64 itself or any `num-dual` number over f64
 /// (`Dual64`, `Dual2_64`, `Dual<Dual2_64>`, …), by value.
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}

@@ -13,7 +13,10 @@ use super::jet::{self, norm};
 use super::law;
 use super::Scalar;
 use crate::hand::PositionLaw;
-use crate::quad3d::{Params, Reference, State};
+use crate::quad3d::{Reference, State};
+
+/// The parameters with the law in this implementation's terms.
+type Params = super::WithLaw<crate::quad3d::Params>;
 
 /// U = U_pv(e_p, e_v) + g e₃ + p̈* (2.15), with g* = g e₃ + p̈*.
 pub fn force<D: Scalar>(

@@ -25,6 +25,35 @@ pub enum PositionLaw {
     Bounded { k: f64, shaping: Shaping },
 }
 
+impl TryFrom<crate::law::PositionLaw> for PositionLaw {
+    type Error = super::shaping::Unsupported;
+    fn try_from(law: crate::law::PositionLaw) -> Result<Self, Self::Error> {
+        Ok(match law {
+            crate::law::PositionLaw::Linear { k1, k2 } => PositionLaw::Linear { k1, k2 },
+            crate::law::PositionLaw::Bounded { k, shaping } => PositionLaw::Bounded {
+                k,
+                shaping: shaping.try_into()?,
+            },
+        })
+    }
+}
+
+/// The other way, for tests that drive the generated chains with the reference's laws: a set
+/// the derivations no longer define is refused.
+impl TryFrom<PositionLaw> for crate::law::PositionLaw {
+    type Error = super::shaping::Unsupported;
+    fn try_from(law: PositionLaw) -> Result<Self, Self::Error> {
+        Ok(match law {
+            PositionLaw::Linear { k1, k2 } => crate::law::PositionLaw::Linear { k1, k2 },
+            PositionLaw::Bounded { k, shaping } => crate::law::PositionLaw::Bounded {
+                k,
+                shaping: crate::law::Shaping::from_name(shaping.name())
+                    .ok_or(super::shaping::Unsupported(shaping.name()))?,
+            },
+        })
+    }
+}
+
 impl PositionLaw {
     /// u(p, v) with its first and second partials.
     pub fn control(&self, p: f64, v: f64) -> Second {

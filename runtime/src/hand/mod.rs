@@ -62,7 +62,7 @@ pub use law::{psi, PositionLaw, Second, VectorSecond};
 pub use load::{LoadCommand, LoadOutputs, LoadParams, LoadRates, LoadState};
 pub use quad2d::{Quad2dOutputs, Quad2dParams, Quad2dRates, Quad2dState};
 pub use quad3d::{Quad3dCommand, Quad3dOutputs, Quad3dParams, Quad3dRates, Quad3dState};
-pub use shaping::{Derivs2, Derivs3, Shaping};
+pub use shaping::{Derivs2, Derivs3, Shaping, Unsupported};
 
 /// The desired trajectory's jet at one time: p*, ṗ*, p̈*, p⃛*, p⁗* (the quadcopter chains use
 /// the first four; the load chain all five).

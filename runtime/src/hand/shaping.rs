@@ -57,7 +57,29 @@ pub enum Shaping {
     C3,
 }
 
+/// A shaping set that the derivations define but this hand-written reference does not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the hand-written reference implements the thesis's shaping sets thesis, smooth and c3, not `{0}`")]
+pub struct Unsupported(pub &'static str);
+
+impl TryFrom<crate::law::Shaping> for Shaping {
+    type Error = Unsupported;
+    /// By name, so that a set added to the derivations needs no change here.
+    fn try_from(s: crate::law::Shaping) -> Result<Self, Unsupported> {
+        Shaping::from_name(s.name()).ok_or(Unsupported(s.name()))
+    }
+}
+
 impl Shaping {
+    /// The name of the set in the derivations and the reference files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shaping::Thesis => "thesis",
+            Shaping::Smooth => "smooth",
+            Shaping::C3 => "c3",
+        }
+    }
+
     /// The name used in the reference files (`"thesis"`, `"smooth"`, `"c3"`).
     pub fn from_name(name: &str) -> Option<Self> {
         match name {

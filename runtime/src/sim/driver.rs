@@ -13,7 +13,7 @@
 //! After every step the plant projects its state back onto its constraints (the drift is
 //! reported), and events (rope slack and re-tensioning) are located by bisection and logged.
 //! In continuous mode the steps also end at the breakpoints of the law's piecewise shaping
-//! functions ([`Law::switches`], [`crate::sim::switching`]): a step across one loses the
+//! functions ([`Law::switches`], [`crate::switches`]): a step across one loses the
 //! integrator's order (the c3 set's σ is only C³ there). On the 60 s circle of the Lyapunov
 //! test, RK4 at 1 ms / 0.5 ms gives 2.5e-9 / 8.1e-10 without this (order ≈ 1.6) and
 //! 5.1e-10 / 3.2e-11 with it (order 4); Dormand–Prince at tol 1e-13 gives 1.6e-13.
@@ -25,10 +25,9 @@ use super::ode::{self, Adaptive, Augmented, AugmentedTangent, OdeState, DOPRI5, 
 use super::plant::{Drift, Event, EventKind, Plant};
 use super::quadrotor::{Quadrotor, RateQuad};
 use super::rope::RopePlant;
-use super::switching::Switches;
+use crate::switches::Switches;
 use super::trajectory::{self, Jet, Trajectory};
 use crate::error::ControlError;
-use crate::hand::PositionLaw;
 use crate::{load, quad2d, quad3d};
 use core::cell::Cell;
 use core::fmt::Debug;
@@ -57,16 +56,10 @@ pub trait Law<P: Plant> {
     fn lyapunov(c: &Self::Command) -> (f64, f64);
     /// The switching functions of the law at (t, x): where one changes sign the closed-loop
     /// vector field is not smooth, and the continuous mode ends a step there
-    /// ([`Switches::of_law`]). None by default.
+    /// ([`Switches`]). None by default.
     fn switches(&self, _plant: &P, _t: f64, _x: &P::State, _jet: &Jet) -> Switches {
         Switches::default()
     }
-}
-
-fn error_switches(law: &PositionLaw, p: &Vector3<f64>, v: &Vector3<f64>, jet: &Jet) -> Switches {
-    let e_p = p - jet[0];
-    let e_v = v - jet[1];
-    Switches::of_law(law, e_p.as_slice(), e_v.as_slice())
 }
 
 fn load_reference(jet: &Jet) -> load::Reference {
@@ -87,7 +80,7 @@ impl Law<NominalLoad> for load::Controller {
         self.control(&NominalLoad::projected(x), &load_reference(jet))
     }
     fn switches(&self, _: &NominalLoad, _t: f64, x: &load::State, jet: &Jet) -> Switches {
-        error_switches(&self.params().law, &x.p_l, &x.v_l, jet)
+        load::Controller::switches(self, &NominalLoad::projected(x), &load_reference(jet))
     }
     fn input(&self, c: &load::Command) -> LoadInput {
         LoadInput::from_command(c)
@@ -108,8 +101,8 @@ impl Law<RopePlant> for load::Controller {
     ) -> Result<load::Command, ControlError> {
         self.control(&plant.model.load_state(&x.bodies), &load_reference(jet))
     }
-    fn switches(&self, _: &RopePlant, _t: f64, x: &super::rope::RopeState, jet: &Jet) -> Switches {
-        error_switches(&self.params().law, &x.bodies.p_l, &x.bodies.v_l, jet)
+    fn switches(&self, plant: &RopePlant, _t: f64, x: &super::rope::RopeState, jet: &Jet) -> Switches {
+        load::Controller::switches(self, &plant.model.load_state(&x.bodies), &load_reference(jet))
     }
     fn input(&self, c: &load::Command) -> Vector3<f64> {
         c.vehicle_force
@@ -132,12 +125,12 @@ impl Law<Quadrotor> for load::Controller {
     }
     fn switches(
         &self,
-        _: &Quadrotor,
+        plant: &Quadrotor,
         _t: f64,
         x: &super::quadrotor::QuadrotorState,
         jet: &Jet,
     ) -> Switches {
-        error_switches(&self.params().law, &x.p_l, &x.v_l, jet)
+        load::Controller::switches(self, &plant.load_state(x), &load_reference(jet))
     }
     fn input(&self, c: &load::Command) -> Vector3<f64> {
         c.vehicle_force
@@ -172,7 +165,7 @@ impl Law<Quad3dPlant> for quad3d::Controller {
         self.control(x, &quad3d_reference(jet))
     }
     fn switches(&self, _: &Quad3dPlant, _t: f64, x: &quad3d::State, jet: &Jet) -> Switches {
-        error_switches(&self.params().law, &x.p, &x.v, jet)
+        quad3d::Controller::switches(self, x, &quad3d_reference(jet))
     }
     fn input(&self, c: &quad3d::Command) -> Quad3dInput {
         quad3d_input(c)
@@ -200,7 +193,7 @@ impl Law<RateQuad> for quad3d::Controller {
         x: &super::quadrotor::RateQuadState,
         jet: &Jet,
     ) -> Switches {
-        error_switches(&self.params().law, &x.p, &x.v, jet)
+        quad3d::Controller::switches(self, &x.kinematic(), &quad3d_reference(jet))
     }
     fn input(&self, c: &quad3d::Command) -> Quad3dInput {
         quad3d_input(c)
@@ -229,10 +222,10 @@ impl Law<Quad2dPlant> for quad2d::Controller {
         )
     }
     fn switches(&self, _: &Quad2dPlant, _t: f64, x: &quad2d::State, jet: &Jet) -> Switches {
-        let pj: [nalgebra::Vector2<f64>; 2] = trajectory::planar(jet);
-        let e_p = x.p - pj[0];
-        let e_v = x.v - pj[1];
-        Switches::of_law(&self.params().law, e_p.as_slice(), e_v.as_slice())
+        let reference = quad2d::Reference {
+            jet: trajectory::planar(jet),
+        };
+        quad2d::Controller::switches(self, x, &reference)
     }
     fn input(&self, c: &quad2d::Command) -> Quad2dInput {
         Quad2dInput {

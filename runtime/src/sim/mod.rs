@@ -11,7 +11,7 @@
 //!   with the load on the rope, and without it).
 //! - [`driver`]: [`simulate`] a controller ([`Law`]) on a plant, zero-order hold or
 //!   continuous, with ∫V̇ for the Lyapunov-consistency check of §6.1, constraint drift, rope
-//!   events and a recorded time series; [`switching`]: the bounded law's breakpoints, which the
+//!   events and a recorded time series; [`crate::switches`]: the breakpoints of the generated chains, which the
 //!   continuous loop steps onto.
 //!
 //! Which controller runs on which plant ([`Law`] implementations):
@@ -66,7 +66,6 @@ pub mod quadrotor;
 pub mod rope;
 pub mod so3;
 pub mod sweep;
-pub mod switching;
 pub mod trajectory;
 
 pub use driver::{

@@ -81,7 +81,7 @@ impl AttitudeLoop {
         validate::finite_param("k_yaw", self.k_yaw)?;
         validate::finite_param("yaw_ref", self.yaw_ref)?;
         if self.max_thrust.is_nan() || self.max_thrust <= 0.0 {
-            return Err(ParamError {
+            return Err(ParamError::Invalid {
                 name: "max_thrust",
                 value: self.max_thrust,
                 requirement: "must be > 0",
@@ -141,7 +141,7 @@ fn check_inertia(j: &Matrix3<f64>) -> Result<(), ParamError> {
     let symmetric = (j - j.transpose()).amax() <= 1e-12 * j.amax();
     let positive = j.cholesky().is_some();
     if !(symmetric && positive && j.iter().all(|x| x.is_finite())) {
-        return Err(ParamError {
+        return Err(ParamError::Invalid {
             name: "inertia",
             value: j.determinant(),
             requirement: "must be symmetric positive definite",

@@ -211,7 +211,7 @@ impl Smoothstep {
     /// Smoothstep of continuity order `n` (1 ≤ n ≤ [`MAX_SMOOTHSTEP_ORDER`]).
     pub fn new(order: usize) -> Result<Self, ParamError> {
         if !(1..=MAX_SMOOTHSTEP_ORDER).contains(&order) {
-            return Err(ParamError {
+            return Err(ParamError::Invalid {
                 name: "smoothstep order",
                 value: order as f64,
                 requirement: "must be between 1 and 10",
@@ -298,7 +298,7 @@ impl<A: Trajectory, B: Trajectory> Blend<A, B> {
     ) -> Result<Self, ParamError> {
         check_duration(duration)?;
         if !start.is_finite() {
-            return Err(ParamError {
+            return Err(ParamError::Invalid {
                 name: "blend start",
                 value: start,
                 requirement: "must be finite",
@@ -318,7 +318,7 @@ fn check_duration(duration: f64) -> Result<(), ParamError> {
     if duration.is_finite() && duration > 0.0 {
         Ok(())
     } else {
-        Err(ParamError {
+        Err(ParamError::Invalid {
             name: "transition duration",
             value: duration,
             requirement: "must be finite and > 0",
@@ -409,7 +409,7 @@ impl Sequence {
             .last()
             .map_or(f64::NEG_INFINITY, |s| s.0 + s.1);
         if !(start.is_finite() && start >= earliest) {
-            return Err(ParamError {
+            return Err(ParamError::Invalid {
                 name: "sequence start",
                 value: start,
                 requirement: "must be finite and not before the end of the previous transition",
@@ -427,7 +427,7 @@ impl Sequence {
         duration: f64,
     ) -> Result<Self, ParamError> {
         let Some(first) = points.first() else {
-            return Err(ParamError {
+            return Err(ParamError::Invalid {
                 name: "setpoints",
                 value: 0.0,
                 requirement: "needs at least one point",

@@ -16,7 +16,7 @@
 //!
 //! [controller]
 //! law = "bounded"         # bounded | linear
-//! shaping = "c3"          # c3 | thesis | smooth
+//! shaping = "c3"          # a shaping set of derivations/shaping.rs: thesis | smooth | c3 | …
 //! k = 1.0                 # bounded law
 //! k1 = 1.0                # linear law (4 k1 > k2²)
 //! k2 = 1.5
@@ -33,6 +33,7 @@
 
 use clap::ValueEnum;
 use serde::{Deserialize, Serialize};
+use slung_runtime::Shaping;
 use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
@@ -68,12 +69,58 @@ pub enum LawKind {
     Linear,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum ShapingKind {
-    C3,
-    Thesis,
-    Smooth,
+/// A shaping set of the derivations, spelled as there: the values come from the generated
+/// registry ([`Shaping`]), so a set added to `derivations/` is accepted after `cargo regen`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShapingKind(pub Shaping);
+
+impl ShapingKind {
+    /// The name used on the command line and in the TOML file.
+    pub fn name(self) -> &'static str {
+        self.0.name()
+    }
+
+    /// Every name, for messages.
+    pub fn names() -> String {
+        Shaping::ALL.map(|s| s.name()).join(", ")
+    }
+}
+
+/// The sets in declaration order, for clap (which wants a `'static` slice of values).
+static SHAPING_KINDS: std::sync::LazyLock<Vec<ShapingKind>> =
+    std::sync::LazyLock::new(|| Shaping::ALL.iter().map(|&s| ShapingKind(s)).collect());
+
+impl ValueEnum for ShapingKind {
+    fn value_variants<'a>() -> &'a [Self] {
+        &SHAPING_KINDS
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()).help(first_sentence(self.0.doc())))
+    }
+}
+
+/// The first sentence of a doc comment, for `--help`.
+fn first_sentence(doc: &'static str) -> &'static str {
+    doc.find(". ").map_or(doc, |i| &doc[..=i])
+}
+
+impl Serialize for ShapingKind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for ShapingKind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(d)?;
+        Shaping::from_name(&name).map(ShapingKind).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "unknown shaping set `{name}`, expected one of {}",
+                ShapingKind::names()
+            ))
+        })
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
@@ -120,7 +167,6 @@ macro_rules! names {
 names!(ScenarioKind { Circle => "circle", Offsets => "offsets", Setpoint => "setpoint", Figure8 => "figure8" });
 names!(SystemKind { Load => "load", Quad3d => "quad3d", Quad2d => "quad2d" });
 names!(LawKind { Bounded => "bounded", Linear => "linear" });
-names!(ShapingKind { C3 => "c3", Thesis => "thesis", Smooth => "smooth" });
 names!(PlantKind { Nominal => "nominal", Rope => "rope", Quadrotor => "quadrotor" });
 names!(ModeKind { Zoh => "zoh", Continuous => "continuous" });
 names!(IntegratorKind { Rk4 => "rk4", Dopri5 => "dopri5" });
@@ -218,7 +264,7 @@ impl Default for ControllerCfg {
     fn default() -> Self {
         ControllerCfg {
             law: LawKind::Bounded,
-            shaping: ShapingKind::C3,
+            shaping: ShapingKind(Shaping::C3),
             k: 1.0,
             k1: 1.0,
             k2: 1.5,

@@ -106,7 +106,7 @@ pub fn evaluate(
         .fold((f64::INFINITY, 0.0), |m, x| if x.0 < m.0 { x } else { m });
     let v0 = observed.v0;
     let mut out = serde_json::Map::new();
-    out.insert("law".into(), json!(law_name(law)));
+    out.insert("law".into(), json!(law.name()));
     out.insert("dimension".into(), json!(n));
     out.insert("inf_b_norm".into(), json!(b_inf));
     out.insert("inf_b_norm_at_s".into(), json!(b_inf_at));
@@ -132,6 +132,24 @@ pub fn evaluate(
             out.insert("bounded".into(), Value::Null);
             holds
         }
+        PositionLaw::Bounded { k, shaping }
+            if slung_runtime::hand::Shaping::try_from(shaping).is_err() =>
+        {
+            // The constants ρ̄, δ, σ̄′, M are proved for the thesis's sets only; a set of the
+            // user's gets no guarantee rather than a wrong one.
+            out.insert("linear".into(), Value::Null);
+            out.insert(
+                "bounded".into(),
+                json!({
+                    "k": k,
+                    "shaping": shaping.name(),
+                    "bound_below_inf_b": null,
+                    "note": "the bound's constants are known for the shaping sets thesis, smooth and c3 only",
+                }),
+            );
+            out.insert("force_nonzero_guaranteed".into(), Value::Null);
+            return finish(out, w_r, observed, v0);
+        }
         PositionLaw::Bounded { k, .. } => {
             let (axis, constants) = bounded_axis_bound(k);
             let norm = (n as f64).sqrt() * axis;
@@ -150,6 +168,16 @@ pub fn evaluate(
         }
     };
     out.insert("force_nonzero_guaranteed".into(), json!(nonzero));
+    finish(out, w_r, observed, v0)
+}
+
+/// The tension part of the guarantees (§5.4), which holds for every law.
+fn finish(
+    mut out: serde_json::Map<String, Value>,
+    w_r: Option<f64>,
+    observed: &Observed,
+    v0: f64,
+) -> Value {
     out.insert(
         "tension".into(),
         match w_r {
@@ -171,18 +199,11 @@ pub fn evaluate(
     Value::Object(out)
 }
 
-pub fn law_name(law: &PositionLaw) -> &'static str {
-    match law {
-        PositionLaw::Linear { .. } => "linear",
-        PositionLaw::Bounded { .. } => "bounded",
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use slung_runtime::sim::{Circle, Setpoint};
-    use slung_runtime::Shaping;
+    use slung_runtime::{hand, Shaping};
 
     /// The matrix form against the closed form c = ‖b‖² (4k1 − k2²)/(8k1³).
     #[test]
@@ -230,8 +251,8 @@ mod tests {
         let mut ratio: f64 = 0.0;
         for i in -40_000..=40_000 {
             let s = i as f64 * 1e-3;
-            ratio = ratio.max((s / Shaping::C3.omega(s).d1).abs());
-            for sh in [Shaping::C3, Shaping::Thesis, Shaping::Smooth] {
+            ratio = ratio.max((s / hand::Shaping::C3.omega(s).d1).abs());
+            for sh in [hand::Shaping::C3, hand::Shaping::Thesis, hand::Shaping::Smooth] {
                 assert!(sh.sigma(s).value.abs() <= 1.0 + 1e-15);
                 assert!(sh.sigma(s).d1.abs() <= 1.0 + 1e-12, "{sh:?} {s}");
                 assert!(sh.rho(s).value.abs() <= 1.0 + 1e-15);
@@ -240,8 +261,8 @@ mod tests {
         assert!(ratio <= m && ratio > m - 1e-6, "{ratio} {m}");
         for k in [0.5, 1.0, 3.0] {
             let (bound, _) = bounded_axis_bound(k);
-            for sh in [Shaping::C3, Shaping::Thesis, Shaping::Smooth] {
-                let law = PositionLaw::Bounded { k, shaping: sh };
+            for sh in [hand::Shaping::C3, hand::Shaping::Thesis, hand::Shaping::Smooth] {
+                let law = hand::PositionLaw::Bounded { k, shaping: sh };
                 let mut worst: f64 = 0.0;
                 for i in -300..=300 {
                     for j in -300..=300 {

@@ -3,7 +3,7 @@
 //! (CSV columns and the series the plots and the summary need).
 
 use super::config::{Config, SystemKind};
-use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind, ShapingKind};
+use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
 use super::progress::{Progress, Watched};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use slung_runtime::sim::driver::{simulate_partial, Law, Sample, SimError, SimOptions, Summary};
@@ -11,7 +11,7 @@ use slung_runtime::sim::Trajectory;
 use slung_runtime::sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
 use slung_runtime::sim::{NominalLoad, Plant, Quad2dPlant, Quad3dPlant, Quadrotor, QuadrotorState};
 use slung_runtime::sim::{RateQuad, RateQuadState, RopeModel, RopePlant, RopeState, Setpoint};
-use slung_runtime::{load, quad2d, quad3d, PositionLaw, Shaping, Tolerances};
+use slung_runtime::{load, quad2d, quad3d, PositionLaw, Tolerances};
 use std::time::Instant;
 
 /// The configuration resolved: defaults that depend on the scenario filled in, checked.
@@ -30,11 +30,7 @@ pub fn law_of(cfg: &Config) -> PositionLaw {
         LawKind::Linear => PositionLaw::Linear { k1: c.k1, k2: c.k2 },
         LawKind::Bounded => PositionLaw::Bounded {
             k: c.k,
-            shaping: match c.shaping {
-                ShapingKind::C3 => Shaping::C3,
-                ShapingKind::Thesis => Shaping::Thesis,
-                ShapingKind::Smooth => Shaping::Smooth,
-            },
+            shaping: c.shaping.0,
         },
     }
 }

@@ -33,7 +33,8 @@ use serde::Deserialize;
 use slung_runtime::sim::sweep::{
     Design, Factor, Gust, Levels, NoiseKind, PlantKind, Reference, SweepConfig,
 };
-use slung_runtime::{PositionLaw, Shaping};
+use crate::cli::sim::config::ShapingKind;
+use slung_runtime::PositionLaw;
 use std::path::{Path, PathBuf};
 
 /// A number written as a TOML integer or float.
@@ -102,8 +103,10 @@ struct Controller {
     w_r: Option<f64>,
     k_w: Option<f64>,
     w_w: Option<f64>,
-    /// Gain of the bounded law (c3 shaping).
+    /// Gain of the bounded law.
     k: Option<f64>,
+    /// Its shaping set (default c3).
+    shaping: Option<ShapingKind>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -334,11 +337,9 @@ pub fn parse(text: &str, origin: &str) -> Result<Study, String> {
     set(&mut c.params.w_r, k.w_r);
     set(&mut c.params.k_w, k.k_w);
     set(&mut c.params.w_w, k.w_w);
-    if let Some(k) = k.k {
-        c.params.law = PositionLaw::Bounded {
-            k,
-            shaping: Shaping::C3,
-        };
+    if let PositionLaw::Bounded { k: gain, shaping } = &mut c.params.law {
+        set(gain, k.k);
+        set(shaping, k.shaping.map(|s| s.0));
     }
     let a = &file.attitude;
     set(&mut c.attitude.k_att, a.k_att);

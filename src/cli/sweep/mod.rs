@@ -45,6 +45,9 @@ pub struct SweepArgs {
     /// Overrides the file's Monte Carlo samples per setting.
     #[arg(long, value_name = "N")]
     pub samples: Option<usize>,
+    /// Overrides the file's shaping set of the bounded law.
+    #[arg(long, value_enum)]
+    pub shaping: Option<crate::cli::sim::config::ShapingKind>,
     /// Skip the PNG and SVG plots.
     #[arg(long)]
     pub no_plots: bool,
@@ -67,6 +70,11 @@ pub fn run(a: &SweepArgs) -> i32 {
     }
     if let Some(n) = a.samples {
         c.samples = n;
+    }
+    if let (Some(s), slung_runtime::PositionLaw::Bounded { shaping, .. }) =
+        (a.shaping, &mut c.params.law)
+    {
+        *shaping = s.0;
     }
     if let Err(e) = c.validate() {
         eprintln!("slung sweep: {e}");

@@ -421,10 +421,10 @@ impl SweepConfig {
             return config_error("simulation.record_rate", "must be finite and > 0");
         }
         if let Err(e) = self.params.validate() {
-            return config_error(format!("controller/model `{}`", e.name), e.to_string());
+            return config_error(format!("controller/model `{}`", e.name()), e.to_string());
         }
         if let Err(e) = self.attitude.validate() {
-            return config_error(format!("attitude `{}`", e.name), e.to_string());
+            return config_error(format!("attitude `{}`", e.name()), e.to_string());
         }
         let n = self.wind_direction.norm();
         if !(n.is_finite() && n > 0.0) {

@@ -20,7 +20,7 @@ use crate::sim::ode::OdeState;
 use crate::sim::plant::{Drift, Event, Plant};
 use crate::sim::quadrotor::{Quadrotor, QuadrotorState};
 use crate::sim::rope::{RopePlant, RopeState};
-use crate::sim::switching::Switches;
+use crate::switches::Switches;
 use crate::sim::trajectory::Jet;
 use core::cell::RefCell;
 use nalgebra::Vector3;
