@@ -160,6 +160,7 @@ mod c3 {
 }
 
 /// Each shaping set with the derivatives the chains use, for tests and plots.
+#[test_system]
 #[system(shaping(thesis, smooth, c3))]
 fn shaping_functions() {
     let s: f64 = input();

@@ -2,7 +2,7 @@
 //! with fewer operations.
 
 use slung_generated::{load, quad2d, quad3d};
-use slung_runtime::bench::{load_inputs, quad3d_inputs, Case};
+use slung_reference::bench::{load_inputs, quad3d_inputs, Case};
 
 fn a3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]

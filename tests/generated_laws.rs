@@ -13,7 +13,7 @@
 //! 4. V > 0 and L_fV < 0 away from the origin, and the generator's dt(V) equal to the thesis's
 //!    closed form of L_fV;
 //! 5. the `f32` code against the `f64` code (deviations are printed: `--nocapture`);
-//! 6. agreement with the hand-written reference `slung_runtime::hand`.
+//! 6. agreement with the hand-written reference `slung_reference::hand`.
 //!
 //! Summaries are printed with `println!`; run `cargo test --test generated_laws -- --nocapture`
 //! to see them. Every check collects its failures and panics at the end with the first few, so a
@@ -29,7 +29,7 @@
 
 use slung_generated::double_integrator as di;
 use slung_generated::shaping_functions as sf;
-use slung_runtime::hand::{PositionLaw, Shaping};
+use slung_reference::hand::{PositionLaw, Shaping};
 
 // ---------------------------------------------------------------------------------------------
 // Small infrastructure: a seeded RNG, a collector of scaled errors, finite differences.
@@ -1081,7 +1081,7 @@ const SCAN_K: [f64; 4] = [0.2, 1.0, 2.5, 5.0];
 fn omega_ratio_bound_is_errata_m() {
     let m = m_bound();
     assert!((m - 1.719_200).abs() < 1e-6, "M = {m}");
-    assert!((m - slung_runtime::hand::shaping::omega_1_ratio_bound()).abs() < 1e-15);
+    assert!((m - slung_reference::hand::shaping::omega_1_ratio_bound()).abs() < 1e-15);
     let mut worst: f64 = 0.0;
     for s in grid(-100.0, 100.0, 2_000_001) {
         worst = worst.max((s / Set::Thesis.eval(s).d_omega).abs());
@@ -1339,10 +1339,10 @@ fn f32_matches_f64() {
 // 6. The hand-written reference.
 // ---------------------------------------------------------------------------------------------
 
-/// Tolerance of the comparison with `slung_runtime::hand` (scaled by max(1, |x|)).
+/// Tolerance of the comparison with `slung_reference::hand` (scaled by max(1, |x|)).
 const HAND_TOL: f64 = 1e-10;
 
-/// σ, σ′, σ″, σ‴, ∫σ, ρ, ρ′, ρ″, Ω, Ω′, Ω″, Ω‴ against `slung_runtime::hand::shaping` at the
+/// σ, σ′, σ″, σ‴, ∫σ, ρ, ρ′, ρ″, Ω, Ω′, Ω″, Ω‴ against `slung_reference::hand::shaping` at the
 /// random points and next to every breakpoint.
 #[test]
 fn shaping_matches_hand_reference() {
@@ -1380,7 +1380,7 @@ fn shaping_matches_hand_reference() {
     assert_all(results);
 }
 
-/// u, its first and second partials, V and L_fV against `slung_runtime::hand::law` (rule 2 is
+/// u, its first and second partials, V and L_fV against `slung_reference::hand::law` (rule 2 is
 /// the hand-written rule 1 with k₁ = (1 − w₁k₂)/w₂ for u, and its V written out here) at random
 /// points and, for the bounded laws, next to the breakpoints, the ERRATA-4 corner included (both
 /// sides write Ψ without cancellation; [`psi_corner_accuracy`] checks them there against exact

@@ -22,7 +22,10 @@ fn copy_tree(from: &Path, to: &Path) {
         let entry = entry.unwrap();
         let name = entry.file_name();
         let name = name.to_string_lossy();
-        if matches!(name.as_ref(), "target" | ".git" | "out" | "sweep-out" | "sweep-tiny") {
+        if matches!(
+            name.as_ref(),
+            "target" | ".git" | "out" | "sweep-out" | "sweep-tiny"
+        ) {
             continue;
         }
         let (src, dst) = (entry.path(), to.join(entry.file_name()));
@@ -49,7 +52,11 @@ fn module_block<'a>(text: &'a str, name: &str) -> &'a str {
 fn steep_module(c3: &str) -> String {
     let m = c3
         .replacen("mod c3 {", "mod steep {", 1)
-        .replacen("fn sigma(s: f64) -> f64 {", "fn sigma_c3(s: f64) -> f64 {", 1)
+        .replacen(
+            "fn sigma(s: f64) -> f64 {",
+            "fn sigma_c3(s: f64) -> f64 {",
+            1,
+        )
         .replacen(
             "fn sigma_int(s: f64) -> f64 {",
             "fn sigma_c3_int(s: f64) -> f64 {",
@@ -133,7 +140,12 @@ fn a_new_shaping_set_works_everywhere_after_regen() {
     // The runtime, through `slung eval`: the set's chain, no error.
     let line = r#"{"system":"load","law":"bounded","shaping":"steep","params":{"g":9.81,"m":1.0,"m_l":0.3,"L":1.2,"k":1.0,"k_r":2.0,"w_r":1.5,"k_w":3.0,"w_w":0.8},"state":{"p_l":[1.2,-0.3,0.4],"v_l":[0.1,0.2,-0.1],"r_l":[0,0,1],"omega_l":[0,0,0]},"reference":[[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]}"#;
     let c3_line = line.replace("\"steep\"", "\"c3\"");
-    let o = slung(&bin, &ws, &["eval", "-"], Some(&format!("{line}\n{c3_line}\n")));
+    let o = slung(
+        &bin,
+        &ws,
+        &["eval", "-"],
+        Some(&format!("{line}\n{c3_line}\n")),
+    );
     let out = String::from_utf8_lossy(&o.stdout);
     let answers: Vec<serde_json::Value> = out
         .lines()
@@ -201,13 +213,18 @@ fn a_new_shaping_set_works_everywhere_after_regen() {
     let o = slung(
         &bin,
         &ws,
-        &["sim", "--system", "quad3d", "--shaping", "steep", "--duration", "1"],
+        &[
+            "sim",
+            "--system",
+            "quad3d",
+            "--shaping",
+            "steep",
+            "--duration",
+            "1",
+        ],
         None,
     );
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("quad3d") && err.contains("steep"),
-        "{err}"
-    );
+    assert!(err.contains("quad3d") && err.contains("steep"), "{err}");
 }

@@ -130,8 +130,14 @@ fn generate_here(sources: Vec<SourceFile>) -> Result<Generated, GenError> {
     }
     let registry = emit::registry::alias_enums(&aliases(&prog));
     files.insert("registry.rs".to_string(), emit::registry_file(&registry)?);
-    let names: Vec<String> = by_system.keys().cloned().collect();
-    files.insert("lib.rs".to_string(), emit::lib_file(&names)?);
+    let modules: Vec<(String, bool)> = by_system
+        .keys()
+        .map(|name| {
+            let test_only = prog.systems.iter().any(|s| &s.name == name && s.test_only);
+            (name.clone(), test_only)
+        })
+        .collect();
+    files.insert("lib.rs".to_string(), emit::lib_file(&modules)?);
     Ok(Generated { files, reports })
 }
 

@@ -15,6 +15,8 @@
 #[rustfmt::skip]
 pub mod registry;
 pub use registry::all::*;
+/// Used by tests only (`#[test_system]`): behind the `test-systems` feature.
+#[cfg(feature = "test-systems")]
 #[rustfmt::skip]
 pub mod double_integrator;
 #[rustfmt::skip]
@@ -23,5 +25,7 @@ pub mod load;
 pub mod quad2d;
 #[rustfmt::skip]
 pub mod quad3d;
+/// Used by tests only (`#[test_system]`): behind the `test-systems` feature.
+#[cfg(feature = "test-systems")]
 #[rustfmt::skip]
 pub mod shaping_functions;

@@ -5,8 +5,8 @@
 //!
 //! Sources:
 //! - `derivations/load.rs` (sha256 `7079dc8c888c9e027c569e7db24df42e294e63e4fec96b0c299206f8bc89d3bf`)
-//! - `derivations/position_laws.rs` (sha256 `e92df51b2466c104ffd62045456914db0998bebcf9e91e6205bfc9776bfb6c9a`)
-//! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
+//! - `derivations/position_laws.rs` (sha256 `e4d9ad5553cb20a201db157300449a9b6f9e6f2ed79eee57156c579584c23fd2`)
+//! - `derivations/shaping.rs` (sha256 `bbd99a30035a933e1f0e5e9c705989e85811ad7f5661c31e72b921bbf7bcb24a`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`), and what the same outputs would cost written as trees without sharing:
@@ -212,20 +212,20 @@ impl Instance {
         law: crate::registry::Law,
         shaping: Option<crate::registry::Shaping>,
     ) -> Option<Instance> {
-        if true && matches!(law, crate ::registry::Law::Linear) {
+        if matches!(law, crate ::registry::Law::Linear) {
             return Some(Instance::Linear);
         }
-        if true && matches!(law, crate ::registry::Law::Bounded)
+        if matches!(law, crate ::registry::Law::Bounded)
             && matches!(shaping, Some(crate ::registry::Shaping::Thesis))
         {
             return Some(Instance::BoundedThesis);
         }
-        if true && matches!(law, crate ::registry::Law::Bounded)
+        if matches!(law, crate ::registry::Law::Bounded)
             && matches!(shaping, Some(crate ::registry::Shaping::Smooth))
         {
             return Some(Instance::BoundedSmooth);
         }
-        if true && matches!(law, crate ::registry::Law::Bounded)
+        if matches!(law, crate ::registry::Law::Bounded)
             && matches!(shaping, Some(crate ::registry::Shaping::C3))
         {
             return Some(Instance::BoundedC3);

@@ -4,7 +4,7 @@
 //! derivations and run `cargo regen`.
 //!
 //! Sources:
-//! - `derivations/shaping.rs` (sha256 `2084bb501da1418875e00ba0a5396ca67fe900630be894b511ee6c6931166548`)
+//! - `derivations/shaping.rs` (sha256 `bbd99a30035a933e1f0e5e9c705989e85811ad7f5661c31e72b921bbf7bcb24a`)
 //!
 //! Operations per call of each function (`eval` and `eval_f32` are the same code in `f64` and
 //! `f32`), and what the same outputs would cost written as trees without sharing:
@@ -146,13 +146,13 @@ impl Instance {
     /// the system has one.
     #[allow(unused_variables)]
     pub fn find(shaping: crate::registry::Shaping) -> Option<Instance> {
-        if true && matches!(shaping, crate ::registry::Shaping::Thesis) {
+        if matches!(shaping, crate ::registry::Shaping::Thesis) {
             return Some(Instance::Thesis);
         }
-        if true && matches!(shaping, crate ::registry::Shaping::Smooth) {
+        if matches!(shaping, crate ::registry::Shaping::Smooth) {
             return Some(Instance::Smooth);
         }
-        if true && matches!(shaping, crate ::registry::Shaping::C3) {
+        if matches!(shaping, crate ::registry::Shaping::C3) {
             return Some(Instance::C3);
         }
         None

@@ -32,7 +32,9 @@ impl ParamError {
     pub fn name(&self) -> &'static str {
         match self {
             ParamError::Invalid { name, .. } => name,
-            ParamError::NoInstance { shaping: Some(_), .. } => "shaping",
+            ParamError::NoInstance {
+                shaping: Some(_), ..
+            } => "shaping",
             ParamError::NoInstance { shaping: None, .. } => "law",
         }
     }

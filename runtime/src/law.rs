@@ -60,4 +60,3 @@ pub struct LawGains {
     pub k2: f64,
     pub k: f64,
 }
-

@@ -1,6 +1,6 @@
 //! slung-runtime: typed controllers over nalgebra that call the generated chains of
 //! `slung-generated`, validate their inputs and parameters, and never return a NaN command.
-//! `hand` holds an independent hand-written implementation of the thesis's formulas.
+//! The simulator is `slung-sim`; the independent references are `slung-reference`.
 //!
 //! ```
 //! use nalgebra::Vector3;
@@ -23,16 +23,12 @@
 //! # }
 //! ```
 
-pub mod bench;
 pub mod controller;
-pub mod dual;
 pub mod error;
-pub mod hand;
 pub mod law;
 pub mod load;
 pub mod quad2d;
 pub mod quad3d;
-pub mod sim;
 pub mod switches;
 pub mod validate;
 

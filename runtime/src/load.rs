@@ -135,7 +135,13 @@ impl crate::controller::Controller<Params> {
     pub fn switches(&self, s: &State, reference: &Reference) -> Switches {
         let (state, jet) = generated_inputs(s, reference);
         let mut out = [0.0; gen::MAX_SWITCHES];
-        let n = gen::eval_switches(self.instance, &any_params(&self.params), &state, &jet, &mut out);
+        let n = gen::eval_switches(
+            self.instance,
+            &any_params(&self.params),
+            &state,
+            &jet,
+            &mut out,
+        );
         Switches::from_generated(&out, n)
     }
 
@@ -211,12 +217,12 @@ fn any_params(p: &Params) -> gen::AnyParams<f64> {
 
 /// The state and reference jet in the generated code's types.
 fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64; 3]; JET_LEN]) {
-        let state = gen::State {
-            p_l: to_array(&s.p_l),
-            v_l: to_array(&s.v_l),
-            r_l: to_array(&s.r_l),
-            omega_l: to_array(&s.omega_l),
-        };
-        let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
+    let state = gen::State {
+        p_l: to_array(&s.p_l),
+        v_l: to_array(&s.v_l),
+        r_l: to_array(&s.r_l),
+        omega_l: to_array(&s.omega_l),
+    };
+    let jet: [[f64; 3]; JET_LEN] = core::array::from_fn(|k| to_array(&reference.jet[k]));
     (state, jet)
 }

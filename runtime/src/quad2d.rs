@@ -89,7 +89,13 @@ impl crate::controller::Controller<Params> {
     pub fn switches(&self, s: &State, reference: &Reference) -> Switches {
         let (state, jet) = generated_inputs(s, reference);
         let mut out = [0.0; gen::MAX_SWITCHES];
-        let n = gen::eval_switches(self.instance, &any_params(&self.params), &state, &jet, &mut out);
+        let n = gen::eval_switches(
+            self.instance,
+            &any_params(&self.params),
+            &state,
+            &jet,
+            &mut out,
+        );
         Switches::from_generated(&out, n)
     }
 
@@ -142,14 +148,14 @@ fn any_params(p: &Params) -> gen::AnyParams<f64> {
 
 /// The state and reference jet in the generated code's types.
 fn generated_inputs(s: &State, reference: &Reference) -> (gen::State<f64>, [[f64; 2]; JET_LEN]) {
-        let state = gen::State {
-            p: [s.p.x, s.p.y],
-            v: [s.v.x, s.v.y],
-            theta: s.theta,
-        };
-        let jet: [[f64; 2]; JET_LEN] = core::array::from_fn(|k| {
-            let d = reference.jet[k];
-            [d.x, d.y]
-        });
+    let state = gen::State {
+        p: [s.p.x, s.p.y],
+        v: [s.v.x, s.v.y],
+        theta: s.theta,
+    };
+    let jet: [[f64; 2]; JET_LEN] = core::array::from_fn(|k| {
+        let d = reference.jet[k];
+        [d.x, d.y]
+    });
     (state, jet)
 }

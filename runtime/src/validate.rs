@@ -73,7 +73,11 @@ pub fn law(law: &PositionLaw) -> Result<(), ParamError> {
 }
 
 /// The generated instance that `find` gave for the law, or why there is none.
-pub fn instance<I>(system: &'static str, law: &PositionLaw, found: Option<I>) -> Result<I, ParamError> {
+pub fn instance<I>(
+    system: &'static str,
+    law: &PositionLaw,
+    found: Option<I>,
+) -> Result<I, ParamError> {
     found.ok_or(ParamError::NoInstance {
         system,
         law: law.law(),

@@ -3,7 +3,7 @@
 
 use clap::{Args, ValueEnum};
 use serde_json::{json, Map, Value};
-use slung_runtime::bench::{measure, Case, Timed, Timing};
+use slung_reference::bench::{measure, Case, Timed, Timing};
 use std::time::Duration;
 
 #[derive(Args, Debug)]

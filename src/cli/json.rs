@@ -100,8 +100,12 @@ fn law(obj: &Map<String, Value>, params: &Map<String, Value>) -> R<PositionLaw> 
             })
         }
         "bounded" => {
-            let s = shaping
-                .ok_or_else(|| format!("missing field `shaping` ({}) for the bounded law", shaping_names()))?;
+            let s = shaping.ok_or_else(|| {
+                format!(
+                    "missing field `shaping` ({}) for the bounded law",
+                    shaping_names()
+                )
+            })?;
             let shaping = Shaping::from_name(s)
                 .ok_or_else(|| format!("unknown shaping `{s}` ({})", shaping_names()))?;
             Ok(PositionLaw::Bounded {

@@ -1,5 +1,5 @@
 //! `slung sim`: the closed-loop experiments of the thesis's Chapter 6 on the simulator of
-//! `slung_runtime::sim` — the circle of Fig. 6.1, the offsets of Fig. 6.2, a setpoint and a
+//! `slung_sim` — the circle of Fig. 6.1, the offsets of Fig. 6.2, a setpoint and a
 //! figure eight — for the load, quad3d and quad2d controllers on their nominal models, the rope
 //! plant and the underactuated quadrotor.
 //!

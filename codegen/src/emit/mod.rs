@@ -420,10 +420,19 @@ pub fn registry_file(tokens: &TokenStream) -> Result<String, GenError> {
     pretty(&tokens.to_string(), "registry.rs")
 }
 
-/// `lib.rs` of the generated crate.
-pub fn lib_file(modules: &[String]) -> Result<String, GenError> {
+/// `lib.rs` of the generated crate: one module per system, `#[test_system]`s behind the
+/// `test-systems` feature.
+pub fn lib_file(modules: &[(String, bool)]) -> Result<String, GenError> {
     let mut ctx = tera::Context::new();
-    ctx.insert("modules", modules);
+    let modules: Vec<std::collections::BTreeMap<&str, String>> = modules
+        .iter()
+        .map(|(name, test_only)| {
+            [("name", name.clone()), ("test_only", test_only.to_string())]
+                .into_iter()
+                .collect()
+        })
+        .collect();
+    ctx.insert("modules", &modules);
     ctx.insert("allows", GENERATED_ALLOWS);
     let src = render(LIB_TEMPLATE, "lib.rs", &ctx)?;
     pretty(&src, "lib.rs")

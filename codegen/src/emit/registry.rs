@@ -114,7 +114,10 @@ pub fn system_registry(
     shared_layout: bool,
     switches: &[usize],
 ) -> TokenStream {
-    let variants: Vec<_> = instances.iter().map(|i| ident(&camel(&i.variant))).collect();
+    let variants: Vec<_> = instances
+        .iter()
+        .map(|i| ident(&camel(&i.variant)))
+        .collect();
     let modules: Vec<_> = instances.iter().map(|i| ident(&i.variant)).collect();
     let names = instances.iter().map(|i| i.variant.as_str());
     let names2 = names.clone();
@@ -221,7 +224,11 @@ fn accessor(u: &AliasUse, instances: &[&Instance], variants: &[proc_macro2::Iden
 
 /// `find(law, shaping)`: the instance that binds each given module; an alias the instance
 /// does not use is ignored (the linear law uses no shaping set).
-fn find_fn(uses: &[AliasUse], instances: &[&Instance], variants: &[proc_macro2::Ident]) -> TokenStream {
+fn find_fn(
+    uses: &[AliasUse],
+    instances: &[&Instance],
+    variants: &[proc_macro2::Ident],
+) -> TokenStream {
     let args = uses.iter().map(|u| {
         let n = ident(u.alias);
         let ty = &u.ty;
@@ -232,18 +239,25 @@ fn find_fn(uses: &[AliasUse], instances: &[&Instance], variants: &[proc_macro2::
         }
     });
     let tests = instances.iter().zip(variants).map(|(i, v)| {
-        let conds = uses.iter().filter_map(|u| {
-            let m = binding(i, u.alias)?;
-            let n = ident(u.alias);
-            let ty = &u.ty;
-            let m = ident(&camel(m));
-            Some(if u.always {
-                quote!(matches!(#n, #ty::#m))
-            } else {
-                quote!(matches!(#n, Some(#ty::#m)))
+        let conds: Vec<TokenStream> = uses
+            .iter()
+            .filter_map(|u| {
+                let m = binding(i, u.alias)?;
+                let n = ident(u.alias);
+                let ty = &u.ty;
+                let m = ident(&camel(m));
+                Some(if u.always {
+                    quote!(matches!(#n, #ty::#m))
+                } else {
+                    quote!(matches!(#n, Some(#ty::#m)))
+                })
             })
-        });
-        quote!(if true #(&& #conds)* { return Some(Instance::#v); })
+            .collect();
+        if conds.is_empty() {
+            quote!(return Some(Instance::#v);)
+        } else {
+            quote!(if #(#conds)&&* { return Some(Instance::#v); })
+        }
     });
     quote! {
         /// The instance that binds these modules (an alias it does not use is ignored), if
@@ -314,10 +328,14 @@ fn dispatch(
     let func = |name: &str, ty: TokenStream, ret: TokenStream, doc: &str| {
         let f = ident(name);
         let (a, call) = args(ty.clone());
-        let arms = instances.iter().zip(variants).zip(modules).map(|((i, v), m)| {
-            let build = has_params.then(|| params_of(i, m));
-            quote!(Instance::#v => { #build #m::#f(#(#call),*) })
-        });
+        let arms = instances
+            .iter()
+            .zip(variants)
+            .zip(modules)
+            .map(|((i, v), m)| {
+                let build = has_params.then(|| params_of(i, m));
+                quote!(Instance::#v => { #build #m::#f(#(#call),*) })
+            });
         quote! {
             #[doc = #doc]
             pub fn #f(instance: Instance, #(#a),*) -> #ret { match instance { #(#arms),* } }
@@ -351,15 +369,19 @@ fn dispatch(
         quote!(#c64 #c32)
     });
     let (a, call) = args(quote!(f64));
-    let sw_arms = instances.iter().zip(variants).zip(modules).map(|((i, v), m)| {
-        let build = has_params.then(|| params_of(i, m));
-        quote!(Instance::#v => {
-            #build
-            let s = #m::eval_switches(#(#call),*);
-            out[..s.len()].copy_from_slice(&s);
-            s.len()
-        })
-    });
+    let sw_arms = instances
+        .iter()
+        .zip(variants)
+        .zip(modules)
+        .map(|((i, v), m)| {
+            let build = has_params.then(|| params_of(i, m));
+            quote!(Instance::#v => {
+                #build
+                let s = #m::eval_switches(#(#call),*);
+                out[..s.len()].copy_from_slice(&s);
+                s.len()
+            })
+        });
     quote! {
         #any_params
         #eval

@@ -40,6 +40,9 @@ pub struct SystemDef {
     pub body: syn::Block,
     pub loc: Loc,
     pub doc: String,
+    /// `#[test_system]`: emitted behind the generated crate's `test-systems` feature, out of
+    /// what flight code links.
+    pub test_only: bool,
 }
 
 /// All derivation files, merged into one namespace.
@@ -366,12 +369,14 @@ impl Program {
             }
         }
         let doc = doc_of(&f.attrs);
+        let test_only = f.attrs.iter().any(|a| a.path().is_ident("test_system"));
         self.systems.push(SystemDef {
             name,
             aliases,
             body: (*f.block).clone(),
             loc,
             doc,
+            test_only,
         });
         Ok(())
     }

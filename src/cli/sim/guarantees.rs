@@ -18,9 +18,9 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde_json::{json, Value};
-use slung_runtime::hand::shaping::omega_1_ratio_bound;
-use slung_runtime::sim::Trajectory;
+use slung_reference::hand::shaping::omega_1_ratio_bound;
 use slung_runtime::PositionLaw;
+use slung_sim::Trajectory;
 
 /// b(t) = g e_up + p̈*(t) over the run, sampled every `dt` (n = 3, or the b₁–b₃ plane for n = 2).
 pub fn b_samples(
@@ -133,7 +133,7 @@ pub fn evaluate(
             holds
         }
         PositionLaw::Bounded { k, shaping }
-            if slung_runtime::hand::Shaping::try_from(shaping).is_err() =>
+            if slung_reference::hand::Shaping::try_from(shaping).is_err() =>
         {
             // The constants ρ̄, δ, σ̄′, M are proved for the thesis's sets only; a set of the
             // user's gets no guarantee rather than a wrong one.
@@ -202,8 +202,9 @@ fn finish(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use slung_runtime::sim::{Circle, Setpoint};
-    use slung_runtime::{hand, Shaping};
+    use slung_reference::hand;
+    use slung_runtime::Shaping;
+    use slung_sim::{Circle, Setpoint};
 
     /// The matrix form against the closed form c = ‖b‖² (4k1 − k2²)/(8k1³).
     #[test]
@@ -252,7 +253,11 @@ mod tests {
         for i in -40_000..=40_000 {
             let s = i as f64 * 1e-3;
             ratio = ratio.max((s / hand::Shaping::C3.omega(s).d1).abs());
-            for sh in [hand::Shaping::C3, hand::Shaping::Thesis, hand::Shaping::Smooth] {
+            for sh in [
+                hand::Shaping::C3,
+                hand::Shaping::Thesis,
+                hand::Shaping::Smooth,
+            ] {
                 assert!(sh.sigma(s).value.abs() <= 1.0 + 1e-15);
                 assert!(sh.sigma(s).d1.abs() <= 1.0 + 1e-12, "{sh:?} {s}");
                 assert!(sh.rho(s).value.abs() <= 1.0 + 1e-15);
@@ -261,7 +266,11 @@ mod tests {
         assert!(ratio <= m && ratio > m - 1e-6, "{ratio} {m}");
         for k in [0.5, 1.0, 3.0] {
             let (bound, _) = bounded_axis_bound(k);
-            for sh in [hand::Shaping::C3, hand::Shaping::Thesis, hand::Shaping::Smooth] {
+            for sh in [
+                hand::Shaping::C3,
+                hand::Shaping::Thesis,
+                hand::Shaping::Smooth,
+            ] {
                 let law = hand::PositionLaw::Bounded { k, shaping: sh };
                 let mut worst: f64 = 0.0;
                 for i in -300..=300 {

@@ -5,7 +5,7 @@
 //! asks for p*(t) at every controller evaluation ([`Watched`]).
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use slung_runtime::sim::{Jet, Trajectory};
+use slung_sim::{Jet, Trajectory};
 use std::cell::Cell;
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};

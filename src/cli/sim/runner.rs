@@ -1,17 +1,17 @@
 //! Building the controller, plant, reference and initial state of a run from the settings, running
-//! it with the driver of `slung_runtime::sim`, and turning the recorded samples into a [`Trace`]
+//! it with the driver of `slung_sim`, and turning the recorded samples into a [`Trace`]
 //! (CSV columns and the series the plots and the summary need).
 
 use super::config::{Config, SystemKind};
 use super::config::{IntegratorKind, LawKind, ModeKind, PlantKind, ScenarioKind};
 use super::progress::{Progress, Watched};
 use nalgebra::{Matrix3, Vector2, Vector3};
-use slung_runtime::sim::driver::{simulate_partial, Law, Sample, SimError, SimOptions, Summary};
-use slung_runtime::sim::Trajectory;
-use slung_runtime::sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
-use slung_runtime::sim::{NominalLoad, Plant, Quad2dPlant, Quad3dPlant, Quadrotor, QuadrotorState};
-use slung_runtime::sim::{RateQuad, RateQuadState, RopeModel, RopePlant, RopeState, Setpoint};
 use slung_runtime::{load, quad2d, quad3d, PositionLaw, Tolerances};
+use slung_sim::driver::{simulate_partial, Law, Sample, SimError, SimOptions, Summary};
+use slung_sim::Trajectory;
+use slung_sim::{so3, Adaptive, AttitudeLoop, Circle, ControlMode, FigureEight, Method};
+use slung_sim::{NominalLoad, Plant, Quad2dPlant, Quad3dPlant, Quadrotor, QuadrotorState};
+use slung_sim::{RateQuad, RateQuadState, RopeModel, RopePlant, RopeState, Setpoint};
 use std::time::Instant;
 
 /// The configuration resolved: defaults that depend on the scenario filled in, checked.

@@ -3,7 +3,7 @@
 use super::guarantees::{self, Observed};
 use super::runner::{Consistency, Settings, Trace};
 use serde_json::{json, Map, Value};
-use slung_runtime::sim::Trajectory;
+use slung_sim::Trajectory;
 
 /// The window of `max_position_error_last_10s_m` (s).
 pub const LAST_WINDOW: f64 = 10.0;
@@ -115,7 +115,7 @@ pub fn consistency_json(st: &Settings, tr: &Trace, c: &Option<Consistency>) -> (
 }
 
 fn main_run_note(st: &Settings) -> &'static str {
-    if st.opts.mode == slung_runtime::sim::ControlMode::ZeroOrderHold {
+    if st.opts.mode == slung_sim::ControlMode::ZeroOrderHold {
         "zero-order hold: ∫V̇ of the held V̇, not a consistency check"
     } else {
         "continuous loop on a plant other than the nominal model"

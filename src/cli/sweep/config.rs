@@ -1,5 +1,5 @@
 //! The TOML file of `slung sweep` and its translation into a
-//! [`slung_runtime::sim::sweep::SweepConfig`]. Every key is optional (the defaults are those of
+//! [`slung_sim::sweep::SweepConfig`]. Every key is optional (the defaults are those of
 //! `SweepConfig::default()`, the thesis's parameters); unknown keys are refused with their
 //! position. `configs/sweep.toml` lists every key.
 //!
@@ -28,13 +28,13 @@
 //! and `[simulation]`, `[model]`, `[controller]`, `[attitude]`, `[trajectory]`, `[noise]`,
 //! `[wind]`, `[[settings]]` as below.
 
+use crate::cli::sim::config::ShapingKind;
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
-use slung_runtime::sim::sweep::{
+use slung_runtime::PositionLaw;
+use slung_sim::sweep::{
     Design, Factor, Gust, Levels, NoiseKind, PlantKind, Reference, SweepConfig,
 };
-use crate::cli::sim::config::ShapingKind;
-use slung_runtime::PositionLaw;
 use std::path::{Path, PathBuf};
 
 /// A number written as a TOML integer or float.

@@ -1,5 +1,5 @@
 //! `slung sweep --config FILE.toml`: a Monte Carlo robustness study of the load controller on
-//! the rope plant and the underactuated quadrotor ([`slung_runtime::sim::sweep`]): parameter
+//! the rope plant and the underactuated quadrotor ([`slung_sim::sweep`]): parameter
 //! mismatch, measurement noise, control delay, wind and gusts on the load, initial offsets,
 //! control rate.
 //!
@@ -20,9 +20,7 @@ mod config;
 use crate::plot::{Dash, Figure, Legend, Panel, Series, PALETTE};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use slung_runtime::sim::sweep::{
-    in_pool, run_count, run_sweep, Curve, PlantKind, SweepResult, Table,
-};
+use slung_sim::sweep::{in_pool, run_count, run_sweep, Curve, PlantKind, SweepResult, Table};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

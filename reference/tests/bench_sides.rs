@@ -1,0 +1,95 @@
+//! The benchmark times like with like: on its own inputs, in both modes (state → command, every
+//! output), the generated, hand-written and num-dual sides return the same numbers, and the
+//! command entry points equal the corresponding fields of the full evaluations.
+
+use slung_reference::bench::{
+    hand_load, hand_quad3d, load_inputs, quad3d_inputs, Case, Prepared, Timed,
+};
+use slung_reference::{dual, hand};
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1.0)
+}
+
+#[test]
+fn every_side_computes_the_same_result() {
+    for case in Case::ALL {
+        for timed in [Timed::Command, Timed::AllOutputs] {
+            let p = Prepared::new(case, timed, 256).unwrap();
+            let mut worst = [0.0f64; 3];
+            for i in 0..p.len() {
+                let g = p.generated_f64(i);
+                assert!(g.is_finite(), "{case:?} {timed:?} input {i}: {g}");
+                worst[0] = worst[0].max(rel(p.hand(i), g));
+                worst[1] = worst[1].max(rel(p.num_dual(i), g));
+                worst[2] = worst[2].max(rel(p.generated_f32(i), g));
+            }
+            println!(
+                "{case:?} {timed:?}: hand {:.1e}, num-dual {:.1e}, f32 {:.1e}",
+                worst[0], worst[1], worst[2]
+            );
+            assert!(
+                worst[0] < 1e-9,
+                "{case:?} {timed:?}: hand differs by {:e}",
+                worst[0]
+            );
+            assert!(
+                worst[1] < 1e-9,
+                "{case:?} {timed:?}: num-dual differs by {:e}",
+                worst[1]
+            );
+            assert!(
+                worst[2] < 1e-3,
+                "{case:?} {timed:?}: f32 differs by {:e}",
+                worst[2]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_modes_time_different_work() {
+    // The command sums (τ₁, U₃, T_l), the full mode (τ₁, U₃, V̇): a mode mix-up would show.
+    let command = Prepared::new(Case::LoadBounded, Timed::Command, 8).unwrap();
+    let all = Prepared::new(Case::LoadBounded, Timed::AllOutputs, 8).unwrap();
+    assert!((0..8).any(|i| rel(command.generated_f64(i), all.generated_f64(i)) > 1e-6));
+    assert!((0..8).any(|i| rel(command.hand(i), all.hand(i)) > 1e-6));
+}
+
+#[test]
+fn load_command_entry_points_equal_the_full_evaluations() {
+    for case in [Case::LoadBounded, Case::LoadLinear] {
+        for (p, s, r) in load_inputs(case, 200, 3) {
+            let dp = dual::WithLaw::load(p).unwrap();
+            let full = dual::load_outputs(&dp, &s, &r);
+            let cmd = dual::load_command(&dp, &s, &r);
+            assert_eq!(cmd.tau, full.tau);
+            assert_eq!(cmd.vehicle_force, full.vehicle_force);
+            assert_eq!(cmd.tension, full.tension);
+
+            let (hp, hs, hr) = hand_load(&p, &s, &r).unwrap();
+            let full = hand::load::evaluate(&hp, &hs, &hr);
+            let cmd = hand::load::command(&hp, &hs, &hr);
+            assert_eq!(cmd.tau, full.tau);
+            assert_eq!(cmd.vehicle_force, full.u);
+            assert_eq!(cmd.tension, full.t_l);
+        }
+    }
+}
+
+#[test]
+fn quad3d_command_entry_points_equal_the_full_evaluations() {
+    for (p, s, r) in quad3d_inputs(200, 3) {
+        let dp = dual::WithLaw::quad3d(p).unwrap();
+        let full = dual::quad3d_outputs(&dp, &s, &r);
+        let cmd = dual::quad3d_command(&dp, &s, &r);
+        assert_eq!(cmd.omega, full.omega);
+        assert_eq!(cmd.thrust, full.thrust);
+
+        let (hp, hs, hr) = hand_quad3d(&p, &s, &r).unwrap();
+        let full = hand::quad3d::evaluate(&hp, &hs, &hr);
+        let cmd = hand::quad3d::command(&hp, &hs, &hr);
+        assert_eq!(cmd.omega, full.omega);
+        assert_eq!(cmd.thrust, full.t);
+    }
+}

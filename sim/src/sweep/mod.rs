@@ -1,0 +1,1000 @@
+//! A Monte Carlo robustness study of the load controller (thesis §7.1: "a detailed theoretical
+//! and numerical analysis of the robustness of the control law with respect to disturbances,
+//! delays and inaccurate parameters").
+//!
+//! A study ([`SweepConfig`]) is a set of **settings**, each a plant ([`PlantKind`]: the rope
+//! plant or the underactuated quadrotor) and one level of every [`Factor`]:
+//!
+//! | factor | meaning |
+//! |---|---|
+//! | `mismatch_m_l`, `mismatch_m`, `mismatch_rope_length`, `mismatch_inertia` | relative error δ of the plant's m_l, m, L, J against the controller's model: plant = model × (1 + δ) (J: quadrotor only; the attitude loop keeps the model J) |
+//! | `noise_position`, `noise_velocity` | standard deviation (m, m/s) of the noise on every measured position / velocity component, vehicle and load, seen by the controller only |
+//! | `delay` | control periods between computing a command and applying it |
+//! | `wind`, `gust` | a constant force on the load (N) along `wind_direction`, and the amplitude (N) of the gusts on top of it |
+//! | `offset` | distance (m) of the load's start from p*(0), in a random direction, at rest |
+//! | `rate` | control rate (Hz) of the zero-order hold |
+//!
+//! The settings come from the factor levels by a [`Design`]: one factor at a time around the
+//! baseline, the full grid, or an explicit list. Each setting runs `samples` Monte Carlo
+//! samples; sample j draws its random quantities (offset direction, parameter jitter, gust
+//! phases and frequencies, the noise seed) from stream j of the seed, the same in every setting
+//! (common random numbers: settings differ by their factors, not by their luck), so a seed gives
+//! the same tables whatever the number of threads.
+//!
+//! A run **succeeds** when it completes, the rope has no *lasting slack* — no slack interval
+//! that reaches into the final window, the last `window` fraction of the run (20 % by default),
+//! short slack during the transient is allowed — and it has *converged*: the load's position
+//! error ‖p_l − p*‖ stays within `tolerance` over the whole final window. The steady-state error
+//! of a run is the mean and the max of ‖p_l − p*‖ over the final window, sampled at
+//! `record_rate`. A run that fails (invalid plant parameters, a controller error, a non-finite
+//! state, too many rope events) is a failure with its reason, never a panic.
+//!
+//! The loop of a run is `WindLaw { Delayed { Noisy { load::Controller } } }` on
+//! `Windy { plant }` ([`wrappers`]), at the control rate under zero-order hold, RK4 with
+//! `substeps` steps per period.
+
+pub mod random;
+pub mod report;
+pub mod wrappers;
+
+pub use report::{Curve, CurvePoint, Table};
+pub use wrappers::{
+    Delayed, Errors, LoadForcePlant, Measured, MeasurementNoise, NoiseKind, Noisy, WindInput,
+    WindLaw, Windy,
+};
+
+use crate::driver::{simulate_partial, ControlMode, Law, Method, SimError, SimOptions};
+use crate::quadrotor::{AttitudeLoop, Quadrotor, QuadrotorState};
+use crate::rope::{RopeModel, RopePlant, RopeState};
+use crate::trajectory::{Circle, Jet, Setpoint, Trajectory};
+use core::f64::consts::TAU;
+use nalgebra::Vector3;
+use random::Rng;
+use rayon::prelude::*;
+use slung_runtime::error::ParamError;
+use slung_runtime::load;
+use slung_runtime::{PositionLaw, Shaping};
+use std::fmt;
+
+// ---------------------------------------------------------------------------------------------
+// Factors and settings
+// ---------------------------------------------------------------------------------------------
+
+/// The plant a setting runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PlantKind {
+    /// [`RopePlant`]: the load on a rope below a fully actuated point-mass vehicle.
+    Rope,
+    /// [`Quadrotor`]: the same below an underactuated quadrotor with an inner attitude loop.
+    Quadrotor,
+}
+
+impl PlantKind {
+    pub const ALL: [PlantKind; 2] = [PlantKind::Rope, PlantKind::Quadrotor];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantKind::Rope => "rope",
+            PlantKind::Quadrotor => "quadrotor",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Self> {
+        PlantKind::ALL.into_iter().find(|p| p.name() == s)
+    }
+}
+
+/// A factor of the study; its level in a setting is a number ([`Levels`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Factor {
+    MismatchLoadMass,
+    MismatchVehicleMass,
+    MismatchRopeLength,
+    MismatchInertia,
+    NoisePosition,
+    NoiseVelocity,
+    Delay,
+    Wind,
+    Gust,
+    Offset,
+    Rate,
+}
+
+impl Factor {
+    pub const COUNT: usize = 11;
+    pub const ALL: [Factor; Factor::COUNT] = [
+        Factor::MismatchLoadMass,
+        Factor::MismatchVehicleMass,
+        Factor::MismatchRopeLength,
+        Factor::MismatchInertia,
+        Factor::NoisePosition,
+        Factor::NoiseVelocity,
+        Factor::Delay,
+        Factor::Wind,
+        Factor::Gust,
+        Factor::Offset,
+        Factor::Rate,
+    ];
+
+    /// The key of the factor in configurations and tables.
+    pub fn key(self) -> &'static str {
+        match self {
+            Factor::MismatchLoadMass => "mismatch_m_l",
+            Factor::MismatchVehicleMass => "mismatch_m",
+            Factor::MismatchRopeLength => "mismatch_rope_length",
+            Factor::MismatchInertia => "mismatch_inertia",
+            Factor::NoisePosition => "noise_position",
+            Factor::NoiseVelocity => "noise_velocity",
+            Factor::Delay => "delay",
+            Factor::Wind => "wind",
+            Factor::Gust => "gust",
+            Factor::Offset => "offset",
+            Factor::Rate => "rate",
+        }
+    }
+
+    /// A description with the unit, for axes and tables.
+    pub fn label(self) -> &'static str {
+        match self {
+            Factor::MismatchLoadMass => "load mass mismatch δ (plant m_l = (1 + δ) × model)",
+            Factor::MismatchVehicleMass => "vehicle mass mismatch δ (plant m = (1 + δ) × model)",
+            Factor::MismatchRopeLength => "rope length mismatch δ (plant L = (1 + δ) × model)",
+            Factor::MismatchInertia => "inertia mismatch δ (vehicle J = (1 + δ) × model)",
+            Factor::NoisePosition => "position noise σ (m)",
+            Factor::NoiseVelocity => "velocity noise σ (m/s)",
+            Factor::Delay => "control delay (control periods)",
+            Factor::Wind => "constant wind force on the load (N)",
+            Factor::Gust => "gust amplitude on the load (N)",
+            Factor::Offset => "initial load offset (m)",
+            Factor::Rate => "control rate (Hz)",
+        }
+    }
+
+    /// The unit of the levels ("relative" for the mismatches).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Factor::MismatchLoadMass
+            | Factor::MismatchVehicleMass
+            | Factor::MismatchRopeLength
+            | Factor::MismatchInertia => "relative",
+            Factor::NoisePosition | Factor::Offset => "m",
+            Factor::NoiseVelocity => "m/s",
+            Factor::Delay => "periods",
+            Factor::Wind | Factor::Gust => "N",
+            Factor::Rate => "Hz",
+        }
+    }
+
+    pub fn from_key(s: &str) -> Option<Self> {
+        Factor::ALL.into_iter().find(|f| f.key() == s)
+    }
+
+    /// Whether the factor changes anything on the plant (the inertia only exists on the
+    /// quadrotor).
+    pub fn applies_to(self, plant: PlantKind) -> bool {
+        !(self == Factor::MismatchInertia && plant == PlantKind::Rope)
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// One level of every factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Levels(pub [f64; Factor::COUNT]);
+
+impl Levels {
+    pub fn get(&self, f: Factor) -> f64 {
+        self.0[f.index()]
+    }
+
+    pub fn set(&mut self, f: Factor, value: f64) {
+        self.0[f.index()] = value;
+    }
+
+    pub fn with(mut self, f: Factor, value: f64) -> Self {
+        self.set(f, value);
+        self
+    }
+}
+
+impl Default for Levels {
+    /// No mismatch, noise, delay or wind; the load 1 m off p*(0); 1 kHz.
+    fn default() -> Self {
+        Levels([0.0; Factor::COUNT])
+            .with(Factor::Offset, 1.0)
+            .with(Factor::Rate, 1000.0)
+    }
+}
+
+/// A plant and the levels of the factors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Setting {
+    pub plant: PlantKind,
+    pub levels: Levels,
+}
+
+/// How the settings are formed from the factor levels.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Design {
+    /// The baseline, then each factor over its levels with the others at the baseline.
+    OneAtATime,
+    /// Every combination of the levels of the listed factors (the others at the baseline).
+    Grid,
+    /// The given combinations (factors not varied keep the baseline value in each).
+    List(Vec<Levels>),
+}
+
+// ---------------------------------------------------------------------------------------------
+// Configuration
+// ---------------------------------------------------------------------------------------------
+
+/// The reference of every run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reference {
+    Setpoint(Vector3<f64>),
+    /// A horizontal circle (centre, radius (m), rate (rad/s)).
+    Circle {
+        center: Vector3<f64>,
+        radius: f64,
+        rate: f64,
+    },
+}
+
+impl Trajectory for Reference {
+    fn jet(&self, t: f64) -> Jet {
+        match *self {
+            Reference::Setpoint(p) => Setpoint::new(p).jet(t),
+            Reference::Circle {
+                center,
+                radius,
+                rate,
+            } => Circle::new(center, radius, rate).jet(t),
+        }
+    }
+}
+
+/// The time profile of the gusts, scaled by the `gust` level (N) and along `wind_direction`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Gust {
+    /// sin(2π f t + φ), φ uniform per sample.
+    Sine { frequency: f64 },
+    /// (1/√K) Σₖ sin(2π fₖ t + φₖ): K components with frequencies log-uniform in the band and
+    /// uniform phases per sample (a band-limited random gust with the RMS of the sine).
+    Random { band: (f64, f64), components: usize },
+}
+
+/// A robustness study. [`SweepConfig::default`] is a small study on the thesis's parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepConfig {
+    pub seed: u64,
+    /// Monte Carlo samples per setting (≥ 1).
+    pub samples: usize,
+    /// Length of every run (s).
+    pub duration: f64,
+    /// The final fraction of a run judged as steady state, in (0, 1].
+    pub window: f64,
+    /// Converged: ‖p_l − p*‖ ≤ tolerance (m) over the whole final window.
+    pub tolerance: f64,
+    /// RK4 steps per control period.
+    pub substeps: usize,
+    /// Rate (Hz) at which the error is sampled (at most the control rate).
+    pub record_rate: f64,
+    /// The controller: its model (g, m, m_l, L; the plant's nominal values) and gains. The law
+    /// is taken as given (the bounded law with the c3 shaping set in the default).
+    pub params: load::Params,
+    /// The quadrotor's inner loop; its inertia is the model J (the nominal vehicle).
+    pub attitude: AttitudeLoop,
+    pub reference: Reference,
+    pub noise: NoiseKind,
+    /// Direction of the wind and the gusts (normalised).
+    pub wind_direction: Vector3<f64>,
+    pub gust: Gust,
+    /// Per sample, every mismatched parameter is also off by a uniform relative error in
+    /// [−jitter, jitter] (0: the mismatch levels exactly).
+    pub jitter: f64,
+    pub plants: Vec<PlantKind>,
+    pub design: Design,
+    /// The level of each factor when it is not varied.
+    pub baseline: Levels,
+    /// The factors studied and their levels, in order.
+    pub factors: Vec<(Factor, Vec<f64>)>,
+}
+
+impl Default for SweepConfig {
+    fn default() -> Self {
+        SweepConfig {
+            seed: 1,
+            samples: 4,
+            duration: 20.0,
+            window: 0.2,
+            tolerance: 0.05,
+            substeps: 1,
+            record_rate: 100.0,
+            params: load::Params {
+                g: 9.81,
+                m: 1.0,
+                m_l: 0.3,
+                rope_length: 1.0,
+                k_r: 2.0,
+                w_r: 1.5,
+                k_w: 3.0,
+                w_w: 0.8,
+                law: PositionLaw::Bounded {
+                    k: 1.0,
+                    shaping: Shaping::C3,
+                },
+            },
+            attitude: AttitudeLoop::default(),
+            reference: Reference::Setpoint(Vector3::new(0.0, 0.0, 2.0)),
+            noise: NoiseKind::Gaussian,
+            wind_direction: Vector3::x(),
+            gust: Gust::Sine { frequency: 0.5 },
+            jitter: 0.0,
+            plants: PlantKind::ALL.to_vec(),
+            design: Design::OneAtATime,
+            baseline: Levels::default(),
+            factors: Vec::new(),
+        }
+    }
+}
+
+/// A configuration that cannot run, with the key it is about.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ConfigError {
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "`{}`: {}", self.key, self.message)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+fn config_error<T>(key: impl Into<String>, message: impl Into<String>) -> Result<T, ConfigError> {
+    Err(ConfigError {
+        key: key.into(),
+        message: message.into(),
+    })
+}
+
+/// Whether `v` is a valid level of `f`, or why not.
+fn check_level(f: Factor, v: f64) -> Result<(), &'static str> {
+    if !v.is_finite() {
+        return Err("must be finite");
+    }
+    match f {
+        Factor::MismatchLoadMass
+        | Factor::MismatchVehicleMass
+        | Factor::MismatchRopeLength
+        | Factor::MismatchInertia => {
+            if v <= -1.0 {
+                return Err("must be > −1 (the plant's parameter is model × (1 + δ) > 0)");
+            }
+        }
+        Factor::NoisePosition
+        | Factor::NoiseVelocity
+        | Factor::Wind
+        | Factor::Gust
+        | Factor::Offset => {
+            if f != Factor::Wind && v < 0.0 {
+                return Err("must be ≥ 0");
+            }
+        }
+        Factor::Delay => {
+            if v < 0.0 || v.fract() != 0.0 || v > 1e6 {
+                return Err("must be a whole number of control periods ≥ 0");
+            }
+        }
+        Factor::Rate => {
+            if v <= 0.0 {
+                return Err("must be > 0");
+            }
+        }
+    }
+    Ok(())
+}
+
+impl SweepConfig {
+    /// Check everything a run needs; the error names the key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.samples == 0 {
+            return config_error("samples", "must be ≥ 1");
+        }
+        if !(self.duration.is_finite() && self.duration > 0.0) {
+            return config_error("duration", "must be finite and > 0");
+        }
+        if !(self.window > 0.0 && self.window <= 1.0) {
+            return config_error("criteria.window", "must be in (0, 1]");
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return config_error("criteria.tolerance", "must be finite and > 0");
+        }
+        if self.substeps == 0 {
+            return config_error("simulation.substeps", "must be ≥ 1");
+        }
+        if !(self.record_rate.is_finite() && self.record_rate > 0.0) {
+            return config_error("simulation.record_rate", "must be finite and > 0");
+        }
+        if let Err(e) = self.params.validate() {
+            return config_error(format!("controller/model `{}`", e.name()), e.to_string());
+        }
+        if let Err(e) = self.attitude.validate() {
+            return config_error(format!("attitude `{}`", e.name()), e.to_string());
+        }
+        let n = self.wind_direction.norm();
+        if !(n.is_finite() && n > 0.0) {
+            return config_error("wind.direction", "must be a non-zero finite vector");
+        }
+        match self.reference {
+            Reference::Setpoint(p) if p.iter().all(|x| x.is_finite()) => {}
+            Reference::Circle {
+                center,
+                radius,
+                rate,
+            } if center.iter().all(|x| x.is_finite())
+                && radius.is_finite()
+                && radius >= 0.0
+                && rate.is_finite() => {}
+            _ => return config_error("trajectory", "needs finite values (radius ≥ 0)"),
+        }
+        match self.gust {
+            Gust::Sine { frequency } if frequency.is_finite() && frequency >= 0.0 => {}
+            Gust::Random {
+                band: (lo, hi),
+                components,
+            } if lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo && components >= 1 => {}
+            _ => {
+                return config_error(
+                    "wind",
+                    "gust frequency must be ≥ 0; a random gust needs 0 < band[0] ≤ band[1] and \
+                     components ≥ 1",
+                )
+            }
+        }
+        if !(self.jitter.is_finite() && (0.0..1.0).contains(&self.jitter)) {
+            return config_error("jitter", "must be in [0, 1)");
+        }
+        if self.plants.is_empty() {
+            return config_error("plants", "needs at least one of \"rope\", \"quadrotor\"");
+        }
+        for f in Factor::ALL {
+            if let Err(m) = check_level(f, self.baseline.get(f)) {
+                return config_error(format!("baseline.{}", f.key()), m);
+            }
+        }
+        for (i, (f, levels)) in self.factors.iter().enumerate() {
+            if self.factors[..i].iter().any(|(g, _)| g == f) {
+                return config_error(format!("factors.{}", f.key()), "listed twice");
+            }
+            if levels.is_empty() {
+                return config_error(format!("factors.{}", f.key()), "needs at least one level");
+            }
+            for &v in levels {
+                if let Err(m) = check_level(*f, v) {
+                    return config_error(format!("factors.{}", f.key()), format!("{v}: {m}"));
+                }
+            }
+        }
+        if let Design::List(list) = &self.design {
+            if list.is_empty() {
+                return config_error("settings", "the list design needs at least one setting");
+            }
+            for (i, l) in list.iter().enumerate() {
+                for f in Factor::ALL {
+                    if let Err(m) = check_level(f, l.get(f)) {
+                        return config_error(format!("settings[{i}].{}", f.key()), m);
+                    }
+                }
+            }
+        }
+        let runs = self.settings().len() * self.samples;
+        if runs > 1_000_000 {
+            return config_error("samples", format!("{runs} runs is too many (at most 10⁶)"));
+        }
+        Ok(())
+    }
+
+    /// The level combinations of the design (before crossing with the plants).
+    fn combinations(&self) -> Vec<Levels> {
+        let base = self.baseline;
+        match &self.design {
+            Design::OneAtATime => {
+                let mut out = vec![base];
+                for (f, levels) in &self.factors {
+                    out.extend(levels.iter().map(|&v| base.with(*f, v)));
+                }
+                out
+            }
+            Design::Grid => {
+                let mut out = vec![base];
+                for (f, levels) in &self.factors {
+                    out = out
+                        .iter()
+                        .flat_map(|l| levels.iter().map(move |&v| l.with(*f, v)))
+                        .collect();
+                }
+                out
+            }
+            Design::List(list) => list.clone(),
+        }
+    }
+
+    /// The settings of the study, in order: every combination on every plant, without
+    /// duplicates (on the rope plant the inertia mismatch is set to its baseline).
+    pub fn settings(&self) -> Vec<Setting> {
+        let mut out: Vec<Setting> = Vec::new();
+        for levels in self.combinations() {
+            for &plant in &self.plants {
+                let mut levels = levels;
+                for f in Factor::ALL {
+                    if !f.applies_to(plant) {
+                        levels.set(f, self.baseline.get(f));
+                    }
+                }
+                let s = Setting { plant, levels };
+                if !out.contains(&s) {
+                    out.push(s);
+                }
+            }
+        }
+        out
+    }
+
+    /// The factors that take more than one value over the settings, in the order of `factors`
+    /// (then any other, for the list design).
+    pub fn varied_factors(&self) -> Vec<Factor> {
+        let settings = self.settings();
+        let varies = |f: Factor| {
+            settings
+                .iter()
+                .any(|s| s.levels.get(f) != settings[0].levels.get(f))
+        };
+        let mut out: Vec<Factor> = self
+            .factors
+            .iter()
+            .map(|(f, _)| *f)
+            .filter(|&f| varies(f))
+            .collect();
+        for f in Factor::ALL {
+            if !out.contains(&f) && varies(f) {
+                out.push(f);
+            }
+        }
+        out
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// One run
+// ---------------------------------------------------------------------------------------------
+
+/// Why a run failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Failure {
+    /// A mismatch (with jitter) gave the plant a parameter it cannot have.
+    InvalidPlant(ParamError),
+    /// The run ended early: a controller error, a non-finite state, too many rope events.
+    Simulation(SimError),
+    /// A slack interval reached into the final window (start of the last one, s).
+    LastingSlack { start: f64 },
+    /// The error left the tolerance in the final window (its max there, m).
+    NotConverged { max_error: f64 },
+}
+
+impl Failure {
+    /// Short labels, the same for every instance of a kind (for counting).
+    pub const LABELS: [&'static str; 7] = [
+        "invalid plant",
+        "controller error",
+        "non-finite state",
+        "too many rope events",
+        "simulation error",
+        "lasting slack",
+        "not converged",
+    ];
+
+    pub fn label(&self) -> &'static str {
+        let i = match self {
+            Failure::InvalidPlant(_) => 0,
+            Failure::Simulation(SimError::Control { .. }) => 1,
+            Failure::Simulation(SimError::NonFiniteState { .. }) => 2,
+            Failure::Simulation(SimError::TooManyEvents { .. }) => 3,
+            Failure::Simulation(_) => 4,
+            Failure::LastingSlack { .. } => 5,
+            Failure::NotConverged { .. } => 6,
+        };
+        Failure::LABELS[i]
+    }
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Failure::InvalidPlant(e) => write!(f, "invalid plant: {e}"),
+            Failure::Simulation(e) => write!(f, "{e}"),
+            Failure::LastingSlack { start } => {
+                write!(
+                    f,
+                    "the rope is slack in the final window (from t = {start:.3} s)"
+                )
+            }
+            Failure::NotConverged { max_error } => write!(
+                f,
+                "max ‖p_l − p*‖ = {max_error:.4e} m in the final window exceeds the tolerance"
+            ),
+        }
+    }
+}
+
+/// The outcome of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOutcome {
+    /// Index of the setting in [`SweepConfig::settings`].
+    pub setting: usize,
+    /// Monte Carlo sample (its random stream).
+    pub sample: usize,
+    /// `None` for a success.
+    pub failure: Option<Failure>,
+    /// Mean and max of ‖p_l − p*‖ over the final window (m); NaN if the run ended early.
+    pub mean_error: f64,
+    pub max_error: f64,
+    /// ‖p_l − p*‖ at the end (m); NaN if the run ended early.
+    pub final_error: f64,
+    /// The smallest tension (per unit load mass, m/s²) over the steps with a taut rope, up to
+    /// the end or the failure; NaN if none.
+    pub min_tension: f64,
+    /// Slack events of the rope.
+    pub slack_events: usize,
+    /// Time reached (s).
+    pub t_reached: f64,
+}
+
+impl RunOutcome {
+    pub fn success(&self) -> bool {
+        self.failure.is_none()
+    }
+
+    /// Whether the run went to the end (its steady-state error is defined).
+    pub fn completed(&self) -> bool {
+        !matches!(
+            self.failure,
+            Some(Failure::InvalidPlant(_)) | Some(Failure::Simulation(_))
+        )
+    }
+}
+
+/// The random quantities of Monte Carlo sample j (the same in every setting).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Draw {
+    /// Direction of the initial offset (unit).
+    pub offset_direction: Vector3<f64>,
+    /// Relative jitter of m_l, m, L, J, in [−1, 1] (scaled by `jitter`).
+    pub jitter: [f64; 4],
+    /// (frequency (Hz), phase (rad), weight) of each gust component.
+    pub gusts: Vec<(f64, f64, f64)>,
+    /// Seed of the measurement noise.
+    pub noise_seed: u64,
+}
+
+impl Draw {
+    pub fn new(config: &SweepConfig, sample: usize) -> Self {
+        let mut rng = Rng::stream(config.seed, sample as u64);
+        let offset_direction = rng.unit_vector();
+        let jitter = core::array::from_fn(|_| rng.symmetric());
+        let gusts = match config.gust {
+            Gust::Sine { frequency } => vec![(frequency, TAU * rng.uniform(), 1.0)],
+            Gust::Random {
+                band: (lo, hi),
+                components,
+            } => {
+                let w = 1.0 / (components as f64).sqrt();
+                (0..components)
+                    .map(|_| {
+                        let f = lo * (hi / lo).powf(rng.uniform());
+                        (f, TAU * rng.uniform(), w)
+                    })
+                    .collect()
+            }
+        };
+        let noise_seed = rng.next_u64();
+        Draw {
+            offset_direction,
+            jitter,
+            gusts,
+            noise_seed,
+        }
+    }
+
+    /// The gust profile at t (dimensionless, amplitude 1 for the sine).
+    pub fn gust(&self, t: f64) -> f64 {
+        self.gusts
+            .iter()
+            .map(|&(f, phi, w)| w * (TAU * f * t + phi).sin())
+            .sum()
+    }
+}
+
+/// The plant's rope model (the mismatched masses and length) and the load's initial state.
+fn plant_model(config: &SweepConfig, setting: &Setting, draw: &Draw) -> (RopeModel, load::State) {
+    let l = &setting.levels;
+    let p = &config.params;
+    let model = RopeModel {
+        g: p.g,
+        m_l: p.m_l * scale(config, setting, draw, Factor::MismatchLoadMass, 0),
+        m: p.m * scale(config, setting, draw, Factor::MismatchVehicleMass, 1),
+        rope_length: p.rope_length * scale(config, setting, draw, Factor::MismatchRopeLength, 2),
+    };
+    let p0 = config.reference.jet(0.0)[0];
+    let start = load::State {
+        p_l: p0 + draw.offset_direction * l.get(Factor::Offset),
+        v_l: Vector3::zeros(),
+        r_l: Vector3::z(),
+        omega_l: Vector3::zeros(),
+    };
+    (model, start)
+}
+
+/// plant / model of a mismatched parameter: 1 + δ + jitter.
+fn scale(config: &SweepConfig, setting: &Setting, draw: &Draw, f: Factor, k: usize) -> f64 {
+    1.0 + setting.levels.get(f) + config.jitter * draw.jitter[k]
+}
+
+/// Run sample `sample` of `setting` (index `index` in the study).
+pub fn run_one(config: &SweepConfig, index: usize, setting: &Setting, sample: usize) -> RunOutcome {
+    let draw = Draw::new(config, sample);
+    let (model, start) = plant_model(config, setting, &draw);
+    let invalid = |e: ParamError| RunOutcome {
+        setting: index,
+        sample,
+        failure: Some(Failure::InvalidPlant(e)),
+        mean_error: f64::NAN,
+        max_error: f64::NAN,
+        final_error: f64::NAN,
+        min_tension: f64::NAN,
+        slack_events: 0,
+        t_reached: 0.0,
+    };
+    match setting.plant {
+        PlantKind::Rope => match RopePlant::new(model) {
+            Ok(plant) => {
+                let x0 = RopeState::from_load(&model, &start);
+                run_on(config, index, setting, sample, &draw, plant, x0)
+            }
+            Err(e) => invalid(e),
+        },
+        PlantKind::Quadrotor => {
+            let j =
+                config.attitude.inertia * scale(config, setting, &draw, Factor::MismatchInertia, 3);
+            match Quadrotor::new(model, config.attitude).and_then(|q| q.with_vehicle_inertia(j)) {
+                Ok(plant) => {
+                    let x0 = QuadrotorState::from_load(&model, &start, 0.0);
+                    run_on(config, index, setting, sample, &draw, plant, x0)
+                }
+                Err(e) => invalid(e),
+            }
+        }
+    }
+}
+
+fn run_on<P>(
+    config: &SweepConfig,
+    index: usize,
+    setting: &Setting,
+    sample: usize,
+    draw: &Draw,
+    plant: P,
+    x0: P::State,
+) -> RunOutcome
+where
+    P: LoadForcePlant<Input = Vector3<f64>>,
+    P::State: Measured + Clone,
+    load::Controller: Law<P>,
+{
+    let l = &setting.levels;
+    let rate = l.get(Factor::Rate);
+    let opts = SimOptions {
+        t_end: config.duration,
+        dt: 1.0 / rate,
+        mode: ControlMode::ZeroOrderHold,
+        method: Method::Rk4 {
+            substeps: config.substeps,
+        },
+        record_every: ((rate / config.record_rate).round() as usize).max(1),
+        ..SimOptions::default()
+    };
+    let controller = load::Controller::new(config.params).expect("validated configuration");
+    let noise = MeasurementNoise {
+        kind: config.noise,
+        position: l.get(Factor::NoisePosition),
+        velocity: l.get(Factor::NoiseVelocity),
+        seed: draw.noise_seed,
+    };
+    let direction = config.wind_direction.normalize();
+    let (mean, gust) = (l.get(Factor::Wind), l.get(Factor::Gust));
+    let law = WindLaw {
+        law: Delayed::new(
+            Noisy {
+                law: controller,
+                noise,
+            },
+            l.get(Factor::Delay) as usize,
+        ),
+        wind: |t: f64| {
+            if gust == 0.0 {
+                direction * mean
+            } else {
+                direction * (mean + gust * draw.gust(t))
+            }
+        },
+    };
+    let (run, error) = simulate_partial(&Windy { plant }, &law, &config.reference, x0, &opts);
+    let s = &run.summary;
+    let mut out = RunOutcome {
+        setting: index,
+        sample,
+        failure: None,
+        mean_error: f64::NAN,
+        max_error: f64::NAN,
+        final_error: f64::NAN,
+        min_tension: s.min_taut_tension.unwrap_or(f64::NAN),
+        slack_events: s.slack_count(),
+        t_reached: s.t,
+    };
+    if let Some(e) = error {
+        out.failure = Some(Failure::Simulation(e));
+        return out;
+    }
+    let t_window = config.duration * (1.0 - config.window);
+    let errors: Vec<f64> = run
+        .samples
+        .iter()
+        .filter(|smp| smp.t >= t_window - 1e-9)
+        .map(|smp| (smp.state.load_position() - smp.reference[0]).norm())
+        .collect();
+    out.mean_error = errors.iter().sum::<f64>() / errors.len() as f64;
+    out.max_error = errors.iter().copied().fold(0.0, f64::max);
+    out.final_error = errors.last().copied().unwrap_or(f64::NAN);
+    let lasting = s
+        .slack_intervals()
+        .into_iter()
+        .rfind(|i| i.end.is_none_or(|end| end > t_window));
+    out.failure = if let Some(i) = lasting {
+        Some(Failure::LastingSlack { start: i.start })
+    } else if out.max_error.is_nan() || out.max_error > config.tolerance {
+        Some(Failure::NotConverged {
+            max_error: out.max_error,
+        })
+    } else {
+        None
+    };
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// The study
+// ---------------------------------------------------------------------------------------------
+
+/// The runs of one setting, aggregated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettingSummary {
+    pub setting: Setting,
+    pub runs: usize,
+    pub successes: usize,
+    /// Runs that went to the end (their steady-state error is defined).
+    pub completed: usize,
+    /// Mean over the completed runs of their mean final-window error (m); NaN if none.
+    pub mean_error: f64,
+    /// Max over the completed runs of their max final-window error (m); NaN if none.
+    pub max_error: f64,
+    /// The smallest taut-rope tension over all runs (m/s²); NaN if none.
+    pub min_tension: f64,
+    /// Runs in which the rope went slack at least once.
+    pub slack_runs: usize,
+    /// (label, count) of the failures, in the order of [`Failure::LABELS`], non-zero only.
+    pub failures: Vec<(&'static str, usize)>,
+}
+
+impl SettingSummary {
+    pub fn success_rate(&self) -> f64 {
+        self.successes as f64 / self.runs as f64
+    }
+
+    fn of(setting: Setting, runs: &[RunOutcome]) -> Self {
+        let done: Vec<&RunOutcome> = runs.iter().filter(|r| r.completed()).collect();
+        let nan_if_empty = |v: f64| if done.is_empty() { f64::NAN } else { v };
+        let mean_error =
+            nan_if_empty(done.iter().map(|r| r.mean_error).sum::<f64>() / done.len() as f64);
+        let max_error = nan_if_empty(done.iter().map(|r| r.max_error).fold(0.0, f64::max));
+        let min_tension = runs
+            .iter()
+            .map(|r| r.min_tension)
+            .filter(|t| !t.is_nan())
+            .fold(f64::NAN, f64::min);
+        let failures = Failure::LABELS
+            .iter()
+            .map(|&label| {
+                let n = runs
+                    .iter()
+                    .filter(|r| r.failure.as_ref().is_some_and(|f| f.label() == label))
+                    .count();
+                (label, n)
+            })
+            .filter(|&(_, n)| n > 0)
+            .collect();
+        SettingSummary {
+            setting,
+            runs: runs.len(),
+            successes: runs.iter().filter(|r| r.success()).count(),
+            completed: done.len(),
+            mean_error,
+            max_error,
+            min_tension,
+            slack_runs: runs.iter().filter(|r| r.slack_events > 0).count(),
+            failures,
+        }
+    }
+}
+
+/// Every run of a study and the summaries per setting.
+#[derive(Clone, Debug)]
+pub struct SweepResult {
+    pub config: SweepConfig,
+    pub settings: Vec<Setting>,
+    /// Setting by setting, sample by sample.
+    pub runs: Vec<RunOutcome>,
+    pub summaries: Vec<SettingSummary>,
+}
+
+/// Run a study on the current rayon pool, calling `progress` after every run (from any
+/// thread). The result does not depend on the number of threads.
+pub fn run_sweep(
+    config: &SweepConfig,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SweepResult, ConfigError> {
+    config.validate()?;
+    let settings = config.settings();
+    let n = config.samples;
+    let runs: Vec<RunOutcome> = (0..settings.len() * n)
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (k / n, k % n);
+            let out = run_one(config, i, &settings[i], j);
+            progress();
+            out
+        })
+        .collect();
+    let summaries = settings
+        .iter()
+        .enumerate()
+        .map(|(i, s)| SettingSummary::of(*s, &runs[i * n..(i + 1) * n]))
+        .collect();
+    Ok(SweepResult {
+        config: config.clone(),
+        settings,
+        runs,
+        summaries,
+    })
+}
+
+/// Run `f` on a pool of `threads` workers (0: one per core), for [`run_sweep`] inside it;
+/// returns its result and the number of workers.
+pub fn in_pool<R: Send>(
+    threads: usize,
+    f: impl FnOnce() -> R + Send,
+) -> Result<(R, usize), rayon::ThreadPoolBuildError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let n = pool.current_num_threads();
+    Ok((pool.install(f), n))
+}
+
+/// The number of runs of a study.
+pub fn run_count(config: &SweepConfig) -> usize {
+    config.settings().len() * config.samples
+}

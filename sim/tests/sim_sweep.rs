@@ -1,0 +1,526 @@
+//! The robustness sweep of `slung_sim::sweep` on tiny studies (a few seconds in a
+//! debug build):
+//!
+//! - the same seed gives the same tables, whatever the number of threads; another seed with
+//!   noise gives other ones;
+//! - no mismatch, noise, delay or wind: every run succeeds on both plants;
+//! - absurd settings (+300 % load mass, a 0.4 s delay, a plant mass below zero) fail with their
+//!   reason, without a panic; invalid configurations are refused with the key;
+//! - the wrappers really perturb: the noise is reproducible per instant with the requested
+//!   standard deviation, the delay applies the command of k periods before, the wind moves the
+//!   centre of mass by f/(m + m_l) and leaves the rope's constraint alone, the inertia mismatch
+//!   changes only the rotational dynamics;
+//! - curves of the error against each factor come out of a one-at-a-time design.
+//!
+//! The figures are printed (`-- --nocapture`).
+
+use nalgebra::{Matrix3, Vector3};
+use slung_runtime::ControlError;
+use slung_sim::driver::Law;
+use slung_sim::plant::Plant;
+use slung_sim::sweep::*;
+use slung_sim::trajectory::Jet;
+use slung_sim::*;
+
+/// Both plants, 6 s at 500 Hz from 0.3 m off the setpoint, 2 samples, 5 cm in the last 20 %.
+fn tiny() -> SweepConfig {
+    SweepConfig {
+        seed: 7,
+        samples: 2,
+        duration: 6.0,
+        tolerance: 0.05,
+        baseline: Levels::default()
+            .with(Factor::Offset, 0.3)
+            .with(Factor::Rate, 500.0),
+        ..SweepConfig::default()
+    }
+}
+
+fn noisy_tiny() -> SweepConfig {
+    SweepConfig {
+        duration: 3.0,
+        plants: vec![PlantKind::Rope],
+        factors: vec![
+            (Factor::NoisePosition, vec![0.002]),
+            (Factor::Gust, vec![0.05]),
+        ],
+        ..tiny()
+    }
+}
+
+#[test]
+fn same_seed_same_tables_whatever_the_threads() {
+    let c = noisy_tiny();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let a = one.install(|| run_sweep(&c, &|| {}).unwrap());
+    // The progress callback is called once per run.
+    let count = std::sync::atomic::AtomicUsize::new(0);
+    let b = run_sweep(&c, &|| {
+        count.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    })
+    .unwrap();
+    assert_eq!(count.into_inner(), b.runs.len());
+    assert_eq!(b.runs.len(), run_count(&c));
+    assert_eq!(a.settings_table(), b.settings_table());
+    assert_eq!(a.runs_table(), b.runs_table());
+    assert_eq!(a.markdown(), b.markdown());
+    println!("{}", a.markdown());
+    // Another seed draws other noise: the errors differ.
+    let other = run_sweep(&SweepConfig { seed: 8, ..c }, &|| {}).unwrap();
+    assert_ne!(a.runs_table(), other.runs_table());
+}
+
+#[test]
+fn nominal_settings_succeed_on_both_plants() {
+    let r = run_sweep(&tiny(), &|| {}).unwrap();
+    assert_eq!(r.settings.len(), 2);
+    for s in &r.summaries {
+        println!(
+            "{}: {}/{} succeeded, mean e {:.2e} m, max e {:.2e} m, min tension {:.2} m/s²",
+            s.setting.plant.name(),
+            s.successes,
+            s.runs,
+            s.mean_error,
+            s.max_error,
+            s.min_tension
+        );
+        assert_eq!(s.successes, s.runs);
+        assert!(s.failures.is_empty());
+        assert!(s.max_error < 0.05 && s.min_tension > 0.0);
+        assert_eq!(s.slack_runs, 0);
+    }
+    for run in &r.runs {
+        assert!(run.success() && run.completed());
+        assert!((run.t_reached - 6.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn absurd_settings_fail_with_a_reason_and_never_panic() {
+    let c = SweepConfig {
+        samples: 1,
+        duration: 3.0,
+        design: Design::List(vec![
+            Levels::default().with(Factor::MismatchLoadMass, 3.0),
+            Levels::default().with(Factor::Delay, 200.0),
+        ]),
+        ..tiny()
+    };
+    let r = run_sweep(&c, &|| {}).unwrap();
+    assert_eq!(r.runs.len(), 4);
+    for run in &r.runs {
+        let s = &r.settings[run.setting];
+        let f = run.failure.as_ref().expect("an absurd setting fails");
+        println!(
+            "{} (m_l {:+.0} %, delay {}): {} — {f}",
+            s.plant.name(),
+            100.0 * s.levels.get(Factor::MismatchLoadMass),
+            s.levels.get(Factor::Delay),
+            f.label()
+        );
+        assert!(Failure::LABELS.contains(&f.label()));
+    }
+    for s in &r.summaries {
+        assert_eq!(s.successes, 0);
+        assert!(!s.failures.is_empty());
+    }
+    // The tables hold the reasons.
+    let t = r.runs_table();
+    let reason = t.header.iter().position(|h| h == "reason").unwrap();
+    assert!(t.rows.iter().all(|row| !row[reason].is_empty()));
+
+    // A plant parameter below zero (reachable through the jitter) is an invalid plant.
+    let setting = Setting {
+        plant: PlantKind::Quadrotor,
+        levels: Levels::default().with(Factor::MismatchVehicleMass, -1.5),
+    };
+    let out = run_one(&tiny(), 0, &setting, 0);
+    assert!(
+        matches!(out.failure, Some(Failure::InvalidPlant(_))),
+        "{out:?}"
+    );
+    assert!(!out.completed() && out.mean_error.is_nan());
+    let setting = Setting {
+        plant: PlantKind::Quadrotor,
+        levels: Levels::default().with(Factor::MismatchInertia, -1.5),
+    };
+    assert_eq!(
+        run_one(&tiny(), 0, &setting, 0).failure.unwrap().label(),
+        "invalid plant"
+    );
+}
+
+#[test]
+fn invalid_configurations_are_refused_with_the_key() {
+    let bad = |c: SweepConfig| c.validate().unwrap_err().key;
+    assert_eq!(
+        bad(SweepConfig {
+            samples: 0,
+            ..tiny()
+        }),
+        "samples"
+    );
+    assert_eq!(
+        bad(SweepConfig {
+            factors: vec![(Factor::Delay, vec![1.5])],
+            ..tiny()
+        }),
+        "factors.delay"
+    );
+    assert_eq!(
+        bad(SweepConfig {
+            factors: vec![(Factor::MismatchLoadMass, vec![-1.0])],
+            ..tiny()
+        }),
+        "factors.mismatch_m_l"
+    );
+    assert_eq!(
+        bad(SweepConfig {
+            window: 0.0,
+            ..tiny()
+        }),
+        "criteria.window"
+    );
+    assert_eq!(
+        bad(SweepConfig {
+            plants: vec![],
+            ..tiny()
+        }),
+        "plants"
+    );
+    let e = run_sweep(
+        &SweepConfig {
+            baseline: Levels::default().with(Factor::Rate, 0.0),
+            ..tiny()
+        },
+        &|| {},
+    )
+    .unwrap_err();
+    assert_eq!(e.key, "baseline.rate");
+    println!("{e}");
+}
+
+#[test]
+fn designs_and_curves() {
+    let c = SweepConfig {
+        samples: 1,
+        duration: 2.0,
+        factors: vec![
+            (Factor::MismatchInertia, vec![-0.2, 0.2]),
+            (Factor::Offset, vec![0.1, 0.3, 0.6]),
+        ],
+        ..tiny()
+    };
+    // One at a time: the baseline, then each level; the inertia only on the quadrotor, the
+    // baseline offset 0.3 not repeated.
+    let s = c.settings();
+    assert_eq!(s.len(), 2 + 2 + 2 * 2);
+    assert_eq!(
+        c.varied_factors(),
+        vec![Factor::MismatchInertia, Factor::Offset]
+    );
+    // The grid: 3 × 3 combinations, the rope plant only at the baseline inertia.
+    let g = SweepConfig {
+        design: Design::Grid,
+        ..c.clone()
+    };
+    assert_eq!(g.settings().len(), 2 * 3 + 3);
+    let r = run_sweep(&c, &|| {}).unwrap();
+    let curves = r.curves();
+    for cv in &curves {
+        println!(
+            "{} on {}: {:?}",
+            cv.factor.key(),
+            cv.plant.name(),
+            cv.points
+                .iter()
+                .map(|p| (p.level, p.mean_error))
+                .collect::<Vec<_>>()
+        );
+        assert!(cv.slice);
+        assert!(cv.points.windows(2).all(|w| w[0].level < w[1].level));
+    }
+    let keys: Vec<_> = curves.iter().map(|c| (c.factor, c.plant)).collect();
+    assert_eq!(
+        keys,
+        vec![
+            (Factor::MismatchInertia, PlantKind::Quadrotor),
+            (Factor::Offset, PlantKind::Rope),
+            (Factor::Offset, PlantKind::Quadrotor),
+        ]
+    );
+    assert_eq!(curves[0].points.len(), 3);
+    assert_eq!(curves[1].points.len(), 3);
+    // The Markdown table shows the varied factors only.
+    let md = r.markdown_table();
+    assert_eq!(md.header[2..4], ["mismatch_inertia", "offset"]);
+    assert_eq!(md.rows.len(), r.settings.len());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The wrappers
+// ---------------------------------------------------------------------------------------------
+
+fn model() -> RopeModel {
+    RopeModel {
+        g: 9.81,
+        m: 1.0,
+        m_l: 0.3,
+        rope_length: 1.0,
+    }
+}
+
+fn hanging() -> RopeState {
+    RopeState::from_load(
+        &model(),
+        &slung_runtime::load::State {
+            p_l: Vector3::new(0.0, 0.0, 2.0),
+            v_l: Vector3::zeros(),
+            r_l: Vector3::z(),
+            omega_l: Vector3::zeros(),
+        },
+    )
+}
+
+#[test]
+fn noise_is_reproducible_with_the_requested_deviation() {
+    for kind in [NoiseKind::Gaussian, NoiseKind::Uniform] {
+        let noise = MeasurementNoise {
+            kind,
+            position: 0.01,
+            velocity: 0.1,
+            seed: 3,
+        };
+        assert_eq!(noise.errors(0.25), noise.errors(0.25));
+        assert_ne!(noise.errors(0.25), noise.errors(0.251));
+        let n = 20_000;
+        let (mut sp, mut sv, mut mean, mut max) = (0.0, 0.0, 0.0, 0.0f64);
+        for k in 0..n {
+            let e = noise.errors(k as f64 * 1e-3);
+            sp += e.p.norm_squared() + e.p_l.norm_squared();
+            sv += e.v.norm_squared() + e.v_l.norm_squared();
+            mean += e.p.x;
+            max = max.max(e.p.amax());
+        }
+        let (sp, sv) = ((sp / (6 * n) as f64).sqrt(), (sv / (6 * n) as f64).sqrt());
+        println!(
+            "{kind:?}: σ_p {sp:.5} m, σ_v {sv:.4} m/s, mean {:.1e}, max |e_p| {max:.4}",
+            mean / n as f64
+        );
+        assert!((sp / 0.01 - 1.0).abs() < 0.02 && (sv / 0.1 - 1.0).abs() < 0.02);
+        assert!((mean / n as f64).abs() < 3e-4);
+        if kind == NoiseKind::Uniform {
+            assert!(max <= 0.01 * 3f64.sqrt());
+        }
+    }
+
+    // Through the law: the controller sees the noisy state, the command changes, the same
+    // instant gives the same command.
+    let controller = slung_runtime::load::Controller::new(SweepConfig::default().params).unwrap();
+    let plant = RopePlant::new(model()).unwrap();
+    let jet: Jet = [
+        Vector3::new(0.0, 0.0, 2.0),
+        Vector3::zeros(),
+        Vector3::zeros(),
+        Vector3::zeros(),
+        Vector3::zeros(),
+    ];
+    let noisy = Noisy {
+        law: controller,
+        noise: MeasurementNoise {
+            kind: NoiseKind::Gaussian,
+            position: 0.01,
+            velocity: 0.0,
+            seed: 1,
+        },
+    };
+    let x = hanging();
+    let clean = controller.command(&plant, 0.5, &x, &jet).unwrap();
+    let a = noisy.command(&plant, 0.5, &x, &jet).unwrap();
+    let b = noisy.command(&plant, 0.5, &x, &jet).unwrap();
+    assert_eq!(a, b);
+    let d = (a.vehicle_force - clean.vehicle_force).norm();
+    println!("1 cm position noise changes U by {d:.3} N");
+    assert!(d > 1e-3);
+    // Zero noise is the law itself.
+    let quiet = Noisy {
+        law: controller,
+        noise: MeasurementNoise {
+            position: 0.0,
+            ..noisy.noise
+        },
+    };
+    assert_eq!(quiet.command(&plant, 0.5, &x, &jet).unwrap(), clean);
+}
+
+/// A "controller" whose input is (t, 0, 0) (the rope plant's vehicle force).
+struct Clock;
+
+impl Law<RopePlant> for Clock {
+    type Command = Vector3<f64>;
+    fn command(
+        &self,
+        _: &RopePlant,
+        t: f64,
+        _: &RopeState,
+        _: &Jet,
+    ) -> Result<Vector3<f64>, ControlError> {
+        Ok(Vector3::new(t, 0.0, 0.0))
+    }
+    fn input(&self, c: &Vector3<f64>) -> Vector3<f64> {
+        *c
+    }
+    fn lyapunov(_: &Vector3<f64>) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+}
+
+#[test]
+fn delay_applies_the_command_of_k_periods_before() {
+    let plant = RopePlant::new(model()).unwrap();
+    let jet: Jet = [Vector3::zeros(); 5];
+    let x = hanging();
+    let dt = 0.01;
+    let delayed = Delayed::new(Clock, 3);
+    for k in 0..10 {
+        let t = k as f64 * dt;
+        let c = delayed.command(&plant, t, &x, &jet).unwrap();
+        // A second evaluation at the same instant (a rope event) replaces the first.
+        let c2 = delayed.command(&plant, t, &x, &jet).unwrap();
+        assert_eq!(c, c2);
+        assert_eq!(c.command.x, t);
+        let expect = if k < 3 { 0.0 } else { (k - 3) as f64 * dt };
+        assert_eq!(Law::<RopePlant>::input(&delayed, &c).x, expect, "k = {k}");
+    }
+    let none = Delayed::new(Clock, 0);
+    let c = none.command(&plant, 0.7, &x, &jet).unwrap();
+    assert_eq!(c.input.x, 0.7);
+
+    // In closed loop: a delay changes the run, and at 0 it does not.
+    let base = tiny();
+    let setting = |delay: f64| Setting {
+        plant: PlantKind::Rope,
+        levels: base.baseline.with(Factor::Delay, delay),
+    };
+    let r0 = run_one(&base, 0, &setting(0.0), 0);
+    let r10 = run_one(&base, 0, &setting(10.0), 0);
+    println!(
+        "rope, 0.3 m offset, 6 s: mean final-window error {:.2e} m without delay, {:.2e} m \
+         with 10 periods (20 ms)",
+        r0.mean_error, r10.mean_error
+    );
+    assert_ne!(r0.mean_error, r10.mean_error);
+    assert!(r10.success());
+}
+
+#[test]
+fn wind_pushes_the_centre_of_mass_and_keeps_the_rope_constraint() {
+    let m = model();
+    let rope = RopePlant::new(m).unwrap();
+    let quad = Quadrotor::new(m, AttitudeLoop::default()).unwrap();
+    let hover = Vector3::z() * ((m.m + m.m_l) * m.g);
+    let f = Vector3::new(0.6, -0.2, 0.1);
+    let x = {
+        // Swinging, so that the rope's velocity terms are not zero.
+        let mut x = hanging();
+        x.bodies.v_l = Vector3::new(0.3, 0.1, 0.0);
+        x
+    };
+    // The rope plant without wind is the plant; with wind the centre of mass accelerates by
+    // f/(m + m_l) more, and z̈ᵀz + ‖ż‖² stays 0.
+    let windy = Windy { plant: rope };
+    let still = WindInput {
+        input: hover,
+        load_force: Vector3::zeros(),
+    };
+    let blown = WindInput {
+        input: hover,
+        load_force: f,
+    };
+    let d0 = rope.derivative(0.0, &x, &hover);
+    assert_eq!(windy.derivative(0.0, &x, &still), d0);
+    let d1 = windy.derivative(0.0, &x, &blown);
+    let acc = |d: &nalgebra::SVector<f64, 12>| {
+        (
+            Vector3::new(d[3], d[4], d[5]),
+            Vector3::new(d[9], d[10], d[11]),
+        )
+    };
+    let ((a0, al0), (a1, al1)) = (acc(&d0), acc(&d1));
+    let cm = |a: Vector3<f64>, al: Vector3<f64>| (a * m.m + al * m.m_l) / (m.m + m.m_l);
+    let extra = cm(a1, al1) - cm(a0, al0);
+    assert!((extra - f / (m.m + m.m_l)).amax() < 1e-12, "{extra}");
+    let b = &x.bodies;
+    let (z, zd) = (b.p - b.p_l, b.v - b.v_l);
+    assert!(((a1 - al1).dot(&z) + zd.norm_squared()).abs() < 1e-12);
+    // The tension and the event function see the wind: pulling the load down raises it.
+    let down = WindInput {
+        input: hover,
+        load_force: -Vector3::z(),
+    };
+    let t0 = windy.tension(&x, &still).unwrap();
+    let t1 = windy.tension(&x, &down).unwrap();
+    println!("tension {t0:.4} m/s² without wind, {t1:.4} m/s² with 1 N down on the load");
+    assert!(t1 > t0);
+    assert_eq!(windy.event_value(&x, &still), rope.event_value(&x, &hover));
+
+    // The quadrotor the same way.
+    let qx = QuadrotorState::from_load(&m, &rope_load(&x), 0.0);
+    let wq = Windy { plant: quad };
+    assert_eq!(
+        wq.derivative(0.0, &qx, &still),
+        quad.derivative(0.0, &qx, &hover)
+    );
+    let q0 = quad.derivative(0.0, &qx, &hover);
+    let q1 = wq.derivative(0.0, &qx, &blown);
+    let qa = |d: &nalgebra::SVector<f64, 18>| {
+        (
+            Vector3::new(d[3], d[4], d[5]),
+            Vector3::new(d[15], d[16], d[17]),
+        )
+    };
+    let ((a0, al0), (a1, al1)) = (qa(&q0), qa(&q1));
+    assert!((cm(a1, al1) - cm(a0, al0) - f / (m.m + m.m_l)).amax() < 1e-12);
+    // Rotation unaffected by the wind at this instant.
+    assert_eq!(q0.fixed_rows::<6>(6), q1.fixed_rows::<6>(6));
+
+    // In closed loop a constant wind leaves a steady-state error the controller does not
+    // remove (it has no integral action).
+    let base = tiny();
+    let setting = Setting {
+        plant: PlantKind::Rope,
+        levels: base.baseline.with(Factor::Wind, 0.05),
+    };
+    let r = run_one(&base, 0, &setting, 0);
+    println!(
+        "0.05 N constant wind on the load: final error {:.1} mm",
+        r.final_error * 1e3
+    );
+    assert!(r.final_error > 0.01);
+}
+
+fn rope_load(x: &RopeState) -> slung_runtime::load::State {
+    model().load_state(&x.bodies)
+}
+
+#[test]
+fn inertia_mismatch_changes_only_the_rotation() {
+    let m = model();
+    let quad = Quadrotor::new(m, AttitudeLoop::default()).unwrap();
+    let j = AttitudeLoop::default().inertia;
+    assert_eq!(quad.vehicle_inertia(), j);
+    let same = quad.with_vehicle_inertia(j).unwrap();
+    assert_eq!(same, quad);
+    let heavy = quad.with_vehicle_inertia(j * 1.3).unwrap();
+    let mut x = QuadrotorState::from_load(&m, &rope_load(&hanging()), 0.0);
+    x.omega = Vector3::new(0.5, -0.3, 0.2);
+    let u = Vector3::new(1.0, 0.5, 13.0);
+    let (d0, d1) = (quad.derivative(0.0, &x, &u), heavy.derivative(0.0, &x, &u));
+    assert_eq!(d0.fixed_rows::<9>(0), d1.fixed_rows::<9>(0));
+    assert_eq!(d0.fixed_rows::<6>(12), d1.fixed_rows::<6>(12));
+    assert!((d0.fixed_rows::<3>(9) - d1.fixed_rows::<3>(9)).norm() > 1e-3);
+    assert!(quad.with_vehicle_inertia(-Matrix3::identity()).is_err());
+}
