@@ -30,134 +30,17 @@
 use slung_generated::double_integrator as di;
 use slung_generated::shaping_functions as sf;
 use slung_runtime::hand::{PositionLaw, Shaping};
+use slung_testkit::{amax, assert_all, nan_max, rel_err, MaxErr, Rng};
 
 // ---------------------------------------------------------------------------------------------
-// Small infrastructure: a seeded RNG, a collector of scaled errors, finite differences.
+// Small infrastructure: the seeded RNG and the collector of scaled errors (`slung-testkit`'s
+// `Rng` and `MaxErr`), finite differences.
 // ---------------------------------------------------------------------------------------------
 
-/// xorshift64* (Vigna), enough for reproducible test points without a dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed | 1)
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-
-    /// Uniform on [lo, hi).
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * unit
-    }
-}
-
-/// max(1, |x₁|, |x₂|, …): the scale of the relative-or-absolute tolerances used throughout.
+/// max(1, |x₁|, |x₂|, …): the scale of the relative-or-absolute tolerances used throughout
+/// (NaN if any xᵢ is).
 fn scale(xs: &[f64]) -> f64 {
-    xs.iter().fold(1.0, |m, x| m.max(x.abs()))
-}
-
-/// Collects |got − want| / scale over many comparisons (and conditions that must hold): the
-/// worst error (and where), and the first failures. `report` prints a summary line and returns
-/// the failures; [`assert_all`] panics with them once every summary has been printed.
-struct Check {
-    title: String,
-    tol: f64,
-    count: usize,
-    worst: f64,
-    worst_at: String,
-    compared: usize,
-    failed: usize,
-    failures: Vec<String>,
-}
-
-impl Check {
-    fn new(title: impl Into<String>, tol: f64) -> Self {
-        Check {
-            title: title.into(),
-            tol,
-            count: 0,
-            worst: 0.0,
-            worst_at: String::new(),
-            compared: 0,
-            failed: 0,
-            failures: Vec::new(),
-        }
-    }
-
-    /// Compares `got` with `want` at tolerance `tol · scale`; `at` describes the point.
-    fn close(&mut self, got: f64, want: f64, scale: f64, at: impl Fn() -> String) {
-        let err = (got - want).abs() / scale;
-        self.count += 1;
-        self.compared += 1;
-        if err > self.tol || err.is_nan() {
-            self.failed += 1;
-            if self.failures.len() < 12 {
-                self.failures.push(format!(
-                    "{}: got {got:.12e}, want {want:.12e}, scaled error {err:.3e}",
-                    at()
-                ));
-            }
-        }
-        if err > self.worst || err.is_nan() {
-            self.worst = err;
-            self.worst_at = at();
-        }
-    }
-
-    /// Asserts a condition, counted and reported like a comparison.
-    fn holds(&mut self, ok: bool, at: impl Fn() -> String) {
-        self.count += 1;
-        if !ok {
-            self.failed += 1;
-            if self.failures.len() < 12 {
-                self.failures.push(at());
-            }
-        }
-    }
-
-    /// Prints the summary line; `Err` with the first failures if anything exceeded `tol`.
-    fn report(&self) -> Result<(), String> {
-        let errors = if self.compared == 0 {
-            String::new()
-        } else if self.worst_at.is_empty() {
-            format!(", worst scaled error 0 (tolerance {:.0e})", self.tol)
-        } else {
-            format!(
-                ", worst scaled error {:.3e} (tolerance {:.0e}) at {}",
-                self.worst, self.tol, self.worst_at
-            )
-        };
-        println!(
-            "{}: {} checks, {} failed{errors}",
-            self.title, self.count, self.failed
-        );
-        if self.count == 0 {
-            return Err(format!("{}: nothing was checked", self.title));
-        }
-        if self.failed > 0 {
-            return Err(format!(
-                "{}: {} of {} checks failed (worst {:.3e}); first ones:\n  {}",
-                self.title,
-                self.failed,
-                self.count,
-                self.worst,
-                self.failures.join("\n  ")
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// Panics with every failure report (after all summaries have been printed).
-fn assert_all(results: Vec<Result<(), String>>) {
-    let failures: Vec<String> = results.into_iter().filter_map(Result::err).collect();
-    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+    nan_max(1.0, amax(xs))
 }
 
 /// Central difference (f(x + h) − f(x − h)) / 2h.
@@ -391,7 +274,7 @@ fn shape_chains() -> Vec<ShapeChain> {
 /// Random arguments of the shaping functions: two thirds on [−4, 4] (every piece), one third
 /// on [−40, 40] (the outer pieces at large arguments).
 fn random_shaping_points(seed: u64, n: usize) -> Vec<f64> {
-    let mut rng = Rng::new(seed);
+    let mut rng = Rng::from_state(seed);
     (0..n)
         .map(|i| {
             let wide = if i % 3 == 0 { 40.0 } else { 4.0 };
@@ -669,7 +552,7 @@ impl Law {
 /// Random (law, p, v): fresh parameters at every point; two thirds of the states on
 /// [−4, 4]² (every piece of σ, Ω, Ψ, ρ), one third on [−30, 30]².
 fn random_law_cases(kind: Kind, seed: u64, n: usize) -> Vec<(Law, f64, f64)> {
-    let mut rng = Rng::new(seed);
+    let mut rng = Rng::from_state(seed);
     (0..n)
         .map(|i| {
             let law = Law::random(kind, &mut rng);
@@ -728,7 +611,7 @@ fn breakpoint_states(set: Set, rng: &mut Rng) -> Vec<(f64, f64)> {
 
 /// Compares every derivative output of one shaping set with central differences of the output
 /// it differentiates, at `s` with step `h`.
-fn check_shape_derivatives(check: &mut Check, set: Set, s: f64, h: f64) {
+fn check_shape_derivatives(check: &mut MaxErr, set: Set, s: f64, h: f64) {
     let here = set.eval(s);
     for chain in shape_chains() {
         let fd = central(|x| (chain.f)(&set.eval(x)), s, h);
@@ -747,7 +630,7 @@ fn check_shape_derivatives(check: &mut Check, set: Set, s: f64, h: f64) {
 fn shaping_derivatives_match_finite_differences() {
     let mut results = Vec::new();
     for set in SETS {
-        let mut check = Check::new(format!("FD shaping_functions::{}", set.name()), FD_TOL);
+        let mut check = MaxErr::new(format!("FD shaping_functions::{}", set.name()), FD_TOL);
         let mut skipped = 0;
         let points = random_shaping_points(0x5EED_0001, 3000);
         for &s in &points {
@@ -761,7 +644,7 @@ fn shaping_derivatives_match_finite_differences() {
             check_shape_derivatives(&mut check, set, s, h);
         }
         assert!(skipped < points.len() / 100, "skipped {skipped} points");
-        let before = check.count;
+        let before = check.count();
         for b in SIGMA_BREAKS.iter().chain(&OMEGA_BREAKS) {
             for side in [-1.0, 1.0] {
                 check_shape_derivatives(&mut check, set, b + side * NEAR, NEAR_STEP);
@@ -770,7 +653,7 @@ fn shaping_derivatives_match_finite_differences() {
         println!(
             "  ({} random points, {skipped} skipped; {} checks next to breakpoints)",
             points.len(),
-            check.count - before
+            check.count() - before
         );
         results.push(check.report());
     }
@@ -830,7 +713,7 @@ fn law_chains() -> Vec<LawChain> {
 /// Compares the partials of u with central differences at (p, v) with steps (hp, hv), and
 /// `lie_derivative` with the central difference of V along the vector field (v, u). Returns
 /// false (checking nothing) if a stencil straddles a breakpoint.
-fn check_law_derivatives(check: &mut Check, law: &Law, p: f64, v: f64, hp: f64, hv: f64) -> bool {
+fn check_law_derivatives(check: &mut MaxErr, law: &Law, p: f64, v: f64, hp: f64, hv: f64) -> bool {
     let here = law.eval(p, v);
     // Time step so that the flow stencil moves (p, v) by about max(hp, hv).
     let ht = hp.max(hv) / scale(&[v, here.u]);
@@ -879,7 +762,7 @@ fn check_law_derivatives(check: &mut Check, law: &Law, p: f64, v: f64, hp: f64, 
 fn law_derivatives_match_finite_differences() {
     let mut results = Vec::new();
     for kind in KINDS {
-        let mut check = Check::new(format!("FD double_integrator::{}", kind.name()), FD_TOL);
+        let mut check = MaxErr::new(format!("FD double_integrator::{}", kind.name()), FD_TOL);
         let cases = random_law_cases(kind, 0x5EED_0002, 3000);
         let mut skipped = 0;
         let mut corner = 0;
@@ -897,7 +780,7 @@ fn law_derivatives_match_finite_differences() {
         );
         let mut near = 0;
         if let Kind::Bounded(set) = kind {
-            let mut rng = Rng::new(0x5EED_0003);
+            let mut rng = Rng::from_state(0x5EED_0003);
             for (p, v) in breakpoint_states(set, &mut rng) {
                 let law = Law::random(kind, &mut rng);
                 if law.in_corner(p, v) {
@@ -932,7 +815,7 @@ fn law_derivatives_match_finite_differences() {
 fn shaping_continuity_at_breakpoints() {
     let mut results = Vec::new();
     for set in SETS {
-        let mut check = Check::new(
+        let mut check = MaxErr::new(
             format!("continuity shaping_functions::{}", set.name()),
             CONTINUITY_TOL,
         );
@@ -969,11 +852,11 @@ fn shaping_continuity_at_breakpoints() {
 fn law_continuity_at_breakpoints() {
     let mut results = Vec::new();
     for set in SETS {
-        let mut check = Check::new(
+        let mut check = MaxErr::new(
             format!("continuity double_integrator::bounded_{}", set.name()),
             CONTINUITY_TOL,
         );
-        let mut rng = Rng::new(0x5EED_0004);
+        let mut rng = Rng::from_state(0x5EED_0004);
         let mut crossings: Vec<(f64, f64, bool)> = Vec::new(); // (p, v, across p?)
         for b in SIGMA_BREAKS {
             for _ in 0..100 {
@@ -1084,7 +967,7 @@ fn omega_ratio_bound_is_errata_m() {
     assert!((m - slung_runtime::hand::shaping::omega_1_ratio_bound()).abs() < 1e-15);
     let mut worst: f64 = 0.0;
     for s in grid(-100.0, 100.0, 2_000_001) {
-        worst = worst.max((s / Set::Thesis.eval(s).d_omega).abs());
+        worst = nan_max(worst, (s / Set::Thesis.eval(s).d_omega).abs());
     }
     println!("max |s/Ω₁′(s)| over the scan = {worst:.9}, M = {m:.9}");
     assert!(worst <= m * (1.0 + 1e-15), "scan exceeds M: {worst}");
@@ -1101,7 +984,7 @@ fn bounded_law_respects_the_bound() {
         for k in SCAN_K {
             let law = Law::Bounded { set, k };
             let bound = 1.0 + k + m_bound();
-            let mut check = Check::new(format!("bound bounded_{} k={k}", set.name()), 0.0);
+            let mut check = MaxErr::new(format!("bound bounded_{} k={k}", set.name()), 0.0);
             let mut max_u: f64 = 0.0;
             let mut max_at = (0.0, 0.0);
             for &(p, v) in &states {
@@ -1141,7 +1024,7 @@ const BALL: f64 = 1e-3;
 /// The laws of the Lyapunov scan: four random parameter sets of each linear rule, and every
 /// bounded set with every k of [`SCAN_K`].
 fn scan_laws() -> Vec<Law> {
-    let mut rng = Rng::new(0x5EED_0005);
+    let mut rng = Rng::from_state(0x5EED_0005);
     let mut laws = Vec::new();
     for kind in [Kind::Linear, Kind::Rule2] {
         for _ in 0..4 {
@@ -1171,8 +1054,9 @@ fn lyapunov_function_decreases() {
     }
     states.retain(|&(p, v)| p.hypot(v) >= BALL);
     for law in scan_laws() {
-        let mut signs = Check::new(format!("V > 0, L_fV < 0 for {}", law.describe()), 0.0);
-        let mut identity = Check::new(format!("dt(V) = closed form for {}", law.describe()), 1e-12);
+        let mut signs = MaxErr::new(format!("V > 0, L_fV < 0 for {}", law.describe()), 0.0);
+        let mut identity =
+            MaxErr::new(format!("dt(V) = closed form for {}", law.describe()), 1e-12);
         for &(p, v) in &states {
             let o = law.eval(p, v);
             let at = || {
@@ -1202,7 +1086,7 @@ fn lyapunov_function_decreases() {
 fn lie_derivative_identity_at_random_points() {
     let mut results = Vec::new();
     for kind in KINDS {
-        let mut check = Check::new(format!("L_fV identity {}", kind.name()), 1e-12);
+        let mut check = MaxErr::new(format!("L_fV identity {}", kind.name()), 1e-12);
         for (law, p, v) in random_law_cases(kind, 0x5EED_0006, 5000) {
             let o = law.eval(p, v);
             let thesis = law.thesis_lie_derivative(p, v);
@@ -1227,20 +1111,12 @@ fn lie_derivative_identity_at_random_points() {
 /// Bound on the f32 deviation |x₃₂ − x₆₄| / max(1, |x₆₄|).
 const F32_TOL: f64 = 1e-3;
 
-/// Max f32 deviation per output name.
-struct Deviations {
-    names: Vec<&'static str>,
-    worst: Vec<f64>,
-    worst_at: Vec<String>,
-}
+/// Max f32 deviation |x₃₂ − x₆₄| / max(1, |x₆₄|) per output name, each at [`F32_TOL`].
+struct Deviations(Vec<MaxErr>);
 
 impl Deviations {
     fn new() -> Self {
-        Deviations {
-            names: Vec::new(),
-            worst: Vec::new(),
-            worst_at: Vec::new(),
-        }
+        Deviations(Vec::new())
     }
 
     /// Records the deviations of one point; `at` describes it.
@@ -1250,36 +1126,32 @@ impl Deviations {
         named64: &[(&'static str, f64)],
         at: impl Fn() -> String,
     ) {
-        if self.names.is_empty() {
-            self.names = named64.iter().map(|(n, _)| *n).collect();
-            self.worst = vec![0.0; named64.len()];
-            self.worst_at = vec![String::new(); named64.len()];
+        if self.0.is_empty() {
+            self.0 = named64
+                .iter()
+                .map(|(n, _)| MaxErr::new(*n, F32_TOL))
+                .collect();
         }
-        for (i, ((_, a), (_, b))) in named32.iter().zip(named64).enumerate() {
-            let dev = (a - b).abs() / scale(&[*b]);
-            if dev > self.worst[i] || dev.is_nan() {
-                self.worst[i] = dev;
-                self.worst_at[i] = format!("{} (f32 {a:e}, f64 {b:e})", at());
-            }
+        for (check, ((_, a), (_, b))) in self.0.iter_mut().zip(named32.iter().zip(named64)) {
+            check.add(rel_err(*a, *b, 1.0), || {
+                format!("{} (f32 {a:e}, f64 {b:e})", at())
+            });
         }
     }
 
     /// Prints one line; `Err` naming every output that deviates by more than [`F32_TOL`].
     fn report(&self, title: &str) -> Result<(), String> {
         let cells: Vec<String> = self
-            .names
+            .0
             .iter()
-            .zip(&self.worst)
-            .map(|(n, w)| format!("{n} {w:.1e}"))
+            .map(|c| format!("{} {:.1e}", c.name(), c.worst()))
             .collect();
         println!("f32 {title}: {}", cells.join(", "));
         let bad: Vec<String> = self
-            .names
+            .0
             .iter()
-            .zip(&self.worst)
-            .zip(&self.worst_at)
-            .filter(|((_, w), _)| **w > F32_TOL || w.is_nan())
-            .map(|((n, w), at)| format!("f32 {title}: {n} deviates by {w:.3e} at {at}"))
+            .filter_map(|c| c.result().err())
+            .map(|e| format!("f32 {title}: {e}"))
             .collect();
         if bad.is_empty() {
             Ok(())
@@ -1348,7 +1220,7 @@ const HAND_TOL: f64 = 1e-10;
 fn shaping_matches_hand_reference() {
     let mut results = Vec::new();
     for set in SETS {
-        let mut check = Check::new(format!("hand shaping::{}", set.name()), HAND_TOL);
+        let mut check = MaxErr::new(format!("hand shaping::{}", set.name()), HAND_TOL);
         let mut points = random_shaping_points(0x5EED_0007, 3000);
         for b in SIGMA_BREAKS.iter().chain(&OMEGA_BREAKS) {
             points.extend([b - NEAR, b + NEAR, b - LIMIT, b + LIMIT, *b]);
@@ -1389,10 +1261,10 @@ fn shaping_matches_hand_reference() {
 fn laws_match_hand_reference() {
     let mut results = Vec::new();
     for kind in KINDS {
-        let mut check = Check::new(format!("hand law {}", kind.name()), HAND_TOL);
+        let mut check = MaxErr::new(format!("hand law {}", kind.name()), HAND_TOL);
         let mut cases = random_law_cases(kind, 0x5EED_0008, 3000);
         if let Kind::Bounded(set) = kind {
-            let mut rng = Rng::new(0x5EED_0009);
+            let mut rng = Rng::from_state(0x5EED_0009);
             for (p, v) in breakpoint_states(set, &mut rng) {
                 cases.push((Law::random(kind, &mut rng), p, v));
             }
@@ -1468,9 +1340,9 @@ fn psi_corner_accuracy() {
         for k in [0.2, 2.0, 5.0] {
             let law = Law::Bounded { set, k };
             let title = |prec: &str| format!("corner {prec} bounded_{} k={k}", set.name());
-            let mut in_f64 = Check::new(title("f64"), FD_TOL);
-            let mut in_f32 = Check::new(title("f32"), F32_TOL);
-            let mut by_hand = Check::new(title("hand"), HAND_TOL);
+            let mut in_f64 = MaxErr::new(title("f64"), FD_TOL);
+            let mut in_f32 = MaxErr::new(title("f32"), F32_TOL);
+            let mut by_hand = MaxErr::new(title("hand"), HAND_TOL);
             for p in [1.6, 4.0, 50.0] {
                 for x in distances {
                     // mirror = −1: the point (−p, 1 + x), where u and d²u/dv² change sign and
@@ -1507,7 +1379,7 @@ fn psi_corner_accuracy() {
 }
 
 /// Compares u, du/dv, d²u/dv² at (mirror·p, mirror·(−1 − x)) with [`corner_reference`].
-fn check_corner_point(check: &mut Check, k: f64, x: f64, mirror: f64, got: &LawOut, p: f64) {
+fn check_corner_point(check: &mut MaxErr, k: f64, x: f64, mirror: f64, got: &LawOut, p: f64) {
     let (u, du_dv, d2u_dv2) = corner_reference(k, x);
     let pairs = [
         ("u", got.u, mirror * u),

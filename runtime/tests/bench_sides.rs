@@ -6,43 +6,30 @@ use slung_runtime::bench::{
     hand_load, hand_quad3d, load_inputs, quad3d_inputs, Case, Prepared, Timed,
 };
 use slung_runtime::{dual, hand};
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1.0)
-}
+use slung_testkit::{assert_all, rel_err, MaxErr};
 
 #[test]
 fn every_side_computes_the_same_result() {
     for case in Case::ALL {
         for timed in [Timed::Command, Timed::AllOutputs] {
             let p = Prepared::new(case, timed, 256);
-            let mut worst = [0.0f64; 3];
+            let side = |name: &str, tol| MaxErr::new(format!("{case:?} {timed:?}: {name}"), tol);
+            let mut worst = [
+                side("hand", 1e-9),
+                side("num-dual", 1e-9),
+                side("f32", 1e-3),
+            ];
             for i in 0..p.len() {
                 let g = p.generated_f64(i);
                 assert!(g.is_finite(), "{case:?} {timed:?} input {i}: {g}");
-                worst[0] = worst[0].max(rel(p.hand(i), g));
-                worst[1] = worst[1].max(rel(p.num_dual(i), g));
-                worst[2] = worst[2].max(rel(p.generated_f32(i), g));
+                let sides = [p.hand(i), p.num_dual(i), p.generated_f32(i)];
+                for (w, x) in worst.iter_mut().zip(sides) {
+                    w.add(rel_err(x, g, 1.0), || {
+                        format!("input {i}: {x:e}, generated {g:e}")
+                    });
+                }
             }
-            println!(
-                "{case:?} {timed:?}: hand {:.1e}, num-dual {:.1e}, f32 {:.1e}",
-                worst[0], worst[1], worst[2]
-            );
-            assert!(
-                worst[0] < 1e-9,
-                "{case:?} {timed:?}: hand differs by {:e}",
-                worst[0]
-            );
-            assert!(
-                worst[1] < 1e-9,
-                "{case:?} {timed:?}: num-dual differs by {:e}",
-                worst[1]
-            );
-            assert!(
-                worst[2] < 1e-3,
-                "{case:?} {timed:?}: f32 differs by {:e}",
-                worst[2]
-            );
+            assert_all(worst.iter().map(MaxErr::report));
         }
     }
 }
@@ -52,8 +39,9 @@ fn the_modes_time_different_work() {
     // The command sums (τ₁, U₃, T_l), the full mode (τ₁, U₃, V̇): a mode mix-up would show.
     let command = Prepared::new(Case::LoadBounded, Timed::Command, 8);
     let all = Prepared::new(Case::LoadBounded, Timed::AllOutputs, 8);
-    assert!((0..8).any(|i| rel(command.generated_f64(i), all.generated_f64(i)) > 1e-6));
-    assert!((0..8).any(|i| rel(command.hand(i), all.hand(i)) > 1e-6));
+    let differ = |a: f64, b: f64| rel_err(a, b, 1.0) > 1e-6;
+    assert!((0..8).any(|i| differ(command.generated_f64(i), all.generated_f64(i))));
+    assert!((0..8).any(|i| differ(command.hand(i), all.hand(i))));
 }
 
 #[test]

@@ -23,6 +23,7 @@ use common::{random_law, Rng, LAW_NAMES};
 use nalgebra::Vector3;
 use slung_runtime::dual;
 use slung_runtime::{load, quad3d, PositionLaw};
+use slung_testkit::{assert_all, rel_err, rel_err_slice, MaxErr};
 
 const SAMPLES: usize = 2000;
 const GENERATED_TOL: f64 = 1e-10;
@@ -158,29 +159,10 @@ fn random_quad3d(
 // Worst errors
 // ---------------------------------------------------------------------------------------------
 
-/// max |a − b| / max(1, max |b|); infinite if anything is not finite.
-fn rel_err(actual: &[f64], expected: &[f64]) -> f64 {
-    if actual.iter().chain(expected).any(|x| !x.is_finite()) {
-        return f64::INFINITY;
-    }
-    let scale = expected.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
-    let diff = actual
-        .iter()
-        .zip(expected)
-        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-    diff / scale
-}
-
-/// The worst error of one check, with where it happened.
-struct Worst {
-    name: &'static str,
-    err: f64,
-    at: String,
-}
-
+/// The checks of one test, each with its tolerance, created at its first sample.
 struct Report {
     title: String,
-    checks: Vec<(Worst, f64)>,
+    checks: Vec<MaxErr>,
 }
 
 impl Report {
@@ -192,37 +174,33 @@ impl Report {
     }
 
     fn add(&mut self, name: &'static str, tol: f64, err: f64, at: impl FnOnce() -> String) {
-        let i = match self.checks.iter().position(|(w, _)| w.name == name) {
+        let i = match self.checks.iter().position(|c| c.name() == name) {
             Some(i) => i,
             None => {
-                let worst = Worst {
-                    name,
-                    err: 0.0,
-                    at: String::new(),
-                };
-                self.checks.push((worst, tol));
+                self.checks.push(MaxErr::new(name, tol));
                 self.checks.len() - 1
             }
         };
-        let worst = &mut self.checks[i].0;
-        if err > worst.err {
-            worst.err = err;
-            worst.at = at();
+        self.checks[i].add(err, at);
+    }
+
+    /// num-dual against generated, output by output, to [`GENERATED_TOL`].
+    fn compare(&mut self, fields: &[(&'static str, &[f64], &[f64])], at: impl Fn() -> String) {
+        for (name, actual, expected) in fields {
+            let err = rel_err_slice(actual, expected, 1.0);
+            self.add(name, GENERATED_TOL, err, &at);
         }
     }
 
-    /// Prints every worst error and fails on any above its tolerance.
+    /// Prints every worst error and fails on any above its tolerance (or NaN).
     fn finish(self) {
         println!("{}", self.title);
-        let mut failed = Vec::new();
-        for (w, tol) in &self.checks {
-            let ok = w.err <= *tol;
-            println!("  {:<28} worst {:9.2e} (tol {:.0e})", w.name, w.err, tol);
-            if !ok {
-                failed.push(format!("{}: {:.3e} at {}", w.name, w.err, w.at));
-            }
-        }
-        assert!(failed.is_empty(), "{}:\n{}", self.title, failed.join("\n"));
+        let title = &self.title;
+        assert_all(
+            self.checks
+                .iter()
+                .map(|c| c.report().map_err(|e| format!("{title}: {e}"))),
+        );
     }
 }
 
@@ -259,10 +237,8 @@ fn check_load(law_index: usize) {
                 &[g.lyapunov_dot_formula],
             ),
         ];
-        for (name, actual, expected) in fields {
-            report.add(name, GENERATED_TOL, rel_err(actual, expected), at);
-        }
-        let identity = rel_err(&[d.lyapunov_dot], &[d.lyapunov_dot_formula]);
+        report.compare(&fields, at);
+        let identity = rel_err(d.lyapunov_dot, d.lyapunov_dot_formula, 1.0);
         report.add("V̇ (AD) = (5.7)", LYAPUNOV_TOL, identity, at);
     }
     report.finish();
@@ -295,10 +271,8 @@ fn check_quad3d(law_index: usize) {
                 &[g.lyapunov_dot_formula],
             ),
         ];
-        for (name, actual, expected) in fields {
-            report.add(name, GENERATED_TOL, rel_err(actual, expected), at);
-        }
-        let identity = rel_err(&[d.lyapunov_dot], &[d.lyapunov_dot_formula]);
+        report.compare(&fields, at);
+        let identity = rel_err(d.lyapunov_dot, d.lyapunov_dot_formula, 1.0);
         report.add("V̇ (AD) = (2.20)", LYAPUNOV_TOL, identity, at);
     }
     report.finish();

@@ -3,14 +3,12 @@
 
 use slung_generated::load;
 use slung_runtime::bench::{load_inputs, Case};
+use slung_testkit::{assert_all, rel_err_slice, MaxErr};
 
+/// The relative error of the f32 outputs `a` against the f64 ones `b` (NaN-propagating).
 fn rel(a: &[f32], b: &[f64]) -> f64 {
-    let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (f64::from(*x) - y).abs())
-        .fold(0.0, f64::max)
-        / scale
+    let a: Vec<f64> = a.iter().map(|x| f64::from(*x)).collect();
+    rel_err_slice(&a, b, 1.0)
 }
 
 fn f32s<const N: usize>(a: [f64; N]) -> [f32; N] {
@@ -19,7 +17,7 @@ fn f32s<const N: usize>(a: [f64; N]) -> [f32; N] {
 
 #[test]
 fn load_bounded_c3_f32_tracks_f64() {
-    let mut worst: Vec<(&str, f64)> = Vec::new();
+    let mut worst: Vec<MaxErr> = Vec::new();
     for (p, s, r) in load_inputs(Case::LoadBounded, 1000, 3) {
         let k = 1.0;
         let p64 = load::bounded_c3::Params {
@@ -77,14 +75,15 @@ fn load_bounded_c3_f32_tracks_f64() {
             ),
         ];
         if worst.is_empty() {
-            worst = rows.to_vec();
+            let name = |n| format!("f32 vs f64, load::bounded_c3 {n}");
+            worst = rows
+                .iter()
+                .map(|(n, _)| MaxErr::new(name(n), 1e-3))
+                .collect();
         }
         for (w, (_, e)) in worst.iter_mut().zip(rows) {
-            w.1 = w.1.max(e);
+            w.add(e, || format!("{p:?} {s:?} {r:?}"));
         }
     }
-    for (name, e) in &worst {
-        println!("f32 vs f64, load::bounded_c3 {name}: {e:.2e}");
-        assert!(*e < 1e-3, "{name} deviates by {e}");
-    }
+    assert_all(worst.iter().map(MaxErr::report));
 }

@@ -43,6 +43,7 @@ use slung_runtime::hand::{
     self, LoadParams, LoadState, PositionLaw, Quad2dParams, Quad2dState, Quad3dParams, Quad3dState,
     Reference, Shaping,
 };
+use slung_testkit::{amax, assert_all, nan_max, rel_err, rel_err_slice, worse, MaxErr};
 
 // ---------------------------------------------------------------------------------------------
 // Configuration
@@ -88,17 +89,6 @@ const MAX_EV: f64 = 20.0;
 // ---------------------------------------------------------------------------------------------
 // Random numbers
 // ---------------------------------------------------------------------------------------------
-
-/// Arrays for the generated code's row-major state.
-impl Rng {
-    fn box_arr<const N: usize>(&mut self, a: f64) -> [f64; N] {
-        std::array::from_fn(|_| self.uniform(-a, a))
-    }
-    fn rotation_rows(&mut self) -> [f64; 9] {
-        let m = self.rotation();
-        std::array::from_fn(|k| m[(k / 3, k % 3)])
-    }
-}
 
 /// The kinds of error state drawn by [`random_errors`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -189,19 +179,6 @@ fn axpy<const N: usize>(a: &[f64; N], h: f64, b: &[f64; N]) -> [f64; N] {
 
 fn norm(a: &[f64]) -> f64 {
     a.iter().map(|x| x * x).sum::<f64>().sqrt()
-}
-
-/// max |aᵢ|, NaN if any aᵢ is NaN (`f64::max` would drop it).
-fn amax(a: &[f64]) -> f64 {
-    a.iter().fold(0.0_f64, |m, x| nan_max(m, x.abs()))
-}
-
-fn nan_max(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.max(b)
-    }
 }
 
 /// The jet at t + h to first order: p*⁽ᵏ⁾ + h p*⁽ᵏ⁺¹⁾, the top entry kept fixed.
@@ -1086,7 +1063,7 @@ fn sub_vec(a: &[f64], b: &[f64]) -> Vec<f64> {
 
 /// What rounding alone can make a central difference wrong by (see [`fd_error`]).
 fn rounding_floor((plus, minus): &(Vec<f64>, Vec<f64>), h: f64) -> f64 {
-    FD_ROUNDING_ULPS * f64::EPSILON * amax(plus).max(amax(minus)) / h
+    FD_ROUNDING_ULPS * f64::EPSILON * nan_max(amax(plus), amax(minus)) / h
 }
 
 fn fd_error(plus: &[f64], minus: &[f64], h: f64, analytic: &[f64]) -> FdErr {
@@ -1111,86 +1088,49 @@ fn fd_error(plus: &[f64], minus: &[f64], h: f64, analytic: &[f64]) -> FdErr {
 // Statistics
 // ---------------------------------------------------------------------------------------------
 
-/// Worst error of one check over the samples, with where it happened.
+/// Worst error of one check over the samples (a [`MaxErr`]), with the worst plain relative error
+/// beside it (see [`FdErr`]), how often the rounding floor took over and how many samples were
+/// skipped.
 struct Stat {
-    name: String,
-    tol: f64,
-    worst: f64,
+    err: MaxErr,
     worst_plain: f64,
-    at: String,
-    count: usize,
     rounding_limited: usize,
     skipped: usize,
-    failures: usize,
 }
 
 impl Stat {
     fn new(name: impl Into<String>, tol: f64) -> Self {
         Stat {
-            name: name.into(),
-            tol,
-            worst: 0.0,
+            err: MaxErr::new(name, tol),
             worst_plain: 0.0,
-            at: String::new(),
-            count: 0,
             rounding_limited: 0,
             skipped: 0,
-            failures: 0,
+        }
+    }
+    /// A check that may see no sample (the corner states need not occur).
+    fn allow_empty(self) -> Self {
+        Stat {
+            err: self.err.allow_empty(),
+            ..self
         }
     }
     fn add(&mut self, err: f64, plain: f64, at: impl FnOnce() -> String) {
-        self.count += 1;
-        if worse(err, self.tol) {
-            self.failures += 1;
-        }
-        if worse(err, self.worst) {
-            self.worst = err;
-            self.at = at();
-        }
-        if worse(plain, self.worst_plain) {
-            self.worst_plain = plain;
-        }
+        self.err.add(err, at);
+        self.worst_plain = nan_max(self.worst_plain, plain);
     }
     fn line(&self) -> String {
-        let tol = if self.tol == 0.0 {
-            "exact".to_string()
-        } else if self.tol.is_finite() {
-            format!("tol {:.0e}", self.tol)
-        } else {
-            "not asserted".to_string()
-        };
-        let mut s = format!("  {:<22} worst {:9.2e} ({tol})", self.name, self.worst);
-        if self.worst_plain != self.worst {
+        let mut s = format!("  {}", self.err.summary());
+        if self.worst_plain != self.err.worst() {
             s += &format!(", plain {:9.2e}", self.worst_plain);
         }
         if self.rounding_limited > 0 {
             s += &format!(", rounding-limited {}", self.rounding_limited);
         }
-        s += &format!(", n = {}", self.count);
         if self.skipped > 0 {
             s += &format!(", skipped {}", self.skipped);
         }
-        if self.failures > 0 {
-            s += &format!("  FAILED {} times; worst at {}", self.failures, self.at);
-        }
         s
     }
-}
-
-/// a > b, with NaN worse than anything.
-fn worse(a: f64, b: f64) -> bool {
-    a > b || (a.is_nan() && !b.is_nan())
-}
-
-/// max over components |a − e| / max(1, max |e|).
-fn rel_err(actual: &[f64], expected: &[f64]) -> f64 {
-    assert_eq!(actual.len(), expected.len());
-    let scale = nan_max(1.0, amax(expected));
-    let err = actual
-        .iter()
-        .zip(expected)
-        .fold(0.0_f64, |m, (a, e)| nan_max(m, (a - e).abs()));
-    err / scale
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1208,11 +1148,11 @@ fn run<C: Chain>(law_index: usize, seed: u64) {
     let mut hand_stats: Vec<Stat> = Vec::new();
     let mut wrapper = Stat::new("wrapper = generated", 0.0);
     // The ERRATA-4 corner on lines of its own (see HAND_CORNER).
-    let mut fd_corner = Stat::new("FD, corner states", FD_TOL);
-    let mut hand_corner = Stat::new("hand, corner states", HAND_TOL);
+    let mut fd_corner = Stat::new("FD, corner states", FD_TOL).allow_empty();
+    let mut hand_corner = Stat::new("hand, corner states", HAND_TOL).allow_empty();
     let mut kinds = [0usize; 4];
     let mut samples = 0;
-    while fd.iter().map(|s| s.count).min().unwrap() < SAMPLES || samples < SAMPLES {
+    while fd.iter().map(|s| s.err.count()).min().unwrap() < SAMPLES || samples < SAMPLES {
         assert!(
             samples < 2 * SAMPLES,
             "{title}: too many finite differences skipped"
@@ -1289,7 +1229,7 @@ fn run<C: Chain>(law_index: usize, seed: u64) {
 
         // 2. The Lyapunov identity.
         let (dv, dv_formula) = C::lyapunov(&out);
-        let e = rel_err(&[dv], &[dv_formula]);
+        let e = rel_err(dv, dv_formula, 1.0);
         lyap.add(e, e, || {
             format!("dV {dv:e}, formula {dv_formula:e}; {}", at())
         });
@@ -1311,7 +1251,7 @@ fn run<C: Chain>(law_index: usize, seed: u64) {
         }
         let mut hand_worst_here = (0.0_f64, String::new());
         for (stat, (name, generated, by_hand)) in hand_stats.iter_mut().zip(&pairs) {
-            let e = rel_err(generated, by_hand);
+            let e = rel_err_slice(generated, by_hand, 1.0);
             let describe = || {
                 format!(
                     "{name}: generated {generated:?}, hand {by_hand:?}; {}",
@@ -1347,12 +1287,10 @@ fn run<C: Chain>(law_index: usize, seed: u64) {
         report.push('\n');
     }
     println!("{report}");
-    let failed: Vec<String> = all
-        .iter()
-        .filter(|s| s.failures > 0)
-        .map(|s| format!("{}: {}", s.name, s.line()))
-        .collect();
-    assert!(failed.is_empty(), "{title}:\n{}", failed.join("\n"));
+    assert_all(
+        all.iter()
+            .map(|s| s.err.result().map_err(|e| format!("{title}: {e}"))),
+    );
 }
 
 macro_rules! combination {

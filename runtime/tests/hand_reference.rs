@@ -1,10 +1,11 @@
-//! Checks of the hand-written reference implementation `slung_runtime::hand`: the shared
-//! reference cases, the Lyapunov identities, finite differences along the closed loop, and the
-//! shaping functions.
+//! Checks of the hand-written reference implementation `slung_runtime::hand`: the sample cases
+//! of `slung eval` (`tests/data/reference-cases`), the Lyapunov identities, finite differences
+//! along the closed loop, and the shaping functions.
 
 mod common;
 
 use common::{random_law, Rng, LAW_NAMES};
+use slung_testkit::{amax, nan_max, rel_err, rel_err_slice, MaxErr};
 use std::path::Path;
 
 use nalgebra::{Matrix3, Rotation3, SVector, Vector2, Vector3};
@@ -19,74 +20,13 @@ use slung_runtime::hand::{
 // Helpers
 // ---------------------------------------------------------------------------------------------
 
-impl Rng {
-    /// A vector with norm up to `max`, spread so that small and large errors both occur.
-    fn error_vec<const N: usize>(&mut self, max: f64) -> SVector<f64, N> {
-        if self.unit() < 0.4 {
-            // Near the origin, where the bounded law has its breakpoints.
-            SVector::<f64, N>::from_fn(|_, _| self.uniform(-2.5, 2.5))
-        } else {
-            self.unit_vec::<N>() * (max * self.unit())
-        }
-    }
-}
-
-/// max over components of |a − e| / max(1, max |e|).
-fn rel_err(actual: &[f64], expected: &[f64]) -> f64 {
-    assert_eq!(actual.len(), expected.len());
-    let scale = expected.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
-    let err = actual
-        .iter()
-        .zip(expected)
-        .fold(0.0_f64, |m, (a, e)| m.max((a - e).abs()));
-    err / scale
-}
-
-fn vec_err<const N: usize>(actual: &SVector<f64, N>, expected: &SVector<f64, N>) -> f64 {
-    rel_err(actual.as_slice(), expected.as_slice())
-}
-
-fn scalar_err(actual: f64, expected: f64) -> f64 {
-    rel_err(&[actual], &[expected])
-}
-
-/// Records the worst error of a named check and where it happened.
-struct Worst {
-    name: String,
-    err: f64,
-    at: String,
-    count: usize,
-}
-
-impl Worst {
-    fn new(name: impl Into<String>) -> Self {
-        Worst {
-            name: name.into(),
-            err: 0.0,
-            at: String::new(),
-            count: 0,
-        }
-    }
-    fn add(&mut self, err: f64, at: impl FnOnce() -> String) {
-        self.count += 1;
-        if err > self.err || err.is_nan() {
-            self.err = err;
-            self.at = at();
-        }
-    }
-    fn check(&self, tol: f64) {
-        println!(
-            "{:<48} worst {:.3e} over {} samples",
-            self.name, self.err, self.count
-        );
-        assert!(
-            self.err <= tol,
-            "{}: worst error {:e} > {:e} at {}",
-            self.name,
-            self.err,
-            tol,
-            self.at
-        );
+/// A vector with norm up to `max`, spread so that small and large errors both occur.
+fn error_vec<const N: usize>(rng: &mut Rng, max: f64) -> SVector<f64, N> {
+    if rng.unit() < 0.4 {
+        // Near the origin, where the bounded law has its breakpoints.
+        SVector::<f64, N>::from_fn(|_, _| rng.uniform(-2.5, 2.5))
+    } else {
+        rng.unit_vec::<N>() * (max * rng.unit())
     }
 }
 
@@ -113,8 +53,8 @@ fn random_quad2d(rng: &mut Rng, law: PositionLaw) -> (Quad2dParams, Quad2dState,
         };
         let reference = random_reference::<2>(rng);
         let x = Quad2dState {
-            p: reference.pos + rng.error_vec::<2>(50.0),
-            v: reference.vel + rng.error_vec::<2>(20.0),
+            p: reference.pos + error_vec::<2>(rng, 50.0),
+            v: reference.vel + error_vec::<2>(rng, 20.0),
             theta: rng.uniform(-std::f64::consts::PI, std::f64::consts::PI),
         };
         if quad2d::evaluate(&params, &x, &reference).u.norm() >= MIN_FORCE {
@@ -133,8 +73,8 @@ fn random_quad3d(rng: &mut Rng, law: PositionLaw) -> (Quad3dParams, Quad3dState,
         };
         let reference = random_reference::<3>(rng);
         let x = Quad3dState {
-            p: reference.pos + rng.error_vec::<3>(50.0),
-            v: reference.vel + rng.error_vec::<3>(20.0),
+            p: reference.pos + error_vec::<3>(rng, 50.0),
+            v: reference.vel + error_vec::<3>(rng, 20.0),
             rot: rng.rotation(),
         };
         if quad3d::evaluate(&params, &x, &reference).u.norm() >= MIN_FORCE {
@@ -160,8 +100,8 @@ fn random_load(rng: &mut Rng, law: PositionLaw) -> (LoadParams, LoadState, Refer
         let r_l = rng.unit_vec::<3>();
         let w = rng.box_vec::<3>(3.0);
         let x = LoadState {
-            p_l: reference.pos + rng.error_vec::<3>(50.0),
-            v_l: reference.vel + rng.error_vec::<3>(20.0),
+            p_l: reference.pos + error_vec::<3>(rng, 50.0),
+            v_l: reference.vel + error_vec::<3>(rng, 20.0),
             r_l,
             omega_l: w - r_l * r_l.dot(&w),
         };
@@ -175,12 +115,12 @@ fn random_load(rng: &mut Rng, law: PositionLaw) -> (LoadParams, LoadState, Refer
 // Reference cases
 // ---------------------------------------------------------------------------------------------
 
-fn reference_dir() -> Option<&'static Path> {
-    let dir = Path::new(concat!(
+/// The sample cases of `slung eval` in the repository (`tests/data/reference-cases/`).
+fn reference_dir() -> &'static Path {
+    Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../shared/reference-cases"
-    ));
-    dir.is_dir().then_some(dir)
+        "/../tests/data/reference-cases"
+    ))
 }
 
 fn num(v: &Value, key: &str) -> f64 {
@@ -288,12 +228,9 @@ fn evaluate_case(case: &Value) -> Vec<(&'static str, OutputValue)> {
 
 #[test]
 fn reference_cases_match() {
-    let Some(dir) = reference_dir() else {
-        println!("note: reference-cases folder not found, skipping");
-        return;
-    };
+    let dir = reference_dir();
     let mut files: Vec<_> = std::fs::read_dir(dir)
-        .expect("read reference dir")
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.to_string_lossy().ends_with(".cases.jsonl"))
         .collect();
@@ -310,7 +247,7 @@ fn reference_cases_match() {
             .unwrap()
             .to_string_lossy()
             .to_string();
-        let mut worst = Worst::new(format!("reference {short} (all outputs)"));
+        let mut worst = MaxErr::new(format!("reference {short} (all outputs)"), 1e-9);
         let lines: Vec<_> = cases.lines().filter(|l| !l.trim().is_empty()).collect();
         let expected: Vec<_> = expected.lines().filter(|l| !l.trim().is_empty()).collect();
         assert_eq!(lines.len(), expected.len(), "{short}: line counts");
@@ -328,13 +265,13 @@ fn reference_cases_match() {
                 let e = numbers(exp_outputs.get(*key).unwrap_or_else(|| {
                     panic!("{short}#{i}: expected has no {key}");
                 }));
-                let err = rel_err(&value.components(), &e);
+                let err = rel_err_slice(&value.components(), &e, 1.0);
                 worst.add(err, || format!("case {i}, output {key}"));
             }
             n_cases += 1;
         }
-        overall = overall.max(worst.err);
-        worst.check(1e-9);
+        overall = nan_max(overall, worst.worst());
+        worst.check();
     }
     println!("{n_cases} reference cases, worst relative error {overall:.3e}");
     assert_eq!(n_cases, 24, "expected 24 reference cases");
@@ -350,16 +287,16 @@ const IDENTITY_SAMPLES: usize = 1000;
 fn quad2d_lyapunov_identity() {
     let mut rng = Rng::new(21);
     for (li, name) in LAW_NAMES.iter().enumerate() {
-        let mut worst = Worst::new(format!("quad2d {name} dV = dV_formula"));
+        let mut worst = MaxErr::new(format!("quad2d {name} dV = dV_formula"), 1e-9);
         for _ in 0..IDENTITY_SAMPLES {
             let law = random_law(&mut rng, li);
             let (params, x, reference) = random_quad2d(&mut rng, law);
             let out = quad2d::evaluate(&params, &x, &reference);
-            worst.add(scalar_err(out.dv, out.dv_formula), || {
+            worst.add(rel_err(out.dv, out.dv_formula, 1.0), || {
                 format!("{params:?} {x:?} {reference:?}")
             });
         }
-        worst.check(1e-9);
+        worst.check();
     }
 }
 
@@ -367,16 +304,16 @@ fn quad2d_lyapunov_identity() {
 fn quad3d_lyapunov_identity() {
     let mut rng = Rng::new(31);
     for (li, name) in LAW_NAMES.iter().enumerate() {
-        let mut worst = Worst::new(format!("quad3d {name} dV = dV_formula"));
+        let mut worst = MaxErr::new(format!("quad3d {name} dV = dV_formula"), 1e-9);
         for _ in 0..IDENTITY_SAMPLES {
             let law = random_law(&mut rng, li);
             let (params, x, reference) = random_quad3d(&mut rng, law);
             let out = quad3d::evaluate(&params, &x, &reference);
-            worst.add(scalar_err(out.dv, out.dv_formula), || {
+            worst.add(rel_err(out.dv, out.dv_formula, 1.0), || {
                 format!("{params:?} {x:?} {reference:?}")
             });
         }
-        worst.check(1e-9);
+        worst.check();
     }
 }
 
@@ -384,16 +321,16 @@ fn quad3d_lyapunov_identity() {
 fn load_lyapunov_identity() {
     let mut rng = Rng::new(41);
     for (li, name) in LAW_NAMES.iter().enumerate() {
-        let mut worst = Worst::new(format!("load {name} dV = dV_formula"));
+        let mut worst = MaxErr::new(format!("load {name} dV = dV_formula"), 1e-9);
         for _ in 0..IDENTITY_SAMPLES {
             let law = random_law(&mut rng, li);
             let (params, x, reference) = random_load(&mut rng, law);
             let out = load::evaluate(&params, &x, &reference);
-            worst.add(scalar_err(out.dv, out.dv_formula), || {
+            worst.add(rel_err(out.dv, out.dv_formula, 1.0), || {
                 format!("{params:?} {x:?} {reference:?}")
             });
         }
-        worst.check(1e-9);
+        worst.check();
     }
 }
 
@@ -421,9 +358,9 @@ fn central_err<const N: usize>(
     analytic: &SVector<f64, N>,
 ) -> f64 {
     let fd = (plus - minus) / (2.0 * h);
-    let size = plus.amax().max(minus.amax());
-    let scale = 1.0_f64.max(analytic.amax()).max(1e-3 * size * FD_STEP / h);
-    (fd - analytic).amax() / scale
+    let size = nan_max(amax(plus.as_slice()), amax(minus.as_slice()));
+    let floor = nan_max(1.0, 1e-3 * size * FD_STEP / h);
+    rel_err_slice(fd.as_slice(), analytic.as_slice(), floor)
 }
 
 fn central_err_scalar(plus: f64, minus: f64, h: f64, analytic: f64) -> f64 {
@@ -454,9 +391,9 @@ fn quad2d_shift(
 fn quad2d_finite_differences() {
     let mut rng = Rng::new(22);
     for (li, name) in LAW_NAMES.iter().enumerate() {
-        let mut du = Worst::new(format!("quad2d {name} FD dU"));
-        let mut dr = Worst::new(format!("quad2d {name} FD dr_star"));
-        let mut dv = Worst::new(format!("quad2d {name} FD dV"));
+        let mut du = MaxErr::new(format!("quad2d {name} FD dU"), FD_TOL);
+        let mut dr = MaxErr::new(format!("quad2d {name} FD dr_star"), FD_TOL);
+        let mut dv = MaxErr::new(format!("quad2d {name} FD dV"), FD_TOL);
         for _ in 0..FD_SAMPLES {
             let law = random_law(&mut rng, li);
             let (params, x, reference) = random_quad2d(&mut rng, law);
@@ -472,9 +409,9 @@ fn quad2d_finite_differences() {
             );
             dv.add(central_err_scalar(plus.v, minus.v, h, out.dv), at);
         }
-        du.check(FD_TOL);
-        dr.check(FD_TOL);
-        dv.check(FD_TOL);
+        du.check();
+        dr.check();
+        dv.check();
     }
 }
 
@@ -497,9 +434,9 @@ fn quad3d_shift(
 fn quad3d_finite_differences() {
     let mut rng = Rng::new(32);
     for (li, name) in LAW_NAMES.iter().enumerate() {
-        let mut du = Worst::new(format!("quad3d {name} FD dU"));
-        let mut dr = Worst::new(format!("quad3d {name} FD dr_star"));
-        let mut dv = Worst::new(format!("quad3d {name} FD dV"));
+        let mut du = MaxErr::new(format!("quad3d {name} FD dU"), FD_TOL);
+        let mut dr = MaxErr::new(format!("quad3d {name} FD dr_star"), FD_TOL);
+        let mut dv = MaxErr::new(format!("quad3d {name} FD dV"), FD_TOL);
         for _ in 0..FD_SAMPLES {
             let law = random_law(&mut rng, li);
             let (params, x, reference) = random_quad3d(&mut rng, law);
@@ -515,9 +452,9 @@ fn quad3d_finite_differences() {
             );
             dv.add(central_err_scalar(plus.v, minus.v, h, out.dv), at);
         }
-        du.check(FD_TOL);
-        dr.check(FD_TOL);
-        dv.check(FD_TOL);
+        du.check();
+        dr.check();
+        dv.check();
     }
 }
 
@@ -537,9 +474,9 @@ fn load_shift(params: &LoadParams, x: &LoadState, reference: &Reference<3>, h: f
 fn load_finite_differences() {
     let mut rng = Rng::new(42);
     for (li, name) in LAW_NAMES.iter().enumerate() {
-        let mut checks: Vec<Worst> = ["dU_l", "ddU_l", "dr_star", "ddr_star", "domega_star", "dV"]
+        let mut checks: Vec<MaxErr> = ["dU_l", "ddU_l", "dr_star", "ddr_star", "domega_star", "dV"]
             .iter()
-            .map(|q| Worst::new(format!("load {name} FD {q}")))
+            .map(|q| MaxErr::new(format!("load {name} FD {q}"), FD_TOL))
             .collect();
         for _ in 0..FD_SAMPLES {
             let law = random_law(&mut rng, li);
@@ -562,7 +499,7 @@ fn load_finite_differences() {
             }
         }
         for check in &checks {
-            check.check(FD_TOL);
+            check.check();
         }
     }
 }
@@ -574,8 +511,8 @@ fn load_finite_differences() {
 #[test]
 fn load_vehicle_force_matches_two_body_model() {
     let mut rng = Rng::new(43);
-    let mut worst_len = Worst::new("load vehicle force: rope length kept");
-    let mut worst_rate = Worst::new("load vehicle force: S(r)(p̈ − p̈_l)/L = S(r)τ");
+    let mut worst_len = MaxErr::new("load vehicle force: rope length kept", 1e-12);
+    let mut worst_rate = MaxErr::new("load vehicle force: S(r)(p̈ − p̈_l)/L = S(r)τ", 1e-12);
     for i in 0..IDENTITY_SAMPLES {
         let law = random_law(&mut rng, i % 4);
         let (params, x, reference) = random_load(&mut rng, law);
@@ -590,14 +527,15 @@ fn load_vehicle_force_matches_two_body_model() {
         let ddz = acc_vehicle - acc_load;
         let scale = ddz.norm() * len + dz.norm_squared();
         let at = || format!("{params:?} {x:?}");
-        worst_len.add((ddz.dot(&z) + dz.norm_squared()).abs() / scale.max(1.0), at);
-        worst_rate.add(
-            vec_err(&(x.r_l.cross(&ddz) / len), &x.r_l.cross(&out.tau)),
-            at,
-        );
+        // |z̈ᵀz + żᵀż| relative to max(1, |z̈| L + |ż|²).
+        let len_err = rel_err(ddz.dot(&z) + dz.norm_squared(), 0.0, nan_max(scale, 1.0));
+        worst_len.add(len_err, at);
+        let rate = x.r_l.cross(&ddz) / len;
+        let want = x.r_l.cross(&out.tau);
+        worst_rate.add(rel_err_slice(rate.as_slice(), want.as_slice(), 1.0), at);
     }
-    worst_len.check(1e-12);
-    worst_rate.check(1e-12);
+    worst_len.check();
+    worst_rate.check();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -608,7 +546,7 @@ fn load_vehicle_force_matches_two_body_model() {
 /// relative to max(1, |analytic|, 1e-3|size|), since rounding alone makes the difference
 /// uncertain by about ε|size|/h ≈ 2e-10|size| at h = 1e-6 (V reaches 1e6 at |e_v| = 20).
 fn fd_err(fd: f64, analytic: f64, size: f64) -> f64 {
-    (fd - analytic).abs() / 1.0_f64.max(analytic.abs()).max(1e-3 * size.abs())
+    rel_err(fd, analytic, nan_max(1.0, 1e-3 * size.abs()))
 }
 
 /// Partials of u and of V against central differences.
@@ -617,7 +555,7 @@ fn law_partials_match_finite_differences() {
     let mut rng = Rng::new(51);
     let h = 1e-6;
     for (li, name) in LAW_NAMES.iter().enumerate() {
-        let mut worst = Worst::new(format!("{name} partials of u and V (FD)"));
+        let mut worst = MaxErr::new(format!("{name} partials of u and V (FD)"), 1e-6);
         for _ in 0..3000 {
             let law = random_law(&mut rng, li);
             let (p, v) = if rng.unit() < 0.7 {
@@ -648,7 +586,7 @@ fn law_partials_match_finite_differences() {
                 }
             }
         }
-        worst.check(1e-6);
+        worst.check();
     }
 }
 
@@ -657,15 +595,16 @@ fn law_partials_match_finite_differences() {
 fn law_lie_derivative_identity() {
     let mut rng = Rng::new(52);
     for (li, name) in LAW_NAMES.iter().enumerate() {
-        let mut worst = Worst::new(format!("{name} L_fV closed form"));
+        let mut worst = MaxErr::new(format!("{name} L_fV closed form"), 1e-12);
         for _ in 0..5000 {
             let law = random_law(&mut rng, li);
             let p = rng.uniform(-50.0, 50.0) * rng.unit().powi(2);
             let v = rng.uniform(-20.0, 20.0) * rng.unit().powi(2);
             worst.add(
-                scalar_err(
+                rel_err(
                     law.lie_derivative(p, v),
                     law.lie_derivative_closed_form(p, v),
+                    1.0,
                 ),
                 || format!("{law:?} p={p} v={v}"),
             );
@@ -678,7 +617,7 @@ fn law_lie_derivative_identity() {
                 assert!(law.lyapunov(p, v).value > 0.0, "{law:?} {p} {v}");
             }
         }
-        worst.check(1e-12);
+        worst.check();
     }
 }
 
@@ -695,7 +634,9 @@ fn printed_psi_breaks_the_identity() {
         lyap.d_p * v + lyap.d_v * u
     };
     for shaping in [Shaping::Thesis, Shaping::Smooth] {
-        let (mut worst_printed, mut worst_fixed, mut at) = (0.0_f64, 0.0_f64, (0.0, 0.0, 0.0));
+        // Both recorded without a tolerance: a NaN anywhere fails the assertions below.
+        let mut printed = MaxErr::new(format!("{shaping:?} L_fV, printed Ψ"), f64::INFINITY);
+        let mut fixed = MaxErr::new(format!("{shaping:?} L_fV, corrected Ψ"), f64::INFINITY);
         for k in [0.3, 1.0, 3.0] {
             for i in 0..=120 {
                 for j in 0..=240 {
@@ -703,23 +644,21 @@ fn printed_psi_breaks_the_identity() {
                     let v = -6.0 + 12.0 * j as f64 / 240.0 + 1e-3;
                     let law = PositionLaw::Bounded { k, shaping };
                     let closed = law.lie_derivative_closed_form(p, v);
-                    let rel = (printed_lie(k, shaping, p, v) - closed).abs() / closed.abs();
-                    if rel > worst_printed {
-                        worst_printed = rel;
-                        at = (k, p, v);
-                    }
-                    let fixed = (law.lie_derivative(p, v) - closed).abs() / closed.abs();
-                    worst_fixed = worst_fixed.max(fixed);
+                    printed.add(rel_err(printed_lie(k, shaping, p, v), closed, 0.0), || {
+                        format!("(k, e_p, e_v) = ({k:.3}, {p:.3}, {v:.3})")
+                    });
+                    fixed.add(rel_err(law.lie_derivative(p, v), closed, 0.0), String::new);
                 }
             }
         }
         println!(
-            "{shaping:?}: printed Ψ makes L_fV off by up to {:.1} % (k, e_p, e_v = {at:.3?}); \
-             corrected Ψ: {worst_fixed:.1e}",
-            100.0 * worst_printed
+            "{shaping:?}: printed Ψ makes L_fV off by up to {:.1} % at {}; corrected Ψ: {:.1e}",
+            100.0 * printed.worst(),
+            printed.at(),
+            fixed.worst()
         );
-        assert!(worst_printed > 0.05);
-        assert!(worst_fixed < 1e-12);
+        assert!(printed.worst() > 0.05);
+        assert!(fixed.worst() < 1e-12);
     }
     // Ψ is 1 on |e_v| ≤ 1, where Ω(e_v) = e_v makes the ratio 1 anyway.
     assert_eq!(law::psi(Shaping::Smooth, 0.8, 0.9).value, 1.0);
@@ -749,7 +688,7 @@ fn bounded_law_bound() {
         for _ in 0..20000 {
             let p = rng.uniform(-60.0, 60.0) * rng.unit().powi(2);
             let v = rng.uniform(-60.0, 60.0) * rng.unit().powi(2);
-            worst = worst.max(law.control(p, v).value.abs());
+            worst = nan_max(worst, law.control(p, v).value.abs());
         }
         println!("{shaping:?}: max |u| = {worst:.4} ≤ {:.4}", 1.0 + k + m);
         assert!(worst <= 1.0 + k + m);
@@ -817,7 +756,7 @@ fn shaping_derivatives_match_finite_differences() {
                 points.push(b + off);
             }
         }
-        let mut worst = Worst::new(format!("{func:?} derivatives (FD)"));
+        let mut worst = MaxErr::new(format!("{func:?} derivatives (FD)"), 1e-7);
         for &s in &points {
             let c = func.eval(s);
             let p = func.eval(s + h);
@@ -827,16 +766,16 @@ fn shaping_derivatives_match_finite_differences() {
                     continue;
                 }
                 let fd = (p[order] - m[order]) / (2.0 * h);
-                worst.add(scalar_err(fd, c[order + 1]), || {
+                worst.add(rel_err(fd, c[order + 1], 1.0), || {
                     format!("s={s} order {order}")
                 });
             }
             if let Func::Sigma(sh) = func {
                 let fd = (sh.sigma_integral(s + h) - sh.sigma_integral(s - h)) / (2.0 * h);
-                worst.add(scalar_err(fd, c[0]), || format!("integral at s={s}"));
+                worst.add(rel_err(fd, c[0], 1.0), || format!("integral at s={s}"));
             }
         }
-        worst.check(1e-7);
+        worst.check();
     }
 }
 
@@ -905,7 +844,7 @@ fn omega_1_ratio_bound_is_the_maximum() {
     let mut best = 0.0_f64;
     for i in 0..=200_000 {
         let s = 10.0 * i as f64 / 200_000.0;
-        best = best.max(ratio(s).abs());
+        best = nan_max(best, ratio(s).abs());
     }
     let m = shaping::omega_1_ratio_bound();
     let printed = 2.0 * 29.0_f64.sqrt() / (26.0 - 3.0 * 39.0_f64.sqrt());
@@ -959,9 +898,9 @@ fn load_chain_continuity_across_sigma_breakpoints() {
                 load::evaluate(&params, &x, &reference)
             };
             let (lo, hi) = (at(-1e-9), at(1e-9));
-            let jump_ddu = (hi.ddu_l - lo.ddu_l).amax();
-            let jump_du = (hi.du_l - lo.du_l).amax();
-            let jump_tau = (hi.tau - lo.tau).amax();
+            let jump_ddu = amax((hi.ddu_l - lo.ddu_l).as_slice());
+            let jump_du = amax((hi.du_l - lo.du_l).as_slice());
+            let jump_tau = amax((hi.tau - lo.tau).as_slice());
             println!(
                 "{shaping:?} e_p,x = {b:+}: jumps |ΔU̇_l| {jump_du:.1e}, |ΔÜ_l| {jump_ddu:.3}, \
                  |Δτ| {jump_tau:.3}"

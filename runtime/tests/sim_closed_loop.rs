@@ -18,6 +18,7 @@ use slung_runtime::sim::driver::{
 };
 use slung_runtime::sim::*;
 use slung_runtime::{load, quad2d, quad3d, ControlError, PositionLaw, Shaping};
+use slung_testkit::{amax, nan_max};
 use std::time::Instant;
 
 const G: f64 = 9.81;
@@ -271,8 +272,8 @@ fn integrators_agree_under_zero_order_hold() {
         x.samples
             .iter()
             .zip(&y.samples)
-            .map(|(p, q)| (p.state.p_l - q.state.p_l).amax())
-            .fold(0.0, f64::max)
+            .map(|(p, q)| amax((p.state.p_l - q.state.p_l).as_slice()))
+            .fold(0.0, nan_max)
     };
     let (ab, bc) = (diff(&a, &b), diff(&b, &c));
     println!(
@@ -375,7 +376,7 @@ fn quadrotor_from_offset(offset: f64, t_end: f64) -> (f64, f64) {
         .samples
         .iter()
         .map(|s| s.state.rot[(2, 2)].clamp(-1.0, 1.0).acos())
-        .fold(0.0, f64::max);
+        .fold(0.0, nan_max);
     println!(
         "quadrotor from {offset} m along b₁: within 1 cm after {within_cm:.1} s, |e_p| {e:.2e} \
          at {t_end} s, max tilt {:.1}°, {} slack events, SO(3) drift {:.1e}, rope drift {:.1e}, \

@@ -7,6 +7,7 @@ use nalgebra::{Matrix3, SVector, Vector1, Vector2, Vector3};
 use slung_runtime::quad3d;
 use slung_runtime::sim::ode::{self, Adaptive, IntegrateError, DOPRI5};
 use slung_runtime::sim::so3;
+use slung_testkit::amax;
 use std::convert::Infallible;
 
 type V1 = Vector1<f64>;
@@ -106,7 +107,7 @@ fn dopri5_error_within_tolerance() {
         let t1 = 10.0 * std::f64::consts::TAU / w;
         let (x, stats) =
             ode::integrate_dopri5(&opts, &mut oscillator(w), 0.0, &V2::new(1.0, 0.0), t1).unwrap();
-        let err = (x - oscillator_exact(w, t1)).amax();
+        let err = amax((x - oscillator_exact(w, t1)).as_slice());
         println!(
             "DOPRI5 oscillator tol {tol:.0e}: error {err:.2e}, {} accepted, {} rejected",
             stats.accepted, stats.rejected
@@ -191,7 +192,7 @@ fn so3_exp_and_jacobian() {
     let r = so3::exp(&th);
     assert!(so3::orthonormality_error(&r) < 1e-15);
     let rn = nalgebra::Rotation3::new(th);
-    assert!((r - rn.matrix()).amax() < 1e-15);
+    assert!(amax((r - rn.matrix()).as_slice()) < 1e-15);
     // d/ds exp(S(θ + s v)) at s = 0 equals exp(S(θ)) S(J_r(θ) v): check J_r⁻¹ by differences.
     let v = Vector3::new(0.2, 0.5, -0.4);
     let h = 1e-6;
@@ -199,13 +200,13 @@ fn so3_exp_and_jacobian() {
     let jv_skew = r.transpose() * d;
     let jv = Vector3::new(jv_skew[(2, 1)], jv_skew[(0, 2)], jv_skew[(1, 0)]);
     let back = so3::right_jacobian_inv(&th, &jv);
-    println!("J_r⁻¹ J_r v − v = {:.2e}", (back - v).amax());
-    assert!((back - v).amax() < 1e-8);
+    println!("J_r⁻¹ J_r v − v = {:.2e}", amax((back - v).as_slice()));
+    assert!(amax((back - v).as_slice()) < 1e-8);
     // Small-angle branches agree with the closed forms near the switch.
     for t in [9e-5, 1.1e-4, 9e-3, 1.1e-2] {
         let th = Vector3::new(t, -t, 0.5 * t);
         let r = so3::exp(&th);
-        assert!((r - nalgebra::Rotation3::new(th).matrix()).amax() < 1e-16 + 1e-15);
+        assert!(amax((r - nalgebra::Rotation3::new(th).matrix()).as_slice()) < 1e-16 + 1e-15);
     }
 }
 
@@ -220,7 +221,7 @@ fn munthe_kaas_rk4_is_order_four_and_stays_on_so3() {
         let x = ode::integrate_rk4(&mut spinning, 0.0, &x0, t1, n).unwrap();
         let dev = so3::orthonormality_error(&x.rot);
         assert!(dev < 1e-13, "RᵀR − I = {dev:e}");
-        errors.push((x.rot - reference.rot).amax());
+        errors.push(amax((x.rot - reference.rot).as_slice()));
     }
     for pair in errors.windows(2) {
         let p = observed_order(pair[0], pair[1], 2.0);
@@ -239,7 +240,7 @@ fn munthe_kaas_rk4_is_order_four_and_stays_on_so3() {
     };
     let x = ode::integrate_rk4(&mut constant, 0.0, &x0, 10.0, 1000).unwrap();
     let exact = x0.rot * so3::exp(&(w * 10.0));
-    let err = (x.rot - exact).amax();
+    let err = amax((x.rot - exact).as_slice());
     println!("constant rate, 1000 steps: error {err:.2e}");
     assert!(err < 1e-12);
 }
@@ -271,7 +272,7 @@ fn munthe_kaas_dopri5_within_tolerance_on_so3() {
             t1,
         )
         .unwrap();
-        let err = (x.rot - reference.rot).amax();
+        let err = amax((x.rot - reference.rot).as_slice());
         println!(
             "RKMK DOPRI5 tol {tol:.0e}: error {err:.2e}, {} steps, RᵀR − I {:.1e}",
             stats.accepted,

@@ -9,6 +9,7 @@ use slung_runtime::sim::plant::{EventKind, Plant};
 use slung_runtime::sim::trajectory::{Jet, Setpoint};
 use slung_runtime::sim::*;
 use slung_runtime::{load, quad2d, quad3d, ControlError};
+use slung_testkit::{amax, nan_max};
 
 const G: f64 = 9.81;
 const M: f64 = 1.0;
@@ -83,14 +84,14 @@ fn quad3d_constant_rate_matches_closed_form_and_stays_on_so3() {
     println!(
         "quad3d 60 s: |p − p_exact| {:.2e}, |v − v_exact| {:.2e}, |r − r_exact| {:.2e}, \
          SO(3) drift per step {:.2e}, RᵀR − I at the end {dev:.2e}",
-        (x.p - p).amax(),
-        (x.v - v).amax(),
-        (x.rot.column(2) - r).amax(),
+        amax((x.p - p).as_slice()),
+        amax((x.v - v).as_slice()),
+        amax((x.rot.column(2) - r).as_slice()),
         run.summary.drift.so3
     );
-    assert!((x.p - p).amax() < 1e-9 * p.amax());
-    assert!((x.v - v).amax() < 1e-10 * v.amax());
-    assert!((x.rot.column(2) - r).amax() < 1e-11);
+    assert!(amax((x.p - p).as_slice()) < 1e-9 * amax(p.as_slice()));
+    assert!(amax((x.v - v).as_slice()) < 1e-10 * amax(v.as_slice()));
+    assert!(amax((x.rot.column(2) - r).as_slice()) < 1e-11);
     assert!(run.summary.drift.so3 < 1e-12, "{:e}", run.summary.drift.so3);
     assert!(dev < 1e-15);
 }
@@ -149,12 +150,12 @@ fn quad2d_constant_rate_matches_closed_form() {
         - Vector2::new(0.0, 0.5 * G * t1 * t1);
     println!(
         "quad2d 20 s: |v − v_exact| {:.2e}, |p − p_exact| {:.2e}",
-        (x.v - v).amax(),
-        (x.p - p).amax()
+        amax((x.v - v).as_slice()),
+        amax((x.p - p).as_slice())
     );
     assert!((x.theta - th).abs() < 1e-12);
-    assert!((x.v - v).amax() < 1e-9);
-    assert!((x.p - p).amax() < 1e-8);
+    assert!(amax((x.v - v).as_slice()) < 1e-9);
+    assert!(amax((x.p - p).as_slice()) < 1e-8);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -261,7 +262,7 @@ fn rope_conserves_energy_and_centre_of_mass_motion() {
     let e0 = energy(&x0.bodies);
     let mut worst: f64 = 0.0;
     for s in &run.samples {
-        worst = worst.max((energy(&s.state.bodies) - e0).abs());
+        worst = nan_max(worst, (energy(&s.state.bodies) - e0).abs());
     }
     let last = run.samples.last().unwrap();
     let b = &last.state.bodies;
@@ -273,12 +274,12 @@ fn rope_conserves_energy_and_centre_of_mass_motion() {
     println!(
         "rope 20 s, swing 0.8 rad: energy error {worst:.2e} J, centre of mass error {:.2e} m; \
          drift per step |‖z‖ − L| ≤ {:.2e}, |zᵀż|/L ≤ {:.2e}",
-        (com - com_exact).amax(),
+        amax((com - com_exact).as_slice()),
         d.constraint,
         d.rate
     );
     assert!(worst < 1e-9);
-    assert!((com - com_exact).amax() < 1e-10);
+    assert!(amax((com - com_exact).as_slice()) < 1e-10);
     assert!(d.constraint < 1e-12 && d.rate < 1e-11);
     assert_eq!(run.summary.slack_count(), 0);
     assert!(run.summary.min_taut_tension.unwrap() > 0.0);
@@ -364,14 +365,14 @@ fn retension_impulse_conserves_momentum() {
     let mut log = Vec::new();
     m.apply_event(0.0, &mut b, &mut taut, &Vector3::z(), &mut log);
     let p1 = b.v * M + b.v_l * M_L;
-    assert!((p1 - p0).amax() < 1e-15);
+    assert!(amax((p1 - p0).as_slice()) < 1e-15);
     assert!(r.dot(&(b.v - b.v_l)).abs() < 1e-15);
     // The tangential relative velocity is untouched; the energy lost is ½ μ v_r².
     let tangential = |b: &Bodies| {
         let d = b.v - b.v_l;
         d - r * r.dot(&d)
     };
-    assert!((tangential(&b) - tangential(&before)).amax() < 1e-15);
+    assert!(amax((tangential(&b) - tangential(&before)).as_slice()) < 1e-15);
     let mu = M * M_L / (M + M_L);
     let lost = kinetic(&before) - kinetic(&b);
     assert!((lost - 0.5 * mu * separating * separating).abs() < 1e-14);
@@ -395,8 +396,8 @@ fn rope_state_conversion() {
     assert!(((b.p - b.p_l).norm() - L).abs() < 1e-15);
     assert!((b.p - b.p_l).dot(&(b.v - b.v_l)).abs() < 1e-15);
     let back = m.load_state(&b);
-    assert!((back.r_l - s.r_l).amax() < 1e-15);
-    assert!((back.omega_l - s.omega_l).amax() < 1e-15);
+    assert!(amax((back.r_l - s.r_l).as_slice()) < 1e-15);
+    assert!(amax((back.omega_l - s.omega_l).as_slice()) < 1e-15);
     assert!(back.omega_l.dot(&back.r_l).abs() < 1e-15);
 }
 

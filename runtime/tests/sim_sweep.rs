@@ -21,6 +21,7 @@ use slung_runtime::sim::sweep::*;
 use slung_runtime::sim::trajectory::Jet;
 use slung_runtime::sim::*;
 use slung_runtime::ControlError;
+use slung_testkit::{amax, nan_max};
 
 /// Both plants, 6 s at 500 Hz from 0.3 m off the setpoint, 2 samples, 5 cm in the last 20 %.
 fn tiny() -> SweepConfig {
@@ -303,7 +304,7 @@ fn noise_is_reproducible_with_the_requested_deviation() {
             sp += e.p.norm_squared() + e.p_l.norm_squared();
             sv += e.v.norm_squared() + e.v_l.norm_squared();
             mean += e.p.x;
-            max = max.max(e.p.amax());
+            max = nan_max(max, amax(e.p.as_slice()));
         }
         let (sp, sv) = ((sp / (6 * n) as f64).sqrt(), (sv / (6 * n) as f64).sqrt());
         println!(
@@ -452,7 +453,10 @@ fn wind_pushes_the_centre_of_mass_and_keeps_the_rope_constraint() {
     let ((a0, al0), (a1, al1)) = (acc(&d0), acc(&d1));
     let cm = |a: Vector3<f64>, al: Vector3<f64>| (a * m.m + al * m.m_l) / (m.m + m.m_l);
     let extra = cm(a1, al1) - cm(a0, al0);
-    assert!((extra - f / (m.m + m.m_l)).amax() < 1e-12, "{extra}");
+    assert!(
+        amax((extra - f / (m.m + m.m_l)).as_slice()) < 1e-12,
+        "{extra}"
+    );
     let b = &x.bodies;
     let (z, zd) = (b.p - b.p_l, b.v - b.v_l);
     assert!(((a1 - al1).dot(&z) + zd.norm_squared()).abs() < 1e-12);
@@ -483,7 +487,7 @@ fn wind_pushes_the_centre_of_mass_and_keeps_the_rope_constraint() {
         )
     };
     let ((a0, al0), (a1, al1)) = (qa(&q0), qa(&q1));
-    assert!((cm(a1, al1) - cm(a0, al0) - f / (m.m + m.m_l)).amax() < 1e-12);
+    assert!(amax((cm(a1, al1) - cm(a0, al0) - f / (m.m + m.m_l)).as_slice()) < 1e-12);
     // Rotation unaffected by the wind at this instant.
     assert_eq!(q0.fixed_rows::<6>(6), q1.fixed_rows::<6>(6));
 

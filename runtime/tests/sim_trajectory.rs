@@ -7,6 +7,7 @@ use slung_runtime::sim::trajectory::{
     self, Blend, Circle, FigureEight, Jet, Offset, Sequence, Setpoint, Smoothstep, Sum, TimeShift,
     Trajectory, JET_LEN,
 };
+use slung_testkit::{amax, nan_max, rel_err_slice};
 
 /// Worst relative error of d/dt jet[k] against jet[k+1] (fourth-order central differences
 /// with step h, on sample times in [t0, t1]).
@@ -22,8 +23,8 @@ fn fd_error(tr: &dyn Trajectory, t0: f64, t1: f64, h: f64) -> f64 {
         let jmm = tr.jet(t - 2.0 * h);
         for k in 0..JET_LEN - 1 {
             let fd = (jmm[k] - jpp[k] + (jp[k] - jm[k]) * 8.0) / (12.0 * h);
-            let scale = j[k + 1].amax().max(1.0);
-            worst = worst.max((fd - j[k + 1]).amax() / scale);
+            let err = rel_err_slice(fd.as_slice(), j[k + 1].as_slice(), 1.0);
+            worst = nan_max(worst, err);
         }
     }
     worst
@@ -40,7 +41,7 @@ fn setpoint_has_zero_derivatives() {
     let s = Setpoint::new(Vector3::new(1.0, -2.0, 3.0));
     let j = s.jet(7.0);
     assert_eq!(j[0], Vector3::new(1.0, -2.0, 3.0));
-    assert!(j[1..].iter().all(|d| d.amax() == 0.0));
+    assert!(j[1..].iter().all(|d| amax(d.as_slice()) == 0.0));
 }
 
 #[test]
@@ -59,7 +60,7 @@ fn circle_derivatives_and_shape() {
         assert_eq!(rel.z, 0.0);
         // Speed ρΩ, acceleration ρΩ² towards the centre.
         assert!((j[1].norm() - 1.2).abs() < 1e-14);
-        assert!((j[2] + rel * 0.64).amax() < 1e-14);
+        assert!(amax((j[2] + rel * 0.64).as_slice()) < 1e-14);
     }
 }
 
@@ -82,7 +83,7 @@ fn figure_eight_derivatives_and_shape() {
     }
     // It crosses itself at the centre every half period.
     let p = f.jet(std::f64::consts::TAU)[0];
-    assert!((p - f.center).amax() < 1e-14);
+    assert!(amax((p - f.center).as_slice()) < 1e-14);
 }
 
 #[test]
@@ -121,13 +122,16 @@ fn transition_between_setpoints() {
     check_fd("transition", &tr, 1.0, 7.0);
     assert_eq!(tr.jet(1.0)[0], a);
     assert_eq!(tr.jet(6.5)[0], b);
-    assert!((tr.jet(4.0)[0] - (a + b) * 0.5).amax() < 1e-14);
+    assert!(amax((tr.jet(4.0)[0] - (a + b) * 0.5).as_slice()) < 1e-14);
     // C⁴ at both ends: the jet just inside equals the one outside.
     for t in [2.0, 6.0] {
         let inside = tr.jet(t + if t == 2.0 { 1e-9 } else { -1e-9 });
         let outside = tr.jet(t + if t == 2.0 { -1e-9 } else { 1e-9 });
         for k in 0..JET_LEN {
-            assert!((inside[k] - outside[k]).amax() < 1e-6, "t = {t}, order {k}");
+            assert!(
+                amax((inside[k] - outside[k]).as_slice()) < 1e-6,
+                "t = {t}, order {k}"
+            );
         }
     }
     assert!(trajectory::transition(a, b, 0.0, 0.0).is_err());

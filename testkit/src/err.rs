@@ -22,12 +22,22 @@ pub fn within(err: f64, tol: f64) -> bool {
     )
 }
 
+/// Whether error `a` is worse than `b`: larger, or NaN where `b` is not.
+pub fn worse(a: f64, b: f64) -> bool {
+    a > b || (a.is_nan() && !b.is_nan())
+}
+
+/// |actual − expected| / scale, NaN if any of the three is NaN.
+pub fn scaled_err(actual: f64, expected: f64, scale: f64) -> f64 {
+    (actual - expected).abs() / scale
+}
+
 /// |actual − expected| / max(floor, |expected|), NaN if either side is NaN.
 ///
 /// With `floor = 1` this is the relative error for large values and the absolute error for
 /// small ones. Infinities give an infinite or NaN error, never a small one.
 pub fn rel_err(actual: f64, expected: f64, floor: f64) -> f64 {
-    rel_err_slice(&[actual], &[expected], floor)
+    scaled_err(actual, expected, nan_max(floor, expected.abs()))
 }
 
 /// max |aᵢ − eᵢ| / max(floor, max |eᵢ|) over the components, NaN if any component of either side
@@ -100,7 +110,7 @@ impl MaxErr {
         self.count += 1;
         self.compared += 1;
         let failed = !within(err, self.tol);
-        let worst = err > self.worst || (err.is_nan() && !self.worst.is_nan());
+        let worst = worse(err, self.worst);
         if !failed && !worst {
             return true;
         }
@@ -116,6 +126,21 @@ impl MaxErr {
             self.at = at;
         }
         !failed
+    }
+
+    /// Records the sample [`scaled_err`]`(actual, expected, scale)`; a failure is described with
+    /// both values. Returns whether the sample passed.
+    pub fn close(
+        &mut self,
+        actual: f64,
+        expected: f64,
+        scale: f64,
+        at: impl FnOnce() -> String,
+    ) -> bool {
+        let err = scaled_err(actual, expected, scale);
+        self.add(err, || {
+            format!("{}: got {actual:.12e}, want {expected:.12e}", at())
+        })
     }
 
     /// Records a condition that must hold, counted like a sample.

@@ -1,9 +1,10 @@
 //! The test kit shared by every test of the workspace that compares numbers.
 //!
-//! - [`rel_err`], [`rel_err_slice`]: relative errors that are NaN when either side has a NaN
+//! - [`rel_err`], [`rel_err_slice`], [`scaled_err`]: relative errors that are NaN when either
+//!   side has a NaN
 //!   (`f64::max` drops a NaN, so an error folded with it scores a NaN output as 0);
 //! - [`nan_max`], [`amax`]: the NaN-propagating maximum they are built on, and [`within`]
-//!   (err ≤ tol, false for NaN);
+//!   (err ≤ tol, false for NaN) and [`worse`] (NaN worse than any number);
 //! - [`MaxErr`]: the worst error of a named check over many samples, with where it happened,
 //!   failing on any error above its tolerance and on any NaN; [`assert_all`] reports several;
 //! - [`assert_close!`], [`assert_all_close!`]: one comparison, failing on NaN;
@@ -13,7 +14,9 @@
 mod err;
 mod rng;
 
-pub use err::{amax, assert_all, nan_max, rel_err, rel_err_slice, within, MaxErr};
+pub use err::{
+    amax, assert_all, nan_max, rel_err, rel_err_slice, scaled_err, within, worse, MaxErr,
+};
 pub use rng::Rng;
 
 /// Asserts `rel_err(actual, expected, 1.0) <= tol`, i.e. |a − e| ≤ tol·max(1, |e|): fails when

@@ -2,8 +2,8 @@
 //! match; the generator keeps the sequences the tests were written with.
 
 use slung_testkit::{
-    amax, assert_all, assert_all_close, assert_close, nan_max, rel_err, rel_err_slice, within,
-    MaxErr, Rng,
+    amax, assert_all, assert_all_close, assert_close, nan_max, rel_err, rel_err_slice, scaled_err,
+    within, worse, MaxErr, Rng,
 };
 
 const NAN: f64 = f64::NAN;
@@ -56,6 +56,12 @@ fn within_refuses_nan() {
     assert!(within(1.0, 1.0) && within(0.5, 1.0) && within(INF, INF));
     assert!(!within(1.5, 1.0));
     assert!(!within(NAN, 1.0) && !within(NAN, INF) && !within(1.0, NAN));
+}
+
+#[test]
+fn nan_is_worse_than_any_number() {
+    assert!(worse(NAN, INF) && worse(NAN, 0.0) && worse(2.0, 1.0));
+    assert!(!worse(NAN, NAN) && !worse(1.0, NAN) && !worse(1.0, 1.0));
 }
 
 #[test]
@@ -145,6 +151,24 @@ fn max_err_with_nothing_checked_fails_unless_allowed() {
     let m = MaxErr::new("empty", 1.0);
     assert!(m.result().unwrap_err().contains("nothing was checked"));
     assert!(MaxErr::new("empty", 1.0).allow_empty().result().is_ok());
+}
+
+#[test]
+fn scaled_errors_fail_on_nan_and_on_a_mismatch() {
+    assert_eq!(scaled_err(3.0, 1.0, 4.0), 0.5);
+    assert!(scaled_err(NAN, 1.0, 4.0).is_nan());
+    assert!(scaled_err(1.0, NAN, 4.0).is_nan());
+    assert!(scaled_err(1.0, 1.0, NAN).is_nan());
+    let mut m = MaxErr::new("close", 1e-6);
+    assert!(m.close(1.0, 1.0 + 1e-7, 1.0, || "near".into()));
+    assert!(!m.close(NAN, 1.0, 1.0, || "NaN output".into()));
+    assert!(!m.close(2.0, 1.0, 1.0, || "mismatch".into()));
+    assert!(m.worst().is_nan());
+    let e = m.result().unwrap_err();
+    assert!(
+        e.contains("NaN output: got NaN") && e.contains("mismatch: got 2."),
+        "{e}"
+    );
 }
 
 #[test]
