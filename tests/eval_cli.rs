@@ -2,13 +2,14 @@
 //! streaming through a pipe.
 
 use serde_json::Value;
+use slung_testkit::{assert_all_close, assert_close};
 use std::io::{BufRead, BufReader, Write};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-fn reference_dir() -> Option<PathBuf> {
-    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference-cases");
-    d.is_dir().then_some(d)
+/// The sample cases of `slung eval` in the repository (see their README).
+fn reference_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference-cases")
 }
 
 fn eval_lines(input: &str) -> (Option<i32>, Vec<Value>) {
@@ -37,19 +38,17 @@ fn eval_lines(input: &str) -> (Option<i32>, Vec<Value>) {
 fn flatten(v: &Value) -> Vec<f64> {
     match v {
         Value::Array(a) => a.iter().flat_map(flatten).collect(),
-        x => vec![x.as_f64().unwrap()],
+        x => vec![x.as_f64().unwrap_or(f64::NAN)],
     }
 }
 
 /// Every sample case of every system × law × shaping, to 1e-9 relative.
 #[test]
 fn reference_cases_match() {
-    let Some(dir) = reference_dir() else {
-        eprintln!("shared/reference-cases not found beside the workspace: skipped");
-        return;
-    };
+    let dir = reference_dir();
     let mut checked = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
+    let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    for entry in entries {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let Some(stem) = name.strip_suffix(".cases.jsonl") else {
@@ -59,26 +58,102 @@ fn reference_cases_match() {
         let expected = std::fs::read_to_string(dir.join(format!("{stem}.expected.jsonl"))).unwrap();
         let (code, got) = eval_lines(&cases);
         assert_eq!(code, Some(0), "{stem}");
+        assert_eq!(got.len(), expected.lines().count(), "{stem}: line counts");
         for (g, e) in got.iter().zip(expected.lines()) {
             let e: Value = serde_json::from_str(e).unwrap();
             for (k, ev) in e["outputs"].as_object().unwrap() {
                 let (ev, gv) = (flatten(ev), flatten(&g["outputs"][k]));
                 assert_eq!(ev.len(), gv.len(), "{stem} {k}");
-                let scale = ev.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-                let err = ev
-                    .iter()
-                    .zip(&gv)
-                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                assert!(
-                    err / scale <= 1e-9,
-                    "{stem} {k}: relative error {}",
-                    err / scale
-                );
+                assert_all_close!(gv, ev, 1e-9, "{stem} {k}");
                 checked += 1;
             }
         }
     }
     assert!(checked >= 24 * 9, "only {checked} outputs compared");
+}
+
+/// A JSON answer of `slung eval` against the one a document shows: the same structure, keys in
+/// the same order, equal strings and booleans, numbers within 1e-12 (relative to max(1, |x|)).
+fn assert_same_answer(got: &Value, want: &Value, path: &str) {
+    match (got, want) {
+        (Value::Number(g), Value::Number(w)) => {
+            let (g, w) = (g.as_f64().unwrap(), w.as_f64().unwrap());
+            assert_close!(g, w, 1e-12, "at {path}");
+        }
+        (Value::Array(g), Value::Array(w)) => {
+            assert_eq!(g.len(), w.len(), "length of {path}");
+            for (i, (g, w)) in g.iter().zip(w).enumerate() {
+                assert_same_answer(g, w, &format!("{path}[{i}]"));
+            }
+        }
+        (Value::Object(g), Value::Object(w)) => {
+            let keys = |o: &serde_json::Map<String, Value>| o.keys().cloned().collect::<Vec<_>>();
+            assert_eq!(keys(g), keys(w), "keys of {path}");
+            for (k, w) in w {
+                assert_same_answer(&g[k], w, &format!("{path}.{k}"));
+            }
+        }
+        _ => assert_eq!(got, want, "at {path}"),
+    }
+}
+
+/// The fenced blocks of `docs/eval.md` whose info string is `json <tag>`, in order.
+fn doc_blocks<'a>(doc: &'a str, tag: &str) -> Vec<&'a str> {
+    let fence = format!("```json {tag}\n");
+    doc.match_indices(&fence)
+        .map(|(at, _)| {
+            let body = &doc[at + fence.len()..];
+            &body[..body.find("```").expect("closed block")]
+        })
+        .collect()
+}
+
+/// `slung eval --help` says where the format is documented, and that document exists.
+#[test]
+fn help_points_at_the_format() {
+    let out = Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(["eval", "--help"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    assert!(help.contains("docs/eval.md"), "{help}");
+    let doc = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/eval.md");
+    assert!(doc.is_file(), "{}", doc.display());
+}
+
+/// Every example of the format's documentation is what `slung eval` answers.
+#[test]
+fn the_examples_of_docs_eval_md_are_what_slung_eval_answers() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/eval.md");
+    let doc = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let (requests, answers) = (
+        doc_blocks(&doc, "eval-request"),
+        doc_blocks(&doc, "eval-answer"),
+    );
+    assert_eq!(
+        requests.len(),
+        answers.len(),
+        "one answer block per request block"
+    );
+    assert!(requests.len() >= 4, "only {} examples", requests.len());
+    for (i, (request, answer)) in requests.iter().zip(&answers).enumerate() {
+        let (code, got) = eval_lines(request);
+        let want: Vec<Value> = answer
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(got.len(), want.len(), "example {i}: answer lines");
+        let failed = want.iter().any(|w| w.get("error").is_some());
+        assert_eq!(
+            code,
+            Some(if failed { 1 } else { 0 }),
+            "example {i}: exit status"
+        );
+        for (j, (g, w)) in got.iter().zip(&want).enumerate() {
+            assert_same_answer(g, w, &format!("example {i}, line {j}"));
+        }
+    }
 }
 
 const GOOD: &str = r#"{"system":"load","law":"bounded","shaping":"thesis","params":{"g":9.81,"m":1.0,"m_l":0.3,"L":1.2,"k":1.0,"k_r":2.0,"w_r":1.5,"k_w":3.0,"w_w":0.8},"state":{"p_l":[0.1,-0.2,0.3],"v_l":[0,0.1,0],"r_l":[0,0,1],"omega_l":[0.2,-0.1,0]},"reference":[[0,0,0],[0,0,0],[0,0,0],[0,0,0],[0,0,0]]}"#;

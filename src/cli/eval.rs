@@ -8,6 +8,12 @@ use serde_json::{Map, Value};
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 
+/// Where `slung eval --help` sends its reader for the format.
+pub const FORMAT_HELP: &str = "\
+The format (request fields per system, law and shaping; outputs; error lines; streaming;
+examples): docs/eval.md in the slung repository. Sample cases with their expected outputs:
+tests/data/reference-cases/.";
+
 #[derive(Args, Debug)]
 pub struct EvalArgs {
     /// Input file of JSON Lines, or `-` for standard input (the default).

@@ -33,6 +33,7 @@ pub enum Command {
     /// Regenerate `generated/src` from `derivations/` (or check that it is up to date).
     Regen(regen::RegenArgs),
     /// Evaluate controllers on JSON Lines (file or `-` for stdin), one answer per line.
+    #[command(after_help = eval::FORMAT_HELP)]
     Eval(eval::EvalArgs),
     /// Time generated, hand-written and num-dual controllers on the same inputs (~10 s).
     Bench(bench::BenchArgs),
