@@ -1067,20 +1067,15 @@ fn rounding_floor((plus, minus): &(Vec<f64>, Vec<f64>), h: f64) -> f64 {
 }
 
 fn fd_error(plus: &[f64], minus: &[f64], h: f64, analytic: &[f64]) -> FdErr {
-    let err = plus
-        .iter()
-        .zip(minus)
-        .zip(analytic)
-        .fold(0.0_f64, |m, ((p, q), a)| {
-            nan_max(m, ((p - q) / (2.0 * h) - a).abs())
-        });
+    let pair = (plus.to_vec(), minus.to_vec());
+    let fd = central(&pair, h);
+    // max(1, |a|) and, where rounding takes over, ρ/FD_TOL (NaN if anything is NaN).
     let base = nan_max(1.0, amax(analytic));
-    let rounding = rounding_floor(&(plus.to_vec(), minus.to_vec()), h);
-    let scale = nan_max(base, rounding / FD_TOL);
+    let floor = nan_max(1.0, rounding_floor(&pair, h) / FD_TOL);
     FdErr {
-        scaled: err / scale,
-        plain: err / base,
-        rounding_limited: scale > base,
+        scaled: rel_err_slice(&fd, analytic, floor),
+        plain: rel_err_slice(&fd, analytic, 1.0),
+        rounding_limited: floor > base,
     }
 }
 
