@@ -14,12 +14,10 @@ pub fn amax(xs: &[f64]) -> f64 {
     xs.iter().fold(0.0, |m, x| nan_max(m, x.abs()))
 }
 
-/// Whether `err` ≤ `tol`: false when `err` is NaN, so a NaN never passes a check.
+/// Whether `err` ≤ `tol`: false when either is NaN, so a NaN never passes a check (write
+/// `!within(err, tol)` for a failure, never `err > tol`, which a NaN passes).
 pub fn within(err: f64, tol: f64) -> bool {
-    matches!(
-        err.partial_cmp(&tol),
-        Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
-    )
+    err <= tol
 }
 
 /// Whether error `a` is worse than `b`: larger, or NaN where `b` is not.

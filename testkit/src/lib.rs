@@ -1,15 +1,32 @@
 //! The test kit shared by every test of the workspace that compares numbers.
 //!
 //! - [`rel_err`], [`rel_err_slice`], [`scaled_err`]: relative errors that are NaN when either
-//!   side has a NaN
-//!   (`f64::max` drops a NaN, so an error folded with it scores a NaN output as 0);
-//! - [`nan_max`], [`amax`]: the NaN-propagating maximum they are built on, and [`within`]
-//!   (err ≤ tol, false for NaN) and [`worse`] (NaN worse than any number);
+//!   side has a NaN (`f64::max`, and nalgebra's `amax`, drop a NaN, so an error folded with
+//!   them scores a NaN output as 0);
+//! - [`nan_max`], [`amax`]: the NaN-propagating maximum they are built on; [`within`]
+//!   (err ≤ tol, false for NaN) and [`worse`] (NaN is worse than any number);
 //! - [`MaxErr`]: the worst error of a named check over many samples, with where it happened,
 //!   failing on any error above its tolerance and on any NaN; [`assert_all`] reports several;
 //! - [`assert_close!`], [`assert_all_close!`]: one comparison, failing on NaN;
 //! - [`Rng`]: the seeded xorshift64* generator of the tests (the same seed gives the same
 //!   samples in every file).
+//!
+//! ```
+//! use slung_testkit::{assert_close, rel_err, MaxErr, Rng};
+//!
+//! let mut rng = Rng::new(7);
+//! let mut check = MaxErr::new("sin² + cos² = 1", 1e-15);
+//! for i in 0..1000 {
+//!     let x = rng.uniform(-10.0, 10.0);
+//!     let one = x.sin().powi(2) + x.cos().powi(2);
+//!     check.add(rel_err(one, 1.0, 1.0), || format!("sample {i}: x = {x}"));
+//! }
+//! check.check(); // prints the worst error; panics if one is above 1e-15 or NaN
+//! assert_close!(2.0_f64.sqrt().powi(2), 2.0, 1e-15);
+//!
+//! check.add(rel_err(f64::NAN, 1.0, 1.0), || "a NaN output".into());
+//! assert!(check.worst().is_nan() && check.result().is_err());
+//! ```
 
 mod err;
 mod rng;
