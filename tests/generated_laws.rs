@@ -30,7 +30,7 @@
 use slung_generated::double_integrator as di;
 use slung_generated::shaping_functions as sf;
 use slung_runtime::hand::{PositionLaw, Shaping};
-use slung_testkit::{amax, assert_all, nan_max, rel_err, MaxErr, Rng};
+use slung_testkit::{amax, assert_all, nan_max, rel_err, Checks, MaxErr, Rng};
 
 // ---------------------------------------------------------------------------------------------
 // Small infrastructure: the seeded RNG and the collector of scaled errors (`slung-testkit`'s
@@ -1111,53 +1111,18 @@ fn lie_derivative_identity_at_random_points() {
 /// Bound on the f32 deviation |x₃₂ − x₆₄| / max(1, |x₆₄|).
 const F32_TOL: f64 = 1e-3;
 
-/// Max f32 deviation |x₃₂ − x₆₄| / max(1, |x₆₄|) per output name, each at [`F32_TOL`].
-struct Deviations(Vec<MaxErr>);
-
-impl Deviations {
-    fn new() -> Self {
-        Deviations(Vec::new())
-    }
-
-    /// Records the deviations of one point; `at` describes it.
-    fn note(
-        &mut self,
-        named32: &[(&'static str, f64)],
-        named64: &[(&'static str, f64)],
-        at: impl Fn() -> String,
-    ) {
-        if self.0.is_empty() {
-            self.0 = named64
-                .iter()
-                .map(|(n, _)| MaxErr::new(*n, F32_TOL))
-                .collect();
-        }
-        for (check, ((_, a), (_, b))) in self.0.iter_mut().zip(named32.iter().zip(named64)) {
-            check.add(rel_err(*a, *b, 1.0), || {
-                format!("{} (f32 {a:e}, f64 {b:e})", at())
-            });
-        }
-    }
-
-    /// Prints one line; `Err` naming every output that deviates by more than [`F32_TOL`].
-    fn report(&self, title: &str) -> Result<(), String> {
-        let cells: Vec<String> = self
-            .0
-            .iter()
-            .map(|c| format!("{} {:.1e}", c.name(), c.worst()))
-            .collect();
-        println!("f32 {title}: {}", cells.join(", "));
-        let bad: Vec<String> = self
-            .0
-            .iter()
-            .filter_map(|c| c.result().err())
-            .map(|e| format!("f32 {title}: {e}"))
-            .collect();
-        if bad.is_empty() {
-            Ok(())
-        } else {
-            Err(bad.join("\n"))
-        }
+/// Records the f32 deviations |x₃₂ − x₆₄| / max(1, |x₆₄|) of one point, output by output, at
+/// [`F32_TOL`]; `at` describes the point.
+fn note_deviations(
+    checks: &mut Checks,
+    named32: &[(&'static str, f64)],
+    named64: &[(&'static str, f64)],
+    at: impl Fn() -> String,
+) {
+    for ((name, a), (_, b)) in named32.iter().zip(named64) {
+        checks.add(name, F32_TOL, rel_err(*a, *b, 1.0), || {
+            format!("{} (f32 {a:e}, f64 {b:e})", at())
+        });
     }
 }
 
@@ -1171,37 +1136,38 @@ impl Deviations {
 fn f32_matches_f64() {
     let mut results = Vec::new();
     for set in SETS {
-        let mut dev = Deviations::new();
+        let mut dev = Checks::new(format!("f32 shaping_functions::{}", set.name()));
         for s in random_shaping_points(0x5EED_0001, 3000) {
             let s32 = s as f32;
-            dev.note(
+            note_deviations(
+                &mut dev,
                 &set.eval_f32(s32).named(),
                 &set.eval(f64::from(s32)).named(),
                 || format!("s={s32}"),
             );
         }
-        results.push(dev.report(&format!("shaping_functions::{}", set.name())));
+        results.push(dev.report());
     }
     for kind in KINDS {
-        let mut dev = Deviations::new();
-        let mut outside = Deviations::new();
+        let mut dev = Checks::new(format!("f32 double_integrator::{}", kind.name()));
+        let mut outside = Checks::new(format!(
+            "f32 double_integrator::{} outside the corner band (not asserted)",
+            kind.name()
+        ));
         for (law, p, v) in random_law_cases(kind, 0x5EED_0002, 3000) {
             let law = law.rounded_to_f32();
             let (p, v) = (f64::from(p as f32), f64::from(v as f32));
             let (o32, o64) = (law.eval_f32(p, v).named(), law.eval(p, v).named());
             let at = || format!("{} p={p} v={v}", law.describe());
-            dev.note(&o32, &o64, at);
+            note_deviations(&mut dev, &o32, &o64, at);
             if law.corner_distance(p, v).unwrap_or(f64::INFINITY) >= 0.1 {
-                outside.note(&o32, &o64, at);
+                note_deviations(&mut outside, &o32, &o64, at);
             }
         }
-        results.push(dev.report(&format!("double_integrator::{}", kind.name())));
+        results.push(dev.report());
         if matches!(kind, Kind::Bounded(_)) {
             // Information only: not asserted.
-            let _ = outside.report(&format!(
-                "double_integrator::{} outside the corner band",
-                kind.name()
-            ));
+            let _ = outside.report();
         }
     }
     assert_all(results);

@@ -23,7 +23,7 @@ use common::{random_law, Rng, LAW_NAMES};
 use nalgebra::Vector3;
 use slung_runtime::dual;
 use slung_runtime::{load, quad3d, PositionLaw};
-use slung_testkit::{assert_all, rel_err, rel_err_slice, MaxErr};
+use slung_testkit::{rel_err, rel_err_slice, Checks};
 
 const SAMPLES: usize = 2000;
 const GENERATED_TOL: f64 = 1e-10;
@@ -159,48 +159,15 @@ fn random_quad3d(
 // Worst errors
 // ---------------------------------------------------------------------------------------------
 
-/// The checks of one test, each with its tolerance, created at its first sample.
-struct Report {
-    title: String,
-    checks: Vec<MaxErr>,
-}
-
-impl Report {
-    fn new(title: String) -> Self {
-        Report {
-            title,
-            checks: Vec::new(),
-        }
-    }
-
-    fn add(&mut self, name: &'static str, tol: f64, err: f64, at: impl FnOnce() -> String) {
-        let i = match self.checks.iter().position(|c| c.name() == name) {
-            Some(i) => i,
-            None => {
-                self.checks.push(MaxErr::new(name, tol));
-                self.checks.len() - 1
-            }
-        };
-        self.checks[i].add(err, at);
-    }
-
-    /// num-dual against generated, output by output, to [`GENERATED_TOL`].
-    fn compare(&mut self, fields: &[(&'static str, &[f64], &[f64])], at: impl Fn() -> String) {
-        for (name, actual, expected) in fields {
-            let err = rel_err_slice(actual, expected, 1.0);
-            self.add(name, GENERATED_TOL, err, &at);
-        }
-    }
-
-    /// Prints every worst error and fails on any above its tolerance (or NaN).
-    fn finish(self) {
-        println!("{}", self.title);
-        let title = &self.title;
-        assert_all(
-            self.checks
-                .iter()
-                .map(|c| c.report().map_err(|e| format!("{title}: {e}"))),
-        );
+/// num-dual against generated, output by output, to [`GENERATED_TOL`].
+fn compare(
+    report: &mut Checks,
+    fields: &[(&'static str, &[f64], &[f64])],
+    at: impl Fn() -> String,
+) {
+    for (name, actual, expected) in fields {
+        let err = rel_err_slice(actual, expected, 1.0);
+        report.add(name, GENERATED_TOL, err, &at);
     }
 }
 
@@ -210,7 +177,7 @@ impl Report {
 
 fn check_load(law_index: usize) {
     let mut rng = Rng::new(500 + law_index as u64);
-    let mut report = Report::new(format!("load::{} ({SAMPLES} states)", LAW_NAMES[law_index]));
+    let mut report = Checks::new(format!("load::{} ({SAMPLES} states)", LAW_NAMES[law_index]));
     for _ in 0..SAMPLES {
         let law = random_law(&mut rng, law_index);
         let (controller, params, state, reference) = random_load(&mut rng, law);
@@ -237,16 +204,16 @@ fn check_load(law_index: usize) {
                 &[g.lyapunov_dot_formula],
             ),
         ];
-        report.compare(&fields, at);
+        compare(&mut report, &fields, at);
         let identity = rel_err(d.lyapunov_dot, d.lyapunov_dot_formula, 1.0);
         report.add("V̇ (AD) = (5.7)", LYAPUNOV_TOL, identity, at);
     }
-    report.finish();
+    report.check();
 }
 
 fn check_quad3d(law_index: usize) {
     let mut rng = Rng::new(300 + law_index as u64);
-    let mut report = Report::new(format!(
+    let mut report = Checks::new(format!(
         "quad3d::{} ({SAMPLES} states)",
         LAW_NAMES[law_index]
     ));
@@ -271,11 +238,11 @@ fn check_quad3d(law_index: usize) {
                 &[g.lyapunov_dot_formula],
             ),
         ];
-        report.compare(&fields, at);
+        compare(&mut report, &fields, at);
         let identity = rel_err(d.lyapunov_dot, d.lyapunov_dot_formula, 1.0);
         report.add("V̇ (AD) = (2.20)", LYAPUNOV_TOL, identity, at);
     }
-    report.finish();
+    report.check();
 }
 
 #[test]

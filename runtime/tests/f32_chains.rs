@@ -3,7 +3,7 @@
 
 use slung_generated::load;
 use slung_runtime::bench::{load_inputs, Case};
-use slung_testkit::{assert_all, rel_err_slice, MaxErr};
+use slung_testkit::{rel_err_slice, Checks};
 
 /// The relative error of the f32 outputs `a` against the f64 ones `b` (NaN-propagating).
 fn rel(a: &[f32], b: &[f64]) -> f64 {
@@ -17,7 +17,7 @@ fn f32s<const N: usize>(a: [f64; N]) -> [f32; N] {
 
 #[test]
 fn load_bounded_c3_f32_tracks_f64() {
-    let mut worst: Vec<MaxErr> = Vec::new();
+    let mut worst = Checks::new("f32 vs f64, load::bounded_c3");
     for (p, s, r) in load_inputs(Case::LoadBounded, 1000, 3) {
         let k = 1.0;
         let p64 = load::bounded_c3::Params {
@@ -74,16 +74,9 @@ fn load_bounded_c3_f32_tracks_f64() {
                 rel(&[o32.lyapunov_dot], &[o64.lyapunov_dot]),
             ),
         ];
-        if worst.is_empty() {
-            let name = |n| format!("f32 vs f64, load::bounded_c3 {n}");
-            worst = rows
-                .iter()
-                .map(|(n, _)| MaxErr::new(name(n), 1e-3))
-                .collect();
-        }
-        for (w, (_, e)) in worst.iter_mut().zip(rows) {
-            w.add(e, || format!("{p:?} {s:?} {r:?}"));
+        for (name, e) in rows {
+            worst.add(name, 1e-3, e, || format!("{p:?} {s:?} {r:?}"));
         }
     }
-    assert_all(worst.iter().map(MaxErr::report));
+    worst.check();
 }

@@ -242,6 +242,69 @@ impl MaxErr {
     }
 }
 
+/// Named [`MaxErr`] checks of one test, each created (with its tolerance) at its first sample
+/// and reported in that order.
+#[derive(Clone, Debug)]
+pub struct Checks {
+    title: String,
+    checks: Vec<MaxErr>,
+}
+
+impl Checks {
+    pub fn new(title: impl Into<String>) -> Self {
+        Checks {
+            title: title.into(),
+            checks: Vec::new(),
+        }
+    }
+
+    /// Records `err` under the check called `name`, created with tolerance `tol` if new (a
+    /// later `tol` for the same name is ignored). Returns whether the sample passed.
+    pub fn add(&mut self, name: &str, tol: f64, err: f64, at: impl FnOnce() -> String) -> bool {
+        let i = match self.checks.iter().position(|c| c.name == name) {
+            Some(i) => i,
+            None => {
+                self.checks.push(MaxErr::new(name, tol));
+                self.checks.len() - 1
+            }
+        };
+        self.checks[i].add(err, at)
+    }
+
+    /// The checks, in the order of their first samples.
+    pub fn checks(&self) -> &[MaxErr] {
+        &self.checks
+    }
+
+    /// Prints the title and every summary line; `Err` with the failures of every check that did
+    /// not pass, each under the title.
+    pub fn report(&self) -> Result<(), String> {
+        println!("{}", self.title);
+        let failures: Vec<String> = self
+            .checks
+            .iter()
+            .filter_map(|c| {
+                println!("  {}", c.summary());
+                c.result().err()
+            })
+            .map(|e| format!("{}: {e}", self.title))
+            .collect();
+        if failures.is_empty() {
+            Ok(())
+        } else {
+            Err(failures.join("\n\n"))
+        }
+    }
+
+    /// [`report`](Checks::report), panicking on a failure.
+    #[track_caller]
+    pub fn check(&self) {
+        if let Err(e) = self.report() {
+            panic!("{e}");
+        }
+    }
+}
+
 /// Panics with every failure among `results` (call after all summaries have been printed).
 #[track_caller]
 pub fn assert_all(results: impl IntoIterator<Item = Result<(), String>>) {

@@ -6,7 +6,8 @@
 //! - [`nan_max`], [`amax`]: the NaN-propagating maximum they are built on; [`within`]
 //!   (err ≤ tol, false for NaN) and [`worse`] (NaN is worse than any number);
 //! - [`MaxErr`]: the worst error of a named check over many samples, with where it happened,
-//!   failing on any error above its tolerance and on any NaN; [`assert_all`] reports several;
+//!   failing on any error above its tolerance and on any NaN; [`Checks`], the named checks of
+//!   one test; [`assert_all`] reports several results;
 //! - [`assert_close!`], [`assert_all_close!`]: one comparison, failing on NaN;
 //! - [`Rng`]: the seeded xorshift64* generator of the tests (the same seed gives the same
 //!   samples in every file).
@@ -32,7 +33,7 @@ mod err;
 mod rng;
 
 pub use err::{
-    amax, assert_all, nan_max, rel_err, rel_err_slice, scaled_err, within, worse, MaxErr,
+    amax, assert_all, nan_max, rel_err, rel_err_slice, scaled_err, within, worse, Checks, MaxErr,
 };
 pub use rng::Rng;
 

@@ -3,7 +3,7 @@
 
 use slung_testkit::{
     amax, assert_all, assert_all_close, assert_close, nan_max, rel_err, rel_err_slice, scaled_err,
-    within, worse, MaxErr, Rng,
+    within, worse, Checks, MaxErr, Rng,
 };
 
 const NAN: f64 = f64::NAN;
@@ -179,6 +179,43 @@ fn max_err_conditions_count_and_fail() {
     assert!(!m.holds(false, || "u out of bounds".into()));
     assert!(!m.passed());
     assert!(m.result().unwrap_err().contains("u out of bounds"));
+}
+
+#[test]
+fn checks_fail_when_one_of_them_sees_a_nan_or_a_mismatch() {
+    let mut checks = Checks::new("outputs");
+    for i in 0..10 {
+        assert!(checks.add("U", 1e-9, 1e-12, || format!("U {i}")));
+        assert!(checks.add("tau", 1e-6, 1e-7, || format!("tau {i}")));
+    }
+    assert!(checks.report().is_ok());
+    checks.check();
+    let names: Vec<&str> = checks.checks().iter().map(MaxErr::name).collect();
+    assert_eq!(names, ["U", "tau"]);
+
+    let mut nan = checks.clone();
+    assert!(!nan.add("tau", 1e-6, rel_err(NAN, 0.0, 1.0), || "NaN tau".into()));
+    let e = nan.report().unwrap_err();
+    assert!(
+        e.starts_with("outputs: tau") && e.contains("NaN tau"),
+        "{e}"
+    );
+
+    let mut off = checks.clone();
+    // The tolerance is the one of the first sample: 1e-9 for U.
+    assert!(!off.add("U", 1.0, 1e-8, || "U off".into()));
+    assert!(off.report().unwrap_err().contains("U off"));
+}
+
+#[test]
+#[should_panic(expected = "NaN output")]
+fn checks_check_panics_on_nan() {
+    let mut checks = Checks::new("outputs");
+    checks.add("V", 1e-9, 0.0, String::new);
+    checks.add("dV", 1e-9, rel_err_slice(&[NAN], &[1.0], 1.0), || {
+        "NaN output".into()
+    });
+    checks.check();
 }
 
 #[test]
