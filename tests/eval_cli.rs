@@ -1,4 +1,5 @@
-//! `slung eval`: the reference cases, a one-line error per bad line that names the cause, and
+//! `slung eval`: the sample cases of `tests/data/reference-cases`, the examples of its format's
+//! documentation (`docs/eval.md`), a one-line error per bad line that names the cause, and
 //! streaming through a pipe.
 
 use serde_json::Value;

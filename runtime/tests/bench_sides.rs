@@ -6,30 +6,29 @@ use slung_runtime::bench::{
     hand_load, hand_quad3d, load_inputs, quad3d_inputs, Case, Prepared, Timed,
 };
 use slung_runtime::{dual, hand};
-use slung_testkit::{assert_all, rel_err, MaxErr};
+use slung_testkit::{rel_err, Checks};
 
 #[test]
 fn every_side_computes_the_same_result() {
     for case in Case::ALL {
         for timed in [Timed::Command, Timed::AllOutputs] {
             let p = Prepared::new(case, timed, 256);
-            let side = |name: &str, tol| MaxErr::new(format!("{case:?} {timed:?}: {name}"), tol);
-            let mut worst = [
-                side("hand", 1e-9),
-                side("num-dual", 1e-9),
-                side("f32", 1e-3),
-            ];
+            let mut sides = Checks::new(format!("{case:?} {timed:?}: against generated f64"));
             for i in 0..p.len() {
                 let g = p.generated_f64(i);
                 assert!(g.is_finite(), "{case:?} {timed:?} input {i}: {g}");
-                let sides = [p.hand(i), p.num_dual(i), p.generated_f32(i)];
-                for (w, x) in worst.iter_mut().zip(sides) {
-                    w.add(rel_err(x, g, 1.0), || {
+                let results = [
+                    ("hand", 1e-9, p.hand(i)),
+                    ("num-dual", 1e-9, p.num_dual(i)),
+                    ("f32", 1e-3, p.generated_f32(i)),
+                ];
+                for (side, tol, x) in results {
+                    sides.add(side, tol, rel_err(x, g, 1.0), || {
                         format!("input {i}: {x:e}, generated {g:e}")
                     });
                 }
             }
-            assert_all(worst.iter().map(MaxErr::report));
+            sides.check();
         }
     }
 }
