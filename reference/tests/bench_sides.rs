@@ -6,43 +6,29 @@ use slung_reference::bench::{
     hand_load, hand_quad3d, load_inputs, quad3d_inputs, Case, Prepared, Timed,
 };
 use slung_reference::{dual, hand};
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1.0)
-}
+use slung_testkit::{rel_err, Checks};
 
 #[test]
 fn every_side_computes_the_same_result() {
     for case in Case::ALL {
         for timed in [Timed::Command, Timed::AllOutputs] {
             let p = Prepared::new(case, timed, 256).unwrap();
-            let mut worst = [0.0f64; 3];
+            let mut sides = Checks::new(format!("{case:?} {timed:?}: against generated f64"));
             for i in 0..p.len() {
                 let g = p.generated_f64(i);
                 assert!(g.is_finite(), "{case:?} {timed:?} input {i}: {g}");
-                worst[0] = worst[0].max(rel(p.hand(i), g));
-                worst[1] = worst[1].max(rel(p.num_dual(i), g));
-                worst[2] = worst[2].max(rel(p.generated_f32(i), g));
+                let results = [
+                    ("hand", 1e-9, p.hand(i)),
+                    ("num-dual", 1e-9, p.num_dual(i)),
+                    ("f32", 1e-3, p.generated_f32(i)),
+                ];
+                for (side, tol, x) in results {
+                    sides.add(side, tol, rel_err(x, g, 1.0), || {
+                        format!("input {i}: {x:e}, generated {g:e}")
+                    });
+                }
             }
-            println!(
-                "{case:?} {timed:?}: hand {:.1e}, num-dual {:.1e}, f32 {:.1e}",
-                worst[0], worst[1], worst[2]
-            );
-            assert!(
-                worst[0] < 1e-9,
-                "{case:?} {timed:?}: hand differs by {:e}",
-                worst[0]
-            );
-            assert!(
-                worst[1] < 1e-9,
-                "{case:?} {timed:?}: num-dual differs by {:e}",
-                worst[1]
-            );
-            assert!(
-                worst[2] < 1e-3,
-                "{case:?} {timed:?}: f32 differs by {:e}",
-                worst[2]
-            );
+            sides.check();
         }
     }
 }
@@ -52,8 +38,9 @@ fn the_modes_time_different_work() {
     // The command sums (τ₁, U₃, T_l), the full mode (τ₁, U₃, V̇): a mode mix-up would show.
     let command = Prepared::new(Case::LoadBounded, Timed::Command, 8).unwrap();
     let all = Prepared::new(Case::LoadBounded, Timed::AllOutputs, 8).unwrap();
-    assert!((0..8).any(|i| rel(command.generated_f64(i), all.generated_f64(i)) > 1e-6));
-    assert!((0..8).any(|i| rel(command.hand(i), all.hand(i)) > 1e-6));
+    let differ = |a: f64, b: f64| rel_err(a, b, 1.0) > 1e-6;
+    assert!((0..8).any(|i| differ(command.generated_f64(i), all.generated_f64(i))));
+    assert!((0..8).any(|i| differ(command.hand(i), all.hand(i))));
 }
 
 #[test]

@@ -24,6 +24,7 @@ use nalgebra::Vector3;
 use slung_reference::dual;
 use slung_reference::hand;
 use slung_runtime::{load, quad3d, PositionLaw};
+use slung_testkit::{rel_err, rel_err_slice, Checks};
 
 type DualLoad = dual::WithLaw<load::Params>;
 type DualQuad = dual::WithLaw<quad3d::Params>;
@@ -166,71 +167,15 @@ fn random_quad3d(
 // Worst errors
 // ---------------------------------------------------------------------------------------------
 
-/// max |a − b| / max(1, max |b|); infinite if anything is not finite.
-fn rel_err(actual: &[f64], expected: &[f64]) -> f64 {
-    if actual.iter().chain(expected).any(|x| !x.is_finite()) {
-        return f64::INFINITY;
-    }
-    let scale = expected.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
-    let diff = actual
-        .iter()
-        .zip(expected)
-        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
-    diff / scale
-}
-
-/// The worst error of one check, with where it happened.
-struct Worst {
-    name: &'static str,
-    err: f64,
-    at: String,
-}
-
-struct Report {
-    title: String,
-    checks: Vec<(Worst, f64)>,
-}
-
-impl Report {
-    fn new(title: String) -> Self {
-        Report {
-            title,
-            checks: Vec::new(),
-        }
-    }
-
-    fn add(&mut self, name: &'static str, tol: f64, err: f64, at: impl FnOnce() -> String) {
-        let i = match self.checks.iter().position(|(w, _)| w.name == name) {
-            Some(i) => i,
-            None => {
-                let worst = Worst {
-                    name,
-                    err: 0.0,
-                    at: String::new(),
-                };
-                self.checks.push((worst, tol));
-                self.checks.len() - 1
-            }
-        };
-        let worst = &mut self.checks[i].0;
-        if err > worst.err {
-            worst.err = err;
-            worst.at = at();
-        }
-    }
-
-    /// Prints every worst error and fails on any above its tolerance.
-    fn finish(self) {
-        println!("{}", self.title);
-        let mut failed = Vec::new();
-        for (w, tol) in &self.checks {
-            let ok = w.err <= *tol;
-            println!("  {:<28} worst {:9.2e} (tol {:.0e})", w.name, w.err, tol);
-            if !ok {
-                failed.push(format!("{}: {:.3e} at {}", w.name, w.err, w.at));
-            }
-        }
-        assert!(failed.is_empty(), "{}:\n{}", self.title, failed.join("\n"));
+/// num-dual against generated, output by output, to [`GENERATED_TOL`].
+fn compare(
+    report: &mut Checks,
+    fields: &[(&'static str, &[f64], &[f64])],
+    at: impl Fn() -> String,
+) {
+    for (name, actual, expected) in fields {
+        let err = rel_err_slice(actual, expected, 1.0);
+        report.add(name, GENERATED_TOL, err, &at);
     }
 }
 
@@ -240,7 +185,7 @@ impl Report {
 
 fn check_load(law_index: usize) {
     let mut rng = Rng::new(500 + law_index as u64);
-    let mut report = Report::new(format!("load::{} ({SAMPLES} states)", LAW_NAMES[law_index]));
+    let mut report = Checks::new(format!("load::{} ({SAMPLES} states)", LAW_NAMES[law_index]));
     for _ in 0..SAMPLES {
         let law = random_law(&mut rng, law_index);
         let (controller, params, state, reference) = random_load(&mut rng, law);
@@ -267,18 +212,16 @@ fn check_load(law_index: usize) {
                 &[g.lyapunov_dot_formula],
             ),
         ];
-        for (name, actual, expected) in fields {
-            report.add(name, GENERATED_TOL, rel_err(actual, expected), at);
-        }
-        let identity = rel_err(&[d.lyapunov_dot], &[d.lyapunov_dot_formula]);
+        compare(&mut report, &fields, at);
+        let identity = rel_err(d.lyapunov_dot, d.lyapunov_dot_formula, 1.0);
         report.add("V̇ (AD) = (5.7)", LYAPUNOV_TOL, identity, at);
     }
-    report.finish();
+    report.check();
 }
 
 fn check_quad3d(law_index: usize) {
     let mut rng = Rng::new(300 + law_index as u64);
-    let mut report = Report::new(format!(
+    let mut report = Checks::new(format!(
         "quad3d::{} ({SAMPLES} states)",
         LAW_NAMES[law_index]
     ));
@@ -303,13 +246,11 @@ fn check_quad3d(law_index: usize) {
                 &[g.lyapunov_dot_formula],
             ),
         ];
-        for (name, actual, expected) in fields {
-            report.add(name, GENERATED_TOL, rel_err(actual, expected), at);
-        }
-        let identity = rel_err(&[d.lyapunov_dot], &[d.lyapunov_dot_formula]);
+        compare(&mut report, &fields, at);
+        let identity = rel_err(d.lyapunov_dot, d.lyapunov_dot_formula, 1.0);
         report.add("V̇ (AD) = (2.20)", LYAPUNOV_TOL, identity, at);
     }
-    report.finish();
+    report.check();
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! The chains of Chapter 2 (Proposition 2.2) and Chapter 5 evaluated at run time with
 //! automatic differentiation (`num-dual`), the way a user who does not want a generator would
-//! write them; `runtime/tests/dual_chains.rs` tests them equal to the generated code.
+//! write them; `reference/tests/dual_chains.rs` tests them equal to the generated code.
 //!
 //! Every formula is written once, generic over a scalar `D:` [`Scalar`] (f64 or a dual number
 //! over f64), and differentiated by evaluating it at dual numbers:

@@ -2,7 +2,7 @@
 //!
 //! It is an independent check of the generated controllers: every quantity is written the way
 //! it is printed in the thesis (equation numbers in the doc comments), with the misprints below
-//! corrected. The tests in `runtime/tests/hand_reference.rs` check it against the reference
+//! corrected. The tests in `reference/tests/hand_reference.rs` check it against the reference
 //! cases, the Lyapunov identities, finite differences along the closed loop, and the shaping
 //! functions' derivatives.
 //!
