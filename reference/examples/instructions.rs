@@ -2,7 +2,7 @@
 //! for an instruction count that machine noise does not touch:
 //!
 //! ```text
-//! cargo build --release -p slung-runtime --example instructions
+//! cargo build --release -p slung-reference --example instructions
 //! valgrind --tool=callgrind target/release/examples/instructions load_bounded generated 100
 //! valgrind --tool=callgrind target/release/examples/instructions load_bounded none 100
 //! ```

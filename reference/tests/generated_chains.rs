@@ -30,7 +30,7 @@
 //! exactly the outputs of the direct call.
 //!
 //! Each combination is its own `#[test]` (they run in parallel) and prints one block with the
-//! worst error of every check (`cargo test -p slung-runtime --test generated_chains --
+//! worst error of every check (`cargo test -p slung-reference --test generated_chains --
 //! --nocapture`). `SAMPLES` states per combination: 5000 in debug builds (a few seconds), 20000
 //! with `--release`.
 

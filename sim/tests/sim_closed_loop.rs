@@ -130,7 +130,7 @@ fn lyapunov_consistency_nominal_load_circle() {
     assert!(final_error(&run, |x| x.p_l) < 1e-10);
 }
 
-/// Lyapunov consistency per integrator (release: `cargo test --release -p slung-runtime
+/// Lyapunov consistency per integrator (release: `cargo test --release -p slung-sim
 /// --test sim_closed_loop -- --ignored --nocapture`).
 #[test]
 #[ignore]
@@ -567,7 +567,7 @@ fn a_failing_controller_ends_the_run_with_a_typed_error() {
 // Speed
 // ---------------------------------------------------------------------------------------------
 
-/// `cargo test --release -p slung-runtime --test sim_closed_loop -- --ignored --nocapture speed`
+/// `cargo test --release -p slung-sim --test sim_closed_loop -- --ignored --nocapture speed`
 #[test]
 #[ignore]
 fn speed_60_s_at_1_khz() {
