@@ -13,11 +13,11 @@
 //! Every test prints its figures (`-- --nocapture`).
 
 use nalgebra::{Matrix3, Vector2, Vector3};
+use slung_runtime::{load, quad2d, quad3d, ControlError, PositionLaw, Shaping};
 use slung_sim::driver::{
     simulate, simulate_partial, ControlMode, Method, Perturbed, Run, SimError, SimOptions,
 };
 use slung_sim::*;
-use slung_runtime::{load, quad2d, quad3d, ControlError, PositionLaw, Shaping};
 use slung_testkit::{amax, nan_max};
 use std::time::Instant;
 

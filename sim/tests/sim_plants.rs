@@ -4,11 +4,11 @@
 //! speed, momentum conservation of the impulse, constraint drift, and the quadrotor's inner loop.
 
 use nalgebra::{Matrix3, Vector2, Vector3};
+use slung_runtime::{load, quad2d, quad3d, ControlError};
 use slung_sim::driver::{simulate, Law, SimOptions};
 use slung_sim::plant::{EventKind, Plant};
 use slung_sim::trajectory::{Jet, Setpoint};
 use slung_sim::*;
-use slung_runtime::{load, quad2d, quad3d, ControlError};
 use slung_testkit::{amax, nan_max};
 
 const G: f64 = 9.81;

@@ -15,12 +15,12 @@
 //! The figures are printed (`-- --nocapture`).
 
 use nalgebra::{Matrix3, Vector3};
+use slung_runtime::ControlError;
 use slung_sim::driver::Law;
 use slung_sim::plant::Plant;
 use slung_sim::sweep::*;
 use slung_sim::trajectory::Jet;
 use slung_sim::*;
-use slung_runtime::ControlError;
 use slung_testkit::{amax, nan_max};
 
 /// Both plants, 6 s at 500 Hz from 0.3 m off the setpoint, 2 samples, 5 cm in the last 20 %.
