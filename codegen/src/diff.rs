@@ -32,22 +32,20 @@ pub fn tangent<E>(
     memo: &mut HashMap<Id, Id>,
     leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Id, E>,
 ) -> Result<Id, E> {
-    tangent_with(g, root, memo, leaf, None)
+    tangent_with(g, root, memo, leaf, false)
 }
 
 /// [`tangent`], with the tangent of a piecewise function of one node x taken as (∂s/∂x)·ẋ: the
 /// partial is a select on the same conditions whose arms depend on x alone, so it shares its
 /// `if` with the function itself (and is often the very node a `grad` built), where the plain
-/// rule would give a select whose arms need ẋ. `derived` receives (select, its partial) for
-/// every select so differentiated, to carry piecewise tags.
+/// rule would give a select whose arms need ẋ.
 pub fn tangent_factored<E>(
     g: &mut Graph,
     root: Id,
     memo: &mut HashMap<Id, Id>,
     leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Id, E>,
-    derived: &mut Vec<(Id, Id)>,
 ) -> Result<Id, E> {
-    tangent_with(g, root, memo, leaf, Some(derived))
+    tangent_with(g, root, memo, leaf, true)
 }
 
 /// How many nodes [`sole_variable`] looks at before it gives up.
@@ -104,12 +102,12 @@ fn tangent_with<E>(
     root: Id,
     memo: &mut HashMap<Id, Id>,
     leaf: &mut dyn FnMut(&mut Graph, Node) -> Result<Id, E>,
-    mut derived: Option<&mut Vec<(Id, Id)>>,
+    factored: bool,
 ) -> Result<Id, E> {
     for id in pending(g, root, memo) {
-        if let Some(out) = derived.as_deref_mut() {
+        if factored {
             if let Some(x) = sole_variable(g, id) {
-                let d_dx = partial_by_node(g, id, x, out);
+                let d_dx = partial_by_node(g, id, x);
                 let tx = memo[&x];
                 let d = g.mul(d_dx, tx);
                 memo.insert(id, d);
@@ -165,10 +163,10 @@ fn tangent_with<E>(
                 let m = g.mul(s, ta);
                 g.neg(m)
             }
-            Node::Select(c, a, b) => {
+            Node::Select(_, a, b) => {
                 // Each branch differentiated under the same condition.
                 let (ta, tb) = (t(memo, a), t(memo, b));
-                g.select(c, ta, tb)
+                g.select_tangent(id, ta, tb)
             }
         };
         memo.insert(id, d);
@@ -176,19 +174,12 @@ fn tangent_with<E>(
     Ok(memo[&root])
 }
 
-/// ∂root/∂x for a node x that `root` reaches leaves only through (see [`sole_variable`]); the
-/// selects differentiated on the way go to `derived` with their partials.
-fn partial_by_node(g: &mut Graph, root: Id, x: Id, derived: &mut Vec<(Id, Id)>) -> Id {
+/// ∂root/∂x for a node x that `root` reaches leaves only through (see [`sole_variable`]).
+fn partial_by_node(g: &mut Graph, root: Id, x: Id) -> Id {
     let one = g.constant(1.0);
     let mut memo = HashMap::from([(x, one)]);
     let mut zero = |g: &mut Graph, _: Node| -> Result<Id, Infallible> { Ok(g.constant(0.0)) };
-    let d = infallible(tangent_with(g, root, &mut memo, &mut zero, None));
-    for (&old, &new) in &memo {
-        if matches!(g.node(old), Node::Select(..)) && matches!(g.node(new), Node::Select(..)) {
-            derived.push((old, new));
-        }
-    }
-    d
+    infallible(tangent_with(g, root, &mut memo, &mut zero, false))
 }
 
 fn infallible(r: Result<Id, Infallible>) -> Id {
@@ -226,7 +217,13 @@ pub fn substitute<E>(
     for id in pending(g, root, memo) {
         let node = g.node(id);
         let new = match node {
-            Node::Input(_) | Node::Sym(_) | Node::Deferred(_) => leaf(g, node)?.unwrap_or(id),
+            Node::Input(_) | Node::Sym(_) | Node::Deferred(_) => match leaf(g, node)? {
+                Some(new) => {
+                    g.inherit(id, new, 0);
+                    new
+                }
+                None => id,
+            },
             Node::Const(_) | Node::Bool(_) => id,
             _ => {
                 let ch: Vec<Id> = node.children().map(|c| memo[&c]).collect();
@@ -234,7 +231,7 @@ pub fn substitute<E>(
                 if same {
                     id
                 } else {
-                    g.rebuild(node, &ch)
+                    g.rebuild(id, &ch)
                 }
             }
         };
@@ -296,28 +293,64 @@ mod tests {
         let rates = |g: &mut Graph, n: Node| -> Result<Id, ()> {
             Ok(g.constant(if n == Node::Input(0) { 1.0 } else { 0.0 }))
         };
+        g.mark_piece(f, 7);
         for root in [f, mixed] {
             let plain = tangent(&mut g, root, &mut HashMap::new(), &mut { rates }).unwrap();
-            let mut derived = Vec::new();
-            let factored = tangent_factored(
-                &mut g,
-                root,
-                &mut HashMap::new(),
-                &mut { rates },
-                &mut derived,
-            )
-            .unwrap();
-            assert_eq!(derived.is_empty(), root == mixed);
+            let factored =
+                tangent_factored(&mut g, root, &mut HashMap::new(), &mut { rates }).unwrap();
             for x0 in [-0.3, 0.2, 0.45, 0.7, 1.9] {
                 let at = |id: Id| g.eval(&[id], &|n| if n == Node::Input(0) { x0 } else { 2.0 })[0];
                 assert!((at(plain) - at(factored)).abs() < 1e-12, "at x = {x0}");
             }
         }
-        // f: its tangent is a product, not a select whose arms need the rate.
-        let mut derived = Vec::new();
-        let t = tangent_factored(&mut g, f, &mut HashMap::new(), &mut { rates }, &mut derived);
-        assert!(matches!(g.node(t.unwrap()), Node::Mul(..)));
-        assert_eq!(derived.len(), 1);
+        // f: its tangent is a product, not a select whose arms need the rate; the select of
+        // the product (f′(u)) is one derivative from f's `if`.
+        let t = tangent_factored(&mut g, f, &mut HashMap::new(), &mut { rates }).unwrap();
+        let Node::Mul(p, q) = g.node(t) else {
+            panic!("the factored tangent of f is a product");
+        };
+        let d = if matches!(g.node(p), Node::Select(..)) {
+            p
+        } else {
+            q
+        };
+        let piece = g.piece(d).expect("f′ carries f's provenance");
+        assert_eq!((piece.func, piece.origin, piece.order), (7, f, 1));
+    }
+
+    /// Provenance survives substitution (same order) and derivatives (one order up) without
+    /// the caller doing anything; a name follows a substituted value but not its derivative.
+    #[test]
+    fn provenance_is_carried_by_the_constructors() {
+        let mut g = Graph::new();
+        let (s, y) = (g.sym(0), g.input(1));
+        let one = g.constant(1.0);
+        let cond = g.cmp(crate::graph::CmpOp::Lt, s, one);
+        let sq = g.mul(s, s);
+        let f = g.select(cond, sq, s);
+        g.mark_piece(f, 3);
+        g.set_name(f, "sigma");
+        let mut memo = HashMap::new();
+        let mut map = |_: &mut Graph, n: Node| -> Result<Option<Id>, ()> {
+            Ok(matches!(n, Node::Sym(0)).then_some(y))
+        };
+        let fy = substitute(&mut g, f, &mut memo, &mut map).unwrap();
+        assert_ne!(fy, f);
+        assert_eq!(
+            g.piece(fy).map(|p| (p.func, p.origin, p.order)),
+            Some((3, f, 0))
+        );
+        let name = g.name(fy).expect("inherited name");
+        assert_eq!((g.name_text(name), name.own), ("sigma", false));
+        let d = partial(&mut g, fy, y);
+        assert_eq!(g.piece(d).map(|p| (p.origin, p.order)), Some((f, 1)));
+        assert!(g.name(d).is_none());
+        let d2 = partial(&mut g, d, y);
+        assert_eq!(g.piece(d2).map(|p| p.order), Some(2));
+        // A `let` at the call site renames the inherited name; a second `let` does not.
+        g.set_name(fy, "u");
+        g.set_name(fy, "w");
+        assert_eq!(g.name_text(g.name(fy).unwrap()), "u");
     }
 
     #[test]

@@ -4,6 +4,13 @@
 //! identities and look the node up before adding it, so two structurally equal subexpressions are
 //! always one [`Id`]: common-subexpression elimination is a property of the graph, not a pass.
 //! Children are always created before their parents, so ids are a topological order.
+//!
+//! The graph also carries what each node *is* to the derivation, beside what it computes: the
+//! [`Piece`] a piecewise select comes from and the [`Name`] a `let` gave a value. Both are
+//! attached when a node is interned from another one ([`Graph::rebuild`], [`Graph::inherit`],
+//! [`Graph::select_tangent`]), so a transform that builds its nodes through these constructors
+//! cannot lose them (this is egg's `Analysis`, computed from the node a new node is made from
+//! rather than from its children: a derivative order is not a function of the children).
 
 use std::collections::HashMap;
 
@@ -126,11 +133,33 @@ impl Node {
     }
 }
 
+/// Where a piecewise select comes from: the `if` that made `origin` in the body of function
+/// number `func` (numbered by the language), differentiated `order` times since.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Piece {
+    pub func: u32,
+    pub origin: Id,
+    pub order: u32,
+}
+
+/// The name a `let` gave a value (`text` indexes [`Graph::name_text`]). A name the node got
+/// itself is `own`; one inherited through a substitution (the same value, inlined) yields to
+/// the name of a `let` that binds the node later.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Name {
+    pub text: u32,
+    pub own: bool,
+}
+
 /// The hash-consed DAG.
 #[derive(Default, Clone)]
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, Id>,
+    pieces: HashMap<Id, Piece>,
+    names: HashMap<Id, Name>,
+    texts: Vec<String>,
+    text_index: HashMap<String, u32>,
 }
 
 impl Graph {
@@ -487,8 +516,99 @@ impl Graph {
         }
     }
 
-    /// Rebuilds `node` on new operands through the simplifying constructors.
-    pub fn rebuild(&mut self, node: Node, ch: &[Id]) -> Id {
+    /// The piecewise provenance of a select, if it comes from an `if` of a function body.
+    pub fn piece(&self, id: Id) -> Option<Piece> {
+        self.pieces.get(&id).copied()
+    }
+
+    /// Marks the select `id` as made by an `if` of function `func`; a select that already has
+    /// a provenance keeps it, and a node that is not a select (a folded `if`) has none.
+    pub fn mark_piece(&mut self, id: Id, func: u32) {
+        if matches!(self.node(id), Node::Select(..)) {
+            self.pieces.entry(id).or_insert(Piece {
+                func,
+                origin: id,
+                order: 0,
+            });
+        }
+    }
+
+    /// The name of a value, if a `let` bound it (or it was inherited).
+    pub fn name(&self, id: Id) -> Option<Name> {
+        self.names.get(&id).copied()
+    }
+
+    /// The text of a name.
+    pub fn name_text(&self, name: Name) -> &str {
+        &self.texts[name.text as usize]
+    }
+
+    /// Names `id` `text`: a node keeps the first name a `let` gives it, and a `let` replaces
+    /// an inherited name (the caller's name for a result is better than the callee's).
+    pub fn set_name(&mut self, id: Id, text: &str) {
+        if matches!(self.name(id), Some(Name { own: true, .. })) {
+            return;
+        }
+        let text = match self.text_index.get(text) {
+            Some(&t) => t,
+            None => {
+                let t = self.texts.len() as u32;
+                self.texts.push(text.to_string());
+                self.text_index.insert(text.to_string(), t);
+                t
+            }
+        };
+        self.names.insert(id, Name { text, own: true });
+    }
+
+    /// `to` was made from `from` by `step` derivatives (0: the same value, substituted): it
+    /// inherits `from`'s provenance with the order raised by `step`, where it keeps a lower
+    /// one, and (for the same value) `from`'s name where it has none.
+    pub fn inherit(&mut self, from: Id, to: Id, step: u32) {
+        if from == to {
+            return;
+        }
+        if let Some(p) = self.piece(from) {
+            if matches!(self.node(to), Node::Select(..)) {
+                let p = Piece {
+                    order: p.order + step,
+                    ..p
+                };
+                match self.pieces.get(&to) {
+                    Some(q) if q.order >= p.order => {}
+                    _ => {
+                        self.pieces.insert(to, p);
+                    }
+                }
+            }
+        }
+        if step == 0 {
+            if let Some(n) = self.name(from) {
+                self.names.entry(to).or_insert(Name { own: false, ..n });
+            }
+        }
+    }
+
+    /// The derivative of the select `of` whose arms' derivatives are `then` and `otherwise`:
+    /// a select on the same condition, one derivative further from the `if` that made `of`.
+    pub fn select_tangent(&mut self, of: Id, then: Id, otherwise: Id) -> Id {
+        let Node::Select(c, ..) = self.node(of) else {
+            panic!("select_tangent of a node that is not a select");
+        };
+        let d = self.select(c, then, otherwise);
+        self.inherit(of, d, 1);
+        d
+    }
+
+    /// Rebuilds node `from` on new operands through the simplifying constructors; the new node
+    /// inherits what `from` is (see [`Graph::inherit`]).
+    pub fn rebuild(&mut self, from: Id, ch: &[Id]) -> Id {
+        let r = self.rebuild_node(self.node(from), ch);
+        self.inherit(from, r, 0);
+        r
+    }
+
+    fn rebuild_node(&mut self, node: Node, ch: &[Id]) -> Id {
         match node {
             Node::Add(..) => self.add(ch[0], ch[1]),
             Node::Mul(..) => self.mul(ch[0], ch[1]),

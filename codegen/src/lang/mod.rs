@@ -8,7 +8,7 @@ mod items;
 pub mod smooth;
 mod system;
 
-pub use elab::InputKind;
+pub use elab::{InputKind, Slot};
 pub use items::{FnDef, ParamDecl, Program, SystemDef};
 pub use system::{instantiate_all, Instance, InstanceStats, Output, ParamSlot, RefSlot, StateSlot};
 

@@ -1,13 +1,14 @@
 //! Smoothness: for every output, which piecewise functions it uses to which derivative order,
 //! and whether each used derivative is continuous at each breakpoint.
 //!
-//! Every `if` of a function body is tagged when it is built (over the function's placeholders);
-//! substitution keeps the tag and each derivative raises its order. An output that contains a
+//! Every `if` of a function body is marked when it is built (over the function's placeholders);
+//! the graph carries the mark ([`crate::graph::Piece`]): substitution keeps it and each
+//! derivative raises its order. An output that contains a
 //! select of order k of function F jumps wherever the k-th derivatives of F's two branches differ
 //! at the breakpoint, which is checked on F's own body.
 
-use super::elab::{Elab, SelectTag};
-use crate::graph::{Id, Node};
+use super::elab::Elab;
+use crate::graph::{Id, Node, Piece};
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 /// Values at which the other arguments of a multi-argument piecewise function are sampled.
@@ -114,7 +115,8 @@ fn derivative(order: u32) -> String {
 /// The breakpoints of a condition: (placeholder, constant) for each `x <op> c`; `None` if some
 /// comparison is not of that form.
 fn breakpoints(e: &Elab<'_>, cond: Id, syms: &[Id], out: &mut Vec<(Id, f64)>) -> Option<()> {
-    match e.g.node(cond) {
+    let g = e.graph();
+    match g.node(cond) {
         Node::And(a, b) | Node::Or(a, b) => {
             breakpoints(e, a, syms, out)?;
             breakpoints(e, b, syms, out)
@@ -122,7 +124,7 @@ fn breakpoints(e: &Elab<'_>, cond: Id, syms: &[Id], out: &mut Vec<(Id, f64)>) ->
         Node::Not(a) => breakpoints(e, a, syms, out),
         Node::Bool(_) => Some(()),
         Node::Cmp(_, x, y) => {
-            let pair = match (e.g.as_const(x), e.g.as_const(y)) {
+            let pair = match (g.as_const(x), g.as_const(y)) {
                 (None, Some(c)) if syms.contains(&x) => (x, c),
                 (Some(c), None) if syms.contains(&y) => (y, c),
                 _ => return None,
@@ -141,7 +143,7 @@ fn partials_of_order(e: &mut Elab<'_>, root: Id, syms: &[Id], order: u32) -> Vec
         let mut next = BTreeSet::new();
         for &d in &level {
             for &s in syms {
-                next.insert(crate::diff::partial(&mut e.g, d, s));
+                next.insert(crate::diff::partial(e.graph_mut(), d, s));
             }
         }
         level = next;
@@ -149,19 +151,29 @@ fn partials_of_order(e: &mut Elab<'_>, root: Id, syms: &[Id], order: u32) -> Vec
     level.into_iter().collect()
 }
 
-/// Checks one tagged piecewise node: the jumps of its `order`-th derivatives.
-fn check_tag(e: &mut Elab<'_>, tag: &SelectTag) -> (Vec<Jump>, bool) {
-    let Some((syms, _)) = e.fn_cache.get(&tag.func).cloned() else {
+/// A function's name as the report writes it: `module::name`, or `name` at the top level.
+fn function_name((module, name): &(String, String)) -> String {
+    if module.is_empty() {
+        name.clone()
+    } else {
+        format!("{module}::{name}")
+    }
+}
+
+/// Checks one piecewise node: the jumps of its `order`-th derivatives.
+fn check_piece(e: &mut Elab<'_>, piece: &Piece) -> (Vec<Jump>, bool) {
+    let Some((key, syms)) = e.function(piece.func) else {
         return (Vec::new(), false);
     };
-    let Node::Select(cond, a, b) = e.g.node(tag.origin) else {
+    let (key, syms) = (key.clone(), syms.to_vec());
+    let Node::Select(cond, a, b) = e.graph().node(piece.origin) else {
         return (Vec::new(), false);
     };
     let mut points = Vec::new();
     if breakpoints(e, cond, &syms, &mut points).is_none() {
         return (Vec::new(), false);
     }
-    let def = &e.prog.fns[&tag.func];
+    let def = &e.prog().fns[&key];
     let mut names: HashMap<Id, String> = HashMap::new();
     let mut k = 0;
     for (pname, shape, _) in &def.params {
@@ -175,16 +187,13 @@ fn check_tag(e: &mut Elab<'_>, tag: &SelectTag) -> (Vec<Jump>, bool) {
             k += 1;
         }
     }
-    let func = if tag.func.0.is_empty() {
-        tag.func.1.clone()
-    } else {
-        format!("{}::{}", tag.func.0, tag.func.1)
-    };
-    let da = partials_of_order(e, a, &syms, tag.order);
-    let db = partials_of_order(e, b, &syms, tag.order);
+    let func = function_name(&key);
+    let da = partials_of_order(e, a, &syms, piece.order);
+    let db = partials_of_order(e, b, &syms, piece.order);
+    let g = e.graph();
     let mut jumps = Vec::new();
     for (x, at) in points {
-        let x_node = e.g.node(x);
+        let x_node = g.node(x);
         let mut worst = 0.0f64;
         for (si, &sample) in SAMPLES.iter().enumerate() {
             let leaf = |n: Node| -> f64 {
@@ -195,8 +204,8 @@ fn check_tag(e: &mut Elab<'_>, tag: &SelectTag) -> (Vec<Jump>, bool) {
                     _ => 0.0,
                 }
             };
-            let va = e.g.eval(&da, &leaf);
-            let vb = e.g.eval(&db, &leaf);
+            let va = g.eval(&da, &leaf);
+            let vb = g.eval(&db, &leaf);
             for (p, q) in va.iter().zip(&vb) {
                 let scale = p.abs().max(q.abs()).max(1.0);
                 let jump = (p - q).abs();
@@ -210,7 +219,7 @@ fn check_tag(e: &mut Elab<'_>, tag: &SelectTag) -> (Vec<Jump>, bool) {
                 func: func.clone(),
                 var: names.get(&x).cloned().unwrap_or_else(|| "x".into()),
                 at,
-                order: tag.order,
+                order: piece.order,
                 size: worst,
             });
         }
@@ -223,24 +232,23 @@ pub(super) fn continuity(e: &mut Elab<'_>, outputs: &[Vec<Id>]) -> Vec<Continuit
     let mut memo: HashMap<(Id, u32), (Vec<Jump>, bool)> = HashMap::new();
     let mut result = Vec::with_capacity(outputs.len());
     for roots in outputs {
-        let live = e.g.live(roots);
-        let mut tags: Vec<SelectTag> = live
-            .iter()
-            .filter_map(|id| e.select_tags.get(id).cloned())
+        let g = e.graph();
+        let mut pieces: Vec<((String, String), Piece)> = g
+            .live(roots)
+            .into_iter()
+            .filter_map(|id| g.piece(id))
+            .filter_map(|p| e.function(p.func).map(|(key, _)| (key.clone(), p)))
             .collect();
-        tags.sort_by_key(|t| (t.func.clone(), t.origin, t.order));
-        tags.dedup();
+        pieces.sort_by(|(k, p), (l, q)| (k, p.origin, p.order).cmp(&(l, q.origin, q.order)));
+        pieces.dedup();
         let mut c = Continuity::default();
-        for tag in tags {
-            let name = if tag.func.0.is_empty() {
-                tag.func.1.clone()
-            } else {
-                format!("{}::{}", tag.func.0, tag.func.1)
-            };
+        for (key, piece) in pieces {
+            let name = function_name(&key);
             let o = c.orders.entry(name.clone()).or_insert(0);
-            *o = (*o).max(tag.order);
-            let key = (tag.origin, tag.order);
-            let (jumps, checked) = memo.entry(key).or_insert_with(|| check_tag(e, &tag));
+            *o = (*o).max(piece.order);
+            let (jumps, checked) = memo
+                .entry((piece.origin, piece.order))
+                .or_insert_with(|| check_piece(e, &piece));
             if !*checked && !c.unchecked.contains(&name) {
                 c.unchecked.push(name);
             }

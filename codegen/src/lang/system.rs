@@ -1,37 +1,21 @@
 //! System blocks: declarations, dynamics and outputs, instantiated once per binding of the
 //! system's aliases (position law × shaping set) into a self-contained graph.
 
-use super::elab::{Bound, Ctx, DtStatus, Elab, InputKind, Kind, RefInfo, Scope, StateInfo, R};
+use super::elab::{int_literal, Ctx, Elab, Elaborated, InputKind, Scope, Slot, R};
+use super::elab::{Bound, Kind};
 use super::items::{Program, SystemDef};
 use super::smooth::{continuity, Continuity};
 use super::{check_snake_case, Shape, Value};
 use crate::error::Loc;
-use crate::graph::{Graph, Id, Node};
+use crate::graph::{Graph, Id};
 use std::collections::BTreeMap;
 
 /// A parameter of an instance, in first-use order.
-#[derive(Clone, Debug)]
-pub struct ParamSlot {
-    pub name: String,
-    pub input: Id,
-}
-
+pub type ParamSlot = Slot;
 /// A state variable with one input node per component.
-#[derive(Clone, Debug)]
-pub struct StateSlot {
-    pub name: String,
-    pub shape: Shape,
-    pub c: Vec<Id>,
-}
-
+pub type StateSlot = Slot;
 /// A reference input and the derivatives of it that the outputs need (`jets[k]` for k ≤ order).
-#[derive(Clone, Debug)]
-pub struct RefSlot {
-    pub name: String,
-    pub shape: Shape,
-    pub order: usize,
-    pub jets: Vec<Vec<Id>>,
-}
+pub type RefSlot = Slot;
 
 #[derive(Clone, Debug)]
 pub struct Output {
@@ -134,8 +118,7 @@ fn instantiate(prog: &Program, sys: &SystemDef) -> R<Vec<Instance>> {
 }
 
 fn build(prog: &Program, sys: &SystemDef, aliases: BTreeMap<String, String>) -> R<Instance> {
-    let mut e = Elab::new(prog, aliases);
-    e.used_files.insert(sys.loc.file);
+    let mut e = Elab::new(prog, aliases, sys.loc.file);
     let cx = Ctx {
         module: String::new(),
         file: sys.loc.file,
@@ -184,11 +167,26 @@ fn build(prog: &Program, sys: &SystemDef, aliases: BTreeMap<String, String>) -> 
 }
 
 fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
+    let roots: Vec<Id> = outputs
+        .iter()
+        .flat_map(|o| o.value.c.iter().copied())
+        .collect();
+    let Elaborated {
+        graph,
+        inputs,
+        params,
+        states,
+        refs,
+        files,
+        used_aliases,
+        aliases,
+        stats,
+    } = e.finish(&roots);
     let bindings: Vec<(String, String)> = sys
         .aliases
         .iter()
-        .filter(|(a, _)| e.used_aliases.contains(a))
-        .map(|(a, _)| (a.clone(), e.aliases[a].clone()))
+        .filter(|(a, _)| used_aliases.contains(a))
+        .map(|(a, _)| (a.clone(), aliases[a].clone()))
         .collect();
     let variant = if bindings.is_empty() {
         "default".to_string()
@@ -199,83 +197,20 @@ fn finish(e: Elab<'_>, sys: &SystemDef, outputs: Vec<Output>) -> R<Instance> {
             .collect::<Vec<_>>()
             .join("_")
     };
-    let roots: Vec<Id> = outputs
-        .iter()
-        .flat_map(|o| o.value.c.iter().copied())
-        .collect();
-    let live = e.g.live(&roots);
-    let mut order_used = vec![0usize; e.refs.len()];
-    for &id in &live {
-        if let Node::Input(slot) = e.g.node(id) {
-            if let InputKind::Reference { index, order, .. } = e.inputs[slot as usize] {
-                order_used[index] = order_used[index].max(order);
-            }
-        }
-    }
-    let stats = stats(&e, &roots, live.len());
-    let refs = e
-        .refs
-        .iter()
-        .zip(&order_used)
-        .map(|(r, &order)| RefSlot {
-            name: r.name.clone(),
-            shape: r.shape,
-            order,
-            jets: r.jets[..=order.min(r.jets.len() - 1)].to_vec(),
-        })
-        .collect();
     Ok(Instance {
         system: sys.name.clone(),
         variant,
         bindings,
         doc: sys.doc.clone(),
-        inputs: e.inputs.clone(),
-        params: e
-            .params
-            .iter()
-            .map(|p| ParamSlot {
-                name: p.name.clone(),
-                input: p.id,
-            })
-            .collect(),
-        states: e
-            .states
-            .iter()
-            .map(|s| StateSlot {
-                name: s.name.clone(),
-                shape: s.shape,
-                c: s.c.clone(),
-            })
-            .collect(),
+        inputs,
+        params,
+        states,
         refs,
         outputs,
-        files: e.used_files.iter().copied().collect(),
+        files,
         stats,
-        graph: e.g,
+        graph,
     })
-}
-
-fn stats(e: &Elab<'_>, roots: &[Id], live: usize) -> InstanceStats {
-    let max_level = e.deferred.iter().map(|d| d.level).max().unwrap_or(0);
-    let mut per_level = Vec::new();
-    for level in 1..=max_level {
-        let ids: Vec<Id> = e
-            .deferred
-            .iter()
-            .filter(|d| d.level <= level)
-            .filter_map(|d| match d.status {
-                DtStatus::Done(id) => Some(id),
-                _ => None,
-            })
-            .collect();
-        per_level.push((level, e.g.live(&ids).len()));
-    }
-    let _ = roots;
-    InstanceStats {
-        nodes_total: e.g.len(),
-        nodes_live: live,
-        nodes_per_dt_level: per_level,
-    }
 }
 
 /// The declaration call of a `let` (`param()`, `state()`, `reference(n)`), if it is one.
@@ -364,8 +299,8 @@ fn declare(
         };
         return Err(e.err(cloc, msg, "wrong number of arguments"));
     }
-    check_snake_case(&e.prog.reporter(), &name, nloc)?;
-    if sc.get(&name).is_some() || e.states.iter().any(|s| s.name == name) {
+    check_snake_case(&e.prog().reporter(), &name, nloc)?;
+    if sc.get(&name).is_some() || e.is_state(&name) {
         return Err(e.err(
             nloc,
             format!("`{name}` is already defined"),
@@ -381,28 +316,11 @@ fn declare(
             e.param_input(&module, &name, nloc)?
         }
         "state" => {
-            let index = e.states.len();
-            let c: Vec<Id> = (0..shape.len())
-                .map(|i| e.new_input(InputKind::State(index, i)))
-                .collect();
-            e.states.push(StateInfo {
-                name: name.clone(),
-                shape,
-                c: c.clone(),
-                dynamics: None,
-            });
-            sc.bind(
-                name,
-                Bound {
-                    value: Value::new(shape, c),
-                    kind: Kind::State(index),
-                },
-            );
+            e.declare_state(name, shape, sc);
             return Ok(());
         }
         _ => {
-            let order =
-                super::elab::int_literal(&call.args[0]).and_then(|n| usize::try_from(n).ok());
+            let order = int_literal(&call.args[0]).and_then(|n| usize::try_from(n).ok());
             let Some(max_order) = order.filter(|&n| n <= 16) else {
                 let aloc = e.loc(cx, &call.args[0]);
                 return Err(e.err(
@@ -411,29 +329,7 @@ fn declare(
                     "not a derivative order",
                 ));
             };
-            let index = e.refs.len();
-            let c: Vec<Id> = (0..shape.len())
-                .map(|i| {
-                    e.new_input(InputKind::Reference {
-                        index,
-                        order: 0,
-                        comp: i,
-                    })
-                })
-                .collect();
-            e.refs.push(RefInfo {
-                name: name.clone(),
-                shape,
-                max_order,
-                jets: vec![c.clone()],
-            });
-            sc.bind(
-                name,
-                Bound {
-                    value: Value::new(shape, c),
-                    kind: Kind::Reference,
-                },
-            );
+            e.declare_reference(name, shape, max_order, sc);
             return Ok(());
         }
     };
@@ -477,21 +373,21 @@ fn dynamics(e: &mut Elab<'_>, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<
             ))
         }
     };
-    if let Some((_, prev)) = &e.states[index].dynamics {
-        let (l, _) = e.prog.files[prev.file].line_col(prev.start);
+    if let Some(prev) = e.state(index).dynamics {
+        let (l, _) = e.prog().files[prev.file].line_col(prev.start);
         return Err(e.err_help(
             target_loc,
             format!(
                 "the dynamics of `{}` are declared twice",
-                e.states[index].name
+                e.state(index).slot.name
             ),
             "second declaration",
             format!("first declared on line {l}"),
         ));
     }
     let v = e.expr(&c.args[1], sc, cx)?;
-    if v.shape != e.states[index].shape {
-        let s = &e.states[index];
+    if v.shape != e.state(index).slot.shape {
+        let s = e.state(index).slot;
         return Err(e.err(
             loc,
             format!(
@@ -503,7 +399,7 @@ fn dynamics(e: &mut Elab<'_>, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<
             "derivative of the wrong shape",
         ));
     }
-    e.states[index].dynamics = Some((v.c, loc));
+    e.set_dynamics(index, v.c, loc);
     Ok(())
 }
 
@@ -536,7 +432,7 @@ fn output(
     let Some(b) = sc.get(&name) else {
         return Err(e.err(aloc, format!("unknown name `{name}`"), "not defined here"));
     };
-    check_snake_case(&e.prog.reporter(), &name, aloc)?;
+    check_snake_case(&e.prog().reporter(), &name, aloc)?;
     if outputs.iter().any(|o| o.name == name) {
         return Err(e.err(aloc, format!("`{name}` is output twice"), "second output"));
     }

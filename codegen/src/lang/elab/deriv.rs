@@ -1,0 +1,289 @@
+//! `dt` and `grad`: deferred time derivatives, their resolution along the dynamics with the
+//! algebraic-loop check, and partial derivatives.
+
+use super::scope::{Bound, Kind, Scope};
+use super::{Ctx, DeferredInfo, DtStatus, Elab, InputKind, R};
+use crate::diff;
+use crate::error::{GenError, Loc};
+use crate::graph::{Graph, Id, Node};
+use crate::lang::{Shape, Value};
+use std::collections::HashMap;
+
+impl Elab<'_> {
+    pub(super) fn dt_call(&mut self, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
+        self.expect_arity(c, "dt", 1, cx)?;
+        let loc = self.loc(cx, c);
+        if !cx.in_system {
+            return Err(self.err_help(
+                loc,
+                "dt() is only allowed in a system body",
+                "inside a function",
+                "functions are pure functions of their arguments; take dt() of the call in the system body",
+            ));
+        }
+        let v = self.expr(&c.args[0], sc, cx)?;
+        let c: Vec<Id> = v.c.iter().map(|&arg| self.defer(arg, loc)).collect();
+        Ok(Value::new(v.shape, c))
+    }
+
+    /// A deferred `dt(arg)`, resolved once every state's dynamics is known.
+    fn defer(&mut self, arg: Id, loc: Loc) -> Id {
+        if self.g.as_const(arg).is_some() {
+            return self.g.constant(0.0);
+        }
+        let live = self.g.live(&[arg]);
+        let level = live
+            .iter()
+            .filter_map(|&id| match self.g.node(id) {
+                Node::Deferred(k) => Some(self.deferred[k as usize].level),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0)
+            + 1;
+        let slot = self.deferred.len() as u32;
+        self.deferred.push(DeferredInfo {
+            arg,
+            loc,
+            status: DtStatus::Pending,
+            level,
+        });
+        self.g.deferred(slot)
+    }
+
+    pub(super) fn grad_call(&mut self, c: &syn::ExprCall, sc: &mut Scope, cx: &Ctx) -> R<Value> {
+        self.expect_arity(c, "grad", 2, cx)?;
+        let loc = self.loc(cx, c);
+        let var_loc = self.loc(cx, &c.args[1]);
+        let var = match &c.args[1] {
+            syn::Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
+            _ => None,
+        };
+        let bound = var.as_ref().and_then(|v| sc.get(v).cloned());
+        let wrt =
+            match bound {
+                Some(Bound {
+                    value,
+                    kind: Kind::FnParam | Kind::State(_),
+                }) => value,
+                _ => return Err(self.err_help(
+                    var_loc,
+                    "grad() differentiates with respect to a function argument or a state variable",
+                    "not an argument or a state",
+                    "wrap the expression in a function of this variable and call grad inside it",
+                )),
+            };
+        let f = self.expr(&c.args[0], sc, cx)?;
+        let f = if cx.in_system {
+            self.resolve_value(&f)?
+        } else {
+            f
+        };
+        match (f.shape, wrt.shape) {
+            (Shape::Scalar, _) => {
+                let d = wrt.c.iter().map(|&x| self.partial(f.c[0], x)).collect();
+                Ok(Value::new(wrt.shape, d))
+            }
+            (_, Shape::Scalar) => {
+                let d = f.c.iter().map(|&y| self.partial(y, wrt.c[0])).collect();
+                Ok(Value::new(f.shape, d))
+            }
+            _ => Err(self.err(loc, format!("grad of a {} by a {} would be a matrix of partials; only scalar-by-any and any-by-scalar are supported", f.shape.name(), wrt.shape.name()), "unsupported gradient")),
+        }
+    }
+
+    fn partial(&mut self, root: Id, wrt: Id) -> Id {
+        diff::partial(&mut self.g, root, wrt)
+    }
+
+    // ---------------------------------------------------------------- resolution of dt
+
+    /// Replaces every deferred `dt` below `v` by its expansion.
+    pub(crate) fn resolve_value(&mut self, v: &Value) -> R<Value> {
+        let c =
+            v.c.iter()
+                .map(|&x| self.resolve_id(x))
+                .collect::<R<Vec<Id>>>()?;
+        Ok(Value::new(v.shape, c))
+    }
+
+    fn resolve_id(&mut self, root: Id) -> R<Id> {
+        let pending: Vec<u32> = self
+            .g
+            .live(&[root])
+            .into_iter()
+            .filter_map(|id| match self.g.node(id) {
+                Node::Deferred(k) => Some(k),
+                _ => None,
+            })
+            .collect();
+        if pending.is_empty() {
+            return Ok(root);
+        }
+        for k in &pending {
+            self.resolve_deferred(*k)?;
+        }
+        let resolved: HashMap<u32, Id> = pending
+            .iter()
+            .map(|&k| match self.deferred[k as usize].status {
+                DtStatus::Done(id) => (k, id),
+                _ => (k, root),
+            })
+            .collect();
+        let mut leaf = |_: &mut Graph, n: Node| -> R<Option<Id>> {
+            Ok(match n {
+                Node::Deferred(k) => resolved.get(&k).copied(),
+                _ => None,
+            })
+        };
+        let mut memo = std::mem::take(&mut self.subst_memo);
+        let r = diff::substitute(&mut self.g, root, &mut memo, &mut leaf);
+        self.subst_memo = memo;
+        r
+    }
+
+    fn resolve_deferred(&mut self, k: u32) -> R<()> {
+        let info = &self.deferred[k as usize];
+        match info.status {
+            DtStatus::Done(_) => return Ok(()),
+            DtStatus::InProgress => return Err(self.loop_error(k)),
+            DtStatus::Pending => {}
+        }
+        let (arg, loc) = (info.arg, info.loc);
+        self.deferred[k as usize].status = DtStatus::InProgress;
+        let arg = self.resolve_id(arg)?;
+        let raw = self.tangent(arg, loc)?;
+        let done = self.resolve_id(raw)?;
+        self.deferred[k as usize].status = DtStatus::Done(done);
+        self.check_size(loc)
+    }
+
+    fn loop_error(&self, k: u32) -> GenError {
+        let info = &self.deferred[k as usize];
+        let through: Vec<String> = self
+            .states
+            .iter()
+            .zip(&self.dynamics)
+            .filter(|(_, d)| match d {
+                Some((d, _)) => self.g.any_reachable(d, |n| *n == Node::Deferred(k)),
+                None => false,
+            })
+            .map(|(s, _)| s)
+            .map(|s| format!("`{}`", s.name))
+            .collect();
+        let via = if through.is_empty() {
+            String::new()
+        } else {
+            format!(" through the dynamics of {}", through.join(", "))
+        };
+        self.err_help(
+            info.loc,
+            format!("algebraic loop: this dt() needs its own value{via}"),
+            "this dt() depends on itself",
+            "an output cannot be differentiated along dynamics that use it (e.g. ω̇* may not depend on τ)",
+        )
+    }
+
+    /// The total time derivative along the declared dynamics, memoised per node.
+    fn tangent(&mut self, root: Id, loc: Loc) -> R<Id> {
+        let inputs = self.inputs.clone();
+        let mut memo = std::mem::take(&mut self.dt_memo);
+        let states = &self.states;
+        let dynamics = &self.dynamics;
+        let refs = &mut self.refs;
+        let new_inputs: &mut Vec<InputKind> = &mut Vec::new();
+        let base = inputs.len();
+        let prog = self.prog;
+        let mut err: Option<GenError> = None;
+        let mut leaf = |g: &mut Graph, n: Node| -> Result<Id, ()> {
+            let Node::Input(slot) = n else {
+                return Ok(g.constant(0.0));
+            };
+            let kind = if (slot as usize) < base {
+                inputs[slot as usize]
+            } else {
+                new_inputs[slot as usize - base]
+            };
+            match kind {
+                InputKind::Param(_) => Ok(g.constant(0.0)),
+                InputKind::State(s, i) => match &dynamics[s] {
+                    Some((d, _)) => Ok(d[i]),
+                    None => {
+                        err = Some(prog.reporter().error(
+                            loc,
+                            format!(
+                                "dt() needs the dynamics of state `{}`, which has none",
+                                states[s].name
+                            ),
+                            "differentiated here",
+                            Some(format!(
+                                "declare `dynamics({}, …);` in the system body",
+                                states[s].name
+                            )),
+                        ));
+                        Err(())
+                    }
+                },
+                InputKind::Reference { index, order, comp } => {
+                    let r = &mut refs[index];
+                    if order + 1 > r.order {
+                        err = Some(prog.reporter().error(
+                            loc,
+                            format!(
+                                "dt() needs derivative {} of the reference `{}`, but it supplies derivatives up to {}",
+                                order + 1,
+                                r.name,
+                                r.order
+                            ),
+                            "differentiated here",
+                            Some(format!("raise the order in `reference({})` if the trajectory can supply it", order + 1)),
+                        ));
+                        return Err(());
+                    }
+                    while r.jets.len() <= order + 1 {
+                        let o = r.jets.len();
+                        let jet: Vec<Id> = (0..r.shape.len())
+                            .map(|c| {
+                                let slot = (base + new_inputs.len()) as u32;
+                                new_inputs.push(InputKind::Reference {
+                                    index,
+                                    order: o,
+                                    comp: c,
+                                });
+                                g.input(slot)
+                            })
+                            .collect();
+                        r.jets.push(jet);
+                    }
+                    Ok(r.jets[order + 1][comp])
+                }
+            }
+        };
+        let result = diff::tangent_factored(&mut self.g, root, &mut memo, &mut leaf);
+        self.dt_memo = memo;
+        self.inputs.extend(new_inputs.iter().copied());
+        match result {
+            Ok(id) => Ok(id),
+            Err(()) => Err(err.unwrap_or_else(|| self.err(loc, "dt() failed", "here"))),
+        }
+    }
+
+    /// For each `dt` nesting depth, the nodes reachable from the expansions up to that depth.
+    pub(super) fn nodes_per_dt_level(&self) -> Vec<(usize, usize)> {
+        let max_level = self.deferred.iter().map(|d| d.level).max().unwrap_or(0);
+        (1..=max_level)
+            .map(|level| {
+                let ids: Vec<Id> = self
+                    .deferred
+                    .iter()
+                    .filter(|d| d.level <= level)
+                    .filter_map(|d| match d.status {
+                        DtStatus::Done(id) => Some(id),
+                        _ => None,
+                    })
+                    .collect();
+                (level, self.g.live(&ids).len())
+            })
+            .collect()
+    }
+}
