@@ -3,7 +3,6 @@
 
 use slung_codegen::error::SourceFile;
 use slung_codegen::regen::generate;
-use std::process::Command;
 
 /// Generates from one file and returns the error's first line (`file:line:col: message`).
 fn error_of(src: &str) -> String {
@@ -141,46 +140,4 @@ fn output_names_are_snake_case() {
 fn unknown_alias_module() {
     let src = "#[system(law(nowhere))]\nfn s() {\n    let p: f64 = state();\n    output(p);\n}\n";
     assert_error(src, "1:14", "unknown module `nowhere`");
-}
-
-/// The binary: exit status 2, the source line shown with the span underlined, and the output
-/// folder left exactly as it was.
-#[test]
-fn cli_reports_and_changes_nothing() {
-    let dir = tempfile::tempdir().unwrap();
-    let deriv = dir.path().join("derivations");
-    let out = dir.path().join("out");
-    std::fs::create_dir_all(&deriv).unwrap();
-    std::fs::create_dir_all(&out).unwrap();
-    std::fs::write(out.join("keep.rs"), "// untouched\n").unwrap();
-    let src = "#[system]\nfn s() {\n    let x: f64 = state();\n    let tau = dt(x);\n    dynamics(x, tau);\n    output(tau);\n}\n";
-    std::fs::write(deriv.join("bad.rs"), src).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_slung"))
-        .args(["regen", "--derivations"])
-        .arg(&deriv)
-        .arg("--out")
-        .arg(&out)
-        .env("NO_COLOR", "1")
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("derivations/bad.rs:4:15"), "{err}");
-    assert!(
-        err.contains("let tau = dt(x);"),
-        "source line missing: {err}"
-    );
-    assert!(
-        err.contains("this dt() depends on itself"),
-        "label missing: {err}"
-    );
-    let names: Vec<_> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    assert_eq!(names, vec![std::ffi::OsString::from("keep.rs")]);
-    assert_eq!(
-        std::fs::read_to_string(out.join("keep.rs")).unwrap(),
-        "// untouched\n"
-    );
 }

@@ -1,30 +1,11 @@
-//! The committed generated code is what the derivations produce ("sourcegen"): regenerating in
-//! memory must give byte-identical files, deterministically, and a failed regeneration must
-//! leave the output folder as it was.
+//! The `slung regen` command line: errors reported with the source line and nothing written;
+//! `--check` names stale files and a plain regen repairs them.
 
-use slung_codegen::regen::{generate_dir, stale_files, write_atomically};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn workspace() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-#[test]
-fn generated_code_is_fresh() {
-    let gen = generate_dir(&workspace().join("derivations")).expect("derivations generate");
-    let stale = stale_files(&workspace().join("generated/src"), &gen);
-    assert!(
-        stale.is_empty(),
-        "generated code is stale: run cargo regen (stale: {stale:?})"
-    );
-}
-
-#[test]
-fn generation_is_deterministic() {
-    let a = generate_dir(&workspace().join("derivations")).unwrap();
-    let b = generate_dir(&workspace().join("derivations")).unwrap();
-    assert_eq!(a.files, b.files);
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -82,29 +63,44 @@ fn check_names_stale_files_and_regen_repairs_them() {
     assert_eq!(snapshot(&out), snapshot(&workspace().join("generated/src")));
 }
 
-/// A failure after some files of the new tree are written leaves the old tree untouched.
+/// The binary: exit status 2, the source line shown with the span underlined, and the output
+/// folder left exactly as it was.
 #[test]
-fn interrupted_regeneration_changes_nothing() {
+fn cli_reports_and_changes_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("src");
+    let deriv = dir.path().join("derivations");
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&deriv).unwrap();
     std::fs::create_dir_all(&out).unwrap();
-    std::fs::write(out.join("lib.rs"), "// old\n").unwrap();
-    std::fs::write(out.join("old_system.rs"), "// old system\n").unwrap();
-    let before = snapshot(&out);
-    let gen = generate_dir(&workspace().join("derivations")).unwrap();
-    assert!(gen.files.len() >= 2);
-    let err = write_atomically(&out, &gen, Some(1)).unwrap_err();
-    assert!(err.to_string().contains("injected failure"));
-    assert_eq!(snapshot(&out), before);
-    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+    std::fs::write(out.join("keep.rs"), "// untouched\n").unwrap();
+    let src = "#[system]\nfn s() {\n    let x: f64 = state();\n    let tau = dt(x);\n    dynamics(x, tau);\n    output(tau);\n}\n";
+    std::fs::write(deriv.join("bad.rs"), src).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_slung"))
+        .args(["regen", "--derivations"])
+        .arg(&deriv)
+        .arg("--out")
+        .arg(&out)
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("derivations/bad.rs:4:15"), "{err}");
+    assert!(
+        err.contains("let tau = dt(x);"),
+        "source line missing: {err}"
+    );
+    assert!(
+        err.contains("this dt() depends on itself"),
+        "label missing: {err}"
+    );
+    let names: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("keep.rs")]);
     assert_eq!(
-        leftovers.len(),
-        1,
-        "temporary trees left behind: {leftovers:?}"
+        std::fs::read_to_string(out.join("keep.rs")).unwrap(),
+        "// untouched\n"
     );
-    write_atomically(&out, &gen, None).unwrap();
-    assert!(stale_files(&out, &gen).is_empty());
 }

@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 fn originals() -> Vec<SourceFile> {
-    read_derivations(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("derivations")).unwrap()
+    read_derivations(&PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("derivations"))
+        .unwrap()
 }
 
 /// Runs the generator and fails on a panic (reported as an internal error) or a slow run.

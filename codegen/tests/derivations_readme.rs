@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 fn example() -> String {
     let readme = std::fs::read_to_string(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("derivations/README.md"),
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("derivations/README.md"),
     )
     .unwrap();
     let start = readme

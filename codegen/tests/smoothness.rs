@@ -1,0 +1,94 @@
+//! The generator's continuity check: which derivative of which piecewise function each output
+//! uses, whether it jumps at each breakpoint, and a hard error where continuity is required.
+
+use slung_codegen::error::SourceFile;
+use slung_codegen::regen::{generate, generate_dir, read_derivations};
+use std::path::PathBuf;
+
+fn derivations() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("derivations")
+}
+
+fn line_for(function: &str, output: &str) -> String {
+    let gen = generate_dir(&derivations()).unwrap();
+    let report = gen.reports.iter().find(|r| r.function == function).unwrap();
+    let prefix = format!("{function}::{output}: ");
+    report
+        .smoothness
+        .iter()
+        .find(|s| s.starts_with(&prefix))
+        .unwrap_or_else(|| panic!("no smoothness line for {prefix}"))
+        .clone()
+}
+
+#[test]
+fn thesis_tau_is_reported_discontinuous_in_the_third_derivative_of_sigma() {
+    let line = line_for("load::bounded_thesis", "tau");
+    assert!(
+        line.contains("discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma"),
+        "{line}"
+    );
+    assert!(line.contains("thesis::sigma to d³"), "{line}");
+}
+
+#[test]
+fn c3_and_smooth_tau_are_continuous() {
+    for f in ["load::bounded_c3", "load::bounded_smooth", "load::linear"] {
+        let line = line_for(f, "tau");
+        assert!(line.contains("tau: continuous"), "{line}");
+    }
+    assert!(line_for("load::bounded_c3", "tau").contains("c3::sigma to d³"));
+}
+
+#[test]
+fn single_vehicle_chains_need_only_the_second_derivative() {
+    let line = line_for("quad3d::bounded_thesis", "omega");
+    assert!(line.contains("omega: continuous"), "{line}");
+    assert!(line.contains("thesis::sigma to d²"), "{line}");
+}
+
+#[test]
+fn the_report_is_in_the_generated_header() {
+    let text = std::fs::read_to_string(
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("generated/src/load.rs"),
+    )
+    .unwrap();
+    assert!(text.contains(
+        "load::bounded_thesis::tau: discontinuous at s = -1.5, -0.5, 0.5, 1.5 in d³ thesis::sigma"
+    ));
+}
+
+/// Requiring τ continuous with the thesis's σ is a hard error at the output statement.
+#[test]
+fn required_continuity_is_enforced() {
+    let mut files = read_derivations(&derivations()).unwrap();
+    let load = files
+        .iter_mut()
+        .find(|f| f.path.ends_with("load.rs"))
+        .unwrap();
+    let text = load.text.replace(
+        "#[continuous(linear, smooth, c3)]\n    output(tau);",
+        "#[continuous]\n    output(tau);",
+    );
+    assert_ne!(
+        text, *load.text,
+        "the derivation no longer has the expected marker"
+    );
+    let line = text[..text.find("    output(tau);").unwrap()]
+        .lines()
+        .count()
+        + 1;
+    *load = SourceFile::new(load.path.clone(), text);
+    let err = match generate(files) {
+        Ok(_) => panic!("expected the continuity requirement to fail"),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        err.starts_with(&format!("derivations/load.rs:{line}:12: ")),
+        "{err}"
+    );
+    assert!(
+        err.contains("`tau` must be continuous, but in `load::bounded_thesis`"),
+        "{err}"
+    );
+}
