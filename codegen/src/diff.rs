@@ -329,7 +329,7 @@ mod tests {
         let sq = g.mul(s, s);
         let f = g.select(cond, sq, s);
         g.mark_piece(f, 3);
-        g.set_name(f, "sigma");
+        g.set_name(f, "sigma", None);
         let mut memo = HashMap::new();
         let mut map = |_: &mut Graph, n: Node| -> Result<Option<Id>, ()> {
             Ok(matches!(n, Node::Sym(0)).then_some(y))
@@ -348,8 +348,8 @@ mod tests {
         let d2 = partial(&mut g, d, y);
         assert_eq!(g.piece(d2).map(|p| p.order), Some(2));
         // A `let` at the call site renames the inherited name; a second `let` does not.
-        g.set_name(fy, "u");
-        g.set_name(fy, "w");
+        g.set_name(fy, "u", None);
+        g.set_name(fy, "w", None);
         assert_eq!(g.name_text(g.name(fy).unwrap()), "u");
     }
 

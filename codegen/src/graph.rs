@@ -142,12 +142,14 @@ pub struct Piece {
     pub order: u32,
 }
 
-/// The name a `let` gave a value (`text` indexes [`Graph::name_text`]). A name the node got
-/// itself is `own`; one inherited through a substitution (the same value, inlined) yields to
-/// the name of a `let` that binds the node later.
+/// The name a `let` gave a value (`text` indexes [`Graph::name_text`]), and which component
+/// of it the node is (`None` for a scalar). A name the node got itself is `own`; one inherited
+/// through a substitution (the same value, inlined) or suggested for a function's result
+/// yields to the name of a `let` that binds the node later.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Name {
     pub text: u32,
+    pub comp: Option<u16>,
     pub own: bool,
 }
 
@@ -543,12 +545,26 @@ impl Graph {
         &self.texts[name.text as usize]
     }
 
-    /// Names `id` `text`: a node keeps the first name a `let` gives it, and a `let` replaces
-    /// an inherited name (the caller's name for a result is better than the callee's).
-    pub fn set_name(&mut self, id: Id, text: &str) {
-        if matches!(self.name(id), Some(Name { own: true, .. })) {
-            return;
+    /// Names `id` component `comp` of `text`: a node keeps the first name a `let` gives it,
+    /// and a `let` replaces an inherited name (the caller's name for a result is better than
+    /// the callee's).
+    pub fn set_name(&mut self, id: Id, text: &str, comp: Option<usize>) {
+        if !matches!(self.name(id), Some(Name { own: true, .. })) {
+            let name = self.new_name(text, comp, true);
+            self.names.insert(id, name);
         }
+    }
+
+    /// Names `id` as [`Graph::set_name`] does, but only if it has no name, and so that any
+    /// `let` renames it (a function's result: the caller usually binds it).
+    pub fn suggest_name(&mut self, id: Id, text: &str, comp: Option<usize>) {
+        if self.name(id).is_none() {
+            let name = self.new_name(text, comp, false);
+            self.names.insert(id, name);
+        }
+    }
+
+    fn new_name(&mut self, text: &str, comp: Option<usize>, own: bool) -> Name {
         let text = match self.text_index.get(text) {
             Some(&t) => t,
             None => {
@@ -558,7 +574,11 @@ impl Graph {
                 t
             }
         };
-        self.names.insert(id, Name { text, own: true });
+        Name {
+            text,
+            comp: comp.map(|c| c as u16),
+            own,
+        }
     }
 
     /// `to` was made from `from` by `step` derivatives (0: the same value, substituted): it

@@ -81,14 +81,14 @@ fn crossing() {
     );
     let body = eval_body(&file);
     // Four `if`s on two bound conditions, each value bound before it is read.
-    assert_eq!(body.matches("if c0").count(), 2, "{body}");
-    assert_eq!(body.matches("if c1").count(), 2, "{body}");
+    assert_eq!(body.matches("if a_lo_c0").count(), 2, "{body}");
+    assert_eq!(body.matches("if b_lo_c0").count(), 2, "{body}");
     let at = |s: &str| {
         body.find(s)
             .unwrap_or_else(|| panic!("{s} missing:\n{body}"))
     };
-    assert!(at("let t1: f64 = if c0") < at("7.0 * t1"), "{body}");
-    assert!(at("let t3: f64 = if c1") < at("5.0 * t3"), "{body}");
+    assert!(at("let a_lo: f64 = if a_lo_c0") < at("7.0 * a_lo"), "{body}");
+    assert!(at("let b_lo: f64 = if b_lo_c0") < at("5.0 * b_lo"), "{body}");
 }
 
 #[test]

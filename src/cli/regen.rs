@@ -1,7 +1,7 @@
 //! `slung regen`: derivations → generated code, with the op-count report.
 
 use clap::Args;
-use slung_codegen::emit::counts::format_count;
+use slung_codegen::emit::counts::{format_count, OpCounts};
 use slung_codegen::regen::{generate_dir, stale_files, write_atomically, Generated};
 use std::path::PathBuf;
 
@@ -92,16 +92,10 @@ fn print_report(gen: &Generated) {
         "total",
         "unshared"
     );
-    for r in &gen.reports {
-        let c = r.counts;
-        let levels: Vec<String> = r
-            .nodes_per_dt_level
-            .iter()
-            .map(|(l, n)| format!("{l}:{n}"))
-            .collect();
+    let row = |name: &str, c: &OpCounts, tree: f64, levels: &str| {
         out!(
             "{:<44} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>6} {:>7} {:>12}  {}",
-            r.function,
+            name,
             c.add,
             c.mul,
             c.div,
@@ -110,9 +104,20 @@ fn print_report(gen: &Generated) {
             c.trig,
             c.branch,
             c.total(),
-            format_count(r.unshared),
-            levels.join(" ")
+            format_count(tree),
+            levels
         );
+    };
+    for r in &gen.reports {
+        let levels: Vec<String> = r
+            .nodes_per_dt_level
+            .iter()
+            .map(|(l, n)| format!("{l}:{n}"))
+            .collect();
+        row(&r.function, &r.counts, r.unshared, &levels.join(" "));
+        if let Some((c, tree)) = &r.command {
+            row(&format!("{}::eval_command", r.function), c, *tree, "");
+        }
         for s in &r.smoothness {
             out!("    {s}");
         }

@@ -1,6 +1,7 @@
 //! The body of one generated function: straight-line `let` bindings in topological order.
 
 use super::counts::OpCounts;
+use super::names::Namer;
 use crate::graph::{CmpOp, Graph, Id, Node};
 use crate::lang::{InputKind, Instance, Shape};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -59,6 +60,8 @@ impl Float {
 enum Form {
     Add(Id, Id),
     Sub(Id, Id),
+    /// `a + c` with a negative constant c, written `a - |c|`.
+    SubConst(Id, Id),
     Mul(Id, Id),
     Div(Id, Id),
     Recip(Id),
@@ -70,7 +73,11 @@ enum Form {
 impl Form {
     fn operands(self) -> Vec<Id> {
         match self {
-            Form::Add(a, b) | Form::Sub(a, b) | Form::Mul(a, b) | Form::Div(a, b) => vec![a, b],
+            Form::Add(a, b)
+            | Form::Sub(a, b)
+            | Form::SubConst(a, b)
+            | Form::Mul(a, b)
+            | Form::Div(a, b) => vec![a, b],
             Form::Recip(a) | Form::Neg(a) | Form::Call(_, a) => vec![a],
             Form::Select(c, a, b) => vec![c, a, b],
         }
@@ -85,6 +92,8 @@ fn form(g: &Graph, id: Id, recip_shared: &[bool]) -> Option<Form> {
         Node::Add(a, b) => match (g.node(a), g.node(b)) {
             (_, Node::Neg(y)) => Form::Sub(a, y),
             (Node::Neg(x), _) => Form::Sub(b, x),
+            _ if negative(g, b) => Form::SubConst(a, b),
+            _ if negative(g, a) => Form::SubConst(b, a),
             _ => Form::Add(a, b),
         },
         Node::Mul(a, b) => match (g.node(a), g.node(b)) {
@@ -100,6 +109,10 @@ fn form(g: &Graph, id: Id, recip_shared: &[bool]) -> Option<Form> {
         Node::Select(c, a, b) => Form::Select(c, a, b),
         _ => return None,
     })
+}
+
+fn negative(g: &Graph, id: Id) -> bool {
+    g.as_const(id).is_some_and(|c| c < 0.0)
 }
 
 /// Access path of an input leaf.
@@ -149,6 +162,7 @@ struct Writer<'a> {
     inst: &'a Instance,
     float: Float,
     names: HashMap<Id, TokenStream>,
+    namer: Namer<'a>,
 }
 
 impl Writer<'_> {
@@ -206,6 +220,11 @@ impl Writer<'_> {
             Form::Sub(a, b) => {
                 let (a, b) = (self.value(a), self.value(b));
                 quote!(#a - #b)
+            }
+            Form::SubConst(a, c) => {
+                let c = -self.inst.graph.as_const(c).unwrap_or(0.0);
+                let (a, c) = (self.value(a), self.float.literal(c));
+                quote!(#a - #c)
             }
             Form::Mul(a, b) => {
                 let (a, b) = (self.value(a), self.value(b));
@@ -311,7 +330,7 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
     }
     let operands = |id: Id| forms[&id].operands();
     let mut apart = BTreeSet::new();
-    let (scopes, by_scope) = loop {
+    let (scopes, by_scope, emitted, shared_conds) = loop {
         let scopes = super::scope::assign(g, &roots, &needed, &operands, &apart);
         // A condition is bound to a name when several `if`s test it.
         let mut if_uses: HashMap<Id, usize> = HashMap::new();
@@ -328,7 +347,13 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         match super::scope::order(&scopes, &emitted, &|id| {
             statement_uses(g, &forms, &scopes, &shared, id)
         }) {
-            Ok(by_scope) => break (scopes, by_scope),
+            Ok(by_scope) => {
+                let shared: BTreeSet<Id> = (0..g.len())
+                    .map(|i| Id(i as u32))
+                    .filter(|&id| shared(id))
+                    .collect();
+                break (scopes, by_scope, emitted, shared);
+            }
             Err(stuck) => {
                 let before = apart.len();
                 apart.extend(stuck);
@@ -339,10 +364,21 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
             }
         }
     };
+    let shared = |id: Id| shared_conds.contains(&id);
+    let reads: Vec<(Id, Vec<Id>)> = (0..g.len())
+        .filter(|&i| emitted[i] && scopes.of[i].is_some())
+        .map(|i| {
+            let id = Id(i as u32);
+            let uses = statement_uses(g, &forms, &scopes, &shared, id);
+            (id, uses.into_iter().map(|(x, _)| x).collect())
+        })
+        .collect();
+    let arguments = inst.refs.iter().map(|r| r.name.as_str());
     let mut w = Writer {
         inst,
         float,
         names: HashMap::new(),
+        namer: Namer::new(g, &reads, arguments),
     };
     let mut e = Emitter {
         w: &mut w,
@@ -350,8 +386,6 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         scopes: &scopes,
         by_scope: &by_scope,
         counts: OpCounts::default(),
-        values: 0,
-        conds: 0,
     };
     let lets = e.scope(super::scope::ROOT);
     let counts = e.counts;
@@ -360,7 +394,12 @@ pub fn emit_returning(inst: &Instance, float: Float, returns: Returns) -> Body {
         let vals: Vec<TokenStream> = o.value.c.iter().map(|&c| w.value(c)).collect();
         if o.value.shape == Shape::Scalar {
             let v = &vals[0];
-            quote!(#f: #v)
+            // A value that keeps the output's name is written in shorthand.
+            if f == v.to_string() {
+                quote!(#f)
+            } else {
+                quote!(#f: #v)
+            }
         } else {
             quote!(#f: [#(#vals),*])
         }
@@ -433,8 +472,6 @@ struct Emitter<'a, 'w> {
     scopes: &'a super::scope::Scopes,
     by_scope: &'a [Vec<Id>],
     counts: OpCounts,
-    values: usize,
-    conds: usize,
 }
 
 impl Emitter<'_, '_> {
@@ -444,8 +481,7 @@ impl Emitter<'_, '_> {
         for id in ids {
             let Some(&f) = self.forms.get(&id) else {
                 // A condition shared by several selects.
-                let name = ident(&format!("c{}", self.conds));
-                self.conds += 1;
+                let name = self.w.namer.condition(id);
                 let cond = self.w.condition(id);
                 lets.push(quote!(let #name: bool = #cond;));
                 self.w.names.insert(id, quote!(#name));
@@ -458,8 +494,7 @@ impl Emitter<'_, '_> {
                 lets.push(self.group(c, then_s, else_s, &self.scopes.members[&id]));
                 continue;
             }
-            let name = ident(&format!("t{}", self.values));
-            self.values += 1;
+            let name = self.w.namer.value(id);
             let e = self.w.expr(f);
             let stmt = quote!(let #name = #e;);
             lets.push(stmt);
@@ -483,14 +518,7 @@ impl Emitter<'_, '_> {
         let a: Vec<TokenStream> = arms.iter().map(|&(a, _)| self.w.value(a)).collect();
         let else_lets = self.scope(else_s);
         let b: Vec<TokenStream> = arms.iter().map(|&(_, b)| self.w.value(b)).collect();
-        let names: Vec<Ident> = members
-            .iter()
-            .map(|_| {
-                let name = ident(&format!("t{}", self.values));
-                self.values += 1;
-                name
-            })
-            .collect();
+        let names: Vec<Ident> = members.iter().map(|&m| self.w.namer.value(m)).collect();
         for (m, name) in members.iter().zip(&names) {
             self.w.names.insert(*m, quote!(#name));
         }
@@ -517,7 +545,7 @@ fn roots_read_params(inst: &Instance, roots: &[Id]) -> bool {
 
 fn f_kind(f: Form) -> &'static str {
     match f {
-        Form::Add(..) | Form::Sub(..) => "add",
+        Form::Add(..) | Form::Sub(..) | Form::SubConst(..) => "add",
         Form::Mul(..) => "mul",
         Form::Div(..) | Form::Recip(_) => "div",
         Form::Neg(_) => "neg",

@@ -4,6 +4,7 @@
 
 pub mod body;
 pub mod counts;
+mod names;
 mod scope;
 
 use crate::error::GenError;
@@ -32,6 +33,9 @@ pub struct InstanceReport {
     pub function: String,
     pub counts: OpCounts,
     pub unshared: f64,
+    /// `eval_command`'s operations and unshared tree size, if the instance has `#[command]`
+    /// outputs.
+    pub command: Option<(OpCounts, f64)>,
     pub nodes_total: usize,
     pub nodes_live: usize,
     pub nodes_per_dt_level: Vec<(usize, usize)>,
@@ -209,8 +213,10 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
         signature(Float::F64, b64.reads_params, quote!(Outputs)),
         signature(Float::F32, b32.reads_params, quote!(Outputs)),
     );
+    let mut command_counts = None;
     let command_fns = has_command.then(|| {
         let c64 = body::emit_returning(inst, Float::F64, body::Returns::Command);
+        command_counts = Some(c64.counts);
         let c32 = body::emit_returning(inst, Float::F32, body::Returns::Command);
         let sig64 = signature(Float::F64, c64.reads_params, quote!(Command));
         let sig32 = signature(Float::F32, c32.reads_params, quote!(Command));
@@ -257,10 +263,17 @@ pub fn instance_module(inst: &Instance, shared: bool) -> (TokenStream, InstanceR
         .iter()
         .flat_map(|o| o.value.c.iter().copied())
         .collect();
+    let command_roots: Vec<_> = inst
+        .outputs
+        .iter()
+        .filter(|o| o.command)
+        .flat_map(|o| o.value.c.iter().copied())
+        .collect();
     let report = InstanceReport {
         function: name.clone(),
         counts: b64.counts,
         unshared: unshared_ops(&inst.graph, &roots),
+        command: command_counts.map(|c| (c, unshared_ops(&inst.graph, &command_roots))),
         nodes_total: inst.stats.nodes_total,
         nodes_live: inst.stats.nodes_live,
         nodes_per_dt_level: inst.stats.nodes_per_dt_level.clone(),
@@ -303,12 +316,21 @@ pub fn system_file(
     shared: Option<&TokenStream>,
     modules: &[(TokenStream, InstanceReport)],
 ) -> Result<String, GenError> {
+    // A row per function: `eval` (named by the instance) and, below it, `eval_command`.
     let rows: Vec<rows::Row> = modules
         .iter()
-        .map(|(_, r)| rows::Row {
-            name: r.function.clone(),
-            c: r.counts,
-            tree: format_count(r.unshared),
+        .flat_map(|(_, r)| {
+            let eval = rows::Row {
+                name: r.function.clone(),
+                c: r.counts,
+                tree: format_count(r.unshared),
+            };
+            let command = r.command.map(|(c, tree)| rows::Row {
+                name: format!("{}::eval_command", r.function),
+                c,
+                tree: format_count(tree),
+            });
+            std::iter::once(eval).chain(command)
         })
         .collect();
     let mut ctx = tera::Context::new();

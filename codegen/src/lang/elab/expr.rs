@@ -290,6 +290,7 @@ impl Elab<'_> {
                 ));
             }
         }
+        self.name_value(&name, &v);
         sc.bind(
             name,
             Bound {
@@ -298,6 +299,19 @@ impl Elab<'_> {
             },
         );
         Ok(())
+    }
+
+    /// Gives the nodes of a `let` its name, so that the emitted code keeps it: `name` in a
+    /// system body, `function_name` inside a function (inlined, its names are qualified).
+    pub(crate) fn name_value(&mut self, name: &str, v: &Value) {
+        let text = match self.call_stack.last() {
+            Some((_, f)) => format!("{f}_{name}"),
+            None => name.to_string(),
+        };
+        let vector = v.c.len() > 1;
+        for (i, &id) in v.c.iter().enumerate() {
+            self.g.set_name(id, &text, vector.then_some(i));
+        }
     }
 
     pub(crate) fn let_target(&self, local: &syn::Local, cx: &Ctx) -> R<LetTarget> {

@@ -192,6 +192,11 @@ impl Elab<'_> {
                 "body of the wrong shape",
             ));
         }
+        // The result is known by the function's name unless the caller binds it.
+        let vector = v.c.len() > 1;
+        for (i, &id) in v.c.iter().enumerate() {
+            self.g.suggest_name(id, &def.name, vector.then_some(i));
+        }
         Ok((syms, v))
     }
 }
